@@ -1,0 +1,1 @@
+"""quatspec's generator: reads spec/, writes generated/ through one folder per target."""

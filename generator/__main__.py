@@ -1,0 +1,79 @@
+"""`python -m generator`: regenerate every target from the spec.
+
+  python -m generator              write generated/ (what `make generate` runs)
+  python -m generator --check      regenerate into memory; exit 1 with a diff if stale
+  python -m generator --out DIR    write somewhere else
+"""
+from __future__ import annotations
+
+import argparse
+import difflib
+import importlib
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def build_all(log=print):
+    import spec
+    from .lower import lower
+    from .targets import TARGETS
+
+    t0 = time.perf_counter()
+    ops = list(spec.OPS.values())
+    lowered = {}
+    for op in ops:
+        t = time.perf_counter()
+        for jac in (False, True):
+            lowered[(op.name, jac)] = lower(op, jac)
+        log(f"  lower  {op.name:24s} {time.perf_counter() - t:6.2f} s")
+    files = {}
+    for name in TARGETS:
+        t = time.perf_counter()
+        target = importlib.import_module(f"generator.targets.{name}")
+        files.update(target.render(ops, lowered, spec.CONVENTIONS))
+        log(f"  render {name:24s} {time.perf_counter() - t:6.2f} s ({len(ops)} ops)")
+    log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
+    return files
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m generator", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=ROOT / "generated")
+    ap.add_argument("--check", action="store_true", help="fail with a diff if OUT is stale")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    from spec import SpecError
+
+    try:
+        files = build_all(log=(lambda *_: None) if args.quiet else print)
+    except SpecError as exc:
+        print(f"generator: {exc}", file=sys.stderr)
+        return 2
+    if args.check:
+        stale = []
+        for rel, text in sorted(files.items()):
+            path = args.out / rel
+            old = path.read_text() if path.exists() else ""
+            if old != text:
+                stale.append(rel)
+                sys.stdout.writelines(difflib.unified_diff(
+                    old.splitlines(True), text.splitlines(True), f"a/{rel}", f"b/{rel}", n=2))
+        if stale:
+            print(f"\ngenerated/ is stale in {len(stale)} file(s): run `make generate`", file=sys.stderr)
+            return 1
+        print("generated/ is current")
+        return 0
+    for rel, text in files.items():
+        path = args.out / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

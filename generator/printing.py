@@ -1,0 +1,34 @@
+"""Printing helpers shared by every target's printer: exact constants and names."""
+from __future__ import annotations
+
+from fractions import Fraction
+
+import sympy as sp
+
+
+def double_literal(value) -> str:
+    """The correctly rounded double of an exact constant, printed so it round-trips."""
+    if isinstance(value, sp.Rational):
+        f = float(Fraction(int(value.p), int(value.q)))
+    else:
+        f = float(sp.Float(value, 40))
+    text = repr(f)
+    return text if ("." in text or "e" in text or "n" in text) else text + ".0"
+
+
+def local_name(sym: sp.Symbol) -> str:
+    """Spec bindings are `_tN` (and `_tN_dJ`); print them as `tN`, never a reserved name."""
+    return sym.name[1:] if sym.name.startswith("_t") else sym.name
+
+
+def doc_lines(op):
+    """The text every target puts in front of an operation (same words everywhere)."""
+    eq = f"seed eq. {op.eq}" if op.eq else "beyond the seed"
+    ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
+    outs = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.outputs)
+    return [
+        op.doc,
+        f"Spec entry `{op.name}` (spec/{op.group}.py), {eq}; inputs {ins} -> outputs {outs}.",
+        f"Singular points: {op.singular}.",
+        f"Tolerance: {op.tolerance_eps:g} eps normwise against the spec at 60 digits.",
+    ]

@@ -1,0 +1,162 @@
+"""C99 target: one header and one source, libm only, no allocation, no globals."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import jinja2
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from ...printing import doc_lines, double_literal, local_name
+
+NAME = "c"
+OUT_DIR = "c"
+PREFIX = "qs_"
+
+
+class Printer(C99CodePrinter):
+    """C99 printer: exact double constants, x*x for small powers, ?: for where()."""
+
+    def _print_Symbol(self, e):
+        return local_name(e)
+
+    def _print_Rational(self, e):
+        return double_literal(e)
+
+    def _print_Integer(self, e):
+        return double_literal(e)
+
+    def _print_Float(self, e):
+        return double_literal(e)
+
+    def _print_Pi(self, e):
+        return double_literal(sp.pi)
+
+    def _print_Pow(self, e):
+        base, ex = e.args
+        b = self.parenthesize(base, 100)  # always parenthesize compound bases
+        if ex == sp.Rational(1, 2):
+            return f"sqrt({self._print(base)})"
+        if ex == -sp.Rational(1, 2):
+            return f"(1.0/sqrt({self._print(base)}))"
+        if ex.is_Integer and 1 <= ex <= 4:
+            return "(" + "*".join([b] * int(ex)) + ")"
+        if ex.is_Integer and -4 <= ex <= -1:
+            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
+        return f"pow({self._print(base)}, {self._print(ex)})"
+
+    def _print_Norm(self, e):
+        a = [self._print(x) for x in e.args]
+        if len(a) == 2:
+            return f"hypot({a[0]}, {a[1]})"
+        if len(a) == 3:
+            return f"hypot(hypot({a[0]}, {a[1]}), {a[2]})"
+        return f"hypot(hypot({a[0]}, {a[1]}), hypot({a[2]}, {a[3]}))"
+
+    def _print_log1p(self, e):
+        return f"log1p({self._print(e.args[0])})"
+
+    def _print_Piecewise(self, e):
+        (a, cond), (b, _) = e.args
+        return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
+
+    def _print_Relational(self, e):
+        return f"({self._print(e.lhs)} {e.rel_op} {self._print(e.rhs)})"
+
+    def _print_And(self, e):
+        return "(" + " && ".join(self._print(a) for a in e.args) + ")"
+
+    def _print_Or(self, e):
+        return "(" + " || ".join(self._print(a) for a in e.args) + ")"
+
+    def _print_Not(self, e):
+        return f"(!{self._print(e.args[0])})"
+
+    def _print_Abs(self, e):
+        return f"fabs({self._print(e.args[0])})"
+
+
+def _signature(op, jac: bool):
+    parts = []
+    for a in op.inputs:
+        parts.append(f"double {a.name}" if a.shape == () else f"const double {a.name}[{a.size}]")
+    for a in op.outputs:
+        parts.append(f"double *{a.name}" if a.shape == () else f"double {a.name}[{a.size}]")
+    if jac:
+        parts += [f"double *d_{a.name}" for a in op.inputs]
+    suffix = "_with_jacobians" if jac else ""
+    return f"void {PREFIX}{op.name}{suffix}({', '.join(parts)})"
+
+
+def _body(lw, printer):
+    op = lw.op
+    used = lw.free_symbols()
+    lines = []
+    for a, syms in zip(op.inputs, lw.inputs):
+        if a.shape != ():
+            for i, s in enumerate(syms):
+                if s in used:
+                    lines.append(f"const double {local_name(s)} = {a.name}[{i}];")
+        elif syms[0] not in used:
+            lines.append(f"(void){a.name};")
+
+    def assign(block, indent):
+        for asg in block:
+            ctype = "int" if asg.is_bool else "double"
+            lines.append(f"{indent}const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
+
+    assign(lw.values, "")
+    out_lines = []
+    k = 0
+    for a in op.outputs:
+        for i in range(a.size):
+            lhs = f"*{a.name}" if a.shape == () else f"{a.name}[{i}]"
+            out_lines.append(f"{lhs} = {printer.doprint(lw.outputs[k])};")
+            k += 1
+    if lw.jacobians is None:
+        return lines + out_lines
+    any_jac = " || ".join(f"d_{a.name} != NULL" for a in op.inputs)
+    jac_lines = []
+    for jl in (lw.shared_jacobian_temps,):
+        for asg in jl:
+            ctype = "int" if asg.is_bool else "double"
+            jac_lines.append(f"    const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
+    for a, temps, jac in zip(op.inputs, lw.jacobian_temps, lw.jacobians):
+        jac_lines.append(f"    if (d_{a.name} != NULL) {{")
+        for asg in temps:
+            ctype = "int" if asg.is_bool else "double"
+            jac_lines.append(f"        const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
+        cols = a.size
+        for i, row in enumerate(jac):
+            for j, entry in enumerate(row):
+                jac_lines.append(f"        d_{a.name}[{i * cols + j}] = {printer.doprint(entry)};")
+        jac_lines.append("    }")
+    # Jacobians are written before the outputs so that outputs may alias inputs
+    return lines + [f"if ({any_jac}) {{"] + jac_lines + ["}"] + out_lines
+
+
+def render(ops, lowered, conventions):
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    printer = Printer({"strict": False})
+    funcs = []
+    for op in ops:
+        for jac in (False, True):
+            lw = lowered[(op.name, jac)]
+            funcs.append({
+                "op": op,
+                "jac": jac,
+                "signature": _signature(op, jac),
+                "doc": doc_lines(op),
+                "ops": lw.count_ops("jacobians" if jac else "values"),
+                "body": _body(lw, printer),
+            })
+    ctx = {"funcs": funcs, "conventions": conventions}
+    return {
+        f"{OUT_DIR}/quatspec.h": env.get_template("quatspec.h.j2").render(ctx),
+        f"{OUT_DIR}/quatspec.c": env.get_template("quatspec.c.j2").render(ctx),
+    }

@@ -1,0 +1,54 @@
+"""Distances between rotations (seed section 8), acting on the normalized inputs.
+
+All three are written in terms of e = q/|q| - p/|p| and f = q/|q| + p/|p|, formed without
+cancellation, because with unit a, b at angle alpha in R^4: |e| = 2 sin(alpha/2),
+|f| = 2 cos(alpha/2).  Then eq. 22 is min(|e|, |f|), eq. 23 is 2 atan2(min, max) and
+eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product.
+"""
+import sympy as sp
+
+from .core import Norm, Q, S, all_zero, dot, guard, let, op, where
+
+
+def _e_f(q, p):
+    nq, np_ = let(Norm(*q)), let(Norm(*p))
+    d = let(q - p)
+    s = let(q + p)
+    # q^ - p^ = d/|q| - k p with k = (|q|^2 - |p|^2) / (|q||p|(|q|+|p|)); |q|^2 - |p|^2 is
+    # formed as d . s so that nearby (or antipodal) inputs lose nothing to cancellation
+    k = let(dot(d, s) / (nq * np_ * (nq + np_)))
+    e = let(d / nq - k * p)
+    f = let(s / nq + k * p)
+    return e, f
+
+
+def _safe_norm(x):
+    zero = all_zero(*x)
+    return let(where(zero, 0, Norm(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0])))))
+
+
+DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
+
+
+@op(doc="min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).",
+    eq="22", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8, singular=DIST_SING)
+def distance_euclidean(q, p):
+    e, f = _e_f(q, p)
+    return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f))
+
+
+@op(doc="arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).",
+    eq="23", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8, singular=DIST_SING)
+def distance_intrinsic(q, p):
+    e, f = _e_f(q, p)
+    ne, nf = _safe_norm(e), _safe_norm(f)
+    return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne))
+
+
+@op(doc="1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.",
+    eq="24", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8,
+    singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0")
+def distance_inner(q, p):
+    e, f = _e_f(q, p)
+    ee, ff = let(dot(e, e)), let(dot(f, f))
+    return where(ee <= ff, ee / 2, ff / 2)
