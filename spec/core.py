@@ -235,7 +235,7 @@ def _differentiate(prog: Program) -> JacobianProgram:
 
     def total(expr):
         d = {}
-        for s in expr.free_symbols & known:
+        for s in sorted(expr.free_symbols & known, key=lambda x: x.name):
             ts = tangent.get(s)
             if not ts:
                 continue
@@ -244,7 +244,7 @@ def _differentiate(prog: Program) -> JacobianProgram:
                 continue
             for j, dsj in ts.items():
                 d[j] = d.get(j, sp.Integer(0)) + de * dsj
-        return {j: v for j, v in d.items() if v != 0}
+        return {j: d[j] for j in sorted(d) if d[j] != 0}
 
     for sym, expr in prog.bindings:
         known.add(sym)

@@ -1,0 +1,54 @@
+# quatspec: `make` sets up, regenerates, builds, checks every target and prints the
+# conformance table; `make test` runs the test suite.
+PY       ?= .venv/bin/python
+CC       ?= cc
+CSTD     := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wconversion \
+            -Wcast-qual -Wstrict-prototypes -Werror
+CFLAGS   ?= -O2
+BUILD    := build/c
+CSRC     := generated/c/quatspec.c
+CHDR     := generated/c/quatspec.h
+export PYTHONHASHSEED := 0
+
+.PHONY: all setup generate check-generated build check vectors test bench clean
+
+all: setup generate build check
+
+setup: .venv/.setup-done
+
+.venv/.setup-done: pyproject.toml tools/setup.sh
+	bash tools/setup.sh
+	touch $@
+
+generate: setup
+	$(PY) -m generator
+
+check-generated: setup
+	$(PY) -m generator --check --quiet
+
+build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so
+
+$(BUILD)/quatspec.o: $(CSRC) $(CHDR)
+	@mkdir -p $(BUILD)
+	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(CSRC) -o $@
+
+$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o
+	ar rcs $@ $<
+
+$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o
+	$(CC) -shared -o $@ $< -lm
+
+vectors: setup
+	$(PY) -m conformance.vectors
+
+check: setup build
+	$(PY) -m conformance.report
+
+test: setup
+	$(PY) -m pytest
+
+bench: setup build
+	$(PY) -m bench
+
+clean:
+	rm -rf build
