@@ -10,12 +10,37 @@ import functools
 
 import mpmath
 import sympy as sp
+from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import MpmathPrinter
 
 DIGITS = 60
 
 
+def _inv(x):
+    """1/x with IEEE's answer at zero (mpmath raises): +-inf, or nan for nan."""
+    if x == 0:
+        return mpmath.inf  # mpmath has no signed zero; the spec never divides by a signed 0
+    return 1 / x
+
+
+def _sqrt(x):
+    """Real square root; nan for negative arguments, as IEEE (mpmath would go complex)."""
+    return mpmath.nan if x < 0 else mpmath.sqrt(x)
+
+
 class _Printer(MpmathPrinter):
+    def _print_Pow(self, e, rational=False):
+        base, ex = e.args
+        if ex == sp.Rational(1, 2):
+            return f"_sqrt({self._print(base)})"
+        if ex.is_negative:
+            return f"_inv({self._print(sp.Pow(base, -ex))})"
+        return super()._print_Pow(e, rational)
+
+    def _print_Mul(self, e):
+        # plain products, so that a negative power goes through _inv rather than "/"
+        return "(" + "*".join(self.parenthesize(a, PRECEDENCE["Mul"]) for a in e.args) + ")"
+
     def _print_Norm(self, e):
         return "mpmath.sqrt(" + " + ".join(f"({self._print(a)})**2" for a in e.args) + ")"
 
@@ -43,7 +68,7 @@ def _compiled(name: str, with_jacobians: bool):
     for sym, expr in prog.bindings:
         lines.append(f"    {pr._print(sym)} = {pr._print(expr)}")
     lines.append("    return [" + ", ".join(pr._print(sp.sympify(r)) for r in results) + "]")
-    ns = {"mpmath": mpmath}
+    ns = {"mpmath": mpmath, "_inv": _inv, "_sqrt": _sqrt}
     exec("\n".join(lines), ns)  # noqa: S102 - source printed from our own spec
     return ns["_f"], op
 

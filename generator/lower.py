@@ -57,6 +57,19 @@ def _cse(named, results):
     """CSE over named bindings and result expressions; returns (assignments, results)."""
     exprs = [e for _, e in named] + list(results)
     repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="none")
+    # A temporary b^-k would be printed 1/(b*...*b) and under- or overflow where a/b/b
+    # does not: put such powers back into the products that use them.
+    inline = {}
+    kept = []
+    for s, e in repl:
+        e = e.xreplace(inline)
+        if e.is_Pow and e.exp.is_Integer and e.exp < 0:
+            inline[s] = e
+        else:
+            kept.append((s, e))
+    repl = kept
+    reduced = [r.xreplace(inline) for r in reduced]
+    named = [(s, e.xreplace(inline)) for s, e in named]
     n = len(named)
     assigns = [(s, e) for s, e in repl] + [(s, r) for (s, _), r in zip(named, reduced[:n])]
     return assigns, reduced[n:]

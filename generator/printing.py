@@ -16,6 +16,23 @@ def double_literal(value) -> str:
     return text if ("." in text or "e" in text or "n" in text) else text + ".0"
 
 
+def quotient(e: sp.Mul):
+    """Split a product into (numerator, [divisor, ...]) when it has negative integer powers.
+
+    Targets print a * b^-2 as a / b / b rather than a / (b*b): the product of divisors
+    underflows or overflows long before the quotients do (e.g. b = 1e-300).
+    """
+    num, dens = [], []
+    for f in e.args:
+        if f.is_Pow and f.exp.is_Integer and f.exp < 0 and not f.base.is_Number:
+            dens.extend([f.base] * int(-f.exp))
+        else:
+            num.append(f)
+    if not dens:
+        return None
+    return sp.Mul(*num), dens
+
+
 def local_name(sym: sp.Symbol) -> str:
     """Spec bindings are `_tN` (and `_tN_dJ`); print them as `tN`, never a reserved name."""
     return sym.name[1:] if sym.name.startswith("_t") else sym.name

@@ -76,6 +76,15 @@ def guard(x, usable, safe):
     return where(usable, x, safe)
 
 
+def pow2_rescale(xs, others=()):
+    """An exact power-of-two factor c that brings max|xs| near 1 when it is below 2^-500
+    or above 2^500 (else c = 1); scale-invariant formulas evaluate on c*xs (and c*others)
+    so that neither they nor their derivatives under- or overflow."""
+    big = sp.Or(*[sp.Abs(x) > sp.Integer(2) ** 500 for x in xs])
+    tiny = sp.And(*[sp.Abs(x) < sp.Rational(1, 2**500) for x in xs], sp.Not(all_zero(*xs)))
+    return let(where(tiny, sp.Integer(2) ** 600, where(big, sp.Rational(1, 2**600), 1)))
+
+
 def all_zero(*xs):
     """True exactly when every argument is (signed) zero; never underflows."""
     return sp.And(*[sp.Eq(x, 0) for x in xs])
@@ -341,17 +350,17 @@ def cross(a, b):
 
 
 def hamilton(q, p):
-    """Hamilton product q (x) p, seed eq. 14, scalar first."""
-    qw, qx, qy, qz = q
-    pw, px, py, pz = p
-    return sp.Matrix(
-        [
-            qw * pw - qx * px - qy * py - qz * pz,
-            qx * pw + qw * px - qz * py + qy * pz,
-            qy * pw + qz * px + qw * py - qx * pz,
-            qz * pw - qy * px + qx * py + qw * pz,
-        ]
-    )
+    """Hamilton product q (x) p, seed eq. 14, scalar first.
+
+    The vector part is grouped as (qw pv + pw qv) + qv x pv, each group named, so that
+    q (x) p* with p = +-q gives an exactly zero vector part in floating point too (slerp of
+    antipodal inputs then takes the documented branch, not a rounding-noise axis).
+    """
+    qw, qv = q[0], sp.Matrix(q[1:])
+    pw, pv = p[0], sp.Matrix(p[1:])
+    lin = let(qw * pv + pw * qv)
+    rot = let(cross(qv, pv))
+    return quat(qw * pw - dot(qv, pv), lin + rot)
 
 
 def conj(q):

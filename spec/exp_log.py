@@ -2,7 +2,7 @@
 import sympy as sp
 
 from .core import Q, S, hamilton, let, op
-from .functions import exp_general, log_general
+from .functions import exp_general, log_general, power_general
 
 
 @op(doc="exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.",
@@ -19,11 +19,11 @@ def log(q):
     return log_general(q)
 
 
-@op(doc="q^t = exp(t log q) for any q and real t; inherits log's branch (angle in [0, pi]).",
+@op(doc="q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).",
     eq="12", inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=16,
     singular="as log: q = 0 and the negative real axis")
 def power(q, t):
-    return exp_general(t * log_general(q))
+    return power_general(q, t)
 
 
 @op(doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",

@@ -11,7 +11,7 @@ from math import factorial
 
 import sympy as sp
 
-from .core import E1, Norm, all_zero, dot, guard, let, log1p, quat, where
+from .core import E1, Norm, all_zero, dot, guard, let, log1p, pow2_rescale, quat, where
 
 
 def horner(x, coeffs):
@@ -48,21 +48,26 @@ def exp_pure(v):
     return quat(c, let(k * v))
 
 
-def atan2_over_norm(v, w):
-    """f = atan2(|v|, w) / |v|, so that v * f is the log's vector part.
+def log_vector(v, w):
+    """v atan2(|v|, w) / |v|: the vector part of log((w, v)), angle atan2(|v|, w) in [0, pi].
 
-    Series in t^2 = |v|^2/w^2 when w > 0 dominates v (exact at v = 0, f = 1/w); elsewhere
-    the closed form with hypot-scaled |v| (accurate down to subnormal |v|).  Genuinely
-    singular at v = 0 with w <= 0 (returns a finite placeholder there; callers override).
+    Series in t^2 = |v|^2/w^2 when w > 0 dominates v (exact at v = 0: v / w); elsewhere
+    atan2(|v|, w) times the unit vector v/|v|, formed from 2^k v with an exact power of
+    two so that neither it nor its derivatives under- or overflow for |v| near 1e-300.
+    Genuinely singular at v = 0 with w <= 0 (returns a finite placeholder there; callers
+    override).
     """
     c = LOG_SERIES_RATIO
     small = sp.And(w > 0, *[sp.Abs(vi) < c * w for vi in v])
     w_safe = let(guard(w, small, 1))
     ratios = [let(vi / w_safe) for vi in v]  # named, so SymPy cannot fold them into v^2/w^2
     t2 = let(sum((r**2 for r in ratios), sp.Integer(0)))  # scaled: no underflow for tiny w
-    f_series = horner(-t2, ATAN_COEFFS) / w_safe
-    s = let(Norm(*guard(v, sp.And(sp.Not(small), sp.Not(all_zero(*v))), E1)))
-    return let(where(small, f_series, sp.atan2(s, w) / s))
+    f_series = let(horner(-t2, ATAN_COEFFS) / w_safe)
+    c = pow2_rescale(v)
+    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(all_zero(*v))), E1))
+    s = let(Norm(*v_safe))  # = c |v| when the closed form is taken
+    angle = let(sp.atan2(s / c, w))
+    return let(where(small, f_series * v, angle * (v_safe / s)))
 
 
 def log_norm(q):
@@ -84,10 +89,49 @@ def log_general(q):
     q = let(q)
     v = sp.Matrix(q[1:])
     w = q[0]
-    f = atan2_over_norm(v, w)
     neg_real = sp.And(w < 0, all_zero(*v))
-    vec = let(where(neg_real, sp.pi * E1, f * v))
+    vec = let(where(neg_real, sp.pi * E1, log_vector(v, w)))
     return quat(log_norm(q), vec)
+
+
+def _sinc_cos_of_square(y):
+    """(sin(a)/a, cos(a)) for a = sqrt(y) >= 0, smooth in y >= 0 (series below the threshold)."""
+    small = y < EXP_SERIES_BELOW
+    a = let(sp.sqrt(guard(y, sp.Not(small), 1)))
+    sinc = let(where(small, horner(-y, SINC_COEFFS), sp.sin(a) / a))
+    cos = let(where(small, horner(-y, COS_COEFFS), sp.cos(a)))
+    return sinc, cos
+
+
+def power_general(q, t):
+    """q^t = exp(t log q) (seed eq. 12) in polar form |q|^t (cos t theta, u sin t theta).
+
+    Composing exp with log would differentiate |t log_v(q)| again, which cancels badly near
+    the negative real axis; the polar form keeps theta and the unit axis u apart.  Series
+    where w > 0 dominates v (as log_vector); the negative real axis uses axis x (as log).
+    """
+    q = let(q)
+    w, v = q[0], sp.Matrix(q[1:])
+    cr = LOG_SERIES_RATIO
+    small = sp.And(w > 0, *[sp.Abs(vi) < cr * w for vi in v])
+    # series side: theta = |v| f with f = atan(|v|/w)/|v|, as functions of |v|^2 only
+    w_safe = let(guard(w, small, 1))
+    ratios = [let(vi / w_safe) for vi in v]
+    t2 = let(sum((r**2 for r in ratios), sp.Integer(0)))
+    f = let(horner(-t2, ATAN_COEFFS) / w_safe)
+    y = let(t**2 * f**2 * guard(dot(v, v), small, 0))  # (t theta)^2
+    sinc, cos_small = _sinc_cos_of_square(y)
+    # closed form: theta = atan2(|v|, w), u = v/|v| (from 2^k v, as log_vector)
+    c = pow2_rescale(v)
+    zero = all_zero(*v)
+    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(zero)), E1))
+    s = let(Norm(*v_safe))
+    theta = let(where(zero, sp.pi, sp.atan2(s / c, w)))  # v = 0 here means w <= 0
+    u = let(v_safe / s)
+    cos_part = where(small, cos_small, sp.cos(t * theta))
+    vec = where(small, (t * f * sinc) * v, sp.sin(t * theta) * u)
+    mag = let(sp.exp(t * log_norm(q)))
+    return let(mag * quat(cos_part, vec))
 
 
 def exp_general(q):

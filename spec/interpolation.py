@@ -2,12 +2,12 @@
 import sympy as sp
 
 from .core import Q, S, conj, dot, hamilton, let, op, where
-from .functions import exp_general, log_general
+from .functions import power_general
 
 
 def _slerp(q0, q1, t):
     r = let(hamilton(q1, conj(q0)))
-    return hamilton(exp_general(t * log_general(r)), q0)
+    return hamilton(power_general(r, t), q0)
 
 
 @op(doc="Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.",

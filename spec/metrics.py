@@ -17,8 +17,11 @@ def _e_f(q, p):
     # q^ - p^ = d/|q| - k p with k = (|q|^2 - |p|^2) / (|q||p|(|q|+|p|)); |q|^2 - |p|^2 is
     # formed as d . s so that nearby (or antipodal) inputs lose nothing to cancellation
     k = let(dot(d, s) / (nq * np_ * (nq + np_)))
-    e = let(d / nq - k * p)
-    f = let(s / nq + k * p)
+    # that form cancels when |q| and |p| differ a lot; then normalizing first is exact enough
+    alike = sp.And(nq < 2 * np_, np_ < 2 * nq)
+    qh, ph = let(q / nq), let(p / np_)
+    e = let(where(alike, d / nq - k * p, qh - ph))
+    f = let(where(alike, s / nq + k * p, qh + ph))
     return e, f
 
 

@@ -1,8 +1,8 @@
 """Rotations of vectors and conversions to and from other rotation representations."""
 import sympy as sp
 
-from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, quat, where
-from .functions import atan2_over_norm, exp_pure
+from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, where
+from .functions import exp_pure, log_vector
 
 
 @op(doc="Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.",
@@ -71,9 +71,11 @@ def to_axis_angle(q):
     sign = where(w < 0, -1, 1)
     u = let(sign * im(q))
     vz = all_zero(*u)
-    s = let(Norm(*guard(u, sp.Not(vz), E1)))
-    axis = where(vz, E1, u / s)
-    angle = where(vz, 0, 2 * sp.atan2(s, sign * w))
+    c = pow2_rescale(u)  # axis and angle are scale-invariant: work on c q
+    u_safe = let(guard(c * u, sp.Not(vz), E1))
+    s = let(Norm(*u_safe))
+    axis = where(vz, E1, u_safe / s)
+    angle = where(vz, 0, 2 * sp.atan2(s, c * sign * w))
     return axis, angle
 
 
@@ -90,4 +92,4 @@ def from_rotvec(r):
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1))
     u = let(sign * im(q))
-    return 2 * atan2_over_norm(u, sign * q[0]) * u
+    return 2 * log_vector(u, sign * q[0])

@@ -150,7 +150,7 @@ void qs_norm(const double q[4], double *out);
  * Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
  * Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
  * Tolerance: 2 eps normwise against the spec at 60 digits.
- * Operation count: 6.
+ * Operation count: 5.
  */
 void qs_norm_with_jacobians(const double q[4], double *out, double *d_q);
 
@@ -190,7 +190,7 @@ void qs_multiply_with_jacobians(const double q[4], const double p[4], double out
  * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 6.
+ * Operation count: 5.
  */
 void qs_normalize(const double q[4], double out[4]);
 
@@ -198,7 +198,7 @@ void qs_normalize(const double q[4], double out[4]);
  * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 49.
+ * Operation count: 53.
  */
 void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -206,7 +206,7 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 10.
+ * Operation count: 12.
  */
 void qs_inverse(const double q[4], double out[4]);
 
@@ -214,7 +214,7 @@ void qs_inverse(const double q[4], double out[4]);
  * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 51.
+ * Operation count: 62.
  */
 void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -230,7 +230,7 @@ void qs_exp(const double q[4], double out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 180.
+ * Operation count: 179.
  */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -238,7 +238,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 86.
+ * Operation count: 105.
  */
 void qs_log(const double q[4], double out[4]);
 
@@ -246,23 +246,23 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 203.
+ * Operation count: 298.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
-/* power: q^t = exp(t log q) for any q and real t; inherits log's branch (angle in [0, pi]).
+/* power: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 170.
+ * Operation count: 185.
  */
 void qs_power(const double q[4], double t, double out[4]);
 
-/* power_with_jacobians: q^t = exp(t log q) for any q and real t; inherits log's branch (angle in [0, pi]).
+/* power_with_jacobians: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 546.
+ * Operation count: 618.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -270,7 +270,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 194.
+ * Operation count: 213.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
@@ -278,7 +278,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 775.
+ * Operation count: 869.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -286,7 +286,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 226.
+ * Operation count: 241.
  */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -294,7 +294,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1348.
+ * Operation count: 1510.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -302,7 +302,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 242.
+ * Operation count: 257.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -310,7 +310,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1376.
+ * Operation count: 1560.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -318,7 +318,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 26.
+ * Operation count: 30.
  */
 void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
 
@@ -326,7 +326,7 @@ void qs_qdot_body(const double q[4], const double omega[3], double out[4]);
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 52.
  */
 void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
@@ -334,7 +334,7 @@ void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], doubl
  * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 24.
+ * Operation count: 30.
  */
 void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
 
@@ -342,7 +342,7 @@ void qs_qdot_world(const double q[4], const double omega[3], double out[4]);
  * Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 52.
  */
 void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], double out[4], double *d_q, double *d_omega);
 
@@ -350,7 +350,7 @@ void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], doub
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 29.
+ * Operation count: 30.
  */
 void qs_omega_body(const double q0[4], const double q1[4], double dt, double out[3]);
 
@@ -358,7 +358,7 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 53.
+ * Operation count: 66.
  */
 void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -366,7 +366,7 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 31.
+ * Operation count: 30.
  */
 void qs_omega_world(const double q0[4], const double q1[4], double dt, double out[3]);
 
@@ -374,7 +374,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 55.
+ * Operation count: 66.
  */
 void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -390,7 +390,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 347.
+ * Operation count: 346.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -406,7 +406,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 347.
+ * Operation count: 346.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -414,7 +414,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 40.
+ * Operation count: 43.
  */
 void qs_integrate_euler_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -422,7 +422,7 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 214.
+ * Operation count: 229.
  */
 void qs_integrate_euler_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -430,7 +430,7 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 38.
+ * Operation count: 43.
  */
 void qs_integrate_euler_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -438,7 +438,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 212.
+ * Operation count: 229.
  */
 void qs_integrate_euler_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -446,7 +446,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 149.
+ * Operation count: 170.
  */
 void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -454,7 +454,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1239.
+ * Operation count: 1420.
  */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -462,7 +462,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 147.
+ * Operation count: 170.
  */
 void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -470,7 +470,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1245.
+ * Operation count: 1440.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -478,7 +478,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 81.
+ * Operation count: 109.
  */
 void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 
@@ -486,7 +486,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 452.
+ * Operation count: 720.
  */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -494,7 +494,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 85.
+ * Operation count: 113.
  */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
@@ -502,7 +502,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 464.
+ * Operation count: 732.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -510,7 +510,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 59.
+ * Operation count: 87.
  */
 void qs_distance_inner(const double q[4], const double p[4], double *out);
 
@@ -518,7 +518,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out);
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 420.
+ * Operation count: 688.
  */
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -566,7 +566,7 @@ void qs_from_matrix(const double R[9], double out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 326.
+ * Operation count: 328.
  */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
@@ -590,7 +590,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 25.
+ * Operation count: 42.
  */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 
@@ -598,7 +598,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 72.
+ * Operation count: 93.
  */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
@@ -614,7 +614,7 @@ void qs_from_rotvec(const double r[3], double out[4]);
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 165.
+ * Operation count: 164.
  */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
@@ -622,7 +622,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 67.
+ * Operation count: 88.
  */
 void qs_to_rotvec(const double q[4], double out[3]);
 
@@ -630,7 +630,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 165.
+ * Operation count: 260.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 

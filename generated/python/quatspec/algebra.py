@@ -361,10 +361,9 @@ def norm_with_jacobians(q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         x0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        x1 = (1.0/(x0))
         return (
             pack(shape, (), [x0]),
-            pack(shape, (1, 4), [q_0*x1, q_1*x1, q_2*x1, q_3*x1]),
+            pack(shape, (1, 4), [(q_0/x0), (q_1/x0), (q_2/x0), (q_3/x0)]),
         )
 
 
@@ -441,8 +440,14 @@ def multiply(q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
+        t0 = p_0*q_1 + p_1*q_0
+        t3 = -p_2*q_3 + p_3*q_2
+        t1 = p_0*q_2 + p_2*q_0
+        t4 = p_1*q_3 - p_3*q_1
+        t2 = p_0*q_3 + p_3*q_0
+        t5 = -p_1*q_2 + p_2*q_1
         return (
-            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, p_0*q_1 + p_1*q_0 - p_2*q_3 + p_3*q_2, p_0*q_2 + p_1*q_3 + p_2*q_0 - p_3*q_1, p_0*q_3 - p_1*q_2 + p_2*q_1 + p_3*q_0]),
+            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t3, t1 + t4, t2 + t5]),
         )[0]
 
 
@@ -467,16 +472,28 @@ def multiply_with_jacobians(q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        x0 = -p_1
-        x1 = -p_2
+        t0 = p_0*q_1 + p_1*q_0
+        t3 = -p_2*q_3 + p_3*q_2
+        t1 = p_0*q_2 + p_2*q_0
+        t4 = p_1*q_3 - p_3*q_1
+        t2 = p_0*q_3 + p_3*q_0
+        t5 = -p_1*q_2 + p_2*q_1
+        x4 = -p_1
+        x0 = -p_2
         x2 = -p_3
+        t3_d3 = x0
+        t4_d1 = x2
+        t5_d2 = x4
         x3 = -q_1
-        x4 = -q_2
-        x5 = -q_3
+        x5 = -q_2
+        x1 = -q_3
+        t3_d6 = x1
+        t4_d7 = x3
+        t5_d5 = x5
         return (
-            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, p_0*q_1 + p_1*q_0 - p_2*q_3 + p_3*q_2, p_0*q_2 + p_1*q_3 + p_2*q_0 - p_3*q_1, p_0*q_3 - p_1*q_2 + p_2*q_1 + p_3*q_0]),
-            pack(shape, (4, 4), [p_0, x0, x1, x2, p_1, p_0, p_3, x1, p_2, x2, p_0, p_1, p_3, p_2, x0, p_0]),
-            pack(shape, (4, 4), [q_0, x3, x4, x5, q_1, q_0, x5, q_2, q_2, q_3, q_0, x3, q_3, x4, q_1, q_0]),
+            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t3, t1 + t4, t2 + t5]),
+            pack(shape, (4, 4), [p_0, x4, x0, x2, p_1, p_0, p_3, t3_d3, p_2, t4_d1, p_0, p_1, p_3, p_2, t5_d2, p_0]),
+            pack(shape, (4, 4), [q_0, x3, x5, x1, q_1, q_0, t3_d6, q_2, q_2, q_3, q_0, t4_d7, q_3, t5_d5, q_1, q_0]),
         )
 
 
@@ -496,9 +513,8 @@ def normalize(q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        x0 = (1.0/(t0))
         return (
-            pack(shape, (4,), [q_0*x0, q_1*x0, q_2*x0, q_3*x0]),
+            pack(shape, (4,), [(q_0/t0), (q_1/t0), (q_2/t0), (q_3/t0)]),
         )[0]
 
 
@@ -520,20 +536,17 @@ def normalize_with_jacobians(q):
         q_3 = q[..., 3]
         x0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
         t0 = x0
-        x2 = (1.0/(t0))
-        x3 = (1.0/(t0*t0))
-        x4 = q_0*x3
-        x1 = (1.0/(x0))
-        t0_d0 = q_0*x1
-        t0_d1 = q_1*x1
-        t0_d2 = q_2*x1
-        t0_d3 = q_3*x1
-        x5 = q_1*x3
-        x6 = q_2*x3
-        x7 = q_3*x3
+        x4 = (q_0/t0/t0)
+        t0_d0 = (q_0/x0)
+        t0_d1 = (q_1/x0)
+        t0_d2 = (q_2/x0)
+        t0_d3 = (q_3/x0)
+        x5 = (q_1/t0/t0)
+        x6 = (q_2/t0/t0)
+        x7 = (q_3/t0/t0)
         return (
-            pack(shape, (4,), [q_0*x2, q_1*x2, q_2*x2, q_3*x2]),
-            pack(shape, (4, 4), [-t0_d0*x4 + x2, -t0_d1*x4, -t0_d2*x4, -t0_d3*x4, -t0_d0*x5, -t0_d1*x5 + x2, -t0_d2*x5, -t0_d3*x5, -t0_d0*x6, -t0_d1*x6, -t0_d2*x6 + x2, -t0_d3*x6, -t0_d0*x7, -t0_d1*x7, -t0_d2*x7, -t0_d3*x7 + x2]),
+            pack(shape, (4,), [(q_0/t0), (q_1/t0), (q_2/t0), (q_3/t0)]),
+            pack(shape, (4, 4), [-t0_d0*x4 + (1.0/(t0)), -t0_d1*x4, -t0_d2*x4, -t0_d3*x4, -t0_d0*x5, -t0_d1*x5 + (1.0/(t0)), -t0_d2*x5, -t0_d3*x5, -t0_d0*x6, -t0_d1*x6, -t0_d2*x6 + (1.0/(t0)), -t0_d3*x6, -t0_d0*x7, -t0_d1*x7, -t0_d2*x7, -t0_d3*x7 + (1.0/(t0))]),
         )
 
 
@@ -553,9 +566,8 @@ def inverse(q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        x0 = (1.0/(t0*t0))
         return (
-            pack(shape, (4,), [q_0*x0, -q_1*x0, -q_2*x0, -q_3*x0]),
+            pack(shape, (4,), [(q_0/t0/t0), ((-q_1)/t0/t0), ((-q_2)/t0/t0), ((-q_3)/t0/t0)]),
         )[0]
 
 
@@ -577,19 +589,16 @@ def inverse_with_jacobians(q):
         q_3 = q[..., 3]
         x0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
         t0 = x0
-        x2 = (1.0/(t0*t0))
-        x3 = (1.0/(t0*t0*t0))
-        x4 = 2.0*x3
+        x4 = (2.0/t0/t0/t0)
         x5 = q_0*x4
-        x1 = (1.0/(x0))
-        t0_d0 = q_0*x1
-        t0_d1 = q_1*x1
-        t0_d2 = q_2*x1
-        t0_d3 = q_3*x1
+        t0_d0 = (q_0/x0)
+        t0_d1 = (q_1/x0)
+        t0_d2 = (q_2/x0)
+        t0_d3 = (q_3/x0)
         x6 = q_1*x4
         x7 = q_2*x4
         x8 = q_3*x4
         return (
-            pack(shape, (4,), [q_0*x2, -q_1*x2, -q_2*x2, -q_3*x2]),
-            pack(shape, (4, 4), [-t0_d0*x5 + x2, -t0_d1*x5, -t0_d2*x5, -t0_d3*x5, t0_d0*x6, 2.0*t0_d1*q_1*x3 - x2, t0_d2*x6, t0_d3*x6, t0_d0*x7, t0_d1*x7, 2.0*t0_d2*q_2*x3 - x2, t0_d3*x7, t0_d0*x8, t0_d1*x8, t0_d2*x8, 2.0*t0_d3*q_3*x3 - x2]),
+            pack(shape, (4,), [(q_0/t0/t0), ((-q_1)/t0/t0), ((-q_2)/t0/t0), ((-q_3)/t0/t0)]),
+            pack(shape, (4, 4), [-t0_d0*x5 + (1.0/(t0*t0)), -t0_d1*x5, -t0_d2*x5, -t0_d3*x5, t0_d0*x6, ((-1.0)/t0/t0) + ((2.0*t0_d1*q_1)/t0/t0/t0), t0_d2*x6, t0_d3*x6, t0_d0*x7, t0_d1*x7, ((-1.0)/t0/t0) + ((2.0*t0_d2*q_2)/t0/t0/t0), t0_d3*x7, t0_d0*x8, t0_d1*x8, t0_d2*x8, ((-1.0)/t0/t0) + ((2.0*t0_d3*q_3)/t0/t0/t0)]),
         )

@@ -59,8 +59,8 @@ def random_uniform_with_jacobians(r1, r2, r3):
         x10 = x7*x9
         x11 = np.cos(x8)
         x12 = x11*x7
-        x13 = (0.5)/x0
-        x14 = (0.5)/x7
+        x13 = ((0.5)/x0)
+        x14 = ((0.5)/x7)
         return (
             pack(shape, (4,), [x4, x6, x10, x12]),
             pack(shape, (4, 1), [-x13*x3, -x13*x5, x14*x9, x11*x14]),

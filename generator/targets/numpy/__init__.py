@@ -11,7 +11,7 @@ import jinja2
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import doc_lines, double_literal, local_name
+from ...printing import doc_lines, double_literal, local_name, quotient
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
@@ -47,6 +47,13 @@ class Printer(NumPyPrinter):
         if ex.is_Integer and -4 <= ex <= -1:
             return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
         return f"np.power({self._print(base)}, {self._print(ex)})"
+
+    def _print_Mul(self, e):
+        split = quotient(e)
+        if split is None:
+            return super()._print_Mul(e)
+        num, dens = split
+        return "(" + self.parenthesize(num, 50) + "".join("/" + self.parenthesize(d, 100) for d in dens) + ")"
 
     def _print_Norm(self, e):
         a = [self._print(x) for x in e.args]
