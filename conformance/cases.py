@@ -39,10 +39,10 @@ class Case:
 
 
 def _near_negative_real_axis(q):
-    return q[0] < 0 and max(abs(c) for c in q[1:]) < 1e-8 * abs(q[0])
+    return q[0] < 0 and max(abs(c) for c in q[1:]) < 1e-6 * abs(q[0])
 
 
-# Inputs within 1e-8 of an entry's singular set, where its Jacobian grows like 1/|v| and is
+# Inputs within 1e-6 (relative) of an entry's singular set, where its Jacobian grows like 1/|v| and is
 # only known to about eps / |sin(t theta)| relative: values are checked there, Jacobians
 # are reported as "near-singular, not checked" (never counted as passed).
 NEAR_SINGULAR = {

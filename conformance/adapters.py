@@ -1,0 +1,82 @@
+"""Adapters for the generated targets (see conformance.runner for the adapter protocol)."""
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+C_LIBRARY = ROOT / "build" / "c" / "libquatspec.so"
+
+
+def _shape(entry):
+    return tuple(entry["shape"])
+
+
+def numpy_adapter():
+    import quatspec
+
+    def run(doc, cases):
+        fn = getattr(quatspec, doc["op"] + "_with_jacobians", None)
+        if fn is None:
+            return None
+        args = [np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + _shape(a))
+                for a in doc["inputs"]]
+        res = fn(*args)
+        res = res if isinstance(res, tuple) else (res,)
+        names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
+        out = []
+        for i in range(len(cases)):
+            outs, jacs = {}, {}
+            for n, r in zip(names, res):
+                (jacs if n.startswith("d_") else outs)[n] = np.asarray(r)[i].reshape(-1).tolist()
+            out.append((outs, jacs))
+        return out
+
+    return run
+
+
+class CLibrary:
+    """The generated C library through ctypes."""
+
+    def __init__(self, path=C_LIBRARY):
+        self.path = Path(path)
+        if not self.path.exists():
+            raise SystemExit(f"{self.path}: not built; run `make build`")
+        self.lib = ctypes.CDLL(str(self.path))
+
+    def call(self, doc, inputs, with_jacobians=True):
+        name = f"qs_{doc['op']}" + ("_with_jacobians" if with_jacobians else "")
+        fn = getattr(self.lib, name)
+        fn.restype = None
+        out_size = sum(int(np.prod(_shape(o))) for o in doc["outputs"])
+        args, outs, jacs = [], {}, {}
+        for a in doc["inputs"]:
+            v = inputs[a["name"]]
+            args.append(ctypes.c_double(v) if not a["shape"] else (ctypes.c_double * len(v))(*v))
+        for o in doc["outputs"]:
+            buf = (ctypes.c_double * int(np.prod(_shape(o))))()
+            outs[o["name"]] = buf
+            args.append(buf)
+        if with_jacobians:
+            for a in doc["inputs"]:
+                buf = (ctypes.c_double * (out_size * int(np.prod(_shape(a)))))()
+                jacs[f"d_{a['name']}"] = buf
+                args.append(buf)
+        fn(*args)
+        return {k: list(v) for k, v in outs.items()}, {k: list(v) for k, v in jacs.items()}
+
+
+def c_adapter(path=C_LIBRARY):
+    lib = CLibrary(path)
+
+    def run(doc, cases):
+        if not hasattr(lib.lib, f"qs_{doc['op']}_with_jacobians"):
+            return None
+        return [lib.call(doc, c) for c in cases]
+
+    return run
+
+
+GENERATED = {"c": c_adapter, "numpy": numpy_adapter}

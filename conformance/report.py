@@ -1,0 +1,61 @@
+"""`python -m conformance.report`: every generated target against the vector set.
+
+Prints one row per operation and one column per target: cases passed / total and the worst
+error in eps (value / Jacobian).  Exits 1 if any case of any target fails.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import spec
+
+from . import adapters
+from .runner import check_all
+
+
+def table(results_by_target) -> str:
+    targets = list(results_by_target)
+    head = ["op", "tol"] + targets
+    rows = []
+    for i, name in enumerate(spec.OPS):
+        row = [name, f"{spec.OPS[name].tolerance_eps:g}"]
+        for t in targets:
+            r = results_by_target[t][i]
+            if not r.provided:
+                row.append("not provided")
+                continue
+            jac = "-" if r.worst_jacobian is None else f"{r.worst_jacobian:.2f}"
+            cell = f"{r.passed}/{r.total} {r.worst_value:.2f}/{jac}"
+            if r.jacobians_not_checked:
+                cell += f" ({r.jacobians_not_checked} jac n/c)"
+            if not r.ok:
+                cell = "FAIL " + cell
+            row.append(cell)
+        rows.append(row)
+    widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
+    fmt = lambda r: "| " + " | ".join(str(x).ljust(w) for x, w in zip(r, widths)) + " |"
+    lines = [fmt(head), "|" + "|".join("-" * (w + 2) for w in widths) + "|"] + [fmt(r) for r in rows]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m conformance.report", description=__doc__)
+    ap.add_argument("--target", action="append", choices=sorted(adapters.GENERATED),
+                    help="only these targets (default: all)")
+    args = ap.parse_args(argv)
+    names = args.target or list(adapters.GENERATED)
+    results = {t: check_all(adapters.GENERATED[t]()) for t in names}
+    print("Conformance of the generated targets (cases passed/total, worst error in eps value/Jacobian):\n")
+    print(table(results))
+    bad = [(t, r) for t, rs in results.items() for r in rs if not r.ok]
+    for t, r in bad[:10]:
+        cid, what, err, exp, got = r.failures[0] if r.failures else ("-", "not provided", 0, [], [])
+        print(f"\n{t}: {r.op} fails at case {cid!r} ({what}): {err:.3g} eps\n  expected {exp}\n  got      {got}")
+    print(f"\n{'FAILED' if bad else 'all targets conform'}: {sum(r.passed for rs in results.values() for r in rs)} "
+          f"of {sum(r.total for rs in results.values() for r in rs)} case checks passed")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

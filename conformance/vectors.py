@@ -1,0 +1,151 @@
+"""The conformance vector set: every case of every spec entry with its expected outputs and
+Jacobians, computed from the spec at 60 digits and rounded once to the nearest double.
+
+  python -m conformance.vectors            rewrite conformance/vectors/*.json
+  python -m conformance.vectors --check    fail (exit 1) if the checked-in set is stale
+
+File format (see conformance/vectors.schema.json): one JSON file per operation; numbers
+are shortest round-trip decimal doubles, non-finite values the strings "nan", "inf",
+"-inf".  Each case has the scale its errors are measured against ("scales", in the same
+units as the values), so every runner computes error = max|got - expected| / (eps scale)
+with eps = 2^-52 and compares it with the operation's tolerance in eps.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import mpmath
+
+HERE = Path(__file__).resolve().parent
+VECTOR_DIR = HERE / "vectors"
+FORMAT = "quatspec-vectors/1"
+
+
+def encode(x):
+    """A double for JSON: a number that round-trips, or "nan"/"inf"/"-inf"."""
+    f = float(x)
+    if math.isnan(f):
+        return "nan"
+    if math.isinf(f):
+        return "inf" if f > 0 else "-inf"
+    return f
+
+
+def decode(x):
+    if isinstance(x, str):
+        if x in ("nan", "inf", "-inf"):
+            return float(x)
+        raise ValueError(f"not a number: {x!r}")
+    return float(x)
+
+
+def build_op(op) -> dict:
+    from . import compare, reference
+    from .cases import cases_for
+
+    cases = []
+    for c in cases_for(op):
+        outs, jacs = reference.evaluate(op.name, c.inputs, with_jacobians=True)
+        custom = reference.error_scale(op.name, c.inputs)
+        flat = [x for a in op.outputs for x in outs[a.name]]
+        finite = [abs(x) for x in flat if not (mpmath.isnan(x) or mpmath.isinf(x))]
+        value_scale = custom if custom is not None else max(finite, default=mpmath.mpf(0))
+        scales = {"value": encode(max(value_scale, compare.TINY))}
+        entry = {
+            "id": c.id,
+            "tags": c.tags,
+            "inputs": {k: ([encode(x) for x in v] if isinstance(v, list) else encode(v)) for k, v in c.inputs.items()},
+            "expected": {k: [encode(x) for x in v] for k, v in outs.items()},
+        }
+        if c.jacobian_checked:
+            entry["jacobians"] = {k: [encode(x) for x in v] for k, v in jacs.items()}
+            for a in op.inputs:
+                key = f"d_{a.name}"
+                v = c.inputs[a.name]
+                s = compare.jacobian_scale(jacs[key], value_scale, [v] if a.shape == () else v, custom is not None)
+                scales[key] = encode(max(s, compare.TINY))
+        else:
+            entry["jacobians"] = None
+            entry["jacobians_not_checked"] = "near the entry's singular set (see tags)"
+        entry["scales"] = scales
+        cases.append(entry)
+    return {
+        "format": FORMAT,
+        "op": op.name,
+        "doc": op.doc,
+        "seed_equation": op.eq,
+        "singular": op.singular,
+        "tolerance_eps": op.tolerance_eps,
+        "eps": 2.0**-52,
+        "digits": reference.DIGITS,
+        "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
+        "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
+        "jacobians": [{"name": f"d_{a.name}", "shape": [op.out_size, a.size]} for a in op.inputs],
+        "cases": cases,
+    }
+
+
+def dumps(doc) -> str:
+    """One case per line: stable, diff-friendly, still plain JSON."""
+    head = {k: v for k, v in doc.items() if k != "cases"}
+    lines = [json.dumps(head, separators=(",", ":"))[:-1] + ',"cases":[']
+    lines += [json.dumps(c, separators=(",", ":")) + "," for c in doc["cases"]]
+    if doc["cases"]:
+        lines[-1] = lines[-1][:-1]
+    lines.append("]}")
+    return "\n".join(lines) + "\n"
+
+
+def build_all(names=None, log=print):
+    import spec
+
+    out = {}
+    for name, op in spec.OPS.items():
+        if names and name not in names:
+            continue
+        t = time.perf_counter()
+        out[f"{name}.json"] = dumps(build_op(op))
+        log(f"  vectors {name:24s} {time.perf_counter() - t:5.1f} s")
+    return out
+
+
+def load(name: str, directory: Path = VECTOR_DIR) -> dict:
+    """Load one operation's vectors, with a one-line error naming the file on bad input."""
+    path = Path(directory) / f"{name}.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise SystemExit(f"{path}: no vectors for operation {name!r}") from None
+    except json.JSONDecodeError as exc:
+        raise SystemExit(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m conformance.vectors", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--check", action="store_true", help="fail if the checked-in vectors are stale")
+    ap.add_argument("--op", action="append", help="only this operation (repeatable)")
+    args = ap.parse_args(argv)
+    files = build_all(args.op)
+    if args.check:
+        stale = [n for n, text in files.items()
+                 if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text]
+        if stale:
+            print(f"conformance vectors are stale: {', '.join(stale)}; run `make vectors`", file=sys.stderr)
+            return 1
+        print("conformance vectors are current")
+        return 0
+    VECTOR_DIR.mkdir(exist_ok=True)
+    for n, text in files.items():
+        (VECTOR_DIR / n).write_text(text)
+    print(f"wrote {len(files)} vector files to {VECTOR_DIR}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
