@@ -27,14 +27,15 @@ def horner(x, coeffs):
 # in s^2, which keeps Hessians exact; just above the threshold the closed forms lose at
 # most ~eps/s^2 = 10 eps to cancellation in second derivatives.
 EXP_SERIES_BELOW = sp.Rational(1, 10)
-SINC_COEFFS = [sp.Rational((-1) ** k, factorial(2 * k + 1)) for k in range(9)]
-COS_COEFFS = [sp.Rational((-1) ** k, factorial(2 * k)) for k in range(9)]
+# (coefficients of powers of -s^2: the alternating sign comes from the argument)
+SINC_COEFFS = [sp.Rational(1, factorial(2 * k + 1)) for k in range(9)]
+COS_COEFFS = [sp.Rational(1, factorial(2 * k)) for k in range(9)]
 
 # atan(t)/t as a series in t^2 = |v|^2/w^2, used where every |v_i| < LOG_SERIES_RATIO * w
 # (so t^2 < 1.9e-3).  Eight terms: the first omitted term is below 1e-23, its second
 # derivative below 2 eps relative to the coefficient it perturbs.
 LOG_SERIES_RATIO = sp.Rational(1, 40)
-ATAN_COEFFS = [sp.Rational((-1) ** k, 2 * k + 1) for k in range(8)]
+ATAN_COEFFS = [sp.Rational(1, 2 * k + 1) for k in range(8)]  # of powers of -t^2
 
 
 def exp_pure(v):

@@ -655,7 +655,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = ((-q_3)/t0/t0);
 }
 
-/* spec entry: exp (value); 80 operations */
+/* spec entry: exp (value); 72 operations */
 void qs_exp(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -667,9 +667,9 @@ void qs_exp(const double q[4], double out[4])
     const int x1 = (t0 < 0.1);
     const int x0 = (t0 >= 0.1);
     const double t1 = hypot(hypot(((x0) ? (q_1) : (1.0)), ((x0) ? (q_2) : (0.0))), ((x0) ? (q_3) : (0.0)));
-    const double t2 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-4.779477332387385e-14*t0 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t1)));
+    const double t2 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t1)));
     const double t7 = t2*x2;
-    const double t3 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-2.8114572543455206e-15*t0 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t1)/t1)));
+    const double t3 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t1)/t1)));
     const double t4 = t3*q_1;
     const double t8 = t4*x2;
     const double t5 = t3*q_2;
@@ -682,7 +682,7 @@ void qs_exp(const double q[4], double out[4])
     out[3] = t10;
 }
 
-/* spec entry: exp (value and Jacobians); 179 operations */
+/* spec entry: exp (value and Jacobians); 185 operations */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -691,12 +691,12 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_3 = q[3];
     const double x21 = exp(q_0);
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double x5 = t0*(-4.779477332387385e-14*t0 - 1.1470745597729725e-11);
-    const double x6 = t0*(2.08767569878681e-09 - x5) + 2.755731922398589e-07;
-    const double x7 = -t0*x6;
-    const double x8 = t0*(2.48015873015873e-05 - x7) + 0.001388888888888889;
-    const double x9 = -t0*x8;
-    const double x10 = t0*(0.041666666666666664 - x9) + 0.5;
+    const double x5 = t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0);
+    const double x6 = t0*(2.08767569878681e-09 - x5);
+    const double x7 = t0*(2.755731922398589e-07 - x6);
+    const double x8 = t0*(2.48015873015873e-05 - x7);
+    const double x9 = t0*(0.001388888888888889 - x8);
+    const double x10 = t0*(0.041666666666666664 - x9);
     const int x11 = (t0 < 0.1);
     const int x0 = (t0 >= 0.1);
     const double x1 = ((x0) ? (q_1) : (1.0));
@@ -705,17 +705,17 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double x4 = hypot(hypot(x1, x2), x3);
     const double t1 = x4;
     const double x12 = cos(t1);
-    const double t2 = ((x11) ? (t0*x10 + 1.0) : (x12));
+    const double t2 = ((x11) ? (-t0*(0.5 - x10) + 1.0) : (x12));
     const double x22 = t2*x21;
     const double t7 = x22;
-    const double x13 = t0*(-2.8114572543455206e-15*t0 - 7.647163731819816e-13);
-    const double x14 = t0*(1.6059043836821613e-10 - x13) + 2.505210838544172e-08;
-    const double x15 = -t0*x14;
-    const double x16 = t0*(2.7557319223985893e-06 - x15) + 0.0001984126984126984;
-    const double x17 = -t0*x16;
-    const double x18 = t0*(0.008333333333333333 - x17) + 0.16666666666666666;
+    const double x13 = t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0);
+    const double x14 = t0*(1.6059043836821613e-10 - x13);
+    const double x15 = t0*(2.505210838544172e-08 - x14);
+    const double x16 = t0*(2.7557319223985893e-06 - x15);
+    const double x17 = t0*(0.0001984126984126984 - x16);
+    const double x18 = t0*(0.008333333333333333 - x17);
     const double x20 = sin(t1);
-    const double t3 = ((x11) ? (t0*x18 + 1.0) : ((x20/t1)));
+    const double t3 = ((x11) ? (-t0*(0.16666666666666666 - x18) + 1.0) : ((x20/t1)));
     const double t4 = t3*q_1;
     const double x23 = t4*x21;
     const double t8 = x23;
@@ -728,7 +728,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     if (d_q != NULL) {
         if (d_q != NULL) {
             const double t7_d0 = x22;
-            const double x27 = ((x11) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((9.55895466477477e-14)*t0 + 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6) + x7 - 2.48015873015873e-05) + x8) + x9 - 0.041666666666666664) + x10) : (0.0));
+            const double x27 = ((x11) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((9.55895466477477e-14)*t0 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5) : (0.0));
             const double x28 = ((x11) ? (0.0) : (-x20));
             const double t0_d1 = 2.0*q_1;
             const double x26 = (((x0) ? (1.0) : (0.0))/x4);
@@ -744,7 +744,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
             const double t2_d3 = t0_d3*x27 + t1_d3*x28;
             const double t7_d3 = t2_d3*x21;
             const double t8_d0 = x23;
-            const double x29 = ((x11) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((5.622914508691041e-15)*t0 + 7.647163731819816e-13) + x13 - 1.6059043836821613e-10) + x14) + x15 - 2.7557319223985893e-06) + x16) + x17 - 0.008333333333333333) + x18) : (0.0));
+            const double x29 = ((x11) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((5.622914508691041e-15)*t0 - 7.647163731819816e-13) + x13 - 1.6059043836821613e-10) + x14 - 2.505210838544172e-08) + x15 - 2.7557319223985893e-06) + x16 - 0.0001984126984126984) + x17 - 0.008333333333333333) + x18 - 0.16666666666666666) : (0.0));
             const double x30 = ((x11) ? (0.0) : ((x12/t1) + ((-x20)/t1/t1)));
             const double t3_d1 = t0_d1*x29 + t1_d1*x30;
             const double t4_d1 = t3 + t3_d1*q_1;
@@ -793,7 +793,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t10;
 }
 
-/* spec entry: log (value); 105 operations */
+/* spec entry: log (value); 102 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -827,7 +827,7 @@ void qs_log(const double q[4], double out[4])
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t0);
+    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
     const double t12 = ((x4) ? (t5*q_1) : (t7*x11));
     const double t15 = ((x12) ? (3.141592653589793) : (t12));
     const double t13 = ((x4) ? (t5*q_2) : (t8*x11));
@@ -840,7 +840,7 @@ void qs_log(const double q[4], double out[4])
     out[3] = t17;
 }
 
-/* spec entry: log (value and Jacobians); 298 operations */
+/* spec entry: log (value and Jacobians); 301 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -877,12 +877,12 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double x6 = t4*((0.06666666666666667)*t4 + 0.07692307692307693) + 0.09090909090909091;
-    const double x7 = -t4*x6;
-    const double x8 = t4*(0.1111111111111111 - x7) + 0.14285714285714285;
-    const double x9 = -t4*x8;
-    const double x10 = t4*(0.2 - x9) + 0.3333333333333333;
-    const double x11 = t4*x10 + 1.0;
+    const double x6 = t4*(0.07692307692307693 - 0.06666666666666667*t4);
+    const double x7 = t4*(0.09090909090909091 - x6);
+    const double x8 = t4*(0.1111111111111111 - x7);
+    const double x9 = t4*(0.14285714285714285 - x8);
+    const double x10 = t4*(0.2 - x9);
+    const double x11 = -t4*(0.3333333333333333 - x10) + 1.0;
     const double t5 = (x11/t0);
     const double x19 = (t10/t6);
     const double t11 = atan2(x19, q_0);
@@ -905,7 +905,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             const double x41 = ((x4) ? (q_1) : (0.0));
             const double t0_d0 = ((x4) ? (1.0) : (0.0));
             const double x30 = (t0_d0/t0/t0);
-            const double x34 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-0.13333333333333333*t4 - 0.07692307692307693) + x6) + x7 - 0.1111111111111111) + x8) + x9 - 0.2) + x10)/t0);
+            const double x34 = ((-t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t0);
             const double x31 = 2.0*t1;
             const double x32 = 2.0*t2;
             const double x33 = 2.0*t3;
@@ -994,7 +994,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t17;
 }
 
-/* spec entry: power (value); 185 operations */
+/* spec entry: power (value); 174 operations */
 void qs_power(const double q[4], double t, double out[4])
 {
     const double q_0 = q[0];
@@ -1022,17 +1022,17 @@ void qs_power(const double q[4], double t, double out[4])
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t0);
+    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
     const double t6 = (t5*t5)*(t*t)*((x4) ? (x6) : (0.0));
     const int x7 = (t6 < 0.1);
     const double t7 = (((t6 >= 0.1)) ? (sqrt(t6)) : (1.0));
-    const double t9 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-4.779477332387385e-14*t6 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t7)));
+    const double t9 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t7)));
     const double x12 = (q_0*q_0) + x6;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
     const double t19 = ((x13) ? ((0.5)*log1p(((x13) ? (x6 + (q_0 - 1.0)*(q_0 + 1.0)) : (0.0)))) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
     const double t20 = exp(t19*t);
     const double t21 = t20*((x4) ? (t9) : (cos(x14)));
-    const double t8 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-2.8114572543455206e-15*t6 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
+    const double t8 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
     const double x15 = t5*t8*t;
     const double x16 = sin(x14);
     const double t16 = (t11/t14);
@@ -1047,7 +1047,7 @@ void qs_power(const double q[4], double t, double out[4])
     out[3] = t24;
 }
 
-/* spec entry: power (value and Jacobians); 618 operations */
+/* spec entry: power (value and Jacobians); 627 operations */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t)
 {
     const double q_0 = q[0];
@@ -1079,29 +1079,29 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double x6 = t4*((0.06666666666666667)*t4 + 0.07692307692307693) + 0.09090909090909091;
-    const double x7 = -t4*x6;
-    const double x8 = t4*(0.1111111111111111 - x7) + 0.14285714285714285;
-    const double x9 = -t4*x8;
-    const double x10 = t4*(0.2 - x9) + 0.3333333333333333;
-    const double x11 = t4*x10 + 1.0;
+    const double x6 = t4*(0.07692307692307693 - 0.06666666666666667*t4);
+    const double x7 = t4*(0.09090909090909091 - x6);
+    const double x8 = t4*(0.1111111111111111 - x7);
+    const double x9 = t4*(0.14285714285714285 - x8);
+    const double x10 = t4*(0.2 - x9);
+    const double x11 = -t4*(0.3333333333333333 - x10) + 1.0;
     const double t5 = (x11/t0);
     const double x14 = (t5*t5);
     const double x15 = (t*t);
     const double x16 = x14*x15;
     const double t6 = x13*x16;
     const int x25 = (t6 < 0.1);
-    const double x28 = t6*(-4.779477332387385e-14*t6 - 1.1470745597729725e-11);
-    const double x29 = t6*(2.08767569878681e-09 - x28) + 2.755731922398589e-07;
-    const double x30 = -t6*x29;
-    const double x31 = t6*(2.48015873015873e-05 - x30) + 0.001388888888888889;
-    const double x32 = -t6*x31;
-    const double x33 = t6*(0.041666666666666664 - x32) + 0.5;
+    const double x28 = t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6);
+    const double x29 = t6*(2.08767569878681e-09 - x28);
+    const double x30 = t6*(2.755731922398589e-07 - x29);
+    const double x31 = t6*(2.48015873015873e-05 - x30);
+    const double x32 = t6*(0.001388888888888889 - x31);
+    const double x33 = t6*(0.041666666666666664 - x32);
     const double x17 = sqrt(t6);
     const int x18 = (t6 >= 0.1);
     const double t7 = ((x18) ? (x17) : (1.0));
     const double x34 = cos(t7);
-    const double t9 = ((x25) ? (t6*x33 + 1.0) : (x34));
+    const double t9 = ((x25) ? (-t6*(0.5 - x33) + 1.0) : (x34));
     const double x50 = ((x4) ? (t9) : (x49));
     const double x42 = (q_0*q_0);
     const double x43 = x12 + x42;
@@ -1113,14 +1113,14 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double t20 = x47;
     const double t21 = t20*x50;
     const double x51 = q_1*t;
-    const double x19 = t6*(-2.8114572543455206e-15*t6 - 7.647163731819816e-13);
-    const double x20 = t6*(1.6059043836821613e-10 - x19) + 2.505210838544172e-08;
-    const double x21 = -t6*x20;
-    const double x22 = t6*(2.7557319223985893e-06 - x21) + 0.0001984126984126984;
-    const double x23 = -t6*x22;
-    const double x24 = t6*(0.008333333333333333 - x23) + 0.16666666666666666;
+    const double x19 = t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6);
+    const double x20 = t6*(1.6059043836821613e-10 - x19);
+    const double x21 = t6*(2.505210838544172e-08 - x20);
+    const double x22 = t6*(2.7557319223985893e-06 - x21);
+    const double x23 = t6*(0.0001984126984126984 - x22);
+    const double x24 = t6*(0.008333333333333333 - x23);
     const double x27 = sin(t7);
-    const double t8 = ((x25) ? (t6*x24 + 1.0) : ((x27/t7)));
+    const double t8 = ((x25) ? (-t6*(0.16666666666666666 - x24) + 1.0) : ((x27/t7)));
     const double x52 = t8*x51;
     const double x53 = sin(x48);
     const double t16 = (t11/t14);
@@ -1141,9 +1141,9 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double x59 = ((x4) ? (1.0) : (0.0));
         const double x65 = 2.0*x13;
         const double x70 = ((x18) ? (((0.5)/x17)) : (0.0));
-        const double x71 = ((x25) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*((5.622914508691041e-15)*t6 + 7.647163731819816e-13) + x19 - 1.6059043836821613e-10) + x20) + x21 - 2.7557319223985893e-06) + x22) + x23 - 0.008333333333333333) + x24) : (0.0));
+        const double x71 = ((x25) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*((5.622914508691041e-15)*t6 - 7.647163731819816e-13) + x19 - 1.6059043836821613e-10) + x20 - 2.505210838544172e-08) + x21 - 2.7557319223985893e-06) + x22 - 0.0001984126984126984) + x23 - 0.008333333333333333) + x24 - 0.16666666666666666) : (0.0));
         const double x72 = ((x25) ? (0.0) : ((x34/t7) + ((-x27)/t7/t7)));
-        const double x73 = ((x25) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*((9.55895466477477e-14)*t6 + 1.1470745597729725e-11) + x28 - 2.08767569878681e-09) + x29) + x30 - 2.48015873015873e-05) + x31) + x32 - 0.041666666666666664) + x33) : (0.0));
+        const double x73 = ((x25) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*((9.55895466477477e-14)*t6 - 1.1470745597729725e-11) + x28 - 2.08767569878681e-09) + x29 - 2.755731922398589e-07) + x30 - 2.48015873015873e-05) + x31 - 0.001388888888888889) + x32 - 0.041666666666666664) + x33 - 0.5) : (0.0));
         const double x74 = ((x25) ? (0.0) : (-x27));
         const double x88 = t20*x59;
         const double x89 = t16*x49;
@@ -1156,7 +1156,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double x66 = t5*x15*x65;
             const double t0_d0 = x59;
             const double x60 = (t0_d0/t0/t0);
-            const double x64 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-0.13333333333333333*t4 - 0.07692307692307693) + x6) + x7 - 0.1111111111111111) + x8) + x9 - 0.2) + x10)/t0);
+            const double x64 = ((-t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t0);
             const double x61 = 2.0*t1;
             const double x62 = 2.0*t2;
             const double x63 = 2.0*t3;
@@ -1291,7 +1291,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     out[3] = t24;
 }
 
-/* spec entry: power_quat (value); 213 operations */
+/* spec entry: power_quat (value); 202 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -1325,7 +1325,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t0);
+    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
     const double t12 = ((x4) ? (t5*q_1) : (t7*x11));
     const double t15 = ((x12) ? (3.141592653589793) : (t12));
     const double t13 = ((x4) ? (t5*q_2) : (t8*x11));
@@ -1351,9 +1351,9 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const int x17 = (t29 < 0.1);
     const int x16 = (t29 >= 0.1);
     const double t30 = hypot(hypot(((x16) ? (t26) : (1.0)), ((x16) ? (t27) : (0.0))), ((x16) ? (t28) : (0.0)));
-    const double t31 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-4.779477332387385e-14*t29 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t30)));
+    const double t31 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t30)));
     const double t36 = t31*x18;
-    const double t32 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-2.8114572543455206e-15*t29 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t30)/t30)));
+    const double t32 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t30)/t30)));
     const double t33 = t26*t32;
     const double t37 = t33*x18;
     const double t34 = t27*t32;
@@ -1366,7 +1366,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     out[3] = t39;
 }
 
-/* spec entry: power_quat (value and Jacobians); 869 operations */
+/* spec entry: power_quat (value and Jacobians); 878 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -1400,12 +1400,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double t2 = (q_2/t0);
     const double t3 = (q_3/t0);
     const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double x6 = t4*((0.06666666666666667)*t4 + 0.07692307692307693) + 0.09090909090909091;
-    const double x7 = -t4*x6;
-    const double x8 = t4*(0.1111111111111111 - x7) + 0.14285714285714285;
-    const double x9 = -t4*x8;
-    const double x10 = t4*(0.2 - x9) + 0.3333333333333333;
-    const double x11 = t4*x10 + 1.0;
+    const double x6 = t4*(0.07692307692307693 - 0.06666666666666667*t4);
+    const double x7 = t4*(0.09090909090909091 - x6);
+    const double x8 = t4*(0.1111111111111111 - x7);
+    const double x9 = t4*(0.14285714285714285 - x8);
+    const double x10 = t4*(0.2 - x9);
+    const double x11 = -t4*(0.3333333333333333 - x10) + 1.0;
     const double t5 = (x11/t0);
     const double x19 = (t10/t6);
     const double t11 = atan2(x19, q_0);
@@ -1435,12 +1435,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double t24 = t15*p_2 - t16*p_1;
     const double t28 = t21 + t24;
     const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
-    const double x35 = t29*(-4.779477332387385e-14*t29 - 1.1470745597729725e-11);
-    const double x36 = t29*(2.08767569878681e-09 - x35) + 2.755731922398589e-07;
-    const double x37 = -t29*x36;
-    const double x38 = t29*(2.48015873015873e-05 - x37) + 0.001388888888888889;
-    const double x39 = -t29*x38;
-    const double x40 = t29*(0.041666666666666664 - x39) + 0.5;
+    const double x35 = t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29);
+    const double x36 = t29*(2.08767569878681e-09 - x35);
+    const double x37 = t29*(2.755731922398589e-07 - x36);
+    const double x38 = t29*(2.48015873015873e-05 - x37);
+    const double x39 = t29*(0.001388888888888889 - x38);
+    const double x40 = t29*(0.041666666666666664 - x39);
     const int x41 = (t29 < 0.1);
     const int x30 = (t29 >= 0.1);
     const double x31 = ((x30) ? (t26) : (1.0));
@@ -1449,17 +1449,17 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double x34 = hypot(hypot(x31, x32), x33);
     const double t30 = x34;
     const double x42 = cos(t30);
-    const double t31 = ((x41) ? (t29*x40 + 1.0) : (x42));
+    const double t31 = ((x41) ? (-t29*(0.5 - x40) + 1.0) : (x42));
     const double x52 = t31*x51;
     const double t36 = x52;
-    const double x43 = t29*(-2.8114572543455206e-15*t29 - 7.647163731819816e-13);
-    const double x44 = t29*(1.6059043836821613e-10 - x43) + 2.505210838544172e-08;
-    const double x45 = -t29*x44;
-    const double x46 = t29*(2.7557319223985893e-06 - x45) + 0.0001984126984126984;
-    const double x47 = -t29*x46;
-    const double x48 = t29*(0.008333333333333333 - x47) + 0.16666666666666666;
+    const double x43 = t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29);
+    const double x44 = t29*(1.6059043836821613e-10 - x43);
+    const double x45 = t29*(2.505210838544172e-08 - x44);
+    const double x46 = t29*(2.7557319223985893e-06 - x45);
+    const double x47 = t29*(0.0001984126984126984 - x46);
+    const double x48 = t29*(0.008333333333333333 - x47);
     const double x50 = sin(t30);
-    const double t32 = ((x41) ? (t29*x48 + 1.0) : ((x50/t30)));
+    const double t32 = ((x41) ? (-t29*(0.16666666666666666 - x48) + 1.0) : ((x50/t30)));
     const double t33 = t26*t32;
     const double x53 = t33*x51;
     const double t37 = x53;
@@ -1477,9 +1477,9 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double x88 = x31*x87;
         const double x89 = x32*x87;
         const double x90 = x33*x87;
-        const double x91 = ((x41) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*((9.55895466477477e-14)*t29 + 1.1470745597729725e-11) + x35 - 2.08767569878681e-09) + x36) + x37 - 2.48015873015873e-05) + x38) + x39 - 0.041666666666666664) + x40) : (0.0));
+        const double x91 = ((x41) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*((9.55895466477477e-14)*t29 - 1.1470745597729725e-11) + x35 - 2.08767569878681e-09) + x36 - 2.755731922398589e-07) + x37 - 2.48015873015873e-05) + x38 - 0.001388888888888889) + x39 - 0.041666666666666664) + x40 - 0.5) : (0.0));
         const double x92 = ((x41) ? (0.0) : (-x50));
-        const double x93 = ((x41) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*((5.622914508691041e-15)*t29 + 7.647163731819816e-13) + x43 - 1.6059043836821613e-10) + x44) + x45 - 2.7557319223985893e-06) + x46) + x47 - 0.008333333333333333) + x48) : (0.0));
+        const double x93 = ((x41) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*((5.622914508691041e-15)*t29 - 7.647163731819816e-13) + x43 - 1.6059043836821613e-10) + x44 - 2.505210838544172e-08) + x45 - 2.7557319223985893e-06) + x46 - 0.0001984126984126984) + x47 - 0.008333333333333333) + x48 - 0.16666666666666666) : (0.0));
         const double x94 = ((x41) ? (0.0) : ((x42/t30) + ((-x50)/t30/t30)));
         if (d_q != NULL) {
             const double x78 = ((x23) ? (0.0) : (1.0));
@@ -1487,7 +1487,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double x67 = ((x4) ? (q_1) : (0.0));
             const double t0_d0 = ((x4) ? (1.0) : (0.0));
             const double x56 = (t0_d0/t0/t0);
-            const double x60 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-0.13333333333333333*t4 - 0.07692307692307693) + x6) + x7 - 0.1111111111111111) + x8) + x9 - 0.2) + x10)/t0);
+            const double x60 = ((-t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t0);
             const double x57 = 2.0*t1;
             const double x58 = 2.0*t2;
             const double x59 = 2.0*t3;
@@ -1740,7 +1740,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     out[3] = t39;
 }
 
-/* spec entry: slerp (value); 241 operations */
+/* spec entry: slerp (value); 230 operations */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -1782,17 +1782,17 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     const double t12 = (t8/t10);
     const double t13 = (t9/t10);
     const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-    const double t15 = ((-t14*(-t14*(-t14*(-t14*(-t14*(-t14*((0.06666666666666667)*t14 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t10);
+    const double t15 = ((-t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t10);
     const double t16 = (t15*t15)*(t*t)*((x4) ? (x6) : (0.0));
     const int x7 = (t16 < 0.1);
     const double t17 = (((t16 >= 0.1)) ? (sqrt(t16)) : (1.0));
-    const double t19 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-4.779477332387385e-14*t16 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t17)));
+    const double t19 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t17)));
     const double x12 = (t6*t6) + x6;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
     const double t29 = ((x13) ? ((0.5)*log1p(((x13) ? (x6 + (t6 - 1.0)*(t6 + 1.0)) : (0.0)))) : (log(hypot(hypot(t6, t7), hypot(t8, t9)))));
     const double t30 = exp(t29*t);
     const double t31 = t30*((x4) ? (t19) : (cos(x14)));
-    const double t18 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-2.8114572543455206e-15*t16 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t17)/t17)));
+    const double t18 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t17)/t17)));
     const double x15 = t15*t18*t;
     const double x16 = sin(x14);
     const double t26 = (t21/t24);
@@ -1813,7 +1813,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     out[3] = t37 + t40;
 }
 
-/* spec entry: slerp (value and Jacobians); 1510 operations */
+/* spec entry: slerp (value and Jacobians); 1519 operations */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -1859,29 +1859,29 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t12 = (t8/t10);
     const double t13 = (t9/t10);
     const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-    const double x6 = t14*((0.06666666666666667)*t14 + 0.07692307692307693) + 0.09090909090909091;
-    const double x7 = -t14*x6;
-    const double x8 = t14*(0.1111111111111111 - x7) + 0.14285714285714285;
-    const double x9 = -t14*x8;
-    const double x10 = t14*(0.2 - x9) + 0.3333333333333333;
-    const double x11 = t14*x10 + 1.0;
+    const double x6 = t14*(0.07692307692307693 - 0.06666666666666667*t14);
+    const double x7 = t14*(0.09090909090909091 - x6);
+    const double x8 = t14*(0.1111111111111111 - x7);
+    const double x9 = t14*(0.14285714285714285 - x8);
+    const double x10 = t14*(0.2 - x9);
+    const double x11 = -t14*(0.3333333333333333 - x10) + 1.0;
     const double t15 = (x11/t10);
     const double x14 = (t15*t15);
     const double x15 = (t*t);
     const double x16 = x14*x15;
     const double t16 = x13*x16;
     const int x25 = (t16 < 0.1);
-    const double x28 = t16*(-4.779477332387385e-14*t16 - 1.1470745597729725e-11);
-    const double x29 = t16*(2.08767569878681e-09 - x28) + 2.755731922398589e-07;
-    const double x30 = -t16*x29;
-    const double x31 = t16*(2.48015873015873e-05 - x30) + 0.001388888888888889;
-    const double x32 = -t16*x31;
-    const double x33 = t16*(0.041666666666666664 - x32) + 0.5;
+    const double x28 = t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16);
+    const double x29 = t16*(2.08767569878681e-09 - x28);
+    const double x30 = t16*(2.755731922398589e-07 - x29);
+    const double x31 = t16*(2.48015873015873e-05 - x30);
+    const double x32 = t16*(0.001388888888888889 - x31);
+    const double x33 = t16*(0.041666666666666664 - x32);
     const double x17 = sqrt(t16);
     const int x18 = (t16 >= 0.1);
     const double t17 = ((x18) ? (x17) : (1.0));
     const double x34 = cos(t17);
-    const double t19 = ((x25) ? (t16*x33 + 1.0) : (x34));
+    const double t19 = ((x25) ? (-t16*(0.5 - x33) + 1.0) : (x34));
     const double x50 = ((x4) ? (t19) : (x49));
     const double x42 = (t6*t6);
     const double x43 = x12 + x42;
@@ -1893,14 +1893,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t30 = x47;
     const double t31 = t30*x50;
     const double x51 = t7*t;
-    const double x19 = t16*(-2.8114572543455206e-15*t16 - 7.647163731819816e-13);
-    const double x20 = t16*(1.6059043836821613e-10 - x19) + 2.505210838544172e-08;
-    const double x21 = -t16*x20;
-    const double x22 = t16*(2.7557319223985893e-06 - x21) + 0.0001984126984126984;
-    const double x23 = -t16*x22;
-    const double x24 = t16*(0.008333333333333333 - x23) + 0.16666666666666666;
+    const double x19 = t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16);
+    const double x20 = t16*(1.6059043836821613e-10 - x19);
+    const double x21 = t16*(2.505210838544172e-08 - x20);
+    const double x22 = t16*(2.7557319223985893e-06 - x21);
+    const double x23 = t16*(0.0001984126984126984 - x22);
+    const double x24 = t16*(0.008333333333333333 - x23);
     const double x27 = sin(t17);
-    const double t18 = ((x25) ? (t16*x24 + 1.0) : ((x27/t17)));
+    const double t18 = ((x25) ? (-t16*(0.16666666666666666 - x24) + 1.0) : ((x27/t17)));
     const double x52 = t18*x51;
     const double x53 = sin(x48);
     const double t26 = (t21/t24);
@@ -1961,7 +1961,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double x72 = 2.0*t11;
         const double x73 = 2.0*t12;
         const double x74 = 2.0*t13;
-        const double x75 = ((-t14*(-t14*(-t14*(-t14*(-t14*(-0.13333333333333333*t14 - 0.07692307692307693) + x6) + x7 - 0.1111111111111111) + x8) + x9 - 0.2) + x10)/t10);
+        const double x75 = ((-t14*(-t14*(-t14*(-t14*(-t14*((0.13333333333333333)*t14 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t10);
         const double x76 = (x11/t10/t10);
         const double x78 = x16*((x4) ? (x77) : (0.0));
         const double x80 = x16*((x4) ? (x79) : (0.0));
@@ -1969,9 +1969,9 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double x83 = 2.0*x13;
         const double x84 = t15*x15*x83;
         const double x85 = ((x18) ? (((0.5)/x17)) : (0.0));
-        const double x86 = ((x25) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*((5.622914508691041e-15)*t16 + 7.647163731819816e-13) + x19 - 1.6059043836821613e-10) + x20) + x21 - 2.7557319223985893e-06) + x22) + x23 - 0.008333333333333333) + x24) : (0.0));
+        const double x86 = ((x25) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*((5.622914508691041e-15)*t16 - 7.647163731819816e-13) + x19 - 1.6059043836821613e-10) + x20 - 2.505210838544172e-08) + x21 - 2.7557319223985893e-06) + x22 - 0.0001984126984126984) + x23 - 0.008333333333333333) + x24 - 0.16666666666666666) : (0.0));
         const double x87 = ((x25) ? (0.0) : ((x34/t17) + ((-x27)/t17/t17)));
-        const double x88 = ((x25) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*((9.55895466477477e-14)*t16 + 1.1470745597729725e-11) + x28 - 2.08767569878681e-09) + x29) + x30 - 2.48015873015873e-05) + x31) + x32 - 0.041666666666666664) + x33) : (0.0));
+        const double x88 = ((x25) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*((9.55895466477477e-14)*t16 - 1.1470745597729725e-11) + x28 - 2.08767569878681e-09) + x29 - 2.755731922398589e-07) + x30 - 2.48015873015873e-05) + x31 - 0.001388888888888889) + x32 - 0.041666666666666664) + x33 - 0.5) : (0.0));
         const double x89 = ((x25) ? (0.0) : (-x27));
         const double x90 = ((x37) ? (t20) : (0.0));
         const double x96 = (t21/x38);
@@ -2309,7 +2309,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     out[3] = t37 + t40;
 }
 
-/* spec entry: slerp_shortest (value); 257 operations */
+/* spec entry: slerp_shortest (value); 246 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -2356,17 +2356,17 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t16 = (t12/t14);
     const double t17 = (t13/t14);
     const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*((0.06666666666666667)*t18 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t14);
+    const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
     const double t20 = (t19*t19)*(t*t)*((x5) ? (x7) : (0.0));
     const int x8 = (t20 < 0.1);
     const double t21 = (((t20 >= 0.1)) ? (sqrt(t20)) : (1.0));
-    const double t23 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-4.779477332387385e-14*t20 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t21)));
+    const double t23 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t21)));
     const double x13 = (t10*t10) + x7;
     const int x14 = ((x13 > 0.5) && (x13 < 2.0));
     const double t33 = ((x14) ? ((0.5)*log1p(((x14) ? (x7 + (t10 - 1.0)*(t10 + 1.0)) : (0.0)))) : (log(hypot(hypot(t10, t11), hypot(t12, t13)))));
     const double t34 = exp(t33*t);
     const double t35 = t34*((x5) ? (t23) : (cos(x15)));
-    const double t22 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-2.8114572543455206e-15*t20 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t21)/t21)));
+    const double t22 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t21)/t21)));
     const double x16 = t19*t22*t;
     const double x17 = sin(x15);
     const double t30 = (t25/t28);
@@ -2387,7 +2387,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     out[3] = t41 + t44;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1560 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 1569 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -2438,29 +2438,29 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t16 = (t12/t14);
     const double t17 = (t13/t14);
     const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double x7 = t18*((0.06666666666666667)*t18 + 0.07692307692307693) + 0.09090909090909091;
-    const double x8 = -t18*x7;
-    const double x9 = t18*(0.1111111111111111 - x8) + 0.14285714285714285;
-    const double x10 = -t18*x9;
-    const double x11 = t18*(0.2 - x10) + 0.3333333333333333;
-    const double x12 = t18*x11 + 1.0;
+    const double x7 = t18*(0.07692307692307693 - 0.06666666666666667*t18);
+    const double x8 = t18*(0.09090909090909091 - x7);
+    const double x9 = t18*(0.1111111111111111 - x8);
+    const double x10 = t18*(0.14285714285714285 - x9);
+    const double x11 = t18*(0.2 - x10);
+    const double x12 = -t18*(0.3333333333333333 - x11) + 1.0;
     const double t19 = (x12/t14);
     const double x15 = (t19*t19);
     const double x16 = (t*t);
     const double x17 = x15*x16;
     const double t20 = x14*x17;
     const int x26 = (t20 < 0.1);
-    const double x29 = t20*(-4.779477332387385e-14*t20 - 1.1470745597729725e-11);
-    const double x30 = t20*(2.08767569878681e-09 - x29) + 2.755731922398589e-07;
-    const double x31 = -t20*x30;
-    const double x32 = t20*(2.48015873015873e-05 - x31) + 0.001388888888888889;
-    const double x33 = -t20*x32;
-    const double x34 = t20*(0.041666666666666664 - x33) + 0.5;
+    const double x29 = t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20);
+    const double x30 = t20*(2.08767569878681e-09 - x29);
+    const double x31 = t20*(2.755731922398589e-07 - x30);
+    const double x32 = t20*(2.48015873015873e-05 - x31);
+    const double x33 = t20*(0.001388888888888889 - x32);
+    const double x34 = t20*(0.041666666666666664 - x33);
     const double x18 = sqrt(t20);
     const int x19 = (t20 >= 0.1);
     const double t21 = ((x19) ? (x18) : (1.0));
     const double x35 = cos(t21);
-    const double t23 = ((x26) ? (t20*x34 + 1.0) : (x35));
+    const double t23 = ((x26) ? (-t20*(0.5 - x34) + 1.0) : (x35));
     const double x51 = ((x5) ? (t23) : (x50));
     const double x43 = (t10*t10);
     const double x44 = x13 + x43;
@@ -2471,14 +2471,14 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double x48 = exp(t33*t);
     const double t34 = x48;
     const double t35 = t34*x51;
-    const double x20 = t20*(-2.8114572543455206e-15*t20 - 7.647163731819816e-13);
-    const double x21 = t20*(1.6059043836821613e-10 - x20) + 2.505210838544172e-08;
-    const double x22 = -t20*x21;
-    const double x23 = t20*(2.7557319223985893e-06 - x22) + 0.0001984126984126984;
-    const double x24 = -t20*x23;
-    const double x25 = t20*(0.008333333333333333 - x24) + 0.16666666666666666;
+    const double x20 = t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20);
+    const double x21 = t20*(1.6059043836821613e-10 - x20);
+    const double x22 = t20*(2.505210838544172e-08 - x21);
+    const double x23 = t20*(2.7557319223985893e-06 - x22);
+    const double x24 = t20*(0.0001984126984126984 - x23);
+    const double x25 = t20*(0.008333333333333333 - x24);
     const double x28 = sin(t21);
-    const double t22 = ((x26) ? (t20*x25 + 1.0) : ((x28/t21)));
+    const double t22 = ((x26) ? (-t20*(0.16666666666666666 - x25) + 1.0) : ((x28/t21)));
     const double x52 = t22*t;
     const double x53 = t19*x52;
     const double x54 = sin(x49);
@@ -2538,7 +2538,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double x68 = 2.0*t15;
         const double x69 = 2.0*t16;
         const double x70 = 2.0*t17;
-        const double x71 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-0.13333333333333333*t18 - 0.07692307692307693) + x7) + x8 - 0.1111111111111111) + x9) + x10 - 0.2) + x11)/t14);
+        const double x71 = ((-t18*(-t18*(-t18*(-t18*(-t18*((0.13333333333333333)*t18 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t14);
         const double x72 = (x12/t14/t14);
         const double x74 = x17*((x5) ? (x73) : (0.0));
         const double x76 = ((x5) ? (x75) : (0.0));
@@ -2548,9 +2548,9 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double x82 = t19*x16*x81;
         const double x83 = x17*x76;
         const double x84 = ((x19) ? (((0.5)/x18)) : (0.0));
-        const double x85 = ((x26) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*((5.622914508691041e-15)*t20 + 7.647163731819816e-13) + x20 - 1.6059043836821613e-10) + x21) + x22 - 2.7557319223985893e-06) + x23) + x24 - 0.008333333333333333) + x25) : (0.0));
+        const double x85 = ((x26) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*((5.622914508691041e-15)*t20 - 7.647163731819816e-13) + x20 - 1.6059043836821613e-10) + x21 - 2.505210838544172e-08) + x22 - 2.7557319223985893e-06) + x23 - 0.0001984126984126984) + x24 - 0.008333333333333333) + x25 - 0.16666666666666666) : (0.0));
         const double x86 = ((x26) ? (0.0) : ((x35/t21) + ((-x28)/t21/t21)));
-        const double x87 = ((x26) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*((9.55895466477477e-14)*t20 + 1.1470745597729725e-11) + x29 - 2.08767569878681e-09) + x30) + x31 - 2.48015873015873e-05) + x32) + x33 - 0.041666666666666664) + x34) : (0.0));
+        const double x87 = ((x26) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*((9.55895466477477e-14)*t20 - 1.1470745597729725e-11) + x29 - 2.08767569878681e-09) + x30 - 2.755731922398589e-07) + x31 - 2.48015873015873e-05) + x32 - 0.001388888888888889) + x33 - 0.041666666666666664) + x34 - 0.5) : (0.0));
         const double x88 = ((x26) ? (0.0) : (-x28));
         const double x89 = ((x38) ? (t24) : (0.0));
         const double x94 = (t25/x39);
@@ -3287,7 +3287,7 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
     out[2] = (x7/dt);
 }
 
-/* spec entry: integrate_body (value); 107 operations */
+/* spec entry: integrate_body (value); 99 operations */
 void qs_integrate_body(const double q[4], const double omega[3], double dt, double out[4])
 {
     const double q_0 = q[0];
@@ -3305,8 +3305,8 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     const int x2 = (t3 < 0.1);
     const int x1 = (t3 >= 0.1);
     const double t4 = hypot(hypot(((x1) ? (t0) : (1.0)), ((x1) ? (t1) : (0.0))), ((x1) ? (t2) : (0.0)));
-    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
+    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3322,7 +3322,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     out[3] = t12 + t15;
 }
 
-/* spec entry: integrate_body (value and Jacobians); 346 operations */
+/* spec entry: integrate_body (value and Jacobians); 352 operations */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -3337,12 +3337,12 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     const double t1 = omega_1*x0;
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    const double x6 = t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11);
-    const double x7 = t3*(2.08767569878681e-09 - x6) + 2.755731922398589e-07;
-    const double x8 = -t3*x7;
-    const double x9 = t3*(2.48015873015873e-05 - x8) + 0.001388888888888889;
-    const double x10 = -t3*x9;
-    const double x11 = t3*(0.041666666666666664 - x10) + 0.5;
+    const double x6 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3);
+    const double x7 = t3*(2.08767569878681e-09 - x6);
+    const double x8 = t3*(2.755731922398589e-07 - x7);
+    const double x9 = t3*(2.48015873015873e-05 - x8);
+    const double x10 = t3*(0.001388888888888889 - x9);
+    const double x11 = t3*(0.041666666666666664 - x10);
     const int x12 = (t3 < 0.1);
     const int x1 = (t3 >= 0.1);
     const double x2 = ((x1) ? (t0) : (1.0));
@@ -3351,15 +3351,15 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     const double x5 = hypot(hypot(x2, x3), x4);
     const double t4 = x5;
     const double x13 = cos(t4);
-    const double t5 = ((x12) ? (t3*x11 + 1.0) : (x13));
-    const double x14 = t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13);
-    const double x15 = t3*(1.6059043836821613e-10 - x14) + 2.505210838544172e-08;
-    const double x16 = -t3*x15;
-    const double x17 = t3*(2.7557319223985893e-06 - x16) + 0.0001984126984126984;
-    const double x18 = -t3*x17;
-    const double x19 = t3*(0.008333333333333333 - x18) + 0.16666666666666666;
+    const double t5 = ((x12) ? (-t3*(0.5 - x11) + 1.0) : (x13));
+    const double x14 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3);
+    const double x15 = t3*(1.6059043836821613e-10 - x14);
+    const double x16 = t3*(2.505210838544172e-08 - x15);
+    const double x17 = t3*(2.7557319223985893e-06 - x16);
+    const double x18 = t3*(0.0001984126984126984 - x17);
+    const double x19 = t3*(0.008333333333333333 - x18);
     const double x21 = sin(t4);
-    const double t6 = ((x12) ? (t3*x19 + 1.0) : ((x21/t4)));
+    const double t6 = ((x12) ? (-t3*(0.16666666666666666 - x19) + 1.0) : ((x21/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3377,9 +3377,9 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
         const double x26 = x2*x25;
         const double x27 = x25*x3;
         const double x28 = x25*x4;
-        const double x29 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 + 1.1470745597729725e-11) + x6 - 2.08767569878681e-09) + x7) + x8 - 2.48015873015873e-05) + x9) + x10 - 0.041666666666666664) + x11) : (0.0));
+        const double x29 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x6 - 2.08767569878681e-09) + x7 - 2.755731922398589e-07) + x8 - 2.48015873015873e-05) + x9 - 0.001388888888888889) + x10 - 0.041666666666666664) + x11 - 0.5) : (0.0));
         const double x30 = ((x12) ? (0.0) : (-x21));
-        const double x31 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 + 7.647163731819816e-13) + x14 - 1.6059043836821613e-10) + x15) + x16 - 2.7557319223985893e-06) + x17) + x18 - 0.008333333333333333) + x19) : (0.0));
+        const double x31 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x14 - 1.6059043836821613e-10) + x15 - 2.505210838544172e-08) + x16 - 2.7557319223985893e-06) + x17 - 0.0001984126984126984) + x18 - 0.008333333333333333) + x19 - 0.16666666666666666) : (0.0));
         const double x32 = ((x12) ? (0.0) : ((x13/t4) + ((-x21)/t4/t4)));
         if (d_q != NULL) {
             const double x35 = -t7;
@@ -3490,7 +3490,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     out[3] = t12 + t15;
 }
 
-/* spec entry: integrate_world (value); 107 operations */
+/* spec entry: integrate_world (value); 99 operations */
 void qs_integrate_world(const double q[4], const double omega[3], double dt, double out[4])
 {
     const double q_0 = q[0];
@@ -3508,8 +3508,8 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     const int x2 = (t3 < 0.1);
     const int x1 = (t3 >= 0.1);
     const double t4 = hypot(hypot(((x1) ? (t0) : (1.0)), ((x1) ? (t1) : (0.0))), ((x1) ? (t2) : (0.0)));
-    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
+    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3525,7 +3525,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     out[3] = t12 + t15;
 }
 
-/* spec entry: integrate_world (value and Jacobians); 346 operations */
+/* spec entry: integrate_world (value and Jacobians); 352 operations */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -3540,12 +3540,12 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     const double t1 = omega_1*x0;
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    const double x6 = t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11);
-    const double x7 = t3*(2.08767569878681e-09 - x6) + 2.755731922398589e-07;
-    const double x8 = -t3*x7;
-    const double x9 = t3*(2.48015873015873e-05 - x8) + 0.001388888888888889;
-    const double x10 = -t3*x9;
-    const double x11 = t3*(0.041666666666666664 - x10) + 0.5;
+    const double x6 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3);
+    const double x7 = t3*(2.08767569878681e-09 - x6);
+    const double x8 = t3*(2.755731922398589e-07 - x7);
+    const double x9 = t3*(2.48015873015873e-05 - x8);
+    const double x10 = t3*(0.001388888888888889 - x9);
+    const double x11 = t3*(0.041666666666666664 - x10);
     const int x12 = (t3 < 0.1);
     const int x1 = (t3 >= 0.1);
     const double x2 = ((x1) ? (t0) : (1.0));
@@ -3554,15 +3554,15 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     const double x5 = hypot(hypot(x2, x3), x4);
     const double t4 = x5;
     const double x13 = cos(t4);
-    const double t5 = ((x12) ? (t3*x11 + 1.0) : (x13));
-    const double x14 = t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13);
-    const double x15 = t3*(1.6059043836821613e-10 - x14) + 2.505210838544172e-08;
-    const double x16 = -t3*x15;
-    const double x17 = t3*(2.7557319223985893e-06 - x16) + 0.0001984126984126984;
-    const double x18 = -t3*x17;
-    const double x19 = t3*(0.008333333333333333 - x18) + 0.16666666666666666;
+    const double t5 = ((x12) ? (-t3*(0.5 - x11) + 1.0) : (x13));
+    const double x14 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3);
+    const double x15 = t3*(1.6059043836821613e-10 - x14);
+    const double x16 = t3*(2.505210838544172e-08 - x15);
+    const double x17 = t3*(2.7557319223985893e-06 - x16);
+    const double x18 = t3*(0.0001984126984126984 - x17);
+    const double x19 = t3*(0.008333333333333333 - x18);
     const double x21 = sin(t4);
-    const double t6 = ((x12) ? (t3*x19 + 1.0) : ((x21/t4)));
+    const double t6 = ((x12) ? (-t3*(0.16666666666666666 - x19) + 1.0) : ((x21/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3580,9 +3580,9 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         const double x26 = x2*x25;
         const double x27 = x25*x3;
         const double x28 = x25*x4;
-        const double x29 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 + 1.1470745597729725e-11) + x6 - 2.08767569878681e-09) + x7) + x8 - 2.48015873015873e-05) + x9) + x10 - 0.041666666666666664) + x11) : (0.0));
+        const double x29 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x6 - 2.08767569878681e-09) + x7 - 2.755731922398589e-07) + x8 - 2.48015873015873e-05) + x9 - 0.001388888888888889) + x10 - 0.041666666666666664) + x11 - 0.5) : (0.0));
         const double x30 = ((x12) ? (0.0) : (-x21));
-        const double x31 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 + 7.647163731819816e-13) + x14 - 1.6059043836821613e-10) + x15) + x16 - 2.7557319223985893e-06) + x17) + x18 - 0.008333333333333333) + x19) : (0.0));
+        const double x31 = ((x12) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x14 - 1.6059043836821613e-10) + x15 - 2.505210838544172e-08) + x16 - 2.7557319223985893e-06) + x17 - 0.0001984126984126984) + x18 - 0.008333333333333333) + x19 - 0.16666666666666666) : (0.0));
         const double x32 = ((x12) ? (0.0) : ((x13/t4) + ((-x21)/t4/t4)));
         if (d_q != NULL) {
             const double x34 = -t7;
@@ -6628,7 +6628,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     *angle = ((x4) ? (0.0) : (2.0*atan2(t7, x11)));
 }
 
-/* spec entry: from_rotvec (value); 78 operations */
+/* spec entry: from_rotvec (value); 70 operations */
 void qs_from_rotvec(const double r[3], double out[4])
 {
     const double r_0 = r[0];
@@ -6641,8 +6641,8 @@ void qs_from_rotvec(const double r[3], double out[4])
     const int x1 = (t3 < 0.1);
     const int x0 = (t3 >= 0.1);
     const double t4 = hypot(hypot(((x0) ? (t0) : (1.0)), ((x0) ? (t1) : (0.0))), ((x0) ? (t2) : (0.0)));
-    const double t5 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    const double t5 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
+    const double t6 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -6652,7 +6652,7 @@ void qs_from_rotvec(const double r[3], double out[4])
     out[3] = t9;
 }
 
-/* spec entry: from_rotvec (value and Jacobians); 164 operations */
+/* spec entry: from_rotvec (value and Jacobians); 170 operations */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r)
 {
     const double r_0 = r[0];
@@ -6662,12 +6662,12 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     const double t1 = (0.5)*r_1;
     const double t2 = (0.5)*r_2;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
-    const double x5 = t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11);
-    const double x6 = t3*(2.08767569878681e-09 - x5) + 2.755731922398589e-07;
-    const double x7 = -t3*x6;
-    const double x8 = t3*(2.48015873015873e-05 - x7) + 0.001388888888888889;
-    const double x9 = -t3*x8;
-    const double x10 = t3*(0.041666666666666664 - x9) + 0.5;
+    const double x5 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3);
+    const double x6 = t3*(2.08767569878681e-09 - x5);
+    const double x7 = t3*(2.755731922398589e-07 - x6);
+    const double x8 = t3*(2.48015873015873e-05 - x7);
+    const double x9 = t3*(0.001388888888888889 - x8);
+    const double x10 = t3*(0.041666666666666664 - x9);
     const int x11 = (t3 < 0.1);
     const int x0 = (t3 >= 0.1);
     const double x1 = ((x0) ? (t0) : (1.0));
@@ -6676,21 +6676,21 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     const double x4 = hypot(hypot(x1, x2), x3);
     const double t4 = x4;
     const double x12 = cos(t4);
-    const double t5 = ((x11) ? (t3*x10 + 1.0) : (x12));
-    const double x13 = t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13);
-    const double x14 = t3*(1.6059043836821613e-10 - x13) + 2.505210838544172e-08;
-    const double x15 = -t3*x14;
-    const double x16 = t3*(2.7557319223985893e-06 - x15) + 0.0001984126984126984;
-    const double x17 = -t3*x16;
-    const double x18 = t3*(0.008333333333333333 - x17) + 0.16666666666666666;
+    const double t5 = ((x11) ? (-t3*(0.5 - x10) + 1.0) : (x12));
+    const double x13 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3);
+    const double x14 = t3*(1.6059043836821613e-10 - x13);
+    const double x15 = t3*(2.505210838544172e-08 - x14);
+    const double x16 = t3*(2.7557319223985893e-06 - x15);
+    const double x17 = t3*(0.0001984126984126984 - x16);
+    const double x18 = t3*(0.008333333333333333 - x17);
     const double x20 = sin(t4);
-    const double t6 = ((x11) ? (t3*x18 + 1.0) : ((x20/t4)));
+    const double t6 = ((x11) ? (-t3*(0.16666666666666666 - x18) + 1.0) : ((x20/t4)));
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
     if (d_r != NULL) {
         if (d_r != NULL) {
-            const double x22 = ((x11) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 + 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6) + x7 - 2.48015873015873e-05) + x8) + x9 - 0.041666666666666664) + x10) : (0.0));
+            const double x22 = ((x11) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5) : (0.0));
             const double x23 = ((x11) ? (0.0) : (-x20));
             const double x21 = (((0.5)*((x0) ? (1.0) : (0.0)))/x4);
             const double t4_d0 = x1*x21;
@@ -6700,7 +6700,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
             const double t4_d2 = x21*x3;
             const double t5_d2 = t2*x22 + t4_d2*x23;
             const double x26 = (0.5)*t6;
-            const double x24 = ((x11) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 + 7.647163731819816e-13) + x13 - 1.6059043836821613e-10) + x14) + x15 - 2.7557319223985893e-06) + x16) + x17 - 0.008333333333333333) + x18) : (0.0));
+            const double x24 = ((x11) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x13 - 1.6059043836821613e-10) + x14 - 2.505210838544172e-08) + x15 - 2.7557319223985893e-06) + x16 - 0.0001984126984126984) + x17 - 0.008333333333333333) + x18 - 0.16666666666666666) : (0.0));
             const double x25 = ((x11) ? (0.0) : ((x12/t4) + ((-x20)/t4/t4)));
             const double t6_d0 = t0*x24 + t4_d0*x25;
             const double t7_d0 = t0*t6_d0 + x26;
@@ -6734,7 +6734,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     out[3] = t9;
 }
 
-/* spec entry: to_rotvec (value); 88 operations */
+/* spec entry: to_rotvec (value); 85 operations */
 void qs_to_rotvec(const double q[4], double out[3])
 {
     const double q_0 = q[0];
@@ -6765,7 +6765,7 @@ void qs_to_rotvec(const double q[4], double out[3])
     const double t6 = (t2/t4);
     const double t7 = (t3/t4);
     const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
-    const double t9 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-t8*((0.06666666666666667)*t8 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)/t4);
+    const double t9 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t4);
     const double t16 = ((x5) ? (t1*t9) : (t11*x9));
     const double t17 = ((x5) ? (t2*t9) : (t12*x9));
     const double t18 = ((x5) ? (t3*t9) : (t13*x9));
@@ -6774,7 +6774,7 @@ void qs_to_rotvec(const double q[4], double out[3])
     out[2] = 2.0*t18;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 260 operations */
+/* spec entry: to_rotvec (value and Jacobians); 263 operations */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -6805,12 +6805,12 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t6 = (t2/t4);
     const double t7 = (t3/t4);
     const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
-    const double x7 = t8*((0.06666666666666667)*t8 + 0.07692307692307693) + 0.09090909090909091;
-    const double x8 = -t8*x7;
-    const double x9 = t8*(0.1111111111111111 - x8) + 0.14285714285714285;
-    const double x10 = -t8*x9;
-    const double x11 = t8*(0.2 - x10) + 0.3333333333333333;
-    const double x12 = t8*x11 + 1.0;
+    const double x7 = t8*(0.07692307692307693 - 0.06666666666666667*t8);
+    const double x8 = t8*(0.09090909090909091 - x7);
+    const double x9 = t8*(0.1111111111111111 - x8);
+    const double x10 = t8*(0.14285714285714285 - x9);
+    const double x11 = t8*(0.2 - x10);
+    const double x12 = -t8*(0.3333333333333333 - x11) + 1.0;
     const double t9 = (x12/t4);
     const double x17 = (t14/t10);
     const double t15 = atan2(x17, x0);
@@ -6824,7 +6824,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             const double x33 = ((x5) ? (t1) : (0.0));
             const double t4_d0 = ((x5) ? (t0) : (0.0));
             const double x21 = (t4_d0/t4/t4);
-            const double x26 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-0.13333333333333333*t8 - 0.07692307692307693) + x7) + x8 - 0.1111111111111111) + x9) + x10 - 0.2) + x11)/t4);
+            const double x26 = ((-t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t4);
             const double x23 = 2.0*t5;
             const double x24 = 2.0*t6;
             const double x25 = 2.0*t7;

@@ -222,7 +222,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 80.
+ * Operation count: 72.
  */
 void qs_exp(const double q[4], double out[4]);
 
@@ -230,7 +230,7 @@ void qs_exp(const double q[4], double out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 179.
+ * Operation count: 185.
  */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -238,7 +238,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 105.
+ * Operation count: 102.
  */
 void qs_log(const double q[4], double out[4]);
 
@@ -246,7 +246,7 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 298.
+ * Operation count: 301.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -254,7 +254,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 185.
+ * Operation count: 174.
  */
 void qs_power(const double q[4], double t, double out[4]);
 
@@ -262,7 +262,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 618.
+ * Operation count: 627.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -270,7 +270,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 213.
+ * Operation count: 202.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
@@ -278,7 +278,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 869.
+ * Operation count: 878.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -286,7 +286,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 241.
+ * Operation count: 230.
  */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -294,7 +294,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1510.
+ * Operation count: 1519.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -302,7 +302,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 257.
+ * Operation count: 246.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -310,7 +310,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1560.
+ * Operation count: 1569.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -382,7 +382,7 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 107.
+ * Operation count: 99.
  */
 void qs_integrate_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -390,7 +390,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 346.
+ * Operation count: 352.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -398,7 +398,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 107.
+ * Operation count: 99.
  */
 void qs_integrate_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -406,7 +406,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 346.
+ * Operation count: 352.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -606,7 +606,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 78.
+ * Operation count: 70.
  */
 void qs_from_rotvec(const double r[3], double out[4]);
 
@@ -614,7 +614,7 @@ void qs_from_rotvec(const double r[3], double out[4]);
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 164.
+ * Operation count: 170.
  */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
@@ -622,7 +622,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 88.
+ * Operation count: 85.
  */
 void qs_to_rotvec(const double q[4], double out[3]);
 
@@ -630,7 +630,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 260.
+ * Operation count: 263.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 

@@ -1,0 +1,30 @@
+import pytest
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update", action="store_true",
+                     help="refresh generated/ and the conformance vectors instead of failing when stale")
+
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wshadow", "-Wdouble-promotion",
+          "-Wconversion", "-Wcast-qual", "-Wstrict-prototypes", "-Werror"]
+
+
+def build_c_library(out: Path, cc="cc", extra=()):
+    """Compile generated/c/quatspec.c into a shared library at ``out``."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run([cc, *STRICT, "-O2", "-fPIC", "-shared", *extra,
+                    str(ROOT / "generated/c/quatspec.c"), "-o", str(out), "-lm"], check=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def c_library(tmp_path_factory):
+    """The generated C as a shared library, built fresh from the checked-in source."""
+    return build_c_library(tmp_path_factory.mktemp("c") / "libquatspec.so")

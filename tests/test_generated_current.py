@@ -1,0 +1,38 @@
+"""generated/ is exactly what the generator makes from spec/, and the generator is
+deterministic (no dependence on Python's hash seed)."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _generate(out, seed):
+    env = dict(os.environ, PYTHONHASHSEED=str(seed))
+    subprocess.run([sys.executable, "-m", "generator", "--quiet", "--out", str(out)],
+                   cwd=ROOT, env=env, check=True)
+    return {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+
+
+def test_generated_code_is_current(request):
+    args = [sys.executable, "-m", "generator", "--quiet"]
+    if request.config.getoption("--update"):
+        subprocess.run(args, cwd=ROOT, check=True)
+    res = subprocess.run(args + ["--check"], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, (
+        "generated/ is stale (run `make generate` or `pytest --update`):\n" + res.stdout[-4000:] + res.stderr)
+
+
+def test_generation_is_deterministic(tmp_path):
+    a = _generate(tmp_path / "a", 1)
+    b = _generate(tmp_path / "b", 2024)
+    assert a.keys() == b.keys()
+    assert [k for k in a if a[k] != b[k]] == []
+
+
+def test_every_generated_file_says_it_is_generated():
+    for path in (ROOT / "generated").rglob("*"):
+        if path.is_file() and path.suffix in (".c", ".h", ".py"):
+            head = path.read_text().splitlines()[:3]
+            assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
