@@ -44,8 +44,9 @@ vectors: setup
 check: setup build
 	$(PY) -m conformance.report
 
+# pytest exits 5 when it collected no test; that is a failure, not a pass
 test: setup
-	$(PY) -m pytest
+	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
 
 bench: setup build
 	$(PY) -m bench

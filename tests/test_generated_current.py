@@ -36,3 +36,9 @@ def test_every_generated_file_says_it_is_generated():
         if path.is_file() and path.suffix in (".c", ".h", ".py"):
             head = path.read_text().splitlines()[:3]
             assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
+
+
+def test_readme_tables_are_current():
+    res = subprocess.run([sys.executable, "-m", "tools.readme", "--check"], cwd=ROOT,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
