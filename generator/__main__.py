@@ -28,13 +28,16 @@ def build_all(log=print):
         t = time.perf_counter()
         for jac in (False, True):
             lowered[(op.name, jac)] = lower(op, jac)
-        log(f"  lower  {op.name:24s} {time.perf_counter() - t:6.2f} s")
+        counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"
+        log(f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
+            f" (value/with Jacobians) -> {', '.join(TARGETS)}")
     files = {}
     for name in TARGETS:
         t = time.perf_counter()
         target = importlib.import_module(f"generator.targets.{name}")
-        files.update(target.render(ops, lowered, spec.CONVENTIONS))
-        log(f"  render {name:24s} {time.perf_counter() - t:6.2f} s ({len(ops)} ops)")
+        rendered = target.render(ops, lowered, spec.CONVENTIONS)
+        files.update(rendered)
+        log(f"  target {name:7s} {len(ops)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s")
     log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
 
