@@ -5,6 +5,7 @@
 knows about any target language; ``generator/`` reads it, never the other way round.
 """
 from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
+from . import attitude_error  # noqa: F401,E402  (registers; last, so the catalog order of earlier groups stays)
 from .core import REGISTRY, Arg, Op, SpecError
 
 OPS = REGISTRY
@@ -17,6 +18,7 @@ GROUPS = {
     "interpolation": "Interpolation (seed section 7)",
     "metrics": "Distances between rotations (seed section 8)",
     "sampling": "Uniform random rotations (seed section 9)",
+    "attitude_error": "Attitude-error residuals for optimal control (seed eqs. 8, 14, 11, 24)",
 }
 
 CONVENTIONS = {

@@ -6004,3 +6004,377 @@ void qs_random_uniform_with_jacobians(double r1, double r2, double r3, double ou
     out[3] = x12;
 }
 
+/* spec entry: attitude_error_dot (value); 9 operations */
+void qs_attitude_error_dot(const double q[4], const double q_ref[4], double *out)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    *out = 1.0 - (t0*t0);
+}
+
+/* spec entry: attitude_error_dot (value and Jacobians); 26 operations */
+void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[4], double *out, double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    if (d_q != NULL || d_q_ref != NULL) {
+        const double x0 = 2.0*t0;
+        if (d_q != NULL) {
+            d_q[0] = -q_ref_0*x0;
+            d_q[1] = -q_ref_1*x0;
+            d_q[2] = -q_ref_2*x0;
+            d_q[3] = -q_ref_3*x0;
+        }
+        if (d_q_ref != NULL) {
+            d_q_ref[0] = -q_0*x0;
+            d_q_ref[1] = -q_1*x0;
+            d_q_ref[2] = -q_2*x0;
+            d_q_ref[3] = -q_3*x0;
+        }
+    }
+    *out = 1.0 - (t0*t0);
+}
+
+/* spec entry: attitude_error_vec (value); 33 operations */
+void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double x0 = (((t0 < 0.0)) ? (-1.0) : (1.0));
+    const double t1 = -q_0*q_ref_1 + q_1*q_ref_0 + q_2*q_ref_3 - q_3*q_ref_2;
+    const double t2 = -q_0*q_ref_2 - q_1*q_ref_3 + q_2*q_ref_0 + q_3*q_ref_1;
+    const double t3 = -q_0*q_ref_3 + q_1*q_ref_2 - q_2*q_ref_1 + q_3*q_ref_0;
+    out[0] = t1*x0;
+    out[1] = t2*x0;
+    out[2] = t3*x0;
+}
+
+/* spec entry: attitude_error_vec (value and Jacobians); 59 operations */
+void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double x4 = (((t0 < 0.0)) ? (-1.0) : (1.0));
+    const double t1 = -q_0*q_ref_1 + q_1*q_ref_0 + q_2*q_ref_3 - q_3*q_ref_2;
+    const double t2 = -q_0*q_ref_2 - q_1*q_ref_3 + q_2*q_ref_0 + q_3*q_ref_1;
+    const double t3 = -q_0*q_ref_3 + q_1*q_ref_2 - q_2*q_ref_1 + q_3*q_ref_0;
+    if (d_q != NULL || d_q_ref != NULL) {
+        if (d_q != NULL) {
+            const double x0 = -q_ref_1;
+            const double t1_d0 = x0;
+            const double x5 = q_ref_0*x4;
+            const double x1 = -q_ref_2;
+            const double t1_d3 = x1;
+            const double t2_d0 = x1;
+            const double x3 = -q_ref_3;
+            const double t2_d1 = x3;
+            const double t3_d0 = x3;
+            const double t3_d2 = x0;
+            d_q[0] = t1_d0*x4;
+            d_q[1] = x5;
+            d_q[2] = q_ref_3*x4;
+            d_q[3] = t1_d3*x4;
+            d_q[4] = t2_d0*x4;
+            d_q[5] = t2_d1*x4;
+            d_q[6] = x5;
+            d_q[7] = q_ref_1*x4;
+            d_q[8] = t3_d0*x4;
+            d_q[9] = q_ref_2*x4;
+            d_q[10] = t3_d2*x4;
+            d_q[11] = x5;
+        }
+        if (d_q_ref != NULL) {
+            const double x6 = q_1*x4;
+            const double x2 = -q_0;
+            const double t1_d5 = x2;
+            const double t1_d6 = -q_3;
+            const double x7 = q_2*x4;
+            const double x8 = q_3*x4;
+            const double t2_d6 = x2;
+            const double t2_d7 = -q_1;
+            const double t3_d5 = -q_2;
+            const double t3_d7 = x2;
+            d_q_ref[0] = x6;
+            d_q_ref[1] = t1_d5*x4;
+            d_q_ref[2] = t1_d6*x4;
+            d_q_ref[3] = x7;
+            d_q_ref[4] = x7;
+            d_q_ref[5] = x8;
+            d_q_ref[6] = t2_d6*x4;
+            d_q_ref[7] = t2_d7*x4;
+            d_q_ref[8] = x8;
+            d_q_ref[9] = t3_d5*x4;
+            d_q_ref[10] = x6;
+            d_q_ref[11] = t3_d7*x4;
+        }
+    }
+    out[0] = t1*x4;
+    out[1] = t2*x4;
+    out[2] = t3*x4;
+}
+
+/* spec entry: attitude_error_rotvec (value); 95 operations */
+void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double t4 = (((t0 < 0.0)) ? (-1.0) : (1.0));
+    const double x0 = t0*t4;
+    const double x1 = (0.025)*x0;
+    const double t1 = -q_0*q_ref_1 + q_1*q_ref_0 + q_2*q_ref_3 - q_3*q_ref_2;
+    const double t5 = t1*t4;
+    const double t2 = -q_0*q_ref_2 - q_1*q_ref_3 + q_2*q_ref_0 + q_3*q_ref_1;
+    const double t6 = t2*t4;
+    const double t3 = -q_0*q_ref_3 + q_1*q_ref_2 - q_2*q_ref_1 + q_3*q_ref_0;
+    const double t7 = t3*t4;
+    const int x2 = ((x0 > 0.0) && (fabs(t5) < x1) && (fabs(t6) < x1) && (fabs(t7) < x1));
+    const double t8 = ((x2) ? (x0) : (1.0));
+    const double x3 = (1.0/(t8));
+    const double t9 = t5*x3;
+    const double t10 = t6*x3;
+    const double t11 = t7*x3;
+    const double t12 = (t10*t10) + (t11*t11) + (t9*t9);
+    const int x4 = ((!x2) && (!((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0))));
+    const double t13 = hypot(hypot(((x4) ? (t5) : (1.0)), ((x4) ? (t6) : (0.0))), ((x4) ? (t7) : (0.0)));
+    const double t14 = ((x2) ? (x3*(-t12*(-t12*(-t12*(-t12*(-t12*(-t12*((0.06666666666666667)*t12 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0)) : (atan2(t13, x0)/t13));
+    const double x5 = 2.0*t14;
+    out[0] = t5*x5;
+    out[1] = t6*x5;
+    out[2] = t7*x5;
+}
+
+/* spec entry: attitude_error_rotvec (value and Jacobians); 464 operations */
+void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double t4 = (((t0 < 0.0)) ? (-1.0) : (1.0));
+    const double x0 = t0*t4;
+    const double x1 = (0.025)*x0;
+    const double t1 = -q_0*q_ref_1 + q_1*q_ref_0 + q_2*q_ref_3 - q_3*q_ref_2;
+    const double t5 = t1*t4;
+    const double t2 = -q_0*q_ref_2 - q_1*q_ref_3 + q_2*q_ref_0 + q_3*q_ref_1;
+    const double t6 = t2*t4;
+    const double t3 = -q_0*q_ref_3 + q_1*q_ref_2 - q_2*q_ref_1 + q_3*q_ref_0;
+    const double t7 = t3*t4;
+    const int x2 = ((x0 > 0.0) && (fabs(t5) < x1) && (fabs(t6) < x1) && (fabs(t7) < x1));
+    const double t8 = ((x2) ? (x0) : (1.0));
+    const double x3 = (1.0/(t8));
+    const double t9 = t5*x3;
+    const double t10 = t6*x3;
+    const double t11 = t7*x3;
+    const double t12 = (t10*t10) + (t11*t11) + (t9*t9);
+    const double x9 = t12*((0.06666666666666667)*t12 + 0.07692307692307693) + 0.09090909090909091;
+    const double x10 = -t12*x9;
+    const double x11 = t12*(0.1111111111111111 - x10) + 0.14285714285714285;
+    const double x12 = -t12*x11;
+    const double x13 = t12*(0.2 - x12) + 0.3333333333333333;
+    const double x14 = t12*x13 + 1.0;
+    const int x4 = ((!x2) && (!((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0))));
+    const double x5 = ((x4) ? (t5) : (1.0));
+    const double x6 = ((x4) ? (t6) : (0.0));
+    const double x7 = ((x4) ? (t7) : (0.0));
+    const double x8 = hypot(hypot(x5, x6), x7);
+    const double t13 = x8;
+    const double x15 = (1.0/(t13));
+    const double x16 = atan2(t13, x0);
+    const double t14 = ((x2) ? (x14*x3) : (x15*x16));
+    const double x43 = 2.0*t14;
+    if (d_q != NULL || d_q_ref != NULL) {
+        const double x25 = ((x2) ? (t4) : (0.0));
+        const double x26 = (1.0/(t8*t8));
+        const double x27 = t5*x26;
+        const double x28 = t6*x26;
+        const double x29 = t7*x26;
+        const double x30 = 2.0*t10;
+        const double x31 = 2.0*t11;
+        const double x32 = 2.0*t9;
+        const double x33 = ((x4) ? (1.0) : (0.0))/x8;
+        const double x34 = x33*x5;
+        const double x35 = x33*x6;
+        const double x36 = x33*x7;
+        const double x37 = ((x2) ? (x3*(-t12*(-t12*(-t12*(-t12*(-t12*(-0.13333333333333333*t12 - 0.07692307692307693) + x9) + x10 - 0.1111111111111111) + x11) + x12 - 0.2) + x13)) : (0.0));
+        const double x38 = (t13*t13);
+        const double x39 = (1.0/(((t0*t0)*(t4*t4) + x38)));
+        const double x40 = ((x2) ? (0.0) : (x0*x15*x39 - x16/x38));
+        const double x41 = ((x2) ? (-x14*x26) : (0.0));
+        const double x42 = ((x2) ? (0.0) : (-t4*x39));
+        const double x44 = 2.0*t5;
+        const double x45 = 2.0*t6;
+        const double x46 = 2.0*t7;
+        if (d_q != NULL) {
+            const double x17 = -q_ref_1;
+            const double t1_d0 = x17;
+            const double t5_d0 = t1_d0*t4;
+            const double t8_d0 = q_ref_0*x25;
+            const double t9_d0 = t5_d0*x3 - t8_d0*x27;
+            const double x18 = -q_ref_2;
+            const double t2_d0 = x18;
+            const double t6_d0 = t2_d0*t4;
+            const double t10_d0 = t6_d0*x3 - t8_d0*x28;
+            const double x20 = -q_ref_3;
+            const double t3_d0 = x20;
+            const double t7_d0 = t3_d0*t4;
+            const double t11_d0 = t7_d0*x3 - t8_d0*x29;
+            const double t12_d0 = t10_d0*x30 + t11_d0*x31 + t9_d0*x32;
+            const double t13_d0 = t5_d0*x34 + t6_d0*x35 + t7_d0*x36;
+            const double t14_d0 = t12_d0*x37 + t13_d0*x40 + t8_d0*x41 + q_ref_0*x42;
+            const double x21 = t4*q_ref_0;
+            const double t5_d1 = x21;
+            const double t8_d1 = q_ref_1*x25;
+            const double t9_d1 = t5_d1*x3 - t8_d1*x27;
+            const double t2_d1 = x20;
+            const double t6_d1 = t2_d1*t4;
+            const double t10_d1 = t6_d1*x3 - t8_d1*x28;
+            const double t7_d1 = t4*q_ref_2;
+            const double t11_d1 = t7_d1*x3 - t8_d1*x29;
+            const double t12_d1 = t10_d1*x30 + t11_d1*x31 + t9_d1*x32;
+            const double t13_d1 = t5_d1*x34 + t6_d1*x35 + t7_d1*x36;
+            const double t14_d1 = t12_d1*x37 + t13_d1*x40 + t8_d1*x41 + q_ref_1*x42;
+            const double t5_d2 = t4*q_ref_3;
+            const double t8_d2 = q_ref_2*x25;
+            const double t9_d2 = t5_d2*x3 - t8_d2*x27;
+            const double t6_d2 = x21;
+            const double t10_d2 = t6_d2*x3 - t8_d2*x28;
+            const double t3_d2 = x17;
+            const double t7_d2 = t3_d2*t4;
+            const double t11_d2 = t7_d2*x3 - t8_d2*x29;
+            const double t12_d2 = t10_d2*x30 + t11_d2*x31 + t9_d2*x32;
+            const double t13_d2 = t5_d2*x34 + t6_d2*x35 + t7_d2*x36;
+            const double t14_d2 = t12_d2*x37 + t13_d2*x40 + t8_d2*x41 + q_ref_2*x42;
+            const double t1_d3 = x18;
+            const double t5_d3 = t1_d3*t4;
+            const double t8_d3 = q_ref_3*x25;
+            const double t9_d3 = t5_d3*x3 - t8_d3*x27;
+            const double t6_d3 = t4*q_ref_1;
+            const double t10_d3 = t6_d3*x3 - t8_d3*x28;
+            const double t7_d3 = x21;
+            const double t11_d3 = t7_d3*x3 - t8_d3*x29;
+            const double t12_d3 = t10_d3*x30 + t11_d3*x31 + t9_d3*x32;
+            const double t13_d3 = t5_d3*x34 + t6_d3*x35 + t7_d3*x36;
+            const double t14_d3 = t12_d3*x37 + t13_d3*x40 + t8_d3*x41 + q_ref_3*x42;
+            d_q[0] = t14_d0*x44 + t5_d0*x43;
+            d_q[1] = t14_d1*x44 + t5_d1*x43;
+            d_q[2] = t14_d2*x44 + t5_d2*x43;
+            d_q[3] = t14_d3*x44 + t5_d3*x43;
+            d_q[4] = t14_d0*x45 + t6_d0*x43;
+            d_q[5] = t14_d1*x45 + t6_d1*x43;
+            d_q[6] = t14_d2*x45 + t6_d2*x43;
+            d_q[7] = t14_d3*x45 + t6_d3*x43;
+            d_q[8] = t14_d0*x46 + t7_d0*x43;
+            d_q[9] = t14_d1*x46 + t7_d1*x43;
+            d_q[10] = t14_d2*x46 + t7_d2*x43;
+            d_q[11] = t14_d3*x46 + t7_d3*x43;
+        }
+        if (d_q_ref != NULL) {
+            const double x22 = t4*q_1;
+            const double t5_d4 = x22;
+            const double t8_d4 = q_0*x25;
+            const double t9_d4 = t5_d4*x3 - t8_d4*x27;
+            const double x23 = t4*q_2;
+            const double t6_d4 = x23;
+            const double t10_d4 = t6_d4*x3 - t8_d4*x28;
+            const double x24 = t4*q_3;
+            const double t7_d4 = x24;
+            const double t11_d4 = t7_d4*x3 - t8_d4*x29;
+            const double t12_d4 = t10_d4*x30 + t11_d4*x31 + t9_d4*x32;
+            const double t13_d4 = t5_d4*x34 + t6_d4*x35 + t7_d4*x36;
+            const double t14_d4 = t12_d4*x37 + t13_d4*x40 + t8_d4*x41 + q_0*x42;
+            const double x19 = -q_0;
+            const double t1_d5 = x19;
+            const double t5_d5 = t1_d5*t4;
+            const double t8_d5 = q_1*x25;
+            const double t9_d5 = t5_d5*x3 - t8_d5*x27;
+            const double t6_d5 = x24;
+            const double t10_d5 = t6_d5*x3 - t8_d5*x28;
+            const double t3_d5 = -q_2;
+            const double t7_d5 = t3_d5*t4;
+            const double t11_d5 = t7_d5*x3 - t8_d5*x29;
+            const double t12_d5 = t10_d5*x30 + t11_d5*x31 + t9_d5*x32;
+            const double t13_d5 = t5_d5*x34 + t6_d5*x35 + t7_d5*x36;
+            const double t14_d5 = t12_d5*x37 + t13_d5*x40 + t8_d5*x41 + q_1*x42;
+            const double t1_d6 = -q_3;
+            const double t5_d6 = t1_d6*t4;
+            const double t8_d6 = q_2*x25;
+            const double t9_d6 = t5_d6*x3 - t8_d6*x27;
+            const double t2_d6 = x19;
+            const double t6_d6 = t2_d6*t4;
+            const double t10_d6 = t6_d6*x3 - t8_d6*x28;
+            const double t7_d6 = x22;
+            const double t11_d6 = t7_d6*x3 - t8_d6*x29;
+            const double t12_d6 = t10_d6*x30 + t11_d6*x31 + t9_d6*x32;
+            const double t13_d6 = t5_d6*x34 + t6_d6*x35 + t7_d6*x36;
+            const double t14_d6 = t12_d6*x37 + t13_d6*x40 + t8_d6*x41 + q_2*x42;
+            const double t5_d7 = x23;
+            const double t8_d7 = q_3*x25;
+            const double t9_d7 = t5_d7*x3 - t8_d7*x27;
+            const double t2_d7 = -q_1;
+            const double t6_d7 = t2_d7*t4;
+            const double t10_d7 = t6_d7*x3 - t8_d7*x28;
+            const double t3_d7 = x19;
+            const double t7_d7 = t3_d7*t4;
+            const double t11_d7 = t7_d7*x3 - t8_d7*x29;
+            const double t12_d7 = t10_d7*x30 + t11_d7*x31 + t9_d7*x32;
+            const double t13_d7 = t5_d7*x34 + t6_d7*x35 + t7_d7*x36;
+            const double t14_d7 = t12_d7*x37 + t13_d7*x40 + t8_d7*x41 + q_3*x42;
+            d_q_ref[0] = t14_d4*x44 + t5_d4*x43;
+            d_q_ref[1] = t14_d5*x44 + t5_d5*x43;
+            d_q_ref[2] = t14_d6*x44 + t5_d6*x43;
+            d_q_ref[3] = t14_d7*x44 + t5_d7*x43;
+            d_q_ref[4] = t14_d4*x45 + t6_d4*x43;
+            d_q_ref[5] = t14_d5*x45 + t6_d5*x43;
+            d_q_ref[6] = t14_d6*x45 + t6_d6*x43;
+            d_q_ref[7] = t14_d7*x45 + t6_d7*x43;
+            d_q_ref[8] = t14_d4*x46 + t7_d4*x43;
+            d_q_ref[9] = t14_d5*x46 + t7_d5*x43;
+            d_q_ref[10] = t14_d6*x46 + t7_d6*x43;
+            d_q_ref[11] = t14_d7*x46 + t7_d7*x43;
+        }
+    }
+    out[0] = t5*x43;
+    out[1] = t6*x43;
+    out[2] = t7*x43;
+}
+

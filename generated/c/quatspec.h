@@ -650,6 +650,54 @@ void qs_random_uniform(double r1, double r2, double r3, double out[4]);
  */
 void qs_random_uniform_with_jacobians(double r1, double r2, double r3, double out[4], double *d_r1, double *d_r2, double *d_r3);
 
+/* attitude_error_dot: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 9.
+ */
+void qs_attitude_error_dot(const double q[4], const double q_ref[4], double *out);
+
+/* attitude_error_dot_with_jacobians: 1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
+ * Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
+ * Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[4], double *out, double *d_q, double *d_q_ref);
+
+/* attitude_error_vec: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 33.
+ */
+void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[3]);
+
+/* attitude_error_vec_with_jacobians: sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
+ * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
+ * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 59.
+ */
+void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
+
+/* attitude_error_rotvec: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 |q| |q_ref|).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 95.
+ */
+void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
+
+/* attitude_error_rotvec_with_jacobians: Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
+ * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
+ * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 |q| |q_ref|).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 464.
+ */
+void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
+
 #ifdef __cplusplus
 }
 #endif

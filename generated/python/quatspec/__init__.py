@@ -22,6 +22,7 @@ from .kinematics import *  # noqa: F401,F403
 from .metrics import *  # noqa: F401,F403
 from .rotation import *  # noqa: F401,F403
 from .sampling import *  # noqa: F401,F403
+from .attitude_error import *  # noqa: F401,F403
 from ._random import random  # noqa: F401
 
 CONVENTIONS = {
@@ -78,4 +79,7 @@ OPERATIONS = (
     "from_rotvec",
     "to_rotvec",
     "random_uniform",
+    "attitude_error_dot",
+    "attitude_error_vec",
+    "attitude_error_rotvec",
 )
