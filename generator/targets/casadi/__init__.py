@@ -1,0 +1,196 @@
+"""CasADi target: the `quatspec.casadi` subpackage, one module per spec group.
+
+Every op becomes a Python function of CasADi SX, MX or DM arguments (or numbers, lists,
+NumPy arrays) that builds its result with CasADi free functions only: where() becomes
+``casadi.if_else``, And/Or/Not ``logic_and``/``logic_or``/``logic_not``, Norm nested
+``casadi.hypot``, relations ``casadi.lt``/``le``/``eq``/...; constants are printed as exact
+doubles.  There is no preallocation, no ``SX.sym`` and no Python branching on values, so the
+same code builds SX graphs, MX graphs and DM numbers, and CasADi's own AD (first and second
+order) sees the spec's safe arguments: both sides of every ``if_else`` stay finite.
+
+The lowered program (CSE'd assignments) is the one the C and NumPy targets print, so all
+targets compute the same sequence of operations.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import jinja2
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from ...printing import doc_lines, double_literal, local_name
+
+NAME = "casadi"
+OUT_DIR = "python/quatspec/casadi"
+
+_FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
+          "atan2": "atan2", "asin": "asin", "acos": "acos", "atan": "atan", "sqrt": "sqrt"}
+_RELS = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "==": "eq", "!=": "ne"}
+
+
+class Printer(PythonCodePrinter):
+    """Python source over CasADi free functions (module imported as ``ca``)."""
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
+        self.module_imports.clear()
+
+    def _print_Symbol(self, e):
+        return local_name(e)
+
+    def _print_Rational(self, e):
+        return double_literal(e)
+
+    def _print_Integer(self, e):
+        return double_literal(e)
+
+    def _print_Float(self, e):
+        return double_literal(e)
+
+    def _print_Pi(self, e):
+        return double_literal(sp.pi)
+
+    def _print_BooleanTrue(self, e):
+        raise NotImplementedError("casadi printer: a literal True survived lowering")
+
+    _print_BooleanFalse = _print_BooleanTrue
+
+    def _print_Pow(self, e, rational=False):
+        base, ex = e.args
+        b = self.parenthesize(base, 100)
+        if ex == sp.Rational(1, 2):
+            return f"ca.sqrt({self._print(base)})"
+        if ex == -sp.Rational(1, 2):
+            return f"(1.0/ca.sqrt({self._print(base)}))"
+        if ex.is_Integer and 1 <= ex <= 4:
+            return "(" + "*".join([b] * int(ex)) + ")"
+        if ex.is_Integer and -4 <= ex <= -1:
+            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
+        return f"ca.power({self._print(base)}, {self._print(ex)})"
+
+    def _print_Norm(self, e):
+        a = [self._print(x) for x in e.args]
+        if len(a) == 2:
+            return f"ca.hypot({a[0]}, {a[1]})"
+        if len(a) == 3:
+            return f"ca.hypot(ca.hypot({a[0]}, {a[1]}), {a[2]})"
+        return f"ca.hypot(ca.hypot({a[0]}, {a[1]}), ca.hypot({a[2]}, {a[3]}))"
+
+    def _print_log1p(self, e):
+        return f"ca.log1p({self._print(e.args[0])})"
+
+    def _print_Piecewise(self, e):
+        *pieces, (last, cond) = e.args
+        if cond is not sp.true:
+            raise NotImplementedError("casadi printer: Piecewise without an otherwise branch")
+        out = self._print(last)
+        for a, c in reversed(pieces):
+            out = f"ca.if_else({self._print(c)}, {self._print(a)}, {out})"
+        return out
+
+    def _print_Relational(self, e):
+        return f"ca.{_RELS[e.rel_op]}({self._print(e.lhs)}, {self._print(e.rhs)})"
+
+    def _logic(self, fn, args):
+        out = self._print(args[0])
+        for a in args[1:]:
+            out = f"ca.{fn}({out}, {self._print(a)})"
+        return out
+
+    def _print_And(self, e):
+        return self._logic("logic_and", e.args)
+
+    def _print_Or(self, e):
+        return self._logic("logic_or", e.args)
+
+    def _print_Not(self, e):
+        return f"ca.logic_not({self._print(e.args[0])})"
+
+    def _print_Abs(self, e):
+        return f"ca.fabs({self._print(e.args[0])})"
+
+    def _print_Function(self, e):
+        name = _FUNCS.get(e.func.__name__)
+        if name is None:
+            raise NotImplementedError(f"casadi printer: no rendering for {e.func.__name__}")
+        return f"ca.{name}(" + ", ".join(self._print(a) for a in e.args) + ")"
+
+    _print_sin = _print_cos = _print_tan = _print_exp = _print_log = _print_Function
+    _print_atan2 = _print_asin = _print_acos = _print_atan = _print_Function
+
+    def _print_sign(self, e):
+        raise NotImplementedError("casadi printer: write sign() with where() in the spec")
+
+
+def _dims(shape):
+    """CasADi (rows, cols) of a spec shape: scalars 1x1, vectors columns, matrices as is."""
+    if shape == ():
+        return (1, 1)
+    if len(shape) == 1:
+        return (shape[0], 1)
+    return tuple(shape)
+
+
+def _function(lw, printer, jac):
+    op = lw.op
+    used = lw.free_symbols()
+    body = []
+    for a, syms in zip(op.inputs, lw.inputs):
+        if a.shape == ():
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                idx = i if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
+                body.append(f"{local_name(s)} = {a.name}[{idx}]")
+    blocks = [lw.values]
+    if jac:
+        blocks += [lw.shared_jacobian_temps] + list(lw.jacobian_temps)
+    for block in blocks:
+        for asg in block:
+            body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
+    results = []
+    k = 0
+    for a in op.outputs:
+        items = [printer.doprint(lw.outputs[k + i]) for i in range(a.size)]
+        k += a.size
+        results.append((a.name, _dims(a.shape), items))
+    if jac:
+        for a, rows in zip(op.inputs, lw.jacobians):
+            items = [printer.doprint(e) for row in rows for e in row]
+            results.append((f"d_{a.name}", (op.out_size, a.size), items))
+    return body, results
+
+
+def render(ops, lowered, conventions):
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    printer = Printer()
+    groups: dict = {}
+    for op in ops:
+        groups.setdefault(op.group, []).append(op)
+    files = {}
+    for group, members in groups.items():
+        funcs = []
+        for op in members:
+            for jac in (False, True):
+                body, results = _function(lowered[(op.name, jac)], printer, jac)
+                funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results,
+                              "dims": [_dims(a.shape) for a in op.inputs]})
+        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
+    signatures = {
+        op.name: {
+            "inputs": [(a.name, _dims(a.shape)) for a in op.inputs],
+            "outputs": [(a.name, _dims(a.shape)) for a in op.outputs],
+            "group": op.group,
+        }
+        for op in ops
+    }
+    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, signatures=signatures)
+    files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
+    return files
