@@ -1,0 +1,254 @@
+"""Shared inputs and comparisons for the CasADi tests (not a test module itself).
+
+Expected values come only from ``conformance.reference`` (the spec at 60 digits).  The
+error measure is the project's normwise one: max |got - expected| / (eps * scale), with
+scale = the op's error_scale if it has one, else max |expected| (at least ``TINY``).
+Non-finite expected entries must be matched exactly (NaN by NaN, inf by the same inf).
+"""
+from __future__ import annotations
+
+import functools
+import math
+import sys
+from pathlib import Path
+
+import mpmath
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "generated" / "python"))
+sys.path.insert(0, str(ROOT))
+
+import quatspec  # noqa: E402
+
+assert Path(quatspec.__file__).resolve().is_relative_to(ROOT), (
+    f"tests import quatspec from {quatspec.__file__}, not from {ROOT}/generated/python")
+
+import spec  # noqa: E402
+from conformance import reference  # noqa: E402
+
+EPS = 2.0**-52
+TINY = 2.0**-1022
+
+AXES = [np.array([1.0, 0.0, 0.0]), np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0),
+        np.array([0.6, -0.8, 0.0])]
+# rotation angles of the edge cases: identity, tiny, underflowing, near pi, generic
+EDGE_ANGLES = [0.0, 1e-8, 1e-300, math.pi - 1e-6, 1.0, 2.5]
+
+
+def quat_of(axis, angle):
+    """A double quaternion (rounded, so not exactly unit) of a rotation."""
+    return np.concatenate([[math.cos(angle / 2)], math.sin(angle / 2) * np.asarray(axis)])
+
+
+def hamilton(q, p):
+    qw, qx, qy, qz = q
+    pw, px, py, pz = p
+    return np.array([qw * pw - qx * px - qy * py - qz * pz, qx * pw + qw * px - qz * py + qy * pz,
+                     qy * pw + qz * px + qw * py - qx * pz, qz * pw - qy * px + qx * py + qw * pz])
+
+
+def rng_quats(rng, n):
+    out = rng.normal(size=(n, 4))
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def edge_quats():
+    """Edge rotations: each angle about each axis, as q, -q, plus w = +0 exactly."""
+    out = []
+    for k, a in enumerate(EDGE_ANGLES):
+        q = quat_of(AXES[k % len(AXES)], a)
+        out += [q, -q]
+    out.append(np.array([0.0, 0.0, 0.6, -0.8]))  # exactly 180 deg, w = +0
+    return out
+
+
+def _matrix(q):
+    return np.asarray(quatspec.to_matrix(q / np.linalg.norm(q)), dtype=float)
+
+
+def _scalars(name, rng):
+    table = {
+        "t": [0.0, 0.5, 1.0, -0.5, 1.5, 0.3],
+        "dt": [0.1, 1e-3, 2.0, -0.25],
+        "s": [2.0, -0.5, 1e-8],
+        "angle": [0.0, 1e-8, 1.0, math.pi - 1e-6, 3.0, -2.0],
+        "r1": [0.25, 0.5, 0.9], "r2": [0.1, 0.6, 0.99], "r3": [0.3, 0.75, 0.05],
+    }
+    return table[name] + list(rng.uniform(0.05, 0.95, 2))
+
+
+def cases(name, n_random=4, seed=1):
+    """Inputs ({arg: float or flat list}) for op ``name``: edge cases then random ones."""
+    op = spec.OPS[name]
+    rng = np.random.default_rng(seed + sum(map(ord, name)))
+    edges = edge_quats()
+    rand = list(rng_quats(rng, n_random))
+    vecs = [np.zeros(3)] + [a * AXES[k % 3] for k, a in enumerate(EDGE_ANGLES + [4.0])]
+    vecs += list(rng.normal(size=(n_random, 3)))
+    qs = [a.name for a in op.inputs if a.shape == (4,)]
+    rows = []
+    if len(qs) >= 2:
+        # pairs: the second is the first rotated by an edge rotation (q and -q, too)
+        base = rand + [np.array([1.0, 0.0, 0.0, 0.0])]
+        for k, rel in enumerate(edges):
+            q0 = base[k % len(base)]
+            rows.append({qs[0]: q0, qs[1]: hamilton(q0, rel)})
+        for k in range(n_random):
+            rows.append({qs[0]: rand[k], qs[1]: rand[(k + 1) % n_random]})
+    elif len(qs) == 1:
+        rows = [{qs[0]: q} for q in edges + rand]
+    n = max(len(rows), 1)
+    rows = rows or [{} for _ in range(len(vecs))]
+    out = []
+    for k in range(max(n, len(rows))):
+        row = dict(rows[k])
+        for j, a in enumerate(op.inputs):
+            if a.name in row:
+                continue
+            if a.shape == (3,):
+                row[a.name] = vecs[(k + j) % len(vecs)]
+            elif a.shape == (3, 3):
+                row[a.name] = _matrix((edges + rand)[k % len(edges + rand)])
+            elif a.shape == ():
+                vals = _scalars(a.name, rng)
+                row[a.name] = vals[(k + j) % len(vals)]
+        out.append({key: (float(v) if np.ndim(v) == 0 else [float(x) for x in np.ravel(v)])
+                    for key, v in row.items()})
+    if name in ("from_matrix",):  # exact 180 deg matrices hit each branch and the ties
+        for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, 1.0, 1.0]):
+            out.append({"R": list(np.diag(d).ravel())})
+    return out
+
+
+def _key(inputs):
+    return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in sorted(inputs.items()))
+
+
+@functools.lru_cache(maxsize=None)
+def _reference(name, key):
+    return reference.evaluate(name, {k: (list(v) if isinstance(v, tuple) else v) for k, v in key}, True)
+
+
+def expected(name, inputs):
+    """(outputs, jacobians) of the spec at 60 digits, cached."""
+    return _reference(name, _key(inputs))
+
+
+@functools.lru_cache(maxsize=None)
+def _scale(name, key):
+    return reference.error_scale(name, {k: (list(v) if isinstance(v, tuple) else v) for k, v in key})
+
+
+def value_scale(name, inputs):
+    return _scale(name, _key(inputs))
+
+
+def normwise_error(exp, got, scale=None):
+    """Error in eps of ``got`` (floats) against ``exp`` (mpf), or inf on a non-finite mismatch."""
+    got = [float(g) for g in got]
+    if len(exp) != len(got):
+        raise AssertionError(f"length {len(got)} != expected {len(exp)}")
+    finite = []
+    for e, g in zip(exp, got):
+        if mpmath.isnan(e):
+            if not math.isnan(g):
+                return math.inf
+        elif mpmath.isinf(e):
+            if g != float(e):
+                return math.inf
+        else:
+            if not math.isfinite(g):
+                return math.inf
+            finite.append((e, g))
+    if not finite:
+        return 0.0
+    if scale is None:
+        scale = max(abs(e) for e, _ in finite)
+    scale = max(mpmath.mpf(scale), mpmath.mpf(TINY))
+    err = max(abs(mpmath.mpf(g) - e) for e, g in finite)
+    return float(err / (EPS * scale))
+
+
+def flat(x):
+    """A CasADi DM (or number) as a flat row-major list of floats."""
+    a = np.array(x, dtype=float)
+    return list(a.ravel())
+
+
+def jacobian_error(name, inputs, arg, exp, got):
+    """Normwise error in eps of the Jacobian block d_<arg>.
+
+    Scale: max(max |expected block|, S / |arg|), S = the value's error scale (error_scale,
+    else max |expected output|), |arg| = the argument's norm (1 if it is 0).  A column
+    d out / d x can only be known to (rounding error of out) / |x|: e.g. omega_body's
+    d_dt = -omega/dt at q1 = -q0, where omega rounds to ~eps and d_dt is exactly 0.
+    """
+    outs, _ = expected(name, inputs)
+    op = spec.OPS[name]
+    s = value_scale(name, inputs)
+    if s is None:
+        vals = [abs(x) for o in op.outputs for x in outs[o.name] if mpmath.isfinite(x)]
+        s = max(vals) if vals else mpmath.mpf(0)
+    v = inputs[arg]
+    size = abs(v) if not isinstance(v, list) else math.sqrt(sum(x * x for x in v))
+    size = size if size > 0 else 1.0
+    finite = [abs(e) for e in exp if mpmath.isfinite(e)]
+    scale = max(max(finite) if finite else mpmath.mpf(0), mpmath.mpf(s) / mpmath.mpf(size))
+    return normwise_error(exp, got, scale)
+
+
+def on_ridge(name, inputs):
+    """Pairs whose branch is decided by rounding: the distances' switch between |e| and |f|
+    at q.p = 0 (rotations 180 deg apart), where the Jacobian jumps (sign of min branch)."""
+    if not name.startswith("distance_"):
+        return False
+    q, p = np.array(inputs["q"]), np.array(inputs["p"])
+    return abs(q @ p) < 1e-12 * np.linalg.norm(q) * np.linalg.norm(p)
+
+
+def antipodal(name, inputs):
+    """slerp's singular set q1 = -q0 (exactly, in doubles), where the value is
+    discontinuous: the double product q1 (x) q0* keeps ~1e-17 of rounding in its vector
+    part, so any double implementation turns about that noise axis, the spec about x."""
+    return name == "slerp" and np.array_equal(np.array(inputs["q1"]), -np.array(inputs["q0"]))
+
+
+# Spec numerics problems found by these tests (reported; spec/ entries are not ours to fix):
+# (op, predicate on the inputs, symptom).  The tests assert that these still fail (strict
+# xfail), so a fix in the spec shows up as a failure asking to remove the entry.
+def _q_is(*q):
+    return lambda i: tuple(i.get("q", ())) == q
+
+
+def _near_antipodal(i):
+    q0, q1 = np.array(i["q0"]), np.array(i["q1"])
+    return 0 < np.linalg.norm(q0 + q1) < 1e-6
+
+
+KNOWN_SPEC_ISSUES = [
+    ("log", _q_is(-1.0, -3e-301, 4e-301, -0.0),
+     "d_q overflows to +-inf/NaN at |v| = 5e-301 near the negative real axis; the spec's Jacobian is finite (~4e300)"),
+    ("power", _q_is(-1.0, -3e-301, 4e-301, -0.0),
+     "d_q overflows to +-inf/NaN (log's Jacobian at |v| = 5e-301, w < 0); the spec's Jacobian is finite"),
+    ("to_axis_angle", lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
+     "d_q (axis rows) overflows to +-inf/NaN at angle 1e-300 (q and -q); the spec's Jacobian is finite (~2e300)"),
+    ("slerp", _near_antipodal,
+     "q1 = -(q0 rotated by 1e-8): ~4e7 eps; ill-conditioned (~1/|Im(q1 q0*)|), the 16 eps tolerance cannot hold there"),
+]
+
+
+def known_issue(name, inputs):
+    for op, pred, why in KNOWN_SPEC_ISSUES:
+        if name == op and pred(inputs):
+            return why
+    return None
+
+
+def call_args(name, inputs):
+    """Positional arguments for quatspec.casadi: lists, the matrix as a 3x3 array."""
+    out = []
+    for a in spec.OPS[name].inputs:
+        v = inputs[a.name]
+        out.append(np.array(v).reshape(3, 3) if a.shape == (3, 3) else v)
+    return out
