@@ -252,3 +252,44 @@ def call_args(name, inputs):
         v = inputs[a.name]
         out.append(np.array(v).reshape(3, 3) if a.shape == (3, 3) else v)
     return out
+
+
+def flat_graph(name, kind):
+    """(x, y, J_derived): op ``name`` of one concatenated input x (matrix args row-major),
+    outputs flattened row-major into y, and the spec's derived Jacobian dy/dx."""
+    import casadi as ca
+    import quatspec.casadi as qc
+
+    op = spec.OPS[name]
+    x = getattr(ca, kind).sym("x", sum(a.size for a in op.inputs))
+    args, k = [], 0
+    for a in op.inputs:
+        piece = x[k:k + a.size]
+        k += a.size
+        args.append(ca.reshape(piece, 3, 3).T if a.shape == (3, 3) else piece)
+    res = getattr(qc, name + "_with_jacobians")(*args)
+    n_out = len(op.outputs)
+    y = ca.vertcat(*[ca.vec(o.T) for o in res[:n_out]])
+    return x, y, ca.horzcat(*res[n_out:])
+
+
+def flat_inputs(name, inputs):
+    return [v for a in spec.OPS[name].inputs
+            for v in (inputs[a.name] if isinstance(inputs[a.name], list) else [inputs[a.name]])]
+
+
+def unflat_inputs(name, xs):
+    out, k = {}, 0
+    for a in spec.OPS[name].inputs:
+        out[a.name] = xs[k] if a.shape == () else list(xs[k:k + a.size])
+        k += a.size
+    return out
+
+
+def reference_jacobian(name, inputs):
+    """The spec's full Jacobian dy/dx (rows: flat outputs; columns: flat inputs), mpf."""
+    op = spec.OPS[name]
+    _, jacs = reference.evaluate(name, inputs, True)
+    n = op.out_size
+    blocks = [(jacs[f"d_{a.name}"], a.size) for a in op.inputs]
+    return [[x for blk, size in blocks for x in blk[i * size:(i + 1) * size]] for i in range(n)]

@@ -2,8 +2,8 @@
 
 Every op becomes a Python function of CasADi SX, MX or DM arguments (or numbers, lists,
 NumPy arrays) that builds its result with CasADi free functions only: where() becomes
-``casadi.if_else``, And/Or/Not ``logic_and``/``logic_or``/``logic_not``, Norm nested
-``casadi.hypot``, relations ``casadi.lt``/``le``/``eq``/...; constants are printed as exact
+``casadi.if_else``, And/Or/Not ``logic_and``/``logic_or``/``logic_not``, Norm ``hypot``
+(2 arguments) or the max-scaled ``_support.norm`` (3, 4: AD-safe, see _print_Norm), relations ``casadi.lt``/``le``/``eq``/...; constants are printed as exact
 doubles.  There is no preallocation, no ``SX.sym`` and no Python branching on values, so the
 same code builds SX graphs, MX graphs and DM numbers, and CasADi's own AD (first and second
 order) sees the spec's safe arguments: both sides of every ``if_else`` stay finite.
@@ -70,12 +70,15 @@ class Printer(PythonCodePrinter):
         return f"ca.power({self._print(base)}, {self._print(ex)})"
 
     def _print_Norm(self, e):
+        # Not nested hypot for 3 or 4 arguments: CasADi differentiates hypot(hypot(a, b),
+        # hypot(c, d)) through the inner a/hypot(a, b), which is 0/0 wherever one inner pair
+        # is zero (normalize at the identity, any axis-aligned vector), although the Norm
+        # itself is smooth there.  _support.norm scales by the largest |argument| instead:
+        # same overflow/underflow safety, derivatives singular only where all are zero.
         a = [self._print(x) for x in e.args]
         if len(a) == 2:
             return f"ca.hypot({a[0]}, {a[1]})"
-        if len(a) == 3:
-            return f"ca.hypot(ca.hypot({a[0]}, {a[1]}), {a[2]})"
-        return f"ca.hypot(ca.hypot({a[0]}, {a[1]}), ca.hypot({a[2]}, {a[3]}))"
+        return "_s.norm(" + ", ".join(a) + ")"
 
     def _print_log1p(self, e):
         return f"ca.log1p({self._print(e.args[0])})"

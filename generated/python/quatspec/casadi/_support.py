@@ -60,6 +60,24 @@ def prepare(op, specs):
     return tuple(_convert(op, name, value, dims, kind) for name, value, dims in specs), kind
 
 
+def norm(*xs):
+    """Euclidean norm of 3 or 4 expressions, scaled by the largest |x| (no overflow or
+    underflow of the squares), ~1.3 ulp.  Unlike nested hypot its CasADi derivatives
+    x_i / norm are singular only where every x_i is zero (nested hypot gives 0/0 wherever
+    an inner pair is zero); by homogeneity the scale's own derivative cancels.  Limits:
+    derivatives overflow when the largest |x| is subnormal (< 2.2e-308), inf inputs give inf.
+    """
+    m = ca.fabs(xs[0])
+    for x in xs[1:]:
+        m = ca.fmax(m, ca.fabs(x))
+    m_safe = ca.if_else(m > 0, m, 1.0)
+    s = 0.0
+    for x in xs:
+        r = x / m_safe
+        s = s + r * r
+    return ca.if_else(m < float("inf"), m_safe * ca.sqrt(s), m)
+
+
 def pack(kind, dims, items):
     """A ``kind`` matrix of ``dims`` filled row-major from ``items`` (expressions or numbers)."""
     rows, cols = dims

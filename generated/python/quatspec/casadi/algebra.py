@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["pure", "pure_with_jacobians", "vec", "vec_with_jacobians", "negate", "negate_with_jacobians", "add", "add_with_jacobians", "sub", "sub_with_jacobians", "scale", "scale_with_jacobians", "conjugate", "conjugate_with_jacobians", "norm", "norm_with_jacobians", "dot", "dot_with_jacobians", "multiply", "multiply_with_jacobians", "normalize", "normalize_with_jacobians", "inverse", "inverse_with_jacobians", ]
@@ -327,7 +328,7 @@ def norm(q):
     q_2 = q[2]
     q_3 = q[3]
     return (
-        pack(kind, (1, 1), [ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))]),
+        pack(kind, (1, 1), [_s.norm(q_0, q_1, q_2, q_3)]),
     )[0]
 
 
@@ -346,7 +347,7 @@ def norm_with_jacobians(q):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     x1 = (1.0/(x0))
     return (
         pack(kind, (1, 1), [x0]),
@@ -476,7 +477,7 @@ def normalize(q):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    t0 = _s.norm(q_0, q_1, q_2, q_3)
     x0 = (1.0/(t0))
     return (
         pack(kind, (4, 1), [q_0*x0, q_1*x0, q_2*x0, q_3*x0]),
@@ -498,7 +499,7 @@ def normalize_with_jacobians(q):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     t0 = x0
     x2 = (1.0/(t0))
     x3 = (1.0/(t0*t0))
@@ -531,7 +532,7 @@ def inverse(q):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    t0 = _s.norm(q_0, q_1, q_2, q_3)
     x0 = (1.0/(t0*t0))
     return (
         pack(kind, (4, 1), [q_0*x0, -q_1*x0, -q_2*x0, -q_3*x0]),
@@ -553,7 +554,7 @@ def inverse_with_jacobians(q):
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     t0 = x0
     x2 = (1.0/(t0*t0))
     x3 = (1.0/(t0*t0*t0))

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["attitude_error_dot", "attitude_error_dot_with_jacobians", "attitude_error_vec", "attitude_error_vec_with_jacobians", "attitude_error_rotvec", "attitude_error_rotvec_with_jacobians", ]
@@ -183,7 +184,7 @@ def attitude_error_rotvec(q, q_ref):
     t11 = t7*x3
     t12 = (t10*t10) + (t11*t11) + (t9*t9)
     x4 = ca.logic_and(ca.logic_not(x2), ca.logic_not(ca.logic_and(ca.logic_and(ca.eq(t5, 0.0), ca.eq(t6, 0.0)), ca.eq(t7, 0.0))))
-    t13 = ca.hypot(ca.hypot(ca.if_else(x4, t5, 1.0), ca.if_else(x4, t6, 0.0)), ca.if_else(x4, t7, 0.0))
+    t13 = _s.norm(ca.if_else(x4, t5, 1.0), ca.if_else(x4, t6, 0.0), ca.if_else(x4, t7, 0.0))
     t14 = ca.if_else(x2, x3*(-t12*(-t12*(-t12*(-t12*(-t12*(-t12*((0.06666666666666667)*t12 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t13, x0)/t13)
     x5 = 2.0*t14
     return (
@@ -238,7 +239,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     x5 = ca.if_else(x4, t5, 1.0)
     x6 = ca.if_else(x4, t6, 0.0)
     x7 = ca.if_else(x4, t7, 0.0)
-    x8 = ca.hypot(ca.hypot(x5, x6), x7)
+    x8 = _s.norm(x5, x6, x7)
     t13 = x8
     x15 = (1.0/(t13))
     x16 = ca.atan2(t13, x0)

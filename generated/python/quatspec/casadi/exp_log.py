@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
@@ -29,7 +30,7 @@ def exp(q):
     t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x1 = ca.lt(t0, 0.1)
     x0 = ca.ge(t0, 0.1)
-    t1 = ca.hypot(ca.hypot(ca.if_else(x0, q_1, 1.0), ca.if_else(x0, q_2, 0.0)), ca.if_else(x0, q_3, 0.0))
+    t1 = _s.norm(ca.if_else(x0, q_1, 1.0), ca.if_else(x0, q_2, 0.0), ca.if_else(x0, q_3, 0.0))
     t2 = ca.if_else(x1, -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-4.779477332387385e-14*t0 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t1))
     t7 = t2*x2
     t3 = ca.if_else(x1, -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-2.8114572543455206e-15*t0 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t1)/t1)
@@ -72,7 +73,7 @@ def exp_with_jacobians(q):
     x1 = ca.if_else(x0, q_1, 1.0)
     x2 = ca.if_else(x0, q_2, 0.0)
     x3 = ca.if_else(x0, q_3, 0.0)
-    x4 = ca.hypot(ca.hypot(x1, x2), x3)
+    x4 = _s.norm(x1, x2, x3)
     t1 = x4
     x12 = ca.cos(t1)
     t2 = ca.if_else(x11, t0*x10 + 1.0, x12)
@@ -161,7 +162,7 @@ def log(q):
     x8 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x9 = (q_0*q_0) + x8
     x10 = ca.logic_and(ca.gt(x9, 0.5), ca.lt(x9, 2.0))
-    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))))
+    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(_s.norm(q_0, q_1, q_2, q_3)))
     x3 = ca.eq(q_1, 0.0)
     x4 = ca.eq(q_2, 0.0)
     x5 = ca.eq(q_3, 0.0)
@@ -175,7 +176,7 @@ def log(q):
     t3 = q_3*x2
     t4 = (t1*t1) + (t2*t2) + (t3*t3)
     x6 = ca.logic_and(ca.logic_not(x1), ca.logic_not(ca.logic_and(ca.logic_and(x3, x4), x5)))
-    t5 = ca.hypot(ca.hypot(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0)), ca.if_else(x6, q_3, 0.0))
+    t5 = _s.norm(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0), ca.if_else(x6, q_3, 0.0))
     t6 = ca.if_else(x1, x2*(-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t5, q_0)/t5)
     t7 = ca.if_else(x7, 3.141592653589793, t6*q_1)
     t8 = ca.if_else(x7, 0.0, t6*q_2)
@@ -205,7 +206,7 @@ def log_with_jacobians(q):
     x22 = x20 + x21
     x23 = ca.logic_and(ca.gt(x22, 0.5), ca.lt(x22, 2.0))
     x24 = ca.if_else(x23, x20 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)
-    x25 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x25 = _s.norm(q_0, q_1, q_2, q_3)
     t10 = ca.if_else(x23, (0.5)*ca.log1p(x24), ca.log(x25))
     x3 = ca.eq(q_1, 0.0)
     x4 = ca.eq(q_2, 0.0)
@@ -229,7 +230,7 @@ def log_with_jacobians(q):
     x7 = ca.if_else(x6, q_1, 1.0)
     x8 = ca.if_else(x6, q_2, 0.0)
     x9 = ca.if_else(x6, q_3, 0.0)
-    x10 = ca.hypot(ca.hypot(x7, x8), x9)
+    x10 = _s.norm(x7, x8, x9)
     t5 = x10
     x17 = (1.0/(t5))
     x18 = ca.atan2(t5, q_0)
@@ -311,7 +312,7 @@ def power(q, t):
     x8 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x9 = (q_0*q_0) + x8
     x10 = ca.logic_and(ca.gt(x9, 0.5), ca.lt(x9, 2.0))
-    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))))
+    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(_s.norm(q_0, q_1, q_2, q_3)))
     t11 = t10*t
     x13 = ca.exp(t11)
     x3 = ca.eq(q_1, 0.0)
@@ -327,7 +328,7 @@ def power(q, t):
     t3 = q_3*x2
     t4 = (t1*t1) + (t2*t2) + (t3*t3)
     x6 = ca.logic_and(ca.logic_not(x1), ca.logic_not(ca.logic_and(ca.logic_and(x3, x4), x5)))
-    t5 = ca.hypot(ca.hypot(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0)), ca.if_else(x6, q_3, 0.0))
+    t5 = _s.norm(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0), ca.if_else(x6, q_3, 0.0))
     t6 = ca.if_else(x1, x2*(-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t5, q_0)/t5)
     t7 = ca.if_else(x7, 3.141592653589793, t6*q_1)
     t12 = t7*t
@@ -338,7 +339,7 @@ def power(q, t):
     t15 = (t12*t12) + (t13*t13) + (t14*t14)
     x12 = ca.lt(t15, 0.1)
     x11 = ca.ge(t15, 0.1)
-    t16 = ca.hypot(ca.hypot(ca.if_else(x11, t12, 1.0), ca.if_else(x11, t13, 0.0)), ca.if_else(x11, t14, 0.0))
+    t16 = _s.norm(ca.if_else(x11, t12, 1.0), ca.if_else(x11, t13, 0.0), ca.if_else(x11, t14, 0.0))
     t17 = ca.if_else(x12, -t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-4.779477332387385e-14*t15 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t16))
     t22 = t17*x13
     t18 = ca.if_else(x12, -t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-2.8114572543455206e-15*t15 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t16)/t16)
@@ -374,7 +375,7 @@ def power_with_jacobians(q, t):
     x22 = x20 + x21
     x23 = ca.logic_and(ca.gt(x22, 0.5), ca.lt(x22, 2.0))
     x24 = ca.if_else(x23, x20 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)
-    x25 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x25 = _s.norm(q_0, q_1, q_2, q_3)
     t10 = ca.if_else(x23, (0.5)*ca.log1p(x24), ca.log(x25))
     t11 = t10*t
     x47 = ca.exp(t11)
@@ -400,7 +401,7 @@ def power_with_jacobians(q, t):
     x7 = ca.if_else(x6, q_1, 1.0)
     x8 = ca.if_else(x6, q_2, 0.0)
     x9 = ca.if_else(x6, q_3, 0.0)
-    x10 = ca.hypot(ca.hypot(x7, x8), x9)
+    x10 = _s.norm(x7, x8, x9)
     t5 = x10
     x17 = (1.0/(t5))
     x18 = ca.atan2(t5, q_0)
@@ -423,7 +424,7 @@ def power_with_jacobians(q, t):
     x27 = ca.if_else(x26, t12, 1.0)
     x28 = ca.if_else(x26, t13, 0.0)
     x29 = ca.if_else(x26, t14, 0.0)
-    x30 = ca.hypot(ca.hypot(x27, x28), x29)
+    x30 = _s.norm(x27, x28, x29)
     t16 = x30
     x38 = ca.cos(t16)
     t17 = ca.if_else(x37, t15*x36 + 1.0, x38)
@@ -618,7 +619,7 @@ def power_quat(q, p):
     t3 = q_3*x2
     t4 = (t1*t1) + (t2*t2) + (t3*t3)
     x6 = ca.logic_and(ca.logic_not(x1), ca.logic_not(ca.logic_and(ca.logic_and(x3, x4), x5)))
-    t5 = ca.hypot(ca.hypot(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0)), ca.if_else(x6, q_3, 0.0))
+    t5 = _s.norm(ca.if_else(x6, q_1, 1.0), ca.if_else(x6, q_2, 0.0), ca.if_else(x6, q_3, 0.0))
     t6 = ca.if_else(x1, x2*(-t4*(-t4*(-t4*(-t4*(-t4*(-t4*((0.06666666666666667)*t4 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t5, q_0)/t5)
     t7 = ca.if_else(x7, 3.141592653589793, t6*q_1)
     t8 = ca.if_else(x7, 0.0, t6*q_2)
@@ -626,7 +627,7 @@ def power_quat(q, p):
     x8 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x9 = (q_0*q_0) + x8
     x10 = ca.logic_and(ca.gt(x9, 0.5), ca.lt(x9, 2.0))
-    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))))
+    t10 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)), ca.log(_s.norm(q_0, q_1, q_2, q_3)))
     t11 = t10*p_0 - t7*p_1 - t8*p_2 - t9*p_3
     x13 = ca.exp(t11)
     t12 = t10*p_1 + t7*p_0 + t8*p_3 - t9*p_2
@@ -635,7 +636,7 @@ def power_quat(q, p):
     t15 = (t12*t12) + (t13*t13) + (t14*t14)
     x12 = ca.lt(t15, 0.1)
     x11 = ca.ge(t15, 0.1)
-    t16 = ca.hypot(ca.hypot(ca.if_else(x11, t12, 1.0), ca.if_else(x11, t13, 0.0)), ca.if_else(x11, t14, 0.0))
+    t16 = _s.norm(ca.if_else(x11, t12, 1.0), ca.if_else(x11, t13, 0.0), ca.if_else(x11, t14, 0.0))
     t17 = ca.if_else(x12, -t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-4.779477332387385e-14*t15 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t16))
     t22 = t17*x13
     t18 = ca.if_else(x12, -t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-t15*(-2.8114572543455206e-15*t15 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t16)/t16)
@@ -692,7 +693,7 @@ def power_quat_with_jacobians(q, p):
     x7 = ca.if_else(x6, q_1, 1.0)
     x8 = ca.if_else(x6, q_2, 0.0)
     x9 = ca.if_else(x6, q_3, 0.0)
-    x10 = ca.hypot(ca.hypot(x7, x8), x9)
+    x10 = _s.norm(x7, x8, x9)
     t5 = x10
     x17 = (1.0/(t5))
     x18 = ca.atan2(t5, q_0)
@@ -705,7 +706,7 @@ def power_quat_with_jacobians(q, p):
     x22 = x20 + x21
     x23 = ca.logic_and(ca.gt(x22, 0.5), ca.lt(x22, 2.0))
     x24 = ca.if_else(x23, x20 + (q_0 - 1.0)*(q_0 + 1.0), 0.0)
-    x25 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x25 = _s.norm(q_0, q_1, q_2, q_3)
     t10 = ca.if_else(x23, (0.5)*ca.log1p(x24), ca.log(x25))
     t11 = t10*p_0 - t7*p_1 - t8*p_2 - t9*p_3
     x47 = ca.exp(t11)
@@ -724,7 +725,7 @@ def power_quat_with_jacobians(q, p):
     x27 = ca.if_else(x26, t12, 1.0)
     x28 = ca.if_else(x26, t13, 0.0)
     x29 = ca.if_else(x26, t14, 0.0)
-    x30 = ca.hypot(ca.hypot(x27, x28), x29)
+    x30 = _s.norm(x27, x28, x29)
     t16 = x30
     x38 = ca.cos(t16)
     t17 = ca.if_else(x37, t15*x36 + 1.0, x38)

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["slerp", "slerp_with_jacobians", "slerp_shortest", "slerp_shortest_with_jacobians", ]
@@ -38,7 +39,7 @@ def slerp(q0, q1, t):
     t0 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3
     x9 = (t0*t0) + x8
     x10 = ca.logic_and(ca.gt(x9, 0.5), ca.lt(x9, 2.0))
-    t14 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (t0 - 1.0)*(t0 + 1.0), 0.0)), ca.log(ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))))
+    t14 = ca.if_else(x10, (0.5)*ca.log1p(ca.if_else(x10, x8 + (t0 - 1.0)*(t0 + 1.0), 0.0)), ca.log(_s.norm(t0, t1, t2, t3)))
     t15 = t14*t
     x13 = ca.exp(t15)
     x3 = ca.eq(t1, 0.0)
@@ -54,7 +55,7 @@ def slerp(q0, q1, t):
     t7 = t3*x2
     t8 = (t5*t5) + (t6*t6) + (t7*t7)
     x6 = ca.logic_and(ca.logic_not(x1), ca.logic_not(ca.logic_and(ca.logic_and(x3, x4), x5)))
-    t9 = ca.hypot(ca.hypot(ca.if_else(x6, t1, 1.0), ca.if_else(x6, t2, 0.0)), ca.if_else(x6, t3, 0.0))
+    t9 = _s.norm(ca.if_else(x6, t1, 1.0), ca.if_else(x6, t2, 0.0), ca.if_else(x6, t3, 0.0))
     t10 = ca.if_else(x1, x2*(-t8*(-t8*(-t8*(-t8*(-t8*(-t8*((0.06666666666666667)*t8 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t9, t0)/t9)
     t11 = ca.if_else(x7, 3.141592653589793, t1*t10)
     t16 = t11*t
@@ -65,7 +66,7 @@ def slerp(q0, q1, t):
     t19 = (t16*t16) + (t17*t17) + (t18*t18)
     x12 = ca.lt(t19, 0.1)
     x11 = ca.ge(t19, 0.1)
-    t20 = ca.hypot(ca.hypot(ca.if_else(x11, t16, 1.0), ca.if_else(x11, t17, 0.0)), ca.if_else(x11, t18, 0.0))
+    t20 = _s.norm(ca.if_else(x11, t16, 1.0), ca.if_else(x11, t17, 0.0), ca.if_else(x11, t18, 0.0))
     t21 = ca.if_else(x12, -t19*(-t19*(-t19*(-t19*(-t19*(-t19*(-t19*(-4.779477332387385e-14*t19 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t20))
     t26 = t21*x13
     t22 = ca.if_else(x12, -t19*(-t19*(-t19*(-t19*(-t19*(-t19*(-t19*(-2.8114572543455206e-15*t19 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t20)/t20)
@@ -110,7 +111,7 @@ def slerp_with_jacobians(q0, q1, t):
     x22 = x20 + x21
     x23 = ca.logic_and(ca.gt(x22, 0.5), ca.lt(x22, 2.0))
     x24 = ca.if_else(x23, x20 + (t0 - 1.0)*(t0 + 1.0), 0.0)
-    x25 = ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))
+    x25 = _s.norm(t0, t1, t2, t3)
     t14 = ca.if_else(x23, (0.5)*ca.log1p(x24), ca.log(x25))
     t15 = t14*t
     x47 = ca.exp(t15)
@@ -136,7 +137,7 @@ def slerp_with_jacobians(q0, q1, t):
     x7 = ca.if_else(x6, t1, 1.0)
     x8 = ca.if_else(x6, t2, 0.0)
     x9 = ca.if_else(x6, t3, 0.0)
-    x10 = ca.hypot(ca.hypot(x7, x8), x9)
+    x10 = _s.norm(x7, x8, x9)
     t9 = x10
     x17 = (1.0/(t9))
     x18 = ca.atan2(t9, t0)
@@ -159,7 +160,7 @@ def slerp_with_jacobians(q0, q1, t):
     x27 = ca.if_else(x26, t16, 1.0)
     x28 = ca.if_else(x26, t17, 0.0)
     x29 = ca.if_else(x26, t18, 0.0)
-    x30 = ca.hypot(ca.hypot(x27, x28), x29)
+    x30 = _s.norm(x27, x28, x29)
     t20 = x30
     x38 = ca.cos(t20)
     t21 = ca.if_else(x37, t19*x36 + 1.0, x38)
@@ -505,7 +506,7 @@ def slerp_shortest(q0, q1, t):
     t4 = t0*q0_0 + t1*q0_1 + t2*q0_2 + t3*q0_3
     x10 = (t4*t4) + x9
     x11 = ca.logic_and(ca.gt(x10, 0.5), ca.lt(x10, 2.0))
-    t18 = ca.if_else(x11, (0.5)*ca.log1p(ca.if_else(x11, x9 + (t4 - 1.0)*(t4 + 1.0), 0.0)), ca.log(ca.hypot(ca.hypot(t4, t5), ca.hypot(t6, t7))))
+    t18 = ca.if_else(x11, (0.5)*ca.log1p(ca.if_else(x11, x9 + (t4 - 1.0)*(t4 + 1.0), 0.0)), ca.log(_s.norm(t4, t5, t6, t7)))
     t19 = t18*t
     x14 = ca.exp(t19)
     x4 = ca.eq(t5, 0.0)
@@ -521,7 +522,7 @@ def slerp_shortest(q0, q1, t):
     t11 = t7*x3
     t12 = (t10*t10) + (t11*t11) + (t9*t9)
     x7 = ca.logic_and(ca.logic_not(x2), ca.logic_not(ca.logic_and(ca.logic_and(x4, x5), x6)))
-    t13 = ca.hypot(ca.hypot(ca.if_else(x7, t5, 1.0), ca.if_else(x7, t6, 0.0)), ca.if_else(x7, t7, 0.0))
+    t13 = _s.norm(ca.if_else(x7, t5, 1.0), ca.if_else(x7, t6, 0.0), ca.if_else(x7, t7, 0.0))
     t14 = ca.if_else(x2, x3*(-t12*(-t12*(-t12*(-t12*(-t12*(-t12*((0.06666666666666667)*t12 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t13, t4)/t13)
     t15 = ca.if_else(x8, 3.141592653589793, t14*t5)
     t20 = t15*t
@@ -532,7 +533,7 @@ def slerp_shortest(q0, q1, t):
     t23 = (t20*t20) + (t21*t21) + (t22*t22)
     x13 = ca.lt(t23, 0.1)
     x12 = ca.ge(t23, 0.1)
-    t24 = ca.hypot(ca.hypot(ca.if_else(x12, t20, 1.0), ca.if_else(x12, t21, 0.0)), ca.if_else(x12, t22, 0.0))
+    t24 = _s.norm(ca.if_else(x12, t20, 1.0), ca.if_else(x12, t21, 0.0), ca.if_else(x12, t22, 0.0))
     t25 = ca.if_else(x13, -t23*(-t23*(-t23*(-t23*(-t23*(-t23*(-t23*(-4.779477332387385e-14*t23 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t24))
     t30 = t25*x14
     t26 = ca.if_else(x13, -t23*(-t23*(-t23*(-t23*(-t23*(-t23*(-t23*(-2.8114572543455206e-15*t23 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t24)/t24)
@@ -582,7 +583,7 @@ def slerp_shortest_with_jacobians(q0, q1, t):
     x23 = x21 + x22
     x24 = ca.logic_and(ca.gt(x23, 0.5), ca.lt(x23, 2.0))
     x25 = ca.if_else(x24, x21 + (t4 - 1.0)*(t4 + 1.0), 0.0)
-    x26 = ca.hypot(ca.hypot(t4, t5), ca.hypot(t6, t7))
+    x26 = _s.norm(t4, t5, t6, t7)
     t18 = ca.if_else(x24, (0.5)*ca.log1p(x25), ca.log(x26))
     t19 = t18*t
     x48 = ca.exp(t19)
@@ -608,7 +609,7 @@ def slerp_shortest_with_jacobians(q0, q1, t):
     x8 = ca.if_else(x7, t5, 1.0)
     x9 = ca.if_else(x7, t6, 0.0)
     x10 = ca.if_else(x7, t7, 0.0)
-    x11 = ca.hypot(ca.hypot(x8, x9), x10)
+    x11 = _s.norm(x8, x9, x10)
     t13 = x11
     x18 = (1.0/(t13))
     x19 = ca.atan2(t13, t4)
@@ -631,7 +632,7 @@ def slerp_shortest_with_jacobians(q0, q1, t):
     x28 = ca.if_else(x27, t20, 1.0)
     x29 = ca.if_else(x27, t21, 0.0)
     x30 = ca.if_else(x27, t22, 0.0)
-    x31 = ca.hypot(ca.hypot(x28, x29), x30)
+    x31 = _s.norm(x28, x29, x30)
     t24 = x31
     x39 = ca.cos(t24)
     t25 = ca.if_else(x38, t23*x37 + 1.0, x39)

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["qdot_body", "qdot_body_with_jacobians", "qdot_world", "qdot_world_with_jacobians", "omega_body", "omega_body_with_jacobians", "omega_world", "omega_world_with_jacobians", "integrate_body", "integrate_body_with_jacobians", "integrate_world", "integrate_world_with_jacobians", "integrate_euler_body", "integrate_euler_body_with_jacobians", "integrate_euler_world", "integrate_euler_world_with_jacobians", "integrate_rk4_body", "integrate_rk4_body_with_jacobians", "integrate_rk4_world", "integrate_rk4_world_with_jacobians", ]
@@ -331,7 +332,7 @@ def integrate_body(q, omega, dt):
     t3 = (t0*t0) + (t1*t1) + (t2*t2)
     x2 = ca.lt(t3, 0.1)
     x1 = ca.ge(t3, 0.1)
-    t4 = ca.hypot(ca.hypot(ca.if_else(x1, t0, 1.0), ca.if_else(x1, t1, 0.0)), ca.if_else(x1, t2, 0.0))
+    t4 = _s.norm(ca.if_else(x1, t0, 1.0), ca.if_else(x1, t1, 0.0), ca.if_else(x1, t2, 0.0))
     t5 = ca.if_else(x2, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t4))
     t6 = ca.if_else(x2, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t4)/t4)
     t7 = t0*t6
@@ -378,7 +379,7 @@ def integrate_body_with_jacobians(q, omega, dt):
     x2 = ca.if_else(x1, t0, 1.0)
     x3 = ca.if_else(x1, t1, 0.0)
     x4 = ca.if_else(x1, t2, 0.0)
-    x5 = ca.hypot(ca.hypot(x2, x3), x4)
+    x5 = _s.norm(x2, x3, x4)
     t4 = x5
     x13 = ca.cos(t4)
     t5 = ca.if_else(x12, t3*x11 + 1.0, x13)
@@ -476,7 +477,7 @@ def integrate_world(q, omega, dt):
     t3 = (t0*t0) + (t1*t1) + (t2*t2)
     x2 = ca.lt(t3, 0.1)
     x1 = ca.ge(t3, 0.1)
-    t4 = ca.hypot(ca.hypot(ca.if_else(x1, t0, 1.0), ca.if_else(x1, t1, 0.0)), ca.if_else(x1, t2, 0.0))
+    t4 = _s.norm(ca.if_else(x1, t0, 1.0), ca.if_else(x1, t1, 0.0), ca.if_else(x1, t2, 0.0))
     t5 = ca.if_else(x2, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t4))
     t6 = ca.if_else(x2, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t4)/t4)
     t7 = t0*t6
@@ -523,7 +524,7 @@ def integrate_world_with_jacobians(q, omega, dt):
     x2 = ca.if_else(x1, t0, 1.0)
     x3 = ca.if_else(x1, t1, 0.0)
     x4 = ca.if_else(x1, t2, 0.0)
-    x5 = ca.hypot(ca.hypot(x2, x3), x4)
+    x5 = _s.norm(x2, x3, x4)
     t4 = x5
     x13 = ca.cos(t4)
     t5 = ca.if_else(x12, t3*x11 + 1.0, x13)
@@ -623,7 +624,7 @@ def integrate_euler_body(q, omega, dt):
     x4 = (0.5)*omega_2
     t2 = dt*(q_0*x3 - q_1*x4 + q_3*x0) + q_2
     t3 = dt*(q_0*x4 + q_1*x3 - q_2*x0) + q_3
-    t4 = ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))
+    t4 = _s.norm(t0, t1, t2, t3)
     x5 = (1.0/(t4))
     return (
         pack(kind, (4, 1), [t0*x5, t1*x5, t2*x5, t3*x5]),
@@ -663,7 +664,7 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
     t2 = dt*x7 + q_2
     x8 = q_0*x6 + q_1*x5 - q_2*x0
     t3 = dt*x8 + q_3
-    x9 = ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))
+    x9 = _s.norm(t0, t1, t2, t3)
     t4 = x9
     x29 = (1.0/(t4))
     x24 = (1.0/(x9))
@@ -761,7 +762,7 @@ def integrate_euler_world(q, omega, dt):
     t1 = dt*(q_0*x0 - q_2*x2 + q_3*x1) + q_1
     t2 = dt*(q_0*x1 + q_1*x2 - q_3*x0) + q_2
     t3 = dt*(q_0*x2 - q_1*x1 + q_2*x0) + q_3
-    t4 = ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))
+    t4 = _s.norm(t0, t1, t2, t3)
     x3 = (1.0/(t4))
     return (
         pack(kind, (4, 1), [t0*x3, t1*x3, t2*x3, t3*x3]),
@@ -799,7 +800,7 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
     t2 = dt*x5 + q_2
     x6 = q_0*x2 - q_1*x1 + q_2*x0
     t3 = dt*x6 + q_3
-    x7 = ca.hypot(ca.hypot(t0, t1), ca.hypot(t2, t3))
+    x7 = _s.norm(t0, t1, t2, t3)
     t4 = x7
     x27 = (1.0/(t4))
     x22 = (1.0/(x7))
@@ -929,7 +930,7 @@ def integrate_rk4_body(q, omega, dt):
     t18 = q_2 + x18*(2.0*t10 + t14 + t2 + 2.0*t6)
     t15 = -x0*x15 + x14*x3 + x17*x4
     t19 = q_3 + x18*(2.0*t11 + t15 + t3 + 2.0*t7)
-    t20 = ca.hypot(ca.hypot(t16, t17), ca.hypot(t18, t19))
+    t20 = _s.norm(t16, t17, t18, t19)
     x19 = (1.0/(t20))
     return (
         pack(kind, (4, 1), [t16*x19, t17*x19, t18*x19, t19*x19]),
@@ -997,7 +998,7 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
     t18 = q_2 + x20*(2.0*t10 + t14 + t2 + 2.0*t6)
     t15 = -x0*x15 + x1*x13 + x19*x2
     t19 = q_3 + x20*(2.0*t11 + t15 + t3 + 2.0*t7)
-    x21 = ca.hypot(ca.hypot(t16, t17), ca.hypot(t18, t19))
+    x21 = _s.norm(t16, t17, t18, t19)
     t20 = x21
     x60 = (1.0/(t20))
     x32 = (0.25)*dt
@@ -1267,7 +1268,7 @@ def integrate_rk4_world(q, omega, dt):
     t18 = q_2 + x16*(2.0*t10 + t14 + t2 + 2.0*t6)
     t15 = x0*x13 - x1*x12 + x15*x2
     t19 = q_3 + x16*(2.0*t11 + t15 + t3 + 2.0*t7)
-    t20 = ca.hypot(ca.hypot(t16, t17), ca.hypot(t18, t19))
+    t20 = _s.norm(t16, t17, t18, t19)
     x17 = (1.0/(t20))
     return (
         pack(kind, (4, 1), [t16*x17, t17*x17, t18*x17, t19*x17]),
@@ -1335,7 +1336,7 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
     t18 = q_2 + x20*(2.0*t10 + t14 + t2 + 2.0*t6)
     t15 = x0*x15 - x1*x13 + x19*x2
     t19 = q_3 + x20*(2.0*t11 + t15 + t3 + 2.0*t7)
-    x21 = ca.hypot(ca.hypot(t16, t17), ca.hypot(t18, t19))
+    x21 = _s.norm(t16, t17, t18, t19)
     t20 = x21
     x62 = (1.0/(t20))
     x32 = (0.25)*dt

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["distance_euclidean", "distance_euclidean_with_jacobians", "distance_intrinsic", "distance_intrinsic_with_jacobians", "distance_inner", "distance_inner_with_jacobians", ]
@@ -30,9 +31,9 @@ def distance_euclidean(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    t0 = _s.norm(q_0, q_1, q_2, q_3)
     x0 = (1.0/(t0))
-    t1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    t1 = _s.norm(p_0, p_1, p_2, p_3)
     t2 = -p_0 + q_0
     t3 = -p_1 + q_1
     t4 = -p_2 + q_2
@@ -56,10 +57,10 @@ def distance_euclidean(q, p):
     t18 = t9*x0 + x4
     x5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0)), ca.eq(t13, 0.0)), ca.eq(t14, 0.0))
     x6 = ca.logic_not(x5)
-    t19 = ca.if_else(x5, 0.0, ca.hypot(ca.hypot(ca.if_else(x6, t11, 1.0), ca.if_else(x6, t12, 0.0)), ca.hypot(ca.if_else(x6, t13, 0.0), ca.if_else(x6, t14, 0.0))))
+    t19 = ca.if_else(x5, 0.0, _s.norm(ca.if_else(x6, t11, 1.0), ca.if_else(x6, t12, 0.0), ca.if_else(x6, t13, 0.0), ca.if_else(x6, t14, 0.0)))
     x7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t16, 0.0)), ca.eq(t17, 0.0)), ca.eq(t18, 0.0))
     x8 = ca.logic_not(x7)
-    t20 = ca.if_else(x7, 0.0, ca.hypot(ca.hypot(ca.if_else(x8, t15, 1.0), ca.if_else(x8, t16, 0.0)), ca.hypot(ca.if_else(x8, t17, 0.0), ca.if_else(x8, t18, 0.0))))
+    t20 = ca.if_else(x7, 0.0, _s.norm(ca.if_else(x8, t15, 1.0), ca.if_else(x8, t16, 0.0), ca.if_else(x8, t17, 0.0), ca.if_else(x8, t18, 0.0)))
     return (
         pack(kind, (1, 1), [ca.if_else(ca.le((t11*t11) + (t12*t12) + (t13*t13) + (t14*t14), (t15*t15) + (t16*t16) + (t17*t17) + (t18*t18)), t19, t20)]),
     )[0]
@@ -85,10 +86,10 @@ def distance_euclidean_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     t0 = x0
     x6 = (1.0/(t0))
-    x1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    x1 = _s.norm(p_0, p_1, p_2, p_3)
     t1 = x1
     x2 = (1.0/(t1))
     x3 = t0 + t1
@@ -128,7 +129,7 @@ def distance_euclidean_with_jacobians(q, p):
     x20 = ca.if_else(x18, t12, 0.0)
     x21 = ca.if_else(x18, t13, 0.0)
     x22 = ca.if_else(x18, t14, 0.0)
-    x23 = ca.hypot(ca.hypot(x19, x20), ca.hypot(x21, x22))
+    x23 = _s.norm(x19, x20, x21, x22)
     t19 = ca.if_else(x17, 0.0, x23)
     x24 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t16, 0.0)), ca.eq(t17, 0.0)), ca.eq(t18, 0.0))
     x25 = ca.logic_not(x24)
@@ -136,7 +137,7 @@ def distance_euclidean_with_jacobians(q, p):
     x27 = ca.if_else(x25, t16, 0.0)
     x28 = ca.if_else(x25, t17, 0.0)
     x29 = ca.if_else(x25, t18, 0.0)
-    x30 = ca.hypot(ca.hypot(x26, x27), ca.hypot(x28, x29))
+    x30 = _s.norm(x26, x27, x28, x29)
     t20 = ca.if_else(x24, 0.0, x30)
     x33 = x2*x8/(x3*x3)
     x36 = t2*x5*x6
@@ -328,9 +329,9 @@ def distance_intrinsic(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    t0 = _s.norm(q_0, q_1, q_2, q_3)
     x0 = (1.0/(t0))
-    t1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    t1 = _s.norm(p_0, p_1, p_2, p_3)
     t2 = -p_0 + q_0
     t3 = -p_1 + q_1
     t4 = -p_2 + q_2
@@ -354,10 +355,10 @@ def distance_intrinsic(q, p):
     t18 = t9*x0 + x4
     x5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0)), ca.eq(t13, 0.0)), ca.eq(t14, 0.0))
     x6 = ca.logic_not(x5)
-    t19 = ca.if_else(x5, 0.0, ca.hypot(ca.hypot(ca.if_else(x6, t11, 1.0), ca.if_else(x6, t12, 0.0)), ca.hypot(ca.if_else(x6, t13, 0.0), ca.if_else(x6, t14, 0.0))))
+    t19 = ca.if_else(x5, 0.0, _s.norm(ca.if_else(x6, t11, 1.0), ca.if_else(x6, t12, 0.0), ca.if_else(x6, t13, 0.0), ca.if_else(x6, t14, 0.0)))
     x7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t16, 0.0)), ca.eq(t17, 0.0)), ca.eq(t18, 0.0))
     x8 = ca.logic_not(x7)
-    t20 = ca.if_else(x7, 0.0, ca.hypot(ca.hypot(ca.if_else(x8, t15, 1.0), ca.if_else(x8, t16, 0.0)), ca.hypot(ca.if_else(x8, t17, 0.0), ca.if_else(x8, t18, 0.0))))
+    t20 = ca.if_else(x7, 0.0, _s.norm(ca.if_else(x8, t15, 1.0), ca.if_else(x8, t16, 0.0), ca.if_else(x8, t17, 0.0), ca.if_else(x8, t18, 0.0)))
     return (
         pack(kind, (1, 1), [ca.if_else(ca.le((t11*t11) + (t12*t12) + (t13*t13) + (t14*t14), (t15*t15) + (t16*t16) + (t17*t17) + (t18*t18)), 2.0*ca.atan2(t19, t20), 2.0*ca.atan2(t20, t19))]),
     )[0]
@@ -383,10 +384,10 @@ def distance_intrinsic_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     t0 = x0
     x6 = (1.0/(t0))
-    x1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    x1 = _s.norm(p_0, p_1, p_2, p_3)
     t1 = x1
     x2 = (1.0/(t1))
     x3 = t0 + t1
@@ -426,7 +427,7 @@ def distance_intrinsic_with_jacobians(q, p):
     x20 = ca.if_else(x18, t12, 0.0)
     x21 = ca.if_else(x18, t13, 0.0)
     x22 = ca.if_else(x18, t14, 0.0)
-    x23 = ca.hypot(ca.hypot(x19, x20), ca.hypot(x21, x22))
+    x23 = _s.norm(x19, x20, x21, x22)
     t19 = ca.if_else(x17, 0.0, x23)
     x24 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t16, 0.0)), ca.eq(t17, 0.0)), ca.eq(t18, 0.0))
     x25 = ca.logic_not(x24)
@@ -434,7 +435,7 @@ def distance_intrinsic_with_jacobians(q, p):
     x27 = ca.if_else(x25, t16, 0.0)
     x28 = ca.if_else(x25, t17, 0.0)
     x29 = ca.if_else(x25, t18, 0.0)
-    x30 = ca.hypot(ca.hypot(x26, x27), ca.hypot(x28, x29))
+    x30 = _s.norm(x26, x27, x28, x29)
     t20 = ca.if_else(x24, 0.0, x30)
     x98 = 2.0/((t19*t19) + (t20*t20))
     x99 = t20*x98
@@ -629,9 +630,9 @@ def distance_inner(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    t0 = _s.norm(q_0, q_1, q_2, q_3)
     x0 = (1.0/(t0))
-    t1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    t1 = _s.norm(p_0, p_1, p_2, p_3)
     t2 = -p_0 + q_0
     t3 = -p_1 + q_1
     t4 = -p_2 + q_2
@@ -680,10 +681,10 @@ def distance_inner_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    x0 = ca.hypot(ca.hypot(q_0, q_1), ca.hypot(q_2, q_3))
+    x0 = _s.norm(q_0, q_1, q_2, q_3)
     t0 = x0
     x6 = (1.0/(t0))
-    x1 = ca.hypot(ca.hypot(p_0, p_1), ca.hypot(p_2, p_3))
+    x1 = _s.norm(p_0, p_1, p_2, p_3)
     t1 = x1
     x2 = (1.0/(t1))
     x3 = t0 + t1

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
@@ -421,7 +422,7 @@ def to_axis_angle(q):
     t2 = q_3*x0
     x1 = ca.logic_and(ca.logic_and(ca.eq(t0, 0.0), ca.eq(t1, 0.0)), ca.eq(t2, 0.0))
     x2 = ca.logic_not(x1)
-    t3 = ca.hypot(ca.hypot(ca.if_else(x2, t0, 1.0), ca.if_else(x2, t1, 0.0)), ca.if_else(x2, t2, 0.0))
+    t3 = _s.norm(ca.if_else(x2, t0, 1.0), ca.if_else(x2, t1, 0.0), ca.if_else(x2, t2, 0.0))
     x3 = (1.0/(t3))
     return (
         pack(kind, (3, 1), [ca.if_else(x1, 1.0, t0*x3), ca.if_else(x1, 0.0, t1*x3), ca.if_else(x1, 0.0, t2*x3)]),
@@ -453,7 +454,7 @@ def to_axis_angle_with_jacobians(q):
     x3 = ca.if_else(x2, t0, 1.0)
     x4 = ca.if_else(x2, t1, 0.0)
     x5 = ca.if_else(x2, t2, 0.0)
-    x6 = ca.hypot(ca.hypot(x3, x4), x5)
+    x6 = _s.norm(x3, x4, x5)
     t3 = x6
     x8 = (1.0/(t3))
     x9 = q_0*x0
@@ -498,7 +499,7 @@ def from_rotvec(r):
     t3 = (t0*t0) + (t1*t1) + (t2*t2)
     x1 = ca.lt(t3, 0.1)
     x0 = ca.ge(t3, 0.1)
-    t4 = ca.hypot(ca.hypot(ca.if_else(x0, t0, 1.0), ca.if_else(x0, t1, 0.0)), ca.if_else(x0, t2, 0.0))
+    t4 = _s.norm(ca.if_else(x0, t0, 1.0), ca.if_else(x0, t1, 0.0), ca.if_else(x0, t2, 0.0))
     t5 = ca.if_else(x1, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-4.779477332387385e-14*t3 - 1.1470745597729725e-11) + 2.08767569878681e-09) - 2.755731922398589e-07) + 2.48015873015873e-05) - 0.001388888888888889) + 0.041666666666666664) - 0.5) + 1.0, ca.cos(t4))
     t6 = ca.if_else(x1, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-2.8114572543455206e-15*t3 - 7.647163731819816e-13) + 1.6059043836821613e-10) - 2.505210838544172e-08) + 2.7557319223985893e-06) - 0.0001984126984126984) + 0.008333333333333333) - 0.16666666666666666) + 1.0, ca.sin(t4)/t4)
     t7 = t0*t6
@@ -538,7 +539,7 @@ def from_rotvec_with_jacobians(r):
     x1 = ca.if_else(x0, t0, 1.0)
     x2 = ca.if_else(x0, t1, 0.0)
     x3 = ca.if_else(x0, t2, 0.0)
-    x4 = ca.hypot(ca.hypot(x1, x2), x3)
+    x4 = _s.norm(x1, x2, x3)
     t4 = x4
     x12 = ca.cos(t4)
     t5 = ca.if_else(x11, t3*x10 + 1.0, x12)
@@ -612,7 +613,7 @@ def to_rotvec(q):
     t7 = t3*x3
     t8 = (t5*t5) + (t6*t6) + (t7*t7)
     x4 = ca.logic_and(ca.logic_not(x2), ca.logic_not(ca.logic_and(ca.logic_and(ca.eq(t1, 0.0), ca.eq(t2, 0.0)), ca.eq(t3, 0.0))))
-    t9 = ca.hypot(ca.hypot(ca.if_else(x4, t1, 1.0), ca.if_else(x4, t2, 0.0)), ca.if_else(x4, t3, 0.0))
+    t9 = _s.norm(ca.if_else(x4, t1, 1.0), ca.if_else(x4, t2, 0.0), ca.if_else(x4, t3, 0.0))
     t10 = ca.if_else(x2, x3*(-t8*(-t8*(-t8*(-t8*(-t8*(-t8*((0.06666666666666667)*t8 + 0.07692307692307693) - 0.09090909090909091) + 0.1111111111111111) - 0.14285714285714285) + 0.2) - 0.3333333333333333) + 1.0), ca.atan2(t9, x0)/t9)
     x5 = 2.0*t10
     return (
@@ -658,7 +659,7 @@ def to_rotvec_with_jacobians(q):
     x5 = ca.if_else(x4, t1, 1.0)
     x6 = ca.if_else(x4, t2, 0.0)
     x7 = ca.if_else(x4, t3, 0.0)
-    x8 = ca.hypot(ca.hypot(x5, x6), x7)
+    x8 = _s.norm(x5, x6, x7)
     t9 = x8
     x15 = (1.0/(t9))
     x16 = ca.atan2(t9, x0)

@@ -6,6 +6,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import casadi as ca
 
+from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
 __all__ = ["random_uniform", "random_uniform_with_jacobians", ]
