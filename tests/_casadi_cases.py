@@ -176,15 +176,13 @@ def flat(x):
     return list(a.ravel())
 
 
-def jacobian_error(name, inputs, arg, exp, got):
-    """Normwise error in eps of the Jacobian block d_<arg>.
-
-    Scale: max(max |expected block|, S / |arg|), S = the value's error scale (error_scale,
-    else max |expected output|), |arg| = the argument's norm (1 if it is 0).  A column
-    d out / d x can only be known to (rounding error of out) / |x|: e.g. omega_body's
-    d_dt = -omega/dt at q1 = -q0, where omega rounds to ~eps and d_dt is exactly 0.
-    """
-    outs, _ = expected(name, inputs)
+def jacobian_scale(name, inputs, arg):
+    """Scale of the Jacobian block d_<arg>: max(max |expected block|, S / |arg|), where
+    S = the value's error scale (error_scale, else max |expected output|) and |arg| = the
+    argument's norm (1 if it is 0).  A column d out / d x can only be known to (rounding
+    error of out) / |x|: e.g. omega_body's d_dt = -omega/dt at q1 = -q0, where omega rounds
+    to ~eps and d_dt is exactly 0, or attitude_error_dot's -2 (q.q_ref) q_ref at 180 deg."""
+    outs, jacs = expected(name, inputs)
     op = spec.OPS[name]
     s = value_scale(name, inputs)
     if s is None:
@@ -193,9 +191,13 @@ def jacobian_error(name, inputs, arg, exp, got):
     v = inputs[arg]
     size = abs(v) if not isinstance(v, list) else math.sqrt(sum(x * x for x in v))
     size = size if size > 0 else 1.0
-    finite = [abs(e) for e in exp if mpmath.isfinite(e)]
-    scale = max(max(finite) if finite else mpmath.mpf(0), mpmath.mpf(s) / mpmath.mpf(size))
-    return normwise_error(exp, got, scale)
+    finite = [abs(e) for e in jacs[f"d_{arg}"] if mpmath.isfinite(e)]
+    return max(max(finite) if finite else mpmath.mpf(0), mpmath.mpf(s) / mpmath.mpf(size))
+
+
+def jacobian_error(name, inputs, arg, exp, got):
+    """Normwise error in eps of the Jacobian block d_<arg> (scale: jacobian_scale)."""
+    return normwise_error(exp, got, jacobian_scale(name, inputs, arg))
 
 
 def on_ridge(name, inputs):
