@@ -79,4 +79,41 @@ def c_adapter(path=C_LIBRARY):
     return run
 
 
-GENERATED = {"c": c_adapter, "numpy": numpy_adapter}
+def casadi_adapter(kind="SX"):
+    """quatspec.casadi's prebuilt Functions (``kind`` SX or MX graphs), evaluated numerically
+    over the whole batch at once with ``Function.map``."""
+    import quatspec.casadi as qc
+
+    def run(doc, cases):
+        name = doc["op"] + "_with_jacobians"
+        if name not in qc.OPERATIONS and doc["op"] not in qc.OPERATIONS:
+            return None
+        f = qc.function(name, kind=kind).map(len(cases))
+        args = []
+        for a in doc["inputs"]:
+            shape = _shape(a)
+            vals = np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + shape)
+            if shape == (3, 3):
+                args.append(np.hstack(list(vals)))
+            elif shape == ():
+                args.append(vals.reshape(1, -1))
+            else:
+                args.append(vals.T)
+        res = f(*args)
+        res = res if isinstance(res, (list, tuple)) else [res]
+        names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
+        shapes = [_shape(o) for o in doc["outputs"]] + [tuple(j["shape"]) for j in doc["jacobians"]]
+        out = [({}, {}) for _ in cases]
+        for n, shape, r in zip(names, shapes, res):
+            r = np.array(r)
+            cols = shape[1] if len(shape) == 2 else 1
+            for i in range(len(cases)):
+                block = r[:, i * cols:(i + 1) * cols]  # row-major flattening of the block
+                out[i][1 if n.startswith("d_") else 0][n] = block.reshape(-1).tolist()
+        return out
+
+    return run
+
+
+GENERATED = {"c": c_adapter, "numpy": numpy_adapter,
+             "casadi-sx": lambda: casadi_adapter("SX"), "casadi-mx": lambda: casadi_adapter("MX")}

@@ -1,7 +1,7 @@
 """Low-level quaternion algebra (seed sections 2 and 4, plus eq. 14)."""
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, dot, hamilton, im, let, op, quat
+from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, op, quat, where
 
 EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 
@@ -80,5 +80,9 @@ def normalize(q):
     eq=None, inputs={"q": Q}, outputs={"out": Q}, tol=4,
     singular="undefined at q = 0: every output is NaN (0/0)")
 def inverse(q):
-    n = let(Norm(*q))
-    return conj(q) / n / n
+    n2 = let(dot(q, q))
+    # q*/|q|^2 with one rounding in |q|^2 where it neither under- nor overflows; through
+    # the (hypot-scaled) norm twice elsewhere
+    in_range = sp.And(n2 > sp.Rational(1, 2**900), n2 < sp.Integer(2) ** 900)
+    n = let(Norm(*guard(q, sp.Not(in_range), sp.Matrix([1, 0, 0, 0]))))
+    return where(in_range, conj(q) / guard(n2, in_range, 1), conj(q) / n / n)

@@ -38,6 +38,16 @@ def test_c_conforms(c_adapter, name):
     _assert_conforms(check_op(c_adapter, name))
 
 
+@pytest.fixture(scope="module", params=["SX", "MX"])
+def casadi_adapter(request):
+    return request.param, adapters.casadi_adapter(request.param)
+
+
+@pytest.mark.parametrize("name", OPS)
+def test_casadi_numeric_evaluation_conforms(casadi_adapter, name):
+    _assert_conforms(check_op(casadi_adapter[1], name))
+
+
 def test_comparison_can_fail(numpy_adapter):
     """The check is not vacuous: a result one part in 10^13 off fails it."""
     def perturbed(doc, cases):

@@ -597,62 +597,88 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = (q_3/t0);
 }
 
-/* spec entry: inverse (value); 12 operations */
+/* spec entry: inverse (value); 41 operations */
 void qs_inverse(const double q[4], double out[4])
 {
     const double q_0 = q[0];
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-    out[0] = (q_0/t0/t0);
-    out[1] = ((-q_1)/t0/t0);
-    out[2] = ((-q_2)/t0/t0);
-    out[3] = ((-q_3)/t0/t0);
+    const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
+    const double x2 = ((x0) ? ((1.0/(t0))) : (1.0));
+    const int x1 = (!x0);
+    const double t1 = hypot(hypot(((x1) ? (q_0) : (1.0)), ((x1) ? (q_1) : (0.0))), hypot(((x1) ? (q_2) : (0.0)), ((x1) ? (q_3) : (0.0))));
+    out[0] = ((x0) ? (q_0*x2) : ((q_0/t1/t1)));
+    out[1] = ((x0) ? (-q_1*x2) : (((-q_1)/t1/t1)));
+    out[2] = ((x0) ? (-q_2*x2) : (((-q_2)/t1/t1)));
+    out[3] = ((x0) ? (-q_3*x2) : (((-q_3)/t1/t1)));
 }
 
-/* spec entry: inverse (value and Jacobians); 62 operations */
+/* spec entry: inverse (value and Jacobians); 140 operations */
 void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double x0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-    const double t0 = x0;
+    const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
+    const double x13 = ((x0) ? ((1.0/(t0))) : (1.0));
+    const int x1 = (!x0);
+    const double x2 = ((x1) ? (q_0) : (1.0));
+    const double x3 = ((x1) ? (q_1) : (0.0));
+    const double x4 = ((x1) ? (q_2) : (0.0));
+    const double x5 = ((x1) ? (q_3) : (0.0));
+    const double x6 = hypot(hypot(x2, x3), hypot(x4, x5));
+    const double t1 = x6;
     if (d_q != NULL) {
         if (d_q != NULL) {
-            const double x4 = (2.0/t0/t0/t0);
-            const double x5 = q_0*x4;
-            const double t0_d0 = (q_0/x0);
-            const double t0_d1 = (q_1/x0);
-            const double t0_d2 = (q_2/x0);
-            const double t0_d3 = (q_3/x0);
-            const double x6 = q_1*x4;
-            const double x7 = q_2*x4;
-            const double x8 = q_3*x4;
-            d_q[0] = -t0_d0*x5 + (1.0/(t0*t0));
-            d_q[1] = -t0_d1*x5;
-            d_q[2] = -t0_d2*x5;
-            d_q[3] = -t0_d3*x5;
-            d_q[4] = t0_d0*x6;
-            d_q[5] = ((-1.0)/t0/t0) + ((2.0*t0_d1*q_1)/t0/t0/t0);
-            d_q[6] = t0_d2*x6;
-            d_q[7] = t0_d3*x6;
-            d_q[8] = t0_d0*x7;
-            d_q[9] = t0_d1*x7;
-            d_q[10] = ((-1.0)/t0/t0) + ((2.0*t0_d2*q_2)/t0/t0/t0);
-            d_q[11] = t0_d3*x7;
-            d_q[12] = t0_d0*x8;
-            d_q[13] = t0_d1*x8;
-            d_q[14] = t0_d2*x8;
-            d_q[15] = ((-1.0)/t0/t0) + ((2.0*t0_d3*q_3)/t0/t0/t0);
+            const double x15 = ((x0) ? (((-1.0)/t0/t0)) : (0.0));
+            const double x16 = ((x0) ? (q_0*x15) : (0.0));
+            const double x7 = 2.0*q_0;
+            const double x18 = ((x0) ? (0.0) : (((-x7)/t1/t1/t1)));
+            const double t0_d0 = x7;
+            const double x11 = (((x1) ? (1.0) : (0.0))/x6);
+            const double t1_d0 = x11*x2;
+            const double x8 = 2.0*q_1;
+            const double t0_d1 = x8;
+            const double t1_d1 = x11*x3;
+            const double x9 = 2.0*q_2;
+            const double t0_d2 = x9;
+            const double t1_d2 = x11*x4;
+            const double x10 = 2.0*q_3;
+            const double t0_d3 = x10;
+            const double t1_d3 = x11*x5;
+            const double x19 = ((x0) ? (-q_1*x15) : (0.0));
+            const double x20 = ((x0) ? (0.0) : ((x8/t1/t1/t1)));
+            const double x21 = ((x0) ? (-x13) : (((-1.0)/t1/t1)));
+            const double x22 = ((x0) ? (-q_2*x15) : (0.0));
+            const double x23 = ((x0) ? (0.0) : ((x9/t1/t1/t1)));
+            const double x24 = ((x0) ? (-q_3*x15) : (0.0));
+            const double x25 = ((x0) ? (0.0) : ((x10/t1/t1/t1)));
+            d_q[0] = t0_d0*x16 + t1_d0*x18 + ((x0) ? ((1.0/(t0))) : ((1.0/(t1*t1))));
+            d_q[1] = t0_d1*x16 + t1_d1*x18;
+            d_q[2] = t0_d2*x16 + t1_d2*x18;
+            d_q[3] = t0_d3*x16 + t1_d3*x18;
+            d_q[4] = t0_d0*x19 + t1_d0*x20;
+            d_q[5] = t0_d1*x19 + t1_d1*x20 + x21;
+            d_q[6] = t0_d2*x19 + t1_d2*x20;
+            d_q[7] = t0_d3*x19 + t1_d3*x20;
+            d_q[8] = t0_d0*x22 + t1_d0*x23;
+            d_q[9] = t0_d1*x22 + t1_d1*x23;
+            d_q[10] = t0_d2*x22 + t1_d2*x23 + x21;
+            d_q[11] = t0_d3*x22 + t1_d3*x23;
+            d_q[12] = t0_d0*x24 + t1_d0*x25;
+            d_q[13] = t0_d1*x24 + t1_d1*x25;
+            d_q[14] = t0_d2*x24 + t1_d2*x25;
+            d_q[15] = t0_d3*x24 + t1_d3*x25 + x21;
         }
     }
-    out[0] = (q_0/t0/t0);
-    out[1] = ((-q_1)/t0/t0);
-    out[2] = ((-q_2)/t0/t0);
-    out[3] = ((-q_3)/t0/t0);
+    out[0] = ((x0) ? (q_0*x13) : ((q_0/t1/t1)));
+    out[1] = ((x0) ? (-q_1*x13) : (((-q_1)/t1/t1)));
+    out[2] = ((x0) ? (-q_2*x13) : (((-q_2)/t1/t1)));
+    out[3] = ((x0) ? (-q_3*x13) : (((-q_3)/t1/t1)));
 }
 
 /* spec entry: exp (value); 72 operations */
@@ -6953,5 +6979,486 @@ void qs_random_uniform_with_jacobians(double r1, double r2, double r3, double ou
     out[1] = x6;
     out[2] = x10;
     out[3] = x12;
+}
+
+/* spec entry: attitude_error_dot (value); 9 operations */
+void qs_attitude_error_dot(const double q[4], const double q_ref[4], double *out)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    *out = 1.0 - (t0*t0);
+}
+
+/* spec entry: attitude_error_dot (value and Jacobians); 26 operations */
+void qs_attitude_error_dot_with_jacobians(const double q[4], const double q_ref[4], double *out, double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    if (d_q != NULL || d_q_ref != NULL) {
+        const double x0 = 2.0*t0;
+        if (d_q != NULL) {
+            d_q[0] = -q_ref_0*x0;
+            d_q[1] = -q_ref_1*x0;
+            d_q[2] = -q_ref_2*x0;
+            d_q[3] = -q_ref_3*x0;
+        }
+        if (d_q_ref != NULL) {
+            d_q_ref[0] = -q_0*x0;
+            d_q_ref[1] = -q_1*x0;
+            d_q_ref[2] = -q_2*x0;
+            d_q_ref[3] = -q_3*x0;
+        }
+    }
+    *out = 1.0 - (t0*t0);
+}
+
+/* spec entry: attitude_error_vec (value); 33 operations */
+void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t6 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double x0 = (((t6 < 0.0)) ? (-1.0) : (1.0));
+    const double t0 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
+    const double t7 = t0 + t3;
+    const double t1 = -q_0*q_ref_2 + q_2*q_ref_0;
+    const double t4 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t8 = t1 + t4;
+    const double t2 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t5 = q_1*q_ref_2 - q_2*q_ref_1;
+    const double t9 = t2 + t5;
+    out[0] = t7*x0;
+    out[1] = t8*x0;
+    out[2] = t9*x0;
+}
+
+/* spec entry: attitude_error_vec (value and Jacobians); 59 operations */
+void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t6 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double x4 = (((t6 < 0.0)) ? (-1.0) : (1.0));
+    const double t0 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
+    const double t7 = t0 + t3;
+    const double t1 = -q_0*q_ref_2 + q_2*q_ref_0;
+    const double t4 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t8 = t1 + t4;
+    const double t2 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t5 = q_1*q_ref_2 - q_2*q_ref_1;
+    const double t9 = t2 + t5;
+    if (d_q != NULL || d_q_ref != NULL) {
+        if (d_q != NULL) {
+            const double x0 = -q_ref_1;
+            const double t0_d0 = x0;
+            const double x5 = q_ref_0*x4;
+            const double x2 = -q_ref_2;
+            const double t3_d3 = x2;
+            const double t1_d0 = x2;
+            const double x3 = -q_ref_3;
+            const double t4_d1 = x3;
+            const double t2_d0 = x3;
+            const double t5_d2 = x0;
+            d_q[0] = t0_d0*x4;
+            d_q[1] = x5;
+            d_q[2] = q_ref_3*x4;
+            d_q[3] = t3_d3*x4;
+            d_q[4] = t1_d0*x4;
+            d_q[5] = t4_d1*x4;
+            d_q[6] = x5;
+            d_q[7] = q_ref_1*x4;
+            d_q[8] = t2_d0*x4;
+            d_q[9] = q_ref_2*x4;
+            d_q[10] = t5_d2*x4;
+            d_q[11] = x5;
+        }
+        if (d_q_ref != NULL) {
+            const double x6 = q_1*x4;
+            const double x1 = -q_0;
+            const double t0_d5 = x1;
+            const double t3_d6 = -q_3;
+            const double x7 = q_2*x4;
+            const double x8 = q_3*x4;
+            const double t1_d6 = x1;
+            const double t4_d7 = -q_1;
+            const double t5_d5 = -q_2;
+            const double t2_d7 = x1;
+            d_q_ref[0] = x6;
+            d_q_ref[1] = t0_d5*x4;
+            d_q_ref[2] = t3_d6*x4;
+            d_q_ref[3] = x7;
+            d_q_ref[4] = x7;
+            d_q_ref[5] = x8;
+            d_q_ref[6] = t1_d6*x4;
+            d_q_ref[7] = t4_d7*x4;
+            d_q_ref[8] = x8;
+            d_q_ref[9] = t5_d5*x4;
+            d_q_ref[10] = x6;
+            d_q_ref[11] = t2_d7*x4;
+        }
+    }
+    out[0] = t7*x4;
+    out[1] = t8*x4;
+    out[2] = t9*x4;
+}
+
+/* spec entry: attitude_error_rotvec (value); 113 operations */
+void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t6 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double t10 = (((t6 < 0.0)) ? (-1.0) : (1.0));
+    const double x0 = t10*t6;
+    const double t0 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
+    const double t7 = t0 + t3;
+    const double t11 = t10*t7;
+    const double x1 = fabs(t11);
+    const double x2 = (0.025)*x0;
+    const double t1 = -q_0*q_ref_2 + q_2*q_ref_0;
+    const double t4 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t8 = t1 + t4;
+    const double t12 = t10*t8;
+    const double x3 = fabs(t12);
+    const double t2 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t5 = q_1*q_ref_2 - q_2*q_ref_1;
+    const double t9 = t2 + t5;
+    const double t13 = t10*t9;
+    const double x4 = fabs(t13);
+    const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
+    const int x7 = (!((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0)));
+    const int x8 = (x7 && (!x5));
+    const double t20 = (((x7 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    const double t21 = ((x8) ? (t11*t20) : (1.0));
+    const double t22 = ((x8) ? (t12*t20) : (0.0));
+    const double t23 = ((x8) ? (t13*t20) : (0.0));
+    const double t24 = hypot(hypot(t21, t22), t23);
+    const double t25 = atan2((t24/t20), x0);
+    const double x9 = (t25/t24);
+    const double t14 = ((x5) ? (x0) : (1.0));
+    const double t15 = (t11/t14);
+    const double t16 = (t12/t14);
+    const double t17 = (t13/t14);
+    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+    const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
+    const double t26 = ((x5) ? (t11*t19) : (t21*x9));
+    const double t27 = ((x5) ? (t12*t19) : (t22*x9));
+    const double t28 = ((x5) ? (t13*t19) : (t23*x9));
+    out[0] = 2.0*t26;
+    out[1] = 2.0*t27;
+    out[2] = 2.0*t28;
+}
+
+/* spec entry: attitude_error_rotvec (value and Jacobians); 754 operations */
+void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double q_ref_0 = q_ref[0];
+    const double q_ref_1 = q_ref[1];
+    const double q_ref_2 = q_ref[2];
+    const double q_ref_3 = q_ref[3];
+    const double t6 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
+    const double t10 = (((t6 < 0.0)) ? (-1.0) : (1.0));
+    const double x0 = t10*t6;
+    const double t0 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
+    const double t7 = t0 + t3;
+    const double t11 = t10*t7;
+    const double x1 = fabs(t11);
+    const double x2 = (0.025)*x0;
+    const double t1 = -q_0*q_ref_2 + q_2*q_ref_0;
+    const double t4 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t8 = t1 + t4;
+    const double t12 = t10*t8;
+    const double x3 = fabs(t12);
+    const double t2 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t5 = q_1*q_ref_2 - q_2*q_ref_1;
+    const double t9 = t2 + t5;
+    const double t13 = t10*t9;
+    const double x4 = fabs(t13);
+    const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
+    const int x13 = (!((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0)));
+    const int x14 = (x13 && (!x5));
+    const double t20 = (((x13 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    const double t21 = ((x14) ? (t11*t20) : (1.0));
+    const double t22 = ((x14) ? (t12*t20) : (0.0));
+    const double t23 = ((x14) ? (t13*t20) : (0.0));
+    const double x15 = hypot(hypot(t21, t22), t23);
+    const double t24 = x15;
+    const double x17 = (t24/t20);
+    const double t25 = atan2(x17, x0);
+    const double x19 = (t25/t24);
+    const double t14 = ((x5) ? (x0) : (1.0));
+    const double t15 = (t11/t14);
+    const double t16 = (t12/t14);
+    const double t17 = (t13/t14);
+    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+    const double x7 = t18*(0.07692307692307693 - 0.06666666666666667*t18);
+    const double x8 = t18*(0.09090909090909091 - x7);
+    const double x9 = t18*(0.1111111111111111 - x8);
+    const double x10 = t18*(0.14285714285714285 - x9);
+    const double x11 = t18*(0.2 - x10);
+    const double x12 = -t18*(0.3333333333333333 - x11) + 1.0;
+    const double t19 = (x12/t14);
+    const double t26 = ((x5) ? (t11*t19) : (t21*x19));
+    const double t27 = ((x5) ? (t12*t19) : (t22*x19));
+    const double t28 = ((x5) ? (t13*t19) : (t23*x19));
+    if (d_q != NULL || d_q_ref != NULL) {
+        const double x31 = ((x5) ? (t10) : (0.0));
+        const double x33 = (t11/t14/t14);
+        const double x34 = (t12/t14/t14);
+        const double x35 = (t13/t14/t14);
+        const double x36 = 2.0*t15;
+        const double x37 = 2.0*t16;
+        const double x38 = 2.0*t17;
+        const double x39 = ((-t18*(-t18*(-t18*(-t18*(-t18*((0.13333333333333333)*t18 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t14);
+        const double x40 = (x12/t14/t14);
+        const double x41 = ((x14) ? (t20) : (0.0));
+        const double x43 = (t21/x15);
+        const double x44 = (t22/x15);
+        const double x45 = (t23/x15);
+        const double x46 = (t24*t24);
+        const double x48 = (x17/((t10*t10)*(t6*t6) + (x46/t20/t20)));
+        const double x49 = ((x5) ? (t19) : (0.0));
+        const double x50 = ((x5) ? (t11) : (0.0));
+        const double x51 = ((x5) ? (0.0) : (x19));
+        const double x52 = (t25/x46);
+        const double x53 = ((x5) ? (0.0) : (-t21*x52));
+        const double x54 = ((x5) ? (0.0) : ((t21/t24)));
+        const double x55 = ((x5) ? (t12) : (0.0));
+        const double x56 = ((x5) ? (0.0) : (-t22*x52));
+        const double x57 = ((x5) ? (0.0) : ((t22/t24)));
+        const double x58 = ((x5) ? (t13) : (0.0));
+        const double x59 = ((x5) ? (0.0) : (-t23*x52));
+        const double x60 = ((x5) ? (0.0) : ((t23/t24)));
+        if (d_q != NULL) {
+            const double x20 = -q_ref_1;
+            const double t0_d0 = x20;
+            const double t11_d0 = t0_d0*t10;
+            const double t14_d0 = q_ref_0*x31;
+            const double t15_d0 = (t11_d0/t14) - t14_d0*x33;
+            const double x22 = -q_ref_2;
+            const double t1_d0 = x22;
+            const double t12_d0 = t10*t1_d0;
+            const double t16_d0 = (t12_d0/t14) - t14_d0*x34;
+            const double x23 = -q_ref_3;
+            const double t2_d0 = x23;
+            const double t13_d0 = t10*t2_d0;
+            const double t17_d0 = (t13_d0/t14) - t14_d0*x35;
+            const double t18_d0 = t15_d0*x36 + t16_d0*x37 + t17_d0*x38;
+            const double t19_d0 = -t14_d0*x40 + t18_d0*x39;
+            const double t21_d0 = t11_d0*x41;
+            const double t22_d0 = t12_d0*x41;
+            const double t23_d0 = t13_d0*x41;
+            const double t24_d0 = t21_d0*x43 + t22_d0*x44 + t23_d0*x45;
+            const double x24 = t10*q_ref_0;
+            const double t25_d0 = ((t10*t24_d0*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x24*x48;
+            const double t26_d0 = t11_d0*x49 + t19_d0*x50 + t21_d0*x51 + t24_d0*x53 + t25_d0*x54;
+            const double t11_d1 = x24;
+            const double t14_d1 = q_ref_1*x31;
+            const double t15_d1 = (t11_d1/t14) - t14_d1*x33;
+            const double t4_d1 = x23;
+            const double t12_d1 = t10*t4_d1;
+            const double t16_d1 = (t12_d1/t14) - t14_d1*x34;
+            const double x30 = t10*q_ref_2;
+            const double t13_d1 = x30;
+            const double t17_d1 = (t13_d1/t14) - t14_d1*x35;
+            const double t18_d1 = t15_d1*x36 + t16_d1*x37 + t17_d1*x38;
+            const double t19_d1 = -t14_d1*x40 + t18_d1*x39;
+            const double t21_d1 = t11_d1*x41;
+            const double t22_d1 = t12_d1*x41;
+            const double t23_d1 = t13_d1*x41;
+            const double t24_d1 = t21_d1*x43 + t22_d1*x44 + t23_d1*x45;
+            const double x28 = t10*q_ref_1;
+            const double t25_d1 = ((t10*t24_d1*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x28*x48;
+            const double t26_d1 = t11_d1*x49 + t19_d1*x50 + t21_d1*x51 + t24_d1*x53 + t25_d1*x54;
+            const double x25 = t10*q_ref_3;
+            const double t11_d2 = x25;
+            const double t14_d2 = q_ref_2*x31;
+            const double t15_d2 = (t11_d2/t14) - t14_d2*x33;
+            const double t12_d2 = x24;
+            const double t16_d2 = (t12_d2/t14) - t14_d2*x34;
+            const double t5_d2 = x20;
+            const double t13_d2 = t10*t5_d2;
+            const double t17_d2 = (t13_d2/t14) - t14_d2*x35;
+            const double t18_d2 = t15_d2*x36 + t16_d2*x37 + t17_d2*x38;
+            const double t19_d2 = -t14_d2*x40 + t18_d2*x39;
+            const double t21_d2 = t11_d2*x41;
+            const double t22_d2 = t12_d2*x41;
+            const double t23_d2 = t13_d2*x41;
+            const double t24_d2 = t21_d2*x43 + t22_d2*x44 + t23_d2*x45;
+            const double t25_d2 = ((t10*t24_d2*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x30*x48;
+            const double t26_d2 = t11_d2*x49 + t19_d2*x50 + t21_d2*x51 + t24_d2*x53 + t25_d2*x54;
+            const double t3_d3 = x22;
+            const double t11_d3 = t10*t3_d3;
+            const double t14_d3 = q_ref_3*x31;
+            const double t15_d3 = (t11_d3/t14) - t14_d3*x33;
+            const double t12_d3 = x28;
+            const double t16_d3 = (t12_d3/t14) - t14_d3*x34;
+            const double t13_d3 = x24;
+            const double t17_d3 = (t13_d3/t14) - t14_d3*x35;
+            const double t18_d3 = t15_d3*x36 + t16_d3*x37 + t17_d3*x38;
+            const double t19_d3 = -t14_d3*x40 + t18_d3*x39;
+            const double t21_d3 = t11_d3*x41;
+            const double t22_d3 = t12_d3*x41;
+            const double t23_d3 = t13_d3*x41;
+            const double t24_d3 = t21_d3*x43 + t22_d3*x44 + t23_d3*x45;
+            const double t25_d3 = ((t10*t24_d3*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x25*x48;
+            const double t26_d3 = t11_d3*x49 + t19_d3*x50 + t21_d3*x51 + t24_d3*x53 + t25_d3*x54;
+            const double t27_d0 = t12_d0*x49 + t19_d0*x55 + t22_d0*x51 + t24_d0*x56 + t25_d0*x57;
+            const double t27_d1 = t12_d1*x49 + t19_d1*x55 + t22_d1*x51 + t24_d1*x56 + t25_d1*x57;
+            const double t27_d2 = t12_d2*x49 + t19_d2*x55 + t22_d2*x51 + t24_d2*x56 + t25_d2*x57;
+            const double t27_d3 = t12_d3*x49 + t19_d3*x55 + t22_d3*x51 + t24_d3*x56 + t25_d3*x57;
+            const double t28_d0 = t13_d0*x49 + t19_d0*x58 + t23_d0*x51 + t24_d0*x59 + t25_d0*x60;
+            const double t28_d1 = t13_d1*x49 + t19_d1*x58 + t23_d1*x51 + t24_d1*x59 + t25_d1*x60;
+            const double t28_d2 = t13_d2*x49 + t19_d2*x58 + t23_d2*x51 + t24_d2*x59 + t25_d2*x60;
+            const double t28_d3 = t13_d3*x49 + t19_d3*x58 + t23_d3*x51 + t24_d3*x59 + t25_d3*x60;
+            d_q[0] = 2.0*t26_d0;
+            d_q[1] = 2.0*t26_d1;
+            d_q[2] = 2.0*t26_d2;
+            d_q[3] = 2.0*t26_d3;
+            d_q[4] = 2.0*t27_d0;
+            d_q[5] = 2.0*t27_d1;
+            d_q[6] = 2.0*t27_d2;
+            d_q[7] = 2.0*t27_d3;
+            d_q[8] = 2.0*t28_d0;
+            d_q[9] = 2.0*t28_d1;
+            d_q[10] = 2.0*t28_d2;
+            d_q[11] = 2.0*t28_d3;
+        }
+        if (d_q_ref != NULL) {
+            const double x26 = t10*q_1;
+            const double t11_d4 = x26;
+            const double t14_d4 = q_0*x31;
+            const double t15_d4 = (t11_d4/t14) - t14_d4*x33;
+            const double x27 = t10*q_2;
+            const double t12_d4 = x27;
+            const double t16_d4 = (t12_d4/t14) - t14_d4*x34;
+            const double x29 = t10*q_3;
+            const double t13_d4 = x29;
+            const double t17_d4 = (t13_d4/t14) - t14_d4*x35;
+            const double t18_d4 = t15_d4*x36 + t16_d4*x37 + t17_d4*x38;
+            const double t19_d4 = -t14_d4*x40 + t18_d4*x39;
+            const double t21_d4 = t11_d4*x41;
+            const double t22_d4 = t12_d4*x41;
+            const double t23_d4 = t13_d4*x41;
+            const double t24_d4 = t21_d4*x43 + t22_d4*x44 + t23_d4*x45;
+            const double t25_d4 = -t10*q_0*x48 + ((t10*t24_d4*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20)));
+            const double t26_d4 = t11_d4*x49 + t19_d4*x50 + t21_d4*x51 + t24_d4*x53 + t25_d4*x54;
+            const double x21 = -q_0;
+            const double t0_d5 = x21;
+            const double t11_d5 = t0_d5*t10;
+            const double t14_d5 = q_1*x31;
+            const double t15_d5 = (t11_d5/t14) - t14_d5*x33;
+            const double t12_d5 = x29;
+            const double t16_d5 = (t12_d5/t14) - t14_d5*x34;
+            const double t5_d5 = -q_2;
+            const double t13_d5 = t10*t5_d5;
+            const double t17_d5 = (t13_d5/t14) - t14_d5*x35;
+            const double t18_d5 = t15_d5*x36 + t16_d5*x37 + t17_d5*x38;
+            const double t19_d5 = -t14_d5*x40 + t18_d5*x39;
+            const double t21_d5 = t11_d5*x41;
+            const double t22_d5 = t12_d5*x41;
+            const double t23_d5 = t13_d5*x41;
+            const double t24_d5 = t21_d5*x43 + t22_d5*x44 + t23_d5*x45;
+            const double t25_d5 = ((t10*t24_d5*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x26*x48;
+            const double t26_d5 = t11_d5*x49 + t19_d5*x50 + t21_d5*x51 + t24_d5*x53 + t25_d5*x54;
+            const double t3_d6 = -q_3;
+            const double t11_d6 = t10*t3_d6;
+            const double t14_d6 = q_2*x31;
+            const double t15_d6 = (t11_d6/t14) - t14_d6*x33;
+            const double t1_d6 = x21;
+            const double t12_d6 = t10*t1_d6;
+            const double t16_d6 = (t12_d6/t14) - t14_d6*x34;
+            const double t13_d6 = x26;
+            const double t17_d6 = (t13_d6/t14) - t14_d6*x35;
+            const double t18_d6 = t15_d6*x36 + t16_d6*x37 + t17_d6*x38;
+            const double t19_d6 = -t14_d6*x40 + t18_d6*x39;
+            const double t21_d6 = t11_d6*x41;
+            const double t22_d6 = t12_d6*x41;
+            const double t23_d6 = t13_d6*x41;
+            const double t24_d6 = t21_d6*x43 + t22_d6*x44 + t23_d6*x45;
+            const double t25_d6 = ((t10*t24_d6*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x27*x48;
+            const double t26_d6 = t11_d6*x49 + t19_d6*x50 + t21_d6*x51 + t24_d6*x53 + t25_d6*x54;
+            const double t11_d7 = x27;
+            const double t14_d7 = q_3*x31;
+            const double t15_d7 = (t11_d7/t14) - t14_d7*x33;
+            const double t4_d7 = -q_1;
+            const double t12_d7 = t10*t4_d7;
+            const double t16_d7 = (t12_d7/t14) - t14_d7*x34;
+            const double t2_d7 = x21;
+            const double t13_d7 = t10*t2_d7;
+            const double t17_d7 = (t13_d7/t14) - t14_d7*x35;
+            const double t18_d7 = t15_d7*x36 + t16_d7*x37 + t17_d7*x38;
+            const double t19_d7 = -t14_d7*x40 + t18_d7*x39;
+            const double t21_d7 = t11_d7*x41;
+            const double t22_d7 = t12_d7*x41;
+            const double t23_d7 = t13_d7*x41;
+            const double t24_d7 = t21_d7*x43 + t22_d7*x44 + t23_d7*x45;
+            const double t25_d7 = ((t10*t24_d7*t6)/t20/((t10*t10)*(t6*t6) + (x46/t20/t20))) - x29*x48;
+            const double t26_d7 = t11_d7*x49 + t19_d7*x50 + t21_d7*x51 + t24_d7*x53 + t25_d7*x54;
+            const double t27_d4 = t12_d4*x49 + t19_d4*x55 + t22_d4*x51 + t24_d4*x56 + t25_d4*x57;
+            const double t27_d5 = t12_d5*x49 + t19_d5*x55 + t22_d5*x51 + t24_d5*x56 + t25_d5*x57;
+            const double t27_d6 = t12_d6*x49 + t19_d6*x55 + t22_d6*x51 + t24_d6*x56 + t25_d6*x57;
+            const double t27_d7 = t12_d7*x49 + t19_d7*x55 + t22_d7*x51 + t24_d7*x56 + t25_d7*x57;
+            const double t28_d4 = t13_d4*x49 + t19_d4*x58 + t23_d4*x51 + t24_d4*x59 + t25_d4*x60;
+            const double t28_d5 = t13_d5*x49 + t19_d5*x58 + t23_d5*x51 + t24_d5*x59 + t25_d5*x60;
+            const double t28_d6 = t13_d6*x49 + t19_d6*x58 + t23_d6*x51 + t24_d6*x59 + t25_d6*x60;
+            const double t28_d7 = t13_d7*x49 + t19_d7*x58 + t23_d7*x51 + t24_d7*x59 + t25_d7*x60;
+            d_q_ref[0] = 2.0*t26_d4;
+            d_q_ref[1] = 2.0*t26_d5;
+            d_q_ref[2] = 2.0*t26_d6;
+            d_q_ref[3] = 2.0*t26_d7;
+            d_q_ref[4] = 2.0*t27_d4;
+            d_q_ref[5] = 2.0*t27_d5;
+            d_q_ref[6] = 2.0*t27_d6;
+            d_q_ref[7] = 2.0*t27_d7;
+            d_q_ref[8] = 2.0*t28_d4;
+            d_q_ref[9] = 2.0*t28_d5;
+            d_q_ref[10] = 2.0*t28_d6;
+            d_q_ref[11] = 2.0*t28_d7;
+        }
+    }
+    out[0] = 2.0*t26;
+    out[1] = 2.0*t27;
+    out[2] = 2.0*t28;
 }
 
