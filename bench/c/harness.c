@@ -1,0 +1,201 @@
+/* Per-op cost of the generated C (qs_*) against Eigen 3.4 (eigen_*), in-cache loops.
+ *
+ *   harness list                 print the kernel names
+ *   harness time  NAME...        best-of-7 ns per element of each kernel (one line each)
+ *   harness count NAME           run the kernel once over N elements (for callgrind with
+ *                                --collect-atstart=no --toggle-collect=bench_run)
+ *
+ * Every kernel is one loop over N = 4096 elements calling the op through a function
+ * pointer of its exact C signature; library functions live in other translation units,
+ * so nothing is inlined into the loop.  The empty_* kernels call an empty function of the
+ * same signature the same way: their cost is subtracted from every kernel that shares it.
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "quatspec.h"
+
+#define N 4096
+
+enum sig { AB_O, A_O, ABT_O, AB_OJJ, A_OJ, ABT_OJJJ };
+enum in { IN_QQ, IN_QV, IN_Q, IN_PURE };
+
+void eigen_multiply(const double *, const double *, double *);
+void eigen_rotate(const double *, const double *, double *);
+void eigen_to_matrix(const double *, double *);
+void eigen_slerp(const double *, const double *, double, double *);
+void eigen_log(const double *, double *);
+void eigen_exp(const double *, double *);
+void empty_ab_o(const double *, const double *, double *);
+void empty_a_o(const double *, double *);
+void empty_abt_o(const double *, const double *, double, double *);
+void empty_ab_ojj(const double *, const double *, double *, double *, double *);
+void empty_a_oj(const double *, double *, double *);
+void empty_abt_ojjj(const double *, const double *, double, double *, double *, double *, double *);
+
+typedef void (*fn_ab_o)(const double *, const double *, double *);
+typedef void (*fn_a_o)(const double *, double *);
+typedef void (*fn_abt_o)(const double *, const double *, double, double *);
+typedef void (*fn_ab_ojj)(const double *, const double *, double *, double *, double *);
+typedef void (*fn_a_oj)(const double *, double *, double *);
+typedef void (*fn_abt_ojjj)(const double *, const double *, double, double *, double *, double *, double *);
+
+struct kernel {
+    const char *name;
+    enum sig sig;
+    enum in in;
+    int xyzw;             /* Eigen storage order */
+    void (*fn)(void);
+    int sa, sb, so, sj1, sj2, sj3;  /* strides in doubles */
+};
+
+#define K(name, sig, in, xyzw, fn, sa, sb, so, j1, j2, j3) \
+    { name, sig, in, xyzw, (void (*)(void))(fn), sa, sb, so, j1, j2, j3 }
+
+static struct kernel kernels[] = {
+    K("empty_ab_o", AB_O, IN_QQ, 0, empty_ab_o, 4, 4, 4, 0, 0, 0),
+    K("empty_a_o", A_O, IN_Q, 0, empty_a_o, 4, 0, 9, 0, 0, 0),
+    K("empty_abt_o", ABT_O, IN_QQ, 0, empty_abt_o, 4, 4, 4, 0, 0, 0),
+    K("empty_ab_ojj", AB_OJJ, IN_QQ, 0, empty_ab_ojj, 4, 4, 4, 16, 16, 0),
+    K("empty_a_oj", A_OJ, IN_Q, 0, empty_a_oj, 4, 0, 9, 36, 0, 0),
+    K("empty_abt_ojjj", ABT_OJJJ, IN_QQ, 0, empty_abt_ojjj, 4, 4, 4, 16, 16, 4),
+    K("qs_multiply", AB_O, IN_QQ, 0, qs_multiply, 4, 4, 4, 0, 0, 0),
+    K("qs_rotate", AB_O, IN_QV, 0, qs_rotate, 4, 3, 3, 0, 0, 0),
+    K("qs_to_matrix", A_O, IN_Q, 0, qs_to_matrix, 4, 0, 9, 0, 0, 0),
+    K("qs_slerp_shortest", ABT_O, IN_QQ, 0, qs_slerp_shortest, 4, 4, 4, 0, 0, 0),
+    K("qs_log", A_O, IN_Q, 0, qs_log, 4, 0, 4, 0, 0, 0),
+    K("qs_exp", A_O, IN_PURE, 0, qs_exp, 4, 0, 4, 0, 0, 0),
+    K("qs_multiply_with_jacobians", AB_OJJ, IN_QQ, 0, qs_multiply_with_jacobians, 4, 4, 4, 16, 16, 0),
+    K("qs_rotate_with_jacobians", AB_OJJ, IN_QV, 0, qs_rotate_with_jacobians, 4, 3, 3, 12, 9, 0),
+    K("qs_to_matrix_with_jacobians", A_OJ, IN_Q, 0, qs_to_matrix_with_jacobians, 4, 0, 9, 36, 0, 0),
+    K("qs_slerp_shortest_with_jacobians", ABT_OJJJ, IN_QQ, 0, qs_slerp_shortest_with_jacobians, 4, 4, 4, 16, 16, 4),
+    K("qs_log_with_jacobians", A_OJ, IN_Q, 0, qs_log_with_jacobians, 4, 0, 4, 16, 0, 0),
+    K("qs_exp_with_jacobians", A_OJ, IN_PURE, 0, qs_exp_with_jacobians, 4, 0, 4, 16, 0, 0),
+    K("eigen_multiply", AB_O, IN_QQ, 1, eigen_multiply, 4, 4, 4, 0, 0, 0),
+    K("eigen_rotate", AB_O, IN_QV, 1, eigen_rotate, 4, 3, 3, 0, 0, 0),
+    K("eigen_to_matrix", A_O, IN_Q, 1, eigen_to_matrix, 4, 0, 9, 0, 0, 0),
+    K("eigen_slerp", ABT_O, IN_QQ, 1, eigen_slerp, 4, 4, 4, 0, 0, 0),
+    K("eigen_log", A_O, IN_Q, 1, eigen_log, 4, 0, 3, 0, 0, 0),
+    K("eigen_exp", A_O, IN_PURE, 1, eigen_exp, 3, 0, 4, 0, 0, 0),
+};
+
+static double QA[N * 4], QB[N * 4], XA[N * 4], XB[N * 4], V[N * 3], PW[N * 4], PV[N * 3], T[N];
+static double O[N * 9], J1[N * 36], J2[N * 16], J3[N * 4];
+
+static unsigned long long rng = 0x9E3779B97F4A7C15ull;
+static double uniform(void)
+{
+    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+    return (double)(rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void unit_quat(double *q)  /* Shoemake: uniform on SO(3), w first */
+{
+    const double u1 = uniform(), u2 = 6.283185307179586 * uniform(), u3 = 6.283185307179586 * uniform();
+    const double a = sqrt(1.0 - u1), b = sqrt(u1);
+    q[0] = b * cos(u3); q[1] = a * sin(u2); q[2] = a * cos(u2); q[3] = b * sin(u3);
+}
+
+static void init(void)
+{
+    for (int i = 0; i < N; ++i) {
+        double *a = QA + 4 * i, *b = QB + 4 * i;
+        unit_quat(a); unit_quat(b);
+        for (int k = 0; k < 4; ++k) { XA[4 * i + k] = a[(k + 1) % 4]; XB[4 * i + k] = b[(k + 1) % 4]; }
+        for (int k = 0; k < 3; ++k) V[3 * i + k] = 2.0 * uniform() - 1.0;
+        /* exp input: pure quaternion, half-angle up to pi/2 (rotation angle up to pi) */
+        double r[3], n2 = 0.0;
+        for (int k = 0; k < 3; ++k) { r[k] = 2.0 * uniform() - 1.0; n2 += r[k] * r[k]; }
+        const double s = 1.5707963267948966 * uniform() / sqrt(n2);
+        PW[4 * i] = 0.0;
+        for (int k = 0; k < 3; ++k) { PW[4 * i + 1 + k] = s * r[k]; PV[3 * i + k] = s * r[k]; }
+        T[i] = uniform();
+    }
+}
+
+static struct kernel *find(const char *name)
+{
+    for (size_t i = 0; i < sizeof kernels / sizeof kernels[0]; ++i)
+        if (strcmp(kernels[i].name, name) == 0) return &kernels[i];
+    fprintf(stderr, "harness: no kernel %s\n", name);
+    exit(2);
+}
+
+__attribute__((noinline)) void bench_run(const struct kernel *k)
+{
+    const double *a, *b = NULL;
+    switch (k->in) {
+    case IN_QQ: a = k->xyzw ? XA : QA; b = k->xyzw ? XB : QB; break;
+    case IN_QV: a = k->xyzw ? XA : QA; b = V; break;
+    case IN_Q: a = k->xyzw ? XA : QA; break;
+    default: a = k->xyzw ? PV : PW; break;
+    }
+    const int sa = k->sa, sb = k->sb, so = k->so, s1 = k->sj1, s2 = k->sj2, s3 = k->sj3;
+    switch (k->sig) {
+    case AB_O: { fn_ab_o f = (fn_ab_o)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, b + i * sb, O + i * so);
+        break; }
+    case A_O: { fn_a_o f = (fn_a_o)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, O + i * so);
+        break; }
+    case ABT_O: { fn_abt_o f = (fn_abt_o)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, b + i * sb, T[i], O + i * so);
+        break; }
+    case AB_OJJ: { fn_ab_ojj f = (fn_ab_ojj)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, b + i * sb, O + i * so, J1 + i * s1, J2 + i * s2);
+        break; }
+    case A_OJ: { fn_a_oj f = (fn_a_oj)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, O + i * so, J1 + i * s1);
+        break; }
+    case ABT_OJJJ: { fn_abt_ojjj f = (fn_abt_ojjj)k->fn;
+        for (int i = 0; i < N; ++i) f(a + i * sa, b + i * sb, T[i], O + i * so, J1 + i * s1, J2 + i * s2, J3 + i * s3);
+        break; }
+    }
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) { fprintf(stderr, "usage: harness list|time NAME...|count NAME\n"); return 2; }
+    init();
+    if (strcmp(argv[1], "list") == 0) {
+        for (size_t i = 0; i < sizeof kernels / sizeof kernels[0]; ++i) puts(kernels[i].name);
+        return 0;
+    }
+    if (strcmp(argv[1], "count") == 0 && argc == 3) {
+        bench_run(find(argv[2]));
+        return 0;
+    }
+    if (strcmp(argv[1], "time") == 0) {
+        for (int j = 2; j < argc; ++j) {
+            const struct kernel *k = find(argv[j]);
+            bench_run(k);  /* warm caches, branch predictors and lazy binding */
+            double t0 = now();
+            int reps = 1;
+            bench_run(k);
+            double once = now() - t0;
+            if (once < 2e-3) reps = (int)(2e-3 / (once > 1e-7 ? once : 1e-7)) + 1;
+            double best = 1e30;
+            for (int r = 0; r < 7; ++r) {
+                t0 = now();
+                for (int i = 0; i < reps; ++i) bench_run(k);
+                const double dt = (now() - t0) / reps;
+                if (dt < best) best = dt;
+            }
+            printf("%s %.4f\n", k->name, 1e9 * best / N);
+        }
+        return 0;
+    }
+    fprintf(stderr, "harness: bad arguments\n");
+    return 2;
+}
