@@ -54,3 +54,33 @@ def pack(batch, shape, items):
     for i, item in enumerate(items):
         flat[..., i] = item
     return out[()] if out.ndim == 0 else out
+
+
+BLOCK = 8192  # elements per block: a block's temporaries stay in cache
+
+
+def blocked(kernel, batch, args):
+    """``kernel(batch, *arrays)`` over the flattened batch in blocks of BLOCK elements.
+
+    Every element goes through the same elementwise operations as in one call over the
+    whole batch, so the results are the same bits; only the temporaries shrink from
+    batch-sized arrays (memory-bound, page-faulted on every allocation) to cache-sized
+    ones.  ``args`` = ((array, trailing shape), ...), already checked by prepare.
+    """
+    n = 1
+    for k in batch:
+        n *= k
+    if n <= BLOCK:
+        return kernel(batch, *(a for a, _ in args))
+    flat = [np.broadcast_to(a, batch + t).reshape((n,) + t) for a, t in args]
+    outs = None
+    for i in range(0, n, BLOCK):
+        res = kernel((min(BLOCK, n - i),), *(a[i:i + BLOCK] for a in flat))
+        single = not isinstance(res, tuple)
+        res = (res,) if single else res
+        if outs is None:
+            outs = [np.empty((n,) + r.shape[1:]) for r in res]
+        for o, r in zip(outs, res):
+            o[i:i + BLOCK] = r
+    outs = [o.reshape(batch + o.shape[1:]) for o in outs]
+    return outs[0] if single else tuple(outs)

@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["pure", "pure_with_jacobians", "vec", "vec_with_jacobians", "negate", "negate_with_jacobians", "add", "add_with_jacobians", "sub", "sub_with_jacobians", "scale", "scale_with_jacobians", "conjugate", "conjugate_with_jacobians", "norm", "norm_with_jacobians", "dot", "dot_with_jacobians", "multiply", "multiply_with_jacobians", "normalize", "normalize_with_jacobians", "inverse", "inverse_with_jacobians", ]
 
@@ -19,6 +19,12 @@ def pure(v):
     (v,), shape = prepare("pure", (
         ("v", v, (3,)),
     ))
+    return blocked(_pure, shape, (
+        (v, (3,)),
+    ))
+
+
+def _pure(shape, v):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         v_0 = v[..., 0]
         v_1 = v[..., 1]
@@ -39,6 +45,12 @@ def pure_with_jacobians(v):
     (v,), shape = prepare("pure", (
         ("v", v, (3,)),
     ))
+    return blocked(_pure_with_jacobians, shape, (
+        (v, (3,)),
+    ))
+
+
+def _pure_with_jacobians(shape, v):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         v_0 = v[..., 0]
         v_1 = v[..., 1]
@@ -59,6 +71,12 @@ def vec(q):
     (q,), shape = prepare("vec", (
         ("q", q, (4,)),
     ))
+    return blocked(_vec, shape, (
+        (q, (4,)),
+    ))
+
+
+def _vec(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_1 = q[..., 1]
         q_2 = q[..., 2]
@@ -79,6 +97,12 @@ def vec_with_jacobians(q):
     (q,), shape = prepare("vec", (
         ("q", q, (4,)),
     ))
+    return blocked(_vec_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _vec_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_1 = q[..., 1]
         q_2 = q[..., 2]
@@ -99,6 +123,12 @@ def negate(q):
     (q,), shape = prepare("negate", (
         ("q", q, (4,)),
     ))
+    return blocked(_negate, shape, (
+        (q, (4,)),
+    ))
+
+
+def _negate(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -120,6 +150,12 @@ def negate_with_jacobians(q):
     (q,), shape = prepare("negate", (
         ("q", q, (4,)),
     ))
+    return blocked(_negate_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _negate_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -142,6 +178,13 @@ def add(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_add, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _add(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -168,6 +211,13 @@ def add_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_add_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _add_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -195,6 +245,13 @@ def sub(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_sub, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _sub(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -221,6 +278,13 @@ def sub_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_sub_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _sub_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -248,6 +312,13 @@ def scale(q, s):
         ("q", q, (4,)),
         ("s", s, ()),
     ))
+    return blocked(_scale, shape, (
+        (q, (4,)),
+        (s, ()),
+    ))
+
+
+def _scale(shape, q, s):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -270,6 +341,13 @@ def scale_with_jacobians(q, s):
         ("q", q, (4,)),
         ("s", s, ()),
     ))
+    return blocked(_scale_with_jacobians, shape, (
+        (q, (4,)),
+        (s, ()),
+    ))
+
+
+def _scale_with_jacobians(shape, q, s):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -292,6 +370,12 @@ def conjugate(q):
     (q,), shape = prepare("conjugate", (
         ("q", q, (4,)),
     ))
+    return blocked(_conjugate, shape, (
+        (q, (4,)),
+    ))
+
+
+def _conjugate(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -313,6 +397,12 @@ def conjugate_with_jacobians(q):
     (q,), shape = prepare("conjugate", (
         ("q", q, (4,)),
     ))
+    return blocked(_conjugate_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _conjugate_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -334,6 +424,12 @@ def norm(q):
     (q,), shape = prepare("norm", (
         ("q", q, (4,)),
     ))
+    return blocked(_norm, shape, (
+        (q, (4,)),
+    ))
+
+
+def _norm(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -355,6 +451,12 @@ def norm_with_jacobians(q):
     (q,), shape = prepare("norm", (
         ("q", q, (4,)),
     ))
+    return blocked(_norm_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _norm_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -378,6 +480,13 @@ def dot(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_dot, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _dot(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -404,6 +513,13 @@ def dot_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_dot_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _dot_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -431,6 +547,13 @@ def multiply(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_multiply, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _multiply(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -463,6 +586,13 @@ def multiply_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_multiply_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _multiply_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -507,6 +637,12 @@ def normalize(q):
     (q,), shape = prepare("normalize", (
         ("q", q, (4,)),
     ))
+    return blocked(_normalize, shape, (
+        (q, (4,)),
+    ))
+
+
+def _normalize(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -529,6 +665,12 @@ def normalize_with_jacobians(q):
     (q,), shape = prepare("normalize", (
         ("q", q, (4,)),
     ))
+    return blocked(_normalize_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _normalize_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -560,6 +702,12 @@ def inverse(q):
     (q,), shape = prepare("inverse", (
         ("q", q, (4,)),
     ))
+    return blocked(_inverse, shape, (
+        (q, (4,)),
+    ))
+
+
+def _inverse(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -582,6 +730,12 @@ def inverse_with_jacobians(q):
     (q,), shape = prepare("inverse", (
         ("q", q, (4,)),
     ))
+    return blocked(_inverse_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _inverse_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]

@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
 
@@ -19,6 +19,12 @@ def exp(q):
     (q,), shape = prepare("exp", (
         ("q", q, (4,)),
     ))
+    return blocked(_exp, shape, (
+        (q, (4,)),
+    ))
+
+
+def _exp(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -54,6 +60,12 @@ def exp_with_jacobians(q):
     (q,), shape = prepare("exp", (
         ("q", q, (4,)),
     ))
+    return blocked(_exp_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _exp_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -153,6 +165,12 @@ def log(q):
     (q,), shape = prepare("log", (
         ("q", q, (4,)),
     ))
+    return blocked(_log, shape, (
+        (q, (4,)),
+    ))
+
+
+def _log(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -208,6 +226,12 @@ def log_with_jacobians(q):
     (q,), shape = prepare("log", (
         ("q", q, (4,)),
     ))
+    return blocked(_log_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _log_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -351,6 +375,13 @@ def power(q, t):
         ("q", q, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_power, shape, (
+        (q, (4,)),
+        (t, ()),
+    ))
+
+
+def _power(shape, q, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -413,6 +444,13 @@ def power_with_jacobians(q, t):
         ("q", q, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_power_with_jacobians, shape, (
+        (q, (4,)),
+        (t, ()),
+    ))
+
+
+def _power_with_jacobians(shape, q, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -641,6 +679,13 @@ def power_quat(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_power_quat, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _power_quat(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -725,6 +770,13 @@ def power_quat_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_power_quat_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _power_quat_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]

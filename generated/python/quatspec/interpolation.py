@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["slerp", "slerp_with_jacobians", "slerp_shortest", "slerp_shortest_with_jacobians", ]
 
@@ -21,6 +21,14 @@ def slerp(q0, q1, t):
         ("q1", q1, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_slerp, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (t, ()),
+    ))
+
+
+def _slerp(shape, q0, q1, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -104,6 +112,14 @@ def slerp_with_jacobians(q0, q1, t):
         ("q1", q1, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_slerp_with_jacobians, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (t, ()),
+    ))
+
+
+def _slerp_with_jacobians(shape, q0, q1, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -568,6 +584,14 @@ def slerp_shortest(q0, q1, t):
         ("q1", q1, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_slerp_shortest, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (t, ()),
+    ))
+
+
+def _slerp_shortest(shape, q0, q1, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -656,6 +680,14 @@ def slerp_shortest_with_jacobians(q0, q1, t):
         ("q1", q1, (4,)),
         ("t", t, ()),
     ))
+    return blocked(_slerp_shortest_with_jacobians, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (t, ()),
+    ))
+
+
+def _slerp_shortest_with_jacobians(shape, q0, q1, t):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]

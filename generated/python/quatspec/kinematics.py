@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["qdot_body", "qdot_body_with_jacobians", "qdot_world", "qdot_world_with_jacobians", "omega_body", "omega_body_with_jacobians", "omega_world", "omega_world_with_jacobians", "integrate_body", "integrate_body_with_jacobians", "integrate_world", "integrate_world_with_jacobians", "integrate_euler_body", "integrate_euler_body_with_jacobians", "integrate_euler_world", "integrate_euler_world_with_jacobians", "integrate_rk4_body", "integrate_rk4_body_with_jacobians", "integrate_rk4_world", "integrate_rk4_world_with_jacobians", ]
 
@@ -20,6 +20,13 @@ def qdot_body(q, omega):
         ("q", q, (4,)),
         ("omega", omega, (3,)),
     ))
+    return blocked(_qdot_body, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+    ))
+
+
+def _qdot_body(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -51,6 +58,13 @@ def qdot_body_with_jacobians(q, omega):
         ("q", q, (4,)),
         ("omega", omega, (3,)),
     ))
+    return blocked(_qdot_body_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+    ))
+
+
+def _qdot_body_with_jacobians(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -96,6 +110,13 @@ def qdot_world(q, omega):
         ("q", q, (4,)),
         ("omega", omega, (3,)),
     ))
+    return blocked(_qdot_world, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+    ))
+
+
+def _qdot_world(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -127,6 +148,13 @@ def qdot_world_with_jacobians(q, omega):
         ("q", q, (4,)),
         ("omega", omega, (3,)),
     ))
+    return blocked(_qdot_world_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+    ))
+
+
+def _qdot_world_with_jacobians(shape, q, omega):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -173,6 +201,14 @@ def omega_body(q0, q1, dt):
         ("q1", q1, (4,)),
         ("dt", dt, ()),
     ))
+    return blocked(_omega_body, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (dt, ()),
+    ))
+
+
+def _omega_body(shape, q0, q1, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -206,6 +242,14 @@ def omega_body_with_jacobians(q0, q1, dt):
         ("q1", q1, (4,)),
         ("dt", dt, ()),
     ))
+    return blocked(_omega_body_with_jacobians, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (dt, ()),
+    ))
+
+
+def _omega_body_with_jacobians(shape, q0, q1, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -265,6 +309,14 @@ def omega_world(q0, q1, dt):
         ("q1", q1, (4,)),
         ("dt", dt, ()),
     ))
+    return blocked(_omega_world, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (dt, ()),
+    ))
+
+
+def _omega_world(shape, q0, q1, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -298,6 +350,14 @@ def omega_world_with_jacobians(q0, q1, dt):
         ("q1", q1, (4,)),
         ("dt", dt, ()),
     ))
+    return blocked(_omega_world_with_jacobians, shape, (
+        (q0, (4,)),
+        (q1, (4,)),
+        (dt, ()),
+    ))
+
+
+def _omega_world_with_jacobians(shape, q0, q1, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q0_0 = q0[..., 0]
         q0_1 = q0[..., 1]
@@ -357,6 +417,14 @@ def integrate_body(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_body, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_body(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -402,6 +470,14 @@ def integrate_body_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_body_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_body_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -542,6 +618,14 @@ def integrate_world(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_world, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_world(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -587,6 +671,14 @@ def integrate_world_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_world_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_world_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -727,6 +819,14 @@ def integrate_euler_body(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_euler_body, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_euler_body(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -764,6 +864,14 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_euler_body_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_euler_body_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -869,6 +977,14 @@ def integrate_euler_world(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_euler_world, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_euler_world(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -906,6 +1022,14 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_euler_world_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_euler_world_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -1011,6 +1135,14 @@ def integrate_rk4_body(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_rk4_body, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_rk4_body(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -1099,6 +1231,14 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_rk4_body_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_rk4_body_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -1529,6 +1669,14 @@ def integrate_rk4_world(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_rk4_world, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_rk4_world(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -1617,6 +1765,14 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
         ("omega", omega, (3,)),
         ("dt", dt, ()),
     ))
+    return blocked(_integrate_rk4_world_with_jacobians, shape, (
+        (q, (4,)),
+        (omega, (3,)),
+        (dt, ()),
+    ))
+
+
+def _integrate_rk4_world_with_jacobians(shape, q, omega, dt):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]

@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["distance_euclidean", "distance_euclidean_with_jacobians", "distance_intrinsic", "distance_intrinsic_with_jacobians", "distance_inner", "distance_inner_with_jacobians", ]
 
@@ -20,6 +20,13 @@ def distance_euclidean(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_euclidean, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_euclidean(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -84,6 +91,13 @@ def distance_euclidean_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_euclidean_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_euclidean_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -366,6 +380,13 @@ def distance_intrinsic(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_intrinsic, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_intrinsic(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -430,6 +451,13 @@ def distance_intrinsic_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_intrinsic_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_intrinsic_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -715,6 +743,13 @@ def distance_inner(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_inner, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_inner(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -775,6 +810,13 @@ def distance_inner_with_jacobians(q, p):
         ("q", q, (4,)),
         ("p", p, (4,)),
     ))
+    return blocked(_distance_inner_with_jacobians, shape, (
+        (q, (4,)),
+        (p, (4,)),
+    ))
+
+
+def _distance_inner_with_jacobians(shape, q, p):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]

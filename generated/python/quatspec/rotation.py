@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
 
@@ -20,6 +20,13 @@ def rotate(q, v):
         ("q", q, (4,)),
         ("v", v, (3,)),
     ))
+    return blocked(_rotate, shape, (
+        (q, (4,)),
+        (v, (3,)),
+    ))
+
+
+def _rotate(shape, q, v):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -48,6 +55,13 @@ def rotate_with_jacobians(q, v):
         ("q", q, (4,)),
         ("v", v, (3,)),
     ))
+    return blocked(_rotate_with_jacobians, shape, (
+        (q, (4,)),
+        (v, (3,)),
+    ))
+
+
+def _rotate_with_jacobians(shape, q, v):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -97,6 +111,12 @@ def to_matrix(q):
     (q,), shape = prepare("to_matrix", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_matrix, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_matrix(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -130,6 +150,12 @@ def to_matrix_with_jacobians(q):
     (q,), shape = prepare("to_matrix", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_matrix_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_matrix_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -169,6 +195,12 @@ def from_matrix(R):
     (R,), shape = prepare("from_matrix", (
         ("R", R, (3, 3)),
     ))
+    return blocked(_from_matrix, shape, (
+        (R, (3, 3)),
+    ))
+
+
+def _from_matrix(shape, R):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         R_0 = R[..., 0, 0]
         R_1 = R[..., 0, 1]
@@ -223,6 +255,12 @@ def from_matrix_with_jacobians(R):
     (R,), shape = prepare("from_matrix", (
         ("R", R, (3, 3)),
     ))
+    return blocked(_from_matrix_with_jacobians, shape, (
+        (R, (3, 3)),
+    ))
+
+
+def _from_matrix_with_jacobians(shape, R):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         R_0 = R[..., 0, 0]
         R_1 = R[..., 0, 1]
@@ -365,6 +403,13 @@ def from_axis_angle(axis, angle):
         ("axis", axis, (3,)),
         ("angle", angle, ()),
     ))
+    return blocked(_from_axis_angle, shape, (
+        (axis, (3,)),
+        (angle, ()),
+    ))
+
+
+def _from_axis_angle(shape, axis, angle):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
@@ -388,6 +433,13 @@ def from_axis_angle_with_jacobians(axis, angle):
         ("axis", axis, (3,)),
         ("angle", angle, ()),
     ))
+    return blocked(_from_axis_angle_with_jacobians, shape, (
+        (axis, (3,)),
+        (angle, ()),
+    ))
+
+
+def _from_axis_angle_with_jacobians(shape, axis, angle):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
@@ -413,6 +465,12 @@ def to_axis_angle(q):
     (q,), shape = prepare("to_axis_angle", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_axis_angle, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_axis_angle(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -449,6 +507,12 @@ def to_axis_angle_with_jacobians(q):
     (q,), shape = prepare("to_axis_angle", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_axis_angle_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_axis_angle_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -505,6 +569,12 @@ def from_rotvec(r):
     (r,), shape = prepare("from_rotvec", (
         ("r", r, (3,)),
     ))
+    return blocked(_from_rotvec, shape, (
+        (r, (3,)),
+    ))
+
+
+def _from_rotvec(shape, r):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         r_0 = r[..., 0]
         r_1 = r[..., 1]
@@ -537,6 +607,12 @@ def from_rotvec_with_jacobians(r):
     (r,), shape = prepare("from_rotvec", (
         ("r", r, (3,)),
     ))
+    return blocked(_from_rotvec_with_jacobians, shape, (
+        (r, (3,)),
+    ))
+
+
+def _from_rotvec_with_jacobians(shape, r):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         r_0 = r[..., 0]
         r_1 = r[..., 1]
@@ -611,6 +687,12 @@ def to_rotvec(q):
     (q,), shape = prepare("to_rotvec", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_rotvec, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_rotvec(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -660,6 +742,12 @@ def to_rotvec_with_jacobians(q):
     (q,), shape = prepare("to_rotvec", (
         ("q", q, (4,)),
     ))
+    return blocked(_to_rotvec_with_jacobians, shape, (
+        (q, (4,)),
+    ))
+
+
+def _to_rotvec_with_jacobians(shape, q):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]

@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["random_uniform", "random_uniform_with_jacobians", ]
 
@@ -21,6 +21,14 @@ def random_uniform(r1, r2, r3):
         ("r2", r2, ()),
         ("r3", r3, ()),
     ))
+    return blocked(_random_uniform, shape, (
+        (r1, ()),
+        (r2, ()),
+        (r3, ()),
+    ))
+
+
+def _random_uniform(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         x0 = np.sqrt(1.0 - r1)
         x1 = 2.0*3.141592653589793
@@ -45,6 +53,14 @@ def random_uniform_with_jacobians(r1, r2, r3):
         ("r2", r2, ()),
         ("r3", r3, ()),
     ))
+    return blocked(_random_uniform_with_jacobians, shape, (
+        (r1, ()),
+        (r2, ()),
+        (r3, ()),
+    ))
+
+
+def _random_uniform_with_jacobians(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         x0 = np.sqrt(1.0 - r1)
         x1 = 2.0*3.141592653589793
