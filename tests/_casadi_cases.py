@@ -229,6 +229,10 @@ def _near_antipodal(i):
 
 
 KNOWN_SPEC_ISSUES = [
+    ("log", _q_is(-1.0, -3e-301, 4e-301, -0.0),
+     "CasADi's own AD of log overflows here (a 1/|v|^2 ~ 1e601 intermediate on the negative real "
+     "axis, |v| = 5e-301); the spec's derived d_q output is finite and within tolerance",
+     "ad"),
     ("to_axis_angle", lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
      "not a defect: the axis Hessian is ~1/angle^2 = 1e600 at angle 1e-300, beyond double range",
      "derivatives"),
@@ -238,7 +242,8 @@ KNOWN_SPEC_ISSUES = [
 
 
 def known_issue(name, inputs, scope="values"):
-    """Why (name, inputs) is a known limitation in ``scope`` ("values" or "derivatives")."""
+    """Why (name, inputs) is a known limitation in ``scope`` ("values", "derivatives" or
+    "ad": CasADi's own AD of the expression)."""
     for op, pred, why, *where in KNOWN_SPEC_ISSUES:
         if name == op and pred(inputs) and (not where or where[0] == scope):
             return why

@@ -32,7 +32,8 @@ def test_derived_jacobian_matches_casadi_ad(name, kind):
     f = ca.Function("f", [x], [jd, ca.jacobian(y, x)])
     checked, failures = 0, []
     for inputs in C.cases(name):
-        if C.known_issue(name, inputs) or C.on_ridge(name, inputs) or C.antipodal(name, inputs):
+        if (C.known_issue(name, inputs) or C.known_issue(name, inputs, "ad")
+                or C.on_ridge(name, inputs) or C.antipodal(name, inputs)):
             continue
         checked += 1
         derived, ad = (np.array(m) for m in f(C.flat_inputs(name, inputs)))
