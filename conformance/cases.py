@@ -70,6 +70,13 @@ def quat_axis_angle(axis, angle):
         return [float(mpmath.cos(th))] + [float(s * c / n) for c in a]
 
 
+def _unitq(q):
+    with mpmath.workdps(60):
+        m = [mpmath.mpf(c) for c in q]
+        n = mpmath.sqrt(sum(c * c for c in m))
+        return [float(c / n) for c in m]
+
+
 def random_unit_quat(rng):
     while True:
         q = [rng.gauss(0, 1) for _ in range(4)]
@@ -119,6 +126,15 @@ def edge_quats():
     out.append((["near-pi", "signed-zero"], "180@x,w=+0", [0.0, 1.0, 0.0, 0.0]))
     out.append((["near-pi", "signed-zero"], "180@x,w=-0", [-0.0, 1.0, 0.0, 0.0]))
     out.append((["near-pi", "signed-zero"], "180@(0.6,-0.8,0),w=-0", [-0.0, 0.6, -0.8, 0.0]))
+    # either side of the spec's series thresholds (spec/functions.py): the log's
+    # max|v_i| < w/40 and exp's |v|^2 < 0.1, each at a relative distance of 1e-12
+    with mpmath.workdps(60):
+        for side, f in (("below", 1 - 1e-12), ("above", 1 + 1e-12)):
+            c = 0.025 * f
+            out.append((["branch-threshold"], f"log-series {side}@x", _unitq([1, c, 0, 0])))
+            out.append((["branch-threshold"], f"log-series {side}@generic", _unitq([1, c, -c * 0.5, c * 0.25])))
+            out.append((["branch-threshold"], f"exp-series {side}",
+                        [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0]))
     base = quat_axis_angle(AXES["generic"], 0.7)
     for s in (1e-8, 1e8, 1 + 1e-7, 1 - 1e-7):
         out.append((["non-unit"], f"generic*{s:g}", [c * s for c in base]))
