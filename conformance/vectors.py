@@ -3,6 +3,12 @@ Jacobians, computed from the spec at 60 digits and rounded once to the nearest d
 
   python -m conformance.vectors            rewrite conformance/vectors/*.json
   python -m conformance.vectors --check    fail (exit 1) if the checked-in set is stale
+  python -m conformance.vectors --mirror   only rewrite the .txt mirrors from the .json files
+
+Beside each <op>.json sits <op>.txt, the same vectors as plain lines with C99 hex floats
+(exact, read with strtod) for the standalone C runner, conformance/c_runner/; its format
+is described in ``mirror_text``.  It is derived from the JSON text alone, so both stay in
+step and --check checks both.
 
 File format (see conformance/vectors.schema.json): one JSON file per operation; numbers
 are shortest round-trip decimal doubles, non-finite values the strings "nan", "inf",
@@ -101,6 +107,80 @@ def dumps(doc) -> str:
     return "\n".join(lines) + "\n"
 
 
+MIRROR_FORMAT = "quatspec-vectors-txt/1"
+
+
+def _hex(x) -> str:
+    f = decode(x)
+    return f.hex() if math.isfinite(f) else repr(f)  # nan, inf, -inf: strtod reads them too
+
+
+def mirror_text(doc) -> str:
+    """The line-oriented mirror of one vector document (what conformance/c_runner reads).
+
+    Line by line, fields separated by single spaces, every double in C99 hex (%a):
+
+      quatspec-vectors-txt/1
+      op <name>
+      tolerance_eps <hex>
+      inputs <n> <name> <size> ...        (size 0 marks a scalar argument)
+      outputs <n> <name> <size> ...
+      cases <count>
+      case <id>                           (the id is the rest of the line, spaces included)
+      in <all inputs, concatenated in header order>
+      out <all expected outputs, concatenated>
+      scale <value scale>
+      jac <d_arg name> <scale> <values...>   (one line per input; absent if not checked)
+      nojac                                  (instead of the jac lines when not checked)
+      end
+    """
+    def ident(t):
+        if "\n" in t or "\r" in t:
+            raise ValueError(f"case id {t!r} has a line break")
+        return t
+
+    def row(vals):
+        return " ".join(_hex(x) for x in vals)
+
+    lines = [MIRROR_FORMAT, f"op {doc['op']}", f"tolerance_eps {_hex(doc['tolerance_eps'])}"]
+    for key in ("inputs", "outputs"):
+        parts = [f"{a['name']} {_size(a['shape']) if a['shape'] else 0}" for a in doc[key]]
+        lines.append(f"{key} {len(doc[key])} " + " ".join(parts))
+    lines.append(f"cases {len(doc['cases'])}")
+    for c in doc["cases"]:
+        lines.append(f"case {ident(c['id'])}")
+        ins = []
+        for a in doc["inputs"]:
+            v = c["inputs"][a["name"]]
+            ins += v if isinstance(v, list) else [v]
+        lines.append("in " + row(ins))
+        lines.append("out " + row(x for o in doc["outputs"] for x in c["expected"][o["name"]]))
+        lines.append("scale " + _hex(c["scales"]["value"]))
+        if c["jacobians"] is None:
+            lines.append("nojac")
+        else:
+            for a in doc["inputs"]:
+                k = f"d_{a['name']}"
+                lines.append(f"jac {k} {_hex(c['scales'][k])} " + row(c["jacobians"][k]))
+        lines.append("end")
+    return "\n".join(lines) + "\n"
+
+
+def _size(shape):
+    n = 1
+    for d in shape:
+        n *= d
+    return n
+
+
+def with_mirrors(files):
+    """{name.json: text} -> the same plus {name.txt: mirror}."""
+    out = dict(files)
+    for n, text in files.items():
+        out[n[:-5] + ".txt"] = mirror_text(json.loads(text))
+    return out
+
+
 def build_all(names=None, log=print):
     import spec
 
@@ -114,15 +194,29 @@ def build_all(names=None, log=print):
     return out
 
 
-def load(name: str, directory: Path = VECTOR_DIR) -> dict:
-    """Load one operation's vectors, with a one-line error naming the file on bad input."""
+class VectorFileError(SystemExit):
+    """A vector file that is missing, not JSON, or not in the format: one line naming it."""
+
+
+def load(name: str, directory: Path = VECTOR_DIR, validate: bool = True) -> dict:
+    """Load one operation's vectors, with a one-line error naming the file (and case) on bad
+    input: not JSON, or (with ``validate``) not matching vectors.schema.json and its shapes."""
     path = Path(directory) / f"{name}.json"
     try:
-        return json.loads(path.read_text())
+        doc = json.loads(path.read_text())
     except FileNotFoundError:
-        raise SystemExit(f"{path}: no vectors for operation {name!r}") from None
+        raise VectorFileError(f"{path}: no vectors for operation {name!r}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise VectorFileError(f"{path}: cannot read ({exc})") from None
     except json.JSONDecodeError as exc:
-        raise SystemExit(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        raise VectorFileError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if validate:
+        from .schema import check_doc
+
+        errs = check_doc(doc)
+        if errs:
+            raise VectorFileError(f"{path}: {errs[0]}")
+    return doc
 
 
 def main(argv=None) -> int:
@@ -130,8 +224,16 @@ def main(argv=None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true", help="fail if the checked-in vectors are stale")
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
+    ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
     args = ap.parse_args(argv)
-    files = build_all(args.op)
+    if args.mirror:
+        import spec
+
+        names = [n for n in spec.OPS if not args.op or n in args.op]
+        files = with_mirrors({f"{n}.json": (VECTOR_DIR / f"{n}.json").read_text() for n in names})
+        files = {n: t for n, t in files.items() if n.endswith(".txt")}
+    else:
+        files = with_mirrors(build_all(args.op))
     if args.check:
         stale = [n for n, text in files.items()
                  if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text]
@@ -143,7 +245,7 @@ def main(argv=None) -> int:
     VECTOR_DIR.mkdir(exist_ok=True)
     for n, text in files.items():
         (VECTOR_DIR / n).write_text(text)
-    print(f"wrote {len(files)} vector files to {VECTOR_DIR}")
+    print(f"wrote {len(files)} vector files (JSON and .txt mirrors) to {VECTOR_DIR}")
     return 0
 
 
