@@ -162,8 +162,11 @@ def render(ops, lowered, conventions):
                 "ops": lw.count_ops("jacobians" if jac else "values"),
                 "body": _body(lw, printer),
             })
-    ctx = {"funcs": funcs, "conventions": conventions}
+    ctx = {"funcs": funcs, "conventions": conventions, "prefix": PREFIX}
     return {
         f"{OUT_DIR}/quatspec.h": env.get_template("quatspec.h.j2").render(ctx),
         f"{OUT_DIR}/quatspec.c": env.get_template("quatspec.c.j2").render(ctx),
+        # by-name table of uniform wrappers for the conformance C runner (not in the library)
+        f"{OUT_DIR}/quatspec_dispatch.h": env.get_template("quatspec_dispatch.h.j2").render(ctx),
+        f"{OUT_DIR}/quatspec_dispatch.c": env.get_template("quatspec_dispatch.c.j2").render(ctx),
     }
