@@ -8,9 +8,14 @@ CFLAGS   ?= -O2
 BUILD    := build/c
 CSRC     := generated/c/quatspec.c
 CHDR     := generated/c/quatspec.h
+# the standalone C conformance runner (conformance/c_runner) and its generated dispatch table
+RUNNER   := $(BUILD)/qs_conformance
+RSRC     := conformance/c_runner/runner.c generated/c/quatspec_dispatch.c
+RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
+SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build check vectors test bench clean
+.PHONY: all setup generate check-generated build c-runner c-runner-sanitize check vectors test bench clean
 
 all: setup generate build check
 
@@ -26,7 +31,21 @@ generate: setup
 check-generated: setup
 	$(PY) -m generator --check --quiet
 
-build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so
+build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so $(RUNNER)
+
+c-runner: $(RUNNER)
+
+$(RUNNER): $(RSRC) $(RHDR) $(BUILD)/libquatspec.a
+	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c $(RSRC) $(BUILD)/libquatspec.a -lm -o $@
+
+# the runner and the library together under AddressSanitizer + UBSan (make test runs it);
+# SAN_CC picks the compiler (gcc or clang)
+SAN_CC ?= $(CC)
+c-runner-sanitize: $(BUILD)/sanitize-$(notdir $(SAN_CC))/qs_conformance
+
+$(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
+	@mkdir -p $(dir $@)
+	$* $(CSTD) $(SANITIZE) -Igenerated/c $(RSRC) $(CSRC) -lm -o $@
 
 $(BUILD)/quatspec.o: $(CSRC) $(CHDR)
 	@mkdir -p $(BUILD)
