@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ctypes
+import math
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +78,39 @@ def c_adapter(path=C_LIBRARY):
         return [lib.call(doc, c) for c in cases]
 
     return run
+
+
+C_RUNNER = ROOT / "build" / "c" / "qs_conformance"
+
+
+def c_runner_results(path=C_RUNNER, names=None):
+    """Run the standalone C runner (conformance/c_runner) and read its --machine lines into
+    OpResults; the runner does all the checking itself, in C, from the .txt mirrors."""
+    import subprocess
+
+    from .runner import OpResult
+
+    path = Path(path)
+    if not path.exists():
+        raise SystemExit(f"{path}: not built; run `make c-runner`")
+    cmd = [str(path), "--machine", "--dir", str(ROOT / "conformance" / "vectors")]
+    for n in names or []:
+        cmd += ["--op", n]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode not in (0, 1):
+        raise SystemExit(f"{path}: {p.stderr.strip() or f'exit status {p.returncode}'}")
+    results = {}
+    for line in p.stdout.splitlines():
+        f = line.split(" ", 7)
+        if f[0] != "result" or len(f) != 8:
+            raise SystemExit(f"{path}: unexpected output line {line!r}")
+        r = OpResult(f[1], total=int(f[3]), passed=int(f[2]), worst_value=float.fromhex(f[4]),
+                     worst_jacobian=None if f[5] == "-" else float.fromhex(f[5]),
+                     jacobians_not_checked=int(f[6]))
+        if f[7] != "-":
+            r.failures.append((f[7], "value or Jacobian (run build/c/qs_conformance for details)", math.nan, [], []))
+        results[r.op] = r
+    return results
 
 
 GENERATED = {"c": c_adapter, "numpy": numpy_adapter}

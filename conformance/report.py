@@ -1,7 +1,10 @@
 """`python -m conformance.report`: every generated target against the vector set.
 
 Prints one row per operation and one column per target: cases passed / total and the worst
-error in eps (value / Jacobian).  Exits 1 if any case of any target fails.
+error in eps (value / Jacobian).  The "c-runner" column is the standalone C runner
+(build/c/qs_conformance, conformance/c_runner/), which checks the C library from the .txt
+mirrors with no Python in its loop; "c" is the same library through ctypes.  Exits 1 if any
+case of any target fails.
 """
 from __future__ import annotations
 
@@ -41,17 +44,27 @@ def table(results_by_target) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m conformance.report", description=__doc__)
-    ap.add_argument("--target", action="append", choices=sorted(adapters.GENERATED),
+    ap.add_argument("--target", action="append", choices=sorted(adapters.GENERATED) + ["c-runner"],
                     help="only these targets (default: all)")
     args = ap.parse_args(argv)
-    names = args.target or list(adapters.GENERATED)
-    results = {t: check_all(adapters.GENERATED[t]()) for t in names}
+    names = args.target or list(adapters.GENERATED) + ["c-runner"]
+    results = {}
+    for t in names:
+        if t == "c-runner":
+            by_op = adapters.c_runner_results()
+            missing = [n for n in spec.OPS if n not in by_op]
+            if missing:
+                raise SystemExit(f"c-runner: no result for {', '.join(missing)} (stale build? run `make build`)")
+            results[t] = [by_op[n] for n in spec.OPS]
+        else:
+            results[t] = check_all(adapters.GENERATED[t]())
     print("Conformance of the generated targets (cases passed/total, worst error in eps value/Jacobian):\n")
     print(table(results))
     bad = [(t, r) for t, rs in results.items() for r in rs if not r.ok]
     for t, r in bad[:10]:
         cid, what, err, exp, got = r.failures[0] if r.failures else ("-", "not provided", 0, [], [])
-        print(f"\n{t}: {r.op} fails at case {cid!r} ({what}): {err:.3g} eps\n  expected {exp}\n  got      {got}")
+        print(f"\n{t}: {r.op} fails at case {cid!r} ({what}): {err:.3g} eps\n  expected {exp}\n  got      {got}"
+              if exp or got else f"\n{t}: {r.op} fails at case {cid!r} ({what})")
     print(f"\n{'FAILED' if bad else 'all targets conform'}: {sum(r.passed for rs in results.values() for r in rs)} "
           f"of {sum(r.total for rs in results.values() for r in rs)} case checks passed")
     return 1 if bad else 0
