@@ -15,7 +15,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build c-runner c-runner-sanitize check vectors test bench clean
+.PHONY: all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean
 
 all: setup generate build check
 
@@ -56,6 +56,18 @@ $(BUILD)/libquatspec.a: $(BUILD)/quatspec.o
 
 $(BUILD)/libquatspec.so: $(BUILD)/quatspec.o
 	$(CC) -shared -o $@ $< -lm
+
+# Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
+CXX ?= g++
+eigen-adapter: build/eigen_adapter
+
+build/eigen_adapter: conformance/eigen_adapter/eigen_adapter.cpp
+	@mkdir -p build
+	$(CXX) -std=c++17 -O2 -Wall -Wextra -I/usr/include/eigen3 $< -o $@
+
+# how rowan, scipy, numpy-quaternion and Eigen fare against the vectors (committed)
+conformance-report: setup eigen-adapter
+	$(PY) -m conformance.verify --report docs/conformance-report.md
 
 vectors: setup
 	$(PY) -m conformance.vectors

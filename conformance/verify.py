@@ -356,7 +356,9 @@ class CImplementation(Implementation):
 
 # ------------------------------------------------------------------------- rendering
 def _fmt(x):
-    return "-" if x is None else ("inf" if x == math.inf else f"{x:.2f}")
+    if x is None:
+        return "-"
+    return "inf" if x == math.inf else (f"{x:.2f}" if x < 1000 else f"{x:.3g}")
 
 
 def table(verdicts) -> str:

@@ -13,18 +13,21 @@ fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -e '.[dev]'
 
-# clang (second compiler for the warning check and sanitizers) and valgrind; Debian only,
+# clang (second compiler for the warning check and sanitizers), valgrind, g++ and Eigen; Debian only,
 # and only as root: elsewhere install them yourself or the tests that need them fail.
 need=()
 command -v clang >/dev/null || need+=(clang)
 command -v valgrind >/dev/null || need+=(valgrind)
+command -v g++ >/dev/null || need+=(g++)
+# Eigen 3.4 headers for the verify adapter conformance/eigen_adapter
+[ -e /usr/include/eigen3/Eigen/Geometry ] || need+=(libeigen3-dev)
 if [ ${#need[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
         echo "setup: installing ${need[*]}"
         apt-get update -qq >/dev/null
         DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
     else
-        echo "setup: please install ${need[*]} (needed by the C tests)" >&2
+        echo "setup: please install ${need[*]} (needed by the C tests and the Eigen verify adapter)" >&2
     fi
 fi
 echo "setup: done"
