@@ -133,7 +133,7 @@ def edge_quats():
             c = 0.025 * f
             out.append((["branch-threshold"], f"log-series {side}@x", _unitq([1, c, 0, 0])))
             out.append((["branch-threshold"], f"log-series {side}@generic", _unitq([1, c, -c * 0.5, c * 0.25])))
-            out.append((["branch-threshold"], f"exp-series {side}",
+            out.append((["branch-threshold", "non-unit"], f"exp-series {side}",
                         [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0]))
     base = quat_axis_angle(AXES["generic"], 0.7)
     for s in (1e-8, 1e8, 1 + 1e-7, 1 - 1e-7):

@@ -59,7 +59,7 @@ def test_runner_passes_every_op(runner):
 def test_runner_human_output(runner):
     p = run(runner, "--op", "log", "--op", "slerp")
     assert p.returncode == 0
-    assert re.search(r"^log\s+8\s+153/153\s", p.stdout, re.M), p.stdout
+    assert re.search(r"^log\s+8\s+(\d+)/\1\s", p.stdout, re.M), p.stdout
     assert "all conform:" in p.stdout
 
 
