@@ -7,6 +7,7 @@ operation it does not provide, and leave out Jacobians it does not compute.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import spec
@@ -63,7 +64,16 @@ def check_op(adapter, name, directory=None, with_jacobians=True) -> OpResult:
                     if key not in jacs:
                         continue
                     exp_j = [decode(x) for x in case["jacobians"][key]]
-                    e = error_eps([float(x) for x in jacs[key]], exp_j, decode(case["scales"][key]))
+                    got_j = [float(x) for x in jacs[key]]
+                    if "bad-input" in case["tags"]:
+                        # Loosened, for Jacobians at bad inputs only: where an exact entry is
+                        # not representable, whether the printed derivative gives inf or NaN
+                        # depends on the order of its overflowing products (inf * 0), which
+                        # common-subexpression elimination may change; so there any
+                        # non-finite value matches a non-finite expected one.  Values, and
+                        # every finite entry, are still compared exactly as elsewhere.
+                        got_j = [x if not (math.isfinite(g) or math.isfinite(x)) else g for g, x in zip(got_j, exp_j)]
+                    e = error_eps(got_j, exp_j, decode(case["scales"][key]))
                     res.worst_jacobian = max(res.worst_jacobian or 0.0, e)
                     if e > tol:
                         ok = False
