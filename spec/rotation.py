@@ -71,11 +71,15 @@ def to_axis_angle(q):
     sign = where(w < 0, -1, 1)
     u = let(sign * im(q))
     vz = all_zero(*u)
-    c = pow2_rescale(u)  # axis and angle are scale-invariant: work on c q
+    c = pow2_rescale(u)  # the axis is scale-invariant: work on c u
     u_safe = let(guard(c * u, sp.Not(vz), E1))
     s = let(Norm(*u_safe))
     axis = where(vz, E1, u_safe / s)
-    angle = where(vz, 0, 2 * sp.atan2(s, c * sign * w))
+    # the angle is invariant under scaling (u, w) together: a factor from u alone (2^600
+    # for |u| = 1e-300 with w = 1) would overflow its derivative's (c w)^2
+    ca = pow2_rescale([w, *u])
+    r = let(ca / c)  # exact: a ratio of powers of two
+    angle = where(vz, 0, 2 * sp.atan2(s * r, ca * sign * w))
     return axis, angle
 
 
