@@ -7,10 +7,15 @@ eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product
 """
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, dot, guard, let, op, where
+from .core import Norm, Q, S, all_zero, dot, guard, let, op, pow2_rescale, where
 
 
 def _e_f(q, p):
+    # every metric is invariant under scaling q and p separately: bring each near norm 1
+    # with an exact power of two, so that a subnormal or 1e+-300 input keeps full precision
+    # (|p| of a subnormal p is itself subnormal, known only to 2^-1074 absolute)
+    q = let(pow2_rescale(list(q)) * q)
+    p = let(pow2_rescale(list(p)) * p)
     nq, np_ = let(Norm(*q)), let(Norm(*p))
     d = let(q - p)
     s = let(q + p)
