@@ -1,7 +1,7 @@
 """Quaternion kinematics: derivatives, angular velocity and integrators (seed section 6)."""
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, hamilton, im, let, op, quat
+from .core import Norm, Q, S, V, conj, hamilton, im, let, op, pow2_rescale, quat
 from .functions import exp_pure
 
 
@@ -20,6 +20,13 @@ def _qdot_world(q, omega):
 def _normalized(q):
     q = let(q)
     return q / let(Norm(*q))
+
+
+def _rescaled(q):
+    """2^k q with an exact power of two bringing a subnormal or 1e+-300 q near norm 1: the
+    normalized integrators are invariant under scaling q (the step is linear in q), and
+    the step must not be computed in gradual underflow (only ~44 bits at 1e-310)."""
+    return let(pow2_rescale(list(q)) * q)
 
 
 def _rk4(f, q, dt):
@@ -79,22 +86,26 @@ def integrate_world(q, omega, dt):
 @op(doc="Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).",
     eq="16", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
 def integrate_euler_body(q, omega, dt):
+    q = _rescaled(q)
     return _normalized(q + dt * _qdot_body(q, omega))
 
 
 @op(doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
     eq="17", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
 def integrate_euler_world(q, omega, dt):
+    q = _rescaled(q)
     return _normalized(q + dt * _qdot_world(q, omega))
 
 
 @op(doc="Classical RK4 step of qdot_body with omega constant over the step, then normalized.",
     eq="16", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
 def integrate_rk4_body(q, omega, dt):
+    q = _rescaled(q)
     return _normalized(_rk4(lambda x: _qdot_body(x, omega), q, dt))
 
 
 @op(doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
     eq="17", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
 def integrate_rk4_world(q, omega, dt):
+    q = _rescaled(q)
     return _normalized(_rk4(lambda x: _qdot_world(x, omega), q, dt))
