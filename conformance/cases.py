@@ -308,4 +308,9 @@ def cases_for(op) -> list[Case]:
             inputs = {b.name: _random_value(b, rng) for b in op.inputs}
             inputs[a.name] = v
             add(tags, f"{a.name}={cid}", inputs)
+    # non-finite and degenerate inputs (issue 6), kept in their own module
+    from .bad_input_cases import bad_cases
+
+    for tags, cid, inputs in bad_cases(op):
+        add(tags, cid, inputs)
     return cases

@@ -24,6 +24,7 @@ import mpmath
 HERE = Path(__file__).resolve().parent
 VECTOR_DIR = HERE / "vectors"
 FORMAT = "quatspec-vectors/1"
+RANGE_DEFECTS: list = []  # (op, case id, entries): Jacobians lost to the double range
 
 
 def encode(x):
@@ -50,7 +51,20 @@ def build_op(op) -> dict:
 
     cases = []
     for c in cases_for(op):
+        before = len(reference.OVERFLOW_FINDINGS)
         outs, jacs = reference.evaluate(op.name, c.inputs, with_jacobians=True)
+        found = reference.OVERFLOW_FINDINGS[before:]
+        value_defect = any(i < op.out_size for _, _, i, _, _ in found)
+        jac_range_defect = bool(found) and not value_defect
+        tags = list(c.tags)
+        if found:
+            # The spec's printed program loses a representable result to the double range
+            # here (reference OVERFLOW_CHECK): a spec numerics defect.  The expected value
+            # stays what the printed program gives under IEEE 754 (what every target must
+            # give); the case is tagged "range-defect" and listed by the vector build.  A
+            # Jacobian-only defect leaves the Jacobian unchecked ("jac n/c", never passed).
+            tags = sorted(set(tags) | {"range-defect"})
+            RANGE_DEFECTS.append((op.name, c.id, "value" if value_defect else "jacobian", len(found)))
         custom = reference.error_scale(op.name, c.inputs)
         flat = [x for a in op.outputs for x in outs[a.name]]
         finite = [abs(x) for x in flat if not (mpmath.isnan(x) or mpmath.isinf(x))]
@@ -58,11 +72,15 @@ def build_op(op) -> dict:
         scales = {"value": encode(max(value_scale, compare.TINY))}
         entry = {
             "id": c.id,
-            "tags": c.tags,
+            "tags": tags,
             "inputs": {k: ([encode(x) for x in v] if isinstance(v, list) else encode(v)) for k, v in c.inputs.items()},
             "expected": {k: [encode(x) for x in v] for k, v in outs.items()},
         }
-        if c.jacobian_checked:
+        # Derivatives at subnormal inputs divide by |q|^3 ~ 1e-970 (inf) and multiply by
+        # exact zeros: whether an entry is 0 or NaN there depends on the order of those
+        # products, which common-subexpression elimination changes; not checked.
+        subnormal = "bad-input" in c.tags and "subnormal" in c.tags
+        if c.jacobian_checked and not jac_range_defect and not subnormal:
             entry["jacobians"] = {k: [encode(x) for x in v] for k, v in jacs.items()}
             for a in op.inputs:
                 key = f"d_{a.name}"
@@ -71,7 +89,12 @@ def build_op(op) -> dict:
                 scales[key] = encode(max(s, compare.TINY))
         else:
             entry["jacobians"] = None
-            entry["jacobians_not_checked"] = "near the entry's singular set (see tags)"
+            entry["jacobians_not_checked"] = (
+                "the spec's printed Jacobian over- or underflows here while the exact one is "
+                "representable (spec numerics defect, see conformance.reference OVERFLOW_CHECK)"
+                if jac_range_defect else
+                "derivative at a subnormal input: 0 or NaN (inf * 0) depends on evaluation order"
+                if subnormal else "near the entry's singular set (see tags)")
         entry["scales"] = scales
         cases.append(entry)
     return {
@@ -132,6 +155,14 @@ def main(argv=None) -> int:
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     args = ap.parse_args(argv)
     files = build_all(args.op)
+    if RANGE_DEFECTS:
+        from collections import Counter
+
+        by_op = Counter((name, kind) for name, _, kind, _ in RANGE_DEFECTS)
+        print(f"vectors: {len(RANGE_DEFECTS)} case(s) tagged range-defect (the spec's printed program"
+              " loses a representable result to the double range):", file=sys.stderr)
+        for (name, kind), n in sorted(by_op.items()):
+            print(f"  {name}: {n} case(s), {kind}", file=sys.stderr)
     if args.check:
         stale = [n for n, text in files.items()
                  if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text]

@@ -414,7 +414,7 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 43.
+ * Operation count: 69.
  */
 void qs_integrate_euler_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -422,7 +422,7 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 229.
+ * Operation count: 266.
  */
 void qs_integrate_euler_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -430,7 +430,7 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 43.
+ * Operation count: 69.
  */
 void qs_integrate_euler_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -438,7 +438,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
  * Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 229.
+ * Operation count: 266.
  */
 void qs_integrate_euler_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -446,7 +446,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 170.
+ * Operation count: 196.
  */
 void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -454,7 +454,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1420.
+ * Operation count: 1464.
  */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -462,7 +462,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 170.
+ * Operation count: 196.
  */
 void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -470,7 +470,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1440.
+ * Operation count: 1484.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -478,7 +478,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 109.
+ * Operation count: 161.
  */
 void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 
@@ -486,7 +486,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 720.
+ * Operation count: 794.
  */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -494,7 +494,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 113.
+ * Operation count: 165.
  */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
@@ -502,7 +502,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 732.
+ * Operation count: 806.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -510,7 +510,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 87.
+ * Operation count: 139.
  */
 void qs_distance_inner(const double q[4], const double p[4], double *out);
 
@@ -518,7 +518,7 @@ void qs_distance_inner(const double q[4], const double p[4], double *out);
  * Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
  * Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Operation count: 762.
  */
 void qs_distance_inner_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -590,7 +590,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 42.
+ * Operation count: 66.
  */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 
@@ -598,7 +598,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 93.
+ * Operation count: 120.
  */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
