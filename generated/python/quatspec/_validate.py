@@ -3,7 +3,8 @@
 Input checking and output packing shared by every generated function.
 
 dtype policy: inputs may be any real numbers (Python numbers, integer or floating arrays,
-lists); they are converted to float64 and every result is float64.  Booleans, complex,
+lists); they are converted to float64 and every result is float64, float32 inputs included
+(computed from their exact float64 values, so float32 in does not mean float32 accuracy out).  Booleans, complex,
 strings and object arrays are rejected with TypeError; wrong trailing shapes, ragged lists
 and shapes that do not broadcast raise ValueError, naming the operation and the argument.
 """
