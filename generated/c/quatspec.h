@@ -236,7 +236,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* log: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
- * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+ * Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 102.
  */
@@ -244,7 +244,7 @@ void qs_log(const double q[4], double out[4]);
 
 /* log_with_jacobians: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
- * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+ * Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 301.
  */
@@ -620,7 +620,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
 
 /* to_rotvec: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
- * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+ * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 85.
  */
@@ -628,7 +628,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
 
 /* to_rotvec_with_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
- * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+ * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
  * Operation count: 263.
  */

@@ -147,7 +147,7 @@ def log(q):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
-    Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+    Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
     (q,), shape = prepare("log", (
@@ -201,7 +201,7 @@ def log_with_jacobians(q):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
-    Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+    Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
     """

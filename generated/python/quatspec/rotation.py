@@ -630,7 +630,7 @@ def to_rotvec(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
     (q,), shape = prepare("to_rotvec", (
@@ -678,7 +678,7 @@ def to_rotvec_with_jacobians(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
     """
