@@ -10,7 +10,7 @@ CSRC     := generated/c/quatspec.c
 CHDR     := generated/c/quatspec.h
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build check vectors test bench clean
+.PHONY: all setup generate check-generated build check vectors test bench clean fuzz fuzz-short
 
 all: setup generate build check
 
@@ -53,3 +53,25 @@ bench: setup build
 
 clean:
 	rm -rf build
+
+# Fuzzing (issue 6): a libFuzzer target over every generated C function under ASan+UBSan
+# (invariants: no crash, no sanitizer report, finite outputs on each op's domain), then a
+# bounded differential run of C against NumPy.  FUZZ_SECONDS bounds each half.
+FUZZ_SECONDS ?= 30
+FUZZ_BIN := build/fuzz/harness
+
+$(FUZZ_BIN): $(CSRC) $(CHDR) fuzz/make_harness.py
+	@mkdir -p build/fuzz
+	@command -v clang >/dev/null || { echo "fuzz: needs clang with libFuzzer (apt-get install clang libclang-rt-14-dev)"; exit 1; }
+	PYTHONPATH=.:generated/python $(PY) fuzz/make_harness.py build/fuzz/harness.c
+	clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Igenerated/c \
+	    build/fuzz/harness.c $(CSRC) -o $@ -lm
+
+fuzz: $(FUZZ_BIN) build
+	mkdir -p build/fuzz/corpus
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=257 build/fuzz/corpus fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds $(FUZZ_SECONDS)
+
+fuzz-short: $(FUZZ_BIN) build
+	$(FUZZ_BIN) -runs=20000 -max_len=257 fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5
