@@ -15,7 +15,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean
+.PHONY: all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
 
 all: setup generate build check
 
@@ -78,9 +78,32 @@ check: setup build
 # pytest exits 5 when it collected no test; that is a failure, not a pass
 test: setup
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
+	$(MAKE) --no-print-directory fuzz-short
 
 bench: setup build
 	$(PY) -m bench
 
 clean:
 	rm -rf build
+
+# Fuzzing (issue 6): a libFuzzer target over every generated C function under ASan+UBSan
+# (invariants: no crash, no sanitizer report, finite outputs on each op's domain), then a
+# bounded differential run of C against NumPy.  FUZZ_SECONDS bounds each half.
+FUZZ_SECONDS ?= 30
+FUZZ_BIN := build/fuzz/harness
+
+$(FUZZ_BIN): $(CSRC) $(CHDR) fuzz/make_harness.py
+	@mkdir -p build/fuzz
+	@command -v clang >/dev/null || { echo "fuzz: needs clang with libFuzzer (apt-get install clang libclang-rt-14-dev)"; exit 1; }
+	PYTHONPATH=.:generated/python $(PY) fuzz/make_harness.py build/fuzz/harness.c
+	clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Igenerated/c \
+	    build/fuzz/harness.c $(CSRC) -o $@ -lm
+
+fuzz: $(FUZZ_BIN) build
+	mkdir -p build/fuzz/corpus
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=257 build/fuzz/corpus fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds $(FUZZ_SECONDS)
+
+fuzz-short: $(FUZZ_BIN) build
+	$(FUZZ_BIN) -runs=20000 -max_len=257 fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5

@@ -18,6 +18,8 @@ fi
 need=()
 command -v clang >/dev/null || need+=(clang)
 command -v valgrind >/dev/null || need+=(valgrind)
+# libFuzzer's runtime for `make fuzz` / `make fuzz-short` (Debian ships it apart from clang)
+if command -v dpkg >/dev/null && ! dpkg -s libclang-rt-14-dev >/dev/null 2>&1; then need+=(libclang-rt-14-dev); fi
 command -v g++ >/dev/null || need+=(g++)
 # Eigen 3.4 headers for the verify adapter conformance/eigen_adapter
 [ -e /usr/include/eigen3/Eigen/Geometry ] || need+=(libeigen3-dev)

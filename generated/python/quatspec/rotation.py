@@ -478,21 +478,33 @@ def _to_axis_angle(shape, q):
         q_3 = q[..., 3]
         x0 = np.where((q_0 < 0.0), -1.0, 1.0)
         t0 = q_1*x0
+        x7 = (t0 == 0.0)
         t1 = q_2*x0
+        x8 = (t1 == 0.0)
         t2 = q_3*x0
-        x4 = ((t0 == 0.0) & (t1 == 0.0) & (t2 == 0.0))
-        x5 = (~x4)
+        x9 = (t2 == 0.0)
+        x10 = (x7 & x8 & x9)
+        x11 = (~x10)
         x1 = np.abs(t0)
-        x2 = np.abs(t1)
-        x3 = np.abs(t2)
-        t3 = np.where((x5 & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-        t4 = np.where(x5, t0*t3, 1.0)
-        t5 = np.where(x5, t1*t3, 0.0)
-        t6 = np.where(x5, t2*t3, 0.0)
+        x2 = (x1 < 3.054936363499605e-151)
+        x3 = np.abs(t1)
+        x4 = (x3 < 3.054936363499605e-151)
+        x5 = np.abs(t2)
+        x6 = (x5 < 3.054936363499605e-151)
+        x12 = (x1 > 3.273390607896142e+150)
+        x13 = (x3 > 3.273390607896142e+150)
+        x14 = (x5 > 3.273390607896142e+150)
+        t3 = np.where((x11 & x2 & x4 & x6), 4.149515568880993e+180, np.where((x12 | x13 | x14), 2.409919865102884e-181, 1.0))
+        t4 = np.where(x11, t0*t3, 1.0)
+        t5 = np.where(x11, t1*t3, 0.0)
+        t6 = np.where(x11, t2*t3, 0.0)
         t7 = np.hypot(np.hypot(t4, t5), t6)
+        x15 = np.abs(q_0)
+        t8 = np.where((x2 & x4 & x6 & (x15 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x12 | x13 | x14 | (x15 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t9 = (t8/t3)
         return (
-            pack(shape, (3,), [np.where(x4, 1.0, (t4/t7)), np.where(x4, 0.0, (t5/t7)), np.where(x4, 0.0, (t6/t7))]),
-            pack(shape, (), [np.where(x4, 0.0, 2.0*np.arctan2(t7, t3*q_0*x0))]),
+            pack(shape, (3,), [np.where(x10, 1.0, (t4/t7)), np.where(x10, 0.0, (t5/t7)), np.where(x10, 0.0, (t6/t7))]),
+            pack(shape, (), [np.where(x10, 0.0, 2.0*np.arctan2(t7*t9, t8*q_0*x0))]),
         )
 
 
@@ -520,42 +532,55 @@ def _to_axis_angle_with_jacobians(shape, q):
         q_3 = q[..., 3]
         x0 = np.where((q_0 < 0.0), -1.0, 1.0)
         t0 = q_1*x0
+        x7 = (t0 == 0.0)
         t1 = q_2*x0
+        x8 = (t1 == 0.0)
         t2 = q_3*x0
-        x4 = ((t0 == 0.0) & (t1 == 0.0) & (t2 == 0.0))
-        x5 = (~x4)
+        x9 = (t2 == 0.0)
+        x10 = (x7 & x8 & x9)
+        x11 = (~x10)
         x1 = np.abs(t0)
-        x2 = np.abs(t1)
-        x3 = np.abs(t2)
-        t3 = np.where((x5 & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-        t4 = np.where(x5, t0*t3, 1.0)
-        t5 = np.where(x5, t1*t3, 0.0)
-        t6 = np.where(x5, t2*t3, 0.0)
-        x6 = np.hypot(np.hypot(t4, t5), t6)
-        t7 = x6
-        x10 = t3*x0
-        x11 = q_0*x10
-        x12 = np.where(x4, 0.0, (1.0/(t7)))
-        x13 = (t7*t7)
-        x15 = np.where(x4, 0.0, ((-t4)/x13))
-        x7 = np.where(x5, t3, 0.0)
+        x2 = (x1 < 3.054936363499605e-151)
+        x3 = np.abs(t1)
+        x4 = (x3 < 3.054936363499605e-151)
+        x5 = np.abs(t2)
+        x6 = (x5 < 3.054936363499605e-151)
+        x12 = (x1 > 3.273390607896142e+150)
+        x13 = (x3 > 3.273390607896142e+150)
+        x14 = (x5 > 3.273390607896142e+150)
+        t3 = np.where((x11 & x2 & x4 & x6), 4.149515568880993e+180, np.where((x12 | x13 | x14), 2.409919865102884e-181, 1.0))
+        t4 = np.where(x11, t0*t3, 1.0)
+        t5 = np.where(x11, t1*t3, 0.0)
+        t6 = np.where(x11, t2*t3, 0.0)
+        x15 = np.hypot(np.hypot(t4, t5), t6)
+        t7 = x15
+        x16 = np.abs(q_0)
+        t8 = np.where((x2 & x4 & x6 & (x16 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x12 | x13 | x14 | (x16 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t9 = (t8/t3)
+        x20 = t7*t9
+        x21 = t8*x0
+        x22 = q_0*x21
+        x23 = np.where(x10, 0.0, (1.0/(t7)))
+        x24 = (t7*t7)
+        x26 = np.where(x10, 0.0, ((-t4)/x24))
+        x17 = np.where(x11, t3, 0.0)
         t0_d1 = x0
-        t4_d1 = t0_d1*x7
-        t7_d1 = ((t4*t4_d1)/x6)
+        t4_d1 = t0_d1*x17
+        t7_d1 = ((t4*t4_d1)/x15)
         t1_d2 = x0
-        t5_d2 = t1_d2*x7
-        t7_d2 = ((t5*t5_d2)/x6)
+        t5_d2 = t1_d2*x17
+        t7_d2 = ((t5*t5_d2)/x15)
         t2_d3 = x0
-        t6_d3 = t2_d3*x7
-        t7_d3 = ((t6*t6_d3)/x6)
-        x16 = np.where(x4, 0.0, ((-t5)/x13))
-        x17 = np.where(x4, 0.0, ((-t6)/x13))
-        x18 = (2.0/((t3*t3)*(q_0*q_0) + x13))
-        x19 = np.where(x4, 0.0, x11*x18)
+        t6_d3 = t2_d3*x17
+        t7_d3 = ((t6*t6_d3)/x15)
+        x27 = np.where(x10, 0.0, ((-t5)/x24))
+        x28 = np.where(x10, 0.0, ((-t6)/x24))
+        x29 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x24))
+        x30 = np.where(x10, 0.0, t9*x22*x29)
         return (
-            pack(shape, (3,), [np.where(x4, 1.0, (t4/t7)), np.where(x4, 0.0, (t5/t7)), np.where(x4, 0.0, (t6/t7))]),
-            pack(shape, (), [np.where(x4, 0.0, 2.0*np.arctan2(t7, x11))]),
-            pack(shape, (4, 4), [0.0, t4_d1*x12 + t7_d1*x15, t7_d2*x15, t7_d3*x15, 0.0, t7_d1*x16, t5_d2*x12 + t7_d2*x16, t7_d3*x16, 0.0, t7_d1*x17, t7_d2*x17, t6_d3*x12 + t7_d3*x17, np.where(x4, 0.0, -t7*x10*x18), t7_d1*x19, t7_d2*x19, t7_d3*x19]),
+            pack(shape, (3,), [np.where(x10, 1.0, (t4/t7)), np.where(x10, 0.0, (t5/t7)), np.where(x10, 0.0, (t6/t7))]),
+            pack(shape, (), [np.where(x10, 0.0, 2.0*np.arctan2(x20, x22))]),
+            pack(shape, (4, 4), [0.0, t4_d1*x23 + t7_d1*x26, t7_d2*x26, t7_d3*x26, 0.0, t7_d1*x27, t5_d2*x23 + t7_d2*x27, t7_d3*x27, 0.0, t7_d1*x28, t7_d2*x28, t6_d3*x23 + t7_d3*x28, np.where(x10, 0.0, -x20*x21*x29), t7_d1*x30, t7_d2*x30, t7_d3*x30]),
         )
 
 
@@ -681,7 +706,7 @@ def to_rotvec(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
     (q,), shape = prepare("to_rotvec", (
@@ -735,7 +760,7 @@ def to_rotvec_with_jacobians(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
     """

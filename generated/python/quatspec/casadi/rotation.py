@@ -414,21 +414,33 @@ def to_axis_angle(q):
     q_3 = q[3]
     x0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t0 = q_1*x0
+    x7 = ca.eq(t0, 0.0)
     t1 = q_2*x0
+    x8 = ca.eq(t1, 0.0)
     t2 = q_3*x0
-    x4 = ca.logic_and(ca.logic_and(ca.eq(t0, 0.0), ca.eq(t1, 0.0)), ca.eq(t2, 0.0))
-    x5 = ca.logic_not(x4)
+    x9 = ca.eq(t2, 0.0)
+    x10 = ca.logic_and(ca.logic_and(x7, x8), x9)
+    x11 = ca.logic_not(x10)
     x1 = ca.fabs(t0)
-    x2 = ca.fabs(t1)
-    x3 = ca.fabs(t2)
-    t3 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(x5, ca.lt(x1, 3.054936363499605e-151)), ca.lt(x2, 3.054936363499605e-151)), ca.lt(x3, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x1, 3.273390607896142e+150), ca.gt(x2, 3.273390607896142e+150)), ca.gt(x3, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-    t4 = ca.if_else(x5, t0*t3, 1.0)
-    t5 = ca.if_else(x5, t1*t3, 0.0)
-    t6 = ca.if_else(x5, t2*t3, 0.0)
+    x2 = ca.lt(x1, 3.054936363499605e-151)
+    x3 = ca.fabs(t1)
+    x4 = ca.lt(x3, 3.054936363499605e-151)
+    x5 = ca.fabs(t2)
+    x6 = ca.lt(x5, 3.054936363499605e-151)
+    x12 = ca.gt(x1, 3.273390607896142e+150)
+    x13 = ca.gt(x3, 3.273390607896142e+150)
+    x14 = ca.gt(x5, 3.273390607896142e+150)
+    t3 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(x11, x2), x4), x6), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(x12, x13), x14), 2.409919865102884e-181, 1.0))
+    t4 = ca.if_else(x11, t0*t3, 1.0)
+    t5 = ca.if_else(x11, t1*t3, 0.0)
+    t6 = ca.if_else(x11, t2*t3, 0.0)
     t7 = _s.norm(t4, t5, t6)
+    x15 = ca.fabs(q_0)
+    t8 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_and(x2, x4), x6), ca.lt(x15, 3.054936363499605e-151)), ca.logic_not(ca.logic_and(ca.logic_and(ca.logic_and(x7, x8), x9), ca.eq(q_0, 0.0)))), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.logic_or(x12, x13), x14), ca.gt(x15, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t9 = (t8/t3)
     return (
-        pack(kind, (3, 1), [ca.if_else(x4, 1.0, (t4/t7)), ca.if_else(x4, 0.0, (t5/t7)), ca.if_else(x4, 0.0, (t6/t7))]),
-        pack(kind, (1, 1), [ca.if_else(x4, 0.0, 2.0*ca.atan2(t7, t3*q_0*x0))]),
+        pack(kind, (3, 1), [ca.if_else(x10, 1.0, (t4/t7)), ca.if_else(x10, 0.0, (t5/t7)), ca.if_else(x10, 0.0, (t6/t7))]),
+        pack(kind, (1, 1), [ca.if_else(x10, 0.0, 2.0*ca.atan2(t7*t9, t8*q_0*x0))]),
     )
 
 
@@ -449,42 +461,55 @@ def to_axis_angle_with_jacobians(q):
     q_3 = q[3]
     x0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
     t0 = q_1*x0
+    x7 = ca.eq(t0, 0.0)
     t1 = q_2*x0
+    x8 = ca.eq(t1, 0.0)
     t2 = q_3*x0
-    x4 = ca.logic_and(ca.logic_and(ca.eq(t0, 0.0), ca.eq(t1, 0.0)), ca.eq(t2, 0.0))
-    x5 = ca.logic_not(x4)
+    x9 = ca.eq(t2, 0.0)
+    x10 = ca.logic_and(ca.logic_and(x7, x8), x9)
+    x11 = ca.logic_not(x10)
     x1 = ca.fabs(t0)
-    x2 = ca.fabs(t1)
-    x3 = ca.fabs(t2)
-    t3 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(x5, ca.lt(x1, 3.054936363499605e-151)), ca.lt(x2, 3.054936363499605e-151)), ca.lt(x3, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x1, 3.273390607896142e+150), ca.gt(x2, 3.273390607896142e+150)), ca.gt(x3, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-    t4 = ca.if_else(x5, t0*t3, 1.0)
-    t5 = ca.if_else(x5, t1*t3, 0.0)
-    t6 = ca.if_else(x5, t2*t3, 0.0)
-    x6 = _s.norm(t4, t5, t6)
-    t7 = x6
-    x10 = t3*x0
-    x11 = q_0*x10
-    x12 = ca.if_else(x4, 0.0, (1.0/(t7)))
-    x13 = (t7*t7)
-    x15 = ca.if_else(x4, 0.0, ((-t4)/x13))
-    x7 = ca.if_else(x5, t3, 0.0)
+    x2 = ca.lt(x1, 3.054936363499605e-151)
+    x3 = ca.fabs(t1)
+    x4 = ca.lt(x3, 3.054936363499605e-151)
+    x5 = ca.fabs(t2)
+    x6 = ca.lt(x5, 3.054936363499605e-151)
+    x12 = ca.gt(x1, 3.273390607896142e+150)
+    x13 = ca.gt(x3, 3.273390607896142e+150)
+    x14 = ca.gt(x5, 3.273390607896142e+150)
+    t3 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(x11, x2), x4), x6), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(x12, x13), x14), 2.409919865102884e-181, 1.0))
+    t4 = ca.if_else(x11, t0*t3, 1.0)
+    t5 = ca.if_else(x11, t1*t3, 0.0)
+    t6 = ca.if_else(x11, t2*t3, 0.0)
+    x15 = _s.norm(t4, t5, t6)
+    t7 = x15
+    x16 = ca.fabs(q_0)
+    t8 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_and(x2, x4), x6), ca.lt(x16, 3.054936363499605e-151)), ca.logic_not(ca.logic_and(ca.logic_and(ca.logic_and(x7, x8), x9), ca.eq(q_0, 0.0)))), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.logic_or(x12, x13), x14), ca.gt(x16, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t9 = (t8/t3)
+    x20 = t7*t9
+    x21 = t8*x0
+    x22 = q_0*x21
+    x23 = ca.if_else(x10, 0.0, (1.0/(t7)))
+    x24 = (t7*t7)
+    x26 = ca.if_else(x10, 0.0, ((-t4)/x24))
+    x17 = ca.if_else(x11, t3, 0.0)
     t0_d1 = x0
-    t4_d1 = t0_d1*x7
-    t7_d1 = ((t4*t4_d1)/x6)
+    t4_d1 = t0_d1*x17
+    t7_d1 = ((t4*t4_d1)/x15)
     t1_d2 = x0
-    t5_d2 = t1_d2*x7
-    t7_d2 = ((t5*t5_d2)/x6)
+    t5_d2 = t1_d2*x17
+    t7_d2 = ((t5*t5_d2)/x15)
     t2_d3 = x0
-    t6_d3 = t2_d3*x7
-    t7_d3 = ((t6*t6_d3)/x6)
-    x16 = ca.if_else(x4, 0.0, ((-t5)/x13))
-    x17 = ca.if_else(x4, 0.0, ((-t6)/x13))
-    x18 = (2.0/((t3*t3)*(q_0*q_0) + x13))
-    x19 = ca.if_else(x4, 0.0, x11*x18)
+    t6_d3 = t2_d3*x17
+    t7_d3 = ((t6*t6_d3)/x15)
+    x27 = ca.if_else(x10, 0.0, ((-t5)/x24))
+    x28 = ca.if_else(x10, 0.0, ((-t6)/x24))
+    x29 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x24))
+    x30 = ca.if_else(x10, 0.0, t9*x22*x29)
     return (
-        pack(kind, (3, 1), [ca.if_else(x4, 1.0, (t4/t7)), ca.if_else(x4, 0.0, (t5/t7)), ca.if_else(x4, 0.0, (t6/t7))]),
-        pack(kind, (1, 1), [ca.if_else(x4, 0.0, 2.0*ca.atan2(t7, x11))]),
-        pack(kind, (4, 4), [0.0, t4_d1*x12 + t7_d1*x15, t7_d2*x15, t7_d3*x15, 0.0, t7_d1*x16, t5_d2*x12 + t7_d2*x16, t7_d3*x16, 0.0, t7_d1*x17, t7_d2*x17, t6_d3*x12 + t7_d3*x17, ca.if_else(x4, 0.0, -t7*x10*x18), t7_d1*x19, t7_d2*x19, t7_d3*x19]),
+        pack(kind, (3, 1), [ca.if_else(x10, 1.0, (t4/t7)), ca.if_else(x10, 0.0, (t5/t7)), ca.if_else(x10, 0.0, (t6/t7))]),
+        pack(kind, (1, 1), [ca.if_else(x10, 0.0, 2.0*ca.atan2(x20, x22))]),
+        pack(kind, (4, 4), [0.0, t4_d1*x23 + t7_d1*x26, t7_d2*x26, t7_d3*x26, 0.0, t7_d1*x27, t5_d2*x23 + t7_d2*x27, t7_d3*x27, 0.0, t7_d1*x28, t7_d2*x28, t6_d3*x23 + t7_d3*x28, ca.if_else(x10, 0.0, -x20*x21*x29), t7_d1*x30, t7_d2*x30, t7_d3*x30]),
     )
 
 
@@ -596,7 +621,7 @@ def to_rotvec(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
     (q,), kind = prepare("to_rotvec", (
@@ -643,7 +668,7 @@ def to_rotvec_with_jacobians(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
