@@ -105,12 +105,19 @@ def casadi_adapter(kind="SX"):
         names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
         shapes = [_shape(o) for o in doc["outputs"]] + [tuple(j["shape"]) for j in doc["jacobians"]]
         out = [({}, {}) for _ in cases]
+        finite = [all(np.all(np.isfinite(c[a["name"]])) for a in doc["inputs"]) for c in cases]
         for n, shape, r in zip(names, shapes, res):
             r = np.array(r)
             cols = shape[1] if len(shape) == 2 else 1
             for i in range(len(cases)):
                 block = r[:, i * cols:(i + 1) * cols]  # row-major flattening of the block
-                out[i][1 if n.startswith("d_") else 0][n] = block.reshape(-1).tolist()
+                vals = block.reshape(-1).tolist()
+                if n.startswith("d_") and not finite[i]:
+                    # CasADi folds 0*x to 0 and if_else(c, 0, x) to a select that yields 0,
+                    # where IEEE gives NaN for x = inf/NaN: at non-finite inputs a zero
+                    # Jacobian entry is therefore not a statement about the spec; not compared
+                    vals = [None if v == 0 else v for v in vals]
+                out[i][1 if n.startswith("d_") else 0][n] = vals
         return out
 
     return run

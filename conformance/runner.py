@@ -64,7 +64,10 @@ def check_op(adapter, name, directory=None, with_jacobians=True) -> OpResult:
                     if key not in jacs:
                         continue
                     exp_j = [decode(x) for x in case["jacobians"][key]]
-                    got_j = [float(x) for x in jacs[key]]
+                    # an adapter may return None for an entry it cannot state (CasADi's
+                    # structural zeros at non-finite inputs): that entry is not compared
+                    pairs = [(g, x) for g, x in zip(jacs[key], exp_j) if g is not None]
+                    got_j, exp_j = [float(g) for g, _ in pairs], [x for _, x in pairs]
                     if "bad-input" in case["tags"]:
                         # Loosened, for Jacobians at bad inputs only: where an exact entry is
                         # not representable, whether the printed derivative gives inf or NaN

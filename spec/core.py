@@ -71,9 +71,11 @@ def guard(x, usable, safe):
     """Safe argument: ``x`` where ``usable`` holds, otherwise the harmless value ``safe``.
 
     Used on the inputs of the branch that is *not* taken where ``usable`` fails, so that
-    no target ever computes inf/NaN there, not even in a derivative.
+    no target ever computes inf/NaN there, not even in a derivative.  Written as "safe
+    where not usable, else x" so that a NaN input, for which every comparison is false,
+    passes through as NaN instead of being replaced by the safe value.
     """
-    return where(usable, x, safe)
+    return where(sp.Not(usable), safe, x)
 
 
 def pow2_rescale(xs, others=()):

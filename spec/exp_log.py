@@ -14,7 +14,7 @@ def exp(q):
 
 @op(doc="log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.",
     eq="11", inputs={"q": Q}, outputs={"out": Q}, tol=8,
-    singular="q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there")
+    singular="q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there")
 def log(q):
     return log_general(q)
 

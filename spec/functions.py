@@ -55,20 +55,27 @@ def log_vector(v, w):
     Series in t^2 = |v|^2/w^2 when w > 0 dominates v (exact at v = 0: v / w); elsewhere
     atan2(|v|, w) times the unit vector v/|v|, formed from 2^k v with an exact power of
     two so that neither it nor its derivatives under- or overflow for |v| near 1e-300.
-    Genuinely singular at v = 0 with w <= 0 (returns a finite placeholder there; callers
-    override).
+    At v = 0 it is 0 (the log of a positive real, or of 0), although the negative real axis
+    is genuinely singular there (callers override with their own convention).
     """
-    c = LOG_SERIES_RATIO
-    small = sp.And(w > 0, *[sp.Abs(vi) < c * w for vi in v])
+    small, ratios, t2 = _log_series_domain(v, w)
+    series = horner(-t2, ATAN_COEFFS) * sp.Matrix(ratios)  # = v atan(|v|/w)/|v|
+    c = pow2_rescale(v)
+    zero = all_zero(*v)
+    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(zero)), E1))
+    s = let(Norm(*v_safe))  # = c |v| when the closed form is taken
+    angle = let(sp.atan2(s / c, w))
+    return let(where(small, series, where(zero, sp.zeros(3, 1), angle * (v_safe / s))))
+
+
+def _log_series_domain(v, w):
+    """Where the atan series applies (w > 0 and every |v_i| < w/40, tested as 40|v_i| < w so
+    that it does not underflow for subnormal w), and its variables v/w and |v/w|^2."""
+    small = sp.And(w > 0, *[sp.Abs(vi) / LOG_SERIES_RATIO < w for vi in v])
     w_safe = let(guard(w, small, 1))
     ratios = [let(vi / w_safe) for vi in v]  # named, so SymPy cannot fold them into v^2/w^2
     t2 = let(sum((r**2 for r in ratios), sp.Integer(0)))  # scaled: no underflow for tiny w
-    f_series = let(horner(-t2, ATAN_COEFFS) / w_safe)
-    c = pow2_rescale(v)
-    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(all_zero(*v))), E1))
-    s = let(Norm(*v_safe))  # = c |v| when the closed form is taken
-    angle = let(sp.atan2(s / c, w))
-    return let(where(small, f_series * v, angle * (v_safe / s)))
+    return small, ratios, t2
 
 
 def log_norm(q):
@@ -113,24 +120,21 @@ def power_general(q, t):
     """
     q = let(q)
     w, v = q[0], sp.Matrix(q[1:])
-    cr = LOG_SERIES_RATIO
-    small = sp.And(w > 0, *[sp.Abs(vi) < cr * w for vi in v])
-    # series side: theta = |v| f with f = atan(|v|/w)/|v|, as functions of |v|^2 only
-    w_safe = let(guard(w, small, 1))
-    ratios = [let(vi / w_safe) for vi in v]
-    t2 = let(sum((r**2 for r in ratios), sp.Integer(0)))
-    f = let(horner(-t2, ATAN_COEFFS) / w_safe)
-    y = let(t**2 * f**2 * guard(dot(v, v), small, 0))  # (t theta)^2
+    # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
+    small, ratios, t2 = _log_series_domain(v, w)
+    g = let(horner(-t2, ATAN_COEFFS))
+    y = let(t**2 * g**2 * t2)  # (t theta)^2
     sinc, cos_small = _sinc_cos_of_square(y)
     # closed form: theta = atan2(|v|, w), u = v/|v| (from 2^k v, as log_vector)
     c = pow2_rescale(v)
     zero = all_zero(*v)
     v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(zero)), E1))
     s = let(Norm(*v_safe))
-    theta = let(where(zero, sp.pi, sp.atan2(s / c, w)))  # v = 0 here means w <= 0
+    # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
+    theta = let(where(zero, where(w < 0, sp.pi, 0), sp.atan2(s / c, w)))
     u = let(v_safe / s)
     cos_part = where(small, cos_small, sp.cos(t * theta))
-    vec = where(small, (t * f * sinc) * v, sp.sin(t * theta) * u)
+    vec = where(small, (t * g * sinc) * sp.Matrix(ratios), sp.sin(t * theta) * u)
     mag = let(sp.exp(t * log_norm(q)))
     return let(mag * quat(cos_part, vec))
 

@@ -92,7 +92,7 @@ def from_rotvec(r):
 
 @op(doc="Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.",
     eq="11", inputs={"q": Q}, outputs={"out": V}, tol=8,
-    singular="flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log")
+    singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0")
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1))
     u = let(sign * im(q))

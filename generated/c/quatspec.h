@@ -214,7 +214,7 @@ void qs_inverse(const double q[4], double out[4]);
  * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 140.
+ * Operation count: 139.
  */
 void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -222,7 +222,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 72.
+ * Operation count: 70.
  */
 void qs_exp(const double q[4], double out[4]);
 
@@ -230,23 +230,23 @@ void qs_exp(const double q[4], double out[4]);
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
  * Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 185.
+ * Operation count: 183.
  */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* log: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
- * Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+ * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 102.
+ * Operation count: 108.
  */
 void qs_log(const double q[4], double out[4]);
 
 /* log_with_jacobians: log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
- * Singular points: q = 0 gives (-inf, pi/2, 0, 0) (angle atan2(0, 0) taken as pi/2 about x); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
+ * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 301.
+ * Operation count: 319.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -254,7 +254,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 174.
+ * Operation count: 176.
  */
 void qs_power(const double q[4], double t, double out[4]);
 
@@ -262,7 +262,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 627.
+ * Operation count: 634.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -270,7 +270,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 202.
+ * Operation count: 206.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
@@ -278,7 +278,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 878.
+ * Operation count: 894.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -286,7 +286,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 230.
+ * Operation count: 232.
  */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -294,7 +294,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1519.
+ * Operation count: 1469.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -302,7 +302,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 246.
+ * Operation count: 248.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -310,7 +310,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1569.
+ * Operation count: 1516.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -382,7 +382,7 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 99.
+ * Operation count: 97.
  */
 void qs_integrate_body(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -390,7 +390,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 352.
+ * Operation count: 350.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -398,7 +398,7 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 99.
+ * Operation count: 97.
  */
 void qs_integrate_world(const double q[4], const double omega[3], double dt, double out[4]);
 
@@ -406,7 +406,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 352.
+ * Operation count: 350.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -478,7 +478,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 161.
+ * Operation count: 159.
  */
 void qs_distance_euclidean(const double q[4], const double p[4], double *out);
 
@@ -486,7 +486,7 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out);
  * Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 794.
+ * Operation count: 792.
  */
 void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -494,7 +494,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 165.
+ * Operation count: 163.
  */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
@@ -502,7 +502,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 806.
+ * Operation count: 804.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -558,7 +558,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 90.
+ * Operation count: 91.
  */
 void qs_from_matrix(const double R[9], double out[4]);
 
@@ -566,7 +566,7 @@ void qs_from_matrix(const double R[9], double out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 328.
+ * Operation count: 329.
  */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
@@ -606,7 +606,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 70.
+ * Operation count: 68.
  */
 void qs_from_rotvec(const double r[3], double out[4]);
 
@@ -614,23 +614,23 @@ void qs_from_rotvec(const double r[3], double out[4]);
  * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
  * Singular points: none: smooth everywhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 170.
+ * Operation count: 168.
  */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
 /* to_rotvec: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
- * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
+ * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 85.
+ * Operation count: 90.
  */
 void qs_to_rotvec(const double q[4], double out[3]);
 
 /* to_rotvec_with_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
- * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
+ * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 263.
+ * Operation count: 279.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -686,7 +686,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 113.
+ * Operation count: 118.
  */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
 
@@ -694,7 +694,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 754.
+ * Operation count: 742.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 

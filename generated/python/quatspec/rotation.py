@@ -214,33 +214,34 @@ def _from_matrix(shape, R):
         x0 = R_0 + R_8
         x1 = R_4 + x0
         x2 = ((R_0 <= x1) & (R_4 <= x1) & (R_8 <= x1))
-        x5 = (~x2)
-        x6 = (x5 & (R_0 >= R_4) & (R_0 >= R_8))
-        x7 = (~x6)
-        x8 = (x5 & x7 & (R_4 >= R_8))
-        x10 = -0.5*R_5 + (0.5)*R_7
-        x11 = R_2 - R_6
-        x3 = -R_4
-        t2 = np.where(x8, np.sqrt(-x0 - x3 + 1.0), 1.0)
-        x12 = ((0.5)/t2)
-        x13 = -R_1 + R_3
-        x4 = R_0 - R_8
-        t3 = np.where((x5 & x7 & (~x8)), np.sqrt(-R_4 - x4 + 1.0), 1.0)
-        x14 = ((0.5)/t3)
-        t0 = np.where(x2, np.sqrt(x1 + 1.0), 1.0)
-        t1 = np.where(x6, np.sqrt(x3 + x4 + 1.0), 1.0)
-        t4 = np.where(x2, (0.5)*t0, np.where(x6, (x10/t1), np.where(x8, x11*x12, x13*x14)))
-        x21 = (t4 < 0.0)
-        x16 = R_1 + R_3
-        x17 = R_2 + R_6
-        t5 = np.where(x2, (x10/t0), np.where(x6, (0.5)*t1, np.where(x8, x12*x16, x14*x17)))
-        x18 = ((0.5)/t0)
-        x19 = ((0.5)/t1)
-        x20 = R_5 + R_7
-        t6 = np.where(x2, x11*x18, np.where(x6, x16*x19, np.where(x8, (0.5)*t2, x14*x20)))
-        t7 = np.where(x2, x13*x18, np.where(x6, x17*x19, np.where(x8, x12*x20, (0.5)*t3)))
+        x3 = (~x2)
+        x4 = (x3 & (R_0 >= R_4) & (R_0 >= R_8))
+        x5 = (~x4)
+        x8 = (x3 & x5 & (R_4 >= R_8))
+        x11 = -0.5*R_5 + (0.5)*R_7
+        x12 = R_2 - R_6
+        x6 = -R_4
+        x9 = (~x8)
+        t2 = np.where(x9, 1.0, np.sqrt(-x0 - x6 + 1.0))
+        x13 = ((0.5)/t2)
+        x14 = -R_1 + R_3
+        x7 = R_0 - R_8
+        t3 = np.where((~(x3 & x5 & x9)), 1.0, np.sqrt(-R_4 - x7 + 1.0))
+        x15 = ((0.5)/t3)
+        t0 = np.where(x3, 1.0, np.sqrt(x1 + 1.0))
+        t1 = np.where(x5, 1.0, np.sqrt(x6 + x7 + 1.0))
+        t4 = np.where(x2, (0.5)*t0, np.where(x4, (x11/t1), np.where(x8, x12*x13, x14*x15)))
+        x22 = (t4 < 0.0)
+        x17 = R_1 + R_3
+        x18 = R_2 + R_6
+        t5 = np.where(x2, (x11/t0), np.where(x4, (0.5)*t1, np.where(x8, x13*x17, x15*x18)))
+        x19 = ((0.5)/t0)
+        x20 = ((0.5)/t1)
+        x21 = R_5 + R_7
+        t6 = np.where(x2, x12*x19, np.where(x4, x17*x20, np.where(x8, (0.5)*t2, x15*x21)))
+        t7 = np.where(x2, x14*x19, np.where(x4, x18*x20, np.where(x8, x13*x21, (0.5)*t3)))
         return (
-            pack(shape, (4,), [np.where(x21, -t4, t4), np.where(x21, -t5, t5), np.where(x21, -t6, t6), np.where(x21, -t7, t7)]),
+            pack(shape, (4,), [np.where(x22, -t4, t4), np.where(x22, -t5, t5), np.where(x22, -t6, t6), np.where(x22, -t7, t7)]),
         )[0]
 
 
@@ -273,122 +274,123 @@ def _from_matrix_with_jacobians(shape, R):
         R_8 = R[..., 2, 2]
         x0 = R_0 + R_8
         x1 = R_4 + x0
-        x3 = ((R_0 <= x1) & (R_4 <= x1) & (R_8 <= x1))
-        x7 = (~x3)
-        x8 = (x7 & (R_0 >= R_4) & (R_0 >= R_8))
-        x10 = (~x8)
-        x11 = (x10 & x7 & (R_4 >= R_8))
-        x14 = -R_5 + R_7
-        x4 = -R_4
-        x5 = R_0 - R_8
-        x6 = np.sqrt(x4 + x5 + 1.0)
-        t1 = np.where(x8, x6, 1.0)
-        x15 = ((0.5)/t1)
-        x16 = R_2 - R_6
-        x9 = np.sqrt(-x0 - x4 + 1.0)
-        t2 = np.where(x11, x9, 1.0)
-        x17 = ((0.5)/t2)
-        x18 = -R_1 + R_3
-        x12 = np.sqrt(-R_4 - x5 + 1.0)
-        x13 = (x10 & x7 & (~x11))
-        t3 = np.where(x13, x12, 1.0)
-        x19 = ((0.5)/t3)
-        x2 = np.sqrt(x1 + 1.0)
-        t0 = np.where(x3, x2, 1.0)
-        t4 = np.where(x3, (0.5)*t0, np.where(x8, x14*x15, np.where(x11, x16*x17, x18*x19)))
-        x59 = (t4 < 0.0)
-        x20 = ((0.5)/t0)
-        x21 = R_1 + R_3
-        x22 = R_2 + R_6
-        t5 = np.where(x3, x14*x20, np.where(x8, (0.5)*t1, np.where(x11, x17*x21, x19*x22)))
-        x23 = R_5 + R_7
-        t6 = np.where(x3, x16*x20, np.where(x8, x15*x21, np.where(x11, (0.5)*t2, x19*x23)))
-        t7 = np.where(x3, x18*x20, np.where(x8, x15*x22, np.where(x11, x17*x23, (0.5)*t3)))
-        x60 = np.where(x59, -1.0, 1.0)
-        x31 = np.where(x3, 0.5, 0.0)
-        x33 = (0.5)*x14
-        x34 = np.where(x3, 0.0, np.where(x8, ((-x33)/t1/t1), 0.0))
-        x35 = ((0.5)/t2/t2)
-        x36 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, -x16*x35, 0.0)))
-        x37 = ((0.5)/t3/t3)
-        x38 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, -x18*x37)))
-        x24 = np.where(x3, ((0.5)/x2), 0.0)
-        t0_d0 = x24
-        x25 = ((0.5)/x6)
-        t1_d0 = np.where(x8, x25, 0.0)
-        x27 = ((0.5)/x9)
-        x28 = np.where(x11, -x27, 0.0)
-        t2_d0 = x28
-        x29 = ((0.5)/x12)
-        x30 = np.where(x13, -x29, 0.0)
-        t3_d0 = x30
-        t4_d0 = t0_d0*x31 + t1_d0*x34 + t2_d0*x36 + t3_d0*x38
-        t4_d1 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, -x19)))
-        x39 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, x17, 0.0)))
-        t4_d2 = x39
-        x40 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, x19)))
-        t4_d3 = x40
-        t0_d4 = x24
-        x26 = np.where(x8, -x25, 0.0)
-        t1_d4 = x26
-        t2_d4 = np.where(x11, x27, 0.0)
-        t3_d4 = x30
-        t4_d4 = t0_d4*x31 + t1_d4*x34 + t2_d4*x36 + t3_d4*x38
-        t4_d5 = np.where(x3, 0.0, np.where(x8, -x15, 0.0))
-        t4_d6 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, -x17, 0.0)))
-        x41 = np.where(x3, 0.0, np.where(x8, x15, 0.0))
-        t4_d7 = x41
-        t0_d8 = x24
-        t1_d8 = x26
-        t2_d8 = x28
-        t3_d8 = np.where(x13, x29, 0.0)
-        t4_d8 = t0_d8*x31 + t1_d8*x34 + t2_d8*x36 + t3_d8*x38
-        x43 = np.where(x3, ((-x33)/t0/t0), 0.0)
-        x44 = np.where(x3, 0.0, np.where(x8, 0.5, 0.0))
-        x45 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, -x21*x35, 0.0)))
-        x46 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, -x22*x37)))
-        t5_d0 = t0_d0*x43 + t1_d0*x44 + t2_d0*x45 + t3_d0*x46
-        t5_d1 = x39
-        t5_d2 = x40
-        t5_d3 = x39
-        t5_d4 = t0_d4*x43 + t1_d4*x44 + t2_d4*x45 + t3_d4*x46
-        x47 = np.where(x3, -x20, 0.0)
-        t5_d5 = x47
-        t5_d6 = x40
-        x48 = np.where(x3, x20, 0.0)
-        t5_d7 = x48
-        t5_d8 = t0_d8*x43 + t1_d8*x44 + t2_d8*x45 + t3_d8*x46
-        x49 = ((0.5)/t0/t0)
-        x50 = np.where(x3, -x16*x49, 0.0)
-        x51 = ((0.5)/t1/t1)
-        x52 = np.where(x3, 0.0, np.where(x8, -x21*x51, 0.0))
-        x53 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.5, 0.0)))
-        x54 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, -x23*x37)))
-        t6_d0 = t0_d0*x50 + t1_d0*x52 + t2_d0*x53 + t3_d0*x54
-        t6_d1 = x41
-        t6_d2 = x48
-        t6_d3 = x41
-        t6_d4 = t0_d4*x50 + t1_d4*x52 + t2_d4*x53 + t3_d4*x54
-        t6_d5 = x40
-        t6_d6 = x47
-        t6_d7 = x40
-        t6_d8 = t0_d8*x50 + t1_d8*x52 + t2_d8*x53 + t3_d8*x54
-        x55 = np.where(x3, -x18*x49, 0.0)
-        x56 = np.where(x3, 0.0, np.where(x8, -x22*x51, 0.0))
-        x57 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, -x23*x35, 0.0)))
-        x58 = np.where(x3, 0.0, np.where(x8, 0.0, np.where(x11, 0.0, 0.5)))
-        t7_d0 = t0_d0*x55 + t1_d0*x56 + t2_d0*x57 + t3_d0*x58
-        t7_d1 = x47
-        t7_d2 = x41
-        t7_d3 = x48
-        t7_d4 = t0_d4*x55 + t1_d4*x56 + t2_d4*x57 + t3_d4*x58
-        t7_d5 = x39
-        t7_d6 = x41
-        t7_d7 = x39
-        t7_d8 = t0_d8*x55 + t1_d8*x56 + t2_d8*x57 + t3_d8*x58
+        x2 = ((R_0 <= x1) & (R_4 <= x1) & (R_8 <= x1))
+        x3 = (~x2)
+        x5 = (x3 & (R_0 >= R_4) & (R_0 >= R_8))
+        x6 = (~x5)
+        x10 = (x3 & x6 & (R_4 >= R_8))
+        x15 = -R_5 + R_7
+        x7 = -R_4
+        x8 = R_0 - R_8
+        x9 = np.sqrt(x7 + x8 + 1.0)
+        t1 = np.where(x6, 1.0, x9)
+        x16 = ((0.5)/t1)
+        x17 = R_2 - R_6
+        x11 = (~x10)
+        x12 = np.sqrt(-x0 - x7 + 1.0)
+        t2 = np.where(x11, 1.0, x12)
+        x18 = ((0.5)/t2)
+        x19 = -R_1 + R_3
+        x13 = (~(x11 & x3 & x6))
+        x14 = np.sqrt(-R_4 - x8 + 1.0)
+        t3 = np.where(x13, 1.0, x14)
+        x20 = ((0.5)/t3)
+        x4 = np.sqrt(x1 + 1.0)
+        t0 = np.where(x3, 1.0, x4)
+        t4 = np.where(x2, (0.5)*t0, np.where(x5, x15*x16, np.where(x10, x17*x18, x19*x20)))
+        x60 = (t4 < 0.0)
+        x21 = ((0.5)/t0)
+        x22 = R_1 + R_3
+        x23 = R_2 + R_6
+        t5 = np.where(x2, x15*x21, np.where(x5, (0.5)*t1, np.where(x10, x18*x22, x20*x23)))
+        x24 = R_5 + R_7
+        t6 = np.where(x2, x17*x21, np.where(x5, x16*x22, np.where(x10, (0.5)*t2, x20*x24)))
+        t7 = np.where(x2, x19*x21, np.where(x5, x16*x23, np.where(x10, x18*x24, (0.5)*t3)))
+        x61 = np.where(x60, -1.0, 1.0)
+        x32 = np.where(x2, 0.5, 0.0)
+        x34 = (0.5)*x15
+        x35 = np.where(x2, 0.0, np.where(x5, ((-x34)/t1/t1), 0.0))
+        x36 = ((0.5)/t2/t2)
+        x37 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, -x17*x36, 0.0)))
+        x38 = ((0.5)/t3/t3)
+        x39 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, -x19*x38)))
+        x25 = np.where(x3, 0.0, ((0.5)/x4))
+        t0_d0 = x25
+        x26 = ((0.5)/x9)
+        t1_d0 = np.where(x6, 0.0, x26)
+        x28 = ((0.5)/x12)
+        x29 = np.where(x11, 0.0, -x28)
+        t2_d0 = x29
+        x30 = ((0.5)/x14)
+        x31 = np.where(x13, 0.0, -x30)
+        t3_d0 = x31
+        t4_d0 = t0_d0*x32 + t1_d0*x35 + t2_d0*x37 + t3_d0*x39
+        t4_d1 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, -x20)))
+        x40 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, x18, 0.0)))
+        t4_d2 = x40
+        x41 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, x20)))
+        t4_d3 = x41
+        t0_d4 = x25
+        x27 = np.where(x6, 0.0, -x26)
+        t1_d4 = x27
+        t2_d4 = np.where(x11, 0.0, x28)
+        t3_d4 = x31
+        t4_d4 = t0_d4*x32 + t1_d4*x35 + t2_d4*x37 + t3_d4*x39
+        t4_d5 = np.where(x2, 0.0, np.where(x5, -x16, 0.0))
+        t4_d6 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, -x18, 0.0)))
+        x42 = np.where(x2, 0.0, np.where(x5, x16, 0.0))
+        t4_d7 = x42
+        t0_d8 = x25
+        t1_d8 = x27
+        t2_d8 = x29
+        t3_d8 = np.where(x13, 0.0, x30)
+        t4_d8 = t0_d8*x32 + t1_d8*x35 + t2_d8*x37 + t3_d8*x39
+        x44 = np.where(x2, ((-x34)/t0/t0), 0.0)
+        x45 = np.where(x2, 0.0, np.where(x5, 0.5, 0.0))
+        x46 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, -x22*x36, 0.0)))
+        x47 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, -x23*x38)))
+        t5_d0 = t0_d0*x44 + t1_d0*x45 + t2_d0*x46 + t3_d0*x47
+        t5_d1 = x40
+        t5_d2 = x41
+        t5_d3 = x40
+        t5_d4 = t0_d4*x44 + t1_d4*x45 + t2_d4*x46 + t3_d4*x47
+        x48 = np.where(x2, -x21, 0.0)
+        t5_d5 = x48
+        t5_d6 = x41
+        x49 = np.where(x2, x21, 0.0)
+        t5_d7 = x49
+        t5_d8 = t0_d8*x44 + t1_d8*x45 + t2_d8*x46 + t3_d8*x47
+        x50 = ((0.5)/t0/t0)
+        x51 = np.where(x2, -x17*x50, 0.0)
+        x52 = ((0.5)/t1/t1)
+        x53 = np.where(x2, 0.0, np.where(x5, -x22*x52, 0.0))
+        x54 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.5, 0.0)))
+        x55 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, -x24*x38)))
+        t6_d0 = t0_d0*x51 + t1_d0*x53 + t2_d0*x54 + t3_d0*x55
+        t6_d1 = x42
+        t6_d2 = x49
+        t6_d3 = x42
+        t6_d4 = t0_d4*x51 + t1_d4*x53 + t2_d4*x54 + t3_d4*x55
+        t6_d5 = x41
+        t6_d6 = x48
+        t6_d7 = x41
+        t6_d8 = t0_d8*x51 + t1_d8*x53 + t2_d8*x54 + t3_d8*x55
+        x56 = np.where(x2, -x19*x50, 0.0)
+        x57 = np.where(x2, 0.0, np.where(x5, -x23*x52, 0.0))
+        x58 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, -x24*x36, 0.0)))
+        x59 = np.where(x2, 0.0, np.where(x5, 0.0, np.where(x10, 0.0, 0.5)))
+        t7_d0 = t0_d0*x56 + t1_d0*x57 + t2_d0*x58 + t3_d0*x59
+        t7_d1 = x48
+        t7_d2 = x42
+        t7_d3 = x49
+        t7_d4 = t0_d4*x56 + t1_d4*x57 + t2_d4*x58 + t3_d4*x59
+        t7_d5 = x40
+        t7_d6 = x42
+        t7_d7 = x40
+        t7_d8 = t0_d8*x56 + t1_d8*x57 + t2_d8*x58 + t3_d8*x59
         return (
-            pack(shape, (4,), [np.where(x59, -t4, t4), np.where(x59, -t5, t5), np.where(x59, -t6, t6), np.where(x59, -t7, t7)]),
-            pack(shape, (4, 9), [t4_d0*x60, t4_d1*x60, t4_d2*x60, t4_d3*x60, t4_d4*x60, t4_d5*x60, t4_d6*x60, t4_d7*x60, t4_d8*x60, t5_d0*x60, t5_d1*x60, t5_d2*x60, t5_d3*x60, t5_d4*x60, t5_d5*x60, t5_d6*x60, t5_d7*x60, t5_d8*x60, t6_d0*x60, t6_d1*x60, t6_d2*x60, t6_d3*x60, t6_d4*x60, t6_d5*x60, t6_d6*x60, t6_d7*x60, t6_d8*x60, t7_d0*x60, t7_d1*x60, t7_d2*x60, t7_d3*x60, t7_d4*x60, t7_d5*x60, t7_d6*x60, t7_d7*x60, t7_d8*x60]),
+            pack(shape, (4,), [np.where(x60, -t4, t4), np.where(x60, -t5, t5), np.where(x60, -t6, t6), np.where(x60, -t7, t7)]),
+            pack(shape, (4, 9), [t4_d0*x61, t4_d1*x61, t4_d2*x61, t4_d3*x61, t4_d4*x61, t4_d5*x61, t4_d6*x61, t4_d7*x61, t4_d8*x61, t5_d0*x61, t5_d1*x61, t5_d2*x61, t5_d3*x61, t5_d4*x61, t5_d5*x61, t5_d6*x61, t5_d7*x61, t5_d8*x61, t6_d0*x61, t6_d1*x61, t6_d2*x61, t6_d3*x61, t6_d4*x61, t6_d5*x61, t6_d6*x61, t6_d7*x61, t6_d8*x61, t7_d0*x61, t7_d1*x61, t7_d2*x61, t7_d3*x61, t7_d4*x61, t7_d5*x61, t7_d6*x61, t7_d7*x61, t7_d8*x61]),
         )
 
 
@@ -484,23 +486,22 @@ def _to_axis_angle(shape, q):
         t2 = q_3*x0
         x9 = (t2 == 0.0)
         x10 = (x7 & x8 & x9)
-        x11 = (~x10)
         x1 = np.abs(t0)
         x2 = (x1 < 3.054936363499605e-151)
         x3 = np.abs(t1)
         x4 = (x3 < 3.054936363499605e-151)
         x5 = np.abs(t2)
         x6 = (x5 < 3.054936363499605e-151)
-        x12 = (x1 > 3.273390607896142e+150)
-        x13 = (x3 > 3.273390607896142e+150)
-        x14 = (x5 > 3.273390607896142e+150)
-        t3 = np.where((x11 & x2 & x4 & x6), 4.149515568880993e+180, np.where((x12 | x13 | x14), 2.409919865102884e-181, 1.0))
-        t4 = np.where(x11, t0*t3, 1.0)
-        t5 = np.where(x11, t1*t3, 0.0)
-        t6 = np.where(x11, t2*t3, 0.0)
+        x11 = (x1 > 3.273390607896142e+150)
+        x12 = (x3 > 3.273390607896142e+150)
+        x13 = (x5 > 3.273390607896142e+150)
+        t3 = np.where((x2 & x4 & x6 & (~x10)), 4.149515568880993e+180, np.where((x11 | x12 | x13), 2.409919865102884e-181, 1.0))
+        t4 = np.where(x10, 1.0, t0*t3)
+        t5 = np.where(x10, 0.0, t1*t3)
+        t6 = np.where(x10, 0.0, t2*t3)
         t7 = np.hypot(np.hypot(t4, t5), t6)
-        x15 = np.abs(q_0)
-        t8 = np.where((x2 & x4 & x6 & (x15 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x12 | x13 | x14 | (x15 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        x14 = np.abs(q_0)
+        t8 = np.where((x2 & x4 & x6 & (x14 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x11 | x12 | x13 | (x14 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
         t9 = (t8/t3)
         return (
             pack(shape, (3,), [np.where(x10, 1.0, (t4/t7)), np.where(x10, 0.0, (t5/t7)), np.where(x10, 0.0, (t6/t7))]),
@@ -538,49 +539,48 @@ def _to_axis_angle_with_jacobians(shape, q):
         t2 = q_3*x0
         x9 = (t2 == 0.0)
         x10 = (x7 & x8 & x9)
-        x11 = (~x10)
         x1 = np.abs(t0)
         x2 = (x1 < 3.054936363499605e-151)
         x3 = np.abs(t1)
         x4 = (x3 < 3.054936363499605e-151)
         x5 = np.abs(t2)
         x6 = (x5 < 3.054936363499605e-151)
-        x12 = (x1 > 3.273390607896142e+150)
-        x13 = (x3 > 3.273390607896142e+150)
-        x14 = (x5 > 3.273390607896142e+150)
-        t3 = np.where((x11 & x2 & x4 & x6), 4.149515568880993e+180, np.where((x12 | x13 | x14), 2.409919865102884e-181, 1.0))
-        t4 = np.where(x11, t0*t3, 1.0)
-        t5 = np.where(x11, t1*t3, 0.0)
-        t6 = np.where(x11, t2*t3, 0.0)
-        x15 = np.hypot(np.hypot(t4, t5), t6)
-        t7 = x15
-        x16 = np.abs(q_0)
-        t8 = np.where((x2 & x4 & x6 & (x16 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x12 | x13 | x14 | (x16 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        x11 = (x1 > 3.273390607896142e+150)
+        x12 = (x3 > 3.273390607896142e+150)
+        x13 = (x5 > 3.273390607896142e+150)
+        t3 = np.where((x2 & x4 & x6 & (~x10)), 4.149515568880993e+180, np.where((x11 | x12 | x13), 2.409919865102884e-181, 1.0))
+        t4 = np.where(x10, 1.0, t0*t3)
+        t5 = np.where(x10, 0.0, t1*t3)
+        t6 = np.where(x10, 0.0, t2*t3)
+        x14 = np.hypot(np.hypot(t4, t5), t6)
+        t7 = x14
+        x15 = np.abs(q_0)
+        t8 = np.where((x2 & x4 & x6 & (x15 < 3.054936363499605e-151) & (~(x7 & x8 & x9 & (q_0 == 0.0)))), 4.149515568880993e+180, np.where((x11 | x12 | x13 | (x15 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
         t9 = (t8/t3)
-        x20 = t7*t9
-        x21 = t8*x0
-        x22 = q_0*x21
-        x23 = np.where(x10, 0.0, (1.0/(t7)))
-        x24 = (t7*t7)
-        x26 = np.where(x10, 0.0, ((-t4)/x24))
-        x17 = np.where(x11, t3, 0.0)
+        x19 = t7*t9
+        x20 = t8*x0
+        x21 = q_0*x20
+        x22 = np.where(x10, 0.0, (1.0/(t7)))
+        x23 = (t7*t7)
+        x25 = np.where(x10, 0.0, ((-t4)/x23))
+        x16 = np.where(x10, 0.0, t3)
         t0_d1 = x0
-        t4_d1 = t0_d1*x17
-        t7_d1 = ((t4*t4_d1)/x15)
+        t4_d1 = t0_d1*x16
+        t7_d1 = ((t4*t4_d1)/x14)
         t1_d2 = x0
-        t5_d2 = t1_d2*x17
-        t7_d2 = ((t5*t5_d2)/x15)
+        t5_d2 = t1_d2*x16
+        t7_d2 = ((t5*t5_d2)/x14)
         t2_d3 = x0
-        t6_d3 = t2_d3*x17
-        t7_d3 = ((t6*t6_d3)/x15)
-        x27 = np.where(x10, 0.0, ((-t5)/x24))
-        x28 = np.where(x10, 0.0, ((-t6)/x24))
-        x29 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x24))
-        x30 = np.where(x10, 0.0, t9*x22*x29)
+        t6_d3 = t2_d3*x16
+        t7_d3 = ((t6*t6_d3)/x14)
+        x26 = np.where(x10, 0.0, ((-t5)/x23))
+        x27 = np.where(x10, 0.0, ((-t6)/x23))
+        x28 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x23))
+        x29 = np.where(x10, 0.0, t9*x21*x28)
         return (
             pack(shape, (3,), [np.where(x10, 1.0, (t4/t7)), np.where(x10, 0.0, (t5/t7)), np.where(x10, 0.0, (t6/t7))]),
-            pack(shape, (), [np.where(x10, 0.0, 2.0*np.arctan2(x20, x22))]),
-            pack(shape, (4, 4), [0.0, t4_d1*x23 + t7_d1*x26, t7_d2*x26, t7_d3*x26, 0.0, t7_d1*x27, t5_d2*x23 + t7_d2*x27, t7_d3*x27, 0.0, t7_d1*x28, t7_d2*x28, t6_d3*x23 + t7_d3*x28, np.where(x10, 0.0, -x20*x21*x29), t7_d1*x30, t7_d2*x30, t7_d3*x30]),
+            pack(shape, (), [np.where(x10, 0.0, 2.0*np.arctan2(x19, x21))]),
+            pack(shape, (4, 4), [0.0, t4_d1*x22 + t7_d1*x25, t7_d2*x25, t7_d3*x25, 0.0, t7_d1*x26, t5_d2*x22 + t7_d2*x26, t7_d3*x26, 0.0, t7_d1*x27, t7_d2*x27, t6_d3*x22 + t7_d3*x27, np.where(x10, 0.0, -x19*x20*x28), t7_d1*x29, t7_d2*x29, t7_d3*x29]),
         )
 
 
@@ -608,11 +608,10 @@ def _from_rotvec(shape, r):
         t1 = (0.5)*r_1
         t2 = (0.5)*r_2
         t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        x1 = (t3 < 0.1)
-        x0 = (t3 >= 0.1)
-        t4 = np.hypot(np.hypot(np.where(x0, t0, 1.0), np.where(x0, t1, 0.0)), np.where(x0, t2, 0.0))
-        t5 = np.where(x1, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0, np.cos(t4))
-        t6 = np.where(x1, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0, (np.sin(t4)/t4))
+        x0 = (t3 < 0.1)
+        t4 = np.hypot(np.hypot(np.where(x0, 1.0, t0), np.where(x0, 0.0, t1)), np.where(x0, 0.0, t2))
+        t5 = np.where(x0, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0, np.cos(t4))
+        t6 = np.where(x0, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0, (np.sin(t4)/t4))
         t7 = t0*t6
         t8 = t1*t6
         t9 = t2*t6
@@ -646,56 +645,55 @@ def _from_rotvec_with_jacobians(shape, r):
         t1 = (0.5)*r_1
         t2 = (0.5)*r_2
         t3 = (t0*t0) + (t1*t1) + (t2*t2)
+        x0 = (t3 < 0.1)
         x5 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3)
         x6 = t3*(2.08767569878681e-09 - x5)
         x7 = t3*(2.755731922398589e-07 - x6)
         x8 = t3*(2.48015873015873e-05 - x7)
         x9 = t3*(0.001388888888888889 - x8)
         x10 = t3*(0.041666666666666664 - x9)
-        x11 = (t3 < 0.1)
-        x0 = (t3 >= 0.1)
-        x1 = np.where(x0, t0, 1.0)
-        x2 = np.where(x0, t1, 0.0)
-        x3 = np.where(x0, t2, 0.0)
+        x1 = np.where(x0, 1.0, t0)
+        x2 = np.where(x0, 0.0, t1)
+        x3 = np.where(x0, 0.0, t2)
         x4 = np.hypot(np.hypot(x1, x2), x3)
         t4 = x4
-        x12 = np.cos(t4)
-        t5 = np.where(x11, -t3*(0.5 - x10) + 1.0, x12)
-        x13 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3)
-        x14 = t3*(1.6059043836821613e-10 - x13)
-        x15 = t3*(2.505210838544172e-08 - x14)
-        x16 = t3*(2.7557319223985893e-06 - x15)
-        x17 = t3*(0.0001984126984126984 - x16)
-        x18 = t3*(0.008333333333333333 - x17)
-        x20 = np.sin(t4)
-        t6 = np.where(x11, -t3*(0.16666666666666666 - x18) + 1.0, (x20/t4))
+        x11 = np.cos(t4)
+        t5 = np.where(x0, -t3*(0.5 - x10) + 1.0, x11)
+        x12 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3)
+        x13 = t3*(1.6059043836821613e-10 - x12)
+        x14 = t3*(2.505210838544172e-08 - x13)
+        x15 = t3*(2.7557319223985893e-06 - x14)
+        x16 = t3*(0.0001984126984126984 - x15)
+        x17 = t3*(0.008333333333333333 - x16)
+        x19 = np.sin(t4)
+        t6 = np.where(x0, -t3*(0.16666666666666666 - x17) + 1.0, (x19/t4))
         t7 = t0*t6
         t8 = t1*t6
         t9 = t2*t6
-        x22 = np.where(x11, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5, 0.0)
-        x23 = np.where(x11, 0.0, -x20)
-        x21 = (((0.5)*np.where(x0, 1.0, 0.0))/x4)
-        t4_d0 = x1*x21
-        t5_d0 = t0*x22 + t4_d0*x23
-        t4_d1 = x2*x21
-        t5_d1 = t1*x22 + t4_d1*x23
-        t4_d2 = x21*x3
-        t5_d2 = t2*x22 + t4_d2*x23
-        x26 = (0.5)*t6
-        x24 = np.where(x11, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x13 - 1.6059043836821613e-10) + x14 - 2.505210838544172e-08) + x15 - 2.7557319223985893e-06) + x16 - 0.0001984126984126984) + x17 - 0.008333333333333333) + x18 - 0.16666666666666666, 0.0)
-        x25 = np.where(x11, 0.0, (x12/t4) + ((-x20)/t4/t4))
-        t6_d0 = t0*x24 + t4_d0*x25
-        t7_d0 = t0*t6_d0 + x26
-        t6_d1 = t1*x24 + t4_d1*x25
+        x21 = np.where(x0, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5, 0.0)
+        x22 = np.where(x0, 0.0, -x19)
+        x20 = (((0.5)*np.where(x0, 0.0, 1.0))/x4)
+        t4_d0 = x1*x20
+        t5_d0 = t0*x21 + t4_d0*x22
+        t4_d1 = x2*x20
+        t5_d1 = t1*x21 + t4_d1*x22
+        t4_d2 = x20*x3
+        t5_d2 = t2*x21 + t4_d2*x22
+        x25 = (0.5)*t6
+        x23 = np.where(x0, -t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x12 - 1.6059043836821613e-10) + x13 - 2.505210838544172e-08) + x14 - 2.7557319223985893e-06) + x15 - 0.0001984126984126984) + x16 - 0.008333333333333333) + x17 - 0.16666666666666666, 0.0)
+        x24 = np.where(x0, 0.0, (x11/t4) + ((-x19)/t4/t4))
+        t6_d0 = t0*x23 + t4_d0*x24
+        t7_d0 = t0*t6_d0 + x25
+        t6_d1 = t1*x23 + t4_d1*x24
         t7_d1 = t0*t6_d1
-        t6_d2 = t2*x24 + t4_d2*x25
+        t6_d2 = t2*x23 + t4_d2*x24
         t7_d2 = t0*t6_d2
         t8_d0 = t1*t6_d0
-        t8_d1 = t1*t6_d1 + x26
+        t8_d1 = t1*t6_d1 + x25
         t8_d2 = t1*t6_d2
         t9_d0 = t2*t6_d0
         t9_d1 = t2*t6_d1
-        t9_d2 = t2*t6_d2 + x26
+        t9_d2 = t2*t6_d2 + x25
         return (
             pack(shape, (4,), [t5, t7, t8, t9]),
             pack(shape, (4, 3), [t5_d0, t5_d1, t5_d2, t7_d0, t7_d1, t7_d2, t8_d0, t8_d1, t8_d2, t9_d0, t9_d1, t9_d2]),
@@ -706,7 +704,7 @@ def to_rotvec(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
     (q,), shape = prepare("to_rotvec", (
@@ -727,32 +725,33 @@ def _to_rotvec(shape, q):
         x0 = t0*q_0
         t1 = t0*q_1
         x1 = np.abs(t1)
-        x2 = (0.025)*x0
         t2 = t0*q_2
-        x3 = np.abs(t2)
+        x2 = np.abs(t2)
         t3 = t0*q_3
-        x4 = np.abs(t3)
-        x5 = ((x0 > 0.0) & (x1 < x2) & (x3 < x2) & (x4 < x2))
-        x7 = (~((t1 == 0.0) & (t2 == 0.0) & (t3 == 0.0)))
-        x8 = (x7 & (~x5))
-        t10 = np.where((x7 & (x1 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151) & (x4 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150) | (x4 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-        t11 = np.where(x8, t1*t10, 1.0)
-        t12 = np.where(x8, t10*t2, 0.0)
-        t13 = np.where(x8, t10*t3, 0.0)
-        t14 = np.hypot(np.hypot(t11, t12), t13)
-        t15 = np.arctan2((t14/t10), x0)
-        x9 = (t15/t14)
-        t4 = np.where(x5, x0, 1.0)
+        x3 = np.abs(t3)
+        x4 = ((x0 > 0.0) & (x0 > 40.0*x1) & (x0 > 40.0*x2) & (x0 > 40.0*x3))
+        x7 = ((t1 == 0.0) & (t2 == 0.0) & (t3 == 0.0))
+        x5 = (~x4)
+        t4 = np.where(x5, 1.0, x0)
         t5 = (t1/t4)
         t6 = (t2/t4)
         t7 = (t3/t4)
         t8 = (t5*t5) + (t6*t6) + (t7*t7)
-        t9 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t4)
-        t16 = np.where(x5, t1*t9, t11*x9)
-        t17 = np.where(x5, t2*t9, t12*x9)
-        t18 = np.where(x5, t3*t9, t13*x9)
+        x10 = -t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+        x8 = (~x7)
+        x9 = (~(x5 & x8))
+        t9 = np.where((x8 & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t10 = np.where(x9, 1.0, t1*t9)
+        t11 = np.where(x9, 0.0, t2*t9)
+        t12 = np.where(x9, 0.0, t3*t9)
+        t13 = np.hypot(np.hypot(t10, t11), t12)
+        t14 = np.arctan2((t13/t9), x0)
+        x11 = (t14/t13)
+        t15 = np.where(x4, t5*x10, np.where(x7, 0.0, t10*x11))
+        t16 = np.where(x4, t6*x10, np.where(x7, 0.0, t11*x11))
+        t17 = np.where(x4, t7*x10, np.where(x7, 0.0, t12*x11))
         return (
-            pack(shape, (3,), [2.0*t16, 2.0*t17, 2.0*t18]),
+            pack(shape, (3,), [2.0*t15, 2.0*t16, 2.0*t17]),
         )[0]
 
 
@@ -760,7 +759,7 @@ def to_rotvec_with_jacobians(q):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
-    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = (pi, 0, 0), as log.
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
     """
@@ -782,98 +781,94 @@ def _to_rotvec_with_jacobians(shape, q):
         x0 = t0*q_0
         t1 = t0*q_1
         x1 = np.abs(t1)
-        x2 = (0.025)*x0
         t2 = t0*q_2
-        x3 = np.abs(t2)
+        x2 = np.abs(t2)
         t3 = t0*q_3
-        x4 = np.abs(t3)
-        x5 = ((x0 > 0.0) & (x1 < x2) & (x3 < x2) & (x4 < x2))
-        x13 = (~((t1 == 0.0) & (t2 == 0.0) & (t3 == 0.0)))
-        x14 = (x13 & (~x5))
-        t10 = np.where((x13 & (x1 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151) & (x4 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150) | (x4 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
-        t11 = np.where(x14, t1*t10, 1.0)
-        t12 = np.where(x14, t10*t2, 0.0)
-        t13 = np.where(x14, t10*t3, 0.0)
-        x15 = np.hypot(np.hypot(t11, t12), t13)
-        t14 = x15
-        x19 = (t11/t14)
-        t4 = np.where(x5, x0, 1.0)
+        x3 = np.abs(t3)
+        x4 = ((x0 > 0.0) & (x0 > 40.0*x1) & (x0 > 40.0*x2) & (x0 > 40.0*x3))
+        x7 = ((t1 == 0.0) & (t2 == 0.0) & (t3 == 0.0))
+        x5 = (~x4)
+        t4 = np.where(x5, 1.0, x0)
         t5 = (t1/t4)
         t6 = (t2/t4)
         t7 = (t3/t4)
         t8 = (t5*t5) + (t6*t6) + (t7*t7)
-        x7 = t8*(0.07692307692307693 - 0.06666666666666667*t8)
-        x8 = t8*(0.09090909090909091 - x7)
-        x9 = t8*(0.1111111111111111 - x8)
-        x10 = t8*(0.14285714285714285 - x9)
-        x11 = t8*(0.2 - x10)
-        x12 = -t8*(0.3333333333333333 - x11) + 1.0
-        t9 = (x12/t4)
-        x17 = (t14/t10)
-        t15 = np.arctan2(x17, x0)
-        t16 = np.where(x5, t1*t9, t15*x19)
-        x20 = (t15/t14)
-        t17 = np.where(x5, t2*t9, t12*x20)
-        t18 = np.where(x5, t3*t9, t13*x20)
-        x32 = np.where(x5, 0.0, x19)
-        x33 = np.where(x5, t1, 0.0)
-        t4_d0 = np.where(x5, t0, 0.0)
-        x21 = (t4_d0/t4/t4)
-        x26 = ((-t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t4)
-        x23 = 2.0*t5
-        x24 = 2.0*t6
-        x25 = 2.0*t7
-        t5_d0 = -t1*x21
-        t6_d0 = -t2*x21
-        t7_d0 = -t3*x21
-        t8_d0 = t5_d0*x23 + t6_d0*x24 + t7_d0*x25
-        t9_d0 = t8_d0*x26 - x12*x21
-        x29 = (t14*t14)
-        t15_d0 = ((-t0*x17)/((t0*t0)*(q_0*q_0) + (x29/t10/t10)))
-        t16_d0 = t15_d0*x32 + t9_d0*x33
-        x34 = t0*np.where(x5, t9, 0.0)
-        x35 = np.where(x5, 0.0, x20)
-        x36 = (t15/x29)
-        x37 = np.where(x5, 0.0, -t11*x36)
-        x22 = (t0/t4)
-        t5_d1 = x22
-        t8_d1 = t5_d1*x23
-        t9_d1 = t8_d1*x26
-        x27 = t0*np.where(x14, t10, 0.0)
-        t11_d1 = x27
-        t14_d1 = ((t11*t11_d1)/x15)
-        x31 = (x0/t10/((t0*t0)*(q_0*q_0) + (x29/t10/t10)))
-        t15_d1 = t14_d1*x31
-        t16_d1 = t11_d1*x35 + t14_d1*x37 + t15_d1*x32 + t9_d1*x33 + x34
-        t6_d2 = x22
-        t8_d2 = t6_d2*x24
-        t9_d2 = t8_d2*x26
-        t12_d2 = x27
-        t14_d2 = ((t12*t12_d2)/x15)
-        t15_d2 = t14_d2*x31
-        t16_d2 = t14_d2*x37 + t15_d2*x32 + t9_d2*x33
-        t7_d3 = x22
-        t8_d3 = t7_d3*x25
-        t9_d3 = t8_d3*x26
-        t13_d3 = x27
-        t14_d3 = ((t13*t13_d3)/x15)
-        t15_d3 = t14_d3*x31
-        t16_d3 = t14_d3*x37 + t15_d3*x32 + t9_d3*x33
-        x38 = np.where(x5, 0.0, (t12/t14))
-        x39 = np.where(x5, t2, 0.0)
-        t17_d0 = t15_d0*x38 + t9_d0*x39
-        x40 = np.where(x5, 0.0, -t12*x36)
-        t17_d1 = t14_d1*x40 + t15_d1*x38 + t9_d1*x39
-        t17_d2 = t12_d2*x35 + t14_d2*x40 + t15_d2*x38 + t9_d2*x39 + x34
-        t17_d3 = t14_d3*x40 + t15_d3*x38 + t9_d3*x39
-        x41 = np.where(x5, 0.0, (t13/t14))
-        x42 = np.where(x5, t3, 0.0)
-        t18_d0 = t15_d0*x41 + t9_d0*x42
-        x43 = np.where(x5, 0.0, -t13*x36)
-        t18_d1 = t14_d1*x43 + t15_d1*x41 + t9_d1*x42
-        t18_d2 = t14_d2*x43 + t15_d2*x41 + t9_d2*x42
-        t18_d3 = t13_d3*x35 + t14_d3*x43 + t15_d3*x41 + t9_d3*x42 + x34
+        x13 = t8*(0.07692307692307693 - 0.06666666666666667*t8)
+        x14 = t8*(0.09090909090909091 - x13)
+        x15 = t8*(0.1111111111111111 - x14)
+        x16 = t8*(0.14285714285714285 - x15)
+        x17 = t8*(0.2 - x16)
+        x18 = -t8*(0.3333333333333333 - x17) + 1.0
+        x8 = (~x7)
+        x9 = (~(x5 & x8))
+        t9 = np.where((x8 & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151) & (x3 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150) | (x3 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t10 = np.where(x9, 1.0, t1*t9)
+        t11 = np.where(x9, 0.0, t2*t9)
+        t12 = np.where(x9, 0.0, t3*t9)
+        x10 = np.hypot(np.hypot(t10, t11), t12)
+        t13 = x10
+        x20 = (t10/t13)
+        x12 = (t13/t9)
+        t14 = np.arctan2(x12, x0)
+        t15 = np.where(x4, t5*x18, np.where(x7, 0.0, t14*x20))
+        x21 = (t14/t13)
+        t16 = np.where(x4, t6*x18, np.where(x7, 0.0, t11*x21))
+        t17 = np.where(x4, t7*x18, np.where(x7, 0.0, t12*x21))
+        x32 = np.where(x4, 0.0, np.where(x7, 0.0, x20))
+        x33 = np.where(x4, x18, 0.0)
+        x34 = -t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x13 - 0.09090909090909091) + x14 - 0.1111111111111111) + x15 - 0.14285714285714285) + x16 - 0.2) + x17 - 0.3333333333333333
+        x35 = np.where(x4, t5*x34, 0.0)
+        t4_d0 = np.where(x5, 0.0, t0)
+        x22 = (t4_d0/t4/t4)
+        t5_d0 = -t1*x22
+        x24 = 2.0*t5
+        x25 = 2.0*t6
+        x26 = 2.0*t7
+        t6_d0 = -t2*x22
+        t7_d0 = -t3*x22
+        t8_d0 = t5_d0*x24 + t6_d0*x25 + t7_d0*x26
+        x29 = (t13*t13)
+        t14_d0 = ((-t0*x12)/((t0*t0)*(q_0*q_0) + (x29/t9/t9)))
+        t15_d0 = t14_d0*x32 + t5_d0*x33 + t8_d0*x35
+        x36 = np.where(x4, 0.0, np.where(x7, 0.0, x21))
+        x37 = (t14/x29)
+        x38 = np.where(x4, 0.0, np.where(x7, 0.0, -t10*x37))
+        x23 = (t0/t4)
+        t5_d1 = x23
+        t8_d1 = t5_d1*x24
+        x27 = t0*np.where(x9, 0.0, t9)
+        t10_d1 = x27
+        t13_d1 = ((t10*t10_d1)/x10)
+        x31 = (x0/t9/((t0*t0)*(q_0*q_0) + (x29/t9/t9)))
+        t14_d1 = t13_d1*x31
+        t15_d1 = t10_d1*x36 + t13_d1*x38 + t14_d1*x32 + t5_d1*x33 + t8_d1*x35
+        t6_d2 = x23
+        t8_d2 = t6_d2*x25
+        t11_d2 = x27
+        t13_d2 = ((t11*t11_d2)/x10)
+        t14_d2 = t13_d2*x31
+        t15_d2 = t13_d2*x38 + t14_d2*x32 + t8_d2*x35
+        t7_d3 = x23
+        t8_d3 = t7_d3*x26
+        t12_d3 = x27
+        t13_d3 = ((t12*t12_d3)/x10)
+        t14_d3 = t13_d3*x31
+        t15_d3 = t13_d3*x38 + t14_d3*x32 + t8_d3*x35
+        x39 = np.where(x4, 0.0, np.where(x7, 0.0, (t11/t13)))
+        x40 = np.where(x4, t6*x34, 0.0)
+        t16_d0 = t14_d0*x39 + t6_d0*x33 + t8_d0*x40
+        x41 = np.where(x4, 0.0, np.where(x7, 0.0, -t11*x37))
+        t16_d1 = t13_d1*x41 + t14_d1*x39 + t8_d1*x40
+        t16_d2 = t11_d2*x36 + t13_d2*x41 + t14_d2*x39 + t6_d2*x33 + t8_d2*x40
+        t16_d3 = t13_d3*x41 + t14_d3*x39 + t8_d3*x40
+        x42 = np.where(x4, 0.0, np.where(x7, 0.0, (t12/t13)))
+        x43 = np.where(x4, t7*x34, 0.0)
+        t17_d0 = t14_d0*x42 + t7_d0*x33 + t8_d0*x43
+        x44 = np.where(x4, 0.0, np.where(x7, 0.0, -t12*x37))
+        t17_d1 = t13_d1*x44 + t14_d1*x42 + t8_d1*x43
+        t17_d2 = t13_d2*x44 + t14_d2*x42 + t8_d2*x43
+        t17_d3 = t12_d3*x36 + t13_d3*x44 + t14_d3*x42 + t7_d3*x33 + t8_d3*x43
         return (
-            pack(shape, (3,), [2.0*t16, 2.0*t17, 2.0*t18]),
-            pack(shape, (3, 4), [2.0*t16_d0, 2.0*t16_d1, 2.0*t16_d2, 2.0*t16_d3, 2.0*t17_d0, 2.0*t17_d1, 2.0*t17_d2, 2.0*t17_d3, 2.0*t18_d0, 2.0*t18_d1, 2.0*t18_d2, 2.0*t18_d3]),
+            pack(shape, (3,), [2.0*t15, 2.0*t16, 2.0*t17]),
+            pack(shape, (3, 4), [2.0*t15_d0, 2.0*t15_d1, 2.0*t15_d2, 2.0*t15_d3, 2.0*t16_d0, 2.0*t16_d1, 2.0*t16_d2, 2.0*t16_d3, 2.0*t17_d0, 2.0*t17_d1, 2.0*t17_d2, 2.0*t17_d3]),
         )
