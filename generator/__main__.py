@@ -20,12 +20,14 @@ def build_all(log=print):
     import spec
     from .lower import lower
     from .targets import TARGETS
+    from .validate import validate
 
     t0 = time.perf_counter()
     ops = list(spec.OPS.values())
     lowered = {}
     for op in ops:
         t = time.perf_counter()
+        validate(op)
         for jac in (False, True):
             lowered[(op.name, jac)] = lower(op, jac)
         counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"

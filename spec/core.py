@@ -73,9 +73,11 @@ def guard(x, usable, safe):
     Used on the inputs of the branch that is *not* taken where ``usable`` fails, so that
     no target ever computes inf/NaN there, not even in a derivative.  Written as "safe
     where not usable, else x" so that a NaN input, for which every comparison is false,
-    passes through as NaN instead of being replaced by the safe value.
+    passes through as NaN instead of being replaced by the safe value.  The result is
+    named (:func:`let`): otherwise SymPy differentiates f(guard(x)) branch by branch into
+    where(usable, f'(x), 0), and f'(x) is the unguarded, possibly infinite, derivative.
     """
-    return where(sp.Not(usable), safe, x)
+    return let(where(sp.Not(usable), safe, x))
 
 
 def pow2_rescale(xs, others=()):

@@ -547,10 +547,14 @@ def inverse(q):
     q_3 = q[3]
     t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x0 = ca.logic_and(ca.gt(t0, 1.1830521861667747e-271), ca.lt(t0, 8.452712498170644e+270))
-    x1 = ca.if_else(ca.logic_not(x0), 1.0, (1.0/(t0)))
-    t1 = _s.norm(ca.if_else(x0, 1.0, q_0), ca.if_else(x0, 0.0, q_1), ca.if_else(x0, 0.0, q_2), ca.if_else(x0, 0.0, q_3))
+    t1 = ca.if_else(x0, 1.0, q_0)
+    t2 = ca.if_else(x0, 0.0, q_1)
+    t3 = ca.if_else(x0, 0.0, q_2)
+    t4 = ca.if_else(x0, 0.0, q_3)
+    t5 = _s.norm(t1, t2, t3, t4)
+    t6 = ca.if_else(ca.logic_not(x0), 1.0, t0)
     return (
-        pack(kind, (4, 1), [ca.if_else(x0, q_0*x1, (q_0/t1/t1)), ca.if_else(x0, -q_1*x1, ((-q_1)/t1/t1)), ca.if_else(x0, -q_2*x1, ((-q_2)/t1/t1)), ca.if_else(x0, -q_3*x1, ((-q_3)/t1/t1))]),
+        pack(kind, (4, 1), [ca.if_else(x0, (q_0/t6), (q_0/t5/t5)), ca.if_else(x0, ((-q_1)/t6), ((-q_1)/t5/t5)), ca.if_else(x0, ((-q_2)/t6), ((-q_2)/t5/t5)), ca.if_else(x0, ((-q_3)/t6), ((-q_3)/t5/t5))]),
     )[0]
 
 
@@ -571,38 +575,46 @@ def inverse_with_jacobians(q):
     q_3 = q[3]
     t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
     x0 = ca.logic_and(ca.gt(t0, 1.1830521861667747e-271), ca.lt(t0, 8.452712498170644e+270))
-    x11 = ca.logic_not(x0)
-    x12 = ca.if_else(x11, 1.0, (1.0/(t0)))
-    x1 = ca.if_else(x0, 1.0, q_0)
-    x2 = ca.if_else(x0, 0.0, q_1)
-    x3 = ca.if_else(x0, 0.0, q_2)
-    x4 = ca.if_else(x0, 0.0, q_3)
-    x5 = _s.norm(x1, x2, x3, x4)
-    t1 = x5
-    x14 = ca.if_else(x11, 0.0, ((-1.0)/t0/t0))
-    x15 = ca.if_else(x0, q_0*x14, 0.0)
-    x6 = 2.0*q_0
-    x17 = ca.if_else(x0, 0.0, ((-x6)/t1/t1/t1))
-    t0_d0 = x6
-    x10 = (ca.if_else(x0, 0.0, 1.0)/x5)
-    t1_d0 = x1*x10
-    x7 = 2.0*q_1
-    t0_d1 = x7
-    t1_d1 = x10*x2
-    x8 = 2.0*q_2
-    t0_d2 = x8
-    t1_d2 = x10*x3
-    x9 = 2.0*q_3
-    t0_d3 = x9
-    t1_d3 = x10*x4
-    x18 = ca.if_else(x0, -q_1*x14, 0.0)
-    x19 = ca.if_else(x0, 0.0, (x7/t1/t1/t1))
-    x20 = ca.if_else(x0, -x12, ((-1.0)/t1/t1))
-    x21 = ca.if_else(x0, -q_2*x14, 0.0)
-    x22 = ca.if_else(x0, 0.0, (x8/t1/t1/t1))
-    x23 = ca.if_else(x0, -q_3*x14, 0.0)
-    x24 = ca.if_else(x0, 0.0, (x9/t1/t1/t1))
+    t1 = ca.if_else(x0, 1.0, q_0)
+    t2 = ca.if_else(x0, 0.0, q_1)
+    t3 = ca.if_else(x0, 0.0, q_2)
+    t4 = ca.if_else(x0, 0.0, q_3)
+    x1 = _s.norm(t1, t2, t3, t4)
+    t5 = x1
+    x2 = ca.logic_not(x0)
+    t6 = ca.if_else(x2, 1.0, t0)
+    x3 = 2.0*q_0
+    x13 = ca.if_else(x0, 0.0, ((-x3)/t5/t5/t5))
+    x15 = ca.if_else(x0, ((-q_0)/t6/t6), 0.0)
+    x7 = ca.if_else(x0, 0.0, 1.0)
+    t1_d0 = x7
+    t5_d0 = ((t1*t1_d0)/x1)
+    x9 = ca.if_else(x2, 0.0, 1.0)
+    t0_d0 = x3
+    t6_d0 = t0_d0*x9
+    t2_d1 = x7
+    t5_d1 = ((t2*t2_d1)/x1)
+    x4 = 2.0*q_1
+    t0_d1 = x4
+    t6_d1 = t0_d1*x9
+    t3_d2 = x7
+    t5_d2 = ((t3*t3_d2)/x1)
+    x5 = 2.0*q_2
+    t0_d2 = x5
+    t6_d2 = t0_d2*x9
+    t4_d3 = x7
+    t5_d3 = ((t4*t4_d3)/x1)
+    x6 = 2.0*q_3
+    t0_d3 = x6
+    t6_d3 = t0_d3*x9
+    x16 = ca.if_else(x0, 0.0, (x4/t5/t5/t5))
+    x17 = ca.if_else(x0, (q_1/t6/t6), 0.0)
+    x18 = ca.if_else(x0, ((-1.0)/t6), ((-1.0)/t5/t5))
+    x19 = ca.if_else(x0, 0.0, (x5/t5/t5/t5))
+    x20 = ca.if_else(x0, (q_2/t6/t6), 0.0)
+    x21 = ca.if_else(x0, 0.0, (x6/t5/t5/t5))
+    x22 = ca.if_else(x0, (q_3/t6/t6), 0.0)
     return (
-        pack(kind, (4, 1), [ca.if_else(x0, q_0*x12, (q_0/t1/t1)), ca.if_else(x0, -q_1*x12, ((-q_1)/t1/t1)), ca.if_else(x0, -q_2*x12, ((-q_2)/t1/t1)), ca.if_else(x0, -q_3*x12, ((-q_3)/t1/t1))]),
-        pack(kind, (4, 4), [t0_d0*x15 + t1_d0*x17 + ca.if_else(x0, x12, (1.0/(t1*t1))), t0_d1*x15 + t1_d1*x17, t0_d2*x15 + t1_d2*x17, t0_d3*x15 + t1_d3*x17, t0_d0*x18 + t1_d0*x19, t0_d1*x18 + t1_d1*x19 + x20, t0_d2*x18 + t1_d2*x19, t0_d3*x18 + t1_d3*x19, t0_d0*x21 + t1_d0*x22, t0_d1*x21 + t1_d1*x22, t0_d2*x21 + t1_d2*x22 + x20, t0_d3*x21 + t1_d3*x22, t0_d0*x23 + t1_d0*x24, t0_d1*x23 + t1_d1*x24, t0_d2*x23 + t1_d2*x24, t0_d3*x23 + t1_d3*x24 + x20]),
+        pack(kind, (4, 1), [ca.if_else(x0, (q_0/t6), (q_0/t5/t5)), ca.if_else(x0, ((-q_1)/t6), ((-q_1)/t5/t5)), ca.if_else(x0, ((-q_2)/t6), ((-q_2)/t5/t5)), ca.if_else(x0, ((-q_3)/t6), ((-q_3)/t5/t5))]),
+        pack(kind, (4, 4), [t5_d0*x13 + t6_d0*x15 + ca.if_else(x0, (1.0/(t6)), (1.0/(t5*t5))), t5_d1*x13 + t6_d1*x15, t5_d2*x13 + t6_d2*x15, t5_d3*x13 + t6_d3*x15, t5_d0*x16 + t6_d0*x17, t5_d1*x16 + t6_d1*x17 + x18, t5_d2*x16 + t6_d2*x17, t5_d3*x16 + t6_d3*x17, t5_d0*x19 + t6_d0*x20, t5_d1*x19 + t6_d1*x20, t5_d2*x19 + t6_d2*x20 + x18, t5_d3*x19 + t6_d3*x20, t5_d0*x21 + t6_d0*x22, t5_d1*x21 + t6_d1*x22, t5_d2*x21 + t6_d2*x22, t5_d3*x21 + t6_d3*x22 + x18]),
     )
