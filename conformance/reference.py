@@ -386,7 +386,9 @@ def evaluate_ieee(name: str, inputs: dict, with_jacobians: bool = False) -> list
         vals = [v] if a.shape == () else list(v)
         if len(vals) != a.size:
             raise ValueError(f"{name}: input {a.name!r} needs {a.size} values, got {len(vals)}")
-        flat.extend(float(x) for x in vals)
+        # doubles exactly (with their sign of zero); mpf inputs at their own precision, so
+        # that derivative oracles can perturb inputs below double resolution
+        flat.extend(x if isinstance(x, mpmath.mpf) else float(x) for x in vals)
     res = _run(fn, flat, overflow=True)
     if _MODE.overflowed:
         exact = _run(fn, flat, overflow=False)
