@@ -52,7 +52,8 @@ def test_shipped_adapter_runs(tmp_path, adapter, ops):
     args = [x for op in ops + ["log" if adapter == "eigen" else "random_uniform"] for x in ("--op", op)]
     p, res = result(tmp_path, "--adapter", adapter, *args)
     # multiply is Hamilton and scalar first everywhere: the mapping must make it pass on unit inputs
-    mult_fail = [f for f in res["multiply"]["failing_cases"] if not set(f["tags"]) & {"non-unit", "zero"}]
+    # (scipy normalizes, so non-unit, zero and non-finite quaternions are its own contract)
+    mult_fail = [f for f in res["multiply"]["failing_cases"] if not set(f["tags"]) & {"non-unit", "zero", "bad-input"}]
     assert res["multiply"]["status"] in ("pass", "fail") and mult_fail == [], res["multiply"]
     assert res["log" if adapter == "eigen" else "random_uniform"]["status"] == "not provided"
     for op in ops:
@@ -76,7 +77,9 @@ TOY = textwrap.dedent('''
     import json, math, sys
     for line in sys.stdin:
         req = json.loads(line)
-        op, x = req["op"], req["inputs"]
+        # non-finite inputs arrive as the strings "nan", "inf", "-inf" (see docs/verify.md)
+        op = req["op"]
+        x = {k: ([float(t) for t in v] if isinstance(v, list) else float(v)) for k, v in req["inputs"].items()}
         if op == "negate":
             out = {"outputs": {"out": [-float(c) for c in x["q"]]}}
         elif op == "norm":
@@ -197,7 +200,7 @@ def test_wrong_length_adapter_output(tmp_path):
     toy.write_text(textwrap.dedent('''
         import json, sys
         for i, line in enumerate(sys.stdin):
-            q = json.loads(line)["inputs"]["q"]
+            q = [float(t) for t in json.loads(line)["inputs"]["q"]]  # "nan" etc. arrive as strings
             out = [q[0], -q[1], -q[2], -q[3]]
             print(json.dumps({"outputs": {"out": out if i < 5 else out[:3]}}), flush=True)
     '''))
