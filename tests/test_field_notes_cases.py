@@ -22,6 +22,8 @@ class CTarget:
         self.lib = adapters.CLibrary(path)
 
     def __getattr__(self, name):
+        if name not in spec.OPS:  # an AttributeError, so hasattr() and introspection work
+            raise AttributeError(name)
         op = spec.OPS[name]
         doc = {"op": name, "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
                "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs]}
