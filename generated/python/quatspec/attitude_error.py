@@ -4,7 +4,7 @@ Regenerate with `make generate` after editing the spec.
 """
 import numpy as np
 
-from ._validate import pack, prepare
+from ._validate import blocked, pack, prepare
 
 __all__ = ["attitude_error_dot", "attitude_error_dot_with_jacobians", "attitude_error_vec", "attitude_error_vec_with_jacobians", "attitude_error_rotvec", "attitude_error_rotvec_with_jacobians", ]
 
@@ -20,6 +20,13 @@ def attitude_error_dot(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_dot, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_dot(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -47,6 +54,13 @@ def attitude_error_dot_with_jacobians(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_dot_with_jacobians, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_dot_with_jacobians(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -76,6 +90,13 @@ def attitude_error_vec(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_vec, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_vec(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -113,6 +134,13 @@ def attitude_error_vec_with_jacobians(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_vec_with_jacobians, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_vec_with_jacobians(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -171,6 +199,13 @@ def attitude_error_rotvec(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_rotvec, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_rotvec(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
@@ -235,6 +270,13 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
         ("q", q, (4,)),
         ("q_ref", q_ref, (4,)),
     ))
+    return blocked(_attitude_error_rotvec_with_jacobians, shape, (
+        (q, (4,)),
+        (q_ref, (4,)),
+    ))
+
+
+def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         q_0 = q[..., 0]
         q_1 = q[..., 1]
