@@ -606,13 +606,29 @@ void qs_inverse(const double q[4], double out[4])
     const double q_3 = q[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
-    const double x2 = ((x0) ? ((1.0/(t0))) : (1.0));
-    const int x1 = (!x0);
-    const double t1 = hypot(hypot(((x1) ? (q_0) : (1.0)), ((x1) ? (q_1) : (0.0))), hypot(((x1) ? (q_2) : (0.0)), ((x1) ? (q_3) : (0.0))));
-    out[0] = ((x0) ? (q_0*x2) : ((q_0/t1/t1)));
-    out[1] = ((x0) ? (-q_1*x2) : (((-q_1)/t1/t1)));
-    out[2] = ((x0) ? (-q_2*x2) : (((-q_2)/t1/t1)));
-    out[3] = ((x0) ? (-q_3*x2) : (((-q_3)/t1/t1)));
+    double w4, w5, w6, w7;
+    if (x0) {
+        const double x2 = (1.0/(t0));
+        w4 = q_0*x2;
+        w5 = -q_1*x2;
+        w6 = -q_2*x2;
+        w7 = -q_3*x2;
+    } else {
+        const int x1 = (!x0);
+        const double w0 = ((x1) ? (q_0) : (1.0));
+        const double w1 = ((x1) ? (q_1) : (0.0));
+        const double w2 = ((x1) ? (q_2) : (0.0));
+        const double w3 = ((x1) ? (q_3) : (0.0));
+        const double t1 = hypot(hypot(w0, w1), hypot(w2, w3));
+        w4 = (q_0/t1/t1);
+        w5 = ((-q_1)/t1/t1);
+        w6 = ((-q_2)/t1/t1);
+        w7 = ((-q_3)/t1/t1);
+    }
+    out[0] = w4;
+    out[1] = w5;
+    out[2] = w6;
+    out[3] = w7;
 }
 
 /* spec entry: inverse (value and Jacobians); 140 operations */
@@ -632,14 +648,16 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     const double x5 = ((x1) ? (q_3) : (0.0));
     const double x6 = hypot(hypot(x2, x3), hypot(x4, x5));
     const double t1 = x6;
+    const double w0 = ((x0) ? (q_0*x13) : ((q_0/t1/t1)));
+    const double w1 = ((x0) ? (-q_1*x13) : (((-q_1)/t1/t1)));
+    const double w2 = ((x0) ? (-q_2*x13) : (((-q_2)/t1/t1)));
+    const double w3 = ((x0) ? (-q_3*x13) : (((-q_3)/t1/t1)));
     if (d_q != NULL) {
         if (d_q != NULL) {
-            const double x15 = ((x0) ? (((-1.0)/t0/t0)) : (0.0));
-            const double x16 = ((x0) ? (q_0*x15) : (0.0));
             const double x7 = 2.0*q_0;
-            const double x18 = ((x0) ? (0.0) : (((-x7)/t1/t1/t1)));
             const double t0_d0 = x7;
-            const double x11 = (((x1) ? (1.0) : (0.0))/x6);
+            const double w4 = ((x1) ? (1.0) : (0.0));
+            const double x11 = (w4/x6);
             const double t1_d0 = x11*x2;
             const double x8 = 2.0*q_1;
             const double t0_d1 = x8;
@@ -648,16 +666,34 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
             const double t0_d2 = x9;
             const double t1_d2 = x11*x4;
             const double x10 = 2.0*q_3;
+            double x16, x18, x19, x20, x21, x22, x23, x24, x25, w5;
+            if (x0) {
+                const double x15 = ((-1.0)/t0/t0);
+                x16 = q_0*x15;
+                x18 = 0.0;
+                x19 = -q_1*x15;
+                x20 = 0.0;
+                x21 = -x13;
+                x22 = -q_2*x15;
+                x23 = 0.0;
+                x24 = -q_3*x15;
+                x25 = 0.0;
+                w5 = (1.0/(t0));
+            } else {
+                x16 = 0.0;
+                x18 = ((-x7)/t1/t1/t1);
+                x19 = 0.0;
+                x20 = (x8/t1/t1/t1);
+                x21 = ((-1.0)/t1/t1);
+                x22 = 0.0;
+                x23 = (x9/t1/t1/t1);
+                x24 = 0.0;
+                x25 = (x10/t1/t1/t1);
+                w5 = (1.0/(t1*t1));
+            }
             const double t0_d3 = x10;
             const double t1_d3 = x11*x5;
-            const double x19 = ((x0) ? (-q_1*x15) : (0.0));
-            const double x20 = ((x0) ? (0.0) : ((x8/t1/t1/t1)));
-            const double x21 = ((x0) ? (-x13) : (((-1.0)/t1/t1)));
-            const double x22 = ((x0) ? (-q_2*x15) : (0.0));
-            const double x23 = ((x0) ? (0.0) : ((x9/t1/t1/t1)));
-            const double x24 = ((x0) ? (-q_3*x15) : (0.0));
-            const double x25 = ((x0) ? (0.0) : ((x10/t1/t1/t1)));
-            d_q[0] = t0_d0*x16 + t1_d0*x18 + ((x0) ? ((1.0/(t0))) : ((1.0/(t1*t1))));
+            d_q[0] = t0_d0*x16 + t1_d0*x18 + w5;
             d_q[1] = t0_d1*x16 + t1_d1*x18;
             d_q[2] = t0_d2*x16 + t1_d2*x18;
             d_q[3] = t0_d3*x16 + t1_d3*x18;
@@ -675,10 +711,10 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
             d_q[15] = t0_d3*x24 + t1_d3*x25 + x21;
         }
     }
-    out[0] = ((x0) ? (q_0*x13) : ((q_0/t1/t1)));
-    out[1] = ((x0) ? (-q_1*x13) : (((-q_1)/t1/t1)));
-    out[2] = ((x0) ? (-q_2*x13) : (((-q_2)/t1/t1)));
-    out[3] = ((x0) ? (-q_3*x13) : (((-q_3)/t1/t1)));
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
 }
 
 /* spec entry: exp (value); 72 operations */
@@ -691,11 +727,20 @@ void qs_exp(const double q[4], double out[4])
     const double x2 = exp(q_0);
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x1 = (t0 < 0.1);
-    const int x0 = (t0 >= 0.1);
-    const double t1 = hypot(hypot(((x0) ? (q_1) : (1.0)), ((x0) ? (q_2) : (0.0))), ((x0) ? (q_3) : (0.0)));
-    const double t2 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t1)));
+    double t2, t3;
+    if (x1) {
+        t2 = -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t3 = -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const int x0 = (t0 >= 0.1);
+        const double w0 = ((x0) ? (q_1) : (1.0));
+        const double w1 = ((x0) ? (q_2) : (0.0));
+        const double w2 = ((x0) ? (q_3) : (0.0));
+        const double t1 = hypot(hypot(w0, w1), w2);
+        t2 = cos(t1);
+        t3 = (sin(t1)/t1);
+    }
     const double t7 = t2*x2;
-    const double t3 = ((x1) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t1)/t1)));
     const double t4 = t3*q_1;
     const double t8 = t4*x2;
     const double t5 = t3*q_2;
@@ -757,7 +802,8 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
             const double x27 = ((x11) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((9.55895466477477e-14)*t0 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5) : (0.0));
             const double x28 = ((x11) ? (0.0) : (-x20));
             const double t0_d1 = 2.0*q_1;
-            const double x26 = (((x0) ? (1.0) : (0.0))/x4);
+            const double w0 = ((x0) ? (1.0) : (0.0));
+            const double x26 = (w0/x4);
             const double t1_d1 = x1*x26;
             const double t2_d1 = t0_d1*x27 + t1_d1*x28;
             const double t7_d1 = t2_d1*x21;
@@ -829,37 +875,63 @@ void qs_log(const double q[4], double out[4])
     const double x13 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x14 = (q_0*q_0) + x13;
     const int x15 = ((x14 > 0.5) && (x14 < 2.0));
-    const double t18 = ((x15) ? ((0.5)*log1p(((x15) ? (x13 + (q_0 - 1.0)*(q_0 + 1.0)) : (0.0)))) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t18;
+    if (x15) {
+        const double w0 = x13 + (q_0 - 1.0)*(q_0 + 1.0);
+        t18 = (0.5)*log1p(w0);
+    } else {
+        t18 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const int x6 = (q_1 == 0.0);
     const int x7 = (q_2 == 0.0);
     const int x8 = (q_3 == 0.0);
     const int x12 = (x6 && x7 && x8 && (q_0 < 0.0));
-    const double x0 = fabs(q_1);
-    const double x1 = (0.025)*q_0;
-    const double x2 = fabs(q_2);
-    const double x3 = fabs(q_3);
-    const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
-    const int x9 = (!(x6 && x7 && x8));
-    const int x10 = (x9 && (!x4));
-    const double t6 = (((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t7 = ((x10) ? (t6*q_1) : (1.0));
-    const double t8 = ((x10) ? (t6*q_2) : (0.0));
-    const double t9 = ((x10) ? (t6*q_3) : (0.0));
-    const double t10 = hypot(hypot(t7, t8), t9);
-    const double t11 = atan2((t10/t6), q_0);
-    const double x11 = (t11/t10);
-    const double t0 = ((x4) ? (q_0) : (1.0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
-    const double t12 = ((x4) ? (t5*q_1) : (t7*x11));
-    const double t15 = ((x12) ? (3.141592653589793) : (t12));
-    const double t13 = ((x4) ? (t5*q_2) : (t8*x11));
-    const double t16 = ((x12) ? (0.0) : (t13));
-    const double t14 = ((x4) ? (t5*q_3) : (t9*x11));
-    const double t17 = ((x12) ? (0.0) : (t14));
+    double t15, t16, t17;
+    if (x12) {
+        t15 = 3.141592653589793;
+        t16 = 0.0;
+        t17 = 0.0;
+    } else {
+        const double x0 = fabs(q_1);
+        const double x1 = (0.025)*q_0;
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
+        double t12, t13, t14;
+        if (x4) {
+            const double t0 = q_0;
+            const double t1 = (q_1/t0);
+            const double t2 = (q_2/t0);
+            const double t3 = (q_3/t0);
+            const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+            const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
+            t12 = t5*q_1;
+            t13 = t5*q_2;
+            t14 = t5*q_3;
+        } else {
+            const int x9 = (!(x6 && x7 && x8));
+            const int x10 = (x9 && (!x4));
+            double t6;
+            if ((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+                t6 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t6 = w1;
+            }
+            const double t7 = ((x10) ? (t6*q_1) : (1.0));
+            const double t8 = ((x10) ? (t6*q_2) : (0.0));
+            const double t9 = ((x10) ? (t6*q_3) : (0.0));
+            const double t10 = hypot(hypot(t7, t8), t9);
+            const double t11 = atan2((t10/t6), q_0);
+            const double x11 = (t11/t10);
+            t12 = t7*x11;
+            t13 = t8*x11;
+            t14 = t9*x11;
+        }
+        t15 = t12;
+        t16 = t13;
+        t17 = t14;
+    }
     out[0] = t18;
     out[1] = t15;
     out[2] = t16;
@@ -891,7 +963,13 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
     const int x15 = (!(x12 && x13 && x14));
     const int x16 = (x15 && (!x4));
-    const double t6 = (((x15 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t6;
+    if ((x15 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t6 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t6 = w0;
+    }
     const double t7 = ((x16) ? (t6*q_1) : (1.0));
     const double t8 = ((x16) ? (t6*q_2) : (0.0));
     const double t9 = ((x16) ? (t6*q_3) : (0.0));
@@ -912,42 +990,83 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t5 = (x11/t0);
     const double x19 = (t10/t6);
     const double t11 = atan2(x19, q_0);
-    const double t12 = ((x4) ? (t5*q_1) : (t11*x21));
-    const double t15 = ((x23) ? (3.141592653589793) : (t12));
     const double x22 = (t11/t10);
-    const double t13 = ((x4) ? (t5*q_2) : (t8*x22));
-    const double t16 = ((x23) ? (0.0) : (t13));
-    const double t14 = ((x4) ? (t5*q_3) : (t9*x22));
-    const double t17 = ((x23) ? (0.0) : (t14));
+    double t15, t16, t17;
+    if (x23) {
+        t15 = 3.141592653589793;
+        t16 = 0.0;
+        t17 = 0.0;
+    } else {
+        const double t12 = ((x4) ? (t5*q_1) : (t11*x21));
+        const double t13 = ((x4) ? (t5*q_2) : (t8*x22));
+        const double t14 = ((x4) ? (t5*q_3) : (t9*x22));
+        t15 = t12;
+        t16 = t13;
+        t17 = t14;
+    }
     if (d_q != NULL) {
         if (d_q != NULL) {
-            const double x53 = ((0.5)/(x28 + 1.0));
-            const double t18_d0 = ((x27) ? (x53*((x27) ? (2.0*q_0) : (0.0))) : ((q_0/x29/x29)));
-            const double t18_d1 = ((x27) ? (x53*((x27) ? (2.0*q_1) : (0.0))) : ((q_1/x29/x29)));
-            const double t18_d2 = ((x27) ? (x53*((x27) ? (2.0*q_2) : (0.0))) : ((q_2/x29/x29)));
-            const double t18_d3 = ((x27) ? (x53*((x27) ? (2.0*q_3) : (0.0))) : ((q_3/x29/x29)));
+            double t18_d0, t18_d1, t18_d2, t18_d3;
+            if (x27) {
+                const double x53 = ((0.5)/(x28 + 1.0));
+                const double w1 = 2.0*q_0;
+                const double w2 = 2.0*q_1;
+                const double w3 = 2.0*q_2;
+                const double w4 = 2.0*q_3;
+                t18_d0 = x53*w1;
+                t18_d1 = x53*w2;
+                t18_d2 = x53*w3;
+                t18_d3 = x53*w4;
+            } else {
+                t18_d0 = (q_0/x29/x29);
+                t18_d1 = (q_1/x29/x29);
+                t18_d2 = (q_2/x29/x29);
+                t18_d3 = (q_3/x29/x29);
+            }
             const double x52 = ((x23) ? (0.0) : (1.0));
-            const double x40 = ((x4) ? (0.0) : (x21));
-            const double x41 = ((x4) ? (q_1) : (0.0));
-            const double t0_d0 = ((x4) ? (1.0) : (0.0));
-            const double x30 = (t0_d0/t0/t0);
             const double x34 = ((-t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t0);
             const double x31 = 2.0*t1;
             const double x32 = 2.0*t2;
             const double x33 = 2.0*t3;
+            const double x37 = (t10*t10);
+            double x40, x41, t0_d0, x43, x44, x45, x46, x47, x48, x49, x50, x51;
+            if (x4) {
+                x40 = 0.0;
+                x41 = q_1;
+                t0_d0 = 1.0;
+                x43 = 0.0;
+                x44 = 0.0;
+                x45 = t5;
+                x46 = 0.0;
+                x47 = q_2;
+                x48 = 0.0;
+                x49 = 0.0;
+                x50 = q_3;
+                x51 = 0.0;
+            } else {
+                const double x42 = (t11/x37);
+                x40 = x21;
+                x41 = 0.0;
+                t0_d0 = 0.0;
+                x43 = -t7*x42;
+                x44 = x22;
+                x45 = 0.0;
+                x46 = (t8/t10);
+                x47 = 0.0;
+                x48 = -t8*x42;
+                x49 = (t9/t10);
+                x50 = 0.0;
+                x51 = -t9*x42;
+            }
+            const double x30 = (t0_d0/t0/t0);
             const double t1_d0 = -q_1*x30;
             const double t2_d0 = -q_2*x30;
             const double t3_d0 = -q_3*x30;
             const double t4_d0 = t1_d0*x31 + t2_d0*x32 + t3_d0*x33;
             const double t5_d0 = t4_d0*x34 - x11*x30;
-            const double x37 = (t10*t10);
             const double t11_d0 = ((-x19)/(x25 + (x37/t6/t6)));
             const double t12_d0 = t11_d0*x40 + t5_d0*x41;
             const double t15_d0 = t12_d0*x52;
-            const double x42 = (t11/x37);
-            const double x43 = ((x4) ? (0.0) : (-t7*x42));
-            const double x44 = ((x4) ? (0.0) : (x22));
-            const double x45 = ((x4) ? (t5) : (0.0));
             const double t1_d1 = (1.0/(t0));
             const double t4_d1 = t1_d1*x31;
             const double t5_d1 = t4_d1*x34;
@@ -974,22 +1093,16 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
             const double t11_d3 = t10_d3*x39;
             const double t12_d3 = t10_d3*x43 + t11_d3*x40 + t5_d3*x41;
             const double t15_d3 = t12_d3*x52;
-            const double x46 = ((x4) ? (0.0) : ((t8/t10)));
-            const double x47 = ((x4) ? (q_2) : (0.0));
             const double t13_d0 = t11_d0*x46 + t5_d0*x47;
             const double t16_d0 = t13_d0*x52;
-            const double x48 = ((x4) ? (0.0) : (-t8*x42));
             const double t13_d1 = t10_d1*x48 + t11_d1*x46 + t5_d1*x47;
             const double t16_d1 = t13_d1*x52;
             const double t13_d2 = t10_d2*x48 + t11_d2*x46 + t5_d2*x47 + t8_d2*x44 + x45;
             const double t16_d2 = t13_d2*x52;
             const double t13_d3 = t10_d3*x48 + t11_d3*x46 + t5_d3*x47;
             const double t16_d3 = t13_d3*x52;
-            const double x49 = ((x4) ? (0.0) : ((t9/t10)));
-            const double x50 = ((x4) ? (q_3) : (0.0));
             const double t14_d0 = t11_d0*x49 + t5_d0*x50;
             const double t17_d0 = t14_d0*x52;
-            const double x51 = ((x4) ? (0.0) : (-t9*x42));
             const double t14_d1 = t10_d1*x51 + t11_d1*x49 + t5_d1*x50;
             const double t17_d1 = t14_d1*x52;
             const double t14_d2 = t10_d2*x51 + t11_d2*x49 + t5_d2*x50;
@@ -1032,41 +1145,72 @@ void qs_power(const double q[4], double t, double out[4])
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
     const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
-    const int x8 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-    const int x9 = (!x8);
-    const double t10 = (((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const int x10 = (x9 && (!x4));
-    const double t11 = ((x10) ? (t10*q_1) : (1.0));
-    const double t12 = ((x10) ? (t10*q_2) : (0.0));
-    const double t13 = ((x10) ? (t10*q_3) : (0.0));
-    const double t14 = hypot(hypot(t11, t12), t13);
-    const double t15 = ((x8) ? (3.141592653589793) : (atan2((t14/t10), q_0)));
-    const double x14 = t15*t;
     const double x6 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t0 = ((x4) ? (q_0) : (1.0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
-    const double t6 = (t5*t5)*(t*t)*((x4) ? (x6) : (0.0));
-    const int x7 = (t6 < 0.1);
-    const double t7 = (((t6 >= 0.1)) ? (sqrt(t6)) : (1.0));
-    const double t9 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t7)));
     const double x12 = (q_0*q_0) + x6;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
-    const double t19 = ((x13) ? ((0.5)*log1p(((x13) ? (x6 + (q_0 - 1.0)*(q_0 + 1.0)) : (0.0)))) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t19;
+    if (x13) {
+        const double w2 = x6 + (q_0 - 1.0)*(q_0 + 1.0);
+        t19 = (0.5)*log1p(w2);
+    } else {
+        t19 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const double t20 = exp(t19*t);
-    const double t21 = t20*((x4) ? (t9) : (cos(x14)));
-    const double t8 = ((x7) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
-    const double x15 = t5*t8*t;
-    const double x16 = sin(x14);
-    const double t16 = (t11/t14);
-    const double t22 = t20*((x4) ? (q_1*x15) : (t16*x16));
-    const double t17 = (t12/t14);
-    const double t23 = t20*((x4) ? (q_2*x15) : (t17*x16));
-    const double t18 = (t13/t14);
-    const double t24 = t20*((x4) ? (q_3*x15) : (t18*x16));
+    double w3, w4, w5, w6;
+    if (x4) {
+        const double t0 = q_0;
+        const double t1 = (q_1/t0);
+        const double t2 = (q_2/t0);
+        const double t3 = (q_3/t0);
+        const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+        const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
+        const double w1 = x6;
+        const double t6 = (t5*t5)*(t*t)*w1;
+        const int x7 = (t6 < 0.1);
+        double t9, t8;
+        if (x7) {
+            t9 = -t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t8 = -t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t7 = (((t6 >= 0.1)) ? (sqrt(t6)) : (1.0));
+            t9 = cos(t7);
+            t8 = (sin(t7)/t7);
+        }
+        const double x15 = t5*t8*t;
+        w3 = t9;
+        w4 = q_1*x15;
+        w5 = q_2*x15;
+        w6 = q_3*x15;
+    } else {
+        const int x8 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+        const int x9 = (!x8);
+        double t10;
+        if ((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+            t10 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t10 = w0;
+        }
+        const int x10 = (x9 && (!x4));
+        const double t11 = ((x10) ? (t10*q_1) : (1.0));
+        const double t12 = ((x10) ? (t10*q_2) : (0.0));
+        const double t13 = ((x10) ? (t10*q_3) : (0.0));
+        const double t14 = hypot(hypot(t11, t12), t13);
+        const double t15 = ((x8) ? (3.141592653589793) : (atan2((t14/t10), q_0)));
+        const double x14 = t15*t;
+        const double x16 = sin(x14);
+        const double t16 = (t11/t14);
+        const double t17 = (t12/t14);
+        const double t18 = (t13/t14);
+        w3 = cos(x14);
+        w4 = t16*x16;
+        w5 = t17*x16;
+        w6 = t18*x16;
+    }
+    const double t21 = t20*w3;
+    const double t22 = t20*w4;
+    const double t23 = t20*w5;
+    const double t24 = t20*w6;
     out[0] = t21;
     out[1] = t22;
     out[2] = t23;
@@ -1087,7 +1231,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
     const int x35 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
     const int x36 = (!x35);
-    const double t10 = (((x36 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t10;
+    if ((x36 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t10 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t10 = w0;
+    }
     const int x37 = (x36 && (!x4));
     const double t11 = ((x37) ? (t10*q_1) : (1.0));
     const double t12 = ((x37) ? (t10*q_2) : (0.0));
@@ -1163,7 +1313,8 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     if (d_q != NULL || d_t != NULL) {
         const double x100 = t18*x49;
         const double x102 = q_3*t;
-        const double x104 = t20*((x4) ? (t5*x102) : (0.0));
+        const double w1 = ((x4) ? (t5*x102) : (0.0));
+        const double x104 = t20*w1;
         const double x59 = ((x4) ? (1.0) : (0.0));
         const double x65 = 2.0*x13;
         const double x70 = ((x18) ? (((0.5)/x17)) : (0.0));
@@ -1173,12 +1324,15 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double x74 = ((x25) ? (0.0) : (-x27));
         const double x88 = t20*x59;
         const double x89 = t16*x49;
-        const double x92 = t20*((x4) ? (t5*x51) : (0.0));
+        const double w2 = ((x4) ? (t5*x51) : (0.0));
+        const double x92 = t20*w2;
         const double x95 = t17*x49;
         const double x97 = q_2*t;
-        const double x99 = t20*((x4) ? (t5*x97) : (0.0));
+        const double w3 = ((x4) ? (t5*x97) : (0.0));
+        const double x99 = t20*w3;
         if (d_q != NULL) {
-            const double x87 = t20*((x4) ? (0.0) : (-t*x53));
+            const double w4 = ((x4) ? (0.0) : (-t*x53));
+            const double x87 = t20*w4;
             const double x66 = t5*x15*x65;
             const double t0_d0 = x59;
             const double x60 = (t0_d0/t0/t0);
@@ -1197,15 +1351,12 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double x77 = (t14*t14);
             const double t15_d0 = ((x35) ? (0.0) : (((-x40)/(x42 + (x77/t10/t10)))));
             const double x86 = t*x47;
-            const double x84 = ((0.5)/(x45 + 1.0));
-            const double t19_d0 = ((x44) ? (x84*((x44) ? (2.0*q_0) : (0.0))) : ((q_0/x46/x46)));
-            const double t20_d0 = t19_d0*x86;
-            const double t21_d0 = t15_d0*x87 + t20_d0*x50 + t9_d0*x88;
             const double x67 = 2.0*q_1;
             const double t1_d1 = (1.0/(t0));
             const double t4_d1 = t1_d1*x61;
             const double t5_d1 = t4_d1*x64;
-            const double t6_d1 = t5_d1*x66 + x16*((x4) ? (x67) : (0.0));
+            const double w6 = ((x4) ? (x67) : (0.0));
+            const double t6_d1 = t5_d1*x66 + x16*w6;
             const double t7_d1 = t6_d1*x70;
             const double t9_d1 = t6_d1*x73 + t7_d1*x74;
             const double x79 = ((x35) ? (0.0) : ((q_0/t10/(x42 + (x77/t10/t10)))));
@@ -1213,41 +1364,63 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t11_d1 = x75;
             const double t14_d1 = ((t11*t11_d1)/x38);
             const double t15_d1 = t14_d1*x79;
-            const double t19_d1 = ((x44) ? (x84*((x44) ? (x67) : (0.0))) : ((q_1/x46/x46)));
-            const double t20_d1 = t19_d1*x86;
-            const double t21_d1 = t15_d1*x87 + t20_d1*x50 + t9_d1*x88;
             const double x68 = 2.0*q_2;
             const double t2_d2 = (1.0/(t0));
             const double t4_d2 = t2_d2*x62;
             const double t5_d2 = t4_d2*x64;
-            const double t6_d2 = t5_d2*x66 + x16*((x4) ? (x68) : (0.0));
+            const double w8 = ((x4) ? (x68) : (0.0));
+            const double t6_d2 = t5_d2*x66 + x16*w8;
             const double t7_d2 = t6_d2*x70;
             const double t9_d2 = t6_d2*x73 + t7_d2*x74;
             const double t12_d2 = x75;
             const double t14_d2 = ((t12*t12_d2)/x38);
             const double t15_d2 = t14_d2*x79;
-            const double t19_d2 = ((x44) ? (x84*((x44) ? (x68) : (0.0))) : ((q_2/x46/x46)));
+            const double x69 = 2.0*q_3;
+            double t19_d0, t19_d1, t19_d2, t19_d3;
+            if (x44) {
+                const double x84 = ((0.5)/(x45 + 1.0));
+                const double w5 = 2.0*q_0;
+                const double w7 = x67;
+                const double w9 = x68;
+                const double w11 = x69;
+                t19_d0 = x84*w5;
+                t19_d1 = x84*w7;
+                t19_d2 = x84*w9;
+                t19_d3 = x84*w11;
+            } else {
+                t19_d0 = (q_0/x46/x46);
+                t19_d1 = (q_1/x46/x46);
+                t19_d2 = (q_2/x46/x46);
+                t19_d3 = (q_3/x46/x46);
+            }
+            const double t20_d0 = t19_d0*x86;
+            const double t21_d0 = t15_d0*x87 + t20_d0*x50 + t9_d0*x88;
+            const double t20_d1 = t19_d1*x86;
+            const double t21_d1 = t15_d1*x87 + t20_d1*x50 + t9_d1*x88;
             const double t20_d2 = t19_d2*x86;
             const double t21_d2 = t15_d2*x87 + t20_d2*x50 + t9_d2*x88;
-            const double x69 = 2.0*q_3;
             const double t3_d3 = (1.0/(t0));
             const double t4_d3 = t3_d3*x63;
             const double t5_d3 = t4_d3*x64;
-            const double t6_d3 = t5_d3*x66 + x16*((x4) ? (x69) : (0.0));
+            const double w10 = ((x4) ? (x69) : (0.0));
+            const double t6_d3 = t5_d3*x66 + x16*w10;
             const double t7_d3 = t6_d3*x70;
             const double t9_d3 = t6_d3*x73 + t7_d3*x74;
             const double t13_d3 = x75;
             const double t14_d3 = ((t13*t13_d3)/x38);
             const double t15_d3 = t14_d3*x79;
-            const double t19_d3 = ((x44) ? (x84*((x44) ? (x69) : (0.0))) : ((q_3/x46/x46)));
             const double t20_d3 = t19_d3*x86;
             const double t21_d3 = t15_d3*x87 + t20_d3*x50 + t9_d3*x88;
-            const double x90 = t20*((x4) ? (0.0) : (t*x89));
-            const double x91 = t20*((x4) ? (x52) : (0.0));
+            const double w12 = ((x4) ? (0.0) : (t*x89));
+            const double x90 = t20*w12;
+            const double w13 = ((x4) ? (x52) : (0.0));
+            const double x91 = t20*w13;
             const double t8_d0 = t6_d0*x71 + t7_d0*x72;
             const double t22_d0 = t15_d0*x90 + t20_d0*x54 + t5_d0*x91 + t8_d0*x92;
-            const double x93 = t20*((x4) ? (x56) : (0.0));
-            const double x94 = t20*((x4) ? (0.0) : (x53));
+            const double w14 = ((x4) ? (x56) : (0.0));
+            const double x93 = t20*w14;
+            const double w15 = ((x4) ? (0.0) : (x53));
+            const double x94 = t20*w15;
             const double t8_d1 = t6_d1*x71 + t7_d1*x72;
             const double x81 = (t11/x77);
             const double t16_d1 = (t11_d1/t14) - t14_d1*x81;
@@ -1258,8 +1431,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t8_d3 = t6_d3*x71 + t7_d3*x72;
             const double t16_d3 = -t14_d3*x81;
             const double t22_d3 = t15_d3*x90 + t16_d3*x94 + t20_d3*x54 + t5_d3*x91 + t8_d3*x92;
-            const double x96 = t20*((x4) ? (0.0) : (t*x95));
-            const double x98 = t20*((x4) ? (t8*x97) : (0.0));
+            const double w16 = ((x4) ? (0.0) : (t*x95));
+            const double x96 = t20*w16;
+            const double w17 = ((x4) ? (t8*x97) : (0.0));
+            const double x98 = t20*w17;
             const double t23_d0 = t15_d0*x96 + t20_d0*x57 + t5_d0*x98 + t8_d0*x99;
             const double x82 = (t12/x77);
             const double t17_d1 = -t14_d1*x82;
@@ -1268,8 +1443,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t23_d2 = t15_d2*x96 + t17_d2*x94 + t20_d2*x57 + t5_d2*x98 + t8_d2*x99 + x93;
             const double t17_d3 = -t14_d3*x82;
             const double t23_d3 = t15_d3*x96 + t17_d3*x94 + t20_d3*x57 + t5_d3*x98 + t8_d3*x99;
-            const double x101 = t20*((x4) ? (0.0) : (t*x100));
-            const double x103 = t20*((x4) ? (t8*x102) : (0.0));
+            const double w18 = ((x4) ? (0.0) : (t*x100));
+            const double x101 = t20*w18;
+            const double w19 = ((x4) ? (t8*x102) : (0.0));
+            const double x103 = t20*w19;
             const double t24_d0 = t15_d0*x101 + t20_d0*x58 + t5_d0*x103 + t8_d0*x104;
             const double x83 = (t13/x77);
             const double t18_d1 = -t14_d1*x83;
@@ -1300,11 +1477,15 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t7_d4 = t6_d4*x70;
             const double t9_d4 = t6_d4*x73 + t7_d4*x74;
             const double t20_d4 = t19*x47;
-            const double t21_d4 = t20*((x4) ? (0.0) : (-t15*x53)) + t20_d4*x50 + t9_d4*x88;
+            const double w20 = ((x4) ? (0.0) : (-t15*x53));
+            const double t21_d4 = t20*w20 + t20_d4*x50 + t9_d4*x88;
             const double t8_d4 = t6_d4*x71 + t7_d4*x72;
-            const double t22_d4 = t20*((x4) ? (q_1*x55) : (t15*x89)) + t20_d4*x54 + t8_d4*x92;
-            const double t23_d4 = t20*((x4) ? (q_2*x55) : (t15*x95)) + t20_d4*x57 + t8_d4*x99;
-            const double t24_d4 = t20*((x4) ? (q_3*x55) : (t15*x100)) + t20_d4*x58 + t8_d4*x104;
+            const double w21 = ((x4) ? (q_1*x55) : (t15*x89));
+            const double t22_d4 = t20*w21 + t20_d4*x54 + t8_d4*x92;
+            const double w22 = ((x4) ? (q_2*x55) : (t15*x95));
+            const double t23_d4 = t20*w22 + t20_d4*x57 + t8_d4*x99;
+            const double w23 = ((x4) ? (q_3*x55) : (t15*x100));
+            const double t24_d4 = t20*w23 + t20_d4*x58 + t8_d4*x104;
             d_t[0] = t21_d4;
             d_t[1] = t22_d4;
             d_t[2] = t23_d4;
@@ -1332,36 +1513,62 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const int x7 = (q_2 == 0.0);
     const int x8 = (q_3 == 0.0);
     const int x12 = (x6 && x7 && x8 && (q_0 < 0.0));
-    const double x0 = fabs(q_1);
-    const double x1 = (0.025)*q_0;
-    const double x2 = fabs(q_2);
-    const double x3 = fabs(q_3);
-    const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
-    const int x9 = (!(x6 && x7 && x8));
-    const int x10 = (x9 && (!x4));
-    const double t6 = (((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t7 = ((x10) ? (t6*q_1) : (1.0));
-    const double t8 = ((x10) ? (t6*q_2) : (0.0));
-    const double t9 = ((x10) ? (t6*q_3) : (0.0));
-    const double t10 = hypot(hypot(t7, t8), t9);
-    const double t11 = atan2((t10/t6), q_0);
-    const double x11 = (t11/t10);
-    const double t0 = ((x4) ? (q_0) : (1.0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
-    const double t12 = ((x4) ? (t5*q_1) : (t7*x11));
-    const double t15 = ((x12) ? (3.141592653589793) : (t12));
-    const double t13 = ((x4) ? (t5*q_2) : (t8*x11));
-    const double t16 = ((x12) ? (0.0) : (t13));
-    const double t14 = ((x4) ? (t5*q_3) : (t9*x11));
-    const double t17 = ((x12) ? (0.0) : (t14));
+    double t15, t16, t17;
+    if (x12) {
+        t15 = 3.141592653589793;
+        t16 = 0.0;
+        t17 = 0.0;
+    } else {
+        const double x0 = fabs(q_1);
+        const double x1 = (0.025)*q_0;
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
+        double t12, t13, t14;
+        if (x4) {
+            const double t0 = q_0;
+            const double t1 = (q_1/t0);
+            const double t2 = (q_2/t0);
+            const double t3 = (q_3/t0);
+            const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+            const double t5 = ((-t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t0);
+            t12 = t5*q_1;
+            t13 = t5*q_2;
+            t14 = t5*q_3;
+        } else {
+            const int x9 = (!(x6 && x7 && x8));
+            const int x10 = (x9 && (!x4));
+            double t6;
+            if ((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+                t6 = 4.149515568880993e+180;
+            } else {
+                const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t6 = w0;
+            }
+            const double t7 = ((x10) ? (t6*q_1) : (1.0));
+            const double t8 = ((x10) ? (t6*q_2) : (0.0));
+            const double t9 = ((x10) ? (t6*q_3) : (0.0));
+            const double t10 = hypot(hypot(t7, t8), t9);
+            const double t11 = atan2((t10/t6), q_0);
+            const double x11 = (t11/t10);
+            t12 = t7*x11;
+            t13 = t8*x11;
+            t14 = t9*x11;
+        }
+        t15 = t12;
+        t16 = t13;
+        t17 = t14;
+    }
     const double x13 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x14 = (q_0*q_0) + x13;
     const int x15 = ((x14 > 0.5) && (x14 < 2.0));
-    const double t18 = ((x15) ? ((0.5)*log1p(((x15) ? (x13 + (q_0 - 1.0)*(q_0 + 1.0)) : (0.0)))) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t18;
+    if (x15) {
+        const double w1 = x13 + (q_0 - 1.0)*(q_0 + 1.0);
+        t18 = (0.5)*log1p(w1);
+    } else {
+        t18 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const double t25 = -t15*p_1 - t16*p_2 - t17*p_3 + t18*p_0;
     const double x18 = exp(t25);
     const double t19 = t15*p_0 + t18*p_1;
@@ -1375,11 +1582,20 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const double t28 = t21 + t24;
     const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
     const int x17 = (t29 < 0.1);
-    const int x16 = (t29 >= 0.1);
-    const double t30 = hypot(hypot(((x16) ? (t26) : (1.0)), ((x16) ? (t27) : (0.0))), ((x16) ? (t28) : (0.0)));
-    const double t31 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t30)));
+    double t31, t32;
+    if (x17) {
+        t31 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t32 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const int x16 = (t29 >= 0.1);
+        const double w2 = ((x16) ? (t26) : (1.0));
+        const double w3 = ((x16) ? (t27) : (0.0));
+        const double w4 = ((x16) ? (t28) : (0.0));
+        const double t30 = hypot(hypot(w2, w3), w4);
+        t31 = cos(t30);
+        t32 = (sin(t30)/t30);
+    }
     const double t36 = t31*x18;
-    const double t32 = ((x17) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t30)/t30)));
     const double t33 = t26*t32;
     const double t37 = t33*x18;
     const double t34 = t27*t32;
@@ -1414,7 +1630,13 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const int x4 = ((q_0 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
     const int x15 = (!(x12 && x13 && x14));
     const int x16 = (x15 && (!x4));
-    const double t6 = (((x15 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t6;
+    if ((x15 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t6 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t6 = w0;
+    }
     const double t7 = ((x16) ? (t6*q_1) : (1.0));
     const double t8 = ((x16) ? (t6*q_2) : (0.0));
     const double t9 = ((x16) ? (t6*q_3) : (0.0));
@@ -1435,13 +1657,20 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double t5 = (x11/t0);
     const double x19 = (t10/t6);
     const double t11 = atan2(x19, q_0);
-    const double t12 = ((x4) ? (t5*q_1) : (t11*x21));
-    const double t15 = ((x23) ? (3.141592653589793) : (t12));
     const double x22 = (t11/t10);
-    const double t13 = ((x4) ? (t5*q_2) : (t8*x22));
-    const double t16 = ((x23) ? (0.0) : (t13));
-    const double t14 = ((x4) ? (t5*q_3) : (t9*x22));
-    const double t17 = ((x23) ? (0.0) : (t14));
+    double t15, t16, t17;
+    if (x23) {
+        t15 = 3.141592653589793;
+        t16 = 0.0;
+        t17 = 0.0;
+    } else {
+        const double t12 = ((x4) ? (t5*q_1) : (t11*x21));
+        const double t13 = ((x4) ? (t5*q_2) : (t8*x22));
+        const double t14 = ((x4) ? (t5*q_3) : (t9*x22));
+        t15 = t12;
+        t16 = t13;
+        t17 = t14;
+    }
     const double x24 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x25 = (q_0*q_0);
     const double x26 = x24 + x25;
@@ -1499,7 +1728,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double x84 = 2.0*t26;
         const double x85 = 2.0*t27;
         const double x86 = 2.0*t28;
-        const double x87 = (((x30) ? (1.0) : (0.0))/x34);
+        const double w1 = ((x30) ? (1.0) : (0.0));
+        const double x87 = (w1/x34);
         const double x88 = x31*x87;
         const double x89 = x32*x87;
         const double x90 = x33*x87;
@@ -1509,33 +1739,70 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double x94 = ((x41) ? (0.0) : ((x42/t30) + ((-x50)/t30/t30)));
         if (d_q != NULL) {
             const double x78 = ((x23) ? (0.0) : (1.0));
-            const double x66 = ((x4) ? (0.0) : (x21));
-            const double x67 = ((x4) ? (q_1) : (0.0));
-            const double t0_d0 = ((x4) ? (1.0) : (0.0));
-            const double x56 = (t0_d0/t0/t0);
             const double x60 = ((-t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t0);
             const double x57 = 2.0*t1;
             const double x58 = 2.0*t2;
             const double x59 = 2.0*t3;
+            const double x63 = (t10*t10);
+            double x66, x67, t0_d0, x72, x73, x75, x76, x69, x70, x71, x74, x77;
+            if (x4) {
+                x66 = 0.0;
+                x67 = q_1;
+                t0_d0 = 1.0;
+                x72 = 0.0;
+                x73 = q_2;
+                x75 = 0.0;
+                x76 = q_3;
+                x69 = 0.0;
+                x70 = 0.0;
+                x71 = t5;
+                x74 = 0.0;
+                x77 = 0.0;
+            } else {
+                const double x68 = (t11/x63);
+                x66 = x21;
+                x67 = 0.0;
+                t0_d0 = 0.0;
+                x72 = (t8/t10);
+                x73 = 0.0;
+                x75 = (t9/t10);
+                x76 = 0.0;
+                x69 = -t7*x68;
+                x70 = x22;
+                x71 = 0.0;
+                x74 = -t8*x68;
+                x77 = -t9*x68;
+            }
+            const double x56 = (t0_d0/t0/t0);
             const double t1_d0 = -q_1*x56;
             const double t2_d0 = -q_2*x56;
             const double t3_d0 = -q_3*x56;
             const double t4_d0 = t1_d0*x57 + t2_d0*x58 + t3_d0*x59;
             const double t5_d0 = t4_d0*x60 - x11*x56;
-            const double x63 = (t10*t10);
             const double t11_d0 = ((-x19)/(x25 + (x63/t6/t6)));
             const double t12_d0 = t11_d0*x66 + t5_d0*x67;
             const double t15_d0 = t12_d0*x78;
-            const double x72 = ((x4) ? (0.0) : ((t8/t10)));
-            const double x73 = ((x4) ? (q_2) : (0.0));
             const double t13_d0 = t11_d0*x72 + t5_d0*x73;
             const double t16_d0 = t13_d0*x78;
-            const double x75 = ((x4) ? (0.0) : ((t9/t10)));
-            const double x76 = ((x4) ? (q_3) : (0.0));
             const double t14_d0 = t11_d0*x75 + t5_d0*x76;
             const double t17_d0 = t14_d0*x78;
-            const double x79 = ((0.5)/(x28 + 1.0));
-            const double t18_d0 = ((x27) ? (x79*((x27) ? (2.0*q_0) : (0.0))) : ((q_0/x29/x29)));
+            double t18_d0, t18_d1, t18_d2, t18_d3;
+            if (x27) {
+                const double x79 = ((0.5)/(x28 + 1.0));
+                const double w2 = 2.0*q_0;
+                const double w3 = 2.0*q_1;
+                const double w4 = 2.0*q_2;
+                const double w5 = 2.0*q_3;
+                t18_d0 = x79*w2;
+                t18_d1 = x79*w3;
+                t18_d2 = x79*w4;
+                t18_d3 = x79*w5;
+            } else {
+                t18_d0 = (q_0/x29/x29);
+                t18_d1 = (q_1/x29/x29);
+                t18_d2 = (q_2/x29/x29);
+                t18_d3 = (q_3/x29/x29);
+            }
             const double t25_d0 = -t15_d0*p_1 - t16_d0*p_2 - t17_d0*p_3 + t18_d0*p_0;
             const double t19_d0 = t15_d0*p_0 + t18_d0*p_1;
             const double t22_d0 = t16_d0*p_3 - t17_d0*p_2;
@@ -1550,10 +1817,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t30_d0 = t26_d0*x88 + t27_d0*x89 + t28_d0*x90;
             const double t31_d0 = t29_d0*x91 + t30_d0*x92;
             const double t36_d0 = t25_d0*x52 + t31_d0*x51;
-            const double x68 = (t11/x63);
-            const double x69 = ((x4) ? (0.0) : (-t7*x68));
-            const double x70 = ((x4) ? (0.0) : (x22));
-            const double x71 = ((x4) ? (t5) : (0.0));
             const double t1_d1 = (1.0/(t0));
             const double t4_d1 = t1_d1*x57;
             const double t5_d1 = t4_d1*x60;
@@ -1564,13 +1827,10 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t11_d1 = t10_d1*x65;
             const double t12_d1 = t10_d1*x69 + t11_d1*x66 + t5_d1*x67 + t7_d1*x70 + x71;
             const double t15_d1 = t12_d1*x78;
-            const double x74 = ((x4) ? (0.0) : (-t8*x68));
             const double t13_d1 = t10_d1*x74 + t11_d1*x72 + t5_d1*x73;
             const double t16_d1 = t13_d1*x78;
-            const double x77 = ((x4) ? (0.0) : (-t9*x68));
             const double t14_d1 = t10_d1*x77 + t11_d1*x75 + t5_d1*x76;
             const double t17_d1 = t14_d1*x78;
-            const double t18_d1 = ((x27) ? (x79*((x27) ? (2.0*q_1) : (0.0))) : ((q_1/x29/x29)));
             const double t25_d1 = -t15_d1*p_1 - t16_d1*p_2 - t17_d1*p_3 + t18_d1*p_0;
             const double t19_d1 = t15_d1*p_0 + t18_d1*p_1;
             const double t22_d1 = t16_d1*p_3 - t17_d1*p_2;
@@ -1597,7 +1857,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t16_d2 = t13_d2*x78;
             const double t14_d2 = t10_d2*x77 + t11_d2*x75 + t5_d2*x76;
             const double t17_d2 = t14_d2*x78;
-            const double t18_d2 = ((x27) ? (x79*((x27) ? (2.0*q_2) : (0.0))) : ((q_2/x29/x29)));
             const double t25_d2 = -t15_d2*p_1 - t16_d2*p_2 - t17_d2*p_3 + t18_d2*p_0;
             const double t19_d2 = t15_d2*p_0 + t18_d2*p_1;
             const double t22_d2 = t16_d2*p_3 - t17_d2*p_2;
@@ -1624,7 +1883,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t16_d3 = t13_d3*x78;
             const double t14_d3 = t10_d3*x77 + t11_d3*x75 + t5_d3*x76 + t9_d3*x70 + x71;
             const double t17_d3 = t14_d3*x78;
-            const double t18_d3 = ((x27) ? (x79*((x27) ? (2.0*q_3) : (0.0))) : ((q_3/x29/x29)));
             const double t25_d3 = -t15_d3*p_1 - t16_d3*p_2 - t17_d3*p_3 + t18_d3*p_0;
             const double t19_d3 = t15_d3*p_0 + t18_d3*p_1;
             const double t22_d3 = t16_d3*p_3 - t17_d3*p_2;
@@ -1792,41 +2050,72 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     const double t9 = t2 + t5;
     const double x3 = fabs(t9);
     const int x4 = ((t6 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
-    const int x8 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
-    const int x9 = (!x8);
-    const double t20 = (((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const int x10 = (x9 && (!x4));
-    const double t21 = ((x10) ? (t20*t7) : (1.0));
-    const double t22 = ((x10) ? (t20*t8) : (0.0));
-    const double t23 = ((x10) ? (t20*t9) : (0.0));
-    const double t24 = hypot(hypot(t21, t22), t23);
-    const double t25 = ((x8) ? (3.141592653589793) : (atan2((t24/t20), t6)));
-    const double x14 = t25*t;
     const double x6 = (t7*t7) + (t8*t8) + (t9*t9);
-    const double t10 = ((x4) ? (t6) : (1.0));
-    const double t11 = (t7/t10);
-    const double t12 = (t8/t10);
-    const double t13 = (t9/t10);
-    const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-    const double t15 = ((-t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t10);
-    const double t16 = (t15*t15)*(t*t)*((x4) ? (x6) : (0.0));
-    const int x7 = (t16 < 0.1);
-    const double t17 = (((t16 >= 0.1)) ? (sqrt(t16)) : (1.0));
-    const double t19 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t17)));
     const double x12 = (t6*t6) + x6;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
-    const double t29 = ((x13) ? ((0.5)*log1p(((x13) ? (x6 + (t6 - 1.0)*(t6 + 1.0)) : (0.0)))) : (log(hypot(hypot(t6, t7), hypot(t8, t9)))));
+    double t29;
+    if (x13) {
+        const double w2 = x6 + (t6 - 1.0)*(t6 + 1.0);
+        t29 = (0.5)*log1p(w2);
+    } else {
+        t29 = log(hypot(hypot(t6, t7), hypot(t8, t9)));
+    }
     const double t30 = exp(t29*t);
-    const double t31 = t30*((x4) ? (t19) : (cos(x14)));
-    const double t18 = ((x7) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t17)/t17)));
-    const double x15 = t15*t18*t;
-    const double x16 = sin(x14);
-    const double t26 = (t21/t24);
-    const double t32 = t30*((x4) ? (t7*x15) : (t26*x16));
-    const double t27 = (t22/t24);
-    const double t33 = t30*((x4) ? (t8*x15) : (t27*x16));
-    const double t28 = (t23/t24);
-    const double t34 = t30*((x4) ? (t9*x15) : (t28*x16));
+    double w3, w4, w5, w6;
+    if (x4) {
+        const double t10 = t6;
+        const double t11 = (t7/t10);
+        const double t12 = (t8/t10);
+        const double t13 = (t9/t10);
+        const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
+        const double t15 = ((-t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t10);
+        const double w1 = x6;
+        const double t16 = (t15*t15)*(t*t)*w1;
+        const int x7 = (t16 < 0.1);
+        double t19, t18;
+        if (x7) {
+            t19 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t18 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t17 = (((t16 >= 0.1)) ? (sqrt(t16)) : (1.0));
+            t19 = cos(t17);
+            t18 = (sin(t17)/t17);
+        }
+        const double x15 = t15*t18*t;
+        w3 = t19;
+        w4 = t7*x15;
+        w5 = t8*x15;
+        w6 = t9*x15;
+    } else {
+        const int x8 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
+        const int x9 = (!x8);
+        double t20;
+        if ((x9 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+            t20 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t20 = w0;
+        }
+        const int x10 = (x9 && (!x4));
+        const double t21 = ((x10) ? (t20*t7) : (1.0));
+        const double t22 = ((x10) ? (t20*t8) : (0.0));
+        const double t23 = ((x10) ? (t20*t9) : (0.0));
+        const double t24 = hypot(hypot(t21, t22), t23);
+        const double t25 = ((x8) ? (3.141592653589793) : (atan2((t24/t20), t6)));
+        const double x14 = t25*t;
+        const double x16 = sin(x14);
+        const double t26 = (t21/t24);
+        const double t27 = (t22/t24);
+        const double t28 = (t23/t24);
+        w3 = cos(x14);
+        w4 = t26*x16;
+        w5 = t27*x16;
+        w6 = t28*x16;
+    }
+    const double t31 = t30*w3;
+    const double t32 = t30*w4;
+    const double t33 = t30*w5;
+    const double t34 = t30*w6;
     const double t35 = t31*q0_1 + t32*q0_0;
     const double t38 = t33*q0_3 - t34*q0_2;
     const double t36 = t31*q0_2 + t33*q0_0;
@@ -1867,7 +2156,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const int x4 = ((t6 > 0.0) && (x0 < x1) && (x2 < x1) && (x3 < x1));
     const int x35 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
     const int x36 = (!x35);
-    const double t20 = (((x36 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t20;
+    if ((x36 && (x0 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t20 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t20 = w0;
+    }
     const int x37 = (x36 && (!x4));
     const double t21 = ((x37) ? (t20*t7) : (1.0));
     const double t22 = ((x37) ? (t20*t8) : (0.0));
@@ -1953,34 +2248,81 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double x104 = (t21/x99);
         const double x105 = (t22/x99);
         const double x106 = (t23/x99);
-        const double x107 = ((0.5)/(x45 + 1.0));
-        const double x109 = ((x44) ? (x107*((x44) ? (2.0*t6) : (0.0))) : ((t6/x46/x46)));
         const double x77 = 2.0*t7;
-        const double x110 = ((x44) ? (x107*((x44) ? (x77) : (0.0))) : ((t7/x46/x46)));
         const double x79 = 2.0*t8;
-        const double x111 = ((x44) ? (x107*((x44) ? (x79) : (0.0))) : ((t8/x46/x46)));
         const double x81 = 2.0*t9;
-        const double x112 = ((x44) ? (x107*((x44) ? (x81) : (0.0))) : ((t9/x46/x46)));
+        double x109, x110, x111, x112;
+        if (x44) {
+            const double x107 = ((0.5)/(x45 + 1.0));
+            const double w1 = 2.0*t6;
+            const double w2 = x77;
+            const double w3 = x79;
+            const double w4 = x81;
+            x109 = x107*w1;
+            x110 = x107*w2;
+            x111 = x107*w3;
+            x112 = x107*w4;
+        } else {
+            x109 = (t6/x46/x46);
+            x110 = (t7/x46/x46);
+            x111 = (t8/x46/x46);
+            x112 = (t9/x46/x46);
+        }
         const double x113 = t*x47;
-        const double x63 = ((x4) ? (1.0) : (0.0));
-        const double x114 = t30*x63;
-        const double x115 = t30*((x4) ? (0.0) : (-t*x53));
-        const double x116 = t30*((x4) ? (x52) : (0.0));
-        const double x117 = t30*((x4) ? (t15*x51) : (0.0));
         const double x118 = t26*x49;
-        const double x119 = t30*((x4) ? (0.0) : (t*x118));
-        const double x120 = t30*((x4) ? (0.0) : (x53));
-        const double x121 = t30*((x4) ? (x56) : (0.0));
-        const double x125 = t8*t;
-        const double x126 = t30*((x4) ? (t18*x125) : (0.0));
-        const double x127 = t30*((x4) ? (t15*x125) : (0.0));
         const double x128 = t27*x49;
-        const double x129 = t30*((x4) ? (0.0) : (t*x128));
-        const double x131 = t9*t;
-        const double x132 = t30*((x4) ? (t18*x131) : (0.0));
-        const double x133 = t30*((x4) ? (t15*x131) : (0.0));
         const double x134 = t28*x49;
-        const double x135 = t30*((x4) ? (0.0) : (t*x134));
+        double x63, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18, w19;
+        if (x4) {
+            const double x125 = t8*t;
+            const double x131 = t9*t;
+            x63 = 1.0;
+            w5 = 0.0;
+            w6 = x52;
+            w7 = t15*x51;
+            w8 = 0.0;
+            w9 = 0.0;
+            w10 = x56;
+            w11 = t18*x125;
+            w12 = t15*x125;
+            w13 = 0.0;
+            w14 = t18*x131;
+            w15 = t15*x131;
+            w16 = 0.0;
+            w17 = x77;
+            w18 = x79;
+            w19 = x81;
+        } else {
+            x63 = 0.0;
+            w5 = -t*x53;
+            w6 = 0.0;
+            w7 = 0.0;
+            w8 = t*x118;
+            w9 = x53;
+            w10 = 0.0;
+            w11 = 0.0;
+            w12 = 0.0;
+            w13 = t*x128;
+            w14 = 0.0;
+            w15 = 0.0;
+            w16 = t*x134;
+            w17 = 0.0;
+            w18 = 0.0;
+            w19 = 0.0;
+        }
+        const double x114 = t30*x63;
+        const double x115 = t30*w5;
+        const double x116 = t30*w6;
+        const double x117 = t30*w7;
+        const double x119 = t30*w8;
+        const double x120 = t30*w9;
+        const double x121 = t30*w10;
+        const double x126 = t30*w11;
+        const double x127 = t30*w12;
+        const double x129 = t30*w13;
+        const double x132 = t30*w14;
+        const double x133 = t30*w15;
+        const double x135 = t30*w16;
         const double x66 = (t7/t10/t10);
         const double x70 = (t8/t10/t10);
         const double x71 = (t9/t10/t10);
@@ -1989,9 +2331,9 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double x74 = 2.0*t13;
         const double x75 = ((-t14*(-t14*(-t14*(-t14*(-t14*((0.13333333333333333)*t14 - 0.07692307692307693) + x6 - 0.09090909090909091) + x7 - 0.1111111111111111) + x8 - 0.14285714285714285) + x9 - 0.2) + x10 - 0.3333333333333333)/t10);
         const double x76 = (x11/t10/t10);
-        const double x78 = x16*((x4) ? (x77) : (0.0));
-        const double x80 = x16*((x4) ? (x79) : (0.0));
-        const double x82 = x16*((x4) ? (x81) : (0.0));
+        const double x78 = x16*w17;
+        const double x80 = x16*w18;
+        const double x82 = x16*w19;
         const double x83 = 2.0*x13;
         const double x84 = t15*x15*x83;
         const double x85 = ((x18) ? (((0.5)/x17)) : (0.0));
@@ -2312,11 +2654,15 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
             const double t17_d8 = t16_d8*x85;
             const double t19_d8 = t16_d8*x88 + t17_d8*x89;
             const double t30_d8 = t29*x47;
-            const double t31_d8 = t19_d8*x114 + t30*((x4) ? (0.0) : (-t25*x53)) + t30_d8*x50;
+            const double w20 = ((x4) ? (0.0) : (-t25*x53));
+            const double t31_d8 = t19_d8*x114 + t30*w20 + t30_d8*x50;
             const double t18_d8 = t16_d8*x86 + t17_d8*x87;
-            const double t32_d8 = t18_d8*x117 + t30*((x4) ? (t7*x55) : (t25*x118)) + t30_d8*x54;
-            const double t33_d8 = t18_d8*x127 + t30*((x4) ? (t8*x55) : (t25*x128)) + t30_d8*x57;
-            const double t34_d8 = t18_d8*x133 + t30*((x4) ? (t9*x55) : (t25*x134)) + t30_d8*x58;
+            const double w21 = ((x4) ? (t7*x55) : (t25*x118));
+            const double t32_d8 = t18_d8*x117 + t30*w21 + t30_d8*x54;
+            const double w22 = ((x4) ? (t8*x55) : (t25*x128));
+            const double t33_d8 = t18_d8*x127 + t30*w22 + t30_d8*x57;
+            const double w23 = ((x4) ? (t9*x55) : (t25*x134));
+            const double t34_d8 = t18_d8*x133 + t30*w23 + t30_d8*x58;
             const double t35_d8 = t31_d8*q0_1 + t32_d8*q0_0;
             const double t38_d8 = t33_d8*q0_3 - t34_d8*q0_2;
             const double t36_d8 = t31_d8*q0_2 + t33_d8*q0_0;
@@ -2366,41 +2712,72 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t13 = t6 + t9;
     const double x4 = fabs(t13);
     const int x5 = ((t10 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
-    const int x9 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
-    const int x10 = (!x9);
-    const double t24 = (((x10 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const int x11 = (x10 && (!x5));
-    const double t25 = ((x11) ? (t11*t24) : (1.0));
-    const double t26 = ((x11) ? (t12*t24) : (0.0));
-    const double t27 = ((x11) ? (t13*t24) : (0.0));
-    const double t28 = hypot(hypot(t25, t26), t27);
-    const double t29 = ((x9) ? (3.141592653589793) : (atan2((t28/t24), t10)));
-    const double x15 = t29*t;
     const double x7 = (t11*t11) + (t12*t12) + (t13*t13);
-    const double t14 = ((x5) ? (t10) : (1.0));
-    const double t15 = (t11/t14);
-    const double t16 = (t12/t14);
-    const double t17 = (t13/t14);
-    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
-    const double t20 = (t19*t19)*(t*t)*((x5) ? (x7) : (0.0));
-    const int x8 = (t20 < 0.1);
-    const double t21 = (((t20 >= 0.1)) ? (sqrt(t20)) : (1.0));
-    const double t23 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t21)));
     const double x13 = (t10*t10) + x7;
     const int x14 = ((x13 > 0.5) && (x13 < 2.0));
-    const double t33 = ((x14) ? ((0.5)*log1p(((x14) ? (x7 + (t10 - 1.0)*(t10 + 1.0)) : (0.0)))) : (log(hypot(hypot(t10, t11), hypot(t12, t13)))));
+    double t33;
+    if (x14) {
+        const double w2 = x7 + (t10 - 1.0)*(t10 + 1.0);
+        t33 = (0.5)*log1p(w2);
+    } else {
+        t33 = log(hypot(hypot(t10, t11), hypot(t12, t13)));
+    }
     const double t34 = exp(t33*t);
-    const double t35 = t34*((x5) ? (t23) : (cos(x15)));
-    const double t22 = ((x8) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t21)/t21)));
-    const double x16 = t19*t22*t;
-    const double x17 = sin(x15);
-    const double t30 = (t25/t28);
-    const double t36 = t34*((x5) ? (t11*x16) : (t30*x17));
-    const double t31 = (t26/t28);
-    const double t37 = t34*((x5) ? (t12*x16) : (t31*x17));
-    const double t32 = (t27/t28);
-    const double t38 = t34*((x5) ? (t13*x16) : (t32*x17));
+    double w3, w4, w5, w6;
+    if (x5) {
+        const double t14 = t10;
+        const double t15 = (t11/t14);
+        const double t16 = (t12/t14);
+        const double t17 = (t13/t14);
+        const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+        const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
+        const double w1 = x7;
+        const double t20 = (t19*t19)*(t*t)*w1;
+        const int x8 = (t20 < 0.1);
+        double t23, t22;
+        if (x8) {
+            t23 = -t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t22 = -t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t21 = (((t20 >= 0.1)) ? (sqrt(t20)) : (1.0));
+            t23 = cos(t21);
+            t22 = (sin(t21)/t21);
+        }
+        const double x16 = t19*t22*t;
+        w3 = t23;
+        w4 = t11*x16;
+        w5 = t12*x16;
+        w6 = t13*x16;
+    } else {
+        const int x9 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
+        const int x10 = (!x9);
+        double t24;
+        if ((x10 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+            t24 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t24 = w0;
+        }
+        const int x11 = (x10 && (!x5));
+        const double t25 = ((x11) ? (t11*t24) : (1.0));
+        const double t26 = ((x11) ? (t12*t24) : (0.0));
+        const double t27 = ((x11) ? (t13*t24) : (0.0));
+        const double t28 = hypot(hypot(t25, t26), t27);
+        const double t29 = ((x9) ? (3.141592653589793) : (atan2((t28/t24), t10)));
+        const double x15 = t29*t;
+        const double x17 = sin(x15);
+        const double t30 = (t25/t28);
+        const double t31 = (t26/t28);
+        const double t32 = (t27/t28);
+        w3 = cos(x15);
+        w4 = t30*x17;
+        w5 = t31*x17;
+        w6 = t32*x17;
+    }
+    const double t35 = t34*w3;
+    const double t36 = t34*w4;
+    const double t37 = t34*w5;
+    const double t38 = t34*w6;
     const double t39 = t35*q0_1 + t36*q0_0;
     const double t42 = t37*q0_3 - t38*q0_2;
     const double t40 = t35*q0_2 + t37*q0_0;
@@ -2446,7 +2823,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const int x5 = ((t10 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
     const int x36 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
     const int x37 = (!x36);
-    const double t24 = (((x37 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t24;
+    if ((x37 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+        t24 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t24 = w0;
+    }
     const int x38 = (x37 && (!x5));
     const double t25 = ((x38) ? (t11*t24) : (1.0));
     const double t26 = ((x38) ? (t12*t24) : (0.0));
@@ -2529,35 +2912,59 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double x102 = (t25/x97);
         const double x103 = (t26/x97);
         const double x104 = (t27/x97);
-        const double x105 = ((0.5)/(x46 + 1.0));
-        const double x107 = ((x45) ? (x105*((x45) ? (2.0*t10) : (0.0))) : ((t10/x47/x47)));
         const double x73 = 2.0*t11;
-        const double x108 = ((x45) ? (x105*((x45) ? (x73) : (0.0))) : ((t11/x47/x47)));
         const double x75 = 2.0*t12;
-        const double x109 = ((x45) ? (x105*((x45) ? (x75) : (0.0))) : ((t12/x47/x47)));
         const double x78 = 2.0*t13;
-        const double x110 = ((x45) ? (x105*((x45) ? (x78) : (0.0))) : ((t13/x47/x47)));
+        double x107, x108, x109, x110;
+        if (x45) {
+            const double x105 = ((0.5)/(x46 + 1.0));
+            const double w1 = 2.0*t10;
+            const double w2 = x73;
+            const double w3 = x75;
+            const double w4 = x78;
+            x107 = x105*w1;
+            x108 = x105*w2;
+            x109 = x105*w3;
+            x110 = x105*w4;
+        } else {
+            x107 = (t10/x47/x47);
+            x108 = (t11/x47/x47);
+            x109 = (t12/x47/x47);
+            x110 = (t13/x47/x47);
+        }
         const double x111 = t*x48;
         const double x60 = ((x5) ? (1.0) : (0.0));
         const double x112 = t34*x60;
-        const double x113 = t34*((x5) ? (0.0) : (-t*x54));
-        const double x114 = t34*((x5) ? (x53) : (0.0));
-        const double x116 = t34*((x5) ? (t11*x52) : (0.0));
+        const double w5 = ((x5) ? (0.0) : (-t*x54));
+        const double x113 = t34*w5;
+        const double w6 = ((x5) ? (x53) : (0.0));
+        const double x114 = t34*w6;
+        const double w7 = ((x5) ? (t11*x52) : (0.0));
+        const double x116 = t34*w7;
         const double x117 = t11*t19;
-        const double x118 = t34*((x5) ? (t*x117) : (0.0));
+        const double w8 = ((x5) ? (t*x117) : (0.0));
+        const double x118 = t34*w8;
         const double x119 = t30*x50;
-        const double x120 = t34*((x5) ? (0.0) : (t*x119));
-        const double x121 = t34*((x5) ? (0.0) : (x54));
-        const double x123 = t34*((x5) ? (t12*x52) : (0.0));
+        const double w9 = ((x5) ? (0.0) : (t*x119));
+        const double x120 = t34*w9;
+        const double w10 = ((x5) ? (0.0) : (x54));
+        const double x121 = t34*w10;
+        const double w11 = ((x5) ? (t12*x52) : (0.0));
+        const double x123 = t34*w11;
         const double x125 = t12*t19;
-        const double x126 = t34*((x5) ? (t*x125) : (0.0));
+        const double w12 = ((x5) ? (t*x125) : (0.0));
+        const double x126 = t34*w12;
         const double x127 = t31*x50;
-        const double x128 = t34*((x5) ? (0.0) : (t*x127));
-        const double x129 = t34*((x5) ? (t13*x52) : (0.0));
+        const double w13 = ((x5) ? (0.0) : (t*x127));
+        const double x128 = t34*w13;
+        const double w14 = ((x5) ? (t13*x52) : (0.0));
+        const double x129 = t34*w14;
         const double x130 = t13*t19;
-        const double x131 = t34*((x5) ? (t*x130) : (0.0));
+        const double w15 = ((x5) ? (t*x130) : (0.0));
+        const double x131 = t34*w15;
         const double x132 = t32*x50;
-        const double x133 = t34*((x5) ? (0.0) : (t*x132));
+        const double w16 = ((x5) ? (0.0) : (t*x132));
+        const double x133 = t34*w16;
         const double x63 = (t11/t14/t14);
         const double x66 = (t12/t14/t14);
         const double x67 = (t13/t14/t14);
@@ -2566,7 +2973,8 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double x70 = 2.0*t17;
         const double x71 = ((-t18*(-t18*(-t18*(-t18*(-t18*((0.13333333333333333)*t18 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t14);
         const double x72 = (x12/t14/t14);
-        const double x74 = x17*((x5) ? (x73) : (0.0));
+        const double w17 = ((x5) ? (x73) : (0.0));
+        const double x74 = x17*w17;
         const double x76 = ((x5) ? (x75) : (0.0));
         const double x79 = ((x5) ? (x78) : (0.0));
         const double x80 = x17*x79;
@@ -2902,11 +3310,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             const double t21_d8 = t20_d8*x84;
             const double t23_d8 = t20_d8*x87 + t21_d8*x88;
             const double t34_d8 = t33*x48;
-            const double t35_d8 = t23_d8*x112 + t34*((x5) ? (0.0) : (-t29*x54)) + t34_d8*x51;
+            const double w18 = ((x5) ? (0.0) : (-t29*x54));
+            const double t35_d8 = t23_d8*x112 + t34*w18 + t34_d8*x51;
             const double t22_d8 = t20_d8*x85 + t21_d8*x86;
-            const double t36_d8 = t22_d8*x118 + t34*((x5) ? (t22*x117) : (t29*x119)) + t34_d8*x55;
-            const double t37_d8 = t22_d8*x126 + t34*((x5) ? (t22*x125) : (t29*x127)) + t34_d8*x56;
-            const double t38_d8 = t22_d8*x131 + t34*((x5) ? (t22*x130) : (t29*x132)) + t34_d8*x57;
+            const double w19 = ((x5) ? (t22*x117) : (t29*x119));
+            const double t36_d8 = t22_d8*x118 + t34*w19 + t34_d8*x55;
+            const double w20 = ((x5) ? (t22*x125) : (t29*x127));
+            const double t37_d8 = t22_d8*x126 + t34*w20 + t34_d8*x56;
+            const double w21 = ((x5) ? (t22*x130) : (t29*x132));
+            const double t38_d8 = t22_d8*x131 + t34*w21 + t34_d8*x57;
             const double t39_d8 = t35_d8*q0_1 + t36_d8*q0_0;
             const double t42_d8 = t37_d8*q0_3 - t38_d8*q0_2;
             const double t40_d8 = t35_d8*q0_2 + t37_d8*q0_0;
@@ -3329,10 +3741,19 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x2 = (t3 < 0.1);
-    const int x1 = (t3 >= 0.1);
-    const double t4 = hypot(hypot(((x1) ? (t0) : (1.0)), ((x1) ? (t1) : (0.0))), ((x1) ? (t2) : (0.0)));
-    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    double t5, t6;
+    if (x2) {
+        t5 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t6 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const int x1 = (t3 >= 0.1);
+        const double w0 = ((x1) ? (t0) : (1.0));
+        const double w1 = ((x1) ? (t1) : (0.0));
+        const double w2 = ((x1) ? (t2) : (0.0));
+        const double t4 = hypot(hypot(w0, w1), w2);
+        t5 = cos(t4);
+        t6 = (sin(t4)/t4);
+    }
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3399,7 +3820,8 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
         const double x22 = 2.0*t0;
         const double x23 = 2.0*t1;
         const double x24 = 2.0*t2;
-        const double x25 = (((x1) ? (1.0) : (0.0))/x5);
+        const double w0 = ((x1) ? (1.0) : (0.0));
+        const double x25 = (w0/x5);
         const double x26 = x2*x25;
         const double x27 = x25*x3;
         const double x28 = x25*x4;
@@ -3532,10 +3954,19 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x2 = (t3 < 0.1);
-    const int x1 = (t3 >= 0.1);
-    const double t4 = hypot(hypot(((x1) ? (t0) : (1.0)), ((x1) ? (t1) : (0.0))), ((x1) ? (t2) : (0.0)));
-    const double t5 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x2) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    double t5, t6;
+    if (x2) {
+        t5 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t6 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const int x1 = (t3 >= 0.1);
+        const double w0 = ((x1) ? (t0) : (1.0));
+        const double w1 = ((x1) ? (t1) : (0.0));
+        const double w2 = ((x1) ? (t2) : (0.0));
+        const double t4 = hypot(hypot(w0, w1), w2);
+        t5 = cos(t4);
+        t6 = (sin(t4)/t4);
+    }
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -3602,7 +4033,8 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         const double x22 = 2.0*t0;
         const double x23 = 2.0*t1;
         const double x24 = 2.0*t2;
-        const double x25 = (((x1) ? (1.0) : (0.0))/x5);
+        const double w0 = ((x1) ? (1.0) : (0.0));
+        const double x25 = (w0/x5);
         const double x26 = x2*x25;
         const double x27 = x25*x3;
         const double x28 = x25*x4;
@@ -5124,43 +5556,79 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     const double p_3 = p[3];
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     const double t1 = hypot(hypot(p_0, p_1), hypot(p_2, p_3));
-    const double t2 = -p_0 + q_0;
-    const double t3 = -p_1 + q_1;
-    const double t4 = -p_2 + q_2;
-    const double t5 = -p_3 + q_3;
-    const double t6 = p_0 + q_0;
-    const double t7 = p_1 + q_1;
-    const double t8 = p_2 + q_2;
-    const double t9 = p_3 + q_3;
-    const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
-    const double x2 = t10*p_0;
     const int x3 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x3) ? (-x2 + (t2/t0)) : (t11 - t15));
-    const double x4 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x3) ? (-x4 + (t3/t0)) : (t12 - t16));
-    const double x5 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x3) ? (-x5 + (t4/t0)) : (t13 - t17));
-    const double x6 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x3) ? (-x6 + (t5/t0)) : (t14 - t18));
-    const double t23 = ((x3) ? (x2 + (t6/t0)) : (t11 + t15));
-    const double t24 = ((x3) ? (x4 + (t7/t0)) : (t12 + t16));
-    const double t25 = ((x3) ? (x5 + (t8/t0)) : (t13 + t17));
-    const double t26 = ((x3) ? (x6 + (t9/t0)) : (t14 + t18));
-    const int x7 = ((t19 == 0.0) && (t20 == 0.0) && (t21 == 0.0) && (t22 == 0.0));
-    const int x8 = (!x7);
-    const double t27 = ((x7) ? (0.0) : (hypot(hypot(((x8) ? (t19) : (1.0)), ((x8) ? (t20) : (0.0))), hypot(((x8) ? (t21) : (0.0)), ((x8) ? (t22) : (0.0))))));
-    const int x9 = ((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0));
-    const int x10 = (!x9);
-    const double t28 = ((x9) ? (0.0) : (hypot(hypot(((x10) ? (t23) : (1.0)), ((x10) ? (t24) : (0.0))), hypot(((x10) ? (t25) : (0.0)), ((x10) ? (t26) : (0.0))))));
-    *out = ((((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26))) ? (t27) : (t28));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x3) {
+        const double t2 = -p_0 + q_0;
+        const double t3 = -p_1 + q_1;
+        const double t4 = -p_2 + q_2;
+        const double t5 = -p_3 + q_3;
+        const double t6 = p_0 + q_0;
+        const double t7 = p_1 + q_1;
+        const double t8 = p_2 + q_2;
+        const double t9 = p_3 + q_3;
+        const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
+        const double x2 = t10*p_0;
+        const double x4 = t10*p_1;
+        const double x5 = t10*p_2;
+        const double x6 = t10*p_3;
+        t19 = -x2 + (t2/t0);
+        t20 = -x4 + (t3/t0);
+        t21 = -x5 + (t4/t0);
+        t22 = -x6 + (t5/t0);
+        t23 = x2 + (t6/t0);
+        t24 = x4 + (t7/t0);
+        t25 = x5 + (t8/t0);
+        t26 = x6 + (t9/t0);
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
+    double w8;
+    if (((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26))) {
+        const int x7 = ((t19 == 0.0) && (t20 == 0.0) && (t21 == 0.0) && (t22 == 0.0));
+        double t27;
+        if (x7) {
+            t27 = 0.0;
+        } else {
+            const int x8 = (!x7);
+            const double w0 = ((x8) ? (t19) : (1.0));
+            const double w1 = ((x8) ? (t20) : (0.0));
+            const double w2 = ((x8) ? (t21) : (0.0));
+            const double w3 = ((x8) ? (t22) : (0.0));
+            t27 = hypot(hypot(w0, w1), hypot(w2, w3));
+        }
+        w8 = t27;
+    } else {
+        const int x9 = ((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0));
+        double t28;
+        if (x9) {
+            t28 = 0.0;
+        } else {
+            const int x10 = (!x9);
+            const double w4 = ((x10) ? (t23) : (1.0));
+            const double w5 = ((x10) ? (t24) : (0.0));
+            const double w6 = ((x10) ? (t25) : (0.0));
+            const double w7 = ((x10) ? (t26) : (0.0));
+            t28 = hypot(hypot(w4, w5), hypot(w6, w7));
+        }
+        w8 = t28;
+    }
+    *out = w8;
 }
 
 /* spec entry: distance_euclidean (value and Jacobians); 720 operations */
@@ -5191,31 +5659,43 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double x7 = t2*t6 + t3*t7 + t4*t8 + t5*t9;
     const double x8 = (x7/t0);
     const double t10 = x5*x8;
-    const double x9 = t10*p_0;
     const int x10 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x10) ? (-x9 + (t2/t0)) : (t11 - t15));
-    const double x11 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x10) ? (-x11 + (t3/t0)) : (t12 - t16));
-    const double x12 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x10) ? (-x12 + (t4/t0)) : (t13 - t17));
-    const double x13 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x10) ? (-x13 + (t5/t0)) : (t14 - t18));
     const double x14 = (t6/t0);
-    const double t23 = ((x10) ? (x14 + x9) : (t11 + t15));
     const double x15 = (t7/t0);
-    const double t24 = ((x10) ? (x11 + x15) : (t12 + t16));
     const double x16 = (t8/t0);
-    const double t25 = ((x10) ? (x12 + x16) : (t13 + t17));
     const double x17 = (t9/t0);
-    const double t26 = ((x10) ? (x13 + x17) : (t14 + t18));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x10) {
+        const double x9 = t10*p_0;
+        const double x11 = t10*p_1;
+        const double x12 = t10*p_2;
+        const double x13 = t10*p_3;
+        t19 = -x9 + (t2/t0);
+        t20 = -x11 + (t3/t0);
+        t21 = -x12 + (t4/t0);
+        t22 = -x13 + (t5/t0);
+        t23 = x14 + x9;
+        t24 = x11 + x15;
+        t25 = x12 + x16;
+        t26 = x13 + x17;
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
     const int x102 = ((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26));
     const int x18 = ((t19 == 0.0) && (t20 == 0.0) && (t21 == 0.0) && (t22 == 0.0));
     const int x19 = (!x18);
@@ -5224,7 +5704,6 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double x22 = ((x19) ? (t21) : (0.0));
     const double x23 = ((x19) ? (t22) : (0.0));
     const double x24 = hypot(hypot(x20, x21), hypot(x22, x23));
-    const double t27 = ((x18) ? (0.0) : (x24));
     const int x25 = ((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0));
     const int x26 = (!x25);
     const double x27 = ((x26) ? (t23) : (1.0));
@@ -5232,11 +5711,29 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double x29 = ((x26) ? (t25) : (0.0));
     const double x30 = ((x26) ? (t26) : (0.0));
     const double x31 = hypot(hypot(x27, x28), hypot(x29, x30));
-    const double t28 = ((x25) ? (0.0) : (x31));
+    double w0;
+    if (x102) {
+        const double t27 = ((x18) ? (0.0) : (x24));
+        w0 = t27;
+    } else {
+        const double t28 = ((x25) ? (0.0) : (x31));
+        w0 = t28;
+    }
     if (d_q != NULL || d_p != NULL) {
-        const double x97 = (((x26) ? (1.0) : (0.0))/x31);
-        const double x100 = ((x25) ? (0.0) : (x29*x97));
-        const double x101 = ((x25) ? (0.0) : (x30*x97));
+        double x100, x101, x98, x99;
+        if (x25) {
+            x100 = 0.0;
+            x101 = 0.0;
+            x98 = 0.0;
+            x99 = 0.0;
+        } else {
+            const double w1 = ((x26) ? (1.0) : (0.0));
+            const double x97 = (w1/x31);
+            x100 = x29*x97;
+            x101 = x30*x97;
+            x98 = x27*x97;
+            x99 = x28*x97;
+        }
         const double x103 = ((x102) ? (1.0) : (0.0));
         const double x104 = ((x102) ? (0.0) : (1.0));
         const double x34 = (x8/x3/x3/t1);
@@ -5258,13 +5755,20 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double x87 = ((x10) ? (p_1) : (0.0));
         const double x89 = ((x10) ? (p_2) : (0.0));
         const double x91 = ((x10) ? (p_3) : (0.0));
-        const double x92 = (((x19) ? (1.0) : (0.0))/x24);
-        const double x93 = ((x18) ? (0.0) : (x20*x92));
-        const double x94 = ((x18) ? (0.0) : (x21*x92));
-        const double x95 = ((x18) ? (0.0) : (x22*x92));
-        const double x96 = ((x18) ? (0.0) : (x23*x92));
-        const double x98 = ((x25) ? (0.0) : (x27*x97));
-        const double x99 = ((x25) ? (0.0) : (x28*x97));
+        double x93, x94, x95, x96;
+        if (x18) {
+            x93 = 0.0;
+            x94 = 0.0;
+            x95 = 0.0;
+            x96 = 0.0;
+        } else {
+            const double w2 = ((x19) ? (1.0) : (0.0));
+            const double x92 = (w2/x24);
+            x93 = x20*x92;
+            x94 = x21*x92;
+            x95 = x22*x92;
+            x96 = x23*x92;
+        }
         if (d_q != NULL) {
             const double x55 = ((x10) ? (((-t2)/t0/t0)) : (0.0));
             const double x47 = (q_0/t0/t0);
@@ -5366,7 +5870,8 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         }
         if (d_p != NULL) {
             const double x63 = ((x10) ? (0.0) : (-1.0));
-            const double x64 = -x58 + ((x10) ? (-t10) : (0.0));
+            const double w3 = ((x10) ? (-t10) : (0.0));
+            const double x64 = -x58 + w3;
             const double x46 = -x34 + ((-x8)/x3/t1/t1);
             const double t1_d4 = (p_0/x1);
             const double t10_d4 = t1_d4*x46 + x37 - x38;
@@ -5383,7 +5888,8 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
             const double t18_d4 = -t1_d4*x54;
             const double t22_d4 = t10_d4*x78 + t18_d4*x63;
             const double t27_d4 = t19_d4*x93 + t20_d4*x94 + t21_d4*x95 + t22_d4*x96;
-            const double x85 = x58 + ((x10) ? (t10) : (0.0));
+            const double w4 = ((x10) ? (t10) : (0.0));
+            const double x85 = x58 + w4;
             const double t23_d4 = t10_d4*x84 + t15_d4*x57 + x85;
             const double t24_d4 = t10_d4*x87 + t16_d4*x57;
             const double t25_d4 = t10_d4*x89 + t17_d4*x57;
@@ -5443,7 +5949,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
             d_p[3] = t27_d7*x103 + t28_d7*x104;
         }
     }
-    *out = ((x102) ? (t27) : (t28));
+    *out = w0;
 }
 
 /* spec entry: distance_intrinsic (value); 113 operations */
@@ -5459,43 +5965,74 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     const double p_3 = p[3];
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     const double t1 = hypot(hypot(p_0, p_1), hypot(p_2, p_3));
-    const double t2 = -p_0 + q_0;
-    const double t3 = -p_1 + q_1;
-    const double t4 = -p_2 + q_2;
-    const double t5 = -p_3 + q_3;
-    const double t6 = p_0 + q_0;
-    const double t7 = p_1 + q_1;
-    const double t8 = p_2 + q_2;
-    const double t9 = p_3 + q_3;
-    const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
-    const double x2 = t10*p_0;
     const int x3 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x3) ? (-x2 + (t2/t0)) : (t11 - t15));
-    const double x4 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x3) ? (-x4 + (t3/t0)) : (t12 - t16));
-    const double x5 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x3) ? (-x5 + (t4/t0)) : (t13 - t17));
-    const double x6 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x3) ? (-x6 + (t5/t0)) : (t14 - t18));
-    const double t23 = ((x3) ? (x2 + (t6/t0)) : (t11 + t15));
-    const double t24 = ((x3) ? (x4 + (t7/t0)) : (t12 + t16));
-    const double t25 = ((x3) ? (x5 + (t8/t0)) : (t13 + t17));
-    const double t26 = ((x3) ? (x6 + (t9/t0)) : (t14 + t18));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x3) {
+        const double t2 = -p_0 + q_0;
+        const double t3 = -p_1 + q_1;
+        const double t4 = -p_2 + q_2;
+        const double t5 = -p_3 + q_3;
+        const double t6 = p_0 + q_0;
+        const double t7 = p_1 + q_1;
+        const double t8 = p_2 + q_2;
+        const double t9 = p_3 + q_3;
+        const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
+        const double x2 = t10*p_0;
+        const double x4 = t10*p_1;
+        const double x5 = t10*p_2;
+        const double x6 = t10*p_3;
+        t19 = -x2 + (t2/t0);
+        t20 = -x4 + (t3/t0);
+        t21 = -x5 + (t4/t0);
+        t22 = -x6 + (t5/t0);
+        t23 = x2 + (t6/t0);
+        t24 = x4 + (t7/t0);
+        t25 = x5 + (t8/t0);
+        t26 = x6 + (t9/t0);
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
     const int x7 = ((t19 == 0.0) && (t20 == 0.0) && (t21 == 0.0) && (t22 == 0.0));
-    const int x8 = (!x7);
-    const double t27 = ((x7) ? (0.0) : (hypot(hypot(((x8) ? (t19) : (1.0)), ((x8) ? (t20) : (0.0))), hypot(((x8) ? (t21) : (0.0)), ((x8) ? (t22) : (0.0))))));
+    double t27;
+    if (x7) {
+        t27 = 0.0;
+    } else {
+        const int x8 = (!x7);
+        const double w0 = ((x8) ? (t19) : (1.0));
+        const double w1 = ((x8) ? (t20) : (0.0));
+        const double w2 = ((x8) ? (t21) : (0.0));
+        const double w3 = ((x8) ? (t22) : (0.0));
+        t27 = hypot(hypot(w0, w1), hypot(w2, w3));
+    }
     const int x9 = ((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0));
-    const int x10 = (!x9);
-    const double t28 = ((x9) ? (0.0) : (hypot(hypot(((x10) ? (t23) : (1.0)), ((x10) ? (t24) : (0.0))), hypot(((x10) ? (t25) : (0.0)), ((x10) ? (t26) : (0.0))))));
-    *out = ((((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26))) ? (2.0*atan2(t27, t28)) : (2.0*atan2(t28, t27)));
+    double t28;
+    if (x9) {
+        t28 = 0.0;
+    } else {
+        const int x10 = (!x9);
+        const double w4 = ((x10) ? (t23) : (1.0));
+        const double w5 = ((x10) ? (t24) : (0.0));
+        const double w6 = ((x10) ? (t25) : (0.0));
+        const double w7 = ((x10) ? (t26) : (0.0));
+        t28 = hypot(hypot(w4, w5), hypot(w6, w7));
+    }
+    const double w8 = ((((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26))) ? (2.0*atan2(t27, t28)) : (2.0*atan2(t28, t27)));
+    *out = w8;
 }
 
 /* spec entry: distance_intrinsic (value and Jacobians); 732 operations */
@@ -5526,31 +6063,43 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double x7 = t2*t6 + t3*t7 + t4*t8 + t5*t9;
     const double x8 = (x7/t0);
     const double t10 = x5*x8;
-    const double x9 = t10*p_0;
     const int x10 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x10) ? (-x9 + (t2/t0)) : (t11 - t15));
-    const double x11 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x10) ? (-x11 + (t3/t0)) : (t12 - t16));
-    const double x12 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x10) ? (-x12 + (t4/t0)) : (t13 - t17));
-    const double x13 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x10) ? (-x13 + (t5/t0)) : (t14 - t18));
     const double x14 = (t6/t0);
-    const double t23 = ((x10) ? (x14 + x9) : (t11 + t15));
     const double x15 = (t7/t0);
-    const double t24 = ((x10) ? (x11 + x15) : (t12 + t16));
     const double x16 = (t8/t0);
-    const double t25 = ((x10) ? (x12 + x16) : (t13 + t17));
     const double x17 = (t9/t0);
-    const double t26 = ((x10) ? (x13 + x17) : (t14 + t18));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x10) {
+        const double x9 = t10*p_0;
+        const double x11 = t10*p_1;
+        const double x12 = t10*p_2;
+        const double x13 = t10*p_3;
+        t19 = -x9 + (t2/t0);
+        t20 = -x11 + (t3/t0);
+        t21 = -x12 + (t4/t0);
+        t22 = -x13 + (t5/t0);
+        t23 = x14 + x9;
+        t24 = x11 + x15;
+        t25 = x12 + x16;
+        t26 = x13 + x17;
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
     const int x102 = ((t19*t19) + (t20*t20) + (t21*t21) + (t22*t22) <= (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26));
     const int x18 = ((t19 == 0.0) && (t20 == 0.0) && (t21 == 0.0) && (t22 == 0.0));
     const int x19 = (!x18);
@@ -5568,10 +6117,22 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double x30 = ((x26) ? (t26) : (0.0));
     const double x31 = hypot(hypot(x27, x28), hypot(x29, x30));
     const double t28 = ((x25) ? (0.0) : (x31));
+    const double w0 = ((x102) ? (2.0*atan2(t27, t28)) : (2.0*atan2(t28, t27)));
     if (d_q != NULL || d_p != NULL) {
-        const double x97 = (((x26) ? (1.0) : (0.0))/x31);
-        const double x100 = ((x25) ? (0.0) : (x29*x97));
-        const double x101 = ((x25) ? (0.0) : (x30*x97));
+        double x100, x101, x98, x99;
+        if (x25) {
+            x100 = 0.0;
+            x101 = 0.0;
+            x98 = 0.0;
+            x99 = 0.0;
+        } else {
+            const double w1 = ((x26) ? (1.0) : (0.0));
+            const double x97 = (w1/x31);
+            x100 = x29*x97;
+            x101 = x30*x97;
+            x98 = x27*x97;
+            x99 = x28*x97;
+        }
         const double x103 = (2.0/((t27*t27) + (t28*t28)));
         const double x104 = t28*x103;
         const double x105 = ((x102) ? (x104) : (-x104));
@@ -5596,13 +6157,20 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double x87 = ((x10) ? (p_1) : (0.0));
         const double x89 = ((x10) ? (p_2) : (0.0));
         const double x91 = ((x10) ? (p_3) : (0.0));
-        const double x92 = (((x19) ? (1.0) : (0.0))/x24);
-        const double x93 = ((x18) ? (0.0) : (x20*x92));
-        const double x94 = ((x18) ? (0.0) : (x21*x92));
-        const double x95 = ((x18) ? (0.0) : (x22*x92));
-        const double x96 = ((x18) ? (0.0) : (x23*x92));
-        const double x98 = ((x25) ? (0.0) : (x27*x97));
-        const double x99 = ((x25) ? (0.0) : (x28*x97));
+        double x93, x94, x95, x96;
+        if (x18) {
+            x93 = 0.0;
+            x94 = 0.0;
+            x95 = 0.0;
+            x96 = 0.0;
+        } else {
+            const double w2 = ((x19) ? (1.0) : (0.0));
+            const double x92 = (w2/x24);
+            x93 = x20*x92;
+            x94 = x21*x92;
+            x95 = x22*x92;
+            x96 = x23*x92;
+        }
         if (d_q != NULL) {
             const double x55 = ((x10) ? (((-t2)/t0/t0)) : (0.0));
             const double x47 = (q_0/t0/t0);
@@ -5704,7 +6272,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         }
         if (d_p != NULL) {
             const double x63 = ((x10) ? (0.0) : (-1.0));
-            const double x64 = -x58 + ((x10) ? (-t10) : (0.0));
+            const double w3 = ((x10) ? (-t10) : (0.0));
+            const double x64 = -x58 + w3;
             const double x46 = -x34 + ((-x8)/x3/t1/t1);
             const double t1_d4 = (p_0/x1);
             const double t10_d4 = t1_d4*x46 + x37 - x38;
@@ -5721,7 +6290,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             const double t18_d4 = -t1_d4*x54;
             const double t22_d4 = t10_d4*x78 + t18_d4*x63;
             const double t27_d4 = t19_d4*x93 + t20_d4*x94 + t21_d4*x95 + t22_d4*x96;
-            const double x85 = x58 + ((x10) ? (t10) : (0.0));
+            const double w4 = ((x10) ? (t10) : (0.0));
+            const double x85 = x58 + w4;
             const double t23_d4 = t10_d4*x84 + t15_d4*x57 + x85;
             const double t24_d4 = t10_d4*x87 + t16_d4*x57;
             const double t25_d4 = t10_d4*x89 + t17_d4*x57;
@@ -5781,7 +6351,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             d_p[3] = t27_d7*x105 + t28_d7*x107;
         }
     }
-    *out = ((x102) ? (2.0*atan2(t27, t28)) : (2.0*atan2(t28, t27)));
+    *out = w0;
 }
 
 /* spec entry: distance_inner (value); 87 operations */
@@ -5797,39 +6367,52 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     const double p_3 = p[3];
     const double t0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     const double t1 = hypot(hypot(p_0, p_1), hypot(p_2, p_3));
-    const double t2 = -p_0 + q_0;
-    const double t3 = -p_1 + q_1;
-    const double t4 = -p_2 + q_2;
-    const double t5 = -p_3 + q_3;
-    const double t6 = p_0 + q_0;
-    const double t7 = p_1 + q_1;
-    const double t8 = p_2 + q_2;
-    const double t9 = p_3 + q_3;
-    const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
-    const double x2 = t10*p_0;
     const int x3 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x3) ? (-x2 + (t2/t0)) : (t11 - t15));
-    const double x4 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x3) ? (-x4 + (t3/t0)) : (t12 - t16));
-    const double x5 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x3) ? (-x5 + (t4/t0)) : (t13 - t17));
-    const double x6 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x3) ? (-x6 + (t5/t0)) : (t14 - t18));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x3) {
+        const double t2 = -p_0 + q_0;
+        const double t3 = -p_1 + q_1;
+        const double t4 = -p_2 + q_2;
+        const double t5 = -p_3 + q_3;
+        const double t6 = p_0 + q_0;
+        const double t7 = p_1 + q_1;
+        const double t8 = p_2 + q_2;
+        const double t9 = p_3 + q_3;
+        const double t10 = ((t2*t6 + t3*t7 + t4*t8 + t5*t9)/t0/t1/(t0 + t1));
+        const double x2 = t10*p_0;
+        const double x4 = t10*p_1;
+        const double x5 = t10*p_2;
+        const double x6 = t10*p_3;
+        t19 = -x2 + (t2/t0);
+        t20 = -x4 + (t3/t0);
+        t21 = -x5 + (t4/t0);
+        t22 = -x6 + (t5/t0);
+        t23 = x2 + (t6/t0);
+        t24 = x4 + (t7/t0);
+        t25 = x5 + (t8/t0);
+        t26 = x6 + (t9/t0);
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
     const double t27 = (t19*t19) + (t20*t20) + (t21*t21) + (t22*t22);
-    const double t23 = ((x3) ? (x2 + (t6/t0)) : (t11 + t15));
-    const double t24 = ((x3) ? (x4 + (t7/t0)) : (t12 + t16));
-    const double t25 = ((x3) ? (x5 + (t8/t0)) : (t13 + t17));
-    const double t26 = ((x3) ? (x6 + (t9/t0)) : (t14 + t18));
     const double t28 = (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26);
-    *out = (((t27 <= t28)) ? ((0.5)*t27) : ((0.5)*t28));
+    const double w0 = (((t27 <= t28)) ? ((0.5)*t27) : ((0.5)*t28));
+    *out = w0;
 }
 
 /* spec entry: distance_inner (value and Jacobians); 688 operations */
@@ -5860,34 +6443,47 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
     const double x7 = t2*t6 + t3*t7 + t4*t8 + t5*t9;
     const double x8 = (x7/t0);
     const double t10 = x5*x8;
-    const double x9 = t10*p_0;
     const int x10 = ((t0 < 2.0*t1) && (t1 < 2.0*t0));
-    const double t11 = (q_0/t0);
-    const double t15 = (p_0/t1);
-    const double t19 = ((x10) ? (-x9 + (t2/t0)) : (t11 - t15));
-    const double x11 = t10*p_1;
-    const double t12 = (q_1/t0);
-    const double t16 = (p_1/t1);
-    const double t20 = ((x10) ? (-x11 + (t3/t0)) : (t12 - t16));
-    const double x12 = t10*p_2;
-    const double t13 = (q_2/t0);
-    const double t17 = (p_2/t1);
-    const double t21 = ((x10) ? (-x12 + (t4/t0)) : (t13 - t17));
-    const double x13 = t10*p_3;
-    const double t14 = (q_3/t0);
-    const double t18 = (p_3/t1);
-    const double t22 = ((x10) ? (-x13 + (t5/t0)) : (t14 - t18));
-    const double t27 = (t19*t19) + (t20*t20) + (t21*t21) + (t22*t22);
     const double x14 = (t6/t0);
-    const double t23 = ((x10) ? (x14 + x9) : (t11 + t15));
     const double x15 = (t7/t0);
-    const double t24 = ((x10) ? (x11 + x15) : (t12 + t16));
     const double x16 = (t8/t0);
-    const double t25 = ((x10) ? (x12 + x16) : (t13 + t17));
     const double x17 = (t9/t0);
-    const double t26 = ((x10) ? (x13 + x17) : (t14 + t18));
+    double t19, t20, t21, t22, t23, t24, t25, t26;
+    if (x10) {
+        const double x9 = t10*p_0;
+        const double x11 = t10*p_1;
+        const double x12 = t10*p_2;
+        const double x13 = t10*p_3;
+        t19 = -x9 + (t2/t0);
+        t20 = -x11 + (t3/t0);
+        t21 = -x12 + (t4/t0);
+        t22 = -x13 + (t5/t0);
+        t23 = x14 + x9;
+        t24 = x11 + x15;
+        t25 = x12 + x16;
+        t26 = x13 + x17;
+    } else {
+        const double t11 = (q_0/t0);
+        const double t15 = (p_0/t1);
+        const double t12 = (q_1/t0);
+        const double t16 = (p_1/t1);
+        const double t13 = (q_2/t0);
+        const double t17 = (p_2/t1);
+        const double t14 = (q_3/t0);
+        const double t18 = (p_3/t1);
+        t19 = t11 - t15;
+        t20 = t12 - t16;
+        t21 = t13 - t17;
+        t22 = t14 - t18;
+        t23 = t11 + t15;
+        t24 = t12 + t16;
+        t25 = t13 + t17;
+        t26 = t14 + t18;
+    }
+    const double t27 = (t19*t19) + (t20*t20) + (t21*t21) + (t22*t22);
     const double t28 = (t23*t23) + (t24*t24) + (t25*t25) + (t26*t26);
     const int x86 = (t27 <= t28);
+    const double w0 = ((x86) ? ((0.5)*t27) : ((0.5)*t28));
     if (d_q != NULL || d_p != NULL) {
         const double x20 = (x8/x3/x3/t1);
         const double x23 = ((t2*x5)/t0);
@@ -6019,7 +6615,8 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         }
         if (d_p != NULL) {
             const double x49 = ((x10) ? (0.0) : (-1.0));
-            const double x50 = -x44 + ((x10) ? (-t10) : (0.0));
+            const double w1 = ((x10) ? (-t10) : (0.0));
+            const double x50 = -x44 + w1;
             const double x32 = -x20 + ((-x8)/x3/t1/t1);
             const double t1_d4 = (p_0/x1);
             const double t10_d4 = t1_d4*x32 + x23 - x24;
@@ -6036,7 +6633,8 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
             const double t18_d4 = -t1_d4*x40;
             const double t22_d4 = t10_d4*x64 + t18_d4*x49;
             const double t27_d4 = t19_d4*x78 + t20_d4*x79 + t21_d4*x80 + t22_d4*x81;
-            const double x71 = x44 + ((x10) ? (t10) : (0.0));
+            const double w2 = ((x10) ? (t10) : (0.0));
+            const double x71 = x44 + w2;
             const double t23_d4 = t10_d4*x70 + t15_d4*x43 + x71;
             const double t24_d4 = t10_d4*x73 + t16_d4*x43;
             const double t25_d4 = t10_d4*x75 + t17_d4*x43;
@@ -6096,7 +6694,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
             d_p[3] = t27_d7*x87 + t28_d7*x88;
         }
     }
-    *out = ((x86) ? ((0.5)*t27) : ((0.5)*t28));
+    *out = w0;
 }
 
 /* spec entry: rotate (value); 40 operations */
@@ -6304,35 +6902,71 @@ void qs_from_matrix(const double R[9], double out[4])
     const double x0 = R_0 + R_8;
     const double x1 = R_4 + x0;
     const int x2 = ((R_0 <= x1) && (R_4 <= x1) && (R_8 <= x1));
-    const int x5 = (!x2);
-    const int x6 = (x5 && (R_0 >= R_4) && (R_0 >= R_8));
-    const int x7 = (!x6);
-    const int x8 = (x5 && x7 && (R_4 >= R_8));
     const double x10 = -0.5*R_5 + (0.5)*R_7;
     const double x11 = R_2 - R_6;
-    const double x3 = -R_4;
-    const double t2 = ((x8) ? (sqrt(-x0 - x3 + 1.0)) : (1.0));
-    const double x12 = ((0.5)/t2);
     const double x13 = -R_1 + R_3;
-    const double x4 = R_0 - R_8;
-    const double t3 = (((x5 && x7 && (!x8))) ? (sqrt(-R_4 - x4 + 1.0)) : (1.0));
-    const double x14 = ((0.5)/t3);
-    const double t0 = ((x2) ? (sqrt(x1 + 1.0)) : (1.0));
-    const double t1 = ((x6) ? (sqrt(x3 + x4 + 1.0)) : (1.0));
-    const double t4 = ((x2) ? ((0.5)*t0) : (((x6) ? ((x10/t1)) : (((x8) ? (x11*x12) : (x13*x14))))));
+    double t4, t5, t6, t7;
+    if (x2) {
+        const double t0 = sqrt(x1 + 1.0);
+        const double x18 = ((0.5)/t0);
+        t4 = (0.5)*t0;
+        t5 = (x10/t0);
+        t6 = x11*x18;
+        t7 = x13*x18;
+    } else {
+        const int x5 = (!x2);
+        const int x6 = (x5 && (R_0 >= R_4) && (R_0 >= R_8));
+        const double x3 = -R_4;
+        const double x4 = R_0 - R_8;
+        const double x16 = R_1 + R_3;
+        const double x17 = R_2 + R_6;
+        double w1, w3, w5, w7;
+        if (x6) {
+            const double t1 = sqrt(x3 + x4 + 1.0);
+            const double x19 = ((0.5)/t1);
+            w1 = (x10/t1);
+            w3 = (0.5)*t1;
+            w5 = x16*x19;
+            w7 = x17*x19;
+        } else {
+            const int x7 = (!x6);
+            const int x8 = (x5 && x7 && (R_4 >= R_8));
+            const double x20 = R_5 + R_7;
+            double w0, w2, w4, w6;
+            if (x8) {
+                const double t2 = sqrt(-x0 - x3 + 1.0);
+                const double x12 = ((0.5)/t2);
+                w0 = x11*x12;
+                w2 = x12*x16;
+                w4 = (0.5)*t2;
+                w6 = x12*x20;
+            } else {
+                const double t3 = (((x5 && x7 && (!x8))) ? (sqrt(-R_4 - x4 + 1.0)) : (1.0));
+                const double x14 = ((0.5)/t3);
+                w0 = x13*x14;
+                w2 = x14*x17;
+                w4 = x14*x20;
+                w6 = (0.5)*t3;
+            }
+            w1 = w0;
+            w3 = w2;
+            w5 = w4;
+            w7 = w6;
+        }
+        t4 = w1;
+        t5 = w3;
+        t6 = w5;
+        t7 = w7;
+    }
     const int x21 = (t4 < 0.0);
-    const double x16 = R_1 + R_3;
-    const double x17 = R_2 + R_6;
-    const double t5 = ((x2) ? ((x10/t0)) : (((x6) ? ((0.5)*t1) : (((x8) ? (x12*x16) : (x14*x17))))));
-    const double x18 = ((0.5)/t0);
-    const double x19 = ((0.5)/t1);
-    const double x20 = R_5 + R_7;
-    const double t6 = ((x2) ? (x11*x18) : (((x6) ? (x16*x19) : (((x8) ? ((0.5)*t2) : (x14*x20))))));
-    const double t7 = ((x2) ? (x13*x18) : (((x6) ? (x17*x19) : (((x8) ? (x12*x20) : ((0.5)*t3))))));
-    out[0] = ((x21) ? (-t4) : (t4));
-    out[1] = ((x21) ? (-t5) : (t5));
-    out[2] = ((x21) ? (-t6) : (t6));
-    out[3] = ((x21) ? (-t7) : (t7));
+    const double w8 = ((x21) ? (-t4) : (t4));
+    const double w9 = ((x21) ? (-t5) : (t5));
+    const double w10 = ((x21) ? (-t6) : (t6));
+    const double w11 = ((x21) ? (-t7) : (t7));
+    out[0] = w8;
+    out[1] = w9;
+    out[2] = w10;
+    out[3] = w11;
 }
 
 /* spec entry: from_matrix (value and Jacobians); 328 operations */
@@ -6371,77 +7005,208 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
     const double x19 = ((0.5)/t3);
     const double x2 = sqrt(x1 + 1.0);
     const double t0 = ((x3) ? (x2) : (1.0));
-    const double t4 = ((x3) ? ((0.5)*t0) : (((x8) ? (x14*x15) : (((x11) ? (x16*x17) : (x18*x19))))));
+    const double w0 = ((x11) ? (x16*x17) : (x18*x19));
+    const double w1 = ((x8) ? (x14*x15) : (w0));
+    const double t4 = ((x3) ? ((0.5)*t0) : (w1));
     const int x59 = (t4 < 0.0);
     const double x20 = ((0.5)/t0);
     const double x21 = R_1 + R_3;
     const double x22 = R_2 + R_6;
-    const double t5 = ((x3) ? (x14*x20) : (((x8) ? ((0.5)*t1) : (((x11) ? (x17*x21) : (x19*x22))))));
+    const double w2 = ((x11) ? (x17*x21) : (x19*x22));
+    const double w3 = ((x8) ? ((0.5)*t1) : (w2));
+    const double t5 = ((x3) ? (x14*x20) : (w3));
     const double x23 = R_5 + R_7;
-    const double t6 = ((x3) ? (x16*x20) : (((x8) ? (x15*x21) : (((x11) ? ((0.5)*t2) : (x19*x23))))));
-    const double t7 = ((x3) ? (x18*x20) : (((x8) ? (x15*x22) : (((x11) ? (x17*x23) : ((0.5)*t3))))));
+    const double w4 = ((x11) ? ((0.5)*t2) : (x19*x23));
+    const double w5 = ((x8) ? (x15*x21) : (w4));
+    const double t6 = ((x3) ? (x16*x20) : (w5));
+    const double w6 = ((x11) ? (x17*x23) : ((0.5)*t3));
+    const double w7 = ((x8) ? (x15*x22) : (w6));
+    const double t7 = ((x3) ? (x18*x20) : (w7));
+    const double w8 = ((x59) ? (-t4) : (t4));
+    const double w9 = ((x59) ? (-t5) : (t5));
+    const double w10 = ((x59) ? (-t6) : (t6));
+    const double w11 = ((x59) ? (-t7) : (t7));
     if (d_R != NULL) {
         if (d_R != NULL) {
             const double x60 = ((x59) ? (-1.0) : (1.0));
-            const double x31 = ((x3) ? (0.5) : (0.0));
             const double x33 = (0.5)*x14;
-            const double x34 = ((x3) ? (0.0) : (((x8) ? (((-x33)/t1/t1)) : (0.0))));
-            const double x35 = ((0.5)/t2/t2);
-            const double x36 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (-x16*x35) : (0.0))))));
-            const double x37 = ((0.5)/t3/t3);
-            const double x38 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (-x18*x37))))));
-            const double x24 = ((x3) ? (((0.5)/x2)) : (0.0));
+            double x31, x34, x36, x38, x24, t4_d1, x39, x40, t4_d5, t4_d6, x41, x43, x44, x45, x46, x47, x48, x50, x52, x53, x54, x55, x56, x57, x58;
+            if (x3) {
+                const double x49 = ((0.5)/t0/t0);
+                x31 = 0.5;
+                x34 = 0.0;
+                x36 = 0.0;
+                x38 = 0.0;
+                x24 = ((0.5)/x2);
+                t4_d1 = 0.0;
+                x39 = 0.0;
+                x40 = 0.0;
+                t4_d5 = 0.0;
+                t4_d6 = 0.0;
+                x41 = 0.0;
+                x43 = ((-x33)/t0/t0);
+                x44 = 0.0;
+                x45 = 0.0;
+                x46 = 0.0;
+                x47 = -x20;
+                x48 = x20;
+                x50 = -x16*x49;
+                x52 = 0.0;
+                x53 = 0.0;
+                x54 = 0.0;
+                x55 = -x18*x49;
+                x56 = 0.0;
+                x57 = 0.0;
+                x58 = 0.0;
+            } else {
+                double w12, w14, w16, w18, w20, w22, w23, w25, w26, w27, w29, w31, w32, w34, w36, w37, w39, w41;
+                if (x8) {
+                    const double x51 = ((0.5)/t1/t1);
+                    w12 = ((-x33)/t1/t1);
+                    w14 = 0.0;
+                    w16 = 0.0;
+                    w18 = 0.0;
+                    w20 = 0.0;
+                    w22 = 0.0;
+                    w23 = -x15;
+                    w25 = 0.0;
+                    w26 = x15;
+                    w27 = 0.5;
+                    w29 = 0.0;
+                    w31 = 0.0;
+                    w32 = -x21*x51;
+                    w34 = 0.0;
+                    w36 = 0.0;
+                    w37 = -x22*x51;
+                    w39 = 0.0;
+                    w41 = 0.0;
+                } else {
+                    double w13, w15, w17, w19, w21, w24, w28, w30, w33, w35, w38, w40;
+                    if (x11) {
+                        const double x35 = ((0.5)/t2/t2);
+                        w13 = -x16*x35;
+                        w15 = 0.0;
+                        w17 = 0.0;
+                        w19 = x17;
+                        w21 = 0.0;
+                        w24 = -x17;
+                        w28 = -x21*x35;
+                        w30 = 0.0;
+                        w33 = 0.5;
+                        w35 = 0.0;
+                        w38 = -x23*x35;
+                        w40 = 0.0;
+                    } else {
+                        const double x37 = ((0.5)/t3/t3);
+                        w13 = 0.0;
+                        w15 = -x18*x37;
+                        w17 = -x19;
+                        w19 = 0.0;
+                        w21 = x19;
+                        w24 = 0.0;
+                        w28 = 0.0;
+                        w30 = -x22*x37;
+                        w33 = 0.0;
+                        w35 = -x23*x37;
+                        w38 = 0.0;
+                        w40 = 0.5;
+                    }
+                    w12 = 0.0;
+                    w14 = w13;
+                    w16 = w15;
+                    w18 = w17;
+                    w20 = w19;
+                    w22 = w21;
+                    w23 = 0.0;
+                    w25 = w24;
+                    w26 = 0.0;
+                    w27 = 0.0;
+                    w29 = w28;
+                    w31 = w30;
+                    w32 = 0.0;
+                    w34 = w33;
+                    w36 = w35;
+                    w37 = 0.0;
+                    w39 = w38;
+                    w41 = w40;
+                }
+                x31 = 0.0;
+                x34 = w12;
+                x36 = w14;
+                x38 = w16;
+                x24 = 0.0;
+                t4_d1 = w18;
+                x39 = w20;
+                x40 = w22;
+                t4_d5 = w23;
+                t4_d6 = w25;
+                x41 = w26;
+                x43 = 0.0;
+                x44 = w27;
+                x45 = w29;
+                x46 = w31;
+                x47 = 0.0;
+                x48 = 0.0;
+                x50 = 0.0;
+                x52 = w32;
+                x53 = w34;
+                x54 = w36;
+                x55 = 0.0;
+                x56 = w37;
+                x57 = w39;
+                x58 = w41;
+            }
             const double t0_d0 = x24;
-            const double x25 = ((0.5)/x6);
-            const double t1_d0 = ((x8) ? (x25) : (0.0));
-            const double x27 = ((0.5)/x9);
-            const double x28 = ((x11) ? (-x27) : (0.0));
+            double t1_d0, x26;
+            if (x8) {
+                const double x25 = ((0.5)/x6);
+                t1_d0 = x25;
+                x26 = -x25;
+            } else {
+                t1_d0 = 0.0;
+                x26 = 0.0;
+            }
+            double x28, t2_d4;
+            if (x11) {
+                const double x27 = ((0.5)/x9);
+                x28 = -x27;
+                t2_d4 = x27;
+            } else {
+                x28 = 0.0;
+                t2_d4 = 0.0;
+            }
             const double t2_d0 = x28;
-            const double x29 = ((0.5)/x12);
-            const double x30 = ((x13) ? (-x29) : (0.0));
+            double x30, t3_d8;
+            if (x13) {
+                const double x29 = ((0.5)/x12);
+                x30 = -x29;
+                t3_d8 = x29;
+            } else {
+                x30 = 0.0;
+                t3_d8 = 0.0;
+            }
             const double t3_d0 = x30;
             const double t4_d0 = t0_d0*x31 + t1_d0*x34 + t2_d0*x36 + t3_d0*x38;
-            const double t4_d1 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (-x19))))));
-            const double x39 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (x17) : (0.0))))));
             const double t4_d2 = x39;
-            const double x40 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (x19))))));
             const double t4_d3 = x40;
             const double t0_d4 = x24;
-            const double x26 = ((x8) ? (-x25) : (0.0));
             const double t1_d4 = x26;
-            const double t2_d4 = ((x11) ? (x27) : (0.0));
             const double t3_d4 = x30;
             const double t4_d4 = t0_d4*x31 + t1_d4*x34 + t2_d4*x36 + t3_d4*x38;
-            const double t4_d5 = ((x3) ? (0.0) : (((x8) ? (-x15) : (0.0))));
-            const double t4_d6 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (-x17) : (0.0))))));
-            const double x41 = ((x3) ? (0.0) : (((x8) ? (x15) : (0.0))));
             const double t4_d7 = x41;
             const double t0_d8 = x24;
             const double t1_d8 = x26;
             const double t2_d8 = x28;
-            const double t3_d8 = ((x13) ? (x29) : (0.0));
             const double t4_d8 = t0_d8*x31 + t1_d8*x34 + t2_d8*x36 + t3_d8*x38;
-            const double x43 = ((x3) ? (((-x33)/t0/t0)) : (0.0));
-            const double x44 = ((x3) ? (0.0) : (((x8) ? (0.5) : (0.0))));
-            const double x45 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (-x21*x35) : (0.0))))));
-            const double x46 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (-x22*x37))))));
             const double t5_d0 = t0_d0*x43 + t1_d0*x44 + t2_d0*x45 + t3_d0*x46;
             const double t5_d1 = x39;
             const double t5_d2 = x40;
             const double t5_d3 = x39;
             const double t5_d4 = t0_d4*x43 + t1_d4*x44 + t2_d4*x45 + t3_d4*x46;
-            const double x47 = ((x3) ? (-x20) : (0.0));
             const double t5_d5 = x47;
             const double t5_d6 = x40;
-            const double x48 = ((x3) ? (x20) : (0.0));
             const double t5_d7 = x48;
             const double t5_d8 = t0_d8*x43 + t1_d8*x44 + t2_d8*x45 + t3_d8*x46;
-            const double x49 = ((0.5)/t0/t0);
-            const double x50 = ((x3) ? (-x16*x49) : (0.0));
-            const double x51 = ((0.5)/t1/t1);
-            const double x52 = ((x3) ? (0.0) : (((x8) ? (-x21*x51) : (0.0))));
-            const double x53 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.5) : (0.0))))));
-            const double x54 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (-x23*x37))))));
             const double t6_d0 = t0_d0*x50 + t1_d0*x52 + t2_d0*x53 + t3_d0*x54;
             const double t6_d1 = x41;
             const double t6_d2 = x48;
@@ -6451,10 +7216,6 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             const double t6_d6 = x47;
             const double t6_d7 = x40;
             const double t6_d8 = t0_d8*x50 + t1_d8*x52 + t2_d8*x53 + t3_d8*x54;
-            const double x55 = ((x3) ? (-x18*x49) : (0.0));
-            const double x56 = ((x3) ? (0.0) : (((x8) ? (-x22*x51) : (0.0))));
-            const double x57 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (-x23*x35) : (0.0))))));
-            const double x58 = ((x3) ? (0.0) : (((x8) ? (0.0) : (((x11) ? (0.0) : (0.5))))));
             const double t7_d0 = t0_d0*x55 + t1_d0*x56 + t2_d0*x57 + t3_d0*x58;
             const double t7_d1 = x47;
             const double t7_d2 = x41;
@@ -6502,10 +7263,10 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             d_R[35] = t7_d8*x60;
         }
     }
-    out[0] = ((x59) ? (-t4) : (t4));
-    out[1] = ((x59) ? (-t5) : (t5));
-    out[2] = ((x59) ? (-t6) : (t6));
-    out[3] = ((x59) ? (-t7) : (t7));
+    out[0] = w8;
+    out[1] = w9;
+    out[2] = w10;
+    out[3] = w11;
 }
 
 /* spec entry: from_axis_angle (value); 6 operations */
@@ -6572,19 +7333,37 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     const double t1 = q_2*x0;
     const double t2 = q_3*x0;
     const int x4 = ((t0 == 0.0) && (t1 == 0.0) && (t2 == 0.0));
-    const int x5 = (!x4);
-    const double x1 = fabs(t0);
-    const double x2 = fabs(t1);
-    const double x3 = fabs(t2);
-    const double t3 = (((x5 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t4 = ((x5) ? (t0*t3) : (1.0));
-    const double t5 = ((x5) ? (t1*t3) : (0.0));
-    const double t6 = ((x5) ? (t2*t3) : (0.0));
-    const double t7 = hypot(hypot(t4, t5), t6);
-    axis[0] = ((x4) ? (1.0) : ((t4/t7)));
-    axis[1] = ((x4) ? (0.0) : ((t5/t7)));
-    axis[2] = ((x4) ? (0.0) : ((t6/t7)));
-    *angle = ((x4) ? (0.0) : (2.0*atan2(t7, t3*q_0*x0)));
+    double w1, w2, w3, w4;
+    if (x4) {
+        w1 = 1.0;
+        w2 = 0.0;
+        w3 = 0.0;
+        w4 = 0.0;
+    } else {
+        const int x5 = (!x4);
+        const double x1 = fabs(t0);
+        const double x2 = fabs(t1);
+        const double x3 = fabs(t2);
+        double t3;
+        if ((x5 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+            t3 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t3 = w0;
+        }
+        const double t4 = ((x5) ? (t0*t3) : (1.0));
+        const double t5 = ((x5) ? (t1*t3) : (0.0));
+        const double t6 = ((x5) ? (t2*t3) : (0.0));
+        const double t7 = hypot(hypot(t4, t5), t6);
+        w1 = (t4/t7);
+        w2 = (t5/t7);
+        w3 = (t6/t7);
+        w4 = 2.0*atan2(t7, t3*q_0*x0);
+    }
+    axis[0] = w1;
+    axis[1] = w2;
+    axis[2] = w3;
+    *angle = w4;
 }
 
 /* spec entry: to_axis_angle (value and Jacobians); 93 operations */
@@ -6603,7 +7382,13 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double x1 = fabs(t0);
     const double x2 = fabs(t1);
     const double x3 = fabs(t2);
-    const double t3 = (((x5 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t3;
+    if ((x5 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t3 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t3 = w0;
+    }
     const double t4 = ((x5) ? (t0*t3) : (1.0));
     const double t5 = ((x5) ? (t1*t3) : (0.0));
     const double t6 = ((x5) ? (t2*t3) : (0.0));
@@ -6611,11 +7396,30 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double t7 = x6;
     const double x10 = t3*x0;
     const double x11 = q_0*x10;
+    const double w1 = ((x4) ? (1.0) : ((t4/t7)));
+    const double w2 = ((x4) ? (0.0) : ((t5/t7)));
+    const double w3 = ((x4) ? (0.0) : ((t6/t7)));
+    const double w4 = ((x4) ? (0.0) : (2.0*atan2(t7, x11)));
     if (d_q != NULL) {
         if (d_q != NULL) {
-            const double x12 = ((x4) ? (0.0) : ((1.0/(t7))));
-            const double x13 = (t7*t7);
-            const double x15 = ((x4) ? (0.0) : (((-t4)/x13)));
+            double x12, x15, x16, x17, x19, w5;
+            if (x4) {
+                x12 = 0.0;
+                x15 = 0.0;
+                x16 = 0.0;
+                x17 = 0.0;
+                x19 = 0.0;
+                w5 = 0.0;
+            } else {
+                const double x13 = (t7*t7);
+                const double x18 = (2.0/((t3*t3)*(q_0*q_0) + x13));
+                x12 = (1.0/(t7));
+                x15 = ((-t4)/x13);
+                x16 = ((-t5)/x13);
+                x17 = ((-t6)/x13);
+                x19 = x11*x18;
+                w5 = -t7*x10*x18;
+            }
             const double x7 = ((x5) ? (t3) : (0.0));
             const double t0_d1 = x0;
             const double t4_d1 = t0_d1*x7;
@@ -6626,10 +7430,6 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             const double t2_d3 = x0;
             const double t6_d3 = t2_d3*x7;
             const double t7_d3 = ((t6*t6_d3)/x6);
-            const double x16 = ((x4) ? (0.0) : (((-t5)/x13)));
-            const double x17 = ((x4) ? (0.0) : (((-t6)/x13)));
-            const double x18 = (2.0/((t3*t3)*(q_0*q_0) + x13));
-            const double x19 = ((x4) ? (0.0) : (x11*x18));
             d_q[0] = 0.0;
             d_q[1] = t4_d1*x12 + t7_d1*x15;
             d_q[2] = t7_d2*x15;
@@ -6642,16 +7442,16 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             d_q[9] = t7_d1*x17;
             d_q[10] = t7_d2*x17;
             d_q[11] = t6_d3*x12 + t7_d3*x17;
-            d_q[12] = ((x4) ? (0.0) : (-t7*x10*x18));
+            d_q[12] = w5;
             d_q[13] = t7_d1*x19;
             d_q[14] = t7_d2*x19;
             d_q[15] = t7_d3*x19;
         }
     }
-    axis[0] = ((x4) ? (1.0) : ((t4/t7)));
-    axis[1] = ((x4) ? (0.0) : ((t5/t7)));
-    axis[2] = ((x4) ? (0.0) : ((t6/t7)));
-    *angle = ((x4) ? (0.0) : (2.0*atan2(t7, x11)));
+    axis[0] = w1;
+    axis[1] = w2;
+    axis[2] = w3;
+    *angle = w4;
 }
 
 /* spec entry: from_rotvec (value); 70 operations */
@@ -6665,10 +7465,19 @@ void qs_from_rotvec(const double r[3], double out[4])
     const double t2 = (0.5)*r_2;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x1 = (t3 < 0.1);
-    const int x0 = (t3 >= 0.1);
-    const double t4 = hypot(hypot(((x0) ? (t0) : (1.0)), ((x0) ? (t1) : (0.0))), ((x0) ? (t2) : (0.0)));
-    const double t5 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
-    const double t6 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
+    double t5, t6;
+    if (x1) {
+        t5 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t6 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const int x0 = (t3 >= 0.1);
+        const double w0 = ((x0) ? (t0) : (1.0));
+        const double w1 = ((x0) ? (t1) : (0.0));
+        const double w2 = ((x0) ? (t2) : (0.0));
+        const double t4 = hypot(hypot(w0, w1), w2);
+        t5 = cos(t4);
+        t6 = (sin(t4)/t4);
+    }
     const double t7 = t0*t6;
     const double t8 = t1*t6;
     const double t9 = t2*t6;
@@ -6718,7 +7527,8 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
         if (d_r != NULL) {
             const double x22 = ((x11) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x5 - 2.08767569878681e-09) + x6 - 2.755731922398589e-07) + x7 - 2.48015873015873e-05) + x8 - 0.001388888888888889) + x9 - 0.041666666666666664) + x10 - 0.5) : (0.0));
             const double x23 = ((x11) ? (0.0) : (-x20));
-            const double x21 = (((0.5)*((x0) ? (1.0) : (0.0)))/x4);
+            const double w0 = ((x0) ? (1.0) : (0.0));
+            const double x21 = (((0.5)*w0)/x4);
             const double t4_d0 = x1*x21;
             const double t5_d0 = t0*x22 + t4_d0*x23;
             const double t4_d1 = x2*x21;
@@ -6777,24 +7587,37 @@ void qs_to_rotvec(const double q[4], double out[3])
     const double t3 = t0*q_3;
     const double x4 = fabs(t3);
     const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
-    const int x7 = (!((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0)));
-    const int x8 = (x7 && (!x5));
-    const double t10 = (((x7 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t11 = ((x8) ? (t1*t10) : (1.0));
-    const double t12 = ((x8) ? (t10*t2) : (0.0));
-    const double t13 = ((x8) ? (t10*t3) : (0.0));
-    const double t14 = hypot(hypot(t11, t12), t13);
-    const double t15 = atan2((t14/t10), x0);
-    const double x9 = (t15/t14);
-    const double t4 = ((x5) ? (x0) : (1.0));
-    const double t5 = (t1/t4);
-    const double t6 = (t2/t4);
-    const double t7 = (t3/t4);
-    const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
-    const double t9 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t4);
-    const double t16 = ((x5) ? (t1*t9) : (t11*x9));
-    const double t17 = ((x5) ? (t2*t9) : (t12*x9));
-    const double t18 = ((x5) ? (t3*t9) : (t13*x9));
+    double t16, t17, t18;
+    if (x5) {
+        const double t4 = x0;
+        const double t5 = (t1/t4);
+        const double t6 = (t2/t4);
+        const double t7 = (t3/t4);
+        const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
+        const double t9 = ((-t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t4);
+        t16 = t1*t9;
+        t17 = t2*t9;
+        t18 = t3*t9;
+    } else {
+        const int x7 = (!((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0)));
+        const int x8 = (x7 && (!x5));
+        double t10;
+        if ((x7 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+            t10 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t10 = w0;
+        }
+        const double t11 = ((x8) ? (t1*t10) : (1.0));
+        const double t12 = ((x8) ? (t10*t2) : (0.0));
+        const double t13 = ((x8) ? (t10*t3) : (0.0));
+        const double t14 = hypot(hypot(t11, t12), t13);
+        const double t15 = atan2((t14/t10), x0);
+        const double x9 = (t15/t14);
+        t16 = t11*x9;
+        t17 = t12*x9;
+        t18 = t13*x9;
+    }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;
     out[2] = 2.0*t18;
@@ -6819,7 +7642,13 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
     const int x13 = (!((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0)));
     const int x14 = (x13 && (!x5));
-    const double t10 = (((x13 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t10;
+    if ((x13 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+        t10 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t10 = w0;
+    }
     const double t11 = ((x14) ? (t1*t10) : (1.0));
     const double t12 = ((x14) ? (t10*t2) : (0.0));
     const double t13 = ((x14) ? (t10*t3) : (0.0));
@@ -6846,31 +7675,55 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t18 = ((x5) ? (t3*t9) : (t13*x20));
     if (d_q != NULL) {
         if (d_q != NULL) {
-            const double x32 = ((x5) ? (0.0) : (x19));
-            const double x33 = ((x5) ? (t1) : (0.0));
-            const double t4_d0 = ((x5) ? (t0) : (0.0));
-            const double x21 = (t4_d0/t4/t4);
             const double x26 = ((-t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x7 - 0.09090909090909091) + x8 - 0.1111111111111111) + x9 - 0.14285714285714285) + x10 - 0.2) + x11 - 0.3333333333333333)/t4);
             const double x23 = 2.0*t5;
             const double x24 = 2.0*t6;
             const double x25 = 2.0*t7;
+            const double x29 = (t14*t14);
+            double x32, x33, t4_d0, w1, x35, x37, x38, x39, x40, x41, x42, x43;
+            if (x5) {
+                x32 = 0.0;
+                x33 = t1;
+                t4_d0 = t0;
+                w1 = t9;
+                x35 = 0.0;
+                x37 = 0.0;
+                x38 = 0.0;
+                x39 = t2;
+                x40 = 0.0;
+                x41 = 0.0;
+                x42 = t3;
+                x43 = 0.0;
+            } else {
+                const double x36 = (t15/x29);
+                x32 = x19;
+                x33 = 0.0;
+                t4_d0 = 0.0;
+                w1 = 0.0;
+                x35 = x20;
+                x37 = -t11*x36;
+                x38 = (t12/t14);
+                x39 = 0.0;
+                x40 = -t12*x36;
+                x41 = (t13/t14);
+                x42 = 0.0;
+                x43 = -t13*x36;
+            }
+            const double x21 = (t4_d0/t4/t4);
             const double t5_d0 = -t1*x21;
             const double t6_d0 = -t2*x21;
             const double t7_d0 = -t3*x21;
             const double t8_d0 = t5_d0*x23 + t6_d0*x24 + t7_d0*x25;
             const double t9_d0 = t8_d0*x26 - x12*x21;
-            const double x29 = (t14*t14);
             const double t15_d0 = ((-t0*x17)/((t0*t0)*(q_0*q_0) + (x29/t10/t10)));
             const double t16_d0 = t15_d0*x32 + t9_d0*x33;
-            const double x34 = t0*((x5) ? (t9) : (0.0));
-            const double x35 = ((x5) ? (0.0) : (x20));
-            const double x36 = (t15/x29);
-            const double x37 = ((x5) ? (0.0) : (-t11*x36));
+            const double x34 = t0*w1;
             const double x22 = (t0/t4);
             const double t5_d1 = x22;
             const double t8_d1 = t5_d1*x23;
             const double t9_d1 = t8_d1*x26;
-            const double x27 = t0*((x14) ? (t10) : (0.0));
+            const double w2 = ((x14) ? (t10) : (0.0));
+            const double x27 = t0*w2;
             const double t11_d1 = x27;
             const double t14_d1 = ((t11*t11_d1)/x15);
             const double x31 = (x0/t10/((t0*t0)*(q_0*q_0) + (x29/t10/t10)));
@@ -6890,17 +7743,11 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             const double t14_d3 = ((t13*t13_d3)/x15);
             const double t15_d3 = t14_d3*x31;
             const double t16_d3 = t14_d3*x37 + t15_d3*x32 + t9_d3*x33;
-            const double x38 = ((x5) ? (0.0) : ((t12/t14)));
-            const double x39 = ((x5) ? (t2) : (0.0));
             const double t17_d0 = t15_d0*x38 + t9_d0*x39;
-            const double x40 = ((x5) ? (0.0) : (-t12*x36));
             const double t17_d1 = t14_d1*x40 + t15_d1*x38 + t9_d1*x39;
             const double t17_d2 = t12_d2*x35 + t14_d2*x40 + t15_d2*x38 + t9_d2*x39 + x34;
             const double t17_d3 = t14_d3*x40 + t15_d3*x38 + t9_d3*x39;
-            const double x41 = ((x5) ? (0.0) : ((t13/t14)));
-            const double x42 = ((x5) ? (t3) : (0.0));
             const double t18_d0 = t15_d0*x41 + t9_d0*x42;
-            const double x43 = ((x5) ? (0.0) : (-t13*x36));
             const double t18_d1 = t14_d1*x43 + t15_d1*x41 + t9_d1*x42;
             const double t18_d2 = t14_d2*x43 + t15_d2*x41 + t9_d2*x42;
             const double t18_d3 = t13_d3*x35 + t14_d3*x43 + t15_d3*x41 + t9_d3*x42 + x34;
@@ -7161,24 +8008,37 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     const double t13 = t10*t9;
     const double x4 = fabs(t13);
     const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
-    const int x7 = (!((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0)));
-    const int x8 = (x7 && (!x5));
-    const double t20 = (((x7 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t21 = ((x8) ? (t11*t20) : (1.0));
-    const double t22 = ((x8) ? (t12*t20) : (0.0));
-    const double t23 = ((x8) ? (t13*t20) : (0.0));
-    const double t24 = hypot(hypot(t21, t22), t23);
-    const double t25 = atan2((t24/t20), x0);
-    const double x9 = (t25/t24);
-    const double t14 = ((x5) ? (x0) : (1.0));
-    const double t15 = (t11/t14);
-    const double t16 = (t12/t14);
-    const double t17 = (t13/t14);
-    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
-    const double t26 = ((x5) ? (t11*t19) : (t21*x9));
-    const double t27 = ((x5) ? (t12*t19) : (t22*x9));
-    const double t28 = ((x5) ? (t13*t19) : (t23*x9));
+    double t26, t27, t28;
+    if (x5) {
+        const double t14 = x0;
+        const double t15 = (t11/t14);
+        const double t16 = (t12/t14);
+        const double t17 = (t13/t14);
+        const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+        const double t19 = ((-t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0)/t14);
+        t26 = t11*t19;
+        t27 = t12*t19;
+        t28 = t13*t19;
+    } else {
+        const int x7 = (!((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0)));
+        const int x8 = (x7 && (!x5));
+        double t20;
+        if ((x7 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+            t20 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t20 = w0;
+        }
+        const double t21 = ((x8) ? (t11*t20) : (1.0));
+        const double t22 = ((x8) ? (t12*t20) : (0.0));
+        const double t23 = ((x8) ? (t13*t20) : (0.0));
+        const double t24 = hypot(hypot(t21, t22), t23);
+        const double t25 = atan2((t24/t20), x0);
+        const double x9 = (t25/t24);
+        t26 = t21*x9;
+        t27 = t22*x9;
+        t28 = t23*x9;
+    }
     out[0] = 2.0*t26;
     out[1] = 2.0*t27;
     out[2] = 2.0*t28;
@@ -7217,7 +8077,13 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const int x5 = ((x0 > 0.0) && (x1 < x2) && (x3 < x2) && (x4 < x2));
     const int x13 = (!((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0)));
     const int x14 = (x13 && (!x5));
-    const double t20 = (((x13 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t20;
+    if ((x13 && (x1 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (x4 < 3.054936363499605e-151))) {
+        t20 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150) || (x4 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t20 = w0;
+    }
     const double t21 = ((x14) ? (t11*t20) : (1.0));
     const double t22 = ((x14) ? (t12*t20) : (0.0));
     const double t23 = ((x14) ? (t13*t20) : (0.0));
@@ -7242,7 +8108,6 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double t27 = ((x5) ? (t12*t19) : (t22*x19));
     const double t28 = ((x5) ? (t13*t19) : (t23*x19));
     if (d_q != NULL || d_q_ref != NULL) {
-        const double x31 = ((x5) ? (t10) : (0.0));
         const double x33 = (t11/t14/t14);
         const double x34 = (t12/t14/t14);
         const double x35 = (t13/t14/t14);
@@ -7256,19 +8121,36 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double x44 = (t22/x15);
         const double x45 = (t23/x15);
         const double x46 = (t24*t24);
+        double x31, x49, x50, x51, x53, x54, x55, x56, x57, x58, x59, x60;
+        if (x5) {
+            x31 = t10;
+            x49 = t19;
+            x50 = t11;
+            x51 = 0.0;
+            x53 = 0.0;
+            x54 = 0.0;
+            x55 = t12;
+            x56 = 0.0;
+            x57 = 0.0;
+            x58 = t13;
+            x59 = 0.0;
+            x60 = 0.0;
+        } else {
+            const double x52 = (t25/x46);
+            x31 = 0.0;
+            x49 = 0.0;
+            x50 = 0.0;
+            x51 = x19;
+            x53 = -t21*x52;
+            x54 = (t21/t24);
+            x55 = 0.0;
+            x56 = -t22*x52;
+            x57 = (t22/t24);
+            x58 = 0.0;
+            x59 = -t23*x52;
+            x60 = (t23/t24);
+        }
         const double x48 = (x17/((t10*t10)*(t6*t6) + (x46/t20/t20)));
-        const double x49 = ((x5) ? (t19) : (0.0));
-        const double x50 = ((x5) ? (t11) : (0.0));
-        const double x51 = ((x5) ? (0.0) : (x19));
-        const double x52 = (t25/x46);
-        const double x53 = ((x5) ? (0.0) : (-t21*x52));
-        const double x54 = ((x5) ? (0.0) : ((t21/t24)));
-        const double x55 = ((x5) ? (t12) : (0.0));
-        const double x56 = ((x5) ? (0.0) : (-t22*x52));
-        const double x57 = ((x5) ? (0.0) : ((t22/t24)));
-        const double x58 = ((x5) ? (t13) : (0.0));
-        const double x59 = ((x5) ? (0.0) : (-t23*x52));
-        const double x60 = ((x5) ? (0.0) : ((t23/t24)));
         if (d_q != NULL) {
             const double x20 = -q_ref_1;
             const double t0_d0 = x20;

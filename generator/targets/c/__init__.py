@@ -8,6 +8,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ...printing import doc_lines, double_literal, local_name, quotient
+from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
 
 NAME = "c"
 OUT_DIR = "c"
@@ -63,7 +64,21 @@ class Printer(C99CodePrinter):
     def _print_log1p(self, e):
         return f"log1p({self._print(e.args[0])})"
 
+    lifted: dict = {}
+    _top = None
+
+    def stmt_expr(self, stmt):
+        """``stmt``'s right-hand side, lifted Piecewise nodes other than itself by name."""
+        own = self.lifted.get(stmt.expr, stmt.sym) == stmt.sym
+        self._top = stmt.expr if own else None
+        try:
+            return self.doprint(stmt.expr)
+        finally:
+            self._top = None
+
     def _print_Piecewise(self, e):
+        if e is not self._top and e in self.lifted:
+            return local_name(self.lifted[e])
         (a, cond), (b, _) = e.args
         return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
 
@@ -95,7 +110,32 @@ def _signature(op, jac: bool):
     return f"void {PREFIX}{op.name}{suffix}({', '.join(parts)})"
 
 
+def _emit(items, printer, indent, lines):
+    for it in items:
+        if isinstance(it, Stmt):
+            rhs = printer.stmt_expr(it)
+            if it.declare:
+                lines.append(f"{indent}const {it.ctype} {local_name(it.sym)} = {rhs};")
+            else:
+                lines.append(f"{indent}{local_name(it.sym)} = {rhs};")
+            continue
+        for ctype in ("int", "double"):
+            names = [local_name(s.sym) for s in it.selects if s.ctype == ctype]
+            if names:
+                lines.append(f"{indent}{ctype} {', '.join(names)};")
+        lines.append(f"{indent}if ({printer.doprint(it.cond)}) {{")
+        _emit(it.then, printer, indent + "    ", lines)
+        lines.append(f"{indent}}} else {{")
+        _emit(it.other, printer, indent + "    ", lines)
+        lines.append(f"{indent}}}")
+
+
 def _body(lw, printer):
+    """The function body: loads, guarded value region, Jacobians, then the outputs.
+
+    Each region (values, shared Jacobian temps, each input's Jacobian) is scheduled by
+    :func:`.schedule.schedule`, so work a ``where()`` arm alone needs sits in an ``if``.
+    """
     op = lw.op
     used = lw.free_symbols()
     lines = []
@@ -106,37 +146,61 @@ def _body(lw, printer):
                     lines.append(f"const double {local_name(s)} = {a.name}[{i}];")
         elif syms[0] not in used:
             lines.append(f"(void){a.name};")
+    taken = {local_name(s) for s in used}
+    taken |= {local_name(a.target) for a in lw.values + lw.shared_jacobian_temps}
+    taken |= {local_name(a.target) for temps in lw.jacobian_temps for a in temps}
+    lifter = Lifter("w", taken)
+    printer.lifted = lifter.names
 
-    def assign(block, indent):
-        for asg in block:
-            ctype = "int" if asg.is_bool else "double"
-            lines.append(f"{indent}const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
+    def stmts_of(assigns, roots):
+        stmts = []
+        for asg in assigns:
+            stmts += lifter.lift(asg.expr)
+            stmts.append(Stmt(asg.target, asg.expr, "int" if asg.is_bool else "double"))
+        for e in roots:
+            stmts += lifter.lift(e, top=False)
+        return stmts
 
-    assign(lw.values, "")
+    regions = [(stmts_of(lw.values, lw.outputs), list(lw.outputs))]
+    if lw.jacobians is not None:
+        regions.append((stmts_of(lw.shared_jacobian_temps, []), []))
+        for temps, jac in zip(lw.jacobian_temps, lw.jacobians):
+            entries = [e for row in jac for e in row]
+            regions.append((stmts_of(temps, entries), entries))
+    # what each region must leave behind: what its own roots and every later region read
+    scheduled = []
+    later = set()
+    for stmts, roots in reversed(regions):
+        live = set(later)
+        for e in roots:
+            live |= refs(e, lifter.names)
+        scheduled.append(schedule(stmts, live, lifter.names))
+        later = live | set().union(*(stmt_refs(st, lifter.names) for st in stmts))
+    scheduled.reverse()
+
+    def root(e):
+        return printer.stmt_expr(Stmt(None, e))
+
+    _emit(scheduled[0], printer, "", lines)
     out_lines = []
     k = 0
     for a in op.outputs:
         for i in range(a.size):
             lhs = f"*{a.name}" if a.shape == () else f"{a.name}[{i}]"
-            out_lines.append(f"{lhs} = {printer.doprint(lw.outputs[k])};")
+            out_lines.append(f"{lhs} = {root(lw.outputs[k])};")
             k += 1
     if lw.jacobians is None:
         return lines + out_lines
     any_jac = " || ".join(f"d_{a.name} != NULL" for a in op.inputs)
     jac_lines = []
-    for jl in (lw.shared_jacobian_temps,):
-        for asg in jl:
-            ctype = "int" if asg.is_bool else "double"
-            jac_lines.append(f"    const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
-    for a, temps, jac in zip(op.inputs, lw.jacobian_temps, lw.jacobians):
+    _emit(scheduled[1], printer, "    ", jac_lines)
+    for a, items, jac in zip(op.inputs, scheduled[2:], lw.jacobians):
         jac_lines.append(f"    if (d_{a.name} != NULL) {{")
-        for asg in temps:
-            ctype = "int" if asg.is_bool else "double"
-            jac_lines.append(f"        const {ctype} {local_name(asg.target)} = {printer.doprint(asg.expr)};")
+        _emit(items, printer, "        ", jac_lines)
         cols = a.size
         for i, row in enumerate(jac):
             for j, entry in enumerate(row):
-                jac_lines.append(f"        d_{a.name}[{i * cols + j}] = {printer.doprint(entry)};")
+                jac_lines.append(f"        d_{a.name}[{i * cols + j}] = {root(entry)};")
         jac_lines.append("    }")
     # Jacobians are written before the outputs so that outputs may alias inputs
     return lines + [f"if ({any_jac}) {{"] + jac_lines + ["}"] + out_lines
