@@ -8,6 +8,8 @@ CFLAGS   ?= -O2
 BUILD    := build/c
 CSRC     := generated/c/quatspec.c
 CHDR     := generated/c/quatspec.h
+BSRC     := generated/c/quatspec_batch.c
+BHDR     := generated/c/quatspec_batch.h
 export PYTHONHASHSEED := 0
 
 .PHONY: all setup generate check-generated build check vectors test bench clean
@@ -32,11 +34,16 @@ $(BUILD)/quatspec.o: $(CSRC) $(CHDR)
 	@mkdir -p $(BUILD)
 	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(CSRC) -o $@
 
-$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o
-	ar rcs $@ $<
+$(BUILD)/quatspec_batch.o: $(BSRC) $(BHDR) $(CHDR)
+	@mkdir -p $(BUILD)
+	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(BSRC) -o $@
 
-$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o
-	$(CC) -shared -o $@ $< -lm
+# the batch kernels ride along: the NumPy package uses libquatspec.so when it finds it
+$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
+	ar rcs $@ $^
+
+$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
+	$(CC) -shared -o $@ $^ -lm
 
 vectors: setup
 	$(PY) -m conformance.vectors

@@ -14,8 +14,21 @@ def _shape(entry):
     return tuple(entry["shape"])
 
 
-def numpy_adapter():
+def numpy_adapter(mode="native", library=C_LIBRARY):
+    """The NumPy package.  ``mode`` "native": through its compiled batch kernels, loaded
+    from ``library`` (a libquatspec.so built with quatspec_batch.c; it must match the
+    package's fingerprint); "pure": the pure-NumPy fallback (QUATSPEC_PURE_NUMPY=1)."""
     import quatspec
+    from quatspec import _native
+
+    if mode == "pure":
+        lib = None
+    else:
+        if not Path(library).exists():
+            raise SystemExit(f"{library}: not built; run `make build`")
+        lib = _native.load(library)
+        if lib is None:
+            raise SystemExit(f"{library}: no batch kernels for this package (stale build?); run `make build`")
 
     def run(doc, cases):
         fn = getattr(quatspec, doc["op"] + "_with_jacobians", None)
@@ -23,7 +36,8 @@ def numpy_adapter():
             return None
         args = [np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + _shape(a))
                 for a in doc["inputs"]]
-        res = fn(*args)
+        with _native.using(lib):
+            res = fn(*args)
         res = res if isinstance(res, tuple) else (res,)
         names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
         out = []
@@ -115,5 +129,5 @@ def casadi_adapter(kind="SX"):
     return run
 
 
-GENERATED = {"c": c_adapter, "numpy": numpy_adapter,
+GENERATED = {"c": c_adapter, "numpy": numpy_adapter, "numpy-pure": lambda: numpy_adapter("pure"),
              "casadi-sx": lambda: casadi_adapter("SX"), "casadi-mx": lambda: casadi_adapter("MX")}

@@ -1,6 +1,7 @@
 """Printing helpers shared by every target's printer: exact constants and names."""
 from __future__ import annotations
 
+import hashlib
 from fractions import Fraction
 
 import sympy as sp
@@ -49,3 +50,18 @@ def doc_lines(op):
         f"Singular points: {op.singular}.",
         f"Tolerance: {op.tolerance_eps:g} eps normwise against the spec at 60 digits.",
     ]
+
+
+def fingerprint(ops, lowered) -> str:
+    """A digest of every lowered program: the C batch library and the NumPy package that
+    loads it carry it, so a library built from another spec is never used."""
+    h = hashlib.sha256()
+    for op in ops:
+        for jac in (False, True):
+            lw = lowered[(op.name, jac)]
+            h.update(op.name.encode())
+            for a in lw.values + lw.shared_jacobian_temps + [a for t in lw.jacobian_temps for a in t]:
+                h.update(f"{a.target}={a.expr};".encode())
+            h.update(str(lw.outputs).encode())
+            h.update(str(lw.jacobians).encode())
+    return h.hexdigest()[:16]

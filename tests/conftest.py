@@ -17,10 +17,10 @@ STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wshadow", "-Wdouble-pr
 
 
 def build_c_library(out: Path, cc="cc", extra=()):
-    """Compile generated/c/quatspec.c into a shared library at ``out``."""
+    """Compile generated/c/quatspec.c and quatspec_batch.c into a shared library at ``out``."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    subprocess.run([cc, *STRICT, "-O2", "-fPIC", "-shared", *extra,
-                    str(ROOT / "generated/c/quatspec.c"), "-o", str(out), "-lm"], check=True)
+    subprocess.run([cc, *STRICT, "-O2", "-fPIC", "-shared", *extra, str(ROOT / "generated/c/quatspec.c"),
+                    str(ROOT / "generated/c/quatspec_batch.c"), "-o", str(out), "-lm"], check=True)
     return out
 
 

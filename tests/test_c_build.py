@@ -12,11 +12,12 @@ import pytest
 from conftest import ROOT, STRICT, build_c_library
 
 
+@pytest.mark.parametrize("src", ["quatspec.c", "quatspec_batch.c"])
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 @pytest.mark.parametrize("opt", ["-O0", "-O2", "-O3"])
-def test_compiles_without_warnings(cc, opt, tmp_path):
+def test_compiles_without_warnings(cc, opt, src, tmp_path):
     assert shutil.which(cc), f"{cc} is not installed (tools/setup.sh installs it with apt-get)"
-    res = subprocess.run([cc, *STRICT, opt, "-c", str(ROOT / "generated/c/quatspec.c"),
+    res = subprocess.run([cc, *STRICT, opt, "-c", str(ROOT / "generated/c" / src),
                           "-o", str(tmp_path / "q.o")], capture_output=True, text=True)
     assert res.returncode == 0 and res.stderr == "", res.stderr
 
@@ -34,6 +35,8 @@ def test_make_build_makes_both_libraries(tmp_path):
     subprocess.run(["make", "-s", "build", f"BUILD={tmp_path}/c"], cwd=ROOT, env=env, check=True)
     assert (tmp_path / "c/libquatspec.a").stat().st_size > 0
     assert (tmp_path / "c/libquatspec.so").stat().st_size > 0
+    from quatspec import _native
+    assert _native.load(tmp_path / "c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
 
 
 def test_sanitizers_over_all_vectors(tmp_path):

@@ -7,6 +7,16 @@ import pytest
 
 import quatspec as qs
 import spec
+from quatspec import _native
+
+
+@pytest.fixture(scope="module", params=["native", "pure"], autouse=True)
+def path(request, c_library):
+    """Every test here runs on both paths: the compiled batch kernels and pure NumPy."""
+    lib = _native.load(c_library) if request.param == "native" else None
+    assert (lib is None) == (request.param == "pure"), "the checked-in C does not match the package"
+    with _native.using(lib):
+        yield request.param
 
 
 def test_import_pulls_in_numpy_only():
@@ -103,3 +113,70 @@ def test_edge_inputs_raise_no_warning():
             else:
                 args.append(np.array([0.0, np.nan, np.inf, -1.0, 1e-300, 1e300, -0.0]))
         getattr(qs, name + "_with_jacobians")(*args)
+
+
+def _random_args(op, batch, rng):
+    args = []
+    for a in op.inputs:
+        if a.shape == (4,):
+            args.append(qs.random(batch, rng) * 1.3)
+        elif a.shape == (3, 3):
+            args.append(qs.to_matrix(qs.random(batch, rng)))
+        else:
+            args.append(rng.uniform(-0.9, 0.9, batch + a.shape))
+    return args
+
+
+@pytest.mark.parametrize("batch", [(), (5,), (2, 3)])
+def test_native_and_pure_paths_agree(c_library, batch):
+    """Same shapes, types and (up to libm) values from both paths, with Jacobians."""
+    lib = _native.load(c_library)
+    rng = np.random.default_rng(7)
+    for name, op in spec.OPS.items():
+        args = _random_args(op, batch, rng)
+        for fname in (name, name + "_with_jacobians"):
+            fn = getattr(qs, fname)
+            with _native.using(lib):
+                got = fn(*args)
+            with _native.using(None):
+                want = fn(*args)
+            got, want = (got, want) if isinstance(want, tuple) else ((got,), (want,))
+            assert len(got) == len(want), fname
+            for g, w in zip(got, want):
+                assert type(g) is type(w) and np.shape(g) == np.shape(w), (fname, type(g), np.shape(g), np.shape(w))
+                np.testing.assert_allclose(g, w, rtol=1e-12, atol=1e-12, equal_nan=True, err_msg=fname)
+
+
+def test_native_path_broadcasts_non_contiguous_inputs(c_library):
+    lib = _native.load(c_library)
+    q = qs.random((4, 1), 3)
+    p = np.asfortranarray(qs.random((1, 6), 4))[:, ::2]
+    with _native.using(lib):
+        got = qs.multiply(q, p)
+    with _native.using(None):
+        want = qs.multiply(q, p)
+    np.testing.assert_array_equal(got, want)  # products and sums only: the same bits
+
+
+def _child(env, code):
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={k: v for k, v in env.items() if v is not None})
+    assert res.returncode == 0, res.stdout + res.stderr
+    return res.stdout.strip()
+
+
+def test_library_lookup_and_pure_numpy_switch(c_library, tmp_path):
+    import os
+    code = ("import quatspec; from quatspec import _native; lib = _native.library();"
+            " print(quatspec.multiply([1, 0, 0, 0], [0, 1, 0, 0])[1], lib is not None)")
+    env = dict(os.environ, QUATSPEC_PURE_NUMPY=None)
+    assert _child(dict(env, QUATSPEC_LIBRARY=str(c_library)), code) == "1.0 True"
+    assert _child(dict(env, QUATSPEC_LIBRARY=str(c_library), QUATSPEC_PURE_NUMPY="1"), code) == "1.0 False"
+    assert _child(dict(env, QUATSPEC_LIBRARY=str(tmp_path / "missing.so")), code) == "1.0 False"
+    # a library of another spec (its fingerprint differs) is not used
+    src = tmp_path / "other.c"
+    src.write_text('const char *qs_batch_fingerprint(void) { return "0000000000000000"; }\n')
+    other = tmp_path / "libother.so"
+    subprocess.run(["cc", "-shared", "-fPIC", str(src), "-o", str(other)], check=True)
+    assert _native.load(other) is None
+    assert _child(dict(env, QUATSPEC_LIBRARY=str(other)), code) == "1.0 False"

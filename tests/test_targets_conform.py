@@ -9,9 +9,11 @@ from conformance.runner import check_op
 OPS = list(spec.OPS)
 
 
-@pytest.fixture(scope="module")
-def numpy_adapter():
-    return adapters.numpy_adapter()
+@pytest.fixture(scope="module", params=["native", "pure"])
+def numpy_adapter(request, c_library):
+    """Both paths of the NumPy package: its compiled batch kernels (from the checked-in C)
+    and the pure-NumPy fallback."""
+    return adapters.numpy_adapter(request.param, c_library)
 
 
 @pytest.fixture(scope="module")

@@ -27,4 +27,11 @@ if [ ${#need[@]} -gt 0 ]; then
         echo "setup: please install ${need[*]} (needed by the C tests)" >&2
     fi
 fi
+# the C library, with the batch kernels the NumPy package loads when it finds them
+# (build/c/libquatspec.so); without a compiler the package runs its pure-NumPy code
+if command -v "${CC:-cc}" >/dev/null; then
+    make -s build
+else
+    echo "setup: no C compiler: quatspec's NumPy package will use its pure-NumPy code" >&2
+fi
 echo "setup: done"

@@ -9,6 +9,8 @@ and shapes that do not broadcast raise ValueError, naming the operation and the 
 """
 import numpy as np
 
+from . import _native
+
 
 def _describe(shape):
     return "a scalar" if shape == () else "shape (..., " + ", ".join(map(str, shape)) + ")"
@@ -59,14 +61,19 @@ def pack(batch, shape, items):
 BLOCK = 8192  # elements per block: a block's temporaries stay in cache
 
 
-def blocked(kernel, batch, args):
-    """``kernel(batch, *arrays)`` over the flattened batch in blocks of BLOCK elements.
+def blocked(kernel, batch, args, native=None, outs=None):
+    """``kernel(batch, *arrays)`` over the flattened batch in blocks of BLOCK elements,
+    or the C batch kernel ``native`` (results of trailing shapes ``outs``) when the
+    compiled library is in use (see quatspec._native).
 
     Every element goes through the same elementwise operations as in one call over the
     whole batch, so the results are the same bits; only the temporaries shrink from
     batch-sized arrays (memory-bound, page-faulted on every allocation) to cache-sized
     ones.  ``args`` = ((array, trailing shape), ...), already checked by prepare.
     """
+    lib = _native.library() if native is not None else None
+    if lib is not None:
+        return _native.run(lib, native, batch, args, outs)
     n = 1
     for k in batch:
         n *= k

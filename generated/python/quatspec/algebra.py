@@ -21,7 +21,7 @@ def pure(v):
     ))
     return blocked(_pure, shape, (
         (v, (3,)),
-    ))
+    ), "qs_pure_batch", ((4,), ))
 
 
 def _pure(shape, v):
@@ -47,7 +47,7 @@ def pure_with_jacobians(v):
     ))
     return blocked(_pure_with_jacobians, shape, (
         (v, (3,)),
-    ))
+    ), "qs_pure_with_jacobians_batch", ((4,), (4, 3), ))
 
 
 def _pure_with_jacobians(shape, v):
@@ -73,7 +73,7 @@ def vec(q):
     ))
     return blocked(_vec, shape, (
         (q, (4,)),
-    ))
+    ), "qs_vec_batch", ((3,), ))
 
 
 def _vec(shape, q):
@@ -99,7 +99,7 @@ def vec_with_jacobians(q):
     ))
     return blocked(_vec_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_vec_with_jacobians_batch", ((3,), (3, 4), ))
 
 
 def _vec_with_jacobians(shape, q):
@@ -125,7 +125,7 @@ def negate(q):
     ))
     return blocked(_negate, shape, (
         (q, (4,)),
-    ))
+    ), "qs_negate_batch", ((4,), ))
 
 
 def _negate(shape, q):
@@ -152,7 +152,7 @@ def negate_with_jacobians(q):
     ))
     return blocked(_negate_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_negate_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _negate_with_jacobians(shape, q):
@@ -181,7 +181,7 @@ def add(q, p):
     return blocked(_add, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_add_batch", ((4,), ))
 
 
 def _add(shape, q, p):
@@ -214,7 +214,7 @@ def add_with_jacobians(q, p):
     return blocked(_add_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_add_with_jacobians_batch", ((4,), (4, 4), (4, 4), ))
 
 
 def _add_with_jacobians(shape, q, p):
@@ -248,7 +248,7 @@ def sub(q, p):
     return blocked(_sub, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_sub_batch", ((4,), ))
 
 
 def _sub(shape, q, p):
@@ -281,7 +281,7 @@ def sub_with_jacobians(q, p):
     return blocked(_sub_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_sub_with_jacobians_batch", ((4,), (4, 4), (4, 4), ))
 
 
 def _sub_with_jacobians(shape, q, p):
@@ -315,7 +315,7 @@ def scale(q, s):
     return blocked(_scale, shape, (
         (q, (4,)),
         (s, ()),
-    ))
+    ), "qs_scale_batch", ((4,), ))
 
 
 def _scale(shape, q, s):
@@ -344,7 +344,7 @@ def scale_with_jacobians(q, s):
     return blocked(_scale_with_jacobians, shape, (
         (q, (4,)),
         (s, ()),
-    ))
+    ), "qs_scale_with_jacobians_batch", ((4,), (4, 4), (4, 1), ))
 
 
 def _scale_with_jacobians(shape, q, s):
@@ -372,7 +372,7 @@ def conjugate(q):
     ))
     return blocked(_conjugate, shape, (
         (q, (4,)),
-    ))
+    ), "qs_conjugate_batch", ((4,), ))
 
 
 def _conjugate(shape, q):
@@ -399,7 +399,7 @@ def conjugate_with_jacobians(q):
     ))
     return blocked(_conjugate_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_conjugate_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _conjugate_with_jacobians(shape, q):
@@ -426,7 +426,7 @@ def norm(q):
     ))
     return blocked(_norm, shape, (
         (q, (4,)),
-    ))
+    ), "qs_norm_batch", ((), ))
 
 
 def _norm(shape, q):
@@ -453,7 +453,7 @@ def norm_with_jacobians(q):
     ))
     return blocked(_norm_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_norm_with_jacobians_batch", ((), (1, 4), ))
 
 
 def _norm_with_jacobians(shape, q):
@@ -483,7 +483,7 @@ def dot(q, p):
     return blocked(_dot, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_dot_batch", ((), ))
 
 
 def _dot(shape, q, p):
@@ -516,7 +516,7 @@ def dot_with_jacobians(q, p):
     return blocked(_dot_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_dot_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _dot_with_jacobians(shape, q, p):
@@ -550,7 +550,7 @@ def multiply(q, p):
     return blocked(_multiply, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_multiply_batch", ((4,), ))
 
 
 def _multiply(shape, q, p):
@@ -589,7 +589,7 @@ def multiply_with_jacobians(q, p):
     return blocked(_multiply_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_multiply_with_jacobians_batch", ((4,), (4, 4), (4, 4), ))
 
 
 def _multiply_with_jacobians(shape, q, p):
@@ -639,7 +639,7 @@ def normalize(q):
     ))
     return blocked(_normalize, shape, (
         (q, (4,)),
-    ))
+    ), "qs_normalize_batch", ((4,), ))
 
 
 def _normalize(shape, q):
@@ -667,7 +667,7 @@ def normalize_with_jacobians(q):
     ))
     return blocked(_normalize_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_normalize_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _normalize_with_jacobians(shape, q):
@@ -704,7 +704,7 @@ def inverse(q):
     ))
     return blocked(_inverse, shape, (
         (q, (4,)),
-    ))
+    ), "qs_inverse_batch", ((4,), ))
 
 
 def _inverse(shape, q):
@@ -736,7 +736,7 @@ def inverse_with_jacobians(q):
     ))
     return blocked(_inverse_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_inverse_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _inverse_with_jacobians(shape, q):

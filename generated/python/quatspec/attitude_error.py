@@ -23,7 +23,7 @@ def attitude_error_dot(q, q_ref):
     return blocked(_attitude_error_dot, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_dot_batch", ((), ))
 
 
 def _attitude_error_dot(shape, q, q_ref):
@@ -57,7 +57,7 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     return blocked(_attitude_error_dot_with_jacobians, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_dot_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _attitude_error_dot_with_jacobians(shape, q, q_ref):
@@ -93,7 +93,7 @@ def attitude_error_vec(q, q_ref):
     return blocked(_attitude_error_vec, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_vec_batch", ((3,), ))
 
 
 def _attitude_error_vec(shape, q, q_ref):
@@ -137,7 +137,7 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     return blocked(_attitude_error_vec_with_jacobians, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_vec_with_jacobians_batch", ((3,), (3, 4), (3, 4), ))
 
 
 def _attitude_error_vec_with_jacobians(shape, q, q_ref):
@@ -202,7 +202,7 @@ def attitude_error_rotvec(q, q_ref):
     return blocked(_attitude_error_rotvec, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_rotvec_batch", ((3,), ))
 
 
 def _attitude_error_rotvec(shape, q, q_ref):
@@ -273,7 +273,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     return blocked(_attitude_error_rotvec_with_jacobians, shape, (
         (q, (4,)),
         (q_ref, (4,)),
-    ))
+    ), "qs_attitude_error_rotvec_with_jacobians_batch", ((3,), (3, 4), (3, 4), ))
 
 
 def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):

@@ -21,7 +21,7 @@ def exp(q):
     ))
     return blocked(_exp, shape, (
         (q, (4,)),
-    ))
+    ), "qs_exp_batch", ((4,), ))
 
 
 def _exp(shape, q):
@@ -62,7 +62,7 @@ def exp_with_jacobians(q):
     ))
     return blocked(_exp_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_exp_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _exp_with_jacobians(shape, q):
@@ -167,7 +167,7 @@ def log(q):
     ))
     return blocked(_log, shape, (
         (q, (4,)),
-    ))
+    ), "qs_log_batch", ((4,), ))
 
 
 def _log(shape, q):
@@ -228,7 +228,7 @@ def log_with_jacobians(q):
     ))
     return blocked(_log_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_log_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _log_with_jacobians(shape, q):
@@ -378,7 +378,7 @@ def power(q, t):
     return blocked(_power, shape, (
         (q, (4,)),
         (t, ()),
-    ))
+    ), "qs_power_batch", ((4,), ))
 
 
 def _power(shape, q, t):
@@ -447,7 +447,7 @@ def power_with_jacobians(q, t):
     return blocked(_power_with_jacobians, shape, (
         (q, (4,)),
         (t, ()),
-    ))
+    ), "qs_power_with_jacobians_batch", ((4,), (4, 4), (4, 1), ))
 
 
 def _power_with_jacobians(shape, q, t):
@@ -682,7 +682,7 @@ def power_quat(q, p):
     return blocked(_power_quat, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_power_quat_batch", ((4,), ))
 
 
 def _power_quat(shape, q, p):
@@ -773,7 +773,7 @@ def power_quat_with_jacobians(q, p):
     return blocked(_power_quat_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_power_quat_with_jacobians_batch", ((4,), (4, 4), (4, 4), ))
 
 
 def _power_quat_with_jacobians(shape, q, p):

@@ -25,7 +25,7 @@ def slerp(q0, q1, t):
         (q0, (4,)),
         (q1, (4,)),
         (t, ()),
-    ))
+    ), "qs_slerp_batch", ((4,), ))
 
 
 def _slerp(shape, q0, q1, t):
@@ -116,7 +116,7 @@ def slerp_with_jacobians(q0, q1, t):
         (q0, (4,)),
         (q1, (4,)),
         (t, ()),
-    ))
+    ), "qs_slerp_with_jacobians_batch", ((4,), (4, 4), (4, 4), (4, 1), ))
 
 
 def _slerp_with_jacobians(shape, q0, q1, t):
@@ -588,7 +588,7 @@ def slerp_shortest(q0, q1, t):
         (q0, (4,)),
         (q1, (4,)),
         (t, ()),
-    ))
+    ), "qs_slerp_shortest_batch", ((4,), ))
 
 
 def _slerp_shortest(shape, q0, q1, t):
@@ -684,7 +684,7 @@ def slerp_shortest_with_jacobians(q0, q1, t):
         (q0, (4,)),
         (q1, (4,)),
         (t, ()),
-    ))
+    ), "qs_slerp_shortest_with_jacobians_batch", ((4,), (4, 4), (4, 4), (4, 1), ))
 
 
 def _slerp_shortest_with_jacobians(shape, q0, q1, t):

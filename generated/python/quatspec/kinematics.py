@@ -23,7 +23,7 @@ def qdot_body(q, omega):
     return blocked(_qdot_body, shape, (
         (q, (4,)),
         (omega, (3,)),
-    ))
+    ), "qs_qdot_body_batch", ((4,), ))
 
 
 def _qdot_body(shape, q, omega):
@@ -61,7 +61,7 @@ def qdot_body_with_jacobians(q, omega):
     return blocked(_qdot_body_with_jacobians, shape, (
         (q, (4,)),
         (omega, (3,)),
-    ))
+    ), "qs_qdot_body_with_jacobians_batch", ((4,), (4, 4), (4, 3), ))
 
 
 def _qdot_body_with_jacobians(shape, q, omega):
@@ -113,7 +113,7 @@ def qdot_world(q, omega):
     return blocked(_qdot_world, shape, (
         (q, (4,)),
         (omega, (3,)),
-    ))
+    ), "qs_qdot_world_batch", ((4,), ))
 
 
 def _qdot_world(shape, q, omega):
@@ -151,7 +151,7 @@ def qdot_world_with_jacobians(q, omega):
     return blocked(_qdot_world_with_jacobians, shape, (
         (q, (4,)),
         (omega, (3,)),
-    ))
+    ), "qs_qdot_world_with_jacobians_batch", ((4,), (4, 4), (4, 3), ))
 
 
 def _qdot_world_with_jacobians(shape, q, omega):
@@ -205,7 +205,7 @@ def omega_body(q0, q1, dt):
         (q0, (4,)),
         (q1, (4,)),
         (dt, ()),
-    ))
+    ), "qs_omega_body_batch", ((3,), ))
 
 
 def _omega_body(shape, q0, q1, dt):
@@ -246,7 +246,7 @@ def omega_body_with_jacobians(q0, q1, dt):
         (q0, (4,)),
         (q1, (4,)),
         (dt, ()),
-    ))
+    ), "qs_omega_body_with_jacobians_batch", ((3,), (3, 4), (3, 4), (3, 1), ))
 
 
 def _omega_body_with_jacobians(shape, q0, q1, dt):
@@ -313,7 +313,7 @@ def omega_world(q0, q1, dt):
         (q0, (4,)),
         (q1, (4,)),
         (dt, ()),
-    ))
+    ), "qs_omega_world_batch", ((3,), ))
 
 
 def _omega_world(shape, q0, q1, dt):
@@ -354,7 +354,7 @@ def omega_world_with_jacobians(q0, q1, dt):
         (q0, (4,)),
         (q1, (4,)),
         (dt, ()),
-    ))
+    ), "qs_omega_world_with_jacobians_batch", ((3,), (3, 4), (3, 4), (3, 1), ))
 
 
 def _omega_world_with_jacobians(shape, q0, q1, dt):
@@ -421,7 +421,7 @@ def integrate_body(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_body_batch", ((4,), ))
 
 
 def _integrate_body(shape, q, omega, dt):
@@ -474,7 +474,7 @@ def integrate_body_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_body_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_body_with_jacobians(shape, q, omega, dt):
@@ -622,7 +622,7 @@ def integrate_world(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_world_batch", ((4,), ))
 
 
 def _integrate_world(shape, q, omega, dt):
@@ -675,7 +675,7 @@ def integrate_world_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_world_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_world_with_jacobians(shape, q, omega, dt):
@@ -823,7 +823,7 @@ def integrate_euler_body(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_euler_body_batch", ((4,), ))
 
 
 def _integrate_euler_body(shape, q, omega, dt):
@@ -868,7 +868,7 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_euler_body_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_euler_body_with_jacobians(shape, q, omega, dt):
@@ -981,7 +981,7 @@ def integrate_euler_world(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_euler_world_batch", ((4,), ))
 
 
 def _integrate_euler_world(shape, q, omega, dt):
@@ -1026,7 +1026,7 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_euler_world_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_euler_world_with_jacobians(shape, q, omega, dt):
@@ -1139,7 +1139,7 @@ def integrate_rk4_body(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_rk4_body_batch", ((4,), ))
 
 
 def _integrate_rk4_body(shape, q, omega, dt):
@@ -1235,7 +1235,7 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_rk4_body_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_rk4_body_with_jacobians(shape, q, omega, dt):
@@ -1673,7 +1673,7 @@ def integrate_rk4_world(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_rk4_world_batch", ((4,), ))
 
 
 def _integrate_rk4_world(shape, q, omega, dt):
@@ -1769,7 +1769,7 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
         (q, (4,)),
         (omega, (3,)),
         (dt, ()),
-    ))
+    ), "qs_integrate_rk4_world_with_jacobians_batch", ((4,), (4, 4), (4, 3), (4, 1), ))
 
 
 def _integrate_rk4_world_with_jacobians(shape, q, omega, dt):

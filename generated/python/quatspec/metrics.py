@@ -23,7 +23,7 @@ def distance_euclidean(q, p):
     return blocked(_distance_euclidean, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_euclidean_batch", ((), ))
 
 
 def _distance_euclidean(shape, q, p):
@@ -94,7 +94,7 @@ def distance_euclidean_with_jacobians(q, p):
     return blocked(_distance_euclidean_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_euclidean_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_euclidean_with_jacobians(shape, q, p):
@@ -383,7 +383,7 @@ def distance_intrinsic(q, p):
     return blocked(_distance_intrinsic, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_intrinsic_batch", ((), ))
 
 
 def _distance_intrinsic(shape, q, p):
@@ -454,7 +454,7 @@ def distance_intrinsic_with_jacobians(q, p):
     return blocked(_distance_intrinsic_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_intrinsic_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_intrinsic_with_jacobians(shape, q, p):
@@ -746,7 +746,7 @@ def distance_inner(q, p):
     return blocked(_distance_inner, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_inner_batch", ((), ))
 
 
 def _distance_inner(shape, q, p):
@@ -813,7 +813,7 @@ def distance_inner_with_jacobians(q, p):
     return blocked(_distance_inner_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_inner_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_inner_with_jacobians(shape, q, p):

@@ -23,7 +23,7 @@ def rotate(q, v):
     return blocked(_rotate, shape, (
         (q, (4,)),
         (v, (3,)),
-    ))
+    ), "qs_rotate_batch", ((3,), ))
 
 
 def _rotate(shape, q, v):
@@ -58,7 +58,7 @@ def rotate_with_jacobians(q, v):
     return blocked(_rotate_with_jacobians, shape, (
         (q, (4,)),
         (v, (3,)),
-    ))
+    ), "qs_rotate_with_jacobians_batch", ((3,), (3, 4), (3, 3), ))
 
 
 def _rotate_with_jacobians(shape, q, v):
@@ -113,7 +113,7 @@ def to_matrix(q):
     ))
     return blocked(_to_matrix, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_matrix_batch", ((3, 3), ))
 
 
 def _to_matrix(shape, q):
@@ -152,7 +152,7 @@ def to_matrix_with_jacobians(q):
     ))
     return blocked(_to_matrix_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_matrix_with_jacobians_batch", ((3, 3), (9, 4), ))
 
 
 def _to_matrix_with_jacobians(shape, q):
@@ -197,7 +197,7 @@ def from_matrix(R):
     ))
     return blocked(_from_matrix, shape, (
         (R, (3, 3)),
-    ))
+    ), "qs_from_matrix_batch", ((4,), ))
 
 
 def _from_matrix(shape, R):
@@ -257,7 +257,7 @@ def from_matrix_with_jacobians(R):
     ))
     return blocked(_from_matrix_with_jacobians, shape, (
         (R, (3, 3)),
-    ))
+    ), "qs_from_matrix_with_jacobians_batch", ((4,), (4, 9), ))
 
 
 def _from_matrix_with_jacobians(shape, R):
@@ -406,7 +406,7 @@ def from_axis_angle(axis, angle):
     return blocked(_from_axis_angle, shape, (
         (axis, (3,)),
         (angle, ()),
-    ))
+    ), "qs_from_axis_angle_batch", ((4,), ))
 
 
 def _from_axis_angle(shape, axis, angle):
@@ -436,7 +436,7 @@ def from_axis_angle_with_jacobians(axis, angle):
     return blocked(_from_axis_angle_with_jacobians, shape, (
         (axis, (3,)),
         (angle, ()),
-    ))
+    ), "qs_from_axis_angle_with_jacobians_batch", ((4,), (4, 3), (4, 1), ))
 
 
 def _from_axis_angle_with_jacobians(shape, axis, angle):
@@ -467,7 +467,7 @@ def to_axis_angle(q):
     ))
     return blocked(_to_axis_angle, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_axis_angle_batch", ((3,), (), ))
 
 
 def _to_axis_angle(shape, q):
@@ -509,7 +509,7 @@ def to_axis_angle_with_jacobians(q):
     ))
     return blocked(_to_axis_angle_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_axis_angle_with_jacobians_batch", ((3,), (), (4, 4), ))
 
 
 def _to_axis_angle_with_jacobians(shape, q):
@@ -571,7 +571,7 @@ def from_rotvec(r):
     ))
     return blocked(_from_rotvec, shape, (
         (r, (3,)),
-    ))
+    ), "qs_from_rotvec_batch", ((4,), ))
 
 
 def _from_rotvec(shape, r):
@@ -609,7 +609,7 @@ def from_rotvec_with_jacobians(r):
     ))
     return blocked(_from_rotvec_with_jacobians, shape, (
         (r, (3,)),
-    ))
+    ), "qs_from_rotvec_with_jacobians_batch", ((4,), (4, 3), ))
 
 
 def _from_rotvec_with_jacobians(shape, r):
@@ -689,7 +689,7 @@ def to_rotvec(q):
     ))
     return blocked(_to_rotvec, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_rotvec_batch", ((3,), ))
 
 
 def _to_rotvec(shape, q):
@@ -744,7 +744,7 @@ def to_rotvec_with_jacobians(q):
     ))
     return blocked(_to_rotvec_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_to_rotvec_with_jacobians_batch", ((3,), (3, 4), ))
 
 
 def _to_rotvec_with_jacobians(shape, q):

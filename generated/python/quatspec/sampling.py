@@ -25,7 +25,7 @@ def random_uniform(r1, r2, r3):
         (r1, ()),
         (r2, ()),
         (r3, ()),
-    ))
+    ), "qs_random_uniform_batch", ((4,), ))
 
 
 def _random_uniform(shape, r1, r2, r3):
@@ -57,7 +57,7 @@ def random_uniform_with_jacobians(r1, r2, r3):
         (r1, ()),
         (r2, ()),
         (r3, ()),
-    ))
+    ), "qs_random_uniform_with_jacobians_batch", ((4,), (4, 1), (4, 1), (4, 1), ))
 
 
 def _random_uniform_with_jacobians(shape, r1, r2, r3):

@@ -7,7 +7,7 @@ import jinja2
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...printing import doc_lines, double_literal, local_name, quotient
+from ...printing import doc_lines, double_literal, fingerprint, local_name, quotient
 from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
 
 NAME = "c"
@@ -108,6 +108,24 @@ def _signature(op, jac: bool):
         parts += [f"double *d_{a.name}" for a in op.inputs]
     suffix = "_with_jacobians" if jac else ""
     return f"void {PREFIX}{op.name}{suffix}({', '.join(parts)})"
+
+
+def _batch(op, jac: bool):
+    """Signature and loop-body call of qs_<op>[_with_jacobians]_batch."""
+    parts, args = ["size_t n"], []
+    for a in op.inputs:
+        parts.append(f"const double *{a.name}")
+        args.append(f"{a.name}[i]" if a.shape == () else f"{a.name} + {a.size}*i")
+    for a in op.outputs:
+        parts.append(f"double *{a.name}")
+        args.append(f"{a.name} + i" if a.shape == () else f"{a.name} + {a.size}*i")
+    if jac:
+        for a in op.inputs:
+            parts.append(f"double *d_{a.name}")
+            args.append(f"d_{a.name} + {op.out_size * a.size}*i")
+    suffix = "_with_jacobians" if jac else ""
+    return (f"void {PREFIX}{op.name}{suffix}_batch({', '.join(parts)})",
+            f"{PREFIX}{op.name}{suffix}({', '.join(args)})")
 
 
 def _emit(items, printer, indent, lines):
@@ -218,16 +236,19 @@ def render(ops, lowered, conventions):
     for op in ops:
         for jac in (False, True):
             lw = lowered[(op.name, jac)]
+            batch_signature, batch_call = _batch(op, jac)
             funcs.append({
                 "op": op,
                 "jac": jac,
                 "signature": _signature(op, jac),
+                "batch_signature": batch_signature,
+                "batch_call": batch_call,
                 "doc": doc_lines(op),
                 "ops": lw.count_ops("jacobians" if jac else "values"),
                 "body": _body(lw, printer),
             })
-    ctx = {"funcs": funcs, "conventions": conventions}
+    ctx = {"funcs": funcs, "conventions": conventions, "fingerprint": fingerprint(ops, lowered)}
     return {
-        f"{OUT_DIR}/quatspec.h": env.get_template("quatspec.h.j2").render(ctx),
-        f"{OUT_DIR}/quatspec.c": env.get_template("quatspec.c.j2").render(ctx),
+        f"{OUT_DIR}/{name}": env.get_template(name + ".j2").render(ctx)
+        for name in ("quatspec.h", "quatspec.c", "quatspec_batch.h", "quatspec_batch.c")
     }

@@ -11,7 +11,7 @@ import jinja2
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import doc_lines, double_literal, local_name, quotient
+from ...printing import doc_lines, double_literal, fingerprint, local_name, quotient
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
@@ -149,4 +149,5 @@ def render(ops, lowered, conventions):
         groups=groups, conventions=conventions)
     files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
     files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
+    files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
     return files
