@@ -179,12 +179,26 @@ def _body(lw, printer):
             stmts += lifter.lift(e, top=False)
         return stmts
 
-    regions = [(stmts_of(lw.values, lw.outputs), list(lw.outputs))]
+    # One input: its Jacobian is wanted exactly when anything beyond the value is, so the
+    # whole function is one region (a select's arm then holds its value and Jacobian work
+    # together) behind a values-only fast path for d == NULL.  Several inputs: values,
+    # shared Jacobian temps and each input's Jacobian are separate regions, so a NULL
+    # d_<arg> still skips that input's work.
+    merge = lw.jacobians is not None and len(op.inputs) == 1
+    value_stmts = stmts_of(lw.values, lw.outputs)
+    regions = [(value_stmts, list(lw.outputs))]
+    per_input = []
     if lw.jacobians is not None:
-        regions.append((stmts_of(lw.shared_jacobian_temps, []), []))
+        shared = stmts_of(lw.shared_jacobian_temps, [])
         for temps, jac in zip(lw.jacobian_temps, lw.jacobians):
             entries = [e for row in jac for e in row]
-            regions.append((stmts_of(temps, entries), entries))
+            per_input.append((stmts_of(temps, entries), entries))
+        if not merge:
+            regions.append((shared, []))
+            regions += per_input
+        else:
+            allst = value_stmts + shared + [st for sts, _ in per_input for st in sts]
+            regions = [(allst, list(lw.outputs) + [e for _, ents in per_input for e in ents])]
     # what each region must leave behind: what its own roots and every later region read
     scheduled = []
     later = set()
@@ -199,7 +213,6 @@ def _body(lw, printer):
     def root(e):
         return printer.stmt_expr(Stmt(None, e))
 
-    _emit(scheduled[0], printer, "", lines)
     out_lines = []
     k = 0
     for a in op.outputs:
@@ -208,7 +221,24 @@ def _body(lw, printer):
             out_lines.append(f"{lhs} = {root(lw.outputs[k])};")
             k += 1
     if lw.jacobians is None:
+        _emit(scheduled[0], printer, "", lines)
         return lines + out_lines
+    if merge:
+        no_jac = " && ".join(f"d_{a.name} == NULL" for a in op.inputs)
+        lines.append(f"if ({no_jac}) {{")
+        _emit(schedule(value_stmts, set().union(*(refs(e, lifter.names) for e in lw.outputs)), lifter.names),
+              printer, "    ", lines)
+        lines += ["    " + ln for ln in out_lines] + ["    return;", "}"]
+        _emit(scheduled[0], printer, "", lines)
+        for a, jac in zip(op.inputs, lw.jacobians):
+            lines.append(f"if (d_{a.name} != NULL) {{")
+            cols = a.size
+            for i, row in enumerate(jac):
+                for j, entry in enumerate(row):
+                    lines.append(f"    d_{a.name}[{i * cols + j}] = {root(entry)};")
+            lines.append("}")
+        return lines + out_lines
+    _emit(scheduled[0], printer, "", lines)
     any_jac = " || ".join(f"d_{a.name} != NULL" for a in op.inputs)
     jac_lines = []
     _emit(scheduled[1], printer, "    ", jac_lines)
