@@ -3707,9 +3707,9 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
     const double t4 = q0_1*q1_3 - q0_3*q1_1;
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = -q0_1*q1_2 + q0_2*q1_1;
-    out[0] = ((2.0*t0 + 2.0*t3)/dt);
-    out[1] = ((2.0*t1 + 2.0*t4)/dt);
-    out[2] = ((2.0*t2 + 2.0*t5)/dt);
+    out[0] = ((2.0*(t0 + t3))/dt);
+    out[1] = ((2.0*(t1 + t4))/dt);
+    out[2] = ((2.0*(t2 + t5))/dt);
 }
 
 /* spec entry: omega_body (value and Jacobians); 66 operations */
@@ -3725,13 +3725,13 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
     const double q1_3 = q1[3];
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t3 = -q0_2*q1_3 + q0_3*q1_2;
-    const double x5 = 2.0*t0 + 2.0*t3;
+    const double x5 = 2.0*(t0 + t3);
     const double t1 = q0_0*q1_2 - q0_2*q1_0;
     const double t4 = q0_1*q1_3 - q0_3*q1_1;
-    const double x6 = 2.0*t1 + 2.0*t4;
+    const double x6 = 2.0*(t1 + t4);
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = -q0_1*q1_2 + q0_2*q1_1;
-    const double x7 = 2.0*t2 + 2.0*t5;
+    const double x7 = 2.0*(t2 + t5);
     if (d_q0 != NULL || d_q1 != NULL || d_dt != NULL) {
         const double x8 = (2.0/dt);
         if (d_q0 != NULL) {
@@ -3810,9 +3810,9 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
     const double t4 = -q0_1*q1_3 + q0_3*q1_1;
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
-    out[0] = ((2.0*t0 + 2.0*t3)/dt);
-    out[1] = ((2.0*t1 + 2.0*t4)/dt);
-    out[2] = ((2.0*t2 + 2.0*t5)/dt);
+    out[0] = ((2.0*(t0 + t3))/dt);
+    out[1] = ((2.0*(t1 + t4))/dt);
+    out[2] = ((2.0*(t2 + t5))/dt);
 }
 
 /* spec entry: omega_world (value and Jacobians); 66 operations */
@@ -3828,13 +3828,13 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
     const double q1_3 = q1[3];
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t3 = q0_2*q1_3 - q0_3*q1_2;
-    const double x5 = 2.0*t0 + 2.0*t3;
+    const double x5 = 2.0*(t0 + t3);
     const double t1 = q0_0*q1_2 - q0_2*q1_0;
     const double t4 = -q0_1*q1_3 + q0_3*q1_1;
-    const double x6 = 2.0*t1 + 2.0*t4;
+    const double x6 = 2.0*(t1 + t4);
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
-    const double x7 = 2.0*t2 + 2.0*t5;
+    const double x7 = 2.0*(t2 + t5);
     if (d_q0 != NULL || d_q1 != NULL || d_dt != NULL) {
         const double x8 = (2.0/dt);
         if (d_q0 != NULL) {
@@ -6878,7 +6878,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3])
     const double v_0 = v[0];
     const double v_1 = v[1];
     const double v_2 = v[2];
-    const double x0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2;
+    const double x0 = 2.0*(q_1*v_0 + q_2*v_1 + q_3*v_2);
     const double x1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
     const double x2 = 2.0*q_0;
     out[0] = q_1*x0 + v_0*x1 + x2*(q_2*v_2 - q_3*v_1);

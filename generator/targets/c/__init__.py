@@ -46,6 +46,16 @@ class Printer(C99CodePrinter):
             return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
         return f"pow({self._print(base)}, {self._print(ex)})"
 
+    def _print_Add(self, e, order=None):
+        # 2*a + 2*b + 2*c -> 2*(a + b + c): exact (doubling commutes with rounding) as long
+        # as no term is subnormal or overflows
+        split = [t.as_coeff_Mul() for t in e.args]
+        c = split[0][0]
+        if (len(split) > 1 and c.is_Rational and abs(c) == 2
+                and all(k == c for k, _ in split) and all(not f.is_Number for _, f in split)):
+            return f"{double_literal(c)}*({self._print(sp.Add(*[f for _, f in split]))})"
+        return super()._print_Add(e, order)
+
     def _print_Mul(self, e):
         split = quotient(e)
         if split is None:
