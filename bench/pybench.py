@@ -101,10 +101,14 @@ def run(log=print) -> dict:
     small = _data(N_HEAVY)
     qs_calls, qs_jac = _quatspec(d)
     _, qs_jac_small = _quatspec(small)
+    from quatspec import _native
+    lib = _native.library()
     res = {op: {} for op in OPS}
-    log(f"  Python: quatspec, {len(OPS)} ops and Jacobians at N = {N}")
+    log(f"  Python: quatspec ({'compiled batch kernels' if lib else 'pure NumPy'}), {len(OPS)} ops and Jacobians at N = {N}")
     for op in OPS:
         res[op]["quatspec"] = 1e9 * best(qs_calls[op]) / N
+        with _native.using(None):
+            res[op]["quatspec_pure"] = 1e9 * best(qs_calls[op]) / N
         if op == "slerp_shortest":
             res[op]["quatspec_jac"] = 1e9 * best(qs_jac_small[op]) / N_HEAVY
             res[op]["jac_n"] = N_HEAVY
@@ -127,4 +131,7 @@ def run(log=print) -> dict:
     # memory floor: read two (N,4) arrays, write one
     out = np.empty_like(d["q"])
     floor = 1e9 * best(lambda: np.add(d["q"], d["p"], out=out)) / N
-    return {"n": N, "rows": res, "missing": missing, "floor_ns": floor}
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    path = f"compiled batch kernels (`{os.path.relpath(lib._name, root)}`)" if lib else "pure NumPy (no matching libquatspec.so found)"
+    return {"n": N, "rows": res, "missing": missing, "floor_ns": floor, "path": path}

@@ -60,7 +60,7 @@ def py_section(p):
         qs = r["quatspec"]
         have = {a: r[a] for a in anchors if a in r}
         fastest = min(have.values()) if have else None
-        cells = [op, _f(qs)] + [_f(r.get(a)) for a in anchors]
+        cells = [op, _f(qs), _f(r.get("quatspec_pure"))] + [_f(r.get(a)) for a in anchors]
         cells += [_f(qs / r["rowan"], 2) if "rowan" in r else "n/a", _f(qs / fastest, 2) if fastest else "n/a",
                   f"{_f(r['quatspec_jac'])}" + ("" if r["jac_n"] == p["n"] else f" (N={r['jac_n']:.0e})"),
                   _f(r["quatspec_jac"] / qs, 2)]
@@ -77,7 +77,10 @@ def py_section(p):
         "scipy includes `Rotation.from_quat`/`as_quat` from and to raw arrays; its log/exp go through the "
         "rotation vector. numpy-quaternion's array views are free. n/a: the anchor has no elementwise version.",
         "",
-        _table(["op", "quatspec", "rowan", "scipy", "numpy-quaternion", "quatspec/rowan", "quatspec/fastest",
+        f"quatspec ran through {p.get('path', 'pure NumPy')}; the goals are judged on that column. "
+        "`quatspec pure` is the same package with QUATSPEC_PURE_NUMPY=1 (its fallback).",
+        "",
+        _table(["op", "quatspec", "quatspec pure", "rowan", "scipy", "numpy-quaternion", "quatspec/rowan", "quatspec/fastest",
                 "quatspec _with_jacobians", "jac/plain"], rows),
         "",
         f"Memory floor (read two (N,4) arrays, write one): {p['floor_ns']:.1f} ns/element." + (f"\n\nMissing:{miss}" if miss else ""),
