@@ -131,6 +131,13 @@ def schedule(stmts, live_out, lifted, known=None):
     known = known or {}
     stmts = [_known(s, known, lifted) for s in stmts]
     info = {s.sym: _arm_refs(s, lifted) for s in stmts}
+    # a statement that only fed a select now known to take the other arm is not needed
+    needed = set(live_out)
+    for s in reversed(stmts):
+        if s.sym in needed:
+            uncond, ra, rb, _ = info[s.sym]
+            needed |= uncond | ra | rb
+    stmts = [s for s in stmts if s.sym in needed]
     order = {s.sym: i for i, s in enumerate(stmts)}
     bad: set = set()  # conditions left as ?:
     while True:
