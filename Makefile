@@ -10,9 +10,14 @@ CSRC     := generated/c/quatspec.c
 CHDR     := generated/c/quatspec.h
 BSRC     := generated/c/quatspec_batch.c
 BHDR     := generated/c/quatspec_batch.h
+# the standalone C conformance runner (conformance/c_runner) and its generated dispatch table
+RUNNER   := $(BUILD)/qs_conformance
+RSRC     := conformance/c_runner/runner.c generated/c/quatspec_dispatch.c
+RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
+SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build check vectors test bench clean
+.PHONY: all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
 
 all: setup generate build check
 
@@ -28,7 +33,21 @@ generate: setup
 check-generated: setup
 	$(PY) -m generator --check --quiet
 
-build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so
+build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so $(RUNNER)
+
+c-runner: $(RUNNER)
+
+$(RUNNER): $(RSRC) $(RHDR) $(BUILD)/libquatspec.a
+	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c $(RSRC) $(BUILD)/libquatspec.a -lm -o $@
+
+# the runner and the library together under AddressSanitizer + UBSan (make test runs it);
+# SAN_CC picks the compiler (gcc or clang)
+SAN_CC ?= $(CC)
+c-runner-sanitize: $(BUILD)/sanitize-$(notdir $(SAN_CC))/qs_conformance
+
+$(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
+	@mkdir -p $(dir $@)
+	$* $(CSTD) $(SANITIZE) -Igenerated/c $(RSRC) $(CSRC) -lm -o $@
 
 $(BUILD)/quatspec.o: $(CSRC) $(CHDR)
 	@mkdir -p $(BUILD)
@@ -45,6 +64,18 @@ $(BUILD)/libquatspec.a: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
 $(BUILD)/libquatspec.so: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
 	$(CC) -shared -o $@ $^ -lm
 
+# Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
+CXX ?= g++
+eigen-adapter: build/eigen_adapter
+
+build/eigen_adapter: conformance/eigen_adapter/eigen_adapter.cpp
+	@mkdir -p build
+	$(CXX) -std=c++17 -O2 -Wall -Wextra -I/usr/include/eigen3 $< -o $@
+
+# how rowan, scipy, numpy-quaternion and Eigen fare against the vectors (committed)
+conformance-report: setup eigen-adapter
+	$(PY) -m conformance.verify --report docs/conformance-report.md
+
 vectors: setup
 	$(PY) -m conformance.vectors
 
@@ -54,9 +85,32 @@ check: setup build
 # pytest exits 5 when it collected no test; that is a failure, not a pass
 test: setup
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
+	$(MAKE) --no-print-directory fuzz-short
 
 bench: setup build
 	$(PY) -m bench
 
 clean:
 	rm -rf build
+
+# Fuzzing (issue 6): a libFuzzer target over every generated C function under ASan+UBSan
+# (invariants: no crash, no sanitizer report, finite outputs on each op's domain), then a
+# bounded differential run of C against NumPy.  FUZZ_SECONDS bounds each half.
+FUZZ_SECONDS ?= 30
+FUZZ_BIN := build/fuzz/harness
+
+$(FUZZ_BIN): $(CSRC) $(CHDR) fuzz/make_harness.py
+	@mkdir -p build/fuzz
+	@command -v clang >/dev/null || { echo "fuzz: needs clang with libFuzzer (apt-get install clang libclang-rt-14-dev)"; exit 1; }
+	PYTHONPATH=.:generated/python $(PY) fuzz/make_harness.py build/fuzz/harness.c
+	clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Igenerated/c \
+	    build/fuzz/harness.c $(CSRC) -o $@ -lm
+
+fuzz: $(FUZZ_BIN) build
+	mkdir -p build/fuzz/corpus
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=257 build/fuzz/corpus fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds $(FUZZ_SECONDS)
+
+fuzz-short: $(FUZZ_BIN) build
+	$(FUZZ_BIN) -runs=20000 -max_len=257 fuzz/corpus
+	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5

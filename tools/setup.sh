@@ -13,18 +13,23 @@ fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -e '.[dev]'
 
-# clang (second compiler for the warning check and sanitizers) and valgrind; Debian only,
+# clang (second compiler for the warning check and sanitizers), valgrind, g++ and Eigen; Debian only,
 # and only as root: elsewhere install them yourself or the tests that need them fail.
 need=()
 command -v clang >/dev/null || need+=(clang)
 command -v valgrind >/dev/null || need+=(valgrind)
+# libFuzzer's runtime for `make fuzz` / `make fuzz-short` (Debian ships it apart from clang)
+if command -v dpkg >/dev/null && ! dpkg -s libclang-rt-14-dev >/dev/null 2>&1; then need+=(libclang-rt-14-dev); fi
+command -v g++ >/dev/null || need+=(g++)
+# Eigen 3.4 headers for the verify adapter conformance/eigen_adapter
+[ -e /usr/include/eigen3/Eigen/Geometry ] || need+=(libeigen3-dev)
 if [ ${#need[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
         echo "setup: installing ${need[*]}"
         apt-get update -qq >/dev/null
         DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
     else
-        echo "setup: please install ${need[*]} (needed by the C tests)" >&2
+        echo "setup: please install ${need[*]} (needed by the C tests and the Eigen verify adapter)" >&2
     fi
 fi
 # the C library, with the batch kernels the NumPy package loads when it finds them

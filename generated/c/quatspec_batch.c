@@ -9,7 +9,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "96b1181dc23220d1";
+    return "b49bd7c9fac65f6e";
 }
 
 /* spec entry: pure (value), batched */

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-FINGERPRINT = "96b1181dc23220d1"
+FINGERPRINT = "b49bd7c9fac65f6e"
 
 _UNSET = object()
 _found = _UNSET  # the library found by the search, or None; searched once, on first use

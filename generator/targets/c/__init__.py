@@ -287,8 +287,12 @@ def render(ops, lowered, conventions):
                 "ops": lw.count_ops("jacobians" if jac else "values"),
                 "body": _body(lw, printer),
             })
-    ctx = {"funcs": funcs, "conventions": conventions, "fingerprint": fingerprint(ops, lowered)}
+    ctx = {"funcs": funcs, "conventions": conventions, "prefix": PREFIX,
+           "fingerprint": fingerprint(ops, lowered)}
+    # quatspec_dispatch.{h,c}: by-name table of uniform wrappers for the conformance C
+    # runner (not in the library); quatspec_batch.{h,c}: the batch kernels (in the library)
     return {
         f"{OUT_DIR}/{name}": env.get_template(name + ".j2").render(ctx)
-        for name in ("quatspec.h", "quatspec.c", "quatspec_batch.h", "quatspec_batch.c")
+        for name in ("quatspec.h", "quatspec.c", "quatspec_dispatch.h", "quatspec_dispatch.c",
+                     "quatspec_batch.h", "quatspec_batch.c")
     }
