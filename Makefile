@@ -8,6 +8,8 @@ CFLAGS   ?= -O2
 BUILD    := build/c
 CSRC     := generated/c/quatspec.c
 CHDR     := generated/c/quatspec.h
+BSRC     := generated/c/quatspec_batch.c
+BHDR     := generated/c/quatspec_batch.h
 # the standalone C conformance runner (conformance/c_runner) and its generated dispatch table
 RUNNER   := $(BUILD)/qs_conformance
 RSRC     := conformance/c_runner/runner.c generated/c/quatspec_dispatch.c
@@ -51,11 +53,16 @@ $(BUILD)/quatspec.o: $(CSRC) $(CHDR)
 	@mkdir -p $(BUILD)
 	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(CSRC) -o $@
 
-$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o
-	ar rcs $@ $<
+$(BUILD)/quatspec_batch.o: $(BSRC) $(BHDR) $(CHDR)
+	@mkdir -p $(BUILD)
+	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(BSRC) -o $@
 
-$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o
-	$(CC) -shared -o $@ $< -lm
+# the batch kernels ride along: the NumPy package uses libquatspec.so when it finds it
+$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
+	ar rcs $@ $^
+
+$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
+	$(CC) -shared -o $@ $^ -lm
 
 # Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
 CXX ?= g++

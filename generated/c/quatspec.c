@@ -25,21 +25,26 @@ void qs_pure_with_jacobians(const double v[3], double out[4], double *d_v)
     const double v_0 = v[0];
     const double v_1 = v[1];
     const double v_2 = v[2];
+    if (d_v == NULL) {
+        out[0] = 0.0;
+        out[1] = v_0;
+        out[2] = v_1;
+        out[3] = v_2;
+        return;
+    }
     if (d_v != NULL) {
-        if (d_v != NULL) {
-            d_v[0] = 0.0;
-            d_v[1] = 0.0;
-            d_v[2] = 0.0;
-            d_v[3] = 1.0;
-            d_v[4] = 0.0;
-            d_v[5] = 0.0;
-            d_v[6] = 0.0;
-            d_v[7] = 1.0;
-            d_v[8] = 0.0;
-            d_v[9] = 0.0;
-            d_v[10] = 0.0;
-            d_v[11] = 1.0;
-        }
+        d_v[0] = 0.0;
+        d_v[1] = 0.0;
+        d_v[2] = 0.0;
+        d_v[3] = 1.0;
+        d_v[4] = 0.0;
+        d_v[5] = 0.0;
+        d_v[6] = 0.0;
+        d_v[7] = 1.0;
+        d_v[8] = 0.0;
+        d_v[9] = 0.0;
+        d_v[10] = 0.0;
+        d_v[11] = 1.0;
     }
     out[0] = 0.0;
     out[1] = v_0;
@@ -64,21 +69,25 @@ void qs_vec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        out[0] = q_1;
+        out[1] = q_2;
+        out[2] = q_3;
+        return;
+    }
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            d_q[0] = 0.0;
-            d_q[1] = 1.0;
-            d_q[2] = 0.0;
-            d_q[3] = 0.0;
-            d_q[4] = 0.0;
-            d_q[5] = 0.0;
-            d_q[6] = 1.0;
-            d_q[7] = 0.0;
-            d_q[8] = 0.0;
-            d_q[9] = 0.0;
-            d_q[10] = 0.0;
-            d_q[11] = 1.0;
-        }
+        d_q[0] = 0.0;
+        d_q[1] = 1.0;
+        d_q[2] = 0.0;
+        d_q[3] = 0.0;
+        d_q[4] = 0.0;
+        d_q[5] = 0.0;
+        d_q[6] = 1.0;
+        d_q[7] = 0.0;
+        d_q[8] = 0.0;
+        d_q[9] = 0.0;
+        d_q[10] = 0.0;
+        d_q[11] = 1.0;
     }
     out[0] = q_1;
     out[1] = q_2;
@@ -105,25 +114,30 @@ void qs_negate_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        out[0] = -q_0;
+        out[1] = -q_1;
+        out[2] = -q_2;
+        out[3] = -q_3;
+        return;
+    }
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            d_q[0] = -1.0;
-            d_q[1] = 0.0;
-            d_q[2] = 0.0;
-            d_q[3] = 0.0;
-            d_q[4] = 0.0;
-            d_q[5] = -1.0;
-            d_q[6] = 0.0;
-            d_q[7] = 0.0;
-            d_q[8] = 0.0;
-            d_q[9] = 0.0;
-            d_q[10] = -1.0;
-            d_q[11] = 0.0;
-            d_q[12] = 0.0;
-            d_q[13] = 0.0;
-            d_q[14] = 0.0;
-            d_q[15] = -1.0;
-        }
+        d_q[0] = -1.0;
+        d_q[1] = 0.0;
+        d_q[2] = 0.0;
+        d_q[3] = 0.0;
+        d_q[4] = 0.0;
+        d_q[5] = -1.0;
+        d_q[6] = 0.0;
+        d_q[7] = 0.0;
+        d_q[8] = 0.0;
+        d_q[9] = 0.0;
+        d_q[10] = -1.0;
+        d_q[11] = 0.0;
+        d_q[12] = 0.0;
+        d_q[13] = 0.0;
+        d_q[14] = 0.0;
+        d_q[15] = -1.0;
     }
     out[0] = -q_0;
     out[1] = -q_1;
@@ -347,25 +361,30 @@ void qs_conjugate_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        out[0] = q_0;
+        out[1] = -q_1;
+        out[2] = -q_2;
+        out[3] = -q_3;
+        return;
+    }
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            d_q[0] = 1.0;
-            d_q[1] = 0.0;
-            d_q[2] = 0.0;
-            d_q[3] = 0.0;
-            d_q[4] = 0.0;
-            d_q[5] = -1.0;
-            d_q[6] = 0.0;
-            d_q[7] = 0.0;
-            d_q[8] = 0.0;
-            d_q[9] = 0.0;
-            d_q[10] = -1.0;
-            d_q[11] = 0.0;
-            d_q[12] = 0.0;
-            d_q[13] = 0.0;
-            d_q[14] = 0.0;
-            d_q[15] = -1.0;
-        }
+        d_q[0] = 1.0;
+        d_q[1] = 0.0;
+        d_q[2] = 0.0;
+        d_q[3] = 0.0;
+        d_q[4] = 0.0;
+        d_q[5] = -1.0;
+        d_q[6] = 0.0;
+        d_q[7] = 0.0;
+        d_q[8] = 0.0;
+        d_q[9] = 0.0;
+        d_q[10] = -1.0;
+        d_q[11] = 0.0;
+        d_q[12] = 0.0;
+        d_q[13] = 0.0;
+        d_q[14] = 0.0;
+        d_q[15] = -1.0;
     }
     out[0] = q_0;
     out[1] = -q_1;
@@ -390,14 +409,17 @@ void qs_norm_with_jacobians(const double q[4], double *out, double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        *out = x0;
+        return;
+    }
     const double x0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            d_q[0] = (q_0/x0);
-            d_q[1] = (q_1/x0);
-            d_q[2] = (q_2/x0);
-            d_q[3] = (q_3/x0);
-        }
+        d_q[0] = (q_0/x0);
+        d_q[1] = (q_1/x0);
+        d_q[2] = (q_2/x0);
+        d_q[3] = (q_3/x0);
     }
     *out = x0;
 }
@@ -561,35 +583,42 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        const double t0 = x0;
+        out[0] = (q_0/t0);
+        out[1] = (q_1/t0);
+        out[2] = (q_2/t0);
+        out[3] = (q_3/t0);
+        return;
+    }
     const double x0 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     const double t0 = x0;
+    const double x4 = (q_0/t0/t0);
+    const double t0_d0 = (q_0/x0);
+    const double t0_d1 = (q_1/x0);
+    const double t0_d2 = (q_2/x0);
+    const double t0_d3 = (q_3/x0);
+    const double x5 = (q_1/t0/t0);
+    const double x6 = (q_2/t0/t0);
+    const double x7 = (q_3/t0/t0);
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x4 = (q_0/t0/t0);
-            const double t0_d0 = (q_0/x0);
-            const double t0_d1 = (q_1/x0);
-            const double t0_d2 = (q_2/x0);
-            const double t0_d3 = (q_3/x0);
-            const double x5 = (q_1/t0/t0);
-            const double x6 = (q_2/t0/t0);
-            const double x7 = (q_3/t0/t0);
-            d_q[0] = -t0_d0*x4 + (1.0/(t0));
-            d_q[1] = -t0_d1*x4;
-            d_q[2] = -t0_d2*x4;
-            d_q[3] = -t0_d3*x4;
-            d_q[4] = -t0_d0*x5;
-            d_q[5] = -t0_d1*x5 + (1.0/(t0));
-            d_q[6] = -t0_d2*x5;
-            d_q[7] = -t0_d3*x5;
-            d_q[8] = -t0_d0*x6;
-            d_q[9] = -t0_d1*x6;
-            d_q[10] = -t0_d2*x6 + (1.0/(t0));
-            d_q[11] = -t0_d3*x6;
-            d_q[12] = -t0_d0*x7;
-            d_q[13] = -t0_d1*x7;
-            d_q[14] = -t0_d2*x7;
-            d_q[15] = -t0_d3*x7 + (1.0/(t0));
-        }
+        d_q[0] = -t0_d0*x4 + (1.0/(t0));
+        d_q[1] = -t0_d1*x4;
+        d_q[2] = -t0_d2*x4;
+        d_q[3] = -t0_d3*x4;
+        d_q[4] = -t0_d0*x5;
+        d_q[5] = -t0_d1*x5 + (1.0/(t0));
+        d_q[6] = -t0_d2*x5;
+        d_q[7] = -t0_d3*x5;
+        d_q[8] = -t0_d0*x6;
+        d_q[9] = -t0_d1*x6;
+        d_q[10] = -t0_d2*x6 + (1.0/(t0));
+        d_q[11] = -t0_d3*x6;
+        d_q[12] = -t0_d0*x7;
+        d_q[13] = -t0_d1*x7;
+        d_q[14] = -t0_d2*x7;
+        d_q[15] = -t0_d3*x7 + (1.0/(t0));
     }
     out[0] = (q_0/t0);
     out[1] = (q_1/t0);
@@ -606,16 +635,28 @@ void qs_inverse(const double q[4], double out[4])
     const double q_3 = q[3];
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
-    const double t1 = ((x0) ? (1.0) : (q_0));
-    const double t2 = ((x0) ? (0.0) : (q_1));
-    const double t3 = ((x0) ? (0.0) : (q_2));
-    const double t4 = ((x0) ? (0.0) : (q_3));
-    const double t5 = hypot(hypot(t1, t2), hypot(t3, t4));
-    const double t6 = (((!x0)) ? (1.0) : (t0));
-    out[0] = ((x0) ? ((q_0/t6)) : ((q_0/t5/t5)));
-    out[1] = ((x0) ? (((-q_1)/t6)) : (((-q_1)/t5/t5)));
-    out[2] = ((x0) ? (((-q_2)/t6)) : (((-q_2)/t5/t5)));
-    out[3] = ((x0) ? (((-q_3)/t6)) : (((-q_3)/t5/t5)));
+    double w0, w1, w2, w3;
+    if (x0) {
+        const double t6 = (((!x0)) ? (1.0) : (t0));
+        w0 = (q_0/t6);
+        w1 = ((-q_1)/t6);
+        w2 = ((-q_2)/t6);
+        w3 = ((-q_3)/t6);
+    } else {
+        const double t1 = q_0;
+        const double t2 = q_1;
+        const double t3 = q_2;
+        const double t4 = q_3;
+        const double t5 = hypot(hypot(t1, t2), hypot(t3, t4));
+        w0 = (q_0/t5/t5);
+        w1 = ((-q_1)/t5/t5);
+        w2 = ((-q_2)/t5/t5);
+        w3 = ((-q_3)/t5/t5);
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
 }
 
 /* spec entry: inverse (value and Jacobians); 146 operations */
@@ -625,6 +666,35 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
+        double w0, w1, w2, w3;
+        if (x0) {
+            const int x2 = (!x0);
+            const double t6 = ((x2) ? (1.0) : (t0));
+            w0 = (q_0/t6);
+            w1 = ((-q_1)/t6);
+            w2 = ((-q_2)/t6);
+            w3 = ((-q_3)/t6);
+        } else {
+            const double t1 = q_0;
+            const double t2 = q_1;
+            const double t3 = q_2;
+            const double t4 = q_3;
+            const double x1 = hypot(hypot(t1, t2), hypot(t3, t4));
+            const double t5 = x1;
+            w0 = (q_0/t5/t5);
+            w1 = ((-q_1)/t5/t5);
+            w2 = ((-q_2)/t5/t5);
+            w3 = ((-q_3)/t5/t5);
+        }
+        out[0] = w0;
+        out[1] = w1;
+        out[2] = w2;
+        out[3] = w3;
+        return;
+    }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x0 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
     const double t1 = ((x0) ? (1.0) : (q_0));
@@ -635,61 +705,64 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t5 = x1;
     const int x2 = (!x0);
     const double t6 = ((x2) ? (1.0) : (t0));
+    const double w0 = ((x0) ? ((q_0/t6)) : ((q_0/t5/t5)));
+    const double w1 = ((x0) ? (((-q_1)/t6)) : (((-q_1)/t5/t5)));
+    const double w2 = ((x0) ? (((-q_2)/t6)) : (((-q_2)/t5/t5)));
+    const double w3 = ((x0) ? (((-q_3)/t6)) : (((-q_3)/t5/t5)));
+    const double x3 = 2.0*q_0;
+    const double x13 = ((x0) ? (0.0) : (((-x3)/t5/t5/t5)));
+    const double x15 = ((x0) ? (((-q_0)/t6/t6)) : (0.0));
+    const double x7 = ((x0) ? (0.0) : (1.0));
+    const double t1_d0 = x7;
+    const double t5_d0 = ((t1*t1_d0)/x1);
+    const double x9 = ((x2) ? (0.0) : (1.0));
+    const double t0_d0 = x3;
+    const double t6_d0 = t0_d0*x9;
+    const double t2_d1 = x7;
+    const double t5_d1 = ((t2*t2_d1)/x1);
+    const double x4 = 2.0*q_1;
+    const double t0_d1 = x4;
+    const double t6_d1 = t0_d1*x9;
+    const double t3_d2 = x7;
+    const double t5_d2 = ((t3*t3_d2)/x1);
+    const double x5 = 2.0*q_2;
+    const double t0_d2 = x5;
+    const double t6_d2 = t0_d2*x9;
+    const double t4_d3 = x7;
+    const double t5_d3 = ((t4*t4_d3)/x1);
+    const double x6 = 2.0*q_3;
+    const double t0_d3 = x6;
+    const double t6_d3 = t0_d3*x9;
+    const double x16 = ((x0) ? (0.0) : ((x4/t5/t5/t5)));
+    const double x17 = ((x0) ? ((q_1/t6/t6)) : (0.0));
+    const double x18 = ((x0) ? (((-1.0)/t6)) : (((-1.0)/t5/t5)));
+    const double x19 = ((x0) ? (0.0) : ((x5/t5/t5/t5)));
+    const double x20 = ((x0) ? ((q_2/t6/t6)) : (0.0));
+    const double x21 = ((x0) ? (0.0) : ((x6/t5/t5/t5)));
+    const double x22 = ((x0) ? ((q_3/t6/t6)) : (0.0));
+    const double w4 = ((x0) ? ((1.0/(t6))) : ((1.0/(t5*t5))));
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x3 = 2.0*q_0;
-            const double x13 = ((x0) ? (0.0) : (((-x3)/t5/t5/t5)));
-            const double x15 = ((x0) ? (((-q_0)/t6/t6)) : (0.0));
-            const double x7 = ((x0) ? (0.0) : (1.0));
-            const double t1_d0 = x7;
-            const double t5_d0 = ((t1*t1_d0)/x1);
-            const double x9 = ((x2) ? (0.0) : (1.0));
-            const double t0_d0 = x3;
-            const double t6_d0 = t0_d0*x9;
-            const double t2_d1 = x7;
-            const double t5_d1 = ((t2*t2_d1)/x1);
-            const double x4 = 2.0*q_1;
-            const double t0_d1 = x4;
-            const double t6_d1 = t0_d1*x9;
-            const double t3_d2 = x7;
-            const double t5_d2 = ((t3*t3_d2)/x1);
-            const double x5 = 2.0*q_2;
-            const double t0_d2 = x5;
-            const double t6_d2 = t0_d2*x9;
-            const double t4_d3 = x7;
-            const double t5_d3 = ((t4*t4_d3)/x1);
-            const double x6 = 2.0*q_3;
-            const double t0_d3 = x6;
-            const double t6_d3 = t0_d3*x9;
-            const double x16 = ((x0) ? (0.0) : ((x4/t5/t5/t5)));
-            const double x17 = ((x0) ? ((q_1/t6/t6)) : (0.0));
-            const double x18 = ((x0) ? (((-1.0)/t6)) : (((-1.0)/t5/t5)));
-            const double x19 = ((x0) ? (0.0) : ((x5/t5/t5/t5)));
-            const double x20 = ((x0) ? ((q_2/t6/t6)) : (0.0));
-            const double x21 = ((x0) ? (0.0) : ((x6/t5/t5/t5)));
-            const double x22 = ((x0) ? ((q_3/t6/t6)) : (0.0));
-            d_q[0] = t5_d0*x13 + t6_d0*x15 + ((x0) ? ((1.0/(t6))) : ((1.0/(t5*t5))));
-            d_q[1] = t5_d1*x13 + t6_d1*x15;
-            d_q[2] = t5_d2*x13 + t6_d2*x15;
-            d_q[3] = t5_d3*x13 + t6_d3*x15;
-            d_q[4] = t5_d0*x16 + t6_d0*x17;
-            d_q[5] = t5_d1*x16 + t6_d1*x17 + x18;
-            d_q[6] = t5_d2*x16 + t6_d2*x17;
-            d_q[7] = t5_d3*x16 + t6_d3*x17;
-            d_q[8] = t5_d0*x19 + t6_d0*x20;
-            d_q[9] = t5_d1*x19 + t6_d1*x20;
-            d_q[10] = t5_d2*x19 + t6_d2*x20 + x18;
-            d_q[11] = t5_d3*x19 + t6_d3*x20;
-            d_q[12] = t5_d0*x21 + t6_d0*x22;
-            d_q[13] = t5_d1*x21 + t6_d1*x22;
-            d_q[14] = t5_d2*x21 + t6_d2*x22;
-            d_q[15] = t5_d3*x21 + t6_d3*x22 + x18;
-        }
+        d_q[0] = t5_d0*x13 + t6_d0*x15 + w4;
+        d_q[1] = t5_d1*x13 + t6_d1*x15;
+        d_q[2] = t5_d2*x13 + t6_d2*x15;
+        d_q[3] = t5_d3*x13 + t6_d3*x15;
+        d_q[4] = t5_d0*x16 + t6_d0*x17;
+        d_q[5] = t5_d1*x16 + t6_d1*x17 + x18;
+        d_q[6] = t5_d2*x16 + t6_d2*x17;
+        d_q[7] = t5_d3*x16 + t6_d3*x17;
+        d_q[8] = t5_d0*x19 + t6_d0*x20;
+        d_q[9] = t5_d1*x19 + t6_d1*x20;
+        d_q[10] = t5_d2*x19 + t6_d2*x20 + x18;
+        d_q[11] = t5_d3*x19 + t6_d3*x20;
+        d_q[12] = t5_d0*x21 + t6_d0*x22;
+        d_q[13] = t5_d1*x21 + t6_d1*x22;
+        d_q[14] = t5_d2*x21 + t6_d2*x22;
+        d_q[15] = t5_d3*x21 + t6_d3*x22 + x18;
     }
-    out[0] = ((x0) ? ((q_0/t6)) : ((q_0/t5/t5)));
-    out[1] = ((x0) ? (((-q_1)/t6)) : (((-q_1)/t5/t5)));
-    out[2] = ((x0) ? (((-q_2)/t6)) : (((-q_2)/t5/t5)));
-    out[3] = ((x0) ? (((-q_3)/t6)) : (((-q_3)/t5/t5)));
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
 }
 
 /* spec entry: exp (value); 70 operations */
@@ -702,13 +775,19 @@ void qs_exp(const double q[4], double out[4])
     const double x1 = exp(q_0);
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x0 = (t0 < 0.1);
-    const double t1 = ((x0) ? (1.0) : (q_1));
-    const double t2 = ((x0) ? (0.0) : (q_2));
-    const double t3 = ((x0) ? (0.0) : (q_3));
-    const double t4 = hypot(hypot(t1, t2), t3);
-    const double t5 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t4)));
+    double t5, t6;
+    if (x0) {
+        t5 = -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t6 = -t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t1 = q_1;
+        const double t2 = q_2;
+        const double t3 = q_3;
+        const double t4 = hypot(hypot(t1, t2), t3);
+        t5 = cos(t4);
+        t6 = (sin(t4)/t4);
+    }
     const double t10 = t5*x1;
-    const double t6 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(-t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t4)/t4)));
     const double t7 = t6*q_1;
     const double t11 = t7*x1;
     const double t8 = t6*q_2;
@@ -728,6 +807,54 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x17 = exp(q_0);
+        const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const int x0 = (t0 < 0.1);
+        double t5, t6;
+        if (x0) {
+            const double x2 = t0*(1.1470745597729725e-11 - 4.779477332387385e-14*t0);
+            const double x3 = t0*(2.08767569878681e-09 - x2);
+            const double x4 = t0*(2.755731922398589e-07 - x3);
+            const double x5 = t0*(2.48015873015873e-05 - x4);
+            const double x6 = t0*(0.001388888888888889 - x5);
+            const double x7 = t0*(0.041666666666666664 - x6);
+            const double x9 = t0*(7.647163731819816e-13 - 2.8114572543455206e-15*t0);
+            const double x10 = t0*(1.6059043836821613e-10 - x9);
+            const double x11 = t0*(2.505210838544172e-08 - x10);
+            const double x12 = t0*(2.7557319223985893e-06 - x11);
+            const double x13 = t0*(0.0001984126984126984 - x12);
+            const double x14 = t0*(0.008333333333333333 - x13);
+            t5 = -t0*(0.5 - x7) + 1.0;
+            t6 = -t0*(0.16666666666666666 - x14) + 1.0;
+        } else {
+            const double t1 = q_1;
+            const double t2 = q_2;
+            const double t3 = q_3;
+            const double x1 = hypot(hypot(t1, t2), t3);
+            const double t4 = x1;
+            const double x8 = cos(t4);
+            const double x16 = sin(t4);
+            t5 = x8;
+            t6 = (x16/t4);
+        }
+        const double x18 = t5*x17;
+        const double t10 = x18;
+        const double t7 = t6*q_1;
+        const double x19 = t7*x17;
+        const double t11 = x19;
+        const double t8 = t6*q_2;
+        const double x20 = t8*x17;
+        const double t12 = x20;
+        const double t9 = t6*q_3;
+        const double x21 = t9*x17;
+        const double t13 = x21;
+        out[0] = t10;
+        out[1] = t11;
+        out[2] = t12;
+        out[3] = t13;
+        return;
+    }
     const double x17 = exp(q_0);
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int x0 = (t0 < 0.1);
@@ -763,70 +890,68 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t9 = t6*q_3;
     const double x21 = t9*x17;
     const double t13 = x21;
+    const double t10_d0 = x18;
+    const double x24 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((9.55895466477477e-14)*t0 - 1.1470745597729725e-11) + x2 - 2.08767569878681e-09) + x3 - 2.755731922398589e-07) + x4 - 2.48015873015873e-05) + x5 - 0.001388888888888889) + x6 - 0.041666666666666664) + x7 - 0.5) : (0.0));
+    const double x25 = ((x0) ? (0.0) : (-x16));
+    const double t0_d1 = 2.0*q_1;
+    const double x22 = ((x0) ? (0.0) : (1.0));
+    const double t1_d1 = x22;
+    const double t4_d1 = ((t1*t1_d1)/x1);
+    const double t5_d1 = t0_d1*x24 + t4_d1*x25;
+    const double t10_d1 = t5_d1*x17;
+    const double t0_d2 = 2.0*q_2;
+    const double t2_d2 = x22;
+    const double t4_d2 = ((t2*t2_d2)/x1);
+    const double t5_d2 = t0_d2*x24 + t4_d2*x25;
+    const double t10_d2 = t5_d2*x17;
+    const double t0_d3 = 2.0*q_3;
+    const double t3_d3 = x22;
+    const double t4_d3 = ((t3*t3_d3)/x1);
+    const double t5_d3 = t0_d3*x24 + t4_d3*x25;
+    const double t10_d3 = t5_d3*x17;
+    const double t11_d0 = x19;
+    const double x26 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((5.622914508691041e-15)*t0 - 7.647163731819816e-13) + x9 - 1.6059043836821613e-10) + x10 - 2.505210838544172e-08) + x11 - 2.7557319223985893e-06) + x12 - 0.0001984126984126984) + x13 - 0.008333333333333333) + x14 - 0.16666666666666666) : (0.0));
+    const double x27 = ((x0) ? (0.0) : ((x8/t4) + ((-x16)/t4/t4)));
+    const double t6_d1 = t0_d1*x26 + t4_d1*x27;
+    const double t7_d1 = t6 + t6_d1*q_1;
+    const double t11_d1 = t7_d1*x17;
+    const double t6_d2 = t0_d2*x26 + t4_d2*x27;
+    const double t7_d2 = t6_d2*q_1;
+    const double t11_d2 = t7_d2*x17;
+    const double t6_d3 = t0_d3*x26 + t4_d3*x27;
+    const double t7_d3 = t6_d3*q_1;
+    const double t11_d3 = t7_d3*x17;
+    const double t12_d0 = x20;
+    const double t8_d1 = t6_d1*q_2;
+    const double t12_d1 = t8_d1*x17;
+    const double t8_d2 = t6 + t6_d2*q_2;
+    const double t12_d2 = t8_d2*x17;
+    const double t8_d3 = t6_d3*q_2;
+    const double t12_d3 = t8_d3*x17;
+    const double t13_d0 = x21;
+    const double t9_d1 = t6_d1*q_3;
+    const double t13_d1 = t9_d1*x17;
+    const double t9_d2 = t6_d2*q_3;
+    const double t13_d2 = t9_d2*x17;
+    const double t9_d3 = t6 + t6_d3*q_3;
+    const double t13_d3 = t9_d3*x17;
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double t10_d0 = x18;
-            const double x24 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((9.55895466477477e-14)*t0 - 1.1470745597729725e-11) + x2 - 2.08767569878681e-09) + x3 - 2.755731922398589e-07) + x4 - 2.48015873015873e-05) + x5 - 0.001388888888888889) + x6 - 0.041666666666666664) + x7 - 0.5) : (0.0));
-            const double x25 = ((x0) ? (0.0) : (-x16));
-            const double t0_d1 = 2.0*q_1;
-            const double x22 = ((x0) ? (0.0) : (1.0));
-            const double t1_d1 = x22;
-            const double t4_d1 = ((t1*t1_d1)/x1);
-            const double t5_d1 = t0_d1*x24 + t4_d1*x25;
-            const double t10_d1 = t5_d1*x17;
-            const double t0_d2 = 2.0*q_2;
-            const double t2_d2 = x22;
-            const double t4_d2 = ((t2*t2_d2)/x1);
-            const double t5_d2 = t0_d2*x24 + t4_d2*x25;
-            const double t10_d2 = t5_d2*x17;
-            const double t0_d3 = 2.0*q_3;
-            const double t3_d3 = x22;
-            const double t4_d3 = ((t3*t3_d3)/x1);
-            const double t5_d3 = t0_d3*x24 + t4_d3*x25;
-            const double t10_d3 = t5_d3*x17;
-            const double t11_d0 = x19;
-            const double x26 = ((x0) ? (-t0*(-t0*(-t0*(-t0*(-t0*(-t0*((5.622914508691041e-15)*t0 - 7.647163731819816e-13) + x9 - 1.6059043836821613e-10) + x10 - 2.505210838544172e-08) + x11 - 2.7557319223985893e-06) + x12 - 0.0001984126984126984) + x13 - 0.008333333333333333) + x14 - 0.16666666666666666) : (0.0));
-            const double x27 = ((x0) ? (0.0) : ((x8/t4) + ((-x16)/t4/t4)));
-            const double t6_d1 = t0_d1*x26 + t4_d1*x27;
-            const double t7_d1 = t6 + t6_d1*q_1;
-            const double t11_d1 = t7_d1*x17;
-            const double t6_d2 = t0_d2*x26 + t4_d2*x27;
-            const double t7_d2 = t6_d2*q_1;
-            const double t11_d2 = t7_d2*x17;
-            const double t6_d3 = t0_d3*x26 + t4_d3*x27;
-            const double t7_d3 = t6_d3*q_1;
-            const double t11_d3 = t7_d3*x17;
-            const double t12_d0 = x20;
-            const double t8_d1 = t6_d1*q_2;
-            const double t12_d1 = t8_d1*x17;
-            const double t8_d2 = t6 + t6_d2*q_2;
-            const double t12_d2 = t8_d2*x17;
-            const double t8_d3 = t6_d3*q_2;
-            const double t12_d3 = t8_d3*x17;
-            const double t13_d0 = x21;
-            const double t9_d1 = t6_d1*q_3;
-            const double t13_d1 = t9_d1*x17;
-            const double t9_d2 = t6_d2*q_3;
-            const double t13_d2 = t9_d2*x17;
-            const double t9_d3 = t6 + t6_d3*q_3;
-            const double t13_d3 = t9_d3*x17;
-            d_q[0] = t10_d0;
-            d_q[1] = t10_d1;
-            d_q[2] = t10_d2;
-            d_q[3] = t10_d3;
-            d_q[4] = t11_d0;
-            d_q[5] = t11_d1;
-            d_q[6] = t11_d2;
-            d_q[7] = t11_d3;
-            d_q[8] = t12_d0;
-            d_q[9] = t12_d1;
-            d_q[10] = t12_d2;
-            d_q[11] = t12_d3;
-            d_q[12] = t13_d0;
-            d_q[13] = t13_d1;
-            d_q[14] = t13_d2;
-            d_q[15] = t13_d3;
-        }
+        d_q[0] = t10_d0;
+        d_q[1] = t10_d1;
+        d_q[2] = t10_d2;
+        d_q[3] = t10_d3;
+        d_q[4] = t11_d0;
+        d_q[5] = t11_d1;
+        d_q[6] = t11_d2;
+        d_q[7] = t11_d3;
+        d_q[8] = t12_d0;
+        d_q[9] = t12_d1;
+        d_q[10] = t12_d2;
+        d_q[11] = t12_d3;
+        d_q[12] = t13_d0;
+        d_q[13] = t13_d1;
+        d_q[14] = t13_d2;
+        d_q[15] = t13_d3;
     }
     out[0] = t10;
     out[1] = t11;
@@ -844,39 +969,74 @@ void qs_log(const double q[4], double out[4])
     const double x15 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x16 = (q_0*q_0) + x15;
     const int x17 = ((x16 > 0.5) && (x16 < 2.0));
-    const double t17 = (((!x17)) ? (0.0) : (x15 + (q_0 - 1.0)*(q_0 + 1.0)));
-    const double t18 = ((x17) ? ((0.5)*log1p(t17)) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t18;
+    if (x17) {
+        const double t17 = (((!x17)) ? (0.0) : (x15 + (q_0 - 1.0)*(q_0 + 1.0)));
+        t18 = (0.5)*log1p(t17);
+    } else {
+        t18 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const int x6 = (q_1 == 0.0);
     const int x7 = (q_2 == 0.0);
     const int x8 = (q_3 == 0.0);
     const int x14 = (x6 && x7 && x8 && (q_0 < 0.0));
-    const double x0 = fabs(q_1);
-    const double x1 = fabs(q_2);
-    const double x2 = fabs(q_3);
-    const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
-    const int x9 = (x6 && x7 && x8);
-    const int x4 = (!x3);
-    const double t0 = ((x4) ? (1.0) : (q_0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double x12 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int x10 = (!x9);
-    const int x11 = (!(x10 && x4));
-    const double t5 = (((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t6 = ((x11) ? (1.0) : (t5*q_1));
-    const double t7 = ((x11) ? (0.0) : (t5*q_2));
-    const double t8 = ((x11) ? (0.0) : (t5*q_3));
-    const double t9 = hypot(hypot(t6, t7), t8);
-    const double t10 = atan2((t9/t5), q_0);
-    const double x13 = (t10/t9);
-    const double t11 = ((x3) ? (t1*x12) : (((x9) ? (0.0) : (t6*x13))));
-    const double t14 = ((x14) ? (3.141592653589793) : (t11));
-    const double t12 = ((x3) ? (t2*x12) : (((x9) ? (0.0) : (t7*x13))));
-    const double t15 = ((x14) ? (0.0) : (t12));
-    const double t13 = ((x3) ? (t3*x12) : (((x9) ? (0.0) : (t8*x13))));
-    const double t16 = ((x14) ? (0.0) : (t13));
+    double t14, t15, t16;
+    if (x14) {
+        t14 = 3.141592653589793;
+        t15 = 0.0;
+        t16 = 0.0;
+    } else {
+        const double x0 = fabs(q_1);
+        const double x1 = fabs(q_2);
+        const double x2 = fabs(q_3);
+        const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
+        const int x4 = (!x3);
+        double t11, t12, t13;
+        if (x3) {
+            const double t0 = ((x4) ? (1.0) : (q_0));
+            const double t1 = (q_1/t0);
+            const double t2 = (q_2/t0);
+            const double t3 = (q_3/t0);
+            const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+            const double x12 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            t11 = t1*x12;
+            t12 = t2*x12;
+            t13 = t3*x12;
+        } else {
+            const int x9 = (x6 && x7 && x8);
+            double w1, w2, w3;
+            if (x9) {
+                w1 = 0.0;
+                w2 = 0.0;
+                w3 = 0.0;
+            } else {
+                const int x10 = (!x9);
+                const int x11 = (!(x10 && x4));
+                double t5;
+                if ((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+                    t5 = 4.149515568880993e+180;
+                } else {
+                    const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                    t5 = w0;
+                }
+                const double t6 = ((x11) ? (1.0) : (t5*q_1));
+                const double t7 = ((x11) ? (0.0) : (t5*q_2));
+                const double t8 = ((x11) ? (0.0) : (t5*q_3));
+                const double t9 = hypot(hypot(t6, t7), t8);
+                const double t10 = atan2((t9/t5), q_0);
+                const double x13 = (t10/t9);
+                w1 = t6*x13;
+                w2 = t7*x13;
+                w3 = t8*x13;
+            }
+            t11 = w1;
+            t12 = w2;
+            t13 = w3;
+        }
+        t14 = t11;
+        t15 = t12;
+        t16 = t13;
+    }
     out[0] = t18;
     out[1] = t14;
     out[2] = t15;
@@ -890,14 +1050,118 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x25 = (q_0*q_0);
+        const double x26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double x27 = x25 + x26;
+        const int x28 = ((x27 > 0.5) && (x27 < 2.0));
+        double t18;
+        if (x28) {
+            const int x29 = (!x28);
+            const double t17 = ((x29) ? (0.0) : (x26 + (q_0 - 1.0)*(q_0 + 1.0)));
+            t18 = (0.5)*log1p(t17);
+        } else {
+            const double x30 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+            t18 = log(x30);
+        }
+        const int x6 = (q_1 == 0.0);
+        const int x7 = (q_2 == 0.0);
+        const int x8 = (q_3 == 0.0);
+        const int x24 = (x6 && x7 && x8 && (q_0 < 0.0));
+        double t14, t15, t16;
+        if (x24) {
+            t14 = 3.141592653589793;
+            t15 = 0.0;
+            t16 = 0.0;
+        } else {
+            const double x0 = fabs(q_1);
+            const double x1 = fabs(q_2);
+            const double x2 = fabs(q_3);
+            const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
+            const int x4 = (!x3);
+            double t11, t12, t13;
+            if (x3) {
+                const double t0 = ((x4) ? (1.0) : (q_0));
+                const double t1 = (q_1/t0);
+                const double t2 = (q_2/t0);
+                const double t3 = (q_3/t0);
+                const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+                const double x15 = t4*(0.07692307692307693 - 0.06666666666666667*t4);
+                const double x16 = t4*(0.09090909090909091 - x15);
+                const double x17 = t4*(0.1111111111111111 - x16);
+                const double x18 = t4*(0.14285714285714285 - x17);
+                const double x19 = t4*(0.2 - x18);
+                const double x20 = -t4*(0.3333333333333333 - x19) + 1.0;
+                t11 = t1*x20;
+                t12 = t2*x20;
+                t13 = t3*x20;
+            } else {
+                const int x9 = (x6 && x7 && x8);
+                double w1, w2, w3;
+                if (x9) {
+                    w1 = 0.0;
+                    w2 = 0.0;
+                    w3 = 0.0;
+                } else {
+                    const int x10 = (!x9);
+                    const int x11 = (!(x10 && x4));
+                    double t5;
+                    if ((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+                        t5 = 4.149515568880993e+180;
+                    } else {
+                        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                        t5 = w0;
+                    }
+                    const double t6 = ((x11) ? (1.0) : (t5*q_1));
+                    const double t7 = ((x11) ? (0.0) : (t5*q_2));
+                    const double t8 = ((x11) ? (0.0) : (t5*q_3));
+                    const double x12 = hypot(hypot(t6, t7), t8);
+                    const double t9 = x12;
+                    const double x22 = (t6/t9);
+                    const double x14 = (t9/t5);
+                    const double t10 = atan2(x14, q_0);
+                    const double x23 = (t10/t9);
+                    w1 = t10*x22;
+                    w2 = t7*x23;
+                    w3 = t8*x23;
+                }
+                t11 = w1;
+                t12 = w2;
+                t13 = w3;
+            }
+            t14 = t11;
+            t15 = t12;
+            t16 = t13;
+        }
+        out[0] = t18;
+        out[1] = t14;
+        out[2] = t15;
+        out[3] = t16;
+        return;
+    }
     const double x25 = (q_0*q_0);
     const double x26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x27 = x25 + x26;
     const int x28 = ((x27 > 0.5) && (x27 < 2.0));
-    const double x30 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
     const int x29 = (!x28);
-    const double t17 = ((x29) ? (0.0) : (x26 + (q_0 - 1.0)*(q_0 + 1.0)));
-    const double t18 = ((x28) ? ((0.5)*log1p(t17)) : (log(x30)));
+    double t18, x54, w4, w5, w6, w7;
+    if (x28) {
+        const double t17 = ((x29) ? (0.0) : (x26 + (q_0 - 1.0)*(q_0 + 1.0)));
+        t18 = (0.5)*log1p(t17);
+        x54 = ((0.5)/(t17 + 1.0));
+        w4 = 0.0;
+        w5 = 0.0;
+        w6 = 0.0;
+        w7 = 0.0;
+    } else {
+        const double x30 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        t18 = log(x30);
+        x54 = 0.0;
+        w4 = (q_0/x30/x30);
+        w5 = (q_1/x30/x30);
+        w6 = (q_2/x30/x30);
+        w7 = (q_3/x30/x30);
+    }
     const int x6 = (q_1 == 0.0);
     const int x7 = (q_2 == 0.0);
     const int x8 = (q_3 == 0.0);
@@ -921,7 +1185,13 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double x20 = -t4*(0.3333333333333333 - x19) + 1.0;
     const int x10 = (!x9);
     const int x11 = (!(x10 && x4));
-    const double t5 = (((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if ((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = ((x11) ? (1.0) : (t5*q_1));
     const double t7 = ((x11) ? (0.0) : (t5*q_2));
     const double t8 = ((x11) ? (0.0) : (t5*q_3));
@@ -930,107 +1200,155 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double x22 = (t6/t9);
     const double x14 = (t9/t5);
     const double t10 = atan2(x14, q_0);
-    const double t11 = ((x3) ? (t1*x20) : (((x9) ? (0.0) : (t10*x22))));
-    const double t14 = ((x24) ? (3.141592653589793) : (t11));
     const double x23 = (t10/t9);
-    const double t12 = ((x3) ? (t2*x20) : (((x9) ? (0.0) : (t7*x23))));
-    const double t15 = ((x24) ? (0.0) : (t12));
-    const double t13 = ((x3) ? (t3*x20) : (((x9) ? (0.0) : (t8*x23))));
-    const double t16 = ((x24) ? (0.0) : (t13));
-    if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x54 = ((x28) ? (((0.5)/(t17 + 1.0))) : (0.0));
-            const double t17_d0 = ((x29) ? (0.0) : (2.0*q_0));
-            const double t18_d0 = t17_d0*x54 + ((x28) ? (0.0) : ((q_0/x30/x30)));
-            const double t17_d1 = ((x29) ? (0.0) : (2.0*q_1));
-            const double t18_d1 = t17_d1*x54 + ((x28) ? (0.0) : ((q_1/x30/x30)));
-            const double t17_d2 = ((x29) ? (0.0) : (2.0*q_2));
-            const double t18_d2 = t17_d2*x54 + ((x28) ? (0.0) : ((q_2/x30/x30)));
-            const double t17_d3 = ((x29) ? (0.0) : (2.0*q_3));
-            const double t18_d3 = t17_d3*x54 + ((x28) ? (0.0) : ((q_3/x30/x30)));
-            const double x53 = ((x24) ? (0.0) : (1.0));
-            const double x40 = ((x3) ? (0.0) : (((x9) ? (0.0) : (x22))));
-            const double x41 = ((x3) ? (x20) : (0.0));
-            const double x42 = -t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x15 - 0.09090909090909091) + x16 - 0.1111111111111111) + x17 - 0.14285714285714285) + x18 - 0.2) + x19 - 0.3333333333333333;
-            const double x43 = ((x3) ? (t1*x42) : (0.0));
-            const double t0_d0 = ((x4) ? (0.0) : (1.0));
-            const double x31 = (t0_d0/t0/t0);
-            const double t1_d0 = -q_1*x31;
-            const double x32 = 2.0*t1;
-            const double x33 = 2.0*t2;
-            const double x34 = 2.0*t3;
-            const double t2_d0 = -q_2*x31;
-            const double t3_d0 = -q_3*x31;
-            const double t4_d0 = t1_d0*x32 + t2_d0*x33 + t3_d0*x34;
-            const double x37 = (t9*t9);
-            const double t10_d0 = ((-x14)/(x25 + (x37/t5/t5)));
-            const double t11_d0 = t10_d0*x40 + t1_d0*x41 + t4_d0*x43;
-            const double t14_d0 = t11_d0*x53;
-            const double x44 = ((x3) ? (0.0) : (((x9) ? (0.0) : (x23))));
-            const double x45 = (t10/x37);
-            const double x46 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t6*x45))));
-            const double t1_d1 = (1.0/(t0));
-            const double t4_d1 = t1_d1*x32;
-            const double x35 = ((x11) ? (0.0) : (t5));
-            const double t6_d1 = x35;
-            const double t9_d1 = ((t6*t6_d1)/x12);
-            const double x39 = (q_0/t5/(x25 + (x37/t5/t5)));
-            const double t10_d1 = t9_d1*x39;
-            const double t11_d1 = t10_d1*x40 + t1_d1*x41 + t4_d1*x43 + t6_d1*x44 + t9_d1*x46;
-            const double t14_d1 = t11_d1*x53;
-            const double t2_d2 = (1.0/(t0));
-            const double t4_d2 = t2_d2*x33;
-            const double t7_d2 = x35;
-            const double t9_d2 = ((t7*t7_d2)/x12);
-            const double t10_d2 = t9_d2*x39;
-            const double t11_d2 = t10_d2*x40 + t4_d2*x43 + t9_d2*x46;
-            const double t14_d2 = t11_d2*x53;
-            const double t3_d3 = (1.0/(t0));
-            const double t4_d3 = t3_d3*x34;
-            const double t8_d3 = x35;
-            const double t9_d3 = ((t8*t8_d3)/x12);
-            const double t10_d3 = t9_d3*x39;
-            const double t11_d3 = t10_d3*x40 + t4_d3*x43 + t9_d3*x46;
-            const double t14_d3 = t11_d3*x53;
-            const double x47 = ((x3) ? (0.0) : (((x9) ? (0.0) : ((t7/t9)))));
-            const double x48 = ((x3) ? (t2*x42) : (0.0));
-            const double t12_d0 = t10_d0*x47 + t2_d0*x41 + t4_d0*x48;
-            const double t15_d0 = t12_d0*x53;
-            const double x49 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t7*x45))));
-            const double t12_d1 = t10_d1*x47 + t4_d1*x48 + t9_d1*x49;
-            const double t15_d1 = t12_d1*x53;
-            const double t12_d2 = t10_d2*x47 + t2_d2*x41 + t4_d2*x48 + t7_d2*x44 + t9_d2*x49;
-            const double t15_d2 = t12_d2*x53;
-            const double t12_d3 = t10_d3*x47 + t4_d3*x48 + t9_d3*x49;
-            const double t15_d3 = t12_d3*x53;
-            const double x50 = ((x3) ? (0.0) : (((x9) ? (0.0) : ((t8/t9)))));
-            const double x51 = ((x3) ? (t3*x42) : (0.0));
-            const double t13_d0 = t10_d0*x50 + t3_d0*x41 + t4_d0*x51;
-            const double t16_d0 = t13_d0*x53;
-            const double x52 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t8*x45))));
-            const double t13_d1 = t10_d1*x50 + t4_d1*x51 + t9_d1*x52;
-            const double t16_d1 = t13_d1*x53;
-            const double t13_d2 = t10_d2*x50 + t4_d2*x51 + t9_d2*x52;
-            const double t16_d2 = t13_d2*x53;
-            const double t13_d3 = t10_d3*x50 + t3_d3*x41 + t4_d3*x51 + t8_d3*x44 + t9_d3*x52;
-            const double t16_d3 = t13_d3*x53;
-            d_q[0] = t18_d0;
-            d_q[1] = t18_d1;
-            d_q[2] = t18_d2;
-            d_q[3] = t18_d3;
-            d_q[4] = t14_d0;
-            d_q[5] = t14_d1;
-            d_q[6] = t14_d2;
-            d_q[7] = t14_d3;
-            d_q[8] = t15_d0;
-            d_q[9] = t15_d1;
-            d_q[10] = t15_d2;
-            d_q[11] = t15_d3;
-            d_q[12] = t16_d0;
-            d_q[13] = t16_d1;
-            d_q[14] = t16_d2;
-            d_q[15] = t16_d3;
+    double t14, t15, t16, x53;
+    if (x24) {
+        t14 = 3.141592653589793;
+        t15 = 0.0;
+        t16 = 0.0;
+        x53 = 0.0;
+    } else {
+        double t11, t12, t13;
+        if (x3) {
+            t11 = t1*x20;
+            t12 = t2*x20;
+            t13 = t3*x20;
+        } else {
+            const double w1 = ((x9) ? (0.0) : (t10*x22));
+            const double w2 = ((x9) ? (0.0) : (t7*x23));
+            const double w3 = ((x9) ? (0.0) : (t8*x23));
+            t11 = w1;
+            t12 = w2;
+            t13 = w3;
         }
+        t14 = t11;
+        t15 = t12;
+        t16 = t13;
+        x53 = 1.0;
+    }
+    const double t17_d0 = ((x29) ? (0.0) : (2.0*q_0));
+    const double t18_d0 = t17_d0*x54 + w4;
+    const double t17_d1 = ((x29) ? (0.0) : (2.0*q_1));
+    const double t18_d1 = t17_d1*x54 + w5;
+    const double t17_d2 = ((x29) ? (0.0) : (2.0*q_2));
+    const double t18_d2 = t17_d2*x54 + w6;
+    const double t17_d3 = ((x29) ? (0.0) : (2.0*q_3));
+    const double t18_d3 = t17_d3*x54 + w7;
+    const double t0_d0 = ((x4) ? (0.0) : (1.0));
+    const double x31 = (t0_d0/t0/t0);
+    const double t1_d0 = -q_1*x31;
+    const double x32 = 2.0*t1;
+    const double x33 = 2.0*t2;
+    const double x34 = 2.0*t3;
+    const double t2_d0 = -q_2*x31;
+    const double t3_d0 = -q_3*x31;
+    const double t4_d0 = t1_d0*x32 + t2_d0*x33 + t3_d0*x34;
+    const double x37 = (t9*t9);
+    double x40, x41, x43, x44, x46, x47, x48, x49, x50, x51, x52;
+    if (x3) {
+        const double x42 = -t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x15 - 0.09090909090909091) + x16 - 0.1111111111111111) + x17 - 0.14285714285714285) + x18 - 0.2) + x19 - 0.3333333333333333;
+        x40 = 0.0;
+        x41 = x20;
+        x43 = t1*x42;
+        x44 = 0.0;
+        x46 = 0.0;
+        x47 = 0.0;
+        x48 = t2*x42;
+        x49 = 0.0;
+        x50 = 0.0;
+        x51 = t3*x42;
+        x52 = 0.0;
+    } else {
+        double w8, w9, w10, w11, w12, w13, w14;
+        if (x9) {
+            w8 = 0.0;
+            w9 = 0.0;
+            w10 = 0.0;
+            w11 = 0.0;
+            w12 = 0.0;
+            w13 = 0.0;
+            w14 = 0.0;
+        } else {
+            const double x45 = (t10/x37);
+            w8 = x22;
+            w9 = x23;
+            w10 = -t6*x45;
+            w11 = (t7/t9);
+            w12 = -t7*x45;
+            w13 = (t8/t9);
+            w14 = -t8*x45;
+        }
+        x40 = w8;
+        x41 = 0.0;
+        x43 = 0.0;
+        x44 = w9;
+        x46 = w10;
+        x47 = w11;
+        x48 = 0.0;
+        x49 = w12;
+        x50 = w13;
+        x51 = 0.0;
+        x52 = w14;
+    }
+    const double t10_d0 = ((-x14)/(x25 + (x37/t5/t5)));
+    const double t11_d0 = t10_d0*x40 + t1_d0*x41 + t4_d0*x43;
+    const double t14_d0 = t11_d0*x53;
+    const double t1_d1 = (1.0/(t0));
+    const double t4_d1 = t1_d1*x32;
+    const double x35 = ((x11) ? (0.0) : (t5));
+    const double t6_d1 = x35;
+    const double t9_d1 = ((t6*t6_d1)/x12);
+    const double x39 = (q_0/t5/(x25 + (x37/t5/t5)));
+    const double t10_d1 = t9_d1*x39;
+    const double t11_d1 = t10_d1*x40 + t1_d1*x41 + t4_d1*x43 + t6_d1*x44 + t9_d1*x46;
+    const double t14_d1 = t11_d1*x53;
+    const double t2_d2 = (1.0/(t0));
+    const double t4_d2 = t2_d2*x33;
+    const double t7_d2 = x35;
+    const double t9_d2 = ((t7*t7_d2)/x12);
+    const double t10_d2 = t9_d2*x39;
+    const double t11_d2 = t10_d2*x40 + t4_d2*x43 + t9_d2*x46;
+    const double t14_d2 = t11_d2*x53;
+    const double t3_d3 = (1.0/(t0));
+    const double t4_d3 = t3_d3*x34;
+    const double t8_d3 = x35;
+    const double t9_d3 = ((t8*t8_d3)/x12);
+    const double t10_d3 = t9_d3*x39;
+    const double t11_d3 = t10_d3*x40 + t4_d3*x43 + t9_d3*x46;
+    const double t14_d3 = t11_d3*x53;
+    const double t12_d0 = t10_d0*x47 + t2_d0*x41 + t4_d0*x48;
+    const double t15_d0 = t12_d0*x53;
+    const double t12_d1 = t10_d1*x47 + t4_d1*x48 + t9_d1*x49;
+    const double t15_d1 = t12_d1*x53;
+    const double t12_d2 = t10_d2*x47 + t2_d2*x41 + t4_d2*x48 + t7_d2*x44 + t9_d2*x49;
+    const double t15_d2 = t12_d2*x53;
+    const double t12_d3 = t10_d3*x47 + t4_d3*x48 + t9_d3*x49;
+    const double t15_d3 = t12_d3*x53;
+    const double t13_d0 = t10_d0*x50 + t3_d0*x41 + t4_d0*x51;
+    const double t16_d0 = t13_d0*x53;
+    const double t13_d1 = t10_d1*x50 + t4_d1*x51 + t9_d1*x52;
+    const double t16_d1 = t13_d1*x53;
+    const double t13_d2 = t10_d2*x50 + t4_d2*x51 + t9_d2*x52;
+    const double t16_d2 = t13_d2*x53;
+    const double t13_d3 = t10_d3*x50 + t3_d3*x41 + t4_d3*x51 + t8_d3*x44 + t9_d3*x52;
+    const double t16_d3 = t13_d3*x53;
+    if (d_q != NULL) {
+        d_q[0] = t18_d0;
+        d_q[1] = t18_d1;
+        d_q[2] = t18_d2;
+        d_q[3] = t18_d3;
+        d_q[4] = t14_d0;
+        d_q[5] = t14_d1;
+        d_q[6] = t14_d2;
+        d_q[7] = t14_d3;
+        d_q[8] = t15_d0;
+        d_q[9] = t15_d1;
+        d_q[10] = t15_d2;
+        d_q[11] = t15_d3;
+        d_q[12] = t16_d0;
+        d_q[13] = t16_d1;
+        d_q[14] = t16_d2;
+        d_q[15] = t16_d3;
     }
     out[0] = t18;
     out[1] = t14;
@@ -1049,44 +1367,79 @@ void qs_power(const double q[4], double t, double out[4])
     const double x1 = fabs(q_2);
     const double x2 = fabs(q_3);
     const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
-    const int x7 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-    const int x8 = (!x7);
-    const double t11 = (((x8 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
     const int x4 = (!x3);
-    const int x9 = (!(x4 && x8));
-    const double t12 = ((x9) ? (1.0) : (t11*q_1));
-    const double t13 = ((x9) ? (0.0) : (t11*q_2));
-    const double t14 = ((x9) ? (0.0) : (t11*q_3));
-    const double t15 = hypot(hypot(t12, t13), t14);
-    const double t16 = ((x7) ? ((((q_0 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2((t15/t11), q_0)));
-    const double x14 = t16*t;
-    const double t0 = ((x4) ? (1.0) : (q_0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double t5 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t6 = t4*(t5*t5)*(t*t);
-    const int x6 = (t6 < 0.1);
-    const double t7 = ((x6) ? (1.0) : (t6));
-    const double t8 = sqrt(t7);
-    const double t10 = ((x6) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t8)));
     const double x11 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x12 = (q_0*q_0) + x11;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
-    const double t20 = (((!x13)) ? (0.0) : (x11 + (q_0 - 1.0)*(q_0 + 1.0)));
-    const double t21 = ((x13) ? ((0.5)*log1p(t20)) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t21;
+    if (x13) {
+        const double t20 = (((!x13)) ? (0.0) : (x11 + (q_0 - 1.0)*(q_0 + 1.0)));
+        t21 = (0.5)*log1p(t20);
+    } else {
+        t21 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const double t22 = exp(t21*t);
-    const double t23 = t22*((x3) ? (t10) : (cos(x14)));
-    const double t9 = ((x6) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t8)/t8)));
-    const double x15 = t5*t9*t;
-    const double x16 = sin(x14);
-    const double t17 = (t12/t15);
-    const double t24 = t22*((x3) ? (t1*x15) : (t17*x16));
-    const double t18 = (t13/t15);
-    const double t25 = t22*((x3) ? (t2*x15) : (t18*x16));
-    const double t19 = (t14/t15);
-    const double t26 = t22*((x3) ? (t3*x15) : (t19*x16));
+    double w2, w3, w4, w5;
+    if (x3) {
+        const double t0 = ((x4) ? (1.0) : (q_0));
+        const double t1 = (q_1/t0);
+        const double t2 = (q_2/t0);
+        const double t3 = (q_3/t0);
+        const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+        const double t5 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t6 = t4*(t5*t5)*(t*t);
+        const int x6 = (t6 < 0.1);
+        double t10, t9;
+        if (x6) {
+            t10 = -t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(1.1470745597729725e-11 - 4.779477332387385e-14*t6) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t9 = -t6*(-t6*(-t6*(-t6*(-t6*(-t6*(-t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t7 = t6;
+            const double t8 = sqrt(t7);
+            t10 = cos(t8);
+            t9 = (sin(t8)/t8);
+        }
+        const double x15 = t5*t9*t;
+        w2 = t10;
+        w3 = t1*x15;
+        w4 = t2*x15;
+        w5 = t3*x15;
+    } else {
+        const int x7 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+        const int x8 = (!x7);
+        double t11;
+        if ((x8 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w0;
+        }
+        const int x9 = (!(x4 && x8));
+        const double t12 = ((x9) ? (1.0) : (t11*q_1));
+        const double t13 = ((x9) ? (0.0) : (t11*q_2));
+        const double t14 = ((x9) ? (0.0) : (t11*q_3));
+        const double t15 = hypot(hypot(t12, t13), t14);
+        double t16;
+        if (x7) {
+            const double w1 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+            t16 = w1;
+        } else {
+            t16 = atan2((t15/t11), q_0);
+        }
+        const double x14 = t16*t;
+        const double x16 = sin(x14);
+        const double t17 = (t12/t15);
+        const double t18 = (t13/t15);
+        const double t19 = (t14/t15);
+        w2 = cos(x14);
+        w3 = t17*x16;
+        w4 = t18*x16;
+        w5 = t19*x16;
+    }
+    const double t23 = t22*w2;
+    const double t24 = t22*w3;
+    const double t25 = t22*w4;
+    const double t26 = t22*w5;
     out[0] = t23;
     out[1] = t24;
     out[2] = t25;
@@ -1106,7 +1459,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
     const int x31 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
     const int x32 = (!x31);
-    const double t11 = (((x32 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t11;
+    if ((x32 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+        t11 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t11 = w0;
+    }
     const int x4 = (!x3);
     const int x33 = (!(x32 && x4));
     const double t12 = ((x33) ? (1.0) : (t11*q_1));
@@ -1115,7 +1474,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double x34 = hypot(hypot(t12, t13), t14);
     const double t15 = x34;
     const double x36 = (t15/t11);
-    const double t16 = ((x31) ? ((((q_0 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2(x36, q_0)));
+    double t16;
+    if (x31) {
+        const double w1 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+        t16 = w1;
+    } else {
+        t16 = atan2(x36, q_0);
+    }
     const double x45 = t16*t;
     const double x46 = cos(x45);
     const double t0 = ((x4) ? (1.0) : (q_0));
@@ -1144,8 +1509,6 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double x15 = sqrt(t7);
     const double t8 = x15;
     const double x30 = cos(t8);
-    const double t10 = ((x14) ? (-t6*(0.5 - x29) + 1.0) : (x30));
-    const double x47 = ((x3) ? (t10) : (x46));
     const double x38 = (q_0*q_0);
     const double x39 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x40 = x38 + x39;
@@ -1156,7 +1519,6 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double t21 = ((x41) ? ((0.5)*log1p(t20)) : (log(x43)));
     const double x44 = exp(t21*t);
     const double t22 = x44;
-    const double t23 = t22*x47;
     const double x16 = t6*(7.647163731819816e-13 - 2.8114572543455206e-15*t6);
     const double x17 = t6*(1.6059043836821613e-10 - x16);
     const double x18 = t6*(2.505210838544172e-08 - x17);
@@ -1169,13 +1531,24 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double x49 = t5*x48;
     const double x50 = sin(x45);
     const double t17 = (t12/t15);
-    const double x51 = ((x3) ? (t1*x49) : (t17*x50));
-    const double t24 = t22*x51;
     const double t18 = (t13/t15);
-    const double x52 = ((x3) ? (t2*x49) : (t18*x50));
-    const double t25 = t22*x52;
     const double t19 = (t14/t15);
-    const double x53 = ((x3) ? (t3*x49) : (t19*x50));
+    double x47, x51, x52, x53;
+    if (x3) {
+        const double t10 = ((x14) ? (-t6*(0.5 - x29) + 1.0) : (x30));
+        x47 = t10;
+        x51 = t1*x49;
+        x52 = t2*x49;
+        x53 = t3*x49;
+    } else {
+        x47 = x46;
+        x51 = t17*x50;
+        x52 = t18*x50;
+        x53 = t19*x50;
+    }
+    const double t23 = t22*x47;
+    const double t24 = t22*x51;
+    const double t25 = t22*x52;
     const double t26 = t22*x53;
     if (d_q != NULL || d_t != NULL) {
         const double x59 = 2.0*t4;
@@ -1185,18 +1558,23 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double x64 = ((x14) ? (0.0) : ((x30/t8) + ((-x23)/t8/t8)));
         const double x65 = ((x14) ? (-t6*(-t6*(-t6*(-t6*(-t6*(-t6*((9.55895466477477e-14)*t6 - 1.1470745597729725e-11) + x24 - 2.08767569878681e-09) + x25 - 2.755731922398589e-07) + x26 - 2.48015873015873e-05) + x27 - 0.001388888888888889) + x28 - 0.041666666666666664) + x29 - 0.5) : (0.0));
         const double x66 = ((x14) ? (0.0) : (-x23));
-        const double x79 = t22*((x3) ? (1.0) : (0.0));
+        const double w2 = ((x3) ? (1.0) : (0.0));
+        const double x79 = t22*w2;
         const double x81 = t17*x46;
         const double x85 = t1*t5;
-        const double x86 = t22*((x3) ? (t*x85) : (0.0));
+        const double w3 = ((x3) ? (t*x85) : (0.0));
+        const double x86 = t22*w3;
         const double x88 = t18*x46;
         const double x91 = t2*t5;
-        const double x92 = t22*((x3) ? (t*x91) : (0.0));
+        const double w4 = ((x3) ? (t*x91) : (0.0));
+        const double x92 = t22*w4;
         const double x93 = t19*x46;
         const double x96 = t3*t5;
-        const double x97 = t22*((x3) ? (t*x96) : (0.0));
+        const double w5 = ((x3) ? (t*x96) : (0.0));
+        const double x97 = t22*w5;
         if (d_q != NULL) {
-            const double x80 = t22*((x3) ? (0.0) : (-t*x50));
+            const double w6 = ((x3) ? (0.0) : (-t*x50));
+            const double x80 = t22*w6;
             const double x60 = t5*x12*x59;
             const double x55 = 2.0*t1;
             const double x56 = 2.0*t2;
@@ -1218,7 +1596,8 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double x78 = t*x44;
             const double x76 = ((x41) ? (((0.5)/(t20 + 1.0))) : (0.0));
             const double t20_d0 = ((x42) ? (0.0) : (2.0*q_0));
-            const double t21_d0 = t20_d0*x76 + ((x41) ? (0.0) : ((q_0/x43/x43)));
+            const double w7 = ((x41) ? (0.0) : ((q_0/x43/x43)));
+            const double t21_d0 = t20_d0*x76 + w7;
             const double t22_d0 = t21_d0*x78;
             const double t23_d0 = t10_d0*x79 + t16_d0*x80 + t22_d0*x47;
             const double t1_d1 = (1.0/(t0));
@@ -1234,7 +1613,8 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t15_d1 = ((t12*t12_d1)/x34);
             const double t16_d1 = t15_d1*x71;
             const double t20_d1 = ((x42) ? (0.0) : (2.0*q_1));
-            const double t21_d1 = t20_d1*x76 + ((x41) ? (0.0) : ((q_1/x43/x43)));
+            const double w8 = ((x41) ? (0.0) : ((q_1/x43/x43)));
+            const double t21_d1 = t20_d1*x76 + w8;
             const double t22_d1 = t21_d1*x78;
             const double t23_d1 = t10_d1*x79 + t16_d1*x80 + t22_d1*x47;
             const double t2_d2 = (1.0/(t0));
@@ -1248,7 +1628,8 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t15_d2 = ((t13*t13_d2)/x34);
             const double t16_d2 = t15_d2*x71;
             const double t20_d2 = ((x42) ? (0.0) : (2.0*q_2));
-            const double t21_d2 = t20_d2*x76 + ((x41) ? (0.0) : ((q_2/x43/x43)));
+            const double w9 = ((x41) ? (0.0) : ((q_2/x43/x43)));
+            const double t21_d2 = t20_d2*x76 + w9;
             const double t22_d2 = t21_d2*x78;
             const double t23_d2 = t10_d2*x79 + t16_d2*x80 + t22_d2*x47;
             const double t3_d3 = (1.0/(t0));
@@ -1262,15 +1643,20 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t15_d3 = ((t14*t14_d3)/x34);
             const double t16_d3 = t15_d3*x71;
             const double t20_d3 = ((x42) ? (0.0) : (2.0*q_3));
-            const double t21_d3 = t20_d3*x76 + ((x41) ? (0.0) : ((q_3/x43/x43)));
+            const double w10 = ((x41) ? (0.0) : ((q_3/x43/x43)));
+            const double t21_d3 = t20_d3*x76 + w10;
             const double t22_d3 = t21_d3*x78;
             const double t23_d3 = t10_d3*x79 + t16_d3*x80 + t22_d3*x47;
-            const double x82 = t22*((x3) ? (0.0) : (t*x81));
-            const double x83 = t22*((x3) ? (x49) : (0.0));
-            const double x84 = t22*((x3) ? (t1*x48) : (0.0));
+            const double w11 = ((x3) ? (0.0) : (t*x81));
+            const double x82 = t22*w11;
+            const double w12 = ((x3) ? (x49) : (0.0));
+            const double x83 = t22*w12;
+            const double w13 = ((x3) ? (t1*x48) : (0.0));
+            const double x84 = t22*w13;
             const double t9_d0 = t6_d0*x63 + t8_d0*x64;
             const double t24_d0 = t16_d0*x82 + t1_d0*x83 + t22_d0*x51 + t5_d0*x84 + t9_d0*x86;
-            const double x87 = t22*((x3) ? (0.0) : (x50));
+            const double w14 = ((x3) ? (0.0) : (x50));
+            const double x87 = t22*w14;
             const double t9_d1 = t6_d1*x63 + t8_d1*x64;
             const double x73 = (t12/x69);
             const double t17_d1 = (t12_d1/t15) - t15_d1*x73;
@@ -1281,8 +1667,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t9_d3 = t6_d3*x63 + t8_d3*x64;
             const double t17_d3 = -t15_d3*x73;
             const double t24_d3 = t16_d3*x82 + t17_d3*x87 + t22_d3*x51 + t5_d3*x84 + t9_d3*x86;
-            const double x89 = t22*((x3) ? (0.0) : (t*x88));
-            const double x90 = t22*((x3) ? (t2*x48) : (0.0));
+            const double w15 = ((x3) ? (0.0) : (t*x88));
+            const double x89 = t22*w15;
+            const double w16 = ((x3) ? (t2*x48) : (0.0));
+            const double x90 = t22*w16;
             const double t25_d0 = t16_d0*x89 + t22_d0*x52 + t2_d0*x83 + t5_d0*x90 + t9_d0*x92;
             const double x74 = (t13/x69);
             const double t18_d1 = -t15_d1*x74;
@@ -1291,8 +1679,10 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t25_d2 = t16_d2*x89 + t18_d2*x87 + t22_d2*x52 + t2_d2*x83 + t5_d2*x90 + t9_d2*x92;
             const double t18_d3 = -t15_d3*x74;
             const double t25_d3 = t16_d3*x89 + t18_d3*x87 + t22_d3*x52 + t5_d3*x90 + t9_d3*x92;
-            const double x94 = t22*((x3) ? (0.0) : (t*x93));
-            const double x95 = t22*((x3) ? (t3*x48) : (0.0));
+            const double w17 = ((x3) ? (0.0) : (t*x93));
+            const double x94 = t22*w17;
+            const double w18 = ((x3) ? (t3*x48) : (0.0));
+            const double x95 = t22*w18;
             const double t26_d0 = t16_d0*x94 + t22_d0*x53 + t3_d0*x83 + t5_d0*x95 + t9_d0*x97;
             const double x75 = (t14/x69);
             const double t19_d1 = -t15_d1*x75;
@@ -1324,11 +1714,15 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t8_d4 = t7_d4*x62;
             const double t10_d4 = t6_d4*x65 + t8_d4*x66;
             const double t22_d4 = t21*x44;
-            const double t23_d4 = t10_d4*x79 + t22*((x3) ? (0.0) : (-t16*x50)) + t22_d4*x47;
+            const double w19 = ((x3) ? (0.0) : (-t16*x50));
+            const double t23_d4 = t10_d4*x79 + t22*w19 + t22_d4*x47;
             const double t9_d4 = t6_d4*x63 + t8_d4*x64;
-            const double t24_d4 = t22*((x3) ? (t9*x85) : (t16*x81)) + t22_d4*x51 + t9_d4*x86;
-            const double t25_d4 = t22*((x3) ? (t9*x91) : (t16*x88)) + t22_d4*x52 + t9_d4*x92;
-            const double t26_d4 = t22*((x3) ? (t9*x96) : (t16*x93)) + t22_d4*x53 + t9_d4*x97;
+            const double w20 = ((x3) ? (t9*x85) : (t16*x81));
+            const double t24_d4 = t22*w20 + t22_d4*x51 + t9_d4*x86;
+            const double w21 = ((x3) ? (t9*x91) : (t16*x88));
+            const double t25_d4 = t22*w21 + t22_d4*x52 + t9_d4*x92;
+            const double w22 = ((x3) ? (t9*x96) : (t16*x93));
+            const double t26_d4 = t22*w22 + t22_d4*x53 + t9_d4*x97;
             d_t[0] = t23_d4;
             d_t[1] = t24_d4;
             d_t[2] = t25_d4;
@@ -1356,38 +1750,73 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const int x7 = (q_2 == 0.0);
     const int x8 = (q_3 == 0.0);
     const int x14 = (x6 && x7 && x8 && (q_0 < 0.0));
-    const double x0 = fabs(q_1);
-    const double x1 = fabs(q_2);
-    const double x2 = fabs(q_3);
-    const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
-    const int x9 = (x6 && x7 && x8);
-    const int x4 = (!x3);
-    const double t0 = ((x4) ? (1.0) : (q_0));
-    const double t1 = (q_1/t0);
-    const double t2 = (q_2/t0);
-    const double t3 = (q_3/t0);
-    const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
-    const double x12 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int x10 = (!x9);
-    const int x11 = (!(x10 && x4));
-    const double t5 = (((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t6 = ((x11) ? (1.0) : (t5*q_1));
-    const double t7 = ((x11) ? (0.0) : (t5*q_2));
-    const double t8 = ((x11) ? (0.0) : (t5*q_3));
-    const double t9 = hypot(hypot(t6, t7), t8);
-    const double t10 = atan2((t9/t5), q_0);
-    const double x13 = (t10/t9);
-    const double t11 = ((x3) ? (t1*x12) : (((x9) ? (0.0) : (t6*x13))));
-    const double t14 = ((x14) ? (3.141592653589793) : (t11));
-    const double t12 = ((x3) ? (t2*x12) : (((x9) ? (0.0) : (t7*x13))));
-    const double t15 = ((x14) ? (0.0) : (t12));
-    const double t13 = ((x3) ? (t3*x12) : (((x9) ? (0.0) : (t8*x13))));
-    const double t16 = ((x14) ? (0.0) : (t13));
+    double t14, t15, t16;
+    if (x14) {
+        t14 = 3.141592653589793;
+        t15 = 0.0;
+        t16 = 0.0;
+    } else {
+        const double x0 = fabs(q_1);
+        const double x1 = fabs(q_2);
+        const double x2 = fabs(q_3);
+        const int x3 = ((q_0 > 0.0) && (q_0 > 40.0*x0) && (q_0 > 40.0*x1) && (q_0 > 40.0*x2));
+        const int x4 = (!x3);
+        double t11, t12, t13;
+        if (x3) {
+            const double t0 = ((x4) ? (1.0) : (q_0));
+            const double t1 = (q_1/t0);
+            const double t2 = (q_2/t0);
+            const double t3 = (q_3/t0);
+            const double t4 = (t1*t1) + (t2*t2) + (t3*t3);
+            const double x12 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(0.07692307692307693 - 0.06666666666666667*t4) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            t11 = t1*x12;
+            t12 = t2*x12;
+            t13 = t3*x12;
+        } else {
+            const int x9 = (x6 && x7 && x8);
+            double w1, w2, w3;
+            if (x9) {
+                w1 = 0.0;
+                w2 = 0.0;
+                w3 = 0.0;
+            } else {
+                const int x10 = (!x9);
+                const int x11 = (!(x10 && x4));
+                double t5;
+                if ((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+                    t5 = 4.149515568880993e+180;
+                } else {
+                    const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                    t5 = w0;
+                }
+                const double t6 = ((x11) ? (1.0) : (t5*q_1));
+                const double t7 = ((x11) ? (0.0) : (t5*q_2));
+                const double t8 = ((x11) ? (0.0) : (t5*q_3));
+                const double t9 = hypot(hypot(t6, t7), t8);
+                const double t10 = atan2((t9/t5), q_0);
+                const double x13 = (t10/t9);
+                w1 = t6*x13;
+                w2 = t7*x13;
+                w3 = t8*x13;
+            }
+            t11 = w1;
+            t12 = w2;
+            t13 = w3;
+        }
+        t14 = t11;
+        t15 = t12;
+        t16 = t13;
+    }
     const double x15 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x16 = (q_0*q_0) + x15;
     const int x17 = ((x16 > 0.5) && (x16 < 2.0));
-    const double t17 = (((!x17)) ? (0.0) : (x15 + (q_0 - 1.0)*(q_0 + 1.0)));
-    const double t18 = ((x17) ? ((0.5)*log1p(t17)) : (log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)))));
+    double t18;
+    if (x17) {
+        const double t17 = (((!x17)) ? (0.0) : (x15 + (q_0 - 1.0)*(q_0 + 1.0)));
+        t18 = (0.5)*log1p(t17);
+    } else {
+        t18 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+    }
     const double t25 = -t14*p_1 - t15*p_2 - t16*p_3 + t18*p_0;
     const double x19 = exp(t25);
     const double t19 = t14*p_0 + t18*p_1;
@@ -1401,13 +1830,19 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     const double t28 = t21 + t24;
     const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
     const int x18 = (t29 < 0.1);
-    const double t30 = ((x18) ? (1.0) : (t26));
-    const double t31 = ((x18) ? (0.0) : (t27));
-    const double t32 = ((x18) ? (0.0) : (t28));
-    const double t33 = hypot(hypot(t30, t31), t32);
-    const double t34 = ((x18) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t33)));
+    double t34, t35;
+    if (x18) {
+        t34 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(1.1470745597729725e-11 - 4.779477332387385e-14*t29) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t35 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t30 = t26;
+        const double t31 = t27;
+        const double t32 = t28;
+        const double t33 = hypot(hypot(t30, t31), t32);
+        t34 = cos(t33);
+        t35 = (sin(t33)/t33);
+    }
     const double t39 = t34*x19;
-    const double t35 = ((x18) ? (-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(-t29*(7.647163731819816e-13 - 2.8114572543455206e-15*t29) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t33)/t33)));
     const double t36 = t26*t35;
     const double t40 = t36*x19;
     const double t37 = t27*t35;
@@ -1454,7 +1889,13 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double x20 = -t4*(0.3333333333333333 - x19) + 1.0;
     const int x10 = (!x9);
     const int x11 = (!(x10 && x4));
-    const double t5 = (((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if ((x10 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = ((x11) ? (1.0) : (t5*q_1));
     const double t7 = ((x11) ? (0.0) : (t5*q_2));
     const double t8 = ((x11) ? (0.0) : (t5*q_3));
@@ -1463,13 +1904,30 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double x22 = (t6/t9);
     const double x14 = (t9/t5);
     const double t10 = atan2(x14, q_0);
-    const double t11 = ((x3) ? (t1*x20) : (((x9) ? (0.0) : (t10*x22))));
-    const double t14 = ((x24) ? (3.141592653589793) : (t11));
     const double x23 = (t10/t9);
-    const double t12 = ((x3) ? (t2*x20) : (((x9) ? (0.0) : (t7*x23))));
-    const double t15 = ((x24) ? (0.0) : (t12));
-    const double t13 = ((x3) ? (t3*x20) : (((x9) ? (0.0) : (t8*x23))));
-    const double t16 = ((x24) ? (0.0) : (t13));
+    double t14, t15, t16;
+    if (x24) {
+        t14 = 3.141592653589793;
+        t15 = 0.0;
+        t16 = 0.0;
+    } else {
+        double t11, t12, t13;
+        if (x3) {
+            t11 = t1*x20;
+            t12 = t2*x20;
+            t13 = t3*x20;
+        } else {
+            const double w1 = ((x9) ? (0.0) : (t10*x22));
+            const double w2 = ((x9) ? (0.0) : (t7*x23));
+            const double w3 = ((x9) ? (0.0) : (t8*x23));
+            t11 = w1;
+            t12 = w2;
+            t13 = w3;
+        }
+        t14 = t11;
+        t15 = t12;
+        t16 = t13;
+    }
     const double x25 = (q_0*q_0);
     const double x26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double x27 = x25 + x26;
@@ -1537,10 +1995,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double x96 = ((x31) ? (0.0) : ((x39/t33) + ((-x47)/t33/t33)));
         if (d_q != NULL) {
             const double x75 = ((x24) ? (0.0) : (1.0));
-            const double x62 = ((x3) ? (0.0) : (((x9) ? (0.0) : (x22))));
-            const double x63 = ((x3) ? (x20) : (0.0));
-            const double x64 = -t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x15 - 0.09090909090909091) + x16 - 0.1111111111111111) + x17 - 0.14285714285714285) + x18 - 0.2) + x19 - 0.3333333333333333;
-            const double x65 = ((x3) ? (t1*x64) : (0.0));
             const double t0_d0 = ((x4) ? (0.0) : (1.0));
             const double x53 = (t0_d0/t0/t0);
             const double t1_d0 = -q_1*x53;
@@ -1551,20 +2005,63 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t3_d0 = -q_3*x53;
             const double t4_d0 = t1_d0*x54 + t2_d0*x55 + t3_d0*x56;
             const double x59 = (t9*t9);
+            double x62, x63, x65, x69, x70, x72, x73, x66, x68, x71, x74;
+            if (x3) {
+                const double x64 = -t4*(-t4*(-t4*(-t4*(-t4*((0.13333333333333333)*t4 - 0.07692307692307693) + x15 - 0.09090909090909091) + x16 - 0.1111111111111111) + x17 - 0.14285714285714285) + x18 - 0.2) + x19 - 0.3333333333333333;
+                x62 = 0.0;
+                x63 = x20;
+                x65 = t1*x64;
+                x69 = 0.0;
+                x70 = t2*x64;
+                x72 = 0.0;
+                x73 = t3*x64;
+                x66 = 0.0;
+                x68 = 0.0;
+                x71 = 0.0;
+                x74 = 0.0;
+            } else {
+                double w4, w5, w6, w8, w9, w10, w11;
+                if (x9) {
+                    w4 = 0.0;
+                    w5 = 0.0;
+                    w6 = 0.0;
+                    w8 = 0.0;
+                    w9 = 0.0;
+                    w10 = 0.0;
+                    w11 = 0.0;
+                } else {
+                    const double x67 = (t10/x59);
+                    w4 = x22;
+                    w5 = (t7/t9);
+                    w6 = (t8/t9);
+                    w8 = x23;
+                    w9 = -t6*x67;
+                    w10 = -t7*x67;
+                    w11 = -t8*x67;
+                }
+                x62 = w4;
+                x63 = 0.0;
+                x65 = 0.0;
+                x69 = w5;
+                x70 = 0.0;
+                x72 = w6;
+                x73 = 0.0;
+                x66 = w8;
+                x68 = w9;
+                x71 = w10;
+                x74 = w11;
+            }
             const double t10_d0 = ((-x14)/(x25 + (x59/t5/t5)));
             const double t11_d0 = t10_d0*x62 + t1_d0*x63 + t4_d0*x65;
             const double t14_d0 = t11_d0*x75;
-            const double x69 = ((x3) ? (0.0) : (((x9) ? (0.0) : ((t7/t9)))));
-            const double x70 = ((x3) ? (t2*x64) : (0.0));
             const double t12_d0 = t10_d0*x69 + t2_d0*x63 + t4_d0*x70;
             const double t15_d0 = t12_d0*x75;
-            const double x72 = ((x3) ? (0.0) : (((x9) ? (0.0) : ((t8/t9)))));
-            const double x73 = ((x3) ? (t3*x64) : (0.0));
             const double t13_d0 = t10_d0*x72 + t3_d0*x63 + t4_d0*x73;
             const double t16_d0 = t13_d0*x75;
             const double x76 = ((x28) ? (((0.5)/(t17 + 1.0))) : (0.0));
             const double t17_d0 = ((x29) ? (0.0) : (2.0*q_0));
-            const double t18_d0 = t17_d0*x76 + ((x28) ? (0.0) : ((q_0/x30/x30)));
+            const double w7 = ((x28) ? (0.0) : ((q_0/x30/x30)));
+            const double t18_d0 = t17_d0*x76 + w7;
             const double t25_d0 = -t14_d0*p_1 - t15_d0*p_2 - t16_d0*p_3 + t18_d0*p_0;
             const double t19_d0 = t14_d0*p_0 + t18_d0*p_1;
             const double t22_d0 = t15_d0*p_3 - t16_d0*p_2;
@@ -1582,9 +2079,6 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t33_d0 = t30_d0*x90 + t31_d0*x91 + t32_d0*x92;
             const double t34_d0 = t29_d0*x93 + t33_d0*x94;
             const double t39_d0 = t25_d0*x49 + t34_d0*x48;
-            const double x66 = ((x3) ? (0.0) : (((x9) ? (0.0) : (x23))));
-            const double x67 = (t10/x59);
-            const double x68 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t6*x67))));
             const double t1_d1 = (1.0/(t0));
             const double t4_d1 = t1_d1*x54;
             const double x57 = ((x11) ? (0.0) : (t5));
@@ -1594,14 +2088,13 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t10_d1 = t9_d1*x61;
             const double t11_d1 = t10_d1*x62 + t1_d1*x63 + t4_d1*x65 + t6_d1*x66 + t9_d1*x68;
             const double t14_d1 = t11_d1*x75;
-            const double x71 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t7*x67))));
             const double t12_d1 = t10_d1*x69 + t4_d1*x70 + t9_d1*x71;
             const double t15_d1 = t12_d1*x75;
-            const double x74 = ((x3) ? (0.0) : (((x9) ? (0.0) : (-t8*x67))));
             const double t13_d1 = t10_d1*x72 + t4_d1*x73 + t9_d1*x74;
             const double t16_d1 = t13_d1*x75;
             const double t17_d1 = ((x29) ? (0.0) : (2.0*q_1));
-            const double t18_d1 = t17_d1*x76 + ((x28) ? (0.0) : ((q_1/x30/x30)));
+            const double w12 = ((x28) ? (0.0) : ((q_1/x30/x30)));
+            const double t18_d1 = t17_d1*x76 + w12;
             const double t25_d1 = -t14_d1*p_1 - t15_d1*p_2 - t16_d1*p_3 + t18_d1*p_0;
             const double t19_d1 = t14_d1*p_0 + t18_d1*p_1;
             const double t22_d1 = t15_d1*p_3 - t16_d1*p_2;
@@ -1631,7 +2124,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t13_d2 = t10_d2*x72 + t4_d2*x73 + t9_d2*x74;
             const double t16_d2 = t13_d2*x75;
             const double t17_d2 = ((x29) ? (0.0) : (2.0*q_2));
-            const double t18_d2 = t17_d2*x76 + ((x28) ? (0.0) : ((q_2/x30/x30)));
+            const double w13 = ((x28) ? (0.0) : ((q_2/x30/x30)));
+            const double t18_d2 = t17_d2*x76 + w13;
             const double t25_d2 = -t14_d2*p_1 - t15_d2*p_2 - t16_d2*p_3 + t18_d2*p_0;
             const double t19_d2 = t14_d2*p_0 + t18_d2*p_1;
             const double t22_d2 = t15_d2*p_3 - t16_d2*p_2;
@@ -1661,7 +2155,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t13_d3 = t10_d3*x72 + t3_d3*x63 + t4_d3*x73 + t8_d3*x66 + t9_d3*x74;
             const double t16_d3 = t13_d3*x75;
             const double t17_d3 = ((x29) ? (0.0) : (2.0*q_3));
-            const double t18_d3 = t17_d3*x76 + ((x28) ? (0.0) : ((q_3/x30/x30)));
+            const double w14 = ((x28) ? (0.0) : ((q_3/x30/x30)));
+            const double t18_d3 = t17_d3*x76 + w14;
             const double t25_d3 = -t14_d3*p_1 - t15_d3*p_2 - t16_d3*p_3 + t18_d3*p_0;
             const double t19_d3 = t14_d3*p_0 + t18_d3*p_1;
             const double t22_d3 = t15_d3*p_3 - t16_d3*p_2;
@@ -1847,44 +2342,79 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     const double x2 = fabs(t9);
     const double t6 = q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3;
     const int x3 = ((t6 > 0.0) && (t6 > 40.0*x0) && (t6 > 40.0*x1) && (t6 > 40.0*x2));
-    const int x7 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
-    const int x8 = (!x7);
-    const double t21 = (((x8 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
     const int x4 = (!x3);
-    const int x9 = (!(x4 && x8));
-    const double t22 = ((x9) ? (1.0) : (t21*t7));
-    const double t23 = ((x9) ? (0.0) : (t21*t8));
-    const double t24 = ((x9) ? (0.0) : (t21*t9));
-    const double t25 = hypot(hypot(t22, t23), t24);
-    const double t26 = ((x7) ? ((((t6 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2((t25/t21), t6)));
-    const double x14 = t26*t;
-    const double t10 = ((x4) ? (1.0) : (t6));
-    const double t11 = (t7/t10);
-    const double t12 = (t8/t10);
-    const double t13 = (t9/t10);
-    const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-    const double t15 = -t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t16 = t14*(t15*t15)*(t*t);
-    const int x6 = (t16 < 0.1);
-    const double t17 = ((x6) ? (1.0) : (t16));
-    const double t18 = sqrt(t17);
-    const double t20 = ((x6) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t18)));
     const double x11 = (t7*t7) + (t8*t8) + (t9*t9);
     const double x12 = (t6*t6) + x11;
     const int x13 = ((x12 > 0.5) && (x12 < 2.0));
-    const double t30 = (((!x13)) ? (0.0) : (x11 + (t6 - 1.0)*(t6 + 1.0)));
-    const double t31 = ((x13) ? ((0.5)*log1p(t30)) : (log(hypot(hypot(t6, t7), hypot(t8, t9)))));
+    double t31;
+    if (x13) {
+        const double t30 = (((!x13)) ? (0.0) : (x11 + (t6 - 1.0)*(t6 + 1.0)));
+        t31 = (0.5)*log1p(t30);
+    } else {
+        t31 = log(hypot(hypot(t6, t7), hypot(t8, t9)));
+    }
     const double t32 = exp(t31*t);
-    const double t33 = t32*((x3) ? (t20) : (cos(x14)));
-    const double t19 = ((x6) ? (-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t18)/t18)));
-    const double x15 = t15*t19*t;
-    const double x16 = sin(x14);
-    const double t27 = (t22/t25);
-    const double t34 = t32*((x3) ? (t11*x15) : (t27*x16));
-    const double t28 = (t23/t25);
-    const double t35 = t32*((x3) ? (t12*x15) : (t28*x16));
-    const double t29 = (t24/t25);
-    const double t36 = t32*((x3) ? (t13*x15) : (t29*x16));
+    double w2, w3, w4, w5;
+    if (x3) {
+        const double t10 = ((x4) ? (1.0) : (t6));
+        const double t11 = (t7/t10);
+        const double t12 = (t8/t10);
+        const double t13 = (t9/t10);
+        const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
+        const double t15 = -t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t16 = t14*(t15*t15)*(t*t);
+        const int x6 = (t16 < 0.1);
+        double t20, t19;
+        if (x6) {
+            t20 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.1470745597729725e-11 - 4.779477332387385e-14*t16) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t19 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(-t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t17 = t16;
+            const double t18 = sqrt(t17);
+            t20 = cos(t18);
+            t19 = (sin(t18)/t18);
+        }
+        const double x15 = t15*t19*t;
+        w2 = t20;
+        w3 = t11*x15;
+        w4 = t12*x15;
+        w5 = t13*x15;
+    } else {
+        const int x7 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
+        const int x8 = (!x7);
+        double t21;
+        if ((x8 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+            t21 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t21 = w0;
+        }
+        const int x9 = (!(x4 && x8));
+        const double t22 = ((x9) ? (1.0) : (t21*t7));
+        const double t23 = ((x9) ? (0.0) : (t21*t8));
+        const double t24 = ((x9) ? (0.0) : (t21*t9));
+        const double t25 = hypot(hypot(t22, t23), t24);
+        double t26;
+        if (x7) {
+            const double w1 = (((t6 < 0.0)) ? (3.141592653589793) : (0.0));
+            t26 = w1;
+        } else {
+            t26 = atan2((t25/t21), t6);
+        }
+        const double x14 = t26*t;
+        const double x16 = sin(x14);
+        const double t27 = (t22/t25);
+        const double t28 = (t23/t25);
+        const double t29 = (t24/t25);
+        w2 = cos(x14);
+        w3 = t27*x16;
+        w4 = t28*x16;
+        w5 = t29*x16;
+    }
+    const double t33 = t32*w2;
+    const double t34 = t32*w3;
+    const double t35 = t32*w4;
+    const double t36 = t32*w5;
     const double t37 = t33*q0_1 + t34*q0_0;
     const double t40 = t35*q0_3 - t36*q0_2;
     const double t38 = t33*q0_2 + t35*q0_0;
@@ -1924,7 +2454,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const int x3 = ((t6 > 0.0) && (t6 > 40.0*x0) && (t6 > 40.0*x1) && (t6 > 40.0*x2));
     const int x31 = ((t7 == 0.0) && (t8 == 0.0) && (t9 == 0.0));
     const int x32 = (!x31);
-    const double t21 = (((x32 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t21;
+    if ((x32 && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+        t21 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t21 = w0;
+    }
     const int x4 = (!x3);
     const int x33 = (!(x32 && x4));
     const double t22 = ((x33) ? (1.0) : (t21*t7));
@@ -1933,7 +2469,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double x34 = hypot(hypot(t22, t23), t24);
     const double t25 = x34;
     const double x36 = (t25/t21);
-    const double t26 = ((x31) ? ((((t6 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2(x36, t6)));
+    double t26;
+    if (x31) {
+        const double w1 = (((t6 < 0.0)) ? (3.141592653589793) : (0.0));
+        t26 = w1;
+    } else {
+        t26 = atan2(x36, t6);
+    }
     const double x45 = t26*t;
     const double x46 = cos(x45);
     const double t10 = ((x4) ? (1.0) : (t6));
@@ -1962,8 +2504,6 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double x15 = sqrt(t17);
     const double t18 = x15;
     const double x30 = cos(t18);
-    const double t20 = ((x14) ? (-t16*(0.5 - x29) + 1.0) : (x30));
-    const double x47 = ((x3) ? (t20) : (x46));
     const double x38 = (t6*t6);
     const double x39 = (t7*t7) + (t8*t8) + (t9*t9);
     const double x40 = x38 + x39;
@@ -1974,7 +2514,6 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t31 = ((x41) ? ((0.5)*log1p(t30)) : (log(x43)));
     const double x44 = exp(t31*t);
     const double t32 = x44;
-    const double t33 = t32*x47;
     const double x16 = t16*(7.647163731819816e-13 - 2.8114572543455206e-15*t16);
     const double x17 = t16*(1.6059043836821613e-10 - x16);
     const double x18 = t16*(2.505210838544172e-08 - x17);
@@ -1987,13 +2526,24 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double x49 = t15*x48;
     const double x50 = sin(x45);
     const double t27 = (t22/t25);
-    const double x51 = ((x3) ? (t11*x49) : (t27*x50));
-    const double t34 = t32*x51;
     const double t28 = (t23/t25);
-    const double x52 = ((x3) ? (t12*x49) : (t28*x50));
-    const double t35 = t32*x52;
     const double t29 = (t24/t25);
-    const double x53 = ((x3) ? (t13*x49) : (t29*x50));
+    double x47, x51, x52, x53;
+    if (x3) {
+        const double t20 = ((x14) ? (-t16*(0.5 - x29) + 1.0) : (x30));
+        x47 = t20;
+        x51 = t11*x49;
+        x52 = t12*x49;
+        x53 = t13*x49;
+    } else {
+        x47 = x46;
+        x51 = t27*x50;
+        x52 = t28*x50;
+        x53 = t29*x50;
+    }
+    const double t33 = t32*x47;
+    const double t34 = t32*x51;
+    const double t35 = t32*x52;
     const double t36 = t32*x53;
     const double t37 = t33*q0_1 + t34*q0_0;
     const double t40 = t35*q0_3 - t36*q0_2;
@@ -2008,25 +2558,38 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double x104 = ((x41) ? (0.0) : ((t8/x43/x43)));
         const double x105 = ((x41) ? (0.0) : ((t9/x43/x43)));
         const double x106 = t*x44;
-        const double x107 = t32*((x3) ? (1.0) : (0.0));
-        const double x108 = t32*((x3) ? (0.0) : (-t*x50));
-        const double x109 = t32*((x3) ? (x49) : (0.0));
-        const double x110 = t32*((x3) ? (t11*x48) : (0.0));
+        const double w2 = ((x3) ? (1.0) : (0.0));
+        const double x107 = t32*w2;
+        const double w3 = ((x3) ? (0.0) : (-t*x50));
+        const double x108 = t32*w3;
+        const double w4 = ((x3) ? (x49) : (0.0));
+        const double x109 = t32*w4;
+        const double w5 = ((x3) ? (t11*x48) : (0.0));
+        const double x110 = t32*w5;
         const double x111 = t11*t15;
-        const double x112 = t32*((x3) ? (t*x111) : (0.0));
+        const double w6 = ((x3) ? (t*x111) : (0.0));
+        const double x112 = t32*w6;
         const double x113 = t27*x46;
-        const double x114 = t32*((x3) ? (0.0) : (t*x113));
-        const double x115 = t32*((x3) ? (0.0) : (x50));
-        const double x116 = t32*((x3) ? (t12*x48) : (0.0));
+        const double w7 = ((x3) ? (0.0) : (t*x113));
+        const double x114 = t32*w7;
+        const double w8 = ((x3) ? (0.0) : (x50));
+        const double x115 = t32*w8;
+        const double w9 = ((x3) ? (t12*x48) : (0.0));
+        const double x116 = t32*w9;
         const double x117 = t12*t15;
-        const double x118 = t32*((x3) ? (t*x117) : (0.0));
+        const double w10 = ((x3) ? (t*x117) : (0.0));
+        const double x118 = t32*w10;
         const double x119 = t28*x46;
-        const double x120 = t32*((x3) ? (0.0) : (t*x119));
-        const double x121 = t32*((x3) ? (t13*x48) : (0.0));
+        const double w11 = ((x3) ? (0.0) : (t*x119));
+        const double x120 = t32*w11;
+        const double w12 = ((x3) ? (t13*x48) : (0.0));
+        const double x121 = t32*w12;
         const double x122 = t13*t15;
-        const double x123 = t32*((x3) ? (t*x122) : (0.0));
+        const double w13 = ((x3) ? (t*x122) : (0.0));
+        const double x123 = t32*w13;
         const double x124 = t29*x46;
-        const double x125 = t32*((x3) ? (0.0) : (t*x124));
+        const double w14 = ((x3) ? (0.0) : (t*x124));
+        const double x125 = t32*w14;
         const double x58 = ((x4) ? (0.0) : (1.0));
         const double x61 = (t7/t10/t10);
         const double x65 = (t8/t10/t10);
@@ -2379,11 +2942,15 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
             const double t18_d8 = t17_d8*x74;
             const double t20_d8 = t16_d8*x77 + t18_d8*x78;
             const double t32_d8 = t31*x44;
-            const double t33_d8 = t20_d8*x107 + t32*((x3) ? (0.0) : (-t26*x50)) + t32_d8*x47;
+            const double w15 = ((x3) ? (0.0) : (-t26*x50));
+            const double t33_d8 = t20_d8*x107 + t32*w15 + t32_d8*x47;
             const double t19_d8 = t16_d8*x75 + t18_d8*x76;
-            const double t34_d8 = t19_d8*x112 + t32*((x3) ? (t19*x111) : (t26*x113)) + t32_d8*x51;
-            const double t35_d8 = t19_d8*x118 + t32*((x3) ? (t19*x117) : (t26*x119)) + t32_d8*x52;
-            const double t36_d8 = t19_d8*x123 + t32*((x3) ? (t19*x122) : (t26*x124)) + t32_d8*x53;
+            const double w16 = ((x3) ? (t19*x111) : (t26*x113));
+            const double t34_d8 = t19_d8*x112 + t32*w16 + t32_d8*x51;
+            const double w17 = ((x3) ? (t19*x117) : (t26*x119));
+            const double t35_d8 = t19_d8*x118 + t32*w17 + t32_d8*x52;
+            const double w18 = ((x3) ? (t19*x122) : (t26*x124));
+            const double t36_d8 = t19_d8*x123 + t32*w18 + t32_d8*x53;
             const double t37_d8 = t33_d8*q0_1 + t34_d8*q0_0;
             const double t40_d8 = t35_d8*q0_3 - t36_d8*q0_2;
             const double t38_d8 = t33_d8*q0_2 + t35_d8*q0_0;
@@ -2432,44 +2999,79 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double x3 = fabs(t13);
     const double t10 = t0*q0_0 + t1*q0_1 + t2*q0_2 + t3*q0_3;
     const int x4 = ((t10 > 0.0) && (t10 > 40.0*x1) && (t10 > 40.0*x2) && (t10 > 40.0*x3));
-    const int x8 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
-    const int x9 = (!x8);
-    const double t25 = (((x9 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
     const int x5 = (!x4);
-    const int x10 = (!(x5 && x9));
-    const double t26 = ((x10) ? (1.0) : (t11*t25));
-    const double t27 = ((x10) ? (0.0) : (t12*t25));
-    const double t28 = ((x10) ? (0.0) : (t13*t25));
-    const double t29 = hypot(hypot(t26, t27), t28);
-    const double t30 = ((x8) ? ((((t10 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2((t29/t25), t10)));
-    const double x15 = t30*t;
-    const double t14 = ((x5) ? (1.0) : (t10));
-    const double t15 = (t11/t14);
-    const double t16 = (t12/t14);
-    const double t17 = (t13/t14);
-    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double t19 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t20 = t18*(t19*t19)*(t*t);
-    const int x7 = (t20 < 0.1);
-    const double t21 = ((x7) ? (1.0) : (t20));
-    const double t22 = sqrt(t21);
-    const double t24 = ((x7) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t22)));
     const double x12 = (t11*t11) + (t12*t12) + (t13*t13);
     const double x13 = (t10*t10) + x12;
     const int x14 = ((x13 > 0.5) && (x13 < 2.0));
-    const double t34 = (((!x14)) ? (0.0) : (x12 + (t10 - 1.0)*(t10 + 1.0)));
-    const double t35 = ((x14) ? ((0.5)*log1p(t34)) : (log(hypot(hypot(t10, t11), hypot(t12, t13)))));
+    double t35;
+    if (x14) {
+        const double t34 = (((!x14)) ? (0.0) : (x12 + (t10 - 1.0)*(t10 + 1.0)));
+        t35 = (0.5)*log1p(t34);
+    } else {
+        t35 = log(hypot(hypot(t10, t11), hypot(t12, t13)));
+    }
     const double t36 = exp(t35*t);
-    const double t37 = t36*((x4) ? (t24) : (cos(x15)));
-    const double t23 = ((x7) ? (-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t22)/t22)));
-    const double x16 = t19*t23*t;
-    const double x17 = sin(x15);
-    const double t31 = (t26/t29);
-    const double t38 = t36*((x4) ? (t15*x16) : (t31*x17));
-    const double t32 = (t27/t29);
-    const double t39 = t36*((x4) ? (t16*x16) : (t32*x17));
-    const double t33 = (t28/t29);
-    const double t40 = t36*((x4) ? (t17*x16) : (t33*x17));
+    double w2, w3, w4, w5;
+    if (x4) {
+        const double t14 = ((x5) ? (1.0) : (t10));
+        const double t15 = (t11/t14);
+        const double t16 = (t12/t14);
+        const double t17 = (t13/t14);
+        const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+        const double t19 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t20 = t18*(t19*t19)*(t*t);
+        const int x7 = (t20 < 0.1);
+        double t24, t23;
+        if (x7) {
+            t24 = -t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(1.1470745597729725e-11 - 4.779477332387385e-14*t20) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+            t23 = -t20*(-t20*(-t20*(-t20*(-t20*(-t20*(-t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        } else {
+            const double t21 = t20;
+            const double t22 = sqrt(t21);
+            t24 = cos(t22);
+            t23 = (sin(t22)/t22);
+        }
+        const double x16 = t19*t23*t;
+        w2 = t24;
+        w3 = t15*x16;
+        w4 = t16*x16;
+        w5 = t17*x16;
+    } else {
+        const int x8 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
+        const int x9 = (!x8);
+        double t25;
+        if ((x9 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+            t25 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t25 = w0;
+        }
+        const int x10 = (!(x5 && x9));
+        const double t26 = ((x10) ? (1.0) : (t11*t25));
+        const double t27 = ((x10) ? (0.0) : (t12*t25));
+        const double t28 = ((x10) ? (0.0) : (t13*t25));
+        const double t29 = hypot(hypot(t26, t27), t28);
+        double t30;
+        if (x8) {
+            const double w1 = (((t10 < 0.0)) ? (3.141592653589793) : (0.0));
+            t30 = w1;
+        } else {
+            t30 = atan2((t29/t25), t10);
+        }
+        const double x15 = t30*t;
+        const double x17 = sin(x15);
+        const double t31 = (t26/t29);
+        const double t32 = (t27/t29);
+        const double t33 = (t28/t29);
+        w2 = cos(x15);
+        w3 = t31*x17;
+        w4 = t32*x17;
+        w5 = t33*x17;
+    }
+    const double t37 = t36*w2;
+    const double t38 = t36*w3;
+    const double t39 = t36*w4;
+    const double t40 = t36*w5;
     const double t41 = t37*q0_1 + t38*q0_0;
     const double t44 = t39*q0_3 - t40*q0_2;
     const double t42 = t37*q0_2 + t39*q0_0;
@@ -2514,7 +3116,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const int x4 = ((t10 > 0.0) && (t10 > 40.0*x1) && (t10 > 40.0*x2) && (t10 > 40.0*x3));
     const int x32 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
     const int x33 = (!x32);
-    const double t25 = (((x33 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t25;
+    if ((x33 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t25 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t25 = w0;
+    }
     const int x5 = (!x4);
     const int x34 = (!(x33 && x5));
     const double t26 = ((x34) ? (1.0) : (t11*t25));
@@ -2523,7 +3131,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double x35 = hypot(hypot(t26, t27), t28);
     const double t29 = x35;
     const double x37 = (t29/t25);
-    const double t30 = ((x32) ? ((((t10 < 0.0)) ? (3.141592653589793) : (0.0))) : (atan2(x37, t10)));
+    double t30;
+    if (x32) {
+        const double w1 = (((t10 < 0.0)) ? (3.141592653589793) : (0.0));
+        t30 = w1;
+    } else {
+        t30 = atan2(x37, t10);
+    }
     const double x46 = t30*t;
     const double x47 = cos(x46);
     const double t14 = ((x5) ? (1.0) : (t10));
@@ -2552,8 +3166,6 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double x16 = sqrt(t21);
     const double t22 = x16;
     const double x31 = cos(t22);
-    const double t24 = ((x15) ? (-t20*(0.5 - x30) + 1.0) : (x31));
-    const double x48 = ((x4) ? (t24) : (x47));
     const double x39 = (t10*t10);
     const double x40 = (t11*t11) + (t12*t12) + (t13*t13);
     const double x41 = x39 + x40;
@@ -2564,7 +3176,6 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t35 = ((x42) ? ((0.5)*log1p(t34)) : (log(x44)));
     const double x45 = exp(t35*t);
     const double t36 = x45;
-    const double t37 = t36*x48;
     const double x17 = t20*(7.647163731819816e-13 - 2.8114572543455206e-15*t20);
     const double x18 = t20*(1.6059043836821613e-10 - x17);
     const double x19 = t20*(2.505210838544172e-08 - x18);
@@ -2577,13 +3188,24 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double x50 = t19*x49;
     const double x51 = sin(x46);
     const double t31 = (t26/t29);
-    const double x52 = ((x4) ? (t15*x50) : (t31*x51));
-    const double t38 = t36*x52;
     const double t32 = (t27/t29);
-    const double x53 = ((x4) ? (t16*x50) : (t32*x51));
-    const double t39 = t36*x53;
     const double t33 = (t28/t29);
-    const double x54 = ((x4) ? (t17*x50) : (t33*x51));
+    double x48, x52, x53, x54;
+    if (x4) {
+        const double t24 = ((x15) ? (-t20*(0.5 - x30) + 1.0) : (x31));
+        x48 = t24;
+        x52 = t15*x50;
+        x53 = t16*x50;
+        x54 = t17*x50;
+    } else {
+        x48 = x47;
+        x52 = t31*x51;
+        x53 = t32*x51;
+        x54 = t33*x51;
+    }
+    const double t37 = t36*x48;
+    const double t38 = t36*x52;
+    const double t39 = t36*x53;
     const double t40 = t36*x54;
     const double t41 = t37*q0_1 + t38*q0_0;
     const double t44 = t39*q0_3 - t40*q0_2;
@@ -2596,25 +3218,38 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double x101 = ((x42) ? (0.0) : ((t13/x44/x44)));
         const double x102 = ((x42) ? (((0.5)/(t34 + 1.0))) : (0.0));
         const double x103 = t*x45;
-        const double x104 = t36*((x4) ? (1.0) : (0.0));
-        const double x105 = t36*((x4) ? (0.0) : (-t*x51));
-        const double x106 = t36*((x4) ? (x50) : (0.0));
-        const double x107 = t36*((x4) ? (t15*x49) : (0.0));
+        const double w2 = ((x4) ? (1.0) : (0.0));
+        const double x104 = t36*w2;
+        const double w3 = ((x4) ? (0.0) : (-t*x51));
+        const double x105 = t36*w3;
+        const double w4 = ((x4) ? (x50) : (0.0));
+        const double x106 = t36*w4;
+        const double w5 = ((x4) ? (t15*x49) : (0.0));
+        const double x107 = t36*w5;
         const double x108 = t15*t19;
-        const double x109 = t36*((x4) ? (t*x108) : (0.0));
+        const double w6 = ((x4) ? (t*x108) : (0.0));
+        const double x109 = t36*w6;
         const double x110 = t31*x47;
-        const double x111 = t36*((x4) ? (0.0) : (t*x110));
-        const double x112 = t36*((x4) ? (0.0) : (x51));
-        const double x113 = t36*((x4) ? (t16*x49) : (0.0));
+        const double w7 = ((x4) ? (0.0) : (t*x110));
+        const double x111 = t36*w7;
+        const double w8 = ((x4) ? (0.0) : (x51));
+        const double x112 = t36*w8;
+        const double w9 = ((x4) ? (t16*x49) : (0.0));
+        const double x113 = t36*w9;
         const double x114 = t16*t19;
-        const double x115 = t36*((x4) ? (t*x114) : (0.0));
+        const double w10 = ((x4) ? (t*x114) : (0.0));
+        const double x115 = t36*w10;
         const double x116 = t32*x47;
-        const double x117 = t36*((x4) ? (0.0) : (t*x116));
-        const double x118 = t36*((x4) ? (t17*x49) : (0.0));
+        const double w11 = ((x4) ? (0.0) : (t*x116));
+        const double x117 = t36*w11;
+        const double w12 = ((x4) ? (t17*x49) : (0.0));
+        const double x118 = t36*w12;
         const double x119 = t17*t19;
-        const double x120 = t36*((x4) ? (t*x119) : (0.0));
+        const double w13 = ((x4) ? (t*x119) : (0.0));
+        const double x120 = t36*w13;
         const double x121 = t33*x47;
-        const double x122 = t36*((x4) ? (0.0) : (t*x121));
+        const double w14 = ((x4) ? (0.0) : (t*x121));
+        const double x122 = t36*w14;
         const double x57 = ((x5) ? (0.0) : (1.0));
         const double x60 = (t11/t14/t14);
         const double x63 = (t12/t14/t14);
@@ -2979,11 +3614,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             const double t22_d8 = t21_d8*x72;
             const double t24_d8 = t20_d8*x75 + t22_d8*x76;
             const double t36_d8 = t35*x45;
-            const double t37_d8 = t24_d8*x104 + t36*((x4) ? (0.0) : (-t30*x51)) + t36_d8*x48;
+            const double w15 = ((x4) ? (0.0) : (-t30*x51));
+            const double t37_d8 = t24_d8*x104 + t36*w15 + t36_d8*x48;
             const double t23_d8 = t20_d8*x73 + t22_d8*x74;
-            const double t38_d8 = t23_d8*x109 + t36*((x4) ? (t23*x108) : (t30*x110)) + t36_d8*x52;
-            const double t39_d8 = t23_d8*x115 + t36*((x4) ? (t23*x114) : (t30*x116)) + t36_d8*x53;
-            const double t40_d8 = t23_d8*x120 + t36*((x4) ? (t23*x119) : (t30*x121)) + t36_d8*x54;
+            const double w16 = ((x4) ? (t23*x108) : (t30*x110));
+            const double t38_d8 = t23_d8*x109 + t36*w16 + t36_d8*x52;
+            const double w17 = ((x4) ? (t23*x114) : (t30*x116));
+            const double t39_d8 = t23_d8*x115 + t36*w17 + t36_d8*x53;
+            const double w18 = ((x4) ? (t23*x119) : (t30*x121));
+            const double t40_d8 = t23_d8*x120 + t36*w18 + t36_d8*x54;
             const double t41_d8 = t37_d8*q0_1 + t38_d8*q0_0;
             const double t44_d8 = t39_d8*q0_3 - t40_d8*q0_2;
             const double t42_d8 = t37_d8*q0_2 + t39_d8*q0_0;
@@ -3201,9 +3840,9 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
     const double t4 = q0_1*q1_3 - q0_3*q1_1;
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = -q0_1*q1_2 + q0_2*q1_1;
-    out[0] = ((2.0*t0 + 2.0*t3)/dt);
-    out[1] = ((2.0*t1 + 2.0*t4)/dt);
-    out[2] = ((2.0*t2 + 2.0*t5)/dt);
+    out[0] = ((2.0*(t0 + t3))/dt);
+    out[1] = ((2.0*(t1 + t4))/dt);
+    out[2] = ((2.0*(t2 + t5))/dt);
 }
 
 /* spec entry: omega_body (value and Jacobians); 66 operations */
@@ -3219,13 +3858,13 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
     const double q1_3 = q1[3];
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t3 = -q0_2*q1_3 + q0_3*q1_2;
-    const double x5 = 2.0*t0 + 2.0*t3;
+    const double x5 = 2.0*(t0 + t3);
     const double t1 = q0_0*q1_2 - q0_2*q1_0;
     const double t4 = q0_1*q1_3 - q0_3*q1_1;
-    const double x6 = 2.0*t1 + 2.0*t4;
+    const double x6 = 2.0*(t1 + t4);
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = -q0_1*q1_2 + q0_2*q1_1;
-    const double x7 = 2.0*t2 + 2.0*t5;
+    const double x7 = 2.0*(t2 + t5);
     if (d_q0 != NULL || d_q1 != NULL || d_dt != NULL) {
         const double x8 = (2.0/dt);
         if (d_q0 != NULL) {
@@ -3304,9 +3943,9 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
     const double t4 = -q0_1*q1_3 + q0_3*q1_1;
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
-    out[0] = ((2.0*t0 + 2.0*t3)/dt);
-    out[1] = ((2.0*t1 + 2.0*t4)/dt);
-    out[2] = ((2.0*t2 + 2.0*t5)/dt);
+    out[0] = ((2.0*(t0 + t3))/dt);
+    out[1] = ((2.0*(t1 + t4))/dt);
+    out[2] = ((2.0*(t2 + t5))/dt);
 }
 
 /* spec entry: omega_world (value and Jacobians); 66 operations */
@@ -3322,13 +3961,13 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
     const double q1_3 = q1[3];
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t3 = q0_2*q1_3 - q0_3*q1_2;
-    const double x5 = 2.0*t0 + 2.0*t3;
+    const double x5 = 2.0*(t0 + t3);
     const double t1 = q0_0*q1_2 - q0_2*q1_0;
     const double t4 = -q0_1*q1_3 + q0_3*q1_1;
-    const double x6 = 2.0*t1 + 2.0*t4;
+    const double x6 = 2.0*(t1 + t4);
     const double t2 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
-    const double x7 = 2.0*t2 + 2.0*t5;
+    const double x7 = 2.0*(t2 + t5);
     if (d_q0 != NULL || d_q1 != NULL || d_dt != NULL) {
         const double x8 = (2.0/dt);
         if (d_q0 != NULL) {
@@ -3406,12 +4045,18 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x1 = (t3 < 0.1);
-    const double t4 = ((x1) ? (1.0) : (t0));
-    const double t5 = ((x1) ? (0.0) : (t1));
-    const double t6 = ((x1) ? (0.0) : (t2));
-    const double t7 = hypot(hypot(t4, t5), t6);
-    const double t8 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t7)));
-    const double t9 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
+    double t8, t9;
+    if (x1) {
+        t8 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t4 = t0;
+        const double t5 = t1;
+        const double t6 = t2;
+        const double t7 = hypot(hypot(t4, t5), t6);
+        t8 = cos(t7);
+        t9 = (sin(t7)/t7);
+    }
     const double t10 = t0*t9;
     const double t11 = t1*t9;
     const double t12 = t2*t9;
@@ -3616,12 +4261,18 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     const double t2 = omega_2*x0;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x1 = (t3 < 0.1);
-    const double t4 = ((x1) ? (1.0) : (t0));
-    const double t5 = ((x1) ? (0.0) : (t1));
-    const double t6 = ((x1) ? (0.0) : (t2));
-    const double t7 = hypot(hypot(t4, t5), t6);
-    const double t8 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t7)));
-    const double t9 = ((x1) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
+    double t8, t9;
+    if (x1) {
+        t8 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t4 = t0;
+        const double t5 = t1;
+        const double t6 = t2;
+        const double t7 = hypot(hypot(t4, t5), t6);
+        t8 = cos(t7);
+        t9 = (sin(t7)/t7);
+    }
     const double t10 = t0*t9;
     const double t11 = t1*t9;
     const double t12 = t2*t9;
@@ -3824,7 +4475,13 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -3860,7 +4517,13 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t2 = t0*q_1;
     const double x4 = (0.5)*t2;
     const double t3 = t0*q_2;
@@ -4010,7 +4673,13 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -4046,7 +4715,13 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t2 = t0*q_1;
     const double x4 = (0.5)*t2;
     const double t3 = t0*q_2;
@@ -4197,7 +4872,13 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double x4 = (0.5)*omega_0;
     const double x5 = (0.5)*omega_1;
@@ -4284,7 +4965,13 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double x4 = (0.5)*t2;
@@ -4763,7 +5450,13 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double x4 = (0.5)*omega_0;
     const double x5 = (0.5)*omega_1;
@@ -4850,7 +5543,13 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double x4 = (0.5)*t2;
@@ -5329,13 +6028,25 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -5345,49 +6056,77 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     const double t8 = t5*p_2;
     const double t9 = t5*p_3;
     const double t11 = hypot(hypot(t6, t7), hypot(t8, t9));
-    const double t12 = t1 - t6;
-    const double t13 = t2 - t7;
-    const double t14 = t3 - t8;
-    const double t15 = t4 - t9;
-    const double t16 = t1 + t6;
-    const double t17 = t2 + t7;
-    const double t18 = t3 + t8;
-    const double t19 = t4 + t9;
-    const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
-    const double x10 = t20*t6;
     const int x11 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x11) ? (-x10 + (t12/t10)) : (t21 - t25));
-    const double x12 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x11) ? (-x12 + (t13/t10)) : (t22 - t26));
-    const double x13 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x11) ? (-x13 + (t14/t10)) : (t23 - t27));
-    const double x14 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x11) ? (-x14 + (t15/t10)) : (t24 - t28));
-    const double t33 = ((x11) ? (x10 + (t16/t10)) : (t21 + t25));
-    const double t34 = ((x11) ? (x12 + (t17/t10)) : (t22 + t26));
-    const double t35 = ((x11) ? (x13 + (t18/t10)) : (t23 + t27));
-    const double t36 = ((x11) ? (x14 + (t19/t10)) : (t24 + t28));
-    const int x15 = ((t29 == 0.0) && (t30 == 0.0) && (t31 == 0.0) && (t32 == 0.0));
-    const double t37 = ((x15) ? (1.0) : (t29));
-    const double t38 = ((x15) ? (0.0) : (t30));
-    const double t39 = ((x15) ? (0.0) : (t31));
-    const double t40 = ((x15) ? (0.0) : (t32));
-    const double t41 = ((x15) ? (0.0) : (hypot(hypot(t37, t38), hypot(t39, t40))));
-    const int x16 = ((t33 == 0.0) && (t34 == 0.0) && (t35 == 0.0) && (t36 == 0.0));
-    const double t42 = ((x16) ? (1.0) : (t33));
-    const double t43 = ((x16) ? (0.0) : (t34));
-    const double t44 = ((x16) ? (0.0) : (t35));
-    const double t45 = ((x16) ? (0.0) : (t36));
-    const double t46 = ((x16) ? (0.0) : (hypot(hypot(t42, t43), hypot(t44, t45))));
-    *out = ((((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36))) ? (t41) : (t46));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x11) {
+        const double t12 = t1 - t6;
+        const double t13 = t2 - t7;
+        const double t14 = t3 - t8;
+        const double t15 = t4 - t9;
+        const double t16 = t1 + t6;
+        const double t17 = t2 + t7;
+        const double t18 = t3 + t8;
+        const double t19 = t4 + t9;
+        const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
+        const double x10 = t20*t6;
+        const double x12 = t20*t7;
+        const double x13 = t20*t8;
+        const double x14 = t20*t9;
+        t29 = -x10 + (t12/t10);
+        t30 = -x12 + (t13/t10);
+        t31 = -x13 + (t14/t10);
+        t32 = -x14 + (t15/t10);
+        t33 = x10 + (t16/t10);
+        t34 = x12 + (t17/t10);
+        t35 = x13 + (t18/t10);
+        t36 = x14 + (t19/t10);
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
+    double w2;
+    if (((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36))) {
+        const int x15 = ((t29 == 0.0) && (t30 == 0.0) && (t31 == 0.0) && (t32 == 0.0));
+        double t41;
+        if (x15) {
+            t41 = 0.0;
+        } else {
+            const double t37 = t29;
+            const double t38 = t30;
+            const double t39 = t31;
+            const double t40 = t32;
+            t41 = hypot(hypot(t37, t38), hypot(t39, t40));
+        }
+        w2 = t41;
+    } else {
+        const int x16 = ((t33 == 0.0) && (t34 == 0.0) && (t35 == 0.0) && (t36 == 0.0));
+        double t46;
+        if (x16) {
+            t46 = 0.0;
+        } else {
+            const double t42 = t33;
+            const double t43 = t34;
+            const double t44 = t35;
+            const double t45 = t36;
+            t46 = hypot(hypot(t42, t43), hypot(t44, t45));
+        }
+        w2 = t46;
+    }
+    *out = w2;
 }
 
 /* spec entry: distance_euclidean (value and Jacobians); 854 operations */
@@ -5405,13 +6144,25 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -5440,31 +6191,43 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double x19 = t12*t16 + t13*t17 + t14*t18 + t15*t19;
     const double x20 = (x19/t10);
     const double t20 = x17*x20;
-    const double x21 = t20*t6;
     const int x22 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x22) ? (-x21 + (t12/t10)) : (t21 - t25));
-    const double x23 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x22) ? (-x23 + (t13/t10)) : (t22 - t26));
-    const double x24 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x22) ? (-x24 + (t14/t10)) : (t23 - t27));
-    const double x25 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x22) ? (-x25 + (t15/t10)) : (t24 - t28));
     const double x26 = (t16/t10);
-    const double t33 = ((x22) ? (x21 + x26) : (t21 + t25));
     const double x27 = (t17/t10);
-    const double t34 = ((x22) ? (x23 + x27) : (t22 + t26));
     const double x28 = (t18/t10);
-    const double t35 = ((x22) ? (x24 + x28) : (t23 + t27));
     const double x29 = (t19/t10);
-    const double t36 = ((x22) ? (x25 + x29) : (t24 + t28));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x22) {
+        const double x21 = t20*t6;
+        const double x23 = t20*t7;
+        const double x24 = t20*t8;
+        const double x25 = t20*t9;
+        t29 = -x21 + (t12/t10);
+        t30 = -x23 + (t13/t10);
+        t31 = -x24 + (t14/t10);
+        t32 = -x25 + (t15/t10);
+        t33 = x21 + x26;
+        t34 = x23 + x27;
+        t35 = x24 + x28;
+        t36 = x25 + x29;
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
     const int x108 = ((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36));
     const int x30 = ((t29 == 0.0) && (t30 == 0.0) && (t31 == 0.0) && (t32 == 0.0));
     const double t37 = ((x30) ? (1.0) : (t29));
@@ -5472,14 +6235,20 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     const double t39 = ((x30) ? (0.0) : (t31));
     const double t40 = ((x30) ? (0.0) : (t32));
     const double x31 = hypot(hypot(t37, t38), hypot(t39, t40));
-    const double t41 = ((x30) ? (0.0) : (x31));
     const int x32 = ((t33 == 0.0) && (t34 == 0.0) && (t35 == 0.0) && (t36 == 0.0));
     const double t42 = ((x32) ? (1.0) : (t33));
     const double t43 = ((x32) ? (0.0) : (t34));
     const double t44 = ((x32) ? (0.0) : (t35));
     const double t45 = ((x32) ? (0.0) : (t36));
     const double x33 = hypot(hypot(t42, t43), hypot(t44, t45));
-    const double t46 = ((x32) ? (0.0) : (x33));
+    double w2;
+    if (x108) {
+        const double t41 = ((x30) ? (0.0) : (x31));
+        w2 = t41;
+    } else {
+        const double t46 = ((x32) ? (0.0) : (x33));
+        w2 = t46;
+    }
     if (d_q != NULL || d_p != NULL) {
         const double x100 = ((x30) ? (0.0) : ((t39/x31)));
         const double x101 = ((x30) ? (0.0) : ((t40/x31)));
@@ -5645,7 +6414,8 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         }
         if (d_p != NULL) {
             const double x67 = ((x22) ? (0.0) : (-1.0));
-            const double x68 = t5*((x22) ? (-t20) : (0.0));
+            const double w3 = ((x22) ? (-t20) : (0.0));
+            const double x68 = t5*w3;
             const double x36 = -t5;
             const double t12_d4 = x36;
             const double x46 = -x37 + ((-x20)/x15/t11/t11);
@@ -5671,7 +6441,8 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
             const double t32_d4 = t20_d4*x82 + t28_d4*x67;
             const double t40_d4 = t32_d4*x96;
             const double t41_d4 = t37_d4*x98 + t38_d4*x99 + t39_d4*x100 + t40_d4*x101;
-            const double x89 = t5*x60 + t5*((x22) ? (t20) : (0.0));
+            const double w4 = ((x22) ? (t20) : (0.0));
+            const double x89 = t5*x60 + t5*w4;
             const double t33_d4 = t20_d4*x88 + t25_d4*x62 + x89;
             const double t42_d4 = t33_d4*x102;
             const double t34_d4 = t20_d4*x91 + t26_d4*x62;
@@ -5762,7 +6533,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
             d_p[3] = t41_d7*x109 + t46_d7*x110;
         }
     }
-    *out = ((x108) ? (t41) : (t46));
+    *out = w2;
 }
 
 /* spec entry: distance_intrinsic (value); 163 operations */
@@ -5780,13 +6551,25 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -5796,49 +6579,72 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     const double t8 = t5*p_2;
     const double t9 = t5*p_3;
     const double t11 = hypot(hypot(t6, t7), hypot(t8, t9));
-    const double t12 = t1 - t6;
-    const double t13 = t2 - t7;
-    const double t14 = t3 - t8;
-    const double t15 = t4 - t9;
-    const double t16 = t1 + t6;
-    const double t17 = t2 + t7;
-    const double t18 = t3 + t8;
-    const double t19 = t4 + t9;
-    const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
-    const double x10 = t20*t6;
     const int x11 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x11) ? (-x10 + (t12/t10)) : (t21 - t25));
-    const double x12 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x11) ? (-x12 + (t13/t10)) : (t22 - t26));
-    const double x13 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x11) ? (-x13 + (t14/t10)) : (t23 - t27));
-    const double x14 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x11) ? (-x14 + (t15/t10)) : (t24 - t28));
-    const double t33 = ((x11) ? (x10 + (t16/t10)) : (t21 + t25));
-    const double t34 = ((x11) ? (x12 + (t17/t10)) : (t22 + t26));
-    const double t35 = ((x11) ? (x13 + (t18/t10)) : (t23 + t27));
-    const double t36 = ((x11) ? (x14 + (t19/t10)) : (t24 + t28));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x11) {
+        const double t12 = t1 - t6;
+        const double t13 = t2 - t7;
+        const double t14 = t3 - t8;
+        const double t15 = t4 - t9;
+        const double t16 = t1 + t6;
+        const double t17 = t2 + t7;
+        const double t18 = t3 + t8;
+        const double t19 = t4 + t9;
+        const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
+        const double x10 = t20*t6;
+        const double x12 = t20*t7;
+        const double x13 = t20*t8;
+        const double x14 = t20*t9;
+        t29 = -x10 + (t12/t10);
+        t30 = -x12 + (t13/t10);
+        t31 = -x13 + (t14/t10);
+        t32 = -x14 + (t15/t10);
+        t33 = x10 + (t16/t10);
+        t34 = x12 + (t17/t10);
+        t35 = x13 + (t18/t10);
+        t36 = x14 + (t19/t10);
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
     const int x15 = ((t29 == 0.0) && (t30 == 0.0) && (t31 == 0.0) && (t32 == 0.0));
-    const double t37 = ((x15) ? (1.0) : (t29));
-    const double t38 = ((x15) ? (0.0) : (t30));
-    const double t39 = ((x15) ? (0.0) : (t31));
-    const double t40 = ((x15) ? (0.0) : (t32));
-    const double t41 = ((x15) ? (0.0) : (hypot(hypot(t37, t38), hypot(t39, t40))));
+    double t41;
+    if (x15) {
+        t41 = 0.0;
+    } else {
+        const double t37 = t29;
+        const double t38 = t30;
+        const double t39 = t31;
+        const double t40 = t32;
+        t41 = hypot(hypot(t37, t38), hypot(t39, t40));
+    }
     const int x16 = ((t33 == 0.0) && (t34 == 0.0) && (t35 == 0.0) && (t36 == 0.0));
-    const double t42 = ((x16) ? (1.0) : (t33));
-    const double t43 = ((x16) ? (0.0) : (t34));
-    const double t44 = ((x16) ? (0.0) : (t35));
-    const double t45 = ((x16) ? (0.0) : (t36));
-    const double t46 = ((x16) ? (0.0) : (hypot(hypot(t42, t43), hypot(t44, t45))));
-    *out = ((((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36))) ? (2.0*atan2(t41, t46)) : (2.0*atan2(t46, t41)));
+    double t46;
+    if (x16) {
+        t46 = 0.0;
+    } else {
+        const double t42 = t33;
+        const double t43 = t34;
+        const double t44 = t35;
+        const double t45 = t36;
+        t46 = hypot(hypot(t42, t43), hypot(t44, t45));
+    }
+    const double w2 = ((((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36))) ? (2.0*atan2(t41, t46)) : (2.0*atan2(t46, t41)));
+    *out = w2;
 }
 
 /* spec entry: distance_intrinsic (value and Jacobians); 866 operations */
@@ -5856,13 +6662,25 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -5891,31 +6709,43 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double x19 = t12*t16 + t13*t17 + t14*t18 + t15*t19;
     const double x20 = (x19/t10);
     const double t20 = x17*x20;
-    const double x21 = t20*t6;
     const int x22 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x22) ? (-x21 + (t12/t10)) : (t21 - t25));
-    const double x23 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x22) ? (-x23 + (t13/t10)) : (t22 - t26));
-    const double x24 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x22) ? (-x24 + (t14/t10)) : (t23 - t27));
-    const double x25 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x22) ? (-x25 + (t15/t10)) : (t24 - t28));
     const double x26 = (t16/t10);
-    const double t33 = ((x22) ? (x21 + x26) : (t21 + t25));
     const double x27 = (t17/t10);
-    const double t34 = ((x22) ? (x23 + x27) : (t22 + t26));
     const double x28 = (t18/t10);
-    const double t35 = ((x22) ? (x24 + x28) : (t23 + t27));
     const double x29 = (t19/t10);
-    const double t36 = ((x22) ? (x25 + x29) : (t24 + t28));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x22) {
+        const double x21 = t20*t6;
+        const double x23 = t20*t7;
+        const double x24 = t20*t8;
+        const double x25 = t20*t9;
+        t29 = -x21 + (t12/t10);
+        t30 = -x23 + (t13/t10);
+        t31 = -x24 + (t14/t10);
+        t32 = -x25 + (t15/t10);
+        t33 = x21 + x26;
+        t34 = x23 + x27;
+        t35 = x24 + x28;
+        t36 = x25 + x29;
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
     const int x108 = ((t29*t29) + (t30*t30) + (t31*t31) + (t32*t32) <= (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36));
     const int x30 = ((t29 == 0.0) && (t30 == 0.0) && (t31 == 0.0) && (t32 == 0.0));
     const double t37 = ((x30) ? (1.0) : (t29));
@@ -5931,6 +6761,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     const double t45 = ((x32) ? (0.0) : (t36));
     const double x33 = hypot(hypot(t42, t43), hypot(t44, t45));
     const double t46 = ((x32) ? (0.0) : (x33));
+    const double w2 = ((x108) ? (2.0*atan2(t41, t46)) : (2.0*atan2(t46, t41)));
     if (d_q != NULL || d_p != NULL) {
         const double x100 = ((x30) ? (0.0) : ((t39/x31)));
         const double x101 = ((x30) ? (0.0) : ((t40/x31)));
@@ -6099,7 +6930,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         }
         if (d_p != NULL) {
             const double x67 = ((x22) ? (0.0) : (-1.0));
-            const double x68 = t5*((x22) ? (-t20) : (0.0));
+            const double w3 = ((x22) ? (-t20) : (0.0));
+            const double x68 = t5*w3;
             const double x36 = -t5;
             const double t12_d4 = x36;
             const double x46 = -x37 + ((-x20)/x15/t11/t11);
@@ -6125,7 +6957,8 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             const double t32_d4 = t20_d4*x82 + t28_d4*x67;
             const double t40_d4 = t32_d4*x96;
             const double t41_d4 = t37_d4*x98 + t38_d4*x99 + t39_d4*x100 + t40_d4*x101;
-            const double x89 = t5*x60 + t5*((x22) ? (t20) : (0.0));
+            const double w4 = ((x22) ? (t20) : (0.0));
+            const double x89 = t5*x60 + t5*w4;
             const double t33_d4 = t20_d4*x88 + t25_d4*x62 + x89;
             const double t42_d4 = t33_d4*x102;
             const double t34_d4 = t20_d4*x91 + t26_d4*x62;
@@ -6216,7 +7049,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             d_p[3] = t41_d7*x111 + t46_d7*x113;
         }
     }
-    *out = ((x108) ? (2.0*atan2(t41, t46)) : (2.0*atan2(t46, t41)));
+    *out = w2;
 }
 
 /* spec entry: distance_inner (value); 139 operations */
@@ -6234,13 +7067,25 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -6250,39 +7095,52 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     const double t8 = t5*p_2;
     const double t9 = t5*p_3;
     const double t11 = hypot(hypot(t6, t7), hypot(t8, t9));
-    const double t12 = t1 - t6;
-    const double t13 = t2 - t7;
-    const double t14 = t3 - t8;
-    const double t15 = t4 - t9;
-    const double t16 = t1 + t6;
-    const double t17 = t2 + t7;
-    const double t18 = t3 + t8;
-    const double t19 = t4 + t9;
-    const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
-    const double x10 = t20*t6;
     const int x11 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x11) ? (-x10 + (t12/t10)) : (t21 - t25));
-    const double x12 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x11) ? (-x12 + (t13/t10)) : (t22 - t26));
-    const double x13 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x11) ? (-x13 + (t14/t10)) : (t23 - t27));
-    const double x14 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x11) ? (-x14 + (t15/t10)) : (t24 - t28));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x11) {
+        const double t12 = t1 - t6;
+        const double t13 = t2 - t7;
+        const double t14 = t3 - t8;
+        const double t15 = t4 - t9;
+        const double t16 = t1 + t6;
+        const double t17 = t2 + t7;
+        const double t18 = t3 + t8;
+        const double t19 = t4 + t9;
+        const double t20 = ((t12*t16 + t13*t17 + t14*t18 + t15*t19)/t10/t11/(t10 + t11));
+        const double x10 = t20*t6;
+        const double x12 = t20*t7;
+        const double x13 = t20*t8;
+        const double x14 = t20*t9;
+        t29 = -x10 + (t12/t10);
+        t30 = -x12 + (t13/t10);
+        t31 = -x13 + (t14/t10);
+        t32 = -x14 + (t15/t10);
+        t33 = x10 + (t16/t10);
+        t34 = x12 + (t17/t10);
+        t35 = x13 + (t18/t10);
+        t36 = x14 + (t19/t10);
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
     const double t37 = (t29*t29) + (t30*t30) + (t31*t31) + (t32*t32);
-    const double t33 = ((x11) ? (x10 + (t16/t10)) : (t21 + t25));
-    const double t34 = ((x11) ? (x12 + (t17/t10)) : (t22 + t26));
-    const double t35 = ((x11) ? (x13 + (t18/t10)) : (t23 + t27));
-    const double t36 = ((x11) ? (x14 + (t19/t10)) : (t24 + t28));
     const double t38 = (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36);
-    *out = (((t37 <= t38)) ? ((0.5)*t37) : ((0.5)*t38));
+    const double w2 = (((t37 <= t38)) ? ((0.5)*t37) : ((0.5)*t38));
+    *out = w2;
 }
 
 /* spec entry: distance_inner (value and Jacobians); 762 operations */
@@ -6300,13 +7158,25 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
     const double x5 = fabs(p_1);
     const double x6 = fabs(p_2);
     const double x7 = fabs(p_3);
-    const double t5 = ((((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w0;
+    }
     const double t6 = t5*p_0;
     const double x0 = fabs(q_0);
     const double x1 = fabs(q_1);
     const double x2 = fabs(q_2);
     const double x3 = fabs(q_3);
-    const double t0 = ((((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) ? (4.149515568880993e+180) : (((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w1;
+    }
     const double t1 = t0*q_0;
     const double t2 = t0*q_1;
     const double t3 = t0*q_2;
@@ -6335,34 +7205,47 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
     const double x19 = t12*t16 + t13*t17 + t14*t18 + t15*t19;
     const double x20 = (x19/t10);
     const double t20 = x17*x20;
-    const double x21 = t20*t6;
     const int x22 = ((t10 < 2.0*t11) && (t11 < 2.0*t10));
-    const double t21 = (t1/t10);
-    const double t25 = (t6/t11);
-    const double t29 = ((x22) ? (-x21 + (t12/t10)) : (t21 - t25));
-    const double x23 = t20*t7;
-    const double t22 = (t2/t10);
-    const double t26 = (t7/t11);
-    const double t30 = ((x22) ? (-x23 + (t13/t10)) : (t22 - t26));
-    const double x24 = t20*t8;
-    const double t23 = (t3/t10);
-    const double t27 = (t8/t11);
-    const double t31 = ((x22) ? (-x24 + (t14/t10)) : (t23 - t27));
-    const double x25 = t20*t9;
-    const double t24 = (t4/t10);
-    const double t28 = (t9/t11);
-    const double t32 = ((x22) ? (-x25 + (t15/t10)) : (t24 - t28));
-    const double t37 = (t29*t29) + (t30*t30) + (t31*t31) + (t32*t32);
     const double x26 = (t16/t10);
-    const double t33 = ((x22) ? (x21 + x26) : (t21 + t25));
     const double x27 = (t17/t10);
-    const double t34 = ((x22) ? (x23 + x27) : (t22 + t26));
     const double x28 = (t18/t10);
-    const double t35 = ((x22) ? (x24 + x28) : (t23 + t27));
     const double x29 = (t19/t10);
-    const double t36 = ((x22) ? (x25 + x29) : (t24 + t28));
+    double t29, t30, t31, t32, t33, t34, t35, t36;
+    if (x22) {
+        const double x21 = t20*t6;
+        const double x23 = t20*t7;
+        const double x24 = t20*t8;
+        const double x25 = t20*t9;
+        t29 = -x21 + (t12/t10);
+        t30 = -x23 + (t13/t10);
+        t31 = -x24 + (t14/t10);
+        t32 = -x25 + (t15/t10);
+        t33 = x21 + x26;
+        t34 = x23 + x27;
+        t35 = x24 + x28;
+        t36 = x25 + x29;
+    } else {
+        const double t21 = (t1/t10);
+        const double t25 = (t6/t11);
+        const double t22 = (t2/t10);
+        const double t26 = (t7/t11);
+        const double t23 = (t3/t10);
+        const double t27 = (t8/t11);
+        const double t24 = (t4/t10);
+        const double t28 = (t9/t11);
+        t29 = t21 - t25;
+        t30 = t22 - t26;
+        t31 = t23 - t27;
+        t32 = t24 - t28;
+        t33 = t21 + t25;
+        t34 = t22 + t26;
+        t35 = t23 + t27;
+        t36 = t24 + t28;
+    }
+    const double t37 = (t29*t29) + (t30*t30) + (t31*t31) + (t32*t32);
     const double t38 = (t33*t33) + (t34*t34) + (t35*t35) + (t36*t36);
     const int x100 = (t37 <= t38);
+    const double w2 = ((x100) ? ((0.5)*t37) : ((0.5)*t38));
     if (d_q != NULL || d_p != NULL) {
         const double x101 = ((x100) ? (0.5) : (0.0));
         const double x102 = ((x100) ? (0.0) : (0.5));
@@ -6494,7 +7377,8 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         }
         if (d_p != NULL) {
             const double x63 = ((x22) ? (0.0) : (-1.0));
-            const double x64 = t5*((x22) ? (-t20) : (0.0));
+            const double w3 = ((x22) ? (-t20) : (0.0));
+            const double x64 = t5*w3;
             const double x32 = -t5;
             const double t12_d4 = x32;
             const double x42 = -x33 + ((-x20)/x15/t11/t11);
@@ -6516,7 +7400,8 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
             const double t28_d4 = -t11_d4*x53;
             const double t32_d4 = t20_d4*x78 + t28_d4*x63;
             const double t37_d4 = t29_d4*x92 + t30_d4*x93 + t31_d4*x94 + t32_d4*x95;
-            const double x85 = t5*x56 + t5*((x22) ? (t20) : (0.0));
+            const double w4 = ((x22) ? (t20) : (0.0));
+            const double x85 = t5*x56 + t5*w4;
             const double t33_d4 = t20_d4*x84 + t25_d4*x58 + x85;
             const double t34_d4 = t20_d4*x87 + t26_d4*x58;
             const double t35_d4 = t20_d4*x89 + t27_d4*x58;
@@ -6579,7 +7464,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
             d_p[3] = t37_d7*x101 + t38_d7*x102;
         }
     }
-    *out = ((x100) ? ((0.5)*t37) : ((0.5)*t38));
+    *out = w2;
 }
 
 /* spec entry: rotate (value); 40 operations */
@@ -6592,7 +7477,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3])
     const double v_0 = v[0];
     const double v_1 = v[1];
     const double v_2 = v[2];
-    const double x0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2;
+    const double x0 = 2.0*(q_1*v_0 + q_2*v_1 + q_3*v_2);
     const double x1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
     const double x2 = 2.0*q_0;
     out[0] = q_1*x0 + v_0*x1 + x2*(q_2*v_2 - q_3*v_1);
@@ -6703,6 +7588,31 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = (q_1*q_1);
+        const double x1 = (q_2*q_2);
+        const double x2 = -x1;
+        const double x3 = (q_0*q_0);
+        const double x4 = (q_3*q_3);
+        const double x5 = x3 - x4;
+        const double x6 = 2.0*q_0;
+        const double x7 = q_3*x6;
+        const double x8 = q_2*x6;
+        const double x9 = 2.0*q_1;
+        const double x10 = -x0;
+        const double x11 = q_1*x6;
+        const double x12 = 2.0*q_2;
+        out[0] = x0 + x2 + x5;
+        out[1] = 2.0*q_1*q_2 - x7;
+        out[2] = q_3*x9 + x8;
+        out[3] = q_2*x9 + x7;
+        out[4] = x1 + x10 + x5;
+        out[5] = 2.0*q_2*q_3 - x11;
+        out[6] = 2.0*q_1*q_3 - x8;
+        out[7] = q_3*x12 + x11;
+        out[8] = x10 + x2 + x3 + x4;
+        return;
+    }
     const double x0 = (q_1*q_1);
     const double x1 = (q_2*q_2);
     const double x2 = -x1;
@@ -6716,50 +7626,48 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
     const double x10 = -x0;
     const double x11 = q_1*x6;
     const double x12 = 2.0*q_2;
+    const double x13 = -x12;
+    const double x14 = 2.0*q_3;
+    const double x15 = -x14;
+    const double x16 = -x6;
+    const double x17 = -x9;
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x13 = -x12;
-            const double x14 = 2.0*q_3;
-            const double x15 = -x14;
-            const double x16 = -x6;
-            const double x17 = -x9;
-            d_q[0] = x6;
-            d_q[1] = x9;
-            d_q[2] = x13;
-            d_q[3] = x15;
-            d_q[4] = x15;
-            d_q[5] = x12;
-            d_q[6] = x9;
-            d_q[7] = x16;
-            d_q[8] = x12;
-            d_q[9] = x14;
-            d_q[10] = x6;
-            d_q[11] = x9;
-            d_q[12] = x14;
-            d_q[13] = x12;
-            d_q[14] = x9;
-            d_q[15] = x6;
-            d_q[16] = x6;
-            d_q[17] = x17;
-            d_q[18] = x12;
-            d_q[19] = x15;
-            d_q[20] = x17;
-            d_q[21] = x16;
-            d_q[22] = x14;
-            d_q[23] = x12;
-            d_q[24] = x13;
-            d_q[25] = x14;
-            d_q[26] = x16;
-            d_q[27] = x9;
-            d_q[28] = x9;
-            d_q[29] = x6;
-            d_q[30] = x14;
-            d_q[31] = x12;
-            d_q[32] = x6;
-            d_q[33] = x17;
-            d_q[34] = x13;
-            d_q[35] = x14;
-        }
+        d_q[0] = x6;
+        d_q[1] = x9;
+        d_q[2] = x13;
+        d_q[3] = x15;
+        d_q[4] = x15;
+        d_q[5] = x12;
+        d_q[6] = x9;
+        d_q[7] = x16;
+        d_q[8] = x12;
+        d_q[9] = x14;
+        d_q[10] = x6;
+        d_q[11] = x9;
+        d_q[12] = x14;
+        d_q[13] = x12;
+        d_q[14] = x9;
+        d_q[15] = x6;
+        d_q[16] = x6;
+        d_q[17] = x17;
+        d_q[18] = x12;
+        d_q[19] = x15;
+        d_q[20] = x17;
+        d_q[21] = x16;
+        d_q[22] = x14;
+        d_q[23] = x12;
+        d_q[24] = x13;
+        d_q[25] = x14;
+        d_q[26] = x16;
+        d_q[27] = x9;
+        d_q[28] = x9;
+        d_q[29] = x6;
+        d_q[30] = x14;
+        d_q[31] = x12;
+        d_q[32] = x6;
+        d_q[33] = x17;
+        d_q[34] = x13;
+        d_q[35] = x14;
     }
     out[0] = x0 + x2 + x5;
     out[1] = 2.0*q_1*q_2 - x7;
@@ -6788,39 +7696,75 @@ void qs_from_matrix(const double R[9], double out[4])
     const double x1 = R_4 + x0;
     const int x2 = ((R_0 <= x1) && (R_4 <= x1) && (R_8 <= x1));
     const int x3 = (!x2);
-    const int x4 = (x3 && (R_0 >= R_4) && (R_0 >= R_8));
-    const int x5 = (!x4);
-    const int x8 = (x3 && x5 && (R_4 >= R_8));
     const double x11 = -0.5*R_5 + (0.5)*R_7;
     const double x12 = R_2 - R_6;
-    const double x6 = -R_4;
-    const int x9 = (!x8);
-    const double t4 = ((x9) ? (1.0) : (-x0 - x6 + 1.0));
-    const double t5 = sqrt(t4);
-    const double x13 = ((0.5)/t5);
     const double x14 = -R_1 + R_3;
-    const double x7 = R_0 - R_8;
-    const double t6 = (((!(x3 && x5 && x9))) ? (1.0) : (-R_4 - x7 + 1.0));
-    const double t7 = sqrt(t6);
-    const double x15 = ((0.5)/t7);
-    const double t0 = ((x3) ? (1.0) : (x1 + 1.0));
-    const double t1 = sqrt(t0);
-    const double t2 = ((x5) ? (1.0) : (x6 + x7 + 1.0));
-    const double t3 = sqrt(t2);
-    const double t8 = ((x2) ? ((0.5)*t1) : (((x4) ? ((x11/t3)) : (((x8) ? (x12*x13) : (x14*x15))))));
+    double t8, t9, t10, t11;
+    if (x2) {
+        const double t0 = ((x3) ? (1.0) : (x1 + 1.0));
+        const double t1 = sqrt(t0);
+        const double x19 = ((0.5)/t1);
+        t8 = (0.5)*t1;
+        t9 = (x11/t1);
+        t10 = x12*x19;
+        t11 = x14*x19;
+    } else {
+        const int x4 = (x3 && (R_0 >= R_4) && (R_0 >= R_8));
+        const int x5 = (!x4);
+        const double x6 = -R_4;
+        const double x7 = R_0 - R_8;
+        const double x17 = R_1 + R_3;
+        const double x18 = R_2 + R_6;
+        double w1, w3, w5, w7;
+        if (x4) {
+            const double t2 = ((x5) ? (1.0) : (x6 + x7 + 1.0));
+            const double t3 = sqrt(t2);
+            const double x20 = ((0.5)/t3);
+            w1 = (x11/t3);
+            w3 = (0.5)*t3;
+            w5 = x17*x20;
+            w7 = x18*x20;
+        } else {
+            const int x8 = (x3 && x5 && (R_4 >= R_8));
+            const int x9 = (!x8);
+            const double x21 = R_5 + R_7;
+            double w0, w2, w4, w6;
+            if (x8) {
+                const double t4 = ((x9) ? (1.0) : (-x0 - x6 + 1.0));
+                const double t5 = sqrt(t4);
+                const double x13 = ((0.5)/t5);
+                w0 = x12*x13;
+                w2 = x13*x17;
+                w4 = (0.5)*t5;
+                w6 = x13*x21;
+            } else {
+                const double t6 = (((!(x3 && x5 && x9))) ? (1.0) : (-R_4 - x7 + 1.0));
+                const double t7 = sqrt(t6);
+                const double x15 = ((0.5)/t7);
+                w0 = x14*x15;
+                w2 = x15*x18;
+                w4 = x15*x21;
+                w6 = (0.5)*t7;
+            }
+            w1 = w0;
+            w3 = w2;
+            w5 = w4;
+            w7 = w6;
+        }
+        t8 = w1;
+        t9 = w3;
+        t10 = w5;
+        t11 = w7;
+    }
     const int x22 = (t8 < 0.0);
-    const double x17 = R_1 + R_3;
-    const double x18 = R_2 + R_6;
-    const double t9 = ((x2) ? ((x11/t1)) : (((x4) ? ((0.5)*t3) : (((x8) ? (x13*x17) : (x15*x18))))));
-    const double x19 = ((0.5)/t1);
-    const double x20 = ((0.5)/t3);
-    const double x21 = R_5 + R_7;
-    const double t10 = ((x2) ? (x12*x19) : (((x4) ? (x17*x20) : (((x8) ? ((0.5)*t5) : (x15*x21))))));
-    const double t11 = ((x2) ? (x14*x19) : (((x4) ? (x18*x20) : (((x8) ? (x13*x21) : ((0.5)*t7))))));
-    out[0] = ((x22) ? (-t8) : (t8));
-    out[1] = ((x22) ? (-t9) : (t9));
-    out[2] = ((x22) ? (-t10) : (t10));
-    out[3] = ((x22) ? (-t11) : (t11));
+    const double w8 = ((x22) ? (-t8) : (t8));
+    const double w9 = ((x22) ? (-t9) : (t9));
+    const double w10 = ((x22) ? (-t10) : (t10));
+    const double w11 = ((x22) ? (-t11) : (t11));
+    out[0] = w8;
+    out[1] = w9;
+    out[2] = w10;
+    out[3] = w11;
 }
 
 /* spec entry: from_matrix (value and Jacobians); 341 operations */
@@ -6835,6 +7779,87 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
     const double R_6 = R[6];
     const double R_7 = R[7];
     const double R_8 = R[8];
+    if (d_R == NULL) {
+        const double x0 = R_0 + R_8;
+        const double x1 = R_4 + x0;
+        const int x2 = ((R_0 <= x1) && (R_4 <= x1) && (R_8 <= x1));
+        const int x3 = (!x2);
+        const double x15 = -R_5 + R_7;
+        const double x17 = R_2 - R_6;
+        const double x19 = -R_1 + R_3;
+        double t8, t9, t10, t11;
+        if (x2) {
+            const double t0 = ((x3) ? (1.0) : (x1 + 1.0));
+            const double x4 = sqrt(t0);
+            const double t1 = x4;
+            const double x21 = ((0.5)/t1);
+            t8 = (0.5)*t1;
+            t9 = x15*x21;
+            t10 = x17*x21;
+            t11 = x19*x21;
+        } else {
+            const int x5 = (x3 && (R_0 >= R_4) && (R_0 >= R_8));
+            const int x6 = (!x5);
+            const double x7 = -R_4;
+            const double x8 = R_0 - R_8;
+            const double x22 = R_1 + R_3;
+            const double x23 = R_2 + R_6;
+            double w1, w3, w5, w7;
+            if (x5) {
+                const double t2 = ((x6) ? (1.0) : (x7 + x8 + 1.0));
+                const double x9 = sqrt(t2);
+                const double t3 = x9;
+                const double x16 = ((0.5)/t3);
+                w1 = x15*x16;
+                w3 = (0.5)*t3;
+                w5 = x16*x22;
+                w7 = x16*x23;
+            } else {
+                const int x10 = (x3 && x6 && (R_4 >= R_8));
+                const int x11 = (!x10);
+                const double x24 = R_5 + R_7;
+                double w0, w2, w4, w6;
+                if (x10) {
+                    const double t4 = ((x11) ? (1.0) : (-x0 - x7 + 1.0));
+                    const double x12 = sqrt(t4);
+                    const double t5 = x12;
+                    const double x18 = ((0.5)/t5);
+                    w0 = x17*x18;
+                    w2 = x18*x22;
+                    w4 = (0.5)*t5;
+                    w6 = x18*x24;
+                } else {
+                    const int x13 = (!(x11 && x3 && x6));
+                    const double t6 = ((x13) ? (1.0) : (-R_4 - x8 + 1.0));
+                    const double x14 = sqrt(t6);
+                    const double t7 = x14;
+                    const double x20 = ((0.5)/t7);
+                    w0 = x19*x20;
+                    w2 = x20*x23;
+                    w4 = x20*x24;
+                    w6 = (0.5)*t7;
+                }
+                w1 = w0;
+                w3 = w2;
+                w5 = w4;
+                w7 = w6;
+            }
+            t8 = w1;
+            t9 = w3;
+            t10 = w5;
+            t11 = w7;
+        }
+        const int x61 = (t8 < 0.0);
+        const double w8 = ((x61) ? (-t8) : (t8));
+        const double w9 = ((x61) ? (-t9) : (t9));
+        const double w10 = ((x61) ? (-t10) : (t10));
+        const double w11 = ((x61) ? (-t11) : (t11));
+        out[0] = w8;
+        out[1] = w9;
+        out[2] = w10;
+        out[3] = w11;
+        return;
+    }
     const double x0 = R_0 + R_8;
     const double x1 = R_4 + x0;
     const int x2 = ((R_0 <= x1) && (R_4 <= x1) && (R_8 <= x1));
@@ -6847,171 +7872,289 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
     const double x8 = R_0 - R_8;
     const double t2 = ((x6) ? (1.0) : (x7 + x8 + 1.0));
     const double x9 = sqrt(t2);
-    const double t3 = x9;
-    const double x16 = ((0.5)/t3);
     const double x17 = R_2 - R_6;
     const int x11 = (!x10);
     const double t4 = ((x11) ? (1.0) : (-x0 - x7 + 1.0));
     const double x12 = sqrt(t4);
-    const double t5 = x12;
-    const double x18 = ((0.5)/t5);
     const double x19 = -R_1 + R_3;
     const int x13 = (!(x11 && x3 && x6));
     const double t6 = ((x13) ? (1.0) : (-R_4 - x8 + 1.0));
     const double x14 = sqrt(t6);
-    const double t7 = x14;
-    const double x20 = ((0.5)/t7);
     const double t0 = ((x3) ? (1.0) : (x1 + 1.0));
     const double x4 = sqrt(t0);
-    const double t1 = x4;
-    const double t8 = ((x2) ? ((0.5)*t1) : (((x5) ? (x15*x16) : (((x10) ? (x17*x18) : (x19*x20))))));
-    const int x61 = (t8 < 0.0);
-    const double x21 = ((0.5)/t1);
-    const double x22 = R_1 + R_3;
-    const double x23 = R_2 + R_6;
-    const double t9 = ((x2) ? (x15*x21) : (((x5) ? ((0.5)*t3) : (((x10) ? (x18*x22) : (x20*x23))))));
-    const double x24 = R_5 + R_7;
-    const double t10 = ((x2) ? (x17*x21) : (((x5) ? (x16*x22) : (((x10) ? ((0.5)*t5) : (x20*x24))))));
-    const double t11 = ((x2) ? (x19*x21) : (((x5) ? (x16*x23) : (((x10) ? (x18*x24) : ((0.5)*t7))))));
-    if (d_R != NULL) {
-        if (d_R != NULL) {
-            const double x62 = ((x61) ? (-1.0) : (1.0));
-            const double x33 = ((x2) ? (0.5) : (0.0));
-            const double x35 = (0.5)*x15;
-            const double x36 = ((x2) ? (0.0) : (((x5) ? (((-x35)/t3/t3)) : (0.0))));
-            const double x37 = ((0.5)/t5/t5);
-            const double x38 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (-x17*x37) : (0.0))))));
-            const double x39 = ((0.5)/t7/t7);
-            const double x40 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (-x19*x39))))));
-            const double x26 = ((0.5)/x4);
-            const double x25 = ((x3) ? (0.0) : (1.0));
-            const double t0_d0 = x25;
-            const double t1_d0 = t0_d0*x26;
-            const double x28 = ((0.5)/x9);
-            const double t2_d0 = ((x6) ? (0.0) : (1.0));
-            const double t3_d0 = t2_d0*x28;
-            const double x30 = ((0.5)/x12);
-            const double x29 = ((x11) ? (0.0) : (-1.0));
-            const double t4_d0 = x29;
-            const double t5_d0 = t4_d0*x30;
-            const double x32 = ((0.5)/x14);
-            const double x31 = ((x13) ? (0.0) : (-1.0));
-            const double t6_d0 = x31;
-            const double t7_d0 = t6_d0*x32;
-            const double t8_d0 = t1_d0*x33 + t3_d0*x36 + t5_d0*x38 + t7_d0*x40;
-            const double t8_d1 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (-x20))))));
-            const double x41 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (x18) : (0.0))))));
-            const double t8_d2 = x41;
-            const double x42 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (x20))))));
-            const double t8_d3 = x42;
-            const double t0_d4 = x25;
-            const double t1_d4 = t0_d4*x26;
-            const double x27 = ((x6) ? (0.0) : (-1.0));
-            const double t2_d4 = x27;
-            const double t3_d4 = t2_d4*x28;
-            const double t4_d4 = ((x11) ? (0.0) : (1.0));
-            const double t5_d4 = t4_d4*x30;
-            const double t6_d4 = x31;
-            const double t7_d4 = t6_d4*x32;
-            const double t8_d4 = t1_d4*x33 + t3_d4*x36 + t5_d4*x38 + t7_d4*x40;
-            const double t8_d5 = ((x2) ? (0.0) : (((x5) ? (-x16) : (0.0))));
-            const double t8_d6 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (-x18) : (0.0))))));
-            const double x43 = ((x2) ? (0.0) : (((x5) ? (x16) : (0.0))));
-            const double t8_d7 = x43;
-            const double t0_d8 = x25;
-            const double t1_d8 = t0_d8*x26;
-            const double t2_d8 = x27;
-            const double t3_d8 = t2_d8*x28;
-            const double t4_d8 = x29;
-            const double t5_d8 = t4_d8*x30;
-            const double t6_d8 = ((x13) ? (0.0) : (1.0));
-            const double t7_d8 = t6_d8*x32;
-            const double t8_d8 = t1_d8*x33 + t3_d8*x36 + t5_d8*x38 + t7_d8*x40;
-            const double x45 = ((x2) ? (((-x35)/t1/t1)) : (0.0));
-            const double x46 = ((x2) ? (0.0) : (((x5) ? (0.5) : (0.0))));
-            const double x47 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (-x22*x37) : (0.0))))));
-            const double x48 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (-x23*x39))))));
-            const double t9_d0 = t1_d0*x45 + t3_d0*x46 + t5_d0*x47 + t7_d0*x48;
-            const double t9_d1 = x41;
-            const double t9_d2 = x42;
-            const double t9_d3 = x41;
-            const double t9_d4 = t1_d4*x45 + t3_d4*x46 + t5_d4*x47 + t7_d4*x48;
-            const double x49 = ((x2) ? (-x21) : (0.0));
-            const double t9_d5 = x49;
-            const double t9_d6 = x42;
-            const double x50 = ((x2) ? (x21) : (0.0));
-            const double t9_d7 = x50;
-            const double t9_d8 = t1_d8*x45 + t3_d8*x46 + t5_d8*x47 + t7_d8*x48;
-            const double x51 = ((0.5)/t1/t1);
-            const double x52 = ((x2) ? (-x17*x51) : (0.0));
+    const double x35 = (0.5)*x15;
+    double t8, t9, t10, t11, x33, x36, x38, x40, t8_d1, x41, x42, t8_d5, t8_d6, x43, x45, x46, x47, x48, x49, x50, x52, x54, x55, x56, x57, x58, x59, x60;
+    if (x2) {
+        const double t1 = x4;
+        const double x21 = ((0.5)/t1);
+        const double x51 = ((0.5)/t1/t1);
+        t8 = (0.5)*t1;
+        t9 = x15*x21;
+        t10 = x17*x21;
+        t11 = x19*x21;
+        x33 = 0.5;
+        x36 = 0.0;
+        x38 = 0.0;
+        x40 = 0.0;
+        t8_d1 = 0.0;
+        x41 = 0.0;
+        x42 = 0.0;
+        t8_d5 = 0.0;
+        t8_d6 = 0.0;
+        x43 = 0.0;
+        x45 = ((-x35)/t1/t1);
+        x46 = 0.0;
+        x47 = 0.0;
+        x48 = 0.0;
+        x49 = -x21;
+        x50 = x21;
+        x52 = -x17*x51;
+        x54 = 0.0;
+        x55 = 0.0;
+        x56 = 0.0;
+        x57 = -x19*x51;
+        x58 = 0.0;
+        x59 = 0.0;
+        x60 = 0.0;
+    } else {
+        const double x22 = R_1 + R_3;
+        const double x23 = R_2 + R_6;
+        double w1, w3, w5, w7, w12, w14, w16, w18, w20, w22, w23, w25, w26, w27, w29, w31, w32, w34, w36, w37, w39, w41;
+        if (x5) {
+            const double t3 = x9;
+            const double x16 = ((0.5)/t3);
             const double x53 = ((0.5)/t3/t3);
-            const double x54 = ((x2) ? (0.0) : (((x5) ? (-x22*x53) : (0.0))));
-            const double x55 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.5) : (0.0))))));
-            const double x56 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (-x24*x39))))));
-            const double t10_d0 = t1_d0*x52 + t3_d0*x54 + t5_d0*x55 + t7_d0*x56;
-            const double t10_d1 = x43;
-            const double t10_d2 = x50;
-            const double t10_d3 = x43;
-            const double t10_d4 = t1_d4*x52 + t3_d4*x54 + t5_d4*x55 + t7_d4*x56;
-            const double t10_d5 = x42;
-            const double t10_d6 = x49;
-            const double t10_d7 = x42;
-            const double t10_d8 = t1_d8*x52 + t3_d8*x54 + t5_d8*x55 + t7_d8*x56;
-            const double x57 = ((x2) ? (-x19*x51) : (0.0));
-            const double x58 = ((x2) ? (0.0) : (((x5) ? (-x23*x53) : (0.0))));
-            const double x59 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (-x24*x37) : (0.0))))));
-            const double x60 = ((x2) ? (0.0) : (((x5) ? (0.0) : (((x10) ? (0.0) : (0.5))))));
-            const double t11_d0 = t1_d0*x57 + t3_d0*x58 + t5_d0*x59 + t7_d0*x60;
-            const double t11_d1 = x49;
-            const double t11_d2 = x43;
-            const double t11_d3 = x50;
-            const double t11_d4 = t1_d4*x57 + t3_d4*x58 + t5_d4*x59 + t7_d4*x60;
-            const double t11_d5 = x41;
-            const double t11_d6 = x43;
-            const double t11_d7 = x41;
-            const double t11_d8 = t1_d8*x57 + t3_d8*x58 + t5_d8*x59 + t7_d8*x60;
-            d_R[0] = t8_d0*x62;
-            d_R[1] = t8_d1*x62;
-            d_R[2] = t8_d2*x62;
-            d_R[3] = t8_d3*x62;
-            d_R[4] = t8_d4*x62;
-            d_R[5] = t8_d5*x62;
-            d_R[6] = t8_d6*x62;
-            d_R[7] = t8_d7*x62;
-            d_R[8] = t8_d8*x62;
-            d_R[9] = t9_d0*x62;
-            d_R[10] = t9_d1*x62;
-            d_R[11] = t9_d2*x62;
-            d_R[12] = t9_d3*x62;
-            d_R[13] = t9_d4*x62;
-            d_R[14] = t9_d5*x62;
-            d_R[15] = t9_d6*x62;
-            d_R[16] = t9_d7*x62;
-            d_R[17] = t9_d8*x62;
-            d_R[18] = t10_d0*x62;
-            d_R[19] = t10_d1*x62;
-            d_R[20] = t10_d2*x62;
-            d_R[21] = t10_d3*x62;
-            d_R[22] = t10_d4*x62;
-            d_R[23] = t10_d5*x62;
-            d_R[24] = t10_d6*x62;
-            d_R[25] = t10_d7*x62;
-            d_R[26] = t10_d8*x62;
-            d_R[27] = t11_d0*x62;
-            d_R[28] = t11_d1*x62;
-            d_R[29] = t11_d2*x62;
-            d_R[30] = t11_d3*x62;
-            d_R[31] = t11_d4*x62;
-            d_R[32] = t11_d5*x62;
-            d_R[33] = t11_d6*x62;
-            d_R[34] = t11_d7*x62;
-            d_R[35] = t11_d8*x62;
+            w1 = x15*x16;
+            w3 = (0.5)*t3;
+            w5 = x16*x22;
+            w7 = x16*x23;
+            w12 = ((-x35)/t3/t3);
+            w14 = 0.0;
+            w16 = 0.0;
+            w18 = 0.0;
+            w20 = 0.0;
+            w22 = 0.0;
+            w23 = -x16;
+            w25 = 0.0;
+            w26 = x16;
+            w27 = 0.5;
+            w29 = 0.0;
+            w31 = 0.0;
+            w32 = -x22*x53;
+            w34 = 0.0;
+            w36 = 0.0;
+            w37 = -x23*x53;
+            w39 = 0.0;
+            w41 = 0.0;
+        } else {
+            const double x24 = R_5 + R_7;
+            double w0, w2, w4, w6, w13, w15, w17, w19, w21, w24, w28, w30, w33, w35, w38, w40;
+            if (x10) {
+                const double t5 = x12;
+                const double x18 = ((0.5)/t5);
+                const double x37 = ((0.5)/t5/t5);
+                w0 = x17*x18;
+                w2 = x18*x22;
+                w4 = (0.5)*t5;
+                w6 = x18*x24;
+                w13 = -x17*x37;
+                w15 = 0.0;
+                w17 = 0.0;
+                w19 = x18;
+                w21 = 0.0;
+                w24 = -x18;
+                w28 = -x22*x37;
+                w30 = 0.0;
+                w33 = 0.5;
+                w35 = 0.0;
+                w38 = -x24*x37;
+                w40 = 0.0;
+            } else {
+                const double t7 = x14;
+                const double x20 = ((0.5)/t7);
+                const double x39 = ((0.5)/t7/t7);
+                w0 = x19*x20;
+                w2 = x20*x23;
+                w4 = x20*x24;
+                w6 = (0.5)*t7;
+                w13 = 0.0;
+                w15 = -x19*x39;
+                w17 = -x20;
+                w19 = 0.0;
+                w21 = x20;
+                w24 = 0.0;
+                w28 = 0.0;
+                w30 = -x23*x39;
+                w33 = 0.0;
+                w35 = -x24*x39;
+                w38 = 0.0;
+                w40 = 0.5;
+            }
+            w1 = w0;
+            w3 = w2;
+            w5 = w4;
+            w7 = w6;
+            w12 = 0.0;
+            w14 = w13;
+            w16 = w15;
+            w18 = w17;
+            w20 = w19;
+            w22 = w21;
+            w23 = 0.0;
+            w25 = w24;
+            w26 = 0.0;
+            w27 = 0.0;
+            w29 = w28;
+            w31 = w30;
+            w32 = 0.0;
+            w34 = w33;
+            w36 = w35;
+            w37 = 0.0;
+            w39 = w38;
+            w41 = w40;
         }
+        t8 = w1;
+        t9 = w3;
+        t10 = w5;
+        t11 = w7;
+        x33 = 0.0;
+        x36 = w12;
+        x38 = w14;
+        x40 = w16;
+        t8_d1 = w18;
+        x41 = w20;
+        x42 = w22;
+        t8_d5 = w23;
+        t8_d6 = w25;
+        x43 = w26;
+        x45 = 0.0;
+        x46 = w27;
+        x47 = w29;
+        x48 = w31;
+        x49 = 0.0;
+        x50 = 0.0;
+        x52 = 0.0;
+        x54 = w32;
+        x55 = w34;
+        x56 = w36;
+        x57 = 0.0;
+        x58 = w37;
+        x59 = w39;
+        x60 = w41;
     }
-    out[0] = ((x61) ? (-t8) : (t8));
-    out[1] = ((x61) ? (-t9) : (t9));
-    out[2] = ((x61) ? (-t10) : (t10));
-    out[3] = ((x61) ? (-t11) : (t11));
+    const int x61 = (t8 < 0.0);
+    const double w8 = ((x61) ? (-t8) : (t8));
+    const double w9 = ((x61) ? (-t9) : (t9));
+    const double w10 = ((x61) ? (-t10) : (t10));
+    const double w11 = ((x61) ? (-t11) : (t11));
+    const double x62 = ((x61) ? (-1.0) : (1.0));
+    const double x26 = ((0.5)/x4);
+    const double x25 = ((x3) ? (0.0) : (1.0));
+    const double t0_d0 = x25;
+    const double t1_d0 = t0_d0*x26;
+    const double x28 = ((0.5)/x9);
+    const double t2_d0 = ((x6) ? (0.0) : (1.0));
+    const double t3_d0 = t2_d0*x28;
+    const double x30 = ((0.5)/x12);
+    const double x29 = ((x11) ? (0.0) : (-1.0));
+    const double t4_d0 = x29;
+    const double t5_d0 = t4_d0*x30;
+    const double x32 = ((0.5)/x14);
+    const double x31 = ((x13) ? (0.0) : (-1.0));
+    const double t6_d0 = x31;
+    const double t7_d0 = t6_d0*x32;
+    const double t8_d0 = t1_d0*x33 + t3_d0*x36 + t5_d0*x38 + t7_d0*x40;
+    const double t8_d2 = x41;
+    const double t8_d3 = x42;
+    const double t0_d4 = x25;
+    const double t1_d4 = t0_d4*x26;
+    const double x27 = ((x6) ? (0.0) : (-1.0));
+    const double t2_d4 = x27;
+    const double t3_d4 = t2_d4*x28;
+    const double t4_d4 = ((x11) ? (0.0) : (1.0));
+    const double t5_d4 = t4_d4*x30;
+    const double t6_d4 = x31;
+    const double t7_d4 = t6_d4*x32;
+    const double t8_d4 = t1_d4*x33 + t3_d4*x36 + t5_d4*x38 + t7_d4*x40;
+    const double t8_d7 = x43;
+    const double t0_d8 = x25;
+    const double t1_d8 = t0_d8*x26;
+    const double t2_d8 = x27;
+    const double t3_d8 = t2_d8*x28;
+    const double t4_d8 = x29;
+    const double t5_d8 = t4_d8*x30;
+    const double t6_d8 = ((x13) ? (0.0) : (1.0));
+    const double t7_d8 = t6_d8*x32;
+    const double t8_d8 = t1_d8*x33 + t3_d8*x36 + t5_d8*x38 + t7_d8*x40;
+    const double t9_d0 = t1_d0*x45 + t3_d0*x46 + t5_d0*x47 + t7_d0*x48;
+    const double t9_d1 = x41;
+    const double t9_d2 = x42;
+    const double t9_d3 = x41;
+    const double t9_d4 = t1_d4*x45 + t3_d4*x46 + t5_d4*x47 + t7_d4*x48;
+    const double t9_d5 = x49;
+    const double t9_d6 = x42;
+    const double t9_d7 = x50;
+    const double t9_d8 = t1_d8*x45 + t3_d8*x46 + t5_d8*x47 + t7_d8*x48;
+    const double t10_d0 = t1_d0*x52 + t3_d0*x54 + t5_d0*x55 + t7_d0*x56;
+    const double t10_d1 = x43;
+    const double t10_d2 = x50;
+    const double t10_d3 = x43;
+    const double t10_d4 = t1_d4*x52 + t3_d4*x54 + t5_d4*x55 + t7_d4*x56;
+    const double t10_d5 = x42;
+    const double t10_d6 = x49;
+    const double t10_d7 = x42;
+    const double t10_d8 = t1_d8*x52 + t3_d8*x54 + t5_d8*x55 + t7_d8*x56;
+    const double t11_d0 = t1_d0*x57 + t3_d0*x58 + t5_d0*x59 + t7_d0*x60;
+    const double t11_d1 = x49;
+    const double t11_d2 = x43;
+    const double t11_d3 = x50;
+    const double t11_d4 = t1_d4*x57 + t3_d4*x58 + t5_d4*x59 + t7_d4*x60;
+    const double t11_d5 = x41;
+    const double t11_d6 = x43;
+    const double t11_d7 = x41;
+    const double t11_d8 = t1_d8*x57 + t3_d8*x58 + t5_d8*x59 + t7_d8*x60;
+    if (d_R != NULL) {
+        d_R[0] = t8_d0*x62;
+        d_R[1] = t8_d1*x62;
+        d_R[2] = t8_d2*x62;
+        d_R[3] = t8_d3*x62;
+        d_R[4] = t8_d4*x62;
+        d_R[5] = t8_d5*x62;
+        d_R[6] = t8_d6*x62;
+        d_R[7] = t8_d7*x62;
+        d_R[8] = t8_d8*x62;
+        d_R[9] = t9_d0*x62;
+        d_R[10] = t9_d1*x62;
+        d_R[11] = t9_d2*x62;
+        d_R[12] = t9_d3*x62;
+        d_R[13] = t9_d4*x62;
+        d_R[14] = t9_d5*x62;
+        d_R[15] = t9_d6*x62;
+        d_R[16] = t9_d7*x62;
+        d_R[17] = t9_d8*x62;
+        d_R[18] = t10_d0*x62;
+        d_R[19] = t10_d1*x62;
+        d_R[20] = t10_d2*x62;
+        d_R[21] = t10_d3*x62;
+        d_R[22] = t10_d4*x62;
+        d_R[23] = t10_d5*x62;
+        d_R[24] = t10_d6*x62;
+        d_R[25] = t10_d7*x62;
+        d_R[26] = t10_d8*x62;
+        d_R[27] = t11_d0*x62;
+        d_R[28] = t11_d1*x62;
+        d_R[29] = t11_d2*x62;
+        d_R[30] = t11_d3*x62;
+        d_R[31] = t11_d4*x62;
+        d_R[32] = t11_d5*x62;
+        d_R[33] = t11_d6*x62;
+        d_R[34] = t11_d7*x62;
+        d_R[35] = t11_d8*x62;
+    }
+    out[0] = w8;
+    out[1] = w9;
+    out[2] = w10;
+    out[3] = w11;
 }
 
 /* spec entry: from_axis_angle (value); 6 operations */
@@ -7081,27 +8224,51 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     const double t2 = q_3*x0;
     const int x9 = (t2 == 0.0);
     const int x10 = (x7 && x8 && x9);
-    const double x1 = fabs(t0);
-    const int x2 = (x1 < 3.054936363499605e-151);
-    const double x3 = fabs(t1);
-    const int x4 = (x3 < 3.054936363499605e-151);
-    const double x5 = fabs(t2);
-    const int x6 = (x5 < 3.054936363499605e-151);
-    const int x11 = (x1 > 3.273390607896142e+150);
-    const int x12 = (x3 > 3.273390607896142e+150);
-    const int x13 = (x5 > 3.273390607896142e+150);
-    const double t3 = (((x2 && x4 && x6 && (!x10))) ? (4.149515568880993e+180) : ((((x11 || x12 || x13)) ? (2.409919865102884e-181) : (1.0))));
-    const double t4 = ((x10) ? (1.0) : (t0*t3));
-    const double t5 = ((x10) ? (0.0) : (t1*t3));
-    const double t6 = ((x10) ? (0.0) : (t2*t3));
-    const double t7 = hypot(hypot(t4, t5), t6);
-    const double x14 = fabs(q_0);
-    const double t8 = (((x2 && x4 && x6 && (x14 < 3.054936363499605e-151) && (!(x7 && x8 && x9 && (q_0 == 0.0))))) ? (4.149515568880993e+180) : ((((x11 || x12 || x13 || (x14 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t9 = (t8/t3);
-    axis[0] = ((x10) ? (1.0) : ((t4/t7)));
-    axis[1] = ((x10) ? (0.0) : ((t5/t7)));
-    axis[2] = ((x10) ? (0.0) : ((t6/t7)));
-    *angle = ((x10) ? (0.0) : (2.0*atan2(t7*t9, t8*q_0*x0)));
+    double w2, w3, w4, w5;
+    if (x10) {
+        w2 = 1.0;
+        w3 = 0.0;
+        w4 = 0.0;
+        w5 = 0.0;
+    } else {
+        const double x1 = fabs(t0);
+        const int x2 = (x1 < 3.054936363499605e-151);
+        const double x3 = fabs(t1);
+        const int x4 = (x3 < 3.054936363499605e-151);
+        const double x5 = fabs(t2);
+        const int x6 = (x5 < 3.054936363499605e-151);
+        const int x11 = (x1 > 3.273390607896142e+150);
+        const int x12 = (x3 > 3.273390607896142e+150);
+        const int x13 = (x5 > 3.273390607896142e+150);
+        double t3;
+        if ((x2 && x4 && x6 && (!x10))) {
+            t3 = 4.149515568880993e+180;
+        } else {
+            const double w0 = (((x11 || x12 || x13)) ? (2.409919865102884e-181) : (1.0));
+            t3 = w0;
+        }
+        const double t4 = t0*t3;
+        const double t5 = t1*t3;
+        const double t6 = t2*t3;
+        const double t7 = hypot(hypot(t4, t5), t6);
+        const double x14 = fabs(q_0);
+        double t8;
+        if ((x2 && x4 && x6 && (x14 < 3.054936363499605e-151) && (!(x7 && x8 && x9 && (q_0 == 0.0))))) {
+            t8 = 4.149515568880993e+180;
+        } else {
+            const double w1 = (((x11 || x12 || x13 || (x14 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t8 = w1;
+        }
+        const double t9 = (t8/t3);
+        w2 = (t4/t7);
+        w3 = (t5/t7);
+        w4 = (t6/t7);
+        w5 = 2.0*atan2(t7*t9, t8*q_0*x0);
+    }
+    axis[0] = w2;
+    axis[1] = w3;
+    axis[2] = w4;
+    *angle = w5;
 }
 
 /* spec entry: to_axis_angle (value and Jacobians); 120 operations */
@@ -7111,6 +8278,66 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
+        const double t0 = q_1*x0;
+        const int x7 = (t0 == 0.0);
+        const double t1 = q_2*x0;
+        const int x8 = (t1 == 0.0);
+        const double t2 = q_3*x0;
+        const int x9 = (t2 == 0.0);
+        const int x10 = (x7 && x8 && x9);
+        double w2, w3, w4, w5;
+        if (x10) {
+            w2 = 1.0;
+            w3 = 0.0;
+            w4 = 0.0;
+            w5 = 0.0;
+        } else {
+            const double x1 = fabs(t0);
+            const int x2 = (x1 < 3.054936363499605e-151);
+            const double x3 = fabs(t1);
+            const int x4 = (x3 < 3.054936363499605e-151);
+            const double x5 = fabs(t2);
+            const int x6 = (x5 < 3.054936363499605e-151);
+            const int x11 = (x1 > 3.273390607896142e+150);
+            const int x12 = (x3 > 3.273390607896142e+150);
+            const int x13 = (x5 > 3.273390607896142e+150);
+            double t3;
+            if ((x2 && x4 && x6 && (!x10))) {
+                t3 = 4.149515568880993e+180;
+            } else {
+                const double w0 = (((x11 || x12 || x13)) ? (2.409919865102884e-181) : (1.0));
+                t3 = w0;
+            }
+            const double t4 = t0*t3;
+            const double t5 = t1*t3;
+            const double t6 = t2*t3;
+            const double x14 = hypot(hypot(t4, t5), t6);
+            const double t7 = x14;
+            const double x15 = fabs(q_0);
+            double t8;
+            if ((x2 && x4 && x6 && (x15 < 3.054936363499605e-151) && (!(x7 && x8 && x9 && (q_0 == 0.0))))) {
+                t8 = 4.149515568880993e+180;
+            } else {
+                const double w1 = (((x11 || x12 || x13 || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t8 = w1;
+            }
+            const double t9 = (t8/t3);
+            const double x19 = t7*t9;
+            const double x20 = t8*x0;
+            const double x21 = q_0*x20;
+            w2 = (t4/t7);
+            w3 = (t5/t7);
+            w4 = (t6/t7);
+            w5 = 2.0*atan2(x19, x21);
+        }
+        axis[0] = w2;
+        axis[1] = w3;
+        axis[2] = w4;
+        *angle = w5;
+        return;
+    }
     const double x0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
     const double t0 = q_1*x0;
     const int x7 = (t0 == 0.0);
@@ -7128,59 +8355,74 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const int x11 = (x1 > 3.273390607896142e+150);
     const int x12 = (x3 > 3.273390607896142e+150);
     const int x13 = (x5 > 3.273390607896142e+150);
-    const double t3 = (((x2 && x4 && x6 && (!x10))) ? (4.149515568880993e+180) : ((((x11 || x12 || x13)) ? (2.409919865102884e-181) : (1.0))));
+    double t3;
+    if ((x2 && x4 && x6 && (!x10))) {
+        t3 = 4.149515568880993e+180;
+    } else {
+        const double w0 = (((x11 || x12 || x13)) ? (2.409919865102884e-181) : (1.0));
+        t3 = w0;
+    }
     const double t4 = ((x10) ? (1.0) : (t0*t3));
     const double t5 = ((x10) ? (0.0) : (t1*t3));
     const double t6 = ((x10) ? (0.0) : (t2*t3));
     const double x14 = hypot(hypot(t4, t5), t6);
     const double t7 = x14;
     const double x15 = fabs(q_0);
-    const double t8 = (((x2 && x4 && x6 && (x15 < 3.054936363499605e-151) && (!(x7 && x8 && x9 && (q_0 == 0.0))))) ? (4.149515568880993e+180) : ((((x11 || x12 || x13 || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t8;
+    if ((x2 && x4 && x6 && (x15 < 3.054936363499605e-151) && (!(x7 && x8 && x9 && (q_0 == 0.0))))) {
+        t8 = 4.149515568880993e+180;
+    } else {
+        const double w1 = (((x11 || x12 || x13 || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t8 = w1;
+    }
     const double t9 = (t8/t3);
     const double x19 = t7*t9;
     const double x20 = t8*x0;
     const double x21 = q_0*x20;
+    const double w2 = ((x10) ? (1.0) : ((t4/t7)));
+    const double w3 = ((x10) ? (0.0) : ((t5/t7)));
+    const double w4 = ((x10) ? (0.0) : ((t6/t7)));
+    const double w5 = ((x10) ? (0.0) : (2.0*atan2(x19, x21)));
+    const double x22 = ((x10) ? (0.0) : ((1.0/(t7))));
+    const double x23 = (t7*t7);
+    const double x25 = ((x10) ? (0.0) : (((-t4)/x23)));
+    const double x16 = ((x10) ? (0.0) : (t3));
+    const double t0_d1 = x0;
+    const double t4_d1 = t0_d1*x16;
+    const double t7_d1 = ((t4*t4_d1)/x14);
+    const double t1_d2 = x0;
+    const double t5_d2 = t1_d2*x16;
+    const double t7_d2 = ((t5*t5_d2)/x14);
+    const double t2_d3 = x0;
+    const double t6_d3 = t2_d3*x16;
+    const double t7_d3 = ((t6*t6_d3)/x14);
+    const double x26 = ((x10) ? (0.0) : (((-t5)/x23)));
+    const double x27 = ((x10) ? (0.0) : (((-t6)/x23)));
+    const double x28 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x23));
+    const double x29 = ((x10) ? (0.0) : (t9*x21*x28));
+    const double w6 = ((x10) ? (0.0) : (-x19*x20*x28));
     if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x22 = ((x10) ? (0.0) : ((1.0/(t7))));
-            const double x23 = (t7*t7);
-            const double x25 = ((x10) ? (0.0) : (((-t4)/x23)));
-            const double x16 = ((x10) ? (0.0) : (t3));
-            const double t0_d1 = x0;
-            const double t4_d1 = t0_d1*x16;
-            const double t7_d1 = ((t4*t4_d1)/x14);
-            const double t1_d2 = x0;
-            const double t5_d2 = t1_d2*x16;
-            const double t7_d2 = ((t5*t5_d2)/x14);
-            const double t2_d3 = x0;
-            const double t6_d3 = t2_d3*x16;
-            const double t7_d3 = ((t6*t6_d3)/x14);
-            const double x26 = ((x10) ? (0.0) : (((-t5)/x23)));
-            const double x27 = ((x10) ? (0.0) : (((-t6)/x23)));
-            const double x28 = (2.0/((t8*t8)*(q_0*q_0) + (t9*t9)*x23));
-            const double x29 = ((x10) ? (0.0) : (t9*x21*x28));
-            d_q[0] = 0.0;
-            d_q[1] = t4_d1*x22 + t7_d1*x25;
-            d_q[2] = t7_d2*x25;
-            d_q[3] = t7_d3*x25;
-            d_q[4] = 0.0;
-            d_q[5] = t7_d1*x26;
-            d_q[6] = t5_d2*x22 + t7_d2*x26;
-            d_q[7] = t7_d3*x26;
-            d_q[8] = 0.0;
-            d_q[9] = t7_d1*x27;
-            d_q[10] = t7_d2*x27;
-            d_q[11] = t6_d3*x22 + t7_d3*x27;
-            d_q[12] = ((x10) ? (0.0) : (-x19*x20*x28));
-            d_q[13] = t7_d1*x29;
-            d_q[14] = t7_d2*x29;
-            d_q[15] = t7_d3*x29;
-        }
+        d_q[0] = 0.0;
+        d_q[1] = t4_d1*x22 + t7_d1*x25;
+        d_q[2] = t7_d2*x25;
+        d_q[3] = t7_d3*x25;
+        d_q[4] = 0.0;
+        d_q[5] = t7_d1*x26;
+        d_q[6] = t5_d2*x22 + t7_d2*x26;
+        d_q[7] = t7_d3*x26;
+        d_q[8] = 0.0;
+        d_q[9] = t7_d1*x27;
+        d_q[10] = t7_d2*x27;
+        d_q[11] = t6_d3*x22 + t7_d3*x27;
+        d_q[12] = w6;
+        d_q[13] = t7_d1*x29;
+        d_q[14] = t7_d2*x29;
+        d_q[15] = t7_d3*x29;
     }
-    axis[0] = ((x10) ? (1.0) : ((t4/t7)));
-    axis[1] = ((x10) ? (0.0) : ((t5/t7)));
-    axis[2] = ((x10) ? (0.0) : ((t6/t7)));
-    *angle = ((x10) ? (0.0) : (2.0*atan2(x19, x21)));
+    axis[0] = w2;
+    axis[1] = w3;
+    axis[2] = w4;
+    *angle = w5;
 }
 
 /* spec entry: from_rotvec (value); 68 operations */
@@ -7194,12 +8436,18 @@ void qs_from_rotvec(const double r[3], double out[4])
     const double t2 = (0.5)*r_2;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int x0 = (t3 < 0.1);
-    const double t4 = ((x0) ? (1.0) : (t0));
-    const double t5 = ((x0) ? (0.0) : (t1));
-    const double t6 = ((x0) ? (0.0) : (t2));
-    const double t7 = hypot(hypot(t4, t5), t6);
-    const double t8 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0) : (cos(t7)));
-    const double t9 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0) : ((sin(t7)/t7)));
+    double t8, t9;
+    if (x0) {
+        t8 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t4 = t0;
+        const double t5 = t1;
+        const double t6 = t2;
+        const double t7 = hypot(hypot(t4, t5), t6);
+        t8 = cos(t7);
+        t9 = (sin(t7)/t7);
+    }
     const double t10 = t0*t9;
     const double t11 = t1*t9;
     const double t12 = t2*t9;
@@ -7215,6 +8463,48 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     const double r_0 = r[0];
     const double r_1 = r[1];
     const double r_2 = r[2];
+    if (d_r == NULL) {
+        const double t0 = (0.5)*r_0;
+        const double t1 = (0.5)*r_1;
+        const double t2 = (0.5)*r_2;
+        const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
+        const int x0 = (t3 < 0.1);
+        double t8, t9;
+        if (x0) {
+            const double x2 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3);
+            const double x3 = t3*(2.08767569878681e-09 - x2);
+            const double x4 = t3*(2.755731922398589e-07 - x3);
+            const double x5 = t3*(2.48015873015873e-05 - x4);
+            const double x6 = t3*(0.001388888888888889 - x5);
+            const double x7 = t3*(0.041666666666666664 - x6);
+            const double x9 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3);
+            const double x10 = t3*(1.6059043836821613e-10 - x9);
+            const double x11 = t3*(2.505210838544172e-08 - x10);
+            const double x12 = t3*(2.7557319223985893e-06 - x11);
+            const double x13 = t3*(0.0001984126984126984 - x12);
+            const double x14 = t3*(0.008333333333333333 - x13);
+            t8 = -t3*(0.5 - x7) + 1.0;
+            t9 = -t3*(0.16666666666666666 - x14) + 1.0;
+        } else {
+            const double t4 = t0;
+            const double t5 = t1;
+            const double t6 = t2;
+            const double x1 = hypot(hypot(t4, t5), t6);
+            const double t7 = x1;
+            const double x8 = cos(t7);
+            const double x16 = sin(t7);
+            t8 = x8;
+            t9 = (x16/t7);
+        }
+        const double t10 = t0*t9;
+        const double t11 = t1*t9;
+        const double t12 = t2*t9;
+        out[0] = t8;
+        out[1] = t10;
+        out[2] = t11;
+        out[3] = t12;
+        return;
+    }
     const double t0 = (0.5)*r_0;
     const double t1 = (0.5)*r_1;
     const double t2 = (0.5)*r_2;
@@ -7244,48 +8534,47 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     const double t10 = t0*t9;
     const double t11 = t1*t9;
     const double t12 = t2*t9;
+    const double x19 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x2 - 2.08767569878681e-09) + x3 - 2.755731922398589e-07) + x4 - 2.48015873015873e-05) + x5 - 0.001388888888888889) + x6 - 0.041666666666666664) + x7 - 0.5) : (0.0));
+    const double x20 = ((x0) ? (0.0) : (-x16));
+    const double w0 = ((x0) ? (0.0) : (1.0));
+    const double x17 = (0.5)*w0;
+    const double t4_d0 = x17;
+    const double t7_d0 = ((t4*t4_d0)/x1);
+    const double t8_d0 = t0*x19 + t7_d0*x20;
+    const double t5_d1 = x17;
+    const double t7_d1 = ((t5*t5_d1)/x1);
+    const double t8_d1 = t1*x19 + t7_d1*x20;
+    const double t6_d2 = x17;
+    const double t7_d2 = ((t6*t6_d2)/x1);
+    const double t8_d2 = t2*x19 + t7_d2*x20;
+    const double x23 = (0.5)*t9;
+    const double x21 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x9 - 1.6059043836821613e-10) + x10 - 2.505210838544172e-08) + x11 - 2.7557319223985893e-06) + x12 - 0.0001984126984126984) + x13 - 0.008333333333333333) + x14 - 0.16666666666666666) : (0.0));
+    const double x22 = ((x0) ? (0.0) : ((x8/t7) + ((-x16)/t7/t7)));
+    const double t9_d0 = t0*x21 + t7_d0*x22;
+    const double t10_d0 = t0*t9_d0 + x23;
+    const double t9_d1 = t1*x21 + t7_d1*x22;
+    const double t10_d1 = t0*t9_d1;
+    const double t9_d2 = t2*x21 + t7_d2*x22;
+    const double t10_d2 = t0*t9_d2;
+    const double t11_d0 = t1*t9_d0;
+    const double t11_d1 = t1*t9_d1 + x23;
+    const double t11_d2 = t1*t9_d2;
+    const double t12_d0 = t2*t9_d0;
+    const double t12_d1 = t2*t9_d1;
+    const double t12_d2 = t2*t9_d2 + x23;
     if (d_r != NULL) {
-        if (d_r != NULL) {
-            const double x19 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x2 - 2.08767569878681e-09) + x3 - 2.755731922398589e-07) + x4 - 2.48015873015873e-05) + x5 - 0.001388888888888889) + x6 - 0.041666666666666664) + x7 - 0.5) : (0.0));
-            const double x20 = ((x0) ? (0.0) : (-x16));
-            const double x17 = (0.5)*((x0) ? (0.0) : (1.0));
-            const double t4_d0 = x17;
-            const double t7_d0 = ((t4*t4_d0)/x1);
-            const double t8_d0 = t0*x19 + t7_d0*x20;
-            const double t5_d1 = x17;
-            const double t7_d1 = ((t5*t5_d1)/x1);
-            const double t8_d1 = t1*x19 + t7_d1*x20;
-            const double t6_d2 = x17;
-            const double t7_d2 = ((t6*t6_d2)/x1);
-            const double t8_d2 = t2*x19 + t7_d2*x20;
-            const double x23 = (0.5)*t9;
-            const double x21 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x9 - 1.6059043836821613e-10) + x10 - 2.505210838544172e-08) + x11 - 2.7557319223985893e-06) + x12 - 0.0001984126984126984) + x13 - 0.008333333333333333) + x14 - 0.16666666666666666) : (0.0));
-            const double x22 = ((x0) ? (0.0) : ((x8/t7) + ((-x16)/t7/t7)));
-            const double t9_d0 = t0*x21 + t7_d0*x22;
-            const double t10_d0 = t0*t9_d0 + x23;
-            const double t9_d1 = t1*x21 + t7_d1*x22;
-            const double t10_d1 = t0*t9_d1;
-            const double t9_d2 = t2*x21 + t7_d2*x22;
-            const double t10_d2 = t0*t9_d2;
-            const double t11_d0 = t1*t9_d0;
-            const double t11_d1 = t1*t9_d1 + x23;
-            const double t11_d2 = t1*t9_d2;
-            const double t12_d0 = t2*t9_d0;
-            const double t12_d1 = t2*t9_d1;
-            const double t12_d2 = t2*t9_d2 + x23;
-            d_r[0] = t8_d0;
-            d_r[1] = t8_d1;
-            d_r[2] = t8_d2;
-            d_r[3] = t10_d0;
-            d_r[4] = t10_d1;
-            d_r[5] = t10_d2;
-            d_r[6] = t11_d0;
-            d_r[7] = t11_d1;
-            d_r[8] = t11_d2;
-            d_r[9] = t12_d0;
-            d_r[10] = t12_d1;
-            d_r[11] = t12_d2;
-        }
+        d_r[0] = t8_d0;
+        d_r[1] = t8_d1;
+        d_r[2] = t8_d2;
+        d_r[3] = t10_d0;
+        d_r[4] = t10_d1;
+        d_r[5] = t10_d2;
+        d_r[6] = t11_d0;
+        d_r[7] = t11_d1;
+        d_r[8] = t11_d2;
+        d_r[9] = t12_d0;
+        d_r[10] = t12_d1;
+        d_r[11] = t12_d2;
     }
     out[0] = t8;
     out[1] = t10;
@@ -7309,26 +8598,49 @@ void qs_to_rotvec(const double q[4], double out[3])
     const double t3 = t0*q_3;
     const double x3 = fabs(t3);
     const int x4 = ((x0 > 0.0) && (x0 > 40.0*x1) && (x0 > 40.0*x2) && (x0 > 40.0*x3));
-    const int x7 = ((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0));
     const int x5 = (!x4);
-    const double t4 = ((x5) ? (1.0) : (x0));
-    const double t5 = (t1/t4);
-    const double t6 = (t2/t4);
-    const double t7 = (t3/t4);
-    const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
-    const double x10 = -t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int x8 = (!x7);
-    const int x9 = (!(x5 && x8));
-    const double t9 = (((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t10 = ((x9) ? (1.0) : (t1*t9));
-    const double t11 = ((x9) ? (0.0) : (t2*t9));
-    const double t12 = ((x9) ? (0.0) : (t3*t9));
-    const double t13 = hypot(hypot(t10, t11), t12);
-    const double t14 = atan2((t13/t9), x0);
-    const double x11 = (t14/t13);
-    const double t15 = ((x4) ? (t5*x10) : (((x7) ? (0.0) : (t10*x11))));
-    const double t16 = ((x4) ? (t6*x10) : (((x7) ? (0.0) : (t11*x11))));
-    const double t17 = ((x4) ? (t7*x10) : (((x7) ? (0.0) : (t12*x11))));
+    double t15, t16, t17;
+    if (x4) {
+        const double t4 = ((x5) ? (1.0) : (x0));
+        const double t5 = (t1/t4);
+        const double t6 = (t2/t4);
+        const double t7 = (t3/t4);
+        const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
+        const double x10 = -t8*(-t8*(-t8*(-t8*(-t8*(-t8*(0.07692307692307693 - 0.06666666666666667*t8) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t15 = t5*x10;
+        t16 = t6*x10;
+        t17 = t7*x10;
+    } else {
+        const int x7 = ((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0));
+        double w1, w2, w3;
+        if (x7) {
+            w1 = 0.0;
+            w2 = 0.0;
+            w3 = 0.0;
+        } else {
+            const int x8 = (!x7);
+            const int x9 = (!(x5 && x8));
+            double t9;
+            if ((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+                t9 = 4.149515568880993e+180;
+            } else {
+                const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t9 = w0;
+            }
+            const double t10 = ((x9) ? (1.0) : (t1*t9));
+            const double t11 = ((x9) ? (0.0) : (t2*t9));
+            const double t12 = ((x9) ? (0.0) : (t3*t9));
+            const double t13 = hypot(hypot(t10, t11), t12);
+            const double t14 = atan2((t13/t9), x0);
+            const double x11 = (t14/t13);
+            w1 = t10*x11;
+            w2 = t11*x11;
+            w3 = t12*x11;
+        }
+        t15 = w1;
+        t16 = w2;
+        t17 = w3;
+    }
     out[0] = 2.0*t15;
     out[1] = 2.0*t16;
     out[2] = 2.0*t17;
@@ -7341,6 +8653,72 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
+        const double x0 = t0*q_0;
+        const double t1 = t0*q_1;
+        const double x1 = fabs(t1);
+        const double t2 = t0*q_2;
+        const double x2 = fabs(t2);
+        const double t3 = t0*q_3;
+        const double x3 = fabs(t3);
+        const int x4 = ((x0 > 0.0) && (x0 > 40.0*x1) && (x0 > 40.0*x2) && (x0 > 40.0*x3));
+        const int x5 = (!x4);
+        double t15, t16, t17;
+        if (x4) {
+            const double t4 = ((x5) ? (1.0) : (x0));
+            const double t5 = (t1/t4);
+            const double t6 = (t2/t4);
+            const double t7 = (t3/t4);
+            const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
+            const double x13 = t8*(0.07692307692307693 - 0.06666666666666667*t8);
+            const double x14 = t8*(0.09090909090909091 - x13);
+            const double x15 = t8*(0.1111111111111111 - x14);
+            const double x16 = t8*(0.14285714285714285 - x15);
+            const double x17 = t8*(0.2 - x16);
+            const double x18 = -t8*(0.3333333333333333 - x17) + 1.0;
+            t15 = t5*x18;
+            t16 = t6*x18;
+            t17 = t7*x18;
+        } else {
+            const int x7 = ((t1 == 0.0) && (t2 == 0.0) && (t3 == 0.0));
+            double w1, w2, w3;
+            if (x7) {
+                w1 = 0.0;
+                w2 = 0.0;
+                w3 = 0.0;
+            } else {
+                const int x8 = (!x7);
+                const int x9 = (!(x5 && x8));
+                double t9;
+                if ((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+                    t9 = 4.149515568880993e+180;
+                } else {
+                    const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                    t9 = w0;
+                }
+                const double t10 = ((x9) ? (1.0) : (t1*t9));
+                const double t11 = ((x9) ? (0.0) : (t2*t9));
+                const double t12 = ((x9) ? (0.0) : (t3*t9));
+                const double x10 = hypot(hypot(t10, t11), t12);
+                const double t13 = x10;
+                const double x20 = (t10/t13);
+                const double x12 = (t13/t9);
+                const double t14 = atan2(x12, x0);
+                const double x21 = (t14/t13);
+                w1 = t14*x20;
+                w2 = t11*x21;
+                w3 = t12*x21;
+            }
+            t15 = w1;
+            t16 = w2;
+            t17 = w3;
+        }
+        out[0] = 2.0*t15;
+        out[1] = 2.0*t16;
+        out[2] = 2.0*t17;
+        return;
+    }
     const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
     const double x0 = t0*q_0;
     const double t1 = t0*q_1;
@@ -7356,97 +8734,144 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t5 = (t1/t4);
     const double t6 = (t2/t4);
     const double t7 = (t3/t4);
-    const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
-    const double x13 = t8*(0.07692307692307693 - 0.06666666666666667*t8);
-    const double x14 = t8*(0.09090909090909091 - x13);
-    const double x15 = t8*(0.1111111111111111 - x14);
-    const double x16 = t8*(0.14285714285714285 - x15);
-    const double x17 = t8*(0.2 - x16);
-    const double x18 = -t8*(0.3333333333333333 - x17) + 1.0;
     const int x8 = (!x7);
     const int x9 = (!(x5 && x8));
-    const double t9 = (((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t9;
+    if ((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t9 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t9 = w0;
+    }
     const double t10 = ((x9) ? (1.0) : (t1*t9));
     const double t11 = ((x9) ? (0.0) : (t2*t9));
     const double t12 = ((x9) ? (0.0) : (t3*t9));
     const double x10 = hypot(hypot(t10, t11), t12);
     const double t13 = x10;
-    const double x20 = (t10/t13);
     const double x12 = (t13/t9);
-    const double t14 = atan2(x12, x0);
-    const double t15 = ((x4) ? (t5*x18) : (((x7) ? (0.0) : (t14*x20))));
-    const double x21 = (t14/t13);
-    const double t16 = ((x4) ? (t6*x18) : (((x7) ? (0.0) : (t11*x21))));
-    const double t17 = ((x4) ? (t7*x18) : (((x7) ? (0.0) : (t12*x21))));
-    if (d_q != NULL) {
-        if (d_q != NULL) {
-            const double x32 = ((x4) ? (0.0) : (((x7) ? (0.0) : (x20))));
-            const double x33 = ((x4) ? (x18) : (0.0));
-            const double x34 = -t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x13 - 0.09090909090909091) + x14 - 0.1111111111111111) + x15 - 0.14285714285714285) + x16 - 0.2) + x17 - 0.3333333333333333;
-            const double x35 = ((x4) ? (t5*x34) : (0.0));
-            const double t4_d0 = ((x5) ? (0.0) : (t0));
-            const double x22 = (t4_d0/t4/t4);
-            const double t5_d0 = -t1*x22;
-            const double x24 = 2.0*t5;
-            const double x25 = 2.0*t6;
-            const double x26 = 2.0*t7;
-            const double t6_d0 = -t2*x22;
-            const double t7_d0 = -t3*x22;
-            const double t8_d0 = t5_d0*x24 + t6_d0*x25 + t7_d0*x26;
-            const double x29 = (t13*t13);
-            const double t14_d0 = ((-t0*x12)/((t0*t0)*(q_0*q_0) + (x29/t9/t9)));
-            const double t15_d0 = t14_d0*x32 + t5_d0*x33 + t8_d0*x35;
-            const double x36 = ((x4) ? (0.0) : (((x7) ? (0.0) : (x21))));
+    const double t4_d0 = ((x5) ? (0.0) : (t0));
+    const double x22 = (t4_d0/t4/t4);
+    const double t5_d0 = -t1*x22;
+    const double x24 = 2.0*t5;
+    const double x25 = 2.0*t6;
+    const double x26 = 2.0*t7;
+    const double t6_d0 = -t2*x22;
+    const double t7_d0 = -t3*x22;
+    const double t8_d0 = t5_d0*x24 + t6_d0*x25 + t7_d0*x26;
+    const double x29 = (t13*t13);
+    double t15, t16, t17, x32, x33, x35, x36, x38, x39, x40, x41, x42, x43, x44;
+    if (x4) {
+        const double t8 = (t5*t5) + (t6*t6) + (t7*t7);
+        const double x13 = t8*(0.07692307692307693 - 0.06666666666666667*t8);
+        const double x14 = t8*(0.09090909090909091 - x13);
+        const double x15 = t8*(0.1111111111111111 - x14);
+        const double x16 = t8*(0.14285714285714285 - x15);
+        const double x17 = t8*(0.2 - x16);
+        const double x18 = -t8*(0.3333333333333333 - x17) + 1.0;
+        const double x34 = -t8*(-t8*(-t8*(-t8*(-t8*((0.13333333333333333)*t8 - 0.07692307692307693) + x13 - 0.09090909090909091) + x14 - 0.1111111111111111) + x15 - 0.14285714285714285) + x16 - 0.2) + x17 - 0.3333333333333333;
+        t15 = t5*x18;
+        t16 = t6*x18;
+        t17 = t7*x18;
+        x32 = 0.0;
+        x33 = x18;
+        x35 = t5*x34;
+        x36 = 0.0;
+        x38 = 0.0;
+        x39 = 0.0;
+        x40 = t6*x34;
+        x41 = 0.0;
+        x42 = 0.0;
+        x43 = t7*x34;
+        x44 = 0.0;
+    } else {
+        double w1, w2, w3, w4, w5, w6, w8, w9, w10, w11;
+        if (x7) {
+            w1 = 0.0;
+            w2 = 0.0;
+            w3 = 0.0;
+            w4 = 0.0;
+            w5 = 0.0;
+            w6 = 0.0;
+            w8 = 0.0;
+            w9 = 0.0;
+            w10 = 0.0;
+            w11 = 0.0;
+        } else {
+            const double x20 = (t10/t13);
+            const double t14 = atan2(x12, x0);
+            const double x21 = (t14/t13);
             const double x37 = (t14/x29);
-            const double x38 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t10*x37))));
-            const double x23 = (t0/t4);
-            const double t5_d1 = x23;
-            const double t8_d1 = t5_d1*x24;
-            const double x27 = t0*((x9) ? (0.0) : (t9));
-            const double t10_d1 = x27;
-            const double t13_d1 = ((t10*t10_d1)/x10);
-            const double x31 = (x0/t9/((t0*t0)*(q_0*q_0) + (x29/t9/t9)));
-            const double t14_d1 = t13_d1*x31;
-            const double t15_d1 = t10_d1*x36 + t13_d1*x38 + t14_d1*x32 + t5_d1*x33 + t8_d1*x35;
-            const double t6_d2 = x23;
-            const double t8_d2 = t6_d2*x25;
-            const double t11_d2 = x27;
-            const double t13_d2 = ((t11*t11_d2)/x10);
-            const double t14_d2 = t13_d2*x31;
-            const double t15_d2 = t13_d2*x38 + t14_d2*x32 + t8_d2*x35;
-            const double t7_d3 = x23;
-            const double t8_d3 = t7_d3*x26;
-            const double t12_d3 = x27;
-            const double t13_d3 = ((t12*t12_d3)/x10);
-            const double t14_d3 = t13_d3*x31;
-            const double t15_d3 = t13_d3*x38 + t14_d3*x32 + t8_d3*x35;
-            const double x39 = ((x4) ? (0.0) : (((x7) ? (0.0) : ((t11/t13)))));
-            const double x40 = ((x4) ? (t6*x34) : (0.0));
-            const double t16_d0 = t14_d0*x39 + t6_d0*x33 + t8_d0*x40;
-            const double x41 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t11*x37))));
-            const double t16_d1 = t13_d1*x41 + t14_d1*x39 + t8_d1*x40;
-            const double t16_d2 = t11_d2*x36 + t13_d2*x41 + t14_d2*x39 + t6_d2*x33 + t8_d2*x40;
-            const double t16_d3 = t13_d3*x41 + t14_d3*x39 + t8_d3*x40;
-            const double x42 = ((x4) ? (0.0) : (((x7) ? (0.0) : ((t12/t13)))));
-            const double x43 = ((x4) ? (t7*x34) : (0.0));
-            const double t17_d0 = t14_d0*x42 + t7_d0*x33 + t8_d0*x43;
-            const double x44 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t12*x37))));
-            const double t17_d1 = t13_d1*x44 + t14_d1*x42 + t8_d1*x43;
-            const double t17_d2 = t13_d2*x44 + t14_d2*x42 + t8_d2*x43;
-            const double t17_d3 = t12_d3*x36 + t13_d3*x44 + t14_d3*x42 + t7_d3*x33 + t8_d3*x43;
-            d_q[0] = 2.0*t15_d0;
-            d_q[1] = 2.0*t15_d1;
-            d_q[2] = 2.0*t15_d2;
-            d_q[3] = 2.0*t15_d3;
-            d_q[4] = 2.0*t16_d0;
-            d_q[5] = 2.0*t16_d1;
-            d_q[6] = 2.0*t16_d2;
-            d_q[7] = 2.0*t16_d3;
-            d_q[8] = 2.0*t17_d0;
-            d_q[9] = 2.0*t17_d1;
-            d_q[10] = 2.0*t17_d2;
-            d_q[11] = 2.0*t17_d3;
+            w1 = t14*x20;
+            w2 = t11*x21;
+            w3 = t12*x21;
+            w4 = x20;
+            w5 = x21;
+            w6 = -t10*x37;
+            w8 = (t11/t13);
+            w9 = -t11*x37;
+            w10 = (t12/t13);
+            w11 = -t12*x37;
         }
+        t15 = w1;
+        t16 = w2;
+        t17 = w3;
+        x32 = w4;
+        x33 = 0.0;
+        x35 = 0.0;
+        x36 = w5;
+        x38 = w6;
+        x39 = w8;
+        x40 = 0.0;
+        x41 = w9;
+        x42 = w10;
+        x43 = 0.0;
+        x44 = w11;
+    }
+    const double t14_d0 = ((-t0*x12)/((t0*t0)*(q_0*q_0) + (x29/t9/t9)));
+    const double t15_d0 = t14_d0*x32 + t5_d0*x33 + t8_d0*x35;
+    const double x23 = (t0/t4);
+    const double t5_d1 = x23;
+    const double t8_d1 = t5_d1*x24;
+    const double w7 = ((x9) ? (0.0) : (t9));
+    const double x27 = t0*w7;
+    const double t10_d1 = x27;
+    const double t13_d1 = ((t10*t10_d1)/x10);
+    const double x31 = (x0/t9/((t0*t0)*(q_0*q_0) + (x29/t9/t9)));
+    const double t14_d1 = t13_d1*x31;
+    const double t15_d1 = t10_d1*x36 + t13_d1*x38 + t14_d1*x32 + t5_d1*x33 + t8_d1*x35;
+    const double t6_d2 = x23;
+    const double t8_d2 = t6_d2*x25;
+    const double t11_d2 = x27;
+    const double t13_d2 = ((t11*t11_d2)/x10);
+    const double t14_d2 = t13_d2*x31;
+    const double t15_d2 = t13_d2*x38 + t14_d2*x32 + t8_d2*x35;
+    const double t7_d3 = x23;
+    const double t8_d3 = t7_d3*x26;
+    const double t12_d3 = x27;
+    const double t13_d3 = ((t12*t12_d3)/x10);
+    const double t14_d3 = t13_d3*x31;
+    const double t15_d3 = t13_d3*x38 + t14_d3*x32 + t8_d3*x35;
+    const double t16_d0 = t14_d0*x39 + t6_d0*x33 + t8_d0*x40;
+    const double t16_d1 = t13_d1*x41 + t14_d1*x39 + t8_d1*x40;
+    const double t16_d2 = t11_d2*x36 + t13_d2*x41 + t14_d2*x39 + t6_d2*x33 + t8_d2*x40;
+    const double t16_d3 = t13_d3*x41 + t14_d3*x39 + t8_d3*x40;
+    const double t17_d0 = t14_d0*x42 + t7_d0*x33 + t8_d0*x43;
+    const double t17_d1 = t13_d1*x44 + t14_d1*x42 + t8_d1*x43;
+    const double t17_d2 = t13_d2*x44 + t14_d2*x42 + t8_d2*x43;
+    const double t17_d3 = t12_d3*x36 + t13_d3*x44 + t14_d3*x42 + t7_d3*x33 + t8_d3*x43;
+    if (d_q != NULL) {
+        d_q[0] = 2.0*t15_d0;
+        d_q[1] = 2.0*t15_d1;
+        d_q[2] = 2.0*t15_d2;
+        d_q[3] = 2.0*t15_d3;
+        d_q[4] = 2.0*t16_d0;
+        d_q[5] = 2.0*t16_d1;
+        d_q[6] = 2.0*t16_d2;
+        d_q[7] = 2.0*t16_d3;
+        d_q[8] = 2.0*t17_d0;
+        d_q[9] = 2.0*t17_d1;
+        d_q[10] = 2.0*t17_d2;
+        d_q[11] = 2.0*t17_d3;
     }
     out[0] = 2.0*t15;
     out[1] = 2.0*t16;
@@ -7690,26 +9115,49 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     const double t13 = t10*t9;
     const double x3 = fabs(t13);
     const int x4 = ((x0 > 0.0) && (x0 > 40.0*x1) && (x0 > 40.0*x2) && (x0 > 40.0*x3));
-    const int x7 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
     const int x5 = (!x4);
-    const double t14 = ((x5) ? (1.0) : (x0));
-    const double t15 = (t11/t14);
-    const double t16 = (t12/t14);
-    const double t17 = (t13/t14);
-    const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
-    const double x10 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int x8 = (!x7);
-    const int x9 = (!(x5 && x8));
-    const double t19 = (((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
-    const double t20 = ((x9) ? (1.0) : (t11*t19));
-    const double t21 = ((x9) ? (0.0) : (t12*t19));
-    const double t22 = ((x9) ? (0.0) : (t13*t19));
-    const double t23 = hypot(hypot(t20, t21), t22);
-    const double t24 = atan2((t23/t19), x0);
-    const double x11 = (t24/t23);
-    const double t25 = ((x4) ? (t15*x10) : (((x7) ? (0.0) : (t20*x11))));
-    const double t26 = ((x4) ? (t16*x10) : (((x7) ? (0.0) : (t21*x11))));
-    const double t27 = ((x4) ? (t17*x10) : (((x7) ? (0.0) : (t22*x11))));
+    double t25, t26, t27;
+    if (x4) {
+        const double t14 = ((x5) ? (1.0) : (x0));
+        const double t15 = (t11/t14);
+        const double t16 = (t12/t14);
+        const double t17 = (t13/t14);
+        const double t18 = (t15*t15) + (t16*t16) + (t17*t17);
+        const double x10 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(0.07692307692307693 - 0.06666666666666667*t18) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t25 = t15*x10;
+        t26 = t16*x10;
+        t27 = t17*x10;
+    } else {
+        const int x7 = ((t11 == 0.0) && (t12 == 0.0) && (t13 == 0.0));
+        double w1, w2, w3;
+        if (x7) {
+            w1 = 0.0;
+            w2 = 0.0;
+            w3 = 0.0;
+        } else {
+            const int x8 = (!x7);
+            const int x9 = (!(x5 && x8));
+            double t19;
+            if ((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w0;
+            }
+            const double t20 = ((x9) ? (1.0) : (t11*t19));
+            const double t21 = ((x9) ? (0.0) : (t12*t19));
+            const double t22 = ((x9) ? (0.0) : (t13*t19));
+            const double t23 = hypot(hypot(t20, t21), t22);
+            const double t24 = atan2((t23/t19), x0);
+            const double x11 = (t24/t23);
+            w1 = t20*x11;
+            w2 = t21*x11;
+            w3 = t22*x11;
+        }
+        t25 = w1;
+        t26 = w2;
+        t27 = w3;
+    }
     out[0] = 2.0*t25;
     out[1] = 2.0*t26;
     out[2] = 2.0*t27;
@@ -7760,7 +9208,13 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double x18 = -t18*(0.3333333333333333 - x17) + 1.0;
     const int x8 = (!x7);
     const int x9 = (!(x5 && x8));
-    const double t19 = (((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) ? (4.149515568880993e+180) : (((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0))));
+    double t19;
+    if ((x8 && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151))) {
+        t19 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t19 = w0;
+    }
     const double t20 = ((x9) ? (1.0) : (t11*t19));
     const double t21 = ((x9) ? (0.0) : (t12*t19));
     const double t22 = ((x9) ? (0.0) : (t13*t19));
@@ -7769,9 +9223,19 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double x12 = (t23/t19);
     const double t24 = atan2(x12, x0);
     const double x20 = (t24/t23);
-    const double t25 = ((x4) ? (t15*x18) : (((x7) ? (0.0) : (t20*x20))));
-    const double t26 = ((x4) ? (t16*x18) : (((x7) ? (0.0) : (t21*x20))));
-    const double t27 = ((x4) ? (t17*x18) : (((x7) ? (0.0) : (t22*x20))));
+    double t25, t26, t27;
+    if (x4) {
+        t25 = t15*x18;
+        t26 = t16*x18;
+        t27 = t17*x18;
+    } else {
+        const double w1 = ((x7) ? (0.0) : (t20*x20));
+        const double w2 = ((x7) ? (0.0) : (t21*x20));
+        const double w3 = ((x7) ? (0.0) : (t22*x20));
+        t25 = w1;
+        t26 = w2;
+        t27 = w3;
+    }
     if (d_q != NULL || d_q_ref != NULL) {
         const double x32 = ((x5) ? (0.0) : (t10));
         const double x34 = (t11/t14/t14);
@@ -7786,19 +9250,52 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double x44 = (t22/x10);
         const double x45 = (t23*t23);
         const double x47 = (x12/((t10*t10)*(t6*t6) + (x45/t19/t19)));
-        const double x48 = ((x4) ? (x18) : (0.0));
-        const double x49 = -t18*(-t18*(-t18*(-t18*(-t18*((0.13333333333333333)*t18 - 0.07692307692307693) + x13 - 0.09090909090909091) + x14 - 0.1111111111111111) + x15 - 0.14285714285714285) + x16 - 0.2) + x17 - 0.3333333333333333;
-        const double x50 = ((x4) ? (t15*x49) : (0.0));
-        const double x51 = ((x4) ? (0.0) : (((x7) ? (0.0) : (x20))));
-        const double x52 = (t24/x45);
-        const double x53 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t20*x52))));
-        const double x54 = ((x4) ? (0.0) : (((x7) ? (0.0) : ((t20/t23)))));
-        const double x55 = ((x4) ? (t16*x49) : (0.0));
-        const double x56 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t21*x52))));
-        const double x57 = ((x4) ? (0.0) : (((x7) ? (0.0) : ((t21/t23)))));
-        const double x58 = ((x4) ? (t17*x49) : (0.0));
-        const double x59 = ((x4) ? (0.0) : (((x7) ? (0.0) : (-t22*x52))));
-        const double x60 = ((x4) ? (0.0) : (((x7) ? (0.0) : ((t22/t23)))));
+        double x48, x50, x51, x53, x54, x55, x56, x57, x58, x59, x60;
+        if (x4) {
+            const double x49 = -t18*(-t18*(-t18*(-t18*(-t18*((0.13333333333333333)*t18 - 0.07692307692307693) + x13 - 0.09090909090909091) + x14 - 0.1111111111111111) + x15 - 0.14285714285714285) + x16 - 0.2) + x17 - 0.3333333333333333;
+            x48 = x18;
+            x50 = t15*x49;
+            x51 = 0.0;
+            x53 = 0.0;
+            x54 = 0.0;
+            x55 = t16*x49;
+            x56 = 0.0;
+            x57 = 0.0;
+            x58 = t17*x49;
+            x59 = 0.0;
+            x60 = 0.0;
+        } else {
+            double w4, w5, w6, w7, w8, w9, w10;
+            if (x7) {
+                w4 = 0.0;
+                w5 = 0.0;
+                w6 = 0.0;
+                w7 = 0.0;
+                w8 = 0.0;
+                w9 = 0.0;
+                w10 = 0.0;
+            } else {
+                const double x52 = (t24/x45);
+                w4 = x20;
+                w5 = -t20*x52;
+                w6 = (t20/t23);
+                w7 = -t21*x52;
+                w8 = (t21/t23);
+                w9 = -t22*x52;
+                w10 = (t22/t23);
+            }
+            x48 = 0.0;
+            x50 = 0.0;
+            x51 = w4;
+            x53 = w5;
+            x54 = w6;
+            x55 = 0.0;
+            x56 = w7;
+            x57 = w8;
+            x58 = 0.0;
+            x59 = w9;
+            x60 = w10;
+        }
         if (d_q != NULL) {
             const double x21 = -q_ref_1;
             const double t0_d0 = x21;

@@ -21,7 +21,7 @@ def exp(q):
     ))
     return blocked(_exp, shape, (
         (q, (4,)),
-    ))
+    ), "qs_exp_batch", ((4,), ))
 
 
 def _exp(shape, q):
@@ -64,7 +64,7 @@ def exp_with_jacobians(q):
     ))
     return blocked(_exp_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_exp_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _exp_with_jacobians(shape, q):
@@ -171,7 +171,7 @@ def log(q):
     ))
     return blocked(_log, shape, (
         (q, (4,)),
-    ))
+    ), "qs_log_batch", ((4,), ))
 
 
 def _log(shape, q):
@@ -234,7 +234,7 @@ def log_with_jacobians(q):
     ))
     return blocked(_log_with_jacobians, shape, (
         (q, (4,)),
-    ))
+    ), "qs_log_with_jacobians_batch", ((4,), (4, 4), ))
 
 
 def _log_with_jacobians(shape, q):
@@ -385,7 +385,7 @@ def power(q, t):
     return blocked(_power, shape, (
         (q, (4,)),
         (t, ()),
-    ))
+    ), "qs_power_batch", ((4,), ))
 
 
 def _power(shape, q, t):
@@ -456,7 +456,7 @@ def power_with_jacobians(q, t):
     return blocked(_power_with_jacobians, shape, (
         (q, (4,)),
         (t, ()),
-    ))
+    ), "qs_power_with_jacobians_batch", ((4,), (4, 4), (4, 1), ))
 
 
 def _power_with_jacobians(shape, q, t):
@@ -695,7 +695,7 @@ def power_quat(q, p):
     return blocked(_power_quat, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_power_quat_batch", ((4,), ))
 
 
 def _power_quat(shape, q, p):
@@ -790,7 +790,7 @@ def power_quat_with_jacobians(q, p):
     return blocked(_power_quat_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_power_quat_with_jacobians_batch", ((4,), (4, 4), (4, 4), ))
 
 
 def _power_quat_with_jacobians(shape, q, p):

@@ -23,7 +23,7 @@ def distance_euclidean(q, p):
     return blocked(_distance_euclidean, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_euclidean_batch", ((), ))
 
 
 def _distance_euclidean(shape, q, p):
@@ -118,7 +118,7 @@ def distance_euclidean_with_jacobians(q, p):
     return blocked(_distance_euclidean_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_euclidean_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_euclidean_with_jacobians(shape, q, p):
@@ -499,7 +499,7 @@ def distance_intrinsic(q, p):
     return blocked(_distance_intrinsic, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_intrinsic_batch", ((), ))
 
 
 def _distance_intrinsic(shape, q, p):
@@ -594,7 +594,7 @@ def distance_intrinsic_with_jacobians(q, p):
     return blocked(_distance_intrinsic_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_intrinsic_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_intrinsic_with_jacobians(shape, q, p):
@@ -978,7 +978,7 @@ def distance_inner(q, p):
     return blocked(_distance_inner, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_inner_batch", ((), ))
 
 
 def _distance_inner(shape, q, p):
@@ -1063,7 +1063,7 @@ def distance_inner_with_jacobians(q, p):
     return blocked(_distance_inner_with_jacobians, shape, (
         (q, (4,)),
         (p, (4,)),
-    ))
+    ), "qs_distance_inner_with_jacobians_batch", ((), (1, 4), (1, 4), ))
 
 
 def _distance_inner_with_jacobians(shape, q, p):
