@@ -1,4 +1,4 @@
-"""Printing helpers shared by every target's printer: exact constants and names."""
+"""Printing helpers shared by every target: exact constants, names, the common printer mixin and templates."""
 from __future__ import annotations
 
 import hashlib
@@ -65,3 +65,102 @@ def fingerprint(ops, lowered) -> str:
             h.update(str(lw.outputs).encode())
             h.update(str(lw.jacobians).encode())
     return h.hexdigest()[:16]
+
+
+class TargetPrinter:
+    """What every target's printer does the same way (mixed in before the SymPy printer).
+
+    Exact double constants, the spec's local names, small integer powers as products,
+    negative powers as successive quotients (see :func:`quotient`), Norm as nested hypot,
+    log1p and plain relations.  A target sets the function names below and prints its own
+    where() (Piecewise) and logic.
+    """
+
+    SQRT = "sqrt"
+    POW = "pow"
+    HYPOT = "hypot"
+    LOG1P = "log1p"
+    FABS = "fabs"
+
+    def _print_Symbol(self, e):
+        return local_name(e)
+
+    def _print_Rational(self, e):
+        return double_literal(e)
+
+    _print_Integer = _print_Float = _print_Rational
+
+    def _print_Pi(self, e):
+        return double_literal(sp.pi)
+
+    def _print_Pow(self, e, rational=False):
+        base, ex = e.args
+        b = self.parenthesize(base, 100)  # always parenthesize compound bases
+        if ex == sp.Rational(1, 2):
+            return f"{self.SQRT}({self._print(base)})"
+        if ex == -sp.Rational(1, 2):
+            return f"(1.0/{self.SQRT}({self._print(base)}))"
+        if ex.is_Integer and 1 <= ex <= 4:
+            return "(" + "*".join([b] * int(ex)) + ")"
+        if ex.is_Integer and -4 <= ex <= -1:
+            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
+        return f"{self.POW}({self._print(base)}, {self._print(ex)})"
+
+    def _print_Mul(self, e):
+        split = quotient(e)
+        if split is None:
+            return super()._print_Mul(e)
+        num, dens = split
+        return "(" + self.parenthesize(num, 50) + "".join("/" + self.parenthesize(d, 100) for d in dens) + ")"
+
+    def _print_Norm(self, e):
+        a = [self._print(x) for x in e.args]
+        h = self.HYPOT
+        if len(a) == 2:
+            return f"{h}({a[0]}, {a[1]})"
+        if len(a) == 3:
+            return f"{h}({h}({a[0]}, {a[1]}), {a[2]})"
+        return f"{h}({h}({a[0]}, {a[1]}), {h}({a[2]}, {a[3]}))"
+
+    def _print_log1p(self, e):
+        return f"{self.LOG1P}({self._print(e.args[0])})"
+
+    def _print_Relational(self, e):
+        return f"({self._print(e.lhs)} {e.rel_op} {self._print(e.rhs)})"
+
+    def _print_Abs(self, e):
+        return f"{self.FABS}({self._print(e.args[0])})"
+
+
+def template_env(target_dir):
+    """The Jinja2 environment of a target folder's ``templates/``."""
+    import jinja2
+    from pathlib import Path
+
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(Path(target_dir) / "templates"),
+        keep_trailing_newline=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+
+
+def by_group(ops) -> dict:
+    """Spec entries by spec module (group), in catalog order."""
+    groups: dict = {}
+    for op in ops:
+        groups.setdefault(op.group, []).append(op)
+    return groups
+
+
+def printed_results(lw, printer, jac, dims=lambda shape: shape):
+    """(name, dims, printed flat items) of every output, then of every d_<arg> if ``jac``."""
+    op = lw.op
+    results, k = [], 0
+    for a in op.outputs:
+        results.append((a.name, dims(a.shape), [printer.doprint(lw.outputs[k + i]) for i in range(a.size)]))
+        k += a.size
+    if jac:
+        for a, rows in zip(op.inputs, lw.jacobians):
+            results.append((f"d_{a.name}", (op.out_size, a.size), [printer.doprint(e) for row in rows for e in row]))
+    return results

@@ -3,11 +3,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jinja2
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...printing import doc_lines, double_literal, fingerprint, local_name, quotient
+from ...printing import TargetPrinter, template_env, doc_lines, double_literal, fingerprint, local_name
 from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
 
 NAME = "c"
@@ -15,36 +14,8 @@ OUT_DIR = "c"
 PREFIX = "qs_"
 
 
-class Printer(C99CodePrinter):
-    """C99 printer: exact double constants, x*x for small powers, ?: for where()."""
-
-    def _print_Symbol(self, e):
-        return local_name(e)
-
-    def _print_Rational(self, e):
-        return double_literal(e)
-
-    def _print_Integer(self, e):
-        return double_literal(e)
-
-    def _print_Float(self, e):
-        return double_literal(e)
-
-    def _print_Pi(self, e):
-        return double_literal(sp.pi)
-
-    def _print_Pow(self, e):
-        base, ex = e.args
-        b = self.parenthesize(base, 100)  # always parenthesize compound bases
-        if ex == sp.Rational(1, 2):
-            return f"sqrt({self._print(base)})"
-        if ex == -sp.Rational(1, 2):
-            return f"(1.0/sqrt({self._print(base)}))"
-        if ex.is_Integer and 1 <= ex <= 4:
-            return "(" + "*".join([b] * int(ex)) + ")"
-        if ex.is_Integer and -4 <= ex <= -1:
-            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
-        return f"pow({self._print(base)}, {self._print(ex)})"
+class Printer(TargetPrinter, C99CodePrinter):
+    """C99 printer: where() as ?: (and if/else blocks, see schedule.py), C logic."""
 
     def _print_Add(self, e, order=None):
         # 2*a + 2*b + 2*c -> 2*(a + b + c): exact (doubling commutes with rounding) as long
@@ -55,24 +26,6 @@ class Printer(C99CodePrinter):
                 and all(k == c for k, _ in split) and all(not f.is_Number for _, f in split)):
             return f"{double_literal(c)}*({self._print(sp.Add(*[f for _, f in split]))})"
         return super()._print_Add(e, order)
-
-    def _print_Mul(self, e):
-        split = quotient(e)
-        if split is None:
-            return super()._print_Mul(e)
-        num, dens = split
-        return "(" + self.parenthesize(num, 50) + "".join("/" + self.parenthesize(d, 100) for d in dens) + ")"
-
-    def _print_Norm(self, e):
-        a = [self._print(x) for x in e.args]
-        if len(a) == 2:
-            return f"hypot({a[0]}, {a[1]})"
-        if len(a) == 3:
-            return f"hypot(hypot({a[0]}, {a[1]}), {a[2]})"
-        return f"hypot(hypot({a[0]}, {a[1]}), hypot({a[2]}, {a[3]}))"
-
-    def _print_log1p(self, e):
-        return f"log1p({self._print(e.args[0])})"
 
     lifted: dict = {}
     _top = None
@@ -92,9 +45,6 @@ class Printer(C99CodePrinter):
         (a, cond), (b, _) = e.args
         return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
 
-    def _print_Relational(self, e):
-        return f"({self._print(e.lhs)} {e.rel_op} {self._print(e.rhs)})"
-
     def _print_And(self, e):
         return "(" + " && ".join(self._print(a) for a in e.args) + ")"
 
@@ -104,8 +54,6 @@ class Printer(C99CodePrinter):
     def _print_Not(self, e):
         return f"(!{self._print(e.args[0])})"
 
-    def _print_Abs(self, e):
-        return f"fabs({self._print(e.args[0])})"
 
 
 def _signature(op, jac: bool):
@@ -265,12 +213,7 @@ def _body(lw, printer):
 
 
 def render(ops, lowered, conventions):
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
+    env = template_env(Path(__file__).parent)
     printer = Printer({"strict": False})
     funcs = []
     for op in ops:

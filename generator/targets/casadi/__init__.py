@@ -15,11 +15,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jinja2
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import doc_lines, double_literal, local_name, quotient
+from ...printing import TargetPrinter, by_group, printed_results, template_env, doc_lines, local_name
 
 NAME = "casadi"
 OUT_DIR = "python/quatspec/casadi"
@@ -29,52 +28,19 @@ _FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
 _RELS = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "==": "eq", "!=": "ne"}
 
 
-class Printer(PythonCodePrinter):
+class Printer(TargetPrinter, PythonCodePrinter):
     """Python source over CasADi free functions (module imported as ``ca``)."""
+
+    SQRT, POW, HYPOT, LOG1P, FABS = "ca.sqrt", "ca.power", "ca.hypot", "ca.log1p", "ca.fabs"
 
     def __init__(self):
         super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
         self.module_imports.clear()
 
-    def _print_Symbol(self, e):
-        return local_name(e)
-
-    def _print_Rational(self, e):
-        return double_literal(e)
-
-    def _print_Integer(self, e):
-        return double_literal(e)
-
-    def _print_Float(self, e):
-        return double_literal(e)
-
-    def _print_Pi(self, e):
-        return double_literal(sp.pi)
-
     def _print_BooleanTrue(self, e):
         raise NotImplementedError("casadi printer: a literal True survived lowering")
 
     _print_BooleanFalse = _print_BooleanTrue
-
-    def _print_Pow(self, e, rational=False):
-        base, ex = e.args
-        b = self.parenthesize(base, 100)
-        if ex == sp.Rational(1, 2):
-            return f"ca.sqrt({self._print(base)})"
-        if ex == -sp.Rational(1, 2):
-            return f"(1.0/ca.sqrt({self._print(base)}))"
-        if ex.is_Integer and 1 <= ex <= 4:
-            return "(" + "*".join([b] * int(ex)) + ")"
-        if ex.is_Integer and -4 <= ex <= -1:
-            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
-        return f"ca.power({self._print(base)}, {self._print(ex)})"
-
-    def _print_Mul(self, e):
-        split = quotient(e)
-        if split is None:
-            return super()._print_Mul(e)
-        num, dens = split
-        return "(" + self.parenthesize(num, 50) + "".join("/" + self.parenthesize(d, 100) for d in dens) + ")"
 
     def _print_Norm(self, e):
         # Not nested hypot for 3 or 4 arguments: CasADi differentiates hypot(hypot(a, b),
@@ -86,9 +52,6 @@ class Printer(PythonCodePrinter):
         if len(a) == 2:
             return f"ca.hypot({a[0]}, {a[1]})"
         return "_s.norm(" + ", ".join(a) + ")"
-
-    def _print_log1p(self, e):
-        return f"ca.log1p({self._print(e.args[0])})"
 
     def _print_Piecewise(self, e):
         *pieces, (last, cond) = e.args
@@ -116,9 +79,6 @@ class Printer(PythonCodePrinter):
 
     def _print_Not(self, e):
         return f"ca.logic_not({self._print(e.args[0])})"
-
-    def _print_Abs(self, e):
-        return f"ca.fabs({self._print(e.args[0])})"
 
     def _print_Function(self, e):
         name = _FUNCS.get(e.func.__name__)
@@ -159,30 +119,13 @@ def _function(lw, printer, jac):
     for block in blocks:
         for asg in block:
             body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
-    results = []
-    k = 0
-    for a in op.outputs:
-        items = [printer.doprint(lw.outputs[k + i]) for i in range(a.size)]
-        k += a.size
-        results.append((a.name, _dims(a.shape), items))
-    if jac:
-        for a, rows in zip(op.inputs, lw.jacobians):
-            items = [printer.doprint(e) for row in rows for e in row]
-            results.append((f"d_{a.name}", (op.out_size, a.size), items))
-    return body, results
+    return body, printed_results(lw, printer, jac, _dims)
 
 
 def render(ops, lowered, conventions):
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
+    env = template_env(Path(__file__).parent)
     printer = Printer()
-    groups: dict = {}
-    for op in ops:
-        groups.setdefault(op.group, []).append(op)
+    groups = by_group(ops)
     files = {}
     for group, members in groups.items():
         funcs = []

@@ -7,71 +7,25 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jinja2
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import doc_lines, double_literal, fingerprint, local_name, quotient
+from ...printing import TargetPrinter, by_group, printed_results, template_env, doc_lines, fingerprint, local_name
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
 
 
-class Printer(NumPyPrinter):
+class Printer(TargetPrinter, NumPyPrinter):
+    SQRT, POW, HYPOT, LOG1P, FABS = "np.sqrt", "np.power", "np.hypot", "np.log1p", "np.abs"
+
     def __init__(self):
         super().__init__({"fully_qualified_modules": True, "allow_unknown_functions": False})
         self.module_imports.clear()
 
-    def _print_Symbol(self, e):
-        return local_name(e)
-
-    def _print_Rational(self, e):
-        return double_literal(e)
-
-    def _print_Integer(self, e):
-        return double_literal(e)
-
-    def _print_Float(self, e):
-        return double_literal(e)
-
-    def _print_Pi(self, e):
-        return double_literal(sp.pi)
-
-    def _print_Pow(self, e, rational=False):
-        base, ex = e.args
-        b = self.parenthesize(base, 100)
-        if ex == sp.Rational(1, 2):
-            return f"np.sqrt({self._print(base)})"
-        if ex.is_Integer and 1 <= ex <= 4:
-            return "(" + "*".join([b] * int(ex)) + ")"
-        if ex.is_Integer and -4 <= ex <= -1:
-            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
-        return f"np.power({self._print(base)}, {self._print(ex)})"
-
-    def _print_Mul(self, e):
-        split = quotient(e)
-        if split is None:
-            return super()._print_Mul(e)
-        num, dens = split
-        return "(" + self.parenthesize(num, 50) + "".join("/" + self.parenthesize(d, 100) for d in dens) + ")"
-
-    def _print_Norm(self, e):
-        a = [self._print(x) for x in e.args]
-        if len(a) == 2:
-            return f"np.hypot({a[0]}, {a[1]})"
-        if len(a) == 3:
-            return f"np.hypot(np.hypot({a[0]}, {a[1]}), {a[2]})"
-        return f"np.hypot(np.hypot({a[0]}, {a[1]}), np.hypot({a[2]}, {a[3]}))"
-
-    def _print_log1p(self, e):
-        return f"np.log1p({self._print(e.args[0])})"
-
     def _print_Piecewise(self, e):
         (a, cond), (b, _) = e.args
         return f"np.where({self._print(cond)}, {self._print(a)}, {self._print(b)})"
-
-    def _print_Relational(self, e):
-        return f"({self._print(e.lhs)} {e.rel_op} {self._print(e.rhs)})"
 
     def _print_And(self, e):
         return "(" + " & ".join(self._print(a) for a in e.args) + ")"
@@ -81,9 +35,6 @@ class Printer(NumPyPrinter):
 
     def _print_Not(self, e):
         return f"(~{self._print(e.args[0])})"
-
-    def _print_Abs(self, e):
-        return f"np.abs({self._print(e.args[0])})"
 
     def _print_Function(self, e):
         name = {"sin": "sin", "cos": "cos", "exp": "exp", "log": "log", "atan2": "arctan2",
@@ -113,30 +64,13 @@ def _function(lw, printer, jac):
     for block in blocks:
         for asg in block:
             body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
-    results = []
-    k = 0
-    for a in op.outputs:
-        items = [printer.doprint(lw.outputs[k + i]) for i in range(a.size)]
-        k += a.size
-        results.append((a.name, a.shape, items))
-    if jac:
-        for a, rows in zip(op.inputs, lw.jacobians):
-            items = [printer.doprint(e) for row in rows for e in row]
-            results.append((f"d_{a.name}", (op.out_size, a.size), items))
-    return body, results
+    return body, printed_results(lw, printer, jac)
 
 
 def render(ops, lowered, conventions):
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
-        keep_trailing_newline=True,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
+    env = template_env(Path(__file__).parent)
     printer = Printer()
-    groups: dict = {}
-    for op in ops:
-        groups.setdefault(op.group, []).append(op)
+    groups = by_group(ops)
     files = {}
     for group, members in groups.items():
         funcs = []
