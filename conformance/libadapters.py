@@ -29,6 +29,15 @@ EIGEN_BINARY = ROOT / "build" / "eigen_adapter"
 EIGEN_INCLUDE = Path("/usr/include/eigen3")
 
 
+def _finite_matrix(R):
+    """scipy's from_matrix does not return on a matrix with inf/NaN entries (its
+    orthogonalization never converges): such a case is refused, i.e. counted as failed."""
+    R = np.reshape(R, (3, 3))
+    if not np.all(np.isfinite(R)):
+        raise ValueError("scipy adapter: not called with a non-finite matrix (scipy does not return)")
+    return R
+
+
 def _canonical(q):
     """The sign of q with w >= 0, quatspec's choice for from_matrix."""
     q = [float(x) for x in q]
@@ -152,7 +161,7 @@ class Scipy(PythonLibrary):
             "normalize": lambda c: {"out": quat(rq(c["q"]))},
             "rotate": lambda c: {"out": rq(c["q"]).apply(c["v"])},
             "to_matrix": lambda c: {"out": rq(c["q"]).as_matrix()},
-            "from_matrix": lambda c: {"out": _canonical(quat(R.from_matrix(np.reshape(c["R"], (3, 3)))))},
+            "from_matrix": lambda c: {"out": _canonical(quat(R.from_matrix(_finite_matrix(c["R"]))))},
             "from_rotvec": lambda c: {"out": quat(R.from_rotvec(c["r"]))},
             "to_rotvec": lambda c: {"out": rq(c["q"]).as_rotvec()},
             "from_axis_angle": lambda c: {"out": quat(R.from_rotvec(np.asarray(c["axis"]) * c["angle"]))},
