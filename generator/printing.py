@@ -164,3 +164,27 @@ def printed_results(lw, printer, jac, dims=lambda shape: shape):
         for a, rows in zip(op.inputs, lw.jacobians):
             results.append((f"d_{a.name}", (op.out_size, a.size), [printer.doprint(e) for row in rows for e in row]))
     return results
+
+
+def printed_body(lw, printer, jac, element):
+    """Python statements of a lowered program: the used components of each array input,
+    unpacked as ``name = <element(arg name, index text)>``, then every temporary (those the
+    Jacobians need too when ``jac``).  ``element`` is the target's indexing, e.g. NumPy's
+    ``q[..., 0]`` or CasADi's ``q[0]``."""
+    op = lw.op
+    used = lw.free_symbols()
+    body = []
+    for a, syms in zip(op.inputs, lw.inputs):
+        if a.shape == ():
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
+                body.append(f"{local_name(s)} = {element(a.name, idx)}")
+    blocks = [lw.values]
+    if jac:
+        blocks += [lw.shared_jacobian_temps] + list(lw.jacobian_temps)
+    for block in blocks:
+        for asg in block:
+            body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
+    return body

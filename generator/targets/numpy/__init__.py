@@ -10,7 +10,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import TargetPrinter, by_group, printed_results, template_env, doc_lines, fingerprint, local_name
+from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
@@ -48,22 +48,7 @@ class Printer(TargetPrinter, NumPyPrinter):
 
 
 def _function(lw, printer, jac):
-    op = lw.op
-    used = lw.free_symbols()
-    body = []
-    for a, syms in zip(op.inputs, lw.inputs):
-        if a.shape == ():
-            continue
-        for i, s in enumerate(syms):
-            if s in used:
-                idx = i if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
-                body.append(f"{local_name(s)} = {a.name}[..., {idx}]")
-    blocks = [lw.values]
-    if jac:
-        blocks += [lw.shared_jacobian_temps] + list(lw.jacobian_temps)
-    for block in blocks:
-        for asg in block:
-            body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
+    body = printed_body(lw, printer, jac, lambda name, idx: f"{name}[..., {idx}]")
     return body, printed_results(lw, printer, jac)
 
 
