@@ -277,6 +277,30 @@ static void note_failure(op_result *res, const char *id, const char *what, doubl
     }
 }
 
+/* Record err against the worst so far and the tolerance; 0 (and the first failure noted)
+ * if it is out of tolerance.  !(err <= tol) so that a NaN error fails. */
+static int judge(op_result *res, double *worst, const char *id, const char *what, double err, double tol)
+{
+    if (err > *worst) {
+        *worst = err;
+    }
+    if (!(err <= tol)) {
+        note_failure(res, id, what, err);
+        return 0;
+    }
+    return 1;
+}
+
+/* The outputs of one call, concatenated in order into flat. */
+static void flatten_outputs(const qs_dispatch_entry *e, double *const *outs, double *flat)
+{
+    int i, off = 0;
+    for (i = 0; i < e->n_outputs; i++) {
+        memcpy(flat + off, outs[i], sizeof(double) * (size_t)width(e->output_sizes[i]));
+        off += width(e->output_sizes[i]);
+    }
+}
+
 static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, op_result *res)
 {
     char path[4096];
@@ -369,32 +393,12 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
         e->value((const double *const *)in, out2);
 
         /* values, of both functions */
-        off = 0;
-        for (i = 0; i < e->n_outputs; i++) {
-            memcpy(got_flat + off, out[i], sizeof(double) * (size_t)width(e->output_sizes[i]));
-            off += width(e->output_sizes[i]);
-        }
-        err = error_eps(got_flat, exp_out, e->out_size, scale);
-        if (err > res->worst_value) {
-            res->worst_value = err;
-        }
-        if (!(err <= tol)) {
-            ok = 0;
-            note_failure(res, r.case_id, "value (with_jacobians)", err);
-        }
-        off = 0;
-        for (i = 0; i < e->n_outputs; i++) {
-            memcpy(got_flat + off, out2[i], sizeof(double) * (size_t)width(e->output_sizes[i]));
-            off += width(e->output_sizes[i]);
-        }
-        err = error_eps(got_flat, exp_out, e->out_size, scale);
-        if (err > res->worst_value) {
-            res->worst_value = err;
-        }
-        if (!(err <= tol)) {
-            ok = 0;
-            note_failure(res, r.case_id, "value", err);
-        }
+        flatten_outputs(e, out, got_flat);
+        ok &= judge(res, &res->worst_value, r.case_id, "value (with_jacobians)",
+                    error_eps(got_flat, exp_out, e->out_size, scale), tol);
+        flatten_outputs(e, out2, got_flat);
+        ok &= judge(res, &res->worst_value, r.case_id, "value",
+                    error_eps(got_flat, exp_out, e->out_size, scale), tol);
 
         /* Jacobians */
         expect_line(&r, "jac or nojac");
@@ -418,13 +422,7 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
                 read_numbers(&r, exp_jac, n, want);
                 err = error_eps(jac[i], exp_jac, n, scale);
                 free(exp_jac);
-                if (err > res->worst_jac) {
-                    res->worst_jac = err;
-                }
-                if (!(err <= tol)) {
-                    ok = 0;
-                    note_failure(res, r.case_id, want, err);
-                }
+                ok &= judge(res, &res->worst_jac, r.case_id, want, err, tol);
             }
         }
         expect_line(&r, "end");
