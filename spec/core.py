@@ -12,8 +12,6 @@ that is not wanted is fed a harmless *safe argument* through :func:`guard`.
 """
 from __future__ import annotations
 
-import hashlib
-import inspect
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -80,10 +78,10 @@ def guard(x, usable, safe):
     return let(where(sp.Not(usable), safe, x))
 
 
-def pow2_rescale(xs, others=()):
+def pow2_rescale(xs):
     """An exact power-of-two factor c that brings max|xs| near 1 when it is below 2^-500
-    or above 2^500 (else c = 1); scale-invariant formulas evaluate on c*xs (and c*others)
-    so that neither they nor their derivatives under- or overflow."""
+    or above 2^500 (else c = 1); scale-invariant formulas evaluate on c*xs so that neither
+    they nor their derivatives under- or overflow."""
     big = sp.Or(*[sp.Abs(x) > sp.Integer(2) ** 500 for x in xs])
     tiny = sp.And(*[sp.Abs(x) < sp.Rational(1, 2**500) for x in xs], sp.Not(all_zero(*xs)))
     return let(where(tiny, sp.Integer(2) ** 600, where(big, sp.Rational(1, 2**600), 1)))
@@ -124,7 +122,6 @@ class Op:
     build: Callable
     group: str
     error_scale: Callable | None = None
-    notes: str = ""
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ---- symbols -------------------------------------------------------------
@@ -187,15 +184,6 @@ class Op:
             self._cache["jac"] = _differentiate(self.program())
         return self._cache["jac"]
 
-    def jacobian_names(self):
-        return [f"d_{a.name}" for a in self.inputs]
-
-    def source_hash(self) -> str:
-        """Hash of the entry's source and of the spec vocabulary (for caching)."""
-        h = hashlib.sha256()
-        h.update(inspect.getsource(self.build).encode())
-        h.update(repr((self.name, self.doc, self.eq, self.inputs, self.outputs)).encode())
-        return h.hexdigest()[:16]
 
 
 @dataclass
@@ -290,7 +278,7 @@ class SpecError(ValueError):
 REGISTRY: dict[str, Op] = {}
 
 
-def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, notes="", name=None):
+def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
     """Register a spec entry.
 
     ``doc``: one line: ordering, unit-norm assumption, off-sphere and small-angle behaviour.
@@ -315,7 +303,6 @@ def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, notes="", n
             build=fn,
             group=group,
             error_scale=error_scale,
-            notes=notes,
         )
         for what, text in (("doc", doc), ("singular", singular)):
             if not text or "\n" in text.strip():
