@@ -422,6 +422,17 @@ def evaluate(name: str, inputs: dict, with_jacobians: bool = False):
     return outs, jacs
 
 
+@functools.lru_cache(maxsize=None)
+def _scale_function(name: str):
+    """Entry ``name``'s error_scale as an mpmath function of its flat inputs (built once)."""
+    import spec
+
+    op = spec.OPS[name]
+    syms = [x for arg in op.flat_symbols() for x in arg]
+    return sp.lambdify(syms, op.error_scale(*op.symbols()),
+                       modules=[{"Norm": lambda *a: mpmath.sqrt(sum(x * x for x in a))}, "mpmath"])
+
+
 def error_scale(name: str, inputs: dict):
     """The scale errors of entry ``name`` are measured against, or None for the default."""
     import spec
@@ -429,20 +440,13 @@ def error_scale(name: str, inputs: dict):
     op = spec.OPS[name]
     if op.error_scale is None:
         return None
-    syms = op.symbols()
-    expr = op.error_scale(*syms)
-    subs = {}
-    for a, s in zip(op.inputs, syms):
+    values = []
+    for a in op.inputs:
         v = inputs[a.name]
-        if a.shape == ():
-            subs[s] = v
-        else:
-            for x, val in zip(list(s), list(v)):
-                subs[x] = val
-    f = sp.lambdify(list(subs), expr, modules=[{"Norm": lambda *a: mpmath.sqrt(sum(x * x for x in a))}, "mpmath"])
+        values.extend([v] if a.shape == () else list(v))
     with mpmath.workdps(DIGITS):
         try:
-            s = mpmath.mpf(f(*[to_mp(v) for v in subs.values()]))
+            s = mpmath.mpf(_scale_function(name)(*[to_mp(v) for v in values]))
         except (ZeroDivisionError, ValueError):
             return None
     # At bad inputs (dt = 0, NaN, inf, |q| = 0) the entry's own scale is 0, inf or NaN and
