@@ -17,7 +17,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
+.PHONY: lint all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
 
 all: setup generate build check
 
@@ -82,8 +82,15 @@ vectors: setup
 check: setup build
 	$(PY) -m conformance.report
 
+# ruff (lint + format) and mypy over the hand-written Python
+LINTED := spec generator conformance tools tests bench fuzz examples docs
+lint: setup
+	$(PY) -m ruff check $(LINTED)
+	$(PY) -m ruff format --check $(LINTED)
+	$(PY) -m mypy spec generator conformance tools tests bench fuzz
+
 # pytest exits 5 when it collected no test; that is a failure, not a pass
-test: setup
+test: setup lint
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
 	$(MAKE) --no-print-directory fuzz-short
 

@@ -1,5 +1,6 @@
 """CasADi: SX instruction counts of quatspec.casadi (when that target exists) against
 liecasadi, and spec-derived Jacobians against CasADi's own AD of the same expression."""
+
 from __future__ import annotations
 
 import importlib
@@ -25,8 +26,9 @@ def _counts(ca, ins, out):
 def liecasadi_counts():
     import casadi as ca
     from liecasadi import SO3, SO3Tangent
+
     q, p, v = ca.SX.sym("q", 4), ca.SX.sym("p", 4), ca.SX.sym("v", 3)
-    t = ca.SX.sym("t")
+    ca.SX.sym("t")
     exprs = {
         "multiply": ([q, p], lambda: _coeffs((SO3(q) * SO3(p)).as_quat())),
         "rotate": ([q, v], lambda: SO3(q).act(v)),
@@ -49,6 +51,7 @@ def quatspec_counts():
     if importlib.util.find_spec("quatspec.casadi") is None:
         return None
     import casadi as ca
+
     qc = importlib.import_module("quatspec.casadi")
     out = {}
     for op in OPS:

@@ -1,4 +1,5 @@
 """C: generated qs_* against Eigen 3.4, ns/op and callgrind instructions/op (bench/c/)."""
+
 from __future__ import annotations
 
 import os
@@ -22,8 +23,14 @@ OPS = {
     "log": ("qs_log", "eigen_log", "empty_a_o", True, None),
     "exp": ("qs_exp", "eigen_exp", "empty_a_o", True, None),
 }
-JAC_BASE = {"multiply": "empty_ab_ojj", "rotate": "empty_ab_ojj", "to_matrix": "empty_a_oj",
-            "slerp_shortest": "empty_abt_ojjj", "log": "empty_a_oj", "exp": "empty_a_oj"}
+JAC_BASE = {
+    "multiply": "empty_ab_ojj",
+    "rotate": "empty_ab_ojj",
+    "to_matrix": "empty_a_oj",
+    "slerp_shortest": "empty_abt_ojjj",
+    "log": "empty_a_oj",
+    "exp": "empty_a_oj",
+}
 
 
 def build(cc="cc", cxx="c++") -> Path:
@@ -32,9 +39,27 @@ def build(cc="cc", cxx="c++") -> Path:
     steps = [
         [cc, *CSTD, *OPT, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(BUILD / "quatspec.o")],
         [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, "-c", str(SRC / "empty.c"), "-o", str(BUILD / "empty.o")],
-        [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, *inc, "-c", str(SRC / "harness.c"), "-o", str(BUILD / "harness.o")],
+        [
+            cc,
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            *OPT,
+            *inc,
+            "-c",
+            str(SRC / "harness.c"),
+            "-o",
+            str(BUILD / "harness.o"),
+        ],
         [cxx, *OPT, "-I/usr/include/eigen3", "-c", str(SRC / "eigen_ops.cpp"), "-o", str(BUILD / "eigen_ops.o")],
-        [cxx, "-o", str(BUILD / "harness"), *(str(BUILD / f) for f in ("harness.o", "empty.o", "eigen_ops.o", "quatspec.o")), "-lm"],
+        [
+            cxx,
+            "-o",
+            str(BUILD / "harness"),
+            *(str(BUILD / f) for f in ("harness.o", "empty.o", "eigen_ops.o", "quatspec.o")),
+            "-lm",
+        ],
     ]
     for cmd in steps:
         subprocess.run(cmd, check=True)
@@ -54,12 +79,26 @@ def instructions(exe, name, n=4096) -> float:
     """Callgrind Ir inside bench_run (loop + callees, libm included) per element."""
     out = BUILD / f"callgrind.{name}.out"
     env = dict(os.environ, LD_BIND_NOW="1")  # no lazy-binding resolver in the count
-    subprocess.run(["valgrind", "--tool=callgrind", "--collect-atstart=no", "--toggle-collect=bench_run",
-                    f"--callgrind-out-file={out}", str(exe), "count", name],
-                   capture_output=True, text=True, check=True, env=env)
+    subprocess.run(
+        [
+            "valgrind",
+            "--tool=callgrind",
+            "--collect-atstart=no",
+            "--toggle-collect=bench_run",
+            f"--callgrind-out-file={out}",
+            str(exe),
+            "count",
+            name,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+    )
     m = re.search(r"^summary:\s+(\d+)", out.read_text(), re.M)
     if not m:
         m = re.search(r"^totals:\s+(\d+)", out.read_text(), re.M)
+    assert m, f"{out}: no instruction total"
     return int(m.group(1)) / n
 
 
@@ -69,7 +108,7 @@ def run(log=print, cc="cc", cxx="c++") -> dict:
     exe = build(cc, cxx)
     names = kernels(exe)
     log(f"  C: timing {len(names)} kernels")
-    ns = {}
+    ns: dict[str, float] = {}
     for _ in range(3):  # best of 3 runs of best-of-7
         for k, v in time_ns(exe, names).items():
             ns[k] = min(v, ns.get(k, float("inf")))
@@ -86,5 +125,9 @@ def run(log=print, cc="cc", cxx="c++") -> dict:
             row[f"{key}_ns"] = ns[k] - ns[b]
             row[f"{key}_ir"] = (ir[k] - ir[b]) if ir else None
         rows.append(row)
-    return {"rows": rows, "baselines": {k: (ns[k], ir.get(k)) for k in names if k.startswith("empty")},
-            "raw_ns": ns, "raw_ir": ir}
+    return {
+        "rows": rows,
+        "baselines": {k: (ns[k], ir.get(k)) for k in names if k.startswith("empty")},
+        "raw_ns": ns,
+        "raw_ir": ir,
+    }

@@ -1,4 +1,5 @@
 """The machine a result came from: CPU, compilers, library versions."""
+
 from __future__ import annotations
 
 import importlib.metadata as md

@@ -1,5 +1,6 @@
 """Python: the generated NumPy package against rowan, scipy.spatial.transform and
 numpy-quaternion on batches of 10^6 (best of 3), ns per element."""
+
 from __future__ import annotations
 
 import time
@@ -15,8 +16,10 @@ ANCHORS = ["rowan", "scipy", "numpy-quaternion"]
 
 def _data(n, seed=5):
     rng = np.random.default_rng(seed)
-    q = rng.normal(size=(n, 4)); q /= np.linalg.norm(q, axis=1, keepdims=True)
-    p = rng.normal(size=(n, 4)); p /= np.linalg.norm(p, axis=1, keepdims=True)
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    p = rng.normal(size=(n, 4))
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
     v = rng.uniform(-1, 1, size=(n, 3))
     r = rng.normal(size=(n, 3))
     r *= (0.5 * np.pi * rng.random(n) / np.linalg.norm(r, axis=1))[:, None]  # half-angle <= pi/2
@@ -37,6 +40,7 @@ def best(fn, repeats=REPEATS):
 
 def _quatspec(d):
     import quatspec as qs
+
     calls = {
         "multiply": lambda: qs.multiply(d["q"], d["p"]),
         "rotate": lambda: qs.rotate(d["q"], d["v"]),
@@ -58,6 +62,7 @@ def _quatspec(d):
 
 def _rowan(d):
     import rowan
+
     return {
         "multiply": lambda: rowan.multiply(d["q"], d["p"]),
         "rotate": lambda: rowan.rotate(d["q"], d["v"]),
@@ -70,10 +75,13 @@ def _rowan(d):
 
 def _scipy(d):
     from scipy.spatial.transform import Rotation as R
+
     # From raw wxyz arrays and back, as a user holding arrays pays it; log/exp of a unit
     # quaternion through the rotation vector (log q = rotvec/2).  No elementwise slerp.
     return {
-        "multiply": lambda: (R.from_quat(d["q"], scalar_first=True) * R.from_quat(d["p"], scalar_first=True)).as_quat(scalar_first=True),
+        "multiply": lambda: (R.from_quat(d["q"], scalar_first=True) * R.from_quat(d["p"], scalar_first=True)).as_quat(
+            scalar_first=True
+        ),
         "rotate": lambda: R.from_quat(d["q"], scalar_first=True).apply(d["v"]),
         "to_matrix": lambda: R.from_quat(d["q"], scalar_first=True).as_matrix(),
         "log": lambda: 0.5 * R.from_quat(d["q"], scalar_first=True).as_rotvec(),
@@ -83,7 +91,8 @@ def _scipy(d):
 
 def _npq(d):
     import quaternion as npq
-    q, p = npq.as_quat_array(d["q"]), npq.as_quat_array(d["p"])
+
+    q, _p = npq.as_quat_array(d["q"]), npq.as_quat_array(d["p"])
     pure = npq.as_quat_array(d["pure"])
     # as_quat_array / as_float_array are views: the conversions cost nothing.
     return {
@@ -102,9 +111,12 @@ def run(log=print) -> dict:
     qs_calls, qs_jac = _quatspec(d)
     _, qs_jac_small = _quatspec(small)
     from quatspec import _native
+
     lib = _native.library()
-    res = {op: {} for op in OPS}
-    log(f"  Python: quatspec ({'compiled batch kernels' if lib else 'pure NumPy'}), {len(OPS)} ops and Jacobians at N = {N}")
+    res: dict[str, dict] = {op: {} for op in OPS}
+    log(
+        f"  Python: quatspec ({'compiled batch kernels' if lib else 'pure NumPy'}), {len(OPS)} ops and Jacobians at N = {N}"
+    )
     for op in OPS:
         res[op]["quatspec"] = 1e9 * best(qs_calls[op]) / N
         with _native.using(None):
@@ -132,6 +144,11 @@ def run(log=print) -> dict:
     out = np.empty_like(d["q"])
     floor = 1e9 * best(lambda: np.add(d["q"], d["p"], out=out)) / N
     import os
+
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    path = f"compiled batch kernels (`{os.path.relpath(lib._name, root)}`)" if lib else "pure NumPy (no matching libquatspec.so found)"
+    path = (
+        f"compiled batch kernels (`{os.path.relpath(lib._name, root)}`)"
+        if lib
+        else "pure NumPy (no matching libquatspec.so found)"
+    )
     return {"n": N, "rows": res, "missing": missing, "floor_ns": floor, "path": path}

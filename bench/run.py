@@ -1,4 +1,5 @@
 """Orchestration: install the anchors, run every section, write results.md and results.png."""
+
 from __future__ import annotations
 
 import argparse
@@ -14,8 +15,11 @@ RESULTS = HERE / "results"
 
 def install_requirements(log=print):
     log("bench: pip install -r bench/requirements.txt")
-    r = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "-r", str(HERE / "requirements.txt")],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "-r", str(HERE / "requirements.txt")],
+        capture_output=True,
+        text=True,
+    )
     if r.returncode != 0:  # offline: run with what is importable, report the rest missing
         log("bench: pip install failed; anchors that are not installed are reported as missing\n" + r.stderr[-500:])
 
@@ -31,12 +35,12 @@ def main(argv=None) -> int:
     for p in (root, os.path.join(root, "generated", "python")):  # this checkout's package first
         if p not in sys.path:
             sys.path.insert(0, p)
-    from . import cbench, casadibench, genbench, machine, pybench, report
+    from . import casadibench, cbench, genbench, machine, pybench, report
 
     cc, cxx = os.environ.get("CC", "cc"), os.environ.get("CXX", "c++")
     sections = args.only or ["c", "python", "casadi", "generator"]
     t0 = time.perf_counter()
-    res = {"machine": machine.describe(cc, cxx)}
+    res: dict[str, object] = {"machine": machine.describe(cc, cxx)}
     if "c" in sections:
         res["c"] = cbench.run(cc=cc, cxx=cxx)
     if "python" in sections:

@@ -1,4 +1,5 @@
 """Adapters for the generated targets (see conformance.runner for the adapter protocol)."""
+
 from __future__ import annotations
 
 import ctypes
@@ -35,8 +36,10 @@ def numpy_adapter(mode="native", library=C_LIBRARY):
         fn = getattr(quatspec, doc["op"] + "_with_jacobians", None)
         if fn is None:
             return None
-        args = [np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + _shape(a))
-                for a in doc["inputs"]]
+        args = [
+            np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + _shape(a))
+            for a in doc["inputs"]
+        ]
         with _native.using(lib):
             res = fn(*args)
         res = res if isinstance(res, tuple) else (res,)
@@ -124,7 +127,7 @@ def casadi_adapter(kind="SX"):
             r = np.array(r)
             cols = shape[1] if len(shape) == 2 else 1
             for i in range(len(cases)):
-                block = r[:, i * cols:(i + 1) * cols]  # row-major flattening of the block
+                block = r[:, i * cols : (i + 1) * cols]  # row-major flattening of the block
                 vals = block.reshape(-1).tolist()
                 if n.startswith("d_") and not finite[i]:
                     # CasADi folds 0*x to 0 and if_else(c, 0, x) to a select that yields 0,
@@ -161,14 +164,24 @@ def c_runner_results(path=C_RUNNER, names=None):
         f = line.split(" ", 7)
         if f[0] != "result" or len(f) != 8:
             raise SystemExit(f"{path}: unexpected output line {line!r}")
-        r = OpResult(f[1], total=int(f[3]), passed=int(f[2]), worst_value=float.fromhex(f[4]),
-                     worst_jacobian=None if f[5] == "-" else float.fromhex(f[5]),
-                     jacobians_not_checked=int(f[6]))
+        r = OpResult(
+            f[1],
+            total=int(f[3]),
+            passed=int(f[2]),
+            worst_value=float.fromhex(f[4]),
+            worst_jacobian=None if f[5] == "-" else float.fromhex(f[5]),
+            jacobians_not_checked=int(f[6]),
+        )
         if f[7] != "-":
             r.failures.append((f[7], "value or Jacobian (run build/c/qs_conformance for details)", math.nan, [], []))
         results[r.op] = r
     return results
 
 
-GENERATED = {"c": c_adapter, "numpy": numpy_adapter, "numpy-pure": lambda: numpy_adapter("pure"),
-             "casadi-sx": lambda: casadi_adapter("SX"), "casadi-mx": lambda: casadi_adapter("MX")}
+GENERATED = {
+    "c": c_adapter,
+    "numpy": numpy_adapter,
+    "numpy-pure": lambda: numpy_adapter("pure"),
+    "casadi-sx": lambda: casadi_adapter("SX"),
+    "casadi-mx": lambda: casadi_adapter("MX"),
+}

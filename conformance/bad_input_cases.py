@@ -17,6 +17,7 @@ fixed ordinary value, so a case isolates one bad argument.  Tags (one or more pe
 Expected values are the spec's (conformance.reference evaluates it at 60 digits under the
 IEEE 754 rules R1-R9 documented there); this module only chooses inputs.
 """
+
 from __future__ import annotations
 
 import math
@@ -112,13 +113,21 @@ def scalar_values(name):
     if name == "t":
         return common + [(["t-outside"], f"t={t:g}", t) for t in (-1.0, 2.0, 10.0, -3.5)] + [(["zero"], "t=-0", -0.0)]
     if name == "dt":
-        return common + [(["dt=0"], "dt=+0", 0.0), (["dt=0"], "dt=-0", -0.0),
-                         (["subnormal"], "dt=5e-324", 5e-324),
-                         (["huge"], "dt=1e300", 1e300), (["huge"], "dt=1e-300", 1e-300)]
+        return common + [
+            (["dt=0"], "dt=+0", 0.0),
+            (["dt=0"], "dt=-0", -0.0),
+            (["subnormal"], "dt=5e-324", 5e-324),
+            (["huge"], "dt=1e300", 1e300),
+            (["huge"], "dt=1e-300", 1e-300),
+        ]
     if name in ("r1", "r2", "r3"):
         return common + [(["r-outside"], f"{name}={r:g}", r) for r in (-0.5, 1.5)] + [(["zero"], f"{name}=-0", -0.0)]
-    return common + [(["zero"], "-0", -0.0), (["subnormal"], "5e-324", 5e-324),
-                     (["huge"], "1e300", 1e300), (["huge"], "1e-300", 1e-300)]
+    return common + [
+        (["zero"], "-0", -0.0),
+        (["subnormal"], "5e-324", 5e-324),
+        (["huge"], "1e300", 1e300),
+        (["huge"], "1e-300", 1e-300),
+    ]
 
 
 def _values(arg, ordinary):
@@ -152,8 +161,11 @@ def _ordinary(op):
 # those huge arguments are left out of the vector set, the fuzz and property tests check
 # finiteness and unit norm there instead.
 ILL_CONDITIONED_HUGE = {
-    "exp": ("q",), "integrate_body": ("omega", "dt"), "integrate_world": ("omega", "dt"),
-    "from_rotvec": ("r",), "from_axis_angle": ("angle",),
+    "exp": ("q",),
+    "integrate_body": ("omega", "dt"),
+    "integrate_world": ("omega", "dt"),
+    "from_rotvec": ("r",),
+    "from_axis_angle": ("angle",),
 }
 
 
@@ -176,7 +188,7 @@ def bad_cases(op):
     # two-quaternion entries: both arguments bad at once
     quats = [a for a in op.inputs if a.shape == (4,)]
     if len(quats) == 2:
-        for tags, cid, v in (( ["zero"], "both zero", [0.0] * 4), (["nan-inf"], "both nan", [NAN] * 4)):
+        for tags, cid, v in ((["zero"], "both zero", [0.0] * 4), (["nan-inf"], "both nan", [NAN] * 4)):
             inputs = _ordinary(op)
             inputs[quats[0].name] = list(v)
             inputs[quats[1].name] = list(v)

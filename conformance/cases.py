@@ -4,6 +4,7 @@ Inputs are built in high precision (mpmath) and rounded once to doubles, so an "
 1e-300 about (1, 1, 1)/sqrt 3" case is the double nearest to that rotation.  Every case
 carries tags saying why it is there.
 """
+
 from __future__ import annotations
 
 import random
@@ -100,18 +101,26 @@ def matrix_of(q):
         n2 = w * w + x * x + y * y + z * z
         w, x, y, z = [c / mpmath.sqrt(n2) for c in (w, x, y, z)]
         R = [
-            w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (w * y + x * z),
-            2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),
-            2 * (x * z - w * y), 2 * (w * x + y * z), w * w - x * x - y * y + z * z,
+            w * w + x * x - y * y - z * z,
+            2 * (x * y - w * z),
+            2 * (w * y + x * z),
+            2 * (x * y + w * z),
+            w * w - x * x + y * y - z * z,
+            2 * (y * z - w * x),
+            2 * (x * z - w * y),
+            2 * (w * x + y * z),
+            w * w - x * x - y * y + z * z,
         ]
         return [float(r) for r in R]
 
 
 def edge_quats():
     """(tag list, id, q) for the quaternion edge cases of FIELD-NOTES.md items 1-5."""
-    out = [(["identity"], "identity", [1.0, 0.0, 0.0, 0.0]),
-           (["identity", "antipodal"], "-identity", [-1.0, 0.0, 0.0, 0.0]),
-           (["identity", "signed-zero"], "identity-negzero", [1.0, -0.0, -0.0, -0.0])]
+    out = [
+        (["identity"], "identity", [1.0, 0.0, 0.0, 0.0]),
+        (["identity", "antipodal"], "-identity", [-1.0, 0.0, 0.0, 0.0]),
+        (["identity", "signed-zero"], "identity-negzero", [1.0, -0.0, -0.0, -0.0]),
+    ]
     for ang in SMALL_ANGLES:
         for axn in ("x", "generic", "(1,1,1)/sqrt3"):
             q = quat_axis_angle(AXES[axn], ang)
@@ -133,8 +142,9 @@ def edge_quats():
             c = 0.025 * f
             out.append((["branch-threshold"], f"log-series {side}@x", _unitq([1, c, 0, 0])))
             out.append((["branch-threshold"], f"log-series {side}@generic", _unitq([1, c, -c * 0.5, c * 0.25])))
-            out.append((["branch-threshold", "non-unit"], f"exp-series {side}",
-                        [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0]))
+            out.append(
+                (["branch-threshold", "non-unit"], f"exp-series {side}", [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0])
+            )
     base = quat_axis_angle(AXES["generic"], 0.7)
     for s in (1e-8, 1e8, 1 + 1e-7, 1 - 1e-7):
         out.append((["non-unit"], f"generic*{s:g}", [c * s for c in base]))
@@ -153,16 +163,28 @@ def _pool(arg, rng):
     if shape == (3, 3):
         return edge_matrices()
     if shape == (3,):
-        vs = [(["zero"], "zero", [0.0, 0.0, 0.0]),
-              (["small-angle"], "tiny-1e-300", [1e-300, -2e-300, 3e-300]),
-              (["small-angle"], "tiny-1e-8", [1e-8, 0.0, 0.0]),
-              (["unit"], "x", [1.0, 0.0, 0.0]),
-              (["generic"], "generic", [0.3, -0.5, 0.8])]
+        vs = [
+            (["zero"], "zero", [0.0, 0.0, 0.0]),
+            (["small-angle"], "tiny-1e-300", [1e-300, -2e-300, 3e-300]),
+            (["small-angle"], "tiny-1e-8", [1e-8, 0.0, 0.0]),
+            (["unit"], "x", [1.0, 0.0, 0.0]),
+            (["generic"], "generic", [0.3, -0.5, 0.8]),
+        ]
         if name in ("r",):  # rotation vectors: |r| near pi and 2 pi
-            vs += [(["near-pi"], "|r|=pi-1e-9@generic", _scaled_axis(AXES["generic"], "pi-1e-9")),
-                   (["near-pi"], "|r|=pi@x", [float(mpmath.pi), 0.0, 0.0]),
-                   (["branch-threshold"], "|r|^2/4 just below 0.1", _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 - 1e-12))),
-                   (["branch-threshold"], "|r|^2/4 just above 0.1", _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 + 1e-12)))]
+            vs += [
+                (["near-pi"], "|r|=pi-1e-9@generic", _scaled_axis(AXES["generic"], "pi-1e-9")),
+                (["near-pi"], "|r|=pi@x", [float(mpmath.pi), 0.0, 0.0]),
+                (
+                    ["branch-threshold"],
+                    "|r|^2/4 just below 0.1",
+                    _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 - 1e-12)),
+                ),
+                (
+                    ["branch-threshold"],
+                    "|r|^2/4 just above 0.1",
+                    _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 + 1e-12)),
+                ),
+            ]
         if name == "axis":
             vs = [v for v in vs if v[1] in ("x", "generic")]
             vs = [(t, i, _unit(v)) for t, i, v in vs] + [(["unit"], "(1,1,1)/sqrt3", _unit([1, 1, 1]))]
@@ -230,7 +252,13 @@ def edge_matrices():
         "120@(1,1,1)": [0, 0, 1, 1, 0, 0, 0, 1, 0],
     }
     for cid, R in exact.items():
-        out.append((["matrix", "exact", "branch-tie" if "180@(1" in cid or "120" in cid else "exact"], cid, [float(r) for r in R]))
+        out.append(
+            (
+                ["matrix", "exact", "branch-tie" if "180@(1" in cid or "120" in cid else "exact"],
+                cid,
+                [float(r) for r in R],
+            )
+        )
     out.append((["matrix", "non-rotation", "det=-1"], "det=-1 (-I)", [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]))
     out.append((["matrix", "non-rotation", "det=-1"], "reflection z", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]))
     out.append((["matrix", "non-rotation"], "2*I", [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]))
@@ -249,7 +277,11 @@ def pair_cases(rng):
     for ang in (1e-300, 1e-15, 1e-8, 1e-4, 0.5, "pi-1e-9"):
         r = quat_axis_angle(AXES["(1,1,1)/sqrt3"], ang)
         q1 = _mul(r, q)
-        tag = "small-angle" if not isinstance(ang, str) and ang < 1e-3 else ("near-pi" if isinstance(ang, str) else "generic")
+        tag = (
+            "small-angle"
+            if not isinstance(ang, str) and ang < 1e-3
+            else ("near-pi" if isinstance(ang, str) else "generic")
+        )
         out.append(([tag], f"apart={ang}", q, q1))
         out.append(([tag, "antipodal"], f"apart={ang},-q1", q, neg(q1)))
     for d in (0.99, 0.9995, 1 - 2.0**-52, -(1 - 2.0**-52)):
@@ -259,7 +291,14 @@ def pair_cases(rng):
         q1 = quat_axis_angle((1, 0, 0), 2 * float(half))
         out.append((["dot"], f"dot={d!r}", [1.0, 0.0, 0.0, 0.0], q1))
     out.append((["near-pi"], "180 apart exact", [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]))
-    out.append((["non-unit"], "scaled pair", [c * 3.0 for c in q], [c * 0.25 for c in _mul(quat_axis_angle(AXES["x"], 0.3), q)]))
+    out.append(
+        (
+            ["non-unit"],
+            "scaled pair",
+            [c * 3.0 for c in q],
+            [c * 0.25 for c in _mul(quat_axis_angle(AXES["x"], 0.3), q)],
+        )
+    )
     return out
 
 
@@ -269,8 +308,12 @@ def _mul(q, p):
         b = [mpmath.mpf(c) for c in p]
         qw, qx, qy, qz = a
         pw, px, py, pz = b
-        r = [qw * pw - qx * px - qy * py - qz * pz, qx * pw + qw * px - qz * py + qy * pz,
-             qy * pw + qz * px + qw * py - qx * pz, qz * pw - qy * px + qx * py + qw * pz]
+        r = [
+            qw * pw - qx * px - qy * py - qz * pz,
+            qx * pw + qw * px - qz * py + qy * pz,
+            qy * pw + qz * px + qw * py - qx * pz,
+            qz * pw - qy * px + qx * py + qw * pz,
+        ]
         return [float(c) for c in r]
 
 
@@ -279,6 +322,8 @@ def _mul(q, p):
 # condition number is |t ln|q||, about 20 at |q| = 1e+-8, which no double implementation
 # can meet at 16 eps.  They keep the non-unit cases with |q| = 1 +- 1e-7 only.
 POWER_LIKE = ("power", "power_quat", "slerp", "slerp_shortest")
+
+
 def cases_for(op) -> list[Case]:
     """Every case for spec entry ``op``: random ones, then edge ones (deterministic)."""
     rng = random.Random(zlib.crc32(op.name.encode()))
@@ -319,7 +364,11 @@ def cases_for(op) -> list[Case]:
     # each argument's edge pool with the other arguments random
     for a in op.inputs:
         for tags, cid, v in _pool(a, rng):
-            if op.name in POWER_LIKE and "non-unit" in tags and ("1e+08" in cid or "1e8" in cid or "1e-08" in cid or "1e-8" in cid):
+            if (
+                op.name in POWER_LIKE
+                and "non-unit" in tags
+                and ("1e+08" in cid or "1e8" in cid or "1e-08" in cid or "1e-8" in cid)
+            ):
                 continue
             inputs = {b.name: _random_value(b, rng) for b in op.inputs}
             inputs[a.name] = v

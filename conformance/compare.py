@@ -7,6 +7,7 @@ drops below the smallest normal double, so a subnormal result counts its spacing
 as about one eps.  A non-finite expected value must be matched exactly (NaN by NaN, inf by
 inf of the same sign); any mismatch there is an infinite error.
 """
+
 from __future__ import annotations
 
 import math

@@ -4,6 +4,7 @@ Each entry's straight-line program (bindings, outputs and symbolically derived J
 is printed once as an mpmath function and evaluated at ``DIGITS`` significant digits on
 the exact values of double inputs.  No float implementation is involved.
 """
+
 from __future__ import annotations
 
 import functools
@@ -184,7 +185,7 @@ class R:
     def __ne__(self, o):
         return not self.v == R.of(o).v
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # mutable value type: unhashable
 
 
 def _inv(x):
@@ -309,8 +310,12 @@ class _Printer(MpmathPrinter):
         split = quotient(e)
         if split is not None:
             num, dens = split
-            return "(" + self.parenthesize(num, PRECEDENCE["Mul"]) + "".join(
-                "/" + self.parenthesize(d, PRECEDENCE["Pow"]) for d in dens) + ")"
+            return (
+                "("
+                + self.parenthesize(num, PRECEDENCE["Mul"])
+                + "".join("/" + self.parenthesize(d, PRECEDENCE["Pow"]) for d in dens)
+                + ")"
+            )
         # plain products otherwise, so that a lone negative power goes through _inv
         return "(" + "*".join(self.parenthesize(a, PRECEDENCE["Mul"]) for a in e.args) + ")"
 
@@ -324,21 +329,23 @@ class _Printer(MpmathPrinter):
         return e.name.lstrip("_") if e.name.startswith("_t") else e.name
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _compiled(name: str, with_jacobians: bool):
     import spec
 
     op = spec.OPS[name]
     pr = _Printer({"fully_qualified_modules": True})
     if with_jacobians:
-        prog = op.jacobian_program()
-        results = list(prog.outputs) + [e for jac in prog.jacobians for row in jac for e in row]
+        jprog = op.jacobian_program()
+        inputs, bindings = jprog.inputs, jprog.bindings
+        results = list(jprog.outputs) + [e for jac in jprog.jacobians for row in jac for e in row]
     else:
-        prog = op.program()
-        results = list(prog.outputs)
-    args = [pr._print(x) for arg in prog.inputs for x in arg]
+        vprog = op.program()
+        inputs, bindings = vprog.inputs, vprog.bindings
+        results = list(vprog.outputs)
+    args = [pr._print(x) for arg in inputs for x in arg]
     lines = [f"def _f({', '.join(args)}):"]
-    for sym, expr in prog.bindings:
+    for sym, expr in bindings:
         lines.append(f"    {pr._print(sym)} = {pr._print(expr)}")
     lines.append("    return [" + ", ".join(pr._print(sp.sympify(r)) for r in results) + "]")
     ns = {"mpmath": _IEEE, "_inv": _inv, "_sqrt": _sqrt, "_hypot": _hypot}
@@ -380,7 +387,7 @@ def _agree(a, b):
 def evaluate_ieee(name: str, inputs: dict, with_jacobians: bool = False) -> list:
     """The flat results (outputs, then Jacobians) as :class:`R` values (signed zeros kept)."""
     fn, op = _compiled(name, with_jacobians)
-    flat = []
+    flat: list = []
     for a in op.inputs:
         v = inputs[a.name]
         vals = [v] if a.shape == () else list(v)
@@ -411,26 +418,28 @@ def evaluate(name: str, inputs: dict, with_jacobians: bool = False):
     res = [x.v for x in evaluate_ieee(name, inputs, with_jacobians)]
     outs, k = {}, 0
     for a in op.outputs:
-        outs[a.name] = res[k:k + a.size]
+        outs[a.name] = res[k : k + a.size]
         k += a.size
     jacs = {}
     if with_jacobians:
         n = op.out_size
         for a in op.inputs:
-            jacs[f"d_{a.name}"] = res[k:k + n * a.size]
+            jacs[f"d_{a.name}"] = res[k : k + n * a.size]
             k += n * a.size
     return outs, jacs
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _scale_function(name: str):
     """Entry ``name``'s error_scale as an mpmath function of its flat inputs (built once)."""
     import spec
 
     op = spec.OPS[name]
+    assert op.error_scale is not None
     syms = [x for arg in op.flat_symbols() for x in arg]
-    return sp.lambdify(syms, op.error_scale(*op.symbols()),
-                       modules=[{"Norm": lambda *a: mpmath.sqrt(sum(x * x for x in a))}, "mpmath"])
+    return sp.lambdify(
+        syms, op.error_scale(*op.symbols()), modules=[{"Norm": lambda *a: mpmath.sqrt(sum(x * x for x in a))}, "mpmath"]
+    )
 
 
 def error_scale(name: str, inputs: dict):

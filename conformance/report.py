@@ -6,6 +6,7 @@ error in eps (value / Jacobian).  The "c-runner" column is the standalone C runn
 mirrors with no Python in its loop; "c" is the same library through ctypes.  Exits 1 if any
 case of any target fails.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -44,8 +45,12 @@ def table(results_by_target) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m conformance.report", description=__doc__)
-    ap.add_argument("--target", action="append", choices=sorted(adapters.GENERATED) + ["c-runner"],
-                    help="only these targets (default: all)")
+    ap.add_argument(
+        "--target",
+        action="append",
+        choices=sorted(adapters.GENERATED) + ["c-runner"],
+        help="only these targets (default: all)",
+    )
     args = ap.parse_args(argv)
     names = args.target or list(adapters.GENERATED) + ["c-runner"]
     results = {}
@@ -63,10 +68,15 @@ def main(argv=None) -> int:
     bad = [(t, r) for t, rs in results.items() for r in rs if not r.ok]
     for t, r in bad[:10]:
         cid, what, err, exp, got = r.failures[0] if r.failures else ("-", "not provided", 0, [], [])
-        print(f"\n{t}: {r.op} fails at case {cid!r} ({what}): {err:.3g} eps\n  expected {exp}\n  got      {got}"
-              if exp or got else f"\n{t}: {r.op} fails at case {cid!r} ({what})")
-    print(f"\n{'FAILED' if bad else 'all targets conform'}: {sum(r.passed for rs in results.values() for r in rs)} "
-          f"of {sum(r.total for rs in results.values() for r in rs)} case checks passed")
+        print(
+            f"\n{t}: {r.op} fails at case {cid!r} ({what}): {err:.3g} eps\n  expected {exp}\n  got      {got}"
+            if exp or got
+            else f"\n{t}: {r.op} fails at case {cid!r} ({what})"
+        )
+    print(
+        f"\n{'FAILED' if bad else 'all targets conform'}: {sum(r.passed for rs in results.values() for r in rs)} "
+        f"of {sum(r.total for rs in results.values() for r in rs)} case checks passed"
+    )
     return 1 if bad else 0
 
 

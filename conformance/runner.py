@@ -5,6 +5,7 @@ document and a list of its cases (inputs decoded to floats) and returning, per c
 ``(outputs, jacobians)`` as {name: flat list of floats}; it may return None for an
 operation it does not provide, and leave out Jacobians it does not compute.
 """
+
 from __future__ import annotations
 
 import math

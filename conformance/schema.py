@@ -8,6 +8,7 @@ so the schema cannot silently grow past what is checked.  ``check_doc`` adds wha
 Schema cannot express: every array's length agrees with the shapes in the file header.
 Errors are one line each and name the case.
 """
+
 from __future__ import annotations
 
 import json
@@ -17,8 +18,22 @@ from pathlib import Path
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "vectors.schema.json"
 ANNOTATIONS = {"$schema", "$id", "title", "description", "$defs"}
-KEYWORDS = ANNOTATIONS | {"type", "const", "enum", "pattern", "minimum", "minLength", "minItems", "maxItems",
-                          "items", "properties", "required", "additionalProperties", "anyOf", "$ref"}
+KEYWORDS = ANNOTATIONS | {
+    "type",
+    "const",
+    "enum",
+    "pattern",
+    "minimum",
+    "minLength",
+    "minItems",
+    "maxItems",
+    "items",
+    "properties",
+    "required",
+    "additionalProperties",
+    "anyOf",
+    "$ref",
+}
 
 
 class SchemaError(ValueError):
@@ -56,7 +71,7 @@ def _errors(x, s, root, path):
         ref = s["$ref"]
         if not ref.startswith("#/$defs/"):
             raise SchemaError(f"only local #/$defs/ references are supported, not {ref!r}")
-        e = _errors(x, root["$defs"][ref[len("#/$defs/"):]], root, path)
+        e = _errors(x, root["$defs"][ref[len("#/$defs/") :]], root, path)
         if e:
             return e
     if "type" in s:
@@ -187,8 +202,10 @@ def check_doc(doc, schema=None):
                     continue
                 n = len(v) if isinstance(v, list) else None
                 if n != _size(shape):
-                    errs.append(f"case {cid!r}: {field}[{name!r}] has {n if n is not None else 'a scalar, not'} "
-                                f"values, the header says {_size(shape)}")
+                    errs.append(
+                        f"case {cid!r}: {field}[{name!r}] has {n if n is not None else 'a scalar, not'} "
+                        f"values, the header says {_size(shape)}"
+                    )
             extra = set(got) - set(shapes)
             if extra:
                 errs.append(f"case {cid!r}: {field} has unknown name(s) {sorted(extra)}")
@@ -198,7 +215,9 @@ def check_doc(doc, schema=None):
                 if v is None:
                     errs.append(f"case {cid!r}: jacobians is missing {name!r}")
                 elif len(v) != _size(shape):
-                    errs.append(f"case {cid!r}: jacobians[{name!r}] has {len(v)} values, the header says {_size(shape)}")
+                    errs.append(
+                        f"case {cid!r}: jacobians[{name!r}] has {len(v)} values, the header says {_size(shape)}"
+                    )
                 if name not in c["scales"]:
                     errs.append(f"case {cid!r}: scales is missing {name!r}")
         elif "jacobians_not_checked" not in c:

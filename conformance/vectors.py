@@ -16,6 +16,7 @@ are shortest round-trip decimal doubles, non-finite values the strings "nan", "i
 units as the values), so every runner computes error = max|got - expected| / (eps scale)
 with eps = 2^-52 and compares it with the operation's tolerance in eps.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -76,7 +77,7 @@ def build_op(op) -> dict:
         finite = [abs(x) for x in flat if not (mpmath.isnan(x) or mpmath.isinf(x))]
         value_scale = custom if custom is not None else max(finite, default=mpmath.mpf(0))
         scales = {"value": encode(max(value_scale, compare.TINY))}
-        entry = {
+        entry: dict = {
             "id": c.id,
             "tags": tags,
             "inputs": {k: ([encode(x) for x in v] if isinstance(v, list) else encode(v)) for k, v in c.inputs.items()},
@@ -98,9 +99,11 @@ def build_op(op) -> dict:
             entry["jacobians_not_checked"] = (
                 "the spec's printed Jacobian over- or underflows here while the exact one is "
                 "representable (spec numerics defect, see conformance.reference OVERFLOW_CHECK)"
-                if jac_range_defect else
-                "derivative at a subnormal input: 0 or NaN (inf * 0) depends on evaluation order"
-                if subnormal else "near the entry's singular set (see tags)")
+                if jac_range_defect
+                else "derivative at a subnormal input: 0 or NaN (inf * 0) depends on evaluation order"
+                if subnormal
+                else "near the entry's singular set (see tags)"
+            )
         entry["scales"] = scales
         cases.append(entry)
     return {
@@ -157,6 +160,7 @@ def mirror_text(doc) -> str:
       nojac                                  (instead of the jac lines when not checked)
       end
     """
+
     def ident(t):
         if "\n" in t or "\r" in t:
             raise ValueError(f"case id {t!r} has a line break")
@@ -247,15 +251,19 @@ def _report_range_defects():
         from collections import Counter
 
         by_op = Counter((name, kind) for name, _, kind, _ in RANGE_DEFECTS)
-        print(f"vectors: {len(RANGE_DEFECTS)} case(s) tagged range-defect (the spec's printed program"
-              " loses a representable result to the double range):", file=sys.stderr)
+        print(
+            f"vectors: {len(RANGE_DEFECTS)} case(s) tagged range-defect (the spec's printed program"
+            " loses a representable result to the double range):",
+            file=sys.stderr,
+        )
         for (name, kind), n in sorted(by_op.items()):
             print(f"  {name}: {n} case(s), {kind}", file=sys.stderr)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m conformance.vectors", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m conformance.vectors", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--check", action="store_true", help="fail if the checked-in vectors are stale")
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
@@ -270,8 +278,9 @@ def main(argv=None) -> int:
         files = with_mirrors(build_all(args.op))
         _report_range_defects()
     if args.check:
-        stale = [n for n, text in files.items()
-                 if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text]
+        stale = [
+            n for n, text in files.items() if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text
+        ]
         if stale:
             print(f"conformance vectors are stale: {', '.join(stale)}; run `make vectors`", file=sys.stderr)
             return 1

@@ -14,6 +14,7 @@ the vector files (the spec evaluated at 60 digits).  Exit status: 0 every provid
 passes, 1 some op fails, 2 a usage error or malformed input (vector file or adapter
 output), reported as one line naming the file or adapter, the op and the case.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -75,11 +76,21 @@ class OpVerdict:
             "worst_jacobian_eps": _num(self.worst_jacobian),
             "jacobians_provided": self.jacobians_provided,
             "jacobians_not_checked": self.jacobians_not_checked,
-            "failing_cases": [{"case": f.case, "what": f.what, "error_eps": _num(f.error_eps), "tags": f.tags}
-                              for f in self.failures[:show]],
-            "first_failure": None if first is None else {
-                "case": first.case, "tags": first.tags, "what": first.what, "error_eps": _num(first.error_eps),
-                "inputs": _enc(first.inputs), "expected": _enc(first.expected), "got": _enc(first.got)},
+            "failing_cases": [
+                {"case": f.case, "what": f.what, "error_eps": _num(f.error_eps), "tags": f.tags}
+                for f in self.failures[:show]
+            ],
+            "first_failure": None
+            if first is None
+            else {
+                "case": first.case,
+                "tags": first.tags,
+                "what": first.what,
+                "error_eps": _num(first.error_eps),
+                "inputs": _enc(first.inputs),
+                "expected": _enc(first.expected),
+                "got": _enc(first.got),
+            },
         }
 
 
@@ -176,8 +187,9 @@ def check_op(impl, name, directory=VECTOR_DIR, with_jacobians=True) -> OpVerdict
         if not isinstance(res, tuple) or not res or res[0] not in ("ok", "error"):
             raise VerifyError(f"{where}: adapter result is not ('ok', outputs, jacobians) or ('error', message)")
         if res[0] == "error":
-            verdict.failures.append(CaseFailure(case["id"], case["tags"], "error", math.inf, inputs,
-                                                exp_flat, f"error: {res[1]}"))
+            verdict.failures.append(
+                CaseFailure(case["id"], case["tags"], "error", math.inf, inputs, exp_flat, f"error: {res[1]}")
+            )
             continue
         _, outs, jacs = res
         if not isinstance(outs, dict):
@@ -251,11 +263,16 @@ class ProcessImplementation(Implementation):
     def run(self, doc, cases):
         op = doc["op"]
         ids = [c["id"] for c in doc["cases"]]
-        lines = [json.dumps({"op": op, "case": cid, "inputs": _enc(c), "jacobians": self.with_jacobians},
-                            separators=(",", ":")) for cid, c in zip(ids, cases)]
+        lines = [
+            json.dumps(
+                {"op": op, "case": cid, "inputs": _enc(c), "jacobians": self.with_jacobians}, separators=(",", ":")
+            )
+            for cid, c in zip(ids, cases)
+        ]
         try:
-            p = subprocess.run(self.argv, input="\n".join(lines) + "\n", capture_output=True, text=True,
-                               timeout=self.timeout)
+            p = subprocess.run(
+                self.argv, input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=self.timeout
+            )
         except FileNotFoundError:
             raise VerifyError(f"{self.name}: cannot run {self.argv[0]!r} (not found)") from None
         except subprocess.TimeoutExpired:
@@ -267,8 +284,10 @@ class ProcessImplementation(Implementation):
             raise VerifyError(f"{self.name}: {op}, case {where!r}: the program failed ({tail})")
         if len(out) != len(cases):
             where = ids[len(out)] if len(out) < len(ids) else ids[-1]
-            raise VerifyError(f"{self.name}: {op}: answered {len(out)} lines for {len(cases)} requests "
-                              f"(first unanswered or extra at case {where!r})")
+            raise VerifyError(
+                f"{self.name}: {op}: answered {len(out)} lines for {len(cases)} requests "
+                f"(first unanswered or extra at case {where!r})"
+            )
         results = []
         not_provided = 0
         for cid, line in zip(ids, out):
@@ -366,9 +385,17 @@ def table(verdicts) -> str:
     rows = []
     for v in verdicts:
         first = v.failures[0] if v.failures else None
-        rows.append([v.op, f"{v.tolerance_eps:g}", v.status, f"{v.passed}/{v.total}" if v.total else "-",
-                     _fmt(v.worst_value), _fmt(v.worst_jacobian) if v.jacobians_provided else "-",
-                     "" if first is None else f"{first.case} ({first.what})"])
+        rows.append(
+            [
+                v.op,
+                f"{v.tolerance_eps:g}",
+                v.status,
+                f"{v.passed}/{v.total}" if v.total else "-",
+                _fmt(v.worst_value),
+                _fmt(v.worst_jacobian) if v.jacobians_provided else "-",
+                "" if first is None else f"{first.case} ({first.what})",
+            ]
+        )
     widths = [max(len(str(x)) for x in col) for col in zip(head, *rows)]
 
     def fmt(r):
@@ -388,9 +415,11 @@ def details(verdicts, limit=10) -> str:
     for v in [v for v in verdicts if v.failures][:limit]:
         f = v.failures[0]
         ins = ", ".join(f"{k}={_short(val) if isinstance(val, list) else repr(val)}" for k, val in f.inputs.items())
-        lines.append(f"{v.op}: {len(v.failures)} failing case(s); first {f.case!r} [{', '.join(f.tags)}] "
-                     f"({f.what}, {_fmt(f.error_eps)} eps)\n  inputs   {ins}\n  expected {_short(f.expected)}\n"
-                     f"  got      {_short(f.got)}")
+        lines.append(
+            f"{v.op}: {len(v.failures)} failing case(s); first {f.case!r} [{', '.join(f.tags)}] "
+            f"({f.what}, {_fmt(f.error_eps)} eps)\n  inputs   {ins}\n  expected {_short(f.expected)}\n"
+            f"  got      {_short(f.got)}"
+        )
     return "\n".join(lines)
 
 
@@ -420,8 +449,9 @@ def make_implementation(args):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m conformance.verify", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m conformance.verify", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--adapter", help="a shipped adapter: rowan, scipy, numpy-quaternion, eigen")
     ap.add_argument("--cmd", help="a program speaking the stdin/stdout protocol (shell-quoted)")
     ap.add_argument("--c-source", help="a C file implementing qs_<op> signatures")

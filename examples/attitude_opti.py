@@ -6,6 +6,7 @@ exactly, so no norm constraint is needed), `attitude_error_vec` as the terminal 
 
     python examples/attitude_opti.py [N]
 """
+
 from __future__ import annotations
 
 import math
@@ -73,6 +74,8 @@ def solve(N=40, T=10.0, print_level=0):
 
 if __name__ == "__main__":
     res = solve(int(sys.argv[1]) if len(sys.argv) > 1 else 40, print_level=5)
-    print(f"{res['status']} after {res['iterations']} iterations; final attitude error "
-          f"{res['final_error_rad']:.3e} rad, |omega_N| = {res['final_omega']:.3e} rad/s, "
-          f"max |torque| = {res['max_torque']:.3f} N m")
+    print(
+        f"{res['status']} after {res['iterations']} iterations; final attitude error "
+        f"{res['final_error_rad']:.3e} rad, |omega_N| = {res['final_omega']:.3e} rad/s, "
+        f"max |torque| = {res['max_torque']:.3f} N m"
+    )

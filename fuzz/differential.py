@@ -5,6 +5,7 @@ finite outputs.  Both run the same printed program, so any difference is a targe
 
   python -m fuzz.differential [--seconds 20] [--seed 0]
 """
+
 import argparse
 import math
 import random
@@ -42,10 +43,15 @@ def run(seconds, seed, out=print):
     n = bad = 0
     while time.perf_counter() < t_end:
         op = rng.choice(ops)
-        doc = {"op": op.name, "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
-               "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs]}
-        inputs = {a.name: (random_double(rng) if a.shape == () else [random_double(rng) for _ in range(a.size)])
-                  for a in op.inputs}
+        doc = {
+            "op": op.name,
+            "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
+            "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
+        }
+        inputs = {
+            a.name: (random_double(rng) if a.shape == () else [random_double(rng) for _ in range(a.size)])
+            for a in op.inputs
+        }
         c_out, _ = lib.call(doc, inputs, with_jacobians=False)
         c_flat = [x for a in op.outputs for x in c_out[a.name]]
         args = [np.array(inputs[a.name], dtype=np.float64).reshape(a.shape) for a in op.inputs]

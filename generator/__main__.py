@@ -1,9 +1,10 @@
 """`python -m generator`: regenerate every target from the spec.
 
-  python -m generator              write generated/ (what `make generate` runs)
-  python -m generator --check      regenerate into memory; exit 1 with a diff if stale
-  python -m generator --out DIR    write somewhere else
+python -m generator              write generated/ (what `make generate` runs)
+python -m generator --check      regenerate into memory; exit 1 with a diff if stale
+python -m generator --out DIR    write somewhere else
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,6 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def build_all(log=print):
     import spec
+
     from .lower import lower
     from .targets import TARGETS
     from .validate import validate
@@ -31,8 +33,10 @@ def build_all(log=print):
         for jac in (False, True):
             lowered[(op.name, jac)] = lower(op, jac)
         counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"
-        log(f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
-            f" (value/with Jacobians) -> {', '.join(TARGETS)}")
+        log(
+            f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
+            f" (value/with Jacobians) -> {', '.join(TARGETS)}"
+        )
     files = {}
     for name in TARGETS:
         t = time.perf_counter()
@@ -45,8 +49,9 @@ def build_all(log=print):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m generator", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="python -m generator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "generated")
     ap.add_argument("--check", action="store_true", help="fail with a diff if OUT is stale")
     ap.add_argument("--quiet", action="store_true")
@@ -65,8 +70,9 @@ def main(argv=None) -> int:
             old = path.read_text() if path.exists() else ""
             if old != text:
                 stale.append(rel)
-                sys.stdout.writelines(difflib.unified_diff(
-                    old.splitlines(True), text.splitlines(True), f"a/{rel}", f"b/{rel}", n=2))
+                sys.stdout.writelines(
+                    difflib.unified_diff(old.splitlines(True), text.splitlines(True), f"a/{rel}", f"b/{rel}", n=2)
+                )
         if stale:
             print(f"\ngenerated/ is stale in {len(stale)} file(s): run `make generate`", file=sys.stderr)
             return 1

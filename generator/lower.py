@@ -3,6 +3,7 @@
 Every target prints the same :class:`Lowered` program, so all targets compute exactly the
 same sequence of operations (up to each language's libm).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -49,7 +50,7 @@ class Lowered:
         if which == "jacobians":
             items += [a.expr for a in self.shared_jacobian_temps]
             items += [a.expr for temps in self.jacobian_temps for a in temps]
-            items += [e for jac in self.jacobians for row in jac for e in row]
+            items += [e for jac in self.jacobians or [] for row in jac for e in row]
         return int(sum(sp.count_ops(e) for e in items))
 
 
@@ -109,11 +110,11 @@ def lower(op, with_jacobians: bool) -> Lowered:
     n_out = len(jp.outputs)
     outs, rest = reduced[:n_out], reduced[n_out:]
     jacobians = []
-    for k, jac in enumerate(jp.jacobians):
+    for k, _jac in enumerate(jp.jacobians):
         cols = len(jp.inputs[k])
         take = n_out * cols
         entries, rest = rest[:take], rest[take:]
-        jacobians.append([entries[i * cols:(i + 1) * cols] for i in range(n_out)])
+        jacobians.append([entries[i * cols : (i + 1) * cols] for i in range(n_out)])
     done: set = set()
     values = _order(assigns, outs, done)
     # temps needed by more than one Jacobian are computed once, before any of them

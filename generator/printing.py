@@ -1,4 +1,5 @@
 """Printing helpers shared by every target: exact constants, names, the common printer mixin and templates."""
+
 from __future__ import annotations
 
 import hashlib
@@ -134,8 +135,9 @@ class TargetPrinter:
 
 def template_env(target_dir):
     """The Jinja2 environment of a target folder's ``templates/``."""
-    import jinja2
     from pathlib import Path
+
+    import jinja2
 
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(Path(target_dir) / "templates"),

@@ -8,6 +8,7 @@
   angle 1e-300, exactly 180 deg, a generic rotation): targets evaluate both sides, so an
   untaken side that is inf or NaN there lacks its safe argument (spec.core.guard).
 """
+
 from __future__ import annotations
 
 import math
@@ -19,25 +20,59 @@ from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
 from spec.core import Norm, SpecError
 
-KNOWN_FUNCTIONS = {sp.sin, sp.cos, sp.exp, sp.log, sp.atan2, sp.asin, sp.acos, sp.atan,
-                   sp.Abs, Norm, log1p, sp.Piecewise}
+KNOWN_FUNCTIONS = {
+    sp.sin,
+    sp.cos,
+    sp.exp,
+    sp.log,
+    sp.atan2,
+    sp.asin,
+    sp.acos,
+    sp.atan,
+    sp.Abs,
+    Norm,
+    log1p,
+    sp.Piecewise,
+}
 
-_UNARY = {sp.sin: np.sin, sp.cos: np.cos, sp.exp: np.exp, sp.log: np.log, sp.asin: np.arcsin,
-          sp.acos: np.arccos, sp.atan: np.arctan, sp.Abs: np.abs, log1p: np.log1p}
+_UNARY = {
+    sp.sin: np.sin,
+    sp.cos: np.cos,
+    sp.exp: np.exp,
+    sp.log: np.log,
+    sp.asin: np.arcsin,
+    sp.acos: np.arccos,
+    sp.atan: np.arctan,
+    sp.Abs: np.abs,
+    log1p: np.log1p,
+}
 
 
 def _edge_quats():
     h = math.sqrt(0.5)
-    return [np.array(q, dtype=float) for q in (
-        [1, 0, 0, 0], [-1, 0, 0, 0], [1, 1e-300, 0, 0], [0, 0.6, -0.8, 0],
-        [0.5, 0.5, -0.5, 0.5], [-h, 0, h, 0], [0.9, 0.3, -0.3, 0.1])]
+    return [
+        np.array(q, dtype=float)
+        for q in (
+            [1, 0, 0, 0],
+            [-1, 0, 0, 0],
+            [1, 1e-300, 0, 0],
+            [0, 0.6, -0.8, 0],
+            [0.5, 0.5, -0.5, 0.5],
+            [-h, 0, h, 0],
+            [0.9, 0.3, -0.3, 0.1],
+        )
+    ]
 
 
 def _matrix(q):
     w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[w*w + x*x - y*y - z*z, 2*(x*y - w*z), 2*(w*y + x*z)],
-                     [2*(x*y + w*z), w*w - x*x + y*y - z*z, 2*(y*z - w*x)],
-                     [2*(x*z - w*y), 2*(w*x + y*z), w*w - x*x - y*y + z*z]])
+    return np.array(
+        [
+            [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (w * y + x * z)],
+            [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (w * x + y * z), w * w - x * x - y * y + z * z],
+        ]
+    )
 
 
 def edge_inputs(op):
@@ -81,8 +116,11 @@ class _Evaluator:
         return self.value(expr)
 
     def fail(self, e, val):
-        raise SpecError(self.op.name, f"{self.context}: {sp.sstr(e)[:120]} is {val} at ordinary inputs "
-                        f"({self.where}); feed the side of where() that is not taken a safe argument (guard)")
+        raise SpecError(
+            self.op.name,
+            f"{self.context}: {sp.sstr(e)[:120]} is {val} at ordinary inputs "
+            f"({self.where}); feed the side of where() that is not taken a safe argument (guard)",
+        )
 
     def value(self, e):
         if e in self.memo:
@@ -142,12 +180,17 @@ def _vocabulary(op, prog):
     for e in exprs:
         for f in sp.sympify(e).atoms(sp.Function):
             if f.func not in KNOWN_FUNCTIONS:
-                raise SpecError(op.name, f"uses {f.func.__name__}, which no target can print "
-                                         f"(known: {', '.join(sorted(k.__name__ for k in KNOWN_FUNCTIONS))})")
+                raise SpecError(
+                    op.name,
+                    f"uses {f.func.__name__}, which no target can print "
+                    f"(known: {', '.join(sorted(k.__name__ for k in KNOWN_FUNCTIONS))})",
+                )
         unknown = sp.sympify(e).free_symbols - known
         if unknown:
-            raise SpecError(op.name, f"refers to {', '.join(sorted(map(str, unknown)))}, "
-                                     "which is neither an input nor a named intermediate")
+            raise SpecError(
+                op.name,
+                f"refers to {', '.join(sorted(map(str, unknown)))}, which is neither an input nor a named intermediate",
+            )
 
 
 def validate(op):

@@ -4,8 +4,10 @@
 ``spec.CONVENTIONS`` is the machine-readable convention table.  Nothing in this package
 knows about any target language; ``generator/`` reads it, never the other way round.
 """
+
+# registration order is the catalog order: the import order below is deliberate
 from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
-from . import attitude_error  # noqa: F401,E402  (registers; last, so the catalog order of earlier groups stays)
+from . import attitude_error  # noqa: F401  (registers; last, so the catalog order of earlier groups stays)
 from .core import REGISTRY, Arg, Op, SpecError
 
 OPS = REGISTRY

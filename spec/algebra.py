@@ -1,4 +1,5 @@
 """Low-level quaternion algebra (seed sections 2 and 4, plus eq. 14)."""
+
 import sympy as sp
 
 from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, op, quat, where
@@ -6,79 +7,142 @@ from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, op, quat, 
 EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 
 
-@op(doc="Promote v = (x, y, z) to the pure quaternion (0, x, y, z).",
-    eq="3", inputs={"v": V}, outputs={"out": Q}, tol=0, singular=EXACT)
+@op(
+    doc="Promote v = (x, y, z) to the pure quaternion (0, x, y, z).",
+    eq="3",
+    inputs={"v": V},
+    outputs={"out": Q},
+    tol=0,
+    singular=EXACT,
+)
 def pure(v):
     return quat(0, v)
 
 
-@op(doc="Vector (imaginary) part (x, y, z) of q = (w, x, y, z).",
-    eq="4", inputs={"q": Q}, outputs={"out": V}, tol=0, singular=EXACT)
+@op(
+    doc="Vector (imaginary) part (x, y, z) of q = (w, x, y, z).",
+    eq="4",
+    inputs={"q": Q},
+    outputs={"out": V},
+    tol=0,
+    singular=EXACT,
+)
 def vec(q):
     return im(q)
 
 
-@op(doc="-q, the same rotation as q for unit q.",
-    eq="6", inputs={"q": Q}, outputs={"out": Q}, tol=0, singular=EXACT)
+@op(doc="-q, the same rotation as q for unit q.", eq="6", inputs={"q": Q}, outputs={"out": Q}, tol=0, singular=EXACT)
 def negate(q):
     return -q
 
 
-@op(doc="Componentwise q + p (any quaternions).",
-    eq="7", inputs={"q": Q, "p": Q}, outputs={"out": Q}, tol=1, singular=EXACT)
+@op(
+    doc="Componentwise q + p (any quaternions).",
+    eq="7",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": Q},
+    tol=1,
+    singular=EXACT,
+)
 def add(q, p):
     return q + p
 
 
-@op(doc="Componentwise q - p (any quaternions).",
-    eq="7", inputs={"q": Q, "p": Q}, outputs={"out": Q}, tol=1, singular=EXACT)
+@op(
+    doc="Componentwise q - p (any quaternions).",
+    eq="7",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": Q},
+    tol=1,
+    singular=EXACT,
+)
 def sub(q, p):
     return q - p
 
 
-@op(doc="s * q for a real scalar s (division is scale by 1/s).",
-    eq="7", inputs={"q": Q, "s": S}, outputs={"out": Q}, tol=1, singular=EXACT)
+@op(
+    doc="s * q for a real scalar s (division is scale by 1/s).",
+    eq="7",
+    inputs={"q": Q, "s": S},
+    outputs={"out": Q},
+    tol=1,
+    singular=EXACT,
+)
 def scale(q, s):
     return s * q
 
 
-@op(doc="Conjugate (w, -x, -y, -z); the inverse for unit q.",
-    eq="8", inputs={"q": Q}, outputs={"out": Q}, tol=0, singular=EXACT)
+@op(
+    doc="Conjugate (w, -x, -y, -z); the inverse for unit q.",
+    eq="8",
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=0,
+    singular=EXACT,
+)
 def conjugate(q):
     return conj(q)
 
 
-@op(doc="|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.",
-    eq="9", inputs={"q": Q}, outputs={"out": S}, tol=2,
-    singular="value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there)")
+@op(
+    doc="|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.",
+    eq="9",
+    inputs={"q": Q},
+    outputs={"out": S},
+    tol=2,
+    singular="value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there)",
+)
 def norm(q):
     return Norm(*q)
 
 
-@op(doc="Euclidean dot product q . p of two quaternions (errors measured against |q||p|).",
-    eq="24", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=4, singular=EXACT,
-    error_scale=lambda q, p: Norm(*q) * Norm(*p), name="dot")
+@op(
+    doc="Euclidean dot product q . p of two quaternions (errors measured against |q||p|).",
+    eq="24",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": S},
+    tol=4,
+    singular=EXACT,
+    error_scale=lambda q, p: Norm(*q) * Norm(*p),
+    name="dot",
+)
 def dot_product(q, p):
     return dot(q, p)
 
 
-@op(doc="Hamilton product q (x) p, scalar first: applies p first, then q.",
-    eq="14", inputs={"q": Q, "p": Q}, outputs={"out": Q}, tol=4, singular=EXACT)
+@op(
+    doc="Hamilton product q (x) p, scalar first: applies p first, then q.",
+    eq="14",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": Q},
+    tol=4,
+    singular=EXACT,
+)
 def multiply(q, p):
     return hamilton(q, p)
 
 
-@op(doc="q / |q| (unit quaternion along q); the zero quaternion gives NaN.",
-    eq=None, inputs={"q": Q}, outputs={"out": Q}, tol=4,
-    singular="undefined at q = 0: every output is NaN (0/0)")
+@op(
+    doc="q / |q| (unit quaternion along q); the zero quaternion gives NaN.",
+    eq=None,
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=4,
+    singular="undefined at q = 0: every output is NaN (0/0)",
+)
 def normalize(q):
     n = let(Norm(*q))
     return q / n
 
 
-@op(doc="Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).",
-    eq=None, inputs={"q": Q}, outputs={"out": Q}, tol=4,
-    singular="undefined at q = 0: every output is NaN (0/0)")
+@op(
+    doc="Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).",
+    eq=None,
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=4,
+    singular="undefined at q = 0: every output is NaN (0/0)",
+)
 def inverse(q):
     n2 = let(dot(q, q))
     # q*/|q|^2 with one rounding in |q|^2 where it neither under- nor overflows; through

@@ -3,6 +3,7 @@
 Each compares q with a reference q_ref through the error rotation e = q_ref* (x) q (seed
 eqs. 8 and 14), reusing the algebra and the rotation-vector helpers of the catalog.
 """
+
 import sympy as sp
 
 from .core import Norm, Q, S, V, conj, dot, hamilton, im, let, op, where
@@ -14,27 +15,42 @@ def _error(q, q_ref):
     return let(hamilton(conj(q_ref), q))
 
 
-@op(doc="1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).",
-    eq="24", inputs={"q": Q, "q_ref": Q}, outputs={"out": S}, tol=8,
+@op(
+    doc="1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).",
+    eq="24",
+    inputs={"q": Q, "q_ref": Q},
+    outputs={"out": S},
+    tol=8,
     singular="none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2)",
-    error_scale=lambda q, q_ref: dot(q, q) * dot(q_ref, q_ref))
+    error_scale=lambda q, q_ref: dot(q, q) * dot(q_ref, q_ref),
+)
 def attitude_error_dot(q, q_ref):
     d = let(dot(q, q_ref))
     return 1 - d * d
 
 
-@op(doc="sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.",
-    eq="14", inputs={"q": Q, "q_ref": Q}, outputs={"out": V}, tol=4,
+@op(
+    doc="sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.",
+    eq="14",
+    inputs={"q": Q, "q_ref": Q},
+    outputs={"out": V},
+    tol=4,
     singular="jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|)",
-    error_scale=lambda q, q_ref: Norm(*q) * Norm(*q_ref))
+    error_scale=lambda q, q_ref: Norm(*q) * Norm(*q_ref),
+)
 def attitude_error_vec(q, q_ref):
     e = _error(q, q_ref)
     return where(e[0] < 0, -1, 1) * im(e)
 
 
-@op(doc="Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.",
-    eq="11", inputs={"q": Q, "q_ref": Q}, outputs={"out": V}, tol=8,
+@op(
+    doc="Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.",
+    eq="11",
+    inputs={"q": Q, "q_ref": Q},
+    outputs={"out": V},
+    tol=8,
     singular="flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free)",
-    error_scale=lambda q, q_ref: sp.Integer(2))
+    error_scale=lambda q, q_ref: sp.Integer(2),
+)
 def attitude_error_rotvec(q, q_ref):
     return to_rotvec(_error(q, q_ref))

@@ -10,10 +10,11 @@ Why one branching construct: every target evaluates *both* sides of a branch som
 elimination hoists shared terms).  So every side must be finite for every input: the side
 that is not wanted is fed a harmless *safe argument* through :func:`guard`.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import sympy as sp
 
@@ -143,7 +144,7 @@ class Op:
         return [list(s) if isinstance(s, sp.MatrixBase) else [s] for s in self.symbols()]
 
     # ---- expressions ---------------------------------------------------------
-    def program(self) -> "Program":
+    def program(self) -> Program:
         """The entry as straight-line code: bindings (from :func:`let`) then outputs."""
         if "program" not in self._cache:
             builder = _Builder()
@@ -160,7 +161,9 @@ class Op:
             for arg, r in zip(self.outputs, res):
                 items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
                 if len(items) != arg.size:
-                    raise SpecError(self.name, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}")
+                    raise SpecError(
+                        self.name, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}"
+                    )
                 flat.extend(items)
             self._cache["program"] = Program(self.flat_symbols(), builder.bindings, flat)
         return self._cache["program"]
@@ -173,7 +176,7 @@ class Op:
     def out_size(self) -> int:
         return sum(a.size for a in self.outputs)
 
-    def jacobian_program(self) -> "JacobianProgram":
+    def jacobian_program(self) -> JacobianProgram:
         """Values and every d_<arg>, derived symbolically by forward-mode chain rule.
 
         Each binding t = e(s...) gets tangent bindings dt/dx_j = sum_s de/ds ds/dx_j, so
@@ -183,7 +186,6 @@ class Op:
         if "jac" not in self._cache:
             self._cache["jac"] = _differentiate(self.program())
         return self._cache["jac"]
-
 
 
 @dataclass
@@ -335,9 +337,7 @@ def dot(a, b):
 
 
 def cross(a, b):
-    return sp.Matrix(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+    return sp.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def hamilton(q, p):

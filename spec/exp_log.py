@@ -1,33 +1,52 @@
 """Exponential, logarithm and powers of general quaternions (seed eqs. 10-13)."""
-import sympy as sp
 
 from .core import Q, S, hamilton, let, op
 from .functions import exp_general, log_general, power_general
 
 
-@op(doc="exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.",
-    eq="10", inputs={"q": Q}, outputs={"out": Q}, tol=8,
-    singular="none: smooth everywhere (overflows to inf/NaN for w > 709)")
+@op(
+    doc="exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.",
+    eq="10",
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=8,
+    singular="none: smooth everywhere (overflows to inf/NaN for w > 709)",
+)
 def exp(q):
     return exp_general(q)
 
 
-@op(doc="log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.",
-    eq="11", inputs={"q": Q}, outputs={"out": Q}, tol=8,
-    singular="q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there")
+@op(
+    doc="log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.",
+    eq="11",
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=8,
+    singular="q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there",
+)
 def log(q):
     return log_general(q)
 
 
-@op(doc="q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).",
-    eq="12", inputs={"q": Q, "t": S}, outputs={"out": Q}, tol=16,
-    singular="as log: q = 0 and the negative real axis")
+@op(
+    doc="q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).",
+    eq="12",
+    inputs={"q": Q, "t": S},
+    outputs={"out": Q},
+    tol=16,
+    singular="as log: q = 0 and the negative real axis",
+)
 def power(q, t):
     return power_general(q, t)
 
 
-@op(doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",
-    eq="13", inputs={"q": Q, "p": Q}, outputs={"out": Q}, tol=16,
-    singular="as log: q = 0 and the negative real axis")
+@op(
+    doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",
+    eq="13",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": Q},
+    tol=16,
+    singular="as log: q = 0 and the negative real axis",
+)
 def power_quat(q, p):
     return exp_general(let(hamilton(log_general(q), p)))

@@ -5,6 +5,7 @@ truncated as here, is exact to well below double rounding, *including its first 
 derivatives* (so Jacobians and Hessians stay exact), and feeds the other branch a safe
 argument so that it stays finite everywhere.
 """
+
 from __future__ import annotations
 
 from math import factorial

@@ -1,4 +1,5 @@
 """Quaternion kinematics: derivatives, angular velocity and integrators (seed section 6)."""
+
 import sympy as sp
 
 from .core import Norm, Q, S, V, conj, hamilton, im, let, op, pow2_rescale, quat
@@ -43,69 +44,127 @@ OMEGA_SING = "dt = 0 gives inf/NaN (IEEE division); smooth elsewhere"
 INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
 
 
-@op(doc="qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).",
-    eq="16", inputs={"q": Q, "omega": V}, outputs={"out": Q}, tol=4, singular=SMOOTH)
+@op(
+    doc="qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).",
+    eq="16",
+    inputs={"q": Q, "omega": V},
+    outputs={"out": Q},
+    tol=4,
+    singular=SMOOTH,
+)
 def qdot_body(q, omega):
     return _qdot_body(q, omega)
 
 
-@op(doc="qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).",
-    eq="17", inputs={"q": Q, "omega": V}, outputs={"out": Q}, tol=4, singular=SMOOTH)
+@op(
+    doc="qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).",
+    eq="17",
+    inputs={"q": Q, "omega": V},
+    outputs={"out": Q},
+    tol=4,
+    singular=SMOOTH,
+)
 def qdot_world(q, omega):
     return _qdot_world(q, omega)
 
 
-@op(doc="Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
-    eq="18", inputs={"q0": Q, "q1": Q, "dt": S}, outputs={"out": V}, tol=4, singular=OMEGA_SING,
-    error_scale=lambda q0, q1, dt: 2 * Norm(*q0) * Norm(*q1) / sp.Abs(dt))
+@op(
+    doc="Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
+    eq="18",
+    inputs={"q0": Q, "q1": Q, "dt": S},
+    outputs={"out": V},
+    tol=4,
+    singular=OMEGA_SING,
+    error_scale=lambda q0, q1, dt: 2 * Norm(*q0) * Norm(*q1) / sp.Abs(dt),
+)
 def omega_body(q0, q1, dt):
     return 2 * im(hamilton(conj(q0), q1)) / dt
 
 
-@op(doc="World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
-    eq="19", inputs={"q0": Q, "q1": Q, "dt": S}, outputs={"out": V}, tol=4, singular=OMEGA_SING,
-    error_scale=lambda q0, q1, dt: 2 * Norm(*q0) * Norm(*q1) / sp.Abs(dt))
+@op(
+    doc="World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
+    eq="19",
+    inputs={"q0": Q, "q1": Q, "dt": S},
+    outputs={"out": V},
+    tol=4,
+    singular=OMEGA_SING,
+    error_scale=lambda q0, q1, dt: 2 * Norm(*q0) * Norm(*q1) / sp.Abs(dt),
+)
 def omega_world(q0, q1, dt):
     return 2 * im(hamilton(q1, conj(q0))) / dt
 
 
-@op(doc="Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.",
-    eq="20", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8,
-    singular="none: smooth everywhere (series for small |omega dt|)")
+@op(
+    doc="Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.",
+    eq="20",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular="none: smooth everywhere (series for small |omega dt|)",
+)
 def integrate_body(q, omega, dt):
     return hamilton(q, exp_pure(omega * dt / 2))
 
 
-@op(doc="Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.",
-    eq="20", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8,
-    singular="none: smooth everywhere (series for small |omega dt|)")
+@op(
+    doc="Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.",
+    eq="20",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular="none: smooth everywhere (series for small |omega dt|)",
+)
 def integrate_world(q, omega, dt):
     return hamilton(exp_pure(omega * dt / 2), q)
 
 
-@op(doc="Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).",
-    eq="16", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
+@op(
+    doc="Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).",
+    eq="16",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular=INTEG_SING,
+)
 def integrate_euler_body(q, omega, dt):
     q = _rescaled(q)
     return _normalized(q + dt * _qdot_body(q, omega))
 
 
-@op(doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
-    eq="17", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
+@op(
+    doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
+    eq="17",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular=INTEG_SING,
+)
 def integrate_euler_world(q, omega, dt):
     q = _rescaled(q)
     return _normalized(q + dt * _qdot_world(q, omega))
 
 
-@op(doc="Classical RK4 step of qdot_body with omega constant over the step, then normalized.",
-    eq="16", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
+@op(
+    doc="Classical RK4 step of qdot_body with omega constant over the step, then normalized.",
+    eq="16",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular=INTEG_SING,
+)
 def integrate_rk4_body(q, omega, dt):
     q = _rescaled(q)
     return _normalized(_rk4(lambda x: _qdot_body(x, omega), q, dt))
 
 
-@op(doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
-    eq="17", inputs={"q": Q, "omega": V, "dt": S}, outputs={"out": Q}, tol=8, singular=INTEG_SING)
+@op(
+    doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
+    eq="17",
+    inputs={"q": Q, "omega": V, "dt": S},
+    outputs={"out": Q},
+    tol=8,
+    singular=INTEG_SING,
+)
 def integrate_rk4_world(q, omega, dt):
     q = _rescaled(q)
     return _normalized(_rk4(lambda x: _qdot_world(x, omega), q, dt))

@@ -5,6 +5,7 @@ cancellation, because with unit a, b at angle alpha in R^4: |e| = 2 sin(alpha/2)
 |f| = 2 cos(alpha/2).  Then eq. 22 is min(|e|, |f|), eq. 23 is 2 atan2(min, max) and
 eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product.
 """
+
 import sympy as sp
 
 from .core import Norm, Q, S, all_zero, dot, guard, let, op, pow2_rescale, where
@@ -38,24 +39,41 @@ def _safe_norm(x):
 DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
 
 
-@op(doc="min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).",
-    eq="22", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8, singular=DIST_SING)
+@op(
+    doc="min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).",
+    eq="22",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": S},
+    tol=8,
+    singular=DIST_SING,
+)
 def distance_euclidean(q, p):
     e, f = _e_f(q, p)
     return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f))
 
 
-@op(doc="arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).",
-    eq="23", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8, singular=DIST_SING)
+@op(
+    doc="arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).",
+    eq="23",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": S},
+    tol=8,
+    singular=DIST_SING,
+)
 def distance_intrinsic(q, p):
     e, f = _e_f(q, p)
     ne, nf = _safe_norm(e), _safe_norm(f)
     return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne))
 
 
-@op(doc="1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.",
-    eq="24", inputs={"q": Q, "p": Q}, outputs={"out": S}, tol=8,
-    singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0")
+@op(
+    doc="1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.",
+    eq="24",
+    inputs={"q": Q, "p": Q},
+    outputs={"out": S},
+    tol=8,
+    singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0",
+)
 def distance_inner(q, p):
     e, f = _e_f(q, p)
     ee, ff = let(dot(e, e)), let(dot(f, f))

@@ -1,34 +1,52 @@
 """Rotations of vectors and conversions to and from other rotation representations."""
+
 import sympy as sp
 
 from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, where
 from .functions import exp_pure, log_vector
 
 
-@op(doc="Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.",
-    eq="15", inputs={"q": Q, "v": V}, outputs={"out": V}, tol=4,
-    singular="none: polynomial, defined and smooth everywhere")
+@op(
+    doc="Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.",
+    eq="15",
+    inputs={"q": Q, "v": V},
+    outputs={"out": V},
+    tol=4,
+    singular="none: polynomial, defined and smooth everywhere",
+)
 def rotate(q, v):
     w, u = q[0], im(q)
     # expanded eq. 15, valid for any q (tests check it equals the literal product)
     return (w * w - dot(u, u)) * v + 2 * dot(u, v) * u + 2 * w * cross(u, v)
 
 
-@op(doc="Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).",
-    eq="5", inputs={"q": Q}, outputs={"out": M}, tol=4,
-    singular="none: polynomial, defined and smooth everywhere")
+@op(
+    doc="Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).",
+    eq="5",
+    inputs={"q": Q},
+    outputs={"out": M},
+    tol=4,
+    singular="none: polynomial, defined and smooth everywhere",
+)
 def to_matrix(q):
     w, x, y, z = q
-    return sp.Matrix([
-        [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (w * y + x * z)],
-        [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (w * x + y * z), w * w - x * x - y * y + z * z],
-    ])
+    return sp.Matrix(
+        [
+            [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (w * y + x * z)],
+            [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (w * x + y * z), w * w - x * x - y * y + z * z],
+        ]
+    )
 
 
-@op(doc="Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.",
-    eq="5", inputs={"R": M}, outputs={"out": Q}, tol=8,
-    singular="none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive")
+@op(
+    doc="Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.",
+    eq="5",
+    inputs={"R": M},
+    outputs={"out": Q},
+    tol=8,
+    singular="none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive",
+)
 def from_matrix(R):
     tr = R[0, 0] + R[1, 1] + R[2, 2]
     d = [R[0, 0], R[1, 1], R[2, 2]]
@@ -56,16 +74,26 @@ def from_matrix(R):
     return where(q[0] < 0, -q, q)
 
 
-@op(doc="(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.",
-    eq="20", inputs={"axis": V, "angle": S}, outputs={"out": Q}, tol=8,
-    singular="none: smooth everywhere")
+@op(
+    doc="(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.",
+    eq="20",
+    inputs={"axis": V, "angle": S},
+    outputs={"out": Q},
+    tol=8,
+    singular="none: smooth everywhere",
+)
 def from_axis_angle(axis, angle):
     return quat(sp.cos(angle / 2), sp.sin(angle / 2) * axis)
 
 
-@op(doc="Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.",
-    eq="11", inputs={"q": Q}, outputs={"axis": V, "angle": S}, tol=8,
-    singular="axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0")
+@op(
+    doc="Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.",
+    eq="11",
+    inputs={"q": Q},
+    outputs={"axis": V, "angle": S},
+    tol=8,
+    singular="axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0",
+)
 def to_axis_angle(q):
     w = q[0]
     sign = where(w < 0, -1, 1)
@@ -83,16 +111,26 @@ def to_axis_angle(q):
     return axis, angle
 
 
-@op(doc="Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.",
-    eq="20", inputs={"r": V}, outputs={"out": Q}, tol=8,
-    singular="none: smooth everywhere")
+@op(
+    doc="Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.",
+    eq="20",
+    inputs={"r": V},
+    outputs={"out": Q},
+    tol=8,
+    singular="none: smooth everywhere",
+)
 def from_rotvec(r):
     return exp_pure(r / 2)
 
 
-@op(doc="Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.",
-    eq="11", inputs={"q": Q}, outputs={"out": V}, tol=8,
-    singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0")
+@op(
+    doc="Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.",
+    eq="11",
+    inputs={"q": Q},
+    outputs={"out": V},
+    tol=8,
+    singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
+)
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1))
     u = let(sign * im(q))

@@ -1,12 +1,18 @@
 """Uniform random rotations (seed section 9)."""
+
 import sympy as sp
 
 from .core import Q, op
 
 
-@op(doc="Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).",
-    eq="26", inputs={"r1": (), "r2": (), "r3": ()}, outputs={"out": Q}, tol=8,
-    singular="d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN")
+@op(
+    doc="Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).",
+    eq="26",
+    inputs={"r1": (), "r2": (), "r3": ()},
+    outputs={"out": Q},
+    tol=8,
+    singular="d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN",
+)
 def random_uniform(r1, r2, r3):
     a = sp.sqrt(1 - r1)
     b = sp.sqrt(r1)

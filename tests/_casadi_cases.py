@@ -5,6 +5,7 @@ error measure is the project's normwise one: max |got - expected| / (eps * scale
 scale = the op's error_scale if it has one, else max |expected| (at least ``TINY``).
 Non-finite expected entries must be matched exactly (NaN by NaN, inf by the same inf).
 """
+
 from __future__ import annotations
 
 import functools
@@ -22,7 +23,8 @@ sys.path.insert(0, str(ROOT))
 import quatspec  # noqa: E402
 
 assert Path(quatspec.__file__).resolve().is_relative_to(ROOT), (
-    f"tests import quatspec from {quatspec.__file__}, not from {ROOT}/generated/python")
+    f"tests import quatspec from {quatspec.__file__}, not from {ROOT}/generated/python"
+)
 
 import spec  # noqa: E402
 from conformance import reference  # noqa: E402
@@ -30,8 +32,7 @@ from conformance import reference  # noqa: E402
 EPS = 2.0**-52
 TINY = 2.0**-1022
 
-AXES = [np.array([1.0, 0.0, 0.0]), np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0),
-        np.array([0.6, -0.8, 0.0])]
+AXES = [np.array([1.0, 0.0, 0.0]), np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0), np.array([0.6, -0.8, 0.0])]
 # rotation angles of the edge cases: identity, tiny, underflowing, near pi, generic
 EDGE_ANGLES = [0.0, 1e-8, 1e-300, math.pi - 1e-6, 1.0, 2.5]
 
@@ -44,8 +45,14 @@ def quat_of(axis, angle):
 def hamilton(q, p):
     qw, qx, qy, qz = q
     pw, px, py, pz = p
-    return np.array([qw * pw - qx * px - qy * py - qz * pz, qx * pw + qw * px - qz * py + qy * pz,
-                     qy * pw + qz * px + qw * py - qx * pz, qz * pw - qy * px + qx * py + qw * pz])
+    return np.array(
+        [
+            qw * pw - qx * px - qy * py - qz * pz,
+            qx * pw + qw * px - qz * py + qy * pz,
+            qy * pw + qz * px + qw * py - qx * pz,
+            qz * pw - qy * px + qx * py + qw * pz,
+        ]
+    )
 
 
 def rng_quats(rng, n):
@@ -73,7 +80,9 @@ def _scalars(name, rng):
         "dt": [0.1, 1e-3, 2.0, -0.25],
         "s": [2.0, -0.5, 1e-8],
         "angle": [0.0, 1e-8, 1.0, math.pi - 1e-6, 3.0, -2.0],
-        "r1": [0.25, 0.5, 0.9], "r2": [0.1, 0.6, 0.99], "r3": [0.3, 0.75, 0.05],
+        "r1": [0.25, 0.5, 0.9],
+        "r2": [0.1, 0.6, 0.99],
+        "r3": [0.3, 0.75, 0.05],
     }
     return table[name] + list(rng.uniform(0.05, 0.95, 2))
 
@@ -113,8 +122,7 @@ def cases(name, n_random=4, seed=1):
             elif a.shape == ():
                 vals = _scalars(a.name, rng)
                 row[a.name] = vals[(k + j) % len(vals)]
-        out.append({key: (float(v) if np.ndim(v) == 0 else [float(x) for x in np.ravel(v)])
-                    for key, v in row.items()})
+        out.append({key: (float(v) if np.ndim(v) == 0 else [float(x) for x in np.ravel(v)]) for key, v in row.items()})
     if name in ("from_matrix",):  # exact 180 deg matrices hit each branch and the ties
         for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, 1.0, 1.0]):
             out.append({"R": list(np.diag(d).ravel())})
@@ -125,7 +133,7 @@ def _key(inputs):
     return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in sorted(inputs.items()))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reference(name, key):
     return reference.evaluate(name, {k: (list(v) if isinstance(v, tuple) else v) for k, v in key}, True)
 
@@ -135,7 +143,7 @@ def expected(name, inputs):
     return _reference(name, _key(inputs))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _scale(name, key):
     return reference.error_scale(name, {k: (list(v) if isinstance(v, tuple) else v) for k, v in key})
 
@@ -229,15 +237,24 @@ def _near_antipodal(i):
 
 
 KNOWN_SPEC_ISSUES = [
-    ("log", _q_is(-1.0, -3e-301, 4e-301, -0.0),
-     "CasADi's own AD of log overflows here (a 1/|v|^2 ~ 1e601 intermediate on the negative real "
-     "axis, |v| = 5e-301); the spec's derived d_q output is finite and within tolerance",
-     "ad"),
-    ("to_axis_angle", lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
-     "not a defect: the axis Hessian is ~1/angle^2 = 1e600 at angle 1e-300, beyond double range",
-     "derivatives"),
-    ("slerp", _near_antipodal,
-     "q1 = -(q0 rotated by 1e-8): ~4e7 eps; ill-conditioned (~1/|Im(q1 q0*)|), the 16 eps tolerance cannot hold there"),
+    (
+        "log",
+        _q_is(-1.0, -3e-301, 4e-301, -0.0),
+        "CasADi's own AD of log overflows here (a 1/|v|^2 ~ 1e601 intermediate on the negative real "
+        "axis, |v| = 5e-301); the spec's derived d_q output is finite and within tolerance",
+        "ad",
+    ),
+    (
+        "to_axis_angle",
+        lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
+        "not a defect: the axis Hessian is ~1/angle^2 = 1e600 at angle 1e-300, beyond double range",
+        "derivatives",
+    ),
+    (
+        "slerp",
+        _near_antipodal,
+        "q1 = -(q0 rotated by 1e-8): ~4e7 eps; ill-conditioned (~1/|Im(q1 q0*)|), the 16 eps tolerance cannot hold there",
+    ),
 ]
 
 
@@ -263,13 +280,14 @@ def flat_graph(name, kind):
     """(x, y, J_derived): op ``name`` of one concatenated input x (matrix args row-major),
     outputs flattened row-major into y, and the spec's derived Jacobian dy/dx."""
     import casadi as ca
+
     import quatspec.casadi as qc
 
     op = spec.OPS[name]
     x = getattr(ca, kind).sym("x", sum(a.size for a in op.inputs))
     args, k = [], 0
     for a in op.inputs:
-        piece = x[k:k + a.size]
+        piece = x[k : k + a.size]
         k += a.size
         args.append(ca.reshape(piece, 3, 3).T if a.shape == (3, 3) else piece)
     res = getattr(qc, name + "_with_jacobians")(*args)
@@ -279,14 +297,17 @@ def flat_graph(name, kind):
 
 
 def flat_inputs(name, inputs):
-    return [v for a in spec.OPS[name].inputs
-            for v in (inputs[a.name] if isinstance(inputs[a.name], list) else [inputs[a.name]])]
+    return [
+        v
+        for a in spec.OPS[name].inputs
+        for v in (inputs[a.name] if isinstance(inputs[a.name], list) else [inputs[a.name]])
+    ]
 
 
 def unflat_inputs(name, xs):
     out, k = {}, 0
     for a in spec.OPS[name].inputs:
-        out[a.name] = xs[k] if a.shape == () else list(xs[k:k + a.size])
+        out[a.name] = xs[k] if a.shape == () else list(xs[k : k + a.size])
         k += a.size
     return out
 
@@ -297,4 +318,4 @@ def reference_jacobian(name, inputs):
     _, jacs = reference.evaluate(name, inputs, True)
     n = op.out_size
     blocks = [(jacs[f"d_{a.name}"], a.size) for a in op.inputs]
-    return [[x for blk, size in blocks for x in blk[i * size:(i + 1) * size]] for i in range(n)]
+    return [[x for blk, size in blocks for x in blk[i * size : (i + 1) * size]] for i in range(n)]

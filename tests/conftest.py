@@ -1,26 +1,51 @@
+import subprocess
+from pathlib import Path
+
 import pytest
 
 
 def pytest_addoption(parser):
-    parser.addoption("--update", action="store_true",
-                     help="refresh generated/ and the conformance vectors instead of failing when stale")
+    parser.addoption(
+        "--update",
+        action="store_true",
+        help="refresh generated/ and the conformance vectors instead of failing when stale",
+    )
 
-
-import os
-import shutil
-import subprocess
-from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wshadow", "-Wdouble-promotion",
-          "-Wconversion", "-Wcast-qual", "-Wstrict-prototypes", "-Werror"]
+STRICT = [
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Wshadow",
+    "-Wdouble-promotion",
+    "-Wconversion",
+    "-Wcast-qual",
+    "-Wstrict-prototypes",
+    "-Werror",
+]
 
 
 def build_c_library(out: Path, cc="cc", extra=()):
     """Compile generated/c/quatspec.c and quatspec_batch.c into a shared library at ``out``."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    subprocess.run([cc, *STRICT, "-O2", "-fPIC", "-shared", *extra, str(ROOT / "generated/c/quatspec.c"),
-                    str(ROOT / "generated/c/quatspec_batch.c"), "-o", str(out), "-lm"], check=True)
+    subprocess.run(
+        [
+            cc,
+            *STRICT,
+            "-O2",
+            "-fPIC",
+            "-shared",
+            *extra,
+            str(ROOT / "generated/c/quatspec.c"),
+            str(ROOT / "generated/c/quatspec_batch.c"),
+            "-o",
+            str(out),
+            "-lm",
+        ],
+        check=True,
+    )
     return out
 
 

@@ -1,7 +1,7 @@
 """Issue 6, Python API: bad arguments raise errors naming the op, the argument and the
 expected shape; integers are accepted; float32 in gives float64 out; no NumPy warning at
 any edge input (pytest runs with warnings as errors)."""
-import math
+
 import warnings
 
 import numpy as np
@@ -97,8 +97,9 @@ def test_float32_in_float64_out():
 def test_no_numpy_warning_at_any_bad_input(op):
     """Every bad-input case of the vector set, batched, with and without Jacobians."""
     cases = bad_cases(op)
-    args = [np.array([c[2][a.name] for c in cases], dtype=np.float64).reshape((len(cases),) + a.shape)
-            for a in op.inputs]
+    args = [
+        np.array([c[2][a.name] for c in cases], dtype=np.float64).reshape((len(cases),) + a.shape) for a in op.inputs
+    ]
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with np.errstate(all="raise"):  # errstate inside the generated code must win

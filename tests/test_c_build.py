@@ -1,14 +1,13 @@
 """The C target compiles warning-free under gcc and clang with the project's strict flags,
 runs clean under AddressSanitizer + UBSan over the whole vector set, and `make build`
 produces the static and shared libraries."""
+
 import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
-
 from conftest import ROOT, STRICT, build_c_library
 
 
@@ -17,17 +16,36 @@ from conftest import ROOT, STRICT, build_c_library
 @pytest.mark.parametrize("opt", ["-O0", "-O2", "-O3"])
 def test_compiles_without_warnings(cc, opt, src, tmp_path):
     assert shutil.which(cc), f"{cc} is not installed (tools/setup.sh installs it with apt-get)"
-    res = subprocess.run([cc, *STRICT, opt, "-c", str(ROOT / "generated/c" / src),
-                          "-o", str(tmp_path / "q.o")], capture_output=True, text=True)
+    res = subprocess.run(
+        [cc, *STRICT, opt, "-c", str(ROOT / "generated/c" / src), "-o", str(tmp_path / "q.o")],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0 and res.stderr == "", res.stderr
 
 
 def test_header_is_valid_cplusplus(tmp_path):
     src = tmp_path / "t.cpp"
-    src.write_text('#include "quatspec.h"\nint main() { double q[4] = {1, 0, 0, 0}, o[4];\n'
-                   ' qs_multiply(q, q, o); return o[0] == 1.0 ? 0 : 1; }\n')
-    subprocess.run(["g++", "-std=c++11", "-Wall", "-Wextra", "-Werror", "-c", str(src),
-                    "-I", str(ROOT / "generated/c"), "-o", str(tmp_path / "t.o")], check=True)
+    src.write_text(
+        '#include "quatspec.h"\nint main() { double q[4] = {1, 0, 0, 0}, o[4];\n'
+        " qs_multiply(q, q, o); return o[0] == 1.0 ? 0 : 1; }\n"
+    )
+    subprocess.run(
+        [
+            "g++",
+            "-std=c++11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-c",
+            str(src),
+            "-I",
+            str(ROOT / "generated/c"),
+            "-o",
+            str(tmp_path / "t.o"),
+        ],
+        check=True,
+    )
 
 
 def test_make_build_makes_both_libraries(tmp_path):
@@ -36,13 +54,15 @@ def test_make_build_makes_both_libraries(tmp_path):
     assert (tmp_path / "c/libquatspec.a").stat().st_size > 0
     assert (tmp_path / "c/libquatspec.so").stat().st_size > 0
     from quatspec import _native
+
     assert _native.load(tmp_path / "c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
 
 
 def test_sanitizers_over_all_vectors(tmp_path):
     """ASan + UBSan build, driven through ctypes by a child Python with the runtime preloaded."""
-    lib = build_c_library(tmp_path / "libquatspec-asan.so", "gcc",
-                          ["-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"])
+    lib = build_c_library(
+        tmp_path / "libquatspec-asan.so", "gcc", ["-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
+    )
     asan = subprocess.run(["gcc", "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
     ubsan = subprocess.run(["gcc", "-print-file-name=libubsan.so"], capture_output=True, text=True).stdout.strip()
     code = (
@@ -54,8 +74,13 @@ def test_sanitizers_over_all_vectors(tmp_path):
         "print('checked', len(spec.OPS), 'ops; failing:', bad)\n"
         "sys.exit(1 if bad else 0)\n"
     )
-    env = dict(os.environ, LD_PRELOAD=f"{asan} {ubsan}", ASAN_OPTIONS="detect_leaks=0:abort_on_error=1",
-               UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1", PYTHONPATH=str(ROOT))
+    env = dict(
+        os.environ,
+        LD_PRELOAD=f"{asan} {ubsan}",
+        ASAN_OPTIONS="detect_leaks=0:abort_on_error=1",
+        UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1",
+        PYTHONPATH=str(ROOT),
+    )
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     assert "runtime error" not in res.stderr and "AddressSanitizer" not in res.stderr, res.stderr[-3000:]

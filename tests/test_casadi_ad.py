@@ -5,12 +5,12 @@ Both sides are double computations of the same derivative, so they must agree to
 eps normwise: |J_ad - J_derived| <= AD_TOL eps * scale, with the block scale rule of
 _casadi_cases.jacobian_error (max |J| of the block, or the value's error scale / |arg|).
 """
+
+import _casadi_cases as C
 import casadi as ca
 import mpmath
 import numpy as np
 import pytest
-
-import _casadi_cases as C
 
 # Both Jacobians are evaluated from the same rounded intermediates but in different
 # association orders (AD multiplies partials backwards, the spec forwards), so they differ
@@ -32,15 +32,19 @@ def test_derived_jacobian_matches_casadi_ad(name, kind):
     f = ca.Function("f", [x], [jd, ca.jacobian(y, x)])
     checked, failures = 0, []
     for inputs in C.cases(name):
-        if (C.known_issue(name, inputs) or C.known_issue(name, inputs, "ad")
-                or C.on_ridge(name, inputs) or C.antipodal(name, inputs)):
+        if (
+            C.known_issue(name, inputs)
+            or C.known_issue(name, inputs, "ad")
+            or C.on_ridge(name, inputs)
+            or C.antipodal(name, inputs)
+        ):
             continue
         checked += 1
         derived, ad = (np.array(m) for m in f(C.flat_inputs(name, inputs)))
         k = 0
         for a in op.inputs:
-            d = derived[:, k:k + a.size].ravel()
-            g = ad[:, k:k + a.size].ravel()
+            d = derived[:, k : k + a.size].ravel()
+            g = ad[:, k : k + a.size].ravel()
             k += a.size
             err = C.jacobian_error(name, inputs, a.name, [mpmath.mpf(v) for v in d], g)
             if not err <= _tol(op):

@@ -1,13 +1,14 @@
 """quatspec.casadi's calling conventions: kinds, shapes, Functions, generated-code style."""
+
 import re
 import subprocess
 import sys
 
+import _casadi_cases as C
 import casadi as ca
 import numpy as np
 import pytest
 
-import _casadi_cases as C
 import quatspec.casadi as qc
 
 
@@ -82,8 +83,18 @@ def test_generated_code_style():
         assert text.startswith(f'"""quatspec.casadi.{group}: GENERATED') and "DO NOT EDIT" in text.splitlines()[0]
         assert f"spec/{group}.py" in text.splitlines()[0]
         code = re.sub(r'"""(?:.|\n)*?"""', "", text)
-        for bad in (r"\.sym\(", r"\bSX\(", r"\bMX\(", r"\bzeros\(", r"^\s+if\b", r"^\s+for\b", r"\bwhile\b",
-                    r"\band\b", r"\bor\b", r"\bnot\b"):
+        for bad in (
+            r"\.sym\(",
+            r"\bSX\(",
+            r"\bMX\(",
+            r"\bzeros\(",
+            r"^\s+if\b",
+            r"^\s+for\b",
+            r"\bwhile\b",
+            r"\band\b",
+            r"\bor\b",
+            r"\bnot\b",
+        ):
             assert not re.search(bad, code, re.M), (group, bad)
 
 

@@ -1,14 +1,15 @@
 """A quatspec Function through casadi.Function.generate, compiled with cc, called via
 ctypes, must reproduce the Function's numeric values (and the spec's, within tolerance)."""
+
 import ctypes
 import shutil
 import subprocess
 
+import _casadi_cases as C
 import casadi as ca
 import numpy as np
 import pytest
 
-import _casadi_cases as C
 import quatspec.casadi as qc
 
 OPS = ["multiply", "log", "slerp", "attitude_error_rotvec"]
@@ -32,8 +33,11 @@ def library(tmp_path_factory):
         cg.add(_renamed(qc.function(name + "_with_jacobians")))
     cg.generate(str(d) + "/")
     so = d / "libqs_casadi_gen.so"
-    subprocess.run([cc, "-O2", "-fPIC", "-shared", str(d / "qs_casadi_gen.c"), "-o", str(so), "-lm"],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [cc, "-O2", "-fPIC", "-shared", str(d / "qs_casadi_gen.c"), "-o", str(so), "-lm"],
+        check=True,
+        capture_output=True,
+    )
     return ctypes.CDLL(str(so))
 
 
@@ -67,8 +71,10 @@ def test_generated_c_matches(library, name):
             want = f(*args)
             want = want if isinstance(want, tuple) else (want,)
             for g, w in zip(got, want):
-                np.testing.assert_allclose(g, np.array(w), rtol=4 * C.EPS, atol=4 * C.EPS * max(1, np.abs(np.array(w)).max()))
+                np.testing.assert_allclose(
+                    g, np.array(w), rtol=4 * C.EPS, atol=4 * C.EPS * max(1, np.abs(np.array(w)).max())
+                )
             outs, _ = C.expected(name, inputs)
             exp = [x for o in op.outputs for x in outs[o.name]]
-            vals = [x for g in got[:len(op.outputs)] for x in g.ravel()]
+            vals = [x for g in got[: len(op.outputs)] for x in g.ravel()]
             assert C.normwise_error(exp, vals, C.value_scale(name, inputs)) <= op.tolerance_eps

@@ -12,15 +12,15 @@ First derivatives are measured per block with _casadi_cases.jacobian_scale; J v 
 against that scale times |v|_1 or |c|_1.
 At points in an op's singular set (kinks) only finiteness is required.
 """
+
 import math
 import os as _os
 
+import _casadi_cases as C
 import casadi as ca
 import mpmath
 import numpy as np
 import pytest
-
-import _casadi_cases as C
 
 AXIS = np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
 Q0 = np.array([0.5, -0.3, 0.7, 0.41])
@@ -63,16 +63,33 @@ def point(name, label):
     raise KeyError(name)
 
 
-OPS = ["exp", "log", "power", "slerp", "slerp_shortest", "integrate_body", "integrate_world",
-       "from_rotvec", "to_rotvec", "to_axis_angle", "distance_euclidean", "distance_intrinsic",
-       "distance_inner", "attitude_error_dot", "attitude_error_vec", "attitude_error_rotvec"]
+OPS = [
+    "exp",
+    "log",
+    "power",
+    "slerp",
+    "slerp_shortest",
+    "integrate_body",
+    "integrate_world",
+    "from_rotvec",
+    "to_rotvec",
+    "to_axis_angle",
+    "distance_euclidean",
+    "distance_intrinsic",
+    "distance_inner",
+    "attitude_error_dot",
+    "attitude_error_vec",
+    "attitude_error_rotvec",
+]
 
 # (op, point): why only finiteness is checked there (the op's singular set).
 SINGULAR = {
     ("to_axis_angle", "identity"): "axis undefined at angle 0 (spec returns Jacobian 0)",
-    ("distance_euclidean", "identity"): "kink at q = p", ("distance_intrinsic", "identity"): "kink at q = p",
+    ("distance_euclidean", "identity"): "kink at q = p",
+    ("distance_intrinsic", "identity"): "kink at q = p",
     # p (x) rot(1e-300) rounds to p in doubles: q = p exactly, the same kink
-    ("distance_euclidean", "1e-300"): "kink at q = p", ("distance_intrinsic", "1e-300"): "kink at q = p",
+    ("distance_euclidean", "1e-300"): "kink at q = p",
+    ("distance_intrinsic", "1e-300"): "kink at q = p",
 }
 
 
@@ -84,7 +101,7 @@ def hessian_oracle(name, inputs, c):
     xs = [mpmath.mpf(v) for v in C.flat_inputs(name, inputs)]
     blocks, k = [], 0
     for a in C.spec.OPS[name].inputs:
-        blk = xs[k:k + a.size]
+        blk = xs[k : k + a.size]
         k += a.size
         scale = max((abs(v) for v in blk), default=0) or mpmath.mpf(1)
         blocks += [scale] * a.size
@@ -158,7 +175,7 @@ def _check(name, label, kind, inputs):
     k, jscale = 0, 0
     for a in op.inputs:
         blk = [[row[j] for j in range(k, k + a.size)] for row in Jref]
-        got = J[:, k:k + a.size]
+        got = J[:, k : k + a.size]
         k += a.size
         bs = C.jacobian_scale(name, inputs, a.name)
         jscale = max(jscale, bs)

@@ -1,12 +1,11 @@
 """examples/attitude_opti.py: a 180 deg reorientation solved by IPOPT through quatspec.casadi."""
+
 import math
 import sys
 import time
 
-import numpy as np
-import pytest
-
 import _casadi_cases as C
+import numpy as np
 
 sys.path.insert(0, str(C.ROOT / "examples"))
 import attitude_opti  # noqa: E402
@@ -31,6 +30,7 @@ def test_exp_map_steps_keep_unit_norm():
     is an exact rotation) and reproduces the solver's trajectory to its tolerance (the
     solver's own iterates are unit only up to its constraint tolerance)."""
     import casadi as ca
+
     import quatspec.casadi as qc
 
     res = attitude_opti.solve(N=20)

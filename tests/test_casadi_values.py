@@ -5,11 +5,12 @@ numbers, and the cached SX and MX Functions (values-only and *_with_jacobians va
 Values must be within the op's tolerance_eps (normwise, see _casadi_cases); the derived
 Jacobians d_<arg> within the same tolerance (block scale rule in jacobian_error).
 """
+
+import _casadi_cases as C
 import casadi as ca
 import numpy as np
 import pytest
 
-import _casadi_cases as C
 import quatspec.casadi as qc
 
 OPS = list(C.spec.OPS)

@@ -2,6 +2,7 @@
 and clang, and run under valgrind memcheck, over every vector; it must report every op and
 fail (exit 1, naming op and case) when the library is wrong, and reject malformed mirrors
 with a one-line error (exit 2)."""
+
 import re
 import shutil
 import subprocess
@@ -13,8 +14,18 @@ import spec
 
 ROOT = Path(__file__).resolve().parent.parent
 VECTORS = ROOT / "conformance" / "vectors"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wshadow", "-Wdouble-promotion",
-          "-Wconversion", "-Wcast-qual", "-Wstrict-prototypes", "-Werror"]
+STRICT = [
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Wshadow",
+    "-Wdouble-promotion",
+    "-Wconversion",
+    "-Wcast-qual",
+    "-Wstrict-prototypes",
+    "-Werror",
+]
 SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
 SOURCES = [ROOT / "conformance/c_runner/runner.c", ROOT / "generated/c/quatspec_dispatch.c"]
 
@@ -34,8 +45,9 @@ def build(out, cc="cc", flags=("-O2",), library=ROOT / "generated/c/quatspec.c")
 
 
 def run(exe, *args, prefix=(), timeout=120):
-    return subprocess.run([*prefix, str(exe), "--dir", str(VECTORS), *args], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [*prefix, str(exe), "--dir", str(VECTORS), *args], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def _assert_all_pass(p):
@@ -72,8 +84,12 @@ def test_runner_clean_under_sanitizers(tmp_path, cc):
 def test_runner_clean_under_valgrind(runner):
     # The whole set: about 7400 cases, a few seconds under memcheck, so no subset is needed.
     _need("valgrind", "valgrind")
-    p = run(runner, "--machine", prefix=["valgrind", "-q", "--error-exitcode=97", "--leak-check=full",
-                                         "--errors-for-leak-kinds=definite"], timeout=300)
+    p = run(
+        runner,
+        "--machine",
+        prefix=["valgrind", "-q", "--error-exitcode=97", "--leak-check=full", "--errors-for-leak-kinds=definite"],
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     _assert_all_pass(p)
 
@@ -82,10 +98,13 @@ def test_runner_catches_a_wrong_library(tmp_path):
     """A library whose qs_log zeroes the vector part below |v| = 1e-8 (rowan's behaviour):
     the runner must fail log at its first such case, and nothing else."""
     src = (ROOT / "generated/c/quatspec.c").read_text()
-    wrong = src.replace("void qs_log(const double q[4], double out[4])\n{",
-                        "void qs_log(const double q[4], double out[4])\n{\n"
-                        "    if (q[1]*q[1] + q[2]*q[2] + q[3]*q[3] < 1e-16 && (q[1] != 0.0 || q[2] != 0.0 || q[3] != 0.0)) {\n"
-                        "        out[0] = 0.5 * log(q[0]*q[0]); out[1] = out[2] = out[3] = 0.0; return;\n    }", 1)
+    wrong = src.replace(
+        "void qs_log(const double q[4], double out[4])\n{",
+        "void qs_log(const double q[4], double out[4])\n{\n"
+        "    if (q[1]*q[1] + q[2]*q[2] + q[3]*q[3] < 1e-16 && (q[1] != 0.0 || q[2] != 0.0 || q[3] != 0.0)) {\n"
+        "        out[0] = 0.5 * log(q[0]*q[0]); out[1] = out[2] = out[3] = 0.0; return;\n    }",
+        1,
+    )
     assert wrong != src
     lib = tmp_path / "wrong.c"
     lib.write_text(wrong)
@@ -95,19 +114,25 @@ def test_runner_catches_a_wrong_library(tmp_path):
     failing = re.findall(r"^result (\S+) (\d+) (\d+) \S+ \S+ \d+ (.+)$", p.stdout, re.M)
     bad = [(n, cid) for n, passed, total, cid in failing if passed != total]
     import json
+
     doc = json.loads((VECTORS / "log.json").read_text())
-    first = next(c["id"] for c in doc["cases"]
-                 if all(isinstance(x, float) for x in c["inputs"]["q"])
-                 and 0 < sum(x * x for x in c["inputs"]["q"][1:]) < 1e-16)
+    first = next(
+        c["id"]
+        for c in doc["cases"]
+        if all(isinstance(x, float) for x in c["inputs"]["q"]) and 0 < sum(x * x for x in c["inputs"]["q"][1:]) < 1e-16
+    )
     assert bad == [("log", first)], bad
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda t: t.replace("\nscale ", "\nscale 0x1p+0 ", 1), "scale: unexpected extra field"),
-    (lambda t: t.replace("\nout ", "\nout zz ", 1), "'zz' is not a number"),
-    (lambda t: t.replace("inputs 1 q 4", "inputs 1 q 3", 1), "size of 'q' differs"),
-    (lambda t: t.rsplit("\nend", 1)[0], "file ends"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: t.replace("\nscale ", "\nscale 0x1p+0 ", 1), "scale: unexpected extra field"),
+        (lambda t: t.replace("\nout ", "\nout zz ", 1), "'zz' is not a number"),
+        (lambda t: t.replace("inputs 1 q 4", "inputs 1 q 3", 1), "size of 'q' differs"),
+        (lambda t: t.rsplit("\nend", 1)[0], "file ends"),
+    ],
+)
 def test_runner_rejects_malformed_mirror(runner, tmp_path, edit, message):
     text = (VECTORS / "log.txt").read_text()
     (tmp_path / "log.txt").write_text(edit(text))

@@ -1,8 +1,8 @@
 """Every vector file satisfies conformance/vectors.schema.json (checked by our own validator
 for the subset it uses, no dependency), and the validator does reject bad files."""
+
 import copy
 import json
-from pathlib import Path
 
 import pytest
 
@@ -48,15 +48,18 @@ def _doc():
     return json.loads((VECTOR_DIR / "slerp.json").read_text())
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d.pop("tolerance_eps"), "missing required field 'tolerance_eps'"),
-    (lambda d: d["cases"][3].pop("expected"), "case 'random-3': (top level): missing required field 'expected'"),
-    (lambda d: d["cases"][2]["expected"]["out"].pop(), "case 'random-2': expected['out'] has 3 values"),
-    (lambda d: d["cases"][1]["inputs"].update(t="one"), "case 'random-1': ['inputs']['t']"),
-    (lambda d: d["cases"][0].update(extra=1), "unexpected field 'extra'"),
-    (lambda d: d.update(format="quatspec-vectors/0"), "must be 'quatspec-vectors/1'"),
-    (lambda d: d["cases"][4]["jacobians"]["d_t"].append(0.0), "case 'random-4': jacobians['d_t'] has 5 values"),
-])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda d: d.pop("tolerance_eps"), "missing required field 'tolerance_eps'"),
+        (lambda d: d["cases"][3].pop("expected"), "case 'random-3': (top level): missing required field 'expected'"),
+        (lambda d: d["cases"][2]["expected"]["out"].pop(), "case 'random-2': expected['out'] has 3 values"),
+        (lambda d: d["cases"][1]["inputs"].update(t="one"), "case 'random-1': ['inputs']['t']"),
+        (lambda d: d["cases"][0].update(extra=1), "unexpected field 'extra'"),
+        (lambda d: d.update(format="quatspec-vectors/0"), "must be 'quatspec-vectors/1'"),
+        (lambda d: d["cases"][4]["jacobians"]["d_t"].append(0.0), "case 'random-4': jacobians['d_t'] has 5 values"),
+    ],
+)
 def test_validator_rejects(mutate, message):
     d = _doc()
     mutate(d)

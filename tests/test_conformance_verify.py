@@ -1,9 +1,9 @@
 """python -m conformance.verify: shipped adapters run, deliberately wrong implementations
 over the stdin protocol and the C ABI are caught at the right op and case, and malformed
 input (vector files, adapter output) gives one line, exit 2, no traceback."""
+
 import json
 import math
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -16,8 +16,13 @@ VECTORS = ROOT / "conformance" / "vectors"
 
 
 def verify(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "conformance.verify", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "conformance.verify", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def result(tmp_path, *args):
@@ -40,12 +45,15 @@ def first_case(op, pred):
 
 
 # ------------------------------------------------------------------------ shipped adapters
-@pytest.mark.parametrize("adapter, ops", [
-    ("rowan", ["multiply", "log", "slerp_shortest", "qdot_body"]),
-    ("scipy", ["multiply", "to_rotvec", "from_rotvec", "slerp_shortest"]),
-    ("numpy-quaternion", ["multiply", "log", "exp", "slerp"]),
-    ("eigen", ["multiply", "slerp", "slerp_shortest", "from_matrix"]),
-])
+@pytest.mark.parametrize(
+    "adapter, ops",
+    [
+        ("rowan", ["multiply", "log", "slerp_shortest", "qdot_body"]),
+        ("scipy", ["multiply", "to_rotvec", "from_rotvec", "slerp_shortest"]),
+        ("numpy-quaternion", ["multiply", "log", "exp", "slerp"]),
+        ("eigen", ["multiply", "slerp", "slerp_shortest", "from_matrix"]),
+    ],
+)
 def test_shipped_adapter_runs(tmp_path, adapter, ops):
     if adapter == "eigen" and not Path("/usr/include/eigen3/Eigen/Geometry").exists():
         pytest.fail("Eigen headers missing: apt-get install libeigen3-dev (or `make setup` as root)")
@@ -73,7 +81,7 @@ def test_field_note_predictions(tmp_path):
 
 
 # ----------------------------------------------------------- wrong toys: protocol and C ABI
-TOY = textwrap.dedent('''
+TOY = textwrap.dedent("""
     import json, math, sys
     for line in sys.stdin:
         req = json.loads(line)
@@ -91,17 +99,29 @@ TOY = textwrap.dedent('''
         else:
             out = {"not_provided": True}
         print(json.dumps(out), flush=True)
-''')
+""")
 
 
 def test_wrong_toy_over_stdin_protocol(tmp_path):
     toy = tmp_path / "toy.py"
     toy.write_text(TOY)
-    p, res = result(tmp_path, "--cmd", f"{sys.executable} {toy}", "--op", "negate", "--op", "norm",
-                    "--op", "conjugate", "--op", "log")
+    p, res = result(
+        tmp_path,
+        "--cmd",
+        f"{sys.executable} {toy}",
+        "--op",
+        "negate",
+        "--op",
+        "norm",
+        "--op",
+        "conjugate",
+        "--op",
+        "log",
+    )
     assert p.returncode == 1
     assert res["negate"]["status"] == "pass"
     assert res["log"]["status"] == "not provided"
+
     # norm without z: fails first where z matters (|z|/|q| > 1e-7 is far beyond 2 eps relative)
     def z_matters(x):
         q = x["q"]
@@ -115,10 +135,10 @@ def test_wrong_toy_over_stdin_protocol(tmp_path):
     ff = res["conjugate"]["first_failure"]
     assert res["conjugate"]["status"] == "fail" and ff["what"] == "d_q" and ff["case"] == order[0]
     assert ff["expected"][-1] == -1 and ff["got"][-1] == 1
-    assert f"norm: " in p.stdout and ff["case"] in p.stdout
+    assert "norm: " in p.stdout and ff["case"] in p.stdout
 
 
-WRONG_C = textwrap.dedent('''
+WRONG_C = textwrap.dedent("""
     #include <math.h>
     /* p (x) q instead of q (x) p: the composition-order bug of FIELD-NOTES (cmath3d) */
     void qs_multiply(const double q[4], const double p[4], double out[4])
@@ -133,7 +153,7 @@ WRONG_C = textwrap.dedent('''
     {
         out[0] = q[0]; out[1] = -q[1]; out[2] = -q[2]; out[3] = -q[3];
     }
-''')
+""")
 
 
 def test_wrong_toy_over_c_abi(tmp_path):
@@ -182,7 +202,7 @@ def _vectors_with(tmp_path, name, text):
 
 def test_bad_json_vector_file(tmp_path):
     good = (VECTORS / "negate.json").read_text()
-    d = _vectors_with(tmp_path, "negate", good[:len(good) // 2])
+    d = _vectors_with(tmp_path, "negate", good[: len(good) // 2])
     p = verify("--adapter", "numpy-quaternion", "--op", "negate", "--vectors", d)
     _one_line_error(p, str(d / "negate.json"), "not valid JSON")
 
@@ -197,13 +217,15 @@ def test_missing_field_in_vector_file(tmp_path):
 
 def test_wrong_length_adapter_output(tmp_path):
     toy = tmp_path / "short.py"
-    toy.write_text(textwrap.dedent('''
+    toy.write_text(
+        textwrap.dedent("""
         import json, sys
         for i, line in enumerate(sys.stdin):
             q = [float(t) for t in json.loads(line)["inputs"]["q"]]  # "nan" etc. arrive as strings
             out = [q[0], -q[1], -q[2], -q[3]]
             print(json.dumps({"outputs": {"out": out if i < 5 else out[:3]}}), flush=True)
-    '''))
+    """)
+    )
     doc = json.loads((VECTORS / "conjugate.json").read_text())
     p = verify("--cmd", f"{sys.executable} {toy}", "--op", "conjugate")
     _one_line_error(p, "conjugate", repr(doc["cases"][5]["id"]), "has 3 values, expected 4")

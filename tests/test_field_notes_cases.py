@@ -1,6 +1,7 @@
 """Edge cases of FIELD-NOTES.md that are properties rather than single vectors: composition
 order, associativity and drift, body vs world rates, large steps, slerp endpoints and the
 uniformity of random rotations; on the NumPy and the C target."""
+
 import math
 
 import numpy as np
@@ -25,15 +26,21 @@ class CTarget:
         if name not in spec.OPS:  # an AttributeError, so hasattr() and introspection work
             raise AttributeError(name)
         op = spec.OPS[name]
-        doc = {"op": name, "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
-               "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs]}
+        doc = {
+            "op": name,
+            "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
+            "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
+        }
 
         def call(*args):
-            inputs = {a.name: (float(v) if a.shape == () else [float(x) for x in np.ravel(v)])
-                      for a, v in zip(op.inputs, args)}
+            inputs = {
+                a.name: (float(v) if a.shape == () else [float(x) for x in np.ravel(v)])
+                for a, v in zip(op.inputs, args)
+            }
             outs, _ = self.lib.call(doc, inputs, with_jacobians=False)
             res = [np.array(outs[a.name]).reshape(a.shape) for a in op.outputs]
             return res[0] if len(res) == 1 else tuple(res)
+
         return call
 
 
@@ -69,8 +76,11 @@ def test_body_and_world_rates_agree(target):
         w_world = target.rotate(q, w)
         np.testing.assert_allclose(target.qdot_body(q, w), target.qdot_world(q, w_world), atol=8 * EPS)
         for dt in (0.01, 1.0, 3.0):  # |w| dt up to > pi
-            np.testing.assert_allclose(target.integrate_body(q, w, dt), target.integrate_world(q, w_world, dt),
-                                       atol=16 * EPS * max(1, np.linalg.norm(w) * dt))
+            np.testing.assert_allclose(
+                target.integrate_body(q, w, dt),
+                target.integrate_world(q, w_world, dt),
+                atol=16 * EPS * max(1, np.linalg.norm(w) * dt),
+            )
 
 
 def test_zero_rate_and_big_steps(target):

@@ -1,5 +1,6 @@
 """generated/ is exactly what the generator makes from spec/, and the generator is
 deterministic (no dependence on Python's hash seed)."""
+
 import os
 import subprocess
 import sys
@@ -10,8 +11,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def _generate(out, seed):
     env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    subprocess.run([sys.executable, "-m", "generator", "--quiet", "--out", str(out)],
-                   cwd=ROOT, env=env, check=True)
+    subprocess.run([sys.executable, "-m", "generator", "--quiet", "--out", str(out)], cwd=ROOT, env=env, check=True)
     return {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
 
@@ -21,7 +21,8 @@ def test_generated_code_is_current(request):
         subprocess.run(args, cwd=ROOT, check=True)
     res = subprocess.run(args + ["--check"], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, (
-        "generated/ is stale (run `make generate` or `pytest --update`):\n" + res.stdout[-4000:] + res.stderr)
+        "generated/ is stale (run `make generate` or `pytest --update`):\n" + res.stdout[-4000:] + res.stderr
+    )
 
 
 def test_generation_is_deterministic(tmp_path):
@@ -39,6 +40,5 @@ def test_every_generated_file_says_it_is_generated():
 
 
 def test_readme_tables_are_current():
-    res = subprocess.run([sys.executable, "-m", "tools.readme", "--check"], cwd=ROOT,
-                         capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-m", "tools.readme", "--check"], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr

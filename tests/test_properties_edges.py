@@ -10,6 +10,7 @@ Every tolerance is in units of EPS = 2^-52 and says in a comment where it comes 
 means bitwise-identical doubles: used where IEEE arithmetic guarantees it (negation, products
 of negated factors, a flipped argument that becomes the same argument).
 """
+
 import math
 
 import mpmath
@@ -17,10 +18,10 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from test_field_notes_cases import CTarget
 
 import quatspec as qs
 from conformance.cases import quat_axis_angle
-from test_field_notes_cases import CTarget
 
 EPS = 2.0**-52
 SUB = 2.0**-1074  # smallest subnormal: one ulp of absolute slack where results go subnormal
@@ -47,7 +48,8 @@ ANGLES = st.one_of(st.floats(0.0, PI), TINY, NEAR_PI, st.just(PI), st.just(0.0))
 COORD_AXES = [tuple(s * float(i == j) for j in range(3)) for i in range(3) for s in (1, -1)]
 AXES = st.one_of(
     st.sampled_from(COORD_AXES + [(1.0, 1.0, 1.0), (1.0, -1.0, 0.0), (0.6, -0.8, 0.0)]),
-    st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: sum(c * c for c in a) > 1e-2))
+    st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: sum(c * c for c in a) > 1e-2),
+)
 SCALES = st.one_of(st.sampled_from([1e-8, 1.0, 1e8]), _pow10(-8, 8))
 
 
@@ -82,8 +84,12 @@ def vectors(draw, lo=-100, hi=100):
 def _mp_mul(a, b):
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
+    return [
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ]
 
 
 @st.composite
@@ -102,14 +108,17 @@ def pairs(draw):
 def check(got, want, tol, what=""):
     got, want = np.asarray(got, float), np.asarray(want, float)
     err = float(np.max(np.abs(got - want))) if got.size else 0.0
-    assert err <= tol, f"{what}: error {err / EPS:.3g} eps > tolerance {tol / EPS:.3g} eps\n got  {got!r}\n want {want!r}"
+    assert err <= tol, (
+        f"{what}: error {err / EPS:.3g} eps > tolerance {tol / EPS:.3g} eps\n got  {got!r}\n want {want!r}"
+    )
 
 
 def exact(got, want, what="", signed_zeros=False):
     """Equal doubles (and, if asked, equal signs of zero: a zero residual's sign carries nothing)."""
     got, want = np.asarray(got, float), np.asarray(want, float)
-    assert np.array_equal(got, want) and (not signed_zeros or np.array_equal(np.signbit(got), np.signbit(want))), \
+    assert np.array_equal(got, want) and (not signed_zeros or np.array_equal(np.signbit(got), np.signbit(want))), (
         f"{what}: not bitwise equal\n got  {got!r}\n want {want!r}"
+    )
 
 
 def signed_like(q, ref):
@@ -294,8 +303,12 @@ def test_from_axis_angle_inverts_to_axis_angle(t, q, s):
     axis, angle = t.to_axis_angle(s * q)
     assert 0 <= angle <= PI and abs(np.linalg.norm(axis) - 1) <= 2 * EPS, (axis, angle)
     # to_axis_angle ~1 eps (scale-invariant), from_axis_angle sin/cos 1 eps (0.5 eps seen)
-    check(t.from_axis_angle(axis, angle), signed_like(q, t.from_axis_angle(axis, angle)), 2 * EPS,
-          "from_axis_angle(to_axis_angle(q))")
+    check(
+        t.from_axis_angle(axis, angle),
+        signed_like(q, t.from_axis_angle(axis, angle)),
+        2 * EPS,
+        "from_axis_angle(to_axis_angle(q))",
+    )
 
 
 @PROPS
@@ -452,8 +465,12 @@ def test_integrate_body_world_agree(t, q, wdt):
     step = np.linalg.norm(w) * abs(dt)
     # the rotated omega differs by 4 eps relative, which moves the angle |w dt|/2 by 2 eps step;
     # exp and the product 4 eps more
-    check(t.integrate_body(q, w, dt), t.integrate_world(q, t.rotate(q, w), dt),
-          (6 + 2 * step) * EPS, "integrate_body vs integrate_world")
+    check(
+        t.integrate_body(q, w, dt),
+        t.integrate_world(q, t.rotate(q, w), dt),
+        (6 + 2 * step) * EPS,
+        "integrate_body vs integrate_world",
+    )
 
 
 @PROPS
@@ -467,17 +484,31 @@ def test_omega_body_inverts_integrate_body(t, q, wdt):
     # the exact step it returns w sin(|w dt|/2) / (|w dt|/2), which is w only to first order.
     # The property it does satisfy, with q0* q1 rounded to ~4 eps absolute, 2/dt amplified:
     factor = math.sin(step / 2) / (step / 2) if step > 0 else 1.0
-    check(t.omega_body(q, q1, dt), factor * w, 4 * EPS / abs(dt) + 4 * EPS * np.linalg.norm(w),
-          "omega_body(q, integrate_body(q, w, dt)) = sinc w")
+    check(
+        t.omega_body(q, q1, dt),
+        factor * w,
+        4 * EPS / abs(dt) + 4 * EPS * np.linalg.norm(w),
+        "omega_body(q, integrate_body(q, w, dt)) = sinc w",
+    )
     if step < 1e-8:  # then 1 - sinc = step^2/24 < eps/2: omega_body returns w itself
         check(t.omega_body(q, q1, dt), w, 4 * EPS / abs(dt) + 4 * EPS * np.linalg.norm(w), "omega_body = w")
     # the exact inverse: 2 log(q0* q1)/dt = to_rotvec(q0* q1)/dt = w for |w dt| < pi
-    check(t.to_rotvec(t.multiply(t.conjugate(q), q1)) / dt, w, 4 * EPS / abs(dt) + 4 * EPS * np.linalg.norm(w),
-          "to_rotvec(q0* q1)/dt")
+    check(
+        t.to_rotvec(t.multiply(t.conjugate(q), q1)) / dt,
+        w,
+        4 * EPS / abs(dt) + 4 * EPS * np.linalg.norm(w),
+        "to_rotvec(q0* q1)/dt",
+    )
 
 
-INTEGRATORS = ["integrate_body", "integrate_world", "integrate_euler_body", "integrate_euler_world",
-               "integrate_rk4_body", "integrate_rk4_world"]
+INTEGRATORS = [
+    "integrate_body",
+    "integrate_world",
+    "integrate_euler_body",
+    "integrate_euler_world",
+    "integrate_rk4_body",
+    "integrate_rk4_world",
+]
 
 
 @PROPS

@@ -1,4 +1,5 @@
 """The NumPy target's interface: broadcasting, shapes, return types, errors, dependencies."""
+
 import subprocess
 import sys
 
@@ -20,8 +21,10 @@ def path(request, c_library):
 
 
 def test_import_pulls_in_numpy_only():
-    code = ("import sys, quatspec; bad = [m for m in ('sympy', 'jinja2', 'mpmath', 'casadi', 'spec', 'generator')"
-            " if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    code = (
+        "import sys, quatspec; bad = [m for m in ('sympy', 'jinja2', 'mpmath', 'casadi', 'spec', 'generator')"
+        " if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)"
+    )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
 
@@ -72,14 +75,17 @@ def test_integers_and_float32_become_float64():
     assert qs.conjugate(q32).dtype == np.float64
 
 
-@pytest.mark.parametrize("bad, exc, words", [
-    ([1, 0, 0], ValueError, ["multiply", "'q'", "(..., 4)", "(3,)"]),
-    ("1,0,0,0", TypeError, ["multiply", "'q'", "str"]),
-    ([1j, 0, 0, 0], TypeError, ["multiply", "'q'", "complex"]),
-    ([[1, 0, 0, 0], [1, 0]], ValueError, ["multiply", "'q'", "ragged"]),
-    (np.array([None, 1, 2, 3], dtype=object), TypeError, ["multiply", "'q'", "objects"]),
-    ([True, False, False, False], TypeError, ["multiply", "'q'", "booleans"]),
-])
+@pytest.mark.parametrize(
+    "bad, exc, words",
+    [
+        ([1, 0, 0], ValueError, ["multiply", "'q'", "(..., 4)", "(3,)"]),
+        ("1,0,0,0", TypeError, ["multiply", "'q'", "str"]),
+        ([1j, 0, 0, 0], TypeError, ["multiply", "'q'", "complex"]),
+        ([[1, 0, 0, 0], [1, 0]], ValueError, ["multiply", "'q'", "ragged"]),
+        (np.array([None, 1, 2, 3], dtype=object), TypeError, ["multiply", "'q'", "objects"]),
+        ([True, False, False, False], TypeError, ["multiply", "'q'", "booleans"]),
+    ],
+)
 def test_bad_input_names_op_argument_and_expectation(bad, exc, words):
     with pytest.raises(exc) as info:
         qs.multiply(bad, [1, 0, 0, 0])
@@ -92,14 +98,25 @@ def test_shapes_that_do_not_broadcast():
         qs.slerp(np.ones((2, 4)), np.ones((3, 4)), 0.5)
     with pytest.raises(TypeError, match="slerp: argument 't' must be real numbers of a scalar"):
         qs.slerp([1, 0, 0, 0], [1, 0, 0, 0], "x")
-    with pytest.raises(ValueError, match=r"from_matrix: argument 'R' must have shape \(\.\.\., 3, 3\), got shape \(9,\)"):
+    with pytest.raises(
+        ValueError, match=r"from_matrix: argument 'R' must have shape \(\.\.\., 3, 3\), got shape \(9,\)"
+    ):
         qs.from_matrix(np.eye(3).reshape(9))
 
 
 def test_edge_inputs_raise_no_warning():
     # pytest runs with warnings as errors, so any RuntimeWarning fails this test
-    edge = np.array([[0, 0, 0, 0], [np.nan, 0, 0, 0], [np.inf, 1, 0, 0], [-1, 0, 0, 0],
-                     [1e-300, 1e-310, 0, 0], [1e300, 1e300, 0, 0], [-0.0, 0, 0, 0]])
+    edge = np.array(
+        [
+            [0, 0, 0, 0],
+            [np.nan, 0, 0, 0],
+            [np.inf, 1, 0, 0],
+            [-1, 0, 0, 0],
+            [1e-300, 1e-310, 0, 0],
+            [1e300, 1e300, 0, 0],
+            [-0.0, 0, 0, 0],
+        ]
+    )
     for name in spec.OPS:
         op = spec.OPS[name]
         args = []
@@ -159,16 +176,23 @@ def test_native_path_broadcasts_non_contiguous_inputs(c_library):
 
 
 def _child(env, code):
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={k: v for k, v in env.items() if v is not None})
+    res = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={k: v for k, v in env.items() if v is not None},
+    )
     assert res.returncode == 0, res.stdout + res.stderr
     return res.stdout.strip()
 
 
 def test_library_lookup_and_pure_numpy_switch(c_library, tmp_path):
     import os
-    code = ("import quatspec; from quatspec import _native; lib = _native.library();"
-            " print(quatspec.multiply([1, 0, 0, 0], [0, 1, 0, 0])[1], lib is not None)")
+
+    code = (
+        "import quatspec; from quatspec import _native; lib = _native.library();"
+        " print(quatspec.multiply([1, 0, 0, 0], [0, 1, 0, 0])[1], lib is not None)"
+    )
     env = dict(os.environ, QUATSPEC_PURE_NUMPY=None)
     assert _child(dict(env, QUATSPEC_LIBRARY=str(c_library)), code) == "1.0 True"
     assert _child(dict(env, QUATSPEC_LIBRARY=str(c_library), QUATSPEC_PURE_NUMPY="1"), code) == "1.0 False"

@@ -3,6 +3,7 @@ the seed's own formula (../shared/seed/quaternions-for-so3.md) — symbolically 
 are polynomials, and at 60 digits at random points where they are not.
 
 The seed formulas are written out here independently of spec/, in mpmath."""
+
 import random
 
 import mpmath
@@ -28,8 +29,12 @@ def m(x):
 def qmul(q, p):  # eq. 14
     qw, qx, qy, qz = q
     pw, px, py, pz = p
-    return [qw * pw - qx * px - qy * py - qz * pz, qx * pw + qw * px - qz * py + qy * pz,
-            qy * pw + qz * px + qw * py - qx * pz, qz * pw - qy * px + qx * py + qw * pz]
+    return [
+        qw * pw - qx * px - qy * py - qz * pz,
+        qx * pw + qw * px - qz * py + qy * pz,
+        qy * pw + qz * px + qw * py - qx * pz,
+        qz * pw - qy * px + qx * py + qw * pz,
+    ]
 
 
 def conj(q):  # eq. 8
@@ -69,16 +74,20 @@ SEED = {
     "qdot_world": lambda q, w: [c / 2 for c in qmul([0] + w, q)],  # eq. 17
     "omega_body": lambda q0, q1, dt: [2 * c / dt for c in qmul(conj(q0), q1)[1:]],  # eq. 18
     "omega_world": lambda q0, q1, dt: [2 * c / dt for c in qmul(q1, conj(q0))[1:]],  # eq. 19
-    "integrate_body": lambda q, w, dt: qmul(q, [mpmath.cos(norm(w) * dt / 2)] +
-                                            [c / norm(w) * mpmath.sin(norm(w) * dt / 2) for c in w]),  # eq. 20
-    "distance_euclidean": lambda q, p: min(norm([a - b for a, b in zip(unit(q), unit(p))]),
-                                           norm([a + b for a, b in zip(unit(q), unit(p))])),  # eq. 22
+    "integrate_body": lambda q, w, dt: qmul(
+        q, [mpmath.cos(norm(w) * dt / 2)] + [c / norm(w) * mpmath.sin(norm(w) * dt / 2) for c in w]
+    ),  # eq. 20
+    "distance_euclidean": lambda q, p: min(
+        norm([a - b for a, b in zip(unit(q), unit(p))]), norm([a + b for a, b in zip(unit(q), unit(p))])
+    ),  # eq. 22
     "distance_intrinsic": lambda q, p: mpmath.acos(abs(sum(a * b for a, b in zip(unit(q), unit(p))))),  # eq. 23
     "distance_inner": lambda q, p: 1 - abs(sum(a * b for a, b in zip(unit(q), unit(p)))),  # eq. 24
-    "random_uniform": lambda r1, r2, r3: [mpmath.sqrt(1 - r1) * mpmath.sin(2 * mpmath.pi * r2),
-                                          mpmath.sqrt(1 - r1) * mpmath.cos(2 * mpmath.pi * r2),
-                                          mpmath.sqrt(r1) * mpmath.sin(2 * mpmath.pi * r3),
-                                          mpmath.sqrt(r1) * mpmath.cos(2 * mpmath.pi * r3)],  # eq. 26
+    "random_uniform": lambda r1, r2, r3: [
+        mpmath.sqrt(1 - r1) * mpmath.sin(2 * mpmath.pi * r2),
+        mpmath.sqrt(1 - r1) * mpmath.cos(2 * mpmath.pi * r2),
+        mpmath.sqrt(r1) * mpmath.sin(2 * mpmath.pi * r3),
+        mpmath.sqrt(r1) * mpmath.cos(2 * mpmath.pi * r3),
+    ],  # eq. 26
 }
 
 
@@ -99,7 +108,7 @@ def _rand_input(a, name):
 def test_entry_equals_seed_formula(name, small):
     op = spec.OPS[name]
     agree = AGREE_SERIES  # random points can fall below a series threshold too
-    for i in range(25):
+    for _i in range(25):
         inputs = {a.name: _rand_input(a, name) for a in op.inputs}
         if small:  # vector parts (and omega) small enough for the series branches
             size = 10.0 ** -RNG.uniform(0.5, 6)
@@ -127,10 +136,13 @@ def test_to_matrix_is_eq5_and_rotates_like_eq15():
     op = spec.OPS["to_matrix"]
     (q,) = op.symbols()
     w, x, y, z = q
-    eq5 = sp.Matrix([
-        [w**2 + x**2 - y**2 - z**2, 2 * (x * y - w * z), 2 * (w * y + x * z)],
-        [2 * (x * y + w * z), w**2 - x**2 + y**2 - z**2, 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (w * x + y * z), w**2 - x**2 - y**2 + z**2]])
+    eq5 = sp.Matrix(
+        [
+            [w**2 + x**2 - y**2 - z**2, 2 * (x * y - w * z), 2 * (w * y + x * z)],
+            [2 * (x * y + w * z), w**2 - x**2 + y**2 - z**2, 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (w * x + y * z), w**2 - x**2 - y**2 + z**2],
+        ]
+    )
     got = sp.Matrix(3, 3, op.outputs_flat())
     assert sp.expand(got - eq5) == sp.zeros(3, 3)
     # R(q) v is the seed's rotation Im(q (x) v (x) q*) for every q, unit or not
@@ -145,6 +157,7 @@ def test_to_matrix_is_eq5_and_rotates_like_eq15():
 def _inline(op):
     prog = op.program()
     table = dict(prog.bindings)
+
     def expand(e):
         for _ in range(50):
             e2 = e.xreplace(table)
@@ -152,10 +165,13 @@ def _inline(op):
                 return e
             e = e2
         return e
+
     return [sp.Matrix([expand(o) for o in prog.outputs])]
 
 
-@pytest.mark.parametrize("name", ["integrate_euler_body", "integrate_rk4_body", "integrate_euler_world", "integrate_rk4_world"])
+@pytest.mark.parametrize(
+    "name", ["integrate_euler_body", "integrate_rk4_body", "integrate_euler_world", "integrate_rk4_world"]
+)
 def test_integrators_are_the_seed_methods(name):
     """Euler / RK4 on eq. 16 / 17 with omega constant, then normalized (seed section 6)."""
     body = name.endswith("body")
@@ -172,7 +188,10 @@ def test_integrators_are_the_seed_methods(name):
             if "euler" in name:
                 nxt = add(q, f(q, w), dt)
             else:
-                k1 = f(q, w); k2 = f(add(q, k1, dt / 2), w); k3 = f(add(q, k2, dt / 2), w); k4 = f(add(q, k3, dt), w)
+                k1 = f(q, w)
+                k2 = f(add(q, k1, dt / 2), w)
+                k3 = f(add(q, k2, dt / 2), w)
+                k4 = f(add(q, k3, dt), w)
                 nxt = [a + dt / 6 * (b1 + 2 * b2 + 2 * b3 + b4) for a, b1, b2, b3, b4 in zip(q, k1, k2, k3, k4)]
             want = unit(nxt)
             assert max(abs(g - x) for g, x in zip(got, want)) < AGREE

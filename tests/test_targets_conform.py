@@ -1,5 +1,6 @@
 """Every generated target against the vector set: values and Jacobians of every operation
 on every case, within the operation's tolerance in eps (normwise, see conformance/compare.py)."""
+
 import pytest
 
 import spec
@@ -24,8 +25,10 @@ def c_adapter(c_library):
 def _assert_conforms(result):
     assert result.provided, f"{result.op}: not provided"
     assert result.total > 50, f"{result.op}: only {result.total} cases"
-    msgs = [f"{cid} {what}: {err:.3g} eps\n  expected {exp}\n  got      {got}"
-            for cid, what, err, exp, got in result.failures[:5]]
+    msgs = [
+        f"{cid} {what}: {err:.3g} eps\n  expected {exp}\n  got      {got}"
+        for cid, what, err, exp, got in result.failures[:5]
+    ]
     assert result.passed == result.total, f"{result.op}: {result.total - result.passed} cases fail\n" + "\n".join(msgs)
     assert result.worst_jacobian is not None, f"{result.op}: no Jacobian was compared"
 
@@ -52,11 +55,13 @@ def test_casadi_numeric_evaluation_conforms(casadi_adapter, name):
 
 def test_comparison_can_fail(numpy_adapter):
     """The check is not vacuous: a result one part in 10^13 off fails it."""
+
     def perturbed(doc, cases):
         res = numpy_adapter(doc, cases)
         for outs, _ in res:
             for k in outs:
                 outs[k] = [x * (1 + 1e-13) + 1e-300 for x in outs[k]]
         return res
+
     r = check_op(perturbed, "multiply", with_jacobians=False)
     assert r.passed < r.total

@@ -6,6 +6,7 @@
 Sections sit between `<!-- BEGIN name -->` and `<!-- END name -->` markers.  The conformance
 section is the output of `python -m conformance.report` (it needs `make build`).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -41,7 +42,9 @@ def operations() -> str:
         for op in ops:
             sig = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
             res = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.outputs)
-            out.append(f"| `{op.name}` | {op.eq or '-'} | {sig} -> {res} | {op.tolerance_eps:g} | {op.doc.replace('|', '/')} |")
+            out.append(
+                f"| `{op.name}` | {op.eq or '-'} | {sig} -> {res} | {op.tolerance_eps:g} | {op.doc.replace('|', '/')} |"
+            )
         out.append("")
     return "\n".join(out).rstrip()
 

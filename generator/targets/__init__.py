@@ -3,4 +3,5 @@
 Each target module exposes ``NAME`` and ``render(ops, lowered, conventions) -> {relative
 path: text}``; adding a target means adding a folder here and its name to ``TARGETS``.
 """
+
 TARGETS = ["c", "numpy", "casadi"]

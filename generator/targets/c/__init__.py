@@ -1,4 +1,5 @@
 """C99 target: one header and one source, libm only, no allocation, no globals."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,7 +7,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...printing import TargetPrinter, template_env, doc_lines, double_literal, fingerprint, local_name
+from ...printing import TargetPrinter, doc_lines, double_literal, fingerprint, local_name, template_env
 from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
 
 NAME = "c"
@@ -22,8 +23,13 @@ class Printer(TargetPrinter, C99CodePrinter):
         # as no term is subnormal or overflows
         split = [t.as_coeff_Mul() for t in e.args]
         c = split[0][0]
-        if (len(split) > 1 and c.is_Rational and abs(c) == 2
-                and all(k == c for k, _ in split) and all(not f.is_Number for _, f in split)):
+        if (
+            len(split) > 1
+            and c.is_Rational
+            and abs(c) == 2
+            and all(k == c for k, _ in split)
+            and all(not f.is_Number for _, f in split)
+        ):
             return f"{double_literal(c)}*({self._print(sp.Add(*[f for _, f in split]))})"
         return super()._print_Add(e, order)
 
@@ -55,7 +61,6 @@ class Printer(TargetPrinter, C99CodePrinter):
         return f"(!{self._print(e.args[0])})"
 
 
-
 def _signature(op, jac: bool):
     parts = []
     for a in op.inputs:
@@ -82,8 +87,10 @@ def _batch(op, jac: bool):
             parts.append(f"double *d_{a.name}")
             args.append(f"d_{a.name} + {op.out_size * a.size}*i")
     suffix = "_with_jacobians" if jac else ""
-    return (f"void {PREFIX}{op.name}{suffix}_batch({', '.join(parts)})",
-            f"{PREFIX}{op.name}{suffix}({', '.join(args)})")
+    return (
+        f"void {PREFIX}{op.name}{suffix}_batch({', '.join(parts)})",
+        f"{PREFIX}{op.name}{suffix}({', '.join(args)})",
+    )
 
 
 def _emit(items, printer, indent, lines):
@@ -184,8 +191,12 @@ def _body(lw, printer):
     if merge:
         no_jac = " && ".join(f"d_{a.name} == NULL" for a in op.inputs)
         lines.append(f"if ({no_jac}) {{")
-        _emit(schedule(value_stmts, set().union(*(refs(e, lifter.names) for e in lw.outputs)), lifter.names),
-              printer, "    ", lines)
+        _emit(
+            schedule(value_stmts, set().union(*(refs(e, lifter.names) for e in lw.outputs)), lifter.names),
+            printer,
+            "    ",
+            lines,
+        )
         lines += ["    " + ln for ln in out_lines] + ["    return;", "}"]
         _emit(scheduled[0], printer, "", lines)
         for a, jac in zip(op.inputs, lw.jacobians):
@@ -220,22 +231,29 @@ def render(ops, lowered, conventions):
         for jac in (False, True):
             lw = lowered[(op.name, jac)]
             batch_signature, batch_call = _batch(op, jac)
-            funcs.append({
-                "op": op,
-                "jac": jac,
-                "signature": _signature(op, jac),
-                "batch_signature": batch_signature,
-                "batch_call": batch_call,
-                "doc": doc_lines(op),
-                "ops": lw.count_ops("jacobians" if jac else "values"),
-                "body": _body(lw, printer),
-            })
-    ctx = {"funcs": funcs, "conventions": conventions, "prefix": PREFIX,
-           "fingerprint": fingerprint(ops, lowered)}
+            funcs.append(
+                {
+                    "op": op,
+                    "jac": jac,
+                    "signature": _signature(op, jac),
+                    "batch_signature": batch_signature,
+                    "batch_call": batch_call,
+                    "doc": doc_lines(op),
+                    "ops": lw.count_ops("jacobians" if jac else "values"),
+                    "body": _body(lw, printer),
+                }
+            )
+    ctx = {"funcs": funcs, "conventions": conventions, "prefix": PREFIX, "fingerprint": fingerprint(ops, lowered)}
     # quatspec_dispatch.{h,c}: by-name table of uniform wrappers for the conformance C
     # runner (not in the library); quatspec_batch.{h,c}: the batch kernels (in the library)
     return {
         f"{OUT_DIR}/{name}": env.get_template(name + ".j2").render(ctx)
-        for name in ("quatspec.h", "quatspec.c", "quatspec_dispatch.h", "quatspec_dispatch.c",
-                     "quatspec_batch.h", "quatspec_batch.c")
+        for name in (
+            "quatspec.h",
+            "quatspec.c",
+            "quatspec_dispatch.h",
+            "quatspec_dispatch.c",
+            "quatspec_batch.h",
+            "quatspec_batch.c",
+        )
     }

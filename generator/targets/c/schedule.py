@@ -20,6 +20,7 @@ branch is taken.  This pass reschedules one region of that program for C only:
 Only the order in which independent assignments run changes, and whether one runs at
 all: every value is computed by the same operations in the same order, bit for bit.
 """
+
 from __future__ import annotations
 
 import heapq

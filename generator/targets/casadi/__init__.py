@@ -11,6 +11,7 @@ order) sees the spec's safe arguments: both sides of every ``if_else`` stay fini
 The lowered program (CSE'd assignments) is the one the C and NumPy targets print, so all
 targets compute the same sequence of operations.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -23,8 +24,18 @@ from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printe
 NAME = "casadi"
 OUT_DIR = "python/quatspec/casadi"
 
-_FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
-          "atan2": "atan2", "asin": "asin", "acos": "acos", "atan": "atan", "sqrt": "sqrt"}
+_FUNCS = {
+    "sin": "sin",
+    "cos": "cos",
+    "tan": "tan",
+    "exp": "exp",
+    "log": "log",
+    "atan2": "atan2",
+    "asin": "asin",
+    "acos": "acos",
+    "atan": "atan",
+    "sqrt": "sqrt",
+}
 _RELS = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge", "==": "eq", "!=": "ne"}
 
 
@@ -117,8 +128,16 @@ def render(ops, lowered, conventions):
         for op in members:
             for jac in (False, True):
                 body, results = _function(lowered[(op.name, jac)], printer, jac)
-                funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results,
-                              "dims": [_dims(a.shape) for a in op.inputs]})
+                funcs.append(
+                    {
+                        "op": op,
+                        "jac": jac,
+                        "doc": doc_lines(op),
+                        "body": body,
+                        "results": results,
+                        "dims": [_dims(a.shape) for a in op.inputs],
+                    }
+                )
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
     signatures = {
         op.name: {
@@ -129,6 +148,7 @@ def render(ops, lowered, conventions):
         for op in ops
     }
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, signatures=signatures)
+        groups=groups, conventions=conventions, signatures=signatures
+    )
     files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
     return files

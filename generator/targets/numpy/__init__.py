@@ -3,11 +3,11 @@
 Every function broadcasts over leading axes; where() becomes np.where, and the spec's safe
 arguments keep both sides finite, so no NumPy warning is ever raised.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
-import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
@@ -37,8 +37,17 @@ class Printer(TargetPrinter, NumPyPrinter):
         return f"(~{self._print(e.args[0])})"
 
     def _print_Function(self, e):
-        name = {"sin": "sin", "cos": "cos", "exp": "exp", "log": "log", "atan2": "arctan2",
-                "asin": "arcsin", "acos": "arccos", "atan": "arctan", "sqrt": "sqrt"}.get(e.func.__name__)
+        name = {
+            "sin": "sin",
+            "cos": "cos",
+            "exp": "exp",
+            "log": "log",
+            "atan2": "arctan2",
+            "asin": "arcsin",
+            "acos": "arccos",
+            "atan": "arctan",
+            "sqrt": "sqrt",
+        }.get(e.func.__name__)
         if name is None:
             raise NotImplementedError(f"numpy printer: no rendering for {e.func.__name__}")
         return f"np.{name}(" + ", ".join(self._print(a) for a in e.args) + ")"
@@ -64,8 +73,7 @@ def render(ops, lowered, conventions):
                 body, results = _function(lowered[(op.name, jac)], printer, jac)
                 funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results})
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions)
+    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(groups=groups, conventions=conventions)
     files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
     files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
     files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
