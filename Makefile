@@ -33,12 +33,13 @@ generate: setup
 check-generated: setup
 	$(PY) -m generator --check --quiet
 
-build: $(BUILD)/libquatspec.a $(BUILD)/libquatspec.so $(RUNNER)
+# the C targets' libraries and conformance runners: rules generated from each target's
+# description (generator/targets/<name>/), see generated/targets.mk
+include generated/targets.mk
+
+build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS)
 
 c-runner: $(RUNNER)
-
-$(RUNNER): $(RSRC) $(RHDR) $(BUILD)/libquatspec.a
-	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c $(RSRC) $(BUILD)/libquatspec.a -lm -o $@
 
 # the runner and the library together under AddressSanitizer + UBSan (make test runs it);
 # SAN_CC picks the compiler (gcc or clang)
@@ -48,21 +49,6 @@ c-runner-sanitize: $(BUILD)/sanitize-$(notdir $(SAN_CC))/qs_conformance
 $(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
 	@mkdir -p $(dir $@)
 	$* $(CSTD) $(SANITIZE) -Igenerated/c $(RSRC) $(CSRC) -lm -o $@
-
-$(BUILD)/quatspec.o: $(CSRC) $(CHDR)
-	@mkdir -p $(BUILD)
-	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(CSRC) -o $@
-
-$(BUILD)/quatspec_batch.o: $(BSRC) $(BHDR) $(CHDR)
-	@mkdir -p $(BUILD)
-	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $(BSRC) -o $@
-
-# the batch kernels ride along: the NumPy package uses libquatspec.so when it finds it
-$(BUILD)/libquatspec.a: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
-	ar rcs $@ $^
-
-$(BUILD)/libquatspec.so: $(BUILD)/quatspec.o $(BUILD)/quatspec_batch.o
-	$(CC) -shared -o $@ $^ -lm
 
 # Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
 CXX ?= g++

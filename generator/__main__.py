@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import importlib
 import sys
 import time
 from pathlib import Path
@@ -21,10 +20,12 @@ def build_all(log=print):
     import spec
 
     from .lower import lower
-    from .targets import TARGETS
+    from .target import discover, targets_json, targets_mk
     from .validate import validate
 
     t0 = time.perf_counter()
+    targets = discover()
+    names = ", ".join(t.name for t in targets)
     ops = list(spec.OPS.values())
     lowered = {}
     for op in ops:
@@ -35,15 +36,14 @@ def build_all(log=print):
         counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"
         log(
             f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
-            f" (value/with Jacobians) -> {', '.join(TARGETS)}"
+            f" (value/with Jacobians) -> {names}"
         )
-    files = {}
-    for name in TARGETS:
+    files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
+    for target in targets:
         t = time.perf_counter()
-        target = importlib.import_module(f"generator.targets.{name}")
         rendered = target.render(ops, lowered, spec.CONVENTIONS)
         files.update(rendered)
-        log(f"  target {name:7s} {len(ops)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s")
+        log(f"  target {target.name:7s} {len(ops)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s")
     log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
 

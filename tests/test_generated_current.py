@@ -1,6 +1,7 @@
 """generated/ is exactly what the generator makes from spec/, and the generator is
 deterministic (no dependence on Python's hash seed)."""
 
+import json
 import os
 import subprocess
 import sys
@@ -33,10 +34,16 @@ def test_generation_is_deterministic(tmp_path):
 
 
 def test_every_generated_file_says_it_is_generated():
-    for path in (ROOT / "generated").rglob("*"):
-        if path.is_file() and path.suffix in (".c", ".h", ".py"):
-            head = path.read_text().splitlines()[:3]
-            assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
+    """Each target's files (the suffixes its description names) and the target list itself."""
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())
+    assert "GENERATED" in described["about"] and "DO NOT EDIT" in described["about"]
+    checked = [ROOT / "generated" / "targets.mk"]
+    for t in described["targets"]:
+        checked += [p for p in (ROOT / "generated" / t["out_dir"]).rglob("*") if p.suffix in t["header_suffixes"]]
+    assert len(checked) > 10
+    for path in checked:
+        head = path.read_text().splitlines()[:3]
+        assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
 
 
 def test_readme_tables_are_current():

@@ -1,7 +1,6 @@
-"""One folder per target: its printer, its configuration and its templates.
+"""One folder per target: its Target description, its printer and its templates.
 
-Each target module exposes ``NAME`` and ``render(ops, lowered, conventions) -> {relative
-path: text}``; adding a target means adding a folder here and its name to ``TARGETS``.
+Each ``generator/targets/<name>/`` package defines ``TARGET`` (a generator.target.Target);
+the generator finds every folder (generator.target.discover), so adding a target is adding
+its folder.  See README.md in this folder for the steps.
 """
-
-TARGETS = ["c", "numpy", "casadi"]

@@ -8,6 +8,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ...printing import TargetPrinter, doc_lines, double_literal, fingerprint, local_name, template_env
+from ...target import CBuild, Check, Target
 from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
 
 NAME = "c"
@@ -257,3 +258,26 @@ def render(ops, lowered, conventions):
             "quatspec_batch.c",
         )
     }
+
+
+TARGET = Target(
+    name=NAME,
+    title="C99, double",
+    language="c",
+    out_dir=OUT_DIR,
+    scalar="float64",
+    covers="full",
+    header_suffixes=(".c", ".h"),
+    checks=(
+        Check("c-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
+        Check("c", "c-abi", {"library": f"build/{OUT_DIR}/libquatspec.so", "prefix": PREFIX, "scalar": "double"}),
+    ),
+    render=render,
+    c_build=CBuild(
+        sources=(f"generated/{OUT_DIR}/quatspec.c", f"generated/{OUT_DIR}/quatspec_batch.c"),
+        headers=(f"generated/{OUT_DIR}/quatspec.h", f"generated/{OUT_DIR}/quatspec_batch.h"),
+        library="quatspec",
+        runner_sources=(f"generated/{OUT_DIR}/quatspec_dispatch.c",),
+    ),
+    requires=("cc",),
+)

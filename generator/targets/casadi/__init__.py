@@ -20,6 +20,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printed_results, template_env
+from ...target import Check, Target
 
 NAME = "casadi"
 OUT_DIR = "python/quatspec/casadi"
@@ -152,3 +153,20 @@ def render(ops, lowered, conventions):
     )
     files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
     return files
+
+
+TARGET = Target(
+    name=NAME,
+    title="CasADi (SX and MX graphs)",
+    language="python",
+    out_dir=OUT_DIR,
+    scalar="float64",
+    covers="full",
+    header_suffixes=(".py",),
+    checks=(
+        Check("casadi-sx", "python-casadi", {"module": "quatspec.casadi", "graph": "SX"}),
+        Check("casadi-mx", "python-casadi", {"module": "quatspec.casadi", "graph": "MX"}),
+    ),
+    render=render,
+    requires=("casadi",),
+)

@@ -11,6 +11,7 @@ from pathlib import Path
 from sympy.printing.numpy import NumPyPrinter
 
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
+from ...target import Check, Target
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
@@ -78,3 +79,20 @@ def render(ops, lowered, conventions):
     files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
     files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
     return files
+
+
+TARGET = Target(
+    name=NAME,
+    title="NumPy (compiled batch kernels, pure NumPy fallback)",
+    language="python",
+    out_dir=OUT_DIR,
+    scalar="float64",
+    covers="full",
+    header_suffixes=(".py",),
+    checks=(
+        Check("numpy", "python-numpy", {"module": "quatspec", "path": "native"}),
+        Check("numpy-pure", "python-numpy", {"module": "quatspec", "path": "pure"}),
+    ),
+    render=render,
+    requires=("numpy",),
+)
