@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, op, quat, where
+from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, magnitude, op, ordinary_case, quat, where
 
 EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 
@@ -93,7 +93,7 @@ def conjugate(q):
     singular="value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there)",
 )
 def norm(q):
-    return Norm(*q)
+    return magnitude(*q)
 
 
 @op(
@@ -131,7 +131,7 @@ def multiply(q, p):
     singular="undefined at q = 0: every output is NaN (0/0)",
 )
 def normalize(q):
-    n = let(Norm(*q))
+    n = let(magnitude(*q))
     return q / n
 
 
@@ -147,6 +147,6 @@ def inverse(q):
     n2 = let(dot(q, q))
     # q*/|q|^2 with one rounding in |q|^2 where it neither under- nor overflows; through
     # the (hypot-scaled) norm twice elsewhere
-    in_range = sp.And(n2 > sp.Rational(1, 2**900), n2 < sp.Integer(2) ** 900)
-    n = let(Norm(*guard(q, sp.Not(in_range), sp.Matrix([1, 0, 0, 0]))))
-    return where(in_range, conj(q) / guard(n2, in_range, 1), conj(q) / n / n)
+    in_range = ordinary_case(sp.And(n2 > sp.Rational(1, 2**900), n2 < sp.Integer(2) ** 900))
+    n = let(magnitude(*guard(q, sp.Not(in_range), sp.Matrix([1, 0, 0, 0]))))
+    return where(in_range, conj(q) / guard(n2, in_range, 1), conj(q) / n / n, why="|q|^2 in range: one rounding")

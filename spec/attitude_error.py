@@ -40,7 +40,7 @@ def attitude_error_dot(q, q_ref):
 )
 def attitude_error_vec(q, q_ref):
     e = _error(q, q_ref)
-    return where(e[0] < 0, -1, 1) * im(e)
+    return where(e[0] < 0, -1, 1, why="w_e < 0: -e, the same rotation") * im(e)
 
 
 @op(

@@ -19,6 +19,81 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 
+# ------------------------------------------------------------------ what a program is built for
+@dataclass(frozen=True)
+class Format:
+    """A binary floating-point format: p significand bits, normal exponents [emin, emax].
+
+    Every constant that depends on the arithmetic (series lengths, rescaling thresholds and
+    factors, the ordinary range) is derived from these three numbers, so a float32 program
+    is made by the same spec as the float64 one.
+    """
+
+    name: str
+    p: int
+    emin: int
+    emax: int
+
+    @property
+    def eps(self):
+        """Machine epsilon 2^(1-p) (the spacing of the format at 1)."""
+        return sp.Rational(1, 2 ** (self.p - 1))
+
+    @property
+    def max_value(self):
+        """The largest finite number, (2 - 2^(1-p)) 2^emax."""
+        return (2 - self.eps) * sp.Integer(2) ** self.emax
+
+    @property
+    def subnormal_exp(self) -> int:
+        """Exponent of the smallest subnormal, 2^(emin - p + 1)."""
+        return self.emin - self.p + 1
+
+
+FLOAT64 = Format("float64", 53, -1022, 1023)
+FLOAT32 = Format("float32", 24, -126, 127)
+
+# "full": every input, with the power-of-two rescaling and overflow-safe norms that keep
+# 1e-300, subnormal and 1e+300 inputs exact.  "ordinary": the same program where those are
+# not needed (every rescaling factor is 1, every norm's square is in range), written
+# without them; its `assumptions` say where it is valid (see Program.assumptions).
+RANGES = ("full", "ordinary")
+
+
+@dataclass(frozen=True)
+class Build:
+    fmt: Format = FLOAT64
+    range: str = "full"
+
+    def __post_init__(self):
+        if self.range not in RANGES:
+            raise ValueError(f"Build.range must be one of {RANGES}, got {self.range!r}")
+
+
+DEFAULT_BUILD = Build()
+
+
+def current_build() -> Build:
+    """The build of the entry being built (DEFAULT_BUILD outside an entry)."""
+    return _ACTIVE[-1].build if _ACTIVE else DEFAULT_BUILD
+
+
+def assume(cond):
+    """Record that the program being built is only valid where ``cond`` holds (ordinary
+    build); the generator tests the conjunction of all of them and falls back to the full
+    program elsewhere.  Outside an entry, or where ``cond`` is trivially true, nothing."""
+    cond = sp.sympify(cond)
+    if _ACTIVE and cond is not sp.true:
+        _ACTIVE[-1].assumptions.append(cond)
+
+
+def ordinary_exponent(fmt: Format) -> int:
+    """L for the ordinary range [2^-L, 2^L] of magnitudes: small enough that every formula of
+    the spec (degree up to 6 in one argument: cubes of norms, squared products) neither
+    under- nor overflows there with no rescaling (double: L = 128, float: L = 16)."""
+    return (fmt.emax + 1) // 8
+
+
 # --------------------------------------------------------------------------- primitives
 class Norm(sp.Function):
     """Euclidean norm of its arguments, evaluated without overflow or underflow.
@@ -41,6 +116,18 @@ class Norm(sp.Function):
         return sp.sqrt(sum(a**2 for a in self.args))._eval_evalf(prec)
 
 
+def magnitude(*xs):
+    """|xs|: :class:`Norm` (hypot-scaled) in the full build; in the ordinary build the plain
+    ``sqrt`` of the sum of squares, valid (and as accurate: ~1 ulp either way) where that sum
+    is within the ordinary range, which is assumed (see :func:`assume`)."""
+    if current_build().range == "full":
+        return Norm(*xs)
+    n2 = let(sum((x * x for x in xs), sp.Integer(0)))
+    lim = sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt))
+    assume(sp.And(n2 >= 1 / lim, n2 <= lim))
+    return sp.sqrt(n2)
+
+
 def log1p(x):
     """log(1 + x), accurate for small x (rendered as the target's log1p)."""
     from sympy.codegen.cfunctions import log1p as _log1p
@@ -48,13 +135,16 @@ def log1p(x):
     return _log1p(x)
 
 
-def where(cond, if_true, if_false):
+def where(cond, if_true, if_false, why=None):
     """The one branching construct: ``if_true`` where ``cond`` holds, else ``if_false``.
 
     Both sides are evaluated by some targets, so both must be finite everywhere: feed the
     side that is not wanted a safe argument with :func:`guard`.  Works elementwise on
-    matrices.
+    matrices.  ``why`` says in a few words which singular set or range the branch handles;
+    targets print it as a comment at the branch.
     """
+    if why and _ACTIVE and cond is not sp.true and cond is not sp.false:
+        _ACTIVE[-1].notes.setdefault(sp.sympify(cond), why)
     if isinstance(if_true, sp.MatrixBase) or isinstance(if_false, sp.MatrixBase):
         a = sp.Matrix(if_true)
         b = sp.Matrix(if_false)
@@ -80,12 +170,57 @@ def guard(x, usable, safe):
 
 
 def pow2_rescale(xs):
-    """An exact power-of-two factor c that brings max|xs| near 1 when it is below 2^-500
-    or above 2^500 (else c = 1); scale-invariant formulas evaluate on c*xs so that neither
-    they nor their derivatives under- or overflow."""
-    big = sp.Or(*[sp.Abs(x) > sp.Integer(2) ** 500 for x in xs])
-    tiny = sp.And(*[sp.Abs(x) < sp.Rational(1, 2**500) for x in xs], sp.Not(all_zero(*xs)))
-    return let(where(tiny, sp.Integer(2) ** 600, where(big, sp.Rational(1, 2**600), 1)))
+    """An exact power-of-two factor c that brings max|xs| near 1 when it is tiny or huge
+    (else c = 1); scale-invariant formulas evaluate on c*xs so that neither they nor their
+    derivatives under- or overflow.  Thresholds and factors come from the format: for
+    float64, |x| < 2^-500 (then c = 2^787) or > 2^500 (c = 2^-762).  In the ordinary build
+    c = 1, assuming every |x| lies in the ordinary range (or all are zero)."""
+    fmt = current_build().fmt
+    if current_build().range == "ordinary":
+        lim = sp.Integer(2) ** ordinary_exponent(fmt)
+        inside = sp.And(*[sp.Abs(x) <= lim for x in xs], sp.Or(*[sp.Abs(x) >= 1 / lim for x in xs]))
+        assume(sp.Or(inside, all_zero(*xs)))
+        return sp.Integer(1)
+    L, s_tiny, s_big = rescale_exponents(fmt)
+    big = sp.Or(*[sp.Abs(x) > sp.Integer(2) ** L for x in xs])
+    tiny = sp.And(*[sp.Abs(x) < sp.Rational(1, 2**L) for x in xs], sp.Not(all_zero(*xs)))
+    return let(where(tiny, sp.Integer(2) ** s_tiny, where(big, sp.Rational(1, 2**s_big), 1)))
+
+
+def rescale_exponents(fmt: Format):
+    """(L, S_tiny, S_big) of :func:`pow2_rescale`: magnitudes below 2^-L are multiplied by
+    2^S_tiny and above 2^L by 2^-S_big, each factor centring the range it maps near 1, so
+    that squares of the scaled values are normal numbers with full precision."""
+    L = (fmt.emax + 1) // 2 - 12
+    s_tiny = (L - fmt.subnormal_exp) // 2
+    s_big = (L + fmt.emax + 1) // 2
+    # the scaled ranges [2^(m+S), 2^(S-L)] and [2^(L-S), 2^(emax+1-S)]: squares stay normal
+    for lo, hi in ((fmt.subnormal_exp + s_tiny, s_tiny - L), (L - s_big, fmt.emax + 1 - s_big)):
+        assert 2 * lo >= fmt.emin + fmt.p and 2 * hi <= fmt.emax - 4, (fmt, lo, hi)
+    return L, s_tiny, s_big
+
+
+def finite(x):
+    """|x| is at most the format's largest number: false for +-inf and NaN (written as a
+    comparison with a number, which SymPy cannot fold away for a real symbol)."""
+    return sp.Abs(x) <= current_build().fmt.max_value
+
+
+def not_nan(x):
+    """x is a number (any finite value or +-inf), written as two comparisons with the largest
+    finite number because SymPy folds x == x to true."""
+    m = current_build().fmt.max_value
+    return sp.Or(sp.Abs(x) <= m, sp.Abs(x) > m)
+
+
+def ordinary_case(cond):
+    """A condition that holds throughout the ordinary range (for example "|q|^2 neither
+    under- nor overflows"): ``cond`` itself in the full build; in the ordinary build true,
+    and assumed (see :func:`assume`), so that where() keeps only the ordinary side."""
+    if current_build().range == "ordinary":
+        assume(cond)
+        return sp.true
+    return cond
 
 
 def all_zero(*xs):
@@ -144,10 +279,12 @@ class Op:
         return [list(s) if isinstance(s, sp.MatrixBase) else [s] for s in self.symbols()]
 
     # ---- expressions ---------------------------------------------------------
-    def program(self) -> Program:
-        """The entry as straight-line code: bindings (from :func:`let`) then outputs."""
-        if "program" not in self._cache:
-            builder = _Builder()
+    def program(self, build: Build = DEFAULT_BUILD) -> Program:
+        """The entry as straight-line code: bindings (from :func:`let`) then outputs, for
+        ``build`` (format and range; the default is the full float64 program)."""
+        key = ("program", build)
+        if key not in self._cache:
+            builder = _Builder(build)
             _ACTIVE.append(builder)
             try:
                 res = self.build(*self.symbols())
@@ -165,8 +302,13 @@ class Op:
                         self.name, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}"
                     )
                 flat.extend(items)
-            self._cache["program"] = Program(self.flat_symbols(), builder.bindings, flat)
-        return self._cache["program"]
+            if builder.assumptions:
+                # an ordinary program is only ever trusted on finite inputs in range: an inf or
+                # NaN may pass its other checks (a series branch with w = inf) where its IEEE
+                # results would differ from the full program's
+                builder.assumptions[:0] = _inputs_in_range(self.symbols(), build.fmt)
+            self._cache[key] = Program(self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes)
+        return self._cache[key]
 
     def outputs_flat(self):
         """Flat list of output expressions (bindings left as symbols)."""
@@ -176,25 +318,33 @@ class Op:
     def out_size(self) -> int:
         return sum(a.size for a in self.outputs)
 
-    def jacobian_program(self) -> JacobianProgram:
+    def jacobian_program(self, build: Build = DEFAULT_BUILD) -> JacobianProgram:
         """Values and every d_<arg>, derived symbolically by forward-mode chain rule.
 
         Each binding t = e(s...) gets tangent bindings dt/dx_j = sum_s de/ds ds/dx_j, so
         expression size stays linear in the program (composed entries such as slerp would
         otherwise swell exponentially).
         """
-        if "jac" not in self._cache:
-            self._cache["jac"] = _differentiate(self.program())
-        return self._cache["jac"]
+        key = ("jac", build)
+        if key not in self._cache:
+            self._cache[key] = _differentiate(self.program(build))
+        return self._cache[key]
 
 
 @dataclass
 class Program:
-    """Straight-line code: ``bindings`` are (symbol, expr) in evaluation order."""
+    """Straight-line code: ``bindings`` are (symbol, expr) in evaluation order.
+
+    ``assumptions`` (ordinary build only): boolean expressions over inputs and bindings;
+    the program computes the entry wherever all of them hold (and the full program is the
+    fallback elsewhere).  The full build has none.
+    """
 
     inputs: list  # per input argument, its flat list of symbols
     bindings: list
     outputs: list
+    assumptions: list = field(default_factory=list)
+    notes: dict = field(default_factory=dict)  # branch condition -> why it exists
 
 
 @dataclass
@@ -203,11 +353,29 @@ class JacobianProgram:
     bindings: list
     outputs: list
     jacobians: list  # per input argument: rows (out_size) of entries (arg size)
+    assumptions: list = field(default_factory=list)
+    n_value_bindings: int = 0  # bindings[:n] are the value program's, in its order
+
+
+def _inputs_in_range(symbols, fmt):
+    """Every input finite and within the ordinary range: |x|^2 <= 2^(2L) for each array
+    input (an inf or NaN component makes it fail), |x| <= 2^L for each scalar."""
+    lim = sp.Integer(2) ** ordinary_exponent(fmt)
+    out = []
+    for x in symbols:
+        if isinstance(x, sp.MatrixBase):
+            out.append(sum((e * e for e in x), sp.Integer(0)) <= lim**2)
+        else:
+            out.append(sp.Abs(x) <= lim)
+    return out
 
 
 class _Builder:
-    def __init__(self):
+    def __init__(self, build):
+        self.build = build
         self.bindings = []
+        self.assumptions = []
+        self.notes = {}  # condition -> why (see where)
 
 
 _ACTIVE: list = []
@@ -267,7 +435,7 @@ def _differentiate(prog: Program) -> JacobianProgram:
         idx = range(start, start + len(arg))
         jacobians.append([[r.get(j, sp.Integer(0)) for j in idx] for r in rows])
         start += len(arg)
-    return JacobianProgram(prog.inputs, bindings, prog.outputs, jacobians)
+    return JacobianProgram(prog.inputs, bindings, prog.outputs, jacobians, list(prog.assumptions), len(prog.bindings))
 
 
 class SpecError(ValueError):

@@ -1,9 +1,11 @@
 """Building blocks with removable singularities, written once and shared by the entries.
 
 Each block switches to a series in a squared quantity below a threshold where the series,
-truncated as here, is exact to well below double rounding, *including its first and second
+truncated as here, is exact to well below rounding, *including its first and second
 derivatives* (so Jacobians and Hessians stay exact), and feeds the other branch a safe
-argument so that it stays finite everywhere.
+argument so that it stays finite everywhere.  Series lengths follow from the format being
+built (see :func:`series`); the thresholds are set by the closed forms' cancellation in
+second derivatives (~eps/s^2) and are the same for every format.
 """
 
 from __future__ import annotations
@@ -12,7 +14,22 @@ from math import factorial
 
 import sympy as sp
 
-from .core import E1, Norm, all_zero, dot, guard, let, log1p, pow2_rescale, quat, where
+from .core import (
+    E1,
+    all_zero,
+    assume,
+    current_build,
+    dot,
+    finite,
+    guard,
+    let,
+    log1p,
+    magnitude,
+    ordinary_exponent,
+    pow2_rescale,
+    quat,
+    where,
+)
 
 
 def horner(x, coeffs):
@@ -23,20 +40,45 @@ def horner(x, coeffs):
     return acc
 
 
-# sin(s)/s and cos(s) as series in s^2, used for s^2 < EXP_SERIES_BELOW.  Nine terms: the
-# first omitted term is below 3e-23 relative there, and so are its first two derivatives
-# in s^2, which keeps Hessians exact; just above the threshold the closed forms lose at
-# most ~eps/s^2 = 10 eps to cancellation in second derivatives.
+def series(coeff, x_max):
+    """The coefficients c_0..c_{n-1} of a power series sum c_k x^k for |x| <= x_max, with
+    n the smallest length for which the first omitted term is negligible for the format
+    being built: its value and first derivative below eps/1024 and its second derivative
+    below 2 eps, each relative to the series' own (c_0, c_1, 2 c_2).  For float64 that is 8
+    terms of sin(s)/s below s^2 = 0.1 and 8 of atan(t)/t below t^2 = 3/1600."""
+    eps = current_build().fmt.eps
+    c = [sp.Rational(coeff(k)) for k in range(3)]
+    n = 3
+    while True:
+        cn = abs(sp.Rational(coeff(n)))
+        x = sp.Rational(x_max)
+        if (
+            cn * x**n <= eps / 1024 * abs(c[0])
+            and n * cn * x ** (n - 1) <= eps / 1024 * abs(c[1])
+            and n * (n - 1) * cn * x ** (n - 2) <= 2 * eps * 2 * abs(c[2])
+        ):
+            return [sp.Rational(coeff(k)) for k in range(n)]
+        n += 1
+
+
+# sin(s)/s as a series in s^2 (coefficients of powers of -s^2: the alternating sign
+# comes from the argument), used for s^2 < EXP_SERIES_BELOW: just above it the closed forms
+# lose at most ~eps/s^2 = 10 eps to cancellation in second derivatives.
 EXP_SERIES_BELOW = sp.Rational(1, 10)
-# (coefficients of powers of -s^2: the alternating sign comes from the argument)
-SINC_COEFFS = [sp.Rational(1, factorial(2 * k + 1)) for k in range(9)]
-COS_COEFFS = [sp.Rational(1, factorial(2 * k)) for k in range(9)]
+
+
+def _sinc_coeff(k):
+    return sp.Rational(1, factorial(2 * k + 1))
+
 
 # atan(t)/t as a series in t^2 = |v|^2/w^2, used where every |v_i| < LOG_SERIES_RATIO * w
-# (so t^2 < 1.9e-3).  Eight terms: the first omitted term is below 1e-23, its second
-# derivative below 2 eps relative to the coefficient it perturbs.
+# (so t^2 < 3/1600).
 LOG_SERIES_RATIO = sp.Rational(1, 40)
-ATAN_COEFFS = [sp.Rational(1, 2 * k + 1) for k in range(8)]  # of powers of -t^2
+LOG_SERIES_T2 = 3 * LOG_SERIES_RATIO**2
+
+
+def _atan_coeff(k):
+    return sp.Rational(1, 2 * k + 1)
 
 
 def exp_pure(v):
@@ -44,29 +86,79 @@ def exp_pure(v):
     v = let(v)
     s2 = let(dot(v, v))
     small = s2 < EXP_SERIES_BELOW  # an underflowed s2 = 0 correctly picks the series
-    s = let(Norm(*guard(v, sp.Not(small), E1)))
-    c = let(where(small, horner(-s2, COS_COEFFS), sp.cos(s)))
-    k = let(where(small, horner(-s2, SINC_COEFFS), sp.sin(s) / s))
+    if current_build().range == "ordinary":
+        # |v| from s2 itself: it is in range (assumed), so no second sum of squares
+        assume_in_range(s2)
+        s = let(sp.sqrt(guard(s2, sp.Not(small), 1)))
+    else:
+        s = let(magnitude(*guard(v, sp.Not(small), E1)))
+    k_series, c_series = _series_sinc_cos(s2)
+    c = let(where(small, c_series, sp.cos(s), why="small angle: series, exact at 0"))
+    k = let(where(small, k_series, sp.sin(s) / s))
     return quat(c, let(k * v))
+
+
+def _series_sinc_cos(y):
+    """(sin(a)/a, cos(a)) for a^2 = y below EXP_SERIES_BELOW: sin(a)/a by its series, and
+    cos(a) = sqrt(1 - y (sin(a)/a)^2) from it (a < pi/2 there, so cos a > 0.9): one series
+    instead of two, with no cancellation (1 - y k^2 > 0.9) in it or its derivatives."""
+    k = let(horner(-y, series(_sinc_coeff, EXP_SERIES_BELOW)))
+    return k, sp.sqrt(1 - y * k * k)
+
+
+def assume_in_range(n2):
+    """In the ordinary build: assume the squared magnitude n2 is at most 2^(2L) (its square
+    root, and what is formed from it, then neither overflows nor needs rescaling)."""
+    assume(n2 <= sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt)))
+
+
+def scaled_vector(v, usable):
+    """(w, s, c) for the closed-form side of a log-like formula: w = c v_g for the safe
+    argument v_g = guard(v, usable, E1) and c an exact power of two bringing it near 1 (1 in
+    the ordinary build), and s = |w| (so |v| = s / c and w / s is the direction of v).
+    Formed from 2^k v so that neither the direction nor its derivatives under- or overflow
+    for |v| near 1e-300; the rescaling is decided on the guarded value, so where ``usable``
+    fails it costs nothing (and the ordinary build's range assumption holds there)."""
+    v_g = guard(v, usable, E1)
+    # the ordinary build's magnitude assumes |v_g|^2 in range: no rescaling needed there
+    c = pow2_rescale(list(v_g)) if current_build().range == "full" else sp.Integer(1)
+    v_safe = let(c * v_g)
+    return v_safe, let(magnitude(*v_safe)), c
 
 
 def log_vector(v, w):
     """v atan2(|v|, w) / |v|: the vector part of log((w, v)), angle atan2(|v|, w) in [0, pi].
 
     Series in t^2 = |v|^2/w^2 when w > 0 dominates v (exact at v = 0: v / w); elsewhere
-    atan2(|v|, w) times the unit vector v/|v|, formed from 2^k v with an exact power of
-    two so that neither it nor its derivatives under- or overflow for |v| near 1e-300.
-    At v = 0 it is 0 (the log of a positive real, or of 0), although the negative real axis
-    is genuinely singular there (callers override with their own convention).
+    atan2(|v|, w) times the unit vector v/|v| (see :func:`scaled_vector`).  At v = 0 with
+    w >= 0 it is 0 (the log of a non-negative real), although the negative real axis is
+    genuinely singular there (callers override with their own convention); at v = 0 with a
+    NaN w the closed form is taken on its safe argument, so the NaN reaches every component.
     """
     small, ratios, t2 = _log_series_domain(v, w)
-    series = horner(-t2, ATAN_COEFFS) * sp.Matrix(ratios)  # = v atan(|v|/w)/|v|
-    c = pow2_rescale(v)
-    zero = all_zero(*v)
-    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(zero)), E1))
-    s = let(Norm(*v_safe))  # = c |v| when the closed form is taken
-    angle = let(sp.atan2(s / c, w))
-    return let(where(small, series, where(zero, sp.zeros(3, 1), angle * (v_safe / s))))
+    series_side = horner(-t2, series(_atan_coeff, LOG_SERIES_T2)) * sp.Matrix(ratios)  # v atan(|v|/w)/|v|
+    v_zero = all_zero(*v)
+    zero = sp.And(v_zero, w >= 0)
+    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(v_zero)))
+    closed = along(sp.atan2(s / c, w), v_safe, s)
+    return let(
+        where(
+            small,
+            series_side,
+            where(zero, sp.zeros(3, 1), closed, why="v = 0: log of a real"),
+            why="w dominates v: atan series",
+        )
+    )
+
+
+def along(length, v_safe, s):
+    """length * v_safe / s.  In the ordinary build as (length / s) v_safe, one division for
+    the three components (|v_safe|^2 is in range there); in the full build as length times
+    the unit vector v_safe / s, whose derivatives stay of order c / s = 1/|v| whatever the
+    rescaling c, where (length / s)' ~ 1/s^2 times c would overflow for |v| ~ 1e-300."""
+    if current_build().range == "ordinary":
+        return let(length / s) * v_safe
+    return length * let(v_safe / s)
 
 
 def _log_series_domain(v, w):
@@ -82,11 +174,17 @@ def _log_series_domain(v, w):
 def log_norm(q):
     """ln|q|, with log1p near |q| = 1 so that it stays accurate when it is tiny."""
     w = q[0]
-    n2 = dot(q, q)
+    n2 = let(dot(q, q))
     near = sp.And(n2 > sp.Rational(1, 2), n2 < 2)
     # (w-1)(w+1) is exact to rounding for w near 1, unlike w*w - 1
     arg = (w - 1) * (w + 1) + dot(q[1:], q[1:])
-    return let(where(near, log1p(guard(arg, near, 0)) / 2, sp.log(Norm(*q))))
+    if current_build().range == "ordinary":
+        far = sp.log(guard(n2, sp.Not(near), 1)) / 2  # n2 in range (assumed below)
+        assume_in_range(n2)
+        assume(n2 >= 1 / sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt)))
+    else:
+        far = sp.log(magnitude(*q))
+    return let(where(near, log1p(guard(arg, near, 0)) / 2, far, why="|q| near 1: log1p keeps ln|q| exact"))
 
 
 def log_general(q):
@@ -99,7 +197,7 @@ def log_general(q):
     v = sp.Matrix(q[1:])
     w = q[0]
     neg_real = sp.And(w < 0, all_zero(*v))
-    vec = let(where(neg_real, sp.pi * E1, log_vector(v, w)))
+    vec = let(where(neg_real, sp.pi * E1, log_vector(v, w), why="negative real axis: angle pi about x"))
     return quat(log_norm(q), vec)
 
 
@@ -107,9 +205,15 @@ def _sinc_cos_of_square(y):
     """(sin(a)/a, cos(a)) for a = sqrt(y) >= 0, smooth in y >= 0 (series below the threshold)."""
     small = y < EXP_SERIES_BELOW
     a = let(sp.sqrt(guard(y, sp.Not(small), 1)))
-    sinc = let(where(small, horner(-y, SINC_COEFFS), sp.sin(a) / a))
-    cos = let(where(small, horner(-y, COS_COEFFS), sp.cos(a)))
+    k_series, c_series = _series_sinc_cos(y)
+    sinc = let(where(small, k_series, sp.sin(a) / a, why="small angle: series, exact at 0"))
+    cos = let(where(small, c_series, sp.cos(a)))
     return sinc, cos
+
+
+def finite_nonzero(q):
+    """Every component finite and not all zero: where ln|q| and the direction of q exist."""
+    return sp.And(*[finite(x) for x in q], sp.Not(all_zero(*q)))
 
 
 def power_general(q, t):
@@ -118,26 +222,29 @@ def power_general(q, t):
     Composing exp with log would differentiate |t log_v(q)| again, which cancels badly near
     the negative real axis; the polar form keeps theta and the unit axis u apart.  Series
     where w > 0 dominates v (as log_vector); the negative real axis uses axis x (as log).
+    q^0 is the identity for every q, as IEEE pow(x, 0) = 1: the polar form gives it wherever
+    ln|q| exists, and q = 0, infinite or NaN components get it explicitly.
     """
     q = let(q)
     w, v = q[0], sp.Matrix(q[1:])
     # series side: theta = |v/w| g with g = atan(|v/w|)/|v/w|, as functions of |v/w|^2 only
     small, ratios, t2 = _log_series_domain(v, w)
-    g = let(horner(-t2, ATAN_COEFFS))
+    g = let(horner(-t2, series(_atan_coeff, LOG_SERIES_T2)))
     y = let(t**2 * g**2 * t2)  # (t theta)^2
     sinc, cos_small = _sinc_cos_of_square(y)
-    # closed form: theta = atan2(|v|, w), u = v/|v| (from 2^k v, as log_vector)
-    c = pow2_rescale(v)
+    # closed form: theta = atan2(|v|, w), u = v/|v| (as log_vector)
     zero = all_zero(*v)
-    v_safe = let(guard(c * v, sp.And(sp.Not(small), sp.Not(zero)), E1))
-    s = let(Norm(*v_safe))
+    v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
     # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
-    theta = let(where(zero, where(w < 0, sp.pi, 0), sp.atan2(s / c, w)))
-    u = let(v_safe / s)
-    cos_part = where(small, cos_small, sp.cos(t * theta))
-    vec = where(small, (t * g * sinc) * sp.Matrix(ratios), sp.sin(t * theta) * u)
+    theta = let(where(zero, where(w < 0, sp.pi, 0), sp.atan2(s / c, w), why="v = 0: a real q"))
+    cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
+    vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
     mag = let(sp.exp(t * log_norm(q)))
-    return let(mag * quat(cos_part, vec))
+    general = let(mag * quat(cos_part, vec))
+    if current_build().range == "ordinary":
+        return general  # q finite and nonzero there (log_norm's range assumption)
+    q0 = sp.And(sp.Eq(t, 0), sp.Not(finite_nonzero(q)))
+    return let(where(q0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist"))
 
 
 def exp_general(q):

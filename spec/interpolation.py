@@ -30,5 +30,5 @@ def slerp(q0, q1, t):
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
 )
 def slerp_shortest(q0, q1, t):
-    q1s = let(where(dot(q0, q1) < 0, -q1, q1))
+    q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))
     return _slerp(q0, q1s, t)

@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, hamilton, im, let, op, pow2_rescale, quat
+from .core import Norm, Q, S, V, conj, hamilton, im, let, magnitude, op, pow2_rescale, quat
 from .functions import exp_pure
 
 
@@ -20,7 +20,7 @@ def _qdot_world(q, omega):
 
 def _normalized(q):
     q = let(q)
-    return q / let(Norm(*q))
+    return q / let(magnitude(*q))
 
 
 def _rescaled(q):

@@ -8,7 +8,7 @@ eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product
 
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, dot, guard, let, op, pow2_rescale, where
+from .core import Q, S, all_zero, dot, guard, let, magnitude, op, pow2_rescale, where
 
 
 def _e_f(q, p):
@@ -17,7 +17,7 @@ def _e_f(q, p):
     # (|p| of a subnormal p is itself subnormal, known only to 2^-1074 absolute)
     q = let(pow2_rescale(list(q)) * q)
     p = let(pow2_rescale(list(p)) * p)
-    nq, np_ = let(Norm(*q)), let(Norm(*p))
+    nq, np_ = let(magnitude(*q)), let(magnitude(*p))
     d = let(q - p)
     s = let(q + p)
     # q^ - p^ = d/|q| - k p with k = (|q|^2 - |p|^2) / (|q||p|(|q|+|p|)); |q|^2 - |p|^2 is
@@ -26,14 +26,14 @@ def _e_f(q, p):
     # that form cancels when |q| and |p| differ a lot; then normalizing first is exact enough
     alike = sp.And(nq < 2 * np_, np_ < 2 * nq)
     qh, ph = let(q / nq), let(p / np_)
-    e = let(where(alike, d / nq - k * p, qh - ph))
+    e = let(where(alike, d / nq - k * p, qh - ph, why="norms alike: no cancellation in the difference"))
     f = let(where(alike, s / nq + k * p, qh + ph))
     return e, f
 
 
 def _safe_norm(x):
     zero = all_zero(*x)
-    return let(where(zero, 0, Norm(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0])))))
+    return let(where(zero, 0, magnitude(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0]))), why="q = +-p exactly"))
 
 
 DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
@@ -49,7 +49,7 @@ DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p 
 )
 def distance_euclidean(q, p):
     e, f = _e_f(q, p)
-    return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f))
+    return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f), why="nearer to p than to -p")
 
 
 @op(
@@ -63,7 +63,7 @@ def distance_euclidean(q, p):
 def distance_intrinsic(q, p):
     e, f = _e_f(q, p)
     ne, nf = _safe_norm(e), _safe_norm(f)
-    return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne))
+    return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne), why="nearer to p than to -p")
 
 
 @op(
@@ -77,4 +77,4 @@ def distance_intrinsic(q, p):
 def distance_inner(q, p):
     e, f = _e_f(q, p)
     ee, ff = let(dot(e, e)), let(dot(f, f))
-    return where(ee <= ff, ee / 2, ff / 2)
+    return where(ee <= ff, ee / 2, ff / 2, why="nearer to p than to -p")

@@ -2,8 +2,8 @@
 
 import sympy as sp
 
-from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, where
-from .functions import exp_pure, log_vector
+from .core import E1, M, Q, S, V, all_zero, cross, dot, guard, im, let, not_nan, op, pow2_rescale, quat, where
+from .functions import exp_pure, log_vector, scaled_vector
 
 
 @op(
@@ -70,8 +70,17 @@ def from_matrix(R):
     qx = branch(is_x, 1 + d[0] - d[1] - d[2], "x", {"w": a, "y": xy, "z": xz})
     qy = branch(is_y, 1 - d[0] + d[1] - d[2], "y", {"w": b, "x": xy, "z": yz})
     qz = branch(is_z, 1 - d[0] - d[1] + d[2], "z", {"w": c, "x": xz, "y": yz})
-    q = let(sp.Matrix([where(is_w, qw[i], where(is_x, qx[i], where(is_y, qy[i], qz[i]))) for i in range(4)]))
-    return where(q[0] < 0, -q, q)
+    pick = [
+        where(
+            is_w,
+            qw[i],
+            where(is_x, qx[i], where(is_y, qy[i], qz[i], why="largest: R_yy"), why="largest: R_xx"),
+            why="largest: the trace",
+        )
+        for i in range(4)
+    ]
+    q = let(sp.Matrix(pick))
+    return where(q[0] < 0, -q, q, why="w >= 0 by convention")
 
 
 @op(
@@ -98,12 +107,11 @@ def to_axis_angle(q):
     w = q[0]
     sign = where(w < 0, -1, 1)
     u = let(sign * im(q))
-    vz = all_zero(*u)
-    c = pow2_rescale(u)  # the axis is scale-invariant: work on c u
-    u_safe = let(guard(c * u, sp.Not(vz), E1))
-    s = let(Norm(*u_safe))
-    axis = where(vz, E1, u_safe / s)
-    # the angle is invariant under scaling (u, w) together: a factor from u alone (2^600
+    # angle 0 (the axis convention applies); a NaN w is not angle 0: it reaches every output
+    vz = sp.And(all_zero(*u), not_nan(w))
+    u_safe, s, c = scaled_vector(u, sp.Not(vz))  # the axis is scale-invariant: c u
+    axis = where(vz, E1, u_safe / s, why="angle 0: axis x by convention")
+    # the angle is invariant under scaling (u, w) together: a factor from u alone (2^787
     # for |u| = 1e-300 with w = 1) would overflow its derivative's (c w)^2
     ca = pow2_rescale([w, *u])
     r = let(ca / c)  # exact: a ratio of powers of two
@@ -132,6 +140,6 @@ def from_rotvec(r):
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
 )
 def to_rotvec(q):
-    sign = let(where(q[0] < 0, -1, 1))
+    sign = let(where(q[0] < 0, -1, 1, why="w < 0: -q, the same rotation"))
     u = let(sign * im(q))
     return 2 * log_vector(u, sign * q[0])
