@@ -16,34 +16,32 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def build_all(log=print):
+def build_all(log=print, only=None):
     import spec
+    from spec.core import FLOAT64
 
-    from .lower import lower
+    from .lower import lower_entry
     from .target import discover, targets_json, targets_mk
     from .validate import validate
 
     t0 = time.perf_counter()
-    targets = discover()
+    targets = [t for t in discover() if only is None or t.name in only]
     names = ", ".join(t.name for t in targets)
-    ops = list(spec.OPS.values())
-    lowered = {}
-    for op in ops:
+    catalog = {}
+    for op in spec.OPS.values():
         t = time.perf_counter()
         validate(op)
-        for jac in (False, True):
-            lowered[(op.name, jac)] = lower(op, jac)
-        counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"
-        log(
-            f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
-            f" (value/with Jacobians) -> {names}"
-        )
-    files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
+        catalog[op.name] = lower_entry(op, FLOAT64)
+        counts = "/".join(str(f.count_ops()) for f in catalog[op.name])
+        log(f"  {op.name:24s} derived + lowered {time.perf_counter() - t:5.2f} s, {counts:>13s} ops -> {names}")
+    files = {"targets.json": targets_json(discover()), "targets.mk": targets_mk(discover())}
     for target in targets:
         t = time.perf_counter()
-        rendered = target.render(ops, lowered, spec.CONVENTIONS)
+        rendered = target.render(catalog, spec.CONVENTIONS)
         files.update(rendered)
-        log(f"  target {target.name:7s} {len(ops)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s")
+        log(
+            f"  target {target.name:7s} {len(catalog)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s"
+        )
     log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
 

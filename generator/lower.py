@@ -1,84 +1,116 @@
-"""Target-independent lowering: a spec entry becomes CSE'd straight-line assignments.
+"""Target-independent lowering: each spec entry becomes the functions every target renders.
 
-Every target prints the same :class:`Lowered` program, so all targets compute exactly the
-same sequence of operations (up to each language's libm).
+For one entry and one format, :func:`lower_entry` returns its :class:`ir.Function` s:
+
+- ``<op>``: the value program; ``<op>_with_jacobians``: the same value program plus the
+  symbolically derived Jacobians, each in an optional group (a target may skip a group whose
+  output is not requested).  The value statements are lowered once and shared, so the value
+  part of ``<op>_with_jacobians`` is the very program ``<op>`` runs, bit for bit.
+- Both are the entry's *ordinary* build (spec.core.Build): no power-of-two rescaling, plain
+  ``sqrt`` norms.  Where that build needed range assumptions, they become :class:`Check` s in
+  the body, and ``<op>__full`` (the full build, values and optional Jacobians) is the
+  fallback wherever a check fails.  Entries without assumptions have no fallback.
+
+Each program is: CSE over its expressions; every select (``where``) lifted to the top of
+its own statement; copies (``a = b``) substituted away; then scheduled into branches by
+:mod:`generator.schedule`.  Every target prints these same statements, so all targets
+compute the same operations in the same order (up to each language's libm).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
+from spec.core import Build
 
-@dataclass
-class Assignment:
-    target: sp.Symbol
-    expr: sp.Expr
-    is_bool: bool
+from .ir import Function, Result, walk
+from .schedule import Branch, Check, Stmt, schedule, tidy
 
 
-@dataclass
-class Lowered:
-    """``values`` computes everything the outputs need; ``jacobian_temps[k]`` (with
-    ``shared_jacobian_temps`` first) what d_<arg k> additionally needs."""
-
-    op: object
-    inputs: list  # per input argument: its flat symbols
-    values: list  # Assignment, in dependency order
-    outputs: list  # flat output expressions
-    shared_jacobian_temps: list
-    jacobian_temps: list  # per input argument
-    jacobians: list | None  # per input argument: rows of entries
-
-    def free_symbols(self) -> set:
-        """Every symbol any printed expression refers to."""
-        items = [a.expr for a in self.values] + list(self.outputs)
-        if self.jacobians is not None:
-            items += [a.expr for a in self.shared_jacobian_temps]
-            items += [a.expr for temps in self.jacobian_temps for a in temps]
-            items += [e for jac in self.jacobians for row in jac for e in row]
-        out = set()
-        for e in items:
-            out |= sp.sympify(e).free_symbols
-        return out
-
-    def count_ops(self, which="values") -> int:
-        """Arithmetic and function operations executed (all branches, as evaluated)."""
-        items = [a.expr for a in self.values] + list(self.outputs)
-        if which == "jacobians":
-            items += [a.expr for a in self.shared_jacobian_temps]
-            items += [a.expr for temps in self.jacobian_temps for a in temps]
-            items += [e for jac in self.jacobians or [] for row in jac for e in row]
-        return int(sum(sp.count_ops(e) for e in items))
-
-
-def _cse(named, results):
-    """CSE over named bindings and result expressions; returns (assignments, results)."""
+def _cse(named, results, prefix):
+    """CSE over named bindings and result expressions: (assignments, results); the
+    temporaries are named ``<prefix>N`` (and ``<prefix>bN`` for divisors, see below)."""
     exprs = [e for _, e in named] + list(results)
-    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="none")
+    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), order="none")
     # A temporary b^-k would be printed 1/(b*...*b) and under- or overflow where a/b/b
     # does not: put such powers back into the products that use them.
-    inline = {}
+    inline: dict = {}
     kept = []
+    bases: dict = {}
+    fresh = sp.numbered_symbols(prefix + "b")
     for s, e in repl:
         e = e.xreplace(inline)
         if e.is_Pow and e.exp.is_Integer and e.exp < 0:
-            inline[s] = e
+            base = e.base
+            if not base.is_Atom:  # the base itself stays a temporary
+                if base not in bases:
+                    bases[base] = next(fresh)
+                    kept.append((bases[base], base))
+                base = bases[base]
+            inline[s] = base**e.exp
         else:
             kept.append((s, e))
-    repl = kept
     reduced = [r.xreplace(inline) for r in reduced]
     named = [(s, e.xreplace(inline)) for s, e in named]
     n = len(named)
-    assigns = [(s, e) for s, e in repl] + [(s, r) for (s, _), r in zip(named, reduced[:n])]
+    assigns = kept + [(s, r) for (s, _), r in zip(named, reduced[:n])]
     return assigns, reduced[n:]
+
+
+class _Namer:
+    """Fresh symbols for lifted selects (one per distinct node)."""
+
+    def __init__(self):
+        self.n = 0
+
+    def __call__(self):
+        self.n += 1
+        return sp.Symbol(f"_w{self.n}", real=True)
+
+
+def _lift(assigns, roots, namer, lifted):
+    """Every Piecewise that is not the whole right-hand side of an assignment becomes its
+    own assignment (innermost first); returns (assignments, roots) with those replaced."""
+    out = []
+
+    def visit(e, top):
+        if not isinstance(e, sp.Basic) or e.is_Atom:
+            return e
+        if isinstance(e, sp.Piecewise) and not top and e in lifted:
+            return lifted[e]
+        args = [visit(a, False) for a in e.args]
+        new = e.func(*args) if any(a is not b for a, b in zip(args, e.args)) else e
+        if isinstance(e, sp.Piecewise) and not top:
+            s = namer()
+            lifted[e] = s
+            out.append((s, new))
+            return s
+        return new
+
+    for s, e in assigns:
+        out.append((s, visit(e, True)))
+    roots = [visit(r, False) if isinstance(r, sp.Basic) else r for r in roots]
+    return out, roots
+
+
+def _substitute_copies(assigns, roots, alias):
+    """Drop assignments ``a = b`` (b a symbol or number), reading b where a was read;
+    ``alias`` (updated) maps each dropped name to what replaces it."""
+    out = []
+    for s, e in assigns:
+        e = e.xreplace(alias) if alias else e
+        if e.is_Atom and not isinstance(e, Boolean):
+            alias[s] = e
+        else:
+            out.append((s, e))
+    roots = [r.xreplace(alias) if isinstance(r, sp.Basic) else r for r in roots]
+    return out, roots
 
 
 def _order(assigns, roots, done):
     """Assignments needed by ``roots`` and not in ``done``, dependencies first."""
-    table = {s: e for s, e in assigns}
+    table = dict(assigns)
     index = {s: i for i, (s, _) in enumerate(assigns)}
     out = []
 
@@ -88,44 +120,179 @@ def _order(assigns, roots, done):
         done.add(sym)
         for dep in sorted(table[sym].free_symbols & table.keys(), key=index.__getitem__):
             visit(dep)
-        e = table[sym]
-        out.append(Assignment(sym, e, isinstance(e, Boolean) and not isinstance(e, sp.Expr)))
+        out.append((sym, table[sym]))
 
     for r in roots:
-        for sym in sorted(r.free_symbols & table.keys(), key=index.__getitem__):
+        for sym in sorted(sp.sympify(r).free_symbols & table.keys(), key=index.__getitem__):
             visit(sym)
     return out
 
 
-def lower(op, with_jacobians: bool) -> Lowered:
-    if not with_jacobians:
-        prog = op.program()
-        assigns, outs = _cse(prog.bindings, prog.outputs)
-        values = _order(assigns, outs, set())
-        return Lowered(op, prog.inputs, values, outs, [], [], None)
+def _frozen_map(assigns) -> dict:
+    """CSE temporary or lifted select -> its expression in spec bindings and inputs (what a
+    branch condition stands for in the spec's own terms)."""
+    full: dict = {}
+    for s, e in assigns:
+        if s.name.startswith(("_x", "_w")):
+            full[s] = e.xreplace(full)
+    return full
 
-    jp = op.jacobian_program()
-    flat_jacs = [e for jac in jp.jacobians for row in jac for e in row]
-    assigns, reduced = _cse(jp.bindings, list(jp.outputs) + flat_jacs)
-    n_out = len(jp.outputs)
-    outs, rest = reduced[:n_out], reduced[n_out:]
-    jacobians = []
-    for k, _jac in enumerate(jp.jacobians):
-        cols = len(jp.inputs[k])
-        take = n_out * cols
-        entries, rest = rest[:take], rest[take:]
-        jacobians.append([entries[i * cols : (i + 1) * cols] for i in range(n_out)])
-    done: set = set()
-    values = _order(assigns, outs, done)
-    # temps needed by more than one Jacobian are computed once, before any of them
-    needs = []
-    for jac in jacobians:
-        needs.append({a.target for a in _order(assigns, [e for row in jac for e in row], set(done))})
-    counts: dict = {}
-    for need in needs:
-        for s in need:
-            counts[s] = counts.get(s, 0) + 1
-    shared_roots = [s for s in sorted(counts, key=str) if counts[s] > 1]
-    shared = _order(assigns, shared_roots, done)
-    per_jac = [_order(assigns, [e for row in jac for e in row], done) for jac in jacobians]
-    return Lowered(op, jp.inputs, values, outs, shared, per_jac, jacobians)
+
+def _frozen(assigns) -> dict:
+    """expression -> name of every value statement, each expression written in the atoms
+    Jacobian expressions use (inputs and spec bindings: CSE temporaries and lifted selects
+    expanded), so that a Jacobian reads the value program's results instead of recomputing."""
+    full: dict = {}
+    table: dict = {}
+    for s, e in assigns:
+        e = e.xreplace(full)
+        if s.name.startswith(("_x", "_w")):  # CSE temporaries (and their divisors), lifted selects
+            full[s] = e
+        if not e.is_Atom:
+            table.setdefault(e, s)
+    return table
+
+
+class Program:
+    """One lowered build of an entry: value statements, Jacobian statements (grouped by
+    the input they differentiate), checks, flat outputs and Jacobian entries."""
+
+    def __init__(self, op, build: Build, with_jacobians: bool):
+        self.op = op
+        self.build = build
+        prog = op.program(build)
+        namer = _Namer()
+        lifted: dict = {}
+        # values (with the range assumptions, so they share subexpressions)
+        roots = list(prog.outputs) + list(prog.assumptions)
+        assigns, reduced = _cse(prog.bindings, roots, "_x")
+        assigns = _order(assigns, reduced, set())
+        assigns, reduced = _lift(assigns, reduced, namer, lifted)
+        alias: dict = {}
+        assigns, reduced = _substitute_copies(assigns, reduced, alias)
+        n_out = len(prog.outputs)
+        self.inputs = prog.inputs
+        self.notes = dict(prog.notes)
+        self.expanded = {s: e for s, e in _frozen_map(assigns).items()}
+        self.outputs = reduced[:n_out]
+        self.values = [Stmt(s, e) for s, e in _order(assigns, reduced, set())]
+        self.checks = [Check(sp.Symbol(f"_ok{i}"), c) for i, c in enumerate(reduced[n_out:])]
+        self.jacobians = None
+        self.jacobian_stmts: list = []
+        if not with_jacobians:
+            return
+        jp = op.jacobian_program(build)
+        tangent = jp.bindings[jp.n_value_bindings :]
+        flat = [e for jac in jp.jacobians for row in jac for e in row]
+        # read the value program's names (copies it dropped under what replaced them), and
+        # reuse its temporaries: their expressions are replaced by their names
+        frozen = _frozen(assigns)
+        tangent = [(s, e.xreplace(alias).xreplace(frozen)) for s, e in tangent]
+        flat = [sp.sympify(e).xreplace(alias).xreplace(frozen) for e in flat]
+        j_assigns, j_reduced = _cse(tangent, flat, "_y")
+        j_assigns = _order(j_assigns, j_reduced, {s for s, _ in assigns})
+        j_assigns, j_reduced = _lift(j_assigns, j_reduced, namer, lifted)
+        j_assigns, j_reduced = _substitute_copies(j_assigns, j_reduced, alias)
+        self.jacobians = []
+        rest = list(j_reduced)
+        for arg_syms in jp.inputs:
+            cols = len(arg_syms)
+            take, rest = rest[: n_out * cols], rest[n_out * cols :]
+            self.jacobians.append([take[i * cols : (i + 1) * cols] for i in range(n_out)])
+        # group: the input whose Jacobian alone needs a statement, "shared" if several do
+        value_syms = {s.sym for s in self.values}
+        needs = []
+        for jac in self.jacobians:
+            roots_k = [e for row in jac for e in row]
+            needs.append({s for s, _ in _order(j_assigns, roots_k, set(value_syms))})
+        for s, e in _order(j_assigns, j_reduced, set(value_syms)):
+            owners = [k for k, need in enumerate(needs) if s in need]
+            self.jacobian_stmts.append(Stmt(s, e, group=owners[0] if len(owners) == 1 else "shared"))
+
+
+def _results(op, with_jacobians):
+    res = [Result(a.name, a.shape, a.size, None) for a in op.outputs]
+    if with_jacobians:
+        res += [Result(f"d_{a.name}", (op.out_size, a.size), op.out_size * a.size, k) for k, a in enumerate(op.inputs)]
+    return res
+
+
+def _stores(prog: Program, with_jacobians):
+    stores = []
+    k = 0
+    for a in prog.op.outputs:
+        for i in range(a.size):
+            stores.append((a.name, i, prog.outputs[k]))
+            k += 1
+    jac_stores = []
+    if with_jacobians:
+        for g, (a, rows) in enumerate(zip(prog.op.inputs, prog.jacobians)):
+            entries = [e for row in rows for e in row]
+            jac_stores.append((f"d_{a.name}", g, entries))
+    return stores, jac_stores
+
+
+def _roots(stores, jac_stores):
+    roots = [e for _, _, e in stores]
+    for _, _, entries in jac_stores:
+        roots += entries
+    return roots
+
+
+def _live(roots) -> set:
+    out: set = set()
+    for r in roots:
+        out |= set(sp.sympify(r).free_symbols)
+    return out
+
+
+def _function(op, name, kind, prog: Program, fallback):
+    jac = kind == "jacobians"
+    stores, jac_stores = _stores(prog, jac)
+    items = prog.values + (prog.jacobian_stmts if jac else []) + prog.checks
+    live = _live(_roots(stores, jac_stores))
+    body = tidy(schedule(items, live), live)
+    every_arm = tidy(list(items), live)  # no branches: every select and guard evaluated as written
+    value_body = None
+    if jac:
+        live = _live([e for _, _, e in stores])
+        value_body = tidy(schedule(prog.values + prog.checks, live), live)
+    for it in walk(body + every_arm + (value_body or [])):
+        if isinstance(it, Branch) and not it.note:
+            cond = sp.sympify(it.cond).xreplace(prog.expanded)
+            it.note = str(prog.notes.get(cond, prog.notes.get(sp.Not(cond), "")))
+    return Function(
+        name=name,
+        op=op,
+        kind=kind,
+        build=prog.build,
+        inputs=list(zip(op.inputs, prog.inputs)),
+        results=_results(op, jac),
+        body=body,
+        stores=stores,
+        jacobian_stores=jac_stores,
+        value_body=value_body,
+        every_arm_body=every_arm,
+        fallback=fallback,
+    )
+
+
+def lower_entry(op, fmt) -> list[Function]:
+    """The functions of one spec entry for format ``fmt`` (see the module docstring)."""
+    fast = Build(fmt, "ordinary")
+    value = Program(op, fast, False)
+    jac = Program(op, fast, True)
+    fallback = None
+    out = []
+    if value.checks:
+        fallback = f"{op.name}__full"
+        full = Program(op, Build(fmt, "full"), True)
+        f = _function(op, fallback, "jacobians", full, None)
+        f.internal = True
+        out.append(f)
+    out.insert(0, _function(op, op.name, "value", value, fallback))
+    out.insert(1, _function(op, f"{op.name}_with_jacobians", "jacobians", jac, fallback))
+    return out
+
+
+__all__ = ["Program", "lower_entry"]

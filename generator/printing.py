@@ -1,21 +1,68 @@
-"""Printing helpers shared by every target: exact constants, names, the common printer mixin and templates."""
+"""Printing helpers shared by every target: exact constants, one naming scheme, the common
+printer mixin (the arithmetic every target prints the same way), the flat form of the
+lowered functions for targets without branches, and templates."""
 
 from __future__ import annotations
 
 import hashlib
 from fractions import Fraction
 
+import numpy as np
 import sympy as sp
+
+from .ir import Function, walk
+from .schedule import Branch, Check, Stmt
+
+SPDX = "SPDX-License-Identifier: MIT"
+
+
+def literal(value, scalar="float64") -> str:
+    """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
+    exact = (
+        Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.Float(value, 40)))
+    )
+    # round the exact value once, to the target's format (never through a double first)
+    f = float(exact) if scalar == "float64" else _round_to_float32(exact)
+    text = repr(f) if scalar == "float64" else _float32_text(f)
+    if scalar == "float64":
+        return text if ("." in text or "e" in text or "n" in text) else text + ".0"
+    return text
+
+
+def _round_to_float32(x: Fraction) -> float:
+    """Round-to-nearest-even of the exact rational x to float32 (not through a double)."""
+    import math
+
+    if x == 0:
+        return 0.0
+    sign = -1.0 if x < 0 else 1.0
+    x = abs(x)
+    e = math.floor(math.log2(x.numerator) - math.log2(x.denominator))
+    while Fraction(2) ** e > x:
+        e -= 1
+    while Fraction(2) ** (e + 1) <= x:
+        e += 1
+    e = max(e, -126)
+    ulp = Fraction(2) ** (e - 23)
+    q, r = divmod(x, ulp)
+    if r * 2 > ulp or (r * 2 == ulp and q % 2 == 1):
+        q += 1
+    return sign * float(q * ulp)
+
+
+def _float32_text(f: float) -> str:
+    """Shortest decimal that reads back as the float32 ``f``, with the C ``f`` suffix."""
+    for digits in range(1, 18):
+        text = f"{f:.{digits}g}"
+        if float(np.float32(text)) == f:
+            break
+    if "." not in text and "e" not in text and "n" not in text:
+        text += ".0"
+    return text + "f"
 
 
 def double_literal(value) -> str:
-    """The correctly rounded double of an exact constant, printed so it round-trips."""
-    if isinstance(value, sp.Rational):
-        f = float(Fraction(int(value.p), int(value.q)))
-    else:
-        f = float(sp.Float(value, 40))
-    text = repr(f)
-    return text if ("." in text or "e" in text or "n" in text) else text + ".0"
+    return literal(value, "float64")
 
 
 def quotient(e: sp.Mul):
@@ -35,11 +82,6 @@ def quotient(e: sp.Mul):
     return sp.Mul(*num), dens
 
 
-def local_name(sym: sp.Symbol) -> str:
-    """Spec bindings are `_tN` (and `_tN_dJ`); print them as `tN`, never a reserved name."""
-    return sym.name[1:] if sym.name.startswith("_t") else sym.name
-
-
 def doc_lines(op):
     """The text every target puts in front of an operation (same words everywhere)."""
     eq = f"seed eq. {op.eq}" if op.eq else "beyond the seed"
@@ -53,28 +95,43 @@ def doc_lines(op):
     ]
 
 
-def fingerprint(ops, lowered) -> str:
-    """A digest of every lowered program: the C batch library and the NumPy package that
+def fingerprint(functions) -> str:
+    """A digest of every lowered function: the C batch library and the NumPy package that
     loads it carry it, so a library built from another spec is never used."""
     h = hashlib.sha256()
-    for op in ops:
-        for jac in (False, True):
-            lw = lowered[(op.name, jac)]
-            h.update(op.name.encode())
-            for a in lw.values + lw.shared_jacobian_temps + [a for t in lw.jacobian_temps for a in t]:
-                h.update(f"{a.target}={a.expr};".encode())
-            h.update(str(lw.outputs).encode())
-            h.update(str(lw.jacobians).encode())
+    for f in functions:
+        h.update(f.name.encode())
+        for it in walk(f.body + (f.value_body or [])):
+            if isinstance(it, Stmt):
+                h.update(f"{it.sym}={it.expr};".encode())
+            else:
+                h.update(f"{type(it).__name__}({it.cond});".encode())
+        h.update(str(f.stores).encode())
+        h.update(str(f.jacobian_stores).encode())
     return h.hexdigest()[:16]
+
+
+def names(function: Function) -> dict:
+    """One naming scheme for a function's temporaries: t0, t1, ... in order of definition
+    (inputs keep their spec names, q_0 ...)."""
+    table: dict = {}
+    for it in walk((function.value_body or []) + function.body):
+        if isinstance(it, Branch):
+            for s in it.selects:
+                table.setdefault(s.sym, f"t{len(table)}")
+        elif isinstance(it, Stmt):
+            table.setdefault(it.sym, f"t{len(table)}")
+    return table
 
 
 class TargetPrinter:
     """What every target's printer does the same way (mixed in before the SymPy printer).
 
-    Exact double constants, the spec's local names, small integer powers as products,
-    negative powers as successive quotients (see :func:`quotient`), Norm as nested hypot,
-    log1p and plain relations.  A target sets the function names below and prints its own
-    where() (Piecewise) and logic.
+    Exact constants, the function's temporaries by :func:`names`, small integer powers as
+    products, negative powers as successive quotients (see :func:`quotient`), Norm as nested
+    hypot, log1p and plain relations.  A target sets the function names below and prints its
+    own select (Piecewise) and logic.  Sums and products are printed by SymPy's code printer
+    in its canonical order, so every target associates them the same way.
     """
 
     SQRT = "sqrt"
@@ -82,17 +139,19 @@ class TargetPrinter:
     HYPOT = "hypot"
     LOG1P = "log1p"
     FABS = "fabs"
+    SCALAR = "float64"
+    table: dict = {}
 
     def _print_Symbol(self, e):
-        return local_name(e)
+        return self.table.get(e, e.name)
 
     def _print_Rational(self, e):
-        return double_literal(e)
+        return literal(e, self.SCALAR)
 
     _print_Integer = _print_Float = _print_Rational
 
     def _print_Pi(self, e):
-        return double_literal(sp.pi)
+        return literal(sp.pi, self.SCALAR)
 
     def _print_Pow(self, e, rational=False):
         base, ex = e.args
@@ -100,11 +159,11 @@ class TargetPrinter:
         if ex == sp.Rational(1, 2):
             return f"{self.SQRT}({self._print(base)})"
         if ex == -sp.Rational(1, 2):
-            return f"(1.0/{self.SQRT}({self._print(base)}))"
+            return f"({self._print(sp.Integer(1))}/{self.SQRT}({self._print(base)}))"
         if ex.is_Integer and 1 <= ex <= 4:
             return "(" + "*".join([b] * int(ex)) + ")"
         if ex.is_Integer and -4 <= ex <= -1:
-            return "(1.0/(" + "*".join([b] * int(-ex)) + "))"
+            return f"({self._print(sp.Integer(1))}/(" + "*".join([b] * int(-ex)) + "))"
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
 
     def _print_Mul(self, e):
@@ -155,38 +214,46 @@ def by_group(ops) -> dict:
     return groups
 
 
-def printed_results(lw, printer, jac, dims=lambda shape: shape):
-    """(name, dims, printed flat items) of every output, then of every d_<arg> if ``jac``."""
-    op = lw.op
-    results, k = [], 0
-    for a in op.outputs:
-        results.append((a.name, dims(a.shape), [printer.doprint(lw.outputs[k + i]) for i in range(a.size)]))
-        k += a.size
-    if jac:
-        for a, rows in zip(op.inputs, lw.jacobians):
-            results.append((f"d_{a.name}", (op.out_size, a.size), [printer.doprint(e) for row in rows for e in row]))
-    return results
+# ------------------------------------------------------------- the flat form (no branches)
+def flatten(items, path=sp.true):
+    """The items as flat assignments for targets that evaluate every arm (NumPy, CasADi):
+    [("let", sym, expr) | ("check", path, cond) | ("note", None, why)].  A branch's arms are emitted one after the
+    other, each select variable assigned per arm under a fresh name and then merged with a
+    select on the branch condition; a check inside an arm applies where ``path`` (the
+    conjunction of the enclosing conditions) holds."""
+    out: list = []
+    _flatten(items, path, out, {}, iter(range(10**9)))
+    return out
 
 
-def printed_body(lw, printer, jac, element):
-    """Python statements of a lowered program: the used components of each array input,
-    unpacked as ``name = <element(arg name, index text)>``, then every temporary (those the
-    Jacobians need too when ``jac``).  ``element`` is the target's indexing, e.g. NumPy's
-    ``q[..., 0]`` or CasADi's ``q[0]``."""
-    op = lw.op
-    used = lw.free_symbols()
-    body = []
-    for a, syms in zip(op.inputs, lw.inputs):
-        if a.shape == ():
-            continue
-        for i, s in enumerate(syms):
-            if s in used:
-                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
-                body.append(f"{local_name(s)} = {element(a.name, idx)}")
-    blocks = [lw.values]
-    if jac:
-        blocks += [lw.shared_jacobian_temps] + list(lw.jacobian_temps)
-    for block in blocks:
-        for asg in block:
-            body.append(f"{local_name(asg.target)} = {printer.doprint(asg.expr)}")
-    return body
+def _flatten(items, path, out, renamed, fresh):
+    for it in items:
+        if isinstance(it, Branch):
+            cond = sp.sympify(it.cond).xreplace(renamed)
+            if it.note:
+                out.append(("note", None, it.note))
+            arms = []
+            for side, body in ((True, it.then), (False, it.other)):
+                inner = dict(renamed)
+                for s in it.selects:
+                    inner[s.sym] = sp.Symbol(f"_arm{next(fresh)}", real=True)
+                _flatten(body, sp.And(path, cond if side else sp.Not(cond)), out, inner, fresh)
+                arms.append(inner)
+            for s in it.selects:
+                a, b = arms[0][s.sym], arms[1][s.sym]
+                out.append(("let", renamed.get(s.sym, s.sym), sp.Piecewise((a, cond), (b, True))))
+        elif isinstance(it, Check):
+            out.append(("check", path, sp.sympify(it.cond).xreplace(renamed)))
+        else:
+            target = renamed.get(it.sym, it.sym) if not it.declare else it.sym
+            out.append(("let", target, sp.sympify(it.expr).xreplace(renamed)))
+    return out
+
+
+def flat_names(flat, inputs) -> dict:
+    """t0, t1, ... for the flat form's assignments, in order."""
+    table: dict = {}
+    for kind, sym, _ in flat:
+        if kind == "let" and sym not in table:
+            table[sym] = f"t{len(table)}"
+    return table

@@ -1,24 +1,26 @@
-"""Guarded scheduling for the C target: turn ``where()`` selects into ``if``/``else`` blocks.
+"""Guarded scheduling: turn ``where()`` selects into branches of the lowered form.
 
-The lowering (:mod:`generator.lower`) is one straight-line program shared by every target;
-CSE hoists temporaries out of the ``where()`` arms that use them, so printed as ``?:`` a
-branch's series polynomial, divisions and libm calls are computed even when the other
-branch is taken.  This pass reschedules one region of that program for C only:
+CSE hoists temporaries out of the ``where()`` arms that use them, so evaluated as a flat
+list a branch's series polynomial, divisions and libm calls would be computed even when the
+other branch is taken.  This pass reschedules a flat list of statements (every select at the
+top of its own statement, see :mod:`generator.lower`) into a tree:
 
-1. every ``Piecewise`` that is not the whole right-hand side of an assignment is *lifted*
-   into its own assignment; the printer prints the enclosing expression from the original
-   tree with the lifted node's name in its place, so operand order (and rounding) is
-   unchanged;
-2. for each temporary, the branch contexts it is needed in are computed; a temporary used
+1. for each statement, the branch contexts it is needed in are computed; a statement used
    only in the true (false) arm of selects on one condition *c* is local to that arm;
-3. the selects on *c* and the locals of their arms become one block
-   ``double s...; if (c) { locals; s = a; } else { locals; s = b; }``, scheduled
-   recursively (a local may itself hold selects on another condition);
-4. the items are topologically re-sorted, original order first; a condition whose block
-   would have to sit both before and after some statement is left as ``?:``.
+2. the selects on *c* and the locals of their arms become one :class:`Branch`
+   ``if (c) { locals; s = a; } else { locals; s = b; }``, scheduled recursively (a local
+   may itself hold selects on another condition); inside an arm, *c* is known, so any
+   select, guard or logic on it is decided there (no re-test);
+3. the items are topologically re-sorted, original order first; a condition whose branch
+   would have to sit both before and after some statement is left as a select, which
+   every target can print (``?:``, ``np.where``, ``if_else``).
 
-Only the order in which independent assignments run changes, and whether one runs at
-all: every value is computed by the same operations in the same order, bit for bit.
+A :class:`Check` (a range assumption of the ordinary program) is scheduled like a statement
+that nobody reads: it sits in the innermost arm that holds everything it reads, so an
+assumption about values only one arm uses is tested only when that arm is taken.
+
+Only the order in which independent statements run changes, and whether one runs at all:
+every value is computed by the same operations in the same order, bit for bit.
 """
 
 from __future__ import annotations
@@ -27,130 +29,204 @@ import heapq
 from dataclasses import dataclass, field
 
 import sympy as sp
+from sympy.logic.boolalg import Boolean
 
 
 @dataclass
 class Stmt:
+    """``sym = expr``; ``group`` is the optional output it belongs to (None: always)."""
+
     sym: sp.Symbol
     expr: object
-    ctype: str = "double"
-    declare: bool = True  # False: assign to a variable declared in front of its block
+    declare: bool = True  # False: assigns a variable declared in front of its branch
+    group: object = None
+
+    @property
+    def is_bool(self) -> bool:
+        return isinstance(self.expr, Boolean) and not isinstance(self.expr, sp.Expr)
 
 
 @dataclass
-class Block:
+class Check:
+    """Range assumption ``cond``: where it fails, the function falls back to its full program."""
+
+    sym: sp.Symbol  # a name for scheduling only
     cond: object
-    selects: list  # Stmt of the selects (declared in front of the block)
+    group: object = None
+
+
+@dataclass
+class Branch:
+    cond: object
+    selects: list  # Stmt of the selects (their variables are declared in front of the branch)
     then: list = field(default_factory=list)  # scheduled items
     other: list = field(default_factory=list)
+    note: str = ""  # which singular set or range it handles (the spec's where(..., why=))
 
 
-def _is_select(e):
+def is_select(e) -> bool:
     return isinstance(e, sp.Piecewise) and len(e.args) == 2 and e.args[1].cond == sp.true
 
 
-class Lifter:
-    """Names every non-top-level Piecewise of a function (one name per distinct node)."""
-
-    def __init__(self, prefix, taken):
-        self.names: dict = {}
-        self.prefix = prefix
-        self.taken = taken
-
-    def lift(self, expr, top=True):
-        """Piecewise nodes inside ``expr`` not yet named, innermost first, as new Stmts."""
-        new = []
-
-        def visit(e, is_top):
-            if not isinstance(e, sp.Basic) or e.is_Atom:
-                return
-            if isinstance(e, sp.Piecewise) and not is_top and e in self.names:
-                return
-            for a in e.args:
-                visit(a, False)
-            if isinstance(e, sp.Piecewise) and not is_top:
-                name = f"{self.prefix}{len(self.names)}"
-                assert name not in self.taken, name
-                s = sp.Symbol(name)
-                self.names[e] = s
-                new.append(Stmt(s, e))
-
-        visit(expr, top)
-        return new
+def _refs(item) -> set:
+    e = item.cond if isinstance(item, Check) else item.expr
+    return set(sp.sympify(e).free_symbols)
 
 
-def refs(e, lifted, own=False):
-    """Symbols ``e`` reads, a lifted Piecewise counting as its name (``own``: except ``e``)."""
-    out = set()
+def _arm_refs(item):
+    """(unconditional refs, refs of the true arm only, refs of the false arm only, cond)."""
+    if isinstance(item, Stmt) and is_select(item.expr):
+        (a, c), (b, _) = item.expr.args
+        ra, rb, rc = set(a.free_symbols), set(b.free_symbols), set(c.free_symbols)
+        both = ra & rb
+        return rc | both, ra - both, rb - both, c
+    return _refs(item), set(), set(), None
 
-    def visit(x, top=False):
-        if isinstance(x, sp.Symbol):
-            out.add(x)
-            return
-        if not isinstance(x, sp.Basic) or x.is_Atom:
-            return
-        if isinstance(x, sp.Piecewise) and x in lifted and not (top and own):
-            out.add(lifted[x])
-            return
-        for a in x.args:
-            visit(a)
 
-    visit(e, True)
+def decide(expr, known):
+    """``expr`` with every condition in ``known`` (condition -> bool) replaced by its value,
+    so that selects, guards and logic on a condition the enclosing branch decided vanish."""
+    if not known:
+        return expr
+    repl: dict = {}
+
+    def learn(c, v):
+        repl[c] = sp.true if v else sp.false
+        if isinstance(c, sp.Not):
+            learn(c.args[0], not v)
+        else:
+            repl[sp.Not(c)] = sp.false if v else sp.true
+        if (isinstance(c, sp.And) and v) or (isinstance(c, sp.Or) and not v):
+            for a in c.args:  # every part of a true conjunction (false disjunction) is known
+                learn(a, v)
+
+    for c, v in known.items():
+        learn(c, v)
+    return sp.sympify(expr).xreplace(repl)
+
+
+def _closure(known, bool_defs):
+    """``known`` plus every boolean temporary whose definition it decides."""
+    known = dict(known)
+    changed = True
+    while changed:
+        changed = False
+        for sym, e in bool_defs.items():
+            if sym in known:
+                continue
+            v = decide(e, known)
+            if v is sp.true or v is sp.false:
+                known[sym] = v is sp.true
+                changed = True
+    return known
+
+
+def _decided(item, known):
+    if isinstance(item, Check):
+        return Check(item.sym, decide(item.cond, known), item.group)
+    return Stmt(item.sym, decide(item.expr, known), item.declare, item.group)
+
+
+def _propagate_copies(items):
+    """Statements a decision turned into ``a = b`` (b a symbol or number) are dropped and b
+    read in their place (only locals: a select variable is assigned, never substituted)."""
+    alias: dict = {}
+    out = []
+    for it in items:
+        if alias:
+            it = (
+                Check(it.sym, sp.sympify(it.cond).xreplace(alias), it.group)
+                if isinstance(it, Check)
+                else Stmt(it.sym, sp.sympify(it.expr).xreplace(alias), it.declare, it.group)
+            )
+        if isinstance(it, Stmt) and it.declare and sp.sympify(it.expr).is_Atom:
+            alias[it.sym] = it.expr
+            continue
+        out.append(it)
     return out
 
 
-def stmt_refs(stmt, lifted):
-    """Everything ``stmt`` reads."""
-    uncond, ra, rb, _ = _arm_refs(stmt, lifted)
-    return uncond | ra | rb
-
-
-def _arm_refs(stmt, lifted):
-    """(unconditional refs, refs of the true arm only, refs of the false arm only, cond)."""
-    e = stmt.expr
-    own = lifted.get(e, stmt.sym) == stmt.sym
-    if _is_select(e) and own:
-        (a, c), (b, _) = e.args
-        ra, rb, rc = refs(a, lifted), refs(b, lifted), refs(c, lifted)
-        both = ra & rb
-        return rc | both, ra - both, rb - both, c
-    return refs(e, lifted, own), set(), set(), None
-
-
-def _known(stmt, known, lifted):
-    """``stmt`` with a select on a condition known inside this block replaced by its arm."""
-    e = stmt.expr
-    if _is_select(e) and lifted.get(e, stmt.sym) == stmt.sym and e.args[0].cond in known:
-        arm = e.args[0][0] if known[e.args[0].cond] else e.args[1][0]
-        return Stmt(stmt.sym, arm, stmt.ctype, stmt.declare)
-    return stmt
-
-
-def schedule(stmts, live_out, lifted, known=None):
-    """Items (Stmt or Block) computing what ``live_out`` needs from ``stmts`` (in order);
-    ``known`` maps the conditions of the enclosing blocks to their value there."""
-    known = known or {}
-    stmts = [_known(s, known, lifted) for s in stmts]
-    info = {s.sym: _arm_refs(s, lifted) for s in stmts}
-    # a statement that only fed a select now known to take the other arm is not needed
+def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  # noqa: C901
+    """Items (Stmt, Check or Branch) computing what ``live_out`` needs from ``items`` (in
+    order), and every Check whose inputs are computed; ``known`` maps the conditions of the
+    enclosing branches to their value there.  ``decide_known=False`` keeps every select and
+    guard as written: the tree for targets that evaluate both arms of every branch, where a
+    guard decided away would expose the unguarded argument to the arm not taken."""
+    if bool_defs is None:
+        bool_defs = {it.sym: it.expr for it in items if isinstance(it, Stmt) and it.is_bool}
+    known = _closure(known or {}, bool_defs) if decide_known else {}
+    items = [_decided(s, known) for s in items]
+    if known:
+        items = _propagate_copies(items)
+    items = [s for s in items if not (isinstance(s, Check) and s.cond is sp.true)]
+    info = {s.sym: _arm_refs(s) for s in items}
+    # a statement that only fed a select now decided the other way is not needed
     needed = set(live_out)
-    for s in reversed(stmts):
-        if s.sym in needed:
+    for s in reversed(items):
+        if isinstance(s, Check) or s.sym in needed:
             uncond, ra, rb, _ = info[s.sym]
             needed |= uncond | ra | rb
-    stmts = [s for s in stmts if s.sym in needed]
-    order = {s.sym: i for i, s in enumerate(stmts)}
-    bad: set = set()  # conditions left as ?:
+    items = [s for s in items if isinstance(s, Check) or s.sym in needed]
+    order: dict = {}
+    for i, s in enumerate(items):
+        if isinstance(s, Check):  # as early as it can run: right after what it reads
+            order[s.sym] = max([order[r] for r in info[s.sym][0] if r in order], default=-1) + 0.5
+        else:
+            order[s.sym] = i
+    bad: set = set()  # conditions left as selects
     while True:
-        items = _try(stmts, live_out, info, order, lifted, bad, known)
-        if isinstance(items, list):
-            return items
-        bad |= items
+        out = _try(items, live_out, info, order, bad, known, bool_defs, decide_known)
+        if isinstance(out, list):
+            return _fuse_select_copies(out)
+        bad |= out
 
 
-def _try(stmts, live_out, info, order, lifted, bad, known):
+def _homes(items, live_out, info, bad):
+    """Where each item must run: None (this level) or (condition, arm).
+
+    A Check runs in the one arm that holds the statements it reads (following those only
+    checks read to what they read), and what only checks read runs with them; a Check
+    whose reads are not in one arm runs here, and then so does everything it reads."""
+    forced: set = set()
+    while True:
+        home = _statement_homes(items, live_out | forced, info, bad)
+        free = {s.sym for s in items if isinstance(s, Stmt) and home.get(s.sym, "free") == "free"}
+        claimed: dict = {}
+        now = set(forced)
+        for s in items:
+            if not isinstance(s, Check):
+                continue
+            mine, arms, todo = set(), set(), list(info[s.sym][0])
+            while todo:
+                r = todo.pop()
+                if r in free and r not in mine:
+                    mine.add(r)
+                    todo += list(info[r][0] | info[r][1] | info[r][2])
+                elif r in home and r not in free:
+                    arms.add(home[r])
+            h = arms.pop() if len(arms) == 1 else None
+            home[s.sym] = h
+            for r in mine:
+                claimed.setdefault(r, set()).add(h)
+            if h is None:
+                now |= {r for r in info[s.sym][0] if r in home}
+        for r, hs in claimed.items():
+            home[r] = hs.pop() if len(hs) == 1 else None
+            if home[r] is None:
+                now.add(r)
+        for r in free - set(claimed):
+            home[r] = None
+        if now == forced:
+            return home
+        forced = now
+
+
+def _statement_homes(items, live, info, bad):
+    """Homes from the statements' readers; "free" for what only checks read."""
     users: dict = {}
-    for s in stmts:
+    for s in items:
+        if isinstance(s, Check):
+            continue
         uncond, ra, rb, c = info[s.sym]
         for r in uncond:
             users.setdefault(r, []).append((s.sym, None))
@@ -158,61 +234,121 @@ def _try(stmts, live_out, info, order, lifted, bad, known):
             users.setdefault(r, []).append((s.sym, (c, True) if c not in bad else None))
         for r in rb:
             users.setdefault(r, []).append((s.sym, (c, False) if c not in bad else None))
-    home = {}
-    for s in reversed(stmts):
+    home: dict = {}
+    for s in reversed(items):
+        if isinstance(s, Check):
+            continue
         ctx = set()
-        if s.sym in live_out:
+        if s.sym in live:
             ctx.add(None)
         for u, arm in users.get(s.sym, ()):
             hu = home[u]
+            if hu == "free":
+                continue
             ctx.add(hu if hu is not None else arm)
-        home[s.sym] = ctx.pop() if len(ctx) == 1 else None
-    # blocks: conditions with selects at this level and at least one local
+        home[s.sym] = "free" if not ctx else (ctx.pop() if len(ctx) == 1 else None)
+    return home
+
+
+def _fuse_select_copies(items):
+    """In each arm, a select variable assigned from the select variable of a branch just
+    inside it (``s = t``) is assigned directly there: no copy chains."""
+    for it in items:
+        if not isinstance(it, Branch):
+            continue
+        for arm in (it.then, it.other):
+            arm[:] = _fuse_select_copies(arm)
+            inner = {s.sym: b for b in arm if isinstance(b, Branch) for s in b.selects}
+            reads: dict = {}
+            for x in walk_items(arm):
+                e = x.expr if isinstance(x, Stmt) else x.cond
+                for r in sp.sympify(e).free_symbols:
+                    reads[r] = reads.get(r, 0) + 1
+            keep = []
+            for x in arm:
+                if (
+                    isinstance(x, Stmt)
+                    and not x.declare
+                    and isinstance(x.expr, sp.Symbol)
+                    and x.expr in inner
+                    and reads.get(x.expr, 0) == 1
+                ):
+                    _rename(inner[x.expr], x.expr, x.sym)
+                    continue
+                keep.append(x)
+            arm[:] = keep
+    return items
+
+
+def walk_items(items):
+    for it in items:
+        yield it
+        if isinstance(it, Branch):
+            yield from walk_items(it.then)
+            yield from walk_items(it.other)
+
+
+def _rename(branch, old, new):
+    for s in branch.selects:
+        if s.sym == old:
+            s.sym = new
+            s.declare = False  # declared in front of the enclosing branch already
+    for arm in (branch.then, branch.other):
+        for x in arm:
+            if isinstance(x, Stmt) and not x.declare and x.sym == old:
+                x.sym = new
+            elif isinstance(x, Branch):
+                _rename(x, old, new)
+
+
+def _try(items, live_out, info, order, bad, known, bool_defs, decide_known):
+    home = _homes(items, live_out, info, bad)
+    # branches: conditions with selects at this level and at least one local
     has_local = {h[0] for h in home.values() if h is not None}
-    blocks = {}
-    for s in stmts:
+    branches: dict = {}
+    for s in items:
         c = info[s.sym][3]
         if home[s.sym] is None and c is not None and c in has_local:
-            blocks.setdefault(c, Block(c, []))
-            blocks[c].selects.append(s)
+            branches.setdefault(c, Branch(c, []))
+            branches[c].selects.append(s)
     member = {}
-    for c, blk in blocks.items():
+    for c, blk in branches.items():
         for s in blk.selects:
             member[s.sym] = c
-    for s in stmts:
+    for s in items:
         h = home[s.sym]
         if h is not None:
             member[s.sym] = h[0]
-    # every local's condition must have a block here (its selects are at this level)
-    orphans = {m for m in member.values() if m not in blocks}
+    # every local's condition must have a branch here (its selects are at this level)
+    orphans = {m for m in member.values() if m not in branches}
     if orphans:
         return orphans
-    # items: statements of this level and blocks, each with what it defines and reads
-    items = []  # (priority, item, defs, reads)
-    for s in stmts:
+    # items of this level and branches, each with what it defines and reads
+    entries = []  # (priority, item, defs, reads)
+    for s in items:
         if s.sym not in member:
             uncond, ra, rb, c = info[s.sym]
-            items.append((order[s.sym], s, {s.sym}, uncond | ra | rb))
-    for c, blk in blocks.items():
-        mem = [s for s in stmts if member.get(s.sym) == c]
+            entries.append((order[s.sym], s, {s.sym}, uncond | ra | rb))
+    for c, blk in branches.items():
+        mem = [s for s in items if member.get(s.sym) == c]
         defs = {s.sym for s in mem}
-        reads = set(refs(c, lifted))
+        reads = set(c.free_symbols)
         for s in mem:
             uncond, ra, rb, _ = info[s.sym]
             reads |= uncond | ra | rb
-        items.append((min(order[s.sym] for s in blk.selects), blk, defs, reads - defs))
+        entries.append((min(order[s.sym] for s in blk.selects), blk, defs, reads - defs))
     # topological sort, original order first
     definer = {}
-    for k, (_, _, defs, _) in enumerate(items):
+    for k, (_, _, defs, _) in enumerate(entries):
         for d in defs:
             definer[d] = k
-    deps = [{definer[r] for r in reads if r in definer} for (_, _, _, reads) in items]
+    deps = [{definer[r] for r in reads if r in definer} for (_, _, _, reads) in entries]
     waiting = [len(d) for d in deps]
     rdeps: dict = {}
     for k, d in enumerate(deps):
         for j in d:
             rdeps.setdefault(j, []).append(k)
-    heap = [(items[k][0], k) for k in range(len(items)) if waiting[k] == 0]
+    heap = [(entries[k][0], k) for k in range(len(entries)) if waiting[k] == 0]
     heapq.heapify(heap)
     out = []
     while heap:
@@ -221,26 +357,91 @@ def _try(stmts, live_out, info, order, lifted, bad, known):
         for j in rdeps.get(k, ()):
             waiting[j] -= 1
             if waiting[j] == 0:
-                heapq.heappush(heap, (items[j][0], j))
-    if len(out) < len(items):
-        stuck = {items[k][1].cond for k in range(len(items)) if waiting[k] and isinstance(items[k][1], Block)}
-        assert stuck, "cycle without a block"
+                heapq.heappush(heap, (entries[j][0], j))
+    if len(out) < len(entries):
+        stuck = {entries[k][1].cond for k in range(len(entries)) if waiting[k] and isinstance(entries[k][1], Branch)}
+        assert stuck, "cycle without a branch"
         return stuck
     result = []
     for k in out:
-        item = items[k][1]
-        if isinstance(item, Block):
+        item = entries[k][1]
+        if isinstance(item, Branch):
             c = item.cond
             sel = {s.sym for s in item.selects}
             for side, arm in ((True, 0), (False, 1)):
-                local = [s for s in stmts if home[s.sym] == (c, side)]
-                assigns = [Stmt(s.sym, s.expr.args[arm][0], s.ctype, declare=False) for s in item.selects]
+                local = [s for s in items if home[s.sym] == (c, side)]
+                assigns = [Stmt(s.sym, s.expr.args[arm][0], False, s.group) for s in item.selects]
                 inner = dict(known)
                 inner[c] = side
-                body = schedule(local + assigns, sel, lifted, inner)
+                # in the original (dependency) order: a select may be read by its own arm's locals
+                arm_items = sorted(local + assigns, key=lambda x: order[x.sym])
+                body = schedule(arm_items, sel, inner, bool_defs, decide_known)
                 if side:
                     item.then = body
                 else:
                     item.other = body
         result.append(item)
     return result
+
+
+def tidy(items, live_out):
+    """After scheduling: a statement that repeats one computed before it (in its own or an
+    enclosing arm) reads that one instead, and what nothing reads is dropped.  Decisions
+    inside arms make such repeats (a guard decided to its argument turns |guard(v)|^2 into
+    |v|^2, computed above already)."""
+    items = _number(items, {}, {}, set(live_out))
+    _prune(items, set(live_out))
+    return items
+
+
+def _number(items, seen, alias, keep):
+    """Value numbering over the tree: ``seen`` maps an expression to the symbol holding it."""
+    seen = dict(seen)
+    out = []
+    for it in items:
+        if isinstance(it, Branch):
+            it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
+            it.then = _number(it.then, seen, dict(alias), keep)
+            it.other = _number(it.other, seen, dict(alias), keep)
+            out.append(it)
+            continue
+        if isinstance(it, Check):
+            it.cond = sp.sympify(it.cond).xreplace(alias) if alias else it.cond
+            out.append(it)
+            continue
+        e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
+        it.expr = e
+        if it.declare and e in seen and it.sym not in keep:  # (what outputs read keeps its name)
+            alias[it.sym] = seen[e]
+            continue
+        if it.declare:
+            seen[e] = it.sym
+        out.append(it)
+    return out
+
+
+def _prune(items, live):
+    """Remove statements nothing reads (a select variable is read if the code after its
+    branch reads it); returns what ``items`` read from outside."""
+    for k in range(len(items) - 1, -1, -1):
+        it = items[k]
+        if isinstance(it, Branch):
+            wanted = {s.sym for s in it.selects} & live
+            it.selects = [s for s in it.selects if s.sym in wanted or not s.declare]
+            inner = set(live) | wanted
+            reads_then = _prune(it.then, inner)
+            reads_other = _prune(it.other, inner)
+            live |= reads_then | reads_other | set(sp.sympify(it.cond).free_symbols)
+            if not it.then and not it.other:
+                del items[k]
+            continue
+        if isinstance(it, Check):
+            live |= set(sp.sympify(it.cond).free_symbols)
+            continue
+        if it.sym not in live:
+            del items[k]
+            continue
+        if it.declare:
+            live.discard(it.sym)
+        live |= set(sp.sympify(it.expr).free_symbols)
+    return live

@@ -83,6 +83,11 @@ def test_generated_code_style():
         assert text.startswith(f'"""quatspec.casadi.{group}: GENERATED') and "DO NOT EDIT" in text.splitlines()[0]
         assert f"spec/{group}.py" in text.splitlines()[0]
         code = re.sub(r'"""(?:.|\n)*?"""', "", text)
+        # the one branch allowed is on the argument kind, not on a value: MX arguments become
+        # one call of the cached SX Function (and it is there in every function)
+        dispatch = re.compile(r"^    if kind is ca\.MX:.*\n        return call\(.*\n", re.M)
+        assert len(dispatch.findall(code)) == code.count("\ndef ")
+        code = dispatch.sub("", code)
         for bad in (
             r"\.sym\(",
             r"\bSX\(",

@@ -1,263 +1,316 @@
-"""C99 target: one header and one source, libm only, no allocation, no globals."""
+"""C99 target: one header and one source, libm only, no allocation, no globals.
+
+The lowered form prints as it is: statements as ``const`` locals, branches as if/else,
+checks as an early call of the entry's full-range fallback, optional Jacobians behind
+``d_<arg> != NULL`` tests.  One renderer serves every C scalar type (see ``CTarget``).
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...printing import TargetPrinter, doc_lines, double_literal, fingerprint, local_name, template_env
-from ...target import CBuild, Check, Target
-from .schedule import Lifter, Stmt, refs, schedule, stmt_refs
+from ...ir import Function
+from ...printing import SPDX, TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
+from ...schedule import Branch, Check, Stmt
+from ...target import CBuild, Target
+from ...target import Check as TargetCheck
 
 NAME = "c"
 OUT_DIR = "c"
-PREFIX = "qs_"
 
 
-class Printer(TargetPrinter, C99CodePrinter):
-    """C99 printer: where() as ?: (and if/else blocks, see schedule.py), C logic."""
+@dataclass(frozen=True)
+class CFlavour:
+    """What differs between C targets of different scalar types."""
 
-    def _print_Add(self, e, order=None):
-        # 2*a + 2*b + 2*c -> 2*(a + b + c): exact (doubling commutes with rounding) as long
-        # as no term is subnormal or overflows
-        split = [t.as_coeff_Mul() for t in e.args]
-        c = split[0][0]
-        if (
-            len(split) > 1
-            and c.is_Rational
-            and abs(c) == 2
-            and all(k == c for k, _ in split)
-            and all(not f.is_Number for _, f in split)
-        ):
-            return f"{double_literal(c)}*({self._print(sp.Add(*[f for _, f in split]))})"
-        return super()._print_Add(e, order)
-
-    lifted: dict = {}
-    _top = None
-
-    def stmt_expr(self, stmt):
-        """``stmt``'s right-hand side, lifted Piecewise nodes other than itself by name."""
-        own = self.lifted.get(stmt.expr, stmt.sym) == stmt.sym
-        self._top = stmt.expr if own else None
-        try:
-            return self.doprint(stmt.expr)
-        finally:
-            self._top = None
-
-    def _print_Piecewise(self, e):
-        if e is not self._top and e in self.lifted:
-            return local_name(self.lifted[e])
-        (a, cond), (b, _) = e.args
-        return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
-
-    def _print_And(self, e):
-        return "(" + " && ".join(self._print(a) for a in e.args) + ")"
-
-    def _print_Or(self, e):
-        return "(" + " || ".join(self._print(a) for a in e.args) + ")"
-
-    def _print_Not(self, e):
-        return f"(!{self._print(e.args[0])})"
+    scalar: str  # "float64" or "float32"
+    ctype: str  # "double" or "float"
+    prefix: str  # "qs_" or "qsf_"
+    header: str  # "quatspec" or "quatspecf" (file stem)
+    suffix: str  # libm suffix: "" or "f"
 
 
-def _signature(op, jac: bool):
+DOUBLE = CFlavour("float64", "double", "qs_", "quatspec", "")
+
+
+def printer_for(flavour: CFlavour):
+    class Printer(TargetPrinter, C99CodePrinter):
+        """C99 printer: selects as ?:, C logic, libm names of the scalar type."""
+
+        SQRT, POW, HYPOT, LOG1P, FABS = (f"{n}{flavour.suffix}" for n in ("sqrt", "pow", "hypot", "log1p", "fabs"))
+        SCALAR = flavour.scalar
+
+        def _print_Piecewise(self, e):
+            (a, cond), (b, _) = e.args
+            return f"(({self._print(cond)}) ? ({self._print(a)}) : ({self._print(b)}))"
+
+        def _print_And(self, e):
+            return "(" + " && ".join(self._print(a) for a in e.args) + ")"
+
+        def _print_Or(self, e):
+            return "(" + " || ".join(self._print(a) for a in e.args) + ")"
+
+        def _print_Not(self, e):
+            return f"(!{self._print(e.args[0])})"
+
+        def _print_BooleanTrue(self, e):
+            return "1"
+
+        def _print_BooleanFalse(self, e):
+            return "0"
+
+        def _print_Function(self, e):
+            known = {"sin", "cos", "exp", "log", "atan2", "asin", "acos", "atan"}
+            if e.func.__name__ not in known:
+                raise NotImplementedError(f"C printer: no rendering for {e.func.__name__}")
+            return f"{e.func.__name__}{flavour.suffix}(" + ", ".join(self._print(a) for a in e.args) + ")"
+
+        _print_sin = _print_cos = _print_exp = _print_log = _print_atan2 = _print_Function
+        _print_asin = _print_acos = _print_atan = _print_Function
+
+    return Printer({"strict": False})
+
+
+def c_name(f: Function, flavour: CFlavour) -> str:
+    if f.internal:  # the full-range fallback: file-local
+        return f"{flavour.prefix}_{f.name.replace('__full', '_full')}"
+    return f"{flavour.prefix}{f.name}"
+
+
+def signature(f: Function, flavour: CFlavour) -> str:
+    t = flavour.ctype
     parts = []
-    for a in op.inputs:
-        parts.append(f"double {a.name}" if a.shape == () else f"const double {a.name}[{a.size}]")
-    for a in op.outputs:
-        parts.append(f"double *{a.name}" if a.shape == () else f"double {a.name}[{a.size}]")
-    if jac:
-        parts += [f"double *d_{a.name}" for a in op.inputs]
-    suffix = "_with_jacobians" if jac else ""
-    return f"void {PREFIX}{op.name}{suffix}({', '.join(parts)})"
-
-
-def _batch(op, jac: bool):
-    """Signature and loop-body call of qs_<op>[_with_jacobians]_batch."""
-    parts, args = ["size_t n"], []
-    for a in op.inputs:
-        parts.append(f"const double *{a.name}")
-        args.append(f"{a.name}[i]" if a.shape == () else f"{a.name} + {a.size}*i")
-    for a in op.outputs:
-        parts.append(f"double *{a.name}")
-        args.append(f"{a.name} + i" if a.shape == () else f"{a.name} + {a.size}*i")
-    if jac:
-        for a in op.inputs:
-            parts.append(f"double *d_{a.name}")
-            args.append(f"d_{a.name} + {op.out_size * a.size}*i")
-    suffix = "_with_jacobians" if jac else ""
-    return (
-        f"void {PREFIX}{op.name}{suffix}_batch({', '.join(parts)})",
-        f"{PREFIX}{op.name}{suffix}({', '.join(args)})",
-    )
-
-
-def _emit(items, printer, indent, lines):
-    for it in items:
-        if isinstance(it, Stmt):
-            rhs = printer.stmt_expr(it)
-            if it.declare:
-                lines.append(f"{indent}const {it.ctype} {local_name(it.sym)} = {rhs};")
-            else:
-                lines.append(f"{indent}{local_name(it.sym)} = {rhs};")
-            continue
-        for ctype in ("int", "double"):
-            names = [local_name(s.sym) for s in it.selects if s.ctype == ctype]
-            if names:
-                lines.append(f"{indent}{ctype} {', '.join(names)};")
-        lines.append(f"{indent}if ({printer.doprint(it.cond)}) {{")
-        _emit(it.then, printer, indent + "    ", lines)
-        lines.append(f"{indent}}} else {{")
-        _emit(it.other, printer, indent + "    ", lines)
-        lines.append(f"{indent}}}")
-
-
-def _body(lw, printer):
-    """The function body: loads, guarded value region, Jacobians, then the outputs.
-
-    Each region (values, shared Jacobian temps, each input's Jacobian) is scheduled by
-    :func:`.schedule.schedule`, so work a ``where()`` arm alone needs sits in an ``if``.
-    """
-    op = lw.op
-    used = lw.free_symbols()
-    lines = []
-    for a, syms in zip(op.inputs, lw.inputs):
-        if a.shape != ():
-            for i, s in enumerate(syms):
-                if s in used:
-                    lines.append(f"const double {local_name(s)} = {a.name}[{i}];")
-        elif syms[0] not in used:
-            lines.append(f"(void){a.name};")
-    taken = {local_name(s) for s in used}
-    taken |= {local_name(a.target) for a in lw.values + lw.shared_jacobian_temps}
-    taken |= {local_name(a.target) for temps in lw.jacobian_temps for a in temps}
-    lifter = Lifter("w", taken)
-    printer.lifted = lifter.names
-
-    def stmts_of(assigns, roots):
-        stmts = []
-        for asg in assigns:
-            stmts += lifter.lift(asg.expr)
-            stmts.append(Stmt(asg.target, asg.expr, "int" if asg.is_bool else "double"))
-        for e in roots:
-            stmts += lifter.lift(e, top=False)
-        return stmts
-
-    # One input: its Jacobian is wanted exactly when anything beyond the value is, so the
-    # whole function is one region (a select's arm then holds its value and Jacobian work
-    # together) behind a values-only fast path for d == NULL.  Several inputs: values,
-    # shared Jacobian temps and each input's Jacobian are separate regions, so a NULL
-    # d_<arg> still skips that input's work.
-    merge = lw.jacobians is not None and len(op.inputs) == 1
-    value_stmts = stmts_of(lw.values, lw.outputs)
-    regions = [(value_stmts, list(lw.outputs))]
-    per_input = []
-    if lw.jacobians is not None:
-        shared = stmts_of(lw.shared_jacobian_temps, [])
-        for temps, jac in zip(lw.jacobian_temps, lw.jacobians):
-            entries = [e for row in jac for e in row]
-            per_input.append((stmts_of(temps, entries), entries))
-        if not merge:
-            regions.append((shared, []))
-            regions += per_input
+    for a, _ in f.inputs:
+        parts.append(f"{t} {a.name}" if a.shape == () else f"const {t} {a.name}[{a.size}]")
+    for r in f.results:
+        if r.group is None:
+            parts.append(f"{t} *{r.name}" if r.shape == () else f"{t} {r.name}[{r.size}]")
         else:
-            allst = value_stmts + shared + [st for sts, _ in per_input for st in sts]
-            regions = [(allst, list(lw.outputs) + [e for _, ents in per_input for e in ents])]
-    # what each region must leave behind: what its own roots and every later region read
-    scheduled = []
-    later = set()
-    for stmts, roots in reversed(regions):
-        live = set(later)
-        for e in roots:
-            live |= refs(e, lifter.names)
-        scheduled.append(schedule(stmts, live, lifter.names))
-        later = live | set().union(*(stmt_refs(st, lifter.names) for st in stmts))
-    scheduled.reverse()
-
-    def root(e):
-        return printer.stmt_expr(Stmt(None, e))
-
-    out_lines = []
-    k = 0
-    for a in op.outputs:
-        for i in range(a.size):
-            lhs = f"*{a.name}" if a.shape == () else f"{a.name}[{i}]"
-            out_lines.append(f"{lhs} = {root(lw.outputs[k])};")
-            k += 1
-    if lw.jacobians is None:
-        _emit(scheduled[0], printer, "", lines)
-        return lines + out_lines
-    if merge:
-        no_jac = " && ".join(f"d_{a.name} == NULL" for a in op.inputs)
-        lines.append(f"if ({no_jac}) {{")
-        _emit(
-            schedule(value_stmts, set().union(*(refs(e, lifter.names) for e in lw.outputs)), lifter.names),
-            printer,
-            "    ",
-            lines,
-        )
-        lines += ["    " + ln for ln in out_lines] + ["    return;", "}"]
-        _emit(scheduled[0], printer, "", lines)
-        for a, jac in zip(op.inputs, lw.jacobians):
-            lines.append(f"if (d_{a.name} != NULL) {{")
-            cols = a.size
-            for i, row in enumerate(jac):
-                for j, entry in enumerate(row):
-                    lines.append(f"    d_{a.name}[{i * cols + j}] = {root(entry)};")
-            lines.append("}")
-        return lines + out_lines
-    _emit(scheduled[0], printer, "", lines)
-    any_jac = " || ".join(f"d_{a.name} != NULL" for a in op.inputs)
-    jac_lines = []
-    _emit(scheduled[1], printer, "    ", jac_lines)
-    for a, items, jac in zip(op.inputs, scheduled[2:], lw.jacobians):
-        jac_lines.append(f"    if (d_{a.name} != NULL) {{")
-        _emit(items, printer, "        ", jac_lines)
-        cols = a.size
-        for i, row in enumerate(jac):
-            for j, entry in enumerate(row):
-                jac_lines.append(f"        d_{a.name}[{i * cols + j}] = {root(entry)};")
-        jac_lines.append("    }")
-    # Jacobians are written before the outputs so that outputs may alias inputs
-    return lines + [f"if ({any_jac}) {{"] + jac_lines + ["}"] + out_lines
+            parts.append(f"{t} *{r.name}")
+    static = "static " if f.internal else ""
+    return f"{static}void {c_name(f, flavour)}({', '.join(parts)})"
 
 
-def render(ops, lowered, conventions):
+class _Body:
+    """Prints one function's lowered body."""
+
+    def __init__(self, f: Function, flavour: CFlavour, printer, fallback_call):
+        self.f = f
+        self.flavour = flavour
+        self.p = printer
+        self.fallback_call = fallback_call
+        self.lines: list = []
+
+    def expr(self, e) -> str:
+        return self.p.doprint(e)
+
+    def name(self, sym) -> str:
+        return self.p.table[sym]
+
+    def ctype(self, stmt: Stmt) -> str:
+        return "int" if stmt.is_bool else self.flavour.ctype
+
+    def items(self, items, ind):
+        checks: list = []
+        for k, it in enumerate(items):
+            if isinstance(it, Check):
+                checks.append(it.cond)
+                if k + 1 == len(items) or not isinstance(items[k + 1], Check):
+                    cond = " && ".join(self.expr(c) for c in checks)
+                    # outside the range the ordinary program is written for: the full one
+                    self.lines.append(f"{ind}if (!({cond})) {{")
+                    self.lines.append(f"{ind}    {self.fallback_call};")
+                    self.lines.append(f"{ind}    return;")
+                    self.lines.append(f"{ind}}}")
+                    checks = []
+            elif isinstance(it, Branch):
+                for ctype in ("int", self.flavour.ctype):
+                    declared = [self.name(s.sym) for s in it.selects if s.declare and self.ctype(s) == ctype]
+                    if declared:
+                        self.lines.append(f"{ind}{ctype} {', '.join(declared)};")
+                if it.note:
+                    self.lines.append(f"{ind}/* {it.note} */")
+                self.lines.append(f"{ind}if ({self.expr(it.cond)}) {{")
+                self.items(it.then, ind + "    ")
+                self.lines.append(f"{ind}}} else {{")
+                self.items(it.other, ind + "    ")
+                self.lines.append(f"{ind}}}")
+            elif it.declare:
+                self.lines.append(f"{ind}const {self.ctype(it)} {self.name(it.sym)} = {self.expr(it.expr)};")
+            else:
+                self.lines.append(f"{ind}{self.name(it.sym)} = {self.expr(it.expr)};")
+
+    def stores(self, ind):
+        for out, i, e in self.f.stores:
+            r = next(r for r in self.f.results if r.name == out)
+            lhs = f"*{out}" if r.shape == () else f"{out}[{i}]"
+            self.lines.append(f"{ind}{lhs} = {self.expr(e)};")
+
+
+def _split_tails(f: Function):
+    """Top-level Jacobian statements that only their own d_<arg> reads: they move into
+    that Jacobian's ``if (d_<arg> != NULL)`` block, so an unrequested Jacobian costs nothing."""
+    n_groups = len(f.inputs)
+    if f.kind != "jacobians" or n_groups == 1:
+        return f.body, {}
+    readers: dict = {}
+    for it in f.body:
+        e = it.expr if isinstance(it, Stmt) else it.cond
+        for r in sp.sympify(e).free_symbols:
+            readers.setdefault(r, set()).add(it.sym if isinstance(it, (Stmt, Check)) else None)
+        if isinstance(it, Branch):
+            for x in _all(it):
+                ex = x.expr if isinstance(x, Stmt) else x.cond
+                for r in sp.sympify(ex).free_symbols:
+                    readers.setdefault(r, set()).add(None)
+    for _, g, entries in f.jacobian_stores:
+        for e in entries:
+            for r in sp.sympify(e).free_symbols:
+                readers.setdefault(r, set()).add(("store", g))
+    owner: dict = {}
+    tails: dict = {}
+    keep: list = []
+    for it in reversed(f.body):
+        if isinstance(it, Stmt) and isinstance(it.group, int) and it.declare:
+            rs = readers.get(it.sym, set())
+            ok = all(r == ("store", it.group) or owner.get(r) == it.group for r in rs)
+            if ok:
+                owner[it.sym] = it.group
+                tails.setdefault(it.group, []).insert(0, it)
+                continue
+        keep.insert(0, it)
+    return keep, tails
+
+
+def _all(branch):
+    for arm in (branch.then, branch.other):
+        for x in arm:
+            yield x
+            if isinstance(x, Branch):
+                yield from _all(x)
+
+
+def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -> list:
+    printer = printer_for(flavour)
+    printer.table = names(f)
+    args = [a.name for a, _ in f.inputs] + [r.name for r in f.results if r.group is None]
+    nulls = [("NULL" if f.kind == "value" else f"d_{a.name}") for a, _ in f.inputs]
+    call = f"{c_name(fallback, flavour)}({', '.join(args + nulls)})" if fallback else None
+    body = _Body(f, flavour, printer, call)
+    used = f.used_inputs()
+    for a, syms in f.inputs:
+        if a.shape == ():
+            if syms[0] not in used and not call:
+                body.lines.append(f"(void){a.name};")
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                printer.table[s] = s.name
+                body.lines.append(f"const {flavour.ctype} {s.name} = {a.name}[{i}];")
+    for a, syms in f.inputs:
+        if a.shape == ():
+            printer.table[syms[0]] = a.name
+    if f.kind == "value":
+        body.items(f.body, "")
+        body.stores("")
+        return body.lines
+    # no Jacobian requested: the value program, the same statements as the value function
+    no_jac = " && ".join(f"d_{a.name} == NULL" for a, _ in f.inputs)
+    value_call = f"{c_name(fallback, flavour)}({', '.join(args + ['NULL'] * len(f.inputs))})" if fallback else None
+    body.fallback_call = value_call
+    body.lines.append(f"if ({no_jac}) {{")
+    body.items(f.value_body, "    ")
+    body.stores("    ")
+    body.lines.append("    return;")
+    body.lines.append("}")
+    body.fallback_call = call
+    main, tails = _split_tails(f)
+    body.items(main, "")
+    single = len(f.inputs) == 1
+    for name, g, entries in f.jacobian_stores:
+        ind = "" if single else "    "
+        if not single:
+            body.lines.append(f"if ({name} != NULL) {{")
+        body.items(tails.get(g, []), ind)
+        for i, e in enumerate(entries):
+            body.lines.append(f"{ind}{name}[{i}] = {body.expr(e)};")
+        if not single:
+            body.lines.append("}")
+    # the outputs last, so that they may alias the inputs
+    body.stores("")
+    return body.lines
+
+
+def _batch(f: Function, flavour: CFlavour):
+    """Signature and loop-body call of <prefix><op>[_with_jacobians]_batch."""
+    t = flavour.ctype
+    parts, args = ["size_t n"], []
+    for a, _ in f.inputs:
+        parts.append(f"const {t} *{a.name}")
+        args.append(f"{a.name}[i]" if a.shape == () else f"{a.name} + {a.size}*i")
+    for r in f.results:
+        parts.append(f"{t} *{r.name}")
+        args.append(f"{r.name} + i" if r.shape == () and r.group is None else f"{r.name} + {r.size}*i")
+    return (f"void {c_name(f, flavour)}_batch({', '.join(parts)})", f"{c_name(f, flavour)}({', '.join(args)})")
+
+
+def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
     env = template_env(Path(__file__).parent)
-    printer = Printer({"strict": False})
-    funcs = []
-    for op in ops:
-        for jac in (False, True):
-            lw = lowered[(op.name, jac)]
-            batch_signature, batch_call = _batch(op, jac)
-            funcs.append(
-                {
-                    "op": op,
-                    "jac": jac,
-                    "signature": _signature(op, jac),
-                    "batch_signature": batch_signature,
-                    "batch_call": batch_call,
-                    "doc": doc_lines(op),
-                    "ops": lw.count_ops("jacobians" if jac else "values"),
-                    "body": _body(lw, printer),
-                }
-            )
-    ctx = {"funcs": funcs, "conventions": conventions, "prefix": PREFIX, "fingerprint": fingerprint(ops, lowered)}
-    # quatspec_dispatch.{h,c}: by-name table of uniform wrappers for the conformance C
-    # runner (not in the library); quatspec_batch.{h,c}: the batch kernels (in the library)
-    return {
-        f"{OUT_DIR}/{name}": env.get_template(name + ".j2").render(ctx)
-        for name in (
-            "quatspec.h",
-            "quatspec.c",
-            "quatspec_dispatch.h",
-            "quatspec_dispatch.c",
-            "quatspec_batch.h",
-            "quatspec_batch.c",
-        )
+    funcs, internal = [], []
+    functions = [f for fs in catalog.values() for f in fs]
+    for fs in catalog.values():
+        fallback = next((f for f in fs if f.internal), None)
+        for f in fs:
+            lines = render_function(f, flavour, fallback if not f.internal else None)
+            entry = {
+                "op": f.op,
+                "jac": f.kind == "jacobians",
+                "name": c_name(f, flavour),
+                "signature": signature(f, flavour),
+                "doc": doc_lines(f.op),
+                "ops": f.count_ops(),
+                "body": lines,
+            }
+            if f.internal:
+                internal.append(entry)
+            else:
+                entry["batch_signature"], entry["batch_call"] = _batch(f, flavour)
+                funcs.append(entry)
+    ctx = {
+        "funcs": funcs,
+        "internal": internal,
+        "conventions": conventions,
+        "prefix": flavour.prefix,
+        "header": flavour.header,
+        "ctype": flavour.ctype,
+        "scalar_bits": 64 if flavour.scalar == "float64" else 32,
+        "fingerprint": fingerprint(functions),
+        "spdx": SPDX,
+        "groups": by_group([fs[0].op for fs in catalog.values()]),
+        "lit": lambda v: literal(sp.sympify(v), flavour.scalar),
     }
+    stems = {"quatspec": flavour.header}
+    files = {}
+    for name in (
+        "quatspec.h",
+        "quatspec.c",
+        "quatspec_dispatch.h",
+        "quatspec_dispatch.c",
+        "quatspec_batch.h",
+        "quatspec_batch.c",
+    ):
+        stem, ext = name.split(".")
+        out = stems.get(stem, stem.replace("quatspec", flavour.header)) + "." + ext
+        files[f"{out_dir}/{out}"] = env.get_template(name + ".j2").render(ctx)
+    return files
+
+
+def render(catalog, conventions):
+    return render_flavour(catalog, conventions, DOUBLE, OUT_DIR)
 
 
 TARGET = Target(
@@ -269,8 +322,10 @@ TARGET = Target(
     covers="full",
     header_suffixes=(".c", ".h"),
     checks=(
-        Check("c-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
-        Check("c", "c-abi", {"library": f"build/{OUT_DIR}/libquatspec.so", "prefix": PREFIX, "scalar": "double"}),
+        TargetCheck("c-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
+        TargetCheck(
+            "c", "c-abi", {"library": f"build/{OUT_DIR}/libquatspec.so", "prefix": DOUBLE.prefix, "scalar": "double"}
+        ),
     ),
     render=render,
     c_build=CBuild(

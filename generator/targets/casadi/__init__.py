@@ -19,7 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printed_results, template_env
+from ...printing import SPDX, TargetPrinter, by_group, doc_lines, template_env
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -114,42 +114,41 @@ def _dims(shape):
     return tuple(shape)
 
 
-def _function(lw, printer, jac):
-    body = printed_body(lw, printer, jac, lambda name, idx: f"{name}[{idx}]")
-    return body, printed_results(lw, printer, jac, _dims)
+def render(catalog, conventions):
+    from ..numpy import kernel_lines, results
 
-
-def render(ops, lowered, conventions):
     env = template_env(Path(__file__).parent)
     printer = Printer()
-    groups = by_group(ops)
+    groups = by_group([fs[0].op for fs in catalog.values()])
     files = {}
     for group, members in groups.items():
         funcs = []
         for op in members:
-            for jac in (False, True):
-                body, results = _function(lowered[(op.name, jac)], printer, jac)
+            for f in catalog[op.name]:
+                if f.internal:  # the declared range is the ordinary one: no fallback
+                    continue
+                body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
                 funcs.append(
                     {
                         "op": op,
-                        "jac": jac,
+                        "jac": f.kind == "jacobians",
                         "doc": doc_lines(op),
-                        "body": body,
-                        "results": results,
+                        "body": [line for line in body if not line.startswith("_in_range = ")],
+                        "results": results(f, printer, _dims),
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
+        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs, spdx=SPDX)
     signatures = {
         op.name: {
             "inputs": [(a.name, _dims(a.shape)) for a in op.inputs],
             "outputs": [(a.name, _dims(a.shape)) for a in op.outputs],
             "group": op.group,
         }
-        for op in ops
+        for op in (fs[0].op for fs in catalog.values())
     }
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, signatures=signatures
+        groups=groups, conventions=conventions, signatures=signatures, spdx=SPDX
     )
     files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
     return files
@@ -161,7 +160,7 @@ TARGET = Target(
     language="python",
     out_dir=OUT_DIR,
     scalar="float64",
-    covers="full",
+    covers="ordinary",
     header_suffixes=(".py",),
     checks=(
         Check("casadi-sx", "python-casadi", {"module": "quatspec.casadi", "graph": "SX"}),

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
+from ...printing import SPDX, TargetPrinter, by_group, doc_lines, fingerprint, flat_names, flatten, template_env
 from ...target import Check, Target
 
 NAME = "numpy"
@@ -37,6 +38,12 @@ class Printer(TargetPrinter, NumPyPrinter):
     def _print_Not(self, e):
         return f"(~{self._print(e.args[0])})"
 
+    def _print_BooleanTrue(self, e):
+        return "True"
+
+    def _print_BooleanFalse(self, e):
+        return "False"
+
     def _print_Function(self, e):
         name = {
             "sin": "sin",
@@ -57,27 +64,78 @@ class Printer(TargetPrinter, NumPyPrinter):
     _print_asin = _print_acos = _print_atan = _print_Function
 
 
-def _function(lw, printer, jac):
-    body = printed_body(lw, printer, jac, lambda name, idx: f"{name}[..., {idx}]")
-    return body, printed_results(lw, printer, jac)
+def kernel_lines(f, printer, element, check_name="ok"):
+    """Python statements of ``f``'s flat form: the used components of each array input
+    unpacked as ``name = <element(arg name, index text)>``, every assignment, and the
+    conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
+    flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
+    printer.table = flat_names(flat, f.inputs)
+    used = f.used_inputs()
+    lines = []
+    for a, syms in f.inputs:
+        if a.shape == ():
+            printer.table[syms[0]] = a.name
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                printer.table[s] = s.name
+                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
+                lines.append(f"{s.name} = {element(a.name, idx)}")
+    conds = []
+    for kind, x, e in flat:
+        if kind == "let":
+            lines.append(f"{printer.table[x]} = {printer.doprint(e)}")
+        elif kind == "note":
+            lines.append(f"# {e}")
+        else:  # where the path to it holds, the check must
+            conds.append(sp.Or(sp.Not(x), e) if x is not sp.true else e)
+    if conds:
+        lines.append(f"{check_name} = {printer.doprint(sp.And(*conds))}")
+    return lines, conds != []
 
 
-def render(ops, lowered, conventions):
+def results(f, printer, dims=lambda shape: shape):
+    """(name, dims, printed flat items) of every output, then every d_<arg>."""
+    out = []
+    for r in f.results:
+        if r.group is None:
+            items = [printer.doprint(e) for name, _, e in f.stores if name == r.name]
+        else:
+            items = [printer.doprint(e) for name, g, ents in f.jacobian_stores if name == r.name for e in ents]
+        out.append((r.name, dims(r.shape), items))
+    return out
+
+
+def render(catalog, conventions):
     env = template_env(Path(__file__).parent)
     printer = Printer()
-    groups = by_group(ops)
+    functions = [f for fs in catalog.values() for f in fs]
+    groups = by_group([fs[0].op for fs in catalog.values()])
     files = {}
     for group, members in groups.items():
         funcs = []
         for op in members:
-            for jac in (False, True):
-                body, results = _function(lowered[(op.name, jac)], printer, jac)
-                funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results})
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(groups=groups, conventions=conventions)
+            for f in catalog[op.name]:
+                body, checked = kernel_lines(f, printer, lambda name, idx: f"{name}[..., {idx}]")
+                funcs.append(
+                    {
+                        "op": op,
+                        "f": f,
+                        "jac": f.kind == "jacobians",
+                        "doc": doc_lines(op),
+                        "body": body,
+                        "checked": checked,
+                        "results": results(f, printer),
+                        "n_outputs": len(op.outputs),
+                    }
+                )
+        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs, spdx=SPDX)
+    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, spdx=SPDX
+    )
     files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
     files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
-    files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
+    files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(functions))
     return files
 
 

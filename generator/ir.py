@@ -1,0 +1,102 @@
+"""The lowered form every target renders: functions of statements, branches and checks.
+
+A :class:`Function` is one generated function.  Its ``body`` is a list of items from
+:mod:`generator.schedule`:
+
+- ``Stmt(sym, expr, declare, group)``: an assignment; ``expr`` is arithmetic, a function
+  call, a comparison/logic, or one *select* ``Piecewise((a, c), (b, True))`` left unbranched;
+  ``declare=False`` assigns a variable declared in front of the enclosing branch;
+  ``group`` is the optional result (a Jacobian's index, "shared", or None) it serves;
+- ``Branch(cond, selects, then, other)``: ``if cond: then else: other``; the ``selects``'
+  variables are assigned in both arms;
+- ``Check(sym, cond)``: a range assumption of the ordinary program; where it fails, the
+  function's result is ``fallback``'s (the full program) instead.
+
+``stores`` say what each output component is, ``jacobian_stores`` each optional Jacobian's
+entries (row-major, group index = input index).  For a ``"jacobians"`` function,
+``value_body`` is the value program alone: what to run when no Jacobian is requested (the
+same statements as the ``"value"`` function of the entry, so both give the same bits).
+
+Inside an arm its condition is known, so ``body`` decides the selects and guards on it (a
+guard inside the arm it protects is just its argument).  That is right only for targets
+that run one arm; ``every_arm_body`` is the same program as a flat list with every select
+and guard as written (its checks apply to every element), for targets that evaluate both
+arms of every branch (NumPy's np.where, CasADi's if_else and its AD).
+
+Targets differ only in how they print these nodes (C: if/else and NULL-able Jacobian
+pointers; NumPy: every arm evaluated, selects as np.where, failed checks redone row by row
+with the fallback; CasADi: if_else, checks ignored by its declared ordinary range).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from .schedule import Branch, Check, Stmt
+
+
+@dataclass(frozen=True)
+class Result:
+    name: str
+    shape: tuple
+    size: int
+    group: int | None  # the Jacobian group (input index); None for the entry's outputs
+
+
+@dataclass
+class Function:
+    name: str
+    op: object
+    kind: str  # "value" or "jacobians"
+    build: object
+    inputs: list  # (spec Arg, flat symbols)
+    results: list  # Result: outputs, then d_<arg> for "jacobians"
+    body: list
+    stores: list  # (output name, index, expr)
+    jacobian_stores: list  # (d_<arg> name, group, entries)
+    value_body: list | None = None
+    every_arm_body: list = field(default_factory=list)  # flat, no guard decided away
+    fallback: str | None = None  # name of the full-range function to fall back to
+    internal: bool = False  # not part of the public API (the full-range fallback)
+    comments: dict = field(default_factory=dict)
+
+    def statements(self):
+        """Every statement and check of the body, depth first."""
+        yield from walk(self.body)
+
+    def count_ops(self) -> int:
+        """Arithmetic and function operations (every arm counted, as printed)."""
+        n = 0
+        for it in self.statements():
+            e = it.expr if isinstance(it, Stmt) else it.cond
+            n += int(sp.count_ops(e))
+        roots = [e for _, _, e in self.stores] + [e for _, _, ents in self.jacobian_stores for e in ents]
+        return n + int(sum(sp.count_ops(e) for e in roots))
+
+    def used_inputs(self) -> set:
+        """The input symbols any statement or store reads."""
+        syms: set = set()
+        for it in walk(self.body + (self.value_body or [])):
+            e = it.expr if isinstance(it, Stmt) else it.cond
+            syms |= sp.sympify(e).free_symbols
+        for _, _, e in self.stores:
+            syms |= sp.sympify(e).free_symbols
+        for _, _, ents in self.jacobian_stores:
+            for e in ents:
+                syms |= sp.sympify(e).free_symbols
+        return syms & {s for _, ss in self.inputs for s in ss}
+
+
+def walk(items):
+    for it in items:
+        if isinstance(it, Branch):
+            yield it
+            yield from walk(it.then)
+            yield from walk(it.other)
+        else:
+            yield it
+
+
+__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "walk"]
