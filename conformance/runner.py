@@ -26,6 +26,7 @@ class OpResult:
     worst_value: float = 0.0
     worst_jacobian: float | None = None
     jacobians_not_checked: int = 0
+    out_of_range: int = 0
     failures: list = field(default_factory=list)  # (case id, what, error, expected, got)
 
     @property
@@ -37,12 +38,19 @@ def decoded_inputs(case):
     return {k: ([decode(x) for x in v] if isinstance(v, list) else decode(v)) for k, v in case["inputs"].items()}
 
 
-def check_op(adapter, name, directory=None, with_jacobians=True) -> OpResult:
+def check_op(adapter, name, directory=None, with_jacobians=True, covers="full") -> OpResult:
+    """``covers``: the input range the implementation declares ("ordinary": the cases
+    tagged full-range are out of its range, counted in ``out_of_range``, never passed)."""
     doc = load(name) if directory is None else load(name, directory)
     cases = doc["cases"]
+    out_of_range = 0
+    if covers == "ordinary":
+        kept = [c for c in cases if "full-range" not in c["tags"]]
+        out_of_range = len(cases) - len(kept)
+        cases = kept
     tol = doc["tolerance_eps"]
     results = adapter(doc, [decoded_inputs(c) for c in cases])
-    res = OpResult(name)
+    res = OpResult(name, out_of_range=out_of_range)
     if results is None:
         res.provided = False
         return res

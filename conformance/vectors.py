@@ -55,6 +55,7 @@ def decode(x):
 def build_op(op) -> dict:
     from . import compare, reference
     from .cases import cases_for
+    from .ranges import beyond_ordinary
 
     cases = []
     for c in cases_for(op):
@@ -64,6 +65,8 @@ def build_op(op) -> dict:
         value_defect = any(i < op.out_size for _, _, i, _, _ in found)
         jac_range_defect = bool(found) and not value_defect
         tags = list(c.tags)
+        if beyond_ordinary(op.name, c.inputs):  # a target covering the ordinary range skips it
+            tags = sorted(set(tags) | {"full-range"})
         if found:
             # The spec's printed program loses a representable result to the double range
             # here (reference OVERFLOW_CHECK): a spec numerics defect.  The expected value

@@ -50,7 +50,8 @@ def casadi_adapter(request):
 
 @pytest.mark.parametrize("name", OPS)
 def test_casadi_numeric_evaluation_conforms(casadi_adapter, name):
-    _assert_conforms(check_op(casadi_adapter[1], name))
+    # the CasADi target declares the ordinary range (generated/targets.json)
+    _assert_conforms(check_op(casadi_adapter[1], name, covers="ordinary"))
 
 
 def test_comparison_can_fail(numpy_adapter):
