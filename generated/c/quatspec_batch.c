@@ -9,7 +9,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "e34cc794ec6e0948";
+    return "e67476ac7e404339";
 }
 
 /* spec entry: pure (value), batched */

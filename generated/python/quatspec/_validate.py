@@ -62,15 +62,18 @@ def pack(batch, shape, items):
 BLOCK = 8192  # elements per block: a block's temporaries stay in cache
 
 
-def blocked(kernel, batch, args, native=None, outs=None):
+def blocked(kernel, batch, args, native=None, outs=None, fallback=None):
     """``kernel(batch, *arrays)`` over the flattened batch in blocks of BLOCK elements,
     or the C batch kernel ``native`` (results of trailing shapes ``outs``) when the
     compiled library is in use (see quatspec._native).
 
-    Every element goes through the same elementwise operations as in one call over the
-    whole batch, so the results are the same bits; only the temporaries shrink from
-    batch-sized arrays (memory-bound, page-faulted on every allocation) to cache-sized
-    ones.  ``args`` = ((array, trailing shape), ...), already checked by prepare.
+    A kernel returns (results, ok): ``ok`` is True, or per element whether the entry's
+    range checks passed; the elements that failed are computed again by ``fallback`` (the
+    entry's full-range kernel, whose first results are the same outputs).  Every element
+    goes through the same elementwise operations as in one call over the whole batch, so
+    the results are the same bits; only the temporaries shrink from batch-sized arrays
+    (memory-bound, page-faulted on every allocation) to cache-sized ones.  ``args`` =
+    ((array, trailing shape), ...), already checked by prepare.
     """
     lib = _native.library() if native is not None else None
     if lib is not None:
@@ -78,17 +81,21 @@ def blocked(kernel, batch, args, native=None, outs=None):
     n = 1
     for k in batch:
         n *= k
-    if n <= BLOCK:
-        return kernel(batch, *(a for a, _ in args))
     flat = [np.broadcast_to(a, batch + t).reshape((n,) + t) for a, t in args]
-    outs = None
-    for i in range(0, n, BLOCK):
-        res = kernel((min(BLOCK, n - i),), *(a[i:i + BLOCK] for a in flat))
-        single = not isinstance(res, tuple)
-        res = (res,) if single else res
-        if outs is None:
-            outs = [np.empty((n,) + r.shape[1:]) for r in res]
-        for o, r in zip(outs, res):
-            o[i:i + BLOCK] = r
-    outs = [o.reshape(batch + o.shape[1:]) for o in outs]
-    return outs[0] if single else tuple(outs)
+    res = None
+    for i in range(0, max(n, 1), BLOCK):
+        m = min(BLOCK, n - i)
+        part = [a[i : i + m] for a in flat]
+        got, ok = kernel((m,), *part)
+        if fallback is not None and ok is not True and not np.all(ok):
+            bad = ~np.broadcast_to(ok, (m,))
+            redo, _ = fallback((int(np.count_nonzero(bad)),), *(np.broadcast_to(a, (m,) + a.shape[1:])[bad] for a in part))
+            for r, x in zip(got, redo):
+                r[bad] = x
+        if res is None:
+            res = [np.empty((n,) + r.shape[1:]) for r in got]
+        for o, r in zip(res, got):
+            o[i : i + m] = r
+    outs = [o.reshape(batch + o.shape[1:]) for o in res]
+    outs = [o[()] if o.ndim == 0 else o for o in outs]
+    return outs[0] if len(outs) == 1 else tuple(outs)

@@ -87,6 +87,19 @@ def norm(*xs):
     return ca.if_else(in_range, plain, scaled)
 
 
+def call(name, args):
+    """The results of the cached SX Function of ``name`` applied to MX ``args``.
+
+    On MX arguments every operation is this one call node: an MX graph of a 40-step
+    optimal-control problem holds 40 calls of one SX Function instead of 40 copies of its
+    scalar expression graph, and CasADi derives the call's derivatives (any order) from the
+    SX Function once, for all of them."""
+    from . import function
+
+    res = function(name, "SX").call(list(args))
+    return res[0] if len(res) == 1 else tuple(res)
+
+
 def pack(kind, dims, items):
     """A ``kind`` matrix of ``dims`` filled row-major from ``items`` (expressions or numbers)."""
     rows, cols = dims
