@@ -14,6 +14,7 @@ EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
     outputs={"out": Q},
     tol=0,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def pure(v):
     return quat(0, v)
@@ -26,12 +27,21 @@ def pure(v):
     outputs={"out": V},
     tol=0,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def vec(q):
     return im(q)
 
 
-@op(doc="-q, the same rotation as q for unit q.", eq="6", inputs={"q": Q}, outputs={"out": Q}, tol=0, singular=EXACT)
+@op(
+    doc="-q, the same rotation as q for unit q.",
+    eq="6",
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=0,
+    singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
+)
 def negate(q):
     return -q
 
@@ -43,6 +53,7 @@ def negate(q):
     outputs={"out": Q},
     tol=1,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def add(q, p):
     return q + p
@@ -55,6 +66,7 @@ def add(q, p):
     outputs={"out": Q},
     tol=1,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def sub(q, p):
     return q - p
@@ -67,6 +79,7 @@ def sub(q, p):
     outputs={"out": Q},
     tol=1,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def scale(q, s):
     return s * q
@@ -79,6 +92,7 @@ def scale(q, s):
     outputs={"out": Q},
     tol=0,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def conjugate(q):
     return conj(q)
@@ -91,6 +105,7 @@ def conjugate(q):
     outputs={"out": S},
     tol=2,
     singular="value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there)",
+    finite_domain={"values": ()},
 )
 def norm(q):
     return Norm(*q)
@@ -104,6 +119,7 @@ def norm(q):
     tol=4,
     singular=EXACT,
     error_scale=lambda q, p: Norm(*q) * Norm(*p),
+    finite_domain={"values": (), "jacobians": ()},
     name="dot",
 )
 def dot_product(q, p):
@@ -117,6 +133,7 @@ def dot_product(q, p):
     outputs={"out": Q},
     tol=4,
     singular=EXACT,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def multiply(q, p):
     return hamilton(q, p)
@@ -129,6 +146,7 @@ def multiply(q, p):
     outputs={"out": Q},
     tol=4,
     singular="undefined at q = 0: every output is NaN (0/0)",
+    finite_domain={"values": ("q",)},
 )
 def normalize(q):
     n = let(Norm(*q))

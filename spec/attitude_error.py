@@ -37,6 +37,7 @@ def attitude_error_dot(q, q_ref):
     tol=4,
     singular="jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|)",
     error_scale=lambda q, q_ref: Norm(*q) * Norm(*q_ref),
+    finite_domain={"values": (), "jacobians": ()},
 )
 def attitude_error_vec(q, q_ref):
     e = _error(q, q_ref)

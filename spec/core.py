@@ -123,6 +123,11 @@ class Op:
     build: Callable
     group: str
     error_scale: Callable | None = None
+    conditioning: Callable | None = None
+    near_singular: Callable | None = None
+    discontinuous: Callable | None = None
+    finite_domain: dict | None = None
+    derivative_overflow: dict | None = None
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ---- symbols -------------------------------------------------------------
@@ -280,7 +285,26 @@ class SpecError(ValueError):
 REGISTRY: dict[str, Op] = {}
 
 
-def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
+FINITE_DOMAIN_KEYS = ("values", "jacobians")
+DERIVATIVE_SCOPES = ("ad", "second")
+
+
+def op(
+    *,
+    doc,
+    eq,
+    inputs,
+    outputs,
+    tol,
+    singular,
+    error_scale=None,
+    conditioning=None,
+    near_singular=None,
+    discontinuous=None,
+    finite_domain=None,
+    derivative_overflow=None,
+    name=None,
+):
     """Register a spec entry.
 
     ``doc``: one line: ordering, unit-norm assumption, off-sphere and small-angle behaviour.
@@ -290,6 +314,33 @@ def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
     ``error_scale``: optional function of the input symbols giving the scale that errors
     are measured against (default: the largest output component).
     ``name``: the entry's name when the function's own name would shadow a helper.
+
+    Facts about the entry's numerics that the conformance cases, the fuzz harness and the
+    tests read (each optional; None = nothing to declare):
+
+    ``conditioning``: function of the input symbols (like ``error_scale``) giving the
+    entry's relative condition number: how many eps the result moves when an input, or an
+    intermediate every implementation must form, is off by one eps (e.g. |t log q| for
+    q^t, whose factor |q|^t = exp(t ln|q|)).  No implementation can be more accurate than
+    that, so the conformance vectors keep only cases where it is at most half the
+    tolerance; where it is not finite (NaN, inf or zero inputs) the result is an IEEE
+    special, not a rounded value, and the case stays.
+    ``near_singular``: predicate on the float inputs ({name: float or flat list}) true
+    within a small distance of the singular set, where the Jacobian grows without bound and
+    is known only to about eps times its size: values are checked there, the Jacobian is
+    not (cases tagged "near-singular").
+    ``discontinuous``: predicate on the float inputs true exactly on a set where the value
+    jumps (a branch decided by an exact equality): there any evaluation that rounds
+    differently from the spec's program lands on the other side; tests that evaluate the
+    entry by another route (e.g. CasADi's graph) leave these inputs out.
+    ``finite_domain``: where every result is finite for finite, moderate inputs (each
+    component 0 or of magnitude in [1e-100, 1e100]): ``{"values": names, "jacobians":
+    names}``, each a tuple of input names that must not be all zero (``()``: everywhere);
+    a missing key claims nothing.  The fuzz harness checks these claims.
+    ``derivative_overflow``: where derivatives formed from the entry's *expression* exceed
+    the double range although its derived Jacobian does not: ``{"ad": predicate}`` for
+    automatic differentiation of the value expression, ``{"second": predicate}`` for second
+    derivatives (Hessians); predicates on the float inputs as for ``near_singular``.
     """
 
     def deco(fn):
@@ -305,10 +356,23 @@ def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
             build=fn,
             group=group,
             error_scale=error_scale,
+            conditioning=conditioning,
+            near_singular=near_singular,
+            discontinuous=discontinuous,
+            finite_domain=finite_domain,
+            derivative_overflow=derivative_overflow,
         )
         for what, text in (("doc", doc), ("singular", singular)):
             if not text or "\n" in text.strip():
                 raise SpecError(entry.name, f"{what} must be one non-empty line")
+        names = {a.name for a in entry.inputs}
+        for key, args in (finite_domain or {}).items():
+            if key not in FINITE_DOMAIN_KEYS or not set(args) <= names:
+                raise SpecError(
+                    entry.name, f"finite_domain[{key!r}] = {args!r}: keys {FINITE_DOMAIN_KEYS}, input names"
+                )
+        if not set(derivative_overflow or {}) <= set(DERIVATIVE_SCOPES):
+            raise SpecError(entry.name, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
         if entry.name in REGISTRY:
             raise SpecError(entry.name, "defined twice")
         REGISTRY[entry.name] = entry

@@ -1,6 +1,8 @@
 """Exponential, logarithm and powers of general quaternions (seed eqs. 10-13)."""
 
-from .core import Q, S, hamilton, let, op
+import sympy as sp
+
+from .core import Norm, Q, S, hamilton, let, op
 from .functions import exp_general, log_general, power_general
 
 
@@ -11,6 +13,8 @@ from .functions import exp_general, log_general, power_general
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (overflows to inf/NaN for w > 709)",
+    # e^w and the angle |v| are known to |w| and |v| eps (|v| is a rounded hypot)
+    conditioning=lambda q: Norm(*q),
 )
 def exp(q):
     return exp_general(q)
@@ -23,6 +27,8 @@ def exp(q):
     outputs={"out": Q},
     tol=8,
     singular="q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there",
+    # automatic differentiation of the atan2(|v|, w) v/|v| branch forms 1/|v|^2
+    derivative_overflow={"ad": lambda x: x["q"][0] < 0 and 0 < max(map(abs, x["q"][1:])) < 1e-154 * -x["q"][0]},
 )
 def log(q):
     return log_general(q)
@@ -35,6 +41,10 @@ def log(q):
     outputs={"out": Q},
     tol=16,
     singular="as log: q = 0 and the negative real axis",
+    # d q^t / dt = log(q) q^t: relative condition |t| |log q| (|t ln|q|| off the sphere)
+    conditioning=lambda q, t: sp.Abs(t) * Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])),
+    # the Jacobian grows like 1/|v| within 1e-6 (relative) of the negative real axis
+    near_singular=lambda x: x["q"][0] < 0 and 0 < max(map(abs, x["q"][1:])) < 1e-6 * -x["q"][0],
 )
 def power(q, t):
     return power_general(q, t)
@@ -47,6 +57,8 @@ def power(q, t):
     outputs={"out": Q},
     tol=16,
     singular="as log: q = 0 and the negative real axis",
+    # exp(log(q) (x) p): the exponent is known to |log q| |p| eps
+    conditioning=lambda q, p: Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])) * Norm(*p),
 )
 def power_quat(q, p):
     return exp_general(let(hamilton(log_general(q), p)))

@@ -1,12 +1,44 @@
 """Spherical linear interpolation (seed section 7)."""
 
-from .core import Q, S, conj, dot, hamilton, let, op, where
+import math
+
+import sympy as sp
+
+from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, where
 from .functions import power_general
 
 
 def _slerp(q0, q1, t):
     r = let(hamilton(q1, conj(q0)))
     return hamilton(power_general(r, t), q0)
+
+
+def _near_antipodal(x):
+    """q1 (x) q0* (in doubles) near the negative real axis, not on it: the Jacobian contains
+    log(q1 (x) q0*), whose axis is known only to about eps |r| / |Im r| (the rounding of the
+    product), beyond half the 16 eps tolerance where |Im r| < |r| / 8."""
+    (a, b, c, d), (w, x1, y, z) = x["q1"], x["q0"]
+    r = [
+        a * w + b * x1 + c * y + d * z,
+        b * w - a * x1 - c * z + d * y,
+        c * w - a * y - d * x1 + b * z,
+        d * w - a * z - b * y + c * x1,
+    ]
+    im = math.hypot(*r[1:])
+    return r[0] < 0 and 0 < im < math.hypot(*r) / 8
+
+
+def _conditioning(q0, q1, t):
+    """|t| |log r| (as power) plus the rounding of r = q1 (x) q0* itself: its vector part
+    is known to about eps |r|, so the axis of log r to eps |r| / |Im r|, which moves the
+    result by |sin(t angle)| times that (unbounded near the negative real axis, where the
+    rounding alone decides the axis; exactly on it, Im r = 0 is exact and the spec's
+    documented branch is taken)."""
+    r = hamilton(q1, conj(q0))
+    vr, nr = Norm(r[1], r[2], r[3]), Norm(*r)
+    angle = sp.atan2(vr, r[0])
+    axis = where(all_zero(r[1], r[2], r[3]), 0, sp.Abs(sp.sin(t * angle)) * nr / vr)
+    return sp.Abs(t) * Norm(sp.log(nr), angle) + axis
 
 
 @op(
@@ -16,6 +48,9 @@ def _slerp(q0, q1, t):
     outputs={"out": Q},
     tol=16,
     singular="q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does",
+    conditioning=_conditioning,
+    near_singular=_near_antipodal,
+    discontinuous=lambda x: x["q1"] == [-c for c in x["q0"]],
 )
 def slerp(q0, q1, t):
     return _slerp(q0, q1, t)
@@ -28,6 +63,7 @@ def slerp(q0, q1, t):
     outputs={"out": Q},
     tol=16,
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
+    conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1))

@@ -42,6 +42,7 @@ def _rk4(f, q, dt):
 SMOOTH = "none: polynomial, defined and smooth everywhere"
 OMEGA_SING = "dt = 0 gives inf/NaN (IEEE division); smooth elsewhere"
 INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
+ANGLE_CONDITIONING = lambda q, omega, dt: Norm(*omega) * sp.Abs(dt) / 2
 
 
 @op(
@@ -51,6 +52,7 @@ INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
     outputs={"out": Q},
     tol=4,
     singular=SMOOTH,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def qdot_body(q, omega):
     return _qdot_body(q, omega)
@@ -63,6 +65,7 @@ def qdot_body(q, omega):
     outputs={"out": Q},
     tol=4,
     singular=SMOOTH,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def qdot_world(q, omega):
     return _qdot_world(q, omega)
@@ -101,6 +104,8 @@ def omega_world(q0, q1, dt):
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
+    # the rotation angle |omega dt|/2 is known to its own size in eps
+    conditioning=ANGLE_CONDITIONING,
 )
 def integrate_body(q, omega, dt):
     return hamilton(q, exp_pure(omega * dt / 2))
@@ -113,6 +118,8 @@ def integrate_body(q, omega, dt):
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
+    # the rotation angle |omega dt|/2 is known to its own size in eps
+    conditioning=ANGLE_CONDITIONING,
 )
 def integrate_world(q, omega, dt):
     return hamilton(exp_pure(omega * dt / 2), q)

@@ -6,6 +6,8 @@ cancellation, because with unit a, b at angle alpha in R^4: |e| = 2 sin(alpha/2)
 eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product.
 """
 
+import math
+
 import sympy as sp
 
 from .core import Norm, Q, S, all_zero, dot, guard, let, op, pow2_rescale, where
@@ -36,6 +38,13 @@ def _safe_norm(x):
     return let(where(zero, 0, Norm(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0])))))
 
 
+def _on_ridge(x):
+    """Within 1e-12 (relative) of q . p = 0, where min(|e|, |f|) switches sides and the
+    Jacobian jumps: which side is taken there is decided by rounding."""
+    nq, np_ = math.hypot(*x["q"]), math.hypot(*x["p"])
+    return 0 < nq * np_ < math.inf and abs(sum(a * b for a, b in zip(x["q"], x["p"]))) <= 1e-12 * nq * np_
+
+
 DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
 
 
@@ -46,6 +55,8 @@ DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p 
     outputs={"out": S},
     tol=8,
     singular=DIST_SING,
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_euclidean(q, p):
     e, f = _e_f(q, p)
@@ -59,6 +70,8 @@ def distance_euclidean(q, p):
     outputs={"out": S},
     tol=8,
     singular=DIST_SING,
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_intrinsic(q, p):
     e, f = _e_f(q, p)
@@ -73,6 +86,8 @@ def distance_intrinsic(q, p):
     outputs={"out": S},
     tol=8,
     singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0",
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_inner(q, p):
     e, f = _e_f(q, p)

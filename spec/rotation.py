@@ -13,6 +13,7 @@ from .functions import exp_pure, log_vector
     outputs={"out": V},
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
+    finite_domain={"values": (), "jacobians": ()},
 )
 def rotate(q, v):
     w, u = q[0], im(q)
@@ -27,6 +28,7 @@ def rotate(q, v):
     outputs={"out": M},
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
+    finite_domain={"values": (), "jacobians": ()},
 )
 def to_matrix(q):
     w, x, y, z = q
@@ -46,6 +48,8 @@ def to_matrix(q):
     outputs={"out": Q},
     tol=8,
     singular="none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive",
+    # the chosen branch's radicand is the largest of 1 + tr and the 1 + 2 d_i - tr: at least 1
+    finite_domain={"values": ()},
 )
 def from_matrix(R):
     tr = R[0, 0] + R[1, 1] + R[2, 2]
@@ -81,6 +85,8 @@ def from_matrix(R):
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere",
+    # an angle is known to its own rounding, eps |angle|, which moves the result by |angle|/2 eps
+    conditioning=lambda axis, angle: sp.Abs(angle) / 2,
 )
 def from_axis_angle(axis, angle):
     return quat(sp.cos(angle / 2), sp.sin(angle / 2) * axis)
@@ -93,6 +99,9 @@ def from_axis_angle(axis, angle):
     outputs={"axis": V, "angle": S},
     tol=8,
     singular="axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0",
+    finite_domain={"values": ()},
+    # the axis's second derivatives grow like 1/angle^2: beyond the double range below 1e-154
+    derivative_overflow={"second": lambda x: 0 < max(map(abs, x["q"][1:])) < 1e-154 * max(map(abs, x["q"]))},
 )
 def to_axis_angle(q):
     w = q[0]
@@ -118,6 +127,8 @@ def to_axis_angle(q):
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere",
+    # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
+    conditioning=lambda r: Norm(*r) / 2,
 )
 def from_rotvec(r):
     return exp_pure(r / 2)
