@@ -1,116 +1,179 @@
-"""Adapters for the generated targets (see conformance.runner for the adapter protocol)."""
+"""One generic loader per check kind of generated/targets.json (generator/target.py):
+
+  c-abi          :class:`CLibrary`      a shared library through ctypes (library, prefix, scalar)
+  c-runner       :func:`c_runner_results`  the standalone C runner, which judges by itself (exe)
+  python-numpy   :class:`NumpyPackage`  the NumPy package, compiled or pure path (module, path)
+  python-casadi  :class:`CasadiPackage` the CasADi package's Functions evaluated numerically
+                                        (module, graph)
+
+Each of the first, third and fourth is an Implementation (conformance.implementation), so
+a new target of an existing kind needs no code here: conformance.targets builds the
+loader from the target's description.
+"""
 
 from __future__ import annotations
 
 import ctypes
+import importlib
 import math
+import subprocess
 from pathlib import Path
 
 import numpy as np
 
+from . import judge
+from .errors import ConformanceError
+from .implementation import Answer, nan_list
+from .shapes import size
+from .vector_io import VECTOR_DIR
+
 ROOT = Path(__file__).resolve().parent.parent
 C_LIBRARY = ROOT / "build" / "c" / "libquatspec.so"
+C_RUNNER = ROOT / "build" / "c" / "qs_conformance"
+_CTYPES = {"double": ctypes.c_double, "float": ctypes.c_float}
 
 
 def _shape(entry):
     return tuple(entry["shape"])
 
 
-def numpy_adapter(mode="native", library=C_LIBRARY):
-    """The NumPy package.  ``mode`` "native": through its compiled batch kernels, loaded
-    from ``library`` (a libquatspec.so built with quatspec_batch.c; it must match the
-    package's fingerprint); "pure": the pure-NumPy fallback (QUATSPEC_PURE_NUMPY=1)."""
-    import quatspec
-    from quatspec import _native
-
-    if mode == "pure":
-        lib = None
-    else:
-        if not Path(library).exists():
-            raise SystemExit(f"{library}: not built; run `make build`")
-        lib = _native.load(library)
-        if lib is None:
-            raise SystemExit(f"{library}: no batch kernels for this package (stale build?); run `make build`")
-
-    def run(doc, cases):
-        fn = getattr(quatspec, doc["op"] + "_with_jacobians", None)
-        if fn is None:
-            return None
-        args = [
-            np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + _shape(a))
-            for a in doc["inputs"]
-        ]
-        with _native.using(lib):
-            res = fn(*args)
-        res = res if isinstance(res, tuple) else (res,)
-        names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
-        out = []
-        for i in range(len(cases)):
-            outs, jacs = {}, {}
-            for n, r in zip(names, res):
-                (jacs if n.startswith("d_") else outs)[n] = np.asarray(r)[i].reshape(-1).tolist()
-            out.append((outs, jacs))
-        return out
-
-    return run
-
-
 class CLibrary:
-    """The generated C library through ctypes."""
+    """A C library with quatspec's signatures (``<prefix><op>`` and
+    ``<prefix><op>_with_jacobians`` as in generated/c/quatspec.h, in ``scalar`` = "double"
+    or "float"), through ctypes.  An op whose symbols are absent is not provided; an op with
+    only the value function is checked without Jacobians."""
 
-    def __init__(self, path=C_LIBRARY):
-        self.path = Path(path)
+    def __init__(self, library=C_LIBRARY, prefix="qs_", scalar="double", name=None):
+        self.path = Path(library)
         if not self.path.exists():
-            raise SystemExit(f"{self.path}: not built; run `make build`")
-        self.lib = ctypes.CDLL(str(self.path))
+            raise ConformanceError(f"{self.path}: not built; run `make build`")
+        if scalar not in _CTYPES:
+            raise ConformanceError(f"{self.path}: scalar must be one of {sorted(_CTYPES)}, not {scalar!r}")
+        try:
+            self.lib = ctypes.CDLL(str(self.path))
+        except OSError as exc:
+            raise ConformanceError(f"{self.path}: cannot load ({exc})") from None
+        self.prefix, self.scalar = prefix, scalar
+        self.name = name or str(self.path)
+        self.conventions = {"abi": f"C: {prefix}<op>[_with_jacobians] with {scalar} arguments"}
+        self.notes: dict = {}
 
-    def call(self, doc, inputs, with_jacobians=True):
-        name = f"qs_{doc['op']}" + ("_with_jacobians" if with_jacobians else "")
-        fn = getattr(self.lib, name)
-        fn.restype = None
-        out_size = sum(int(np.prod(_shape(o))) for o in doc["outputs"])
+    def functions(self, op, jacobians=True):
+        """(function, computes Jacobians) for op, or (None, False)."""
+        fj = getattr(self.lib, f"{self.prefix}{op}_with_jacobians", None) if jacobians else None
+        f = fj or getattr(self.lib, f"{self.prefix}{op}", None)
+        if f is not None:
+            f.restype = None
+        return f, fj is not None
+
+    def call(self, doc, inputs, with_jacobians=True, fn=None):
+        """One call: (outputs, jacobians) as {name: flat list of floats}."""
+        T = _CTYPES[self.scalar]
+        if fn is None:
+            fn, with_jacobians = self.functions(doc["op"], with_jacobians)
+            if fn is None:
+                raise ConformanceError(f"{self.path}: no function {self.prefix}{doc['op']}")
+        out_size = sum(size(o["shape"]) for o in doc["outputs"])
         args, outs, jacs = [], {}, {}
         for a in doc["inputs"]:
             v = inputs[a["name"]]
-            args.append(ctypes.c_double(v) if not a["shape"] else (ctypes.c_double * len(v))(*v))
+            args.append(T(v) if not a["shape"] else (T * len(v))(*v))
         for o in doc["outputs"]:
-            buf = (ctypes.c_double * int(np.prod(_shape(o))))()
-            outs[o["name"]] = buf
+            n = size(o["shape"])
+            outs[o["name"]] = buf = (T * n)(*nan_list(n))
             args.append(buf)
         if with_jacobians:
             for a in doc["inputs"]:
-                buf = (ctypes.c_double * (out_size * int(np.prod(_shape(a)))))()
-                jacs[f"d_{a['name']}"] = buf
+                n = out_size * size(a["shape"])
+                jacs[f"d_{a['name']}"] = buf = (T * n)(*nan_list(n))
                 args.append(buf)
         fn(*args)
         return {k: list(v) for k, v in outs.items()}, {k: list(v) for k, v in jacs.items()}
 
-
-def c_adapter(path=C_LIBRARY):
-    lib = CLibrary(path)
-
-    def run(doc, cases):
-        if not hasattr(lib.lib, f"qs_{doc['op']}_with_jacobians"):
+    def run(self, doc, inputs, jacobians=True):
+        fn, with_jacobians = self.functions(doc["op"], jacobians)
+        if fn is None:
             return None
-        return [lib.call(doc, c) for c in cases]
+        return [Answer(*self.call(doc, c, with_jacobians, fn)) for c in inputs]
 
-    return run
+    def close(self):
+        pass
 
 
-def casadi_adapter(kind="SX"):
-    """quatspec.casadi's prebuilt Functions (``kind`` SX or MX graphs), evaluated numerically
-    over the whole batch at once with ``Function.map``."""
-    import quatspec.casadi as qc
+def _batch(doc, inputs):
+    return [
+        np.array([c[a["name"]] for c in inputs], dtype=np.float64).reshape((len(inputs),) + _shape(a))
+        for a in doc["inputs"]
+    ]
 
-    def run(doc, cases):
+
+class NumpyPackage:
+    """The generated NumPy package (``module``), through ``path`` "native" (its compiled
+    batch kernels: ``library``, or the library the package finds itself) or "pure" (the
+    pure-NumPy code, as with QUATSPEC_PURE_NUMPY=1)."""
+
+    def __init__(self, module="quatspec", path="native", library=None):
+        self.mod = importlib.import_module(module)
+        self.native = importlib.import_module(module + "._native")
+        self.name = f"{module} ({path})"
+        self.conventions, self.notes = {}, {}
+        if path == "pure":
+            self.lib = None
+        elif path == "native":
+            self.lib = self.native.load(library) if library is not None else self.native.library()
+            if self.lib is None:
+                where = library or "the package's search path (QUATSPEC_LIBRARY, build/c/libquatspec.so)"
+                raise ConformanceError(
+                    f"{module}: no compiled batch kernels for this package in {where}; run `make build`"
+                )
+        else:
+            raise ConformanceError(f"{module}: path must be native or pure, not {path!r}")
+
+    def run(self, doc, inputs, jacobians=True):
+        fn = getattr(self.mod, doc["op"] + "_with_jacobians", None)
+        if fn is None:
+            return None
+        with self.native.using(self.lib):
+            res = fn(*_batch(doc, inputs))
+        res = res if isinstance(res, tuple) else (res,)
+        names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
+        n_out = len(doc["outputs"])
+        out = []
+        for i in range(len(inputs)):
+            flat = [np.asarray(r)[i].reshape(-1).tolist() for r in res]
+            out.append(Answer(dict(zip(names[:n_out], flat[:n_out])), dict(zip(names[n_out:], flat[n_out:]))))
+        return out
+
+    def close(self):
+        pass
+
+
+class CasadiPackage:
+    """The generated CasADi package's prebuilt Functions (``graph`` SX or MX), evaluated
+    numerically over the whole batch at once with ``Function.map``.
+
+    One adapter property is declared here, not in the vectors: CasADi folds ``0 * x`` to 0
+    and ``if_else(c, 0, x)`` to a select while it builds a graph, where IEEE arithmetic
+    gives NaN for x = inf or NaN.  So at non-finite inputs a Jacobian entry of 0 is not a
+    statement about the spec (left unstated: None), and a non-finite entry only states
+    that it is not finite (judge.NONFINITE): a folded-away inf * 0 turns an expected NaN
+    into inf (power's d_t at w = -inf).  Values, and every entry at finite inputs, are
+    compared as for every other implementation."""
+
+    def __init__(self, module="quatspec.casadi", graph="SX"):
+        self.qc = importlib.import_module(module)
+        self.graph = graph
+        self.name = f"{module} ({graph})"
+        self.conventions, self.notes = {}, {}
+
+    def run(self, doc, inputs, jacobians=True):
         name = doc["op"] + "_with_jacobians"
-        if name not in qc.OPERATIONS and doc["op"] not in qc.OPERATIONS:
+        if name not in self.qc.OPERATIONS and doc["op"] not in self.qc.OPERATIONS:
             return None
-        f = qc.function(name, kind=kind).map(len(cases))
+        f = self.qc.function(name, kind=self.graph).map(len(inputs))
         args = []
-        for a in doc["inputs"]:
+        for a, vals in zip(doc["inputs"], _batch(doc, inputs)):
             shape = _shape(a)
-            vals = np.array([c[a["name"]] for c in cases], dtype=np.float64).reshape((len(cases),) + shape)
             if shape == (3, 3):
                 args.append(np.hstack(list(vals)))
             elif shape == ():
@@ -121,67 +184,57 @@ def casadi_adapter(kind="SX"):
         res = res if isinstance(res, (list, tuple)) else [res]
         names = [o["name"] for o in doc["outputs"]] + [j["name"] for j in doc["jacobians"]]
         shapes = [_shape(o) for o in doc["outputs"]] + [tuple(j["shape"]) for j in doc["jacobians"]]
-        out = [({}, {}) for _ in cases]
-        finite = [all(np.all(np.isfinite(c[a["name"]])) for a in doc["inputs"]) for c in cases]
+        out = [Answer({}, {}) for _ in inputs]
+        finite = [all(np.all(np.isfinite(c[a["name"]])) for a in doc["inputs"]) for c in inputs]
         for n, shape, r in zip(names, shapes, res):
             r = np.array(r)
             cols = shape[1] if len(shape) == 2 else 1
-            for i in range(len(cases)):
-                block = r[:, i * cols : (i + 1) * cols]  # row-major flattening of the block
-                vals = block.reshape(-1).tolist()
-                if n.startswith("d_") and not finite[i]:
-                    # CasADi folds 0*x to 0 and if_else(c, 0, x) to a select that yields 0,
-                    # where IEEE gives NaN for x = inf/NaN: at non-finite inputs a zero
-                    # Jacobian entry is therefore not a statement about the spec; not compared
-                    vals = [None if v == 0 else v for v in vals]
-                out[i][1 if n.startswith("d_") else 0][n] = vals
+            for i in range(len(inputs)):
+                vals = r[:, i * cols : (i + 1) * cols].reshape(-1).tolist()  # row-major flattening of the block
+                if n.startswith("d_"):
+                    if not finite[i]:
+                        vals = [None if v == 0 else (v if math.isfinite(v) else judge.NONFINITE) for v in vals]
+                    out[i].jacobians[n] = vals
+                else:
+                    out[i].outputs[n] = vals
         return out
 
-    return run
+    def close(self):
+        pass
 
 
-C_RUNNER = ROOT / "build" / "c" / "qs_conformance"
-
-
-def c_runner_results(path=C_RUNNER, names=None):
+def c_runner_results(exe=C_RUNNER, names=None, directory=VECTOR_DIR, covers="full", tolerances=None):
     """Run the standalone C runner (conformance/c_runner) and read its --machine lines into
-    OpResults; the runner does all the checking itself, in C, from the .txt mirrors."""
-    import subprocess
-
+    {op: OpResult}; the runner does all the judging itself, in C, from the .txt mirrors."""
     from .runner import OpResult
 
-    path = Path(path)
-    if not path.exists():
-        raise SystemExit(f"{path}: not built; run `make c-runner`")
-    cmd = [str(path), "--machine", "--dir", str(ROOT / "conformance" / "vectors")]
+    exe = Path(exe)
+    if not exe.exists():
+        raise ConformanceError(f"{exe}: not built; run `make build`")
+    cmd = [str(exe), "--machine", "--dir", str(directory), "--covers", covers]
     for n in names or []:
         cmd += ["--op", n]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode not in (0, 1):
-        raise SystemExit(f"{path}: {p.stderr.strip() or f'exit status {p.returncode}'}")
+        raise ConformanceError(f"{exe}: {p.stderr.strip() or f'exit status {p.returncode}'}")
     results = {}
     for line in p.stdout.splitlines():
-        f = line.split(" ", 7)
-        if f[0] != "result" or len(f) != 8:
-            raise SystemExit(f"{path}: unexpected output line {line!r}")
-        r = OpResult(
-            f[1],
-            total=int(f[3]),
-            passed=int(f[2]),
-            worst_value=float.fromhex(f[4]),
-            worst_jacobian=None if f[5] == "-" else float.fromhex(f[5]),
-            jacobians_not_checked=int(f[6]),
-        )
-        if f[7] != "-":
-            r.failures.append((f[7], "value or Jacobian (run build/c/qs_conformance for details)", math.nan, [], []))
+        f = line.split(" ", 8)
+        if f[0] != "result" or len(f) != 9:
+            raise ConformanceError(f"{exe}: unexpected output line {line!r}")
+        r = OpResult(f[1], (tolerances or {}).get(f[1], math.nan))
+        r.all.passed, r.all.total, r.all.out_of_range = int(f[2]), int(f[3]), int(f[4])
+        r.all.failed = r.all.total - r.all.passed - r.all.out_of_range
+        r.all.worst_value = None if f[5] == "-" else float.fromhex(f[5])
+        r.all.worst_jacobian = None if f[6] == "-" else float.fromhex(f[6])
+        r.all.jacobians_not_checked = int(f[7])
+        r.jacobians_provided = True
+        if f[8] != "-":
+            r.failures.append(
+                judge.CaseVerdict(f[8], [], "ordinary", "fail", what="value or Jacobian (run the C runner for details)")
+            )
         results[r.op] = r
     return results
 
 
-GENERATED = {
-    "c": c_adapter,
-    "numpy": numpy_adapter,
-    "numpy-pure": lambda: numpy_adapter("pure"),
-    "casadi-sx": lambda: casadi_adapter("SX"),
-    "casadi-mx": lambda: casadi_adapter("MX"),
-}
+LOADERS = {"c-abi": CLibrary, "python-numpy": NumpyPackage, "python-casadi": CasadiPackage}

@@ -1,8 +1,12 @@
-"""Inputs for every spec entry: seeded random cases and the edge cases of FIELD-NOTES.md.
+"""Every case of every spec entry: seeded random ones, the edge cases of FIELD-NOTES.md and
+the bad inputs (conformance.bad_input_cases), each with tags saying why it is there.
 
-Inputs are built in high precision (mpmath) and rounded once to doubles, so an "angle
-1e-300 about (1, 1, 1)/sqrt 3" case is the double nearest to that rotation.  Every case
-carries tags saying why it is there.
+Inputs come from the arguments' roles (conformance.inputs).  What an entry does with them
+is read from its spec entry, never from its name:
+  ``conditioning``   cases where it exceeds half the tolerance are left out (no double
+                     implementation can meet the tolerance there);
+  ``near_singular``  cases where it holds are tagged "near-singular": the value is
+                     checked, the Jacobian is not (never counted as passed).
 """
 
 from __future__ import annotations
@@ -13,19 +17,11 @@ from dataclasses import dataclass
 
 import mpmath
 
-N_RANDOM = 50
+from . import reference
+from .bad_input_cases import bad_cases
+from .inputs import QUATERNION, pair_cases, role
 
-SMALL_ANGLES = [1e-3, 1e-4, 1e-5, 1.5e-7, 2e-8, 1e-10, 1e-15, 1e-300, 5e-324]
-NEAR_PI = ["pi-1e-3", "pi-1e-6", "pi-1e-9", "pi", "pi+1e-9"]
-AXES = {
-    "x": (1, 0, 0),
-    "y": (0, 1, 0),
-    "z": (0, 0, 1),
-    "(1,-1,0)/sqrt2": (1, -1, 0),
-    "(0.6,-0.8,0)": (mpmath.mpf("0.6"), mpmath.mpf("-0.8"), 0),
-    "(1,1,1)/sqrt3": (1, 1, 1),
-    "generic": (mpmath.mpf("0.3"), mpmath.mpf("-0.5"), mpmath.mpf("0.8")),
-}
+N_RANDOM = 50
 
 
 @dataclass
@@ -39,343 +35,54 @@ class Case:
         return "near-singular" not in self.tags
 
 
-def _near_negative_real_axis(q):
-    return q[0] < 0 and max(abs(c) for c in q[1:]) < 1e-6 * abs(q[0])
-
-
-# Inputs within 1e-6 (relative) of an entry's singular set, where its Jacobian grows like 1/|v| and is
-# only known to about eps / |sin(t theta)| relative: values are checked there, Jacobians
-# are reported as "near-singular, not checked" (never counted as passed).
-NEAR_SINGULAR = {
-    "power": lambda x: _near_negative_real_axis(x["q"]) and x["q"][1:] != [0.0, 0.0, 0.0],
-}
-
-
-# ---------------------------------------------------------------------------- values
-def _angle(spec):
-    with mpmath.workdps(60):
-        if isinstance(spec, str):
-            base, _, delta = spec.partition("pi")
-            d = mpmath.mpf(delta) if delta else 0
-            return mpmath.pi + d
-        return mpmath.mpf(spec)
-
-
-def quat_axis_angle(axis, angle):
-    """Nearest doubles to the unit quaternion of rotation ``angle`` about ``axis``."""
-    with mpmath.workdps(60):
-        a = [mpmath.mpf(c) for c in axis]
-        n = mpmath.sqrt(sum(c * c for c in a))
-        th = _angle(angle) / 2
-        s = mpmath.sin(th)
-        return [float(mpmath.cos(th))] + [float(s * c / n) for c in a]
-
-
-def _unitq(q):
-    with mpmath.workdps(60):
-        m = [mpmath.mpf(c) for c in q]
-        n = mpmath.sqrt(sum(c * c for c in m))
-        return [float(c / n) for c in m]
-
-
-def random_unit_quat(rng):
-    while True:
-        q = [rng.gauss(0, 1) for _ in range(4)]
-        n = sum(c * c for c in q) ** 0.5
-        if n > 1e-3:
-            return [c / n for c in q]
-
-
-def random_vec(rng, scale=1.0):
-    return [rng.gauss(0, scale) for _ in range(3)]
-
-
-def neg(q):
-    return [-c for c in q]
-
-
-def matrix_of(q):
-    """Nearest doubles to the rotation matrix of the exact unit quaternion along q."""
-    with mpmath.workdps(60):
-        w, x, y, z = [mpmath.mpf(c) for c in q]
-        n2 = w * w + x * x + y * y + z * z
-        w, x, y, z = [c / mpmath.sqrt(n2) for c in (w, x, y, z)]
-        R = [
-            w * w + x * x - y * y - z * z,
-            2 * (x * y - w * z),
-            2 * (w * y + x * z),
-            2 * (x * y + w * z),
-            w * w - x * x + y * y - z * z,
-            2 * (y * z - w * x),
-            2 * (x * z - w * y),
-            2 * (w * x + y * z),
-            w * w - x * x - y * y + z * z,
-        ]
-        return [float(r) for r in R]
-
-
-def edge_quats():
-    """(tag list, id, q) for the quaternion edge cases of FIELD-NOTES.md items 1-5."""
-    out = [
-        (["identity"], "identity", [1.0, 0.0, 0.0, 0.0]),
-        (["identity", "antipodal"], "-identity", [-1.0, 0.0, 0.0, 0.0]),
-        (["identity", "signed-zero"], "identity-negzero", [1.0, -0.0, -0.0, -0.0]),
-    ]
-    for ang in SMALL_ANGLES:
-        for axn in ("x", "generic", "(1,1,1)/sqrt3"):
-            q = quat_axis_angle(AXES[axn], ang)
-            out.append((["small-angle"], f"angle={ang:g}@{axn}", q))
-            out.append((["small-angle", "antipodal"], f"-angle={ang:g}@{axn}", neg(q)))
-    for ang in NEAR_PI:
-        for axn in ("x", "(1,-1,0)/sqrt2", "(0.6,-0.8,0)", "(1,1,1)/sqrt3"):
-            q = quat_axis_angle(AXES[axn], ang)
-            out.append((["near-pi"], f"angle={ang}@{axn}", q))
-            out.append((["near-pi", "antipodal"], f"-angle={ang}@{axn}", neg(q)))
-    # exactly 180 deg with w = +0.0 and -0.0
-    out.append((["near-pi", "signed-zero"], "180@x,w=+0", [0.0, 1.0, 0.0, 0.0]))
-    out.append((["near-pi", "signed-zero"], "180@x,w=-0", [-0.0, 1.0, 0.0, 0.0]))
-    out.append((["near-pi", "signed-zero"], "180@(0.6,-0.8,0),w=-0", [-0.0, 0.6, -0.8, 0.0]))
-    # either side of the spec's series thresholds (spec/functions.py): the log's
-    # max|v_i| < w/40 and exp's |v|^2 < 0.1, each at a relative distance of 1e-12
-    with mpmath.workdps(60):
-        for side, f in (("below", 1 - 1e-12), ("above", 1 + 1e-12)):
-            c = 0.025 * f
-            out.append((["branch-threshold"], f"log-series {side}@x", _unitq([1, c, 0, 0])))
-            out.append((["branch-threshold"], f"log-series {side}@generic", _unitq([1, c, -c * 0.5, c * 0.25])))
-            out.append(
-                (["branch-threshold", "non-unit"], f"exp-series {side}", [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0])
-            )
-    base = quat_axis_angle(AXES["generic"], 0.7)
-    for s in (1e-8, 1e8, 1 + 1e-7, 1 - 1e-7):
-        out.append((["non-unit"], f"generic*{s:g}", [c * s for c in base]))
-    small = quat_axis_angle(AXES["generic"], 1e-5)
-    out.append((["non-unit", "small-angle"], "small*1e8", [c * 1e8 for c in small]))
-    out.append((["non-unit", "small-angle"], "small*1e-8", [c * 1e-8 for c in small]))
-    return out
-
-
-# ------------------------------------------------------------------- per-argument pools
-def _pool(arg, rng):
-    """Edge values for one argument, by its role: (tags, id, value)."""
-    name, shape = arg.name, arg.shape
-    if shape == (4,):
-        return edge_quats()
-    if shape == (3, 3):
-        return edge_matrices()
-    if shape == (3,):
-        vs = [
-            (["zero"], "zero", [0.0, 0.0, 0.0]),
-            (["small-angle"], "tiny-1e-300", [1e-300, -2e-300, 3e-300]),
-            (["small-angle"], "tiny-1e-8", [1e-8, 0.0, 0.0]),
-            (["unit"], "x", [1.0, 0.0, 0.0]),
-            (["generic"], "generic", [0.3, -0.5, 0.8]),
-        ]
-        if name in ("r",):  # rotation vectors: |r| near pi and 2 pi
-            vs += [
-                (["near-pi"], "|r|=pi-1e-9@generic", _scaled_axis(AXES["generic"], "pi-1e-9")),
-                (["near-pi"], "|r|=pi@x", [float(mpmath.pi), 0.0, 0.0]),
-                (
-                    ["branch-threshold"],
-                    "|r|^2/4 just below 0.1",
-                    _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 - 1e-12)),
-                ),
-                (
-                    ["branch-threshold"],
-                    "|r|^2/4 just above 0.1",
-                    _scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 + 1e-12)),
-                ),
-            ]
-        if name == "axis":
-            vs = [v for v in vs if v[1] in ("x", "generic")]
-            vs = [(t, i, _unit(v)) for t, i, v in vs] + [(["unit"], "(1,1,1)/sqrt3", _unit([1, 1, 1]))]
-        return vs
-    # scalars
-    if name == "t":
-        return [(["t"], f"t={t}", t) for t in (0.0, 0.5, 1.0, -0.5, 1.5)]
-    if name == "dt":
-        # (dt = 1e-150, not 1e-300: d out/d dt ~ 1/dt^2 would overflow and compare only
-        # the rounding noise of Im(q1 q0*) against infinities)
-        return [(["dt"], f"dt={d:g}", d) for d in (0.01, 1.0, -0.5, 1e-150)]
-    if name in ("r1", "r2", "r3"):
-        return [([name], f"{name}={r}", r) for r in (0.0, 0.25, 0.5, 0.999999)]
-    if name == "angle":
-        return [(["angle"], f"angle={a}", float(_angle(a))) for a in (0.0, 1e-300, 1e-8, 1.0, "pi", "pi-1e-9")]
-    return [(["scalar"], f"{name}={s:g}", s) for s in (0.0, 1.0, -2.5, 1e-300, 1e300)]
-
-
-def _unit(v):
-    n = sum(c * c for c in v) ** 0.5
-    return [c / n for c in v]
-
-
-def _scaled_axis(axis, length):
-    with mpmath.workdps(60):
-        a = [mpmath.mpf(c) for c in axis]
-        n = mpmath.sqrt(sum(c * c for c in a))
-        L = _angle(length)
-        return [float(L * c / n) for c in a]
-
-
-def _random_value(arg, rng):
-    name, shape = arg.name, arg.shape
-    if shape == (4,):
-        return random_unit_quat(rng)
-    if shape == (3, 3):
-        return matrix_of(random_unit_quat(rng))
-    if shape == (3,):
-        return _unit(random_vec(rng)) if name == "axis" else random_vec(rng)
-    if name == "t":
-        return rng.uniform(-0.5, 1.5)
-    if name == "dt":
-        return rng.uniform(0.001, 0.5)
-    if name in ("r1", "r2", "r3"):
-        return rng.random()
-    if name == "angle":
-        return rng.uniform(-7.0, 7.0)
-    return rng.uniform(-3.0, 3.0)
-
-
-def edge_matrices():
-    """Rotation matrices hitting each from_matrix branch, ties, exact 180 deg, det = -1."""
-    out = []
-    for tags, cid, q in edge_quats():
-        if "non-unit" in tags:
-            continue
-        out.append((tags + ["matrix"], cid, matrix_of(q)))
-    exact = {
-        "180@x": [1, 0, 0, 0, -1, 0, 0, 0, -1],
-        "180@y": [-1, 0, 0, 0, 1, 0, 0, 0, -1],
-        "180@z": [-1, 0, 0, 0, -1, 0, 0, 0, 1],
-        "180@(1,-1,0)/sqrt2": [0, -1, 0, -1, 0, 0, 0, 0, -1],
-        "180@(1,1,0)/sqrt2": [0, 1, 0, 1, 0, 0, 0, 0, -1],
-        "90@z": [0, -1, 0, 1, 0, 0, 0, 0, 1],
-        "120@(1,1,1)": [0, 0, 1, 1, 0, 0, 0, 1, 0],
-    }
-    for cid, R in exact.items():
-        out.append(
-            (
-                ["matrix", "exact", "branch-tie" if "180@(1" in cid or "120" in cid else "exact"],
-                cid,
-                [float(r) for r in R],
-            )
-        )
-    out.append((["matrix", "non-rotation", "det=-1"], "det=-1 (-I)", [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]))
-    out.append((["matrix", "non-rotation", "det=-1"], "reflection z", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]))
-    out.append((["matrix", "non-rotation"], "2*I", [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]))
-    return out
-
-
-# --------------------------------------------------------------------- special pairs
-def pair_cases(rng):
-    """(tags, id, q0, q1) pairs for two-quaternion entries (slerp, distances, omega)."""
-    out = []
-    q = quat_axis_angle(AXES["generic"], 0.9)
-    out.append((["identical"], "identical", q, list(q)))
-    out.append((["antipodal"], "q,-q", q, neg(q)))
-    # (a rounded 180 deg pair is left out: its dot product's sign is rounding noise, so
-    # branch decisions such as slerp_shortest's are ambiguous; "180 apart exact" covers it)
-    for ang in (1e-300, 1e-15, 1e-8, 1e-4, 0.5, "pi-1e-9"):
-        r = quat_axis_angle(AXES["(1,1,1)/sqrt3"], ang)
-        q1 = _mul(r, q)
-        tag = (
-            "small-angle"
-            if not isinstance(ang, str) and ang < 1e-3
-            else ("near-pi" if isinstance(ang, str) else "generic")
-        )
-        out.append(([tag], f"apart={ang}", q, q1))
-        out.append(([tag, "antipodal"], f"apart={ang},-q1", q, neg(q1)))
-    for d in (0.99, 0.9995, 1 - 2.0**-52, -(1 - 2.0**-52)):
-        # a pair with dot product d (rotation about x)
-        with mpmath.workdps(60):
-            half = mpmath.acos(d)
-        q1 = quat_axis_angle((1, 0, 0), 2 * float(half))
-        out.append((["dot"], f"dot={d!r}", [1.0, 0.0, 0.0, 0.0], q1))
-    out.append((["near-pi"], "180 apart exact", [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]))
-    out.append(
-        (
-            ["non-unit"],
-            "scaled pair",
-            [c * 3.0 for c in q],
-            [c * 0.25 for c in _mul(quat_axis_angle(AXES["x"], 0.3), q)],
-        )
-    )
-    return out
-
-
-def _mul(q, p):
-    with mpmath.workdps(60):
-        a = [mpmath.mpf(c) for c in q]
-        b = [mpmath.mpf(c) for c in p]
-        qw, qx, qy, qz = a
-        pw, px, py, pz = b
-        r = [
-            qw * pw - qx * px - qy * py - qz * pz,
-            qx * pw + qw * px - qz * py + qy * pz,
-            qy * pw + qz * px + qw * py - qx * pz,
-            qz * pw - qy * px + qx * py + qw * pz,
-        ]
-        return [float(c) for c in r]
-
-
-# ------------------------------------------------------------------------- per op
-# Entries whose value has a factor |q|^t = exp(t ln|q|) (or exp(ln(q) (x) p)): its
-# condition number is |t ln|q||, about 20 at |q| = 1e+-8, which no double implementation
-# can meet at 16 eps.  They keep the non-unit cases with |q| = 1 +- 1e-7 only.
-POWER_LIKE = ("power", "power_quat", "slerp", "slerp_shortest")
+def well_conditioned(op, inputs) -> bool:
+    """False where the entry's condition number (spec field ``conditioning``) is finite and
+    above half its tolerance.  A non-finite one (NaN, inf or zero inputs) means the result
+    is an IEEE special, not a rounded value: those cases stay."""
+    c = reference.conditioning(op.name, inputs)
+    return c is None or not mpmath.isfinite(c) or c <= op.tolerance_eps / 2
 
 
 def cases_for(op) -> list[Case]:
-    """Every case for spec entry ``op``: random ones, then edge ones (deterministic)."""
+    """Every case for spec entry ``op``: random ones, then edge ones, then bad inputs
+    (deterministic: the random generator is seeded by the entry's name)."""
     rng = random.Random(zlib.crc32(op.name.encode()))
     cases = []
     for i in range(N_RANDOM):
-        cases.append(Case(f"random-{i}", ["random"], {a.name: _random_value(a, rng) for a in op.inputs}))
+        cases.append(Case(f"random-{i}", ["random"], {a.name: role(a).random(rng) for a in op.inputs}))
     seen = set()
 
     def add(tags, cid, inputs):
         key = repr(sorted(inputs.items()))
-        if key in seen:
+        if key in seen or not well_conditioned(op, inputs):
             return
         seen.add(key)
-        if op.name in NEAR_SINGULAR and NEAR_SINGULAR[op.name](inputs):
+        if op.near_singular is not None and op.near_singular(inputs):
             tags = tags + ["near-singular"]
         cases.append(Case(cid, sorted(set(tags)), inputs))
 
-    quats = [a for a in op.inputs if a.shape == (4,)]
-    if len(quats) == 2 and len(op.inputs) >= 2:
+    quats = [a for a in op.inputs if role(a) is QUATERNION]
+    if len(quats) == 2:
         a0, a1 = quats
-        rest = [a for a in op.inputs if a.shape != (4,)]
-        for tags, cid, q0, q1 in pair_cases(rng):
-            if op.name in POWER_LIKE and "non-unit" in tags:
-                continue
-            if op.name == "slerp" and "antipodal" in tags and cid != "q,-q":
-                # literal slerp of nearly antipodal inputs rotates about the direction of
-                # Im(q1 q0*), which rounding of the inputs alone decides: ill-posed in
-                # floating point; the exactly antipodal pair (exact zero) stays in
-                continue
-            if rest:
-                for a in rest:
-                    for t2, c2, v in _pool(a, rng):
-                        base = {r.name: _random_value(r, rng) for r in rest}
-                        base[a.name] = v
-                        add(tags + t2, f"{cid};{c2}", {a0.name: q0, a1.name: q1, **base})
-            else:
+        rest = [a for a in op.inputs if role(a) is not QUATERNION]
+        for tags, cid, q0, q1 in pair_cases():
+            if not rest:
                 add(tags, cid, {a0.name: q0, a1.name: q1})
-    # each argument's edge pool with the other arguments random
+            for a in rest:
+                for t2, c2, v in role(a).edges():
+                    base = {r.name: role(r).random(rng) for r in rest}
+                    base[a.name] = v
+                    add(tags + t2, f"{cid};{c2}", {a0.name: q0, a1.name: q1, **base})
+    # each argument's edge values with the other arguments random
     for a in op.inputs:
-        for tags, cid, v in _pool(a, rng):
-            if (
-                op.name in POWER_LIKE
-                and "non-unit" in tags
-                and ("1e+08" in cid or "1e8" in cid or "1e-08" in cid or "1e-8" in cid)
-            ):
-                continue
-            inputs = {b.name: _random_value(b, rng) for b in op.inputs}
+        for tags, cid, v in role(a).edges():
+            inputs = {b.name: role(b).random(rng) for b in op.inputs}
             inputs[a.name] = v
             add(tags, f"{a.name}={cid}", inputs)
-    # non-finite and degenerate inputs (issue 6), kept in their own module
-    from .bad_input_cases import bad_cases
-
     for tags, cid, inputs in bad_cases(op):
         add(tags, cid, inputs)
+    ids = [c.id for c in cases]
+    if len(set(ids)) != len(ids):
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        raise ValueError(f"{op.name}: case ids used twice: {dup[:5]}")
     return cases

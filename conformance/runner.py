@@ -1,90 +1,188 @@
-"""Check one implementation against the vector set.
+"""Check one implementation against the vector set, one operation at a time.
 
-An *adapter* is a function ``adapter(doc, cases) -> results`` taking an operation's vector
-document and a list of its cases (inputs decoded to floats) and returning, per case,
-``(outputs, jacobians)`` as {name: flat list of floats}; it may return None for an
-operation it does not provide, and leave out Jacobians it does not compute.
+``check_op(impl, name)`` sends every case of the op in the vector set of a precision
+(float64: conformance/vectors/, float32: conformance/vectors/float32/) to an
+:class:`conformance.implementation.Implementation`, judges each answer with
+conformance.judge and returns an :class:`OpResult`: counts and worst errors in total and
+per category (ordinary / non-unit / bad-input), every failing case, and the cases out of
+range for the precision or the implementation's declared range (never sent).  The generated targets'
+report, ``python -m conformance.verify`` and the tests all use it.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import spec
+from . import judge
+from .errors import MalformedAnswer
+from .implementation import Answer, as_floats
+from .shapes import size
+from .vector_io import VECTOR_DIR, decoded_inputs, load, vector_dir
 
-from .compare import error_eps
-from .vectors import decode, load
+
+@dataclass
+class Tally:
+    """Counts and worst errors (eps) of a set of cases."""
+
+    total: int = 0
+    passed: int = 0
+    failed: int = 0
+    out_of_range: int = 0
+    jacobians_not_checked: int = 0
+    worst_value: float | None = None
+    worst_jacobian: float | None = None
+
+    def add(self, v: judge.CaseVerdict):
+        self.total += 1
+        if v.status == "out-of-range":
+            self.out_of_range += 1
+            return
+        self.passed += v.passed
+        self.failed += not v.passed
+        self.jacobians_not_checked += v.jacobians == "not checked"
+        err = math.inf if v.what == "error" else v.value_error
+        if err is not None:
+            self.worst_value = _worse(self.worst_value, err)
+        for e in v.jacobian_errors.values():
+            self.worst_jacobian = _worse(self.worst_jacobian, e)
+
+
+def _worse(a, b):
+    if a is None:
+        return b
+    if math.isnan(b):
+        return math.inf if not math.isnan(a) else a
+    return max(a, b)
 
 
 @dataclass
 class OpResult:
     op: str
+    tolerance_eps: float
+    precision: str = "float64"
     provided: bool = True
-    total: int = 0
-    passed: int = 0
-    worst_value: float = 0.0
-    worst_jacobian: float | None = None
-    jacobians_not_checked: int = 0
-    failures: list = field(default_factory=list)  # (case id, what, error, expected, got)
+    all: Tally = field(default_factory=Tally)
+    by_category: dict = field(default_factory=lambda: {c: Tally() for c in judge.CATEGORIES})
+    jacobians_provided: bool = False
+    failures: list = field(default_factory=list)  # CaseVerdict of every failing case, in file order
+    out_of_range: list = field(default_factory=list)  # CaseVerdict of every case out of range
+
+    @property
+    def total(self):
+        return self.all.total
+
+    @property
+    def passed(self):
+        return self.all.passed
+
+    @property
+    def worst_value(self):
+        return self.all.worst_value
+
+    @property
+    def worst_jacobian(self):
+        return self.all.worst_jacobian
+
+    @property
+    def jacobians_not_checked(self):
+        return self.all.jacobians_not_checked
 
     @property
     def ok(self) -> bool:
-        return self.provided and self.passed == self.total
+        """Provided and no case fails (out-of-range cases neither pass nor fail)."""
+        return self.provided and self.all.failed == 0
+
+    @property
+    def status(self) -> str:
+        return "not provided" if not self.provided else ("pass" if self.ok else "fail")
+
+    def worst_failures(self, n=None) -> list:
+        """The failing cases, largest error first."""
+        key = lambda v: math.inf if math.isnan(v.error) else v.error
+        return sorted(self.failures, key=key, reverse=True)[:n]
+
+    def defect(self) -> judge.CaseVerdict | None:
+        """The worst failing ordinary case if its error is far beyond rounding (more than
+        judge.DEFECT_FACTOR times the tolerance), else None."""
+        bound = judge.DEFECT_FACTOR * max(self.tolerance_eps, 1)
+        bad = [v for v in self.worst_failures() if v.category == "ordinary" and not v.error <= bound]
+        return bad[0] if bad else None
 
 
-def decoded_inputs(case):
-    return {k: ([decode(x) for x in v] if isinstance(v, list) else decode(v)) for k, v in case["inputs"].items()}
+def _validated(doc, answer, where, jacobians):
+    """(outputs, jacobians) of an answer, checked against the op's shapes."""
+    if not isinstance(answer, Answer):
+        raise MalformedAnswer(f"{where}: the adapter's result is not an Answer")
+    if not isinstance(answer.outputs, dict):
+        raise MalformedAnswer(f"{where}: outputs is not an object")
+    outs = {}
+    for o in doc["outputs"]:
+        if o["name"] not in answer.outputs:
+            raise MalformedAnswer(f"{where}: output {o['name']!r} missing")
+        outs[o["name"]] = as_floats(answer.outputs[o["name"]], where, f"output {o['name']!r}", size(o["shape"]))
+    jacs = {}
+    if jacobians:
+        if not isinstance(answer.jacobians or {}, dict):
+            raise MalformedAnswer(f"{where}: jacobians is not an object")
+        for j in doc["jacobians"]:
+            block = (answer.jacobians or {}).get(j["name"])
+            if block is not None:
+                jacs[j["name"]] = as_floats(
+                    block, where, f"jacobian {j['name']!r}", size(j["shape"]), unstated=(None, judge.NONFINITE)
+                )
+    return outs, jacs
 
 
-def check_op(adapter, name, directory=None, with_jacobians=True) -> OpResult:
-    doc = load(name) if directory is None else load(name, directory)
-    cases = doc["cases"]
-    tol = doc["tolerance_eps"]
-    results = adapter(doc, [decoded_inputs(c) for c in cases])
-    res = OpResult(name)
-    if results is None:
+def check_doc(
+    impl, doc: dict, covers: str = "full", with_jacobians: bool = True, select: Callable | None = None
+) -> OpResult:
+    """Judge ``impl`` on the cases of vector document ``doc`` (those ``select(case)``
+    keeps, default all) at the document's precision."""
+    cases = [c for c in doc["cases"] if select is None or select(c)]
+    res = OpResult(doc["op"], doc["tolerance_eps"], judge.precision_of(doc).name)
+    verdicts: list = [None] * len(cases)
+    sent = []
+    for i, c in enumerate(cases):
+        reason = judge.out_of_range(c, covers)
+        if reason is None:
+            sent.append(i)
+        else:
+            cat = judge.category(c["tags"])
+            verdicts[i] = judge.CaseVerdict(
+                c["id"], list(c["tags"]), cat, "out-of-range", decoded_inputs(c), reason=reason
+            )
+    asked = {**doc, "cases": [cases[i] for i in sent]}  # the document of exactly the cases asked
+    answers = impl.run(asked, [decoded_inputs(c) for c in asked["cases"]], with_jacobians) if sent else []
+    if answers is None:
         res.provided = False
         return res
-    for case, (outs, jacs) in zip(cases, results):
-        res.total += 1
-        ok = True
-        exp_flat = [decode(x) for o in doc["outputs"] for x in case["expected"][o["name"]]]
-        got_flat = [float(x) for o in doc["outputs"] for x in outs[o["name"]]]
-        err = error_eps(got_flat, exp_flat, decode(case["scales"]["value"]))
-        res.worst_value = max(res.worst_value, err)
-        if err > tol:
-            ok = False
-            res.failures.append((case["id"], "value", err, exp_flat, got_flat))
-        if with_jacobians and jacs:
-            if case.get("jacobians") is None:
-                res.jacobians_not_checked += 1
-            else:
-                for j in doc["jacobians"]:
-                    key = j["name"]
-                    if key not in jacs:
-                        continue
-                    exp_j = [decode(x) for x in case["jacobians"][key]]
-                    # an adapter may return None for an entry it cannot state (CasADi's
-                    # structural zeros at non-finite inputs): that entry is not compared
-                    pairs = [(g, x) for g, x in zip(jacs[key], exp_j) if g is not None]
-                    got_j, exp_j = [float(g) for g, _ in pairs], [x for _, x in pairs]
-                    if "bad-input" in case["tags"]:
-                        # Loosened, for Jacobians at bad inputs only: where an exact entry is
-                        # not representable, whether the printed derivative gives inf or NaN
-                        # depends on the order of its overflowing products (inf * 0), which
-                        # common-subexpression elimination may change; so there any
-                        # non-finite value matches a non-finite expected one.  Values, and
-                        # every finite entry, are still compared exactly as elsewhere.
-                        got_j = [x if not (math.isfinite(g) or math.isfinite(x)) else g for g, x in zip(got_j, exp_j)]
-                    e = error_eps(got_j, exp_j, decode(case["scales"][key]))
-                    res.worst_jacobian = max(res.worst_jacobian or 0.0, e)
-                    if e > tol:
-                        ok = False
-                        res.failures.append((case["id"], key, e, exp_j, list(jacs[key])))
-        res.passed += ok
+    answers = list(answers)
+    if len(answers) != len(sent):
+        raise MalformedAnswer(f"{impl.name}: {doc['op']}: answered {len(answers)} cases, {len(sent)} were asked")
+    for i, answer in zip(sent, answers):
+        c = cases[i]
+        where = f"{impl.name}: {doc['op']}, case {c['id']!r}"
+        if isinstance(answer, Answer) and answer.error is not None:
+            verdicts[i] = judge.refused(c, answer.error)
+            continue
+        outs, jacs = _validated(doc, answer, where, with_jacobians)
+        res.jacobians_provided |= bool(jacs)
+        verdicts[i] = judge.judge_case(doc, c, outs, jacs, covers)
+    for v in verdicts:
+        res.all.add(v)
+        res.by_category[v.category].add(v)
+        if v.status == "fail":
+            res.failures.append(v)
+        elif v.status == "out-of-range":
+            res.out_of_range.append(v)
     return res
 
 
-def check_all(adapter, names=None, **kw):
-    return [check_op(adapter, n, **kw) for n in (names or spec.OPS)]
+def check_op(
+    impl, name: str, directory=VECTOR_DIR, validate: bool = False, precision: judge.Precision = judge.FLOAT64, **kw
+) -> OpResult:
+    """check_doc on the vectors of operation ``name`` at ``precision`` (the set for it
+    under ``directory``, the float64 set's directory)."""
+    return check_doc(impl, load(name, vector_dir(directory, precision), validate), **kw)

@@ -5,7 +5,8 @@ the schema file uses (type, const, enum, pattern, minimum, minLength, minItems, 
 items, properties, required, additionalProperties, anyOf, local $ref into $defs, and the
 annotations $schema/$id/title/description); any other keyword in the schema is an error,
 so the schema cannot silently grow past what is checked.  ``check_doc`` adds what JSON
-Schema cannot express: every array's length agrees with the shapes in the file header.
+Schema cannot express: every array's length agrees with the shapes in the file header,
+case ids are unique within the file, and (``check_file``) the file is named after its op.
 Errors are one line each and name the case.
 """
 
@@ -15,6 +16,8 @@ import json
 import math
 import re
 from pathlib import Path
+
+from .shapes import size
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "vectors.schema.json"
 ANNOTATIONS = {"$schema", "$id", "title", "description", "$defs"}
@@ -149,17 +152,13 @@ def validate(instance, schema=None):
     return _errors(instance, schema, schema, [])
 
 
-def _size(shape):
-    n = 1
-    for d in shape:
-        n *= d
-    return n
-
-
-def check_doc(doc, schema=None):
+def check_doc(doc, schema=None, op=None):
     """Schema errors, then shape errors, of one vector document: a list of one-line messages
-    ("case 'random-0': expected['out'] has 3 values, the header says 4").  Empty if valid."""
+    ("case 'random-0': expected['out'] has 3 values, the header says 4").  Empty if valid.
+    ``op``: the operation the file must be for (its file name)."""
     schema = load_schema() if schema is None else schema
+    if op is not None and isinstance(doc, dict) and doc.get("op") != op:
+        return [f"the file is for operation {doc.get('op')!r}, not {op!r}"]
     # validate the header first, then each case, so an error names its case
     head = dict(doc) if isinstance(doc, dict) else doc
     if isinstance(head, dict) and isinstance(head.get("cases"), list):
@@ -174,21 +173,29 @@ def check_doc(doc, schema=None):
     errs = []
     if not cases:
         return ["'cases' is empty"]
+    eps = {"float64": 2.0**-52, "float32": 2.0**-23}[doc["precision"]]
+    if doc["eps"] != eps:
+        return [f"header: eps is {doc['eps']!r}, {doc['precision']} has {eps!r}"]
     case_schema = schema["$defs"]["case"]
     ins = {a["name"]: a["shape"] for a in doc["inputs"]}
     outs = {a["name"]: a["shape"] for a in doc["outputs"]}
     jacs = {j["name"]: j["shape"] for j in doc["jacobians"]}
-    out_size = sum(_size(s) for s in outs.values())
+    out_size = sum(size(s) for s in outs.values())
     for a in doc["inputs"]:
-        want = [out_size, _size(a["shape"])]
+        want = [out_size, size(a["shape"])]
         if jacs.get(f"d_{a['name']}") != want:
             errs.append(f"header: jacobian d_{a['name']} should have shape {want}, has {jacs.get('d_' + a['name'])}")
+    seen: set = set()
     for i, c in enumerate(cases):
         cid = c.get("id", f"#{i}") if isinstance(c, dict) else f"#{i}"
         e = _errors(c, case_schema, schema, [])
         if e:
             errs.append(f"case {cid!r}: {e}")
             continue
+        if cid in seen:
+            errs.append(f"case {cid!r}: the id is used by an earlier case (ids must be unique within the file)")
+            break
+        seen.add(cid)
         for field, shapes in (("inputs", ins), ("expected", outs)):
             got = c[field]
             for name, shape in shapes.items():
@@ -201,10 +208,10 @@ def check_doc(doc, schema=None):
                         errs.append(f"case {cid!r}: {field}[{name!r}] is a list, the header says a scalar")
                     continue
                 n = len(v) if isinstance(v, list) else None
-                if n != _size(shape):
+                if n != size(shape):
                     errs.append(
                         f"case {cid!r}: {field}[{name!r}] has {n if n is not None else 'a scalar, not'} "
-                        f"values, the header says {_size(shape)}"
+                        f"values, the header says {size(shape)}"
                     )
             extra = set(got) - set(shapes)
             if extra:
@@ -214,10 +221,8 @@ def check_doc(doc, schema=None):
                 v = c["jacobians"].get(name)
                 if v is None:
                     errs.append(f"case {cid!r}: jacobians is missing {name!r}")
-                elif len(v) != _size(shape):
-                    errs.append(
-                        f"case {cid!r}: jacobians[{name!r}] has {len(v)} values, the header says {_size(shape)}"
-                    )
+                elif len(v) != size(shape):
+                    errs.append(f"case {cid!r}: jacobians[{name!r}] has {len(v)} values, the header says {size(shape)}")
                 if name not in c["scales"]:
                     errs.append(f"case {cid!r}: scales is missing {name!r}")
         elif "jacobians_not_checked" not in c:
@@ -236,4 +241,4 @@ def check_file(path, schema=None):
         return [f"{path}: cannot read ({exc})"]
     except json.JSONDecodeError as exc:
         return [f"{path}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"]
-    return [f"{path}: {e}" for e in check_doc(doc, schema)]
+    return [f"{path}: {e}" for e in check_doc(doc, schema, op=path.stem)]

@@ -69,8 +69,8 @@ def test_sanitizers_over_all_vectors(tmp_path):
         "import sys, spec\n"
         "from conformance import adapters\n"
         "from conformance.runner import check_op\n"
-        f"run = adapters.c_adapter({str(lib)!r})\n"
-        "bad = [r.op for r in (check_op(run, n) for n in spec.OPS) if not r.ok]\n"
+        f"lib = adapters.CLibrary({str(lib)!r})\n"
+        "bad = [r.op for r in (check_op(lib, n) for n in spec.OPS) if not r.ok]\n"
         "print('checked', len(spec.OPS), 'ops; failing:', bad)\n"
         "sys.exit(1 if bad else 0)\n"
     )

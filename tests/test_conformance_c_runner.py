@@ -1,7 +1,9 @@
 """The standalone C runner (conformance/c_runner): built normally, under ASan+UBSan with gcc
 and clang, and run under valgrind memcheck, over every vector; it must report every op and
 fail (exit 1, naming op and case) when the library is wrong, and reject malformed mirrors
-with a one-line error (exit 2)."""
+with a one-line error (exit 2).  It judges as conformance/judge.py does: a float library
+(QS_DISPATCH_SCALAR_BITS 32) on the float32 set at float eps, cases tagged full-range out
+of range with --covers ordinary; checked here on synthetic libraries."""
 
 import re
 import shutil
@@ -111,7 +113,7 @@ def test_runner_catches_a_wrong_library(tmp_path):
     exe = build(tmp_path / "qs_wrong", library=lib)
     p = run(exe, "--machine")
     assert p.returncode == 1
-    failing = re.findall(r"^result (\S+) (\d+) (\d+) \S+ \S+ \d+ (.+)$", p.stdout, re.M)
+    failing = re.findall(r"^result (\S+) (\d+) (\d+) \d+ \S+ \S+ \d+ (.+)$", p.stdout, re.M)
     bad = [(n, cid) for n, passed, total, cid in failing if passed != total]
     import json
 
@@ -140,3 +142,128 @@ def test_runner_rejects_malformed_mirror(runner, tmp_path, edit, message):
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and str(tmp_path / "log.txt") in lines[0] and message in lines[0], p.stderr
+
+
+# ------------------------------------------------ float libraries and the declared range
+def _float_rounding_library(tmp_path):
+    """The generated C with every result rounded to float: a stand-in for a correct float
+    library (its functions take and return doubles, as the dispatch wrappers do), and the
+    dispatch header saying 32 bits."""
+    hdr = tmp_path / "inc"
+    hdr.mkdir()
+    text = (ROOT / "generated/c/quatspec_dispatch.h").read_text()
+    assert "#define QS_DISPATCH_SCALAR_BITS 64" in text
+    (hdr / "quatspec_dispatch.h").write_text(text.replace("QS_DISPATCH_SCALAR_BITS 64", "QS_DISPATCH_SCALAR_BITS 32"))
+    (hdr / "quatspec.h").write_text((ROOT / "generated/c/quatspec.h").read_text())
+    renamed = [f"-Dqs_{op}=qsd_{op}" for op in spec.OPS] + [f"-Dqs_{op}_with_jacobians=qsd_{op}_wj" for op in spec.OPS]
+    shim = ["#include <stddef.h>", '#include "quatspec.h"']
+    shim.append(
+        "static void to_float_(double *x, size_t n) { size_t i; for (i = 0; i < n; i++) x[i] = (double)(float)x[i]; }"
+    )
+    for name, op in spec.OPS.items():
+        ins = [f"double {a.name}" if not a.shape else f"const double {a.name}[{a.size}]" for a in op.inputs]
+        outs = [f"double *{a.name}" if not a.shape else f"double {a.name}[{a.size}]" for a in op.outputs]
+        jacs = [f"double *d_{a.name}" for a in op.inputs]
+        args = [a.name for a in op.inputs] + [a.name for a in op.outputs]
+        jargs = args + [f"d_{a.name}" for a in op.inputs]
+        rounds = "".join(f" to_float_({a.name}, {a.size});" for a in op.outputs)
+        jrounds = rounds + "".join(f" to_float_(d_{a.name}, {op.out_size * a.size});" for a in op.inputs)
+        shim.append(f"void qsd_{name}({', '.join(ins + outs)});")
+        shim.append(f"void qsd_{name}_wj({', '.join(ins + outs + jacs)});")
+        shim.append(f"void qs_{name}({', '.join(ins + outs)}) {{ qsd_{name}({', '.join(args)});{rounds} }}")
+        shim.append(
+            f"void qs_{name}_with_jacobians({', '.join(ins + outs + jacs)}) {{ qsd_{name}_wj({', '.join(jargs)});{jrounds} }}"
+        )
+    (tmp_path / "shim.c").write_text("\n".join(shim) + "\n")
+    lib_obj = tmp_path / "double.o"
+    subprocess.run(
+        ["cc", "-std=c99", "-O2", *renamed, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(lib_obj)], check=True
+    )
+    exe = tmp_path / "qs_conformance_f32"
+    cmd = [
+        "cc",
+        *STRICT,
+        "-O2",
+        f"-I{hdr}",
+        *map(str, SOURCES),
+        str(tmp_path / "shim.c"),
+        str(lib_obj),
+        "-lm",
+        "-o",
+        str(exe),
+    ]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return exe
+
+
+def test_float_library_is_judged_on_the_float32_set(tmp_path):
+    exe = _float_rounding_library(tmp_path)
+    p = subprocess.run([str(exe), "--machine", "--dir", str(VECTORS / "float32")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr
+    rows = re.findall(r"^result (\S+) (\d+) (\d+) (\d+) (\S+) ", p.stdout, re.M)
+    assert [r[0] for r in rows] == list(spec.OPS)
+    for name, passed, total, oor, worst in rows:
+        assert int(passed) + int(oor) == int(total) and int(passed) > int(total) / 2, name
+        assert float.fromhex(worst) <= 2.5, name  # rounded to float: within a couple of float eps
+    assert sum(int(r[3]) for r in rows) > 500  # 1e-300, subnormals, 1e300: out of range for float
+    # and the double set is refused: the library computes in float
+    q = subprocess.run([str(exe), "--dir", str(VECTORS), "--op", "log"], capture_output=True, text=True)
+    assert q.returncode == 2 and "vectors for float64, the library computes in float32" in q.stderr
+
+
+def test_double_library_refuses_the_float32_set(runner):
+    p = run(runner, "--op", "log")
+    assert p.returncode == 0
+    q = subprocess.run([str(runner), "--dir", str(VECTORS / "float32"), "--op", "log"], capture_output=True, text=True)
+    assert q.returncode == 2 and "vectors for float32, the library computes in float64" in q.stderr
+
+
+def test_covers_ordinary_puts_full_range_cases_out_of_range(runner, tmp_path):
+    """Cases tagged full-range are out of range for a library covering the ordinary range
+    only (--covers ordinary): counted apart, never passed; with --covers full they are judged."""
+    text = (VECTORS / "log.txt").read_text()
+    lines = text.splitlines()
+    tagged = 0
+    for i, line in enumerate(lines):
+        if line.startswith("case bad:"):
+            n, *tags = lines[i + 1].split()[1:]
+            lines[i + 1] = " ".join(["tags", str(int(n) + 1), *tags, "full-range"])
+            tagged += 1
+    assert tagged > 10
+    (tmp_path / "log.txt").write_text("\n".join(lines) + "\n")
+    full = subprocess.run(
+        [str(runner), "--machine", "--dir", str(tmp_path), "--op", "log"], capture_output=True, text=True
+    )
+    ordinary = subprocess.run(
+        [str(runner), "--machine", "--dir", str(tmp_path), "--op", "log", "--covers", "ordinary"],
+        capture_output=True,
+        text=True,
+    )
+    assert full.returncode == 0 and ordinary.returncode == 0, ordinary.stderr
+    f = full.stdout.split()
+    o = ordinary.stdout.split()
+    assert f[4] == "0" and int(o[4]) == tagged  # out of range
+    assert int(o[2]) == int(f[2]) - tagged and o[3] == f[3]  # passed drops by them, total stays
+
+
+def test_out_of_range_tag_is_never_judged(runner, tmp_path):
+    """A case tagged out-of-range is not judged even if the library gets it wrong: here
+    its expected value is corrupted, and the runner still passes, counting it apart."""
+    text = (VECTORS / "log.txt").read_text()
+    lines = text.splitlines()
+    i = lines.index("case random-0")
+    n, *tags = lines[i + 1].split()[1:]
+    lines[i + 1] = " ".join(["tags", str(int(n) + 1), *tags, "out-of-range"])
+    lines[i + 3] = "out " + " ".join(["0x1p+9"] * 4)
+    (tmp_path / "log.txt").write_text("\n".join(lines) + "\n")
+    p = subprocess.run(
+        [str(runner), "--machine", "--dir", str(tmp_path), "--op", "log"], capture_output=True, text=True
+    )
+    assert p.returncode == 0 and p.stdout.split()[4] == "1", p.stdout
+    lines[i + 1] = " ".join(["tags", n, *tags])
+    (tmp_path / "log.txt").write_text("\n".join(lines) + "\n")
+    p = subprocess.run(
+        [str(runner), "--machine", "--dir", str(tmp_path), "--op", "log"], capture_output=True, text=True
+    )
+    assert p.returncode == 1 and p.stdout.rstrip().endswith("random-0"), p.stdout

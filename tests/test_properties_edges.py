@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from test_field_notes_cases import CTarget
 
 import quatspec as qs
-from conformance.cases import quat_axis_angle
+from conformance.inputs import quat_axis_angle
 
 EPS = 2.0**-52
 SUB = 2.0**-1074  # smallest subnormal: one ulp of absolute slack where results go subnormal

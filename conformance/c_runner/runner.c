@@ -2,22 +2,31 @@
  *
  * Reads the line-oriented mirror of the vector set (conformance/vectors/<op>.txt, hex
  * floats, written by `python -m conformance.vectors`; format in conformance/vectors.py,
- * mirror_text) and checks every spec entry of the generated C library, through the
- * generated dispatch table (generated/c/quatspec_dispatch.c), with no Python involved.
- * For each case it calls qs_<op>_with_jacobians and qs_<op> on exactly-sized heap buffers
- * (so sanitizers and valgrind see any out-of-bounds access) and measures
+ * conformance/mirror.py) and checks every spec entry of the generated C library, through
+ * the generated dispatch table (generated/c/quatspec_dispatch.c), with no Python involved.
+ * For each case it calls qs_<op>_with_jacobians and qs_<op> (through the dispatch
+ * wrappers, which take doubles) on exactly-sized heap buffers (so sanitizers and valgrind
+ * see any out-of-bounds access) and judges them by the one rule of conformance/judge.py,
+ * mirrored here line for line:
  *
- *     error = max |got - expected| / (eps * max(scale, 2^-1022)),   eps = 2^-52,
+ *   1. out of range (neither passed nor failed): a case tagged "out-of-range", or tagged
+ *      "full-range" when the library covers only the ordinary range (--covers ordinary).
+ *   2. error = max |got - expected| / max(scale, tiny) / eps, with eps = 2^-52 and tiny =
+ *      2^-1022 (2^-23 and 2^-126 for a float library); a non-finite expected or got value
+ *      must be matched exactly in class, else the error is infinite.
  *
- * as conformance/compare.py does; a non-finite expected value must be matched exactly.
- * A case passes when the value (of both functions) and every checked Jacobian are within
- * the entry's tolerance.
+ * The vector set must be for the library's precision (QS_DISPATCH_SCALAR_BITS of the
+ * dispatch header: 64 reads conformance/vectors, 32 conformance/vectors/float32, whose
+ * inputs are floats, so the double wrappers pass them on exactly); the file header says
+ * which, and a mismatch is an error.
+ *   3. a case passes when the value (of both functions) and every checked Jacobian are
+ *      within the entry's tolerance.
  *
- *   qs_conformance [--dir DIR] [--op NAME]... [--max-cases N] [--machine]
+ *   qs_conformance [--dir DIR] [--op NAME]... [--max-cases N] [--covers full|ordinary] [--machine]
  *
- * Prints per operation: passed/total and the worst error in eps (value/Jacobian), and the
- * first failing case.  Exit status: 0 all pass, 1 some case fails, 2 bad usage or a
- * malformed vector file (one line naming the file, line and case).
+ * Prints per operation: passed/judged and the worst error in eps (value/Jacobian), the
+ * cases out of range and the first failing case.  Exit status: 0 all pass, 1 some case
+ * fails, 2 bad usage or a malformed vector file (one line naming the file, line and case).
  */
 #include <errno.h>
 #include <math.h>
@@ -28,10 +37,25 @@
 
 #include "quatspec_dispatch.h"
 
+#ifndef QS_DISPATCH_SCALAR_BITS
+#error "quatspec_dispatch.h must define QS_DISPATCH_SCALAR_BITS (64 or 32): regenerate it"
+#endif
+#if QS_DISPATCH_SCALAR_BITS == 64
 #define EPS 0x1p-52
 #define TINY 0x1p-1022
+#define PRECISION "float64"
+#elif QS_DISPATCH_SCALAR_BITS == 32
+#define EPS 0x1p-23
+#define TINY 0x1p-126
+#define PRECISION "float32"
+#else
+#error "QS_DISPATCH_SCALAR_BITS must be 64 or 32"
+#endif
 #define MAX_OPS 256
 #define ID_MAX 256
+#define MAX_TAGS 32
+#define FULL_RANGE_TAG "full-range"
+#define OUT_OF_RANGE_TAG "out-of-range"
 
 typedef struct reader {
     const char *path;
@@ -44,7 +68,7 @@ typedef struct reader {
 } reader;
 
 typedef struct op_result {
-    long total, passed, jac_not_checked;
+    long total, passed, out_of_range, judged, jac_not_checked;
     double tol;
     double worst_value, worst_jac; /* worst_jac < 0: no Jacobian compared */
     char first_fail[ID_MAX];
@@ -237,7 +261,7 @@ static const char *fp_class(double x)
     return "finite";
 }
 
-/* Normwise error in eps, as conformance/compare.py error_eps. */
+/* Rule 2: the error of one block in eps, as conformance/judge.py error_eps. */
 static double error_eps(const double *got, const double *expected, int n, double scale)
 {
     double worst = 0.0, d, e;
@@ -301,7 +325,7 @@ static void flatten_outputs(const qs_dispatch_entry *e, double *const *outs, dou
     }
 }
 
-static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, op_result *res)
+static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, int ordinary_only, op_result *res)
 {
     char path[4096];
     reader r;
@@ -309,7 +333,9 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
     long n_cases, c;
     int i, n_in_total = 0;
     double *in[QS_DISPATCH_MAX_ARGS], *out[QS_DISPATCH_MAX_ARGS], *out2[QS_DISPATCH_MAX_ARGS];
-    double *jac[QS_DISPATCH_MAX_ARGS], *exp_out, *exp_jac, *got_flat, *inbuf;
+    double *jac[QS_DISPATCH_MAX_ARGS], *exp_jac[QS_DISPATCH_MAX_ARGS], jac_scale[QS_DISPATCH_MAX_ARGS];
+    double *exp_out, *got_flat, *inbuf;
+    int nojac;
     char *t;
 
     memset(res, 0, sizeof *res);
@@ -321,8 +347,8 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
         exit(2);
     }
     expect_line(&r, "format");
-    if (strcmp(r.line, "quatspec-vectors-txt/1") != 0) {
-        fail_file(&r, "not a quatspec-vectors-txt/1 file (first line '%.40s')", r.line);
+    if (strcmp(r.line, "quatspec-vectors-txt/2") != 0) {
+        fail_file(&r, "not a quatspec-vectors-txt/2 file (first line '%.40s')", r.line);
     }
     expect_line(&r, "op");
     keyword(&r, "op");
@@ -330,6 +356,14 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
     if (t == NULL || strcmp(t, e->name) != 0) {
         fail_file(&r, "file is for operation '%s', expected '%s'", t == NULL ? "" : t, e->name);
     }
+    expect_line(&r, "precision");
+    keyword(&r, "precision");
+    t = token(&r);
+    if (t == NULL || strcmp(t, PRECISION) != 0) {
+        fail_file(&r, "vectors for %s, the library computes in %s (QS_DISPATCH_SCALAR_BITS %d): use the %s set",
+                  t == NULL ? "?" : t, PRECISION, QS_DISPATCH_SCALAR_BITS, PRECISION);
+    }
+    end_of_line(&r, "precision");
     expect_line(&r, "tolerance_eps");
     keyword(&r, "tolerance_eps");
     tol = number(&r, "tolerance_eps");
@@ -348,10 +382,9 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
     inbuf = xmalloc(sizeof(double) * (size_t)n_in_total);
     exp_out = xmalloc(sizeof(double) * (size_t)e->out_size);
     got_flat = xmalloc(sizeof(double) * (size_t)e->out_size);
-    exp_jac = NULL;
 
     for (c = 0; c < n_cases; c++) {
-        int ok = 1, off;
+        int ok = 1, off, in_range = 1, n_tags;
         double err;
         expect_line(&r, "case");
         if (strncmp(r.line, "case ", 5) != 0 || r.line[5] == '\0') {
@@ -366,6 +399,22 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
             }
             continue;
         }
+        expect_line(&r, "tags");
+        keyword(&r, "tags");
+        n_tags = (int)integer(&r, "tags");
+        if (n_tags > MAX_TAGS) {
+            fail_file(&r, "tags: more than %d", MAX_TAGS);
+        }
+        for (i = 0; i < n_tags; i++) {
+            t = token(&r);
+            if (t == NULL) {
+                fail_file(&r, "tags: fewer than %d", n_tags);
+            }
+            if (strcmp(t, OUT_OF_RANGE_TAG) == 0 || (ordinary_only && strcmp(t, FULL_RANGE_TAG) == 0)) {
+                in_range = 0;
+            }
+        }
+        end_of_line(&r, "tags");
         /* exactly-sized buffers, one allocation per argument */
         expect_line(&r, "in");
         keyword(&r, "in");
@@ -389,22 +438,9 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
         scale = number(&r, "scale");
         end_of_line(&r, "scale");
 
-        e->with_jacobians((const double *const *)in, out, jac);
-        e->value((const double *const *)in, out2);
-
-        /* values, of both functions */
-        flatten_outputs(e, out, got_flat);
-        ok &= judge(res, &res->worst_value, r.case_id, "value (with_jacobians)",
-                    error_eps(got_flat, exp_out, e->out_size, scale), tol);
-        flatten_outputs(e, out2, got_flat);
-        ok &= judge(res, &res->worst_value, r.case_id, "value",
-                    error_eps(got_flat, exp_out, e->out_size, scale), tol);
-
-        /* Jacobians */
         expect_line(&r, "jac or nojac");
-        if (strcmp(r.line, "nojac") == 0) {
-            res->jac_not_checked++;
-        } else {
+        nojac = strcmp(r.line, "nojac") == 0;
+        if (!nojac) {
             for (i = 0; i < e->n_inputs; i++) {
                 char want[80];
                 int n = e->out_size * width(e->input_sizes[i]);
@@ -417,17 +453,46 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
                 if (t == NULL || strcmp(t, want) != 0) {
                     fail_file(&r, "expected Jacobian '%s', got '%s'", want, t == NULL ? "" : t);
                 }
-                scale = number(&r, want);
-                exp_jac = xmalloc(sizeof(double) * (size_t)n);
-                read_numbers(&r, exp_jac, n, want);
-                err = error_eps(jac[i], exp_jac, n, scale);
-                free(exp_jac);
-                ok &= judge(res, &res->worst_jac, r.case_id, want, err, tol);
+                jac_scale[i] = number(&r, want);
+                exp_jac[i] = xmalloc(sizeof(double) * (size_t)n);
+                read_numbers(&r, exp_jac[i], n, want);
             }
         }
         expect_line(&r, "end");
         if (strcmp(r.line, "end") != 0) {
             fail_file(&r, "expected 'end', got '%.40s'", r.line);
+        }
+
+        if (!in_range) {
+            res->out_of_range++;
+        } else {
+            e->with_jacobians((const double *const *)in, out, jac);
+            e->value((const double *const *)in, out2);
+
+            /* values, of both functions */
+            flatten_outputs(e, out, got_flat);
+            ok &= judge(res, &res->worst_value, r.case_id, "value (with_jacobians)",
+                        error_eps(got_flat, exp_out, e->out_size, scale), tol);
+            flatten_outputs(e, out2, got_flat);
+            ok &= judge(res, &res->worst_value, r.case_id, "value",
+                        error_eps(got_flat, exp_out, e->out_size, scale), tol);
+            if (nojac) {
+                res->jac_not_checked++;
+            } else {
+                for (i = 0; i < e->n_inputs; i++) {
+                    char want[80];
+                    snprintf(want, sizeof want, "d_%s", e->input_names[i]);
+                    err = error_eps(jac[i], exp_jac[i], e->out_size * width(e->input_sizes[i]), jac_scale[i]);
+                    ok &= judge(res, &res->worst_jac, r.case_id, want, err, tol);
+                }
+            }
+            res->judged++;
+            res->passed += ok;
+        }
+        if (!nojac) {
+            for (i = 0; i < e->n_inputs; i++) {
+                free(exp_jac[i]);
+            }
         }
         for (i = 0; i < e->n_inputs; i++) {
             free(in[i]);
@@ -438,7 +503,6 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
             free(out2[i]);
         }
         res->total++;
-        res->passed += ok;
     }
     r.case_id[0] = '\0';
     if (next_line(&r) && r.line[0] != '\0') {
@@ -452,7 +516,8 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: qs_conformance [--dir DIR] [--op NAME]... [--max-cases N] [--machine]\n");
+    fprintf(stderr, "usage: qs_conformance [--dir DIR] [--op NAME]... [--max-cases N] [--covers full|ordinary] "
+                    "[--machine]\n");
     exit(2);
 }
 
@@ -460,8 +525,8 @@ int main(int argc, char **argv)
 {
     const char *dir = "conformance/vectors";
     const char *ops[MAX_OPS];
-    int n_ops = 0, machine = 0, i, j, failed = 0;
-    long max_cases = -1, total = 0, passed = 0;
+    int n_ops = 0, machine = 0, ordinary_only = 0, i, j, failed = 0;
+    long max_cases = -1, judged = 0, passed = 0, out_of_range = 0;
     char *end;
 
     for (i = 1; i < argc; i++) {
@@ -477,6 +542,13 @@ int main(int argc, char **argv)
             if (*end != '\0' || max_cases < 0) {
                 usage();
             }
+        } else if (strcmp(argv[i], "--covers") == 0 && i + 1 < argc) {
+            i++;
+            if (strcmp(argv[i], "ordinary") == 0) {
+                ordinary_only = 1;
+            } else if (strcmp(argv[i], "full") != 0) {
+                usage();
+            }
         } else if (strcmp(argv[i], "--machine") == 0) {
             machine = 1;
         } else {
@@ -490,7 +562,8 @@ int main(int argc, char **argv)
         }
     }
     if (!machine) {
-        printf("%-24s %6s %15s %12s %12s\n", "op", "tol", "passed/total", "value eps", "jac eps");
+        printf("%d-bit library, eps = %g\n", QS_DISPATCH_SCALAR_BITS, EPS);
+        printf("%-24s %6s %15s %12s %12s\n", "op", "tol", "passed/judged", "value eps", "jac eps");
     }
     for (i = 0; i < qs_dispatch_count; i++) {
         const qs_dispatch_entry *e = &qs_dispatch[i];
@@ -502,13 +575,20 @@ int main(int argc, char **argv)
         if (!wanted) {
             continue;
         }
-        run_op(e, dir, max_cases, &res);
-        total += res.total;
+        run_op(e, dir, max_cases, ordinary_only, &res);
+        judged += res.judged;
         passed += res.passed;
-        failed |= res.passed != res.total;
+        out_of_range += res.out_of_range;
+        failed |= res.passed != res.judged;
         if (machine) {
-            /* result <op> <passed> <total> <worst value> <worst jac|-> <jac not checked> <first failing case|-> */
-            printf("result %s %ld %ld %a ", e->name, res.passed, res.total, res.worst_value);
+            /* result <op> <passed> <total> <out of range> <worst value|-> <worst jac|-> <jac not checked>
+             * <first failing case|-> (the case id is the rest of the line) */
+            printf("result %s %ld %ld %ld ", e->name, res.passed, res.total, res.out_of_range);
+            if (res.judged == 0) {
+                printf("- ");
+            } else {
+                printf("%a ", res.worst_value);
+            }
             if (res.worst_jac < 0) {
                 printf("- ");
             } else {
@@ -517,17 +597,20 @@ int main(int argc, char **argv)
             printf("%ld %s\n", res.jac_not_checked, res.first_fail[0] ? res.first_fail : "-");
         } else {
             char counts[48], jac[32];
-            snprintf(counts, sizeof counts, "%ld/%ld", res.passed, res.total);
+            snprintf(counts, sizeof counts, "%ld/%ld", res.passed, res.judged);
             if (res.worst_jac < 0) {
                 snprintf(jac, sizeof jac, "-");
             } else {
                 snprintf(jac, sizeof jac, "%.2f", res.worst_jac);
             }
             printf("%-24s %6g %15s %12.2f %12s%s\n", e->name, res.tol, counts, res.worst_value, jac,
-                   res.passed != res.total ? "  FAIL" : "");
+                   res.passed != res.judged ? "  FAIL" : "");
             if (res.jac_not_checked) {
                 printf("%-24s %6s %15s (%ld cases: Jacobian near-singular, not checked)\n", "", "", "",
                        res.jac_not_checked);
+            }
+            if (res.out_of_range) {
+                printf("%-24s %6s %15s (%ld cases out of range, not judged)\n", "", "", "", res.out_of_range);
             }
             if (res.first_fail[0]) {
                 printf("    first failing case '%s' (%s): %.3g eps\n", res.first_fail, res.first_fail_what,
@@ -536,7 +619,8 @@ int main(int argc, char **argv)
         }
     }
     if (!machine) {
-        printf("%s: %ld of %ld cases passed\n", failed ? "FAILED" : "all conform", passed, total);
+        printf("%s: %ld of %ld judged cases passed, %ld out of range\n", failed ? "FAILED" : "all conform", passed,
+               judged, out_of_range);
     }
     return failed ? 1 : 0;
 }

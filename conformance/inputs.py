@@ -1,0 +1,421 @@
+"""Input values for the conformance cases, built in high precision and rounded once.
+
+An "angle 1e-300 about (1, 1, 1)/sqrt 3" quaternion is the double nearest to that rotation
+(mpmath at 60 digits, one rounding).  Every argument of every spec entry gets its values
+from its *role*: quaternions and matrices by shape, the other arguments by name through
+the one table :data:`ROLES` (t, dt, axis, angle, ...); what each op does with them is a
+field of its spec entry, never decided here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mpmath
+
+NAN, INF = math.nan, math.inf
+SMALL_ANGLES = [1e-3, 1e-4, 1e-5, 1.5e-7, 2e-8, 1e-10, 1e-15, 1e-300, 5e-324]
+NEAR_PI = ["pi-1e-3", "pi-1e-6", "pi-1e-9", "pi", "pi+1e-9"]
+AXES = {
+    "x": (1, 0, 0),
+    "y": (0, 1, 0),
+    "z": (0, 0, 1),
+    "(1,-1,0)/sqrt2": (1, -1, 0),
+    "(0.6,-0.8,0)": (mpmath.mpf("0.6"), mpmath.mpf("-0.8"), 0),
+    "(1,1,1)/sqrt3": (1, 1, 1),
+    "generic": (mpmath.mpf("0.3"), mpmath.mpf("-0.5"), mpmath.mpf("0.8")),
+}
+
+
+# ------------------------------------------------------------------ exact constructions
+def angle_value(spec):
+    """An angle given as a number or as "pi", "pi-1e-9", ... (exact at 60 digits)."""
+    with mpmath.workdps(60):
+        if isinstance(spec, str):
+            _, _, delta = spec.partition("pi")
+            d = mpmath.mpf(delta) if delta else 0
+            return mpmath.pi + d
+        return mpmath.mpf(spec)
+
+
+def quat_axis_angle(axis, angle):
+    """Nearest doubles to the unit quaternion of rotation ``angle`` about ``axis``."""
+    with mpmath.workdps(60):
+        a = [mpmath.mpf(c) for c in axis]
+        n = mpmath.sqrt(sum(c * c for c in a))
+        th = angle_value(angle) / 2
+        s = mpmath.sin(th)
+        return [float(mpmath.cos(th))] + [float(s * c / n) for c in a]
+
+
+def unit_quat(q):
+    """Nearest doubles to q / |q| (exact division)."""
+    with mpmath.workdps(60):
+        m = [mpmath.mpf(c) for c in q]
+        n = mpmath.sqrt(sum(c * c for c in m))
+        return [float(c / n) for c in m]
+
+
+def matrix_of(q):
+    """Nearest doubles to the rotation matrix of the exact unit quaternion along q."""
+    with mpmath.workdps(60):
+        w, x, y, z = [mpmath.mpf(c) for c in q]
+        n2 = w * w + x * x + y * y + z * z
+        w, x, y, z = [c / mpmath.sqrt(n2) for c in (w, x, y, z)]
+        R = [
+            w * w + x * x - y * y - z * z,
+            2 * (x * y - w * z),
+            2 * (w * y + x * z),
+            2 * (x * y + w * z),
+            w * w - x * x + y * y - z * z,
+            2 * (y * z - w * x),
+            2 * (x * z - w * y),
+            2 * (w * x + y * z),
+            w * w - x * x - y * y + z * z,
+        ]
+        return [float(r) for r in R]
+
+
+def hamilton_exact(q, p):
+    """Nearest doubles to the exact Hamilton product q (x) p of two double quaternions."""
+    with mpmath.workdps(60):
+        qw, qx, qy, qz = [mpmath.mpf(c) for c in q]
+        pw, px, py, pz = [mpmath.mpf(c) for c in p]
+        r = [
+            qw * pw - qx * px - qy * py - qz * pz,
+            qx * pw + qw * px - qz * py + qy * pz,
+            qy * pw + qz * px + qw * py - qx * pz,
+            qz * pw - qy * px + qx * py + qw * pz,
+        ]
+        return [float(c) for c in r]
+
+
+def scaled_axis(axis, length):
+    """Nearest doubles to length * axis / |axis| (length a number or "pi-...")."""
+    with mpmath.workdps(60):
+        a = [mpmath.mpf(c) for c in axis]
+        n = mpmath.sqrt(sum(c * c for c in a))
+        L = angle_value(length)
+        return [float(L * c / n) for c in a]
+
+
+def neg(q):
+    return [-c for c in q]
+
+
+def unit(v):
+    n = sum(c * c for c in v) ** 0.5
+    return [c / n for c in v]
+
+
+def scaled(v, s):
+    return [c * s for c in v]
+
+
+def random_unit_quat(rng):
+    while True:
+        q = [rng.gauss(0, 1) for _ in range(4)]
+        n = sum(c * c for c in q) ** 0.5
+        if n > 1e-3:
+            return [c / n for c in q]
+
+
+def random_vec(rng, scale=1.0):
+    return [rng.gauss(0, scale) for _ in range(3)]
+
+
+# ------------------------------------------------------------ quaternions and matrices
+def edge_quats():
+    """(tags, id, q) for the quaternion edge cases of FIELD-NOTES.md items 1-5."""
+    out = [
+        (["identity"], "identity", [1.0, 0.0, 0.0, 0.0]),
+        (["identity", "antipodal"], "-identity", [-1.0, 0.0, 0.0, 0.0]),
+        (["identity", "signed-zero"], "identity-negzero", [1.0, -0.0, -0.0, -0.0]),
+    ]
+    for ang in SMALL_ANGLES:
+        for axn in ("x", "generic", "(1,1,1)/sqrt3"):
+            q = quat_axis_angle(AXES[axn], ang)
+            out.append((["small-angle"], f"angle={ang:g}@{axn}", q))
+            out.append((["small-angle", "antipodal"], f"-angle={ang:g}@{axn}", neg(q)))
+    for ang in NEAR_PI:
+        for axn in ("x", "(1,-1,0)/sqrt2", "(0.6,-0.8,0)", "(1,1,1)/sqrt3"):
+            q = quat_axis_angle(AXES[axn], ang)
+            out.append((["near-pi"], f"angle={ang}@{axn}", q))
+            out.append((["near-pi", "antipodal"], f"-angle={ang}@{axn}", neg(q)))
+    # exactly 180 deg with w = +0.0 and -0.0
+    out.append((["near-pi", "signed-zero"], "180@x,w=+0", [0.0, 1.0, 0.0, 0.0]))
+    out.append((["near-pi", "signed-zero"], "180@x,w=-0", [-0.0, 1.0, 0.0, 0.0]))
+    out.append((["near-pi", "signed-zero"], "180@(0.6,-0.8,0),w=-0", [-0.0, 0.6, -0.8, 0.0]))
+    # either side of the spec's series thresholds (spec/functions.py): the log's
+    # max|v_i| < w/40 and exp's |v|^2 < 0.1, each at a relative distance of 1e-12
+    with mpmath.workdps(60):
+        for side, f in (("below", 1 - 1e-12), ("above", 1 + 1e-12)):
+            c = 0.025 * f
+            out.append((["branch-threshold"], f"log-series {side}@x", unit_quat([1, c, 0, 0])))
+            out.append((["branch-threshold"], f"log-series {side}@generic", unit_quat([1, c, -c * 0.5, c * 0.25])))
+            out.append(
+                (["branch-threshold", "non-unit"], f"exp-series {side}", [0.0, float(mpmath.sqrt(0.1 * f)), 0.0, 0.0])
+            )
+    base = quat_axis_angle(AXES["generic"], 0.7)
+    for s in (1e-8, 1e8, 1 + 1e-7, 1 - 1e-7):
+        out.append((["non-unit"], f"generic*{s:.8g}", scaled(base, s)))
+    small = quat_axis_angle(AXES["generic"], 1e-5)
+    out.append((["non-unit", "small-angle"], "small*1e8", scaled(small, 1e8)))
+    out.append((["non-unit", "small-angle"], "small*1e-8", scaled(small, 1e-8)))
+    return out
+
+
+def edge_matrices():
+    """Rotation matrices hitting each from_matrix branch, ties, exact 180 deg, det = -1."""
+    out = []
+    for tags, cid, q in edge_quats():
+        if "non-unit" in tags:
+            continue
+        out.append((tags + ["matrix"], cid, matrix_of(q)))
+    exact = {
+        "180@x": [1, 0, 0, 0, -1, 0, 0, 0, -1],
+        "180@y": [-1, 0, 0, 0, 1, 0, 0, 0, -1],
+        "180@z": [-1, 0, 0, 0, -1, 0, 0, 0, 1],
+        "180@(1,-1,0)/sqrt2": [0, -1, 0, -1, 0, 0, 0, 0, -1],
+        "180@(1,1,0)/sqrt2": [0, 1, 0, 1, 0, 0, 0, 0, -1],
+        "90@z": [0, -1, 0, 1, 0, 0, 0, 0, 1],
+        "120@(1,1,1)": [0, 0, 1, 1, 0, 0, 0, 1, 0],
+    }
+    for cid, R in exact.items():
+        tie = "branch-tie" if "180@(1" in cid or "120" in cid else "exact"
+        out.append((["matrix", "exact", tie], cid, [float(r) for r in R]))
+    out.append((["matrix", "non-rotation", "det=-1"], "det=-1 (-I)", [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]))
+    out.append((["matrix", "non-rotation", "det=-1"], "reflection z", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]))
+    out.append((["matrix", "non-rotation"], "2*I", [2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]))
+    return out
+
+
+def pair_cases():
+    """(tags, id, q0, q1) pairs for two-quaternion entries (slerp, distances, omega)."""
+    out = []
+    q = quat_axis_angle(AXES["generic"], 0.9)
+    out.append((["identical"], "identical", q, list(q)))
+    out.append((["antipodal"], "q,-q", q, neg(q)))
+    # (a rounded 180 deg pair is left out: its dot product's sign is rounding noise, so
+    # branch decisions such as slerp_shortest's are ambiguous; "180 apart exact" covers it)
+    for ang in (1e-300, 1e-15, 1e-8, 1e-4, 0.5, "pi-1e-9"):
+        r = quat_axis_angle(AXES["(1,1,1)/sqrt3"], ang)
+        q1 = hamilton_exact(r, q)
+        if isinstance(ang, str):
+            tag = "near-pi"
+        else:
+            tag = "small-angle" if ang < 1e-3 else "generic"
+        out.append(([tag], f"apart={ang}", q, q1))
+        out.append(([tag, "antipodal"], f"apart={ang},-q1", q, neg(q1)))
+    for d in (0.99, 0.9995, 1 - 2.0**-52, -(1 - 2.0**-52)):
+        # a pair with dot product d (rotation about x)
+        with mpmath.workdps(60):
+            half = mpmath.acos(d)
+        q1 = quat_axis_angle((1, 0, 0), 2 * float(half))
+        out.append((["dot"], f"dot={d!r}", [1.0, 0.0, 0.0, 0.0], q1))
+    out.append((["near-pi"], "180 apart exact", [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]))
+    pair = [c * 0.25 for c in hamilton_exact(quat_axis_angle(AXES["x"], 0.3), q)]
+    out.append((["non-unit"], "scaled pair", scaled(q, 3.0), pair))
+    return out
+
+
+# -------------------------------------------------------------------- bad values
+# Ordinary values for the arguments that are not the bad one of a bad-input case.
+ORDINARY_Q = quat_axis_angle(AXES["generic"], 0.7)
+ORDINARY_P = quat_axis_angle(AXES["(1,1,1)/sqrt3"], 1.9)
+ORDINARY_V = [0.3, -0.5, 0.8]
+ORDINARY_R = matrix_of(ORDINARY_Q)
+
+
+def bad_quats(base=ORDINARY_Q):
+    """(tags, id, q) bad quaternions; the scaled ones point along ``base`` (the argument's
+    ordinary value, so a scaled q is never a rotation near the other argument: two
+    nearby rotations of very different norms are a documented accuracy limit of the
+    distances, not a bad input)."""
+    q = ORDINARY_Q
+    return [
+        (["nan-inf"], "w=nan", [NAN, q[1], q[2], q[3]]),
+        (["nan-inf"], "x=nan", [q[0], NAN, q[2], q[3]]),
+        (["nan-inf"], "all nan", [NAN, NAN, NAN, NAN]),
+        (["nan-inf"], "w=+inf", [INF, 0.0, 0.0, 0.0]),
+        (["nan-inf"], "w=-inf", [-INF, 0.0, 0.0, 0.0]),
+        (["nan-inf"], "y=+inf", [q[0], q[1], INF, q[3]]),
+        (["nan-inf"], "z=-inf,w=+inf", [INF, 0.0, 0.0, -INF]),
+        (["nan-inf"], "x=inf,y=nan", [0.5, INF, NAN, 0.0]),
+        (["zero"], "zero", [0.0, 0.0, 0.0, 0.0]),
+        (["zero"], "-zero", [-0.0, -0.0, -0.0, -0.0]),
+        (["subnormal"], "w=5e-324", [5e-324, 0.0, 0.0, 0.0]),
+        (["subnormal"], "y=-5e-324", [0.0, 0.0, -5e-324, 0.0]),
+        (["subnormal"], "generic*1e-310", scaled(base, 1e-310)),
+        (["huge"], "generic*1e300", scaled(base, 1e300)),
+        (["huge"], "generic*1e-300", scaled(base, 1e-300)),
+        (["huge"], "w=1e300,v=1", [1e300, 1.0, -1.0, 0.5]),
+    ]
+
+
+def bad_vectors():
+    v = ORDINARY_V
+    return [
+        (["nan-inf"], "x=nan", [NAN, v[1], v[2]]),
+        (["nan-inf"], "all nan", [NAN, NAN, NAN]),
+        (["nan-inf"], "x=+inf", [INF, 0.0, 0.0]),
+        (["nan-inf"], "y=-inf", [0.1, -INF, 0.2]),
+        (["zero"], "zero", [0.0, 0.0, 0.0]),
+        (["zero"], "-zero", [-0.0, -0.0, -0.0]),
+        (["subnormal"], "x=5e-324", [5e-324, 0.0, 0.0]),
+        (["subnormal"], "generic*1e-310", scaled(v, 1e-310)),
+        (["huge"], "generic*1e300", scaled(v, 1e300)),
+        (["huge"], "generic*1e-300", scaled(v, 1e-300)),
+    ]
+
+
+def bad_matrices():
+    R = ORDINARY_R
+    shear = [1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    with_nan = list(R)
+    with_nan[4] = NAN
+    with_inf = list(R)
+    with_inf[0] = INF
+    return [
+        (["nan-inf", "non-rotation", "NaN"], "R[1,1]=nan", with_nan),
+        (["nan-inf", "non-rotation", "NaN"], "all nan", [NAN] * 9),
+        (["nan-inf", "non-rotation"], "R[0,0]=inf", with_inf),
+        (["zero", "non-rotation", "det<=0"], "zero", [0.0] * 9),
+        (["zero", "non-rotation", "det<=0"], "-zero", [-0.0] * 9),
+        (["non-rotation", "det<=0"], "det=0 (rank 2)", [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
+        (["non-rotation", "det<=0"], "-R (det=-1)", [-r for r in R]),
+        (["non-rotation", "det<=0"], "reflection x", [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        (["non-rotation", "non-orthogonal"], "shear", shear),
+        (["non-rotation", "non-orthogonal"], "R*(1+1e-8)", scaled(R, 1 + 1e-8)),
+        (["non-rotation", "non-orthogonal"], "diag(1,2,3)", [1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0]),
+        (["non-rotation", "non-orthogonal", "subnormal"], "R*1e-310", scaled(R, 1e-310)),
+        (["non-rotation", "non-orthogonal", "huge"], "R*1e300", scaled(R, 1e300)),
+        (["non-rotation", "non-orthogonal", "huge"], "R*1e-300", scaled(R, 1e-300)),
+    ]
+
+
+_NONFINITE = [(["nan-inf"], "nan", NAN), (["nan-inf"], "+inf", INF), (["nan-inf"], "-inf", -INF)]
+
+
+# ------------------------------------------------------------------------- roles
+@dataclass(frozen=True)
+class Role:
+    """What an argument's values look like: ``edges()`` (tags, id, value) edge values,
+    ``random(rng)`` one random ordinary value, ``ordinary`` the value it keeps while
+    another argument is the bad one, ``bad()`` (tags, id, value) bad values (the "nan-inf"
+    ones first, then the role's own)."""
+
+    edges: Callable
+    random: Callable
+    ordinary: object
+    bad: Callable
+
+
+_VECTOR_EDGES = [
+    (["zero"], "zero", [0.0, 0.0, 0.0]),
+    (["small-angle"], "tiny-1e-300", [1e-300, -2e-300, 3e-300]),
+    (["small-angle"], "tiny-1e-8", [1e-8, 0.0, 0.0]),
+    (["unit"], "x", [1.0, 0.0, 0.0]),
+    (["generic"], "generic", [0.3, -0.5, 0.8]),
+]
+_ROTVEC_EDGES = [
+    (["near-pi"], "|r|=pi-1e-9@generic", scaled_axis(AXES["generic"], "pi-1e-9")),
+    (["near-pi"], "|r|=pi@x", [float(mpmath.pi), 0.0, 0.0]),
+    (["branch-threshold"], "|r|^2/4 just below 0.1", scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 - 1e-12))),
+    (["branch-threshold"], "|r|^2/4 just above 0.1", scaled_axis(AXES["generic"], 2 * 0.1**0.5 * (1 + 1e-12))),
+]
+_AXIS_EDGES = [(t, i, unit(v)) for t, i, v in _VECTOR_EDGES if i in ("x", "generic")] + [
+    (["unit"], "(1,1,1)/sqrt3", unit([1, 1, 1]))
+]
+
+QUATERNION = Role(edge_quats, random_unit_quat, ORDINARY_Q, bad_quats)
+MATRIX = Role(edge_matrices, lambda rng: matrix_of(random_unit_quat(rng)), ORDINARY_R, bad_matrices)
+VECTOR = Role(lambda: list(_VECTOR_EDGES), random_vec, ORDINARY_V, bad_vectors)
+
+
+def _bad_scalars():
+    return _NONFINITE + [
+        (["zero"], "-0", -0.0),
+        (["subnormal"], "5e-324", 5e-324),
+        (["huge"], "1e300", 1e300),
+        (["huge"], "1e-300", 1e-300),
+    ]
+
+
+def _scalar_role(ordinary):
+    return Role(
+        lambda: [(["scalar"], f"{s:g}", s) for s in (0.0, 1.0, -2.5, 1e-300, 1e300)],
+        lambda rng: rng.uniform(-3.0, 3.0),
+        ordinary,
+        _bad_scalars,
+    )
+
+
+SCALAR = _scalar_role(0.7)
+
+
+def _uniform_role(name, ordinary):
+    """random_uniform's r1, r2, r3: [0, 1) and outside it."""
+    return Role(
+        lambda: [([name], f"{name}={r}", r) for r in (0.0, 0.25, 0.5, 0.999999)],
+        lambda rng: rng.random(),
+        ordinary,
+        lambda: (
+            _NONFINITE + [(["r-outside"], f"{name}={r:g}", r) for r in (-0.5, 1.5)] + [(["zero"], f"{name}=-0", -0.0)]
+        ),
+    )
+
+
+# The one table of argument roles by name (the other names get VECTOR or SCALAR by shape).
+ROLES = {
+    "t": Role(  # interpolation parameter / exponent
+        lambda: [(["t"], f"t={t}", t) for t in (0.0, 0.5, 1.0, -0.5, 1.5)],
+        lambda rng: rng.uniform(-0.5, 1.5),
+        0.3,
+        lambda: (
+            _NONFINITE + [(["t-outside"], f"t={t:g}", t) for t in (-1.0, 2.0, 10.0, -3.5)] + [(["zero"], "t=-0", -0.0)]
+        ),
+    ),
+    "dt": Role(  # time step
+        # (dt = 1e-150, not 1e-300: d out/d dt ~ 1/dt^2 would overflow and compare only
+        # the rounding noise of Im(q1 q0*) against infinities)
+        lambda: [(["dt"], f"dt={d:g}", d) for d in (0.01, 1.0, -0.5, 1e-150)],
+        lambda rng: rng.uniform(0.001, 0.5),
+        0.1,
+        lambda: (
+            _NONFINITE
+            + [
+                (["dt=0"], "dt=+0", 0.0),
+                (["dt=0"], "dt=-0", -0.0),
+                (["subnormal"], "dt=5e-324", 5e-324),
+                (["huge"], "dt=1e300", 1e300),
+                (["huge"], "dt=1e-300", 1e-300),
+            ]
+        ),
+    ),
+    "angle": Role(  # rotation angle in radians
+        lambda: [(["angle"], f"angle={a}", float(angle_value(a))) for a in (0.0, 1e-300, 1e-8, 1.0, "pi", "pi-1e-9")],
+        lambda rng: rng.uniform(-7.0, 7.0),
+        0.7,
+        _bad_scalars,
+    ),
+    "s": _scalar_role(2.0),  # a scale factor
+    "axis": Role(lambda: list(_AXIS_EDGES), lambda rng: unit(random_vec(rng)), ORDINARY_V, bad_vectors),
+    "r": Role(lambda: _VECTOR_EDGES + _ROTVEC_EDGES, random_vec, ORDINARY_V, bad_vectors),  # rotation vector
+    "r1": _uniform_role("r1", 0.3),
+    "r2": _uniform_role("r2", 0.6),
+    "r3": _uniform_role("r3", 0.8),
+}
+
+
+def role(arg) -> Role:
+    """The role of spec argument ``arg`` (a spec.core.Arg)."""
+    if arg.shape == (4,):
+        return QUATERNION
+    if arg.shape == (3, 3):
+        return MATRIX
+    if arg.name in ROLES:
+        return ROLES[arg.name]
+    return VECTOR if arg.shape == (3,) else SCALAR
