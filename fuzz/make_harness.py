@@ -2,8 +2,9 @@
 
 Byte 0 picks the operation, the rest are read as doubles (any bit pattern: NaN, inf,
 subnormals).  Checks: no crash and no sanitizer report (ASan + UBSan), and, where every
-input is finite with magnitude in [1e-100, 1e100] (or zero) and the op's domain condition
-holds, every output and Jacobian entry of the ops listed in FINITE_ON_DOMAIN is finite.
+input is finite with magnitude in [1e-100, 1e100] (or zero), the claims of each op's spec
+field ``finite_domain``: its outputs ("values") and Jacobian entries ("jacobians") are
+finite wherever the listed arguments are not all zero.
 """
 
 import sys
@@ -11,23 +12,17 @@ from pathlib import Path
 
 import spec
 
-# op -> C condition on the inputs (beyond "finite, moderate") under which it must be finite
-FINITE_ON_DOMAIN = {
-    "multiply": "1",
-    "rotate": "1",
-    "to_matrix": "1",
-    "conjugate": "1",
-    "dot": "1",
-    "qdot_body": "1",
-    "qdot_world": "1",
-    "norm": "1",
-    "normalize": "nz(q, 4)",
-    "to_axis_angle_value": "1",
-    "from_matrix_value": "1",
-    "distance_euclidean": "nz(q, 4) && nz(p, 4)",
-    "distance_inner": "nz(q, 4) && nz(p, 4)",
-    "distance_intrinsic": "nz(q, 4) && nz(p, 4)",
-}
+
+def condition(op, key, c_names):
+    """The C condition (beyond "finite, moderate") under which op's results of kind
+    ``key`` ("values" or "jacobians") must be finite, or None if the spec claims nothing.
+    ``c_names``: each input's C expression (a pointer, or in[k] for a scalar)."""
+    names = (op.finite_domain or {}).get(key)
+    if names is None:
+        return None
+    a = {x.name: x for x in op.inputs}
+    nonzero = [f"nz({c_names[n]}, {a[n].size})" if a[n].shape else f"({c_names[n]} != 0.0)" for n in names]
+    return " && ".join(nonzero) or "1"
 
 
 def main(out):
@@ -56,12 +51,14 @@ def main(out):
         lines.append(f"    case {k}: {{ /* {op.name} */")
         off = 0
         call = []
+        c_names = {}
         for a in op.inputs:
             if a.shape == ():
                 call.append(f"in[{off}]")
             else:
                 lines.append(f"        const double *{a.name} = in + {off};")
                 call.append(a.name)
+            c_names[a.name] = call[-1]
             off += a.size
         lines.append(f"        double out[{out_n}];")
         outs, o = [], 0
@@ -75,12 +72,14 @@ def main(out):
             j += out_n * a.size
         lines.append(f"        qs_{op.name}({', '.join(call + outs)});")
         lines.append(f"        int ok = moderate(in, {n_in});")
-        cond = FINITE_ON_DOMAIN.get(op.name)
-        if cond:
-            lines.append(f"        if (ok && ({cond})) finite_or_die(out, {out_n});")
+        values, jacobians = condition(op, "values", c_names), condition(op, "jacobians", c_names)
+        if values:
+            lines.append(f"        if (ok && ({values})) finite_or_die(out, {out_n});")
         lines.append(f"        qs_{op.name}_with_jacobians({', '.join(call + outs + jacs)});")
-        if cond and op.name not in ("normalize", "norm") and not op.name.startswith("distance"):
-            lines.append(f"        if (ok && ({cond})) finite_or_die(jac, {out_n * n_in});")
+        if values:  # the value part of the _with_jacobians call is the same program
+            lines.append(f"        if (ok && ({values})) finite_or_die(out, {out_n});")
+        if jacobians:
+            lines.append(f"        if (ok && ({jacobians})) finite_or_die(jac, {out_n * n_in});")
         lines.append("        (void)ok; break; }")
     lines += ["    default: break;", "    }", "    return 0;", "}", ""]
     Path(out).write_text("\n".join(lines))

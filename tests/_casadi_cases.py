@@ -123,9 +123,12 @@ def cases(name, n_random=4, seed=1):
                 vals = _scalars(a.name, rng)
                 row[a.name] = vals[(k + j) % len(vals)]
         out.append({key: (float(v) if np.ndim(v) == 0 else [float(x) for x in np.ravel(v)]) for key, v in row.items()})
-    if name in ("from_matrix",):  # exact 180 deg matrices hit each branch and the ties
+    matrices = [a.name for a in op.inputs if a.shape == (3, 3)]
+    for m in matrices:  # exact 180 deg matrices hit each branch and the ties
         for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, 1.0, 1.0]):
-            out.append({"R": list(np.diag(d).ravel())})
+            row = dict(out[0])
+            row[m] = list(np.diag(d).ravel())
+            out.append(row)
     return out
 
 
@@ -208,62 +211,42 @@ def jacobian_error(name, inputs, arg, exp, got):
     return normwise_error(exp, got, jacobian_scale(name, inputs, arg))
 
 
-def on_ridge(name, inputs):
-    """Pairs whose branch is decided by rounding: the distances' switch between |e| and |f|
-    at q.p = 0 (rotations 180 deg apart), where the Jacobian jumps (sign of min branch)."""
-    if not name.startswith("distance_"):
-        return False
-    q, p = np.array(inputs["q"]), np.array(inputs["p"])
-    return abs(q @ p) < 1e-12 * np.linalg.norm(q) * np.linalg.norm(p)
+def near_singular(name, inputs):
+    """The op's spec field ``near_singular``: near a set where the Jacobian grows without
+    bound or jumps (a branch decided by rounding), so only values are compared there."""
+    pred = spec.OPS[name].near_singular
+    return pred is not None and bool(pred(inputs))
 
 
-def antipodal(name, inputs):
-    """slerp's singular set q1 = -q0 (exactly, in doubles), where the value is
-    discontinuous: the double product q1 (x) q0* keeps ~1e-17 of rounding in its vector
-    part, so any double implementation turns about that noise axis, the spec about x."""
-    return name == "slerp" and np.array_equal(np.array(inputs["q1"]), -np.array(inputs["q0"]))
+def discontinuous(name, inputs):
+    """The op's spec field ``discontinuous``: exactly on a set where the value jumps, so an
+    evaluation that rounds differently from the spec's program (CasADi's graph) may land on
+    the other side (slerp at q1 = -q0: the spec turns about x)."""
+    pred = spec.OPS[name].discontinuous
+    return pred is not None and bool(pred(inputs))
 
 
-# Spec numerics problems found by these tests (reported; spec/ entries are not ours to fix):
-# (op, predicate on the inputs, symptom).  The tests assert that these still fail (strict
-# xfail), so a fix in the spec shows up as a failure asking to remove the entry.
-def _q_is(*q):
-    return lambda i: tuple(i.get("q", ())) == q
+def ill_conditioned(name, inputs):
+    """The op's condition number (spec field ``conditioning``) is finite and above half its
+    tolerance: the rule the conformance vectors leave such cases out by."""
+    c = reference.conditioning(name, inputs)
+    return c is not None and mpmath.isfinite(c) and c > spec.OPS[name].tolerance_eps / 2
 
 
-def _near_antipodal(i):
-    q0, q1 = np.array(i["q0"]), np.array(i["q1"])
-    return 0 < np.linalg.norm(q0 + q1) < 1e-6
-
-
-KNOWN_SPEC_ISSUES = [
-    (
-        "log",
-        _q_is(-1.0, -3e-301, 4e-301, -0.0),
-        "CasADi's own AD of log overflows here (a 1/|v|^2 ~ 1e601 intermediate on the negative real "
-        "axis, |v| = 5e-301); the spec's derived d_q output is finite and within tolerance",
-        "ad",
-    ),
-    (
-        "to_axis_angle",
-        lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
-        "not a defect: the axis Hessian is ~1/angle^2 = 1e600 at angle 1e-300, beyond double range",
-        "derivatives",
-    ),
-    (
-        "slerp",
-        _near_antipodal,
-        "q1 = -(q0 rotated by 1e-8): ~4e7 eps; ill-conditioned (~1/|Im(q1 q0*)|), the 16 eps tolerance cannot hold there",
-    ),
-]
+# scope of a test -> the spec's derivative_overflow scope it meets
+_OVERFLOW_SCOPE = {"ad": "ad", "derivatives": "second"}
 
 
 def known_issue(name, inputs, scope="values"):
     """Why (name, inputs) is a known limitation in ``scope`` ("values", "derivatives" or
-    "ad": CasADi's own AD of the expression)."""
-    for op, pred, why, *where in KNOWN_SPEC_ISSUES:
-        if name == op and pred(inputs) and (not where or where[0] == scope):
-            return why
+    "ad": CasADi's own AD of the expression), from the op's spec fields; None if none.
+    The tests assert that these still fail (strict xfail), so a fix shows up as a failure."""
+    if ill_conditioned(name, inputs):
+        c = reference.conditioning(name, inputs)
+        return f"ill-conditioned: condition number {mpmath.nstr(c, 3)} > tolerance/2 (spec field conditioning)"
+    pred = (spec.OPS[name].derivative_overflow or {}).get(_OVERFLOW_SCOPE.get(scope, ""))
+    if pred is not None and pred(inputs):
+        return f"{scope} derivatives exceed the double range here (spec field derivative_overflow)"
     return None
 
 

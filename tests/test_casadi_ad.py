@@ -35,8 +35,8 @@ def test_derived_jacobian_matches_casadi_ad(name, kind):
         if (
             C.known_issue(name, inputs)
             or C.known_issue(name, inputs, "ad")
-            or C.on_ridge(name, inputs)
-            or C.antipodal(name, inputs)
+            or C.near_singular(name, inputs)
+            or C.discontinuous(name, inputs)
         ):
             continue
         checked += 1

@@ -64,7 +64,7 @@ def test_generated_c_matches(library, name):
     for suffix in ("", "_with_jacobians"):
         f = qc.function(name + suffix)
         for inputs in C.cases(name)[:8]:
-            if C.known_issue(name, inputs) or C.antipodal(name, inputs):
+            if C.known_issue(name, inputs) or C.discontinuous(name, inputs):
                 continue
             args = C.call_args(name, inputs)
             got = _call(library, f, args)

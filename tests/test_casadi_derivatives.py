@@ -146,7 +146,9 @@ def test_first_and_second_derivatives(name, label, kind):
         _check(name, label, kind, inputs)
     except AssertionError as exc:
         pytest.xfail(f"{why} ({str(exc).splitlines()[0][:80]})")
-    pytest.fail("known spec issue no longer reproduces: remove it from KNOWN_SPEC_ISSUES")
+    pytest.fail(
+        "known spec issue no longer reproduces: the spec field (conditioning or derivative_overflow) no longer holds there"
+    )
 
 
 def _check(name, label, kind, inputs):

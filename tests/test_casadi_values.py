@@ -50,7 +50,7 @@ def _check(name, inputs):
         err = C.normwise_error(exp, [x for v in vals for x in C.flat(v)], scale)
         if not err <= op.tolerance_eps:
             bad.append((f"{label} values", err, op.tolerance_eps))
-        if jac is None or C.on_ridge(name, inputs):
+        if jac is None or C.near_singular(name, inputs):
             continue
         for a, d in zip(op.inputs, jac):
             assert d.shape == (op.out_size, a.size), (label, a.name, d.shape)
@@ -65,7 +65,7 @@ def test_values_and_jacobians(name):
     checked = 0
     failures = []
     for inputs in C.cases(name):
-        if C.known_issue(name, inputs) or C.antipodal(name, inputs):
+        if C.known_issue(name, inputs) or C.discontinuous(name, inputs):
             continue
         checked += 1
         for what, err, tol in _check(name, inputs):
@@ -83,14 +83,16 @@ def test_known_spec_issues_still_fail(name, inputs):
     bad = _check(name, inputs)
     if bad:
         pytest.xfail(C.known_issue(name, inputs) + f" ({bad[0][0]}: {bad[0][1]:.3g} eps)")
-    pytest.fail("known spec issue no longer reproduces: remove it from KNOWN_SPEC_ISSUES")
+    pytest.fail(
+        "known spec issue no longer reproduces: the spec field (conditioning or derivative_overflow) no longer holds there"
+    )
 
 
 def test_slerp_antipodal_is_the_documented_singular_set():
     """At q1 = -q0 exactly the value is discontinuous (spec: 'rotates about x'): check
     that the CasADi result is still a unit quaternion (a valid rotation), not NaN."""
     for inputs in C.cases("slerp"):
-        if C.antipodal("slerp", inputs):
+        if C.discontinuous("slerp", inputs):
             out = np.array(C.flat(qc.function("slerp")(*C.call_args("slerp", inputs))))
             assert np.all(np.isfinite(out)) and abs(np.linalg.norm(out) - 1) < 1e-15
             break
