@@ -1,0 +1,63 @@
+"""numpy-quaternion: quaternion.quaternion (wxyz), NumPy ufuncs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import PythonLibrary, canonical
+
+
+class NumpyQuaternion(PythonLibrary):
+    title = "numpy-quaternion"
+    module = "quaternion"
+    distribution = "numpy-quaternion"
+    conventions = {"order": "wxyz (same)", "product": "Hamilton (same)", "jacobians": "none"}
+    notes = {
+        "norm": "abs(q) (numpy-quaternion's q.norm() is the squared norm)",
+        "power": "q ** t",
+        "power_quat": "q ** p",
+        "slerp": "quaternion.slerp_evaluate(q0, q1, t)",
+        "slerp_shortest": "quaternion.slerp_evaluate(q0, q1, t) (the only slerp it has)",
+        "distance_euclidean": "quaternion.rotation_chordal_distance",
+        "distance_intrinsic": "quaternion.rotation_intrinsic_distance / 2 (it gives the full angle)",
+        "from_matrix": "quaternion.from_rotation_matrix, then the sign with w >= 0",
+        "to_matrix": "quaternion.as_rotation_matrix (normalizes q)",
+    }
+
+    def functions(self):
+        import quaternion as nq
+
+        def Q(v):
+            return nq.quaternion(*v)
+
+        def arr(q):
+            return nq.as_float_array(q)
+
+        ops = {
+            "negate": lambda c: {"out": arr(-Q(c["q"]))},
+            "add": lambda c: {"out": arr(Q(c["q"]) + Q(c["p"]))},
+            "sub": lambda c: {"out": arr(Q(c["q"]) - Q(c["p"]))},
+            "scale": lambda c: {"out": arr(Q(c["q"]) * c["s"])},
+            "conjugate": lambda c: {"out": arr(Q(c["q"]).conjugate())},
+            "norm": lambda c: {"out": abs(Q(c["q"]))},
+            "multiply": lambda c: {"out": arr(Q(c["q"]) * Q(c["p"]))},
+            "normalize": lambda c: {"out": arr(Q(c["q"]).normalized())},
+            "inverse": lambda c: {"out": arr(Q(c["q"]).inverse())},
+            "exp": lambda c: {"out": arr(np.exp(Q(c["q"])))},
+            "log": lambda c: {"out": arr(np.log(Q(c["q"])))},
+            "power": lambda c: {"out": arr(Q(c["q"]) ** c["t"])},
+            "power_quat": lambda c: {"out": arr(Q(c["q"]) ** Q(c["p"]))},
+            "slerp": lambda c: {"out": arr(nq.slerp_evaluate(Q(c["q0"]), Q(c["q1"]), c["t"]))},
+            "slerp_shortest": lambda c: {"out": arr(nq.slerp_evaluate(Q(c["q0"]), Q(c["q1"]), c["t"]))},
+            "rotate": lambda c: {"out": nq.rotate_vectors(Q(c["q"]), np.asarray(c["v"]))},
+            "to_matrix": lambda c: {"out": nq.as_rotation_matrix(Q(c["q"]))},
+            "from_matrix": lambda c: {"out": canonical(arr(nq.from_rotation_matrix(np.reshape(c["R"], (3, 3)))))},
+            "from_rotvec": lambda c: {"out": arr(nq.from_rotation_vector(np.asarray(c["r"])))},
+            "to_rotvec": lambda c: {"out": nq.as_rotation_vector(Q(c["q"]))},
+            "distance_euclidean": lambda c: {"out": nq.rotation_chordal_distance(Q(c["q"]), Q(c["p"]))},
+            "distance_intrinsic": lambda c: {"out": nq.rotation_intrinsic_distance(Q(c["q"]), Q(c["p"])) / 2},
+        }
+        return ops, {}
+
+
+ADAPTER = NumpyQuaternion

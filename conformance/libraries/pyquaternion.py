@@ -1,0 +1,92 @@
+"""pyquaternion: pyquaternion.Quaternion (w, x, y, z), Hamilton product."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..verify.claims import Claim
+from .base import PythonLibrary, canonical
+
+
+class PyQuaternion(PythonLibrary):
+    title = "pyquaternion"
+    module = "pyquaternion"
+    distribution = "pyquaternion"
+    conventions = {"order": "wxyz (same)", "product": "Hamilton (same)", "jacobians": "none"}
+    notes = {
+        "power": "q ** t (polar decomposition)",
+        "rotate": "q.rotate(v) (q v q*)",
+        "to_matrix": "q.rotation_matrix (normalizes q)",
+        "from_matrix": "Quaternion(matrix=R) (refuses non-orthogonal R), then the sign with w >= 0",
+        "from_axis_angle": "Quaternion(axis=axis, angle=angle) (normalizes the axis)",
+        "to_axis_angle": "(q.axis, q.angle)",
+        "slerp_shortest": "Quaternion.slerp(q0, q1, t); it flips q0 where quatspec flips q1, so its result is negated where q0 . q1 < 0",
+        "distance_intrinsic": "Quaternion.distance(q, p) / 2 (it gives the full angle between the rotations)",
+        "qdot_body": "q.derivative(omega) = 1/2 q omega: body frame (its docstring says rates about the global axes)",
+        "integrate_body": "q.integrate(omega, dt): q (x) exp(omega dt / 2), body frame, then normalized (its docstring says global axes)",
+    }
+    claims = [
+        Claim(
+            "pyquaternion.Quaternion.derivative",
+            "frame of the rate vector",
+            "world",
+            "docstring: rotation rates about the global x, y and z axes",
+            {"world": "qdot_world", "body": "qdot_body"},
+        ),
+        Claim(
+            "pyquaternion.Quaternion.integrate",
+            "frame of the rate vector",
+            "world",
+            "docstring: rotation rates about the global x, y and z axes",
+            {"world": "integrate_world", "body": "integrate_body"},
+        ),
+    ]
+
+    def functions(self):
+        from pyquaternion import Quaternion as Q
+
+        def q(v):
+            return Q(np.asarray(v, dtype=float))
+
+        def to_axis_angle(c):
+            x = q(c["q"])
+            return {"axis": x.axis, "angle": x.angle}
+
+        def slerp(c):
+            out = Q.slerp(q(c["q0"]), q(c["q1"]), c["t"]).elements
+            return {"out": -out if np.dot(c["q0"], c["q1"]) < 0 else out}
+
+        def integrate(c):
+            x = q(c["q"])
+            x.integrate(c["omega"], c["dt"])
+            return {"out": x.elements}
+
+        derivative = lambda c: {"out": q(c["q"]).derivative(c["omega"]).elements}
+        ops = {
+            "conjugate": lambda c: {"out": q(c["q"]).conjugate.elements},
+            "inverse": lambda c: {"out": q(c["q"]).inverse.elements},
+            "norm": lambda c: {"out": q(c["q"]).norm},
+            "normalize": lambda c: {"out": q(c["q"]).normalised.elements},
+            "multiply": lambda c: {"out": (q(c["q"]) * q(c["p"])).elements},
+            "add": lambda c: {"out": (q(c["q"]) + q(c["p"])).elements},
+            "sub": lambda c: {"out": (q(c["q"]) - q(c["p"])).elements},
+            "scale": lambda c: {"out": (q(c["q"]) * c["s"]).elements},
+            "negate": lambda c: {"out": (-q(c["q"])).elements},
+            "exp": lambda c: {"out": Q.exp(q(c["q"])).elements},
+            "log": lambda c: {"out": Q.log(q(c["q"])).elements},
+            "power": lambda c: {"out": (q(c["q"]) ** c["t"]).elements},
+            "rotate": lambda c: {"out": q(c["q"]).rotate(np.asarray(c["v"], dtype=float))},
+            "to_matrix": lambda c: {"out": q(c["q"]).rotation_matrix},
+            "from_matrix": lambda c: {"out": canonical(Q(matrix=np.reshape(c["R"], (3, 3))).elements)},
+            "from_axis_angle": lambda c: {"out": Q(axis=c["axis"], angle=c["angle"]).elements},
+            "to_axis_angle": to_axis_angle,
+            "slerp_shortest": slerp,
+            "distance_intrinsic": lambda c: {"out": Q.distance(q(c["q"]), q(c["p"])) / 2},
+            "qdot_body": derivative,
+            "integrate_body": integrate,
+        }
+        claims = {"pyquaternion.Quaternion.derivative": derivative, "pyquaternion.Quaternion.integrate": integrate}
+        return ops, claims
+
+
+ADAPTER = PyQuaternion

@@ -1,0 +1,78 @@
+"""rowan: wxyz NumPy arrays, module functions (https://rowan.readthedocs.io)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..verify.claims import Claim
+from .base import PythonLibrary, canonical
+
+
+class Rowan(PythonLibrary):
+    title = "rowan"
+    module = "rowan"
+    distribution = "rowan"
+    conventions = {"order": "wxyz (same)", "product": "Hamilton (same)", "jacobians": "none"}
+    notes = {
+        "qdot_body": "rowan.calculus.derivative(q, omega) = 1/2 q omega: body frame (its docstring says 1/2 v q)",
+        "integrate_world": "rowan.calculus.integrate(q, omega, dt) = exp(omega dt/2) q: world frame",
+        "slerp": "rowan.interpolate.slerp(q0, q1, t, ensure_shortest=False)",
+        "slerp_shortest": "rowan.interpolate.slerp(q0, q1, t, ensure_shortest=True)",
+        "distance_euclidean": "rowan.geometry.sym_distance (no normalization)",
+        "distance_intrinsic": "rowan.geometry.sym_intrinsic_distance (half angle, as quatspec)",
+        "from_matrix": "rowan.from_matrix, then the sign with w >= 0",
+        "to_matrix": "rowan.to_matrix(q) (require_unit=True: refuses non-unit q)",
+    }
+    claims = [
+        Claim(
+            "rowan.calculus.derivative",
+            "frame of the angular velocity v",
+            "world",
+            "docstring: qdot = 1/2 v q",
+            {"world": "qdot_world", "body": "qdot_body"},
+        ),
+        Claim(
+            "rowan.calculus.integrate",
+            "frame of the angular velocity v",
+            "world",
+            "docstring: q(t + dt) = exp(1/2 v dt) q",
+            {"world": "integrate_world", "body": "integrate_body"},
+        ),
+    ]
+
+    def functions(self):
+        import rowan as r
+
+        def to_axis_angle(c):
+            axis, angle = r.to_axis_angle(c["q"])
+            return {"axis": axis, "angle": angle}
+
+        ops = {
+            "conjugate": lambda c: {"out": r.conjugate(c["q"])},
+            "inverse": lambda c: {"out": r.inverse(c["q"])},
+            "norm": lambda c: {"out": r.norm(c["q"])},
+            "normalize": lambda c: {"out": r.normalize(c["q"])},
+            "multiply": lambda c: {"out": r.multiply(c["q"], c["p"])},
+            "exp": lambda c: {"out": r.exp(c["q"])},
+            "log": lambda c: {"out": r.log(c["q"])},
+            "power": lambda c: {"out": r.power(c["q"], c["t"])},
+            "rotate": lambda c: {"out": r.rotate(c["q"], c["v"])},
+            "to_matrix": lambda c: {"out": r.to_matrix(c["q"])},
+            "from_matrix": lambda c: {"out": canonical(r.from_matrix(np.reshape(c["R"], (3, 3))))},
+            "from_axis_angle": lambda c: {"out": r.from_axis_angle(c["axis"], c["angle"])},
+            "to_axis_angle": to_axis_angle,
+            "qdot_body": lambda c: {"out": r.calculus.derivative(c["q"], c["omega"])},
+            "integrate_world": lambda c: {"out": r.calculus.integrate(c["q"], c["omega"], c["dt"])},
+            "slerp": lambda c: {"out": r.interpolate.slerp(c["q0"], c["q1"], c["t"], ensure_shortest=False)},
+            "slerp_shortest": lambda c: {"out": r.interpolate.slerp(c["q0"], c["q1"], c["t"], ensure_shortest=True)},
+            "distance_euclidean": lambda c: {"out": r.geometry.sym_distance(c["q"], c["p"])},
+            "distance_intrinsic": lambda c: {"out": r.geometry.sym_intrinsic_distance(c["q"], c["p"])},
+        }
+        claims = {
+            "rowan.calculus.derivative": lambda c: {"out": r.calculus.derivative(c["q"], c["omega"])},
+            "rowan.calculus.integrate": lambda c: {"out": r.calculus.integrate(c["q"], c["omega"], c["dt"])},
+        }
+        return ops, claims
+
+
+ADAPTER = Rowan

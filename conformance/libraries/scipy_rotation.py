@@ -1,0 +1,84 @@
+"""scipy.spatial.transform.Rotation (xyzw storage; mapped with scalar_first=True)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import PythonLibrary, canonical
+
+
+def _finite_matrix(R):
+    """scipy's from_matrix does not return on a matrix with inf/NaN entries (its
+    orthogonalization never converges): such a case is refused, i.e. counted as failed."""
+    R = np.reshape(R, (3, 3))
+    if not np.all(np.isfinite(R)):
+        raise ValueError("scipy adapter: not called with a non-finite matrix (scipy does not return)")
+    return R
+
+
+class Scipy(PythonLibrary):
+    title = "scipy"
+    module = "scipy.spatial.transform"
+    distribution = "scipy"
+    conventions = {
+        "order": "xyzw in scipy; mapped with scalar_first=True",
+        "product": "Hamilton (same)",
+        "inputs": "Rotation.from_quat normalizes every quaternion",
+        "jacobians": "none",
+    }
+    notes = {
+        "multiply": "(R(q) * R(p)).as_quat(): composition applies p first, as quatspec",
+        "inverse": "R(q).inv()",
+        "normalize": "R.from_quat(q).as_quat() (normalizes)",
+        "from_matrix": "Rotation.from_matrix, then the sign with w >= 0",
+        "from_axis_angle": "Rotation.from_rotvec(angle * axis)",
+        "to_axis_angle": "as_rotvec(): angle = |r|, axis = r/|r| ((1,0,0) at 0)",
+        "slerp_shortest": "scipy.spatial.transform.Slerp over times [0, 1] (shortest path; refuses t outside [0, 1])",
+        "distance_intrinsic": "(R(q).inv() * R(p)).magnitude() / 2 (scipy gives the full angle)",
+        "integrate_body": "R(q) * Rotation.from_rotvec(omega dt): body frame",
+        "integrate_world": "Rotation.from_rotvec(omega dt) * R(q): world frame",
+    }
+
+    @classmethod
+    def display_name(cls):
+        return f"scipy {cls.version()} (spatial.transform.Rotation)"
+
+    def functions(self):
+        from scipy.spatial.transform import Rotation as R
+        from scipy.spatial.transform import Slerp
+
+        def rq(q):
+            return R.from_quat(q, scalar_first=True)
+
+        def quat(rot):
+            return rot.as_quat(scalar_first=True)
+
+        def slerp(c):
+            s = Slerp([0.0, 1.0], R.from_quat([c["q0"], c["q1"]], scalar_first=True))
+            return {"out": quat(s([c["t"]]))}
+
+        def to_axis_angle(c):
+            rv = rq(c["q"]).as_rotvec()
+            a = float(np.linalg.norm(rv))
+            return {"axis": rv / a if a > 0 else [1.0, 0.0, 0.0], "angle": a}
+
+        ops = {
+            "multiply": lambda c: {"out": quat(rq(c["q"]) * rq(c["p"]))},
+            "inverse": lambda c: {"out": quat(rq(c["q"]).inv())},
+            "normalize": lambda c: {"out": quat(rq(c["q"]))},
+            "rotate": lambda c: {"out": rq(c["q"]).apply(c["v"])},
+            "to_matrix": lambda c: {"out": rq(c["q"]).as_matrix()},
+            "from_matrix": lambda c: {"out": canonical(quat(R.from_matrix(_finite_matrix(c["R"]))))},
+            "from_rotvec": lambda c: {"out": quat(R.from_rotvec(c["r"]))},
+            "to_rotvec": lambda c: {"out": rq(c["q"]).as_rotvec()},
+            "from_axis_angle": lambda c: {"out": quat(R.from_rotvec(np.asarray(c["axis"]) * c["angle"]))},
+            "to_axis_angle": to_axis_angle,
+            "slerp_shortest": slerp,
+            "distance_intrinsic": lambda c: {"out": (rq(c["q"]).inv() * rq(c["p"])).magnitude() / 2},
+            "integrate_body": lambda c: {"out": quat(rq(c["q"]) * R.from_rotvec(np.asarray(c["omega"]) * c["dt"]))},
+            "integrate_world": lambda c: {"out": quat(R.from_rotvec(np.asarray(c["omega"]) * c["dt"]) * rq(c["q"]))},
+        }
+        return ops, {}
+
+
+ADAPTER = Scipy

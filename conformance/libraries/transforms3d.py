@@ -1,0 +1,48 @@
+"""transforms3d.quaternions: wxyz NumPy arrays, module functions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import PythonLibrary, canonical
+
+
+class Transforms3d(PythonLibrary):
+    title = "transforms3d"
+    module = "transforms3d"
+    distribution = "transforms3d"
+    conventions = {"order": "wxyz (same)", "product": "Hamilton (same)", "jacobians": "none"}
+    notes = {
+        "rotate": "rotate_vector(v, q) (assumes unit q)",
+        "to_matrix": "quat2mat(q) (normalizes q)",
+        "from_matrix": "mat2quat(R) (Bar-Itzhack: nearest rotation), then the sign with w >= 0",
+        "from_axis_angle": "axangle2quat(axis, angle) (normalizes the axis)",
+        "to_axis_angle": "quat2axangle(q)",
+        "power": "qpow(q, t)",
+    }
+
+    def functions(self):
+        import transforms3d.quaternions as tq
+
+        def to_axis_angle(c):
+            axis, angle = tq.quat2axangle(np.asarray(c["q"]))
+            return {"axis": axis, "angle": angle}
+
+        ops = {
+            "multiply": lambda c: {"out": tq.qmult(c["q"], c["p"])},
+            "conjugate": lambda c: {"out": tq.qconjugate(c["q"])},
+            "inverse": lambda c: {"out": tq.qinverse(c["q"])},
+            "norm": lambda c: {"out": tq.qnorm(c["q"])},
+            "exp": lambda c: {"out": tq.qexp(c["q"])},
+            "log": lambda c: {"out": tq.qlog(c["q"])},
+            "power": lambda c: {"out": tq.qpow(c["q"], c["t"])},
+            "rotate": lambda c: {"out": tq.rotate_vector(c["v"], c["q"])},
+            "to_matrix": lambda c: {"out": tq.quat2mat(c["q"])},
+            "from_matrix": lambda c: {"out": canonical(tq.mat2quat(np.reshape(c["R"], (3, 3))))},
+            "from_axis_angle": lambda c: {"out": tq.axangle2quat(c["axis"], c["angle"])},
+            "to_axis_angle": to_axis_angle,
+        }
+        return ops, {}
+
+
+ADAPTER = Transforms3d
