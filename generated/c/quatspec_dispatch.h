@@ -15,6 +15,8 @@ extern "C" {
 #endif
 
 #define QS_DISPATCH_MAX_ARGS 8
+/* The scalar the library computes in (64: double, 32: float); the wrappers take doubles. */
+#define QS_DISPATCH_SCALAR_BITS 64
 
 typedef struct qs_dispatch_entry {
     const char *name;
