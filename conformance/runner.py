@@ -99,9 +99,11 @@ class OpResult:
         return "not provided" if not self.provided else ("pass" if self.ok else "fail")
 
     def worst_failures(self, n=None) -> list:
-        """The failing cases, largest error first."""
-        key = lambda v: math.inf if math.isnan(v.error) else v.error
-        return sorted(self.failures, key=key, reverse=True)[:n]
+        """The failing cases: ordinary ones first, then non-unit, then bad-input, each
+        largest error first (so an ordinary defect is never hidden behind infinities)."""
+        order = {c: i for i, c in enumerate(judge.CATEGORIES)}
+        key = lambda v: (order[v.category], -(math.inf if math.isnan(v.error) else v.error))
+        return sorted(self.failures, key=key)[:n]
 
     def defect(self) -> judge.CaseVerdict | None:
         """The worst failing ordinary case if its error is far beyond rounding (more than
