@@ -58,7 +58,8 @@ build/eigen_adapter: conformance/eigen_adapter/eigen_adapter.cpp
 	@mkdir -p build
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -I/usr/include/eigen3 $< -o $@
 
-# how rowan, scipy, numpy-quaternion and Eigen fare against the vectors (committed)
+# how the shipped adapters (rowan, scipy, numpy-quaternion, pyquaternion, transforms3d,
+# pytransform3d, jaxlie, Eigen) fare against the vectors (committed)
 conformance-report: setup eigen-adapter
 	$(PY) -m conformance.verify --report docs/conformance-report.md
 

@@ -19,9 +19,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import multiprocessing
+import os
 import sys
 import time
 from collections import Counter
+from collections.abc import Iterable
 from pathlib import Path
 
 import mpmath
@@ -173,19 +176,42 @@ def build_op(op, precisions=(judge.FLOAT64,)) -> dict:
 PRECISIONS = (judge.FLOAT64, judge.FLOAT32)
 
 
-def build_all(names=None, log=print) -> dict:
-    """{path relative to conformance/vectors: text} of the JSON files of every precision
-    (every op, or those in ``names``)."""
+def _build_one(name):
+    """(name, {precision: JSON text}, range defects, seconds) of one op (a pool task)."""
     import spec
 
+    start, t = len(RANGE_DEFECTS), time.perf_counter()
+    docs = build_op(spec.OPS[name], PRECISIONS)
+    return name, {p: dumps(d) for p, d in docs.items()}, RANGE_DEFECTS[start:], time.perf_counter() - t
+
+
+def build_all(names=None, log=print, jobs=None) -> dict:
+    """{path relative to conformance/vectors: text} of the JSON files of every precision
+    (every op, or those in ``names``), built by ``jobs`` processes (default: one per CPU;
+    the ops are independent and each is seeded by its name, so the result is the same)."""
+    import spec
+
+    todo = [n for n in spec.OPS if not names or n in names]
+    jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
     out = {}
-    for name, op in spec.OPS.items():
-        if names and name not in names:
-            continue
-        t = time.perf_counter()
-        for pname, doc in build_op(op, PRECISIONS).items():
-            out[_relative(pname, f"{name}.json")] = dumps(doc)
-        log(f"  vectors {name:24s} {time.perf_counter() - t:5.1f} s")
+    results: Iterable
+    if jobs == 1:
+        results = map(_build_one, todo)
+        pool = None
+    else:
+        pool = multiprocessing.get_context("fork").Pool(jobs)
+        results = pool.imap(_build_one, todo)
+    try:
+        for name, texts, defects, seconds in results:
+            if pool is not None:
+                RANGE_DEFECTS.extend(defects)
+            for pname, text in texts.items():
+                out[_relative(pname, f"{name}.json")] = text
+            log(f"  vectors {name:24s} {seconds:5.1f} s")
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
     return out
 
 
@@ -197,8 +223,8 @@ def _report_range_defects():
     if RANGE_DEFECTS:
         by_op = Counter((name, kind) for name, _, kind, _ in RANGE_DEFECTS)
         print(
-            f"vectors: {len(RANGE_DEFECTS)} case(s) tagged range-defect (the spec's printed program"
-            " loses a representable result to the double range):",
+            f"vectors: {len(RANGE_DEFECTS)} case(s) tagged range-defect, float64 and float32 sets (the"
+            " spec's printed program loses a representable result to the double range):",
             file=sys.stderr,
         )
         for (name, kind), n in sorted(by_op.items()):
@@ -214,6 +240,7 @@ def main(argv=None) -> int:
     ap.add_argument("--check", action="store_true", help="fail if the checked-in vectors are stale")
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
+    ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
     args = ap.parse_args(argv)
     names = [n for n in spec.OPS if not args.op or n in args.op]
     if args.mirror:
@@ -221,7 +248,7 @@ def main(argv=None) -> int:
         files = with_mirrors({k: (VECTOR_DIR / k).read_text() for k in jsons})
         files = {n: t for n, t in files.items() if n.endswith(".txt")}
     else:
-        files = with_mirrors(build_all(args.op))
+        files = with_mirrors(build_all(args.op, jobs=args.jobs))
         _report_range_defects()
     for p in PRECISIONS:
         files[_relative(p.name, INDEX)] = index_text(spec.OPS)

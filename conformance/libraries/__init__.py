@@ -6,7 +6,7 @@ onto the library's and calls the library's own public function for the op; ops t
 library has no function for are "not provided".  The mapping changes only conventions
 (component order, frame, full vs half angle, the sign of from_matrix's result), never
 numerics: whatever the library computes is what is compared with the vectors.  An
-adapter may also declare :class:`conformance.verify.claims.Claim` s: conventions its
+adapter may also declare :class:`conformance.claims.Claim` s: conventions its
 library's documentation states, which verify checks against what the code does.
 
 Python libraries run in verify's worker process (conformance.verify.worker), never in

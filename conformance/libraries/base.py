@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import VerifyError
 from ..implementation import Answer
+from ..process import ProcessImplementation
 
 
 def canonical(q):
@@ -114,8 +115,6 @@ def worker_env() -> dict:
 
 def isolated(cls, key, timeout):
     """A shipped Python library run in a worker process (crashes and hangs are caught)."""
-    from ..verify.process import ProcessImplementation
-
     cls.require()
     return ProcessImplementation(
         worker_command("library", key),

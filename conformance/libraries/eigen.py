@@ -8,6 +8,7 @@ import subprocess
 from pathlib import Path
 
 from ..errors import VerifyError
+from ..process import ProcessImplementation
 
 HERE = Path(__file__).resolve().parent.parent
 SOURCE = HERE / "eigen_adapter" / "eigen_adapter.cpp"
@@ -81,8 +82,6 @@ class Eigen:
 
     @classmethod
     def implementation(cls, key, timeout):
-        from ..verify.process import ProcessImplementation
-
         return ProcessImplementation(
             [str(cls.build())],
             name=cls.display_name(),

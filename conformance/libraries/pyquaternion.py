@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..verify.claims import Claim
+from ..claims import Claim
 from .base import PythonLibrary, canonical
 
 

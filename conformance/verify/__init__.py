@@ -3,12 +3,14 @@ against the quatspec vectors (docs/verify.md).  Needs only the vector files, Num
 the Python standard library: neither the spec (SymPy) nor the generator.
 
   cli       arguments, the run, exit codes
-  process   the stdin/stdout protocol in a child process (timeouts, crashes)
   worker    verify's own child: a compiled C file or a shipped Python library
   c_source  compiling --c-source files against the prototypes of every op
-  claims    documented conventions checked against what the code does
   render    the table, summaries, largest errors, JSON
   report    the Markdown report of every shipped adapter (docs/conformance-report.md)
+
+with conformance.process (the stdin/stdout protocol in a child process: timeouts,
+crashes), conformance.claims (documented conventions checked against what the code does)
+and conformance.libraries (the shipped adapters).
 """
 
 from .cli import main

@@ -18,9 +18,9 @@ from pathlib import Path
 
 from ..errors import VerifyError
 from ..libraries.base import worker_command, worker_env
+from ..process import ProcessImplementation
 from ..shapes import size
 from ..vector_io import load_header, op_names
-from .process import ProcessImplementation
 
 PREFIXES = {"double": "qs_", "float": "qsf_"}
 HEADERS = {"double": "quatspec.h", "float": "quatspecf.h"}

@@ -29,13 +29,13 @@ import shlex
 import sys
 from pathlib import Path
 
+from .. import claims as claim_checks
 from .. import judge, libraries, runner
 from ..errors import ConformanceError, VerifyError
+from ..process import ProcessImplementation
 from ..vector_io import VECTOR_DIR, load, op_names, vector_dir
-from . import claims as claim_checks
 from . import render
 from .c_source import CSource
-from .process import ProcessImplementation
 
 STRING_OPTIONS = ("--cflags", "--cmd")  # their values may start with "-" ("-I x")
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import math
 
+from .. import claims as claim_checks
 from .. import judge, libraries, runner
 from ..errors import ConformanceError
 from ..vector_io import VECTOR_DIR, load, op_names
-from . import claims as claim_checks
 from . import render
 
 # Libraries asked for that have no adapter, and why (checked when the report was made).

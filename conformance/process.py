@@ -19,8 +19,8 @@ import subprocess
 import tempfile
 import time
 
-from ..errors import VerifyError
-from ..implementation import Answer
+from .errors import VerifyError
+from .implementation import Answer
 
 HEADER_KEYS = ("inputs", "outputs", "jacobians", "tolerance_eps", "precision")
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .. import runner
-from ..vector_io import load
+from . import runner
+from .vector_io import load
 
 
 @dataclass(frozen=True)
