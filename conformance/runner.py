@@ -106,10 +106,14 @@ class OpResult:
         return sorted(self.failures, key=key)[:n]
 
     def defect(self) -> judge.CaseVerdict | None:
-        """The worst failing ordinary case if its error is far beyond rounding (more than
-        judge.DEFECT_FACTOR times the tolerance), else None."""
+        """The worst failing ordinary case whose answer is far beyond rounding (more than
+        judge.DEFECT_FACTOR times the tolerance off), else None.  A refused case (an
+        error answer) is a failure, not a defect: the implementation said it does not
+        compute it."""
         bound = judge.DEFECT_FACTOR * max(self.tolerance_eps, 1)
-        bad = [v for v in self.worst_failures() if v.category == "ordinary" and not v.error <= bound]
+        bad = [
+            v for v in self.worst_failures() if v.category == "ordinary" and v.what != "error" and not v.error <= bound
+        ]
         return bad[0] if bad else None
 
 

@@ -26,7 +26,6 @@ ADAPTERS = {
     "pyquaternion": "pyquaternion",
     "transforms3d": "transforms3d",
     "pytransform3d": "pytransform3d",
-    "sophus": "sophus",
     "jaxlie": "jaxlie",
     "eigen": "eigen",
 }

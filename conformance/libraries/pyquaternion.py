@@ -21,7 +21,8 @@ class PyQuaternion(PythonLibrary):
         "from_axis_angle": "Quaternion(axis=axis, angle=angle) (normalizes the axis)",
         "to_axis_angle": "(q.axis, q.angle)",
         "slerp_shortest": "Quaternion.slerp(q0, q1, t); it flips q0 where quatspec flips q1, so its result is negated where q0 . q1 < 0",
-        "distance_intrinsic": "Quaternion.distance(q, p) / 2 (it gives the full angle between the rotations)",
+        "distance_euclidean": "Quaternion.absolute_distance(q, p) = min(|q - p|, |q + p|) (no normalization)",
+        "distance_intrinsic": "Quaternion.distance(q, p) = |log(q^-1 p)|, the half angle, but in [0, pi]: q and -q are pi apart there",
         "qdot_body": "q.derivative(omega) = 1/2 q omega: body frame (its docstring says rates about the global axes)",
         "integrate_body": "q.integrate(omega, dt): q (x) exp(omega dt / 2), body frame, then normalized (its docstring says global axes)",
     }
@@ -81,7 +82,8 @@ class PyQuaternion(PythonLibrary):
             "from_axis_angle": lambda c: {"out": Q(axis=c["axis"], angle=c["angle"]).elements},
             "to_axis_angle": to_axis_angle,
             "slerp_shortest": slerp,
-            "distance_intrinsic": lambda c: {"out": Q.distance(q(c["q"]), q(c["p"])) / 2},
+            "distance_euclidean": lambda c: {"out": Q.absolute_distance(q(c["q"]), q(c["p"]))},
+            "distance_intrinsic": lambda c: {"out": Q.distance(q(c["q"]), q(c["p"]))},
             "qdot_body": derivative,
             "integrate_body": integrate,
         }

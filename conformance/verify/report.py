@@ -19,13 +19,16 @@ NO_ADAPTER = {
 }
 
 
-def _ordinary_cell(r) -> str:
+def _cell(r) -> str:
+    """PASS n/n (worst), or the verdict with the ordinary cases first, then all cases."""
     if not r.provided:
         return "not provided"
-    o = r.by_category["ordinary"]
     judged = r.total - r.all.out_of_range
-    head = f"{'PASS' if r.ok else ('DEFECT' if r.defect() else 'FAIL')} {o.passed}/{o.total - o.out_of_range} ({render.fmt(o.worst_value)})"
-    return head if r.passed == judged and o.total == r.total else f"{head}; all {r.passed}/{judged}"
+    if r.ok:
+        return f"PASS {r.passed}/{judged} ({render.fmt(r.worst_value)})"
+    o = r.by_category["ordinary"]
+    status = "DEFECT" if r.defect() else "FAIL"
+    return f"{status} ordinary {o.passed}/{o.total - o.out_of_range} ({render.fmt(o.worst_value)}); all {r.passed}/{judged}"
 
 
 def _tags(failures) -> str:
@@ -70,10 +73,10 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
         "",
         "Every library is checked against the same vectors as quatspec's own targets: the spec evaluated at "
         "60 digits and rounded once (`conformance/vectors/`), each library in a child process.  A cell is the "
-        "verdict on the op (PASS, FAIL, or DEFECT: an ordinary case more than "
-        f"{judge.DEFECT_FACTOR:g} x the tolerance off, far beyond rounding), then the *ordinary* cases "
-        "(finite, unit or near-unit inputs) passed/judged with their worst error in eps = 2^-52 of the case's "
-        "scale (`inf`: a non-finite or refused answer), then all cases where they differ.  The tolerance is the "
+        "verdict on the op: PASS with cases passed/judged and the worst error in eps = 2^-52 of the case's scale; "
+        f"FAIL, or DEFECT (an ordinary case more than {judge.DEFECT_FACTOR:g} x the tolerance off, far beyond "
+        "rounding), with the *ordinary* cases (finite, unit or near-unit inputs) passed/judged and their worst "
+        "error (`inf`: a non-finite or refused answer), then all cases.  The tolerance is the "
         "op's own (column tol).  Each adapter maps conventions only (component order, frame, half/full angle, "
         "from_matrix's sign); whatever the library computes is compared.  Non-unit, zero and non-finite inputs are "
         "part of quatspec's contract; libraries that normalize or refuse them fail those cases, counted apart "
@@ -86,9 +89,7 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
     out.append("| " + " | ".join(head) + " |")
     out.append("|" + "|".join("---" for _ in head) + "|")
     for i, n in enumerate(names):
-        out.append(
-            "| " + " | ".join([f"`{n}`", f"{tolerances[n]:g}"] + [_ordinary_cell(rs[i]) for _, _, rs, _ in runs]) + " |"
-        )
+        out.append("| " + " | ".join([f"`{n}`", f"{tolerances[n]:g}"] + [_cell(rs[i]) for _, _, rs, _ in runs]) + " |")
     claimed = [(impl, c) for _, impl, _, cs in runs for c in cs]
     if claimed:
         out += ["", "## Documented conventions checked as claims", ""]
@@ -118,7 +119,7 @@ def markdown_report(names=None, directory=VECTOR_DIR, timeout=10.0, show=3) -> s
         out.append("Failing ops (failing cases by tag; the largest errors with inputs, expected and got):")
         out.append("")
         for r in failing:
-            out.append(f"- **`{r.op}`**: {render.summary(r)}; by tag: {_tags(r.failures)}.")
+            out.append(f"- **`{r.op}`**: {render.summary(r).split(': ', 1)[1]}; by tag: {_tags(r.failures)}.")
             for f in r.worst_failures(show):
                 got = f.got if isinstance(f.got, str) else "[" + ", ".join(f"{x:.17g}" for x in f.got) + "]"
                 exp = "[" + ", ".join(f"{x:.17g}" for x in f.expected) + "]"
