@@ -1,9 +1,9 @@
 """Shared inputs and comparisons for the CasADi tests (not a test module itself).
 
 Expected values come only from ``conformance.reference`` (the spec at 60 digits).  The
-error measure is the project's normwise one: max |got - expected| / (eps * scale), with
-scale = the op's error_scale if it has one, else max |expected| (at least ``TINY``).
-Non-finite expected entries must be matched exactly (NaN by NaN, inf by the same inf).
+error measure is the one judge of conformance/judge.py: max |got - expected| / (eps *
+scale), with scale = the op's error_scale if it has one, else max |expected| (at least
+the smallest normal double); non-finite expected entries must be matched exactly.
 """
 
 from __future__ import annotations
@@ -27,10 +27,9 @@ assert Path(quatspec.__file__).resolve().is_relative_to(ROOT), (
 )
 
 import spec  # noqa: E402
-from conformance import reference  # noqa: E402
+from conformance import judge, reference  # noqa: E402
 
 EPS = 2.0**-52
-TINY = 2.0**-1022
 
 AXES = [np.array([1.0, 0.0, 0.0]), np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0), np.array([0.6, -0.8, 0.0])]
 # rotation angles of the edge cases: identity, tiny, underflowing, near pi, generic
@@ -156,29 +155,16 @@ def value_scale(name, inputs):
 
 
 def normwise_error(exp, got, scale=None):
-    """Error in eps of ``got`` (floats) against ``exp`` (mpf), or inf on a non-finite mismatch."""
+    """Error in eps of ``got`` (floats) against ``exp`` (mpf), by the one rule of
+    conformance.judge (the expected values rounded once to doubles, as in the vectors);
+    ``scale`` defaults to the largest finite expected magnitude."""
     got = [float(g) for g in got]
     if len(exp) != len(got):
         raise AssertionError(f"length {len(got)} != expected {len(exp)}")
-    finite = []
-    for e, g in zip(exp, got):
-        if mpmath.isnan(e):
-            if not math.isnan(g):
-                return math.inf
-        elif mpmath.isinf(e):
-            if g != float(e):
-                return math.inf
-        else:
-            if not math.isfinite(g):
-                return math.inf
-            finite.append((e, g))
-    if not finite:
-        return 0.0
+    expected = [float(e) for e in exp]
     if scale is None:
-        scale = max(abs(e) for e, _ in finite)
-    scale = max(mpmath.mpf(scale), mpmath.mpf(TINY))
-    err = max(abs(mpmath.mpf(g) - e) for e, g in finite)
-    return float(err / (EPS * scale))
+        scale = max((abs(e) for e in expected if math.isfinite(e)), default=0.0)
+    return judge.error_eps(got, expected, float(scale))
 
 
 def flat(x):

@@ -44,7 +44,9 @@ GRAPH = {m: {i for i in _imports(p) if i in MODULES and i != m} for m, p in MODU
 
 
 def test_no_module_imports_the_generator():
-    bad = {m: sorted(i for i in _imports(p) if i == "generator" or i.startswith("generator.")) for m, p in MODULES.items()}
+    bad = {
+        m: sorted(i for i in _imports(p) if i == "generator" or i.startswith("generator.")) for m, p in MODULES.items()
+    }
     assert {m: v for m, v in bad.items() if v} == {}
 
 

@@ -11,6 +11,10 @@ import numpy as np
 from .base import PythonLibrary, canonical
 
 
+# ops whose quatspec result is the sign with w >= 0 (jaxlie returns either sign)
+CANONICAL_SIGN = ("from_matrix",)
+
+
 class Jaxlie(PythonLibrary):
     title = "jaxlie"
     module = "jaxlie"
@@ -56,6 +60,7 @@ class Jaxlie(PythonLibrary):
         }
 
         def op(name, f, args):
+            canonical_sign = name in CANONICAL_SIGN
             value = jax.jit(f)
             jac = jax.jit(jax.jacfwd(f, argnums=tuple(range(len(args)))))
 
@@ -64,7 +69,7 @@ class Jaxlie(PythonLibrary):
                 out = np.asarray(value(*xs))
                 ds = jac(*xs)
                 res = {f"d_{a}": np.asarray(d).reshape(out.size, -1) for a, d in zip(args, ds)}
-                if name == "from_matrix" and out[0] < 0:  # the sign choice is a convention: flip its derivative too
+                if canonical_sign and out[0] < 0:  # the sign choice is a convention: flip its derivative too
                     return {"out": canonical(out), **{k: -v for k, v in res.items()}}
                 return {"out": out, **res}
 
