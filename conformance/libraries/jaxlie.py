@@ -10,7 +10,6 @@ import numpy as np
 
 from .base import PythonLibrary, canonical
 
-
 # ops whose quatspec result is the sign with w >= 0 (jaxlie returns either sign)
 CANONICAL_SIGN = ("from_matrix",)
 
