@@ -205,6 +205,7 @@ class ProcessImplementation:
             raise VerifyError(
                 f"{self.name}: {op}: the program did not exit within {self.timeout:g} s of its last answer"
             ) from None
+        self._release(p)
         if rest.strip():
             raise VerifyError(f"{self.name}: {op}: answered more lines than requests")
         if rc < 0:
@@ -270,6 +271,11 @@ class ProcessImplementation:
             return None
         return results
 
+    def _release(self, p):
+        for f in (p.stdin, p.stdout):
+            if f is not None and not f.closed:
+                f.close()
+
     def close(self):
         """End the process of a whole-run child: its exit status must be 0."""
         owner = self._owner_of()
@@ -287,6 +293,7 @@ class ProcessImplementation:
                 rc = p.returncode
         else:
             rc = p.returncode
+        self._release(p)
         if rc:
             what = f"crashed ({_signal_name(rc)})" if rc < 0 else f"exited with status {rc}"
             tail = self._stderr_tail()
@@ -295,4 +302,7 @@ class ProcessImplementation:
     def abort(self):
         """Stop the child without judging its exit (after another error)."""
         self._kill()
-        self._owner_of()._proc = None
+        owner = self._owner_of()
+        if owner._proc is not None:
+            self._release(owner._proc)
+        owner._proc = None
