@@ -1,9 +1,9 @@
 """Shared inputs and comparisons for the CasADi tests (not a test module itself).
 
 Expected values come only from ``conformance.reference`` (the spec at 60 digits).  The
-error measure is the project's normwise one: max |got - expected| / (eps * scale), with
-scale = the op's error_scale if it has one, else max |expected| (at least ``TINY``).
-Non-finite expected entries must be matched exactly (NaN by NaN, inf by the same inf).
+error measure is the one judge of conformance/judge.py: max |got - expected| / (eps *
+scale), with scale = the op's error_scale if it has one, else max |expected| (at least
+the smallest normal double); non-finite expected entries must be matched exactly.
 """
 
 from __future__ import annotations
@@ -27,10 +27,9 @@ assert Path(quatspec.__file__).resolve().is_relative_to(ROOT), (
 )
 
 import spec  # noqa: E402
-from conformance import reference  # noqa: E402
+from conformance import judge, reference  # noqa: E402
 
 EPS = 2.0**-52
-TINY = 2.0**-1022
 
 AXES = [np.array([1.0, 0.0, 0.0]), np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0), np.array([0.6, -0.8, 0.0])]
 # rotation angles of the edge cases: identity, tiny, underflowing, near pi, generic
@@ -88,6 +87,32 @@ def _scalars(name, rng):
 
 
 def cases(name, n_random=4, seed=1):
+    """Inputs ({arg: float or flat list}) for op ``name`` within the CasADi target's declared
+    range: edge cases then random ones (see all_cases and out_of_range_cases)."""
+    return [x for x in all_cases(name, n_random, seed) if not _beyond_declared(name, x)]
+
+
+def out_of_range_cases(name, n_random=4, seed=1):
+    """The inputs of all_cases the CasADi target does not claim (outside its declared range)."""
+    return [x for x in all_cases(name, n_random, seed) if _beyond_declared(name, x)]
+
+
+@functools.lru_cache(maxsize=1)
+def declared_range():
+    """The CasADi target's ``covers`` (generated/targets.json)."""
+    import json
+
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())
+    return next(t["covers"] for t in described["targets"] if t["name"] == "casadi")
+
+
+def _beyond_declared(name, inputs):
+    from conformance.ranges import beyond_ordinary
+
+    return declared_range() == "ordinary" and beyond_ordinary(name, inputs)
+
+
+def all_cases(name, n_random=4, seed=1):
     """Inputs ({arg: float or flat list}) for op ``name``: edge cases then random ones."""
     op = spec.OPS[name]
     rng = np.random.default_rng(seed + sum(map(ord, name)))
@@ -123,9 +148,12 @@ def cases(name, n_random=4, seed=1):
                 vals = _scalars(a.name, rng)
                 row[a.name] = vals[(k + j) % len(vals)]
         out.append({key: (float(v) if np.ndim(v) == 0 else [float(x) for x in np.ravel(v)]) for key, v in row.items()})
-    if name in ("from_matrix",):  # exact 180 deg matrices hit each branch and the ties
+    matrices = [a.name for a in op.inputs if a.shape == (3, 3)]
+    for m in matrices:  # exact 180 deg matrices hit each branch and the ties
         for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, 1.0, 1.0]):
-            out.append({"R": list(np.diag(d).ravel())})
+            row = dict(out[0])
+            row[m] = list(np.diag(d).ravel())
+            out.append(row)
     return out
 
 
@@ -153,29 +181,16 @@ def value_scale(name, inputs):
 
 
 def normwise_error(exp, got, scale=None):
-    """Error in eps of ``got`` (floats) against ``exp`` (mpf), or inf on a non-finite mismatch."""
+    """Error in eps of ``got`` (floats) against ``exp`` (mpf), by the one rule of
+    conformance.judge (the expected values rounded once to doubles, as in the vectors);
+    ``scale`` defaults to the largest finite expected magnitude."""
     got = [float(g) for g in got]
     if len(exp) != len(got):
         raise AssertionError(f"length {len(got)} != expected {len(exp)}")
-    finite = []
-    for e, g in zip(exp, got):
-        if mpmath.isnan(e):
-            if not math.isnan(g):
-                return math.inf
-        elif mpmath.isinf(e):
-            if g != float(e):
-                return math.inf
-        else:
-            if not math.isfinite(g):
-                return math.inf
-            finite.append((e, g))
-    if not finite:
-        return 0.0
+    expected = [float(e) for e in exp]
     if scale is None:
-        scale = max(abs(e) for e, _ in finite)
-    scale = max(mpmath.mpf(scale), mpmath.mpf(TINY))
-    err = max(abs(mpmath.mpf(g) - e) for e, g in finite)
-    return float(err / (EPS * scale))
+        scale = max((abs(e) for e in expected if math.isfinite(e)), default=0.0)
+    return judge.error_eps(got, expected, float(scale))
 
 
 def flat(x):
@@ -208,62 +223,42 @@ def jacobian_error(name, inputs, arg, exp, got):
     return normwise_error(exp, got, jacobian_scale(name, inputs, arg))
 
 
-def on_ridge(name, inputs):
-    """Pairs whose branch is decided by rounding: the distances' switch between |e| and |f|
-    at q.p = 0 (rotations 180 deg apart), where the Jacobian jumps (sign of min branch)."""
-    if not name.startswith("distance_"):
-        return False
-    q, p = np.array(inputs["q"]), np.array(inputs["p"])
-    return abs(q @ p) < 1e-12 * np.linalg.norm(q) * np.linalg.norm(p)
+def near_singular(name, inputs):
+    """The op's spec field ``near_singular``: near a set where the Jacobian grows without
+    bound or jumps (a branch decided by rounding), so only values are compared there."""
+    pred = spec.OPS[name].near_singular
+    return pred is not None and bool(pred(inputs))
 
 
-def antipodal(name, inputs):
-    """slerp's singular set q1 = -q0 (exactly, in doubles), where the value is
-    discontinuous: the double product q1 (x) q0* keeps ~1e-17 of rounding in its vector
-    part, so any double implementation turns about that noise axis, the spec about x."""
-    return name == "slerp" and np.array_equal(np.array(inputs["q1"]), -np.array(inputs["q0"]))
+def discontinuous(name, inputs):
+    """The op's spec field ``discontinuous``: exactly on a set where the value jumps, so an
+    evaluation that rounds differently from the spec's program (CasADi's graph) may land on
+    the other side (slerp at q1 = -q0: the spec turns about x)."""
+    pred = spec.OPS[name].discontinuous
+    return pred is not None and bool(pred(inputs))
 
 
-# Spec numerics problems found by these tests (reported; spec/ entries are not ours to fix):
-# (op, predicate on the inputs, symptom).  The tests assert that these still fail (strict
-# xfail), so a fix in the spec shows up as a failure asking to remove the entry.
-def _q_is(*q):
-    return lambda i: tuple(i.get("q", ())) == q
+def ill_conditioned(name, inputs):
+    """The op's condition number (spec field ``conditioning``) is finite and above half its
+    tolerance: the rule the conformance vectors leave such cases out by."""
+    c = reference.conditioning(name, inputs)
+    return c is not None and mpmath.isfinite(c) and c > spec.OPS[name].tolerance_eps / 2
 
 
-def _near_antipodal(i):
-    q0, q1 = np.array(i["q0"]), np.array(i["q1"])
-    return 0 < np.linalg.norm(q0 + q1) < 1e-6
-
-
-KNOWN_SPEC_ISSUES = [
-    (
-        "log",
-        _q_is(-1.0, -3e-301, 4e-301, -0.0),
-        "CasADi's own AD of log overflows here (a 1/|v|^2 ~ 1e601 intermediate on the negative real "
-        "axis, |v| = 5e-301); the spec's derived d_q output is finite and within tolerance",
-        "ad",
-    ),
-    (
-        "to_axis_angle",
-        lambda i: 0 < np.max(np.abs(i["q"][1:])) < 1e-290,
-        "not a defect: the axis Hessian is ~1/angle^2 = 1e600 at angle 1e-300, beyond double range",
-        "derivatives",
-    ),
-    (
-        "slerp",
-        _near_antipodal,
-        "q1 = -(q0 rotated by 1e-8): ~4e7 eps; ill-conditioned (~1/|Im(q1 q0*)|), the 16 eps tolerance cannot hold there",
-    ),
-]
+# scope of a test -> the spec's derivative_overflow scope it meets
+_OVERFLOW_SCOPE = {"ad": "ad", "derivatives": "second"}
 
 
 def known_issue(name, inputs, scope="values"):
     """Why (name, inputs) is a known limitation in ``scope`` ("values", "derivatives" or
-    "ad": CasADi's own AD of the expression)."""
-    for op, pred, why, *where in KNOWN_SPEC_ISSUES:
-        if name == op and pred(inputs) and (not where or where[0] == scope):
-            return why
+    "ad": CasADi's own AD of the expression), from the op's spec fields; None if none.
+    The tests assert that these still fail (strict xfail), so a fix shows up as a failure."""
+    if ill_conditioned(name, inputs):
+        c = reference.conditioning(name, inputs)
+        return f"ill-conditioned: condition number {mpmath.nstr(c, 3)} > tolerance/2 (spec field conditioning)"
+    pred = (spec.OPS[name].derivative_overflow or {}).get(_OVERFLOW_SCOPE.get(scope, ""))
+    if pred is not None and pred(inputs):
+        return f"{scope} derivatives exceed the double range here (spec field derivative_overflow)"
     return None
 
 
