@@ -19,7 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printed_results, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printed_results, runtime_files, template_env
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -151,7 +151,7 @@ def render(ops, lowered, conventions):
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
         groups=groups, conventions=conventions, signatures=signatures
     )
-    files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
+    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _support
     return files
 
 

@@ -10,7 +10,16 @@ from pathlib import Path
 
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
+from ...printing import (
+    TargetPrinter,
+    by_group,
+    doc_lines,
+    fingerprint,
+    printed_body,
+    printed_results,
+    runtime_files,
+    template_env,
+)
 from ...target import Check, Target
 
 NAME = "numpy"
@@ -75,9 +84,8 @@ def render(ops, lowered, conventions):
                 funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results})
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(groups=groups, conventions=conventions)
-    files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
-    files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
-    files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
+    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(fingerprint=fingerprint(ops, lowered))
+    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _native, _validate, _random
     return files
 
 
