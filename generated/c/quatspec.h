@@ -18,6 +18,16 @@
  * *_with_jacobians function any d_<arg> pointer may be NULL and is then not computed;
  * d_<arg> has (output size) x (size of arg) entries, row-major.
  * Non-finite inputs propagate as IEEE arithmetic does; no function has undefined behaviour.
+ *
+ * Compiler flags.  Any C99 compiler, any optimization level, -march=native included.
+ * quatspec.c and quatspec_batch.c turn floating-point contraction (a*b + c fused into one
+ * FMA) off for themselves, whatever -ffp-contract says: the spec's results rely on every
+ * product being rounded (exact zeros such as the vector part of q (x) q*, slerp of q and
+ * -q, the inf/NaN pattern at 1e300).  `make test` builds gcc and clang at -O2 and at
+ * -O3 -march=native, each with -ffp-contract=fast and off, and every conformance case
+ * passes in every build.  One combination cannot be fixed from the source: clang with
+ * -ffp-contract=fast on AArch64 (clang 14 fuses there despite every pragma); do not pass
+ * -ffp-contract=fast to clang on that target.
  */
 #ifndef QUATSPEC_H
 #define QUATSPEC_H

@@ -7,6 +7,32 @@
 #include "quatspec.h"
 #include "quatspec_batch.h"
 
+/* Floating-point semantics this file relies on (quatspec.h, "Compiler flags").
+ *
+ * No contraction of a*b + c into a fused multiply-add: the spec's formulas round every
+ * product before it is added, and the results depend on it (q (x) q* has an exactly zero
+ * vector part, so slerp of q and -q takes its documented branch; 1e300 inputs give the
+ * spec's inf/NaN pattern).  An FMA keeps the exact product and changes those results.
+ *   clang: STDC FP_CONTRACT OFF; under -ffp-contract=fast clang disregards every
+ *          contraction pragma, but not "fp exceptions(maytrap)", whose constrained
+ *          operations it does not fuse (x86-64, RISC-V, PowerPC; not AArch64 in clang 14).
+ *   gcc:   ignores STDC FP_CONTRACT and follows -ffp-contract (fast by default in its GNU
+ *          modes, -std=gnu*); the optimize pragma sets it per function (the same code as
+ *          -ffp-contract=off).
+ */
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#if (defined(__apple_build_version__) && __clang_major__ >= 13) || (!defined(__apple_build_version__) && __clang_major__ >= 12)
+#pragma clang fp exceptions(maytrap)
+#endif
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#elif defined(_MSC_VER)
+#pragma fp_contract(off)
+#else
+#pragma STDC FP_CONTRACT OFF
+#endif
+
 const char *qs_batch_fingerprint(void)
 {
     return "e34cc794ec6e0948";
