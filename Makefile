@@ -17,7 +17,7 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: lint all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
+.PHONY: lint all setup generate check-generated build c-runner c-runner-sanitize c-matrix eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
 
 all: setup generate build check
 
@@ -50,6 +50,49 @@ $(BUILD)/sanitize-%/qs_conformance: $(RSRC) $(RHDR) $(CSRC)
 	@mkdir -p $(dir $@)
 	$* $(CSTD) $(SANITIZE) -Igenerated/c $(RSRC) $(CSRC) -lm -o $@
 
+# The C build matrix: gcc and clang, -O2 and -O3 -march=native, -ffp-contract=fast and off,
+# each the standalone C runner over every vector with every case passing (quatspec.h,
+# "Compiler flags").  Only quatspec.c is compiled per cell; the runner and its dispatch
+# table once per compiler.  A cell's stamp (build/matrix/<cell>/passed) is rebuilt only
+# when the C or the vectors change; `make test` runs it with -j2.
+MATRIX_CCS := gcc clang
+MATRIX_OPTS := O2 O3native
+MATRIX_CONTRACTS := fast off
+MATRIX := build/matrix
+VECTOR_MIRRORS := $(wildcard conformance/vectors/*.txt)
+matrix_opt = $(if $(filter O3native,$(1)),-O3 -march=native,-O2)
+MATRIX_CELLS := $(foreach c,$(MATRIX_CCS),$(foreach o,$(MATRIX_OPTS),$(foreach f,$(MATRIX_CONTRACTS),$(c)-$(o)-$(f))))
+
+define matrix_compiler
+$(MATRIX)/$(1)-runner/runner.o: conformance/c_runner/runner.c $(RHDR)
+	@mkdir -p $$(dir $$@)
+	$(1) $(CSTD) -O2 -Igenerated/c -c $$< -o $$@
+
+$(MATRIX)/$(1)-runner/quatspec_dispatch.o: generated/c/quatspec_dispatch.c $(RHDR)
+	@mkdir -p $$(dir $$@)
+	$(1) $(CSTD) -O2 -Igenerated/c -c $$< -o $$@
+endef
+
+# $(1) compiler, $(2) optimization (O2, O3native), $(3) contraction (fast, off)
+define matrix_cell
+$(MATRIX)/$(1)-$(2)-$(3)/quatspec.o: $(CSRC) $(CHDR)
+	@mkdir -p $$(dir $$@)
+	$(1) $(CSTD) $(call matrix_opt,$(2)) -ffp-contract=$(3) -c $$< -o $$@
+
+$(MATRIX)/$(1)-$(2)-$(3)/qs_conformance: $(MATRIX)/$(1)-$(2)-$(3)/quatspec.o $(MATRIX)/$(1)-runner/runner.o $(MATRIX)/$(1)-runner/quatspec_dispatch.o
+	$(1) $$^ -lm -o $$@
+
+$(MATRIX)/$(1)-$(2)-$(3)/passed: $(MATRIX)/$(1)-$(2)-$(3)/qs_conformance $(VECTOR_MIRRORS)
+	@if $$< --dir conformance/vectors > $$(@D)/report.txt; then \
+	    echo "c-matrix $(1) $(call matrix_opt,$(2)) -ffp-contract=$(3): $$$$(tail -n 1 $$(@D)/report.txt)"; touch $$@; \
+	else cat $$(@D)/report.txt; echo "c-matrix $(1) $(call matrix_opt,$(2)) -ffp-contract=$(3): FAILED" >&2; exit 1; fi
+endef
+
+$(foreach c,$(MATRIX_CCS),$(eval $(call matrix_compiler,$(c))))
+$(foreach c,$(MATRIX_CCS),$(foreach o,$(MATRIX_OPTS),$(foreach f,$(MATRIX_CONTRACTS),$(eval $(call matrix_cell,$(c),$(o),$(f))))))
+
+c-matrix: $(foreach cell,$(MATRIX_CELLS),$(MATRIX)/$(cell)/passed)
+
 # Eigen 3.4 behind the verify protocol (Debian libeigen3-dev); verify also builds it on demand
 CXX ?= g++
 eigen-adapter: build/eigen_adapter
@@ -77,6 +120,7 @@ lint: setup
 
 # pytest exits 5 when it collected no test; that is a failure, not a pass
 test: setup lint
+	$(MAKE) --no-print-directory -j2 c-matrix
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
 	$(MAKE) --no-print-directory fuzz-short
 
