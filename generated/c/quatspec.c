@@ -33,6 +33,21 @@
 #pragma STDC FP_CONTRACT OFF
 #endif
 
+/* -ffast-math (and -Ofast) lets the compiler assume no NaN, no inf, no signed zeros and
+ * associative arithmetic, and links startup code that flushes subnormals to zero for the
+ * whole process: the spec's NaN propagation, its where() guards and its exact rescaling
+ * of tiny inputs are then gone (14 of 42 ops fail their vectors with gcc 12 -O2).  Refused unless the
+ * build says it knows (gcc defines the macros of the parts, clang only the first two). */
+#if !defined(QUATSPEC_ALLOW_FAST_MATH)
+#if defined(__FAST_MATH__)
+#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspec.h, Compiler flags)"
+#elif defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "quatspec: compiled with -ffinite-math-only (__FINITE_MATH_ONLY__ is 1): the NaN and inf guards would be removed; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
+#elif defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)
+#error "quatspec: compiled with -funsafe-math-optimizations, -fassociative-math, -freciprocal-math or -fno-signed-zeros: the spec's exact formulas would be rewritten; build without them, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
+#endif
+#endif
+
 /* spec entry: pure (value); 0 operations */
 void qs_pure(const double v[3], double out[4])
 {

@@ -28,6 +28,13 @@
  * passes in every build.  One combination cannot be fixed from the source: clang with
  * -ffp-contract=fast on AArch64 (clang 14 fuses there despite every pragma); do not pass
  * -ffp-contract=fast to clang on that target.
+ * -ffast-math, -Ofast, -ffinite-math-only, and (gcc) -funsafe-math-optimizations,
+ * -fassociative-math, -freciprocal-math, -fno-signed-zeros stop the build with #error:
+ * they drop NaN/inf propagation, signed zeros and subnormals (and a shared library linked
+ * with -ffast-math flushes subnormals to zero in every process that loads it).  Defining
+ * QUATSPEC_ALLOW_FAST_MATH builds anyway, with none of the guarantees above.  clang's
+ * separate -fno-signed-zeros, -freciprocal-math, ... define no macro and are not
+ * detected: do not use them either.
  */
 #ifndef QUATSPEC_H
 #define QUATSPEC_H
