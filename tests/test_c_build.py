@@ -85,3 +85,18 @@ def test_sanitizers_over_all_vectors(tmp_path):
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     assert "runtime error" not in res.stderr and "AddressSanitizer" not in res.stderr, res.stderr[-3000:]
     assert "failing: []" in res.stdout
+
+
+@pytest.mark.parametrize("src", ["quatspec.c", "quatspec_batch.c"])
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+@pytest.mark.parametrize("flag", ["-ffast-math", "-Ofast", "-ffinite-math-only"])
+def test_fast_math_is_refused_unless_allowed(cc, flag, src):
+    """The library's sources stop with an #error naming the flag and the opt-in macro."""
+    path = str(ROOT / "generated/c" / src)
+    res = subprocess.run([cc, *STRICT, flag, "-fsyntax-only", path], capture_output=True, text=True)
+    assert res.returncode != 0 and "QUATSPEC_ALLOW_FAST_MATH" in res.stderr, res.stderr
+    assert flag.lstrip("-") in res.stderr or "__FAST_MATH__" in res.stderr, res.stderr
+    allowed = subprocess.run(
+        [cc, *STRICT, flag, "-DQUATSPEC_ALLOW_FAST_MATH", "-fsyntax-only", path], capture_output=True, text=True
+    )
+    assert allowed.returncode == 0, allowed.stderr
