@@ -119,7 +119,7 @@ lint: setup
 	$(PY) -m mypy spec generator conformance tools tests bench fuzz
 
 # pytest exits 5 when it collected no test; that is a failure, not a pass
-test: setup lint
+test: setup lint build
 	$(MAKE) --no-print-directory -j2 c-matrix
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
 	$(MAKE) --no-print-directory fuzz-short

@@ -1,7 +1,20 @@
+import os
 import subprocess
+import tempfile
 from pathlib import Path
 
 import pytest
+
+# The NumPy package caches each C library's self-test verdict (quatspec._native); the
+# tests start from an empty cache of their own, never the user's ~/.cache, and every child
+# process they start inherits it.
+os.environ["QUATSPEC_CACHE_DIR"] = tempfile.mkdtemp(prefix="quatspec-test-cache-")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import shutil
+
+    shutil.rmtree(os.environ["QUATSPEC_CACHE_DIR"], ignore_errors=True)
 
 
 def pytest_addoption(parser):

@@ -84,7 +84,9 @@ def render(ops, lowered, conventions):
                 funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results})
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(groups=groups, conventions=conventions)
-    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(fingerprint=fingerprint(ops, lowered))
+    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(
+        fingerprint=fingerprint(ops, lowered), ops=ops
+    )
     files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _native, _validate, _random
     return files
 
