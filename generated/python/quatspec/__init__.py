@@ -23,6 +23,7 @@ from .metrics import *  # noqa: F401,F403
 from .rotation import *  # noqa: F401,F403
 from .sampling import *  # noqa: F401,F403
 from .attitude_error import *  # noqa: F401,F403
+from ._native import backend  # noqa: F401
 from ._random import random  # noqa: F401
 
 CONVENTIONS = {
