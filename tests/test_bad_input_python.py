@@ -107,6 +107,43 @@ def test_no_numpy_warning_at_any_bad_input(op):
             getattr(quatspec, op.name + "_with_jacobians")(*args)
 
 
+def _extremes(dtype):
+    """The values of ``dtype`` most likely to make a conversion to float64 complain."""
+    dt = np.dtype(dtype)
+    if dt.kind in "iu":
+        info = np.iinfo(dt)
+        return np.array([info.min, info.max, 0, 1, -1 if dt.kind == "i" else 2], dtype=dt)
+    info = np.finfo(dt)
+    vals = [info.max, info.min, info.smallest_subnormal, -info.tiny, np.nan, np.inf, -np.inf, -0.0]
+    if dt.itemsize > 8:  # long double: beyond float64's range both ways
+        vals += [np.longdouble("1e400"), np.longdouble("-1e400"), np.longdouble("1e-400")]
+    return np.array(vals, dtype=dt)
+
+
+REAL_DTYPES = [np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64]
+REAL_DTYPES += [np.float16, np.float32, np.float64, np.longdouble]
+
+
+@pytest.mark.parametrize("byteorder", ["native", "swapped"])
+@pytest.mark.parametrize("dtype", REAL_DTYPES, ids=lambda d: np.dtype(d).name)
+def test_no_numpy_warning_for_any_real_dtype(dtype, byteorder):
+    """Every op, with and without Jacobians, at each dtype's extremes (float128 1e400
+    overflows float64, 1e-400 underflows; uint64 max rounds up): IEEE results, no warning."""
+    vals = _extremes(dtype)
+    if byteorder == "swapped":
+        vals = vals.astype(vals.dtype.newbyteorder())
+    for op in OPS:
+        args = []
+        for a in op.inputs:
+            reps = -(-a.size // len(vals))
+            args.append(np.tile(vals, (len(vals), reps))[:, : a.size].reshape((len(vals),) + a.shape))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with np.errstate(all="raise"):  # errstate inside the package must win
+                getattr(quatspec, op.name)(*args)
+                getattr(quatspec, op.name + "_with_jacobians")(*args)
+
+
 def test_doc_states_dtype_policy():
     import quatspec._validate as v
 
