@@ -224,15 +224,51 @@ def _kernel(lib, name, nargs):
     return fn
 
 
+COPY_BLOCK = 8192  # rows per copy of an input C cannot read in place: the copies stay small
+
+
+def _readable(a):
+    """True if C can read ``a`` in place: native float64, aligned, C-contiguous."""
+    return a.dtype == np.float64 and a.dtype.isnative and a.flags.aligned and a.flags.c_contiguous
+
+
 def run(lib, name, batch, args, outs):
     """``name`` over the broadcast batch: ``args`` = ((array, trailing shape), ...) as
-    checked by prepare, ``outs`` the trailing shapes of the results, in order."""
+    checked by prepare, ``outs`` the trailing shapes of the results, in order.
+
+    Each input is flattened to (n,) + trailing shape the way the pure path flattens it (a
+    view wherever NumPy can make one, so one q broadcast against 10^7 vectors is never
+    copied 10^7 times).  Inputs C can read in place are passed as they are; any other
+    (broadcast, strided, unaligned or non-native byte order) is copied COPY_BLOCK rows at
+    a time, the kernel running block by block: a broadcast single row is copied once.
+    """
     n = 1
     for k in batch:
         n *= k
-    ins = [np.ascontiguousarray(np.broadcast_to(a, batch + t)) for a, t in args]
-    res = [np.empty(batch + tuple(s)) for s in outs]
-    fn = _kernel(lib, name, len(ins) + len(res))
-    fn(n, *[a.ctypes.data for a in ins], *[r.ctypes.data for r in res])
+    flat = [np.broadcast_to(a, batch + t).reshape((n,) + t) for a, t in args]
+    res = [np.empty((n,) + tuple(s)) for s in outs]
+    fn = _kernel(lib, name, len(flat) + len(res))
+    out_ptrs = [r.ctypes.data for r in res]
+    if all(_readable(a) for a in flat):
+        if n:
+            fn(n, *[a.ctypes.data for a in flat], *out_ptrs)
+    else:
+        # a row repeated along the batch (stride 0) is copied once, COPY_BLOCK times over
+        repeated = [
+            np.ascontiguousarray(a[: min(n, COPY_BLOCK)], dtype=np.float64) if a.strides[0] == 0 else None for a in flat
+        ]
+        row_bytes = [r.itemsize * int(np.prod(r.shape[1:], dtype=int)) for r in res]
+        for i in range(0, n, COPY_BLOCK):
+            m = min(COPY_BLOCK, n - i)
+            keep = []
+            for a, rep in zip(flat, repeated):
+                if rep is not None:
+                    keep.append(rep)
+                elif _readable(a):
+                    keep.append(a[i : i + m])
+                else:
+                    keep.append(np.require(a[i : i + m], np.float64, ["C_CONTIGUOUS", "ALIGNED"]))
+            fn(m, *[a.ctypes.data for a in keep], *[p + i * b for p, b in zip(out_ptrs, row_bytes)])
+    res = [r.reshape(batch + r.shape[1:]) for r in res]
     res = [r[()] if r.ndim == 0 else r for r in res]
     return res[0] if len(res) == 1 else tuple(res)

@@ -36,7 +36,10 @@ def _as_float_array(op, name, value, shape):
     n = len(shape)
     if arr.shape[arr.ndim - n :] != shape or arr.ndim < n:
         raise ValueError(f"{op}: argument {name!r} must have {_describe(shape)}, got shape {arr.shape}")
-    return arr.astype(np.float64, copy=False)
+    # the conversion rounds as IEEE does (float128 1e400 becomes inf, 1e-400 zero) and says
+    # nothing: the functions never warn
+    with np.errstate(all="ignore"):
+        return arr.astype(np.float64, copy=False)
 
 
 def prepare(op, specs):
