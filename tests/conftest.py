@@ -1,3 +1,4 @@
+import contextlib
 import os
 import subprocess
 import tempfile
@@ -66,3 +67,27 @@ def build_c_library(out: Path, cc="cc", extra=()):
 def c_library(tmp_path_factory):
     """The generated C as a shared library, built fresh from the checked-in source."""
     return build_c_library(tmp_path_factory.mktemp("c") / "libquatspec.so")
+
+
+# The NumPy package has two paths: the compiled batch kernels and the pure-NumPy code.  A
+# test that says "numpy" must run both, whatever build/ holds: each path is forced with
+# quatspec._native.using(), and checked to be the one in force.
+NUMPY_PATHS = ["numpy-compiled", "numpy-pure"]
+
+
+@contextlib.contextmanager
+def numpy_path(name, c_library):
+    from quatspec import _native
+
+    lib = _native.load(c_library) if name == "numpy-compiled" else None
+    assert (lib is None) == (name == "numpy-pure"), "the checked-in C does not match the package"
+    with _native.using(lib):
+        assert _native.library() is lib, "QUATSPEC_PURE_NUMPY is set: the compiled path cannot run"
+        yield
+
+
+@pytest.fixture(scope="module", params=NUMPY_PATHS)
+def both_numpy_paths(request, c_library):
+    """Use as an autouse fixture of a module: every test there runs on both NumPy paths."""
+    with numpy_path(request.param, c_library):
+        yield request.param

@@ -13,6 +13,8 @@ from conformance.bad_input_cases import bad_cases
 
 OPS = list(spec.OPS.values())
 
+pytestmark = pytest.mark.usefixtures("both_numpy_paths")  # compiled kernels and pure NumPy
+
 
 def _good(op, batch=()):
     out = []

@@ -1,11 +1,12 @@
 """Edge cases of FIELD-NOTES.md that are properties rather than single vectors: composition
 order, associativity and drift, body vs world rates, large steps, slerp endpoints and the
-uniformity of random rotations; on the NumPy and the C target."""
+uniformity of random rotations; on both paths of the NumPy target and on the C."""
 
 import math
 
 import numpy as np
 import pytest
+from conftest import NUMPY_PATHS, numpy_path
 
 import quatspec as qs
 import spec
@@ -44,9 +45,14 @@ class CTarget:
         return call
 
 
-@pytest.fixture(params=["numpy", "c"])
+@pytest.fixture(params=NUMPY_PATHS + ["c"])
 def target(request, c_library):
-    return qs if request.param == "numpy" else CTarget(c_library)
+    """The NumPy package on each of its paths (compiled kernels, pure NumPy), and the C."""
+    if request.param == "c":
+        yield CTarget(c_library)
+        return
+    with numpy_path(request.param, c_library):
+        yield qs
 
 
 def test_composition_order(target):

@@ -1,4 +1,4 @@
-"""Hypothesis property tests for every op family, on the NumPy and the C target.
+"""Hypothesis property tests for every op family, on both paths of the NumPy target and the C.
 
 The inputs are drawn to sit on the edges where quaternion code breaks: rotation angles mixing
 uniform ones with tiny ones (1e-300..1e-3 and the subnormal 5e-324), near pi (pi - 10^-k) and
@@ -16,11 +16,13 @@ import math
 import mpmath
 import numpy as np
 import pytest
+from conftest import NUMPY_PATHS, numpy_path
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from test_field_notes_cases import CTarget
 
 import quatspec as qs
+import spec
 from conformance.cases import quat_axis_angle
 
 EPS = 2.0**-52
@@ -32,9 +34,14 @@ IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 PROPS = settings(max_examples=200, deadline=None, derandomize=True)
 
 
-@pytest.fixture(scope="module", params=["numpy", "c"])
+@pytest.fixture(scope="module", params=NUMPY_PATHS + ["c"])
 def t(request, c_library):
-    return qs if request.param == "numpy" else CTarget(c_library)
+    """The NumPy package on each of its paths (compiled kernels, pure NumPy), and the C."""
+    if request.param == "c":
+        yield CTarget(c_library)
+        return
+    with numpy_path(request.param, c_library):
+        yield qs
 
 
 # ------------------------------------------------------------------------------ strategies
@@ -394,17 +401,27 @@ def test_metrics_symmetric_in_range_sign_invariant(t, pq, s0, s1):
     q, p = pq[0] * s0, pq[1] * s1
     for m in METRICS:
         d = getattr(t, m)(q, p)
-        assert 0 <= d <= RANGES[m] * (1 + EPS), (m, d)  # the range bound itself rounds once
+        # the exact distance is within the range; the computed one within the op's tolerance
+        # of it (distance_inner = 1 + 2 eps at a pair exactly 180 deg apart, found by the
+        # pure-path run), and the bound itself rounds once
+        assert 0 <= d <= RANGES[m] * (1 + EPS) + spec.OPS[m].tolerance_eps * EPS * RANGES[m], (m, d)
+
         # symmetric formulas evaluated in another order (.../|q|/|p| vs .../|p|/|q|, the
         # |q| != |p| correction on one side): 2 eps relative, and for nearby rotations each
         # evaluation keeps the normalization's rounding, < 1/2 eps absolute (0.27 eps seen at
         # q vs 10^0.25 q, exact distance 1.6e-18), so 1 eps absolute apart
-        check(getattr(t, m)(p, q), d, 2 * EPS * d + EPS, f"{m} symmetric")
+        # (relative to the larger of the two: at d = 1 - 2 eps vs 1 + eps, found by the
+        # compiled-path run, the two are exactly 3 eps apart)
+        def budget(other, d=d):
+            return 2 * EPS * max(d, other) + EPS
+
+        d_pq = getattr(t, m)(p, q)
+        check(d_pq, d, budget(d_pq), f"{m} symmetric")
         # all three take min over |q^ - p^|^2 and |q^ + p^|^2, computed by the same formula on
         # different sums: negation swaps the two, so near a half turn (both equal) min() picks
         # the other rounding; same budget as for symmetry
-        check(getattr(t, m)(-q, p), d, 2 * EPS * d + EPS, f"{m}(-q, p)")
-        check(getattr(t, m)(q, -p), d, 2 * EPS * d + EPS, f"{m}(q, -p)")
+        for name, other in ((f"{m}(-q, p)", getattr(t, m)(-q, p)), (f"{m}(q, -p)", getattr(t, m)(q, -p))):
+            check(other, d, budget(other), name)
         exact(getattr(t, m)(-q, -p), d, f"{m}(-q, -p)")  # every sum and difference negated exactly
 
 
