@@ -1,7 +1,8 @@
 """Bounded differential fuzz: random bytes -> doubles (NaN, inf, subnormals included) ->
-the generated C (ctypes) and the NumPy target; they must give the same NaN/inf pattern
-everywhere and agree within the op's tolerance (normwise, against the larger output) on
-finite outputs.  Both run the same printed program, so any difference is a target bug.
+the generated C (ctypes, one call) and the NumPy target's pure-NumPy code (its compiled path
+would be the C again); they must give the same NaN/inf pattern everywhere and agree within
+the op's tolerance (normwise, against the larger output) on finite outputs.  Both run the
+same printed program, so any difference is a target bug.
 
   python -m fuzz.differential [--seconds 20] [--seed 0]
 """
@@ -18,6 +19,7 @@ import numpy as np
 import quatspec
 import spec
 from conformance.adapters import CLibrary
+from quatspec import _native
 
 EPS = 2.0**-52
 
@@ -55,7 +57,8 @@ def run(seconds, seed, out=print):
         c_out, _ = lib.call(doc, inputs, with_jacobians=False)
         c_flat = [x for a in op.outputs for x in c_out[a.name]]
         args = [np.array(inputs[a.name], dtype=np.float64).reshape(a.shape) for a in op.inputs]
-        res = getattr(quatspec, op.name)(*args)
+        with _native.using(None):  # the pure-NumPy code, whatever library is built
+            res = getattr(quatspec, op.name)(*args)
         res = res if isinstance(res, tuple) else (res,)
         np_flat = [float(x) for r in res for x in np.asarray(r).reshape(-1)]
         n += 1
