@@ -143,11 +143,16 @@ $(FUZZ_BIN): $(CSRC) $(CHDR) fuzz/make_harness.py
 	clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Igenerated/c \
 	    build/fuzz/harness.c $(CSRC) -o $@ -lm
 
+# New corpus units go to build/fuzz/corpus (the first directory), crash files to
+# build/fuzz/: the tracked seed corpus fuzz/corpus is only read, so git status stays clean.
+FUZZ_FLAGS := -max_len=257 -artifact_prefix=build/fuzz/
+
 fuzz: $(FUZZ_BIN) build
 	mkdir -p build/fuzz/corpus
-	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=257 build/fuzz/corpus fuzz/corpus
+	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) build/fuzz/corpus fuzz/corpus
 	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds $(FUZZ_SECONDS)
 
 fuzz-short: $(FUZZ_BIN) build
-	$(FUZZ_BIN) -runs=20000 -max_len=257 fuzz/corpus
+	mkdir -p build/fuzz/corpus
+	$(FUZZ_BIN) -runs=20000 $(FUZZ_FLAGS) build/fuzz/corpus fuzz/corpus
 	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5
