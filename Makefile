@@ -118,11 +118,16 @@ lint: setup
 	$(PY) -m ruff format --check $(LINTED)
 	$(PY) -m mypy spec generator conformance tools tests bench fuzz
 
-# pytest exits 5 when it collected no test; that is a failure, not a pass
+# make test: lint, the C build matrix, pytest (exit 5 = no test collected: a failure, not
+# a pass), the short fuzz run; and the work tree as it was (git status before = after)
+GIT_STATUS := git status --porcelain --untracked-files=all
 test: setup lint build
+	@if git rev-parse --git-dir >/dev/null 2>&1; then $(GIT_STATUS) > build/git-status-before; fi
 	$(MAKE) --no-print-directory -j2 c-matrix
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
 	$(MAKE) --no-print-directory fuzz-short
+	@if [ -f build/git-status-before ]; then $(GIT_STATUS) | diff -u build/git-status-before - \
+	    || { echo "make test: the work tree changed (git status above)" >&2; exit 1; }; fi
 
 bench: setup build
 	$(PY) -m bench
