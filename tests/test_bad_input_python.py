@@ -122,7 +122,7 @@ def _extremes(dtype):
     return np.array(vals, dtype=dt)
 
 
-REAL_DTYPES = [np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64]
+REAL_DTYPES: list[type] = [np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64]
 REAL_DTYPES += [np.float16, np.float32, np.float64, np.longdouble]
 
 
