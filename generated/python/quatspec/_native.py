@@ -102,7 +102,10 @@ def _cache_key(path):
     h = hashlib.sha256(Path(path).read_bytes())
     here = Path(__file__).resolve().parent
     for name in ("_native.py", "_selftest.py"):  # a changed check invalidates old verdicts
-        h.update((here / name).read_bytes())
+        try:
+            h.update((here / name).read_bytes())
+        except OSError:  # e.g. a zipped install: the fingerprint and Python version still count
+            h.update(name.encode())
     h.update(f"{FINGERPRINT} {sys.version}".encode())
     return h.hexdigest()[:32]
 
