@@ -7,6 +7,47 @@
 #include "quatspec.h"
 #include "quatspec_batch.h"
 
+/* Floating-point semantics this file relies on (quatspec.h, "Compiler flags").
+ *
+ * No contraction of a*b + c into a fused multiply-add: the spec's formulas round every
+ * product before it is added, and the results depend on it (q (x) q* has an exactly zero
+ * vector part, so slerp of q and -q takes its documented branch; 1e300 inputs give the
+ * spec's inf/NaN pattern).  An FMA keeps the exact product and changes those results.
+ *   clang: STDC FP_CONTRACT OFF; under -ffp-contract=fast clang disregards every
+ *          contraction pragma, but not "fp exceptions(maytrap)", whose constrained
+ *          operations it does not fuse (x86-64, RISC-V, PowerPC; not AArch64 in clang 14).
+ *   gcc:   ignores STDC FP_CONTRACT and follows -ffp-contract (fast by default in its GNU
+ *          modes, -std=gnu*); the optimize pragma sets it per function (the same code as
+ *          -ffp-contract=off).
+ */
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#if (defined(__apple_build_version__) && __clang_major__ >= 13) || (!defined(__apple_build_version__) && __clang_major__ >= 12)
+#pragma clang fp exceptions(maytrap)
+#endif
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#elif defined(_MSC_VER)
+#pragma fp_contract(off)
+#else
+#pragma STDC FP_CONTRACT OFF
+#endif
+
+/* -ffast-math (and -Ofast) lets the compiler assume no NaN, no inf, no signed zeros and
+ * associative arithmetic, and links startup code that flushes subnormals to zero for the
+ * whole process: the spec's NaN propagation, its where() guards and its exact rescaling
+ * of tiny inputs are then gone (14 of 42 ops fail their vectors with gcc 12 -O2).  Refused unless the
+ * build says it knows (gcc defines the macros of the parts, clang only the first two). */
+#if !defined(QUATSPEC_ALLOW_FAST_MATH)
+#if defined(__FAST_MATH__)
+#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspec.h, Compiler flags)"
+#elif defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "quatspec: compiled with -ffinite-math-only (__FINITE_MATH_ONLY__ is 1): the NaN and inf guards would be removed; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
+#elif defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)
+#error "quatspec: compiled with -funsafe-math-optimizations, -fassociative-math, -freciprocal-math or -fno-signed-zeros: the spec's exact formulas would be rewritten; build without them, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
+#endif
+#endif
+
 const char *qs_batch_fingerprint(void)
 {
     return "e67476ac7e404339";

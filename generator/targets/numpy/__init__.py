@@ -11,7 +11,17 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from ...printing import SPDX, TargetPrinter, by_group, doc_lines, fingerprint, flat_names, flatten, template_env
+from ...printing import (
+    SPDX,
+    TargetPrinter,
+    by_group,
+    doc_lines,
+    fingerprint,
+    flat_names,
+    flatten,
+    runtime_files,
+    template_env,
+)
 from ...target import Check, Target
 
 NAME = "numpy"
@@ -133,9 +143,9 @@ def render(catalog, conventions):
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
         groups=groups, conventions=conventions, spdx=SPDX
     )
-    files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
-    files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
-    files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(functions))
+    ops = [fs[0].op for fs in catalog.values()]
+    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(fingerprint=fingerprint(functions), ops=ops)
+    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _native, _validate, _random
     return files
 
 
