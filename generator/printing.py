@@ -133,18 +133,32 @@ class TargetPrinter:
         return f"{self.FABS}({self._print(e.args[0])})"
 
 
+LICENSE_ID = "MIT"  # the project's license (LICENSE, pyproject.toml); every generated file says so
+_COMMENT = {"c": ("/* ", " */"), "#": ("# ", ""), "html": ("<!-- ", " -->")}
+
+
+def license_line(style: str) -> str:
+    """The SPDX line that opens every generated file, in the file's comment syntax:
+    ``"c"`` (C), ``"#"`` (Python, Make) or ``"html"`` (Markdown).  Templates call it as their
+    first line, ``{{ license_line("c") }}``, so the license is stated in one place."""
+    start, end = _COMMENT[style]
+    return f"{start}SPDX-License-Identifier: {LICENSE_ID}{end}"
+
+
 def template_env(target_dir):
-    """The Jinja2 environment of a target folder's ``templates/``."""
+    """The Jinja2 environment of a target folder's ``templates/`` (with :func:`license_line`)."""
     from pathlib import Path
 
     import jinja2
 
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(Path(target_dir) / "templates"),
         keep_trailing_newline=True,
         trim_blocks=True,
         lstrip_blocks=True,
     )
+    env.globals["license_line"] = license_line
+    return env
 
 
 def by_group(ops) -> dict:

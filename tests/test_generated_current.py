@@ -44,6 +44,7 @@ def test_every_generated_file_says_it_is_generated():
     for path in checked:
         head = path.read_text().splitlines()[:3]
         assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
+        assert "SPDX-License-Identifier: MIT" in head[0], path
 
 
 def test_readme_tables_are_current():
