@@ -1,5 +1,6 @@
-# quatspec: `make` sets up, regenerates, builds, checks every target and prints the
-# conformance table; `make test` runs the test suite.
+# quatspec: `make` sets up, regenerates what spec/ or generator/ changed, builds, checks
+# every target (again only when code or vectors changed) and prints the conformance table;
+# `make test` runs the test suite; `make help` lists every target.
 PY       ?= .venv/bin/python
 CC       ?= cc
 CSTD     := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wconversion \
@@ -17,29 +18,69 @@ RHDR     := generated/c/quatspec_dispatch.h $(CHDR)
 SANITIZE := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 export PYTHONHASHSEED := 0
 
-.PHONY: lint all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short
+.PHONY: help lint all setup generate check-generated build c-runner c-runner-sanitize eigen-adapter conformance-report check vectors test bench clean fuzz fuzz-short install wheel accuracy-plot
+.DEFAULT_GOAL := all
 
-all: setup generate build check
+# Stamps under build/stamps record when a step last succeeded; a step re-runs only when one
+# of its inputs is newer.  Generation reads spec/, generator/ and the version in pyproject.toml;
+# the conformance check reads the built libraries, generated/, the vectors and the checkers.
+STAMPS     := build/stamps
+GEN_INPUTS := $(shell find spec generator -name '*.py' -o -name '*.j2') pyproject.toml
+CHECK_INPUTS = $(TARGET_LIBRARIES) $(TARGET_RUNNERS) $(shell find generated -type f -not -path '*/__pycache__/*') \
+               $(shell find conformance spec -name '*.py' -o -name '*.json' -o -name '*.txt' -o -name '*.c')
 
-setup: .venv/.setup-done
+# The sub-makes run the steps in order and re-read generated/targets.mk after generation.
+all: setup ## set up, regenerate (if spec/ or generator/ changed), build, check (if anything changed), print the table
+	@$(MAKE) --no-print-directory $(STAMPS)/generate
+	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory $(STAMPS)/check
+	@cat build/conformance.txt
+	@if [ -e $(STAMPS)/check.fresh ]; then rm -f $(STAMPS)/check.fresh; else \
+	    echo "(unchanged since the last check: nothing it reads changed; \`make check\` runs it again)"; fi
+
+help: ## list the targets
+	@echo "make [target]   (the default is all)"
+	@awk 'BEGIN {FS = ":[^#]*## "} /^[a-zA-Z_-]+:[^#]*## / {printf "  %-18s %s\n", $$1, $$2}' $(firstword $(MAKEFILE_LIST))
+
+setup: .venv/.setup-done ## the virtualenv with every tool (tools/setup.sh), once per change of pyproject.toml
 
 .venv/.setup-done: pyproject.toml tools/setup.sh
 	bash tools/setup.sh
 	touch $@
 
-generate: setup
+generate: setup ## regenerate generated/ and docs/reference/ from the spec (always)
 	$(PY) -m generator
+	@mkdir -p $(STAMPS) && touch $(STAMPS)/generate
 
-check-generated: setup
+$(STAMPS)/generate: $(GEN_INPUTS) | .venv/.setup-done
+	$(PY) -m generator
+	@mkdir -p $(STAMPS) && touch $@
+
+check-generated: setup ## fail with a diff if generated/ or docs/reference/ is stale
 	$(PY) -m generator --check --quiet
 
 # the C targets' libraries and conformance runners: rules generated from each target's
 # description (generator/targets/<name>/), see generated/targets.mk
 include generated/targets.mk
 
-build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS)
+build: $(TARGET_LIBRARIES) $(TARGET_RUNNERS) ## compile every C target's libraries and conformance runner
 
 c-runner: $(RUNNER)
+
+# make install PREFIX=/opt/quatspec (DESTDIR for staging): per C target its headers, static
+# and shared library (SONAME, versioned), pkg-config file, and the CMake package
+# (find_package(quatspec)); the rules come from generated/install.mk, made from the target
+# descriptions.  CMakeLists.txt installs the same with CMake.
+PREFIX     ?= /usr/local
+LIBDIR     ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+include generated/install.mk
+
+install: $(INSTALL_TARGETS) ## install the C libraries, headers, pkg-config files and CMake package under PREFIX
+
+# the Python wheel with the compiled kernels (scikit-build-core + CMakeLists.txt), into dist/
+wheel: setup ## build the Python wheel into dist/ (what `pip wheel .` makes)
+	$(PY) -m pip wheel . --no-build-isolation --no-deps -w dist
 
 # the runner and the library together under AddressSanitizer + UBSan (make test runs it);
 # SAN_CC picks the compiler (gcc or clang)
@@ -59,31 +100,53 @@ build/eigen_adapter: conformance/eigen_adapter/eigen_adapter.cpp
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -I/usr/include/eigen3 $< -o $@
 
 # how rowan, scipy, numpy-quaternion and Eigen fare against the vectors (committed)
-conformance-report: setup eigen-adapter
+conformance-report: setup eigen-adapter ## docs/conformance-report.md: rowan, scipy, numpy-quaternion, Eigen against the vectors
 	$(PY) -m conformance.verify --report docs/conformance-report.md
 
-vectors: setup
+# accuracy against rotation angle, quatspec and the libraries above (docs/accuracy.png, shown
+# in the README, and its data docs/accuracy.json).  matplotlib is installed on the fly, as
+# `make bench` does: it is no dependency of quatspec or of the tests.
+accuracy-plot: setup eigen-adapter ## docs/accuracy.{json,png}: error in eps against rotation angle, quatspec vs the libraries
+	$(PY) -m pip install --quiet "matplotlib>=3.7"
+	$(PY) -m tools.accuracy --plot
+
+vectors: setup ## recompute the conformance vectors from the spec at 60 digits (~2 min)
 	$(PY) -m conformance.vectors
 
-check: setup build
+check: setup build ## check every target against the vectors (always) and print the table
 	$(PY) -m conformance.report
+
+# the check as `make` runs it: only when something it reads changed; the table is kept in
+# build/conformance.txt (the progress lines go to stderr, live)
+$(STAMPS)/check: $(CHECK_INPUTS) | .venv/.setup-done
+	@mkdir -p $(STAMPS)
+	@$(PY) -m conformance.report > build/conformance.txt.new; rc=$$?; \
+	if [ $$rc -ne 0 ]; then cat build/conformance.txt.new; rm -f build/conformance.txt.new; exit $$rc; fi
+	@mv build/conformance.txt.new build/conformance.txt
+	@touch $@ $(STAMPS)/check.fresh
 
 # ruff (lint + format) and mypy over the hand-written Python
 LINTED := spec generator conformance tools tests bench fuzz examples docs
-lint: setup
+lint: setup ## ruff check, ruff format --check and mypy over the hand-written Python
 	$(PY) -m ruff check $(LINTED)
 	$(PY) -m ruff format --check $(LINTED)
 	$(PY) -m mypy spec generator conformance tools tests bench fuzz
 
-# pytest exits 5 when it collected no test; that is a failure, not a pass
-test: setup lint
+# The short fuzz run first, its output in a log (one summary line here), so that pytest's
+# summary is the last thing `make test` prints.  pytest exits 5 when it collected no test;
+# that is a failure, not a pass.
+FUZZ_LOG := build/fuzz/fuzz-short.log
+test: setup lint ## lint, the short fuzz run (log in build/fuzz/), then the test suite
+	@mkdir -p build/fuzz
+	@if $(MAKE) --no-print-directory fuzz-short > $(FUZZ_LOG) 2>&1; then \
+	    echo "fuzz-short: passed: $$(grep -h '^Done ' $(FUZZ_LOG) | tail -1); $$(grep -h '^differential fuzz:' $(FUZZ_LOG) | tail -1) (log: $(FUZZ_LOG))"; \
+	else tail -n 30 $(FUZZ_LOG); echo "fuzz-short: FAILED (log: $(FUZZ_LOG))" >&2; exit 1; fi
 	@$(PY) -m pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "make test: no tests collected" >&2; exit 1; fi; exit $$rc
-	$(MAKE) --no-print-directory fuzz-short
 
-bench: setup build
+bench: setup build ## benchmarks against the anchors (installs them; minutes)
 	$(PY) -m bench
 
-clean:
+clean: ## remove build/ (stamps, libraries, logs)
 	rm -rf build
 
 # Fuzzing (issue 6): a libFuzzer target over every generated C function under ASan+UBSan
@@ -99,11 +162,11 @@ $(FUZZ_BIN): $(CSRC) $(CHDR) fuzz/make_harness.py
 	clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -Igenerated/c \
 	    build/fuzz/harness.c $(CSRC) -o $@ -lm
 
-fuzz: $(FUZZ_BIN) build
+fuzz: $(FUZZ_BIN) build ## libFuzzer over every C function, then C against NumPy (FUZZ_SECONDS each)
 	mkdir -p build/fuzz/corpus
 	$(FUZZ_BIN) -max_total_time=$(FUZZ_SECONDS) -max_len=257 build/fuzz/corpus fuzz/corpus
 	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds $(FUZZ_SECONDS)
 
-fuzz-short: $(FUZZ_BIN) build
+fuzz-short: $(FUZZ_BIN) build ## the bounded fuzz run `make test` does
 	$(FUZZ_BIN) -runs=20000 -max_len=257 fuzz/corpus
 	PYTHONPATH=.:generated/python $(PY) -m fuzz.differential --seconds 5

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import spec
 
@@ -54,7 +55,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     names = args.target or list(adapters.GENERATED) + ["c-runner"]
     results = {}
-    for t in names:
+    for k, t in enumerate(names, 1):
+        started = time.perf_counter()
         if t == "c-runner":
             by_op = adapters.c_runner_results()
             missing = [n for n in spec.OPS if n not in by_op]
@@ -63,6 +65,14 @@ def main(argv=None) -> int:
             results[t] = [by_op[n] for n in spec.OPS]
         else:
             results[t] = check_all(adapters.GENERATED[t]())
+        # progress on stderr, one line per target, so a caller may keep stdout (the table)
+        passed, total = sum(r.passed for r in results[t]), sum(r.total for r in results[t])
+        print(
+            f"  check [{k}/{len(names)}] {t:12s} {len(results[t])} ops, {passed}/{total} cases passed,"
+            f" {time.perf_counter() - started:5.1f} s",
+            file=sys.stderr,
+            flush=True,
+        )
     print("Conformance of the generated targets (cases passed/total, worst error in eps value/Jacobian):\n")
     print(table(results))
     bad = [(t, r) for t, rs in results.items() for r in rs if not r.ok]

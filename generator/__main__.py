@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def build_all(log=print):
     import spec
 
+    from .install import install_files
     from .lower import lower
     from .target import discover, targets_json, targets_mk
     from .validate import validate
@@ -28,22 +29,26 @@ def build_all(log=print):
     names = ", ".join(t.name for t in targets)
     ops = list(spec.OPS.values())
     lowered = {}
-    for op in ops:
+    for i, op in enumerate(ops, 1):
         t = time.perf_counter()
         validate(op)
         for jac in (False, True):
             lowered[(op.name, jac)] = lower(op, jac)
         counts = f"{lowered[(op.name, False)].count_ops()}/{lowered[(op.name, True)].count_ops('jacobians')}"
         log(
-            f"  {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
+            f"  [{i:2d}/{len(ops)}] {op.name:24s} derived + CSE {time.perf_counter() - t:5.2f} s, {counts:>9s} ops"
             f" (value/with Jacobians) -> {names}"
         )
     files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
-    for target in targets:
+    files.update(install_files(targets))
+    for k, target in enumerate(targets, 1):
         t = time.perf_counter()
         rendered = target.render(ops, lowered, spec.CONVENTIONS)
         files.update(rendered)
-        log(f"  target {target.name:7s} {len(ops)} ops into {len(rendered)} files, {time.perf_counter() - t:5.2f} s")
+        log(
+            f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
+            f" {time.perf_counter() - t:5.2f} s"
+        )
     log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
     return files
 

@@ -130,7 +130,13 @@ def targets_mk(targets) -> str:
             ]
         a, so = f"{bdir}/lib{b.library}.a", f"{bdir}/lib{b.library}.so"
         lines += [f"{a}: {' '.join(objs)}", "\tar rcs $@ $^", ""]
-        lines += [f"{so}: {' '.join(objs)}", "\t$(CC) -shared -o $@ $^ -lm", ""]
+        # SONAME lib<name>.so.$(QS_SOVERSION): QS_SOVERSION from generated/install.mk
+        soname = f"-Wl,-soname,lib{b.library}.so.$(QS_SOVERSION)"
+        lines += [
+            f"{so}: {' '.join(objs)} generated/install.mk",
+            f"\t$(CC) -shared {soname} -o $@ $(filter %.o,$^) -lm",
+            "",
+        ]
         libs += [a, so]
         if b.runner_sources:
             exe = next(c.params["exe"] for c in t.checks if c.kind == "c-runner")

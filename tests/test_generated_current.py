@@ -47,6 +47,17 @@ def test_every_generated_file_says_it_is_generated():
         assert "SPDX-License-Identifier: MIT" in head[0], path
 
 
+def test_license_is_stated_once_and_everywhere():
+    """MIT in LICENSE, in the package metadata, and in targets.json (the rest: the test above)."""
+    import tomllib
+
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert meta["license"] == "MIT" and "LICENSE" in meta["license-files"]
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())
+    assert described["license"] == "SPDX-License-Identifier: MIT"
+
+
 def test_readme_tables_are_current():
     res = subprocess.run([sys.executable, "-m", "tools.readme", "--check"], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr

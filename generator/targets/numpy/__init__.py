@@ -11,6 +11,7 @@ from pathlib import Path
 from sympy.printing.numpy import NumPyPrinter
 
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, printed_body, printed_results, template_env
+from ...project import version
 from ...target import Check, Target
 
 NAME = "numpy"
@@ -62,6 +63,37 @@ def _function(lw, printer, jac):
     return body, printed_results(lw, printer, jac)
 
 
+def _shape(shape) -> str:
+    return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
+
+
+def stubs(ops, env) -> dict:
+    """``<group>.pyi`` for every group, and ``py.typed``: each function's signature and
+    result shapes, so editors and type checkers see them (the .py files are untyped)."""
+    files = {f"{OUT_DIR}/py.typed": ""}
+    array = "NDArray[np.float64]"
+    for group, members in by_group(ops).items():
+        funcs = []
+        for op in members:
+            for jac in (False, True):
+                results = [(a.name, a.shape) for a in op.outputs]
+                if jac:
+                    results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+                ins = ", ".join(f"{a.name} {_shape(a.shape)}" for a in op.inputs)
+                outs = ", ".join(f"{n} {_shape(s)}" for n, s in results)
+                funcs.append(
+                    {
+                        "name": op.name + ("_with_jacobians" if jac else ""),
+                        "op": op,
+                        "doc": doc_lines(op),
+                        "shapes": f"Shapes: {ins} -> {outs}.",
+                        "returns": array if len(results) == 1 else f"tuple[{', '.join([array] * len(results))}]",
+                    }
+                )
+        files[f"{OUT_DIR}/{group}.pyi"] = env.get_template("group.pyi.j2").render(group=group, funcs=funcs)
+    return files
+
+
 def render(ops, lowered, conventions):
     env = template_env(Path(__file__).parent)
     printer = Printer()
@@ -74,9 +106,12 @@ def render(ops, lowered, conventions):
                 body, results = _function(lowered[(op.name, jac)], printer, jac)
                 funcs.append({"op": op, "jac": jac, "doc": doc_lines(op), "body": body, "results": results})
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(groups=groups, conventions=conventions)
+    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, version=version()
+    )
     files[f"{OUT_DIR}/_validate.py"] = env.get_template("_validate.py.j2").render()
     files[f"{OUT_DIR}/_random.py"] = env.get_template("_random.py.j2").render()
+    files.update(stubs(ops, env))
     files[f"{OUT_DIR}/_native.py"] = env.get_template("_native.py.j2").render(fingerprint=fingerprint(ops, lowered))
     return files
 
@@ -88,7 +123,7 @@ TARGET = Target(
     out_dir=OUT_DIR,
     scalar="float64",
     covers="full",
-    header_suffixes=(".py",),
+    header_suffixes=(".py", ".pyi"),
     checks=(
         Check("numpy", "python-numpy", {"module": "quatspec", "path": "native"}),
         Check("numpy-pure", "python-numpy", {"module": "quatspec", "path": "pure"}),

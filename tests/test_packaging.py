@@ -1,0 +1,308 @@
+"""quatspec installed as a user installs it (issue 13).
+
+- The wheel `pip wheel .` builds (scikit-build-core + CMakeLists.txt) is a platform wheel
+  carrying libquatspec.so, py.typed, the stubs and the license; installed into a fresh
+  virtual environment that sees nothing of this repository, `import quatspec` from another
+  directory runs the compiled kernels.  Without a C compiler the wheel still builds, warns,
+  and runs the pure-NumPy code.
+- `make install PREFIX=...` and `cmake --install` give a prefix that a CMake consumer
+  (find_package(quatspec)) and a pkg-config consumer build and run against, shared and
+  static, with a versioned SONAME.
+
+The wheel and the prefixes are built once per session and shared by the tests.  The wheel
+build reuses build/wheel/ (scikit-build-core's build-dir), so a second session recompiles
+only what changed.  The fresh environments get NumPy by a link to the one running the tests,
+so nothing is downloaded.
+"""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CONSUMER = ROOT / "tests" / "consumer"
+VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+MAJOR, MINOR, _ = VERSION.split(".")
+SOVERSION = f"0.{MINOR}" if MAJOR == "0" else MAJOR
+TARGETS = json.loads((ROOT / "generated" / "targets.json").read_text())["targets"]
+C_LIBRARIES = [t["c_build"]["library"] for t in TARGETS if t["c_build"]]
+GROUPS = sorted(p.stem for p in (ROOT / "generated/python/quatspec").glob("*.pyi"))
+
+
+def run(cmd, cwd=ROOT, env=None, **kw):
+    """Run ``cmd``; on failure the assertion shows its output."""
+    res = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, **kw)
+    assert res.returncode == 0, (
+        f"{' '.join(map(str, cmd))} failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
+    )
+    return res
+
+
+def clean_env(**extra):
+    """The environment minus everything that could point quatspec at this repository."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("QUATSPEC_", "PYTHON", "VIRTUAL_ENV"))}
+    env.update(extra)
+    return env
+
+
+def build_wheel(out: Path, *options, env=None):
+    cmd = [sys.executable, "-m", "pip", "wheel", ".", "--no-build-isolation", "--no-deps", "-v", "-w", out]
+    return run(cmd + list(options), env=env)
+
+
+def fresh_venv(path: Path) -> Path:
+    """A virtual environment with nothing in it but NumPy (linked from the running one)."""
+    run([sys.executable, "-m", "venv", "--without-pip", path])
+    python = path / "bin" / "python"
+    site = Path(run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip())
+    here = Path(np.__file__).resolve().parent.parent
+    for entry in here.iterdir():
+        if entry.name == "numpy" or entry.name.startswith(("numpy-", "numpy.libs")):
+            (site / entry.name).symlink_to(entry)
+    return python
+
+
+def pip_install(python: Path, wheel: Path):
+    # --no-index: NumPy must be found installed, from the wheel's own Requires-Dist
+    run([sys.executable, "-m", "pip", "--python", python, "install", "--quiet", "--no-index", wheel])
+
+
+def in_fresh_python(python: Path, code: str, tmp: Path, **env):
+    elsewhere = tmp / "elsewhere"
+    elsewhere.mkdir(exist_ok=True)
+    return run([python, "-c", code], cwd=elsewhere, env=clean_env(**env))
+
+
+# --------------------------------------------------------------------------- the wheel
+@pytest.fixture(scope="session")
+def wheel(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wheel")
+    build_wheel(out)
+    (found,) = out.glob("quatspec-*.whl")
+    return found
+
+
+@pytest.fixture(scope="session")
+def installed(wheel, tmp_path_factory):
+    """The Python of a fresh virtual environment with the wheel installed."""
+    python = fresh_venv(tmp_path_factory.mktemp("venv") / "env")
+    pip_install(python, wheel)
+    return python
+
+
+def test_wheel_is_a_platform_wheel_with_the_library_stubs_and_license(wheel):
+    assert wheel.name.startswith(f"quatspec-{VERSION}-py3-none-"), wheel.name
+    assert not wheel.name.endswith("-any.whl"), "a pure-Python wheel carries no compiled kernels"
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for lib in C_LIBRARIES:
+        assert f"quatspec/lib{lib}.so" in names
+    assert "quatspec/py.typed" in names
+    assert {f"quatspec/{g}.pyi" for g in GROUPS} <= names and len(GROUPS) >= 8
+    assert "quatspec/casadi/__init__.py" in names
+    assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
+    meta = zipfile.ZipFile(wheel).read(f"quatspec-{VERSION}.dist-info/METADATA").decode()
+    assert f"quatspec-{VERSION}.dist-info/licenses/LICENSE" in names
+    assert "License-Expression: MIT" in meta
+    assert re.search(r"^Requires-Dist: numpy", meta, re.M)
+    assert "Classifier: Typing :: Typed" in meta
+    assert "# quatspec" in meta  # the README is the long description
+
+
+def test_installed_wheel_runs_the_compiled_kernels_from_any_directory(installed, tmp_path):
+    code = """
+import os, numpy as np, quatspec, quatspec._native as native
+lib = native.library()
+assert lib is not None, "no compiled library loaded"
+pkg = os.path.dirname(quatspec.__file__)
+assert os.path.samefile(lib._name, os.path.join(pkg, "libquatspec.so")), lib._name
+assert "site-packages" in pkg, pkg
+if hasattr(quatspec, "backend"):
+    assert quatspec.backend().name == "compiled", quatspec.backend()
+# Rz90 (x) Rx90 takes y to z (multiply(q, p) applies p first)
+h = np.sqrt(0.5)
+v = quatspec.rotate(quatspec.multiply([h, 0, 0, h], [h, h, 0, 0]), [0.0, 1.0, 0.0])
+assert np.allclose(v, [0, 0, 1], rtol=0, atol=1e-15), v
+print(quatspec.__version__)
+"""
+    assert in_fresh_python(installed, code, tmp_path).stdout.strip() == VERSION
+
+
+def test_installed_wheel_has_stubs_type_checkers_read(installed, tmp_path):
+    """The stubs reach a type checker from the installed package (mypy from this venv,
+    pointed at the fresh environment's interpreter)."""
+    probe = tmp_path / "probe.py"
+    probe.write_text(
+        "import quatspec\n"
+        "reveal_type(quatspec.log([1.0, 0, 0, 0]))\n"
+        "reveal_type(quatspec.to_axis_angle_with_jacobians([1.0, 0, 0, 0]))\n"
+        "quatspec.rotate([1.0, 0, 0, 0])\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-m", "mypy", "--python-executable", str(installed), "--no-incremental", str(probe)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=clean_env(),
+    )
+    out = res.stdout
+    assert 'Revealed type is "numpy.ndarray[' in out and "float64" in out, out
+    # to_axis_angle_with_jacobians: axis, angle, d_q
+    (line3,) = [ln for ln in out.splitlines() if ln.startswith("probe.py:3:")]
+    assert 'Revealed type is "tuple[numpy.ndarray' in line3 and line3.count("numpy.ndarray") == 3, out
+    assert 'Missing positional argument "v" in call to "rotate"' in out, out
+
+
+def test_wheel_without_a_c_compiler_warns_and_runs_pure_numpy(tmp_path):
+    out = tmp_path / "wheel"
+    res = build_wheel(out, "-C", f"build-dir={tmp_path / 'build'}", env=dict(os.environ, CC="/nonexistent/cc"))
+    assert "no C compiler found: this wheel carries the pure-NumPy code only" in res.stdout + res.stderr
+    (whl,) = out.glob("quatspec-*.whl")
+    assert not [n for n in zipfile.ZipFile(whl).namelist() if n.endswith(".so")]
+    python = fresh_venv(tmp_path / "env")
+    pip_install(python, whl)
+    code = """
+import quatspec, quatspec._native as native
+assert native.library() is None
+if hasattr(quatspec, "backend"):
+    assert quatspec.backend().name == "pure-numpy", quatspec.backend()
+print(quatspec.log([0.0, 0.0, 0.0, 1.0])[3])
+"""
+    assert float(in_fresh_python(python, code, tmp_path).stdout) == np.pi / 2
+
+
+# ---------------------------------------------------------------------- the C package
+@pytest.fixture(scope="session")
+def make_prefix(tmp_path_factory):
+    prefix = tmp_path_factory.mktemp("make-install") / "prefix"
+    run(["make", "--no-print-directory", "install", f"PREFIX={prefix}"])
+    return prefix
+
+
+@pytest.fixture(scope="session")
+def cmake_prefix(tmp_path_factory):
+    base = tmp_path_factory.mktemp("cmake-install")
+    run(["cmake", "-S", ROOT, "-B", base / "build", "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_INSTALL_LIBDIR=lib"])
+    run(["cmake", "--build", base / "build", "--parallel", "2"])
+    run(["cmake", "--install", base / "build", "--prefix", base / "prefix"])
+    return base / "prefix"
+
+
+@pytest.fixture(params=["make-install", "cmake-install"])
+def prefix(request):
+    return request.getfixturevalue("make_prefix" if request.param == "make-install" else "cmake_prefix")
+
+
+def soname(path: Path) -> str:
+    dyn = run(["readelf", "-d", path]).stdout
+    m = re.search(r"\(SONAME\)\s+Library soname: \[(.+?)\]", dyn)
+    return m.group(1) if m else ""
+
+
+def needed(path: Path) -> list:
+    return re.findall(r"\(NEEDED\)\s+Shared library: \[(.+?)\]", run(["readelf", "-d", path]).stdout)
+
+
+def test_prefix_holds_every_c_target_versioned(prefix):
+    assert C_LIBRARIES, "no C target described in generated/targets.json"
+    for t in TARGETS:
+        if not t["c_build"]:
+            continue
+        lib = t["c_build"]["library"]
+        real = prefix / "lib" / f"lib{lib}.so.{VERSION}"
+        assert real.is_file() and not real.is_symlink()
+        assert soname(real) == f"lib{lib}.so.{SOVERSION}"
+        assert (prefix / "lib" / f"lib{lib}.so.{SOVERSION}").resolve() == real.resolve()
+        assert (prefix / "lib" / f"lib{lib}.so").resolve() == real.resolve()
+        assert (prefix / "lib" / f"lib{lib}.a").is_file()
+        for h in t["c_build"]["headers"]:
+            assert (prefix / "include" / Path(h).name).read_text() == (ROOT / h).read_text()
+        pc = (prefix / "lib" / "pkgconfig" / f"{lib}.pc").read_text()
+        assert f"Version: {VERSION}" in pc and f"-l{lib}" in pc
+    assert (prefix / "lib" / "cmake" / "quatspec" / "quatspecConfig.cmake").is_file()
+    assert (prefix / "lib" / "cmake" / "quatspec" / "quatspecConfigVersion.cmake").is_file()
+
+
+def test_cmake_consumer_builds_and_runs(prefix, tmp_path):
+    build = tmp_path / "consumer"
+    run(
+        [
+            "cmake", "-S", CONSUMER, "-B", build, f"-DCMAKE_PREFIX_PATH={prefix}",
+            f"-DQUATSPEC_EXPECTED_VERSION={VERSION}",
+        ]
+    )  # fmt: skip
+    run(["cmake", "--build", build])
+    for exe in ("consumer", "consumer_static"):
+        out = run([build / exe], env=clean_env()).stdout
+        assert out.strip().endswith("consumer: ok"), out
+    assert f"libquatspec.so.{SOVERSION}" in needed(build / "consumer")
+    assert not [n for n in needed(build / "consumer_static") if n.startswith("libquatspec")]
+
+
+def test_cmake_consumer_is_refused_an_incompatible_version(prefix, tmp_path):
+    """The version file: a request for another ABI version must not find this package."""
+    other = f"{int(MAJOR) + 1}.0.0"
+    res = subprocess.run(
+        [
+            "cmake", "-S", CONSUMER, "-B", tmp_path / "b", f"-DCMAKE_PREFIX_PATH={prefix}",
+            f"-DQUATSPEC_EXPECTED_VERSION={other}",
+        ],
+        capture_output=True,
+        text=True,
+    )  # fmt: skip
+    assert res.returncode != 0
+    assert "quatspec" in res.stderr and VERSION in res.stderr, res.stderr
+
+
+def test_pkg_config_consumer_builds_and_runs(prefix, tmp_path):
+    env = clean_env(PKG_CONFIG_PATH=str(prefix / "lib" / "pkgconfig"))
+    flags = run(["pkg-config", "--cflags", "--libs", "quatspec"], env=env).stdout.split()
+    libdir = run(["pkg-config", "--variable=libdir", "quatspec"], env=env).stdout.strip()
+    assert run(["pkg-config", "--modversion", "quatspec"], env=env).stdout.strip() == VERSION
+    exe = tmp_path / "consumer"
+    run(
+        [
+            os.environ.get("CC", "cc"), "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+            CONSUMER / "consumer.c", *flags, f"-Wl,-rpath,{libdir}", "-o", exe,
+        ],
+        env=env,
+    )  # fmt: skip
+    out = run([exe], env=clean_env()).stdout
+    assert out.strip().endswith("consumer: ok"), out
+    assert f"libquatspec.so.{SOVERSION}" in needed(exe)
+
+
+def test_tools_exist():
+    """The C package tests need these; tools/setup.sh installs them on Debian."""
+    for tool in ("cmake", "pkg-config", "readelf"):
+        assert shutil.which(tool), f"{tool} not found (tools/setup.sh installs it)"
+
+
+def test_version_has_one_source():
+    """pyproject.toml's version is the package's __version__ (the generator writes it)."""
+    import quatspec
+
+    assert quatspec.__version__ == VERSION
+
+
+def test_stubs_state_every_function_with_its_parameters():
+    """Each <group>.pyi declares exactly the group's functions, with the runtime parameter names."""
+    import ast
+    import importlib
+    import inspect
+
+    for group in GROUPS:
+        module = importlib.import_module(f"quatspec.{group}")
+        tree = ast.parse((ROOT / "generated/python/quatspec" / f"{group}.pyi").read_text())
+        stubbed = {f.name: [a.arg for a in f.args.args] for f in tree.body if isinstance(f, ast.FunctionDef)}
+        assert sorted(stubbed) == sorted(module.__all__), group
+        for name, params in stubbed.items():
+            assert params == list(inspect.signature(getattr(module, name)).parameters), f"{group}.{name}"
