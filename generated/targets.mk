@@ -14,8 +14,8 @@ build/c/quatspec_batch.o: generated/c/quatspec_batch.c generated/c/quatspec.h ge
 build/c/libquatspec.a: build/c/quatspec.o build/c/quatspec_batch.o
 	ar rcs $@ $^
 
-build/c/libquatspec.so: build/c/quatspec.o build/c/quatspec_batch.o
-	$(CC) -shared -o $@ $^ -lm
+build/c/libquatspec.so: build/c/quatspec.o build/c/quatspec_batch.o generated/install.mk
+	$(CC) -shared -Wl,-soname,libquatspec.so.$(QS_SOVERSION) -o $@ $(filter %.o,$^) -lm
 
 build/c/qs_conformance: conformance/c_runner/runner.c generated/c/quatspec_dispatch.c generated/c/quatspec.h generated/c/quatspec_batch.h generated/c/quatspec_dispatch.h build/c/libquatspec.a
 	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c conformance/c_runner/runner.c generated/c/quatspec_dispatch.c build/c/libquatspec.a -lm -o $@

@@ -26,6 +26,9 @@ from .sampling import *  # noqa: F401,F403
 from .attitude_error import *  # noqa: F401,F403
 from ._random import random  # noqa: F401
 
+# from pyproject.toml, written here by the generator (one source of truth)
+__version__ = "0.2.0"
+
 CONVENTIONS = {
     "quaternion_order": "wxyz",
     "product": "hamilton",
