@@ -10,6 +10,7 @@ EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 @op(
     doc="Promote v = (x, y, z) to the pure quaternion (0, x, y, z).",
     eq="3",
+    formula=r"\mathrm{out} = \bar{\mathbf v} = (0,\ v_x,\ v_y,\ v_z)",
     inputs={"v": V},
     outputs={"out": Q},
     tol=0,
@@ -22,6 +23,7 @@ def pure(v):
 @op(
     doc="Vector (imaginary) part (x, y, z) of q = (w, x, y, z).",
     eq="4",
+    formula=r"\mathrm{out} = \operatorname{Im}\mathbf q = (q_x,\ q_y,\ q_z)",
     inputs={"q": Q},
     outputs={"out": V},
     tol=0,
@@ -31,7 +33,15 @@ def vec(q):
     return im(q)
 
 
-@op(doc="-q, the same rotation as q for unit q.", eq="6", inputs={"q": Q}, outputs={"out": Q}, tol=0, singular=EXACT)
+@op(
+    doc="-q, the same rotation as q for unit q.",
+    eq="6",
+    formula=r"\mathrm{out} = -\mathbf q = (-q_w,\ -q_x,\ -q_y,\ -q_z)",
+    inputs={"q": Q},
+    outputs={"out": Q},
+    tol=0,
+    singular=EXACT,
+)
 def negate(q):
     return -q
 
@@ -39,6 +49,7 @@ def negate(q):
 @op(
     doc="Componentwise q + p (any quaternions).",
     eq="7",
+    formula=r"\mathrm{out} = \mathbf q + \mathbf p",
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=1,
@@ -51,6 +62,7 @@ def add(q, p):
 @op(
     doc="Componentwise q - p (any quaternions).",
     eq="7",
+    formula=r"\mathrm{out} = \mathbf q - \mathbf p",
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=1,
@@ -63,6 +75,7 @@ def sub(q, p):
 @op(
     doc="s * q for a real scalar s (division is scale by 1/s).",
     eq="7",
+    formula=r"\mathrm{out} = s\,\mathbf q",
     inputs={"q": Q, "s": S},
     outputs={"out": Q},
     tol=1,
@@ -75,6 +88,7 @@ def scale(q, s):
 @op(
     doc="Conjugate (w, -x, -y, -z); the inverse for unit q.",
     eq="8",
+    formula=r"\mathrm{out} = \mathbf q^* = (q_w,\ -q_x,\ -q_y,\ -q_z)",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=0,
@@ -87,6 +101,7 @@ def conjugate(q):
 @op(
     doc="|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.",
     eq="9",
+    formula=r"\mathrm{out} = \|\mathbf q\| = \sqrt{q_w^2 + q_x^2 + q_y^2 + q_z^2}",
     inputs={"q": Q},
     outputs={"out": S},
     tol=2,
@@ -99,6 +114,7 @@ def norm(q):
 @op(
     doc="Euclidean dot product q . p of two quaternions (errors measured against |q||p|).",
     eq="24",
+    formula=r"\mathrm{out} = \mathbf q \cdot \mathbf p = q_w p_w + q_x p_x + q_y p_y + q_z p_z",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=4,
@@ -113,6 +129,7 @@ def dot_product(q, p):
 @op(
     doc="Hamilton product q (x) p, scalar first: applies p first, then q.",
     eq="14",
+    formula=r"\mathrm{out} = \mathbf q \otimes \mathbf p = \begin{pmatrix} q_w p_w - \vec q \cdot \vec p \\ q_w \vec p + p_w \vec q + \vec q \times \vec p \end{pmatrix}",
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=4,
@@ -125,6 +142,7 @@ def multiply(q, p):
 @op(
     doc="q / |q| (unit quaternion along q); the zero quaternion gives NaN.",
     eq=None,
+    formula=r"\mathrm{out} = \hat{\mathbf q} = \mathbf q / \|\mathbf q\|",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=4,
@@ -138,6 +156,7 @@ def normalize(q):
 @op(
     doc="Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).",
     eq=None,
+    formula=r"\mathrm{out} = \mathbf q^{-1} = \mathbf q^* / \|\mathbf q\|^2",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=4,

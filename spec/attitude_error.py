@@ -18,6 +18,7 @@ def _error(q, q_ref):
 @op(
     doc="1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).",
     eq="24",
+    formula=r"\mathrm{out} = 1 - (\mathbf q \cdot \mathbf q_{\mathrm{ref}})^2",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": S},
     tol=8,
@@ -32,6 +33,7 @@ def attitude_error_dot(q, q_ref):
 @op(
     doc="sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.",
     eq="14",
+    formula=r"\mathrm{out} = \operatorname{sign}(e_w)\operatorname{Im}\mathbf e, \quad \mathbf e = \mathbf q_{\mathrm{ref}}^* \otimes \mathbf q,\ \operatorname{sign}(0) = 1",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": V},
     tol=4,
@@ -46,6 +48,7 @@ def attitude_error_vec(q, q_ref):
 @op(
     doc="Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.",
     eq="11",
+    formula=r"\mathrm{out} = \operatorname{to\_rotvec}(\mathbf e), \quad \mathbf e = \mathbf q_{\mathrm{ref}}^* \otimes \mathbf q",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": V},
     tol=8,

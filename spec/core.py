@@ -123,6 +123,7 @@ class Op:
     build: Callable
     group: str
     error_scale: Callable | None = None
+    formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ---- symbols -------------------------------------------------------------
@@ -280,7 +281,7 @@ class SpecError(ValueError):
 REGISTRY: dict[str, Op] = {}
 
 
-def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
+def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None, formula=None):
     """Register a spec entry.
 
     ``doc``: one line: ordering, unit-norm assumption, off-sphere and small-angle behaviour.
@@ -290,6 +291,8 @@ def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
     ``error_scale``: optional function of the input symbols giving the scale that errors
     are measured against (default: the largest output component).
     ``name``: the entry's name when the function's own name would shadow a helper.
+    ``formula``: LaTeX of what the entry computes, in the notation of docs/math.md, for the
+    reference pages (the program itself is written for accuracy, not for reading).
     """
 
     def deco(fn):
@@ -305,6 +308,7 @@ def op(*, doc, eq, inputs, outputs, tol, singular, error_scale=None, name=None):
             build=fn,
             group=group,
             error_scale=error_scale,
+            formula=formula,
         )
         for what, text in (("doc", doc), ("singular", singular)):
             if not text or "\n" in text.strip():

@@ -7,6 +7,7 @@ from .functions import exp_general, log_general, power_general
 @op(
     doc="exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.",
     eq="10",
+    formula=r"\exp(\mathbf q) = e^{q_w}\left(\cos\|\vec q\|,\ \frac{\vec q}{\|\vec q\|}\sin\|\vec q\|\right)",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=8,
@@ -19,6 +20,7 @@ def exp(q):
 @op(
     doc="log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.",
     eq="11",
+    formula=r"\ln\mathbf q = \left(\ln\|\mathbf q\|,\ \frac{\vec q}{\|\vec q\|}\operatorname{atan2}(\|\vec q\|, q_w)\right)",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=8,
@@ -31,6 +33,7 @@ def log(q):
 @op(
     doc="q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).",
     eq="12",
+    formula=r"\mathbf q^t = \exp(t \ln\mathbf q) = \|\mathbf q\|^t\left(\cos t\phi,\ \hat u \sin t\phi\right), \quad \phi = \operatorname{atan2}(\|\vec q\|, q_w),\ \hat u = \vec q / \|\vec q\|",
     inputs={"q": Q, "t": S},
     outputs={"out": Q},
     tol=16,
@@ -43,6 +46,7 @@ def power(q, t):
 @op(
     doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",
     eq="13",
+    formula=r"\mathbf q^{\mathbf p} = \exp(\ln(\mathbf q) \otimes \mathbf p)",
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=16,

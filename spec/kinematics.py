@@ -47,6 +47,7 @@ INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
 @op(
     doc="qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).",
     eq="16",
+    formula=r"\dot{\mathbf q} = \tfrac12\,\mathbf q \otimes \bar{\boldsymbol\omega}",
     inputs={"q": Q, "omega": V},
     outputs={"out": Q},
     tol=4,
@@ -59,6 +60,7 @@ def qdot_body(q, omega):
 @op(
     doc="qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).",
     eq="17",
+    formula=r"\dot{\mathbf q} = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q",
     inputs={"q": Q, "omega": V},
     outputs={"out": Q},
     tol=4,
@@ -71,6 +73,7 @@ def qdot_world(q, omega):
 @op(
     doc="Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
     eq="18",
+    formula=r"\boldsymbol\omega = \frac{2}{\Delta t}\operatorname{Im}(\mathbf q_0^* \otimes \mathbf q_1)",
     inputs={"q0": Q, "q1": Q, "dt": S},
     outputs={"out": V},
     tol=4,
@@ -84,6 +87,7 @@ def omega_body(q0, q1, dt):
 @op(
     doc="World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
     eq="19",
+    formula=r"\boldsymbol\omega = \frac{2}{\Delta t}\operatorname{Im}(\mathbf q_1 \otimes \mathbf q_0^*)",
     inputs={"q0": Q, "q1": Q, "dt": S},
     outputs={"out": V},
     tol=4,
@@ -97,6 +101,7 @@ def omega_world(q0, q1, dt):
 @op(
     doc="Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.",
     eq="20",
+    formula=r"\mathrm{out} = \mathbf q \otimes \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right)",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -109,6 +114,7 @@ def integrate_body(q, omega, dt):
 @op(
     doc="Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.",
     eq="20",
+    formula=r"\mathrm{out} = \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right) \otimes \mathbf q",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -121,6 +127,7 @@ def integrate_world(q, omega, dt):
 @op(
     doc="Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).",
     eq="16",
+    formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\mathbf q \otimes \bar{\boldsymbol\omega}, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -134,6 +141,7 @@ def integrate_euler_body(q, omega, dt):
 @op(
     doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
     eq="17",
+    formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -147,6 +155,7 @@ def integrate_euler_world(q, omega, dt):
 @op(
     doc="Classical RK4 step of qdot_body with omega constant over the step, then normalized.",
     eq="16",
+    formula=r"f(\mathbf x) = \tfrac12\,\mathbf x \otimes \bar{\boldsymbol\omega}; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -160,6 +169,7 @@ def integrate_rk4_body(q, omega, dt):
 @op(
     doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
     eq="17",
+    formula=r"f(\mathbf x) = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf x; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,

@@ -42,6 +42,7 @@ DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p 
 @op(
     doc="min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).",
     eq="22",
+    formula=r"\mathrm{out} = \min\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,
@@ -55,6 +56,7 @@ def distance_euclidean(q, p):
 @op(
     doc="arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).",
     eq="23",
+    formula=r"\mathrm{out} = \arccos|\hat{\mathbf q} \cdot \hat{\mathbf p}| = 2\operatorname{atan2}(a, b), \quad a, b = \min, \max\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,
@@ -69,6 +71,7 @@ def distance_intrinsic(q, p):
 @op(
     doc="1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.",
     eq="24",
+    formula=r"\mathrm{out} = 1 - |\hat{\mathbf q} \cdot \hat{\mathbf p}| = a^2 / 2, \quad a = \min\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,

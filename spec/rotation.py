@@ -9,6 +9,7 @@ from .functions import exp_pure, log_vector
 @op(
     doc="Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.",
     eq="15",
+    formula=r"\mathrm{out} = \operatorname{Im}(\mathbf q \otimes \bar{\mathbf v} \otimes \mathbf q^*) = \|\mathbf q\|^2 R(\hat{\mathbf q})\,\mathbf v",
     inputs={"q": Q, "v": V},
     outputs={"out": V},
     tol=4,
@@ -23,6 +24,7 @@ def rotate(q, v):
 @op(
     doc="Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).",
     eq="5",
+    formula=r"\mathrm{out} = \|\mathbf q\|^2 R(\hat{\mathbf q}) \quad \text{(the polynomial of eq. 5)}",
     inputs={"q": Q},
     outputs={"out": M},
     tol=4,
@@ -42,6 +44,7 @@ def to_matrix(q):
 @op(
     doc="Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.",
     eq="5",
+    formula=r"\mathrm{out} = \mathbf q \ \text{with}\ R(\mathbf q) = R,\ \|\mathbf q\| = 1,\ q_w \ge 0; \quad \text{e.g. } q_w = \tfrac12\sqrt{1 + \operatorname{tr} R},\ \vec q = \tfrac{1}{4 q_w}(R_{21} - R_{12},\ R_{02} - R_{20},\ R_{10} - R_{01})",
     inputs={"R": M},
     outputs={"out": Q},
     tol=8,
@@ -77,6 +80,7 @@ def from_matrix(R):
 @op(
     doc="(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.",
     eq="20",
+    formula=r"\mathrm{out} = \left(\cos\tfrac{\alpha}{2},\ \mathbf a \sin\tfrac{\alpha}{2}\right), \quad \mathbf a = \mathrm{axis},\ \alpha = \mathrm{angle}",
     inputs={"axis": V, "angle": S},
     outputs={"out": Q},
     tol=8,
@@ -89,6 +93,7 @@ def from_axis_angle(axis, angle):
 @op(
     doc="Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.",
     eq="11",
+    formula=r"\mathrm{angle} = 2\operatorname{atan2}(\|\vec q\|, |q_w|), \quad \mathrm{axis} = \sigma\,\vec q / \|\vec q\|, \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"axis": V, "angle": S},
     tol=8,
@@ -114,6 +119,7 @@ def to_axis_angle(q):
 @op(
     doc="Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.",
     eq="20",
+    formula=r"\mathrm{out} = \exp(\bar{\mathbf r}/2) = \left(\cos\tfrac{\|\mathbf r\|}{2},\ \tfrac{\mathbf r}{\|\mathbf r\|}\sin\tfrac{\|\mathbf r\|}{2}\right)",
     inputs={"r": V},
     outputs={"out": Q},
     tol=8,
@@ -126,6 +132,7 @@ def from_rotvec(r):
 @op(
     doc="Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.",
     eq="11",
+    formula=r"\mathrm{out} = 2\operatorname{atan2}(\|\vec q\|, |q_w|)\,\frac{\sigma\,\vec q}{\|\vec q\|} = 2\operatorname{Im}\ln(\sigma\hat{\mathbf q}), \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"out": V},
     tol=8,

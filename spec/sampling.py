@@ -8,6 +8,7 @@ from .core import Q, op
 @op(
     doc="Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).",
     eq="26",
+    formula=r"\mathrm{out} = \left(\sqrt{1 - r_1}\sin 2\pi r_2,\ \sqrt{1 - r_1}\cos 2\pi r_2,\ \sqrt{r_1}\sin 2\pi r_3,\ \sqrt{r_1}\cos 2\pi r_3\right)",
     inputs={"r1": (), "r2": (), "r3": ()},
     outputs={"out": Q},
     tol=8,
