@@ -32,8 +32,11 @@ def run(log=print) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         full, text = _regen(tmp)
         again, _ = _regen(tmp)  # what an edit of one op costs today: everything is redone
-    # the generator's log: "  <op>  derived + CSE 0.12 s, ..." and "  target <name> 42 ops into 4 files, 1.86 s"
-    lower = {m.group(1): float(m.group(2)) for m in re.finditer(r"^\s+(\S+)\s+derived \+ CSE\s+([\d.]+) s", text, re.M)}
+    # the generator's log: "  [i/n] <op>  derived + CSE 0.12 s, ..." and "  target <name> 42 ops into 4 files, 1.86 s"
+    lower = {
+        m.group(1): float(m.group(2))
+        for m in re.finditer(r"^\s+(?:\[\s*\d+/\d+\]\s+)?(\S+)\s+derived \+ CSE\s+([\d.]+) s", text, re.M)
+    }
     render = {
         m.group(1): float(m.group(2)) for m in re.finditer(r"target (\S+)\s+\d+ ops into \d+ files,\s+([\d.]+) s", text)
     }

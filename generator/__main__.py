@@ -1,8 +1,9 @@
 """`python -m generator`: regenerate every target from the spec.
 
-python -m generator              write generated/ (what `make generate` runs)
-python -m generator --check      regenerate into memory; exit 1 with a diff if stale
-python -m generator --out DIR    write somewhere else
+python -m generator              write generated/ and docs/reference/ (what `make generate` runs)
+python -m generator --check      regenerate into memory; exit 1 with a diff if either is stale
+python -m generator --out DIR    write the code somewhere else (the reference pages go to
+                                 DIR/../docs/reference unless --docs says where)
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def build_all(log=print):
+    """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
 
     from .install import install_files
     from .lower import lower
+    from .reference_docs import reference_pages
     from .target import discover, targets_json, targets_mk
     from .validate import validate
 
@@ -49,8 +52,9 @@ def build_all(log=print):
             f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
             f" {time.perf_counter() - t:5.2f} s"
         )
-    log(f"generated {len(files)} files in {time.perf_counter() - t0:.1f} s")
-    return files
+    docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
+    log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
+    return files, docs
 
 
 def main(argv=None) -> int:
@@ -58,36 +62,40 @@ def main(argv=None) -> int:
         prog="python -m generator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--out", type=Path, default=ROOT / "generated")
+    ap.add_argument("--docs", type=Path, default=None, help="where the reference pages go")
     ap.add_argument("--check", action="store_true", help="fail with a diff if OUT is stale")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     from spec import SpecError
 
     try:
-        files = build_all(log=(lambda *_: None) if args.quiet else print)
+        files, docs = build_all(log=(lambda *_: None) if args.quiet else print)
     except SpecError as exc:
         print(f"generator: {exc}", file=sys.stderr)
         return 2
+    docs_dir = args.docs or args.out.resolve().parent / "docs" / "reference"
+    outputs = [(args.out, files, "generated/"), (docs_dir, docs, "docs/reference/")]
     if args.check:
         stale = []
-        for rel, text in sorted(files.items()):
-            path = args.out / rel
-            old = path.read_text() if path.exists() else ""
-            if old != text:
-                stale.append(rel)
-                sys.stdout.writelines(
-                    difflib.unified_diff(old.splitlines(True), text.splitlines(True), f"a/{rel}", f"b/{rel}", n=2)
-                )
+        for out, texts, label in outputs:
+            for rel, text in sorted(texts.items()):
+                path = out / rel
+                old = path.read_text() if path.exists() else ""
+                if old != text:
+                    stale.append(label + rel)
+                    a, b = f"a/{label}{rel}", f"b/{label}{rel}"
+                    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), text.splitlines(True), a, b, n=2))
         if stale:
-            print(f"\ngenerated/ is stale in {len(stale)} file(s): run `make generate`", file=sys.stderr)
+            print(f"\nstale: {len(stale)} file(s) ({', '.join(stale[:5])}...): run `make generate`", file=sys.stderr)
             return 1
-        print("generated/ is current")
+        print("generated/ and docs/reference/ are current")
         return 0
-    for rel, text in files.items():
-        path = args.out / rel
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not path.exists() or path.read_text() != text:
-            path.write_text(text)
+    for out, texts, _ in outputs:
+        for rel, text in texts.items():
+            path = out / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            if not path.exists() or path.read_text() != text:
+                path.write_text(text)
     return 0
 
 

@@ -64,10 +64,13 @@ class Target:
     render: Callable = field(repr=False, compare=False)  # (catalog) -> {path under generated/: text}
     c_build: CBuild | None = None
     requires: tuple = ()  # Python distributions (or "cc") needed to build/use it
+    # (op, jac) -> how a user calls the op in this target, for docs/reference/ (optional)
+    signature: Callable | None = field(default=None, repr=False, compare=False)
 
     def describe(self) -> dict:
         d = asdict(self)
         d.pop("render")
+        d.pop("signature")
         return d
 
 

@@ -11,8 +11,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _generate(out, seed):
+    """Everything the generator writes (code and reference pages) into ``out``."""
     env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    subprocess.run([sys.executable, "-m", "generator", "--quiet", "--out", str(out)], cwd=ROOT, env=env, check=True)
+    args = ["--quiet", "--out", str(out / "generated"), "--docs", str(out / "docs")]
+    subprocess.run([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env, check=True)
     return {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
 
@@ -22,7 +24,9 @@ def test_generated_code_is_current(request):
         subprocess.run(args, cwd=ROOT, check=True)
     res = subprocess.run(args + ["--check"], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, (
-        "generated/ is stale (run `make generate` or `pytest --update`):\n" + res.stdout[-4000:] + res.stderr
+        "generated/ or docs/reference/ is stale (run `make generate` or `pytest --update`):\n"
+        + res.stdout[-4000:]
+        + res.stderr
     )
 
 
@@ -37,12 +41,13 @@ def test_every_generated_file_says_it_is_generated():
     """Each target's files (the suffixes its description names) and the target list itself."""
     described = json.loads((ROOT / "generated" / "targets.json").read_text())
     assert "GENERATED" in described["about"] and "DO NOT EDIT" in described["about"]
-    checked = [ROOT / "generated" / "targets.mk"]
+    checked = [ROOT / "generated" / "targets.mk", ROOT / "generated" / "install.mk"]
+    checked += sorted((ROOT / "generated" / "install").iterdir()) + sorted((ROOT / "docs" / "reference").glob("*.md"))
     for t in described["targets"]:
         checked += [p for p in (ROOT / "generated" / t["out_dir"]).rglob("*") if p.suffix in t["header_suffixes"]]
     assert len(checked) > 10
     for path in checked:
-        head = path.read_text().splitlines()[:3]
+        head = path.read_text().splitlines()[:4]  # the SPDX line, then the header within 3 lines
         assert any("GENERATED" in line and "DO NOT EDIT" in line for line in head), path
         assert "SPDX-License-Identifier: MIT" in head[0], path
 

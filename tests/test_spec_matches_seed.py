@@ -1,5 +1,5 @@
 """The spec is the seed document: each entry, however it is written for accuracy, equals
-the seed's own formula (../shared/seed/quaternions-for-so3.md) — symbolically where both
+the seed's own formula (docs/math.md, eqs. 1-26) — symbolically where both
 are polynomials, and at 60 digits at random points where they are not.
 
 The seed formulas are written out here independently of spec/, in mpmath."""

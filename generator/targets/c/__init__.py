@@ -74,6 +74,11 @@ def _signature(op, jac: bool):
     return f"void {PREFIX}{op.name}{suffix}({', '.join(parts)})"
 
 
+def signature(op, jac: bool) -> str:
+    """The declarations of quatspec.h and quatspec_batch.h, for docs/reference/."""
+    return _signature(op, jac) + ";\n" + _batch(op, jac)[0] + ";"
+
+
 def _batch(op, jac: bool):
     """Signature and loop-body call of qs_<op>[_with_jacobians]_batch."""
     parts, args = ["size_t n"], []
@@ -273,6 +278,7 @@ TARGET = Target(
         Check("c", "c-abi", {"library": f"build/{OUT_DIR}/libquatspec.so", "prefix": PREFIX, "scalar": "double"}),
     ),
     render=render,
+    signature=signature,
     c_build=CBuild(
         sources=(f"generated/{OUT_DIR}/quatspec.c", f"generated/{OUT_DIR}/quatspec_batch.c"),
         headers=(f"generated/{OUT_DIR}/quatspec.h", f"generated/{OUT_DIR}/quatspec_batch.h"),

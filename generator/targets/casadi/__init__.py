@@ -114,6 +114,22 @@ def _dims(shape):
     return tuple(shape)
 
 
+def signature(op, jac: bool) -> str:
+    """Both call styles with CasADi shapes, for docs/reference/."""
+    name = op.name + ("_with_jacobians" if jac else "")
+    dims = lambda shape: "x".join(map(str, _dims(shape)))
+    results = [(a.name, a.shape) for a in op.outputs]
+    if jac:
+        results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+    ins = ", ".join(f"{a.name}: {dims(a.shape)}" for a in op.inputs)
+    outs = ", ".join(f"{n}: {dims(s)}" for n, s in results)
+    outs = outs if len(results) == 1 else f"({outs})"
+    return (
+        f"quatspec.casadi.{name}({ins}) -> {outs}  # SX, MX or DM in, the same kind out\n"
+        f'quatspec.casadi.function("{name}", kind="SX")  # casadi.Function of the same inputs and outputs'
+    )
+
+
 def _function(lw, printer, jac):
     body = printed_body(lw, printer, jac, lambda name, idx: f"{name}[{idx}]")
     return body, printed_results(lw, printer, jac, _dims)
@@ -168,5 +184,6 @@ TARGET = Target(
         Check("casadi-mx", "python-casadi", {"module": "quatspec.casadi", "graph": "MX"}),
     ),
     render=render,
+    signature=signature,
     requires=("casadi",),
 )

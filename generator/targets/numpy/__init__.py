@@ -67,6 +67,23 @@ def _shape(shape) -> str:
     return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
 
 
+def _results(op, jac):
+    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac``."""
+    results = [(a.name, a.shape) for a in op.outputs]
+    if jac:
+        results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+    return results
+
+
+def signature(op, jac: bool) -> str:
+    """The call with its broadcast shapes, for docs/reference/."""
+    results = _results(op, jac)
+    ins = ", ".join(f"{a.name}: {_shape(a.shape)}" for a in op.inputs)
+    outs = ", ".join(f"{n}: {_shape(s)}" for n, s in results)
+    name = op.name + ("_with_jacobians" if jac else "")
+    return f"quatspec.{name}({ins}) -> {outs if len(results) == 1 else f'({outs})'}"
+
+
 def stubs(ops, env) -> dict:
     """``<group>.pyi`` for every group, and ``py.typed``: each function's signature and
     result shapes, so editors and type checkers see them (the .py files are untyped)."""
@@ -76,9 +93,7 @@ def stubs(ops, env) -> dict:
         funcs = []
         for op in members:
             for jac in (False, True):
-                results = [(a.name, a.shape) for a in op.outputs]
-                if jac:
-                    results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+                results = _results(op, jac)
                 ins = ", ".join(f"{a.name} {_shape(a.shape)}" for a in op.inputs)
                 outs = ", ".join(f"{n} {_shape(s)}" for n, s in results)
                 funcs.append(
@@ -129,5 +144,6 @@ TARGET = Target(
         Check("numpy-pure", "python-numpy", {"module": "quatspec", "path": "pure"}),
     ),
     render=render,
+    signature=signature,
     requires=("numpy",),
 )
