@@ -306,3 +306,18 @@ def test_stubs_state_every_function_with_its_parameters():
         assert sorted(stubbed) == sorted(module.__all__), group
         for name, params in stubbed.items():
             assert params == list(inspect.signature(getattr(module, name)).parameters), f"{group}.{name}"
+
+
+def test_the_library_in_the_wheel_passes_every_vector(wheel, tmp_path):
+    """CMake compiles with its own flags (Release: -O3, -ffp-contract=off; the installed C
+    package is linked from the same objects): the wheel's library passes the whole vector
+    set through the C ABI, values and Jacobians, as build/c/libquatspec.so does."""
+    from conformance.adapters import c_adapter
+    from conformance.runner import check_all
+
+    lib = tmp_path / "libquatspec.so"
+    lib.write_bytes(zipfile.ZipFile(wheel).read("quatspec/libquatspec.so"))
+    results = check_all(c_adapter(lib))
+    assert len(results) >= 40 and sum(r.total for r in results) > 9000
+    failed = [(r.op, r.failures[:1]) for r in results if not r.ok]
+    assert not failed, failed
