@@ -2,10 +2,12 @@
 runs clean under AddressSanitizer + UBSan over the whole vector set, and `make build`
 produces the static and shared libraries."""
 
+import json
 import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import ROOT, STRICT, build_c_library
@@ -48,14 +50,20 @@ def test_header_is_valid_cplusplus(tmp_path):
     )
 
 
-def test_make_build_makes_both_libraries(tmp_path):
-    env = dict(os.environ)
-    subprocess.run(["make", "-s", "build", f"BUILD={tmp_path}/c"], cwd=ROOT, env=env, check=True)
-    assert (tmp_path / "c/libquatspec.a").stat().st_size > 0
-    assert (tmp_path / "c/libquatspec.so").stat().st_size > 0
+def test_make_build_makes_both_libraries():
+    """Each C target's libraries where generated/targets.mk puts them, build/<out_dir>/
+    (the build rules come from the target descriptions, so the paths are fixed there)."""
+    subprocess.run(["make", "-s", "build"], cwd=ROOT, check=True)
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())["targets"]
+    built = [t for t in described if t["c_build"]]
+    assert built
+    for t in built:
+        stem = ROOT / "build" / t["out_dir"] / f"lib{t['c_build']['library']}"
+        assert Path(f"{stem}.a").stat().st_size > 0
+        assert Path(f"{stem}.so").stat().st_size > 0
     from quatspec import _native
 
-    assert _native.load(tmp_path / "c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
+    assert _native.load(ROOT / "build/c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
 
 
 def test_sanitizers_over_all_vectors(tmp_path):

@@ -80,6 +80,8 @@ def test_generated_code_style():
     pkg = C.ROOT / "generated" / "python" / "quatspec" / "casadi"
     for group in C.spec.GROUPS:
         text = (pkg / f"{group}.py").read_text()
+        license_line, text = text.split("\n", 1)  # the SPDX line opens every generated file
+        assert license_line == "# SPDX-License-Identifier: MIT"
         assert text.startswith(f'"""quatspec.casadi.{group}: GENERATED') and "DO NOT EDIT" in text.splitlines()[0]
         assert f"spec/{group}.py" in text.splitlines()[0]
         code = re.sub(r'"""(?:.|\n)*?"""', "", text)
