@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 from . import targets
 from .errors import ConformanceError
@@ -58,7 +59,16 @@ def main(argv=None) -> int:
     try:
         names = op_names()
         tolerances = {n: load(n)["tolerance_eps"] for n in names}
-        results = {c.id: targets.run(c, names) for c in chosen}
+        results = {}
+        for k, c in enumerate(chosen, 1):
+            started = time.perf_counter()
+            results[c.id] = targets.run(c, names)
+            # progress on stderr, one line per target, so that stdout stays the table
+            print(
+                f"  check [{k}/{len(chosen)}] {c.id:12s} {len(names)} ops, {time.perf_counter() - started:5.1f} s",
+                file=sys.stderr,
+                flush=True,
+            )
     except ConformanceError as exc:
         print(f"report: {exc}", file=sys.stderr)
         return 2

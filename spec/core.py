@@ -263,6 +263,7 @@ class Op:
     discontinuous: Callable | None = None
     finite_domain: dict | None = None
     derivative_overflow: dict | None = None
+    formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ---- symbols -------------------------------------------------------------
@@ -472,6 +473,7 @@ def op(
     finite_domain=None,
     derivative_overflow=None,
     name=None,
+    formula=None,
 ):
     """Register a spec entry.
 
@@ -509,6 +511,8 @@ def op(
     the double range although its derived Jacobian does not: ``{"ad": predicate}`` for
     automatic differentiation of the value expression, ``{"second": predicate}`` for second
     derivatives (Hessians); predicates on the float inputs as for ``near_singular``.
+    ``formula``: LaTeX of what the entry computes, in the notation of docs/math.md, for the
+    reference pages (the program itself is written for accuracy, not for reading).
     """
 
     def deco(fn):
@@ -529,6 +533,7 @@ def op(
             discontinuous=discontinuous,
             finite_domain=finite_domain,
             derivative_overflow=derivative_overflow,
+            formula=formula,
         )
         for what, text in (("doc", doc), ("singular", singular)):
             if not text or "\n" in text.strip():

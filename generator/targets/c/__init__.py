@@ -14,7 +14,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ...ir import Function
-from ...printing import SPDX, TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
 from ...schedule import Branch, Check, Stmt
 from ...target import CBuild, Target
 from ...target import Check as TargetCheck
@@ -245,6 +245,21 @@ def render_function(f: Function, flavour: CFlavour, fallback: Function | None) -
     return body.lines
 
 
+def declarations(op, jac: bool, flavour: CFlavour) -> str:
+    """The declarations of <header>.h and <header>_batch.h for spec entry ``op``, for
+    docs/reference/ (the same text the headers carry)."""
+    from ...ir import Result
+
+    results = [Result(a.name, a.shape, a.size, None) for a in op.outputs]
+    if jac:
+        results += [
+            Result(f"d_{a.name}", (op.out_size, a.size), op.out_size * a.size, k) for k, a in enumerate(op.inputs)
+        ]
+    name = op.name + ("_with_jacobians" if jac else "")
+    shim = Function(name, op, "jacobians" if jac else "value", None, [(a, []) for a in op.inputs], results, [], [], [])
+    return signature(shim, flavour) + ";\n" + _batch(shim, flavour)[0] + ";"
+
+
 def _batch(f: Function, flavour: CFlavour):
     """Signature and loop-body call of <prefix><op>[_with_jacobians]_batch."""
     t = flavour.ctype
@@ -289,7 +304,6 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
         "ctype": flavour.ctype,
         "scalar_bits": 64 if flavour.scalar == "float64" else 32,
         "fingerprint": fingerprint(functions),
-        "spdx": SPDX,
         "groups": by_group([fs[0].op for fs in catalog.values()]),
         "lit": lambda v: literal(sp.sympify(v), flavour.scalar),
     }
@@ -328,6 +342,7 @@ TARGET = Target(
         ),
     ),
     render=render,
+    signature=lambda op, jac: declarations(op, jac, DOUBLE),
     c_build=CBuild(
         sources=(f"generated/{OUT_DIR}/quatspec.c", f"generated/{OUT_DIR}/quatspec_batch.c"),
         headers=(f"generated/{OUT_DIR}/quatspec.h", f"generated/{OUT_DIR}/quatspec_batch.h"),

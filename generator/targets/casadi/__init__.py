@@ -19,7 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import SPDX, TargetPrinter, by_group, doc_lines, runtime_files, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -114,6 +114,22 @@ def _dims(shape):
     return tuple(shape)
 
 
+def signature(op, jac: bool) -> str:
+    """Both call styles with CasADi shapes, for docs/reference/."""
+    name = op.name + ("_with_jacobians" if jac else "")
+    dims = lambda shape: "x".join(map(str, _dims(shape)))
+    results = [(a.name, a.shape) for a in op.outputs]
+    if jac:
+        results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+    ins = ", ".join(f"{a.name}: {dims(a.shape)}" for a in op.inputs)
+    outs = ", ".join(f"{n}: {dims(s)}" for n, s in results)
+    outs = outs if len(results) == 1 else f"({outs})"
+    return (
+        f"quatspec.casadi.{name}({ins}) -> {outs}  # SX, MX or DM in, the same kind out\n"
+        f'quatspec.casadi.function("{name}", kind="SX")  # casadi.Function of the same inputs and outputs'
+    )
+
+
 def render(catalog, conventions):
     from ..numpy import kernel_lines, results
 
@@ -138,7 +154,7 @@ def render(catalog, conventions):
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs, spdx=SPDX)
+        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
     signatures = {
         op.name: {
             "inputs": [(a.name, _dims(a.shape)) for a in op.inputs],
@@ -148,7 +164,7 @@ def render(catalog, conventions):
         for op in (fs[0].op for fs in catalog.values())
     }
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, signatures=signatures, spdx=SPDX
+        groups=groups, conventions=conventions, signatures=signatures
     )
     files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _support
     return files
@@ -167,5 +183,6 @@ TARGET = Target(
         Check("casadi-mx", "python-casadi", {"module": "quatspec.casadi", "graph": "MX"}),
     ),
     render=render,
+    signature=signature,
     requires=("casadi",),
 )

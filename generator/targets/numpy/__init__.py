@@ -12,7 +12,6 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from ...printing import (
-    SPDX,
     TargetPrinter,
     by_group,
     doc_lines,
@@ -22,6 +21,7 @@ from ...printing import (
     runtime_files,
     template_env,
 )
+from ...project import version
 from ...target import Check, Target
 
 NAME = "numpy"
@@ -104,6 +104,52 @@ def kernel_lines(f, printer, element, check_name="ok"):
     return lines, conds != []
 
 
+def _shape(shape) -> str:
+    return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
+
+
+def _results(op, jac):
+    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac``."""
+    results = [(a.name, a.shape) for a in op.outputs]
+    if jac:
+        results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+    return results
+
+
+def signature(op, jac: bool) -> str:
+    """The call with its broadcast shapes, for docs/reference/."""
+    results = _results(op, jac)
+    ins = ", ".join(f"{a.name}: {_shape(a.shape)}" for a in op.inputs)
+    outs = ", ".join(f"{n}: {_shape(s)}" for n, s in results)
+    name = op.name + ("_with_jacobians" if jac else "")
+    return f"quatspec.{name}({ins}) -> {outs if len(results) == 1 else f'({outs})'}"
+
+
+def stubs(ops, env) -> dict:
+    """``<group>.pyi`` for every group, and ``py.typed``: each function's signature and
+    result shapes, so editors and type checkers see them (the .py files are untyped)."""
+    files = {f"{OUT_DIR}/py.typed": ""}
+    array = "NDArray[np.float64]"
+    for group, members in by_group(ops).items():
+        funcs = []
+        for op in members:
+            for jac in (False, True):
+                results = _results(op, jac)
+                ins = ", ".join(f"{a.name} {_shape(a.shape)}" for a in op.inputs)
+                outs = ", ".join(f"{n} {_shape(s)}" for n, s in results)
+                funcs.append(
+                    {
+                        "name": op.name + ("_with_jacobians" if jac else ""),
+                        "op": op,
+                        "doc": doc_lines(op),
+                        "shapes": f"Shapes: {ins} -> {outs}.",
+                        "returns": array if len(results) == 1 else f"tuple[{', '.join([array] * len(results))}]",
+                    }
+                )
+        files[f"{OUT_DIR}/{group}.pyi"] = env.get_template("group.pyi.j2").render(group=group, funcs=funcs)
+    return files
+
+
 def results(f, printer, dims=lambda shape: shape):
     """(name, dims, printed flat items) of every output, then every d_<arg>."""
     out = []
@@ -139,13 +185,16 @@ def render(catalog, conventions):
                         "n_outputs": len(op.outputs),
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs, spdx=SPDX)
+        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, spdx=SPDX
+        groups=groups, conventions=conventions, version=version()
     )
     ops = [fs[0].op for fs in catalog.values()]
-    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(fingerprint=fingerprint(functions), ops=ops)
+    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(
+        fingerprint=fingerprint(functions), ops=ops
+    )
     files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _native, _validate, _random
+    files.update(stubs(ops, env))
     return files
 
 
@@ -156,11 +205,12 @@ TARGET = Target(
     out_dir=OUT_DIR,
     scalar="float64",
     covers="full",
-    header_suffixes=(".py",),
+    header_suffixes=(".py", ".pyi"),
     checks=(
         Check("numpy", "python-numpy", {"module": "quatspec", "path": "native"}),
         Check("numpy-pure", "python-numpy", {"module": "quatspec", "path": "pure"}),
     ),
     render=render,
+    signature=signature,
     requires=("numpy",),
 )
