@@ -17,7 +17,7 @@ from .schedule import Branch, Check, Stmt
 def literal(value, scalar="float64") -> str:
     """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
     exact = (
-        Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.Float(value, 40)))
+        Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
     )
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
@@ -165,6 +165,8 @@ class TargetPrinter:
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
 
     def _print_Mul(self, e):
+        if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value
+            return literal(e, self.SCALAR)
         split = quotient(e)
         if split is None:
             return super()._print_Mul(e)

@@ -264,17 +264,22 @@ def _fuse_select_copies(items):
                 e = x.expr if isinstance(x, Stmt) else x.cond
                 for r in sp.sympify(e).free_symbols:
                     reads[r] = reads.get(r, 0) + 1
+            local = {x.sym: x for x in arm if isinstance(x, Stmt) and x.declare}
             keep = []
             for x in arm:
                 if (
                     isinstance(x, Stmt)
                     and not x.declare
                     and isinstance(x.expr, sp.Symbol)
-                    and x.expr in inner
                     and reads.get(x.expr, 0) == 1
                 ):
-                    _rename(inner[x.expr], x.expr, x.sym)
-                    continue
+                    if x.expr in inner:  # from a branch just inside: it assigns s itself
+                        _rename(inner[x.expr], x.expr, x.sym)
+                        continue
+                    if x.expr in local:  # from a local read only here: the local assigns s
+                        target = local[x.expr]
+                        target.sym, target.declare = x.sym, False
+                        continue
                 keep.append(x)
             arm[:] = keep
     return items
@@ -411,8 +416,8 @@ def _number(items, seen, alias, keep):
             continue
         e = sp.sympify(it.expr).xreplace(alias) if alias else it.expr
         it.expr = e
-        if it.declare and e in seen and it.sym not in keep:  # (what outputs read keeps its name)
-            alias[it.sym] = seen[e]
+        if it.declare and it.sym not in keep and (e in seen or e.is_Atom):  # (what outputs read keeps its name)
+            alias[it.sym] = seen.get(e, e)  # a repeat, or a copy of a name or number
             continue
         if it.declare:
             seen[e] = it.sym

@@ -81,6 +81,21 @@ def _atan_coeff(k):
     return sp.Rational(1, 2 * k + 1)
 
 
+def angle(y, x):
+    """atan2(y, x) for y >= 0 (an angle in [0, pi]).  In the ordinary build through atan of
+    a ratio in [-1, 1] on the side of |x| >= y, pi/2 - atan(x/y) on the other: the same
+    angle, where a libm's atan2 costs twice its atan and the ratio and its derivatives stay
+    bounded (the ordinary range has finite inputs)."""
+    if current_build().range == "full":
+        return sp.atan2(y, x)
+    by_x = sp.Abs(x) >= y
+    x_safe = guard(x, sp.And(by_x, sp.Not(sp.Eq(x, 0))), 1)
+    y_safe = guard(y, sp.Not(by_x), 1)
+    near_x = let(sp.atan(y / x_safe))  # in [-pi/4, pi/4]
+    side = where(x >= 0, near_x, sp.pi + near_x, why="x < 0: the angle beyond pi/2")
+    return where(by_x, side, sp.pi / 2 - sp.atan(x / y_safe), why="|x| >= y: atan of y/x")
+
+
 def exp_pure(v):
     """exp of the pure quaternion (0, v): (cos|v|, v sin|v|/|v|); exact as v -> 0."""
     v = let(v)
@@ -140,7 +155,7 @@ def log_vector(v, w):
     v_zero = all_zero(*v)
     zero = sp.And(v_zero, w >= 0)
     v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(v_zero)))
-    closed = along(sp.atan2(s / c, w), v_safe, s)
+    closed = along(angle(s / c, w), v_safe, s)
     return let(
         where(
             small,
@@ -236,7 +251,7 @@ def power_general(q, t):
     zero = all_zero(*v)
     v_safe, s, c = scaled_vector(v, sp.And(sp.Not(small), sp.Not(zero)))
     # v = 0 off the series side: the negative real axis (pi, about x, as log) or w = 0, tiny w
-    theta = let(where(zero, where(w < 0, sp.pi, 0), sp.atan2(s / c, w), why="v = 0: a real q"))
+    theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
     vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
     mag = let(sp.exp(t * log_norm(q)))

@@ -11,6 +11,7 @@ import math
 import sympy as sp
 
 from .core import Q, S, all_zero, dot, guard, let, magnitude, op, pow2_rescale, where
+from .functions import angle
 
 
 def _e_f(q, p):
@@ -78,7 +79,7 @@ def distance_euclidean(q, p):
 def distance_intrinsic(q, p):
     e, f = _e_f(q, p)
     ne, nf = _safe_norm(e), _safe_norm(f)
-    return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne), why="nearer to p than to -p")
+    return where(dot(e, e) <= dot(f, f), 2 * angle(ne, nf), 2 * angle(nf, ne), why="nearer to p than to -p")
 
 
 @op(

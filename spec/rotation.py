@@ -3,6 +3,7 @@
 import sympy as sp
 
 from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, not_nan, op, pow2_rescale, quat, where
+from .functions import angle as atan2_nonneg
 from .functions import exp_pure, log_vector, scaled_vector
 
 
@@ -129,7 +130,7 @@ def to_axis_angle(q):
     # for |u| = 1e-300 with w = 1) would overflow its derivative's (c w)^2
     ca = pow2_rescale([w, *u])
     r = let(ca / c)  # exact: a ratio of powers of two
-    angle = where(vz, 0, 2 * sp.atan2(s * r, ca * sign * w))
+    angle = where(vz, 0, 2 * atan2_nonneg(s * r, ca * sign * w))
     return axis, angle
 
 

@@ -312,12 +312,14 @@ def test_the_library_in_the_wheel_passes_every_vector(wheel, tmp_path):
     """CMake compiles with its own flags (Release: -O3, -ffp-contract=off; the installed C
     package is linked from the same objects): the wheel's library passes the whole vector
     set through the C ABI, values and Jacobians, as build/c/libquatspec.so does."""
-    from conformance.adapters import c_adapter
-    from conformance.runner import check_all
+    from conformance.adapters import CLibrary
+    from conformance.runner import check_op
+    from conformance.vector_io import op_names
 
     lib = tmp_path / "libquatspec.so"
     lib.write_bytes(zipfile.ZipFile(wheel).read("quatspec/libquatspec.so"))
-    results = check_all(c_adapter(lib))
+    impl = CLibrary(lib)
+    results = [check_op(impl, name) for name in op_names()]
     assert len(results) >= 40 and sum(r.total for r in results) > 9000
     failed = [(r.op, r.failures[:1]) for r in results if not r.ok]
     assert not failed, failed

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "e67476ac7e404339";
+    return "e542b63c8e30bc77";
 }
 
 /* spec entry: pure (value), batched */

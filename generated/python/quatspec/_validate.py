@@ -99,7 +99,9 @@ def blocked(kernel, batch, args, native=None, outs=None, fallback=None):
         got, ok = kernel((m,), *part)
         if fallback is not None and ok is not True and not np.all(ok):
             bad = ~np.broadcast_to(ok, (m,))
-            redo, _ = fallback((int(np.count_nonzero(bad)),), *(np.broadcast_to(a, (m,) + a.shape[1:])[bad] for a in part))
+            redo, _ = fallback(
+                (int(np.count_nonzero(bad)),), *(np.broadcast_to(a, (m,) + a.shape[1:])[bad] for a in part)
+            )
             for r, x in zip(got, redo):
                 r[bad] = x
         if res is None:

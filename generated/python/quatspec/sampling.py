@@ -49,7 +49,7 @@ def random_uniform(r1, r2, r3):
 def _random_uniform(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         t0 = np.sqrt(1.0 - r1)
-        t1 = 2.0*3.141592653589793
+        t1 = 6.283185307179586
         t2 = t1*r2
         t3 = np.sqrt(r1)
         t4 = t1*r3
@@ -91,7 +91,7 @@ def random_uniform_with_jacobians(r1, r2, r3):
 def _random_uniform_with_jacobians(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         t0 = np.sqrt(1.0 - r1)
-        t1 = 2.0*3.141592653589793
+        t1 = 6.283185307179586
         t2 = t1*r2
         t3 = np.sqrt(r1)
         t4 = t1*r3

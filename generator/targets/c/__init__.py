@@ -120,7 +120,12 @@ class _Body:
             if isinstance(it, Check):
                 checks.append(it.cond)
                 if k + 1 == len(items) or not isinstance(items[k + 1], Check):
-                    cond = " && ".join(self.expr(c) for c in checks)
+                    parts = []
+                    for c in checks:  # each condition once (the assumptions of several helpers repeat)
+                        for p in c.args if isinstance(c, sp.And) else (c,):
+                            if p not in parts:
+                                parts.append(p)
+                    cond = " && ".join(self.expr(c) for c in parts)
                     # outside the range the ordinary program is written for: the full one
                     self.lines.append(f"{ind}if (!({cond})) {{")
                     self.lines.append(f"{ind}    {self.fallback_call};")

@@ -29,7 +29,7 @@ def random_uniform(r1, r2, r3):
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("random_uniform", (r1, r2, r3,))
     t0 = ca.sqrt(1.0 - r1)
-    t1 = 2.0*3.141592653589793
+    t1 = 6.283185307179586
     t2 = t1*r2
     t3 = ca.sqrt(r1)
     t4 = t1*r3
@@ -54,7 +54,7 @@ def random_uniform_with_jacobians(r1, r2, r3):
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("random_uniform_with_jacobians", (r1, r2, r3,))
     t0 = ca.sqrt(1.0 - r1)
-    t1 = 2.0*3.141592653589793
+    t1 = 6.283185307179586
     t2 = t1*r2
     t3 = ca.sqrt(r1)
     t4 = t1*r3
