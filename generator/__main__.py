@@ -1,9 +1,27 @@
-"""`python -m generator`: regenerate every target from the spec.
+"""`python -m generator`: regenerate every target from the spec, or make a standalone package.
 
-python -m generator              write generated/ and docs/reference/ (what `make generate` runs)
-python -m generator --check      regenerate into memory; exit 1 with a diff if either is stale
-python -m generator --out DIR    write the code somewhere else (the reference pages go to
-                                 DIR/../docs/reference unless --docs says where)
+quatspec's own catalog:
+  python -m generator              write generated/ and docs/reference/ (what `make generate` runs)
+  python -m generator --check      regenerate into memory; exit 1 with a diff if either is stale
+  python -m generator --out DIR    write the code somewhere else (the reference pages go to
+                                   DIR/../docs/reference unless --docs says where)
+
+A standalone package (docs/your-own-functions.md): your own entries, or a subset of quatspec's
+  python -m generator --spec my_residuals.py --prefix my_ --target c --target numpy
+                      --target casadi --out DIR
+      DIR/c/<name>.{h,c} (C99, libm only: <prefix><entry>, <prefix><entry>_with_jacobians),
+      DIR/python/<name>/ (NumPy) and DIR/python/<name>/casadi/ (CasADi); <name> is the
+      spec file's stem (or --name).  Every target when no --target is given.
+  python -m generator --op rotate --op multiply --prefix fw_ --target c --out DIR
+      quatspec's own entries, the same way (package name "quatspec" unless --name); with
+      --spec, --op picks entries of the file, or of quatspec's catalog where the file has none.
+  --scalar double|float  the C functions' type (float: once the float32 C target exists)
+  --check                exit 1 with a diff if DIR is not what would be written
+
+Every entry is validated and lowered once per version of its source: the results are cached
+under build/cache/generator/ (--cache DIR, $QUATSPEC_GENERATOR_CACHE; --no-cache or "off"
+disables it).  Exit status: 0 done (or current), 1 stale (--check), 2 a malformed entry or
+a usage error (one line on stderr naming the entry and its file).
 """
 
 from __future__ import annotations
@@ -17,78 +35,152 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def build_all(log=print):
+def build_all(log=print, cache=None):
     """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
     from spec.core import FLOAT64
 
+    from .cache import Cache, run_key
+    from .catalog import lower_catalog
     from .install import install_files
-    from .lower import lower_entry
     from .reference_docs import reference_pages
     from .target import discover, targets_json, targets_mk
-    from .validate import validate
 
+    cache = cache or Cache(None)
     t0 = time.perf_counter()
     targets = discover()
     names = ", ".join(t.name for t in targets)
     ops = list(spec.OPS.values())
-    catalog = {}
-    for i, op in enumerate(ops, 1):
-        t = time.perf_counter()
-        validate(op)
-        catalog[op.name] = lower_entry(op, FLOAT64)
-        counts = "/".join(str(f.count_ops()) for f in catalog[op.name])
-        log(
-            f"  [{i:2d}/{len(ops)}] {op.name:24s} derived + lowered {time.perf_counter() - t:5.2f} s,"
-            f" {counts:>13s} ops (value/with Jacobians/full range) -> {names}"
-        )
-    files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
-    files.update(install_files(targets))
-    for k, target in enumerate(targets, 1):
-        t = time.perf_counter()
-        rendered = target.render(catalog, spec.CONVENTIONS)
-        files.update(rendered)
-        log(
-            f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
-            f" {time.perf_counter() - t:5.2f} s"
-        )
-    docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
+
+    def compute():
+        catalog = lower_catalog(ops, FLOAT64, cache, log, f" -> {names}")
+        files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
+        files.update(install_files(targets))
+        for k, target in enumerate(targets, 1):
+            t = time.perf_counter()
+            rendered = target.render(catalog, spec.CONVENTIONS)
+            files.update(rendered)
+            log(
+                f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
+                f" {time.perf_counter() - t:5.2f} s"
+            )
+        docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
+        return {"files": files, "docs": docs}
+
+    if cache.directory is None:
+        result = compute()
+    else:
+        key = run_key([cache.key(op, FLOAT64) for op in ops], repr(spec.CONVENTIONS), repr(spec.GROUPS))
+        before = len(cache.misses) + len(cache.hits)
+        result = cache.outputs("quatspec", key, compute)
+        if len(cache.misses) + len(cache.hits) == before:
+            log("  nothing changed since the last run (spec/, generator/, version): the cached output")
+    files, docs = result["files"], result["docs"]
     log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
     return files, docs
 
 
-def main(argv=None) -> int:
+def _parser():
     ap = argparse.ArgumentParser(
         prog="python -m generator", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--out", type=Path, default=ROOT / "generated")
-    ap.add_argument("--docs", type=Path, default=None, help="where the reference pages go")
+    ap.add_argument(
+        "--out", type=Path, default=None, help="where to write (default generated/; required with --spec/--op)"
+    )
+    ap.add_argument("--docs", type=Path, default=None, help="where the reference pages go (quatspec's catalog)")
     ap.add_argument("--check", action="store_true", help="fail with a diff if OUT is stale")
     ap.add_argument("--quiet", action="store_true")
-    args = ap.parse_args(argv)
+    ap.add_argument("--spec", type=Path, help="a spec module of your own entries (spec.user)")
+    ap.add_argument("--op", action="append", help="only this entry (repeatable)")
+    ap.add_argument("--name", help="the package name (default: the --spec file's stem, or quatspec)")
+    ap.add_argument("--prefix", help="the C functions' prefix (default: <name>_, or qs_ for quatspec)")
+    ap.add_argument("--target", action="append", help="c, numpy or casadi (repeatable; default: every one)")
+    ap.add_argument("--scalar", default="double", help="the C functions' type: double (default) or float")
+    ap.add_argument("--cache", type=Path, help="the cache folder (default build/cache/generator)")
+    ap.add_argument("--no-cache", action="store_true", help="derive and lower every entry afresh")
+    return ap
+
+
+def _package(args, cache, log):
+    """{path under OUT: text} of the standalone package the arguments ask for."""
+    import spec.user
+
+    from .package import Request, UsageError, build, command_of, select
+    from .target import discover
+
+    module = spec.user.load(args.spec) if args.spec else None
+    ops = select(module, args.op)
+    name = args.name or (module.name if module is not None else "quatspec")
+    prefix = args.prefix if args.prefix is not None else ("qs_" if name == "quatspec" else f"{name}_")
+    targets = discover()
+    chosen = tuple(dict.fromkeys(args.target or [t.name for t in targets if t.package is not None]))
+    if args.out is None:
+        raise UsageError("--out DIR is required with --spec or --op (the package is written there)")
+    label = module.label if module is not None else None
+    picks_quatspec = any(op.origin is None for op in ops)
+    source = " and ".join(s for s in (label, "spec/" if picks_quatspec else None) if s)
+    req = Request(
+        ops=tuple(ops),
+        name=name,
+        prefix=prefix,
+        targets=chosen,
+        scalar=args.scalar,
+        source=source,
+        command=command_of(label, args.op, prefix, chosen, args.scalar),
+        module=module,
+    )
+    t0 = time.perf_counter()
+    files = build(req, targets, cache, log)
+    log(f"generated {len(files)} files of package {name} ({len(ops)} entries) in {time.perf_counter() - t0:.1f} s")
+    return files
+
+
+def _stale(outputs) -> list:
+    stale = []
+    for out, texts, label in outputs:
+        for rel, text in sorted(texts.items()):
+            path = out / rel
+            old = path.read_text() if path.exists() else ""
+            if old != text:
+                stale.append(label + rel)
+                a, b = f"a/{label}{rel}", f"b/{label}{rel}"
+                sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), text.splitlines(True), a, b, n=2))
+    return stale
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
     from spec import SpecError
 
+    from .cache import Cache, directory_from
+    from .package import UsageError
+
+    log = (lambda *_: None) if args.quiet else print
+    cache = Cache(directory_from(args.cache, args.no_cache))
+    standalone = args.spec is not None or args.op is not None
     try:
-        files, docs = build_all(log=(lambda *_: None) if args.quiet else print)
-    except SpecError as exc:
+        if standalone:
+            outputs = [(args.out, _package(args, cache, log), "")]
+        else:
+            for option in ("name", "prefix", "target"):
+                if getattr(args, option) is not None:
+                    raise UsageError(f"--{option} makes a standalone package: give --spec FILE or --op NAME too")
+            if args.scalar != "double":
+                raise UsageError("--scalar is for a standalone package (--spec or --op)")
+            out = args.out or ROOT / "generated"
+            files, docs = build_all(log=log, cache=cache)
+            docs_dir = args.docs or out.resolve().parent / "docs" / "reference"
+            outputs = [(out, files, "generated/"), (docs_dir, docs, "docs/reference/")]
+    except (SpecError, UsageError) as exc:
         print(f"generator: {exc}", file=sys.stderr)
         return 2
-    docs_dir = args.docs or args.out.resolve().parent / "docs" / "reference"
-    outputs = [(args.out, files, "generated/"), (docs_dir, docs, "docs/reference/")]
     if args.check:
-        stale = []
-        for out, texts, label in outputs:
-            for rel, text in sorted(texts.items()):
-                path = out / rel
-                old = path.read_text() if path.exists() else ""
-                if old != text:
-                    stale.append(label + rel)
-                    a, b = f"a/{label}{rel}", f"b/{label}{rel}"
-                    sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), text.splitlines(True), a, b, n=2))
+        stale = _stale(outputs)
         if stale:
-            print(f"\nstale: {len(stale)} file(s) ({', '.join(stale[:5])}...): run `make generate`", file=sys.stderr)
+            fix = "run `make generate`" if not standalone else "run the command again without --check"
+            print(f"\nstale: {len(stale)} file(s) ({', '.join(stale[:5])}...): {fix}", file=sys.stderr)
             return 1
-        print("generated/ and docs/reference/ are current")
+        print("generated/ and docs/reference/ are current" if not standalone else f"{args.out} is current")
         return 0
     for out, texts, _ in outputs:
         for rel, text in texts.items():

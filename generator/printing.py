@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import hashlib
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
@@ -16,9 +17,7 @@ from .schedule import Branch, Check, Stmt
 
 def literal(value, scalar="float64") -> str:
     """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
-    exact = (
-        Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
-    )
+    exact = Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
     text = repr(f) if scalar == "float64" else _float32_text(f)
@@ -82,12 +81,15 @@ def quotient(e: sp.Mul):
 
 def doc_lines(op):
     """The text every target puts in front of an operation (same words everywhere)."""
-    eq = f"seed eq. {op.eq}" if op.eq else "beyond the seed"
     ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
     outs = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.outputs)
+    if op.origin is None:  # quatspec's own entry
+        where = f"spec/{op.group}.py), " + (f"seed eq. {op.eq}" if op.eq else "beyond the seed")
+    else:  # a user's (its file by name only: the text does not depend on where it lies)
+        where = Path(op.origin).name + ")" + (f", seed eq. {op.eq}" if op.eq else "")
     return [
         op.doc,
-        f"Spec entry `{op.name}` (spec/{op.group}.py), {eq}; inputs {ins} -> outputs {outs}.",
+        f"Spec entry `{op.name}` ({where}; inputs {ins} -> outputs {outs}.",
         f"Singular points: {op.singular}.",
         f"Tolerance: {op.tolerance_eps:g} eps normwise against the spec at 60 digits.",
     ]

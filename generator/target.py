@@ -33,6 +33,30 @@ RANGES = ("full", "ordinary")
 
 
 @dataclass(frozen=True)
+class Package:
+    """What a target renders a catalog as: quatspec's own package (:data:`QUATSPEC`), or a
+    standalone one made from a user's spec module or a subset of the catalog (``python -m
+    generator --spec FILE`` / ``--op NAME``, generator/package.py).  The texts are what the
+    generated files say about themselves."""
+
+    name: str = "quatspec"  # the Python package, and the C header's stem
+    title: str = "unit quaternions for SO(3), generated from one symbolic spec"
+    source: str = "spec/"  # what the files are generated from
+    group_source: str = "spec/{group}.py"  # ... per group (module)
+    sources: tuple = ()  # (group, source) for groups that are not quatspec's (a user's module)
+    regenerate: str = "Regenerate with `make generate` after editing the spec."
+    prefix: str = "qs_"  # of the C functions (and of the NumPy package's batch kernels)
+    native: bool = True  # the NumPy package looks for its compiled C batch library
+    own: bool = True  # quatspec's own package (its test suite's claims apply)
+
+    def source_of(self, group: str) -> str:
+        return dict(self.sources).get(group) or self.group_source.format(group=group)
+
+
+QUATSPEC = Package()
+
+
+@dataclass(frozen=True)
 class Check:
     """One way of checking the target against the vectors (one conformance column)."""
 
@@ -66,11 +90,17 @@ class Target:
     requires: tuple = ()  # Python distributions (or "cc") needed to build/use it
     # (op, jac) -> how a user calls the op in this target, for docs/reference/ (optional)
     signature: Callable | None = field(default=None, repr=False, compare=False)
+    # (catalogs, conventions, Package, scalar) -> {path under DIR: text}: the target's part
+    # of a standalone package (python -m generator --spec/--op, generator/package.py);
+    # ``catalogs`` maps a spec.core.Format to the catalog lowered for it, ``scalar`` is
+    # "double" or "float" (C); None: the target makes no standalone packages
+    package: Callable | None = field(default=None, repr=False, compare=False)
 
     def describe(self) -> dict:
         d = asdict(self)
         d.pop("render")
         d.pop("signature")
+        d.pop("package")
         return d
 
 

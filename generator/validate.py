@@ -89,8 +89,10 @@ def edge_inputs(op):
                 values[a.name] = vecs[(k + i) % len(vecs)]
             elif a.shape == (3, 3):
                 values[a.name] = _matrix(quats[k])
-            else:
+            elif a.shape == ():
                 values[a.name] = np.float64(0.25)
+            else:  # other shapes (a user's entry): ordinary values, zero in one set
+                values[a.name] = np.full(a.shape, 0.0 if k == 0 else 0.25 + 0.1 * k)
         sets.append(values)
     # and q0 = q1 for every pair of quaternion inputs (zero differences)
     quat_args = [a.name for a in op.inputs if a.shape == (4,)]
@@ -117,7 +119,7 @@ class _Evaluator:
 
     def fail(self, e, val):
         raise SpecError(
-            self.op.name,
+            self.op,
             f"{self.context}: {sp.sstr(e)[:120]} is {val} at ordinary inputs "
             f"({self.where}); feed the side of where() that is not taken a safe argument (guard)",
         )
@@ -171,7 +173,7 @@ class _Evaluator:
         if isinstance(e, sp.core.relational.Relational):
             a, b = self.value(e.lhs), self.value(e.rhs)
             return bool({"<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b, "==": a == b, "!=": a != b}[e.rel_op])
-        raise SpecError(self.op.name, f"{self.context}: uses {e.func.__name__}, which no target can print")
+        raise SpecError(self.op, f"{self.context}: uses {e.func.__name__}, which no target can print")
 
 
 def _vocabulary(op, prog):
@@ -181,14 +183,14 @@ def _vocabulary(op, prog):
         for f in sp.sympify(e).atoms(sp.Function):
             if f.func not in KNOWN_FUNCTIONS:
                 raise SpecError(
-                    op.name,
+                    op,
                     f"uses {f.func.__name__}, which no target can print "
                     f"(known: {', '.join(sorted(k.__name__ for k in KNOWN_FUNCTIONS))})",
                 )
         unknown = sp.sympify(e).free_symbols - known
         if unknown:
             raise SpecError(
-                op.name,
+                op,
                 f"refers to {', '.join(sorted(map(str, unknown)))}, which is neither an input nor a named intermediate",
             )
 

@@ -8,7 +8,30 @@ knows about any target language; ``generator/`` reads it, never the other way ro
 # registration order is the catalog order: the import order below is deliberate
 from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
 from . import attitude_error  # noqa: F401  (registers; last, so the catalog order of earlier groups stays)
-from .core import REGISTRY, Arg, Op, SpecError
+from .core import (
+    M,
+    Q,
+    REGISTRY,
+    S,
+    V,
+    Arg,
+    Norm,
+    Op,
+    SpecError,
+    all_zero,
+    conj,
+    cross,
+    dot,
+    guard,
+    hamilton,
+    im,
+    let,
+    magnitude,
+    op,
+    quat,
+    vec3,
+    where,
+)
 
 OPS = REGISTRY
 
@@ -37,4 +60,30 @@ CONVENTIONS = {
     "slerp": "literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0",
 }
 
-__all__ = ["OPS", "GROUPS", "CONVENTIONS", "Arg", "Op", "SpecError"]
+# with the vocabulary of a user's spec module (spec.user): `from spec import op, Q, V, S, where, guard`
+__all__ = [
+    "OPS",
+    "GROUPS",
+    "CONVENTIONS",
+    "Arg",
+    "Op",
+    "SpecError",
+    "op",
+    "Q",
+    "V",
+    "S",
+    "M",
+    "where",
+    "guard",
+    "let",
+    "magnitude",
+    "Norm",
+    "all_zero",
+    "dot",
+    "cross",
+    "hamilton",
+    "conj",
+    "im",
+    "quat",
+    "vec3",
+]

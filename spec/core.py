@@ -264,7 +264,17 @@ class Op:
     finite_domain: dict | None = None
     derivative_overflow: dict | None = None
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
+    # a user's spec module (spec.user): the file and line of the entry; None for quatspec's own
+    origin: str | None = None
+    line: int | None = None
     _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def where(self) -> str | None:
+        """ "file:line" of a user's entry (what its errors start with), None for quatspec's own."""
+        if self.origin is None:
+            return None
+        return f"{self.origin}:{self.line}" if self.line else self.origin
 
     # ---- symbols -------------------------------------------------------------
     def symbols(self):
@@ -294,19 +304,23 @@ class Op:
             _ACTIVE.append(builder)
             try:
                 res = self.build(*self.symbols())
+            except SpecError:
+                raise
+            except Exception as exc:
+                if self.origin is None:  # quatspec's own entries: the plain traceback
+                    raise
+                raise SpecError(self, f"building it failed: {_user_frame(exc, self.origin)}") from exc
             finally:
                 _ACTIVE.pop()
             if not isinstance(res, tuple):
                 res = (res,)
             if len(res) != len(self.outputs):
-                raise SpecError(self.name, f"build returned {len(res)} outputs, declared {len(self.outputs)}")
+                raise SpecError(self, f"build returned {len(res)} outputs, declared {len(self.outputs)}")
             flat = []
             for arg, r in zip(self.outputs, res):
                 items = list(r) if isinstance(r, sp.MatrixBase) else [sp.sympify(r)]
                 if len(items) != arg.size:
-                    raise SpecError(
-                        self.name, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}"
-                    )
+                    raise SpecError(self, f"output {arg.name!r} has {len(items)} entries, declared shape {arg.shape}")
                 flat.extend(items)
             if builder.assumptions:
                 # an ordinary program is only ever trusted on finite inputs in range: an inf or
@@ -335,6 +349,94 @@ class Op:
         if key not in self._cache:
             self._cache[key] = _differentiate(self.program(build))
         return self._cache[key]
+
+    # ---- composition -----------------------------------------------------------
+    def __call__(self, *args, **kwargs):
+        """The entry's outputs at ``args`` (SymPy expressions, Matrices or lists of the
+        declared shapes), built into the entry being built: its lets, guards, where()
+        branches and range assumptions become the caller's, for the caller's build (format
+        and range), so a composite is as exact as its parts.  One output is returned as
+        is (a scalar expression or a Matrix), several as a tuple.  ``spec.catalog`` offers
+        every quatspec entry this way."""
+        values = self._bind(args, kwargs)
+        builder = _ACTIVE[-1] if _ACTIVE else None
+        before = len(builder.assumptions) if builder else 0
+        res = self.build(*values)
+        if builder is not None and len(builder.assumptions) > before:
+            # as in program(): the entry's ordinary program holds only for finite arguments
+            # in range, here the caller's intermediate values
+            fmt = builder.build.fmt
+            builder.assumptions[before:before] = [c for c in _inputs_in_range(values, fmt) if c is not sp.true]
+        res = res if isinstance(res, tuple) else (res,)
+        if len(res) != len(self.outputs):
+            raise SpecError(self, f"build returned {len(res)} outputs, declared {len(self.outputs)}")
+        out = tuple(_shaped(f"{self.name}: output {a.name!r}", a, r) for a, r in zip(self.outputs, res))
+        return out[0] if len(out) == 1 else out
+
+    def _bind(self, args, kwargs) -> list:
+        names = [a.name for a in self.inputs]
+        call = f"{self.name}({', '.join(names)})"
+        if len(args) > len(names):
+            raise TypeError(f"{call}: takes {len(names)} arguments, got {len(args)}")
+        given = dict(zip(names, args))
+        for k, v in kwargs.items():
+            if k not in names:
+                raise TypeError(f"{call}: no argument {k!r}")
+            if k in given:
+                raise TypeError(f"{call}: argument {k!r} given twice")
+            given[k] = v
+        missing = [n for n in names if n not in given]
+        if missing:
+            raise TypeError(f"{call}: missing argument(s) {', '.join(map(repr, missing))}")
+        return [_shaped(f"{call}: argument {a.name!r}", a, given[a.name]) for a in self.inputs]
+
+
+def _describe_shape(shape) -> str:
+    if shape == ():
+        return "a scalar"
+    if len(shape) == 1:
+        return f"a {shape[0]}-vector"
+    return f"a {'x'.join(map(str, shape))} matrix"
+
+
+def _shaped(what, arg: Arg, value):
+    """``value`` as the SymPy form an entry's build takes for ``arg``: an expression for a
+    scalar, an n x 1 Matrix for an (n,) vector (a 1 x n row or a flat list is accepted),
+    an r x c Matrix for a matrix (nested lists accepted); else TypeError naming ``what``."""
+    try:
+        if arg.shape == ():
+            if isinstance(value, (sp.MatrixBase, list, tuple)):
+                raise TypeError
+            return sp.sympify(value, strict=True)
+        m = sp.Matrix(value)
+    except (TypeError, ValueError, sp.SympifyError):
+        raise TypeError(f"{what} must be {_describe_shape(arg.shape)}, got {type(value).__name__}") from None
+    rows = arg.shape[0]
+    cols = arg.shape[1] if len(arg.shape) == 2 else 1
+    if len(arg.shape) == 1 and m.shape == (1, rows):
+        m = m.T
+    if m.shape != (rows, cols):
+        raise TypeError(f"{what} must be {_describe_shape(arg.shape)}, got a {m.rows}x{m.cols} Matrix")
+    return m
+
+
+def line_in(exc: BaseException, filename: str) -> int | None:
+    """The last line of file ``filename`` in the traceback of ``exc`` (None if it is not there)."""
+    line = None
+    tb = exc.__traceback__
+    while tb is not None:
+        if tb.tb_frame.f_code.co_filename == filename:
+            line = tb.tb_lineno
+        tb = tb.tb_next
+    return line
+
+
+def _user_frame(exc: BaseException, origin: str) -> str:
+    """``exc`` as one line, with the line of the user's file it was raised from."""
+    line = line_in(exc, origin)
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    at = f" (line {line})" if line else ""
+    return f"{type(exc).__name__}: {text}{at}"
 
 
 @dataclass
@@ -445,13 +547,44 @@ def _differentiate(prog: Program) -> JacobianProgram:
 
 
 class SpecError(ValueError):
-    """A malformed spec entry; the message names the entry."""
+    """A malformed spec entry; the message names the entry (``op``: its name, or the
+    :class:`Op`) and, for an entry of a user's spec module, its file and line first."""
 
     def __init__(self, op, what):
-        super().__init__(f"spec entry {op!r}: {what}")
+        name = op.name if isinstance(op, Op) else op
+        where = op.where if isinstance(op, Op) else None
+        super().__init__(f"{where + ': ' if where else ''}spec entry {name!r}: {what}")
 
 
+# quatspec's own entries (spec.OPS), in catalog order.  A user's spec module never adds to
+# it: its entries go to a registry of their own (see _registry_for), so that they reach
+# neither quatspec's generated output nor its vectors.
 REGISTRY: dict[str, Op] = {}
+# the registries of user spec modules by module name (entries of a module imported as a
+# plain Python module); spec.user.load() collects a module's entries through _LOADING
+USER_REGISTRIES: dict[str, dict[str, Op]] = {}
+_LOADING: list = []  # (group, origin file, registry) of the user modules being loaded
+
+
+def is_own_module(module_name: str) -> bool:
+    """True for the modules of quatspec's spec package (whose entries are spec.OPS)."""
+    return module_name == __package__ or module_name.startswith(__package__ + ".")
+
+
+def _registry_for(fn):
+    """(registry, group, origin file) for an entry defined by function ``fn``."""
+    if is_own_module(fn.__module__):
+        return REGISTRY, fn.__module__.rsplit(".", 1)[-1], None
+    origin = fn.__code__.co_filename
+    if _LOADING and _LOADING[-1][1] == origin:
+        group, _, registry = _LOADING[-1]
+        return registry, group, origin
+    group = fn.__module__.rsplit(".", 1)[-1]
+    return USER_REGISTRIES.setdefault(fn.__module__, {}), group, origin
+
+
+_REQUIRED = object()  # eq and singular: required of quatspec's own entries, optional for users'
+UNSTATED = "not stated"  # the singular behaviour of a user entry that does not state it
 
 
 FINITE_DOMAIN_KEYS = ("values", "jacobians")
@@ -460,12 +593,12 @@ DERIVATIVE_SCOPES = ("ad", "second")
 
 def op(
     *,
-    doc,
-    eq,
+    doc=None,
+    eq=_REQUIRED,
     inputs,
     outputs,
     tol,
-    singular,
+    singular=_REQUIRED,
     error_scale=None,
     conditioning=None,
     near_singular=None,
@@ -481,6 +614,9 @@ def op(
     ``eq``: the seed equation number (or None for entries beyond the seed).
     ``inputs``/``outputs``: ``{"name": shape}`` in order.  ``tol``: tolerance in eps.
     ``singular``: how the entry behaves at its singular points.
+    ``eq`` and ``singular`` are required of quatspec's own entries (spec/) and optional for
+    the entries of a user's spec module (spec.user), which register in a registry of their
+    own, never in spec.OPS.
     ``error_scale``: optional function of the input symbols giving the scale that errors
     are measured against (default: the largest output component).
     ``name``: the entry's name when the function's own name would shadow a helper.
@@ -516,15 +652,16 @@ def op(
     """
 
     def deco(fn):
-        group = fn.__module__.rsplit(".", 1)[-1]
+        registry, group, origin = _registry_for(fn)
+        own = registry is REGISTRY
         entry = Op(
             name=name or fn.__name__,
             doc=doc,
-            eq=eq,
+            eq=None if eq is _REQUIRED else eq,
             inputs=tuple(Arg(n, tuple(s)) for n, s in inputs.items()),
             outputs=tuple(Arg(n, tuple(s)) for n, s in outputs.items()),
             tolerance_eps=tol,
-            singular=singular,
+            singular=UNSTATED if singular is _REQUIRED and not own else singular,
             build=fn,
             group=group,
             error_scale=error_scale,
@@ -534,21 +671,28 @@ def op(
             finite_domain=finite_domain,
             derivative_overflow=derivative_overflow,
             formula=formula,
+            origin=origin,
+            line=fn.__code__.co_firstlineno if origin else None,
         )
-        for what, text in (("doc", doc), ("singular", singular)):
-            if not text or "\n" in text.strip():
-                raise SpecError(entry.name, f"{what} must be one non-empty line")
+        if own:
+            for what, given in (("eq", eq), ("singular", singular)):
+                if given is _REQUIRED:
+                    raise SpecError(entry, f"{what}= is required of quatspec's own entries")
+        for what, text in (("doc", doc), ("singular", entry.singular)):
+            if not isinstance(text, str) or not text.strip() or "\n" in text.strip():
+                raise SpecError(entry, f"{what} must be one non-empty line")
         names = {a.name for a in entry.inputs}
+        for arg in entry.inputs + entry.outputs:
+            if not arg.name.isidentifier() or not all(isinstance(d, int) and d > 0 for d in arg.shape):
+                raise SpecError(entry, f"argument {arg.name!r}: a name and a shape of positive sizes, got {arg.shape}")
         for key, args in (finite_domain or {}).items():
             if key not in FINITE_DOMAIN_KEYS or not set(args) <= names:
-                raise SpecError(
-                    entry.name, f"finite_domain[{key!r}] = {args!r}: keys {FINITE_DOMAIN_KEYS}, input names"
-                )
+                raise SpecError(entry, f"finite_domain[{key!r}] = {args!r}: keys {FINITE_DOMAIN_KEYS}, input names")
         if not set(derivative_overflow or {}) <= set(DERIVATIVE_SCOPES):
-            raise SpecError(entry.name, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
-        if entry.name in REGISTRY:
-            raise SpecError(entry.name, "defined twice")
-        REGISTRY[entry.name] = entry
+            raise SpecError(entry, f"derivative_overflow scopes must be among {DERIVATIVE_SCOPES}")
+        if entry.name in registry:
+            raise SpecError(entry, "defined twice")
+        registry[entry.name] = entry
         return fn
 
     return deco

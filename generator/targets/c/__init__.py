@@ -7,7 +7,7 @@ checks as an early call of the entry's full-range fallback, optional Jacobians b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import sympy as sp
@@ -16,7 +16,7 @@ from sympy.printing.c import C99CodePrinter
 from ...ir import Function
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
 from ...schedule import Branch, Check, Stmt
-from ...target import CBuild, Target
+from ...target import QUATSPEC, CBuild, Package, Target
 from ...target import Check as TargetCheck
 
 NAME = "c"
@@ -278,7 +278,7 @@ def _batch(f: Function, flavour: CFlavour):
     return (f"void {c_name(f, flavour)}_batch({', '.join(parts)})", f"{c_name(f, flavour)}({', '.join(args)})")
 
 
-def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
+def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, package: Package = QUATSPEC):
     env = template_env(Path(__file__).parent)
     funcs, internal = [], []
     functions = [f for fs in catalog.values() for f in fs]
@@ -306,6 +306,8 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
         "conventions": conventions,
         "prefix": flavour.prefix,
         "header": flavour.header,
+        "guard": f"{flavour.header.upper()}_H",
+        "package": package,
         "ctype": flavour.ctype,
         "scalar_bits": 64 if flavour.scalar == "float64" else 32,
         "fingerprint": fingerprint(functions),
@@ -332,6 +334,26 @@ def render(catalog, conventions):
     return render_flavour(catalog, conventions, DOUBLE, OUT_DIR)
 
 
+def flavours() -> dict:
+    """Every C flavour this target defines, by C scalar type ("double", "float")."""
+    return {v.ctype: v for v in globals().values() if isinstance(v, CFlavour)}
+
+
+def scalar_format(ctype: str):
+    """The spec format a flavour's functions are lowered for."""
+    from spec.core import FLOAT32, FLOAT64
+
+    return {"double": FLOAT64, "float": FLOAT32}[ctype]
+
+
+def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:
+    """``c/<name>.h`` and ``c/<name>.c`` of a standalone package: the flavour of ``scalar``
+    with the package's prefix and name (no batch or dispatch files)."""
+    flavour = replace(flavours()[scalar], prefix=package.prefix, header=package.name)
+    files = render_flavour(catalogs[scalar_format(scalar)], conventions, flavour, "c", package)
+    return {k: files[k] for k in (f"c/{package.name}.h", f"c/{package.name}.c")}
+
+
 TARGET = Target(
     name=NAME,
     title="C99, double",
@@ -348,6 +370,7 @@ TARGET = Target(
     ),
     render=render,
     signature=lambda op, jac: declarations(op, jac, DOUBLE),
+    package=render_package,
     c_build=CBuild(
         sources=(f"generated/{OUT_DIR}/quatspec.c", f"generated/{OUT_DIR}/quatspec_batch.c"),
         headers=(f"generated/{OUT_DIR}/quatspec.h", f"generated/{OUT_DIR}/quatspec_batch.h"),

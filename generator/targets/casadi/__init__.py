@@ -20,7 +20,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
-from ...target import Check, Target
+from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
 OUT_DIR = "python/quatspec/casadi"
@@ -130,7 +130,9 @@ def signature(op, jac: bool) -> str:
     )
 
 
-def render(catalog, conventions):
+def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
+    """The subpackage's files under ``out_dir``: quatspec's own (the defaults), or that of a
+    standalone package named ``package.name`` (generator/package.py)."""
     from ..numpy import kernel_lines, results
 
     env = template_env(Path(__file__).parent)
@@ -154,7 +156,9 @@ def render(catalog, conventions):
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
+        files[f"{out_dir}/{group}.py"] = env.get_template("group.py.j2").render(
+            group=group, funcs=funcs, package=package
+        )
     signatures = {
         op.name: {
             "inputs": [(a.name, _dims(a.shape)) for a in op.inputs],
@@ -163,11 +167,18 @@ def render(catalog, conventions):
         }
         for op in (fs[0].op for fs in catalog.values())
     }
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, signatures=signatures
+    files[f"{out_dir}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, signatures=signatures, package=package
     )
-    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _support
+    files.update(runtime_files(Path(__file__).parent, out_dir))  # _support
     return files
+
+
+def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:
+    """``python/<name>/casadi/``: the CasADi subpackage of a standalone package (float64)."""
+    from spec.core import FLOAT64
+
+    return render(catalogs[FLOAT64], conventions, package, f"python/{package.name}/casadi")
 
 
 TARGET = Target(
@@ -184,5 +195,6 @@ TARGET = Target(
     ),
     render=render,
     signature=signature,
+    package=render_package,
     requires=("casadi",),
 )

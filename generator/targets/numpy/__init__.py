@@ -22,7 +22,7 @@ from ...printing import (
     template_env,
 )
 from ...project import version
-from ...target import Check, Target
+from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "numpy"
 OUT_DIR = "python/quatspec"
@@ -125,10 +125,10 @@ def signature(op, jac: bool) -> str:
     return f"quatspec.{name}({ins}) -> {outs if len(results) == 1 else f'({outs})'}"
 
 
-def stubs(ops, env) -> dict:
+def stubs(ops, env, package: Package = QUATSPEC, out_dir: str = OUT_DIR) -> dict:
     """``<group>.pyi`` for every group, and ``py.typed``: each function's signature and
     result shapes, so editors and type checkers see them (the .py files are untyped)."""
-    files = {f"{OUT_DIR}/py.typed": ""}
+    files = {f"{out_dir}/py.typed": ""}
     array = "NDArray[np.float64]"
     for group, members in by_group(ops).items():
         funcs = []
@@ -146,7 +146,9 @@ def stubs(ops, env) -> dict:
                         "returns": array if len(results) == 1 else f"tuple[{', '.join([array] * len(results))}]",
                     }
                 )
-        files[f"{OUT_DIR}/{group}.pyi"] = env.get_template("group.pyi.j2").render(group=group, funcs=funcs)
+        files[f"{out_dir}/{group}.pyi"] = env.get_template("group.pyi.j2").render(
+            group=group, funcs=funcs, package=package
+        )
     return files
 
 
@@ -162,7 +164,10 @@ def results(f, printer, dims=lambda shape: shape):
     return out
 
 
-def render(catalog, conventions):
+def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
+    """The package's files under ``out_dir``: quatspec's own (the defaults), or a standalone
+    package named ``package.name`` (generator/package.py), which has no compiled library
+    unless ``package.native``."""
     env = template_env(Path(__file__).parent)
     printer = Printer()
     functions = [f for fs in catalog.values() for f in fs]
@@ -185,17 +190,30 @@ def render(catalog, conventions):
                         "n_outputs": len(op.outputs),
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, version=version()
+        files[f"{out_dir}/{group}.py"] = env.get_template("group.py.j2").render(
+            group=group, funcs=funcs, package=package
+        )
+    # _random draws the inputs of the random_uniform entry (runtime/_random.py)
+    random = "random_uniform" in catalog
+    files[f"{out_dir}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, version=version(), package=package, random=random
     )
     ops = [fs[0].op for fs in catalog.values()]
-    files[f"{OUT_DIR}/_catalog.py"] = env.get_template("_catalog.py.j2").render(
-        fingerprint=fingerprint(functions), ops=ops
+    files[f"{out_dir}/_catalog.py"] = env.get_template("_catalog.py.j2").render(
+        fingerprint=fingerprint(functions), ops=ops, package=package
     )
-    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _native, _validate, _random
-    files.update(stubs(ops, env))
+    runtime = runtime_files(Path(__file__).parent, out_dir)  # _native, _validate, _selftest, _random
+    unused = ([] if random else ["_random.py"]) + ([] if package.native else ["_selftest.py"])
+    files.update({k: v for k, v in runtime.items() if k.rsplit("/", 1)[-1] not in unused})
+    files.update(stubs(ops, env, package, out_dir))
     return files
+
+
+def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:
+    """``python/<name>/``: the NumPy package of a standalone package (float64)."""
+    from spec.core import FLOAT64
+
+    return render(catalogs[FLOAT64], conventions, package, f"python/{package.name}")
 
 
 TARGET = Target(
@@ -212,5 +230,6 @@ TARGET = Target(
     ),
     render=render,
     signature=signature,
+    package=render_package,
     requires=("numpy",),
 )

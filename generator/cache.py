@@ -1,0 +1,299 @@
+"""The generator's cache: each entry validated and lowered once per version of its source.
+
+Deriving and lowering an entry is SymPy work (up to ~3 s for slerp, with validation); the
+printers are cheap by comparison only when they are not run.  So two things are cached
+under ``build/cache/generator/`` (or ``--cache DIR``, or $QUATSPEC_GENERATOR_CACHE; "off"
+or ``--no-cache`` disables it):
+
+- ``lowered/<group>.<entry>.<format>-<key>.pickle``: the entry's lowered functions
+  (generator.ir.Function, without the spec entry itself, which is attached again on load),
+  keyed by :func:`entry_key`;
+- ``outputs/<what>-<key>.json``: everything one run writes (files and texts), keyed by the
+  keys of every entry it contains, the conventions, the options, and every source file of
+  the generator (printers, templates, runtime files), so a run in which nothing changed
+  prints nothing.
+
+An entry's key is a SHA-256 of: the cache format, quatspec's version, the Python and SymPy
+versions, the generator's lowering modules (:data:`LOWERING_MODULES`), spec/core.py (the
+vocabulary, Op.program and the symbolic differentiation), the entry's declared fields, and
+the source of the entry's function and of everything it reaches by name (:func:`closure`):
+helper functions and classes of spec/ and of the user's module's folder, quatspec entries
+called through spec.catalog (their functions, in turn), and the values of module-level
+constants they read.  Changing one entry therefore re-derives that entry and every entry
+that calls it, nothing else.  What a function reaches only through computed names
+(getattr with a string built at run time) is not seen: spec/ has none.
+
+The cache never changes what is written: a cached entry is the pickled result of the same
+lowering, and tests compare a cached run with a cold one (tests/test_generator_cache.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import inspect
+import json
+import os
+import pickle
+import platform
+import sys
+import types
+from fractions import Fraction
+from pathlib import Path
+
+import sympy as sp
+
+from .project import version
+
+GENERATOR = Path(__file__).resolve().parent
+ROOT = GENERATOR.parent
+SPEC = ROOT / "spec"
+DEFAULT_DIR = ROOT / "build" / "cache" / "generator"
+ENV = "QUATSPEC_GENERATOR_CACHE"
+FORMAT = 1  # bump when what is pickled changes shape
+
+# the generator modules whose code decides a lowered entry (a test checks that they import
+# no other generator module)
+LOWERING_MODULES = ("cache.py", "ir.py", "lower.py", "schedule.py", "validate.py")
+
+
+def _sha(*parts) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(p if isinstance(p, bytes) else str(p).encode())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _files_digest(paths) -> str:
+    return _sha(*[f"{p.relative_to(ROOT) if p.is_relative_to(ROOT) else p}\n{p.read_bytes().hex()}" for p in paths])
+
+
+def generator_sources() -> list[Path]:
+    """Every file of the generator (code, templates, runtime files), in a fixed order."""
+    return sorted(p for p in GENERATOR.rglob("*") if p.is_file() and p.suffix in (".py", ".j2"))
+
+
+# ------------------------------------------------------------------ what an entry reaches
+def _tracked_file(path, roots) -> bool:
+    if not path:
+        return False
+    p = Path(path).resolve()
+    return any(p.is_relative_to(r) for r in roots)
+
+
+def _plain(value, depth=0):
+    """A stable text of a constant, or None if it is not plain data (then only its type
+    counts: a repr holding object addresses would change on every run)."""
+    if depth > 6:
+        return None
+    if value is None or isinstance(value, (bool, int, float, str, bytes, Fraction)):
+        return repr(value)
+    if isinstance(value, (sp.Basic, sp.MatrixBase)):
+        return sp.srepr(value)
+    if isinstance(value, (tuple, list, frozenset, set)):
+        items = [_plain(v, depth + 1) for v in value]
+        if None in items:
+            return None
+        return f"{type(value).__name__}({', '.join(sorted(items) if isinstance(value, (set, frozenset)) else items)})"
+    if isinstance(value, dict):
+        items = [(_plain(k, depth + 1), _plain(v, depth + 1)) for k, v in value.items()]
+        if any(k is None or v is None for k, v in items):
+            return None
+        return "{" + ", ".join(f"{k}: {v}" for k, v in items) + "}"
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = [_plain(getattr(value, f.name), depth + 1) for f in dataclasses.fields(value) if f.repr]
+        if None in fields:
+            return None
+        return f"{type(value).__qualname__}({', '.join(fields)})"
+    return None
+
+
+def _names(code) -> set:
+    """Every global or attribute name a code object (and the code nested in it) reads."""
+    out = set(code.co_names)
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            out |= _names(c)
+    return out
+
+
+def _source(obj) -> str:
+    try:
+        return inspect.getsource(obj)
+    except (OSError, TypeError):  # no source file: the compiled code stands for it
+        code = getattr(obj, "__code__", None)
+        return code.co_code.hex() if code is not None else repr(type(obj))
+
+
+def closure(fn, roots) -> list:
+    """(name, text) of ``fn`` and of everything it reaches by name within ``roots``
+    (folders): functions and classes by their source, quatspec entries (spec.core.Op) by
+    their function and declared shapes, plain constants by their value."""
+    from spec.core import Op
+
+    seen: dict = {}
+    todo = [fn]
+    while todo:
+        obj = todo.pop()
+        if isinstance(obj, Op):
+            key = f"entry {obj.group}.{obj.name}"
+            if key not in seen:
+                seen[key] = repr((obj.inputs, obj.outputs))
+                todo.append(obj.build)
+            continue
+        key = f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
+        if key in seen:
+            continue
+        seen[key] = _source(obj)
+        if isinstance(obj, type):
+            members = [m for m in vars(obj).values() if inspect.isfunction(m)]
+            todo.extend(members)
+            continue
+        fn_globals = getattr(obj, "__globals__", {})
+        names = _names(obj.__code__)
+        module = getattr(obj, "__module__", "?")
+        values = [(f"{module}.{n}", fn_globals[n]) for n in sorted(names) if n in fn_globals]
+        for i, cell in enumerate(obj.__closure__ or ()):
+            try:
+                values.append((f"{key}.<cell {i}>", cell.cell_contents))
+            except ValueError:  # an empty cell
+                pass
+        while values:
+            where, v = values.pop()
+            if isinstance(v, types.ModuleType):
+                if _tracked_file(getattr(v, "__file__", None), roots):
+                    values.extend((f"{v.__name__}.{n}", getattr(v, n)) for n in sorted(names) if hasattr(v, n))
+            elif isinstance(v, Op):
+                todo.append(v)
+            elif inspect.isfunction(v) or isinstance(v, type):
+                if _tracked_file(_file_of(v), roots):
+                    todo.append(v)
+            elif _tracked_file(_file_of(sys.modules.get(where.rsplit(".", 1)[0])), roots):
+                text = _plain(v)  # a constant of a tracked module: its value counts
+                seen[f"value {where}"] = text if text is not None else f"<{type(v).__qualname__}>"
+    return sorted(seen.items())
+
+
+def _file_of(obj):
+    try:
+        return inspect.getsourcefile(obj) if obj is not None else None
+    except TypeError:  # built-in
+        return None
+
+
+def entry_key(op, fmt) -> str:
+    """The cache key of spec entry ``op`` lowered for ``fmt`` (see the module docstring)."""
+    roots = [SPEC.resolve()]
+    if op.origin:
+        roots.append(Path(op.origin).resolve().parent)
+    declared = (
+        op.name,
+        op.group,
+        op.doc,
+        op.eq,
+        op.singular,
+        op.tolerance_eps,
+        op.inputs,
+        op.outputs,
+        Path(op.origin).name if op.origin else None,
+    )
+    return _sha(
+        FORMAT,
+        version(),
+        platform.python_version(),
+        sp.__version__,
+        _files_digest([GENERATOR / m for m in LOWERING_MODULES] + [SPEC / "core.py"]),
+        repr(declared),
+        repr(fmt),
+        *[f"{k}\n{v}" for k, v in closure(op.build, roots)],
+    )[:32]
+
+
+# ------------------------------------------------------------------------------ the cache
+def directory_from(option=None, disabled=False) -> Path | None:
+    """The cache folder: ``option`` (--cache), else $QUATSPEC_GENERATOR_CACHE, else
+    build/cache/generator; None (no cache) with ``disabled`` or the value "off"."""
+    if disabled:
+        return None
+    value = option or os.environ.get(ENV)
+    if value in ("off", "0", ""):
+        return None
+    return Path(value) if value else DEFAULT_DIR
+
+
+class Cache:
+    """Cached lowered entries and run outputs under ``directory`` (None: nothing cached).
+    ``hits`` and ``misses`` count the entries found and computed in this process."""
+
+    def __init__(self, directory: Path | None = None):
+        self.directory = Path(directory) if directory is not None else None
+        self.hits: list = []
+        self.misses: list = []
+        self._keys: dict = {}
+
+    def key(self, op, fmt) -> str:
+        """:func:`entry_key`, once per entry and format in this process."""
+        k = (id(op), fmt)
+        if k not in self._keys:
+            self._keys[k] = (op, entry_key(op, fmt))  # the entry is kept: its id stays its own
+        return self._keys[k][1]
+
+    def _write(self, path: Path, data: bytes):
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
+        except OSError as exc:  # an unwritable cache costs time, never a result
+            print(f"generator: cache not written ({exc}); continuing without it", file=sys.stderr)
+            self.directory = None
+
+    def lowered(self, op, fmt, compute):
+        """``compute()`` (the entry's validated, lowered functions), or its cached result."""
+        if self.directory is None:
+            self.misses.append(op.name)
+            return compute()
+        stem = f"{op.group}.{op.name}.{fmt.name}"
+        path = self.directory / "lowered" / f"{stem}-{self.key(op, fmt)}.pickle"
+        try:
+            functions = pickle.loads(path.read_bytes())
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            functions = None
+        if functions is not None:
+            self.hits.append(op.name)
+            for f in functions:
+                f.op = op
+            return functions
+        self.misses.append(op.name)
+        functions = compute()
+        detached = [dataclasses.replace(f, op=None) for f in functions]
+        self._write(path, pickle.dumps(detached, protocol=pickle.HIGHEST_PROTOCOL))
+        for old in path.parent.glob(f"{stem}-*.pickle"):  # earlier versions of this entry
+            if old != path:
+                old.unlink(missing_ok=True)
+        return functions
+
+    def outputs(self, what: str, key: str, compute):
+        """``compute()`` (a JSON-able result of a whole run), or its cached copy."""
+        if self.directory is None:
+            return compute()
+        path = self.directory / "outputs" / f"{what}-{key}.json"
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError):
+            pass
+        result = compute()
+        self._write(path, json.dumps(result, sort_keys=True).encode())
+        for old in path.parent.glob(f"{what}-*.json"):
+            if old != path:
+                old.unlink(missing_ok=True)
+        return result
+
+
+def run_key(entry_keys, *options) -> str:
+    """The key of a whole run's output: its entries' keys, its options and every generator
+    source file (a printer, template or runtime file changes the output, not the entries)."""
+    return _sha(FORMAT, version(), _files_digest(generator_sources() + [SPEC / "__init__.py"]), *entry_keys, *options)[
+        :32
+    ]
