@@ -19,9 +19,11 @@ import mpmath
 
 from . import reference
 from .bad_input_cases import bad_cases
+from .errors import ConformanceError
 from .inputs import QUATERNION, pair_cases, role
 
 N_RANDOM = 50
+POOL_SHAPES = ((4,), (3,), (3, 3), ())  # the shapes conformance.inputs has values for
 
 
 @dataclass
@@ -46,6 +48,13 @@ def well_conditioned(op, inputs) -> bool:
 def cases_for(op) -> list[Case]:
     """Every case for spec entry ``op``: random ones, then edge ones, then bad inputs
     (deterministic: the random generator is seeded by the entry's name)."""
+    for a in op.inputs:
+        if a.shape not in POOL_SHAPES:
+            where = f"{op.where}: " if op.where else ""
+            raise ConformanceError(
+                f"{where}spec entry {op.name!r}: input {a.name!r} has shape {a.shape}, for which there is no input"
+                " pool (conformance/inputs.py: quaternions (4,), vectors (3,), 3x3 matrices and scalars ())"
+            )
     rng = random.Random(zlib.crc32(op.name.encode()))
     cases = []
     for i in range(N_RANDOM):
@@ -72,7 +81,9 @@ def cases_for(op) -> list[Case]:
                 for t2, c2, v in role(a).edges():
                     base = {r.name: role(r).random(rng) for r in rest}
                     base[a.name] = v
-                    add(tags + t2, f"{cid};{c2}", {a0.name: q0, a1.name: q1, **base})
+                    # (the argument is named where several share the role's edge ids)
+                    edge = f"{a.name}={c2}" if len(rest) > 1 else c2
+                    add(tags + t2, f"{cid};{edge}", {a0.name: q0, a1.name: q1, **base})
     # each argument's edge values with the other arguments random
     for a in op.inputs:
         for tags, cid, v in role(a).edges():

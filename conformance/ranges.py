@@ -15,13 +15,18 @@ import functools
 import numpy as np
 import sympy as sp
 
-import spec
 from spec.core import Build
+
+from . import catalog
+
+
+def _program(name):
+    return _program_in(catalog.generation(), name)
 
 
 @functools.cache
-def _program(name):
-    op = spec.OPS[name]
+def _program_in(generation, name):
+    op = catalog.entry(name)  # quatspec's entry, or a user's (conformance.catalog)
     prog = op.program(Build(range="ordinary"))
     if not prog.assumptions:
         return None

@@ -16,7 +16,7 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import MpmathPrinter
 
-from . import ieee
+from . import catalog, ieee
 
 DIGITS = 60
 
@@ -73,13 +73,15 @@ class _Printer(MpmathPrinter):
 
 
 def _op(name):
-    import spec
+    return catalog.entry(name)  # quatspec's entry, or a user's (conformance.catalog)
 
-    return spec.OPS[name]
+
+def _compiled(name: str, with_jacobians: bool):
+    return _compiled_in(catalog.generation(), name, with_jacobians)
 
 
 @functools.cache
-def _compiled(name: str, with_jacobians: bool):
+def _compiled_in(generation: int, name: str, with_jacobians: bool):
     op = _op(name)
     pr = _Printer({"fully_qualified_modules": True})
     if with_jacobians:
@@ -186,10 +188,14 @@ def _hypot_mp(*a):
     return mpmath.sqrt(sum(x * x for x in a))
 
 
-@functools.cache
 def _input_function(name: str, field: str):
     """The entry's ``error_scale`` or ``conditioning`` as an mpmath function of its flat
     inputs (built once)."""
+    return _input_function_in(catalog.generation(), name, field)
+
+
+@functools.cache
+def _input_function_in(generation: int, name: str, field: str):
     op = _op(name)
     syms = [x for arg in op.flat_symbols() for x in arg]
     expr = getattr(op, field)(*op.symbols())

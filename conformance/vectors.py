@@ -5,6 +5,11 @@ Jacobians, computed from the spec at 60 digits and rounded once to the nearest d
                                            and conformance/vectors/float32/
   python -m conformance.vectors --check    fail (exit 1) if the checked-in set is stale
   python -m conformance.vectors --mirror   only rewrite the .txt mirrors from the .json files
+  python -m conformance.vectors --spec my_residuals.py --out DIR
+                                           the vectors of a user's spec module (spec.user) in
+                                           DIR, from the same input pools and at the same 60
+                                           digits (docs/your-own-functions.md); --op NAME
+                                           picks entries (the file's, else quatspec's)
 
 The files: <op>.json (format in conformance/vector_io.py and vectors.schema.json), its
 hex-float mirror <op>.txt for the standalone C runner (conformance/mirror.py) and
@@ -29,8 +34,9 @@ from pathlib import Path
 
 import mpmath
 
-from . import judge, reference
+from . import catalog, judge, reference
 from .cases import cases_for
+from .errors import ConformanceError
 from .mirror import with_mirrors
 from .ranges import beyond_ordinary
 from .vector_io import FORMAT, INDEX, VECTOR_DIR, decode, dumps, encode, index_text, vector_dir
@@ -181,20 +187,17 @@ PRECISIONS = (judge.FLOAT64, judge.FLOAT32)
 
 def _build_one(name):
     """(name, {precision: JSON text}, range defects, seconds) of one op (a pool task)."""
-    import spec
-
     start, t = len(RANGE_DEFECTS), time.perf_counter()
-    docs = build_op(spec.OPS[name], PRECISIONS)
+    docs = build_op(catalog.entry(name), PRECISIONS)
     return name, {p: dumps(d) for p, d in docs.items()}, RANGE_DEFECTS[start:], time.perf_counter() - t
 
 
 def build_all(names=None, log=print, jobs=None) -> dict:
     """{path relative to conformance/vectors: text} of the JSON files of every precision
     (every op, or those in ``names``), built by ``jobs`` processes (default: one per CPU;
-    the ops are independent and each is seeded by its name, so the result is the same)."""
-    import spec
-
-    todo = [n for n in spec.OPS if not names or n in names]
+    the ops are independent and each is seeded by its name, so the result is the same);
+    the ops are those of conformance.catalog (quatspec's, or a user's spec module)."""
+    todo = [n for n in catalog.entries() if not names or n in names]
     jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
     out = {}
     results: Iterable
@@ -235,8 +238,6 @@ def _report_range_defects():
 
 
 def main(argv=None) -> int:
-    import spec
-
     ap = argparse.ArgumentParser(
         prog="python -m conformance.vectors", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -244,30 +245,46 @@ def main(argv=None) -> int:
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
     ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
+    ap.add_argument("--spec", type=Path, help="the entries of this spec module (spec.user) instead of quatspec's")
+    ap.add_argument("--out", type=Path, help="where the vectors go (default conformance/vectors; required with --spec)")
     args = ap.parse_args(argv)
-    names = [n for n in spec.OPS if not args.op or n in args.op]
-    if args.mirror:
-        jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
-        files = with_mirrors({k: (VECTOR_DIR / k).read_text() for k in jsons})
-        files = {n: t for n, t in files.items() if n.endswith(".txt")}
-    else:
-        files = with_mirrors(build_all(args.op, jobs=args.jobs))
-        _report_range_defects()
+    from spec import SpecError
+
+    try:
+        if args.spec is not None:
+            if args.out is None:
+                raise ConformanceError("--out DIR is required with --spec (the vectors are written there)")
+            catalog.use_spec(args.spec, args.op)
+            op_filter = None  # every entry chosen
+        else:
+            op_filter = args.op
+        out = args.out or VECTOR_DIR
+        everything = list(catalog.entries())
+        names = [n for n in everything if not op_filter or n in op_filter]
+        if args.mirror:
+            jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
+            files = with_mirrors({k: (out / k).read_text() for k in jsons})
+            files = {n: t for n, t in files.items() if n.endswith(".txt")}
+        else:
+            files = with_mirrors(build_all(op_filter, jobs=args.jobs))
+            _report_range_defects()
+    except (SpecError, ConformanceError) as exc:
+        print(f"vectors: {exc}", file=sys.stderr)
+        return 2
     for p in PRECISIONS:
-        files[_relative(p.name, INDEX)] = index_text(spec.OPS)
+        files[_relative(p.name, INDEX)] = index_text(everything)
     if args.check:
-        stale = [
-            n for n, text in files.items() if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text
-        ]
+        stale = [n for n, text in files.items() if not (out / n).exists() or (out / n).read_text() != text]
         if stale:
-            print(f"conformance vectors are stale: {', '.join(stale)}; run `make vectors`", file=sys.stderr)
+            fix = "run `make vectors`" if args.spec is None else "run the command again without --check"
+            print(f"conformance vectors are stale: {', '.join(stale)}; {fix}", file=sys.stderr)
             return 1
         print("conformance vectors are current")
         return 0
     for n, text in files.items():
-        (VECTOR_DIR / n).parent.mkdir(parents=True, exist_ok=True)
-        (VECTOR_DIR / n).write_text(text)
-    print(f"wrote {len(files)} vector files (JSON, .txt mirrors and {INDEX}, float64 and float32) to {VECTOR_DIR}")
+        (out / n).parent.mkdir(parents=True, exist_ok=True)
+        (out / n).write_text(text)
+    print(f"wrote {len(files)} vector files (JSON, .txt mirrors and {INDEX}, float64 and float32) to {out}")
     return 0
 
 

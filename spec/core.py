@@ -355,7 +355,8 @@ class Op:
         """The entry's outputs at ``args`` (SymPy expressions, Matrices or lists of the
         declared shapes), built into the entry being built: its lets, guards, where()
         branches and range assumptions become the caller's, for the caller's build (format
-        and range), so a composite is as exact as its parts.  One output is returned as
+        and range), and its outputs are named values of the caller's program, so a
+        composite is as exact as its parts.  One output is returned as
         is (a scalar expression or a Matrix), several as a tuple.  ``spec.catalog`` offers
         every quatspec entry this way."""
         values = self._bind(args, kwargs)
@@ -370,7 +371,10 @@ class Op:
         res = res if isinstance(res, tuple) else (res,)
         if len(res) != len(self.outputs):
             raise SpecError(self, f"build returned {len(res)} outputs, declared {len(self.outputs)}")
-        out = tuple(_shaped(f"{self.name}: output {a.name!r}", a, r) for a, r in zip(self.outputs, res))
+        # each output named, as the entry's own program computes it (rounded once, then
+        # used): otherwise SymPy merges it into the caller's expressions, e.g. (q/n)(q/n)
+        # into q^2/n^2, which underflows for tiny q where the entry itself is exact
+        out = tuple(let(_shaped(f"{self.name}: output {a.name!r}", a, r)) for a, r in zip(self.outputs, res))
         return out[0] if len(out) == 1 else out
 
     def _bind(self, args, kwargs) -> list:

@@ -26,10 +26,11 @@ PREFIXES = {"double": "qs_", "float": "qsf_"}
 HEADERS = {"double": "quatspec.h", "float": "quatspecf.h"}
 
 
-def prototypes(header: dict, scalar: str) -> list:
+def prototypes(header: dict, scalar: str, prefix: str | None = None) -> list:
     """The value and _with_jacobians prototypes of one op, as generated/c/quatspec.h
-    writes them (scalars by value, arrays as T name[n], scalar outputs by pointer)."""
-    prefix = PREFIXES[scalar]
+    writes them (scalars by value, arrays as T name[n], scalar outputs by pointer), with
+    the functions' ``prefix`` (default qs_ for double, qsf_ for float)."""
+    prefix = prefix or PREFIXES[scalar]
     ins = [
         f"{scalar} {a['name']}" if not a["shape"] else f"const {scalar} {a['name']}[{size(a['shape'])}]"
         for a in header["inputs"]
@@ -46,7 +47,7 @@ def prototypes(header: dict, scalar: str) -> list:
     ]
 
 
-def header_text(directory, scalar: str) -> str:
+def header_text(directory, scalar: str, prefix: str | None = None) -> str:
     guard = f"QUATSPEC_VERIFY_{scalar.upper()}_PROTOTYPES_H"
     lines = [
         f"/* {HEADERS[scalar]}: the {scalar} prototypes of every op, written by quatspec's verify from the",
@@ -55,7 +56,7 @@ def header_text(directory, scalar: str) -> str:
         f"#define {guard}",
     ]
     for name in op_names(directory):
-        lines += prototypes(load_header(name, directory), scalar)
+        lines += prototypes(load_header(name, directory), scalar, prefix)
     return "\n".join(lines + [f"#endif /* {guard} */", ""])
 
 
@@ -65,19 +66,26 @@ def _first_error(stderr: str) -> str:
 
 
 class CSource:
-    """Compile ``source`` into a shared library; ``implementation()`` runs it isolated."""
+    """Compile ``source`` into a shared library; ``implementation()`` runs it isolated.
 
-    def __init__(self, source, directory, precision="float64", cflags=(), cc=None, timeout=10.0):
+    ``prefix``: the functions' prefix (a generated standalone package's, e.g. my_), for the
+    precision's scalar type; default qs_ (double) and, at float32, qsf_ (float) too.  The
+    source's own folder is on the include path (a generated file includes its header)."""
+
+    def __init__(self, source, directory, precision="float64", cflags=(), cc=None, timeout=10.0, prefix=None):
         self.source = Path(source)
         if not self.source.is_file():
             raise VerifyError(f"{self.source}: no such C source file")
+        if prefix is not None and not (prefix.replace("_", "a").isidentifier()):
+            raise VerifyError(f"--prefix {prefix!r} is not the start of a C identifier")
         self._dir = tempfile.TemporaryDirectory(prefix="quatspec-verify-")
         d = Path(self._dir.name)
+        own = "float" if precision == "float32" else "double"
         for scalar, name in HEADERS.items():
-            (d / name).write_text(header_text(directory, scalar))
+            (d / name).write_text(header_text(directory, scalar, prefix if scalar == own else None))
         self.library = d / "libimpl.so"
         cc = cc or os.environ.get("CC", "cc")
-        cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", f"-I{d}"]
+        cmd = [cc, "-std=c99", "-O2", "-fPIC", "-shared", f"-I{d}", f"-I{self.source.resolve().parent}"]
         cmd += ["-include", str(d / HEADERS["double"]), "-include", str(d / HEADERS["float"])]
         cmd += [*cflags, str(self.source), "-o", str(self.library), "-lm"]
         self.command = shlex.join(cmd)
@@ -87,8 +95,11 @@ class CSource:
             raise VerifyError(f"{self.source}: C compiler {cc!r} not found (install gcc or clang, or set CC)") from None
         if p.returncode != 0:
             raise VerifyError(f"{self.source}: does not compile: {_first_error(p.stderr)}")
-        scalars = ["float", "double"] if precision == "float32" else ["double"]
-        self.prefixes = [f"{PREFIXES[s]}:{s}" for s in scalars]
+        if prefix is not None:
+            self.prefixes = [f"{prefix}:{own}"]
+        else:
+            scalars = ["float", "double"] if precision == "float32" else ["double"]
+            self.prefixes = [f"{PREFIXES[s]}:{s}" for s in scalars]
         self.timeout = timeout
 
     def implementation(self):

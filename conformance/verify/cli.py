@@ -5,13 +5,21 @@ implementation against the quatspec vectors.
                         transforms3d, pytransform3d, jaxlie, eigen
   --cmd "PROGRAM ..."   any program speaking the stdin/stdout protocol (docs/verify.md)
   --c-source FILE.c     a C file implementing qs_<op> (double) or, with --precision
-                        float32, qsf_<op> (float) signatures
+                        float32, qsf_<op> (float) signatures; --prefix P for P<op>
+                        (a generated standalone package: python -m generator --spec)
+  --python-module PKG   a NumPy package of the generated kind (a folder or an importable
+                        name: DIR/python/my_residuals), its NumPy kernels
+  --casadi-module PKG   a CasADi package of the generated kind (DIR/python/my_residuals/casadi),
+                        its Functions built from --graph SX (default) or MX symbols; checked
+                        on the ordinary range the CasADi target declares (generated/targets.json)
   --report FILE.md      the Markdown report of every shipped adapter
 
 Options: --op NAME (repeatable), --precision float64|float32, --tags T,... and
 --exclude-tags T,... (cases with any of these tags only / left out), --show N (largest
 errors printed per failing op, default 5; all are in --json), --json FILE, --no-jacobians,
 --vectors DIR, --timeout S (per case, default 10), --cflags "..." (for --c-source).
+--vectors DIR checks against another vector set, e.g. the one `python -m conformance.vectors
+--spec FILE --out DIR` computes for your own entries (docs/your-own-functions.md).
 
 Expected values come only from the vector files (the spec evaluated at 60 digits).  Every
 implementation runs in a child process.  Exit status: 0 every provided op passes, 1 some
@@ -32,12 +40,17 @@ from pathlib import Path
 from .. import claims as claim_checks
 from .. import judge, libraries, runner
 from ..errors import ConformanceError, VerifyError
+from ..libraries.base import worker_command, worker_env
 from ..process import ProcessImplementation
 from ..vector_io import VECTOR_DIR, load, op_names, vector_dir
 from . import render
 from .c_source import CSource
 
 STRING_OPTIONS = ("--cflags", "--cmd")  # their values may start with "-" ("-I x")
+# the range a generated CasADi package is exact on: what the CasADi target declares
+# (generator/targets/casadi, "covers" in generated/targets.json; a test checks they agree),
+# stated here so that verify needs no generated/ folder
+CASADI_COVERS = "ordinary"
 
 
 def _joined(argv):
@@ -66,6 +79,10 @@ def parser():
     ap.add_argument("--cmd", help="a program speaking the stdin/stdout protocol (shell-quoted)")
     ap.add_argument("--c-source", help="a C file implementing qs_<op> (or qsf_<op>) signatures")
     ap.add_argument("--cflags", default="", help="extra compiler flags for --c-source (shell-quoted)")
+    ap.add_argument("--prefix", help="the --c-source functions' prefix (default qs_, at float32 also qsf_)")
+    ap.add_argument("--python-module", help="a generated NumPy package (a folder or an importable name)")
+    ap.add_argument("--casadi-module", help="a generated CasADi package (a folder or an importable name)")
+    ap.add_argument("--graph", choices=["SX", "MX"], default="SX", help="--casadi-module: the symbols (default SX)")
     ap.add_argument("--op", action="append", help="only this operation (repeatable)")
     ap.add_argument("--precision", choices=sorted(judge.PRECISIONS), default="float64", help="default float64")
     ap.add_argument("--tags", action="append", help="only cases with any of these tags (comma-separated)")
@@ -84,9 +101,24 @@ def _tag_set(values):
 
 
 def make_implementation(args, directory):
-    chosen = [x for x in (args.adapter, args.cmd, args.c_source) if x]
+    chosen = [x for x in (args.adapter, args.cmd, args.c_source, args.python_module, args.casadi_module) if x]
     if len(chosen) != 1:
-        raise VerifyError("give exactly one of --adapter NAME, --cmd PROGRAM, --c-source FILE.c (see --help)")
+        raise VerifyError(
+            "give exactly one of --adapter NAME, --cmd PROGRAM, --c-source FILE.c, --python-module PKG,"
+            " --casadi-module PKG (see --help)"
+        )
+    if args.prefix is not None and not args.c_source:
+        raise VerifyError("--prefix is for --c-source")
+    if args.python_module or args.casadi_module:
+        if args.precision != "float64":
+            raise VerifyError("the generated NumPy and CasADi packages compute in float64: use --precision float64")
+        if args.python_module:
+            argv = worker_command("numpy-package", args.python_module)
+            name = f"{args.python_module} (NumPy)"
+        else:
+            argv = worker_command("casadi-package", args.casadi_module, "--graph", args.graph)
+            name = f"{args.casadi_module} (CasADi {args.graph})"
+        return ProcessImplementation(argv, name=name, timeout=args.timeout, per_op=False, env=worker_env()), None
     if args.adapter:
         if args.adapter not in libraries.ADAPTERS:
             raise VerifyError(f"unknown adapter {args.adapter!r}; shipped: {', '.join(libraries.ADAPTERS)}")
@@ -105,7 +137,7 @@ def make_implementation(args, directory):
         cflags = shlex.split(args.cflags)
     except ValueError as exc:
         raise VerifyError(f"--cflags {args.cflags!r}: {exc}") from None
-    built = CSource(args.c_source, directory, args.precision, cflags, timeout=args.timeout)
+    built = CSource(args.c_source, directory, args.precision, cflags, timeout=args.timeout, prefix=args.prefix)
     return built.implementation(), built
 
 
@@ -145,13 +177,14 @@ def _verify(args):
         return (not wanted or bool(tags & wanted)) and not tags & excluded
 
     impl, built = make_implementation(args, pdir)
+    covers = CASADI_COVERS if args.casadi_module else "full"
     progress = _Progress(len(names))
     results, claims = [], []
     try:
         for i, name in enumerate(names, 1):
             progress(i, name)
             doc = load(name, pdir, validate)
-            results.append(runner.check_doc(impl, doc, with_jacobians=not args.no_jacobians, select=select))
+            results.append(runner.check_doc(impl, doc, covers, with_jacobians=not args.no_jacobians, select=select))
         if getattr(impl, "claims", None):  # the adapter's documented conventions, always checked
             claims = claim_checks.check(impl, impl.claims, pdir, progress=lambda what: progress(len(names), what))
         impl.close()

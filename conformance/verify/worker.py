@@ -7,6 +7,10 @@ knows the case each happened at.
         a compiled C file (verify --c-source); prefixes tried in order, e.g. qsf_:float
   python -m conformance.verify.worker library NAME
         a shipped Python-library adapter (conformance.libraries)
+  python -m conformance.verify.worker numpy-package PKG
+  python -m conformance.verify.worker casadi-package PKG [--graph SX|MX]
+        a generated NumPy or CasADi package (a folder, or an importable name), e.g. the
+        standalone package `python -m generator --spec FILE` writes
 
 The first request of each op carries its vector header (inputs, outputs, Jacobian shapes);
 a request with a "claim" field runs that documented function of a library instead.
@@ -17,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from ..adapters import CLibrary
 from ..vector_io import decode
@@ -36,10 +41,40 @@ class CFile:
         return None
 
 
+class GeneratedPackage:
+    """A generated NumPy package (its NumPy kernels) or CasADi package, by the loaders the
+    conformance runners use for quatspec's own (conformance.adapters)."""
+
+    def __init__(self, kind, target, graph="SX"):
+        from ..adapters import CasadiPackage, NumpyPackage
+
+        module = importable(target)
+        self.impl = NumpyPackage(module, path="pure") if kind == "numpy-package" else CasadiPackage(module, graph)
+
+    def run(self, doc, inputs, jacobians=True, claim=None):
+        return None if claim else self.impl.run(doc, inputs, jacobians)
+
+
+def importable(target: str) -> str:
+    """The module name of ``target``, a package folder (its top package's parent goes on
+    sys.path) or already an importable name."""
+    path = Path(target)
+    if not path.is_dir():
+        return target
+    path = path.resolve()
+    top = path
+    while (top.parent / "__init__.py").is_file():
+        top = top.parent
+    sys.path.insert(0, str(top.parent))
+    return ".".join(path.relative_to(top.parent).parts)
+
+
 def _implementation(args):
     if args.kind == "c-library":
         prefixes = [tuple(p.split(":", 1)) for p in args.prefix or ["qs_:double"]]
         return CFile(args.target, prefixes)
+    if args.kind in ("numpy-package", "casadi-package"):
+        return GeneratedPackage(args.kind, args.target, args.graph)
     from .. import libraries
 
     return libraries.adapter(args.target)()
@@ -72,9 +107,10 @@ def serve(impl, lines, write):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m conformance.verify.worker")
-    ap.add_argument("kind", choices=["c-library", "library"])
+    ap.add_argument("kind", choices=["c-library", "library", "numpy-package", "casadi-package"])
     ap.add_argument("target", help="the shared library, or the shipped adapter's name")
     ap.add_argument("--prefix", action="append", help="PREFIX:SCALAR of the C functions (c-library)")
+    ap.add_argument("--graph", choices=["SX", "MX"], default="SX", help="casadi-package: the symbols")
     args = ap.parse_args(argv)
     impl = _implementation(args)
     out = sys.stdout
