@@ -54,7 +54,7 @@ FORMAT = 1  # bump when what is pickled changes shape
 
 # the generator modules whose code decides a lowered entry (a test checks that they import
 # no other generator module)
-LOWERING_MODULES = ("cache.py", "ir.py", "lower.py", "schedule.py", "validate.py")
+LOWERING_MODULES = ("cache.py", "ir.py", "lower.py", "project.py", "schedule.py", "validate.py")
 
 
 def _sha(*parts) -> str:
@@ -262,6 +262,7 @@ class Cache:
             functions = None
         if functions is not None:
             self.hits.append(op.name)
+            _touch(path)
             for f in functions:
                 f.op = op
             return functions
@@ -269,9 +270,7 @@ class Cache:
         functions = compute()
         detached = [dataclasses.replace(f, op=None) for f in functions]
         self._write(path, pickle.dumps(detached, protocol=pickle.HIGHEST_PROTOCOL))
-        for old in path.parent.glob(f"{stem}-*.pickle"):  # earlier versions of this entry
-            if old != path:
-                old.unlink(missing_ok=True)
+        _prune(path.parent.glob(f"{stem}-*.pickle"))
         return functions
 
     def outputs(self, what: str, key: str, compute):
@@ -280,15 +279,35 @@ class Cache:
             return compute()
         path = self.directory / "outputs" / f"{what}-{key}.json"
         try:
-            return json.loads(path.read_text())
+            result = json.loads(path.read_text())
+            _touch(path)
+            return result
         except (OSError, ValueError):
             pass
         result = compute()
         self._write(path, json.dumps(result, sort_keys=True).encode())
-        for old in path.parent.glob(f"{what}-*.json"):
-            if old != path:
-                old.unlink(missing_ok=True)
+        _prune(path.parent.glob(f"{what}-*.json"))
         return result
+
+
+KEEP = 4  # versions kept per entry (and per kind of run): switching branches back and forth hits
+
+
+def _touch(path: Path):
+    try:
+        os.utime(path)
+    except OSError:
+        pass
+
+
+def _prune(versions):
+    """Drop all but the KEEP most recently used versions (a bounded cache)."""
+    try:
+        ordered = sorted(versions, key=lambda p: p.stat().st_mtime_ns, reverse=True)
+    except OSError:  # one went away meanwhile (another process pruned it)
+        return
+    for old in ordered[KEEP:]:
+        old.unlink(missing_ok=True)
 
 
 def run_key(entry_keys, *options) -> str:

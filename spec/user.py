@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib.util
 import keyword
+import linecache
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -89,6 +90,9 @@ def load(path) -> SpecModule:
     finally:
         _LOADING.pop()
         sys.path.remove(str(path.parent))
+        # inspect.getsource (the generator's cache keys) must read the file as it is now,
+        # not as linecache kept it from an earlier load in this process
+        linecache.cache.pop(str(path), None)
     if set(REGISTRY) != before:  # never: the decorator routes user entries elsewhere
         raise SpecModuleError(path, "added entries to quatspec's own catalog")
     if not registry:

@@ -1,5 +1,8 @@
 """generated/ is exactly what the generator makes from spec/, and the generator is
-deterministic (no dependence on Python's hash seed)."""
+deterministic (no dependence on Python's hash seed).  The check uses the generator's cache
+(build/cache/generator, cheap when nothing changed); the determinism test derives every
+entry afresh (--no-cache) and compares with the checked-in files too, so a cached run that
+differed from a cold one could not pass both."""
 
 import json
 import os
@@ -11,9 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _generate(out, seed):
-    """Everything the generator writes (code and reference pages) into ``out``."""
+    """Everything the generator writes (code and reference pages) into ``out``, from scratch."""
     env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    args = ["--quiet", "--out", str(out / "generated"), "--docs", str(out / "docs")]
+    args = ["--quiet", "--no-cache", "--out", str(out / "generated"), "--docs", str(out / "docs")]
     subprocess.run([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env, check=True)
     return {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
@@ -30,11 +33,18 @@ def test_generated_code_is_current(request):
     )
 
 
-def test_generation_is_deterministic(tmp_path):
+def test_generation_is_deterministic_and_a_cold_run_writes_the_checked_in_files(tmp_path):
     a = _generate(tmp_path / "a", 1)
     b = _generate(tmp_path / "b", 2024)
     assert a.keys() == b.keys()
     assert [k for k in a if a[k] != b[k]] == []
+    checked_in = {Path("generated") / k: (ROOT / "generated" / k).read_bytes() for k in _relative(a, "generated")}
+    checked_in.update({Path("docs") / k: (ROOT / "docs" / "reference" / k).read_bytes() for k in _relative(a, "docs")})
+    assert [k for k in a if a[k] != checked_in[k]] == [], "a cold run differs from generated/ (run `make generate`)"
+
+
+def _relative(files, top):
+    return [k.relative_to(top) for k in files if k.parts[0] == top]
 
 
 def test_every_generated_file_says_it_is_generated():

@@ -1,0 +1,122 @@
+"""The generator's cache (generator/cache.py): an entry is derived again exactly when its
+source, or anything it reaches, changed; a cached run writes what a cold run writes."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import spec.user
+from generator import cache as cache_module
+from generator.cache import LOWERING_MODULES, Cache, run_key
+from generator.package import Request, build
+from generator.target import discover
+
+ROOT = Path(__file__).resolve().parent.parent
+
+MODULE = """
+import spec.catalog as qs
+from spec import Q, S, V, op
+
+K = 3
+
+
+def _half(x):
+    return x / 2
+
+
+@op(doc="Half the rotated vector.", inputs={"q": Q, "v": V}, outputs={"r": V}, tol=8)
+def half_rotated(q, v):
+    return _half(qs.rotate(qs.normalize(q), v))
+
+
+@op(doc="Half the w component.", inputs={"q": Q}, outputs={"w": S}, tol=4)
+def half_w(q):
+    return _half(q[0])
+
+
+@op(doc="K times the w component.", inputs={"q": Q}, outputs={"w": S}, tol=4)
+def k_w(q):
+    return K * q[0]
+"""
+
+
+def _run(path, directory):
+    module = spec.user.load(path)
+    c = Cache(directory)
+    req = Request(tuple(module.ops.values()), "cached_entries", "ce_", ("c", "numpy", "casadi"), module=module)
+    files = build(req, discover(), c)
+    return files, sorted(c.hits), sorted(c.misses)
+
+
+def test_an_edit_derives_again_what_it_reaches_and_nothing_else(tmp_path):
+    path = tmp_path / "cached_entries.py"
+    path.write_text(MODULE)
+    store = tmp_path / "cache"
+    first, hits, misses = _run(path, store)
+    assert (hits, misses) == ([], ["half_rotated", "half_w", "k_w"])
+    again, hits, misses = _run(path, store)
+    assert again == first and (hits, misses) == ([], [])  # the whole run from the cache
+    edits = [
+        ("K times the w", "K times the scalar part", ["half_rotated", "half_w"], ["k_w"]),  # one entry's doc
+        ("return x / 2", "return x * 0.5", ["k_w"], ["half_rotated", "half_w"]),  # a helper two entries call
+        ("K = 3", "K = 4", ["half_rotated", "half_w"], ["k_w"]),  # a constant one entry reads
+    ]
+    text = MODULE
+    for old, new, hit, missed in edits:
+        text = text.replace(old, new)
+        path.write_text(text)
+        latest, hits, misses = _run(path, store)
+        assert (hits, misses) == (hit, missed), old
+    assert latest != first
+    cold, hits, misses = _run(path, None)  # no cache at all: the same files, bit for bit
+    assert cold == latest and hits == []
+
+
+def test_a_cached_entry_is_the_same_lowering(tmp_path):
+    """Lowered from the cache, rendered anew (the run cache is dropped): the same files."""
+    path = tmp_path / "cached_entries.py"
+    path.write_text(MODULE)
+    store = tmp_path / "cache"
+    first, _, _ = _run(path, store)
+    for old in (store / "outputs").glob("*.json"):
+        old.unlink()
+    again, hits, misses = _run(path, store)
+    assert again == first and misses == [] and len(hits) == 3
+
+
+def test_entry_keys_are_the_same_in_every_process():
+    code = (
+        "import spec; from spec.core import FLOAT64; from generator.cache import entry_key;"
+        " print(' '.join(entry_key(op, FLOAT64) for op in spec.OPS.values()))"
+    )
+    keys = []
+    for seed in ("1", "2024"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+        assert res.returncode == 0, res.stderr
+        keys.append(res.stdout.split())
+    assert keys[0] == keys[1]
+    assert len(set(keys[0])) == len(keys[0]) > 40  # one per entry
+
+
+def test_a_run_key_covers_every_generator_source(tmp_path, monkeypatch):
+    template = tmp_path / "some.j2"
+    template.write_text("a")
+    monkeypatch.setattr(cache_module, "generator_sources", lambda: [template])
+    before = run_key(["k"], "options")
+    template.write_text("b")
+    assert run_key(["k"], "options") != before
+
+
+def test_the_lowering_modules_import_no_other_generator_module():
+    """What decides a lowered entry is hashed into its key: those modules alone."""
+    import ast
+
+    names = {m[:-3] for m in LOWERING_MODULES}
+    for m in LOWERING_MODULES:
+        tree = ast.parse((ROOT / "generator" / m).read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("generator")):
+                mod = (node.module or "").removeprefix("generator.").split(".")[0]
+                assert mod in names, f"generator/{m} imports generator.{mod}, which its cache key does not cover"

@@ -1,0 +1,106 @@
+"""Standalone packages from quatspec's own catalog (--op), mixed ones, and the CLI's refusals."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import STRICT
+
+from conformance.targets import checks
+from conformance.verify.cli import CASADI_COVERS
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = ROOT / "examples" / "user_spec" / "my_residuals.py"
+
+
+def _generator(*args):
+    return subprocess.run([sys.executable, "-m", "generator", *args], cwd=ROOT, capture_output=True, text=True)
+
+
+def test_a_subset_of_the_catalog_for_firmware_passes_the_shipped_vectors(tmp_path):
+    out = tmp_path / "fw"
+    res = _generator("--op", "rotate", "--op", "multiply", "--prefix", "fw_", "--target", "c", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
+        "c/quatspec.c",
+        "c/quatspec.h",
+    ]
+    lib = tmp_path / "libfw.so"
+    src = str(out / "c" / "quatspec.c")
+    subprocess.run(["cc", *STRICT, "-O2", "-fPIC", "-shared", src, "-o", str(lib), "-lm"], check=True)
+    nm = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True).stdout
+    exported = sorted(line.split()[-1] for line in nm.splitlines() if " T " in line)
+    assert exported == ["fw_multiply", "fw_multiply_with_jacobians", "fw_rotate", "fw_rotate_with_jacobians"]
+    verify = [sys.executable, "-m", "conformance.verify", "--c-source", src, "--prefix", "fw_"]
+    res = subprocess.run([*verify, "--op", "rotate", "--op", "multiply"], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr
+    assert "2 pass, 0 fail" in res.stdout
+
+
+def test_a_package_may_mix_user_entries_and_quatspecs(tmp_path):
+    out = tmp_path / "mixed"
+    res = _generator(
+        "--spec", str(EXAMPLE), "--op", "gravity_residual", "--op", "rotate", "--target", "numpy", "--out", str(out)
+    )
+    assert res.returncode == 0, res.stderr
+    pkg = out / "python" / "my_residuals"
+    assert (pkg / "my_residuals.py").is_file() and (pkg / "rotation.py").is_file()
+    assert "from my_residuals.py" in (pkg / "my_residuals.py").read_text()
+    assert "from spec/rotation.py" in (pkg / "rotation.py").read_text()
+    code = (
+        "import my_residuals as m; print(m.OPERATIONS); print(m.rotate([0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0]).tolist())"
+    )
+    run = subprocess.run([sys.executable, "-c", code], cwd=out / "python", capture_output=True, text=True, check=True)
+    assert run.stdout.splitlines() == ["('gravity_residual', 'rotate')", "[0.0, -1.0, 0.0]"]
+
+
+def test_check_says_whether_the_package_is_current(tmp_path):
+    out = tmp_path / "pkg"
+    args = ("--spec", str(EXAMPLE), "--target", "casadi", "--out", str(out))
+    assert _generator(*args).returncode == 0
+    assert (out / "python" / "my_residuals" / "__init__.py").is_file()  # a bare one: only CasADi asked
+    assert _generator(*args, "--check").returncode == 0
+    f = out / "python" / "my_residuals" / "casadi" / "my_residuals.py"
+    f.write_text(f.read_text() + "# edited\n")
+    res = _generator(*args, "--check")
+    assert res.returncode == 1 and "stale: 1 file(s)" in res.stderr
+
+
+def test_float_c_is_refused_until_the_float32_c_target_exists(tmp_path):
+    from generator.targets import c
+
+    res = _generator("--op", "rotate", "--target", "c", "--scalar", "float", "--out", str(tmp_path / "f"))
+    if "float" in c.flavours():  # the float32 C target has landed: the package is float
+        assert res.returncode == 0, res.stderr
+        assert "const float q[4]" in (tmp_path / "f" / "c" / "quatspec.h").read_text()
+    else:
+        assert res.returncode == 2
+        assert "--scalar float is not available yet" in res.stderr
+        assert not (tmp_path / "f").exists()
+
+
+@pytest.mark.parametrize(
+    "args, says",
+    [
+        (["--spec", str(EXAMPLE)], "--out DIR is required"),
+        (["--op", "rotate", "--target", "fortran", "--out", "x"], "unknown target 'fortran'"),
+        (["--op", "rotat", "--out", "x"], "unknown entry rotat"),
+        (["--prefix", "my_"], "--prefix makes a standalone package"),
+        (["--op", "rotate", "--name", "not-a-name", "--out", "x"], "is not a C and Python identifier"),
+    ],
+)
+def test_usage_errors_say_what_is_wrong(args, says):
+    res = _generator(*args)
+    assert res.returncode == 2 and says in res.stderr, res.stderr
+
+
+def test_verify_checks_a_casadi_package_on_the_range_the_casadi_target_declares():
+    declared = {c.covers for c in checks() if c.kind == "python-casadi"}
+    assert declared == {CASADI_COVERS}
+
+
+def test_the_generated_target_list_does_not_describe_package_hooks():
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())
+    assert all("package" not in t for t in described["targets"])
