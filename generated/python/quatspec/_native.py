@@ -37,7 +37,12 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _catalog
 from ._catalog import FINGERPRINT
+
+# a standalone package generated without compiled kernels (python -m generator --spec)
+# says LIBRARY = None: it never looks for a library
+_HAS_LIBRARY = getattr(_catalog, "LIBRARY", "libquatspec.so") is not None
 
 _UNSET = object()
 _found = _UNSET  # (Backend, library or None) from the search, done once, on first use
@@ -163,6 +168,8 @@ def check(path):
 
 
 def _search():
+    if not _HAS_LIBRARY:
+        return Backend("pure-numpy", None, "this package has no compiled library: its NumPy kernels run"), None
     paths, explicit = _candidates()
     looked = []
     for path in paths:
