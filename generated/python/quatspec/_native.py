@@ -12,7 +12,9 @@ Where the library is looked for, first match wins:
   QUATSPEC_LIBRARY      the path of a libquatspec.so (only that one is tried; a missing
                         or rejected library there is a warning, never a silent fallback)
   <package>/libquatspec.so, then <repository>/build/c/libquatspec.so
-QUATSPEC_PURE_NUMPY=1 forces the NumPy code at any time.
+QUATSPEC_PURE_NUMPY=1 forces the NumPy code at any time.  A standalone package generated
+without compiled kernels (``python -m generator --spec``) has LIBRARY = None in its
+_catalog and never looks for a library.
 
 A library is loaded into this process only after a child process has loaded it and run
 quatspec._selftest (its qs_batch_fingerprint() is this package's FINGERPRINT; loading it
