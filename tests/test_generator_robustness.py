@@ -24,6 +24,9 @@ def registry(monkeypatch):
 def _entry(registry, build, **kw):
     args = dict(doc="A toy entry.", eq=None, inputs={"q": Q}, outputs={"out": S}, tol=4, singular="none")
     args.update(kw)
+    # defined as if in spec/toy.py: an entry of quatspec's own catalog (a function of any
+    # other module is a user's entry, registered apart: tests/test_user_spec_errors.py)
+    build.__module__ = "spec.toy"
     op(**args)(build)
     return registry[build.__name__]
 
