@@ -65,6 +65,7 @@ def build_all(log=print, cache=None):
                 f" {time.perf_counter() - t:5.2f} s"
             )
         docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
+        cache.keep_printed()
         return {"files": files, "docs": docs}
 
     if cache.directory is None:

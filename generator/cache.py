@@ -7,7 +7,8 @@ or ``--no-cache`` disables it):
 
 - ``lowered/<group>.<entry>.<format>-<key>.pickle``: the entry's lowered functions
   (generator.ir.Function, without the spec entry itself, which is attached again on load),
-  keyed by :func:`entry_key`;
+  keyed by :func:`entry_key`, with what the targets printed of them (``Function.printed``,
+  generator.ir.memo), kept while the generator's sources are the same (:func:`printers_digest`);
 - ``outputs/<what>-<key>.json``: everything one run writes (files and texts), keyed by the
   keys of every entry it contains, the conventions, the options, and every source file of
   the generator (printers, templates, runtime files), so a run in which nothing changed
@@ -72,6 +73,18 @@ def _files_digest(paths) -> str:
 def generator_sources() -> list[Path]:
     """Every file of the generator (code, templates, runtime files), in a fixed order."""
     return sorted(p for p in GENERATOR.rglob("*") if p.is_file() and p.suffix in (".py", ".j2"))
+
+
+PRINTED_BY = ("printed by",)  # Function.printed: the digest of the generator that printed it
+_PRINTERS: list = []
+
+
+def printers_digest() -> str:
+    """A digest of every generator source (this process's, computed once): the printed
+    texts a cached function keeps are valid while it is the same."""
+    if not _PRINTERS:
+        _PRINTERS.append(_files_digest(generator_sources()))
+    return _PRINTERS[0]
 
 
 # ------------------------------------------------------------------ what an entry reaches
@@ -231,6 +244,7 @@ class Cache:
         self.hits: list = []
         self.misses: list = []
         self._keys: dict = {}
+        self._kept: list = []  # (path, functions, how much of them was printed when kept)
 
     def key(self, op, fmt) -> str:
         """:func:`entry_key`, once per entry and format in this process."""
@@ -260,18 +274,38 @@ class Cache:
             functions = pickle.loads(path.read_bytes())
         except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
             functions = None
+        digest = printers_digest()
         if functions is not None:
             self.hits.append(op.name)
             _touch(path)
             for f in functions:
                 f.op = op
-            return functions
-        self.misses.append(op.name)
-        functions = compute()
+                if f.printed.get(PRINTED_BY) != digest:  # printed by other printers: print anew
+                    f.printed = {PRINTED_BY: digest}
+        else:
+            self.misses.append(op.name)
+            functions = compute()
+            for f in functions:
+                f.printed = {PRINTED_BY: digest}
+            self._store(path, functions)
+            _prune(path.parent.glob(f"{stem}-*.pickle"))
+        self._kept.append((path, functions, [len(f.printed) for f in functions]))
+        return functions
+
+    def _store(self, path: Path, functions):
         detached = [dataclasses.replace(f, op=None) for f in functions]
         self._write(path, pickle.dumps(detached, protocol=pickle.HIGHEST_PROTOCOL))
-        _prune(path.parent.glob(f"{stem}-*.pickle"))
-        return functions
+
+    def keep_printed(self):
+        """Store again every entry the targets printed more of since it was loaded (its
+        printed texts then come from the cache too, until a printer changes)."""
+        if self.directory is None:
+            return
+        for i, (path, functions, sizes) in enumerate(self._kept):
+            now = [len(f.printed) for f in functions]
+            if now != sizes:
+                self._store(path, functions)
+                self._kept[i] = (path, functions, now)
 
     def outputs(self, what: str, key: str, compute):
         """``compute()`` (a JSON-able result of a whole run), or its cached copy."""

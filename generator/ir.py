@@ -61,6 +61,9 @@ class Function:
     fallback: str | None = None  # name of the full-range function to fall back to
     internal: bool = False  # not part of the public API (the full-range fallback)
     comments: dict = field(default_factory=dict)
+    # what targets print of this function, by what (see memo); kept with the function in
+    # the generator's cache while the generator's sources are unchanged (generator.cache)
+    printed: dict = field(default_factory=dict, repr=False, compare=False)
 
     def statements(self):
         """Every statement and check of the body, depth first."""
@@ -68,6 +71,9 @@ class Function:
 
     def count_ops(self) -> int:
         """Arithmetic and function operations (every arm counted, as printed)."""
+        return memo(self, ("count_ops",), self._count_ops)
+
+    def _count_ops(self) -> int:
         n = 0
         for it in self.statements():
             e = it.expr if isinstance(it, Stmt) else it.cond
@@ -89,6 +95,15 @@ class Function:
         return syms & {s for _, ss in self.inputs for s in ss}
 
 
+def memo(f: Function, what: tuple, compute):
+    """``compute()`` once per lowered function ``f`` and ``what`` (a hashable description
+    of what is printed: the target, its flavour...): a target's text of a function depends
+    on nothing else, so an entry that did not change is not printed again."""
+    if what not in f.printed:
+        f.printed[what] = compute()
+    return f.printed[what]
+
+
 def walk(items):
     for it in items:
         if isinstance(it, Branch):
@@ -99,4 +114,4 @@ def walk(items):
             yield it
 
 
-__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "walk"]
+__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "memo", "walk"]

@@ -152,6 +152,7 @@ def build(req: Request, targets: list[Target], cache: Cache, log=lambda *_: None
         init = f"python/{req.name}/__init__.py"
         if any(k.startswith(f"python/{req.name}/") for k in files) and init not in files:
             files[init] = _bare_init(package)
+        cache.keep_printed()
         return files
 
     if cache.directory is None:

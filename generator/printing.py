@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from .ir import Function, walk
+from .ir import Function, memo, walk
 from .schedule import Branch, Check, Stmt
 
 
@@ -100,15 +100,19 @@ def fingerprint(functions) -> str:
     loads it carry it, so a library built from another spec is never used."""
     h = hashlib.sha256()
     for f in functions:
-        h.update(f.name.encode())
-        for it in walk(f.body + (f.value_body or [])):
-            if isinstance(it, Stmt):
-                h.update(f"{it.sym}={it.expr};".encode())
-            else:
-                h.update(f"{type(it).__name__}({it.cond});".encode())
-        h.update(str(f.stores).encode())
-        h.update(str(f.jacobian_stores).encode())
+        h.update(memo(f, ("fingerprint",), lambda f=f: _fingerprint_text(f)))
     return h.hexdigest()[:16]
+
+
+def _fingerprint_text(f) -> bytes:
+    parts = [f.name]
+    for it in walk(f.body + (f.value_body or [])):
+        if isinstance(it, Stmt):
+            parts.append(f"{it.sym}={it.expr};")
+        else:
+            parts.append(f"{type(it).__name__}({it.cond});")
+    parts += [str(f.stores), str(f.jacobian_stores)]
+    return "".join(parts).encode()
 
 
 def names(function: Function) -> dict:

@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import spec.user
 from generator import cache as cache_module
 from generator.cache import LOWERING_MODULES, Cache, run_key
@@ -120,3 +122,24 @@ def test_the_lowering_modules_import_no_other_generator_module():
             if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("generator")):
                 mod = (node.module or "").removeprefix("generator.").split(".")[0]
                 assert mod in names, f"generator/{m} imports generator.{mod}, which its cache key does not cover"
+
+
+def test_printed_texts_are_kept_until_a_printer_changes(tmp_path, monkeypatch):
+    """The targets' texts of a cached entry come from the cache while every generator source
+    is the same; when one changes (another digest), the entry is printed anew."""
+    from spec.core import FLOAT64
+
+    path = tmp_path / "cached_entries.py"
+    path.write_text(MODULE)
+    store = tmp_path / "cache"
+    first, _, _ = _run(path, store)
+    op = spec.user.load(path).ops["half_w"]
+    kept = Cache(store).lowered(op, FLOAT64, lambda: pytest.fail("not cached"))
+    assert any(("c",) == k[:1] for k in kept[0].printed)  # the C text of half_w, kept
+    monkeypatch.setattr(cache_module, "_PRINTERS", ["another generator"])
+    reprinted = Cache(store).lowered(op, FLOAT64, lambda: pytest.fail("not cached"))
+    assert list(reprinted[0].printed) == [cache_module.PRINTED_BY]
+    for old in (store / "outputs").glob("*.json"):
+        old.unlink()
+    again, hits, _ = _run(path, store)
+    assert again == first and len(hits) == 3

@@ -13,7 +13,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ...ir import Function
+from ...ir import Function, memo
 from ...printing import TargetPrinter, by_group, doc_lines, fingerprint, literal, names, template_env
 from ...schedule import Branch, Check, Stmt
 from ...target import QUATSPEC, CBuild, Package, Target
@@ -285,7 +285,8 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str, packag
     for fs in catalog.values():
         fallback = next((f for f in fs if f.internal), None)
         for f in fs:
-            lines = render_function(f, flavour, fallback if not f.internal else None)
+            fb = fallback if not f.internal else None
+            lines = memo(f, ("c", flavour, fb and fb.name), lambda f=f, fb=fb: render_function(f, flavour, fb))
             entry = {
                 "op": f.op,
                 "jac": f.kind == "jacobians",

@@ -19,6 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
+from ...ir import memo
 from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
 from ...target import QUATSPEC, Check, Package, Target
 
@@ -130,11 +131,17 @@ def signature(op, jac: bool) -> str:
     )
 
 
+def _kernel(f, printer):
+    """(kernel lines, results) of ``f`` (kernel_lines names its values)."""
+    from ..numpy import kernel_lines, results
+
+    body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+    return body, results(f, printer, _dims)
+
+
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
     """The subpackage's files under ``out_dir``: quatspec's own (the defaults), or that of a
     standalone package named ``package.name`` (generator/package.py)."""
-    from ..numpy import kernel_lines, results
-
     env = template_env(Path(__file__).parent)
     printer = Printer()
     groups = by_group([fs[0].op for fs in catalog.values()])
@@ -145,14 +152,14 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
             for f in catalog[op.name]:
                 if f.internal:  # the declared range is the ordinary one: no fallback
                     continue
-                body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+                body, printed = memo(f, ("casadi",), lambda f=f: _kernel(f, printer))
                 funcs.append(
                     {
                         "op": op,
                         "jac": f.kind == "jacobians",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
-                        "results": results(f, printer, _dims),
+                        "results": printed,
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )

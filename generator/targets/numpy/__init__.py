@@ -11,6 +11,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+from ...ir import memo
 from ...printing import (
     TargetPrinter,
     by_group,
@@ -164,6 +165,12 @@ def results(f, printer, dims=lambda shape: shape):
     return out
 
 
+def _kernel(f, printer):
+    """(kernel lines, whether it has checks, results) of ``f`` (kernel_lines names its values)."""
+    body, checked = kernel_lines(f, printer, lambda name, idx: f"{name}[..., {idx}]")
+    return body, checked, results(f, printer)
+
+
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
     """The package's files under ``out_dir``: quatspec's own (the defaults), or a standalone
     package named ``package.name`` (generator/package.py), which has no compiled library
@@ -177,7 +184,7 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
         funcs = []
         for op in members:
             for f in catalog[op.name]:
-                body, checked = kernel_lines(f, printer, lambda name, idx: f"{name}[..., {idx}]")
+                body, checked, printed = memo(f, ("numpy",), lambda f=f: _kernel(f, printer))
                 funcs.append(
                     {
                         "op": op,
@@ -186,7 +193,7 @@ def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT
                         "doc": doc_lines(op),
                         "body": body,
                         "checked": checked,
-                        "results": results(f, printer),
+                        "results": printed,
                         "n_outputs": len(op.outputs),
                     }
                 )
