@@ -62,6 +62,7 @@ class Branch:
     then: list = field(default_factory=list)  # scheduled items
     other: list = field(default_factory=list)
     note: str = ""  # which singular set or range it handles (the spec's where(..., why=))
+    key: object = field(default=None, repr=False, compare=False)  # scheduling identity (a Phase)
 
 
 def is_select(e) -> bool:
@@ -178,7 +179,49 @@ def schedule(items, live_out, known=None, bool_defs=None, decide_known=True):  #
         out = _try(items, live_out, info, order, bad, known, bool_defs, decide_known)
         if isinstance(out, list):
             return _fuse_select_copies(out)
-        bad |= out
+        split = {c for c in out if not isinstance(c, Phase) and _split(c, items, info)}
+        if not split:  # (a split may break the cycle for the other conditions too: retry first)
+            bad |= out
+
+
+@dataclass(frozen=True)
+class Phase:
+    """The selects on ``cond`` of one generation: a condition whose selects cannot share one
+    branch (one reads, through work outside the branch, what another selects) gets one
+    branch per generation, each testing ``cond`` again; a re-test costs a comparison, a
+    select left unbranched costs both of its sides."""
+
+    cond: object
+    gen: int
+
+    @property
+    def free_symbols(self):
+        return sp.sympify(self.cond).free_symbols
+
+
+def _split(cond, items, info) -> bool:
+    """Give the selects on ``cond`` generations (0 for those that read no other select on
+    it, 1 + the largest generation they read otherwise), in ``info``; False if there is
+    only one generation (splitting cannot help)."""
+    defs = {s.sym: s for s in items}
+    gen: dict = {}
+    reach: dict = {}  # statement -> the generations of selects on cond it reads, transitively
+    for s in items:
+        uncond, ra, rb, c = info[s.sym]
+        seen: set = set()
+        for r in uncond | ra | rb:
+            if r in defs:
+                seen |= reach.get(r, set())
+        if c == cond:
+            gen[s.sym] = max(seen, default=-1) + 1
+            seen = seen | {gen[s.sym]}
+        reach[s.sym] = seen
+    if len(set(gen.values())) < 2:
+        return False
+    for sym, g in gen.items():
+        uncond, ra, rb, _ = info[sym]
+        info[sym] = (uncond, ra, rb, Phase(cond, g))
+    return True
 
 
 def _homes(items, live_out, info, bad):
@@ -314,7 +357,7 @@ def _try(items, live_out, info, order, bad, known, bool_defs, decide_known):
     for s in items:
         c = info[s.sym][3]
         if home[s.sym] is None and c is not None and c in has_local:
-            branches.setdefault(c, Branch(c, []))
+            branches.setdefault(c, Branch(c.cond if isinstance(c, Phase) else c, [], key=c))
             branches[c].selects.append(s)
     member = {}
     for c, blk in branches.items():
@@ -364,20 +407,20 @@ def _try(items, live_out, info, order, bad, known, bool_defs, decide_known):
             if waiting[j] == 0:
                 heapq.heappush(heap, (entries[j][0], j))
     if len(out) < len(entries):
-        stuck = {entries[k][1].cond for k in range(len(entries)) if waiting[k] and isinstance(entries[k][1], Branch)}
+        stuck = {entries[k][1].key for k in range(len(entries)) if waiting[k] and isinstance(entries[k][1], Branch)}
         assert stuck, "cycle without a branch"
         return stuck
     result = []
     for k in out:
         item = entries[k][1]
         if isinstance(item, Branch):
-            c = item.cond
+            c = item.key
             sel = {s.sym for s in item.selects}
             for side, arm in ((True, 0), (False, 1)):
                 local = [s for s in items if home[s.sym] == (c, side)]
                 assigns = [Stmt(s.sym, s.expr.args[arm][0], False, s.group) for s in item.selects]
                 inner = dict(known)
-                inner[c] = side
+                inner[item.cond] = side
                 # in the original (dependency) order: a select may be read by its own arm's locals
                 arm_items = sorted(local + assigns, key=lambda x: order[x.sym])
                 body = schedule(arm_items, sel, inner, bool_defs, decide_known)

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "e542b63c8e30bc77";
+    return "156a98e3c1edfd84";
 }
 
 /* spec entry: pure (value), batched */
