@@ -81,6 +81,40 @@ def _atan_coeff(k):
     return sp.Rational(1, 2 * k + 1)
 
 
+# exp(x) and log1p(x) by their series for |x| below TINY_ARGUMENT in the ordinary build:
+# ln|q| of a unit quaternion is ~1e-16 and the w of a pure quaternion 0, where a libm call
+# would cost more than the rest of the formula; the series' lengths follow from the format.
+TINY_ARGUMENT = sp.Rational(1, 2**20)
+
+
+def exp_of(x):
+    """e^x (series for tiny |x| in the ordinary build: exact, with exact derivatives)."""
+    if current_build().range == "full":
+        return sp.exp(x)
+    x = let(x)
+    tiny = sp.Abs(x) < TINY_ARGUMENT
+    return where(
+        tiny,
+        horner(x, series(lambda k: sp.Rational(1, factorial(k)), TINY_ARGUMENT)),
+        sp.exp(x),
+        why="tiny argument: series",
+    )
+
+
+def log1p_of(x):
+    """log(1 + x) (series for tiny |x| in the ordinary build, as exp_of)."""
+    if current_build().range == "full":
+        return log1p(x)
+    x = let(x)
+    tiny = sp.Abs(x) < TINY_ARGUMENT
+    return where(
+        tiny,
+        x * horner(-x, series(lambda k: sp.Rational(1, k + 1), TINY_ARGUMENT)),
+        log1p(x),
+        why="tiny argument: series",
+    )
+
+
 def angle(y, x):
     """atan2(y, x) for y >= 0 (an angle in [0, pi]).  In the ordinary build through atan of
     a ratio in [-1, 1] on the side of |x| >= y, pi/2 - atan(x/y) on the other: the same
@@ -199,7 +233,7 @@ def log_norm(q):
         assume(n2 >= 1 / sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt)))
     else:
         far = sp.log(magnitude(*q))
-    return let(where(near, log1p(guard(arg, near, 0)) / 2, far, why="|q| near 1: log1p keeps ln|q| exact"))
+    return let(where(near, log1p_of(guard(arg, near, 0)) / 2, far, why="|q| near 1: log1p keeps ln|q| exact"))
 
 
 def log_general(q):
@@ -254,7 +288,7 @@ def power_general(q, t):
     theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
     vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
-    mag = let(sp.exp(t * log_norm(q)))
+    mag = let(exp_of(t * log_norm(q)))
     general = let(mag * quat(cos_part, vec))
     if current_build().range == "ordinary":
         return general  # q finite and nonzero there (log_norm's range assumption)
@@ -265,4 +299,4 @@ def power_general(q, t):
 def exp_general(q):
     """Seed eq. 10: exp(w) (cos|v|, v sin|v|/|v|)."""
     q = let(q)
-    return let(sp.exp(q[0]) * exp_pure(sp.Matrix(q[1:])))
+    return let(exp_of(q[0]) * exp_pure(sp.Matrix(q[1:])))

@@ -8512,14 +8512,14 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = ((-q_3)/t1);
 }
 
-/* spec entry: exp (value); 49 operations */
+/* spec entry: exp (value); 62 operations */
 void qs_exp(const double q[4], double out[4])
 {
     const double q_0 = q[0];
     const double q_1 = q[1];
     const double q_2 = q[2];
     const double q_3 = q[3];
-    const double t0 = exp(q_0);
+    const double t0 = (((fabs(q_0) < 9.5367431640625e-07)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
     const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77) && (t1 <= 1.157920892373162e+77))) {
         qs__exp_full(q, out, NULL);
@@ -8550,7 +8550,7 @@ void qs_exp(const double q[4], double out[4])
     out[3] = t13;
 }
 
-/* spec entry: exp (value and Jacobians); 171 operations */
+/* spec entry: exp (value and Jacobians); 204 operations */
 void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -8558,7 +8558,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double q_2 = q[2];
     const double q_3 = q[3];
     if (d_q == NULL) {
-        const double t0 = exp(q_0);
+        const double t0 = (((fabs(q_0) < 9.5367431640625e-07)) ? (q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(q_0)));
         const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
         if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77) && (t1 <= 1.157920892373162e+77))) {
             qs__exp_full(q, out, NULL);
@@ -8589,40 +8589,49 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         out[3] = t13;
         return;
     }
-    const double t0 = exp(q_0);
+    double t0, t14;
+    /* tiny argument: series */
+    if ((fabs(q_0) < 9.5367431640625e-07)) {
+        t0 = q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0;
+        const double t15 = q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5;
+        t14 = t15*q_0 + q_0*(t15 + q_0*((0.08333333333333333)*q_0 + 0.16666666666666666)) + 1.0;
+    } else {
+        t0 = exp(q_0);
+        t14 = exp(q_0);
+    }
     const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     if (!((t1 + (q_0*q_0) <= 1.157920892373162e+77) && (t1 <= 1.157920892373162e+77))) {
         qs__exp_full(q, out, d_q);
         return;
     }
     const int t2 = (t1 < 0.1);
-    double t14, t3, t4, t15, t16, t17, t18, t19, t20;
+    double t16, t3, t4, t17, t18, t19, t20, t21, t22;
     /* small angle: series, exact at 0 */
     if (t2) {
-        t14 = 1.0;
+        t16 = 1.0;
         const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
         t3 = sqrt(-(t5*t5)*t1 + 1.0);
         t4 = t5;
-        const double t21 = (t5*t5);
-        const double t22 = (1.0/sqrt(-t1*t21 + 1.0));
-        t15 = -0.5*t21*t22;
-        t16 = 0.0;
-        t17 = -t5*t1*t22;
+        const double t23 = (t5*t5);
+        const double t24 = (1.0/sqrt(-t1*t23 + 1.0));
+        t17 = -0.5*t23*t24;
         t18 = 0.0;
-        t19 = 0.0;
-        t20 = 1.0;
+        t19 = -t5*t1*t24;
+        t20 = 0.0;
+        t21 = 0.0;
+        t22 = 1.0;
     } else {
-        t14 = t1;
-        const double t6 = sqrt(t14);
+        t16 = t1;
+        const double t6 = sqrt(t16);
         t3 = cos(t6);
         t4 = (sin(t6)/t6);
-        t15 = 0.0;
-        const double t23 = sin(t6);
-        t16 = -t23;
         t17 = 0.0;
-        t18 = 1.0;
-        t19 = (cos(t6)/t6) + ((-t23)/t6/t6);
-        t20 = 0.0;
+        const double t25 = sin(t6);
+        t18 = -t25;
+        t19 = 0.0;
+        t20 = 1.0;
+        t21 = (cos(t6)/t6) + ((-t25)/t6/t6);
+        t22 = 0.0;
     }
     const double t7 = t3*t0;
     const double t8 = t4*q_1;
@@ -8631,78 +8640,78 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t11 = t10*t0;
     const double t12 = t4*q_3;
     const double t13 = t12*t0;
-    const double t24 = t7;
-    const double t25 = 2.0*q_1;
-    const double t26 = (0.5)/sqrt(t14);
-    const double t27 = t25*t18;
-    const double t28 = t27*t26;
-    const double t29 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
-    const double t30 = t1*(2.505210838544172e-08 - t29);
-    const double t31 = t1*(2.7557319223985893e-06 - t30);
-    const double t32 = t1*(0.0001984126984126984 - t31);
-    const double t33 = t1*(0.008333333333333333 - t32) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t29 - 2.505210838544172e-08) + t30 - 2.7557319223985893e-06) + t31 - 0.0001984126984126984) + t32 - 0.008333333333333333) - 0.16666666666666666;
-    const double t34 = t25*t33;
-    const double t35 = t25*t15 + t28*t16 + t34*t17;
-    const double t36 = t35*t0;
-    const double t37 = 2.0*q_2;
-    const double t38 = t37*t18;
-    const double t39 = t38*t26;
-    const double t40 = t37*t33;
-    const double t41 = t37*t15 + t39*t16 + t40*t17;
-    const double t42 = t41*t0;
-    const double t43 = 2.0*q_3;
-    const double t44 = t43*t18;
-    const double t45 = t44*t26;
-    const double t46 = t43*t33;
-    const double t47 = t43*t15 + t45*t16 + t46*t17;
-    const double t48 = t47*t0;
-    const double t49 = t9;
-    const double t50 = t28*t19 + t34*t20;
-    const double t51 = t4 + t50*q_1;
-    const double t52 = t51*t0;
-    const double t53 = t39*t19 + t40*t20;
-    const double t54 = t53*q_1;
-    const double t55 = t54*t0;
-    const double t56 = t45*t19 + t46*t20;
-    const double t57 = t56*q_1;
-    const double t58 = t57*t0;
-    const double t59 = t11;
-    const double t60 = t50*q_2;
-    const double t61 = t60*t0;
-    const double t62 = t4 + t53*q_2;
+    const double t26 = t3*t14;
+    const double t27 = 2.0*q_1;
+    const double t28 = (0.5)/sqrt(t16);
+    const double t29 = t27*t20;
+    const double t30 = t29*t28;
+    const double t31 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1);
+    const double t32 = t1*(2.505210838544172e-08 - t31);
+    const double t33 = t1*(2.7557319223985893e-06 - t32);
+    const double t34 = t1*(0.0001984126984126984 - t33);
+    const double t35 = t1*(0.008333333333333333 - t34) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t31 - 2.505210838544172e-08) + t32 - 2.7557319223985893e-06) + t33 - 0.0001984126984126984) + t34 - 0.008333333333333333) - 0.16666666666666666;
+    const double t36 = t27*t35;
+    const double t37 = t27*t17 + t30*t18 + t36*t19;
+    const double t38 = t37*t0;
+    const double t39 = 2.0*q_2;
+    const double t40 = t39*t20;
+    const double t41 = t40*t28;
+    const double t42 = t39*t35;
+    const double t43 = t39*t17 + t41*t18 + t42*t19;
+    const double t44 = t43*t0;
+    const double t45 = 2.0*q_3;
+    const double t46 = t45*t20;
+    const double t47 = t46*t28;
+    const double t48 = t45*t35;
+    const double t49 = t45*t17 + t47*t18 + t48*t19;
+    const double t50 = t49*t0;
+    const double t51 = t8*t14;
+    const double t52 = t30*t21 + t36*t22;
+    const double t53 = t4 + t52*q_1;
+    const double t54 = t53*t0;
+    const double t55 = t41*t21 + t42*t22;
+    const double t56 = t55*q_1;
+    const double t57 = t56*t0;
+    const double t58 = t47*t21 + t48*t22;
+    const double t59 = t58*q_1;
+    const double t60 = t59*t0;
+    const double t61 = t10*t14;
+    const double t62 = t52*q_2;
     const double t63 = t62*t0;
-    const double t64 = t56*q_2;
+    const double t64 = t4 + t55*q_2;
     const double t65 = t64*t0;
-    const double t66 = t13;
-    const double t67 = t50*q_3;
-    const double t68 = t67*t0;
-    const double t69 = t53*q_3;
+    const double t66 = t58*q_2;
+    const double t67 = t66*t0;
+    const double t68 = t12*t14;
+    const double t69 = t52*q_3;
     const double t70 = t69*t0;
-    const double t71 = t4 + t56*q_3;
+    const double t71 = t55*q_3;
     const double t72 = t71*t0;
-    d_q[0] = t24;
-    d_q[1] = t36;
-    d_q[2] = t42;
-    d_q[3] = t48;
-    d_q[4] = t49;
-    d_q[5] = t52;
-    d_q[6] = t55;
-    d_q[7] = t58;
-    d_q[8] = t59;
-    d_q[9] = t61;
-    d_q[10] = t63;
-    d_q[11] = t65;
-    d_q[12] = t66;
-    d_q[13] = t68;
-    d_q[14] = t70;
-    d_q[15] = t72;
+    const double t73 = t4 + t58*q_3;
+    const double t74 = t73*t0;
+    d_q[0] = t26;
+    d_q[1] = t38;
+    d_q[2] = t44;
+    d_q[3] = t50;
+    d_q[4] = t51;
+    d_q[5] = t54;
+    d_q[6] = t57;
+    d_q[7] = t60;
+    d_q[8] = t61;
+    d_q[9] = t63;
+    d_q[10] = t65;
+    d_q[11] = t67;
+    d_q[12] = t68;
+    d_q[13] = t70;
+    d_q[14] = t72;
+    d_q[15] = t74;
     out[0] = t7;
     out[1] = t9;
     out[2] = t11;
     out[3] = t13;
 }
 
-/* spec entry: log (value); 102 operations */
+/* spec entry: log (value); 117 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -8720,73 +8729,74 @@ void qs_log(const double q[4], double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t3 = (0.5)*log1p(t4);
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
     }
-    const int t5 = (q_1 == 0.0);
-    const int t6 = (q_2 == 0.0);
-    const int t7 = (q_3 == 0.0);
-    const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
-    double t9, t10, t11;
+    const int t6 = (q_1 == 0.0);
+    const int t7 = (q_2 == 0.0);
+    const int t8 = (q_3 == 0.0);
+    const int t9 = (t6 && t7 && t8 && (q_0 < 0.0));
+    double t10, t11, t12;
     /* negative real axis: angle pi about x */
-    if (t8) {
-        t9 = 3.141592653589793;
-        t10 = 0.0;
+    if (t9) {
+        t10 = 3.141592653589793;
         t11 = 0.0;
+        t12 = 0.0;
     } else {
-        const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-        if (t12) {
-            const double t13 = (q_1/q_0);
-            const double t14 = (q_2/q_0);
-            const double t15 = (q_3/q_0);
-            const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-            const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-            t9 = t13*t17;
-            t10 = t14*t17;
-            t11 = t15*t17;
+        const int t13 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+        if (t13) {
+            const double t14 = (q_1/q_0);
+            const double t15 = (q_2/q_0);
+            const double t16 = (q_3/q_0);
+            const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
+            const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            t10 = t14*t18;
+            t11 = t15*t18;
+            t12 = t16*t18;
         } else {
-            const int t18 = (q_0 >= 0.0);
-            const int t19 = (t5 && t6 && t7 && t18);
+            const int t19 = (q_0 >= 0.0);
+            const int t20 = (t6 && t7 && t8 && t19);
             /* v = 0: log of a real */
-            if (t19) {
-                t9 = 0.0;
+            if (t20) {
                 t10 = 0.0;
                 t11 = 0.0;
+                t12 = 0.0;
             } else {
-                const int t20 = (t5 && t6 && t7);
-                const double t21 = ((t20) ? (1.0) : (q_1));
-                const double t22 = ((t20) ? (0.0) : (q_2));
-                const double t23 = ((t20) ? (0.0) : (q_3));
-                const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-                if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
+                const int t21 = (t6 && t7 && t8);
+                const double t22 = ((t21) ? (1.0) : (q_1));
+                const double t23 = ((t21) ? (0.0) : (q_2));
+                const double t24 = ((t21) ? (0.0) : (q_3));
+                const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
+                if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
                     qs__log_full(q, out, NULL);
                     return;
                 }
-                const double t25 = sqrt(t24);
-                const int t26 = (t25 <= fabs(q_0));
-                double t27;
-                if (t26) {
-                    const double t28 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t29 = atan((t25/t28));
-                    t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
+                const double t26 = sqrt(t25);
+                const int t27 = (t26 <= fabs(q_0));
+                double t28;
+                if (t27) {
+                    const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                    const double t30 = atan((t26/t29));
+                    t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
                 } else {
-                    t27 = -atan((q_0/t25)) + 1.5707963267948966;
+                    t28 = -atan((q_0/t26)) + 1.5707963267948966;
                 }
-                const double t30 = (t27/t25);
-                t9 = t30*t21;
-                t10 = t30*t22;
-                t11 = t30*t23;
+                const double t31 = (t28/t26);
+                t10 = t31*t22;
+                t11 = t31*t23;
+                t12 = t31*t24;
             }
         }
     }
     out[0] = t3;
-    out[1] = t9;
-    out[2] = t10;
-    out[3] = t11;
+    out[1] = t10;
+    out[2] = t11;
+    out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 341 operations */
+/* spec entry: log (value and Jacobians); 381 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -8805,70 +8815,71 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-            t3 = (0.5)*log1p(t4);
+            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+            t3 = (0.5)*t5;
         } else {
             t3 = (0.5)*log(t1);
         }
-        const int t5 = (q_1 == 0.0);
-        const int t6 = (q_2 == 0.0);
-        const int t7 = (q_3 == 0.0);
-        const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
-        double t9, t10, t11;
+        const int t6 = (q_1 == 0.0);
+        const int t7 = (q_2 == 0.0);
+        const int t8 = (q_3 == 0.0);
+        const int t9 = (t6 && t7 && t8 && (q_0 < 0.0));
+        double t10, t11, t12;
         /* negative real axis: angle pi about x */
-        if (t8) {
-            t9 = 3.141592653589793;
-            t10 = 0.0;
+        if (t9) {
+            t10 = 3.141592653589793;
             t11 = 0.0;
+            t12 = 0.0;
         } else {
-            const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-            if (t12) {
-                const double t13 = (q_1/q_0);
-                const double t14 = (q_2/q_0);
-                const double t15 = (q_3/q_0);
-                const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-                const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-                t9 = t13*t17;
-                t10 = t14*t17;
-                t11 = t15*t17;
+            const int t13 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+            if (t13) {
+                const double t14 = (q_1/q_0);
+                const double t15 = (q_2/q_0);
+                const double t16 = (q_3/q_0);
+                const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
+                const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                t10 = t14*t18;
+                t11 = t15*t18;
+                t12 = t16*t18;
             } else {
-                const int t18 = (q_0 >= 0.0);
-                const int t19 = (t5 && t6 && t7 && t18);
+                const int t19 = (q_0 >= 0.0);
+                const int t20 = (t6 && t7 && t8 && t19);
                 /* v = 0: log of a real */
-                if (t19) {
-                    t9 = 0.0;
+                if (t20) {
                     t10 = 0.0;
                     t11 = 0.0;
+                    t12 = 0.0;
                 } else {
-                    const int t20 = (t5 && t6 && t7);
-                    const double t21 = ((t20) ? (1.0) : (q_1));
-                    const double t22 = ((t20) ? (0.0) : (q_2));
-                    const double t23 = ((t20) ? (0.0) : (q_3));
-                    const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-                    if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
+                    const int t21 = (t6 && t7 && t8);
+                    const double t22 = ((t21) ? (1.0) : (q_1));
+                    const double t23 = ((t21) ? (0.0) : (q_2));
+                    const double t24 = ((t21) ? (0.0) : (q_3));
+                    const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
+                    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
                         qs__log_full(q, out, NULL);
                         return;
                     }
-                    const double t25 = sqrt(t24);
-                    const int t26 = (t25 <= fabs(q_0));
-                    double t27;
-                    if (t26) {
-                        const double t28 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                        const double t29 = atan((t25/t28));
-                        t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
+                    const double t26 = sqrt(t25);
+                    const int t27 = (t26 <= fabs(q_0));
+                    double t28;
+                    if (t27) {
+                        const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t30 = atan((t26/t29));
+                        t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
                     } else {
-                        t27 = -atan((q_0/t25)) + 1.5707963267948966;
+                        t28 = -atan((q_0/t26)) + 1.5707963267948966;
                     }
-                    const double t30 = (t27/t25);
-                    t9 = t30*t21;
-                    t10 = t30*t22;
-                    t11 = t30*t23;
+                    const double t31 = (t28/t26);
+                    t10 = t31*t22;
+                    t11 = t31*t23;
+                    t12 = t31*t24;
                 }
             }
         }
         out[0] = t3;
-        out[1] = t9;
-        out[2] = t10;
-        out[3] = t11;
+        out[1] = t10;
+        out[2] = t11;
+        out[3] = t12;
         return;
     }
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
@@ -8878,210 +8889,221 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t31, t32, t33;
+    double t3, t32, t33, t34;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t3 = (0.5)*log1p(t4);
-        t31 = 0.0;
-        t32 = ((0.5)/(t4 + 1.0));
-        t33 = 0.0;
+        double t5, t35;
+        /* tiny argument: series */
+        if ((fabs(t4) < 9.5367431640625e-07)) {
+            t5 = t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0);
+            const double t36 = t4*(0.25 - 0.2*t4);
+            const double t37 = t4*(0.3333333333333333 - t36);
+            t35 = -t4*(0.5 - t37) + t4*(-t4*(-t4*((0.4)*t4 - 0.25) + t36 - 0.3333333333333333) + t37 - 0.5) + 1.0;
+        } else {
+            t5 = log1p(t4);
+            t35 = (1.0/((t4 + 1.0)));
+        }
+        t3 = (0.5)*t5;
+        t32 = 0.0;
+        t33 = (0.5)*t35;
+        t34 = 0.0;
     } else {
         t3 = (0.5)*log(t1);
-        t31 = ((0.5)/t1);
-        t32 = 0.0;
-        t33 = 1.0;
+        t32 = ((0.5)/t1);
+        t33 = 0.0;
+        t34 = 1.0;
     }
-    const int t5 = (q_1 == 0.0);
-    const int t6 = (q_2 == 0.0);
-    const int t7 = (q_3 == 0.0);
-    const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
-    const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t34 = (!t12);
-    const double t35 = ((t34) ? (1.0) : (q_0));
-    const double t13 = (q_1/t35);
-    const double t14 = (q_2/t35);
-    const double t15 = (q_3/t35);
-    const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-    const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int t18 = (q_0 >= 0.0);
-    const int t19 = (t5 && t6 && t7 && t18);
-    const int t20 = (!(t34 && (!(t5 && t6 && t7))));
-    const double t21 = ((t20) ? (1.0) : (q_1));
-    const double t22 = ((t20) ? (0.0) : (q_2));
-    const double t23 = ((t20) ? (0.0) : (q_3));
-    const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-    if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
+    const int t6 = (q_1 == 0.0);
+    const int t7 = (q_2 == 0.0);
+    const int t8 = (q_3 == 0.0);
+    const int t9 = (t6 && t7 && t8 && (q_0 < 0.0));
+    const int t13 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    const int t38 = (!t13);
+    const double t39 = ((t38) ? (1.0) : (q_0));
+    const double t14 = (q_1/t39);
+    const double t15 = (q_2/t39);
+    const double t16 = (q_3/t39);
+    const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
+    const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const int t19 = (q_0 >= 0.0);
+    const int t20 = (t6 && t7 && t8 && t19);
+    const int t21 = (!(t38 && (!(t6 && t7 && t8))));
+    const double t22 = ((t21) ? (1.0) : (q_1));
+    const double t23 = ((t21) ? (0.0) : (q_2));
+    const double t24 = ((t21) ? (0.0) : (q_3));
+    const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
+    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
         qs__log_full(q, out, d_q);
         return;
     }
-    const double t25 = sqrt(t24);
-    const int t26 = (t25 <= fabs(q_0));
-    const double t28 = (((!(t26 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t27, t36, t37, t38, t39;
-    if (t26) {
-        const double t29 = atan((t25/t28));
-        t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
-        t36 = 1.0;
-        t37 = 0.0;
-        t38 = 0.0;
-        t39 = 0.0;
-    } else {
-        t27 = -atan((q_0/t25)) + 1.5707963267948966;
-        t36 = 0.0;
-        const double t40 = 1.0 + ((q_0*q_0)/t25/t25);
-        t37 = ((-1.0)/t40/t25);
-        t38 = (q_0/t40/t25/t25);
-        t39 = 1.0;
-    }
-    const double t30 = (t27/t25);
-    double t9, t10, t11, t41;
-    /* negative real axis: angle pi about x */
-    if (t8) {
-        t9 = 3.141592653589793;
-        t10 = 0.0;
-        t11 = 0.0;
+    const double t26 = sqrt(t25);
+    const int t27 = (t26 <= fabs(q_0));
+    const double t29 = (((!(t27 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t28, t40, t41, t42, t43;
+    if (t27) {
+        const double t30 = atan((t26/t29));
+        t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
+        t40 = 1.0;
         t41 = 0.0;
+        t42 = 0.0;
+        t43 = 0.0;
     } else {
-        if (t12) {
-            t9 = t13*t17;
-            t10 = t14*t17;
-            t11 = t15*t17;
+        t28 = -atan((q_0/t26)) + 1.5707963267948966;
+        t40 = 0.0;
+        const double t44 = 1.0 + ((q_0*q_0)/t26/t26);
+        t41 = ((-1.0)/t44/t26);
+        t42 = (q_0/t44/t26/t26);
+        t43 = 1.0;
+    }
+    const double t31 = (t28/t26);
+    double t10, t11, t12, t45;
+    /* negative real axis: angle pi about x */
+    if (t9) {
+        t10 = 3.141592653589793;
+        t11 = 0.0;
+        t12 = 0.0;
+        t45 = 0.0;
+    } else {
+        if (t13) {
+            t10 = t14*t18;
+            t11 = t15*t18;
+            t12 = t16*t18;
         } else {
-            t9 = ((t19) ? (0.0) : (t30*t21));
-            t10 = ((t19) ? (0.0) : (t30*t22));
-            t11 = ((t19) ? (0.0) : (t30*t23));
+            t10 = ((t20) ? (0.0) : (t31*t22));
+            t11 = ((t20) ? (0.0) : (t31*t23));
+            t12 = ((t20) ? (0.0) : (t31*t24));
         }
-        t41 = 1.0;
+        t45 = 1.0;
     }
-    const double t42 = 2.0*q_0;
-    const double t43 = t42*t33;
-    const int t44 = (!t2);
-    const double t45 = ((t44) ? (0.0) : (t42));
-    const double t46 = t43*t31 + t45*t32;
-    const double t47 = 2.0*q_1;
-    const double t48 = t47*t33;
-    const double t49 = ((t44) ? (0.0) : (t47));
-    const double t50 = t48*t31 + t49*t32;
-    const double t51 = 2.0*q_2;
-    const double t52 = t51*t33;
-    const double t53 = ((t44) ? (0.0) : (t51));
-    const double t54 = t52*t31 + t53*t32;
-    const double t55 = 2.0*q_3;
-    const double t56 = t55*t33;
-    const double t57 = ((t44) ? (0.0) : (t55));
-    const double t58 = t56*t31 + t57*t32;
-    double t59, t60, t61, t62, t63, t64, t65, t66;
-    if (t12) {
-        t59 = 0.0;
-        t60 = t17;
-        const double t67 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
-        const double t68 = t16*(0.09090909090909091 - t67);
-        const double t69 = t16*(0.1111111111111111 - t68);
-        const double t70 = t16*(0.14285714285714285 - t69);
-        const double t71 = t16*(0.2 - t70) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t67 - 0.09090909090909091) + t68 - 0.1111111111111111) + t69 - 0.14285714285714285) + t70 - 0.2) - 0.3333333333333333;
-        t61 = t13*t71;
-        t62 = 0.0;
+    const double t46 = 2.0*q_0;
+    const double t47 = t46*t34;
+    const int t48 = (!t2);
+    const double t49 = ((t48) ? (0.0) : (t46));
+    const double t50 = t47*t32 + t49*t33;
+    const double t51 = 2.0*q_1;
+    const double t52 = t51*t34;
+    const double t53 = ((t48) ? (0.0) : (t51));
+    const double t54 = t52*t32 + t53*t33;
+    const double t55 = 2.0*q_2;
+    const double t56 = t55*t34;
+    const double t57 = ((t48) ? (0.0) : (t55));
+    const double t58 = t56*t32 + t57*t33;
+    const double t59 = 2.0*q_3;
+    const double t60 = t59*t34;
+    const double t61 = ((t48) ? (0.0) : (t59));
+    const double t62 = t60*t32 + t61*t33;
+    double t63, t64, t65, t66, t67, t68, t69, t70;
+    if (t13) {
         t63 = 0.0;
-        t64 = t14*t71;
-        t65 = 0.0;
-        t66 = t15*t71;
-    } else {
-        t59 = ((t19) ? (0.0) : (t21));
-        t60 = 0.0;
-        t61 = 0.0;
-        t62 = ((t19) ? (0.0) : (t30));
-        t63 = ((t19) ? (0.0) : (t22));
-        t64 = 0.0;
-        t65 = ((t19) ? (0.0) : (t23));
+        t64 = t18;
+        const double t71 = t17*(0.07692307692307693 - 0.06666666666666667*t17);
+        const double t72 = t17*(0.09090909090909091 - t71);
+        const double t73 = t17*(0.1111111111111111 - t72);
+        const double t74 = t17*(0.14285714285714285 - t73);
+        const double t75 = t17*(0.2 - t74) - t17*(-t17*(-t17*(-t17*(-t17*((0.13333333333333333)*t17 - 0.07692307692307693) + t71 - 0.09090909090909091) + t72 - 0.1111111111111111) + t73 - 0.14285714285714285) + t74 - 0.2) - 0.3333333333333333;
+        t65 = t14*t75;
         t66 = 0.0;
+        t67 = 0.0;
+        t68 = t15*t75;
+        t69 = 0.0;
+        t70 = t16*t75;
+    } else {
+        t63 = ((t20) ? (0.0) : (t22));
+        t64 = 0.0;
+        t65 = 0.0;
+        t66 = ((t20) ? (0.0) : (t31));
+        t67 = ((t20) ? (0.0) : (t23));
+        t68 = 0.0;
+        t69 = ((t20) ? (0.0) : (t24));
+        t70 = 0.0;
     }
-    const double t72 = ((t34) ? (0.0) : (1.0));
-    const double t73 = (t72/t35/t35);
-    const double t74 = -t73*q_1;
-    const double t75 = 2.0*t13;
-    const double t76 = 2.0*t14;
-    const double t77 = 2.0*t15;
-    const double t78 = -t73*q_2;
-    const double t79 = -t73*q_3;
-    const double t80 = t74*t75 + t78*t76 + t79*t77;
-    const double t81 = (t36/t25);
-    const double t82 = (t25*t25);
-    const double t83 = 1.0 + (t82/t28/t28);
-    const double t84 = (((!(t26 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-    const double t85 = ((-t84*t25)/t83/t28/t28);
-    const double t86 = t85*t81 + (t37/t25);
-    const double t87 = t86*t59 + t74*t60 + t80*t61;
-    const double t88 = t87*t41;
-    const double t89 = (1.0/(t35));
-    const double t90 = t89*t75;
-    const double t91 = ((t20) ? (0.0) : (1.0));
-    const double t92 = (t38/t25);
-    const double t93 = (t27/t82);
-    const double t94 = (0.5)/sqrt(t24);
-    const double t95 = 2.0*t21*t91;
-    const double t96 = t95*t94;
-    const double t97 = t96*t39;
-    const double t98 = (1.0/t83/t28);
-    const double t99 = t96*t98;
-    const double t100 = t97*t92 + t99*t81 - t96*t93;
-    const double t101 = t100*t59 + t89*t60 + t90*t61 + t62*t91;
-    const double t102 = t101*t41;
-    const double t103 = t89*t76;
-    const double t104 = 2.0*t22*t91;
-    const double t105 = t104*t94;
-    const double t106 = t105*t39;
-    const double t107 = t105*t98;
-    const double t108 = t106*t92 + t107*t81 - t105*t93;
-    const double t109 = t108*t59 + t103*t61;
-    const double t110 = t109*t41;
-    const double t111 = t89*t77;
-    const double t112 = 2.0*t23*t91;
-    const double t113 = t112*t94;
-    const double t114 = t113*t39;
-    const double t115 = t113*t98;
-    const double t116 = t114*t92 + t115*t81 - t113*t93;
-    const double t117 = t116*t59 + t111*t61;
-    const double t118 = t117*t41;
-    const double t119 = t86*t63 + t78*t60 + t80*t64;
-    const double t120 = t119*t41;
-    const double t121 = t100*t63 + t90*t64;
-    const double t122 = t121*t41;
-    const double t123 = t108*t63 + t89*t60 + t103*t64 + t62*t91;
-    const double t124 = t123*t41;
-    const double t125 = t116*t63 + t111*t64;
-    const double t126 = t125*t41;
-    const double t127 = t86*t65 + t79*t60 + t80*t66;
-    const double t128 = t127*t41;
-    const double t129 = t100*t65 + t90*t66;
-    const double t130 = t129*t41;
-    const double t131 = t108*t65 + t103*t66;
-    const double t132 = t131*t41;
-    const double t133 = t116*t65 + t89*t60 + t111*t66 + t62*t91;
-    const double t134 = t133*t41;
-    d_q[0] = t46;
-    d_q[1] = t50;
-    d_q[2] = t54;
-    d_q[3] = t58;
-    d_q[4] = t88;
-    d_q[5] = t102;
-    d_q[6] = t110;
-    d_q[7] = t118;
-    d_q[8] = t120;
-    d_q[9] = t122;
-    d_q[10] = t124;
-    d_q[11] = t126;
-    d_q[12] = t128;
-    d_q[13] = t130;
-    d_q[14] = t132;
-    d_q[15] = t134;
+    const double t76 = ((t38) ? (0.0) : (1.0));
+    const double t77 = (t76/t39/t39);
+    const double t78 = -t77*q_1;
+    const double t79 = 2.0*t14;
+    const double t80 = 2.0*t15;
+    const double t81 = 2.0*t16;
+    const double t82 = -t77*q_2;
+    const double t83 = -t77*q_3;
+    const double t84 = t78*t79 + t82*t80 + t83*t81;
+    const double t85 = (t40/t26);
+    const double t86 = (t26*t26);
+    const double t87 = 1.0 + (t86/t29/t29);
+    const double t88 = (((!(t27 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+    const double t89 = ((-t88*t26)/t87/t29/t29);
+    const double t90 = t89*t85 + (t41/t26);
+    const double t91 = t90*t63 + t78*t64 + t84*t65;
+    const double t92 = t91*t45;
+    const double t93 = (1.0/(t39));
+    const double t94 = t93*t79;
+    const double t95 = ((t21) ? (0.0) : (1.0));
+    const double t96 = (t42/t26);
+    const double t97 = (t28/t86);
+    const double t98 = (0.5)/sqrt(t25);
+    const double t99 = 2.0*t22*t95;
+    const double t100 = t99*t98;
+    const double t101 = t100*t43;
+    const double t102 = (1.0/t87/t29);
+    const double t103 = t100*t102;
+    const double t104 = t101*t96 + t103*t85 - t100*t97;
+    const double t105 = t104*t63 + t93*t64 + t94*t65 + t66*t95;
+    const double t106 = t105*t45;
+    const double t107 = t93*t80;
+    const double t108 = 2.0*t23*t95;
+    const double t109 = t108*t98;
+    const double t110 = t109*t43;
+    const double t111 = t109*t102;
+    const double t112 = t110*t96 + t111*t85 - t109*t97;
+    const double t113 = t112*t63 + t107*t65;
+    const double t114 = t113*t45;
+    const double t115 = t93*t81;
+    const double t116 = 2.0*t24*t95;
+    const double t117 = t116*t98;
+    const double t118 = t117*t43;
+    const double t119 = t117*t102;
+    const double t120 = t118*t96 + t119*t85 - t117*t97;
+    const double t121 = t120*t63 + t115*t65;
+    const double t122 = t121*t45;
+    const double t123 = t90*t67 + t82*t64 + t84*t68;
+    const double t124 = t123*t45;
+    const double t125 = t104*t67 + t94*t68;
+    const double t126 = t125*t45;
+    const double t127 = t112*t67 + t93*t64 + t107*t68 + t66*t95;
+    const double t128 = t127*t45;
+    const double t129 = t120*t67 + t115*t68;
+    const double t130 = t129*t45;
+    const double t131 = t90*t69 + t83*t64 + t84*t70;
+    const double t132 = t131*t45;
+    const double t133 = t104*t69 + t94*t70;
+    const double t134 = t133*t45;
+    const double t135 = t112*t69 + t107*t70;
+    const double t136 = t135*t45;
+    const double t137 = t120*t69 + t93*t64 + t115*t70 + t66*t95;
+    const double t138 = t137*t45;
+    d_q[0] = t50;
+    d_q[1] = t54;
+    d_q[2] = t58;
+    d_q[3] = t62;
+    d_q[4] = t92;
+    d_q[5] = t106;
+    d_q[6] = t114;
+    d_q[7] = t122;
+    d_q[8] = t124;
+    d_q[9] = t126;
+    d_q[10] = t128;
+    d_q[11] = t130;
+    d_q[12] = t132;
+    d_q[13] = t134;
+    d_q[14] = t136;
+    d_q[15] = t138;
     out[0] = t3;
-    out[1] = t9;
-    out[2] = t10;
-    out[3] = t11;
+    out[1] = t10;
+    out[2] = t11;
+    out[3] = t12;
 }
 
-/* spec entry: power (value); 148 operations */
+/* spec entry: power (value); 176 operations */
 void qs_power(const double q[4], double t, double out[4])
 {
     const double q_0 = q[0];
@@ -9103,79 +9125,81 @@ void qs_power(const double q[4], double t, double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t3 = (0.5)*log1p(t4);
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
     }
-    const double t5 = exp(t3*t);
-    const int t6 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    double t7, t8, t9, t10;
-    if (t6) {
-        const double t11 = (q_1/q_0);
-        const double t12 = (q_2/q_0);
-        const double t13 = (q_3/q_0);
-        const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-        const double t15 = -t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t16 = t14*(t15*t15)*(t*t);
-        const int t17 = (t16 < 0.1);
-        double t18;
+    const double t6 = t3*t;
+    const double t7 = (((fabs(t6) < 9.5367431640625e-07)) ? (t6*(t6*(t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t6)));
+    const int t8 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    double t9, t10, t11, t12;
+    if (t8) {
+        const double t13 = (q_1/q_0);
+        const double t14 = (q_2/q_0);
+        const double t15 = (q_3/q_0);
+        const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
+        const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t18 = t16*(t17*t17)*(t*t);
+        const int t19 = (t18 < 0.1);
+        double t20;
         /* small angle: series, exact at 0 */
-        if (t17) {
-            const double t19 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.6059043836821613e-10 - 7.647163731819816e-13*t16) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t7 = sqrt(-t16*(t19*t19) + 1.0);
-            t18 = t19;
+        if (t19) {
+            const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t9 = sqrt(-t18*(t21*t21) + 1.0);
+            t20 = t21;
         } else {
-            const double t20 = sqrt(t16);
-            t7 = cos(t20);
-            t18 = (sin(t20)/t20);
+            const double t22 = sqrt(t18);
+            t9 = cos(t22);
+            t20 = (sin(t22)/t22);
         }
-        const double t21 = t18*t15*t;
-        t8 = t11*t21;
-        t9 = t12*t21;
-        t10 = t13*t21;
+        const double t23 = t20*t17*t;
+        t10 = t13*t23;
+        t11 = t14*t23;
+        t12 = t15*t23;
     } else {
-        const int t22 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-        const double t23 = ((t22) ? (1.0) : (q_1));
-        const double t24 = ((t22) ? (0.0) : (q_2));
-        const double t25 = ((t22) ? (0.0) : (q_3));
-        const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
+        const int t24 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+        const double t25 = ((t24) ? (1.0) : (q_1));
+        const double t26 = ((t24) ? (0.0) : (q_2));
+        const double t27 = ((t24) ? (0.0) : (q_3));
+        const double t28 = (t25*t25) + (t26*t26) + (t27*t27);
+        if (!((t28 >= 8.636168555094445e-78) && (t28 <= 1.157920892373162e+77))) {
             qs__power_full(q, t, out, NULL, NULL);
             return;
         }
-        const double t27 = sqrt(t26);
-        double t28;
+        const double t29 = sqrt(t28);
+        double t30;
         /* v = 0: a real q */
-        if (t22) {
-            t28 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t24) {
+            t30 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t29 = (t27 <= fabs(q_0));
-            if (t29) {
-                const double t30 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                const double t31 = atan((t27/t30));
-                t28 = (((q_0 >= 0.0)) ? (t31) : (t31 + 3.141592653589793));
+            const int t31 = (t29 <= fabs(q_0));
+            if (t31) {
+                const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                const double t33 = atan((t29/t32));
+                t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
             } else {
-                t28 = -atan((q_0/t27)) + 1.5707963267948966;
+                t30 = -atan((q_0/t29)) + 1.5707963267948966;
             }
         }
-        const double t32 = t28*t;
-        t7 = cos(t32);
-        const double t33 = (sin(t32)/t27);
-        t8 = t23*t33;
-        t9 = t24*t33;
-        t10 = t25*t33;
+        const double t34 = t30*t;
+        t9 = cos(t34);
+        const double t35 = (sin(t34)/t29);
+        t10 = t25*t35;
+        t11 = t26*t35;
+        t12 = t27*t35;
     }
-    const double t34 = t5*t7;
-    const double t35 = t5*t8;
-    const double t36 = t5*t9;
-    const double t37 = t5*t10;
-    out[0] = t34;
-    out[1] = t35;
-    out[2] = t36;
-    out[3] = t37;
+    const double t36 = t7*t9;
+    const double t37 = t7*t10;
+    const double t38 = t7*t11;
+    const double t39 = t7*t12;
+    out[0] = t36;
+    out[1] = t37;
+    out[2] = t38;
+    out[3] = t39;
 }
 
-/* spec entry: power (value and Jacobians); 737 operations */
+/* spec entry: power (value and Jacobians); 815 operations */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t)
 {
     const double q_0 = q[0];
@@ -9198,76 +9222,78 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-            t3 = (0.5)*log1p(t4);
+            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+            t3 = (0.5)*t5;
         } else {
             t3 = (0.5)*log(t1);
         }
-        const double t5 = exp(t3*t);
-        const int t6 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-        double t7, t8, t9, t10;
-        if (t6) {
-            const double t11 = (q_1/q_0);
-            const double t12 = (q_2/q_0);
-            const double t13 = (q_3/q_0);
-            const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-            const double t15 = -t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-            const double t16 = t14*(t15*t15)*(t*t);
-            const int t17 = (t16 < 0.1);
-            double t18;
+        const double t6 = t3*t;
+        const double t7 = (((fabs(t6) < 9.5367431640625e-07)) ? (t6*(t6*(t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t6)));
+        const int t8 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+        double t9, t10, t11, t12;
+        if (t8) {
+            const double t13 = (q_1/q_0);
+            const double t14 = (q_2/q_0);
+            const double t15 = (q_3/q_0);
+            const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
+            const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t18 = t16*(t17*t17)*(t*t);
+            const int t19 = (t18 < 0.1);
+            double t20;
             /* small angle: series, exact at 0 */
-            if (t17) {
-                const double t19 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.6059043836821613e-10 - 7.647163731819816e-13*t16) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t7 = sqrt(-t16*(t19*t19) + 1.0);
-                t18 = t19;
+            if (t19) {
+                const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+                t9 = sqrt(-t18*(t21*t21) + 1.0);
+                t20 = t21;
             } else {
-                const double t20 = sqrt(t16);
-                t7 = cos(t20);
-                t18 = (sin(t20)/t20);
+                const double t22 = sqrt(t18);
+                t9 = cos(t22);
+                t20 = (sin(t22)/t22);
             }
-            const double t21 = t18*t15*t;
-            t8 = t11*t21;
-            t9 = t12*t21;
-            t10 = t13*t21;
+            const double t23 = t20*t17*t;
+            t10 = t13*t23;
+            t11 = t14*t23;
+            t12 = t15*t23;
         } else {
-            const int t22 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-            const double t23 = ((t22) ? (1.0) : (q_1));
-            const double t24 = ((t22) ? (0.0) : (q_2));
-            const double t25 = ((t22) ? (0.0) : (q_3));
-            const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-            if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
+            const int t24 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+            const double t25 = ((t24) ? (1.0) : (q_1));
+            const double t26 = ((t24) ? (0.0) : (q_2));
+            const double t27 = ((t24) ? (0.0) : (q_3));
+            const double t28 = (t25*t25) + (t26*t26) + (t27*t27);
+            if (!((t28 >= 8.636168555094445e-78) && (t28 <= 1.157920892373162e+77))) {
                 qs__power_full(q, t, out, NULL, NULL);
                 return;
             }
-            const double t27 = sqrt(t26);
-            double t28;
+            const double t29 = sqrt(t28);
+            double t30;
             /* v = 0: a real q */
-            if (t22) {
-                t28 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+            if (t24) {
+                t30 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
             } else {
-                const int t29 = (t27 <= fabs(q_0));
-                if (t29) {
-                    const double t30 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t31 = atan((t27/t30));
-                    t28 = (((q_0 >= 0.0)) ? (t31) : (t31 + 3.141592653589793));
+                const int t31 = (t29 <= fabs(q_0));
+                if (t31) {
+                    const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                    const double t33 = atan((t29/t32));
+                    t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
                 } else {
-                    t28 = -atan((q_0/t27)) + 1.5707963267948966;
+                    t30 = -atan((q_0/t29)) + 1.5707963267948966;
                 }
             }
-            const double t32 = t28*t;
-            t7 = cos(t32);
-            const double t33 = (sin(t32)/t27);
-            t8 = t23*t33;
-            t9 = t24*t33;
-            t10 = t25*t33;
+            const double t34 = t30*t;
+            t9 = cos(t34);
+            const double t35 = (sin(t34)/t29);
+            t10 = t25*t35;
+            t11 = t26*t35;
+            t12 = t27*t35;
         }
-        const double t34 = t5*t7;
-        const double t35 = t5*t8;
-        const double t36 = t5*t9;
-        const double t37 = t5*t10;
-        out[0] = t34;
-        out[1] = t35;
-        out[2] = t36;
-        out[3] = t37;
+        const double t36 = t7*t9;
+        const double t37 = t7*t10;
+        const double t38 = t7*t11;
+        const double t39 = t7*t12;
+        out[0] = t36;
+        out[1] = t37;
+        out[2] = t38;
+        out[3] = t39;
         return;
     }
     if (!((fabs(t) <= 3.402823669209385e+38))) {
@@ -9285,377 +9311,398 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t3 = (0.5)*log1p(t4);
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
     }
-    const double t5 = exp(t3*t);
-    const int t6 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    double t7, t8, t9, t10;
-    if (t6) {
-        const double t11 = (q_1/q_0);
-        const double t12 = (q_2/q_0);
-        const double t13 = (q_3/q_0);
-        const double t14 = (t11*t11) + (t12*t12) + (t13*t13);
-        const double t15 = -t14*(-t14*(-t14*(-t14*(-t14*(-t14*(0.07692307692307693 - 0.06666666666666667*t14) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t16 = t14*(t15*t15)*(t*t);
-        const int t17 = (t16 < 0.1);
-        double t18;
+    const double t6 = t3*t;
+    const double t7 = (((fabs(t6) < 9.5367431640625e-07)) ? (t6*(t6*(t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t6)));
+    const int t8 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    double t9, t10, t11, t12;
+    if (t8) {
+        const double t13 = (q_1/q_0);
+        const double t14 = (q_2/q_0);
+        const double t15 = (q_3/q_0);
+        const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
+        const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t18 = t16*(t17*t17)*(t*t);
+        const int t19 = (t18 < 0.1);
+        double t20;
         /* small angle: series, exact at 0 */
-        if (t17) {
-            const double t19 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(1.6059043836821613e-10 - 7.647163731819816e-13*t16) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t7 = sqrt(-t16*(t19*t19) + 1.0);
-            t18 = t19;
+        if (t19) {
+            const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t9 = sqrt(-t18*(t21*t21) + 1.0);
+            t20 = t21;
         } else {
-            const double t20 = sqrt(t16);
-            t7 = cos(t20);
-            t18 = (sin(t20)/t20);
+            const double t22 = sqrt(t18);
+            t9 = cos(t22);
+            t20 = (sin(t22)/t22);
         }
-        const double t21 = t18*t15*t;
-        t8 = t11*t21;
-        t9 = t12*t21;
-        t10 = t13*t21;
+        const double t23 = t20*t17*t;
+        t10 = t13*t23;
+        t11 = t14*t23;
+        t12 = t15*t23;
     } else {
-        const int t22 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-        const double t23 = ((t22) ? (1.0) : (q_1));
-        const double t24 = ((t22) ? (0.0) : (q_2));
-        const double t25 = ((t22) ? (0.0) : (q_3));
-        const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
+        const int t24 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+        const double t25 = ((t24) ? (1.0) : (q_1));
+        const double t26 = ((t24) ? (0.0) : (q_2));
+        const double t27 = ((t24) ? (0.0) : (q_3));
+        const double t28 = (t25*t25) + (t26*t26) + (t27*t27);
+        if (!((t28 >= 8.636168555094445e-78) && (t28 <= 1.157920892373162e+77))) {
             qs__power_full(q, t, out, d_q, d_t);
             return;
         }
-        const double t27 = sqrt(t26);
-        double t28;
+        const double t29 = sqrt(t28);
+        double t30;
         /* v = 0: a real q */
-        if (t22) {
-            t28 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t24) {
+            t30 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t29 = (t27 <= fabs(q_0));
-            if (t29) {
-                const double t30 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                const double t31 = atan((t27/t30));
-                t28 = (((q_0 >= 0.0)) ? (t31) : (t31 + 3.141592653589793));
+            const int t31 = (t29 <= fabs(q_0));
+            if (t31) {
+                const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                const double t33 = atan((t29/t32));
+                t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
             } else {
-                t28 = -atan((q_0/t27)) + 1.5707963267948966;
+                t30 = -atan((q_0/t29)) + 1.5707963267948966;
             }
         }
-        const double t32 = t28*t;
-        t7 = cos(t32);
-        const double t33 = (sin(t32)/t27);
-        t8 = t23*t33;
-        t9 = t24*t33;
-        t10 = t25*t33;
+        const double t34 = t30*t;
+        t9 = cos(t34);
+        const double t35 = (sin(t34)/t29);
+        t10 = t25*t35;
+        t11 = t26*t35;
+        t12 = t27*t35;
     }
-    const double t34 = t5*t7;
-    const double t35 = t5*t8;
-    const double t36 = t5*t9;
-    const double t37 = t5*t10;
-    const int t38 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-    const int t39 = (!t6);
-    const int t40 = (!(t39 && (!t38)));
-    const double t41 = ((t40) ? (1.0) : (q_1));
-    const double t42 = ((t40) ? (0.0) : (q_2));
-    const double t43 = ((t40) ? (0.0) : (q_3));
-    const double t44 = (t41*t41) + (t42*t42) + (t43*t43);
-    const double t45 = sqrt(t44);
-    const int t46 = (t45 <= fabs(q_0));
-    const double t47 = (((!(t46 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t48, t49, t50, t51;
-    if (t38) {
-        t48 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
-        t49 = 0.0;
-        t50 = 0.0;
+    const double t36 = t7*t9;
+    const double t37 = t7*t10;
+    const double t38 = t7*t11;
+    const double t39 = t7*t12;
+    const int t40 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+    const int t41 = (!t8);
+    const int t42 = (!(t41 && (!t40)));
+    const double t43 = ((t42) ? (1.0) : (q_1));
+    const double t44 = ((t42) ? (0.0) : (q_2));
+    const double t45 = ((t42) ? (0.0) : (q_3));
+    const double t46 = (t43*t43) + (t44*t44) + (t45*t45);
+    const double t47 = sqrt(t46);
+    const int t48 = (t47 <= fabs(q_0));
+    const double t49 = (((!(t48 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t50, t51, t52, t53;
+    if (t40) {
+        t50 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
         t51 = 0.0;
+        t52 = 0.0;
+        t53 = 0.0;
     } else {
-        if (t46) {
-            const double t52 = atan((t45/t47));
-            t48 = (((q_0 >= 0.0)) ? (t52) : (t52 + 3.141592653589793));
-            t49 = 1.0;
-            t50 = 0.0;
-            t51 = 0.0;
+        if (t48) {
+            const double t54 = atan((t47/t49));
+            t50 = (((q_0 >= 0.0)) ? (t54) : (t54 + 3.141592653589793));
+            t51 = 1.0;
+            t52 = 0.0;
+            t53 = 0.0;
         } else {
-            t48 = -atan((q_0/t45)) + 1.5707963267948966;
-            t49 = 0.0;
-            const double t53 = 1.0 + ((q_0*q_0)/t45/t45);
-            t50 = ((-1.0)/t53/t45);
-            t51 = (q_0/t53/t45/t45);
+            t50 = -atan((q_0/t47)) + 1.5707963267948966;
+            t51 = 0.0;
+            const double t55 = 1.0 + ((q_0*q_0)/t47/t47);
+            t52 = ((-1.0)/t55/t47);
+            t53 = (q_0/t55/t47/t47);
         }
     }
-    const double t54 = t48*t;
-    const double t55 = ((t39) ? (1.0) : (q_0));
-    const double t56 = (q_1/t55);
-    const double t57 = (q_2/t55);
-    const double t58 = (q_3/t55);
-    const double t59 = (t56*t56) + (t57*t57) + (t58*t58);
-    const double t60 = -t59*(-t59*(-t59*(-t59*(-t59*(-t59*(0.07692307692307693 - 0.06666666666666667*t59) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t61 = t59*(t60*t60)*(t*t);
-    const int t62 = (t61 < 0.1);
-    const double t63 = -t61*(-t61*(-t61*(-t61*(-t61*(-t61*(1.6059043836821613e-10 - 7.647163731819816e-13*t61) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-    double t64, t65, t66, t67, t68;
-    if (t62) {
-        t64 = 1.0;
-        const double t69 = (t63*t63);
-        const double t70 = (1.0/sqrt(-t61*t69 + 1.0));
-        t65 = -0.5*t69*t70;
-        t66 = -t61*t63*t70;
+    const double t56 = t50*t;
+    const double t57 = ((t41) ? (1.0) : (q_0));
+    const double t58 = (q_1/t57);
+    const double t59 = (q_2/t57);
+    const double t60 = (q_3/t57);
+    const double t61 = (t58*t58) + (t59*t59) + (t60*t60);
+    const double t62 = -t61*(-t61*(-t61*(-t61*(-t61*(-t61*(0.07692307692307693 - 0.06666666666666667*t61) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t63 = t61*(t62*t62)*(t*t);
+    const int t64 = (t63 < 0.1);
+    const double t65 = -t63*(-t63*(-t63*(-t63*(-t63*(-t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    double t66, t67, t68, t69, t70;
+    if (t64) {
+        t66 = 1.0;
+        const double t71 = (t65*t65);
+        const double t72 = (1.0/sqrt(-t63*t71 + 1.0));
+        t67 = -0.5*t71*t72;
+        t68 = -t63*t65*t72;
+        t69 = 0.0;
+        t70 = 1.0;
+    } else {
+        t66 = t63;
         t67 = 0.0;
-        t68 = 1.0;
-    } else {
-        t64 = t61;
-        t65 = 0.0;
-        t66 = 0.0;
-        t67 = 1.0;
         t68 = 0.0;
+        t69 = 1.0;
+        t70 = 0.0;
     }
-    const double t71 = sqrt(t64);
-    const double t72 = sin(t54);
-    double t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89;
-    if (t6) {
-        const double t90 = ((t62) ? (t63) : ((sin(t71)/t71)));
-        t76 = t90*t60*t;
-        t73 = 1.0;
-        t74 = 0.0;
-        const double t91 = t56*t;
-        t75 = t60*t91;
-        t77 = 0.0;
-        t78 = t90*t91;
-        t79 = 0.0;
-        const double t92 = t57*t;
-        t80 = t60*t92;
-        t81 = 0.0;
-        t82 = t90*t92;
-        const double t93 = t58*t;
-        t83 = t60*t93;
-        t84 = 0.0;
-        t85 = t90*t93;
-        t86 = 0.0;
-        const double t94 = t90*t60;
-        t87 = t56*t94;
-        t88 = t57*t94;
-        t89 = t58*t94;
-    } else {
-        t79 = (sin(t54)/t45);
-        t73 = 0.0;
-        t74 = -t72*t;
-        t75 = 0.0;
+    const double t73 = sqrt(t66);
+    const double t74 = sin(t56);
+    double t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91;
+    if (t8) {
+        const double t92 = ((t64) ? (t65) : ((sin(t73)/t73)));
+        t78 = t92*t62*t;
+        t75 = 1.0;
         t76 = 0.0;
-        t77 = t41;
-        t78 = 0.0;
-        t80 = 0.0;
-        t81 = t42;
-        t82 = 0.0;
+        const double t93 = t58*t;
+        t77 = t62*t93;
+        t79 = 0.0;
+        t80 = t92*t93;
+        t81 = 0.0;
+        const double t94 = t59*t;
+        t82 = t62*t94;
         t83 = 0.0;
-        t84 = t43;
-        t85 = 0.0;
-        t86 = -t48*t72;
-        t87 = 0.0;
+        t84 = t92*t94;
+        const double t95 = t60*t;
+        t85 = t62*t95;
+        t86 = 0.0;
+        t87 = t92*t95;
         t88 = 0.0;
-        t89 = 0.0;
-    }
-    const double t95 = t5*t73;
-    double t97, t98;
-    if (t62) {
-        t97 = 0.0;
-        t98 = 0.0;
+        const double t96 = t92*t62;
+        t89 = t58*t96;
+        t90 = t59*t96;
+        t91 = t60*t96;
     } else {
-        const double t99 = sin(t71);
-        t97 = -t99;
-        t98 = (cos(t71)/t71) + ((-t99)/t71/t71);
+        t81 = (sin(t56)/t47);
+        t75 = 0.0;
+        t76 = -t74*t;
+        t77 = 0.0;
+        t78 = 0.0;
+        t79 = t43;
+        t80 = 0.0;
+        t82 = 0.0;
+        t83 = t44;
+        t84 = 0.0;
+        t85 = 0.0;
+        t86 = t45;
+        t87 = 0.0;
+        t88 = -t50*t74;
+        t89 = 0.0;
+        t90 = 0.0;
+        t91 = 0.0;
     }
-    const double t100 = (t60*t60);
-    const double t103 = 2.0*t59;
-    const double t121 = (0.5)/sqrt(t64);
-    const double t124 = t61*(1.6059043836821613e-10 - 7.647163731819816e-13*t61);
-    const double t125 = t61*(2.505210838544172e-08 - t124);
-    const double t126 = t61*(2.7557319223985893e-06 - t125);
-    const double t127 = t61*(0.0001984126984126984 - t126);
-    const double t128 = t61*(0.008333333333333333 - t127) - t61*(-t61*(-t61*(-t61*(-t61*((1.5294327463639633e-12)*t61 - 1.6059043836821613e-10) + t124 - 2.505210838544172e-08) + t125 - 2.7557319223985893e-06) + t126 - 0.0001984126984126984) + t127 - 0.008333333333333333) - 0.16666666666666666;
-    double t137, t138, t139;
+    const double t97 = t7*t75;
+    double t99, t100;
+    if (t64) {
+        t99 = 0.0;
+        t100 = 0.0;
+    } else {
+        const double t101 = sin(t73);
+        t99 = -t101;
+        t100 = (cos(t73)/t73) + ((-t101)/t73/t73);
+    }
+    const double t102 = (t62*t62);
+    const double t105 = 2.0*t61;
+    const double t123 = (0.5)/sqrt(t66);
+    const double t126 = t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63);
+    const double t127 = t63*(2.505210838544172e-08 - t126);
+    const double t128 = t63*(2.7557319223985893e-06 - t127);
+    const double t129 = t63*(0.0001984126984126984 - t128);
+    const double t130 = t63*(0.008333333333333333 - t129) - t63*(-t63*(-t63*(-t63*(-t63*((1.5294327463639633e-12)*t63 - 1.6059043836821613e-10) + t126 - 2.505210838544172e-08) + t127 - 2.7557319223985893e-06) + t128 - 0.0001984126984126984) + t129 - 0.008333333333333333) - 0.16666666666666666;
+    double t138;
+    /* tiny argument: series */
+    if ((fabs(t6) < 9.5367431640625e-07)) {
+        const double t139 = t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5;
+        t138 = t6*t139 + t6*(t6*((0.08333333333333333)*t6 + 0.16666666666666666) + t139) + 1.0;
+    } else {
+        t138 = exp(t6);
+    }
+    double t140, t141, t142;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
-        const double t140 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t137 = 0.0;
-        t138 = ((0.5)/(t140 + 1.0));
-        t139 = 0.0;
+        const double t143 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
+        t140 = 0.0;
+        double t144;
+        if ((fabs(t143) < 9.5367431640625e-07)) {
+            const double t145 = t143*(0.25 - 0.2*t143);
+            const double t146 = t143*(0.3333333333333333 - t145);
+            t144 = -t143*(0.5 - t146) + t143*(-t143*(-t143*((0.4)*t143 - 0.25) + t145 - 0.3333333333333333) + t146 - 0.5) + 1.0;
+        } else {
+            t144 = (1.0/((t143 + 1.0)));
+        }
+        t141 = (0.5)*t144;
+        t142 = 0.0;
     } else {
-        t137 = ((0.5)/t1);
-        t138 = 0.0;
-        t139 = 1.0;
+        t140 = ((0.5)/t1);
+        t141 = 0.0;
+        t142 = 1.0;
     }
-    const double t207 = t5*t75;
-    const double t209 = t5*t77;
-    const double t212 = (cos(t54)/t45);
-    const double t227 = t5*t80;
-    const double t228 = t5*t81;
-    const double t234 = t5*t83;
-    const double t235 = t5*t84;
+    const double t217 = t7*t77;
+    const double t219 = t7*t79;
+    const double t222 = (cos(t56)/t47);
+    const double t237 = t7*t82;
+    const double t238 = t7*t83;
+    const double t244 = t7*t85;
+    const double t245 = t7*t86;
     if (d_q != NULL) {
-        const double t96 = t5*t74;
-        const double t101 = (t*t);
-        const double t102 = t100*t101;
-        const double t104 = t60*t101*t103;
-        const double t105 = 2.0*t56;
-        const double t106 = 2.0*t57;
+        const double t98 = t7*t76;
+        const double t103 = (t*t);
+        const double t104 = t102*t103;
+        const double t106 = t62*t103*t105;
         const double t107 = 2.0*t58;
-        const double t108 = ((t39) ? (0.0) : (1.0));
-        const double t109 = (t108/t55/t55);
-        const double t110 = -t109*q_1;
-        const double t111 = -t109*q_2;
-        const double t112 = -t109*q_3;
-        const double t113 = t110*t105 + t111*t106 + t112*t107;
-        const double t114 = t59*(0.07692307692307693 - 0.06666666666666667*t59);
-        const double t115 = t59*(0.09090909090909091 - t114);
-        const double t116 = t59*(0.1111111111111111 - t115);
-        const double t117 = t59*(0.14285714285714285 - t116);
-        const double t118 = t59*(0.2 - t117) - t59*(-t59*(-t59*(-t59*(-t59*((0.13333333333333333)*t59 - 0.07692307692307693) + t114 - 0.09090909090909091) + t115 - 0.1111111111111111) + t116 - 0.14285714285714285) + t117 - 0.2) - 0.3333333333333333;
-        const double t119 = t113*t118;
-        const double t120 = t113*t102 + t119*t104;
-        const double t122 = t120*t67;
-        const double t123 = t122*t121;
-        const double t129 = t120*t128;
-        const double t130 = t120*t65 + t123*t97 + t129*t66;
-        const double t131 = (t45*t45);
-        const double t132 = 1.0 + (t131/t47/t47);
-        const double t133 = (((!(t46 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t134 = ((-t45*t133)/t132/t47/t47);
-        const double t135 = t134*t49 + t50;
-        const double t136 = t5*t;
-        const double t141 = 2.0*q_0;
-        const double t142 = t141*t139;
-        const int t143 = (!t2);
-        const double t144 = ((t143) ? (0.0) : (t141));
-        const double t145 = t142*t137 + t144*t138;
-        const double t146 = t145*t136;
-        const double t147 = t130*t95 + t135*t96 + t146*t7;
-        const double t148 = (1.0/(t55));
-        const double t149 = t148*t105;
-        const double t150 = t149*t118;
-        const double t151 = t149*t102 + t150*t104;
-        const double t152 = t151*t67;
-        const double t153 = t152*t121;
-        const double t154 = t151*t128;
-        const double t155 = t151*t65 + t153*t97 + t154*t66;
-        const double t156 = ((t46) ? (0.0) : (1.0));
-        const double t157 = (0.5)/sqrt(t44);
-        const double t158 = ((t40) ? (0.0) : (1.0));
-        const double t159 = 2.0*t41*t158;
-        const double t160 = t159*t157;
-        const double t161 = t160*t156;
-        const double t162 = (1.0/t132/t47);
-        const double t163 = t160*t162;
-        const double t164 = t161*t51 + t163*t49;
-        const double t165 = 2.0*q_1;
-        const double t166 = t165*t139;
-        const double t167 = ((t143) ? (0.0) : (t165));
-        const double t168 = t166*t137 + t167*t138;
-        const double t169 = t168*t136;
-        const double t170 = t155*t95 + t164*t96 + t169*t7;
-        const double t171 = t148*t106;
-        const double t172 = t171*t118;
-        const double t173 = t171*t102 + t172*t104;
-        const double t174 = t173*t67;
-        const double t175 = t174*t121;
-        const double t176 = t173*t128;
-        const double t177 = t173*t65 + t175*t97 + t176*t66;
-        const double t178 = 2.0*t42*t158;
-        const double t179 = t178*t157;
-        const double t180 = t179*t156;
-        const double t181 = t179*t162;
-        const double t182 = t180*t51 + t181*t49;
-        const double t183 = 2.0*q_2;
-        const double t184 = t183*t139;
-        const double t185 = ((t143) ? (0.0) : (t183));
-        const double t186 = t184*t137 + t185*t138;
-        const double t187 = t186*t136;
-        const double t188 = t177*t95 + t182*t96 + t187*t7;
-        const double t189 = t148*t107;
-        const double t190 = t189*t118;
-        const double t191 = t189*t102 + t190*t104;
-        const double t192 = t191*t67;
-        const double t193 = t192*t121;
-        const double t194 = t191*t128;
-        const double t195 = t191*t65 + t193*t97 + t194*t66;
-        const double t196 = 2.0*t43*t158;
-        const double t197 = t196*t157;
-        const double t198 = t197*t156;
-        const double t199 = t197*t162;
-        const double t200 = t198*t51 + t199*t49;
-        const double t201 = 2.0*q_3;
-        const double t202 = t201*t139;
-        const double t203 = ((t143) ? (0.0) : (t201));
-        const double t204 = t202*t137 + t203*t138;
-        const double t205 = t204*t136;
-        const double t206 = t195*t95 + t200*t96 + t205*t7;
-        const double t208 = t5*t76;
-        const double t210 = t5*t78;
-        const double t211 = t123*t98 + t129*t68;
-        const double t213 = t212*t;
-        const double t214 = t135*t213;
-        const double t215 = t211*t207 + t110*t208 + t214*t209 + t146*t8 + t119*t210;
-        const double t216 = t5*t79;
-        const double t217 = t153*t98 + t154*t68;
-        const double t218 = (t72/t131);
-        const double t219 = -t160*t218 + t164*t213;
-        const double t220 = t217*t207 + t148*t208 + t219*t209 + t169*t8 + t150*t210 + t158*t216;
-        const double t221 = t175*t98 + t176*t68;
-        const double t222 = -t179*t218 + t182*t213;
-        const double t223 = t221*t207 + t222*t209 + t187*t8 + t172*t210;
-        const double t224 = t193*t98 + t194*t68;
-        const double t225 = -t197*t218 + t200*t213;
-        const double t226 = t224*t207 + t225*t209 + t205*t8 + t190*t210;
-        const double t229 = t5*t82;
-        const double t230 = t211*t227 + t214*t228 + t146*t9 + t111*t208 + t119*t229;
-        const double t231 = t217*t227 + t219*t228 + t169*t9 + t150*t229;
-        const double t232 = t221*t227 + t148*t208 + t222*t228 + t187*t9 + t172*t229 + t158*t216;
-        const double t233 = t224*t227 + t225*t228 + t205*t9 + t190*t229;
-        const double t236 = t5*t85;
-        const double t237 = t211*t234 + t214*t235 + t146*t10 + t112*t208 + t119*t236;
-        const double t238 = t217*t234 + t219*t235 + t169*t10 + t150*t236;
-        const double t239 = t221*t234 + t222*t235 + t187*t10 + t172*t236;
-        const double t240 = t224*t234 + t148*t208 + t225*t235 + t205*t10 + t190*t236 + t158*t216;
-        d_q[0] = t147;
-        d_q[1] = t170;
-        d_q[2] = t188;
-        d_q[3] = t206;
-        d_q[4] = t215;
-        d_q[5] = t220;
-        d_q[6] = t223;
-        d_q[7] = t226;
-        d_q[8] = t230;
-        d_q[9] = t231;
-        d_q[10] = t232;
-        d_q[11] = t233;
-        d_q[12] = t237;
-        d_q[13] = t238;
-        d_q[14] = t239;
-        d_q[15] = t240;
+        const double t108 = 2.0*t59;
+        const double t109 = 2.0*t60;
+        const double t110 = ((t41) ? (0.0) : (1.0));
+        const double t111 = (t110/t57/t57);
+        const double t112 = -t111*q_1;
+        const double t113 = -t111*q_2;
+        const double t114 = -t111*q_3;
+        const double t115 = t112*t107 + t113*t108 + t114*t109;
+        const double t116 = t61*(0.07692307692307693 - 0.06666666666666667*t61);
+        const double t117 = t61*(0.09090909090909091 - t116);
+        const double t118 = t61*(0.1111111111111111 - t117);
+        const double t119 = t61*(0.14285714285714285 - t118);
+        const double t120 = t61*(0.2 - t119) - t61*(-t61*(-t61*(-t61*(-t61*((0.13333333333333333)*t61 - 0.07692307692307693) + t116 - 0.09090909090909091) + t117 - 0.1111111111111111) + t118 - 0.14285714285714285) + t119 - 0.2) - 0.3333333333333333;
+        const double t121 = t115*t120;
+        const double t122 = t115*t104 + t121*t106;
+        const double t124 = t122*t69;
+        const double t125 = t124*t123;
+        const double t131 = t122*t130;
+        const double t132 = t122*t67 + t125*t99 + t131*t68;
+        const double t133 = (t47*t47);
+        const double t134 = 1.0 + (t133/t49/t49);
+        const double t135 = (((!(t48 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t136 = ((-t47*t135)/t134/t49/t49);
+        const double t137 = t136*t51 + t52;
+        const double t147 = 2.0*q_0;
+        const double t148 = t147*t142;
+        const int t149 = (!t2);
+        const double t150 = ((t149) ? (0.0) : (t147));
+        const double t151 = t148*t140 + t150*t141;
+        const double t152 = t151*t;
+        const double t153 = t152*t138;
+        const double t154 = t132*t97 + t137*t98 + t153*t9;
+        const double t155 = (1.0/(t57));
+        const double t156 = t155*t107;
+        const double t157 = t156*t120;
+        const double t158 = t156*t104 + t157*t106;
+        const double t159 = t158*t69;
+        const double t160 = t159*t123;
+        const double t161 = t158*t130;
+        const double t162 = t158*t67 + t160*t99 + t161*t68;
+        const double t163 = ((t48) ? (0.0) : (1.0));
+        const double t164 = (0.5)/sqrt(t46);
+        const double t165 = ((t42) ? (0.0) : (1.0));
+        const double t166 = 2.0*t43*t165;
+        const double t167 = t166*t164;
+        const double t168 = t167*t163;
+        const double t169 = (1.0/t134/t49);
+        const double t170 = t167*t169;
+        const double t171 = t168*t53 + t170*t51;
+        const double t172 = 2.0*q_1;
+        const double t173 = t172*t142;
+        const double t174 = ((t149) ? (0.0) : (t172));
+        const double t175 = t173*t140 + t174*t141;
+        const double t176 = t175*t;
+        const double t177 = t176*t138;
+        const double t178 = t162*t97 + t171*t98 + t177*t9;
+        const double t179 = t155*t108;
+        const double t180 = t179*t120;
+        const double t181 = t179*t104 + t180*t106;
+        const double t182 = t181*t69;
+        const double t183 = t182*t123;
+        const double t184 = t181*t130;
+        const double t185 = t181*t67 + t183*t99 + t184*t68;
+        const double t186 = 2.0*t44*t165;
+        const double t187 = t186*t164;
+        const double t188 = t187*t163;
+        const double t189 = t187*t169;
+        const double t190 = t188*t53 + t189*t51;
+        const double t191 = 2.0*q_2;
+        const double t192 = t191*t142;
+        const double t193 = ((t149) ? (0.0) : (t191));
+        const double t194 = t192*t140 + t193*t141;
+        const double t195 = t194*t;
+        const double t196 = t195*t138;
+        const double t197 = t185*t97 + t190*t98 + t196*t9;
+        const double t198 = t155*t109;
+        const double t199 = t198*t120;
+        const double t200 = t198*t104 + t199*t106;
+        const double t201 = t200*t69;
+        const double t202 = t201*t123;
+        const double t203 = t200*t130;
+        const double t204 = t200*t67 + t202*t99 + t203*t68;
+        const double t205 = 2.0*t45*t165;
+        const double t206 = t205*t164;
+        const double t207 = t206*t163;
+        const double t208 = t206*t169;
+        const double t209 = t207*t53 + t208*t51;
+        const double t210 = 2.0*q_3;
+        const double t211 = t210*t142;
+        const double t212 = ((t149) ? (0.0) : (t210));
+        const double t213 = t211*t140 + t212*t141;
+        const double t214 = t213*t;
+        const double t215 = t214*t138;
+        const double t216 = t204*t97 + t209*t98 + t215*t9;
+        const double t218 = t7*t78;
+        const double t220 = t7*t80;
+        const double t221 = t125*t100 + t131*t70;
+        const double t223 = t222*t;
+        const double t224 = t137*t223;
+        const double t225 = t221*t217 + t112*t218 + t224*t219 + t153*t10 + t121*t220;
+        const double t226 = t7*t81;
+        const double t227 = t160*t100 + t161*t70;
+        const double t228 = (t74/t133);
+        const double t229 = -t167*t228 + t171*t223;
+        const double t230 = t227*t217 + t155*t218 + t229*t219 + t177*t10 + t157*t220 + t165*t226;
+        const double t231 = t183*t100 + t184*t70;
+        const double t232 = -t187*t228 + t190*t223;
+        const double t233 = t231*t217 + t232*t219 + t196*t10 + t180*t220;
+        const double t234 = t202*t100 + t203*t70;
+        const double t235 = -t206*t228 + t209*t223;
+        const double t236 = t234*t217 + t235*t219 + t215*t10 + t199*t220;
+        const double t239 = t7*t84;
+        const double t240 = t221*t237 + t224*t238 + t153*t11 + t113*t218 + t121*t239;
+        const double t241 = t227*t237 + t229*t238 + t177*t11 + t157*t239;
+        const double t242 = t231*t237 + t155*t218 + t232*t238 + t196*t11 + t180*t239 + t165*t226;
+        const double t243 = t234*t237 + t235*t238 + t215*t11 + t199*t239;
+        const double t246 = t7*t87;
+        const double t247 = t221*t244 + t224*t245 + t153*t12 + t114*t218 + t121*t246;
+        const double t248 = t227*t244 + t229*t245 + t177*t12 + t157*t246;
+        const double t249 = t231*t244 + t232*t245 + t196*t12 + t180*t246;
+        const double t250 = t234*t244 + t155*t218 + t235*t245 + t215*t12 + t199*t246 + t165*t226;
+        d_q[0] = t154;
+        d_q[1] = t178;
+        d_q[2] = t197;
+        d_q[3] = t216;
+        d_q[4] = t225;
+        d_q[5] = t230;
+        d_q[6] = t233;
+        d_q[7] = t236;
+        d_q[8] = t240;
+        d_q[9] = t241;
+        d_q[10] = t242;
+        d_q[11] = t243;
+        d_q[12] = t247;
+        d_q[13] = t248;
+        d_q[14] = t249;
+        d_q[15] = t250;
     }
     if (d_t != NULL) {
-        const double t241 = t100*t103*t;
-        const double t242 = t241*t67;
-        const double t243 = t242*t121;
-        const double t244 = t241*t128;
-        const double t245 = t241*t65 + t243*t97 + t244*t66;
-        const double t246 = t3*t5;
-        const double t247 = t245*t95 + t5*t86 + t246*t7;
-        const double t248 = t243*t98 + t244*t68;
-        const double t249 = t48*t212;
-        const double t250 = t248*t207 + t249*t209 + t5*t87 + t246*t8;
-        const double t251 = t248*t227 + t249*t228 + t5*t88 + t246*t9;
-        const double t252 = t248*t234 + t249*t235 + t5*t89 + t246*t10;
-        d_t[0] = t247;
-        d_t[1] = t250;
-        d_t[2] = t251;
-        d_t[3] = t252;
+        const double t251 = t102*t105*t;
+        const double t252 = t251*t69;
+        const double t253 = t252*t123;
+        const double t254 = t251*t130;
+        const double t255 = t251*t67 + t253*t99 + t254*t68;
+        const double t256 = t3*t138;
+        const double t257 = t255*t97 + t7*t88 + t256*t9;
+        const double t258 = t253*t100 + t254*t70;
+        const double t259 = t50*t222;
+        const double t260 = t258*t217 + t259*t219 + t7*t89 + t256*t10;
+        const double t261 = t258*t237 + t259*t238 + t7*t90 + t256*t11;
+        const double t262 = t258*t244 + t259*t245 + t7*t91 + t256*t12;
+        d_t[0] = t257;
+        d_t[1] = t260;
+        d_t[2] = t261;
+        d_t[3] = t262;
     }
-    out[0] = t34;
-    out[1] = t35;
-    out[2] = t36;
-    out[3] = t37;
+    out[0] = t36;
+    out[1] = t37;
+    out[2] = t38;
+    out[3] = t39;
 }
 
-/* spec entry: power_quat (value); 184 operations */
+/* spec entry: power_quat (value); 212 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -9737,52 +9784,53 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t29 = (0.5)*log1p(t30);
+        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+        t29 = (0.5)*t31;
     } else {
         t29 = (0.5)*log(t27);
     }
-    const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-    const double t32 = exp(t31);
-    const double t33 = t4*p_0 + t29*p_1;
-    const double t34 = t5*p_3 - t6*p_2;
-    const double t35 = t33 + t34;
-    const double t36 = t5*p_0 + t29*p_2;
-    const double t37 = -t4*p_3 + t6*p_1;
-    const double t38 = t36 + t37;
-    const double t39 = t6*p_0 + t29*p_3;
-    const double t40 = t4*p_2 - t5*p_1;
-    const double t41 = t39 + t40;
-    const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-    if (!((t42 <= 1.157920892373162e+77))) {
+    const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
+    const double t34 = t4*p_0 + t29*p_1;
+    const double t35 = t5*p_3 - t6*p_2;
+    const double t36 = t34 + t35;
+    const double t37 = t5*p_0 + t29*p_2;
+    const double t38 = -t4*p_3 + t6*p_1;
+    const double t39 = t37 + t38;
+    const double t40 = t6*p_0 + t29*p_3;
+    const double t41 = t4*p_2 - t5*p_1;
+    const double t42 = t40 + t41;
+    const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
+    if (!((t43 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t43 = (t42 < 0.1);
-    double t44, t45;
+    const int t44 = (t43 < 0.1);
+    double t45, t46;
     /* small angle: series, exact at 0 */
-    if (t43) {
-        const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t44 = sqrt(-t42*(t46*t46) + 1.0);
-        t45 = t46;
+    if (t44) {
+        const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        t45 = sqrt(-t43*(t47*t47) + 1.0);
+        t46 = t47;
     } else {
-        const double t47 = sqrt(t42);
-        t44 = cos(t47);
-        t45 = (sin(t47)/t47);
+        const double t48 = sqrt(t43);
+        t45 = cos(t48);
+        t46 = (sin(t48)/t48);
     }
-    const double t48 = t44*t32;
-    const double t49 = t35*t45;
-    const double t50 = t49*t32;
-    const double t51 = t38*t45;
-    const double t52 = t51*t32;
-    const double t53 = t41*t45;
-    const double t54 = t53*t32;
-    out[0] = t48;
-    out[1] = t50;
-    out[2] = t52;
-    out[3] = t54;
+    const double t49 = t45*t33;
+    const double t50 = t36*t46;
+    const double t51 = t50*t33;
+    const double t52 = t39*t46;
+    const double t53 = t52*t33;
+    const double t54 = t42*t46;
+    const double t55 = t54*t33;
+    out[0] = t49;
+    out[1] = t51;
+    out[2] = t53;
+    out[3] = t55;
 }
 
-/* spec entry: power_quat (value and Jacobians); 978 operations */
+/* spec entry: power_quat (value and Jacobians); 1057 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -9865,49 +9913,50 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t28) {
             const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-            t29 = (0.5)*log1p(t30);
+            const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+            t29 = (0.5)*t31;
         } else {
             t29 = (0.5)*log(t27);
         }
-        const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-        const double t32 = exp(t31);
-        const double t33 = t4*p_0 + t29*p_1;
-        const double t34 = t5*p_3 - t6*p_2;
-        const double t35 = t33 + t34;
-        const double t36 = t5*p_0 + t29*p_2;
-        const double t37 = -t4*p_3 + t6*p_1;
-        const double t38 = t36 + t37;
-        const double t39 = t6*p_0 + t29*p_3;
-        const double t40 = t4*p_2 - t5*p_1;
-        const double t41 = t39 + t40;
-        const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-        if (!((t42 <= 1.157920892373162e+77))) {
+        const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
+        const double t34 = t4*p_0 + t29*p_1;
+        const double t35 = t5*p_3 - t6*p_2;
+        const double t36 = t34 + t35;
+        const double t37 = t5*p_0 + t29*p_2;
+        const double t38 = -t4*p_3 + t6*p_1;
+        const double t39 = t37 + t38;
+        const double t40 = t6*p_0 + t29*p_3;
+        const double t41 = t4*p_2 - t5*p_1;
+        const double t42 = t40 + t41;
+        const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
+        if (!((t43 <= 1.157920892373162e+77))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t43 = (t42 < 0.1);
-        double t44, t45;
+        const int t44 = (t43 < 0.1);
+        double t45, t46;
         /* small angle: series, exact at 0 */
-        if (t43) {
-            const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t44 = sqrt(-t42*(t46*t46) + 1.0);
-            t45 = t46;
+        if (t44) {
+            const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t45 = sqrt(-t43*(t47*t47) + 1.0);
+            t46 = t47;
         } else {
-            const double t47 = sqrt(t42);
-            t44 = cos(t47);
-            t45 = (sin(t47)/t47);
+            const double t48 = sqrt(t43);
+            t45 = cos(t48);
+            t46 = (sin(t48)/t48);
         }
-        const double t48 = t44*t32;
-        const double t49 = t35*t45;
-        const double t50 = t49*t32;
-        const double t51 = t38*t45;
-        const double t52 = t51*t32;
-        const double t53 = t41*t45;
-        const double t54 = t53*t32;
-        out[0] = t48;
-        out[1] = t50;
-        out[2] = t52;
-        out[3] = t54;
+        const double t49 = t45*t33;
+        const double t50 = t36*t46;
+        const double t51 = t50*t33;
+        const double t52 = t39*t46;
+        const double t53 = t52*t33;
+        const double t54 = t42*t46;
+        const double t55 = t54*t33;
+        out[0] = t49;
+        out[1] = t51;
+        out[2] = t53;
+        out[3] = t55;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
@@ -9981,430 +10030,451 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t29 = (0.5)*log1p(t30);
+        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+        t29 = (0.5)*t31;
     } else {
         t29 = (0.5)*log(t27);
     }
-    const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-    const double t32 = exp(t31);
-    const double t33 = t4*p_0 + t29*p_1;
-    const double t34 = t5*p_3 - t6*p_2;
-    const double t35 = t33 + t34;
-    const double t36 = t5*p_0 + t29*p_2;
-    const double t37 = -t4*p_3 + t6*p_1;
-    const double t38 = t36 + t37;
-    const double t39 = t6*p_0 + t29*p_3;
-    const double t40 = t4*p_2 - t5*p_1;
-    const double t41 = t39 + t40;
-    const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-    if (!((t42 <= 1.157920892373162e+77))) {
+    const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
+    const double t34 = t4*p_0 + t29*p_1;
+    const double t35 = t5*p_3 - t6*p_2;
+    const double t36 = t34 + t35;
+    const double t37 = t5*p_0 + t29*p_2;
+    const double t38 = -t4*p_3 + t6*p_1;
+    const double t39 = t37 + t38;
+    const double t40 = t6*p_0 + t29*p_3;
+    const double t41 = t4*p_2 - t5*p_1;
+    const double t42 = t40 + t41;
+    const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
+    if (!((t43 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t43 = (t42 < 0.1);
-    double t44, t45;
+    const int t44 = (t43 < 0.1);
+    double t45, t46;
     /* small angle: series, exact at 0 */
-    if (t43) {
-        const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t44 = sqrt(-t42*(t46*t46) + 1.0);
-        t45 = t46;
+    if (t44) {
+        const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        t45 = sqrt(-t43*(t47*t47) + 1.0);
+        t46 = t47;
     } else {
-        const double t47 = sqrt(t42);
-        t44 = cos(t47);
-        t45 = (sin(t47)/t47);
+        const double t48 = sqrt(t43);
+        t45 = cos(t48);
+        t46 = (sin(t48)/t48);
     }
-    const double t48 = t44*t32;
-    const double t49 = t35*t45;
-    const double t50 = t49*t32;
-    const double t51 = t38*t45;
-    const double t52 = t51*t32;
-    const double t53 = t41*t45;
-    const double t54 = t53*t32;
-    const int t55 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t56 = (!t55);
-    const double t57 = ((t56) ? (1.0) : (q_0));
-    const double t58 = (q_1/t57);
-    const double t59 = (q_2/t57);
-    const double t60 = (q_3/t57);
-    const int t61 = (q_0 >= 0.0);
-    const int t62 = (!(t56 && (!(t0 && t1 && t2))));
-    const double t63 = ((t62) ? (1.0) : (q_1));
-    const double t64 = ((t62) ? (0.0) : (q_2));
-    const double t65 = ((t62) ? (0.0) : (q_3));
-    const double t66 = (t63*t63) + (t64*t64) + (t65*t65);
-    const double t67 = sqrt(t66);
-    const int t68 = (t67 <= fabs(q_0));
-    const double t69 = (((!(t68 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t70, t71, t72, t73, t74;
-    if (t68) {
-        const double t75 = atan((t67/t69));
-        t70 = ((t61) ? (t75) : (t75 + 3.141592653589793));
-        t71 = 1.0;
-        t72 = 0.0;
+    const double t49 = t45*t33;
+    const double t50 = t36*t46;
+    const double t51 = t50*t33;
+    const double t52 = t39*t46;
+    const double t53 = t52*t33;
+    const double t54 = t42*t46;
+    const double t55 = t54*t33;
+    const int t56 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    const int t57 = (!t56);
+    const double t58 = ((t57) ? (1.0) : (q_0));
+    const double t59 = (q_1/t58);
+    const double t60 = (q_2/t58);
+    const double t61 = (q_3/t58);
+    const int t62 = (q_0 >= 0.0);
+    const int t63 = (!(t57 && (!(t0 && t1 && t2))));
+    const double t64 = ((t63) ? (1.0) : (q_1));
+    const double t65 = ((t63) ? (0.0) : (q_2));
+    const double t66 = ((t63) ? (0.0) : (q_3));
+    const double t67 = (t64*t64) + (t65*t65) + (t66*t66);
+    const double t68 = sqrt(t67);
+    const int t69 = (t68 <= fabs(q_0));
+    const double t70 = (((!(t69 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t71, t72, t73, t74, t75;
+    if (t69) {
+        const double t76 = atan((t68/t70));
+        t71 = ((t62) ? (t76) : (t76 + 3.141592653589793));
+        t72 = 1.0;
         t73 = 0.0;
         t74 = 0.0;
+        t75 = 0.0;
     } else {
-        t70 = -atan((q_0/t67)) + 1.5707963267948966;
-        t71 = 0.0;
-        const double t76 = 1.0 + ((q_0*q_0)/t67/t67);
-        t72 = ((-1.0)/t76/t67);
-        t73 = (q_0/t76/t67/t67);
-        t74 = 1.0;
+        t71 = -atan((q_0/t68)) + 1.5707963267948966;
+        t72 = 0.0;
+        const double t77 = 1.0 + ((q_0*q_0)/t68/t68);
+        t73 = ((-1.0)/t77/t68);
+        t74 = (q_0/t77/t68/t68);
+        t75 = 1.0;
     }
-    double t77, t78, t79, t80, t81, t82, t83;
+    double t78, t79, t80, t81, t82, t83, t84;
     /* small angle: series, exact at 0 */
-    if (t43) {
-        t77 = 1.0;
-        const double t84 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        const double t85 = (t84*t84);
-        const double t86 = (1.0/sqrt(-t42*t85 + 1.0));
-        t78 = -0.5*t85*t86;
-        t79 = 0.0;
-        t80 = -t42*t84*t86;
-        t81 = 0.0;
-        t82 = 0.0;
-        t83 = 1.0;
-    } else {
-        t77 = t42;
-        const double t87 = sqrt(t77);
-        t78 = 0.0;
-        const double t88 = sin(t87);
-        t79 = -t88;
+    if (t44) {
+        t78 = 1.0;
+        const double t85 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t86 = (t85*t85);
+        const double t87 = (1.0/sqrt(-t43*t86 + 1.0));
+        t79 = -0.5*t86*t87;
         t80 = 0.0;
-        t81 = 1.0;
-        t82 = (cos(t87)/t87) + ((-t88)/t87/t87);
+        t81 = -t43*t85*t87;
+        t82 = 0.0;
         t83 = 0.0;
-    }
-    double t90, t91, t92, t93, t94, t95, t96, t97;
-    if (t55) {
-        const double t98 = (t58*t58) + (t59*t59) + (t60*t60);
-        t91 = -t98*(-t98*(-t98*(-t98*(-t98*(-t98*(0.07692307692307693 - 0.06666666666666667*t98) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        t90 = 0.0;
-        const double t99 = t98*(0.07692307692307693 - 0.06666666666666667*t98);
-        const double t100 = t98*(0.09090909090909091 - t99);
-        const double t101 = t98*(0.1111111111111111 - t100);
-        const double t102 = t98*(0.14285714285714285 - t101);
-        const double t103 = t98*(0.2 - t102) - t98*(-t98*(-t98*(-t98*(-t98*((0.13333333333333333)*t98 - 0.07692307692307693) + t99 - 0.09090909090909091) + t100 - 0.1111111111111111) + t101 - 0.14285714285714285) + t102 - 0.2) - 0.3333333333333333;
-        t92 = t58*t103;
-        t93 = 0.0;
-        t94 = t59*t103;
-        t95 = 0.0;
-        t96 = t60*t103;
-        t97 = 0.0;
+        t84 = 1.0;
     } else {
-        const int t104 = (t0 && t1 && t2 && t61);
-        if (t104) {
-            t90 = 0.0;
-            t93 = 0.0;
-            t95 = 0.0;
-            t97 = 0.0;
-        } else {
-            t97 = (t70/t67);
-            t90 = t63;
-            t93 = t64;
-            t95 = t65;
-        }
-        t91 = 0.0;
-        t92 = 0.0;
-        t94 = 0.0;
-        t96 = 0.0;
+        t78 = t43;
+        const double t88 = sqrt(t78);
+        t79 = 0.0;
+        const double t89 = sin(t88);
+        t80 = -t89;
+        t81 = 0.0;
+        t82 = 1.0;
+        t83 = (cos(t88)/t88) + ((-t89)/t88/t88);
+        t84 = 0.0;
     }
-    double t126, t127, t128;
+    double t90;
+    /* tiny argument: series */
+    if ((fabs(t32) < 9.5367431640625e-07)) {
+        const double t91 = t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5;
+        t90 = t32*t91 + t32*(t32*((0.08333333333333333)*t32 + 0.16666666666666666) + t91) + 1.0;
+    } else {
+        t90 = exp(t32);
+    }
+    const double t92 = t45*t90;
+    double t94, t95, t96, t97, t98, t99, t100, t101;
+    if (t56) {
+        const double t102 = (t59*t59) + (t60*t60) + (t61*t61);
+        t95 = -t102*(-t102*(-t102*(-t102*(-t102*(-t102*(0.07692307692307693 - 0.06666666666666667*t102) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t94 = 0.0;
+        const double t103 = t102*(0.07692307692307693 - 0.06666666666666667*t102);
+        const double t104 = t102*(0.09090909090909091 - t103);
+        const double t105 = t102*(0.1111111111111111 - t104);
+        const double t106 = t102*(0.14285714285714285 - t105);
+        const double t107 = t102*(0.2 - t106) - t102*(-t102*(-t102*(-t102*(-t102*((0.13333333333333333)*t102 - 0.07692307692307693) + t103 - 0.09090909090909091) + t104 - 0.1111111111111111) + t105 - 0.14285714285714285) + t106 - 0.2) - 0.3333333333333333;
+        t96 = t59*t107;
+        t97 = 0.0;
+        t98 = t60*t107;
+        t99 = 0.0;
+        t100 = t61*t107;
+        t101 = 0.0;
+    } else {
+        const int t108 = (t0 && t1 && t2 && t62);
+        if (t108) {
+            t94 = 0.0;
+            t97 = 0.0;
+            t99 = 0.0;
+            t101 = 0.0;
+        } else {
+            t101 = (t71/t68);
+            t94 = t64;
+            t97 = t65;
+            t99 = t66;
+        }
+        t95 = 0.0;
+        t96 = 0.0;
+        t98 = 0.0;
+        t100 = 0.0;
+    }
+    double t130, t131, t132;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
-        const double t129 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t126 = 0.0;
-        t127 = ((0.5)/(t129 + 1.0));
-        t128 = 0.0;
+        const double t133 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
+        t130 = 0.0;
+        double t134;
+        if ((fabs(t133) < 9.5367431640625e-07)) {
+            const double t135 = t133*(0.25 - 0.2*t133);
+            const double t136 = t133*(0.3333333333333333 - t135);
+            t134 = -t133*(0.5 - t136) + t133*(-t133*(-t133*((0.4)*t133 - 0.25) + t135 - 0.3333333333333333) + t136 - 0.5) + 1.0;
+        } else {
+            t134 = (1.0/((t133 + 1.0)));
+        }
+        t131 = (0.5)*t134;
+        t132 = 0.0;
     } else {
-        t126 = ((0.5)/t27);
-        t127 = 0.0;
-        t128 = 1.0;
+        t130 = ((0.5)/t27);
+        t131 = 0.0;
+        t132 = 1.0;
     }
-    const double t136 = 2.0*t35;
-    const double t137 = 2.0*t38;
-    const double t138 = 2.0*t41;
-    const double t149 = (0.5)/sqrt(t77);
-    const double t152 = t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42);
-    const double t153 = t42*(2.505210838544172e-08 - t152);
-    const double t154 = t42*(2.7557319223985893e-06 - t153);
-    const double t155 = t42*(0.0001984126984126984 - t154);
-    const double t156 = t42*(0.008333333333333333 - t155) - t42*(-t42*(-t42*(-t42*(-t42*((1.5294327463639633e-12)*t42 - 1.6059043836821613e-10) + t152 - 2.505210838544172e-08) + t153 - 2.7557319223985893e-06) + t154 - 0.0001984126984126984) + t155 - 0.008333333333333333) - 0.16666666666666666;
+    const double t143 = 2.0*t36;
+    const double t144 = 2.0*t39;
+    const double t145 = 2.0*t42;
+    const double t156 = (0.5)/sqrt(t78);
+    const double t159 = t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43);
+    const double t160 = t43*(2.505210838544172e-08 - t159);
+    const double t161 = t43*(2.7557319223985893e-06 - t160);
+    const double t162 = t43*(0.0001984126984126984 - t161);
+    const double t163 = t43*(0.008333333333333333 - t162) - t43*(-t43*(-t43*(-t43*(-t43*((1.5294327463639633e-12)*t43 - 1.6059043836821613e-10) + t159 - 2.505210838544172e-08) + t160 - 2.7557319223985893e-06) + t161 - 0.0001984126984126984) + t162 - 0.008333333333333333) - 0.16666666666666666;
+    const double t269 = t50*t90;
+    const double t282 = t52*t90;
+    const double t291 = t54*t90;
     if (d_q != NULL) {
-        const double t89 = ((t3) ? (0.0) : (1.0));
-        const double t105 = ((t56) ? (0.0) : (1.0));
-        const double t106 = (t105/t57/t57);
-        const double t107 = -t106*q_1;
-        const double t108 = 2.0*t58;
-        const double t109 = 2.0*t59;
-        const double t110 = 2.0*t60;
-        const double t111 = -t106*q_2;
-        const double t112 = -t106*q_3;
-        const double t113 = t107*t108 + t111*t109 + t112*t110;
-        const double t114 = (t71/t67);
-        const double t115 = (t67*t67);
-        const double t116 = 1.0 + (t115/t69/t69);
-        const double t117 = (((!(t68 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t118 = ((-t117*t67)/t116/t69/t69);
-        const double t119 = t118*t114 + (t72/t67);
-        const double t120 = t119*t90 + t107*t91 + t113*t92;
-        const double t121 = t120*t89;
-        const double t122 = t119*t93 + t111*t91 + t113*t94;
-        const double t123 = t122*t89;
-        const double t124 = t119*t95 + t112*t91 + t113*t96;
-        const double t125 = t124*t89;
-        const double t130 = 2.0*q_0;
-        const double t131 = t130*t128;
-        const int t132 = (!t28);
-        const double t133 = ((t132) ? (0.0) : (t130));
-        const double t134 = t131*t126 + t133*t127;
-        const double t135 = -t121*p_1 - t123*p_2 - t125*p_3 + t134*p_0;
-        const double t139 = t121*p_0 + t134*p_1;
-        const double t140 = t123*p_3 - t125*p_2;
-        const double t141 = t139 + t140;
-        const double t142 = t123*p_0 + t134*p_2;
-        const double t143 = -t121*p_3 + t125*p_1;
-        const double t144 = t142 + t143;
-        const double t145 = t125*p_0 + t134*p_3;
-        const double t146 = t121*p_2 - t123*p_1;
-        const double t147 = t145 + t146;
-        const double t148 = t141*t136 + t144*t137 + t147*t138;
-        const double t150 = t148*t81;
-        const double t151 = t150*t149;
-        const double t157 = t148*t156;
-        const double t158 = t148*t78 + t151*t79 + t157*t80;
-        const double t159 = t135*t48 + t158*t32;
-        const double t160 = (1.0/(t57));
-        const double t161 = t160*t108;
-        const double t162 = ((t62) ? (0.0) : (1.0));
-        const double t163 = (t73/t67);
-        const double t164 = (t70/t115);
-        const double t165 = (0.5)/sqrt(t66);
-        const double t166 = 2.0*t63*t162;
-        const double t167 = t166*t165;
-        const double t168 = t167*t74;
-        const double t169 = (1.0/t116/t69);
-        const double t170 = t167*t169;
-        const double t171 = t168*t163 + t170*t114 - t167*t164;
-        const double t172 = t171*t90 + t160*t91 + t161*t92 + t97*t162;
-        const double t173 = t172*t89;
-        const double t174 = t171*t93 + t161*t94;
-        const double t175 = t174*t89;
-        const double t176 = t171*t95 + t161*t96;
-        const double t177 = t176*t89;
-        const double t178 = 2.0*q_1;
-        const double t179 = t178*t128;
-        const double t180 = ((t132) ? (0.0) : (t178));
-        const double t181 = t179*t126 + t180*t127;
-        const double t182 = -t173*p_1 - t175*p_2 - t177*p_3 + t181*p_0;
-        const double t183 = t173*p_0 + t181*p_1;
-        const double t184 = t175*p_3 - t177*p_2;
-        const double t185 = t183 + t184;
-        const double t186 = t175*p_0 + t181*p_2;
-        const double t187 = -t173*p_3 + t177*p_1;
-        const double t188 = t186 + t187;
-        const double t189 = t177*p_0 + t181*p_3;
-        const double t190 = t173*p_2 - t175*p_1;
-        const double t191 = t189 + t190;
-        const double t192 = t185*t136 + t188*t137 + t191*t138;
-        const double t193 = t192*t81;
-        const double t194 = t193*t149;
-        const double t195 = t192*t156;
-        const double t196 = t192*t78 + t194*t79 + t195*t80;
-        const double t197 = t182*t48 + t196*t32;
-        const double t198 = t160*t109;
-        const double t199 = 2.0*t64*t162;
-        const double t200 = t199*t165;
-        const double t201 = t200*t74;
-        const double t202 = t200*t169;
-        const double t203 = t201*t163 + t202*t114 - t200*t164;
-        const double t204 = t203*t90 + t198*t92;
-        const double t205 = t204*t89;
-        const double t206 = t203*t93 + t160*t91 + t198*t94 + t97*t162;
-        const double t207 = t206*t89;
-        const double t208 = t203*t95 + t198*t96;
-        const double t209 = t208*t89;
-        const double t210 = 2.0*q_2;
-        const double t211 = t210*t128;
-        const double t212 = ((t132) ? (0.0) : (t210));
-        const double t213 = t211*t126 + t212*t127;
-        const double t214 = -t205*p_1 - t207*p_2 - t209*p_3 + t213*p_0;
-        const double t215 = t205*p_0 + t213*p_1;
-        const double t216 = t207*p_3 - t209*p_2;
-        const double t217 = t215 + t216;
-        const double t218 = t207*p_0 + t213*p_2;
-        const double t219 = -t205*p_3 + t209*p_1;
-        const double t220 = t218 + t219;
-        const double t221 = t209*p_0 + t213*p_3;
-        const double t222 = t205*p_2 - t207*p_1;
-        const double t223 = t221 + t222;
-        const double t224 = t217*t136 + t220*t137 + t223*t138;
-        const double t225 = t224*t81;
-        const double t226 = t225*t149;
-        const double t227 = t224*t156;
-        const double t228 = t224*t78 + t226*t79 + t227*t80;
-        const double t229 = t214*t48 + t228*t32;
-        const double t230 = t160*t110;
-        const double t231 = 2.0*t65*t162;
-        const double t232 = t231*t165;
-        const double t233 = t232*t74;
-        const double t234 = t232*t169;
-        const double t235 = t233*t163 + t234*t114 - t232*t164;
-        const double t236 = t235*t90 + t230*t92;
-        const double t237 = t236*t89;
-        const double t238 = t235*t93 + t230*t94;
-        const double t239 = t238*t89;
-        const double t240 = t235*t95 + t160*t91 + t230*t96 + t97*t162;
-        const double t241 = t240*t89;
-        const double t242 = 2.0*q_3;
-        const double t243 = t242*t128;
-        const double t244 = ((t132) ? (0.0) : (t242));
-        const double t245 = t243*t126 + t244*t127;
-        const double t246 = -t237*p_1 - t239*p_2 - t241*p_3 + t245*p_0;
-        const double t247 = t237*p_0 + t245*p_1;
-        const double t248 = t239*p_3 - t241*p_2;
-        const double t249 = t247 + t248;
-        const double t250 = t239*p_0 + t245*p_2;
-        const double t251 = -t237*p_3 + t241*p_1;
-        const double t252 = t250 + t251;
-        const double t253 = t241*p_0 + t245*p_3;
-        const double t254 = t237*p_2 - t239*p_1;
-        const double t255 = t253 + t254;
-        const double t256 = t249*t136 + t252*t137 + t255*t138;
-        const double t257 = t256*t81;
-        const double t258 = t257*t149;
-        const double t259 = t256*t156;
-        const double t260 = t256*t78 + t258*t79 + t259*t80;
-        const double t261 = t246*t48 + t260*t32;
-        const double t262 = t151*t82 + t157*t83;
-        const double t263 = t35*t262 + t141*t45;
-        const double t264 = t135*t50 + t263*t32;
-        const double t265 = t194*t82 + t195*t83;
-        const double t266 = t35*t265 + t185*t45;
-        const double t267 = t182*t50 + t266*t32;
-        const double t268 = t226*t82 + t227*t83;
-        const double t269 = t35*t268 + t217*t45;
-        const double t270 = t214*t50 + t269*t32;
-        const double t271 = t258*t82 + t259*t83;
-        const double t272 = t35*t271 + t249*t45;
-        const double t273 = t246*t50 + t272*t32;
-        const double t274 = t38*t262 + t144*t45;
-        const double t275 = t135*t52 + t274*t32;
-        const double t276 = t38*t265 + t188*t45;
-        const double t277 = t182*t52 + t276*t32;
-        const double t278 = t38*t268 + t220*t45;
-        const double t279 = t214*t52 + t278*t32;
-        const double t280 = t38*t271 + t252*t45;
-        const double t281 = t246*t52 + t280*t32;
-        const double t282 = t41*t262 + t147*t45;
-        const double t283 = t135*t54 + t282*t32;
-        const double t284 = t41*t265 + t191*t45;
-        const double t285 = t182*t54 + t284*t32;
-        const double t286 = t41*t268 + t223*t45;
-        const double t287 = t214*t54 + t286*t32;
-        const double t288 = t41*t271 + t255*t45;
-        const double t289 = t246*t54 + t288*t32;
-        d_q[0] = t159;
-        d_q[1] = t197;
-        d_q[2] = t229;
-        d_q[3] = t261;
-        d_q[4] = t264;
-        d_q[5] = t267;
-        d_q[6] = t270;
-        d_q[7] = t273;
-        d_q[8] = t275;
-        d_q[9] = t277;
-        d_q[10] = t279;
-        d_q[11] = t281;
-        d_q[12] = t283;
-        d_q[13] = t285;
-        d_q[14] = t287;
-        d_q[15] = t289;
+        const double t93 = ((t3) ? (0.0) : (1.0));
+        const double t109 = ((t57) ? (0.0) : (1.0));
+        const double t110 = (t109/t58/t58);
+        const double t111 = -t110*q_1;
+        const double t112 = 2.0*t59;
+        const double t113 = 2.0*t60;
+        const double t114 = 2.0*t61;
+        const double t115 = -t110*q_2;
+        const double t116 = -t110*q_3;
+        const double t117 = t111*t112 + t115*t113 + t116*t114;
+        const double t118 = (t72/t68);
+        const double t119 = (t68*t68);
+        const double t120 = 1.0 + (t119/t70/t70);
+        const double t121 = (((!(t69 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t122 = ((-t121*t68)/t120/t70/t70);
+        const double t123 = t122*t118 + (t73/t68);
+        const double t124 = t123*t94 + t111*t95 + t117*t96;
+        const double t125 = t124*t93;
+        const double t126 = t123*t97 + t115*t95 + t117*t98;
+        const double t127 = t126*t93;
+        const double t128 = t123*t99 + t116*t95 + t117*t100;
+        const double t129 = t128*t93;
+        const double t137 = 2.0*q_0;
+        const double t138 = t137*t132;
+        const int t139 = (!t28);
+        const double t140 = ((t139) ? (0.0) : (t137));
+        const double t141 = t138*t130 + t140*t131;
+        const double t142 = -t125*p_1 - t127*p_2 - t129*p_3 + t141*p_0;
+        const double t146 = t125*p_0 + t141*p_1;
+        const double t147 = t127*p_3 - t129*p_2;
+        const double t148 = t146 + t147;
+        const double t149 = t127*p_0 + t141*p_2;
+        const double t150 = -t125*p_3 + t129*p_1;
+        const double t151 = t149 + t150;
+        const double t152 = t129*p_0 + t141*p_3;
+        const double t153 = t125*p_2 - t127*p_1;
+        const double t154 = t152 + t153;
+        const double t155 = t148*t143 + t151*t144 + t154*t145;
+        const double t157 = t155*t82;
+        const double t158 = t157*t156;
+        const double t164 = t155*t163;
+        const double t165 = t155*t79 + t158*t80 + t164*t81;
+        const double t166 = t142*t92 + t165*t33;
+        const double t167 = (1.0/(t58));
+        const double t168 = t167*t112;
+        const double t169 = ((t63) ? (0.0) : (1.0));
+        const double t170 = (t74/t68);
+        const double t171 = (t71/t119);
+        const double t172 = (0.5)/sqrt(t67);
+        const double t173 = 2.0*t64*t169;
+        const double t174 = t173*t172;
+        const double t175 = t174*t75;
+        const double t176 = (1.0/t120/t70);
+        const double t177 = t174*t176;
+        const double t178 = t175*t170 + t177*t118 - t174*t171;
+        const double t179 = t178*t94 + t167*t95 + t168*t96 + t101*t169;
+        const double t180 = t179*t93;
+        const double t181 = t178*t97 + t168*t98;
+        const double t182 = t181*t93;
+        const double t183 = t178*t99 + t168*t100;
+        const double t184 = t183*t93;
+        const double t185 = 2.0*q_1;
+        const double t186 = t185*t132;
+        const double t187 = ((t139) ? (0.0) : (t185));
+        const double t188 = t186*t130 + t187*t131;
+        const double t189 = -t180*p_1 - t182*p_2 - t184*p_3 + t188*p_0;
+        const double t190 = t180*p_0 + t188*p_1;
+        const double t191 = t182*p_3 - t184*p_2;
+        const double t192 = t190 + t191;
+        const double t193 = t182*p_0 + t188*p_2;
+        const double t194 = -t180*p_3 + t184*p_1;
+        const double t195 = t193 + t194;
+        const double t196 = t184*p_0 + t188*p_3;
+        const double t197 = t180*p_2 - t182*p_1;
+        const double t198 = t196 + t197;
+        const double t199 = t192*t143 + t195*t144 + t198*t145;
+        const double t200 = t199*t82;
+        const double t201 = t200*t156;
+        const double t202 = t199*t163;
+        const double t203 = t199*t79 + t201*t80 + t202*t81;
+        const double t204 = t189*t92 + t203*t33;
+        const double t205 = t167*t113;
+        const double t206 = 2.0*t65*t169;
+        const double t207 = t206*t172;
+        const double t208 = t207*t75;
+        const double t209 = t207*t176;
+        const double t210 = t208*t170 + t209*t118 - t207*t171;
+        const double t211 = t210*t94 + t205*t96;
+        const double t212 = t211*t93;
+        const double t213 = t210*t97 + t167*t95 + t205*t98 + t101*t169;
+        const double t214 = t213*t93;
+        const double t215 = t210*t99 + t205*t100;
+        const double t216 = t215*t93;
+        const double t217 = 2.0*q_2;
+        const double t218 = t217*t132;
+        const double t219 = ((t139) ? (0.0) : (t217));
+        const double t220 = t218*t130 + t219*t131;
+        const double t221 = -t212*p_1 - t214*p_2 - t216*p_3 + t220*p_0;
+        const double t222 = t212*p_0 + t220*p_1;
+        const double t223 = t214*p_3 - t216*p_2;
+        const double t224 = t222 + t223;
+        const double t225 = t214*p_0 + t220*p_2;
+        const double t226 = -t212*p_3 + t216*p_1;
+        const double t227 = t225 + t226;
+        const double t228 = t216*p_0 + t220*p_3;
+        const double t229 = t212*p_2 - t214*p_1;
+        const double t230 = t228 + t229;
+        const double t231 = t224*t143 + t227*t144 + t230*t145;
+        const double t232 = t231*t82;
+        const double t233 = t232*t156;
+        const double t234 = t231*t163;
+        const double t235 = t231*t79 + t233*t80 + t234*t81;
+        const double t236 = t221*t92 + t235*t33;
+        const double t237 = t167*t114;
+        const double t238 = 2.0*t66*t169;
+        const double t239 = t238*t172;
+        const double t240 = t239*t75;
+        const double t241 = t239*t176;
+        const double t242 = t240*t170 + t241*t118 - t239*t171;
+        const double t243 = t242*t94 + t237*t96;
+        const double t244 = t243*t93;
+        const double t245 = t242*t97 + t237*t98;
+        const double t246 = t245*t93;
+        const double t247 = t242*t99 + t167*t95 + t237*t100 + t101*t169;
+        const double t248 = t247*t93;
+        const double t249 = 2.0*q_3;
+        const double t250 = t249*t132;
+        const double t251 = ((t139) ? (0.0) : (t249));
+        const double t252 = t250*t130 + t251*t131;
+        const double t253 = -t244*p_1 - t246*p_2 - t248*p_3 + t252*p_0;
+        const double t254 = t244*p_0 + t252*p_1;
+        const double t255 = t246*p_3 - t248*p_2;
+        const double t256 = t254 + t255;
+        const double t257 = t246*p_0 + t252*p_2;
+        const double t258 = -t244*p_3 + t248*p_1;
+        const double t259 = t257 + t258;
+        const double t260 = t248*p_0 + t252*p_3;
+        const double t261 = t244*p_2 - t246*p_1;
+        const double t262 = t260 + t261;
+        const double t263 = t256*t143 + t259*t144 + t262*t145;
+        const double t264 = t263*t82;
+        const double t265 = t264*t156;
+        const double t266 = t263*t163;
+        const double t267 = t263*t79 + t265*t80 + t266*t81;
+        const double t268 = t253*t92 + t267*t33;
+        const double t270 = t158*t83 + t164*t84;
+        const double t271 = t36*t270 + t148*t46;
+        const double t272 = t142*t269 + t271*t33;
+        const double t273 = t201*t83 + t202*t84;
+        const double t274 = t36*t273 + t192*t46;
+        const double t275 = t189*t269 + t274*t33;
+        const double t276 = t233*t83 + t234*t84;
+        const double t277 = t36*t276 + t224*t46;
+        const double t278 = t221*t269 + t277*t33;
+        const double t279 = t265*t83 + t266*t84;
+        const double t280 = t36*t279 + t256*t46;
+        const double t281 = t253*t269 + t280*t33;
+        const double t283 = t39*t270 + t151*t46;
+        const double t284 = t142*t282 + t283*t33;
+        const double t285 = t39*t273 + t195*t46;
+        const double t286 = t189*t282 + t285*t33;
+        const double t287 = t39*t276 + t227*t46;
+        const double t288 = t221*t282 + t287*t33;
+        const double t289 = t39*t279 + t259*t46;
+        const double t290 = t253*t282 + t289*t33;
+        const double t292 = t42*t270 + t154*t46;
+        const double t293 = t142*t291 + t292*t33;
+        const double t294 = t42*t273 + t198*t46;
+        const double t295 = t189*t291 + t294*t33;
+        const double t296 = t42*t276 + t230*t46;
+        const double t297 = t221*t291 + t296*t33;
+        const double t298 = t42*t279 + t262*t46;
+        const double t299 = t253*t291 + t298*t33;
+        d_q[0] = t166;
+        d_q[1] = t204;
+        d_q[2] = t236;
+        d_q[3] = t268;
+        d_q[4] = t272;
+        d_q[5] = t275;
+        d_q[6] = t278;
+        d_q[7] = t281;
+        d_q[8] = t284;
+        d_q[9] = t286;
+        d_q[10] = t288;
+        d_q[11] = t290;
+        d_q[12] = t293;
+        d_q[13] = t295;
+        d_q[14] = t297;
+        d_q[15] = t299;
     }
     if (d_p != NULL) {
-        const double t290 = t4*t136 + t5*t137 + t6*t138;
-        const double t291 = t290*t81;
-        const double t292 = t291*t149;
-        const double t293 = t290*t156;
-        const double t294 = t290*t78 + t292*t79 + t293*t80;
-        const double t295 = t29*t48 + t294*t32;
-        const double t296 = -t4;
-        const double t297 = -t5;
-        const double t298 = t6*t137 + t29*t136 + t297*t138;
-        const double t299 = t298*t81;
-        const double t300 = t299*t149;
-        const double t301 = t298*t156;
-        const double t302 = t298*t78 + t300*t79 + t301*t80;
-        const double t303 = t302*t32 + t48*t296;
-        const double t304 = -t6;
-        const double t305 = t4*t138 + t29*t137 + t304*t136;
-        const double t306 = t305*t81;
-        const double t307 = t306*t149;
-        const double t308 = t305*t156;
-        const double t309 = t305*t78 + t307*t79 + t308*t80;
-        const double t310 = t309*t32 + t48*t297;
-        const double t311 = t5*t136 + t29*t138 + t296*t137;
-        const double t312 = t311*t81;
-        const double t313 = t312*t149;
-        const double t314 = t311*t156;
-        const double t315 = t311*t78 + t313*t79 + t314*t80;
-        const double t316 = t315*t32 + t48*t304;
-        const double t317 = t4*t45;
-        const double t318 = t292*t82 + t293*t83;
-        const double t319 = t35*t318 + t317;
-        const double t320 = t29*t50 + t319*t32;
-        const double t321 = t29*t45;
-        const double t322 = t300*t82 + t301*t83;
-        const double t323 = t35*t322 + t321;
-        const double t324 = t323*t32 + t50*t296;
-        const double t325 = t307*t82 + t308*t83;
-        const double t326 = t35*t325 + t45*t304;
-        const double t327 = t326*t32 + t50*t297;
-        const double t328 = t5*t45;
-        const double t329 = t313*t82 + t314*t83;
-        const double t330 = t35*t329 + t328;
-        const double t331 = t330*t32 + t50*t304;
-        const double t332 = t38*t318 + t328;
-        const double t333 = t29*t52 + t332*t32;
-        const double t334 = t6*t45;
-        const double t335 = t38*t322 + t334;
-        const double t336 = t335*t32 + t52*t296;
-        const double t337 = t38*t325 + t321;
-        const double t338 = t337*t32 + t52*t297;
-        const double t339 = t38*t329 + t45*t296;
-        const double t340 = t339*t32 + t52*t304;
-        const double t341 = t41*t318 + t334;
-        const double t342 = t29*t54 + t341*t32;
-        const double t343 = t41*t322 + t45*t297;
-        const double t344 = t343*t32 + t54*t296;
-        const double t345 = t41*t325 + t317;
-        const double t346 = t345*t32 + t54*t297;
-        const double t347 = t41*t329 + t321;
-        const double t348 = t347*t32 + t54*t304;
-        d_p[0] = t295;
-        d_p[1] = t303;
-        d_p[2] = t310;
-        d_p[3] = t316;
-        d_p[4] = t320;
-        d_p[5] = t324;
-        d_p[6] = t327;
-        d_p[7] = t331;
-        d_p[8] = t333;
-        d_p[9] = t336;
-        d_p[10] = t338;
-        d_p[11] = t340;
-        d_p[12] = t342;
-        d_p[13] = t344;
-        d_p[14] = t346;
-        d_p[15] = t348;
+        const double t300 = t4*t143 + t5*t144 + t6*t145;
+        const double t301 = t300*t82;
+        const double t302 = t301*t156;
+        const double t303 = t300*t163;
+        const double t304 = t300*t79 + t302*t80 + t303*t81;
+        const double t305 = t29*t92 + t304*t33;
+        const double t306 = -t4;
+        const double t307 = -t5;
+        const double t308 = t6*t144 + t29*t143 + t307*t145;
+        const double t309 = t308*t82;
+        const double t310 = t309*t156;
+        const double t311 = t308*t163;
+        const double t312 = t308*t79 + t310*t80 + t311*t81;
+        const double t313 = t312*t33 + t306*t92;
+        const double t314 = -t6;
+        const double t315 = t4*t145 + t29*t144 + t314*t143;
+        const double t316 = t315*t82;
+        const double t317 = t316*t156;
+        const double t318 = t315*t163;
+        const double t319 = t315*t79 + t317*t80 + t318*t81;
+        const double t320 = t319*t33 + t307*t92;
+        const double t321 = t5*t143 + t29*t145 + t306*t144;
+        const double t322 = t321*t82;
+        const double t323 = t322*t156;
+        const double t324 = t321*t163;
+        const double t325 = t321*t79 + t323*t80 + t324*t81;
+        const double t326 = t325*t33 + t314*t92;
+        const double t327 = t4*t46;
+        const double t328 = t302*t83 + t303*t84;
+        const double t329 = t36*t328 + t327;
+        const double t330 = t29*t269 + t329*t33;
+        const double t331 = t29*t46;
+        const double t332 = t310*t83 + t311*t84;
+        const double t333 = t36*t332 + t331;
+        const double t334 = t333*t33 + t306*t269;
+        const double t335 = t317*t83 + t318*t84;
+        const double t336 = t36*t335 + t46*t314;
+        const double t337 = t336*t33 + t307*t269;
+        const double t338 = t5*t46;
+        const double t339 = t323*t83 + t324*t84;
+        const double t340 = t36*t339 + t338;
+        const double t341 = t340*t33 + t314*t269;
+        const double t342 = t39*t328 + t338;
+        const double t343 = t29*t282 + t342*t33;
+        const double t344 = t6*t46;
+        const double t345 = t39*t332 + t344;
+        const double t346 = t345*t33 + t306*t282;
+        const double t347 = t39*t335 + t331;
+        const double t348 = t347*t33 + t307*t282;
+        const double t349 = t39*t339 + t46*t306;
+        const double t350 = t349*t33 + t314*t282;
+        const double t351 = t42*t328 + t344;
+        const double t352 = t29*t291 + t351*t33;
+        const double t353 = t42*t332 + t46*t307;
+        const double t354 = t353*t33 + t306*t291;
+        const double t355 = t42*t335 + t327;
+        const double t356 = t355*t33 + t307*t291;
+        const double t357 = t42*t339 + t331;
+        const double t358 = t357*t33 + t314*t291;
+        d_p[0] = t305;
+        d_p[1] = t313;
+        d_p[2] = t320;
+        d_p[3] = t326;
+        d_p[4] = t330;
+        d_p[5] = t334;
+        d_p[6] = t337;
+        d_p[7] = t341;
+        d_p[8] = t343;
+        d_p[9] = t346;
+        d_p[10] = t348;
+        d_p[11] = t350;
+        d_p[12] = t352;
+        d_p[13] = t354;
+        d_p[14] = t356;
+        d_p[15] = t358;
     }
-    out[0] = t48;
-    out[1] = t50;
-    out[2] = t52;
-    out[3] = t54;
+    out[0] = t49;
+    out[1] = t51;
+    out[2] = t53;
+    out[3] = t55;
 }
 
-/* spec entry: slerp (value); 219 operations */
+/* spec entry: slerp (value); 247 operations */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -10440,85 +10510,87 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        t13 = (0.5)*log1p(t14);
+        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+        t13 = (0.5)*t15;
     } else {
         t13 = (0.5)*log(t11);
     }
-    const double t15 = exp(t13*t);
-    const int t16 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
-    double t17, t18, t19, t20;
-    if (t16) {
-        const double t21 = (t3/t0);
-        const double t22 = (t6/t0);
-        const double t23 = (t9/t0);
-        const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-        const double t25 = -t24*(-t24*(-t24*(-t24*(-t24*(-t24*(0.07692307692307693 - 0.06666666666666667*t24) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t26 = t24*(t25*t25)*(t*t);
-        const int t27 = (t26 < 0.1);
-        double t28;
+    const double t16 = t13*t;
+    const double t17 = (((fabs(t16) < 9.5367431640625e-07)) ? (t16*(t16*(t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t16)));
+    const int t18 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
+    double t19, t20, t21, t22;
+    if (t18) {
+        const double t23 = (t3/t0);
+        const double t24 = (t6/t0);
+        const double t25 = (t9/t0);
+        const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+        const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t28 = t26*(t27*t27)*(t*t);
+        const int t29 = (t28 < 0.1);
+        double t30;
         /* small angle: series, exact at 0 */
-        if (t27) {
-            const double t29 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(1.6059043836821613e-10 - 7.647163731819816e-13*t26) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t17 = sqrt(-t26*(t29*t29) + 1.0);
-            t28 = t29;
+        if (t29) {
+            const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t19 = sqrt(-t28*(t31*t31) + 1.0);
+            t30 = t31;
         } else {
-            const double t30 = sqrt(t26);
-            t17 = cos(t30);
-            t28 = (sin(t30)/t30);
+            const double t32 = sqrt(t28);
+            t19 = cos(t32);
+            t30 = (sin(t32)/t32);
         }
-        const double t31 = t25*t28*t;
-        t18 = t21*t31;
-        t19 = t22*t31;
-        t20 = t23*t31;
+        const double t33 = t27*t30*t;
+        t20 = t23*t33;
+        t21 = t24*t33;
+        t22 = t25*t33;
     } else {
-        const int t32 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
-        const double t33 = ((t32) ? (1.0) : (t3));
-        const double t34 = ((t32) ? (0.0) : (t6));
-        const double t35 = ((t32) ? (0.0) : (t9));
-        const double t36 = (t33*t33) + (t34*t34) + (t35*t35);
-        if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
+        const int t34 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
+        const double t35 = ((t34) ? (1.0) : (t3));
+        const double t36 = ((t34) ? (0.0) : (t6));
+        const double t37 = ((t34) ? (0.0) : (t9));
+        const double t38 = (t35*t35) + (t36*t36) + (t37*t37);
+        if (!((t38 >= 8.636168555094445e-78) && (t38 <= 1.157920892373162e+77))) {
             qs__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t37 = sqrt(t36);
-        double t38;
+        const double t39 = sqrt(t38);
+        double t40;
         /* v = 0: a real q */
-        if (t32) {
-            t38 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t34) {
+            t40 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t39 = (t37 <= fabs(t0));
-            if (t39) {
-                const double t40 = (((t0 == 0.0)) ? (1.0) : (t0));
-                const double t41 = atan((t37/t40));
-                t38 = (((t0 >= 0.0)) ? (t41) : (t41 + 3.141592653589793));
+            const int t41 = (t39 <= fabs(t0));
+            if (t41) {
+                const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
+                const double t43 = atan((t39/t42));
+                t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
             } else {
-                t38 = -atan((t0/t37)) + 1.5707963267948966;
+                t40 = -atan((t0/t39)) + 1.5707963267948966;
             }
         }
-        const double t42 = t38*t;
-        t17 = cos(t42);
-        const double t43 = (sin(t42)/t37);
-        t18 = t33*t43;
-        t19 = t34*t43;
-        t20 = t35*t43;
+        const double t44 = t40*t;
+        t19 = cos(t44);
+        const double t45 = (sin(t44)/t39);
+        t20 = t35*t45;
+        t21 = t36*t45;
+        t22 = t37*t45;
     }
-    const double t44 = t15*t17;
-    const double t45 = t15*t18;
-    const double t46 = t15*t19;
-    const double t47 = t15*t20;
-    const double t48 = t44*q0_1 + t45*q0_0;
-    const double t49 = t46*q0_3 - t47*q0_2;
-    const double t50 = t44*q0_2 + t46*q0_0;
-    const double t51 = -t45*q0_3 + t47*q0_1;
-    const double t52 = t44*q0_3 + t47*q0_0;
-    const double t53 = t45*q0_2 - t46*q0_1;
-    out[0] = t44*q0_0 - t45*q0_1 - t46*q0_2 - t47*q0_3;
-    out[1] = t48 + t49;
-    out[2] = t50 + t51;
-    out[3] = t52 + t53;
+    const double t46 = t17*t19;
+    const double t47 = t17*t20;
+    const double t48 = t17*t21;
+    const double t49 = t17*t22;
+    const double t50 = t46*q0_1 + t47*q0_0;
+    const double t51 = t48*q0_3 - t49*q0_2;
+    const double t52 = t46*q0_2 + t48*q0_0;
+    const double t53 = -t47*q0_3 + t49*q0_1;
+    const double t54 = t46*q0_3 + t49*q0_0;
+    const double t55 = t47*q0_2 - t48*q0_1;
+    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
+    out[1] = t50 + t51;
+    out[2] = t52 + t53;
+    out[3] = t54 + t55;
 }
 
-/* spec entry: slerp (value and Jacobians); 1698 operations */
+/* spec entry: slerp (value and Jacobians); 1780 operations */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -10555,82 +10627,84 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t12) {
             const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-            t13 = (0.5)*log1p(t14);
+            const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+            t13 = (0.5)*t15;
         } else {
             t13 = (0.5)*log(t11);
         }
-        const double t15 = exp(t13*t);
-        const int t16 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
-        double t17, t18, t19, t20;
-        if (t16) {
-            const double t21 = (t3/t0);
-            const double t22 = (t6/t0);
-            const double t23 = (t9/t0);
-            const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-            const double t25 = -t24*(-t24*(-t24*(-t24*(-t24*(-t24*(0.07692307692307693 - 0.06666666666666667*t24) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-            const double t26 = t24*(t25*t25)*(t*t);
-            const int t27 = (t26 < 0.1);
-            double t28;
+        const double t16 = t13*t;
+        const double t17 = (((fabs(t16) < 9.5367431640625e-07)) ? (t16*(t16*(t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t16)));
+        const int t18 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
+        double t19, t20, t21, t22;
+        if (t18) {
+            const double t23 = (t3/t0);
+            const double t24 = (t6/t0);
+            const double t25 = (t9/t0);
+            const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+            const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t28 = t26*(t27*t27)*(t*t);
+            const int t29 = (t28 < 0.1);
+            double t30;
             /* small angle: series, exact at 0 */
-            if (t27) {
-                const double t29 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(1.6059043836821613e-10 - 7.647163731819816e-13*t26) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t17 = sqrt(-t26*(t29*t29) + 1.0);
-                t28 = t29;
+            if (t29) {
+                const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+                t19 = sqrt(-t28*(t31*t31) + 1.0);
+                t30 = t31;
             } else {
-                const double t30 = sqrt(t26);
-                t17 = cos(t30);
-                t28 = (sin(t30)/t30);
+                const double t32 = sqrt(t28);
+                t19 = cos(t32);
+                t30 = (sin(t32)/t32);
             }
-            const double t31 = t25*t28*t;
-            t18 = t21*t31;
-            t19 = t22*t31;
-            t20 = t23*t31;
+            const double t33 = t27*t30*t;
+            t20 = t23*t33;
+            t21 = t24*t33;
+            t22 = t25*t33;
         } else {
-            const int t32 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
-            const double t33 = ((t32) ? (1.0) : (t3));
-            const double t34 = ((t32) ? (0.0) : (t6));
-            const double t35 = ((t32) ? (0.0) : (t9));
-            const double t36 = (t33*t33) + (t34*t34) + (t35*t35);
-            if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
+            const int t34 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
+            const double t35 = ((t34) ? (1.0) : (t3));
+            const double t36 = ((t34) ? (0.0) : (t6));
+            const double t37 = ((t34) ? (0.0) : (t9));
+            const double t38 = (t35*t35) + (t36*t36) + (t37*t37);
+            if (!((t38 >= 8.636168555094445e-78) && (t38 <= 1.157920892373162e+77))) {
                 qs__slerp_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const double t37 = sqrt(t36);
-            double t38;
+            const double t39 = sqrt(t38);
+            double t40;
             /* v = 0: a real q */
-            if (t32) {
-                t38 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
+            if (t34) {
+                t40 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
             } else {
-                const int t39 = (t37 <= fabs(t0));
-                if (t39) {
-                    const double t40 = (((t0 == 0.0)) ? (1.0) : (t0));
-                    const double t41 = atan((t37/t40));
-                    t38 = (((t0 >= 0.0)) ? (t41) : (t41 + 3.141592653589793));
+                const int t41 = (t39 <= fabs(t0));
+                if (t41) {
+                    const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
+                    const double t43 = atan((t39/t42));
+                    t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
                 } else {
-                    t38 = -atan((t0/t37)) + 1.5707963267948966;
+                    t40 = -atan((t0/t39)) + 1.5707963267948966;
                 }
             }
-            const double t42 = t38*t;
-            t17 = cos(t42);
-            const double t43 = (sin(t42)/t37);
-            t18 = t33*t43;
-            t19 = t34*t43;
-            t20 = t35*t43;
+            const double t44 = t40*t;
+            t19 = cos(t44);
+            const double t45 = (sin(t44)/t39);
+            t20 = t35*t45;
+            t21 = t36*t45;
+            t22 = t37*t45;
         }
-        const double t44 = t15*t17;
-        const double t45 = t15*t18;
-        const double t46 = t15*t19;
-        const double t47 = t15*t20;
-        const double t48 = t44*q0_1 + t45*q0_0;
-        const double t49 = t46*q0_3 - t47*q0_2;
-        const double t50 = t44*q0_2 + t46*q0_0;
-        const double t51 = -t45*q0_3 + t47*q0_1;
-        const double t52 = t44*q0_3 + t47*q0_0;
-        const double t53 = t45*q0_2 - t46*q0_1;
-        out[0] = t44*q0_0 - t45*q0_1 - t46*q0_2 - t47*q0_3;
-        out[1] = t48 + t49;
-        out[2] = t50 + t51;
-        out[3] = t52 + t53;
+        const double t46 = t17*t19;
+        const double t47 = t17*t20;
+        const double t48 = t17*t21;
+        const double t49 = t17*t22;
+        const double t50 = t46*q0_1 + t47*q0_0;
+        const double t51 = t48*q0_3 - t49*q0_2;
+        const double t52 = t46*q0_2 + t48*q0_0;
+        const double t53 = -t47*q0_3 + t49*q0_1;
+        const double t54 = t46*q0_3 + t49*q0_0;
+        const double t55 = t47*q0_2 - t48*q0_1;
+        out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
+        out[1] = t50 + t51;
+        out[2] = t52 + t53;
+        out[3] = t54 + t55;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
@@ -10658,624 +10732,649 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        t13 = (0.5)*log1p(t14);
+        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+        t13 = (0.5)*t15;
     } else {
         t13 = (0.5)*log(t11);
     }
-    const double t15 = exp(t13*t);
-    const int t16 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
-    double t17, t18, t19, t20;
-    if (t16) {
-        const double t21 = (t3/t0);
-        const double t22 = (t6/t0);
-        const double t23 = (t9/t0);
-        const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-        const double t25 = -t24*(-t24*(-t24*(-t24*(-t24*(-t24*(0.07692307692307693 - 0.06666666666666667*t24) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t26 = t24*(t25*t25)*(t*t);
-        const int t27 = (t26 < 0.1);
-        double t28;
+    const double t16 = t13*t;
+    const double t17 = (((fabs(t16) < 9.5367431640625e-07)) ? (t16*(t16*(t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t16)));
+    const int t18 = ((t0 > 0.0) && (t0 > 40.0*fabs(t3)) && (t0 > 40.0*fabs(t6)) && (t0 > 40.0*fabs(t9)));
+    double t19, t20, t21, t22;
+    if (t18) {
+        const double t23 = (t3/t0);
+        const double t24 = (t6/t0);
+        const double t25 = (t9/t0);
+        const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+        const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t28 = t26*(t27*t27)*(t*t);
+        const int t29 = (t28 < 0.1);
+        double t30;
         /* small angle: series, exact at 0 */
-        if (t27) {
-            const double t29 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(1.6059043836821613e-10 - 7.647163731819816e-13*t26) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t17 = sqrt(-t26*(t29*t29) + 1.0);
-            t28 = t29;
+        if (t29) {
+            const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t19 = sqrt(-t28*(t31*t31) + 1.0);
+            t30 = t31;
         } else {
-            const double t30 = sqrt(t26);
-            t17 = cos(t30);
-            t28 = (sin(t30)/t30);
+            const double t32 = sqrt(t28);
+            t19 = cos(t32);
+            t30 = (sin(t32)/t32);
         }
-        const double t31 = t25*t28*t;
-        t18 = t21*t31;
-        t19 = t22*t31;
-        t20 = t23*t31;
+        const double t33 = t27*t30*t;
+        t20 = t23*t33;
+        t21 = t24*t33;
+        t22 = t25*t33;
     } else {
-        const int t32 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
-        const double t33 = ((t32) ? (1.0) : (t3));
-        const double t34 = ((t32) ? (0.0) : (t6));
-        const double t35 = ((t32) ? (0.0) : (t9));
-        const double t36 = (t33*t33) + (t34*t34) + (t35*t35);
-        if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
+        const int t34 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
+        const double t35 = ((t34) ? (1.0) : (t3));
+        const double t36 = ((t34) ? (0.0) : (t6));
+        const double t37 = ((t34) ? (0.0) : (t9));
+        const double t38 = (t35*t35) + (t36*t36) + (t37*t37);
+        if (!((t38 >= 8.636168555094445e-78) && (t38 <= 1.157920892373162e+77))) {
             qs__slerp_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const double t37 = sqrt(t36);
-        double t38;
+        const double t39 = sqrt(t38);
+        double t40;
         /* v = 0: a real q */
-        if (t32) {
-            t38 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t34) {
+            t40 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t39 = (t37 <= fabs(t0));
-            if (t39) {
-                const double t40 = (((t0 == 0.0)) ? (1.0) : (t0));
-                const double t41 = atan((t37/t40));
-                t38 = (((t0 >= 0.0)) ? (t41) : (t41 + 3.141592653589793));
+            const int t41 = (t39 <= fabs(t0));
+            if (t41) {
+                const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
+                const double t43 = atan((t39/t42));
+                t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
             } else {
-                t38 = -atan((t0/t37)) + 1.5707963267948966;
+                t40 = -atan((t0/t39)) + 1.5707963267948966;
             }
         }
-        const double t42 = t38*t;
-        t17 = cos(t42);
-        const double t43 = (sin(t42)/t37);
-        t18 = t33*t43;
-        t19 = t34*t43;
-        t20 = t35*t43;
+        const double t44 = t40*t;
+        t19 = cos(t44);
+        const double t45 = (sin(t44)/t39);
+        t20 = t35*t45;
+        t21 = t36*t45;
+        t22 = t37*t45;
     }
-    const double t44 = t15*t17;
-    const double t45 = t15*t18;
-    const double t46 = t15*t19;
-    const double t47 = t15*t20;
-    const double t48 = t44*q0_1 + t45*q0_0;
-    const double t49 = t46*q0_3 - t47*q0_2;
-    const double t50 = t44*q0_2 + t46*q0_0;
-    const double t51 = -t45*q0_3 + t47*q0_1;
-    const double t52 = t44*q0_3 + t47*q0_0;
-    const double t53 = t45*q0_2 - t46*q0_1;
-    const int t54 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
-    const int t55 = (!t16);
-    const int t56 = (!(t55 && (!t54)));
-    const double t57 = ((t56) ? (1.0) : (t3));
-    const double t58 = ((t56) ? (0.0) : (t6));
-    const double t59 = ((t56) ? (0.0) : (t9));
-    const double t60 = (t57*t57) + (t58*t58) + (t59*t59);
-    const double t61 = sqrt(t60);
-    const int t62 = (t61 <= fabs(t0));
-    const double t63 = (((!(t62 && (t0 != 0.0)))) ? (1.0) : (t0));
-    double t64, t65, t66, t67;
-    if (t54) {
-        t64 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
-        t65 = 0.0;
-        t66 = 0.0;
+    const double t46 = t17*t19;
+    const double t47 = t17*t20;
+    const double t48 = t17*t21;
+    const double t49 = t17*t22;
+    const double t50 = t46*q0_1 + t47*q0_0;
+    const double t51 = t48*q0_3 - t49*q0_2;
+    const double t52 = t46*q0_2 + t48*q0_0;
+    const double t53 = -t47*q0_3 + t49*q0_1;
+    const double t54 = t46*q0_3 + t49*q0_0;
+    const double t55 = t47*q0_2 - t48*q0_1;
+    const int t56 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
+    const int t57 = (!t18);
+    const int t58 = (!(t57 && (!t56)));
+    const double t59 = ((t58) ? (1.0) : (t3));
+    const double t60 = ((t58) ? (0.0) : (t6));
+    const double t61 = ((t58) ? (0.0) : (t9));
+    const double t62 = (t59*t59) + (t60*t60) + (t61*t61);
+    const double t63 = sqrt(t62);
+    const int t64 = (t63 <= fabs(t0));
+    const double t65 = (((!(t64 && (t0 != 0.0)))) ? (1.0) : (t0));
+    double t66, t67, t68, t69;
+    if (t56) {
+        t66 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
         t67 = 0.0;
+        t68 = 0.0;
+        t69 = 0.0;
     } else {
-        if (t62) {
-            const double t68 = atan((t61/t63));
-            t64 = (((t0 >= 0.0)) ? (t68) : (t68 + 3.141592653589793));
-            t65 = 0.0;
-            t66 = 1.0;
+        if (t64) {
+            const double t70 = atan((t63/t65));
+            t66 = (((t0 >= 0.0)) ? (t70) : (t70 + 3.141592653589793));
             t67 = 0.0;
+            t68 = 1.0;
+            t69 = 0.0;
         } else {
-            t64 = -atan((t0/t61)) + 1.5707963267948966;
-            const double t69 = 1.0 + ((t0*t0)/t61/t61);
-            t65 = (t0/t69/t61/t61);
-            t66 = 0.0;
-            t67 = ((-1.0)/t69/t61);
+            t66 = -atan((t0/t63)) + 1.5707963267948966;
+            const double t71 = 1.0 + ((t0*t0)/t63/t63);
+            t67 = (t0/t71/t63/t63);
+            t68 = 0.0;
+            t69 = ((-1.0)/t71/t63);
         }
     }
-    const double t70 = t64*t;
-    const double t71 = ((t55) ? (1.0) : (t0));
-    const double t72 = (t3/t71);
-    const double t73 = (t6/t71);
-    const double t74 = (t9/t71);
-    const double t75 = (t72*t72) + (t73*t73) + (t74*t74);
-    const double t76 = -t75*(-t75*(-t75*(-t75*(-t75*(-t75*(0.07692307692307693 - 0.06666666666666667*t75) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t77 = t75*(t76*t76)*(t*t);
-    const int t78 = (t77 < 0.1);
-    const double t79 = -t77*(-t77*(-t77*(-t77*(-t77*(-t77*(1.6059043836821613e-10 - 7.647163731819816e-13*t77) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-    double t80, t81, t82, t83, t84;
-    if (t78) {
-        t80 = 1.0;
-        const double t85 = (t79*t79);
-        const double t86 = (1.0/sqrt(-t77*t85 + 1.0));
-        t81 = -0.5*t85*t86;
-        t82 = -t77*t79*t86;
+    const double t72 = t66*t;
+    const double t73 = ((t57) ? (1.0) : (t0));
+    const double t74 = (t3/t73);
+    const double t75 = (t6/t73);
+    const double t76 = (t9/t73);
+    const double t77 = (t74*t74) + (t75*t75) + (t76*t76);
+    const double t78 = -t77*(-t77*(-t77*(-t77*(-t77*(-t77*(0.07692307692307693 - 0.06666666666666667*t77) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t79 = t77*(t78*t78)*(t*t);
+    const int t80 = (t79 < 0.1);
+    const double t81 = -t79*(-t79*(-t79*(-t79*(-t79*(-t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    double t82, t83, t84, t85, t86;
+    if (t80) {
+        t82 = 1.0;
+        const double t87 = (t81*t81);
+        const double t88 = (1.0/sqrt(-t79*t87 + 1.0));
+        t83 = -0.5*t87*t88;
+        t84 = -t79*t81*t88;
+        t85 = 0.0;
+        t86 = 1.0;
+    } else {
+        t82 = t79;
         t83 = 0.0;
-        t84 = 1.0;
-    } else {
-        t80 = t77;
-        t81 = 0.0;
-        t82 = 0.0;
-        t83 = 1.0;
         t84 = 0.0;
+        t85 = 1.0;
+        t86 = 0.0;
     }
-    const double t87 = sqrt(t80);
-    const double t88 = sin(t70);
-    double t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105;
-    if (t16) {
-        const double t106 = ((t78) ? (t79) : ((sin(t87)/t87)));
-        t91 = t76*t106*t;
-        t89 = 1.0;
-        t90 = 0.0;
-        const double t107 = t72*t;
-        t92 = t106*t107;
-        t93 = t76*t107;
-        t94 = 0.0;
-        t95 = 0.0;
-        const double t108 = t73*t;
-        t96 = t106*t108;
-        t97 = t76*t108;
-        t98 = 0.0;
-        const double t109 = t74*t;
-        t99 = t106*t109;
-        t100 = t76*t109;
-        t101 = 0.0;
-        t102 = 0.0;
-        const double t110 = t76*t106;
-        t103 = t72*t110;
-        t104 = t73*t110;
-        t105 = t74*t110;
-    } else {
-        t94 = (sin(t70)/t61);
-        t89 = 0.0;
-        t90 = -t88*t;
-        t91 = 0.0;
+    const double t89 = sqrt(t82);
+    const double t90 = sin(t72);
+    double t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107;
+    if (t18) {
+        const double t108 = ((t80) ? (t81) : ((sin(t89)/t89)));
+        t93 = t78*t108*t;
+        t91 = 1.0;
         t92 = 0.0;
-        t93 = 0.0;
-        t95 = t57;
+        const double t109 = t74*t;
+        t94 = t108*t109;
+        t95 = t78*t109;
         t96 = 0.0;
         t97 = 0.0;
-        t98 = t58;
-        t99 = 0.0;
+        const double t110 = t75*t;
+        t98 = t108*t110;
+        t99 = t78*t110;
         t100 = 0.0;
-        t101 = t59;
-        t102 = -t64*t88;
+        const double t111 = t76*t;
+        t101 = t108*t111;
+        t102 = t78*t111;
         t103 = 0.0;
         t104 = 0.0;
-        t105 = 0.0;
-    }
-    const double t111 = t15*t89;
-    const double t112 = t15*t90;
-    double t113, t114;
-    if (t78) {
-        t113 = 0.0;
-        t114 = 0.0;
+        const double t112 = t78*t108;
+        t105 = t74*t112;
+        t106 = t75*t112;
+        t107 = t76*t112;
     } else {
-        const double t115 = sin(t87);
-        t113 = -t115;
-        t114 = (cos(t87)/t87) + ((-t115)/t87/t87);
+        t96 = (sin(t72)/t63);
+        t91 = 0.0;
+        t92 = -t90*t;
+        t93 = 0.0;
+        t94 = 0.0;
+        t95 = 0.0;
+        t97 = t59;
+        t98 = 0.0;
+        t99 = 0.0;
+        t100 = t60;
+        t101 = 0.0;
+        t102 = 0.0;
+        t103 = t61;
+        t104 = -t66*t90;
+        t105 = 0.0;
+        t106 = 0.0;
+        t107 = 0.0;
     }
-    const double t116 = (t76*t76);
-    const double t117 = (t*t);
-    const double t118 = t116*t117;
-    const double t119 = 2.0*t75;
-    const double t120 = t76*t117*t119;
-    const double t121 = 2.0*t72;
-    const double t122 = 2.0*t73;
+    const double t113 = t17*t91;
+    const double t114 = t17*t92;
+    double t115, t116;
+    if (t80) {
+        t115 = 0.0;
+        t116 = 0.0;
+    } else {
+        const double t117 = sin(t89);
+        t115 = -t117;
+        t116 = (cos(t89)/t89) + ((-t117)/t89/t89);
+    }
+    const double t118 = (t78*t78);
+    const double t119 = (t*t);
+    const double t120 = t118*t119;
+    const double t121 = 2.0*t77;
+    const double t122 = t78*t119*t121;
     const double t123 = 2.0*t74;
-    const double t125 = (t3/t71/t71);
-    const double t126 = ((t55) ? (0.0) : (1.0));
-    const double t130 = (t6/t71/t71);
-    const double t133 = (t9/t71/t71);
-    const double t136 = t75*(0.07692307692307693 - 0.06666666666666667*t75);
-    const double t137 = t75*(0.09090909090909091 - t136);
-    const double t138 = t75*(0.1111111111111111 - t137);
-    const double t139 = t75*(0.14285714285714285 - t138);
-    const double t140 = t75*(0.2 - t139) - t75*(-t75*(-t75*(-t75*(-t75*((0.13333333333333333)*t75 - 0.07692307692307693) + t136 - 0.09090909090909091) + t137 - 0.1111111111111111) + t138 - 0.14285714285714285) + t139 - 0.2) - 0.3333333333333333;
-    const double t143 = (0.5)/sqrt(t80);
-    const double t146 = t77*(1.6059043836821613e-10 - 7.647163731819816e-13*t77);
-    const double t147 = t77*(2.505210838544172e-08 - t146);
-    const double t148 = t77*(2.7557319223985893e-06 - t147);
-    const double t149 = t77*(0.0001984126984126984 - t148);
-    const double t150 = t77*(0.008333333333333333 - t149) - t77*(-t77*(-t77*(-t77*(-t77*((1.5294327463639633e-12)*t77 - 1.6059043836821613e-10) + t146 - 2.505210838544172e-08) + t147 - 2.7557319223985893e-06) + t148 - 0.0001984126984126984) + t149 - 0.008333333333333333) - 0.16666666666666666;
-    const double t153 = ((t62) ? (0.0) : (1.0));
-    const double t154 = (0.5)/sqrt(t60);
-    const double t155 = 2.0*t57;
-    const double t156 = 2.0*t58;
+    const double t124 = 2.0*t75;
+    const double t125 = 2.0*t76;
+    const double t127 = (t3/t73/t73);
+    const double t128 = ((t57) ? (0.0) : (1.0));
+    const double t132 = (t6/t73/t73);
+    const double t135 = (t9/t73/t73);
+    const double t138 = t77*(0.07692307692307693 - 0.06666666666666667*t77);
+    const double t139 = t77*(0.09090909090909091 - t138);
+    const double t140 = t77*(0.1111111111111111 - t139);
+    const double t141 = t77*(0.14285714285714285 - t140);
+    const double t142 = t77*(0.2 - t141) - t77*(-t77*(-t77*(-t77*(-t77*((0.13333333333333333)*t77 - 0.07692307692307693) + t138 - 0.09090909090909091) + t139 - 0.1111111111111111) + t140 - 0.14285714285714285) + t141 - 0.2) - 0.3333333333333333;
+    const double t145 = (0.5)/sqrt(t82);
+    const double t148 = t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79);
+    const double t149 = t79*(2.505210838544172e-08 - t148);
+    const double t150 = t79*(2.7557319223985893e-06 - t149);
+    const double t151 = t79*(0.0001984126984126984 - t150);
+    const double t152 = t79*(0.008333333333333333 - t151) - t79*(-t79*(-t79*(-t79*(-t79*((1.5294327463639633e-12)*t79 - 1.6059043836821613e-10) + t148 - 2.505210838544172e-08) + t149 - 2.7557319223985893e-06) + t150 - 0.0001984126984126984) + t151 - 0.008333333333333333) - 0.16666666666666666;
+    const double t155 = ((t64) ? (0.0) : (1.0));
+    const double t156 = (0.5)/sqrt(t62);
     const double t157 = 2.0*t59;
-    const double t158 = ((t56) ? (0.0) : (1.0));
-    const double t165 = (t61*t61);
-    const double t166 = 1.0 + (t165/t63/t63);
-    const double t167 = (t61/t166/t63/t63);
-    const double t168 = (((!(t62 && (t0 != 0.0)))) ? (0.0) : (1.0));
-    const double t172 = t15*t;
-    double t173, t174, t175;
+    const double t158 = 2.0*t60;
+    const double t159 = 2.0*t61;
+    const double t160 = ((t58) ? (0.0) : (1.0));
+    const double t167 = (t63*t63);
+    const double t168 = 1.0 + (t167/t65/t65);
+    const double t169 = (t63/t168/t65/t65);
+    const double t170 = (((!(t64 && (t0 != 0.0)))) ? (0.0) : (1.0));
+    double t174;
+    /* tiny argument: series */
+    if ((fabs(t16) < 9.5367431640625e-07)) {
+        const double t175 = t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5;
+        t174 = t16*t175 + t16*(t16*((0.08333333333333333)*t16 + 0.16666666666666666) + t175) + 1.0;
+    } else {
+        t174 = exp(t16);
+    }
+    double t176, t177, t178;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
-        const double t176 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        t173 = 0.0;
-        t174 = ((0.5)/(t176 + 1.0));
-        t175 = 0.0;
+        const double t179 = t10 + (t0 - 1.0)*(t0 + 1.0);
+        t176 = 0.0;
+        double t180;
+        if ((fabs(t179) < 9.5367431640625e-07)) {
+            const double t181 = t179*(0.25 - 0.2*t179);
+            const double t182 = t179*(0.3333333333333333 - t181);
+            t180 = -t179*(0.5 - t182) + t179*(-t179*(-t179*((0.4)*t179 - 0.25) + t181 - 0.3333333333333333) + t182 - 0.5) + 1.0;
+        } else {
+            t180 = (1.0/((t179 + 1.0)));
+        }
+        t177 = (0.5)*t180;
+        t178 = 0.0;
     } else {
-        t173 = ((0.5)/t11);
-        t174 = 0.0;
-        t175 = 1.0;
+        t176 = ((0.5)/t11);
+        t177 = 0.0;
+        t178 = 1.0;
     }
-    const double t177 = 2.0*t0;
-    const double t178 = 2.0*t3;
-    const double t179 = 2.0*t6;
-    const double t180 = 2.0*t9;
-    const int t183 = (!t12);
-    const double t184 = ((t183) ? (0.0) : (t177));
-    const double t185 = ((t183) ? (0.0) : (t178));
-    const double t186 = ((t183) ? (0.0) : (t179));
-    const double t187 = ((t183) ? (0.0) : (t180));
-    const double t192 = t15*t91;
-    const double t193 = t15*t92;
-    const double t194 = t15*t93;
-    const double t195 = t15*t94;
-    const double t196 = t15*t95;
-    const double t198 = (t88/t165);
-    const double t199 = (cos(t70)/t61);
-    const double t200 = t199*t;
-    const double t203 = t15*t96;
-    const double t204 = t15*t97;
-    const double t205 = t15*t98;
-    const double t207 = t15*t99;
-    const double t208 = t15*t100;
-    const double t209 = t15*t101;
+    const double t183 = 2.0*t0;
+    const double t184 = 2.0*t3;
+    const double t185 = 2.0*t6;
+    const double t186 = 2.0*t9;
+    const int t189 = (!t12);
+    const double t190 = ((t189) ? (0.0) : (t183));
+    const double t191 = ((t189) ? (0.0) : (t184));
+    const double t192 = ((t189) ? (0.0) : (t185));
+    const double t193 = ((t189) ? (0.0) : (t186));
+    const double t199 = t17*t93;
+    const double t200 = t17*t94;
+    const double t201 = t17*t95;
+    const double t202 = t17*t96;
+    const double t203 = t17*t97;
+    const double t205 = (t90/t167);
+    const double t206 = (cos(t72)/t63);
+    const double t207 = t206*t;
+    const double t210 = t17*t98;
+    const double t211 = t17*t99;
+    const double t212 = t17*t100;
+    const double t214 = t17*t101;
+    const double t215 = t17*t102;
+    const double t216 = t17*t103;
     if (d_q0 != NULL) {
-        const double t124 = (q1_1/t71);
-        const double t127 = t126*q1_0;
-        const double t128 = -t127*t125 + t124;
-        const double t129 = (q1_2/t71);
-        const double t131 = -t127*t130 + t129;
-        const double t132 = (q1_3/t71);
-        const double t134 = -t127*t133 + t132;
-        const double t135 = t128*t121 + t131*t122 + t134*t123;
-        const double t141 = t135*t140;
-        const double t142 = t135*t118 + t141*t120;
-        const double t144 = t142*t83;
-        const double t145 = t144*t143;
-        const double t151 = t142*t150;
-        const double t152 = t142*t81 + t145*t113 + t151*t82;
-        const double t159 = t158*q1_1;
-        const double t160 = t158*q1_2;
-        const double t161 = t158*q1_3;
-        const double t162 = t159*t155 + t161*t157 + t160*t156;
-        const double t163 = t162*t154;
-        const double t164 = t163*t153;
-        const double t169 = t168*q1_0;
-        const double t170 = (t163/t166/t63) - t169*t167;
-        const double t171 = t164*t65 + t170*t66 + t67*q1_0;
-        const double t181 = t177*q1_0 + t178*q1_1 + t179*q1_2 + t180*q1_3;
-        const double t182 = t181*t175;
-        const double t188 = t184*q1_0 + t185*q1_1 + t186*q1_2 + t187*q1_3;
-        const double t189 = t182*t173 + t188*t174;
-        const double t190 = t189*t172;
-        const double t191 = t152*t111 + t171*t112 + t190*t17;
-        const double t197 = t145*t114 + t151*t84;
-        const double t201 = -t163*t198 + t171*t200;
-        const double t202 = t128*t192 + t141*t193 + t197*t194 + t201*t196 + t190*t18 + t159*t195;
-        const double t206 = t131*t192 + t141*t203 + t197*t204 + t201*t205 + t190*t19 + t160*t195;
-        const double t210 = t134*t192 + t141*t207 + t197*t208 + t201*t209 + t190*t20 + t161*t195;
-        const double t211 = -q1_0;
-        const double t212 = t126*q1_1;
-        const double t213 = -t212*t125 + (t211/t71);
-        const double t214 = -q1_3;
-        const double t215 = -t212*t130 + (t214/t71);
-        const double t216 = -t212*t133 + t129;
-        const double t217 = t213*t121 + t215*t122 + t216*t123;
-        const double t218 = t217*t140;
-        const double t219 = t217*t118 + t218*t120;
-        const double t220 = t219*t83;
-        const double t221 = t220*t143;
-        const double t222 = t219*t150;
-        const double t223 = t219*t81 + t221*t113 + t222*t82;
-        const double t224 = t211*t158;
-        const double t225 = t214*t158;
-        const double t226 = t224*t155 + t225*t156 + t160*t157;
-        const double t227 = t226*t154;
-        const double t228 = t227*t153;
-        const double t229 = t168*q1_1;
-        const double t230 = (t227/t166/t63) - t229*t167;
-        const double t231 = t228*t65 + t230*t66 + t67*q1_1;
-        const double t232 = t214*t179 + t211*t178 + t177*q1_1 + t180*q1_2;
-        const double t233 = t232*t175;
-        const double t234 = t214*t186 + t211*t185 + t184*q1_1 + t187*q1_2;
-        const double t235 = t233*t173 + t234*t174;
-        const double t236 = t235*t172;
-        const double t237 = t223*t111 + t231*t112 + t236*t17;
-        const double t238 = t221*t114 + t222*t84;
-        const double t239 = -t227*t198 + t231*t200;
-        const double t240 = t213*t192 + t218*t193 + t238*t194 + t224*t195 + t239*t196 + t236*t18;
-        const double t241 = t215*t192 + t218*t203 + t238*t204 + t225*t195 + t239*t205 + t236*t19;
-        const double t242 = t216*t192 + t218*t207 + t238*t208 + t239*t209 + t236*t20 + t160*t195;
-        const double t243 = t126*q1_2;
-        const double t244 = -t243*t125 + t132;
-        const double t245 = -t243*t130 + (t211/t71);
-        const double t246 = -q1_1;
-        const double t247 = -t243*t133 + (t246/t71);
-        const double t248 = t244*t121 + t245*t122 + t247*t123;
-        const double t249 = t248*t140;
-        const double t250 = t248*t118 + t249*t120;
-        const double t251 = t250*t83;
-        const double t252 = t251*t143;
-        const double t253 = t250*t150;
-        const double t254 = t250*t81 + t252*t113 + t253*t82;
-        const double t255 = t246*t158;
-        const double t256 = t224*t156 + t255*t157 + t161*t155;
-        const double t257 = t256*t154;
-        const double t258 = t257*t153;
-        const double t259 = t168*q1_2;
-        const double t260 = (t257/t166/t63) - t259*t167;
-        const double t261 = t258*t65 + t260*t66 + t67*q1_2;
-        const double t262 = t246*t180 + t211*t179 + t177*q1_2 + t178*q1_3;
-        const double t263 = t262*t175;
-        const double t264 = t246*t187 + t211*t186 + t184*q1_2 + t185*q1_3;
-        const double t265 = t263*t173 + t264*t174;
-        const double t266 = t265*t172;
-        const double t267 = t254*t111 + t261*t112 + t266*t17;
-        const double t268 = t252*t114 + t253*t84;
-        const double t269 = -t257*t198 + t261*t200;
-        const double t270 = t244*t192 + t249*t193 + t268*t194 + t269*t196 + t266*t18 + t161*t195;
-        const double t271 = t245*t192 + t249*t203 + t268*t204 + t224*t195 + t269*t205 + t266*t19;
-        const double t272 = t247*t192 + t249*t207 + t268*t208 + t255*t195 + t269*t209 + t266*t20;
-        const double t273 = -q1_2;
-        const double t274 = t126*q1_3;
-        const double t275 = -t274*t125 + (t273/t71);
-        const double t276 = -t274*t130 + t124;
-        const double t277 = -t274*t133 + (t211/t71);
-        const double t278 = t275*t121 + t276*t122 + t277*t123;
-        const double t279 = t278*t140;
-        const double t280 = t278*t118 + t279*t120;
-        const double t281 = t280*t83;
-        const double t282 = t281*t143;
-        const double t283 = t280*t150;
-        const double t284 = t280*t81 + t282*t113 + t283*t82;
-        const double t285 = t273*t158;
-        const double t286 = t224*t157 + t285*t155 + t159*t156;
-        const double t287 = t286*t154;
-        const double t288 = t287*t153;
-        const double t289 = t168*q1_3;
-        const double t290 = (t287/t166/t63) - t289*t167;
-        const double t291 = t288*t65 + t290*t66 + t67*q1_3;
-        const double t292 = t273*t178 + t211*t180 + t177*q1_3 + t179*q1_1;
-        const double t293 = t292*t175;
-        const double t294 = t273*t185 + t211*t187 + t184*q1_3 + t186*q1_1;
-        const double t295 = t293*t173 + t294*t174;
-        const double t296 = t295*t172;
-        const double t297 = t284*t111 + t291*t112 + t296*t17;
-        const double t298 = t282*t114 + t283*t84;
-        const double t299 = -t287*t198 + t291*t200;
-        const double t300 = t275*t192 + t279*t193 + t298*t194 + t285*t195 + t299*t196 + t296*t18;
-        const double t301 = t276*t192 + t279*t203 + t298*t204 + t299*t205 + t296*t19 + t159*t195;
-        const double t302 = t277*t192 + t279*t207 + t298*t208 + t224*t195 + t299*t209 + t296*t20;
-        const double t303 = t191*q0_1 + t45 + t202*q0_0;
-        const double t304 = t206*q0_3 - t210*q0_2;
-        const double t305 = t44 + t237*q0_1 + t240*q0_0;
-        const double t306 = t241*q0_3 - t242*q0_2;
-        const double t307 = t267*q0_1 + t270*q0_0;
-        const double t308 = t271*q0_3 - t47 - t272*q0_2;
-        const double t309 = t297*q0_1 + t300*q0_0;
-        const double t310 = t46 + t301*q0_3 - t302*q0_2;
-        const double t311 = t191*q0_2 + t46 + t206*q0_0;
-        const double t312 = -t202*q0_3 + t210*q0_1;
-        const double t313 = t237*q0_2 + t241*q0_0;
-        const double t314 = -t240*q0_3 + t47 + t242*q0_1;
-        const double t315 = t44 + t267*q0_2 + t271*q0_0;
-        const double t316 = -t270*q0_3 + t272*q0_1;
-        const double t317 = t297*q0_2 + t301*q0_0;
-        const double t318 = -t45 - t300*q0_3 + t302*q0_1;
-        const double t319 = t191*q0_3 + t47 + t210*q0_0;
-        const double t320 = t202*q0_2 - t206*q0_1;
-        const double t321 = t237*q0_3 + t242*q0_0;
-        const double t322 = t240*q0_2 - t46 - t241*q0_1;
-        const double t323 = t267*q0_3 + t272*q0_0;
-        const double t324 = t45 + t270*q0_2 - t271*q0_1;
-        const double t325 = t44 + t297*q0_3 + t302*q0_0;
-        const double t326 = t300*q0_2 - t301*q0_1;
-        d_q0[0] = t44 + t191*q0_0 - t202*q0_1 - t206*q0_2 - t210*q0_3;
-        d_q0[1] = t237*q0_0 - t45 - t240*q0_1 - t241*q0_2 - t242*q0_3;
-        d_q0[2] = t267*q0_0 - t270*q0_1 - t46 - t271*q0_2 - t272*q0_3;
-        d_q0[3] = t297*q0_0 - t300*q0_1 - t301*q0_2 - t47 - t302*q0_3;
-        d_q0[4] = t303 + t304;
-        d_q0[5] = t305 + t306;
-        d_q0[6] = t307 + t308;
-        d_q0[7] = t309 + t310;
-        d_q0[8] = t311 + t312;
-        d_q0[9] = t313 + t314;
-        d_q0[10] = t315 + t316;
-        d_q0[11] = t317 + t318;
-        d_q0[12] = t319 + t320;
-        d_q0[13] = t321 + t322;
-        d_q0[14] = t323 + t324;
-        d_q0[15] = t325 + t326;
+        const double t126 = (q1_1/t73);
+        const double t129 = t128*q1_0;
+        const double t130 = -t129*t127 + t126;
+        const double t131 = (q1_2/t73);
+        const double t133 = -t129*t132 + t131;
+        const double t134 = (q1_3/t73);
+        const double t136 = -t129*t135 + t134;
+        const double t137 = t130*t123 + t133*t124 + t136*t125;
+        const double t143 = t137*t142;
+        const double t144 = t137*t120 + t143*t122;
+        const double t146 = t144*t85;
+        const double t147 = t146*t145;
+        const double t153 = t144*t152;
+        const double t154 = t144*t83 + t147*t115 + t153*t84;
+        const double t161 = t160*q1_1;
+        const double t162 = t160*q1_2;
+        const double t163 = t160*q1_3;
+        const double t164 = t161*t157 + t163*t159 + t162*t158;
+        const double t165 = t164*t156;
+        const double t166 = t165*t155;
+        const double t171 = t170*q1_0;
+        const double t172 = (t165/t168/t65) - t171*t169;
+        const double t173 = t166*t67 + t172*t68 + t69*q1_0;
+        const double t187 = t183*q1_0 + t184*q1_1 + t185*q1_2 + t186*q1_3;
+        const double t188 = t187*t178;
+        const double t194 = t190*q1_0 + t191*q1_1 + t192*q1_2 + t193*q1_3;
+        const double t195 = t188*t176 + t194*t177;
+        const double t196 = t195*t;
+        const double t197 = t196*t174;
+        const double t198 = t154*t113 + t173*t114 + t197*t19;
+        const double t204 = t147*t116 + t153*t86;
+        const double t208 = -t165*t205 + t173*t207;
+        const double t209 = t130*t199 + t143*t200 + t204*t201 + t208*t203 + t197*t20 + t161*t202;
+        const double t213 = t133*t199 + t143*t210 + t204*t211 + t208*t212 + t197*t21 + t162*t202;
+        const double t217 = t136*t199 + t143*t214 + t204*t215 + t208*t216 + t197*t22 + t163*t202;
+        const double t218 = -q1_0;
+        const double t219 = t128*q1_1;
+        const double t220 = -t219*t127 + (t218/t73);
+        const double t221 = -q1_3;
+        const double t222 = -t219*t132 + (t221/t73);
+        const double t223 = -t219*t135 + t131;
+        const double t224 = t220*t123 + t222*t124 + t223*t125;
+        const double t225 = t224*t142;
+        const double t226 = t224*t120 + t225*t122;
+        const double t227 = t226*t85;
+        const double t228 = t227*t145;
+        const double t229 = t226*t152;
+        const double t230 = t226*t83 + t228*t115 + t229*t84;
+        const double t231 = t218*t160;
+        const double t232 = t221*t160;
+        const double t233 = t231*t157 + t232*t158 + t162*t159;
+        const double t234 = t233*t156;
+        const double t235 = t234*t155;
+        const double t236 = t170*q1_1;
+        const double t237 = (t234/t168/t65) - t236*t169;
+        const double t238 = t235*t67 + t237*t68 + t69*q1_1;
+        const double t239 = t221*t185 + t218*t184 + t183*q1_1 + t186*q1_2;
+        const double t240 = t239*t178;
+        const double t241 = t221*t192 + t218*t191 + t190*q1_1 + t193*q1_2;
+        const double t242 = t240*t176 + t241*t177;
+        const double t243 = t242*t;
+        const double t244 = t243*t174;
+        const double t245 = t230*t113 + t238*t114 + t244*t19;
+        const double t246 = t228*t116 + t229*t86;
+        const double t247 = -t234*t205 + t238*t207;
+        const double t248 = t220*t199 + t225*t200 + t246*t201 + t231*t202 + t247*t203 + t244*t20;
+        const double t249 = t222*t199 + t225*t210 + t246*t211 + t232*t202 + t247*t212 + t244*t21;
+        const double t250 = t223*t199 + t225*t214 + t246*t215 + t247*t216 + t244*t22 + t162*t202;
+        const double t251 = t128*q1_2;
+        const double t252 = -t251*t127 + t134;
+        const double t253 = -t251*t132 + (t218/t73);
+        const double t254 = -q1_1;
+        const double t255 = -t251*t135 + (t254/t73);
+        const double t256 = t252*t123 + t253*t124 + t255*t125;
+        const double t257 = t256*t142;
+        const double t258 = t256*t120 + t257*t122;
+        const double t259 = t258*t85;
+        const double t260 = t259*t145;
+        const double t261 = t258*t152;
+        const double t262 = t258*t83 + t260*t115 + t261*t84;
+        const double t263 = t254*t160;
+        const double t264 = t231*t158 + t263*t159 + t163*t157;
+        const double t265 = t264*t156;
+        const double t266 = t265*t155;
+        const double t267 = t170*q1_2;
+        const double t268 = (t265/t168/t65) - t267*t169;
+        const double t269 = t266*t67 + t268*t68 + t69*q1_2;
+        const double t270 = t254*t186 + t218*t185 + t183*q1_2 + t184*q1_3;
+        const double t271 = t270*t178;
+        const double t272 = t254*t193 + t218*t192 + t190*q1_2 + t191*q1_3;
+        const double t273 = t271*t176 + t272*t177;
+        const double t274 = t273*t;
+        const double t275 = t274*t174;
+        const double t276 = t262*t113 + t269*t114 + t275*t19;
+        const double t277 = t260*t116 + t261*t86;
+        const double t278 = -t265*t205 + t269*t207;
+        const double t279 = t252*t199 + t257*t200 + t277*t201 + t278*t203 + t275*t20 + t163*t202;
+        const double t280 = t253*t199 + t257*t210 + t277*t211 + t231*t202 + t278*t212 + t275*t21;
+        const double t281 = t255*t199 + t257*t214 + t277*t215 + t263*t202 + t278*t216 + t275*t22;
+        const double t282 = -q1_2;
+        const double t283 = t128*q1_3;
+        const double t284 = -t283*t127 + (t282/t73);
+        const double t285 = -t283*t132 + t126;
+        const double t286 = -t283*t135 + (t218/t73);
+        const double t287 = t284*t123 + t285*t124 + t286*t125;
+        const double t288 = t287*t142;
+        const double t289 = t287*t120 + t288*t122;
+        const double t290 = t289*t85;
+        const double t291 = t290*t145;
+        const double t292 = t289*t152;
+        const double t293 = t289*t83 + t291*t115 + t292*t84;
+        const double t294 = t282*t160;
+        const double t295 = t231*t159 + t294*t157 + t161*t158;
+        const double t296 = t295*t156;
+        const double t297 = t296*t155;
+        const double t298 = t170*q1_3;
+        const double t299 = (t296/t168/t65) - t298*t169;
+        const double t300 = t297*t67 + t299*t68 + t69*q1_3;
+        const double t301 = t282*t184 + t218*t186 + t183*q1_3 + t185*q1_1;
+        const double t302 = t301*t178;
+        const double t303 = t282*t191 + t218*t193 + t190*q1_3 + t192*q1_1;
+        const double t304 = t302*t176 + t303*t177;
+        const double t305 = t304*t;
+        const double t306 = t305*t174;
+        const double t307 = t293*t113 + t300*t114 + t306*t19;
+        const double t308 = t291*t116 + t292*t86;
+        const double t309 = -t296*t205 + t300*t207;
+        const double t310 = t284*t199 + t288*t200 + t308*t201 + t294*t202 + t309*t203 + t306*t20;
+        const double t311 = t285*t199 + t288*t210 + t308*t211 + t309*t212 + t306*t21 + t161*t202;
+        const double t312 = t286*t199 + t288*t214 + t308*t215 + t231*t202 + t309*t216 + t306*t22;
+        const double t313 = t198*q0_1 + t47 + t209*q0_0;
+        const double t314 = t213*q0_3 - t217*q0_2;
+        const double t315 = t46 + t245*q0_1 + t248*q0_0;
+        const double t316 = t249*q0_3 - t250*q0_2;
+        const double t317 = t276*q0_1 + t279*q0_0;
+        const double t318 = t280*q0_3 - t49 - t281*q0_2;
+        const double t319 = t307*q0_1 + t310*q0_0;
+        const double t320 = t48 + t311*q0_3 - t312*q0_2;
+        const double t321 = t198*q0_2 + t48 + t213*q0_0;
+        const double t322 = -t209*q0_3 + t217*q0_1;
+        const double t323 = t245*q0_2 + t249*q0_0;
+        const double t324 = -t248*q0_3 + t49 + t250*q0_1;
+        const double t325 = t46 + t276*q0_2 + t280*q0_0;
+        const double t326 = -t279*q0_3 + t281*q0_1;
+        const double t327 = t307*q0_2 + t311*q0_0;
+        const double t328 = -t47 - t310*q0_3 + t312*q0_1;
+        const double t329 = t198*q0_3 + t49 + t217*q0_0;
+        const double t330 = t209*q0_2 - t213*q0_1;
+        const double t331 = t245*q0_3 + t250*q0_0;
+        const double t332 = t248*q0_2 - t48 - t249*q0_1;
+        const double t333 = t276*q0_3 + t281*q0_0;
+        const double t334 = t47 + t279*q0_2 - t280*q0_1;
+        const double t335 = t46 + t307*q0_3 + t312*q0_0;
+        const double t336 = t310*q0_2 - t311*q0_1;
+        d_q0[0] = t46 + t198*q0_0 - t209*q0_1 - t213*q0_2 - t217*q0_3;
+        d_q0[1] = t245*q0_0 - t47 - t248*q0_1 - t249*q0_2 - t250*q0_3;
+        d_q0[2] = t276*q0_0 - t279*q0_1 - t48 - t280*q0_2 - t281*q0_3;
+        d_q0[3] = t307*q0_0 - t310*q0_1 - t311*q0_2 - t49 - t312*q0_3;
+        d_q0[4] = t313 + t314;
+        d_q0[5] = t315 + t316;
+        d_q0[6] = t317 + t318;
+        d_q0[7] = t319 + t320;
+        d_q0[8] = t321 + t322;
+        d_q0[9] = t323 + t324;
+        d_q0[10] = t325 + t326;
+        d_q0[11] = t327 + t328;
+        d_q0[12] = t329 + t330;
+        d_q0[13] = t331 + t332;
+        d_q0[14] = t333 + t334;
+        d_q0[15] = t335 + t336;
     }
     if (d_q1 != NULL) {
-        const double t327 = -q0_1;
-        const double t328 = t126*q0_0;
-        const double t329 = -t328*t125 + (t327/t71);
-        const double t330 = -q0_2;
-        const double t331 = -t328*t130 + (t330/t71);
-        const double t332 = -q0_3;
-        const double t333 = -t328*t133 + (t332/t71);
-        const double t334 = t329*t121 + t331*t122 + t333*t123;
-        const double t335 = t334*t140;
-        const double t336 = t334*t118 + t335*t120;
-        const double t337 = t336*t83;
-        const double t338 = t337*t143;
-        const double t339 = t336*t150;
-        const double t340 = t336*t81 + t338*t113 + t339*t82;
-        const double t341 = t327*t158;
-        const double t342 = t330*t158;
-        const double t343 = t332*t158;
-        const double t344 = t341*t155 + t342*t156 + t343*t157;
-        const double t345 = t344*t154;
-        const double t346 = t345*t153;
-        const double t347 = t168*q0_0;
-        const double t348 = (t345/t166/t63) - t347*t167;
-        const double t349 = t346*t65 + t348*t66 + t67*q0_0;
-        const double t350 = t327*t178 + t330*t179 + t332*t180 + t177*q0_0;
-        const double t351 = t350*t175;
-        const double t352 = t327*t185 + t330*t186 + t332*t187 + t184*q0_0;
-        const double t353 = t351*t173 + t352*t174;
-        const double t354 = t353*t172;
-        const double t355 = t340*t111 + t349*t112 + t354*t17;
-        const double t356 = t338*t114 + t339*t84;
-        const double t357 = -t345*t198 + t349*t200;
-        const double t358 = t329*t192 + t335*t193 + t356*t194 + t341*t195 + t357*t196 + t354*t18;
-        const double t359 = t331*t192 + t335*t203 + t356*t204 + t342*t195 + t357*t205 + t354*t19;
-        const double t360 = t333*t192 + t335*t207 + t356*t208 + t343*t195 + t357*t209 + t354*t20;
-        const double t361 = (q0_0/t71);
-        const double t362 = t126*q0_1;
-        const double t363 = -t362*t125 + t361;
-        const double t364 = -t362*t130 + (q0_3/t71);
-        const double t365 = -t362*t133 + (t330/t71);
-        const double t366 = t363*t121 + t364*t122 + t365*t123;
-        const double t367 = t366*t140;
-        const double t368 = t366*t118 + t367*t120;
-        const double t369 = t368*t83;
-        const double t370 = t369*t143;
-        const double t371 = t368*t150;
-        const double t372 = t368*t81 + t370*t113 + t371*t82;
-        const double t373 = t158*q0_0;
-        const double t374 = t158*q0_3;
-        const double t375 = t342*t157 + t374*t156 + t373*t155;
-        const double t376 = t375*t154;
-        const double t377 = t376*t153;
-        const double t378 = t168*q0_1;
-        const double t379 = (t376/t166/t63) - t378*t167;
-        const double t380 = t377*t65 + t379*t66 + t67*q0_1;
-        const double t381 = t330*t180 + t177*q0_1 + t178*q0_0 + t179*q0_3;
-        const double t382 = t381*t175;
-        const double t383 = t330*t187 + t184*q0_1 + t185*q0_0 + t186*q0_3;
-        const double t384 = t382*t173 + t383*t174;
-        const double t385 = t384*t172;
-        const double t386 = t372*t111 + t380*t112 + t385*t17;
-        const double t387 = t370*t114 + t371*t84;
-        const double t388 = -t376*t198 + t380*t200;
-        const double t389 = t363*t192 + t367*t193 + t387*t194 + t388*t196 + t385*t18 + t373*t195;
-        const double t390 = t364*t192 + t367*t203 + t387*t204 + t374*t195 + t388*t205 + t385*t19;
-        const double t391 = t365*t192 + t367*t207 + t387*t208 + t342*t195 + t388*t209 + t385*t20;
-        const double t392 = t126*q0_2;
-        const double t393 = -t392*t125 + (t332/t71);
-        const double t394 = -t392*t130 + t361;
-        const double t395 = -t392*t133 + (q0_1/t71);
-        const double t396 = t393*t121 + t394*t122 + t395*t123;
-        const double t397 = t396*t140;
-        const double t398 = t396*t118 + t397*t120;
-        const double t399 = t398*t83;
-        const double t400 = t399*t143;
-        const double t401 = t398*t150;
-        const double t402 = t398*t81 + t400*t113 + t401*t82;
-        const double t403 = t158*q0_1;
-        const double t404 = t343*t155 + t403*t157 + t373*t156;
-        const double t405 = t404*t154;
-        const double t406 = t405*t153;
-        const double t407 = t168*q0_2;
-        const double t408 = (t405/t166/t63) - t407*t167;
-        const double t409 = t406*t65 + t408*t66 + t67*q0_2;
-        const double t410 = t332*t178 + t177*q0_2 + t179*q0_0 + t180*q0_1;
-        const double t411 = t410*t175;
-        const double t412 = t332*t185 + t184*q0_2 + t186*q0_0 + t187*q0_1;
-        const double t413 = t411*t173 + t412*t174;
-        const double t414 = t413*t172;
-        const double t415 = t402*t111 + t409*t112 + t414*t17;
-        const double t416 = t400*t114 + t401*t84;
-        const double t417 = -t405*t198 + t409*t200;
-        const double t418 = t393*t192 + t397*t193 + t416*t194 + t343*t195 + t417*t196 + t414*t18;
-        const double t419 = t394*t192 + t397*t203 + t416*t204 + t417*t205 + t414*t19 + t373*t195;
-        const double t420 = t395*t192 + t397*t207 + t416*t208 + t403*t195 + t417*t209 + t414*t20;
-        const double t421 = t126*q0_3;
-        const double t422 = -t421*t125 + (q0_2/t71);
-        const double t423 = -t421*t130 + (t327/t71);
-        const double t424 = -t421*t133 + t361;
-        const double t425 = t422*t121 + t423*t122 + t424*t123;
-        const double t426 = t425*t140;
-        const double t427 = t425*t118 + t426*t120;
-        const double t428 = t427*t83;
-        const double t429 = t428*t143;
-        const double t430 = t427*t150;
-        const double t431 = t427*t81 + t429*t113 + t430*t82;
-        const double t432 = t158*q0_2;
-        const double t433 = t341*t156 + t432*t155 + t373*t157;
-        const double t434 = t433*t154;
-        const double t435 = t434*t153;
-        const double t436 = t168*q0_3;
-        const double t437 = (t434/t166/t63) - t436*t167;
-        const double t438 = t435*t65 + t437*t66 + t67*q0_3;
-        const double t439 = t327*t179 + t177*q0_3 + t178*q0_2 + t180*q0_0;
-        const double t440 = t439*t175;
-        const double t441 = t327*t186 + t184*q0_3 + t185*q0_2 + t187*q0_0;
-        const double t442 = t440*t173 + t441*t174;
-        const double t443 = t442*t172;
-        const double t444 = t431*t111 + t438*t112 + t443*t17;
-        const double t445 = t429*t114 + t430*t84;
-        const double t446 = -t434*t198 + t438*t200;
-        const double t447 = t422*t192 + t426*t193 + t445*t194 + t432*t195 + t446*t196 + t443*t18;
-        const double t448 = t423*t192 + t426*t203 + t445*t204 + t341*t195 + t446*t205 + t443*t19;
-        const double t449 = t424*t192 + t426*t207 + t445*t208 + t446*t209 + t443*t20 + t373*t195;
-        const double t450 = t355*q0_1 + t358*q0_0;
-        const double t451 = t359*q0_3 - t360*q0_2;
-        const double t452 = t386*q0_1 + t389*q0_0;
-        const double t453 = t390*q0_3 - t391*q0_2;
-        const double t454 = t415*q0_1 + t418*q0_0;
-        const double t455 = t419*q0_3 - t420*q0_2;
-        const double t456 = t444*q0_1 + t447*q0_0;
-        const double t457 = t448*q0_3 - t449*q0_2;
-        const double t458 = t355*q0_2 + t359*q0_0;
-        const double t459 = -t358*q0_3 + t360*q0_1;
-        const double t460 = t386*q0_2 + t390*q0_0;
-        const double t461 = -t389*q0_3 + t391*q0_1;
-        const double t462 = t415*q0_2 + t419*q0_0;
-        const double t463 = -t418*q0_3 + t420*q0_1;
-        const double t464 = t444*q0_2 + t448*q0_0;
-        const double t465 = -t447*q0_3 + t449*q0_1;
-        const double t466 = t355*q0_3 + t360*q0_0;
-        const double t467 = t358*q0_2 - t359*q0_1;
-        const double t468 = t386*q0_3 + t391*q0_0;
-        const double t469 = t389*q0_2 - t390*q0_1;
-        const double t470 = t415*q0_3 + t420*q0_0;
-        const double t471 = t418*q0_2 - t419*q0_1;
-        const double t472 = t444*q0_3 + t449*q0_0;
-        const double t473 = t447*q0_2 - t448*q0_1;
-        d_q1[0] = t355*q0_0 - t358*q0_1 - t359*q0_2 - t360*q0_3;
-        d_q1[1] = t386*q0_0 - t389*q0_1 - t390*q0_2 - t391*q0_3;
-        d_q1[2] = t415*q0_0 - t418*q0_1 - t419*q0_2 - t420*q0_3;
-        d_q1[3] = t444*q0_0 - t447*q0_1 - t448*q0_2 - t449*q0_3;
-        d_q1[4] = t450 + t451;
-        d_q1[5] = t452 + t453;
-        d_q1[6] = t454 + t455;
-        d_q1[7] = t456 + t457;
-        d_q1[8] = t458 + t459;
-        d_q1[9] = t460 + t461;
-        d_q1[10] = t462 + t463;
-        d_q1[11] = t464 + t465;
-        d_q1[12] = t466 + t467;
-        d_q1[13] = t468 + t469;
-        d_q1[14] = t470 + t471;
-        d_q1[15] = t472 + t473;
+        const double t337 = -q0_1;
+        const double t338 = t128*q0_0;
+        const double t339 = -t338*t127 + (t337/t73);
+        const double t340 = -q0_2;
+        const double t341 = -t338*t132 + (t340/t73);
+        const double t342 = -q0_3;
+        const double t343 = -t338*t135 + (t342/t73);
+        const double t344 = t339*t123 + t341*t124 + t343*t125;
+        const double t345 = t344*t142;
+        const double t346 = t344*t120 + t345*t122;
+        const double t347 = t346*t85;
+        const double t348 = t347*t145;
+        const double t349 = t346*t152;
+        const double t350 = t346*t83 + t348*t115 + t349*t84;
+        const double t351 = t337*t160;
+        const double t352 = t340*t160;
+        const double t353 = t342*t160;
+        const double t354 = t351*t157 + t352*t158 + t353*t159;
+        const double t355 = t354*t156;
+        const double t356 = t355*t155;
+        const double t357 = t170*q0_0;
+        const double t358 = (t355/t168/t65) - t357*t169;
+        const double t359 = t356*t67 + t358*t68 + t69*q0_0;
+        const double t360 = t337*t184 + t340*t185 + t342*t186 + t183*q0_0;
+        const double t361 = t360*t178;
+        const double t362 = t337*t191 + t340*t192 + t342*t193 + t190*q0_0;
+        const double t363 = t361*t176 + t362*t177;
+        const double t364 = t363*t;
+        const double t365 = t364*t174;
+        const double t366 = t350*t113 + t359*t114 + t365*t19;
+        const double t367 = t348*t116 + t349*t86;
+        const double t368 = -t355*t205 + t359*t207;
+        const double t369 = t339*t199 + t345*t200 + t367*t201 + t351*t202 + t368*t203 + t365*t20;
+        const double t370 = t341*t199 + t345*t210 + t367*t211 + t352*t202 + t368*t212 + t365*t21;
+        const double t371 = t343*t199 + t345*t214 + t367*t215 + t353*t202 + t368*t216 + t365*t22;
+        const double t372 = (q0_0/t73);
+        const double t373 = t128*q0_1;
+        const double t374 = -t373*t127 + t372;
+        const double t375 = -t373*t132 + (q0_3/t73);
+        const double t376 = -t373*t135 + (t340/t73);
+        const double t377 = t374*t123 + t375*t124 + t376*t125;
+        const double t378 = t377*t142;
+        const double t379 = t377*t120 + t378*t122;
+        const double t380 = t379*t85;
+        const double t381 = t380*t145;
+        const double t382 = t379*t152;
+        const double t383 = t379*t83 + t381*t115 + t382*t84;
+        const double t384 = t160*q0_0;
+        const double t385 = t160*q0_3;
+        const double t386 = t352*t159 + t385*t158 + t384*t157;
+        const double t387 = t386*t156;
+        const double t388 = t387*t155;
+        const double t389 = t170*q0_1;
+        const double t390 = (t387/t168/t65) - t389*t169;
+        const double t391 = t388*t67 + t390*t68 + t69*q0_1;
+        const double t392 = t340*t186 + t183*q0_1 + t184*q0_0 + t185*q0_3;
+        const double t393 = t392*t178;
+        const double t394 = t340*t193 + t190*q0_1 + t191*q0_0 + t192*q0_3;
+        const double t395 = t393*t176 + t394*t177;
+        const double t396 = t395*t;
+        const double t397 = t396*t174;
+        const double t398 = t383*t113 + t391*t114 + t397*t19;
+        const double t399 = t381*t116 + t382*t86;
+        const double t400 = -t387*t205 + t391*t207;
+        const double t401 = t374*t199 + t378*t200 + t399*t201 + t400*t203 + t397*t20 + t384*t202;
+        const double t402 = t375*t199 + t378*t210 + t399*t211 + t385*t202 + t400*t212 + t397*t21;
+        const double t403 = t376*t199 + t378*t214 + t399*t215 + t352*t202 + t400*t216 + t397*t22;
+        const double t404 = t128*q0_2;
+        const double t405 = -t404*t127 + (t342/t73);
+        const double t406 = -t404*t132 + t372;
+        const double t407 = -t404*t135 + (q0_1/t73);
+        const double t408 = t405*t123 + t406*t124 + t407*t125;
+        const double t409 = t408*t142;
+        const double t410 = t408*t120 + t409*t122;
+        const double t411 = t410*t85;
+        const double t412 = t411*t145;
+        const double t413 = t410*t152;
+        const double t414 = t410*t83 + t412*t115 + t413*t84;
+        const double t415 = t160*q0_1;
+        const double t416 = t353*t157 + t415*t159 + t384*t158;
+        const double t417 = t416*t156;
+        const double t418 = t417*t155;
+        const double t419 = t170*q0_2;
+        const double t420 = (t417/t168/t65) - t419*t169;
+        const double t421 = t418*t67 + t420*t68 + t69*q0_2;
+        const double t422 = t342*t184 + t183*q0_2 + t185*q0_0 + t186*q0_1;
+        const double t423 = t422*t178;
+        const double t424 = t342*t191 + t190*q0_2 + t192*q0_0 + t193*q0_1;
+        const double t425 = t423*t176 + t424*t177;
+        const double t426 = t425*t;
+        const double t427 = t426*t174;
+        const double t428 = t414*t113 + t421*t114 + t427*t19;
+        const double t429 = t412*t116 + t413*t86;
+        const double t430 = -t417*t205 + t421*t207;
+        const double t431 = t405*t199 + t409*t200 + t429*t201 + t353*t202 + t430*t203 + t427*t20;
+        const double t432 = t406*t199 + t409*t210 + t429*t211 + t430*t212 + t427*t21 + t384*t202;
+        const double t433 = t407*t199 + t409*t214 + t429*t215 + t415*t202 + t430*t216 + t427*t22;
+        const double t434 = t128*q0_3;
+        const double t435 = -t434*t127 + (q0_2/t73);
+        const double t436 = -t434*t132 + (t337/t73);
+        const double t437 = -t434*t135 + t372;
+        const double t438 = t435*t123 + t436*t124 + t437*t125;
+        const double t439 = t438*t142;
+        const double t440 = t438*t120 + t439*t122;
+        const double t441 = t440*t85;
+        const double t442 = t441*t145;
+        const double t443 = t440*t152;
+        const double t444 = t440*t83 + t442*t115 + t443*t84;
+        const double t445 = t160*q0_2;
+        const double t446 = t351*t158 + t445*t157 + t384*t159;
+        const double t447 = t446*t156;
+        const double t448 = t447*t155;
+        const double t449 = t170*q0_3;
+        const double t450 = (t447/t168/t65) - t449*t169;
+        const double t451 = t448*t67 + t450*t68 + t69*q0_3;
+        const double t452 = t337*t185 + t183*q0_3 + t184*q0_2 + t186*q0_0;
+        const double t453 = t452*t178;
+        const double t454 = t337*t192 + t190*q0_3 + t191*q0_2 + t193*q0_0;
+        const double t455 = t453*t176 + t454*t177;
+        const double t456 = t455*t;
+        const double t457 = t456*t174;
+        const double t458 = t444*t113 + t451*t114 + t457*t19;
+        const double t459 = t442*t116 + t443*t86;
+        const double t460 = -t447*t205 + t451*t207;
+        const double t461 = t435*t199 + t439*t200 + t459*t201 + t445*t202 + t460*t203 + t457*t20;
+        const double t462 = t436*t199 + t439*t210 + t459*t211 + t351*t202 + t460*t212 + t457*t21;
+        const double t463 = t437*t199 + t439*t214 + t459*t215 + t460*t216 + t457*t22 + t384*t202;
+        const double t464 = t366*q0_1 + t369*q0_0;
+        const double t465 = t370*q0_3 - t371*q0_2;
+        const double t466 = t398*q0_1 + t401*q0_0;
+        const double t467 = t402*q0_3 - t403*q0_2;
+        const double t468 = t428*q0_1 + t431*q0_0;
+        const double t469 = t432*q0_3 - t433*q0_2;
+        const double t470 = t458*q0_1 + t461*q0_0;
+        const double t471 = t462*q0_3 - t463*q0_2;
+        const double t472 = t366*q0_2 + t370*q0_0;
+        const double t473 = -t369*q0_3 + t371*q0_1;
+        const double t474 = t398*q0_2 + t402*q0_0;
+        const double t475 = -t401*q0_3 + t403*q0_1;
+        const double t476 = t428*q0_2 + t432*q0_0;
+        const double t477 = -t431*q0_3 + t433*q0_1;
+        const double t478 = t458*q0_2 + t462*q0_0;
+        const double t479 = -t461*q0_3 + t463*q0_1;
+        const double t480 = t366*q0_3 + t371*q0_0;
+        const double t481 = t369*q0_2 - t370*q0_1;
+        const double t482 = t398*q0_3 + t403*q0_0;
+        const double t483 = t401*q0_2 - t402*q0_1;
+        const double t484 = t428*q0_3 + t433*q0_0;
+        const double t485 = t431*q0_2 - t432*q0_1;
+        const double t486 = t458*q0_3 + t463*q0_0;
+        const double t487 = t461*q0_2 - t462*q0_1;
+        d_q1[0] = t366*q0_0 - t369*q0_1 - t370*q0_2 - t371*q0_3;
+        d_q1[1] = t398*q0_0 - t401*q0_1 - t402*q0_2 - t403*q0_3;
+        d_q1[2] = t428*q0_0 - t431*q0_1 - t432*q0_2 - t433*q0_3;
+        d_q1[3] = t458*q0_0 - t461*q0_1 - t462*q0_2 - t463*q0_3;
+        d_q1[4] = t464 + t465;
+        d_q1[5] = t466 + t467;
+        d_q1[6] = t468 + t469;
+        d_q1[7] = t470 + t471;
+        d_q1[8] = t472 + t473;
+        d_q1[9] = t474 + t475;
+        d_q1[10] = t476 + t477;
+        d_q1[11] = t478 + t479;
+        d_q1[12] = t480 + t481;
+        d_q1[13] = t482 + t483;
+        d_q1[14] = t484 + t485;
+        d_q1[15] = t486 + t487;
     }
     if (d_t != NULL) {
-        const double t474 = t116*t119*t;
-        const double t475 = t474*t83;
-        const double t476 = t475*t143;
-        const double t477 = t474*t150;
-        const double t478 = t474*t81 + t476*t113 + t477*t82;
-        const double t479 = t13*t15;
-        const double t480 = t478*t111 + t15*t102 + t479*t17;
-        const double t481 = t476*t114 + t477*t84;
-        const double t482 = t64*t199;
-        const double t483 = t481*t194 + t482*t196 + t15*t103 + t479*t18;
-        const double t484 = t481*t204 + t482*t205 + t15*t104 + t479*t19;
-        const double t485 = t481*t208 + t482*t209 + t15*t105 + t479*t20;
-        const double t486 = t480*q0_1 + t483*q0_0;
-        const double t487 = t484*q0_3 - t485*q0_2;
-        const double t488 = t480*q0_2 + t484*q0_0;
-        const double t489 = -t483*q0_3 + t485*q0_1;
-        const double t490 = t480*q0_3 + t485*q0_0;
-        const double t491 = t483*q0_2 - t484*q0_1;
-        d_t[0] = t480*q0_0 - t483*q0_1 - t484*q0_2 - t485*q0_3;
-        d_t[1] = t486 + t487;
-        d_t[2] = t488 + t489;
-        d_t[3] = t490 + t491;
+        const double t488 = t118*t121*t;
+        const double t489 = t488*t85;
+        const double t490 = t489*t145;
+        const double t491 = t488*t152;
+        const double t492 = t488*t83 + t490*t115 + t491*t84;
+        const double t493 = t13*t174;
+        const double t494 = t492*t113 + t17*t104 + t493*t19;
+        const double t495 = t490*t116 + t491*t86;
+        const double t496 = t66*t206;
+        const double t497 = t495*t201 + t496*t203 + t17*t105 + t493*t20;
+        const double t498 = t495*t211 + t496*t212 + t17*t106 + t493*t21;
+        const double t499 = t495*t215 + t496*t216 + t17*t107 + t493*t22;
+        const double t500 = t494*q0_1 + t497*q0_0;
+        const double t501 = t498*q0_3 - t499*q0_2;
+        const double t502 = t494*q0_2 + t498*q0_0;
+        const double t503 = -t497*q0_3 + t499*q0_1;
+        const double t504 = t494*q0_3 + t499*q0_0;
+        const double t505 = t497*q0_2 - t498*q0_1;
+        d_t[0] = t494*q0_0 - t497*q0_1 - t498*q0_2 - t499*q0_3;
+        d_t[1] = t500 + t501;
+        d_t[2] = t502 + t503;
+        d_t[3] = t504 + t505;
     }
-    out[0] = t44*q0_0 - t45*q0_1 - t46*q0_2 - t47*q0_3;
-    out[1] = t48 + t49;
-    out[2] = t50 + t51;
-    out[3] = t52 + t53;
+    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
+    out[1] = t50 + t51;
+    out[2] = t52 + t53;
+    out[3] = t54 + t55;
 }
 
-/* spec entry: slerp_shortest (value); 235 operations */
+/* spec entry: slerp_shortest (value); 263 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -11316,85 +11415,87 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        t18 = (0.5)*log1p(t19);
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+        t18 = (0.5)*t20;
     } else {
         t18 = (0.5)*log(t16);
     }
-    const double t20 = exp(t18*t);
-    const int t21 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
-    double t22, t23, t24, t25;
-    if (t21) {
-        const double t26 = (t8/t5);
-        const double t27 = (t11/t5);
-        const double t28 = (t14/t5);
-        const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
-        const double t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1);
-        double t33;
+    const double t21 = t18*t;
+    const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(t21*(t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t21)));
+    const int t23 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
+    double t24, t25, t26, t27;
+    if (t23) {
+        const double t28 = (t8/t5);
+        const double t29 = (t11/t5);
+        const double t30 = (t14/t5);
+        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        double t35;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const double t34 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t22 = sqrt(-t31*(t34*t34) + 1.0);
-            t33 = t34;
+        if (t34) {
+            const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t24 = sqrt(-t33*(t36*t36) + 1.0);
+            t35 = t36;
         } else {
-            const double t35 = sqrt(t31);
-            t22 = cos(t35);
-            t33 = (sin(t35)/t35);
+            const double t37 = sqrt(t33);
+            t24 = cos(t37);
+            t35 = (sin(t37)/t37);
         }
-        const double t36 = t30*t33*t;
-        t23 = t26*t36;
-        t24 = t27*t36;
-        t25 = t28*t36;
+        const double t38 = t32*t35*t;
+        t25 = t28*t38;
+        t26 = t29*t38;
+        t27 = t30*t38;
     } else {
-        const int t37 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-        const double t38 = ((t37) ? (1.0) : (t8));
-        const double t39 = ((t37) ? (0.0) : (t11));
-        const double t40 = ((t37) ? (0.0) : (t14));
-        const double t41 = (t38*t38) + (t39*t39) + (t40*t40);
-        if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+        const int t39 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
+        const double t40 = ((t39) ? (1.0) : (t8));
+        const double t41 = ((t39) ? (0.0) : (t11));
+        const double t42 = ((t39) ? (0.0) : (t14));
+        const double t43 = (t40*t40) + (t41*t41) + (t42*t42);
+        if (!((t43 >= 8.636168555094445e-78) && (t43 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
             return;
         }
-        const double t42 = sqrt(t41);
-        double t43;
+        const double t44 = sqrt(t43);
+        double t45;
         /* v = 0: a real q */
-        if (t37) {
-            t43 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t39) {
+            t45 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t44 = (t42 <= fabs(t5));
-            if (t44) {
-                const double t45 = (((t5 == 0.0)) ? (1.0) : (t5));
-                const double t46 = atan((t42/t45));
-                t43 = (((t5 >= 0.0)) ? (t46) : (t46 + 3.141592653589793));
+            const int t46 = (t44 <= fabs(t5));
+            if (t46) {
+                const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
+                const double t48 = atan((t44/t47));
+                t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
             } else {
-                t43 = -atan((t5/t42)) + 1.5707963267948966;
+                t45 = -atan((t5/t44)) + 1.5707963267948966;
             }
         }
-        const double t47 = t43*t;
-        t22 = cos(t47);
-        const double t48 = (sin(t47)/t42);
-        t23 = t38*t48;
-        t24 = t39*t48;
-        t25 = t40*t48;
+        const double t49 = t45*t;
+        t24 = cos(t49);
+        const double t50 = (sin(t49)/t44);
+        t25 = t40*t50;
+        t26 = t41*t50;
+        t27 = t42*t50;
     }
-    const double t49 = t20*t22;
-    const double t50 = t20*t23;
-    const double t51 = t20*t24;
-    const double t52 = t20*t25;
-    const double t53 = t49*q0_1 + t50*q0_0;
-    const double t54 = t51*q0_3 - t52*q0_2;
-    const double t55 = t49*q0_2 + t51*q0_0;
-    const double t56 = -t50*q0_3 + t52*q0_1;
-    const double t57 = t49*q0_3 + t52*q0_0;
-    const double t58 = t50*q0_2 - t51*q0_1;
-    out[0] = t49*q0_0 - t50*q0_1 - t51*q0_2 - t52*q0_3;
-    out[1] = t53 + t54;
-    out[2] = t55 + t56;
-    out[3] = t57 + t58;
+    const double t51 = t22*t24;
+    const double t52 = t22*t25;
+    const double t53 = t22*t26;
+    const double t54 = t22*t27;
+    const double t55 = t51*q0_1 + t52*q0_0;
+    const double t56 = t53*q0_3 - t54*q0_2;
+    const double t57 = t51*q0_2 + t53*q0_0;
+    const double t58 = -t52*q0_3 + t54*q0_1;
+    const double t59 = t51*q0_3 + t54*q0_0;
+    const double t60 = t52*q0_2 - t53*q0_1;
+    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
+    out[1] = t55 + t56;
+    out[2] = t57 + t58;
+    out[3] = t59 + t60;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1731 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 1813 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -11436,82 +11537,84 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t17) {
             const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-            t18 = (0.5)*log1p(t19);
+            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+            t18 = (0.5)*t20;
         } else {
             t18 = (0.5)*log(t16);
         }
-        const double t20 = exp(t18*t);
-        const int t21 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
-        double t22, t23, t24, t25;
-        if (t21) {
-            const double t26 = (t8/t5);
-            const double t27 = (t11/t5);
-            const double t28 = (t14/t5);
-            const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
-            const double t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-            const double t31 = t29*(t30*t30)*(t*t);
-            const int t32 = (t31 < 0.1);
-            double t33;
+        const double t21 = t18*t;
+        const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(t21*(t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t21)));
+        const int t23 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
+        double t24, t25, t26, t27;
+        if (t23) {
+            const double t28 = (t8/t5);
+            const double t29 = (t11/t5);
+            const double t30 = (t14/t5);
+            const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+            const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t33 = t31*(t32*t32)*(t*t);
+            const int t34 = (t33 < 0.1);
+            double t35;
             /* small angle: series, exact at 0 */
-            if (t32) {
-                const double t34 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t22 = sqrt(-t31*(t34*t34) + 1.0);
-                t33 = t34;
+            if (t34) {
+                const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+                t24 = sqrt(-t33*(t36*t36) + 1.0);
+                t35 = t36;
             } else {
-                const double t35 = sqrt(t31);
-                t22 = cos(t35);
-                t33 = (sin(t35)/t35);
+                const double t37 = sqrt(t33);
+                t24 = cos(t37);
+                t35 = (sin(t37)/t37);
             }
-            const double t36 = t30*t33*t;
-            t23 = t26*t36;
-            t24 = t27*t36;
-            t25 = t28*t36;
+            const double t38 = t32*t35*t;
+            t25 = t28*t38;
+            t26 = t29*t38;
+            t27 = t30*t38;
         } else {
-            const int t37 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-            const double t38 = ((t37) ? (1.0) : (t8));
-            const double t39 = ((t37) ? (0.0) : (t11));
-            const double t40 = ((t37) ? (0.0) : (t14));
-            const double t41 = (t38*t38) + (t39*t39) + (t40*t40);
-            if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+            const int t39 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
+            const double t40 = ((t39) ? (1.0) : (t8));
+            const double t41 = ((t39) ? (0.0) : (t11));
+            const double t42 = ((t39) ? (0.0) : (t14));
+            const double t43 = (t40*t40) + (t41*t41) + (t42*t42);
+            if (!((t43 >= 8.636168555094445e-78) && (t43 <= 1.157920892373162e+77))) {
                 qs__slerp_shortest_full(q0, q1, t, out, NULL, NULL, NULL);
                 return;
             }
-            const double t42 = sqrt(t41);
-            double t43;
+            const double t44 = sqrt(t43);
+            double t45;
             /* v = 0: a real q */
-            if (t37) {
-                t43 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
+            if (t39) {
+                t45 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
             } else {
-                const int t44 = (t42 <= fabs(t5));
-                if (t44) {
-                    const double t45 = (((t5 == 0.0)) ? (1.0) : (t5));
-                    const double t46 = atan((t42/t45));
-                    t43 = (((t5 >= 0.0)) ? (t46) : (t46 + 3.141592653589793));
+                const int t46 = (t44 <= fabs(t5));
+                if (t46) {
+                    const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
+                    const double t48 = atan((t44/t47));
+                    t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
                 } else {
-                    t43 = -atan((t5/t42)) + 1.5707963267948966;
+                    t45 = -atan((t5/t44)) + 1.5707963267948966;
                 }
             }
-            const double t47 = t43*t;
-            t22 = cos(t47);
-            const double t48 = (sin(t47)/t42);
-            t23 = t38*t48;
-            t24 = t39*t48;
-            t25 = t40*t48;
+            const double t49 = t45*t;
+            t24 = cos(t49);
+            const double t50 = (sin(t49)/t44);
+            t25 = t40*t50;
+            t26 = t41*t50;
+            t27 = t42*t50;
         }
-        const double t49 = t20*t22;
-        const double t50 = t20*t23;
-        const double t51 = t20*t24;
-        const double t52 = t20*t25;
-        const double t53 = t49*q0_1 + t50*q0_0;
-        const double t54 = t51*q0_3 - t52*q0_2;
-        const double t55 = t49*q0_2 + t51*q0_0;
-        const double t56 = -t50*q0_3 + t52*q0_1;
-        const double t57 = t49*q0_3 + t52*q0_0;
-        const double t58 = t50*q0_2 - t51*q0_1;
-        out[0] = t49*q0_0 - t50*q0_1 - t51*q0_2 - t52*q0_3;
-        out[1] = t53 + t54;
-        out[2] = t55 + t56;
-        out[3] = t57 + t58;
+        const double t51 = t22*t24;
+        const double t52 = t22*t25;
+        const double t53 = t22*t26;
+        const double t54 = t22*t27;
+        const double t55 = t51*q0_1 + t52*q0_0;
+        const double t56 = t53*q0_3 - t54*q0_2;
+        const double t57 = t51*q0_2 + t53*q0_0;
+        const double t58 = -t52*q0_3 + t54*q0_1;
+        const double t59 = t51*q0_3 + t54*q0_0;
+        const double t60 = t52*q0_2 - t53*q0_1;
+        out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
+        out[1] = t55 + t56;
+        out[2] = t57 + t58;
+        out[3] = t59 + t60;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
@@ -11544,625 +11647,650 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        t18 = (0.5)*log1p(t19);
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+        t18 = (0.5)*t20;
     } else {
         t18 = (0.5)*log(t16);
     }
-    const double t20 = exp(t18*t);
-    const int t21 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
-    double t22, t23, t24, t25;
-    if (t21) {
-        const double t26 = (t8/t5);
-        const double t27 = (t11/t5);
-        const double t28 = (t14/t5);
-        const double t29 = (t26*t26) + (t27*t27) + (t28*t28);
-        const double t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-        const double t31 = t29*(t30*t30)*(t*t);
-        const int t32 = (t31 < 0.1);
-        double t33;
+    const double t21 = t18*t;
+    const double t22 = (((fabs(t21) < 9.5367431640625e-07)) ? (t21*(t21*(t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t21)));
+    const int t23 = ((t5 > 0.0) && (t5 > 40.0*fabs(t8)) && (t5 > 40.0*fabs(t11)) && (t5 > 40.0*fabs(t14)));
+    double t24, t25, t26, t27;
+    if (t23) {
+        const double t28 = (t8/t5);
+        const double t29 = (t11/t5);
+        const double t30 = (t14/t5);
+        const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
+        const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t33 = t31*(t32*t32)*(t*t);
+        const int t34 = (t33 < 0.1);
+        double t35;
         /* small angle: series, exact at 0 */
-        if (t32) {
-            const double t34 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t22 = sqrt(-t31*(t34*t34) + 1.0);
-            t33 = t34;
+        if (t34) {
+            const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t24 = sqrt(-t33*(t36*t36) + 1.0);
+            t35 = t36;
         } else {
-            const double t35 = sqrt(t31);
-            t22 = cos(t35);
-            t33 = (sin(t35)/t35);
+            const double t37 = sqrt(t33);
+            t24 = cos(t37);
+            t35 = (sin(t37)/t37);
         }
-        const double t36 = t30*t33*t;
-        t23 = t26*t36;
-        t24 = t27*t36;
-        t25 = t28*t36;
+        const double t38 = t32*t35*t;
+        t25 = t28*t38;
+        t26 = t29*t38;
+        t27 = t30*t38;
     } else {
-        const int t37 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-        const double t38 = ((t37) ? (1.0) : (t8));
-        const double t39 = ((t37) ? (0.0) : (t11));
-        const double t40 = ((t37) ? (0.0) : (t14));
-        const double t41 = (t38*t38) + (t39*t39) + (t40*t40);
-        if (!((t41 >= 8.636168555094445e-78) && (t41 <= 1.157920892373162e+77))) {
+        const int t39 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
+        const double t40 = ((t39) ? (1.0) : (t8));
+        const double t41 = ((t39) ? (0.0) : (t11));
+        const double t42 = ((t39) ? (0.0) : (t14));
+        const double t43 = (t40*t40) + (t41*t41) + (t42*t42);
+        if (!((t43 >= 8.636168555094445e-78) && (t43 <= 1.157920892373162e+77))) {
             qs__slerp_shortest_full(q0, q1, t, out, d_q0, d_q1, d_t);
             return;
         }
-        const double t42 = sqrt(t41);
-        double t43;
+        const double t44 = sqrt(t43);
+        double t45;
         /* v = 0: a real q */
-        if (t37) {
-            t43 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
+        if (t39) {
+            t45 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
         } else {
-            const int t44 = (t42 <= fabs(t5));
-            if (t44) {
-                const double t45 = (((t5 == 0.0)) ? (1.0) : (t5));
-                const double t46 = atan((t42/t45));
-                t43 = (((t5 >= 0.0)) ? (t46) : (t46 + 3.141592653589793));
+            const int t46 = (t44 <= fabs(t5));
+            if (t46) {
+                const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
+                const double t48 = atan((t44/t47));
+                t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
             } else {
-                t43 = -atan((t5/t42)) + 1.5707963267948966;
+                t45 = -atan((t5/t44)) + 1.5707963267948966;
             }
         }
-        const double t47 = t43*t;
-        t22 = cos(t47);
-        const double t48 = (sin(t47)/t42);
-        t23 = t38*t48;
-        t24 = t39*t48;
-        t25 = t40*t48;
+        const double t49 = t45*t;
+        t24 = cos(t49);
+        const double t50 = (sin(t49)/t44);
+        t25 = t40*t50;
+        t26 = t41*t50;
+        t27 = t42*t50;
     }
-    const double t49 = t20*t22;
-    const double t50 = t20*t23;
-    const double t51 = t20*t24;
-    const double t52 = t20*t25;
-    const double t53 = t49*q0_1 + t50*q0_0;
-    const double t54 = t51*q0_3 - t52*q0_2;
-    const double t55 = t49*q0_2 + t51*q0_0;
-    const double t56 = -t50*q0_3 + t52*q0_1;
-    const double t57 = t49*q0_3 + t52*q0_0;
-    const double t58 = t50*q0_2 - t51*q0_1;
-    const int t59 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-    const int t60 = (!t21);
-    const int t61 = (!(t60 && (!t59)));
-    const double t62 = ((t61) ? (1.0) : (t8));
-    const double t63 = ((t61) ? (0.0) : (t11));
-    const double t64 = ((t61) ? (0.0) : (t14));
-    const double t65 = (t62*t62) + (t63*t63) + (t64*t64);
-    const double t66 = sqrt(t65);
-    const int t67 = (t66 <= fabs(t5));
-    const double t68 = (((!(t67 && (t5 != 0.0)))) ? (1.0) : (t5));
-    double t69, t70, t71, t72;
-    if (t59) {
-        t69 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
-        t70 = 0.0;
-        t71 = 0.0;
+    const double t51 = t22*t24;
+    const double t52 = t22*t25;
+    const double t53 = t22*t26;
+    const double t54 = t22*t27;
+    const double t55 = t51*q0_1 + t52*q0_0;
+    const double t56 = t53*q0_3 - t54*q0_2;
+    const double t57 = t51*q0_2 + t53*q0_0;
+    const double t58 = -t52*q0_3 + t54*q0_1;
+    const double t59 = t51*q0_3 + t54*q0_0;
+    const double t60 = t52*q0_2 - t53*q0_1;
+    const int t61 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
+    const int t62 = (!t23);
+    const int t63 = (!(t62 && (!t61)));
+    const double t64 = ((t63) ? (1.0) : (t8));
+    const double t65 = ((t63) ? (0.0) : (t11));
+    const double t66 = ((t63) ? (0.0) : (t14));
+    const double t67 = (t64*t64) + (t65*t65) + (t66*t66);
+    const double t68 = sqrt(t67);
+    const int t69 = (t68 <= fabs(t5));
+    const double t70 = (((!(t69 && (t5 != 0.0)))) ? (1.0) : (t5));
+    double t71, t72, t73, t74;
+    if (t61) {
+        t71 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
         t72 = 0.0;
+        t73 = 0.0;
+        t74 = 0.0;
     } else {
-        if (t67) {
-            const double t73 = atan((t66/t68));
-            t69 = (((t5 >= 0.0)) ? (t73) : (t73 + 3.141592653589793));
-            t70 = 0.0;
-            t71 = 0.0;
-            t72 = 1.0;
-        } else {
-            t69 = -atan((t5/t66)) + 1.5707963267948966;
-            const double t74 = ((t5*t5)/t66/t66) + 1.0;
-            t70 = ((-1.0)/t74/t66);
-            t71 = (t5/t74/t66/t66);
+        if (t69) {
+            const double t75 = atan((t68/t70));
+            t71 = (((t5 >= 0.0)) ? (t75) : (t75 + 3.141592653589793));
             t72 = 0.0;
+            t73 = 0.0;
+            t74 = 1.0;
+        } else {
+            t71 = -atan((t5/t68)) + 1.5707963267948966;
+            const double t76 = ((t5*t5)/t68/t68) + 1.0;
+            t72 = ((-1.0)/t76/t68);
+            t73 = (t5/t76/t68/t68);
+            t74 = 0.0;
         }
     }
-    const double t75 = t69*t;
-    const double t76 = ((t60) ? (1.0) : (t5));
-    const double t77 = (t8/t76);
-    const double t78 = (t11/t76);
-    const double t79 = (t14/t76);
-    const double t80 = (t77*t77) + (t78*t78) + (t79*t79);
-    const double t81 = -t80*(-t80*(-t80*(-t80*(-t80*(-t80*(0.07692307692307693 - 0.06666666666666667*t80) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const double t82 = t80*(t81*t81)*(t*t);
-    const int t83 = (t82 < 0.1);
-    const double t84 = -t82*(-t82*(-t82*(-t82*(-t82*(-t82*(1.6059043836821613e-10 - 7.647163731819816e-13*t82) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-    double t85, t86, t87, t88, t89;
-    if (t83) {
-        t85 = 1.0;
-        const double t90 = (t84*t84);
-        const double t91 = (1.0/sqrt(-t82*t90 + 1.0));
-        t86 = -0.5*t90*t91;
-        t87 = -t82*t84*t91;
+    const double t77 = t71*t;
+    const double t78 = ((t62) ? (1.0) : (t5));
+    const double t79 = (t8/t78);
+    const double t80 = (t11/t78);
+    const double t81 = (t14/t78);
+    const double t82 = (t79*t79) + (t80*t80) + (t81*t81);
+    const double t83 = -t82*(-t82*(-t82*(-t82*(-t82*(-t82*(0.07692307692307693 - 0.06666666666666667*t82) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t84 = t82*(t83*t83)*(t*t);
+    const int t85 = (t84 < 0.1);
+    const double t86 = -t84*(-t84*(-t84*(-t84*(-t84*(-t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    double t87, t88, t89, t90, t91;
+    if (t85) {
+        t87 = 1.0;
+        const double t92 = (t86*t86);
+        const double t93 = (1.0/sqrt(-t84*t92 + 1.0));
+        t88 = -0.5*t92*t93;
+        t89 = -t84*t86*t93;
+        t90 = 0.0;
+        t91 = 1.0;
+    } else {
+        t87 = t84;
         t88 = 0.0;
-        t89 = 1.0;
-    } else {
-        t85 = t82;
-        t86 = 0.0;
-        t87 = 0.0;
-        t88 = 1.0;
         t89 = 0.0;
+        t90 = 1.0;
+        t91 = 0.0;
     }
-    const double t92 = sqrt(t85);
-    const double t93 = sin(t75);
-    double t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110;
-    if (t21) {
-        const double t111 = ((t83) ? (t84) : ((sin(t92)/t92)));
-        t96 = t81*t111*t;
-        t94 = 1.0;
-        t95 = 0.0;
-        const double t112 = t77*t;
-        t97 = t111*t112;
-        t98 = t81*t112;
-        t99 = 0.0;
-        t100 = 0.0;
-        const double t113 = t78*t;
-        t101 = t111*t113;
-        t102 = t81*t113;
-        t103 = 0.0;
-        const double t114 = t79*t;
-        t104 = t111*t114;
-        t105 = t81*t114;
-        t106 = 0.0;
-        t107 = 0.0;
-        const double t115 = t81*t111;
-        t108 = t77*t115;
-        t109 = t78*t115;
-        t110 = t79*t115;
-    } else {
-        t99 = (sin(t75)/t66);
-        t94 = 0.0;
-        t95 = -t93*t;
-        t96 = 0.0;
+    const double t94 = sqrt(t87);
+    const double t95 = sin(t77);
+    double t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112;
+    if (t23) {
+        const double t113 = ((t85) ? (t86) : ((sin(t94)/t94)));
+        t98 = t83*t113*t;
+        t96 = 1.0;
         t97 = 0.0;
-        t98 = 0.0;
-        t100 = t62;
+        const double t114 = t79*t;
+        t99 = t113*t114;
+        t100 = t83*t114;
         t101 = 0.0;
         t102 = 0.0;
-        t103 = t63;
-        t104 = 0.0;
+        const double t115 = t80*t;
+        t103 = t113*t115;
+        t104 = t83*t115;
         t105 = 0.0;
-        t106 = t64;
-        t107 = -t69*t93;
+        const double t116 = t81*t;
+        t106 = t113*t116;
+        t107 = t83*t116;
         t108 = 0.0;
         t109 = 0.0;
-        t110 = 0.0;
-    }
-    const double t116 = t20*t94;
-    const double t117 = t20*t95;
-    double t118, t119;
-    if (t83) {
-        t118 = 0.0;
-        t119 = 0.0;
+        const double t117 = t83*t113;
+        t110 = t79*t117;
+        t111 = t80*t117;
+        t112 = t81*t117;
     } else {
-        const double t120 = sin(t92);
-        t118 = -t120;
-        t119 = (cos(t92)/t92) + ((-t120)/t92/t92);
+        t101 = (sin(t77)/t68);
+        t96 = 0.0;
+        t97 = -t95*t;
+        t98 = 0.0;
+        t99 = 0.0;
+        t100 = 0.0;
+        t102 = t64;
+        t103 = 0.0;
+        t104 = 0.0;
+        t105 = t65;
+        t106 = 0.0;
+        t107 = 0.0;
+        t108 = t66;
+        t109 = -t71*t95;
+        t110 = 0.0;
+        t111 = 0.0;
+        t112 = 0.0;
     }
-    const double t121 = (t81*t81);
-    const double t122 = (t*t);
-    const double t123 = t121*t122;
-    const double t124 = 2.0*t80;
-    const double t125 = t81*t122*t124;
-    const double t126 = 2.0*t77;
-    const double t127 = 2.0*t78;
+    const double t118 = t22*t96;
+    const double t119 = t22*t97;
+    double t120, t121;
+    if (t85) {
+        t120 = 0.0;
+        t121 = 0.0;
+    } else {
+        const double t122 = sin(t94);
+        t120 = -t122;
+        t121 = (cos(t94)/t94) + ((-t122)/t94/t94);
+    }
+    const double t123 = (t83*t83);
+    const double t124 = (t*t);
+    const double t125 = t123*t124;
+    const double t126 = 2.0*t82;
+    const double t127 = t83*t124*t126;
     const double t128 = 2.0*t79;
-    const double t130 = (t8/t76/t76);
-    const double t131 = ((t60) ? (0.0) : (1.0));
-    const double t135 = (t11/t76/t76);
-    const double t138 = (t14/t76/t76);
-    const double t141 = t80*(0.07692307692307693 - 0.06666666666666667*t80);
-    const double t142 = t80*(0.09090909090909091 - t141);
-    const double t143 = t80*(0.1111111111111111 - t142);
-    const double t144 = t80*(0.14285714285714285 - t143);
-    const double t145 = t80*(0.2 - t144) - t80*(-t80*(-t80*(-t80*(-t80*((0.13333333333333333)*t80 - 0.07692307692307693) + t141 - 0.09090909090909091) + t142 - 0.1111111111111111) + t143 - 0.14285714285714285) + t144 - 0.2) - 0.3333333333333333;
-    const double t148 = (0.5)/sqrt(t85);
-    const double t151 = t82*(1.6059043836821613e-10 - 7.647163731819816e-13*t82);
-    const double t152 = t82*(2.505210838544172e-08 - t151);
-    const double t153 = t82*(2.7557319223985893e-06 - t152);
-    const double t154 = t82*(0.0001984126984126984 - t153);
-    const double t155 = t82*(0.008333333333333333 - t154) - t82*(-t82*(-t82*(-t82*(-t82*((1.5294327463639633e-12)*t82 - 1.6059043836821613e-10) + t151 - 2.505210838544172e-08) + t152 - 2.7557319223985893e-06) + t153 - 0.0001984126984126984) + t154 - 0.008333333333333333) - 0.16666666666666666;
-    const double t158 = ((t67) ? (0.0) : (1.0));
-    const double t159 = (0.5)/sqrt(t65);
-    const double t160 = 2.0*t62;
-    const double t161 = 2.0*t63;
+    const double t129 = 2.0*t80;
+    const double t130 = 2.0*t81;
+    const double t132 = (t8/t78/t78);
+    const double t133 = ((t62) ? (0.0) : (1.0));
+    const double t137 = (t11/t78/t78);
+    const double t140 = (t14/t78/t78);
+    const double t143 = t82*(0.07692307692307693 - 0.06666666666666667*t82);
+    const double t144 = t82*(0.09090909090909091 - t143);
+    const double t145 = t82*(0.1111111111111111 - t144);
+    const double t146 = t82*(0.14285714285714285 - t145);
+    const double t147 = t82*(0.2 - t146) - t82*(-t82*(-t82*(-t82*(-t82*((0.13333333333333333)*t82 - 0.07692307692307693) + t143 - 0.09090909090909091) + t144 - 0.1111111111111111) + t145 - 0.14285714285714285) + t146 - 0.2) - 0.3333333333333333;
+    const double t150 = (0.5)/sqrt(t87);
+    const double t153 = t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84);
+    const double t154 = t84*(2.505210838544172e-08 - t153);
+    const double t155 = t84*(2.7557319223985893e-06 - t154);
+    const double t156 = t84*(0.0001984126984126984 - t155);
+    const double t157 = t84*(0.008333333333333333 - t156) - t84*(-t84*(-t84*(-t84*(-t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) + t153 - 2.505210838544172e-08) + t154 - 2.7557319223985893e-06) + t155 - 0.0001984126984126984) + t156 - 0.008333333333333333) - 0.16666666666666666;
+    const double t160 = ((t69) ? (0.0) : (1.0));
+    const double t161 = (0.5)/sqrt(t67);
     const double t162 = 2.0*t64;
-    const double t163 = ((t61) ? (0.0) : (1.0));
-    const double t170 = (t66*t66);
-    const double t171 = 1.0 + (t170/t68/t68);
-    const double t172 = (t66/t171/t68/t68);
-    const double t173 = (((!(t67 && (t5 != 0.0)))) ? (0.0) : (1.0));
-    const double t177 = t20*t;
-    double t178, t179, t180;
+    const double t163 = 2.0*t65;
+    const double t164 = 2.0*t66;
+    const double t165 = ((t63) ? (0.0) : (1.0));
+    const double t172 = (t68*t68);
+    const double t173 = 1.0 + (t172/t70/t70);
+    const double t174 = (t68/t173/t70/t70);
+    const double t175 = (((!(t69 && (t5 != 0.0)))) ? (0.0) : (1.0));
+    double t179;
+    /* tiny argument: series */
+    if ((fabs(t21) < 9.5367431640625e-07)) {
+        const double t180 = t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5;
+        t179 = t21*t180 + t21*(t21*((0.08333333333333333)*t21 + 0.16666666666666666) + t180) + 1.0;
+    } else {
+        t179 = exp(t21);
+    }
+    double t181, t182, t183;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
-        const double t181 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        t178 = 0.0;
-        t179 = ((0.5)/(t181 + 1.0));
-        t180 = 0.0;
+        const double t184 = t15 + (t5 - 1.0)*(t5 + 1.0);
+        t181 = 0.0;
+        double t185;
+        if ((fabs(t184) < 9.5367431640625e-07)) {
+            const double t186 = t184*(0.25 - 0.2*t184);
+            const double t187 = t184*(0.3333333333333333 - t186);
+            t185 = -t184*(0.5 - t187) + t184*(-t184*(-t184*((0.4)*t184 - 0.25) + t186 - 0.3333333333333333) + t187 - 0.5) + 1.0;
+        } else {
+            t185 = (1.0/((t184 + 1.0)));
+        }
+        t182 = (0.5)*t185;
+        t183 = 0.0;
     } else {
-        t178 = ((0.5)/t16);
-        t179 = 0.0;
-        t180 = 1.0;
+        t181 = ((0.5)/t16);
+        t182 = 0.0;
+        t183 = 1.0;
     }
-    const double t182 = 2.0*t5;
-    const double t183 = 2.0*t8;
-    const double t184 = 2.0*t11;
-    const double t185 = 2.0*t14;
-    const int t188 = (!t17);
-    const double t189 = ((t188) ? (0.0) : (t182));
-    const double t190 = ((t188) ? (0.0) : (t183));
-    const double t191 = ((t188) ? (0.0) : (t184));
-    const double t192 = ((t188) ? (0.0) : (t185));
-    const double t197 = t20*t96;
-    const double t198 = t20*t97;
-    const double t199 = t20*t98;
-    const double t200 = t20*t99;
-    const double t201 = t20*t100;
-    const double t203 = (t93/t170);
-    const double t204 = (cos(t75)/t66);
-    const double t205 = t204*t;
-    const double t208 = t20*t101;
-    const double t209 = t20*t102;
-    const double t210 = t20*t103;
-    const double t212 = t20*t104;
-    const double t213 = t20*t105;
-    const double t214 = t20*t106;
+    const double t188 = 2.0*t5;
+    const double t189 = 2.0*t8;
+    const double t190 = 2.0*t11;
+    const double t191 = 2.0*t14;
+    const int t194 = (!t17);
+    const double t195 = ((t194) ? (0.0) : (t188));
+    const double t196 = ((t194) ? (0.0) : (t189));
+    const double t197 = ((t194) ? (0.0) : (t190));
+    const double t198 = ((t194) ? (0.0) : (t191));
+    const double t204 = t22*t98;
+    const double t205 = t22*t99;
+    const double t206 = t22*t100;
+    const double t207 = t22*t101;
+    const double t208 = t22*t102;
+    const double t210 = (t95/t172);
+    const double t211 = (cos(t77)/t68);
+    const double t212 = t211*t;
+    const double t215 = t22*t103;
+    const double t216 = t22*t104;
+    const double t217 = t22*t105;
+    const double t219 = t22*t106;
+    const double t220 = t22*t107;
+    const double t221 = t22*t108;
     if (d_q0 != NULL) {
-        const double t129 = (t2/t76);
-        const double t132 = t1*t131;
-        const double t133 = -t132*t130 + t129;
-        const double t134 = ((-t3)/t76);
-        const double t136 = -t132*t135 - t134;
-        const double t137 = ((-t4)/t76);
-        const double t139 = -t132*t138 - t137;
-        const double t140 = t133*t126 + t136*t127 + t139*t128;
-        const double t146 = t140*t145;
-        const double t147 = t140*t123 + t146*t125;
-        const double t149 = t147*t88;
-        const double t150 = t149*t148;
-        const double t156 = t147*t155;
-        const double t157 = t147*t86 + t150*t118 + t156*t87;
-        const double t164 = t2*t163;
-        const double t165 = t3*t163;
-        const double t166 = t4*t163;
-        const double t167 = t164*t160 + t166*t162 + t165*t161;
-        const double t168 = t167*t159;
-        const double t169 = t168*t158;
-        const double t174 = t1*t173;
-        const double t175 = (t168/t171/t68) - t174*t172;
-        const double t176 = t1*t70 + t169*t71 + t175*t72;
-        const double t186 = t1*t182 + t2*t183 + t3*t184 + t4*t185;
-        const double t187 = t186*t180;
-        const double t193 = t1*t189 + t2*t190 + t3*t191 + t4*t192;
-        const double t194 = t187*t178 + t193*t179;
-        const double t195 = t194*t177;
-        const double t196 = t157*t116 + t176*t117 + t195*t22;
-        const double t202 = t150*t119 + t156*t89;
-        const double t206 = -t168*t203 + t176*t205;
-        const double t207 = t133*t197 + t146*t198 + t202*t199 + t206*t201 + t195*t23 + t164*t200;
-        const double t211 = t136*t197 + t146*t208 + t202*t209 + t206*t210 + t195*t24 + t165*t200;
-        const double t215 = t139*t197 + t146*t212 + t202*t213 + t206*t214 + t195*t25 + t166*t200;
-        const double t216 = -t1;
-        const double t217 = t2*t131;
-        const double t218 = -t217*t130 + (t216/t76);
-        const double t219 = -t4;
-        const double t220 = -t217*t135 + (t219/t76);
-        const double t221 = -t217*t138 - t134;
-        const double t222 = t218*t126 + t220*t127 + t221*t128;
-        const double t223 = t222*t145;
-        const double t224 = t222*t123 + t223*t125;
-        const double t225 = t224*t88;
-        const double t226 = t225*t148;
-        const double t227 = t224*t155;
-        const double t228 = t224*t86 + t226*t118 + t227*t87;
-        const double t229 = t216*t163;
-        const double t230 = t219*t163;
-        const double t231 = t229*t160 + t230*t161 + t165*t162;
-        const double t232 = t231*t159;
-        const double t233 = t232*t158;
-        const double t234 = t2*t173;
-        const double t235 = (t232/t171/t68) - t234*t172;
-        const double t236 = t2*t70 + t233*t71 + t235*t72;
-        const double t237 = t2*t182 + t3*t185 + t219*t184 + t216*t183;
-        const double t238 = t237*t180;
-        const double t239 = t2*t189 + t3*t192 + t219*t191 + t216*t190;
-        const double t240 = t238*t178 + t239*t179;
-        const double t241 = t240*t177;
-        const double t242 = t228*t116 + t236*t117 + t241*t22;
-        const double t243 = t226*t119 + t227*t89;
-        const double t244 = -t232*t203 + t236*t205;
-        const double t245 = t218*t197 + t223*t198 + t243*t199 + t229*t200 + t244*t201 + t241*t23;
-        const double t246 = t220*t197 + t223*t208 + t243*t209 + t230*t200 + t244*t210 + t241*t24;
-        const double t247 = t221*t197 + t223*t212 + t243*t213 + t244*t214 + t241*t25 + t165*t200;
-        const double t248 = t3*t131;
-        const double t249 = -t248*t130 - t137;
-        const double t250 = -t248*t135 + (t216/t76);
-        const double t251 = -t2;
-        const double t252 = -t248*t138 + (t251/t76);
-        const double t253 = t249*t126 + t250*t127 + t252*t128;
-        const double t254 = t253*t145;
-        const double t255 = t253*t123 + t254*t125;
-        const double t256 = t255*t88;
-        const double t257 = t256*t148;
-        const double t258 = t255*t155;
-        const double t259 = t255*t86 + t257*t118 + t258*t87;
-        const double t260 = t251*t163;
-        const double t261 = t229*t161 + t260*t162 + t166*t160;
-        const double t262 = t261*t159;
-        const double t263 = t262*t158;
-        const double t264 = t3*t173;
-        const double t265 = (t262/t171/t68) - t264*t172;
-        const double t266 = t3*t70 + t263*t71 + t265*t72;
-        const double t267 = t3*t182 + t4*t183 + t251*t185 + t216*t184;
-        const double t268 = t267*t180;
-        const double t269 = t3*t189 + t4*t190 + t251*t192 + t216*t191;
-        const double t270 = t268*t178 + t269*t179;
-        const double t271 = t270*t177;
-        const double t272 = t259*t116 + t266*t117 + t271*t22;
-        const double t273 = t257*t119 + t258*t89;
-        const double t274 = -t262*t203 + t266*t205;
-        const double t275 = t249*t197 + t254*t198 + t273*t199 + t274*t201 + t271*t23 + t166*t200;
-        const double t276 = t250*t197 + t254*t208 + t273*t209 + t229*t200 + t274*t210 + t271*t24;
-        const double t277 = t252*t197 + t254*t212 + t273*t213 + t260*t200 + t274*t214 + t271*t25;
-        const double t278 = -t3;
-        const double t279 = t4*t131;
-        const double t280 = -t279*t130 + (t278/t76);
-        const double t281 = -t279*t135 + t129;
-        const double t282 = -t279*t138 + (t216/t76);
-        const double t283 = t280*t126 + t281*t127 + t282*t128;
-        const double t284 = t283*t145;
-        const double t285 = t283*t123 + t284*t125;
-        const double t286 = t285*t88;
-        const double t287 = t286*t148;
-        const double t288 = t285*t155;
-        const double t289 = t285*t86 + t287*t118 + t288*t87;
-        const double t290 = t278*t163;
-        const double t291 = t229*t162 + t290*t160 + t164*t161;
-        const double t292 = t291*t159;
-        const double t293 = t292*t158;
-        const double t294 = t4*t173;
-        const double t295 = (t292/t171/t68) - t294*t172;
-        const double t296 = t4*t70 + t293*t71 + t295*t72;
-        const double t297 = t2*t184 + t4*t182 + t278*t183 + t216*t185;
-        const double t298 = t297*t180;
-        const double t299 = t2*t191 + t4*t189 + t278*t190 + t216*t192;
-        const double t300 = t298*t178 + t299*t179;
-        const double t301 = t300*t177;
-        const double t302 = t289*t116 + t296*t117 + t301*t22;
-        const double t303 = t287*t119 + t288*t89;
-        const double t304 = -t292*t203 + t296*t205;
-        const double t305 = t280*t197 + t284*t198 + t303*t199 + t290*t200 + t304*t201 + t301*t23;
-        const double t306 = t281*t197 + t284*t208 + t303*t209 + t304*t210 + t301*t24 + t164*t200;
-        const double t307 = t282*t197 + t284*t212 + t303*t213 + t229*t200 + t304*t214 + t301*t25;
-        const double t308 = t196*q0_1 + t50 + t207*q0_0;
-        const double t309 = t211*q0_3 - t215*q0_2;
-        const double t310 = t49 + t242*q0_1 + t245*q0_0;
-        const double t311 = t246*q0_3 - t247*q0_2;
-        const double t312 = t272*q0_1 + t275*q0_0;
-        const double t313 = t276*q0_3 - t52 - t277*q0_2;
-        const double t314 = t302*q0_1 + t305*q0_0;
-        const double t315 = t51 + t306*q0_3 - t307*q0_2;
-        const double t316 = t196*q0_2 + t51 + t211*q0_0;
-        const double t317 = -t207*q0_3 + t215*q0_1;
-        const double t318 = t242*q0_2 + t246*q0_0;
-        const double t319 = -t245*q0_3 + t52 + t247*q0_1;
-        const double t320 = t49 + t272*q0_2 + t276*q0_0;
-        const double t321 = -t275*q0_3 + t277*q0_1;
-        const double t322 = t302*q0_2 + t306*q0_0;
-        const double t323 = -t50 - t305*q0_3 + t307*q0_1;
-        const double t324 = t196*q0_3 + t52 + t215*q0_0;
-        const double t325 = t207*q0_2 - t211*q0_1;
-        const double t326 = t242*q0_3 + t247*q0_0;
-        const double t327 = t245*q0_2 - t51 - t246*q0_1;
-        const double t328 = t272*q0_3 + t277*q0_0;
-        const double t329 = t50 + t275*q0_2 - t276*q0_1;
-        const double t330 = t49 + t302*q0_3 + t307*q0_0;
-        const double t331 = t305*q0_2 - t306*q0_1;
-        d_q0[0] = t49 + t196*q0_0 - t207*q0_1 - t211*q0_2 - t215*q0_3;
-        d_q0[1] = t242*q0_0 - t50 - t245*q0_1 - t246*q0_2 - t247*q0_3;
-        d_q0[2] = t272*q0_0 - t275*q0_1 - t51 - t276*q0_2 - t277*q0_3;
-        d_q0[3] = t302*q0_0 - t305*q0_1 - t306*q0_2 - t52 - t307*q0_3;
-        d_q0[4] = t308 + t309;
-        d_q0[5] = t310 + t311;
-        d_q0[6] = t312 + t313;
-        d_q0[7] = t314 + t315;
-        d_q0[8] = t316 + t317;
-        d_q0[9] = t318 + t319;
-        d_q0[10] = t320 + t321;
-        d_q0[11] = t322 + t323;
-        d_q0[12] = t324 + t325;
-        d_q0[13] = t326 + t327;
-        d_q0[14] = t328 + t329;
-        d_q0[15] = t330 + t331;
+        const double t131 = (t2/t78);
+        const double t134 = t1*t133;
+        const double t135 = -t134*t132 + t131;
+        const double t136 = ((-t3)/t78);
+        const double t138 = -t134*t137 - t136;
+        const double t139 = ((-t4)/t78);
+        const double t141 = -t134*t140 - t139;
+        const double t142 = t135*t128 + t138*t129 + t141*t130;
+        const double t148 = t142*t147;
+        const double t149 = t142*t125 + t148*t127;
+        const double t151 = t149*t90;
+        const double t152 = t151*t150;
+        const double t158 = t149*t157;
+        const double t159 = t149*t88 + t152*t120 + t158*t89;
+        const double t166 = t2*t165;
+        const double t167 = t3*t165;
+        const double t168 = t4*t165;
+        const double t169 = t166*t162 + t168*t164 + t167*t163;
+        const double t170 = t169*t161;
+        const double t171 = t170*t160;
+        const double t176 = t1*t175;
+        const double t177 = (t170/t173/t70) - t176*t174;
+        const double t178 = t1*t72 + t171*t73 + t177*t74;
+        const double t192 = t1*t188 + t2*t189 + t3*t190 + t4*t191;
+        const double t193 = t192*t183;
+        const double t199 = t1*t195 + t2*t196 + t3*t197 + t4*t198;
+        const double t200 = t193*t181 + t199*t182;
+        const double t201 = t200*t;
+        const double t202 = t201*t179;
+        const double t203 = t159*t118 + t178*t119 + t202*t24;
+        const double t209 = t152*t121 + t158*t91;
+        const double t213 = -t170*t210 + t178*t212;
+        const double t214 = t135*t204 + t148*t205 + t209*t206 + t213*t208 + t202*t25 + t166*t207;
+        const double t218 = t138*t204 + t148*t215 + t209*t216 + t213*t217 + t202*t26 + t167*t207;
+        const double t222 = t141*t204 + t148*t219 + t209*t220 + t213*t221 + t202*t27 + t168*t207;
+        const double t223 = -t1;
+        const double t224 = t2*t133;
+        const double t225 = -t224*t132 + (t223/t78);
+        const double t226 = -t4;
+        const double t227 = -t224*t137 + (t226/t78);
+        const double t228 = -t224*t140 - t136;
+        const double t229 = t225*t128 + t227*t129 + t228*t130;
+        const double t230 = t229*t147;
+        const double t231 = t229*t125 + t230*t127;
+        const double t232 = t231*t90;
+        const double t233 = t232*t150;
+        const double t234 = t231*t157;
+        const double t235 = t231*t88 + t233*t120 + t234*t89;
+        const double t236 = t223*t165;
+        const double t237 = t226*t165;
+        const double t238 = t236*t162 + t237*t163 + t167*t164;
+        const double t239 = t238*t161;
+        const double t240 = t239*t160;
+        const double t241 = t2*t175;
+        const double t242 = (t239/t173/t70) - t241*t174;
+        const double t243 = t2*t72 + t240*t73 + t242*t74;
+        const double t244 = t2*t188 + t3*t191 + t226*t190 + t223*t189;
+        const double t245 = t244*t183;
+        const double t246 = t2*t195 + t3*t198 + t226*t197 + t223*t196;
+        const double t247 = t245*t181 + t246*t182;
+        const double t248 = t247*t;
+        const double t249 = t248*t179;
+        const double t250 = t235*t118 + t243*t119 + t249*t24;
+        const double t251 = t233*t121 + t234*t91;
+        const double t252 = -t239*t210 + t243*t212;
+        const double t253 = t225*t204 + t230*t205 + t251*t206 + t236*t207 + t252*t208 + t249*t25;
+        const double t254 = t227*t204 + t230*t215 + t251*t216 + t237*t207 + t252*t217 + t249*t26;
+        const double t255 = t228*t204 + t230*t219 + t251*t220 + t252*t221 + t249*t27 + t167*t207;
+        const double t256 = t3*t133;
+        const double t257 = -t256*t132 - t139;
+        const double t258 = -t256*t137 + (t223/t78);
+        const double t259 = -t2;
+        const double t260 = -t256*t140 + (t259/t78);
+        const double t261 = t257*t128 + t258*t129 + t260*t130;
+        const double t262 = t261*t147;
+        const double t263 = t261*t125 + t262*t127;
+        const double t264 = t263*t90;
+        const double t265 = t264*t150;
+        const double t266 = t263*t157;
+        const double t267 = t263*t88 + t265*t120 + t266*t89;
+        const double t268 = t259*t165;
+        const double t269 = t236*t163 + t268*t164 + t168*t162;
+        const double t270 = t269*t161;
+        const double t271 = t270*t160;
+        const double t272 = t3*t175;
+        const double t273 = (t270/t173/t70) - t272*t174;
+        const double t274 = t3*t72 + t271*t73 + t273*t74;
+        const double t275 = t3*t188 + t4*t189 + t259*t191 + t223*t190;
+        const double t276 = t275*t183;
+        const double t277 = t3*t195 + t4*t196 + t259*t198 + t223*t197;
+        const double t278 = t276*t181 + t277*t182;
+        const double t279 = t278*t;
+        const double t280 = t279*t179;
+        const double t281 = t267*t118 + t274*t119 + t280*t24;
+        const double t282 = t265*t121 + t266*t91;
+        const double t283 = -t270*t210 + t274*t212;
+        const double t284 = t257*t204 + t262*t205 + t282*t206 + t283*t208 + t280*t25 + t168*t207;
+        const double t285 = t258*t204 + t262*t215 + t282*t216 + t236*t207 + t283*t217 + t280*t26;
+        const double t286 = t260*t204 + t262*t219 + t282*t220 + t268*t207 + t283*t221 + t280*t27;
+        const double t287 = -t3;
+        const double t288 = t4*t133;
+        const double t289 = -t288*t132 + (t287/t78);
+        const double t290 = -t288*t137 + t131;
+        const double t291 = -t288*t140 + (t223/t78);
+        const double t292 = t289*t128 + t290*t129 + t291*t130;
+        const double t293 = t292*t147;
+        const double t294 = t292*t125 + t293*t127;
+        const double t295 = t294*t90;
+        const double t296 = t295*t150;
+        const double t297 = t294*t157;
+        const double t298 = t294*t88 + t296*t120 + t297*t89;
+        const double t299 = t287*t165;
+        const double t300 = t236*t164 + t299*t162 + t166*t163;
+        const double t301 = t300*t161;
+        const double t302 = t301*t160;
+        const double t303 = t4*t175;
+        const double t304 = (t301/t173/t70) - t303*t174;
+        const double t305 = t4*t72 + t302*t73 + t304*t74;
+        const double t306 = t2*t190 + t4*t188 + t287*t189 + t223*t191;
+        const double t307 = t306*t183;
+        const double t308 = t2*t197 + t4*t195 + t287*t196 + t223*t198;
+        const double t309 = t307*t181 + t308*t182;
+        const double t310 = t309*t;
+        const double t311 = t310*t179;
+        const double t312 = t298*t118 + t305*t119 + t311*t24;
+        const double t313 = t296*t121 + t297*t91;
+        const double t314 = -t301*t210 + t305*t212;
+        const double t315 = t289*t204 + t293*t205 + t313*t206 + t299*t207 + t314*t208 + t311*t25;
+        const double t316 = t290*t204 + t293*t215 + t313*t216 + t314*t217 + t311*t26 + t166*t207;
+        const double t317 = t291*t204 + t293*t219 + t313*t220 + t236*t207 + t314*t221 + t311*t27;
+        const double t318 = t203*q0_1 + t52 + t214*q0_0;
+        const double t319 = t218*q0_3 - t222*q0_2;
+        const double t320 = t51 + t250*q0_1 + t253*q0_0;
+        const double t321 = t254*q0_3 - t255*q0_2;
+        const double t322 = t281*q0_1 + t284*q0_0;
+        const double t323 = t285*q0_3 - t54 - t286*q0_2;
+        const double t324 = t312*q0_1 + t315*q0_0;
+        const double t325 = t53 + t316*q0_3 - t317*q0_2;
+        const double t326 = t203*q0_2 + t53 + t218*q0_0;
+        const double t327 = -t214*q0_3 + t222*q0_1;
+        const double t328 = t250*q0_2 + t254*q0_0;
+        const double t329 = -t253*q0_3 + t54 + t255*q0_1;
+        const double t330 = t51 + t281*q0_2 + t285*q0_0;
+        const double t331 = -t284*q0_3 + t286*q0_1;
+        const double t332 = t312*q0_2 + t316*q0_0;
+        const double t333 = -t52 - t315*q0_3 + t317*q0_1;
+        const double t334 = t203*q0_3 + t54 + t222*q0_0;
+        const double t335 = t214*q0_2 - t218*q0_1;
+        const double t336 = t250*q0_3 + t255*q0_0;
+        const double t337 = t253*q0_2 - t53 - t254*q0_1;
+        const double t338 = t281*q0_3 + t286*q0_0;
+        const double t339 = t52 + t284*q0_2 - t285*q0_1;
+        const double t340 = t51 + t312*q0_3 + t317*q0_0;
+        const double t341 = t315*q0_2 - t316*q0_1;
+        d_q0[0] = t51 + t203*q0_0 - t214*q0_1 - t218*q0_2 - t222*q0_3;
+        d_q0[1] = t250*q0_0 - t52 - t253*q0_1 - t254*q0_2 - t255*q0_3;
+        d_q0[2] = t281*q0_0 - t284*q0_1 - t53 - t285*q0_2 - t286*q0_3;
+        d_q0[3] = t312*q0_0 - t315*q0_1 - t316*q0_2 - t54 - t317*q0_3;
+        d_q0[4] = t318 + t319;
+        d_q0[5] = t320 + t321;
+        d_q0[6] = t322 + t323;
+        d_q0[7] = t324 + t325;
+        d_q0[8] = t326 + t327;
+        d_q0[9] = t328 + t329;
+        d_q0[10] = t330 + t331;
+        d_q0[11] = t332 + t333;
+        d_q0[12] = t334 + t335;
+        d_q0[13] = t336 + t337;
+        d_q0[14] = t338 + t339;
+        d_q0[15] = t340 + t341;
     }
     if (d_q1 != NULL) {
-        const double t332 = ((t0) ? (-1.0) : (1.0));
-        const double t333 = -t332*q0_1;
-        const double t334 = t332*q0_0;
-        const double t335 = t334*t131;
-        const double t336 = -t335*t130 + (t333/t76);
-        const double t337 = -t332*q0_2;
-        const double t338 = -t335*t135 + (t337/t76);
-        const double t339 = -t332*q0_3;
-        const double t340 = -t335*t138 + (t339/t76);
-        const double t341 = t336*t126 + t338*t127 + t340*t128;
-        const double t342 = t341*t145;
-        const double t343 = t341*t123 + t342*t125;
-        const double t344 = t343*t88;
-        const double t345 = t344*t148;
-        const double t346 = t343*t155;
-        const double t347 = t343*t86 + t345*t118 + t346*t87;
-        const double t348 = t333*t163;
-        const double t349 = t337*t163;
-        const double t350 = t339*t163;
-        const double t351 = t348*t160 + t349*t161 + t350*t162;
-        const double t352 = t351*t159;
-        const double t353 = t352*t158;
-        const double t354 = t334*t173;
-        const double t355 = (t352/t171/t68) - t354*t172;
-        const double t356 = t334*t70 + t353*t71 + t355*t72;
-        const double t357 = t334*t182 + t333*t183 + t337*t184 + t339*t185;
-        const double t358 = t357*t180;
-        const double t359 = t334*t189 + t333*t190 + t337*t191 + t339*t192;
-        const double t360 = t358*t178 + t359*t179;
-        const double t361 = t360*t177;
-        const double t362 = t347*t116 + t356*t117 + t361*t22;
-        const double t363 = t345*t119 + t346*t89;
-        const double t364 = -t352*t203 + t356*t205;
-        const double t365 = t336*t197 + t342*t198 + t363*t199 + t348*t200 + t364*t201 + t361*t23;
-        const double t366 = t338*t197 + t342*t208 + t363*t209 + t349*t200 + t364*t210 + t361*t24;
-        const double t367 = t340*t197 + t342*t212 + t363*t213 + t350*t200 + t364*t214 + t361*t25;
-        const double t368 = t332*q0_1;
-        const double t369 = t368*t131;
-        const double t370 = (t334/t76) - t369*t130;
-        const double t371 = t332*q0_3;
-        const double t372 = -t369*t135 + (t371/t76);
-        const double t373 = -t369*t138 + (t337/t76);
-        const double t374 = t370*t126 + t372*t127 + t373*t128;
-        const double t375 = t374*t145;
-        const double t376 = t374*t123 + t375*t125;
-        const double t377 = t376*t88;
-        const double t378 = t377*t148;
-        const double t379 = t376*t155;
-        const double t380 = t376*t86 + t378*t118 + t379*t87;
-        const double t381 = t334*t163;
-        const double t382 = t371*t163;
-        const double t383 = t381*t160 + t349*t162 + t382*t161;
-        const double t384 = t383*t159;
-        const double t385 = t384*t158;
-        const double t386 = t368*t173;
-        const double t387 = (t384/t171/t68) - t386*t172;
-        const double t388 = t368*t70 + t385*t71 + t387*t72;
-        const double t389 = t334*t183 + t368*t182 + t337*t185 + t371*t184;
-        const double t390 = t389*t180;
-        const double t391 = t334*t190 + t368*t189 + t337*t192 + t371*t191;
-        const double t392 = t390*t178 + t391*t179;
-        const double t393 = t392*t177;
-        const double t394 = t380*t116 + t388*t117 + t393*t22;
-        const double t395 = t378*t119 + t379*t89;
-        const double t396 = -t384*t203 + t388*t205;
-        const double t397 = t370*t197 + t375*t198 + t395*t199 + t381*t200 + t396*t201 + t393*t23;
-        const double t398 = t372*t197 + t375*t208 + t395*t209 + t382*t200 + t396*t210 + t393*t24;
-        const double t399 = t373*t197 + t375*t212 + t395*t213 + t349*t200 + t396*t214 + t393*t25;
-        const double t400 = t332*q0_2;
-        const double t401 = t400*t131;
-        const double t402 = -t401*t130 + (t339/t76);
-        const double t403 = (t334/t76) - t401*t135;
-        const double t404 = (t368/t76) - t401*t138;
-        const double t405 = t402*t126 + t403*t127 + t404*t128;
-        const double t406 = t405*t145;
-        const double t407 = t405*t123 + t406*t125;
-        const double t408 = t407*t88;
-        const double t409 = t408*t148;
-        const double t410 = t407*t155;
-        const double t411 = t407*t86 + t409*t118 + t410*t87;
-        const double t412 = t368*t163;
-        const double t413 = t381*t161 + t350*t160 + t412*t162;
-        const double t414 = t413*t159;
-        const double t415 = t414*t158;
-        const double t416 = t400*t173;
-        const double t417 = (t414/t171/t68) - t416*t172;
-        const double t418 = t400*t70 + t415*t71 + t417*t72;
-        const double t419 = t334*t184 + t368*t185 + t400*t182 + t339*t183;
-        const double t420 = t419*t180;
-        const double t421 = t334*t191 + t368*t192 + t400*t189 + t339*t190;
-        const double t422 = t420*t178 + t421*t179;
-        const double t423 = t422*t177;
-        const double t424 = t411*t116 + t418*t117 + t423*t22;
-        const double t425 = t409*t119 + t410*t89;
-        const double t426 = -t414*t203 + t418*t205;
-        const double t427 = t402*t197 + t406*t198 + t425*t199 + t350*t200 + t426*t201 + t423*t23;
-        const double t428 = t403*t197 + t406*t208 + t425*t209 + t381*t200 + t426*t210 + t423*t24;
-        const double t429 = t404*t197 + t406*t212 + t425*t213 + t412*t200 + t426*t214 + t423*t25;
-        const double t430 = t371*t131;
-        const double t431 = (t400/t76) - t430*t130;
-        const double t432 = -t430*t135 + (t333/t76);
-        const double t433 = (t334/t76) - t430*t138;
-        const double t434 = t431*t126 + t432*t127 + t433*t128;
-        const double t435 = t434*t145;
-        const double t436 = t434*t123 + t435*t125;
-        const double t437 = t436*t88;
-        const double t438 = t437*t148;
-        const double t439 = t436*t155;
-        const double t440 = t436*t86 + t438*t118 + t439*t87;
-        const double t441 = t400*t163;
-        const double t442 = t348*t161 + t381*t162 + t441*t160;
-        const double t443 = t442*t159;
-        const double t444 = t443*t158;
-        const double t445 = t371*t173;
-        const double t446 = (t443/t171/t68) - t445*t172;
-        const double t447 = t444*t71 + t446*t72 + t371*t70;
-        const double t448 = t334*t185 + t400*t183 + t333*t184 + t371*t182;
-        const double t449 = t448*t180;
-        const double t450 = t334*t192 + t400*t190 + t333*t191 + t371*t189;
-        const double t451 = t449*t178 + t450*t179;
-        const double t452 = t451*t177;
-        const double t453 = t440*t116 + t447*t117 + t452*t22;
-        const double t454 = t438*t119 + t439*t89;
-        const double t455 = -t443*t203 + t447*t205;
-        const double t456 = t431*t197 + t435*t198 + t454*t199 + t441*t200 + t455*t201 + t452*t23;
-        const double t457 = t432*t197 + t435*t208 + t454*t209 + t348*t200 + t455*t210 + t452*t24;
-        const double t458 = t433*t197 + t435*t212 + t454*t213 + t381*t200 + t455*t214 + t452*t25;
-        const double t459 = t362*q0_1 + t365*q0_0;
-        const double t460 = t366*q0_3 - t367*q0_2;
-        const double t461 = t394*q0_1 + t397*q0_0;
-        const double t462 = t398*q0_3 - t399*q0_2;
-        const double t463 = t424*q0_1 + t427*q0_0;
-        const double t464 = t428*q0_3 - t429*q0_2;
-        const double t465 = t453*q0_1 + t456*q0_0;
-        const double t466 = t457*q0_3 - t458*q0_2;
-        const double t467 = t362*q0_2 + t366*q0_0;
-        const double t468 = -t365*q0_3 + t367*q0_1;
-        const double t469 = t394*q0_2 + t398*q0_0;
-        const double t470 = -t397*q0_3 + t399*q0_1;
-        const double t471 = t424*q0_2 + t428*q0_0;
-        const double t472 = -t427*q0_3 + t429*q0_1;
-        const double t473 = t453*q0_2 + t457*q0_0;
-        const double t474 = -t456*q0_3 + t458*q0_1;
-        const double t475 = t362*q0_3 + t367*q0_0;
-        const double t476 = t365*q0_2 - t366*q0_1;
-        const double t477 = t394*q0_3 + t399*q0_0;
-        const double t478 = t397*q0_2 - t398*q0_1;
-        const double t479 = t424*q0_3 + t429*q0_0;
-        const double t480 = t427*q0_2 - t428*q0_1;
-        const double t481 = t453*q0_3 + t458*q0_0;
-        const double t482 = t456*q0_2 - t457*q0_1;
-        d_q1[0] = t362*q0_0 - t365*q0_1 - t366*q0_2 - t367*q0_3;
-        d_q1[1] = t394*q0_0 - t397*q0_1 - t398*q0_2 - t399*q0_3;
-        d_q1[2] = t424*q0_0 - t427*q0_1 - t428*q0_2 - t429*q0_3;
-        d_q1[3] = t453*q0_0 - t456*q0_1 - t457*q0_2 - t458*q0_3;
-        d_q1[4] = t459 + t460;
-        d_q1[5] = t461 + t462;
-        d_q1[6] = t463 + t464;
-        d_q1[7] = t465 + t466;
-        d_q1[8] = t467 + t468;
-        d_q1[9] = t469 + t470;
-        d_q1[10] = t471 + t472;
-        d_q1[11] = t473 + t474;
-        d_q1[12] = t475 + t476;
-        d_q1[13] = t477 + t478;
-        d_q1[14] = t479 + t480;
-        d_q1[15] = t481 + t482;
+        const double t342 = ((t0) ? (-1.0) : (1.0));
+        const double t343 = -t342*q0_1;
+        const double t344 = t342*q0_0;
+        const double t345 = t344*t133;
+        const double t346 = -t345*t132 + (t343/t78);
+        const double t347 = -t342*q0_2;
+        const double t348 = -t345*t137 + (t347/t78);
+        const double t349 = -t342*q0_3;
+        const double t350 = -t345*t140 + (t349/t78);
+        const double t351 = t346*t128 + t348*t129 + t350*t130;
+        const double t352 = t351*t147;
+        const double t353 = t351*t125 + t352*t127;
+        const double t354 = t353*t90;
+        const double t355 = t354*t150;
+        const double t356 = t353*t157;
+        const double t357 = t353*t88 + t355*t120 + t356*t89;
+        const double t358 = t343*t165;
+        const double t359 = t347*t165;
+        const double t360 = t349*t165;
+        const double t361 = t358*t162 + t359*t163 + t360*t164;
+        const double t362 = t361*t161;
+        const double t363 = t362*t160;
+        const double t364 = t344*t175;
+        const double t365 = (t362/t173/t70) - t364*t174;
+        const double t366 = t344*t72 + t363*t73 + t365*t74;
+        const double t367 = t344*t188 + t343*t189 + t347*t190 + t349*t191;
+        const double t368 = t367*t183;
+        const double t369 = t344*t195 + t343*t196 + t347*t197 + t349*t198;
+        const double t370 = t368*t181 + t369*t182;
+        const double t371 = t370*t;
+        const double t372 = t371*t179;
+        const double t373 = t357*t118 + t366*t119 + t372*t24;
+        const double t374 = t355*t121 + t356*t91;
+        const double t375 = -t362*t210 + t366*t212;
+        const double t376 = t346*t204 + t352*t205 + t374*t206 + t358*t207 + t375*t208 + t372*t25;
+        const double t377 = t348*t204 + t352*t215 + t374*t216 + t359*t207 + t375*t217 + t372*t26;
+        const double t378 = t350*t204 + t352*t219 + t374*t220 + t360*t207 + t375*t221 + t372*t27;
+        const double t379 = t342*q0_1;
+        const double t380 = t379*t133;
+        const double t381 = (t344/t78) - t380*t132;
+        const double t382 = t342*q0_3;
+        const double t383 = -t380*t137 + (t382/t78);
+        const double t384 = -t380*t140 + (t347/t78);
+        const double t385 = t381*t128 + t383*t129 + t384*t130;
+        const double t386 = t385*t147;
+        const double t387 = t385*t125 + t386*t127;
+        const double t388 = t387*t90;
+        const double t389 = t388*t150;
+        const double t390 = t387*t157;
+        const double t391 = t387*t88 + t389*t120 + t390*t89;
+        const double t392 = t344*t165;
+        const double t393 = t382*t165;
+        const double t394 = t392*t162 + t359*t164 + t393*t163;
+        const double t395 = t394*t161;
+        const double t396 = t395*t160;
+        const double t397 = t379*t175;
+        const double t398 = (t395/t173/t70) - t397*t174;
+        const double t399 = t379*t72 + t396*t73 + t398*t74;
+        const double t400 = t344*t189 + t379*t188 + t347*t191 + t382*t190;
+        const double t401 = t400*t183;
+        const double t402 = t344*t196 + t379*t195 + t347*t198 + t382*t197;
+        const double t403 = t401*t181 + t402*t182;
+        const double t404 = t403*t;
+        const double t405 = t404*t179;
+        const double t406 = t391*t118 + t399*t119 + t405*t24;
+        const double t407 = t389*t121 + t390*t91;
+        const double t408 = -t395*t210 + t399*t212;
+        const double t409 = t381*t204 + t386*t205 + t407*t206 + t392*t207 + t408*t208 + t405*t25;
+        const double t410 = t383*t204 + t386*t215 + t407*t216 + t393*t207 + t408*t217 + t405*t26;
+        const double t411 = t384*t204 + t386*t219 + t407*t220 + t359*t207 + t408*t221 + t405*t27;
+        const double t412 = t342*q0_2;
+        const double t413 = t412*t133;
+        const double t414 = -t413*t132 + (t349/t78);
+        const double t415 = (t344/t78) - t413*t137;
+        const double t416 = (t379/t78) - t413*t140;
+        const double t417 = t414*t128 + t415*t129 + t416*t130;
+        const double t418 = t417*t147;
+        const double t419 = t417*t125 + t418*t127;
+        const double t420 = t419*t90;
+        const double t421 = t420*t150;
+        const double t422 = t419*t157;
+        const double t423 = t419*t88 + t421*t120 + t422*t89;
+        const double t424 = t379*t165;
+        const double t425 = t392*t163 + t360*t162 + t424*t164;
+        const double t426 = t425*t161;
+        const double t427 = t426*t160;
+        const double t428 = t412*t175;
+        const double t429 = (t426/t173/t70) - t428*t174;
+        const double t430 = t412*t72 + t427*t73 + t429*t74;
+        const double t431 = t344*t190 + t379*t191 + t412*t188 + t349*t189;
+        const double t432 = t431*t183;
+        const double t433 = t344*t197 + t379*t198 + t412*t195 + t349*t196;
+        const double t434 = t432*t181 + t433*t182;
+        const double t435 = t434*t;
+        const double t436 = t435*t179;
+        const double t437 = t423*t118 + t430*t119 + t436*t24;
+        const double t438 = t421*t121 + t422*t91;
+        const double t439 = -t426*t210 + t430*t212;
+        const double t440 = t414*t204 + t418*t205 + t438*t206 + t360*t207 + t439*t208 + t436*t25;
+        const double t441 = t415*t204 + t418*t215 + t438*t216 + t392*t207 + t439*t217 + t436*t26;
+        const double t442 = t416*t204 + t418*t219 + t438*t220 + t424*t207 + t439*t221 + t436*t27;
+        const double t443 = t382*t133;
+        const double t444 = (t412/t78) - t443*t132;
+        const double t445 = -t443*t137 + (t343/t78);
+        const double t446 = (t344/t78) - t443*t140;
+        const double t447 = t444*t128 + t445*t129 + t446*t130;
+        const double t448 = t447*t147;
+        const double t449 = t447*t125 + t448*t127;
+        const double t450 = t449*t90;
+        const double t451 = t450*t150;
+        const double t452 = t449*t157;
+        const double t453 = t449*t88 + t451*t120 + t452*t89;
+        const double t454 = t412*t165;
+        const double t455 = t358*t163 + t392*t164 + t454*t162;
+        const double t456 = t455*t161;
+        const double t457 = t456*t160;
+        const double t458 = t382*t175;
+        const double t459 = (t456/t173/t70) - t458*t174;
+        const double t460 = t457*t73 + t459*t74 + t382*t72;
+        const double t461 = t344*t191 + t412*t189 + t343*t190 + t382*t188;
+        const double t462 = t461*t183;
+        const double t463 = t344*t198 + t412*t196 + t343*t197 + t382*t195;
+        const double t464 = t462*t181 + t463*t182;
+        const double t465 = t464*t;
+        const double t466 = t465*t179;
+        const double t467 = t453*t118 + t460*t119 + t466*t24;
+        const double t468 = t451*t121 + t452*t91;
+        const double t469 = -t456*t210 + t460*t212;
+        const double t470 = t444*t204 + t448*t205 + t468*t206 + t454*t207 + t469*t208 + t466*t25;
+        const double t471 = t445*t204 + t448*t215 + t468*t216 + t358*t207 + t469*t217 + t466*t26;
+        const double t472 = t446*t204 + t448*t219 + t468*t220 + t392*t207 + t469*t221 + t466*t27;
+        const double t473 = t373*q0_1 + t376*q0_0;
+        const double t474 = t377*q0_3 - t378*q0_2;
+        const double t475 = t406*q0_1 + t409*q0_0;
+        const double t476 = t410*q0_3 - t411*q0_2;
+        const double t477 = t437*q0_1 + t440*q0_0;
+        const double t478 = t441*q0_3 - t442*q0_2;
+        const double t479 = t467*q0_1 + t470*q0_0;
+        const double t480 = t471*q0_3 - t472*q0_2;
+        const double t481 = t373*q0_2 + t377*q0_0;
+        const double t482 = -t376*q0_3 + t378*q0_1;
+        const double t483 = t406*q0_2 + t410*q0_0;
+        const double t484 = -t409*q0_3 + t411*q0_1;
+        const double t485 = t437*q0_2 + t441*q0_0;
+        const double t486 = -t440*q0_3 + t442*q0_1;
+        const double t487 = t467*q0_2 + t471*q0_0;
+        const double t488 = -t470*q0_3 + t472*q0_1;
+        const double t489 = t373*q0_3 + t378*q0_0;
+        const double t490 = t376*q0_2 - t377*q0_1;
+        const double t491 = t406*q0_3 + t411*q0_0;
+        const double t492 = t409*q0_2 - t410*q0_1;
+        const double t493 = t437*q0_3 + t442*q0_0;
+        const double t494 = t440*q0_2 - t441*q0_1;
+        const double t495 = t467*q0_3 + t472*q0_0;
+        const double t496 = t470*q0_2 - t471*q0_1;
+        d_q1[0] = t373*q0_0 - t376*q0_1 - t377*q0_2 - t378*q0_3;
+        d_q1[1] = t406*q0_0 - t409*q0_1 - t410*q0_2 - t411*q0_3;
+        d_q1[2] = t437*q0_0 - t440*q0_1 - t441*q0_2 - t442*q0_3;
+        d_q1[3] = t467*q0_0 - t470*q0_1 - t471*q0_2 - t472*q0_3;
+        d_q1[4] = t473 + t474;
+        d_q1[5] = t475 + t476;
+        d_q1[6] = t477 + t478;
+        d_q1[7] = t479 + t480;
+        d_q1[8] = t481 + t482;
+        d_q1[9] = t483 + t484;
+        d_q1[10] = t485 + t486;
+        d_q1[11] = t487 + t488;
+        d_q1[12] = t489 + t490;
+        d_q1[13] = t491 + t492;
+        d_q1[14] = t493 + t494;
+        d_q1[15] = t495 + t496;
     }
     if (d_t != NULL) {
-        const double t483 = t121*t124*t;
-        const double t484 = t483*t88;
-        const double t485 = t484*t148;
-        const double t486 = t483*t155;
-        const double t487 = t483*t86 + t485*t118 + t486*t87;
-        const double t488 = t18*t20;
-        const double t489 = t487*t116 + t20*t107 + t488*t22;
-        const double t490 = t485*t119 + t486*t89;
-        const double t491 = t69*t204;
-        const double t492 = t490*t199 + t491*t201 + t20*t108 + t488*t23;
-        const double t493 = t490*t209 + t491*t210 + t20*t109 + t488*t24;
-        const double t494 = t490*t213 + t491*t214 + t20*t110 + t488*t25;
-        const double t495 = t489*q0_1 + t492*q0_0;
-        const double t496 = t493*q0_3 - t494*q0_2;
-        const double t497 = t489*q0_2 + t493*q0_0;
-        const double t498 = -t492*q0_3 + t494*q0_1;
-        const double t499 = t489*q0_3 + t494*q0_0;
-        const double t500 = t492*q0_2 - t493*q0_1;
-        d_t[0] = t489*q0_0 - t492*q0_1 - t493*q0_2 - t494*q0_3;
-        d_t[1] = t495 + t496;
-        d_t[2] = t497 + t498;
-        d_t[3] = t499 + t500;
+        const double t497 = t123*t126*t;
+        const double t498 = t497*t90;
+        const double t499 = t498*t150;
+        const double t500 = t497*t157;
+        const double t501 = t497*t88 + t499*t120 + t500*t89;
+        const double t502 = t18*t179;
+        const double t503 = t501*t118 + t22*t109 + t502*t24;
+        const double t504 = t499*t121 + t500*t91;
+        const double t505 = t71*t211;
+        const double t506 = t504*t206 + t505*t208 + t22*t110 + t502*t25;
+        const double t507 = t504*t216 + t505*t217 + t22*t111 + t502*t26;
+        const double t508 = t504*t220 + t505*t221 + t22*t112 + t502*t27;
+        const double t509 = t503*q0_1 + t506*q0_0;
+        const double t510 = t507*q0_3 - t508*q0_2;
+        const double t511 = t503*q0_2 + t507*q0_0;
+        const double t512 = -t506*q0_3 + t508*q0_1;
+        const double t513 = t503*q0_3 + t508*q0_0;
+        const double t514 = t506*q0_2 - t507*q0_1;
+        d_t[0] = t503*q0_0 - t506*q0_1 - t507*q0_2 - t508*q0_3;
+        d_t[1] = t509 + t510;
+        d_t[2] = t511 + t512;
+        d_t[3] = t513 + t514;
     }
-    out[0] = t49*q0_0 - t50*q0_1 - t51*q0_2 - t52*q0_3;
-    out[1] = t53 + t54;
-    out[2] = t55 + t56;
-    out[3] = t57 + t58;
+    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
+    out[1] = t55 + t56;
+    out[2] = t57 + t58;
+    out[3] = t59 + t60;
 }
 
 /* spec entry: qdot_body (value); 30 operations */

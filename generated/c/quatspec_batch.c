@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "156a98e3c1edfd84";
+    return "c82e5471de8fc7fb";
 }
 
 /* spec entry: pure (value), batched */
