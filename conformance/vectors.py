@@ -138,6 +138,16 @@ def _out_of_range(entry, reason):
     return entry
 
 
+def _near_singular(op, inputs, eps) -> bool:
+    """The entry's near_singular predicate at precision ``eps`` (predicates written for
+    double only take the inputs)."""
+    import inspect
+
+    if len(inspect.signature(op.near_singular).parameters) > 1:
+        return bool(op.near_singular(inputs, eps))
+    return bool(op.near_singular(inputs))
+
+
 def _float32_entry(op, c, entry64) -> dict:
     """The case for a float32 implementation: its inputs rounded to float and the spec at
     those rounded inputs; out of range if an input is not held to float's precision
@@ -148,10 +158,18 @@ def _float32_entry(op, c, entry64) -> dict:
         if bad:
             return _out_of_range(entry64, f"input {name} has {bad[0]!r}, not representable in float32")
     rounded = {k: ([p.round(x) for x in v] if isinstance(v, list) else p.round(v)) for k, v in c.inputs.items()}
-    if rounded == c.inputs:
+    if op.rounding_decided is not None and op.rounding_decided(rounded, p.eps):
+        return _out_of_range(
+            entry64,
+            f"at {p.name} precision rounding decides which side of a jump the value takes (spec field rounding_decided)",
+        )
+    # what is near-singular depends on the precision: where the Jacobian jumps within rounding
+    near = op.near_singular is not None and _near_singular(op, rounded, p.eps)
+    if rounded == c.inputs and not (near and entry64["jacobians"] is not None):
         entry = dict(entry64, scales={k: encode(max(decode(x), p.tiny)) for k, x in entry64["scales"].items()})
     else:
-        entry = _entry(op, c.id, entry64["tags"], rounded, entry64["jacobians"] is not None, p.tiny)
+        tags = sorted(set(entry64["tags"]) | ({"near-singular"} if near else set()))
+        entry = _entry(op, c.id, tags, rounded, entry64["jacobians"] is not None and not near, p.tiny)
     for what in ("expected", "jacobians"):
         for name, vals in (entry[what] or {}).items():
             big = [x for x in map(decode, vals) if math.isfinite(x) and abs(x) > p.max]

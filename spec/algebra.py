@@ -2,7 +2,24 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, dot, guard, hamilton, im, let, magnitude, op, ordinary_case, quat, where
+from .core import (
+    Norm,
+    Q,
+    S,
+    V,
+    conj,
+    current_build,
+    dot,
+    guard,
+    hamilton,
+    im,
+    let,
+    magnitude,
+    op,
+    ordinary_case,
+    quat,
+    where,
+)
 
 EXACT = "none: polynomial in its inputs, defined and smooth everywhere"
 
@@ -177,6 +194,7 @@ def inverse(q):
     n2 = let(dot(q, q))
     # q*/|q|^2 with one rounding in |q|^2 where it neither under- nor overflows; through
     # the (hypot-scaled) norm twice elsewhere
-    in_range = ordinary_case(sp.And(n2 > sp.Rational(1, 2**900), n2 < sp.Integer(2) ** 900))
+    lim = sp.Integer(2) ** ((current_build().fmt.emax + 1) * 7 // 8)  # float64: 2^896
+    in_range = ordinary_case(sp.And(n2 > 1 / lim, n2 < lim))
     n = let(magnitude(*guard(q, sp.Not(in_range), sp.Matrix([1, 0, 0, 0]))))
     return where(in_range, conj(q) / guard(n2, in_range, 1), conj(q) / n / n, why="|q|^2 in range: one rounding")

@@ -7,6 +7,7 @@ eqs. 8 and 14), reusing the algebra and the rotation-vector helpers of the catal
 import sympy as sp
 
 from .core import Norm, Q, S, V, conj, dot, hamilton, im, let, op, where
+from .functions import near_sign_change
 from .rotation import to_rotvec
 
 
@@ -40,6 +41,7 @@ def attitude_error_dot(q, q_ref):
     singular="jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|)",
     error_scale=lambda q, q_ref: Norm(*q) * Norm(*q_ref),
     finite_domain={"values": (), "jacobians": ()},
+    rounding_decided=lambda x, eps: near_sign_change(x["q"], x["q_ref"], 64 * eps),
 )
 def attitude_error_vec(q, q_ref):
     e = _error(q, q_ref)
@@ -55,6 +57,7 @@ def attitude_error_vec(q, q_ref):
     tol=8,
     singular="flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free)",
     error_scale=lambda q, q_ref: sp.Integer(2),
+    rounding_decided=lambda x, eps: near_sign_change(x["q"], x["q_ref"], 64 * eps),
 )
 def attitude_error_rotvec(q, q_ref):
     return to_rotvec(_error(q, q_ref))

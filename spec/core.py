@@ -261,6 +261,7 @@ class Op:
     conditioning: Callable | None = None
     near_singular: Callable | None = None
     discontinuous: Callable | None = None
+    rounding_decided: Callable | None = None
     finite_domain: dict | None = None
     derivative_overflow: dict | None = None
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
@@ -470,6 +471,7 @@ def op(
     conditioning=None,
     near_singular=None,
     discontinuous=None,
+    rounding_decided=None,
     finite_domain=None,
     derivative_overflow=None,
     name=None,
@@ -503,6 +505,10 @@ def op(
     jumps (a branch decided by an exact equality): there any evaluation that rounds
     differently from the spec's program lands on the other side; tests that evaluate the
     entry by another route (e.g. CasADi's graph) leave these inputs out.
+    ``rounding_decided``: predicate ``(inputs, eps)`` true where, at a precision of that
+    eps, rounding decides which side of a jump the value lands on (a sign that cancels to
+    within a few eps, not exactly zero): the vector set of that precision reports the case
+    out of range.  ``near_singular`` predicates may take ``eps`` too (default: double's).
     ``finite_domain``: where every result is finite for finite, moderate inputs (each
     component 0 or of magnitude in [1e-100, 1e100]): ``{"values": names, "jacobians":
     names}``, each a tuple of input names that must not be all zero (``()``: everywhere);
@@ -531,6 +537,7 @@ def op(
             conditioning=conditioning,
             near_singular=near_singular,
             discontinuous=discontinuous,
+            rounding_decided=rounding_decided,
             finite_domain=finite_domain,
             derivative_overflow=derivative_overflow,
             formula=formula,

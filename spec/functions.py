@@ -10,6 +10,7 @@ second derivatives (~eps/s^2) and are the same for every format.
 
 from __future__ import annotations
 
+import math
 from math import factorial
 
 import sympy as sp
@@ -300,3 +301,12 @@ def exp_general(q):
     """Seed eq. 10: exp(w) (cos|v|, v sin|v|/|v|)."""
     q = let(q)
     return let(exp_of(q[0]) * exp_pure(sp.Matrix(q[1:])))
+
+
+def near_sign_change(q, p, margin, zero=False):
+    """0 < |q . p| <= margin |q| |p| (or = 0 as well with ``zero``): the sign of the dot
+    product, on which shortest-path and attitude conventions branch, is within ``margin``
+    (relative) of changing, so rounding of that size decides it."""
+    nq, np_ = math.hypot(*q), math.hypot(*p)
+    d = abs(sum(a * b for a, b in zip(q, p)))
+    return 0 < nq * np_ < math.inf and (zero or d > 0) and d <= margin * nq * np_

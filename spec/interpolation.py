@@ -5,7 +5,7 @@ import math
 import sympy as sp
 
 from .core import Norm, Q, S, all_zero, conj, dot, hamilton, let, op, where
-from .functions import power_general
+from .functions import near_sign_change, power_general
 
 
 def _slerp(q0, q1, t):
@@ -66,6 +66,7 @@ def slerp(q0, q1, t):
     tol=16,
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
     conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
+    rounding_decided=lambda x, eps: near_sign_change(x["q0"], x["q1"], 64 * eps),
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))

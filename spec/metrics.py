@@ -6,12 +6,10 @@ cancellation, because with unit a, b at angle alpha in R^4: |e| = 2 sin(alpha/2)
 eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product.
 """
 
-import math
-
 import sympy as sp
 
 from .core import Q, S, all_zero, dot, guard, let, magnitude, op, pow2_rescale, where
-from .functions import angle
+from .functions import angle, near_sign_change
 
 
 def _e_f(q, p):
@@ -39,11 +37,16 @@ def _safe_norm(x):
     return let(where(zero, 0, magnitude(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0]))), why="q = +-p exactly"))
 
 
-def _on_ridge(x):
-    """Within 1e-12 (relative) of q . p = 0, where min(|e|, |f|) switches sides and the
-    Jacobian jumps: which side is taken there is decided by rounding."""
-    nq, np_ = math.hypot(*x["q"]), math.hypot(*x["p"])
-    return 0 < nq * np_ < math.inf and abs(sum(a * b for a, b in zip(x["q"], x["p"]))) <= 1e-12 * nq * np_
+def _on_ridge(x, eps=2.0**-52):
+    """Within 4096 eps (relative; 1e-12 at double) of q . p = 0, where min(|e|, |f|)
+    switches sides and the Jacobian jumps: which side is taken there is decided by rounding."""
+    return near_sign_change(x["q"], x["p"], 4096 * eps, zero=True)
+
+
+def _rounding_decided(x, eps):
+    """At a precision of ``eps``, the side of q . p = 0 is decided by the rounding of the
+    dot product (64 eps relative), unless it is exactly 0 (the spec's convention)."""
+    return near_sign_change(x["q"], x["p"], 64 * eps)
 
 
 DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
@@ -58,6 +61,7 @@ DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p 
     tol=8,
     singular=DIST_SING,
     near_singular=_on_ridge,
+    rounding_decided=_rounding_decided,
     finite_domain={"values": ("q", "p")},
 )
 def distance_euclidean(q, p):
@@ -74,6 +78,7 @@ def distance_euclidean(q, p):
     tol=8,
     singular=DIST_SING,
     near_singular=_on_ridge,
+    rounding_decided=_rounding_decided,
     finite_domain={"values": ("q", "p")},
 )
 def distance_intrinsic(q, p):
@@ -91,6 +96,7 @@ def distance_intrinsic(q, p):
     tol=8,
     singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0",
     near_singular=_on_ridge,
+    rounding_decided=_rounding_decided,
     finite_domain={"values": ("q", "p")},
 )
 def distance_inner(q, p):
