@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def build_all(log=print):
     """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
-    from spec.core import FLOAT64
+    from spec.core import FLOAT32, FLOAT64
 
     from .install import install_files
     from .lower import lower_entry
@@ -32,12 +32,14 @@ def build_all(log=print):
     targets = discover()
     names = ", ".join(t.name for t in targets)
     ops = list(spec.OPS.values())
-    catalog = {}
+    formats = {"float64": FLOAT64, "float32": FLOAT32}
+    catalogs: dict = {t.scalar: {} for t in targets}  # one lowering per format a target computes in
     for i, op in enumerate(ops, 1):
         t = time.perf_counter()
         validate(op)
-        catalog[op.name] = lower_entry(op, FLOAT64)
-        counts = "/".join(str(f.count_ops()) for f in catalog[op.name])
+        for scalar, catalog in catalogs.items():
+            catalog[op.name] = lower_entry(op, formats[scalar])
+        counts = "/".join(str(f.count_ops()) for f in catalogs.get("float64", next(iter(catalogs.values())))[op.name])
         log(
             f"  [{i:2d}/{len(ops)}] {op.name:24s} derived + lowered {time.perf_counter() - t:5.2f} s,"
             f" {counts:>13s} ops (value/with Jacobians/full range) -> {names}"
@@ -46,7 +48,7 @@ def build_all(log=print):
     files.update(install_files(targets))
     for k, target in enumerate(targets, 1):
         t = time.perf_counter()
-        rendered = target.render(catalog, spec.CONVENTIONS)
+        rendered = target.render(catalogs[target.scalar], spec.CONVENTIONS)
         files.update(rendered)
         log(
             f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"

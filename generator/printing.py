@@ -5,6 +5,7 @@ lowered functions for targets without branches, and templates."""
 from __future__ import annotations
 
 import hashlib
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -21,6 +22,8 @@ def literal(value, scalar="float64") -> str:
     )
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
+    if not math.isfinite(f):  # a constant the format cannot hold: a spec constant not derived from it
+        raise ValueError(f"constant {value} is beyond the range of {scalar}")
     text = repr(f) if scalar == "float64" else _float32_text(f)
     if scalar == "float64":
         return text if ("." in text or "e" in text or "n" in text) else text + ".0"
@@ -45,6 +48,8 @@ def _round_to_float32(x: Fraction) -> float:
     q, r = divmod(x, ulp)
     if r * 2 > ulp or (r * 2 == ulp and q % 2 == 1):
         q += 1
+    if q * ulp > (2 - Fraction(1, 2**23)) * Fraction(2) ** 127:
+        return sign * math.inf
     return sign * float(q * ulp)
 
 
@@ -52,7 +57,9 @@ def _float32_text(f: float) -> str:
     """Shortest decimal that reads back as the float32 ``f``, with the C ``f`` suffix."""
     for digits in range(1, 18):
         text = f"{f:.{digits}g}"
-        if float(np.float32(text)) == f:
+        with np.errstate(over="ignore"):  # a short decimal may round above float max
+            back = float(np.float32(text))
+        if back == f:
             break
     if "." not in text and "e" not in text and "n" not in text:
         text += ".0"

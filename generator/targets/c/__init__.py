@@ -306,25 +306,19 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
         "conventions": conventions,
         "prefix": flavour.prefix,
         "header": flavour.header,
+        "guard": flavour.header.upper(),
         "ctype": flavour.ctype,
         "scalar_bits": 64 if flavour.scalar == "float64" else 32,
         "fingerprint": fingerprint(functions),
         "groups": by_group([fs[0].op for fs in catalog.values()]),
         "lit": lambda v: literal(sp.sympify(v), flavour.scalar),
     }
-    stems = {"quatspec": flavour.header}
     files = {}
-    for name in (
-        "quatspec.h",
-        "quatspec.c",
-        "quatspec_dispatch.h",
-        "quatspec_dispatch.c",
-        "quatspec_batch.h",
-        "quatspec_batch.c",
-    ):
-        stem, ext = name.split(".")
-        out = stems.get(stem, stem.replace("quatspec", flavour.header)) + "." + ext
-        files[f"{out_dir}/{out}"] = env.get_template(name + ".j2").render(ctx)
+    for name in ("quatspec.h", "quatspec.c", "quatspec_batch.h", "quatspec_batch.c"):
+        files[f"{out_dir}/{name.replace('quatspec', flavour.header)}"] = env.get_template(name + ".j2").render(ctx)
+    # the conformance runner's table keeps one name in every C target's folder
+    for name in ("quatspec_dispatch.h", "quatspec_dispatch.c"):
+        files[f"{out_dir}/{name}"] = env.get_template(name + ".j2").render(ctx)
     return files
 
 
