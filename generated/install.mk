@@ -17,10 +17,20 @@ install-quatspec: build/c/libquatspec.a build/c/libquatspec.so
 	ln -sf libquatspec.so.$(QS_SOVERSION) $(DESTDIR)$(LIBDIR)/libquatspec.so
 	$(QS_FILL) generated/install/quatspec.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/quatspec.pc
 
+.PHONY: install-quatspecf
+install-quatspecf: build/c_float/libquatspecf.a build/c_float/libquatspecf.so
+	install -d $(DESTDIR)$(INCLUDEDIR) $(DESTDIR)$(LIBDIR)/pkgconfig
+	install -m 644 generated/c_float/quatspecf.h generated/c_float/quatspecf_batch.h $(DESTDIR)$(INCLUDEDIR)/
+	install -m 644 build/c_float/libquatspecf.a $(DESTDIR)$(LIBDIR)/
+	install -m 755 build/c_float/libquatspecf.so $(DESTDIR)$(LIBDIR)/libquatspecf.so.$(QS_VERSION)
+	ln -sf libquatspecf.so.$(QS_VERSION) $(DESTDIR)$(LIBDIR)/libquatspecf.so.$(QS_SOVERSION)
+	ln -sf libquatspecf.so.$(QS_SOVERSION) $(DESTDIR)$(LIBDIR)/libquatspecf.so
+	$(QS_FILL) generated/install/quatspecf.pc.in > $(DESTDIR)$(LIBDIR)/pkgconfig/quatspecf.pc
+
 .PHONY: install-cmake-package
 install-cmake-package:
 	install -d $(DESTDIR)$(LIBDIR)/cmake/quatspec
 	$(QS_FILL) generated/install/quatspecConfig.cmake.in > $(DESTDIR)$(LIBDIR)/cmake/quatspec/quatspecConfig.cmake
 	$(QS_FILL) generated/install/quatspecConfigVersion.cmake.in > $(DESTDIR)$(LIBDIR)/cmake/quatspec/quatspecConfigVersion.cmake
 
-INSTALL_TARGETS := install-quatspec install-cmake-package
+INSTALL_TARGETS := install-quatspec install-quatspecf install-cmake-package

@@ -20,5 +20,22 @@ build/c/libquatspec.so: build/c/quatspec.o build/c/quatspec_batch.o generated/in
 build/c/qs_conformance: conformance/c_runner/runner.c generated/c/quatspec_dispatch.c generated/c/quatspec.h generated/c/quatspec_batch.h generated/c/quatspec_dispatch.h build/c/libquatspec.a
 	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c conformance/c_runner/runner.c generated/c/quatspec_dispatch.c build/c/libquatspec.a -lm -o $@
 
-TARGET_LIBRARIES := build/c/libquatspec.a build/c/libquatspec.so
-TARGET_RUNNERS := build/c/qs_conformance
+build/c_float/quatspecf.o: generated/c_float/quatspecf.c generated/c_float/quatspecf.h generated/c_float/quatspecf_batch.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $< -o $@
+
+build/c_float/quatspecf_batch.o: generated/c_float/quatspecf_batch.c generated/c_float/quatspecf.h generated/c_float/quatspecf_batch.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(CFLAGS) -fPIC -c $< -o $@
+
+build/c_float/libquatspecf.a: build/c_float/quatspecf.o build/c_float/quatspecf_batch.o
+	ar rcs $@ $^
+
+build/c_float/libquatspecf.so: build/c_float/quatspecf.o build/c_float/quatspecf_batch.o generated/install.mk
+	$(CC) -shared -Wl,-soname,libquatspecf.so.$(QS_SOVERSION) -o $@ $(filter %.o,$^) -lm
+
+build/c_float/qs_conformance: conformance/c_runner/runner.c generated/c_float/quatspec_dispatch.c generated/c_float/quatspecf.h generated/c_float/quatspecf_batch.h generated/c_float/quatspec_dispatch.h build/c_float/libquatspecf.a
+	$(CC) $(CSTD) $(CFLAGS) -Igenerated/c_float conformance/c_runner/runner.c generated/c_float/quatspec_dispatch.c build/c_float/libquatspecf.a -lm -o $@
+
+TARGET_LIBRARIES := build/c/libquatspec.a build/c/libquatspec.so build/c_float/libquatspecf.a build/c_float/libquatspecf.so
+TARGET_RUNNERS := build/c/qs_conformance build/c_float/qs_conformance

@@ -125,7 +125,7 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const int t1 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
+        const int t1 = ((t0 > 1.8928834978668395e-270) && (t0 < 5.282945311356653e+269));
         double t2, t3, t4, t5;
         /* |q|^2 in range: one rounding */
         if (t1) {
@@ -147,7 +147,7 @@ static void qs__inverse_full(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const int t1 = ((t0 > 1.1830521861667747e-271) && (t0 < 8.452712498170644e+270));
+    const int t1 = ((t0 > 1.8928834978668395e-270) && (t0 < 5.282945311356653e+269));
     const double t7 = ((t1) ? (1.0) : (q_0));
     const double t8 = ((t1) ? (0.0) : (q_1));
     const double t9 = ((t1) ? (0.0) : (q_2));
@@ -8438,7 +8438,7 @@ void qs_inverse(const double q[4], double out[4])
         return;
     }
     const double t1 = t0;
-    if (!((t1 > 1.1830521861667747e-271) && (t1 < 8.452712498170644e+270))) {
+    if (!((t1 > 1.8928834978668395e-270) && (t1 < 5.282945311356653e+269))) {
         qs__inverse_full(q, out, NULL);
         return;
     }
@@ -8462,7 +8462,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
             return;
         }
         const double t1 = t0;
-        if (!((t1 > 1.1830521861667747e-271) && (t1 < 8.452712498170644e+270))) {
+        if (!((t1 > 1.8928834978668395e-270) && (t1 < 5.282945311356653e+269))) {
             qs__inverse_full(q, out, NULL);
             return;
         }
@@ -8478,7 +8478,7 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const double t1 = t0;
-    if (!((t1 > 1.1830521861667747e-271) && (t1 < 8.452712498170644e+270))) {
+    if (!((t1 > 1.8928834978668395e-270) && (t1 < 5.282945311356653e+269))) {
         qs__inverse_full(q, out, d_q);
         return;
     }

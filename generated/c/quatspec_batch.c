@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "c82e5471de8fc7fb";
+    return "cb18a4d467e6df25";
 }
 
 /* spec entry: pure (value), batched */
