@@ -30,7 +30,11 @@ TARGET = Target(
     header_suffixes=(".c", ".h"),
     checks=(
         Check("c_float-runner", "c-runner", {"exe": f"build/{OUT_DIR}/qs_conformance"}),
-        Check("c_float", "c-abi", {"library": f"build/{OUT_DIR}/libquatspecf.so", "prefix": FLOAT.prefix, "scalar": "float"}),
+        Check(
+            "c_float",
+            "c-abi",
+            {"library": f"build/{OUT_DIR}/libquatspecf.so", "prefix": FLOAT.prefix, "scalar": "float"},
+        ),
     ),
     render=render,
     signature=lambda op, jac: declarations(op, jac, FLOAT),
