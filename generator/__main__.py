@@ -54,9 +54,29 @@ def build_all(log=print):
             f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
             f" {time.perf_counter() - t:5.2f} s"
         )
+    files = formatted(files)
     docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
     log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
     return files, docs
+
+
+def formatted(files: dict) -> dict:
+    """The generated Python as `ruff format` writes it (line length 120, as the project's own
+    code): readable, and as deterministic as the text it is given."""
+    import subprocess
+    import tempfile
+
+    py = {rel: text for rel, text in files.items() if rel.endswith((".py", ".pyi"))}
+    with tempfile.TemporaryDirectory() as tmp:
+        for rel, text in py.items():
+            path = Path(tmp) / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        subprocess.run(
+            [sys.executable, "-m", "ruff", "format", "--quiet", "--no-cache", "--isolated", "--line-length", "120", tmp],
+            check=True,
+        )
+        return {**files, **{rel: (Path(tmp) / rel).read_text() for rel in py}}
 
 
 def main(argv=None) -> int:

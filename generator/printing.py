@@ -293,3 +293,45 @@ def flat_names(flat, inputs) -> dict:
         if kind == "let" and sym not in table:
             table[sym] = f"t{len(table)}"
     return table
+
+
+def flat_lines(f, printer, element, check_name="ok"):
+    """Python statements of ``f``'s flat form: the used components of each array input
+    unpacked as ``name = <element(arg name, index text)>``, every assignment, and the
+    conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
+    flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
+    printer.table = flat_names(flat, f.inputs)
+    used = f.used_inputs()
+    lines = []
+    for a, syms in f.inputs:
+        if a.shape == ():
+            printer.table[syms[0]] = a.name
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                printer.table[s] = s.name
+                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
+                lines.append(f"{s.name} = {element(a.name, idx)}")
+    conds = []
+    for kind, x, e in flat:
+        if kind == "let":
+            lines.append(f"{printer.table[x]} = {printer.doprint(e)}")
+        elif kind == "note":
+            lines.append(f"# {e}")
+        else:  # where the path to it holds, the check must
+            conds.append(sp.Or(sp.Not(x), e) if x is not sp.true else e)
+    if conds:
+        lines.append(f"{check_name} = {printer.doprint(sp.And(*conds))}")
+    return lines, conds != []
+
+
+def flat_results(f, printer, dims=lambda shape: shape):
+    """(name, dims, printed flat items) of every output, then every d_<arg>."""
+    out = []
+    for r in f.results:
+        if r.group is None:
+            items = [printer.doprint(e) for name, _, e in f.stores if name == r.name]
+        else:
+            items = [printer.doprint(e) for name, g, ents in f.jacobian_stores if name == r.name for e in ents]
+        out.append((r.name, dims(r.shape), items))
+    return out

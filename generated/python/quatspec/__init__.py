@@ -16,6 +16,7 @@ Conventions:
     log_angle_range: [0, pi] (atan2(|v|, w))
     slerp: literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0
 """
+
 from .algebra import *  # noqa: F401,F403
 from .exp_log import *  # noqa: F401,F403
 from .interpolation import *  # noqa: F401,F403

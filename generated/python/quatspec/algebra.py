@@ -48,18 +48,14 @@ def pure(v):
     """
     (v,), shape = prepare(
         "pure",
-        (
-            ("v", v, (3,)),
-        ),
+        (("v", v, (3,)),),
     )
     return blocked(
         _pure,
         shape,
-        (
-            (v, (3,)),
-        ),
+        ((v, (3,)),),
         "qs_pure_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -69,9 +65,7 @@ def _pure(shape, v):
         v_0 = v[..., 0]
         v_1 = v[..., 1]
         v_2 = v[..., 2]
-        return (
-            pack(shape, (4,), [0.0, v_0, v_1, v_2]),
-        ), True
+        return (pack(shape, (4,), [0.0, v_0, v_1, v_2]),), True
 
 
 def pure_with_jacobians(v):
@@ -84,18 +78,17 @@ def pure_with_jacobians(v):
     """
     (v,), shape = prepare(
         "pure",
-        (
-            ("v", v, (3,)),
-        ),
+        (("v", v, (3,)),),
     )
     return blocked(
         _pure_with_jacobians,
         shape,
-        (
-            (v, (3,)),
-        ),
+        ((v, (3,)),),
         "qs_pure_with_jacobians_batch",
-        ((4,), (4, 3), ),
+        (
+            (4,),
+            (4, 3),
+        ),
         None,
     )
 
@@ -120,18 +113,14 @@ def vec(q):
     """
     (q,), shape = prepare(
         "vec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _vec,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_vec_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -141,9 +130,7 @@ def _vec(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        return (
-            pack(shape, (3,), [q_1, q_2, q_3]),
-        ), True
+        return (pack(shape, (3,), [q_1, q_2, q_3]),), True
 
 
 def vec_with_jacobians(q):
@@ -156,18 +143,17 @@ def vec_with_jacobians(q):
     """
     (q,), shape = prepare(
         "vec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _vec_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_vec_with_jacobians_batch",
-        ((3,), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+        ),
         None,
     )
 
@@ -192,18 +178,14 @@ def negate(q):
     """
     (q,), shape = prepare(
         "negate",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _negate,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_negate_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -214,9 +196,7 @@ def _negate(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        return (
-            pack(shape, (4,), [-q_0, -q_1, -q_2, -q_3]),
-        ), True
+        return (pack(shape, (4,), [-q_0, -q_1, -q_2, -q_3]),), True
 
 
 def negate_with_jacobians(q):
@@ -229,18 +209,17 @@ def negate_with_jacobians(q):
     """
     (q,), shape = prepare(
         "negate",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _negate_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_negate_with_jacobians_batch",
-        ((4,), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+        ),
         None,
     )
 
@@ -264,7 +243,13 @@ def add(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "add",
         (
             ("q", q, (4,)),
@@ -279,7 +264,7 @@ def add(q, p):
             (p, (4,)),
         ),
         "qs_add_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -294,9 +279,7 @@ def _add(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        return (
-            pack(shape, (4,), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),
-        ), True
+        return (pack(shape, (4,), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),), True
 
 
 def add_with_jacobians(q, p):
@@ -307,7 +290,13 @@ def add_with_jacobians(q, p):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "add",
         (
             ("q", q, (4,)),
@@ -322,7 +311,11 @@ def add_with_jacobians(q, p):
             (p, (4,)),
         ),
         "qs_add_with_jacobians_batch",
-        ((4,), (4, 4), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 4),
+        ),
         None,
     )
 
@@ -351,7 +344,13 @@ def sub(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "sub",
         (
             ("q", q, (4,)),
@@ -366,7 +365,7 @@ def sub(q, p):
             (p, (4,)),
         ),
         "qs_sub_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -381,9 +380,7 @@ def _sub(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        return (
-            pack(shape, (4,), [-p_0 + q_0, -p_1 + q_1, -p_2 + q_2, -p_3 + q_3]),
-        ), True
+        return (pack(shape, (4,), [-p_0 + q_0, -p_1 + q_1, -p_2 + q_2, -p_3 + q_3]),), True
 
 
 def sub_with_jacobians(q, p):
@@ -394,7 +391,13 @@ def sub_with_jacobians(q, p):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "sub",
         (
             ("q", q, (4,)),
@@ -409,7 +412,11 @@ def sub_with_jacobians(q, p):
             (p, (4,)),
         ),
         "qs_sub_with_jacobians_batch",
-        ((4,), (4, 4), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 4),
+        ),
         None,
     )
 
@@ -438,7 +445,13 @@ def scale(q, s):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, s,), shape = prepare(
+    (
+        (
+            q,
+            s,
+        ),
+        shape,
+    ) = prepare(
         "scale",
         (
             ("q", q, (4,)),
@@ -453,7 +466,7 @@ def scale(q, s):
             (s, ()),
         ),
         "qs_scale_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -464,9 +477,7 @@ def _scale(shape, q, s):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        return (
-            pack(shape, (4,), [q_0*s, q_1*s, q_2*s, q_3*s]),
-        ), True
+        return (pack(shape, (4,), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),), True
 
 
 def scale_with_jacobians(q, s):
@@ -477,7 +488,13 @@ def scale_with_jacobians(q, s):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, s,), shape = prepare(
+    (
+        (
+            q,
+            s,
+        ),
+        shape,
+    ) = prepare(
         "scale",
         (
             ("q", q, (4,)),
@@ -492,7 +509,11 @@ def scale_with_jacobians(q, s):
             (s, ()),
         ),
         "qs_scale_with_jacobians_batch",
-        ((4,), (4, 4), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 1),
+        ),
         None,
     )
 
@@ -504,7 +525,7 @@ def _scale_with_jacobians(shape, q, s):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         return (
-            pack(shape, (4,), [q_0*s, q_1*s, q_2*s, q_3*s]),
+            pack(shape, (4,), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),
             pack(shape, (4, 4), [s, 0.0, 0.0, 0.0, 0.0, s, 0.0, 0.0, 0.0, 0.0, s, 0.0, 0.0, 0.0, 0.0, s]),
             pack(shape, (4, 1), [q_0, q_1, q_2, q_3]),
         ), True
@@ -519,18 +540,14 @@ def conjugate(q):
     """
     (q,), shape = prepare(
         "conjugate",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _conjugate,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_conjugate_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -541,9 +558,7 @@ def _conjugate(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        return (
-            pack(shape, (4,), [q_0, -q_1, -q_2, -q_3]),
-        ), True
+        return (pack(shape, (4,), [q_0, -q_1, -q_2, -q_3]),), True
 
 
 def conjugate_with_jacobians(q):
@@ -556,18 +571,17 @@ def conjugate_with_jacobians(q):
     """
     (q,), shape = prepare(
         "conjugate",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _conjugate_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_conjugate_with_jacobians_batch",
-        ((4,), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+        ),
         None,
     )
 
@@ -593,18 +607,14 @@ def norm(q):
     """
     (q,), shape = prepare(
         "norm",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _norm,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_norm_batch",
-        ((), ),
+        ((),),
         _norm__full,
     )
 
@@ -615,12 +625,10 @@ def _norm(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = t0
-        ok = ((t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e+77) & (t0 <= 1.157920892373162e+77))
-        return (
-            pack(shape, (), [np.sqrt(t1)]),
-        ), ok
+        ok = (t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
+        return (pack(shape, (), [np.sqrt(t1)]),), ok
 
 
 def norm_with_jacobians(q):
@@ -633,18 +641,17 @@ def norm_with_jacobians(q):
     """
     (q,), shape = prepare(
         "norm",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _norm_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_norm_with_jacobians_batch",
-        ((), (1, 4), ),
+        (
+            (),
+            (1, 4),
+        ),
         _norm__full,
     )
 
@@ -655,17 +662,17 @@ def _norm_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = t0
-        t2 = (0.5)/np.sqrt(t1)
-        t3 = 2.0*q_0
-        t4 = 2.0*q_1
-        t5 = 2.0*q_2
-        t6 = 2.0*q_3
-        ok = ((t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e+77) & (t0 <= 1.157920892373162e+77))
+        t2 = (0.5) / np.sqrt(t1)
+        t3 = 2.0 * q_0
+        t4 = 2.0 * q_1
+        t5 = 2.0 * q_2
+        t6 = 2.0 * q_3
+        ok = (t1 >= 8.636168555094445e-78) & (t1 <= 1.157920892373162e77) & (t0 <= 1.157920892373162e77)
         return (
             pack(shape, (), [np.sqrt(t1)]),
-            pack(shape, (1, 4), [t3*t2, t4*t2, t5*t2, t6*t2]),
+            pack(shape, (1, 4), [t3 * t2, t4 * t2, t5 * t2, t6 * t2]),
         ), ok
 
 
@@ -678,7 +685,7 @@ def _norm__full(shape, q):
         t0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
         return (
             pack(shape, (), [np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))]),
-            pack(shape, (1, 4), [(q_0/t0), (q_1/t0), (q_2/t0), (q_3/t0)]),
+            pack(shape, (1, 4), [(q_0 / t0), (q_1 / t0), (q_2 / t0), (q_3 / t0)]),
         ), True
 
 
@@ -689,7 +696,13 @@ def dot(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "dot",
         (
             ("q", q, (4,)),
@@ -704,7 +717,7 @@ def dot(q, p):
             (p, (4,)),
         ),
         "qs_dot_batch",
-        ((), ),
+        ((),),
         None,
     )
 
@@ -719,9 +732,7 @@ def _dot(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        return (
-            pack(shape, (), [p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3]),
-        ), True
+        return (pack(shape, (), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),), True
 
 
 def dot_with_jacobians(q, p):
@@ -732,7 +743,13 @@ def dot_with_jacobians(q, p):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "dot",
         (
             ("q", q, (4,)),
@@ -747,7 +764,11 @@ def dot_with_jacobians(q, p):
             (p, (4,)),
         ),
         "qs_dot_with_jacobians_batch",
-        ((), (1, 4), (1, 4), ),
+        (
+            (),
+            (1, 4),
+            (1, 4),
+        ),
         None,
     )
 
@@ -763,7 +784,7 @@ def _dot_with_jacobians(shape, q, p):
         p_2 = p[..., 2]
         p_3 = p[..., 3]
         return (
-            pack(shape, (), [p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3]),
+            pack(shape, (), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),
             pack(shape, (1, 4), [p_0, p_1, p_2, p_3]),
             pack(shape, (1, 4), [q_0, q_1, q_2, q_3]),
         ), True
@@ -776,7 +797,13 @@ def multiply(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "multiply",
         (
             ("q", q, (4,)),
@@ -791,7 +818,7 @@ def multiply(q, p):
             (p, (4,)),
         ),
         "qs_multiply_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -806,15 +833,13 @@ def _multiply(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        t0 = p_0*q_1 + p_1*q_0
-        t1 = -p_2*q_3 + p_3*q_2
-        t2 = p_0*q_2 + p_2*q_0
-        t3 = p_1*q_3 - p_3*q_1
-        t4 = p_0*q_3 + p_3*q_0
-        t5 = -p_1*q_2 + p_2*q_1
-        return (
-            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t1, t2 + t3, t4 + t5]),
-        ), True
+        t0 = p_0 * q_1 + p_1 * q_0
+        t1 = -p_2 * q_3 + p_3 * q_2
+        t2 = p_0 * q_2 + p_2 * q_0
+        t3 = p_1 * q_3 - p_3 * q_1
+        t4 = p_0 * q_3 + p_3 * q_0
+        t5 = -p_1 * q_2 + p_2 * q_1
+        return (pack(shape, (4,), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),), True
 
 
 def multiply_with_jacobians(q, p):
@@ -825,7 +850,13 @@ def multiply_with_jacobians(q, p):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, p,), shape = prepare(
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
         "multiply",
         (
             ("q", q, (4,)),
@@ -840,7 +871,11 @@ def multiply_with_jacobians(q, p):
             (p, (4,)),
         ),
         "qs_multiply_with_jacobians_batch",
-        ((4,), (4, 4), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 4),
+        ),
         None,
     )
 
@@ -855,12 +890,12 @@ def _multiply_with_jacobians(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        t0 = p_0*q_1 + p_1*q_0
-        t1 = -p_2*q_3 + p_3*q_2
-        t2 = p_0*q_2 + p_2*q_0
-        t3 = p_1*q_3 - p_3*q_1
-        t4 = p_0*q_3 + p_3*q_0
-        t5 = -p_1*q_2 + p_2*q_1
+        t0 = p_0 * q_1 + p_1 * q_0
+        t1 = -p_2 * q_3 + p_3 * q_2
+        t2 = p_0 * q_2 + p_2 * q_0
+        t3 = p_1 * q_3 - p_3 * q_1
+        t4 = p_0 * q_3 + p_3 * q_0
+        t5 = -p_1 * q_2 + p_2 * q_1
         t6 = -p_1
         t7 = -p_2
         t8 = -p_3
@@ -874,7 +909,7 @@ def _multiply_with_jacobians(shape, q, p):
         t16 = t12
         t17 = t13
         return (
-            pack(shape, (4,), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t1, t2 + t3, t4 + t5]),
+            pack(shape, (4,), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
             pack(shape, (4, 4), [p_0, t6, t7, t8, p_1, p_0, p_3, t9, p_2, t10, p_0, p_1, p_3, p_2, t11, p_0]),
             pack(shape, (4, 4), [q_0, t12, t13, t14, q_1, q_0, t15, q_2, q_2, q_3, q_0, t16, q_3, t17, q_1, q_0]),
         ), True
@@ -889,18 +924,14 @@ def normalize(q):
     """
     (q,), shape = prepare(
         "normalize",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _normalize,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_normalize_batch",
-        ((4,), ),
+        ((4,),),
         _normalize__full,
     )
 
@@ -911,12 +942,10 @@ def _normalize(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = np.sqrt(t0)
-        ok = ((t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e+77))
-        return (
-            pack(shape, (4,), [(q_0/t1), (q_1/t1), (q_2/t1), (q_3/t1)]),
-        ), ok
+        ok = (t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e77)
+        return (pack(shape, (4,), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),), ok
 
 
 def normalize_with_jacobians(q):
@@ -929,18 +958,17 @@ def normalize_with_jacobians(q):
     """
     (q,), shape = prepare(
         "normalize",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _normalize_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_normalize_with_jacobians_batch",
-        ((4,), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+        ),
         _normalize__full,
     )
 
@@ -951,25 +979,46 @@ def _normalize_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = np.sqrt(t0)
-        t2 = (q_0/t1/t1)
-        t3 = (0.5)/np.sqrt(t0)
-        t4 = 2.0*q_0
-        t5 = t4*t3
-        t6 = 2.0*q_1
-        t7 = t6*t3
-        t8 = 2.0*q_2
-        t9 = t8*t3
-        t10 = 2.0*q_3
-        t11 = t10*t3
-        t12 = (q_1/t1/t1)
-        t13 = (q_2/t1/t1)
-        t14 = (q_3/t1/t1)
-        ok = ((t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e+77))
+        t2 = q_0 / t1 / t1
+        t3 = (0.5) / np.sqrt(t0)
+        t4 = 2.0 * q_0
+        t5 = t4 * t3
+        t6 = 2.0 * q_1
+        t7 = t6 * t3
+        t8 = 2.0 * q_2
+        t9 = t8 * t3
+        t10 = 2.0 * q_3
+        t11 = t10 * t3
+        t12 = q_1 / t1 / t1
+        t13 = q_2 / t1 / t1
+        t14 = q_3 / t1 / t1
+        ok = (t0 >= 8.636168555094445e-78) & (t0 <= 1.157920892373162e77)
         return (
-            pack(shape, (4,), [(q_0/t1), (q_1/t1), (q_2/t1), (q_3/t1)]),
-            pack(shape, (4, 4), [-t5*t2 + (1.0/(t1)), -t7*t2, -t9*t2, -t11*t2, -t5*t12, -t7*t12 + (1.0/(t1)), -t9*t12, -t11*t12, -t5*t13, -t7*t13, -t9*t13 + (1.0/(t1)), -t11*t13, -t5*t14, -t7*t14, -t9*t14, -t11*t14 + (1.0/(t1))]),
+            pack(shape, (4,), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t5 * t2 + (1.0 / (t1)),
+                    -t7 * t2,
+                    -t9 * t2,
+                    -t11 * t2,
+                    -t5 * t12,
+                    -t7 * t12 + (1.0 / (t1)),
+                    -t9 * t12,
+                    -t11 * t12,
+                    -t5 * t13,
+                    -t7 * t13,
+                    -t9 * t13 + (1.0 / (t1)),
+                    -t11 * t13,
+                    -t5 * t14,
+                    -t7 * t14,
+                    -t9 * t14,
+                    -t11 * t14 + (1.0 / (t1)),
+                ],
+            ),
         ), ok
 
 
@@ -980,17 +1029,38 @@ def _normalize__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        t1 = (q_0/t0/t0)
-        t2 = (q_0/t0)
-        t3 = (q_1/t0)
-        t4 = (q_2/t0)
-        t5 = (q_3/t0)
-        t6 = (q_1/t0/t0)
-        t7 = (q_2/t0/t0)
-        t8 = (q_3/t0/t0)
+        t1 = q_0 / t0 / t0
+        t2 = q_0 / t0
+        t3 = q_1 / t0
+        t4 = q_2 / t0
+        t5 = q_3 / t0
+        t6 = q_1 / t0 / t0
+        t7 = q_2 / t0 / t0
+        t8 = q_3 / t0 / t0
         return (
-            pack(shape, (4,), [(q_0/t0), (q_1/t0), (q_2/t0), (q_3/t0)]),
-            pack(shape, (4, 4), [-t2*t1 + (1.0/(t0)), -t3*t1, -t4*t1, -t5*t1, -t2*t6, -t3*t6 + (1.0/(t0)), -t4*t6, -t5*t6, -t2*t7, -t3*t7, -t4*t7 + (1.0/(t0)), -t5*t7, -t2*t8, -t3*t8, -t4*t8, -t5*t8 + (1.0/(t0))]),
+            pack(shape, (4,), [(q_0 / t0), (q_1 / t0), (q_2 / t0), (q_3 / t0)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t2 * t1 + (1.0 / (t0)),
+                    -t3 * t1,
+                    -t4 * t1,
+                    -t5 * t1,
+                    -t2 * t6,
+                    -t3 * t6 + (1.0 / (t0)),
+                    -t4 * t6,
+                    -t5 * t6,
+                    -t2 * t7,
+                    -t3 * t7,
+                    -t4 * t7 + (1.0 / (t0)),
+                    -t5 * t7,
+                    -t2 * t8,
+                    -t3 * t8,
+                    -t4 * t8,
+                    -t5 * t8 + (1.0 / (t0)),
+                ],
+            ),
         ), True
 
 
@@ -1003,18 +1073,14 @@ def inverse(q):
     """
     (q,), shape = prepare(
         "inverse",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _inverse,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_inverse_batch",
-        ((4,), ),
+        ((4,),),
         _inverse__full,
     )
 
@@ -1025,12 +1091,10 @@ def _inverse(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = t0
-        ok = ((t0 <= 1.157920892373162e+77) & (t1 > 1.8928834978668395e-270) & (t1 < 5.282945311356653e+269))
-        return (
-            pack(shape, (4,), [(q_0/t1), ((-q_1)/t1), ((-q_2)/t1), ((-q_3)/t1)]),
-        ), ok
+        ok = (t0 <= 1.157920892373162e77) & (t1 > 1.8928834978668395e-270) & (t1 < 5.282945311356653e269)
+        return (pack(shape, (4,), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),), ok
 
 
 def inverse_with_jacobians(q):
@@ -1043,18 +1107,17 @@ def inverse_with_jacobians(q):
     """
     (q,), shape = prepare(
         "inverse",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _inverse_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_inverse_with_jacobians_batch",
-        ((4,), (4, 4), ),
+        (
+            (4,),
+            (4, 4),
+        ),
         _inverse__full,
     )
 
@@ -1065,20 +1128,41 @@ def _inverse_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
         t1 = t0
-        t2 = (q_0/t1/t1)
-        t3 = 2.0*q_0
-        t4 = 2.0*q_1
-        t5 = 2.0*q_2
-        t6 = 2.0*q_3
-        t7 = (q_1/t1/t1)
-        t8 = (q_2/t1/t1)
-        t9 = (q_3/t1/t1)
-        ok = ((t0 <= 1.157920892373162e+77) & (t1 > 1.8928834978668395e-270) & (t1 < 5.282945311356653e+269))
+        t2 = q_0 / t1 / t1
+        t3 = 2.0 * q_0
+        t4 = 2.0 * q_1
+        t5 = 2.0 * q_2
+        t6 = 2.0 * q_3
+        t7 = q_1 / t1 / t1
+        t8 = q_2 / t1 / t1
+        t9 = q_3 / t1 / t1
+        ok = (t0 <= 1.157920892373162e77) & (t1 > 1.8928834978668395e-270) & (t1 < 5.282945311356653e269)
         return (
-            pack(shape, (4,), [(q_0/t1), ((-q_1)/t1), ((-q_2)/t1), ((-q_3)/t1)]),
-            pack(shape, (4, 4), [-t3*t2 + (1.0/(t1)), -t4*t2, -t5*t2, -t6*t2, t3*t7, ((-1.0)/t1) + ((t4*q_1)/t1/t1), t5*t7, t6*t7, t3*t8, t4*t8, ((-1.0)/t1) + ((t5*q_2)/t1/t1), t6*t8, t3*t9, t4*t9, t5*t9, ((-1.0)/t1) + ((t6*q_3)/t1/t1)]),
+            pack(shape, (4,), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t3 * t2 + (1.0 / (t1)),
+                    -t4 * t2,
+                    -t5 * t2,
+                    -t6 * t2,
+                    t3 * t7,
+                    ((-1.0) / t1) + ((t4 * q_1) / t1 / t1),
+                    t5 * t7,
+                    t6 * t7,
+                    t3 * t8,
+                    t4 * t8,
+                    ((-1.0) / t1) + ((t5 * q_2) / t1 / t1),
+                    t6 * t8,
+                    t3 * t9,
+                    t4 * t9,
+                    t5 * t9,
+                    ((-1.0) / t1) + ((t6 * q_3) / t1 / t1),
+                ],
+            ),
         ), ok
 
 
@@ -1088,43 +1172,64 @@ def _inverse__full(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-        t1 = ((t0 > 1.8928834978668395e-270) & (t0 < 5.282945311356653e+269))
+        t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+        t1 = (t0 > 1.8928834978668395e-270) & (t0 < 5.282945311356653e269)
         t2 = np.where(t1, 1.0, q_0)
         t3 = np.where(t1, 0.0, q_1)
         t4 = np.where(t1, 0.0, q_2)
         t5 = np.where(t1, 0.0, q_3)
         t6 = np.hypot(np.hypot(t2, t3), np.hypot(t4, t5))
         t7 = np.where((~t1), 1.0, t0)
-        t8 = np.where(t1, (q_0/t7), (q_0/t6/t6))
-        t9 = np.where(t1, ((-q_1)/t7), ((-q_1)/t6/t6))
-        t10 = np.where(t1, ((-q_2)/t7), ((-q_2)/t6/t6))
-        t11 = np.where(t1, ((-q_3)/t7), ((-q_3)/t6/t6))
-        t12 = 2.0*q_0
-        t13 = np.where(t1, 0.0, ((-t12)/t6/t6/t6))
-        t14 = np.where(t1, ((-q_0)/t7/t7), 0.0)
+        t8 = np.where(t1, (q_0 / t7), (q_0 / t6 / t6))
+        t9 = np.where(t1, ((-q_1) / t7), ((-q_1) / t6 / t6))
+        t10 = np.where(t1, ((-q_2) / t7), ((-q_2) / t6 / t6))
+        t11 = np.where(t1, ((-q_3) / t7), ((-q_3) / t6 / t6))
+        t12 = 2.0 * q_0
+        t13 = np.where(t1, 0.0, ((-t12) / t6 / t6 / t6))
+        t14 = np.where(t1, ((-q_0) / t7 / t7), 0.0)
         t15 = np.where(t1, 0.0, 1.0)
-        t16 = ((t2*t15)/t6)
+        t16 = (t2 * t15) / t6
         t17 = np.where((~t1), 0.0, 1.0)
-        t18 = t12*t17
-        t19 = np.where(t1, (1.0/(t7)), (1.0/(t6*t6)))
-        t20 = ((t3*t15)/t6)
-        t21 = 2.0*q_1
-        t22 = t21*t17
-        t23 = ((t4*t15)/t6)
-        t24 = 2.0*q_2
-        t25 = t24*t17
-        t26 = ((t5*t15)/t6)
-        t27 = 2.0*q_3
-        t28 = t27*t17
-        t29 = np.where(t1, 0.0, (t21/t6/t6/t6))
-        t30 = np.where(t1, (q_1/t7/t7), 0.0)
-        t31 = np.where(t1, ((-1.0)/t7), ((-1.0)/t6/t6))
-        t32 = np.where(t1, 0.0, (t24/t6/t6/t6))
-        t33 = np.where(t1, (q_2/t7/t7), 0.0)
-        t34 = np.where(t1, 0.0, (t27/t6/t6/t6))
-        t35 = np.where(t1, (q_3/t7/t7), 0.0)
+        t18 = t12 * t17
+        t19 = np.where(t1, (1.0 / (t7)), (1.0 / (t6 * t6)))
+        t20 = (t3 * t15) / t6
+        t21 = 2.0 * q_1
+        t22 = t21 * t17
+        t23 = (t4 * t15) / t6
+        t24 = 2.0 * q_2
+        t25 = t24 * t17
+        t26 = (t5 * t15) / t6
+        t27 = 2.0 * q_3
+        t28 = t27 * t17
+        t29 = np.where(t1, 0.0, (t21 / t6 / t6 / t6))
+        t30 = np.where(t1, (q_1 / t7 / t7), 0.0)
+        t31 = np.where(t1, ((-1.0) / t7), ((-1.0) / t6 / t6))
+        t32 = np.where(t1, 0.0, (t24 / t6 / t6 / t6))
+        t33 = np.where(t1, (q_2 / t7 / t7), 0.0)
+        t34 = np.where(t1, 0.0, (t27 / t6 / t6 / t6))
+        t35 = np.where(t1, (q_3 / t7 / t7), 0.0)
         return (
             pack(shape, (4,), [t8, t9, t10, t11]),
-            pack(shape, (4, 4), [t16*t13 + t18*t14 + t19, t20*t13 + t22*t14, t23*t13 + t25*t14, t26*t13 + t28*t14, t16*t29 + t18*t30, t20*t29 + t22*t30 + t31, t23*t29 + t25*t30, t26*t29 + t28*t30, t16*t32 + t18*t33, t20*t32 + t22*t33, t23*t32 + t25*t33 + t31, t26*t32 + t28*t33, t16*t34 + t18*t35, t20*t34 + t22*t35, t23*t34 + t25*t35, t26*t34 + t28*t35 + t31]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t16 * t13 + t18 * t14 + t19,
+                    t20 * t13 + t22 * t14,
+                    t23 * t13 + t25 * t14,
+                    t26 * t13 + t28 * t14,
+                    t16 * t29 + t18 * t30,
+                    t20 * t29 + t22 * t30 + t31,
+                    t23 * t29 + t25 * t30,
+                    t26 * t29 + t28 * t30,
+                    t16 * t32 + t18 * t33,
+                    t20 * t32 + t22 * t33,
+                    t23 * t32 + t25 * t33 + t31,
+                    t26 * t32 + t28 * t33,
+                    t16 * t34 + t18 * t35,
+                    t20 * t34 + t22 * t35,
+                    t23 * t34 + t25 * t35,
+                    t26 * t34 + t28 * t35 + t31,
+                ],
+            ),
         ), True

@@ -4,10 +4,36 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["pure", "pure_with_jacobians", "vec", "vec_with_jacobians", "negate", "negate_with_jacobians", "add", "add_with_jacobians", "sub", "sub_with_jacobians", "scale", "scale_with_jacobians", "conjugate", "conjugate_with_jacobians", "norm", "norm_with_jacobians", "dot", "dot_with_jacobians", "multiply", "multiply_with_jacobians", "normalize", "normalize_with_jacobians", "inverse", "inverse_with_jacobians", ]
+__all__ = [
+    "pure",
+    "pure_with_jacobians",
+    "vec",
+    "vec_with_jacobians",
+    "negate",
+    "negate_with_jacobians",
+    "add",
+    "add_with_jacobians",
+    "sub",
+    "sub_with_jacobians",
+    "scale",
+    "scale_with_jacobians",
+    "conjugate",
+    "conjugate_with_jacobians",
+    "norm",
+    "norm_with_jacobians",
+    "dot",
+    "dot_with_jacobians",
+    "multiply",
+    "multiply_with_jacobians",
+    "normalize",
+    "normalize_with_jacobians",
+    "inverse",
+    "inverse_with_jacobians",
+]
 
 def pure(v: ArrayLike) -> NDArray[np.float64]:
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
@@ -51,7 +77,9 @@ def add(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
-def add_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def add_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Componentwise q + p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
@@ -63,7 +91,9 @@ def sub(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
-def sub_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def sub_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Componentwise q - p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
@@ -75,7 +105,9 @@ def scale(q: ArrayLike, s: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), s (...) -> out (..., 4).
     """
 
-def scale_with_jacobians(q: ArrayLike, s: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def scale_with_jacobians(
+    q: ArrayLike, s: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """s * q for a real scalar s (division is scale by 1/s).
 
     Shapes: q (..., 4), s (...) -> out (..., 4), d_q (..., 4, 4), d_s (..., 4, 1).
@@ -111,7 +143,9 @@ def dot(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
-def dot_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def dot_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
@@ -123,7 +157,9 @@ def multiply(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
-def multiply_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def multiply_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).

@@ -28,7 +28,13 @@ def attitude_error_dot(q, q_ref):
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_dot",
         (
             ("q", q, (4,)),
@@ -43,7 +49,7 @@ def attitude_error_dot(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_dot_batch",
-        ((), ),
+        ((),),
         None,
     )
 
@@ -58,10 +64,8 @@ def _attitude_error_dot(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-        return (
-            pack(shape, (), [1.0 - (t0*t0)]),
-        ), True
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+        return (pack(shape, (), [1.0 - (t0 * t0)]),), True
 
 
 def attitude_error_dot_with_jacobians(q, q_ref):
@@ -72,7 +76,13 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 1, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_dot",
         (
             ("q", q, (4,)),
@@ -87,7 +97,11 @@ def attitude_error_dot_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_dot_with_jacobians_batch",
-        ((), (1, 4), (1, 4), ),
+        (
+            (),
+            (1, 4),
+            (1, 4),
+        ),
         None,
     )
 
@@ -102,12 +116,12 @@ def _attitude_error_dot_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-        t1 = 2.0*t0
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+        t1 = 2.0 * t0
         return (
-            pack(shape, (), [1.0 - (t0*t0)]),
-            pack(shape, (1, 4), [-t1*q_ref_0, -t1*q_ref_1, -t1*q_ref_2, -t1*q_ref_3]),
-            pack(shape, (1, 4), [-t1*q_0, -t1*q_1, -t1*q_2, -t1*q_3]),
+            pack(shape, (), [1.0 - (t0 * t0)]),
+            pack(shape, (1, 4), [-t1 * q_ref_0, -t1 * q_ref_1, -t1 * q_ref_2, -t1 * q_ref_3]),
+            pack(shape, (1, 4), [-t1 * q_0, -t1 * q_1, -t1 * q_2, -t1 * q_3]),
         ), True
 
 
@@ -118,7 +132,13 @@ def attitude_error_vec(q, q_ref):
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_vec",
         (
             ("q", q, (4,)),
@@ -133,7 +153,7 @@ def attitude_error_vec(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_vec_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -148,20 +168,18 @@ def _attitude_error_vec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = -q_0*q_ref_1 + q_1*q_ref_0
-        t3 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
         t4 = t2 + t3
-        t5 = -q_0*q_ref_2 + q_2*q_ref_0
-        t6 = -q_1*q_ref_3 + q_3*q_ref_1
+        t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
+        t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
         t7 = t5 + t6
-        t8 = -q_0*q_ref_3 + q_3*q_ref_0
-        t9 = q_1*q_ref_2 - q_2*q_ref_1
+        t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
         t10 = t8 + t9
-        return (
-            pack(shape, (3,), [t4*t1, t7*t1, t10*t1]),
-        ), True
+        return (pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),), True
 
 
 def attitude_error_vec_with_jacobians(q, q_ref):
@@ -172,7 +190,13 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_vec",
         (
             ("q", q, (4,)),
@@ -187,7 +211,11 @@ def attitude_error_vec_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_vec_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+        ),
         None,
     )
 
@@ -202,20 +230,20 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = -q_0*q_ref_1 + q_1*q_ref_0
-        t3 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
         t4 = t2 + t3
-        t5 = -q_0*q_ref_2 + q_2*q_ref_0
-        t6 = -q_1*q_ref_3 + q_3*q_ref_1
+        t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
+        t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
         t7 = t5 + t6
-        t8 = -q_0*q_ref_3 + q_3*q_ref_0
-        t9 = q_1*q_ref_2 - q_2*q_ref_1
+        t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
         t10 = t8 + t9
         t11 = -q_ref_1
         t12 = t11
-        t13 = t1*q_ref_0
+        t13 = t1 * q_ref_0
         t14 = -q_ref_2
         t15 = t14
         t16 = t14
@@ -223,20 +251,41 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
         t18 = t17
         t19 = t17
         t20 = t11
-        t21 = t1*q_1
+        t21 = t1 * q_1
         t22 = -q_0
         t23 = t22
         t24 = -q_3
-        t25 = t1*q_2
-        t26 = t1*q_3
+        t25 = t1 * q_2
+        t26 = t1 * q_3
         t27 = t22
         t28 = -q_1
         t29 = -q_2
         t30 = t22
         return (
-            pack(shape, (3,), [t4*t1, t7*t1, t10*t1]),
-            pack(shape, (3, 4), [t12*t1, t13, t1*q_ref_3, t15*t1, t16*t1, t18*t1, t13, t1*q_ref_1, t19*t1, t1*q_ref_2, t20*t1, t13]),
-            pack(shape, (3, 4), [t21, t23*t1, t24*t1, t25, t25, t26, t27*t1, t28*t1, t26, t29*t1, t21, t30*t1]),
+            pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    t12 * t1,
+                    t13,
+                    t1 * q_ref_3,
+                    t15 * t1,
+                    t16 * t1,
+                    t18 * t1,
+                    t13,
+                    t1 * q_ref_1,
+                    t19 * t1,
+                    t1 * q_ref_2,
+                    t20 * t1,
+                    t13,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [t21, t23 * t1, t24 * t1, t25, t25, t26, t27 * t1, t28 * t1, t26, t29 * t1, t21, t30 * t1],
+            ),
         ), True
 
 
@@ -247,7 +296,13 @@ def attitude_error_rotvec(q, q_ref):
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_rotvec",
         (
             ("q", q, (4,)),
@@ -262,7 +317,7 @@ def attitude_error_rotvec(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_rotvec_batch",
-        ((3,), ),
+        ((3,),),
         _attitude_error_rotvec__full,
     )
 
@@ -277,57 +332,82 @@ def _attitude_error_rotvec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
+        t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t2 >= 0.0)
-        t27 = (t23 & t24 & t25 & t26)
-        t28 = (~(t16 & (~(t23 & t24 & t25))))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21
+                        * (
+                            -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t2 >= 0.0
+        t27 = t23 & t24 & t25 & t26
+        t28 = ~(t16 & (~(t23 & t24 & t25)))
         t29 = np.where(t28, 1.0, t6)
         t30 = np.where(t28, 0.0, t10)
         t31 = np.where(t28, 0.0, t14)
-        t32 = (t29*t29) + (t30*t30) + (t31*t31)
+        t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
         t33 = np.sqrt(t32)
-        t34 = (t33 <= np.abs(t2))
+        t34 = t33 <= np.abs(t2)
         t35 = np.where(t34, 1.0, t33)
         t36 = np.where((~(t34 & (t2 != 0.0))), 1.0, t2)
-        t37 = np.arctan((t33/t36))
+        t37 = np.arctan((t33 / t36))
         t38 = np.where(t26, t37, t37 + 3.141592653589793)
-        t39 = np.where(t34, t38, -np.arctan((t2/t35)) + 1.5707963267948966)
-        t40 = (t39/t33)
-        t41 = np.where(t27, 0.0, t29*t40)
-        t42 = np.where(t15, t18*t22, t41)
-        t43 = np.where(t27, 0.0, t30*t40)
-        t44 = np.where(t15, t19*t22, t43)
-        t45 = np.where(t27, 0.0, t31*t40)
-        t46 = np.where(t15, t20*t22, t45)
-        ok = ((t32 >= 8.636168555094445e-78) & (t32 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (3,), [2.0*t42, 2.0*t44, 2.0*t46]),
-        ), ok
+        t39 = np.where(t34, t38, -np.arctan((t2 / t35)) + 1.5707963267948966)
+        t40 = t39 / t33
+        t41 = np.where(t27, 0.0, t29 * t40)
+        t42 = np.where(t15, t18 * t22, t41)
+        t43 = np.where(t27, 0.0, t30 * t40)
+        t44 = np.where(t15, t19 * t22, t43)
+        t45 = np.where(t27, 0.0, t31 * t40)
+        t46 = np.where(t15, t20 * t22, t45)
+        ok = (
+            (t32 >= 8.636168555094445e-78)
+            & (t32 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
+                <= 1.157920892373162e77
+            )
+        )
+        return (pack(shape, (3,), [2.0 * t42, 2.0 * t44, 2.0 * t46]),), ok
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref):
@@ -338,7 +418,13 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_rotvec",
         (
             ("q", q, (4,)),
@@ -353,7 +439,11 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_rotvec_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+        ),
         _attitude_error_rotvec__full,
     )
 
@@ -368,247 +458,327 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
+        t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t2 >= 0.0)
-        t27 = (t23 & t24 & t25 & t26)
-        t28 = (~(t16 & (~(t23 & t24 & t25))))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21
+                        * (
+                            -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t2 >= 0.0
+        t27 = t23 & t24 & t25 & t26
+        t28 = ~(t16 & (~(t23 & t24 & t25)))
         t29 = np.where(t28, 1.0, t6)
         t30 = np.where(t28, 0.0, t10)
         t31 = np.where(t28, 0.0, t14)
-        t32 = (t29*t29) + (t30*t30) + (t31*t31)
+        t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
         t33 = np.sqrt(t32)
-        t34 = (t33 <= np.abs(t2))
+        t34 = t33 <= np.abs(t2)
         t35 = np.where(t34, 1.0, t33)
         t36 = np.where((~(t34 & (t2 != 0.0))), 1.0, t2)
-        t37 = np.arctan((t33/t36))
+        t37 = np.arctan((t33 / t36))
         t38 = np.where(t26, t37, t37 + 3.141592653589793)
-        t39 = np.where(t34, t38, -np.arctan((t2/t35)) + 1.5707963267948966)
-        t40 = (t39/t33)
-        t41 = np.where(t27, 0.0, t29*t40)
-        t42 = np.where(t15, t18*t22, t41)
-        t43 = np.where(t27, 0.0, t30*t40)
-        t44 = np.where(t15, t19*t22, t43)
-        t45 = np.where(t27, 0.0, t31*t40)
-        t46 = np.where(t15, t20*t22, t45)
+        t39 = np.where(t34, t38, -np.arctan((t2 / t35)) + 1.5707963267948966)
+        t40 = t39 / t33
+        t41 = np.where(t27, 0.0, t29 * t40)
+        t42 = np.where(t15, t18 * t22, t41)
+        t43 = np.where(t27, 0.0, t30 * t40)
+        t44 = np.where(t15, t19 * t22, t43)
+        t45 = np.where(t27, 0.0, t31 * t40)
+        t46 = np.where(t15, t20 * t22, t45)
         t47 = np.where(t15, t22, 0.0)
-        t48 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-        t49 = t21*(0.09090909090909091 - t48)
-        t50 = t21*(0.1111111111111111 - t49)
-        t51 = t21*(0.14285714285714285 - t50)
-        t52 = t21*(0.2 - t51) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t48 - 0.09090909090909091) + t49 - 0.1111111111111111) + t50 - 0.14285714285714285) + t51 - 0.2) - 0.3333333333333333
-        t53 = np.where(t15, t18*t52, 0.0)
+        t48 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+        t49 = t21 * (0.09090909090909091 - t48)
+        t50 = t21 * (0.1111111111111111 - t49)
+        t51 = t21 * (0.14285714285714285 - t50)
+        t52 = (
+            t21 * (0.2 - t51)
+            - t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21 * (-t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) + t48 - 0.09090909090909091)
+                        + t49
+                        - 0.1111111111111111
+                    )
+                    + t50
+                    - 0.14285714285714285
+                )
+                + t51
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t53 = np.where(t15, t18 * t52, 0.0)
         t54 = np.where(t27, 0.0, t40)
         t55 = np.where(t15, 0.0, t54)
         t56 = np.where(t27, 0.0, t29)
         t57 = np.where(t15, 0.0, t56)
-        t58 = (t6/t17/t17)
+        t58 = t6 / t17 / t17
         t59 = -q_ref_1
-        t60 = t1*t59
+        t60 = t1 * t59
         t61 = np.where(t16, 0.0, t1)
-        t62 = t61*q_ref_0
-        t63 = (t60/t17) - t62*t58
-        t64 = 2.0*t18
-        t65 = 2.0*t19
-        t66 = 2.0*t20
-        t67 = (t10/t17/t17)
+        t62 = t61 * q_ref_0
+        t63 = (t60 / t17) - t62 * t58
+        t64 = 2.0 * t18
+        t65 = 2.0 * t19
+        t66 = 2.0 * t20
+        t67 = t10 / t17 / t17
         t68 = -q_ref_2
-        t69 = t1*t68
-        t70 = (t69/t17) - t62*t67
-        t71 = (t14/t17/t17)
+        t69 = t1 * t68
+        t70 = (t69 / t17) - t62 * t67
+        t71 = t14 / t17 / t17
         t72 = -q_ref_3
-        t73 = t1*t72
-        t74 = (t73/t17) - t62*t71
-        t75 = t63*t64 + t70*t65 + t74*t66
+        t73 = t1 * t72
+        t74 = (t73 / t17) - t62 * t71
+        t75 = t63 * t64 + t70 * t65 + t74 * t66
         t76 = np.where(t28, 0.0, 1.0)
-        t77 = t60*t76
-        t78 = (t1/((((t1*t1)*(t0*t0))/t35/t35) + 1.0))
-        t79 = np.where(t34, 0.0, ((t0*t78)/t35/t35))
-        t80 = (t79/t33)
+        t77 = t60 * t76
+        t78 = t1 / ((((t1 * t1) * (t0 * t0)) / t35 / t35) + 1.0)
+        t79 = np.where(t34, 0.0, ((t0 * t78) / t35 / t35))
+        t80 = t79 / t33
         t81 = np.where(t34, 1.0, 0.0)
-        t82 = (t81/t33)
-        t83 = np.where(t34, 0.0, ((-t78)/t35))
-        t84 = (t83/t33)
-        t85 = (t33*t33)
-        t86 = (t39/t85)
-        t87 = (0.5)/np.sqrt(t32)
-        t88 = 2.0*t29
-        t89 = 2.0*t30
-        t90 = 2.0*t31
-        t91 = t69*t76
-        t92 = t73*t76
-        t93 = t77*t88 + t91*t89 + t92*t90
-        t94 = t93*t87
+        t82 = t81 / t33
+        t83 = np.where(t34, 0.0, ((-t78) / t35))
+        t84 = t83 / t33
+        t85 = t33 * t33
+        t86 = t39 / t85
+        t87 = (0.5) / np.sqrt(t32)
+        t88 = 2.0 * t29
+        t89 = 2.0 * t30
+        t90 = 2.0 * t31
+        t91 = t69 * t76
+        t92 = t73 * t76
+        t93 = t77 * t88 + t91 * t89 + t92 * t90
+        t94 = t93 * t87
         t95 = np.where(t34, 0.0, 1.0)
-        t96 = t94*t95
-        t97 = 1.0 + (t85/t36/t36)
-        t98 = (t33/t97/t36/t36)
+        t96 = t94 * t95
+        t97 = 1.0 + (t85 / t36 / t36)
+        t98 = t33 / t97 / t36 / t36
         t99 = np.where((~(t34 & (t2 != 0.0))), 0.0, t1)
-        t100 = t99*q_ref_0
-        t101 = (t94/t97/t36) - t100*t98
-        t102 = -t94*t86 + t96*t80 + t101*t82 + t84*q_ref_0
-        t103 = t63*t47 + t75*t53 + t77*t55 + t102*t57
-        t104 = t1*q_ref_0
-        t105 = t61*q_ref_1
-        t106 = -t105*t58 + (t104/t17)
-        t107 = (t73/t17) - t105*t67
-        t108 = t1*q_ref_2
-        t109 = (t108/t17) - t105*t71
-        t110 = t106*t64 + t107*t65 + t109*t66
-        t111 = t76*t104
-        t112 = t108*t76
-        t113 = t111*t88 + t92*t89 + t112*t90
-        t114 = t113*t87
-        t115 = t114*t95
-        t116 = t99*q_ref_1
-        t117 = (t114/t97/t36) - t116*t98
-        t118 = -t114*t86 + t115*t80 + t117*t82 + t84*q_ref_1
-        t119 = t106*t47 + t110*t53 + t111*t55 + t118*t57
-        t120 = t1*q_ref_3
-        t121 = t61*q_ref_2
-        t122 = (t120/t17) - t121*t58
-        t123 = -t121*t67 + (t104/t17)
-        t124 = (t60/t17) - t121*t71
-        t125 = t122*t64 + t123*t65 + t124*t66
-        t126 = t120*t76
-        t127 = t77*t90 + t111*t89 + t126*t88
-        t128 = t127*t87
-        t129 = t128*t95
-        t130 = t99*q_ref_2
-        t131 = (t128/t97/t36) - t130*t98
-        t132 = -t128*t86 + t129*t80 + t131*t82 + t84*q_ref_2
-        t133 = t122*t47 + t125*t53 + t126*t55 + t132*t57
-        t134 = t61*q_ref_3
-        t135 = (t69/t17) - t134*t58
-        t136 = t1*q_ref_1
-        t137 = (t136/t17) - t134*t67
-        t138 = -t134*t71 + (t104/t17)
-        t139 = t135*t64 + t137*t65 + t138*t66
-        t140 = t136*t76
-        t141 = t111*t90 + t91*t88 + t140*t89
-        t142 = t141*t87
-        t143 = t142*t95
-        t144 = t99*q_ref_3
-        t145 = (t142/t97/t36) - t144*t98
-        t146 = -t142*t86 + t143*t80 + t145*t82 + t84*q_ref_3
-        t147 = t135*t47 + t139*t53 + t91*t55 + t146*t57
-        t148 = np.where(t15, t19*t52, 0.0)
+        t100 = t99 * q_ref_0
+        t101 = (t94 / t97 / t36) - t100 * t98
+        t102 = -t94 * t86 + t96 * t80 + t101 * t82 + t84 * q_ref_0
+        t103 = t63 * t47 + t75 * t53 + t77 * t55 + t102 * t57
+        t104 = t1 * q_ref_0
+        t105 = t61 * q_ref_1
+        t106 = -t105 * t58 + (t104 / t17)
+        t107 = (t73 / t17) - t105 * t67
+        t108 = t1 * q_ref_2
+        t109 = (t108 / t17) - t105 * t71
+        t110 = t106 * t64 + t107 * t65 + t109 * t66
+        t111 = t76 * t104
+        t112 = t108 * t76
+        t113 = t111 * t88 + t92 * t89 + t112 * t90
+        t114 = t113 * t87
+        t115 = t114 * t95
+        t116 = t99 * q_ref_1
+        t117 = (t114 / t97 / t36) - t116 * t98
+        t118 = -t114 * t86 + t115 * t80 + t117 * t82 + t84 * q_ref_1
+        t119 = t106 * t47 + t110 * t53 + t111 * t55 + t118 * t57
+        t120 = t1 * q_ref_3
+        t121 = t61 * q_ref_2
+        t122 = (t120 / t17) - t121 * t58
+        t123 = -t121 * t67 + (t104 / t17)
+        t124 = (t60 / t17) - t121 * t71
+        t125 = t122 * t64 + t123 * t65 + t124 * t66
+        t126 = t120 * t76
+        t127 = t77 * t90 + t111 * t89 + t126 * t88
+        t128 = t127 * t87
+        t129 = t128 * t95
+        t130 = t99 * q_ref_2
+        t131 = (t128 / t97 / t36) - t130 * t98
+        t132 = -t128 * t86 + t129 * t80 + t131 * t82 + t84 * q_ref_2
+        t133 = t122 * t47 + t125 * t53 + t126 * t55 + t132 * t57
+        t134 = t61 * q_ref_3
+        t135 = (t69 / t17) - t134 * t58
+        t136 = t1 * q_ref_1
+        t137 = (t136 / t17) - t134 * t67
+        t138 = -t134 * t71 + (t104 / t17)
+        t139 = t135 * t64 + t137 * t65 + t138 * t66
+        t140 = t136 * t76
+        t141 = t111 * t90 + t91 * t88 + t140 * t89
+        t142 = t141 * t87
+        t143 = t142 * t95
+        t144 = t99 * q_ref_3
+        t145 = (t142 / t97 / t36) - t144 * t98
+        t146 = -t142 * t86 + t143 * t80 + t145 * t82 + t84 * q_ref_3
+        t147 = t135 * t47 + t139 * t53 + t91 * t55 + t146 * t57
+        t148 = np.where(t15, t19 * t52, 0.0)
         t149 = np.where(t27, 0.0, t30)
         t150 = np.where(t15, 0.0, t149)
-        t151 = t70*t47 + t75*t148 + t91*t55 + t102*t150
-        t152 = t107*t47 + t110*t148 + t92*t55 + t118*t150
-        t153 = t123*t47 + t125*t148 + t111*t55 + t132*t150
-        t154 = t137*t47 + t139*t148 + t140*t55 + t146*t150
-        t155 = np.where(t15, t20*t52, 0.0)
+        t151 = t70 * t47 + t75 * t148 + t91 * t55 + t102 * t150
+        t152 = t107 * t47 + t110 * t148 + t92 * t55 + t118 * t150
+        t153 = t123 * t47 + t125 * t148 + t111 * t55 + t132 * t150
+        t154 = t137 * t47 + t139 * t148 + t140 * t55 + t146 * t150
+        t155 = np.where(t15, t20 * t52, 0.0)
         t156 = np.where(t27, 0.0, t31)
         t157 = np.where(t15, 0.0, t156)
-        t158 = t74*t47 + t75*t155 + t92*t55 + t102*t157
-        t159 = t109*t47 + t110*t155 + t112*t55 + t118*t157
-        t160 = t124*t47 + t125*t155 + t77*t55 + t132*t157
-        t161 = t138*t47 + t139*t155 + t111*t55 + t146*t157
-        t162 = t1*q_1
-        t163 = t61*q_0
-        t164 = -t163*t58 + (t162/t17)
-        t165 = t1*q_2
-        t166 = -t163*t67 + (t165/t17)
-        t167 = t1*q_3
-        t168 = -t163*t71 + (t167/t17)
-        t169 = t164*t64 + t166*t65 + t168*t66
-        t170 = t76*t162
-        t171 = t76*t165
-        t172 = t76*t167
-        t173 = t170*t88 + t171*t89 + t172*t90
-        t174 = t173*t87
-        t175 = t174*t95
-        t176 = t99*q_0
-        t177 = (t174/t97/t36) - t176*t98
-        t178 = -t174*t86 + t175*t80 + t177*t82 + t84*q_0
-        t179 = t164*t47 + t169*t53 + t170*t55 + t178*t57
+        t158 = t74 * t47 + t75 * t155 + t92 * t55 + t102 * t157
+        t159 = t109 * t47 + t110 * t155 + t112 * t55 + t118 * t157
+        t160 = t124 * t47 + t125 * t155 + t77 * t55 + t132 * t157
+        t161 = t138 * t47 + t139 * t155 + t111 * t55 + t146 * t157
+        t162 = t1 * q_1
+        t163 = t61 * q_0
+        t164 = -t163 * t58 + (t162 / t17)
+        t165 = t1 * q_2
+        t166 = -t163 * t67 + (t165 / t17)
+        t167 = t1 * q_3
+        t168 = -t163 * t71 + (t167 / t17)
+        t169 = t164 * t64 + t166 * t65 + t168 * t66
+        t170 = t76 * t162
+        t171 = t76 * t165
+        t172 = t76 * t167
+        t173 = t170 * t88 + t171 * t89 + t172 * t90
+        t174 = t173 * t87
+        t175 = t174 * t95
+        t176 = t99 * q_0
+        t177 = (t174 / t97 / t36) - t176 * t98
+        t178 = -t174 * t86 + t175 * t80 + t177 * t82 + t84 * q_0
+        t179 = t164 * t47 + t169 * t53 + t170 * t55 + t178 * t57
         t180 = -q_0
-        t181 = t1*t180
-        t182 = t61*q_1
-        t183 = (t181/t17) - t182*t58
-        t184 = -t182*t67 + (t167/t17)
+        t181 = t1 * t180
+        t182 = t61 * q_1
+        t183 = (t181 / t17) - t182 * t58
+        t184 = -t182 * t67 + (t167 / t17)
         t185 = -q_2
-        t186 = t1*t185
-        t187 = (t186/t17) - t182*t71
-        t188 = t183*t64 + t184*t65 + t187*t66
-        t189 = t181*t76
-        t190 = t186*t76
-        t191 = t189*t88 + t172*t89 + t190*t90
-        t192 = t191*t87
-        t193 = t192*t95
-        t194 = t99*q_1
-        t195 = (t192/t97/t36) - t194*t98
-        t196 = -t192*t86 + t193*t80 + t195*t82 + t84*q_1
-        t197 = t183*t47 + t188*t53 + t189*t55 + t196*t57
+        t186 = t1 * t185
+        t187 = (t186 / t17) - t182 * t71
+        t188 = t183 * t64 + t184 * t65 + t187 * t66
+        t189 = t181 * t76
+        t190 = t186 * t76
+        t191 = t189 * t88 + t172 * t89 + t190 * t90
+        t192 = t191 * t87
+        t193 = t192 * t95
+        t194 = t99 * q_1
+        t195 = (t192 / t97 / t36) - t194 * t98
+        t196 = -t192 * t86 + t193 * t80 + t195 * t82 + t84 * q_1
+        t197 = t183 * t47 + t188 * t53 + t189 * t55 + t196 * t57
         t198 = -q_3
-        t199 = t1*t198
-        t200 = t61*q_2
-        t201 = (t199/t17) - t200*t58
-        t202 = (t181/t17) - t200*t67
-        t203 = -t200*t71 + (t162/t17)
-        t204 = t201*t64 + t202*t65 + t203*t66
-        t205 = t199*t76
-        t206 = t170*t90 + t189*t89 + t205*t88
-        t207 = t206*t87
-        t208 = t207*t95
-        t209 = t99*q_2
-        t210 = (t207/t97/t36) - t209*t98
-        t211 = -t207*t86 + t208*t80 + t210*t82 + t84*q_2
-        t212 = t201*t47 + t204*t53 + t205*t55 + t211*t57
-        t213 = t61*q_3
-        t214 = -t213*t58 + (t165/t17)
+        t199 = t1 * t198
+        t200 = t61 * q_2
+        t201 = (t199 / t17) - t200 * t58
+        t202 = (t181 / t17) - t200 * t67
+        t203 = -t200 * t71 + (t162 / t17)
+        t204 = t201 * t64 + t202 * t65 + t203 * t66
+        t205 = t199 * t76
+        t206 = t170 * t90 + t189 * t89 + t205 * t88
+        t207 = t206 * t87
+        t208 = t207 * t95
+        t209 = t99 * q_2
+        t210 = (t207 / t97 / t36) - t209 * t98
+        t211 = -t207 * t86 + t208 * t80 + t210 * t82 + t84 * q_2
+        t212 = t201 * t47 + t204 * t53 + t205 * t55 + t211 * t57
+        t213 = t61 * q_3
+        t214 = -t213 * t58 + (t165 / t17)
         t215 = -q_1
-        t216 = t1*t215
-        t217 = (t216/t17) - t213*t67
-        t218 = (t181/t17) - t213*t71
-        t219 = t214*t64 + t217*t65 + t218*t66
-        t220 = t216*t76
-        t221 = t189*t90 + t171*t88 + t220*t89
-        t222 = t221*t87
-        t223 = t222*t95
-        t224 = t99*q_3
-        t225 = (t222/t97/t36) - t224*t98
-        t226 = -t222*t86 + t223*t80 + t225*t82 + t84*q_3
-        t227 = t214*t47 + t219*t53 + t171*t55 + t226*t57
-        t228 = t166*t47 + t169*t148 + t171*t55 + t178*t150
-        t229 = t184*t47 + t188*t148 + t172*t55 + t196*t150
-        t230 = t202*t47 + t204*t148 + t189*t55 + t211*t150
-        t231 = t217*t47 + t219*t148 + t220*t55 + t226*t150
-        t232 = t168*t47 + t169*t155 + t172*t55 + t178*t157
-        t233 = t187*t47 + t188*t155 + t190*t55 + t196*t157
-        t234 = t203*t47 + t204*t155 + t170*t55 + t211*t157
-        t235 = t218*t47 + t219*t155 + t189*t55 + t226*t157
-        ok = ((t32 >= 8.636168555094445e-78) & (t32 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 1.157920892373162e+77))
+        t216 = t1 * t215
+        t217 = (t216 / t17) - t213 * t67
+        t218 = (t181 / t17) - t213 * t71
+        t219 = t214 * t64 + t217 * t65 + t218 * t66
+        t220 = t216 * t76
+        t221 = t189 * t90 + t171 * t88 + t220 * t89
+        t222 = t221 * t87
+        t223 = t222 * t95
+        t224 = t99 * q_3
+        t225 = (t222 / t97 / t36) - t224 * t98
+        t226 = -t222 * t86 + t223 * t80 + t225 * t82 + t84 * q_3
+        t227 = t214 * t47 + t219 * t53 + t171 * t55 + t226 * t57
+        t228 = t166 * t47 + t169 * t148 + t171 * t55 + t178 * t150
+        t229 = t184 * t47 + t188 * t148 + t172 * t55 + t196 * t150
+        t230 = t202 * t47 + t204 * t148 + t189 * t55 + t211 * t150
+        t231 = t217 * t47 + t219 * t148 + t220 * t55 + t226 * t150
+        t232 = t168 * t47 + t169 * t155 + t172 * t55 + t178 * t157
+        t233 = t187 * t47 + t188 * t155 + t190 * t55 + t196 * t157
+        t234 = t203 * t47 + t204 * t155 + t170 * t55 + t211 * t157
+        t235 = t218 * t47 + t219 * t155 + t189 * t55 + t226 * t157
+        ok = (
+            (t32 >= 8.636168555094445e-78)
+            & (t32 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
+                <= 1.157920892373162e77
+            )
+        )
         return (
-            pack(shape, (3,), [2.0*t42, 2.0*t44, 2.0*t46]),
-            pack(shape, (3, 4), [2.0*t103, 2.0*t119, 2.0*t133, 2.0*t147, 2.0*t151, 2.0*t152, 2.0*t153, 2.0*t154, 2.0*t158, 2.0*t159, 2.0*t160, 2.0*t161]),
-            pack(shape, (3, 4), [2.0*t179, 2.0*t197, 2.0*t212, 2.0*t227, 2.0*t228, 2.0*t229, 2.0*t230, 2.0*t231, 2.0*t232, 2.0*t233, 2.0*t234, 2.0*t235]),
+            pack(shape, (3,), [2.0 * t42, 2.0 * t44, 2.0 * t46]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t103,
+                    2.0 * t119,
+                    2.0 * t133,
+                    2.0 * t147,
+                    2.0 * t151,
+                    2.0 * t152,
+                    2.0 * t153,
+                    2.0 * t154,
+                    2.0 * t158,
+                    2.0 * t159,
+                    2.0 * t160,
+                    2.0 * t161,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t179,
+                    2.0 * t197,
+                    2.0 * t212,
+                    2.0 * t227,
+                    2.0 * t228,
+                    2.0 * t229,
+                    2.0 * t230,
+                    2.0 * t231,
+                    2.0 * t232,
+                    2.0 * t233,
+                    2.0 * t234,
+                    2.0 * t235,
+                ],
+            ),
         ), ok
 
 
@@ -622,242 +792,327 @@ def _attitude_error_rotvec__full(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
+        t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t23 & t24 & t25 & (t2 >= 0.0))
-        t27 = (~(t16 & (~(t23 & t24 & t25))))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21
+                        * (
+                            -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t23 & t24 & t25 & (t2 >= 0.0)
+        t27 = ~(t16 & (~(t23 & t24 & t25)))
         t28 = np.where(t27, 1.0, t6)
         t29 = np.abs(t28)
         t30 = np.where(t27, 0.0, t10)
         t31 = np.abs(t30)
         t32 = np.where(t27, 0.0, t14)
         t33 = np.abs(t32)
-        t34 = np.where(((t33 > 3.273390607896142e+150) | (t29 > 3.273390607896142e+150) | (t31 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t35 = np.where(((t33 < 3.054936363499605e-151) & (t29 < 3.054936363499605e-151) & (t31 < 3.054936363499605e-151) & (~((t28 == 0.0) & (t30 == 0.0) & (t32 == 0.0)))), 8.139666055761541e+236, t34)
-        t36 = t28*t35
-        t37 = t30*t35
-        t38 = t32*t35
+        t34 = np.where(
+            ((t33 > 3.273390607896142e150) | (t29 > 3.273390607896142e150) | (t31 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t35 = np.where(
+            (
+                (t33 < 3.054936363499605e-151)
+                & (t29 < 3.054936363499605e-151)
+                & (t31 < 3.054936363499605e-151)
+                & (~((t28 == 0.0) & (t30 == 0.0) & (t32 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t34,
+        )
+        t36 = t28 * t35
+        t37 = t30 * t35
+        t38 = t32 * t35
         t39 = np.hypot(np.hypot(t36, t37), t38)
-        t40 = np.arctan2((t39/t35), t2)
-        t41 = (t36/t39)
-        t42 = np.where(t26, 0.0, t41*t40)
-        t43 = np.where(t15, t18*t22, t42)
-        t44 = (t37/t39)
-        t45 = np.where(t26, 0.0, t44*t40)
-        t46 = np.where(t15, t19*t22, t45)
-        t47 = (t38/t39)
-        t48 = np.where(t26, 0.0, t47*t40)
-        t49 = np.where(t15, t20*t22, t48)
+        t40 = np.arctan2((t39 / t35), t2)
+        t41 = t36 / t39
+        t42 = np.where(t26, 0.0, t41 * t40)
+        t43 = np.where(t15, t18 * t22, t42)
+        t44 = t37 / t39
+        t45 = np.where(t26, 0.0, t44 * t40)
+        t46 = np.where(t15, t19 * t22, t45)
+        t47 = t38 / t39
+        t48 = np.where(t26, 0.0, t47 * t40)
+        t49 = np.where(t15, t20 * t22, t48)
         t50 = np.where(t15, t22, 0.0)
-        t51 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-        t52 = t21*(0.09090909090909091 - t51)
-        t53 = t21*(0.1111111111111111 - t52)
-        t54 = t21*(0.14285714285714285 - t53)
-        t55 = t21*(0.2 - t54) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t51 - 0.09090909090909091) + t52 - 0.1111111111111111) + t53 - 0.14285714285714285) + t54 - 0.2) - 0.3333333333333333
-        t56 = np.where(t15, t18*t55, 0.0)
-        t57 = (t39*t39)
-        t58 = (t1/t35/((t1*t1)*(t0*t0) + (t57/t35/t35)))
-        t59 = t41*t58
-        t60 = np.where(t26, 0.0, t0*t59)
+        t51 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+        t52 = t21 * (0.09090909090909091 - t51)
+        t53 = t21 * (0.1111111111111111 - t52)
+        t54 = t21 * (0.14285714285714285 - t53)
+        t55 = (
+            t21 * (0.2 - t54)
+            - t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21 * (-t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) + t51 - 0.09090909090909091)
+                        + t52
+                        - 0.1111111111111111
+                    )
+                    + t53
+                    - 0.14285714285714285
+                )
+                + t54
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t56 = np.where(t15, t18 * t55, 0.0)
+        t57 = t39 * t39
+        t58 = t1 / t35 / ((t1 * t1) * (t0 * t0) + (t57 / t35 / t35))
+        t59 = t41 * t58
+        t60 = np.where(t26, 0.0, t0 * t59)
         t61 = np.where(t15, 0.0, t60)
         t62 = np.where(t26, 0.0, t40)
         t63 = np.where(t15, 0.0, t62)
-        t64 = np.where(t26, 0.0, -t39*t59)
+        t64 = np.where(t26, 0.0, -t39 * t59)
         t65 = np.where(t15, 0.0, t64)
-        t66 = (t6/t17/t17)
+        t66 = t6 / t17 / t17
         t67 = -q_ref_1
-        t68 = t1*t67
+        t68 = t1 * t67
         t69 = np.where(t16, 0.0, t1)
-        t70 = t69*q_ref_0
-        t71 = (t68/t17) - t70*t66
-        t72 = 2.0*t18
-        t73 = 2.0*t19
-        t74 = 2.0*t20
-        t75 = (t10/t17/t17)
+        t70 = t69 * q_ref_0
+        t71 = (t68 / t17) - t70 * t66
+        t72 = 2.0 * t18
+        t73 = 2.0 * t19
+        t74 = 2.0 * t20
+        t75 = t10 / t17 / t17
         t76 = -q_ref_2
-        t77 = t1*t76
-        t78 = (t77/t17) - t70*t75
-        t79 = (t14/t17/t17)
+        t77 = t1 * t76
+        t78 = (t77 / t17) - t70 * t75
+        t79 = t14 / t17 / t17
         t80 = -q_ref_3
-        t81 = t1*t80
-        t82 = (t81/t17) - t70*t79
-        t83 = t71*t72 + t78*t73 + t82*t74
+        t81 = t1 * t80
+        t82 = (t81 / t17) - t70 * t79
+        t83 = t71 * t72 + t78 * t73 + t82 * t74
         t84 = np.where(t27, 0.0, 1.0)
-        t85 = t68*t84
-        t86 = t85*t35
-        t87 = t77*t84
-        t88 = t87*t35
-        t89 = t81*t84
-        t90 = t89*t35
-        t91 = ((t36*t86)/t39) + ((t37*t88)/t39) + ((t38*t90)/t39)
-        t92 = (t36/t57)
-        t93 = (t86/t39) - t91*t92
-        t94 = t71*t50 + t83*t56 + t91*t61 + t93*t63 + t65*q_ref_0
-        t95 = t1*q_ref_0
-        t96 = t69*q_ref_1
-        t97 = -t96*t66 + (t95/t17)
-        t98 = (t81/t17) - t96*t75
-        t99 = t1*q_ref_2
-        t100 = (t99/t17) - t96*t79
-        t101 = t97*t72 + t98*t73 + t100*t74
-        t102 = t84*t95
-        t103 = t102*t35
-        t104 = t99*t84
-        t105 = t104*t35
-        t106 = ((t36*t103)/t39) + ((t37*t90)/t39) + ((t38*t105)/t39)
-        t107 = (t103/t39) - t106*t92
-        t108 = t97*t50 + t101*t56 + t106*t61 + t107*t63 + t65*q_ref_1
-        t109 = t1*q_ref_3
-        t110 = t69*q_ref_2
-        t111 = (t109/t17) - t110*t66
-        t112 = -t110*t75 + (t95/t17)
-        t113 = (t68/t17) - t110*t79
-        t114 = t111*t72 + t112*t73 + t113*t74
-        t115 = t109*t84
-        t116 = t115*t35
-        t117 = ((t36*t116)/t39) + ((t86*t38)/t39) + ((t103*t37)/t39)
-        t118 = (t116/t39) - t117*t92
-        t119 = t111*t50 + t114*t56 + t117*t61 + t118*t63 + t65*q_ref_2
-        t120 = t69*q_ref_3
-        t121 = (t77/t17) - t120*t66
-        t122 = t1*q_ref_1
-        t123 = (t122/t17) - t120*t75
-        t124 = -t120*t79 + (t95/t17)
-        t125 = t121*t72 + t123*t73 + t124*t74
-        t126 = t122*t84
-        t127 = t126*t35
-        t128 = ((t36*t88)/t39) + ((t103*t38)/t39) + ((t37*t127)/t39)
-        t129 = (t88/t39) - t128*t92
-        t130 = t121*t50 + t125*t56 + t128*t61 + t129*t63 + t65*q_ref_3
-        t131 = np.where(t15, t19*t55, 0.0)
-        t132 = t44*t58
-        t133 = np.where(t26, 0.0, t0*t132)
+        t85 = t68 * t84
+        t86 = t85 * t35
+        t87 = t77 * t84
+        t88 = t87 * t35
+        t89 = t81 * t84
+        t90 = t89 * t35
+        t91 = ((t36 * t86) / t39) + ((t37 * t88) / t39) + ((t38 * t90) / t39)
+        t92 = t36 / t57
+        t93 = (t86 / t39) - t91 * t92
+        t94 = t71 * t50 + t83 * t56 + t91 * t61 + t93 * t63 + t65 * q_ref_0
+        t95 = t1 * q_ref_0
+        t96 = t69 * q_ref_1
+        t97 = -t96 * t66 + (t95 / t17)
+        t98 = (t81 / t17) - t96 * t75
+        t99 = t1 * q_ref_2
+        t100 = (t99 / t17) - t96 * t79
+        t101 = t97 * t72 + t98 * t73 + t100 * t74
+        t102 = t84 * t95
+        t103 = t102 * t35
+        t104 = t99 * t84
+        t105 = t104 * t35
+        t106 = ((t36 * t103) / t39) + ((t37 * t90) / t39) + ((t38 * t105) / t39)
+        t107 = (t103 / t39) - t106 * t92
+        t108 = t97 * t50 + t101 * t56 + t106 * t61 + t107 * t63 + t65 * q_ref_1
+        t109 = t1 * q_ref_3
+        t110 = t69 * q_ref_2
+        t111 = (t109 / t17) - t110 * t66
+        t112 = -t110 * t75 + (t95 / t17)
+        t113 = (t68 / t17) - t110 * t79
+        t114 = t111 * t72 + t112 * t73 + t113 * t74
+        t115 = t109 * t84
+        t116 = t115 * t35
+        t117 = ((t36 * t116) / t39) + ((t86 * t38) / t39) + ((t103 * t37) / t39)
+        t118 = (t116 / t39) - t117 * t92
+        t119 = t111 * t50 + t114 * t56 + t117 * t61 + t118 * t63 + t65 * q_ref_2
+        t120 = t69 * q_ref_3
+        t121 = (t77 / t17) - t120 * t66
+        t122 = t1 * q_ref_1
+        t123 = (t122 / t17) - t120 * t75
+        t124 = -t120 * t79 + (t95 / t17)
+        t125 = t121 * t72 + t123 * t73 + t124 * t74
+        t126 = t122 * t84
+        t127 = t126 * t35
+        t128 = ((t36 * t88) / t39) + ((t103 * t38) / t39) + ((t37 * t127) / t39)
+        t129 = (t88 / t39) - t128 * t92
+        t130 = t121 * t50 + t125 * t56 + t128 * t61 + t129 * t63 + t65 * q_ref_3
+        t131 = np.where(t15, t19 * t55, 0.0)
+        t132 = t44 * t58
+        t133 = np.where(t26, 0.0, t0 * t132)
         t134 = np.where(t15, 0.0, t133)
-        t135 = np.where(t26, 0.0, -t39*t132)
+        t135 = np.where(t26, 0.0, -t39 * t132)
         t136 = np.where(t15, 0.0, t135)
-        t137 = (t37/t57)
-        t138 = (t88/t39) - t91*t137
-        t139 = t78*t50 + t83*t131 + t91*t134 + t138*t63 + t136*q_ref_0
-        t140 = (t90/t39) - t106*t137
-        t141 = t98*t50 + t101*t131 + t106*t134 + t140*t63 + t136*q_ref_1
-        t142 = (t103/t39) - t117*t137
-        t143 = t112*t50 + t114*t131 + t117*t134 + t142*t63 + t136*q_ref_2
-        t144 = (t127/t39) - t128*t137
-        t145 = t123*t50 + t125*t131 + t128*t134 + t144*t63 + t136*q_ref_3
-        t146 = np.where(t15, t20*t55, 0.0)
-        t147 = t47*t58
-        t148 = np.where(t26, 0.0, t0*t147)
+        t137 = t37 / t57
+        t138 = (t88 / t39) - t91 * t137
+        t139 = t78 * t50 + t83 * t131 + t91 * t134 + t138 * t63 + t136 * q_ref_0
+        t140 = (t90 / t39) - t106 * t137
+        t141 = t98 * t50 + t101 * t131 + t106 * t134 + t140 * t63 + t136 * q_ref_1
+        t142 = (t103 / t39) - t117 * t137
+        t143 = t112 * t50 + t114 * t131 + t117 * t134 + t142 * t63 + t136 * q_ref_2
+        t144 = (t127 / t39) - t128 * t137
+        t145 = t123 * t50 + t125 * t131 + t128 * t134 + t144 * t63 + t136 * q_ref_3
+        t146 = np.where(t15, t20 * t55, 0.0)
+        t147 = t47 * t58
+        t148 = np.where(t26, 0.0, t0 * t147)
         t149 = np.where(t15, 0.0, t148)
-        t150 = np.where(t26, 0.0, -t39*t147)
+        t150 = np.where(t26, 0.0, -t39 * t147)
         t151 = np.where(t15, 0.0, t150)
-        t152 = (t38/t57)
-        t153 = (t90/t39) - t91*t152
-        t154 = t82*t50 + t83*t146 + t91*t149 + t153*t63 + t151*q_ref_0
-        t155 = (t105/t39) - t106*t152
-        t156 = t100*t50 + t101*t146 + t106*t149 + t155*t63 + t151*q_ref_1
-        t157 = (t86/t39) - t117*t152
-        t158 = t113*t50 + t114*t146 + t117*t149 + t157*t63 + t151*q_ref_2
-        t159 = (t103/t39) - t128*t152
-        t160 = t124*t50 + t125*t146 + t128*t149 + t159*t63 + t151*q_ref_3
-        t161 = t1*q_1
-        t162 = t69*q_0
-        t163 = -t162*t66 + (t161/t17)
-        t164 = t1*q_2
-        t165 = -t162*t75 + (t164/t17)
-        t166 = t1*q_3
-        t167 = -t162*t79 + (t166/t17)
-        t168 = t163*t72 + t165*t73 + t167*t74
-        t169 = t84*t161
-        t170 = t169*t35
-        t171 = t84*t164
-        t172 = t171*t35
-        t173 = t84*t166
-        t174 = t173*t35
-        t175 = ((t36*t170)/t39) + ((t37*t172)/t39) + ((t38*t174)/t39)
-        t176 = (t170/t39) - t175*t92
-        t177 = t163*t50 + t168*t56 + t175*t61 + t176*t63 + t65*q_0
+        t152 = t38 / t57
+        t153 = (t90 / t39) - t91 * t152
+        t154 = t82 * t50 + t83 * t146 + t91 * t149 + t153 * t63 + t151 * q_ref_0
+        t155 = (t105 / t39) - t106 * t152
+        t156 = t100 * t50 + t101 * t146 + t106 * t149 + t155 * t63 + t151 * q_ref_1
+        t157 = (t86 / t39) - t117 * t152
+        t158 = t113 * t50 + t114 * t146 + t117 * t149 + t157 * t63 + t151 * q_ref_2
+        t159 = (t103 / t39) - t128 * t152
+        t160 = t124 * t50 + t125 * t146 + t128 * t149 + t159 * t63 + t151 * q_ref_3
+        t161 = t1 * q_1
+        t162 = t69 * q_0
+        t163 = -t162 * t66 + (t161 / t17)
+        t164 = t1 * q_2
+        t165 = -t162 * t75 + (t164 / t17)
+        t166 = t1 * q_3
+        t167 = -t162 * t79 + (t166 / t17)
+        t168 = t163 * t72 + t165 * t73 + t167 * t74
+        t169 = t84 * t161
+        t170 = t169 * t35
+        t171 = t84 * t164
+        t172 = t171 * t35
+        t173 = t84 * t166
+        t174 = t173 * t35
+        t175 = ((t36 * t170) / t39) + ((t37 * t172) / t39) + ((t38 * t174) / t39)
+        t176 = (t170 / t39) - t175 * t92
+        t177 = t163 * t50 + t168 * t56 + t175 * t61 + t176 * t63 + t65 * q_0
         t178 = -q_0
-        t179 = t1*t178
-        t180 = t69*q_1
-        t181 = (t179/t17) - t180*t66
-        t182 = -t180*t75 + (t166/t17)
+        t179 = t1 * t178
+        t180 = t69 * q_1
+        t181 = (t179 / t17) - t180 * t66
+        t182 = -t180 * t75 + (t166 / t17)
         t183 = -q_2
-        t184 = t1*t183
-        t185 = (t184/t17) - t180*t79
-        t186 = t181*t72 + t182*t73 + t185*t74
-        t187 = t179*t84
-        t188 = t187*t35
-        t189 = t184*t84
-        t190 = t189*t35
-        t191 = ((t36*t188)/t39) + ((t37*t174)/t39) + ((t38*t190)/t39)
-        t192 = (t188/t39) - t191*t92
-        t193 = t181*t50 + t186*t56 + t191*t61 + t192*t63 + t65*q_1
+        t184 = t1 * t183
+        t185 = (t184 / t17) - t180 * t79
+        t186 = t181 * t72 + t182 * t73 + t185 * t74
+        t187 = t179 * t84
+        t188 = t187 * t35
+        t189 = t184 * t84
+        t190 = t189 * t35
+        t191 = ((t36 * t188) / t39) + ((t37 * t174) / t39) + ((t38 * t190) / t39)
+        t192 = (t188 / t39) - t191 * t92
+        t193 = t181 * t50 + t186 * t56 + t191 * t61 + t192 * t63 + t65 * q_1
         t194 = -q_3
-        t195 = t1*t194
-        t196 = t69*q_2
-        t197 = (t195/t17) - t196*t66
-        t198 = (t179/t17) - t196*t75
-        t199 = -t196*t79 + (t161/t17)
-        t200 = t197*t72 + t198*t73 + t199*t74
-        t201 = t195*t84
-        t202 = t201*t35
-        t203 = ((t36*t202)/t39) + ((t170*t38)/t39) + ((t188*t37)/t39)
-        t204 = (t202/t39) - t203*t92
-        t205 = t197*t50 + t200*t56 + t203*t61 + t204*t63 + t65*q_2
-        t206 = t69*q_3
-        t207 = -t206*t66 + (t164/t17)
+        t195 = t1 * t194
+        t196 = t69 * q_2
+        t197 = (t195 / t17) - t196 * t66
+        t198 = (t179 / t17) - t196 * t75
+        t199 = -t196 * t79 + (t161 / t17)
+        t200 = t197 * t72 + t198 * t73 + t199 * t74
+        t201 = t195 * t84
+        t202 = t201 * t35
+        t203 = ((t36 * t202) / t39) + ((t170 * t38) / t39) + ((t188 * t37) / t39)
+        t204 = (t202 / t39) - t203 * t92
+        t205 = t197 * t50 + t200 * t56 + t203 * t61 + t204 * t63 + t65 * q_2
+        t206 = t69 * q_3
+        t207 = -t206 * t66 + (t164 / t17)
         t208 = -q_1
-        t209 = t1*t208
-        t210 = (t209/t17) - t206*t75
-        t211 = (t179/t17) - t206*t79
-        t212 = t207*t72 + t210*t73 + t211*t74
-        t213 = t209*t84
-        t214 = t213*t35
-        t215 = ((t36*t172)/t39) + ((t188*t38)/t39) + ((t37*t214)/t39)
-        t216 = (t172/t39) - t215*t92
-        t217 = t207*t50 + t212*t56 + t215*t61 + t216*t63 + t65*q_3
-        t218 = (t172/t39) - t175*t137
-        t219 = t165*t50 + t168*t131 + t175*t134 + t218*t63 + t136*q_0
-        t220 = (t174/t39) - t191*t137
-        t221 = t182*t50 + t186*t131 + t191*t134 + t220*t63 + t136*q_1
-        t222 = (t188/t39) - t203*t137
-        t223 = t198*t50 + t200*t131 + t203*t134 + t222*t63 + t136*q_2
-        t224 = (t214/t39) - t215*t137
-        t225 = t210*t50 + t212*t131 + t215*t134 + t224*t63 + t136*q_3
-        t226 = (t174/t39) - t175*t152
-        t227 = t167*t50 + t168*t146 + t175*t149 + t226*t63 + t151*q_0
-        t228 = (t190/t39) - t191*t152
-        t229 = t185*t50 + t186*t146 + t191*t149 + t228*t63 + t151*q_1
-        t230 = (t170/t39) - t203*t152
-        t231 = t199*t50 + t200*t146 + t203*t149 + t230*t63 + t151*q_2
-        t232 = (t188/t39) - t215*t152
-        t233 = t211*t50 + t212*t146 + t215*t149 + t232*t63 + t151*q_3
+        t209 = t1 * t208
+        t210 = (t209 / t17) - t206 * t75
+        t211 = (t179 / t17) - t206 * t79
+        t212 = t207 * t72 + t210 * t73 + t211 * t74
+        t213 = t209 * t84
+        t214 = t213 * t35
+        t215 = ((t36 * t172) / t39) + ((t188 * t38) / t39) + ((t37 * t214) / t39)
+        t216 = (t172 / t39) - t215 * t92
+        t217 = t207 * t50 + t212 * t56 + t215 * t61 + t216 * t63 + t65 * q_3
+        t218 = (t172 / t39) - t175 * t137
+        t219 = t165 * t50 + t168 * t131 + t175 * t134 + t218 * t63 + t136 * q_0
+        t220 = (t174 / t39) - t191 * t137
+        t221 = t182 * t50 + t186 * t131 + t191 * t134 + t220 * t63 + t136 * q_1
+        t222 = (t188 / t39) - t203 * t137
+        t223 = t198 * t50 + t200 * t131 + t203 * t134 + t222 * t63 + t136 * q_2
+        t224 = (t214 / t39) - t215 * t137
+        t225 = t210 * t50 + t212 * t131 + t215 * t134 + t224 * t63 + t136 * q_3
+        t226 = (t174 / t39) - t175 * t152
+        t227 = t167 * t50 + t168 * t146 + t175 * t149 + t226 * t63 + t151 * q_0
+        t228 = (t190 / t39) - t191 * t152
+        t229 = t185 * t50 + t186 * t146 + t191 * t149 + t228 * t63 + t151 * q_1
+        t230 = (t170 / t39) - t203 * t152
+        t231 = t199 * t50 + t200 * t146 + t203 * t149 + t230 * t63 + t151 * q_2
+        t232 = (t188 / t39) - t215 * t152
+        t233 = t211 * t50 + t212 * t146 + t215 * t149 + t232 * t63 + t151 * q_3
         return (
-            pack(shape, (3,), [2.0*t43, 2.0*t46, 2.0*t49]),
-            pack(shape, (3, 4), [2.0*t94, 2.0*t108, 2.0*t119, 2.0*t130, 2.0*t139, 2.0*t141, 2.0*t143, 2.0*t145, 2.0*t154, 2.0*t156, 2.0*t158, 2.0*t160]),
-            pack(shape, (3, 4), [2.0*t177, 2.0*t193, 2.0*t205, 2.0*t217, 2.0*t219, 2.0*t221, 2.0*t223, 2.0*t225, 2.0*t227, 2.0*t229, 2.0*t231, 2.0*t233]),
+            pack(shape, (3,), [2.0 * t43, 2.0 * t46, 2.0 * t49]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t94,
+                    2.0 * t108,
+                    2.0 * t119,
+                    2.0 * t130,
+                    2.0 * t139,
+                    2.0 * t141,
+                    2.0 * t143,
+                    2.0 * t145,
+                    2.0 * t154,
+                    2.0 * t156,
+                    2.0 * t158,
+                    2.0 * t160,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t177,
+                    2.0 * t193,
+                    2.0 * t205,
+                    2.0 * t217,
+                    2.0 * t219,
+                    2.0 * t221,
+                    2.0 * t223,
+                    2.0 * t225,
+                    2.0 * t227,
+                    2.0 * t229,
+                    2.0 * t231,
+                    2.0 * t233,
+                ],
+            ),
         ), True

@@ -4,10 +4,20 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
+__all__ = [
+    "exp",
+    "exp_with_jacobians",
+    "log",
+    "log_with_jacobians",
+    "power",
+    "power_with_jacobians",
+    "power_quat",
+    "power_quat_with_jacobians",
+]
 
 def exp(q: ArrayLike) -> NDArray[np.float64]:
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
@@ -39,7 +49,9 @@ def power(q: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), t (...) -> out (..., 4).
     """
 
-def power_with_jacobians(q: ArrayLike, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def power_with_jacobians(
+    q: ArrayLike, t: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Shapes: q (..., 4), t (...) -> out (..., 4), d_q (..., 4, 4), d_t (..., 4, 1).
@@ -51,7 +63,9 @@ def power_quat(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
-def power_quat_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def power_quat_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).

@@ -4,10 +4,16 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["slerp", "slerp_with_jacobians", "slerp_shortest", "slerp_shortest_with_jacobians", ]
+__all__ = [
+    "slerp",
+    "slerp_with_jacobians",
+    "slerp_shortest",
+    "slerp_shortest_with_jacobians",
+]
 
 def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
@@ -15,7 +21,9 @@ def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4).
     """
 
-def slerp_with_jacobians(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def slerp_with_jacobians(
+    q0: ArrayLike, q1: ArrayLike, t: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4), d_q0 (..., 4, 4), d_q1 (..., 4, 4), d_t (..., 4, 1).
@@ -27,7 +35,9 @@ def slerp_shortest(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> NDArray[np.flo
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4).
     """
 
-def slerp_shortest_with_jacobians(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def slerp_shortest_with_jacobians(
+    q0: ArrayLike, q1: ArrayLike, t: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Shapes: q0 (..., 4), q1 (..., 4), t (...) -> out (..., 4), d_q0 (..., 4, 4), d_q1 (..., 4, 4), d_t (..., 4, 1).

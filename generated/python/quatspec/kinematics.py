@@ -42,7 +42,13 @@ def qdot_body(q, omega):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, omega,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+        ),
+        shape,
+    ) = prepare(
         "qdot_body",
         (
             ("q", q, (4,)),
@@ -57,7 +63,7 @@ def qdot_body(q, omega):
             (omega, (3,)),
         ),
         "qs_qdot_body_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -71,14 +77,23 @@ def _qdot_body(shape, q, omega):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = omega_0*q_0
-        t1 = -omega_1*q_3 + omega_2*q_2
-        t2 = omega_1*q_0
-        t3 = omega_0*q_3 - omega_2*q_1
-        t4 = omega_2*q_0
-        t5 = -omega_0*q_2 + omega_1*q_1
+        t0 = omega_0 * q_0
+        t1 = -omega_1 * q_3 + omega_2 * q_2
+        t2 = omega_1 * q_0
+        t3 = omega_0 * q_3 - omega_2 * q_1
+        t4 = omega_2 * q_0
+        t5 = -omega_0 * q_2 + omega_1 * q_1
         return (
-            pack(shape, (4,), [-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3, (0.5)*t0 + (0.5)*t1, (0.5)*t2 + (0.5)*t3, (0.5)*t4 + (0.5)*t5]),
+            pack(
+                shape,
+                (4,),
+                [
+                    -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3,
+                    (0.5) * t0 + (0.5) * t1,
+                    (0.5) * t2 + (0.5) * t3,
+                    (0.5) * t4 + (0.5) * t5,
+                ],
+            ),
         ), True
 
 
@@ -90,7 +105,13 @@ def qdot_body_with_jacobians(q, omega):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+        ),
+        shape,
+    ) = prepare(
         "qdot_body",
         (
             ("q", q, (4,)),
@@ -105,7 +126,11 @@ def qdot_body_with_jacobians(q, omega):
             (omega, (3,)),
         ),
         "qs_qdot_body_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+        ),
         None,
     )
 
@@ -119,29 +144,44 @@ def _qdot_body_with_jacobians(shape, q, omega):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = omega_0*q_0
-        t1 = -omega_1*q_3 + omega_2*q_2
-        t2 = omega_1*q_0
-        t3 = omega_0*q_3 - omega_2*q_1
-        t4 = omega_2*q_0
-        t5 = -omega_0*q_2 + omega_1*q_1
-        t6 = (0.5)*omega_0
-        t7 = (0.5)*omega_1
-        t8 = (0.5)*omega_2
+        t0 = omega_0 * q_0
+        t1 = -omega_1 * q_3 + omega_2 * q_2
+        t2 = omega_1 * q_0
+        t3 = omega_0 * q_3 - omega_2 * q_1
+        t4 = omega_2 * q_0
+        t5 = -omega_0 * q_2 + omega_1 * q_1
+        t6 = (0.5) * omega_0
+        t7 = (0.5) * omega_1
+        t8 = (0.5) * omega_2
         t9 = -omega_1
         t10 = -omega_2
         t11 = -omega_0
-        t12 = (0.5)*q_1
-        t13 = (0.5)*q_2
-        t14 = (0.5)*q_3
-        t15 = (0.5)*q_0
+        t12 = (0.5) * q_1
+        t13 = (0.5) * q_2
+        t14 = (0.5) * q_3
+        t15 = (0.5) * q_0
         t16 = -q_3
         t17 = -q_1
         t18 = -q_2
         return (
-            pack(shape, (4,), [-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3, (0.5)*t0 + (0.5)*t1, (0.5)*t2 + (0.5)*t3, (0.5)*t4 + (0.5)*t5]),
-            pack(shape, (4, 4), [0.0, -t6, -t7, -t8, t6, 0.0, t8, (0.5)*t9, t7, (0.5)*t10, 0.0, t6, t8, t7, (0.5)*t11, 0.0]),
-            pack(shape, (4, 3), [-t12, -t13, -t14, t15, (0.5)*t16, t13, t14, t15, (0.5)*t17, (0.5)*t18, t12, t15]),
+            pack(
+                shape,
+                (4,),
+                [
+                    -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3,
+                    (0.5) * t0 + (0.5) * t1,
+                    (0.5) * t2 + (0.5) * t3,
+                    (0.5) * t4 + (0.5) * t5,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 4),
+                [0.0, -t6, -t7, -t8, t6, 0.0, t8, (0.5) * t9, t7, (0.5) * t10, 0.0, t6, t8, t7, (0.5) * t11, 0.0],
+            ),
+            pack(
+                shape, (4, 3), [-t12, -t13, -t14, t15, (0.5) * t16, t13, t14, t15, (0.5) * t17, (0.5) * t18, t12, t15]
+            ),
         ), True
 
 
@@ -152,7 +192,13 @@ def qdot_world(q, omega):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, omega,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+        ),
+        shape,
+    ) = prepare(
         "qdot_world",
         (
             ("q", q, (4,)),
@@ -167,7 +213,7 @@ def qdot_world(q, omega):
             (omega, (3,)),
         ),
         "qs_qdot_world_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -181,14 +227,23 @@ def _qdot_world(shape, q, omega):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = omega_0*q_0
-        t1 = omega_1*q_3 - omega_2*q_2
-        t2 = omega_1*q_0
-        t3 = -omega_0*q_3 + omega_2*q_1
-        t4 = omega_2*q_0
-        t5 = omega_0*q_2 - omega_1*q_1
+        t0 = omega_0 * q_0
+        t1 = omega_1 * q_3 - omega_2 * q_2
+        t2 = omega_1 * q_0
+        t3 = -omega_0 * q_3 + omega_2 * q_1
+        t4 = omega_2 * q_0
+        t5 = omega_0 * q_2 - omega_1 * q_1
         return (
-            pack(shape, (4,), [-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3, (0.5)*t0 + (0.5)*t1, (0.5)*t2 + (0.5)*t3, (0.5)*t4 + (0.5)*t5]),
+            pack(
+                shape,
+                (4,),
+                [
+                    -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3,
+                    (0.5) * t0 + (0.5) * t1,
+                    (0.5) * t2 + (0.5) * t3,
+                    (0.5) * t4 + (0.5) * t5,
+                ],
+            ),
         ), True
 
 
@@ -200,7 +255,13 @@ def qdot_world_with_jacobians(q, omega):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+        ),
+        shape,
+    ) = prepare(
         "qdot_world",
         (
             ("q", q, (4,)),
@@ -215,7 +276,11 @@ def qdot_world_with_jacobians(q, omega):
             (omega, (3,)),
         ),
         "qs_qdot_world_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+        ),
         None,
     )
 
@@ -229,29 +294,44 @@ def _qdot_world_with_jacobians(shape, q, omega):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = omega_0*q_0
-        t1 = omega_1*q_3 - omega_2*q_2
-        t2 = omega_1*q_0
-        t3 = -omega_0*q_3 + omega_2*q_1
-        t4 = omega_2*q_0
-        t5 = omega_0*q_2 - omega_1*q_1
-        t6 = (0.5)*omega_0
-        t7 = (0.5)*omega_1
-        t8 = (0.5)*omega_2
+        t0 = omega_0 * q_0
+        t1 = omega_1 * q_3 - omega_2 * q_2
+        t2 = omega_1 * q_0
+        t3 = -omega_0 * q_3 + omega_2 * q_1
+        t4 = omega_2 * q_0
+        t5 = omega_0 * q_2 - omega_1 * q_1
+        t6 = (0.5) * omega_0
+        t7 = (0.5) * omega_1
+        t8 = (0.5) * omega_2
         t9 = -omega_2
         t10 = -omega_0
         t11 = -omega_1
-        t12 = (0.5)*q_1
-        t13 = (0.5)*q_2
-        t14 = (0.5)*q_3
-        t15 = (0.5)*q_0
+        t12 = (0.5) * q_1
+        t13 = (0.5) * q_2
+        t14 = (0.5) * q_3
+        t15 = (0.5) * q_0
         t16 = -q_2
         t17 = -q_3
         t18 = -q_1
         return (
-            pack(shape, (4,), [-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3, (0.5)*t0 + (0.5)*t1, (0.5)*t2 + (0.5)*t3, (0.5)*t4 + (0.5)*t5]),
-            pack(shape, (4, 4), [0.0, -t6, -t7, -t8, t6, 0.0, (0.5)*t9, t7, t7, t8, 0.0, (0.5)*t10, t8, (0.5)*t11, t6, 0.0]),
-            pack(shape, (4, 3), [-t12, -t13, -t14, t15, t14, (0.5)*t16, (0.5)*t17, t15, t12, t13, (0.5)*t18, t15]),
+            pack(
+                shape,
+                (4,),
+                [
+                    -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3,
+                    (0.5) * t0 + (0.5) * t1,
+                    (0.5) * t2 + (0.5) * t3,
+                    (0.5) * t4 + (0.5) * t5,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 4),
+                [0.0, -t6, -t7, -t8, t6, 0.0, (0.5) * t9, t7, t7, t8, 0.0, (0.5) * t10, t8, (0.5) * t11, t6, 0.0],
+            ),
+            pack(
+                shape, (4, 3), [-t12, -t13, -t14, t15, t14, (0.5) * t16, (0.5) * t17, t15, t12, t13, (0.5) * t18, t15]
+            ),
         ), True
 
 
@@ -262,7 +342,14 @@ def omega_body(q0, q1, dt):
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q0, q1, dt,), shape = prepare(
+    (
+        (
+            q0,
+            q1,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "omega_body",
         (
             ("q0", q0, (4,)),
@@ -279,7 +366,7 @@ def omega_body(q0, q1, dt):
             (dt, ()),
         ),
         "qs_omega_body_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -294,14 +381,16 @@ def _omega_body(shape, q0, q1, dt):
         q1_1 = q1[..., 1]
         q1_2 = q1[..., 2]
         q1_3 = q1[..., 3]
-        t0 = q0_0*q1_1 - q0_1*q1_0
-        t1 = -q0_2*q1_3 + q0_3*q1_2
-        t2 = q0_0*q1_2 - q0_2*q1_0
-        t3 = q0_1*q1_3 - q0_3*q1_1
-        t4 = q0_0*q1_3 - q0_3*q1_0
-        t5 = -q0_1*q1_2 + q0_2*q1_1
+        t0 = q0_0 * q1_1 - q0_1 * q1_0
+        t1 = -q0_2 * q1_3 + q0_3 * q1_2
+        t2 = q0_0 * q1_2 - q0_2 * q1_0
+        t3 = q0_1 * q1_3 - q0_3 * q1_1
+        t4 = q0_0 * q1_3 - q0_3 * q1_0
+        t5 = -q0_1 * q1_2 + q0_2 * q1_1
         return (
-            pack(shape, (3,), [((2.0*t0 + 2.0*t1)/dt), ((2.0*t2 + 2.0*t3)/dt), ((2.0*t4 + 2.0*t5)/dt)]),
+            pack(
+                shape, (3,), [((2.0 * t0 + 2.0 * t1) / dt), ((2.0 * t2 + 2.0 * t3) / dt), ((2.0 * t4 + 2.0 * t5) / dt)]
+            ),
         ), True
 
 
@@ -313,7 +402,14 @@ def omega_body_with_jacobians(q0, q1, dt):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q0, q1, dt,), shape = prepare(
+    (
+        (
+            q0,
+            q1,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "omega_body",
         (
             ("q0", q0, (4,)),
@@ -330,7 +426,12 @@ def omega_body_with_jacobians(q0, q1, dt):
             (dt, ()),
         ),
         "qs_omega_body_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), (3, 1), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+            (3, 1),
+        ),
         None,
     )
 
@@ -345,26 +446,26 @@ def _omega_body_with_jacobians(shape, q0, q1, dt):
         q1_1 = q1[..., 1]
         q1_2 = q1[..., 2]
         q1_3 = q1[..., 3]
-        t0 = q0_0*q1_1 - q0_1*q1_0
-        t1 = -q0_2*q1_3 + q0_3*q1_2
-        t2 = q0_0*q1_2 - q0_2*q1_0
-        t3 = q0_1*q1_3 - q0_3*q1_1
-        t4 = q0_0*q1_3 - q0_3*q1_0
-        t5 = -q0_1*q1_2 + q0_2*q1_1
-        t6 = (2.0/dt)
-        t7 = t6*q1_1
+        t0 = q0_0 * q1_1 - q0_1 * q1_0
+        t1 = -q0_2 * q1_3 + q0_3 * q1_2
+        t2 = q0_0 * q1_2 - q0_2 * q1_0
+        t3 = q0_1 * q1_3 - q0_3 * q1_1
+        t4 = q0_0 * q1_3 - q0_3 * q1_0
+        t5 = -q0_1 * q1_2 + q0_2 * q1_1
+        t6 = 2.0 / dt
+        t7 = t6 * q1_1
         t8 = -q1_0
         t9 = t8
         t10 = -q1_3
-        t11 = t6*q1_2
-        t12 = t6*q1_3
+        t11 = t6 * q1_2
+        t12 = t6 * q1_3
         t13 = t8
         t14 = -q1_1
         t15 = -q1_2
         t16 = t8
         t17 = -q0_1
         t18 = t17
-        t19 = t6*q0_0
+        t19 = t6 * q0_0
         t20 = -q0_2
         t21 = t20
         t22 = t20
@@ -373,10 +474,39 @@ def _omega_body_with_jacobians(shape, q0, q1, dt):
         t25 = t23
         t26 = t17
         return (
-            pack(shape, (3,), [((2.0*t0 + 2.0*t1)/dt), ((2.0*t2 + 2.0*t3)/dt), ((2.0*t4 + 2.0*t5)/dt)]),
-            pack(shape, (3, 4), [t7, t9*t6, t10*t6, t11, t11, t12, t13*t6, t14*t6, t12, t15*t6, t7, t16*t6]),
-            pack(shape, (3, 4), [t18*t6, t19, t6*q0_3, t21*t6, t22*t6, t24*t6, t19, t6*q0_1, t25*t6, t6*q0_2, t26*t6, t19]),
-            pack(shape, (3, 1), [((-2.0*t0 - 2.0*t1)/dt/dt), ((-2.0*t2 - 2.0*t3)/dt/dt), ((-2.0*t4 - 2.0*t5)/dt/dt)]),
+            pack(
+                shape, (3,), [((2.0 * t0 + 2.0 * t1) / dt), ((2.0 * t2 + 2.0 * t3) / dt), ((2.0 * t4 + 2.0 * t5) / dt)]
+            ),
+            pack(
+                shape, (3, 4), [t7, t9 * t6, t10 * t6, t11, t11, t12, t13 * t6, t14 * t6, t12, t15 * t6, t7, t16 * t6]
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    t18 * t6,
+                    t19,
+                    t6 * q0_3,
+                    t21 * t6,
+                    t22 * t6,
+                    t24 * t6,
+                    t19,
+                    t6 * q0_1,
+                    t25 * t6,
+                    t6 * q0_2,
+                    t26 * t6,
+                    t19,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    ((-2.0 * t0 - 2.0 * t1) / dt / dt),
+                    ((-2.0 * t2 - 2.0 * t3) / dt / dt),
+                    ((-2.0 * t4 - 2.0 * t5) / dt / dt),
+                ],
+            ),
         ), True
 
 
@@ -387,7 +517,14 @@ def omega_world(q0, q1, dt):
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q0, q1, dt,), shape = prepare(
+    (
+        (
+            q0,
+            q1,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "omega_world",
         (
             ("q0", q0, (4,)),
@@ -404,7 +541,7 @@ def omega_world(q0, q1, dt):
             (dt, ()),
         ),
         "qs_omega_world_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -419,14 +556,16 @@ def _omega_world(shape, q0, q1, dt):
         q1_1 = q1[..., 1]
         q1_2 = q1[..., 2]
         q1_3 = q1[..., 3]
-        t0 = q0_0*q1_1 - q0_1*q1_0
-        t1 = q0_2*q1_3 - q0_3*q1_2
-        t2 = q0_0*q1_2 - q0_2*q1_0
-        t3 = -q0_1*q1_3 + q0_3*q1_1
-        t4 = q0_0*q1_3 - q0_3*q1_0
-        t5 = q0_1*q1_2 - q0_2*q1_1
+        t0 = q0_0 * q1_1 - q0_1 * q1_0
+        t1 = q0_2 * q1_3 - q0_3 * q1_2
+        t2 = q0_0 * q1_2 - q0_2 * q1_0
+        t3 = -q0_1 * q1_3 + q0_3 * q1_1
+        t4 = q0_0 * q1_3 - q0_3 * q1_0
+        t5 = q0_1 * q1_2 - q0_2 * q1_1
         return (
-            pack(shape, (3,), [((2.0*t0 + 2.0*t1)/dt), ((2.0*t2 + 2.0*t3)/dt), ((2.0*t4 + 2.0*t5)/dt)]),
+            pack(
+                shape, (3,), [((2.0 * t0 + 2.0 * t1) / dt), ((2.0 * t2 + 2.0 * t3) / dt), ((2.0 * t4 + 2.0 * t5) / dt)]
+            ),
         ), True
 
 
@@ -438,7 +577,14 @@ def omega_world_with_jacobians(q0, q1, dt):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q0, q1, dt,), shape = prepare(
+    (
+        (
+            q0,
+            q1,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "omega_world",
         (
             ("q0", q0, (4,)),
@@ -455,7 +601,12 @@ def omega_world_with_jacobians(q0, q1, dt):
             (dt, ()),
         ),
         "qs_omega_world_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), (3, 1), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+            (3, 1),
+        ),
         None,
     )
 
@@ -470,26 +621,26 @@ def _omega_world_with_jacobians(shape, q0, q1, dt):
         q1_1 = q1[..., 1]
         q1_2 = q1[..., 2]
         q1_3 = q1[..., 3]
-        t0 = q0_0*q1_1 - q0_1*q1_0
-        t1 = q0_2*q1_3 - q0_3*q1_2
-        t2 = q0_0*q1_2 - q0_2*q1_0
-        t3 = -q0_1*q1_3 + q0_3*q1_1
-        t4 = q0_0*q1_3 - q0_3*q1_0
-        t5 = q0_1*q1_2 - q0_2*q1_1
-        t6 = (2.0/dt)
-        t7 = t6*q1_1
+        t0 = q0_0 * q1_1 - q0_1 * q1_0
+        t1 = q0_2 * q1_3 - q0_3 * q1_2
+        t2 = q0_0 * q1_2 - q0_2 * q1_0
+        t3 = -q0_1 * q1_3 + q0_3 * q1_1
+        t4 = q0_0 * q1_3 - q0_3 * q1_0
+        t5 = q0_1 * q1_2 - q0_2 * q1_1
+        t6 = 2.0 / dt
+        t7 = t6 * q1_1
         t8 = -q1_0
         t9 = t8
-        t10 = t6*q1_3
+        t10 = t6 * q1_3
         t11 = -q1_2
-        t12 = t6*q1_2
+        t12 = t6 * q1_2
         t13 = -q1_3
         t14 = t8
         t15 = -q1_1
         t16 = t8
         t17 = -q0_1
         t18 = t17
-        t19 = t6*q0_0
+        t19 = t6 * q0_0
         t20 = -q0_3
         t21 = t20
         t22 = -q0_2
@@ -498,10 +649,39 @@ def _omega_world_with_jacobians(shape, q0, q1, dt):
         t25 = t20
         t26 = t22
         return (
-            pack(shape, (3,), [((2.0*t0 + 2.0*t1)/dt), ((2.0*t2 + 2.0*t3)/dt), ((2.0*t4 + 2.0*t5)/dt)]),
-            pack(shape, (3, 4), [t7, t9*t6, t10, t11*t6, t12, t13*t6, t14*t6, t7, t10, t12, t15*t6, t16*t6]),
-            pack(shape, (3, 4), [t18*t6, t19, t21*t6, t6*q0_2, t23*t6, t6*q0_3, t19, t24*t6, t25*t6, t26*t6, t6*q0_1, t19]),
-            pack(shape, (3, 1), [((-2.0*t0 - 2.0*t1)/dt/dt), ((-2.0*t2 - 2.0*t3)/dt/dt), ((-2.0*t4 - 2.0*t5)/dt/dt)]),
+            pack(
+                shape, (3,), [((2.0 * t0 + 2.0 * t1) / dt), ((2.0 * t2 + 2.0 * t3) / dt), ((2.0 * t4 + 2.0 * t5) / dt)]
+            ),
+            pack(
+                shape, (3, 4), [t7, t9 * t6, t10, t11 * t6, t12, t13 * t6, t14 * t6, t7, t10, t12, t15 * t6, t16 * t6]
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    t18 * t6,
+                    t19,
+                    t21 * t6,
+                    t6 * q0_2,
+                    t23 * t6,
+                    t6 * q0_3,
+                    t19,
+                    t24 * t6,
+                    t25 * t6,
+                    t26 * t6,
+                    t6 * q0_1,
+                    t19,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    ((-2.0 * t0 - 2.0 * t1) / dt / dt),
+                    ((-2.0 * t2 - 2.0 * t3) / dt / dt),
+                    ((-2.0 * t4 - 2.0 * t5) / dt / dt),
+                ],
+            ),
         ), True
 
 
@@ -512,7 +692,14 @@ def integrate_body(q, omega, dt):
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_body",
         (
             ("q", q, (4,)),
@@ -529,7 +716,7 @@ def integrate_body(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_body_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_body__full,
     )
 
@@ -543,29 +730,53 @@ def _integrate_body(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t4)
         t7 = np.sqrt(t6)
-        t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t9 = np.where(t5, np.sqrt(-t4*(t8*t8) + 1.0), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7)/t7))
-        t11 = t1*t10
-        t12 = t2*t10
-        t13 = t3*t10
-        t14 = t9*q_1 + t11*q_0
-        t15 = -t12*q_3 + t13*q_2
-        t16 = t12*q_0 + t9*q_2
-        t17 = -t13*q_1 + t11*q_3
-        t18 = t13*q_0 + t9*q_3
-        t19 = t12*q_1 - t11*q_2
-        ok = ((t4 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t8 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t9 = np.where(t5, np.sqrt(-t4 * (t8 * t8) + 1.0), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = -t12 * q_3 + t13 * q_2
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = -t13 * q_1 + t11 * q_3
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = t12 * q_1 - t11 * q_2
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (4,), [-t12*q_2 - t13*q_3 + t9*q_0 - t11*q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(shape, (4,), [-t12 * q_2 - t13 * q_3 + t9 * q_0 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
         ), ok
 
 
@@ -577,7 +788,14 @@ def integrate_body_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_body",
         (
             ("q", q, (4,)),
@@ -594,7 +812,12 @@ def integrate_body_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_body_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_body__full,
     )
 
@@ -608,119 +831,182 @@ def _integrate_body_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t4)
         t7 = np.sqrt(t6)
-        t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t9 = np.where(t5, np.sqrt(-t4*(t8*t8) + 1.0), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7)/t7))
-        t11 = t1*t10
-        t12 = t2*t10
-        t13 = t3*t10
-        t14 = t9*q_1 + t11*q_0
-        t15 = -t12*q_3 + t13*q_2
-        t16 = t12*q_0 + t9*q_2
-        t17 = -t13*q_1 + t11*q_3
-        t18 = t13*q_0 + t9*q_3
-        t19 = t12*q_1 - t11*q_2
+        t8 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t9 = np.where(t5, np.sqrt(-t4 * (t8 * t8) + 1.0), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = -t12 * q_3 + t13 * q_2
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = -t13 * q_1 + t11 * q_3
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = t12 * q_1 - t11 * q_2
         t20 = -t11
         t21 = -t12
         t22 = -t13
         t23 = t21
         t24 = t22
         t25 = t20
-        t26 = (t8*t8)
-        t27 = (1.0/np.sqrt(-t4*t26 + 1.0))
-        t28 = np.where(t5, -0.5*t26*t27, 0.0)
+        t26 = t8 * t8
+        t27 = 1.0 / np.sqrt(-t4 * t26 + 1.0)
+        t28 = np.where(t5, -0.5 * t26 * t27, 0.0)
         t29 = np.sin(t7)
         t30 = np.where(t5, 0.0, -t29)
-        t31 = np.where(t5, -t4*t8*t27, 0.0)
-        t32 = 2.0*t1
-        t33 = t0*t32
-        t34 = (0.5)/np.sqrt(t6)
+        t31 = np.where(t5, -t4 * t8 * t27, 0.0)
+        t32 = 2.0 * t1
+        t33 = t0 * t32
+        t34 = (0.5) / np.sqrt(t6)
         t35 = np.where(t5, 0.0, 1.0)
-        t36 = t33*t35
-        t37 = t36*t34
-        t38 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4)
-        t39 = t4*(2.505210838544172e-08 - t38)
-        t40 = t4*(2.7557319223985893e-06 - t39)
-        t41 = t4*(0.0001984126984126984 - t40)
-        t42 = t4*(0.008333333333333333 - t41) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t38 - 2.505210838544172e-08) + t39 - 2.7557319223985893e-06) + t40 - 0.0001984126984126984) + t41 - 0.008333333333333333) - 0.16666666666666666
-        t43 = t33*t42
-        t44 = t33*t28 + t37*t30 + t43*t31
-        t45 = np.where(t5, 0.0, (np.cos(t7)/t7) + ((-t29)/t7/t7))
+        t36 = t33 * t35
+        t37 = t36 * t34
+        t38 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t39 = t4 * (2.505210838544172e-08 - t38)
+        t40 = t4 * (2.7557319223985893e-06 - t39)
+        t41 = t4 * (0.0001984126984126984 - t40)
+        t42 = (
+            t4 * (0.008333333333333333 - t41)
+            - t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (-t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) + t38 - 2.505210838544172e-08)
+                        + t39
+                        - 2.7557319223985893e-06
+                    )
+                    + t40
+                    - 0.0001984126984126984
+                )
+                + t41
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t43 = t33 * t42
+        t44 = t33 * t28 + t37 * t30 + t43 * t31
+        t45 = np.where(t5, 0.0, (np.cos(t7) / t7) + ((-t29) / t7 / t7))
         t46 = np.where(t5, 1.0, 0.0)
-        t47 = t37*t45 + t43*t46
-        t48 = t1*t47 + t10*t0
-        t49 = t2*t47
-        t50 = t3*t47
-        t51 = 2.0*t2
-        t52 = t0*t51
-        t53 = t52*t35
-        t54 = t53*t34
-        t55 = t52*t42
-        t56 = t52*t28 + t54*t30 + t55*t31
-        t57 = t54*t45 + t55*t46
-        t58 = t1*t57
-        t59 = t2*t57 + t10*t0
-        t60 = t3*t57
-        t61 = 2.0*t3
-        t62 = t0*t61
-        t63 = t62*t35
-        t64 = t63*t34
-        t65 = t62*t42
-        t66 = t62*t28 + t64*t30 + t65*t31
-        t67 = t64*t45 + t65*t46
-        t68 = t1*t67
-        t69 = t2*t67
-        t70 = t3*t67 + t10*t0
-        t71 = t44*q_1 + t48*q_0
-        t72 = -t49*q_3 + t50*q_2
-        t73 = t56*q_1 + t58*q_0
-        t74 = -t59*q_3 + t60*q_2
-        t75 = t66*q_1 + t68*q_0
-        t76 = -t69*q_3 + t70*q_2
-        t77 = t49*q_0 + t44*q_2
-        t78 = -t50*q_1 + t48*q_3
-        t79 = t59*q_0 + t56*q_2
-        t80 = -t60*q_1 + t58*q_3
-        t81 = t69*q_0 + t66*q_2
-        t82 = -t70*q_1 + t68*q_3
-        t83 = t50*q_0 + t44*q_3
-        t84 = t49*q_1 - t48*q_2
-        t85 = t60*q_0 + t56*q_3
-        t86 = t59*q_1 - t58*q_2
-        t87 = t70*q_0 + t66*q_3
-        t88 = t69*q_1 - t68*q_2
-        t89 = (0.5)*omega_0
-        t90 = (0.5)*omega_1
-        t91 = (0.5)*omega_2
-        t92 = t89*t32 + t90*t51 + t91*t61
-        t93 = t92*t35
-        t94 = t93*t34
-        t95 = t92*t42
-        t96 = t92*t28 + t94*t30 + t95*t31
-        t97 = t94*t45 + t95*t46
-        t98 = t1*t97 + t89*t10
-        t99 = t2*t97 + t90*t10
-        t100 = t3*t97 + t91*t10
-        t101 = t96*q_1 + t98*q_0
-        t102 = -t99*q_3 + t100*q_2
-        t103 = t99*q_0 + t96*q_2
-        t104 = -t100*q_1 + t98*q_3
-        t105 = t100*q_0 + t96*q_3
-        t106 = t99*q_1 - t98*q_2
-        ok = ((t4 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t47 = t37 * t45 + t43 * t46
+        t48 = t1 * t47 + t10 * t0
+        t49 = t2 * t47
+        t50 = t3 * t47
+        t51 = 2.0 * t2
+        t52 = t0 * t51
+        t53 = t52 * t35
+        t54 = t53 * t34
+        t55 = t52 * t42
+        t56 = t52 * t28 + t54 * t30 + t55 * t31
+        t57 = t54 * t45 + t55 * t46
+        t58 = t1 * t57
+        t59 = t2 * t57 + t10 * t0
+        t60 = t3 * t57
+        t61 = 2.0 * t3
+        t62 = t0 * t61
+        t63 = t62 * t35
+        t64 = t63 * t34
+        t65 = t62 * t42
+        t66 = t62 * t28 + t64 * t30 + t65 * t31
+        t67 = t64 * t45 + t65 * t46
+        t68 = t1 * t67
+        t69 = t2 * t67
+        t70 = t3 * t67 + t10 * t0
+        t71 = t44 * q_1 + t48 * q_0
+        t72 = -t49 * q_3 + t50 * q_2
+        t73 = t56 * q_1 + t58 * q_0
+        t74 = -t59 * q_3 + t60 * q_2
+        t75 = t66 * q_1 + t68 * q_0
+        t76 = -t69 * q_3 + t70 * q_2
+        t77 = t49 * q_0 + t44 * q_2
+        t78 = -t50 * q_1 + t48 * q_3
+        t79 = t59 * q_0 + t56 * q_2
+        t80 = -t60 * q_1 + t58 * q_3
+        t81 = t69 * q_0 + t66 * q_2
+        t82 = -t70 * q_1 + t68 * q_3
+        t83 = t50 * q_0 + t44 * q_3
+        t84 = t49 * q_1 - t48 * q_2
+        t85 = t60 * q_0 + t56 * q_3
+        t86 = t59 * q_1 - t58 * q_2
+        t87 = t70 * q_0 + t66 * q_3
+        t88 = t69 * q_1 - t68 * q_2
+        t89 = (0.5) * omega_0
+        t90 = (0.5) * omega_1
+        t91 = (0.5) * omega_2
+        t92 = t89 * t32 + t90 * t51 + t91 * t61
+        t93 = t92 * t35
+        t94 = t93 * t34
+        t95 = t92 * t42
+        t96 = t92 * t28 + t94 * t30 + t95 * t31
+        t97 = t94 * t45 + t95 * t46
+        t98 = t1 * t97 + t89 * t10
+        t99 = t2 * t97 + t90 * t10
+        t100 = t3 * t97 + t91 * t10
+        t101 = t96 * q_1 + t98 * q_0
+        t102 = -t99 * q_3 + t100 * q_2
+        t103 = t99 * q_0 + t96 * q_2
+        t104 = -t100 * q_1 + t98 * q_3
+        t105 = t100 * q_0 + t96 * q_3
+        t106 = t99 * q_1 - t98 * q_2
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (4,), [-t12*q_2 - t13*q_3 + t9*q_0 - t11*q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(shape, (4,), [-t12 * q_2 - t13 * q_3 + t9 * q_0 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
             pack(shape, (4, 4), [t9, t20, t21, t22, t11, t9, t13, t23, t12, t24, t9, t11, t13, t12, t25, t9]),
-            pack(shape, (4, 3), [-t49*q_2 - t50*q_3 + t44*q_0 - t48*q_1, -t59*q_2 - t60*q_3 + t56*q_0 - t58*q_1, -t69*q_2 - t70*q_3 + t66*q_0 - t68*q_1, t71 + t72, t73 + t74, t75 + t76, t77 + t78, t79 + t80, t81 + t82, t83 + t84, t85 + t86, t87 + t88]),
-            pack(shape, (4, 1), [-t99*q_2 - t100*q_3 + t96*q_0 - t98*q_1, t101 + t102, t103 + t104, t105 + t106]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t49 * q_2 - t50 * q_3 + t44 * q_0 - t48 * q_1,
+                    -t59 * q_2 - t60 * q_3 + t56 * q_0 - t58 * q_1,
+                    -t69 * q_2 - t70 * q_3 + t66 * q_0 - t68 * q_1,
+                    t71 + t72,
+                    t73 + t74,
+                    t75 + t76,
+                    t77 + t78,
+                    t79 + t80,
+                    t81 + t82,
+                    t83 + t84,
+                    t85 + t86,
+                    t87 + t88,
+                ],
+            ),
+            pack(
+                shape, (4, 1), [-t99 * q_2 - t100 * q_3 + t96 * q_0 - t98 * q_1, t101 + t102, t103 + t104, t105 + t106]
+            ),
         ), ok
 
 
@@ -733,122 +1019,182 @@ def _integrate_body__full(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
         t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t11 = np.where(t5, np.sqrt(-t4*(t10*t10) + 1.0), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9)/t9))
-        t13 = t1*t12
-        t14 = t2*t12
-        t15 = t12*t3
-        t16 = t13*q_0 + t11*q_1
-        t17 = -t14*q_3 + t15*q_2
-        t18 = t14*q_0 + t11*q_2
-        t19 = t13*q_3 - t15*q_1
-        t20 = t15*q_0 + t11*q_3
-        t21 = -t13*q_2 + t14*q_1
+        t10 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t11 = np.where(t5, np.sqrt(-t4 * (t10 * t10) + 1.0), np.cos(t9))
+        t12 = np.where(t5, t10, (np.sin(t9) / t9))
+        t13 = t1 * t12
+        t14 = t2 * t12
+        t15 = t12 * t3
+        t16 = t13 * q_0 + t11 * q_1
+        t17 = -t14 * q_3 + t15 * q_2
+        t18 = t14 * q_0 + t11 * q_2
+        t19 = t13 * q_3 - t15 * q_1
+        t20 = t15 * q_0 + t11 * q_3
+        t21 = -t13 * q_2 + t14 * q_1
         t22 = -t13
         t23 = -t14
         t24 = -t15
         t25 = t23
         t26 = t24
         t27 = t22
-        t28 = (t10*t10)
-        t29 = (1.0/np.sqrt(-t4*t28 + 1.0))
-        t30 = np.where(t5, -0.5*t28*t29, 0.0)
+        t28 = t10 * t10
+        t29 = 1.0 / np.sqrt(-t4 * t28 + 1.0)
+        t30 = np.where(t5, -0.5 * t28 * t29, 0.0)
         t31 = np.sin(t9)
         t32 = np.where(t5, 0.0, -t31)
-        t33 = np.where(t5, -t4*t10*t29, 0.0)
-        t34 = 2.0*t1
-        t35 = t0*t34
-        t36 = (t6/t9)
+        t33 = np.where(t5, -t4 * t10 * t29, 0.0)
+        t34 = 2.0 * t1
+        t35 = t0 * t34
+        t36 = t6 / t9
         t37 = np.where(t5, 0.0, 1.0)
-        t38 = t0*t37
-        t39 = t38*t36
-        t40 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4)
-        t41 = t4*(2.505210838544172e-08 - t40)
-        t42 = t4*(2.7557319223985893e-06 - t41)
-        t43 = t4*(0.0001984126984126984 - t42)
-        t44 = t4*(0.008333333333333333 - t43) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t40 - 2.505210838544172e-08) + t41 - 2.7557319223985893e-06) + t42 - 0.0001984126984126984) + t43 - 0.008333333333333333) - 0.16666666666666666
-        t45 = t35*t44
-        t46 = t35*t30 + t39*t32 + t45*t33
-        t47 = np.where(t5, 0.0, (np.cos(t9)/t9) + ((-t31)/t9/t9))
+        t38 = t0 * t37
+        t39 = t38 * t36
+        t40 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t41 = t4 * (2.505210838544172e-08 - t40)
+        t42 = t4 * (2.7557319223985893e-06 - t41)
+        t43 = t4 * (0.0001984126984126984 - t42)
+        t44 = (
+            t4 * (0.008333333333333333 - t43)
+            - t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (-t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) + t40 - 2.505210838544172e-08)
+                        + t41
+                        - 2.7557319223985893e-06
+                    )
+                    + t42
+                    - 0.0001984126984126984
+                )
+                + t43
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t45 = t35 * t44
+        t46 = t35 * t30 + t39 * t32 + t45 * t33
+        t47 = np.where(t5, 0.0, (np.cos(t9) / t9) + ((-t31) / t9 / t9))
         t48 = np.where(t5, 1.0, 0.0)
-        t49 = t39*t47 + t45*t48
-        t50 = t1*t49 + t12*t0
-        t51 = t2*t49
-        t52 = t49*t3
-        t53 = 2.0*t2
-        t54 = t0*t53
-        t55 = (t7/t9)
-        t56 = t38*t55
-        t57 = t54*t44
-        t58 = t54*t30 + t56*t32 + t57*t33
-        t59 = t56*t47 + t57*t48
-        t60 = t1*t59
-        t61 = t2*t59 + t12*t0
-        t62 = t59*t3
-        t63 = 2.0*t3
-        t64 = t0*t63
-        t65 = (t8/t9)
-        t66 = t38*t65
-        t67 = t64*t44
-        t68 = t64*t30 + t66*t32 + t67*t33
-        t69 = t66*t47 + t67*t48
-        t70 = t1*t69
-        t71 = t2*t69
-        t72 = t12*t0 + t69*t3
-        t73 = t50*q_0 + t46*q_1
-        t74 = -t51*q_3 + t52*q_2
-        t75 = t60*q_0 + t58*q_1
-        t76 = -t61*q_3 + t62*q_2
-        t77 = t70*q_0 + t68*q_1
-        t78 = -t71*q_3 + t72*q_2
-        t79 = t51*q_0 + t46*q_2
-        t80 = t50*q_3 - t52*q_1
-        t81 = t61*q_0 + t58*q_2
-        t82 = t60*q_3 - t62*q_1
-        t83 = t71*q_0 + t68*q_2
-        t84 = t70*q_3 - t72*q_1
-        t85 = t52*q_0 + t46*q_3
-        t86 = -t50*q_2 + t51*q_1
-        t87 = t62*q_0 + t58*q_3
-        t88 = -t60*q_2 + t61*q_1
-        t89 = t72*q_0 + t68*q_3
-        t90 = -t70*q_2 + t71*q_1
-        t91 = (0.5)*omega_0
-        t92 = (0.5)*omega_1
-        t93 = (0.5)*omega_2
-        t94 = t91*t34 + t92*t53 + t93*t63
-        t95 = t91*t37
-        t96 = t92*t37
-        t97 = t93*t37
-        t98 = t95*t36 + t96*t55 + t97*t65
-        t99 = t94*t44
-        t100 = t94*t30 + t98*t32 + t99*t33
-        t101 = t98*t47 + t99*t48
-        t102 = t1*t101 + t91*t12
-        t103 = t2*t101 + t12*t92
-        t104 = t12*t93 + t101*t3
-        t105 = t102*q_0 + t100*q_1
-        t106 = -t103*q_3 + t104*q_2
-        t107 = t103*q_0 + t100*q_2
-        t108 = t102*q_3 - t104*q_1
-        t109 = t104*q_0 + t100*q_3
-        t110 = -t102*q_2 + t103*q_1
+        t49 = t39 * t47 + t45 * t48
+        t50 = t1 * t49 + t12 * t0
+        t51 = t2 * t49
+        t52 = t49 * t3
+        t53 = 2.0 * t2
+        t54 = t0 * t53
+        t55 = t7 / t9
+        t56 = t38 * t55
+        t57 = t54 * t44
+        t58 = t54 * t30 + t56 * t32 + t57 * t33
+        t59 = t56 * t47 + t57 * t48
+        t60 = t1 * t59
+        t61 = t2 * t59 + t12 * t0
+        t62 = t59 * t3
+        t63 = 2.0 * t3
+        t64 = t0 * t63
+        t65 = t8 / t9
+        t66 = t38 * t65
+        t67 = t64 * t44
+        t68 = t64 * t30 + t66 * t32 + t67 * t33
+        t69 = t66 * t47 + t67 * t48
+        t70 = t1 * t69
+        t71 = t2 * t69
+        t72 = t12 * t0 + t69 * t3
+        t73 = t50 * q_0 + t46 * q_1
+        t74 = -t51 * q_3 + t52 * q_2
+        t75 = t60 * q_0 + t58 * q_1
+        t76 = -t61 * q_3 + t62 * q_2
+        t77 = t70 * q_0 + t68 * q_1
+        t78 = -t71 * q_3 + t72 * q_2
+        t79 = t51 * q_0 + t46 * q_2
+        t80 = t50 * q_3 - t52 * q_1
+        t81 = t61 * q_0 + t58 * q_2
+        t82 = t60 * q_3 - t62 * q_1
+        t83 = t71 * q_0 + t68 * q_2
+        t84 = t70 * q_3 - t72 * q_1
+        t85 = t52 * q_0 + t46 * q_3
+        t86 = -t50 * q_2 + t51 * q_1
+        t87 = t62 * q_0 + t58 * q_3
+        t88 = -t60 * q_2 + t61 * q_1
+        t89 = t72 * q_0 + t68 * q_3
+        t90 = -t70 * q_2 + t71 * q_1
+        t91 = (0.5) * omega_0
+        t92 = (0.5) * omega_1
+        t93 = (0.5) * omega_2
+        t94 = t91 * t34 + t92 * t53 + t93 * t63
+        t95 = t91 * t37
+        t96 = t92 * t37
+        t97 = t93 * t37
+        t98 = t95 * t36 + t96 * t55 + t97 * t65
+        t99 = t94 * t44
+        t100 = t94 * t30 + t98 * t32 + t99 * t33
+        t101 = t98 * t47 + t99 * t48
+        t102 = t1 * t101 + t91 * t12
+        t103 = t2 * t101 + t12 * t92
+        t104 = t12 * t93 + t101 * t3
+        t105 = t102 * q_0 + t100 * q_1
+        t106 = -t103 * q_3 + t104 * q_2
+        t107 = t103 * q_0 + t100 * q_2
+        t108 = t102 * q_3 - t104 * q_1
+        t109 = t104 * q_0 + t100 * q_3
+        t110 = -t102 * q_2 + t103 * q_1
         return (
-            pack(shape, (4,), [-t13*q_1 - t14*q_2 - t15*q_3 + t11*q_0, t16 + t17, t18 + t19, t20 + t21]),
+            pack(shape, (4,), [-t13 * q_1 - t14 * q_2 - t15 * q_3 + t11 * q_0, t16 + t17, t18 + t19, t20 + t21]),
             pack(shape, (4, 4), [t11, t22, t23, t24, t13, t11, t15, t25, t14, t26, t11, t13, t15, t14, t27, t11]),
-            pack(shape, (4, 3), [-t50*q_1 - t51*q_2 - t52*q_3 + t46*q_0, -t60*q_1 - t61*q_2 - t62*q_3 + t58*q_0, -t70*q_1 - t71*q_2 - t72*q_3 + t68*q_0, t73 + t74, t75 + t76, t77 + t78, t79 + t80, t81 + t82, t83 + t84, t85 + t86, t87 + t88, t89 + t90]),
-            pack(shape, (4, 1), [-t102*q_1 - t103*q_2 - t104*q_3 + t100*q_0, t105 + t106, t107 + t108, t109 + t110]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t50 * q_1 - t51 * q_2 - t52 * q_3 + t46 * q_0,
+                    -t60 * q_1 - t61 * q_2 - t62 * q_3 + t58 * q_0,
+                    -t70 * q_1 - t71 * q_2 - t72 * q_3 + t68 * q_0,
+                    t73 + t74,
+                    t75 + t76,
+                    t77 + t78,
+                    t79 + t80,
+                    t81 + t82,
+                    t83 + t84,
+                    t85 + t86,
+                    t87 + t88,
+                    t89 + t90,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [-t102 * q_1 - t103 * q_2 - t104 * q_3 + t100 * q_0, t105 + t106, t107 + t108, t109 + t110],
+            ),
         ), True
 
 
@@ -859,7 +1205,14 @@ def integrate_world(q, omega, dt):
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_world",
         (
             ("q", q, (4,)),
@@ -876,7 +1229,7 @@ def integrate_world(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_world_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_world__full,
     )
 
@@ -890,29 +1243,53 @@ def _integrate_world(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t4)
         t7 = np.sqrt(t6)
-        t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t9 = np.where(t5, np.sqrt(-t4*(t8*t8) + 1.0), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7)/t7))
-        t11 = t1*t10
-        t12 = t2*t10
-        t13 = t3*t10
-        t14 = t9*q_1 + t11*q_0
-        t15 = t12*q_3 - t13*q_2
-        t16 = t12*q_0 + t9*q_2
-        t17 = t13*q_1 - t11*q_3
-        t18 = t13*q_0 + t9*q_3
-        t19 = -t12*q_1 + t11*q_2
-        ok = ((t4 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t8 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t9 = np.where(t5, np.sqrt(-t4 * (t8 * t8) + 1.0), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = t12 * q_3 - t13 * q_2
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = t13 * q_1 - t11 * q_3
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = -t12 * q_1 + t11 * q_2
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (4,), [-t12*q_2 - t13*q_3 + t9*q_0 - t11*q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(shape, (4,), [-t12 * q_2 - t13 * q_3 + t9 * q_0 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
         ), ok
 
 
@@ -924,7 +1301,14 @@ def integrate_world_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_world",
         (
             ("q", q, (4,)),
@@ -941,7 +1325,12 @@ def integrate_world_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_world_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_world__full,
     )
 
@@ -955,119 +1344,182 @@ def _integrate_world_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t4)
         t7 = np.sqrt(t6)
-        t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t9 = np.where(t5, np.sqrt(-t4*(t8*t8) + 1.0), np.cos(t7))
-        t10 = np.where(t5, t8, (np.sin(t7)/t7))
-        t11 = t1*t10
-        t12 = t2*t10
-        t13 = t3*t10
-        t14 = t9*q_1 + t11*q_0
-        t15 = t12*q_3 - t13*q_2
-        t16 = t12*q_0 + t9*q_2
-        t17 = t13*q_1 - t11*q_3
-        t18 = t13*q_0 + t9*q_3
-        t19 = -t12*q_1 + t11*q_2
+        t8 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t9 = np.where(t5, np.sqrt(-t4 * (t8 * t8) + 1.0), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = t12 * q_3 - t13 * q_2
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = t13 * q_1 - t11 * q_3
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = -t12 * q_1 + t11 * q_2
         t20 = -t11
         t21 = -t12
         t22 = -t13
         t23 = t22
         t24 = t20
         t25 = t21
-        t26 = (t8*t8)
-        t27 = (1.0/np.sqrt(-t4*t26 + 1.0))
-        t28 = np.where(t5, -0.5*t26*t27, 0.0)
+        t26 = t8 * t8
+        t27 = 1.0 / np.sqrt(-t4 * t26 + 1.0)
+        t28 = np.where(t5, -0.5 * t26 * t27, 0.0)
         t29 = np.sin(t7)
         t30 = np.where(t5, 0.0, -t29)
-        t31 = np.where(t5, -t4*t8*t27, 0.0)
-        t32 = 2.0*t1
-        t33 = t0*t32
-        t34 = (0.5)/np.sqrt(t6)
+        t31 = np.where(t5, -t4 * t8 * t27, 0.0)
+        t32 = 2.0 * t1
+        t33 = t0 * t32
+        t34 = (0.5) / np.sqrt(t6)
         t35 = np.where(t5, 0.0, 1.0)
-        t36 = t33*t35
-        t37 = t36*t34
-        t38 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4)
-        t39 = t4*(2.505210838544172e-08 - t38)
-        t40 = t4*(2.7557319223985893e-06 - t39)
-        t41 = t4*(0.0001984126984126984 - t40)
-        t42 = t4*(0.008333333333333333 - t41) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t38 - 2.505210838544172e-08) + t39 - 2.7557319223985893e-06) + t40 - 0.0001984126984126984) + t41 - 0.008333333333333333) - 0.16666666666666666
-        t43 = t33*t42
-        t44 = t33*t28 + t37*t30 + t43*t31
-        t45 = np.where(t5, 0.0, (np.cos(t7)/t7) + ((-t29)/t7/t7))
+        t36 = t33 * t35
+        t37 = t36 * t34
+        t38 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t39 = t4 * (2.505210838544172e-08 - t38)
+        t40 = t4 * (2.7557319223985893e-06 - t39)
+        t41 = t4 * (0.0001984126984126984 - t40)
+        t42 = (
+            t4 * (0.008333333333333333 - t41)
+            - t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (-t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) + t38 - 2.505210838544172e-08)
+                        + t39
+                        - 2.7557319223985893e-06
+                    )
+                    + t40
+                    - 0.0001984126984126984
+                )
+                + t41
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t43 = t33 * t42
+        t44 = t33 * t28 + t37 * t30 + t43 * t31
+        t45 = np.where(t5, 0.0, (np.cos(t7) / t7) + ((-t29) / t7 / t7))
         t46 = np.where(t5, 1.0, 0.0)
-        t47 = t37*t45 + t43*t46
-        t48 = t1*t47 + t10*t0
-        t49 = t2*t47
-        t50 = t3*t47
-        t51 = 2.0*t2
-        t52 = t0*t51
-        t53 = t52*t35
-        t54 = t53*t34
-        t55 = t52*t42
-        t56 = t52*t28 + t54*t30 + t55*t31
-        t57 = t54*t45 + t55*t46
-        t58 = t1*t57
-        t59 = t2*t57 + t10*t0
-        t60 = t3*t57
-        t61 = 2.0*t3
-        t62 = t0*t61
-        t63 = t62*t35
-        t64 = t63*t34
-        t65 = t62*t42
-        t66 = t62*t28 + t64*t30 + t65*t31
-        t67 = t64*t45 + t65*t46
-        t68 = t1*t67
-        t69 = t2*t67
-        t70 = t3*t67 + t10*t0
-        t71 = t44*q_1 + t48*q_0
-        t72 = t49*q_3 - t50*q_2
-        t73 = t56*q_1 + t58*q_0
-        t74 = t59*q_3 - t60*q_2
-        t75 = t66*q_1 + t68*q_0
-        t76 = t69*q_3 - t70*q_2
-        t77 = t49*q_0 + t44*q_2
-        t78 = t50*q_1 - t48*q_3
-        t79 = t59*q_0 + t56*q_2
-        t80 = t60*q_1 - t58*q_3
-        t81 = t69*q_0 + t66*q_2
-        t82 = t70*q_1 - t68*q_3
-        t83 = t50*q_0 + t44*q_3
-        t84 = -t49*q_1 + t48*q_2
-        t85 = t60*q_0 + t56*q_3
-        t86 = -t59*q_1 + t58*q_2
-        t87 = t70*q_0 + t66*q_3
-        t88 = -t69*q_1 + t68*q_2
-        t89 = (0.5)*omega_0
-        t90 = (0.5)*omega_1
-        t91 = (0.5)*omega_2
-        t92 = t89*t32 + t90*t51 + t91*t61
-        t93 = t92*t35
-        t94 = t93*t34
-        t95 = t92*t42
-        t96 = t92*t28 + t94*t30 + t95*t31
-        t97 = t94*t45 + t95*t46
-        t98 = t1*t97 + t89*t10
-        t99 = t2*t97 + t90*t10
-        t100 = t3*t97 + t91*t10
-        t101 = t96*q_1 + t98*q_0
-        t102 = t99*q_3 - t100*q_2
-        t103 = t99*q_0 + t96*q_2
-        t104 = t100*q_1 - t98*q_3
-        t105 = t100*q_0 + t96*q_3
-        t106 = -t99*q_1 + t98*q_2
-        ok = ((t4 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t47 = t37 * t45 + t43 * t46
+        t48 = t1 * t47 + t10 * t0
+        t49 = t2 * t47
+        t50 = t3 * t47
+        t51 = 2.0 * t2
+        t52 = t0 * t51
+        t53 = t52 * t35
+        t54 = t53 * t34
+        t55 = t52 * t42
+        t56 = t52 * t28 + t54 * t30 + t55 * t31
+        t57 = t54 * t45 + t55 * t46
+        t58 = t1 * t57
+        t59 = t2 * t57 + t10 * t0
+        t60 = t3 * t57
+        t61 = 2.0 * t3
+        t62 = t0 * t61
+        t63 = t62 * t35
+        t64 = t63 * t34
+        t65 = t62 * t42
+        t66 = t62 * t28 + t64 * t30 + t65 * t31
+        t67 = t64 * t45 + t65 * t46
+        t68 = t1 * t67
+        t69 = t2 * t67
+        t70 = t3 * t67 + t10 * t0
+        t71 = t44 * q_1 + t48 * q_0
+        t72 = t49 * q_3 - t50 * q_2
+        t73 = t56 * q_1 + t58 * q_0
+        t74 = t59 * q_3 - t60 * q_2
+        t75 = t66 * q_1 + t68 * q_0
+        t76 = t69 * q_3 - t70 * q_2
+        t77 = t49 * q_0 + t44 * q_2
+        t78 = t50 * q_1 - t48 * q_3
+        t79 = t59 * q_0 + t56 * q_2
+        t80 = t60 * q_1 - t58 * q_3
+        t81 = t69 * q_0 + t66 * q_2
+        t82 = t70 * q_1 - t68 * q_3
+        t83 = t50 * q_0 + t44 * q_3
+        t84 = -t49 * q_1 + t48 * q_2
+        t85 = t60 * q_0 + t56 * q_3
+        t86 = -t59 * q_1 + t58 * q_2
+        t87 = t70 * q_0 + t66 * q_3
+        t88 = -t69 * q_1 + t68 * q_2
+        t89 = (0.5) * omega_0
+        t90 = (0.5) * omega_1
+        t91 = (0.5) * omega_2
+        t92 = t89 * t32 + t90 * t51 + t91 * t61
+        t93 = t92 * t35
+        t94 = t93 * t34
+        t95 = t92 * t42
+        t96 = t92 * t28 + t94 * t30 + t95 * t31
+        t97 = t94 * t45 + t95 * t46
+        t98 = t1 * t97 + t89 * t10
+        t99 = t2 * t97 + t90 * t10
+        t100 = t3 * t97 + t91 * t10
+        t101 = t96 * q_1 + t98 * q_0
+        t102 = t99 * q_3 - t100 * q_2
+        t103 = t99 * q_0 + t96 * q_2
+        t104 = t100 * q_1 - t98 * q_3
+        t105 = t100 * q_0 + t96 * q_3
+        t106 = -t99 * q_1 + t98 * q_2
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (4,), [-t12*q_2 - t13*q_3 + t9*q_0 - t11*q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(shape, (4,), [-t12 * q_2 - t13 * q_3 + t9 * q_0 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
             pack(shape, (4, 4), [t9, t20, t21, t22, t11, t9, t23, t12, t12, t13, t9, t24, t13, t25, t11, t9]),
-            pack(shape, (4, 3), [-t49*q_2 - t50*q_3 + t44*q_0 - t48*q_1, -t59*q_2 - t60*q_3 + t56*q_0 - t58*q_1, -t69*q_2 - t70*q_3 + t66*q_0 - t68*q_1, t71 + t72, t73 + t74, t75 + t76, t77 + t78, t79 + t80, t81 + t82, t83 + t84, t85 + t86, t87 + t88]),
-            pack(shape, (4, 1), [-t99*q_2 - t100*q_3 + t96*q_0 - t98*q_1, t101 + t102, t103 + t104, t105 + t106]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t49 * q_2 - t50 * q_3 + t44 * q_0 - t48 * q_1,
+                    -t59 * q_2 - t60 * q_3 + t56 * q_0 - t58 * q_1,
+                    -t69 * q_2 - t70 * q_3 + t66 * q_0 - t68 * q_1,
+                    t71 + t72,
+                    t73 + t74,
+                    t75 + t76,
+                    t77 + t78,
+                    t79 + t80,
+                    t81 + t82,
+                    t83 + t84,
+                    t85 + t86,
+                    t87 + t88,
+                ],
+            ),
+            pack(
+                shape, (4, 1), [-t99 * q_2 - t100 * q_3 + t96 * q_0 - t98 * q_1, t101 + t102, t103 + t104, t105 + t106]
+            ),
         ), ok
 
 
@@ -1080,122 +1532,182 @@ def _integrate_world__full(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.5)*dt
-        t1 = t0*omega_0
-        t2 = t0*omega_1
-        t3 = t0*omega_2
-        t4 = (t1*t1) + (t2*t2) + (t3*t3)
-        t5 = (t4 < 0.1)
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
         t6 = np.where(t5, 1.0, t1)
         t7 = np.where(t5, 0.0, t2)
         t8 = np.where(t5, 0.0, t3)
         t9 = np.hypot(np.hypot(t6, t7), t8)
-        t10 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t11 = np.where(t5, np.sqrt(-t4*(t10*t10) + 1.0), np.cos(t9))
-        t12 = np.where(t5, t10, (np.sin(t9)/t9))
-        t13 = t1*t12
-        t14 = t2*t12
-        t15 = t12*t3
-        t16 = t13*q_0 + t11*q_1
-        t17 = t14*q_3 - t15*q_2
-        t18 = t14*q_0 + t11*q_2
-        t19 = -t13*q_3 + t15*q_1
-        t20 = t15*q_0 + t11*q_3
-        t21 = t13*q_2 - t14*q_1
+        t10 = (
+            -t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (
+                            -t4 * (-t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t11 = np.where(t5, np.sqrt(-t4 * (t10 * t10) + 1.0), np.cos(t9))
+        t12 = np.where(t5, t10, (np.sin(t9) / t9))
+        t13 = t1 * t12
+        t14 = t2 * t12
+        t15 = t12 * t3
+        t16 = t13 * q_0 + t11 * q_1
+        t17 = t14 * q_3 - t15 * q_2
+        t18 = t14 * q_0 + t11 * q_2
+        t19 = -t13 * q_3 + t15 * q_1
+        t20 = t15 * q_0 + t11 * q_3
+        t21 = t13 * q_2 - t14 * q_1
         t22 = -t13
         t23 = -t14
         t24 = -t15
         t25 = t24
         t26 = t22
         t27 = t23
-        t28 = (t10*t10)
-        t29 = (1.0/np.sqrt(-t4*t28 + 1.0))
-        t30 = np.where(t5, -0.5*t28*t29, 0.0)
+        t28 = t10 * t10
+        t29 = 1.0 / np.sqrt(-t4 * t28 + 1.0)
+        t30 = np.where(t5, -0.5 * t28 * t29, 0.0)
         t31 = np.sin(t9)
         t32 = np.where(t5, 0.0, -t31)
-        t33 = np.where(t5, -t4*t10*t29, 0.0)
-        t34 = 2.0*t1
-        t35 = t0*t34
-        t36 = (t6/t9)
+        t33 = np.where(t5, -t4 * t10 * t29, 0.0)
+        t34 = 2.0 * t1
+        t35 = t0 * t34
+        t36 = t6 / t9
         t37 = np.where(t5, 0.0, 1.0)
-        t38 = t0*t37
-        t39 = t38*t36
-        t40 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4)
-        t41 = t4*(2.505210838544172e-08 - t40)
-        t42 = t4*(2.7557319223985893e-06 - t41)
-        t43 = t4*(0.0001984126984126984 - t42)
-        t44 = t4*(0.008333333333333333 - t43) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t40 - 2.505210838544172e-08) + t41 - 2.7557319223985893e-06) + t42 - 0.0001984126984126984) + t43 - 0.008333333333333333) - 0.16666666666666666
-        t45 = t35*t44
-        t46 = t35*t30 + t39*t32 + t45*t33
-        t47 = np.where(t5, 0.0, (np.cos(t9)/t9) + ((-t31)/t9/t9))
+        t38 = t0 * t37
+        t39 = t38 * t36
+        t40 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t41 = t4 * (2.505210838544172e-08 - t40)
+        t42 = t4 * (2.7557319223985893e-06 - t41)
+        t43 = t4 * (0.0001984126984126984 - t42)
+        t44 = (
+            t4 * (0.008333333333333333 - t43)
+            - t4
+            * (
+                -t4
+                * (
+                    -t4
+                    * (
+                        -t4
+                        * (-t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) + t40 - 2.505210838544172e-08)
+                        + t41
+                        - 2.7557319223985893e-06
+                    )
+                    + t42
+                    - 0.0001984126984126984
+                )
+                + t43
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t45 = t35 * t44
+        t46 = t35 * t30 + t39 * t32 + t45 * t33
+        t47 = np.where(t5, 0.0, (np.cos(t9) / t9) + ((-t31) / t9 / t9))
         t48 = np.where(t5, 1.0, 0.0)
-        t49 = t39*t47 + t45*t48
-        t50 = t1*t49 + t12*t0
-        t51 = t2*t49
-        t52 = t49*t3
-        t53 = 2.0*t2
-        t54 = t0*t53
-        t55 = (t7/t9)
-        t56 = t38*t55
-        t57 = t54*t44
-        t58 = t54*t30 + t56*t32 + t57*t33
-        t59 = t56*t47 + t57*t48
-        t60 = t1*t59
-        t61 = t2*t59 + t12*t0
-        t62 = t59*t3
-        t63 = 2.0*t3
-        t64 = t0*t63
-        t65 = (t8/t9)
-        t66 = t38*t65
-        t67 = t64*t44
-        t68 = t64*t30 + t66*t32 + t67*t33
-        t69 = t66*t47 + t67*t48
-        t70 = t1*t69
-        t71 = t2*t69
-        t72 = t12*t0 + t69*t3
-        t73 = t50*q_0 + t46*q_1
-        t74 = t51*q_3 - t52*q_2
-        t75 = t60*q_0 + t58*q_1
-        t76 = t61*q_3 - t62*q_2
-        t77 = t70*q_0 + t68*q_1
-        t78 = t71*q_3 - t72*q_2
-        t79 = t51*q_0 + t46*q_2
-        t80 = -t50*q_3 + t52*q_1
-        t81 = t61*q_0 + t58*q_2
-        t82 = -t60*q_3 + t62*q_1
-        t83 = t71*q_0 + t68*q_2
-        t84 = -t70*q_3 + t72*q_1
-        t85 = t52*q_0 + t46*q_3
-        t86 = t50*q_2 - t51*q_1
-        t87 = t62*q_0 + t58*q_3
-        t88 = t60*q_2 - t61*q_1
-        t89 = t72*q_0 + t68*q_3
-        t90 = t70*q_2 - t71*q_1
-        t91 = (0.5)*omega_0
-        t92 = (0.5)*omega_1
-        t93 = (0.5)*omega_2
-        t94 = t91*t34 + t92*t53 + t93*t63
-        t95 = t91*t37
-        t96 = t92*t37
-        t97 = t93*t37
-        t98 = t95*t36 + t96*t55 + t97*t65
-        t99 = t94*t44
-        t100 = t94*t30 + t98*t32 + t99*t33
-        t101 = t98*t47 + t99*t48
-        t102 = t1*t101 + t91*t12
-        t103 = t2*t101 + t12*t92
-        t104 = t12*t93 + t101*t3
-        t105 = t102*q_0 + t100*q_1
-        t106 = t103*q_3 - t104*q_2
-        t107 = t103*q_0 + t100*q_2
-        t108 = -t102*q_3 + t104*q_1
-        t109 = t104*q_0 + t100*q_3
-        t110 = t102*q_2 - t103*q_1
+        t49 = t39 * t47 + t45 * t48
+        t50 = t1 * t49 + t12 * t0
+        t51 = t2 * t49
+        t52 = t49 * t3
+        t53 = 2.0 * t2
+        t54 = t0 * t53
+        t55 = t7 / t9
+        t56 = t38 * t55
+        t57 = t54 * t44
+        t58 = t54 * t30 + t56 * t32 + t57 * t33
+        t59 = t56 * t47 + t57 * t48
+        t60 = t1 * t59
+        t61 = t2 * t59 + t12 * t0
+        t62 = t59 * t3
+        t63 = 2.0 * t3
+        t64 = t0 * t63
+        t65 = t8 / t9
+        t66 = t38 * t65
+        t67 = t64 * t44
+        t68 = t64 * t30 + t66 * t32 + t67 * t33
+        t69 = t66 * t47 + t67 * t48
+        t70 = t1 * t69
+        t71 = t2 * t69
+        t72 = t12 * t0 + t69 * t3
+        t73 = t50 * q_0 + t46 * q_1
+        t74 = t51 * q_3 - t52 * q_2
+        t75 = t60 * q_0 + t58 * q_1
+        t76 = t61 * q_3 - t62 * q_2
+        t77 = t70 * q_0 + t68 * q_1
+        t78 = t71 * q_3 - t72 * q_2
+        t79 = t51 * q_0 + t46 * q_2
+        t80 = -t50 * q_3 + t52 * q_1
+        t81 = t61 * q_0 + t58 * q_2
+        t82 = -t60 * q_3 + t62 * q_1
+        t83 = t71 * q_0 + t68 * q_2
+        t84 = -t70 * q_3 + t72 * q_1
+        t85 = t52 * q_0 + t46 * q_3
+        t86 = t50 * q_2 - t51 * q_1
+        t87 = t62 * q_0 + t58 * q_3
+        t88 = t60 * q_2 - t61 * q_1
+        t89 = t72 * q_0 + t68 * q_3
+        t90 = t70 * q_2 - t71 * q_1
+        t91 = (0.5) * omega_0
+        t92 = (0.5) * omega_1
+        t93 = (0.5) * omega_2
+        t94 = t91 * t34 + t92 * t53 + t93 * t63
+        t95 = t91 * t37
+        t96 = t92 * t37
+        t97 = t93 * t37
+        t98 = t95 * t36 + t96 * t55 + t97 * t65
+        t99 = t94 * t44
+        t100 = t94 * t30 + t98 * t32 + t99 * t33
+        t101 = t98 * t47 + t99 * t48
+        t102 = t1 * t101 + t91 * t12
+        t103 = t2 * t101 + t12 * t92
+        t104 = t12 * t93 + t101 * t3
+        t105 = t102 * q_0 + t100 * q_1
+        t106 = t103 * q_3 - t104 * q_2
+        t107 = t103 * q_0 + t100 * q_2
+        t108 = -t102 * q_3 + t104 * q_1
+        t109 = t104 * q_0 + t100 * q_3
+        t110 = t102 * q_2 - t103 * q_1
         return (
-            pack(shape, (4,), [-t13*q_1 - t14*q_2 - t15*q_3 + t11*q_0, t16 + t17, t18 + t19, t20 + t21]),
+            pack(shape, (4,), [-t13 * q_1 - t14 * q_2 - t15 * q_3 + t11 * q_0, t16 + t17, t18 + t19, t20 + t21]),
             pack(shape, (4, 4), [t11, t22, t23, t24, t13, t11, t25, t14, t14, t15, t11, t26, t15, t27, t13, t11]),
-            pack(shape, (4, 3), [-t50*q_1 - t51*q_2 - t52*q_3 + t46*q_0, -t60*q_1 - t61*q_2 - t62*q_3 + t58*q_0, -t70*q_1 - t71*q_2 - t72*q_3 + t68*q_0, t73 + t74, t75 + t76, t77 + t78, t79 + t80, t81 + t82, t83 + t84, t85 + t86, t87 + t88, t89 + t90]),
-            pack(shape, (4, 1), [-t102*q_1 - t103*q_2 - t104*q_3 + t100*q_0, t105 + t106, t107 + t108, t109 + t110]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t50 * q_1 - t51 * q_2 - t52 * q_3 + t46 * q_0,
+                    -t60 * q_1 - t61 * q_2 - t62 * q_3 + t58 * q_0,
+                    -t70 * q_1 - t71 * q_2 - t72 * q_3 + t68 * q_0,
+                    t73 + t74,
+                    t75 + t76,
+                    t77 + t78,
+                    t79 + t80,
+                    t81 + t82,
+                    t83 + t84,
+                    t85 + t86,
+                    t87 + t88,
+                    t89 + t90,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [-t102 * q_1 - t103 * q_2 - t104 * q_3 + t100 * q_0, t105 + t106, t107 + t108, t109 + t110],
+            ),
         ), True
 
 
@@ -1206,7 +1718,14 @@ def integrate_euler_body(q, omega, dt):
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_euler_body",
         (
             ("q", q, (4,)),
@@ -1223,7 +1742,7 @@ def integrate_euler_body(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_euler_body_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_euler_body__full,
     )
 
@@ -1237,26 +1756,45 @@ def _integrate_euler_body(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0
-        t1 = omega_0*q_0
-        t2 = -omega_1*q_3 + omega_2*q_2
-        t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1
-        t4 = omega_1*q_0
-        t5 = omega_0*q_3 - omega_2*q_1
-        t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2
-        t7 = omega_2*q_0
-        t8 = -omega_0*q_2 + omega_1*q_1
-        t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3
-        t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9)
+        t0 = dt * (-0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3) + q_0
+        t1 = omega_0 * q_0
+        t2 = -omega_1 * q_3 + omega_2 * q_2
+        t3 = dt * ((0.5) * t1 + (0.5) * t2) + q_1
+        t4 = omega_1 * q_0
+        t5 = omega_0 * q_3 - omega_2 * q_1
+        t6 = dt * ((0.5) * t4 + (0.5) * t5) + q_2
+        t7 = omega_2 * q_0
+        t8 = -omega_0 * q_2 + omega_1 * q_1
+        t9 = dt * ((0.5) * t7 + (0.5) * t8) + q_3
+        t10 = (t0 * t0) + (t3 * t3) + (t6 * t6) + (t9 * t9)
         t11 = np.sqrt(t10)
         t12 = np.abs(q_0)
         t13 = np.abs(q_1)
         t14 = np.abs(q_2)
         t15 = np.abs(q_3)
-        ok = ((t10 >= 8.636168555094445e-78) & (t10 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t12 <= 3.402823669209385e+38) & (t13 <= 3.402823669209385e+38) & (t14 <= 3.402823669209385e+38) & (t15 <= 3.402823669209385e+38) & ((t12 >= 2.938735877055719e-39) | (t13 >= 2.938735877055719e-39) | (t14 >= 2.938735877055719e-39) | (t15 >= 2.938735877055719e-39)))))
-        return (
-            pack(shape, (4,), [(t0/t11), (t3/t11), (t6/t11), (t9/t11)]),
-        ), ok
+        ok = (
+            (t10 >= 8.636168555094445e-78)
+            & (t10 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t12 <= 3.402823669209385e38)
+                    & (t13 <= 3.402823669209385e38)
+                    & (t14 <= 3.402823669209385e38)
+                    & (t15 <= 3.402823669209385e38)
+                    & (
+                        (t12 >= 2.938735877055719e-39)
+                        | (t13 >= 2.938735877055719e-39)
+                        | (t14 >= 2.938735877055719e-39)
+                        | (t15 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
+        return (pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),), ok
 
 
 def integrate_euler_body_with_jacobians(q, omega, dt):
@@ -1267,7 +1805,14 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_euler_body",
         (
             ("q", q, (4,)),
@@ -1284,7 +1829,12 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_euler_body_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_euler_body__full,
     )
 
@@ -1298,95 +1848,163 @@ def _integrate_euler_body_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0
-        t1 = omega_0*q_0
-        t2 = -omega_1*q_3 + omega_2*q_2
-        t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1
-        t4 = omega_1*q_0
-        t5 = omega_0*q_3 - omega_2*q_1
-        t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2
-        t7 = omega_2*q_0
-        t8 = -omega_0*q_2 + omega_1*q_1
-        t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3
-        t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9)
+        t0 = dt * (-0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3) + q_0
+        t1 = omega_0 * q_0
+        t2 = -omega_1 * q_3 + omega_2 * q_2
+        t3 = dt * ((0.5) * t1 + (0.5) * t2) + q_1
+        t4 = omega_1 * q_0
+        t5 = omega_0 * q_3 - omega_2 * q_1
+        t6 = dt * ((0.5) * t4 + (0.5) * t5) + q_2
+        t7 = omega_2 * q_0
+        t8 = -omega_0 * q_2 + omega_1 * q_1
+        t9 = dt * ((0.5) * t7 + (0.5) * t8) + q_3
+        t10 = (t0 * t0) + (t3 * t3) + (t6 * t6) + (t9 * t9)
         t11 = np.sqrt(t10)
         t12 = np.abs(q_0)
         t13 = np.abs(q_1)
         t14 = np.abs(q_2)
         t15 = np.abs(q_3)
-        t16 = (t0/t11/t11)
-        t17 = (0.5)/np.sqrt(t10)
-        t18 = 2.0*t0
-        t19 = 2.0*t3
-        t20 = 2.0*t6
-        t21 = 2.0*t9
-        t22 = (0.5)*dt
-        t23 = t22*omega_0
+        t16 = t0 / t11 / t11
+        t17 = (0.5) / np.sqrt(t10)
+        t18 = 2.0 * t0
+        t19 = 2.0 * t3
+        t20 = 2.0 * t6
+        t21 = 2.0 * t9
+        t22 = (0.5) * dt
+        t23 = t22 * omega_0
         t24 = t23
-        t25 = t22*omega_1
+        t25 = t22 * omega_1
         t26 = t25
-        t27 = t22*omega_2
+        t27 = t22 * omega_2
         t28 = t27
-        t29 = t24*t19 + t26*t20 + t28*t21 + t18
-        t30 = t29*t17
+        t29 = t24 * t19 + t26 * t20 + t28 * t21 + t18
+        t30 = t29 * t17
         t31 = -t23
         t32 = -omega_2
-        t33 = t32*t22
+        t33 = t32 * t22
         t34 = t25
-        t35 = t31*t18 + t33*t20 + t34*t21 + t19
-        t36 = t35*t17
+        t35 = t31 * t18 + t33 * t20 + t34 * t21 + t19
+        t36 = t35 * t17
         t37 = -t25
         t38 = t27
         t39 = -omega_0
-        t40 = t39*t22
-        t41 = t37*t18 + t38*t19 + t40*t21 + t20
-        t42 = t41*t17
+        t40 = t39 * t22
+        t41 = t37 * t18 + t38 * t19 + t40 * t21 + t20
+        t42 = t41 * t17
         t43 = -t27
         t44 = -omega_1
-        t45 = t44*t22
+        t45 = t44 * t22
         t46 = t23
-        t47 = t43*t18 + t45*t19 + t46*t20 + t21
-        t48 = t47*t17
-        t49 = (t3/t11/t11)
-        t50 = (t6/t11/t11)
-        t51 = (t9/t11/t11)
-        t52 = t22*q_1
+        t47 = t43 * t18 + t45 * t19 + t46 * t20 + t21
+        t48 = t47 * t17
+        t49 = t3 / t11 / t11
+        t50 = t6 / t11 / t11
+        t51 = t9 / t11 / t11
+        t52 = t22 * q_1
         t53 = -t52
-        t54 = t22*q_0
+        t54 = t22 * q_0
         t55 = t54
-        t56 = t22*q_3
+        t56 = t22 * q_3
         t57 = t56
         t58 = -q_2
-        t59 = t58*t22
-        t60 = t53*t18 + t55*t19 + t57*t20 + t59*t21
-        t61 = t60*t17
-        t62 = t22*q_2
+        t59 = t58 * t22
+        t60 = t53 * t18 + t55 * t19 + t57 * t20 + t59 * t21
+        t61 = t60 * t17
+        t62 = t22 * q_2
         t63 = -t62
         t64 = -q_3
-        t65 = t64*t22
+        t65 = t64 * t22
         t66 = t54
         t67 = t52
-        t68 = t63*t18 + t65*t19 + t66*t20 + t67*t21
-        t69 = t68*t17
+        t68 = t63 * t18 + t65 * t19 + t66 * t20 + t67 * t21
+        t69 = t68 * t17
         t70 = -t56
         t71 = t62
         t72 = -q_1
-        t73 = t72*t22
+        t73 = t72 * t22
         t74 = t54
-        t75 = t70*t18 + t71*t19 + t73*t20 + t74*t21
-        t76 = t75*t17
-        t77 = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3
-        t78 = (0.5)*t1 + (0.5)*t2
-        t79 = (0.5)*t4 + (0.5)*t5
-        t80 = (0.5)*t7 + (0.5)*t8
-        t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21
-        t82 = t81*t17
-        ok = ((t10 >= 8.636168555094445e-78) & (t10 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t12 <= 3.402823669209385e+38) & (t13 <= 3.402823669209385e+38) & (t14 <= 3.402823669209385e+38) & (t15 <= 3.402823669209385e+38) & ((t12 >= 2.938735877055719e-39) | (t13 >= 2.938735877055719e-39) | (t14 >= 2.938735877055719e-39) | (t15 >= 2.938735877055719e-39)))))
+        t75 = t70 * t18 + t71 * t19 + t73 * t20 + t74 * t21
+        t76 = t75 * t17
+        t77 = -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3
+        t78 = (0.5) * t1 + (0.5) * t2
+        t79 = (0.5) * t4 + (0.5) * t5
+        t80 = (0.5) * t7 + (0.5) * t8
+        t81 = t77 * t18 + t78 * t19 + t79 * t20 + t80 * t21
+        t82 = t81 * t17
+        ok = (
+            (t10 >= 8.636168555094445e-78)
+            & (t10 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t12 <= 3.402823669209385e38)
+                    & (t13 <= 3.402823669209385e38)
+                    & (t14 <= 3.402823669209385e38)
+                    & (t15 <= 3.402823669209385e38)
+                    & (
+                        (t12 >= 2.938735877055719e-39)
+                        | (t13 >= 2.938735877055719e-39)
+                        | (t14 >= 2.938735877055719e-39)
+                        | (t15 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
-            pack(shape, (4,), [(t0/t11), (t3/t11), (t6/t11), (t9/t11)]),
-            pack(shape, (4, 4), [-t30*t16 + (1.0/(t11)), -t36*t16 + (t31/t11), -t42*t16 + (t37/t11), -t48*t16 + (t43/t11), -t30*t49 + (t24/t11), -t36*t49 + (1.0/(t11)), -t42*t49 + (t38/t11), -t48*t49 + (t45/t11), -t30*t50 + (t26/t11), -t36*t50 + (t33/t11), -t42*t50 + (1.0/(t11)), -t48*t50 + (t46/t11), -t30*t51 + (t28/t11), -t36*t51 + (t34/t11), -t42*t51 + (t40/t11), -t48*t51 + (1.0/(t11))]),
-            pack(shape, (4, 3), [-t61*t16 + (t53/t11), -t69*t16 + (t63/t11), -t76*t16 + (t70/t11), -t61*t49 + (t55/t11), -t69*t49 + (t65/t11), -t76*t49 + (t71/t11), -t61*t50 + (t57/t11), -t69*t50 + (t66/t11), -t76*t50 + (t73/t11), -t61*t51 + (t59/t11), -t69*t51 + (t67/t11), -t76*t51 + (t74/t11)]),
-            pack(shape, (4, 1), [-t82*t16 + (t77/t11), -t82*t49 + (t78/t11), -t82*t50 + (t79/t11), -t82*t51 + (t80/t11)]),
+            pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t30 * t16 + (1.0 / (t11)),
+                    -t36 * t16 + (t31 / t11),
+                    -t42 * t16 + (t37 / t11),
+                    -t48 * t16 + (t43 / t11),
+                    -t30 * t49 + (t24 / t11),
+                    -t36 * t49 + (1.0 / (t11)),
+                    -t42 * t49 + (t38 / t11),
+                    -t48 * t49 + (t45 / t11),
+                    -t30 * t50 + (t26 / t11),
+                    -t36 * t50 + (t33 / t11),
+                    -t42 * t50 + (1.0 / (t11)),
+                    -t48 * t50 + (t46 / t11),
+                    -t30 * t51 + (t28 / t11),
+                    -t36 * t51 + (t34 / t11),
+                    -t42 * t51 + (t40 / t11),
+                    -t48 * t51 + (1.0 / (t11)),
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t61 * t16 + (t53 / t11),
+                    -t69 * t16 + (t63 / t11),
+                    -t76 * t16 + (t70 / t11),
+                    -t61 * t49 + (t55 / t11),
+                    -t69 * t49 + (t65 / t11),
+                    -t76 * t49 + (t71 / t11),
+                    -t61 * t50 + (t57 / t11),
+                    -t69 * t50 + (t66 / t11),
+                    -t76 * t50 + (t73 / t11),
+                    -t61 * t51 + (t59 / t11),
+                    -t69 * t51 + (t67 / t11),
+                    -t76 * t51 + (t74 / t11),
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    -t82 * t16 + (t77 / t11),
+                    -t82 * t49 + (t78 / t11),
+                    -t82 * t50 + (t79 / t11),
+                    -t82 * t51 + (t80 / t11),
+                ],
+            ),
         ), ok
 
 
@@ -1403,83 +2021,144 @@ def _integrate_euler_body__full(shape, q, omega, dt):
         t1 = np.abs(q_1)
         t2 = np.abs(q_2)
         t3 = np.abs(q_3)
-        t4 = np.where(((t0 > 3.273390607896142e+150) | (t1 > 3.273390607896142e+150) | (t2 > 3.273390607896142e+150) | (t3 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t5 = np.where(((t0 < 3.054936363499605e-151) & (t1 < 3.054936363499605e-151) & (t2 < 3.054936363499605e-151) & (t3 < 3.054936363499605e-151) & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))), 8.139666055761541e+236, t4)
-        t6 = t5*q_0
-        t7 = t5*q_1
-        t8 = t5*q_2
-        t9 = t5*q_3
-        t10 = t6 + dt*(-0.5*t7*omega_0 - 0.5*t8*omega_1 - 0.5*t9*omega_2)
-        t11 = t6*omega_0
-        t12 = t8*omega_2 - t9*omega_1
-        t13 = t7 + dt*((0.5)*t11 + (0.5)*t12)
-        t14 = t6*omega_1
-        t15 = -t7*omega_2 + t9*omega_0
-        t16 = t8 + dt*((0.5)*t14 + (0.5)*t15)
-        t17 = t6*omega_2
-        t18 = t7*omega_1 - t8*omega_0
-        t19 = t9 + dt*((0.5)*t18 + (0.5)*t17)
+        t4 = np.where(
+            (
+                (t0 > 3.273390607896142e150)
+                | (t1 > 3.273390607896142e150)
+                | (t2 > 3.273390607896142e150)
+                | (t3 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t5 = np.where(
+            (
+                (t0 < 3.054936363499605e-151)
+                & (t1 < 3.054936363499605e-151)
+                & (t2 < 3.054936363499605e-151)
+                & (t3 < 3.054936363499605e-151)
+                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t4,
+        )
+        t6 = t5 * q_0
+        t7 = t5 * q_1
+        t8 = t5 * q_2
+        t9 = t5 * q_3
+        t10 = t6 + dt * (-0.5 * t7 * omega_0 - 0.5 * t8 * omega_1 - 0.5 * t9 * omega_2)
+        t11 = t6 * omega_0
+        t12 = t8 * omega_2 - t9 * omega_1
+        t13 = t7 + dt * ((0.5) * t11 + (0.5) * t12)
+        t14 = t6 * omega_1
+        t15 = -t7 * omega_2 + t9 * omega_0
+        t16 = t8 + dt * ((0.5) * t14 + (0.5) * t15)
+        t17 = t6 * omega_2
+        t18 = t7 * omega_1 - t8 * omega_0
+        t19 = t9 + dt * ((0.5) * t18 + (0.5) * t17)
         t20 = np.hypot(np.hypot(t10, t13), np.hypot(t16, t19))
-        t21 = (t5/t20)
-        t22 = (t10/t20/t20)
-        t23 = (0.5)*dt
-        t24 = t5*omega_0
-        t25 = t24*t23
-        t26 = t5*omega_1
-        t27 = t26*t23
-        t28 = t5*omega_2
-        t29 = t28*t23
-        t30 = t10*t21 + ((t13*t25)/t20) + ((t16*t27)/t20) + ((t19*t29)/t20)
-        t31 = -t24*t23
+        t21 = t5 / t20
+        t22 = t10 / t20 / t20
+        t23 = (0.5) * dt
+        t24 = t5 * omega_0
+        t25 = t24 * t23
+        t26 = t5 * omega_1
+        t27 = t26 * t23
+        t28 = t5 * omega_2
+        t29 = t28 * t23
+        t30 = t10 * t21 + ((t13 * t25) / t20) + ((t16 * t27) / t20) + ((t19 * t29) / t20)
+        t31 = -t24 * t23
         t32 = -t28
-        t33 = t32*t23
-        t34 = t26*t23
-        t35 = ((t10*t31)/t20) + t13*t21 + ((t16*t33)/t20) + ((t19*t34)/t20)
-        t36 = -t26*t23
-        t37 = t28*t23
+        t33 = t32 * t23
+        t34 = t26 * t23
+        t35 = ((t10 * t31) / t20) + t13 * t21 + ((t16 * t33) / t20) + ((t19 * t34) / t20)
+        t36 = -t26 * t23
+        t37 = t28 * t23
         t38 = -t24
-        t39 = t38*t23
-        t40 = ((t10*t36)/t20) + ((t13*t37)/t20) + t16*t21 + ((t19*t39)/t20)
-        t41 = -t28*t23
+        t39 = t38 * t23
+        t40 = ((t10 * t36) / t20) + ((t13 * t37) / t20) + t16 * t21 + ((t19 * t39) / t20)
+        t41 = -t28 * t23
         t42 = -t26
-        t43 = t42*t23
-        t44 = t24*t23
-        t45 = ((t10*t41)/t20) + ((t13*t43)/t20) + ((t16*t44)/t20) + t19*t21
-        t46 = (t13/t20/t20)
-        t47 = (t16/t20/t20)
-        t48 = (t19/t20/t20)
-        t49 = t7*t23
+        t43 = t42 * t23
+        t44 = t24 * t23
+        t45 = ((t10 * t41) / t20) + ((t13 * t43) / t20) + ((t16 * t44) / t20) + t19 * t21
+        t46 = t13 / t20 / t20
+        t47 = t16 / t20 / t20
+        t48 = t19 / t20 / t20
+        t49 = t7 * t23
         t50 = -t49
-        t51 = t6*t23
+        t51 = t6 * t23
         t52 = t51
-        t53 = t9*t23
+        t53 = t9 * t23
         t54 = t53
         t55 = -t8
-        t56 = t55*t23
-        t57 = ((t10*t50)/t20) + ((t13*t52)/t20) + ((t16*t54)/t20) + ((t19*t56)/t20)
-        t58 = t8*t23
+        t56 = t55 * t23
+        t57 = ((t10 * t50) / t20) + ((t13 * t52) / t20) + ((t16 * t54) / t20) + ((t19 * t56) / t20)
+        t58 = t8 * t23
         t59 = -t58
         t60 = -t9
-        t61 = t60*t23
+        t61 = t60 * t23
         t62 = t51
         t63 = t49
-        t64 = ((t10*t59)/t20) + ((t13*t61)/t20) + ((t16*t62)/t20) + ((t19*t63)/t20)
+        t64 = ((t10 * t59) / t20) + ((t13 * t61) / t20) + ((t16 * t62) / t20) + ((t19 * t63) / t20)
         t65 = -t53
         t66 = t58
         t67 = -t7
-        t68 = t67*t23
+        t68 = t67 * t23
         t69 = t51
-        t70 = ((t10*t65)/t20) + ((t13*t66)/t20) + ((t16*t68)/t20) + ((t19*t69)/t20)
-        t71 = -0.5*t7*omega_0 - 0.5*t8*omega_1 - 0.5*t9*omega_2
-        t72 = (0.5)*t11 + (0.5)*t12
-        t73 = (0.5)*t14 + (0.5)*t15
-        t74 = (0.5)*t18 + (0.5)*t17
-        t75 = ((t10*t71)/t20) + ((t13*t72)/t20) + ((t16*t73)/t20) + ((t19*t74)/t20)
+        t70 = ((t10 * t65) / t20) + ((t13 * t66) / t20) + ((t16 * t68) / t20) + ((t19 * t69) / t20)
+        t71 = -0.5 * t7 * omega_0 - 0.5 * t8 * omega_1 - 0.5 * t9 * omega_2
+        t72 = (0.5) * t11 + (0.5) * t12
+        t73 = (0.5) * t14 + (0.5) * t15
+        t74 = (0.5) * t18 + (0.5) * t17
+        t75 = ((t10 * t71) / t20) + ((t13 * t72) / t20) + ((t16 * t73) / t20) + ((t19 * t74) / t20)
         return (
-            pack(shape, (4,), [(t10/t20), (t13/t20), (t16/t20), (t19/t20)]),
-            pack(shape, (4, 4), [-t30*t22 + t21, (t31/t20) - t35*t22, (t36/t20) - t40*t22, (t41/t20) - t45*t22, (t25/t20) - t30*t46, -t35*t46 + t21, (t37/t20) - t40*t46, (t43/t20) - t45*t46, (t27/t20) - t30*t47, (t33/t20) - t35*t47, -t40*t47 + t21, (t44/t20) - t45*t47, (t29/t20) - t30*t48, (t34/t20) - t35*t48, (t39/t20) - t40*t48, -t45*t48 + t21]),
-            pack(shape, (4, 3), [(t50/t20) - t57*t22, (t59/t20) - t64*t22, (t65/t20) - t70*t22, (t52/t20) - t57*t46, (t61/t20) - t64*t46, (t66/t20) - t70*t46, (t54/t20) - t57*t47, (t62/t20) - t64*t47, (t68/t20) - t70*t47, (t56/t20) - t57*t48, (t63/t20) - t64*t48, (t69/t20) - t70*t48]),
-            pack(shape, (4, 1), [(t71/t20) - t75*t22, (t72/t20) - t75*t46, (t73/t20) - t75*t47, (t74/t20) - t75*t48]),
+            pack(shape, (4,), [(t10 / t20), (t13 / t20), (t16 / t20), (t19 / t20)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t30 * t22 + t21,
+                    (t31 / t20) - t35 * t22,
+                    (t36 / t20) - t40 * t22,
+                    (t41 / t20) - t45 * t22,
+                    (t25 / t20) - t30 * t46,
+                    -t35 * t46 + t21,
+                    (t37 / t20) - t40 * t46,
+                    (t43 / t20) - t45 * t46,
+                    (t27 / t20) - t30 * t47,
+                    (t33 / t20) - t35 * t47,
+                    -t40 * t47 + t21,
+                    (t44 / t20) - t45 * t47,
+                    (t29 / t20) - t30 * t48,
+                    (t34 / t20) - t35 * t48,
+                    (t39 / t20) - t40 * t48,
+                    -t45 * t48 + t21,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t50 / t20) - t57 * t22,
+                    (t59 / t20) - t64 * t22,
+                    (t65 / t20) - t70 * t22,
+                    (t52 / t20) - t57 * t46,
+                    (t61 / t20) - t64 * t46,
+                    (t66 / t20) - t70 * t46,
+                    (t54 / t20) - t57 * t47,
+                    (t62 / t20) - t64 * t47,
+                    (t68 / t20) - t70 * t47,
+                    (t56 / t20) - t57 * t48,
+                    (t63 / t20) - t64 * t48,
+                    (t69 / t20) - t70 * t48,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [(t71 / t20) - t75 * t22, (t72 / t20) - t75 * t46, (t73 / t20) - t75 * t47, (t74 / t20) - t75 * t48],
+            ),
         ), True
 
 
@@ -1490,7 +2169,14 @@ def integrate_euler_world(q, omega, dt):
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_euler_world",
         (
             ("q", q, (4,)),
@@ -1507,7 +2193,7 @@ def integrate_euler_world(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_euler_world_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_euler_world__full,
     )
 
@@ -1521,26 +2207,45 @@ def _integrate_euler_world(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0
-        t1 = omega_0*q_0
-        t2 = omega_1*q_3 - omega_2*q_2
-        t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1
-        t4 = omega_1*q_0
-        t5 = -omega_0*q_3 + omega_2*q_1
-        t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2
-        t7 = omega_2*q_0
-        t8 = omega_0*q_2 - omega_1*q_1
-        t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3
-        t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9)
+        t0 = dt * (-0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3) + q_0
+        t1 = omega_0 * q_0
+        t2 = omega_1 * q_3 - omega_2 * q_2
+        t3 = dt * ((0.5) * t1 + (0.5) * t2) + q_1
+        t4 = omega_1 * q_0
+        t5 = -omega_0 * q_3 + omega_2 * q_1
+        t6 = dt * ((0.5) * t4 + (0.5) * t5) + q_2
+        t7 = omega_2 * q_0
+        t8 = omega_0 * q_2 - omega_1 * q_1
+        t9 = dt * ((0.5) * t7 + (0.5) * t8) + q_3
+        t10 = (t0 * t0) + (t3 * t3) + (t6 * t6) + (t9 * t9)
         t11 = np.sqrt(t10)
         t12 = np.abs(q_0)
         t13 = np.abs(q_1)
         t14 = np.abs(q_2)
         t15 = np.abs(q_3)
-        ok = ((t10 >= 8.636168555094445e-78) & (t10 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t12 <= 3.402823669209385e+38) & (t13 <= 3.402823669209385e+38) & (t14 <= 3.402823669209385e+38) & (t15 <= 3.402823669209385e+38) & ((t12 >= 2.938735877055719e-39) | (t13 >= 2.938735877055719e-39) | (t14 >= 2.938735877055719e-39) | (t15 >= 2.938735877055719e-39)))))
-        return (
-            pack(shape, (4,), [(t0/t11), (t3/t11), (t6/t11), (t9/t11)]),
-        ), ok
+        ok = (
+            (t10 >= 8.636168555094445e-78)
+            & (t10 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t12 <= 3.402823669209385e38)
+                    & (t13 <= 3.402823669209385e38)
+                    & (t14 <= 3.402823669209385e38)
+                    & (t15 <= 3.402823669209385e38)
+                    & (
+                        (t12 >= 2.938735877055719e-39)
+                        | (t13 >= 2.938735877055719e-39)
+                        | (t14 >= 2.938735877055719e-39)
+                        | (t15 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
+        return (pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),), ok
 
 
 def integrate_euler_world_with_jacobians(q, omega, dt):
@@ -1551,7 +2256,14 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_euler_world",
         (
             ("q", q, (4,)),
@@ -1568,7 +2280,12 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_euler_world_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_euler_world__full,
     )
 
@@ -1582,95 +2299,163 @@ def _integrate_euler_world_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0
-        t1 = omega_0*q_0
-        t2 = omega_1*q_3 - omega_2*q_2
-        t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1
-        t4 = omega_1*q_0
-        t5 = -omega_0*q_3 + omega_2*q_1
-        t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2
-        t7 = omega_2*q_0
-        t8 = omega_0*q_2 - omega_1*q_1
-        t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3
-        t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9)
+        t0 = dt * (-0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3) + q_0
+        t1 = omega_0 * q_0
+        t2 = omega_1 * q_3 - omega_2 * q_2
+        t3 = dt * ((0.5) * t1 + (0.5) * t2) + q_1
+        t4 = omega_1 * q_0
+        t5 = -omega_0 * q_3 + omega_2 * q_1
+        t6 = dt * ((0.5) * t4 + (0.5) * t5) + q_2
+        t7 = omega_2 * q_0
+        t8 = omega_0 * q_2 - omega_1 * q_1
+        t9 = dt * ((0.5) * t7 + (0.5) * t8) + q_3
+        t10 = (t0 * t0) + (t3 * t3) + (t6 * t6) + (t9 * t9)
         t11 = np.sqrt(t10)
         t12 = np.abs(q_0)
         t13 = np.abs(q_1)
         t14 = np.abs(q_2)
         t15 = np.abs(q_3)
-        t16 = (t0/t11/t11)
-        t17 = (0.5)/np.sqrt(t10)
-        t18 = 2.0*t0
-        t19 = 2.0*t3
-        t20 = 2.0*t6
-        t21 = 2.0*t9
-        t22 = (0.5)*dt
-        t23 = t22*omega_0
+        t16 = t0 / t11 / t11
+        t17 = (0.5) / np.sqrt(t10)
+        t18 = 2.0 * t0
+        t19 = 2.0 * t3
+        t20 = 2.0 * t6
+        t21 = 2.0 * t9
+        t22 = (0.5) * dt
+        t23 = t22 * omega_0
         t24 = t23
-        t25 = t22*omega_1
+        t25 = t22 * omega_1
         t26 = t25
-        t27 = t22*omega_2
+        t27 = t22 * omega_2
         t28 = t27
-        t29 = t24*t19 + t26*t20 + t28*t21 + t18
-        t30 = t29*t17
+        t29 = t24 * t19 + t26 * t20 + t28 * t21 + t18
+        t30 = t29 * t17
         t31 = -t23
         t32 = t27
         t33 = -omega_1
-        t34 = t33*t22
-        t35 = t31*t18 + t32*t20 + t34*t21 + t19
-        t36 = t35*t17
+        t34 = t33 * t22
+        t35 = t31 * t18 + t32 * t20 + t34 * t21 + t19
+        t36 = t35 * t17
         t37 = -t25
         t38 = -omega_2
-        t39 = t38*t22
+        t39 = t38 * t22
         t40 = t23
-        t41 = t37*t18 + t39*t19 + t40*t21 + t20
-        t42 = t41*t17
+        t41 = t37 * t18 + t39 * t19 + t40 * t21 + t20
+        t42 = t41 * t17
         t43 = -t27
         t44 = t25
         t45 = -omega_0
-        t46 = t45*t22
-        t47 = t43*t18 + t44*t19 + t46*t20 + t21
-        t48 = t47*t17
-        t49 = (t3/t11/t11)
-        t50 = (t6/t11/t11)
-        t51 = (t9/t11/t11)
-        t52 = t22*q_1
+        t46 = t45 * t22
+        t47 = t43 * t18 + t44 * t19 + t46 * t20 + t21
+        t48 = t47 * t17
+        t49 = t3 / t11 / t11
+        t50 = t6 / t11 / t11
+        t51 = t9 / t11 / t11
+        t52 = t22 * q_1
         t53 = -t52
-        t54 = t22*q_0
+        t54 = t22 * q_0
         t55 = t54
         t56 = -q_3
-        t57 = t56*t22
-        t58 = t22*q_2
+        t57 = t56 * t22
+        t58 = t22 * q_2
         t59 = t58
-        t60 = t53*t18 + t55*t19 + t57*t20 + t59*t21
-        t61 = t60*t17
+        t60 = t53 * t18 + t55 * t19 + t57 * t20 + t59 * t21
+        t61 = t60 * t17
         t62 = -t58
-        t63 = t22*q_3
+        t63 = t22 * q_3
         t64 = t63
         t65 = t54
         t66 = -q_1
-        t67 = t66*t22
-        t68 = t62*t18 + t64*t19 + t65*t20 + t67*t21
-        t69 = t68*t17
+        t67 = t66 * t22
+        t68 = t62 * t18 + t64 * t19 + t65 * t20 + t67 * t21
+        t69 = t68 * t17
         t70 = -t63
         t71 = -q_2
-        t72 = t71*t22
+        t72 = t71 * t22
         t73 = t52
         t74 = t54
-        t75 = t70*t18 + t72*t19 + t73*t20 + t74*t21
-        t76 = t75*t17
-        t77 = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3
-        t78 = (0.5)*t1 + (0.5)*t2
-        t79 = (0.5)*t4 + (0.5)*t5
-        t80 = (0.5)*t7 + (0.5)*t8
-        t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21
-        t82 = t81*t17
-        ok = ((t10 >= 8.636168555094445e-78) & (t10 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t12 <= 3.402823669209385e+38) & (t13 <= 3.402823669209385e+38) & (t14 <= 3.402823669209385e+38) & (t15 <= 3.402823669209385e+38) & ((t12 >= 2.938735877055719e-39) | (t13 >= 2.938735877055719e-39) | (t14 >= 2.938735877055719e-39) | (t15 >= 2.938735877055719e-39)))))
+        t75 = t70 * t18 + t72 * t19 + t73 * t20 + t74 * t21
+        t76 = t75 * t17
+        t77 = -0.5 * omega_0 * q_1 - 0.5 * omega_1 * q_2 - 0.5 * omega_2 * q_3
+        t78 = (0.5) * t1 + (0.5) * t2
+        t79 = (0.5) * t4 + (0.5) * t5
+        t80 = (0.5) * t7 + (0.5) * t8
+        t81 = t77 * t18 + t78 * t19 + t79 * t20 + t80 * t21
+        t82 = t81 * t17
+        ok = (
+            (t10 >= 8.636168555094445e-78)
+            & (t10 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t12 <= 3.402823669209385e38)
+                    & (t13 <= 3.402823669209385e38)
+                    & (t14 <= 3.402823669209385e38)
+                    & (t15 <= 3.402823669209385e38)
+                    & (
+                        (t12 >= 2.938735877055719e-39)
+                        | (t13 >= 2.938735877055719e-39)
+                        | (t14 >= 2.938735877055719e-39)
+                        | (t15 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
-            pack(shape, (4,), [(t0/t11), (t3/t11), (t6/t11), (t9/t11)]),
-            pack(shape, (4, 4), [-t30*t16 + (1.0/(t11)), -t36*t16 + (t31/t11), -t42*t16 + (t37/t11), -t48*t16 + (t43/t11), -t30*t49 + (t24/t11), -t36*t49 + (1.0/(t11)), -t42*t49 + (t39/t11), -t48*t49 + (t44/t11), -t30*t50 + (t26/t11), -t36*t50 + (t32/t11), -t42*t50 + (1.0/(t11)), -t48*t50 + (t46/t11), -t30*t51 + (t28/t11), -t36*t51 + (t34/t11), -t42*t51 + (t40/t11), -t48*t51 + (1.0/(t11))]),
-            pack(shape, (4, 3), [-t61*t16 + (t53/t11), -t69*t16 + (t62/t11), -t76*t16 + (t70/t11), -t61*t49 + (t55/t11), -t69*t49 + (t64/t11), -t76*t49 + (t72/t11), -t61*t50 + (t57/t11), -t69*t50 + (t65/t11), -t76*t50 + (t73/t11), -t61*t51 + (t59/t11), -t69*t51 + (t67/t11), -t76*t51 + (t74/t11)]),
-            pack(shape, (4, 1), [-t82*t16 + (t77/t11), -t82*t49 + (t78/t11), -t82*t50 + (t79/t11), -t82*t51 + (t80/t11)]),
+            pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t30 * t16 + (1.0 / (t11)),
+                    -t36 * t16 + (t31 / t11),
+                    -t42 * t16 + (t37 / t11),
+                    -t48 * t16 + (t43 / t11),
+                    -t30 * t49 + (t24 / t11),
+                    -t36 * t49 + (1.0 / (t11)),
+                    -t42 * t49 + (t39 / t11),
+                    -t48 * t49 + (t44 / t11),
+                    -t30 * t50 + (t26 / t11),
+                    -t36 * t50 + (t32 / t11),
+                    -t42 * t50 + (1.0 / (t11)),
+                    -t48 * t50 + (t46 / t11),
+                    -t30 * t51 + (t28 / t11),
+                    -t36 * t51 + (t34 / t11),
+                    -t42 * t51 + (t40 / t11),
+                    -t48 * t51 + (1.0 / (t11)),
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    -t61 * t16 + (t53 / t11),
+                    -t69 * t16 + (t62 / t11),
+                    -t76 * t16 + (t70 / t11),
+                    -t61 * t49 + (t55 / t11),
+                    -t69 * t49 + (t64 / t11),
+                    -t76 * t49 + (t72 / t11),
+                    -t61 * t50 + (t57 / t11),
+                    -t69 * t50 + (t65 / t11),
+                    -t76 * t50 + (t73 / t11),
+                    -t61 * t51 + (t59 / t11),
+                    -t69 * t51 + (t67 / t11),
+                    -t76 * t51 + (t74 / t11),
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    -t82 * t16 + (t77 / t11),
+                    -t82 * t49 + (t78 / t11),
+                    -t82 * t50 + (t79 / t11),
+                    -t82 * t51 + (t80 / t11),
+                ],
+            ),
         ), ok
 
 
@@ -1687,83 +2472,144 @@ def _integrate_euler_world__full(shape, q, omega, dt):
         t1 = np.abs(q_1)
         t2 = np.abs(q_2)
         t3 = np.abs(q_3)
-        t4 = np.where(((t0 > 3.273390607896142e+150) | (t1 > 3.273390607896142e+150) | (t2 > 3.273390607896142e+150) | (t3 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t5 = np.where(((t0 < 3.054936363499605e-151) & (t1 < 3.054936363499605e-151) & (t2 < 3.054936363499605e-151) & (t3 < 3.054936363499605e-151) & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))), 8.139666055761541e+236, t4)
-        t6 = t5*q_0
-        t7 = t5*q_1
-        t8 = t5*q_2
-        t9 = t5*q_3
-        t10 = t6 + dt*(-0.5*t7*omega_0 - 0.5*t8*omega_1 - 0.5*t9*omega_2)
-        t11 = t6*omega_0
-        t12 = -t8*omega_2 + t9*omega_1
-        t13 = t7 + dt*((0.5)*t11 + (0.5)*t12)
-        t14 = t6*omega_1
-        t15 = t7*omega_2 - t9*omega_0
-        t16 = t8 + dt*((0.5)*t14 + (0.5)*t15)
-        t17 = t6*omega_2
-        t18 = -t7*omega_1 + t8*omega_0
-        t19 = t9 + dt*((0.5)*t18 + (0.5)*t17)
+        t4 = np.where(
+            (
+                (t0 > 3.273390607896142e150)
+                | (t1 > 3.273390607896142e150)
+                | (t2 > 3.273390607896142e150)
+                | (t3 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t5 = np.where(
+            (
+                (t0 < 3.054936363499605e-151)
+                & (t1 < 3.054936363499605e-151)
+                & (t2 < 3.054936363499605e-151)
+                & (t3 < 3.054936363499605e-151)
+                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t4,
+        )
+        t6 = t5 * q_0
+        t7 = t5 * q_1
+        t8 = t5 * q_2
+        t9 = t5 * q_3
+        t10 = t6 + dt * (-0.5 * t7 * omega_0 - 0.5 * t8 * omega_1 - 0.5 * t9 * omega_2)
+        t11 = t6 * omega_0
+        t12 = -t8 * omega_2 + t9 * omega_1
+        t13 = t7 + dt * ((0.5) * t11 + (0.5) * t12)
+        t14 = t6 * omega_1
+        t15 = t7 * omega_2 - t9 * omega_0
+        t16 = t8 + dt * ((0.5) * t14 + (0.5) * t15)
+        t17 = t6 * omega_2
+        t18 = -t7 * omega_1 + t8 * omega_0
+        t19 = t9 + dt * ((0.5) * t18 + (0.5) * t17)
         t20 = np.hypot(np.hypot(t10, t13), np.hypot(t16, t19))
-        t21 = (t5/t20)
-        t22 = (t10/t20/t20)
-        t23 = (0.5)*dt
-        t24 = t5*omega_0
-        t25 = t24*t23
-        t26 = t5*omega_1
-        t27 = t26*t23
-        t28 = t5*omega_2
-        t29 = t28*t23
-        t30 = t10*t21 + ((t13*t25)/t20) + ((t16*t27)/t20) + ((t19*t29)/t20)
-        t31 = -t24*t23
-        t32 = t28*t23
+        t21 = t5 / t20
+        t22 = t10 / t20 / t20
+        t23 = (0.5) * dt
+        t24 = t5 * omega_0
+        t25 = t24 * t23
+        t26 = t5 * omega_1
+        t27 = t26 * t23
+        t28 = t5 * omega_2
+        t29 = t28 * t23
+        t30 = t10 * t21 + ((t13 * t25) / t20) + ((t16 * t27) / t20) + ((t19 * t29) / t20)
+        t31 = -t24 * t23
+        t32 = t28 * t23
         t33 = -t26
-        t34 = t33*t23
-        t35 = ((t10*t31)/t20) + t13*t21 + ((t16*t32)/t20) + ((t19*t34)/t20)
-        t36 = -t26*t23
+        t34 = t33 * t23
+        t35 = ((t10 * t31) / t20) + t13 * t21 + ((t16 * t32) / t20) + ((t19 * t34) / t20)
+        t36 = -t26 * t23
         t37 = -t28
-        t38 = t37*t23
-        t39 = t24*t23
-        t40 = ((t10*t36)/t20) + ((t13*t38)/t20) + t16*t21 + ((t19*t39)/t20)
-        t41 = -t28*t23
-        t42 = t26*t23
+        t38 = t37 * t23
+        t39 = t24 * t23
+        t40 = ((t10 * t36) / t20) + ((t13 * t38) / t20) + t16 * t21 + ((t19 * t39) / t20)
+        t41 = -t28 * t23
+        t42 = t26 * t23
         t43 = -t24
-        t44 = t43*t23
-        t45 = ((t10*t41)/t20) + ((t13*t42)/t20) + ((t16*t44)/t20) + t19*t21
-        t46 = (t13/t20/t20)
-        t47 = (t16/t20/t20)
-        t48 = (t19/t20/t20)
-        t49 = t7*t23
+        t44 = t43 * t23
+        t45 = ((t10 * t41) / t20) + ((t13 * t42) / t20) + ((t16 * t44) / t20) + t19 * t21
+        t46 = t13 / t20 / t20
+        t47 = t16 / t20 / t20
+        t48 = t19 / t20 / t20
+        t49 = t7 * t23
         t50 = -t49
-        t51 = t6*t23
+        t51 = t6 * t23
         t52 = t51
         t53 = -t9
-        t54 = t53*t23
-        t55 = t8*t23
+        t54 = t53 * t23
+        t55 = t8 * t23
         t56 = t55
-        t57 = ((t10*t50)/t20) + ((t13*t52)/t20) + ((t16*t54)/t20) + ((t19*t56)/t20)
+        t57 = ((t10 * t50) / t20) + ((t13 * t52) / t20) + ((t16 * t54) / t20) + ((t19 * t56) / t20)
         t58 = -t55
-        t59 = t9*t23
+        t59 = t9 * t23
         t60 = t59
         t61 = t51
         t62 = -t7
-        t63 = t62*t23
-        t64 = ((t10*t58)/t20) + ((t13*t60)/t20) + ((t16*t61)/t20) + ((t19*t63)/t20)
+        t63 = t62 * t23
+        t64 = ((t10 * t58) / t20) + ((t13 * t60) / t20) + ((t16 * t61) / t20) + ((t19 * t63) / t20)
         t65 = -t59
         t66 = -t8
-        t67 = t66*t23
+        t67 = t66 * t23
         t68 = t49
         t69 = t51
-        t70 = ((t10*t65)/t20) + ((t13*t67)/t20) + ((t16*t68)/t20) + ((t19*t69)/t20)
-        t71 = -0.5*t7*omega_0 - 0.5*t8*omega_1 - 0.5*t9*omega_2
-        t72 = (0.5)*t11 + (0.5)*t12
-        t73 = (0.5)*t14 + (0.5)*t15
-        t74 = (0.5)*t18 + (0.5)*t17
-        t75 = ((t10*t71)/t20) + ((t13*t72)/t20) + ((t16*t73)/t20) + ((t19*t74)/t20)
+        t70 = ((t10 * t65) / t20) + ((t13 * t67) / t20) + ((t16 * t68) / t20) + ((t19 * t69) / t20)
+        t71 = -0.5 * t7 * omega_0 - 0.5 * t8 * omega_1 - 0.5 * t9 * omega_2
+        t72 = (0.5) * t11 + (0.5) * t12
+        t73 = (0.5) * t14 + (0.5) * t15
+        t74 = (0.5) * t18 + (0.5) * t17
+        t75 = ((t10 * t71) / t20) + ((t13 * t72) / t20) + ((t16 * t73) / t20) + ((t19 * t74) / t20)
         return (
-            pack(shape, (4,), [(t10/t20), (t13/t20), (t16/t20), (t19/t20)]),
-            pack(shape, (4, 4), [-t30*t22 + t21, (t31/t20) - t35*t22, (t36/t20) - t40*t22, (t41/t20) - t45*t22, (t25/t20) - t30*t46, -t35*t46 + t21, (t38/t20) - t40*t46, (t42/t20) - t45*t46, (t27/t20) - t30*t47, (t32/t20) - t35*t47, -t40*t47 + t21, (t44/t20) - t45*t47, (t29/t20) - t30*t48, (t34/t20) - t35*t48, (t39/t20) - t40*t48, -t45*t48 + t21]),
-            pack(shape, (4, 3), [(t50/t20) - t57*t22, (t58/t20) - t64*t22, (t65/t20) - t70*t22, (t52/t20) - t57*t46, (t60/t20) - t64*t46, (t67/t20) - t70*t46, (t54/t20) - t57*t47, (t61/t20) - t64*t47, (t68/t20) - t70*t47, (t56/t20) - t57*t48, (t63/t20) - t64*t48, (t69/t20) - t70*t48]),
-            pack(shape, (4, 1), [(t71/t20) - t75*t22, (t72/t20) - t75*t46, (t73/t20) - t75*t47, (t74/t20) - t75*t48]),
+            pack(shape, (4,), [(t10 / t20), (t13 / t20), (t16 / t20), (t19 / t20)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    -t30 * t22 + t21,
+                    (t31 / t20) - t35 * t22,
+                    (t36 / t20) - t40 * t22,
+                    (t41 / t20) - t45 * t22,
+                    (t25 / t20) - t30 * t46,
+                    -t35 * t46 + t21,
+                    (t38 / t20) - t40 * t46,
+                    (t42 / t20) - t45 * t46,
+                    (t27 / t20) - t30 * t47,
+                    (t32 / t20) - t35 * t47,
+                    -t40 * t47 + t21,
+                    (t44 / t20) - t45 * t47,
+                    (t29 / t20) - t30 * t48,
+                    (t34 / t20) - t35 * t48,
+                    (t39 / t20) - t40 * t48,
+                    -t45 * t48 + t21,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t50 / t20) - t57 * t22,
+                    (t58 / t20) - t64 * t22,
+                    (t65 / t20) - t70 * t22,
+                    (t52 / t20) - t57 * t46,
+                    (t60 / t20) - t64 * t46,
+                    (t67 / t20) - t70 * t46,
+                    (t54 / t20) - t57 * t47,
+                    (t61 / t20) - t64 * t47,
+                    (t68 / t20) - t70 * t47,
+                    (t56 / t20) - t57 * t48,
+                    (t63 / t20) - t64 * t48,
+                    (t69 / t20) - t70 * t48,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [(t71 / t20) - t75 * t22, (t72 / t20) - t75 * t46, (t73 / t20) - t75 * t47, (t74 / t20) - t75 * t48],
+            ),
         ), True
 
 
@@ -1774,7 +2620,14 @@ def integrate_rk4_body(q, omega, dt):
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_rk4_body",
         (
             ("q", q, (4,)),
@@ -1791,7 +2644,7 @@ def integrate_rk4_body(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_rk4_body_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_rk4_body__full,
     )
 
@@ -1805,77 +2658,96 @@ def _integrate_rk4_body(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
-        t1 = (0.5)*omega_0
-        t2 = (0.5)*omega_1
-        t3 = (0.5)*omega_2
-        t4 = -t1*q_1 - t2*q_2 - t3*q_3
-        t5 = (0.5)*dt
-        t6 = omega_2*q_0
-        t7 = -omega_0*q_2 + omega_1*q_1
-        t8 = (0.5)*t6 + (0.5)*t7
-        t9 = t8*t5 + q_3
-        t10 = omega_1*q_0
-        t11 = omega_0*q_3 - omega_2*q_1
-        t12 = (0.5)*t10 + (0.5)*t11
-        t13 = t12*t5 + q_2
-        t14 = omega_0*q_0
-        t15 = -omega_1*q_3 + omega_2*q_2
-        t16 = (0.5)*t14 + (0.5)*t15
-        t17 = t16*t5 + q_1
-        t18 = -t1*t17 - t2*t13 - t3*t9
-        t19 = t4*t5 + q_0
-        t20 = t19*omega_2
-        t21 = -t13*omega_0 + t17*omega_1
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t5 + q_3
-        t24 = t19*omega_1
-        t25 = t9*omega_0 - t17*omega_2
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t5 + q_2
-        t28 = t19*omega_0
-        t29 = -t9*omega_1 + t13*omega_2
-        t30 = (0.5)*t28 + (0.5)*t29
-        t31 = t30*t5 + q_1
-        t32 = -t1*t31 - t2*t27 - t3*t23
-        t33 = t18*t5 + q_0
-        t34 = t33*omega_2
-        t35 = -t27*omega_0 + t31*omega_1
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*dt + q_3
-        t38 = t33*omega_1
-        t39 = -t31*omega_2 + t23*omega_0
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t40*dt + q_2
-        t42 = t33*omega_0
-        t43 = t27*omega_2 - t23*omega_1
-        t44 = (0.5)*t42 + (0.5)*t43
-        t45 = t44*dt + q_1
-        t46 = -t1*t45 - t2*t41 - t37*t3
-        t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0
-        t48 = t32*dt + q_0
-        t49 = t48*omega_0
-        t50 = -t37*omega_1 + t41*omega_2
-        t51 = (0.5)*t49 + (0.5)*t50
-        t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1
-        t53 = t48*omega_1
-        t54 = t37*omega_0 - t45*omega_2
-        t55 = (0.5)*t53 + (0.5)*t54
-        t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2
-        t57 = t48*omega_2
-        t58 = -t41*omega_0 + t45*omega_1
-        t59 = (0.5)*t57 + (0.5)*t58
-        t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3
-        t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60)
+        t0 = (0.16666666666666666) * dt
+        t1 = (0.5) * omega_0
+        t2 = (0.5) * omega_1
+        t3 = (0.5) * omega_2
+        t4 = -t1 * q_1 - t2 * q_2 - t3 * q_3
+        t5 = (0.5) * dt
+        t6 = omega_2 * q_0
+        t7 = -omega_0 * q_2 + omega_1 * q_1
+        t8 = (0.5) * t6 + (0.5) * t7
+        t9 = t8 * t5 + q_3
+        t10 = omega_1 * q_0
+        t11 = omega_0 * q_3 - omega_2 * q_1
+        t12 = (0.5) * t10 + (0.5) * t11
+        t13 = t12 * t5 + q_2
+        t14 = omega_0 * q_0
+        t15 = -omega_1 * q_3 + omega_2 * q_2
+        t16 = (0.5) * t14 + (0.5) * t15
+        t17 = t16 * t5 + q_1
+        t18 = -t1 * t17 - t2 * t13 - t3 * t9
+        t19 = t4 * t5 + q_0
+        t20 = t19 * omega_2
+        t21 = -t13 * omega_0 + t17 * omega_1
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t5 + q_3
+        t24 = t19 * omega_1
+        t25 = t9 * omega_0 - t17 * omega_2
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t5 + q_2
+        t28 = t19 * omega_0
+        t29 = -t9 * omega_1 + t13 * omega_2
+        t30 = (0.5) * t28 + (0.5) * t29
+        t31 = t30 * t5 + q_1
+        t32 = -t1 * t31 - t2 * t27 - t3 * t23
+        t33 = t18 * t5 + q_0
+        t34 = t33 * omega_2
+        t35 = -t27 * omega_0 + t31 * omega_1
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * dt + q_3
+        t38 = t33 * omega_1
+        t39 = -t31 * omega_2 + t23 * omega_0
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t40 * dt + q_2
+        t42 = t33 * omega_0
+        t43 = t27 * omega_2 - t23 * omega_1
+        t44 = (0.5) * t42 + (0.5) * t43
+        t45 = t44 * dt + q_1
+        t46 = -t1 * t45 - t2 * t41 - t37 * t3
+        t47 = t0 * (2.0 * t18 + 2.0 * t32 + t46 + t4) + q_0
+        t48 = t32 * dt + q_0
+        t49 = t48 * omega_0
+        t50 = -t37 * omega_1 + t41 * omega_2
+        t51 = (0.5) * t49 + (0.5) * t50
+        t52 = t0 * (2.0 * t30 + 2.0 * t44 + t51 + t16) + q_1
+        t53 = t48 * omega_1
+        t54 = t37 * omega_0 - t45 * omega_2
+        t55 = (0.5) * t53 + (0.5) * t54
+        t56 = t0 * (2.0 * t26 + 2.0 * t40 + t55 + t12) + q_2
+        t57 = t48 * omega_2
+        t58 = -t41 * omega_0 + t45 * omega_1
+        t59 = (0.5) * t57 + (0.5) * t58
+        t60 = t0 * (2.0 * t22 + 2.0 * t36 + t59 + t8) + q_3
+        t61 = (t47 * t47) + (t52 * t52) + (t56 * t56) + (t60 * t60)
         t62 = np.sqrt(t61)
         t63 = np.abs(q_0)
         t64 = np.abs(q_1)
         t65 = np.abs(q_2)
         t66 = np.abs(q_3)
-        ok = ((t61 >= 8.636168555094445e-78) & (t61 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t63 <= 3.402823669209385e+38) & (t64 <= 3.402823669209385e+38) & (t65 <= 3.402823669209385e+38) & (t66 <= 3.402823669209385e+38) & ((t63 >= 2.938735877055719e-39) | (t64 >= 2.938735877055719e-39) | (t65 >= 2.938735877055719e-39) | (t66 >= 2.938735877055719e-39)))))
-        return (
-            pack(shape, (4,), [(t47/t62), (t52/t62), (t56/t62), (t60/t62)]),
-        ), ok
+        ok = (
+            (t61 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t63 <= 3.402823669209385e38)
+                    & (t64 <= 3.402823669209385e38)
+                    & (t65 <= 3.402823669209385e38)
+                    & (t66 <= 3.402823669209385e38)
+                    & (
+                        (t63 >= 2.938735877055719e-39)
+                        | (t64 >= 2.938735877055719e-39)
+                        | (t65 >= 2.938735877055719e-39)
+                        | (t66 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
+        return (pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),), ok
 
 
 def integrate_rk4_body_with_jacobians(q, omega, dt):
@@ -1886,7 +2758,14 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_rk4_body",
         (
             ("q", q, (4,)),
@@ -1903,7 +2782,12 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_rk4_body_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_rk4_body__full,
     )
 
@@ -1917,415 +2801,515 @@ def _integrate_rk4_body_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
-        t1 = (0.5)*omega_0
-        t2 = (0.5)*omega_1
-        t3 = (0.5)*omega_2
-        t4 = -t1*q_1 - t2*q_2 - t3*q_3
-        t5 = (0.5)*dt
-        t6 = omega_2*q_0
-        t7 = -omega_0*q_2 + omega_1*q_1
-        t8 = (0.5)*t6 + (0.5)*t7
-        t9 = t8*t5 + q_3
-        t10 = omega_1*q_0
-        t11 = omega_0*q_3 - omega_2*q_1
-        t12 = (0.5)*t10 + (0.5)*t11
-        t13 = t12*t5 + q_2
-        t14 = omega_0*q_0
-        t15 = -omega_1*q_3 + omega_2*q_2
-        t16 = (0.5)*t14 + (0.5)*t15
-        t17 = t16*t5 + q_1
-        t18 = -t1*t17 - t2*t13 - t3*t9
-        t19 = t4*t5 + q_0
-        t20 = t19*omega_2
-        t21 = -t13*omega_0 + t17*omega_1
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t5 + q_3
-        t24 = t19*omega_1
-        t25 = t9*omega_0 - t17*omega_2
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t5 + q_2
-        t28 = t19*omega_0
-        t29 = -t9*omega_1 + t13*omega_2
-        t30 = (0.5)*t28 + (0.5)*t29
-        t31 = t30*t5 + q_1
-        t32 = -t1*t31 - t2*t27 - t3*t23
-        t33 = t18*t5 + q_0
-        t34 = t33*omega_2
-        t35 = -t27*omega_0 + t31*omega_1
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*dt + q_3
-        t38 = t33*omega_1
-        t39 = -t31*omega_2 + t23*omega_0
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t40*dt + q_2
-        t42 = t33*omega_0
-        t43 = t27*omega_2 - t23*omega_1
-        t44 = (0.5)*t42 + (0.5)*t43
-        t45 = t44*dt + q_1
-        t46 = -t1*t45 - t2*t41 - t37*t3
-        t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0
-        t48 = t32*dt + q_0
-        t49 = t48*omega_0
-        t50 = -t37*omega_1 + t41*omega_2
-        t51 = (0.5)*t49 + (0.5)*t50
-        t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1
-        t53 = t48*omega_1
-        t54 = t37*omega_0 - t45*omega_2
-        t55 = (0.5)*t53 + (0.5)*t54
-        t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2
-        t57 = t48*omega_2
-        t58 = -t41*omega_0 + t45*omega_1
-        t59 = (0.5)*t57 + (0.5)*t58
-        t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3
-        t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60)
+        t0 = (0.16666666666666666) * dt
+        t1 = (0.5) * omega_0
+        t2 = (0.5) * omega_1
+        t3 = (0.5) * omega_2
+        t4 = -t1 * q_1 - t2 * q_2 - t3 * q_3
+        t5 = (0.5) * dt
+        t6 = omega_2 * q_0
+        t7 = -omega_0 * q_2 + omega_1 * q_1
+        t8 = (0.5) * t6 + (0.5) * t7
+        t9 = t8 * t5 + q_3
+        t10 = omega_1 * q_0
+        t11 = omega_0 * q_3 - omega_2 * q_1
+        t12 = (0.5) * t10 + (0.5) * t11
+        t13 = t12 * t5 + q_2
+        t14 = omega_0 * q_0
+        t15 = -omega_1 * q_3 + omega_2 * q_2
+        t16 = (0.5) * t14 + (0.5) * t15
+        t17 = t16 * t5 + q_1
+        t18 = -t1 * t17 - t2 * t13 - t3 * t9
+        t19 = t4 * t5 + q_0
+        t20 = t19 * omega_2
+        t21 = -t13 * omega_0 + t17 * omega_1
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t5 + q_3
+        t24 = t19 * omega_1
+        t25 = t9 * omega_0 - t17 * omega_2
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t5 + q_2
+        t28 = t19 * omega_0
+        t29 = -t9 * omega_1 + t13 * omega_2
+        t30 = (0.5) * t28 + (0.5) * t29
+        t31 = t30 * t5 + q_1
+        t32 = -t1 * t31 - t2 * t27 - t3 * t23
+        t33 = t18 * t5 + q_0
+        t34 = t33 * omega_2
+        t35 = -t27 * omega_0 + t31 * omega_1
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * dt + q_3
+        t38 = t33 * omega_1
+        t39 = -t31 * omega_2 + t23 * omega_0
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t40 * dt + q_2
+        t42 = t33 * omega_0
+        t43 = t27 * omega_2 - t23 * omega_1
+        t44 = (0.5) * t42 + (0.5) * t43
+        t45 = t44 * dt + q_1
+        t46 = -t1 * t45 - t2 * t41 - t37 * t3
+        t47 = t0 * (2.0 * t18 + 2.0 * t32 + t46 + t4) + q_0
+        t48 = t32 * dt + q_0
+        t49 = t48 * omega_0
+        t50 = -t37 * omega_1 + t41 * omega_2
+        t51 = (0.5) * t49 + (0.5) * t50
+        t52 = t0 * (2.0 * t30 + 2.0 * t44 + t51 + t16) + q_1
+        t53 = t48 * omega_1
+        t54 = t37 * omega_0 - t45 * omega_2
+        t55 = (0.5) * t53 + (0.5) * t54
+        t56 = t0 * (2.0 * t26 + 2.0 * t40 + t55 + t12) + q_2
+        t57 = t48 * omega_2
+        t58 = -t41 * omega_0 + t45 * omega_1
+        t59 = (0.5) * t57 + (0.5) * t58
+        t60 = t0 * (2.0 * t22 + 2.0 * t36 + t59 + t8) + q_3
+        t61 = (t47 * t47) + (t52 * t52) + (t56 * t56) + (t60 * t60)
         t62 = np.sqrt(t61)
         t63 = np.abs(q_0)
         t64 = np.abs(q_1)
         t65 = np.abs(q_2)
         t66 = np.abs(q_3)
-        t67 = (t47/t62/t62)
-        t68 = (0.3333333333333333)*dt
-        t69 = (0.25)*dt
-        t70 = t69*omega_0
-        t71 = t69*omega_1
-        t72 = t69*omega_2
-        t73 = -t1*t70 - t2*t71 - t3*t72
-        t74 = t2*dt
-        t75 = t3*dt
-        t76 = t2*t75 - t3*t74
-        t77 = (0.5)*t76 + t1
-        t78 = -t1*t75 + (0.5)*t3*dt*omega_0
-        t79 = (0.5)*t78 + t2
-        t80 = t1*dt
-        t81 = t1*t74 - t2*t80
-        t82 = (0.5)*t81 + t3
-        t83 = -t77*t70 - t79*t71 - t82*t72
-        t84 = t73*t80 + omega_0
-        t85 = t79*t75 - t82*t74
-        t86 = (0.5)*t84 + (0.5)*t85
-        t87 = t73*t74 + omega_1
-        t88 = -t77*t75 + (0.5)*t82*dt*omega_0
-        t89 = (0.5)*t87 + (0.5)*t88
-        t90 = t73*t75 + omega_2
-        t91 = t77*t74 - t79*t80
-        t92 = (0.5)*t90 + (0.5)*t91
-        t93 = -t86*t80 - t89*t74 - t92*t75
-        t94 = t73*t68 + t83*t68 + t93*t0 + 1.0
-        t95 = (0.5)/np.sqrt(t61)
-        t96 = 2.0*t47
-        t97 = 2.0*t52
-        t98 = 2.0*t56
-        t99 = 2.0*t60
-        t100 = dt*omega_0
-        t101 = t83*t100 + omega_0
-        t102 = dt*omega_1
-        t103 = dt*omega_2
-        t104 = t89*t103 - t92*t102
-        t105 = (0.5)*t101 + (0.5)*t104
-        t106 = t77*t68 + t86*t68 + t105*t0 + t1*t0
-        t107 = t83*t102 + omega_1
-        t108 = -t86*t103 + t92*dt*omega_0
-        t109 = (0.5)*t107 + (0.5)*t108
-        t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0
-        t111 = t83*t103 + omega_2
-        t112 = t86*t102 - t89*t100
-        t113 = (0.5)*t111 + (0.5)*t112
-        t114 = t82*t68 + t92*t68 + t113*t0 + t0*t3
-        t115 = t94*t96 + t106*t97 + t110*t98 + t114*t99
-        t116 = t115*t95
+        t67 = t47 / t62 / t62
+        t68 = (0.3333333333333333) * dt
+        t69 = (0.25) * dt
+        t70 = t69 * omega_0
+        t71 = t69 * omega_1
+        t72 = t69 * omega_2
+        t73 = -t1 * t70 - t2 * t71 - t3 * t72
+        t74 = t2 * dt
+        t75 = t3 * dt
+        t76 = t2 * t75 - t3 * t74
+        t77 = (0.5) * t76 + t1
+        t78 = -t1 * t75 + (0.5) * t3 * dt * omega_0
+        t79 = (0.5) * t78 + t2
+        t80 = t1 * dt
+        t81 = t1 * t74 - t2 * t80
+        t82 = (0.5) * t81 + t3
+        t83 = -t77 * t70 - t79 * t71 - t82 * t72
+        t84 = t73 * t80 + omega_0
+        t85 = t79 * t75 - t82 * t74
+        t86 = (0.5) * t84 + (0.5) * t85
+        t87 = t73 * t74 + omega_1
+        t88 = -t77 * t75 + (0.5) * t82 * dt * omega_0
+        t89 = (0.5) * t87 + (0.5) * t88
+        t90 = t73 * t75 + omega_2
+        t91 = t77 * t74 - t79 * t80
+        t92 = (0.5) * t90 + (0.5) * t91
+        t93 = -t86 * t80 - t89 * t74 - t92 * t75
+        t94 = t73 * t68 + t83 * t68 + t93 * t0 + 1.0
+        t95 = (0.5) / np.sqrt(t61)
+        t96 = 2.0 * t47
+        t97 = 2.0 * t52
+        t98 = 2.0 * t56
+        t99 = 2.0 * t60
+        t100 = dt * omega_0
+        t101 = t83 * t100 + omega_0
+        t102 = dt * omega_1
+        t103 = dt * omega_2
+        t104 = t89 * t103 - t92 * t102
+        t105 = (0.5) * t101 + (0.5) * t104
+        t106 = t77 * t68 + t86 * t68 + t105 * t0 + t1 * t0
+        t107 = t83 * t102 + omega_1
+        t108 = -t86 * t103 + t92 * dt * omega_0
+        t109 = (0.5) * t107 + (0.5) * t108
+        t110 = t79 * t68 + t89 * t68 + t109 * t0 + t2 * t0
+        t111 = t83 * t103 + omega_2
+        t112 = t86 * t102 - t89 * t100
+        t113 = (0.5) * t111 + (0.5) * t112
+        t114 = t82 * t68 + t92 * t68 + t113 * t0 + t0 * t3
+        t115 = t94 * t96 + t106 * t97 + t110 * t98 + t114 * t99
+        t116 = t115 * t95
         t117 = -t1
         t118 = -omega_2
-        t119 = (0.5)*t118
-        t120 = -t119*t71 - t1 - t2*t72
-        t121 = t117*t80
-        t122 = t119*t75 - t2*t74
-        t123 = (0.5)*t121 + (0.5)*t122
-        t124 = t117*t74
-        t125 = t2*t80 + t118
-        t126 = (0.5)*t124 + (0.5)*t125
-        t127 = t117*t75
+        t119 = (0.5) * t118
+        t120 = -t119 * t71 - t1 - t2 * t72
+        t121 = t117 * t80
+        t122 = t119 * t75 - t2 * t74
+        t123 = (0.5) * t121 + (0.5) * t122
+        t124 = t117 * t74
+        t125 = t2 * t80 + t118
+        t126 = (0.5) * t124 + (0.5) * t125
+        t127 = t117 * t75
         t128 = -omega_1
-        t129 = -t119*t80 - t128
-        t130 = (0.5)*t127 + (0.5)*t129
-        t131 = -t123*t70 - t126*t71 - t130*t72 - t1
-        t132 = t120*t80
-        t133 = t126*t75 - t130*t74
-        t134 = (0.5)*t132 + (0.5)*t133
-        t135 = t120*t74
-        t136 = -t123*t75 + (0.5)*t130*dt*omega_0 - omega_2
-        t137 = (0.5)*t135 + (0.5)*t136
-        t138 = t120*t75
-        t139 = t123*t74 - t126*t80 + omega_1
-        t140 = (0.5)*t138 + (0.5)*t139
-        t141 = -t134*t80 - t137*t74 - t140*t75 - t1
-        t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0
-        t143 = t131*t100
-        t144 = t137*t103 - t140*t102
-        t145 = (0.5)*t143 + (0.5)*t144
-        t146 = t123*t68 + t134*t68 + t145*t0 + 1.0
-        t147 = t131*t102
-        t148 = -t134*t103 + t140*dt*omega_0 - omega_2
-        t149 = (0.5)*t147 + (0.5)*t148
-        t150 = t126*t68 + t137*t68 + t149*t0 + t119*t0
-        t151 = t131*t103
-        t152 = t134*t102 - t137*t100 + omega_1
-        t153 = (0.5)*t151 + (0.5)*t152
-        t154 = t130*t68 + t140*t68 + t153*t0 + t2*t0
-        t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99
-        t156 = t155*t95
+        t129 = -t119 * t80 - t128
+        t130 = (0.5) * t127 + (0.5) * t129
+        t131 = -t123 * t70 - t126 * t71 - t130 * t72 - t1
+        t132 = t120 * t80
+        t133 = t126 * t75 - t130 * t74
+        t134 = (0.5) * t132 + (0.5) * t133
+        t135 = t120 * t74
+        t136 = -t123 * t75 + (0.5) * t130 * dt * omega_0 - omega_2
+        t137 = (0.5) * t135 + (0.5) * t136
+        t138 = t120 * t75
+        t139 = t123 * t74 - t126 * t80 + omega_1
+        t140 = (0.5) * t138 + (0.5) * t139
+        t141 = -t134 * t80 - t137 * t74 - t140 * t75 - t1
+        t142 = t120 * t68 + t131 * t68 + t141 * t0 + t117 * t0
+        t143 = t131 * t100
+        t144 = t137 * t103 - t140 * t102
+        t145 = (0.5) * t143 + (0.5) * t144
+        t146 = t123 * t68 + t134 * t68 + t145 * t0 + 1.0
+        t147 = t131 * t102
+        t148 = -t134 * t103 + t140 * dt * omega_0 - omega_2
+        t149 = (0.5) * t147 + (0.5) * t148
+        t150 = t126 * t68 + t137 * t68 + t149 * t0 + t119 * t0
+        t151 = t131 * t103
+        t152 = t134 * t102 - t137 * t100 + omega_1
+        t153 = (0.5) * t151 + (0.5) * t152
+        t154 = t130 * t68 + t140 * t68 + t153 * t0 + t2 * t0
+        t155 = t142 * t96 + t146 * t97 + t150 * t98 + t154 * t99
+        t156 = t155 * t95
         t157 = -t2
         t158 = -omega_0
-        t159 = (0.5)*t158
-        t160 = -t159*t72 - t2 - t3*t70
-        t161 = t157*t80
-        t162 = -t159*t74 - t118
-        t163 = (0.5)*t161 + (0.5)*t162
-        t164 = t157*t74
-        t165 = (0.5)*t159*dt*omega_0 - t3*t75
-        t166 = (0.5)*t164 + (0.5)*t165
-        t167 = t157*t75
-        t168 = t3*t74 + t158
-        t169 = (0.5)*t167 + (0.5)*t168
-        t170 = -t163*t70 - t166*t71 - t169*t72 - t2
-        t171 = t160*t80
-        t172 = t166*t75 - t169*t74 + omega_2
-        t173 = (0.5)*t171 + (0.5)*t172
-        t174 = t160*t74
-        t175 = -t163*t75 + (0.5)*t169*dt*omega_0
-        t176 = (0.5)*t174 + (0.5)*t175
-        t177 = t160*t75
-        t178 = (0.5)*t163*dt*omega_1 - t166*t80 - omega_0
-        t179 = (0.5)*t177 + (0.5)*t178
-        t180 = -t173*t80 - t176*t74 - t179*t75 - t2
-        t181 = t160*t68 + t170*t68 + t180*t0 + t157*t0
-        t182 = t170*t100
-        t183 = t176*t103 - t179*t102 + omega_2
-        t184 = (0.5)*t182 + (0.5)*t183
-        t185 = t163*t68 + t173*t68 + t184*t0 + t0*t3
-        t186 = t170*t102
-        t187 = -t173*t103 + t179*dt*omega_0
-        t188 = (0.5)*t186 + (0.5)*t187
-        t189 = t166*t68 + t176*t68 + t188*t0 + 1.0
-        t190 = t170*t103
-        t191 = t173*dt*omega_1 - t176*t100 - omega_0
-        t192 = (0.5)*t190 + (0.5)*t191
-        t193 = t169*t68 + t179*t68 + t192*t0 + t159*t0
-        t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99
-        t195 = t194*t95
+        t159 = (0.5) * t158
+        t160 = -t159 * t72 - t2 - t3 * t70
+        t161 = t157 * t80
+        t162 = -t159 * t74 - t118
+        t163 = (0.5) * t161 + (0.5) * t162
+        t164 = t157 * t74
+        t165 = (0.5) * t159 * dt * omega_0 - t3 * t75
+        t166 = (0.5) * t164 + (0.5) * t165
+        t167 = t157 * t75
+        t168 = t3 * t74 + t158
+        t169 = (0.5) * t167 + (0.5) * t168
+        t170 = -t163 * t70 - t166 * t71 - t169 * t72 - t2
+        t171 = t160 * t80
+        t172 = t166 * t75 - t169 * t74 + omega_2
+        t173 = (0.5) * t171 + (0.5) * t172
+        t174 = t160 * t74
+        t175 = -t163 * t75 + (0.5) * t169 * dt * omega_0
+        t176 = (0.5) * t174 + (0.5) * t175
+        t177 = t160 * t75
+        t178 = (0.5) * t163 * dt * omega_1 - t166 * t80 - omega_0
+        t179 = (0.5) * t177 + (0.5) * t178
+        t180 = -t173 * t80 - t176 * t74 - t179 * t75 - t2
+        t181 = t160 * t68 + t170 * t68 + t180 * t0 + t157 * t0
+        t182 = t170 * t100
+        t183 = t176 * t103 - t179 * t102 + omega_2
+        t184 = (0.5) * t182 + (0.5) * t183
+        t185 = t163 * t68 + t173 * t68 + t184 * t0 + t0 * t3
+        t186 = t170 * t102
+        t187 = -t173 * t103 + t179 * dt * omega_0
+        t188 = (0.5) * t186 + (0.5) * t187
+        t189 = t166 * t68 + t176 * t68 + t188 * t0 + 1.0
+        t190 = t170 * t103
+        t191 = t173 * dt * omega_1 - t176 * t100 - omega_0
+        t192 = (0.5) * t190 + (0.5) * t191
+        t193 = t169 * t68 + t179 * t68 + t192 * t0 + t159 * t0
+        t194 = t181 * t96 + t185 * t97 + t189 * t98 + t193 * t99
+        t195 = t194 * t95
         t196 = -t3
-        t197 = (0.5)*t128
-        t198 = -t197*t70 - t1*t71 - t3
-        t199 = t196*t80
-        t200 = t1*t75 + t128
-        t201 = (0.5)*t199 + (0.5)*t200
-        t202 = t196*t74
-        t203 = -t197*t75 - t158
-        t204 = (0.5)*t202 + (0.5)*t203
-        t205 = t196*t75
-        t206 = t197*t74 - t1*t80
-        t207 = (0.5)*t205 + (0.5)*t206
-        t208 = -t201*t70 - t204*t71 - t207*t72 - t3
-        t209 = t198*t80
-        t210 = (0.5)*t204*dt*omega_2 - t207*t74 - omega_1
-        t211 = (0.5)*t209 + (0.5)*t210
-        t212 = t198*t74
-        t213 = -t201*t75 + t207*t80 + omega_0
-        t214 = (0.5)*t212 + (0.5)*t213
-        t215 = t198*t75
-        t216 = t201*t74 - t204*t80
-        t217 = (0.5)*t215 + (0.5)*t216
-        t218 = -t211*t80 - t214*t74 - t217*t75 - t3
-        t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0
-        t220 = t208*t100
-        t221 = t214*dt*omega_2 - t217*t102 - omega_1
-        t222 = (0.5)*t220 + (0.5)*t221
-        t223 = t201*t68 + t211*t68 + t222*t0 + t197*t0
-        t224 = t208*t102
-        t225 = -t211*t103 + t217*t100 + omega_0
-        t226 = (0.5)*t224 + (0.5)*t225
-        t227 = t204*t68 + t214*t68 + t226*t0 + t1*t0
-        t228 = t208*t103
-        t229 = t211*t102 - t214*t100
-        t230 = (0.5)*t228 + (0.5)*t229
-        t231 = t207*t68 + t217*t68 + t230*t0 + 1.0
-        t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99
-        t233 = t232*t95
-        t234 = (t52/t62/t62)
-        t235 = (t56/t62/t62)
-        t236 = (t60/t62/t62)
-        t237 = (0.5)*q_1
+        t197 = (0.5) * t128
+        t198 = -t197 * t70 - t1 * t71 - t3
+        t199 = t196 * t80
+        t200 = t1 * t75 + t128
+        t201 = (0.5) * t199 + (0.5) * t200
+        t202 = t196 * t74
+        t203 = -t197 * t75 - t158
+        t204 = (0.5) * t202 + (0.5) * t203
+        t205 = t196 * t75
+        t206 = t197 * t74 - t1 * t80
+        t207 = (0.5) * t205 + (0.5) * t206
+        t208 = -t201 * t70 - t204 * t71 - t207 * t72 - t3
+        t209 = t198 * t80
+        t210 = (0.5) * t204 * dt * omega_2 - t207 * t74 - omega_1
+        t211 = (0.5) * t209 + (0.5) * t210
+        t212 = t198 * t74
+        t213 = -t201 * t75 + t207 * t80 + omega_0
+        t214 = (0.5) * t212 + (0.5) * t213
+        t215 = t198 * t75
+        t216 = t201 * t74 - t204 * t80
+        t217 = (0.5) * t215 + (0.5) * t216
+        t218 = -t211 * t80 - t214 * t74 - t217 * t75 - t3
+        t219 = t198 * t68 + t208 * t68 + t218 * t0 + t196 * t0
+        t220 = t208 * t100
+        t221 = t214 * dt * omega_2 - t217 * t102 - omega_1
+        t222 = (0.5) * t220 + (0.5) * t221
+        t223 = t201 * t68 + t211 * t68 + t222 * t0 + t197 * t0
+        t224 = t208 * t102
+        t225 = -t211 * t103 + t217 * t100 + omega_0
+        t226 = (0.5) * t224 + (0.5) * t225
+        t227 = t204 * t68 + t214 * t68 + t226 * t0 + t1 * t0
+        t228 = t208 * t103
+        t229 = t211 * t102 - t214 * t100
+        t230 = (0.5) * t228 + (0.5) * t229
+        t231 = t207 * t68 + t217 * t68 + t230 * t0 + 1.0
+        t232 = t219 * t96 + t223 * t97 + t227 * t98 + t231 * t99
+        t233 = t232 * t95
+        t234 = t52 / t62 / t62
+        t235 = t56 / t62 / t62
+        t236 = t60 / t62 / t62
+        t237 = (0.5) * q_1
         t238 = -t237
-        t239 = (0.5)*q_0
-        t240 = (0.5)*q_3
+        t239 = (0.5) * q_0
+        t240 = (0.5) * q_3
         t241 = -q_2
-        t242 = (0.5)*t241
-        t243 = -t16*t69 - t242*t72 - t70*t239 - t71*t240 - t237
-        t244 = t238*t80 + t19
-        t245 = -t242*t74 + t75*t240
-        t246 = (0.5)*t244 + (0.5)*t245
-        t247 = t238*t74
-        t248 = t242*t80 + t9 - t75*t239
-        t249 = (0.5)*t247 + (0.5)*t248
-        t250 = t238*t75
-        t251 = -t13 - t80*t240 + (0.5)*t239*dt*omega_1
-        t252 = (0.5)*t250 + (0.5)*t251
-        t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237
-        t254 = t44*dt
-        t255 = t243*t80 + t33
-        t256 = t249*t75 - t252*t74
-        t257 = (0.5)*t255 + (0.5)*t256
-        t258 = t243*t74
-        t259 = -t246*t75 + t252*t80 + t23
-        t260 = (0.5)*t258 + (0.5)*t259
-        t261 = t243*t75
-        t262 = (0.5)*t246*dt*omega_1 - t249*t80 - t27
-        t263 = (0.5)*t261 + (0.5)*t262
-        t264 = -t257*t80 - t260*t74 - t263*t75 - 0.5*t254 - t237
-        t265 = t243*t68 + t253*t68 + t264*t0 + t238*t0
-        t266 = t253*t100 + t48
-        t267 = t260*t103 - t263*t102
-        t268 = (0.5)*t266 + (0.5)*t267
-        t269 = t246*t68 + t257*t68 + t268*t0 + t0*t239
-        t270 = t253*t102
-        t271 = t36*dt
+        t242 = (0.5) * t241
+        t243 = -t16 * t69 - t242 * t72 - t70 * t239 - t71 * t240 - t237
+        t244 = t238 * t80 + t19
+        t245 = -t242 * t74 + t75 * t240
+        t246 = (0.5) * t244 + (0.5) * t245
+        t247 = t238 * t74
+        t248 = t242 * t80 + t9 - t75 * t239
+        t249 = (0.5) * t247 + (0.5) * t248
+        t250 = t238 * t75
+        t251 = -t13 - t80 * t240 + (0.5) * t239 * dt * omega_1
+        t252 = (0.5) * t250 + (0.5) * t251
+        t253 = -t30 * t69 - t246 * t70 - t249 * t71 - t252 * t72 - t237
+        t254 = t44 * dt
+        t255 = t243 * t80 + t33
+        t256 = t249 * t75 - t252 * t74
+        t257 = (0.5) * t255 + (0.5) * t256
+        t258 = t243 * t74
+        t259 = -t246 * t75 + t252 * t80 + t23
+        t260 = (0.5) * t258 + (0.5) * t259
+        t261 = t243 * t75
+        t262 = (0.5) * t246 * dt * omega_1 - t249 * t80 - t27
+        t263 = (0.5) * t261 + (0.5) * t262
+        t264 = -t257 * t80 - t260 * t74 - t263 * t75 - 0.5 * t254 - t237
+        t265 = t243 * t68 + t253 * t68 + t264 * t0 + t238 * t0
+        t266 = t253 * t100 + t48
+        t267 = t260 * t103 - t263 * t102
+        t268 = (0.5) * t266 + (0.5) * t267
+        t269 = t246 * t68 + t257 * t68 + t268 * t0 + t0 * t239
+        t270 = t253 * t102
+        t271 = t36 * dt
         t272 = t271 + q_3
-        t273 = -t257*t103 + t263*t100 + t272
-        t274 = (0.5)*t270 + (0.5)*t273
-        t275 = t249*t68 + t260*t68 + t274*t0 + t0*t240
-        t276 = t253*t103
-        t277 = t40*dt
+        t273 = -t257 * t103 + t263 * t100 + t272
+        t274 = (0.5) * t270 + (0.5) * t273
+        t275 = t249 * t68 + t260 * t68 + t274 * t0 + t0 * t240
+        t276 = t253 * t103
+        t277 = t40 * dt
         t278 = t277 + q_2
-        t279 = t257*dt*omega_1 - t260*t100 - t278
-        t280 = (0.5)*t276 + (0.5)*t279
-        t281 = t252*t68 + t263*t68 + t280*t0 + t242*t0
-        t282 = t265*t96 + t269*t97 + t275*t98 + t281*t99
-        t283 = t282*t95
-        t284 = (0.5)*q_2
+        t279 = t257 * dt * omega_1 - t260 * t100 - t278
+        t280 = (0.5) * t276 + (0.5) * t279
+        t281 = t252 * t68 + t263 * t68 + t280 * t0 + t242 * t0
+        t282 = t265 * t96 + t269 * t97 + t275 * t98 + t281 * t99
+        t283 = t282 * t95
+        t284 = (0.5) * q_2
         t285 = -t284
         t286 = -q_3
-        t287 = (0.5)*t286
-        t288 = -t287*t70 - t12*t69 - t71*t239 - t72*t237 - t284
-        t289 = t285*t80
-        t290 = -t9 - t74*t237 + (0.5)*t239*dt*omega_2
-        t291 = (0.5)*t289 + (0.5)*t290
-        t292 = t285*t74 + t19
-        t293 = -t287*t75 + (0.5)*t237*dt*omega_0
-        t294 = (0.5)*t292 + (0.5)*t293
-        t295 = t285*t75
-        t296 = t287*t74 + t17 - t80*t239
-        t297 = (0.5)*t295 + (0.5)*t296
-        t298 = -t291*t70 - t26*t69 - t294*t71 - t297*t72 - t284
-        t299 = t288*t80
-        t300 = (0.5)*t294*dt*omega_2 - t297*t74 - t23
-        t301 = (0.5)*t299 + (0.5)*t300
-        t302 = t288*t74 + t33
-        t303 = -t291*t75 + (0.5)*t297*dt*omega_0
-        t304 = (0.5)*t302 + (0.5)*t303
-        t305 = t288*t75
-        t306 = t291*t74 - t294*t80 + t31
-        t307 = (0.5)*t305 + (0.5)*t306
-        t308 = -t301*t80 - t304*t74 - t307*t75 - 0.5*t277 - t284
-        t309 = t288*t68 + t298*t68 + t308*t0 + t285*t0
-        t310 = t298*t100
-        t311 = t304*dt*omega_2 - t307*t102 - t272
-        t312 = (0.5)*t310 + (0.5)*t311
-        t313 = t291*t68 + t301*t68 + t312*t0 + t287*t0
-        t314 = t298*t102 + t48
-        t315 = -t301*t103 + t307*dt*omega_0
-        t316 = (0.5)*t314 + (0.5)*t315
-        t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239
-        t318 = t298*t103
+        t287 = (0.5) * t286
+        t288 = -t287 * t70 - t12 * t69 - t71 * t239 - t72 * t237 - t284
+        t289 = t285 * t80
+        t290 = -t9 - t74 * t237 + (0.5) * t239 * dt * omega_2
+        t291 = (0.5) * t289 + (0.5) * t290
+        t292 = t285 * t74 + t19
+        t293 = -t287 * t75 + (0.5) * t237 * dt * omega_0
+        t294 = (0.5) * t292 + (0.5) * t293
+        t295 = t285 * t75
+        t296 = t287 * t74 + t17 - t80 * t239
+        t297 = (0.5) * t295 + (0.5) * t296
+        t298 = -t291 * t70 - t26 * t69 - t294 * t71 - t297 * t72 - t284
+        t299 = t288 * t80
+        t300 = (0.5) * t294 * dt * omega_2 - t297 * t74 - t23
+        t301 = (0.5) * t299 + (0.5) * t300
+        t302 = t288 * t74 + t33
+        t303 = -t291 * t75 + (0.5) * t297 * dt * omega_0
+        t304 = (0.5) * t302 + (0.5) * t303
+        t305 = t288 * t75
+        t306 = t291 * t74 - t294 * t80 + t31
+        t307 = (0.5) * t305 + (0.5) * t306
+        t308 = -t301 * t80 - t304 * t74 - t307 * t75 - 0.5 * t277 - t284
+        t309 = t288 * t68 + t298 * t68 + t308 * t0 + t285 * t0
+        t310 = t298 * t100
+        t311 = t304 * dt * omega_2 - t307 * t102 - t272
+        t312 = (0.5) * t310 + (0.5) * t311
+        t313 = t291 * t68 + t301 * t68 + t312 * t0 + t287 * t0
+        t314 = t298 * t102 + t48
+        t315 = -t301 * t103 + t307 * dt * omega_0
+        t316 = (0.5) * t314 + (0.5) * t315
+        t317 = t294 * t68 + t304 * t68 + t316 * t0 + t0 * t239
+        t318 = t298 * t103
         t319 = t254 + q_1
-        t320 = t301*t102 - t304*t100 + t319
-        t321 = (0.5)*t318 + (0.5)*t320
-        t322 = t297*t68 + t307*t68 + t321*t0 + t0*t237
-        t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99
-        t324 = t323*t95
+        t320 = t301 * t102 - t304 * t100 + t319
+        t321 = (0.5) * t318 + (0.5) * t320
+        t322 = t297 * t68 + t307 * t68 + t321 * t0 + t0 * t237
+        t323 = t309 * t96 + t313 * t97 + t317 * t98 + t322 * t99
+        t324 = t323 * t95
         t325 = -t240
         t326 = -q_1
-        t327 = (0.5)*t326
-        t328 = -t327*t71 - t8*t69 - t70*t284 - t72*t239 - t240
-        t329 = t325*t80
-        t330 = t327*t75 + t13 - t74*t239
-        t331 = (0.5)*t329 + (0.5)*t330
-        t332 = t325*t74
-        t333 = -t17 - t75*t284 + (0.5)*t239*dt*omega_0
-        t334 = (0.5)*t332 + (0.5)*t333
-        t335 = t325*t75 + t19
-        t336 = -t327*t80 + t74*t284
-        t337 = (0.5)*t335 + (0.5)*t336
-        t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t240
-        t339 = t328*t80
-        t340 = t334*t75 - t337*t74 + t27
-        t341 = (0.5)*t339 + (0.5)*t340
-        t342 = t328*t74
-        t343 = -t331*t75 + (0.5)*t337*dt*omega_0 - t31
-        t344 = (0.5)*t342 + (0.5)*t343
-        t345 = t328*t75 + t33
-        t346 = t331*t74 - t334*t80
-        t347 = (0.5)*t345 + (0.5)*t346
-        t348 = -t341*t80 - t344*t74 - t347*t75 - 0.5*t271 - t240
-        t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0
-        t350 = t338*t100
-        t351 = t344*t103 - t347*t102 + t278
-        t352 = (0.5)*t350 + (0.5)*t351
-        t353 = t331*t68 + t341*t68 + t352*t0 + t0*t284
-        t354 = t338*t102
-        t355 = -t341*t103 + t347*dt*omega_0 - t319
-        t356 = (0.5)*t354 + (0.5)*t355
-        t357 = t334*t68 + t344*t68 + t356*t0 + t327*t0
-        t358 = t338*t103 + t48
-        t359 = t341*t102 - t344*t100
-        t360 = (0.5)*t358 + (0.5)*t359
-        t361 = t337*t68 + t347*t68 + t360*t0 + t0*t239
-        t362 = t349*t96 + t353*t97 + t357*t98 + t361*t99
-        t363 = t362*t95
-        t364 = (0.25)*omega_0
-        t365 = (0.25)*omega_1
-        t366 = (0.25)*omega_2
-        t367 = -t16*t364 - t12*t365 - t8*t366
-        t368 = t4*t1
-        t369 = t12*t3 - t8*t2
-        t370 = (0.5)*t368 + (0.5)*t369
-        t371 = t4*t2
-        t372 = -t16*t3 + (0.5)*t8*omega_0
-        t373 = (0.5)*t371 + (0.5)*t372
-        t374 = t4*t3
-        t375 = t16*t2 - t12*t1
-        t376 = (0.5)*t374 + (0.5)*t375
-        t377 = -t30*t364 - t370*t70 - t26*t365 - t373*t71 - t22*t366 - t376*t72
-        t378 = t18*t1 + t367*t80
-        t379 = t26*t3 + t373*t75 - t22*t2 - t376*t74
-        t380 = (0.5)*t378 + (0.5)*t379
-        t381 = t18*t2 + t367*t74
-        t382 = -t30*t3 - t370*t75 + (0.5)*t22*omega_0 + (0.5)*t376*dt*omega_0
-        t383 = (0.5)*t381 + (0.5)*t382
-        t384 = t18*t3 + t367*t75
-        t385 = t30*t2 + t370*t74 - t26*t1 - t373*t80
-        t386 = (0.5)*t384 + (0.5)*t385
-        t387 = -t44*t1 - t380*t80 - t40*t2 - t383*t74 - t36*t3 - t386*t75
-        t388 = (0.3333333333333333)*t18 + t367*t68 + (0.3333333333333333)*t32 + t377*t68 + (0.16666666666666666)*t46 + t387*t0 + (0.16666666666666666)*t4
-        t389 = t32*omega_0 + t377*t100
-        t390 = t40*omega_2 + t383*t103 - t36*omega_1 - t386*t102
-        t391 = (0.5)*t389 + (0.5)*t390
-        t392 = (0.3333333333333333)*t30 + t370*t68 + (0.3333333333333333)*t44 + t380*t68 + (0.16666666666666666)*t51 + t391*t0 + (0.16666666666666666)*t16
-        t393 = t32*omega_1 + t377*t102
-        t394 = -t44*omega_2 - t380*t103 + t36*omega_0 + t386*dt*omega_0
-        t395 = (0.5)*t393 + (0.5)*t394
-        t396 = (0.3333333333333333)*t26 + t373*t68 + (0.3333333333333333)*t40 + t383*t68 + (0.16666666666666666)*t55 + t395*t0 + (0.16666666666666666)*t12
-        t397 = t32*omega_2 + t377*t103
-        t398 = t44*omega_1 + t380*t102 - t40*omega_0 - t383*t100
-        t399 = (0.5)*t397 + (0.5)*t398
-        t400 = (0.3333333333333333)*t22 + t376*t68 + (0.3333333333333333)*t36 + t386*t68 + (0.16666666666666666)*t59 + t399*t0 + (0.16666666666666666)*t8
-        t401 = t388*t96 + t392*t97 + t396*t98 + t400*t99
-        t402 = t401*t95
-        ok = ((t61 >= 8.636168555094445e-78) & (t61 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t63 <= 3.402823669209385e+38) & (t64 <= 3.402823669209385e+38) & (t65 <= 3.402823669209385e+38) & (t66 <= 3.402823669209385e+38) & ((t63 >= 2.938735877055719e-39) | (t64 >= 2.938735877055719e-39) | (t65 >= 2.938735877055719e-39) | (t66 >= 2.938735877055719e-39)))))
+        t327 = (0.5) * t326
+        t328 = -t327 * t71 - t8 * t69 - t70 * t284 - t72 * t239 - t240
+        t329 = t325 * t80
+        t330 = t327 * t75 + t13 - t74 * t239
+        t331 = (0.5) * t329 + (0.5) * t330
+        t332 = t325 * t74
+        t333 = -t17 - t75 * t284 + (0.5) * t239 * dt * omega_0
+        t334 = (0.5) * t332 + (0.5) * t333
+        t335 = t325 * t75 + t19
+        t336 = -t327 * t80 + t74 * t284
+        t337 = (0.5) * t335 + (0.5) * t336
+        t338 = -t331 * t70 - t334 * t71 - t22 * t69 - t337 * t72 - t240
+        t339 = t328 * t80
+        t340 = t334 * t75 - t337 * t74 + t27
+        t341 = (0.5) * t339 + (0.5) * t340
+        t342 = t328 * t74
+        t343 = -t331 * t75 + (0.5) * t337 * dt * omega_0 - t31
+        t344 = (0.5) * t342 + (0.5) * t343
+        t345 = t328 * t75 + t33
+        t346 = t331 * t74 - t334 * t80
+        t347 = (0.5) * t345 + (0.5) * t346
+        t348 = -t341 * t80 - t344 * t74 - t347 * t75 - 0.5 * t271 - t240
+        t349 = t328 * t68 + t338 * t68 + t348 * t0 + t325 * t0
+        t350 = t338 * t100
+        t351 = t344 * t103 - t347 * t102 + t278
+        t352 = (0.5) * t350 + (0.5) * t351
+        t353 = t331 * t68 + t341 * t68 + t352 * t0 + t0 * t284
+        t354 = t338 * t102
+        t355 = -t341 * t103 + t347 * dt * omega_0 - t319
+        t356 = (0.5) * t354 + (0.5) * t355
+        t357 = t334 * t68 + t344 * t68 + t356 * t0 + t327 * t0
+        t358 = t338 * t103 + t48
+        t359 = t341 * t102 - t344 * t100
+        t360 = (0.5) * t358 + (0.5) * t359
+        t361 = t337 * t68 + t347 * t68 + t360 * t0 + t0 * t239
+        t362 = t349 * t96 + t353 * t97 + t357 * t98 + t361 * t99
+        t363 = t362 * t95
+        t364 = (0.25) * omega_0
+        t365 = (0.25) * omega_1
+        t366 = (0.25) * omega_2
+        t367 = -t16 * t364 - t12 * t365 - t8 * t366
+        t368 = t4 * t1
+        t369 = t12 * t3 - t8 * t2
+        t370 = (0.5) * t368 + (0.5) * t369
+        t371 = t4 * t2
+        t372 = -t16 * t3 + (0.5) * t8 * omega_0
+        t373 = (0.5) * t371 + (0.5) * t372
+        t374 = t4 * t3
+        t375 = t16 * t2 - t12 * t1
+        t376 = (0.5) * t374 + (0.5) * t375
+        t377 = -t30 * t364 - t370 * t70 - t26 * t365 - t373 * t71 - t22 * t366 - t376 * t72
+        t378 = t18 * t1 + t367 * t80
+        t379 = t26 * t3 + t373 * t75 - t22 * t2 - t376 * t74
+        t380 = (0.5) * t378 + (0.5) * t379
+        t381 = t18 * t2 + t367 * t74
+        t382 = -t30 * t3 - t370 * t75 + (0.5) * t22 * omega_0 + (0.5) * t376 * dt * omega_0
+        t383 = (0.5) * t381 + (0.5) * t382
+        t384 = t18 * t3 + t367 * t75
+        t385 = t30 * t2 + t370 * t74 - t26 * t1 - t373 * t80
+        t386 = (0.5) * t384 + (0.5) * t385
+        t387 = -t44 * t1 - t380 * t80 - t40 * t2 - t383 * t74 - t36 * t3 - t386 * t75
+        t388 = (
+            (0.3333333333333333) * t18
+            + t367 * t68
+            + (0.3333333333333333) * t32
+            + t377 * t68
+            + (0.16666666666666666) * t46
+            + t387 * t0
+            + (0.16666666666666666) * t4
+        )
+        t389 = t32 * omega_0 + t377 * t100
+        t390 = t40 * omega_2 + t383 * t103 - t36 * omega_1 - t386 * t102
+        t391 = (0.5) * t389 + (0.5) * t390
+        t392 = (
+            (0.3333333333333333) * t30
+            + t370 * t68
+            + (0.3333333333333333) * t44
+            + t380 * t68
+            + (0.16666666666666666) * t51
+            + t391 * t0
+            + (0.16666666666666666) * t16
+        )
+        t393 = t32 * omega_1 + t377 * t102
+        t394 = -t44 * omega_2 - t380 * t103 + t36 * omega_0 + t386 * dt * omega_0
+        t395 = (0.5) * t393 + (0.5) * t394
+        t396 = (
+            (0.3333333333333333) * t26
+            + t373 * t68
+            + (0.3333333333333333) * t40
+            + t383 * t68
+            + (0.16666666666666666) * t55
+            + t395 * t0
+            + (0.16666666666666666) * t12
+        )
+        t397 = t32 * omega_2 + t377 * t103
+        t398 = t44 * omega_1 + t380 * t102 - t40 * omega_0 - t383 * t100
+        t399 = (0.5) * t397 + (0.5) * t398
+        t400 = (
+            (0.3333333333333333) * t22
+            + t376 * t68
+            + (0.3333333333333333) * t36
+            + t386 * t68
+            + (0.16666666666666666) * t59
+            + t399 * t0
+            + (0.16666666666666666) * t8
+        )
+        t401 = t388 * t96 + t392 * t97 + t396 * t98 + t400 * t99
+        t402 = t401 * t95
+        ok = (
+            (t61 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t63 <= 3.402823669209385e38)
+                    & (t64 <= 3.402823669209385e38)
+                    & (t65 <= 3.402823669209385e38)
+                    & (t66 <= 3.402823669209385e38)
+                    & (
+                        (t63 >= 2.938735877055719e-39)
+                        | (t64 >= 2.938735877055719e-39)
+                        | (t65 >= 2.938735877055719e-39)
+                        | (t66 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
-            pack(shape, (4,), [(t47/t62), (t52/t62), (t56/t62), (t60/t62)]),
-            pack(shape, (4, 4), [(t94/t62) - t116*t67, (t142/t62) - t156*t67, (t181/t62) - t195*t67, (t219/t62) - t233*t67, (t106/t62) - t116*t234, (t146/t62) - t156*t234, (t185/t62) - t195*t234, (t223/t62) - t233*t234, (t110/t62) - t116*t235, (t150/t62) - t156*t235, (t189/t62) - t195*t235, (t227/t62) - t233*t235, (t114/t62) - t116*t236, (t154/t62) - t156*t236, (t193/t62) - t195*t236, (t231/t62) - t233*t236]),
-            pack(shape, (4, 3), [(t265/t62) - t283*t67, (t309/t62) - t324*t67, (t349/t62) - t363*t67, (t269/t62) - t283*t234, (t313/t62) - t324*t234, (t353/t62) - t363*t234, (t275/t62) - t283*t235, (t317/t62) - t324*t235, (t357/t62) - t363*t235, (t281/t62) - t283*t236, (t322/t62) - t324*t236, (t361/t62) - t363*t236]),
-            pack(shape, (4, 1), [(t388/t62) - t402*t67, (t392/t62) - t402*t234, (t396/t62) - t402*t235, (t400/t62) - t402*t236]),
+            pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    (t94 / t62) - t116 * t67,
+                    (t142 / t62) - t156 * t67,
+                    (t181 / t62) - t195 * t67,
+                    (t219 / t62) - t233 * t67,
+                    (t106 / t62) - t116 * t234,
+                    (t146 / t62) - t156 * t234,
+                    (t185 / t62) - t195 * t234,
+                    (t223 / t62) - t233 * t234,
+                    (t110 / t62) - t116 * t235,
+                    (t150 / t62) - t156 * t235,
+                    (t189 / t62) - t195 * t235,
+                    (t227 / t62) - t233 * t235,
+                    (t114 / t62) - t116 * t236,
+                    (t154 / t62) - t156 * t236,
+                    (t193 / t62) - t195 * t236,
+                    (t231 / t62) - t233 * t236,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t265 / t62) - t283 * t67,
+                    (t309 / t62) - t324 * t67,
+                    (t349 / t62) - t363 * t67,
+                    (t269 / t62) - t283 * t234,
+                    (t313 / t62) - t324 * t234,
+                    (t353 / t62) - t363 * t234,
+                    (t275 / t62) - t283 * t235,
+                    (t317 / t62) - t324 * t235,
+                    (t357 / t62) - t363 * t235,
+                    (t281 / t62) - t283 * t236,
+                    (t322 / t62) - t324 * t236,
+                    (t361 / t62) - t363 * t236,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    (t388 / t62) - t402 * t67,
+                    (t392 / t62) - t402 * t234,
+                    (t396 / t62) - t402 * t235,
+                    (t400 / t62) - t402 * t236,
+                ],
+            ),
         ), ok
 
 
@@ -2338,414 +3322,512 @@ def _integrate_rk4_body__full(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
+        t0 = (0.16666666666666666) * dt
         t1 = np.abs(q_0)
         t2 = np.abs(q_1)
         t3 = np.abs(q_2)
         t4 = np.abs(q_3)
-        t5 = np.where(((t1 > 3.273390607896142e+150) | (t2 > 3.273390607896142e+150) | (t3 > 3.273390607896142e+150) | (t4 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t6 = np.where(((t1 < 3.054936363499605e-151) & (t2 < 3.054936363499605e-151) & (t3 < 3.054936363499605e-151) & (t4 < 3.054936363499605e-151) & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))), 8.139666055761541e+236, t5)
-        t7 = t6*q_0
-        t8 = (0.5)*omega_0
-        t9 = (0.5)*omega_1
-        t10 = (0.5)*omega_2
-        t11 = t6*q_1
-        t12 = t6*q_2
-        t13 = t6*q_3
-        t14 = -t11*t8 - t12*t9 - t13*t10
-        t15 = (0.5)*dt
-        t16 = t7*omega_2
-        t17 = t11*omega_1 - t12*omega_0
-        t18 = (0.5)*t17 + (0.5)*t16
-        t19 = t18*t15 + t13
-        t20 = t7*omega_1
-        t21 = -t11*omega_2 + t13*omega_0
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t15 + t12
-        t24 = t7*omega_0
-        t25 = t12*omega_2 - t13*omega_1
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t15 + t11
-        t28 = -t23*t9 - t27*t8 - t10*t19
-        t29 = t7 + t14*t15
-        t30 = t29*omega_2
-        t31 = -t23*omega_0 + t27*omega_1
-        t32 = (0.5)*t30 + (0.5)*t31
-        t33 = t32*t15 + t13
-        t34 = t29*omega_1
-        t35 = -t27*omega_2 + t19*omega_0
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*t15 + t12
-        t38 = t29*omega_0
-        t39 = t23*omega_2 - t19*omega_1
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t11 + t40*t15
-        t42 = -t33*t10 - t37*t9 - t41*t8
-        t43 = t7 + t28*t15
-        t44 = t43*omega_2
-        t45 = -t37*omega_0 + t41*omega_1
-        t46 = (0.5)*t44 + (0.5)*t45
-        t47 = t46*dt + t13
-        t48 = t43*omega_1
-        t49 = t33*omega_0 - t41*omega_2
-        t50 = (0.5)*t48 + (0.5)*t49
-        t51 = t12 + t50*dt
-        t52 = t43*omega_0
-        t53 = -t33*omega_1 + t37*omega_2
-        t54 = (0.5)*t52 + (0.5)*t53
-        t55 = t11 + t54*dt
-        t56 = -t47*t10 - t51*t9 - t55*t8
-        t57 = t7 + t0*(t14 + 2.0*t28 + 2.0*t42 + t56)
-        t58 = t7 + t42*dt
-        t59 = t58*omega_0
-        t60 = -t47*omega_1 + t51*omega_2
-        t61 = (0.5)*t59 + (0.5)*t60
-        t62 = t11 + t0*(t26 + 2.0*t40 + 2.0*t54 + t61)
-        t63 = t58*omega_1
-        t64 = t47*omega_0 - t55*omega_2
-        t65 = (0.5)*t63 + (0.5)*t64
-        t66 = t12 + t0*(t22 + 2.0*t36 + 2.0*t50 + t65)
-        t67 = t58*omega_2
-        t68 = -t51*omega_0 + t55*omega_1
-        t69 = (0.5)*t67 + (0.5)*t68
-        t70 = t13 + t0*(t18 + 2.0*t32 + 2.0*t46 + t69)
+        t5 = np.where(
+            (
+                (t1 > 3.273390607896142e150)
+                | (t2 > 3.273390607896142e150)
+                | (t3 > 3.273390607896142e150)
+                | (t4 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t6 = np.where(
+            (
+                (t1 < 3.054936363499605e-151)
+                & (t2 < 3.054936363499605e-151)
+                & (t3 < 3.054936363499605e-151)
+                & (t4 < 3.054936363499605e-151)
+                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t5,
+        )
+        t7 = t6 * q_0
+        t8 = (0.5) * omega_0
+        t9 = (0.5) * omega_1
+        t10 = (0.5) * omega_2
+        t11 = t6 * q_1
+        t12 = t6 * q_2
+        t13 = t6 * q_3
+        t14 = -t11 * t8 - t12 * t9 - t13 * t10
+        t15 = (0.5) * dt
+        t16 = t7 * omega_2
+        t17 = t11 * omega_1 - t12 * omega_0
+        t18 = (0.5) * t17 + (0.5) * t16
+        t19 = t18 * t15 + t13
+        t20 = t7 * omega_1
+        t21 = -t11 * omega_2 + t13 * omega_0
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t15 + t12
+        t24 = t7 * omega_0
+        t25 = t12 * omega_2 - t13 * omega_1
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t15 + t11
+        t28 = -t23 * t9 - t27 * t8 - t10 * t19
+        t29 = t7 + t14 * t15
+        t30 = t29 * omega_2
+        t31 = -t23 * omega_0 + t27 * omega_1
+        t32 = (0.5) * t30 + (0.5) * t31
+        t33 = t32 * t15 + t13
+        t34 = t29 * omega_1
+        t35 = -t27 * omega_2 + t19 * omega_0
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * t15 + t12
+        t38 = t29 * omega_0
+        t39 = t23 * omega_2 - t19 * omega_1
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t11 + t40 * t15
+        t42 = -t33 * t10 - t37 * t9 - t41 * t8
+        t43 = t7 + t28 * t15
+        t44 = t43 * omega_2
+        t45 = -t37 * omega_0 + t41 * omega_1
+        t46 = (0.5) * t44 + (0.5) * t45
+        t47 = t46 * dt + t13
+        t48 = t43 * omega_1
+        t49 = t33 * omega_0 - t41 * omega_2
+        t50 = (0.5) * t48 + (0.5) * t49
+        t51 = t12 + t50 * dt
+        t52 = t43 * omega_0
+        t53 = -t33 * omega_1 + t37 * omega_2
+        t54 = (0.5) * t52 + (0.5) * t53
+        t55 = t11 + t54 * dt
+        t56 = -t47 * t10 - t51 * t9 - t55 * t8
+        t57 = t7 + t0 * (t14 + 2.0 * t28 + 2.0 * t42 + t56)
+        t58 = t7 + t42 * dt
+        t59 = t58 * omega_0
+        t60 = -t47 * omega_1 + t51 * omega_2
+        t61 = (0.5) * t59 + (0.5) * t60
+        t62 = t11 + t0 * (t26 + 2.0 * t40 + 2.0 * t54 + t61)
+        t63 = t58 * omega_1
+        t64 = t47 * omega_0 - t55 * omega_2
+        t65 = (0.5) * t63 + (0.5) * t64
+        t66 = t12 + t0 * (t22 + 2.0 * t36 + 2.0 * t50 + t65)
+        t67 = t58 * omega_2
+        t68 = -t51 * omega_0 + t55 * omega_1
+        t69 = (0.5) * t67 + (0.5) * t68
+        t70 = t13 + t0 * (t18 + 2.0 * t32 + 2.0 * t46 + t69)
         t71 = np.hypot(np.hypot(t57, t62), np.hypot(t66, t70))
-        t72 = (t57/t71/t71)
-        t73 = (0.3333333333333333)*dt
-        t74 = (0.25)*dt
-        t75 = t74*omega_0
-        t76 = t74*omega_1
-        t77 = t74*omega_2
-        t78 = t6*omega_0
-        t79 = (0.5)*t78
-        t80 = t6*omega_1
-        t81 = (0.5)*t80
-        t82 = t6*omega_2
-        t83 = (0.5)*t82
-        t84 = -t79*t75 - t81*t76 - t83*t77
-        t85 = t15*omega_1
-        t86 = t15*omega_2
-        t87 = t81*t86 - t83*t85
-        t88 = (0.5)*t87 + (0.5)*t78
-        t89 = -t79*t86 + (0.5)*t83*dt*omega_0
-        t90 = (0.5)*t89 + (0.5)*t80
-        t91 = t15*omega_0
-        t92 = t79*t85 - t81*t91
-        t93 = (0.5)*t92 + (0.5)*t82
-        t94 = -t88*t75 - t90*t76 - t93*t77
-        t95 = t84*t91 + t78
-        t96 = t90*t86 - t93*t85
-        t97 = (0.5)*t95 + (0.5)*t96
-        t98 = t84*t85 + t80
-        t99 = -t88*t86 + (0.5)*t93*dt*omega_0
-        t100 = (0.5)*t98 + (0.5)*t99
-        t101 = t84*t86 + t82
-        t102 = t88*t85 - t90*t91
-        t103 = (0.5)*t101 + (0.5)*t102
-        t104 = -t97*t91 - t100*t85 - t103*t86
-        t105 = t6 + t84*t73 + t94*t73 + t104*t0
-        t106 = dt*omega_0
-        t107 = t94*t106 + t78
-        t108 = dt*omega_1
-        t109 = dt*omega_2
-        t110 = t100*t109 - t103*t108
-        t111 = (0.5)*t107 + (0.5)*t110
-        t112 = t79*t0 + t88*t73 + t97*t73 + t111*t0
-        t113 = t94*t108 + t80
-        t114 = -t97*t109 + t103*dt*omega_0
-        t115 = (0.5)*t113 + (0.5)*t114
-        t116 = t81*t0 + t90*t73 + t100*t73 + t115*t0
-        t117 = t94*t109 + t82
-        t118 = t97*t108 - t100*t106
-        t119 = (0.5)*t117 + (0.5)*t118
-        t120 = t83*t0 + t93*t73 + t103*t73 + t119*t0
-        t121 = ((t57*t105)/t71) + ((t62*t112)/t71) + ((t66*t116)/t71) + ((t70*t120)/t71)
+        t72 = t57 / t71 / t71
+        t73 = (0.3333333333333333) * dt
+        t74 = (0.25) * dt
+        t75 = t74 * omega_0
+        t76 = t74 * omega_1
+        t77 = t74 * omega_2
+        t78 = t6 * omega_0
+        t79 = (0.5) * t78
+        t80 = t6 * omega_1
+        t81 = (0.5) * t80
+        t82 = t6 * omega_2
+        t83 = (0.5) * t82
+        t84 = -t79 * t75 - t81 * t76 - t83 * t77
+        t85 = t15 * omega_1
+        t86 = t15 * omega_2
+        t87 = t81 * t86 - t83 * t85
+        t88 = (0.5) * t87 + (0.5) * t78
+        t89 = -t79 * t86 + (0.5) * t83 * dt * omega_0
+        t90 = (0.5) * t89 + (0.5) * t80
+        t91 = t15 * omega_0
+        t92 = t79 * t85 - t81 * t91
+        t93 = (0.5) * t92 + (0.5) * t82
+        t94 = -t88 * t75 - t90 * t76 - t93 * t77
+        t95 = t84 * t91 + t78
+        t96 = t90 * t86 - t93 * t85
+        t97 = (0.5) * t95 + (0.5) * t96
+        t98 = t84 * t85 + t80
+        t99 = -t88 * t86 + (0.5) * t93 * dt * omega_0
+        t100 = (0.5) * t98 + (0.5) * t99
+        t101 = t84 * t86 + t82
+        t102 = t88 * t85 - t90 * t91
+        t103 = (0.5) * t101 + (0.5) * t102
+        t104 = -t97 * t91 - t100 * t85 - t103 * t86
+        t105 = t6 + t84 * t73 + t94 * t73 + t104 * t0
+        t106 = dt * omega_0
+        t107 = t94 * t106 + t78
+        t108 = dt * omega_1
+        t109 = dt * omega_2
+        t110 = t100 * t109 - t103 * t108
+        t111 = (0.5) * t107 + (0.5) * t110
+        t112 = t79 * t0 + t88 * t73 + t97 * t73 + t111 * t0
+        t113 = t94 * t108 + t80
+        t114 = -t97 * t109 + t103 * dt * omega_0
+        t115 = (0.5) * t113 + (0.5) * t114
+        t116 = t81 * t0 + t90 * t73 + t100 * t73 + t115 * t0
+        t117 = t94 * t109 + t82
+        t118 = t97 * t108 - t100 * t106
+        t119 = (0.5) * t117 + (0.5) * t118
+        t120 = t83 * t0 + t93 * t73 + t103 * t73 + t119 * t0
+        t121 = ((t57 * t105) / t71) + ((t62 * t112) / t71) + ((t66 * t116) / t71) + ((t70 * t120) / t71)
         t122 = -t79
         t123 = -t82
-        t124 = (0.5)*t123
-        t125 = -t79 - t81*t77 - t124*t76
-        t126 = t122*t91
-        t127 = -t81*t85 + t124*t86
-        t128 = (0.5)*t126 + (0.5)*t127
-        t129 = t122*t85
-        t130 = (0.5)*t81*dt*omega_0 - t82
-        t131 = (0.5)*t129 + (0.5)*t130
-        t132 = t122*t86
-        t133 = -t124*t91 + t80
-        t134 = (0.5)*t132 + (0.5)*t133
-        t135 = -t79 - t128*t75 - t131*t76 - t134*t77
-        t136 = t125*t91
-        t137 = t131*t86 - t134*t85
-        t138 = (0.5)*t136 + (0.5)*t137
-        t139 = t125*t85
-        t140 = -t128*t86 + (0.5)*t134*dt*omega_0 - t82
-        t141 = (0.5)*t139 + (0.5)*t140
-        t142 = t125*t86
-        t143 = t128*t85 - t131*t91 + t80
-        t144 = (0.5)*t142 + (0.5)*t143
-        t145 = -t79 - t138*t91 - t141*t85 - t144*t86
-        t146 = t122*t0 + t125*t73 + t135*t73 + t145*t0
-        t147 = t135*t106
-        t148 = t141*t109 - t144*t108
-        t149 = (0.5)*t147 + (0.5)*t148
-        t150 = t6 + t128*t73 + t138*t73 + t149*t0
-        t151 = t135*t108
-        t152 = -t138*t109 + t144*dt*omega_0 - t82
-        t153 = (0.5)*t151 + (0.5)*t152
-        t154 = t124*t0 + t131*t73 + t141*t73 + t153*t0
-        t155 = t135*t109
-        t156 = t138*t108 - t141*t106 + t80
-        t157 = (0.5)*t155 + (0.5)*t156
-        t158 = t81*t0 + t134*t73 + t144*t73 + t157*t0
-        t159 = ((t57*t146)/t71) + ((t62*t150)/t71) + ((t66*t154)/t71) + ((t70*t158)/t71)
+        t124 = (0.5) * t123
+        t125 = -t79 - t81 * t77 - t124 * t76
+        t126 = t122 * t91
+        t127 = -t81 * t85 + t124 * t86
+        t128 = (0.5) * t126 + (0.5) * t127
+        t129 = t122 * t85
+        t130 = (0.5) * t81 * dt * omega_0 - t82
+        t131 = (0.5) * t129 + (0.5) * t130
+        t132 = t122 * t86
+        t133 = -t124 * t91 + t80
+        t134 = (0.5) * t132 + (0.5) * t133
+        t135 = -t79 - t128 * t75 - t131 * t76 - t134 * t77
+        t136 = t125 * t91
+        t137 = t131 * t86 - t134 * t85
+        t138 = (0.5) * t136 + (0.5) * t137
+        t139 = t125 * t85
+        t140 = -t128 * t86 + (0.5) * t134 * dt * omega_0 - t82
+        t141 = (0.5) * t139 + (0.5) * t140
+        t142 = t125 * t86
+        t143 = t128 * t85 - t131 * t91 + t80
+        t144 = (0.5) * t142 + (0.5) * t143
+        t145 = -t79 - t138 * t91 - t141 * t85 - t144 * t86
+        t146 = t122 * t0 + t125 * t73 + t135 * t73 + t145 * t0
+        t147 = t135 * t106
+        t148 = t141 * t109 - t144 * t108
+        t149 = (0.5) * t147 + (0.5) * t148
+        t150 = t6 + t128 * t73 + t138 * t73 + t149 * t0
+        t151 = t135 * t108
+        t152 = -t138 * t109 + t144 * dt * omega_0 - t82
+        t153 = (0.5) * t151 + (0.5) * t152
+        t154 = t124 * t0 + t131 * t73 + t141 * t73 + t153 * t0
+        t155 = t135 * t109
+        t156 = t138 * t108 - t141 * t106 + t80
+        t157 = (0.5) * t155 + (0.5) * t156
+        t158 = t81 * t0 + t134 * t73 + t144 * t73 + t157 * t0
+        t159 = ((t57 * t146) / t71) + ((t62 * t150) / t71) + ((t66 * t154) / t71) + ((t70 * t158) / t71)
         t160 = -t81
         t161 = -t78
-        t162 = (0.5)*t161
-        t163 = -t81 - t83*t75 - t162*t77
-        t164 = t160*t91
-        t165 = -t162*t85 + t82
-        t166 = (0.5)*t164 + (0.5)*t165
-        t167 = t160*t85
-        t168 = -t83*t86 + (0.5)*t162*dt*omega_0
-        t169 = (0.5)*t167 + (0.5)*t168
-        t170 = t160*t86
-        t171 = (0.5)*t83*dt*omega_1 - t78
-        t172 = (0.5)*t170 + (0.5)*t171
-        t173 = -t81 - t166*t75 - t169*t76 - t172*t77
-        t174 = t163*t91
-        t175 = t169*t86 - t172*t85 + t82
-        t176 = (0.5)*t174 + (0.5)*t175
-        t177 = t163*t85
-        t178 = -t166*t86 + (0.5)*t172*dt*omega_0
-        t179 = (0.5)*t177 + (0.5)*t178
-        t180 = t163*t86
-        t181 = (0.5)*t166*dt*omega_1 - t169*t91 - t78
-        t182 = (0.5)*t180 + (0.5)*t181
-        t183 = -t81 - t176*t91 - t179*t85 - t182*t86
-        t184 = t160*t0 + t163*t73 + t173*t73 + t183*t0
-        t185 = t173*t106
-        t186 = t179*t109 - t182*t108 + t82
-        t187 = (0.5)*t185 + (0.5)*t186
-        t188 = t83*t0 + t166*t73 + t176*t73 + t187*t0
-        t189 = t173*t108
-        t190 = -t176*t109 + t182*dt*omega_0
-        t191 = (0.5)*t189 + (0.5)*t190
-        t192 = t6 + t169*t73 + t179*t73 + t191*t0
-        t193 = t173*t109
-        t194 = t176*dt*omega_1 - t179*t106 - t78
-        t195 = (0.5)*t193 + (0.5)*t194
-        t196 = t162*t0 + t172*t73 + t182*t73 + t195*t0
-        t197 = ((t57*t184)/t71) + ((t62*t188)/t71) + ((t66*t192)/t71) + ((t70*t196)/t71)
+        t162 = (0.5) * t161
+        t163 = -t81 - t83 * t75 - t162 * t77
+        t164 = t160 * t91
+        t165 = -t162 * t85 + t82
+        t166 = (0.5) * t164 + (0.5) * t165
+        t167 = t160 * t85
+        t168 = -t83 * t86 + (0.5) * t162 * dt * omega_0
+        t169 = (0.5) * t167 + (0.5) * t168
+        t170 = t160 * t86
+        t171 = (0.5) * t83 * dt * omega_1 - t78
+        t172 = (0.5) * t170 + (0.5) * t171
+        t173 = -t81 - t166 * t75 - t169 * t76 - t172 * t77
+        t174 = t163 * t91
+        t175 = t169 * t86 - t172 * t85 + t82
+        t176 = (0.5) * t174 + (0.5) * t175
+        t177 = t163 * t85
+        t178 = -t166 * t86 + (0.5) * t172 * dt * omega_0
+        t179 = (0.5) * t177 + (0.5) * t178
+        t180 = t163 * t86
+        t181 = (0.5) * t166 * dt * omega_1 - t169 * t91 - t78
+        t182 = (0.5) * t180 + (0.5) * t181
+        t183 = -t81 - t176 * t91 - t179 * t85 - t182 * t86
+        t184 = t160 * t0 + t163 * t73 + t173 * t73 + t183 * t0
+        t185 = t173 * t106
+        t186 = t179 * t109 - t182 * t108 + t82
+        t187 = (0.5) * t185 + (0.5) * t186
+        t188 = t83 * t0 + t166 * t73 + t176 * t73 + t187 * t0
+        t189 = t173 * t108
+        t190 = -t176 * t109 + t182 * dt * omega_0
+        t191 = (0.5) * t189 + (0.5) * t190
+        t192 = t6 + t169 * t73 + t179 * t73 + t191 * t0
+        t193 = t173 * t109
+        t194 = t176 * dt * omega_1 - t179 * t106 - t78
+        t195 = (0.5) * t193 + (0.5) * t194
+        t196 = t162 * t0 + t172 * t73 + t182 * t73 + t195 * t0
+        t197 = ((t57 * t184) / t71) + ((t62 * t188) / t71) + ((t66 * t192) / t71) + ((t70 * t196) / t71)
         t198 = -t83
         t199 = -t80
-        t200 = (0.5)*t199
-        t201 = -t79*t76 - t200*t75 - t83
-        t202 = t198*t91
-        t203 = (0.5)*t79*dt*omega_2 - t80
-        t204 = (0.5)*t202 + (0.5)*t203
-        t205 = t198*t85
-        t206 = -t200*t86 + t78
-        t207 = (0.5)*t205 + (0.5)*t206
-        t208 = t198*t86
-        t209 = -t79*t91 + t200*t85
-        t210 = (0.5)*t208 + (0.5)*t209
-        t211 = -t83 - t204*t75 - t207*t76 - t210*t77
-        t212 = t201*t91
-        t213 = (0.5)*t207*dt*omega_2 - t210*t85 - t80
-        t214 = (0.5)*t212 + (0.5)*t213
-        t215 = t201*t85
-        t216 = -t204*t86 + t210*t91 + t78
-        t217 = (0.5)*t215 + (0.5)*t216
-        t218 = t201*t86
-        t219 = t204*t85 - t207*t91
-        t220 = (0.5)*t218 + (0.5)*t219
-        t221 = -t83 - t214*t91 - t217*t85 - t220*t86
-        t222 = t198*t0 + t201*t73 + t211*t73 + t221*t0
-        t223 = t211*t106
-        t224 = t217*dt*omega_2 - t220*t108 - t80
-        t225 = (0.5)*t223 + (0.5)*t224
-        t226 = t200*t0 + t204*t73 + t214*t73 + t225*t0
-        t227 = t211*t108
-        t228 = -t214*t109 + t220*t106 + t78
-        t229 = (0.5)*t227 + (0.5)*t228
-        t230 = t79*t0 + t207*t73 + t217*t73 + t229*t0
-        t231 = t211*t109
-        t232 = t214*t108 - t217*t106
-        t233 = (0.5)*t231 + (0.5)*t232
-        t234 = t6 + t210*t73 + t220*t73 + t233*t0
-        t235 = ((t57*t222)/t71) + ((t62*t226)/t71) + ((t66*t230)/t71) + ((t70*t234)/t71)
-        t236 = (t62/t71/t71)
-        t237 = (t66/t71/t71)
-        t238 = (t70/t71/t71)
-        t239 = (0.5)*t11
+        t200 = (0.5) * t199
+        t201 = -t79 * t76 - t200 * t75 - t83
+        t202 = t198 * t91
+        t203 = (0.5) * t79 * dt * omega_2 - t80
+        t204 = (0.5) * t202 + (0.5) * t203
+        t205 = t198 * t85
+        t206 = -t200 * t86 + t78
+        t207 = (0.5) * t205 + (0.5) * t206
+        t208 = t198 * t86
+        t209 = -t79 * t91 + t200 * t85
+        t210 = (0.5) * t208 + (0.5) * t209
+        t211 = -t83 - t204 * t75 - t207 * t76 - t210 * t77
+        t212 = t201 * t91
+        t213 = (0.5) * t207 * dt * omega_2 - t210 * t85 - t80
+        t214 = (0.5) * t212 + (0.5) * t213
+        t215 = t201 * t85
+        t216 = -t204 * t86 + t210 * t91 + t78
+        t217 = (0.5) * t215 + (0.5) * t216
+        t218 = t201 * t86
+        t219 = t204 * t85 - t207 * t91
+        t220 = (0.5) * t218 + (0.5) * t219
+        t221 = -t83 - t214 * t91 - t217 * t85 - t220 * t86
+        t222 = t198 * t0 + t201 * t73 + t211 * t73 + t221 * t0
+        t223 = t211 * t106
+        t224 = t217 * dt * omega_2 - t220 * t108 - t80
+        t225 = (0.5) * t223 + (0.5) * t224
+        t226 = t200 * t0 + t204 * t73 + t214 * t73 + t225 * t0
+        t227 = t211 * t108
+        t228 = -t214 * t109 + t220 * t106 + t78
+        t229 = (0.5) * t227 + (0.5) * t228
+        t230 = t79 * t0 + t207 * t73 + t217 * t73 + t229 * t0
+        t231 = t211 * t109
+        t232 = t214 * t108 - t217 * t106
+        t233 = (0.5) * t231 + (0.5) * t232
+        t234 = t6 + t210 * t73 + t220 * t73 + t233 * t0
+        t235 = ((t57 * t222) / t71) + ((t62 * t226) / t71) + ((t66 * t230) / t71) + ((t70 * t234) / t71)
+        t236 = t62 / t71 / t71
+        t237 = t66 / t71 / t71
+        t238 = t70 / t71 / t71
+        t239 = (0.5) * t11
         t240 = -t239
-        t241 = (0.5)*t7
-        t242 = (0.5)*t13
+        t241 = (0.5) * t7
+        t242 = (0.5) * t13
         t243 = -t12
-        t244 = (0.5)*t243
-        t245 = -t26*t74 - t244*t77 - t75*t241 - t76*t242 - t239
-        t246 = (0.5)*t14
-        t247 = t7 + t246*dt
-        t248 = t240*t91 + t247
-        t249 = -t244*t85 + t86*t242
-        t250 = (0.5)*t248 + (0.5)*t249
-        t251 = t240*t85
-        t252 = t244*t91 + t19 - t86*t241
-        t253 = (0.5)*t251 + (0.5)*t252
-        t254 = t240*t86
-        t255 = -t23 - t91*t242 + (0.5)*t241*dt*omega_1
-        t256 = (0.5)*t254 + (0.5)*t255
-        t257 = -t40*t74 - t250*t75 - t253*t76 - t256*t77 - t239
-        t258 = t54*dt
-        t259 = t245*t91 + t43
-        t260 = t253*t86 - t256*t85
-        t261 = (0.5)*t259 + (0.5)*t260
-        t262 = t245*t85
-        t263 = -t250*t86 + t256*t91 + t33
-        t264 = (0.5)*t262 + (0.5)*t263
-        t265 = t245*t86
-        t266 = (0.5)*t250*dt*omega_1 - t253*t91 - t37
-        t267 = (0.5)*t265 + (0.5)*t266
-        t268 = -t261*t91 - t264*t85 - t267*t86 - 0.5*t258 - t239
-        t269 = t240*t0 + t245*t73 + t257*t73 + t268*t0
-        t270 = t257*t106 + t58
-        t271 = t264*t109 - t267*t108
-        t272 = (0.5)*t270 + (0.5)*t271
-        t273 = t250*t73 + t261*t73 + t272*t0 + t0*t241
-        t274 = t257*t108
-        t275 = t46*dt
+        t244 = (0.5) * t243
+        t245 = -t26 * t74 - t244 * t77 - t75 * t241 - t76 * t242 - t239
+        t246 = (0.5) * t14
+        t247 = t7 + t246 * dt
+        t248 = t240 * t91 + t247
+        t249 = -t244 * t85 + t86 * t242
+        t250 = (0.5) * t248 + (0.5) * t249
+        t251 = t240 * t85
+        t252 = t244 * t91 + t19 - t86 * t241
+        t253 = (0.5) * t251 + (0.5) * t252
+        t254 = t240 * t86
+        t255 = -t23 - t91 * t242 + (0.5) * t241 * dt * omega_1
+        t256 = (0.5) * t254 + (0.5) * t255
+        t257 = -t40 * t74 - t250 * t75 - t253 * t76 - t256 * t77 - t239
+        t258 = t54 * dt
+        t259 = t245 * t91 + t43
+        t260 = t253 * t86 - t256 * t85
+        t261 = (0.5) * t259 + (0.5) * t260
+        t262 = t245 * t85
+        t263 = -t250 * t86 + t256 * t91 + t33
+        t264 = (0.5) * t262 + (0.5) * t263
+        t265 = t245 * t86
+        t266 = (0.5) * t250 * dt * omega_1 - t253 * t91 - t37
+        t267 = (0.5) * t265 + (0.5) * t266
+        t268 = -t261 * t91 - t264 * t85 - t267 * t86 - 0.5 * t258 - t239
+        t269 = t240 * t0 + t245 * t73 + t257 * t73 + t268 * t0
+        t270 = t257 * t106 + t58
+        t271 = t264 * t109 - t267 * t108
+        t272 = (0.5) * t270 + (0.5) * t271
+        t273 = t250 * t73 + t261 * t73 + t272 * t0 + t0 * t241
+        t274 = t257 * t108
+        t275 = t46 * dt
         t276 = t13 + t275
-        t277 = -t261*t109 + t267*t106 + t276
-        t278 = (0.5)*t274 + (0.5)*t277
-        t279 = t253*t73 + t264*t73 + t278*t0 + t0*t242
-        t280 = t257*t109
-        t281 = t50*dt
+        t277 = -t261 * t109 + t267 * t106 + t276
+        t278 = (0.5) * t274 + (0.5) * t277
+        t279 = t253 * t73 + t264 * t73 + t278 * t0 + t0 * t242
+        t280 = t257 * t109
+        t281 = t50 * dt
         t282 = t12 + t281
-        t283 = t261*dt*omega_1 - t264*t106 - t282
-        t284 = (0.5)*t280 + (0.5)*t283
-        t285 = t244*t0 + t256*t73 + t267*t73 + t284*t0
-        t286 = ((t57*t269)/t71) + ((t62*t273)/t71) + ((t66*t279)/t71) + ((t70*t285)/t71)
-        t287 = (0.5)*t12
+        t283 = t261 * dt * omega_1 - t264 * t106 - t282
+        t284 = (0.5) * t280 + (0.5) * t283
+        t285 = t244 * t0 + t256 * t73 + t267 * t73 + t284 * t0
+        t286 = ((t57 * t269) / t71) + ((t62 * t273) / t71) + ((t66 * t279) / t71) + ((t70 * t285) / t71)
+        t287 = (0.5) * t12
         t288 = -t287
         t289 = -t13
-        t290 = (0.5)*t289
-        t291 = -t290*t75 - t22*t74 - t76*t241 - t77*t239 - t287
-        t292 = t288*t91
-        t293 = -t19 - t85*t239 + (0.5)*t241*dt*omega_2
-        t294 = (0.5)*t292 + (0.5)*t293
-        t295 = t288*t85 + t247
-        t296 = -t290*t86 + (0.5)*t239*dt*omega_0
-        t297 = (0.5)*t295 + (0.5)*t296
-        t298 = t288*t86
-        t299 = t290*t85 + t27 - t91*t241
-        t300 = (0.5)*t298 + (0.5)*t299
-        t301 = -t294*t75 - t36*t74 - t297*t76 - t300*t77 - t287
-        t302 = t291*t91
-        t303 = (0.5)*t297*dt*omega_2 - t300*t85 - t33
-        t304 = (0.5)*t302 + (0.5)*t303
-        t305 = t291*t85 + t43
-        t306 = -t294*t86 + (0.5)*t300*dt*omega_0
-        t307 = (0.5)*t305 + (0.5)*t306
-        t308 = t291*t86
-        t309 = t294*t85 - t297*t91 + t41
-        t310 = (0.5)*t308 + (0.5)*t309
-        t311 = -t304*t91 - t307*t85 - t310*t86 - 0.5*t281 - t287
-        t312 = t288*t0 + t291*t73 + t301*t73 + t311*t0
-        t313 = t301*t106
-        t314 = t307*dt*omega_2 - t310*t108 - t276
-        t315 = (0.5)*t313 + (0.5)*t314
-        t316 = t290*t0 + t294*t73 + t304*t73 + t315*t0
-        t317 = t301*t108 + t58
-        t318 = -t304*t109 + t310*dt*omega_0
-        t319 = (0.5)*t317 + (0.5)*t318
-        t320 = t297*t73 + t307*t73 + t319*t0 + t0*t241
-        t321 = t301*t109
+        t290 = (0.5) * t289
+        t291 = -t290 * t75 - t22 * t74 - t76 * t241 - t77 * t239 - t287
+        t292 = t288 * t91
+        t293 = -t19 - t85 * t239 + (0.5) * t241 * dt * omega_2
+        t294 = (0.5) * t292 + (0.5) * t293
+        t295 = t288 * t85 + t247
+        t296 = -t290 * t86 + (0.5) * t239 * dt * omega_0
+        t297 = (0.5) * t295 + (0.5) * t296
+        t298 = t288 * t86
+        t299 = t290 * t85 + t27 - t91 * t241
+        t300 = (0.5) * t298 + (0.5) * t299
+        t301 = -t294 * t75 - t36 * t74 - t297 * t76 - t300 * t77 - t287
+        t302 = t291 * t91
+        t303 = (0.5) * t297 * dt * omega_2 - t300 * t85 - t33
+        t304 = (0.5) * t302 + (0.5) * t303
+        t305 = t291 * t85 + t43
+        t306 = -t294 * t86 + (0.5) * t300 * dt * omega_0
+        t307 = (0.5) * t305 + (0.5) * t306
+        t308 = t291 * t86
+        t309 = t294 * t85 - t297 * t91 + t41
+        t310 = (0.5) * t308 + (0.5) * t309
+        t311 = -t304 * t91 - t307 * t85 - t310 * t86 - 0.5 * t281 - t287
+        t312 = t288 * t0 + t291 * t73 + t301 * t73 + t311 * t0
+        t313 = t301 * t106
+        t314 = t307 * dt * omega_2 - t310 * t108 - t276
+        t315 = (0.5) * t313 + (0.5) * t314
+        t316 = t290 * t0 + t294 * t73 + t304 * t73 + t315 * t0
+        t317 = t301 * t108 + t58
+        t318 = -t304 * t109 + t310 * dt * omega_0
+        t319 = (0.5) * t317 + (0.5) * t318
+        t320 = t297 * t73 + t307 * t73 + t319 * t0 + t0 * t241
+        t321 = t301 * t109
         t322 = t11 + t258
-        t323 = t304*t108 - t307*t106 + t322
-        t324 = (0.5)*t321 + (0.5)*t323
-        t325 = t300*t73 + t310*t73 + t324*t0 + t0*t239
-        t326 = ((t57*t312)/t71) + ((t62*t316)/t71) + ((t66*t320)/t71) + ((t70*t325)/t71)
+        t323 = t304 * t108 - t307 * t106 + t322
+        t324 = (0.5) * t321 + (0.5) * t323
+        t325 = t300 * t73 + t310 * t73 + t324 * t0 + t0 * t239
+        t326 = ((t57 * t312) / t71) + ((t62 * t316) / t71) + ((t66 * t320) / t71) + ((t70 * t325) / t71)
         t327 = -t242
         t328 = -t11
-        t329 = (0.5)*t328
-        t330 = -t329*t76 - t18*t74 - t75*t287 - t77*t241 - t242
-        t331 = t327*t91
-        t332 = t329*t86 + t23 - t85*t241
-        t333 = (0.5)*t331 + (0.5)*t332
-        t334 = t327*t85
-        t335 = -t27 - t86*t287 + (0.5)*t241*dt*omega_0
-        t336 = (0.5)*t334 + (0.5)*t335
-        t337 = t327*t86 + t247
-        t338 = -t329*t91 + t85*t287
-        t339 = (0.5)*t337 + (0.5)*t338
-        t340 = -t333*t75 - t336*t76 - t32*t74 - t339*t77 - t242
-        t341 = t330*t91
-        t342 = t336*t86 - t339*t85 + t37
-        t343 = (0.5)*t341 + (0.5)*t342
-        t344 = t330*t85
-        t345 = -t333*t86 + (0.5)*t339*dt*omega_0 - t41
-        t346 = (0.5)*t344 + (0.5)*t345
-        t347 = t330*t86 + t43
-        t348 = t333*t85 - t336*t91
-        t349 = (0.5)*t347 + (0.5)*t348
-        t350 = -t343*t91 - t346*t85 - t349*t86 - 0.5*t275 - t242
-        t351 = t327*t0 + t330*t73 + t340*t73 + t350*t0
-        t352 = t340*t106
-        t353 = t346*t109 - t349*t108 + t282
-        t354 = (0.5)*t352 + (0.5)*t353
-        t355 = t333*t73 + t343*t73 + t354*t0 + t0*t287
-        t356 = t340*t108
-        t357 = -t343*t109 + t349*dt*omega_0 - t322
-        t358 = (0.5)*t356 + (0.5)*t357
-        t359 = t329*t0 + t336*t73 + t346*t73 + t358*t0
-        t360 = t340*t109 + t58
-        t361 = t343*t108 - t346*t106
-        t362 = (0.5)*t360 + (0.5)*t361
-        t363 = t339*t73 + t349*t73 + t362*t0 + t0*t241
-        t364 = ((t57*t351)/t71) + ((t62*t355)/t71) + ((t66*t359)/t71) + ((t70*t363)/t71)
-        t365 = (0.25)*omega_0
-        t366 = (0.25)*omega_1
-        t367 = (0.25)*omega_2
-        t368 = -t26*t365 - t22*t366 - t18*t367
-        t369 = t246*omega_0
-        t370 = t22*t10 - 0.5*t18*omega_1
-        t371 = (0.5)*t369 + (0.5)*t370
-        t372 = t246*omega_1
-        t373 = -t26*t10 + (0.5)*t18*omega_0
-        t374 = (0.5)*t372 + (0.5)*t373
-        t375 = t246*omega_2
-        t376 = t26*t9 - t22*t8
-        t377 = (0.5)*t375 + (0.5)*t376
-        t378 = -t40*t365 - t371*t75 - t36*t366 - t374*t76 - t32*t367 - t377*t77
-        t379 = t28*t8 + t368*t91
-        t380 = t36*t10 + t374*t86 - t32*t9 - t377*t85
-        t381 = (0.5)*t379 + (0.5)*t380
-        t382 = t28*t9 + t368*t85
-        t383 = -t40*t10 - t371*t86 + (0.5)*t32*omega_0 + (0.5)*t377*dt*omega_0
-        t384 = (0.5)*t382 + (0.5)*t383
-        t385 = t28*t10 + t368*t86
-        t386 = t40*t9 + t371*t85 - t36*t8 - t374*t91
-        t387 = (0.5)*t385 + (0.5)*t386
-        t388 = -t54*t8 - t381*t91 - t50*t9 - t384*t85 - t46*t10 - t387*t86
-        t389 = (0.16666666666666666)*t14 + (0.3333333333333333)*t28 + t368*t73 + (0.3333333333333333)*t42 + t378*t73 + (0.16666666666666666)*t56 + t388*t0
-        t390 = t42*omega_0 + t378*t106
-        t391 = t50*omega_2 + t384*t109 - t46*omega_1 - t387*t108
-        t392 = (0.5)*t390 + (0.5)*t391
-        t393 = (0.16666666666666666)*t26 + (0.3333333333333333)*t40 + t371*t73 + (0.3333333333333333)*t54 + t381*t73 + (0.16666666666666666)*t61 + t392*t0
-        t394 = t42*omega_1 + t378*t108
-        t395 = -t54*omega_2 - t381*t109 + t46*omega_0 + t387*dt*omega_0
-        t396 = (0.5)*t394 + (0.5)*t395
-        t397 = (0.16666666666666666)*t22 + (0.3333333333333333)*t36 + t374*t73 + (0.3333333333333333)*t50 + t384*t73 + (0.16666666666666666)*t65 + t396*t0
-        t398 = t42*omega_2 + t378*t109
-        t399 = t54*omega_1 + t381*t108 - t50*omega_0 - t384*t106
-        t400 = (0.5)*t398 + (0.5)*t399
-        t401 = (0.16666666666666666)*t18 + (0.3333333333333333)*t32 + t377*t73 + (0.3333333333333333)*t46 + t387*t73 + (0.16666666666666666)*t69 + t400*t0
-        t402 = ((t57*t389)/t71) + ((t62*t393)/t71) + ((t66*t397)/t71) + ((t70*t401)/t71)
+        t329 = (0.5) * t328
+        t330 = -t329 * t76 - t18 * t74 - t75 * t287 - t77 * t241 - t242
+        t331 = t327 * t91
+        t332 = t329 * t86 + t23 - t85 * t241
+        t333 = (0.5) * t331 + (0.5) * t332
+        t334 = t327 * t85
+        t335 = -t27 - t86 * t287 + (0.5) * t241 * dt * omega_0
+        t336 = (0.5) * t334 + (0.5) * t335
+        t337 = t327 * t86 + t247
+        t338 = -t329 * t91 + t85 * t287
+        t339 = (0.5) * t337 + (0.5) * t338
+        t340 = -t333 * t75 - t336 * t76 - t32 * t74 - t339 * t77 - t242
+        t341 = t330 * t91
+        t342 = t336 * t86 - t339 * t85 + t37
+        t343 = (0.5) * t341 + (0.5) * t342
+        t344 = t330 * t85
+        t345 = -t333 * t86 + (0.5) * t339 * dt * omega_0 - t41
+        t346 = (0.5) * t344 + (0.5) * t345
+        t347 = t330 * t86 + t43
+        t348 = t333 * t85 - t336 * t91
+        t349 = (0.5) * t347 + (0.5) * t348
+        t350 = -t343 * t91 - t346 * t85 - t349 * t86 - 0.5 * t275 - t242
+        t351 = t327 * t0 + t330 * t73 + t340 * t73 + t350 * t0
+        t352 = t340 * t106
+        t353 = t346 * t109 - t349 * t108 + t282
+        t354 = (0.5) * t352 + (0.5) * t353
+        t355 = t333 * t73 + t343 * t73 + t354 * t0 + t0 * t287
+        t356 = t340 * t108
+        t357 = -t343 * t109 + t349 * dt * omega_0 - t322
+        t358 = (0.5) * t356 + (0.5) * t357
+        t359 = t329 * t0 + t336 * t73 + t346 * t73 + t358 * t0
+        t360 = t340 * t109 + t58
+        t361 = t343 * t108 - t346 * t106
+        t362 = (0.5) * t360 + (0.5) * t361
+        t363 = t339 * t73 + t349 * t73 + t362 * t0 + t0 * t241
+        t364 = ((t57 * t351) / t71) + ((t62 * t355) / t71) + ((t66 * t359) / t71) + ((t70 * t363) / t71)
+        t365 = (0.25) * omega_0
+        t366 = (0.25) * omega_1
+        t367 = (0.25) * omega_2
+        t368 = -t26 * t365 - t22 * t366 - t18 * t367
+        t369 = t246 * omega_0
+        t370 = t22 * t10 - 0.5 * t18 * omega_1
+        t371 = (0.5) * t369 + (0.5) * t370
+        t372 = t246 * omega_1
+        t373 = -t26 * t10 + (0.5) * t18 * omega_0
+        t374 = (0.5) * t372 + (0.5) * t373
+        t375 = t246 * omega_2
+        t376 = t26 * t9 - t22 * t8
+        t377 = (0.5) * t375 + (0.5) * t376
+        t378 = -t40 * t365 - t371 * t75 - t36 * t366 - t374 * t76 - t32 * t367 - t377 * t77
+        t379 = t28 * t8 + t368 * t91
+        t380 = t36 * t10 + t374 * t86 - t32 * t9 - t377 * t85
+        t381 = (0.5) * t379 + (0.5) * t380
+        t382 = t28 * t9 + t368 * t85
+        t383 = -t40 * t10 - t371 * t86 + (0.5) * t32 * omega_0 + (0.5) * t377 * dt * omega_0
+        t384 = (0.5) * t382 + (0.5) * t383
+        t385 = t28 * t10 + t368 * t86
+        t386 = t40 * t9 + t371 * t85 - t36 * t8 - t374 * t91
+        t387 = (0.5) * t385 + (0.5) * t386
+        t388 = -t54 * t8 - t381 * t91 - t50 * t9 - t384 * t85 - t46 * t10 - t387 * t86
+        t389 = (
+            (0.16666666666666666) * t14
+            + (0.3333333333333333) * t28
+            + t368 * t73
+            + (0.3333333333333333) * t42
+            + t378 * t73
+            + (0.16666666666666666) * t56
+            + t388 * t0
+        )
+        t390 = t42 * omega_0 + t378 * t106
+        t391 = t50 * omega_2 + t384 * t109 - t46 * omega_1 - t387 * t108
+        t392 = (0.5) * t390 + (0.5) * t391
+        t393 = (
+            (0.16666666666666666) * t26
+            + (0.3333333333333333) * t40
+            + t371 * t73
+            + (0.3333333333333333) * t54
+            + t381 * t73
+            + (0.16666666666666666) * t61
+            + t392 * t0
+        )
+        t394 = t42 * omega_1 + t378 * t108
+        t395 = -t54 * omega_2 - t381 * t109 + t46 * omega_0 + t387 * dt * omega_0
+        t396 = (0.5) * t394 + (0.5) * t395
+        t397 = (
+            (0.16666666666666666) * t22
+            + (0.3333333333333333) * t36
+            + t374 * t73
+            + (0.3333333333333333) * t50
+            + t384 * t73
+            + (0.16666666666666666) * t65
+            + t396 * t0
+        )
+        t398 = t42 * omega_2 + t378 * t109
+        t399 = t54 * omega_1 + t381 * t108 - t50 * omega_0 - t384 * t106
+        t400 = (0.5) * t398 + (0.5) * t399
+        t401 = (
+            (0.16666666666666666) * t18
+            + (0.3333333333333333) * t32
+            + t377 * t73
+            + (0.3333333333333333) * t46
+            + t387 * t73
+            + (0.16666666666666666) * t69
+            + t400 * t0
+        )
+        t402 = ((t57 * t389) / t71) + ((t62 * t393) / t71) + ((t66 * t397) / t71) + ((t70 * t401) / t71)
         return (
-            pack(shape, (4,), [(t57/t71), (t62/t71), (t66/t71), (t70/t71)]),
-            pack(shape, (4, 4), [(t105/t71) - t121*t72, (t146/t71) - t159*t72, (t184/t71) - t197*t72, (t222/t71) - t235*t72, (t112/t71) - t121*t236, (t150/t71) - t159*t236, (t188/t71) - t197*t236, (t226/t71) - t235*t236, (t116/t71) - t121*t237, (t154/t71) - t159*t237, (t192/t71) - t197*t237, (t230/t71) - t235*t237, (t120/t71) - t121*t238, (t158/t71) - t159*t238, (t196/t71) - t197*t238, (t234/t71) - t235*t238]),
-            pack(shape, (4, 3), [(t269/t71) - t286*t72, (t312/t71) - t326*t72, (t351/t71) - t364*t72, (t273/t71) - t286*t236, (t316/t71) - t326*t236, (t355/t71) - t364*t236, (t279/t71) - t286*t237, (t320/t71) - t326*t237, (t359/t71) - t364*t237, (t285/t71) - t286*t238, (t325/t71) - t326*t238, (t363/t71) - t364*t238]),
-            pack(shape, (4, 1), [(t389/t71) - t402*t72, (t393/t71) - t402*t236, (t397/t71) - t402*t237, (t401/t71) - t402*t238]),
+            pack(shape, (4,), [(t57 / t71), (t62 / t71), (t66 / t71), (t70 / t71)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    (t105 / t71) - t121 * t72,
+                    (t146 / t71) - t159 * t72,
+                    (t184 / t71) - t197 * t72,
+                    (t222 / t71) - t235 * t72,
+                    (t112 / t71) - t121 * t236,
+                    (t150 / t71) - t159 * t236,
+                    (t188 / t71) - t197 * t236,
+                    (t226 / t71) - t235 * t236,
+                    (t116 / t71) - t121 * t237,
+                    (t154 / t71) - t159 * t237,
+                    (t192 / t71) - t197 * t237,
+                    (t230 / t71) - t235 * t237,
+                    (t120 / t71) - t121 * t238,
+                    (t158 / t71) - t159 * t238,
+                    (t196 / t71) - t197 * t238,
+                    (t234 / t71) - t235 * t238,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t269 / t71) - t286 * t72,
+                    (t312 / t71) - t326 * t72,
+                    (t351 / t71) - t364 * t72,
+                    (t273 / t71) - t286 * t236,
+                    (t316 / t71) - t326 * t236,
+                    (t355 / t71) - t364 * t236,
+                    (t279 / t71) - t286 * t237,
+                    (t320 / t71) - t326 * t237,
+                    (t359 / t71) - t364 * t237,
+                    (t285 / t71) - t286 * t238,
+                    (t325 / t71) - t326 * t238,
+                    (t363 / t71) - t364 * t238,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    (t389 / t71) - t402 * t72,
+                    (t393 / t71) - t402 * t236,
+                    (t397 / t71) - t402 * t237,
+                    (t401 / t71) - t402 * t238,
+                ],
+            ),
         ), True
 
 
@@ -2756,7 +3838,14 @@ def integrate_rk4_world(q, omega, dt):
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_rk4_world",
         (
             ("q", q, (4,)),
@@ -2773,7 +3862,7 @@ def integrate_rk4_world(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_rk4_world_batch",
-        ((4,), ),
+        ((4,),),
         _integrate_rk4_world__full,
     )
 
@@ -2787,77 +3876,96 @@ def _integrate_rk4_world(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
-        t1 = (0.5)*omega_0
-        t2 = (0.5)*omega_1
-        t3 = (0.5)*omega_2
-        t4 = -t1*q_1 - t2*q_2 - t3*q_3
-        t5 = (0.5)*dt
-        t6 = omega_2*q_0
-        t7 = omega_0*q_2 - omega_1*q_1
-        t8 = (0.5)*t6 + (0.5)*t7
-        t9 = t8*t5 + q_3
-        t10 = omega_1*q_0
-        t11 = -omega_0*q_3 + omega_2*q_1
-        t12 = (0.5)*t10 + (0.5)*t11
-        t13 = t12*t5 + q_2
-        t14 = omega_0*q_0
-        t15 = omega_1*q_3 - omega_2*q_2
-        t16 = (0.5)*t14 + (0.5)*t15
-        t17 = t16*t5 + q_1
-        t18 = -t1*t17 - t2*t13 - t3*t9
-        t19 = t4*t5 + q_0
-        t20 = t19*omega_2
-        t21 = t13*omega_0 - t17*omega_1
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t5 + q_3
-        t24 = t19*omega_1
-        t25 = -t9*omega_0 + t17*omega_2
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t5 + q_2
-        t28 = t19*omega_0
-        t29 = t9*omega_1 - t13*omega_2
-        t30 = (0.5)*t28 + (0.5)*t29
-        t31 = t30*t5 + q_1
-        t32 = -t1*t31 - t2*t27 - t3*t23
-        t33 = t18*t5 + q_0
-        t34 = t33*omega_2
-        t35 = t27*omega_0 - t31*omega_1
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*dt + q_3
-        t38 = t33*omega_1
-        t39 = t31*omega_2 - t23*omega_0
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t40*dt + q_2
-        t42 = t33*omega_0
-        t43 = -t27*omega_2 + t23*omega_1
-        t44 = (0.5)*t42 + (0.5)*t43
-        t45 = t44*dt + q_1
-        t46 = -t1*t45 - t2*t41 - t37*t3
-        t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0
-        t48 = t32*dt + q_0
-        t49 = t48*omega_0
-        t50 = t37*omega_1 - t41*omega_2
-        t51 = (0.5)*t49 + (0.5)*t50
-        t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1
-        t53 = t48*omega_1
-        t54 = -t37*omega_0 + t45*omega_2
-        t55 = (0.5)*t53 + (0.5)*t54
-        t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2
-        t57 = t48*omega_2
-        t58 = t41*omega_0 - t45*omega_1
-        t59 = (0.5)*t57 + (0.5)*t58
-        t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3
-        t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60)
+        t0 = (0.16666666666666666) * dt
+        t1 = (0.5) * omega_0
+        t2 = (0.5) * omega_1
+        t3 = (0.5) * omega_2
+        t4 = -t1 * q_1 - t2 * q_2 - t3 * q_3
+        t5 = (0.5) * dt
+        t6 = omega_2 * q_0
+        t7 = omega_0 * q_2 - omega_1 * q_1
+        t8 = (0.5) * t6 + (0.5) * t7
+        t9 = t8 * t5 + q_3
+        t10 = omega_1 * q_0
+        t11 = -omega_0 * q_3 + omega_2 * q_1
+        t12 = (0.5) * t10 + (0.5) * t11
+        t13 = t12 * t5 + q_2
+        t14 = omega_0 * q_0
+        t15 = omega_1 * q_3 - omega_2 * q_2
+        t16 = (0.5) * t14 + (0.5) * t15
+        t17 = t16 * t5 + q_1
+        t18 = -t1 * t17 - t2 * t13 - t3 * t9
+        t19 = t4 * t5 + q_0
+        t20 = t19 * omega_2
+        t21 = t13 * omega_0 - t17 * omega_1
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t5 + q_3
+        t24 = t19 * omega_1
+        t25 = -t9 * omega_0 + t17 * omega_2
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t5 + q_2
+        t28 = t19 * omega_0
+        t29 = t9 * omega_1 - t13 * omega_2
+        t30 = (0.5) * t28 + (0.5) * t29
+        t31 = t30 * t5 + q_1
+        t32 = -t1 * t31 - t2 * t27 - t3 * t23
+        t33 = t18 * t5 + q_0
+        t34 = t33 * omega_2
+        t35 = t27 * omega_0 - t31 * omega_1
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * dt + q_3
+        t38 = t33 * omega_1
+        t39 = t31 * omega_2 - t23 * omega_0
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t40 * dt + q_2
+        t42 = t33 * omega_0
+        t43 = -t27 * omega_2 + t23 * omega_1
+        t44 = (0.5) * t42 + (0.5) * t43
+        t45 = t44 * dt + q_1
+        t46 = -t1 * t45 - t2 * t41 - t37 * t3
+        t47 = t0 * (2.0 * t18 + 2.0 * t32 + t46 + t4) + q_0
+        t48 = t32 * dt + q_0
+        t49 = t48 * omega_0
+        t50 = t37 * omega_1 - t41 * omega_2
+        t51 = (0.5) * t49 + (0.5) * t50
+        t52 = t0 * (2.0 * t30 + 2.0 * t44 + t51 + t16) + q_1
+        t53 = t48 * omega_1
+        t54 = -t37 * omega_0 + t45 * omega_2
+        t55 = (0.5) * t53 + (0.5) * t54
+        t56 = t0 * (2.0 * t26 + 2.0 * t40 + t55 + t12) + q_2
+        t57 = t48 * omega_2
+        t58 = t41 * omega_0 - t45 * omega_1
+        t59 = (0.5) * t57 + (0.5) * t58
+        t60 = t0 * (2.0 * t22 + 2.0 * t36 + t59 + t8) + q_3
+        t61 = (t47 * t47) + (t52 * t52) + (t56 * t56) + (t60 * t60)
         t62 = np.sqrt(t61)
         t63 = np.abs(q_0)
         t64 = np.abs(q_1)
         t65 = np.abs(q_2)
         t66 = np.abs(q_3)
-        ok = ((t61 >= 8.636168555094445e-78) & (t61 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t63 <= 3.402823669209385e+38) & (t64 <= 3.402823669209385e+38) & (t65 <= 3.402823669209385e+38) & (t66 <= 3.402823669209385e+38) & ((t63 >= 2.938735877055719e-39) | (t64 >= 2.938735877055719e-39) | (t65 >= 2.938735877055719e-39) | (t66 >= 2.938735877055719e-39)))))
-        return (
-            pack(shape, (4,), [(t47/t62), (t52/t62), (t56/t62), (t60/t62)]),
-        ), ok
+        ok = (
+            (t61 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t63 <= 3.402823669209385e38)
+                    & (t64 <= 3.402823669209385e38)
+                    & (t65 <= 3.402823669209385e38)
+                    & (t66 <= 3.402823669209385e38)
+                    & (
+                        (t63 >= 2.938735877055719e-39)
+                        | (t64 >= 2.938735877055719e-39)
+                        | (t65 >= 2.938735877055719e-39)
+                        | (t66 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
+        return (pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),), ok
 
 
 def integrate_rk4_world_with_jacobians(q, omega, dt):
@@ -2868,7 +3976,14 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (q, omega, dt,), shape = prepare(
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
         "integrate_rk4_world",
         (
             ("q", q, (4,)),
@@ -2885,7 +4000,12 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
             (dt, ()),
         ),
         "qs_integrate_rk4_world_with_jacobians_batch",
-        ((4,), (4, 4), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 4),
+            (4, 3),
+            (4, 1),
+        ),
         _integrate_rk4_world__full,
     )
 
@@ -2899,415 +4019,515 @@ def _integrate_rk4_world_with_jacobians(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
-        t1 = (0.5)*omega_0
-        t2 = (0.5)*omega_1
-        t3 = (0.5)*omega_2
-        t4 = -t1*q_1 - t2*q_2 - t3*q_3
-        t5 = (0.5)*dt
-        t6 = omega_2*q_0
-        t7 = omega_0*q_2 - omega_1*q_1
-        t8 = (0.5)*t6 + (0.5)*t7
-        t9 = t8*t5 + q_3
-        t10 = omega_1*q_0
-        t11 = -omega_0*q_3 + omega_2*q_1
-        t12 = (0.5)*t10 + (0.5)*t11
-        t13 = t12*t5 + q_2
-        t14 = omega_0*q_0
-        t15 = omega_1*q_3 - omega_2*q_2
-        t16 = (0.5)*t14 + (0.5)*t15
-        t17 = t16*t5 + q_1
-        t18 = -t1*t17 - t2*t13 - t3*t9
-        t19 = t4*t5 + q_0
-        t20 = t19*omega_2
-        t21 = t13*omega_0 - t17*omega_1
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t5 + q_3
-        t24 = t19*omega_1
-        t25 = -t9*omega_0 + t17*omega_2
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t5 + q_2
-        t28 = t19*omega_0
-        t29 = t9*omega_1 - t13*omega_2
-        t30 = (0.5)*t28 + (0.5)*t29
-        t31 = t30*t5 + q_1
-        t32 = -t1*t31 - t2*t27 - t3*t23
-        t33 = t18*t5 + q_0
-        t34 = t33*omega_2
-        t35 = t27*omega_0 - t31*omega_1
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*dt + q_3
-        t38 = t33*omega_1
-        t39 = t31*omega_2 - t23*omega_0
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t40*dt + q_2
-        t42 = t33*omega_0
-        t43 = -t27*omega_2 + t23*omega_1
-        t44 = (0.5)*t42 + (0.5)*t43
-        t45 = t44*dt + q_1
-        t46 = -t1*t45 - t2*t41 - t37*t3
-        t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0
-        t48 = t32*dt + q_0
-        t49 = t48*omega_0
-        t50 = t37*omega_1 - t41*omega_2
-        t51 = (0.5)*t49 + (0.5)*t50
-        t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1
-        t53 = t48*omega_1
-        t54 = -t37*omega_0 + t45*omega_2
-        t55 = (0.5)*t53 + (0.5)*t54
-        t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2
-        t57 = t48*omega_2
-        t58 = t41*omega_0 - t45*omega_1
-        t59 = (0.5)*t57 + (0.5)*t58
-        t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3
-        t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60)
+        t0 = (0.16666666666666666) * dt
+        t1 = (0.5) * omega_0
+        t2 = (0.5) * omega_1
+        t3 = (0.5) * omega_2
+        t4 = -t1 * q_1 - t2 * q_2 - t3 * q_3
+        t5 = (0.5) * dt
+        t6 = omega_2 * q_0
+        t7 = omega_0 * q_2 - omega_1 * q_1
+        t8 = (0.5) * t6 + (0.5) * t7
+        t9 = t8 * t5 + q_3
+        t10 = omega_1 * q_0
+        t11 = -omega_0 * q_3 + omega_2 * q_1
+        t12 = (0.5) * t10 + (0.5) * t11
+        t13 = t12 * t5 + q_2
+        t14 = omega_0 * q_0
+        t15 = omega_1 * q_3 - omega_2 * q_2
+        t16 = (0.5) * t14 + (0.5) * t15
+        t17 = t16 * t5 + q_1
+        t18 = -t1 * t17 - t2 * t13 - t3 * t9
+        t19 = t4 * t5 + q_0
+        t20 = t19 * omega_2
+        t21 = t13 * omega_0 - t17 * omega_1
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t5 + q_3
+        t24 = t19 * omega_1
+        t25 = -t9 * omega_0 + t17 * omega_2
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t5 + q_2
+        t28 = t19 * omega_0
+        t29 = t9 * omega_1 - t13 * omega_2
+        t30 = (0.5) * t28 + (0.5) * t29
+        t31 = t30 * t5 + q_1
+        t32 = -t1 * t31 - t2 * t27 - t3 * t23
+        t33 = t18 * t5 + q_0
+        t34 = t33 * omega_2
+        t35 = t27 * omega_0 - t31 * omega_1
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * dt + q_3
+        t38 = t33 * omega_1
+        t39 = t31 * omega_2 - t23 * omega_0
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t40 * dt + q_2
+        t42 = t33 * omega_0
+        t43 = -t27 * omega_2 + t23 * omega_1
+        t44 = (0.5) * t42 + (0.5) * t43
+        t45 = t44 * dt + q_1
+        t46 = -t1 * t45 - t2 * t41 - t37 * t3
+        t47 = t0 * (2.0 * t18 + 2.0 * t32 + t46 + t4) + q_0
+        t48 = t32 * dt + q_0
+        t49 = t48 * omega_0
+        t50 = t37 * omega_1 - t41 * omega_2
+        t51 = (0.5) * t49 + (0.5) * t50
+        t52 = t0 * (2.0 * t30 + 2.0 * t44 + t51 + t16) + q_1
+        t53 = t48 * omega_1
+        t54 = -t37 * omega_0 + t45 * omega_2
+        t55 = (0.5) * t53 + (0.5) * t54
+        t56 = t0 * (2.0 * t26 + 2.0 * t40 + t55 + t12) + q_2
+        t57 = t48 * omega_2
+        t58 = t41 * omega_0 - t45 * omega_1
+        t59 = (0.5) * t57 + (0.5) * t58
+        t60 = t0 * (2.0 * t22 + 2.0 * t36 + t59 + t8) + q_3
+        t61 = (t47 * t47) + (t52 * t52) + (t56 * t56) + (t60 * t60)
         t62 = np.sqrt(t61)
         t63 = np.abs(q_0)
         t64 = np.abs(q_1)
         t65 = np.abs(q_2)
         t66 = np.abs(q_3)
-        t67 = (t47/t62/t62)
-        t68 = (0.3333333333333333)*dt
-        t69 = (0.25)*dt
-        t70 = t69*omega_0
-        t71 = t69*omega_1
-        t72 = t69*omega_2
-        t73 = -t1*t70 - t2*t71 - t3*t72
-        t74 = t3*dt
-        t75 = -t2*t74 + (0.5)*t3*dt*omega_1
-        t76 = (0.5)*t75 + t1
-        t77 = t1*dt
-        t78 = t1*t74 - t3*t77
-        t79 = (0.5)*t78 + t2
-        t80 = t2*dt
-        t81 = -t1*t80 + (0.5)*t2*dt*omega_0
-        t82 = (0.5)*t81 + t3
-        t83 = -t76*t70 - t79*t71 - t82*t72
-        t84 = t73*t77 + omega_0
-        t85 = -t79*t74 + (0.5)*t82*dt*omega_1
-        t86 = (0.5)*t84 + (0.5)*t85
-        t87 = t73*t80 + omega_1
-        t88 = t76*t74 - t82*t77
-        t89 = (0.5)*t87 + (0.5)*t88
-        t90 = t73*t74 + omega_2
-        t91 = -t76*t80 + (0.5)*t79*dt*omega_0
-        t92 = (0.5)*t90 + (0.5)*t91
-        t93 = -t86*t77 - t89*t80 - t92*t74
-        t94 = t73*t68 + t83*t68 + t93*t0 + 1.0
-        t95 = (0.5)/np.sqrt(t61)
-        t96 = 2.0*t47
-        t97 = 2.0*t52
-        t98 = 2.0*t56
-        t99 = 2.0*t60
-        t100 = dt*omega_0
-        t101 = t83*t100 + omega_0
-        t102 = dt*omega_2
-        t103 = -t89*t102 + t92*dt*omega_1
-        t104 = (0.5)*t101 + (0.5)*t103
-        t105 = t76*t68 + t86*t68 + t104*t0 + t1*t0
-        t106 = dt*omega_1
-        t107 = t83*t106 + omega_1
-        t108 = t86*t102 - t92*t100
-        t109 = (0.5)*t107 + (0.5)*t108
-        t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0
-        t111 = t83*t102 + omega_2
-        t112 = -t86*t106 + t89*dt*omega_0
-        t113 = (0.5)*t111 + (0.5)*t112
-        t114 = t82*t68 + t92*t68 + t113*t0 + t0*t3
-        t115 = t94*t96 + t105*t97 + t110*t98 + t114*t99
-        t116 = t115*t95
+        t67 = t47 / t62 / t62
+        t68 = (0.3333333333333333) * dt
+        t69 = (0.25) * dt
+        t70 = t69 * omega_0
+        t71 = t69 * omega_1
+        t72 = t69 * omega_2
+        t73 = -t1 * t70 - t2 * t71 - t3 * t72
+        t74 = t3 * dt
+        t75 = -t2 * t74 + (0.5) * t3 * dt * omega_1
+        t76 = (0.5) * t75 + t1
+        t77 = t1 * dt
+        t78 = t1 * t74 - t3 * t77
+        t79 = (0.5) * t78 + t2
+        t80 = t2 * dt
+        t81 = -t1 * t80 + (0.5) * t2 * dt * omega_0
+        t82 = (0.5) * t81 + t3
+        t83 = -t76 * t70 - t79 * t71 - t82 * t72
+        t84 = t73 * t77 + omega_0
+        t85 = -t79 * t74 + (0.5) * t82 * dt * omega_1
+        t86 = (0.5) * t84 + (0.5) * t85
+        t87 = t73 * t80 + omega_1
+        t88 = t76 * t74 - t82 * t77
+        t89 = (0.5) * t87 + (0.5) * t88
+        t90 = t73 * t74 + omega_2
+        t91 = -t76 * t80 + (0.5) * t79 * dt * omega_0
+        t92 = (0.5) * t90 + (0.5) * t91
+        t93 = -t86 * t77 - t89 * t80 - t92 * t74
+        t94 = t73 * t68 + t83 * t68 + t93 * t0 + 1.0
+        t95 = (0.5) / np.sqrt(t61)
+        t96 = 2.0 * t47
+        t97 = 2.0 * t52
+        t98 = 2.0 * t56
+        t99 = 2.0 * t60
+        t100 = dt * omega_0
+        t101 = t83 * t100 + omega_0
+        t102 = dt * omega_2
+        t103 = -t89 * t102 + t92 * dt * omega_1
+        t104 = (0.5) * t101 + (0.5) * t103
+        t105 = t76 * t68 + t86 * t68 + t104 * t0 + t1 * t0
+        t106 = dt * omega_1
+        t107 = t83 * t106 + omega_1
+        t108 = t86 * t102 - t92 * t100
+        t109 = (0.5) * t107 + (0.5) * t108
+        t110 = t79 * t68 + t89 * t68 + t109 * t0 + t2 * t0
+        t111 = t83 * t102 + omega_2
+        t112 = -t86 * t106 + t89 * dt * omega_0
+        t113 = (0.5) * t111 + (0.5) * t112
+        t114 = t82 * t68 + t92 * t68 + t113 * t0 + t0 * t3
+        t115 = t94 * t96 + t105 * t97 + t110 * t98 + t114 * t99
+        t116 = t115 * t95
         t117 = -t1
         t118 = -omega_1
-        t119 = (0.5)*t118
-        t120 = -t119*t72 - t1 - t3*t71
-        t121 = t117*t77
-        t122 = (0.5)*t119*dt*omega_1 - t3*t74
-        t123 = (0.5)*t121 + (0.5)*t122
-        t124 = t117*t80
+        t119 = (0.5) * t118
+        t120 = -t119 * t72 - t1 - t3 * t71
+        t121 = t117 * t77
+        t122 = (0.5) * t119 * dt * omega_1 - t3 * t74
+        t123 = (0.5) * t121 + (0.5) * t122
+        t124 = t117 * t80
         t125 = -omega_2
-        t126 = -t119*t77 - t125
-        t127 = (0.5)*t124 + (0.5)*t126
-        t128 = t117*t74
-        t129 = t3*t77 + t118
-        t130 = (0.5)*t128 + (0.5)*t129
-        t131 = -t123*t70 - t127*t71 - t130*t72 - t1
-        t132 = t120*t77
-        t133 = -t127*t74 + (0.5)*t130*dt*omega_1
-        t134 = (0.5)*t132 + (0.5)*t133
-        t135 = t120*t80
-        t136 = t123*t74 - t130*t77 + omega_2
-        t137 = (0.5)*t135 + (0.5)*t136
-        t138 = t120*t74
-        t139 = -t123*t80 + (0.5)*t127*dt*omega_0 - omega_1
-        t140 = (0.5)*t138 + (0.5)*t139
-        t141 = -t134*t77 - t137*t80 - t140*t74 - t1
-        t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0
-        t143 = t131*t100
-        t144 = -t137*t102 + t140*dt*omega_1
-        t145 = (0.5)*t143 + (0.5)*t144
-        t146 = t123*t68 + t134*t68 + t145*t0 + 1.0
-        t147 = t131*t106
-        t148 = t134*t102 - t140*t100 + omega_2
-        t149 = (0.5)*t147 + (0.5)*t148
-        t150 = t127*t68 + t137*t68 + t149*t0 + t0*t3
-        t151 = t131*t102
-        t152 = -t134*t106 + t137*dt*omega_0 - omega_1
-        t153 = (0.5)*t151 + (0.5)*t152
-        t154 = t130*t68 + t140*t68 + t153*t0 + t119*t0
-        t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99
-        t156 = t155*t95
+        t126 = -t119 * t77 - t125
+        t127 = (0.5) * t124 + (0.5) * t126
+        t128 = t117 * t74
+        t129 = t3 * t77 + t118
+        t130 = (0.5) * t128 + (0.5) * t129
+        t131 = -t123 * t70 - t127 * t71 - t130 * t72 - t1
+        t132 = t120 * t77
+        t133 = -t127 * t74 + (0.5) * t130 * dt * omega_1
+        t134 = (0.5) * t132 + (0.5) * t133
+        t135 = t120 * t80
+        t136 = t123 * t74 - t130 * t77 + omega_2
+        t137 = (0.5) * t135 + (0.5) * t136
+        t138 = t120 * t74
+        t139 = -t123 * t80 + (0.5) * t127 * dt * omega_0 - omega_1
+        t140 = (0.5) * t138 + (0.5) * t139
+        t141 = -t134 * t77 - t137 * t80 - t140 * t74 - t1
+        t142 = t120 * t68 + t131 * t68 + t141 * t0 + t117 * t0
+        t143 = t131 * t100
+        t144 = -t137 * t102 + t140 * dt * omega_1
+        t145 = (0.5) * t143 + (0.5) * t144
+        t146 = t123 * t68 + t134 * t68 + t145 * t0 + 1.0
+        t147 = t131 * t106
+        t148 = t134 * t102 - t140 * t100 + omega_2
+        t149 = (0.5) * t147 + (0.5) * t148
+        t150 = t127 * t68 + t137 * t68 + t149 * t0 + t0 * t3
+        t151 = t131 * t102
+        t152 = -t134 * t106 + t137 * dt * omega_0 - omega_1
+        t153 = (0.5) * t151 + (0.5) * t152
+        t154 = t130 * t68 + t140 * t68 + t153 * t0 + t119 * t0
+        t155 = t142 * t96 + t146 * t97 + t150 * t98 + t154 * t99
+        t156 = t155 * t95
         t157 = -t2
-        t158 = (0.5)*t125
-        t159 = -t158*t70 - t1*t72 - t2
-        t160 = t157*t77
-        t161 = t1*t80 + t125
-        t162 = (0.5)*t160 + (0.5)*t161
-        t163 = t157*t80
-        t164 = t158*t74 - t1*t77
-        t165 = (0.5)*t163 + (0.5)*t164
-        t166 = t157*t74
+        t158 = (0.5) * t125
+        t159 = -t158 * t70 - t1 * t72 - t2
+        t160 = t157 * t77
+        t161 = t1 * t80 + t125
+        t162 = (0.5) * t160 + (0.5) * t161
+        t163 = t157 * t80
+        t164 = t158 * t74 - t1 * t77
+        t165 = (0.5) * t163 + (0.5) * t164
+        t166 = t157 * t74
         t167 = -omega_0
-        t168 = -t158*t80 - t167
-        t169 = (0.5)*t166 + (0.5)*t168
-        t170 = -t162*t70 - t165*t71 - t169*t72 - t2
-        t171 = t159*t77
-        t172 = -t165*t74 + (0.5)*t169*dt*omega_1 - omega_2
-        t173 = (0.5)*t171 + (0.5)*t172
-        t174 = t159*t80
-        t175 = t162*t74 - t169*t77
-        t176 = (0.5)*t174 + (0.5)*t175
-        t177 = t159*t74
-        t178 = -t162*t80 + t165*t77 + omega_0
-        t179 = (0.5)*t177 + (0.5)*t178
-        t180 = -t173*t77 - t176*t80 - t179*t74 - t2
-        t181 = t159*t68 + t170*t68 + t180*t0 + t157*t0
-        t182 = t170*t100
-        t183 = -t176*t102 + t179*dt*omega_1 - omega_2
-        t184 = (0.5)*t182 + (0.5)*t183
-        t185 = t162*t68 + t173*t68 + t184*t0 + t158*t0
-        t186 = t170*t106
-        t187 = t173*t102 - t179*t100
-        t188 = (0.5)*t186 + (0.5)*t187
-        t189 = t165*t68 + t176*t68 + t188*t0 + 1.0
-        t190 = t170*t102
-        t191 = -t173*t106 + t176*t100 + omega_0
-        t192 = (0.5)*t190 + (0.5)*t191
-        t193 = t169*t68 + t179*t68 + t192*t0 + t1*t0
-        t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99
-        t195 = t194*t95
+        t168 = -t158 * t80 - t167
+        t169 = (0.5) * t166 + (0.5) * t168
+        t170 = -t162 * t70 - t165 * t71 - t169 * t72 - t2
+        t171 = t159 * t77
+        t172 = -t165 * t74 + (0.5) * t169 * dt * omega_1 - omega_2
+        t173 = (0.5) * t171 + (0.5) * t172
+        t174 = t159 * t80
+        t175 = t162 * t74 - t169 * t77
+        t176 = (0.5) * t174 + (0.5) * t175
+        t177 = t159 * t74
+        t178 = -t162 * t80 + t165 * t77 + omega_0
+        t179 = (0.5) * t177 + (0.5) * t178
+        t180 = -t173 * t77 - t176 * t80 - t179 * t74 - t2
+        t181 = t159 * t68 + t170 * t68 + t180 * t0 + t157 * t0
+        t182 = t170 * t100
+        t183 = -t176 * t102 + t179 * dt * omega_1 - omega_2
+        t184 = (0.5) * t182 + (0.5) * t183
+        t185 = t162 * t68 + t173 * t68 + t184 * t0 + t158 * t0
+        t186 = t170 * t106
+        t187 = t173 * t102 - t179 * t100
+        t188 = (0.5) * t186 + (0.5) * t187
+        t189 = t165 * t68 + t176 * t68 + t188 * t0 + 1.0
+        t190 = t170 * t102
+        t191 = -t173 * t106 + t176 * t100 + omega_0
+        t192 = (0.5) * t190 + (0.5) * t191
+        t193 = t169 * t68 + t179 * t68 + t192 * t0 + t1 * t0
+        t194 = t181 * t96 + t185 * t97 + t189 * t98 + t193 * t99
+        t195 = t194 * t95
         t196 = -t3
-        t197 = (0.5)*t167
-        t198 = -t197*t71 - t2*t70 - t3
-        t199 = t196*t77
-        t200 = -t197*t74 - t118
-        t201 = (0.5)*t199 + (0.5)*t200
-        t202 = t196*t80
-        t203 = t2*t74 + t167
-        t204 = (0.5)*t202 + (0.5)*t203
-        t205 = t196*t74
-        t206 = (0.5)*t197*dt*omega_0 - t2*t80
-        t207 = (0.5)*t205 + (0.5)*t206
-        t208 = -t201*t70 - t204*t71 - t207*t72 - t3
-        t209 = t198*t77
-        t210 = -t204*t74 + t207*t80 + omega_1
-        t211 = (0.5)*t209 + (0.5)*t210
-        t212 = t198*t80
-        t213 = (0.5)*t201*dt*omega_2 - t207*t77 - omega_0
-        t214 = (0.5)*t212 + (0.5)*t213
-        t215 = t198*t74
-        t216 = -t201*t80 + (0.5)*t204*dt*omega_0
-        t217 = (0.5)*t215 + (0.5)*t216
-        t218 = -t211*t77 - t214*t80 - t217*t74 - t3
-        t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0
-        t220 = t208*t100
-        t221 = -t214*t102 + t217*t106 + omega_1
-        t222 = (0.5)*t220 + (0.5)*t221
-        t223 = t201*t68 + t211*t68 + t222*t0 + t2*t0
-        t224 = t208*t106
-        t225 = t211*dt*omega_2 - t217*t100 - omega_0
-        t226 = (0.5)*t224 + (0.5)*t225
-        t227 = t204*t68 + t214*t68 + t226*t0 + t197*t0
-        t228 = t208*t102
-        t229 = -t211*t106 + t214*dt*omega_0
-        t230 = (0.5)*t228 + (0.5)*t229
-        t231 = t207*t68 + t217*t68 + t230*t0 + 1.0
-        t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99
-        t233 = t232*t95
-        t234 = (t52/t62/t62)
-        t235 = (t56/t62/t62)
-        t236 = (t60/t62/t62)
-        t237 = (0.5)*q_1
+        t197 = (0.5) * t167
+        t198 = -t197 * t71 - t2 * t70 - t3
+        t199 = t196 * t77
+        t200 = -t197 * t74 - t118
+        t201 = (0.5) * t199 + (0.5) * t200
+        t202 = t196 * t80
+        t203 = t2 * t74 + t167
+        t204 = (0.5) * t202 + (0.5) * t203
+        t205 = t196 * t74
+        t206 = (0.5) * t197 * dt * omega_0 - t2 * t80
+        t207 = (0.5) * t205 + (0.5) * t206
+        t208 = -t201 * t70 - t204 * t71 - t207 * t72 - t3
+        t209 = t198 * t77
+        t210 = -t204 * t74 + t207 * t80 + omega_1
+        t211 = (0.5) * t209 + (0.5) * t210
+        t212 = t198 * t80
+        t213 = (0.5) * t201 * dt * omega_2 - t207 * t77 - omega_0
+        t214 = (0.5) * t212 + (0.5) * t213
+        t215 = t198 * t74
+        t216 = -t201 * t80 + (0.5) * t204 * dt * omega_0
+        t217 = (0.5) * t215 + (0.5) * t216
+        t218 = -t211 * t77 - t214 * t80 - t217 * t74 - t3
+        t219 = t198 * t68 + t208 * t68 + t218 * t0 + t196 * t0
+        t220 = t208 * t100
+        t221 = -t214 * t102 + t217 * t106 + omega_1
+        t222 = (0.5) * t220 + (0.5) * t221
+        t223 = t201 * t68 + t211 * t68 + t222 * t0 + t2 * t0
+        t224 = t208 * t106
+        t225 = t211 * dt * omega_2 - t217 * t100 - omega_0
+        t226 = (0.5) * t224 + (0.5) * t225
+        t227 = t204 * t68 + t214 * t68 + t226 * t0 + t197 * t0
+        t228 = t208 * t102
+        t229 = -t211 * t106 + t214 * dt * omega_0
+        t230 = (0.5) * t228 + (0.5) * t229
+        t231 = t207 * t68 + t217 * t68 + t230 * t0 + 1.0
+        t232 = t219 * t96 + t223 * t97 + t227 * t98 + t231 * t99
+        t233 = t232 * t95
+        t234 = t52 / t62 / t62
+        t235 = t56 / t62 / t62
+        t236 = t60 / t62 / t62
+        t237 = (0.5) * q_1
         t238 = -t237
-        t239 = (0.5)*q_0
+        t239 = (0.5) * q_0
         t240 = -q_3
-        t241 = (0.5)*t240
-        t242 = (0.5)*q_2
-        t243 = -t16*t69 - t241*t71 - t70*t239 - t72*t242 - t237
-        t244 = t238*t77 + t19
-        t245 = -t241*t74 + (0.5)*t242*dt*omega_1
-        t246 = (0.5)*t244 + (0.5)*t245
-        t247 = t238*t80
-        t248 = -t9 - t77*t242 + (0.5)*t239*dt*omega_2
-        t249 = (0.5)*t247 + (0.5)*t248
-        t250 = t238*t74
-        t251 = t241*t77 + t13 - t80*t239
-        t252 = (0.5)*t250 + (0.5)*t251
-        t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237
-        t254 = t44*dt
-        t255 = t243*t77 + t33
-        t256 = -t249*t74 + (0.5)*t252*dt*omega_1
-        t257 = (0.5)*t255 + (0.5)*t256
-        t258 = t243*t80
-        t259 = (0.5)*t246*dt*omega_2 - t252*t77 - t23
-        t260 = (0.5)*t258 + (0.5)*t259
-        t261 = t243*t74
-        t262 = -t246*t80 + t249*t77 + t27
-        t263 = (0.5)*t261 + (0.5)*t262
-        t264 = -t257*t77 - t260*t80 - t263*t74 - 0.5*t254 - t237
-        t265 = t243*t68 + t253*t68 + t264*t0 + t238*t0
-        t266 = t253*t100 + t48
-        t267 = -t260*t102 + t263*dt*omega_1
-        t268 = (0.5)*t266 + (0.5)*t267
-        t269 = t246*t68 + t257*t68 + t268*t0 + t0*t239
-        t270 = t253*t106
-        t271 = t36*dt
+        t241 = (0.5) * t240
+        t242 = (0.5) * q_2
+        t243 = -t16 * t69 - t241 * t71 - t70 * t239 - t72 * t242 - t237
+        t244 = t238 * t77 + t19
+        t245 = -t241 * t74 + (0.5) * t242 * dt * omega_1
+        t246 = (0.5) * t244 + (0.5) * t245
+        t247 = t238 * t80
+        t248 = -t9 - t77 * t242 + (0.5) * t239 * dt * omega_2
+        t249 = (0.5) * t247 + (0.5) * t248
+        t250 = t238 * t74
+        t251 = t241 * t77 + t13 - t80 * t239
+        t252 = (0.5) * t250 + (0.5) * t251
+        t253 = -t30 * t69 - t246 * t70 - t249 * t71 - t252 * t72 - t237
+        t254 = t44 * dt
+        t255 = t243 * t77 + t33
+        t256 = -t249 * t74 + (0.5) * t252 * dt * omega_1
+        t257 = (0.5) * t255 + (0.5) * t256
+        t258 = t243 * t80
+        t259 = (0.5) * t246 * dt * omega_2 - t252 * t77 - t23
+        t260 = (0.5) * t258 + (0.5) * t259
+        t261 = t243 * t74
+        t262 = -t246 * t80 + t249 * t77 + t27
+        t263 = (0.5) * t261 + (0.5) * t262
+        t264 = -t257 * t77 - t260 * t80 - t263 * t74 - 0.5 * t254 - t237
+        t265 = t243 * t68 + t253 * t68 + t264 * t0 + t238 * t0
+        t266 = t253 * t100 + t48
+        t267 = -t260 * t102 + t263 * dt * omega_1
+        t268 = (0.5) * t266 + (0.5) * t267
+        t269 = t246 * t68 + t257 * t68 + t268 * t0 + t0 * t239
+        t270 = t253 * t106
+        t271 = t36 * dt
         t272 = t271 + q_3
-        t273 = t257*dt*omega_2 - t263*t100 - t272
-        t274 = (0.5)*t270 + (0.5)*t273
-        t275 = t249*t68 + t260*t68 + t274*t0 + t241*t0
-        t276 = t253*t102
-        t277 = t40*dt
+        t273 = t257 * dt * omega_2 - t263 * t100 - t272
+        t274 = (0.5) * t270 + (0.5) * t273
+        t275 = t249 * t68 + t260 * t68 + t274 * t0 + t241 * t0
+        t276 = t253 * t102
+        t277 = t40 * dt
         t278 = t277 + q_2
-        t279 = -t257*t106 + t260*t100 + t278
-        t280 = (0.5)*t276 + (0.5)*t279
-        t281 = t252*t68 + t263*t68 + t280*t0 + t0*t242
-        t282 = t265*t96 + t269*t97 + t275*t98 + t281*t99
-        t283 = t282*t95
+        t279 = -t257 * t106 + t260 * t100 + t278
+        t280 = (0.5) * t276 + (0.5) * t279
+        t281 = t252 * t68 + t263 * t68 + t280 * t0 + t0 * t242
+        t282 = t265 * t96 + t269 * t97 + t275 * t98 + t281 * t99
+        t283 = t282 * t95
         t284 = -t242
-        t285 = (0.5)*q_3
+        t285 = (0.5) * q_3
         t286 = -q_1
-        t287 = (0.5)*t286
-        t288 = -t12*t69 - t287*t72 - t70*t285 - t71*t239 - t242
-        t289 = t284*t77
-        t290 = t287*t80 + t9 - t74*t239
-        t291 = (0.5)*t289 + (0.5)*t290
-        t292 = t284*t80 + t19
-        t293 = -t287*t77 + t74*t285
-        t294 = (0.5)*t292 + (0.5)*t293
-        t295 = t284*t74
-        t296 = -t17 - t80*t285 + (0.5)*t239*dt*omega_0
-        t297 = (0.5)*t295 + (0.5)*t296
-        t298 = -t291*t70 - t26*t69 - t294*t71 - t297*t72 - t242
-        t299 = t288*t77
-        t300 = -t294*t74 + t297*t80 + t23
-        t301 = (0.5)*t299 + (0.5)*t300
-        t302 = t288*t80 + t33
-        t303 = t291*t74 - t297*t77
-        t304 = (0.5)*t302 + (0.5)*t303
-        t305 = t288*t74
-        t306 = -t291*t80 + (0.5)*t294*dt*omega_0 - t31
-        t307 = (0.5)*t305 + (0.5)*t306
-        t308 = -t301*t77 - t304*t80 - t307*t74 - 0.5*t277 - t242
-        t309 = t288*t68 + t298*t68 + t308*t0 + t284*t0
-        t310 = t298*t100
-        t311 = -t304*t102 + t307*t106 + t272
-        t312 = (0.5)*t310 + (0.5)*t311
-        t313 = t291*t68 + t301*t68 + t312*t0 + t0*t285
-        t314 = t298*t106 + t48
-        t315 = t301*t102 - t307*t100
-        t316 = (0.5)*t314 + (0.5)*t315
-        t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239
-        t318 = t298*t102
+        t287 = (0.5) * t286
+        t288 = -t12 * t69 - t287 * t72 - t70 * t285 - t71 * t239 - t242
+        t289 = t284 * t77
+        t290 = t287 * t80 + t9 - t74 * t239
+        t291 = (0.5) * t289 + (0.5) * t290
+        t292 = t284 * t80 + t19
+        t293 = -t287 * t77 + t74 * t285
+        t294 = (0.5) * t292 + (0.5) * t293
+        t295 = t284 * t74
+        t296 = -t17 - t80 * t285 + (0.5) * t239 * dt * omega_0
+        t297 = (0.5) * t295 + (0.5) * t296
+        t298 = -t291 * t70 - t26 * t69 - t294 * t71 - t297 * t72 - t242
+        t299 = t288 * t77
+        t300 = -t294 * t74 + t297 * t80 + t23
+        t301 = (0.5) * t299 + (0.5) * t300
+        t302 = t288 * t80 + t33
+        t303 = t291 * t74 - t297 * t77
+        t304 = (0.5) * t302 + (0.5) * t303
+        t305 = t288 * t74
+        t306 = -t291 * t80 + (0.5) * t294 * dt * omega_0 - t31
+        t307 = (0.5) * t305 + (0.5) * t306
+        t308 = -t301 * t77 - t304 * t80 - t307 * t74 - 0.5 * t277 - t242
+        t309 = t288 * t68 + t298 * t68 + t308 * t0 + t284 * t0
+        t310 = t298 * t100
+        t311 = -t304 * t102 + t307 * t106 + t272
+        t312 = (0.5) * t310 + (0.5) * t311
+        t313 = t291 * t68 + t301 * t68 + t312 * t0 + t0 * t285
+        t314 = t298 * t106 + t48
+        t315 = t301 * t102 - t307 * t100
+        t316 = (0.5) * t314 + (0.5) * t315
+        t317 = t294 * t68 + t304 * t68 + t316 * t0 + t0 * t239
+        t318 = t298 * t102
         t319 = t254 + q_1
-        t320 = -t301*t106 + t304*dt*omega_0 - t319
-        t321 = (0.5)*t318 + (0.5)*t320
-        t322 = t297*t68 + t307*t68 + t321*t0 + t287*t0
-        t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99
-        t324 = t323*t95
+        t320 = -t301 * t106 + t304 * dt * omega_0 - t319
+        t321 = (0.5) * t318 + (0.5) * t320
+        t322 = t297 * t68 + t307 * t68 + t321 * t0 + t287 * t0
+        t323 = t309 * t96 + t313 * t97 + t317 * t98 + t322 * t99
+        t324 = t323 * t95
         t325 = -t285
         t326 = -q_2
-        t327 = (0.5)*t326
-        t328 = -t327*t70 - t8*t69 - t71*t237 - t72*t239 - t285
-        t329 = t325*t77
-        t330 = -t13 - t74*t237 + (0.5)*t239*dt*omega_1
-        t331 = (0.5)*t329 + (0.5)*t330
-        t332 = t325*t80
-        t333 = t327*t74 + t17 - t77*t239
-        t334 = (0.5)*t332 + (0.5)*t333
-        t335 = t325*t74 + t19
-        t336 = -t327*t80 + (0.5)*t237*dt*omega_0
-        t337 = (0.5)*t335 + (0.5)*t336
-        t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t285
-        t339 = t328*t77
-        t340 = -t334*t74 + (0.5)*t337*dt*omega_1 - t27
-        t341 = (0.5)*t339 + (0.5)*t340
-        t342 = t328*t80
-        t343 = t331*t74 - t337*t77 + t31
-        t344 = (0.5)*t342 + (0.5)*t343
-        t345 = t328*t74 + t33
-        t346 = -t331*t80 + (0.5)*t334*dt*omega_0
-        t347 = (0.5)*t345 + (0.5)*t346
-        t348 = -t341*t77 - t344*t80 - t347*t74 - 0.5*t271 - t285
-        t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0
-        t350 = t338*t100
-        t351 = -t344*t102 + t347*dt*omega_1 - t278
-        t352 = (0.5)*t350 + (0.5)*t351
-        t353 = t331*t68 + t341*t68 + t352*t0 + t327*t0
-        t354 = t338*t106
-        t355 = t341*t102 - t347*t100 + t319
-        t356 = (0.5)*t354 + (0.5)*t355
-        t357 = t334*t68 + t344*t68 + t356*t0 + t0*t237
-        t358 = t338*t102 + t48
-        t359 = -t341*t106 + t344*dt*omega_0
-        t360 = (0.5)*t358 + (0.5)*t359
-        t361 = t337*t68 + t347*t68 + t360*t0 + t0*t239
-        t362 = t349*t96 + t353*t97 + t357*t98 + t361*t99
-        t363 = t362*t95
-        t364 = (0.25)*omega_0
-        t365 = (0.25)*omega_1
-        t366 = (0.25)*omega_2
-        t367 = -t16*t364 - t12*t365 - t8*t366
-        t368 = t4*t1
-        t369 = -t12*t3 + (0.5)*t8*omega_1
-        t370 = (0.5)*t368 + (0.5)*t369
-        t371 = t4*t2
-        t372 = t16*t3 - t8*t1
-        t373 = (0.5)*t371 + (0.5)*t372
-        t374 = t4*t3
-        t375 = -t16*t2 + (0.5)*t12*omega_0
-        t376 = (0.5)*t374 + (0.5)*t375
-        t377 = -t30*t364 - t370*t70 - t26*t365 - t373*t71 - t22*t366 - t376*t72
-        t378 = t18*t1 + t367*t77
-        t379 = -t26*t3 - t373*t74 + (0.5)*t22*omega_1 + (0.5)*t376*dt*omega_1
-        t380 = (0.5)*t378 + (0.5)*t379
-        t381 = t18*t2 + t367*t80
-        t382 = t30*t3 + t370*t74 - t22*t1 - t376*t77
-        t383 = (0.5)*t381 + (0.5)*t382
-        t384 = t18*t3 + t367*t74
-        t385 = -t30*t2 - t370*t80 + (0.5)*t26*omega_0 + (0.5)*t373*dt*omega_0
-        t386 = (0.5)*t384 + (0.5)*t385
-        t387 = -t44*t1 - t380*t77 - t40*t2 - t383*t80 - t36*t3 - t386*t74
-        t388 = (0.3333333333333333)*t18 + t367*t68 + (0.3333333333333333)*t32 + t377*t68 + (0.16666666666666666)*t46 + t387*t0 + (0.16666666666666666)*t4
-        t389 = t32*omega_0 + t377*t100
-        t390 = -t40*omega_2 - t383*t102 + t36*omega_1 + t386*dt*omega_1
-        t391 = (0.5)*t389 + (0.5)*t390
-        t392 = (0.3333333333333333)*t30 + t370*t68 + (0.3333333333333333)*t44 + t380*t68 + (0.16666666666666666)*t51 + t391*t0 + (0.16666666666666666)*t16
-        t393 = t32*omega_1 + t377*t106
-        t394 = t44*omega_2 + t380*t102 - t36*omega_0 - t386*t100
-        t395 = (0.5)*t393 + (0.5)*t394
-        t396 = (0.3333333333333333)*t26 + t373*t68 + (0.3333333333333333)*t40 + t383*t68 + (0.16666666666666666)*t55 + t395*t0 + (0.16666666666666666)*t12
-        t397 = t32*omega_2 + t377*t102
-        t398 = -t44*omega_1 - t380*t106 + t40*omega_0 + t383*dt*omega_0
-        t399 = (0.5)*t397 + (0.5)*t398
-        t400 = (0.3333333333333333)*t22 + t376*t68 + (0.3333333333333333)*t36 + t386*t68 + (0.16666666666666666)*t59 + t399*t0 + (0.16666666666666666)*t8
-        t401 = t388*t96 + t392*t97 + t396*t98 + t400*t99
-        t402 = t401*t95
-        ok = ((t61 >= 8.636168555094445e-78) & (t61 <= 1.157920892373162e+77) & (np.abs(dt) <= 3.402823669209385e+38) & ((omega_0*omega_0) + (omega_1*omega_1) + (omega_2*omega_2) <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & (((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)) | ((t63 <= 3.402823669209385e+38) & (t64 <= 3.402823669209385e+38) & (t65 <= 3.402823669209385e+38) & (t66 <= 3.402823669209385e+38) & ((t63 >= 2.938735877055719e-39) | (t64 >= 2.938735877055719e-39) | (t65 >= 2.938735877055719e-39) | (t66 >= 2.938735877055719e-39)))))
+        t327 = (0.5) * t326
+        t328 = -t327 * t70 - t8 * t69 - t71 * t237 - t72 * t239 - t285
+        t329 = t325 * t77
+        t330 = -t13 - t74 * t237 + (0.5) * t239 * dt * omega_1
+        t331 = (0.5) * t329 + (0.5) * t330
+        t332 = t325 * t80
+        t333 = t327 * t74 + t17 - t77 * t239
+        t334 = (0.5) * t332 + (0.5) * t333
+        t335 = t325 * t74 + t19
+        t336 = -t327 * t80 + (0.5) * t237 * dt * omega_0
+        t337 = (0.5) * t335 + (0.5) * t336
+        t338 = -t331 * t70 - t334 * t71 - t22 * t69 - t337 * t72 - t285
+        t339 = t328 * t77
+        t340 = -t334 * t74 + (0.5) * t337 * dt * omega_1 - t27
+        t341 = (0.5) * t339 + (0.5) * t340
+        t342 = t328 * t80
+        t343 = t331 * t74 - t337 * t77 + t31
+        t344 = (0.5) * t342 + (0.5) * t343
+        t345 = t328 * t74 + t33
+        t346 = -t331 * t80 + (0.5) * t334 * dt * omega_0
+        t347 = (0.5) * t345 + (0.5) * t346
+        t348 = -t341 * t77 - t344 * t80 - t347 * t74 - 0.5 * t271 - t285
+        t349 = t328 * t68 + t338 * t68 + t348 * t0 + t325 * t0
+        t350 = t338 * t100
+        t351 = -t344 * t102 + t347 * dt * omega_1 - t278
+        t352 = (0.5) * t350 + (0.5) * t351
+        t353 = t331 * t68 + t341 * t68 + t352 * t0 + t327 * t0
+        t354 = t338 * t106
+        t355 = t341 * t102 - t347 * t100 + t319
+        t356 = (0.5) * t354 + (0.5) * t355
+        t357 = t334 * t68 + t344 * t68 + t356 * t0 + t0 * t237
+        t358 = t338 * t102 + t48
+        t359 = -t341 * t106 + t344 * dt * omega_0
+        t360 = (0.5) * t358 + (0.5) * t359
+        t361 = t337 * t68 + t347 * t68 + t360 * t0 + t0 * t239
+        t362 = t349 * t96 + t353 * t97 + t357 * t98 + t361 * t99
+        t363 = t362 * t95
+        t364 = (0.25) * omega_0
+        t365 = (0.25) * omega_1
+        t366 = (0.25) * omega_2
+        t367 = -t16 * t364 - t12 * t365 - t8 * t366
+        t368 = t4 * t1
+        t369 = -t12 * t3 + (0.5) * t8 * omega_1
+        t370 = (0.5) * t368 + (0.5) * t369
+        t371 = t4 * t2
+        t372 = t16 * t3 - t8 * t1
+        t373 = (0.5) * t371 + (0.5) * t372
+        t374 = t4 * t3
+        t375 = -t16 * t2 + (0.5) * t12 * omega_0
+        t376 = (0.5) * t374 + (0.5) * t375
+        t377 = -t30 * t364 - t370 * t70 - t26 * t365 - t373 * t71 - t22 * t366 - t376 * t72
+        t378 = t18 * t1 + t367 * t77
+        t379 = -t26 * t3 - t373 * t74 + (0.5) * t22 * omega_1 + (0.5) * t376 * dt * omega_1
+        t380 = (0.5) * t378 + (0.5) * t379
+        t381 = t18 * t2 + t367 * t80
+        t382 = t30 * t3 + t370 * t74 - t22 * t1 - t376 * t77
+        t383 = (0.5) * t381 + (0.5) * t382
+        t384 = t18 * t3 + t367 * t74
+        t385 = -t30 * t2 - t370 * t80 + (0.5) * t26 * omega_0 + (0.5) * t373 * dt * omega_0
+        t386 = (0.5) * t384 + (0.5) * t385
+        t387 = -t44 * t1 - t380 * t77 - t40 * t2 - t383 * t80 - t36 * t3 - t386 * t74
+        t388 = (
+            (0.3333333333333333) * t18
+            + t367 * t68
+            + (0.3333333333333333) * t32
+            + t377 * t68
+            + (0.16666666666666666) * t46
+            + t387 * t0
+            + (0.16666666666666666) * t4
+        )
+        t389 = t32 * omega_0 + t377 * t100
+        t390 = -t40 * omega_2 - t383 * t102 + t36 * omega_1 + t386 * dt * omega_1
+        t391 = (0.5) * t389 + (0.5) * t390
+        t392 = (
+            (0.3333333333333333) * t30
+            + t370 * t68
+            + (0.3333333333333333) * t44
+            + t380 * t68
+            + (0.16666666666666666) * t51
+            + t391 * t0
+            + (0.16666666666666666) * t16
+        )
+        t393 = t32 * omega_1 + t377 * t106
+        t394 = t44 * omega_2 + t380 * t102 - t36 * omega_0 - t386 * t100
+        t395 = (0.5) * t393 + (0.5) * t394
+        t396 = (
+            (0.3333333333333333) * t26
+            + t373 * t68
+            + (0.3333333333333333) * t40
+            + t383 * t68
+            + (0.16666666666666666) * t55
+            + t395 * t0
+            + (0.16666666666666666) * t12
+        )
+        t397 = t32 * omega_2 + t377 * t102
+        t398 = -t44 * omega_1 - t380 * t106 + t40 * omega_0 + t383 * dt * omega_0
+        t399 = (0.5) * t397 + (0.5) * t398
+        t400 = (
+            (0.3333333333333333) * t22
+            + t376 * t68
+            + (0.3333333333333333) * t36
+            + t386 * t68
+            + (0.16666666666666666) * t59
+            + t399 * t0
+            + (0.16666666666666666) * t8
+        )
+        t401 = t388 * t96 + t392 * t97 + t396 * t98 + t400 * t99
+        t402 = t401 * t95
+        ok = (
+            (t61 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                ((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0))
+                | (
+                    (t63 <= 3.402823669209385e38)
+                    & (t64 <= 3.402823669209385e38)
+                    & (t65 <= 3.402823669209385e38)
+                    & (t66 <= 3.402823669209385e38)
+                    & (
+                        (t63 >= 2.938735877055719e-39)
+                        | (t64 >= 2.938735877055719e-39)
+                        | (t65 >= 2.938735877055719e-39)
+                        | (t66 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
-            pack(shape, (4,), [(t47/t62), (t52/t62), (t56/t62), (t60/t62)]),
-            pack(shape, (4, 4), [(t94/t62) - t116*t67, (t142/t62) - t156*t67, (t181/t62) - t195*t67, (t219/t62) - t233*t67, (t105/t62) - t116*t234, (t146/t62) - t156*t234, (t185/t62) - t195*t234, (t223/t62) - t233*t234, (t110/t62) - t116*t235, (t150/t62) - t156*t235, (t189/t62) - t195*t235, (t227/t62) - t233*t235, (t114/t62) - t116*t236, (t154/t62) - t156*t236, (t193/t62) - t195*t236, (t231/t62) - t233*t236]),
-            pack(shape, (4, 3), [(t265/t62) - t283*t67, (t309/t62) - t324*t67, (t349/t62) - t363*t67, (t269/t62) - t283*t234, (t313/t62) - t324*t234, (t353/t62) - t363*t234, (t275/t62) - t283*t235, (t317/t62) - t324*t235, (t357/t62) - t363*t235, (t281/t62) - t283*t236, (t322/t62) - t324*t236, (t361/t62) - t363*t236]),
-            pack(shape, (4, 1), [(t388/t62) - t402*t67, (t392/t62) - t402*t234, (t396/t62) - t402*t235, (t400/t62) - t402*t236]),
+            pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    (t94 / t62) - t116 * t67,
+                    (t142 / t62) - t156 * t67,
+                    (t181 / t62) - t195 * t67,
+                    (t219 / t62) - t233 * t67,
+                    (t105 / t62) - t116 * t234,
+                    (t146 / t62) - t156 * t234,
+                    (t185 / t62) - t195 * t234,
+                    (t223 / t62) - t233 * t234,
+                    (t110 / t62) - t116 * t235,
+                    (t150 / t62) - t156 * t235,
+                    (t189 / t62) - t195 * t235,
+                    (t227 / t62) - t233 * t235,
+                    (t114 / t62) - t116 * t236,
+                    (t154 / t62) - t156 * t236,
+                    (t193 / t62) - t195 * t236,
+                    (t231 / t62) - t233 * t236,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t265 / t62) - t283 * t67,
+                    (t309 / t62) - t324 * t67,
+                    (t349 / t62) - t363 * t67,
+                    (t269 / t62) - t283 * t234,
+                    (t313 / t62) - t324 * t234,
+                    (t353 / t62) - t363 * t234,
+                    (t275 / t62) - t283 * t235,
+                    (t317 / t62) - t324 * t235,
+                    (t357 / t62) - t363 * t235,
+                    (t281 / t62) - t283 * t236,
+                    (t322 / t62) - t324 * t236,
+                    (t361 / t62) - t363 * t236,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    (t388 / t62) - t402 * t67,
+                    (t392 / t62) - t402 * t234,
+                    (t396 / t62) - t402 * t235,
+                    (t400 / t62) - t402 * t236,
+                ],
+            ),
         ), ok
 
 
@@ -3320,412 +4540,510 @@ def _integrate_rk4_world__full(shape, q, omega, dt):
         omega_0 = omega[..., 0]
         omega_1 = omega[..., 1]
         omega_2 = omega[..., 2]
-        t0 = (0.16666666666666666)*dt
+        t0 = (0.16666666666666666) * dt
         t1 = np.abs(q_0)
         t2 = np.abs(q_1)
         t3 = np.abs(q_2)
         t4 = np.abs(q_3)
-        t5 = np.where(((t1 > 3.273390607896142e+150) | (t2 > 3.273390607896142e+150) | (t3 > 3.273390607896142e+150) | (t4 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t6 = np.where(((t1 < 3.054936363499605e-151) & (t2 < 3.054936363499605e-151) & (t3 < 3.054936363499605e-151) & (t4 < 3.054936363499605e-151) & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))), 8.139666055761541e+236, t5)
-        t7 = t6*q_0
-        t8 = (0.5)*omega_0
-        t9 = (0.5)*omega_1
-        t10 = (0.5)*omega_2
-        t11 = t6*q_1
-        t12 = t6*q_2
-        t13 = t6*q_3
-        t14 = -t11*t8 - t12*t9 - t13*t10
-        t15 = (0.5)*dt
-        t16 = t7*omega_2
-        t17 = -t11*omega_1 + t12*omega_0
-        t18 = (0.5)*t17 + (0.5)*t16
-        t19 = t18*t15 + t13
-        t20 = t7*omega_1
-        t21 = t11*omega_2 - t13*omega_0
-        t22 = (0.5)*t20 + (0.5)*t21
-        t23 = t22*t15 + t12
-        t24 = t7*omega_0
-        t25 = -t12*omega_2 + t13*omega_1
-        t26 = (0.5)*t24 + (0.5)*t25
-        t27 = t26*t15 + t11
-        t28 = -t23*t9 - t27*t8 - t10*t19
-        t29 = t7 + t14*t15
-        t30 = t29*omega_2
-        t31 = t23*omega_0 - t27*omega_1
-        t32 = (0.5)*t30 + (0.5)*t31
-        t33 = t32*t15 + t13
-        t34 = t29*omega_1
-        t35 = t27*omega_2 - t19*omega_0
-        t36 = (0.5)*t34 + (0.5)*t35
-        t37 = t36*t15 + t12
-        t38 = t29*omega_0
-        t39 = -t23*omega_2 + t19*omega_1
-        t40 = (0.5)*t38 + (0.5)*t39
-        t41 = t11 + t40*t15
-        t42 = -t33*t10 - t37*t9 - t41*t8
-        t43 = t7 + t28*t15
-        t44 = t43*omega_2
-        t45 = t37*omega_0 - t41*omega_1
-        t46 = (0.5)*t44 + (0.5)*t45
-        t47 = t46*dt + t13
-        t48 = t43*omega_1
-        t49 = -t33*omega_0 + t41*omega_2
-        t50 = (0.5)*t48 + (0.5)*t49
-        t51 = t12 + t50*dt
-        t52 = t43*omega_0
-        t53 = t33*omega_1 - t37*omega_2
-        t54 = (0.5)*t52 + (0.5)*t53
-        t55 = t11 + t54*dt
-        t56 = -t47*t10 - t51*t9 - t55*t8
-        t57 = t7 + t0*(t14 + 2.0*t28 + 2.0*t42 + t56)
-        t58 = t7 + t42*dt
-        t59 = t58*omega_0
-        t60 = t47*omega_1 - t51*omega_2
-        t61 = (0.5)*t59 + (0.5)*t60
-        t62 = t11 + t0*(t26 + 2.0*t40 + 2.0*t54 + t61)
-        t63 = t58*omega_1
-        t64 = -t47*omega_0 + t55*omega_2
-        t65 = (0.5)*t63 + (0.5)*t64
-        t66 = t12 + t0*(t22 + 2.0*t36 + 2.0*t50 + t65)
-        t67 = t58*omega_2
-        t68 = t51*omega_0 - t55*omega_1
-        t69 = (0.5)*t67 + (0.5)*t68
-        t70 = t13 + t0*(t18 + 2.0*t32 + 2.0*t46 + t69)
+        t5 = np.where(
+            (
+                (t1 > 3.273390607896142e150)
+                | (t2 > 3.273390607896142e150)
+                | (t3 > 3.273390607896142e150)
+                | (t4 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t6 = np.where(
+            (
+                (t1 < 3.054936363499605e-151)
+                & (t2 < 3.054936363499605e-151)
+                & (t3 < 3.054936363499605e-151)
+                & (t4 < 3.054936363499605e-151)
+                & (~((q_0 == 0.0) & (q_1 == 0.0) & (q_2 == 0.0) & (q_3 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t5,
+        )
+        t7 = t6 * q_0
+        t8 = (0.5) * omega_0
+        t9 = (0.5) * omega_1
+        t10 = (0.5) * omega_2
+        t11 = t6 * q_1
+        t12 = t6 * q_2
+        t13 = t6 * q_3
+        t14 = -t11 * t8 - t12 * t9 - t13 * t10
+        t15 = (0.5) * dt
+        t16 = t7 * omega_2
+        t17 = -t11 * omega_1 + t12 * omega_0
+        t18 = (0.5) * t17 + (0.5) * t16
+        t19 = t18 * t15 + t13
+        t20 = t7 * omega_1
+        t21 = t11 * omega_2 - t13 * omega_0
+        t22 = (0.5) * t20 + (0.5) * t21
+        t23 = t22 * t15 + t12
+        t24 = t7 * omega_0
+        t25 = -t12 * omega_2 + t13 * omega_1
+        t26 = (0.5) * t24 + (0.5) * t25
+        t27 = t26 * t15 + t11
+        t28 = -t23 * t9 - t27 * t8 - t10 * t19
+        t29 = t7 + t14 * t15
+        t30 = t29 * omega_2
+        t31 = t23 * omega_0 - t27 * omega_1
+        t32 = (0.5) * t30 + (0.5) * t31
+        t33 = t32 * t15 + t13
+        t34 = t29 * omega_1
+        t35 = t27 * omega_2 - t19 * omega_0
+        t36 = (0.5) * t34 + (0.5) * t35
+        t37 = t36 * t15 + t12
+        t38 = t29 * omega_0
+        t39 = -t23 * omega_2 + t19 * omega_1
+        t40 = (0.5) * t38 + (0.5) * t39
+        t41 = t11 + t40 * t15
+        t42 = -t33 * t10 - t37 * t9 - t41 * t8
+        t43 = t7 + t28 * t15
+        t44 = t43 * omega_2
+        t45 = t37 * omega_0 - t41 * omega_1
+        t46 = (0.5) * t44 + (0.5) * t45
+        t47 = t46 * dt + t13
+        t48 = t43 * omega_1
+        t49 = -t33 * omega_0 + t41 * omega_2
+        t50 = (0.5) * t48 + (0.5) * t49
+        t51 = t12 + t50 * dt
+        t52 = t43 * omega_0
+        t53 = t33 * omega_1 - t37 * omega_2
+        t54 = (0.5) * t52 + (0.5) * t53
+        t55 = t11 + t54 * dt
+        t56 = -t47 * t10 - t51 * t9 - t55 * t8
+        t57 = t7 + t0 * (t14 + 2.0 * t28 + 2.0 * t42 + t56)
+        t58 = t7 + t42 * dt
+        t59 = t58 * omega_0
+        t60 = t47 * omega_1 - t51 * omega_2
+        t61 = (0.5) * t59 + (0.5) * t60
+        t62 = t11 + t0 * (t26 + 2.0 * t40 + 2.0 * t54 + t61)
+        t63 = t58 * omega_1
+        t64 = -t47 * omega_0 + t55 * omega_2
+        t65 = (0.5) * t63 + (0.5) * t64
+        t66 = t12 + t0 * (t22 + 2.0 * t36 + 2.0 * t50 + t65)
+        t67 = t58 * omega_2
+        t68 = t51 * omega_0 - t55 * omega_1
+        t69 = (0.5) * t67 + (0.5) * t68
+        t70 = t13 + t0 * (t18 + 2.0 * t32 + 2.0 * t46 + t69)
         t71 = np.hypot(np.hypot(t57, t62), np.hypot(t66, t70))
-        t72 = (t57/t71/t71)
-        t73 = (0.3333333333333333)*dt
-        t74 = (0.25)*dt
-        t75 = t74*omega_0
-        t76 = t74*omega_1
-        t77 = t74*omega_2
-        t78 = t6*omega_0
-        t79 = (0.5)*t78
-        t80 = t6*omega_1
-        t81 = (0.5)*t80
-        t82 = t6*omega_2
-        t83 = (0.5)*t82
-        t84 = -t79*t75 - t81*t76 - t83*t77
-        t85 = t15*omega_2
-        t86 = -t81*t85 + (0.5)*t83*dt*omega_1
-        t87 = (0.5)*t86 + (0.5)*t78
-        t88 = t15*omega_0
-        t89 = t79*t85 - t83*t88
-        t90 = (0.5)*t89 + (0.5)*t80
-        t91 = t15*omega_1
-        t92 = -t79*t91 + (0.5)*t81*dt*omega_0
-        t93 = (0.5)*t92 + (0.5)*t82
-        t94 = -t87*t75 - t90*t76 - t93*t77
-        t95 = t84*t88 + t78
-        t96 = -t90*t85 + (0.5)*t93*dt*omega_1
-        t97 = (0.5)*t95 + (0.5)*t96
-        t98 = t84*t91 + t80
-        t99 = t87*t85 - t93*t88
-        t100 = (0.5)*t98 + (0.5)*t99
-        t101 = t84*t85 + t82
-        t102 = -t87*t91 + (0.5)*t90*dt*omega_0
-        t103 = (0.5)*t101 + (0.5)*t102
-        t104 = -t97*t88 - t100*t91 - t103*t85
-        t105 = t6 + t84*t73 + t94*t73 + t104*t0
-        t106 = dt*omega_0
-        t107 = t94*t106 + t78
-        t108 = dt*omega_2
-        t109 = -t100*t108 + t103*dt*omega_1
-        t110 = (0.5)*t107 + (0.5)*t109
-        t111 = t79*t0 + t87*t73 + t97*t73 + t110*t0
-        t112 = dt*omega_1
-        t113 = t94*t112 + t80
-        t114 = t97*t108 - t103*t106
-        t115 = (0.5)*t113 + (0.5)*t114
-        t116 = t81*t0 + t90*t73 + t100*t73 + t115*t0
-        t117 = t94*t108 + t82
-        t118 = -t97*t112 + t100*dt*omega_0
-        t119 = (0.5)*t117 + (0.5)*t118
-        t120 = t83*t0 + t93*t73 + t103*t73 + t119*t0
-        t121 = ((t57*t105)/t71) + ((t62*t111)/t71) + ((t66*t116)/t71) + ((t70*t120)/t71)
+        t72 = t57 / t71 / t71
+        t73 = (0.3333333333333333) * dt
+        t74 = (0.25) * dt
+        t75 = t74 * omega_0
+        t76 = t74 * omega_1
+        t77 = t74 * omega_2
+        t78 = t6 * omega_0
+        t79 = (0.5) * t78
+        t80 = t6 * omega_1
+        t81 = (0.5) * t80
+        t82 = t6 * omega_2
+        t83 = (0.5) * t82
+        t84 = -t79 * t75 - t81 * t76 - t83 * t77
+        t85 = t15 * omega_2
+        t86 = -t81 * t85 + (0.5) * t83 * dt * omega_1
+        t87 = (0.5) * t86 + (0.5) * t78
+        t88 = t15 * omega_0
+        t89 = t79 * t85 - t83 * t88
+        t90 = (0.5) * t89 + (0.5) * t80
+        t91 = t15 * omega_1
+        t92 = -t79 * t91 + (0.5) * t81 * dt * omega_0
+        t93 = (0.5) * t92 + (0.5) * t82
+        t94 = -t87 * t75 - t90 * t76 - t93 * t77
+        t95 = t84 * t88 + t78
+        t96 = -t90 * t85 + (0.5) * t93 * dt * omega_1
+        t97 = (0.5) * t95 + (0.5) * t96
+        t98 = t84 * t91 + t80
+        t99 = t87 * t85 - t93 * t88
+        t100 = (0.5) * t98 + (0.5) * t99
+        t101 = t84 * t85 + t82
+        t102 = -t87 * t91 + (0.5) * t90 * dt * omega_0
+        t103 = (0.5) * t101 + (0.5) * t102
+        t104 = -t97 * t88 - t100 * t91 - t103 * t85
+        t105 = t6 + t84 * t73 + t94 * t73 + t104 * t0
+        t106 = dt * omega_0
+        t107 = t94 * t106 + t78
+        t108 = dt * omega_2
+        t109 = -t100 * t108 + t103 * dt * omega_1
+        t110 = (0.5) * t107 + (0.5) * t109
+        t111 = t79 * t0 + t87 * t73 + t97 * t73 + t110 * t0
+        t112 = dt * omega_1
+        t113 = t94 * t112 + t80
+        t114 = t97 * t108 - t103 * t106
+        t115 = (0.5) * t113 + (0.5) * t114
+        t116 = t81 * t0 + t90 * t73 + t100 * t73 + t115 * t0
+        t117 = t94 * t108 + t82
+        t118 = -t97 * t112 + t100 * dt * omega_0
+        t119 = (0.5) * t117 + (0.5) * t118
+        t120 = t83 * t0 + t93 * t73 + t103 * t73 + t119 * t0
+        t121 = ((t57 * t105) / t71) + ((t62 * t111) / t71) + ((t66 * t116) / t71) + ((t70 * t120) / t71)
         t122 = -t79
         t123 = -t80
-        t124 = (0.5)*t123
-        t125 = -t79 - t83*t76 - t124*t77
-        t126 = t122*t88
-        t127 = -t83*t85 + (0.5)*t124*dt*omega_1
-        t128 = (0.5)*t126 + (0.5)*t127
-        t129 = t122*t91
-        t130 = -t124*t88 + t82
-        t131 = (0.5)*t129 + (0.5)*t130
-        t132 = t122*t85
-        t133 = (0.5)*t83*dt*omega_0 - t80
-        t134 = (0.5)*t132 + (0.5)*t133
-        t135 = -t79 - t128*t75 - t131*t76 - t134*t77
-        t136 = t125*t88
-        t137 = -t131*t85 + (0.5)*t134*dt*omega_1
-        t138 = (0.5)*t136 + (0.5)*t137
-        t139 = t125*t91
-        t140 = t128*t85 - t134*t88 + t82
-        t141 = (0.5)*t139 + (0.5)*t140
-        t142 = t125*t85
-        t143 = -t128*t91 + (0.5)*t131*dt*omega_0 - t80
-        t144 = (0.5)*t142 + (0.5)*t143
-        t145 = -t79 - t138*t88 - t141*t91 - t144*t85
-        t146 = t122*t0 + t125*t73 + t135*t73 + t145*t0
-        t147 = t135*t106
-        t148 = -t141*t108 + t144*dt*omega_1
-        t149 = (0.5)*t147 + (0.5)*t148
-        t150 = t6 + t128*t73 + t138*t73 + t149*t0
-        t151 = t135*t112
-        t152 = t138*t108 - t144*t106 + t82
-        t153 = (0.5)*t151 + (0.5)*t152
-        t154 = t83*t0 + t131*t73 + t141*t73 + t153*t0
-        t155 = t135*t108
-        t156 = -t138*t112 + t141*dt*omega_0 - t80
-        t157 = (0.5)*t155 + (0.5)*t156
-        t158 = t124*t0 + t134*t73 + t144*t73 + t157*t0
-        t159 = ((t57*t146)/t71) + ((t62*t150)/t71) + ((t66*t154)/t71) + ((t70*t158)/t71)
+        t124 = (0.5) * t123
+        t125 = -t79 - t83 * t76 - t124 * t77
+        t126 = t122 * t88
+        t127 = -t83 * t85 + (0.5) * t124 * dt * omega_1
+        t128 = (0.5) * t126 + (0.5) * t127
+        t129 = t122 * t91
+        t130 = -t124 * t88 + t82
+        t131 = (0.5) * t129 + (0.5) * t130
+        t132 = t122 * t85
+        t133 = (0.5) * t83 * dt * omega_0 - t80
+        t134 = (0.5) * t132 + (0.5) * t133
+        t135 = -t79 - t128 * t75 - t131 * t76 - t134 * t77
+        t136 = t125 * t88
+        t137 = -t131 * t85 + (0.5) * t134 * dt * omega_1
+        t138 = (0.5) * t136 + (0.5) * t137
+        t139 = t125 * t91
+        t140 = t128 * t85 - t134 * t88 + t82
+        t141 = (0.5) * t139 + (0.5) * t140
+        t142 = t125 * t85
+        t143 = -t128 * t91 + (0.5) * t131 * dt * omega_0 - t80
+        t144 = (0.5) * t142 + (0.5) * t143
+        t145 = -t79 - t138 * t88 - t141 * t91 - t144 * t85
+        t146 = t122 * t0 + t125 * t73 + t135 * t73 + t145 * t0
+        t147 = t135 * t106
+        t148 = -t141 * t108 + t144 * dt * omega_1
+        t149 = (0.5) * t147 + (0.5) * t148
+        t150 = t6 + t128 * t73 + t138 * t73 + t149 * t0
+        t151 = t135 * t112
+        t152 = t138 * t108 - t144 * t106 + t82
+        t153 = (0.5) * t151 + (0.5) * t152
+        t154 = t83 * t0 + t131 * t73 + t141 * t73 + t153 * t0
+        t155 = t135 * t108
+        t156 = -t138 * t112 + t141 * dt * omega_0 - t80
+        t157 = (0.5) * t155 + (0.5) * t156
+        t158 = t124 * t0 + t134 * t73 + t144 * t73 + t157 * t0
+        t159 = ((t57 * t146) / t71) + ((t62 * t150) / t71) + ((t66 * t154) / t71) + ((t70 * t158) / t71)
         t160 = -t81
         t161 = -t82
-        t162 = (0.5)*t161
-        t163 = -t79*t77 - t162*t75 - t81
-        t164 = t160*t88
-        t165 = (0.5)*t79*dt*omega_1 - t82
-        t166 = (0.5)*t164 + (0.5)*t165
-        t167 = t160*t91
-        t168 = -t79*t88 + t162*t85
-        t169 = (0.5)*t167 + (0.5)*t168
-        t170 = t160*t85
-        t171 = -t162*t91 + t78
-        t172 = (0.5)*t170 + (0.5)*t171
-        t173 = -t81 - t166*t75 - t169*t76 - t172*t77
-        t174 = t163*t88
-        t175 = -t169*t85 + (0.5)*t172*dt*omega_1 - t82
-        t176 = (0.5)*t174 + (0.5)*t175
-        t177 = t163*t91
-        t178 = t166*t85 - t172*t88
-        t179 = (0.5)*t177 + (0.5)*t178
-        t180 = t163*t85
-        t181 = -t166*t91 + t169*t88 + t78
-        t182 = (0.5)*t180 + (0.5)*t181
-        t183 = -t81 - t176*t88 - t179*t91 - t182*t85
-        t184 = t160*t0 + t163*t73 + t173*t73 + t183*t0
-        t185 = t173*t106
-        t186 = -t179*t108 + t182*dt*omega_1 - t82
-        t187 = (0.5)*t185 + (0.5)*t186
-        t188 = t162*t0 + t166*t73 + t176*t73 + t187*t0
-        t189 = t173*t112
-        t190 = t176*t108 - t182*t106
-        t191 = (0.5)*t189 + (0.5)*t190
-        t192 = t6 + t169*t73 + t179*t73 + t191*t0
-        t193 = t173*t108
-        t194 = -t176*t112 + t179*t106 + t78
-        t195 = (0.5)*t193 + (0.5)*t194
-        t196 = t79*t0 + t172*t73 + t182*t73 + t195*t0
-        t197 = ((t57*t184)/t71) + ((t62*t188)/t71) + ((t66*t192)/t71) + ((t70*t196)/t71)
+        t162 = (0.5) * t161
+        t163 = -t79 * t77 - t162 * t75 - t81
+        t164 = t160 * t88
+        t165 = (0.5) * t79 * dt * omega_1 - t82
+        t166 = (0.5) * t164 + (0.5) * t165
+        t167 = t160 * t91
+        t168 = -t79 * t88 + t162 * t85
+        t169 = (0.5) * t167 + (0.5) * t168
+        t170 = t160 * t85
+        t171 = -t162 * t91 + t78
+        t172 = (0.5) * t170 + (0.5) * t171
+        t173 = -t81 - t166 * t75 - t169 * t76 - t172 * t77
+        t174 = t163 * t88
+        t175 = -t169 * t85 + (0.5) * t172 * dt * omega_1 - t82
+        t176 = (0.5) * t174 + (0.5) * t175
+        t177 = t163 * t91
+        t178 = t166 * t85 - t172 * t88
+        t179 = (0.5) * t177 + (0.5) * t178
+        t180 = t163 * t85
+        t181 = -t166 * t91 + t169 * t88 + t78
+        t182 = (0.5) * t180 + (0.5) * t181
+        t183 = -t81 - t176 * t88 - t179 * t91 - t182 * t85
+        t184 = t160 * t0 + t163 * t73 + t173 * t73 + t183 * t0
+        t185 = t173 * t106
+        t186 = -t179 * t108 + t182 * dt * omega_1 - t82
+        t187 = (0.5) * t185 + (0.5) * t186
+        t188 = t162 * t0 + t166 * t73 + t176 * t73 + t187 * t0
+        t189 = t173 * t112
+        t190 = t176 * t108 - t182 * t106
+        t191 = (0.5) * t189 + (0.5) * t190
+        t192 = t6 + t169 * t73 + t179 * t73 + t191 * t0
+        t193 = t173 * t108
+        t194 = -t176 * t112 + t179 * t106 + t78
+        t195 = (0.5) * t193 + (0.5) * t194
+        t196 = t79 * t0 + t172 * t73 + t182 * t73 + t195 * t0
+        t197 = ((t57 * t184) / t71) + ((t62 * t188) / t71) + ((t66 * t192) / t71) + ((t70 * t196) / t71)
         t198 = -t83
         t199 = -t78
-        t200 = (0.5)*t199
-        t201 = -t81*t75 - t200*t76 - t83
-        t202 = t198*t88
-        t203 = -t200*t85 + t80
-        t204 = (0.5)*t202 + (0.5)*t203
-        t205 = t198*t91
-        t206 = (0.5)*t81*dt*omega_2 - t78
-        t207 = (0.5)*t205 + (0.5)*t206
-        t208 = t198*t85
-        t209 = -t81*t91 + (0.5)*t200*dt*omega_0
-        t210 = (0.5)*t208 + (0.5)*t209
-        t211 = -t83 - t204*t75 - t207*t76 - t210*t77
-        t212 = t201*t88
-        t213 = -t207*t85 + t210*t91 + t80
-        t214 = (0.5)*t212 + (0.5)*t213
-        t215 = t201*t91
-        t216 = (0.5)*t204*dt*omega_2 - t210*t88 - t78
-        t217 = (0.5)*t215 + (0.5)*t216
-        t218 = t201*t85
-        t219 = -t204*t91 + (0.5)*t207*dt*omega_0
-        t220 = (0.5)*t218 + (0.5)*t219
-        t221 = -t83 - t214*t88 - t217*t91 - t220*t85
-        t222 = t198*t0 + t201*t73 + t211*t73 + t221*t0
-        t223 = t211*t106
-        t224 = -t217*t108 + t220*t112 + t80
-        t225 = (0.5)*t223 + (0.5)*t224
-        t226 = t81*t0 + t204*t73 + t214*t73 + t225*t0
-        t227 = t211*t112
-        t228 = t214*dt*omega_2 - t220*t106 - t78
-        t229 = (0.5)*t227 + (0.5)*t228
-        t230 = t200*t0 + t207*t73 + t217*t73 + t229*t0
-        t231 = t211*t108
-        t232 = -t214*t112 + t217*dt*omega_0
-        t233 = (0.5)*t231 + (0.5)*t232
-        t234 = t6 + t210*t73 + t220*t73 + t233*t0
-        t235 = ((t57*t222)/t71) + ((t62*t226)/t71) + ((t66*t230)/t71) + ((t70*t234)/t71)
-        t236 = (t62/t71/t71)
-        t237 = (t66/t71/t71)
-        t238 = (t70/t71/t71)
-        t239 = (0.5)*t11
+        t200 = (0.5) * t199
+        t201 = -t81 * t75 - t200 * t76 - t83
+        t202 = t198 * t88
+        t203 = -t200 * t85 + t80
+        t204 = (0.5) * t202 + (0.5) * t203
+        t205 = t198 * t91
+        t206 = (0.5) * t81 * dt * omega_2 - t78
+        t207 = (0.5) * t205 + (0.5) * t206
+        t208 = t198 * t85
+        t209 = -t81 * t91 + (0.5) * t200 * dt * omega_0
+        t210 = (0.5) * t208 + (0.5) * t209
+        t211 = -t83 - t204 * t75 - t207 * t76 - t210 * t77
+        t212 = t201 * t88
+        t213 = -t207 * t85 + t210 * t91 + t80
+        t214 = (0.5) * t212 + (0.5) * t213
+        t215 = t201 * t91
+        t216 = (0.5) * t204 * dt * omega_2 - t210 * t88 - t78
+        t217 = (0.5) * t215 + (0.5) * t216
+        t218 = t201 * t85
+        t219 = -t204 * t91 + (0.5) * t207 * dt * omega_0
+        t220 = (0.5) * t218 + (0.5) * t219
+        t221 = -t83 - t214 * t88 - t217 * t91 - t220 * t85
+        t222 = t198 * t0 + t201 * t73 + t211 * t73 + t221 * t0
+        t223 = t211 * t106
+        t224 = -t217 * t108 + t220 * t112 + t80
+        t225 = (0.5) * t223 + (0.5) * t224
+        t226 = t81 * t0 + t204 * t73 + t214 * t73 + t225 * t0
+        t227 = t211 * t112
+        t228 = t214 * dt * omega_2 - t220 * t106 - t78
+        t229 = (0.5) * t227 + (0.5) * t228
+        t230 = t200 * t0 + t207 * t73 + t217 * t73 + t229 * t0
+        t231 = t211 * t108
+        t232 = -t214 * t112 + t217 * dt * omega_0
+        t233 = (0.5) * t231 + (0.5) * t232
+        t234 = t6 + t210 * t73 + t220 * t73 + t233 * t0
+        t235 = ((t57 * t222) / t71) + ((t62 * t226) / t71) + ((t66 * t230) / t71) + ((t70 * t234) / t71)
+        t236 = t62 / t71 / t71
+        t237 = t66 / t71 / t71
+        t238 = t70 / t71 / t71
+        t239 = (0.5) * t11
         t240 = -t239
-        t241 = (0.5)*t7
+        t241 = (0.5) * t7
         t242 = -t13
-        t243 = (0.5)*t242
-        t244 = (0.5)*t12
-        t245 = -t26*t74 - t243*t76 - t75*t241 - t77*t244 - t239
-        t246 = (0.5)*t14
-        t247 = t7 + t246*dt
-        t248 = t240*t88 + t247
-        t249 = -t243*t85 + (0.5)*t244*dt*omega_1
-        t250 = (0.5)*t248 + (0.5)*t249
-        t251 = t240*t91
-        t252 = -t19 - t88*t244 + (0.5)*t241*dt*omega_2
-        t253 = (0.5)*t251 + (0.5)*t252
-        t254 = t240*t85
-        t255 = t243*t88 + t23 - t91*t241
-        t256 = (0.5)*t254 + (0.5)*t255
-        t257 = -t40*t74 - t250*t75 - t253*t76 - t256*t77 - t239
-        t258 = t54*dt
-        t259 = t245*t88 + t43
-        t260 = -t253*t85 + (0.5)*t256*dt*omega_1
-        t261 = (0.5)*t259 + (0.5)*t260
-        t262 = t245*t91
-        t263 = (0.5)*t250*dt*omega_2 - t256*t88 - t33
-        t264 = (0.5)*t262 + (0.5)*t263
-        t265 = t245*t85
-        t266 = -t250*t91 + t253*t88 + t37
-        t267 = (0.5)*t265 + (0.5)*t266
-        t268 = -t261*t88 - t264*t91 - t267*t85 - 0.5*t258 - t239
-        t269 = t240*t0 + t245*t73 + t257*t73 + t268*t0
-        t270 = t257*t106 + t58
-        t271 = -t264*t108 + t267*dt*omega_1
-        t272 = (0.5)*t270 + (0.5)*t271
-        t273 = t250*t73 + t261*t73 + t272*t0 + t0*t241
-        t274 = t257*t112
-        t275 = t46*dt
+        t243 = (0.5) * t242
+        t244 = (0.5) * t12
+        t245 = -t26 * t74 - t243 * t76 - t75 * t241 - t77 * t244 - t239
+        t246 = (0.5) * t14
+        t247 = t7 + t246 * dt
+        t248 = t240 * t88 + t247
+        t249 = -t243 * t85 + (0.5) * t244 * dt * omega_1
+        t250 = (0.5) * t248 + (0.5) * t249
+        t251 = t240 * t91
+        t252 = -t19 - t88 * t244 + (0.5) * t241 * dt * omega_2
+        t253 = (0.5) * t251 + (0.5) * t252
+        t254 = t240 * t85
+        t255 = t243 * t88 + t23 - t91 * t241
+        t256 = (0.5) * t254 + (0.5) * t255
+        t257 = -t40 * t74 - t250 * t75 - t253 * t76 - t256 * t77 - t239
+        t258 = t54 * dt
+        t259 = t245 * t88 + t43
+        t260 = -t253 * t85 + (0.5) * t256 * dt * omega_1
+        t261 = (0.5) * t259 + (0.5) * t260
+        t262 = t245 * t91
+        t263 = (0.5) * t250 * dt * omega_2 - t256 * t88 - t33
+        t264 = (0.5) * t262 + (0.5) * t263
+        t265 = t245 * t85
+        t266 = -t250 * t91 + t253 * t88 + t37
+        t267 = (0.5) * t265 + (0.5) * t266
+        t268 = -t261 * t88 - t264 * t91 - t267 * t85 - 0.5 * t258 - t239
+        t269 = t240 * t0 + t245 * t73 + t257 * t73 + t268 * t0
+        t270 = t257 * t106 + t58
+        t271 = -t264 * t108 + t267 * dt * omega_1
+        t272 = (0.5) * t270 + (0.5) * t271
+        t273 = t250 * t73 + t261 * t73 + t272 * t0 + t0 * t241
+        t274 = t257 * t112
+        t275 = t46 * dt
         t276 = t13 + t275
-        t277 = t261*dt*omega_2 - t267*t106 - t276
-        t278 = (0.5)*t274 + (0.5)*t277
-        t279 = t243*t0 + t253*t73 + t264*t73 + t278*t0
-        t280 = t257*t108
-        t281 = t50*dt
+        t277 = t261 * dt * omega_2 - t267 * t106 - t276
+        t278 = (0.5) * t274 + (0.5) * t277
+        t279 = t243 * t0 + t253 * t73 + t264 * t73 + t278 * t0
+        t280 = t257 * t108
+        t281 = t50 * dt
         t282 = t12 + t281
-        t283 = -t261*t112 + t264*t106 + t282
-        t284 = (0.5)*t280 + (0.5)*t283
-        t285 = t256*t73 + t267*t73 + t284*t0 + t0*t244
-        t286 = ((t57*t269)/t71) + ((t62*t273)/t71) + ((t66*t279)/t71) + ((t70*t285)/t71)
+        t283 = -t261 * t112 + t264 * t106 + t282
+        t284 = (0.5) * t280 + (0.5) * t283
+        t285 = t256 * t73 + t267 * t73 + t284 * t0 + t0 * t244
+        t286 = ((t57 * t269) / t71) + ((t62 * t273) / t71) + ((t66 * t279) / t71) + ((t70 * t285) / t71)
         t287 = -t244
-        t288 = (0.5)*t13
+        t288 = (0.5) * t13
         t289 = -t11
-        t290 = (0.5)*t289
-        t291 = -t22*t74 - t290*t77 - t75*t288 - t76*t241 - t244
-        t292 = t287*t88
-        t293 = t290*t91 + t19 - t85*t241
-        t294 = (0.5)*t292 + (0.5)*t293
-        t295 = t287*t91 + t247
-        t296 = -t290*t88 + t85*t288
-        t297 = (0.5)*t295 + (0.5)*t296
-        t298 = t287*t85
-        t299 = -t27 - t91*t288 + (0.5)*t241*dt*omega_0
-        t300 = (0.5)*t298 + (0.5)*t299
-        t301 = -t294*t75 - t36*t74 - t297*t76 - t300*t77 - t244
-        t302 = t291*t88
-        t303 = -t297*t85 + t300*t91 + t33
-        t304 = (0.5)*t302 + (0.5)*t303
-        t305 = t291*t91 + t43
-        t306 = t294*t85 - t300*t88
-        t307 = (0.5)*t305 + (0.5)*t306
-        t308 = t291*t85
-        t309 = -t294*t91 + (0.5)*t297*dt*omega_0 - t41
-        t310 = (0.5)*t308 + (0.5)*t309
-        t311 = -t304*t88 - t307*t91 - t310*t85 - 0.5*t281 - t244
-        t312 = t287*t0 + t291*t73 + t301*t73 + t311*t0
-        t313 = t301*t106
-        t314 = -t307*t108 + t310*t112 + t276
-        t315 = (0.5)*t313 + (0.5)*t314
-        t316 = t294*t73 + t304*t73 + t315*t0 + t0*t288
-        t317 = t301*t112 + t58
-        t318 = t304*t108 - t310*t106
-        t319 = (0.5)*t317 + (0.5)*t318
-        t320 = t297*t73 + t307*t73 + t319*t0 + t0*t241
-        t321 = t301*t108
+        t290 = (0.5) * t289
+        t291 = -t22 * t74 - t290 * t77 - t75 * t288 - t76 * t241 - t244
+        t292 = t287 * t88
+        t293 = t290 * t91 + t19 - t85 * t241
+        t294 = (0.5) * t292 + (0.5) * t293
+        t295 = t287 * t91 + t247
+        t296 = -t290 * t88 + t85 * t288
+        t297 = (0.5) * t295 + (0.5) * t296
+        t298 = t287 * t85
+        t299 = -t27 - t91 * t288 + (0.5) * t241 * dt * omega_0
+        t300 = (0.5) * t298 + (0.5) * t299
+        t301 = -t294 * t75 - t36 * t74 - t297 * t76 - t300 * t77 - t244
+        t302 = t291 * t88
+        t303 = -t297 * t85 + t300 * t91 + t33
+        t304 = (0.5) * t302 + (0.5) * t303
+        t305 = t291 * t91 + t43
+        t306 = t294 * t85 - t300 * t88
+        t307 = (0.5) * t305 + (0.5) * t306
+        t308 = t291 * t85
+        t309 = -t294 * t91 + (0.5) * t297 * dt * omega_0 - t41
+        t310 = (0.5) * t308 + (0.5) * t309
+        t311 = -t304 * t88 - t307 * t91 - t310 * t85 - 0.5 * t281 - t244
+        t312 = t287 * t0 + t291 * t73 + t301 * t73 + t311 * t0
+        t313 = t301 * t106
+        t314 = -t307 * t108 + t310 * t112 + t276
+        t315 = (0.5) * t313 + (0.5) * t314
+        t316 = t294 * t73 + t304 * t73 + t315 * t0 + t0 * t288
+        t317 = t301 * t112 + t58
+        t318 = t304 * t108 - t310 * t106
+        t319 = (0.5) * t317 + (0.5) * t318
+        t320 = t297 * t73 + t307 * t73 + t319 * t0 + t0 * t241
+        t321 = t301 * t108
         t322 = t11 + t258
-        t323 = -t304*t112 + t307*dt*omega_0 - t322
-        t324 = (0.5)*t321 + (0.5)*t323
-        t325 = t290*t0 + t300*t73 + t310*t73 + t324*t0
-        t326 = ((t57*t312)/t71) + ((t62*t316)/t71) + ((t66*t320)/t71) + ((t70*t325)/t71)
+        t323 = -t304 * t112 + t307 * dt * omega_0 - t322
+        t324 = (0.5) * t321 + (0.5) * t323
+        t325 = t290 * t0 + t300 * t73 + t310 * t73 + t324 * t0
+        t326 = ((t57 * t312) / t71) + ((t62 * t316) / t71) + ((t66 * t320) / t71) + ((t70 * t325) / t71)
         t327 = -t288
         t328 = -t12
-        t329 = (0.5)*t328
-        t330 = -t329*t75 - t18*t74 - t76*t239 - t77*t241 - t288
-        t331 = t327*t88
-        t332 = -t23 - t85*t239 + (0.5)*t241*dt*omega_1
-        t333 = (0.5)*t331 + (0.5)*t332
-        t334 = t327*t91
-        t335 = t329*t85 + t27 - t88*t241
-        t336 = (0.5)*t334 + (0.5)*t335
-        t337 = t327*t85 + t247
-        t338 = -t329*t91 + (0.5)*t239*dt*omega_0
-        t339 = (0.5)*t337 + (0.5)*t338
-        t340 = -t333*t75 - t336*t76 - t32*t74 - t339*t77 - t288
-        t341 = t330*t88
-        t342 = -t336*t85 + (0.5)*t339*dt*omega_1 - t37
-        t343 = (0.5)*t341 + (0.5)*t342
-        t344 = t330*t91
-        t345 = t333*t85 - t339*t88 + t41
-        t346 = (0.5)*t344 + (0.5)*t345
-        t347 = t330*t85 + t43
-        t348 = -t333*t91 + (0.5)*t336*dt*omega_0
-        t349 = (0.5)*t347 + (0.5)*t348
-        t350 = -t343*t88 - t346*t91 - t349*t85 - 0.5*t275 - t288
-        t351 = t327*t0 + t330*t73 + t340*t73 + t350*t0
-        t352 = t340*t106
-        t353 = -t346*t108 + t349*dt*omega_1 - t282
-        t354 = (0.5)*t352 + (0.5)*t353
-        t355 = t329*t0 + t333*t73 + t343*t73 + t354*t0
-        t356 = t340*t112
-        t357 = t343*t108 - t349*t106 + t322
-        t358 = (0.5)*t356 + (0.5)*t357
-        t359 = t336*t73 + t346*t73 + t358*t0 + t0*t239
-        t360 = t340*t108 + t58
-        t361 = -t343*t112 + t346*dt*omega_0
-        t362 = (0.5)*t360 + (0.5)*t361
-        t363 = t339*t73 + t349*t73 + t362*t0 + t0*t241
-        t364 = ((t57*t351)/t71) + ((t62*t355)/t71) + ((t66*t359)/t71) + ((t70*t363)/t71)
-        t365 = (0.25)*omega_0
-        t366 = (0.25)*omega_1
-        t367 = (0.25)*omega_2
-        t368 = -t26*t365 - t22*t366 - t18*t367
-        t369 = t246*omega_0
-        t370 = -t22*t10 + (0.5)*t18*omega_1
-        t371 = (0.5)*t369 + (0.5)*t370
-        t372 = t246*omega_1
-        t373 = t26*t10 - 0.5*t18*omega_0
-        t374 = (0.5)*t372 + (0.5)*t373
-        t375 = t246*omega_2
-        t376 = -t26*t9 + (0.5)*t22*omega_0
-        t377 = (0.5)*t375 + (0.5)*t376
-        t378 = -t40*t365 - t371*t75 - t36*t366 - t374*t76 - t32*t367 - t377*t77
-        t379 = t28*t8 + t368*t88
-        t380 = -t36*t10 - t374*t85 + (0.5)*t32*omega_1 + (0.5)*t377*dt*omega_1
-        t381 = (0.5)*t379 + (0.5)*t380
-        t382 = t28*t9 + t368*t91
-        t383 = t40*t10 + t371*t85 - t32*t8 - t377*t88
-        t384 = (0.5)*t382 + (0.5)*t383
-        t385 = t28*t10 + t368*t85
-        t386 = -t40*t9 - t371*t91 + (0.5)*t36*omega_0 + (0.5)*t374*dt*omega_0
-        t387 = (0.5)*t385 + (0.5)*t386
-        t388 = -t54*t8 - t381*t88 - t50*t9 - t384*t91 - t46*t10 - t387*t85
-        t389 = (0.16666666666666666)*t14 + (0.3333333333333333)*t28 + t368*t73 + (0.3333333333333333)*t42 + t378*t73 + (0.16666666666666666)*t56 + t388*t0
-        t390 = t42*omega_0 + t378*t106
-        t391 = -t50*omega_2 - t384*t108 + t46*omega_1 + t387*dt*omega_1
-        t392 = (0.5)*t390 + (0.5)*t391
-        t393 = (0.16666666666666666)*t26 + (0.3333333333333333)*t40 + t371*t73 + (0.3333333333333333)*t54 + t381*t73 + (0.16666666666666666)*t61 + t392*t0
-        t394 = t42*omega_1 + t378*t112
-        t395 = t54*omega_2 + t381*t108 - t46*omega_0 - t387*t106
-        t396 = (0.5)*t394 + (0.5)*t395
-        t397 = (0.16666666666666666)*t22 + (0.3333333333333333)*t36 + t374*t73 + (0.3333333333333333)*t50 + t384*t73 + (0.16666666666666666)*t65 + t396*t0
-        t398 = t42*omega_2 + t378*t108
-        t399 = -t54*omega_1 - t381*t112 + t50*omega_0 + t384*dt*omega_0
-        t400 = (0.5)*t398 + (0.5)*t399
-        t401 = (0.16666666666666666)*t18 + (0.3333333333333333)*t32 + t377*t73 + (0.3333333333333333)*t46 + t387*t73 + (0.16666666666666666)*t69 + t400*t0
-        t402 = ((t57*t389)/t71) + ((t62*t393)/t71) + ((t66*t397)/t71) + ((t70*t401)/t71)
+        t329 = (0.5) * t328
+        t330 = -t329 * t75 - t18 * t74 - t76 * t239 - t77 * t241 - t288
+        t331 = t327 * t88
+        t332 = -t23 - t85 * t239 + (0.5) * t241 * dt * omega_1
+        t333 = (0.5) * t331 + (0.5) * t332
+        t334 = t327 * t91
+        t335 = t329 * t85 + t27 - t88 * t241
+        t336 = (0.5) * t334 + (0.5) * t335
+        t337 = t327 * t85 + t247
+        t338 = -t329 * t91 + (0.5) * t239 * dt * omega_0
+        t339 = (0.5) * t337 + (0.5) * t338
+        t340 = -t333 * t75 - t336 * t76 - t32 * t74 - t339 * t77 - t288
+        t341 = t330 * t88
+        t342 = -t336 * t85 + (0.5) * t339 * dt * omega_1 - t37
+        t343 = (0.5) * t341 + (0.5) * t342
+        t344 = t330 * t91
+        t345 = t333 * t85 - t339 * t88 + t41
+        t346 = (0.5) * t344 + (0.5) * t345
+        t347 = t330 * t85 + t43
+        t348 = -t333 * t91 + (0.5) * t336 * dt * omega_0
+        t349 = (0.5) * t347 + (0.5) * t348
+        t350 = -t343 * t88 - t346 * t91 - t349 * t85 - 0.5 * t275 - t288
+        t351 = t327 * t0 + t330 * t73 + t340 * t73 + t350 * t0
+        t352 = t340 * t106
+        t353 = -t346 * t108 + t349 * dt * omega_1 - t282
+        t354 = (0.5) * t352 + (0.5) * t353
+        t355 = t329 * t0 + t333 * t73 + t343 * t73 + t354 * t0
+        t356 = t340 * t112
+        t357 = t343 * t108 - t349 * t106 + t322
+        t358 = (0.5) * t356 + (0.5) * t357
+        t359 = t336 * t73 + t346 * t73 + t358 * t0 + t0 * t239
+        t360 = t340 * t108 + t58
+        t361 = -t343 * t112 + t346 * dt * omega_0
+        t362 = (0.5) * t360 + (0.5) * t361
+        t363 = t339 * t73 + t349 * t73 + t362 * t0 + t0 * t241
+        t364 = ((t57 * t351) / t71) + ((t62 * t355) / t71) + ((t66 * t359) / t71) + ((t70 * t363) / t71)
+        t365 = (0.25) * omega_0
+        t366 = (0.25) * omega_1
+        t367 = (0.25) * omega_2
+        t368 = -t26 * t365 - t22 * t366 - t18 * t367
+        t369 = t246 * omega_0
+        t370 = -t22 * t10 + (0.5) * t18 * omega_1
+        t371 = (0.5) * t369 + (0.5) * t370
+        t372 = t246 * omega_1
+        t373 = t26 * t10 - 0.5 * t18 * omega_0
+        t374 = (0.5) * t372 + (0.5) * t373
+        t375 = t246 * omega_2
+        t376 = -t26 * t9 + (0.5) * t22 * omega_0
+        t377 = (0.5) * t375 + (0.5) * t376
+        t378 = -t40 * t365 - t371 * t75 - t36 * t366 - t374 * t76 - t32 * t367 - t377 * t77
+        t379 = t28 * t8 + t368 * t88
+        t380 = -t36 * t10 - t374 * t85 + (0.5) * t32 * omega_1 + (0.5) * t377 * dt * omega_1
+        t381 = (0.5) * t379 + (0.5) * t380
+        t382 = t28 * t9 + t368 * t91
+        t383 = t40 * t10 + t371 * t85 - t32 * t8 - t377 * t88
+        t384 = (0.5) * t382 + (0.5) * t383
+        t385 = t28 * t10 + t368 * t85
+        t386 = -t40 * t9 - t371 * t91 + (0.5) * t36 * omega_0 + (0.5) * t374 * dt * omega_0
+        t387 = (0.5) * t385 + (0.5) * t386
+        t388 = -t54 * t8 - t381 * t88 - t50 * t9 - t384 * t91 - t46 * t10 - t387 * t85
+        t389 = (
+            (0.16666666666666666) * t14
+            + (0.3333333333333333) * t28
+            + t368 * t73
+            + (0.3333333333333333) * t42
+            + t378 * t73
+            + (0.16666666666666666) * t56
+            + t388 * t0
+        )
+        t390 = t42 * omega_0 + t378 * t106
+        t391 = -t50 * omega_2 - t384 * t108 + t46 * omega_1 + t387 * dt * omega_1
+        t392 = (0.5) * t390 + (0.5) * t391
+        t393 = (
+            (0.16666666666666666) * t26
+            + (0.3333333333333333) * t40
+            + t371 * t73
+            + (0.3333333333333333) * t54
+            + t381 * t73
+            + (0.16666666666666666) * t61
+            + t392 * t0
+        )
+        t394 = t42 * omega_1 + t378 * t112
+        t395 = t54 * omega_2 + t381 * t108 - t46 * omega_0 - t387 * t106
+        t396 = (0.5) * t394 + (0.5) * t395
+        t397 = (
+            (0.16666666666666666) * t22
+            + (0.3333333333333333) * t36
+            + t374 * t73
+            + (0.3333333333333333) * t50
+            + t384 * t73
+            + (0.16666666666666666) * t65
+            + t396 * t0
+        )
+        t398 = t42 * omega_2 + t378 * t108
+        t399 = -t54 * omega_1 - t381 * t112 + t50 * omega_0 + t384 * dt * omega_0
+        t400 = (0.5) * t398 + (0.5) * t399
+        t401 = (
+            (0.16666666666666666) * t18
+            + (0.3333333333333333) * t32
+            + t377 * t73
+            + (0.3333333333333333) * t46
+            + t387 * t73
+            + (0.16666666666666666) * t69
+            + t400 * t0
+        )
+        t402 = ((t57 * t389) / t71) + ((t62 * t393) / t71) + ((t66 * t397) / t71) + ((t70 * t401) / t71)
         return (
-            pack(shape, (4,), [(t57/t71), (t62/t71), (t66/t71), (t70/t71)]),
-            pack(shape, (4, 4), [(t105/t71) - t121*t72, (t146/t71) - t159*t72, (t184/t71) - t197*t72, (t222/t71) - t235*t72, (t111/t71) - t121*t236, (t150/t71) - t159*t236, (t188/t71) - t197*t236, (t226/t71) - t235*t236, (t116/t71) - t121*t237, (t154/t71) - t159*t237, (t192/t71) - t197*t237, (t230/t71) - t235*t237, (t120/t71) - t121*t238, (t158/t71) - t159*t238, (t196/t71) - t197*t238, (t234/t71) - t235*t238]),
-            pack(shape, (4, 3), [(t269/t71) - t286*t72, (t312/t71) - t326*t72, (t351/t71) - t364*t72, (t273/t71) - t286*t236, (t316/t71) - t326*t236, (t355/t71) - t364*t236, (t279/t71) - t286*t237, (t320/t71) - t326*t237, (t359/t71) - t364*t237, (t285/t71) - t286*t238, (t325/t71) - t326*t238, (t363/t71) - t364*t238]),
-            pack(shape, (4, 1), [(t389/t71) - t402*t72, (t393/t71) - t402*t236, (t397/t71) - t402*t237, (t401/t71) - t402*t238]),
+            pack(shape, (4,), [(t57 / t71), (t62 / t71), (t66 / t71), (t70 / t71)]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    (t105 / t71) - t121 * t72,
+                    (t146 / t71) - t159 * t72,
+                    (t184 / t71) - t197 * t72,
+                    (t222 / t71) - t235 * t72,
+                    (t111 / t71) - t121 * t236,
+                    (t150 / t71) - t159 * t236,
+                    (t188 / t71) - t197 * t236,
+                    (t226 / t71) - t235 * t236,
+                    (t116 / t71) - t121 * t237,
+                    (t154 / t71) - t159 * t237,
+                    (t192 / t71) - t197 * t237,
+                    (t230 / t71) - t235 * t237,
+                    (t120 / t71) - t121 * t238,
+                    (t158 / t71) - t159 * t238,
+                    (t196 / t71) - t197 * t238,
+                    (t234 / t71) - t235 * t238,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    (t269 / t71) - t286 * t72,
+                    (t312 / t71) - t326 * t72,
+                    (t351 / t71) - t364 * t72,
+                    (t273 / t71) - t286 * t236,
+                    (t316 / t71) - t326 * t236,
+                    (t355 / t71) - t364 * t236,
+                    (t279 / t71) - t286 * t237,
+                    (t320 / t71) - t326 * t237,
+                    (t359 / t71) - t364 * t237,
+                    (t285 / t71) - t286 * t238,
+                    (t325 / t71) - t326 * t238,
+                    (t363 / t71) - t364 * t238,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 1),
+                [
+                    (t389 / t71) - t402 * t72,
+                    (t393 / t71) - t402 * t236,
+                    (t397 / t71) - t402 * t237,
+                    (t401 / t71) - t402 * t238,
+                ],
+            ),
         ), True

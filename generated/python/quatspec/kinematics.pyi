@@ -4,10 +4,32 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["qdot_body", "qdot_body_with_jacobians", "qdot_world", "qdot_world_with_jacobians", "omega_body", "omega_body_with_jacobians", "omega_world", "omega_world_with_jacobians", "integrate_body", "integrate_body_with_jacobians", "integrate_world", "integrate_world_with_jacobians", "integrate_euler_body", "integrate_euler_body_with_jacobians", "integrate_euler_world", "integrate_euler_world_with_jacobians", "integrate_rk4_body", "integrate_rk4_body_with_jacobians", "integrate_rk4_world", "integrate_rk4_world_with_jacobians", ]
+__all__ = [
+    "qdot_body",
+    "qdot_body_with_jacobians",
+    "qdot_world",
+    "qdot_world_with_jacobians",
+    "omega_body",
+    "omega_body_with_jacobians",
+    "omega_world",
+    "omega_world_with_jacobians",
+    "integrate_body",
+    "integrate_body_with_jacobians",
+    "integrate_world",
+    "integrate_world_with_jacobians",
+    "integrate_euler_body",
+    "integrate_euler_body_with_jacobians",
+    "integrate_euler_world",
+    "integrate_euler_world_with_jacobians",
+    "integrate_rk4_body",
+    "integrate_rk4_body_with_jacobians",
+    "integrate_rk4_world",
+    "integrate_rk4_world_with_jacobians",
+]
 
 def qdot_body(q: ArrayLike, omega: ArrayLike) -> NDArray[np.float64]:
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
@@ -15,7 +37,9 @@ def qdot_body(q: ArrayLike, omega: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4).
     """
 
-def qdot_body_with_jacobians(q: ArrayLike, omega: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def qdot_body_with_jacobians(
+    q: ArrayLike, omega: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3).
@@ -27,7 +51,9 @@ def qdot_world(q: ArrayLike, omega: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4).
     """
 
-def qdot_world_with_jacobians(q: ArrayLike, omega: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def qdot_world_with_jacobians(
+    q: ArrayLike, omega: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3).
@@ -39,7 +65,9 @@ def omega_body(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> NDArray[np.float6
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3).
     """
 
-def omega_body_with_jacobians(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def omega_body_with_jacobians(
+    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3), d_q0 (..., 3, 4), d_q1 (..., 3, 4), d_dt (..., 3, 1).
@@ -51,7 +79,9 @@ def omega_world(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> NDArray[np.float
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3).
     """
 
-def omega_world_with_jacobians(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def omega_world_with_jacobians(
+    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3), d_q0 (..., 3, 4), d_q1 (..., 3, 4), d_dt (..., 3, 1).
@@ -63,7 +93,9 @@ def integrate_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_body_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_body_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
@@ -75,7 +107,9 @@ def integrate_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_world_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_world_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
@@ -87,7 +121,9 @@ def integrate_euler_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArr
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_euler_body_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_euler_body_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
@@ -99,7 +135,9 @@ def integrate_euler_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDAr
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_euler_world_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_euler_world_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
@@ -111,7 +149,9 @@ def integrate_rk4_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_rk4_body_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_rk4_body_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
@@ -123,7 +163,9 @@ def integrate_rk4_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArra
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
-def integrate_rk4_world_with_jacobians(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def integrate_rk4_world_with_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).

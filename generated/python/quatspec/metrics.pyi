@@ -4,10 +4,18 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["distance_euclidean", "distance_euclidean_with_jacobians", "distance_intrinsic", "distance_intrinsic_with_jacobians", "distance_inner", "distance_inner_with_jacobians", ]
+__all__ = [
+    "distance_euclidean",
+    "distance_euclidean_with_jacobians",
+    "distance_intrinsic",
+    "distance_intrinsic_with_jacobians",
+    "distance_inner",
+    "distance_inner_with_jacobians",
+]
 
 def distance_euclidean(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
@@ -15,7 +23,9 @@ def distance_euclidean(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
-def distance_euclidean_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def distance_euclidean_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
@@ -27,7 +37,9 @@ def distance_intrinsic(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
-def distance_intrinsic_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def distance_intrinsic_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
@@ -39,7 +51,9 @@ def distance_inner(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
-def distance_inner_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def distance_inner_with_jacobians(
+    q: ArrayLike, p: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).

@@ -36,7 +36,13 @@ def rotate(q, v):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, v,), shape = prepare(
+    (
+        (
+            q,
+            v,
+        ),
+        shape,
+    ) = prepare(
         "rotate",
         (
             ("q", q, (4,)),
@@ -51,7 +57,7 @@ def rotate(q, v):
             (v, (3,)),
         ),
         "qs_rotate_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -65,11 +71,19 @@ def _rotate(shape, q, v):
         v_0 = v[..., 0]
         v_1 = v[..., 1]
         v_2 = v[..., 2]
-        t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-        t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-        t2 = 2.0*q_0
+        t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+        t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+        t2 = 2.0 * q_0
         return (
-            pack(shape, (3,), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+            pack(
+                shape,
+                (3,),
+                [
+                    t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                    t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                    t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+                ],
+            ),
         ), True
 
 
@@ -81,7 +95,13 @@ def rotate_with_jacobians(q, v):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, v,), shape = prepare(
+    (
+        (
+            q,
+            v,
+        ),
+        shape,
+    ) = prepare(
         "rotate",
         (
             ("q", q, (4,)),
@@ -96,7 +116,11 @@ def rotate_with_jacobians(q, v):
             (v, (3,)),
         ),
         "qs_rotate_with_jacobians_batch",
-        ((3,), (3, 4), (3, 3), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 3),
+        ),
         None,
     )
 
@@ -110,30 +134,52 @@ def _rotate_with_jacobians(shape, q, v):
         v_0 = v[..., 0]
         v_1 = v[..., 1]
         v_2 = v[..., 2]
-        t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-        t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-        t2 = 2.0*q_0
-        t3 = 2.0*v_1
-        t4 = 2.0*v_0
-        t5 = 2.0*v_2
-        t6 = -t3*q_3 + t4*q_0 + t5*q_2
-        t7 = t3*q_1 - t4*q_2 + t5*q_0
-        t8 = t3*q_0 + t4*q_3 - 2.0*q_1*v_2
-        t9 = (q_1*q_1)
-        t10 = (q_2*q_2)
+        t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+        t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+        t2 = 2.0 * q_0
+        t3 = 2.0 * v_1
+        t4 = 2.0 * v_0
+        t5 = 2.0 * v_2
+        t6 = -t3 * q_3 + t4 * q_0 + t5 * q_2
+        t7 = t3 * q_1 - t4 * q_2 + t5 * q_0
+        t8 = t3 * q_0 + t4 * q_3 - 2.0 * q_1 * v_2
+        t9 = q_1 * q_1
+        t10 = q_2 * q_2
         t11 = -t10
-        t12 = (q_0*q_0)
-        t13 = (q_3*q_3)
+        t12 = q_0 * q_0
+        t13 = q_3 * q_3
         t14 = -t13 + t12
-        t15 = t2*q_3
-        t16 = t2*q_2
-        t17 = 2.0*q_1
+        t15 = t2 * q_3
+        t16 = t2 * q_2
+        t17 = 2.0 * q_1
         t18 = -t9
-        t19 = t2*q_1
+        t19 = t2 * q_1
         return (
-            pack(shape, (3,), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+            pack(
+                shape,
+                (3,),
+                [
+                    t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                    t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                    t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+                ],
+            ),
             pack(shape, (3, 4), [t6, t0, t7, -t8, t8, -t7, t0, t6, t7, t8, -t6, t0]),
-            pack(shape, (3, 3), [t14 + t9 + t11, -t15 + 2.0*q_1*q_2, t16 + t17*q_3, t15 + t17*q_2, t14 + t18 + t10, -t19 + 2.0*q_2*q_3, -t16 + 2.0*q_1*q_3, t19 + 2.0*q_2*q_3, t13 + t18 + t11 + t12]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t14 + t9 + t11,
+                    -t15 + 2.0 * q_1 * q_2,
+                    t16 + t17 * q_3,
+                    t15 + t17 * q_2,
+                    t14 + t18 + t10,
+                    -t19 + 2.0 * q_2 * q_3,
+                    -t16 + 2.0 * q_1 * q_3,
+                    t19 + 2.0 * q_2 * q_3,
+                    t13 + t18 + t11 + t12,
+                ],
+            ),
         ), True
 
 
@@ -146,18 +192,14 @@ def to_matrix(q):
     """
     (q,), shape = prepare(
         "to_matrix",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_matrix,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_matrix_batch",
-        ((3, 3), ),
+        ((3, 3),),
         None,
     )
 
@@ -168,20 +210,34 @@ def _to_matrix(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_1*q_1)
-        t1 = (q_2*q_2)
+        t0 = q_1 * q_1
+        t1 = q_2 * q_2
         t2 = -t1
-        t3 = (q_0*q_0)
-        t4 = (q_3*q_3)
+        t3 = q_0 * q_0
+        t4 = q_3 * q_3
         t5 = t3 - t4
-        t6 = 2.0*q_0
-        t7 = t6*q_3
-        t8 = t6*q_2
-        t9 = 2.0*q_1
+        t6 = 2.0 * q_0
+        t7 = t6 * q_3
+        t8 = t6 * q_2
+        t9 = 2.0 * q_1
         t10 = -t0
-        t11 = t6*q_1
+        t11 = t6 * q_1
         return (
-            pack(shape, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t0 + t2 + t5,
+                    -t7 + 2.0 * q_1 * q_2,
+                    t8 + t9 * q_3,
+                    t7 + t9 * q_2,
+                    t1 + t10 + t5,
+                    -t11 + 2.0 * q_2 * q_3,
+                    -t8 + 2.0 * q_1 * q_3,
+                    t11 + 2.0 * q_2 * q_3,
+                    t10 + t2 + t3 + t4,
+                ],
+            ),
         ), True
 
 
@@ -195,18 +251,17 @@ def to_matrix_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_matrix",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_matrix_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_matrix_with_jacobians_batch",
-        ((3, 3), (9, 4), ),
+        (
+            (3, 3),
+            (9, 4),
+        ),
         None,
     )
 
@@ -217,27 +272,82 @@ def _to_matrix_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_1*q_1)
-        t1 = (q_2*q_2)
+        t0 = q_1 * q_1
+        t1 = q_2 * q_2
         t2 = -t1
-        t3 = (q_0*q_0)
-        t4 = (q_3*q_3)
+        t3 = q_0 * q_0
+        t4 = q_3 * q_3
         t5 = t3 - t4
-        t6 = 2.0*q_0
-        t7 = t6*q_3
-        t8 = t6*q_2
-        t9 = 2.0*q_1
+        t6 = 2.0 * q_0
+        t7 = t6 * q_3
+        t8 = t6 * q_2
+        t9 = 2.0 * q_1
         t10 = -t0
-        t11 = t6*q_1
-        t12 = 2.0*q_2
+        t11 = t6 * q_1
+        t12 = 2.0 * q_2
         t13 = -t12
-        t14 = 2.0*q_3
+        t14 = 2.0 * q_3
         t15 = -t14
-        t16 = -2.0*q_0
-        t17 = -2.0*q_1
+        t16 = -2.0 * q_0
+        t17 = -2.0 * q_1
         return (
-            pack(shape, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
-            pack(shape, (9, 4), [t6, t9, t13, t15, t15, t12, t9, t16, t12, t14, t6, t9, t14, t12, t9, t6, t6, t17, t12, t15, t17, t16, t14, t12, t13, t14, t16, t9, t9, t6, t14, t12, t6, t17, t13, t14]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t0 + t2 + t5,
+                    -t7 + 2.0 * q_1 * q_2,
+                    t8 + t9 * q_3,
+                    t7 + t9 * q_2,
+                    t1 + t10 + t5,
+                    -t11 + 2.0 * q_2 * q_3,
+                    -t8 + 2.0 * q_1 * q_3,
+                    t11 + 2.0 * q_2 * q_3,
+                    t10 + t2 + t3 + t4,
+                ],
+            ),
+            pack(
+                shape,
+                (9, 4),
+                [
+                    t6,
+                    t9,
+                    t13,
+                    t15,
+                    t15,
+                    t12,
+                    t9,
+                    t16,
+                    t12,
+                    t14,
+                    t6,
+                    t9,
+                    t14,
+                    t12,
+                    t9,
+                    t6,
+                    t6,
+                    t17,
+                    t12,
+                    t15,
+                    t17,
+                    t16,
+                    t14,
+                    t12,
+                    t13,
+                    t14,
+                    t16,
+                    t9,
+                    t9,
+                    t6,
+                    t14,
+                    t12,
+                    t6,
+                    t17,
+                    t13,
+                    t14,
+                ],
+            ),
         ), True
 
 
@@ -250,18 +360,14 @@ def from_matrix(R):
     """
     (R,), shape = prepare(
         "from_matrix",
-        (
-            ("R", R, (3, 3)),
-        ),
+        (("R", R, (3, 3)),),
     )
     return blocked(
         _from_matrix,
         shape,
-        (
-            (R, (3, 3)),
-        ),
+        ((R, (3, 3)),),
         "qs_from_matrix_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -279,52 +385,50 @@ def _from_matrix(shape, R):
         R_8 = R[..., 2, 2]
         t0 = R_0 + R_8
         t1 = R_4 + t0
-        t2 = ((R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1))
-        t3 = (~t2)
+        t2 = (R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1)
+        t3 = ~t2
         t4 = np.where(t3, 1.0, t1 + 1.0)
         t5 = np.sqrt(t4)
-        t6 = (t3 & (R_0 >= R_4) & (R_0 >= R_8))
-        t7 = -0.5*R_5 + (0.5)*R_7
-        t8 = (~t6)
+        t6 = t3 & (R_0 >= R_4) & (R_0 >= R_8)
+        t7 = -0.5 * R_5 + (0.5) * R_7
+        t8 = ~t6
         t9 = -R_4
         t10 = R_0 - R_8
         t11 = np.where(t8, 1.0, t9 + t10 + 1.0)
         t12 = np.sqrt(t11)
-        t13 = (t3 & t8 & (R_4 >= R_8))
+        t13 = t3 & t8 & (R_4 >= R_8)
         t14 = R_2 - R_6
-        t15 = (~t13)
+        t15 = ~t13
         t16 = np.where(t15, 1.0, -t0 - t9 + 1.0)
         t17 = np.sqrt(t16)
-        t18 = ((0.5)/t17)
+        t18 = (0.5) / t17
         t19 = -R_1 + R_3
         t20 = np.where((~(t3 & t8 & t15)), 1.0, -R_4 - t10 + 1.0)
         t21 = np.sqrt(t20)
-        t22 = ((0.5)/t21)
-        t23 = np.where(t13, t14*t18, t19*t22)
-        t24 = np.where(t6, (t7/t12), t23)
-        t25 = np.where(t2, (0.5)*t5, t24)
-        t26 = (t25 < 0.0)
+        t22 = (0.5) / t21
+        t23 = np.where(t13, t14 * t18, t19 * t22)
+        t24 = np.where(t6, (t7 / t12), t23)
+        t25 = np.where(t2, (0.5) * t5, t24)
+        t26 = t25 < 0.0
         t27 = np.where(t26, -t25, t25)
         t28 = R_1 + R_3
         t29 = R_2 + R_6
-        t30 = np.where(t13, t18*t28, t22*t29)
-        t31 = np.where(t6, (0.5)*t12, t30)
-        t32 = np.where(t2, (t7/t5), t31)
+        t30 = np.where(t13, t18 * t28, t22 * t29)
+        t31 = np.where(t6, (0.5) * t12, t30)
+        t32 = np.where(t2, (t7 / t5), t31)
         t33 = np.where(t26, -t32, t32)
-        t34 = ((0.5)/t5)
-        t35 = ((0.5)/t12)
+        t34 = (0.5) / t5
+        t35 = (0.5) / t12
         t36 = R_5 + R_7
-        t37 = np.where(t13, (0.5)*t17, t22*t36)
-        t38 = np.where(t6, t28*t35, t37)
-        t39 = np.where(t2, t14*t34, t38)
+        t37 = np.where(t13, (0.5) * t17, t22 * t36)
+        t38 = np.where(t6, t28 * t35, t37)
+        t39 = np.where(t2, t14 * t34, t38)
         t40 = np.where(t26, -t39, t39)
-        t41 = np.where(t13, t18*t36, (0.5)*t21)
-        t42 = np.where(t6, t29*t35, t41)
-        t43 = np.where(t2, t19*t34, t42)
+        t41 = np.where(t13, t18 * t36, (0.5) * t21)
+        t42 = np.where(t6, t29 * t35, t41)
+        t43 = np.where(t2, t19 * t34, t42)
         t44 = np.where(t26, -t43, t43)
-        return (
-            pack(shape, (4,), [t27, t33, t40, t44]),
-        ), True
+        return (pack(shape, (4,), [t27, t33, t40, t44]),), True
 
 
 def from_matrix_with_jacobians(R):
@@ -337,18 +441,17 @@ def from_matrix_with_jacobians(R):
     """
     (R,), shape = prepare(
         "from_matrix",
-        (
-            ("R", R, (3, 3)),
-        ),
+        (("R", R, (3, 3)),),
     )
     return blocked(
         _from_matrix_with_jacobians,
         shape,
-        (
-            (R, (3, 3)),
-        ),
+        ((R, (3, 3)),),
         "qs_from_matrix_with_jacobians_batch",
-        ((4,), (4, 9), ),
+        (
+            (4,),
+            (4, 9),
+        ),
         None,
     )
 
@@ -366,76 +469,76 @@ def _from_matrix_with_jacobians(shape, R):
         R_8 = R[..., 2, 2]
         t0 = R_0 + R_8
         t1 = R_4 + t0
-        t2 = ((R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1))
-        t3 = (~t2)
+        t2 = (R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1)
+        t3 = ~t2
         t4 = np.where(t3, 1.0, t1 + 1.0)
         t5 = np.sqrt(t4)
-        t6 = (t3 & (R_0 >= R_4) & (R_0 >= R_8))
-        t7 = -0.5*R_5 + (0.5)*R_7
-        t8 = (~t6)
+        t6 = t3 & (R_0 >= R_4) & (R_0 >= R_8)
+        t7 = -0.5 * R_5 + (0.5) * R_7
+        t8 = ~t6
         t9 = -R_4
         t10 = R_0 - R_8
         t11 = np.where(t8, 1.0, t9 + t10 + 1.0)
         t12 = np.sqrt(t11)
-        t13 = (t3 & t8 & (R_4 >= R_8))
+        t13 = t3 & t8 & (R_4 >= R_8)
         t14 = R_2 - R_6
-        t15 = (~t13)
+        t15 = ~t13
         t16 = np.where(t15, 1.0, -t0 - t9 + 1.0)
         t17 = np.sqrt(t16)
-        t18 = ((0.5)/t17)
+        t18 = (0.5) / t17
         t19 = -R_1 + R_3
         t20 = np.where((~(t3 & t8 & t15)), 1.0, -R_4 - t10 + 1.0)
         t21 = np.sqrt(t20)
-        t22 = ((0.5)/t21)
-        t23 = np.where(t13, t14*t18, t19*t22)
-        t24 = np.where(t6, (t7/t12), t23)
-        t25 = np.where(t2, (0.5)*t5, t24)
-        t26 = (t25 < 0.0)
+        t22 = (0.5) / t21
+        t23 = np.where(t13, t14 * t18, t19 * t22)
+        t24 = np.where(t6, (t7 / t12), t23)
+        t25 = np.where(t2, (0.5) * t5, t24)
+        t26 = t25 < 0.0
         t27 = np.where(t26, -t25, t25)
         t28 = R_1 + R_3
         t29 = R_2 + R_6
-        t30 = np.where(t13, t18*t28, t22*t29)
-        t31 = np.where(t6, (0.5)*t12, t30)
-        t32 = np.where(t2, (t7/t5), t31)
+        t30 = np.where(t13, t18 * t28, t22 * t29)
+        t31 = np.where(t6, (0.5) * t12, t30)
+        t32 = np.where(t2, (t7 / t5), t31)
         t33 = np.where(t26, -t32, t32)
-        t34 = ((0.5)/t5)
-        t35 = ((0.5)/t12)
+        t34 = (0.5) / t5
+        t35 = (0.5) / t12
         t36 = R_5 + R_7
-        t37 = np.where(t13, (0.5)*t17, t22*t36)
-        t38 = np.where(t6, t28*t35, t37)
-        t39 = np.where(t2, t14*t34, t38)
+        t37 = np.where(t13, (0.5) * t17, t22 * t36)
+        t38 = np.where(t6, t28 * t35, t37)
+        t39 = np.where(t2, t14 * t34, t38)
         t40 = np.where(t26, -t39, t39)
-        t41 = np.where(t13, t18*t36, (0.5)*t21)
-        t42 = np.where(t6, t29*t35, t41)
-        t43 = np.where(t2, t19*t34, t42)
+        t41 = np.where(t13, t18 * t36, (0.5) * t21)
+        t42 = np.where(t6, t29 * t35, t41)
+        t43 = np.where(t2, t19 * t34, t42)
         t44 = np.where(t26, -t43, t43)
         t45 = np.where(t26, -1.0, 1.0)
         t46 = np.where(t2, 0.5, 0.0)
-        t47 = np.where(t6, ((-t7)/t12/t12), 0.0)
+        t47 = np.where(t6, ((-t7) / t12 / t12), 0.0)
         t48 = np.where(t2, 0.0, t47)
-        t49 = ((0.5)/t17/t17)
-        t50 = np.where(t13, -t14*t49, 0.0)
+        t49 = (0.5) / t17 / t17
+        t50 = np.where(t13, -t14 * t49, 0.0)
         t51 = np.where(t6, 0.0, t50)
         t52 = np.where(t2, 0.0, t51)
-        t53 = ((0.5)/t21/t21)
-        t54 = np.where(t13, 0.0, -t19*t53)
+        t53 = (0.5) / t21 / t21
+        t54 = np.where(t13, 0.0, -t19 * t53)
         t55 = np.where(t6, 0.0, t54)
         t56 = np.where(t2, 0.0, t55)
-        t57 = (0.5)/np.sqrt(t4)
+        t57 = (0.5) / np.sqrt(t4)
         t58 = np.where(t3, 0.0, 1.0)
-        t59 = t58*t57
-        t60 = (0.5)/np.sqrt(t11)
+        t59 = t58 * t57
+        t60 = (0.5) / np.sqrt(t11)
         t61 = np.where(t8, 0.0, 1.0)
-        t62 = t61*t60
-        t63 = (0.5)/np.sqrt(t16)
+        t62 = t61 * t60
+        t63 = (0.5) / np.sqrt(t16)
         t64 = np.where(t15, 0.0, -1.0)
-        t65 = t64*t63
-        t66 = (0.5)/np.sqrt(t20)
-        t67 = (~(t3 & t8 & t15))
+        t65 = t64 * t63
+        t66 = (0.5) / np.sqrt(t20)
+        t67 = ~(t3 & t8 & t15)
         t68 = np.where(t67, 0.0, -1.0)
-        t69 = t68*t66
-        t70 = t59*t46 + t62*t48 + t65*t52 + t69*t56
-        t71 = np.where(t13, 0.0, ((-0.5)/t21))
+        t69 = t68 * t66
+        t70 = t59 * t46 + t62 * t48 + t65 * t52 + t69 * t56
+        t71 = np.where(t13, 0.0, ((-0.5) / t21))
         t72 = np.where(t6, 0.0, t71)
         t73 = np.where(t2, 0.0, t72)
         t74 = np.where(t13, t18, 0.0)
@@ -447,82 +550,123 @@ def _from_matrix_with_jacobians(shape, R):
         t80 = np.where(t2, 0.0, t79)
         t81 = t80
         t82 = np.where(t8, 0.0, -1.0)
-        t83 = t82*t60
+        t83 = t82 * t60
         t84 = np.where(t15, 0.0, 1.0)
-        t85 = t84*t63
-        t86 = t59*t46 + t83*t48 + t85*t52 + t69*t56
-        t87 = np.where(t6, ((-0.5)/t12), 0.0)
+        t85 = t84 * t63
+        t86 = t59 * t46 + t83 * t48 + t85 * t52 + t69 * t56
+        t87 = np.where(t6, ((-0.5) / t12), 0.0)
         t88 = np.where(t2, 0.0, t87)
-        t89 = np.where(t13, ((-0.5)/t17), 0.0)
+        t89 = np.where(t13, ((-0.5) / t17), 0.0)
         t90 = np.where(t6, 0.0, t89)
         t91 = np.where(t2, 0.0, t90)
         t92 = np.where(t6, t35, 0.0)
         t93 = np.where(t2, 0.0, t92)
         t94 = t93
         t95 = np.where(t67, 0.0, 1.0)
-        t96 = t95*t66
-        t97 = t59*t46 + t83*t48 + t65*t52 + t96*t56
-        t98 = np.where(t2, ((-t7)/t5/t5), 0.0)
+        t96 = t95 * t66
+        t97 = t59 * t46 + t83 * t48 + t65 * t52 + t96 * t56
+        t98 = np.where(t2, ((-t7) / t5 / t5), 0.0)
         t99 = np.where(t6, 0.5, 0.0)
         t100 = np.where(t2, 0.0, t99)
-        t101 = np.where(t13, -t28*t49, 0.0)
+        t101 = np.where(t13, -t28 * t49, 0.0)
         t102 = np.where(t6, 0.0, t101)
         t103 = np.where(t2, 0.0, t102)
-        t104 = np.where(t13, 0.0, -t29*t53)
+        t104 = np.where(t13, 0.0, -t29 * t53)
         t105 = np.where(t6, 0.0, t104)
         t106 = np.where(t2, 0.0, t105)
-        t107 = t59*t98 + t62*t100 + t65*t103 + t69*t106
+        t107 = t59 * t98 + t62 * t100 + t65 * t103 + t69 * t106
         t108 = t76
         t109 = t80
         t110 = t76
-        t111 = t59*t98 + t83*t100 + t85*t103 + t69*t106
-        t112 = np.where(t2, ((-0.5)/t5), 0.0)
+        t111 = t59 * t98 + t83 * t100 + t85 * t103 + t69 * t106
+        t112 = np.where(t2, ((-0.5) / t5), 0.0)
         t113 = t112
         t114 = t80
         t115 = np.where(t2, t34, 0.0)
         t116 = t115
-        t117 = t59*t98 + t83*t100 + t65*t103 + t96*t106
-        t118 = ((0.5)/t5/t5)
-        t119 = np.where(t2, -t14*t118, 0.0)
-        t120 = ((0.5)/t12/t12)
-        t121 = np.where(t6, -t28*t120, 0.0)
+        t117 = t59 * t98 + t83 * t100 + t65 * t103 + t96 * t106
+        t118 = (0.5) / t5 / t5
+        t119 = np.where(t2, -t14 * t118, 0.0)
+        t120 = (0.5) / t12 / t12
+        t121 = np.where(t6, -t28 * t120, 0.0)
         t122 = np.where(t2, 0.0, t121)
         t123 = np.where(t13, 0.5, 0.0)
         t124 = np.where(t6, 0.0, t123)
         t125 = np.where(t2, 0.0, t124)
-        t126 = np.where(t13, 0.0, -t36*t53)
+        t126 = np.where(t13, 0.0, -t36 * t53)
         t127 = np.where(t6, 0.0, t126)
         t128 = np.where(t2, 0.0, t127)
-        t129 = t59*t119 + t62*t122 + t65*t125 + t69*t128
+        t129 = t59 * t119 + t62 * t122 + t65 * t125 + t69 * t128
         t130 = t93
         t131 = t115
         t132 = t93
-        t133 = t59*t119 + t83*t122 + t85*t125 + t69*t128
+        t133 = t59 * t119 + t83 * t122 + t85 * t125 + t69 * t128
         t134 = t80
         t135 = t112
         t136 = t80
-        t137 = t59*t119 + t83*t122 + t65*t125 + t96*t128
-        t138 = np.where(t2, -t19*t118, 0.0)
-        t139 = np.where(t6, -t29*t120, 0.0)
+        t137 = t59 * t119 + t83 * t122 + t65 * t125 + t96 * t128
+        t138 = np.where(t2, -t19 * t118, 0.0)
+        t139 = np.where(t6, -t29 * t120, 0.0)
         t140 = np.where(t2, 0.0, t139)
-        t141 = np.where(t13, -t36*t49, 0.0)
+        t141 = np.where(t13, -t36 * t49, 0.0)
         t142 = np.where(t6, 0.0, t141)
         t143 = np.where(t2, 0.0, t142)
         t144 = np.where(t13, 0.0, 0.5)
         t145 = np.where(t6, 0.0, t144)
         t146 = np.where(t2, 0.0, t145)
-        t147 = t59*t138 + t62*t140 + t65*t143 + t69*t146
+        t147 = t59 * t138 + t62 * t140 + t65 * t143 + t69 * t146
         t148 = t112
         t149 = t93
         t150 = t115
-        t151 = t59*t138 + t83*t140 + t85*t143 + t69*t146
+        t151 = t59 * t138 + t83 * t140 + t85 * t143 + t69 * t146
         t152 = t76
         t153 = t93
         t154 = t76
-        t155 = t59*t138 + t83*t140 + t65*t143 + t96*t146
+        t155 = t59 * t138 + t83 * t140 + t65 * t143 + t96 * t146
         return (
             pack(shape, (4,), [t27, t33, t40, t44]),
-            pack(shape, (4, 9), [t70*t45, t73*t45, t77*t45, t81*t45, t86*t45, t88*t45, t91*t45, t94*t45, t97*t45, t107*t45, t108*t45, t109*t45, t110*t45, t111*t45, t113*t45, t114*t45, t116*t45, t117*t45, t129*t45, t130*t45, t131*t45, t132*t45, t133*t45, t134*t45, t135*t45, t136*t45, t137*t45, t147*t45, t148*t45, t149*t45, t150*t45, t151*t45, t152*t45, t153*t45, t154*t45, t155*t45]),
+            pack(
+                shape,
+                (4, 9),
+                [
+                    t70 * t45,
+                    t73 * t45,
+                    t77 * t45,
+                    t81 * t45,
+                    t86 * t45,
+                    t88 * t45,
+                    t91 * t45,
+                    t94 * t45,
+                    t97 * t45,
+                    t107 * t45,
+                    t108 * t45,
+                    t109 * t45,
+                    t110 * t45,
+                    t111 * t45,
+                    t113 * t45,
+                    t114 * t45,
+                    t116 * t45,
+                    t117 * t45,
+                    t129 * t45,
+                    t130 * t45,
+                    t131 * t45,
+                    t132 * t45,
+                    t133 * t45,
+                    t134 * t45,
+                    t135 * t45,
+                    t136 * t45,
+                    t137 * t45,
+                    t147 * t45,
+                    t148 * t45,
+                    t149 * t45,
+                    t150 * t45,
+                    t151 * t45,
+                    t152 * t45,
+                    t153 * t45,
+                    t154 * t45,
+                    t155 * t45,
+                ],
+            ),
         ), True
 
 
@@ -533,7 +677,13 @@ def from_axis_angle(axis, angle):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (axis, angle,), shape = prepare(
+    (
+        (
+            axis,
+            angle,
+        ),
+        shape,
+    ) = prepare(
         "from_axis_angle",
         (
             ("axis", axis, (3,)),
@@ -548,7 +698,7 @@ def from_axis_angle(axis, angle):
             (angle, ()),
         ),
         "qs_from_axis_angle_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -558,11 +708,9 @@ def _from_axis_angle(shape, axis, angle):
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
         axis_2 = axis[..., 2]
-        t0 = (0.5)*angle
+        t0 = (0.5) * angle
         t1 = np.sin(t0)
-        return (
-            pack(shape, (4,), [np.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
-        ), True
+        return (pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),), True
 
 
 def from_axis_angle_with_jacobians(axis, angle):
@@ -573,7 +721,13 @@ def from_axis_angle_with_jacobians(axis, angle):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (axis, angle,), shape = prepare(
+    (
+        (
+            axis,
+            angle,
+        ),
+        shape,
+    ) = prepare(
         "from_axis_angle",
         (
             ("axis", axis, (3,)),
@@ -588,7 +742,11 @@ def from_axis_angle_with_jacobians(axis, angle):
             (angle, ()),
         ),
         "qs_from_axis_angle_with_jacobians_batch",
-        ((4,), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 3),
+            (4, 1),
+        ),
         None,
     )
 
@@ -598,13 +756,13 @@ def _from_axis_angle_with_jacobians(shape, axis, angle):
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
         axis_2 = axis[..., 2]
-        t0 = (0.5)*angle
+        t0 = (0.5) * angle
         t1 = np.sin(t0)
-        t2 = (0.5)*np.cos(t0)
+        t2 = (0.5) * np.cos(t0)
         return (
-            pack(shape, (4,), [np.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
+            pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
             pack(shape, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-            pack(shape, (4, 1), [-0.5*t1, t2*axis_0, t2*axis_1, t2*axis_2]),
+            pack(shape, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
         ), True
 
 
@@ -617,18 +775,17 @@ def to_axis_angle(q):
     """
     (q,), shape = prepare(
         "to_axis_angle",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_axis_angle,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_axis_angle_batch",
-        ((3,), (), ),
+        (
+            (3,),
+            (),
+        ),
         _to_axis_angle__full,
     )
 
@@ -639,36 +796,55 @@ def _to_axis_angle(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0 < 0.0)
+        t0 = q_0 < 0.0
         t1 = np.where(t0, -1.0, 1.0)
-        t2 = t1*q_1
-        t3 = (t2 == 0.0)
-        t4 = t1*q_2
-        t5 = (t4 == 0.0)
-        t6 = t1*q_3
-        t7 = (t6 == 0.0)
-        t8 = (t3 & t5 & t7)
+        t2 = t1 * q_1
+        t3 = t2 == 0.0
+        t4 = t1 * q_2
+        t5 = t4 == 0.0
+        t6 = t1 * q_3
+        t7 = t6 == 0.0
+        t8 = t3 & t5 & t7
         t9 = np.where(t8, 1.0, t2)
         t10 = np.where(t8, 0.0, t4)
         t11 = np.where(t8, 0.0, t6)
-        t12 = (t9*t9) + (t10*t10) + (t11*t11)
+        t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
         t13 = np.sqrt(t12)
-        t14 = np.where(t8, 1.0, (t9/t13))
-        t15 = np.where(t8, 0.0, (t10/t13))
-        t16 = np.where(t8, 0.0, (t11/t13))
+        t14 = np.where(t8, 1.0, (t9 / t13))
+        t15 = np.where(t8, 0.0, (t10 / t13))
+        t16 = np.where(t8, 0.0, (t11 / t13))
         t17 = np.abs(q_0)
-        t18 = (t13 <= t17)
-        t19 = t1*q_0
+        t18 = t13 <= t17
+        t19 = t1 * q_0
         t20 = np.where(t18, 1.0, t13)
         t21 = np.where((~(t18 & (q_0 != 0.0))), 1.0, t19)
-        t22 = np.arctan((t13/t21))
+        t22 = np.arctan((t13 / t21))
         t23 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t22, t22 + 3.141592653589793)
-        t24 = np.where(t18, t23, -np.arctan((t19/t20)) + 1.5707963267948966)
-        t25 = np.where(t8, 0.0, 2.0*t24)
+        t24 = np.where(t18, t23, -np.arctan((t19 / t20)) + 1.5707963267948966)
+        t25 = np.where(t8, 0.0, 2.0 * t24)
         t26 = np.abs(t2)
         t27 = np.abs(t4)
         t28 = np.abs(t6)
-        ok = ((t12 >= 8.636168555094445e-78) & (t12 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((t3 & t5 & t7 & (q_0 == 0.0)) | ((t26 <= 3.402823669209385e+38) & (t27 <= 3.402823669209385e+38) & (t28 <= 3.402823669209385e+38) & (t17 <= 3.402823669209385e+38) & ((t26 >= 2.938735877055719e-39) | (t27 >= 2.938735877055719e-39) | (t28 >= 2.938735877055719e-39) | (t17 >= 2.938735877055719e-39)))))
+        ok = (
+            (t12 >= 8.636168555094445e-78)
+            & (t12 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (t3 & t5 & t7 & (q_0 == 0.0))
+                | (
+                    (t26 <= 3.402823669209385e38)
+                    & (t27 <= 3.402823669209385e38)
+                    & (t28 <= 3.402823669209385e38)
+                    & (t17 <= 3.402823669209385e38)
+                    & (
+                        (t26 >= 2.938735877055719e-39)
+                        | (t27 >= 2.938735877055719e-39)
+                        | (t28 >= 2.938735877055719e-39)
+                        | (t17 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
             pack(shape, (3,), [t14, t15, t16]),
             pack(shape, (), [t25]),
@@ -685,18 +861,18 @@ def to_axis_angle_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_axis_angle",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_axis_angle_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_axis_angle_with_jacobians_batch",
-        ((3,), (), (4, 4), ),
+        (
+            (3,),
+            (),
+            (4, 4),
+        ),
         _to_axis_angle__full,
     )
 
@@ -707,74 +883,114 @@ def _to_axis_angle_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0 < 0.0)
+        t0 = q_0 < 0.0
         t1 = np.where(t0, -1.0, 1.0)
-        t2 = t1*q_1
-        t3 = (t2 == 0.0)
-        t4 = t1*q_2
-        t5 = (t4 == 0.0)
-        t6 = t1*q_3
-        t7 = (t6 == 0.0)
-        t8 = (t3 & t5 & t7)
+        t2 = t1 * q_1
+        t3 = t2 == 0.0
+        t4 = t1 * q_2
+        t5 = t4 == 0.0
+        t6 = t1 * q_3
+        t7 = t6 == 0.0
+        t8 = t3 & t5 & t7
         t9 = np.where(t8, 1.0, t2)
         t10 = np.where(t8, 0.0, t4)
         t11 = np.where(t8, 0.0, t6)
-        t12 = (t9*t9) + (t10*t10) + (t11*t11)
+        t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
         t13 = np.sqrt(t12)
-        t14 = np.where(t8, 1.0, (t9/t13))
-        t15 = np.where(t8, 0.0, (t10/t13))
-        t16 = np.where(t8, 0.0, (t11/t13))
+        t14 = np.where(t8, 1.0, (t9 / t13))
+        t15 = np.where(t8, 0.0, (t10 / t13))
+        t16 = np.where(t8, 0.0, (t11 / t13))
         t17 = np.abs(q_0)
-        t18 = (t13 <= t17)
-        t19 = t1*q_0
+        t18 = t13 <= t17
+        t19 = t1 * q_0
         t20 = np.where(t18, 1.0, t13)
         t21 = np.where((~(t18 & (q_0 != 0.0))), 1.0, t19)
-        t22 = np.arctan((t13/t21))
+        t22 = np.arctan((t13 / t21))
         t23 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t22, t22 + 3.141592653589793)
-        t24 = np.where(t18, t23, -np.arctan((t19/t20)) + 1.5707963267948966)
-        t25 = np.where(t8, 0.0, 2.0*t24)
+        t24 = np.where(t18, t23, -np.arctan((t19 / t20)) + 1.5707963267948966)
+        t25 = np.where(t8, 0.0, 2.0 * t24)
         t26 = np.abs(t2)
         t27 = np.abs(t4)
         t28 = np.abs(t6)
-        t29 = np.where(t8, 0.0, (1.0/(t13)))
-        t30 = (t13*t13)
-        t31 = np.where(t8, 0.0, ((-t9)/t30))
+        t29 = np.where(t8, 0.0, (1.0 / (t13)))
+        t30 = t13 * t13
+        t31 = np.where(t8, 0.0, ((-t9) / t30))
         t32 = np.where(t8, 0.0, 1.0)
-        t33 = t1*t32
-        t34 = (0.5)/np.sqrt(t12)
-        t35 = 2.0*t9*t33
-        t36 = t35*t34
-        t37 = t1*t32
-        t38 = 2.0*t10*t37
-        t39 = t38*t34
-        t40 = t1*t32
-        t41 = 2.0*t11*t40
-        t42 = t41*t34
-        t43 = np.where(t8, 0.0, ((-t10)/t30))
-        t44 = np.where(t8, 0.0, ((-t11)/t30))
+        t33 = t1 * t32
+        t34 = (0.5) / np.sqrt(t12)
+        t35 = 2.0 * t9 * t33
+        t36 = t35 * t34
+        t37 = t1 * t32
+        t38 = 2.0 * t10 * t37
+        t39 = t38 * t34
+        t40 = t1 * t32
+        t41 = 2.0 * t11 * t40
+        t42 = t41 * t34
+        t43 = np.where(t8, 0.0, ((-t10) / t30))
+        t44 = np.where(t8, 0.0, ((-t11) / t30))
         t45 = np.where(t18, 1.0, 0.0)
-        t46 = np.where(t8, 0.0, 2.0*t45)
-        t47 = 1.0 + (t30/t21/t21)
+        t46 = np.where(t8, 0.0, 2.0 * t45)
+        t47 = 1.0 + (t30 / t21 / t21)
         t48 = np.where((~(t18 & (q_0 != 0.0))), 0.0, t1)
-        t49 = ((-t13*t48)/t47/t21/t21)
-        t50 = (t1/(1.0 + ((q_0*q_0)/t20/t20)))
-        t51 = np.where(t18, 0.0, ((-t50)/t20))
-        t52 = np.where(t8, 0.0, 2.0*t51)
-        t53 = np.where(t18, 0.0, ((t50*q_0)/t20/t20))
-        t54 = np.where(t8, 0.0, 2.0*t53)
+        t49 = (-t13 * t48) / t47 / t21 / t21
+        t50 = t1 / (1.0 + ((q_0 * q_0) / t20 / t20))
+        t51 = np.where(t18, 0.0, ((-t50) / t20))
+        t52 = np.where(t8, 0.0, 2.0 * t51)
+        t53 = np.where(t18, 0.0, ((t50 * q_0) / t20 / t20))
+        t54 = np.where(t8, 0.0, 2.0 * t53)
         t55 = np.where(t18, 0.0, 1.0)
-        t56 = t36*t55
-        t57 = (1.0/t47/t21)
-        t58 = t36*t57
-        t59 = t39*t55
-        t60 = t39*t57
-        t61 = t42*t55
-        t62 = t42*t57
-        ok = ((t12 >= 8.636168555094445e-78) & (t12 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((t3 & t5 & t7 & (q_0 == 0.0)) | ((t26 <= 3.402823669209385e+38) & (t27 <= 3.402823669209385e+38) & (t28 <= 3.402823669209385e+38) & (t17 <= 3.402823669209385e+38) & ((t26 >= 2.938735877055719e-39) | (t27 >= 2.938735877055719e-39) | (t28 >= 2.938735877055719e-39) | (t17 >= 2.938735877055719e-39)))))
+        t56 = t36 * t55
+        t57 = 1.0 / t47 / t21
+        t58 = t36 * t57
+        t59 = t39 * t55
+        t60 = t39 * t57
+        t61 = t42 * t55
+        t62 = t42 * t57
+        ok = (
+            (t12 >= 8.636168555094445e-78)
+            & (t12 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (t3 & t5 & t7 & (q_0 == 0.0))
+                | (
+                    (t26 <= 3.402823669209385e38)
+                    & (t27 <= 3.402823669209385e38)
+                    & (t28 <= 3.402823669209385e38)
+                    & (t17 <= 3.402823669209385e38)
+                    & (
+                        (t26 >= 2.938735877055719e-39)
+                        | (t27 >= 2.938735877055719e-39)
+                        | (t28 >= 2.938735877055719e-39)
+                        | (t17 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
             pack(shape, (3,), [t14, t15, t16]),
             pack(shape, (), [t25]),
-            pack(shape, (4, 4), [0.0, t33*t29 + t36*t31, t39*t31, t42*t31, 0.0, t36*t43, t37*t29 + t39*t43, t42*t43, 0.0, t36*t44, t39*t44, t40*t29 + t42*t44, t49*t46 + t52, t58*t46 + t56*t54, t60*t46 + t59*t54, t62*t46 + t61*t54]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    0.0,
+                    t33 * t29 + t36 * t31,
+                    t39 * t31,
+                    t42 * t31,
+                    0.0,
+                    t36 * t43,
+                    t37 * t29 + t39 * t43,
+                    t42 * t43,
+                    0.0,
+                    t36 * t44,
+                    t39 * t44,
+                    t40 * t29 + t42 * t44,
+                    t49 * t46 + t52,
+                    t58 * t46 + t56 * t54,
+                    t60 * t46 + t59 * t54,
+                    t62 * t46 + t61 * t54,
+                ],
+            ),
         ), ok
 
 
@@ -785,56 +1001,109 @@ def _to_axis_angle__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_1
-        t2 = (t1 == 0.0)
-        t3 = t0*q_2
-        t4 = (t3 == 0.0)
-        t5 = t0*q_3
-        t6 = (t5 == 0.0)
-        t7 = (t2 & t4 & t6)
+        t1 = t0 * q_1
+        t2 = t1 == 0.0
+        t3 = t0 * q_2
+        t4 = t3 == 0.0
+        t5 = t0 * q_3
+        t6 = t5 == 0.0
+        t7 = t2 & t4 & t6
         t8 = np.where(t7, 1.0, t1)
         t9 = np.abs(t8)
         t10 = np.where(t7, 0.0, t3)
         t11 = np.abs(t10)
         t12 = np.where(t7, 0.0, t5)
         t13 = np.abs(t12)
-        t14 = np.where(((t9 > 3.273390607896142e+150) | (t11 > 3.273390607896142e+150) | (t13 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t15 = np.where(((t9 < 3.054936363499605e-151) & (t11 < 3.054936363499605e-151) & (t13 < 3.054936363499605e-151) & (~((t8 == 0.0) & (t10 == 0.0) & (t12 == 0.0)))), 8.139666055761541e+236, t14)
-        t16 = t8*t15
-        t17 = t10*t15
-        t18 = t12*t15
+        t14 = np.where(
+            ((t9 > 3.273390607896142e150) | (t11 > 3.273390607896142e150) | (t13 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t15 = np.where(
+            (
+                (t9 < 3.054936363499605e-151)
+                & (t11 < 3.054936363499605e-151)
+                & (t13 < 3.054936363499605e-151)
+                & (~((t8 == 0.0) & (t10 == 0.0) & (t12 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t14,
+        )
+        t16 = t8 * t15
+        t17 = t10 * t15
+        t18 = t12 * t15
         t19 = np.hypot(np.hypot(t16, t17), t18)
-        t20 = np.where(t7, 1.0, (t16/t19))
-        t21 = np.where(t7, 0.0, (t17/t19))
-        t22 = np.where(t7, 0.0, (t18/t19))
+        t20 = np.where(t7, 1.0, (t16 / t19))
+        t21 = np.where(t7, 0.0, (t17 / t19))
+        t22 = np.where(t7, 0.0, (t18 / t19))
         t23 = np.abs(t1)
         t24 = np.abs(t3)
         t25 = np.abs(t5)
         t26 = np.abs(q_0)
-        t27 = np.where(((t25 > 3.273390607896142e+150) | (t26 > 3.273390607896142e+150) | (t23 > 3.273390607896142e+150) | (t24 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t28 = np.where(((t25 < 3.054936363499605e-151) & (t26 < 3.054936363499605e-151) & (t23 < 3.054936363499605e-151) & (t24 < 3.054936363499605e-151) & (~(t2 & t4 & t6 & (q_0 == 0.0)))), 8.139666055761541e+236, t27)
-        t29 = (t28/t15)
-        t30 = np.where(t7, 0.0, 2.0*np.arctan2(t19*t29, t28*t0*q_0))
-        t31 = (t19*t19)
-        t32 = np.where(t7, 0.0, ((-t16)/t31))
-        t33 = np.where(t7, 0.0, (1.0/(t19)))
+        t27 = np.where(
+            (
+                (t25 > 3.273390607896142e150)
+                | (t26 > 3.273390607896142e150)
+                | (t23 > 3.273390607896142e150)
+                | (t24 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t28 = np.where(
+            (
+                (t25 < 3.054936363499605e-151)
+                & (t26 < 3.054936363499605e-151)
+                & (t23 < 3.054936363499605e-151)
+                & (t24 < 3.054936363499605e-151)
+                & (~(t2 & t4 & t6 & (q_0 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t27,
+        )
+        t29 = t28 / t15
+        t30 = np.where(t7, 0.0, 2.0 * np.arctan2(t19 * t29, t28 * t0 * q_0))
+        t31 = t19 * t19
+        t32 = np.where(t7, 0.0, ((-t16) / t31))
+        t33 = np.where(t7, 0.0, (1.0 / (t19)))
         t34 = np.where(t7, 0.0, 1.0)
-        t35 = t0*t34
-        t36 = t35*t15
-        t37 = ((t16*t36)/t19)
-        t38 = t35*t15
-        t39 = ((t17*t38)/t19)
-        t40 = t35*t15
-        t41 = ((t18*t40)/t19)
-        t42 = np.where(t7, 0.0, ((-t17)/t31))
-        t43 = np.where(t7, 0.0, ((-t18)/t31))
-        t44 = ((2.0*t28*t29*t0)/((t28*t28)*(q_0*q_0) + (t29*t29)*t31))
-        t45 = np.where(t7, 0.0, -t19*t44)
-        t46 = np.where(t7, 0.0, t44*q_0)
+        t35 = t0 * t34
+        t36 = t35 * t15
+        t37 = (t16 * t36) / t19
+        t38 = t35 * t15
+        t39 = (t17 * t38) / t19
+        t40 = t35 * t15
+        t41 = (t18 * t40) / t19
+        t42 = np.where(t7, 0.0, ((-t17) / t31))
+        t43 = np.where(t7, 0.0, ((-t18) / t31))
+        t44 = (2.0 * t28 * t29 * t0) / ((t28 * t28) * (q_0 * q_0) + (t29 * t29) * t31)
+        t45 = np.where(t7, 0.0, -t19 * t44)
+        t46 = np.where(t7, 0.0, t44 * q_0)
         return (
             pack(shape, (3,), [t20, t21, t22]),
             pack(shape, (), [t30]),
-            pack(shape, (4, 4), [0.0, t37*t32 + t36*t33, t39*t32, t41*t32, 0.0, t37*t42, t39*t42 + t38*t33, t41*t42, 0.0, t37*t43, t39*t43, t41*t43 + t40*t33, t45, t37*t46, t39*t46, t41*t46]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    0.0,
+                    t37 * t32 + t36 * t33,
+                    t39 * t32,
+                    t41 * t32,
+                    0.0,
+                    t37 * t42,
+                    t39 * t42 + t38 * t33,
+                    t41 * t42,
+                    0.0,
+                    t37 * t43,
+                    t39 * t43,
+                    t41 * t43 + t40 * t33,
+                    t45,
+                    t37 * t46,
+                    t39 * t46,
+                    t41 * t46,
+                ],
+            ),
         ), True
 
 
@@ -847,18 +1116,14 @@ def from_rotvec(r):
     """
     (r,), shape = prepare(
         "from_rotvec",
-        (
-            ("r", r, (3,)),
-        ),
+        (("r", r, (3,)),),
     )
     return blocked(
         _from_rotvec,
         shape,
-        (
-            (r, (3,)),
-        ),
+        ((r, (3,)),),
         "qs_from_rotvec_batch",
-        ((4,), ),
+        ((4,),),
         _from_rotvec__full,
     )
 
@@ -868,23 +1133,40 @@ def _from_rotvec(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t3)
         t6 = np.sqrt(t5)
-        t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t8 = np.where(t4, np.sqrt(-t3*(t7*t7) + 1.0), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6)/t6))
-        t10 = t0*t9
-        t11 = t1*t9
-        t12 = t2*t9
-        ok = ((t3 <= 1.157920892373162e+77) & ((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (4,), [t8, t10, t11, t12]),
-        ), ok
+        t7 = (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3
+                        * (
+                            -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t8 = np.where(t4, np.sqrt(-t3 * (t7 * t7) + 1.0), np.cos(t6))
+        t9 = np.where(t4, t7, (np.sin(t6) / t6))
+        t10 = t0 * t9
+        t11 = t1 * t9
+        t12 = t2 * t9
+        ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
+        return (pack(shape, (4,), [t8, t10, t11, t12]),), ok
 
 
 def from_rotvec_with_jacobians(r):
@@ -897,18 +1179,17 @@ def from_rotvec_with_jacobians(r):
     """
     (r,), shape = prepare(
         "from_rotvec",
-        (
-            ("r", r, (3,)),
-        ),
+        (("r", r, (3,)),),
     )
     return blocked(
         _from_rotvec_with_jacobians,
         shape,
-        (
-            (r, (3,)),
-        ),
+        ((r, (3,)),),
         "qs_from_rotvec_with_jacobians_batch",
-        ((4,), (4, 3), ),
+        (
+            (4,),
+            (4, 3),
+        ),
         _from_rotvec__full,
     )
 
@@ -918,60 +1199,99 @@ def _from_rotvec_with_jacobians(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t3)
         t6 = np.sqrt(t5)
-        t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t8 = np.where(t4, np.sqrt(-t3*(t7*t7) + 1.0), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6)/t6))
-        t10 = t0*t9
-        t11 = t1*t9
-        t12 = t2*t9
-        t13 = (t7*t7)
-        t14 = (1.0/np.sqrt(-t3*t13 + 1.0))
-        t15 = np.where(t4, -0.5*t13*t14, 0.0)
+        t7 = (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3
+                        * (
+                            -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t8 = np.where(t4, np.sqrt(-t3 * (t7 * t7) + 1.0), np.cos(t6))
+        t9 = np.where(t4, t7, (np.sin(t6) / t6))
+        t10 = t0 * t9
+        t11 = t1 * t9
+        t12 = t2 * t9
+        t13 = t7 * t7
+        t14 = 1.0 / np.sqrt(-t3 * t13 + 1.0)
+        t15 = np.where(t4, -0.5 * t13 * t14, 0.0)
         t16 = np.sin(t6)
         t17 = np.where(t4, 0.0, -t16)
-        t18 = np.where(t4, -t3*t7*t14, 0.0)
-        t19 = (0.5)/np.sqrt(t5)
+        t18 = np.where(t4, -t3 * t7 * t14, 0.0)
+        t19 = (0.5) / np.sqrt(t5)
         t20 = np.where(t4, 0.0, 1.0)
-        t21 = t0*t20
-        t22 = t21*t19
-        t23 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-        t24 = t3*(2.505210838544172e-08 - t23)
-        t25 = t3*(2.7557319223985893e-06 - t24)
-        t26 = t3*(0.0001984126984126984 - t25)
-        t27 = t3*(0.008333333333333333 - t26) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08) + t24 - 2.7557319223985893e-06) + t25 - 0.0001984126984126984) + t26 - 0.008333333333333333) - 0.16666666666666666
-        t28 = t0*t27
-        t29 = t0*t15 + t22*t17 + t28*t18
-        t30 = t1*t20
-        t31 = t30*t19
-        t32 = t1*t27
-        t33 = t1*t15 + t31*t17 + t32*t18
-        t34 = t2*t20
-        t35 = t34*t19
-        t36 = t2*t27
-        t37 = t2*t15 + t35*t17 + t36*t18
-        t38 = (0.5)*t9
-        t39 = np.where(t4, 0.0, (np.cos(t6)/t6) + ((-t16)/t6/t6))
+        t21 = t0 * t20
+        t22 = t21 * t19
+        t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t24 = t3 * (2.505210838544172e-08 - t23)
+        t25 = t3 * (2.7557319223985893e-06 - t24)
+        t26 = t3 * (0.0001984126984126984 - t25)
+        t27 = (
+            t3 * (0.008333333333333333 - t26)
+            - t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3
+                        * (-t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08)
+                        + t24
+                        - 2.7557319223985893e-06
+                    )
+                    + t25
+                    - 0.0001984126984126984
+                )
+                + t26
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t28 = t0 * t27
+        t29 = t0 * t15 + t22 * t17 + t28 * t18
+        t30 = t1 * t20
+        t31 = t30 * t19
+        t32 = t1 * t27
+        t33 = t1 * t15 + t31 * t17 + t32 * t18
+        t34 = t2 * t20
+        t35 = t34 * t19
+        t36 = t2 * t27
+        t37 = t2 * t15 + t35 * t17 + t36 * t18
+        t38 = (0.5) * t9
+        t39 = np.where(t4, 0.0, (np.cos(t6) / t6) + ((-t16) / t6 / t6))
         t40 = np.where(t4, 1.0, 0.0)
-        t41 = t22*t39 + t28*t40
-        t42 = t0*t41 + t38
-        t43 = t31*t39 + t32*t40
-        t44 = t0*t43
-        t45 = t35*t39 + t36*t40
-        t46 = t0*t45
-        t47 = t1*t41
-        t48 = t1*t43 + t38
-        t49 = t1*t45
-        t50 = t2*t41
-        t51 = t2*t43
-        t52 = t2*t45 + t38
-        ok = ((t3 <= 1.157920892373162e+77) & ((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))
+        t41 = t22 * t39 + t28 * t40
+        t42 = t0 * t41 + t38
+        t43 = t31 * t39 + t32 * t40
+        t44 = t0 * t43
+        t45 = t35 * t39 + t36 * t40
+        t46 = t0 * t45
+        t47 = t1 * t41
+        t48 = t1 * t43 + t38
+        t49 = t1 * t45
+        t50 = t2 * t41
+        t51 = t2 * t43
+        t52 = t2 * t45 + t38
+        ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
         return (
             pack(shape, (4,), [t8, t10, t11, t12]),
             pack(shape, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
@@ -983,58 +1303,97 @@ def _from_rotvec__full(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
         t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t10 = np.where(t4, np.sqrt(-t3*(t9*t9) + 1.0), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8)/t8))
-        t12 = t0*t11
-        t13 = t1*t11
-        t14 = t11*t2
-        t15 = (t9*t9)
-        t16 = (1.0/np.sqrt(-t3*t15 + 1.0))
-        t17 = np.where(t4, -0.5*t15*t16, 0.0)
+        t9 = (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3
+                        * (
+                            -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
+                            + 2.7557319223985893e-06
+                        )
+                        + 0.0001984126984126984
+                    )
+                    + 0.008333333333333333
+                )
+                + 0.16666666666666666
+            )
+            + 1.0
+        )
+        t10 = np.where(t4, np.sqrt(-t3 * (t9 * t9) + 1.0), np.cos(t8))
+        t11 = np.where(t4, t9, (np.sin(t8) / t8))
+        t12 = t0 * t11
+        t13 = t1 * t11
+        t14 = t11 * t2
+        t15 = t9 * t9
+        t16 = 1.0 / np.sqrt(-t3 * t15 + 1.0)
+        t17 = np.where(t4, -0.5 * t15 * t16, 0.0)
         t18 = np.sin(t8)
         t19 = np.where(t4, 0.0, -t18)
-        t20 = np.where(t4, -t3*t9*t16, 0.0)
+        t20 = np.where(t4, -t3 * t9 * t16, 0.0)
         t21 = np.where(t4, 0.0, 1.0)
-        t22 = (0.5)*t21
-        t23 = ((t5*t22)/t8)
-        t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-        t25 = t3*(2.505210838544172e-08 - t24)
-        t26 = t3*(2.7557319223985893e-06 - t25)
-        t27 = t3*(0.0001984126984126984 - t26)
-        t28 = t3*(0.008333333333333333 - t27) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t24 - 2.505210838544172e-08) + t25 - 2.7557319223985893e-06) + t26 - 0.0001984126984126984) + t27 - 0.008333333333333333) - 0.16666666666666666
-        t29 = t0*t28
-        t30 = t0*t17 + t23*t19 + t29*t20
-        t31 = ((t6*t22)/t8)
-        t32 = t1*t28
-        t33 = t1*t17 + t31*t19 + t32*t20
-        t34 = ((t7*t22)/t8)
-        t35 = t2*t28
-        t36 = t2*t17 + t34*t19 + t35*t20
-        t37 = (0.5)*t11
-        t38 = np.where(t4, 0.0, (np.cos(t8)/t8) + ((-t18)/t8/t8))
+        t22 = (0.5) * t21
+        t23 = (t5 * t22) / t8
+        t24 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t25 = t3 * (2.505210838544172e-08 - t24)
+        t26 = t3 * (2.7557319223985893e-06 - t25)
+        t27 = t3 * (0.0001984126984126984 - t26)
+        t28 = (
+            t3 * (0.008333333333333333 - t27)
+            - t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3
+                        * (-t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) + t24 - 2.505210838544172e-08)
+                        + t25
+                        - 2.7557319223985893e-06
+                    )
+                    + t26
+                    - 0.0001984126984126984
+                )
+                + t27
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t29 = t0 * t28
+        t30 = t0 * t17 + t23 * t19 + t29 * t20
+        t31 = (t6 * t22) / t8
+        t32 = t1 * t28
+        t33 = t1 * t17 + t31 * t19 + t32 * t20
+        t34 = (t7 * t22) / t8
+        t35 = t2 * t28
+        t36 = t2 * t17 + t34 * t19 + t35 * t20
+        t37 = (0.5) * t11
+        t38 = np.where(t4, 0.0, (np.cos(t8) / t8) + ((-t18) / t8 / t8))
         t39 = np.where(t4, 1.0, 0.0)
-        t40 = t23*t38 + t29*t39
-        t41 = t0*t40 + t37
-        t42 = t31*t38 + t32*t39
-        t43 = t0*t42
-        t44 = t34*t38 + t35*t39
-        t45 = t0*t44
-        t46 = t1*t40
-        t47 = t1*t42 + t37
-        t48 = t1*t44
-        t49 = t40*t2
-        t50 = t42*t2
-        t51 = t44*t2 + t37
+        t40 = t23 * t38 + t29 * t39
+        t41 = t0 * t40 + t37
+        t42 = t31 * t38 + t32 * t39
+        t43 = t0 * t42
+        t44 = t34 * t38 + t35 * t39
+        t45 = t0 * t44
+        t46 = t1 * t40
+        t47 = t1 * t42 + t37
+        t48 = t1 * t44
+        t49 = t40 * t2
+        t50 = t42 * t2
+        t51 = t44 * t2 + t37
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
             pack(shape, (4, 3), [t30, t33, t36, t41, t43, t45, t46, t47, t48, t49, t50, t51]),
@@ -1050,18 +1409,14 @@ def to_rotvec(q):
     """
     (q,), shape = prepare(
         "to_rotvec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_rotvec,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_rotvec_batch",
-        ((3,), ),
+        ((3,),),
         _to_rotvec__full,
     )
 
@@ -1073,46 +1428,67 @@ def _to_rotvec(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t1 >= 0.0)
-        t17 = (t13 & t14 & t15 & t16)
-        t18 = (~(t6 & (~(t13 & t14 & t15))))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11
+                        * (
+                            -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t1 >= 0.0
+        t17 = t13 & t14 & t15 & t16
+        t18 = ~(t6 & (~(t13 & t14 & t15)))
         t19 = np.where(t18, 1.0, t2)
         t20 = np.where(t18, 0.0, t3)
         t21 = np.where(t18, 0.0, t4)
-        t22 = (t20*t20) + (t21*t21) + (t19*t19)
+        t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
         t23 = np.sqrt(t22)
-        t24 = (t23 <= np.abs(t1))
+        t24 = t23 <= np.abs(t1)
         t25 = np.where(t24, 1.0, t23)
         t26 = np.where((~(t24 & (t1 != 0.0))), 1.0, t1)
-        t27 = np.arctan((t23/t26))
+        t27 = np.arctan((t23 / t26))
         t28 = np.where(t16, t27, t27 + 3.141592653589793)
-        t29 = np.where(t24, t28, -np.arctan((t1/t25)) + 1.5707963267948966)
-        t30 = (t29/t23)
-        t31 = np.where(t17, 0.0, t30*t19)
-        t32 = np.where(t5, t8*t12, t31)
-        t33 = np.where(t17, 0.0, t20*t30)
-        t34 = np.where(t5, t9*t12, t33)
-        t35 = np.where(t17, 0.0, t21*t30)
-        t36 = np.where(t5, t10*t12, t35)
-        ok = ((t22 >= 8.636168555094445e-78) & (t22 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (3,), [2.0*t32, 2.0*t34, 2.0*t36]),
-        ), ok
+        t29 = np.where(t24, t28, -np.arctan((t1 / t25)) + 1.5707963267948966)
+        t30 = t29 / t23
+        t31 = np.where(t17, 0.0, t30 * t19)
+        t32 = np.where(t5, t8 * t12, t31)
+        t33 = np.where(t17, 0.0, t20 * t30)
+        t34 = np.where(t5, t9 * t12, t33)
+        t35 = np.where(t17, 0.0, t21 * t30)
+        t36 = np.where(t5, t10 * t12, t35)
+        ok = (
+            (t22 >= 8.636168555094445e-78)
+            & (t22 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
+        return (pack(shape, (3,), [2.0 * t32, 2.0 * t34, 2.0 * t36]),), ok
 
 
 def to_rotvec_with_jacobians(q):
@@ -1125,18 +1501,17 @@ def to_rotvec_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_rotvec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_rotvec_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_rotvec_with_jacobians_batch",
-        ((3,), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+        ),
         _to_rotvec__full,
     )
 
@@ -1148,120 +1523,179 @@ def _to_rotvec_with_jacobians(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t1 >= 0.0)
-        t17 = (t13 & t14 & t15 & t16)
-        t18 = (~(t6 & (~(t13 & t14 & t15))))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11
+                        * (
+                            -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t1 >= 0.0
+        t17 = t13 & t14 & t15 & t16
+        t18 = ~(t6 & (~(t13 & t14 & t15)))
         t19 = np.where(t18, 1.0, t2)
         t20 = np.where(t18, 0.0, t3)
         t21 = np.where(t18, 0.0, t4)
-        t22 = (t20*t20) + (t21*t21) + (t19*t19)
+        t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
         t23 = np.sqrt(t22)
-        t24 = (t23 <= np.abs(t1))
+        t24 = t23 <= np.abs(t1)
         t25 = np.where(t24, 1.0, t23)
         t26 = np.where((~(t24 & (t1 != 0.0))), 1.0, t1)
-        t27 = np.arctan((t23/t26))
+        t27 = np.arctan((t23 / t26))
         t28 = np.where(t16, t27, t27 + 3.141592653589793)
-        t29 = np.where(t24, t28, -np.arctan((t1/t25)) + 1.5707963267948966)
-        t30 = (t29/t23)
-        t31 = np.where(t17, 0.0, t30*t19)
-        t32 = np.where(t5, t8*t12, t31)
-        t33 = np.where(t17, 0.0, t20*t30)
-        t34 = np.where(t5, t9*t12, t33)
-        t35 = np.where(t17, 0.0, t21*t30)
-        t36 = np.where(t5, t10*t12, t35)
+        t29 = np.where(t24, t28, -np.arctan((t1 / t25)) + 1.5707963267948966)
+        t30 = t29 / t23
+        t31 = np.where(t17, 0.0, t30 * t19)
+        t32 = np.where(t5, t8 * t12, t31)
+        t33 = np.where(t17, 0.0, t20 * t30)
+        t34 = np.where(t5, t9 * t12, t33)
+        t35 = np.where(t17, 0.0, t21 * t30)
+        t36 = np.where(t5, t10 * t12, t35)
         t37 = np.where(t17, 0.0, t19)
         t38 = np.where(t5, 0.0, t37)
         t39 = np.where(t5, t12, 0.0)
-        t40 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-        t41 = t11*(0.09090909090909091 - t40)
-        t42 = t11*(0.1111111111111111 - t41)
-        t43 = t11*(0.14285714285714285 - t42)
-        t44 = t11*(0.2 - t43) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t40 - 0.09090909090909091) + t41 - 0.1111111111111111) + t42 - 0.14285714285714285) + t43 - 0.2) - 0.3333333333333333
-        t45 = np.where(t5, t8*t44, 0.0)
+        t40 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t41 = t11 * (0.09090909090909091 - t40)
+        t42 = t11 * (0.1111111111111111 - t41)
+        t43 = t11 * (0.14285714285714285 - t42)
+        t44 = (
+            t11 * (0.2 - t43)
+            - t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11 * (-t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) + t40 - 0.09090909090909091)
+                        + t41
+                        - 0.1111111111111111
+                    )
+                    + t42
+                    - 0.14285714285714285
+                )
+                + t43
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t45 = np.where(t5, t8 * t44, 0.0)
         t46 = np.where(t6, 0.0, t0)
-        t47 = (t46/t7/t7)
-        t48 = -t2*t47
-        t49 = 2.0*t8
-        t50 = 2.0*t9
-        t51 = 2.0*t10
-        t52 = -t3*t47
-        t53 = -t4*t47
-        t54 = t48*t49 + t52*t50 + t53*t51
+        t47 = t46 / t7 / t7
+        t48 = -t2 * t47
+        t49 = 2.0 * t8
+        t50 = 2.0 * t9
+        t51 = 2.0 * t10
+        t52 = -t3 * t47
+        t53 = -t4 * t47
+        t54 = t48 * t49 + t52 * t50 + t53 * t51
         t55 = np.where(t24, 1.0, 0.0)
-        t56 = (t55/t23)
-        t57 = (t23*t23)
-        t58 = 1.0 + (t57/t26/t26)
+        t56 = t55 / t23
+        t57 = t23 * t23
+        t58 = 1.0 + (t57 / t26 / t26)
         t59 = np.where((~(t24 & (t1 != 0.0))), 0.0, t0)
-        t60 = ((-t23*t59)/t58/t26/t26)
-        t61 = (t0/((((t0*t0)*(q_0*q_0))/t25/t25) + 1.0))
-        t62 = np.where(t24, 0.0, ((-t61)/t25))
-        t63 = t60*t56 + (t62/t23)
-        t64 = t63*t38 + t48*t39 + t54*t45
+        t60 = (-t23 * t59) / t58 / t26 / t26
+        t61 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0)
+        t62 = np.where(t24, 0.0, ((-t61) / t25))
+        t63 = t60 * t56 + (t62 / t23)
+        t64 = t63 * t38 + t48 * t39 + t54 * t45
         t65 = np.where(t17, 0.0, t30)
         t66 = np.where(t5, 0.0, t65)
-        t67 = (t0/t7)
-        t68 = t67*t49
+        t67 = t0 / t7
+        t68 = t67 * t49
         t69 = np.where(t18, 0.0, 1.0)
-        t70 = t0*t69
-        t71 = np.where(t24, 0.0, ((t61*q_0)/t25/t25))
-        t72 = (t71/t23)
-        t73 = (t29/t57)
-        t74 = (0.5)/np.sqrt(t22)
-        t75 = 2.0*t19*t70
-        t76 = t75*t74
+        t70 = t0 * t69
+        t71 = np.where(t24, 0.0, ((t61 * q_0) / t25 / t25))
+        t72 = t71 / t23
+        t73 = t29 / t57
+        t74 = (0.5) / np.sqrt(t22)
+        t75 = 2.0 * t19 * t70
+        t76 = t75 * t74
         t77 = np.where(t24, 0.0, 1.0)
-        t78 = t76*t77
-        t79 = (1.0/t58/t26)
-        t80 = t76*t79
-        t81 = -t76*t73 + t78*t72 + t80*t56
-        t82 = t81*t38 + t68*t45 + t67*t39 + t66*t70
-        t83 = t67*t50
-        t84 = 2.0*t20*t70
-        t85 = t84*t74
-        t86 = t85*t77
-        t87 = t85*t79
-        t88 = -t85*t73 + t86*t72 + t87*t56
-        t89 = t88*t38 + t83*t45
-        t90 = t67*t51
-        t91 = 2.0*t21*t70
-        t92 = t91*t74
-        t93 = t92*t77
-        t94 = t92*t79
-        t95 = -t92*t73 + t93*t72 + t94*t56
-        t96 = t95*t38 + t90*t45
+        t78 = t76 * t77
+        t79 = 1.0 / t58 / t26
+        t80 = t76 * t79
+        t81 = -t76 * t73 + t78 * t72 + t80 * t56
+        t82 = t81 * t38 + t68 * t45 + t67 * t39 + t66 * t70
+        t83 = t67 * t50
+        t84 = 2.0 * t20 * t70
+        t85 = t84 * t74
+        t86 = t85 * t77
+        t87 = t85 * t79
+        t88 = -t85 * t73 + t86 * t72 + t87 * t56
+        t89 = t88 * t38 + t83 * t45
+        t90 = t67 * t51
+        t91 = 2.0 * t21 * t70
+        t92 = t91 * t74
+        t93 = t92 * t77
+        t94 = t92 * t79
+        t95 = -t92 * t73 + t93 * t72 + t94 * t56
+        t96 = t95 * t38 + t90 * t45
         t97 = np.where(t17, 0.0, t20)
         t98 = np.where(t5, 0.0, t97)
-        t99 = np.where(t5, t9*t44, 0.0)
-        t100 = t63*t98 + t52*t39 + t54*t99
-        t101 = t81*t98 + t68*t99
-        t102 = t88*t98 + t83*t99 + t67*t39 + t66*t70
-        t103 = t95*t98 + t90*t99
+        t99 = np.where(t5, t9 * t44, 0.0)
+        t100 = t63 * t98 + t52 * t39 + t54 * t99
+        t101 = t81 * t98 + t68 * t99
+        t102 = t88 * t98 + t83 * t99 + t67 * t39 + t66 * t70
+        t103 = t95 * t98 + t90 * t99
         t104 = np.where(t17, 0.0, t21)
         t105 = np.where(t5, 0.0, t104)
-        t106 = np.where(t5, t10*t44, 0.0)
-        t107 = t63*t105 + t53*t39 + t54*t106
-        t108 = t81*t105 + t68*t106
-        t109 = t88*t105 + t83*t106
-        t110 = t95*t105 + t90*t106 + t67*t39 + t66*t70
-        ok = ((t22 >= 8.636168555094445e-78) & (t22 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t106 = np.where(t5, t10 * t44, 0.0)
+        t107 = t63 * t105 + t53 * t39 + t54 * t106
+        t108 = t81 * t105 + t68 * t106
+        t109 = t88 * t105 + t83 * t106
+        t110 = t95 * t105 + t90 * t106 + t67 * t39 + t66 * t70
+        ok = (
+            (t22 >= 8.636168555094445e-78)
+            & (t22 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (3,), [2.0*t32, 2.0*t34, 2.0*t36]),
-            pack(shape, (3, 4), [2.0*t64, 2.0*t82, 2.0*t89, 2.0*t96, 2.0*t100, 2.0*t101, 2.0*t102, 2.0*t103, 2.0*t107, 2.0*t108, 2.0*t109, 2.0*t110]),
+            pack(shape, (3,), [2.0 * t32, 2.0 * t34, 2.0 * t36]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t64,
+                    2.0 * t82,
+                    2.0 * t89,
+                    2.0 * t96,
+                    2.0 * t100,
+                    2.0 * t101,
+                    2.0 * t102,
+                    2.0 * t103,
+                    2.0 * t107,
+                    2.0 * t108,
+                    2.0 * t109,
+                    2.0 * t110,
+                ],
+            ),
         ), ok
 
 
@@ -1272,117 +1706,185 @@ def _to_rotvec__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t13 & t14 & t15 & (t1 >= 0.0))
-        t17 = (~(t6 & (~(t13 & t14 & t15))))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11
+                        * (
+                            -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
+                            + 0.1111111111111111
+                        )
+                        + 0.14285714285714285
+                    )
+                    + 0.2
+                )
+                + 0.3333333333333333
+            )
+            + 1.0
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t13 & t14 & t15 & (t1 >= 0.0)
+        t17 = ~(t6 & (~(t13 & t14 & t15)))
         t18 = np.where(t17, 0.0, t3)
         t19 = np.abs(t18)
         t20 = np.where(t17, 0.0, t4)
         t21 = np.abs(t20)
         t22 = np.where(t17, 1.0, t2)
         t23 = np.abs(t22)
-        t24 = np.where(((t23 > 3.273390607896142e+150) | (t19 > 3.273390607896142e+150) | (t21 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t25 = np.where(((t23 < 3.054936363499605e-151) & (t19 < 3.054936363499605e-151) & (t21 < 3.054936363499605e-151) & (~((t18 == 0.0) & (t20 == 0.0) & (t22 == 0.0)))), 8.139666055761541e+236, t24)
-        t26 = t25*t22
-        t27 = t18*t25
-        t28 = t20*t25
+        t24 = np.where(
+            ((t23 > 3.273390607896142e150) | (t19 > 3.273390607896142e150) | (t21 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t25 = np.where(
+            (
+                (t23 < 3.054936363499605e-151)
+                & (t19 < 3.054936363499605e-151)
+                & (t21 < 3.054936363499605e-151)
+                & (~((t18 == 0.0) & (t20 == 0.0) & (t22 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t24,
+        )
+        t26 = t25 * t22
+        t27 = t18 * t25
+        t28 = t20 * t25
         t29 = np.hypot(np.hypot(t26, t27), t28)
-        t30 = np.arctan2((t29/t25), t1)
-        t31 = (t26/t29)
-        t32 = np.where(t16, 0.0, t31*t30)
-        t33 = np.where(t5, t8*t12, t32)
-        t34 = (t27/t29)
-        t35 = np.where(t16, 0.0, t34*t30)
-        t36 = np.where(t5, t9*t12, t35)
-        t37 = (t28/t29)
-        t38 = np.where(t16, 0.0, t37*t30)
-        t39 = np.where(t5, t10*t12, t38)
+        t30 = np.arctan2((t29 / t25), t1)
+        t31 = t26 / t29
+        t32 = np.where(t16, 0.0, t31 * t30)
+        t33 = np.where(t5, t8 * t12, t32)
+        t34 = t27 / t29
+        t35 = np.where(t16, 0.0, t34 * t30)
+        t36 = np.where(t5, t9 * t12, t35)
+        t37 = t28 / t29
+        t38 = np.where(t16, 0.0, t37 * t30)
+        t39 = np.where(t5, t10 * t12, t38)
         t40 = np.where(t5, t12, 0.0)
-        t41 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-        t42 = t11*(0.09090909090909091 - t41)
-        t43 = t11*(0.1111111111111111 - t42)
-        t44 = t11*(0.14285714285714285 - t43)
-        t45 = t11*(0.2 - t44) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t41 - 0.09090909090909091) + t42 - 0.1111111111111111) + t43 - 0.14285714285714285) + t44 - 0.2) - 0.3333333333333333
-        t46 = np.where(t5, t8*t45, 0.0)
+        t41 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t42 = t11 * (0.09090909090909091 - t41)
+        t43 = t11 * (0.1111111111111111 - t42)
+        t44 = t11 * (0.14285714285714285 - t43)
+        t45 = (
+            t11 * (0.2 - t44)
+            - t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11 * (-t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) + t41 - 0.09090909090909091)
+                        + t42
+                        - 0.1111111111111111
+                    )
+                    + t43
+                    - 0.14285714285714285
+                )
+                + t44
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t46 = np.where(t5, t8 * t45, 0.0)
         t47 = np.where(t6, 0.0, t0)
-        t48 = (t47/t7/t7)
-        t49 = -t2*t48
-        t50 = 2.0*t8
-        t51 = 2.0*t9
-        t52 = 2.0*t10
-        t53 = -t3*t48
-        t54 = -t4*t48
-        t55 = t49*t50 + t53*t51 + t54*t52
-        t56 = (t29*t29)
-        t57 = (t0/t25/((t0*t0)*(q_0*q_0) + (t56/t25/t25)))
-        t58 = t31*t57
-        t59 = np.where(t16, 0.0, -t29*t58)
+        t48 = t47 / t7 / t7
+        t49 = -t2 * t48
+        t50 = 2.0 * t8
+        t51 = 2.0 * t9
+        t52 = 2.0 * t10
+        t53 = -t3 * t48
+        t54 = -t4 * t48
+        t55 = t49 * t50 + t53 * t51 + t54 * t52
+        t56 = t29 * t29
+        t57 = t0 / t25 / ((t0 * t0) * (q_0 * q_0) + (t56 / t25 / t25))
+        t58 = t31 * t57
+        t59 = np.where(t16, 0.0, -t29 * t58)
         t60 = np.where(t5, 0.0, t59)
-        t61 = t49*t40 + t55*t46 + t60
-        t62 = np.where(t16, 0.0, t58*q_0)
+        t61 = t49 * t40 + t55 * t46 + t60
+        t62 = np.where(t16, 0.0, t58 * q_0)
         t63 = np.where(t5, 0.0, t62)
         t64 = np.where(t16, 0.0, t30)
         t65 = np.where(t5, 0.0, t64)
-        t66 = (t0/t7)
-        t67 = t66*t50
+        t66 = t0 / t7
+        t67 = t66 * t50
         t68 = np.where(t17, 0.0, 1.0)
-        t69 = t0*t68
-        t70 = t25*t69
-        t71 = ((t26*t70)/t29)
-        t72 = (t26/t56)
-        t73 = (t70/t29) - t71*t72
-        t74 = t71*t63 + t73*t65 + t67*t46 + t66*t40
-        t75 = t66*t51
-        t76 = ((t70*t27)/t29)
-        t77 = -t76*t72
-        t78 = t76*t63 + t77*t65 + t75*t46
-        t79 = t66*t52
-        t80 = ((t70*t28)/t29)
-        t81 = -t80*t72
-        t82 = t80*t63 + t81*t65 + t79*t46
-        t83 = np.where(t5, t9*t45, 0.0)
-        t84 = t34*t57
-        t85 = np.where(t16, 0.0, -t29*t84)
+        t69 = t0 * t68
+        t70 = t25 * t69
+        t71 = (t26 * t70) / t29
+        t72 = t26 / t56
+        t73 = (t70 / t29) - t71 * t72
+        t74 = t71 * t63 + t73 * t65 + t67 * t46 + t66 * t40
+        t75 = t66 * t51
+        t76 = (t70 * t27) / t29
+        t77 = -t76 * t72
+        t78 = t76 * t63 + t77 * t65 + t75 * t46
+        t79 = t66 * t52
+        t80 = (t70 * t28) / t29
+        t81 = -t80 * t72
+        t82 = t80 * t63 + t81 * t65 + t79 * t46
+        t83 = np.where(t5, t9 * t45, 0.0)
+        t84 = t34 * t57
+        t85 = np.where(t16, 0.0, -t29 * t84)
         t86 = np.where(t5, 0.0, t85)
-        t87 = t53*t40 + t55*t83 + t86
-        t88 = np.where(t16, 0.0, t84*q_0)
+        t87 = t53 * t40 + t55 * t83 + t86
+        t88 = np.where(t16, 0.0, t84 * q_0)
         t89 = np.where(t5, 0.0, t88)
-        t90 = (t27/t56)
-        t91 = -t71*t90
-        t92 = t71*t89 + t91*t65 + t67*t83
-        t93 = (t70/t29) - t76*t90
-        t94 = t76*t89 + t93*t65 + t75*t83 + t66*t40
-        t95 = -t80*t90
-        t96 = t80*t89 + t95*t65 + t79*t83
-        t97 = np.where(t5, t10*t45, 0.0)
-        t98 = t37*t57
-        t99 = np.where(t16, 0.0, -t29*t98)
+        t90 = t27 / t56
+        t91 = -t71 * t90
+        t92 = t71 * t89 + t91 * t65 + t67 * t83
+        t93 = (t70 / t29) - t76 * t90
+        t94 = t76 * t89 + t93 * t65 + t75 * t83 + t66 * t40
+        t95 = -t80 * t90
+        t96 = t80 * t89 + t95 * t65 + t79 * t83
+        t97 = np.where(t5, t10 * t45, 0.0)
+        t98 = t37 * t57
+        t99 = np.where(t16, 0.0, -t29 * t98)
         t100 = np.where(t5, 0.0, t99)
-        t101 = t54*t40 + t55*t97 + t100
-        t102 = np.where(t16, 0.0, t98*q_0)
+        t101 = t54 * t40 + t55 * t97 + t100
+        t102 = np.where(t16, 0.0, t98 * q_0)
         t103 = np.where(t5, 0.0, t102)
-        t104 = (t28/t56)
-        t105 = -t71*t104
-        t106 = t71*t103 + t105*t65 + t67*t97
-        t107 = -t76*t104
-        t108 = t76*t103 + t107*t65 + t75*t97
-        t109 = (t70/t29) - t80*t104
-        t110 = t80*t103 + t109*t65 + t79*t97 + t66*t40
+        t104 = t28 / t56
+        t105 = -t71 * t104
+        t106 = t71 * t103 + t105 * t65 + t67 * t97
+        t107 = -t76 * t104
+        t108 = t76 * t103 + t107 * t65 + t75 * t97
+        t109 = (t70 / t29) - t80 * t104
+        t110 = t80 * t103 + t109 * t65 + t79 * t97 + t66 * t40
         return (
-            pack(shape, (3,), [2.0*t33, 2.0*t36, 2.0*t39]),
-            pack(shape, (3, 4), [2.0*t61, 2.0*t74, 2.0*t78, 2.0*t82, 2.0*t87, 2.0*t92, 2.0*t94, 2.0*t96, 2.0*t101, 2.0*t106, 2.0*t108, 2.0*t110]),
+            pack(shape, (3,), [2.0 * t33, 2.0 * t36, 2.0 * t39]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t61,
+                    2.0 * t74,
+                    2.0 * t78,
+                    2.0 * t82,
+                    2.0 * t87,
+                    2.0 * t92,
+                    2.0 * t94,
+                    2.0 * t96,
+                    2.0 * t101,
+                    2.0 * t106,
+                    2.0 * t108,
+                    2.0 * t110,
+                ],
+            ),
         ), True

@@ -4,10 +4,26 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = [
+    "rotate",
+    "rotate_with_jacobians",
+    "to_matrix",
+    "to_matrix_with_jacobians",
+    "from_matrix",
+    "from_matrix_with_jacobians",
+    "from_axis_angle",
+    "from_axis_angle_with_jacobians",
+    "to_axis_angle",
+    "to_axis_angle_with_jacobians",
+    "from_rotvec",
+    "from_rotvec_with_jacobians",
+    "to_rotvec",
+    "to_rotvec_with_jacobians",
+]
 
 def rotate(q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
@@ -15,7 +31,9 @@ def rotate(q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     Shapes: q (..., 4), v (..., 3) -> out (..., 3).
     """
 
-def rotate_with_jacobians(q: ArrayLike, v: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def rotate_with_jacobians(
+    q: ArrayLike, v: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Shapes: q (..., 4), v (..., 3) -> out (..., 3), d_q (..., 3, 4), d_v (..., 3, 3).
@@ -51,7 +69,9 @@ def from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
     Shapes: axis (..., 3), angle (...) -> out (..., 4).
     """
 
-def from_axis_angle_with_jacobians(axis: ArrayLike, angle: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def from_axis_angle_with_jacobians(
+    axis: ArrayLike, angle: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Shapes: axis (..., 3), angle (...) -> out (..., 4), d_axis (..., 4, 3), d_angle (..., 4, 1).

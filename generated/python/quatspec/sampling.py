@@ -24,7 +24,14 @@ def random_uniform(r1, r2, r3):
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (r1, r2, r3,), shape = prepare(
+    (
+        (
+            r1,
+            r2,
+            r3,
+        ),
+        shape,
+    ) = prepare(
         "random_uniform",
         (
             ("r1", r1, ()),
@@ -41,7 +48,7 @@ def random_uniform(r1, r2, r3):
             (r3, ()),
         ),
         "qs_random_uniform_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -50,12 +57,10 @@ def _random_uniform(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         t0 = np.sqrt(1.0 - r1)
         t1 = 6.283185307179586
-        t2 = t1*r2
+        t2 = t1 * r2
         t3 = np.sqrt(r1)
-        t4 = t1*r3
-        return (
-            pack(shape, (4,), [t0*np.sin(t2), t0*np.cos(t2), t3*np.sin(t4), t3*np.cos(t4)]),
-        ), True
+        t4 = t1 * r3
+        return (pack(shape, (4,), [t0 * np.sin(t2), t0 * np.cos(t2), t3 * np.sin(t4), t3 * np.cos(t4)]),), True
 
 
 def random_uniform_with_jacobians(r1, r2, r3):
@@ -66,7 +71,14 @@ def random_uniform_with_jacobians(r1, r2, r3):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r1 d_r2 d_r3: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (r1, r2, r3,), shape = prepare(
+    (
+        (
+            r1,
+            r2,
+            r3,
+        ),
+        shape,
+    ) = prepare(
         "random_uniform",
         (
             ("r1", r1, ()),
@@ -83,7 +95,12 @@ def random_uniform_with_jacobians(r1, r2, r3):
             (r3, ()),
         ),
         "qs_random_uniform_with_jacobians_batch",
-        ((4,), (4, 1), (4, 1), (4, 1), ),
+        (
+            (4,),
+            (4, 1),
+            (4, 1),
+            (4, 1),
+        ),
         None,
     )
 
@@ -92,20 +109,20 @@ def _random_uniform_with_jacobians(shape, r1, r2, r3):
     with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
         t0 = np.sqrt(1.0 - r1)
         t1 = 6.283185307179586
-        t2 = t1*r2
+        t2 = t1 * r2
         t3 = np.sqrt(r1)
-        t4 = t1*r3
+        t4 = t1 * r3
         t5 = np.sin(t2)
-        t6 = (0.5)/np.sqrt(1.0 - r1)
+        t6 = (0.5) / np.sqrt(1.0 - r1)
         t7 = np.cos(t2)
         t8 = np.sin(t4)
-        t9 = (0.5)/np.sqrt(r1)
+        t9 = (0.5) / np.sqrt(r1)
         t10 = np.cos(t4)
-        t11 = t0*t1
-        t12 = t1*t3
+        t11 = t0 * t1
+        t12 = t1 * t3
         return (
-            pack(shape, (4,), [t0*np.sin(t2), t0*np.cos(t2), t3*np.sin(t4), t3*np.cos(t4)]),
-            pack(shape, (4, 1), [-t5*t6, -t6*t7, t8*t9, t9*t10]),
-            pack(shape, (4, 1), [t7*t11, -t5*t11, 0.0, 0.0]),
-            pack(shape, (4, 1), [0.0, 0.0, t10*t12, -t8*t12]),
+            pack(shape, (4,), [t0 * np.sin(t2), t0 * np.cos(t2), t3 * np.sin(t4), t3 * np.cos(t4)]),
+            pack(shape, (4, 1), [-t5 * t6, -t6 * t7, t8 * t9, t9 * t10]),
+            pack(shape, (4, 1), [t7 * t11, -t5 * t11, 0.0, 0.0]),
+            pack(shape, (4, 1), [0.0, 0.0, t10 * t12, -t8 * t12]),
         ), True

@@ -4,10 +4,14 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["random_uniform", "random_uniform_with_jacobians", ]
+__all__ = [
+    "random_uniform",
+    "random_uniform_with_jacobians",
+]
 
 def random_uniform(r1: ArrayLike, r2: ArrayLike, r3: ArrayLike) -> NDArray[np.float64]:
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
@@ -15,7 +19,9 @@ def random_uniform(r1: ArrayLike, r2: ArrayLike, r3: ArrayLike) -> NDArray[np.fl
     Shapes: r1 (...), r2 (...), r3 (...) -> out (..., 4).
     """
 
-def random_uniform_with_jacobians(r1: ArrayLike, r2: ArrayLike, r3: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def random_uniform_with_jacobians(
+    r1: ArrayLike, r2: ArrayLike, r3: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Shapes: r1 (...), r2 (...), r3 (...) -> out (..., 4), d_r1 (..., 4, 1), d_r2 (..., 4, 1), d_r3 (..., 4, 1).

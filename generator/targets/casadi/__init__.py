@@ -19,7 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, flat_lines, flat_results, runtime_files, template_env
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -131,8 +131,6 @@ def signature(op, jac: bool) -> str:
 
 
 def render(catalog, conventions):
-    from ..numpy import kernel_lines, results
-
     env = template_env(Path(__file__).parent)
     printer = Printer()
     groups = by_group([fs[0].op for fs in catalog.values()])
@@ -143,14 +141,14 @@ def render(catalog, conventions):
             for f in catalog[op.name]:
                 if f.internal:  # the declared range is the ordinary one: no fallback
                     continue
-                body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+                body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
                 funcs.append(
                     {
                         "op": op,
                         "jac": f.kind == "jacobians",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
-                        "results": results(f, printer, _dims),
+                        "results": flat_results(f, printer, _dims),
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from ...printing import (
@@ -16,8 +15,8 @@ from ...printing import (
     by_group,
     doc_lines,
     fingerprint,
-    flat_names,
-    flatten,
+    flat_lines,
+    flat_results,
     runtime_files,
     template_env,
 )
@@ -74,36 +73,6 @@ class Printer(TargetPrinter, NumPyPrinter):
     _print_asin = _print_acos = _print_atan = _print_Function
 
 
-def kernel_lines(f, printer, element, check_name="ok"):
-    """Python statements of ``f``'s flat form: the used components of each array input
-    unpacked as ``name = <element(arg name, index text)>``, every assignment, and the
-    conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
-    flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
-    printer.table = flat_names(flat, f.inputs)
-    used = f.used_inputs()
-    lines = []
-    for a, syms in f.inputs:
-        if a.shape == ():
-            printer.table[syms[0]] = a.name
-            continue
-        for i, s in enumerate(syms):
-            if s in used:
-                printer.table[s] = s.name
-                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
-                lines.append(f"{s.name} = {element(a.name, idx)}")
-    conds = []
-    for kind, x, e in flat:
-        if kind == "let":
-            lines.append(f"{printer.table[x]} = {printer.doprint(e)}")
-        elif kind == "note":
-            lines.append(f"# {e}")
-        else:  # where the path to it holds, the check must
-            conds.append(sp.Or(sp.Not(x), e) if x is not sp.true else e)
-    if conds:
-        lines.append(f"{check_name} = {printer.doprint(sp.And(*conds))}")
-    return lines, conds != []
-
-
 def _shape(shape) -> str:
     return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
 
@@ -150,18 +119,6 @@ def stubs(ops, env) -> dict:
     return files
 
 
-def results(f, printer, dims=lambda shape: shape):
-    """(name, dims, printed flat items) of every output, then every d_<arg>."""
-    out = []
-    for r in f.results:
-        if r.group is None:
-            items = [printer.doprint(e) for name, _, e in f.stores if name == r.name]
-        else:
-            items = [printer.doprint(e) for name, g, ents in f.jacobian_stores if name == r.name for e in ents]
-        out.append((r.name, dims(r.shape), items))
-    return out
-
-
 def render(catalog, conventions):
     env = template_env(Path(__file__).parent)
     printer = Printer()
@@ -172,7 +129,7 @@ def render(catalog, conventions):
         funcs = []
         for op in members:
             for f in catalog[op.name]:
-                body, checked = kernel_lines(f, printer, lambda name, idx: f"{name}[..., {idx}]")
+                body, checked = flat_lines(f, printer, lambda name, idx: f"{name}[..., {idx}]")
                 funcs.append(
                     {
                         "op": op,
@@ -181,7 +138,7 @@ def render(catalog, conventions):
                         "doc": doc_lines(op),
                         "body": body,
                         "checked": checked,
-                        "results": results(f, printer),
+                        "results": flat_results(f, printer),
                         "n_outputs": len(op.outputs),
                     }
                 )

@@ -6,12 +6,38 @@ CasADi expressions of the spec entries in spec/algebra.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["pure", "pure_with_jacobians", "vec", "vec_with_jacobians", "negate", "negate_with_jacobians", "add", "add_with_jacobians", "sub", "sub_with_jacobians", "scale", "scale_with_jacobians", "conjugate", "conjugate_with_jacobians", "norm", "norm_with_jacobians", "dot", "dot_with_jacobians", "multiply", "multiply_with_jacobians", "normalize", "normalize_with_jacobians", "inverse", "inverse_with_jacobians", ]
+__all__ = [
+    "pure",
+    "pure_with_jacobians",
+    "vec",
+    "vec_with_jacobians",
+    "negate",
+    "negate_with_jacobians",
+    "add",
+    "add_with_jacobians",
+    "sub",
+    "sub_with_jacobians",
+    "scale",
+    "scale_with_jacobians",
+    "conjugate",
+    "conjugate_with_jacobians",
+    "norm",
+    "norm_with_jacobians",
+    "dot",
+    "dot_with_jacobians",
+    "multiply",
+    "multiply_with_jacobians",
+    "normalize",
+    "normalize_with_jacobians",
+    "inverse",
+    "inverse_with_jacobians",
+]
 
 
 def pure(v):
@@ -21,17 +47,13 @@ def pure(v):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
-    (v,), kind = prepare("pure", (
-        ("v", v, (3, 1)),
-    ))
+    (v,), kind = prepare("pure", (("v", v, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("pure", (v,))
     v_0 = v[0]
     v_1 = v[1]
     v_2 = v[2]
-    return (
-        pack(kind, (4, 1), [0.0, v_0, v_1, v_2]),
-    )[0]
+    return (pack(kind, (4, 1), [0.0, v_0, v_1, v_2]),)[0]
 
 
 def pure_with_jacobians(v):
@@ -42,9 +64,7 @@ def pure_with_jacobians(v):
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_v: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (v,), kind = prepare("pure", (
-        ("v", v, (3, 1)),
-    ))
+    (v,), kind = prepare("pure", (("v", v, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("pure_with_jacobians", (v,))
     v_0 = v[0]
@@ -63,17 +83,13 @@ def vec(q):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("vec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("vec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("vec", (q,))
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    return (
-        pack(kind, (3, 1), [q_1, q_2, q_3]),
-    )[0]
+    return (pack(kind, (3, 1), [q_1, q_2, q_3]),)[0]
 
 
 def vec_with_jacobians(q):
@@ -84,9 +100,7 @@ def vec_with_jacobians(q):
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("vec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("vec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("vec_with_jacobians", (q,))
     q_1 = q[1]
@@ -105,18 +119,14 @@ def negate(q):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("negate", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("negate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("negate", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    return (
-        pack(kind, (4, 1), [-q_0, -q_1, -q_2, -q_3]),
-    )[0]
+    return (pack(kind, (4, 1), [-q_0, -q_1, -q_2, -q_3]),)[0]
 
 
 def negate_with_jacobians(q):
@@ -127,9 +137,7 @@ def negate_with_jacobians(q):
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("negate", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("negate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("negate_with_jacobians", (q,))
     q_0 = q[0]
@@ -149,12 +157,27 @@ def add(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("add", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "add",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("add", (q, p,))
+        return call(
+            "add",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -163,9 +186,7 @@ def add(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    return (
-        pack(kind, (4, 1), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),
-    )[0]
+    return (pack(kind, (4, 1), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),)[0]
 
 
 def add_with_jacobians(q, p):
@@ -176,12 +197,27 @@ def add_with_jacobians(q, p):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("add", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "add",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("add_with_jacobians", (q, p,))
+        return call(
+            "add_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -204,12 +240,27 @@ def sub(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("sub", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "sub",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("sub", (q, p,))
+        return call(
+            "sub",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -218,9 +269,7 @@ def sub(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    return (
-        pack(kind, (4, 1), [-p_0 + q_0, -p_1 + q_1, -p_2 + q_2, -p_3 + q_3]),
-    )[0]
+    return (pack(kind, (4, 1), [-p_0 + q_0, -p_1 + q_1, -p_2 + q_2, -p_3 + q_3]),)[0]
 
 
 def sub_with_jacobians(q, p):
@@ -231,12 +280,27 @@ def sub_with_jacobians(q, p):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("sub", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "sub",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("sub_with_jacobians", (q, p,))
+        return call(
+            "sub_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -259,19 +323,32 @@ def scale(q, s):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     """
-    (q, s,), kind = prepare("scale", (
-        ("q", q, (4, 1)),
-        ("s", s, (1, 1)),
-    ))
+    (
+        (
+            q,
+            s,
+        ),
+        kind,
+    ) = prepare(
+        "scale",
+        (
+            ("q", q, (4, 1)),
+            ("s", s, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("scale", (q, s,))
+        return call(
+            "scale",
+            (
+                q,
+                s,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    return (
-        pack(kind, (4, 1), [q_0*s, q_1*s, q_2*s, q_3*s]),
-    )[0]
+    return (pack(kind, (4, 1), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),)[0]
 
 
 def scale_with_jacobians(q, s):
@@ -282,18 +359,33 @@ def scale_with_jacobians(q, s):
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, s,), kind = prepare("scale", (
-        ("q", q, (4, 1)),
-        ("s", s, (1, 1)),
-    ))
+    (
+        (
+            q,
+            s,
+        ),
+        kind,
+    ) = prepare(
+        "scale",
+        (
+            ("q", q, (4, 1)),
+            ("s", s, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("scale_with_jacobians", (q, s,))
+        return call(
+            "scale_with_jacobians",
+            (
+                q,
+                s,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
     return (
-        pack(kind, (4, 1), [q_0*s, q_1*s, q_2*s, q_3*s]),
+        pack(kind, (4, 1), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),
         pack(kind, (4, 4), [s, 0.0, 0.0, 0.0, 0.0, s, 0.0, 0.0, 0.0, 0.0, s, 0.0, 0.0, 0.0, 0.0, s]),
         pack(kind, (4, 1), [q_0, q_1, q_2, q_3]),
     )
@@ -306,18 +398,14 @@ def conjugate(q):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("conjugate", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("conjugate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("conjugate", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    return (
-        pack(kind, (4, 1), [q_0, -q_1, -q_2, -q_3]),
-    )[0]
+    return (pack(kind, (4, 1), [q_0, -q_1, -q_2, -q_3]),)[0]
 
 
 def conjugate_with_jacobians(q):
@@ -328,9 +416,7 @@ def conjugate_with_jacobians(q):
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("conjugate", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("conjugate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("conjugate_with_jacobians", (q,))
     q_0 = q[0]
@@ -350,20 +436,16 @@ def norm(q):
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("norm", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("norm", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("norm", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0
-    return (
-        pack(kind, (1, 1), [ca.sqrt(t1)]),
-    )[0]
+    return (pack(kind, (1, 1), [ca.sqrt(t1)]),)[0]
 
 
 def norm_with_jacobians(q):
@@ -374,25 +456,23 @@ def norm_with_jacobians(q):
     Tolerance: 2 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("norm", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("norm", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("norm_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0
-    t2 = (0.5)/ca.sqrt(t1)
-    t3 = 2.0*q_0
-    t4 = 2.0*q_1
-    t5 = 2.0*q_2
-    t6 = 2.0*q_3
+    t2 = (0.5) / ca.sqrt(t1)
+    t3 = 2.0 * q_0
+    t4 = 2.0 * q_1
+    t5 = 2.0 * q_2
+    t6 = 2.0 * q_3
     return (
         pack(kind, (1, 1), [ca.sqrt(t1)]),
-        pack(kind, (1, 4), [t3*t2, t4*t2, t5*t2, t6*t2]),
+        pack(kind, (1, 4), [t3 * t2, t4 * t2, t5 * t2, t6 * t2]),
     )
 
 
@@ -403,12 +483,27 @@ def dot(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("dot", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "dot",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("dot", (q, p,))
+        return call(
+            "dot",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -417,9 +512,7 @@ def dot(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    return (
-        pack(kind, (1, 1), [p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3]),
-    )[0]
+    return (pack(kind, (1, 1), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),)[0]
 
 
 def dot_with_jacobians(q, p):
@@ -430,12 +523,27 @@ def dot_with_jacobians(q, p):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("dot", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "dot",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("dot_with_jacobians", (q, p,))
+        return call(
+            "dot_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -445,7 +553,7 @@ def dot_with_jacobians(q, p):
     p_2 = p[2]
     p_3 = p[3]
     return (
-        pack(kind, (1, 1), [p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3]),
+        pack(kind, (1, 1), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),
         pack(kind, (1, 4), [p_0, p_1, p_2, p_3]),
         pack(kind, (1, 4), [q_0, q_1, q_2, q_3]),
     )
@@ -458,12 +566,27 @@ def multiply(q, p):
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("multiply", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "multiply",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("multiply", (q, p,))
+        return call(
+            "multiply",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -472,15 +595,13 @@ def multiply(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0*q_1 + p_1*q_0
-    t1 = -p_2*q_3 + p_3*q_2
-    t2 = p_0*q_2 + p_2*q_0
-    t3 = p_1*q_3 - p_3*q_1
-    t4 = p_0*q_3 + p_3*q_0
-    t5 = -p_1*q_2 + p_2*q_1
-    return (
-        pack(kind, (4, 1), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t1, t2 + t3, t4 + t5]),
-    )[0]
+    t0 = p_0 * q_1 + p_1 * q_0
+    t1 = -p_2 * q_3 + p_3 * q_2
+    t2 = p_0 * q_2 + p_2 * q_0
+    t3 = p_1 * q_3 - p_3 * q_1
+    t4 = p_0 * q_3 + p_3 * q_0
+    t5 = -p_1 * q_2 + p_2 * q_1
+    return (pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),)[0]
 
 
 def multiply_with_jacobians(q, p):
@@ -491,12 +612,27 @@ def multiply_with_jacobians(q, p):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("multiply", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "multiply",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("multiply_with_jacobians", (q, p,))
+        return call(
+            "multiply_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -505,12 +641,12 @@ def multiply_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0*q_1 + p_1*q_0
-    t1 = -p_2*q_3 + p_3*q_2
-    t2 = p_0*q_2 + p_2*q_0
-    t3 = p_1*q_3 - p_3*q_1
-    t4 = p_0*q_3 + p_3*q_0
-    t5 = -p_1*q_2 + p_2*q_1
+    t0 = p_0 * q_1 + p_1 * q_0
+    t1 = -p_2 * q_3 + p_3 * q_2
+    t2 = p_0 * q_2 + p_2 * q_0
+    t3 = p_1 * q_3 - p_3 * q_1
+    t4 = p_0 * q_3 + p_3 * q_0
+    t5 = -p_1 * q_2 + p_2 * q_1
     t6 = -p_1
     t7 = -p_2
     t8 = -p_3
@@ -524,7 +660,7 @@ def multiply_with_jacobians(q, p):
     t16 = t12
     t17 = t13
     return (
-        pack(kind, (4, 1), [p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3, t0 + t1, t2 + t3, t4 + t5]),
+        pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
         pack(kind, (4, 4), [p_0, t6, t7, t8, p_1, p_0, p_3, t9, p_2, t10, p_0, p_1, p_3, p_2, t11, p_0]),
         pack(kind, (4, 4), [q_0, t12, t13, t14, q_1, q_0, t15, q_2, q_2, q_3, q_0, t16, q_3, t17, q_1, q_0]),
     )
@@ -537,20 +673,16 @@ def normalize(q):
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("normalize", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("normalize", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("normalize", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
-    return (
-        pack(kind, (4, 1), [(q_0/t1), (q_1/t1), (q_2/t1), (q_3/t1)]),
-    )[0]
+    return (pack(kind, (4, 1), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),)[0]
 
 
 def normalize_with_jacobians(q):
@@ -561,33 +693,52 @@ def normalize_with_jacobians(q):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("normalize", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("normalize", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("normalize_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
-    t2 = (q_0/t1/t1)
-    t3 = (0.5)/ca.sqrt(t0)
-    t4 = 2.0*q_0
-    t5 = t4*t3
-    t6 = 2.0*q_1
-    t7 = t6*t3
-    t8 = 2.0*q_2
-    t9 = t8*t3
-    t10 = 2.0*q_3
-    t11 = t10*t3
-    t12 = (q_1/t1/t1)
-    t13 = (q_2/t1/t1)
-    t14 = (q_3/t1/t1)
+    t2 = q_0 / t1 / t1
+    t3 = (0.5) / ca.sqrt(t0)
+    t4 = 2.0 * q_0
+    t5 = t4 * t3
+    t6 = 2.0 * q_1
+    t7 = t6 * t3
+    t8 = 2.0 * q_2
+    t9 = t8 * t3
+    t10 = 2.0 * q_3
+    t11 = t10 * t3
+    t12 = q_1 / t1 / t1
+    t13 = q_2 / t1 / t1
+    t14 = q_3 / t1 / t1
     return (
-        pack(kind, (4, 1), [(q_0/t1), (q_1/t1), (q_2/t1), (q_3/t1)]),
-        pack(kind, (4, 4), [-t5*t2 + (1.0/(t1)), -t7*t2, -t9*t2, -t11*t2, -t5*t12, -t7*t12 + (1.0/(t1)), -t9*t12, -t11*t12, -t5*t13, -t7*t13, -t9*t13 + (1.0/(t1)), -t11*t13, -t5*t14, -t7*t14, -t9*t14, -t11*t14 + (1.0/(t1))]),
+        pack(kind, (4, 1), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                -t5 * t2 + (1.0 / (t1)),
+                -t7 * t2,
+                -t9 * t2,
+                -t11 * t2,
+                -t5 * t12,
+                -t7 * t12 + (1.0 / (t1)),
+                -t9 * t12,
+                -t11 * t12,
+                -t5 * t13,
+                -t7 * t13,
+                -t9 * t13 + (1.0 / (t1)),
+                -t11 * t13,
+                -t5 * t14,
+                -t7 * t14,
+                -t9 * t14,
+                -t11 * t14 + (1.0 / (t1)),
+            ],
+        ),
     )
 
 
@@ -598,20 +749,16 @@ def inverse(q):
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("inverse", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("inverse", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("inverse", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0
-    return (
-        pack(kind, (4, 1), [(q_0/t1), ((-q_1)/t1), ((-q_2)/t1), ((-q_3)/t1)]),
-    )[0]
+    return (pack(kind, (4, 1), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),)[0]
 
 
 def inverse_with_jacobians(q):
@@ -622,26 +769,45 @@ def inverse_with_jacobians(q):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("inverse", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("inverse", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("inverse_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = t0
-    t2 = (q_0/t1/t1)
-    t3 = 2.0*q_0
-    t4 = 2.0*q_1
-    t5 = 2.0*q_2
-    t6 = 2.0*q_3
-    t7 = (q_1/t1/t1)
-    t8 = (q_2/t1/t1)
-    t9 = (q_3/t1/t1)
+    t2 = q_0 / t1 / t1
+    t3 = 2.0 * q_0
+    t4 = 2.0 * q_1
+    t5 = 2.0 * q_2
+    t6 = 2.0 * q_3
+    t7 = q_1 / t1 / t1
+    t8 = q_2 / t1 / t1
+    t9 = q_3 / t1 / t1
     return (
-        pack(kind, (4, 1), [(q_0/t1), ((-q_1)/t1), ((-q_2)/t1), ((-q_3)/t1)]),
-        pack(kind, (4, 4), [-t3*t2 + (1.0/(t1)), -t4*t2, -t5*t2, -t6*t2, t3*t7, ((-1.0)/t1) + ((t4*q_1)/t1/t1), t5*t7, t6*t7, t3*t8, t4*t8, ((-1.0)/t1) + ((t5*q_2)/t1/t1), t6*t8, t3*t9, t4*t9, t5*t9, ((-1.0)/t1) + ((t6*q_3)/t1/t1)]),
+        pack(kind, (4, 1), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                -t3 * t2 + (1.0 / (t1)),
+                -t4 * t2,
+                -t5 * t2,
+                -t6 * t2,
+                t3 * t7,
+                ((-1.0) / t1) + ((t4 * q_1) / t1 / t1),
+                t5 * t7,
+                t6 * t7,
+                t3 * t8,
+                t4 * t8,
+                ((-1.0) / t1) + ((t5 * q_2) / t1 / t1),
+                t6 * t8,
+                t3 * t9,
+                t4 * t9,
+                t5 * t9,
+                ((-1.0) / t1) + ((t6 * q_3) / t1 / t1),
+            ],
+        ),
     )

@@ -6,12 +6,20 @@ CasADi expressions of the spec entries in spec/attitude_error.py: arguments SX, 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["attitude_error_dot", "attitude_error_dot_with_jacobians", "attitude_error_vec", "attitude_error_vec_with_jacobians", "attitude_error_rotvec", "attitude_error_rotvec_with_jacobians", ]
+__all__ = [
+    "attitude_error_dot",
+    "attitude_error_dot_with_jacobians",
+    "attitude_error_vec",
+    "attitude_error_vec_with_jacobians",
+    "attitude_error_rotvec",
+    "attitude_error_rotvec_with_jacobians",
+]
 
 
 def attitude_error_dot(q, q_ref):
@@ -21,12 +29,27 @@ def attitude_error_dot(q, q_ref):
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_dot", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_dot",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_dot", (q, q_ref,))
+        return call(
+            "attitude_error_dot",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -35,10 +58,8 @@ def attitude_error_dot(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-    return (
-        pack(kind, (1, 1), [1.0 - (t0*t0)]),
-    )[0]
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+    return (pack(kind, (1, 1), [1.0 - (t0 * t0)]),)[0]
 
 
 def attitude_error_dot_with_jacobians(q, q_ref):
@@ -49,12 +70,27 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_dot", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_dot",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_dot_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_dot_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -63,12 +99,12 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-    t1 = 2.0*t0
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+    t1 = 2.0 * t0
     return (
-        pack(kind, (1, 1), [1.0 - (t0*t0)]),
-        pack(kind, (1, 4), [-t1*q_ref_0, -t1*q_ref_1, -t1*q_ref_2, -t1*q_ref_3]),
-        pack(kind, (1, 4), [-t1*q_0, -t1*q_1, -t1*q_2, -t1*q_3]),
+        pack(kind, (1, 1), [1.0 - (t0 * t0)]),
+        pack(kind, (1, 4), [-t1 * q_ref_0, -t1 * q_ref_1, -t1 * q_ref_2, -t1 * q_ref_3]),
+        pack(kind, (1, 4), [-t1 * q_0, -t1 * q_1, -t1 * q_2, -t1 * q_3]),
     )
 
 
@@ -79,12 +115,27 @@ def attitude_error_vec(q, q_ref):
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_vec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_vec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_vec", (q, q_ref,))
+        return call(
+            "attitude_error_vec",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -93,20 +144,18 @@ def attitude_error_vec(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0*q_ref_1 + q_1*q_ref_0
-    t3 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0*q_ref_2 + q_2*q_ref_0
-    t6 = -q_1*q_ref_3 + q_3*q_ref_1
+    t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
+    t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
     t7 = t5 + t6
-    t8 = -q_0*q_ref_3 + q_3*q_ref_0
-    t9 = q_1*q_ref_2 - q_2*q_ref_1
+    t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
-    return (
-        pack(kind, (3, 1), [t4*t1, t7*t1, t10*t1]),
-    )[0]
+    return (pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),)[0]
 
 
 def attitude_error_vec_with_jacobians(q, q_ref):
@@ -117,12 +166,27 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_vec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_vec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_vec_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_vec_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -131,20 +195,20 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0*q_ref_1 + q_1*q_ref_0
-    t3 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0*q_ref_2 + q_2*q_ref_0
-    t6 = -q_1*q_ref_3 + q_3*q_ref_1
+    t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
+    t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
     t7 = t5 + t6
-    t8 = -q_0*q_ref_3 + q_3*q_ref_0
-    t9 = q_1*q_ref_2 - q_2*q_ref_1
+    t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
     t11 = -q_ref_1
     t12 = t11
-    t13 = t1*q_ref_0
+    t13 = t1 * q_ref_0
     t14 = -q_ref_2
     t15 = t14
     t16 = t14
@@ -152,20 +216,37 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     t18 = t17
     t19 = t17
     t20 = t11
-    t21 = t1*q_1
+    t21 = t1 * q_1
     t22 = -q_0
     t23 = t22
     t24 = -q_3
-    t25 = t1*q_2
-    t26 = t1*q_3
+    t25 = t1 * q_2
+    t26 = t1 * q_3
     t27 = t22
     t28 = -q_1
     t29 = -q_2
     t30 = t22
     return (
-        pack(kind, (3, 1), [t4*t1, t7*t1, t10*t1]),
-        pack(kind, (3, 4), [t12*t1, t13, t1*q_ref_3, t15*t1, t16*t1, t18*t1, t13, t1*q_ref_1, t19*t1, t1*q_ref_2, t20*t1, t13]),
-        pack(kind, (3, 4), [t21, t23*t1, t24*t1, t25, t25, t26, t27*t1, t28*t1, t26, t29*t1, t21, t30*t1]),
+        pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t12 * t1,
+                t13,
+                t1 * q_ref_3,
+                t15 * t1,
+                t16 * t1,
+                t18 * t1,
+                t13,
+                t1 * q_ref_1,
+                t19 * t1,
+                t1 * q_ref_2,
+                t20 * t1,
+                t13,
+            ],
+        ),
+        pack(kind, (3, 4), [t21, t23 * t1, t24 * t1, t25, t25, t26, t27 * t1, t28 * t1, t26, t29 * t1, t21, t30 * t1]),
     )
 
 
@@ -176,12 +257,27 @@ def attitude_error_rotvec(q, q_ref):
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_rotvec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_rotvec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_rotvec", (q, q_ref,))
+        return call(
+            "attitude_error_rotvec",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -190,29 +286,51 @@ def attitude_error_rotvec(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -q_0*q_ref_1 + q_1*q_ref_0
-    t4 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = t1 * t0
+    t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -q_0*q_ref_2 + q_2*q_ref_0
-    t8 = -q_1*q_ref_3 + q_3*q_ref_1
+    t6 = t1 * t5
+    t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
+    t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -q_0*q_ref_3 + q_3*q_ref_0
-    t12 = q_1*q_ref_2 - q_2*q_ref_1
+    t10 = t1 * t9
+    t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = (
+        -t21
+        * (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -222,24 +340,22 @@ def attitude_error_rotvec(q, q_ref):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
     t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
+    t37 = ca.atan((t33 / t36))
     t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
-    return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-    )[0]
+    t39 = ca.if_else(t34, t38, -ca.atan((t2 / t35)) + 1.5707963267948966)
+    t40 = t39 / t33
+    t41 = ca.if_else(t27, 0.0, t29 * t40)
+    t42 = ca.if_else(t15, t18 * t22, t41)
+    t43 = ca.if_else(t27, 0.0, t30 * t40)
+    t44 = ca.if_else(t15, t19 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t31 * t40)
+    t46 = ca.if_else(t15, t20 * t22, t45)
+    return (pack(kind, (3, 1), [2.0 * t42, 2.0 * t44, 2.0 * t46]),)[0]
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref):
@@ -250,12 +366,27 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_rotvec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_rotvec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_rotvec_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_rotvec_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -264,29 +395,51 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -q_0*q_ref_1 + q_1*q_ref_0
-    t4 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = t1 * t0
+    t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -q_0*q_ref_2 + q_2*q_ref_0
-    t8 = -q_1*q_ref_3 + q_3*q_ref_1
+    t6 = t1 * t5
+    t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
+    t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -q_0*q_ref_3 + q_3*q_ref_0
-    t12 = q_1*q_ref_2 - q_2*q_ref_1
+    t10 = t1 * t9
+    t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = (
+        -t21
+        * (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21
+                    * (
+                        -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -296,212 +449,265 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
     t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
+    t37 = ca.atan((t33 / t36))
     t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
+    t39 = ca.if_else(t34, t38, -ca.atan((t2 / t35)) + 1.5707963267948966)
+    t40 = t39 / t33
+    t41 = ca.if_else(t27, 0.0, t29 * t40)
+    t42 = ca.if_else(t15, t18 * t22, t41)
+    t43 = ca.if_else(t27, 0.0, t30 * t40)
+    t44 = ca.if_else(t15, t19 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t31 * t40)
+    t46 = ca.if_else(t15, t20 * t22, t45)
     t47 = ca.if_else(t15, t22, 0.0)
-    t48 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-    t49 = t21*(0.09090909090909091 - t48)
-    t50 = t21*(0.1111111111111111 - t49)
-    t51 = t21*(0.14285714285714285 - t50)
-    t52 = t21*(0.2 - t51) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t48 - 0.09090909090909091) + t49 - 0.1111111111111111) + t50 - 0.14285714285714285) + t51 - 0.2) - 0.3333333333333333
-    t53 = ca.if_else(t15, t18*t52, 0.0)
+    t48 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+    t49 = t21 * (0.09090909090909091 - t48)
+    t50 = t21 * (0.1111111111111111 - t49)
+    t51 = t21 * (0.14285714285714285 - t50)
+    t52 = (
+        t21 * (0.2 - t51)
+        - t21
+        * (
+            -t21
+            * (
+                -t21
+                * (
+                    -t21 * (-t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) + t48 - 0.09090909090909091)
+                    + t49
+                    - 0.1111111111111111
+                )
+                + t50
+                - 0.14285714285714285
+            )
+            + t51
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t53 = ca.if_else(t15, t18 * t52, 0.0)
     t54 = ca.if_else(t27, 0.0, t40)
     t55 = ca.if_else(t15, 0.0, t54)
     t56 = ca.if_else(t27, 0.0, t29)
     t57 = ca.if_else(t15, 0.0, t56)
-    t58 = (t6/t17/t17)
+    t58 = t6 / t17 / t17
     t59 = -q_ref_1
-    t60 = t1*t59
+    t60 = t1 * t59
     t61 = ca.if_else(t16, 0.0, t1)
-    t62 = t61*q_ref_0
-    t63 = (t60/t17) - t62*t58
-    t64 = 2.0*t18
-    t65 = 2.0*t19
-    t66 = 2.0*t20
-    t67 = (t10/t17/t17)
+    t62 = t61 * q_ref_0
+    t63 = (t60 / t17) - t62 * t58
+    t64 = 2.0 * t18
+    t65 = 2.0 * t19
+    t66 = 2.0 * t20
+    t67 = t10 / t17 / t17
     t68 = -q_ref_2
-    t69 = t1*t68
-    t70 = (t69/t17) - t62*t67
-    t71 = (t14/t17/t17)
+    t69 = t1 * t68
+    t70 = (t69 / t17) - t62 * t67
+    t71 = t14 / t17 / t17
     t72 = -q_ref_3
-    t73 = t1*t72
-    t74 = (t73/t17) - t62*t71
-    t75 = t63*t64 + t70*t65 + t74*t66
+    t73 = t1 * t72
+    t74 = (t73 / t17) - t62 * t71
+    t75 = t63 * t64 + t70 * t65 + t74 * t66
     t76 = ca.if_else(t28, 0.0, 1.0)
-    t77 = t60*t76
-    t78 = (t1/((((t1*t1)*(t0*t0))/t35/t35) + 1.0))
-    t79 = ca.if_else(t34, 0.0, ((t0*t78)/t35/t35))
-    t80 = (t79/t33)
+    t77 = t60 * t76
+    t78 = t1 / ((((t1 * t1) * (t0 * t0)) / t35 / t35) + 1.0)
+    t79 = ca.if_else(t34, 0.0, ((t0 * t78) / t35 / t35))
+    t80 = t79 / t33
     t81 = ca.if_else(t34, 1.0, 0.0)
-    t82 = (t81/t33)
-    t83 = ca.if_else(t34, 0.0, ((-t78)/t35))
-    t84 = (t83/t33)
-    t85 = (t33*t33)
-    t86 = (t39/t85)
-    t87 = (0.5)/ca.sqrt(t32)
-    t88 = 2.0*t29
-    t89 = 2.0*t30
-    t90 = 2.0*t31
-    t91 = t69*t76
-    t92 = t73*t76
-    t93 = t77*t88 + t91*t89 + t92*t90
-    t94 = t93*t87
+    t82 = t81 / t33
+    t83 = ca.if_else(t34, 0.0, ((-t78) / t35))
+    t84 = t83 / t33
+    t85 = t33 * t33
+    t86 = t39 / t85
+    t87 = (0.5) / ca.sqrt(t32)
+    t88 = 2.0 * t29
+    t89 = 2.0 * t30
+    t90 = 2.0 * t31
+    t91 = t69 * t76
+    t92 = t73 * t76
+    t93 = t77 * t88 + t91 * t89 + t92 * t90
+    t94 = t93 * t87
     t95 = ca.if_else(t34, 0.0, 1.0)
-    t96 = t94*t95
-    t97 = 1.0 + (t85/t36/t36)
-    t98 = (t33/t97/t36/t36)
+    t96 = t94 * t95
+    t97 = 1.0 + (t85 / t36 / t36)
+    t98 = t33 / t97 / t36 / t36
     t99 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
-    t100 = t99*q_ref_0
-    t101 = (t94/t97/t36) - t100*t98
-    t102 = -t94*t86 + t96*t80 + t101*t82 + t84*q_ref_0
-    t103 = t63*t47 + t75*t53 + t77*t55 + t102*t57
-    t104 = t1*q_ref_0
-    t105 = t61*q_ref_1
-    t106 = -t105*t58 + (t104/t17)
-    t107 = (t73/t17) - t105*t67
-    t108 = t1*q_ref_2
-    t109 = (t108/t17) - t105*t71
-    t110 = t106*t64 + t107*t65 + t109*t66
-    t111 = t76*t104
-    t112 = t108*t76
-    t113 = t111*t88 + t92*t89 + t112*t90
-    t114 = t113*t87
-    t115 = t114*t95
-    t116 = t99*q_ref_1
-    t117 = (t114/t97/t36) - t116*t98
-    t118 = -t114*t86 + t115*t80 + t117*t82 + t84*q_ref_1
-    t119 = t106*t47 + t110*t53 + t111*t55 + t118*t57
-    t120 = t1*q_ref_3
-    t121 = t61*q_ref_2
-    t122 = (t120/t17) - t121*t58
-    t123 = -t121*t67 + (t104/t17)
-    t124 = (t60/t17) - t121*t71
-    t125 = t122*t64 + t123*t65 + t124*t66
-    t126 = t120*t76
-    t127 = t77*t90 + t111*t89 + t126*t88
-    t128 = t127*t87
-    t129 = t128*t95
-    t130 = t99*q_ref_2
-    t131 = (t128/t97/t36) - t130*t98
-    t132 = -t128*t86 + t129*t80 + t131*t82 + t84*q_ref_2
-    t133 = t122*t47 + t125*t53 + t126*t55 + t132*t57
-    t134 = t61*q_ref_3
-    t135 = (t69/t17) - t134*t58
-    t136 = t1*q_ref_1
-    t137 = (t136/t17) - t134*t67
-    t138 = -t134*t71 + (t104/t17)
-    t139 = t135*t64 + t137*t65 + t138*t66
-    t140 = t136*t76
-    t141 = t111*t90 + t91*t88 + t140*t89
-    t142 = t141*t87
-    t143 = t142*t95
-    t144 = t99*q_ref_3
-    t145 = (t142/t97/t36) - t144*t98
-    t146 = -t142*t86 + t143*t80 + t145*t82 + t84*q_ref_3
-    t147 = t135*t47 + t139*t53 + t91*t55 + t146*t57
-    t148 = ca.if_else(t15, t19*t52, 0.0)
+    t100 = t99 * q_ref_0
+    t101 = (t94 / t97 / t36) - t100 * t98
+    t102 = -t94 * t86 + t96 * t80 + t101 * t82 + t84 * q_ref_0
+    t103 = t63 * t47 + t75 * t53 + t77 * t55 + t102 * t57
+    t104 = t1 * q_ref_0
+    t105 = t61 * q_ref_1
+    t106 = -t105 * t58 + (t104 / t17)
+    t107 = (t73 / t17) - t105 * t67
+    t108 = t1 * q_ref_2
+    t109 = (t108 / t17) - t105 * t71
+    t110 = t106 * t64 + t107 * t65 + t109 * t66
+    t111 = t76 * t104
+    t112 = t108 * t76
+    t113 = t111 * t88 + t92 * t89 + t112 * t90
+    t114 = t113 * t87
+    t115 = t114 * t95
+    t116 = t99 * q_ref_1
+    t117 = (t114 / t97 / t36) - t116 * t98
+    t118 = -t114 * t86 + t115 * t80 + t117 * t82 + t84 * q_ref_1
+    t119 = t106 * t47 + t110 * t53 + t111 * t55 + t118 * t57
+    t120 = t1 * q_ref_3
+    t121 = t61 * q_ref_2
+    t122 = (t120 / t17) - t121 * t58
+    t123 = -t121 * t67 + (t104 / t17)
+    t124 = (t60 / t17) - t121 * t71
+    t125 = t122 * t64 + t123 * t65 + t124 * t66
+    t126 = t120 * t76
+    t127 = t77 * t90 + t111 * t89 + t126 * t88
+    t128 = t127 * t87
+    t129 = t128 * t95
+    t130 = t99 * q_ref_2
+    t131 = (t128 / t97 / t36) - t130 * t98
+    t132 = -t128 * t86 + t129 * t80 + t131 * t82 + t84 * q_ref_2
+    t133 = t122 * t47 + t125 * t53 + t126 * t55 + t132 * t57
+    t134 = t61 * q_ref_3
+    t135 = (t69 / t17) - t134 * t58
+    t136 = t1 * q_ref_1
+    t137 = (t136 / t17) - t134 * t67
+    t138 = -t134 * t71 + (t104 / t17)
+    t139 = t135 * t64 + t137 * t65 + t138 * t66
+    t140 = t136 * t76
+    t141 = t111 * t90 + t91 * t88 + t140 * t89
+    t142 = t141 * t87
+    t143 = t142 * t95
+    t144 = t99 * q_ref_3
+    t145 = (t142 / t97 / t36) - t144 * t98
+    t146 = -t142 * t86 + t143 * t80 + t145 * t82 + t84 * q_ref_3
+    t147 = t135 * t47 + t139 * t53 + t91 * t55 + t146 * t57
+    t148 = ca.if_else(t15, t19 * t52, 0.0)
     t149 = ca.if_else(t27, 0.0, t30)
     t150 = ca.if_else(t15, 0.0, t149)
-    t151 = t70*t47 + t75*t148 + t91*t55 + t102*t150
-    t152 = t107*t47 + t110*t148 + t92*t55 + t118*t150
-    t153 = t123*t47 + t125*t148 + t111*t55 + t132*t150
-    t154 = t137*t47 + t139*t148 + t140*t55 + t146*t150
-    t155 = ca.if_else(t15, t20*t52, 0.0)
+    t151 = t70 * t47 + t75 * t148 + t91 * t55 + t102 * t150
+    t152 = t107 * t47 + t110 * t148 + t92 * t55 + t118 * t150
+    t153 = t123 * t47 + t125 * t148 + t111 * t55 + t132 * t150
+    t154 = t137 * t47 + t139 * t148 + t140 * t55 + t146 * t150
+    t155 = ca.if_else(t15, t20 * t52, 0.0)
     t156 = ca.if_else(t27, 0.0, t31)
     t157 = ca.if_else(t15, 0.0, t156)
-    t158 = t74*t47 + t75*t155 + t92*t55 + t102*t157
-    t159 = t109*t47 + t110*t155 + t112*t55 + t118*t157
-    t160 = t124*t47 + t125*t155 + t77*t55 + t132*t157
-    t161 = t138*t47 + t139*t155 + t111*t55 + t146*t157
-    t162 = t1*q_1
-    t163 = t61*q_0
-    t164 = -t163*t58 + (t162/t17)
-    t165 = t1*q_2
-    t166 = -t163*t67 + (t165/t17)
-    t167 = t1*q_3
-    t168 = -t163*t71 + (t167/t17)
-    t169 = t164*t64 + t166*t65 + t168*t66
-    t170 = t76*t162
-    t171 = t76*t165
-    t172 = t76*t167
-    t173 = t170*t88 + t171*t89 + t172*t90
-    t174 = t173*t87
-    t175 = t174*t95
-    t176 = t99*q_0
-    t177 = (t174/t97/t36) - t176*t98
-    t178 = -t174*t86 + t175*t80 + t177*t82 + t84*q_0
-    t179 = t164*t47 + t169*t53 + t170*t55 + t178*t57
+    t158 = t74 * t47 + t75 * t155 + t92 * t55 + t102 * t157
+    t159 = t109 * t47 + t110 * t155 + t112 * t55 + t118 * t157
+    t160 = t124 * t47 + t125 * t155 + t77 * t55 + t132 * t157
+    t161 = t138 * t47 + t139 * t155 + t111 * t55 + t146 * t157
+    t162 = t1 * q_1
+    t163 = t61 * q_0
+    t164 = -t163 * t58 + (t162 / t17)
+    t165 = t1 * q_2
+    t166 = -t163 * t67 + (t165 / t17)
+    t167 = t1 * q_3
+    t168 = -t163 * t71 + (t167 / t17)
+    t169 = t164 * t64 + t166 * t65 + t168 * t66
+    t170 = t76 * t162
+    t171 = t76 * t165
+    t172 = t76 * t167
+    t173 = t170 * t88 + t171 * t89 + t172 * t90
+    t174 = t173 * t87
+    t175 = t174 * t95
+    t176 = t99 * q_0
+    t177 = (t174 / t97 / t36) - t176 * t98
+    t178 = -t174 * t86 + t175 * t80 + t177 * t82 + t84 * q_0
+    t179 = t164 * t47 + t169 * t53 + t170 * t55 + t178 * t57
     t180 = -q_0
-    t181 = t1*t180
-    t182 = t61*q_1
-    t183 = (t181/t17) - t182*t58
-    t184 = -t182*t67 + (t167/t17)
+    t181 = t1 * t180
+    t182 = t61 * q_1
+    t183 = (t181 / t17) - t182 * t58
+    t184 = -t182 * t67 + (t167 / t17)
     t185 = -q_2
-    t186 = t1*t185
-    t187 = (t186/t17) - t182*t71
-    t188 = t183*t64 + t184*t65 + t187*t66
-    t189 = t181*t76
-    t190 = t186*t76
-    t191 = t189*t88 + t172*t89 + t190*t90
-    t192 = t191*t87
-    t193 = t192*t95
-    t194 = t99*q_1
-    t195 = (t192/t97/t36) - t194*t98
-    t196 = -t192*t86 + t193*t80 + t195*t82 + t84*q_1
-    t197 = t183*t47 + t188*t53 + t189*t55 + t196*t57
+    t186 = t1 * t185
+    t187 = (t186 / t17) - t182 * t71
+    t188 = t183 * t64 + t184 * t65 + t187 * t66
+    t189 = t181 * t76
+    t190 = t186 * t76
+    t191 = t189 * t88 + t172 * t89 + t190 * t90
+    t192 = t191 * t87
+    t193 = t192 * t95
+    t194 = t99 * q_1
+    t195 = (t192 / t97 / t36) - t194 * t98
+    t196 = -t192 * t86 + t193 * t80 + t195 * t82 + t84 * q_1
+    t197 = t183 * t47 + t188 * t53 + t189 * t55 + t196 * t57
     t198 = -q_3
-    t199 = t1*t198
-    t200 = t61*q_2
-    t201 = (t199/t17) - t200*t58
-    t202 = (t181/t17) - t200*t67
-    t203 = -t200*t71 + (t162/t17)
-    t204 = t201*t64 + t202*t65 + t203*t66
-    t205 = t199*t76
-    t206 = t170*t90 + t189*t89 + t205*t88
-    t207 = t206*t87
-    t208 = t207*t95
-    t209 = t99*q_2
-    t210 = (t207/t97/t36) - t209*t98
-    t211 = -t207*t86 + t208*t80 + t210*t82 + t84*q_2
-    t212 = t201*t47 + t204*t53 + t205*t55 + t211*t57
-    t213 = t61*q_3
-    t214 = -t213*t58 + (t165/t17)
+    t199 = t1 * t198
+    t200 = t61 * q_2
+    t201 = (t199 / t17) - t200 * t58
+    t202 = (t181 / t17) - t200 * t67
+    t203 = -t200 * t71 + (t162 / t17)
+    t204 = t201 * t64 + t202 * t65 + t203 * t66
+    t205 = t199 * t76
+    t206 = t170 * t90 + t189 * t89 + t205 * t88
+    t207 = t206 * t87
+    t208 = t207 * t95
+    t209 = t99 * q_2
+    t210 = (t207 / t97 / t36) - t209 * t98
+    t211 = -t207 * t86 + t208 * t80 + t210 * t82 + t84 * q_2
+    t212 = t201 * t47 + t204 * t53 + t205 * t55 + t211 * t57
+    t213 = t61 * q_3
+    t214 = -t213 * t58 + (t165 / t17)
     t215 = -q_1
-    t216 = t1*t215
-    t217 = (t216/t17) - t213*t67
-    t218 = (t181/t17) - t213*t71
-    t219 = t214*t64 + t217*t65 + t218*t66
-    t220 = t216*t76
-    t221 = t189*t90 + t171*t88 + t220*t89
-    t222 = t221*t87
-    t223 = t222*t95
-    t224 = t99*q_3
-    t225 = (t222/t97/t36) - t224*t98
-    t226 = -t222*t86 + t223*t80 + t225*t82 + t84*q_3
-    t227 = t214*t47 + t219*t53 + t171*t55 + t226*t57
-    t228 = t166*t47 + t169*t148 + t171*t55 + t178*t150
-    t229 = t184*t47 + t188*t148 + t172*t55 + t196*t150
-    t230 = t202*t47 + t204*t148 + t189*t55 + t211*t150
-    t231 = t217*t47 + t219*t148 + t220*t55 + t226*t150
-    t232 = t168*t47 + t169*t155 + t172*t55 + t178*t157
-    t233 = t187*t47 + t188*t155 + t190*t55 + t196*t157
-    t234 = t203*t47 + t204*t155 + t170*t55 + t211*t157
-    t235 = t218*t47 + t219*t155 + t189*t55 + t226*t157
+    t216 = t1 * t215
+    t217 = (t216 / t17) - t213 * t67
+    t218 = (t181 / t17) - t213 * t71
+    t219 = t214 * t64 + t217 * t65 + t218 * t66
+    t220 = t216 * t76
+    t221 = t189 * t90 + t171 * t88 + t220 * t89
+    t222 = t221 * t87
+    t223 = t222 * t95
+    t224 = t99 * q_3
+    t225 = (t222 / t97 / t36) - t224 * t98
+    t226 = -t222 * t86 + t223 * t80 + t225 * t82 + t84 * q_3
+    t227 = t214 * t47 + t219 * t53 + t171 * t55 + t226 * t57
+    t228 = t166 * t47 + t169 * t148 + t171 * t55 + t178 * t150
+    t229 = t184 * t47 + t188 * t148 + t172 * t55 + t196 * t150
+    t230 = t202 * t47 + t204 * t148 + t189 * t55 + t211 * t150
+    t231 = t217 * t47 + t219 * t148 + t220 * t55 + t226 * t150
+    t232 = t168 * t47 + t169 * t155 + t172 * t55 + t178 * t157
+    t233 = t187 * t47 + t188 * t155 + t190 * t55 + t196 * t157
+    t234 = t203 * t47 + t204 * t155 + t170 * t55 + t211 * t157
+    t235 = t218 * t47 + t219 * t155 + t189 * t55 + t226 * t157
     return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-        pack(kind, (3, 4), [2.0*t103, 2.0*t119, 2.0*t133, 2.0*t147, 2.0*t151, 2.0*t152, 2.0*t153, 2.0*t154, 2.0*t158, 2.0*t159, 2.0*t160, 2.0*t161]),
-        pack(kind, (3, 4), [2.0*t179, 2.0*t197, 2.0*t212, 2.0*t227, 2.0*t228, 2.0*t229, 2.0*t230, 2.0*t231, 2.0*t232, 2.0*t233, 2.0*t234, 2.0*t235]),
+        pack(kind, (3, 1), [2.0 * t42, 2.0 * t44, 2.0 * t46]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t103,
+                2.0 * t119,
+                2.0 * t133,
+                2.0 * t147,
+                2.0 * t151,
+                2.0 * t152,
+                2.0 * t153,
+                2.0 * t154,
+                2.0 * t158,
+                2.0 * t159,
+                2.0 * t160,
+                2.0 * t161,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t179,
+                2.0 * t197,
+                2.0 * t212,
+                2.0 * t227,
+                2.0 * t228,
+                2.0 * t229,
+                2.0 * t230,
+                2.0 * t231,
+                2.0 * t232,
+                2.0 * t233,
+                2.0 * t234,
+                2.0 * t235,
+            ],
+        ),
     )

@@ -6,12 +6,22 @@ CasADi expressions of the spec entries in spec/exp_log.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
+__all__ = [
+    "exp",
+    "exp_with_jacobians",
+    "log",
+    "log_with_jacobians",
+    "power",
+    "power_with_jacobians",
+    "power_quat",
+    "power_quat_with_jacobians",
+]
 
 
 def exp(q):
@@ -21,33 +31,52 @@ def exp(q):
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.if_else(ca.lt(ca.fabs(q_0), 9.5367431640625e-07), q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(q_0))
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    return (
-        pack(kind, (4, 1), [t7, t10, t12, t14]),
-    )[0]
+    t5 = (
+        -t1
+        * (
+            -t1
+            * (
+                -t1
+                * (
+                    -t1
+                    * (
+                        -t1 * (-t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t6 = ca.if_else(t2, ca.sqrt(-(t5 * t5) * t1 + 1.0), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
 
 def exp_with_jacobians(q):
@@ -58,90 +87,134 @@ def exp_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.if_else(ca.lt(ca.fabs(q_0), 9.5367431640625e-07), q_0*(q_0*(q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(q_0))
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    t15 = q_0*((0.041666666666666664)*q_0 + 0.16666666666666666) + 0.5
-    t16 = ca.if_else(ca.lt(ca.fabs(q_0), 9.5367431640625e-07), t15*q_0 + q_0*(t15 + q_0*((0.08333333333333333)*q_0 + 0.16666666666666666)) + 1.0, ca.exp(q_0))
-    t17 = t6*t16
-    t18 = (t5*t5)
-    t19 = (1.0/ca.sqrt(-t1*t18 + 1.0))
-    t20 = ca.if_else(t2, -0.5*t18*t19, 0.0)
+    t5 = (
+        -t1
+        * (
+            -t1
+            * (
+                -t1
+                * (
+                    -t1
+                    * (
+                        -t1 * (-t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t6 = ca.if_else(t2, ca.sqrt(-(t5 * t5) * t1 + 1.0), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
+    t16 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        t15 * q_0 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666)) + 1.0,
+        ca.exp(q_0),
+    )
+    t17 = t6 * t16
+    t18 = t5 * t5
+    t19 = 1.0 / ca.sqrt(-t1 * t18 + 1.0)
+    t20 = ca.if_else(t2, -0.5 * t18 * t19, 0.0)
     t21 = ca.sin(t4)
     t22 = ca.if_else(t2, 0.0, -t21)
-    t23 = ca.if_else(t2, -t5*t1*t19, 0.0)
-    t24 = 2.0*q_1
-    t25 = (0.5)/ca.sqrt(t3)
+    t23 = ca.if_else(t2, -t5 * t1 * t19, 0.0)
+    t24 = 2.0 * q_1
+    t25 = (0.5) / ca.sqrt(t3)
     t26 = ca.if_else(t2, 0.0, 1.0)
-    t27 = t24*t26
-    t28 = t27*t25
-    t29 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1)
-    t30 = t1*(2.505210838544172e-08 - t29)
-    t31 = t1*(2.7557319223985893e-06 - t30)
-    t32 = t1*(0.0001984126984126984 - t31)
-    t33 = t1*(0.008333333333333333 - t32) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t29 - 2.505210838544172e-08) + t30 - 2.7557319223985893e-06) + t31 - 0.0001984126984126984) + t32 - 0.008333333333333333) - 0.16666666666666666
-    t34 = t24*t33
-    t35 = t24*t20 + t28*t22 + t34*t23
-    t36 = t35*t0
-    t37 = 2.0*q_2
-    t38 = t37*t26
-    t39 = t38*t25
-    t40 = t37*t33
-    t41 = t37*t20 + t39*t22 + t40*t23
-    t42 = t41*t0
-    t43 = 2.0*q_3
-    t44 = t43*t26
-    t45 = t44*t25
-    t46 = t43*t33
-    t47 = t43*t20 + t45*t22 + t46*t23
-    t48 = t47*t0
-    t49 = t9*t16
-    t50 = ca.if_else(t2, 0.0, (ca.cos(t4)/t4) + ((-t21)/t4/t4))
+    t27 = t24 * t26
+    t28 = t27 * t25
+    t29 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
+    t30 = t1 * (2.505210838544172e-08 - t29)
+    t31 = t1 * (2.7557319223985893e-06 - t30)
+    t32 = t1 * (0.0001984126984126984 - t31)
+    t33 = (
+        t1 * (0.008333333333333333 - t32)
+        - t1
+        * (
+            -t1
+            * (
+                -t1
+                * (
+                    -t1 * (-t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) + t29 - 2.505210838544172e-08)
+                    + t30
+                    - 2.7557319223985893e-06
+                )
+                + t31
+                - 0.0001984126984126984
+            )
+            + t32
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t34 = t24 * t33
+    t35 = t24 * t20 + t28 * t22 + t34 * t23
+    t36 = t35 * t0
+    t37 = 2.0 * q_2
+    t38 = t37 * t26
+    t39 = t38 * t25
+    t40 = t37 * t33
+    t41 = t37 * t20 + t39 * t22 + t40 * t23
+    t42 = t41 * t0
+    t43 = 2.0 * q_3
+    t44 = t43 * t26
+    t45 = t44 * t25
+    t46 = t43 * t33
+    t47 = t43 * t20 + t45 * t22 + t46 * t23
+    t48 = t47 * t0
+    t49 = t9 * t16
+    t50 = ca.if_else(t2, 0.0, (ca.cos(t4) / t4) + ((-t21) / t4 / t4))
     t51 = ca.if_else(t2, 1.0, 0.0)
-    t52 = t28*t50 + t34*t51
-    t53 = t8 + t52*q_1
-    t54 = t53*t0
-    t55 = t39*t50 + t40*t51
-    t56 = t55*q_1
-    t57 = t56*t0
-    t58 = t45*t50 + t46*t51
-    t59 = t58*q_1
-    t60 = t59*t0
-    t61 = t11*t16
-    t62 = t52*q_2
-    t63 = t62*t0
-    t64 = t8 + t55*q_2
-    t65 = t64*t0
-    t66 = t58*q_2
-    t67 = t66*t0
-    t68 = t13*t16
-    t69 = t52*q_3
-    t70 = t69*t0
-    t71 = t55*q_3
-    t72 = t71*t0
-    t73 = t8 + t58*q_3
-    t74 = t73*t0
+    t52 = t28 * t50 + t34 * t51
+    t53 = t8 + t52 * q_1
+    t54 = t53 * t0
+    t55 = t39 * t50 + t40 * t51
+    t56 = t55 * q_1
+    t57 = t56 * t0
+    t58 = t45 * t50 + t46 * t51
+    t59 = t58 * q_1
+    t60 = t59 * t0
+    t61 = t11 * t16
+    t62 = t52 * q_2
+    t63 = t62 * t0
+    t64 = t8 + t55 * q_2
+    t65 = t64 * t0
+    t66 = t58 * q_2
+    t67 = t66 * t0
+    t68 = t13 * t16
+    t69 = t52 * q_3
+    t70 = t69 * t0
+    t71 = t55 * q_3
+    t72 = t71 * t0
+    t73 = t8 + t58 * q_3
+    t74 = t73 * t0
     return (
         pack(kind, (4, 1), [t7, t10, t12, t14]),
         pack(kind, (4, 4), [t17, t36, t42, t48, t49, t54, t57, t60, t61, t63, t65, t67, t68, t70, t72, t74]),
@@ -155,61 +228,83 @@ def log(q):
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t4))
-    t6 = ca.if_else(t2, (0.5)*t5, (0.5)*ca.log(t3))
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (-t4 * (-t4 * (-t4 * (0.25 - 0.2 * t4) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
     t7 = ca.eq(q_1, 0.0)
     t8 = ca.eq(q_2, 0.0)
     t9 = ca.eq(q_3, 0.0)
     t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
-    t11 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t12 = ca.logic_not(t11)
     t13 = ca.if_else(t12, 1.0, q_0)
-    t14 = (q_1/t13)
-    t15 = (q_2/t13)
-    t16 = (q_3/t13)
-    t17 = (t14*t14) + (t15*t15) + (t16*t16)
-    t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = (
+        -t17
+        * (
+            -t17
+            * (
+                -t17
+                * (
+                    -t17
+                    * (
+                        -t17 * (-t17 * (0.07692307692307693 - 0.06666666666666667 * t17) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
     t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
     t22 = ca.if_else(t21, 1.0, q_1)
     t23 = ca.if_else(t21, 0.0, q_2)
     t24 = ca.if_else(t21, 0.0, q_3)
-    t25 = (t22*t22) + (t23*t23) + (t24*t24)
+    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
     t26 = ca.sqrt(t25)
     t27 = ca.le(t26, ca.fabs(q_0))
     t28 = ca.if_else(t27, 1.0, t26)
     t29 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t30 = ca.atan((t26/t29))
+    t30 = ca.atan((t26 / t29))
     t31 = ca.if_else(t19, t30, t30 + 3.141592653589793)
-    t32 = ca.if_else(t27, t31, -ca.atan((q_0/t28)) + 1.5707963267948966)
-    t33 = (t32/t26)
-    t34 = ca.if_else(t20, 0.0, t33*t22)
-    t35 = ca.if_else(t11, t14*t18, t34)
+    t32 = ca.if_else(t27, t31, -ca.atan((q_0 / t28)) + 1.5707963267948966)
+    t33 = t32 / t26
+    t34 = ca.if_else(t20, 0.0, t33 * t22)
+    t35 = ca.if_else(t11, t14 * t18, t34)
     t36 = ca.if_else(t10, 3.141592653589793, t35)
-    t37 = ca.if_else(t20, 0.0, t33*t23)
-    t38 = ca.if_else(t11, t15*t18, t37)
+    t37 = ca.if_else(t20, 0.0, t33 * t23)
+    t38 = ca.if_else(t11, t15 * t18, t37)
     t39 = ca.if_else(t10, 0.0, t38)
-    t40 = ca.if_else(t20, 0.0, t33*t24)
-    t41 = ca.if_else(t11, t16*t18, t40)
+    t40 = ca.if_else(t20, 0.0, t33 * t24)
+    t41 = ca.if_else(t11, t16 * t18, t40)
     t42 = ca.if_else(t10, 0.0, t41)
-    return (
-        pack(kind, (4, 1), [t6, t36, t39, t42]),
-    )[0]
+    return (pack(kind, (4, 1), [t6, t36, t39, t42]),)[0]
 
 
 def log_with_jacobians(q):
@@ -220,167 +315,214 @@ def log_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t4))
-    t6 = ca.if_else(t2, (0.5)*t5, (0.5)*ca.log(t3))
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (-t4 * (-t4 * (-t4 * (0.25 - 0.2 * t4) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
     t7 = ca.eq(q_1, 0.0)
     t8 = ca.eq(q_2, 0.0)
     t9 = ca.eq(q_3, 0.0)
     t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
-    t11 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t12 = ca.logic_not(t11)
     t13 = ca.if_else(t12, 1.0, q_0)
-    t14 = (q_1/t13)
-    t15 = (q_2/t13)
-    t16 = (q_3/t13)
-    t17 = (t14*t14) + (t15*t15) + (t16*t16)
-    t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = (
+        -t17
+        * (
+            -t17
+            * (
+                -t17
+                * (
+                    -t17
+                    * (
+                        -t17 * (-t17 * (0.07692307692307693 - 0.06666666666666667 * t17) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
     t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
     t22 = ca.if_else(t21, 1.0, q_1)
     t23 = ca.if_else(t21, 0.0, q_2)
     t24 = ca.if_else(t21, 0.0, q_3)
-    t25 = (t22*t22) + (t23*t23) + (t24*t24)
+    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
     t26 = ca.sqrt(t25)
     t27 = ca.le(t26, ca.fabs(q_0))
     t28 = ca.if_else(t27, 1.0, t26)
     t29 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t30 = ca.atan((t26/t29))
+    t30 = ca.atan((t26 / t29))
     t31 = ca.if_else(t19, t30, t30 + 3.141592653589793)
-    t32 = ca.if_else(t27, t31, -ca.atan((q_0/t28)) + 1.5707963267948966)
-    t33 = (t32/t26)
-    t34 = ca.if_else(t20, 0.0, t33*t22)
-    t35 = ca.if_else(t11, t14*t18, t34)
+    t32 = ca.if_else(t27, t31, -ca.atan((q_0 / t28)) + 1.5707963267948966)
+    t33 = t32 / t26
+    t34 = ca.if_else(t20, 0.0, t33 * t22)
+    t35 = ca.if_else(t11, t14 * t18, t34)
     t36 = ca.if_else(t10, 3.141592653589793, t35)
-    t37 = ca.if_else(t20, 0.0, t33*t23)
-    t38 = ca.if_else(t11, t15*t18, t37)
+    t37 = ca.if_else(t20, 0.0, t33 * t23)
+    t38 = ca.if_else(t11, t15 * t18, t37)
     t39 = ca.if_else(t10, 0.0, t38)
-    t40 = ca.if_else(t20, 0.0, t33*t24)
-    t41 = ca.if_else(t11, t16*t18, t40)
+    t40 = ca.if_else(t20, 0.0, t33 * t24)
+    t41 = ca.if_else(t11, t16 * t18, t40)
     t42 = ca.if_else(t10, 0.0, t41)
-    t43 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t44 = t4*(0.25 - 0.2*t4)
-    t45 = t4*(0.3333333333333333 - t44)
-    t46 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), -t4*(0.5 - t45) + t4*(-t4*(-t4*((0.4)*t4 - 0.25) + t44 - 0.3333333333333333) + t45 - 0.5) + 1.0, (1.0/((t4 + 1.0))))
-    t47 = ca.if_else(t2, (0.5)*t46, 0.0)
+    t43 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t44 = t4 * (0.25 - 0.2 * t4)
+    t45 = t4 * (0.3333333333333333 - t44)
+    t46 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        -t4 * (0.5 - t45) + t4 * (-t4 * (-t4 * ((0.4) * t4 - 0.25) + t44 - 0.3333333333333333) + t45 - 0.5) + 1.0,
+        (1.0 / (t4 + 1.0)),
+    )
+    t47 = ca.if_else(t2, (0.5) * t46, 0.0)
     t48 = ca.if_else(t2, 0.0, 1.0)
-    t49 = 2.0*q_0
-    t50 = t49*t48
+    t49 = 2.0 * q_0
+    t50 = t49 * t48
     t51 = ca.logic_not(t2)
     t52 = ca.if_else(t51, 0.0, t49)
-    t53 = t50*t43 + t52*t47
-    t54 = 2.0*q_1
-    t55 = t54*t48
+    t53 = t50 * t43 + t52 * t47
+    t54 = 2.0 * q_1
+    t55 = t54 * t48
     t56 = ca.if_else(t51, 0.0, t54)
-    t57 = t55*t43 + t56*t47
-    t58 = 2.0*q_2
-    t59 = t58*t48
+    t57 = t55 * t43 + t56 * t47
+    t58 = 2.0 * q_2
+    t59 = t58 * t48
     t60 = ca.if_else(t51, 0.0, t58)
-    t61 = t59*t43 + t60*t47
-    t62 = 2.0*q_3
-    t63 = t62*t48
+    t61 = t59 * t43 + t60 * t47
+    t62 = 2.0 * q_3
+    t63 = t62 * t48
     t64 = ca.if_else(t51, 0.0, t62)
-    t65 = t63*t43 + t64*t47
+    t65 = t63 * t43 + t64 * t47
     t66 = ca.if_else(t10, 0.0, 1.0)
     t67 = ca.if_else(t20, 0.0, t22)
     t68 = ca.if_else(t11, 0.0, t67)
     t69 = ca.if_else(t11, t18, 0.0)
-    t70 = t17*(0.07692307692307693 - 0.06666666666666667*t17)
-    t71 = t17*(0.09090909090909091 - t70)
-    t72 = t17*(0.1111111111111111 - t71)
-    t73 = t17*(0.14285714285714285 - t72)
-    t74 = t17*(0.2 - t73) - t17*(-t17*(-t17*(-t17*(-t17*((0.13333333333333333)*t17 - 0.07692307692307693) + t70 - 0.09090909090909091) + t71 - 0.1111111111111111) + t72 - 0.14285714285714285) + t73 - 0.2) - 0.3333333333333333
-    t75 = ca.if_else(t11, t14*t74, 0.0)
+    t70 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+    t71 = t17 * (0.09090909090909091 - t70)
+    t72 = t17 * (0.1111111111111111 - t71)
+    t73 = t17 * (0.14285714285714285 - t72)
+    t74 = (
+        t17 * (0.2 - t73)
+        - t17
+        * (
+            -t17
+            * (
+                -t17
+                * (
+                    -t17 * (-t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) + t70 - 0.09090909090909091)
+                    + t71
+                    - 0.1111111111111111
+                )
+                + t72
+                - 0.14285714285714285
+            )
+            + t73
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t75 = ca.if_else(t11, t14 * t74, 0.0)
     t76 = ca.if_else(t12, 0.0, 1.0)
-    t77 = (t76/t13/t13)
-    t78 = -t77*q_1
-    t79 = 2.0*t14
-    t80 = 2.0*t15
-    t81 = 2.0*t16
-    t82 = -t77*q_2
-    t83 = -t77*q_3
-    t84 = t78*t79 + t82*t80 + t83*t81
+    t77 = t76 / t13 / t13
+    t78 = -t77 * q_1
+    t79 = 2.0 * t14
+    t80 = 2.0 * t15
+    t81 = 2.0 * t16
+    t82 = -t77 * q_2
+    t83 = -t77 * q_3
+    t84 = t78 * t79 + t82 * t80 + t83 * t81
     t85 = ca.if_else(t27, 1.0, 0.0)
-    t86 = (t85/t26)
-    t87 = (t26*t26)
-    t88 = 1.0 + (t87/t29/t29)
+    t86 = t85 / t26
+    t87 = t26 * t26
+    t88 = 1.0 + (t87 / t29 / t29)
     t89 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t90 = ((-t89*t26)/t88/t29/t29)
-    t91 = 1.0 + ((q_0*q_0)/t28/t28)
-    t92 = ca.if_else(t27, 0.0, ((-1.0)/t91/t28))
-    t93 = t90*t86 + (t92/t26)
-    t94 = t93*t68 + t78*t69 + t84*t75
-    t95 = t94*t66
+    t90 = (-t89 * t26) / t88 / t29 / t29
+    t91 = 1.0 + ((q_0 * q_0) / t28 / t28)
+    t92 = ca.if_else(t27, 0.0, ((-1.0) / t91 / t28))
+    t93 = t90 * t86 + (t92 / t26)
+    t94 = t93 * t68 + t78 * t69 + t84 * t75
+    t95 = t94 * t66
     t96 = ca.if_else(t20, 0.0, t33)
     t97 = ca.if_else(t11, 0.0, t96)
-    t98 = (1.0/(t13))
-    t99 = t98*t79
+    t98 = 1.0 / (t13)
+    t99 = t98 * t79
     t100 = ca.if_else(t21, 0.0, 1.0)
-    t101 = ca.if_else(t27, 0.0, (q_0/t91/t28/t28))
-    t102 = (t101/t26)
-    t103 = (t32/t87)
-    t104 = (0.5)/ca.sqrt(t25)
-    t105 = 2.0*t22*t100
-    t106 = t105*t104
+    t101 = ca.if_else(t27, 0.0, (q_0 / t91 / t28 / t28))
+    t102 = t101 / t26
+    t103 = t32 / t87
+    t104 = (0.5) / ca.sqrt(t25)
+    t105 = 2.0 * t22 * t100
+    t106 = t105 * t104
     t107 = ca.if_else(t27, 0.0, 1.0)
-    t108 = t106*t107
-    t109 = (1.0/t88/t29)
-    t110 = t106*t109
-    t111 = t108*t102 + t110*t86 - t106*t103
-    t112 = t111*t68 + t98*t69 + t99*t75 + t97*t100
-    t113 = t112*t66
-    t114 = t98*t80
-    t115 = 2.0*t23*t100
-    t116 = t115*t104
-    t117 = t116*t107
-    t118 = t116*t109
-    t119 = t117*t102 + t118*t86 - t116*t103
-    t120 = t119*t68 + t114*t75
-    t121 = t120*t66
-    t122 = t98*t81
-    t123 = 2.0*t24*t100
-    t124 = t123*t104
-    t125 = t124*t107
-    t126 = t124*t109
-    t127 = t125*t102 + t126*t86 - t124*t103
-    t128 = t127*t68 + t122*t75
-    t129 = t128*t66
+    t108 = t106 * t107
+    t109 = 1.0 / t88 / t29
+    t110 = t106 * t109
+    t111 = t108 * t102 + t110 * t86 - t106 * t103
+    t112 = t111 * t68 + t98 * t69 + t99 * t75 + t97 * t100
+    t113 = t112 * t66
+    t114 = t98 * t80
+    t115 = 2.0 * t23 * t100
+    t116 = t115 * t104
+    t117 = t116 * t107
+    t118 = t116 * t109
+    t119 = t117 * t102 + t118 * t86 - t116 * t103
+    t120 = t119 * t68 + t114 * t75
+    t121 = t120 * t66
+    t122 = t98 * t81
+    t123 = 2.0 * t24 * t100
+    t124 = t123 * t104
+    t125 = t124 * t107
+    t126 = t124 * t109
+    t127 = t125 * t102 + t126 * t86 - t124 * t103
+    t128 = t127 * t68 + t122 * t75
+    t129 = t128 * t66
     t130 = ca.if_else(t20, 0.0, t23)
     t131 = ca.if_else(t11, 0.0, t130)
-    t132 = ca.if_else(t11, t15*t74, 0.0)
-    t133 = t93*t131 + t82*t69 + t84*t132
-    t134 = t133*t66
-    t135 = t111*t131 + t99*t132
-    t136 = t135*t66
-    t137 = t119*t131 + t98*t69 + t114*t132 + t97*t100
-    t138 = t137*t66
-    t139 = t127*t131 + t122*t132
-    t140 = t139*t66
+    t132 = ca.if_else(t11, t15 * t74, 0.0)
+    t133 = t93 * t131 + t82 * t69 + t84 * t132
+    t134 = t133 * t66
+    t135 = t111 * t131 + t99 * t132
+    t136 = t135 * t66
+    t137 = t119 * t131 + t98 * t69 + t114 * t132 + t97 * t100
+    t138 = t137 * t66
+    t139 = t127 * t131 + t122 * t132
+    t140 = t139 * t66
     t141 = ca.if_else(t20, 0.0, t24)
     t142 = ca.if_else(t11, 0.0, t141)
-    t143 = ca.if_else(t11, t16*t74, 0.0)
-    t144 = t93*t142 + t83*t69 + t84*t143
-    t145 = t144*t66
-    t146 = t111*t142 + t99*t143
-    t147 = t146*t66
-    t148 = t119*t142 + t114*t143
-    t149 = t148*t66
-    t150 = t127*t142 + t98*t69 + t122*t143 + t97*t100
-    t151 = t150*t66
+    t143 = ca.if_else(t11, t16 * t74, 0.0)
+    t144 = t93 * t142 + t83 * t69 + t84 * t143
+    t145 = t144 * t66
+    t146 = t111 * t142 + t99 * t143
+    t147 = t146 * t66
+    t148 = t119 * t142 + t114 * t143
+    t149 = t148 * t66
+    t150 = t127 * t142 + t98 * t69 + t122 * t143 + t97 * t100
+    t151 = t150 * t66
     return (
         pack(kind, (4, 1), [t6, t36, t39, t42]),
         pack(kind, (4, 4), [t53, t57, t61, t65, t95, t113, t121, t129, t134, t136, t138, t140, t145, t147, t149, t151]),
@@ -394,26 +536,52 @@ def power(q, t):
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power", (q, t,))
+        return call(
+            "power",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t4))
-    t6 = ca.if_else(t2, (0.5)*t5, (0.5)*ca.log(t3))
-    t7 = t6*t
-    t8 = ca.if_else(ca.lt(ca.fabs(t7), 9.5367431640625e-07), t7*(t7*(t7*((0.041666666666666664)*t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(t7))
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (-t4 * (-t4 * (-t4 * (0.25 - 0.2 * t4) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
     t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
     t12 = ca.logic_not(t9)
@@ -421,42 +589,78 @@ def power(q, t):
     t14 = ca.if_else(t13, 1.0, q_1)
     t15 = ca.if_else(t13, 0.0, q_2)
     t16 = ca.if_else(t13, 0.0, q_3)
-    t17 = (t14*t14) + (t15*t15) + (t16*t16)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
     t18 = ca.sqrt(t17)
     t19 = ca.le(t18, ca.fabs(q_0))
     t20 = ca.if_else(t19, 1.0, t18)
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t22 = ca.atan((t18/t21))
+    t22 = ca.atan((t18 / t21))
     t23 = ca.if_else(ca.ge(q_0, 0.0), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t19, t23, -ca.atan((q_0/t20)) + 1.5707963267948966)
+    t24 = ca.if_else(t19, t23, -ca.atan((q_0 / t20)) + 1.5707963267948966)
     t25 = ca.if_else(t10, t11, t24)
-    t26 = t25*t
+    t26 = t25 * t
     t27 = ca.if_else(t12, 1.0, q_0)
-    t28 = (q_1/t27)
-    t29 = (q_2/t27)
-    t30 = (q_3/t27)
-    t31 = (t28*t28) + (t29*t29) + (t30*t30)
-    t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t33 = t31*(t32*t32)*(t*t)
+    t28 = q_1 / t27
+    t29 = q_2 / t27
+    t30 = q_3 / t27
+    t31 = (t28 * t28) + (t29 * t29) + (t30 * t30)
+    t32 = (
+        -t31
+        * (
+            -t31
+            * (
+                -t31
+                * (
+                    -t31
+                    * (
+                        -t31 * (-t31 * (0.07692307692307693 - 0.06666666666666667 * t31) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
+    t33 = t31 * (t32 * t32) * (t * t)
     t34 = ca.lt(t33, 0.1)
     t35 = ca.if_else(t34, 1.0, t33)
     t36 = ca.sqrt(t35)
-    t37 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t38 = ca.if_else(t34, ca.sqrt(-t33*(t37*t37) + 1.0), ca.cos(t36))
+    t37 = (
+        -t33
+        * (
+            -t33
+            * (
+                -t33
+                * (
+                    -t33
+                    * (
+                        -t33 * (-t33 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t33) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t38 = ca.if_else(t34, ca.sqrt(-t33 * (t37 * t37) + 1.0), ca.cos(t36))
     t39 = ca.if_else(t9, t38, ca.cos(t26))
-    t40 = t8*t39
-    t41 = ca.if_else(t34, t37, (ca.sin(t36)/t36))
-    t42 = t41*t32*t
-    t43 = (ca.sin(t26)/t18)
-    t44 = ca.if_else(t9, t28*t42, t14*t43)
-    t45 = t8*t44
-    t46 = ca.if_else(t9, t29*t42, t15*t43)
-    t47 = t8*t46
-    t48 = ca.if_else(t9, t30*t42, t16*t43)
-    t49 = t8*t48
-    return (
-        pack(kind, (4, 1), [t40, t45, t47, t49]),
-    )[0]
+    t40 = t8 * t39
+    t41 = ca.if_else(t34, t37, (ca.sin(t36) / t36))
+    t42 = t41 * t32 * t
+    t43 = ca.sin(t26) / t18
+    t44 = ca.if_else(t9, t28 * t42, t14 * t43)
+    t45 = t8 * t44
+    t46 = ca.if_else(t9, t29 * t42, t15 * t43)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t30 * t42, t16 * t43)
+    t49 = t8 * t48
+    return (pack(kind, (4, 1), [t40, t45, t47, t49]),)[0]
 
 
 def power_with_jacobians(q, t):
@@ -467,26 +671,52 @@ def power_with_jacobians(q, t):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_with_jacobians", (q, t,))
+        return call(
+            "power_with_jacobians",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t4))
-    t6 = ca.if_else(t2, (0.5)*t5, (0.5)*ca.log(t3))
-    t7 = t6*t
-    t8 = ca.if_else(ca.lt(ca.fabs(t7), 9.5367431640625e-07), t7*(t7*(t7*((0.041666666666666664)*t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(t7))
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (-t4 * (-t4 * (-t4 * (0.25 - 0.2 * t4) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
     t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
     t12 = ca.logic_not(t9)
@@ -494,242 +724,331 @@ def power_with_jacobians(q, t):
     t14 = ca.if_else(t13, 1.0, q_1)
     t15 = ca.if_else(t13, 0.0, q_2)
     t16 = ca.if_else(t13, 0.0, q_3)
-    t17 = (t14*t14) + (t15*t15) + (t16*t16)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
     t18 = ca.sqrt(t17)
     t19 = ca.le(t18, ca.fabs(q_0))
     t20 = ca.if_else(t19, 1.0, t18)
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t22 = ca.atan((t18/t21))
+    t22 = ca.atan((t18 / t21))
     t23 = ca.if_else(ca.ge(q_0, 0.0), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t19, t23, -ca.atan((q_0/t20)) + 1.5707963267948966)
+    t24 = ca.if_else(t19, t23, -ca.atan((q_0 / t20)) + 1.5707963267948966)
     t25 = ca.if_else(t10, t11, t24)
-    t26 = t25*t
+    t26 = t25 * t
     t27 = ca.if_else(t12, 1.0, q_0)
-    t28 = (q_1/t27)
-    t29 = (q_2/t27)
-    t30 = (q_3/t27)
-    t31 = (t28*t28) + (t29*t29) + (t30*t30)
-    t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t33 = t31*(t32*t32)*(t*t)
+    t28 = q_1 / t27
+    t29 = q_2 / t27
+    t30 = q_3 / t27
+    t31 = (t28 * t28) + (t29 * t29) + (t30 * t30)
+    t32 = (
+        -t31
+        * (
+            -t31
+            * (
+                -t31
+                * (
+                    -t31
+                    * (
+                        -t31 * (-t31 * (0.07692307692307693 - 0.06666666666666667 * t31) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
+    t33 = t31 * (t32 * t32) * (t * t)
     t34 = ca.lt(t33, 0.1)
     t35 = ca.if_else(t34, 1.0, t33)
     t36 = ca.sqrt(t35)
-    t37 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t38 = ca.if_else(t34, ca.sqrt(-t33*(t37*t37) + 1.0), ca.cos(t36))
+    t37 = (
+        -t33
+        * (
+            -t33
+            * (
+                -t33
+                * (
+                    -t33
+                    * (
+                        -t33 * (-t33 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t33) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t38 = ca.if_else(t34, ca.sqrt(-t33 * (t37 * t37) + 1.0), ca.cos(t36))
     t39 = ca.if_else(t9, t38, ca.cos(t26))
-    t40 = t8*t39
-    t41 = ca.if_else(t34, t37, (ca.sin(t36)/t36))
-    t42 = t41*t32*t
-    t43 = (ca.sin(t26)/t18)
-    t44 = ca.if_else(t9, t28*t42, t14*t43)
-    t45 = t8*t44
-    t46 = ca.if_else(t9, t29*t42, t15*t43)
-    t47 = t8*t46
-    t48 = ca.if_else(t9, t30*t42, t16*t43)
-    t49 = t8*t48
+    t40 = t8 * t39
+    t41 = ca.if_else(t34, t37, (ca.sin(t36) / t36))
+    t42 = t41 * t32 * t
+    t43 = ca.sin(t26) / t18
+    t44 = ca.if_else(t9, t28 * t42, t14 * t43)
+    t45 = t8 * t44
+    t46 = ca.if_else(t9, t29 * t42, t15 * t43)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t30 * t42, t16 * t43)
+    t49 = t8 * t48
     t50 = ca.if_else(t9, 1.0, 0.0)
-    t51 = t8*t50
+    t51 = t8 * t50
     t52 = ca.sin(t26)
-    t53 = ca.if_else(t9, 0.0, -t52*t)
-    t54 = t8*t53
-    t55 = (t37*t37)
-    t56 = (1.0/ca.sqrt(-t33*t55 + 1.0))
-    t57 = ca.if_else(t34, -0.5*t55*t56, 0.0)
+    t53 = ca.if_else(t9, 0.0, -t52 * t)
+    t54 = t8 * t53
+    t55 = t37 * t37
+    t56 = 1.0 / ca.sqrt(-t33 * t55 + 1.0)
+    t57 = ca.if_else(t34, -0.5 * t55 * t56, 0.0)
     t58 = ca.sin(t36)
     t59 = ca.if_else(t34, 0.0, -t58)
-    t60 = ca.if_else(t34, -t33*t37*t56, 0.0)
-    t61 = (t32*t32)
-    t62 = (t*t)
-    t63 = t61*t62
-    t64 = 2.0*t31
-    t65 = t32*t62*t64
-    t66 = 2.0*t28
-    t67 = 2.0*t29
-    t68 = 2.0*t30
+    t60 = ca.if_else(t34, -t33 * t37 * t56, 0.0)
+    t61 = t32 * t32
+    t62 = t * t
+    t63 = t61 * t62
+    t64 = 2.0 * t31
+    t65 = t32 * t62 * t64
+    t66 = 2.0 * t28
+    t67 = 2.0 * t29
+    t68 = 2.0 * t30
     t69 = ca.if_else(t12, 0.0, 1.0)
-    t70 = (t69/t27/t27)
-    t71 = -t70*q_1
-    t72 = -t70*q_2
-    t73 = -t70*q_3
-    t74 = t71*t66 + t72*t67 + t73*t68
-    t75 = t31*(0.07692307692307693 - 0.06666666666666667*t31)
-    t76 = t31*(0.09090909090909091 - t75)
-    t77 = t31*(0.1111111111111111 - t76)
-    t78 = t31*(0.14285714285714285 - t77)
-    t79 = t31*(0.2 - t78) - t31*(-t31*(-t31*(-t31*(-t31*((0.13333333333333333)*t31 - 0.07692307692307693) + t75 - 0.09090909090909091) + t76 - 0.1111111111111111) + t77 - 0.14285714285714285) + t78 - 0.2) - 0.3333333333333333
-    t80 = t74*t79
-    t81 = t74*t63 + t80*t65
-    t82 = (0.5)/ca.sqrt(t35)
+    t70 = t69 / t27 / t27
+    t71 = -t70 * q_1
+    t72 = -t70 * q_2
+    t73 = -t70 * q_3
+    t74 = t71 * t66 + t72 * t67 + t73 * t68
+    t75 = t31 * (0.07692307692307693 - 0.06666666666666667 * t31)
+    t76 = t31 * (0.09090909090909091 - t75)
+    t77 = t31 * (0.1111111111111111 - t76)
+    t78 = t31 * (0.14285714285714285 - t77)
+    t79 = (
+        t31 * (0.2 - t78)
+        - t31
+        * (
+            -t31
+            * (
+                -t31
+                * (
+                    -t31 * (-t31 * ((0.13333333333333333) * t31 - 0.07692307692307693) + t75 - 0.09090909090909091)
+                    + t76
+                    - 0.1111111111111111
+                )
+                + t77
+                - 0.14285714285714285
+            )
+            + t78
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t80 = t74 * t79
+    t81 = t74 * t63 + t80 * t65
+    t82 = (0.5) / ca.sqrt(t35)
     t83 = ca.if_else(t34, 0.0, 1.0)
-    t84 = t81*t83
-    t85 = t84*t82
-    t86 = t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33)
-    t87 = t33*(2.505210838544172e-08 - t86)
-    t88 = t33*(2.7557319223985893e-06 - t87)
-    t89 = t33*(0.0001984126984126984 - t88)
-    t90 = t33*(0.008333333333333333 - t89) - t33*(-t33*(-t33*(-t33*(-t33*((1.5294327463639633e-12)*t33 - 1.6059043836821613e-10) + t86 - 2.505210838544172e-08) + t87 - 2.7557319223985893e-06) + t88 - 0.0001984126984126984) + t89 - 0.008333333333333333) - 0.16666666666666666
-    t91 = t81*t90
-    t92 = t81*t57 + t85*t59 + t91*t60
+    t84 = t81 * t83
+    t85 = t84 * t82
+    t86 = t33 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t33)
+    t87 = t33 * (2.505210838544172e-08 - t86)
+    t88 = t33 * (2.7557319223985893e-06 - t87)
+    t89 = t33 * (0.0001984126984126984 - t88)
+    t90 = (
+        t33 * (0.008333333333333333 - t89)
+        - t33
+        * (
+            -t33
+            * (
+                -t33
+                * (
+                    -t33
+                    * (-t33 * ((1.5294327463639633e-12) * t33 - 1.6059043836821613e-10) + t86 - 2.505210838544172e-08)
+                    + t87
+                    - 2.7557319223985893e-06
+                )
+                + t88
+                - 0.0001984126984126984
+            )
+            + t89
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t91 = t81 * t90
+    t92 = t81 * t57 + t85 * t59 + t91 * t60
     t93 = ca.if_else(t19, 1.0, 0.0)
     t94 = ca.if_else(t10, 0.0, t93)
-    t95 = (t18*t18)
-    t96 = 1.0 + (t95/t21/t21)
+    t95 = t18 * t18
+    t96 = 1.0 + (t95 / t21 / t21)
     t97 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t98 = ((-t18*t97)/t96/t21/t21)
-    t99 = 1.0 + ((q_0*q_0)/t20/t20)
-    t100 = ca.if_else(t19, 0.0, ((-1.0)/t99/t20))
+    t98 = (-t18 * t97) / t96 / t21 / t21
+    t99 = 1.0 + ((q_0 * q_0) / t20 / t20)
+    t100 = ca.if_else(t19, 0.0, ((-1.0) / t99 / t20))
     t101 = ca.if_else(t10, 0.0, t100)
-    t102 = t98*t94 + t101
-    t103 = t7*((0.041666666666666664)*t7 + 0.16666666666666666) + 0.5
-    t104 = ca.if_else(ca.lt(ca.fabs(t7), 9.5367431640625e-07), t7*t103 + t7*(t7*((0.08333333333333333)*t7 + 0.16666666666666666) + t103) + 1.0, ca.exp(t7))
-    t105 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t106 = t4*(0.25 - 0.2*t4)
-    t107 = t4*(0.3333333333333333 - t106)
-    t108 = ca.if_else(ca.lt(ca.fabs(t4), 9.5367431640625e-07), -t4*(0.5 - t107) + t4*(-t4*(-t4*((0.4)*t4 - 0.25) + t106 - 0.3333333333333333) + t107 - 0.5) + 1.0, (1.0/((t4 + 1.0))))
-    t109 = ca.if_else(t2, (0.5)*t108, 0.0)
+    t102 = t98 * t94 + t101
+    t103 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
+    t104 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * t103 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t103) + 1.0,
+        ca.exp(t7),
+    )
+    t105 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t106 = t4 * (0.25 - 0.2 * t4)
+    t107 = t4 * (0.3333333333333333 - t106)
+    t108 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        -t4 * (0.5 - t107) + t4 * (-t4 * (-t4 * ((0.4) * t4 - 0.25) + t106 - 0.3333333333333333) + t107 - 0.5) + 1.0,
+        (1.0 / (t4 + 1.0)),
+    )
+    t109 = ca.if_else(t2, (0.5) * t108, 0.0)
     t110 = ca.if_else(t2, 0.0, 1.0)
-    t111 = 2.0*q_0
-    t112 = t111*t110
+    t111 = 2.0 * q_0
+    t112 = t111 * t110
     t113 = ca.logic_not(t2)
     t114 = ca.if_else(t113, 0.0, t111)
-    t115 = t112*t105 + t114*t109
-    t116 = t115*t
-    t117 = t116*t104
-    t118 = t92*t51 + t102*t54 + t117*t39
-    t119 = (1.0/(t27))
-    t120 = t119*t66
-    t121 = t120*t79
-    t122 = t120*t63 + t121*t65
-    t123 = t122*t83
-    t124 = t123*t82
-    t125 = t122*t90
-    t126 = t122*t57 + t124*t59 + t125*t60
-    t127 = ca.if_else(t19, 0.0, (q_0/t99/t20/t20))
+    t115 = t112 * t105 + t114 * t109
+    t116 = t115 * t
+    t117 = t116 * t104
+    t118 = t92 * t51 + t102 * t54 + t117 * t39
+    t119 = 1.0 / (t27)
+    t120 = t119 * t66
+    t121 = t120 * t79
+    t122 = t120 * t63 + t121 * t65
+    t123 = t122 * t83
+    t124 = t123 * t82
+    t125 = t122 * t90
+    t126 = t122 * t57 + t124 * t59 + t125 * t60
+    t127 = ca.if_else(t19, 0.0, (q_0 / t99 / t20 / t20))
     t128 = ca.if_else(t10, 0.0, t127)
     t129 = ca.if_else(t19, 0.0, 1.0)
-    t130 = (0.5)/ca.sqrt(t17)
+    t130 = (0.5) / ca.sqrt(t17)
     t131 = ca.if_else(t13, 0.0, 1.0)
-    t132 = 2.0*t14*t131
-    t133 = t132*t130
-    t134 = t133*t129
-    t135 = (1.0/t96/t21)
-    t136 = t133*t135
-    t137 = t134*t128 + t136*t94
-    t138 = 2.0*q_1
-    t139 = t138*t110
+    t132 = 2.0 * t14 * t131
+    t133 = t132 * t130
+    t134 = t133 * t129
+    t135 = 1.0 / t96 / t21
+    t136 = t133 * t135
+    t137 = t134 * t128 + t136 * t94
+    t138 = 2.0 * q_1
+    t139 = t138 * t110
     t140 = ca.if_else(t113, 0.0, t138)
-    t141 = t139*t105 + t140*t109
-    t142 = t141*t
-    t143 = t142*t104
-    t144 = t126*t51 + t137*t54 + t143*t39
-    t145 = t119*t67
-    t146 = t145*t79
-    t147 = t145*t63 + t146*t65
-    t148 = t147*t83
-    t149 = t148*t82
-    t150 = t147*t90
-    t151 = t147*t57 + t149*t59 + t150*t60
-    t152 = 2.0*t15*t131
-    t153 = t152*t130
-    t154 = t153*t129
-    t155 = t153*t135
-    t156 = t154*t128 + t155*t94
-    t157 = 2.0*q_2
-    t158 = t157*t110
+    t141 = t139 * t105 + t140 * t109
+    t142 = t141 * t
+    t143 = t142 * t104
+    t144 = t126 * t51 + t137 * t54 + t143 * t39
+    t145 = t119 * t67
+    t146 = t145 * t79
+    t147 = t145 * t63 + t146 * t65
+    t148 = t147 * t83
+    t149 = t148 * t82
+    t150 = t147 * t90
+    t151 = t147 * t57 + t149 * t59 + t150 * t60
+    t152 = 2.0 * t15 * t131
+    t153 = t152 * t130
+    t154 = t153 * t129
+    t155 = t153 * t135
+    t156 = t154 * t128 + t155 * t94
+    t157 = 2.0 * q_2
+    t158 = t157 * t110
     t159 = ca.if_else(t113, 0.0, t157)
-    t160 = t158*t105 + t159*t109
-    t161 = t160*t
-    t162 = t161*t104
-    t163 = t151*t51 + t156*t54 + t162*t39
-    t164 = t119*t68
-    t165 = t164*t79
-    t166 = t164*t63 + t165*t65
-    t167 = t166*t83
-    t168 = t167*t82
-    t169 = t166*t90
-    t170 = t166*t57 + t168*t59 + t169*t60
-    t171 = 2.0*t16*t131
-    t172 = t171*t130
-    t173 = t172*t129
-    t174 = t172*t135
-    t175 = t173*t128 + t174*t94
-    t176 = 2.0*q_3
-    t177 = t176*t110
+    t160 = t158 * t105 + t159 * t109
+    t161 = t160 * t
+    t162 = t161 * t104
+    t163 = t151 * t51 + t156 * t54 + t162 * t39
+    t164 = t119 * t68
+    t165 = t164 * t79
+    t166 = t164 * t63 + t165 * t65
+    t167 = t166 * t83
+    t168 = t167 * t82
+    t169 = t166 * t90
+    t170 = t166 * t57 + t168 * t59 + t169 * t60
+    t171 = 2.0 * t16 * t131
+    t172 = t171 * t130
+    t173 = t172 * t129
+    t174 = t172 * t135
+    t175 = t173 * t128 + t174 * t94
+    t176 = 2.0 * q_3
+    t177 = t176 * t110
     t178 = ca.if_else(t113, 0.0, t176)
-    t179 = t177*t105 + t178*t109
-    t180 = t179*t
-    t181 = t180*t104
-    t182 = t170*t51 + t175*t54 + t181*t39
-    t183 = t28*t
-    t184 = ca.if_else(t9, t32*t183, 0.0)
-    t185 = t8*t184
+    t179 = t177 * t105 + t178 * t109
+    t180 = t179 * t
+    t181 = t180 * t104
+    t182 = t170 * t51 + t175 * t54 + t181 * t39
+    t183 = t28 * t
+    t184 = ca.if_else(t9, t32 * t183, 0.0)
+    t185 = t8 * t184
     t186 = ca.if_else(t9, t42, 0.0)
-    t187 = t8*t186
+    t187 = t8 * t186
     t188 = ca.if_else(t9, 0.0, t14)
-    t189 = t8*t188
-    t190 = ca.if_else(t9, t41*t183, 0.0)
-    t191 = t8*t190
-    t192 = ca.if_else(t34, 0.0, (ca.cos(t36)/t36) + ((-t58)/t36/t36))
+    t189 = t8 * t188
+    t190 = ca.if_else(t9, t41 * t183, 0.0)
+    t191 = t8 * t190
+    t192 = ca.if_else(t34, 0.0, (ca.cos(t36) / t36) + ((-t58) / t36 / t36))
     t193 = ca.if_else(t34, 1.0, 0.0)
-    t194 = t85*t192 + t91*t193
-    t195 = (ca.cos(t26)/t18)
-    t196 = t195*t
-    t197 = t102*t196
-    t198 = t194*t185 + t71*t187 + t197*t189 + t117*t44 + t80*t191
+    t194 = t85 * t192 + t91 * t193
+    t195 = ca.cos(t26) / t18
+    t196 = t195 * t
+    t197 = t102 * t196
+    t198 = t194 * t185 + t71 * t187 + t197 * t189 + t117 * t44 + t80 * t191
     t199 = ca.if_else(t9, 0.0, t43)
-    t200 = t8*t199
-    t201 = t124*t192 + t125*t193
-    t202 = (t52/t95)
-    t203 = -t133*t202 + t137*t196
-    t204 = t201*t185 + t119*t187 + t203*t189 + t143*t44 + t121*t191 + t131*t200
-    t205 = t149*t192 + t150*t193
-    t206 = -t153*t202 + t156*t196
-    t207 = t205*t185 + t206*t189 + t162*t44 + t146*t191
-    t208 = t168*t192 + t169*t193
-    t209 = -t172*t202 + t175*t196
-    t210 = t208*t185 + t209*t189 + t181*t44 + t165*t191
-    t211 = t29*t
-    t212 = ca.if_else(t9, t32*t211, 0.0)
-    t213 = t8*t212
+    t200 = t8 * t199
+    t201 = t124 * t192 + t125 * t193
+    t202 = t52 / t95
+    t203 = -t133 * t202 + t137 * t196
+    t204 = t201 * t185 + t119 * t187 + t203 * t189 + t143 * t44 + t121 * t191 + t131 * t200
+    t205 = t149 * t192 + t150 * t193
+    t206 = -t153 * t202 + t156 * t196
+    t207 = t205 * t185 + t206 * t189 + t162 * t44 + t146 * t191
+    t208 = t168 * t192 + t169 * t193
+    t209 = -t172 * t202 + t175 * t196
+    t210 = t208 * t185 + t209 * t189 + t181 * t44 + t165 * t191
+    t211 = t29 * t
+    t212 = ca.if_else(t9, t32 * t211, 0.0)
+    t213 = t8 * t212
     t214 = ca.if_else(t9, 0.0, t15)
-    t215 = t8*t214
-    t216 = ca.if_else(t9, t41*t211, 0.0)
-    t217 = t8*t216
-    t218 = t194*t213 + t197*t215 + t117*t46 + t72*t187 + t80*t217
-    t219 = t201*t213 + t203*t215 + t143*t46 + t121*t217
-    t220 = t205*t213 + t119*t187 + t206*t215 + t162*t46 + t146*t217 + t131*t200
-    t221 = t208*t213 + t209*t215 + t181*t46 + t165*t217
-    t222 = t30*t
-    t223 = ca.if_else(t9, t32*t222, 0.0)
-    t224 = t8*t223
+    t215 = t8 * t214
+    t216 = ca.if_else(t9, t41 * t211, 0.0)
+    t217 = t8 * t216
+    t218 = t194 * t213 + t197 * t215 + t117 * t46 + t72 * t187 + t80 * t217
+    t219 = t201 * t213 + t203 * t215 + t143 * t46 + t121 * t217
+    t220 = t205 * t213 + t119 * t187 + t206 * t215 + t162 * t46 + t146 * t217 + t131 * t200
+    t221 = t208 * t213 + t209 * t215 + t181 * t46 + t165 * t217
+    t222 = t30 * t
+    t223 = ca.if_else(t9, t32 * t222, 0.0)
+    t224 = t8 * t223
     t225 = ca.if_else(t9, 0.0, t16)
-    t226 = t8*t225
-    t227 = ca.if_else(t9, t41*t222, 0.0)
-    t228 = t8*t227
-    t229 = t194*t224 + t197*t226 + t117*t48 + t73*t187 + t80*t228
-    t230 = t201*t224 + t203*t226 + t143*t48 + t121*t228
-    t231 = t205*t224 + t206*t226 + t162*t48 + t146*t228
-    t232 = t208*t224 + t119*t187 + t209*t226 + t181*t48 + t165*t228 + t131*t200
-    t233 = t61*t64*t
-    t234 = t233*t83
-    t235 = t234*t82
-    t236 = t233*t90
-    t237 = t233*t57 + t235*t59 + t236*t60
-    t238 = t6*t104
-    t239 = ca.if_else(t9, 0.0, -t25*t52)
-    t240 = t237*t51 + t8*t239 + t238*t39
-    t241 = t235*t192 + t236*t193
-    t242 = t25*t195
-    t243 = t41*t32
-    t244 = ca.if_else(t9, t28*t243, 0.0)
-    t245 = t241*t185 + t242*t189 + t8*t244 + t238*t44
-    t246 = ca.if_else(t9, t29*t243, 0.0)
-    t247 = t241*t213 + t242*t215 + t8*t246 + t238*t46
-    t248 = ca.if_else(t9, t30*t243, 0.0)
-    t249 = t241*t224 + t242*t226 + t8*t248 + t238*t48
+    t226 = t8 * t225
+    t227 = ca.if_else(t9, t41 * t222, 0.0)
+    t228 = t8 * t227
+    t229 = t194 * t224 + t197 * t226 + t117 * t48 + t73 * t187 + t80 * t228
+    t230 = t201 * t224 + t203 * t226 + t143 * t48 + t121 * t228
+    t231 = t205 * t224 + t206 * t226 + t162 * t48 + t146 * t228
+    t232 = t208 * t224 + t119 * t187 + t209 * t226 + t181 * t48 + t165 * t228 + t131 * t200
+    t233 = t61 * t64 * t
+    t234 = t233 * t83
+    t235 = t234 * t82
+    t236 = t233 * t90
+    t237 = t233 * t57 + t235 * t59 + t236 * t60
+    t238 = t6 * t104
+    t239 = ca.if_else(t9, 0.0, -t25 * t52)
+    t240 = t237 * t51 + t8 * t239 + t238 * t39
+    t241 = t235 * t192 + t236 * t193
+    t242 = t25 * t195
+    t243 = t41 * t32
+    t244 = ca.if_else(t9, t28 * t243, 0.0)
+    t245 = t241 * t185 + t242 * t189 + t8 * t244 + t238 * t44
+    t246 = ca.if_else(t9, t29 * t243, 0.0)
+    t247 = t241 * t213 + t242 * t215 + t8 * t246 + t238 * t46
+    t248 = ca.if_else(t9, t30 * t243, 0.0)
+    t249 = t241 * t224 + t242 * t226 + t8 * t248 + t238 * t48
     return (
         pack(kind, (4, 1), [t40, t45, t47, t49]),
-        pack(kind, (4, 4), [t118, t144, t163, t182, t198, t204, t207, t210, t218, t219, t220, t221, t229, t230, t231, t232]),
+        pack(
+            kind,
+            (4, 4),
+            [t118, t144, t163, t182, t198, t204, t207, t210, t218, t219, t220, t221, t229, t230, t231, t232],
+        ),
         pack(kind, (4, 1), [t240, t245, t247, t249]),
     )
 
@@ -741,12 +1060,27 @@ def power_quat(q, p):
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat", (q, p,))
+        return call(
+            "power_quat",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -759,73 +1093,120 @@ def power_quat(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = (
+        -t10
+        * (
+            -t10
+            * (
+                -t10
+                * (
+                    -t10
+                    * (
+                        -t10 * (-t10 * (0.07692307692307693 - 0.06666666666666667 * t10) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
     t15 = ca.if_else(t14, 1.0, q_1)
     t16 = ca.if_else(t14, 0.0, q_2)
     t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15*t15) + (t16*t16) + (t17*t17)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
     t19 = ca.sqrt(t18)
     t20 = ca.le(t19, ca.fabs(q_0))
     t21 = ca.if_else(t20, 1.0, t19)
     t22 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t19/t22))
+    t23 = ca.atan((t19 / t22))
     t24 = ca.if_else(t12, t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t20, t24, -ca.atan((q_0/t21)) + 1.5707963267948966)
-    t26 = (t25/t19)
-    t27 = ca.if_else(t13, 0.0, t26*t15)
-    t28 = ca.if_else(t4, t7*t11, t27)
+    t25 = ca.if_else(t20, t24, -ca.atan((q_0 / t21)) + 1.5707963267948966)
+    t26 = t25 / t19
+    t27 = ca.if_else(t13, 0.0, t26 * t15)
+    t28 = ca.if_else(t4, t7 * t11, t27)
     t29 = ca.if_else(t3, 3.141592653589793, t28)
-    t30 = ca.if_else(t13, 0.0, t26*t16)
-    t31 = ca.if_else(t4, t8*t11, t30)
+    t30 = ca.if_else(t13, 0.0, t26 * t16)
+    t31 = ca.if_else(t4, t8 * t11, t30)
     t32 = ca.if_else(t3, 0.0, t31)
-    t33 = ca.if_else(t13, 0.0, t26*t17)
-    t34 = ca.if_else(t4, t9*t11, t33)
+    t33 = ca.if_else(t13, 0.0, t26 * t17)
+    t34 = ca.if_else(t4, t9 * t11, t33)
     t35 = ca.if_else(t3, 0.0, t34)
-    t36 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t37 = t36 + (q_0*q_0)
+    t36 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t37 = t36 + (q_0 * q_0)
     t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
     t39 = ca.if_else(t38, 1.0, t37)
-    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0)*(q_0 + 1.0))
-    t41 = ca.if_else(ca.lt(ca.fabs(t40), 9.5367431640625e-07), t40*(-t40*(-t40*(-t40*(0.25 - 0.2*t40) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t40))
-    t42 = ca.if_else(t38, (0.5)*t41, (0.5)*ca.log(t39))
-    t43 = -t29*p_1 - t32*p_2 - t35*p_3 + t42*p_0
-    t44 = ca.if_else(ca.lt(ca.fabs(t43), 9.5367431640625e-07), t43*(t43*(t43*((0.041666666666666664)*t43 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(t43))
-    t45 = t29*p_0 + t42*p_1
-    t46 = t32*p_3 - t35*p_2
+    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0) * (q_0 + 1.0))
+    t41 = ca.if_else(
+        ca.lt(ca.fabs(t40), 9.5367431640625e-07),
+        t40 * (-t40 * (-t40 * (-t40 * (0.25 - 0.2 * t40) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t40),
+    )
+    t42 = ca.if_else(t38, (0.5) * t41, (0.5) * ca.log(t39))
+    t43 = -t29 * p_1 - t32 * p_2 - t35 * p_3 + t42 * p_0
+    t44 = ca.if_else(
+        ca.lt(ca.fabs(t43), 9.5367431640625e-07),
+        t43 * (t43 * (t43 * ((0.041666666666666664) * t43 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t43),
+    )
+    t45 = t29 * p_0 + t42 * p_1
+    t46 = t32 * p_3 - t35 * p_2
     t47 = t45 + t46
-    t48 = t32*p_0 + t42*p_2
-    t49 = -t29*p_3 + t35*p_1
+    t48 = t32 * p_0 + t42 * p_2
+    t49 = -t29 * p_3 + t35 * p_1
     t50 = t48 + t49
-    t51 = t35*p_0 + t42*p_3
-    t52 = t29*p_2 - t32*p_1
+    t51 = t35 * p_0 + t42 * p_3
+    t52 = t29 * p_2 - t32 * p_1
     t53 = t51 + t52
-    t54 = (t47*t47) + (t50*t50) + (t53*t53)
+    t54 = (t47 * t47) + (t50 * t50) + (t53 * t53)
     t55 = ca.lt(t54, 0.1)
     t56 = ca.if_else(t55, 1.0, t54)
     t57 = ca.sqrt(t56)
-    t58 = -t54*(-t54*(-t54*(-t54*(-t54*(-t54*(1.6059043836821613e-10 - 7.647163731819816e-13*t54) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t59 = ca.if_else(t55, ca.sqrt(-t54*(t58*t58) + 1.0), ca.cos(t57))
-    t60 = t59*t44
-    t61 = ca.if_else(t55, t58, (ca.sin(t57)/t57))
-    t62 = t47*t61
-    t63 = t62*t44
-    t64 = t50*t61
-    t65 = t64*t44
-    t66 = t53*t61
-    t67 = t66*t44
-    return (
-        pack(kind, (4, 1), [t60, t63, t65, t67]),
-    )[0]
+    t58 = (
+        -t54
+        * (
+            -t54
+            * (
+                -t54
+                * (
+                    -t54
+                    * (
+                        -t54 * (-t54 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t54) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t59 = ca.if_else(t55, ca.sqrt(-t54 * (t58 * t58) + 1.0), ca.cos(t57))
+    t60 = t59 * t44
+    t61 = ca.if_else(t55, t58, (ca.sin(t57) / t57))
+    t62 = t47 * t61
+    t63 = t62 * t44
+    t64 = t50 * t61
+    t65 = t64 * t44
+    t66 = t53 * t61
+    t67 = t66 * t44
+    return (pack(kind, (4, 1), [t60, t63, t65, t67]),)[0]
 
 
 def power_quat_with_jacobians(q, p):
@@ -836,12 +1217,27 @@ def power_quat_with_jacobians(q, p):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat_with_jacobians", (q, p,))
+        return call(
+            "power_quat_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -854,356 +1250,462 @@ def power_quat_with_jacobians(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = (
+        -t10
+        * (
+            -t10
+            * (
+                -t10
+                * (
+                    -t10
+                    * (
+                        -t10 * (-t10 * (0.07692307692307693 - 0.06666666666666667 * t10) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
     t15 = ca.if_else(t14, 1.0, q_1)
     t16 = ca.if_else(t14, 0.0, q_2)
     t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15*t15) + (t16*t16) + (t17*t17)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
     t19 = ca.sqrt(t18)
     t20 = ca.le(t19, ca.fabs(q_0))
     t21 = ca.if_else(t20, 1.0, t19)
     t22 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t19/t22))
+    t23 = ca.atan((t19 / t22))
     t24 = ca.if_else(t12, t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t20, t24, -ca.atan((q_0/t21)) + 1.5707963267948966)
-    t26 = (t25/t19)
-    t27 = ca.if_else(t13, 0.0, t26*t15)
-    t28 = ca.if_else(t4, t7*t11, t27)
+    t25 = ca.if_else(t20, t24, -ca.atan((q_0 / t21)) + 1.5707963267948966)
+    t26 = t25 / t19
+    t27 = ca.if_else(t13, 0.0, t26 * t15)
+    t28 = ca.if_else(t4, t7 * t11, t27)
     t29 = ca.if_else(t3, 3.141592653589793, t28)
-    t30 = ca.if_else(t13, 0.0, t26*t16)
-    t31 = ca.if_else(t4, t8*t11, t30)
+    t30 = ca.if_else(t13, 0.0, t26 * t16)
+    t31 = ca.if_else(t4, t8 * t11, t30)
     t32 = ca.if_else(t3, 0.0, t31)
-    t33 = ca.if_else(t13, 0.0, t26*t17)
-    t34 = ca.if_else(t4, t9*t11, t33)
+    t33 = ca.if_else(t13, 0.0, t26 * t17)
+    t34 = ca.if_else(t4, t9 * t11, t33)
     t35 = ca.if_else(t3, 0.0, t34)
-    t36 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t37 = t36 + (q_0*q_0)
+    t36 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t37 = t36 + (q_0 * q_0)
     t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
     t39 = ca.if_else(t38, 1.0, t37)
-    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0)*(q_0 + 1.0))
-    t41 = ca.if_else(ca.lt(ca.fabs(t40), 9.5367431640625e-07), t40*(-t40*(-t40*(-t40*(0.25 - 0.2*t40) + 0.3333333333333333) + 0.5) + 1.0), ca.log1p(t40))
-    t42 = ca.if_else(t38, (0.5)*t41, (0.5)*ca.log(t39))
-    t43 = -t29*p_1 - t32*p_2 - t35*p_3 + t42*p_0
-    t44 = ca.if_else(ca.lt(ca.fabs(t43), 9.5367431640625e-07), t43*(t43*(t43*((0.041666666666666664)*t43 + 0.16666666666666666) + 0.5) + 1.0) + 1.0, ca.exp(t43))
-    t45 = t29*p_0 + t42*p_1
-    t46 = t32*p_3 - t35*p_2
+    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0) * (q_0 + 1.0))
+    t41 = ca.if_else(
+        ca.lt(ca.fabs(t40), 9.5367431640625e-07),
+        t40 * (-t40 * (-t40 * (-t40 * (0.25 - 0.2 * t40) + 0.3333333333333333) + 0.5) + 1.0),
+        ca.log1p(t40),
+    )
+    t42 = ca.if_else(t38, (0.5) * t41, (0.5) * ca.log(t39))
+    t43 = -t29 * p_1 - t32 * p_2 - t35 * p_3 + t42 * p_0
+    t44 = ca.if_else(
+        ca.lt(ca.fabs(t43), 9.5367431640625e-07),
+        t43 * (t43 * (t43 * ((0.041666666666666664) * t43 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t43),
+    )
+    t45 = t29 * p_0 + t42 * p_1
+    t46 = t32 * p_3 - t35 * p_2
     t47 = t45 + t46
-    t48 = t32*p_0 + t42*p_2
-    t49 = -t29*p_3 + t35*p_1
+    t48 = t32 * p_0 + t42 * p_2
+    t49 = -t29 * p_3 + t35 * p_1
     t50 = t48 + t49
-    t51 = t35*p_0 + t42*p_3
-    t52 = t29*p_2 - t32*p_1
+    t51 = t35 * p_0 + t42 * p_3
+    t52 = t29 * p_2 - t32 * p_1
     t53 = t51 + t52
-    t54 = (t47*t47) + (t50*t50) + (t53*t53)
+    t54 = (t47 * t47) + (t50 * t50) + (t53 * t53)
     t55 = ca.lt(t54, 0.1)
     t56 = ca.if_else(t55, 1.0, t54)
     t57 = ca.sqrt(t56)
-    t58 = -t54*(-t54*(-t54*(-t54*(-t54*(-t54*(1.6059043836821613e-10 - 7.647163731819816e-13*t54) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t59 = ca.if_else(t55, ca.sqrt(-t54*(t58*t58) + 1.0), ca.cos(t57))
-    t60 = t59*t44
-    t61 = ca.if_else(t55, t58, (ca.sin(t57)/t57))
-    t62 = t47*t61
-    t63 = t62*t44
-    t64 = t50*t61
-    t65 = t64*t44
-    t66 = t53*t61
-    t67 = t66*t44
-    t68 = t43*((0.041666666666666664)*t43 + 0.16666666666666666) + 0.5
-    t69 = ca.if_else(ca.lt(ca.fabs(t43), 9.5367431640625e-07), t43*t68 + t43*(t43*((0.08333333333333333)*t43 + 0.16666666666666666) + t68) + 1.0, ca.exp(t43))
-    t70 = t59*t69
+    t58 = (
+        -t54
+        * (
+            -t54
+            * (
+                -t54
+                * (
+                    -t54
+                    * (
+                        -t54 * (-t54 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t54) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t59 = ca.if_else(t55, ca.sqrt(-t54 * (t58 * t58) + 1.0), ca.cos(t57))
+    t60 = t59 * t44
+    t61 = ca.if_else(t55, t58, (ca.sin(t57) / t57))
+    t62 = t47 * t61
+    t63 = t62 * t44
+    t64 = t50 * t61
+    t65 = t64 * t44
+    t66 = t53 * t61
+    t67 = t66 * t44
+    t68 = t43 * ((0.041666666666666664) * t43 + 0.16666666666666666) + 0.5
+    t69 = ca.if_else(
+        ca.lt(ca.fabs(t43), 9.5367431640625e-07),
+        t43 * t68 + t43 * (t43 * ((0.08333333333333333) * t43 + 0.16666666666666666) + t68) + 1.0,
+        ca.exp(t43),
+    )
+    t70 = t59 * t69
     t71 = ca.if_else(t3, 0.0, 1.0)
     t72 = ca.if_else(t13, 0.0, t15)
     t73 = ca.if_else(t4, 0.0, t72)
     t74 = ca.if_else(t4, t11, 0.0)
-    t75 = t10*(0.07692307692307693 - 0.06666666666666667*t10)
-    t76 = t10*(0.09090909090909091 - t75)
-    t77 = t10*(0.1111111111111111 - t76)
-    t78 = t10*(0.14285714285714285 - t77)
-    t79 = t10*(0.2 - t78) - t10*(-t10*(-t10*(-t10*(-t10*((0.13333333333333333)*t10 - 0.07692307692307693) + t75 - 0.09090909090909091) + t76 - 0.1111111111111111) + t77 - 0.14285714285714285) + t78 - 0.2) - 0.3333333333333333
-    t80 = ca.if_else(t4, t7*t79, 0.0)
+    t75 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t76 = t10 * (0.09090909090909091 - t75)
+    t77 = t10 * (0.1111111111111111 - t76)
+    t78 = t10 * (0.14285714285714285 - t77)
+    t79 = (
+        t10 * (0.2 - t78)
+        - t10
+        * (
+            -t10
+            * (
+                -t10
+                * (
+                    -t10 * (-t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) + t75 - 0.09090909090909091)
+                    + t76
+                    - 0.1111111111111111
+                )
+                + t77
+                - 0.14285714285714285
+            )
+            + t78
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t80 = ca.if_else(t4, t7 * t79, 0.0)
     t81 = ca.if_else(t5, 0.0, 1.0)
-    t82 = (t81/t6/t6)
-    t83 = -t82*q_1
-    t84 = 2.0*t7
-    t85 = 2.0*t8
-    t86 = 2.0*t9
-    t87 = -t82*q_2
-    t88 = -t82*q_3
-    t89 = t83*t84 + t87*t85 + t88*t86
+    t82 = t81 / t6 / t6
+    t83 = -t82 * q_1
+    t84 = 2.0 * t7
+    t85 = 2.0 * t8
+    t86 = 2.0 * t9
+    t87 = -t82 * q_2
+    t88 = -t82 * q_3
+    t89 = t83 * t84 + t87 * t85 + t88 * t86
     t90 = ca.if_else(t20, 1.0, 0.0)
-    t91 = (t90/t19)
-    t92 = (t19*t19)
-    t93 = 1.0 + (t92/t22/t22)
+    t91 = t90 / t19
+    t92 = t19 * t19
+    t93 = 1.0 + (t92 / t22 / t22)
     t94 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t95 = ((-t94*t19)/t93/t22/t22)
-    t96 = 1.0 + ((q_0*q_0)/t21/t21)
-    t97 = ca.if_else(t20, 0.0, ((-1.0)/t96/t21))
-    t98 = t95*t91 + (t97/t19)
-    t99 = t98*t73 + t83*t74 + t89*t80
-    t100 = t99*t71
+    t95 = (-t94 * t19) / t93 / t22 / t22
+    t96 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t97 = ca.if_else(t20, 0.0, ((-1.0) / t96 / t21))
+    t98 = t95 * t91 + (t97 / t19)
+    t99 = t98 * t73 + t83 * t74 + t89 * t80
+    t100 = t99 * t71
     t101 = ca.if_else(t13, 0.0, t16)
     t102 = ca.if_else(t4, 0.0, t101)
-    t103 = ca.if_else(t4, t8*t79, 0.0)
-    t104 = t98*t102 + t87*t74 + t89*t103
-    t105 = t104*t71
+    t103 = ca.if_else(t4, t8 * t79, 0.0)
+    t104 = t98 * t102 + t87 * t74 + t89 * t103
+    t105 = t104 * t71
     t106 = ca.if_else(t13, 0.0, t17)
     t107 = ca.if_else(t4, 0.0, t106)
-    t108 = ca.if_else(t4, t9*t79, 0.0)
-    t109 = t98*t107 + t88*t74 + t89*t108
-    t110 = t109*t71
-    t111 = ca.if_else(t38, 0.0, ((0.5)/t39))
-    t112 = t40*(0.25 - 0.2*t40)
-    t113 = t40*(0.3333333333333333 - t112)
-    t114 = ca.if_else(ca.lt(ca.fabs(t40), 9.5367431640625e-07), -t40*(0.5 - t113) + t40*(-t40*(-t40*((0.4)*t40 - 0.25) + t112 - 0.3333333333333333) + t113 - 0.5) + 1.0, (1.0/((t40 + 1.0))))
-    t115 = ca.if_else(t38, (0.5)*t114, 0.0)
+    t108 = ca.if_else(t4, t9 * t79, 0.0)
+    t109 = t98 * t107 + t88 * t74 + t89 * t108
+    t110 = t109 * t71
+    t111 = ca.if_else(t38, 0.0, ((0.5) / t39))
+    t112 = t40 * (0.25 - 0.2 * t40)
+    t113 = t40 * (0.3333333333333333 - t112)
+    t114 = ca.if_else(
+        ca.lt(ca.fabs(t40), 9.5367431640625e-07),
+        -t40 * (0.5 - t113)
+        + t40 * (-t40 * (-t40 * ((0.4) * t40 - 0.25) + t112 - 0.3333333333333333) + t113 - 0.5)
+        + 1.0,
+        (1.0 / (t40 + 1.0)),
+    )
+    t115 = ca.if_else(t38, (0.5) * t114, 0.0)
     t116 = ca.if_else(t38, 0.0, 1.0)
-    t117 = 2.0*q_0
-    t118 = t117*t116
+    t117 = 2.0 * q_0
+    t118 = t117 * t116
     t119 = ca.logic_not(t38)
     t120 = ca.if_else(t119, 0.0, t117)
-    t121 = t118*t111 + t120*t115
-    t122 = -t100*p_1 - t105*p_2 - t110*p_3 + t121*p_0
-    t123 = (t58*t58)
-    t124 = (1.0/ca.sqrt(-t54*t123 + 1.0))
-    t125 = ca.if_else(t55, -0.5*t123*t124, 0.0)
+    t121 = t118 * t111 + t120 * t115
+    t122 = -t100 * p_1 - t105 * p_2 - t110 * p_3 + t121 * p_0
+    t123 = t58 * t58
+    t124 = 1.0 / ca.sqrt(-t54 * t123 + 1.0)
+    t125 = ca.if_else(t55, -0.5 * t123 * t124, 0.0)
     t126 = ca.sin(t57)
     t127 = ca.if_else(t55, 0.0, -t126)
-    t128 = ca.if_else(t55, -t54*t58*t124, 0.0)
-    t129 = 2.0*t47
-    t130 = 2.0*t50
-    t131 = 2.0*t53
-    t132 = t100*p_0 + t121*p_1
-    t133 = t105*p_3 - t110*p_2
+    t128 = ca.if_else(t55, -t54 * t58 * t124, 0.0)
+    t129 = 2.0 * t47
+    t130 = 2.0 * t50
+    t131 = 2.0 * t53
+    t132 = t100 * p_0 + t121 * p_1
+    t133 = t105 * p_3 - t110 * p_2
     t134 = t132 + t133
-    t135 = t105*p_0 + t121*p_2
-    t136 = -t100*p_3 + t110*p_1
+    t135 = t105 * p_0 + t121 * p_2
+    t136 = -t100 * p_3 + t110 * p_1
     t137 = t135 + t136
-    t138 = t110*p_0 + t121*p_3
-    t139 = t100*p_2 - t105*p_1
+    t138 = t110 * p_0 + t121 * p_3
+    t139 = t100 * p_2 - t105 * p_1
     t140 = t138 + t139
-    t141 = t134*t129 + t137*t130 + t140*t131
-    t142 = (0.5)/ca.sqrt(t56)
+    t141 = t134 * t129 + t137 * t130 + t140 * t131
+    t142 = (0.5) / ca.sqrt(t56)
     t143 = ca.if_else(t55, 0.0, 1.0)
-    t144 = t141*t143
-    t145 = t144*t142
-    t146 = t54*(1.6059043836821613e-10 - 7.647163731819816e-13*t54)
-    t147 = t54*(2.505210838544172e-08 - t146)
-    t148 = t54*(2.7557319223985893e-06 - t147)
-    t149 = t54*(0.0001984126984126984 - t148)
-    t150 = t54*(0.008333333333333333 - t149) - t54*(-t54*(-t54*(-t54*(-t54*((1.5294327463639633e-12)*t54 - 1.6059043836821613e-10) + t146 - 2.505210838544172e-08) + t147 - 2.7557319223985893e-06) + t148 - 0.0001984126984126984) + t149 - 0.008333333333333333) - 0.16666666666666666
-    t151 = t141*t150
-    t152 = t141*t125 + t145*t127 + t151*t128
-    t153 = t122*t70 + t152*t44
+    t144 = t141 * t143
+    t145 = t144 * t142
+    t146 = t54 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t54)
+    t147 = t54 * (2.505210838544172e-08 - t146)
+    t148 = t54 * (2.7557319223985893e-06 - t147)
+    t149 = t54 * (0.0001984126984126984 - t148)
+    t150 = (
+        t54 * (0.008333333333333333 - t149)
+        - t54
+        * (
+            -t54
+            * (
+                -t54
+                * (
+                    -t54
+                    * (-t54 * ((1.5294327463639633e-12) * t54 - 1.6059043836821613e-10) + t146 - 2.505210838544172e-08)
+                    + t147
+                    - 2.7557319223985893e-06
+                )
+                + t148
+                - 0.0001984126984126984
+            )
+            + t149
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t151 = t141 * t150
+    t152 = t141 * t125 + t145 * t127 + t151 * t128
+    t153 = t122 * t70 + t152 * t44
     t154 = ca.if_else(t13, 0.0, t26)
     t155 = ca.if_else(t4, 0.0, t154)
-    t156 = (1.0/(t6))
-    t157 = t156*t84
+    t156 = 1.0 / (t6)
+    t157 = t156 * t84
     t158 = ca.if_else(t14, 0.0, 1.0)
-    t159 = ca.if_else(t20, 0.0, (q_0/t96/t21/t21))
-    t160 = (t159/t19)
-    t161 = (t25/t92)
-    t162 = (0.5)/ca.sqrt(t18)
-    t163 = 2.0*t15*t158
-    t164 = t163*t162
+    t159 = ca.if_else(t20, 0.0, (q_0 / t96 / t21 / t21))
+    t160 = t159 / t19
+    t161 = t25 / t92
+    t162 = (0.5) / ca.sqrt(t18)
+    t163 = 2.0 * t15 * t158
+    t164 = t163 * t162
     t165 = ca.if_else(t20, 0.0, 1.0)
-    t166 = t164*t165
-    t167 = (1.0/t93/t22)
-    t168 = t164*t167
-    t169 = t166*t160 + t168*t91 - t164*t161
-    t170 = t169*t73 + t156*t74 + t157*t80 + t155*t158
-    t171 = t170*t71
-    t172 = t169*t102 + t157*t103
-    t173 = t172*t71
-    t174 = t169*t107 + t157*t108
-    t175 = t174*t71
-    t176 = 2.0*q_1
-    t177 = t176*t116
+    t166 = t164 * t165
+    t167 = 1.0 / t93 / t22
+    t168 = t164 * t167
+    t169 = t166 * t160 + t168 * t91 - t164 * t161
+    t170 = t169 * t73 + t156 * t74 + t157 * t80 + t155 * t158
+    t171 = t170 * t71
+    t172 = t169 * t102 + t157 * t103
+    t173 = t172 * t71
+    t174 = t169 * t107 + t157 * t108
+    t175 = t174 * t71
+    t176 = 2.0 * q_1
+    t177 = t176 * t116
     t178 = ca.if_else(t119, 0.0, t176)
-    t179 = t177*t111 + t178*t115
-    t180 = -t171*p_1 - t173*p_2 - t175*p_3 + t179*p_0
-    t181 = t171*p_0 + t179*p_1
-    t182 = t173*p_3 - t175*p_2
+    t179 = t177 * t111 + t178 * t115
+    t180 = -t171 * p_1 - t173 * p_2 - t175 * p_3 + t179 * p_0
+    t181 = t171 * p_0 + t179 * p_1
+    t182 = t173 * p_3 - t175 * p_2
     t183 = t181 + t182
-    t184 = t173*p_0 + t179*p_2
-    t185 = -t171*p_3 + t175*p_1
+    t184 = t173 * p_0 + t179 * p_2
+    t185 = -t171 * p_3 + t175 * p_1
     t186 = t184 + t185
-    t187 = t175*p_0 + t179*p_3
-    t188 = t171*p_2 - t173*p_1
+    t187 = t175 * p_0 + t179 * p_3
+    t188 = t171 * p_2 - t173 * p_1
     t189 = t187 + t188
-    t190 = t183*t129 + t186*t130 + t189*t131
-    t191 = t190*t143
-    t192 = t191*t142
-    t193 = t190*t150
-    t194 = t190*t125 + t192*t127 + t193*t128
-    t195 = t180*t70 + t194*t44
-    t196 = t156*t85
-    t197 = 2.0*t16*t158
-    t198 = t197*t162
-    t199 = t198*t165
-    t200 = t198*t167
-    t201 = t199*t160 + t200*t91 - t198*t161
-    t202 = t201*t73 + t196*t80
-    t203 = t202*t71
-    t204 = t201*t102 + t156*t74 + t196*t103 + t155*t158
-    t205 = t204*t71
-    t206 = t201*t107 + t196*t108
-    t207 = t206*t71
-    t208 = 2.0*q_2
-    t209 = t208*t116
+    t190 = t183 * t129 + t186 * t130 + t189 * t131
+    t191 = t190 * t143
+    t192 = t191 * t142
+    t193 = t190 * t150
+    t194 = t190 * t125 + t192 * t127 + t193 * t128
+    t195 = t180 * t70 + t194 * t44
+    t196 = t156 * t85
+    t197 = 2.0 * t16 * t158
+    t198 = t197 * t162
+    t199 = t198 * t165
+    t200 = t198 * t167
+    t201 = t199 * t160 + t200 * t91 - t198 * t161
+    t202 = t201 * t73 + t196 * t80
+    t203 = t202 * t71
+    t204 = t201 * t102 + t156 * t74 + t196 * t103 + t155 * t158
+    t205 = t204 * t71
+    t206 = t201 * t107 + t196 * t108
+    t207 = t206 * t71
+    t208 = 2.0 * q_2
+    t209 = t208 * t116
     t210 = ca.if_else(t119, 0.0, t208)
-    t211 = t209*t111 + t210*t115
-    t212 = -t203*p_1 - t205*p_2 - t207*p_3 + t211*p_0
-    t213 = t203*p_0 + t211*p_1
-    t214 = t205*p_3 - t207*p_2
+    t211 = t209 * t111 + t210 * t115
+    t212 = -t203 * p_1 - t205 * p_2 - t207 * p_3 + t211 * p_0
+    t213 = t203 * p_0 + t211 * p_1
+    t214 = t205 * p_3 - t207 * p_2
     t215 = t213 + t214
-    t216 = t205*p_0 + t211*p_2
-    t217 = -t203*p_3 + t207*p_1
+    t216 = t205 * p_0 + t211 * p_2
+    t217 = -t203 * p_3 + t207 * p_1
     t218 = t216 + t217
-    t219 = t207*p_0 + t211*p_3
-    t220 = t203*p_2 - t205*p_1
+    t219 = t207 * p_0 + t211 * p_3
+    t220 = t203 * p_2 - t205 * p_1
     t221 = t219 + t220
-    t222 = t215*t129 + t218*t130 + t221*t131
-    t223 = t222*t143
-    t224 = t223*t142
-    t225 = t222*t150
-    t226 = t222*t125 + t224*t127 + t225*t128
-    t227 = t212*t70 + t226*t44
-    t228 = t156*t86
-    t229 = 2.0*t17*t158
-    t230 = t229*t162
-    t231 = t230*t165
-    t232 = t230*t167
-    t233 = t231*t160 + t232*t91 - t230*t161
-    t234 = t233*t73 + t228*t80
-    t235 = t234*t71
-    t236 = t233*t102 + t228*t103
-    t237 = t236*t71
-    t238 = t233*t107 + t156*t74 + t228*t108 + t155*t158
-    t239 = t238*t71
-    t240 = 2.0*q_3
-    t241 = t240*t116
+    t222 = t215 * t129 + t218 * t130 + t221 * t131
+    t223 = t222 * t143
+    t224 = t223 * t142
+    t225 = t222 * t150
+    t226 = t222 * t125 + t224 * t127 + t225 * t128
+    t227 = t212 * t70 + t226 * t44
+    t228 = t156 * t86
+    t229 = 2.0 * t17 * t158
+    t230 = t229 * t162
+    t231 = t230 * t165
+    t232 = t230 * t167
+    t233 = t231 * t160 + t232 * t91 - t230 * t161
+    t234 = t233 * t73 + t228 * t80
+    t235 = t234 * t71
+    t236 = t233 * t102 + t228 * t103
+    t237 = t236 * t71
+    t238 = t233 * t107 + t156 * t74 + t228 * t108 + t155 * t158
+    t239 = t238 * t71
+    t240 = 2.0 * q_3
+    t241 = t240 * t116
     t242 = ca.if_else(t119, 0.0, t240)
-    t243 = t241*t111 + t242*t115
-    t244 = -t235*p_1 - t237*p_2 - t239*p_3 + t243*p_0
-    t245 = t235*p_0 + t243*p_1
-    t246 = t237*p_3 - t239*p_2
+    t243 = t241 * t111 + t242 * t115
+    t244 = -t235 * p_1 - t237 * p_2 - t239 * p_3 + t243 * p_0
+    t245 = t235 * p_0 + t243 * p_1
+    t246 = t237 * p_3 - t239 * p_2
     t247 = t245 + t246
-    t248 = t237*p_0 + t243*p_2
-    t249 = -t235*p_3 + t239*p_1
+    t248 = t237 * p_0 + t243 * p_2
+    t249 = -t235 * p_3 + t239 * p_1
     t250 = t248 + t249
-    t251 = t239*p_0 + t243*p_3
-    t252 = t235*p_2 - t237*p_1
+    t251 = t239 * p_0 + t243 * p_3
+    t252 = t235 * p_2 - t237 * p_1
     t253 = t251 + t252
-    t254 = t247*t129 + t250*t130 + t253*t131
-    t255 = t254*t143
-    t256 = t255*t142
-    t257 = t254*t150
-    t258 = t254*t125 + t256*t127 + t257*t128
-    t259 = t244*t70 + t258*t44
-    t260 = t62*t69
-    t261 = ca.if_else(t55, 0.0, (ca.cos(t57)/t57) + ((-t126)/t57/t57))
+    t254 = t247 * t129 + t250 * t130 + t253 * t131
+    t255 = t254 * t143
+    t256 = t255 * t142
+    t257 = t254 * t150
+    t258 = t254 * t125 + t256 * t127 + t257 * t128
+    t259 = t244 * t70 + t258 * t44
+    t260 = t62 * t69
+    t261 = ca.if_else(t55, 0.0, (ca.cos(t57) / t57) + ((-t126) / t57 / t57))
     t262 = ca.if_else(t55, 1.0, 0.0)
-    t263 = t145*t261 + t151*t262
-    t264 = t47*t263 + t134*t61
-    t265 = t122*t260 + t264*t44
-    t266 = t192*t261 + t193*t262
-    t267 = t47*t266 + t183*t61
-    t268 = t180*t260 + t267*t44
-    t269 = t224*t261 + t225*t262
-    t270 = t47*t269 + t215*t61
-    t271 = t212*t260 + t270*t44
-    t272 = t256*t261 + t257*t262
-    t273 = t47*t272 + t247*t61
-    t274 = t244*t260 + t273*t44
-    t275 = t64*t69
-    t276 = t50*t263 + t137*t61
-    t277 = t122*t275 + t276*t44
-    t278 = t50*t266 + t186*t61
-    t279 = t180*t275 + t278*t44
-    t280 = t50*t269 + t218*t61
-    t281 = t212*t275 + t280*t44
-    t282 = t50*t272 + t250*t61
-    t283 = t244*t275 + t282*t44
-    t284 = t66*t69
-    t285 = t53*t263 + t140*t61
-    t286 = t122*t284 + t285*t44
-    t287 = t53*t266 + t189*t61
-    t288 = t180*t284 + t287*t44
-    t289 = t53*t269 + t221*t61
-    t290 = t212*t284 + t289*t44
-    t291 = t53*t272 + t253*t61
-    t292 = t244*t284 + t291*t44
-    t293 = t29*t129 + t32*t130 + t35*t131
-    t294 = t293*t143
-    t295 = t294*t142
-    t296 = t293*t150
-    t297 = t293*t125 + t295*t127 + t296*t128
-    t298 = t42*t70 + t297*t44
+    t263 = t145 * t261 + t151 * t262
+    t264 = t47 * t263 + t134 * t61
+    t265 = t122 * t260 + t264 * t44
+    t266 = t192 * t261 + t193 * t262
+    t267 = t47 * t266 + t183 * t61
+    t268 = t180 * t260 + t267 * t44
+    t269 = t224 * t261 + t225 * t262
+    t270 = t47 * t269 + t215 * t61
+    t271 = t212 * t260 + t270 * t44
+    t272 = t256 * t261 + t257 * t262
+    t273 = t47 * t272 + t247 * t61
+    t274 = t244 * t260 + t273 * t44
+    t275 = t64 * t69
+    t276 = t50 * t263 + t137 * t61
+    t277 = t122 * t275 + t276 * t44
+    t278 = t50 * t266 + t186 * t61
+    t279 = t180 * t275 + t278 * t44
+    t280 = t50 * t269 + t218 * t61
+    t281 = t212 * t275 + t280 * t44
+    t282 = t50 * t272 + t250 * t61
+    t283 = t244 * t275 + t282 * t44
+    t284 = t66 * t69
+    t285 = t53 * t263 + t140 * t61
+    t286 = t122 * t284 + t285 * t44
+    t287 = t53 * t266 + t189 * t61
+    t288 = t180 * t284 + t287 * t44
+    t289 = t53 * t269 + t221 * t61
+    t290 = t212 * t284 + t289 * t44
+    t291 = t53 * t272 + t253 * t61
+    t292 = t244 * t284 + t291 * t44
+    t293 = t29 * t129 + t32 * t130 + t35 * t131
+    t294 = t293 * t143
+    t295 = t294 * t142
+    t296 = t293 * t150
+    t297 = t293 * t125 + t295 * t127 + t296 * t128
+    t298 = t42 * t70 + t297 * t44
     t299 = -t29
     t300 = -t32
-    t301 = t35*t130 + t42*t129 + t300*t131
-    t302 = t301*t143
-    t303 = t302*t142
-    t304 = t301*t150
-    t305 = t301*t125 + t303*t127 + t304*t128
-    t306 = t305*t44 + t299*t70
+    t301 = t35 * t130 + t42 * t129 + t300 * t131
+    t302 = t301 * t143
+    t303 = t302 * t142
+    t304 = t301 * t150
+    t305 = t301 * t125 + t303 * t127 + t304 * t128
+    t306 = t305 * t44 + t299 * t70
     t307 = -t35
-    t308 = t29*t131 + t42*t130 + t307*t129
-    t309 = t308*t143
-    t310 = t309*t142
-    t311 = t308*t150
-    t312 = t308*t125 + t310*t127 + t311*t128
-    t313 = t312*t44 + t300*t70
-    t314 = t32*t129 + t42*t131 + t299*t130
-    t315 = t314*t143
-    t316 = t315*t142
-    t317 = t314*t150
-    t318 = t314*t125 + t316*t127 + t317*t128
-    t319 = t318*t44 + t307*t70
-    t320 = t29*t61
-    t321 = t295*t261 + t296*t262
-    t322 = t47*t321 + t320
-    t323 = t42*t260 + t322*t44
-    t324 = t42*t61
-    t325 = t303*t261 + t304*t262
-    t326 = t47*t325 + t324
-    t327 = t326*t44 + t299*t260
-    t328 = t310*t261 + t311*t262
-    t329 = t47*t328 + t61*t307
-    t330 = t329*t44 + t300*t260
-    t331 = t32*t61
-    t332 = t316*t261 + t317*t262
-    t333 = t47*t332 + t331
-    t334 = t333*t44 + t307*t260
-    t335 = t50*t321 + t331
-    t336 = t42*t275 + t335*t44
-    t337 = t35*t61
-    t338 = t50*t325 + t337
-    t339 = t338*t44 + t299*t275
-    t340 = t50*t328 + t324
-    t341 = t340*t44 + t300*t275
-    t342 = t50*t332 + t61*t299
-    t343 = t342*t44 + t307*t275
-    t344 = t53*t321 + t337
-    t345 = t42*t284 + t344*t44
-    t346 = t53*t325 + t61*t300
-    t347 = t346*t44 + t299*t284
-    t348 = t53*t328 + t320
-    t349 = t348*t44 + t300*t284
-    t350 = t53*t332 + t324
-    t351 = t350*t44 + t307*t284
+    t308 = t29 * t131 + t42 * t130 + t307 * t129
+    t309 = t308 * t143
+    t310 = t309 * t142
+    t311 = t308 * t150
+    t312 = t308 * t125 + t310 * t127 + t311 * t128
+    t313 = t312 * t44 + t300 * t70
+    t314 = t32 * t129 + t42 * t131 + t299 * t130
+    t315 = t314 * t143
+    t316 = t315 * t142
+    t317 = t314 * t150
+    t318 = t314 * t125 + t316 * t127 + t317 * t128
+    t319 = t318 * t44 + t307 * t70
+    t320 = t29 * t61
+    t321 = t295 * t261 + t296 * t262
+    t322 = t47 * t321 + t320
+    t323 = t42 * t260 + t322 * t44
+    t324 = t42 * t61
+    t325 = t303 * t261 + t304 * t262
+    t326 = t47 * t325 + t324
+    t327 = t326 * t44 + t299 * t260
+    t328 = t310 * t261 + t311 * t262
+    t329 = t47 * t328 + t61 * t307
+    t330 = t329 * t44 + t300 * t260
+    t331 = t32 * t61
+    t332 = t316 * t261 + t317 * t262
+    t333 = t47 * t332 + t331
+    t334 = t333 * t44 + t307 * t260
+    t335 = t50 * t321 + t331
+    t336 = t42 * t275 + t335 * t44
+    t337 = t35 * t61
+    t338 = t50 * t325 + t337
+    t339 = t338 * t44 + t299 * t275
+    t340 = t50 * t328 + t324
+    t341 = t340 * t44 + t300 * t275
+    t342 = t50 * t332 + t61 * t299
+    t343 = t342 * t44 + t307 * t275
+    t344 = t53 * t321 + t337
+    t345 = t42 * t284 + t344 * t44
+    t346 = t53 * t325 + t61 * t300
+    t347 = t346 * t44 + t299 * t284
+    t348 = t53 * t328 + t320
+    t349 = t348 * t44 + t300 * t284
+    t350 = t53 * t332 + t324
+    t351 = t350 * t44 + t307 * t284
     return (
         pack(kind, (4, 1), [t60, t63, t65, t67]),
-        pack(kind, (4, 4), [t153, t195, t227, t259, t265, t268, t271, t274, t277, t279, t281, t283, t286, t288, t290, t292]),
-        pack(kind, (4, 4), [t298, t306, t313, t319, t323, t327, t330, t334, t336, t339, t341, t343, t345, t347, t349, t351]),
+        pack(
+            kind,
+            (4, 4),
+            [t153, t195, t227, t259, t265, t268, t271, t274, t277, t279, t281, t283, t286, t288, t290, t292],
+        ),
+        pack(
+            kind,
+            (4, 4),
+            [t298, t306, t313, t319, t323, t327, t330, t334, t336, t339, t341, t343, t345, t347, t349, t351],
+        ),
     )

@@ -6,12 +6,20 @@ CasADi expressions of the spec entries in spec/metrics.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["distance_euclidean", "distance_euclidean_with_jacobians", "distance_intrinsic", "distance_intrinsic_with_jacobians", "distance_inner", "distance_inner_with_jacobians", ]
+__all__ = [
+    "distance_euclidean",
+    "distance_euclidean_with_jacobians",
+    "distance_intrinsic",
+    "distance_intrinsic_with_jacobians",
+    "distance_inner",
+    "distance_inner_with_jacobians",
+]
 
 
 def distance_euclidean(q, p):
@@ -21,12 +29,27 @@ def distance_euclidean(q, p):
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("distance_euclidean", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_euclidean",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_euclidean", (q, p,))
+        return call(
+            "distance_euclidean",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -35,10 +58,10 @@ def distance_euclidean(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -47,43 +70,49 @@ def distance_euclidean(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t31 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t32 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t33 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t31 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t32 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t33 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
     t34 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t17, 0.0), ca.eq(t21, 0.0)), ca.eq(t25, 0.0)), ca.eq(t29, 0.0))
     t35 = ca.if_else(t34, 1.0, t17)
     t36 = ca.if_else(t34, 0.0, t21)
     t37 = ca.if_else(t34, 0.0, t25)
     t38 = ca.if_else(t34, 0.0, t29)
-    t39 = (t35*t35) + (t36*t36) + (t37*t37) + (t38*t38)
+    t39 = (t35 * t35) + (t36 * t36) + (t37 * t37) + (t38 * t38)
     t40 = ca.if_else(t34, 0.0, ca.sqrt(t39))
     t41 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t30, 0.0), ca.eq(t31, 0.0)), ca.eq(t32, 0.0)), ca.eq(t33, 0.0))
     t42 = ca.if_else(t41, 1.0, t30)
     t43 = ca.if_else(t41, 0.0, t31)
     t44 = ca.if_else(t41, 0.0, t32)
     t45 = ca.if_else(t41, 0.0, t33)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
+    t46 = (t42 * t42) + (t43 * t43) + (t44 * t44) + (t45 * t45)
     t47 = ca.if_else(t41, 0.0, ca.sqrt(t46))
-    t48 = ca.if_else(ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33)), t40, t47)
+    t48 = ca.if_else(
+        ca.le(
+            (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+        ),
+        t40,
+        t47,
+    )
     t49 = ca.fabs(q_0)
     t50 = ca.fabs(q_1)
     t51 = ca.fabs(q_2)
@@ -92,9 +121,7 @@ def distance_euclidean(q, p):
     t54 = ca.fabs(p_1)
     t55 = ca.fabs(p_2)
     t56 = ca.fabs(p_3)
-    return (
-        pack(kind, (1, 1), [t48]),
-    )[0]
+    return (pack(kind, (1, 1), [t48]),)[0]
 
 
 def distance_euclidean_with_jacobians(q, p):
@@ -105,12 +132,27 @@ def distance_euclidean_with_jacobians(q, p):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("distance_euclidean", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_euclidean",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_euclidean_with_jacobians", (q, p,))
+        return call(
+            "distance_euclidean_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -119,10 +161,10 @@ def distance_euclidean_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -131,43 +173,49 @@ def distance_euclidean_with_jacobians(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t31 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t32 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t33 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t31 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t32 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t33 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
     t34 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t17, 0.0), ca.eq(t21, 0.0)), ca.eq(t25, 0.0)), ca.eq(t29, 0.0))
     t35 = ca.if_else(t34, 1.0, t17)
     t36 = ca.if_else(t34, 0.0, t21)
     t37 = ca.if_else(t34, 0.0, t25)
     t38 = ca.if_else(t34, 0.0, t29)
-    t39 = (t35*t35) + (t36*t36) + (t37*t37) + (t38*t38)
+    t39 = (t35 * t35) + (t36 * t36) + (t37 * t37) + (t38 * t38)
     t40 = ca.if_else(t34, 0.0, ca.sqrt(t39))
     t41 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t30, 0.0), ca.eq(t31, 0.0)), ca.eq(t32, 0.0)), ca.eq(t33, 0.0))
     t42 = ca.if_else(t41, 1.0, t30)
     t43 = ca.if_else(t41, 0.0, t31)
     t44 = ca.if_else(t41, 0.0, t32)
     t45 = ca.if_else(t41, 0.0, t33)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
+    t46 = (t42 * t42) + (t43 * t43) + (t44 * t44) + (t45 * t45)
     t47 = ca.if_else(t41, 0.0, ca.sqrt(t46))
-    t48 = ca.if_else(ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33)), t40, t47)
+    t48 = ca.if_else(
+        ca.le(
+            (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+        ),
+        t40,
+        t47,
+    )
     t49 = ca.fabs(q_0)
     t50 = ca.fabs(q_1)
     t51 = ca.fabs(q_2)
@@ -176,306 +224,316 @@ def distance_euclidean_with_jacobians(q, p):
     t54 = ca.fabs(p_1)
     t55 = ca.fabs(p_2)
     t56 = ca.fabs(p_3)
-    t57 = ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33))
+    t57 = ca.le(
+        (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+    )
     t58 = ca.if_else(t57, 1.0, 0.0)
     t59 = ca.if_else(t57, 0.0, 1.0)
-    t60 = ca.if_else(t34, 0.0, (0.5)/ca.sqrt(t39))
-    t61 = 2.0*t35
-    t62 = 2.0*t36
-    t63 = 2.0*t37
-    t64 = 2.0*t38
+    t60 = ca.if_else(t34, 0.0, (0.5) / ca.sqrt(t39))
+    t61 = 2.0 * t35
+    t62 = 2.0 * t36
+    t63 = 2.0 * t37
+    t64 = 2.0 * t38
     t65 = ca.if_else(t34, 0.0, 1.0)
     t66 = ca.if_else(t14, -p_0, 0.0)
-    t67 = ca.if_else(t14, ((-t2)/t1/t1), 0.0)
-    t68 = (0.5)/ca.sqrt(t0)
-    t69 = 2.0*q_0
-    t70 = t69*t68
+    t67 = ca.if_else(t14, ((-t2) / t1 / t1), 0.0)
+    t68 = (0.5) / ca.sqrt(t0)
+    t69 = 2.0 * q_0
+    t70 = t69 * t68
     t71 = ca.if_else(t14, 0.0, 1.0)
-    t72 = ca.if_else(t14, (1.0/(t1)), 0.0)
-    t73 = (q_0/t1/t1)
-    t74 = -t70*t73 + (1.0/(t1))
-    t75 = t74*t71 + t72
+    t72 = ca.if_else(t14, (1.0 / (t1)), 0.0)
+    t73 = q_0 / t1 / t1
+    t74 = -t70 * t73 + (1.0 / (t1))
+    t75 = t74 * t71 + t72
     t76 = t1 + t4
-    t77 = t10*t6 + t11*t7 + t2*t8 + t5*t9
-    t78 = (t77/t4)
-    t79 = (t78/t76/t76/t1)
-    t80 = -t79 + ((-t78)/t76/t1/t1)
-    t81 = (1.0/t76/t1)
-    t82 = (t81/t4)
-    t83 = t2*t82
-    t84 = t8*t82
-    t85 = t70*t80 + t83 + t84
-    t86 = t85*t66 + t70*t67 + t75
-    t87 = t86*t65
+    t77 = t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9
+    t78 = t77 / t4
+    t79 = t78 / t76 / t76 / t1
+    t80 = -t79 + ((-t78) / t76 / t1 / t1)
+    t81 = 1.0 / t76 / t1
+    t82 = t81 / t4
+    t83 = t2 * t82
+    t84 = t8 * t82
+    t85 = t70 * t80 + t83 + t84
+    t86 = t85 * t66 + t70 * t67 + t75
+    t87 = t86 * t65
     t88 = ca.if_else(t14, -p_1, 0.0)
-    t89 = (q_1/t1/t1)
-    t90 = -t70*t89
-    t91 = t90*t71
-    t92 = ca.if_else(t14, ((-t5)/t1/t1), 0.0)
-    t93 = t85*t88 + t70*t92 + t91
-    t94 = t93*t65
+    t89 = q_1 / t1 / t1
+    t90 = -t70 * t89
+    t91 = t90 * t71
+    t92 = ca.if_else(t14, ((-t5) / t1 / t1), 0.0)
+    t93 = t85 * t88 + t70 * t92 + t91
+    t94 = t93 * t65
     t95 = ca.if_else(t14, -p_2, 0.0)
-    t96 = (q_2/t1/t1)
-    t97 = -t70*t96
-    t98 = t97*t71
-    t99 = ca.if_else(t14, ((-t6)/t1/t1), 0.0)
-    t100 = t85*t95 + t70*t99 + t98
-    t101 = t100*t65
+    t96 = q_2 / t1 / t1
+    t97 = -t70 * t96
+    t98 = t97 * t71
+    t99 = ca.if_else(t14, ((-t6) / t1 / t1), 0.0)
+    t100 = t85 * t95 + t70 * t99 + t98
+    t101 = t100 * t65
     t102 = ca.if_else(t14, -p_3, 0.0)
-    t103 = (q_3/t1/t1)
-    t104 = -t70*t103
-    t105 = t104*t71
-    t106 = ca.if_else(t14, ((-t7)/t1/t1), 0.0)
-    t107 = t85*t102 + t70*t106 + t105
-    t108 = t107*t65
-    t109 = t87*t61 + t94*t62 + t101*t63 + t108*t64
-    t110 = t109*t60
-    t111 = ca.if_else(t41, 0.0, (0.5)/ca.sqrt(t46))
-    t112 = 2.0*t42
-    t113 = 2.0*t43
-    t114 = 2.0*t44
-    t115 = 2.0*t45
+    t103 = q_3 / t1 / t1
+    t104 = -t70 * t103
+    t105 = t104 * t71
+    t106 = ca.if_else(t14, ((-t7) / t1 / t1), 0.0)
+    t107 = t85 * t102 + t70 * t106 + t105
+    t108 = t107 * t65
+    t109 = t87 * t61 + t94 * t62 + t101 * t63 + t108 * t64
+    t110 = t109 * t60
+    t111 = ca.if_else(t41, 0.0, (0.5) / ca.sqrt(t46))
+    t112 = 2.0 * t42
+    t113 = 2.0 * t43
+    t114 = 2.0 * t44
+    t115 = 2.0 * t45
     t116 = ca.if_else(t41, 0.0, 1.0)
     t117 = ca.if_else(t14, p_0, 0.0)
-    t118 = ca.if_else(t14, ((-t8)/t1/t1), 0.0)
-    t119 = t85*t117 + t70*t118 + t75
-    t120 = t119*t116
+    t118 = ca.if_else(t14, ((-t8) / t1 / t1), 0.0)
+    t119 = t85 * t117 + t70 * t118 + t75
+    t120 = t119 * t116
     t121 = ca.if_else(t14, p_1, 0.0)
-    t122 = ca.if_else(t14, ((-t9)/t1/t1), 0.0)
-    t123 = t85*t121 + t70*t122 + t91
-    t124 = t123*t116
+    t122 = ca.if_else(t14, ((-t9) / t1 / t1), 0.0)
+    t123 = t85 * t121 + t70 * t122 + t91
+    t124 = t123 * t116
     t125 = ca.if_else(t14, p_2, 0.0)
-    t126 = ca.if_else(t14, ((-t10)/t1/t1), 0.0)
-    t127 = t85*t125 + t70*t126 + t98
-    t128 = t127*t116
+    t126 = ca.if_else(t14, ((-t10) / t1 / t1), 0.0)
+    t127 = t85 * t125 + t70 * t126 + t98
+    t128 = t127 * t116
     t129 = ca.if_else(t14, p_3, 0.0)
-    t130 = ca.if_else(t14, ((-t11)/t1/t1), 0.0)
-    t131 = t85*t129 + t70*t130 + t105
-    t132 = t131*t116
-    t133 = t120*t112 + t124*t113 + t128*t114 + t132*t115
-    t134 = t133*t111
-    t135 = 2.0*q_1
-    t136 = t135*t68
-    t137 = -t136*t73
-    t138 = t137*t71
-    t139 = t5*t82
-    t140 = t9*t82
-    t141 = t136*t80 + t139 + t140
-    t142 = t141*t66 + t136*t67 + t138
-    t143 = t142*t65
-    t144 = -t136*t89 + (1.0/(t1))
-    t145 = t144*t71 + t72
-    t146 = t141*t88 + t136*t92 + t145
-    t147 = t146*t65
-    t148 = -t136*t96
-    t149 = t148*t71
-    t150 = t141*t95 + t136*t99 + t149
-    t151 = t150*t65
-    t152 = -t136*t103
-    t153 = t152*t71
-    t154 = t141*t102 + t136*t106 + t153
-    t155 = t154*t65
-    t156 = t143*t61 + t147*t62 + t151*t63 + t155*t64
-    t157 = t156*t60
-    t158 = t141*t117 + t136*t118 + t138
-    t159 = t158*t116
-    t160 = t141*t121 + t136*t122 + t145
-    t161 = t160*t116
-    t162 = t141*t125 + t136*t126 + t149
-    t163 = t162*t116
-    t164 = t141*t129 + t136*t130 + t153
-    t165 = t164*t116
-    t166 = t159*t112 + t161*t113 + t163*t114 + t165*t115
-    t167 = t166*t111
-    t168 = 2.0*q_2
-    t169 = t168*t68
-    t170 = -t169*t73
-    t171 = t170*t71
-    t172 = t10*t82
-    t173 = t6*t82
-    t174 = t169*t80 + t172 + t173
-    t175 = t174*t66 + t169*t67 + t171
-    t176 = t175*t65
-    t177 = -t169*t89
-    t178 = t177*t71
-    t179 = t174*t88 + t169*t92 + t178
-    t180 = t179*t65
-    t181 = -t169*t96 + (1.0/(t1))
-    t182 = t181*t71 + t72
-    t183 = t174*t95 + t169*t99 + t182
-    t184 = t183*t65
-    t185 = -t169*t103
-    t186 = t185*t71
-    t187 = t174*t102 + t169*t106 + t186
-    t188 = t187*t65
-    t189 = t176*t61 + t180*t62 + t184*t63 + t188*t64
-    t190 = t189*t60
-    t191 = t174*t117 + t169*t118 + t171
-    t192 = t191*t116
-    t193 = t174*t121 + t169*t122 + t178
-    t194 = t193*t116
-    t195 = t174*t125 + t169*t126 + t182
-    t196 = t195*t116
-    t197 = t174*t129 + t169*t130 + t186
-    t198 = t197*t116
-    t199 = t192*t112 + t194*t113 + t196*t114 + t198*t115
-    t200 = t199*t111
-    t201 = 2.0*q_3
-    t202 = t201*t68
-    t203 = -t202*t73
-    t204 = t203*t71
-    t205 = t11*t82
-    t206 = t7*t82
-    t207 = t202*t80 + t205 + t206
-    t208 = t207*t66 + t202*t67 + t204
-    t209 = t208*t65
-    t210 = -t202*t89
-    t211 = t210*t71
-    t212 = t207*t88 + t202*t92 + t211
-    t213 = t212*t65
-    t214 = -t202*t96
-    t215 = t214*t71
-    t216 = t207*t95 + t202*t99 + t215
-    t217 = t216*t65
-    t218 = -t202*t103 + (1.0/(t1))
-    t219 = t218*t71 + t72
-    t220 = t207*t102 + t202*t106 + t219
-    t221 = t220*t65
-    t222 = t209*t61 + t213*t62 + t217*t63 + t221*t64
-    t223 = t222*t60
-    t224 = t207*t117 + t202*t118 + t204
-    t225 = t224*t116
-    t226 = t207*t121 + t202*t122 + t211
-    t227 = t226*t116
-    t228 = t207*t125 + t202*t126 + t215
-    t229 = t228*t116
-    t230 = t207*t129 + t202*t130 + t219
-    t231 = t230*t116
-    t232 = t225*t112 + t227*t113 + t229*t114 + t231*t115
-    t233 = t232*t111
+    t130 = ca.if_else(t14, ((-t11) / t1 / t1), 0.0)
+    t131 = t85 * t129 + t70 * t130 + t105
+    t132 = t131 * t116
+    t133 = t120 * t112 + t124 * t113 + t128 * t114 + t132 * t115
+    t134 = t133 * t111
+    t135 = 2.0 * q_1
+    t136 = t135 * t68
+    t137 = -t136 * t73
+    t138 = t137 * t71
+    t139 = t5 * t82
+    t140 = t9 * t82
+    t141 = t136 * t80 + t139 + t140
+    t142 = t141 * t66 + t136 * t67 + t138
+    t143 = t142 * t65
+    t144 = -t136 * t89 + (1.0 / (t1))
+    t145 = t144 * t71 + t72
+    t146 = t141 * t88 + t136 * t92 + t145
+    t147 = t146 * t65
+    t148 = -t136 * t96
+    t149 = t148 * t71
+    t150 = t141 * t95 + t136 * t99 + t149
+    t151 = t150 * t65
+    t152 = -t136 * t103
+    t153 = t152 * t71
+    t154 = t141 * t102 + t136 * t106 + t153
+    t155 = t154 * t65
+    t156 = t143 * t61 + t147 * t62 + t151 * t63 + t155 * t64
+    t157 = t156 * t60
+    t158 = t141 * t117 + t136 * t118 + t138
+    t159 = t158 * t116
+    t160 = t141 * t121 + t136 * t122 + t145
+    t161 = t160 * t116
+    t162 = t141 * t125 + t136 * t126 + t149
+    t163 = t162 * t116
+    t164 = t141 * t129 + t136 * t130 + t153
+    t165 = t164 * t116
+    t166 = t159 * t112 + t161 * t113 + t163 * t114 + t165 * t115
+    t167 = t166 * t111
+    t168 = 2.0 * q_2
+    t169 = t168 * t68
+    t170 = -t169 * t73
+    t171 = t170 * t71
+    t172 = t10 * t82
+    t173 = t6 * t82
+    t174 = t169 * t80 + t172 + t173
+    t175 = t174 * t66 + t169 * t67 + t171
+    t176 = t175 * t65
+    t177 = -t169 * t89
+    t178 = t177 * t71
+    t179 = t174 * t88 + t169 * t92 + t178
+    t180 = t179 * t65
+    t181 = -t169 * t96 + (1.0 / (t1))
+    t182 = t181 * t71 + t72
+    t183 = t174 * t95 + t169 * t99 + t182
+    t184 = t183 * t65
+    t185 = -t169 * t103
+    t186 = t185 * t71
+    t187 = t174 * t102 + t169 * t106 + t186
+    t188 = t187 * t65
+    t189 = t176 * t61 + t180 * t62 + t184 * t63 + t188 * t64
+    t190 = t189 * t60
+    t191 = t174 * t117 + t169 * t118 + t171
+    t192 = t191 * t116
+    t193 = t174 * t121 + t169 * t122 + t178
+    t194 = t193 * t116
+    t195 = t174 * t125 + t169 * t126 + t182
+    t196 = t195 * t116
+    t197 = t174 * t129 + t169 * t130 + t186
+    t198 = t197 * t116
+    t199 = t192 * t112 + t194 * t113 + t196 * t114 + t198 * t115
+    t200 = t199 * t111
+    t201 = 2.0 * q_3
+    t202 = t201 * t68
+    t203 = -t202 * t73
+    t204 = t203 * t71
+    t205 = t11 * t82
+    t206 = t7 * t82
+    t207 = t202 * t80 + t205 + t206
+    t208 = t207 * t66 + t202 * t67 + t204
+    t209 = t208 * t65
+    t210 = -t202 * t89
+    t211 = t210 * t71
+    t212 = t207 * t88 + t202 * t92 + t211
+    t213 = t212 * t65
+    t214 = -t202 * t96
+    t215 = t214 * t71
+    t216 = t207 * t95 + t202 * t99 + t215
+    t217 = t216 * t65
+    t218 = -t202 * t103 + (1.0 / (t1))
+    t219 = t218 * t71 + t72
+    t220 = t207 * t102 + t202 * t106 + t219
+    t221 = t220 * t65
+    t222 = t209 * t61 + t213 * t62 + t217 * t63 + t221 * t64
+    t223 = t222 * t60
+    t224 = t207 * t117 + t202 * t118 + t204
+    t225 = t224 * t116
+    t226 = t207 * t121 + t202 * t122 + t211
+    t227 = t226 * t116
+    t228 = t207 * t125 + t202 * t126 + t215
+    t229 = t228 * t116
+    t230 = t207 * t129 + t202 * t130 + t219
+    t231 = t230 * t116
+    t232 = t225 * t112 + t227 * t113 + t229 * t114 + t231 * t115
+    t233 = t232 * t111
     t234 = ca.if_else(t14, 0.0, -1.0)
     t235 = ca.if_else(t14, -t12, 0.0)
     t236 = t235 - t72
-    t237 = -t79 + ((-t81*t77)/t4/t4)
-    t238 = (0.5)/ca.sqrt(t3)
-    t239 = 2.0*p_0
-    t240 = t239*t238
-    t241 = t240*t237 + t83 - t84
-    t242 = (p_0/t4/t4)
-    t243 = -t240*t242 + (1.0/(t4))
-    t244 = t241*t66 + t243*t234 + t236
-    t245 = t244*t65
-    t246 = (p_1/t4/t4)
-    t247 = -t240*t246
-    t248 = t241*t88 + t247*t234
-    t249 = t248*t65
-    t250 = (p_2/t4/t4)
-    t251 = -t240*t250
-    t252 = t241*t95 + t251*t234
-    t253 = t252*t65
-    t254 = (p_3/t4/t4)
-    t255 = -t240*t254
-    t256 = t241*t102 + t255*t234
-    t257 = t256*t65
-    t258 = t245*t61 + t249*t62 + t253*t63 + t257*t64
-    t259 = t258*t60
+    t237 = -t79 + ((-t81 * t77) / t4 / t4)
+    t238 = (0.5) / ca.sqrt(t3)
+    t239 = 2.0 * p_0
+    t240 = t239 * t238
+    t241 = t240 * t237 + t83 - t84
+    t242 = p_0 / t4 / t4
+    t243 = -t240 * t242 + (1.0 / (t4))
+    t244 = t241 * t66 + t243 * t234 + t236
+    t245 = t244 * t65
+    t246 = p_1 / t4 / t4
+    t247 = -t240 * t246
+    t248 = t241 * t88 + t247 * t234
+    t249 = t248 * t65
+    t250 = p_2 / t4 / t4
+    t251 = -t240 * t250
+    t252 = t241 * t95 + t251 * t234
+    t253 = t252 * t65
+    t254 = p_3 / t4 / t4
+    t255 = -t240 * t254
+    t256 = t241 * t102 + t255 * t234
+    t257 = t256 * t65
+    t258 = t245 * t61 + t249 * t62 + t253 * t63 + t257 * t64
+    t259 = t258 * t60
     t260 = ca.if_else(t14, t12, 0.0)
     t261 = t260 + t72
-    t262 = t241*t117 + t243*t71 + t261
-    t263 = t262*t116
-    t264 = t241*t121 + t247*t71
-    t265 = t264*t116
-    t266 = t241*t125 + t251*t71
-    t267 = t266*t116
-    t268 = t241*t129 + t255*t71
-    t269 = t268*t116
-    t270 = t263*t112 + t265*t113 + t267*t114 + t269*t115
-    t271 = t270*t111
-    t272 = 2.0*p_1
-    t273 = t272*t238
-    t274 = t273*t237 + t139 - t140
-    t275 = -t273*t242
-    t276 = t274*t66 + t275*t234
-    t277 = t276*t65
-    t278 = -t273*t246 + (1.0/(t4))
-    t279 = t274*t88 + t278*t234 + t236
-    t280 = t279*t65
-    t281 = -t273*t250
-    t282 = t274*t95 + t281*t234
-    t283 = t282*t65
-    t284 = -t273*t254
-    t285 = t274*t102 + t284*t234
-    t286 = t285*t65
-    t287 = t277*t61 + t280*t62 + t283*t63 + t286*t64
-    t288 = t287*t60
-    t289 = t274*t117 + t275*t71
-    t290 = t289*t116
-    t291 = t274*t121 + t278*t71 + t261
-    t292 = t291*t116
-    t293 = t274*t125 + t281*t71
-    t294 = t293*t116
-    t295 = t274*t129 + t284*t71
-    t296 = t295*t116
-    t297 = t290*t112 + t292*t113 + t294*t114 + t296*t115
-    t298 = t297*t111
-    t299 = 2.0*p_2
-    t300 = t299*t238
-    t301 = t300*t237 - t172 + t173
-    t302 = -t300*t242
-    t303 = t301*t66 + t302*t234
-    t304 = t303*t65
-    t305 = -t300*t246
-    t306 = t301*t88 + t305*t234
-    t307 = t306*t65
-    t308 = -t300*t250 + (1.0/(t4))
-    t309 = t301*t95 + t308*t234 + t236
-    t310 = t309*t65
-    t311 = -t300*t254
-    t312 = t301*t102 + t311*t234
-    t313 = t312*t65
-    t314 = t304*t61 + t307*t62 + t310*t63 + t313*t64
-    t315 = t314*t60
-    t316 = t301*t117 + t302*t71
-    t317 = t316*t116
-    t318 = t301*t121 + t305*t71
-    t319 = t318*t116
-    t320 = t301*t125 + t308*t71 + t261
-    t321 = t320*t116
-    t322 = t301*t129 + t311*t71
-    t323 = t322*t116
-    t324 = t317*t112 + t319*t113 + t321*t114 + t323*t115
-    t325 = t324*t111
-    t326 = 2.0*p_3
-    t327 = t326*t238
-    t328 = t327*t237 - t205 + t206
-    t329 = -t327*t242
-    t330 = t328*t66 + t329*t234
-    t331 = t330*t65
-    t332 = -t327*t246
-    t333 = t328*t88 + t332*t234
-    t334 = t333*t65
-    t335 = -t327*t250
-    t336 = t328*t95 + t335*t234
-    t337 = t336*t65
-    t338 = -t327*t254 + (1.0/(t4))
-    t339 = t328*t102 + t338*t234 + t236
-    t340 = t339*t65
-    t341 = t331*t61 + t334*t62 + t337*t63 + t340*t64
-    t342 = t341*t60
-    t343 = t328*t117 + t329*t71
-    t344 = t343*t116
-    t345 = t328*t121 + t332*t71
-    t346 = t345*t116
-    t347 = t328*t125 + t335*t71
-    t348 = t347*t116
-    t349 = t328*t129 + t338*t71 + t261
-    t350 = t349*t116
-    t351 = t344*t112 + t346*t113 + t348*t114 + t350*t115
-    t352 = t351*t111
+    t262 = t241 * t117 + t243 * t71 + t261
+    t263 = t262 * t116
+    t264 = t241 * t121 + t247 * t71
+    t265 = t264 * t116
+    t266 = t241 * t125 + t251 * t71
+    t267 = t266 * t116
+    t268 = t241 * t129 + t255 * t71
+    t269 = t268 * t116
+    t270 = t263 * t112 + t265 * t113 + t267 * t114 + t269 * t115
+    t271 = t270 * t111
+    t272 = 2.0 * p_1
+    t273 = t272 * t238
+    t274 = t273 * t237 + t139 - t140
+    t275 = -t273 * t242
+    t276 = t274 * t66 + t275 * t234
+    t277 = t276 * t65
+    t278 = -t273 * t246 + (1.0 / (t4))
+    t279 = t274 * t88 + t278 * t234 + t236
+    t280 = t279 * t65
+    t281 = -t273 * t250
+    t282 = t274 * t95 + t281 * t234
+    t283 = t282 * t65
+    t284 = -t273 * t254
+    t285 = t274 * t102 + t284 * t234
+    t286 = t285 * t65
+    t287 = t277 * t61 + t280 * t62 + t283 * t63 + t286 * t64
+    t288 = t287 * t60
+    t289 = t274 * t117 + t275 * t71
+    t290 = t289 * t116
+    t291 = t274 * t121 + t278 * t71 + t261
+    t292 = t291 * t116
+    t293 = t274 * t125 + t281 * t71
+    t294 = t293 * t116
+    t295 = t274 * t129 + t284 * t71
+    t296 = t295 * t116
+    t297 = t290 * t112 + t292 * t113 + t294 * t114 + t296 * t115
+    t298 = t297 * t111
+    t299 = 2.0 * p_2
+    t300 = t299 * t238
+    t301 = t300 * t237 - t172 + t173
+    t302 = -t300 * t242
+    t303 = t301 * t66 + t302 * t234
+    t304 = t303 * t65
+    t305 = -t300 * t246
+    t306 = t301 * t88 + t305 * t234
+    t307 = t306 * t65
+    t308 = -t300 * t250 + (1.0 / (t4))
+    t309 = t301 * t95 + t308 * t234 + t236
+    t310 = t309 * t65
+    t311 = -t300 * t254
+    t312 = t301 * t102 + t311 * t234
+    t313 = t312 * t65
+    t314 = t304 * t61 + t307 * t62 + t310 * t63 + t313 * t64
+    t315 = t314 * t60
+    t316 = t301 * t117 + t302 * t71
+    t317 = t316 * t116
+    t318 = t301 * t121 + t305 * t71
+    t319 = t318 * t116
+    t320 = t301 * t125 + t308 * t71 + t261
+    t321 = t320 * t116
+    t322 = t301 * t129 + t311 * t71
+    t323 = t322 * t116
+    t324 = t317 * t112 + t319 * t113 + t321 * t114 + t323 * t115
+    t325 = t324 * t111
+    t326 = 2.0 * p_3
+    t327 = t326 * t238
+    t328 = t327 * t237 - t205 + t206
+    t329 = -t327 * t242
+    t330 = t328 * t66 + t329 * t234
+    t331 = t330 * t65
+    t332 = -t327 * t246
+    t333 = t328 * t88 + t332 * t234
+    t334 = t333 * t65
+    t335 = -t327 * t250
+    t336 = t328 * t95 + t335 * t234
+    t337 = t336 * t65
+    t338 = -t327 * t254 + (1.0 / (t4))
+    t339 = t328 * t102 + t338 * t234 + t236
+    t340 = t339 * t65
+    t341 = t331 * t61 + t334 * t62 + t337 * t63 + t340 * t64
+    t342 = t341 * t60
+    t343 = t328 * t117 + t329 * t71
+    t344 = t343 * t116
+    t345 = t328 * t121 + t332 * t71
+    t346 = t345 * t116
+    t347 = t328 * t125 + t335 * t71
+    t348 = t347 * t116
+    t349 = t328 * t129 + t338 * t71 + t261
+    t350 = t349 * t116
+    t351 = t344 * t112 + t346 * t113 + t348 * t114 + t350 * t115
+    t352 = t351 * t111
     return (
         pack(kind, (1, 1), [t48]),
-        pack(kind, (1, 4), [t110*t58 + t134*t59, t157*t58 + t167*t59, t190*t58 + t200*t59, t223*t58 + t233*t59]),
-        pack(kind, (1, 4), [t259*t58 + t271*t59, t288*t58 + t298*t59, t315*t58 + t325*t59, t342*t58 + t352*t59]),
+        pack(
+            kind,
+            (1, 4),
+            [t110 * t58 + t134 * t59, t157 * t58 + t167 * t59, t190 * t58 + t200 * t59, t223 * t58 + t233 * t59],
+        ),
+        pack(
+            kind,
+            (1, 4),
+            [t259 * t58 + t271 * t59, t288 * t58 + t298 * t59, t315 * t58 + t325 * t59, t342 * t58 + t352 * t59],
+        ),
     )
 
 
@@ -486,12 +544,27 @@ def distance_intrinsic(q, p):
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("distance_intrinsic", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_intrinsic",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_intrinsic", (q, p,))
+        return call(
+            "distance_intrinsic",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -500,10 +573,10 @@ def distance_intrinsic(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -512,56 +585,62 @@ def distance_intrinsic(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t31 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t32 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t33 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t31 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t32 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t33 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
     t34 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t30, 0.0), ca.eq(t31, 0.0)), ca.eq(t32, 0.0)), ca.eq(t33, 0.0))
     t35 = ca.if_else(t34, 1.0, t30)
     t36 = ca.if_else(t34, 0.0, t31)
     t37 = ca.if_else(t34, 0.0, t32)
     t38 = ca.if_else(t34, 0.0, t33)
-    t39 = (t35*t35) + (t36*t36) + (t37*t37) + (t38*t38)
+    t39 = (t35 * t35) + (t36 * t36) + (t37 * t37) + (t38 * t38)
     t40 = ca.if_else(t34, 0.0, ca.sqrt(t39))
     t41 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t17, 0.0), ca.eq(t21, 0.0)), ca.eq(t25, 0.0)), ca.eq(t29, 0.0))
     t42 = ca.if_else(t41, 1.0, t17)
     t43 = ca.if_else(t41, 0.0, t21)
     t44 = ca.if_else(t41, 0.0, t25)
     t45 = ca.if_else(t41, 0.0, t29)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
+    t46 = (t42 * t42) + (t43 * t43) + (t44 * t44) + (t45 * t45)
     t47 = ca.if_else(t41, 0.0, ca.sqrt(t46))
     t48 = ca.le(t47, ca.fabs(t40))
     t49 = -1.5707963267948966
     t50 = ca.if_else(t48, 1.0, t47)
     t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t40, 0.0))), 1.0, t40)
-    t52 = ca.atan((t47/t51))
+    t52 = ca.atan((t47 / t51))
     t53 = ca.if_else(ca.ge(t40, 0.0), t52, t52 + 3.141592653589793)
-    t54 = ca.if_else(t48, t53, -t49 - ca.atan((t40/t50)))
+    t54 = ca.if_else(t48, t53, -t49 - ca.atan((t40 / t50)))
     t55 = ca.le(t40, ca.fabs(t47))
     t56 = ca.if_else(t55, 1.0, t40)
     t57 = ca.if_else(ca.logic_not(ca.logic_and(t55, ca.ne(t47, 0.0))), 1.0, t47)
-    t58 = ca.atan((t40/t57))
+    t58 = ca.atan((t40 / t57))
     t59 = ca.if_else(ca.ge(t47, 0.0), t58, t58 + 3.141592653589793)
-    t60 = ca.if_else(t55, t59, -t49 - ca.atan((t47/t56)))
-    t61 = ca.if_else(ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33)), 2.0*t54, 2.0*t60)
+    t60 = ca.if_else(t55, t59, -t49 - ca.atan((t47 / t56)))
+    t61 = ca.if_else(
+        ca.le(
+            (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+        ),
+        2.0 * t54,
+        2.0 * t60,
+    )
     t62 = ca.fabs(q_0)
     t63 = ca.fabs(q_1)
     t64 = ca.fabs(q_2)
@@ -570,9 +649,7 @@ def distance_intrinsic(q, p):
     t67 = ca.fabs(p_1)
     t68 = ca.fabs(p_2)
     t69 = ca.fabs(p_3)
-    return (
-        pack(kind, (1, 1), [t61]),
-    )[0]
+    return (pack(kind, (1, 1), [t61]),)[0]
 
 
 def distance_intrinsic_with_jacobians(q, p):
@@ -583,12 +660,27 @@ def distance_intrinsic_with_jacobians(q, p):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("distance_intrinsic", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_intrinsic",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_intrinsic_with_jacobians", (q, p,))
+        return call(
+            "distance_intrinsic_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -597,10 +689,10 @@ def distance_intrinsic_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -609,56 +701,62 @@ def distance_intrinsic_with_jacobians(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t31 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t32 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t33 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t31 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t32 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t33 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
     t34 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t30, 0.0), ca.eq(t31, 0.0)), ca.eq(t32, 0.0)), ca.eq(t33, 0.0))
     t35 = ca.if_else(t34, 1.0, t30)
     t36 = ca.if_else(t34, 0.0, t31)
     t37 = ca.if_else(t34, 0.0, t32)
     t38 = ca.if_else(t34, 0.0, t33)
-    t39 = (t35*t35) + (t36*t36) + (t37*t37) + (t38*t38)
+    t39 = (t35 * t35) + (t36 * t36) + (t37 * t37) + (t38 * t38)
     t40 = ca.if_else(t34, 0.0, ca.sqrt(t39))
     t41 = ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t17, 0.0), ca.eq(t21, 0.0)), ca.eq(t25, 0.0)), ca.eq(t29, 0.0))
     t42 = ca.if_else(t41, 1.0, t17)
     t43 = ca.if_else(t41, 0.0, t21)
     t44 = ca.if_else(t41, 0.0, t25)
     t45 = ca.if_else(t41, 0.0, t29)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
+    t46 = (t42 * t42) + (t43 * t43) + (t44 * t44) + (t45 * t45)
     t47 = ca.if_else(t41, 0.0, ca.sqrt(t46))
     t48 = ca.le(t47, ca.fabs(t40))
     t49 = -1.5707963267948966
     t50 = ca.if_else(t48, 1.0, t47)
     t51 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t40, 0.0))), 1.0, t40)
-    t52 = ca.atan((t47/t51))
+    t52 = ca.atan((t47 / t51))
     t53 = ca.if_else(ca.ge(t40, 0.0), t52, t52 + 3.141592653589793)
-    t54 = ca.if_else(t48, t53, -t49 - ca.atan((t40/t50)))
+    t54 = ca.if_else(t48, t53, -t49 - ca.atan((t40 / t50)))
     t55 = ca.le(t40, ca.fabs(t47))
     t56 = ca.if_else(t55, 1.0, t40)
     t57 = ca.if_else(ca.logic_not(ca.logic_and(t55, ca.ne(t47, 0.0))), 1.0, t47)
-    t58 = ca.atan((t40/t57))
+    t58 = ca.atan((t40 / t57))
     t59 = ca.if_else(ca.ge(t47, 0.0), t58, t58 + 3.141592653589793)
-    t60 = ca.if_else(t55, t59, -t49 - ca.atan((t47/t56)))
-    t61 = ca.if_else(ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33)), 2.0*t54, 2.0*t60)
+    t60 = ca.if_else(t55, t59, -t49 - ca.atan((t47 / t56)))
+    t61 = ca.if_else(
+        ca.le(
+            (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+        ),
+        2.0 * t54,
+        2.0 * t60,
+    )
     t62 = ca.fabs(q_0)
     t63 = ca.fabs(q_1)
     t64 = ca.fabs(q_2)
@@ -667,376 +765,396 @@ def distance_intrinsic_with_jacobians(q, p):
     t67 = ca.fabs(p_1)
     t68 = ca.fabs(p_2)
     t69 = ca.fabs(p_3)
-    t70 = ca.le((t17*t17) + (t21*t21) + (t25*t25) + (t29*t29), (t30*t30) + (t31*t31) + (t32*t32) + (t33*t33))
-    t71 = (t47*t47)
-    t72 = 1.0 + (t71/t56/t56)
-    t73 = ca.if_else(t55, 0.0, ((-1.0)/t72/t56))
-    t74 = ca.if_else(t70, 0.0, 2.0*t73)
-    t75 = (t40*t40)
-    t76 = 1.0 + (t75/t50/t50)
-    t77 = ca.if_else(t48, 0.0, ((-1.0)/t76/t50))
-    t78 = ca.if_else(t70, 2.0*t77, 0.0)
-    t79 = ca.if_else(t48, 0.0, (t40/t76/t50/t50))
-    t80 = ca.if_else(t70, 2.0*t79, 0.0)
+    t70 = ca.le(
+        (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29), (t30 * t30) + (t31 * t31) + (t32 * t32) + (t33 * t33)
+    )
+    t71 = t47 * t47
+    t72 = 1.0 + (t71 / t56 / t56)
+    t73 = ca.if_else(t55, 0.0, ((-1.0) / t72 / t56))
+    t74 = ca.if_else(t70, 0.0, 2.0 * t73)
+    t75 = t40 * t40
+    t76 = 1.0 + (t75 / t50 / t50)
+    t77 = ca.if_else(t48, 0.0, ((-1.0) / t76 / t50))
+    t78 = ca.if_else(t70, 2.0 * t77, 0.0)
+    t79 = ca.if_else(t48, 0.0, (t40 / t76 / t50 / t50))
+    t80 = ca.if_else(t70, 2.0 * t79, 0.0)
     t81 = ca.if_else(t48, 1.0, 0.0)
-    t82 = ca.if_else(t70, 2.0*t81, 0.0)
-    t83 = ca.if_else(t55, 0.0, (t47/t72/t56/t56))
-    t84 = ca.if_else(t70, 0.0, 2.0*t83)
+    t82 = ca.if_else(t70, 2.0 * t81, 0.0)
+    t83 = ca.if_else(t55, 0.0, (t47 / t72 / t56 / t56))
+    t84 = ca.if_else(t70, 0.0, 2.0 * t83)
     t85 = ca.if_else(t55, 1.0, 0.0)
-    t86 = ca.if_else(t70, 0.0, 2.0*t85)
-    t87 = ca.if_else(t41, 0.0, (0.5)/ca.sqrt(t46))
-    t88 = 2.0*t42
-    t89 = 2.0*t43
-    t90 = 2.0*t44
-    t91 = 2.0*t45
+    t86 = ca.if_else(t70, 0.0, 2.0 * t85)
+    t87 = ca.if_else(t41, 0.0, (0.5) / ca.sqrt(t46))
+    t88 = 2.0 * t42
+    t89 = 2.0 * t43
+    t90 = 2.0 * t44
+    t91 = 2.0 * t45
     t92 = ca.if_else(t41, 0.0, 1.0)
     t93 = ca.if_else(t14, -p_0, 0.0)
-    t94 = ca.if_else(t14, ((-t2)/t1/t1), 0.0)
-    t95 = (0.5)/ca.sqrt(t0)
-    t96 = 2.0*q_0
-    t97 = t96*t95
+    t94 = ca.if_else(t14, ((-t2) / t1 / t1), 0.0)
+    t95 = (0.5) / ca.sqrt(t0)
+    t96 = 2.0 * q_0
+    t97 = t96 * t95
     t98 = ca.if_else(t14, 0.0, 1.0)
-    t99 = ca.if_else(t14, (1.0/(t1)), 0.0)
-    t100 = (q_0/t1/t1)
-    t101 = -t97*t100 + (1.0/(t1))
-    t102 = t101*t98 + t99
+    t99 = ca.if_else(t14, (1.0 / (t1)), 0.0)
+    t100 = q_0 / t1 / t1
+    t101 = -t97 * t100 + (1.0 / (t1))
+    t102 = t101 * t98 + t99
     t103 = t1 + t4
-    t104 = t10*t6 + t11*t7 + t2*t8 + t5*t9
-    t105 = (t104/t4)
-    t106 = (t105/t103/t103/t1)
-    t107 = -t106 + ((-t105)/t103/t1/t1)
-    t108 = (1.0/t103/t1)
-    t109 = (t108/t4)
-    t110 = t2*t109
-    t111 = t8*t109
-    t112 = t97*t107 + t110 + t111
-    t113 = t112*t93 + t97*t94 + t102
-    t114 = t113*t92
+    t104 = t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9
+    t105 = t104 / t4
+    t106 = t105 / t103 / t103 / t1
+    t107 = -t106 + ((-t105) / t103 / t1 / t1)
+    t108 = 1.0 / t103 / t1
+    t109 = t108 / t4
+    t110 = t2 * t109
+    t111 = t8 * t109
+    t112 = t97 * t107 + t110 + t111
+    t113 = t112 * t93 + t97 * t94 + t102
+    t114 = t113 * t92
     t115 = ca.if_else(t14, -p_1, 0.0)
-    t116 = (q_1/t1/t1)
-    t117 = -t97*t116
-    t118 = t117*t98
-    t119 = ca.if_else(t14, ((-t5)/t1/t1), 0.0)
-    t120 = t112*t115 + t97*t119 + t118
-    t121 = t120*t92
+    t116 = q_1 / t1 / t1
+    t117 = -t97 * t116
+    t118 = t117 * t98
+    t119 = ca.if_else(t14, ((-t5) / t1 / t1), 0.0)
+    t120 = t112 * t115 + t97 * t119 + t118
+    t121 = t120 * t92
     t122 = ca.if_else(t14, -p_2, 0.0)
-    t123 = (q_2/t1/t1)
-    t124 = -t97*t123
-    t125 = t124*t98
-    t126 = ca.if_else(t14, ((-t6)/t1/t1), 0.0)
-    t127 = t112*t122 + t97*t126 + t125
-    t128 = t127*t92
+    t123 = q_2 / t1 / t1
+    t124 = -t97 * t123
+    t125 = t124 * t98
+    t126 = ca.if_else(t14, ((-t6) / t1 / t1), 0.0)
+    t127 = t112 * t122 + t97 * t126 + t125
+    t128 = t127 * t92
     t129 = ca.if_else(t14, -p_3, 0.0)
-    t130 = (q_3/t1/t1)
-    t131 = -t97*t130
-    t132 = t131*t98
-    t133 = ca.if_else(t14, ((-t7)/t1/t1), 0.0)
-    t134 = t112*t129 + t97*t133 + t132
-    t135 = t134*t92
-    t136 = t114*t88 + t121*t89 + t128*t90 + t135*t91
-    t137 = t136*t87
-    t138 = ca.if_else(t34, 0.0, (0.5)/ca.sqrt(t39))
-    t139 = 2.0*t35
-    t140 = 2.0*t36
-    t141 = 2.0*t37
-    t142 = 2.0*t38
+    t130 = q_3 / t1 / t1
+    t131 = -t97 * t130
+    t132 = t131 * t98
+    t133 = ca.if_else(t14, ((-t7) / t1 / t1), 0.0)
+    t134 = t112 * t129 + t97 * t133 + t132
+    t135 = t134 * t92
+    t136 = t114 * t88 + t121 * t89 + t128 * t90 + t135 * t91
+    t137 = t136 * t87
+    t138 = ca.if_else(t34, 0.0, (0.5) / ca.sqrt(t39))
+    t139 = 2.0 * t35
+    t140 = 2.0 * t36
+    t141 = 2.0 * t37
+    t142 = 2.0 * t38
     t143 = ca.if_else(t34, 0.0, 1.0)
     t144 = ca.if_else(t14, p_0, 0.0)
-    t145 = ca.if_else(t14, ((-t8)/t1/t1), 0.0)
-    t146 = t112*t144 + t97*t145 + t102
-    t147 = t146*t143
+    t145 = ca.if_else(t14, ((-t8) / t1 / t1), 0.0)
+    t146 = t112 * t144 + t97 * t145 + t102
+    t147 = t146 * t143
     t148 = ca.if_else(t14, p_1, 0.0)
-    t149 = ca.if_else(t14, ((-t9)/t1/t1), 0.0)
-    t150 = t112*t148 + t97*t149 + t118
-    t151 = t150*t143
+    t149 = ca.if_else(t14, ((-t9) / t1 / t1), 0.0)
+    t150 = t112 * t148 + t97 * t149 + t118
+    t151 = t150 * t143
     t152 = ca.if_else(t14, p_2, 0.0)
-    t153 = ca.if_else(t14, ((-t10)/t1/t1), 0.0)
-    t154 = t112*t152 + t97*t153 + t125
-    t155 = t154*t143
+    t153 = ca.if_else(t14, ((-t10) / t1 / t1), 0.0)
+    t154 = t112 * t152 + t97 * t153 + t125
+    t155 = t154 * t143
     t156 = ca.if_else(t14, p_3, 0.0)
-    t157 = ca.if_else(t14, ((-t11)/t1/t1), 0.0)
-    t158 = t112*t156 + t97*t157 + t132
-    t159 = t158*t143
-    t160 = t147*t139 + t151*t140 + t155*t141 + t159*t142
-    t161 = t160*t138
+    t157 = ca.if_else(t14, ((-t11) / t1 / t1), 0.0)
+    t158 = t112 * t156 + t97 * t157 + t132
+    t159 = t158 * t143
+    t160 = t147 * t139 + t151 * t140 + t155 * t141 + t159 * t142
+    t161 = t160 * t138
     t162 = ca.if_else(t48, 0.0, 1.0)
-    t163 = t137*t162
-    t164 = 1.0 + (t71/t51/t51)
-    t165 = (t47/t164/t51/t51)
+    t163 = t137 * t162
+    t164 = 1.0 + (t71 / t51 / t51)
+    t165 = t47 / t164 / t51 / t51
     t166 = ca.if_else(ca.logic_not(ca.logic_and(t48, ca.ne(t40, 0.0))), 0.0, 1.0)
-    t167 = t161*t166
-    t168 = (t137/t164/t51) - t167*t165
+    t167 = t161 * t166
+    t168 = (t137 / t164 / t51) - t167 * t165
     t169 = ca.if_else(t55, 0.0, 1.0)
-    t170 = t161*t169
-    t171 = 1.0 + (t75/t57/t57)
-    t172 = (t40/t171/t57/t57)
+    t170 = t161 * t169
+    t171 = 1.0 + (t75 / t57 / t57)
+    t172 = t40 / t171 / t57 / t57
     t173 = ca.if_else(ca.logic_not(ca.logic_and(t55, ca.ne(t47, 0.0))), 0.0, 1.0)
-    t174 = t137*t173
-    t175 = (t161/t171/t57) - t174*t172
-    t176 = 2.0*q_1
-    t177 = t176*t95
-    t178 = -t177*t100
-    t179 = t178*t98
-    t180 = t5*t109
-    t181 = t9*t109
-    t182 = t177*t107 + t180 + t181
-    t183 = t182*t93 + t177*t94 + t179
-    t184 = t183*t92
-    t185 = -t177*t116 + (1.0/(t1))
-    t186 = t185*t98 + t99
-    t187 = t182*t115 + t177*t119 + t186
-    t188 = t187*t92
-    t189 = -t177*t123
-    t190 = t189*t98
-    t191 = t182*t122 + t177*t126 + t190
-    t192 = t191*t92
-    t193 = -t177*t130
-    t194 = t193*t98
-    t195 = t182*t129 + t177*t133 + t194
-    t196 = t195*t92
-    t197 = t184*t88 + t188*t89 + t192*t90 + t196*t91
-    t198 = t197*t87
-    t199 = t182*t144 + t177*t145 + t179
-    t200 = t199*t143
-    t201 = t182*t148 + t177*t149 + t186
-    t202 = t201*t143
-    t203 = t182*t152 + t177*t153 + t190
-    t204 = t203*t143
-    t205 = t182*t156 + t177*t157 + t194
-    t206 = t205*t143
-    t207 = t200*t139 + t202*t140 + t204*t141 + t206*t142
-    t208 = t207*t138
-    t209 = t198*t162
-    t210 = t208*t166
-    t211 = (t198/t164/t51) - t210*t165
-    t212 = t208*t169
-    t213 = t198*t173
-    t214 = (t208/t171/t57) - t213*t172
-    t215 = 2.0*q_2
-    t216 = t215*t95
-    t217 = -t216*t100
-    t218 = t217*t98
-    t219 = t10*t109
-    t220 = t6*t109
-    t221 = t216*t107 + t219 + t220
-    t222 = t221*t93 + t216*t94 + t218
-    t223 = t222*t92
-    t224 = -t216*t116
-    t225 = t224*t98
-    t226 = t221*t115 + t216*t119 + t225
-    t227 = t226*t92
-    t228 = -t216*t123 + (1.0/(t1))
-    t229 = t228*t98 + t99
-    t230 = t221*t122 + t216*t126 + t229
-    t231 = t230*t92
-    t232 = -t216*t130
-    t233 = t232*t98
-    t234 = t221*t129 + t216*t133 + t233
-    t235 = t234*t92
-    t236 = t223*t88 + t227*t89 + t231*t90 + t235*t91
-    t237 = t236*t87
-    t238 = t221*t144 + t216*t145 + t218
-    t239 = t238*t143
-    t240 = t221*t148 + t216*t149 + t225
-    t241 = t240*t143
-    t242 = t221*t152 + t216*t153 + t229
-    t243 = t242*t143
-    t244 = t221*t156 + t216*t157 + t233
-    t245 = t244*t143
-    t246 = t239*t139 + t241*t140 + t243*t141 + t245*t142
-    t247 = t246*t138
-    t248 = t237*t162
-    t249 = t247*t166
-    t250 = (t237/t164/t51) - t249*t165
-    t251 = t247*t169
-    t252 = t237*t173
-    t253 = (t247/t171/t57) - t252*t172
-    t254 = 2.0*q_3
-    t255 = t254*t95
-    t256 = -t255*t100
-    t257 = t256*t98
-    t258 = t11*t109
-    t259 = t7*t109
-    t260 = t255*t107 + t258 + t259
-    t261 = t260*t93 + t255*t94 + t257
-    t262 = t261*t92
-    t263 = -t255*t116
-    t264 = t263*t98
-    t265 = t260*t115 + t255*t119 + t264
-    t266 = t265*t92
-    t267 = -t255*t123
-    t268 = t267*t98
-    t269 = t260*t122 + t255*t126 + t268
-    t270 = t269*t92
-    t271 = -t255*t130 + (1.0/(t1))
-    t272 = t271*t98 + t99
-    t273 = t260*t129 + t255*t133 + t272
-    t274 = t273*t92
-    t275 = t262*t88 + t266*t89 + t270*t90 + t274*t91
-    t276 = t275*t87
-    t277 = t260*t144 + t255*t145 + t257
-    t278 = t277*t143
-    t279 = t260*t148 + t255*t149 + t264
-    t280 = t279*t143
-    t281 = t260*t152 + t255*t153 + t268
-    t282 = t281*t143
-    t283 = t260*t156 + t255*t157 + t272
-    t284 = t283*t143
-    t285 = t278*t139 + t280*t140 + t282*t141 + t284*t142
-    t286 = t285*t138
-    t287 = t276*t162
-    t288 = t286*t166
-    t289 = (t276/t164/t51) - t288*t165
-    t290 = t286*t169
-    t291 = t276*t173
-    t292 = (t286/t171/t57) - t291*t172
+    t174 = t137 * t173
+    t175 = (t161 / t171 / t57) - t174 * t172
+    t176 = 2.0 * q_1
+    t177 = t176 * t95
+    t178 = -t177 * t100
+    t179 = t178 * t98
+    t180 = t5 * t109
+    t181 = t9 * t109
+    t182 = t177 * t107 + t180 + t181
+    t183 = t182 * t93 + t177 * t94 + t179
+    t184 = t183 * t92
+    t185 = -t177 * t116 + (1.0 / (t1))
+    t186 = t185 * t98 + t99
+    t187 = t182 * t115 + t177 * t119 + t186
+    t188 = t187 * t92
+    t189 = -t177 * t123
+    t190 = t189 * t98
+    t191 = t182 * t122 + t177 * t126 + t190
+    t192 = t191 * t92
+    t193 = -t177 * t130
+    t194 = t193 * t98
+    t195 = t182 * t129 + t177 * t133 + t194
+    t196 = t195 * t92
+    t197 = t184 * t88 + t188 * t89 + t192 * t90 + t196 * t91
+    t198 = t197 * t87
+    t199 = t182 * t144 + t177 * t145 + t179
+    t200 = t199 * t143
+    t201 = t182 * t148 + t177 * t149 + t186
+    t202 = t201 * t143
+    t203 = t182 * t152 + t177 * t153 + t190
+    t204 = t203 * t143
+    t205 = t182 * t156 + t177 * t157 + t194
+    t206 = t205 * t143
+    t207 = t200 * t139 + t202 * t140 + t204 * t141 + t206 * t142
+    t208 = t207 * t138
+    t209 = t198 * t162
+    t210 = t208 * t166
+    t211 = (t198 / t164 / t51) - t210 * t165
+    t212 = t208 * t169
+    t213 = t198 * t173
+    t214 = (t208 / t171 / t57) - t213 * t172
+    t215 = 2.0 * q_2
+    t216 = t215 * t95
+    t217 = -t216 * t100
+    t218 = t217 * t98
+    t219 = t10 * t109
+    t220 = t6 * t109
+    t221 = t216 * t107 + t219 + t220
+    t222 = t221 * t93 + t216 * t94 + t218
+    t223 = t222 * t92
+    t224 = -t216 * t116
+    t225 = t224 * t98
+    t226 = t221 * t115 + t216 * t119 + t225
+    t227 = t226 * t92
+    t228 = -t216 * t123 + (1.0 / (t1))
+    t229 = t228 * t98 + t99
+    t230 = t221 * t122 + t216 * t126 + t229
+    t231 = t230 * t92
+    t232 = -t216 * t130
+    t233 = t232 * t98
+    t234 = t221 * t129 + t216 * t133 + t233
+    t235 = t234 * t92
+    t236 = t223 * t88 + t227 * t89 + t231 * t90 + t235 * t91
+    t237 = t236 * t87
+    t238 = t221 * t144 + t216 * t145 + t218
+    t239 = t238 * t143
+    t240 = t221 * t148 + t216 * t149 + t225
+    t241 = t240 * t143
+    t242 = t221 * t152 + t216 * t153 + t229
+    t243 = t242 * t143
+    t244 = t221 * t156 + t216 * t157 + t233
+    t245 = t244 * t143
+    t246 = t239 * t139 + t241 * t140 + t243 * t141 + t245 * t142
+    t247 = t246 * t138
+    t248 = t237 * t162
+    t249 = t247 * t166
+    t250 = (t237 / t164 / t51) - t249 * t165
+    t251 = t247 * t169
+    t252 = t237 * t173
+    t253 = (t247 / t171 / t57) - t252 * t172
+    t254 = 2.0 * q_3
+    t255 = t254 * t95
+    t256 = -t255 * t100
+    t257 = t256 * t98
+    t258 = t11 * t109
+    t259 = t7 * t109
+    t260 = t255 * t107 + t258 + t259
+    t261 = t260 * t93 + t255 * t94 + t257
+    t262 = t261 * t92
+    t263 = -t255 * t116
+    t264 = t263 * t98
+    t265 = t260 * t115 + t255 * t119 + t264
+    t266 = t265 * t92
+    t267 = -t255 * t123
+    t268 = t267 * t98
+    t269 = t260 * t122 + t255 * t126 + t268
+    t270 = t269 * t92
+    t271 = -t255 * t130 + (1.0 / (t1))
+    t272 = t271 * t98 + t99
+    t273 = t260 * t129 + t255 * t133 + t272
+    t274 = t273 * t92
+    t275 = t262 * t88 + t266 * t89 + t270 * t90 + t274 * t91
+    t276 = t275 * t87
+    t277 = t260 * t144 + t255 * t145 + t257
+    t278 = t277 * t143
+    t279 = t260 * t148 + t255 * t149 + t264
+    t280 = t279 * t143
+    t281 = t260 * t152 + t255 * t153 + t268
+    t282 = t281 * t143
+    t283 = t260 * t156 + t255 * t157 + t272
+    t284 = t283 * t143
+    t285 = t278 * t139 + t280 * t140 + t282 * t141 + t284 * t142
+    t286 = t285 * t138
+    t287 = t276 * t162
+    t288 = t286 * t166
+    t289 = (t276 / t164 / t51) - t288 * t165
+    t290 = t286 * t169
+    t291 = t276 * t173
+    t292 = (t286 / t171 / t57) - t291 * t172
     t293 = ca.if_else(t14, 0.0, -1.0)
     t294 = ca.if_else(t14, -t12, 0.0)
     t295 = t294 - t99
-    t296 = -t106 + ((-t108*t104)/t4/t4)
-    t297 = (0.5)/ca.sqrt(t3)
-    t298 = 2.0*p_0
-    t299 = t298*t297
-    t300 = t299*t296 + t110 - t111
-    t301 = (p_0/t4/t4)
-    t302 = -t299*t301 + (1.0/(t4))
-    t303 = t300*t93 + t302*t293 + t295
-    t304 = t303*t92
-    t305 = (p_1/t4/t4)
-    t306 = -t299*t305
-    t307 = t300*t115 + t306*t293
-    t308 = t307*t92
-    t309 = (p_2/t4/t4)
-    t310 = -t299*t309
-    t311 = t300*t122 + t310*t293
-    t312 = t311*t92
-    t313 = (p_3/t4/t4)
-    t314 = -t299*t313
-    t315 = t300*t129 + t314*t293
-    t316 = t315*t92
-    t317 = t304*t88 + t308*t89 + t312*t90 + t316*t91
-    t318 = t317*t87
+    t296 = -t106 + ((-t108 * t104) / t4 / t4)
+    t297 = (0.5) / ca.sqrt(t3)
+    t298 = 2.0 * p_0
+    t299 = t298 * t297
+    t300 = t299 * t296 + t110 - t111
+    t301 = p_0 / t4 / t4
+    t302 = -t299 * t301 + (1.0 / (t4))
+    t303 = t300 * t93 + t302 * t293 + t295
+    t304 = t303 * t92
+    t305 = p_1 / t4 / t4
+    t306 = -t299 * t305
+    t307 = t300 * t115 + t306 * t293
+    t308 = t307 * t92
+    t309 = p_2 / t4 / t4
+    t310 = -t299 * t309
+    t311 = t300 * t122 + t310 * t293
+    t312 = t311 * t92
+    t313 = p_3 / t4 / t4
+    t314 = -t299 * t313
+    t315 = t300 * t129 + t314 * t293
+    t316 = t315 * t92
+    t317 = t304 * t88 + t308 * t89 + t312 * t90 + t316 * t91
+    t318 = t317 * t87
     t319 = ca.if_else(t14, t12, 0.0)
     t320 = t319 + t99
-    t321 = t300*t144 + t302*t98 + t320
-    t322 = t321*t143
-    t323 = t300*t148 + t306*t98
-    t324 = t323*t143
-    t325 = t300*t152 + t310*t98
-    t326 = t325*t143
-    t327 = t300*t156 + t314*t98
-    t328 = t327*t143
-    t329 = t322*t139 + t324*t140 + t326*t141 + t328*t142
-    t330 = t329*t138
-    t331 = t318*t162
-    t332 = t330*t166
-    t333 = (t318/t164/t51) - t332*t165
-    t334 = t330*t169
-    t335 = t318*t173
-    t336 = (t330/t171/t57) - t335*t172
-    t337 = 2.0*p_1
-    t338 = t337*t297
-    t339 = t338*t296 + t180 - t181
-    t340 = -t338*t301
-    t341 = t339*t93 + t340*t293
-    t342 = t341*t92
-    t343 = -t338*t305 + (1.0/(t4))
-    t344 = t339*t115 + t343*t293 + t295
-    t345 = t344*t92
-    t346 = -t338*t309
-    t347 = t339*t122 + t346*t293
-    t348 = t347*t92
-    t349 = -t338*t313
-    t350 = t339*t129 + t349*t293
-    t351 = t350*t92
-    t352 = t342*t88 + t345*t89 + t348*t90 + t351*t91
-    t353 = t352*t87
-    t354 = t339*t144 + t340*t98
-    t355 = t354*t143
-    t356 = t339*t148 + t343*t98 + t320
-    t357 = t356*t143
-    t358 = t339*t152 + t346*t98
-    t359 = t358*t143
-    t360 = t339*t156 + t349*t98
-    t361 = t360*t143
-    t362 = t355*t139 + t357*t140 + t359*t141 + t361*t142
-    t363 = t362*t138
-    t364 = t353*t162
-    t365 = t363*t166
-    t366 = (t353/t164/t51) - t365*t165
-    t367 = t363*t169
-    t368 = t353*t173
-    t369 = (t363/t171/t57) - t368*t172
-    t370 = 2.0*p_2
-    t371 = t370*t297
-    t372 = t371*t296 - t219 + t220
-    t373 = -t371*t301
-    t374 = t372*t93 + t373*t293
-    t375 = t374*t92
-    t376 = -t371*t305
-    t377 = t372*t115 + t376*t293
-    t378 = t377*t92
-    t379 = -t371*t309 + (1.0/(t4))
-    t380 = t372*t122 + t379*t293 + t295
-    t381 = t380*t92
-    t382 = -t371*t313
-    t383 = t372*t129 + t382*t293
-    t384 = t383*t92
-    t385 = t375*t88 + t378*t89 + t381*t90 + t384*t91
-    t386 = t385*t87
-    t387 = t372*t144 + t373*t98
-    t388 = t387*t143
-    t389 = t372*t148 + t376*t98
-    t390 = t389*t143
-    t391 = t372*t152 + t379*t98 + t320
-    t392 = t391*t143
-    t393 = t372*t156 + t382*t98
-    t394 = t393*t143
-    t395 = t388*t139 + t390*t140 + t392*t141 + t394*t142
-    t396 = t395*t138
-    t397 = t386*t162
-    t398 = t396*t166
-    t399 = (t386/t164/t51) - t398*t165
-    t400 = t396*t169
-    t401 = t386*t173
-    t402 = (t396/t171/t57) - t401*t172
-    t403 = 2.0*p_3
-    t404 = t403*t297
-    t405 = t404*t296 - t258 + t259
-    t406 = -t404*t301
-    t407 = t405*t93 + t406*t293
-    t408 = t407*t92
-    t409 = -t404*t305
-    t410 = t405*t115 + t409*t293
-    t411 = t410*t92
-    t412 = -t404*t309
-    t413 = t405*t122 + t412*t293
-    t414 = t413*t92
-    t415 = -t404*t313 + (1.0/(t4))
-    t416 = t405*t129 + t415*t293 + t295
-    t417 = t416*t92
-    t418 = t408*t88 + t411*t89 + t414*t90 + t417*t91
-    t419 = t418*t87
-    t420 = t405*t144 + t406*t98
-    t421 = t420*t143
-    t422 = t405*t148 + t409*t98
-    t423 = t422*t143
-    t424 = t405*t152 + t412*t98
-    t425 = t424*t143
-    t426 = t405*t156 + t415*t98 + t320
-    t427 = t426*t143
-    t428 = t421*t139 + t423*t140 + t425*t141 + t427*t142
-    t429 = t428*t138
-    t430 = t419*t162
-    t431 = t429*t166
-    t432 = (t419/t164/t51) - t431*t165
-    t433 = t429*t169
-    t434 = t419*t173
-    t435 = (t429/t171/t57) - t434*t172
+    t321 = t300 * t144 + t302 * t98 + t320
+    t322 = t321 * t143
+    t323 = t300 * t148 + t306 * t98
+    t324 = t323 * t143
+    t325 = t300 * t152 + t310 * t98
+    t326 = t325 * t143
+    t327 = t300 * t156 + t314 * t98
+    t328 = t327 * t143
+    t329 = t322 * t139 + t324 * t140 + t326 * t141 + t328 * t142
+    t330 = t329 * t138
+    t331 = t318 * t162
+    t332 = t330 * t166
+    t333 = (t318 / t164 / t51) - t332 * t165
+    t334 = t330 * t169
+    t335 = t318 * t173
+    t336 = (t330 / t171 / t57) - t335 * t172
+    t337 = 2.0 * p_1
+    t338 = t337 * t297
+    t339 = t338 * t296 + t180 - t181
+    t340 = -t338 * t301
+    t341 = t339 * t93 + t340 * t293
+    t342 = t341 * t92
+    t343 = -t338 * t305 + (1.0 / (t4))
+    t344 = t339 * t115 + t343 * t293 + t295
+    t345 = t344 * t92
+    t346 = -t338 * t309
+    t347 = t339 * t122 + t346 * t293
+    t348 = t347 * t92
+    t349 = -t338 * t313
+    t350 = t339 * t129 + t349 * t293
+    t351 = t350 * t92
+    t352 = t342 * t88 + t345 * t89 + t348 * t90 + t351 * t91
+    t353 = t352 * t87
+    t354 = t339 * t144 + t340 * t98
+    t355 = t354 * t143
+    t356 = t339 * t148 + t343 * t98 + t320
+    t357 = t356 * t143
+    t358 = t339 * t152 + t346 * t98
+    t359 = t358 * t143
+    t360 = t339 * t156 + t349 * t98
+    t361 = t360 * t143
+    t362 = t355 * t139 + t357 * t140 + t359 * t141 + t361 * t142
+    t363 = t362 * t138
+    t364 = t353 * t162
+    t365 = t363 * t166
+    t366 = (t353 / t164 / t51) - t365 * t165
+    t367 = t363 * t169
+    t368 = t353 * t173
+    t369 = (t363 / t171 / t57) - t368 * t172
+    t370 = 2.0 * p_2
+    t371 = t370 * t297
+    t372 = t371 * t296 - t219 + t220
+    t373 = -t371 * t301
+    t374 = t372 * t93 + t373 * t293
+    t375 = t374 * t92
+    t376 = -t371 * t305
+    t377 = t372 * t115 + t376 * t293
+    t378 = t377 * t92
+    t379 = -t371 * t309 + (1.0 / (t4))
+    t380 = t372 * t122 + t379 * t293 + t295
+    t381 = t380 * t92
+    t382 = -t371 * t313
+    t383 = t372 * t129 + t382 * t293
+    t384 = t383 * t92
+    t385 = t375 * t88 + t378 * t89 + t381 * t90 + t384 * t91
+    t386 = t385 * t87
+    t387 = t372 * t144 + t373 * t98
+    t388 = t387 * t143
+    t389 = t372 * t148 + t376 * t98
+    t390 = t389 * t143
+    t391 = t372 * t152 + t379 * t98 + t320
+    t392 = t391 * t143
+    t393 = t372 * t156 + t382 * t98
+    t394 = t393 * t143
+    t395 = t388 * t139 + t390 * t140 + t392 * t141 + t394 * t142
+    t396 = t395 * t138
+    t397 = t386 * t162
+    t398 = t396 * t166
+    t399 = (t386 / t164 / t51) - t398 * t165
+    t400 = t396 * t169
+    t401 = t386 * t173
+    t402 = (t396 / t171 / t57) - t401 * t172
+    t403 = 2.0 * p_3
+    t404 = t403 * t297
+    t405 = t404 * t296 - t258 + t259
+    t406 = -t404 * t301
+    t407 = t405 * t93 + t406 * t293
+    t408 = t407 * t92
+    t409 = -t404 * t305
+    t410 = t405 * t115 + t409 * t293
+    t411 = t410 * t92
+    t412 = -t404 * t309
+    t413 = t405 * t122 + t412 * t293
+    t414 = t413 * t92
+    t415 = -t404 * t313 + (1.0 / (t4))
+    t416 = t405 * t129 + t415 * t293 + t295
+    t417 = t416 * t92
+    t418 = t408 * t88 + t411 * t89 + t414 * t90 + t417 * t91
+    t419 = t418 * t87
+    t420 = t405 * t144 + t406 * t98
+    t421 = t420 * t143
+    t422 = t405 * t148 + t409 * t98
+    t423 = t422 * t143
+    t424 = t405 * t152 + t412 * t98
+    t425 = t424 * t143
+    t426 = t405 * t156 + t415 * t98 + t320
+    t427 = t426 * t143
+    t428 = t421 * t139 + t423 * t140 + t425 * t141 + t427 * t142
+    t429 = t428 * t138
+    t430 = t419 * t162
+    t431 = t429 * t166
+    t432 = (t419 / t164 / t51) - t431 * t165
+    t433 = t429 * t169
+    t434 = t419 * t173
+    t435 = (t429 / t171 / t57) - t434 * t172
     return (
         pack(kind, (1, 1), [t61]),
-        pack(kind, (1, 4), [t137*t74 + t161*t78 + t163*t80 + t168*t82 + t170*t84 + t175*t86, t198*t74 + t208*t78 + t209*t80 + t211*t82 + t212*t84 + t214*t86, t237*t74 + t247*t78 + t248*t80 + t250*t82 + t251*t84 + t253*t86, t276*t74 + t286*t78 + t287*t80 + t289*t82 + t290*t84 + t292*t86]),
-        pack(kind, (1, 4), [t318*t74 + t330*t78 + t331*t80 + t333*t82 + t334*t84 + t336*t86, t353*t74 + t363*t78 + t364*t80 + t366*t82 + t367*t84 + t369*t86, t386*t74 + t396*t78 + t397*t80 + t399*t82 + t400*t84 + t402*t86, t419*t74 + t429*t78 + t430*t80 + t432*t82 + t433*t84 + t435*t86]),
+        pack(
+            kind,
+            (1, 4),
+            [
+                t137 * t74 + t161 * t78 + t163 * t80 + t168 * t82 + t170 * t84 + t175 * t86,
+                t198 * t74 + t208 * t78 + t209 * t80 + t211 * t82 + t212 * t84 + t214 * t86,
+                t237 * t74 + t247 * t78 + t248 * t80 + t250 * t82 + t251 * t84 + t253 * t86,
+                t276 * t74 + t286 * t78 + t287 * t80 + t289 * t82 + t290 * t84 + t292 * t86,
+            ],
+        ),
+        pack(
+            kind,
+            (1, 4),
+            [
+                t318 * t74 + t330 * t78 + t331 * t80 + t333 * t82 + t334 * t84 + t336 * t86,
+                t353 * t74 + t363 * t78 + t364 * t80 + t366 * t82 + t367 * t84 + t369 * t86,
+                t386 * t74 + t396 * t78 + t397 * t80 + t399 * t82 + t400 * t84 + t402 * t86,
+                t419 * t74 + t429 * t78 + t430 * t80 + t432 * t82 + t433 * t84 + t435 * t86,
+            ],
+        ),
     )
 
 
@@ -1047,12 +1165,27 @@ def distance_inner(q, p):
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("distance_inner", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_inner",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_inner", (q, p,))
+        return call(
+            "distance_inner",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -1061,10 +1194,10 @@ def distance_inner(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -1073,31 +1206,31 @@ def distance_inner(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = (t17*t17) + (t21*t21) + (t25*t25) + (t29*t29)
-    t31 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t32 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t33 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t34 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
-    t35 = (t31*t31) + (t32*t32) + (t33*t33) + (t34*t34)
-    t36 = ca.if_else(ca.le(t30, t35), (0.5)*t30, (0.5)*t35)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29)
+    t31 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t32 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t33 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t34 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
+    t35 = (t31 * t31) + (t32 * t32) + (t33 * t33) + (t34 * t34)
+    t36 = ca.if_else(ca.le(t30, t35), (0.5) * t30, (0.5) * t35)
     t37 = ca.fabs(q_0)
     t38 = ca.fabs(q_1)
     t39 = ca.fabs(q_2)
@@ -1106,9 +1239,7 @@ def distance_inner(q, p):
     t42 = ca.fabs(p_1)
     t43 = ca.fabs(p_2)
     t44 = ca.fabs(p_3)
-    return (
-        pack(kind, (1, 1), [t36]),
-    )[0]
+    return (pack(kind, (1, 1), [t36]),)[0]
 
 
 def distance_inner_with_jacobians(q, p):
@@ -1119,12 +1250,27 @@ def distance_inner_with_jacobians(q, p):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("distance_inner", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "distance_inner",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("distance_inner_with_jacobians", (q, p,))
+        return call(
+            "distance_inner_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -1133,10 +1279,10 @@ def distance_inner_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = (q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t1 = ca.sqrt(t0)
     t2 = -p_0 + q_0
-    t3 = (p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3)
+    t3 = (p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3)
     t4 = ca.sqrt(t3)
     t5 = -p_1 + q_1
     t6 = -p_2 + q_2
@@ -1145,31 +1291,31 @@ def distance_inner_with_jacobians(q, p):
     t9 = p_1 + q_1
     t10 = p_2 + q_2
     t11 = p_3 + q_3
-    t12 = ((t10*t6 + t11*t7 + t2*t8 + t5*t9)/t1/t4/(t1 + t4))
-    t13 = t12*p_0
-    t14 = ca.logic_and(ca.lt(t1, 2.0*t4), ca.lt(t4, 2.0*t1))
-    t15 = (q_0/t1)
-    t16 = (p_0/t4)
-    t17 = ca.if_else(t14, -t13 + (t2/t1), t15 - t16)
-    t18 = t12*p_1
-    t19 = (q_1/t1)
-    t20 = (p_1/t4)
-    t21 = ca.if_else(t14, -t18 + (t5/t1), t19 - t20)
-    t22 = t12*p_2
-    t23 = (q_2/t1)
-    t24 = (p_2/t4)
-    t25 = ca.if_else(t14, -t22 + (t6/t1), t23 - t24)
-    t26 = t12*p_3
-    t27 = (q_3/t1)
-    t28 = (p_3/t4)
-    t29 = ca.if_else(t14, -t26 + (t7/t1), t27 - t28)
-    t30 = (t17*t17) + (t21*t21) + (t25*t25) + (t29*t29)
-    t31 = ca.if_else(t14, t13 + (t8/t1), t15 + t16)
-    t32 = ca.if_else(t14, t18 + (t9/t1), t19 + t20)
-    t33 = ca.if_else(t14, t22 + (t10/t1), t23 + t24)
-    t34 = ca.if_else(t14, t26 + (t11/t1), t27 + t28)
-    t35 = (t31*t31) + (t32*t32) + (t33*t33) + (t34*t34)
-    t36 = ca.if_else(ca.le(t30, t35), (0.5)*t30, (0.5)*t35)
+    t12 = (t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9) / t1 / t4 / (t1 + t4)
+    t13 = t12 * p_0
+    t14 = ca.logic_and(ca.lt(t1, 2.0 * t4), ca.lt(t4, 2.0 * t1))
+    t15 = q_0 / t1
+    t16 = p_0 / t4
+    t17 = ca.if_else(t14, -t13 + (t2 / t1), t15 - t16)
+    t18 = t12 * p_1
+    t19 = q_1 / t1
+    t20 = p_1 / t4
+    t21 = ca.if_else(t14, -t18 + (t5 / t1), t19 - t20)
+    t22 = t12 * p_2
+    t23 = q_2 / t1
+    t24 = p_2 / t4
+    t25 = ca.if_else(t14, -t22 + (t6 / t1), t23 - t24)
+    t26 = t12 * p_3
+    t27 = q_3 / t1
+    t28 = p_3 / t4
+    t29 = ca.if_else(t14, -t26 + (t7 / t1), t27 - t28)
+    t30 = (t17 * t17) + (t21 * t21) + (t25 * t25) + (t29 * t29)
+    t31 = ca.if_else(t14, t13 + (t8 / t1), t15 + t16)
+    t32 = ca.if_else(t14, t18 + (t9 / t1), t19 + t20)
+    t33 = ca.if_else(t14, t22 + (t10 / t1), t23 + t24)
+    t34 = ca.if_else(t14, t26 + (t11 / t1), t27 + t28)
+    t35 = (t31 * t31) + (t32 * t32) + (t33 * t33) + (t34 * t34)
+    t36 = ca.if_else(ca.le(t30, t35), (0.5) * t30, (0.5) * t35)
     t37 = ca.fabs(q_0)
     t38 = ca.fabs(q_1)
     t39 = ca.fabs(q_2)
@@ -1181,217 +1327,225 @@ def distance_inner_with_jacobians(q, p):
     t45 = ca.le(t30, t35)
     t46 = ca.if_else(t45, 0.5, 0.0)
     t47 = ca.if_else(t45, 0.0, 0.5)
-    t48 = 2.0*t17
-    t49 = 2.0*t21
-    t50 = 2.0*t25
-    t51 = 2.0*t29
+    t48 = 2.0 * t17
+    t49 = 2.0 * t21
+    t50 = 2.0 * t25
+    t51 = 2.0 * t29
     t52 = ca.if_else(t14, -p_0, 0.0)
-    t53 = ca.if_else(t14, ((-t2)/t1/t1), 0.0)
-    t54 = (0.5)/ca.sqrt(t0)
-    t55 = 2.0*q_0
-    t56 = t55*t54
+    t53 = ca.if_else(t14, ((-t2) / t1 / t1), 0.0)
+    t54 = (0.5) / ca.sqrt(t0)
+    t55 = 2.0 * q_0
+    t56 = t55 * t54
     t57 = ca.if_else(t14, 0.0, 1.0)
-    t58 = ca.if_else(t14, (1.0/(t1)), 0.0)
-    t59 = (q_0/t1/t1)
-    t60 = -t56*t59 + (1.0/(t1))
-    t61 = t60*t57 + t58
+    t58 = ca.if_else(t14, (1.0 / (t1)), 0.0)
+    t59 = q_0 / t1 / t1
+    t60 = -t56 * t59 + (1.0 / (t1))
+    t61 = t60 * t57 + t58
     t62 = t1 + t4
-    t63 = t10*t6 + t11*t7 + t2*t8 + t5*t9
-    t64 = (t63/t4)
-    t65 = (t64/t62/t62/t1)
-    t66 = -t65 + ((-t64)/t62/t1/t1)
-    t67 = (1.0/t62/t1)
-    t68 = (t67/t4)
-    t69 = t2*t68
-    t70 = t8*t68
-    t71 = t56*t66 + t69 + t70
-    t72 = t71*t52 + t56*t53 + t61
+    t63 = t10 * t6 + t11 * t7 + t2 * t8 + t5 * t9
+    t64 = t63 / t4
+    t65 = t64 / t62 / t62 / t1
+    t66 = -t65 + ((-t64) / t62 / t1 / t1)
+    t67 = 1.0 / t62 / t1
+    t68 = t67 / t4
+    t69 = t2 * t68
+    t70 = t8 * t68
+    t71 = t56 * t66 + t69 + t70
+    t72 = t71 * t52 + t56 * t53 + t61
     t73 = ca.if_else(t14, -p_1, 0.0)
-    t74 = (q_1/t1/t1)
-    t75 = -t56*t74
-    t76 = t75*t57
-    t77 = ca.if_else(t14, ((-t5)/t1/t1), 0.0)
-    t78 = t71*t73 + t56*t77 + t76
+    t74 = q_1 / t1 / t1
+    t75 = -t56 * t74
+    t76 = t75 * t57
+    t77 = ca.if_else(t14, ((-t5) / t1 / t1), 0.0)
+    t78 = t71 * t73 + t56 * t77 + t76
     t79 = ca.if_else(t14, -p_2, 0.0)
-    t80 = (q_2/t1/t1)
-    t81 = -t56*t80
-    t82 = t81*t57
-    t83 = ca.if_else(t14, ((-t6)/t1/t1), 0.0)
-    t84 = t71*t79 + t56*t83 + t82
+    t80 = q_2 / t1 / t1
+    t81 = -t56 * t80
+    t82 = t81 * t57
+    t83 = ca.if_else(t14, ((-t6) / t1 / t1), 0.0)
+    t84 = t71 * t79 + t56 * t83 + t82
     t85 = ca.if_else(t14, -p_3, 0.0)
-    t86 = (q_3/t1/t1)
-    t87 = -t56*t86
-    t88 = t87*t57
-    t89 = ca.if_else(t14, ((-t7)/t1/t1), 0.0)
-    t90 = t71*t85 + t56*t89 + t88
-    t91 = t72*t48 + t78*t49 + t84*t50 + t90*t51
-    t92 = 2.0*t31
-    t93 = 2.0*t32
-    t94 = 2.0*t33
-    t95 = 2.0*t34
+    t86 = q_3 / t1 / t1
+    t87 = -t56 * t86
+    t88 = t87 * t57
+    t89 = ca.if_else(t14, ((-t7) / t1 / t1), 0.0)
+    t90 = t71 * t85 + t56 * t89 + t88
+    t91 = t72 * t48 + t78 * t49 + t84 * t50 + t90 * t51
+    t92 = 2.0 * t31
+    t93 = 2.0 * t32
+    t94 = 2.0 * t33
+    t95 = 2.0 * t34
     t96 = ca.if_else(t14, p_0, 0.0)
-    t97 = ca.if_else(t14, ((-t8)/t1/t1), 0.0)
-    t98 = t71*t96 + t56*t97 + t61
+    t97 = ca.if_else(t14, ((-t8) / t1 / t1), 0.0)
+    t98 = t71 * t96 + t56 * t97 + t61
     t99 = ca.if_else(t14, p_1, 0.0)
-    t100 = ca.if_else(t14, ((-t9)/t1/t1), 0.0)
-    t101 = t71*t99 + t56*t100 + t76
+    t100 = ca.if_else(t14, ((-t9) / t1 / t1), 0.0)
+    t101 = t71 * t99 + t56 * t100 + t76
     t102 = ca.if_else(t14, p_2, 0.0)
-    t103 = ca.if_else(t14, ((-t10)/t1/t1), 0.0)
-    t104 = t71*t102 + t56*t103 + t82
+    t103 = ca.if_else(t14, ((-t10) / t1 / t1), 0.0)
+    t104 = t71 * t102 + t56 * t103 + t82
     t105 = ca.if_else(t14, p_3, 0.0)
-    t106 = ca.if_else(t14, ((-t11)/t1/t1), 0.0)
-    t107 = t71*t105 + t56*t106 + t88
-    t108 = t98*t92 + t101*t93 + t104*t94 + t107*t95
-    t109 = 2.0*q_1
-    t110 = t109*t54
-    t111 = -t110*t59
-    t112 = t111*t57
-    t113 = t5*t68
-    t114 = t9*t68
-    t115 = t110*t66 + t113 + t114
-    t116 = t115*t52 + t110*t53 + t112
-    t117 = -t110*t74 + (1.0/(t1))
-    t118 = t117*t57 + t58
-    t119 = t115*t73 + t110*t77 + t118
-    t120 = -t110*t80
-    t121 = t120*t57
-    t122 = t115*t79 + t110*t83 + t121
-    t123 = -t110*t86
-    t124 = t123*t57
-    t125 = t115*t85 + t110*t89 + t124
-    t126 = t116*t48 + t119*t49 + t122*t50 + t125*t51
-    t127 = t115*t96 + t110*t97 + t112
-    t128 = t115*t99 + t110*t100 + t118
-    t129 = t115*t102 + t110*t103 + t121
-    t130 = t115*t105 + t110*t106 + t124
-    t131 = t127*t92 + t128*t93 + t129*t94 + t130*t95
-    t132 = 2.0*q_2
-    t133 = t132*t54
-    t134 = -t133*t59
-    t135 = t134*t57
-    t136 = t10*t68
-    t137 = t6*t68
-    t138 = t133*t66 + t136 + t137
-    t139 = t138*t52 + t133*t53 + t135
-    t140 = -t133*t74
-    t141 = t140*t57
-    t142 = t138*t73 + t133*t77 + t141
-    t143 = -t133*t80 + (1.0/(t1))
-    t144 = t143*t57 + t58
-    t145 = t138*t79 + t133*t83 + t144
-    t146 = -t133*t86
-    t147 = t146*t57
-    t148 = t138*t85 + t133*t89 + t147
-    t149 = t139*t48 + t142*t49 + t145*t50 + t148*t51
-    t150 = t138*t96 + t133*t97 + t135
-    t151 = t138*t99 + t133*t100 + t141
-    t152 = t138*t102 + t133*t103 + t144
-    t153 = t138*t105 + t133*t106 + t147
-    t154 = t150*t92 + t151*t93 + t152*t94 + t153*t95
-    t155 = 2.0*q_3
-    t156 = t155*t54
-    t157 = -t156*t59
-    t158 = t157*t57
-    t159 = t11*t68
-    t160 = t7*t68
-    t161 = t156*t66 + t159 + t160
-    t162 = t161*t52 + t156*t53 + t158
-    t163 = -t156*t74
-    t164 = t163*t57
-    t165 = t161*t73 + t156*t77 + t164
-    t166 = -t156*t80
-    t167 = t166*t57
-    t168 = t161*t79 + t156*t83 + t167
-    t169 = -t156*t86 + (1.0/(t1))
-    t170 = t169*t57 + t58
-    t171 = t161*t85 + t156*t89 + t170
-    t172 = t162*t48 + t165*t49 + t168*t50 + t171*t51
-    t173 = t161*t96 + t156*t97 + t158
-    t174 = t161*t99 + t156*t100 + t164
-    t175 = t161*t102 + t156*t103 + t167
-    t176 = t161*t105 + t156*t106 + t170
-    t177 = t173*t92 + t174*t93 + t175*t94 + t176*t95
+    t106 = ca.if_else(t14, ((-t11) / t1 / t1), 0.0)
+    t107 = t71 * t105 + t56 * t106 + t88
+    t108 = t98 * t92 + t101 * t93 + t104 * t94 + t107 * t95
+    t109 = 2.0 * q_1
+    t110 = t109 * t54
+    t111 = -t110 * t59
+    t112 = t111 * t57
+    t113 = t5 * t68
+    t114 = t9 * t68
+    t115 = t110 * t66 + t113 + t114
+    t116 = t115 * t52 + t110 * t53 + t112
+    t117 = -t110 * t74 + (1.0 / (t1))
+    t118 = t117 * t57 + t58
+    t119 = t115 * t73 + t110 * t77 + t118
+    t120 = -t110 * t80
+    t121 = t120 * t57
+    t122 = t115 * t79 + t110 * t83 + t121
+    t123 = -t110 * t86
+    t124 = t123 * t57
+    t125 = t115 * t85 + t110 * t89 + t124
+    t126 = t116 * t48 + t119 * t49 + t122 * t50 + t125 * t51
+    t127 = t115 * t96 + t110 * t97 + t112
+    t128 = t115 * t99 + t110 * t100 + t118
+    t129 = t115 * t102 + t110 * t103 + t121
+    t130 = t115 * t105 + t110 * t106 + t124
+    t131 = t127 * t92 + t128 * t93 + t129 * t94 + t130 * t95
+    t132 = 2.0 * q_2
+    t133 = t132 * t54
+    t134 = -t133 * t59
+    t135 = t134 * t57
+    t136 = t10 * t68
+    t137 = t6 * t68
+    t138 = t133 * t66 + t136 + t137
+    t139 = t138 * t52 + t133 * t53 + t135
+    t140 = -t133 * t74
+    t141 = t140 * t57
+    t142 = t138 * t73 + t133 * t77 + t141
+    t143 = -t133 * t80 + (1.0 / (t1))
+    t144 = t143 * t57 + t58
+    t145 = t138 * t79 + t133 * t83 + t144
+    t146 = -t133 * t86
+    t147 = t146 * t57
+    t148 = t138 * t85 + t133 * t89 + t147
+    t149 = t139 * t48 + t142 * t49 + t145 * t50 + t148 * t51
+    t150 = t138 * t96 + t133 * t97 + t135
+    t151 = t138 * t99 + t133 * t100 + t141
+    t152 = t138 * t102 + t133 * t103 + t144
+    t153 = t138 * t105 + t133 * t106 + t147
+    t154 = t150 * t92 + t151 * t93 + t152 * t94 + t153 * t95
+    t155 = 2.0 * q_3
+    t156 = t155 * t54
+    t157 = -t156 * t59
+    t158 = t157 * t57
+    t159 = t11 * t68
+    t160 = t7 * t68
+    t161 = t156 * t66 + t159 + t160
+    t162 = t161 * t52 + t156 * t53 + t158
+    t163 = -t156 * t74
+    t164 = t163 * t57
+    t165 = t161 * t73 + t156 * t77 + t164
+    t166 = -t156 * t80
+    t167 = t166 * t57
+    t168 = t161 * t79 + t156 * t83 + t167
+    t169 = -t156 * t86 + (1.0 / (t1))
+    t170 = t169 * t57 + t58
+    t171 = t161 * t85 + t156 * t89 + t170
+    t172 = t162 * t48 + t165 * t49 + t168 * t50 + t171 * t51
+    t173 = t161 * t96 + t156 * t97 + t158
+    t174 = t161 * t99 + t156 * t100 + t164
+    t175 = t161 * t102 + t156 * t103 + t167
+    t176 = t161 * t105 + t156 * t106 + t170
+    t177 = t173 * t92 + t174 * t93 + t175 * t94 + t176 * t95
     t178 = ca.if_else(t14, 0.0, -1.0)
     t179 = ca.if_else(t14, -t12, 0.0)
     t180 = t179 - t58
-    t181 = -t65 + ((-t67*t63)/t4/t4)
-    t182 = (0.5)/ca.sqrt(t3)
-    t183 = 2.0*p_0
-    t184 = t183*t182
-    t185 = t184*t181 + t69 - t70
-    t186 = (p_0/t4/t4)
-    t187 = -t184*t186 + (1.0/(t4))
-    t188 = t185*t52 + t187*t178 + t180
-    t189 = (p_1/t4/t4)
-    t190 = -t184*t189
-    t191 = t185*t73 + t190*t178
-    t192 = (p_2/t4/t4)
-    t193 = -t184*t192
-    t194 = t185*t79 + t193*t178
-    t195 = (p_3/t4/t4)
-    t196 = -t184*t195
-    t197 = t185*t85 + t196*t178
-    t198 = t188*t48 + t191*t49 + t194*t50 + t197*t51
+    t181 = -t65 + ((-t67 * t63) / t4 / t4)
+    t182 = (0.5) / ca.sqrt(t3)
+    t183 = 2.0 * p_0
+    t184 = t183 * t182
+    t185 = t184 * t181 + t69 - t70
+    t186 = p_0 / t4 / t4
+    t187 = -t184 * t186 + (1.0 / (t4))
+    t188 = t185 * t52 + t187 * t178 + t180
+    t189 = p_1 / t4 / t4
+    t190 = -t184 * t189
+    t191 = t185 * t73 + t190 * t178
+    t192 = p_2 / t4 / t4
+    t193 = -t184 * t192
+    t194 = t185 * t79 + t193 * t178
+    t195 = p_3 / t4 / t4
+    t196 = -t184 * t195
+    t197 = t185 * t85 + t196 * t178
+    t198 = t188 * t48 + t191 * t49 + t194 * t50 + t197 * t51
     t199 = ca.if_else(t14, t12, 0.0)
     t200 = t199 + t58
-    t201 = t185*t96 + t187*t57 + t200
-    t202 = t185*t99 + t190*t57
-    t203 = t185*t102 + t193*t57
-    t204 = t185*t105 + t196*t57
-    t205 = t201*t92 + t202*t93 + t203*t94 + t204*t95
-    t206 = 2.0*p_1
-    t207 = t206*t182
-    t208 = t207*t181 + t113 - t114
-    t209 = -t207*t186
-    t210 = t208*t52 + t209*t178
-    t211 = -t207*t189 + (1.0/(t4))
-    t212 = t208*t73 + t211*t178 + t180
-    t213 = -t207*t192
-    t214 = t208*t79 + t213*t178
-    t215 = -t207*t195
-    t216 = t208*t85 + t215*t178
-    t217 = t210*t48 + t212*t49 + t214*t50 + t216*t51
-    t218 = t208*t96 + t209*t57
-    t219 = t208*t99 + t211*t57 + t200
-    t220 = t208*t102 + t213*t57
-    t221 = t208*t105 + t215*t57
-    t222 = t218*t92 + t219*t93 + t220*t94 + t221*t95
-    t223 = 2.0*p_2
-    t224 = t223*t182
-    t225 = t224*t181 - t136 + t137
-    t226 = -t224*t186
-    t227 = t225*t52 + t226*t178
-    t228 = -t224*t189
-    t229 = t225*t73 + t228*t178
-    t230 = -t224*t192 + (1.0/(t4))
-    t231 = t225*t79 + t230*t178 + t180
-    t232 = -t224*t195
-    t233 = t225*t85 + t232*t178
-    t234 = t227*t48 + t229*t49 + t231*t50 + t233*t51
-    t235 = t225*t96 + t226*t57
-    t236 = t225*t99 + t228*t57
-    t237 = t225*t102 + t230*t57 + t200
-    t238 = t225*t105 + t232*t57
-    t239 = t235*t92 + t236*t93 + t237*t94 + t238*t95
-    t240 = 2.0*p_3
-    t241 = t240*t182
-    t242 = t241*t181 - t159 + t160
-    t243 = -t241*t186
-    t244 = t242*t52 + t243*t178
-    t245 = -t241*t189
-    t246 = t242*t73 + t245*t178
-    t247 = -t241*t192
-    t248 = t242*t79 + t247*t178
-    t249 = -t241*t195 + (1.0/(t4))
-    t250 = t242*t85 + t249*t178 + t180
-    t251 = t244*t48 + t246*t49 + t248*t50 + t250*t51
-    t252 = t242*t96 + t243*t57
-    t253 = t242*t99 + t245*t57
-    t254 = t242*t102 + t247*t57
-    t255 = t242*t105 + t249*t57 + t200
-    t256 = t252*t92 + t253*t93 + t254*t94 + t255*t95
+    t201 = t185 * t96 + t187 * t57 + t200
+    t202 = t185 * t99 + t190 * t57
+    t203 = t185 * t102 + t193 * t57
+    t204 = t185 * t105 + t196 * t57
+    t205 = t201 * t92 + t202 * t93 + t203 * t94 + t204 * t95
+    t206 = 2.0 * p_1
+    t207 = t206 * t182
+    t208 = t207 * t181 + t113 - t114
+    t209 = -t207 * t186
+    t210 = t208 * t52 + t209 * t178
+    t211 = -t207 * t189 + (1.0 / (t4))
+    t212 = t208 * t73 + t211 * t178 + t180
+    t213 = -t207 * t192
+    t214 = t208 * t79 + t213 * t178
+    t215 = -t207 * t195
+    t216 = t208 * t85 + t215 * t178
+    t217 = t210 * t48 + t212 * t49 + t214 * t50 + t216 * t51
+    t218 = t208 * t96 + t209 * t57
+    t219 = t208 * t99 + t211 * t57 + t200
+    t220 = t208 * t102 + t213 * t57
+    t221 = t208 * t105 + t215 * t57
+    t222 = t218 * t92 + t219 * t93 + t220 * t94 + t221 * t95
+    t223 = 2.0 * p_2
+    t224 = t223 * t182
+    t225 = t224 * t181 - t136 + t137
+    t226 = -t224 * t186
+    t227 = t225 * t52 + t226 * t178
+    t228 = -t224 * t189
+    t229 = t225 * t73 + t228 * t178
+    t230 = -t224 * t192 + (1.0 / (t4))
+    t231 = t225 * t79 + t230 * t178 + t180
+    t232 = -t224 * t195
+    t233 = t225 * t85 + t232 * t178
+    t234 = t227 * t48 + t229 * t49 + t231 * t50 + t233 * t51
+    t235 = t225 * t96 + t226 * t57
+    t236 = t225 * t99 + t228 * t57
+    t237 = t225 * t102 + t230 * t57 + t200
+    t238 = t225 * t105 + t232 * t57
+    t239 = t235 * t92 + t236 * t93 + t237 * t94 + t238 * t95
+    t240 = 2.0 * p_3
+    t241 = t240 * t182
+    t242 = t241 * t181 - t159 + t160
+    t243 = -t241 * t186
+    t244 = t242 * t52 + t243 * t178
+    t245 = -t241 * t189
+    t246 = t242 * t73 + t245 * t178
+    t247 = -t241 * t192
+    t248 = t242 * t79 + t247 * t178
+    t249 = -t241 * t195 + (1.0 / (t4))
+    t250 = t242 * t85 + t249 * t178 + t180
+    t251 = t244 * t48 + t246 * t49 + t248 * t50 + t250 * t51
+    t252 = t242 * t96 + t243 * t57
+    t253 = t242 * t99 + t245 * t57
+    t254 = t242 * t102 + t247 * t57
+    t255 = t242 * t105 + t249 * t57 + t200
+    t256 = t252 * t92 + t253 * t93 + t254 * t94 + t255 * t95
     return (
         pack(kind, (1, 1), [t36]),
-        pack(kind, (1, 4), [t91*t46 + t108*t47, t126*t46 + t131*t47, t149*t46 + t154*t47, t172*t46 + t177*t47]),
-        pack(kind, (1, 4), [t198*t46 + t205*t47, t217*t46 + t222*t47, t234*t46 + t239*t47, t251*t46 + t256*t47]),
+        pack(
+            kind,
+            (1, 4),
+            [t91 * t46 + t108 * t47, t126 * t46 + t131 * t47, t149 * t46 + t154 * t47, t172 * t46 + t177 * t47],
+        ),
+        pack(
+            kind,
+            (1, 4),
+            [t198 * t46 + t205 * t47, t217 * t46 + t222 * t47, t234 * t46 + t239 * t47, t251 * t46 + t256 * t47],
+        ),
     )

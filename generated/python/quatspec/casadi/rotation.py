@@ -6,12 +6,28 @@ CasADi expressions of the spec entries in spec/rotation.py: arguments SX, MX or 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = [
+    "rotate",
+    "rotate_with_jacobians",
+    "to_matrix",
+    "to_matrix_with_jacobians",
+    "from_matrix",
+    "from_matrix_with_jacobians",
+    "from_axis_angle",
+    "from_axis_angle_with_jacobians",
+    "to_axis_angle",
+    "to_axis_angle_with_jacobians",
+    "from_rotvec",
+    "from_rotvec_with_jacobians",
+    "to_rotvec",
+    "to_rotvec_with_jacobians",
+]
 
 
 def rotate(q, v):
@@ -21,12 +37,27 @@ def rotate(q, v):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, v,), kind = prepare("rotate", (
-        ("q", q, (4, 1)),
-        ("v", v, (3, 1)),
-    ))
+    (
+        (
+            q,
+            v,
+        ),
+        kind,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4, 1)),
+            ("v", v, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("rotate", (q, v,))
+        return call(
+            "rotate",
+            (
+                q,
+                v,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -34,11 +65,19 @@ def rotate(q, v):
     v_0 = v[0]
     v_1 = v[1]
     v_2 = v[2]
-    t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-    t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-    t2 = 2.0*q_0
+    t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+    t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+    t2 = 2.0 * q_0
     return (
-        pack(kind, (3, 1), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+            ],
+        ),
     )[0]
 
 
@@ -50,12 +89,27 @@ def rotate_with_jacobians(q, v):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, v,), kind = prepare("rotate", (
-        ("q", q, (4, 1)),
-        ("v", v, (3, 1)),
-    ))
+    (
+        (
+            q,
+            v,
+        ),
+        kind,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4, 1)),
+            ("v", v, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("rotate_with_jacobians", (q, v,))
+        return call(
+            "rotate_with_jacobians",
+            (
+                q,
+                v,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -63,30 +117,52 @@ def rotate_with_jacobians(q, v):
     v_0 = v[0]
     v_1 = v[1]
     v_2 = v[2]
-    t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-    t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-    t2 = 2.0*q_0
-    t3 = 2.0*v_1
-    t4 = 2.0*v_0
-    t5 = 2.0*v_2
-    t6 = -t3*q_3 + t4*q_0 + t5*q_2
-    t7 = t3*q_1 - t4*q_2 + t5*q_0
-    t8 = t3*q_0 + t4*q_3 - 2.0*q_1*v_2
-    t9 = (q_1*q_1)
-    t10 = (q_2*q_2)
+    t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+    t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+    t2 = 2.0 * q_0
+    t3 = 2.0 * v_1
+    t4 = 2.0 * v_0
+    t5 = 2.0 * v_2
+    t6 = -t3 * q_3 + t4 * q_0 + t5 * q_2
+    t7 = t3 * q_1 - t4 * q_2 + t5 * q_0
+    t8 = t3 * q_0 + t4 * q_3 - 2.0 * q_1 * v_2
+    t9 = q_1 * q_1
+    t10 = q_2 * q_2
     t11 = -t10
-    t12 = (q_0*q_0)
-    t13 = (q_3*q_3)
+    t12 = q_0 * q_0
+    t13 = q_3 * q_3
     t14 = -t13 + t12
-    t15 = t2*q_3
-    t16 = t2*q_2
-    t17 = 2.0*q_1
+    t15 = t2 * q_3
+    t16 = t2 * q_2
+    t17 = 2.0 * q_1
     t18 = -t9
-    t19 = t2*q_1
+    t19 = t2 * q_1
     return (
-        pack(kind, (3, 1), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+            ],
+        ),
         pack(kind, (3, 4), [t6, t0, t7, -t8, t8, -t7, t0, t6, t7, t8, -t6, t0]),
-        pack(kind, (3, 3), [t14 + t9 + t11, -t15 + 2.0*q_1*q_2, t16 + t17*q_3, t15 + t17*q_2, t14 + t18 + t10, -t19 + 2.0*q_2*q_3, -t16 + 2.0*q_1*q_3, t19 + 2.0*q_2*q_3, t13 + t18 + t11 + t12]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t14 + t9 + t11,
+                -t15 + 2.0 * q_1 * q_2,
+                t16 + t17 * q_3,
+                t15 + t17 * q_2,
+                t14 + t18 + t10,
+                -t19 + 2.0 * q_2 * q_3,
+                -t16 + 2.0 * q_1 * q_3,
+                t19 + 2.0 * q_2 * q_3,
+                t13 + t18 + t11 + t12,
+            ],
+        ),
     )
 
 
@@ -97,29 +173,41 @@ def to_matrix(q):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_matrix", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1)
-    t1 = (q_2*q_2)
+    t0 = q_1 * q_1
+    t1 = q_2 * q_2
     t2 = -t1
-    t3 = (q_0*q_0)
-    t4 = (q_3*q_3)
+    t3 = q_0 * q_0
+    t4 = q_3 * q_3
     t5 = t3 - t4
-    t6 = 2.0*q_0
-    t7 = t6*q_3
-    t8 = t6*q_2
-    t9 = 2.0*q_1
+    t6 = 2.0 * q_0
+    t7 = t6 * q_3
+    t8 = t6 * q_2
+    t9 = 2.0 * q_1
     t10 = -t0
-    t11 = t6*q_1
+    t11 = t6 * q_1
     return (
-        pack(kind, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t0 + t2 + t5,
+                -t7 + 2.0 * q_1 * q_2,
+                t8 + t9 * q_3,
+                t7 + t9 * q_2,
+                t1 + t10 + t5,
+                -t11 + 2.0 * q_2 * q_3,
+                -t8 + 2.0 * q_1 * q_3,
+                t11 + 2.0 * q_2 * q_3,
+                t10 + t2 + t3 + t4,
+            ],
+        ),
     )[0]
 
 
@@ -131,36 +219,89 @@ def to_matrix_with_jacobians(q):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_matrix", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1)
-    t1 = (q_2*q_2)
+    t0 = q_1 * q_1
+    t1 = q_2 * q_2
     t2 = -t1
-    t3 = (q_0*q_0)
-    t4 = (q_3*q_3)
+    t3 = q_0 * q_0
+    t4 = q_3 * q_3
     t5 = t3 - t4
-    t6 = 2.0*q_0
-    t7 = t6*q_3
-    t8 = t6*q_2
-    t9 = 2.0*q_1
+    t6 = 2.0 * q_0
+    t7 = t6 * q_3
+    t8 = t6 * q_2
+    t9 = 2.0 * q_1
     t10 = -t0
-    t11 = t6*q_1
-    t12 = 2.0*q_2
+    t11 = t6 * q_1
+    t12 = 2.0 * q_2
     t13 = -t12
-    t14 = 2.0*q_3
+    t14 = 2.0 * q_3
     t15 = -t14
-    t16 = -2.0*q_0
-    t17 = -2.0*q_1
+    t16 = -2.0 * q_0
+    t17 = -2.0 * q_1
     return (
-        pack(kind, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
-        pack(kind, (9, 4), [t6, t9, t13, t15, t15, t12, t9, t16, t12, t14, t6, t9, t14, t12, t9, t6, t6, t17, t12, t15, t17, t16, t14, t12, t13, t14, t16, t9, t9, t6, t14, t12, t6, t17, t13, t14]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t0 + t2 + t5,
+                -t7 + 2.0 * q_1 * q_2,
+                t8 + t9 * q_3,
+                t7 + t9 * q_2,
+                t1 + t10 + t5,
+                -t11 + 2.0 * q_2 * q_3,
+                -t8 + 2.0 * q_1 * q_3,
+                t11 + 2.0 * q_2 * q_3,
+                t10 + t2 + t3 + t4,
+            ],
+        ),
+        pack(
+            kind,
+            (9, 4),
+            [
+                t6,
+                t9,
+                t13,
+                t15,
+                t15,
+                t12,
+                t9,
+                t16,
+                t12,
+                t14,
+                t6,
+                t9,
+                t14,
+                t12,
+                t9,
+                t6,
+                t6,
+                t17,
+                t12,
+                t15,
+                t17,
+                t16,
+                t14,
+                t12,
+                t13,
+                t14,
+                t16,
+                t9,
+                t9,
+                t6,
+                t14,
+                t12,
+                t6,
+                t17,
+                t13,
+                t14,
+            ],
+        ),
     )
 
 
@@ -171,9 +312,7 @@ def from_matrix(R):
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (R,), kind = prepare("from_matrix", (
-        ("R", R, (3, 3)),
-    ))
+    (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix", (R,))
     R_0 = R[0, 0]
@@ -192,7 +331,7 @@ def from_matrix(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5*R_5 + (0.5)*R_7
+    t7 = -0.5 * R_5 + (0.5) * R_7
     t8 = ca.logic_not(t6)
     t9 = -R_4
     t10 = R_0 - R_8
@@ -203,36 +342,34 @@ def from_matrix(R):
     t15 = ca.logic_not(t13)
     t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
     t17 = ca.sqrt(t16)
-    t18 = ((0.5)/t17)
+    t18 = (0.5) / t17
     t19 = -R_1 + R_3
     t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
     t21 = ca.sqrt(t20)
-    t22 = ((0.5)/t21)
-    t23 = ca.if_else(t13, t14*t18, t19*t22)
-    t24 = ca.if_else(t6, (t7/t12), t23)
-    t25 = ca.if_else(t2, (0.5)*t5, t24)
+    t22 = (0.5) / t21
+    t23 = ca.if_else(t13, t14 * t18, t19 * t22)
+    t24 = ca.if_else(t6, (t7 / t12), t23)
+    t25 = ca.if_else(t2, (0.5) * t5, t24)
     t26 = ca.lt(t25, 0.0)
     t27 = ca.if_else(t26, -t25, t25)
     t28 = R_1 + R_3
     t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18*t28, t22*t29)
-    t31 = ca.if_else(t6, (0.5)*t12, t30)
-    t32 = ca.if_else(t2, (t7/t5), t31)
+    t30 = ca.if_else(t13, t18 * t28, t22 * t29)
+    t31 = ca.if_else(t6, (0.5) * t12, t30)
+    t32 = ca.if_else(t2, (t7 / t5), t31)
     t33 = ca.if_else(t26, -t32, t32)
-    t34 = ((0.5)/t5)
-    t35 = ((0.5)/t12)
+    t34 = (0.5) / t5
+    t35 = (0.5) / t12
     t36 = R_5 + R_7
-    t37 = ca.if_else(t13, (0.5)*t17, t22*t36)
-    t38 = ca.if_else(t6, t28*t35, t37)
-    t39 = ca.if_else(t2, t14*t34, t38)
+    t37 = ca.if_else(t13, (0.5) * t17, t22 * t36)
+    t38 = ca.if_else(t6, t28 * t35, t37)
+    t39 = ca.if_else(t2, t14 * t34, t38)
     t40 = ca.if_else(t26, -t39, t39)
-    t41 = ca.if_else(t13, t18*t36, (0.5)*t21)
-    t42 = ca.if_else(t6, t29*t35, t41)
-    t43 = ca.if_else(t2, t19*t34, t42)
+    t41 = ca.if_else(t13, t18 * t36, (0.5) * t21)
+    t42 = ca.if_else(t6, t29 * t35, t41)
+    t43 = ca.if_else(t2, t19 * t34, t42)
     t44 = ca.if_else(t26, -t43, t43)
-    return (
-        pack(kind, (4, 1), [t27, t33, t40, t44]),
-    )[0]
+    return (pack(kind, (4, 1), [t27, t33, t40, t44]),)[0]
 
 
 def from_matrix_with_jacobians(R):
@@ -243,9 +380,7 @@ def from_matrix_with_jacobians(R):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_R: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (R,), kind = prepare("from_matrix", (
-        ("R", R, (3, 3)),
-    ))
+    (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix_with_jacobians", (R,))
     R_0 = R[0, 0]
@@ -264,7 +399,7 @@ def from_matrix_with_jacobians(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5*R_5 + (0.5)*R_7
+    t7 = -0.5 * R_5 + (0.5) * R_7
     t8 = ca.logic_not(t6)
     t9 = -R_4
     t10 = R_0 - R_8
@@ -275,60 +410,60 @@ def from_matrix_with_jacobians(R):
     t15 = ca.logic_not(t13)
     t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
     t17 = ca.sqrt(t16)
-    t18 = ((0.5)/t17)
+    t18 = (0.5) / t17
     t19 = -R_1 + R_3
     t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
     t21 = ca.sqrt(t20)
-    t22 = ((0.5)/t21)
-    t23 = ca.if_else(t13, t14*t18, t19*t22)
-    t24 = ca.if_else(t6, (t7/t12), t23)
-    t25 = ca.if_else(t2, (0.5)*t5, t24)
+    t22 = (0.5) / t21
+    t23 = ca.if_else(t13, t14 * t18, t19 * t22)
+    t24 = ca.if_else(t6, (t7 / t12), t23)
+    t25 = ca.if_else(t2, (0.5) * t5, t24)
     t26 = ca.lt(t25, 0.0)
     t27 = ca.if_else(t26, -t25, t25)
     t28 = R_1 + R_3
     t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18*t28, t22*t29)
-    t31 = ca.if_else(t6, (0.5)*t12, t30)
-    t32 = ca.if_else(t2, (t7/t5), t31)
+    t30 = ca.if_else(t13, t18 * t28, t22 * t29)
+    t31 = ca.if_else(t6, (0.5) * t12, t30)
+    t32 = ca.if_else(t2, (t7 / t5), t31)
     t33 = ca.if_else(t26, -t32, t32)
-    t34 = ((0.5)/t5)
-    t35 = ((0.5)/t12)
+    t34 = (0.5) / t5
+    t35 = (0.5) / t12
     t36 = R_5 + R_7
-    t37 = ca.if_else(t13, (0.5)*t17, t22*t36)
-    t38 = ca.if_else(t6, t28*t35, t37)
-    t39 = ca.if_else(t2, t14*t34, t38)
+    t37 = ca.if_else(t13, (0.5) * t17, t22 * t36)
+    t38 = ca.if_else(t6, t28 * t35, t37)
+    t39 = ca.if_else(t2, t14 * t34, t38)
     t40 = ca.if_else(t26, -t39, t39)
-    t41 = ca.if_else(t13, t18*t36, (0.5)*t21)
-    t42 = ca.if_else(t6, t29*t35, t41)
-    t43 = ca.if_else(t2, t19*t34, t42)
+    t41 = ca.if_else(t13, t18 * t36, (0.5) * t21)
+    t42 = ca.if_else(t6, t29 * t35, t41)
+    t43 = ca.if_else(t2, t19 * t34, t42)
     t44 = ca.if_else(t26, -t43, t43)
     t45 = ca.if_else(t26, -1.0, 1.0)
     t46 = ca.if_else(t2, 0.5, 0.0)
-    t47 = ca.if_else(t6, ((-t7)/t12/t12), 0.0)
+    t47 = ca.if_else(t6, ((-t7) / t12 / t12), 0.0)
     t48 = ca.if_else(t2, 0.0, t47)
-    t49 = ((0.5)/t17/t17)
-    t50 = ca.if_else(t13, -t14*t49, 0.0)
+    t49 = (0.5) / t17 / t17
+    t50 = ca.if_else(t13, -t14 * t49, 0.0)
     t51 = ca.if_else(t6, 0.0, t50)
     t52 = ca.if_else(t2, 0.0, t51)
-    t53 = ((0.5)/t21/t21)
-    t54 = ca.if_else(t13, 0.0, -t19*t53)
+    t53 = (0.5) / t21 / t21
+    t54 = ca.if_else(t13, 0.0, -t19 * t53)
     t55 = ca.if_else(t6, 0.0, t54)
     t56 = ca.if_else(t2, 0.0, t55)
-    t57 = (0.5)/ca.sqrt(t4)
+    t57 = (0.5) / ca.sqrt(t4)
     t58 = ca.if_else(t3, 0.0, 1.0)
-    t59 = t58*t57
-    t60 = (0.5)/ca.sqrt(t11)
+    t59 = t58 * t57
+    t60 = (0.5) / ca.sqrt(t11)
     t61 = ca.if_else(t8, 0.0, 1.0)
-    t62 = t61*t60
-    t63 = (0.5)/ca.sqrt(t16)
+    t62 = t61 * t60
+    t63 = (0.5) / ca.sqrt(t16)
     t64 = ca.if_else(t15, 0.0, -1.0)
-    t65 = t64*t63
-    t66 = (0.5)/ca.sqrt(t20)
+    t65 = t64 * t63
+    t66 = (0.5) / ca.sqrt(t20)
     t67 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15))
     t68 = ca.if_else(t67, 0.0, -1.0)
-    t69 = t68*t66
-    t70 = t59*t46 + t62*t48 + t65*t52 + t69*t56
-    t71 = ca.if_else(t13, 0.0, ((-0.5)/t21))
+    t69 = t68 * t66
+    t70 = t59 * t46 + t62 * t48 + t65 * t52 + t69 * t56
+    t71 = ca.if_else(t13, 0.0, ((-0.5) / t21))
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.if_else(t2, 0.0, t72)
     t74 = ca.if_else(t13, t18, 0.0)
@@ -340,82 +475,123 @@ def from_matrix_with_jacobians(R):
     t80 = ca.if_else(t2, 0.0, t79)
     t81 = t80
     t82 = ca.if_else(t8, 0.0, -1.0)
-    t83 = t82*t60
+    t83 = t82 * t60
     t84 = ca.if_else(t15, 0.0, 1.0)
-    t85 = t84*t63
-    t86 = t59*t46 + t83*t48 + t85*t52 + t69*t56
-    t87 = ca.if_else(t6, ((-0.5)/t12), 0.0)
+    t85 = t84 * t63
+    t86 = t59 * t46 + t83 * t48 + t85 * t52 + t69 * t56
+    t87 = ca.if_else(t6, ((-0.5) / t12), 0.0)
     t88 = ca.if_else(t2, 0.0, t87)
-    t89 = ca.if_else(t13, ((-0.5)/t17), 0.0)
+    t89 = ca.if_else(t13, ((-0.5) / t17), 0.0)
     t90 = ca.if_else(t6, 0.0, t89)
     t91 = ca.if_else(t2, 0.0, t90)
     t92 = ca.if_else(t6, t35, 0.0)
     t93 = ca.if_else(t2, 0.0, t92)
     t94 = t93
     t95 = ca.if_else(t67, 0.0, 1.0)
-    t96 = t95*t66
-    t97 = t59*t46 + t83*t48 + t65*t52 + t96*t56
-    t98 = ca.if_else(t2, ((-t7)/t5/t5), 0.0)
+    t96 = t95 * t66
+    t97 = t59 * t46 + t83 * t48 + t65 * t52 + t96 * t56
+    t98 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
     t99 = ca.if_else(t6, 0.5, 0.0)
     t100 = ca.if_else(t2, 0.0, t99)
-    t101 = ca.if_else(t13, -t28*t49, 0.0)
+    t101 = ca.if_else(t13, -t28 * t49, 0.0)
     t102 = ca.if_else(t6, 0.0, t101)
     t103 = ca.if_else(t2, 0.0, t102)
-    t104 = ca.if_else(t13, 0.0, -t29*t53)
+    t104 = ca.if_else(t13, 0.0, -t29 * t53)
     t105 = ca.if_else(t6, 0.0, t104)
     t106 = ca.if_else(t2, 0.0, t105)
-    t107 = t59*t98 + t62*t100 + t65*t103 + t69*t106
+    t107 = t59 * t98 + t62 * t100 + t65 * t103 + t69 * t106
     t108 = t76
     t109 = t80
     t110 = t76
-    t111 = t59*t98 + t83*t100 + t85*t103 + t69*t106
-    t112 = ca.if_else(t2, ((-0.5)/t5), 0.0)
+    t111 = t59 * t98 + t83 * t100 + t85 * t103 + t69 * t106
+    t112 = ca.if_else(t2, ((-0.5) / t5), 0.0)
     t113 = t112
     t114 = t80
     t115 = ca.if_else(t2, t34, 0.0)
     t116 = t115
-    t117 = t59*t98 + t83*t100 + t65*t103 + t96*t106
-    t118 = ((0.5)/t5/t5)
-    t119 = ca.if_else(t2, -t14*t118, 0.0)
-    t120 = ((0.5)/t12/t12)
-    t121 = ca.if_else(t6, -t28*t120, 0.0)
+    t117 = t59 * t98 + t83 * t100 + t65 * t103 + t96 * t106
+    t118 = (0.5) / t5 / t5
+    t119 = ca.if_else(t2, -t14 * t118, 0.0)
+    t120 = (0.5) / t12 / t12
+    t121 = ca.if_else(t6, -t28 * t120, 0.0)
     t122 = ca.if_else(t2, 0.0, t121)
     t123 = ca.if_else(t13, 0.5, 0.0)
     t124 = ca.if_else(t6, 0.0, t123)
     t125 = ca.if_else(t2, 0.0, t124)
-    t126 = ca.if_else(t13, 0.0, -t36*t53)
+    t126 = ca.if_else(t13, 0.0, -t36 * t53)
     t127 = ca.if_else(t6, 0.0, t126)
     t128 = ca.if_else(t2, 0.0, t127)
-    t129 = t59*t119 + t62*t122 + t65*t125 + t69*t128
+    t129 = t59 * t119 + t62 * t122 + t65 * t125 + t69 * t128
     t130 = t93
     t131 = t115
     t132 = t93
-    t133 = t59*t119 + t83*t122 + t85*t125 + t69*t128
+    t133 = t59 * t119 + t83 * t122 + t85 * t125 + t69 * t128
     t134 = t80
     t135 = t112
     t136 = t80
-    t137 = t59*t119 + t83*t122 + t65*t125 + t96*t128
-    t138 = ca.if_else(t2, -t19*t118, 0.0)
-    t139 = ca.if_else(t6, -t29*t120, 0.0)
+    t137 = t59 * t119 + t83 * t122 + t65 * t125 + t96 * t128
+    t138 = ca.if_else(t2, -t19 * t118, 0.0)
+    t139 = ca.if_else(t6, -t29 * t120, 0.0)
     t140 = ca.if_else(t2, 0.0, t139)
-    t141 = ca.if_else(t13, -t36*t49, 0.0)
+    t141 = ca.if_else(t13, -t36 * t49, 0.0)
     t142 = ca.if_else(t6, 0.0, t141)
     t143 = ca.if_else(t2, 0.0, t142)
     t144 = ca.if_else(t13, 0.0, 0.5)
     t145 = ca.if_else(t6, 0.0, t144)
     t146 = ca.if_else(t2, 0.0, t145)
-    t147 = t59*t138 + t62*t140 + t65*t143 + t69*t146
+    t147 = t59 * t138 + t62 * t140 + t65 * t143 + t69 * t146
     t148 = t112
     t149 = t93
     t150 = t115
-    t151 = t59*t138 + t83*t140 + t85*t143 + t69*t146
+    t151 = t59 * t138 + t83 * t140 + t85 * t143 + t69 * t146
     t152 = t76
     t153 = t93
     t154 = t76
-    t155 = t59*t138 + t83*t140 + t65*t143 + t96*t146
+    t155 = t59 * t138 + t83 * t140 + t65 * t143 + t96 * t146
     return (
         pack(kind, (4, 1), [t27, t33, t40, t44]),
-        pack(kind, (4, 9), [t70*t45, t73*t45, t77*t45, t81*t45, t86*t45, t88*t45, t91*t45, t94*t45, t97*t45, t107*t45, t108*t45, t109*t45, t110*t45, t111*t45, t113*t45, t114*t45, t116*t45, t117*t45, t129*t45, t130*t45, t131*t45, t132*t45, t133*t45, t134*t45, t135*t45, t136*t45, t137*t45, t147*t45, t148*t45, t149*t45, t150*t45, t151*t45, t152*t45, t153*t45, t154*t45, t155*t45]),
+        pack(
+            kind,
+            (4, 9),
+            [
+                t70 * t45,
+                t73 * t45,
+                t77 * t45,
+                t81 * t45,
+                t86 * t45,
+                t88 * t45,
+                t91 * t45,
+                t94 * t45,
+                t97 * t45,
+                t107 * t45,
+                t108 * t45,
+                t109 * t45,
+                t110 * t45,
+                t111 * t45,
+                t113 * t45,
+                t114 * t45,
+                t116 * t45,
+                t117 * t45,
+                t129 * t45,
+                t130 * t45,
+                t131 * t45,
+                t132 * t45,
+                t133 * t45,
+                t134 * t45,
+                t135 * t45,
+                t136 * t45,
+                t137 * t45,
+                t147 * t45,
+                t148 * t45,
+                t149 * t45,
+                t150 * t45,
+                t151 * t45,
+                t152 * t45,
+                t153 * t45,
+                t154 * t45,
+                t155 * t45,
+            ],
+        ),
     )
 
 
@@ -426,20 +602,33 @@ def from_axis_angle(axis, angle):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (axis, angle,), kind = prepare("from_axis_angle", (
-        ("axis", axis, (3, 1)),
-        ("angle", angle, (1, 1)),
-    ))
+    (
+        (
+            axis,
+            angle,
+        ),
+        kind,
+    ) = prepare(
+        "from_axis_angle",
+        (
+            ("axis", axis, (3, 1)),
+            ("angle", angle, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("from_axis_angle", (axis, angle,))
+        return call(
+            "from_axis_angle",
+            (
+                axis,
+                angle,
+            ),
+        )
     axis_0 = axis[0]
     axis_1 = axis[1]
     axis_2 = axis[2]
-    t0 = (0.5)*angle
+    t0 = (0.5) * angle
     t1 = ca.sin(t0)
-    return (
-        pack(kind, (4, 1), [ca.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
-    )[0]
+    return (pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),)[0]
 
 
 def from_axis_angle_with_jacobians(axis, angle):
@@ -450,22 +639,37 @@ def from_axis_angle_with_jacobians(axis, angle):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (axis, angle,), kind = prepare("from_axis_angle", (
-        ("axis", axis, (3, 1)),
-        ("angle", angle, (1, 1)),
-    ))
+    (
+        (
+            axis,
+            angle,
+        ),
+        kind,
+    ) = prepare(
+        "from_axis_angle",
+        (
+            ("axis", axis, (3, 1)),
+            ("angle", angle, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("from_axis_angle_with_jacobians", (axis, angle,))
+        return call(
+            "from_axis_angle_with_jacobians",
+            (
+                axis,
+                angle,
+            ),
+        )
     axis_0 = axis[0]
     axis_1 = axis[1]
     axis_2 = axis[2]
-    t0 = (0.5)*angle
+    t0 = (0.5) * angle
     t1 = ca.sin(t0)
-    t2 = (0.5)*ca.cos(t0)
+    t2 = (0.5) * ca.cos(t0)
     return (
-        pack(kind, (4, 1), [ca.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
+        pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
         pack(kind, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-        pack(kind, (4, 1), [-0.5*t1, t2*axis_0, t2*axis_1, t2*axis_2]),
+        pack(kind, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
     )
 
 
@@ -476,9 +680,7 @@ def to_axis_angle(q):
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_axis_angle", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle", (q,))
     q_0 = q[0]
@@ -487,30 +689,30 @@ def to_axis_angle(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = t1*q_1
+    t2 = t1 * q_1
     t3 = ca.eq(t2, 0.0)
-    t4 = t1*q_2
+    t4 = t1 * q_2
     t5 = ca.eq(t4, 0.0)
-    t6 = t1*q_3
+    t6 = t1 * q_3
     t7 = ca.eq(t6, 0.0)
     t8 = ca.logic_and(ca.logic_and(t3, t5), t7)
     t9 = ca.if_else(t8, 1.0, t2)
     t10 = ca.if_else(t8, 0.0, t4)
     t11 = ca.if_else(t8, 0.0, t6)
-    t12 = (t9*t9) + (t10*t10) + (t11*t11)
+    t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
-    t14 = ca.if_else(t8, 1.0, (t9/t13))
-    t15 = ca.if_else(t8, 0.0, (t10/t13))
-    t16 = ca.if_else(t8, 0.0, (t11/t13))
+    t14 = ca.if_else(t8, 1.0, (t9 / t13))
+    t15 = ca.if_else(t8, 0.0, (t10 / t13))
+    t16 = ca.if_else(t8, 0.0, (t11 / t13))
     t17 = ca.fabs(q_0)
     t18 = ca.le(t13, t17)
-    t19 = t1*q_0
+    t19 = t1 * q_0
     t20 = ca.if_else(t18, 1.0, t13)
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t22 = ca.atan((t13/t21))
+    t22 = ca.atan((t13 / t21))
     t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, -ca.atan((t19/t20)) + 1.5707963267948966)
-    t25 = ca.if_else(t8, 0.0, 2.0*t24)
+    t24 = ca.if_else(t18, t23, -ca.atan((t19 / t20)) + 1.5707963267948966)
+    t25 = ca.if_else(t8, 0.0, 2.0 * t24)
     t26 = ca.fabs(t2)
     t27 = ca.fabs(t4)
     t28 = ca.fabs(t6)
@@ -528,9 +730,7 @@ def to_axis_angle_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the outputs followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_axis_angle", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle_with_jacobians", (q,))
     q_0 = q[0]
@@ -539,71 +739,92 @@ def to_axis_angle_with_jacobians(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = t1*q_1
+    t2 = t1 * q_1
     t3 = ca.eq(t2, 0.0)
-    t4 = t1*q_2
+    t4 = t1 * q_2
     t5 = ca.eq(t4, 0.0)
-    t6 = t1*q_3
+    t6 = t1 * q_3
     t7 = ca.eq(t6, 0.0)
     t8 = ca.logic_and(ca.logic_and(t3, t5), t7)
     t9 = ca.if_else(t8, 1.0, t2)
     t10 = ca.if_else(t8, 0.0, t4)
     t11 = ca.if_else(t8, 0.0, t6)
-    t12 = (t9*t9) + (t10*t10) + (t11*t11)
+    t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
     t13 = ca.sqrt(t12)
-    t14 = ca.if_else(t8, 1.0, (t9/t13))
-    t15 = ca.if_else(t8, 0.0, (t10/t13))
-    t16 = ca.if_else(t8, 0.0, (t11/t13))
+    t14 = ca.if_else(t8, 1.0, (t9 / t13))
+    t15 = ca.if_else(t8, 0.0, (t10 / t13))
+    t16 = ca.if_else(t8, 0.0, (t11 / t13))
     t17 = ca.fabs(q_0)
     t18 = ca.le(t13, t17)
-    t19 = t1*q_0
+    t19 = t1 * q_0
     t20 = ca.if_else(t18, 1.0, t13)
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t22 = ca.atan((t13/t21))
+    t22 = ca.atan((t13 / t21))
     t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, -ca.atan((t19/t20)) + 1.5707963267948966)
-    t25 = ca.if_else(t8, 0.0, 2.0*t24)
+    t24 = ca.if_else(t18, t23, -ca.atan((t19 / t20)) + 1.5707963267948966)
+    t25 = ca.if_else(t8, 0.0, 2.0 * t24)
     t26 = ca.fabs(t2)
     t27 = ca.fabs(t4)
     t28 = ca.fabs(t6)
-    t29 = ca.if_else(t8, 0.0, (1.0/(t13)))
-    t30 = (t13*t13)
-    t31 = ca.if_else(t8, 0.0, ((-t9)/t30))
+    t29 = ca.if_else(t8, 0.0, (1.0 / (t13)))
+    t30 = t13 * t13
+    t31 = ca.if_else(t8, 0.0, ((-t9) / t30))
     t32 = ca.if_else(t8, 0.0, 1.0)
-    t33 = t1*t32
-    t34 = (0.5)/ca.sqrt(t12)
-    t35 = 2.0*t9*t33
-    t36 = t35*t34
-    t37 = t1*t32
-    t38 = 2.0*t10*t37
-    t39 = t38*t34
-    t40 = t1*t32
-    t41 = 2.0*t11*t40
-    t42 = t41*t34
-    t43 = ca.if_else(t8, 0.0, ((-t10)/t30))
-    t44 = ca.if_else(t8, 0.0, ((-t11)/t30))
+    t33 = t1 * t32
+    t34 = (0.5) / ca.sqrt(t12)
+    t35 = 2.0 * t9 * t33
+    t36 = t35 * t34
+    t37 = t1 * t32
+    t38 = 2.0 * t10 * t37
+    t39 = t38 * t34
+    t40 = t1 * t32
+    t41 = 2.0 * t11 * t40
+    t42 = t41 * t34
+    t43 = ca.if_else(t8, 0.0, ((-t10) / t30))
+    t44 = ca.if_else(t8, 0.0, ((-t11) / t30))
     t45 = ca.if_else(t18, 1.0, 0.0)
-    t46 = ca.if_else(t8, 0.0, 2.0*t45)
-    t47 = 1.0 + (t30/t21/t21)
+    t46 = ca.if_else(t8, 0.0, 2.0 * t45)
+    t47 = 1.0 + (t30 / t21 / t21)
     t48 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 0.0, t1)
-    t49 = ((-t13*t48)/t47/t21/t21)
-    t50 = (t1/(1.0 + ((q_0*q_0)/t20/t20)))
-    t51 = ca.if_else(t18, 0.0, ((-t50)/t20))
-    t52 = ca.if_else(t8, 0.0, 2.0*t51)
-    t53 = ca.if_else(t18, 0.0, ((t50*q_0)/t20/t20))
-    t54 = ca.if_else(t8, 0.0, 2.0*t53)
+    t49 = (-t13 * t48) / t47 / t21 / t21
+    t50 = t1 / (1.0 + ((q_0 * q_0) / t20 / t20))
+    t51 = ca.if_else(t18, 0.0, ((-t50) / t20))
+    t52 = ca.if_else(t8, 0.0, 2.0 * t51)
+    t53 = ca.if_else(t18, 0.0, ((t50 * q_0) / t20 / t20))
+    t54 = ca.if_else(t8, 0.0, 2.0 * t53)
     t55 = ca.if_else(t18, 0.0, 1.0)
-    t56 = t36*t55
-    t57 = (1.0/t47/t21)
-    t58 = t36*t57
-    t59 = t39*t55
-    t60 = t39*t57
-    t61 = t42*t55
-    t62 = t42*t57
+    t56 = t36 * t55
+    t57 = 1.0 / t47 / t21
+    t58 = t36 * t57
+    t59 = t39 * t55
+    t60 = t39 * t57
+    t61 = t42 * t55
+    t62 = t42 * t57
     return (
         pack(kind, (3, 1), [t14, t15, t16]),
         pack(kind, (1, 1), [t25]),
-        pack(kind, (4, 4), [0.0, t33*t29 + t36*t31, t39*t31, t42*t31, 0.0, t36*t43, t37*t29 + t39*t43, t42*t43, 0.0, t36*t44, t39*t44, t40*t29 + t42*t44, t49*t46 + t52, t58*t46 + t56*t54, t60*t46 + t59*t54, t62*t46 + t61*t54]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                0.0,
+                t33 * t29 + t36 * t31,
+                t39 * t31,
+                t42 * t31,
+                0.0,
+                t36 * t43,
+                t37 * t29 + t39 * t43,
+                t42 * t43,
+                0.0,
+                t36 * t44,
+                t39 * t44,
+                t40 * t29 + t42 * t44,
+                t49 * t46 + t52,
+                t58 * t46 + t56 * t54,
+                t60 * t46 + t59 * t54,
+                t62 * t46 + t61 * t54,
+            ],
+        ),
     )
 
 
@@ -614,30 +835,45 @@ def from_rotvec(r):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (r,), kind = prepare("from_rotvec", (
-        ("r", r, (3, 1)),
-    ))
+    (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (0.5)*r_0
-    t1 = (0.5)*r_1
-    t2 = (0.5)*r_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * r_0
+    t1 = (0.5) * r_1
+    t2 = (0.5) * r_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    return (
-        pack(kind, (4, 1), [t8, t10, t11, t12]),
-    )[0]
+    t7 = (
+        -t3
+        * (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t8 = ca.if_else(t4, ca.sqrt(-t3 * (t7 * t7) + 1.0), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    return (pack(kind, (4, 1), [t8, t10, t11, t12]),)[0]
 
 
 def from_rotvec_with_jacobians(r):
@@ -648,67 +884,103 @@ def from_rotvec_with_jacobians(r):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (r,), kind = prepare("from_rotvec", (
-        ("r", r, (3, 1)),
-    ))
+    (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (0.5)*r_0
-    t1 = (0.5)*r_1
-    t2 = (0.5)*r_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * r_0
+    t1 = (0.5) * r_1
+    t2 = (0.5) * r_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    t13 = (t7*t7)
-    t14 = (1.0/ca.sqrt(-t3*t13 + 1.0))
-    t15 = ca.if_else(t4, -0.5*t13*t14, 0.0)
+    t7 = (
+        -t3
+        * (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3
+                    * (
+                        -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
+                        + 2.7557319223985893e-06
+                    )
+                    + 0.0001984126984126984
+                )
+                + 0.008333333333333333
+            )
+            + 0.16666666666666666
+        )
+        + 1.0
+    )
+    t8 = ca.if_else(t4, ca.sqrt(-t3 * (t7 * t7) + 1.0), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = t7 * t7
+    t14 = 1.0 / ca.sqrt(-t3 * t13 + 1.0)
+    t15 = ca.if_else(t4, -0.5 * t13 * t14, 0.0)
     t16 = ca.sin(t6)
     t17 = ca.if_else(t4, 0.0, -t16)
-    t18 = ca.if_else(t4, -t3*t7*t14, 0.0)
-    t19 = (0.5)/ca.sqrt(t5)
+    t18 = ca.if_else(t4, -t3 * t7 * t14, 0.0)
+    t19 = (0.5) / ca.sqrt(t5)
     t20 = ca.if_else(t4, 0.0, 1.0)
-    t21 = t0*t20
-    t22 = t21*t19
-    t23 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-    t24 = t3*(2.505210838544172e-08 - t23)
-    t25 = t3*(2.7557319223985893e-06 - t24)
-    t26 = t3*(0.0001984126984126984 - t25)
-    t27 = t3*(0.008333333333333333 - t26) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08) + t24 - 2.7557319223985893e-06) + t25 - 0.0001984126984126984) + t26 - 0.008333333333333333) - 0.16666666666666666
-    t28 = t0*t27
-    t29 = t0*t15 + t22*t17 + t28*t18
-    t30 = t1*t20
-    t31 = t30*t19
-    t32 = t1*t27
-    t33 = t1*t15 + t31*t17 + t32*t18
-    t34 = t2*t20
-    t35 = t34*t19
-    t36 = t2*t27
-    t37 = t2*t15 + t35*t17 + t36*t18
-    t38 = (0.5)*t9
-    t39 = ca.if_else(t4, 0.0, (ca.cos(t6)/t6) + ((-t16)/t6/t6))
+    t21 = t0 * t20
+    t22 = t21 * t19
+    t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t24 = t3 * (2.505210838544172e-08 - t23)
+    t25 = t3 * (2.7557319223985893e-06 - t24)
+    t26 = t3 * (0.0001984126984126984 - t25)
+    t27 = (
+        t3 * (0.008333333333333333 - t26)
+        - t3
+        * (
+            -t3
+            * (
+                -t3
+                * (
+                    -t3 * (-t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08)
+                    + t24
+                    - 2.7557319223985893e-06
+                )
+                + t25
+                - 0.0001984126984126984
+            )
+            + t26
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t28 = t0 * t27
+    t29 = t0 * t15 + t22 * t17 + t28 * t18
+    t30 = t1 * t20
+    t31 = t30 * t19
+    t32 = t1 * t27
+    t33 = t1 * t15 + t31 * t17 + t32 * t18
+    t34 = t2 * t20
+    t35 = t34 * t19
+    t36 = t2 * t27
+    t37 = t2 * t15 + t35 * t17 + t36 * t18
+    t38 = (0.5) * t9
+    t39 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t16) / t6 / t6))
     t40 = ca.if_else(t4, 1.0, 0.0)
-    t41 = t22*t39 + t28*t40
-    t42 = t0*t41 + t38
-    t43 = t31*t39 + t32*t40
-    t44 = t0*t43
-    t45 = t35*t39 + t36*t40
-    t46 = t0*t45
-    t47 = t1*t41
-    t48 = t1*t43 + t38
-    t49 = t1*t45
-    t50 = t2*t41
-    t51 = t2*t43
-    t52 = t2*t45 + t38
+    t41 = t22 * t39 + t28 * t40
+    t42 = t0 * t41 + t38
+    t43 = t31 * t39 + t32 * t40
+    t44 = t0 * t43
+    t45 = t35 * t39 + t36 * t40
+    t46 = t0 * t45
+    t47 = t1 * t41
+    t48 = t1 * t43 + t38
+    t49 = t1 * t45
+    t50 = t2 * t41
+    t51 = t2 * t43
+    t52 = t2 * t45 + t38
     return (
         pack(kind, (4, 1), [t8, t10, t11, t12]),
         pack(kind, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
@@ -722,9 +994,7 @@ def to_rotvec(q):
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_rotvec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec", (q,))
     q_0 = q[0]
@@ -732,18 +1002,40 @@ def to_rotvec(q):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
-    t1 = t0*q_0
-    t2 = t0*q_1
-    t3 = t0*q_2
-    t4 = t0*q_3
-    t5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0*ca.fabs(t2))), ca.gt(t1, 40.0*ca.fabs(t3))), ca.gt(t1, 40.0*ca.fabs(t4)))
+    t1 = t0 * q_0
+    t2 = t0 * q_1
+    t3 = t0 * q_2
+    t4 = t0 * q_3
+    t5 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0 * ca.fabs(t2))), ca.gt(t1, 40.0 * ca.fabs(t3))),
+        ca.gt(t1, 40.0 * ca.fabs(t4)),
+    )
     t6 = ca.logic_not(t5)
     t7 = ca.if_else(t6, 1.0, t1)
-    t8 = (t2/t7)
-    t9 = (t3/t7)
-    t10 = (t4/t7)
-    t11 = (t8*t8) + (t9*t9) + (t10*t10)
-    t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t8 = t2 / t7
+    t9 = t3 / t7
+    t10 = t4 / t7
+    t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+    t12 = (
+        -t11
+        * (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
@@ -753,24 +1045,22 @@ def to_rotvec(q):
     t19 = ca.if_else(t18, 1.0, t2)
     t20 = ca.if_else(t18, 0.0, t3)
     t21 = ca.if_else(t18, 0.0, t4)
-    t22 = (t20*t20) + (t21*t21) + (t19*t19)
+    t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
     t23 = ca.sqrt(t22)
     t24 = ca.le(t23, ca.fabs(t1))
     t25 = ca.if_else(t24, 1.0, t23)
     t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t27 = ca.atan((t23/t26))
+    t27 = ca.atan((t23 / t26))
     t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, -ca.atan((t1/t25)) + 1.5707963267948966)
-    t30 = (t29/t23)
-    t31 = ca.if_else(t17, 0.0, t30*t19)
-    t32 = ca.if_else(t5, t8*t12, t31)
-    t33 = ca.if_else(t17, 0.0, t20*t30)
-    t34 = ca.if_else(t5, t9*t12, t33)
-    t35 = ca.if_else(t17, 0.0, t21*t30)
-    t36 = ca.if_else(t5, t10*t12, t35)
-    return (
-        pack(kind, (3, 1), [2.0*t32, 2.0*t34, 2.0*t36]),
-    )[0]
+    t29 = ca.if_else(t24, t28, -ca.atan((t1 / t25)) + 1.5707963267948966)
+    t30 = t29 / t23
+    t31 = ca.if_else(t17, 0.0, t30 * t19)
+    t32 = ca.if_else(t5, t8 * t12, t31)
+    t33 = ca.if_else(t17, 0.0, t20 * t30)
+    t34 = ca.if_else(t5, t9 * t12, t33)
+    t35 = ca.if_else(t17, 0.0, t21 * t30)
+    t36 = ca.if_else(t5, t10 * t12, t35)
+    return (pack(kind, (3, 1), [2.0 * t32, 2.0 * t34, 2.0 * t36]),)[0]
 
 
 def to_rotvec_with_jacobians(q):
@@ -781,9 +1071,7 @@ def to_rotvec_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_rotvec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec_with_jacobians", (q,))
     q_0 = q[0]
@@ -791,18 +1079,40 @@ def to_rotvec_with_jacobians(q):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
-    t1 = t0*q_0
-    t2 = t0*q_1
-    t3 = t0*q_2
-    t4 = t0*q_3
-    t5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0*ca.fabs(t2))), ca.gt(t1, 40.0*ca.fabs(t3))), ca.gt(t1, 40.0*ca.fabs(t4)))
+    t1 = t0 * q_0
+    t2 = t0 * q_1
+    t3 = t0 * q_2
+    t4 = t0 * q_3
+    t5 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0 * ca.fabs(t2))), ca.gt(t1, 40.0 * ca.fabs(t3))),
+        ca.gt(t1, 40.0 * ca.fabs(t4)),
+    )
     t6 = ca.logic_not(t5)
     t7 = ca.if_else(t6, 1.0, t1)
-    t8 = (t2/t7)
-    t9 = (t3/t7)
-    t10 = (t4/t7)
-    t11 = (t8*t8) + (t9*t9) + (t10*t10)
-    t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t8 = t2 / t7
+    t9 = t3 / t7
+    t10 = t4 / t7
+    t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+    t12 = (
+        -t11
+        * (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11
+                    * (
+                        -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
+                        + 0.1111111111111111
+                    )
+                    + 0.14285714285714285
+                )
+                + 0.2
+            )
+            + 0.3333333333333333
+        )
+        + 1.0
+    )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
@@ -812,96 +1122,132 @@ def to_rotvec_with_jacobians(q):
     t19 = ca.if_else(t18, 1.0, t2)
     t20 = ca.if_else(t18, 0.0, t3)
     t21 = ca.if_else(t18, 0.0, t4)
-    t22 = (t20*t20) + (t21*t21) + (t19*t19)
+    t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
     t23 = ca.sqrt(t22)
     t24 = ca.le(t23, ca.fabs(t1))
     t25 = ca.if_else(t24, 1.0, t23)
     t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t27 = ca.atan((t23/t26))
+    t27 = ca.atan((t23 / t26))
     t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, -ca.atan((t1/t25)) + 1.5707963267948966)
-    t30 = (t29/t23)
-    t31 = ca.if_else(t17, 0.0, t30*t19)
-    t32 = ca.if_else(t5, t8*t12, t31)
-    t33 = ca.if_else(t17, 0.0, t20*t30)
-    t34 = ca.if_else(t5, t9*t12, t33)
-    t35 = ca.if_else(t17, 0.0, t21*t30)
-    t36 = ca.if_else(t5, t10*t12, t35)
+    t29 = ca.if_else(t24, t28, -ca.atan((t1 / t25)) + 1.5707963267948966)
+    t30 = t29 / t23
+    t31 = ca.if_else(t17, 0.0, t30 * t19)
+    t32 = ca.if_else(t5, t8 * t12, t31)
+    t33 = ca.if_else(t17, 0.0, t20 * t30)
+    t34 = ca.if_else(t5, t9 * t12, t33)
+    t35 = ca.if_else(t17, 0.0, t21 * t30)
+    t36 = ca.if_else(t5, t10 * t12, t35)
     t37 = ca.if_else(t17, 0.0, t19)
     t38 = ca.if_else(t5, 0.0, t37)
     t39 = ca.if_else(t5, t12, 0.0)
-    t40 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-    t41 = t11*(0.09090909090909091 - t40)
-    t42 = t11*(0.1111111111111111 - t41)
-    t43 = t11*(0.14285714285714285 - t42)
-    t44 = t11*(0.2 - t43) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t40 - 0.09090909090909091) + t41 - 0.1111111111111111) + t42 - 0.14285714285714285) + t43 - 0.2) - 0.3333333333333333
-    t45 = ca.if_else(t5, t8*t44, 0.0)
+    t40 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t41 = t11 * (0.09090909090909091 - t40)
+    t42 = t11 * (0.1111111111111111 - t41)
+    t43 = t11 * (0.14285714285714285 - t42)
+    t44 = (
+        t11 * (0.2 - t43)
+        - t11
+        * (
+            -t11
+            * (
+                -t11
+                * (
+                    -t11 * (-t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) + t40 - 0.09090909090909091)
+                    + t41
+                    - 0.1111111111111111
+                )
+                + t42
+                - 0.14285714285714285
+            )
+            + t43
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t45 = ca.if_else(t5, t8 * t44, 0.0)
     t46 = ca.if_else(t6, 0.0, t0)
-    t47 = (t46/t7/t7)
-    t48 = -t2*t47
-    t49 = 2.0*t8
-    t50 = 2.0*t9
-    t51 = 2.0*t10
-    t52 = -t3*t47
-    t53 = -t4*t47
-    t54 = t48*t49 + t52*t50 + t53*t51
+    t47 = t46 / t7 / t7
+    t48 = -t2 * t47
+    t49 = 2.0 * t8
+    t50 = 2.0 * t9
+    t51 = 2.0 * t10
+    t52 = -t3 * t47
+    t53 = -t4 * t47
+    t54 = t48 * t49 + t52 * t50 + t53 * t51
     t55 = ca.if_else(t24, 1.0, 0.0)
-    t56 = (t55/t23)
-    t57 = (t23*t23)
-    t58 = 1.0 + (t57/t26/t26)
+    t56 = t55 / t23
+    t57 = t23 * t23
+    t58 = 1.0 + (t57 / t26 / t26)
     t59 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 0.0, t0)
-    t60 = ((-t23*t59)/t58/t26/t26)
-    t61 = (t0/((((t0*t0)*(q_0*q_0))/t25/t25) + 1.0))
-    t62 = ca.if_else(t24, 0.0, ((-t61)/t25))
-    t63 = t60*t56 + (t62/t23)
-    t64 = t63*t38 + t48*t39 + t54*t45
+    t60 = (-t23 * t59) / t58 / t26 / t26
+    t61 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0)
+    t62 = ca.if_else(t24, 0.0, ((-t61) / t25))
+    t63 = t60 * t56 + (t62 / t23)
+    t64 = t63 * t38 + t48 * t39 + t54 * t45
     t65 = ca.if_else(t17, 0.0, t30)
     t66 = ca.if_else(t5, 0.0, t65)
-    t67 = (t0/t7)
-    t68 = t67*t49
+    t67 = t0 / t7
+    t68 = t67 * t49
     t69 = ca.if_else(t18, 0.0, 1.0)
-    t70 = t0*t69
-    t71 = ca.if_else(t24, 0.0, ((t61*q_0)/t25/t25))
-    t72 = (t71/t23)
-    t73 = (t29/t57)
-    t74 = (0.5)/ca.sqrt(t22)
-    t75 = 2.0*t19*t70
-    t76 = t75*t74
+    t70 = t0 * t69
+    t71 = ca.if_else(t24, 0.0, ((t61 * q_0) / t25 / t25))
+    t72 = t71 / t23
+    t73 = t29 / t57
+    t74 = (0.5) / ca.sqrt(t22)
+    t75 = 2.0 * t19 * t70
+    t76 = t75 * t74
     t77 = ca.if_else(t24, 0.0, 1.0)
-    t78 = t76*t77
-    t79 = (1.0/t58/t26)
-    t80 = t76*t79
-    t81 = -t76*t73 + t78*t72 + t80*t56
-    t82 = t81*t38 + t68*t45 + t67*t39 + t66*t70
-    t83 = t67*t50
-    t84 = 2.0*t20*t70
-    t85 = t84*t74
-    t86 = t85*t77
-    t87 = t85*t79
-    t88 = -t85*t73 + t86*t72 + t87*t56
-    t89 = t88*t38 + t83*t45
-    t90 = t67*t51
-    t91 = 2.0*t21*t70
-    t92 = t91*t74
-    t93 = t92*t77
-    t94 = t92*t79
-    t95 = -t92*t73 + t93*t72 + t94*t56
-    t96 = t95*t38 + t90*t45
+    t78 = t76 * t77
+    t79 = 1.0 / t58 / t26
+    t80 = t76 * t79
+    t81 = -t76 * t73 + t78 * t72 + t80 * t56
+    t82 = t81 * t38 + t68 * t45 + t67 * t39 + t66 * t70
+    t83 = t67 * t50
+    t84 = 2.0 * t20 * t70
+    t85 = t84 * t74
+    t86 = t85 * t77
+    t87 = t85 * t79
+    t88 = -t85 * t73 + t86 * t72 + t87 * t56
+    t89 = t88 * t38 + t83 * t45
+    t90 = t67 * t51
+    t91 = 2.0 * t21 * t70
+    t92 = t91 * t74
+    t93 = t92 * t77
+    t94 = t92 * t79
+    t95 = -t92 * t73 + t93 * t72 + t94 * t56
+    t96 = t95 * t38 + t90 * t45
     t97 = ca.if_else(t17, 0.0, t20)
     t98 = ca.if_else(t5, 0.0, t97)
-    t99 = ca.if_else(t5, t9*t44, 0.0)
-    t100 = t63*t98 + t52*t39 + t54*t99
-    t101 = t81*t98 + t68*t99
-    t102 = t88*t98 + t83*t99 + t67*t39 + t66*t70
-    t103 = t95*t98 + t90*t99
+    t99 = ca.if_else(t5, t9 * t44, 0.0)
+    t100 = t63 * t98 + t52 * t39 + t54 * t99
+    t101 = t81 * t98 + t68 * t99
+    t102 = t88 * t98 + t83 * t99 + t67 * t39 + t66 * t70
+    t103 = t95 * t98 + t90 * t99
     t104 = ca.if_else(t17, 0.0, t21)
     t105 = ca.if_else(t5, 0.0, t104)
-    t106 = ca.if_else(t5, t10*t44, 0.0)
-    t107 = t63*t105 + t53*t39 + t54*t106
-    t108 = t81*t105 + t68*t106
-    t109 = t88*t105 + t83*t106
-    t110 = t95*t105 + t90*t106 + t67*t39 + t66*t70
+    t106 = ca.if_else(t5, t10 * t44, 0.0)
+    t107 = t63 * t105 + t53 * t39 + t54 * t106
+    t108 = t81 * t105 + t68 * t106
+    t109 = t88 * t105 + t83 * t106
+    t110 = t95 * t105 + t90 * t106 + t67 * t39 + t66 * t70
     return (
-        pack(kind, (3, 1), [2.0*t32, 2.0*t34, 2.0*t36]),
-        pack(kind, (3, 4), [2.0*t64, 2.0*t82, 2.0*t89, 2.0*t96, 2.0*t100, 2.0*t101, 2.0*t102, 2.0*t103, 2.0*t107, 2.0*t108, 2.0*t109, 2.0*t110]),
+        pack(kind, (3, 1), [2.0 * t32, 2.0 * t34, 2.0 * t36]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t64,
+                2.0 * t82,
+                2.0 * t89,
+                2.0 * t96,
+                2.0 * t100,
+                2.0 * t101,
+                2.0 * t102,
+                2.0 * t103,
+                2.0 * t107,
+                2.0 * t108,
+                2.0 * t109,
+                2.0 * t110,
+            ],
+        ),
     )

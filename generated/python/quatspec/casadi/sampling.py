@@ -6,12 +6,16 @@ CasADi expressions of the spec entries in spec/sampling.py: arguments SX, MX or 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["random_uniform", "random_uniform_with_jacobians", ]
+__all__ = [
+    "random_uniform",
+    "random_uniform_with_jacobians",
+]
 
 
 def random_uniform(r1, r2, r3):
@@ -21,21 +25,36 @@ def random_uniform(r1, r2, r3):
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (r1, r2, r3,), kind = prepare("random_uniform", (
-        ("r1", r1, (1, 1)),
-        ("r2", r2, (1, 1)),
-        ("r3", r3, (1, 1)),
-    ))
+    (
+        (
+            r1,
+            r2,
+            r3,
+        ),
+        kind,
+    ) = prepare(
+        "random_uniform",
+        (
+            ("r1", r1, (1, 1)),
+            ("r2", r2, (1, 1)),
+            ("r3", r3, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("random_uniform", (r1, r2, r3,))
+        return call(
+            "random_uniform",
+            (
+                r1,
+                r2,
+                r3,
+            ),
+        )
     t0 = ca.sqrt(1.0 - r1)
     t1 = 6.283185307179586
-    t2 = t1*r2
+    t2 = t1 * r2
     t3 = ca.sqrt(r1)
-    t4 = t1*r3
-    return (
-        pack(kind, (4, 1), [t0*ca.sin(t2), t0*ca.cos(t2), t3*ca.sin(t4), t3*ca.cos(t4)]),
-    )[0]
+    t4 = t1 * r3
+    return (pack(kind, (4, 1), [t0 * ca.sin(t2), t0 * ca.cos(t2), t3 * ca.sin(t4), t3 * ca.cos(t4)]),)[0]
 
 
 def random_uniform_with_jacobians(r1, r2, r3):
@@ -46,29 +65,46 @@ def random_uniform_with_jacobians(r1, r2, r3):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r1 d_r2 d_r3: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (r1, r2, r3,), kind = prepare("random_uniform", (
-        ("r1", r1, (1, 1)),
-        ("r2", r2, (1, 1)),
-        ("r3", r3, (1, 1)),
-    ))
+    (
+        (
+            r1,
+            r2,
+            r3,
+        ),
+        kind,
+    ) = prepare(
+        "random_uniform",
+        (
+            ("r1", r1, (1, 1)),
+            ("r2", r2, (1, 1)),
+            ("r3", r3, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("random_uniform_with_jacobians", (r1, r2, r3,))
+        return call(
+            "random_uniform_with_jacobians",
+            (
+                r1,
+                r2,
+                r3,
+            ),
+        )
     t0 = ca.sqrt(1.0 - r1)
     t1 = 6.283185307179586
-    t2 = t1*r2
+    t2 = t1 * r2
     t3 = ca.sqrt(r1)
-    t4 = t1*r3
+    t4 = t1 * r3
     t5 = ca.sin(t2)
-    t6 = (0.5)/ca.sqrt(1.0 - r1)
+    t6 = (0.5) / ca.sqrt(1.0 - r1)
     t7 = ca.cos(t2)
     t8 = ca.sin(t4)
-    t9 = (0.5)/ca.sqrt(r1)
+    t9 = (0.5) / ca.sqrt(r1)
     t10 = ca.cos(t4)
-    t11 = t0*t1
-    t12 = t1*t3
+    t11 = t0 * t1
+    t12 = t1 * t3
     return (
-        pack(kind, (4, 1), [t0*ca.sin(t2), t0*ca.cos(t2), t3*ca.sin(t4), t3*ca.cos(t4)]),
-        pack(kind, (4, 1), [-t5*t6, -t6*t7, t8*t9, t9*t10]),
-        pack(kind, (4, 1), [t7*t11, -t5*t11, 0.0, 0.0]),
-        pack(kind, (4, 1), [0.0, 0.0, t10*t12, -t8*t12]),
+        pack(kind, (4, 1), [t0 * ca.sin(t2), t0 * ca.cos(t2), t3 * ca.sin(t4), t3 * ca.cos(t4)]),
+        pack(kind, (4, 1), [-t5 * t6, -t6 * t7, t8 * t9, t9 * t10]),
+        pack(kind, (4, 1), [t7 * t11, -t5 * t11, 0.0, 0.0]),
+        pack(kind, (4, 1), [0.0, 0.0, t10 * t12, -t8 * t12]),
     )
