@@ -73,7 +73,18 @@ def formatted(files: dict) -> dict:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text)
         subprocess.run(
-            [sys.executable, "-m", "ruff", "format", "--quiet", "--no-cache", "--isolated", "--line-length", "120", tmp],
+            [
+                sys.executable,
+                "-m",
+                "ruff",
+                "format",
+                "--quiet",
+                "--no-cache",
+                "--isolated",
+                "--line-length",
+                "120",
+                tmp,
+            ],
             check=True,
         )
         return {**files, **{rel: (Path(tmp) / rel).read_text() for rel in py}}
