@@ -41,6 +41,9 @@ def _cse(named, results, prefix):
     fresh = sp.numbered_symbols(prefix + "b")
     for s, e in repl:
         e = e.xreplace(inline)
+        if e.is_Mul and e.could_extract_minus_sign() and len(e.args) == 2 and e.args[0] == -1:
+            inline[s] = e  # a negation is no temporary: -x inside a sum prints as a subtraction
+            continue
         if e.is_Pow and e.exp.is_Integer and e.exp < 0:
             base = e.base
             if not base.is_Atom:  # the base itself stays a temporary

@@ -169,6 +169,15 @@ class TargetPrinter:
             return f"({self._print(sp.Integer(1))}/(" + "*".join([b] * int(-ex)) + "))"
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
 
+    def _as_ordered_terms(self, expr, order=None):
+        """SymPy's canonical order of a sum's terms, positive ones first: ``a + b - c``
+        rather than ``-c + a + b``, which costs a negation (every target prints the same
+        order, so they all associate the same way)."""
+        terms = super()._as_ordered_terms(expr, order=order)
+        if not expr.is_Add:
+            return terms
+        return sorted(terms, key=lambda t: t.could_extract_minus_sign())
+
     def _print_Mul(self, e):
         if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value
             return literal(e, self.SCALAR)

@@ -94,22 +94,22 @@ static void qs__normalize_full(const double q[4], double out[4], double *d_q)
     const double t6 = (q_1/t0/t0);
     const double t7 = (q_2/t0/t0);
     const double t8 = (q_3/t0/t0);
-    d_q[0] = -t2*t1 + (1.0/(t0));
+    d_q[0] = (1.0/(t0)) - t2*t1;
     d_q[1] = -t3*t1;
     d_q[2] = -t4*t1;
     d_q[3] = -t5*t1;
     d_q[4] = -t2*t6;
-    d_q[5] = -t3*t6 + (1.0/(t0));
+    d_q[5] = (1.0/(t0)) - t3*t6;
     d_q[6] = -t4*t6;
     d_q[7] = -t5*t6;
     d_q[8] = -t2*t7;
     d_q[9] = -t3*t7;
-    d_q[10] = -t4*t7 + (1.0/(t0));
+    d_q[10] = (1.0/(t0)) - t4*t7;
     d_q[11] = -t5*t7;
     d_q[12] = -t2*t8;
     d_q[13] = -t3*t8;
     d_q[14] = -t4*t8;
-    d_q[15] = -t5*t8 + (1.0/(t0));
+    d_q[15] = (1.0/(t0)) - t5*t8;
     out[0] = (q_0/t0);
     out[1] = (q_1/t0);
     out[2] = (q_2/t0);
@@ -218,8 +218,8 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         double t3, t4;
         /* small angle: series, exact at 0 */
         if (t2) {
-            const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t3 = sqrt(-t1*(t5*t5) + 1.0);
+            const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+            t3 = sqrt(1.0 - t1*(t5*t5));
             t4 = t5;
         } else {
             const double t6 = hypot(hypot(q_1, q_2), q_3);
@@ -242,7 +242,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     const double t0 = exp(q_0);
     const double t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int t2 = (t1 < 0.1);
-    const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
     double t14, t15, t16, t17, t18, t19, t20;
     /* small angle: series, exact at 0 */
     if (t2) {
@@ -250,7 +250,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
         t15 = 0.0;
         t16 = 0.0;
         const double t21 = (t5*t5);
-        const double t22 = (1.0/sqrt(-t1*t21 + 1.0));
+        const double t22 = (1.0/sqrt(1.0 - t1*t21));
         t17 = -0.5*t21*t22;
         t18 = -t1*t5*t22;
         t19 = 0.0;
@@ -268,7 +268,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     double t3, t4, t23, t24;
     /* small angle: series, exact at 0 */
     if (t2) {
-        t3 = sqrt(-t1*(t5*t5) + 1.0);
+        t3 = sqrt(1.0 - t1*(t5*t5));
         t4 = t5;
         t23 = 0.0;
         t24 = 0.0;
@@ -293,7 +293,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     const double t30 = t1*(2.505210838544172e-08 - t29);
     const double t31 = t1*(2.7557319223985893e-06 - t30);
     const double t32 = t1*(0.0001984126984126984 - t31);
-    const double t33 = t1*(0.008333333333333333 - t32) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t29 - 2.505210838544172e-08) + t30 - 2.7557319223985893e-06) + t31 - 0.0001984126984126984) + t32 - 0.008333333333333333) - 0.16666666666666666;
+    const double t33 = t1*(0.008333333333333333 - t32) - t1*(t32 - t1*(t31 - t1*(t30 - t1*(t29 - t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t34 = t27*t33;
     const double t35 = t27*t17 + t28*t23 + t34*t18;
     const double t36 = t35*t0;
@@ -389,7 +389,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                 const double t14 = (q_2/q_0);
                 const double t15 = (q_3/q_0);
                 const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-                const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
                 t9 = t13*t17;
                 t10 = t14*t17;
                 t11 = t15*t17;
@@ -467,7 +467,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t14 = (q_2/t42);
     const double t15 = (q_3/t42);
     const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-    const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
     const int t18 = (t5 && t6 && t7 && (q_0 >= 0.0));
     const int t19 = (!(t41 && (!(t5 && t6 && t7))));
     const double t20 = ((t19) ? (1.0) : (q_1));
@@ -543,7 +543,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
         const double t75 = t16*(0.09090909090909091 - t74);
         const double t76 = t16*(0.1111111111111111 - t75);
         const double t77 = t16*(0.14285714285714285 - t76);
-        const double t78 = t16*(0.2 - t77) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t74 - 0.09090909090909091) + t75 - 0.1111111111111111) + t76 - 0.14285714285714285) + t77 - 0.2) - 0.3333333333333333;
+        const double t78 = t16*(0.2 - t77) - t16*(t77 - t16*(t76 - t16*(t75 - t16*(t74 - t16*((0.13333333333333333)*t16 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t64 = t13*t78;
         t65 = 0.0;
         t66 = 0.0;
@@ -591,7 +591,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t89 = (t88/t30);
     const double t90 = t27*t89;
     const double t91 = (t27/t62);
-    const double t92 = -t90*t91 + t89;
+    const double t92 = t89 - t90*t91;
     const double t93 = t90*t66 + t92*t67 + t85*t63 + t86*t64;
     const double t94 = t93*t43;
     const double t95 = t85*t57;
@@ -610,7 +610,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t108 = -t90*t107;
     const double t109 = t90*t70 + t108*t67 + t86*t68;
     const double t110 = t109*t43;
-    const double t111 = -t96*t107 + (t88/t30);
+    const double t111 = (t88/t30) - t96*t107;
     const double t112 = t96*t70 + t111*t67 + t85*t63 + t95*t68;
     const double t113 = t112*t43;
     const double t114 = -t101*t107;
@@ -625,7 +625,7 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t123 = -t96*t119;
     const double t124 = t96*t73 + t123*t67 + t95*t71;
     const double t125 = t124*t43;
-    const double t126 = -t101*t119 + (t88/t30);
+    const double t126 = (t88/t30) - t101*t119;
     const double t127 = t101*t73 + t126*t67 + t85*t63 + t100*t71;
     const double t128 = t127*t43;
     d_q[0] = t49;
@@ -692,14 +692,14 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
                 const double t23 = (q_2/q_0);
                 const double t24 = (q_3/q_0);
                 const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                const double t26 = -t25*(-t25*(-t25*(-t25*(-t25*(-t25*(0.07692307692307693 - 0.06666666666666667*t25) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t26 = 1.0 - t25*(0.3333333333333333 - t25*(0.2 - t25*(0.14285714285714285 - t25*(0.1111111111111111 - t25*(0.09090909090909091 - t25*(0.07692307692307693 - 0.06666666666666667*t25))))));
                 const double t27 = t25*(t26*t26)*(t*t);
                 const int t28 = (t27 < 0.1);
                 double t29;
                 /* small angle: series, exact at 0 */
                 if (t28) {
-                    const double t30 = -t27*(-t27*(-t27*(-t27*(-t27*(-t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                    t18 = sqrt(-t27*(t30*t30) + 1.0);
+                    const double t30 = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
+                    t18 = sqrt(1.0 - t27*(t30*t30));
                     t29 = t30;
                 } else {
                     const double t31 = sqrt(t27);
@@ -790,14 +790,14 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
             const double t23 = (q_2/q_0);
             const double t24 = (q_3/q_0);
             const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
-            const double t26 = -t25*(-t25*(-t25*(-t25*(-t25*(-t25*(0.07692307692307693 - 0.06666666666666667*t25) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t26 = 1.0 - t25*(0.3333333333333333 - t25*(0.2 - t25*(0.14285714285714285 - t25*(0.1111111111111111 - t25*(0.09090909090909091 - t25*(0.07692307692307693 - 0.06666666666666667*t25))))));
             const double t27 = t25*(t26*t26)*(t*t);
             const int t28 = (t27 < 0.1);
             double t29;
             /* small angle: series, exact at 0 */
             if (t28) {
-                const double t30 = -t27*(-t27*(-t27*(-t27*(-t27*(-t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t18 = sqrt(-t27*(t30*t30) + 1.0);
+                const double t30 = 1.0 - t27*(0.16666666666666666 - t27*(0.008333333333333333 - t27*(0.0001984126984126984 - t27*(2.7557319223985893e-06 - t27*(2.505210838544172e-08 - t27*(1.6059043836821613e-10 - 7.647163731819816e-13*t27))))));
+                t18 = sqrt(1.0 - t27*(t30*t30));
                 t29 = t30;
             } else {
                 const double t31 = sqrt(t27);
@@ -895,15 +895,15 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
     const double t80 = (q_2/t78);
     const double t81 = (q_3/t78);
     const double t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const double t83 = -t82*(-t82*(-t82*(-t82*(-t82*(-t82*(0.07692307692307693 - 0.06666666666666667*t82) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t83 = 1.0 - t82*(0.3333333333333333 - t82*(0.2 - t82*(0.14285714285714285 - t82*(0.1111111111111111 - t82*(0.09090909090909091 - t82*(0.07692307692307693 - 0.06666666666666667*t82))))));
     const double t84 = t82*(t83*t83)*(t*t);
     const int t85 = (t84 < 0.1);
-    const double t86 = -t84*(-t84*(-t84*(-t84*(-t84*(-t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t86 = 1.0 - t84*(0.16666666666666666 - t84*(0.008333333333333333 - t84*(0.0001984126984126984 - t84*(2.7557319223985893e-06 - t84*(2.505210838544172e-08 - t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84))))));
     double t87, t88, t89, t90, t91;
     if (t85) {
         t87 = 1.0;
         const double t92 = (t86*t86);
-        const double t93 = (1.0/sqrt(-t84*t92 + 1.0));
+        const double t93 = (1.0/sqrt(1.0 - t84*t92));
         t88 = -0.5*t92*t93;
         t89 = -t84*t86*t93;
         t90 = 0.0;
@@ -918,7 +918,7 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
     const double t94 = sqrt(t87);
     double t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115;
     if (t63) {
-        t95 = ((t85) ? (sqrt(-t84*(t86*t86) + 1.0)) : (cos(t94)));
+        t95 = ((t85) ? (sqrt(1.0 - t84*(t86*t86))) : (cos(t94)));
         const double t116 = ((t85) ? (t86) : ((sin(t94)/t94)));
         const double t117 = t116*t83*t;
         t96 = t79*t117;
@@ -1001,7 +1001,7 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
     const double t163 = t84*(2.505210838544172e-08 - t162);
     const double t164 = t84*(2.7557319223985893e-06 - t163);
     const double t165 = t84*(0.0001984126984126984 - t164);
-    const double t166 = t84*(0.008333333333333333 - t165) - t84*(-t84*(-t84*(-t84*(-t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) + t162 - 2.505210838544172e-08) + t163 - 2.7557319223985893e-06) + t164 - 0.0001984126984126984) + t165 - 0.008333333333333333) - 0.16666666666666666;
+    const double t166 = t84*(0.008333333333333333 - t165) - t84*(t165 - t84*(t164 - t84*(t163 - t84*(t162 - t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t169 = (t77*t77);
     double t170, t171;
     if (t64) {
@@ -1046,7 +1046,7 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
         const double t153 = t82*(0.09090909090909091 - t152);
         const double t154 = t82*(0.1111111111111111 - t153);
         const double t155 = t82*(0.14285714285714285 - t154);
-        const double t156 = t82*(0.2 - t155) - t82*(-t82*(-t82*(-t82*(-t82*((0.13333333333333333)*t82 - 0.07692307692307693) + t152 - 0.09090909090909091) + t153 - 0.1111111111111111) + t154 - 0.14285714285714285) + t155 - 0.2) - 0.3333333333333333;
+        const double t156 = t82*(0.2 - t155) - t82*(t155 - t82*(t154 - t82*(t153 - t82*(t152 - t82*((0.13333333333333333)*t82 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         const double t157 = t151*t156;
         const double t158 = t151*t140 + t157*t142;
         const double t160 = t158*t90;
@@ -1221,7 +1221,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
                 const double t9 = (q_2/q_0);
                 const double t10 = (q_3/q_0);
                 const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
                 t4 = t8*t12;
                 t5 = t9*t12;
                 t6 = t10*t12;
@@ -1271,13 +1271,13 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         } else {
             t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
         }
-        const double t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
+        const double t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
         const double t36 = exp(t35);
         const double t37 = t4*p_0 + t33*p_1;
         const double t38 = t5*p_3 - t6*p_2;
         const double t39 = t37 + t38;
         const double t40 = t5*p_0 + t33*p_2;
-        const double t41 = -t4*p_3 + t6*p_1;
+        const double t41 = t6*p_1 - t4*p_3;
         const double t42 = t40 + t41;
         const double t43 = t6*p_0 + t33*p_3;
         const double t44 = t4*p_2 - t5*p_1;
@@ -1287,8 +1287,8 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         double t48, t49;
         /* small angle: series, exact at 0 */
         if (t47) {
-            const double t50 = -t46*(-t46*(-t46*(-t46*(-t46*(-t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t48 = sqrt(-t46*(t50*t50) + 1.0);
+            const double t50 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
+            t48 = sqrt(1.0 - t46*(t50*t50));
             t49 = t50;
         } else {
             const double t51 = hypot(hypot(t39, t42), t45);
@@ -1325,7 +1325,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
             const double t9 = (q_2/q_0);
             const double t10 = (q_3/q_0);
             const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -1375,13 +1375,13 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     } else {
         t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
     }
-    const double t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
+    const double t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const double t36 = exp(t35);
     const double t37 = t4*p_0 + t33*p_1;
     const double t38 = t5*p_3 - t6*p_2;
     const double t39 = t37 + t38;
     const double t40 = t5*p_0 + t33*p_2;
-    const double t41 = -t4*p_3 + t6*p_1;
+    const double t41 = t6*p_1 - t4*p_3;
     const double t42 = t40 + t41;
     const double t43 = t6*p_0 + t33*p_3;
     const double t44 = t4*p_2 - t5*p_1;
@@ -1391,8 +1391,8 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     double t48, t49;
     /* small angle: series, exact at 0 */
     if (t47) {
-        const double t50 = -t46*(-t46*(-t46*(-t46*(-t46*(-t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t48 = sqrt(-t46*(t50*t50) + 1.0);
+        const double t50 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
+        t48 = sqrt(1.0 - t46*(t50*t50));
         t49 = t50;
     } else {
         const double t51 = hypot(hypot(t39, t42), t45);
@@ -1435,9 +1435,9 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         t77 = 1.0;
         t78 = 0.0;
         t79 = 0.0;
-        const double t84 = -t46*(-t46*(-t46*(-t46*(-t46*(-t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t84 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
         const double t85 = (t84*t84);
-        const double t86 = (1.0/sqrt(-t46*t85 + 1.0));
+        const double t86 = (1.0/sqrt(1.0 - t46*t85));
         t80 = -0.5*t85*t86;
         t81 = -t46*t84*t86;
         t82 = 0.0;
@@ -1456,12 +1456,12 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     double t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109;
     if (t59) {
         const double t110 = (t62*t62) + (t63*t63) + (t64*t64);
-        t99 = -t110*(-t110*(-t110*(-t110*(-t110*(-t110*(0.07692307692307693 - 0.06666666666666667*t110) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t99 = 1.0 - t110*(0.3333333333333333 - t110*(0.2 - t110*(0.14285714285714285 - t110*(0.1111111111111111 - t110*(0.09090909090909091 - t110*(0.07692307692307693 - 0.06666666666666667*t110))))));
         const double t111 = t110*(0.07692307692307693 - 0.06666666666666667*t110);
         const double t112 = t110*(0.09090909090909091 - t111);
         const double t113 = t110*(0.1111111111111111 - t112);
         const double t114 = t110*(0.14285714285714285 - t113);
-        const double t115 = t110*(0.2 - t114) - t110*(-t110*(-t110*(-t110*(-t110*((0.13333333333333333)*t110 - 0.07692307692307693) + t111 - 0.09090909090909091) + t112 - 0.1111111111111111) + t113 - 0.14285714285714285) + t114 - 0.2) - 0.3333333333333333;
+        const double t115 = t110*(0.2 - t114) - t110*(t114 - t110*(t113 - t110*(t112 - t110*(t111 - t110*((0.13333333333333333)*t110 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t100 = t62*t115;
         t101 = 0.0;
         t102 = t63*t115;
@@ -1553,7 +1553,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     const double t168 = t46*(2.505210838544172e-08 - t167);
     const double t169 = t46*(2.7557319223985893e-06 - t168);
     const double t170 = t46*(0.0001984126984126984 - t169);
-    const double t171 = t46*(0.008333333333333333 - t170) - t46*(-t46*(-t46*(-t46*(-t46*((1.5294327463639633e-12)*t46 - 1.6059043836821613e-10) + t167 - 2.505210838544172e-08) + t168 - 2.7557319223985893e-06) + t169 - 0.0001984126984126984) + t170 - 0.008333333333333333) - 0.16666666666666666;
+    const double t171 = t46*(0.008333333333333333 - t170) - t46*(t170 - t46*(t169 - t46*(t168 - t46*(t167 - t46*((1.5294327463639633e-12)*t46 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     if (d_q != NULL) {
         const double t88 = ((t3) ? (0.0) : (1.0));
         const double t89 = ((t60) ? (0.0) : (1.0));
@@ -1572,12 +1572,12 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t128 = t96*t99 + t97*t104 + t105;
         const double t129 = t128*t88;
         const double t142 = t138*t130 + t131;
-        const double t143 = -t125*p_1 - t127*p_2 - t129*p_3 + t142*p_0;
+        const double t143 = t142*p_0 - t125*p_1 - t127*p_2 - t129*p_3;
         const double t150 = t125*p_0 + t142*p_1;
         const double t151 = t127*p_3 - t129*p_2;
         const double t152 = t150 + t151;
         const double t153 = t127*p_0 + t142*p_2;
-        const double t154 = -t125*p_3 + t129*p_1;
+        const double t154 = t129*p_1 - t125*p_3;
         const double t155 = t153 + t154;
         const double t156 = t129*p_0 + t142*p_3;
         const double t157 = t125*p_2 - t127*p_1;
@@ -1597,7 +1597,7 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t179 = (t178/t76);
         const double t180 = t73*t179;
         const double t181 = (t73/t98);
-        const double t182 = -t180*t181 + t179;
+        const double t182 = t179 - t180*t181;
         const double t183 = t180*t106 + t182*t107 + t175*t99 + t176*t100;
         const double t184 = t183*t88;
         const double t185 = (t74/t98);
@@ -1609,12 +1609,12 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t191 = t180*t109 + t190*t107 + t176*t104;
         const double t192 = t191*t88;
         const double t193 = t139*t130 + t132;
-        const double t194 = -t184*p_1 - t188*p_2 - t192*p_3 + t193*p_0;
+        const double t194 = t193*p_0 - t184*p_1 - t188*p_2 - t192*p_3;
         const double t195 = t184*p_0 + t193*p_1;
         const double t196 = t188*p_3 - t192*p_2;
         const double t197 = t195 + t196;
         const double t198 = t188*p_0 + t193*p_2;
-        const double t199 = -t184*p_3 + t192*p_1;
+        const double t199 = t192*p_1 - t184*p_3;
         const double t200 = t198 + t199;
         const double t201 = t192*p_0 + t193*p_3;
         const double t202 = t184*p_2 - t188*p_1;
@@ -1632,19 +1632,19 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t214 = -t213*t181;
         const double t215 = t213*t106 + t214*t107 + t212*t100;
         const double t216 = t215*t88;
-        const double t217 = -t213*t185 + (t178/t76);
+        const double t217 = (t178/t76) - t213*t185;
         const double t218 = t213*t108 + t217*t107 + t175*t99 + t212*t102;
         const double t219 = t218*t88;
         const double t220 = -t213*t189;
         const double t221 = t213*t109 + t220*t107 + t212*t104;
         const double t222 = t221*t88;
         const double t223 = t140*t130 + t133;
-        const double t224 = -t216*p_1 - t219*p_2 - t222*p_3 + t223*p_0;
+        const double t224 = t223*p_0 - t216*p_1 - t219*p_2 - t222*p_3;
         const double t225 = t216*p_0 + t223*p_1;
         const double t226 = t219*p_3 - t222*p_2;
         const double t227 = t225 + t226;
         const double t228 = t219*p_0 + t223*p_2;
-        const double t229 = -t216*p_3 + t222*p_1;
+        const double t229 = t222*p_1 - t216*p_3;
         const double t230 = t228 + t229;
         const double t231 = t222*p_0 + t223*p_3;
         const double t232 = t216*p_2 - t219*p_1;
@@ -1665,16 +1665,16 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t247 = -t243*t185;
         const double t248 = t243*t108 + t247*t107 + t242*t102;
         const double t249 = t248*t88;
-        const double t250 = -t243*t189 + (t178/t76);
+        const double t250 = (t178/t76) - t243*t189;
         const double t251 = t243*t109 + t250*t107 + t175*t99 + t242*t104;
         const double t252 = t251*t88;
         const double t253 = t141*t130 + t134;
-        const double t254 = -t246*p_1 - t249*p_2 - t252*p_3 + t253*p_0;
+        const double t254 = t253*p_0 - t246*p_1 - t249*p_2 - t252*p_3;
         const double t255 = t246*p_0 + t253*p_1;
         const double t256 = t249*p_3 - t252*p_2;
         const double t257 = t255 + t256;
         const double t258 = t249*p_0 + t253*p_2;
-        const double t259 = -t246*p_3 + t252*p_1;
+        const double t259 = t252*p_1 - t246*p_3;
         const double t260 = t258 + t259;
         const double t261 = t252*p_0 + t253*p_3;
         const double t262 = t246*p_2 - t249*p_1;
@@ -1749,20 +1749,20 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t313 = t312*t162 + t311*t160 + t303*t161;
         const double t314 = t310*t171;
         const double t315 = t310*t80 + t313*t144 + t314*t81;
-        const double t316 = t315*t36 + t52*t308;
+        const double t316 = t308*t52 + t315*t36;
         const double t317 = -t6;
         const double t318 = t4*t149 + t33*t148 + t317*t147;
         const double t319 = t317*t82;
         const double t320 = t319*t160 + t301*t162 + t311*t161;
         const double t321 = t318*t171;
         const double t322 = t318*t80 + t320*t144 + t321*t81;
-        const double t323 = t322*t36 + t52*t309;
+        const double t323 = t309*t52 + t322*t36;
         const double t324 = t5*t147 + t33*t149 + t308*t148;
         const double t325 = t308*t82;
         const double t326 = t325*t161 + t311*t162 + t302*t160;
         const double t327 = t324*t171;
         const double t328 = t324*t80 + t326*t144 + t327*t81;
-        const double t329 = t328*t36 + t52*t317;
+        const double t329 = t317*t52 + t328*t36;
         const double t330 = t4*t49;
         const double t331 = t304*t145 + t305*t83;
         const double t332 = t39*t331 + t330;
@@ -1770,31 +1770,31 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
         const double t334 = t33*t49;
         const double t335 = t313*t145 + t314*t83;
         const double t336 = t39*t335 + t334;
-        const double t337 = t336*t36 + t54*t308;
+        const double t337 = t308*t54 + t336*t36;
         const double t338 = t320*t145 + t321*t83;
-        const double t339 = t39*t338 + t49*t317;
-        const double t340 = t339*t36 + t54*t309;
+        const double t339 = t317*t49 + t39*t338;
+        const double t340 = t309*t54 + t339*t36;
         const double t341 = t5*t49;
         const double t342 = t326*t145 + t327*t83;
         const double t343 = t39*t342 + t341;
-        const double t344 = t343*t36 + t54*t317;
+        const double t344 = t317*t54 + t343*t36;
         const double t345 = t42*t331 + t341;
         const double t346 = t33*t56 + t345*t36;
         const double t347 = t6*t49;
         const double t348 = t42*t335 + t347;
-        const double t349 = t348*t36 + t56*t308;
+        const double t349 = t308*t56 + t348*t36;
         const double t350 = t42*t338 + t334;
-        const double t351 = t350*t36 + t56*t309;
-        const double t352 = t42*t342 + t49*t308;
-        const double t353 = t352*t36 + t56*t317;
+        const double t351 = t309*t56 + t350*t36;
+        const double t352 = t308*t49 + t42*t342;
+        const double t353 = t317*t56 + t352*t36;
         const double t354 = t45*t331 + t347;
         const double t355 = t33*t58 + t354*t36;
-        const double t356 = t45*t335 + t49*t309;
-        const double t357 = t356*t36 + t58*t308;
+        const double t356 = t309*t49 + t45*t335;
+        const double t357 = t308*t58 + t356*t36;
         const double t358 = t45*t338 + t330;
-        const double t359 = t358*t36 + t58*t309;
+        const double t359 = t309*t58 + t358*t36;
         const double t360 = t45*t342 + t334;
-        const double t361 = t360*t36 + t58*t317;
+        const double t361 = t317*t58 + t360*t36;
         d_p[0] = t307;
         d_p[1] = t316;
         d_p[2] = t323;
@@ -1835,7 +1835,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t2 = t0 + t1;
         const double t3 = fabs(t2);
         const double t4 = q0_0*q1_2 - q0_2*q1_0;
-        const double t5 = -q0_1*q1_3 + q0_3*q1_1;
+        const double t5 = q0_3*q1_1 - q0_1*q1_3;
         const double t6 = t4 + t5;
         const double t7 = fabs(t6);
         const double t8 = q0_0*q1_3 - q0_3*q1_0;
@@ -1874,14 +1874,14 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
                 const double t33 = (t6/t15);
                 const double t34 = (t10/t15);
                 const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                const double t36 = -t35*(-t35*(-t35*(-t35*(-t35*(-t35*(0.07692307692307693 - 0.06666666666666667*t35) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t36 = 1.0 - t35*(0.3333333333333333 - t35*(0.2 - t35*(0.14285714285714285 - t35*(0.1111111111111111 - t35*(0.09090909090909091 - t35*(0.07692307692307693 - 0.06666666666666667*t35))))));
                 const double t37 = t35*(t36*t36)*(t*t);
                 const int t38 = (t37 < 0.1);
                 double t39;
                 /* small angle: series, exact at 0 */
                 if (t38) {
-                    const double t40 = -t37*(-t37*(-t37*(-t37*(-t37*(-t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                    t28 = sqrt(-t37*(t40*t40) + 1.0);
+                    const double t40 = 1.0 - t37*(0.16666666666666666 - t37*(0.008333333333333333 - t37*(0.0001984126984126984 - t37*(2.7557319223985893e-06 - t37*(2.505210838544172e-08 - t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37))))));
+                    t28 = sqrt(1.0 - t37*(t40*t40));
                     t39 = t40;
                 } else {
                     const double t41 = sqrt(t37);
@@ -1935,7 +1935,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t61 = t17*q0_1 + t18*q0_0;
         const double t62 = t19*q0_3 - t20*q0_2;
         const double t63 = t17*q0_2 + t19*q0_0;
-        const double t64 = -t18*q0_3 + t20*q0_1;
+        const double t64 = t20*q0_1 - t18*q0_3;
         const double t65 = t17*q0_3 + t20*q0_0;
         const double t66 = t18*q0_2 - t19*q0_1;
         out[0] = t17*q0_0 - t18*q0_1 - t19*q0_2 - t20*q0_3;
@@ -1949,7 +1949,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     const double t2 = t0 + t1;
     const double t3 = fabs(t2);
     const double t4 = q0_0*q1_2 - q0_2*q1_0;
-    const double t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const double t5 = q0_3*q1_1 - q0_1*q1_3;
     const double t6 = t4 + t5;
     const double t7 = fabs(t6);
     const double t8 = q0_0*q1_3 - q0_3*q1_0;
@@ -1988,14 +1988,14 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
             const double t33 = (t6/t15);
             const double t34 = (t10/t15);
             const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
-            const double t36 = -t35*(-t35*(-t35*(-t35*(-t35*(-t35*(0.07692307692307693 - 0.06666666666666667*t35) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t36 = 1.0 - t35*(0.3333333333333333 - t35*(0.2 - t35*(0.14285714285714285 - t35*(0.1111111111111111 - t35*(0.09090909090909091 - t35*(0.07692307692307693 - 0.06666666666666667*t35))))));
             const double t37 = t35*(t36*t36)*(t*t);
             const int t38 = (t37 < 0.1);
             double t39;
             /* small angle: series, exact at 0 */
             if (t38) {
-                const double t40 = -t37*(-t37*(-t37*(-t37*(-t37*(-t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t28 = sqrt(-t37*(t40*t40) + 1.0);
+                const double t40 = 1.0 - t37*(0.16666666666666666 - t37*(0.008333333333333333 - t37*(0.0001984126984126984 - t37*(2.7557319223985893e-06 - t37*(2.505210838544172e-08 - t37*(1.6059043836821613e-10 - 7.647163731819816e-13*t37))))));
+                t28 = sqrt(1.0 - t37*(t40*t40));
                 t39 = t40;
             } else {
                 const double t41 = sqrt(t37);
@@ -2049,7 +2049,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     const double t61 = t17*q0_1 + t18*q0_0;
     const double t62 = t19*q0_3 - t20*q0_2;
     const double t63 = t17*q0_2 + t19*q0_0;
-    const double t64 = -t18*q0_3 + t20*q0_1;
+    const double t64 = t20*q0_1 - t18*q0_3;
     const double t65 = t17*q0_3 + t20*q0_0;
     const double t66 = t18*q0_2 - t19*q0_1;
     const double t67 = (t2*t2) + (t6*t6) + (t10*t10);
@@ -2099,15 +2099,15 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     const double t96 = (t6/t94);
     const double t97 = (t10/t94);
     const double t98 = (t95*t95) + (t96*t96) + (t97*t97);
-    const double t99 = -t98*(-t98*(-t98*(-t98*(-t98*(-t98*(0.07692307692307693 - 0.06666666666666667*t98) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t99 = 1.0 - t98*(0.3333333333333333 - t98*(0.2 - t98*(0.14285714285714285 - t98*(0.1111111111111111 - t98*(0.09090909090909091 - t98*(0.07692307692307693 - 0.06666666666666667*t98))))));
     const double t100 = t98*(t99*t99)*(t*t);
     const int t101 = (t100 < 0.1);
-    const double t102 = -t100*(-t100*(-t100*(-t100*(-t100*(-t100*(1.6059043836821613e-10 - 7.647163731819816e-13*t100) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t102 = 1.0 - t100*(0.16666666666666666 - t100*(0.008333333333333333 - t100*(0.0001984126984126984 - t100*(2.7557319223985893e-06 - t100*(2.505210838544172e-08 - t100*(1.6059043836821613e-10 - 7.647163731819816e-13*t100))))));
     double t103, t104, t105, t106, t107;
     if (t101) {
         t103 = 1.0;
         const double t108 = (t102*t102);
-        const double t109 = (1.0/sqrt(-t100*t108 + 1.0));
+        const double t109 = (1.0/sqrt(1.0 - t100*t108));
         t104 = -0.5*t108*t109;
         t105 = -t100*t102*t109;
         t106 = 0.0;
@@ -2122,7 +2122,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     const double t110 = sqrt(t103);
     double t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131;
     if (t79) {
-        t111 = ((t101) ? (sqrt(-t100*(t102*t102) + 1.0)) : (cos(t110)));
+        t111 = ((t101) ? (sqrt(1.0 - t100*(t102*t102))) : (cos(t110)));
         const double t132 = ((t101) ? (t102) : ((sin(t110)/t110)));
         const double t133 = t99*t132*t;
         t112 = t95*t133;
@@ -2215,13 +2215,13 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     const double t175 = t98*(0.09090909090909091 - t174);
     const double t176 = t98*(0.1111111111111111 - t175);
     const double t177 = t98*(0.14285714285714285 - t176);
-    const double t178 = t98*(0.2 - t177) - t98*(-t98*(-t98*(-t98*(-t98*((0.13333333333333333)*t98 - 0.07692307692307693) + t174 - 0.09090909090909091) + t175 - 0.1111111111111111) + t176 - 0.14285714285714285) + t177 - 0.2) - 0.3333333333333333;
+    const double t178 = t98*(0.2 - t177) - t98*(t177 - t98*(t176 - t98*(t175 - t98*(t174 - t98*((0.13333333333333333)*t98 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
     const double t181 = (0.5)/sqrt(t103);
     const double t184 = t100*(1.6059043836821613e-10 - 7.647163731819816e-13*t100);
     const double t185 = t100*(2.505210838544172e-08 - t184);
     const double t186 = t100*(2.7557319223985893e-06 - t185);
     const double t187 = t100*(0.0001984126984126984 - t186);
-    const double t188 = t100*(0.008333333333333333 - t187) - t100*(-t100*(-t100*(-t100*(-t100*((1.5294327463639633e-12)*t100 - 1.6059043836821613e-10) + t184 - 2.505210838544172e-08) + t185 - 2.7557319223985893e-06) + t186 - 0.0001984126984126984) + t187 - 0.008333333333333333) - 0.16666666666666666;
+    const double t188 = t100*(0.008333333333333333 - t187) - t100*(t187 - t100*(t186 - t100*(t185 - t100*(t184 - t100*((1.5294327463639633e-12)*t100 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t191 = (t93*t93);
     double t192, t193;
     if (t80) {
@@ -2264,11 +2264,11 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     if (d_q0 != NULL) {
         const double t162 = (q1_1/t94);
         const double t165 = t164*q1_0;
-        const double t166 = -t165*t163 + t162;
+        const double t166 = t162 - t165*t163;
         const double t167 = (q1_2/t94);
-        const double t169 = -t165*t168 + t167;
+        const double t169 = t167 - t165*t168;
         const double t170 = (q1_3/t94);
-        const double t172 = -t165*t171 + t170;
+        const double t172 = t170 - t165*t171;
         const double t173 = t166*t159 + t169*t160 + t172*t161;
         const double t179 = t173*t178;
         const double t180 = t173*t156 + t179*t158;
@@ -2301,10 +2301,10 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t238 = t237*t148;
         const double t239 = -q1_0;
         const double t240 = t164*q1_1;
-        const double t241 = -t240*t163 + (t239/t94);
+        const double t241 = (t239/t94) - t240*t163;
         const double t242 = -q1_3;
-        const double t243 = -t240*t168 + (t242/t94);
-        const double t244 = -t240*t171 + t167;
+        const double t243 = (t242/t94) - t240*t168;
+        const double t244 = t167 - t240*t171;
         const double t245 = t241*t159 + t243*t160 + t244*t161;
         const double t246 = t245*t178;
         const double t247 = t245*t156 + t246*t158;
@@ -2318,8 +2318,8 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t255 = t254*t89;
         const double t256 = ((t253*t90)/t93) + ((t199*t92)/t93) + ((t255*t91)/t93);
         const double t257 = t256*t192 + t193*q1_1;
-        const double t258 = t242*t208 + t239*t207 + t206*q1_1 + t209*q1_2;
-        const double t259 = t258*t71 + t242*t74 + t239*t73 + t72*q1_1 + t75*q1_2;
+        const double t258 = t239*t207 + t242*t208 + t206*q1_1 + t209*q1_2;
+        const double t259 = t239*t73 + t258*t71 + t242*t74 + t72*q1_1 + t75*q1_2;
         const double t260 = t259*t204;
         const double t261 = t251*t149 + t257*t150 + t260*t111;
         const double t262 = t261*t148;
@@ -2334,10 +2334,10 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t271 = t244*t215 + t246*t232 + t263*t233 + t257*t234 + t270*t219 + t260*t114;
         const double t272 = t271*t148;
         const double t273 = t164*q1_2;
-        const double t274 = -t273*t163 + t170;
-        const double t275 = -t273*t168 + (t239/t94);
+        const double t274 = t170 - t273*t163;
+        const double t275 = (t239/t94) - t273*t168;
         const double t276 = -q1_1;
-        const double t277 = -t273*t171 + (t276/t94);
+        const double t277 = (t276/t94) - t273*t171;
         const double t278 = t274*t159 + t275*t160 + t277*t161;
         const double t279 = t278*t178;
         const double t280 = t278*t156 + t279*t158;
@@ -2349,8 +2349,8 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t286 = t285*t89;
         const double t287 = ((t253*t91)/t93) + ((t90*t201)/t93) + ((t286*t92)/t93);
         const double t288 = t287*t192 + t193*q1_2;
-        const double t289 = t276*t209 + t239*t208 + t206*q1_2 + t207*q1_3;
-        const double t290 = t289*t71 + t276*t75 + t239*t74 + t72*q1_2 + t73*q1_3;
+        const double t289 = t239*t208 + t276*t209 + t206*q1_2 + t207*q1_3;
+        const double t290 = t239*t74 + t289*t71 + t276*t75 + t72*q1_2 + t73*q1_3;
         const double t291 = t290*t204;
         const double t292 = t284*t149 + t288*t150 + t291*t111;
         const double t293 = t292*t148;
@@ -2366,9 +2366,9 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t303 = t302*t148;
         const double t304 = -q1_2;
         const double t305 = t164*q1_3;
-        const double t306 = -t305*t163 + (t304/t94);
-        const double t307 = -t305*t168 + t162;
-        const double t308 = -t305*t171 + (t239/t94);
+        const double t306 = (t304/t94) - t305*t163;
+        const double t307 = t162 - t305*t168;
+        const double t308 = (t239/t94) - t305*t171;
         const double t309 = t306*t159 + t307*t160 + t308*t161;
         const double t310 = t309*t178;
         const double t311 = t309*t156 + t310*t158;
@@ -2380,8 +2380,8 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t317 = t316*t89;
         const double t318 = ((t197*t91)/t93) + ((t253*t92)/t93) + ((t317*t90)/t93);
         const double t319 = t318*t192 + t193*q1_3;
-        const double t320 = t304*t207 + t239*t209 + t206*q1_3 + t208*q1_1;
-        const double t321 = t320*t71 + t304*t73 + t239*t75 + t72*q1_3 + t74*q1_1;
+        const double t320 = t239*t209 + t304*t207 + t206*q1_3 + t208*q1_1;
+        const double t321 = t239*t75 + t320*t71 + t304*t73 + t72*q1_3 + t74*q1_1;
         const double t322 = t321*t204;
         const double t323 = t315*t149 + t319*t150 + t322*t111;
         const double t324 = t323*t148;
@@ -2404,13 +2404,13 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t341 = t324*q0_1 + t328*q0_0;
         const double t342 = t19 + t331*q0_3 - t334*q0_2;
         const double t343 = t214*q0_2 + t19 + t231*q0_0;
-        const double t344 = -t224*q0_3 + t238*q0_1;
+        const double t344 = t238*q0_1 - t224*q0_3;
         const double t345 = t262*q0_2 + t269*q0_0;
-        const double t346 = -t266*q0_3 + t20 + t272*q0_1;
+        const double t346 = t20 + t272*q0_1 - t266*q0_3;
         const double t347 = t17 + t293*q0_2 + t300*q0_0;
-        const double t348 = -t297*q0_3 + t303*q0_1;
+        const double t348 = t303*q0_1 - t297*q0_3;
         const double t349 = t324*q0_2 + t331*q0_0;
-        const double t350 = -t18 - t328*q0_3 + t334*q0_1;
+        const double t350 = t334*q0_1 - t18 - t328*q0_3;
         const double t351 = t214*q0_3 + t20 + t238*q0_0;
         const double t352 = t224*q0_2 - t231*q0_1;
         const double t353 = t262*q0_3 + t272*q0_0;
@@ -2439,11 +2439,11 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
     if (d_q1 != NULL) {
         const double t359 = -q0_1;
         const double t360 = t164*q0_0;
-        const double t361 = -t360*t163 + (t359/t94);
+        const double t361 = (t359/t94) - t360*t163;
         const double t362 = -q0_2;
-        const double t363 = -t360*t168 + (t362/t94);
+        const double t363 = (t362/t94) - t360*t168;
         const double t364 = -q0_3;
-        const double t365 = -t360*t171 + (t364/t94);
+        const double t365 = (t364/t94) - t360*t171;
         const double t366 = t361*t159 + t363*t160 + t365*t161;
         const double t367 = t366*t178;
         const double t368 = t366*t156 + t367*t158;
@@ -2460,7 +2460,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t379 = ((t374*t90)/t93) + ((t376*t91)/t93) + ((t378*t92)/t93);
         const double t380 = t379*t192 + t193*q0_0;
         const double t381 = t359*t207 + t362*t208 + t364*t209 + t206*q0_0;
-        const double t382 = t381*t71 + t359*t73 + t362*t74 + t364*t75 + t72*q0_0;
+        const double t382 = t359*t73 + t362*t74 + t364*t75 + t381*t71 + t72*q0_0;
         const double t383 = t382*t204;
         const double t384 = t372*t149 + t380*t150 + t383*t111;
         const double t385 = t384*t148;
@@ -2476,9 +2476,9 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t395 = t394*t148;
         const double t396 = (q0_0/t94);
         const double t397 = t164*q0_1;
-        const double t398 = -t397*t163 + t396;
-        const double t399 = -t397*t168 + (q0_3/t94);
-        const double t400 = -t397*t171 + (t362/t94);
+        const double t398 = t396 - t397*t163;
+        const double t399 = (q0_3/t94) - t397*t168;
+        const double t400 = (t362/t94) - t397*t171;
         const double t401 = t398*t159 + t399*t160 + t400*t161;
         const double t402 = t401*t178;
         const double t403 = t401*t156 + t402*t158;
@@ -2493,7 +2493,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t412 = ((t409*t90)/t93) + ((t376*t92)/t93) + ((t411*t91)/t93);
         const double t413 = t412*t192 + t193*q0_1;
         const double t414 = t362*t209 + t206*q0_1 + t207*q0_0 + t208*q0_3;
-        const double t415 = t414*t71 + t362*t75 + t72*q0_1 + t73*q0_0 + t74*q0_3;
+        const double t415 = t362*t75 + t414*t71 + t72*q0_1 + t73*q0_0 + t74*q0_3;
         const double t416 = t415*t204;
         const double t417 = t407*t149 + t413*t150 + t416*t111;
         const double t418 = t417*t148;
@@ -2508,9 +2508,9 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t427 = t400*t215 + t402*t232 + t419*t233 + t413*t234 + t426*t219 + t416*t114;
         const double t428 = t427*t148;
         const double t429 = t164*q0_2;
-        const double t430 = -t429*t163 + (t364/t94);
-        const double t431 = -t429*t168 + t396;
-        const double t432 = -t429*t171 + (q0_1/t94);
+        const double t430 = (t364/t94) - t429*t163;
+        const double t431 = t396 - t429*t168;
+        const double t432 = (q0_1/t94) - t429*t171;
         const double t433 = t430*t159 + t431*t160 + t432*t161;
         const double t434 = t433*t178;
         const double t435 = t433*t156 + t434*t158;
@@ -2523,7 +2523,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t442 = ((t409*t91)/t93) + ((t90*t378)/t93) + ((t441*t92)/t93);
         const double t443 = t442*t192 + t193*q0_2;
         const double t444 = t364*t207 + t206*q0_2 + t208*q0_0 + t209*q0_1;
-        const double t445 = t444*t71 + t364*t73 + t72*q0_2 + t74*q0_0 + t75*q0_1;
+        const double t445 = t364*t73 + t444*t71 + t72*q0_2 + t74*q0_0 + t75*q0_1;
         const double t446 = t445*t204;
         const double t447 = t439*t149 + t443*t150 + t446*t111;
         const double t448 = t447*t148;
@@ -2538,9 +2538,9 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t457 = t432*t215 + t434*t232 + t449*t233 + t443*t234 + t456*t219 + t446*t114;
         const double t458 = t457*t148;
         const double t459 = t164*q0_3;
-        const double t460 = -t459*t163 + (q0_2/t94);
-        const double t461 = -t459*t168 + (t359/t94);
-        const double t462 = -t459*t171 + t396;
+        const double t460 = (q0_2/t94) - t459*t163;
+        const double t461 = (t359/t94) - t459*t168;
+        const double t462 = t396 - t459*t171;
         const double t463 = t460*t159 + t461*t160 + t462*t161;
         const double t464 = t463*t178;
         const double t465 = t463*t156 + t464*t158;
@@ -2553,7 +2553,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t472 = ((t374*t91)/t93) + ((t409*t92)/t93) + ((t471*t90)/t93);
         const double t473 = t472*t192 + t193*q0_3;
         const double t474 = t359*t208 + t206*q0_3 + t207*q0_2 + t209*q0_0;
-        const double t475 = t474*t71 + t359*t74 + t72*q0_3 + t73*q0_2 + t75*q0_0;
+        const double t475 = t359*t74 + t474*t71 + t72*q0_3 + t73*q0_2 + t75*q0_0;
         const double t476 = t475*t204;
         const double t477 = t469*t149 + t473*t150 + t476*t111;
         const double t478 = t477*t148;
@@ -2576,13 +2576,13 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t495 = t478*q0_1 + t482*q0_0;
         const double t496 = t485*q0_3 - t488*q0_2;
         const double t497 = t385*q0_2 + t392*q0_0;
-        const double t498 = -t389*q0_3 + t395*q0_1;
+        const double t498 = t395*q0_1 - t389*q0_3;
         const double t499 = t418*q0_2 + t425*q0_0;
-        const double t500 = -t422*q0_3 + t428*q0_1;
+        const double t500 = t428*q0_1 - t422*q0_3;
         const double t501 = t448*q0_2 + t455*q0_0;
-        const double t502 = -t452*q0_3 + t458*q0_1;
+        const double t502 = t458*q0_1 - t452*q0_3;
         const double t503 = t478*q0_2 + t485*q0_0;
-        const double t504 = -t482*q0_3 + t488*q0_1;
+        const double t504 = t488*q0_1 - t482*q0_3;
         const double t505 = t385*q0_3 + t395*q0_0;
         const double t506 = t389*q0_2 - t392*q0_1;
         const double t507 = t418*q0_3 + t428*q0_0;
@@ -2627,7 +2627,7 @@ static void qs__slerp_full(const double q0[4], const double q1[4], double t, dou
         const double t528 = t520*q0_1 + t523*q0_0;
         const double t529 = t525*q0_3 - t527*q0_2;
         const double t530 = t520*q0_2 + t525*q0_0;
-        const double t531 = -t523*q0_3 + t527*q0_1;
+        const double t531 = t527*q0_1 - t523*q0_3;
         const double t532 = t520*q0_3 + t527*q0_0;
         const double t533 = t523*q0_2 - t525*q0_1;
         d_t[0] = t520*q0_0 - t523*q0_1 - t525*q0_2 - t527*q0_3;
@@ -2656,18 +2656,18 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
         const double t1 = ((t0) ? (-q1_0) : (q1_0));
         const double t2 = ((t0) ? (-q1_1) : (q1_1));
-        const double t3 = -t1*q0_1 + t2*q0_0;
+        const double t3 = t2*q0_0 - t1*q0_1;
         const double t4 = ((t0) ? (-q1_2) : (q1_2));
         const double t5 = ((t0) ? (-q1_3) : (q1_3));
-        const double t6 = -t4*q0_3 + t5*q0_2;
+        const double t6 = t5*q0_2 - t4*q0_3;
         const double t7 = t3 + t6;
         const double t8 = fabs(t7);
-        const double t9 = -t1*q0_2 + t4*q0_0;
+        const double t9 = t4*q0_0 - t1*q0_2;
         const double t10 = t2*q0_3 - t5*q0_1;
         const double t11 = t9 + t10;
         const double t12 = fabs(t11);
-        const double t13 = -t1*q0_3 + t5*q0_0;
-        const double t14 = -t2*q0_2 + t4*q0_1;
+        const double t13 = t5*q0_0 - t1*q0_3;
+        const double t14 = t4*q0_1 - t2*q0_2;
         const double t15 = t13 + t14;
         const double t16 = fabs(t15);
         const int t17 = (t7 == 0.0);
@@ -2702,14 +2702,14 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
                 const double t38 = (t11/t20);
                 const double t39 = (t15/t20);
                 const double t40 = (t37*t37) + (t38*t38) + (t39*t39);
-                const double t41 = -t40*(-t40*(-t40*(-t40*(-t40*(-t40*(0.07692307692307693 - 0.06666666666666667*t40) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t41 = 1.0 - t40*(0.3333333333333333 - t40*(0.2 - t40*(0.14285714285714285 - t40*(0.1111111111111111 - t40*(0.09090909090909091 - t40*(0.07692307692307693 - 0.06666666666666667*t40))))));
                 const double t42 = t40*(t41*t41)*(t*t);
                 const int t43 = (t42 < 0.1);
                 double t44;
                 /* small angle: series, exact at 0 */
                 if (t43) {
-                    const double t45 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                    t33 = sqrt(-t42*(t45*t45) + 1.0);
+                    const double t45 = 1.0 - t42*(0.16666666666666666 - t42*(0.008333333333333333 - t42*(0.0001984126984126984 - t42*(2.7557319223985893e-06 - t42*(2.505210838544172e-08 - t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42))))));
+                    t33 = sqrt(1.0 - t42*(t45*t45));
                     t44 = t45;
                 } else {
                     const double t46 = sqrt(t42);
@@ -2763,7 +2763,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t66 = t22*q0_1 + t23*q0_0;
         const double t67 = t24*q0_3 - t25*q0_2;
         const double t68 = t22*q0_2 + t24*q0_0;
-        const double t69 = -t23*q0_3 + t25*q0_1;
+        const double t69 = t25*q0_1 - t23*q0_3;
         const double t70 = t22*q0_3 + t25*q0_0;
         const double t71 = t23*q0_2 - t24*q0_1;
         out[0] = t22*q0_0 - t23*q0_1 - t24*q0_2 - t25*q0_3;
@@ -2775,18 +2775,18 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0);
     const double t1 = ((t0) ? (-q1_0) : (q1_0));
     const double t2 = ((t0) ? (-q1_1) : (q1_1));
-    const double t3 = -t1*q0_1 + t2*q0_0;
+    const double t3 = t2*q0_0 - t1*q0_1;
     const double t4 = ((t0) ? (-q1_2) : (q1_2));
     const double t5 = ((t0) ? (-q1_3) : (q1_3));
-    const double t6 = -t4*q0_3 + t5*q0_2;
+    const double t6 = t5*q0_2 - t4*q0_3;
     const double t7 = t3 + t6;
     const double t8 = fabs(t7);
-    const double t9 = -t1*q0_2 + t4*q0_0;
+    const double t9 = t4*q0_0 - t1*q0_2;
     const double t10 = t2*q0_3 - t5*q0_1;
     const double t11 = t9 + t10;
     const double t12 = fabs(t11);
-    const double t13 = -t1*q0_3 + t5*q0_0;
-    const double t14 = -t2*q0_2 + t4*q0_1;
+    const double t13 = t5*q0_0 - t1*q0_3;
+    const double t14 = t4*q0_1 - t2*q0_2;
     const double t15 = t13 + t14;
     const double t16 = fabs(t15);
     const int t17 = (t7 == 0.0);
@@ -2821,14 +2821,14 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
             const double t38 = (t11/t20);
             const double t39 = (t15/t20);
             const double t40 = (t37*t37) + (t38*t38) + (t39*t39);
-            const double t41 = -t40*(-t40*(-t40*(-t40*(-t40*(-t40*(0.07692307692307693 - 0.06666666666666667*t40) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t41 = 1.0 - t40*(0.3333333333333333 - t40*(0.2 - t40*(0.14285714285714285 - t40*(0.1111111111111111 - t40*(0.09090909090909091 - t40*(0.07692307692307693 - 0.06666666666666667*t40))))));
             const double t42 = t40*(t41*t41)*(t*t);
             const int t43 = (t42 < 0.1);
             double t44;
             /* small angle: series, exact at 0 */
             if (t43) {
-                const double t45 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t33 = sqrt(-t42*(t45*t45) + 1.0);
+                const double t45 = 1.0 - t42*(0.16666666666666666 - t42*(0.008333333333333333 - t42*(0.0001984126984126984 - t42*(2.7557319223985893e-06 - t42*(2.505210838544172e-08 - t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42))))));
+                t33 = sqrt(1.0 - t42*(t45*t45));
                 t44 = t45;
             } else {
                 const double t46 = sqrt(t42);
@@ -2882,7 +2882,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     const double t66 = t22*q0_1 + t23*q0_0;
     const double t67 = t24*q0_3 - t25*q0_2;
     const double t68 = t22*q0_2 + t24*q0_0;
-    const double t69 = -t23*q0_3 + t25*q0_1;
+    const double t69 = t25*q0_1 - t23*q0_3;
     const double t70 = t22*q0_3 + t25*q0_0;
     const double t71 = t23*q0_2 - t24*q0_1;
     const double t72 = (t7*t7) + (t11*t11) + (t15*t15);
@@ -2932,15 +2932,15 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     const double t101 = (t11/t99);
     const double t102 = (t15/t99);
     const double t103 = (t100*t100) + (t101*t101) + (t102*t102);
-    const double t104 = -t103*(-t103*(-t103*(-t103*(-t103*(-t103*(0.07692307692307693 - 0.06666666666666667*t103) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t104 = 1.0 - t103*(0.3333333333333333 - t103*(0.2 - t103*(0.14285714285714285 - t103*(0.1111111111111111 - t103*(0.09090909090909091 - t103*(0.07692307692307693 - 0.06666666666666667*t103))))));
     const double t105 = t103*(t104*t104)*(t*t);
     const int t106 = (t105 < 0.1);
-    const double t107 = -t105*(-t105*(-t105*(-t105*(-t105*(-t105*(1.6059043836821613e-10 - 7.647163731819816e-13*t105) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t107 = 1.0 - t105*(0.16666666666666666 - t105*(0.008333333333333333 - t105*(0.0001984126984126984 - t105*(2.7557319223985893e-06 - t105*(2.505210838544172e-08 - t105*(1.6059043836821613e-10 - 7.647163731819816e-13*t105))))));
     double t108, t109, t110, t111, t112;
     if (t106) {
         t108 = 1.0;
         const double t113 = (t107*t107);
-        const double t114 = (1.0/sqrt(-t105*t113 + 1.0));
+        const double t114 = (1.0/sqrt(1.0 - t105*t113));
         t109 = -0.5*t113*t114;
         t110 = -t105*t107*t114;
         t111 = 0.0;
@@ -2955,7 +2955,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     const double t115 = sqrt(t108);
     double t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131, t132, t133, t134, t135, t136;
     if (t84) {
-        t116 = ((t106) ? (sqrt(-t105*(t107*t107) + 1.0)) : (cos(t115)));
+        t116 = ((t106) ? (sqrt(1.0 - t105*(t107*t107))) : (cos(t115)));
         const double t137 = ((t106) ? (t107) : ((sin(t115)/t115)));
         const double t138 = t104*t137*t;
         t117 = t100*t138;
@@ -3048,13 +3048,13 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     const double t180 = t103*(0.09090909090909091 - t179);
     const double t181 = t103*(0.1111111111111111 - t180);
     const double t182 = t103*(0.14285714285714285 - t181);
-    const double t183 = t103*(0.2 - t182) - t103*(-t103*(-t103*(-t103*(-t103*((0.13333333333333333)*t103 - 0.07692307692307693) + t179 - 0.09090909090909091) + t180 - 0.1111111111111111) + t181 - 0.14285714285714285) + t182 - 0.2) - 0.3333333333333333;
+    const double t183 = t103*(0.2 - t182) - t103*(t182 - t103*(t181 - t103*(t180 - t103*(t179 - t103*((0.13333333333333333)*t103 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
     const double t186 = (0.5)/sqrt(t108);
     const double t189 = t105*(1.6059043836821613e-10 - 7.647163731819816e-13*t105);
     const double t190 = t105*(2.505210838544172e-08 - t189);
     const double t191 = t105*(2.7557319223985893e-06 - t190);
     const double t192 = t105*(0.0001984126984126984 - t191);
-    const double t193 = t105*(0.008333333333333333 - t192) - t105*(-t105*(-t105*(-t105*(-t105*((1.5294327463639633e-12)*t105 - 1.6059043836821613e-10) + t189 - 2.505210838544172e-08) + t190 - 2.7557319223985893e-06) + t191 - 0.0001984126984126984) + t192 - 0.008333333333333333) - 0.16666666666666666;
+    const double t193 = t105*(0.008333333333333333 - t192) - t105*(t192 - t105*(t191 - t105*(t190 - t105*(t189 - t105*((1.5294327463639633e-12)*t105 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t196 = (t98*t98);
     double t197, t198;
     if (t85) {
@@ -3097,7 +3097,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     if (d_q0 != NULL) {
         const double t167 = (t2/t99);
         const double t170 = t1*t169;
-        const double t171 = -t170*t168 + t167;
+        const double t171 = t167 - t170*t168;
         const double t172 = ((-t4)/t99);
         const double t174 = -t170*t173 - t172;
         const double t175 = ((-t5)/t99);
@@ -3134,9 +3134,9 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t243 = t242*t153;
         const double t244 = -t1;
         const double t245 = t2*t169;
-        const double t246 = -t245*t168 + (t244/t99);
+        const double t246 = (t244/t99) - t245*t168;
         const double t247 = -t5;
-        const double t248 = -t245*t173 + (t247/t99);
+        const double t248 = (t247/t99) - t245*t173;
         const double t249 = -t245*t176 - t172;
         const double t250 = t246*t164 + t248*t165 + t249*t166;
         const double t251 = t250*t183;
@@ -3151,8 +3151,8 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t260 = t259*t94;
         const double t261 = ((t258*t95)/t98) + ((t204*t97)/t98) + ((t260*t96)/t98);
         const double t262 = t2*t197 + t261*t198;
-        const double t263 = t2*t211 + t4*t214 + t247*t213 + t244*t212;
-        const double t264 = t2*t76 + t4*t79 + t263*t80 + t247*t78 + t244*t77;
+        const double t263 = t2*t211 + t4*t214 + t244*t212 + t247*t213;
+        const double t264 = t2*t76 + t4*t79 + t263*t80 + t244*t77 + t247*t78;
         const double t265 = t264*t209;
         const double t266 = t256*t154 + t262*t155 + t265*t116;
         const double t267 = t266*t153;
@@ -3168,9 +3168,9 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t277 = t276*t153;
         const double t278 = t4*t169;
         const double t279 = -t278*t168 - t175;
-        const double t280 = -t278*t173 + (t244/t99);
+        const double t280 = (t244/t99) - t278*t173;
         const double t281 = -t2;
-        const double t282 = -t278*t176 + (t281/t99);
+        const double t282 = (t281/t99) - t278*t176;
         const double t283 = t279*t164 + t280*t165 + t282*t166;
         const double t284 = t283*t183;
         const double t285 = t283*t161 + t284*t163;
@@ -3182,8 +3182,8 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t291 = t290*t94;
         const double t292 = ((t258*t96)/t98) + ((t95*t206)/t98) + ((t291*t97)/t98);
         const double t293 = t4*t197 + t292*t198;
-        const double t294 = t4*t211 + t5*t212 + t281*t214 + t244*t213;
-        const double t295 = t4*t76 + t5*t77 + t294*t80 + t281*t79 + t244*t78;
+        const double t294 = t4*t211 + t5*t212 + t244*t213 + t281*t214;
+        const double t295 = t4*t76 + t5*t77 + t294*t80 + t244*t78 + t281*t79;
         const double t296 = t295*t209;
         const double t297 = t289*t154 + t293*t155 + t296*t116;
         const double t298 = t297*t153;
@@ -3199,9 +3199,9 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t308 = t307*t153;
         const double t309 = -t4;
         const double t310 = t5*t169;
-        const double t311 = -t310*t168 + (t309/t99);
-        const double t312 = -t310*t173 + t167;
-        const double t313 = -t310*t176 + (t244/t99);
+        const double t311 = (t309/t99) - t310*t168;
+        const double t312 = t167 - t310*t173;
+        const double t313 = (t244/t99) - t310*t176;
         const double t314 = t311*t164 + t312*t165 + t313*t166;
         const double t315 = t314*t183;
         const double t316 = t314*t161 + t315*t163;
@@ -3213,8 +3213,8 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t322 = t321*t94;
         const double t323 = ((t202*t96)/t98) + ((t258*t97)/t98) + ((t322*t95)/t98);
         const double t324 = t5*t197 + t323*t198;
-        const double t325 = t2*t213 + t5*t211 + t309*t212 + t244*t214;
-        const double t326 = t2*t78 + t5*t76 + t325*t80 + t309*t77 + t244*t79;
+        const double t325 = t2*t213 + t5*t211 + t244*t214 + t309*t212;
+        const double t326 = t2*t78 + t5*t76 + t325*t80 + t244*t79 + t309*t77;
         const double t327 = t326*t209;
         const double t328 = t320*t154 + t324*t155 + t327*t116;
         const double t329 = t328*t153;
@@ -3237,13 +3237,13 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t346 = t329*q0_1 + t333*q0_0;
         const double t347 = t24 + t336*q0_3 - t339*q0_2;
         const double t348 = t219*q0_2 + t24 + t236*q0_0;
-        const double t349 = -t229*q0_3 + t243*q0_1;
+        const double t349 = t243*q0_1 - t229*q0_3;
         const double t350 = t267*q0_2 + t274*q0_0;
-        const double t351 = -t271*q0_3 + t25 + t277*q0_1;
+        const double t351 = t25 + t277*q0_1 - t271*q0_3;
         const double t352 = t22 + t298*q0_2 + t305*q0_0;
-        const double t353 = -t302*q0_3 + t308*q0_1;
+        const double t353 = t308*q0_1 - t302*q0_3;
         const double t354 = t329*q0_2 + t336*q0_0;
-        const double t355 = -t23 - t333*q0_3 + t339*q0_1;
+        const double t355 = t339*q0_1 - t23 - t333*q0_3;
         const double t356 = t219*q0_3 + t25 + t243*q0_0;
         const double t357 = t229*q0_2 - t236*q0_1;
         const double t358 = t267*q0_3 + t277*q0_0;
@@ -3274,11 +3274,11 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t365 = -t364*q0_1;
         const double t366 = t364*q0_0;
         const double t367 = t366*t169;
-        const double t368 = -t367*t168 + (t365/t99);
+        const double t368 = (t365/t99) - t367*t168;
         const double t369 = -t364*q0_2;
-        const double t370 = -t367*t173 + (t369/t99);
+        const double t370 = (t369/t99) - t367*t173;
         const double t371 = -t364*q0_3;
-        const double t372 = -t367*t176 + (t371/t99);
+        const double t372 = (t371/t99) - t367*t176;
         const double t373 = t368*t164 + t370*t165 + t372*t166;
         const double t374 = t373*t183;
         const double t375 = t373*t161 + t374*t163;
@@ -3313,8 +3313,8 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t404 = t403*t169;
         const double t405 = (t366/t99) - t404*t168;
         const double t406 = t364*q0_3;
-        const double t407 = -t404*t173 + (t406/t99);
-        const double t408 = -t404*t176 + (t369/t99);
+        const double t407 = (t406/t99) - t404*t173;
+        const double t408 = (t369/t99) - t404*t176;
         const double t409 = t405*t164 + t407*t165 + t408*t166;
         const double t410 = t409*t183;
         const double t411 = t409*t161 + t410*t163;
@@ -3345,7 +3345,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t436 = t435*t153;
         const double t437 = t364*q0_2;
         const double t438 = t437*t169;
-        const double t439 = -t438*t168 + (t371/t99);
+        const double t439 = (t371/t99) - t438*t168;
         const double t440 = (t366/t99) - t438*t173;
         const double t441 = (t403/t99) - t438*t176;
         const double t442 = t439*t164 + t440*t165 + t441*t166;
@@ -3376,7 +3376,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t467 = t466*t153;
         const double t468 = t406*t169;
         const double t469 = (t437/t99) - t468*t168;
-        const double t470 = -t468*t173 + (t365/t99);
+        const double t470 = (t365/t99) - t468*t173;
         const double t471 = (t366/t99) - t468*t176;
         const double t472 = t469*t164 + t470*t165 + t471*t166;
         const double t473 = t472*t183;
@@ -3413,13 +3413,13 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t504 = t487*q0_1 + t491*q0_0;
         const double t505 = t494*q0_3 - t497*q0_2;
         const double t506 = t392*q0_2 + t399*q0_0;
-        const double t507 = -t396*q0_3 + t402*q0_1;
+        const double t507 = t402*q0_1 - t396*q0_3;
         const double t508 = t426*q0_2 + t433*q0_0;
-        const double t509 = -t430*q0_3 + t436*q0_1;
+        const double t509 = t436*q0_1 - t430*q0_3;
         const double t510 = t457*q0_2 + t464*q0_0;
-        const double t511 = -t461*q0_3 + t467*q0_1;
+        const double t511 = t467*q0_1 - t461*q0_3;
         const double t512 = t487*q0_2 + t494*q0_0;
-        const double t513 = -t491*q0_3 + t497*q0_1;
+        const double t513 = t497*q0_1 - t491*q0_3;
         const double t514 = t392*q0_3 + t402*q0_0;
         const double t515 = t396*q0_2 - t399*q0_1;
         const double t516 = t426*q0_3 + t436*q0_0;
@@ -3464,7 +3464,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
         const double t537 = t529*q0_1 + t532*q0_0;
         const double t538 = t534*q0_3 - t536*q0_2;
         const double t539 = t529*q0_2 + t534*q0_0;
-        const double t540 = -t532*q0_3 + t536*q0_1;
+        const double t540 = t536*q0_1 - t532*q0_3;
         const double t541 = t529*q0_3 + t536*q0_0;
         const double t542 = t532*q0_2 - t534*q0_1;
         d_t[0] = t529*q0_0 - t532*q0_1 - t534*q0_2 - t536*q0_3;
@@ -3478,7 +3478,7 @@ static void qs__slerp_shortest_full(const double q0[4], const double q1[4], doub
     out[3] = t70 + t71;
 }
 
-/* spec entry: integrate_body, full range (values and optional Jacobians); 354 operations */
+/* spec entry: integrate_body, full range (values and optional Jacobians); 357 operations */
 static void qs__integrate_body_full(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -3498,8 +3498,8 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
         double t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t6 = sqrt(-t4*(t8*t8) + 1.0);
+            const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+            t6 = sqrt(1.0 - t4*(t8*t8));
             t7 = t8;
         } else {
             const double t9 = hypot(hypot(t1, t2), t3);
@@ -3510,12 +3510,12 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
         const double t11 = t2*t7;
         const double t12 = t7*t3;
         const double t13 = t10*q_0 + t6*q_1;
-        const double t14 = -t11*q_3 + t12*q_2;
+        const double t14 = t12*q_2 - t11*q_3;
         const double t15 = t11*q_0 + t6*q_2;
         const double t16 = t10*q_3 - t12*q_1;
         const double t17 = t12*q_0 + t6*q_3;
-        const double t18 = -t10*q_2 + t11*q_1;
-        out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+        const double t18 = t11*q_1 - t10*q_2;
+        out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -3530,8 +3530,8 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = hypot(hypot(t1, t2), t3);
@@ -3542,20 +3542,20 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
     const double t11 = t2*t7;
     const double t12 = t7*t3;
     const double t13 = t10*q_0 + t6*q_1;
-    const double t14 = -t11*q_3 + t12*q_2;
+    const double t14 = t12*q_2 - t11*q_3;
     const double t15 = t11*q_0 + t6*q_2;
     const double t16 = t10*q_3 - t12*q_1;
     const double t17 = t12*q_0 + t6*q_3;
-    const double t18 = -t10*q_2 + t11*q_1;
+    const double t18 = t11*q_1 - t10*q_2;
     double t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0;
         t20 = 0.0;
         t21 = 0.0;
-        const double t26 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t26 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
         const double t27 = (t26*t26);
-        const double t28 = (1.0/sqrt(-t4*t27 + 1.0));
+        const double t28 = (1.0/sqrt(1.0 - t4*t27));
         t22 = -0.5*t27*t28;
         t23 = -t4*t26*t28;
         t24 = 0.0;
@@ -3570,141 +3570,138 @@ static void qs__integrate_body_full(const double q[4], const double omega[3], do
         t25 = 0.0;
     }
     const double t29 = hypot(hypot(t19, t20), t21);
-    double t36, t37;
+    double t33, t34;
     /* small angle: series, exact at 0 */
     if (t5) {
-        t36 = 0.0;
-        t37 = 0.0;
+        t33 = 0.0;
+        t34 = 0.0;
     } else {
-        const double t38 = sin(t29);
-        t36 = -t38;
-        t37 = (cos(t29)/t29) + ((-t38)/t29/t29);
+        const double t35 = sin(t29);
+        t33 = -t35;
+        t34 = (cos(t29)/t29) + ((-t35)/t29/t29);
     }
-    const double t39 = 2.0*t1;
-    const double t41 = (t19/t29);
-    const double t44 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t45 = t4*(2.505210838544172e-08 - t44);
-    const double t46 = t4*(2.7557319223985893e-06 - t45);
-    const double t47 = t4*(0.0001984126984126984 - t46);
-    const double t48 = t4*(0.008333333333333333 - t47) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t44 - 2.505210838544172e-08) + t45 - 2.7557319223985893e-06) + t46 - 0.0001984126984126984) + t47 - 0.008333333333333333) - 0.16666666666666666;
-    const double t55 = 2.0*t2;
-    const double t57 = (t20/t29);
-    const double t65 = 2.0*t3;
-    const double t67 = (t21/t29);
+    const double t36 = 2.0*t1;
+    const double t38 = (t19/t29);
+    const double t41 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
+    const double t42 = t4*(2.505210838544172e-08 - t41);
+    const double t43 = t4*(2.7557319223985893e-06 - t42);
+    const double t44 = t4*(0.0001984126984126984 - t43);
+    const double t45 = t4*(0.008333333333333333 - t44) - t4*(t44 - t4*(t43 - t4*(t42 - t4*(t41 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t52 = 2.0*t2;
+    const double t54 = (t20/t29);
+    const double t62 = 2.0*t3;
+    const double t64 = (t21/t29);
     if (d_q != NULL) {
-        const double t30 = -t10;
-        const double t31 = -t11;
-        const double t32 = -t12;
-        const double t33 = t31;
-        const double t34 = t32;
-        const double t35 = t30;
+        const double t30 = -t11;
+        const double t31 = -t12;
+        const double t32 = -t10;
         d_q[0] = t6;
-        d_q[1] = t30;
-        d_q[2] = t31;
-        d_q[3] = t32;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
         d_q[6] = t12;
-        d_q[7] = t33;
+        d_q[7] = t30;
         d_q[8] = t11;
-        d_q[9] = t34;
+        d_q[9] = t31;
         d_q[10] = t6;
         d_q[11] = t10;
         d_q[12] = t12;
         d_q[13] = t11;
-        d_q[14] = t35;
+        d_q[14] = t32;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const double t40 = t0*t39;
-        const double t42 = t0*t24;
-        const double t43 = t42*t41;
-        const double t49 = t40*t48;
-        const double t50 = t40*t22 + t43*t36 + t49*t23;
-        const double t51 = t43*t37 + t49*t25;
-        const double t52 = t1*t51 + t7*t0;
-        const double t53 = t2*t51;
-        const double t54 = t51*t3;
-        const double t56 = t0*t55;
-        const double t58 = t42*t57;
-        const double t59 = t56*t48;
-        const double t60 = t56*t22 + t58*t36 + t59*t23;
-        const double t61 = t58*t37 + t59*t25;
-        const double t62 = t1*t61;
-        const double t63 = t2*t61 + t7*t0;
-        const double t64 = t61*t3;
-        const double t66 = t0*t65;
-        const double t68 = t42*t67;
-        const double t69 = t66*t48;
-        const double t70 = t66*t22 + t68*t36 + t69*t23;
-        const double t71 = t68*t37 + t69*t25;
-        const double t72 = t1*t71;
-        const double t73 = t2*t71;
-        const double t74 = t7*t0 + t71*t3;
-        const double t75 = t52*q_0 + t50*q_1;
-        const double t76 = -t53*q_3 + t54*q_2;
-        const double t77 = t62*q_0 + t60*q_1;
-        const double t78 = -t63*q_3 + t64*q_2;
-        const double t79 = t72*q_0 + t70*q_1;
-        const double t80 = -t73*q_3 + t74*q_2;
-        const double t81 = t53*q_0 + t50*q_2;
-        const double t82 = t52*q_3 - t54*q_1;
-        const double t83 = t63*q_0 + t60*q_2;
-        const double t84 = t62*q_3 - t64*q_1;
-        const double t85 = t73*q_0 + t70*q_2;
-        const double t86 = t72*q_3 - t74*q_1;
-        const double t87 = t54*q_0 + t50*q_3;
-        const double t88 = -t52*q_2 + t53*q_1;
-        const double t89 = t64*q_0 + t60*q_3;
-        const double t90 = -t62*q_2 + t63*q_1;
-        const double t91 = t74*q_0 + t70*q_3;
-        const double t92 = -t72*q_2 + t73*q_1;
-        d_omega[0] = -t52*q_1 - t53*q_2 - t54*q_3 + t50*q_0;
-        d_omega[1] = -t62*q_1 - t63*q_2 - t64*q_3 + t60*q_0;
-        d_omega[2] = -t72*q_1 - t73*q_2 - t74*q_3 + t70*q_0;
-        d_omega[3] = t75 + t76;
-        d_omega[4] = t77 + t78;
-        d_omega[5] = t79 + t80;
-        d_omega[6] = t81 + t82;
-        d_omega[7] = t83 + t84;
-        d_omega[8] = t85 + t86;
-        d_omega[9] = t87 + t88;
-        d_omega[10] = t89 + t90;
-        d_omega[11] = t91 + t92;
+        const double t37 = t0*t36;
+        const double t39 = t0*t24;
+        const double t40 = t39*t38;
+        const double t46 = t37*t45;
+        const double t47 = t37*t22 + t40*t33 + t46*t23;
+        const double t48 = t40*t34 + t46*t25;
+        const double t49 = t1*t48 + t7*t0;
+        const double t50 = t2*t48;
+        const double t51 = t48*t3;
+        const double t53 = t0*t52;
+        const double t55 = t39*t54;
+        const double t56 = t53*t45;
+        const double t57 = t53*t22 + t55*t33 + t56*t23;
+        const double t58 = t55*t34 + t56*t25;
+        const double t59 = t1*t58;
+        const double t60 = t2*t58 + t7*t0;
+        const double t61 = t58*t3;
+        const double t63 = t0*t62;
+        const double t65 = t39*t64;
+        const double t66 = t63*t45;
+        const double t67 = t63*t22 + t65*t33 + t66*t23;
+        const double t68 = t65*t34 + t66*t25;
+        const double t69 = t1*t68;
+        const double t70 = t2*t68;
+        const double t71 = t7*t0 + t68*t3;
+        const double t72 = t49*q_0 + t47*q_1;
+        const double t73 = t51*q_2 - t50*q_3;
+        const double t74 = t59*q_0 + t57*q_1;
+        const double t75 = t61*q_2 - t60*q_3;
+        const double t76 = t69*q_0 + t67*q_1;
+        const double t77 = t71*q_2 - t70*q_3;
+        const double t78 = t50*q_0 + t47*q_2;
+        const double t79 = t49*q_3 - t51*q_1;
+        const double t80 = t60*q_0 + t57*q_2;
+        const double t81 = t59*q_3 - t61*q_1;
+        const double t82 = t70*q_0 + t67*q_2;
+        const double t83 = t69*q_3 - t71*q_1;
+        const double t84 = t51*q_0 + t47*q_3;
+        const double t85 = t50*q_1 - t49*q_2;
+        const double t86 = t61*q_0 + t57*q_3;
+        const double t87 = t60*q_1 - t59*q_2;
+        const double t88 = t71*q_0 + t67*q_3;
+        const double t89 = t70*q_1 - t69*q_2;
+        d_omega[0] = t47*q_0 - t49*q_1 - t50*q_2 - t51*q_3;
+        d_omega[1] = t57*q_0 - t59*q_1 - t60*q_2 - t61*q_3;
+        d_omega[2] = t67*q_0 - t69*q_1 - t70*q_2 - t71*q_3;
+        d_omega[3] = t72 + t73;
+        d_omega[4] = t74 + t75;
+        d_omega[5] = t76 + t77;
+        d_omega[6] = t78 + t79;
+        d_omega[7] = t80 + t81;
+        d_omega[8] = t82 + t83;
+        d_omega[9] = t84 + t85;
+        d_omega[10] = t86 + t87;
+        d_omega[11] = t88 + t89;
     }
     if (d_dt != NULL) {
-        const double t93 = (0.5)*omega_0;
-        const double t94 = (0.5)*omega_1;
-        const double t95 = (0.5)*omega_2;
-        const double t96 = t93*t39 + t94*t55 + t95*t65;
-        const double t97 = t93*t24;
-        const double t98 = t94*t24;
-        const double t99 = t95*t24;
-        const double t100 = t97*t41 + t98*t57 + t99*t67;
-        const double t101 = t96*t48;
-        const double t102 = t96*t22 + t100*t36 + t101*t23;
-        const double t103 = t100*t37 + t101*t25;
-        const double t104 = t1*t103 + t93*t7;
-        const double t105 = t2*t103 + t7*t94;
-        const double t106 = t7*t95 + t103*t3;
-        const double t107 = t104*q_0 + t102*q_1;
-        const double t108 = -t105*q_3 + t106*q_2;
-        const double t109 = t105*q_0 + t102*q_2;
-        const double t110 = t104*q_3 - t106*q_1;
-        const double t111 = t106*q_0 + t102*q_3;
-        const double t112 = -t104*q_2 + t105*q_1;
-        d_dt[0] = -t104*q_1 - t105*q_2 - t106*q_3 + t102*q_0;
-        d_dt[1] = t107 + t108;
-        d_dt[2] = t109 + t110;
-        d_dt[3] = t111 + t112;
+        const double t90 = (0.5)*omega_0;
+        const double t91 = (0.5)*omega_1;
+        const double t92 = (0.5)*omega_2;
+        const double t93 = t90*t36 + t91*t52 + t92*t62;
+        const double t94 = t90*t24;
+        const double t95 = t91*t24;
+        const double t96 = t92*t24;
+        const double t97 = t94*t38 + t95*t54 + t96*t64;
+        const double t98 = t93*t45;
+        const double t99 = t93*t22 + t97*t33 + t98*t23;
+        const double t100 = t97*t34 + t98*t25;
+        const double t101 = t1*t100 + t90*t7;
+        const double t102 = t2*t100 + t7*t91;
+        const double t103 = t7*t92 + t100*t3;
+        const double t104 = t101*q_0 + t99*q_1;
+        const double t105 = t103*q_2 - t102*q_3;
+        const double t106 = t102*q_0 + t99*q_2;
+        const double t107 = t101*q_3 - t103*q_1;
+        const double t108 = t103*q_0 + t99*q_3;
+        const double t109 = t102*q_1 - t101*q_2;
+        d_dt[0] = t99*q_0 - t101*q_1 - t102*q_2 - t103*q_3;
+        d_dt[1] = t104 + t105;
+        d_dt[2] = t106 + t107;
+        d_dt[3] = t108 + t109;
     }
-    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+    out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_world, full range (values and optional Jacobians); 354 operations */
+/* spec entry: integrate_world, full range (values and optional Jacobians); 357 operations */
 static void qs__integrate_world_full(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -3724,8 +3721,8 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
         double t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t6 = sqrt(-t4*(t8*t8) + 1.0);
+            const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+            t6 = sqrt(1.0 - t4*(t8*t8));
             t7 = t8;
         } else {
             const double t9 = hypot(hypot(t1, t2), t3);
@@ -3738,10 +3735,10 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
         const double t13 = t10*q_0 + t6*q_1;
         const double t14 = t11*q_3 - t12*q_2;
         const double t15 = t11*q_0 + t6*q_2;
-        const double t16 = -t10*q_3 + t12*q_1;
+        const double t16 = t12*q_1 - t10*q_3;
         const double t17 = t12*q_0 + t6*q_3;
         const double t18 = t10*q_2 - t11*q_1;
-        out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+        out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -3756,8 +3753,8 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = hypot(hypot(t1, t2), t3);
@@ -3770,7 +3767,7 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
     const double t13 = t10*q_0 + t6*q_1;
     const double t14 = t11*q_3 - t12*q_2;
     const double t15 = t11*q_0 + t6*q_2;
-    const double t16 = -t10*q_3 + t12*q_1;
+    const double t16 = t12*q_1 - t10*q_3;
     const double t17 = t12*q_0 + t6*q_3;
     const double t18 = t10*q_2 - t11*q_1;
     double t19, t20, t21, t22, t23, t24, t25;
@@ -3779,9 +3776,9 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
         t19 = 1.0;
         t20 = 0.0;
         t21 = 0.0;
-        const double t26 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t26 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
         const double t27 = (t26*t26);
-        const double t28 = (1.0/sqrt(-t4*t27 + 1.0));
+        const double t28 = (1.0/sqrt(1.0 - t4*t27));
         t22 = -0.5*t27*t28;
         t23 = -t4*t26*t28;
         t24 = 0.0;
@@ -3796,135 +3793,132 @@ static void qs__integrate_world_full(const double q[4], const double omega[3], d
         t25 = 0.0;
     }
     const double t29 = hypot(hypot(t19, t20), t21);
-    double t36, t37;
+    double t33, t34;
     /* small angle: series, exact at 0 */
     if (t5) {
-        t36 = 0.0;
-        t37 = 0.0;
+        t33 = 0.0;
+        t34 = 0.0;
     } else {
-        const double t38 = sin(t29);
-        t36 = -t38;
-        t37 = (cos(t29)/t29) + ((-t38)/t29/t29);
+        const double t35 = sin(t29);
+        t33 = -t35;
+        t34 = (cos(t29)/t29) + ((-t35)/t29/t29);
     }
-    const double t39 = 2.0*t1;
-    const double t41 = (t19/t29);
-    const double t44 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t45 = t4*(2.505210838544172e-08 - t44);
-    const double t46 = t4*(2.7557319223985893e-06 - t45);
-    const double t47 = t4*(0.0001984126984126984 - t46);
-    const double t48 = t4*(0.008333333333333333 - t47) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t44 - 2.505210838544172e-08) + t45 - 2.7557319223985893e-06) + t46 - 0.0001984126984126984) + t47 - 0.008333333333333333) - 0.16666666666666666;
-    const double t55 = 2.0*t2;
-    const double t57 = (t20/t29);
-    const double t65 = 2.0*t3;
-    const double t67 = (t21/t29);
+    const double t36 = 2.0*t1;
+    const double t38 = (t19/t29);
+    const double t41 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
+    const double t42 = t4*(2.505210838544172e-08 - t41);
+    const double t43 = t4*(2.7557319223985893e-06 - t42);
+    const double t44 = t4*(0.0001984126984126984 - t43);
+    const double t45 = t4*(0.008333333333333333 - t44) - t4*(t44 - t4*(t43 - t4*(t42 - t4*(t41 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t52 = 2.0*t2;
+    const double t54 = (t20/t29);
+    const double t62 = 2.0*t3;
+    const double t64 = (t21/t29);
     if (d_q != NULL) {
-        const double t30 = -t10;
-        const double t31 = -t11;
-        const double t32 = -t12;
-        const double t33 = t32;
-        const double t34 = t30;
-        const double t35 = t31;
+        const double t30 = -t12;
+        const double t31 = -t10;
+        const double t32 = -t11;
         d_q[0] = t6;
-        d_q[1] = t30;
-        d_q[2] = t31;
-        d_q[3] = t32;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
-        d_q[6] = t33;
+        d_q[6] = t30;
         d_q[7] = t11;
         d_q[8] = t11;
         d_q[9] = t12;
         d_q[10] = t6;
-        d_q[11] = t34;
+        d_q[11] = t31;
         d_q[12] = t12;
-        d_q[13] = t35;
+        d_q[13] = t32;
         d_q[14] = t10;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const double t40 = t0*t39;
-        const double t42 = t0*t24;
-        const double t43 = t42*t41;
-        const double t49 = t40*t48;
-        const double t50 = t40*t22 + t43*t36 + t49*t23;
-        const double t51 = t43*t37 + t49*t25;
-        const double t52 = t1*t51 + t7*t0;
-        const double t53 = t2*t51;
-        const double t54 = t51*t3;
-        const double t56 = t0*t55;
-        const double t58 = t42*t57;
-        const double t59 = t56*t48;
-        const double t60 = t56*t22 + t58*t36 + t59*t23;
-        const double t61 = t58*t37 + t59*t25;
-        const double t62 = t1*t61;
-        const double t63 = t2*t61 + t7*t0;
-        const double t64 = t61*t3;
-        const double t66 = t0*t65;
-        const double t68 = t42*t67;
-        const double t69 = t66*t48;
-        const double t70 = t66*t22 + t68*t36 + t69*t23;
-        const double t71 = t68*t37 + t69*t25;
-        const double t72 = t1*t71;
-        const double t73 = t2*t71;
-        const double t74 = t7*t0 + t71*t3;
-        const double t75 = t52*q_0 + t50*q_1;
-        const double t76 = t53*q_3 - t54*q_2;
-        const double t77 = t62*q_0 + t60*q_1;
-        const double t78 = t63*q_3 - t64*q_2;
-        const double t79 = t72*q_0 + t70*q_1;
-        const double t80 = t73*q_3 - t74*q_2;
-        const double t81 = t53*q_0 + t50*q_2;
-        const double t82 = -t52*q_3 + t54*q_1;
-        const double t83 = t63*q_0 + t60*q_2;
-        const double t84 = -t62*q_3 + t64*q_1;
-        const double t85 = t73*q_0 + t70*q_2;
-        const double t86 = -t72*q_3 + t74*q_1;
-        const double t87 = t54*q_0 + t50*q_3;
-        const double t88 = t52*q_2 - t53*q_1;
-        const double t89 = t64*q_0 + t60*q_3;
-        const double t90 = t62*q_2 - t63*q_1;
-        const double t91 = t74*q_0 + t70*q_3;
-        const double t92 = t72*q_2 - t73*q_1;
-        d_omega[0] = -t52*q_1 - t53*q_2 - t54*q_3 + t50*q_0;
-        d_omega[1] = -t62*q_1 - t63*q_2 - t64*q_3 + t60*q_0;
-        d_omega[2] = -t72*q_1 - t73*q_2 - t74*q_3 + t70*q_0;
-        d_omega[3] = t75 + t76;
-        d_omega[4] = t77 + t78;
-        d_omega[5] = t79 + t80;
-        d_omega[6] = t81 + t82;
-        d_omega[7] = t83 + t84;
-        d_omega[8] = t85 + t86;
-        d_omega[9] = t87 + t88;
-        d_omega[10] = t89 + t90;
-        d_omega[11] = t91 + t92;
+        const double t37 = t0*t36;
+        const double t39 = t0*t24;
+        const double t40 = t39*t38;
+        const double t46 = t37*t45;
+        const double t47 = t37*t22 + t40*t33 + t46*t23;
+        const double t48 = t40*t34 + t46*t25;
+        const double t49 = t1*t48 + t7*t0;
+        const double t50 = t2*t48;
+        const double t51 = t48*t3;
+        const double t53 = t0*t52;
+        const double t55 = t39*t54;
+        const double t56 = t53*t45;
+        const double t57 = t53*t22 + t55*t33 + t56*t23;
+        const double t58 = t55*t34 + t56*t25;
+        const double t59 = t1*t58;
+        const double t60 = t2*t58 + t7*t0;
+        const double t61 = t58*t3;
+        const double t63 = t0*t62;
+        const double t65 = t39*t64;
+        const double t66 = t63*t45;
+        const double t67 = t63*t22 + t65*t33 + t66*t23;
+        const double t68 = t65*t34 + t66*t25;
+        const double t69 = t1*t68;
+        const double t70 = t2*t68;
+        const double t71 = t7*t0 + t68*t3;
+        const double t72 = t49*q_0 + t47*q_1;
+        const double t73 = t50*q_3 - t51*q_2;
+        const double t74 = t59*q_0 + t57*q_1;
+        const double t75 = t60*q_3 - t61*q_2;
+        const double t76 = t69*q_0 + t67*q_1;
+        const double t77 = t70*q_3 - t71*q_2;
+        const double t78 = t50*q_0 + t47*q_2;
+        const double t79 = t51*q_1 - t49*q_3;
+        const double t80 = t60*q_0 + t57*q_2;
+        const double t81 = t61*q_1 - t59*q_3;
+        const double t82 = t70*q_0 + t67*q_2;
+        const double t83 = t71*q_1 - t69*q_3;
+        const double t84 = t51*q_0 + t47*q_3;
+        const double t85 = t49*q_2 - t50*q_1;
+        const double t86 = t61*q_0 + t57*q_3;
+        const double t87 = t59*q_2 - t60*q_1;
+        const double t88 = t71*q_0 + t67*q_3;
+        const double t89 = t69*q_2 - t70*q_1;
+        d_omega[0] = t47*q_0 - t49*q_1 - t50*q_2 - t51*q_3;
+        d_omega[1] = t57*q_0 - t59*q_1 - t60*q_2 - t61*q_3;
+        d_omega[2] = t67*q_0 - t69*q_1 - t70*q_2 - t71*q_3;
+        d_omega[3] = t72 + t73;
+        d_omega[4] = t74 + t75;
+        d_omega[5] = t76 + t77;
+        d_omega[6] = t78 + t79;
+        d_omega[7] = t80 + t81;
+        d_omega[8] = t82 + t83;
+        d_omega[9] = t84 + t85;
+        d_omega[10] = t86 + t87;
+        d_omega[11] = t88 + t89;
     }
     if (d_dt != NULL) {
-        const double t93 = (0.5)*omega_0;
-        const double t94 = (0.5)*omega_1;
-        const double t95 = (0.5)*omega_2;
-        const double t96 = t93*t39 + t94*t55 + t95*t65;
-        const double t97 = t93*t24;
-        const double t98 = t94*t24;
-        const double t99 = t95*t24;
-        const double t100 = t97*t41 + t98*t57 + t99*t67;
-        const double t101 = t96*t48;
-        const double t102 = t96*t22 + t100*t36 + t101*t23;
-        const double t103 = t100*t37 + t101*t25;
-        const double t104 = t1*t103 + t93*t7;
-        const double t105 = t2*t103 + t7*t94;
-        const double t106 = t7*t95 + t103*t3;
-        const double t107 = t104*q_0 + t102*q_1;
-        const double t108 = t105*q_3 - t106*q_2;
-        const double t109 = t105*q_0 + t102*q_2;
-        const double t110 = -t104*q_3 + t106*q_1;
-        const double t111 = t106*q_0 + t102*q_3;
-        const double t112 = t104*q_2 - t105*q_1;
-        d_dt[0] = -t104*q_1 - t105*q_2 - t106*q_3 + t102*q_0;
-        d_dt[1] = t107 + t108;
-        d_dt[2] = t109 + t110;
-        d_dt[3] = t111 + t112;
+        const double t90 = (0.5)*omega_0;
+        const double t91 = (0.5)*omega_1;
+        const double t92 = (0.5)*omega_2;
+        const double t93 = t90*t36 + t91*t52 + t92*t62;
+        const double t94 = t90*t24;
+        const double t95 = t91*t24;
+        const double t96 = t92*t24;
+        const double t97 = t94*t38 + t95*t54 + t96*t64;
+        const double t98 = t93*t45;
+        const double t99 = t93*t22 + t97*t33 + t98*t23;
+        const double t100 = t97*t34 + t98*t25;
+        const double t101 = t1*t100 + t90*t7;
+        const double t102 = t2*t100 + t7*t91;
+        const double t103 = t7*t92 + t100*t3;
+        const double t104 = t101*q_0 + t99*q_1;
+        const double t105 = t102*q_3 - t103*q_2;
+        const double t106 = t102*q_0 + t99*q_2;
+        const double t107 = t103*q_1 - t101*q_3;
+        const double t108 = t103*q_0 + t99*q_3;
+        const double t109 = t101*q_2 - t102*q_1;
+        d_dt[0] = t99*q_0 - t101*q_1 - t102*q_2 - t103*q_3;
+        d_dt[1] = t104 + t105;
+        d_dt[2] = t106 + t107;
+        d_dt[3] = t108 + t109;
     }
-    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+    out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -3960,7 +3954,7 @@ static void qs__integrate_euler_body_full(const double q[4], const double omega[
         const double t11 = t7*omega_2 - t8*omega_1;
         const double t12 = t6 + dt*((0.5)*t10 + (0.5)*t11);
         const double t13 = t5*omega_1;
-        const double t14 = -t6*omega_2 + t8*omega_0;
+        const double t14 = t8*omega_0 - t6*omega_2;
         const double t15 = t7 + dt*((0.5)*t13 + (0.5)*t14);
         const double t16 = t5*omega_2;
         const double t17 = t6*omega_1 - t7*omega_0;
@@ -3991,7 +3985,7 @@ static void qs__integrate_euler_body_full(const double q[4], const double omega[
     const double t11 = t7*omega_2 - t8*omega_1;
     const double t12 = t6 + dt*((0.5)*t10 + (0.5)*t11);
     const double t13 = t5*omega_1;
-    const double t14 = -t6*omega_2 + t8*omega_0;
+    const double t14 = t8*omega_0 - t6*omega_2;
     const double t15 = t7 + dt*((0.5)*t13 + (0.5)*t14);
     const double t16 = t5*omega_2;
     const double t17 = t6*omega_1 - t7*omega_0;
@@ -4026,22 +4020,22 @@ static void qs__integrate_euler_body_full(const double q[4], const double omega[
         const double t42 = t41*t22;
         const double t43 = t23*t22;
         const double t44 = ((t9*t40)/t19) + ((t12*t42)/t19) + ((t15*t43)/t19) + t18*t20;
-        d_q[0] = -t29*t21 + t20;
+        d_q[0] = t20 - t29*t21;
         d_q[1] = (t30/t19) - t34*t21;
         d_q[2] = (t35/t19) - t39*t21;
         d_q[3] = (t40/t19) - t44*t21;
         d_q[4] = (t24/t19) - t29*t45;
-        d_q[5] = -t34*t45 + t20;
+        d_q[5] = t20 - t34*t45;
         d_q[6] = (t36/t19) - t39*t45;
         d_q[7] = (t42/t19) - t44*t45;
         d_q[8] = (t26/t19) - t29*t46;
         d_q[9] = (t32/t19) - t34*t46;
-        d_q[10] = -t39*t46 + t20;
+        d_q[10] = t20 - t39*t46;
         d_q[11] = (t43/t19) - t44*t46;
         d_q[12] = (t28/t19) - t29*t47;
         d_q[13] = (t33/t19) - t34*t47;
         d_q[14] = (t38/t19) - t39*t47;
-        d_q[15] = -t44*t47 + t20;
+        d_q[15] = t20 - t44*t47;
     }
     if (d_omega != NULL) {
         const double t48 = t6*t22;
@@ -4123,13 +4117,13 @@ static void qs__integrate_euler_world_full(const double q[4], const double omega
         const double t8 = t4*q_3;
         const double t9 = t5 + dt*(-0.5*t6*omega_0 - 0.5*t7*omega_1 - 0.5*t8*omega_2);
         const double t10 = t5*omega_0;
-        const double t11 = -t7*omega_2 + t8*omega_1;
+        const double t11 = t8*omega_1 - t7*omega_2;
         const double t12 = t6 + dt*((0.5)*t10 + (0.5)*t11);
         const double t13 = t5*omega_1;
         const double t14 = t6*omega_2 - t8*omega_0;
         const double t15 = t7 + dt*((0.5)*t13 + (0.5)*t14);
         const double t16 = t5*omega_2;
-        const double t17 = -t6*omega_1 + t7*omega_0;
+        const double t17 = t7*omega_0 - t6*omega_1;
         const double t18 = t8 + dt*((0.5)*t17 + (0.5)*t16);
         const double t19 = hypot(hypot(t9, t12), hypot(t15, t18));
         out[0] = (t9/t19);
@@ -4154,13 +4148,13 @@ static void qs__integrate_euler_world_full(const double q[4], const double omega
     const double t8 = t4*q_3;
     const double t9 = t5 + dt*(-0.5*t6*omega_0 - 0.5*t7*omega_1 - 0.5*t8*omega_2);
     const double t10 = t5*omega_0;
-    const double t11 = -t7*omega_2 + t8*omega_1;
+    const double t11 = t8*omega_1 - t7*omega_2;
     const double t12 = t6 + dt*((0.5)*t10 + (0.5)*t11);
     const double t13 = t5*omega_1;
     const double t14 = t6*omega_2 - t8*omega_0;
     const double t15 = t7 + dt*((0.5)*t13 + (0.5)*t14);
     const double t16 = t5*omega_2;
-    const double t17 = -t6*omega_1 + t7*omega_0;
+    const double t17 = t7*omega_0 - t6*omega_1;
     const double t18 = t8 + dt*((0.5)*t17 + (0.5)*t16);
     const double t19 = hypot(hypot(t9, t12), hypot(t15, t18));
     const double t21 = (t9/t19/t19);
@@ -4192,22 +4186,22 @@ static void qs__integrate_euler_world_full(const double q[4], const double omega
         const double t42 = -t23;
         const double t43 = t42*t22;
         const double t44 = ((t9*t40)/t19) + ((t12*t41)/t19) + ((t15*t43)/t19) + t18*t20;
-        d_q[0] = -t29*t21 + t20;
+        d_q[0] = t20 - t29*t21;
         d_q[1] = (t30/t19) - t34*t21;
         d_q[2] = (t35/t19) - t39*t21;
         d_q[3] = (t40/t19) - t44*t21;
         d_q[4] = (t24/t19) - t29*t45;
-        d_q[5] = -t34*t45 + t20;
+        d_q[5] = t20 - t34*t45;
         d_q[6] = (t37/t19) - t39*t45;
         d_q[7] = (t41/t19) - t44*t45;
         d_q[8] = (t26/t19) - t29*t46;
         d_q[9] = (t31/t19) - t34*t46;
-        d_q[10] = -t39*t46 + t20;
+        d_q[10] = t20 - t39*t46;
         d_q[11] = (t43/t19) - t44*t46;
         d_q[12] = (t28/t19) - t29*t47;
         d_q[13] = (t33/t19) - t34*t47;
         d_q[14] = (t38/t19) - t39*t47;
-        d_q[15] = -t44*t47 + t20;
+        d_q[15] = t20 - t44*t47;
     }
     if (d_omega != NULL) {
         const double t48 = t6*t22;
@@ -4298,7 +4292,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t17 = (0.5)*t16 + (0.5)*t15;
         const double t18 = t17*t14 + t12;
         const double t19 = t6*omega_1;
-        const double t20 = -t10*omega_2 + t12*omega_0;
+        const double t20 = t12*omega_0 - t10*omega_2;
         const double t21 = (0.5)*t19 + (0.5)*t20;
         const double t22 = t21*t14 + t11;
         const double t23 = t6*omega_0;
@@ -4308,11 +4302,11 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t27 = -t22*t8 - t26*t7 - t9*t18;
         const double t28 = t6 + t13*t14;
         const double t29 = t28*omega_2;
-        const double t30 = -t22*omega_0 + t26*omega_1;
+        const double t30 = t26*omega_1 - t22*omega_0;
         const double t31 = (0.5)*t29 + (0.5)*t30;
         const double t32 = t31*t14 + t12;
         const double t33 = t28*omega_1;
-        const double t34 = -t26*omega_2 + t18*omega_0;
+        const double t34 = t18*omega_0 - t26*omega_2;
         const double t35 = (0.5)*t33 + (0.5)*t34;
         const double t36 = t35*t14 + t11;
         const double t37 = t28*omega_0;
@@ -4322,7 +4316,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t41 = -t32*t9 - t36*t8 - t40*t7;
         const double t42 = t6 + t27*t14;
         const double t43 = t42*omega_2;
-        const double t44 = -t36*omega_0 + t40*omega_1;
+        const double t44 = t40*omega_1 - t36*omega_0;
         const double t45 = (0.5)*t43 + (0.5)*t44;
         const double t46 = t45*dt + t12;
         const double t47 = t42*omega_1;
@@ -4330,14 +4324,14 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t49 = (0.5)*t47 + (0.5)*t48;
         const double t50 = t11 + t49*dt;
         const double t51 = t42*omega_0;
-        const double t52 = -t32*omega_1 + t36*omega_2;
+        const double t52 = t36*omega_2 - t32*omega_1;
         const double t53 = (0.5)*t51 + (0.5)*t52;
         const double t54 = t10 + t53*dt;
         const double t55 = -t46*t9 - t50*t8 - t54*t7;
         const double t56 = t6 + t0*(t13 + 2.0*t27 + 2.0*t41 + t55);
         const double t57 = t6 + t41*dt;
         const double t58 = t57*omega_0;
-        const double t59 = -t46*omega_1 + t50*omega_2;
+        const double t59 = t50*omega_2 - t46*omega_1;
         const double t60 = (0.5)*t58 + (0.5)*t59;
         const double t61 = t10 + t0*(t25 + 2.0*t39 + 2.0*t53 + t60);
         const double t62 = t57*omega_1;
@@ -4345,7 +4339,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t64 = (0.5)*t62 + (0.5)*t63;
         const double t65 = t11 + t0*(t21 + 2.0*t35 + 2.0*t49 + t64);
         const double t66 = t57*omega_2;
-        const double t67 = -t50*omega_0 + t54*omega_1;
+        const double t67 = t54*omega_1 - t50*omega_0;
         const double t68 = (0.5)*t66 + (0.5)*t67;
         const double t69 = t12 + t0*(t17 + 2.0*t31 + 2.0*t45 + t68);
         const double t70 = hypot(hypot(t56, t61), hypot(t65, t69));
@@ -4380,7 +4374,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t17 = (0.5)*t16 + (0.5)*t15;
     const double t18 = t17*t14 + t12;
     const double t19 = t6*omega_1;
-    const double t20 = -t10*omega_2 + t12*omega_0;
+    const double t20 = t12*omega_0 - t10*omega_2;
     const double t21 = (0.5)*t19 + (0.5)*t20;
     const double t22 = t21*t14 + t11;
     const double t23 = t6*omega_0;
@@ -4390,11 +4384,11 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t27 = -t22*t8 - t26*t7 - t9*t18;
     const double t28 = t6 + t13*t14;
     const double t29 = t28*omega_2;
-    const double t30 = -t22*omega_0 + t26*omega_1;
+    const double t30 = t26*omega_1 - t22*omega_0;
     const double t31 = (0.5)*t29 + (0.5)*t30;
     const double t32 = t31*t14 + t12;
     const double t33 = t28*omega_1;
-    const double t34 = -t26*omega_2 + t18*omega_0;
+    const double t34 = t18*omega_0 - t26*omega_2;
     const double t35 = (0.5)*t33 + (0.5)*t34;
     const double t36 = t35*t14 + t11;
     const double t37 = t28*omega_0;
@@ -4404,7 +4398,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t41 = -t32*t9 - t36*t8 - t40*t7;
     const double t42 = t6 + t27*t14;
     const double t43 = t42*omega_2;
-    const double t44 = -t36*omega_0 + t40*omega_1;
+    const double t44 = t40*omega_1 - t36*omega_0;
     const double t45 = (0.5)*t43 + (0.5)*t44;
     const double t46 = t45*dt + t12;
     const double t47 = t42*omega_1;
@@ -4412,14 +4406,14 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t49 = (0.5)*t47 + (0.5)*t48;
     const double t50 = t11 + t49*dt;
     const double t51 = t42*omega_0;
-    const double t52 = -t32*omega_1 + t36*omega_2;
+    const double t52 = t36*omega_2 - t32*omega_1;
     const double t53 = (0.5)*t51 + (0.5)*t52;
     const double t54 = t10 + t53*dt;
     const double t55 = -t46*t9 - t50*t8 - t54*t7;
     const double t56 = t6 + t0*(t13 + 2.0*t27 + 2.0*t41 + t55);
     const double t57 = t6 + t41*dt;
     const double t58 = t57*omega_0;
-    const double t59 = -t46*omega_1 + t50*omega_2;
+    const double t59 = t50*omega_2 - t46*omega_1;
     const double t60 = (0.5)*t58 + (0.5)*t59;
     const double t61 = t10 + t0*(t25 + 2.0*t39 + 2.0*t53 + t60);
     const double t62 = t57*omega_1;
@@ -4427,7 +4421,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
     const double t64 = (0.5)*t62 + (0.5)*t63;
     const double t65 = t11 + t0*(t21 + 2.0*t35 + 2.0*t49 + t64);
     const double t66 = t57*omega_2;
-    const double t67 = -t50*omega_0 + t54*omega_1;
+    const double t67 = t54*omega_1 - t50*omega_0;
     const double t68 = (0.5)*t66 + (0.5)*t67;
     const double t69 = t12 + t0*(t17 + 2.0*t31 + 2.0*t45 + t68);
     const double t70 = hypot(hypot(t56, t61), hypot(t65, t69));
@@ -4457,7 +4451,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t83 = -t78*t74 - t80*t75 - t82*t76;
         const double t86 = t80*t85 - t82*t84;
         const double t87 = (0.5)*t86 + (0.5)*t77;
-        const double t88 = -t78*t85 + (0.5)*t82*dt*omega_0;
+        const double t88 = (0.5)*t82*dt*omega_0 - t78*t85;
         const double t89 = (0.5)*t88 + (0.5)*t79;
         const double t91 = t78*t84 - t80*t90;
         const double t92 = (0.5)*t91 + (0.5)*t81;
@@ -4466,7 +4460,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t95 = t89*t85 - t92*t84;
         const double t96 = (0.5)*t94 + (0.5)*t95;
         const double t97 = t83*t84 + t79;
-        const double t98 = -t87*t85 + (0.5)*t92*dt*omega_0;
+        const double t98 = (0.5)*t92*dt*omega_0 - t87*t85;
         const double t99 = (0.5)*t97 + (0.5)*t98;
         const double t100 = t83*t85 + t81;
         const double t101 = t87*t84 - t89*t90;
@@ -4478,7 +4472,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t110 = (0.5)*t106 + (0.5)*t109;
         const double t111 = t78*t0 + t87*t72 + t96*t72 + t110*t0;
         const double t112 = t93*t107 + t79;
-        const double t113 = -t96*t108 + t102*dt*omega_0;
+        const double t113 = t102*dt*omega_0 - t96*t108;
         const double t114 = (0.5)*t112 + (0.5)*t113;
         const double t115 = t80*t0 + t89*t72 + t99*t72 + t114*t0;
         const double t116 = t93*t108 + t81;
@@ -4491,23 +4485,23 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t123 = (0.5)*t122;
         const double t124 = -t78 - t80*t76 - t123*t75;
         const double t125 = t121*t90;
-        const double t126 = -t80*t84 + t123*t85;
+        const double t126 = t123*t85 - t80*t84;
         const double t127 = (0.5)*t125 + (0.5)*t126;
         const double t128 = t121*t84;
         const double t129 = (0.5)*t80*dt*omega_0 - t81;
         const double t130 = (0.5)*t128 + (0.5)*t129;
         const double t131 = t121*t85;
-        const double t132 = -t123*t90 + t79;
+        const double t132 = t79 - t123*t90;
         const double t133 = (0.5)*t131 + (0.5)*t132;
         const double t134 = -t78 - t127*t74 - t130*t75 - t133*t76;
         const double t135 = t124*t90;
         const double t136 = t130*t85 - t133*t84;
         const double t137 = (0.5)*t135 + (0.5)*t136;
         const double t138 = t124*t84;
-        const double t139 = -t127*t85 + (0.5)*t133*dt*omega_0 - t81;
+        const double t139 = (0.5)*t133*dt*omega_0 - t127*t85 - t81;
         const double t140 = (0.5)*t138 + (0.5)*t139;
         const double t141 = t124*t85;
-        const double t142 = t127*t84 - t130*t90 + t79;
+        const double t142 = t127*t84 + t79 - t130*t90;
         const double t143 = (0.5)*t141 + (0.5)*t142;
         const double t144 = -t78 - t137*t90 - t140*t84 - t143*t85;
         const double t145 = t121*t0 + t124*t72 + t134*t72 + t144*t0;
@@ -4516,11 +4510,11 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t148 = (0.5)*t146 + (0.5)*t147;
         const double t149 = t5 + t127*t72 + t137*t72 + t148*t0;
         const double t150 = t134*t107;
-        const double t151 = -t137*t108 + t143*dt*omega_0 - t81;
+        const double t151 = t143*dt*omega_0 - t137*t108 - t81;
         const double t152 = (0.5)*t150 + (0.5)*t151;
         const double t153 = t123*t0 + t130*t72 + t140*t72 + t152*t0;
         const double t154 = t134*t108;
-        const double t155 = t137*t107 - t140*t105 + t79;
+        const double t155 = t137*t107 + t79 - t140*t105;
         const double t156 = (0.5)*t154 + (0.5)*t155;
         const double t157 = t80*t0 + t133*t72 + t143*t72 + t156*t0;
         const double t158 = ((t56*t145)/t70) + ((t61*t149)/t70) + ((t65*t153)/t70) + ((t69*t157)/t70);
@@ -4529,20 +4523,20 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t161 = (0.5)*t160;
         const double t162 = -t80 - t82*t74 - t161*t76;
         const double t163 = t159*t90;
-        const double t164 = -t161*t84 + t81;
+        const double t164 = t81 - t161*t84;
         const double t165 = (0.5)*t163 + (0.5)*t164;
         const double t166 = t159*t84;
-        const double t167 = -t82*t85 + (0.5)*t161*dt*omega_0;
+        const double t167 = (0.5)*t161*dt*omega_0 - t82*t85;
         const double t168 = (0.5)*t166 + (0.5)*t167;
         const double t169 = t159*t85;
         const double t170 = (0.5)*t82*dt*omega_1 - t77;
         const double t171 = (0.5)*t169 + (0.5)*t170;
         const double t172 = -t80 - t165*t74 - t168*t75 - t171*t76;
         const double t173 = t162*t90;
-        const double t174 = t168*t85 - t171*t84 + t81;
+        const double t174 = t168*t85 + t81 - t171*t84;
         const double t175 = (0.5)*t173 + (0.5)*t174;
         const double t176 = t162*t84;
-        const double t177 = -t165*t85 + (0.5)*t171*dt*omega_0;
+        const double t177 = (0.5)*t171*dt*omega_0 - t165*t85;
         const double t178 = (0.5)*t176 + (0.5)*t177;
         const double t179 = t162*t85;
         const double t180 = (0.5)*t165*dt*omega_1 - t168*t90 - t77;
@@ -4550,11 +4544,11 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t182 = -t80 - t175*t90 - t178*t84 - t181*t85;
         const double t183 = t159*t0 + t162*t72 + t172*t72 + t182*t0;
         const double t184 = t172*t105;
-        const double t185 = t178*t108 - t181*t107 + t81;
+        const double t185 = t178*t108 + t81 - t181*t107;
         const double t186 = (0.5)*t184 + (0.5)*t185;
         const double t187 = t82*t0 + t165*t72 + t175*t72 + t186*t0;
         const double t188 = t172*t107;
-        const double t189 = -t175*t108 + t181*dt*omega_0;
+        const double t189 = t181*dt*omega_0 - t175*t108;
         const double t190 = (0.5)*t188 + (0.5)*t189;
         const double t191 = t5 + t168*t72 + t178*t72 + t190*t0;
         const double t192 = t172*t108;
@@ -4570,17 +4564,17 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t202 = (0.5)*t78*dt*omega_2 - t79;
         const double t203 = (0.5)*t201 + (0.5)*t202;
         const double t204 = t197*t84;
-        const double t205 = -t199*t85 + t77;
+        const double t205 = t77 - t199*t85;
         const double t206 = (0.5)*t204 + (0.5)*t205;
         const double t207 = t197*t85;
-        const double t208 = -t78*t90 + t199*t84;
+        const double t208 = t199*t84 - t78*t90;
         const double t209 = (0.5)*t207 + (0.5)*t208;
         const double t210 = -t82 - t203*t74 - t206*t75 - t209*t76;
         const double t211 = t200*t90;
         const double t212 = (0.5)*t206*dt*omega_2 - t209*t84 - t79;
         const double t213 = (0.5)*t211 + (0.5)*t212;
         const double t214 = t200*t84;
-        const double t215 = -t203*t85 + t209*t90 + t77;
+        const double t215 = t209*t90 + t77 - t203*t85;
         const double t216 = (0.5)*t214 + (0.5)*t215;
         const double t217 = t200*t85;
         const double t218 = t203*t84 - t206*t90;
@@ -4592,7 +4586,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t224 = (0.5)*t222 + (0.5)*t223;
         const double t225 = t199*t0 + t203*t72 + t213*t72 + t224*t0;
         const double t226 = t210*t107;
-        const double t227 = -t213*t108 + t219*t105 + t77;
+        const double t227 = t219*t105 + t77 - t213*t108;
         const double t228 = (0.5)*t226 + (0.5)*t227;
         const double t229 = t78*t0 + t206*t72 + t216*t72 + t228*t0;
         const double t230 = t210*t108;
@@ -4627,13 +4621,13 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t244 = -t25*t73 - t243*t76 - t74*t240 - t75*t241 - t238;
         const double t246 = t6 + t245*dt;
         const double t247 = t239*t90 + t246;
-        const double t248 = -t243*t84 + t85*t241;
+        const double t248 = t85*t241 - t243*t84;
         const double t249 = (0.5)*t247 + (0.5)*t248;
         const double t250 = t239*t84;
         const double t251 = t243*t90 + t18 - t85*t240;
         const double t252 = (0.5)*t250 + (0.5)*t251;
         const double t253 = t239*t85;
-        const double t254 = -t22 - t90*t241 + (0.5)*t240*dt*omega_1;
+        const double t254 = (0.5)*t240*dt*omega_1 - t22 - t90*t241;
         const double t255 = (0.5)*t253 + (0.5)*t254;
         const double t256 = -t39*t73 - t249*t74 - t252*t75 - t255*t76 - t238;
         const double t257 = t53*dt;
@@ -4641,7 +4635,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t259 = t252*t85 - t255*t84;
         const double t260 = (0.5)*t258 + (0.5)*t259;
         const double t261 = t244*t84;
-        const double t262 = -t249*t85 + t255*t90 + t32;
+        const double t262 = t255*t90 + t32 - t249*t85;
         const double t263 = (0.5)*t261 + (0.5)*t262;
         const double t264 = t244*t85;
         const double t265 = (0.5)*t249*dt*omega_1 - t252*t90 - t36;
@@ -4655,7 +4649,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t273 = t256*t107;
         const double t274 = t45*dt;
         const double t275 = t12 + t274;
-        const double t276 = -t260*t108 + t266*t105 + t275;
+        const double t276 = t266*t105 + t275 - t260*t108;
         const double t277 = (0.5)*t273 + (0.5)*t276;
         const double t278 = t252*t72 + t263*t72 + t277*t0 + t0*t241;
         const double t279 = t256*t108;
@@ -4671,10 +4665,10 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t289 = (0.5)*t288;
         const double t290 = -t289*t74 - t21*t73 - t75*t240 - t76*t238 - t286;
         const double t291 = t287*t90;
-        const double t292 = -t18 - t84*t238 + (0.5)*t240*dt*omega_2;
+        const double t292 = (0.5)*t240*dt*omega_2 - t18 - t84*t238;
         const double t293 = (0.5)*t291 + (0.5)*t292;
         const double t294 = t287*t84 + t246;
-        const double t295 = -t289*t85 + (0.5)*t238*dt*omega_0;
+        const double t295 = (0.5)*t238*dt*omega_0 - t289*t85;
         const double t296 = (0.5)*t294 + (0.5)*t295;
         const double t297 = t287*t85;
         const double t298 = t289*t84 + t26 - t90*t240;
@@ -4684,10 +4678,10 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t302 = (0.5)*t296*dt*omega_2 - t299*t84 - t32;
         const double t303 = (0.5)*t301 + (0.5)*t302;
         const double t304 = t290*t84 + t42;
-        const double t305 = -t293*t85 + (0.5)*t299*dt*omega_0;
+        const double t305 = (0.5)*t299*dt*omega_0 - t293*t85;
         const double t306 = (0.5)*t304 + (0.5)*t305;
         const double t307 = t290*t85;
-        const double t308 = t293*t84 - t296*t90 + t40;
+        const double t308 = t293*t84 + t40 - t296*t90;
         const double t309 = (0.5)*t307 + (0.5)*t308;
         const double t310 = -t303*t90 - t306*t84 - t309*t85 - 0.5*t280 - t286;
         const double t311 = t287*t0 + t290*t72 + t300*t72 + t310*t0;
@@ -4696,12 +4690,12 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t314 = (0.5)*t312 + (0.5)*t313;
         const double t315 = t289*t0 + t293*t72 + t303*t72 + t314*t0;
         const double t316 = t300*t107 + t57;
-        const double t317 = -t303*t108 + t309*dt*omega_0;
+        const double t317 = t309*dt*omega_0 - t303*t108;
         const double t318 = (0.5)*t316 + (0.5)*t317;
         const double t319 = t296*t72 + t306*t72 + t318*t0 + t0*t240;
         const double t320 = t300*t108;
         const double t321 = t10 + t257;
-        const double t322 = t303*t107 - t306*t105 + t321;
+        const double t322 = t303*t107 + t321 - t306*t105;
         const double t323 = (0.5)*t320 + (0.5)*t322;
         const double t324 = t299*t72 + t309*t72 + t323*t0 + t0*t238;
         const double t325 = ((t56*t311)/t70) + ((t61*t315)/t70) + ((t65*t319)/t70) + ((t69*t324)/t70);
@@ -4713,17 +4707,17 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t331 = t328*t85 + t22 - t84*t240;
         const double t332 = (0.5)*t330 + (0.5)*t331;
         const double t333 = t326*t84;
-        const double t334 = -t26 - t85*t286 + (0.5)*t240*dt*omega_0;
+        const double t334 = (0.5)*t240*dt*omega_0 - t26 - t85*t286;
         const double t335 = (0.5)*t333 + (0.5)*t334;
         const double t336 = t326*t85 + t246;
-        const double t337 = -t328*t90 + t84*t286;
+        const double t337 = t84*t286 - t328*t90;
         const double t338 = (0.5)*t336 + (0.5)*t337;
         const double t339 = -t332*t74 - t335*t75 - t31*t73 - t338*t76 - t241;
         const double t340 = t329*t90;
-        const double t341 = t335*t85 - t338*t84 + t36;
+        const double t341 = t335*t85 + t36 - t338*t84;
         const double t342 = (0.5)*t340 + (0.5)*t341;
         const double t343 = t329*t84;
-        const double t344 = -t332*t85 + (0.5)*t338*dt*omega_0 - t40;
+        const double t344 = (0.5)*t338*dt*omega_0 - t332*t85 - t40;
         const double t345 = (0.5)*t343 + (0.5)*t344;
         const double t346 = t329*t85 + t42;
         const double t347 = t332*t84 - t335*t90;
@@ -4731,11 +4725,11 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t349 = -t342*t90 - t345*t84 - t348*t85 - 0.5*t274 - t241;
         const double t350 = t326*t0 + t329*t72 + t339*t72 + t349*t0;
         const double t351 = t339*t105;
-        const double t352 = t345*t108 - t348*t107 + t281;
+        const double t352 = t345*t108 + t281 - t348*t107;
         const double t353 = (0.5)*t351 + (0.5)*t352;
         const double t354 = t332*t72 + t342*t72 + t353*t0 + t0*t286;
         const double t355 = t339*t107;
-        const double t356 = -t342*t108 + t348*dt*omega_0 - t321;
+        const double t356 = t348*dt*omega_0 - t342*t108 - t321;
         const double t357 = (0.5)*t355 + (0.5)*t356;
         const double t358 = t328*t0 + t335*t72 + t345*t72 + t357*t0;
         const double t359 = t339*t108 + t57;
@@ -4765,7 +4759,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t369 = t21*t9 - 0.5*t17*omega_1;
         const double t370 = (0.5)*t368 + (0.5)*t369;
         const double t371 = t245*omega_1;
-        const double t372 = -t25*t9 + (0.5)*t17*omega_0;
+        const double t372 = (0.5)*t17*omega_0 - t25*t9;
         const double t373 = (0.5)*t371 + (0.5)*t372;
         const double t374 = t245*omega_2;
         const double t375 = t25*t8 - t21*t7;
@@ -4775,7 +4769,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t379 = t35*t9 + t373*t85 - t31*t8 - t376*t84;
         const double t380 = (0.5)*t378 + (0.5)*t379;
         const double t381 = t27*t8 + t367*t84;
-        const double t382 = -t39*t9 - t370*t85 + (0.5)*t31*omega_0 + (0.5)*t376*dt*omega_0;
+        const double t382 = (0.5)*t31*omega_0 + (0.5)*t376*dt*omega_0 - t39*t9 - t370*t85;
         const double t383 = (0.5)*t381 + (0.5)*t382;
         const double t384 = t27*t9 + t367*t85;
         const double t385 = t39*t8 + t370*t84 - t35*t7 - t373*t90;
@@ -4787,7 +4781,7 @@ static void qs__integrate_rk4_body_full(const double q[4], const double omega[3]
         const double t391 = (0.5)*t389 + (0.5)*t390;
         const double t392 = (0.16666666666666666)*t25 + (0.3333333333333333)*t39 + t370*t72 + (0.3333333333333333)*t53 + t380*t72 + (0.16666666666666666)*t60 + t391*t0;
         const double t393 = t41*omega_1 + t377*t107;
-        const double t394 = -t53*omega_2 - t380*t108 + t45*omega_0 + t386*dt*omega_0;
+        const double t394 = t45*omega_0 + t386*dt*omega_0 - t53*omega_2 - t380*t108;
         const double t395 = (0.5)*t393 + (0.5)*t394;
         const double t396 = (0.16666666666666666)*t21 + (0.3333333333333333)*t35 + t373*t72 + (0.3333333333333333)*t49 + t383*t72 + (0.16666666666666666)*t64 + t395*t0;
         const double t397 = t41*omega_2 + t377*t108;
@@ -4838,7 +4832,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t13 = -t10*t7 - t11*t8 - t12*t9;
         const double t14 = (0.5)*dt;
         const double t15 = t6*omega_2;
-        const double t16 = -t10*omega_1 + t11*omega_0;
+        const double t16 = t11*omega_0 - t10*omega_1;
         const double t17 = (0.5)*t16 + (0.5)*t15;
         const double t18 = t17*t14 + t12;
         const double t19 = t6*omega_1;
@@ -4846,7 +4840,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t21 = (0.5)*t19 + (0.5)*t20;
         const double t22 = t21*t14 + t11;
         const double t23 = t6*omega_0;
-        const double t24 = -t11*omega_2 + t12*omega_1;
+        const double t24 = t12*omega_1 - t11*omega_2;
         const double t25 = (0.5)*t23 + (0.5)*t24;
         const double t26 = t25*t14 + t10;
         const double t27 = -t22*t8 - t26*t7 - t9*t18;
@@ -4860,7 +4854,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t35 = (0.5)*t33 + (0.5)*t34;
         const double t36 = t35*t14 + t11;
         const double t37 = t28*omega_0;
-        const double t38 = -t22*omega_2 + t18*omega_1;
+        const double t38 = t18*omega_1 - t22*omega_2;
         const double t39 = (0.5)*t37 + (0.5)*t38;
         const double t40 = t10 + t39*t14;
         const double t41 = -t32*t9 - t36*t8 - t40*t7;
@@ -4870,7 +4864,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t45 = (0.5)*t43 + (0.5)*t44;
         const double t46 = t45*dt + t12;
         const double t47 = t42*omega_1;
-        const double t48 = -t32*omega_0 + t40*omega_2;
+        const double t48 = t40*omega_2 - t32*omega_0;
         const double t49 = (0.5)*t47 + (0.5)*t48;
         const double t50 = t11 + t49*dt;
         const double t51 = t42*omega_0;
@@ -4885,7 +4879,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t60 = (0.5)*t58 + (0.5)*t59;
         const double t61 = t10 + t0*(t25 + 2.0*t39 + 2.0*t53 + t60);
         const double t62 = t57*omega_1;
-        const double t63 = -t46*omega_0 + t54*omega_2;
+        const double t63 = t54*omega_2 - t46*omega_0;
         const double t64 = (0.5)*t62 + (0.5)*t63;
         const double t65 = t11 + t0*(t21 + 2.0*t35 + 2.0*t49 + t64);
         const double t66 = t57*omega_2;
@@ -4920,7 +4914,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t13 = -t10*t7 - t11*t8 - t12*t9;
     const double t14 = (0.5)*dt;
     const double t15 = t6*omega_2;
-    const double t16 = -t10*omega_1 + t11*omega_0;
+    const double t16 = t11*omega_0 - t10*omega_1;
     const double t17 = (0.5)*t16 + (0.5)*t15;
     const double t18 = t17*t14 + t12;
     const double t19 = t6*omega_1;
@@ -4928,7 +4922,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t21 = (0.5)*t19 + (0.5)*t20;
     const double t22 = t21*t14 + t11;
     const double t23 = t6*omega_0;
-    const double t24 = -t11*omega_2 + t12*omega_1;
+    const double t24 = t12*omega_1 - t11*omega_2;
     const double t25 = (0.5)*t23 + (0.5)*t24;
     const double t26 = t25*t14 + t10;
     const double t27 = -t22*t8 - t26*t7 - t9*t18;
@@ -4942,7 +4936,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t35 = (0.5)*t33 + (0.5)*t34;
     const double t36 = t35*t14 + t11;
     const double t37 = t28*omega_0;
-    const double t38 = -t22*omega_2 + t18*omega_1;
+    const double t38 = t18*omega_1 - t22*omega_2;
     const double t39 = (0.5)*t37 + (0.5)*t38;
     const double t40 = t10 + t39*t14;
     const double t41 = -t32*t9 - t36*t8 - t40*t7;
@@ -4952,7 +4946,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t45 = (0.5)*t43 + (0.5)*t44;
     const double t46 = t45*dt + t12;
     const double t47 = t42*omega_1;
-    const double t48 = -t32*omega_0 + t40*omega_2;
+    const double t48 = t40*omega_2 - t32*omega_0;
     const double t49 = (0.5)*t47 + (0.5)*t48;
     const double t50 = t11 + t49*dt;
     const double t51 = t42*omega_0;
@@ -4967,7 +4961,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
     const double t60 = (0.5)*t58 + (0.5)*t59;
     const double t61 = t10 + t0*(t25 + 2.0*t39 + 2.0*t53 + t60);
     const double t62 = t57*omega_1;
-    const double t63 = -t46*omega_0 + t54*omega_2;
+    const double t63 = t54*omega_2 - t46*omega_0;
     const double t64 = (0.5)*t62 + (0.5)*t63;
     const double t65 = t11 + t0*(t21 + 2.0*t35 + 2.0*t49 + t64);
     const double t66 = t57*omega_2;
@@ -4999,26 +4993,26 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t81 = t5*omega_2;
         const double t82 = (0.5)*t81;
         const double t83 = -t78*t74 - t80*t75 - t82*t76;
-        const double t85 = -t80*t84 + (0.5)*t82*dt*omega_1;
+        const double t85 = (0.5)*t82*dt*omega_1 - t80*t84;
         const double t86 = (0.5)*t85 + (0.5)*t77;
         const double t88 = t78*t84 - t82*t87;
         const double t89 = (0.5)*t88 + (0.5)*t79;
-        const double t91 = -t78*t90 + (0.5)*t80*dt*omega_0;
+        const double t91 = (0.5)*t80*dt*omega_0 - t78*t90;
         const double t92 = (0.5)*t91 + (0.5)*t81;
         const double t93 = -t86*t74 - t89*t75 - t92*t76;
         const double t94 = t83*t87 + t77;
-        const double t95 = -t89*t84 + (0.5)*t92*dt*omega_1;
+        const double t95 = (0.5)*t92*dt*omega_1 - t89*t84;
         const double t96 = (0.5)*t94 + (0.5)*t95;
         const double t97 = t83*t90 + t79;
         const double t98 = t86*t84 - t92*t87;
         const double t99 = (0.5)*t97 + (0.5)*t98;
         const double t100 = t83*t84 + t81;
-        const double t101 = -t86*t90 + (0.5)*t89*dt*omega_0;
+        const double t101 = (0.5)*t89*dt*omega_0 - t86*t90;
         const double t102 = (0.5)*t100 + (0.5)*t101;
         const double t103 = -t96*t87 - t99*t90 - t102*t84;
         const double t104 = t5 + t83*t72 + t93*t72 + t103*t0;
         const double t106 = t93*t105 + t77;
-        const double t108 = -t99*t107 + t102*dt*omega_1;
+        const double t108 = t102*dt*omega_1 - t99*t107;
         const double t109 = (0.5)*t106 + (0.5)*t108;
         const double t110 = t78*t0 + t86*t72 + t96*t72 + t109*t0;
         const double t112 = t93*t111 + t79;
@@ -5026,7 +5020,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t114 = (0.5)*t112 + (0.5)*t113;
         const double t115 = t80*t0 + t89*t72 + t99*t72 + t114*t0;
         const double t116 = t93*t107 + t81;
-        const double t117 = -t96*t111 + t99*dt*omega_0;
+        const double t117 = t99*dt*omega_0 - t96*t111;
         const double t118 = (0.5)*t116 + (0.5)*t117;
         const double t119 = t82*t0 + t92*t72 + t102*t72 + t118*t0;
         const double t120 = ((t56*t104)/t70) + ((t61*t110)/t70) + ((t65*t115)/t70) + ((t69*t119)/t70);
@@ -5035,36 +5029,36 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t123 = (0.5)*t122;
         const double t124 = -t78 - t82*t75 - t123*t76;
         const double t125 = t121*t87;
-        const double t126 = -t82*t84 + (0.5)*t123*dt*omega_1;
+        const double t126 = (0.5)*t123*dt*omega_1 - t82*t84;
         const double t127 = (0.5)*t125 + (0.5)*t126;
         const double t128 = t121*t90;
-        const double t129 = -t123*t87 + t81;
+        const double t129 = t81 - t123*t87;
         const double t130 = (0.5)*t128 + (0.5)*t129;
         const double t131 = t121*t84;
         const double t132 = (0.5)*t82*dt*omega_0 - t79;
         const double t133 = (0.5)*t131 + (0.5)*t132;
         const double t134 = -t78 - t127*t74 - t130*t75 - t133*t76;
         const double t135 = t124*t87;
-        const double t136 = -t130*t84 + (0.5)*t133*dt*omega_1;
+        const double t136 = (0.5)*t133*dt*omega_1 - t130*t84;
         const double t137 = (0.5)*t135 + (0.5)*t136;
         const double t138 = t124*t90;
-        const double t139 = t127*t84 - t133*t87 + t81;
+        const double t139 = t127*t84 + t81 - t133*t87;
         const double t140 = (0.5)*t138 + (0.5)*t139;
         const double t141 = t124*t84;
-        const double t142 = -t127*t90 + (0.5)*t130*dt*omega_0 - t79;
+        const double t142 = (0.5)*t130*dt*omega_0 - t127*t90 - t79;
         const double t143 = (0.5)*t141 + (0.5)*t142;
         const double t144 = -t78 - t137*t87 - t140*t90 - t143*t84;
         const double t145 = t121*t0 + t124*t72 + t134*t72 + t144*t0;
         const double t146 = t134*t105;
-        const double t147 = -t140*t107 + t143*dt*omega_1;
+        const double t147 = t143*dt*omega_1 - t140*t107;
         const double t148 = (0.5)*t146 + (0.5)*t147;
         const double t149 = t5 + t127*t72 + t137*t72 + t148*t0;
         const double t150 = t134*t111;
-        const double t151 = t137*t107 - t143*t105 + t81;
+        const double t151 = t137*t107 + t81 - t143*t105;
         const double t152 = (0.5)*t150 + (0.5)*t151;
         const double t153 = t82*t0 + t130*t72 + t140*t72 + t152*t0;
         const double t154 = t134*t107;
-        const double t155 = -t137*t111 + t140*dt*omega_0 - t79;
+        const double t155 = t140*dt*omega_0 - t137*t111 - t79;
         const double t156 = (0.5)*t154 + (0.5)*t155;
         const double t157 = t123*t0 + t133*t72 + t143*t72 + t156*t0;
         const double t158 = ((t56*t145)/t70) + ((t61*t149)/t70) + ((t65*t153)/t70) + ((t69*t157)/t70);
@@ -5076,25 +5070,25 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t164 = (0.5)*t78*dt*omega_1 - t81;
         const double t165 = (0.5)*t163 + (0.5)*t164;
         const double t166 = t159*t90;
-        const double t167 = -t78*t87 + t161*t84;
+        const double t167 = t161*t84 - t78*t87;
         const double t168 = (0.5)*t166 + (0.5)*t167;
         const double t169 = t159*t84;
-        const double t170 = -t161*t90 + t77;
+        const double t170 = t77 - t161*t90;
         const double t171 = (0.5)*t169 + (0.5)*t170;
         const double t172 = -t80 - t165*t74 - t168*t75 - t171*t76;
         const double t173 = t162*t87;
-        const double t174 = -t168*t84 + (0.5)*t171*dt*omega_1 - t81;
+        const double t174 = (0.5)*t171*dt*omega_1 - t168*t84 - t81;
         const double t175 = (0.5)*t173 + (0.5)*t174;
         const double t176 = t162*t90;
         const double t177 = t165*t84 - t171*t87;
         const double t178 = (0.5)*t176 + (0.5)*t177;
         const double t179 = t162*t84;
-        const double t180 = -t165*t90 + t168*t87 + t77;
+        const double t180 = t168*t87 + t77 - t165*t90;
         const double t181 = (0.5)*t179 + (0.5)*t180;
         const double t182 = -t80 - t175*t87 - t178*t90 - t181*t84;
         const double t183 = t159*t0 + t162*t72 + t172*t72 + t182*t0;
         const double t184 = t172*t105;
-        const double t185 = -t178*t107 + t181*dt*omega_1 - t81;
+        const double t185 = t181*dt*omega_1 - t178*t107 - t81;
         const double t186 = (0.5)*t184 + (0.5)*t185;
         const double t187 = t161*t0 + t165*t72 + t175*t72 + t186*t0;
         const double t188 = t172*t111;
@@ -5102,7 +5096,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t190 = (0.5)*t188 + (0.5)*t189;
         const double t191 = t5 + t168*t72 + t178*t72 + t190*t0;
         const double t192 = t172*t107;
-        const double t193 = -t175*t111 + t178*t105 + t77;
+        const double t193 = t178*t105 + t77 - t175*t111;
         const double t194 = (0.5)*t192 + (0.5)*t193;
         const double t195 = t78*t0 + t171*t72 + t181*t72 + t194*t0;
         const double t196 = ((t56*t183)/t70) + ((t61*t187)/t70) + ((t65*t191)/t70) + ((t69*t195)/t70);
@@ -5111,28 +5105,28 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t199 = (0.5)*t198;
         const double t200 = -t80*t74 - t199*t75 - t82;
         const double t201 = t197*t87;
-        const double t202 = -t199*t84 + t79;
+        const double t202 = t79 - t199*t84;
         const double t203 = (0.5)*t201 + (0.5)*t202;
         const double t204 = t197*t90;
         const double t205 = (0.5)*t80*dt*omega_2 - t77;
         const double t206 = (0.5)*t204 + (0.5)*t205;
         const double t207 = t197*t84;
-        const double t208 = -t80*t90 + (0.5)*t199*dt*omega_0;
+        const double t208 = (0.5)*t199*dt*omega_0 - t80*t90;
         const double t209 = (0.5)*t207 + (0.5)*t208;
         const double t210 = -t82 - t203*t74 - t206*t75 - t209*t76;
         const double t211 = t200*t87;
-        const double t212 = -t206*t84 + t209*t90 + t79;
+        const double t212 = t209*t90 + t79 - t206*t84;
         const double t213 = (0.5)*t211 + (0.5)*t212;
         const double t214 = t200*t90;
         const double t215 = (0.5)*t203*dt*omega_2 - t209*t87 - t77;
         const double t216 = (0.5)*t214 + (0.5)*t215;
         const double t217 = t200*t84;
-        const double t218 = -t203*t90 + (0.5)*t206*dt*omega_0;
+        const double t218 = (0.5)*t206*dt*omega_0 - t203*t90;
         const double t219 = (0.5)*t217 + (0.5)*t218;
         const double t220 = -t82 - t213*t87 - t216*t90 - t219*t84;
         const double t221 = t197*t0 + t200*t72 + t210*t72 + t220*t0;
         const double t222 = t210*t105;
-        const double t223 = -t216*t107 + t219*t111 + t79;
+        const double t223 = t219*t111 + t79 - t216*t107;
         const double t224 = (0.5)*t222 + (0.5)*t223;
         const double t225 = t80*t0 + t203*t72 + t213*t72 + t224*t0;
         const double t226 = t210*t111;
@@ -5140,7 +5134,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t228 = (0.5)*t226 + (0.5)*t227;
         const double t229 = t199*t0 + t206*t72 + t216*t72 + t228*t0;
         const double t230 = t210*t107;
-        const double t231 = -t213*t111 + t216*dt*omega_0;
+        const double t231 = t216*dt*omega_0 - t213*t111;
         const double t232 = (0.5)*t230 + (0.5)*t231;
         const double t233 = t5 + t209*t72 + t219*t72 + t232*t0;
         const double t234 = ((t56*t221)/t70) + ((t61*t225)/t70) + ((t65*t229)/t70) + ((t69*t233)/t70);
@@ -5171,10 +5165,10 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t244 = -t25*t73 - t242*t75 - t74*t240 - t76*t243 - t238;
         const double t246 = t6 + t245*dt;
         const double t247 = t239*t87 + t246;
-        const double t248 = -t242*t84 + (0.5)*t243*dt*omega_1;
+        const double t248 = (0.5)*t243*dt*omega_1 - t242*t84;
         const double t249 = (0.5)*t247 + (0.5)*t248;
         const double t250 = t239*t90;
-        const double t251 = -t18 - t87*t243 + (0.5)*t240*dt*omega_2;
+        const double t251 = (0.5)*t240*dt*omega_2 - t18 - t87*t243;
         const double t252 = (0.5)*t250 + (0.5)*t251;
         const double t253 = t239*t84;
         const double t254 = t242*t87 + t22 - t90*t240;
@@ -5182,18 +5176,18 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t256 = -t39*t73 - t249*t74 - t252*t75 - t255*t76 - t238;
         const double t257 = t53*dt;
         const double t258 = t244*t87 + t42;
-        const double t259 = -t252*t84 + (0.5)*t255*dt*omega_1;
+        const double t259 = (0.5)*t255*dt*omega_1 - t252*t84;
         const double t260 = (0.5)*t258 + (0.5)*t259;
         const double t261 = t244*t90;
         const double t262 = (0.5)*t249*dt*omega_2 - t255*t87 - t32;
         const double t263 = (0.5)*t261 + (0.5)*t262;
         const double t264 = t244*t84;
-        const double t265 = -t249*t90 + t252*t87 + t36;
+        const double t265 = t252*t87 + t36 - t249*t90;
         const double t266 = (0.5)*t264 + (0.5)*t265;
         const double t267 = -t260*t87 - t263*t90 - t266*t84 - 0.5*t257 - t238;
         const double t268 = t239*t0 + t244*t72 + t256*t72 + t267*t0;
         const double t269 = t256*t105 + t57;
-        const double t270 = -t263*t107 + t266*dt*omega_1;
+        const double t270 = t266*dt*omega_1 - t263*t107;
         const double t271 = (0.5)*t269 + (0.5)*t270;
         const double t272 = t249*t72 + t260*t72 + t271*t0 + t0*t240;
         const double t273 = t256*t111;
@@ -5205,7 +5199,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t279 = t256*t107;
         const double t280 = t49*dt;
         const double t281 = t11 + t280;
-        const double t282 = -t260*t111 + t263*t105 + t281;
+        const double t282 = t263*t105 + t281 - t260*t111;
         const double t283 = (0.5)*t279 + (0.5)*t282;
         const double t284 = t255*t72 + t266*t72 + t283*t0 + t0*t243;
         const double t285 = ((t56*t268)/t70) + ((t61*t272)/t70) + ((t65*t278)/t70) + ((t69*t284)/t70);
@@ -5218,25 +5212,25 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t292 = t289*t90 + t18 - t84*t240;
         const double t293 = (0.5)*t291 + (0.5)*t292;
         const double t294 = t286*t90 + t246;
-        const double t295 = -t289*t87 + t84*t287;
+        const double t295 = t84*t287 - t289*t87;
         const double t296 = (0.5)*t294 + (0.5)*t295;
         const double t297 = t286*t84;
-        const double t298 = -t26 - t90*t287 + (0.5)*t240*dt*omega_0;
+        const double t298 = (0.5)*t240*dt*omega_0 - t26 - t90*t287;
         const double t299 = (0.5)*t297 + (0.5)*t298;
         const double t300 = -t293*t74 - t35*t73 - t296*t75 - t299*t76 - t243;
         const double t301 = t290*t87;
-        const double t302 = -t296*t84 + t299*t90 + t32;
+        const double t302 = t299*t90 + t32 - t296*t84;
         const double t303 = (0.5)*t301 + (0.5)*t302;
         const double t304 = t290*t90 + t42;
         const double t305 = t293*t84 - t299*t87;
         const double t306 = (0.5)*t304 + (0.5)*t305;
         const double t307 = t290*t84;
-        const double t308 = -t293*t90 + (0.5)*t296*dt*omega_0 - t40;
+        const double t308 = (0.5)*t296*dt*omega_0 - t293*t90 - t40;
         const double t309 = (0.5)*t307 + (0.5)*t308;
         const double t310 = -t303*t87 - t306*t90 - t309*t84 - 0.5*t280 - t243;
         const double t311 = t286*t0 + t290*t72 + t300*t72 + t310*t0;
         const double t312 = t300*t105;
-        const double t313 = -t306*t107 + t309*t111 + t275;
+        const double t313 = t309*t111 + t275 - t306*t107;
         const double t314 = (0.5)*t312 + (0.5)*t313;
         const double t315 = t293*t72 + t303*t72 + t314*t0 + t0*t287;
         const double t316 = t300*t111 + t57;
@@ -5245,7 +5239,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t319 = t296*t72 + t306*t72 + t318*t0 + t0*t240;
         const double t320 = t300*t107;
         const double t321 = t10 + t257;
-        const double t322 = -t303*t111 + t306*dt*omega_0 - t321;
+        const double t322 = t306*dt*omega_0 - t303*t111 - t321;
         const double t323 = (0.5)*t320 + (0.5)*t322;
         const double t324 = t289*t0 + t299*t72 + t309*t72 + t323*t0;
         const double t325 = ((t56*t311)/t70) + ((t61*t315)/t70) + ((t65*t319)/t70) + ((t69*t324)/t70);
@@ -5254,36 +5248,36 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t328 = (0.5)*t327;
         const double t329 = -t328*t74 - t17*t73 - t75*t238 - t76*t240 - t287;
         const double t330 = t326*t87;
-        const double t331 = -t22 - t84*t238 + (0.5)*t240*dt*omega_1;
+        const double t331 = (0.5)*t240*dt*omega_1 - t22 - t84*t238;
         const double t332 = (0.5)*t330 + (0.5)*t331;
         const double t333 = t326*t90;
         const double t334 = t328*t84 + t26 - t87*t240;
         const double t335 = (0.5)*t333 + (0.5)*t334;
         const double t336 = t326*t84 + t246;
-        const double t337 = -t328*t90 + (0.5)*t238*dt*omega_0;
+        const double t337 = (0.5)*t238*dt*omega_0 - t328*t90;
         const double t338 = (0.5)*t336 + (0.5)*t337;
         const double t339 = -t332*t74 - t335*t75 - t31*t73 - t338*t76 - t287;
         const double t340 = t329*t87;
-        const double t341 = -t335*t84 + (0.5)*t338*dt*omega_1 - t36;
+        const double t341 = (0.5)*t338*dt*omega_1 - t335*t84 - t36;
         const double t342 = (0.5)*t340 + (0.5)*t341;
         const double t343 = t329*t90;
-        const double t344 = t332*t84 - t338*t87 + t40;
+        const double t344 = t332*t84 + t40 - t338*t87;
         const double t345 = (0.5)*t343 + (0.5)*t344;
         const double t346 = t329*t84 + t42;
-        const double t347 = -t332*t90 + (0.5)*t335*dt*omega_0;
+        const double t347 = (0.5)*t335*dt*omega_0 - t332*t90;
         const double t348 = (0.5)*t346 + (0.5)*t347;
         const double t349 = -t342*t87 - t345*t90 - t348*t84 - 0.5*t274 - t287;
         const double t350 = t326*t0 + t329*t72 + t339*t72 + t349*t0;
         const double t351 = t339*t105;
-        const double t352 = -t345*t107 + t348*dt*omega_1 - t281;
+        const double t352 = t348*dt*omega_1 - t345*t107 - t281;
         const double t353 = (0.5)*t351 + (0.5)*t352;
         const double t354 = t328*t0 + t332*t72 + t342*t72 + t353*t0;
         const double t355 = t339*t111;
-        const double t356 = t342*t107 - t348*t105 + t321;
+        const double t356 = t342*t107 + t321 - t348*t105;
         const double t357 = (0.5)*t355 + (0.5)*t356;
         const double t358 = t335*t72 + t345*t72 + t357*t0 + t0*t238;
         const double t359 = t339*t107 + t57;
-        const double t360 = -t342*t111 + t345*dt*omega_0;
+        const double t360 = t345*dt*omega_0 - t342*t111;
         const double t361 = (0.5)*t359 + (0.5)*t360;
         const double t362 = t338*t72 + t348*t72 + t361*t0 + t0*t240;
         const double t363 = ((t56*t350)/t70) + ((t61*t354)/t70) + ((t65*t358)/t70) + ((t69*t362)/t70);
@@ -5306,28 +5300,28 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t366 = (0.25)*omega_2;
         const double t367 = -t25*t364 - t21*t365 - t17*t366;
         const double t368 = t245*omega_0;
-        const double t369 = -t21*t9 + (0.5)*t17*omega_1;
+        const double t369 = (0.5)*t17*omega_1 - t21*t9;
         const double t370 = (0.5)*t368 + (0.5)*t369;
         const double t371 = t245*omega_1;
         const double t372 = t25*t9 - 0.5*t17*omega_0;
         const double t373 = (0.5)*t371 + (0.5)*t372;
         const double t374 = t245*omega_2;
-        const double t375 = -t25*t8 + (0.5)*t21*omega_0;
+        const double t375 = (0.5)*t21*omega_0 - t25*t8;
         const double t376 = (0.5)*t374 + (0.5)*t375;
         const double t377 = -t39*t364 - t370*t74 - t35*t365 - t373*t75 - t31*t366 - t376*t76;
         const double t378 = t27*t7 + t367*t87;
-        const double t379 = -t35*t9 - t373*t84 + (0.5)*t31*omega_1 + (0.5)*t376*dt*omega_1;
+        const double t379 = (0.5)*t31*omega_1 + (0.5)*t376*dt*omega_1 - t35*t9 - t373*t84;
         const double t380 = (0.5)*t378 + (0.5)*t379;
         const double t381 = t27*t8 + t367*t90;
         const double t382 = t39*t9 + t370*t84 - t31*t7 - t376*t87;
         const double t383 = (0.5)*t381 + (0.5)*t382;
         const double t384 = t27*t9 + t367*t84;
-        const double t385 = -t39*t8 - t370*t90 + (0.5)*t35*omega_0 + (0.5)*t373*dt*omega_0;
+        const double t385 = (0.5)*t35*omega_0 + (0.5)*t373*dt*omega_0 - t39*t8 - t370*t90;
         const double t386 = (0.5)*t384 + (0.5)*t385;
         const double t387 = -t53*t7 - t380*t87 - t49*t8 - t383*t90 - t45*t9 - t386*t84;
         const double t388 = (0.16666666666666666)*t13 + (0.3333333333333333)*t27 + t367*t72 + (0.3333333333333333)*t41 + t377*t72 + (0.16666666666666666)*t55 + t387*t0;
         const double t389 = t41*omega_0 + t377*t105;
-        const double t390 = -t49*omega_2 - t383*t107 + t45*omega_1 + t386*dt*omega_1;
+        const double t390 = t45*omega_1 + t386*dt*omega_1 - t49*omega_2 - t383*t107;
         const double t391 = (0.5)*t389 + (0.5)*t390;
         const double t392 = (0.16666666666666666)*t25 + (0.3333333333333333)*t39 + t370*t72 + (0.3333333333333333)*t53 + t380*t72 + (0.16666666666666666)*t60 + t391*t0;
         const double t393 = t41*omega_1 + t377*t111;
@@ -5335,7 +5329,7 @@ static void qs__integrate_rk4_world_full(const double q[4], const double omega[3
         const double t395 = (0.5)*t393 + (0.5)*t394;
         const double t396 = (0.16666666666666666)*t21 + (0.3333333333333333)*t35 + t373*t72 + (0.3333333333333333)*t49 + t383*t72 + (0.16666666666666666)*t64 + t395*t0;
         const double t397 = t41*omega_2 + t377*t107;
-        const double t398 = -t53*omega_1 - t380*t111 + t49*omega_0 + t383*dt*omega_0;
+        const double t398 = t49*omega_0 + t383*dt*omega_0 - t53*omega_1 - t380*t111;
         const double t399 = (0.5)*t397 + (0.5)*t398;
         const double t400 = (0.16666666666666666)*t17 + (0.3333333333333333)*t31 + t376*t72 + (0.3333333333333333)*t45 + t386*t72 + (0.16666666666666666)*t68 + t399*t0;
         const double t401 = ((t56*t388)/t70) + ((t61*t392)/t70) + ((t65*t396)/t70) + ((t69*t400)/t70);
@@ -5406,13 +5400,13 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
             const double t36 = t8 + t18;
             const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const double t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const double t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const double t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const double t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -5501,13 +5495,13 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t36 = t8 + t18;
         const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const double t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const double t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const double t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const double t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -5649,7 +5643,7 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t95 = t5*t94;
         const double t96 = t4*t74;
         const double t97 = (t5/t9/t9);
-        const double t98 = -t95*t97 + t94;
+        const double t98 = t94 - t95*t97;
         const double t99 = t98*t75 + t96;
         const double t104 = -t103 + ((-t102)/t100/t9/t9);
         const double t105 = (t94/t100/t19);
@@ -5687,7 +5681,7 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t143 = t140*t104 + t54*t105 + t58*t105;
         const double t144 = t140*t72 + t143*t73 + t142;
         const double t145 = t144*t70;
-        const double t146 = -t140*t109 + t94;
+        const double t146 = t94 - t140*t109;
         const double t147 = t146*t75 + t96;
         const double t148 = t140*t76 + t143*t77 + t147;
         const double t149 = t148*t70;
@@ -5719,7 +5713,7 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t175 = t174*t75;
         const double t176 = t168*t76 + t171*t77 + t175;
         const double t177 = t176*t70;
-        const double t178 = -t168*t114 + t94;
+        const double t178 = t94 - t168*t114;
         const double t179 = t178*t75 + t96;
         const double t180 = t168*t78 + t171*t79 + t179;
         const double t181 = t180*t70;
@@ -5751,7 +5745,7 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t207 = t206*t75;
         const double t208 = t196*t78 + t199*t79 + t207;
         const double t209 = t208*t70;
-        const double t210 = -t196*t119 + t94;
+        const double t210 = t94 - t196*t119;
         const double t211 = t210*t75 + t96;
         const double t212 = t196*t80 + t199*t81 + t211;
         const double t213 = t212*t70;
@@ -5779,10 +5773,10 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t229 = t226*t228;
         const double t230 = (t226/t19);
         const double t231 = t15*t228;
-        const double t232 = t231*t227 + t53*t229 + t57*t230*t225;
+        const double t232 = t231*t227 + t225*t57*t230 + t53*t229;
         const double t233 = (t15/t19/t19);
-        const double t234 = -t231*t233 + t228;
-        const double t235 = t232*t73 + t234*t90 + t74*t225 + t224;
+        const double t234 = t228 - t231*t233;
+        const double t235 = t225*t74 + t232*t73 + t234*t90 + t224;
         const double t236 = t235*t70;
         const double t237 = (t16/t19/t19);
         const double t238 = -t231*t237;
@@ -5808,12 +5802,12 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t258 = t257*t129;
         const double t259 = t252*t125 + t254*t126 + t256*t127 + t258*t128;
         const double t260 = t16*t228;
-        const double t261 = t260*t227 + t54*t229 + t58*t230*t225;
+        const double t261 = t260*t227 + t225*t58*t230 + t54*t229;
         const double t262 = -t260*t233;
         const double t263 = t261*t73 + t262*t90;
         const double t264 = t263*t70;
-        const double t265 = -t260*t237 + t228;
-        const double t266 = t261*t77 + t265*t90 + t74*t225 + t224;
+        const double t265 = t228 - t260*t237;
+        const double t266 = t225*t74 + t261*t77 + t265*t90 + t224;
         const double t267 = t266*t70;
         const double t268 = -t260*t241;
         const double t269 = t261*t79 + t268*t90;
@@ -5832,15 +5826,15 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t282 = t281*t129;
         const double t283 = t276*t125 + t278*t126 + t280*t127 + t282*t128;
         const double t284 = t17*t228;
-        const double t285 = t284*t227 + t55*t229 + t59*t230*t225;
+        const double t285 = t284*t227 + t225*t59*t230 + t55*t229;
         const double t286 = -t284*t233;
         const double t287 = t285*t73 + t286*t90;
         const double t288 = t287*t70;
         const double t289 = -t284*t237;
         const double t290 = t285*t77 + t289*t90;
         const double t291 = t290*t70;
-        const double t292 = -t284*t241 + t228;
-        const double t293 = t285*t79 + t292*t90 + t74*t225 + t224;
+        const double t292 = t228 - t284*t241;
+        const double t293 = t225*t74 + t285*t79 + t292*t90 + t224;
         const double t294 = t293*t70;
         const double t295 = -t284*t245;
         const double t296 = t285*t81 + t295*t90;
@@ -5856,7 +5850,7 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t306 = t305*t129;
         const double t307 = t300*t125 + t302*t126 + t304*t127 + t306*t128;
         const double t308 = t18*t228;
-        const double t309 = t308*t227 + t56*t229 + t60*t230*t225;
+        const double t309 = t308*t227 + t225*t60*t230 + t56*t229;
         const double t310 = -t308*t233;
         const double t311 = t309*t73 + t310*t90;
         const double t312 = t311*t70;
@@ -5866,8 +5860,8 @@ static void qs__distance_euclidean_full(const double q[4], const double p[4], do
         const double t316 = -t308*t241;
         const double t317 = t309*t79 + t316*t90;
         const double t318 = t317*t70;
-        const double t319 = -t308*t245 + t228;
-        const double t320 = t309*t81 + t319*t90 + t74*t225 + t224;
+        const double t319 = t228 - t308*t245;
+        const double t320 = t225*t74 + t309*t81 + t319*t90 + t224;
         const double t321 = t320*t70;
         const double t322 = t312*t66 + t315*t67 + t318*t68 + t321*t69;
         const double t323 = t309*t83 + t310*t75;
@@ -5943,13 +5937,13 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
             const double t36 = t8 + t18;
             const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const double t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const double t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const double t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const double t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -6036,13 +6030,13 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t36 = t8 + t18;
         const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const double t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const double t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const double t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const double t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -6185,7 +6179,7 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t98 = t5*t97;
         const double t99 = t4*t77;
         const double t100 = (t5/t9/t9);
-        const double t101 = -t98*t100 + t97;
+        const double t101 = t97 - t98*t100;
         const double t102 = t101*t78 + t99;
         const double t107 = -t106 + ((-t105)/t103/t9/t9);
         const double t108 = (t97/t103/t19);
@@ -6223,7 +6217,7 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t146 = t143*t107 + t56*t108 + t60*t108;
         const double t147 = t143*t75 + t146*t76 + t145;
         const double t148 = t147*t73;
-        const double t149 = -t143*t112 + t97;
+        const double t149 = t97 - t143*t112;
         const double t150 = t149*t78 + t99;
         const double t151 = t143*t79 + t146*t80 + t150;
         const double t152 = t151*t73;
@@ -6255,7 +6249,7 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t178 = t177*t78;
         const double t179 = t171*t79 + t174*t80 + t178;
         const double t180 = t179*t73;
-        const double t181 = -t171*t117 + t97;
+        const double t181 = t97 - t171*t117;
         const double t182 = t181*t78 + t99;
         const double t183 = t171*t81 + t174*t82 + t182;
         const double t184 = t183*t73;
@@ -6287,7 +6281,7 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t210 = t209*t78;
         const double t211 = t199*t81 + t202*t82 + t210;
         const double t212 = t211*t73;
-        const double t213 = -t199*t122 + t97;
+        const double t213 = t97 - t199*t122;
         const double t214 = t213*t78 + t99;
         const double t215 = t199*t83 + t202*t84 + t214;
         const double t216 = t215*t73;
@@ -6315,10 +6309,10 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t232 = t229*t231;
         const double t233 = (t229/t19);
         const double t234 = t15*t231;
-        const double t235 = t234*t230 + t55*t232 + t59*t233*t228;
+        const double t235 = t234*t230 + t228*t59*t233 + t55*t232;
         const double t236 = (t15/t19/t19);
-        const double t237 = -t234*t236 + t231;
-        const double t238 = t235*t76 + t237*t93 + t77*t228 + t227;
+        const double t237 = t231 - t234*t236;
+        const double t238 = t228*t77 + t235*t76 + t237*t93 + t227;
         const double t239 = t238*t73;
         const double t240 = (t16/t19/t19);
         const double t241 = -t234*t240;
@@ -6344,12 +6338,12 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t261 = t260*t132;
         const double t262 = t255*t128 + t257*t129 + t259*t130 + t261*t131;
         const double t263 = t16*t231;
-        const double t264 = t263*t230 + t56*t232 + t60*t233*t228;
+        const double t264 = t263*t230 + t228*t60*t233 + t56*t232;
         const double t265 = -t263*t236;
         const double t266 = t264*t76 + t265*t93;
         const double t267 = t266*t73;
-        const double t268 = -t263*t240 + t231;
-        const double t269 = t264*t80 + t268*t93 + t77*t228 + t227;
+        const double t268 = t231 - t263*t240;
+        const double t269 = t228*t77 + t264*t80 + t268*t93 + t227;
         const double t270 = t269*t73;
         const double t271 = -t263*t244;
         const double t272 = t264*t82 + t271*t93;
@@ -6368,15 +6362,15 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t285 = t284*t132;
         const double t286 = t279*t128 + t281*t129 + t283*t130 + t285*t131;
         const double t287 = t17*t231;
-        const double t288 = t287*t230 + t57*t232 + t61*t233*t228;
+        const double t288 = t287*t230 + t228*t61*t233 + t57*t232;
         const double t289 = -t287*t236;
         const double t290 = t288*t76 + t289*t93;
         const double t291 = t290*t73;
         const double t292 = -t287*t240;
         const double t293 = t288*t80 + t292*t93;
         const double t294 = t293*t73;
-        const double t295 = -t287*t244 + t231;
-        const double t296 = t288*t82 + t295*t93 + t77*t228 + t227;
+        const double t295 = t231 - t287*t244;
+        const double t296 = t228*t77 + t288*t82 + t295*t93 + t227;
         const double t297 = t296*t73;
         const double t298 = -t287*t248;
         const double t299 = t288*t84 + t298*t93;
@@ -6392,7 +6386,7 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t309 = t308*t132;
         const double t310 = t303*t128 + t305*t129 + t307*t130 + t309*t131;
         const double t311 = t18*t231;
-        const double t312 = t311*t230 + t58*t232 + t62*t233*t228;
+        const double t312 = t311*t230 + t228*t62*t233 + t58*t232;
         const double t313 = -t311*t236;
         const double t314 = t312*t76 + t313*t93;
         const double t315 = t314*t73;
@@ -6402,8 +6396,8 @@ static void qs__distance_intrinsic_full(const double q[4], const double p[4], do
         const double t319 = -t311*t244;
         const double t320 = t312*t82 + t319*t93;
         const double t321 = t320*t73;
-        const double t322 = -t311*t248 + t231;
-        const double t323 = t312*t84 + t322*t93 + t77*t228 + t227;
+        const double t322 = t231 - t311*t248;
+        const double t323 = t228*t77 + t312*t84 + t322*t93 + t227;
         const double t324 = t323*t73;
         const double t325 = t315*t69 + t318*t70 + t321*t71 + t324*t72;
         const double t326 = t312*t86 + t313*t78;
@@ -6479,13 +6473,13 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
             const double t36 = t8 + t18;
             const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const double t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const double t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const double t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const double t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -6558,13 +6552,13 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t36 = t8 + t18;
         const double t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const double t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const double t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const double t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const double t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -6666,7 +6660,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t91 = t5*t90;
         const double t92 = t4*t70;
         const double t93 = (t5/t9/t9);
-        const double t94 = -t91*t93 + t90;
+        const double t94 = t90 - t91*t93;
         const double t95 = t94*t71 + t92;
         const double t100 = -t99 + ((-t98)/t96/t9/t9);
         const double t101 = (t90/t96/t19);
@@ -6695,7 +6689,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t128 = t127*t71;
         const double t129 = t126*t100 + t54*t101 + t58*t101;
         const double t130 = t126*t68 + t129*t69 + t128;
-        const double t131 = -t126*t104 + t90;
+        const double t131 = t90 - t126*t104;
         const double t132 = t131*t71 + t92;
         const double t133 = t126*t72 + t129*t73 + t132;
         const double t134 = -t126*t108;
@@ -6718,7 +6712,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t151 = -t146*t104;
         const double t152 = t151*t71;
         const double t153 = t146*t72 + t149*t73 + t152;
-        const double t154 = -t146*t108 + t90;
+        const double t154 = t90 - t146*t108;
         const double t155 = t154*t71 + t92;
         const double t156 = t146*t74 + t149*t75 + t155;
         const double t157 = -t146*t112;
@@ -6741,7 +6735,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t174 = -t166*t108;
         const double t175 = t174*t71;
         const double t176 = t166*t74 + t169*t75 + t175;
-        const double t177 = -t166*t112 + t90;
+        const double t177 = t90 - t166*t112;
         const double t178 = t177*t71 + t92;
         const double t179 = t166*t76 + t169*t77 + t178;
         const double t180 = t170*t64 + t173*t65 + t176*t66 + t179*t67;
@@ -6764,10 +6758,10 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t191 = t188*t190;
         const double t192 = (t188/t19);
         const double t193 = t15*t190;
-        const double t194 = t193*t189 + t53*t191 + t57*t192*t187;
+        const double t194 = t193*t189 + t187*t57*t192 + t53*t191;
         const double t195 = (t15/t19/t19);
-        const double t196 = -t193*t195 + t190;
-        const double t197 = t194*t69 + t196*t86 + t70*t187 + t186;
+        const double t196 = t190 - t193*t195;
+        const double t197 = t187*t70 + t194*t69 + t196*t86 + t186;
         const double t198 = (t16/t19/t19);
         const double t199 = -t193*t198;
         const double t200 = t194*t73 + t199*t86;
@@ -6785,11 +6779,11 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t212 = t194*t85 + t205*t71;
         const double t213 = t209*t117 + t210*t118 + t211*t119 + t212*t120;
         const double t214 = t16*t190;
-        const double t215 = t214*t189 + t54*t191 + t58*t192*t187;
+        const double t215 = t214*t189 + t187*t58*t192 + t54*t191;
         const double t216 = -t214*t195;
         const double t217 = t215*t69 + t216*t86;
-        const double t218 = -t214*t198 + t190;
-        const double t219 = t215*t73 + t218*t86 + t70*t187 + t186;
+        const double t218 = t190 - t214*t198;
+        const double t219 = t187*t70 + t215*t73 + t218*t86 + t186;
         const double t220 = -t214*t201;
         const double t221 = t215*t75 + t220*t86;
         const double t222 = -t214*t204;
@@ -6801,13 +6795,13 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t228 = t215*t85 + t222*t71;
         const double t229 = t225*t117 + t226*t118 + t227*t119 + t228*t120;
         const double t230 = t17*t190;
-        const double t231 = t230*t189 + t55*t191 + t59*t192*t187;
+        const double t231 = t230*t189 + t187*t59*t192 + t55*t191;
         const double t232 = -t230*t195;
         const double t233 = t231*t69 + t232*t86;
         const double t234 = -t230*t198;
         const double t235 = t231*t73 + t234*t86;
-        const double t236 = -t230*t201 + t190;
-        const double t237 = t231*t75 + t236*t86 + t70*t187 + t186;
+        const double t236 = t190 - t230*t201;
+        const double t237 = t187*t70 + t231*t75 + t236*t86 + t186;
         const double t238 = -t230*t204;
         const double t239 = t231*t77 + t238*t86;
         const double t240 = t233*t64 + t235*t65 + t237*t66 + t239*t67;
@@ -6817,15 +6811,15 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
         const double t244 = t231*t85 + t238*t71;
         const double t245 = t241*t117 + t242*t118 + t243*t119 + t244*t120;
         const double t246 = t18*t190;
-        const double t247 = t246*t189 + t56*t191 + t60*t192*t187;
+        const double t247 = t246*t189 + t187*t60*t192 + t56*t191;
         const double t248 = -t246*t195;
         const double t249 = t247*t69 + t248*t86;
         const double t250 = -t246*t198;
         const double t251 = t247*t73 + t250*t86;
         const double t252 = -t246*t201;
         const double t253 = t247*t75 + t252*t86;
-        const double t254 = -t246*t204 + t190;
-        const double t255 = t247*t77 + t254*t86 + t70*t187 + t186;
+        const double t254 = t190 - t246*t204;
+        const double t255 = t187*t70 + t247*t77 + t254*t86 + t186;
         const double t256 = t249*t64 + t251*t65 + t253*t66 + t255*t67;
         const double t257 = t247*t79 + t248*t71;
         const double t258 = t247*t81 + t250*t71;
@@ -7003,8 +6997,8 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
         double t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const double t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t5 = sqrt(-t3*(t7*t7) + 1.0);
+            const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
+            t5 = sqrt(1.0 - t3*(t7*t7));
             t6 = t7;
         } else {
             const double t8 = hypot(hypot(t0, t1), t2);
@@ -7025,7 +7019,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     const double t2 = (0.5)*r_2;
     const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int t4 = (t3 < 0.1);
-    const double t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
     double t12, t13, t14, t15, t16, t17, t18;
     /* small angle: series, exact at 0 */
     if (t4) {
@@ -7033,7 +7027,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
         t13 = 0.0;
         t14 = 0.0;
         const double t19 = (t7*t7);
-        const double t20 = (1.0/sqrt(-t3*t19 + 1.0));
+        const double t20 = (1.0/sqrt(1.0 - t3*t19));
         t15 = -0.5*t19*t20;
         t16 = -t3*t7*t20;
         t17 = 0.0;
@@ -7051,7 +7045,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     double t5, t6, t21, t22;
     /* small angle: series, exact at 0 */
     if (t4) {
-        t5 = sqrt(-t3*(t7*t7) + 1.0);
+        t5 = sqrt(1.0 - t3*(t7*t7));
         t6 = t7;
         t21 = 0.0;
         t22 = 0.0;
@@ -7071,7 +7065,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     const double t27 = t3*(2.505210838544172e-08 - t26);
     const double t28 = t3*(2.7557319223985893e-06 - t27);
     const double t29 = t3*(0.0001984126984126984 - t28);
-    const double t30 = t3*(0.008333333333333333 - t29) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t26 - 2.505210838544172e-08) + t27 - 2.7557319223985893e-06) + t28 - 0.0001984126984126984) + t29 - 0.008333333333333333) - 0.16666666666666666;
+    const double t30 = t3*(0.008333333333333333 - t29) - t3*(t29 - t3*(t28 - t3*(t27 - t3*(t26 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t31 = t0*t30;
     const double t32 = t0*t15 + t25*t21 + t31*t16;
     const double t33 = ((t13*t24)/t8);
@@ -7131,7 +7125,7 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
             const double t10 = (t3/t1);
             const double t11 = (t4/t1);
             const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
             t6 = t9*t13;
             t7 = t10*t13;
             t8 = t11*t13;
@@ -7221,7 +7215,7 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
     double t6, t7, t8, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
@@ -7230,7 +7224,7 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
         const double t58 = t12*(0.09090909090909091 - t57);
         const double t59 = t12*(0.1111111111111111 - t58);
         const double t60 = t12*(0.14285714285714285 - t59);
-        const double t61 = t12*(0.2 - t60) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t57 - 0.09090909090909091) + t58 - 0.1111111111111111) + t59 - 0.14285714285714285) + t60 - 0.2) - 0.3333333333333333;
+        const double t61 = t12*(0.2 - t60) - t12*(t60 - t12*(t59 - t12*(t58 - t12*(t57 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t47 = t9*t61;
         t48 = 0.0;
         t49 = 0.0;
@@ -7346,15 +7340,15 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
         const double t2 = t1*t0;
-        const double t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const double t3 = q_1*q_ref_0 - q_0*q_ref_1;
         const double t4 = q_2*q_ref_3 - q_3*q_ref_2;
         const double t5 = t3 + t4;
         const double t6 = t1*t5;
-        const double t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const double t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const double t7 = q_2*q_ref_0 - q_0*q_ref_2;
+        const double t8 = q_3*q_ref_1 - q_1*q_ref_3;
         const double t9 = t7 + t8;
         const double t10 = t1*t9;
-        const double t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const double t11 = q_3*q_ref_0 - q_0*q_ref_3;
         const double t12 = q_1*q_ref_2 - q_2*q_ref_1;
         const double t13 = t11 + t12;
         const double t14 = t1*t13;
@@ -7365,7 +7359,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
             const double t20 = (t10/t2);
             const double t21 = (t14/t2);
             const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
             t16 = t19*t23;
             t17 = t20*t23;
             t18 = t21*t23;
@@ -7414,15 +7408,15 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
     const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
     const double t2 = t1*t0;
-    const double t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const double t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const double t5 = t3 + t4;
     const double t6 = t1*t5;
-    const double t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const double t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const double t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const double t9 = t7 + t8;
     const double t10 = t1*t9;
-    const double t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const double t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const double t13 = t11 + t12;
     const double t14 = t1*t13;
@@ -7433,7 +7427,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t20 = (t10/t2);
         const double t21 = (t14/t2);
         const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -7503,12 +7497,12 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
     double t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
     if (t15) {
         const double t76 = (t46*t46) + (t47*t47) + (t48*t48);
-        t65 = -t76*(-t76*(-t76*(-t76*(-t76*(-t76*(0.07692307692307693 - 0.06666666666666667*t76) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t65 = 1.0 - t76*(0.3333333333333333 - t76*(0.2 - t76*(0.14285714285714285 - t76*(0.1111111111111111 - t76*(0.09090909090909091 - t76*(0.07692307692307693 - 0.06666666666666667*t76))))));
         const double t77 = t76*(0.07692307692307693 - 0.06666666666666667*t76);
         const double t78 = t76*(0.09090909090909091 - t77);
         const double t79 = t76*(0.1111111111111111 - t78);
         const double t80 = t76*(0.14285714285714285 - t79);
-        const double t81 = t76*(0.2 - t80) - t76*(-t76*(-t76*(-t76*(-t76*((0.13333333333333333)*t76 - 0.07692307692307693) + t77 - 0.09090909090909091) + t78 - 0.1111111111111111) + t79 - 0.14285714285714285) + t80 - 0.2) - 0.3333333333333333;
+        const double t81 = t76*(0.2 - t80) - t76*(t80 - t76*(t79 - t76*(t78 - t76*(t77 - t76*((0.13333333333333333)*t76 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t66 = t46*t81;
         t67 = 0.0;
         t68 = 0.0;
@@ -7563,7 +7557,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
     const double t164 = (t62/t64);
     if (d_q != NULL) {
         const double t91 = -q_ref_1;
-        const double t92 = t1*t91;
+        const double t92 = t91*t1;
         const double t94 = t93*q_ref_0;
         const double t95 = (t92/t45) - t94*t90;
         const double t100 = -q_ref_2;
@@ -7584,7 +7578,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t118 = t95*t65 + t107*t66 + t115*t67 + t117*t68 + t69*q_ref_0;
         const double t119 = t1*q_ref_0;
         const double t120 = t93*q_ref_1;
-        const double t121 = -t120*t90 + (t119/t45);
+        const double t121 = (t119/t45) - t120*t90;
         const double t122 = (t105/t45) - t120*t99;
         const double t123 = t1*q_ref_2;
         const double t124 = (t123/t45) - t120*t103;
@@ -7599,7 +7593,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t133 = t1*q_ref_3;
         const double t134 = t93*q_ref_2;
         const double t135 = (t133/t45) - t134*t90;
-        const double t136 = -t134*t99 + (t119/t45);
+        const double t136 = (t119/t45) - t134*t99;
         const double t137 = (t92/t45) - t134*t103;
         const double t138 = t135*t96 + t136*t97 + t137*t98;
         const double t139 = t133*t108;
@@ -7611,7 +7605,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t145 = (t101/t45) - t144*t90;
         const double t146 = t1*q_ref_1;
         const double t147 = (t146/t45) - t144*t99;
-        const double t148 = -t144*t103 + (t119/t45);
+        const double t148 = (t119/t45) - t144*t103;
         const double t149 = t145*t96 + t147*t97 + t148*t98;
         const double t150 = t146*t108;
         const double t151 = t150*t59;
@@ -7650,11 +7644,11 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
     if (d_q_ref != NULL) {
         const double t173 = t1*q_1;
         const double t174 = t93*q_0;
-        const double t175 = -t174*t90 + (t173/t45);
+        const double t175 = (t173/t45) - t174*t90;
         const double t176 = t1*q_2;
-        const double t177 = -t174*t99 + (t176/t45);
+        const double t177 = (t176/t45) - t174*t99;
         const double t178 = t1*q_3;
-        const double t179 = -t174*t103 + (t178/t45);
+        const double t179 = (t178/t45) - t174*t103;
         const double t180 = t175*t96 + t177*t97 + t179*t98;
         const double t181 = t108*t173;
         const double t182 = t181*t59;
@@ -7666,10 +7660,10 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t188 = (t182/t63) - t187*t116;
         const double t189 = t175*t65 + t180*t66 + t187*t67 + t188*t68 + t69*q_0;
         const double t190 = -q_0;
-        const double t191 = t1*t190;
+        const double t191 = t190*t1;
         const double t192 = t93*q_1;
         const double t193 = (t191/t45) - t192*t90;
-        const double t194 = -t192*t99 + (t178/t45);
+        const double t194 = (t178/t45) - t192*t99;
         const double t195 = -q_2;
         const double t196 = t1*t195;
         const double t197 = (t196/t45) - t192*t103;
@@ -7686,7 +7680,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t208 = t93*q_2;
         const double t209 = (t207/t45) - t208*t90;
         const double t210 = (t191/t45) - t208*t99;
-        const double t211 = -t208*t103 + (t173/t45);
+        const double t211 = (t173/t45) - t208*t103;
         const double t212 = t209*t96 + t210*t97 + t211*t98;
         const double t213 = t207*t108;
         const double t214 = t213*t59;
@@ -7694,7 +7688,7 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
         const double t216 = (t214/t63) - t215*t116;
         const double t217 = t209*t65 + t212*t66 + t215*t67 + t216*t68 + t69*q_2;
         const double t218 = t93*q_3;
-        const double t219 = -t218*t90 + (t176/t45);
+        const double t219 = (t176/t45) - t218*t90;
         const double t220 = -q_1;
         const double t221 = t1*t220;
         const double t222 = (t221/t45) - t218*t99;
@@ -7959,10 +7953,10 @@ void qs_sub(const double q[4], const double p[4], double out[4])
     const double p_1 = p[1];
     const double p_2 = p[2];
     const double p_3 = p[3];
-    out[0] = -p_0 + q_0;
-    out[1] = -p_1 + q_1;
-    out[2] = -p_2 + q_2;
-    out[3] = -p_3 + q_3;
+    out[0] = q_0 - p_0;
+    out[1] = q_1 - p_1;
+    out[2] = q_2 - p_2;
+    out[3] = q_3 - p_3;
 }
 
 /* spec entry: sub (value and Jacobians); 8 operations */
@@ -7977,10 +7971,10 @@ void qs_sub_with_jacobians(const double q[4], const double p[4], double out[4], 
     const double p_2 = p[2];
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        out[0] = -p_0 + q_0;
-        out[1] = -p_1 + q_1;
-        out[2] = -p_2 + q_2;
-        out[3] = -p_3 + q_3;
+        out[0] = q_0 - p_0;
+        out[1] = q_1 - p_1;
+        out[2] = q_2 - p_2;
+        out[3] = q_3 - p_3;
         return;
     }
     if (d_q != NULL) {
@@ -8019,10 +8013,10 @@ void qs_sub_with_jacobians(const double q[4], const double p[4], double out[4], 
         d_p[14] = 0.0;
         d_p[15] = -1.0;
     }
-    out[0] = -p_0 + q_0;
-    out[1] = -p_1 + q_1;
-    out[2] = -p_2 + q_2;
-    out[3] = -p_3 + q_3;
+    out[0] = q_0 - p_0;
+    out[1] = q_1 - p_1;
+    out[2] = q_2 - p_2;
+    out[3] = q_3 - p_3;
 }
 
 /* spec entry: scale (value); 4 operations */
@@ -8250,18 +8244,18 @@ void qs_multiply(const double q[4], const double p[4], double out[4])
     const double p_2 = p[2];
     const double p_3 = p[3];
     const double t0 = p_0*q_1 + p_1*q_0;
-    const double t1 = -p_2*q_3 + p_3*q_2;
+    const double t1 = p_3*q_2 - p_2*q_3;
     const double t2 = p_0*q_2 + p_2*q_0;
     const double t3 = p_1*q_3 - p_3*q_1;
     const double t4 = p_0*q_3 + p_3*q_0;
-    const double t5 = -p_1*q_2 + p_2*q_1;
+    const double t5 = p_2*q_1 - p_1*q_2;
     out[0] = p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3;
     out[1] = t0 + t1;
     out[2] = t2 + t3;
     out[3] = t4 + t5;
 }
 
-/* spec entry: multiply (value and Jacobians); 34 operations */
+/* spec entry: multiply (value and Jacobians); 40 operations */
 void qs_multiply_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -8274,11 +8268,11 @@ void qs_multiply_with_jacobians(const double q[4], const double p[4], double out
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const double t0 = p_0*q_1 + p_1*q_0;
-        const double t1 = -p_2*q_3 + p_3*q_2;
+        const double t1 = p_3*q_2 - p_2*q_3;
         const double t2 = p_0*q_2 + p_2*q_0;
         const double t3 = p_1*q_3 - p_3*q_1;
         const double t4 = p_0*q_3 + p_3*q_0;
-        const double t5 = -p_1*q_2 + p_2*q_1;
+        const double t5 = p_2*q_1 - p_1*q_2;
         out[0] = p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3;
         out[1] = t0 + t1;
         out[2] = t2 + t3;
@@ -8286,56 +8280,50 @@ void qs_multiply_with_jacobians(const double q[4], const double p[4], double out
         return;
     }
     const double t0 = p_0*q_1 + p_1*q_0;
-    const double t1 = -p_2*q_3 + p_3*q_2;
+    const double t1 = p_3*q_2 - p_2*q_3;
     const double t2 = p_0*q_2 + p_2*q_0;
     const double t3 = p_1*q_3 - p_3*q_1;
     const double t4 = p_0*q_3 + p_3*q_0;
-    const double t5 = -p_1*q_2 + p_2*q_1;
+    const double t5 = p_2*q_1 - p_1*q_2;
     if (d_q != NULL) {
-        const double t6 = -p_1;
-        const double t7 = -p_2;
-        const double t8 = -p_3;
-        const double t9 = t7;
-        const double t10 = t8;
-        const double t11 = t6;
+        const double t6 = -p_2;
+        const double t7 = -p_3;
+        const double t8 = -p_1;
         d_q[0] = p_0;
-        d_q[1] = t6;
-        d_q[2] = t7;
-        d_q[3] = t8;
+        d_q[1] = -p_1;
+        d_q[2] = -p_2;
+        d_q[3] = -p_3;
         d_q[4] = p_1;
         d_q[5] = p_0;
         d_q[6] = p_3;
-        d_q[7] = t9;
+        d_q[7] = t6;
         d_q[8] = p_2;
-        d_q[9] = t10;
+        d_q[9] = t7;
         d_q[10] = p_0;
         d_q[11] = p_1;
         d_q[12] = p_3;
         d_q[13] = p_2;
-        d_q[14] = t11;
+        d_q[14] = t8;
         d_q[15] = p_0;
     }
     if (d_p != NULL) {
-        const double t12 = -q_1;
-        const double t13 = -q_2;
-        const double t14 = -q_3;
-        const double t15 = t14;
-        const double t16 = t12;
-        const double t17 = t13;
+        const double t9 = -q_3;
+        const double t10 = -q_1;
+        const double t11 = -q_2;
         d_p[0] = q_0;
-        d_p[1] = t12;
-        d_p[2] = t13;
-        d_p[3] = t14;
+        d_p[1] = -q_1;
+        d_p[2] = -q_2;
+        d_p[3] = -q_3;
         d_p[4] = q_1;
         d_p[5] = q_0;
-        d_p[6] = t15;
+        d_p[6] = t9;
         d_p[7] = q_2;
         d_p[8] = q_2;
         d_p[9] = q_3;
         d_p[10] = q_0;
-        d_p[11] = t16;
+        d_p[11] = t10;
         d_p[12] = q_3;
-        d_p[13] = t17;
+        d_p[13] = t11;
         d_p[14] = q_1;
         d_p[15] = q_0;
     }
@@ -8403,22 +8391,22 @@ void qs_normalize_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t12 = (q_1/t1/t1);
     const double t13 = (q_2/t1/t1);
     const double t14 = (q_3/t1/t1);
-    d_q[0] = -t5*t2 + (1.0/(t1));
+    d_q[0] = (1.0/(t1)) - t5*t2;
     d_q[1] = -t7*t2;
     d_q[2] = -t9*t2;
     d_q[3] = -t11*t2;
     d_q[4] = -t5*t12;
-    d_q[5] = -t7*t12 + (1.0/(t1));
+    d_q[5] = (1.0/(t1)) - t7*t12;
     d_q[6] = -t9*t12;
     d_q[7] = -t11*t12;
     d_q[8] = -t5*t13;
     d_q[9] = -t7*t13;
-    d_q[10] = -t9*t13 + (1.0/(t1));
+    d_q[10] = (1.0/(t1)) - t9*t13;
     d_q[11] = -t11*t13;
     d_q[12] = -t5*t14;
     d_q[13] = -t7*t14;
     d_q[14] = -t9*t14;
-    d_q[15] = -t11*t14 + (1.0/(t1));
+    d_q[15] = (1.0/(t1)) - t11*t14;
     out[0] = (q_0/t1);
     out[1] = (q_1/t1);
     out[2] = (q_2/t1);
@@ -8490,22 +8478,22 @@ void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t7 = (q_1/t1/t1);
     const double t8 = (q_2/t1/t1);
     const double t9 = (q_3/t1/t1);
-    d_q[0] = -t3*t2 + (1.0/(t1));
+    d_q[0] = (1.0/(t1)) - t3*t2;
     d_q[1] = -t4*t2;
     d_q[2] = -t5*t2;
     d_q[3] = -t6*t2;
     d_q[4] = t3*t7;
-    d_q[5] = ((-1.0)/t1) + ((t4*q_1)/t1/t1);
+    d_q[5] = ((t4*q_1)/t1/t1) + ((-1.0)/t1);
     d_q[6] = t5*t7;
     d_q[7] = t6*t7;
     d_q[8] = t3*t8;
     d_q[9] = t4*t8;
-    d_q[10] = ((-1.0)/t1) + ((t5*q_2)/t1/t1);
+    d_q[10] = ((t5*q_2)/t1/t1) + ((-1.0)/t1);
     d_q[11] = t6*t8;
     d_q[12] = t3*t9;
     d_q[13] = t4*t9;
     d_q[14] = t5*t9;
-    d_q[15] = ((-1.0)/t1) + ((t6*q_3)/t1/t1);
+    d_q[15] = ((t6*q_3)/t1/t1) + ((-1.0)/t1);
     out[0] = (q_0/t1);
     out[1] = ((-q_1)/t1);
     out[2] = ((-q_2)/t1);
@@ -8529,8 +8517,8 @@ void qs_exp(const double q[4], double out[4])
     double t3, t4;
     /* small angle: series, exact at 0 */
     if (t2) {
-        const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t3 = sqrt(-(t5*t5)*t1 + 1.0);
+        const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+        t3 = sqrt(1.0 - (t5*t5)*t1);
         t4 = t5;
     } else {
         const double t6 = sqrt(t1);
@@ -8568,8 +8556,8 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
         double t3, t4;
         /* small angle: series, exact at 0 */
         if (t2) {
-            const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t3 = sqrt(-(t5*t5)*t1 + 1.0);
+            const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+            t3 = sqrt(1.0 - (t5*t5)*t1);
             t4 = t5;
         } else {
             const double t6 = sqrt(t1);
@@ -8609,11 +8597,11 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     /* small angle: series, exact at 0 */
     if (t2) {
         t16 = 1.0;
-        const double t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t3 = sqrt(-(t5*t5)*t1 + 1.0);
+        const double t5 = 1.0 - t1*(0.16666666666666666 - t1*(0.008333333333333333 - t1*(0.0001984126984126984 - t1*(2.7557319223985893e-06 - t1*(2.505210838544172e-08 - t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1))))));
+        t3 = sqrt(1.0 - (t5*t5)*t1);
         t4 = t5;
         const double t23 = (t5*t5);
-        const double t24 = (1.0/sqrt(-t1*t23 + 1.0));
+        const double t24 = (1.0/sqrt(1.0 - t1*t23));
         t17 = -0.5*t23*t24;
         t18 = 0.0;
         t19 = -t5*t1*t24;
@@ -8649,7 +8637,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t32 = t1*(2.505210838544172e-08 - t31);
     const double t33 = t1*(2.7557319223985893e-06 - t32);
     const double t34 = t1*(0.0001984126984126984 - t33);
-    const double t35 = t1*(0.008333333333333333 - t34) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t31 - 2.505210838544172e-08) + t32 - 2.7557319223985893e-06) + t33 - 0.0001984126984126984) + t34 - 0.008333333333333333) - 0.16666666666666666;
+    const double t35 = t1*(0.008333333333333333 - t34) - t1*(t34 - t1*(t33 - t1*(t32 - t1*(t31 - t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t36 = t27*t35;
     const double t37 = t27*t17 + t30*t18 + t36*t19;
     const double t38 = t37*t0;
@@ -8729,7 +8717,7 @@ void qs_log(const double q[4], double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))))) : (log1p(t4)));
         t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
@@ -8751,7 +8739,7 @@ void qs_log(const double q[4], double out[4])
             const double t15 = (q_2/q_0);
             const double t16 = (q_3/q_0);
             const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
-            const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
@@ -8781,7 +8769,7 @@ void qs_log(const double q[4], double out[4])
                     const double t30 = atan((t26/t29));
                     t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
                 } else {
-                    t28 = -atan((q_0/t26)) + 1.5707963267948966;
+                    t28 = 1.5707963267948966 - atan((q_0/t26));
                 }
                 const double t31 = (t28/t26);
                 t10 = t31*t22;
@@ -8815,7 +8803,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))))) : (log1p(t4)));
             t3 = (0.5)*t5;
         } else {
             t3 = (0.5)*log(t1);
@@ -8837,7 +8825,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                 const double t15 = (q_2/q_0);
                 const double t16 = (q_3/q_0);
                 const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
-                const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
                 t10 = t14*t18;
                 t11 = t15*t18;
                 t12 = t16*t18;
@@ -8867,7 +8855,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                         const double t30 = atan((t26/t29));
                         t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
                     } else {
-                        t28 = -atan((q_0/t26)) + 1.5707963267948966;
+                        t28 = 1.5707963267948966 - atan((q_0/t26));
                     }
                     const double t31 = (t28/t26);
                     t10 = t31*t22;
@@ -8896,10 +8884,10 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         double t5, t35;
         /* tiny argument: series */
         if ((fabs(t4) < 9.5367431640625e-07)) {
-            t5 = t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0);
+            t5 = t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))));
             const double t36 = t4*(0.25 - 0.2*t4);
             const double t37 = t4*(0.3333333333333333 - t36);
-            t35 = -t4*(0.5 - t37) + t4*(-t4*(-t4*((0.4)*t4 - 0.25) + t36 - 0.3333333333333333) + t37 - 0.5) + 1.0;
+            t35 = t4*(t37 - t4*(t36 - t4*((0.4)*t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4*(0.5 - t37);
         } else {
             t5 = log1p(t4);
             t35 = (1.0/((t4 + 1.0)));
@@ -8925,7 +8913,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t15 = (q_2/t39);
     const double t16 = (q_3/t39);
     const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
-    const double t18 = -t17*(-t17*(-t17*(-t17*(-t17*(-t17*(0.07692307692307693 - 0.06666666666666667*t17) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
     const int t19 = (q_0 >= 0.0);
     const int t20 = (t6 && t7 && t8 && t19);
     const int t21 = (!(t38 && (!(t6 && t7 && t8))));
@@ -8949,7 +8937,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         t42 = 0.0;
         t43 = 0.0;
     } else {
-        t28 = -atan((q_0/t26)) + 1.5707963267948966;
+        t28 = 1.5707963267948966 - atan((q_0/t26));
         t40 = 0.0;
         const double t44 = 1.0 + ((q_0*q_0)/t26/t26);
         t41 = ((-1.0)/t44/t26);
@@ -9001,7 +8989,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         const double t72 = t17*(0.09090909090909091 - t71);
         const double t73 = t17*(0.1111111111111111 - t72);
         const double t74 = t17*(0.14285714285714285 - t73);
-        const double t75 = t17*(0.2 - t74) - t17*(-t17*(-t17*(-t17*(-t17*((0.13333333333333333)*t17 - 0.07692307692307693) + t71 - 0.09090909090909091) + t72 - 0.1111111111111111) + t73 - 0.14285714285714285) + t74 - 0.2) - 0.3333333333333333;
+        const double t75 = t17*(0.2 - t74) - t17*(t74 - t17*(t73 - t17*(t72 - t17*(t71 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t65 = t14*t75;
         t66 = 0.0;
         t67 = 0.0;
@@ -9125,7 +9113,7 @@ void qs_power(const double q[4], double t, double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))))) : (log1p(t4)));
         t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
@@ -9139,14 +9127,14 @@ void qs_power(const double q[4], double t, double out[4])
         const double t14 = (q_2/q_0);
         const double t15 = (q_3/q_0);
         const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-        const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
         const double t18 = t16*(t17*t17)*(t*t);
         const int t19 = (t18 < 0.1);
         double t20;
         /* small angle: series, exact at 0 */
         if (t19) {
-            const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t9 = sqrt(-t18*(t21*t21) + 1.0);
+            const double t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+            t9 = sqrt(1.0 - t18*(t21*t21));
             t20 = t21;
         } else {
             const double t22 = sqrt(t18);
@@ -9179,7 +9167,7 @@ void qs_power(const double q[4], double t, double out[4])
                 const double t33 = atan((t29/t32));
                 t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
             } else {
-                t30 = -atan((q_0/t29)) + 1.5707963267948966;
+                t30 = 1.5707963267948966 - atan((q_0/t29));
             }
         }
         const double t34 = t30*t;
@@ -9222,7 +9210,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+            const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))))) : (log1p(t4)));
             t3 = (0.5)*t5;
         } else {
             t3 = (0.5)*log(t1);
@@ -9236,14 +9224,14 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             const double t14 = (q_2/q_0);
             const double t15 = (q_3/q_0);
             const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-            const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
             const double t18 = t16*(t17*t17)*(t*t);
             const int t19 = (t18 < 0.1);
             double t20;
             /* small angle: series, exact at 0 */
             if (t19) {
-                const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t9 = sqrt(-t18*(t21*t21) + 1.0);
+                const double t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+                t9 = sqrt(1.0 - t18*(t21*t21));
                 t20 = t21;
             } else {
                 const double t22 = sqrt(t18);
@@ -9276,7 +9264,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
                     const double t33 = atan((t29/t32));
                     t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
                 } else {
-                    t30 = -atan((q_0/t29)) + 1.5707963267948966;
+                    t30 = 1.5707963267948966 - atan((q_0/t29));
                 }
             }
             const double t34 = t30*t;
@@ -9311,7 +9299,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(-t4*(-t4*(-t4*(0.25 - 0.2*t4) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t4)));
+        const double t5 = (((fabs(t4) < 9.5367431640625e-07)) ? (t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))))) : (log1p(t4)));
         t3 = (0.5)*t5;
     } else {
         t3 = (0.5)*log(t1);
@@ -9325,14 +9313,14 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double t14 = (q_2/q_0);
         const double t15 = (q_3/q_0);
         const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
-        const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
         const double t18 = t16*(t17*t17)*(t*t);
         const int t19 = (t18 < 0.1);
         double t20;
         /* small angle: series, exact at 0 */
         if (t19) {
-            const double t21 = -t18*(-t18*(-t18*(-t18*(-t18*(-t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t9 = sqrt(-t18*(t21*t21) + 1.0);
+            const double t21 = 1.0 - t18*(0.16666666666666666 - t18*(0.008333333333333333 - t18*(0.0001984126984126984 - t18*(2.7557319223985893e-06 - t18*(2.505210838544172e-08 - t18*(1.6059043836821613e-10 - 7.647163731819816e-13*t18))))));
+            t9 = sqrt(1.0 - t18*(t21*t21));
             t20 = t21;
         } else {
             const double t22 = sqrt(t18);
@@ -9365,7 +9353,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
                 const double t33 = atan((t29/t32));
                 t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
             } else {
-                t30 = -atan((q_0/t29)) + 1.5707963267948966;
+                t30 = 1.5707963267948966 - atan((q_0/t29));
             }
         }
         const double t34 = t30*t;
@@ -9403,7 +9391,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             t52 = 0.0;
             t53 = 0.0;
         } else {
-            t50 = -atan((q_0/t47)) + 1.5707963267948966;
+            t50 = 1.5707963267948966 - atan((q_0/t47));
             t51 = 0.0;
             const double t55 = 1.0 + ((q_0*q_0)/t47/t47);
             t52 = ((-1.0)/t55/t47);
@@ -9416,15 +9404,15 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double t59 = (q_2/t57);
     const double t60 = (q_3/t57);
     const double t61 = (t58*t58) + (t59*t59) + (t60*t60);
-    const double t62 = -t61*(-t61*(-t61*(-t61*(-t61*(-t61*(0.07692307692307693 - 0.06666666666666667*t61) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t62 = 1.0 - t61*(0.3333333333333333 - t61*(0.2 - t61*(0.14285714285714285 - t61*(0.1111111111111111 - t61*(0.09090909090909091 - t61*(0.07692307692307693 - 0.06666666666666667*t61))))));
     const double t63 = t61*(t62*t62)*(t*t);
     const int t64 = (t63 < 0.1);
-    const double t65 = -t63*(-t63*(-t63*(-t63*(-t63*(-t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t65 = 1.0 - t63*(0.16666666666666666 - t63*(0.008333333333333333 - t63*(0.0001984126984126984 - t63*(2.7557319223985893e-06 - t63*(2.505210838544172e-08 - t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63))))));
     double t66, t67, t68, t69, t70;
     if (t64) {
         t66 = 1.0;
         const double t71 = (t65*t65);
-        const double t72 = (1.0/sqrt(-t63*t71 + 1.0));
+        const double t72 = (1.0/sqrt(1.0 - t63*t71));
         t67 = -0.5*t71*t72;
         t68 = -t63*t65*t72;
         t69 = 0.0;
@@ -9498,7 +9486,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     const double t127 = t63*(2.505210838544172e-08 - t126);
     const double t128 = t63*(2.7557319223985893e-06 - t127);
     const double t129 = t63*(0.0001984126984126984 - t128);
-    const double t130 = t63*(0.008333333333333333 - t129) - t63*(-t63*(-t63*(-t63*(-t63*((1.5294327463639633e-12)*t63 - 1.6059043836821613e-10) + t126 - 2.505210838544172e-08) + t127 - 2.7557319223985893e-06) + t128 - 0.0001984126984126984) + t129 - 0.008333333333333333) - 0.16666666666666666;
+    const double t130 = t63*(0.008333333333333333 - t129) - t63*(t129 - t63*(t128 - t63*(t127 - t63*(t126 - t63*((1.5294327463639633e-12)*t63 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     double t138;
     /* tiny argument: series */
     if ((fabs(t6) < 9.5367431640625e-07)) {
@@ -9516,7 +9504,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         if ((fabs(t143) < 9.5367431640625e-07)) {
             const double t145 = t143*(0.25 - 0.2*t143);
             const double t146 = t143*(0.3333333333333333 - t145);
-            t144 = -t143*(0.5 - t146) + t143*(-t143*(-t143*((0.4)*t143 - 0.25) + t145 - 0.3333333333333333) + t146 - 0.5) + 1.0;
+            t144 = t143*(t146 - t143*(t145 - t143*((0.4)*t143 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t143*(0.5 - t146);
         } else {
             t144 = (1.0/((t143 + 1.0)));
         }
@@ -9552,7 +9540,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double t117 = t61*(0.09090909090909091 - t116);
         const double t118 = t61*(0.1111111111111111 - t117);
         const double t119 = t61*(0.14285714285714285 - t118);
-        const double t120 = t61*(0.2 - t119) - t61*(-t61*(-t61*(-t61*(-t61*((0.13333333333333333)*t61 - 0.07692307692307693) + t116 - 0.09090909090909091) + t117 - 0.1111111111111111) + t118 - 0.14285714285714285) + t119 - 0.2) - 0.3333333333333333;
+        const double t120 = t61*(0.2 - t119) - t61*(t119 - t61*(t118 - t61*(t117 - t61*(t116 - t61*((0.13333333333333333)*t61 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         const double t121 = t115*t120;
         const double t122 = t115*t104 + t121*t106;
         const double t124 = t122*t69;
@@ -9643,13 +9631,13 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
         const double t226 = t7*t81;
         const double t227 = t160*t100 + t161*t70;
         const double t228 = (t74/t133);
-        const double t229 = -t167*t228 + t171*t223;
+        const double t229 = t171*t223 - t167*t228;
         const double t230 = t227*t217 + t155*t218 + t229*t219 + t177*t10 + t157*t220 + t165*t226;
         const double t231 = t183*t100 + t184*t70;
-        const double t232 = -t187*t228 + t190*t223;
+        const double t232 = t190*t223 - t187*t228;
         const double t233 = t231*t217 + t232*t219 + t196*t10 + t180*t220;
         const double t234 = t202*t100 + t203*t70;
-        const double t235 = -t206*t228 + t209*t223;
+        const double t235 = t209*t223 - t206*t228;
         const double t236 = t234*t217 + t235*t219 + t215*t10 + t199*t220;
         const double t239 = t7*t84;
         const double t240 = t221*t237 + t224*t238 + t153*t11 + t113*t218 + t121*t239;
@@ -9734,7 +9722,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
             const double t9 = (q_2/q_0);
             const double t10 = (q_3/q_0);
             const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -9764,7 +9752,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
                     const double t24 = atan((t20/t23));
                     t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
                 } else {
-                    t22 = -atan((q_0/t20)) + 1.5707963267948966;
+                    t22 = 1.5707963267948966 - atan((q_0/t20));
                 }
                 const double t25 = (t22/t20);
                 t4 = t25*t16;
@@ -9784,18 +9772,18 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
         t29 = (0.5)*t31;
     } else {
         t29 = (0.5)*log(t27);
     }
-    const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
     const double t34 = t4*p_0 + t29*p_1;
     const double t35 = t5*p_3 - t6*p_2;
     const double t36 = t34 + t35;
     const double t37 = t5*p_0 + t29*p_2;
-    const double t38 = -t4*p_3 + t6*p_1;
+    const double t38 = t6*p_1 - t4*p_3;
     const double t39 = t37 + t38;
     const double t40 = t6*p_0 + t29*p_3;
     const double t41 = t4*p_2 - t5*p_1;
@@ -9809,8 +9797,8 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
     double t45, t46;
     /* small angle: series, exact at 0 */
     if (t44) {
-        const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t45 = sqrt(-t43*(t47*t47) + 1.0);
+        const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
+        t45 = sqrt(1.0 - t43*(t47*t47));
         t46 = t47;
     } else {
         const double t48 = sqrt(t43);
@@ -9863,7 +9851,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                 const double t9 = (q_2/q_0);
                 const double t10 = (q_3/q_0);
                 const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
                 t4 = t8*t12;
                 t5 = t9*t12;
                 t6 = t10*t12;
@@ -9893,7 +9881,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                         const double t24 = atan((t20/t23));
                         t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
                     } else {
-                        t22 = -atan((q_0/t20)) + 1.5707963267948966;
+                        t22 = 1.5707963267948966 - atan((q_0/t20));
                     }
                     const double t25 = (t22/t20);
                     t4 = t25*t16;
@@ -9913,18 +9901,18 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t28) {
             const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-            const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+            const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
             t29 = (0.5)*t31;
         } else {
             t29 = (0.5)*log(t27);
         }
-        const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+        const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
         const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
         const double t34 = t4*p_0 + t29*p_1;
         const double t35 = t5*p_3 - t6*p_2;
         const double t36 = t34 + t35;
         const double t37 = t5*p_0 + t29*p_2;
-        const double t38 = -t4*p_3 + t6*p_1;
+        const double t38 = t6*p_1 - t4*p_3;
         const double t39 = t37 + t38;
         const double t40 = t6*p_0 + t29*p_3;
         const double t41 = t4*p_2 - t5*p_1;
@@ -9938,8 +9926,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         double t45, t46;
         /* small angle: series, exact at 0 */
         if (t44) {
-            const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t45 = sqrt(-t43*(t47*t47) + 1.0);
+            const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
+            t45 = sqrt(1.0 - t43*(t47*t47));
             t46 = t47;
         } else {
             const double t48 = sqrt(t43);
@@ -9980,7 +9968,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
             const double t9 = (q_2/q_0);
             const double t10 = (q_3/q_0);
             const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -10010,7 +9998,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                     const double t24 = atan((t20/t23));
                     t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
                 } else {
-                    t22 = -atan((q_0/t20)) + 1.5707963267948966;
+                    t22 = 1.5707963267948966 - atan((q_0/t20));
                 }
                 const double t25 = (t22/t20);
                 t4 = t25*t16;
@@ -10030,18 +10018,18 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(-t30*(-t30*(-t30*(0.25 - 0.2*t30) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t30)));
+        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
         t29 = (0.5)*t31;
     } else {
         t29 = (0.5)*log(t27);
     }
-    const double t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
     const double t34 = t4*p_0 + t29*p_1;
     const double t35 = t5*p_3 - t6*p_2;
     const double t36 = t34 + t35;
     const double t37 = t5*p_0 + t29*p_2;
-    const double t38 = -t4*p_3 + t6*p_1;
+    const double t38 = t6*p_1 - t4*p_3;
     const double t39 = t37 + t38;
     const double t40 = t6*p_0 + t29*p_3;
     const double t41 = t4*p_2 - t5*p_1;
@@ -10055,8 +10043,8 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     double t45, t46;
     /* small angle: series, exact at 0 */
     if (t44) {
-        const double t47 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t45 = sqrt(-t43*(t47*t47) + 1.0);
+        const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
+        t45 = sqrt(1.0 - t43*(t47*t47));
         t46 = t47;
     } else {
         const double t48 = sqrt(t43);
@@ -10094,7 +10082,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         t74 = 0.0;
         t75 = 0.0;
     } else {
-        t71 = -atan((q_0/t68)) + 1.5707963267948966;
+        t71 = 1.5707963267948966 - atan((q_0/t68));
         t72 = 0.0;
         const double t77 = 1.0 + ((q_0*q_0)/t68/t68);
         t73 = ((-1.0)/t77/t68);
@@ -10105,9 +10093,9 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     /* small angle: series, exact at 0 */
     if (t44) {
         t78 = 1.0;
-        const double t85 = -t43*(-t43*(-t43*(-t43*(-t43*(-t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t85 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
         const double t86 = (t85*t85);
-        const double t87 = (1.0/sqrt(-t43*t86 + 1.0));
+        const double t87 = (1.0/sqrt(1.0 - t43*t86));
         t79 = -0.5*t86*t87;
         t80 = 0.0;
         t81 = -t43*t85*t87;
@@ -10137,13 +10125,13 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     double t94, t95, t96, t97, t98, t99, t100, t101;
     if (t56) {
         const double t102 = (t59*t59) + (t60*t60) + (t61*t61);
-        t95 = -t102*(-t102*(-t102*(-t102*(-t102*(-t102*(0.07692307692307693 - 0.06666666666666667*t102) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t95 = 1.0 - t102*(0.3333333333333333 - t102*(0.2 - t102*(0.14285714285714285 - t102*(0.1111111111111111 - t102*(0.09090909090909091 - t102*(0.07692307692307693 - 0.06666666666666667*t102))))));
         t94 = 0.0;
         const double t103 = t102*(0.07692307692307693 - 0.06666666666666667*t102);
         const double t104 = t102*(0.09090909090909091 - t103);
         const double t105 = t102*(0.1111111111111111 - t104);
         const double t106 = t102*(0.14285714285714285 - t105);
-        const double t107 = t102*(0.2 - t106) - t102*(-t102*(-t102*(-t102*(-t102*((0.13333333333333333)*t102 - 0.07692307692307693) + t103 - 0.09090909090909091) + t104 - 0.1111111111111111) + t105 - 0.14285714285714285) + t106 - 0.2) - 0.3333333333333333;
+        const double t107 = t102*(0.2 - t106) - t102*(t106 - t102*(t105 - t102*(t104 - t102*(t103 - t102*((0.13333333333333333)*t102 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t96 = t59*t107;
         t97 = 0.0;
         t98 = t60*t107;
@@ -10177,7 +10165,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         if ((fabs(t133) < 9.5367431640625e-07)) {
             const double t135 = t133*(0.25 - 0.2*t133);
             const double t136 = t133*(0.3333333333333333 - t135);
-            t134 = -t133*(0.5 - t136) + t133*(-t133*(-t133*((0.4)*t133 - 0.25) + t135 - 0.3333333333333333) + t136 - 0.5) + 1.0;
+            t134 = t133*(t136 - t133*(t135 - t133*((0.4)*t133 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t133*(0.5 - t136);
         } else {
             t134 = (1.0/((t133 + 1.0)));
         }
@@ -10196,7 +10184,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const double t160 = t43*(2.505210838544172e-08 - t159);
     const double t161 = t43*(2.7557319223985893e-06 - t160);
     const double t162 = t43*(0.0001984126984126984 - t161);
-    const double t163 = t43*(0.008333333333333333 - t162) - t43*(-t43*(-t43*(-t43*(-t43*((1.5294327463639633e-12)*t43 - 1.6059043836821613e-10) + t159 - 2.505210838544172e-08) + t160 - 2.7557319223985893e-06) + t161 - 0.0001984126984126984) + t162 - 0.008333333333333333) - 0.16666666666666666;
+    const double t163 = t43*(0.008333333333333333 - t162) - t43*(t162 - t43*(t161 - t43*(t160 - t43*(t159 - t43*((1.5294327463639633e-12)*t43 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t269 = t50*t90;
     const double t282 = t52*t90;
     const double t291 = t54*t90;
@@ -10228,12 +10216,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const int t139 = (!t28);
         const double t140 = ((t139) ? (0.0) : (t137));
         const double t141 = t138*t130 + t140*t131;
-        const double t142 = -t125*p_1 - t127*p_2 - t129*p_3 + t141*p_0;
+        const double t142 = t141*p_0 - t125*p_1 - t127*p_2 - t129*p_3;
         const double t146 = t125*p_0 + t141*p_1;
         const double t147 = t127*p_3 - t129*p_2;
         const double t148 = t146 + t147;
         const double t149 = t127*p_0 + t141*p_2;
-        const double t150 = -t125*p_3 + t129*p_1;
+        const double t150 = t129*p_1 - t125*p_3;
         const double t151 = t149 + t150;
         const double t152 = t129*p_0 + t141*p_3;
         const double t153 = t125*p_2 - t127*p_1;
@@ -10266,12 +10254,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t186 = t185*t132;
         const double t187 = ((t139) ? (0.0) : (t185));
         const double t188 = t186*t130 + t187*t131;
-        const double t189 = -t180*p_1 - t182*p_2 - t184*p_3 + t188*p_0;
+        const double t189 = t188*p_0 - t180*p_1 - t182*p_2 - t184*p_3;
         const double t190 = t180*p_0 + t188*p_1;
         const double t191 = t182*p_3 - t184*p_2;
         const double t192 = t190 + t191;
         const double t193 = t182*p_0 + t188*p_2;
-        const double t194 = -t180*p_3 + t184*p_1;
+        const double t194 = t184*p_1 - t180*p_3;
         const double t195 = t193 + t194;
         const double t196 = t184*p_0 + t188*p_3;
         const double t197 = t180*p_2 - t182*p_1;
@@ -10298,12 +10286,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t218 = t217*t132;
         const double t219 = ((t139) ? (0.0) : (t217));
         const double t220 = t218*t130 + t219*t131;
-        const double t221 = -t212*p_1 - t214*p_2 - t216*p_3 + t220*p_0;
+        const double t221 = t220*p_0 - t212*p_1 - t214*p_2 - t216*p_3;
         const double t222 = t212*p_0 + t220*p_1;
         const double t223 = t214*p_3 - t216*p_2;
         const double t224 = t222 + t223;
         const double t225 = t214*p_0 + t220*p_2;
-        const double t226 = -t212*p_3 + t216*p_1;
+        const double t226 = t216*p_1 - t212*p_3;
         const double t227 = t225 + t226;
         const double t228 = t216*p_0 + t220*p_3;
         const double t229 = t212*p_2 - t214*p_1;
@@ -10330,12 +10318,12 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t250 = t249*t132;
         const double t251 = ((t139) ? (0.0) : (t249));
         const double t252 = t250*t130 + t251*t131;
-        const double t253 = -t244*p_1 - t246*p_2 - t248*p_3 + t252*p_0;
+        const double t253 = t252*p_0 - t244*p_1 - t246*p_2 - t248*p_3;
         const double t254 = t244*p_0 + t252*p_1;
         const double t255 = t246*p_3 - t248*p_2;
         const double t256 = t254 + t255;
         const double t257 = t246*p_0 + t252*p_2;
-        const double t258 = -t244*p_3 + t248*p_1;
+        const double t258 = t248*p_1 - t244*p_3;
         const double t259 = t257 + t258;
         const double t260 = t248*p_0 + t252*p_3;
         const double t261 = t244*p_2 - t246*p_1;
@@ -10405,20 +10393,20 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t310 = t309*t156;
         const double t311 = t308*t163;
         const double t312 = t308*t79 + t310*t80 + t311*t81;
-        const double t313 = t312*t33 + t306*t92;
+        const double t313 = t306*t92 + t312*t33;
         const double t314 = -t6;
         const double t315 = t4*t145 + t29*t144 + t314*t143;
         const double t316 = t315*t82;
         const double t317 = t316*t156;
         const double t318 = t315*t163;
         const double t319 = t315*t79 + t317*t80 + t318*t81;
-        const double t320 = t319*t33 + t307*t92;
+        const double t320 = t307*t92 + t319*t33;
         const double t321 = t5*t143 + t29*t145 + t306*t144;
         const double t322 = t321*t82;
         const double t323 = t322*t156;
         const double t324 = t321*t163;
         const double t325 = t321*t79 + t323*t80 + t324*t81;
-        const double t326 = t325*t33 + t314*t92;
+        const double t326 = t314*t92 + t325*t33;
         const double t327 = t4*t46;
         const double t328 = t302*t83 + t303*t84;
         const double t329 = t36*t328 + t327;
@@ -10426,31 +10414,31 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
         const double t331 = t29*t46;
         const double t332 = t310*t83 + t311*t84;
         const double t333 = t36*t332 + t331;
-        const double t334 = t333*t33 + t306*t269;
+        const double t334 = t306*t269 + t333*t33;
         const double t335 = t317*t83 + t318*t84;
-        const double t336 = t36*t335 + t46*t314;
-        const double t337 = t336*t33 + t307*t269;
+        const double t336 = t314*t46 + t36*t335;
+        const double t337 = t307*t269 + t336*t33;
         const double t338 = t5*t46;
         const double t339 = t323*t83 + t324*t84;
         const double t340 = t36*t339 + t338;
-        const double t341 = t340*t33 + t314*t269;
+        const double t341 = t314*t269 + t340*t33;
         const double t342 = t39*t328 + t338;
         const double t343 = t29*t282 + t342*t33;
         const double t344 = t6*t46;
         const double t345 = t39*t332 + t344;
-        const double t346 = t345*t33 + t306*t282;
+        const double t346 = t306*t282 + t345*t33;
         const double t347 = t39*t335 + t331;
-        const double t348 = t347*t33 + t307*t282;
-        const double t349 = t39*t339 + t46*t306;
-        const double t350 = t349*t33 + t314*t282;
+        const double t348 = t307*t282 + t347*t33;
+        const double t349 = t306*t46 + t39*t339;
+        const double t350 = t314*t282 + t349*t33;
         const double t351 = t42*t328 + t344;
         const double t352 = t29*t291 + t351*t33;
-        const double t353 = t42*t332 + t46*t307;
-        const double t354 = t353*t33 + t306*t291;
+        const double t353 = t307*t46 + t42*t332;
+        const double t354 = t306*t291 + t353*t33;
         const double t355 = t42*t335 + t327;
-        const double t356 = t355*t33 + t307*t291;
+        const double t356 = t307*t291 + t355*t33;
         const double t357 = t42*t339 + t331;
-        const double t358 = t357*t33 + t314*t291;
+        const double t358 = t314*t291 + t357*t33;
         d_p[0] = t305;
         d_p[1] = t313;
         d_p[2] = t320;
@@ -10494,7 +10482,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     const double t2 = q0_2*q1_3 - q0_3*q1_2;
     const double t3 = t1 + t2;
     const double t4 = q0_0*q1_2 - q0_2*q1_0;
-    const double t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const double t5 = q0_3*q1_1 - q0_1*q1_3;
     const double t6 = t4 + t5;
     const double t7 = q0_0*q1_3 - q0_3*q1_0;
     const double t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10510,7 +10498,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))))) : (log1p(t14)));
         t13 = (0.5)*t15;
     } else {
         t13 = (0.5)*log(t11);
@@ -10524,14 +10512,14 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
         const double t24 = (t6/t0);
         const double t25 = (t9/t0);
         const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t27 = 1.0 - t26*(0.3333333333333333 - t26*(0.2 - t26*(0.14285714285714285 - t26*(0.1111111111111111 - t26*(0.09090909090909091 - t26*(0.07692307692307693 - 0.06666666666666667*t26))))));
         const double t28 = t26*(t27*t27)*(t*t);
         const int t29 = (t28 < 0.1);
         double t30;
         /* small angle: series, exact at 0 */
         if (t29) {
-            const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t19 = sqrt(-t28*(t31*t31) + 1.0);
+            const double t31 = 1.0 - t28*(0.16666666666666666 - t28*(0.008333333333333333 - t28*(0.0001984126984126984 - t28*(2.7557319223985893e-06 - t28*(2.505210838544172e-08 - t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28))))));
+            t19 = sqrt(1.0 - t28*(t31*t31));
             t30 = t31;
         } else {
             const double t32 = sqrt(t28);
@@ -10564,7 +10552,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
                 const double t43 = atan((t39/t42));
                 t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
             } else {
-                t40 = -atan((t0/t39)) + 1.5707963267948966;
+                t40 = 1.5707963267948966 - atan((t0/t39));
             }
         }
         const double t44 = t40*t;
@@ -10581,7 +10569,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
     const double t50 = t46*q0_1 + t47*q0_0;
     const double t51 = t48*q0_3 - t49*q0_2;
     const double t52 = t46*q0_2 + t48*q0_0;
-    const double t53 = -t47*q0_3 + t49*q0_1;
+    const double t53 = t49*q0_1 - t47*q0_3;
     const double t54 = t46*q0_3 + t49*q0_0;
     const double t55 = t47*q0_2 - t48*q0_1;
     out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
@@ -10611,7 +10599,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t2 = q0_2*q1_3 - q0_3*q1_2;
         const double t3 = t1 + t2;
         const double t4 = q0_0*q1_2 - q0_2*q1_0;
-        const double t5 = -q0_1*q1_3 + q0_3*q1_1;
+        const double t5 = q0_3*q1_1 - q0_1*q1_3;
         const double t6 = t4 + t5;
         const double t7 = q0_0*q1_3 - q0_3*q1_0;
         const double t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10627,7 +10615,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t12) {
             const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-            const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+            const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))))) : (log1p(t14)));
             t13 = (0.5)*t15;
         } else {
             t13 = (0.5)*log(t11);
@@ -10641,14 +10629,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
             const double t24 = (t6/t0);
             const double t25 = (t9/t0);
             const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-            const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t27 = 1.0 - t26*(0.3333333333333333 - t26*(0.2 - t26*(0.14285714285714285 - t26*(0.1111111111111111 - t26*(0.09090909090909091 - t26*(0.07692307692307693 - 0.06666666666666667*t26))))));
             const double t28 = t26*(t27*t27)*(t*t);
             const int t29 = (t28 < 0.1);
             double t30;
             /* small angle: series, exact at 0 */
             if (t29) {
-                const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t19 = sqrt(-t28*(t31*t31) + 1.0);
+                const double t31 = 1.0 - t28*(0.16666666666666666 - t28*(0.008333333333333333 - t28*(0.0001984126984126984 - t28*(2.7557319223985893e-06 - t28*(2.505210838544172e-08 - t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28))))));
+                t19 = sqrt(1.0 - t28*(t31*t31));
                 t30 = t31;
             } else {
                 const double t32 = sqrt(t28);
@@ -10681,7 +10669,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
                     const double t43 = atan((t39/t42));
                     t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
                 } else {
-                    t40 = -atan((t0/t39)) + 1.5707963267948966;
+                    t40 = 1.5707963267948966 - atan((t0/t39));
                 }
             }
             const double t44 = t40*t;
@@ -10698,7 +10686,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t50 = t46*q0_1 + t47*q0_0;
         const double t51 = t48*q0_3 - t49*q0_2;
         const double t52 = t46*q0_2 + t48*q0_0;
-        const double t53 = -t47*q0_3 + t49*q0_1;
+        const double t53 = t49*q0_1 - t47*q0_3;
         const double t54 = t46*q0_3 + t49*q0_0;
         const double t55 = t47*q0_2 - t48*q0_1;
         out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
@@ -10716,7 +10704,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t2 = q0_2*q1_3 - q0_3*q1_2;
     const double t3 = t1 + t2;
     const double t4 = q0_0*q1_2 - q0_2*q1_0;
-    const double t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const double t5 = q0_3*q1_1 - q0_1*q1_3;
     const double t6 = t4 + t5;
     const double t7 = q0_0*q1_3 - q0_3*q1_0;
     const double t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10732,7 +10720,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const double t14 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(-t14*(-t14*(-t14*(0.25 - 0.2*t14) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t14)));
+        const double t15 = (((fabs(t14) < 9.5367431640625e-07)) ? (t14*(1.0 - t14*(0.5 - t14*(0.3333333333333333 - t14*(0.25 - 0.2*t14))))) : (log1p(t14)));
         t13 = (0.5)*t15;
     } else {
         t13 = (0.5)*log(t11);
@@ -10746,14 +10734,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t24 = (t6/t0);
         const double t25 = (t9/t0);
         const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        const double t27 = -t26*(-t26*(-t26*(-t26*(-t26*(-t26*(0.07692307692307693 - 0.06666666666666667*t26) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t27 = 1.0 - t26*(0.3333333333333333 - t26*(0.2 - t26*(0.14285714285714285 - t26*(0.1111111111111111 - t26*(0.09090909090909091 - t26*(0.07692307692307693 - 0.06666666666666667*t26))))));
         const double t28 = t26*(t27*t27)*(t*t);
         const int t29 = (t28 < 0.1);
         double t30;
         /* small angle: series, exact at 0 */
         if (t29) {
-            const double t31 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t19 = sqrt(-t28*(t31*t31) + 1.0);
+            const double t31 = 1.0 - t28*(0.16666666666666666 - t28*(0.008333333333333333 - t28*(0.0001984126984126984 - t28*(2.7557319223985893e-06 - t28*(2.505210838544172e-08 - t28*(1.6059043836821613e-10 - 7.647163731819816e-13*t28))))));
+            t19 = sqrt(1.0 - t28*(t31*t31));
             t30 = t31;
         } else {
             const double t32 = sqrt(t28);
@@ -10786,7 +10774,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
                 const double t43 = atan((t39/t42));
                 t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
             } else {
-                t40 = -atan((t0/t39)) + 1.5707963267948966;
+                t40 = 1.5707963267948966 - atan((t0/t39));
             }
         }
         const double t44 = t40*t;
@@ -10803,7 +10791,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t50 = t46*q0_1 + t47*q0_0;
     const double t51 = t48*q0_3 - t49*q0_2;
     const double t52 = t46*q0_2 + t48*q0_0;
-    const double t53 = -t47*q0_3 + t49*q0_1;
+    const double t53 = t49*q0_1 - t47*q0_3;
     const double t54 = t46*q0_3 + t49*q0_0;
     const double t55 = t47*q0_2 - t48*q0_1;
     const int t56 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
@@ -10830,7 +10818,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
             t68 = 1.0;
             t69 = 0.0;
         } else {
-            t66 = -atan((t0/t63)) + 1.5707963267948966;
+            t66 = 1.5707963267948966 - atan((t0/t63));
             const double t71 = 1.0 + ((t0*t0)/t63/t63);
             t67 = (t0/t71/t63/t63);
             t68 = 0.0;
@@ -10843,15 +10831,15 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t75 = (t6/t73);
     const double t76 = (t9/t73);
     const double t77 = (t74*t74) + (t75*t75) + (t76*t76);
-    const double t78 = -t77*(-t77*(-t77*(-t77*(-t77*(-t77*(0.07692307692307693 - 0.06666666666666667*t77) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t78 = 1.0 - t77*(0.3333333333333333 - t77*(0.2 - t77*(0.14285714285714285 - t77*(0.1111111111111111 - t77*(0.09090909090909091 - t77*(0.07692307692307693 - 0.06666666666666667*t77))))));
     const double t79 = t77*(t78*t78)*(t*t);
     const int t80 = (t79 < 0.1);
-    const double t81 = -t79*(-t79*(-t79*(-t79*(-t79*(-t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t81 = 1.0 - t79*(0.16666666666666666 - t79*(0.008333333333333333 - t79*(0.0001984126984126984 - t79*(2.7557319223985893e-06 - t79*(2.505210838544172e-08 - t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79))))));
     double t82, t83, t84, t85, t86;
     if (t80) {
         t82 = 1.0;
         const double t87 = (t81*t81);
-        const double t88 = (1.0/sqrt(-t79*t87 + 1.0));
+        const double t88 = (1.0/sqrt(1.0 - t79*t87));
         t83 = -0.5*t87*t88;
         t84 = -t79*t81*t88;
         t85 = 0.0;
@@ -10935,13 +10923,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     const double t139 = t77*(0.09090909090909091 - t138);
     const double t140 = t77*(0.1111111111111111 - t139);
     const double t141 = t77*(0.14285714285714285 - t140);
-    const double t142 = t77*(0.2 - t141) - t77*(-t77*(-t77*(-t77*(-t77*((0.13333333333333333)*t77 - 0.07692307692307693) + t138 - 0.09090909090909091) + t139 - 0.1111111111111111) + t140 - 0.14285714285714285) + t141 - 0.2) - 0.3333333333333333;
+    const double t142 = t77*(0.2 - t141) - t77*(t141 - t77*(t140 - t77*(t139 - t77*(t138 - t77*((0.13333333333333333)*t77 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
     const double t145 = (0.5)/sqrt(t82);
     const double t148 = t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79);
     const double t149 = t79*(2.505210838544172e-08 - t148);
     const double t150 = t79*(2.7557319223985893e-06 - t149);
     const double t151 = t79*(0.0001984126984126984 - t150);
-    const double t152 = t79*(0.008333333333333333 - t151) - t79*(-t79*(-t79*(-t79*(-t79*((1.5294327463639633e-12)*t79 - 1.6059043836821613e-10) + t148 - 2.505210838544172e-08) + t149 - 2.7557319223985893e-06) + t150 - 0.0001984126984126984) + t151 - 0.008333333333333333) - 0.16666666666666666;
+    const double t152 = t79*(0.008333333333333333 - t151) - t79*(t151 - t79*(t150 - t79*(t149 - t79*(t148 - t79*((1.5294327463639633e-12)*t79 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t155 = ((t64) ? (0.0) : (1.0));
     const double t156 = (0.5)/sqrt(t62);
     const double t157 = 2.0*t59;
@@ -10969,7 +10957,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         if ((fabs(t179) < 9.5367431640625e-07)) {
             const double t181 = t179*(0.25 - 0.2*t179);
             const double t182 = t179*(0.3333333333333333 - t181);
-            t180 = -t179*(0.5 - t182) + t179*(-t179*(-t179*((0.4)*t179 - 0.25) + t181 - 0.3333333333333333) + t182 - 0.5) + 1.0;
+            t180 = t179*(t182 - t179*(t181 - t179*((0.4)*t179 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t179*(0.5 - t182);
         } else {
             t180 = (1.0/((t179 + 1.0)));
         }
@@ -11006,11 +10994,11 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     if (d_q0 != NULL) {
         const double t126 = (q1_1/t73);
         const double t129 = t128*q1_0;
-        const double t130 = -t129*t127 + t126;
+        const double t130 = t126 - t129*t127;
         const double t131 = (q1_2/t73);
-        const double t133 = -t129*t132 + t131;
+        const double t133 = t131 - t129*t132;
         const double t134 = (q1_3/t73);
-        const double t136 = -t129*t135 + t134;
+        const double t136 = t134 - t129*t135;
         const double t137 = t130*t123 + t133*t124 + t136*t125;
         const double t143 = t137*t142;
         const double t144 = t137*t120 + t143*t122;
@@ -11035,16 +11023,16 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t197 = t196*t174;
         const double t198 = t154*t113 + t173*t114 + t197*t19;
         const double t204 = t147*t116 + t153*t86;
-        const double t208 = -t165*t205 + t173*t207;
+        const double t208 = t173*t207 - t165*t205;
         const double t209 = t130*t199 + t143*t200 + t204*t201 + t208*t203 + t197*t20 + t161*t202;
         const double t213 = t133*t199 + t143*t210 + t204*t211 + t208*t212 + t197*t21 + t162*t202;
         const double t217 = t136*t199 + t143*t214 + t204*t215 + t208*t216 + t197*t22 + t163*t202;
         const double t218 = -q1_0;
         const double t219 = t128*q1_1;
-        const double t220 = -t219*t127 + (t218/t73);
+        const double t220 = (t218/t73) - t219*t127;
         const double t221 = -q1_3;
-        const double t222 = -t219*t132 + (t221/t73);
-        const double t223 = -t219*t135 + t131;
+        const double t222 = (t221/t73) - t219*t132;
+        const double t223 = t131 - t219*t135;
         const double t224 = t220*t123 + t222*t124 + t223*t125;
         const double t225 = t224*t142;
         const double t226 = t224*t120 + t225*t122;
@@ -11060,23 +11048,23 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t236 = t170*q1_1;
         const double t237 = (t234/t168/t65) - t236*t169;
         const double t238 = t235*t67 + t237*t68 + t69*q1_1;
-        const double t239 = t221*t185 + t218*t184 + t183*q1_1 + t186*q1_2;
+        const double t239 = t218*t184 + t221*t185 + t183*q1_1 + t186*q1_2;
         const double t240 = t239*t178;
-        const double t241 = t221*t192 + t218*t191 + t190*q1_1 + t193*q1_2;
+        const double t241 = t218*t191 + t221*t192 + t190*q1_1 + t193*q1_2;
         const double t242 = t240*t176 + t241*t177;
         const double t243 = t242*t;
         const double t244 = t243*t174;
         const double t245 = t230*t113 + t238*t114 + t244*t19;
         const double t246 = t228*t116 + t229*t86;
-        const double t247 = -t234*t205 + t238*t207;
+        const double t247 = t238*t207 - t234*t205;
         const double t248 = t220*t199 + t225*t200 + t246*t201 + t231*t202 + t247*t203 + t244*t20;
         const double t249 = t222*t199 + t225*t210 + t246*t211 + t232*t202 + t247*t212 + t244*t21;
         const double t250 = t223*t199 + t225*t214 + t246*t215 + t247*t216 + t244*t22 + t162*t202;
         const double t251 = t128*q1_2;
-        const double t252 = -t251*t127 + t134;
-        const double t253 = -t251*t132 + (t218/t73);
+        const double t252 = t134 - t251*t127;
+        const double t253 = (t218/t73) - t251*t132;
         const double t254 = -q1_1;
-        const double t255 = -t251*t135 + (t254/t73);
+        const double t255 = (t254/t73) - t251*t135;
         const double t256 = t252*t123 + t253*t124 + t255*t125;
         const double t257 = t256*t142;
         const double t258 = t256*t120 + t257*t122;
@@ -11091,23 +11079,23 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t267 = t170*q1_2;
         const double t268 = (t265/t168/t65) - t267*t169;
         const double t269 = t266*t67 + t268*t68 + t69*q1_2;
-        const double t270 = t254*t186 + t218*t185 + t183*q1_2 + t184*q1_3;
+        const double t270 = t218*t185 + t254*t186 + t183*q1_2 + t184*q1_3;
         const double t271 = t270*t178;
-        const double t272 = t254*t193 + t218*t192 + t190*q1_2 + t191*q1_3;
+        const double t272 = t218*t192 + t254*t193 + t190*q1_2 + t191*q1_3;
         const double t273 = t271*t176 + t272*t177;
         const double t274 = t273*t;
         const double t275 = t274*t174;
         const double t276 = t262*t113 + t269*t114 + t275*t19;
         const double t277 = t260*t116 + t261*t86;
-        const double t278 = -t265*t205 + t269*t207;
+        const double t278 = t269*t207 - t265*t205;
         const double t279 = t252*t199 + t257*t200 + t277*t201 + t278*t203 + t275*t20 + t163*t202;
         const double t280 = t253*t199 + t257*t210 + t277*t211 + t231*t202 + t278*t212 + t275*t21;
         const double t281 = t255*t199 + t257*t214 + t277*t215 + t263*t202 + t278*t216 + t275*t22;
         const double t282 = -q1_2;
         const double t283 = t128*q1_3;
-        const double t284 = -t283*t127 + (t282/t73);
-        const double t285 = -t283*t132 + t126;
-        const double t286 = -t283*t135 + (t218/t73);
+        const double t284 = (t282/t73) - t283*t127;
+        const double t285 = t126 - t283*t132;
+        const double t286 = (t218/t73) - t283*t135;
         const double t287 = t284*t123 + t285*t124 + t286*t125;
         const double t288 = t287*t142;
         const double t289 = t287*t120 + t288*t122;
@@ -11122,15 +11110,15 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t298 = t170*q1_3;
         const double t299 = (t296/t168/t65) - t298*t169;
         const double t300 = t297*t67 + t299*t68 + t69*q1_3;
-        const double t301 = t282*t184 + t218*t186 + t183*q1_3 + t185*q1_1;
+        const double t301 = t218*t186 + t282*t184 + t183*q1_3 + t185*q1_1;
         const double t302 = t301*t178;
-        const double t303 = t282*t191 + t218*t193 + t190*q1_3 + t192*q1_1;
+        const double t303 = t218*t193 + t282*t191 + t190*q1_3 + t192*q1_1;
         const double t304 = t302*t176 + t303*t177;
         const double t305 = t304*t;
         const double t306 = t305*t174;
         const double t307 = t293*t113 + t300*t114 + t306*t19;
         const double t308 = t291*t116 + t292*t86;
-        const double t309 = -t296*t205 + t300*t207;
+        const double t309 = t300*t207 - t296*t205;
         const double t310 = t284*t199 + t288*t200 + t308*t201 + t294*t202 + t309*t203 + t306*t20;
         const double t311 = t285*t199 + t288*t210 + t308*t211 + t309*t212 + t306*t21 + t161*t202;
         const double t312 = t286*t199 + t288*t214 + t308*t215 + t231*t202 + t309*t216 + t306*t22;
@@ -11143,13 +11131,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t319 = t307*q0_1 + t310*q0_0;
         const double t320 = t48 + t311*q0_3 - t312*q0_2;
         const double t321 = t198*q0_2 + t48 + t213*q0_0;
-        const double t322 = -t209*q0_3 + t217*q0_1;
+        const double t322 = t217*q0_1 - t209*q0_3;
         const double t323 = t245*q0_2 + t249*q0_0;
-        const double t324 = -t248*q0_3 + t49 + t250*q0_1;
+        const double t324 = t49 + t250*q0_1 - t248*q0_3;
         const double t325 = t46 + t276*q0_2 + t280*q0_0;
-        const double t326 = -t279*q0_3 + t281*q0_1;
+        const double t326 = t281*q0_1 - t279*q0_3;
         const double t327 = t307*q0_2 + t311*q0_0;
-        const double t328 = -t47 - t310*q0_3 + t312*q0_1;
+        const double t328 = t312*q0_1 - t47 - t310*q0_3;
         const double t329 = t198*q0_3 + t49 + t217*q0_0;
         const double t330 = t209*q0_2 - t213*q0_1;
         const double t331 = t245*q0_3 + t250*q0_0;
@@ -11178,11 +11166,11 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
     if (d_q1 != NULL) {
         const double t337 = -q0_1;
         const double t338 = t128*q0_0;
-        const double t339 = -t338*t127 + (t337/t73);
+        const double t339 = (t337/t73) - t338*t127;
         const double t340 = -q0_2;
-        const double t341 = -t338*t132 + (t340/t73);
+        const double t341 = (t340/t73) - t338*t132;
         const double t342 = -q0_3;
-        const double t343 = -t338*t135 + (t342/t73);
+        const double t343 = (t342/t73) - t338*t135;
         const double t344 = t339*t123 + t341*t124 + t343*t125;
         const double t345 = t344*t142;
         const double t346 = t344*t120 + t345*t122;
@@ -11207,15 +11195,15 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t365 = t364*t174;
         const double t366 = t350*t113 + t359*t114 + t365*t19;
         const double t367 = t348*t116 + t349*t86;
-        const double t368 = -t355*t205 + t359*t207;
+        const double t368 = t359*t207 - t355*t205;
         const double t369 = t339*t199 + t345*t200 + t367*t201 + t351*t202 + t368*t203 + t365*t20;
         const double t370 = t341*t199 + t345*t210 + t367*t211 + t352*t202 + t368*t212 + t365*t21;
         const double t371 = t343*t199 + t345*t214 + t367*t215 + t353*t202 + t368*t216 + t365*t22;
         const double t372 = (q0_0/t73);
         const double t373 = t128*q0_1;
-        const double t374 = -t373*t127 + t372;
-        const double t375 = -t373*t132 + (q0_3/t73);
-        const double t376 = -t373*t135 + (t340/t73);
+        const double t374 = t372 - t373*t127;
+        const double t375 = (q0_3/t73) - t373*t132;
+        const double t376 = (t340/t73) - t373*t135;
         const double t377 = t374*t123 + t375*t124 + t376*t125;
         const double t378 = t377*t142;
         const double t379 = t377*t120 + t378*t122;
@@ -11239,14 +11227,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t397 = t396*t174;
         const double t398 = t383*t113 + t391*t114 + t397*t19;
         const double t399 = t381*t116 + t382*t86;
-        const double t400 = -t387*t205 + t391*t207;
+        const double t400 = t391*t207 - t387*t205;
         const double t401 = t374*t199 + t378*t200 + t399*t201 + t400*t203 + t397*t20 + t384*t202;
         const double t402 = t375*t199 + t378*t210 + t399*t211 + t385*t202 + t400*t212 + t397*t21;
         const double t403 = t376*t199 + t378*t214 + t399*t215 + t352*t202 + t400*t216 + t397*t22;
         const double t404 = t128*q0_2;
-        const double t405 = -t404*t127 + (t342/t73);
-        const double t406 = -t404*t132 + t372;
-        const double t407 = -t404*t135 + (q0_1/t73);
+        const double t405 = (t342/t73) - t404*t127;
+        const double t406 = t372 - t404*t132;
+        const double t407 = (q0_1/t73) - t404*t135;
         const double t408 = t405*t123 + t406*t124 + t407*t125;
         const double t409 = t408*t142;
         const double t410 = t408*t120 + t409*t122;
@@ -11269,14 +11257,14 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t427 = t426*t174;
         const double t428 = t414*t113 + t421*t114 + t427*t19;
         const double t429 = t412*t116 + t413*t86;
-        const double t430 = -t417*t205 + t421*t207;
+        const double t430 = t421*t207 - t417*t205;
         const double t431 = t405*t199 + t409*t200 + t429*t201 + t353*t202 + t430*t203 + t427*t20;
         const double t432 = t406*t199 + t409*t210 + t429*t211 + t430*t212 + t427*t21 + t384*t202;
         const double t433 = t407*t199 + t409*t214 + t429*t215 + t415*t202 + t430*t216 + t427*t22;
         const double t434 = t128*q0_3;
-        const double t435 = -t434*t127 + (q0_2/t73);
-        const double t436 = -t434*t132 + (t337/t73);
-        const double t437 = -t434*t135 + t372;
+        const double t435 = (q0_2/t73) - t434*t127;
+        const double t436 = (t337/t73) - t434*t132;
+        const double t437 = t372 - t434*t135;
         const double t438 = t435*t123 + t436*t124 + t437*t125;
         const double t439 = t438*t142;
         const double t440 = t438*t120 + t439*t122;
@@ -11299,7 +11287,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t457 = t456*t174;
         const double t458 = t444*t113 + t451*t114 + t457*t19;
         const double t459 = t442*t116 + t443*t86;
-        const double t460 = -t447*t205 + t451*t207;
+        const double t460 = t451*t207 - t447*t205;
         const double t461 = t435*t199 + t439*t200 + t459*t201 + t445*t202 + t460*t203 + t457*t20;
         const double t462 = t436*t199 + t439*t210 + t459*t211 + t351*t202 + t460*t212 + t457*t21;
         const double t463 = t437*t199 + t439*t214 + t459*t215 + t460*t216 + t457*t22 + t384*t202;
@@ -11312,13 +11300,13 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t470 = t458*q0_1 + t461*q0_0;
         const double t471 = t462*q0_3 - t463*q0_2;
         const double t472 = t366*q0_2 + t370*q0_0;
-        const double t473 = -t369*q0_3 + t371*q0_1;
+        const double t473 = t371*q0_1 - t369*q0_3;
         const double t474 = t398*q0_2 + t402*q0_0;
-        const double t475 = -t401*q0_3 + t403*q0_1;
+        const double t475 = t403*q0_1 - t401*q0_3;
         const double t476 = t428*q0_2 + t432*q0_0;
-        const double t477 = -t431*q0_3 + t433*q0_1;
+        const double t477 = t433*q0_1 - t431*q0_3;
         const double t478 = t458*q0_2 + t462*q0_0;
-        const double t479 = -t461*q0_3 + t463*q0_1;
+        const double t479 = t463*q0_1 - t461*q0_3;
         const double t480 = t366*q0_3 + t371*q0_0;
         const double t481 = t369*q0_2 - t370*q0_1;
         const double t482 = t398*q0_3 + t403*q0_0;
@@ -11360,7 +11348,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
         const double t500 = t494*q0_1 + t497*q0_0;
         const double t501 = t498*q0_3 - t499*q0_2;
         const double t502 = t494*q0_2 + t498*q0_0;
-        const double t503 = -t497*q0_3 + t499*q0_1;
+        const double t503 = t499*q0_1 - t497*q0_3;
         const double t504 = t494*q0_3 + t499*q0_0;
         const double t505 = t497*q0_2 - t498*q0_1;
         d_t[0] = t494*q0_0 - t497*q0_1 - t498*q0_2 - t499*q0_3;
@@ -11395,14 +11383,14 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t3 = ((t0) ? (-q1_2) : (q1_2));
     const double t4 = ((t0) ? (-q1_3) : (q1_3));
     const double t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const double t6 = -t1*q0_1 + t2*q0_0;
-    const double t7 = -t3*q0_3 + t4*q0_2;
+    const double t6 = t2*q0_0 - t1*q0_1;
+    const double t7 = t4*q0_2 - t3*q0_3;
     const double t8 = t6 + t7;
-    const double t9 = -t1*q0_2 + t3*q0_0;
+    const double t9 = t3*q0_0 - t1*q0_2;
     const double t10 = t2*q0_3 - t4*q0_1;
     const double t11 = t9 + t10;
-    const double t12 = -t1*q0_3 + t4*q0_0;
-    const double t13 = -t2*q0_2 + t3*q0_1;
+    const double t12 = t4*q0_0 - t1*q0_3;
+    const double t13 = t3*q0_1 - t2*q0_2;
     const double t14 = t12 + t13;
     const double t15 = (t8*t8) + (t11*t11) + (t14*t14);
     const double t16 = (t5*t5) + t15;
@@ -11415,7 +11403,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
         t18 = (0.5)*t20;
     } else {
         t18 = (0.5)*log(t16);
@@ -11429,14 +11417,14 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
         const double t29 = (t11/t5);
         const double t30 = (t14/t5);
         const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
         const double t33 = t31*(t32*t32)*(t*t);
         const int t34 = (t33 < 0.1);
         double t35;
         /* small angle: series, exact at 0 */
         if (t34) {
-            const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t24 = sqrt(-t33*(t36*t36) + 1.0);
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t24 = sqrt(1.0 - t33*(t36*t36));
             t35 = t36;
         } else {
             const double t37 = sqrt(t33);
@@ -11469,7 +11457,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
                 const double t48 = atan((t44/t47));
                 t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
             } else {
-                t45 = -atan((t5/t44)) + 1.5707963267948966;
+                t45 = 1.5707963267948966 - atan((t5/t44));
             }
         }
         const double t49 = t45*t;
@@ -11486,7 +11474,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
     const double t55 = t51*q0_1 + t52*q0_0;
     const double t56 = t53*q0_3 - t54*q0_2;
     const double t57 = t51*q0_2 + t53*q0_0;
-    const double t58 = -t52*q0_3 + t54*q0_1;
+    const double t58 = t54*q0_1 - t52*q0_3;
     const double t59 = t51*q0_3 + t54*q0_0;
     const double t60 = t52*q0_2 - t53*q0_1;
     out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
@@ -11517,14 +11505,14 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t3 = ((t0) ? (-q1_2) : (q1_2));
         const double t4 = ((t0) ? (-q1_3) : (q1_3));
         const double t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-        const double t6 = -t1*q0_1 + t2*q0_0;
-        const double t7 = -t3*q0_3 + t4*q0_2;
+        const double t6 = t2*q0_0 - t1*q0_1;
+        const double t7 = t4*q0_2 - t3*q0_3;
         const double t8 = t6 + t7;
-        const double t9 = -t1*q0_2 + t3*q0_0;
+        const double t9 = t3*q0_0 - t1*q0_2;
         const double t10 = t2*q0_3 - t4*q0_1;
         const double t11 = t9 + t10;
-        const double t12 = -t1*q0_3 + t4*q0_0;
-        const double t13 = -t2*q0_2 + t3*q0_1;
+        const double t12 = t4*q0_0 - t1*q0_3;
+        const double t13 = t3*q0_1 - t2*q0_2;
         const double t14 = t12 + t13;
         const double t15 = (t8*t8) + (t11*t11) + (t14*t14);
         const double t16 = (t5*t5) + t15;
@@ -11537,7 +11525,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t17) {
             const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+            const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
             t18 = (0.5)*t20;
         } else {
             t18 = (0.5)*log(t16);
@@ -11551,14 +11539,14 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             const double t29 = (t11/t5);
             const double t30 = (t14/t5);
             const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
             const double t33 = t31*(t32*t32)*(t*t);
             const int t34 = (t33 < 0.1);
             double t35;
             /* small angle: series, exact at 0 */
             if (t34) {
-                const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-                t24 = sqrt(-t33*(t36*t36) + 1.0);
+                const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+                t24 = sqrt(1.0 - t33*(t36*t36));
                 t35 = t36;
             } else {
                 const double t37 = sqrt(t33);
@@ -11591,7 +11579,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
                     const double t48 = atan((t44/t47));
                     t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
                 } else {
-                    t45 = -atan((t5/t44)) + 1.5707963267948966;
+                    t45 = 1.5707963267948966 - atan((t5/t44));
                 }
             }
             const double t49 = t45*t;
@@ -11608,7 +11596,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t55 = t51*q0_1 + t52*q0_0;
         const double t56 = t53*q0_3 - t54*q0_2;
         const double t57 = t51*q0_2 + t53*q0_0;
-        const double t58 = -t52*q0_3 + t54*q0_1;
+        const double t58 = t54*q0_1 - t52*q0_3;
         const double t59 = t51*q0_3 + t54*q0_0;
         const double t60 = t52*q0_2 - t53*q0_1;
         out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
@@ -11627,14 +11615,14 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t3 = ((t0) ? (-q1_2) : (q1_2));
     const double t4 = ((t0) ? (-q1_3) : (q1_3));
     const double t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const double t6 = -t1*q0_1 + t2*q0_0;
-    const double t7 = -t3*q0_3 + t4*q0_2;
+    const double t6 = t2*q0_0 - t1*q0_1;
+    const double t7 = t4*q0_2 - t3*q0_3;
     const double t8 = t6 + t7;
-    const double t9 = -t1*q0_2 + t3*q0_0;
+    const double t9 = t3*q0_0 - t1*q0_2;
     const double t10 = t2*q0_3 - t4*q0_1;
     const double t11 = t9 + t10;
-    const double t12 = -t1*q0_3 + t4*q0_0;
-    const double t13 = -t2*q0_2 + t3*q0_1;
+    const double t12 = t4*q0_0 - t1*q0_3;
+    const double t13 = t3*q0_1 - t2*q0_2;
     const double t14 = t12 + t13;
     const double t15 = (t8*t8) + (t11*t11) + (t14*t14);
     const double t16 = (t5*t5) + t15;
@@ -11647,7 +11635,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const double t19 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(-t19*(-t19*(-t19*(0.25 - 0.2*t19) + 0.3333333333333333) + 0.5) + 1.0)) : (log1p(t19)));
+        const double t20 = (((fabs(t19) < 9.5367431640625e-07)) ? (t19*(1.0 - t19*(0.5 - t19*(0.3333333333333333 - t19*(0.25 - 0.2*t19))))) : (log1p(t19)));
         t18 = (0.5)*t20;
     } else {
         t18 = (0.5)*log(t16);
@@ -11661,14 +11649,14 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t29 = (t11/t5);
         const double t30 = (t14/t5);
         const double t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const double t32 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(0.07692307692307693 - 0.06666666666666667*t31) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t32 = 1.0 - t31*(0.3333333333333333 - t31*(0.2 - t31*(0.14285714285714285 - t31*(0.1111111111111111 - t31*(0.09090909090909091 - t31*(0.07692307692307693 - 0.06666666666666667*t31))))));
         const double t33 = t31*(t32*t32)*(t*t);
         const int t34 = (t33 < 0.1);
         double t35;
         /* small angle: series, exact at 0 */
         if (t34) {
-            const double t36 = -t33*(-t33*(-t33*(-t33*(-t33*(-t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t24 = sqrt(-t33*(t36*t36) + 1.0);
+            const double t36 = 1.0 - t33*(0.16666666666666666 - t33*(0.008333333333333333 - t33*(0.0001984126984126984 - t33*(2.7557319223985893e-06 - t33*(2.505210838544172e-08 - t33*(1.6059043836821613e-10 - 7.647163731819816e-13*t33))))));
+            t24 = sqrt(1.0 - t33*(t36*t36));
             t35 = t36;
         } else {
             const double t37 = sqrt(t33);
@@ -11701,7 +11689,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
                 const double t48 = atan((t44/t47));
                 t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
             } else {
-                t45 = -atan((t5/t44)) + 1.5707963267948966;
+                t45 = 1.5707963267948966 - atan((t5/t44));
             }
         }
         const double t49 = t45*t;
@@ -11718,7 +11706,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t55 = t51*q0_1 + t52*q0_0;
     const double t56 = t53*q0_3 - t54*q0_2;
     const double t57 = t51*q0_2 + t53*q0_0;
-    const double t58 = -t52*q0_3 + t54*q0_1;
+    const double t58 = t54*q0_1 - t52*q0_3;
     const double t59 = t51*q0_3 + t54*q0_0;
     const double t60 = t52*q0_2 - t53*q0_1;
     const int t61 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
@@ -11745,7 +11733,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             t73 = 0.0;
             t74 = 1.0;
         } else {
-            t71 = -atan((t5/t68)) + 1.5707963267948966;
+            t71 = 1.5707963267948966 - atan((t5/t68));
             const double t76 = ((t5*t5)/t68/t68) + 1.0;
             t72 = ((-1.0)/t76/t68);
             t73 = (t5/t76/t68/t68);
@@ -11758,15 +11746,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t80 = (t11/t78);
     const double t81 = (t14/t78);
     const double t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const double t83 = -t82*(-t82*(-t82*(-t82*(-t82*(-t82*(0.07692307692307693 - 0.06666666666666667*t82) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const double t83 = 1.0 - t82*(0.3333333333333333 - t82*(0.2 - t82*(0.14285714285714285 - t82*(0.1111111111111111 - t82*(0.09090909090909091 - t82*(0.07692307692307693 - 0.06666666666666667*t82))))));
     const double t84 = t82*(t83*t83)*(t*t);
     const int t85 = (t84 < 0.1);
-    const double t86 = -t84*(-t84*(-t84*(-t84*(-t84*(-t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t86 = 1.0 - t84*(0.16666666666666666 - t84*(0.008333333333333333 - t84*(0.0001984126984126984 - t84*(2.7557319223985893e-06 - t84*(2.505210838544172e-08 - t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84))))));
     double t87, t88, t89, t90, t91;
     if (t85) {
         t87 = 1.0;
         const double t92 = (t86*t86);
-        const double t93 = (1.0/sqrt(-t84*t92 + 1.0));
+        const double t93 = (1.0/sqrt(1.0 - t84*t92));
         t88 = -0.5*t92*t93;
         t89 = -t84*t86*t93;
         t90 = 0.0;
@@ -11850,13 +11838,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     const double t144 = t82*(0.09090909090909091 - t143);
     const double t145 = t82*(0.1111111111111111 - t144);
     const double t146 = t82*(0.14285714285714285 - t145);
-    const double t147 = t82*(0.2 - t146) - t82*(-t82*(-t82*(-t82*(-t82*((0.13333333333333333)*t82 - 0.07692307692307693) + t143 - 0.09090909090909091) + t144 - 0.1111111111111111) + t145 - 0.14285714285714285) + t146 - 0.2) - 0.3333333333333333;
+    const double t147 = t82*(0.2 - t146) - t82*(t146 - t82*(t145 - t82*(t144 - t82*(t143 - t82*((0.13333333333333333)*t82 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
     const double t150 = (0.5)/sqrt(t87);
     const double t153 = t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84);
     const double t154 = t84*(2.505210838544172e-08 - t153);
     const double t155 = t84*(2.7557319223985893e-06 - t154);
     const double t156 = t84*(0.0001984126984126984 - t155);
-    const double t157 = t84*(0.008333333333333333 - t156) - t84*(-t84*(-t84*(-t84*(-t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) + t153 - 2.505210838544172e-08) + t154 - 2.7557319223985893e-06) + t155 - 0.0001984126984126984) + t156 - 0.008333333333333333) - 0.16666666666666666;
+    const double t157 = t84*(0.008333333333333333 - t156) - t84*(t156 - t84*(t155 - t84*(t154 - t84*(t153 - t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t160 = ((t69) ? (0.0) : (1.0));
     const double t161 = (0.5)/sqrt(t67);
     const double t162 = 2.0*t64;
@@ -11884,7 +11872,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         if ((fabs(t184) < 9.5367431640625e-07)) {
             const double t186 = t184*(0.25 - 0.2*t184);
             const double t187 = t184*(0.3333333333333333 - t186);
-            t185 = -t184*(0.5 - t187) + t184*(-t184*(-t184*((0.4)*t184 - 0.25) + t186 - 0.3333333333333333) + t187 - 0.5) + 1.0;
+            t185 = t184*(t187 - t184*(t186 - t184*((0.4)*t184 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t184*(0.5 - t187);
         } else {
             t185 = (1.0/((t184 + 1.0)));
         }
@@ -11921,7 +11909,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
     if (d_q0 != NULL) {
         const double t131 = (t2/t78);
         const double t134 = t1*t133;
-        const double t135 = -t134*t132 + t131;
+        const double t135 = t131 - t134*t132;
         const double t136 = ((-t3)/t78);
         const double t138 = -t134*t137 - t136;
         const double t139 = ((-t4)/t78);
@@ -11950,15 +11938,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t202 = t201*t179;
         const double t203 = t159*t118 + t178*t119 + t202*t24;
         const double t209 = t152*t121 + t158*t91;
-        const double t213 = -t170*t210 + t178*t212;
+        const double t213 = t178*t212 - t170*t210;
         const double t214 = t135*t204 + t148*t205 + t209*t206 + t213*t208 + t202*t25 + t166*t207;
         const double t218 = t138*t204 + t148*t215 + t209*t216 + t213*t217 + t202*t26 + t167*t207;
         const double t222 = t141*t204 + t148*t219 + t209*t220 + t213*t221 + t202*t27 + t168*t207;
         const double t223 = -t1;
         const double t224 = t2*t133;
-        const double t225 = -t224*t132 + (t223/t78);
+        const double t225 = (t223/t78) - t224*t132;
         const double t226 = -t4;
-        const double t227 = -t224*t137 + (t226/t78);
+        const double t227 = (t226/t78) - t224*t137;
         const double t228 = -t224*t140 - t136;
         const double t229 = t225*t128 + t227*t129 + t228*t130;
         const double t230 = t229*t147;
@@ -11975,23 +11963,23 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t241 = t2*t175;
         const double t242 = (t239/t173/t70) - t241*t174;
         const double t243 = t2*t72 + t240*t73 + t242*t74;
-        const double t244 = t2*t188 + t3*t191 + t226*t190 + t223*t189;
+        const double t244 = t2*t188 + t3*t191 + t223*t189 + t226*t190;
         const double t245 = t244*t183;
-        const double t246 = t2*t195 + t3*t198 + t226*t197 + t223*t196;
+        const double t246 = t2*t195 + t3*t198 + t223*t196 + t226*t197;
         const double t247 = t245*t181 + t246*t182;
         const double t248 = t247*t;
         const double t249 = t248*t179;
         const double t250 = t235*t118 + t243*t119 + t249*t24;
         const double t251 = t233*t121 + t234*t91;
-        const double t252 = -t239*t210 + t243*t212;
+        const double t252 = t243*t212 - t239*t210;
         const double t253 = t225*t204 + t230*t205 + t251*t206 + t236*t207 + t252*t208 + t249*t25;
         const double t254 = t227*t204 + t230*t215 + t251*t216 + t237*t207 + t252*t217 + t249*t26;
         const double t255 = t228*t204 + t230*t219 + t251*t220 + t252*t221 + t249*t27 + t167*t207;
         const double t256 = t3*t133;
         const double t257 = -t256*t132 - t139;
-        const double t258 = -t256*t137 + (t223/t78);
+        const double t258 = (t223/t78) - t256*t137;
         const double t259 = -t2;
-        const double t260 = -t256*t140 + (t259/t78);
+        const double t260 = (t259/t78) - t256*t140;
         const double t261 = t257*t128 + t258*t129 + t260*t130;
         const double t262 = t261*t147;
         const double t263 = t261*t125 + t262*t127;
@@ -12006,23 +11994,23 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t272 = t3*t175;
         const double t273 = (t270/t173/t70) - t272*t174;
         const double t274 = t3*t72 + t271*t73 + t273*t74;
-        const double t275 = t3*t188 + t4*t189 + t259*t191 + t223*t190;
+        const double t275 = t3*t188 + t4*t189 + t223*t190 + t259*t191;
         const double t276 = t275*t183;
-        const double t277 = t3*t195 + t4*t196 + t259*t198 + t223*t197;
+        const double t277 = t3*t195 + t4*t196 + t223*t197 + t259*t198;
         const double t278 = t276*t181 + t277*t182;
         const double t279 = t278*t;
         const double t280 = t279*t179;
         const double t281 = t267*t118 + t274*t119 + t280*t24;
         const double t282 = t265*t121 + t266*t91;
-        const double t283 = -t270*t210 + t274*t212;
+        const double t283 = t274*t212 - t270*t210;
         const double t284 = t257*t204 + t262*t205 + t282*t206 + t283*t208 + t280*t25 + t168*t207;
         const double t285 = t258*t204 + t262*t215 + t282*t216 + t236*t207 + t283*t217 + t280*t26;
         const double t286 = t260*t204 + t262*t219 + t282*t220 + t268*t207 + t283*t221 + t280*t27;
         const double t287 = -t3;
         const double t288 = t4*t133;
-        const double t289 = -t288*t132 + (t287/t78);
-        const double t290 = -t288*t137 + t131;
-        const double t291 = -t288*t140 + (t223/t78);
+        const double t289 = (t287/t78) - t288*t132;
+        const double t290 = t131 - t288*t137;
+        const double t291 = (t223/t78) - t288*t140;
         const double t292 = t289*t128 + t290*t129 + t291*t130;
         const double t293 = t292*t147;
         const double t294 = t292*t125 + t293*t127;
@@ -12037,15 +12025,15 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t303 = t4*t175;
         const double t304 = (t301/t173/t70) - t303*t174;
         const double t305 = t4*t72 + t302*t73 + t304*t74;
-        const double t306 = t2*t190 + t4*t188 + t287*t189 + t223*t191;
+        const double t306 = t2*t190 + t4*t188 + t223*t191 + t287*t189;
         const double t307 = t306*t183;
-        const double t308 = t2*t197 + t4*t195 + t287*t196 + t223*t198;
+        const double t308 = t2*t197 + t4*t195 + t223*t198 + t287*t196;
         const double t309 = t307*t181 + t308*t182;
         const double t310 = t309*t;
         const double t311 = t310*t179;
         const double t312 = t298*t118 + t305*t119 + t311*t24;
         const double t313 = t296*t121 + t297*t91;
-        const double t314 = -t301*t210 + t305*t212;
+        const double t314 = t305*t212 - t301*t210;
         const double t315 = t289*t204 + t293*t205 + t313*t206 + t299*t207 + t314*t208 + t311*t25;
         const double t316 = t290*t204 + t293*t215 + t313*t216 + t314*t217 + t311*t26 + t166*t207;
         const double t317 = t291*t204 + t293*t219 + t313*t220 + t236*t207 + t314*t221 + t311*t27;
@@ -12058,13 +12046,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t324 = t312*q0_1 + t315*q0_0;
         const double t325 = t53 + t316*q0_3 - t317*q0_2;
         const double t326 = t203*q0_2 + t53 + t218*q0_0;
-        const double t327 = -t214*q0_3 + t222*q0_1;
+        const double t327 = t222*q0_1 - t214*q0_3;
         const double t328 = t250*q0_2 + t254*q0_0;
-        const double t329 = -t253*q0_3 + t54 + t255*q0_1;
+        const double t329 = t54 + t255*q0_1 - t253*q0_3;
         const double t330 = t51 + t281*q0_2 + t285*q0_0;
-        const double t331 = -t284*q0_3 + t286*q0_1;
+        const double t331 = t286*q0_1 - t284*q0_3;
         const double t332 = t312*q0_2 + t316*q0_0;
-        const double t333 = -t52 - t315*q0_3 + t317*q0_1;
+        const double t333 = t317*q0_1 - t52 - t315*q0_3;
         const double t334 = t203*q0_3 + t54 + t222*q0_0;
         const double t335 = t214*q0_2 - t218*q0_1;
         const double t336 = t250*q0_3 + t255*q0_0;
@@ -12095,11 +12083,11 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t343 = -t342*q0_1;
         const double t344 = t342*q0_0;
         const double t345 = t344*t133;
-        const double t346 = -t345*t132 + (t343/t78);
+        const double t346 = (t343/t78) - t345*t132;
         const double t347 = -t342*q0_2;
-        const double t348 = -t345*t137 + (t347/t78);
+        const double t348 = (t347/t78) - t345*t137;
         const double t349 = -t342*q0_3;
-        const double t350 = -t345*t140 + (t349/t78);
+        const double t350 = (t349/t78) - t345*t140;
         const double t351 = t346*t128 + t348*t129 + t350*t130;
         const double t352 = t351*t147;
         const double t353 = t351*t125 + t352*t127;
@@ -12124,7 +12112,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t372 = t371*t179;
         const double t373 = t357*t118 + t366*t119 + t372*t24;
         const double t374 = t355*t121 + t356*t91;
-        const double t375 = -t362*t210 + t366*t212;
+        const double t375 = t366*t212 - t362*t210;
         const double t376 = t346*t204 + t352*t205 + t374*t206 + t358*t207 + t375*t208 + t372*t25;
         const double t377 = t348*t204 + t352*t215 + t374*t216 + t359*t207 + t375*t217 + t372*t26;
         const double t378 = t350*t204 + t352*t219 + t374*t220 + t360*t207 + t375*t221 + t372*t27;
@@ -12132,8 +12120,8 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t380 = t379*t133;
         const double t381 = (t344/t78) - t380*t132;
         const double t382 = t342*q0_3;
-        const double t383 = -t380*t137 + (t382/t78);
-        const double t384 = -t380*t140 + (t347/t78);
+        const double t383 = (t382/t78) - t380*t137;
+        const double t384 = (t347/t78) - t380*t140;
         const double t385 = t381*t128 + t383*t129 + t384*t130;
         const double t386 = t385*t147;
         const double t387 = t385*t125 + t386*t127;
@@ -12157,13 +12145,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t405 = t404*t179;
         const double t406 = t391*t118 + t399*t119 + t405*t24;
         const double t407 = t389*t121 + t390*t91;
-        const double t408 = -t395*t210 + t399*t212;
+        const double t408 = t399*t212 - t395*t210;
         const double t409 = t381*t204 + t386*t205 + t407*t206 + t392*t207 + t408*t208 + t405*t25;
         const double t410 = t383*t204 + t386*t215 + t407*t216 + t393*t207 + t408*t217 + t405*t26;
         const double t411 = t384*t204 + t386*t219 + t407*t220 + t359*t207 + t408*t221 + t405*t27;
         const double t412 = t342*q0_2;
         const double t413 = t412*t133;
-        const double t414 = -t413*t132 + (t349/t78);
+        const double t414 = (t349/t78) - t413*t132;
         const double t415 = (t344/t78) - t413*t137;
         const double t416 = (t379/t78) - t413*t140;
         const double t417 = t414*t128 + t415*t129 + t416*t130;
@@ -12188,13 +12176,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t436 = t435*t179;
         const double t437 = t423*t118 + t430*t119 + t436*t24;
         const double t438 = t421*t121 + t422*t91;
-        const double t439 = -t426*t210 + t430*t212;
+        const double t439 = t430*t212 - t426*t210;
         const double t440 = t414*t204 + t418*t205 + t438*t206 + t360*t207 + t439*t208 + t436*t25;
         const double t441 = t415*t204 + t418*t215 + t438*t216 + t392*t207 + t439*t217 + t436*t26;
         const double t442 = t416*t204 + t418*t219 + t438*t220 + t424*t207 + t439*t221 + t436*t27;
         const double t443 = t382*t133;
         const double t444 = (t412/t78) - t443*t132;
-        const double t445 = -t443*t137 + (t343/t78);
+        const double t445 = (t343/t78) - t443*t137;
         const double t446 = (t344/t78) - t443*t140;
         const double t447 = t444*t128 + t445*t129 + t446*t130;
         const double t448 = t447*t147;
@@ -12218,7 +12206,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t466 = t465*t179;
         const double t467 = t453*t118 + t460*t119 + t466*t24;
         const double t468 = t451*t121 + t452*t91;
-        const double t469 = -t456*t210 + t460*t212;
+        const double t469 = t460*t212 - t456*t210;
         const double t470 = t444*t204 + t448*t205 + t468*t206 + t454*t207 + t469*t208 + t466*t25;
         const double t471 = t445*t204 + t448*t215 + t468*t216 + t358*t207 + t469*t217 + t466*t26;
         const double t472 = t446*t204 + t448*t219 + t468*t220 + t392*t207 + t469*t221 + t466*t27;
@@ -12231,13 +12219,13 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t479 = t467*q0_1 + t470*q0_0;
         const double t480 = t471*q0_3 - t472*q0_2;
         const double t481 = t373*q0_2 + t377*q0_0;
-        const double t482 = -t376*q0_3 + t378*q0_1;
+        const double t482 = t378*q0_1 - t376*q0_3;
         const double t483 = t406*q0_2 + t410*q0_0;
-        const double t484 = -t409*q0_3 + t411*q0_1;
+        const double t484 = t411*q0_1 - t409*q0_3;
         const double t485 = t437*q0_2 + t441*q0_0;
-        const double t486 = -t440*q0_3 + t442*q0_1;
+        const double t486 = t442*q0_1 - t440*q0_3;
         const double t487 = t467*q0_2 + t471*q0_0;
-        const double t488 = -t470*q0_3 + t472*q0_1;
+        const double t488 = t472*q0_1 - t470*q0_3;
         const double t489 = t373*q0_3 + t378*q0_0;
         const double t490 = t376*q0_2 - t377*q0_1;
         const double t491 = t406*q0_3 + t411*q0_0;
@@ -12279,7 +12267,7 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
         const double t509 = t503*q0_1 + t506*q0_0;
         const double t510 = t507*q0_3 - t508*q0_2;
         const double t511 = t503*q0_2 + t507*q0_0;
-        const double t512 = -t506*q0_3 + t508*q0_1;
+        const double t512 = t508*q0_1 - t506*q0_3;
         const double t513 = t503*q0_3 + t508*q0_0;
         const double t514 = t506*q0_2 - t507*q0_1;
         d_t[0] = t503*q0_0 - t506*q0_1 - t507*q0_2 - t508*q0_3;
@@ -12304,11 +12292,11 @@ void qs_qdot_body(const double q[4], const double omega[3], double out[4])
     const double omega_1 = omega[1];
     const double omega_2 = omega[2];
     const double t0 = omega_0*q_0;
-    const double t1 = -omega_1*q_3 + omega_2*q_2;
+    const double t1 = omega_2*q_2 - omega_1*q_3;
     const double t2 = omega_1*q_0;
     const double t3 = omega_0*q_3 - omega_2*q_1;
     const double t4 = omega_2*q_0;
-    const double t5 = -omega_0*q_2 + omega_1*q_1;
+    const double t5 = omega_1*q_1 - omega_0*q_2;
     out[0] = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
     out[1] = (0.5)*t0 + (0.5)*t1;
     out[2] = (0.5)*t2 + (0.5)*t3;
@@ -12327,11 +12315,11 @@ void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], doubl
     const double omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL) {
         const double t0 = omega_0*q_0;
-        const double t1 = -omega_1*q_3 + omega_2*q_2;
+        const double t1 = omega_2*q_2 - omega_1*q_3;
         const double t2 = omega_1*q_0;
         const double t3 = omega_0*q_3 - omega_2*q_1;
         const double t4 = omega_2*q_0;
-        const double t5 = -omega_0*q_2 + omega_1*q_1;
+        const double t5 = omega_1*q_1 - omega_0*q_2;
         out[0] = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
         out[1] = (0.5)*t0 + (0.5)*t1;
         out[2] = (0.5)*t2 + (0.5)*t3;
@@ -12339,11 +12327,11 @@ void qs_qdot_body_with_jacobians(const double q[4], const double omega[3], doubl
         return;
     }
     const double t0 = omega_0*q_0;
-    const double t1 = -omega_1*q_3 + omega_2*q_2;
+    const double t1 = omega_2*q_2 - omega_1*q_3;
     const double t2 = omega_1*q_0;
     const double t3 = omega_0*q_3 - omega_2*q_1;
     const double t4 = omega_2*q_0;
-    const double t5 = -omega_0*q_2 + omega_1*q_1;
+    const double t5 = omega_1*q_1 - omega_0*q_2;
     if (d_q != NULL) {
         const double t6 = (0.5)*omega_0;
         const double t7 = (0.5)*omega_1;
@@ -12408,7 +12396,7 @@ void qs_qdot_world(const double q[4], const double omega[3], double out[4])
     const double t0 = omega_0*q_0;
     const double t1 = omega_1*q_3 - omega_2*q_2;
     const double t2 = omega_1*q_0;
-    const double t3 = -omega_0*q_3 + omega_2*q_1;
+    const double t3 = omega_2*q_1 - omega_0*q_3;
     const double t4 = omega_2*q_0;
     const double t5 = omega_0*q_2 - omega_1*q_1;
     out[0] = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
@@ -12431,7 +12419,7 @@ void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], doub
         const double t0 = omega_0*q_0;
         const double t1 = omega_1*q_3 - omega_2*q_2;
         const double t2 = omega_1*q_0;
-        const double t3 = -omega_0*q_3 + omega_2*q_1;
+        const double t3 = omega_2*q_1 - omega_0*q_3;
         const double t4 = omega_2*q_0;
         const double t5 = omega_0*q_2 - omega_1*q_1;
         out[0] = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
@@ -12443,7 +12431,7 @@ void qs_qdot_world_with_jacobians(const double q[4], const double omega[3], doub
     const double t0 = omega_0*q_0;
     const double t1 = omega_1*q_3 - omega_2*q_2;
     const double t2 = omega_1*q_0;
-    const double t3 = -omega_0*q_3 + omega_2*q_1;
+    const double t3 = omega_2*q_1 - omega_0*q_3;
     const double t4 = omega_2*q_0;
     const double t5 = omega_0*q_2 - omega_1*q_1;
     if (d_q != NULL) {
@@ -12509,17 +12497,17 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
     const double q1_2 = q1[2];
     const double q1_3 = q1[3];
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
-    const double t1 = -q0_2*q1_3 + q0_3*q1_2;
+    const double t1 = q0_3*q1_2 - q0_2*q1_3;
     const double t2 = q0_0*q1_2 - q0_2*q1_0;
     const double t3 = q0_1*q1_3 - q0_3*q1_1;
     const double t4 = q0_0*q1_3 - q0_3*q1_0;
-    const double t5 = -q0_1*q1_2 + q0_2*q1_1;
+    const double t5 = q0_2*q1_1 - q0_1*q1_2;
     out[0] = ((2.0*t0 + 2.0*t1)/dt);
     out[1] = ((2.0*t2 + 2.0*t3)/dt);
     out[2] = ((2.0*t4 + 2.0*t5)/dt);
 }
 
-/* spec entry: omega_body (value and Jacobians); 75 operations */
+/* spec entry: omega_body (value and Jacobians); 80 operations */
 void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt)
 {
     const double q0_0 = q0[0];
@@ -12532,70 +12520,66 @@ void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double
     const double q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_dt == NULL) {
         const double t0 = q0_0*q1_1 - q0_1*q1_0;
-        const double t1 = -q0_2*q1_3 + q0_3*q1_2;
+        const double t1 = q0_3*q1_2 - q0_2*q1_3;
         const double t2 = q0_0*q1_2 - q0_2*q1_0;
         const double t3 = q0_1*q1_3 - q0_3*q1_1;
         const double t4 = q0_0*q1_3 - q0_3*q1_0;
-        const double t5 = -q0_1*q1_2 + q0_2*q1_1;
+        const double t5 = q0_2*q1_1 - q0_1*q1_2;
         out[0] = ((2.0*t0 + 2.0*t1)/dt);
         out[1] = ((2.0*t2 + 2.0*t3)/dt);
         out[2] = ((2.0*t4 + 2.0*t5)/dt);
         return;
     }
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
-    const double t1 = -q0_2*q1_3 + q0_3*q1_2;
+    const double t1 = q0_3*q1_2 - q0_2*q1_3;
     const double t2 = q0_0*q1_2 - q0_2*q1_0;
     const double t3 = q0_1*q1_3 - q0_3*q1_1;
     const double t4 = q0_0*q1_3 - q0_3*q1_0;
-    const double t5 = -q0_1*q1_2 + q0_2*q1_1;
+    const double t5 = q0_2*q1_1 - q0_1*q1_2;
     const double t6 = (2.0/dt);
     if (d_q0 != NULL) {
         const double t7 = t6*q1_1;
         const double t8 = -q1_0;
-        const double t9 = t8;
-        const double t10 = -q1_3;
-        const double t11 = t6*q1_2;
-        const double t12 = t6*q1_3;
-        const double t13 = t8;
-        const double t14 = -q1_1;
-        const double t15 = -q1_2;
-        const double t16 = t8;
+        const double t9 = -q1_3;
+        const double t10 = t6*q1_2;
+        const double t11 = t6*q1_3;
+        const double t12 = -q1_0;
+        const double t13 = -q1_1;
+        const double t14 = -q1_2;
+        const double t15 = -q1_0;
         d_q0[0] = t7;
-        d_q0[1] = t9*t6;
-        d_q0[2] = t10*t6;
-        d_q0[3] = t11;
-        d_q0[4] = t11;
-        d_q0[5] = t12;
-        d_q0[6] = t13*t6;
-        d_q0[7] = t14*t6;
-        d_q0[8] = t12;
-        d_q0[9] = t15*t6;
+        d_q0[1] = t8*t6;
+        d_q0[2] = t9*t6;
+        d_q0[3] = t10;
+        d_q0[4] = t10;
+        d_q0[5] = t11;
+        d_q0[6] = t12*t6;
+        d_q0[7] = t13*t6;
+        d_q0[8] = t11;
+        d_q0[9] = t14*t6;
         d_q0[10] = t7;
-        d_q0[11] = t16*t6;
+        d_q0[11] = t15*t6;
     }
     if (d_q1 != NULL) {
-        const double t17 = -q0_1;
-        const double t18 = t17;
-        const double t19 = t6*q0_0;
-        const double t20 = -q0_2;
-        const double t21 = t20;
-        const double t22 = t20;
-        const double t23 = -q0_3;
-        const double t24 = t23;
-        const double t25 = t23;
-        const double t26 = t17;
-        d_q1[0] = t18*t6;
-        d_q1[1] = t19;
+        const double t16 = -q0_1;
+        const double t17 = t6*q0_0;
+        const double t18 = -q0_2;
+        const double t19 = -q0_2;
+        const double t20 = -q0_3;
+        const double t21 = -q0_3;
+        const double t22 = -q0_1;
+        d_q1[0] = t16*t6;
+        d_q1[1] = t17;
         d_q1[2] = t6*q0_3;
-        d_q1[3] = t21*t6;
-        d_q1[4] = t22*t6;
-        d_q1[5] = t24*t6;
-        d_q1[6] = t19;
+        d_q1[3] = t18*t6;
+        d_q1[4] = t19*t6;
+        d_q1[5] = t20*t6;
+        d_q1[6] = t17;
         d_q1[7] = t6*q0_1;
-        d_q1[8] = t25*t6;
+        d_q1[8] = t21*t6;
         d_q1[9] = t6*q0_2;
-        d_q1[10] = t26*t6;
-        d_q1[11] = t19;
+        d_q1[10] = t22*t6;
+        d_q1[11] = t17;
     }
     if (d_dt != NULL) {
         d_dt[0] = ((-2.0*t0 - 2.0*t1)/dt/dt);
@@ -12621,7 +12605,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t1 = q0_2*q1_3 - q0_3*q1_2;
     const double t2 = q0_0*q1_2 - q0_2*q1_0;
-    const double t3 = -q0_1*q1_3 + q0_3*q1_1;
+    const double t3 = q0_3*q1_1 - q0_1*q1_3;
     const double t4 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
     out[0] = ((2.0*t0 + 2.0*t1)/dt);
@@ -12629,7 +12613,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
     out[2] = ((2.0*t4 + 2.0*t5)/dt);
 }
 
-/* spec entry: omega_world (value and Jacobians); 75 operations */
+/* spec entry: omega_world (value and Jacobians); 80 operations */
 void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt)
 {
     const double q0_0 = q0[0];
@@ -12644,7 +12628,7 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
         const double t0 = q0_0*q1_1 - q0_1*q1_0;
         const double t1 = q0_2*q1_3 - q0_3*q1_2;
         const double t2 = q0_0*q1_2 - q0_2*q1_0;
-        const double t3 = -q0_1*q1_3 + q0_3*q1_1;
+        const double t3 = q0_3*q1_1 - q0_1*q1_3;
         const double t4 = q0_0*q1_3 - q0_3*q1_0;
         const double t5 = q0_1*q1_2 - q0_2*q1_1;
         out[0] = ((2.0*t0 + 2.0*t1)/dt);
@@ -12655,57 +12639,53 @@ void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], doubl
     const double t0 = q0_0*q1_1 - q0_1*q1_0;
     const double t1 = q0_2*q1_3 - q0_3*q1_2;
     const double t2 = q0_0*q1_2 - q0_2*q1_0;
-    const double t3 = -q0_1*q1_3 + q0_3*q1_1;
+    const double t3 = q0_3*q1_1 - q0_1*q1_3;
     const double t4 = q0_0*q1_3 - q0_3*q1_0;
     const double t5 = q0_1*q1_2 - q0_2*q1_1;
     const double t6 = (2.0/dt);
     if (d_q0 != NULL) {
         const double t7 = t6*q1_1;
         const double t8 = -q1_0;
-        const double t9 = t8;
-        const double t10 = t6*q1_3;
-        const double t11 = -q1_2;
-        const double t12 = t6*q1_2;
-        const double t13 = -q1_3;
-        const double t14 = t8;
-        const double t15 = -q1_1;
-        const double t16 = t8;
+        const double t9 = t6*q1_3;
+        const double t10 = -q1_2;
+        const double t11 = t6*q1_2;
+        const double t12 = -q1_3;
+        const double t13 = -q1_0;
+        const double t14 = -q1_1;
+        const double t15 = -q1_0;
         d_q0[0] = t7;
-        d_q0[1] = t9*t6;
-        d_q0[2] = t10;
-        d_q0[3] = t11*t6;
-        d_q0[4] = t12;
-        d_q0[5] = t13*t6;
-        d_q0[6] = t14*t6;
+        d_q0[1] = t8*t6;
+        d_q0[2] = t9;
+        d_q0[3] = t10*t6;
+        d_q0[4] = t11;
+        d_q0[5] = t12*t6;
+        d_q0[6] = t13*t6;
         d_q0[7] = t7;
-        d_q0[8] = t10;
-        d_q0[9] = t12;
-        d_q0[10] = t15*t6;
-        d_q0[11] = t16*t6;
+        d_q0[8] = t9;
+        d_q0[9] = t11;
+        d_q0[10] = t14*t6;
+        d_q0[11] = t15*t6;
     }
     if (d_q1 != NULL) {
-        const double t17 = -q0_1;
-        const double t18 = t17;
-        const double t19 = t6*q0_0;
-        const double t20 = -q0_3;
-        const double t21 = t20;
+        const double t16 = -q0_1;
+        const double t17 = t6*q0_0;
+        const double t18 = -q0_3;
+        const double t19 = -q0_2;
+        const double t20 = -q0_1;
+        const double t21 = -q0_3;
         const double t22 = -q0_2;
-        const double t23 = t22;
-        const double t24 = t17;
-        const double t25 = t20;
-        const double t26 = t22;
-        d_q1[0] = t18*t6;
-        d_q1[1] = t19;
-        d_q1[2] = t21*t6;
+        d_q1[0] = t16*t6;
+        d_q1[1] = t17;
+        d_q1[2] = t18*t6;
         d_q1[3] = t6*q0_2;
-        d_q1[4] = t23*t6;
+        d_q1[4] = t19*t6;
         d_q1[5] = t6*q0_3;
-        d_q1[6] = t19;
-        d_q1[7] = t24*t6;
-        d_q1[8] = t25*t6;
-        d_q1[9] = t26*t6;
+        d_q1[6] = t17;
+        d_q1[7] = t20*t6;
+        d_q1[8] = t21*t6;
+        d_q1[9] = t22*t6;
         d_q1[10] = t6*q0_1;
-        d_q1[11] = t19;
+        d_q1[11] = t17;
     }
     if (d_dt != NULL) {
         d_dt[0] = ((-2.0*t0 - 2.0*t1)/dt/dt);
@@ -12744,8 +12724,8 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = sqrt(t4);
@@ -12756,18 +12736,18 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
     const double t11 = t2*t7;
     const double t12 = t3*t7;
     const double t13 = t6*q_1 + t10*q_0;
-    const double t14 = -t11*q_3 + t12*q_2;
+    const double t14 = t12*q_2 - t11*q_3;
     const double t15 = t11*q_0 + t6*q_2;
-    const double t16 = -t12*q_1 + t10*q_3;
+    const double t16 = t10*q_3 - t12*q_1;
     const double t17 = t12*q_0 + t6*q_3;
     const double t18 = t11*q_1 - t10*q_2;
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_body (value and Jacobians); 370 operations */
+/* spec entry: integrate_body (value and Jacobians); 373 operations */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -12795,8 +12775,8 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
         double t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t6 = sqrt(-t4*(t8*t8) + 1.0);
+            const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+            t6 = sqrt(1.0 - t4*(t8*t8));
             t7 = t8;
         } else {
             const double t9 = sqrt(t4);
@@ -12807,12 +12787,12 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
         const double t11 = t2*t7;
         const double t12 = t3*t7;
         const double t13 = t6*q_1 + t10*q_0;
-        const double t14 = -t11*q_3 + t12*q_2;
+        const double t14 = t12*q_2 - t11*q_3;
         const double t15 = t11*q_0 + t6*q_2;
-        const double t16 = -t12*q_1 + t10*q_3;
+        const double t16 = t10*q_3 - t12*q_1;
         const double t17 = t12*q_0 + t6*q_3;
         const double t18 = t11*q_1 - t10*q_2;
-        out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+        out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -12835,8 +12815,8 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = sqrt(t4);
@@ -12847,18 +12827,18 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
     const double t11 = t2*t7;
     const double t12 = t3*t7;
     const double t13 = t6*q_1 + t10*q_0;
-    const double t14 = -t11*q_3 + t12*q_2;
+    const double t14 = t12*q_2 - t11*q_3;
     const double t15 = t11*q_0 + t6*q_2;
-    const double t16 = -t12*q_1 + t10*q_3;
+    const double t16 = t10*q_3 - t12*q_1;
     const double t17 = t12*q_0 + t6*q_3;
     const double t18 = t11*q_1 - t10*q_2;
     double t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0;
-        const double t26 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t26 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
         const double t27 = (t26*t26);
-        const double t28 = (1.0/sqrt(-t4*t27 + 1.0));
+        const double t28 = (1.0/sqrt(1.0 - t4*t27));
         t20 = -0.5*t27*t28;
         t21 = 0.0;
         t22 = -t4*t26*t28;
@@ -12876,123 +12856,120 @@ void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], 
         t24 = (cos(t29)/t29) + ((-t30)/t29/t29);
         t25 = 0.0;
     }
-    const double t37 = 2.0*t1;
-    const double t39 = (0.5)/sqrt(t19);
-    const double t42 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t43 = t4*(2.505210838544172e-08 - t42);
-    const double t44 = t4*(2.7557319223985893e-06 - t43);
-    const double t45 = t4*(0.0001984126984126984 - t44);
-    const double t46 = t4*(0.008333333333333333 - t45) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t42 - 2.505210838544172e-08) + t43 - 2.7557319223985893e-06) + t44 - 0.0001984126984126984) + t45 - 0.008333333333333333) - 0.16666666666666666;
-    const double t53 = 2.0*t2;
-    const double t63 = 2.0*t3;
+    const double t34 = 2.0*t1;
+    const double t36 = (0.5)/sqrt(t19);
+    const double t39 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
+    const double t40 = t4*(2.505210838544172e-08 - t39);
+    const double t41 = t4*(2.7557319223985893e-06 - t40);
+    const double t42 = t4*(0.0001984126984126984 - t41);
+    const double t43 = t4*(0.008333333333333333 - t42) - t4*(t42 - t4*(t41 - t4*(t40 - t4*(t39 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t50 = 2.0*t2;
+    const double t60 = 2.0*t3;
     if (d_q != NULL) {
-        const double t31 = -t10;
-        const double t32 = -t11;
-        const double t33 = -t12;
-        const double t34 = t32;
-        const double t35 = t33;
-        const double t36 = t31;
+        const double t31 = -t11;
+        const double t32 = -t12;
+        const double t33 = -t10;
         d_q[0] = t6;
-        d_q[1] = t31;
-        d_q[2] = t32;
-        d_q[3] = t33;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
         d_q[6] = t12;
-        d_q[7] = t34;
+        d_q[7] = t31;
         d_q[8] = t11;
-        d_q[9] = t35;
+        d_q[9] = t32;
         d_q[10] = t6;
         d_q[11] = t10;
         d_q[12] = t12;
         d_q[13] = t11;
-        d_q[14] = t36;
+        d_q[14] = t33;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const double t38 = t0*t37;
-        const double t40 = t38*t23;
-        const double t41 = t40*t39;
-        const double t47 = t38*t46;
-        const double t48 = t38*t20 + t41*t21 + t47*t22;
-        const double t49 = t41*t24 + t47*t25;
-        const double t50 = t1*t49 + t7*t0;
-        const double t51 = t2*t49;
-        const double t52 = t3*t49;
-        const double t54 = t0*t53;
-        const double t55 = t54*t23;
-        const double t56 = t55*t39;
-        const double t57 = t54*t46;
-        const double t58 = t54*t20 + t56*t21 + t57*t22;
-        const double t59 = t56*t24 + t57*t25;
-        const double t60 = t1*t59;
-        const double t61 = t2*t59 + t7*t0;
-        const double t62 = t3*t59;
-        const double t64 = t0*t63;
-        const double t65 = t64*t23;
-        const double t66 = t65*t39;
-        const double t67 = t64*t46;
-        const double t68 = t64*t20 + t66*t21 + t67*t22;
-        const double t69 = t66*t24 + t67*t25;
-        const double t70 = t1*t69;
-        const double t71 = t2*t69;
-        const double t72 = t3*t69 + t7*t0;
-        const double t73 = t48*q_1 + t50*q_0;
-        const double t74 = -t51*q_3 + t52*q_2;
-        const double t75 = t58*q_1 + t60*q_0;
-        const double t76 = -t61*q_3 + t62*q_2;
-        const double t77 = t68*q_1 + t70*q_0;
-        const double t78 = -t71*q_3 + t72*q_2;
-        const double t79 = t51*q_0 + t48*q_2;
-        const double t80 = -t52*q_1 + t50*q_3;
-        const double t81 = t61*q_0 + t58*q_2;
-        const double t82 = -t62*q_1 + t60*q_3;
-        const double t83 = t71*q_0 + t68*q_2;
-        const double t84 = -t72*q_1 + t70*q_3;
-        const double t85 = t52*q_0 + t48*q_3;
-        const double t86 = t51*q_1 - t50*q_2;
-        const double t87 = t62*q_0 + t58*q_3;
-        const double t88 = t61*q_1 - t60*q_2;
-        const double t89 = t72*q_0 + t68*q_3;
-        const double t90 = t71*q_1 - t70*q_2;
-        d_omega[0] = -t51*q_2 - t52*q_3 + t48*q_0 - t50*q_1;
-        d_omega[1] = -t61*q_2 - t62*q_3 + t58*q_0 - t60*q_1;
-        d_omega[2] = -t71*q_2 - t72*q_3 + t68*q_0 - t70*q_1;
-        d_omega[3] = t73 + t74;
-        d_omega[4] = t75 + t76;
-        d_omega[5] = t77 + t78;
-        d_omega[6] = t79 + t80;
-        d_omega[7] = t81 + t82;
-        d_omega[8] = t83 + t84;
-        d_omega[9] = t85 + t86;
-        d_omega[10] = t87 + t88;
-        d_omega[11] = t89 + t90;
+        const double t35 = t0*t34;
+        const double t37 = t35*t23;
+        const double t38 = t37*t36;
+        const double t44 = t35*t43;
+        const double t45 = t35*t20 + t38*t21 + t44*t22;
+        const double t46 = t38*t24 + t44*t25;
+        const double t47 = t1*t46 + t7*t0;
+        const double t48 = t2*t46;
+        const double t49 = t3*t46;
+        const double t51 = t0*t50;
+        const double t52 = t51*t23;
+        const double t53 = t52*t36;
+        const double t54 = t51*t43;
+        const double t55 = t51*t20 + t53*t21 + t54*t22;
+        const double t56 = t53*t24 + t54*t25;
+        const double t57 = t1*t56;
+        const double t58 = t2*t56 + t7*t0;
+        const double t59 = t3*t56;
+        const double t61 = t0*t60;
+        const double t62 = t61*t23;
+        const double t63 = t62*t36;
+        const double t64 = t61*t43;
+        const double t65 = t61*t20 + t63*t21 + t64*t22;
+        const double t66 = t63*t24 + t64*t25;
+        const double t67 = t1*t66;
+        const double t68 = t2*t66;
+        const double t69 = t3*t66 + t7*t0;
+        const double t70 = t45*q_1 + t47*q_0;
+        const double t71 = t49*q_2 - t48*q_3;
+        const double t72 = t55*q_1 + t57*q_0;
+        const double t73 = t59*q_2 - t58*q_3;
+        const double t74 = t65*q_1 + t67*q_0;
+        const double t75 = t69*q_2 - t68*q_3;
+        const double t76 = t48*q_0 + t45*q_2;
+        const double t77 = t47*q_3 - t49*q_1;
+        const double t78 = t58*q_0 + t55*q_2;
+        const double t79 = t57*q_3 - t59*q_1;
+        const double t80 = t68*q_0 + t65*q_2;
+        const double t81 = t67*q_3 - t69*q_1;
+        const double t82 = t49*q_0 + t45*q_3;
+        const double t83 = t48*q_1 - t47*q_2;
+        const double t84 = t59*q_0 + t55*q_3;
+        const double t85 = t58*q_1 - t57*q_2;
+        const double t86 = t69*q_0 + t65*q_3;
+        const double t87 = t68*q_1 - t67*q_2;
+        d_omega[0] = t45*q_0 - t48*q_2 - t49*q_3 - t47*q_1;
+        d_omega[1] = t55*q_0 - t58*q_2 - t59*q_3 - t57*q_1;
+        d_omega[2] = t65*q_0 - t68*q_2 - t69*q_3 - t67*q_1;
+        d_omega[3] = t70 + t71;
+        d_omega[4] = t72 + t73;
+        d_omega[5] = t74 + t75;
+        d_omega[6] = t76 + t77;
+        d_omega[7] = t78 + t79;
+        d_omega[8] = t80 + t81;
+        d_omega[9] = t82 + t83;
+        d_omega[10] = t84 + t85;
+        d_omega[11] = t86 + t87;
     }
     if (d_dt != NULL) {
-        const double t91 = (0.5)*omega_0;
-        const double t92 = (0.5)*omega_1;
-        const double t93 = (0.5)*omega_2;
-        const double t94 = t91*t37 + t92*t53 + t93*t63;
-        const double t95 = t94*t23;
-        const double t96 = t95*t39;
-        const double t97 = t94*t46;
-        const double t98 = t94*t20 + t96*t21 + t97*t22;
-        const double t99 = t96*t24 + t97*t25;
-        const double t100 = t1*t99 + t91*t7;
-        const double t101 = t2*t99 + t92*t7;
-        const double t102 = t3*t99 + t93*t7;
-        const double t103 = t98*q_1 + t100*q_0;
-        const double t104 = -t101*q_3 + t102*q_2;
-        const double t105 = t101*q_0 + t98*q_2;
-        const double t106 = -t102*q_1 + t100*q_3;
-        const double t107 = t102*q_0 + t98*q_3;
-        const double t108 = t101*q_1 - t100*q_2;
-        d_dt[0] = -t101*q_2 - t102*q_3 + t98*q_0 - t100*q_1;
-        d_dt[1] = t103 + t104;
-        d_dt[2] = t105 + t106;
-        d_dt[3] = t107 + t108;
+        const double t88 = (0.5)*omega_0;
+        const double t89 = (0.5)*omega_1;
+        const double t90 = (0.5)*omega_2;
+        const double t91 = t88*t34 + t89*t50 + t90*t60;
+        const double t92 = t91*t23;
+        const double t93 = t92*t36;
+        const double t94 = t91*t43;
+        const double t95 = t91*t20 + t93*t21 + t94*t22;
+        const double t96 = t93*t24 + t94*t25;
+        const double t97 = t1*t96 + t88*t7;
+        const double t98 = t2*t96 + t89*t7;
+        const double t99 = t3*t96 + t90*t7;
+        const double t100 = t95*q_1 + t97*q_0;
+        const double t101 = t99*q_2 - t98*q_3;
+        const double t102 = t98*q_0 + t95*q_2;
+        const double t103 = t97*q_3 - t99*q_1;
+        const double t104 = t99*q_0 + t95*q_3;
+        const double t105 = t98*q_1 - t97*q_2;
+        d_dt[0] = t95*q_0 - t98*q_2 - t99*q_3 - t97*q_1;
+        d_dt[1] = t100 + t101;
+        d_dt[2] = t102 + t103;
+        d_dt[3] = t104 + t105;
     }
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -13025,8 +13002,8 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = sqrt(t4);
@@ -13041,14 +13018,14 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
     const double t15 = t11*q_0 + t6*q_2;
     const double t16 = t12*q_1 - t10*q_3;
     const double t17 = t12*q_0 + t6*q_3;
-    const double t18 = -t11*q_1 + t10*q_2;
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    const double t18 = t10*q_2 - t11*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_world (value and Jacobians); 370 operations */
+/* spec entry: integrate_world (value and Jacobians); 373 operations */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -13076,8 +13053,8 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         double t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t6 = sqrt(-t4*(t8*t8) + 1.0);
+            const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+            t6 = sqrt(1.0 - t4*(t8*t8));
             t7 = t8;
         } else {
             const double t9 = sqrt(t4);
@@ -13092,8 +13069,8 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         const double t15 = t11*q_0 + t6*q_2;
         const double t16 = t12*q_1 - t10*q_3;
         const double t17 = t12*q_0 + t6*q_3;
-        const double t18 = -t11*q_1 + t10*q_2;
-        out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+        const double t18 = t10*q_2 - t11*q_1;
+        out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -13116,8 +13093,8 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     double t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const double t8 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t6 = sqrt(-t4*(t8*t8) + 1.0);
+        const double t8 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
+        t6 = sqrt(1.0 - t4*(t8*t8));
         t7 = t8;
     } else {
         const double t9 = sqrt(t4);
@@ -13132,14 +13109,14 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
     const double t15 = t11*q_0 + t6*q_2;
     const double t16 = t12*q_1 - t10*q_3;
     const double t17 = t12*q_0 + t6*q_3;
-    const double t18 = -t11*q_1 + t10*q_2;
+    const double t18 = t10*q_2 - t11*q_1;
     double t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0;
-        const double t26 = -t4*(-t4*(-t4*(-t4*(-t4*(-t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        const double t26 = 1.0 - t4*(0.16666666666666666 - t4*(0.008333333333333333 - t4*(0.0001984126984126984 - t4*(2.7557319223985893e-06 - t4*(2.505210838544172e-08 - t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4))))));
         const double t27 = (t26*t26);
-        const double t28 = (1.0/sqrt(-t4*t27 + 1.0));
+        const double t28 = (1.0/sqrt(1.0 - t4*t27));
         t20 = -0.5*t27*t28;
         t21 = 0.0;
         t22 = -t4*t26*t28;
@@ -13157,123 +13134,120 @@ void qs_integrate_world_with_jacobians(const double q[4], const double omega[3],
         t24 = (cos(t29)/t29) + ((-t30)/t29/t29);
         t25 = 0.0;
     }
-    const double t37 = 2.0*t1;
-    const double t39 = (0.5)/sqrt(t19);
-    const double t42 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
-    const double t43 = t4*(2.505210838544172e-08 - t42);
-    const double t44 = t4*(2.7557319223985893e-06 - t43);
-    const double t45 = t4*(0.0001984126984126984 - t44);
-    const double t46 = t4*(0.008333333333333333 - t45) - t4*(-t4*(-t4*(-t4*(-t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) + t42 - 2.505210838544172e-08) + t43 - 2.7557319223985893e-06) + t44 - 0.0001984126984126984) + t45 - 0.008333333333333333) - 0.16666666666666666;
-    const double t53 = 2.0*t2;
-    const double t63 = 2.0*t3;
+    const double t34 = 2.0*t1;
+    const double t36 = (0.5)/sqrt(t19);
+    const double t39 = t4*(1.6059043836821613e-10 - 7.647163731819816e-13*t4);
+    const double t40 = t4*(2.505210838544172e-08 - t39);
+    const double t41 = t4*(2.7557319223985893e-06 - t40);
+    const double t42 = t4*(0.0001984126984126984 - t41);
+    const double t43 = t4*(0.008333333333333333 - t42) - t4*(t42 - t4*(t41 - t4*(t40 - t4*(t39 - t4*((1.5294327463639633e-12)*t4 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t50 = 2.0*t2;
+    const double t60 = 2.0*t3;
     if (d_q != NULL) {
-        const double t31 = -t10;
-        const double t32 = -t11;
-        const double t33 = -t12;
-        const double t34 = t33;
-        const double t35 = t31;
-        const double t36 = t32;
+        const double t31 = -t12;
+        const double t32 = -t10;
+        const double t33 = -t11;
         d_q[0] = t6;
-        d_q[1] = t31;
-        d_q[2] = t32;
-        d_q[3] = t33;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
-        d_q[6] = t34;
+        d_q[6] = t31;
         d_q[7] = t11;
         d_q[8] = t11;
         d_q[9] = t12;
         d_q[10] = t6;
-        d_q[11] = t35;
+        d_q[11] = t32;
         d_q[12] = t12;
-        d_q[13] = t36;
+        d_q[13] = t33;
         d_q[14] = t10;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const double t38 = t0*t37;
-        const double t40 = t38*t23;
-        const double t41 = t40*t39;
-        const double t47 = t38*t46;
-        const double t48 = t38*t20 + t41*t21 + t47*t22;
-        const double t49 = t41*t24 + t47*t25;
-        const double t50 = t1*t49 + t7*t0;
-        const double t51 = t2*t49;
-        const double t52 = t3*t49;
-        const double t54 = t0*t53;
-        const double t55 = t54*t23;
-        const double t56 = t55*t39;
-        const double t57 = t54*t46;
-        const double t58 = t54*t20 + t56*t21 + t57*t22;
-        const double t59 = t56*t24 + t57*t25;
-        const double t60 = t1*t59;
-        const double t61 = t2*t59 + t7*t0;
-        const double t62 = t3*t59;
-        const double t64 = t0*t63;
-        const double t65 = t64*t23;
-        const double t66 = t65*t39;
-        const double t67 = t64*t46;
-        const double t68 = t64*t20 + t66*t21 + t67*t22;
-        const double t69 = t66*t24 + t67*t25;
-        const double t70 = t1*t69;
-        const double t71 = t2*t69;
-        const double t72 = t3*t69 + t7*t0;
-        const double t73 = t48*q_1 + t50*q_0;
-        const double t74 = t51*q_3 - t52*q_2;
-        const double t75 = t58*q_1 + t60*q_0;
-        const double t76 = t61*q_3 - t62*q_2;
-        const double t77 = t68*q_1 + t70*q_0;
-        const double t78 = t71*q_3 - t72*q_2;
-        const double t79 = t51*q_0 + t48*q_2;
-        const double t80 = t52*q_1 - t50*q_3;
-        const double t81 = t61*q_0 + t58*q_2;
-        const double t82 = t62*q_1 - t60*q_3;
-        const double t83 = t71*q_0 + t68*q_2;
-        const double t84 = t72*q_1 - t70*q_3;
-        const double t85 = t52*q_0 + t48*q_3;
-        const double t86 = -t51*q_1 + t50*q_2;
-        const double t87 = t62*q_0 + t58*q_3;
-        const double t88 = -t61*q_1 + t60*q_2;
-        const double t89 = t72*q_0 + t68*q_3;
-        const double t90 = -t71*q_1 + t70*q_2;
-        d_omega[0] = -t51*q_2 - t52*q_3 + t48*q_0 - t50*q_1;
-        d_omega[1] = -t61*q_2 - t62*q_3 + t58*q_0 - t60*q_1;
-        d_omega[2] = -t71*q_2 - t72*q_3 + t68*q_0 - t70*q_1;
-        d_omega[3] = t73 + t74;
-        d_omega[4] = t75 + t76;
-        d_omega[5] = t77 + t78;
-        d_omega[6] = t79 + t80;
-        d_omega[7] = t81 + t82;
-        d_omega[8] = t83 + t84;
-        d_omega[9] = t85 + t86;
-        d_omega[10] = t87 + t88;
-        d_omega[11] = t89 + t90;
+        const double t35 = t0*t34;
+        const double t37 = t35*t23;
+        const double t38 = t37*t36;
+        const double t44 = t35*t43;
+        const double t45 = t35*t20 + t38*t21 + t44*t22;
+        const double t46 = t38*t24 + t44*t25;
+        const double t47 = t1*t46 + t7*t0;
+        const double t48 = t2*t46;
+        const double t49 = t3*t46;
+        const double t51 = t0*t50;
+        const double t52 = t51*t23;
+        const double t53 = t52*t36;
+        const double t54 = t51*t43;
+        const double t55 = t51*t20 + t53*t21 + t54*t22;
+        const double t56 = t53*t24 + t54*t25;
+        const double t57 = t1*t56;
+        const double t58 = t2*t56 + t7*t0;
+        const double t59 = t3*t56;
+        const double t61 = t0*t60;
+        const double t62 = t61*t23;
+        const double t63 = t62*t36;
+        const double t64 = t61*t43;
+        const double t65 = t61*t20 + t63*t21 + t64*t22;
+        const double t66 = t63*t24 + t64*t25;
+        const double t67 = t1*t66;
+        const double t68 = t2*t66;
+        const double t69 = t3*t66 + t7*t0;
+        const double t70 = t45*q_1 + t47*q_0;
+        const double t71 = t48*q_3 - t49*q_2;
+        const double t72 = t55*q_1 + t57*q_0;
+        const double t73 = t58*q_3 - t59*q_2;
+        const double t74 = t65*q_1 + t67*q_0;
+        const double t75 = t68*q_3 - t69*q_2;
+        const double t76 = t48*q_0 + t45*q_2;
+        const double t77 = t49*q_1 - t47*q_3;
+        const double t78 = t58*q_0 + t55*q_2;
+        const double t79 = t59*q_1 - t57*q_3;
+        const double t80 = t68*q_0 + t65*q_2;
+        const double t81 = t69*q_1 - t67*q_3;
+        const double t82 = t49*q_0 + t45*q_3;
+        const double t83 = t47*q_2 - t48*q_1;
+        const double t84 = t59*q_0 + t55*q_3;
+        const double t85 = t57*q_2 - t58*q_1;
+        const double t86 = t69*q_0 + t65*q_3;
+        const double t87 = t67*q_2 - t68*q_1;
+        d_omega[0] = t45*q_0 - t48*q_2 - t49*q_3 - t47*q_1;
+        d_omega[1] = t55*q_0 - t58*q_2 - t59*q_3 - t57*q_1;
+        d_omega[2] = t65*q_0 - t68*q_2 - t69*q_3 - t67*q_1;
+        d_omega[3] = t70 + t71;
+        d_omega[4] = t72 + t73;
+        d_omega[5] = t74 + t75;
+        d_omega[6] = t76 + t77;
+        d_omega[7] = t78 + t79;
+        d_omega[8] = t80 + t81;
+        d_omega[9] = t82 + t83;
+        d_omega[10] = t84 + t85;
+        d_omega[11] = t86 + t87;
     }
     if (d_dt != NULL) {
-        const double t91 = (0.5)*omega_0;
-        const double t92 = (0.5)*omega_1;
-        const double t93 = (0.5)*omega_2;
-        const double t94 = t91*t37 + t92*t53 + t93*t63;
-        const double t95 = t94*t23;
-        const double t96 = t95*t39;
-        const double t97 = t94*t46;
-        const double t98 = t94*t20 + t96*t21 + t97*t22;
-        const double t99 = t96*t24 + t97*t25;
-        const double t100 = t1*t99 + t91*t7;
-        const double t101 = t2*t99 + t92*t7;
-        const double t102 = t3*t99 + t93*t7;
-        const double t103 = t98*q_1 + t100*q_0;
-        const double t104 = t101*q_3 - t102*q_2;
-        const double t105 = t101*q_0 + t98*q_2;
-        const double t106 = t102*q_1 - t100*q_3;
-        const double t107 = t102*q_0 + t98*q_3;
-        const double t108 = -t101*q_1 + t100*q_2;
-        d_dt[0] = -t101*q_2 - t102*q_3 + t98*q_0 - t100*q_1;
-        d_dt[1] = t103 + t104;
-        d_dt[2] = t105 + t106;
-        d_dt[3] = t107 + t108;
+        const double t88 = (0.5)*omega_0;
+        const double t89 = (0.5)*omega_1;
+        const double t90 = (0.5)*omega_2;
+        const double t91 = t88*t34 + t89*t50 + t90*t60;
+        const double t92 = t91*t23;
+        const double t93 = t92*t36;
+        const double t94 = t91*t43;
+        const double t95 = t91*t20 + t93*t21 + t94*t22;
+        const double t96 = t93*t24 + t94*t25;
+        const double t97 = t1*t96 + t88*t7;
+        const double t98 = t2*t96 + t89*t7;
+        const double t99 = t3*t96 + t90*t7;
+        const double t100 = t95*q_1 + t97*q_0;
+        const double t101 = t98*q_3 - t99*q_2;
+        const double t102 = t98*q_0 + t95*q_2;
+        const double t103 = t99*q_1 - t97*q_3;
+        const double t104 = t99*q_0 + t95*q_3;
+        const double t105 = t97*q_2 - t98*q_1;
+        d_dt[0] = t95*q_0 - t98*q_2 - t99*q_3 - t97*q_1;
+        d_dt[1] = t100 + t101;
+        d_dt[2] = t102 + t103;
+        d_dt[3] = t104 + t105;
     }
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -13295,13 +13269,13 @@ void qs_integrate_euler_body(const double q[4], const double omega[3], double dt
     }
     const double t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0;
     const double t1 = omega_0*q_0;
-    const double t2 = -omega_1*q_3 + omega_2*q_2;
+    const double t2 = omega_2*q_2 - omega_1*q_3;
     const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
     const double t4 = omega_1*q_0;
     const double t5 = omega_0*q_3 - omega_2*q_1;
     const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
     const double t7 = omega_2*q_0;
-    const double t8 = -omega_0*q_2 + omega_1*q_1;
+    const double t8 = omega_1*q_1 - omega_0*q_2;
     const double t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3;
     const double t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
     if (!((t10 >= 8.636168555094445e-78) && (t10 <= 1.157920892373162e+77))) {
@@ -13340,13 +13314,13 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
         }
         const double t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0;
         const double t1 = omega_0*q_0;
-        const double t2 = -omega_1*q_3 + omega_2*q_2;
+        const double t2 = omega_2*q_2 - omega_1*q_3;
         const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
         const double t4 = omega_1*q_0;
         const double t5 = omega_0*q_3 - omega_2*q_1;
         const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
         const double t7 = omega_2*q_0;
-        const double t8 = -omega_0*q_2 + omega_1*q_1;
+        const double t8 = omega_1*q_1 - omega_0*q_2;
         const double t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3;
         const double t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
         if (!((t10 >= 8.636168555094445e-78) && (t10 <= 1.157920892373162e+77))) {
@@ -13374,13 +13348,13 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
     }
     const double t0 = dt*(-0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3) + q_0;
     const double t1 = omega_0*q_0;
-    const double t2 = -omega_1*q_3 + omega_2*q_2;
+    const double t2 = omega_2*q_2 - omega_1*q_3;
     const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
     const double t4 = omega_1*q_0;
     const double t5 = omega_0*q_3 - omega_2*q_1;
     const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
     const double t7 = omega_2*q_0;
-    const double t8 = -omega_0*q_2 + omega_1*q_1;
+    const double t8 = omega_1*q_1 - omega_0*q_2;
     const double t9 = dt*((0.5)*t7 + (0.5)*t8) + q_3;
     const double t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
     if (!((t10 >= 8.636168555094445e-78) && (t10 <= 1.157920892373162e+77))) {
@@ -13433,22 +13407,22 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
         const double t46 = t23;
         const double t47 = t43*t18 + t45*t19 + t46*t20 + t21;
         const double t48 = t47*t17;
-        d_q[0] = -t30*t16 + (1.0/(t11));
-        d_q[1] = -t36*t16 + (t31/t11);
-        d_q[2] = -t42*t16 + (t37/t11);
-        d_q[3] = -t48*t16 + (t43/t11);
-        d_q[4] = -t30*t49 + (t24/t11);
-        d_q[5] = -t36*t49 + (1.0/(t11));
-        d_q[6] = -t42*t49 + (t38/t11);
-        d_q[7] = -t48*t49 + (t45/t11);
-        d_q[8] = -t30*t50 + (t26/t11);
-        d_q[9] = -t36*t50 + (t33/t11);
-        d_q[10] = -t42*t50 + (1.0/(t11));
-        d_q[11] = -t48*t50 + (t46/t11);
-        d_q[12] = -t30*t51 + (t28/t11);
-        d_q[13] = -t36*t51 + (t34/t11);
-        d_q[14] = -t42*t51 + (t40/t11);
-        d_q[15] = -t48*t51 + (1.0/(t11));
+        d_q[0] = (1.0/(t11)) - t30*t16;
+        d_q[1] = (t31/t11) - t36*t16;
+        d_q[2] = (t37/t11) - t42*t16;
+        d_q[3] = (t43/t11) - t48*t16;
+        d_q[4] = (t24/t11) - t30*t49;
+        d_q[5] = (1.0/(t11)) - t36*t49;
+        d_q[6] = (t38/t11) - t42*t49;
+        d_q[7] = (t45/t11) - t48*t49;
+        d_q[8] = (t26/t11) - t30*t50;
+        d_q[9] = (t33/t11) - t36*t50;
+        d_q[10] = (1.0/(t11)) - t42*t50;
+        d_q[11] = (t46/t11) - t48*t50;
+        d_q[12] = (t28/t11) - t30*t51;
+        d_q[13] = (t34/t11) - t36*t51;
+        d_q[14] = (t40/t11) - t42*t51;
+        d_q[15] = (1.0/(t11)) - t48*t51;
     }
     if (d_omega != NULL) {
         const double t52 = t22*q_1;
@@ -13476,18 +13450,18 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
         const double t74 = t54;
         const double t75 = t70*t18 + t71*t19 + t73*t20 + t74*t21;
         const double t76 = t75*t17;
-        d_omega[0] = -t61*t16 + (t53/t11);
-        d_omega[1] = -t69*t16 + (t63/t11);
-        d_omega[2] = -t76*t16 + (t70/t11);
-        d_omega[3] = -t61*t49 + (t55/t11);
-        d_omega[4] = -t69*t49 + (t65/t11);
-        d_omega[5] = -t76*t49 + (t71/t11);
-        d_omega[6] = -t61*t50 + (t57/t11);
-        d_omega[7] = -t69*t50 + (t66/t11);
-        d_omega[8] = -t76*t50 + (t73/t11);
-        d_omega[9] = -t61*t51 + (t59/t11);
-        d_omega[10] = -t69*t51 + (t67/t11);
-        d_omega[11] = -t76*t51 + (t74/t11);
+        d_omega[0] = (t53/t11) - t61*t16;
+        d_omega[1] = (t63/t11) - t69*t16;
+        d_omega[2] = (t70/t11) - t76*t16;
+        d_omega[3] = (t55/t11) - t61*t49;
+        d_omega[4] = (t65/t11) - t69*t49;
+        d_omega[5] = (t71/t11) - t76*t49;
+        d_omega[6] = (t57/t11) - t61*t50;
+        d_omega[7] = (t66/t11) - t69*t50;
+        d_omega[8] = (t73/t11) - t76*t50;
+        d_omega[9] = (t59/t11) - t61*t51;
+        d_omega[10] = (t67/t11) - t69*t51;
+        d_omega[11] = (t74/t11) - t76*t51;
     }
     if (d_dt != NULL) {
         const double t77 = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
@@ -13496,10 +13470,10 @@ void qs_integrate_euler_body_with_jacobians(const double q[4], const double omeg
         const double t80 = (0.5)*t7 + (0.5)*t8;
         const double t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21;
         const double t82 = t81*t17;
-        d_dt[0] = -t82*t16 + (t77/t11);
-        d_dt[1] = -t82*t49 + (t78/t11);
-        d_dt[2] = -t82*t50 + (t79/t11);
-        d_dt[3] = -t82*t51 + (t80/t11);
+        d_dt[0] = (t77/t11) - t82*t16;
+        d_dt[1] = (t78/t11) - t82*t49;
+        d_dt[2] = (t79/t11) - t82*t50;
+        d_dt[3] = (t80/t11) - t82*t51;
     }
     out[0] = (t0/t11);
     out[1] = (t3/t11);
@@ -13526,7 +13500,7 @@ void qs_integrate_euler_world(const double q[4], const double omega[3], double d
     const double t2 = omega_1*q_3 - omega_2*q_2;
     const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
     const double t4 = omega_1*q_0;
-    const double t5 = -omega_0*q_3 + omega_2*q_1;
+    const double t5 = omega_2*q_1 - omega_0*q_3;
     const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
     const double t7 = omega_2*q_0;
     const double t8 = omega_0*q_2 - omega_1*q_1;
@@ -13571,7 +13545,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
         const double t2 = omega_1*q_3 - omega_2*q_2;
         const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
         const double t4 = omega_1*q_0;
-        const double t5 = -omega_0*q_3 + omega_2*q_1;
+        const double t5 = omega_2*q_1 - omega_0*q_3;
         const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
         const double t7 = omega_2*q_0;
         const double t8 = omega_0*q_2 - omega_1*q_1;
@@ -13605,7 +13579,7 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
     const double t2 = omega_1*q_3 - omega_2*q_2;
     const double t3 = dt*((0.5)*t1 + (0.5)*t2) + q_1;
     const double t4 = omega_1*q_0;
-    const double t5 = -omega_0*q_3 + omega_2*q_1;
+    const double t5 = omega_2*q_1 - omega_0*q_3;
     const double t6 = dt*((0.5)*t4 + (0.5)*t5) + q_2;
     const double t7 = omega_2*q_0;
     const double t8 = omega_0*q_2 - omega_1*q_1;
@@ -13661,22 +13635,22 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
         const double t46 = t45*t22;
         const double t47 = t43*t18 + t44*t19 + t46*t20 + t21;
         const double t48 = t47*t17;
-        d_q[0] = -t30*t16 + (1.0/(t11));
-        d_q[1] = -t36*t16 + (t31/t11);
-        d_q[2] = -t42*t16 + (t37/t11);
-        d_q[3] = -t48*t16 + (t43/t11);
-        d_q[4] = -t30*t49 + (t24/t11);
-        d_q[5] = -t36*t49 + (1.0/(t11));
-        d_q[6] = -t42*t49 + (t39/t11);
-        d_q[7] = -t48*t49 + (t44/t11);
-        d_q[8] = -t30*t50 + (t26/t11);
-        d_q[9] = -t36*t50 + (t32/t11);
-        d_q[10] = -t42*t50 + (1.0/(t11));
-        d_q[11] = -t48*t50 + (t46/t11);
-        d_q[12] = -t30*t51 + (t28/t11);
-        d_q[13] = -t36*t51 + (t34/t11);
-        d_q[14] = -t42*t51 + (t40/t11);
-        d_q[15] = -t48*t51 + (1.0/(t11));
+        d_q[0] = (1.0/(t11)) - t30*t16;
+        d_q[1] = (t31/t11) - t36*t16;
+        d_q[2] = (t37/t11) - t42*t16;
+        d_q[3] = (t43/t11) - t48*t16;
+        d_q[4] = (t24/t11) - t30*t49;
+        d_q[5] = (1.0/(t11)) - t36*t49;
+        d_q[6] = (t39/t11) - t42*t49;
+        d_q[7] = (t44/t11) - t48*t49;
+        d_q[8] = (t26/t11) - t30*t50;
+        d_q[9] = (t32/t11) - t36*t50;
+        d_q[10] = (1.0/(t11)) - t42*t50;
+        d_q[11] = (t46/t11) - t48*t50;
+        d_q[12] = (t28/t11) - t30*t51;
+        d_q[13] = (t34/t11) - t36*t51;
+        d_q[14] = (t40/t11) - t42*t51;
+        d_q[15] = (1.0/(t11)) - t48*t51;
     }
     if (d_omega != NULL) {
         const double t52 = t22*q_1;
@@ -13704,18 +13678,18 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
         const double t74 = t54;
         const double t75 = t70*t18 + t72*t19 + t73*t20 + t74*t21;
         const double t76 = t75*t17;
-        d_omega[0] = -t61*t16 + (t53/t11);
-        d_omega[1] = -t69*t16 + (t62/t11);
-        d_omega[2] = -t76*t16 + (t70/t11);
-        d_omega[3] = -t61*t49 + (t55/t11);
-        d_omega[4] = -t69*t49 + (t64/t11);
-        d_omega[5] = -t76*t49 + (t72/t11);
-        d_omega[6] = -t61*t50 + (t57/t11);
-        d_omega[7] = -t69*t50 + (t65/t11);
-        d_omega[8] = -t76*t50 + (t73/t11);
-        d_omega[9] = -t61*t51 + (t59/t11);
-        d_omega[10] = -t69*t51 + (t67/t11);
-        d_omega[11] = -t76*t51 + (t74/t11);
+        d_omega[0] = (t53/t11) - t61*t16;
+        d_omega[1] = (t62/t11) - t69*t16;
+        d_omega[2] = (t70/t11) - t76*t16;
+        d_omega[3] = (t55/t11) - t61*t49;
+        d_omega[4] = (t64/t11) - t69*t49;
+        d_omega[5] = (t72/t11) - t76*t49;
+        d_omega[6] = (t57/t11) - t61*t50;
+        d_omega[7] = (t65/t11) - t69*t50;
+        d_omega[8] = (t73/t11) - t76*t50;
+        d_omega[9] = (t59/t11) - t61*t51;
+        d_omega[10] = (t67/t11) - t69*t51;
+        d_omega[11] = (t74/t11) - t76*t51;
     }
     if (d_dt != NULL) {
         const double t77 = -0.5*omega_0*q_1 - 0.5*omega_1*q_2 - 0.5*omega_2*q_3;
@@ -13724,10 +13698,10 @@ void qs_integrate_euler_world_with_jacobians(const double q[4], const double ome
         const double t80 = (0.5)*t7 + (0.5)*t8;
         const double t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21;
         const double t82 = t81*t17;
-        d_dt[0] = -t82*t16 + (t77/t11);
-        d_dt[1] = -t82*t49 + (t78/t11);
-        d_dt[2] = -t82*t50 + (t79/t11);
-        d_dt[3] = -t82*t51 + (t80/t11);
+        d_dt[0] = (t77/t11) - t82*t16;
+        d_dt[1] = (t78/t11) - t82*t49;
+        d_dt[2] = (t79/t11) - t82*t50;
+        d_dt[3] = (t80/t11) - t82*t51;
     }
     out[0] = (t0/t11);
     out[1] = (t3/t11);
@@ -13756,7 +13730,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double t4 = -t1*q_1 - t2*q_2 - t3*q_3;
     const double t5 = (0.5)*dt;
     const double t6 = omega_2*q_0;
-    const double t7 = -omega_0*q_2 + omega_1*q_1;
+    const double t7 = omega_1*q_1 - omega_0*q_2;
     const double t8 = (0.5)*t6 + (0.5)*t7;
     const double t9 = t8*t5 + q_3;
     const double t10 = omega_1*q_0;
@@ -13764,13 +13738,13 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double t12 = (0.5)*t10 + (0.5)*t11;
     const double t13 = t12*t5 + q_2;
     const double t14 = omega_0*q_0;
-    const double t15 = -omega_1*q_3 + omega_2*q_2;
+    const double t15 = omega_2*q_2 - omega_1*q_3;
     const double t16 = (0.5)*t14 + (0.5)*t15;
     const double t17 = t16*t5 + q_1;
     const double t18 = -t1*t17 - t2*t13 - t3*t9;
     const double t19 = t4*t5 + q_0;
     const double t20 = t19*omega_2;
-    const double t21 = -t13*omega_0 + t17*omega_1;
+    const double t21 = t17*omega_1 - t13*omega_0;
     const double t22 = (0.5)*t20 + (0.5)*t21;
     const double t23 = t22*t5 + q_3;
     const double t24 = t19*omega_1;
@@ -13778,17 +13752,17 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double t26 = (0.5)*t24 + (0.5)*t25;
     const double t27 = t26*t5 + q_2;
     const double t28 = t19*omega_0;
-    const double t29 = -t9*omega_1 + t13*omega_2;
+    const double t29 = t13*omega_2 - t9*omega_1;
     const double t30 = (0.5)*t28 + (0.5)*t29;
     const double t31 = t30*t5 + q_1;
     const double t32 = -t1*t31 - t2*t27 - t3*t23;
     const double t33 = t18*t5 + q_0;
     const double t34 = t33*omega_2;
-    const double t35 = -t27*omega_0 + t31*omega_1;
+    const double t35 = t31*omega_1 - t27*omega_0;
     const double t36 = (0.5)*t34 + (0.5)*t35;
     const double t37 = t36*dt + q_3;
     const double t38 = t33*omega_1;
-    const double t39 = -t31*omega_2 + t23*omega_0;
+    const double t39 = t23*omega_0 - t31*omega_2;
     const double t40 = (0.5)*t38 + (0.5)*t39;
     const double t41 = t40*dt + q_2;
     const double t42 = t33*omega_0;
@@ -13799,7 +13773,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0;
     const double t48 = t32*dt + q_0;
     const double t49 = t48*omega_0;
-    const double t50 = -t37*omega_1 + t41*omega_2;
+    const double t50 = t41*omega_2 - t37*omega_1;
     const double t51 = (0.5)*t49 + (0.5)*t50;
     const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
     const double t53 = t48*omega_1;
@@ -13807,7 +13781,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     const double t55 = (0.5)*t53 + (0.5)*t54;
     const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
     const double t57 = t48*omega_2;
-    const double t58 = -t41*omega_0 + t45*omega_1;
+    const double t58 = t45*omega_1 - t41*omega_0;
     const double t59 = (0.5)*t57 + (0.5)*t58;
     const double t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3;
     const double t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -13830,7 +13804,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
     out[3] = (t60/t62);
 }
 
-/* spec entry: integrate_rk4_body (value and Jacobians); 1490 operations */
+/* spec entry: integrate_rk4_body (value and Jacobians); 1487 operations */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -13852,7 +13826,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t4 = -t1*q_1 - t2*q_2 - t3*q_3;
         const double t5 = (0.5)*dt;
         const double t6 = omega_2*q_0;
-        const double t7 = -omega_0*q_2 + omega_1*q_1;
+        const double t7 = omega_1*q_1 - omega_0*q_2;
         const double t8 = (0.5)*t6 + (0.5)*t7;
         const double t9 = t8*t5 + q_3;
         const double t10 = omega_1*q_0;
@@ -13860,13 +13834,13 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t12 = (0.5)*t10 + (0.5)*t11;
         const double t13 = t12*t5 + q_2;
         const double t14 = omega_0*q_0;
-        const double t15 = -omega_1*q_3 + omega_2*q_2;
+        const double t15 = omega_2*q_2 - omega_1*q_3;
         const double t16 = (0.5)*t14 + (0.5)*t15;
         const double t17 = t16*t5 + q_1;
         const double t18 = -t1*t17 - t2*t13 - t3*t9;
         const double t19 = t4*t5 + q_0;
         const double t20 = t19*omega_2;
-        const double t21 = -t13*omega_0 + t17*omega_1;
+        const double t21 = t17*omega_1 - t13*omega_0;
         const double t22 = (0.5)*t20 + (0.5)*t21;
         const double t23 = t22*t5 + q_3;
         const double t24 = t19*omega_1;
@@ -13874,17 +13848,17 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t26 = (0.5)*t24 + (0.5)*t25;
         const double t27 = t26*t5 + q_2;
         const double t28 = t19*omega_0;
-        const double t29 = -t9*omega_1 + t13*omega_2;
+        const double t29 = t13*omega_2 - t9*omega_1;
         const double t30 = (0.5)*t28 + (0.5)*t29;
         const double t31 = t30*t5 + q_1;
         const double t32 = -t1*t31 - t2*t27 - t3*t23;
         const double t33 = t18*t5 + q_0;
         const double t34 = t33*omega_2;
-        const double t35 = -t27*omega_0 + t31*omega_1;
+        const double t35 = t31*omega_1 - t27*omega_0;
         const double t36 = (0.5)*t34 + (0.5)*t35;
         const double t37 = t36*dt + q_3;
         const double t38 = t33*omega_1;
-        const double t39 = -t31*omega_2 + t23*omega_0;
+        const double t39 = t23*omega_0 - t31*omega_2;
         const double t40 = (0.5)*t38 + (0.5)*t39;
         const double t41 = t40*dt + q_2;
         const double t42 = t33*omega_0;
@@ -13895,7 +13869,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0;
         const double t48 = t32*dt + q_0;
         const double t49 = t48*omega_0;
-        const double t50 = -t37*omega_1 + t41*omega_2;
+        const double t50 = t41*omega_2 - t37*omega_1;
         const double t51 = (0.5)*t49 + (0.5)*t50;
         const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
         const double t53 = t48*omega_1;
@@ -13903,7 +13877,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t55 = (0.5)*t53 + (0.5)*t54;
         const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
         const double t57 = t48*omega_2;
-        const double t58 = -t41*omega_0 + t45*omega_1;
+        const double t58 = t45*omega_1 - t41*omega_0;
         const double t59 = (0.5)*t57 + (0.5)*t58;
         const double t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3;
         const double t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -13937,7 +13911,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double t4 = -t1*q_1 - t2*q_2 - t3*q_3;
     const double t5 = (0.5)*dt;
     const double t6 = omega_2*q_0;
-    const double t7 = -omega_0*q_2 + omega_1*q_1;
+    const double t7 = omega_1*q_1 - omega_0*q_2;
     const double t8 = (0.5)*t6 + (0.5)*t7;
     const double t9 = t8*t5 + q_3;
     const double t10 = omega_1*q_0;
@@ -13945,13 +13919,13 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double t12 = (0.5)*t10 + (0.5)*t11;
     const double t13 = t12*t5 + q_2;
     const double t14 = omega_0*q_0;
-    const double t15 = -omega_1*q_3 + omega_2*q_2;
+    const double t15 = omega_2*q_2 - omega_1*q_3;
     const double t16 = (0.5)*t14 + (0.5)*t15;
     const double t17 = t16*t5 + q_1;
     const double t18 = -t1*t17 - t2*t13 - t3*t9;
     const double t19 = t4*t5 + q_0;
     const double t20 = t19*omega_2;
-    const double t21 = -t13*omega_0 + t17*omega_1;
+    const double t21 = t17*omega_1 - t13*omega_0;
     const double t22 = (0.5)*t20 + (0.5)*t21;
     const double t23 = t22*t5 + q_3;
     const double t24 = t19*omega_1;
@@ -13959,17 +13933,17 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double t26 = (0.5)*t24 + (0.5)*t25;
     const double t27 = t26*t5 + q_2;
     const double t28 = t19*omega_0;
-    const double t29 = -t9*omega_1 + t13*omega_2;
+    const double t29 = t13*omega_2 - t9*omega_1;
     const double t30 = (0.5)*t28 + (0.5)*t29;
     const double t31 = t30*t5 + q_1;
     const double t32 = -t1*t31 - t2*t27 - t3*t23;
     const double t33 = t18*t5 + q_0;
     const double t34 = t33*omega_2;
-    const double t35 = -t27*omega_0 + t31*omega_1;
+    const double t35 = t31*omega_1 - t27*omega_0;
     const double t36 = (0.5)*t34 + (0.5)*t35;
     const double t37 = t36*dt + q_3;
     const double t38 = t33*omega_1;
-    const double t39 = -t31*omega_2 + t23*omega_0;
+    const double t39 = t23*omega_0 - t31*omega_2;
     const double t40 = (0.5)*t38 + (0.5)*t39;
     const double t41 = t40*dt + q_2;
     const double t42 = t33*omega_0;
@@ -13980,7 +13954,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double t47 = t0*(2.0*t18 + 2.0*t32 + t46 + t4) + q_0;
     const double t48 = t32*dt + q_0;
     const double t49 = t48*omega_0;
-    const double t50 = -t37*omega_1 + t41*omega_2;
+    const double t50 = t41*omega_2 - t37*omega_1;
     const double t51 = (0.5)*t49 + (0.5)*t50;
     const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
     const double t53 = t48*omega_1;
@@ -13988,7 +13962,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
     const double t55 = (0.5)*t53 + (0.5)*t54;
     const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
     const double t57 = t48*omega_2;
-    const double t58 = -t41*omega_0 + t45*omega_1;
+    const double t58 = t45*omega_1 - t41*omega_0;
     const double t59 = (0.5)*t57 + (0.5)*t58;
     const double t60 = t0*(2.0*t22 + 2.0*t36 + t59 + t8) + q_3;
     const double t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -14029,7 +14003,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t73 = -t1*t70 - t2*t71 - t3*t72;
         const double t76 = t2*t75 - t3*t74;
         const double t77 = (0.5)*t76 + t1;
-        const double t78 = -t1*t75 + (0.5)*t3*dt*omega_0;
+        const double t78 = (0.5)*t3*dt*omega_0 - t1*t75;
         const double t79 = (0.5)*t78 + t2;
         const double t81 = t1*t74 - t2*t80;
         const double t82 = (0.5)*t81 + t3;
@@ -14038,7 +14012,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t85 = t79*t75 - t82*t74;
         const double t86 = (0.5)*t84 + (0.5)*t85;
         const double t87 = t73*t74 + omega_1;
-        const double t88 = -t77*t75 + (0.5)*t82*dt*omega_0;
+        const double t88 = (0.5)*t82*dt*omega_0 - t77*t75;
         const double t89 = (0.5)*t87 + (0.5)*t88;
         const double t90 = t73*t75 + omega_2;
         const double t91 = t77*t74 - t79*t80;
@@ -14050,7 +14024,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t105 = (0.5)*t101 + (0.5)*t104;
         const double t106 = t77*t68 + t86*t68 + t105*t0 + t1*t0;
         const double t107 = t83*t102 + omega_1;
-        const double t108 = -t86*t103 + t92*dt*omega_0;
+        const double t108 = t92*dt*omega_0 - t86*t103;
         const double t109 = (0.5)*t107 + (0.5)*t108;
         const double t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0;
         const double t111 = t83*t103 + omega_2;
@@ -14067,87 +14041,87 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t122 = t119*t75 - t2*t74;
         const double t123 = (0.5)*t121 + (0.5)*t122;
         const double t124 = t117*t74;
-        const double t125 = t2*t80 + t118;
+        const double t125 = t2*t80 - omega_2;
         const double t126 = (0.5)*t124 + (0.5)*t125;
         const double t127 = t117*t75;
-        const double t128 = -omega_1;
-        const double t129 = -t119*t80 - t128;
-        const double t130 = (0.5)*t127 + (0.5)*t129;
-        const double t131 = -t123*t70 - t126*t71 - t130*t72 - t1;
-        const double t132 = t120*t80;
-        const double t133 = t126*t75 - t130*t74;
-        const double t134 = (0.5)*t132 + (0.5)*t133;
-        const double t135 = t120*t74;
-        const double t136 = -t123*t75 + (0.5)*t130*dt*omega_0 - omega_2;
-        const double t137 = (0.5)*t135 + (0.5)*t136;
-        const double t138 = t120*t75;
-        const double t139 = t123*t74 - t126*t80 + omega_1;
-        const double t140 = (0.5)*t138 + (0.5)*t139;
-        const double t141 = -t134*t80 - t137*t74 - t140*t75 - t1;
-        const double t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0;
-        const double t143 = t131*t100;
-        const double t144 = t137*t103 - t140*t102;
-        const double t145 = (0.5)*t143 + (0.5)*t144;
-        const double t146 = t123*t68 + t134*t68 + t145*t0 + 1.0;
-        const double t147 = t131*t102;
-        const double t148 = -t134*t103 + t140*dt*omega_0 - omega_2;
-        const double t149 = (0.5)*t147 + (0.5)*t148;
-        const double t150 = t126*t68 + t137*t68 + t149*t0 + t119*t0;
-        const double t151 = t131*t103;
-        const double t152 = t134*t102 - t137*t100 + omega_1;
-        const double t153 = (0.5)*t151 + (0.5)*t152;
-        const double t154 = t130*t68 + t140*t68 + t153*t0 + t2*t0;
-        const double t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99;
-        const double t156 = t155*t95;
-        const double t157 = -t2;
-        const double t158 = -omega_0;
-        const double t159 = (0.5)*t158;
-        const double t160 = -t159*t72 - t2 - t3*t70;
-        const double t161 = t157*t80;
-        const double t162 = -t159*t74 - t118;
-        const double t163 = (0.5)*t161 + (0.5)*t162;
-        const double t164 = t157*t74;
-        const double t165 = (0.5)*t159*dt*omega_0 - t3*t75;
-        const double t166 = (0.5)*t164 + (0.5)*t165;
-        const double t167 = t157*t75;
-        const double t168 = t3*t74 + t158;
-        const double t169 = (0.5)*t167 + (0.5)*t168;
-        const double t170 = -t163*t70 - t166*t71 - t169*t72 - t2;
-        const double t171 = t160*t80;
-        const double t172 = t166*t75 - t169*t74 + omega_2;
-        const double t173 = (0.5)*t171 + (0.5)*t172;
-        const double t174 = t160*t74;
-        const double t175 = -t163*t75 + (0.5)*t169*dt*omega_0;
-        const double t176 = (0.5)*t174 + (0.5)*t175;
-        const double t177 = t160*t75;
-        const double t178 = (0.5)*t163*dt*omega_1 - t166*t80 - omega_0;
-        const double t179 = (0.5)*t177 + (0.5)*t178;
-        const double t180 = -t173*t80 - t176*t74 - t179*t75 - t2;
-        const double t181 = t160*t68 + t170*t68 + t180*t0 + t157*t0;
-        const double t182 = t170*t100;
-        const double t183 = t176*t103 - t179*t102 + omega_2;
-        const double t184 = (0.5)*t182 + (0.5)*t183;
-        const double t185 = t163*t68 + t173*t68 + t184*t0 + t0*t3;
-        const double t186 = t170*t102;
-        const double t187 = -t173*t103 + t179*dt*omega_0;
-        const double t188 = (0.5)*t186 + (0.5)*t187;
-        const double t189 = t166*t68 + t176*t68 + t188*t0 + 1.0;
-        const double t190 = t170*t103;
-        const double t191 = t173*dt*omega_1 - t176*t100 - omega_0;
-        const double t192 = (0.5)*t190 + (0.5)*t191;
-        const double t193 = t169*t68 + t179*t68 + t192*t0 + t159*t0;
-        const double t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99;
-        const double t195 = t194*t95;
-        const double t196 = -t3;
-        const double t197 = (0.5)*t128;
+        const double t128 = omega_1 - t119*t80;
+        const double t129 = (0.5)*t127 + (0.5)*t128;
+        const double t130 = -t123*t70 - t126*t71 - t129*t72 - t1;
+        const double t131 = t120*t80;
+        const double t132 = t126*t75 - t129*t74;
+        const double t133 = (0.5)*t131 + (0.5)*t132;
+        const double t134 = t120*t74;
+        const double t135 = (0.5)*t129*dt*omega_0 - t123*t75 - omega_2;
+        const double t136 = (0.5)*t134 + (0.5)*t135;
+        const double t137 = t120*t75;
+        const double t138 = t123*t74 + omega_1 - t126*t80;
+        const double t139 = (0.5)*t137 + (0.5)*t138;
+        const double t140 = -t133*t80 - t136*t74 - t139*t75 - t1;
+        const double t141 = t120*t68 + t130*t68 + t140*t0 + t117*t0;
+        const double t142 = t130*t100;
+        const double t143 = t136*t103 - t139*t102;
+        const double t144 = (0.5)*t142 + (0.5)*t143;
+        const double t145 = t123*t68 + t133*t68 + t144*t0 + 1.0;
+        const double t146 = t130*t102;
+        const double t147 = t139*dt*omega_0 - t133*t103 - omega_2;
+        const double t148 = (0.5)*t146 + (0.5)*t147;
+        const double t149 = t126*t68 + t136*t68 + t148*t0 + t119*t0;
+        const double t150 = t130*t103;
+        const double t151 = t133*t102 + omega_1 - t136*t100;
+        const double t152 = (0.5)*t150 + (0.5)*t151;
+        const double t153 = t129*t68 + t139*t68 + t152*t0 + t2*t0;
+        const double t154 = t141*t96 + t145*t97 + t149*t98 + t153*t99;
+        const double t155 = t154*t95;
+        const double t156 = -t2;
+        const double t157 = -omega_0;
+        const double t158 = (0.5)*t157;
+        const double t159 = -t158*t72 - t2 - t3*t70;
+        const double t160 = t156*t80;
+        const double t161 = omega_2 - t158*t74;
+        const double t162 = (0.5)*t160 + (0.5)*t161;
+        const double t163 = t156*t74;
+        const double t164 = (0.5)*t158*dt*omega_0 - t3*t75;
+        const double t165 = (0.5)*t163 + (0.5)*t164;
+        const double t166 = t156*t75;
+        const double t167 = t3*t74 - omega_0;
+        const double t168 = (0.5)*t166 + (0.5)*t167;
+        const double t169 = -t162*t70 - t165*t71 - t168*t72 - t2;
+        const double t170 = t159*t80;
+        const double t171 = t165*t75 + omega_2 - t168*t74;
+        const double t172 = (0.5)*t170 + (0.5)*t171;
+        const double t173 = t159*t74;
+        const double t174 = (0.5)*t168*dt*omega_0 - t162*t75;
+        const double t175 = (0.5)*t173 + (0.5)*t174;
+        const double t176 = t159*t75;
+        const double t177 = (0.5)*t162*dt*omega_1 - t165*t80 - omega_0;
+        const double t178 = (0.5)*t176 + (0.5)*t177;
+        const double t179 = -t172*t80 - t175*t74 - t178*t75 - t2;
+        const double t180 = t159*t68 + t169*t68 + t179*t0 + t156*t0;
+        const double t181 = t169*t100;
+        const double t182 = t175*t103 + omega_2 - t178*t102;
+        const double t183 = (0.5)*t181 + (0.5)*t182;
+        const double t184 = t162*t68 + t172*t68 + t183*t0 + t0*t3;
+        const double t185 = t169*t102;
+        const double t186 = t178*dt*omega_0 - t172*t103;
+        const double t187 = (0.5)*t185 + (0.5)*t186;
+        const double t188 = t165*t68 + t175*t68 + t187*t0 + 1.0;
+        const double t189 = t169*t103;
+        const double t190 = t172*dt*omega_1 - t175*t100 - omega_0;
+        const double t191 = (0.5)*t189 + (0.5)*t190;
+        const double t192 = t168*t68 + t178*t68 + t191*t0 + t158*t0;
+        const double t193 = t180*t96 + t184*t97 + t188*t98 + t192*t99;
+        const double t194 = t193*t95;
+        const double t195 = -t3;
+        const double t196 = -omega_1;
+        const double t197 = (0.5)*t196;
         const double t198 = -t197*t70 - t1*t71 - t3;
-        const double t199 = t196*t80;
-        const double t200 = t1*t75 + t128;
+        const double t199 = t195*t80;
+        const double t200 = t1*t75 - omega_1;
         const double t201 = (0.5)*t199 + (0.5)*t200;
-        const double t202 = t196*t74;
-        const double t203 = -t197*t75 - t158;
+        const double t202 = t195*t74;
+        const double t203 = omega_0 - t197*t75;
         const double t204 = (0.5)*t202 + (0.5)*t203;
-        const double t205 = t196*t75;
+        const double t205 = t195*t75;
         const double t206 = t197*t74 - t1*t80;
         const double t207 = (0.5)*t205 + (0.5)*t206;
         const double t208 = -t201*t70 - t204*t71 - t207*t72 - t3;
@@ -14155,19 +14129,19 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t210 = (0.5)*t204*dt*omega_2 - t207*t74 - omega_1;
         const double t211 = (0.5)*t209 + (0.5)*t210;
         const double t212 = t198*t74;
-        const double t213 = -t201*t75 + t207*t80 + omega_0;
+        const double t213 = t207*t80 + omega_0 - t201*t75;
         const double t214 = (0.5)*t212 + (0.5)*t213;
         const double t215 = t198*t75;
         const double t216 = t201*t74 - t204*t80;
         const double t217 = (0.5)*t215 + (0.5)*t216;
         const double t218 = -t211*t80 - t214*t74 - t217*t75 - t3;
-        const double t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0;
+        const double t219 = t198*t68 + t208*t68 + t218*t0 + t195*t0;
         const double t220 = t208*t100;
         const double t221 = t214*dt*omega_2 - t217*t102 - omega_1;
         const double t222 = (0.5)*t220 + (0.5)*t221;
         const double t223 = t201*t68 + t211*t68 + t222*t0 + t197*t0;
         const double t224 = t208*t102;
-        const double t225 = -t211*t103 + t217*t100 + omega_0;
+        const double t225 = t217*t100 + omega_0 - t211*t103;
         const double t226 = (0.5)*t224 + (0.5)*t225;
         const double t227 = t204*t68 + t214*t68 + t226*t0 + t1*t0;
         const double t228 = t208*t103;
@@ -14177,20 +14151,20 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99;
         const double t233 = t232*t95;
         d_q[0] = (t94/t62) - t116*t67;
-        d_q[1] = (t142/t62) - t156*t67;
-        d_q[2] = (t181/t62) - t195*t67;
+        d_q[1] = (t141/t62) - t155*t67;
+        d_q[2] = (t180/t62) - t194*t67;
         d_q[3] = (t219/t62) - t233*t67;
         d_q[4] = (t106/t62) - t116*t234;
-        d_q[5] = (t146/t62) - t156*t234;
-        d_q[6] = (t185/t62) - t195*t234;
+        d_q[5] = (t145/t62) - t155*t234;
+        d_q[6] = (t184/t62) - t194*t234;
         d_q[7] = (t223/t62) - t233*t234;
         d_q[8] = (t110/t62) - t116*t235;
-        d_q[9] = (t150/t62) - t156*t235;
-        d_q[10] = (t189/t62) - t195*t235;
+        d_q[9] = (t149/t62) - t155*t235;
+        d_q[10] = (t188/t62) - t194*t235;
         d_q[11] = (t227/t62) - t233*t235;
         d_q[12] = (t114/t62) - t116*t236;
-        d_q[13] = (t154/t62) - t156*t236;
-        d_q[14] = (t193/t62) - t195*t236;
+        d_q[13] = (t153/t62) - t155*t236;
+        d_q[14] = (t192/t62) - t194*t236;
         d_q[15] = (t231/t62) - t233*t236;
     }
     if (d_omega != NULL) {
@@ -14202,13 +14176,13 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t242 = (0.5)*t241;
         const double t243 = -t16*t69 - t242*t72 - t70*t239 - t71*t240 - t237;
         const double t244 = t238*t80 + t19;
-        const double t245 = -t242*t74 + t75*t240;
+        const double t245 = t75*t240 - t242*t74;
         const double t246 = (0.5)*t244 + (0.5)*t245;
         const double t247 = t238*t74;
         const double t248 = t242*t80 + t9 - t75*t239;
         const double t249 = (0.5)*t247 + (0.5)*t248;
         const double t250 = t238*t75;
-        const double t251 = -t13 - t80*t240 + (0.5)*t239*dt*omega_1;
+        const double t251 = (0.5)*t239*dt*omega_1 - t13 - t80*t240;
         const double t252 = (0.5)*t250 + (0.5)*t251;
         const double t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237;
         const double t254 = t44*dt;
@@ -14216,7 +14190,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t256 = t249*t75 - t252*t74;
         const double t257 = (0.5)*t255 + (0.5)*t256;
         const double t258 = t243*t74;
-        const double t259 = -t246*t75 + t252*t80 + t23;
+        const double t259 = t252*t80 + t23 - t246*t75;
         const double t260 = (0.5)*t258 + (0.5)*t259;
         const double t261 = t243*t75;
         const double t262 = (0.5)*t246*dt*omega_1 - t249*t80 - t27;
@@ -14230,7 +14204,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t270 = t253*t102;
         const double t271 = t36*dt;
         const double t272 = t271 + q_3;
-        const double t273 = -t257*t103 + t263*t100 + t272;
+        const double t273 = t263*t100 + t272 - t257*t103;
         const double t274 = (0.5)*t270 + (0.5)*t273;
         const double t275 = t249*t68 + t260*t68 + t274*t0 + t0*t240;
         const double t276 = t253*t103;
@@ -14247,10 +14221,10 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t287 = (0.5)*t286;
         const double t288 = -t287*t70 - t12*t69 - t71*t239 - t72*t237 - t284;
         const double t289 = t285*t80;
-        const double t290 = -t9 - t74*t237 + (0.5)*t239*dt*omega_2;
+        const double t290 = (0.5)*t239*dt*omega_2 - t9 - t74*t237;
         const double t291 = (0.5)*t289 + (0.5)*t290;
         const double t292 = t285*t74 + t19;
-        const double t293 = -t287*t75 + (0.5)*t237*dt*omega_0;
+        const double t293 = (0.5)*t237*dt*omega_0 - t287*t75;
         const double t294 = (0.5)*t292 + (0.5)*t293;
         const double t295 = t285*t75;
         const double t296 = t287*t74 + t17 - t80*t239;
@@ -14260,10 +14234,10 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t300 = (0.5)*t294*dt*omega_2 - t297*t74 - t23;
         const double t301 = (0.5)*t299 + (0.5)*t300;
         const double t302 = t288*t74 + t33;
-        const double t303 = -t291*t75 + (0.5)*t297*dt*omega_0;
+        const double t303 = (0.5)*t297*dt*omega_0 - t291*t75;
         const double t304 = (0.5)*t302 + (0.5)*t303;
         const double t305 = t288*t75;
-        const double t306 = t291*t74 - t294*t80 + t31;
+        const double t306 = t291*t74 + t31 - t294*t80;
         const double t307 = (0.5)*t305 + (0.5)*t306;
         const double t308 = -t301*t80 - t304*t74 - t307*t75 - 0.5*t277 - t284;
         const double t309 = t288*t68 + t298*t68 + t308*t0 + t285*t0;
@@ -14272,12 +14246,12 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t312 = (0.5)*t310 + (0.5)*t311;
         const double t313 = t291*t68 + t301*t68 + t312*t0 + t287*t0;
         const double t314 = t298*t102 + t48;
-        const double t315 = -t301*t103 + t307*dt*omega_0;
+        const double t315 = t307*dt*omega_0 - t301*t103;
         const double t316 = (0.5)*t314 + (0.5)*t315;
         const double t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239;
         const double t318 = t298*t103;
         const double t319 = t254 + q_1;
-        const double t320 = t301*t102 - t304*t100 + t319;
+        const double t320 = t301*t102 + t319 - t304*t100;
         const double t321 = (0.5)*t318 + (0.5)*t320;
         const double t322 = t297*t68 + t307*t68 + t321*t0 + t0*t237;
         const double t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99;
@@ -14290,17 +14264,17 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t330 = t327*t75 + t13 - t74*t239;
         const double t331 = (0.5)*t329 + (0.5)*t330;
         const double t332 = t325*t74;
-        const double t333 = -t17 - t75*t284 + (0.5)*t239*dt*omega_0;
+        const double t333 = (0.5)*t239*dt*omega_0 - t17 - t75*t284;
         const double t334 = (0.5)*t332 + (0.5)*t333;
         const double t335 = t325*t75 + t19;
-        const double t336 = -t327*t80 + t74*t284;
+        const double t336 = t74*t284 - t327*t80;
         const double t337 = (0.5)*t335 + (0.5)*t336;
         const double t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t240;
         const double t339 = t328*t80;
-        const double t340 = t334*t75 - t337*t74 + t27;
+        const double t340 = t334*t75 + t27 - t337*t74;
         const double t341 = (0.5)*t339 + (0.5)*t340;
         const double t342 = t328*t74;
-        const double t343 = -t331*t75 + (0.5)*t337*dt*omega_0 - t31;
+        const double t343 = (0.5)*t337*dt*omega_0 - t331*t75 - t31;
         const double t344 = (0.5)*t342 + (0.5)*t343;
         const double t345 = t328*t75 + t33;
         const double t346 = t331*t74 - t334*t80;
@@ -14308,11 +14282,11 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t348 = -t341*t80 - t344*t74 - t347*t75 - 0.5*t271 - t240;
         const double t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0;
         const double t350 = t338*t100;
-        const double t351 = t344*t103 - t347*t102 + t278;
+        const double t351 = t344*t103 + t278 - t347*t102;
         const double t352 = (0.5)*t350 + (0.5)*t351;
         const double t353 = t331*t68 + t341*t68 + t352*t0 + t0*t284;
         const double t354 = t338*t102;
-        const double t355 = -t341*t103 + t347*dt*omega_0 - t319;
+        const double t355 = t347*dt*omega_0 - t341*t103 - t319;
         const double t356 = (0.5)*t354 + (0.5)*t355;
         const double t357 = t334*t68 + t344*t68 + t356*t0 + t327*t0;
         const double t358 = t338*t103 + t48;
@@ -14343,7 +14317,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t369 = t12*t3 - t8*t2;
         const double t370 = (0.5)*t368 + (0.5)*t369;
         const double t371 = t4*t2;
-        const double t372 = -t16*t3 + (0.5)*t8*omega_0;
+        const double t372 = (0.5)*t8*omega_0 - t16*t3;
         const double t373 = (0.5)*t371 + (0.5)*t372;
         const double t374 = t4*t3;
         const double t375 = t16*t2 - t12*t1;
@@ -14353,7 +14327,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t379 = t26*t3 + t373*t75 - t22*t2 - t376*t74;
         const double t380 = (0.5)*t378 + (0.5)*t379;
         const double t381 = t18*t2 + t367*t74;
-        const double t382 = -t30*t3 - t370*t75 + (0.5)*t22*omega_0 + (0.5)*t376*dt*omega_0;
+        const double t382 = (0.5)*t22*omega_0 + (0.5)*t376*dt*omega_0 - t30*t3 - t370*t75;
         const double t383 = (0.5)*t381 + (0.5)*t382;
         const double t384 = t18*t3 + t367*t75;
         const double t385 = t30*t2 + t370*t74 - t26*t1 - t373*t80;
@@ -14365,7 +14339,7 @@ void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[
         const double t391 = (0.5)*t389 + (0.5)*t390;
         const double t392 = (0.3333333333333333)*t30 + t370*t68 + (0.3333333333333333)*t44 + t380*t68 + (0.16666666666666666)*t51 + t391*t0 + (0.16666666666666666)*t16;
         const double t393 = t32*omega_1 + t377*t102;
-        const double t394 = -t44*omega_2 - t380*t103 + t36*omega_0 + t386*dt*omega_0;
+        const double t394 = t36*omega_0 + t386*dt*omega_0 - t44*omega_2 - t380*t103;
         const double t395 = (0.5)*t393 + (0.5)*t394;
         const double t396 = (0.3333333333333333)*t26 + t373*t68 + (0.3333333333333333)*t40 + t383*t68 + (0.16666666666666666)*t55 + t395*t0 + (0.16666666666666666)*t12;
         const double t397 = t32*omega_2 + t377*t103;
@@ -14410,7 +14384,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     const double t8 = (0.5)*t6 + (0.5)*t7;
     const double t9 = t8*t5 + q_3;
     const double t10 = omega_1*q_0;
-    const double t11 = -omega_0*q_3 + omega_2*q_1;
+    const double t11 = omega_2*q_1 - omega_0*q_3;
     const double t12 = (0.5)*t10 + (0.5)*t11;
     const double t13 = t12*t5 + q_2;
     const double t14 = omega_0*q_0;
@@ -14424,7 +14398,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     const double t22 = (0.5)*t20 + (0.5)*t21;
     const double t23 = t22*t5 + q_3;
     const double t24 = t19*omega_1;
-    const double t25 = -t9*omega_0 + t17*omega_2;
+    const double t25 = t17*omega_2 - t9*omega_0;
     const double t26 = (0.5)*t24 + (0.5)*t25;
     const double t27 = t26*t5 + q_2;
     const double t28 = t19*omega_0;
@@ -14442,7 +14416,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     const double t40 = (0.5)*t38 + (0.5)*t39;
     const double t41 = t40*dt + q_2;
     const double t42 = t33*omega_0;
-    const double t43 = -t27*omega_2 + t23*omega_1;
+    const double t43 = t23*omega_1 - t27*omega_2;
     const double t44 = (0.5)*t42 + (0.5)*t43;
     const double t45 = t44*dt + q_1;
     const double t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14453,7 +14427,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     const double t51 = (0.5)*t49 + (0.5)*t50;
     const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
     const double t53 = t48*omega_1;
-    const double t54 = -t37*omega_0 + t45*omega_2;
+    const double t54 = t45*omega_2 - t37*omega_0;
     const double t55 = (0.5)*t53 + (0.5)*t54;
     const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
     const double t57 = t48*omega_2;
@@ -14480,7 +14454,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
     out[3] = (t60/t62);
 }
 
-/* spec entry: integrate_rk4_world (value and Jacobians); 1510 operations */
+/* spec entry: integrate_rk4_world (value and Jacobians); 1507 operations */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt)
 {
     const double q_0 = q[0];
@@ -14506,7 +14480,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t8 = (0.5)*t6 + (0.5)*t7;
         const double t9 = t8*t5 + q_3;
         const double t10 = omega_1*q_0;
-        const double t11 = -omega_0*q_3 + omega_2*q_1;
+        const double t11 = omega_2*q_1 - omega_0*q_3;
         const double t12 = (0.5)*t10 + (0.5)*t11;
         const double t13 = t12*t5 + q_2;
         const double t14 = omega_0*q_0;
@@ -14520,7 +14494,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t22 = (0.5)*t20 + (0.5)*t21;
         const double t23 = t22*t5 + q_3;
         const double t24 = t19*omega_1;
-        const double t25 = -t9*omega_0 + t17*omega_2;
+        const double t25 = t17*omega_2 - t9*omega_0;
         const double t26 = (0.5)*t24 + (0.5)*t25;
         const double t27 = t26*t5 + q_2;
         const double t28 = t19*omega_0;
@@ -14538,7 +14512,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t40 = (0.5)*t38 + (0.5)*t39;
         const double t41 = t40*dt + q_2;
         const double t42 = t33*omega_0;
-        const double t43 = -t27*omega_2 + t23*omega_1;
+        const double t43 = t23*omega_1 - t27*omega_2;
         const double t44 = (0.5)*t42 + (0.5)*t43;
         const double t45 = t44*dt + q_1;
         const double t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14549,7 +14523,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t51 = (0.5)*t49 + (0.5)*t50;
         const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
         const double t53 = t48*omega_1;
-        const double t54 = -t37*omega_0 + t45*omega_2;
+        const double t54 = t45*omega_2 - t37*omega_0;
         const double t55 = (0.5)*t53 + (0.5)*t54;
         const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
         const double t57 = t48*omega_2;
@@ -14591,7 +14565,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double t8 = (0.5)*t6 + (0.5)*t7;
     const double t9 = t8*t5 + q_3;
     const double t10 = omega_1*q_0;
-    const double t11 = -omega_0*q_3 + omega_2*q_1;
+    const double t11 = omega_2*q_1 - omega_0*q_3;
     const double t12 = (0.5)*t10 + (0.5)*t11;
     const double t13 = t12*t5 + q_2;
     const double t14 = omega_0*q_0;
@@ -14605,7 +14579,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double t22 = (0.5)*t20 + (0.5)*t21;
     const double t23 = t22*t5 + q_3;
     const double t24 = t19*omega_1;
-    const double t25 = -t9*omega_0 + t17*omega_2;
+    const double t25 = t17*omega_2 - t9*omega_0;
     const double t26 = (0.5)*t24 + (0.5)*t25;
     const double t27 = t26*t5 + q_2;
     const double t28 = t19*omega_0;
@@ -14623,7 +14597,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double t40 = (0.5)*t38 + (0.5)*t39;
     const double t41 = t40*dt + q_2;
     const double t42 = t33*omega_0;
-    const double t43 = -t27*omega_2 + t23*omega_1;
+    const double t43 = t23*omega_1 - t27*omega_2;
     const double t44 = (0.5)*t42 + (0.5)*t43;
     const double t45 = t44*dt + q_1;
     const double t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14634,7 +14608,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double t51 = (0.5)*t49 + (0.5)*t50;
     const double t52 = t0*(2.0*t30 + 2.0*t44 + t51 + t16) + q_1;
     const double t53 = t48*omega_1;
-    const double t54 = -t37*omega_0 + t45*omega_2;
+    const double t54 = t45*omega_2 - t37*omega_0;
     const double t55 = (0.5)*t53 + (0.5)*t54;
     const double t56 = t0*(2.0*t26 + 2.0*t40 + t55 + t12) + q_2;
     const double t57 = t48*omega_2;
@@ -14677,26 +14651,26 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
     const double t236 = (t60/t62/t62);
     if (d_q != NULL) {
         const double t73 = -t1*t70 - t2*t71 - t3*t72;
-        const double t75 = -t2*t74 + (0.5)*t3*dt*omega_1;
+        const double t75 = (0.5)*t3*dt*omega_1 - t2*t74;
         const double t76 = (0.5)*t75 + t1;
         const double t78 = t1*t74 - t3*t77;
         const double t79 = (0.5)*t78 + t2;
-        const double t81 = -t1*t80 + (0.5)*t2*dt*omega_0;
+        const double t81 = (0.5)*t2*dt*omega_0 - t1*t80;
         const double t82 = (0.5)*t81 + t3;
         const double t83 = -t76*t70 - t79*t71 - t82*t72;
         const double t84 = t73*t77 + omega_0;
-        const double t85 = -t79*t74 + (0.5)*t82*dt*omega_1;
+        const double t85 = (0.5)*t82*dt*omega_1 - t79*t74;
         const double t86 = (0.5)*t84 + (0.5)*t85;
         const double t87 = t73*t80 + omega_1;
         const double t88 = t76*t74 - t82*t77;
         const double t89 = (0.5)*t87 + (0.5)*t88;
         const double t90 = t73*t74 + omega_2;
-        const double t91 = -t76*t80 + (0.5)*t79*dt*omega_0;
+        const double t91 = (0.5)*t79*dt*omega_0 - t76*t80;
         const double t92 = (0.5)*t90 + (0.5)*t91;
         const double t93 = -t86*t77 - t89*t80 - t92*t74;
         const double t94 = t73*t68 + t83*t68 + t93*t0 + 1.0;
         const double t101 = t83*t100 + omega_0;
-        const double t103 = -t89*t102 + t92*dt*omega_1;
+        const double t103 = t92*dt*omega_1 - t89*t102;
         const double t104 = (0.5)*t101 + (0.5)*t103;
         const double t105 = t76*t68 + t86*t68 + t104*t0 + t1*t0;
         const double t107 = t83*t106 + omega_1;
@@ -14704,7 +14678,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t109 = (0.5)*t107 + (0.5)*t108;
         const double t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0;
         const double t111 = t83*t102 + omega_2;
-        const double t112 = -t86*t106 + t89*dt*omega_0;
+        const double t112 = t89*dt*omega_0 - t86*t106;
         const double t113 = (0.5)*t111 + (0.5)*t112;
         const double t114 = t82*t68 + t92*t68 + t113*t0 + t0*t3;
         const double t115 = t94*t96 + t105*t97 + t110*t98 + t114*t99;
@@ -14717,103 +14691,103 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t122 = (0.5)*t119*dt*omega_1 - t3*t74;
         const double t123 = (0.5)*t121 + (0.5)*t122;
         const double t124 = t117*t80;
-        const double t125 = -omega_2;
-        const double t126 = -t119*t77 - t125;
-        const double t127 = (0.5)*t124 + (0.5)*t126;
-        const double t128 = t117*t74;
-        const double t129 = t3*t77 + t118;
-        const double t130 = (0.5)*t128 + (0.5)*t129;
-        const double t131 = -t123*t70 - t127*t71 - t130*t72 - t1;
-        const double t132 = t120*t77;
-        const double t133 = -t127*t74 + (0.5)*t130*dt*omega_1;
-        const double t134 = (0.5)*t132 + (0.5)*t133;
-        const double t135 = t120*t80;
-        const double t136 = t123*t74 - t130*t77 + omega_2;
-        const double t137 = (0.5)*t135 + (0.5)*t136;
-        const double t138 = t120*t74;
-        const double t139 = -t123*t80 + (0.5)*t127*dt*omega_0 - omega_1;
-        const double t140 = (0.5)*t138 + (0.5)*t139;
-        const double t141 = -t134*t77 - t137*t80 - t140*t74 - t1;
-        const double t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0;
-        const double t143 = t131*t100;
-        const double t144 = -t137*t102 + t140*dt*omega_1;
-        const double t145 = (0.5)*t143 + (0.5)*t144;
-        const double t146 = t123*t68 + t134*t68 + t145*t0 + 1.0;
-        const double t147 = t131*t106;
-        const double t148 = t134*t102 - t140*t100 + omega_2;
-        const double t149 = (0.5)*t147 + (0.5)*t148;
-        const double t150 = t127*t68 + t137*t68 + t149*t0 + t0*t3;
-        const double t151 = t131*t102;
-        const double t152 = -t134*t106 + t137*dt*omega_0 - omega_1;
-        const double t153 = (0.5)*t151 + (0.5)*t152;
-        const double t154 = t130*t68 + t140*t68 + t153*t0 + t119*t0;
-        const double t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99;
-        const double t156 = t155*t95;
-        const double t157 = -t2;
-        const double t158 = (0.5)*t125;
+        const double t125 = omega_2 - t119*t77;
+        const double t126 = (0.5)*t124 + (0.5)*t125;
+        const double t127 = t117*t74;
+        const double t128 = t3*t77 - omega_1;
+        const double t129 = (0.5)*t127 + (0.5)*t128;
+        const double t130 = -t123*t70 - t126*t71 - t129*t72 - t1;
+        const double t131 = t120*t77;
+        const double t132 = (0.5)*t129*dt*omega_1 - t126*t74;
+        const double t133 = (0.5)*t131 + (0.5)*t132;
+        const double t134 = t120*t80;
+        const double t135 = t123*t74 + omega_2 - t129*t77;
+        const double t136 = (0.5)*t134 + (0.5)*t135;
+        const double t137 = t120*t74;
+        const double t138 = (0.5)*t126*dt*omega_0 - t123*t80 - omega_1;
+        const double t139 = (0.5)*t137 + (0.5)*t138;
+        const double t140 = -t133*t77 - t136*t80 - t139*t74 - t1;
+        const double t141 = t120*t68 + t130*t68 + t140*t0 + t117*t0;
+        const double t142 = t130*t100;
+        const double t143 = t139*dt*omega_1 - t136*t102;
+        const double t144 = (0.5)*t142 + (0.5)*t143;
+        const double t145 = t123*t68 + t133*t68 + t144*t0 + 1.0;
+        const double t146 = t130*t106;
+        const double t147 = t133*t102 + omega_2 - t139*t100;
+        const double t148 = (0.5)*t146 + (0.5)*t147;
+        const double t149 = t126*t68 + t136*t68 + t148*t0 + t0*t3;
+        const double t150 = t130*t102;
+        const double t151 = t136*dt*omega_0 - t133*t106 - omega_1;
+        const double t152 = (0.5)*t150 + (0.5)*t151;
+        const double t153 = t129*t68 + t139*t68 + t152*t0 + t119*t0;
+        const double t154 = t141*t96 + t145*t97 + t149*t98 + t153*t99;
+        const double t155 = t154*t95;
+        const double t156 = -t2;
+        const double t157 = -omega_2;
+        const double t158 = (0.5)*t157;
         const double t159 = -t158*t70 - t1*t72 - t2;
-        const double t160 = t157*t77;
-        const double t161 = t1*t80 + t125;
+        const double t160 = t156*t77;
+        const double t161 = t1*t80 - omega_2;
         const double t162 = (0.5)*t160 + (0.5)*t161;
-        const double t163 = t157*t80;
+        const double t163 = t156*t80;
         const double t164 = t158*t74 - t1*t77;
         const double t165 = (0.5)*t163 + (0.5)*t164;
-        const double t166 = t157*t74;
-        const double t167 = -omega_0;
-        const double t168 = -t158*t80 - t167;
-        const double t169 = (0.5)*t166 + (0.5)*t168;
-        const double t170 = -t162*t70 - t165*t71 - t169*t72 - t2;
-        const double t171 = t159*t77;
-        const double t172 = -t165*t74 + (0.5)*t169*dt*omega_1 - omega_2;
-        const double t173 = (0.5)*t171 + (0.5)*t172;
-        const double t174 = t159*t80;
-        const double t175 = t162*t74 - t169*t77;
-        const double t176 = (0.5)*t174 + (0.5)*t175;
-        const double t177 = t159*t74;
-        const double t178 = -t162*t80 + t165*t77 + omega_0;
-        const double t179 = (0.5)*t177 + (0.5)*t178;
-        const double t180 = -t173*t77 - t176*t80 - t179*t74 - t2;
-        const double t181 = t159*t68 + t170*t68 + t180*t0 + t157*t0;
-        const double t182 = t170*t100;
-        const double t183 = -t176*t102 + t179*dt*omega_1 - omega_2;
-        const double t184 = (0.5)*t182 + (0.5)*t183;
-        const double t185 = t162*t68 + t173*t68 + t184*t0 + t158*t0;
-        const double t186 = t170*t106;
-        const double t187 = t173*t102 - t179*t100;
-        const double t188 = (0.5)*t186 + (0.5)*t187;
-        const double t189 = t165*t68 + t176*t68 + t188*t0 + 1.0;
-        const double t190 = t170*t102;
-        const double t191 = -t173*t106 + t176*t100 + omega_0;
-        const double t192 = (0.5)*t190 + (0.5)*t191;
-        const double t193 = t169*t68 + t179*t68 + t192*t0 + t1*t0;
-        const double t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99;
-        const double t195 = t194*t95;
-        const double t196 = -t3;
-        const double t197 = (0.5)*t167;
+        const double t166 = t156*t74;
+        const double t167 = omega_0 - t158*t80;
+        const double t168 = (0.5)*t166 + (0.5)*t167;
+        const double t169 = -t162*t70 - t165*t71 - t168*t72 - t2;
+        const double t170 = t159*t77;
+        const double t171 = (0.5)*t168*dt*omega_1 - t165*t74 - omega_2;
+        const double t172 = (0.5)*t170 + (0.5)*t171;
+        const double t173 = t159*t80;
+        const double t174 = t162*t74 - t168*t77;
+        const double t175 = (0.5)*t173 + (0.5)*t174;
+        const double t176 = t159*t74;
+        const double t177 = t165*t77 + omega_0 - t162*t80;
+        const double t178 = (0.5)*t176 + (0.5)*t177;
+        const double t179 = -t172*t77 - t175*t80 - t178*t74 - t2;
+        const double t180 = t159*t68 + t169*t68 + t179*t0 + t156*t0;
+        const double t181 = t169*t100;
+        const double t182 = t178*dt*omega_1 - t175*t102 - omega_2;
+        const double t183 = (0.5)*t181 + (0.5)*t182;
+        const double t184 = t162*t68 + t172*t68 + t183*t0 + t158*t0;
+        const double t185 = t169*t106;
+        const double t186 = t172*t102 - t178*t100;
+        const double t187 = (0.5)*t185 + (0.5)*t186;
+        const double t188 = t165*t68 + t175*t68 + t187*t0 + 1.0;
+        const double t189 = t169*t102;
+        const double t190 = t175*t100 + omega_0 - t172*t106;
+        const double t191 = (0.5)*t189 + (0.5)*t190;
+        const double t192 = t168*t68 + t178*t68 + t191*t0 + t1*t0;
+        const double t193 = t180*t96 + t184*t97 + t188*t98 + t192*t99;
+        const double t194 = t193*t95;
+        const double t195 = -t3;
+        const double t196 = -omega_0;
+        const double t197 = (0.5)*t196;
         const double t198 = -t197*t71 - t2*t70 - t3;
-        const double t199 = t196*t77;
-        const double t200 = -t197*t74 - t118;
+        const double t199 = t195*t77;
+        const double t200 = omega_1 - t197*t74;
         const double t201 = (0.5)*t199 + (0.5)*t200;
-        const double t202 = t196*t80;
-        const double t203 = t2*t74 + t167;
+        const double t202 = t195*t80;
+        const double t203 = t2*t74 - omega_0;
         const double t204 = (0.5)*t202 + (0.5)*t203;
-        const double t205 = t196*t74;
+        const double t205 = t195*t74;
         const double t206 = (0.5)*t197*dt*omega_0 - t2*t80;
         const double t207 = (0.5)*t205 + (0.5)*t206;
         const double t208 = -t201*t70 - t204*t71 - t207*t72 - t3;
         const double t209 = t198*t77;
-        const double t210 = -t204*t74 + t207*t80 + omega_1;
+        const double t210 = t207*t80 + omega_1 - t204*t74;
         const double t211 = (0.5)*t209 + (0.5)*t210;
         const double t212 = t198*t80;
         const double t213 = (0.5)*t201*dt*omega_2 - t207*t77 - omega_0;
         const double t214 = (0.5)*t212 + (0.5)*t213;
         const double t215 = t198*t74;
-        const double t216 = -t201*t80 + (0.5)*t204*dt*omega_0;
+        const double t216 = (0.5)*t204*dt*omega_0 - t201*t80;
         const double t217 = (0.5)*t215 + (0.5)*t216;
         const double t218 = -t211*t77 - t214*t80 - t217*t74 - t3;
-        const double t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0;
+        const double t219 = t198*t68 + t208*t68 + t218*t0 + t195*t0;
         const double t220 = t208*t100;
-        const double t221 = -t214*t102 + t217*t106 + omega_1;
+        const double t221 = t217*t106 + omega_1 - t214*t102;
         const double t222 = (0.5)*t220 + (0.5)*t221;
         const double t223 = t201*t68 + t211*t68 + t222*t0 + t2*t0;
         const double t224 = t208*t106;
@@ -14821,26 +14795,26 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t226 = (0.5)*t224 + (0.5)*t225;
         const double t227 = t204*t68 + t214*t68 + t226*t0 + t197*t0;
         const double t228 = t208*t102;
-        const double t229 = -t211*t106 + t214*dt*omega_0;
+        const double t229 = t214*dt*omega_0 - t211*t106;
         const double t230 = (0.5)*t228 + (0.5)*t229;
         const double t231 = t207*t68 + t217*t68 + t230*t0 + 1.0;
         const double t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99;
         const double t233 = t232*t95;
         d_q[0] = (t94/t62) - t116*t67;
-        d_q[1] = (t142/t62) - t156*t67;
-        d_q[2] = (t181/t62) - t195*t67;
+        d_q[1] = (t141/t62) - t155*t67;
+        d_q[2] = (t180/t62) - t194*t67;
         d_q[3] = (t219/t62) - t233*t67;
         d_q[4] = (t105/t62) - t116*t234;
-        d_q[5] = (t146/t62) - t156*t234;
-        d_q[6] = (t185/t62) - t195*t234;
+        d_q[5] = (t145/t62) - t155*t234;
+        d_q[6] = (t184/t62) - t194*t234;
         d_q[7] = (t223/t62) - t233*t234;
         d_q[8] = (t110/t62) - t116*t235;
-        d_q[9] = (t150/t62) - t156*t235;
-        d_q[10] = (t189/t62) - t195*t235;
+        d_q[9] = (t149/t62) - t155*t235;
+        d_q[10] = (t188/t62) - t194*t235;
         d_q[11] = (t227/t62) - t233*t235;
         d_q[12] = (t114/t62) - t116*t236;
-        d_q[13] = (t154/t62) - t156*t236;
-        d_q[14] = (t193/t62) - t195*t236;
+        d_q[13] = (t153/t62) - t155*t236;
+        d_q[14] = (t192/t62) - t194*t236;
         d_q[15] = (t231/t62) - t233*t236;
     }
     if (d_omega != NULL) {
@@ -14852,10 +14826,10 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t242 = (0.5)*q_2;
         const double t243 = -t16*t69 - t241*t71 - t70*t239 - t72*t242 - t237;
         const double t244 = t238*t77 + t19;
-        const double t245 = -t241*t74 + (0.5)*t242*dt*omega_1;
+        const double t245 = (0.5)*t242*dt*omega_1 - t241*t74;
         const double t246 = (0.5)*t244 + (0.5)*t245;
         const double t247 = t238*t80;
-        const double t248 = -t9 - t77*t242 + (0.5)*t239*dt*omega_2;
+        const double t248 = (0.5)*t239*dt*omega_2 - t9 - t77*t242;
         const double t249 = (0.5)*t247 + (0.5)*t248;
         const double t250 = t238*t74;
         const double t251 = t241*t77 + t13 - t80*t239;
@@ -14863,18 +14837,18 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237;
         const double t254 = t44*dt;
         const double t255 = t243*t77 + t33;
-        const double t256 = -t249*t74 + (0.5)*t252*dt*omega_1;
+        const double t256 = (0.5)*t252*dt*omega_1 - t249*t74;
         const double t257 = (0.5)*t255 + (0.5)*t256;
         const double t258 = t243*t80;
         const double t259 = (0.5)*t246*dt*omega_2 - t252*t77 - t23;
         const double t260 = (0.5)*t258 + (0.5)*t259;
         const double t261 = t243*t74;
-        const double t262 = -t246*t80 + t249*t77 + t27;
+        const double t262 = t249*t77 + t27 - t246*t80;
         const double t263 = (0.5)*t261 + (0.5)*t262;
         const double t264 = -t257*t77 - t260*t80 - t263*t74 - 0.5*t254 - t237;
         const double t265 = t243*t68 + t253*t68 + t264*t0 + t238*t0;
         const double t266 = t253*t100 + t48;
-        const double t267 = -t260*t102 + t263*dt*omega_1;
+        const double t267 = t263*dt*omega_1 - t260*t102;
         const double t268 = (0.5)*t266 + (0.5)*t267;
         const double t269 = t246*t68 + t257*t68 + t268*t0 + t0*t239;
         const double t270 = t253*t106;
@@ -14886,7 +14860,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t276 = t253*t102;
         const double t277 = t40*dt;
         const double t278 = t277 + q_2;
-        const double t279 = -t257*t106 + t260*t100 + t278;
+        const double t279 = t260*t100 + t278 - t257*t106;
         const double t280 = (0.5)*t276 + (0.5)*t279;
         const double t281 = t252*t68 + t263*t68 + t280*t0 + t0*t242;
         const double t282 = t265*t96 + t269*t97 + t275*t98 + t281*t99;
@@ -14900,25 +14874,25 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t290 = t287*t80 + t9 - t74*t239;
         const double t291 = (0.5)*t289 + (0.5)*t290;
         const double t292 = t284*t80 + t19;
-        const double t293 = -t287*t77 + t74*t285;
+        const double t293 = t74*t285 - t287*t77;
         const double t294 = (0.5)*t292 + (0.5)*t293;
         const double t295 = t284*t74;
-        const double t296 = -t17 - t80*t285 + (0.5)*t239*dt*omega_0;
+        const double t296 = (0.5)*t239*dt*omega_0 - t17 - t80*t285;
         const double t297 = (0.5)*t295 + (0.5)*t296;
         const double t298 = -t291*t70 - t26*t69 - t294*t71 - t297*t72 - t242;
         const double t299 = t288*t77;
-        const double t300 = -t294*t74 + t297*t80 + t23;
+        const double t300 = t297*t80 + t23 - t294*t74;
         const double t301 = (0.5)*t299 + (0.5)*t300;
         const double t302 = t288*t80 + t33;
         const double t303 = t291*t74 - t297*t77;
         const double t304 = (0.5)*t302 + (0.5)*t303;
         const double t305 = t288*t74;
-        const double t306 = -t291*t80 + (0.5)*t294*dt*omega_0 - t31;
+        const double t306 = (0.5)*t294*dt*omega_0 - t291*t80 - t31;
         const double t307 = (0.5)*t305 + (0.5)*t306;
         const double t308 = -t301*t77 - t304*t80 - t307*t74 - 0.5*t277 - t242;
         const double t309 = t288*t68 + t298*t68 + t308*t0 + t284*t0;
         const double t310 = t298*t100;
-        const double t311 = -t304*t102 + t307*t106 + t272;
+        const double t311 = t307*t106 + t272 - t304*t102;
         const double t312 = (0.5)*t310 + (0.5)*t311;
         const double t313 = t291*t68 + t301*t68 + t312*t0 + t0*t285;
         const double t314 = t298*t106 + t48;
@@ -14927,7 +14901,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239;
         const double t318 = t298*t102;
         const double t319 = t254 + q_1;
-        const double t320 = -t301*t106 + t304*dt*omega_0 - t319;
+        const double t320 = t304*dt*omega_0 - t301*t106 - t319;
         const double t321 = (0.5)*t318 + (0.5)*t320;
         const double t322 = t297*t68 + t307*t68 + t321*t0 + t287*t0;
         const double t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99;
@@ -14937,36 +14911,36 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t327 = (0.5)*t326;
         const double t328 = -t327*t70 - t8*t69 - t71*t237 - t72*t239 - t285;
         const double t329 = t325*t77;
-        const double t330 = -t13 - t74*t237 + (0.5)*t239*dt*omega_1;
+        const double t330 = (0.5)*t239*dt*omega_1 - t13 - t74*t237;
         const double t331 = (0.5)*t329 + (0.5)*t330;
         const double t332 = t325*t80;
         const double t333 = t327*t74 + t17 - t77*t239;
         const double t334 = (0.5)*t332 + (0.5)*t333;
         const double t335 = t325*t74 + t19;
-        const double t336 = -t327*t80 + (0.5)*t237*dt*omega_0;
+        const double t336 = (0.5)*t237*dt*omega_0 - t327*t80;
         const double t337 = (0.5)*t335 + (0.5)*t336;
         const double t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t285;
         const double t339 = t328*t77;
-        const double t340 = -t334*t74 + (0.5)*t337*dt*omega_1 - t27;
+        const double t340 = (0.5)*t337*dt*omega_1 - t334*t74 - t27;
         const double t341 = (0.5)*t339 + (0.5)*t340;
         const double t342 = t328*t80;
-        const double t343 = t331*t74 - t337*t77 + t31;
+        const double t343 = t331*t74 + t31 - t337*t77;
         const double t344 = (0.5)*t342 + (0.5)*t343;
         const double t345 = t328*t74 + t33;
-        const double t346 = -t331*t80 + (0.5)*t334*dt*omega_0;
+        const double t346 = (0.5)*t334*dt*omega_0 - t331*t80;
         const double t347 = (0.5)*t345 + (0.5)*t346;
         const double t348 = -t341*t77 - t344*t80 - t347*t74 - 0.5*t271 - t285;
         const double t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0;
         const double t350 = t338*t100;
-        const double t351 = -t344*t102 + t347*dt*omega_1 - t278;
+        const double t351 = t347*dt*omega_1 - t344*t102 - t278;
         const double t352 = (0.5)*t350 + (0.5)*t351;
         const double t353 = t331*t68 + t341*t68 + t352*t0 + t327*t0;
         const double t354 = t338*t106;
-        const double t355 = t341*t102 - t347*t100 + t319;
+        const double t355 = t341*t102 + t319 - t347*t100;
         const double t356 = (0.5)*t354 + (0.5)*t355;
         const double t357 = t334*t68 + t344*t68 + t356*t0 + t0*t237;
         const double t358 = t338*t102 + t48;
-        const double t359 = -t341*t106 + t344*dt*omega_0;
+        const double t359 = t344*dt*omega_0 - t341*t106;
         const double t360 = (0.5)*t358 + (0.5)*t359;
         const double t361 = t337*t68 + t347*t68 + t360*t0 + t0*t239;
         const double t362 = t349*t96 + t353*t97 + t357*t98 + t361*t99;
@@ -14990,28 +14964,28 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t366 = (0.25)*omega_2;
         const double t367 = -t16*t364 - t12*t365 - t8*t366;
         const double t368 = t4*t1;
-        const double t369 = -t12*t3 + (0.5)*t8*omega_1;
+        const double t369 = (0.5)*t8*omega_1 - t12*t3;
         const double t370 = (0.5)*t368 + (0.5)*t369;
         const double t371 = t4*t2;
         const double t372 = t16*t3 - t8*t1;
         const double t373 = (0.5)*t371 + (0.5)*t372;
         const double t374 = t4*t3;
-        const double t375 = -t16*t2 + (0.5)*t12*omega_0;
+        const double t375 = (0.5)*t12*omega_0 - t16*t2;
         const double t376 = (0.5)*t374 + (0.5)*t375;
         const double t377 = -t30*t364 - t370*t70 - t26*t365 - t373*t71 - t22*t366 - t376*t72;
         const double t378 = t18*t1 + t367*t77;
-        const double t379 = -t26*t3 - t373*t74 + (0.5)*t22*omega_1 + (0.5)*t376*dt*omega_1;
+        const double t379 = (0.5)*t22*omega_1 + (0.5)*t376*dt*omega_1 - t26*t3 - t373*t74;
         const double t380 = (0.5)*t378 + (0.5)*t379;
         const double t381 = t18*t2 + t367*t80;
         const double t382 = t30*t3 + t370*t74 - t22*t1 - t376*t77;
         const double t383 = (0.5)*t381 + (0.5)*t382;
         const double t384 = t18*t3 + t367*t74;
-        const double t385 = -t30*t2 - t370*t80 + (0.5)*t26*omega_0 + (0.5)*t373*dt*omega_0;
+        const double t385 = (0.5)*t26*omega_0 + (0.5)*t373*dt*omega_0 - t30*t2 - t370*t80;
         const double t386 = (0.5)*t384 + (0.5)*t385;
         const double t387 = -t44*t1 - t380*t77 - t40*t2 - t383*t80 - t36*t3 - t386*t74;
         const double t388 = (0.3333333333333333)*t18 + t367*t68 + (0.3333333333333333)*t32 + t377*t68 + (0.16666666666666666)*t46 + t387*t0 + (0.16666666666666666)*t4;
         const double t389 = t32*omega_0 + t377*t100;
-        const double t390 = -t40*omega_2 - t383*t102 + t36*omega_1 + t386*dt*omega_1;
+        const double t390 = t36*omega_1 + t386*dt*omega_1 - t40*omega_2 - t383*t102;
         const double t391 = (0.5)*t389 + (0.5)*t390;
         const double t392 = (0.3333333333333333)*t30 + t370*t68 + (0.3333333333333333)*t44 + t380*t68 + (0.16666666666666666)*t51 + t391*t0 + (0.16666666666666666)*t16;
         const double t393 = t32*omega_1 + t377*t106;
@@ -15019,7 +14993,7 @@ void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega
         const double t395 = (0.5)*t393 + (0.5)*t394;
         const double t396 = (0.3333333333333333)*t26 + t373*t68 + (0.3333333333333333)*t40 + t383*t68 + (0.16666666666666666)*t55 + t395*t0 + (0.16666666666666666)*t12;
         const double t397 = t32*omega_2 + t377*t102;
-        const double t398 = -t44*omega_1 - t380*t106 + t40*omega_0 + t383*dt*omega_0;
+        const double t398 = t40*omega_0 + t383*dt*omega_0 - t44*omega_1 - t380*t106;
         const double t399 = (0.5)*t397 + (0.5)*t398;
         const double t400 = (0.3333333333333333)*t22 + t376*t68 + (0.3333333333333333)*t36 + t386*t68 + (0.16666666666666666)*t59 + t399*t0 + (0.16666666666666666)*t8;
         const double t401 = t388*t96 + t392*t97 + t396*t98 + t400*t99;
@@ -15062,23 +15036,23 @@ void qs_distance_euclidean(const double q[4], const double p[4], double *out)
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15177,23 +15151,23 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         double t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const double t13 = -p_0 + q_0;
-            const double t14 = -p_1 + q_1;
-            const double t15 = -p_2 + q_2;
-            const double t16 = -p_3 + q_3;
+            const double t13 = q_0 - p_0;
+            const double t14 = q_1 - p_1;
+            const double t15 = q_2 - p_2;
+            const double t16 = q_3 - p_3;
             const double t17 = p_0 + q_0;
             const double t18 = p_1 + q_1;
             const double t19 = p_2 + q_2;
             const double t20 = p_3 + q_3;
             const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const double t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const double t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const double t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const double t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -15280,23 +15254,23 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15364,10 +15338,10 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         qs__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t47 = -p_0 + q_0;
-    const double t48 = -p_1 + q_1;
-    const double t49 = -p_2 + q_2;
-    const double t50 = -p_3 + q_3;
+    const double t47 = q_0 - p_0;
+    const double t48 = q_1 - p_1;
+    const double t49 = q_2 - p_2;
+    const double t50 = q_3 - p_3;
     const double t51 = p_0 + q_0;
     const double t52 = p_1 + q_1;
     const double t53 = p_2 + q_2;
@@ -15486,7 +15460,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t101 = 2.0*q_0;
         const double t102 = t101*t100;
         const double t103 = (q_0/t1/t1);
-        const double t104 = -t102*t103 + (1.0/(t1));
+        const double t104 = (1.0/(t1)) - t102*t103;
         const double t105 = t104*t80 + t81;
         const double t110 = -t109 + ((-t108)/t106/t1/t1);
         const double t115 = t102*t110 + t113 + t114;
@@ -15526,7 +15500,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t155 = t150*t110 + t153 + t154;
         const double t156 = t155*t78 + t150*t79 + t152;
         const double t157 = t156*t61;
-        const double t158 = -t150*t118 + (1.0/(t1));
+        const double t158 = (1.0/(t1)) - t150*t118;
         const double t159 = t158*t80 + t81;
         const double t160 = t155*t82 + t150*t83 + t159;
         const double t161 = t160*t61;
@@ -15561,7 +15535,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t192 = t191*t80;
         const double t193 = t188*t82 + t183*t83 + t192;
         const double t194 = t193*t61;
-        const double t195 = -t183*t123 + (1.0/(t1));
+        const double t195 = (1.0/(t1)) - t183*t123;
         const double t196 = t195*t80 + t81;
         const double t197 = t188*t84 + t183*t85 + t196;
         const double t198 = t197*t61;
@@ -15596,7 +15570,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t229 = t228*t80;
         const double t230 = t221*t84 + t216*t85 + t229;
         const double t231 = t230*t61;
-        const double t232 = -t216*t128 + (1.0/(t1));
+        const double t232 = (1.0/(t1)) - t216*t128;
         const double t233 = t232*t80 + t81;
         const double t234 = t221*t86 + t216*t87 + t233;
         const double t235 = t234*t61;
@@ -15625,7 +15599,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t252 = t251*t250;
         const double t253 = t252*t249 + t113 - t114;
         const double t254 = (p_0/t3/t3);
-        const double t255 = -t252*t254 + (1.0/(t3));
+        const double t255 = (1.0/(t3)) - t252*t254;
         const double t256 = t253*t78 + t255*t96 + t248;
         const double t257 = t256*t61;
         const double t258 = (p_1/t3/t3);
@@ -15659,7 +15633,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t286 = -t284*t254;
         const double t287 = t285*t78 + t286*t96;
         const double t288 = t287*t61;
-        const double t289 = -t284*t258 + (1.0/(t3));
+        const double t289 = (1.0/(t3)) - t284*t258;
         const double t290 = t285*t82 + t289*t96 + t248;
         const double t291 = t290*t61;
         const double t292 = -t284*t262;
@@ -15682,14 +15656,14 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t309 = t308*t68;
         const double t310 = 2.0*p_2;
         const double t311 = t310*t250;
-        const double t312 = t311*t249 - t186 + t187;
+        const double t312 = t311*t249 + t187 - t186;
         const double t313 = -t311*t254;
         const double t314 = t312*t78 + t313*t96;
         const double t315 = t314*t61;
         const double t316 = -t311*t258;
         const double t317 = t312*t82 + t316*t96;
         const double t318 = t317*t61;
-        const double t319 = -t311*t262 + (1.0/(t3));
+        const double t319 = (1.0/(t3)) - t311*t262;
         const double t320 = t312*t84 + t319*t96 + t248;
         const double t321 = t320*t61;
         const double t322 = -t311*t266;
@@ -15709,7 +15683,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t336 = t335*t68;
         const double t337 = 2.0*p_3;
         const double t338 = t337*t250;
-        const double t339 = t338*t249 - t219 + t220;
+        const double t339 = t338*t249 + t220 - t219;
         const double t340 = -t338*t254;
         const double t341 = t339*t78 + t340*t96;
         const double t342 = t341*t61;
@@ -15719,7 +15693,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
         const double t346 = -t338*t262;
         const double t347 = t339*t84 + t346*t96;
         const double t348 = t347*t61;
-        const double t349 = -t338*t266 + (1.0/(t3));
+        const double t349 = (1.0/(t3)) - t338*t266;
         const double t350 = t339*t86 + t349*t96 + t248;
         const double t351 = t350*t61;
         const double t352 = t342*t74 + t345*t75 + t348*t76 + t351*t77;
@@ -15769,23 +15743,23 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15907,23 +15881,23 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         double t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const double t13 = -p_0 + q_0;
-            const double t14 = -p_1 + q_1;
-            const double t15 = -p_2 + q_2;
-            const double t16 = -p_3 + q_3;
+            const double t13 = q_0 - p_0;
+            const double t14 = q_1 - p_1;
+            const double t15 = q_2 - p_2;
+            const double t16 = q_3 - p_3;
             const double t17 = p_0 + q_0;
             const double t18 = p_1 + q_1;
             const double t19 = p_2 + q_2;
             const double t20 = p_3 + q_3;
             const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const double t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const double t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const double t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const double t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -16033,23 +16007,23 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16140,10 +16114,10 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         qs__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t58 = -p_0 + q_0;
-    const double t59 = -p_1 + q_1;
-    const double t60 = -p_2 + q_2;
-    const double t61 = -p_3 + q_3;
+    const double t58 = q_0 - p_0;
+    const double t59 = q_1 - p_1;
+    const double t60 = q_2 - p_2;
+    const double t61 = q_3 - p_3;
     const double t62 = p_0 + q_0;
     const double t63 = p_1 + q_1;
     const double t64 = p_2 + q_2;
@@ -16312,7 +16286,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t128 = 2.0*q_0;
         const double t129 = t128*t127;
         const double t130 = (q_0/t1/t1);
-        const double t131 = -t129*t130 + (1.0/(t1));
+        const double t131 = (1.0/(t1)) - t129*t130;
         const double t132 = t131*t107 + t108;
         const double t137 = -t136 + ((-t135)/t133/t1/t1);
         const double t142 = t129*t137 + t140 + t141;
@@ -16358,7 +16332,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t196 = t191*t137 + t194 + t195;
         const double t197 = t196*t105 + t191*t106 + t193;
         const double t198 = t197*t78;
-        const double t199 = -t191*t145 + (1.0/(t1));
+        const double t199 = (1.0/(t1)) - t191*t145;
         const double t200 = t199*t107 + t108;
         const double t201 = t196*t109 + t191*t110 + t200;
         const double t202 = t201*t78;
@@ -16399,7 +16373,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t239 = t238*t107;
         const double t240 = t235*t109 + t230*t110 + t239;
         const double t241 = t240*t78;
-        const double t242 = -t230*t150 + (1.0/(t1));
+        const double t242 = (1.0/(t1)) - t230*t150;
         const double t243 = t242*t107 + t108;
         const double t244 = t235*t111 + t230*t112 + t243;
         const double t245 = t244*t78;
@@ -16440,7 +16414,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t282 = t281*t107;
         const double t283 = t274*t111 + t269*t112 + t282;
         const double t284 = t283*t78;
-        const double t285 = -t269*t155 + (1.0/(t1));
+        const double t285 = (1.0/(t1)) - t269*t155;
         const double t286 = t285*t107 + t108;
         const double t287 = t274*t113 + t269*t114 + t286;
         const double t288 = t287*t78;
@@ -16475,7 +16449,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t311 = t310*t309;
         const double t312 = t311*t308 + t140 - t141;
         const double t313 = (p_0/t3/t3);
-        const double t314 = -t311*t313 + (1.0/(t3));
+        const double t314 = (1.0/(t3)) - t311*t313;
         const double t315 = t312*t105 + t314*t123 + t307;
         const double t316 = t315*t78;
         const double t317 = (p_1/t3/t3);
@@ -16515,7 +16489,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t351 = -t349*t313;
         const double t352 = t350*t105 + t351*t123;
         const double t353 = t352*t78;
-        const double t354 = -t349*t317 + (1.0/(t3));
+        const double t354 = (1.0/(t3)) - t349*t317;
         const double t355 = t350*t109 + t354*t123 + t307;
         const double t356 = t355*t78;
         const double t357 = -t349*t321;
@@ -16544,14 +16518,14 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t380 = (t374/t185/t83) - t379*t186;
         const double t381 = 2.0*p_2;
         const double t382 = t381*t309;
-        const double t383 = t382*t308 - t233 + t234;
+        const double t383 = t382*t308 + t234 - t233;
         const double t384 = -t382*t313;
         const double t385 = t383*t105 + t384*t123;
         const double t386 = t385*t78;
         const double t387 = -t382*t317;
         const double t388 = t383*t109 + t387*t123;
         const double t389 = t388*t78;
-        const double t390 = -t382*t321 + (1.0/(t3));
+        const double t390 = (1.0/(t3)) - t382*t321;
         const double t391 = t383*t111 + t390*t123 + t307;
         const double t392 = t391*t78;
         const double t393 = -t382*t325;
@@ -16577,7 +16551,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t413 = (t407/t185/t83) - t412*t186;
         const double t414 = 2.0*p_3;
         const double t415 = t414*t309;
-        const double t416 = t415*t308 - t272 + t273;
+        const double t416 = t415*t308 + t273 - t272;
         const double t417 = -t415*t313;
         const double t418 = t416*t105 + t417*t123;
         const double t419 = t418*t78;
@@ -16587,7 +16561,7 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         const double t423 = -t415*t321;
         const double t424 = t416*t111 + t423*t123;
         const double t425 = t424*t78;
-        const double t426 = -t415*t325 + (1.0/(t3));
+        const double t426 = (1.0/(t3)) - t415*t325;
         const double t427 = t416*t113 + t426*t123 + t307;
         const double t428 = t427*t78;
         const double t429 = t419*t101 + t422*t102 + t425*t103 + t428*t104;
@@ -16643,23 +16617,23 @@ void qs_distance_inner(const double q[4], const double p[4], double *out)
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16732,23 +16706,23 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         double t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const double t13 = -p_0 + q_0;
-            const double t14 = -p_1 + q_1;
-            const double t15 = -p_2 + q_2;
-            const double t16 = -p_3 + q_3;
+            const double t13 = q_0 - p_0;
+            const double t14 = q_1 - p_1;
+            const double t15 = q_2 - p_2;
+            const double t16 = q_3 - p_3;
             const double t17 = p_0 + q_0;
             const double t18 = p_1 + q_1;
             const double t19 = p_2 + q_2;
             const double t20 = p_3 + q_3;
             const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const double t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const double t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const double t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const double t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -16809,23 +16783,23 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
     double t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t13 = -p_0 + q_0;
-        const double t14 = -p_1 + q_1;
-        const double t15 = -p_2 + q_2;
-        const double t16 = -p_3 + q_3;
+        const double t13 = q_0 - p_0;
+        const double t14 = q_1 - p_1;
+        const double t15 = q_2 - p_2;
+        const double t16 = q_3 - p_3;
         const double t17 = p_0 + q_0;
         const double t18 = p_1 + q_1;
         const double t19 = p_2 + q_2;
         const double t20 = p_3 + q_3;
         const double t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const double t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const double t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const double t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const double t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16867,10 +16841,10 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         qs__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t45 = -p_0 + q_0;
-    const double t46 = -p_1 + q_1;
-    const double t47 = -p_2 + q_2;
-    const double t48 = -p_3 + q_3;
+    const double t45 = q_0 - p_0;
+    const double t46 = q_1 - p_1;
+    const double t47 = q_2 - p_2;
+    const double t48 = q_3 - p_3;
     const double t49 = p_0 + q_0;
     const double t50 = p_1 + q_1;
     const double t51 = p_2 + q_2;
@@ -16953,7 +16927,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t83 = 2.0*q_0;
         const double t84 = t83*t82;
         const double t85 = (q_0/t1/t1);
-        const double t86 = -t84*t85 + (1.0/(t1));
+        const double t86 = (1.0/(t1)) - t84*t85;
         const double t87 = t86*t62 + t63;
         const double t92 = -t91 + ((-t90)/t88/t1/t1);
         const double t97 = t84*t92 + t95 + t96;
@@ -16982,7 +16956,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t124 = t123*t62;
         const double t127 = t122*t92 + t125 + t126;
         const double t128 = t127*t60 + t122*t61 + t124;
-        const double t129 = -t122*t99 + (1.0/(t1));
+        const double t129 = (1.0/(t1)) - t122*t99;
         const double t130 = t129*t62 + t63;
         const double t131 = t127*t64 + t122*t65 + t130;
         const double t132 = -t122*t103;
@@ -17006,7 +16980,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t152 = -t145*t99;
         const double t153 = t152*t62;
         const double t154 = t150*t64 + t145*t65 + t153;
-        const double t155 = -t145*t103 + (1.0/(t1));
+        const double t155 = (1.0/(t1)) - t145*t103;
         const double t156 = t155*t62 + t63;
         const double t157 = t150*t66 + t145*t67 + t156;
         const double t158 = -t145*t107;
@@ -17030,7 +17004,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t178 = -t168*t103;
         const double t179 = t178*t62;
         const double t180 = t173*t66 + t168*t67 + t179;
-        const double t181 = -t168*t107 + (1.0/(t1));
+        const double t181 = (1.0/(t1)) - t168*t107;
         const double t182 = t181*t62 + t63;
         const double t183 = t173*t68 + t168*t69 + t182;
         const double t184 = t174*t56 + t177*t57 + t180*t58 + t183*t59;
@@ -17052,7 +17026,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t194 = t193*t192;
         const double t195 = t194*t191 + t95 - t96;
         const double t196 = (p_0/t3/t3);
-        const double t197 = -t194*t196 + (1.0/(t3));
+        const double t197 = (1.0/(t3)) - t194*t196;
         const double t198 = t195*t60 + t197*t78 + t190;
         const double t199 = (p_1/t3/t3);
         const double t200 = -t194*t199;
@@ -17075,7 +17049,7 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t217 = t216*t191 + t125 - t126;
         const double t218 = -t216*t196;
         const double t219 = t217*t60 + t218*t78;
-        const double t220 = -t216*t199 + (1.0/(t3));
+        const double t220 = (1.0/(t3)) - t216*t199;
         const double t221 = t217*t64 + t220*t78 + t190;
         const double t222 = -t216*t202;
         const double t223 = t217*t66 + t222*t78;
@@ -17089,12 +17063,12 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t231 = t227*t112 + t228*t113 + t229*t114 + t230*t115;
         const double t232 = 2.0*p_2;
         const double t233 = t232*t192;
-        const double t234 = t233*t191 - t148 + t149;
+        const double t234 = t233*t191 + t149 - t148;
         const double t235 = -t233*t196;
         const double t236 = t234*t60 + t235*t78;
         const double t237 = -t233*t199;
         const double t238 = t234*t64 + t237*t78;
-        const double t239 = -t233*t202 + (1.0/(t3));
+        const double t239 = (1.0/(t3)) - t233*t202;
         const double t240 = t234*t66 + t239*t78 + t190;
         const double t241 = -t233*t205;
         const double t242 = t234*t68 + t241*t78;
@@ -17106,14 +17080,14 @@ void qs_distance_inner_with_jacobians(const double q[4], const double p[4], doub
         const double t248 = t244*t112 + t245*t113 + t246*t114 + t247*t115;
         const double t249 = 2.0*p_3;
         const double t250 = t249*t192;
-        const double t251 = t250*t191 - t171 + t172;
+        const double t251 = t250*t191 + t172 - t171;
         const double t252 = -t250*t196;
         const double t253 = t251*t60 + t252*t78;
         const double t254 = -t250*t199;
         const double t255 = t251*t64 + t254*t78;
         const double t256 = -t250*t202;
         const double t257 = t251*t66 + t256*t78;
-        const double t258 = -t250*t205 + (1.0/(t3));
+        const double t258 = (1.0/(t3)) - t250*t205;
         const double t259 = t251*t68 + t258*t78 + t190;
         const double t260 = t253*t56 + t255*t57 + t257*t58 + t259*t59;
         const double t261 = t251*t70 + t252*t62;
@@ -17143,11 +17117,11 @@ void qs_rotate(const double q[4], const double v[3], double out[3])
     const double t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
     const double t2 = 2.0*q_0;
     out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-    out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+    out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
     out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
 }
 
-/* spec entry: rotate (value and Jacobians); 96 operations */
+/* spec entry: rotate (value and Jacobians); 94 operations */
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v)
 {
     const double q_0 = q[0];
@@ -17162,7 +17136,7 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
         const double t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
         const double t2 = 2.0*q_0;
         out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-        out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+        out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
         out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
         return;
     }
@@ -17173,8 +17147,8 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
         const double t3 = 2.0*v_1;
         const double t4 = 2.0*v_0;
         const double t5 = 2.0*v_2;
-        const double t6 = -t3*q_3 + t4*q_0 + t5*q_2;
-        const double t7 = t3*q_1 - t4*q_2 + t5*q_0;
+        const double t6 = t4*q_0 + t5*q_2 - t3*q_3;
+        const double t7 = t3*q_1 + t5*q_0 - t4*q_2;
         const double t8 = t3*q_0 + t4*q_3 - 2.0*q_1*v_2;
         d_q[0] = t6;
         d_q[1] = t0;
@@ -17192,31 +17166,29 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
     if (d_v != NULL) {
         const double t9 = (q_1*q_1);
         const double t10 = (q_2*q_2);
-        const double t11 = -t10;
-        const double t12 = (q_0*q_0);
-        const double t13 = (q_3*q_3);
-        const double t14 = -t13 + t12;
-        const double t15 = t2*q_3;
-        const double t16 = t2*q_2;
-        const double t17 = 2.0*q_1;
-        const double t18 = -t9;
-        const double t19 = t2*q_1;
-        d_v[0] = t14 + t9 + t11;
-        d_v[1] = -t15 + 2.0*q_1*q_2;
-        d_v[2] = t16 + t17*q_3;
-        d_v[3] = t15 + t17*q_2;
-        d_v[4] = t14 + t18 + t10;
-        d_v[5] = -t19 + 2.0*q_2*q_3;
-        d_v[6] = -t16 + 2.0*q_1*q_3;
-        d_v[7] = t19 + 2.0*q_2*q_3;
-        d_v[8] = t13 + t18 + t11 + t12;
+        const double t11 = (q_0*q_0);
+        const double t12 = (q_3*q_3);
+        const double t13 = t11 - t12;
+        const double t14 = t2*q_3;
+        const double t15 = t2*q_2;
+        const double t16 = 2.0*q_1;
+        const double t17 = t2*q_1;
+        d_v[0] = t13 + t9 - t10;
+        d_v[1] = 2.0*q_1*q_2 - t14;
+        d_v[2] = t15 + t16*q_3;
+        d_v[3] = t14 + t16*q_2;
+        d_v[4] = t13 + t10 - t9;
+        d_v[5] = 2.0*q_2*q_3 - t17;
+        d_v[6] = 2.0*q_1*q_3 - t15;
+        d_v[7] = t17 + 2.0*q_2*q_3;
+        d_v[8] = t12 + t11 - t9 - t10;
     }
     out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-    out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+    out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
     out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
 }
 
-/* spec entry: to_matrix (value); 35 operations */
+/* spec entry: to_matrix (value); 33 operations */
 void qs_to_matrix(const double q[4], double out[9])
 {
     const double q_0 = q[0];
@@ -17225,28 +17197,26 @@ void qs_to_matrix(const double q[4], double out[9])
     const double q_3 = q[3];
     const double t0 = (q_1*q_1);
     const double t1 = (q_2*q_2);
-    const double t2 = -t1;
-    const double t3 = (q_0*q_0);
-    const double t4 = (q_3*q_3);
-    const double t5 = t3 - t4;
-    const double t6 = 2.0*q_0;
-    const double t7 = t6*q_3;
-    const double t8 = t6*q_2;
-    const double t9 = 2.0*q_1;
-    const double t10 = -t0;
-    const double t11 = t6*q_1;
-    out[0] = t0 + t2 + t5;
-    out[1] = -t7 + 2.0*q_1*q_2;
-    out[2] = t8 + t9*q_3;
-    out[3] = t7 + t9*q_2;
-    out[4] = t1 + t10 + t5;
-    out[5] = -t11 + 2.0*q_2*q_3;
-    out[6] = -t8 + 2.0*q_1*q_3;
-    out[7] = t11 + 2.0*q_2*q_3;
-    out[8] = t10 + t2 + t3 + t4;
+    const double t2 = (q_0*q_0);
+    const double t3 = (q_3*q_3);
+    const double t4 = t2 - t3;
+    const double t5 = 2.0*q_0;
+    const double t6 = t5*q_3;
+    const double t7 = t5*q_2;
+    const double t8 = 2.0*q_1;
+    const double t9 = t5*q_1;
+    out[0] = t0 + t4 - t1;
+    out[1] = 2.0*q_1*q_2 - t6;
+    out[2] = t7 + t8*q_3;
+    out[3] = t6 + t8*q_2;
+    out[4] = t1 + t4 - t0;
+    out[5] = 2.0*q_2*q_3 - t9;
+    out[6] = 2.0*q_1*q_3 - t7;
+    out[7] = t9 + 2.0*q_2*q_3;
+    out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: to_matrix (value and Jacobians); 43 operations */
+/* spec entry: to_matrix (value and Jacobians); 45 operations */
 void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
 {
     const double q_0 = q[0];
@@ -17256,93 +17226,87 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
     if (d_q == NULL) {
         const double t0 = (q_1*q_1);
         const double t1 = (q_2*q_2);
-        const double t2 = -t1;
-        const double t3 = (q_0*q_0);
-        const double t4 = (q_3*q_3);
-        const double t5 = t3 - t4;
-        const double t6 = 2.0*q_0;
-        const double t7 = t6*q_3;
-        const double t8 = t6*q_2;
-        const double t9 = 2.0*q_1;
-        const double t10 = -t0;
-        const double t11 = t6*q_1;
-        out[0] = t0 + t2 + t5;
-        out[1] = -t7 + 2.0*q_1*q_2;
-        out[2] = t8 + t9*q_3;
-        out[3] = t7 + t9*q_2;
-        out[4] = t1 + t10 + t5;
-        out[5] = -t11 + 2.0*q_2*q_3;
-        out[6] = -t8 + 2.0*q_1*q_3;
-        out[7] = t11 + 2.0*q_2*q_3;
-        out[8] = t10 + t2 + t3 + t4;
+        const double t2 = (q_0*q_0);
+        const double t3 = (q_3*q_3);
+        const double t4 = t2 - t3;
+        const double t5 = 2.0*q_0;
+        const double t6 = t5*q_3;
+        const double t7 = t5*q_2;
+        const double t8 = 2.0*q_1;
+        const double t9 = t5*q_1;
+        out[0] = t0 + t4 - t1;
+        out[1] = 2.0*q_1*q_2 - t6;
+        out[2] = t7 + t8*q_3;
+        out[3] = t6 + t8*q_2;
+        out[4] = t1 + t4 - t0;
+        out[5] = 2.0*q_2*q_3 - t9;
+        out[6] = 2.0*q_1*q_3 - t7;
+        out[7] = t9 + 2.0*q_2*q_3;
+        out[8] = t2 + t3 - t0 - t1;
         return;
     }
     const double t0 = (q_1*q_1);
     const double t1 = (q_2*q_2);
-    const double t2 = -t1;
-    const double t3 = (q_0*q_0);
-    const double t4 = (q_3*q_3);
-    const double t5 = t3 - t4;
-    const double t6 = 2.0*q_0;
-    const double t7 = t6*q_3;
-    const double t8 = t6*q_2;
-    const double t9 = 2.0*q_1;
-    const double t10 = -t0;
-    const double t11 = t6*q_1;
-    const double t12 = 2.0*q_2;
-    const double t13 = -t12;
-    const double t14 = 2.0*q_3;
-    const double t15 = -t14;
-    const double t16 = -2.0*q_0;
-    const double t17 = -2.0*q_1;
-    d_q[0] = t6;
-    d_q[1] = t9;
-    d_q[2] = t13;
-    d_q[3] = t15;
-    d_q[4] = t15;
-    d_q[5] = t12;
-    d_q[6] = t9;
-    d_q[7] = t16;
-    d_q[8] = t12;
-    d_q[9] = t14;
-    d_q[10] = t6;
-    d_q[11] = t9;
-    d_q[12] = t14;
-    d_q[13] = t12;
-    d_q[14] = t9;
-    d_q[15] = t6;
-    d_q[16] = t6;
-    d_q[17] = t17;
-    d_q[18] = t12;
-    d_q[19] = t15;
-    d_q[20] = t17;
-    d_q[21] = t16;
-    d_q[22] = t14;
-    d_q[23] = t12;
-    d_q[24] = t13;
-    d_q[25] = t14;
-    d_q[26] = t16;
-    d_q[27] = t9;
-    d_q[28] = t9;
-    d_q[29] = t6;
-    d_q[30] = t14;
-    d_q[31] = t12;
-    d_q[32] = t6;
-    d_q[33] = t17;
-    d_q[34] = t13;
-    d_q[35] = t14;
-    out[0] = t0 + t2 + t5;
-    out[1] = -t7 + 2.0*q_1*q_2;
-    out[2] = t8 + t9*q_3;
-    out[3] = t7 + t9*q_2;
-    out[4] = t1 + t10 + t5;
-    out[5] = -t11 + 2.0*q_2*q_3;
-    out[6] = -t8 + 2.0*q_1*q_3;
-    out[7] = t11 + 2.0*q_2*q_3;
-    out[8] = t10 + t2 + t3 + t4;
+    const double t2 = (q_0*q_0);
+    const double t3 = (q_3*q_3);
+    const double t4 = t2 - t3;
+    const double t5 = 2.0*q_0;
+    const double t6 = t5*q_3;
+    const double t7 = t5*q_2;
+    const double t8 = 2.0*q_1;
+    const double t9 = t5*q_1;
+    const double t10 = 2.0*q_2;
+    const double t11 = 2.0*q_3;
+    const double t12 = -2.0*q_0;
+    const double t13 = -2.0*q_1;
+    d_q[0] = t5;
+    d_q[1] = t8;
+    d_q[2] = -t10;
+    d_q[3] = -t11;
+    d_q[4] = -t11;
+    d_q[5] = t10;
+    d_q[6] = t8;
+    d_q[7] = t12;
+    d_q[8] = t10;
+    d_q[9] = t11;
+    d_q[10] = t5;
+    d_q[11] = t8;
+    d_q[12] = t11;
+    d_q[13] = t10;
+    d_q[14] = t8;
+    d_q[15] = t5;
+    d_q[16] = t5;
+    d_q[17] = t13;
+    d_q[18] = t10;
+    d_q[19] = -t11;
+    d_q[20] = t13;
+    d_q[21] = t12;
+    d_q[22] = t11;
+    d_q[23] = t10;
+    d_q[24] = -t10;
+    d_q[25] = t11;
+    d_q[26] = t12;
+    d_q[27] = t8;
+    d_q[28] = t8;
+    d_q[29] = t5;
+    d_q[30] = t11;
+    d_q[31] = t10;
+    d_q[32] = t5;
+    d_q[33] = t13;
+    d_q[34] = -t10;
+    d_q[35] = t11;
+    out[0] = t0 + t4 - t1;
+    out[1] = 2.0*q_1*q_2 - t6;
+    out[2] = t7 + t8*q_3;
+    out[3] = t6 + t8*q_2;
+    out[4] = t1 + t4 - t0;
+    out[5] = 2.0*q_2*q_3 - t9;
+    out[6] = 2.0*q_1*q_3 - t7;
+    out[7] = t9 + 2.0*q_2*q_3;
+    out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: from_matrix (value); 68 operations */
+/* spec entry: from_matrix (value); 67 operations */
 void qs_from_matrix(const double R[9], double out[4])
 {
     const double R_0 = R[0];
@@ -17357,9 +17321,9 @@ void qs_from_matrix(const double R[9], double out[4])
     const double t0 = R_0 + R_8;
     const double t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const double t3 = -0.5*R_5 + (0.5)*R_7;
+    const double t3 = (0.5)*R_7 - 0.5*R_5;
     const double t4 = R_2 - R_6;
-    const double t5 = -R_1 + R_3;
+    const double t5 = R_3 - R_1;
     double t6, t7, t8, t9;
     if (t2) {
         const double t10 = t1 + 1.0;
@@ -17371,52 +17335,51 @@ void qs_from_matrix(const double R[9], double out[4])
         t9 = t5*t12;
     } else {
         const int t13 = ((R_0 >= R_4) && (R_0 >= R_8));
-        const double t14 = -R_4;
-        const double t15 = R_0 - R_8;
-        const double t16 = R_1 + R_3;
-        const double t17 = R_2 + R_6;
+        const double t14 = R_0 - R_8;
+        const double t15 = R_1 + R_3;
+        const double t16 = R_2 + R_6;
         if (t13) {
-            const double t18 = t14 + t15 + 1.0;
-            const double t19 = sqrt(t18);
-            t6 = (t3/t19);
-            t7 = (0.5)*t19;
-            const double t20 = ((0.5)/t19);
-            t8 = t16*t20;
-            t9 = t17*t20;
+            const double t17 = t14 + 1.0 - R_4;
+            const double t18 = sqrt(t17);
+            t6 = (t3/t18);
+            t7 = (0.5)*t18;
+            const double t19 = ((0.5)/t18);
+            t8 = t15*t19;
+            t9 = t16*t19;
         } else {
-            const int t21 = (R_4 >= R_8);
-            const double t22 = R_5 + R_7;
-            if (t21) {
-                const double t23 = -t0 - t14 + 1.0;
-                const double t24 = sqrt(t23);
-                const double t25 = ((0.5)/t24);
-                t6 = t4*t25;
-                t7 = t25*t16;
-                t8 = (0.5)*t24;
-                t9 = t25*t22;
+            const int t20 = (R_4 >= R_8);
+            const double t21 = R_5 + R_7;
+            if (t20) {
+                const double t22 = R_4 + 1.0 - t0;
+                const double t23 = sqrt(t22);
+                const double t24 = ((0.5)/t23);
+                t6 = t4*t24;
+                t7 = t24*t15;
+                t8 = (0.5)*t23;
+                t9 = t24*t21;
             } else {
-                const double t26 = -R_4 - t15 + 1.0;
-                const double t27 = sqrt(t26);
-                const double t28 = ((0.5)/t27);
-                t6 = t5*t28;
-                t7 = t28*t17;
-                t8 = t28*t22;
-                t9 = (0.5)*t27;
+                const double t25 = 1.0 - R_4 - t14;
+                const double t26 = sqrt(t25);
+                const double t27 = ((0.5)/t26);
+                t6 = t5*t27;
+                t7 = t27*t16;
+                t8 = t27*t21;
+                t9 = (0.5)*t26;
             }
         }
     }
-    const int t29 = (t6 < 0.0);
-    const double t30 = ((t29) ? (-t6) : (t6));
-    const double t31 = ((t29) ? (-t7) : (t7));
-    const double t32 = ((t29) ? (-t8) : (t8));
-    const double t33 = ((t29) ? (-t9) : (t9));
-    out[0] = t30;
-    out[1] = t31;
-    out[2] = t32;
-    out[3] = t33;
+    const int t28 = (t6 < 0.0);
+    const double t29 = ((t28) ? (-t6) : (t6));
+    const double t30 = ((t28) ? (-t7) : (t7));
+    const double t31 = ((t28) ? (-t8) : (t8));
+    const double t32 = ((t28) ? (-t9) : (t9));
+    out[0] = t29;
+    out[1] = t30;
+    out[2] = t31;
+    out[3] = t32;
 }
 
-/* spec entry: from_matrix (value and Jacobians); 290 operations */
+/* spec entry: from_matrix (value and Jacobians); 289 operations */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R)
 {
     const double R_0 = R[0];
@@ -17432,9 +17395,9 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         const double t0 = R_0 + R_8;
         const double t1 = R_4 + t0;
         const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-        const double t3 = -0.5*R_5 + (0.5)*R_7;
+        const double t3 = (0.5)*R_7 - 0.5*R_5;
         const double t4 = R_2 - R_6;
-        const double t5 = -R_1 + R_3;
+        const double t5 = R_3 - R_1;
         double t6, t7, t8, t9;
         if (t2) {
             const double t10 = t1 + 1.0;
@@ -17446,69 +17409,67 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             t9 = t5*t12;
         } else {
             const int t13 = ((R_0 >= R_4) && (R_0 >= R_8));
-            const double t14 = -R_4;
-            const double t15 = R_0 - R_8;
-            const double t16 = R_1 + R_3;
-            const double t17 = R_2 + R_6;
+            const double t14 = R_0 - R_8;
+            const double t15 = R_1 + R_3;
+            const double t16 = R_2 + R_6;
             if (t13) {
-                const double t18 = t14 + t15 + 1.0;
-                const double t19 = sqrt(t18);
-                t6 = (t3/t19);
-                t7 = (0.5)*t19;
-                const double t20 = ((0.5)/t19);
-                t8 = t16*t20;
-                t9 = t17*t20;
+                const double t17 = t14 + 1.0 - R_4;
+                const double t18 = sqrt(t17);
+                t6 = (t3/t18);
+                t7 = (0.5)*t18;
+                const double t19 = ((0.5)/t18);
+                t8 = t15*t19;
+                t9 = t16*t19;
             } else {
-                const int t21 = (R_4 >= R_8);
-                const double t22 = R_5 + R_7;
-                if (t21) {
-                    const double t23 = -t0 - t14 + 1.0;
-                    const double t24 = sqrt(t23);
-                    const double t25 = ((0.5)/t24);
-                    t6 = t4*t25;
-                    t7 = t25*t16;
-                    t8 = (0.5)*t24;
-                    t9 = t25*t22;
+                const int t20 = (R_4 >= R_8);
+                const double t21 = R_5 + R_7;
+                if (t20) {
+                    const double t22 = R_4 + 1.0 - t0;
+                    const double t23 = sqrt(t22);
+                    const double t24 = ((0.5)/t23);
+                    t6 = t4*t24;
+                    t7 = t24*t15;
+                    t8 = (0.5)*t23;
+                    t9 = t24*t21;
                 } else {
-                    const double t26 = -R_4 - t15 + 1.0;
-                    const double t27 = sqrt(t26);
-                    const double t28 = ((0.5)/t27);
-                    t6 = t5*t28;
-                    t7 = t28*t17;
-                    t8 = t28*t22;
-                    t9 = (0.5)*t27;
+                    const double t25 = 1.0 - R_4 - t14;
+                    const double t26 = sqrt(t25);
+                    const double t27 = ((0.5)/t26);
+                    t6 = t5*t27;
+                    t7 = t27*t16;
+                    t8 = t27*t21;
+                    t9 = (0.5)*t26;
                 }
             }
         }
-        const int t29 = (t6 < 0.0);
-        const double t30 = ((t29) ? (-t6) : (t6));
-        const double t31 = ((t29) ? (-t7) : (t7));
-        const double t32 = ((t29) ? (-t8) : (t8));
-        const double t33 = ((t29) ? (-t9) : (t9));
-        out[0] = t30;
-        out[1] = t31;
-        out[2] = t32;
-        out[3] = t33;
+        const int t28 = (t6 < 0.0);
+        const double t29 = ((t28) ? (-t6) : (t6));
+        const double t30 = ((t28) ? (-t7) : (t7));
+        const double t31 = ((t28) ? (-t8) : (t8));
+        const double t32 = ((t28) ? (-t9) : (t9));
+        out[0] = t29;
+        out[1] = t30;
+        out[2] = t31;
+        out[3] = t32;
         return;
     }
     const double t0 = R_0 + R_8;
     const double t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const int t34 = (!t2);
-    const double t10 = ((t34) ? (1.0) : (t1 + 1.0));
-    const int t13 = (t34 && (R_0 >= R_4) && (R_0 >= R_8));
-    const double t3 = -0.5*R_5 + (0.5)*R_7;
-    const int t35 = (!t13);
-    const double t14 = -R_4;
-    const double t15 = R_0 - R_8;
-    const double t18 = ((t35) ? (1.0) : (t14 + t15 + 1.0));
-    const int t21 = (t34 && t35 && (R_4 >= R_8));
+    const int t33 = (!t2);
+    const double t10 = ((t33) ? (1.0) : (t1 + 1.0));
+    const int t13 = (t33 && (R_0 >= R_4) && (R_0 >= R_8));
+    const double t3 = (0.5)*R_7 - 0.5*R_5;
+    const int t34 = (!t13);
+    const double t14 = R_0 - R_8;
+    const double t17 = ((t34) ? (1.0) : (t14 + 1.0 - R_4));
+    const int t20 = (t33 && t34 && (R_4 >= R_8));
     const double t4 = R_2 - R_6;
-    const int t36 = (!t21);
-    const double t23 = ((t36) ? (1.0) : (-t0 - t14 + 1.0));
-    const double t5 = -R_1 + R_3;
-    const double t26 = (((!(t34 && t35 && t36))) ? (1.0) : (-R_4 - t15 + 1.0));
-    double t6, t7, t8, t9, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60;
+    const int t35 = (!t20);
+    const double t22 = ((t35) ? (1.0) : (R_4 + 1.0 - t0));
+    const double t5 = R_3 - R_1;
+    const double t25 = (((!(t33 && t34 && t35))) ? (1.0) : (1.0 - R_4 - t14));
+    double t6, t7, t8, t9, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59;
     if (t2) {
         const double t11 = sqrt(t10);
         t6 = (0.5)*t11;
@@ -17516,7 +17477,8 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         const double t12 = ((0.5)/t11);
         t8 = t4*t12;
         t9 = t5*t12;
-        t37 = 0.5;
+        t36 = 0.5;
+        t37 = 0.0;
         t38 = 0.0;
         t39 = 0.0;
         t40 = 0.0;
@@ -17525,206 +17487,205 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         t43 = 0.0;
         t44 = 0.0;
         t45 = 0.0;
-        t46 = 0.0;
-        t47 = ((-t3)/t11/t11);
+        t46 = ((-t3)/t11/t11);
+        t47 = 0.0;
         t48 = 0.0;
         t49 = 0.0;
-        t50 = 0.0;
-        t51 = ((-0.5)/t11);
-        t52 = t12;
-        const double t61 = ((0.5)/t11/t11);
-        t53 = -t4*t61;
+        t50 = ((-0.5)/t11);
+        t51 = t12;
+        const double t60 = ((0.5)/t11/t11);
+        t52 = -t4*t60;
+        t53 = 0.0;
         t54 = 0.0;
         t55 = 0.0;
-        t56 = 0.0;
-        t57 = -t5*t61;
+        t56 = -t5*t60;
+        t57 = 0.0;
         t58 = 0.0;
         t59 = 0.0;
-        t60 = 0.0;
     } else {
-        const double t16 = R_1 + R_3;
-        const double t17 = R_2 + R_6;
+        const double t15 = R_1 + R_3;
+        const double t16 = R_2 + R_6;
         if (t13) {
-            const double t19 = sqrt(t18);
-            t6 = (t3/t19);
-            t7 = (0.5)*t19;
-            const double t20 = ((0.5)/t19);
-            t8 = t16*t20;
-            t9 = t17*t20;
-            t38 = ((-t3)/t19/t19);
+            const double t18 = sqrt(t17);
+            t6 = (t3/t18);
+            t7 = (0.5)*t18;
+            const double t19 = ((0.5)/t18);
+            t8 = t15*t19;
+            t9 = t16*t19;
+            t37 = ((-t3)/t18/t18);
+            t38 = 0.0;
             t39 = 0.0;
             t40 = 0.0;
             t41 = 0.0;
             t42 = 0.0;
-            t43 = 0.0;
-            t44 = ((-0.5)/t19);
-            t45 = 0.0;
-            t46 = t20;
-            t48 = 0.5;
-            t49 = 0.0;
-            t50 = 0.0;
-            const double t62 = ((0.5)/t19/t19);
-            t54 = -t16*t62;
-            t55 = 0.0;
-            t56 = 0.0;
-            t58 = -t17*t62;
-            t59 = 0.0;
-            t60 = 0.0;
-        } else {
-            const double t22 = R_5 + R_7;
-            if (t21) {
-                const double t24 = sqrt(t23);
-                const double t25 = ((0.5)/t24);
-                t6 = t4*t25;
-                t7 = t25*t16;
-                t8 = (0.5)*t24;
-                t9 = t25*t22;
-                const double t63 = ((0.5)/t24/t24);
-                t39 = -t4*t63;
-                t40 = 0.0;
-                t41 = 0.0;
-                t42 = t25;
-                t43 = 0.0;
-                t45 = ((-0.5)/t24);
-                t49 = -t16*t63;
-                t50 = 0.0;
-                t55 = 0.5;
-                t56 = 0.0;
-                t59 = -t22*t63;
-                t60 = 0.0;
-            } else {
-                const double t27 = sqrt(t26);
-                const double t28 = ((0.5)/t27);
-                t6 = t5*t28;
-                t7 = t28*t17;
-                t8 = t28*t22;
-                t9 = (0.5)*t27;
-                t39 = 0.0;
-                const double t64 = ((0.5)/t27/t27);
-                t40 = -t5*t64;
-                t41 = ((-0.5)/t27);
-                t42 = 0.0;
-                t43 = t28;
-                t45 = 0.0;
-                t49 = 0.0;
-                t50 = -t17*t64;
-                t55 = 0.0;
-                t56 = -t22*t64;
-                t59 = 0.0;
-                t60 = 0.5;
-            }
-            t38 = 0.0;
+            t43 = ((-0.5)/t18);
             t44 = 0.0;
-            t46 = 0.0;
+            t45 = t19;
+            t47 = 0.5;
             t48 = 0.0;
+            t49 = 0.0;
+            const double t61 = ((0.5)/t18/t18);
+            t53 = -t15*t61;
             t54 = 0.0;
+            t55 = 0.0;
+            t57 = -t16*t61;
             t58 = 0.0;
+            t59 = 0.0;
+        } else {
+            const double t21 = R_5 + R_7;
+            if (t20) {
+                const double t23 = sqrt(t22);
+                const double t24 = ((0.5)/t23);
+                t6 = t4*t24;
+                t7 = t24*t15;
+                t8 = (0.5)*t23;
+                t9 = t24*t21;
+                const double t62 = ((0.5)/t23/t23);
+                t38 = -t4*t62;
+                t39 = 0.0;
+                t40 = 0.0;
+                t41 = t24;
+                t42 = 0.0;
+                t44 = ((-0.5)/t23);
+                t48 = -t15*t62;
+                t49 = 0.0;
+                t54 = 0.5;
+                t55 = 0.0;
+                t58 = -t21*t62;
+                t59 = 0.0;
+            } else {
+                const double t26 = sqrt(t25);
+                const double t27 = ((0.5)/t26);
+                t6 = t5*t27;
+                t7 = t27*t16;
+                t8 = t27*t21;
+                t9 = (0.5)*t26;
+                t38 = 0.0;
+                const double t63 = ((0.5)/t26/t26);
+                t39 = -t5*t63;
+                t40 = ((-0.5)/t26);
+                t41 = 0.0;
+                t42 = t27;
+                t44 = 0.0;
+                t48 = 0.0;
+                t49 = -t16*t63;
+                t54 = 0.0;
+                t55 = -t21*t63;
+                t58 = 0.0;
+                t59 = 0.5;
+            }
+            t37 = 0.0;
+            t43 = 0.0;
+            t45 = 0.0;
+            t47 = 0.0;
+            t53 = 0.0;
+            t57 = 0.0;
         }
-        t37 = 0.0;
-        t47 = 0.0;
+        t36 = 0.0;
+        t46 = 0.0;
+        t50 = 0.0;
         t51 = 0.0;
         t52 = 0.0;
-        t53 = 0.0;
-        t57 = 0.0;
+        t56 = 0.0;
     }
-    const int t29 = (t6 < 0.0);
-    const double t30 = ((t29) ? (-t6) : (t6));
-    const double t31 = ((t29) ? (-t7) : (t7));
-    const double t32 = ((t29) ? (-t8) : (t8));
-    const double t33 = ((t29) ? (-t9) : (t9));
-    const double t65 = ((t29) ? (-1.0) : (1.0));
-    const double t66 = (0.5)/sqrt(t10);
-    const double t67 = ((t34) ? (0.0) : (1.0));
-    const double t68 = t67*t66;
-    const double t69 = (0.5)/sqrt(t18);
-    const double t70 = ((t35) ? (0.0) : (1.0));
-    const double t71 = t70*t69;
-    const double t72 = (0.5)/sqrt(t23);
-    const double t73 = ((t36) ? (0.0) : (-1.0));
-    const double t74 = t73*t72;
-    const double t75 = (0.5)/sqrt(t26);
-    const int t76 = (!(t34 && t35 && t36));
-    const double t77 = ((t76) ? (0.0) : (-1.0));
-    const double t78 = t77*t75;
-    const double t79 = t68*t37 + t71*t38 + t74*t39 + t78*t40;
+    const int t28 = (t6 < 0.0);
+    const double t29 = ((t28) ? (-t6) : (t6));
+    const double t30 = ((t28) ? (-t7) : (t7));
+    const double t31 = ((t28) ? (-t8) : (t8));
+    const double t32 = ((t28) ? (-t9) : (t9));
+    const double t64 = ((t28) ? (-1.0) : (1.0));
+    const double t65 = (0.5)/sqrt(t10);
+    const double t66 = ((t33) ? (0.0) : (1.0));
+    const double t67 = t66*t65;
+    const double t68 = (0.5)/sqrt(t17);
+    const double t69 = ((t34) ? (0.0) : (1.0));
+    const double t70 = t69*t68;
+    const double t71 = (0.5)/sqrt(t22);
+    const double t72 = ((t35) ? (0.0) : (-1.0));
+    const double t73 = t72*t71;
+    const double t74 = (0.5)/sqrt(t25);
+    const int t75 = (!(t33 && t34 && t35));
+    const double t76 = ((t75) ? (0.0) : (-1.0));
+    const double t77 = t76*t74;
+    const double t78 = t67*t36 + t70*t37 + t73*t38 + t77*t39;
+    const double t79 = t41;
     const double t80 = t42;
-    const double t81 = t43;
-    const double t82 = ((t35) ? (0.0) : (-1.0));
-    const double t83 = t82*t69;
-    const double t84 = ((t36) ? (0.0) : (1.0));
-    const double t85 = t84*t72;
-    const double t86 = t68*t37 + t83*t38 + t85*t39 + t78*t40;
-    const double t87 = t46;
-    const double t88 = ((t76) ? (0.0) : (1.0));
-    const double t89 = t88*t75;
-    const double t90 = t68*t37 + t83*t38 + t74*t39 + t89*t40;
-    const double t91 = t68*t47 + t71*t48 + t74*t49 + t78*t50;
+    const double t81 = ((t34) ? (0.0) : (-1.0));
+    const double t82 = t81*t68;
+    const double t83 = ((t35) ? (0.0) : (1.0));
+    const double t84 = t83*t71;
+    const double t85 = t67*t36 + t82*t37 + t84*t38 + t77*t39;
+    const double t86 = t45;
+    const double t87 = ((t75) ? (0.0) : (1.0));
+    const double t88 = t87*t74;
+    const double t89 = t67*t36 + t82*t37 + t73*t38 + t88*t39;
+    const double t90 = t67*t46 + t70*t47 + t73*t48 + t77*t49;
+    const double t91 = t41;
     const double t92 = t42;
-    const double t93 = t43;
-    const double t94 = t42;
-    const double t95 = t68*t47 + t83*t48 + t85*t49 + t78*t50;
-    const double t96 = t51;
-    const double t97 = t43;
-    const double t98 = t52;
-    const double t99 = t68*t47 + t83*t48 + t74*t49 + t89*t50;
-    const double t100 = t68*t53 + t71*t54 + t74*t55 + t78*t56;
-    const double t101 = t46;
-    const double t102 = t52;
-    const double t103 = t46;
-    const double t104 = t68*t53 + t83*t54 + t85*t55 + t78*t56;
-    const double t105 = t43;
-    const double t106 = t51;
-    const double t107 = t43;
-    const double t108 = t68*t53 + t83*t54 + t74*t55 + t89*t56;
-    const double t109 = t68*t57 + t71*t58 + t74*t59 + t78*t60;
-    const double t110 = t51;
-    const double t111 = t46;
-    const double t112 = t52;
-    const double t113 = t68*t57 + t83*t58 + t85*t59 + t78*t60;
-    const double t114 = t42;
-    const double t115 = t46;
-    const double t116 = t42;
-    const double t117 = t68*t57 + t83*t58 + t74*t59 + t89*t60;
-    d_R[0] = t79*t65;
-    d_R[1] = t41*t65;
-    d_R[2] = t80*t65;
-    d_R[3] = t81*t65;
-    d_R[4] = t86*t65;
-    d_R[5] = t44*t65;
-    d_R[6] = t45*t65;
-    d_R[7] = t87*t65;
-    d_R[8] = t90*t65;
-    d_R[9] = t91*t65;
-    d_R[10] = t92*t65;
-    d_R[11] = t93*t65;
-    d_R[12] = t94*t65;
-    d_R[13] = t95*t65;
-    d_R[14] = t96*t65;
-    d_R[15] = t97*t65;
-    d_R[16] = t98*t65;
-    d_R[17] = t99*t65;
-    d_R[18] = t100*t65;
-    d_R[19] = t101*t65;
-    d_R[20] = t102*t65;
-    d_R[21] = t103*t65;
-    d_R[22] = t104*t65;
-    d_R[23] = t105*t65;
-    d_R[24] = t106*t65;
-    d_R[25] = t107*t65;
-    d_R[26] = t108*t65;
-    d_R[27] = t109*t65;
-    d_R[28] = t110*t65;
-    d_R[29] = t111*t65;
-    d_R[30] = t112*t65;
-    d_R[31] = t113*t65;
-    d_R[32] = t114*t65;
-    d_R[33] = t115*t65;
-    d_R[34] = t116*t65;
-    d_R[35] = t117*t65;
-    out[0] = t30;
-    out[1] = t31;
-    out[2] = t32;
-    out[3] = t33;
+    const double t93 = t41;
+    const double t94 = t67*t46 + t82*t47 + t84*t48 + t77*t49;
+    const double t95 = t50;
+    const double t96 = t42;
+    const double t97 = t51;
+    const double t98 = t67*t46 + t82*t47 + t73*t48 + t88*t49;
+    const double t99 = t67*t52 + t70*t53 + t73*t54 + t77*t55;
+    const double t100 = t45;
+    const double t101 = t51;
+    const double t102 = t45;
+    const double t103 = t67*t52 + t82*t53 + t84*t54 + t77*t55;
+    const double t104 = t42;
+    const double t105 = t50;
+    const double t106 = t42;
+    const double t107 = t67*t52 + t82*t53 + t73*t54 + t88*t55;
+    const double t108 = t67*t56 + t70*t57 + t73*t58 + t77*t59;
+    const double t109 = t50;
+    const double t110 = t45;
+    const double t111 = t51;
+    const double t112 = t67*t56 + t82*t57 + t84*t58 + t77*t59;
+    const double t113 = t41;
+    const double t114 = t45;
+    const double t115 = t41;
+    const double t116 = t67*t56 + t82*t57 + t73*t58 + t88*t59;
+    d_R[0] = t78*t64;
+    d_R[1] = t40*t64;
+    d_R[2] = t79*t64;
+    d_R[3] = t80*t64;
+    d_R[4] = t85*t64;
+    d_R[5] = t43*t64;
+    d_R[6] = t44*t64;
+    d_R[7] = t86*t64;
+    d_R[8] = t89*t64;
+    d_R[9] = t90*t64;
+    d_R[10] = t91*t64;
+    d_R[11] = t92*t64;
+    d_R[12] = t93*t64;
+    d_R[13] = t94*t64;
+    d_R[14] = t95*t64;
+    d_R[15] = t96*t64;
+    d_R[16] = t97*t64;
+    d_R[17] = t98*t64;
+    d_R[18] = t99*t64;
+    d_R[19] = t100*t64;
+    d_R[20] = t101*t64;
+    d_R[21] = t102*t64;
+    d_R[22] = t103*t64;
+    d_R[23] = t104*t64;
+    d_R[24] = t105*t64;
+    d_R[25] = t106*t64;
+    d_R[26] = t107*t64;
+    d_R[27] = t108*t64;
+    d_R[28] = t109*t64;
+    d_R[29] = t110*t64;
+    d_R[30] = t111*t64;
+    d_R[31] = t112*t64;
+    d_R[32] = t113*t64;
+    d_R[33] = t114*t64;
+    d_R[34] = t115*t64;
+    d_R[35] = t116*t64;
+    out[0] = t29;
+    out[1] = t30;
+    out[2] = t31;
+    out[3] = t32;
 }
 
 /* spec entry: from_axis_angle (value); 6 operations */
@@ -17831,7 +17792,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
             const double t20 = atan((t15/t19));
             t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
         } else {
-            t18 = -atan((t17/t15)) + 1.5707963267948966;
+            t18 = 1.5707963267948966 - atan((t17/t15));
         }
         t13 = 2.0*t18;
     }
@@ -17895,7 +17856,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
                 const double t20 = atan((t15/t19));
                 t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
             } else {
-                t18 = -atan((t17/t15)) + 1.5707963267948966;
+                t18 = 1.5707963267948966 - atan((t17/t15));
             }
             t13 = 2.0*t18;
         }
@@ -17972,7 +17933,7 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             t36 = 0.0;
             t37 = 0.0;
         } else {
-            t18 = -atan((t17/t15)) + 1.5707963267948966;
+            t18 = 1.5707963267948966 - atan((t17/t15));
             t35 = 0.0;
             const double t38 = (t1/(1.0 + ((q_0*q_0)/t15/t15)));
             t36 = ((-t38)/t15);
@@ -18053,8 +18014,8 @@ void qs_from_rotvec(const double r[3], double out[4])
     double t5, t6;
     /* small angle: series, exact at 0 */
     if (t4) {
-        const double t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t5 = sqrt(-t3*(t7*t7) + 1.0);
+        const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
+        t5 = sqrt(1.0 - t3*(t7*t7));
         t6 = t7;
     } else {
         const double t8 = sqrt(t3);
@@ -18093,8 +18054,8 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
         double t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const double t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t5 = sqrt(-t3*(t7*t7) + 1.0);
+            const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
+            t5 = sqrt(1.0 - t3*(t7*t7));
             t6 = t7;
         } else {
             const double t8 = sqrt(t3);
@@ -18127,11 +18088,11 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     /* small angle: series, exact at 0 */
     if (t4) {
         t12 = 1.0;
-        const double t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t5 = sqrt(-t3*(t7*t7) + 1.0);
+        const double t7 = 1.0 - t3*(0.16666666666666666 - t3*(0.008333333333333333 - t3*(0.0001984126984126984 - t3*(2.7557319223985893e-06 - t3*(2.505210838544172e-08 - t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3))))));
+        t5 = sqrt(1.0 - t3*(t7*t7));
         t6 = t7;
         const double t19 = (t7*t7);
-        const double t20 = (1.0/sqrt(-t3*t19 + 1.0));
+        const double t20 = (1.0/sqrt(1.0 - t3*t19));
         t13 = -0.5*t19*t20;
         t14 = 0.0;
         t15 = -t3*t7*t20;
@@ -18161,7 +18122,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     const double t26 = t3*(2.505210838544172e-08 - t25);
     const double t27 = t3*(2.7557319223985893e-06 - t26);
     const double t28 = t3*(0.0001984126984126984 - t27);
-    const double t29 = t3*(0.008333333333333333 - t28) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t25 - 2.505210838544172e-08) + t26 - 2.7557319223985893e-06) + t27 - 0.0001984126984126984) + t28 - 0.008333333333333333) - 0.16666666666666666;
+    const double t29 = t3*(0.008333333333333333 - t28) - t3*(t28 - t3*(t27 - t3*(t26 - t3*(t25 - t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     const double t30 = t0*t29;
     const double t31 = t0*t13 + t24*t14 + t30*t15;
     const double t32 = t1*t16;
@@ -18226,7 +18187,7 @@ void qs_to_rotvec(const double q[4], double out[3])
         const double t10 = (t3/t1);
         const double t11 = (t4/t1);
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
@@ -18259,7 +18220,7 @@ void qs_to_rotvec(const double q[4], double out[3])
                 const double t28 = atan((t24/t27));
                 t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
             } else {
-                t26 = -atan((t1/t24)) + 1.5707963267948966;
+                t26 = 1.5707963267948966 - atan((t1/t24));
             }
             const double t29 = (t26/t24);
             t6 = t29*t20;
@@ -18296,7 +18257,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             const double t10 = (t3/t1);
             const double t11 = (t4/t1);
             const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
             t6 = t9*t13;
             t7 = t10*t13;
             t8 = t11*t13;
@@ -18329,7 +18290,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
                     const double t28 = atan((t24/t27));
                     t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
                 } else {
-                    t26 = -atan((t1/t24)) + 1.5707963267948966;
+                    t26 = 1.5707963267948966 - atan((t1/t24));
                 }
                 const double t29 = (t26/t24);
                 t6 = t29*t20;
@@ -18382,7 +18343,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
         t34 = 0.0;
         t35 = 0.0;
     } else {
-        t26 = -atan((t1/t24)) + 1.5707963267948966;
+        t26 = 1.5707963267948966 - atan((t1/t24));
         t32 = 0.0;
         const double t36 = (t0/((((t0*t0)*(q_0*q_0))/t24/t24) + 1.0));
         t33 = ((-t36)/t24);
@@ -18392,7 +18353,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     double t6, t7, t8, t37, t38, t39, t40, t41, t42, t43, t44;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
@@ -18402,7 +18363,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
         const double t46 = t12*(0.09090909090909091 - t45);
         const double t47 = t12*(0.1111111111111111 - t46);
         const double t48 = t12*(0.14285714285714285 - t47);
-        const double t49 = t12*(0.2 - t48) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t45 - 0.09090909090909091) + t46 - 0.1111111111111111) + t47 - 0.14285714285714285) + t48 - 0.2) - 0.3333333333333333;
+        const double t49 = t12*(0.2 - t48) - t12*(t48 - t12*(t47 - t12*(t46 - t12*(t45 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t39 = t9*t49;
         t40 = 0.0;
         t41 = 0.0;
@@ -18463,21 +18424,21 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t75 = t74*t35;
     const double t76 = (1.0/t61/t27);
     const double t77 = t74*t76;
-    const double t78 = -t74*t71 + t75*t70 + t77*t59;
+    const double t78 = t75*t70 + t77*t59 - t74*t71;
     const double t79 = t78*t37 + t67*t39 + t66*t38 + t40*t69;
     const double t80 = t66*t54;
     const double t81 = 2.0*t21*t69;
     const double t82 = t81*t72;
     const double t83 = t82*t35;
     const double t84 = t82*t76;
-    const double t85 = -t82*t71 + t83*t70 + t84*t59;
+    const double t85 = t83*t70 + t84*t59 - t82*t71;
     const double t86 = t85*t37 + t80*t39;
     const double t87 = t66*t55;
     const double t88 = 2.0*t22*t69;
     const double t89 = t88*t72;
     const double t90 = t89*t35;
     const double t91 = t89*t76;
-    const double t92 = -t89*t71 + t90*t70 + t91*t59;
+    const double t92 = t90*t70 + t91*t59 - t89*t71;
     const double t93 = t92*t37 + t87*t39;
     const double t94 = t64*t41 + t56*t38 + t58*t42;
     const double t95 = t78*t41 + t67*t42;
@@ -18631,13 +18592,13 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
     const double q_ref_3 = q_ref[3];
     const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
-    const double t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t2 = q_1*q_ref_0 - q_0*q_ref_1;
     const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
     const double t4 = t2 + t3;
-    const double t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const double t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t5 = q_2*q_ref_0 - q_0*q_ref_2;
+    const double t6 = q_3*q_ref_1 - q_1*q_ref_3;
     const double t7 = t5 + t6;
-    const double t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t8 = q_3*q_ref_0 - q_0*q_ref_3;
     const double t9 = q_1*q_ref_2 - q_2*q_ref_1;
     const double t10 = t8 + t9;
     out[0] = t4*t1;
@@ -18645,7 +18606,7 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_vec (value and Jacobians); 59 operations */
+/* spec entry: attitude_error_vec (value and Jacobians); 64 operations */
 void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -18659,13 +18620,13 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
     if (d_q == NULL && d_q_ref == NULL) {
         const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
-        const double t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const double t2 = q_1*q_ref_0 - q_0*q_ref_1;
         const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
         const double t4 = t2 + t3;
-        const double t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const double t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const double t5 = q_2*q_ref_0 - q_0*q_ref_2;
+        const double t6 = q_3*q_ref_1 - q_1*q_ref_3;
         const double t7 = t5 + t6;
-        const double t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const double t8 = q_3*q_ref_0 - q_0*q_ref_3;
         const double t9 = q_1*q_ref_2 - q_2*q_ref_1;
         const double t10 = t8 + t9;
         out[0] = t4*t1;
@@ -18675,62 +18636,58 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
     }
     const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
-    const double t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t2 = q_1*q_ref_0 - q_0*q_ref_1;
     const double t3 = q_2*q_ref_3 - q_3*q_ref_2;
     const double t4 = t2 + t3;
-    const double t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const double t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t5 = q_2*q_ref_0 - q_0*q_ref_2;
+    const double t6 = q_3*q_ref_1 - q_1*q_ref_3;
     const double t7 = t5 + t6;
-    const double t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t8 = q_3*q_ref_0 - q_0*q_ref_3;
     const double t9 = q_1*q_ref_2 - q_2*q_ref_1;
     const double t10 = t8 + t9;
     if (d_q != NULL) {
         const double t11 = -q_ref_1;
-        const double t12 = t11;
-        const double t13 = t1*q_ref_0;
+        const double t12 = t1*q_ref_0;
+        const double t13 = -q_ref_2;
         const double t14 = -q_ref_2;
-        const double t15 = t14;
-        const double t16 = t14;
-        const double t17 = -q_ref_3;
-        const double t18 = t17;
-        const double t19 = t17;
-        const double t20 = t11;
-        d_q[0] = t12*t1;
-        d_q[1] = t13;
+        const double t15 = -q_ref_3;
+        const double t16 = -q_ref_3;
+        const double t17 = -q_ref_1;
+        d_q[0] = t11*t1;
+        d_q[1] = t12;
         d_q[2] = t1*q_ref_3;
-        d_q[3] = t15*t1;
-        d_q[4] = t16*t1;
-        d_q[5] = t18*t1;
-        d_q[6] = t13;
+        d_q[3] = t13*t1;
+        d_q[4] = t14*t1;
+        d_q[5] = t15*t1;
+        d_q[6] = t12;
         d_q[7] = t1*q_ref_1;
-        d_q[8] = t19*t1;
+        d_q[8] = t16*t1;
         d_q[9] = t1*q_ref_2;
-        d_q[10] = t20*t1;
-        d_q[11] = t13;
+        d_q[10] = t17*t1;
+        d_q[11] = t12;
     }
     if (d_q_ref != NULL) {
-        const double t21 = t1*q_1;
-        const double t22 = -q_0;
-        const double t23 = t22;
-        const double t24 = -q_3;
-        const double t25 = t1*q_2;
-        const double t26 = t1*q_3;
-        const double t27 = t22;
-        const double t28 = -q_1;
-        const double t29 = -q_2;
-        const double t30 = t22;
-        d_q_ref[0] = t21;
-        d_q_ref[1] = t23*t1;
-        d_q_ref[2] = t24*t1;
-        d_q_ref[3] = t25;
-        d_q_ref[4] = t25;
-        d_q_ref[5] = t26;
-        d_q_ref[6] = t27*t1;
-        d_q_ref[7] = t28*t1;
-        d_q_ref[8] = t26;
-        d_q_ref[9] = t29*t1;
-        d_q_ref[10] = t21;
-        d_q_ref[11] = t30*t1;
+        const double t18 = t1*q_1;
+        const double t19 = -q_0;
+        const double t20 = -q_3;
+        const double t21 = t1*q_2;
+        const double t22 = t1*q_3;
+        const double t23 = -q_0;
+        const double t24 = -q_1;
+        const double t25 = -q_2;
+        const double t26 = -q_0;
+        d_q_ref[0] = t18;
+        d_q_ref[1] = t19*t1;
+        d_q_ref[2] = t20*t1;
+        d_q_ref[3] = t21;
+        d_q_ref[4] = t21;
+        d_q_ref[5] = t22;
+        d_q_ref[6] = t23*t1;
+        d_q_ref[7] = t24*t1;
+        d_q_ref[8] = t22;
+        d_q_ref[9] = t25*t1;
+        d_q_ref[10] = t18;
+        d_q_ref[11] = t26*t1;
     }
     out[0] = t4*t1;
     out[1] = t7*t1;
@@ -18755,15 +18712,15 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
     const double t2 = t1*t0;
-    const double t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const double t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const double t5 = t3 + t4;
     const double t6 = t1*t5;
-    const double t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const double t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const double t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const double t9 = t7 + t8;
     const double t10 = t1*t9;
-    const double t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const double t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const double t13 = t11 + t12;
     const double t14 = t1*t13;
@@ -18774,7 +18731,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
         const double t20 = (t10/t2);
         const double t21 = (t14/t2);
         const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -18807,7 +18764,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
                 const double t38 = atan((t34/t37));
                 t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
             } else {
-                t36 = -atan((t2/t34)) + 1.5707963267948966;
+                t36 = 1.5707963267948966 - atan((t2/t34));
             }
             const double t39 = (t36/t34);
             t16 = t30*t39;
@@ -18839,15 +18796,15 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
         const double t2 = t1*t0;
-        const double t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const double t3 = q_1*q_ref_0 - q_0*q_ref_1;
         const double t4 = q_2*q_ref_3 - q_3*q_ref_2;
         const double t5 = t3 + t4;
         const double t6 = t1*t5;
-        const double t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const double t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const double t7 = q_2*q_ref_0 - q_0*q_ref_2;
+        const double t8 = q_3*q_ref_1 - q_1*q_ref_3;
         const double t9 = t7 + t8;
         const double t10 = t1*t9;
-        const double t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const double t11 = q_3*q_ref_0 - q_0*q_ref_3;
         const double t12 = q_1*q_ref_2 - q_2*q_ref_1;
         const double t13 = t11 + t12;
         const double t14 = t1*t13;
@@ -18858,7 +18815,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
             const double t20 = (t10/t2);
             const double t21 = (t14/t2);
             const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+            const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
             t16 = t19*t23;
             t17 = t20*t23;
             t18 = t21*t23;
@@ -18891,7 +18848,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
                     const double t38 = atan((t34/t37));
                     t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
                 } else {
-                    t36 = -atan((t2/t34)) + 1.5707963267948966;
+                    t36 = 1.5707963267948966 - atan((t2/t34));
                 }
                 const double t39 = (t36/t34);
                 t16 = t30*t39;
@@ -18911,15 +18868,15 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const double t1 = (((t0 < 0.0)) ? (-1.0) : (1.0));
     const double t2 = t1*t0;
-    const double t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const double t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const double t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const double t5 = t3 + t4;
     const double t6 = t1*t5;
-    const double t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const double t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const double t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const double t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const double t9 = t7 + t8;
     const double t10 = t1*t9;
-    const double t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const double t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const double t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const double t13 = t11 + t12;
     const double t14 = t1*t13;
@@ -18930,7 +18887,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t20 = (t10/t2);
         const double t21 = (t14/t2);
         const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        const double t23 = 1.0 - t22*(0.3333333333333333 - t22*(0.2 - t22*(0.14285714285714285 - t22*(0.1111111111111111 - t22*(0.09090909090909091 - t22*(0.07692307692307693 - 0.06666666666666667*t22))))));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -18963,7 +18920,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
                 const double t38 = atan((t34/t37));
                 t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
             } else {
-                t36 = -atan((t2/t34)) + 1.5707963267948966;
+                t36 = 1.5707963267948966 - atan((t2/t34));
             }
             const double t39 = (t36/t34);
             t16 = t30*t39;
@@ -18997,7 +18954,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         t60 = 0.0;
         t61 = 0.0;
     } else {
-        t57 = -atan((t2/t54)) + 1.5707963267948966;
+        t57 = 1.5707963267948966 - atan((t2/t54));
         const double t63 = (t1/((((t1*t1)*(t0*t0))/t54/t54) + 1.0));
         t58 = ((t0*t63)/t54/t54);
         t59 = 0.0;
@@ -19007,12 +18964,12 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     double t64, t65, t66, t67, t68, t69, t70, t71;
     if (t15) {
         const double t72 = (t42*t42) + (t43*t43) + (t44*t44);
-        t64 = -t72*(-t72*(-t72*(-t72*(-t72*(-t72*(0.07692307692307693 - 0.06666666666666667*t72) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t64 = 1.0 - t72*(0.3333333333333333 - t72*(0.2 - t72*(0.14285714285714285 - t72*(0.1111111111111111 - t72*(0.09090909090909091 - t72*(0.07692307692307693 - 0.06666666666666667*t72))))));
         const double t73 = t72*(0.07692307692307693 - 0.06666666666666667*t72);
         const double t74 = t72*(0.09090909090909091 - t73);
         const double t75 = t72*(0.1111111111111111 - t74);
         const double t76 = t72*(0.14285714285714285 - t75);
-        const double t77 = t72*(0.2 - t76) - t72*(-t72*(-t72*(-t72*(-t72*((0.13333333333333333)*t72 - 0.07692307692307693) + t73 - 0.09090909090909091) + t74 - 0.1111111111111111) + t75 - 0.14285714285714285) + t76 - 0.2) - 0.3333333333333333;
+        const double t77 = t72*(0.2 - t76) - t72*(t76 - t72*(t75 - t72*(t74 - t72*(t73 - t72*((0.13333333333333333)*t72 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
         t65 = t42*t77;
         t66 = 0.0;
         t67 = 0.0;
@@ -19060,7 +19017,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double t115 = (((!(t55 && (t2 != 0.0)))) ? (0.0) : (t1));
     if (d_q != NULL) {
         const double t80 = -q_ref_1;
-        const double t81 = t1*t80;
+        const double t81 = t80*t1;
         const double t83 = t82*q_ref_0;
         const double t84 = (t81/t41) - t83*t79;
         const double t89 = -q_ref_2;
@@ -19078,11 +19035,11 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t112 = t111*t61;
         const double t116 = t115*q_ref_0;
         const double t117 = (t111/t113/t56) - t116*t114;
-        const double t118 = -t111*t103 + t112*t99 + t117*t100 + t101*q_ref_0;
+        const double t118 = t112*t99 + t117*t100 + t101*q_ref_0 - t111*t103;
         const double t119 = t84*t64 + t96*t65 + t98*t66 + t118*t67;
         const double t120 = t1*q_ref_0;
         const double t121 = t82*q_ref_1;
-        const double t122 = -t121*t79 + (t120/t41);
+        const double t122 = (t120/t41) - t121*t79;
         const double t123 = (t94/t41) - t121*t88;
         const double t124 = t1*q_ref_2;
         const double t125 = (t124/t41) - t121*t92;
@@ -19094,12 +19051,12 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t131 = t130*t61;
         const double t132 = t115*q_ref_1;
         const double t133 = (t130/t113/t56) - t132*t114;
-        const double t134 = -t130*t103 + t131*t99 + t133*t100 + t101*q_ref_1;
+        const double t134 = t131*t99 + t133*t100 + t101*q_ref_1 - t130*t103;
         const double t135 = t122*t64 + t126*t65 + t127*t66 + t134*t67;
         const double t136 = t1*q_ref_3;
         const double t137 = t82*q_ref_2;
         const double t138 = (t136/t41) - t137*t79;
-        const double t139 = -t137*t88 + (t120/t41);
+        const double t139 = (t120/t41) - t137*t88;
         const double t140 = (t81/t41) - t137*t92;
         const double t141 = t138*t85 + t139*t86 + t140*t87;
         const double t142 = t136*t97;
@@ -19108,13 +19065,13 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t145 = t144*t61;
         const double t146 = t115*q_ref_2;
         const double t147 = (t144/t113/t56) - t146*t114;
-        const double t148 = -t144*t103 + t145*t99 + t147*t100 + t101*q_ref_2;
+        const double t148 = t145*t99 + t147*t100 + t101*q_ref_2 - t144*t103;
         const double t149 = t138*t64 + t141*t65 + t142*t66 + t148*t67;
         const double t150 = t82*q_ref_3;
         const double t151 = (t90/t41) - t150*t79;
         const double t152 = t1*q_ref_1;
         const double t153 = (t152/t41) - t150*t88;
-        const double t154 = -t150*t92 + (t120/t41);
+        const double t154 = (t120/t41) - t150*t92;
         const double t155 = t151*t85 + t153*t86 + t154*t87;
         const double t156 = t152*t97;
         const double t157 = t127*t107 + t108*t105 + t156*t106;
@@ -19122,7 +19079,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t159 = t158*t61;
         const double t160 = t115*q_ref_3;
         const double t161 = (t158/t113/t56) - t160*t114;
-        const double t162 = -t158*t103 + t159*t99 + t161*t100 + t101*q_ref_3;
+        const double t162 = t159*t99 + t161*t100 + t101*q_ref_3 - t158*t103;
         const double t163 = t151*t64 + t155*t65 + t108*t66 + t162*t67;
         const double t164 = t91*t64 + t96*t68 + t108*t66 + t118*t69;
         const double t165 = t123*t64 + t126*t68 + t109*t66 + t134*t69;
@@ -19148,11 +19105,11 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     if (d_q_ref != NULL) {
         const double t172 = t1*q_1;
         const double t173 = t82*q_0;
-        const double t174 = -t173*t79 + (t172/t41);
+        const double t174 = (t172/t41) - t173*t79;
         const double t175 = t1*q_2;
-        const double t176 = -t173*t88 + (t175/t41);
+        const double t176 = (t175/t41) - t173*t88;
         const double t177 = t1*q_3;
-        const double t178 = -t173*t92 + (t177/t41);
+        const double t178 = (t177/t41) - t173*t92;
         const double t179 = t174*t85 + t176*t86 + t178*t87;
         const double t180 = t97*t172;
         const double t181 = t97*t175;
@@ -19162,13 +19119,13 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t185 = t184*t61;
         const double t186 = t115*q_0;
         const double t187 = (t184/t113/t56) - t186*t114;
-        const double t188 = -t184*t103 + t185*t99 + t187*t100 + t101*q_0;
+        const double t188 = t185*t99 + t187*t100 + t101*q_0 - t184*t103;
         const double t189 = t174*t64 + t179*t65 + t180*t66 + t188*t67;
         const double t190 = -q_0;
-        const double t191 = t1*t190;
+        const double t191 = t190*t1;
         const double t192 = t82*q_1;
         const double t193 = (t191/t41) - t192*t79;
-        const double t194 = -t192*t88 + (t177/t41);
+        const double t194 = (t177/t41) - t192*t88;
         const double t195 = -q_2;
         const double t196 = t1*t195;
         const double t197 = (t196/t41) - t192*t92;
@@ -19180,14 +19137,14 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t203 = t202*t61;
         const double t204 = t115*q_1;
         const double t205 = (t202/t113/t56) - t204*t114;
-        const double t206 = -t202*t103 + t203*t99 + t205*t100 + t101*q_1;
+        const double t206 = t203*t99 + t205*t100 + t101*q_1 - t202*t103;
         const double t207 = t193*t64 + t198*t65 + t199*t66 + t206*t67;
         const double t208 = -q_3;
         const double t209 = t1*t208;
         const double t210 = t82*q_2;
         const double t211 = (t209/t41) - t210*t79;
         const double t212 = (t191/t41) - t210*t88;
-        const double t213 = -t210*t92 + (t172/t41);
+        const double t213 = (t172/t41) - t210*t92;
         const double t214 = t211*t85 + t212*t86 + t213*t87;
         const double t215 = t209*t97;
         const double t216 = t180*t107 + t199*t106 + t215*t105;
@@ -19195,10 +19152,10 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t218 = t217*t61;
         const double t219 = t115*q_2;
         const double t220 = (t217/t113/t56) - t219*t114;
-        const double t221 = -t217*t103 + t218*t99 + t220*t100 + t101*q_2;
+        const double t221 = t218*t99 + t220*t100 + t101*q_2 - t217*t103;
         const double t222 = t211*t64 + t214*t65 + t215*t66 + t221*t67;
         const double t223 = t82*q_3;
-        const double t224 = -t223*t79 + (t175/t41);
+        const double t224 = (t175/t41) - t223*t79;
         const double t225 = -q_1;
         const double t226 = t1*t225;
         const double t227 = (t226/t41) - t223*t88;
@@ -19210,7 +19167,7 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const double t233 = t232*t61;
         const double t234 = t115*q_3;
         const double t235 = (t232/t113/t56) - t234*t114;
-        const double t236 = -t232*t103 + t233*t99 + t235*t100 + t101*q_3;
+        const double t236 = t233*t99 + t235*t100 + t101*q_3 - t232*t103;
         const double t237 = t224*t64 + t229*t65 + t181*t66 + t236*t67;
         const double t238 = t176*t64 + t179*t68 + t181*t66 + t188*t69;
         const double t239 = t194*t64 + t198*t68 + t182*t66 + t206*t69;

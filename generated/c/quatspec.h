@@ -200,7 +200,7 @@ void qs_multiply(const double q[4], const double p[4], double out[4]);
  * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 40.
  */
 void qs_multiply_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -376,7 +376,7 @@ void qs_omega_body(const double q0[4], const double q1[4], double dt, double out
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Operation count: 80.
  */
 void qs_omega_body_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -392,7 +392,7 @@ void qs_omega_world(const double q0[4], const double q1[4], double dt, double ou
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Operation count: 80.
  */
 void qs_omega_world_with_jacobians(const double q0[4], const double q1[4], double dt, double out[3], double *d_q0, double *d_q1, double *d_dt);
 
@@ -408,7 +408,7 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 370.
+ * Operation count: 373.
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -424,7 +424,7 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 370.
+ * Operation count: 373.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -472,7 +472,7 @@ void qs_integrate_rk4_body(const double q[4], const double omega[3], double dt, 
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1490.
+ * Operation count: 1487.
  */
 void qs_integrate_rk4_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -488,7 +488,7 @@ void qs_integrate_rk4_world(const double q[4], const double omega[3], double dt,
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1510.
+ * Operation count: 1507.
  */
 void qs_integrate_rk4_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
@@ -552,7 +552,7 @@ void qs_rotate(const double q[4], const double v[3], double out[3]);
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 96.
+ * Operation count: 94.
  */
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
@@ -560,7 +560,7 @@ void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 35.
+ * Operation count: 33.
  */
 void qs_to_matrix(const double q[4], double out[9]);
 
@@ -568,7 +568,7 @@ void qs_to_matrix(const double q[4], double out[9]);
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 43.
+ * Operation count: 45.
  */
 void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
 
@@ -576,7 +576,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 68.
+ * Operation count: 67.
  */
 void qs_from_matrix(const double R[9], double out[4]);
 
@@ -584,7 +584,7 @@ void qs_from_matrix(const double R[9], double out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 290.
+ * Operation count: 289.
  */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
@@ -696,7 +696,7 @@ void qs_attitude_error_vec(const double q[4], const double q_ref[4], double out[
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 59.
+ * Operation count: 64.
  */
 void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "cb18a4d467e6df25";
+    return "7b59dfda541dcc74";
 }
 
 /* spec entry: pure (value), batched */

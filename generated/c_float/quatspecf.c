@@ -94,22 +94,22 @@ static void qsf__normalize_full(const float q[4], float out[4], float *d_q)
     const float t6 = (q_1/t0/t0);
     const float t7 = (q_2/t0/t0);
     const float t8 = (q_3/t0/t0);
-    d_q[0] = -t2*t1 + (1.0f/(t0));
+    d_q[0] = (1.0f/(t0)) - t2*t1;
     d_q[1] = -t3*t1;
     d_q[2] = -t4*t1;
     d_q[3] = -t5*t1;
     d_q[4] = -t2*t6;
-    d_q[5] = -t3*t6 + (1.0f/(t0));
+    d_q[5] = (1.0f/(t0)) - t3*t6;
     d_q[6] = -t4*t6;
     d_q[7] = -t5*t6;
     d_q[8] = -t2*t7;
     d_q[9] = -t3*t7;
-    d_q[10] = -t4*t7 + (1.0f/(t0));
+    d_q[10] = (1.0f/(t0)) - t4*t7;
     d_q[11] = -t5*t7;
     d_q[12] = -t2*t8;
     d_q[13] = -t3*t8;
     d_q[14] = -t4*t8;
-    d_q[15] = -t5*t8 + (1.0f/(t0));
+    d_q[15] = (1.0f/(t0)) - t5*t8;
     out[0] = (q_0/t0);
     out[1] = (q_1/t0);
     out[2] = (q_2/t0);
@@ -218,8 +218,8 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
         float t3, t4;
         /* small angle: series, exact at 0 */
         if (t2) {
-            const float t5 = -t1*(-t1*(-t1*(0.0001984127f - 2.7557319e-06f*t1) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t3 = sqrtf(-t1*(t5*t5) + 1.0f);
+            const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+            t3 = sqrtf(1.0f - t1*(t5*t5));
             t4 = t5;
         } else {
             const float t6 = hypotf(hypotf(q_1, q_2), q_3);
@@ -242,7 +242,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
     const float t0 = expf(q_0);
     const float t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const int t2 = (t1 < 0.1f);
-    const float t5 = -t1*(-t1*(-t1*(0.0001984127f - 2.7557319e-06f*t1) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
     float t14, t15, t16, t17, t18, t19, t20;
     /* small angle: series, exact at 0 */
     if (t2) {
@@ -250,7 +250,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
         t15 = 0.0f;
         t16 = 0.0f;
         const float t21 = (t5*t5);
-        const float t22 = (1.0f/sqrtf(-t1*t21 + 1.0f));
+        const float t22 = (1.0f/sqrtf(1.0f - t1*t21));
         t17 = -0.5f*t21*t22;
         t18 = -t1*t5*t22;
         t19 = 0.0f;
@@ -268,7 +268,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
     float t3, t4, t23, t24;
     /* small angle: series, exact at 0 */
     if (t2) {
-        t3 = sqrtf(-t1*(t5*t5) + 1.0f);
+        t3 = sqrtf(1.0f - t1*(t5*t5));
         t4 = t5;
         t23 = 0.0f;
         t24 = 0.0f;
@@ -290,7 +290,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
     const float t27 = 2.0f*q_1;
     const float t28 = ((t14*t19)/t6);
     const float t29 = t1*(0.0001984127f - 2.7557319e-06f*t1);
-    const float t30 = t1*(0.008333334f - t29) - t1*(-t1*((5.5114638e-06f)*t1 - 0.0001984127f) + t29 - 0.008333334f) - 0.16666667f;
+    const float t30 = t1*(0.008333334f - t29) - t1*(t29 - t1*((5.5114638e-06f)*t1 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t31 = t27*t30;
     const float t32 = t27*t17 + t28*t23 + t31*t18;
     const float t33 = t32*t0;
@@ -386,7 +386,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                 const float t14 = (q_2/q_0);
                 const float t15 = (q_3/q_0);
                 const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
-                const float t17 = -t16*(-t16*(-t16*(0.14285715f - 0.11111111f*t16) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
                 t9 = t13*t17;
                 t10 = t14*t17;
                 t11 = t15*t17;
@@ -464,7 +464,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     const float t14 = (q_2/t42);
     const float t15 = (q_3/t42);
     const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
-    const float t17 = -t16*(-t16*(-t16*(0.14285715f - 0.11111111f*t16) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
     const int t18 = (t5 && t6 && t7 && (q_0 >= 0.0f));
     const int t19 = (!(t41 && (!(t5 && t6 && t7))));
     const float t20 = ((t19) ? (1.0f) : (q_1));
@@ -537,7 +537,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     if (t12) {
         t63 = t17;
         const float t74 = t16*(0.14285715f - 0.11111111f*t16);
-        const float t75 = t16*(0.2f - t74) - t16*(-t16*((0.22222222f)*t16 - 0.14285715f) + t74 - 0.2f) - 0.33333334f;
+        const float t75 = t16*(0.2f - t74) - t16*(t74 - t16*((0.22222222f)*t16 - 0.14285715f) - 0.2f) - 0.33333334f;
         t64 = t13*t75;
         t65 = 0.0f;
         t66 = 0.0f;
@@ -585,7 +585,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     const float t86 = (t85/t30);
     const float t87 = t27*t86;
     const float t88 = (t27/t62);
-    const float t89 = -t87*t88 + t86;
+    const float t89 = t86 - t87*t88;
     const float t90 = t87*t66 + t89*t67 + t82*t63 + t83*t64;
     const float t91 = t90*t43;
     const float t92 = t82*t57;
@@ -604,7 +604,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     const float t105 = -t87*t104;
     const float t106 = t87*t70 + t105*t67 + t83*t68;
     const float t107 = t106*t43;
-    const float t108 = -t93*t104 + (t85/t30);
+    const float t108 = (t85/t30) - t93*t104;
     const float t109 = t93*t70 + t108*t67 + t82*t63 + t92*t68;
     const float t110 = t109*t43;
     const float t111 = -t98*t104;
@@ -619,7 +619,7 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     const float t120 = -t93*t116;
     const float t121 = t93*t73 + t120*t67 + t92*t71;
     const float t122 = t121*t43;
-    const float t123 = -t98*t116 + (t85/t30);
+    const float t123 = (t85/t30) - t98*t116;
     const float t124 = t98*t73 + t123*t67 + t82*t63 + t97*t71;
     const float t125 = t124*t43;
     d_q[0] = t49;
@@ -686,14 +686,14 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
                 const float t23 = (q_2/q_0);
                 const float t24 = (q_3/q_0);
                 const float t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                const float t26 = -t25*(-t25*(-t25*(0.14285715f - 0.11111111f*t25) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t26 = 1.0f - t25*(0.33333334f - t25*(0.2f - t25*(0.14285715f - 0.11111111f*t25)));
                 const float t27 = t25*(t26*t26)*(t*t);
                 const int t28 = (t27 < 0.1f);
                 float t29;
                 /* small angle: series, exact at 0 */
                 if (t28) {
-                    const float t30 = -t27*(-t27*(-t27*(0.0001984127f - 2.7557319e-06f*t27) + 0.008333334f) + 0.16666667f) + 1.0f;
-                    t18 = sqrtf(-t27*(t30*t30) + 1.0f);
+                    const float t30 = 1.0f - t27*(0.16666667f - t27*(0.008333334f - t27*(0.0001984127f - 2.7557319e-06f*t27)));
+                    t18 = sqrtf(1.0f - t27*(t30*t30));
                     t29 = t30;
                 } else {
                     const float t31 = sqrtf(t27);
@@ -784,14 +784,14 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
             const float t23 = (q_2/q_0);
             const float t24 = (q_3/q_0);
             const float t25 = (t22*t22) + (t23*t23) + (t24*t24);
-            const float t26 = -t25*(-t25*(-t25*(0.14285715f - 0.11111111f*t25) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t26 = 1.0f - t25*(0.33333334f - t25*(0.2f - t25*(0.14285715f - 0.11111111f*t25)));
             const float t27 = t25*(t26*t26)*(t*t);
             const int t28 = (t27 < 0.1f);
             float t29;
             /* small angle: series, exact at 0 */
             if (t28) {
-                const float t30 = -t27*(-t27*(-t27*(0.0001984127f - 2.7557319e-06f*t27) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t18 = sqrtf(-t27*(t30*t30) + 1.0f);
+                const float t30 = 1.0f - t27*(0.16666667f - t27*(0.008333334f - t27*(0.0001984127f - 2.7557319e-06f*t27)));
+                t18 = sqrtf(1.0f - t27*(t30*t30));
                 t29 = t30;
             } else {
                 const float t31 = sqrtf(t27);
@@ -889,15 +889,15 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
     const float t80 = (q_2/t78);
     const float t81 = (q_3/t78);
     const float t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const float t83 = -t82*(-t82*(-t82*(0.14285715f - 0.11111111f*t82) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t83 = 1.0f - t82*(0.33333334f - t82*(0.2f - t82*(0.14285715f - 0.11111111f*t82)));
     const float t84 = t82*(t83*t83)*(t*t);
     const int t85 = (t84 < 0.1f);
-    const float t86 = -t84*(-t84*(-t84*(0.0001984127f - 2.7557319e-06f*t84) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t86 = 1.0f - t84*(0.16666667f - t84*(0.008333334f - t84*(0.0001984127f - 2.7557319e-06f*t84)));
     float t87, t88, t89, t90, t91;
     if (t85) {
         t87 = 1.0f;
         const float t92 = (t86*t86);
-        const float t93 = (1.0f/sqrtf(-t84*t92 + 1.0f));
+        const float t93 = (1.0f/sqrtf(1.0f - t84*t92));
         t88 = -0.5f*t92*t93;
         t89 = -t84*t86*t93;
         t90 = 0.0f;
@@ -912,7 +912,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
     const float t94 = sqrtf(t87);
     float t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115;
     if (t63) {
-        t95 = ((t85) ? (sqrtf(-t84*(t86*t86) + 1.0f)) : (cosf(t94)));
+        t95 = ((t85) ? (sqrtf(1.0f - t84*(t86*t86))) : (cosf(t94)));
         const float t116 = ((t85) ? (t86) : ((sinf(t94)/t94)));
         const float t117 = t116*t83*t;
         t96 = t79*t117;
@@ -992,7 +992,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
     const float t141 = 2.0f*t82;
     const float t156 = (0.5f)/sqrtf(t87);
     const float t159 = t84*(0.0001984127f - 2.7557319e-06f*t84);
-    const float t160 = t84*(0.008333334f - t159) - t84*(-t84*((5.5114638e-06f)*t84 - 0.0001984127f) + t159 - 0.008333334f) - 0.16666667f;
+    const float t160 = t84*(0.008333334f - t159) - t84*(t159 - t84*((5.5114638e-06f)*t84 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t163 = (t77*t77);
     float t164, t165;
     if (t64) {
@@ -1034,7 +1034,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
         const float t150 = -t147*q_3;
         const float t151 = t148*t143 + t149*t144 + t150*t145;
         const float t152 = t82*(0.14285715f - 0.11111111f*t82);
-        const float t153 = t82*(0.2f - t152) - t82*(-t82*((0.22222222f)*t82 - 0.14285715f) + t152 - 0.2f) - 0.33333334f;
+        const float t153 = t82*(0.2f - t152) - t82*(t152 - t82*((0.22222222f)*t82 - 0.14285715f) - 0.2f) - 0.33333334f;
         const float t154 = t151*t153;
         const float t155 = t151*t140 + t154*t142;
         const float t157 = t155*t90;
@@ -1209,7 +1209,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
                 const float t9 = (q_2/q_0);
                 const float t10 = (q_3/q_0);
                 const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const float t12 = -t11*(-t11*(-t11*(0.14285715f - 0.11111111f*t11) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
                 t4 = t8*t12;
                 t5 = t9*t12;
                 t6 = t10*t12;
@@ -1259,13 +1259,13 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         } else {
             t33 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
         }
-        const float t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
+        const float t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
         const float t36 = expf(t35);
         const float t37 = t4*p_0 + t33*p_1;
         const float t38 = t5*p_3 - t6*p_2;
         const float t39 = t37 + t38;
         const float t40 = t5*p_0 + t33*p_2;
-        const float t41 = -t4*p_3 + t6*p_1;
+        const float t41 = t6*p_1 - t4*p_3;
         const float t42 = t40 + t41;
         const float t43 = t6*p_0 + t33*p_3;
         const float t44 = t4*p_2 - t5*p_1;
@@ -1275,8 +1275,8 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         float t48, t49;
         /* small angle: series, exact at 0 */
         if (t47) {
-            const float t50 = -t46*(-t46*(-t46*(0.0001984127f - 2.7557319e-06f*t46) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t48 = sqrtf(-t46*(t50*t50) + 1.0f);
+            const float t50 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
+            t48 = sqrtf(1.0f - t46*(t50*t50));
             t49 = t50;
         } else {
             const float t51 = hypotf(hypotf(t39, t42), t45);
@@ -1313,7 +1313,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
             const float t9 = (q_2/q_0);
             const float t10 = (q_3/q_0);
             const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const float t12 = -t11*(-t11*(-t11*(0.14285715f - 0.11111111f*t11) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -1363,13 +1363,13 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     } else {
         t33 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
     }
-    const float t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
+    const float t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const float t36 = expf(t35);
     const float t37 = t4*p_0 + t33*p_1;
     const float t38 = t5*p_3 - t6*p_2;
     const float t39 = t37 + t38;
     const float t40 = t5*p_0 + t33*p_2;
-    const float t41 = -t4*p_3 + t6*p_1;
+    const float t41 = t6*p_1 - t4*p_3;
     const float t42 = t40 + t41;
     const float t43 = t6*p_0 + t33*p_3;
     const float t44 = t4*p_2 - t5*p_1;
@@ -1379,8 +1379,8 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     float t48, t49;
     /* small angle: series, exact at 0 */
     if (t47) {
-        const float t50 = -t46*(-t46*(-t46*(0.0001984127f - 2.7557319e-06f*t46) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t48 = sqrtf(-t46*(t50*t50) + 1.0f);
+        const float t50 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
+        t48 = sqrtf(1.0f - t46*(t50*t50));
         t49 = t50;
     } else {
         const float t51 = hypotf(hypotf(t39, t42), t45);
@@ -1423,9 +1423,9 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         t77 = 1.0f;
         t78 = 0.0f;
         t79 = 0.0f;
-        const float t84 = -t46*(-t46*(-t46*(0.0001984127f - 2.7557319e-06f*t46) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t84 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
         const float t85 = (t84*t84);
-        const float t86 = (1.0f/sqrtf(-t46*t85 + 1.0f));
+        const float t86 = (1.0f/sqrtf(1.0f - t46*t85));
         t80 = -0.5f*t85*t86;
         t81 = -t46*t84*t86;
         t82 = 0.0f;
@@ -1444,9 +1444,9 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     float t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109;
     if (t59) {
         const float t110 = (t62*t62) + (t63*t63) + (t64*t64);
-        t99 = -t110*(-t110*(-t110*(0.14285715f - 0.11111111f*t110) + 0.2f) + 0.33333334f) + 1.0f;
+        t99 = 1.0f - t110*(0.33333334f - t110*(0.2f - t110*(0.14285715f - 0.11111111f*t110)));
         const float t111 = t110*(0.14285715f - 0.11111111f*t110);
-        const float t112 = t110*(0.2f - t111) - t110*(-t110*((0.22222222f)*t110 - 0.14285715f) + t111 - 0.2f) - 0.33333334f;
+        const float t112 = t110*(0.2f - t111) - t110*(t111 - t110*((0.22222222f)*t110 - 0.14285715f) - 0.2f) - 0.33333334f;
         t100 = t62*t112;
         t101 = 0.0f;
         t102 = t63*t112;
@@ -1535,7 +1535,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     const float t158 = (t78/t87);
     const float t159 = (t79/t87);
     const float t164 = t46*(0.0001984127f - 2.7557319e-06f*t46);
-    const float t165 = t46*(0.008333334f - t164) - t46*(-t46*((5.5114638e-06f)*t46 - 0.0001984127f) + t164 - 0.008333334f) - 0.16666667f;
+    const float t165 = t46*(0.008333334f - t164) - t46*(t164 - t46*((5.5114638e-06f)*t46 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     if (d_q != NULL) {
         const float t88 = ((t3) ? (0.0f) : (1.0f));
         const float t89 = ((t60) ? (0.0f) : (1.0f));
@@ -1554,12 +1554,12 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t125 = t96*t99 + t97*t104 + t105;
         const float t126 = t125*t88;
         const float t139 = t135*t127 + t128;
-        const float t140 = -t122*p_1 - t124*p_2 - t126*p_3 + t139*p_0;
+        const float t140 = t139*p_0 - t122*p_1 - t124*p_2 - t126*p_3;
         const float t147 = t122*p_0 + t139*p_1;
         const float t148 = t124*p_3 - t126*p_2;
         const float t149 = t147 + t148;
         const float t150 = t124*p_0 + t139*p_2;
-        const float t151 = -t122*p_3 + t126*p_1;
+        const float t151 = t126*p_1 - t122*p_3;
         const float t152 = t150 + t151;
         const float t153 = t126*p_0 + t139*p_3;
         const float t154 = t122*p_2 - t124*p_1;
@@ -1579,7 +1579,7 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t173 = (t172/t76);
         const float t174 = t73*t173;
         const float t175 = (t73/t98);
-        const float t176 = -t174*t175 + t173;
+        const float t176 = t173 - t174*t175;
         const float t177 = t174*t106 + t176*t107 + t169*t99 + t170*t100;
         const float t178 = t177*t88;
         const float t179 = (t74/t98);
@@ -1591,12 +1591,12 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t185 = t174*t109 + t184*t107 + t170*t104;
         const float t186 = t185*t88;
         const float t187 = t136*t127 + t129;
-        const float t188 = -t178*p_1 - t182*p_2 - t186*p_3 + t187*p_0;
+        const float t188 = t187*p_0 - t178*p_1 - t182*p_2 - t186*p_3;
         const float t189 = t178*p_0 + t187*p_1;
         const float t190 = t182*p_3 - t186*p_2;
         const float t191 = t189 + t190;
         const float t192 = t182*p_0 + t187*p_2;
-        const float t193 = -t178*p_3 + t186*p_1;
+        const float t193 = t186*p_1 - t178*p_3;
         const float t194 = t192 + t193;
         const float t195 = t186*p_0 + t187*p_3;
         const float t196 = t178*p_2 - t182*p_1;
@@ -1614,19 +1614,19 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t208 = -t207*t175;
         const float t209 = t207*t106 + t208*t107 + t206*t100;
         const float t210 = t209*t88;
-        const float t211 = -t207*t179 + (t172/t76);
+        const float t211 = (t172/t76) - t207*t179;
         const float t212 = t207*t108 + t211*t107 + t169*t99 + t206*t102;
         const float t213 = t212*t88;
         const float t214 = -t207*t183;
         const float t215 = t207*t109 + t214*t107 + t206*t104;
         const float t216 = t215*t88;
         const float t217 = t137*t127 + t130;
-        const float t218 = -t210*p_1 - t213*p_2 - t216*p_3 + t217*p_0;
+        const float t218 = t217*p_0 - t210*p_1 - t213*p_2 - t216*p_3;
         const float t219 = t210*p_0 + t217*p_1;
         const float t220 = t213*p_3 - t216*p_2;
         const float t221 = t219 + t220;
         const float t222 = t213*p_0 + t217*p_2;
-        const float t223 = -t210*p_3 + t216*p_1;
+        const float t223 = t216*p_1 - t210*p_3;
         const float t224 = t222 + t223;
         const float t225 = t216*p_0 + t217*p_3;
         const float t226 = t210*p_2 - t213*p_1;
@@ -1647,16 +1647,16 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t241 = -t237*t179;
         const float t242 = t237*t108 + t241*t107 + t236*t102;
         const float t243 = t242*t88;
-        const float t244 = -t237*t183 + (t172/t76);
+        const float t244 = (t172/t76) - t237*t183;
         const float t245 = t237*t109 + t244*t107 + t169*t99 + t236*t104;
         const float t246 = t245*t88;
         const float t247 = t138*t127 + t131;
-        const float t248 = -t240*p_1 - t243*p_2 - t246*p_3 + t247*p_0;
+        const float t248 = t247*p_0 - t240*p_1 - t243*p_2 - t246*p_3;
         const float t249 = t240*p_0 + t247*p_1;
         const float t250 = t243*p_3 - t246*p_2;
         const float t251 = t249 + t250;
         const float t252 = t243*p_0 + t247*p_2;
-        const float t253 = -t240*p_3 + t246*p_1;
+        const float t253 = t246*p_1 - t240*p_3;
         const float t254 = t252 + t253;
         const float t255 = t246*p_0 + t247*p_3;
         const float t256 = t240*p_2 - t243*p_1;
@@ -1731,20 +1731,20 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t307 = t306*t159 + t305*t157 + t297*t158;
         const float t308 = t304*t165;
         const float t309 = t304*t80 + t307*t141 + t308*t81;
-        const float t310 = t309*t36 + t52*t302;
+        const float t310 = t302*t52 + t309*t36;
         const float t311 = -t6;
         const float t312 = t4*t146 + t33*t145 + t311*t144;
         const float t313 = t311*t82;
         const float t314 = t313*t157 + t295*t159 + t305*t158;
         const float t315 = t312*t165;
         const float t316 = t312*t80 + t314*t141 + t315*t81;
-        const float t317 = t316*t36 + t52*t303;
+        const float t317 = t303*t52 + t316*t36;
         const float t318 = t5*t144 + t33*t146 + t302*t145;
         const float t319 = t302*t82;
         const float t320 = t319*t158 + t305*t159 + t296*t157;
         const float t321 = t318*t165;
         const float t322 = t318*t80 + t320*t141 + t321*t81;
-        const float t323 = t322*t36 + t52*t311;
+        const float t323 = t311*t52 + t322*t36;
         const float t324 = t4*t49;
         const float t325 = t298*t142 + t299*t83;
         const float t326 = t39*t325 + t324;
@@ -1752,31 +1752,31 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t328 = t33*t49;
         const float t329 = t307*t142 + t308*t83;
         const float t330 = t39*t329 + t328;
-        const float t331 = t330*t36 + t54*t302;
+        const float t331 = t302*t54 + t330*t36;
         const float t332 = t314*t142 + t315*t83;
-        const float t333 = t39*t332 + t49*t311;
-        const float t334 = t333*t36 + t54*t303;
+        const float t333 = t311*t49 + t39*t332;
+        const float t334 = t303*t54 + t333*t36;
         const float t335 = t5*t49;
         const float t336 = t320*t142 + t321*t83;
         const float t337 = t39*t336 + t335;
-        const float t338 = t337*t36 + t54*t311;
+        const float t338 = t311*t54 + t337*t36;
         const float t339 = t42*t325 + t335;
         const float t340 = t33*t56 + t339*t36;
         const float t341 = t6*t49;
         const float t342 = t42*t329 + t341;
-        const float t343 = t342*t36 + t56*t302;
+        const float t343 = t302*t56 + t342*t36;
         const float t344 = t42*t332 + t328;
-        const float t345 = t344*t36 + t56*t303;
-        const float t346 = t42*t336 + t49*t302;
-        const float t347 = t346*t36 + t56*t311;
+        const float t345 = t303*t56 + t344*t36;
+        const float t346 = t302*t49 + t42*t336;
+        const float t347 = t311*t56 + t346*t36;
         const float t348 = t45*t325 + t341;
         const float t349 = t33*t58 + t348*t36;
-        const float t350 = t45*t329 + t49*t303;
-        const float t351 = t350*t36 + t58*t302;
+        const float t350 = t303*t49 + t45*t329;
+        const float t351 = t302*t58 + t350*t36;
         const float t352 = t45*t332 + t324;
-        const float t353 = t352*t36 + t58*t303;
+        const float t353 = t303*t58 + t352*t36;
         const float t354 = t45*t336 + t328;
-        const float t355 = t354*t36 + t58*t311;
+        const float t355 = t311*t58 + t354*t36;
         d_p[0] = t301;
         d_p[1] = t310;
         d_p[2] = t317;
@@ -1817,7 +1817,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t2 = t0 + t1;
         const float t3 = fabsf(t2);
         const float t4 = q0_0*q1_2 - q0_2*q1_0;
-        const float t5 = -q0_1*q1_3 + q0_3*q1_1;
+        const float t5 = q0_3*q1_1 - q0_1*q1_3;
         const float t6 = t4 + t5;
         const float t7 = fabsf(t6);
         const float t8 = q0_0*q1_3 - q0_3*q1_0;
@@ -1856,14 +1856,14 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
                 const float t33 = (t6/t15);
                 const float t34 = (t10/t15);
                 const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-                const float t36 = -t35*(-t35*(-t35*(0.14285715f - 0.11111111f*t35) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t36 = 1.0f - t35*(0.33333334f - t35*(0.2f - t35*(0.14285715f - 0.11111111f*t35)));
                 const float t37 = t35*(t36*t36)*(t*t);
                 const int t38 = (t37 < 0.1f);
                 float t39;
                 /* small angle: series, exact at 0 */
                 if (t38) {
-                    const float t40 = -t37*(-t37*(-t37*(0.0001984127f - 2.7557319e-06f*t37) + 0.008333334f) + 0.16666667f) + 1.0f;
-                    t28 = sqrtf(-t37*(t40*t40) + 1.0f);
+                    const float t40 = 1.0f - t37*(0.16666667f - t37*(0.008333334f - t37*(0.0001984127f - 2.7557319e-06f*t37)));
+                    t28 = sqrtf(1.0f - t37*(t40*t40));
                     t39 = t40;
                 } else {
                     const float t41 = sqrtf(t37);
@@ -1917,7 +1917,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t61 = t17*q0_1 + t18*q0_0;
         const float t62 = t19*q0_3 - t20*q0_2;
         const float t63 = t17*q0_2 + t19*q0_0;
-        const float t64 = -t18*q0_3 + t20*q0_1;
+        const float t64 = t20*q0_1 - t18*q0_3;
         const float t65 = t17*q0_3 + t20*q0_0;
         const float t66 = t18*q0_2 - t19*q0_1;
         out[0] = t17*q0_0 - t18*q0_1 - t19*q0_2 - t20*q0_3;
@@ -1931,7 +1931,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t2 = t0 + t1;
     const float t3 = fabsf(t2);
     const float t4 = q0_0*q1_2 - q0_2*q1_0;
-    const float t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const float t5 = q0_3*q1_1 - q0_1*q1_3;
     const float t6 = t4 + t5;
     const float t7 = fabsf(t6);
     const float t8 = q0_0*q1_3 - q0_3*q1_0;
@@ -1970,14 +1970,14 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
             const float t33 = (t6/t15);
             const float t34 = (t10/t15);
             const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
-            const float t36 = -t35*(-t35*(-t35*(0.14285715f - 0.11111111f*t35) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t36 = 1.0f - t35*(0.33333334f - t35*(0.2f - t35*(0.14285715f - 0.11111111f*t35)));
             const float t37 = t35*(t36*t36)*(t*t);
             const int t38 = (t37 < 0.1f);
             float t39;
             /* small angle: series, exact at 0 */
             if (t38) {
-                const float t40 = -t37*(-t37*(-t37*(0.0001984127f - 2.7557319e-06f*t37) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t28 = sqrtf(-t37*(t40*t40) + 1.0f);
+                const float t40 = 1.0f - t37*(0.16666667f - t37*(0.008333334f - t37*(0.0001984127f - 2.7557319e-06f*t37)));
+                t28 = sqrtf(1.0f - t37*(t40*t40));
                 t39 = t40;
             } else {
                 const float t41 = sqrtf(t37);
@@ -2031,7 +2031,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t61 = t17*q0_1 + t18*q0_0;
     const float t62 = t19*q0_3 - t20*q0_2;
     const float t63 = t17*q0_2 + t19*q0_0;
-    const float t64 = -t18*q0_3 + t20*q0_1;
+    const float t64 = t20*q0_1 - t18*q0_3;
     const float t65 = t17*q0_3 + t20*q0_0;
     const float t66 = t18*q0_2 - t19*q0_1;
     const float t67 = (t2*t2) + (t6*t6) + (t10*t10);
@@ -2081,15 +2081,15 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t96 = (t6/t94);
     const float t97 = (t10/t94);
     const float t98 = (t95*t95) + (t96*t96) + (t97*t97);
-    const float t99 = -t98*(-t98*(-t98*(0.14285715f - 0.11111111f*t98) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t99 = 1.0f - t98*(0.33333334f - t98*(0.2f - t98*(0.14285715f - 0.11111111f*t98)));
     const float t100 = t98*(t99*t99)*(t*t);
     const int t101 = (t100 < 0.1f);
-    const float t102 = -t100*(-t100*(-t100*(0.0001984127f - 2.7557319e-06f*t100) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t102 = 1.0f - t100*(0.16666667f - t100*(0.008333334f - t100*(0.0001984127f - 2.7557319e-06f*t100)));
     float t103, t104, t105, t106, t107;
     if (t101) {
         t103 = 1.0f;
         const float t108 = (t102*t102);
-        const float t109 = (1.0f/sqrtf(-t100*t108 + 1.0f));
+        const float t109 = (1.0f/sqrtf(1.0f - t100*t108));
         t104 = -0.5f*t108*t109;
         t105 = -t100*t102*t109;
         t106 = 0.0f;
@@ -2104,7 +2104,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t110 = sqrtf(t103);
     float t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131;
     if (t79) {
-        t111 = ((t101) ? (sqrtf(-t100*(t102*t102) + 1.0f)) : (cosf(t110)));
+        t111 = ((t101) ? (sqrtf(1.0f - t100*(t102*t102))) : (cosf(t110)));
         const float t132 = ((t101) ? (t102) : ((sinf(t110)/t110)));
         const float t133 = t99*t132*t;
         t112 = t95*t133;
@@ -2194,10 +2194,10 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     const float t168 = (t6/t94/t94);
     const float t171 = (t10/t94/t94);
     const float t174 = t98*(0.14285715f - 0.11111111f*t98);
-    const float t175 = t98*(0.2f - t174) - t98*(-t98*((0.22222222f)*t98 - 0.14285715f) + t174 - 0.2f) - 0.33333334f;
+    const float t175 = t98*(0.2f - t174) - t98*(t174 - t98*((0.22222222f)*t98 - 0.14285715f) - 0.2f) - 0.33333334f;
     const float t178 = (0.5f)/sqrtf(t103);
     const float t181 = t100*(0.0001984127f - 2.7557319e-06f*t100);
-    const float t182 = t100*(0.008333334f - t181) - t100*(-t100*((5.5114638e-06f)*t100 - 0.0001984127f) + t181 - 0.008333334f) - 0.16666667f;
+    const float t182 = t100*(0.008333334f - t181) - t100*(t181 - t100*((5.5114638e-06f)*t100 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t185 = (t93*t93);
     float t186, t187;
     if (t80) {
@@ -2240,11 +2240,11 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     if (d_q0 != NULL) {
         const float t162 = (q1_1/t94);
         const float t165 = t164*q1_0;
-        const float t166 = -t165*t163 + t162;
+        const float t166 = t162 - t165*t163;
         const float t167 = (q1_2/t94);
-        const float t169 = -t165*t168 + t167;
+        const float t169 = t167 - t165*t168;
         const float t170 = (q1_3/t94);
-        const float t172 = -t165*t171 + t170;
+        const float t172 = t170 - t165*t171;
         const float t173 = t166*t159 + t169*t160 + t172*t161;
         const float t176 = t173*t175;
         const float t177 = t173*t156 + t176*t158;
@@ -2277,10 +2277,10 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t232 = t231*t148;
         const float t233 = -q1_0;
         const float t234 = t164*q1_1;
-        const float t235 = -t234*t163 + (t233/t94);
+        const float t235 = (t233/t94) - t234*t163;
         const float t236 = -q1_3;
-        const float t237 = -t234*t168 + (t236/t94);
-        const float t238 = -t234*t171 + t167;
+        const float t237 = (t236/t94) - t234*t168;
+        const float t238 = t167 - t234*t171;
         const float t239 = t235*t159 + t237*t160 + t238*t161;
         const float t240 = t239*t175;
         const float t241 = t239*t156 + t240*t158;
@@ -2294,8 +2294,8 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t249 = t248*t89;
         const float t250 = ((t247*t90)/t93) + ((t193*t92)/t93) + ((t249*t91)/t93);
         const float t251 = t250*t186 + t187*q1_1;
-        const float t252 = t236*t202 + t233*t201 + t200*q1_1 + t203*q1_2;
-        const float t253 = t252*t71 + t236*t74 + t233*t73 + t72*q1_1 + t75*q1_2;
+        const float t252 = t233*t201 + t236*t202 + t200*q1_1 + t203*q1_2;
+        const float t253 = t233*t73 + t252*t71 + t236*t74 + t72*q1_1 + t75*q1_2;
         const float t254 = t253*t198;
         const float t255 = t245*t149 + t251*t150 + t254*t111;
         const float t256 = t255*t148;
@@ -2310,10 +2310,10 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t265 = t238*t209 + t240*t226 + t257*t227 + t251*t228 + t264*t213 + t254*t114;
         const float t266 = t265*t148;
         const float t267 = t164*q1_2;
-        const float t268 = -t267*t163 + t170;
-        const float t269 = -t267*t168 + (t233/t94);
+        const float t268 = t170 - t267*t163;
+        const float t269 = (t233/t94) - t267*t168;
         const float t270 = -q1_1;
-        const float t271 = -t267*t171 + (t270/t94);
+        const float t271 = (t270/t94) - t267*t171;
         const float t272 = t268*t159 + t269*t160 + t271*t161;
         const float t273 = t272*t175;
         const float t274 = t272*t156 + t273*t158;
@@ -2325,8 +2325,8 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t280 = t279*t89;
         const float t281 = ((t247*t91)/t93) + ((t90*t195)/t93) + ((t280*t92)/t93);
         const float t282 = t281*t186 + t187*q1_2;
-        const float t283 = t270*t203 + t233*t202 + t200*q1_2 + t201*q1_3;
-        const float t284 = t283*t71 + t270*t75 + t233*t74 + t72*q1_2 + t73*q1_3;
+        const float t283 = t233*t202 + t270*t203 + t200*q1_2 + t201*q1_3;
+        const float t284 = t233*t74 + t283*t71 + t270*t75 + t72*q1_2 + t73*q1_3;
         const float t285 = t284*t198;
         const float t286 = t278*t149 + t282*t150 + t285*t111;
         const float t287 = t286*t148;
@@ -2342,9 +2342,9 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t297 = t296*t148;
         const float t298 = -q1_2;
         const float t299 = t164*q1_3;
-        const float t300 = -t299*t163 + (t298/t94);
-        const float t301 = -t299*t168 + t162;
-        const float t302 = -t299*t171 + (t233/t94);
+        const float t300 = (t298/t94) - t299*t163;
+        const float t301 = t162 - t299*t168;
+        const float t302 = (t233/t94) - t299*t171;
         const float t303 = t300*t159 + t301*t160 + t302*t161;
         const float t304 = t303*t175;
         const float t305 = t303*t156 + t304*t158;
@@ -2356,8 +2356,8 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t311 = t310*t89;
         const float t312 = ((t191*t91)/t93) + ((t247*t92)/t93) + ((t311*t90)/t93);
         const float t313 = t312*t186 + t187*q1_3;
-        const float t314 = t298*t201 + t233*t203 + t200*q1_3 + t202*q1_1;
-        const float t315 = t314*t71 + t298*t73 + t233*t75 + t72*q1_3 + t74*q1_1;
+        const float t314 = t233*t203 + t298*t201 + t200*q1_3 + t202*q1_1;
+        const float t315 = t233*t75 + t314*t71 + t298*t73 + t72*q1_3 + t74*q1_1;
         const float t316 = t315*t198;
         const float t317 = t309*t149 + t313*t150 + t316*t111;
         const float t318 = t317*t148;
@@ -2380,13 +2380,13 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t335 = t318*q0_1 + t322*q0_0;
         const float t336 = t19 + t325*q0_3 - t328*q0_2;
         const float t337 = t208*q0_2 + t19 + t225*q0_0;
-        const float t338 = -t218*q0_3 + t232*q0_1;
+        const float t338 = t232*q0_1 - t218*q0_3;
         const float t339 = t256*q0_2 + t263*q0_0;
-        const float t340 = -t260*q0_3 + t20 + t266*q0_1;
+        const float t340 = t20 + t266*q0_1 - t260*q0_3;
         const float t341 = t17 + t287*q0_2 + t294*q0_0;
-        const float t342 = -t291*q0_3 + t297*q0_1;
+        const float t342 = t297*q0_1 - t291*q0_3;
         const float t343 = t318*q0_2 + t325*q0_0;
-        const float t344 = -t18 - t322*q0_3 + t328*q0_1;
+        const float t344 = t328*q0_1 - t18 - t322*q0_3;
         const float t345 = t208*q0_3 + t20 + t232*q0_0;
         const float t346 = t218*q0_2 - t225*q0_1;
         const float t347 = t256*q0_3 + t266*q0_0;
@@ -2415,11 +2415,11 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
     if (d_q1 != NULL) {
         const float t353 = -q0_1;
         const float t354 = t164*q0_0;
-        const float t355 = -t354*t163 + (t353/t94);
+        const float t355 = (t353/t94) - t354*t163;
         const float t356 = -q0_2;
-        const float t357 = -t354*t168 + (t356/t94);
+        const float t357 = (t356/t94) - t354*t168;
         const float t358 = -q0_3;
-        const float t359 = -t354*t171 + (t358/t94);
+        const float t359 = (t358/t94) - t354*t171;
         const float t360 = t355*t159 + t357*t160 + t359*t161;
         const float t361 = t360*t175;
         const float t362 = t360*t156 + t361*t158;
@@ -2436,7 +2436,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t373 = ((t368*t90)/t93) + ((t370*t91)/t93) + ((t372*t92)/t93);
         const float t374 = t373*t186 + t187*q0_0;
         const float t375 = t353*t201 + t356*t202 + t358*t203 + t200*q0_0;
-        const float t376 = t375*t71 + t353*t73 + t356*t74 + t358*t75 + t72*q0_0;
+        const float t376 = t353*t73 + t356*t74 + t358*t75 + t375*t71 + t72*q0_0;
         const float t377 = t376*t198;
         const float t378 = t366*t149 + t374*t150 + t377*t111;
         const float t379 = t378*t148;
@@ -2452,9 +2452,9 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t389 = t388*t148;
         const float t390 = (q0_0/t94);
         const float t391 = t164*q0_1;
-        const float t392 = -t391*t163 + t390;
-        const float t393 = -t391*t168 + (q0_3/t94);
-        const float t394 = -t391*t171 + (t356/t94);
+        const float t392 = t390 - t391*t163;
+        const float t393 = (q0_3/t94) - t391*t168;
+        const float t394 = (t356/t94) - t391*t171;
         const float t395 = t392*t159 + t393*t160 + t394*t161;
         const float t396 = t395*t175;
         const float t397 = t395*t156 + t396*t158;
@@ -2469,7 +2469,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t406 = ((t403*t90)/t93) + ((t370*t92)/t93) + ((t405*t91)/t93);
         const float t407 = t406*t186 + t187*q0_1;
         const float t408 = t356*t203 + t200*q0_1 + t201*q0_0 + t202*q0_3;
-        const float t409 = t408*t71 + t356*t75 + t72*q0_1 + t73*q0_0 + t74*q0_3;
+        const float t409 = t356*t75 + t408*t71 + t72*q0_1 + t73*q0_0 + t74*q0_3;
         const float t410 = t409*t198;
         const float t411 = t401*t149 + t407*t150 + t410*t111;
         const float t412 = t411*t148;
@@ -2484,9 +2484,9 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t421 = t394*t209 + t396*t226 + t413*t227 + t407*t228 + t420*t213 + t410*t114;
         const float t422 = t421*t148;
         const float t423 = t164*q0_2;
-        const float t424 = -t423*t163 + (t358/t94);
-        const float t425 = -t423*t168 + t390;
-        const float t426 = -t423*t171 + (q0_1/t94);
+        const float t424 = (t358/t94) - t423*t163;
+        const float t425 = t390 - t423*t168;
+        const float t426 = (q0_1/t94) - t423*t171;
         const float t427 = t424*t159 + t425*t160 + t426*t161;
         const float t428 = t427*t175;
         const float t429 = t427*t156 + t428*t158;
@@ -2499,7 +2499,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t436 = ((t403*t91)/t93) + ((t90*t372)/t93) + ((t435*t92)/t93);
         const float t437 = t436*t186 + t187*q0_2;
         const float t438 = t358*t201 + t200*q0_2 + t202*q0_0 + t203*q0_1;
-        const float t439 = t438*t71 + t358*t73 + t72*q0_2 + t74*q0_0 + t75*q0_1;
+        const float t439 = t358*t73 + t438*t71 + t72*q0_2 + t74*q0_0 + t75*q0_1;
         const float t440 = t439*t198;
         const float t441 = t433*t149 + t437*t150 + t440*t111;
         const float t442 = t441*t148;
@@ -2514,9 +2514,9 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t451 = t426*t209 + t428*t226 + t443*t227 + t437*t228 + t450*t213 + t440*t114;
         const float t452 = t451*t148;
         const float t453 = t164*q0_3;
-        const float t454 = -t453*t163 + (q0_2/t94);
-        const float t455 = -t453*t168 + (t353/t94);
-        const float t456 = -t453*t171 + t390;
+        const float t454 = (q0_2/t94) - t453*t163;
+        const float t455 = (t353/t94) - t453*t168;
+        const float t456 = t390 - t453*t171;
         const float t457 = t454*t159 + t455*t160 + t456*t161;
         const float t458 = t457*t175;
         const float t459 = t457*t156 + t458*t158;
@@ -2529,7 +2529,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t466 = ((t368*t91)/t93) + ((t403*t92)/t93) + ((t465*t90)/t93);
         const float t467 = t466*t186 + t187*q0_3;
         const float t468 = t353*t202 + t200*q0_3 + t201*q0_2 + t203*q0_0;
-        const float t469 = t468*t71 + t353*t74 + t72*q0_3 + t73*q0_2 + t75*q0_0;
+        const float t469 = t353*t74 + t468*t71 + t72*q0_3 + t73*q0_2 + t75*q0_0;
         const float t470 = t469*t198;
         const float t471 = t463*t149 + t467*t150 + t470*t111;
         const float t472 = t471*t148;
@@ -2552,13 +2552,13 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t489 = t472*q0_1 + t476*q0_0;
         const float t490 = t479*q0_3 - t482*q0_2;
         const float t491 = t379*q0_2 + t386*q0_0;
-        const float t492 = -t383*q0_3 + t389*q0_1;
+        const float t492 = t389*q0_1 - t383*q0_3;
         const float t493 = t412*q0_2 + t419*q0_0;
-        const float t494 = -t416*q0_3 + t422*q0_1;
+        const float t494 = t422*q0_1 - t416*q0_3;
         const float t495 = t442*q0_2 + t449*q0_0;
-        const float t496 = -t446*q0_3 + t452*q0_1;
+        const float t496 = t452*q0_1 - t446*q0_3;
         const float t497 = t472*q0_2 + t479*q0_0;
-        const float t498 = -t476*q0_3 + t482*q0_1;
+        const float t498 = t482*q0_1 - t476*q0_3;
         const float t499 = t379*q0_3 + t389*q0_0;
         const float t500 = t383*q0_2 - t386*q0_1;
         const float t501 = t412*q0_3 + t422*q0_0;
@@ -2603,7 +2603,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t522 = t514*q0_1 + t517*q0_0;
         const float t523 = t519*q0_3 - t521*q0_2;
         const float t524 = t514*q0_2 + t519*q0_0;
-        const float t525 = -t517*q0_3 + t521*q0_1;
+        const float t525 = t521*q0_1 - t517*q0_3;
         const float t526 = t514*q0_3 + t521*q0_0;
         const float t527 = t517*q0_2 - t519*q0_1;
         d_t[0] = t514*q0_0 - t517*q0_1 - t519*q0_2 - t521*q0_3;
@@ -2632,18 +2632,18 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
         const float t1 = ((t0) ? (-q1_0) : (q1_0));
         const float t2 = ((t0) ? (-q1_1) : (q1_1));
-        const float t3 = -t1*q0_1 + t2*q0_0;
+        const float t3 = t2*q0_0 - t1*q0_1;
         const float t4 = ((t0) ? (-q1_2) : (q1_2));
         const float t5 = ((t0) ? (-q1_3) : (q1_3));
-        const float t6 = -t4*q0_3 + t5*q0_2;
+        const float t6 = t5*q0_2 - t4*q0_3;
         const float t7 = t3 + t6;
         const float t8 = fabsf(t7);
-        const float t9 = -t1*q0_2 + t4*q0_0;
+        const float t9 = t4*q0_0 - t1*q0_2;
         const float t10 = t2*q0_3 - t5*q0_1;
         const float t11 = t9 + t10;
         const float t12 = fabsf(t11);
-        const float t13 = -t1*q0_3 + t5*q0_0;
-        const float t14 = -t2*q0_2 + t4*q0_1;
+        const float t13 = t5*q0_0 - t1*q0_3;
+        const float t14 = t4*q0_1 - t2*q0_2;
         const float t15 = t13 + t14;
         const float t16 = fabsf(t15);
         const int t17 = (t7 == 0.0f);
@@ -2678,14 +2678,14 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
                 const float t38 = (t11/t20);
                 const float t39 = (t15/t20);
                 const float t40 = (t37*t37) + (t38*t38) + (t39*t39);
-                const float t41 = -t40*(-t40*(-t40*(0.14285715f - 0.11111111f*t40) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t41 = 1.0f - t40*(0.33333334f - t40*(0.2f - t40*(0.14285715f - 0.11111111f*t40)));
                 const float t42 = t40*(t41*t41)*(t*t);
                 const int t43 = (t42 < 0.1f);
                 float t44;
                 /* small angle: series, exact at 0 */
                 if (t43) {
-                    const float t45 = -t42*(-t42*(-t42*(0.0001984127f - 2.7557319e-06f*t42) + 0.008333334f) + 0.16666667f) + 1.0f;
-                    t33 = sqrtf(-t42*(t45*t45) + 1.0f);
+                    const float t45 = 1.0f - t42*(0.16666667f - t42*(0.008333334f - t42*(0.0001984127f - 2.7557319e-06f*t42)));
+                    t33 = sqrtf(1.0f - t42*(t45*t45));
                     t44 = t45;
                 } else {
                     const float t46 = sqrtf(t42);
@@ -2739,7 +2739,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t66 = t22*q0_1 + t23*q0_0;
         const float t67 = t24*q0_3 - t25*q0_2;
         const float t68 = t22*q0_2 + t24*q0_0;
-        const float t69 = -t23*q0_3 + t25*q0_1;
+        const float t69 = t25*q0_1 - t23*q0_3;
         const float t70 = t22*q0_3 + t25*q0_0;
         const float t71 = t23*q0_2 - t24*q0_1;
         out[0] = t22*q0_0 - t23*q0_1 - t24*q0_2 - t25*q0_3;
@@ -2751,18 +2751,18 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const int t0 = (q0_0*q1_0 + q0_1*q1_1 + q0_2*q1_2 + q0_3*q1_3 < 0.0f);
     const float t1 = ((t0) ? (-q1_0) : (q1_0));
     const float t2 = ((t0) ? (-q1_1) : (q1_1));
-    const float t3 = -t1*q0_1 + t2*q0_0;
+    const float t3 = t2*q0_0 - t1*q0_1;
     const float t4 = ((t0) ? (-q1_2) : (q1_2));
     const float t5 = ((t0) ? (-q1_3) : (q1_3));
-    const float t6 = -t4*q0_3 + t5*q0_2;
+    const float t6 = t5*q0_2 - t4*q0_3;
     const float t7 = t3 + t6;
     const float t8 = fabsf(t7);
-    const float t9 = -t1*q0_2 + t4*q0_0;
+    const float t9 = t4*q0_0 - t1*q0_2;
     const float t10 = t2*q0_3 - t5*q0_1;
     const float t11 = t9 + t10;
     const float t12 = fabsf(t11);
-    const float t13 = -t1*q0_3 + t5*q0_0;
-    const float t14 = -t2*q0_2 + t4*q0_1;
+    const float t13 = t5*q0_0 - t1*q0_3;
+    const float t14 = t4*q0_1 - t2*q0_2;
     const float t15 = t13 + t14;
     const float t16 = fabsf(t15);
     const int t17 = (t7 == 0.0f);
@@ -2797,14 +2797,14 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
             const float t38 = (t11/t20);
             const float t39 = (t15/t20);
             const float t40 = (t37*t37) + (t38*t38) + (t39*t39);
-            const float t41 = -t40*(-t40*(-t40*(0.14285715f - 0.11111111f*t40) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t41 = 1.0f - t40*(0.33333334f - t40*(0.2f - t40*(0.14285715f - 0.11111111f*t40)));
             const float t42 = t40*(t41*t41)*(t*t);
             const int t43 = (t42 < 0.1f);
             float t44;
             /* small angle: series, exact at 0 */
             if (t43) {
-                const float t45 = -t42*(-t42*(-t42*(0.0001984127f - 2.7557319e-06f*t42) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t33 = sqrtf(-t42*(t45*t45) + 1.0f);
+                const float t45 = 1.0f - t42*(0.16666667f - t42*(0.008333334f - t42*(0.0001984127f - 2.7557319e-06f*t42)));
+                t33 = sqrtf(1.0f - t42*(t45*t45));
                 t44 = t45;
             } else {
                 const float t46 = sqrtf(t42);
@@ -2858,7 +2858,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const float t66 = t22*q0_1 + t23*q0_0;
     const float t67 = t24*q0_3 - t25*q0_2;
     const float t68 = t22*q0_2 + t24*q0_0;
-    const float t69 = -t23*q0_3 + t25*q0_1;
+    const float t69 = t25*q0_1 - t23*q0_3;
     const float t70 = t22*q0_3 + t25*q0_0;
     const float t71 = t23*q0_2 - t24*q0_1;
     const float t72 = (t7*t7) + (t11*t11) + (t15*t15);
@@ -2908,15 +2908,15 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const float t101 = (t11/t99);
     const float t102 = (t15/t99);
     const float t103 = (t100*t100) + (t101*t101) + (t102*t102);
-    const float t104 = -t103*(-t103*(-t103*(0.14285715f - 0.11111111f*t103) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t104 = 1.0f - t103*(0.33333334f - t103*(0.2f - t103*(0.14285715f - 0.11111111f*t103)));
     const float t105 = t103*(t104*t104)*(t*t);
     const int t106 = (t105 < 0.1f);
-    const float t107 = -t105*(-t105*(-t105*(0.0001984127f - 2.7557319e-06f*t105) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t107 = 1.0f - t105*(0.16666667f - t105*(0.008333334f - t105*(0.0001984127f - 2.7557319e-06f*t105)));
     float t108, t109, t110, t111, t112;
     if (t106) {
         t108 = 1.0f;
         const float t113 = (t107*t107);
-        const float t114 = (1.0f/sqrtf(-t105*t113 + 1.0f));
+        const float t114 = (1.0f/sqrtf(1.0f - t105*t113));
         t109 = -0.5f*t113*t114;
         t110 = -t105*t107*t114;
         t111 = 0.0f;
@@ -2931,7 +2931,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const float t115 = sqrtf(t108);
     float t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131, t132, t133, t134, t135, t136;
     if (t84) {
-        t116 = ((t106) ? (sqrtf(-t105*(t107*t107) + 1.0f)) : (cosf(t115)));
+        t116 = ((t106) ? (sqrtf(1.0f - t105*(t107*t107))) : (cosf(t115)));
         const float t137 = ((t106) ? (t107) : ((sinf(t115)/t115)));
         const float t138 = t104*t137*t;
         t117 = t100*t138;
@@ -3021,10 +3021,10 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     const float t173 = (t11/t99/t99);
     const float t176 = (t15/t99/t99);
     const float t179 = t103*(0.14285715f - 0.11111111f*t103);
-    const float t180 = t103*(0.2f - t179) - t103*(-t103*((0.22222222f)*t103 - 0.14285715f) + t179 - 0.2f) - 0.33333334f;
+    const float t180 = t103*(0.2f - t179) - t103*(t179 - t103*((0.22222222f)*t103 - 0.14285715f) - 0.2f) - 0.33333334f;
     const float t183 = (0.5f)/sqrtf(t108);
     const float t186 = t105*(0.0001984127f - 2.7557319e-06f*t105);
-    const float t187 = t105*(0.008333334f - t186) - t105*(-t105*((5.5114638e-06f)*t105 - 0.0001984127f) + t186 - 0.008333334f) - 0.16666667f;
+    const float t187 = t105*(0.008333334f - t186) - t105*(t186 - t105*((5.5114638e-06f)*t105 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t190 = (t98*t98);
     float t191, t192;
     if (t85) {
@@ -3067,7 +3067,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     if (d_q0 != NULL) {
         const float t167 = (t2/t99);
         const float t170 = t1*t169;
-        const float t171 = -t170*t168 + t167;
+        const float t171 = t167 - t170*t168;
         const float t172 = ((-t4)/t99);
         const float t174 = -t170*t173 - t172;
         const float t175 = ((-t5)/t99);
@@ -3104,9 +3104,9 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t237 = t236*t153;
         const float t238 = -t1;
         const float t239 = t2*t169;
-        const float t240 = -t239*t168 + (t238/t99);
+        const float t240 = (t238/t99) - t239*t168;
         const float t241 = -t5;
-        const float t242 = -t239*t173 + (t241/t99);
+        const float t242 = (t241/t99) - t239*t173;
         const float t243 = -t239*t176 - t172;
         const float t244 = t240*t164 + t242*t165 + t243*t166;
         const float t245 = t244*t180;
@@ -3121,8 +3121,8 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t254 = t253*t94;
         const float t255 = ((t252*t95)/t98) + ((t198*t97)/t98) + ((t254*t96)/t98);
         const float t256 = t2*t191 + t255*t192;
-        const float t257 = t2*t205 + t4*t208 + t241*t207 + t238*t206;
-        const float t258 = t2*t76 + t4*t79 + t257*t80 + t241*t78 + t238*t77;
+        const float t257 = t2*t205 + t4*t208 + t238*t206 + t241*t207;
+        const float t258 = t2*t76 + t4*t79 + t257*t80 + t238*t77 + t241*t78;
         const float t259 = t258*t203;
         const float t260 = t250*t154 + t256*t155 + t259*t116;
         const float t261 = t260*t153;
@@ -3138,9 +3138,9 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t271 = t270*t153;
         const float t272 = t4*t169;
         const float t273 = -t272*t168 - t175;
-        const float t274 = -t272*t173 + (t238/t99);
+        const float t274 = (t238/t99) - t272*t173;
         const float t275 = -t2;
-        const float t276 = -t272*t176 + (t275/t99);
+        const float t276 = (t275/t99) - t272*t176;
         const float t277 = t273*t164 + t274*t165 + t276*t166;
         const float t278 = t277*t180;
         const float t279 = t277*t161 + t278*t163;
@@ -3152,8 +3152,8 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t285 = t284*t94;
         const float t286 = ((t252*t96)/t98) + ((t95*t200)/t98) + ((t285*t97)/t98);
         const float t287 = t4*t191 + t286*t192;
-        const float t288 = t4*t205 + t5*t206 + t275*t208 + t238*t207;
-        const float t289 = t4*t76 + t5*t77 + t288*t80 + t275*t79 + t238*t78;
+        const float t288 = t4*t205 + t5*t206 + t238*t207 + t275*t208;
+        const float t289 = t4*t76 + t5*t77 + t288*t80 + t238*t78 + t275*t79;
         const float t290 = t289*t203;
         const float t291 = t283*t154 + t287*t155 + t290*t116;
         const float t292 = t291*t153;
@@ -3169,9 +3169,9 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t302 = t301*t153;
         const float t303 = -t4;
         const float t304 = t5*t169;
-        const float t305 = -t304*t168 + (t303/t99);
-        const float t306 = -t304*t173 + t167;
-        const float t307 = -t304*t176 + (t238/t99);
+        const float t305 = (t303/t99) - t304*t168;
+        const float t306 = t167 - t304*t173;
+        const float t307 = (t238/t99) - t304*t176;
         const float t308 = t305*t164 + t306*t165 + t307*t166;
         const float t309 = t308*t180;
         const float t310 = t308*t161 + t309*t163;
@@ -3183,8 +3183,8 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t316 = t315*t94;
         const float t317 = ((t196*t96)/t98) + ((t252*t97)/t98) + ((t316*t95)/t98);
         const float t318 = t5*t191 + t317*t192;
-        const float t319 = t2*t207 + t5*t205 + t303*t206 + t238*t208;
-        const float t320 = t2*t78 + t5*t76 + t319*t80 + t303*t77 + t238*t79;
+        const float t319 = t2*t207 + t5*t205 + t238*t208 + t303*t206;
+        const float t320 = t2*t78 + t5*t76 + t319*t80 + t238*t79 + t303*t77;
         const float t321 = t320*t203;
         const float t322 = t314*t154 + t318*t155 + t321*t116;
         const float t323 = t322*t153;
@@ -3207,13 +3207,13 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t340 = t323*q0_1 + t327*q0_0;
         const float t341 = t24 + t330*q0_3 - t333*q0_2;
         const float t342 = t213*q0_2 + t24 + t230*q0_0;
-        const float t343 = -t223*q0_3 + t237*q0_1;
+        const float t343 = t237*q0_1 - t223*q0_3;
         const float t344 = t261*q0_2 + t268*q0_0;
-        const float t345 = -t265*q0_3 + t25 + t271*q0_1;
+        const float t345 = t25 + t271*q0_1 - t265*q0_3;
         const float t346 = t22 + t292*q0_2 + t299*q0_0;
-        const float t347 = -t296*q0_3 + t302*q0_1;
+        const float t347 = t302*q0_1 - t296*q0_3;
         const float t348 = t323*q0_2 + t330*q0_0;
-        const float t349 = -t23 - t327*q0_3 + t333*q0_1;
+        const float t349 = t333*q0_1 - t23 - t327*q0_3;
         const float t350 = t213*q0_3 + t25 + t237*q0_0;
         const float t351 = t223*q0_2 - t230*q0_1;
         const float t352 = t261*q0_3 + t271*q0_0;
@@ -3244,11 +3244,11 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t359 = -t358*q0_1;
         const float t360 = t358*q0_0;
         const float t361 = t360*t169;
-        const float t362 = -t361*t168 + (t359/t99);
+        const float t362 = (t359/t99) - t361*t168;
         const float t363 = -t358*q0_2;
-        const float t364 = -t361*t173 + (t363/t99);
+        const float t364 = (t363/t99) - t361*t173;
         const float t365 = -t358*q0_3;
-        const float t366 = -t361*t176 + (t365/t99);
+        const float t366 = (t365/t99) - t361*t176;
         const float t367 = t362*t164 + t364*t165 + t366*t166;
         const float t368 = t367*t180;
         const float t369 = t367*t161 + t368*t163;
@@ -3283,8 +3283,8 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t398 = t397*t169;
         const float t399 = (t360/t99) - t398*t168;
         const float t400 = t358*q0_3;
-        const float t401 = -t398*t173 + (t400/t99);
-        const float t402 = -t398*t176 + (t363/t99);
+        const float t401 = (t400/t99) - t398*t173;
+        const float t402 = (t363/t99) - t398*t176;
         const float t403 = t399*t164 + t401*t165 + t402*t166;
         const float t404 = t403*t180;
         const float t405 = t403*t161 + t404*t163;
@@ -3315,7 +3315,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t430 = t429*t153;
         const float t431 = t358*q0_2;
         const float t432 = t431*t169;
-        const float t433 = -t432*t168 + (t365/t99);
+        const float t433 = (t365/t99) - t432*t168;
         const float t434 = (t360/t99) - t432*t173;
         const float t435 = (t397/t99) - t432*t176;
         const float t436 = t433*t164 + t434*t165 + t435*t166;
@@ -3346,7 +3346,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t461 = t460*t153;
         const float t462 = t400*t169;
         const float t463 = (t431/t99) - t462*t168;
-        const float t464 = -t462*t173 + (t359/t99);
+        const float t464 = (t359/t99) - t462*t173;
         const float t465 = (t360/t99) - t462*t176;
         const float t466 = t463*t164 + t464*t165 + t465*t166;
         const float t467 = t466*t180;
@@ -3383,13 +3383,13 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t498 = t481*q0_1 + t485*q0_0;
         const float t499 = t488*q0_3 - t491*q0_2;
         const float t500 = t386*q0_2 + t393*q0_0;
-        const float t501 = -t390*q0_3 + t396*q0_1;
+        const float t501 = t396*q0_1 - t390*q0_3;
         const float t502 = t420*q0_2 + t427*q0_0;
-        const float t503 = -t424*q0_3 + t430*q0_1;
+        const float t503 = t430*q0_1 - t424*q0_3;
         const float t504 = t451*q0_2 + t458*q0_0;
-        const float t505 = -t455*q0_3 + t461*q0_1;
+        const float t505 = t461*q0_1 - t455*q0_3;
         const float t506 = t481*q0_2 + t488*q0_0;
-        const float t507 = -t485*q0_3 + t491*q0_1;
+        const float t507 = t491*q0_1 - t485*q0_3;
         const float t508 = t386*q0_3 + t396*q0_0;
         const float t509 = t390*q0_2 - t393*q0_1;
         const float t510 = t420*q0_3 + t430*q0_0;
@@ -3434,7 +3434,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t531 = t523*q0_1 + t526*q0_0;
         const float t532 = t528*q0_3 - t530*q0_2;
         const float t533 = t523*q0_2 + t528*q0_0;
-        const float t534 = -t526*q0_3 + t530*q0_1;
+        const float t534 = t530*q0_1 - t526*q0_3;
         const float t535 = t523*q0_3 + t530*q0_0;
         const float t536 = t526*q0_2 - t528*q0_1;
         d_t[0] = t523*q0_0 - t526*q0_1 - t528*q0_2 - t530*q0_3;
@@ -3448,7 +3448,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
     out[3] = t70 + t71;
 }
 
-/* spec entry: integrate_body, full range (values and optional Jacobians); 315 operations */
+/* spec entry: integrate_body, full range (values and optional Jacobians); 318 operations */
 static void qsf__integrate_body_full(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -3468,8 +3468,8 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
         float t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+            const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+            t6 = sqrtf(1.0f - t4*(t8*t8));
             t7 = t8;
         } else {
             const float t9 = hypotf(hypotf(t1, t2), t3);
@@ -3480,12 +3480,12 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
         const float t11 = t2*t7;
         const float t12 = t7*t3;
         const float t13 = t10*q_0 + t6*q_1;
-        const float t14 = -t11*q_3 + t12*q_2;
+        const float t14 = t12*q_2 - t11*q_3;
         const float t15 = t11*q_0 + t6*q_2;
         const float t16 = t10*q_3 - t12*q_1;
         const float t17 = t12*q_0 + t6*q_3;
-        const float t18 = -t10*q_2 + t11*q_1;
-        out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+        const float t18 = t11*q_1 - t10*q_2;
+        out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -3500,8 +3500,8 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = hypotf(hypotf(t1, t2), t3);
@@ -3512,20 +3512,20 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
     const float t11 = t2*t7;
     const float t12 = t7*t3;
     const float t13 = t10*q_0 + t6*q_1;
-    const float t14 = -t11*q_3 + t12*q_2;
+    const float t14 = t12*q_2 - t11*q_3;
     const float t15 = t11*q_0 + t6*q_2;
     const float t16 = t10*q_3 - t12*q_1;
     const float t17 = t12*q_0 + t6*q_3;
-    const float t18 = -t10*q_2 + t11*q_1;
+    const float t18 = t11*q_1 - t10*q_2;
     float t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0f;
         t20 = 0.0f;
         t21 = 0.0f;
-        const float t26 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t26 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
         const float t27 = (t26*t26);
-        const float t28 = (1.0f/sqrtf(-t4*t27 + 1.0f));
+        const float t28 = (1.0f/sqrtf(1.0f - t4*t27));
         t22 = -0.5f*t27*t28;
         t23 = -t4*t26*t28;
         t24 = 0.0f;
@@ -3540,138 +3540,135 @@ static void qsf__integrate_body_full(const float q[4], const float omega[3], flo
         t25 = 0.0f;
     }
     const float t29 = hypotf(hypotf(t19, t20), t21);
-    float t36, t37;
+    float t33, t34;
     /* small angle: series, exact at 0 */
     if (t5) {
-        t36 = 0.0f;
-        t37 = 0.0f;
+        t33 = 0.0f;
+        t34 = 0.0f;
     } else {
-        const float t38 = sinf(t29);
-        t36 = -t38;
-        t37 = (cosf(t29)/t29) + ((-t38)/t29/t29);
+        const float t35 = sinf(t29);
+        t33 = -t35;
+        t34 = (cosf(t29)/t29) + ((-t35)/t29/t29);
     }
-    const float t39 = 2.0f*t1;
-    const float t41 = (t19/t29);
-    const float t44 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t45 = t4*(0.008333334f - t44) - t4*(-t4*((5.5114638e-06f)*t4 - 0.0001984127f) + t44 - 0.008333334f) - 0.16666667f;
-    const float t52 = 2.0f*t2;
-    const float t54 = (t20/t29);
-    const float t62 = 2.0f*t3;
-    const float t64 = (t21/t29);
+    const float t36 = 2.0f*t1;
+    const float t38 = (t19/t29);
+    const float t41 = t4*(0.0001984127f - 2.7557319e-06f*t4);
+    const float t42 = t4*(0.008333334f - t41) - t4*(t41 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t49 = 2.0f*t2;
+    const float t51 = (t20/t29);
+    const float t59 = 2.0f*t3;
+    const float t61 = (t21/t29);
     if (d_q != NULL) {
-        const float t30 = -t10;
-        const float t31 = -t11;
-        const float t32 = -t12;
-        const float t33 = t31;
-        const float t34 = t32;
-        const float t35 = t30;
+        const float t30 = -t11;
+        const float t31 = -t12;
+        const float t32 = -t10;
         d_q[0] = t6;
-        d_q[1] = t30;
-        d_q[2] = t31;
-        d_q[3] = t32;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
         d_q[6] = t12;
-        d_q[7] = t33;
+        d_q[7] = t30;
         d_q[8] = t11;
-        d_q[9] = t34;
+        d_q[9] = t31;
         d_q[10] = t6;
         d_q[11] = t10;
         d_q[12] = t12;
         d_q[13] = t11;
-        d_q[14] = t35;
+        d_q[14] = t32;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const float t40 = t0*t39;
-        const float t42 = t0*t24;
-        const float t43 = t42*t41;
-        const float t46 = t40*t45;
-        const float t47 = t40*t22 + t43*t36 + t46*t23;
-        const float t48 = t43*t37 + t46*t25;
-        const float t49 = t1*t48 + t7*t0;
-        const float t50 = t2*t48;
-        const float t51 = t48*t3;
-        const float t53 = t0*t52;
-        const float t55 = t42*t54;
-        const float t56 = t53*t45;
-        const float t57 = t53*t22 + t55*t36 + t56*t23;
-        const float t58 = t55*t37 + t56*t25;
-        const float t59 = t1*t58;
-        const float t60 = t2*t58 + t7*t0;
-        const float t61 = t58*t3;
-        const float t63 = t0*t62;
-        const float t65 = t42*t64;
-        const float t66 = t63*t45;
-        const float t67 = t63*t22 + t65*t36 + t66*t23;
-        const float t68 = t65*t37 + t66*t25;
-        const float t69 = t1*t68;
-        const float t70 = t2*t68;
-        const float t71 = t7*t0 + t68*t3;
-        const float t72 = t49*q_0 + t47*q_1;
-        const float t73 = -t50*q_3 + t51*q_2;
-        const float t74 = t59*q_0 + t57*q_1;
-        const float t75 = -t60*q_3 + t61*q_2;
-        const float t76 = t69*q_0 + t67*q_1;
-        const float t77 = -t70*q_3 + t71*q_2;
-        const float t78 = t50*q_0 + t47*q_2;
-        const float t79 = t49*q_3 - t51*q_1;
-        const float t80 = t60*q_0 + t57*q_2;
-        const float t81 = t59*q_3 - t61*q_1;
-        const float t82 = t70*q_0 + t67*q_2;
-        const float t83 = t69*q_3 - t71*q_1;
-        const float t84 = t51*q_0 + t47*q_3;
-        const float t85 = -t49*q_2 + t50*q_1;
-        const float t86 = t61*q_0 + t57*q_3;
-        const float t87 = -t59*q_2 + t60*q_1;
-        const float t88 = t71*q_0 + t67*q_3;
-        const float t89 = -t69*q_2 + t70*q_1;
-        d_omega[0] = -t49*q_1 - t50*q_2 - t51*q_3 + t47*q_0;
-        d_omega[1] = -t59*q_1 - t60*q_2 - t61*q_3 + t57*q_0;
-        d_omega[2] = -t69*q_1 - t70*q_2 - t71*q_3 + t67*q_0;
-        d_omega[3] = t72 + t73;
-        d_omega[4] = t74 + t75;
-        d_omega[5] = t76 + t77;
-        d_omega[6] = t78 + t79;
-        d_omega[7] = t80 + t81;
-        d_omega[8] = t82 + t83;
-        d_omega[9] = t84 + t85;
-        d_omega[10] = t86 + t87;
-        d_omega[11] = t88 + t89;
+        const float t37 = t0*t36;
+        const float t39 = t0*t24;
+        const float t40 = t39*t38;
+        const float t43 = t37*t42;
+        const float t44 = t37*t22 + t40*t33 + t43*t23;
+        const float t45 = t40*t34 + t43*t25;
+        const float t46 = t1*t45 + t7*t0;
+        const float t47 = t2*t45;
+        const float t48 = t45*t3;
+        const float t50 = t0*t49;
+        const float t52 = t39*t51;
+        const float t53 = t50*t42;
+        const float t54 = t50*t22 + t52*t33 + t53*t23;
+        const float t55 = t52*t34 + t53*t25;
+        const float t56 = t1*t55;
+        const float t57 = t2*t55 + t7*t0;
+        const float t58 = t55*t3;
+        const float t60 = t0*t59;
+        const float t62 = t39*t61;
+        const float t63 = t60*t42;
+        const float t64 = t60*t22 + t62*t33 + t63*t23;
+        const float t65 = t62*t34 + t63*t25;
+        const float t66 = t1*t65;
+        const float t67 = t2*t65;
+        const float t68 = t7*t0 + t65*t3;
+        const float t69 = t46*q_0 + t44*q_1;
+        const float t70 = t48*q_2 - t47*q_3;
+        const float t71 = t56*q_0 + t54*q_1;
+        const float t72 = t58*q_2 - t57*q_3;
+        const float t73 = t66*q_0 + t64*q_1;
+        const float t74 = t68*q_2 - t67*q_3;
+        const float t75 = t47*q_0 + t44*q_2;
+        const float t76 = t46*q_3 - t48*q_1;
+        const float t77 = t57*q_0 + t54*q_2;
+        const float t78 = t56*q_3 - t58*q_1;
+        const float t79 = t67*q_0 + t64*q_2;
+        const float t80 = t66*q_3 - t68*q_1;
+        const float t81 = t48*q_0 + t44*q_3;
+        const float t82 = t47*q_1 - t46*q_2;
+        const float t83 = t58*q_0 + t54*q_3;
+        const float t84 = t57*q_1 - t56*q_2;
+        const float t85 = t68*q_0 + t64*q_3;
+        const float t86 = t67*q_1 - t66*q_2;
+        d_omega[0] = t44*q_0 - t46*q_1 - t47*q_2 - t48*q_3;
+        d_omega[1] = t54*q_0 - t56*q_1 - t57*q_2 - t58*q_3;
+        d_omega[2] = t64*q_0 - t66*q_1 - t67*q_2 - t68*q_3;
+        d_omega[3] = t69 + t70;
+        d_omega[4] = t71 + t72;
+        d_omega[5] = t73 + t74;
+        d_omega[6] = t75 + t76;
+        d_omega[7] = t77 + t78;
+        d_omega[8] = t79 + t80;
+        d_omega[9] = t81 + t82;
+        d_omega[10] = t83 + t84;
+        d_omega[11] = t85 + t86;
     }
     if (d_dt != NULL) {
-        const float t90 = (0.5f)*omega_0;
-        const float t91 = (0.5f)*omega_1;
-        const float t92 = (0.5f)*omega_2;
-        const float t93 = t90*t39 + t91*t52 + t92*t62;
-        const float t94 = t90*t24;
-        const float t95 = t91*t24;
-        const float t96 = t92*t24;
-        const float t97 = t94*t41 + t95*t54 + t96*t64;
-        const float t98 = t93*t45;
-        const float t99 = t93*t22 + t97*t36 + t98*t23;
-        const float t100 = t97*t37 + t98*t25;
-        const float t101 = t1*t100 + t90*t7;
-        const float t102 = t2*t100 + t7*t91;
-        const float t103 = t7*t92 + t100*t3;
-        const float t104 = t101*q_0 + t99*q_1;
-        const float t105 = -t102*q_3 + t103*q_2;
-        const float t106 = t102*q_0 + t99*q_2;
-        const float t107 = t101*q_3 - t103*q_1;
-        const float t108 = t103*q_0 + t99*q_3;
-        const float t109 = -t101*q_2 + t102*q_1;
-        d_dt[0] = -t101*q_1 - t102*q_2 - t103*q_3 + t99*q_0;
-        d_dt[1] = t104 + t105;
-        d_dt[2] = t106 + t107;
-        d_dt[3] = t108 + t109;
+        const float t87 = (0.5f)*omega_0;
+        const float t88 = (0.5f)*omega_1;
+        const float t89 = (0.5f)*omega_2;
+        const float t90 = t87*t36 + t88*t49 + t89*t59;
+        const float t91 = t87*t24;
+        const float t92 = t88*t24;
+        const float t93 = t89*t24;
+        const float t94 = t91*t38 + t92*t51 + t93*t61;
+        const float t95 = t90*t42;
+        const float t96 = t90*t22 + t94*t33 + t95*t23;
+        const float t97 = t94*t34 + t95*t25;
+        const float t98 = t1*t97 + t87*t7;
+        const float t99 = t2*t97 + t7*t88;
+        const float t100 = t7*t89 + t97*t3;
+        const float t101 = t98*q_0 + t96*q_1;
+        const float t102 = t100*q_2 - t99*q_3;
+        const float t103 = t99*q_0 + t96*q_2;
+        const float t104 = t98*q_3 - t100*q_1;
+        const float t105 = t100*q_0 + t96*q_3;
+        const float t106 = t99*q_1 - t98*q_2;
+        d_dt[0] = t96*q_0 - t98*q_1 - t99*q_2 - t100*q_3;
+        d_dt[1] = t101 + t102;
+        d_dt[2] = t103 + t104;
+        d_dt[3] = t105 + t106;
     }
-    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+    out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_world, full range (values and optional Jacobians); 315 operations */
+/* spec entry: integrate_world, full range (values and optional Jacobians); 318 operations */
 static void qsf__integrate_world_full(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -3691,8 +3688,8 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
         float t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+            const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+            t6 = sqrtf(1.0f - t4*(t8*t8));
             t7 = t8;
         } else {
             const float t9 = hypotf(hypotf(t1, t2), t3);
@@ -3705,10 +3702,10 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
         const float t13 = t10*q_0 + t6*q_1;
         const float t14 = t11*q_3 - t12*q_2;
         const float t15 = t11*q_0 + t6*q_2;
-        const float t16 = -t10*q_3 + t12*q_1;
+        const float t16 = t12*q_1 - t10*q_3;
         const float t17 = t12*q_0 + t6*q_3;
         const float t18 = t10*q_2 - t11*q_1;
-        out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+        out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -3723,8 +3720,8 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = hypotf(hypotf(t1, t2), t3);
@@ -3737,7 +3734,7 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
     const float t13 = t10*q_0 + t6*q_1;
     const float t14 = t11*q_3 - t12*q_2;
     const float t15 = t11*q_0 + t6*q_2;
-    const float t16 = -t10*q_3 + t12*q_1;
+    const float t16 = t12*q_1 - t10*q_3;
     const float t17 = t12*q_0 + t6*q_3;
     const float t18 = t10*q_2 - t11*q_1;
     float t19, t20, t21, t22, t23, t24, t25;
@@ -3746,9 +3743,9 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
         t19 = 1.0f;
         t20 = 0.0f;
         t21 = 0.0f;
-        const float t26 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t26 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
         const float t27 = (t26*t26);
-        const float t28 = (1.0f/sqrtf(-t4*t27 + 1.0f));
+        const float t28 = (1.0f/sqrtf(1.0f - t4*t27));
         t22 = -0.5f*t27*t28;
         t23 = -t4*t26*t28;
         t24 = 0.0f;
@@ -3763,132 +3760,129 @@ static void qsf__integrate_world_full(const float q[4], const float omega[3], fl
         t25 = 0.0f;
     }
     const float t29 = hypotf(hypotf(t19, t20), t21);
-    float t36, t37;
+    float t33, t34;
     /* small angle: series, exact at 0 */
     if (t5) {
-        t36 = 0.0f;
-        t37 = 0.0f;
+        t33 = 0.0f;
+        t34 = 0.0f;
     } else {
-        const float t38 = sinf(t29);
-        t36 = -t38;
-        t37 = (cosf(t29)/t29) + ((-t38)/t29/t29);
+        const float t35 = sinf(t29);
+        t33 = -t35;
+        t34 = (cosf(t29)/t29) + ((-t35)/t29/t29);
     }
-    const float t39 = 2.0f*t1;
-    const float t41 = (t19/t29);
-    const float t44 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t45 = t4*(0.008333334f - t44) - t4*(-t4*((5.5114638e-06f)*t4 - 0.0001984127f) + t44 - 0.008333334f) - 0.16666667f;
-    const float t52 = 2.0f*t2;
-    const float t54 = (t20/t29);
-    const float t62 = 2.0f*t3;
-    const float t64 = (t21/t29);
+    const float t36 = 2.0f*t1;
+    const float t38 = (t19/t29);
+    const float t41 = t4*(0.0001984127f - 2.7557319e-06f*t4);
+    const float t42 = t4*(0.008333334f - t41) - t4*(t41 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t49 = 2.0f*t2;
+    const float t51 = (t20/t29);
+    const float t59 = 2.0f*t3;
+    const float t61 = (t21/t29);
     if (d_q != NULL) {
-        const float t30 = -t10;
-        const float t31 = -t11;
-        const float t32 = -t12;
-        const float t33 = t32;
-        const float t34 = t30;
-        const float t35 = t31;
+        const float t30 = -t12;
+        const float t31 = -t10;
+        const float t32 = -t11;
         d_q[0] = t6;
-        d_q[1] = t30;
-        d_q[2] = t31;
-        d_q[3] = t32;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
-        d_q[6] = t33;
+        d_q[6] = t30;
         d_q[7] = t11;
         d_q[8] = t11;
         d_q[9] = t12;
         d_q[10] = t6;
-        d_q[11] = t34;
+        d_q[11] = t31;
         d_q[12] = t12;
-        d_q[13] = t35;
+        d_q[13] = t32;
         d_q[14] = t10;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const float t40 = t0*t39;
-        const float t42 = t0*t24;
-        const float t43 = t42*t41;
-        const float t46 = t40*t45;
-        const float t47 = t40*t22 + t43*t36 + t46*t23;
-        const float t48 = t43*t37 + t46*t25;
-        const float t49 = t1*t48 + t7*t0;
-        const float t50 = t2*t48;
-        const float t51 = t48*t3;
-        const float t53 = t0*t52;
-        const float t55 = t42*t54;
-        const float t56 = t53*t45;
-        const float t57 = t53*t22 + t55*t36 + t56*t23;
-        const float t58 = t55*t37 + t56*t25;
-        const float t59 = t1*t58;
-        const float t60 = t2*t58 + t7*t0;
-        const float t61 = t58*t3;
-        const float t63 = t0*t62;
-        const float t65 = t42*t64;
-        const float t66 = t63*t45;
-        const float t67 = t63*t22 + t65*t36 + t66*t23;
-        const float t68 = t65*t37 + t66*t25;
-        const float t69 = t1*t68;
-        const float t70 = t2*t68;
-        const float t71 = t7*t0 + t68*t3;
-        const float t72 = t49*q_0 + t47*q_1;
-        const float t73 = t50*q_3 - t51*q_2;
-        const float t74 = t59*q_0 + t57*q_1;
-        const float t75 = t60*q_3 - t61*q_2;
-        const float t76 = t69*q_0 + t67*q_1;
-        const float t77 = t70*q_3 - t71*q_2;
-        const float t78 = t50*q_0 + t47*q_2;
-        const float t79 = -t49*q_3 + t51*q_1;
-        const float t80 = t60*q_0 + t57*q_2;
-        const float t81 = -t59*q_3 + t61*q_1;
-        const float t82 = t70*q_0 + t67*q_2;
-        const float t83 = -t69*q_3 + t71*q_1;
-        const float t84 = t51*q_0 + t47*q_3;
-        const float t85 = t49*q_2 - t50*q_1;
-        const float t86 = t61*q_0 + t57*q_3;
-        const float t87 = t59*q_2 - t60*q_1;
-        const float t88 = t71*q_0 + t67*q_3;
-        const float t89 = t69*q_2 - t70*q_1;
-        d_omega[0] = -t49*q_1 - t50*q_2 - t51*q_3 + t47*q_0;
-        d_omega[1] = -t59*q_1 - t60*q_2 - t61*q_3 + t57*q_0;
-        d_omega[2] = -t69*q_1 - t70*q_2 - t71*q_3 + t67*q_0;
-        d_omega[3] = t72 + t73;
-        d_omega[4] = t74 + t75;
-        d_omega[5] = t76 + t77;
-        d_omega[6] = t78 + t79;
-        d_omega[7] = t80 + t81;
-        d_omega[8] = t82 + t83;
-        d_omega[9] = t84 + t85;
-        d_omega[10] = t86 + t87;
-        d_omega[11] = t88 + t89;
+        const float t37 = t0*t36;
+        const float t39 = t0*t24;
+        const float t40 = t39*t38;
+        const float t43 = t37*t42;
+        const float t44 = t37*t22 + t40*t33 + t43*t23;
+        const float t45 = t40*t34 + t43*t25;
+        const float t46 = t1*t45 + t7*t0;
+        const float t47 = t2*t45;
+        const float t48 = t45*t3;
+        const float t50 = t0*t49;
+        const float t52 = t39*t51;
+        const float t53 = t50*t42;
+        const float t54 = t50*t22 + t52*t33 + t53*t23;
+        const float t55 = t52*t34 + t53*t25;
+        const float t56 = t1*t55;
+        const float t57 = t2*t55 + t7*t0;
+        const float t58 = t55*t3;
+        const float t60 = t0*t59;
+        const float t62 = t39*t61;
+        const float t63 = t60*t42;
+        const float t64 = t60*t22 + t62*t33 + t63*t23;
+        const float t65 = t62*t34 + t63*t25;
+        const float t66 = t1*t65;
+        const float t67 = t2*t65;
+        const float t68 = t7*t0 + t65*t3;
+        const float t69 = t46*q_0 + t44*q_1;
+        const float t70 = t47*q_3 - t48*q_2;
+        const float t71 = t56*q_0 + t54*q_1;
+        const float t72 = t57*q_3 - t58*q_2;
+        const float t73 = t66*q_0 + t64*q_1;
+        const float t74 = t67*q_3 - t68*q_2;
+        const float t75 = t47*q_0 + t44*q_2;
+        const float t76 = t48*q_1 - t46*q_3;
+        const float t77 = t57*q_0 + t54*q_2;
+        const float t78 = t58*q_1 - t56*q_3;
+        const float t79 = t67*q_0 + t64*q_2;
+        const float t80 = t68*q_1 - t66*q_3;
+        const float t81 = t48*q_0 + t44*q_3;
+        const float t82 = t46*q_2 - t47*q_1;
+        const float t83 = t58*q_0 + t54*q_3;
+        const float t84 = t56*q_2 - t57*q_1;
+        const float t85 = t68*q_0 + t64*q_3;
+        const float t86 = t66*q_2 - t67*q_1;
+        d_omega[0] = t44*q_0 - t46*q_1 - t47*q_2 - t48*q_3;
+        d_omega[1] = t54*q_0 - t56*q_1 - t57*q_2 - t58*q_3;
+        d_omega[2] = t64*q_0 - t66*q_1 - t67*q_2 - t68*q_3;
+        d_omega[3] = t69 + t70;
+        d_omega[4] = t71 + t72;
+        d_omega[5] = t73 + t74;
+        d_omega[6] = t75 + t76;
+        d_omega[7] = t77 + t78;
+        d_omega[8] = t79 + t80;
+        d_omega[9] = t81 + t82;
+        d_omega[10] = t83 + t84;
+        d_omega[11] = t85 + t86;
     }
     if (d_dt != NULL) {
-        const float t90 = (0.5f)*omega_0;
-        const float t91 = (0.5f)*omega_1;
-        const float t92 = (0.5f)*omega_2;
-        const float t93 = t90*t39 + t91*t52 + t92*t62;
-        const float t94 = t90*t24;
-        const float t95 = t91*t24;
-        const float t96 = t92*t24;
-        const float t97 = t94*t41 + t95*t54 + t96*t64;
-        const float t98 = t93*t45;
-        const float t99 = t93*t22 + t97*t36 + t98*t23;
-        const float t100 = t97*t37 + t98*t25;
-        const float t101 = t1*t100 + t90*t7;
-        const float t102 = t2*t100 + t7*t91;
-        const float t103 = t7*t92 + t100*t3;
-        const float t104 = t101*q_0 + t99*q_1;
-        const float t105 = t102*q_3 - t103*q_2;
-        const float t106 = t102*q_0 + t99*q_2;
-        const float t107 = -t101*q_3 + t103*q_1;
-        const float t108 = t103*q_0 + t99*q_3;
-        const float t109 = t101*q_2 - t102*q_1;
-        d_dt[0] = -t101*q_1 - t102*q_2 - t103*q_3 + t99*q_0;
-        d_dt[1] = t104 + t105;
-        d_dt[2] = t106 + t107;
-        d_dt[3] = t108 + t109;
+        const float t87 = (0.5f)*omega_0;
+        const float t88 = (0.5f)*omega_1;
+        const float t89 = (0.5f)*omega_2;
+        const float t90 = t87*t36 + t88*t49 + t89*t59;
+        const float t91 = t87*t24;
+        const float t92 = t88*t24;
+        const float t93 = t89*t24;
+        const float t94 = t91*t38 + t92*t51 + t93*t61;
+        const float t95 = t90*t42;
+        const float t96 = t90*t22 + t94*t33 + t95*t23;
+        const float t97 = t94*t34 + t95*t25;
+        const float t98 = t1*t97 + t87*t7;
+        const float t99 = t2*t97 + t7*t88;
+        const float t100 = t7*t89 + t97*t3;
+        const float t101 = t98*q_0 + t96*q_1;
+        const float t102 = t99*q_3 - t100*q_2;
+        const float t103 = t99*q_0 + t96*q_2;
+        const float t104 = t100*q_1 - t98*q_3;
+        const float t105 = t100*q_0 + t96*q_3;
+        const float t106 = t98*q_2 - t99*q_1;
+        d_dt[0] = t96*q_0 - t98*q_1 - t99*q_2 - t100*q_3;
+        d_dt[1] = t101 + t102;
+        d_dt[2] = t103 + t104;
+        d_dt[3] = t105 + t106;
     }
-    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t6*q_0;
+    out[0] = t6*q_0 - t10*q_1 - t11*q_2 - t12*q_3;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -3924,7 +3918,7 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
         const float t11 = t7*omega_2 - t8*omega_1;
         const float t12 = t6 + dt*((0.5f)*t10 + (0.5f)*t11);
         const float t13 = t5*omega_1;
-        const float t14 = -t6*omega_2 + t8*omega_0;
+        const float t14 = t8*omega_0 - t6*omega_2;
         const float t15 = t7 + dt*((0.5f)*t13 + (0.5f)*t14);
         const float t16 = t5*omega_2;
         const float t17 = t6*omega_1 - t7*omega_0;
@@ -3955,7 +3949,7 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
     const float t11 = t7*omega_2 - t8*omega_1;
     const float t12 = t6 + dt*((0.5f)*t10 + (0.5f)*t11);
     const float t13 = t5*omega_1;
-    const float t14 = -t6*omega_2 + t8*omega_0;
+    const float t14 = t8*omega_0 - t6*omega_2;
     const float t15 = t7 + dt*((0.5f)*t13 + (0.5f)*t14);
     const float t16 = t5*omega_2;
     const float t17 = t6*omega_1 - t7*omega_0;
@@ -3990,22 +3984,22 @@ static void qsf__integrate_euler_body_full(const float q[4], const float omega[3
         const float t42 = t41*t22;
         const float t43 = t23*t22;
         const float t44 = ((t9*t40)/t19) + ((t12*t42)/t19) + ((t15*t43)/t19) + t18*t20;
-        d_q[0] = -t29*t21 + t20;
+        d_q[0] = t20 - t29*t21;
         d_q[1] = (t30/t19) - t34*t21;
         d_q[2] = (t35/t19) - t39*t21;
         d_q[3] = (t40/t19) - t44*t21;
         d_q[4] = (t24/t19) - t29*t45;
-        d_q[5] = -t34*t45 + t20;
+        d_q[5] = t20 - t34*t45;
         d_q[6] = (t36/t19) - t39*t45;
         d_q[7] = (t42/t19) - t44*t45;
         d_q[8] = (t26/t19) - t29*t46;
         d_q[9] = (t32/t19) - t34*t46;
-        d_q[10] = -t39*t46 + t20;
+        d_q[10] = t20 - t39*t46;
         d_q[11] = (t43/t19) - t44*t46;
         d_q[12] = (t28/t19) - t29*t47;
         d_q[13] = (t33/t19) - t34*t47;
         d_q[14] = (t38/t19) - t39*t47;
-        d_q[15] = -t44*t47 + t20;
+        d_q[15] = t20 - t44*t47;
     }
     if (d_omega != NULL) {
         const float t48 = t6*t22;
@@ -4087,13 +4081,13 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
         const float t8 = t4*q_3;
         const float t9 = t5 + dt*(-0.5f*t6*omega_0 - 0.5f*t7*omega_1 - 0.5f*t8*omega_2);
         const float t10 = t5*omega_0;
-        const float t11 = -t7*omega_2 + t8*omega_1;
+        const float t11 = t8*omega_1 - t7*omega_2;
         const float t12 = t6 + dt*((0.5f)*t10 + (0.5f)*t11);
         const float t13 = t5*omega_1;
         const float t14 = t6*omega_2 - t8*omega_0;
         const float t15 = t7 + dt*((0.5f)*t13 + (0.5f)*t14);
         const float t16 = t5*omega_2;
-        const float t17 = -t6*omega_1 + t7*omega_0;
+        const float t17 = t7*omega_0 - t6*omega_1;
         const float t18 = t8 + dt*((0.5f)*t17 + (0.5f)*t16);
         const float t19 = hypotf(hypotf(t9, t12), hypotf(t15, t18));
         out[0] = (t9/t19);
@@ -4118,13 +4112,13 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
     const float t8 = t4*q_3;
     const float t9 = t5 + dt*(-0.5f*t6*omega_0 - 0.5f*t7*omega_1 - 0.5f*t8*omega_2);
     const float t10 = t5*omega_0;
-    const float t11 = -t7*omega_2 + t8*omega_1;
+    const float t11 = t8*omega_1 - t7*omega_2;
     const float t12 = t6 + dt*((0.5f)*t10 + (0.5f)*t11);
     const float t13 = t5*omega_1;
     const float t14 = t6*omega_2 - t8*omega_0;
     const float t15 = t7 + dt*((0.5f)*t13 + (0.5f)*t14);
     const float t16 = t5*omega_2;
-    const float t17 = -t6*omega_1 + t7*omega_0;
+    const float t17 = t7*omega_0 - t6*omega_1;
     const float t18 = t8 + dt*((0.5f)*t17 + (0.5f)*t16);
     const float t19 = hypotf(hypotf(t9, t12), hypotf(t15, t18));
     const float t21 = (t9/t19/t19);
@@ -4156,22 +4150,22 @@ static void qsf__integrate_euler_world_full(const float q[4], const float omega[
         const float t42 = -t23;
         const float t43 = t42*t22;
         const float t44 = ((t9*t40)/t19) + ((t12*t41)/t19) + ((t15*t43)/t19) + t18*t20;
-        d_q[0] = -t29*t21 + t20;
+        d_q[0] = t20 - t29*t21;
         d_q[1] = (t30/t19) - t34*t21;
         d_q[2] = (t35/t19) - t39*t21;
         d_q[3] = (t40/t19) - t44*t21;
         d_q[4] = (t24/t19) - t29*t45;
-        d_q[5] = -t34*t45 + t20;
+        d_q[5] = t20 - t34*t45;
         d_q[6] = (t37/t19) - t39*t45;
         d_q[7] = (t41/t19) - t44*t45;
         d_q[8] = (t26/t19) - t29*t46;
         d_q[9] = (t31/t19) - t34*t46;
-        d_q[10] = -t39*t46 + t20;
+        d_q[10] = t20 - t39*t46;
         d_q[11] = (t43/t19) - t44*t46;
         d_q[12] = (t28/t19) - t29*t47;
         d_q[13] = (t33/t19) - t34*t47;
         d_q[14] = (t38/t19) - t39*t47;
-        d_q[15] = -t44*t47 + t20;
+        d_q[15] = t20 - t44*t47;
     }
     if (d_omega != NULL) {
         const float t48 = t6*t22;
@@ -4262,7 +4256,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t17 = (0.5f)*t16 + (0.5f)*t15;
         const float t18 = t17*t14 + t12;
         const float t19 = t6*omega_1;
-        const float t20 = -t10*omega_2 + t12*omega_0;
+        const float t20 = t12*omega_0 - t10*omega_2;
         const float t21 = (0.5f)*t19 + (0.5f)*t20;
         const float t22 = t21*t14 + t11;
         const float t23 = t6*omega_0;
@@ -4272,11 +4266,11 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t27 = -t22*t8 - t26*t7 - t9*t18;
         const float t28 = t6 + t13*t14;
         const float t29 = t28*omega_2;
-        const float t30 = -t22*omega_0 + t26*omega_1;
+        const float t30 = t26*omega_1 - t22*omega_0;
         const float t31 = (0.5f)*t29 + (0.5f)*t30;
         const float t32 = t31*t14 + t12;
         const float t33 = t28*omega_1;
-        const float t34 = -t26*omega_2 + t18*omega_0;
+        const float t34 = t18*omega_0 - t26*omega_2;
         const float t35 = (0.5f)*t33 + (0.5f)*t34;
         const float t36 = t35*t14 + t11;
         const float t37 = t28*omega_0;
@@ -4286,7 +4280,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t41 = -t32*t9 - t36*t8 - t40*t7;
         const float t42 = t6 + t27*t14;
         const float t43 = t42*omega_2;
-        const float t44 = -t36*omega_0 + t40*omega_1;
+        const float t44 = t40*omega_1 - t36*omega_0;
         const float t45 = (0.5f)*t43 + (0.5f)*t44;
         const float t46 = t45*dt + t12;
         const float t47 = t42*omega_1;
@@ -4294,14 +4288,14 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t49 = (0.5f)*t47 + (0.5f)*t48;
         const float t50 = t11 + t49*dt;
         const float t51 = t42*omega_0;
-        const float t52 = -t32*omega_1 + t36*omega_2;
+        const float t52 = t36*omega_2 - t32*omega_1;
         const float t53 = (0.5f)*t51 + (0.5f)*t52;
         const float t54 = t10 + t53*dt;
         const float t55 = -t46*t9 - t50*t8 - t54*t7;
         const float t56 = t6 + t0*(t13 + 2.0f*t27 + 2.0f*t41 + t55);
         const float t57 = t6 + t41*dt;
         const float t58 = t57*omega_0;
-        const float t59 = -t46*omega_1 + t50*omega_2;
+        const float t59 = t50*omega_2 - t46*omega_1;
         const float t60 = (0.5f)*t58 + (0.5f)*t59;
         const float t61 = t10 + t0*(t25 + 2.0f*t39 + 2.0f*t53 + t60);
         const float t62 = t57*omega_1;
@@ -4309,7 +4303,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t64 = (0.5f)*t62 + (0.5f)*t63;
         const float t65 = t11 + t0*(t21 + 2.0f*t35 + 2.0f*t49 + t64);
         const float t66 = t57*omega_2;
-        const float t67 = -t50*omega_0 + t54*omega_1;
+        const float t67 = t54*omega_1 - t50*omega_0;
         const float t68 = (0.5f)*t66 + (0.5f)*t67;
         const float t69 = t12 + t0*(t17 + 2.0f*t31 + 2.0f*t45 + t68);
         const float t70 = hypotf(hypotf(t56, t61), hypotf(t65, t69));
@@ -4344,7 +4338,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t17 = (0.5f)*t16 + (0.5f)*t15;
     const float t18 = t17*t14 + t12;
     const float t19 = t6*omega_1;
-    const float t20 = -t10*omega_2 + t12*omega_0;
+    const float t20 = t12*omega_0 - t10*omega_2;
     const float t21 = (0.5f)*t19 + (0.5f)*t20;
     const float t22 = t21*t14 + t11;
     const float t23 = t6*omega_0;
@@ -4354,11 +4348,11 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t27 = -t22*t8 - t26*t7 - t9*t18;
     const float t28 = t6 + t13*t14;
     const float t29 = t28*omega_2;
-    const float t30 = -t22*omega_0 + t26*omega_1;
+    const float t30 = t26*omega_1 - t22*omega_0;
     const float t31 = (0.5f)*t29 + (0.5f)*t30;
     const float t32 = t31*t14 + t12;
     const float t33 = t28*omega_1;
-    const float t34 = -t26*omega_2 + t18*omega_0;
+    const float t34 = t18*omega_0 - t26*omega_2;
     const float t35 = (0.5f)*t33 + (0.5f)*t34;
     const float t36 = t35*t14 + t11;
     const float t37 = t28*omega_0;
@@ -4368,7 +4362,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t41 = -t32*t9 - t36*t8 - t40*t7;
     const float t42 = t6 + t27*t14;
     const float t43 = t42*omega_2;
-    const float t44 = -t36*omega_0 + t40*omega_1;
+    const float t44 = t40*omega_1 - t36*omega_0;
     const float t45 = (0.5f)*t43 + (0.5f)*t44;
     const float t46 = t45*dt + t12;
     const float t47 = t42*omega_1;
@@ -4376,14 +4370,14 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t49 = (0.5f)*t47 + (0.5f)*t48;
     const float t50 = t11 + t49*dt;
     const float t51 = t42*omega_0;
-    const float t52 = -t32*omega_1 + t36*omega_2;
+    const float t52 = t36*omega_2 - t32*omega_1;
     const float t53 = (0.5f)*t51 + (0.5f)*t52;
     const float t54 = t10 + t53*dt;
     const float t55 = -t46*t9 - t50*t8 - t54*t7;
     const float t56 = t6 + t0*(t13 + 2.0f*t27 + 2.0f*t41 + t55);
     const float t57 = t6 + t41*dt;
     const float t58 = t57*omega_0;
-    const float t59 = -t46*omega_1 + t50*omega_2;
+    const float t59 = t50*omega_2 - t46*omega_1;
     const float t60 = (0.5f)*t58 + (0.5f)*t59;
     const float t61 = t10 + t0*(t25 + 2.0f*t39 + 2.0f*t53 + t60);
     const float t62 = t57*omega_1;
@@ -4391,7 +4385,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t11 + t0*(t21 + 2.0f*t35 + 2.0f*t49 + t64);
     const float t66 = t57*omega_2;
-    const float t67 = -t50*omega_0 + t54*omega_1;
+    const float t67 = t54*omega_1 - t50*omega_0;
     const float t68 = (0.5f)*t66 + (0.5f)*t67;
     const float t69 = t12 + t0*(t17 + 2.0f*t31 + 2.0f*t45 + t68);
     const float t70 = hypotf(hypotf(t56, t61), hypotf(t65, t69));
@@ -4421,7 +4415,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t83 = -t78*t74 - t80*t75 - t82*t76;
         const float t86 = t80*t85 - t82*t84;
         const float t87 = (0.5f)*t86 + (0.5f)*t77;
-        const float t88 = -t78*t85 + (0.5f)*t82*dt*omega_0;
+        const float t88 = (0.5f)*t82*dt*omega_0 - t78*t85;
         const float t89 = (0.5f)*t88 + (0.5f)*t79;
         const float t91 = t78*t84 - t80*t90;
         const float t92 = (0.5f)*t91 + (0.5f)*t81;
@@ -4430,7 +4424,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t95 = t89*t85 - t92*t84;
         const float t96 = (0.5f)*t94 + (0.5f)*t95;
         const float t97 = t83*t84 + t79;
-        const float t98 = -t87*t85 + (0.5f)*t92*dt*omega_0;
+        const float t98 = (0.5f)*t92*dt*omega_0 - t87*t85;
         const float t99 = (0.5f)*t97 + (0.5f)*t98;
         const float t100 = t83*t85 + t81;
         const float t101 = t87*t84 - t89*t90;
@@ -4442,7 +4436,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t110 = (0.5f)*t106 + (0.5f)*t109;
         const float t111 = t78*t0 + t87*t72 + t96*t72 + t110*t0;
         const float t112 = t93*t107 + t79;
-        const float t113 = -t96*t108 + t102*dt*omega_0;
+        const float t113 = t102*dt*omega_0 - t96*t108;
         const float t114 = (0.5f)*t112 + (0.5f)*t113;
         const float t115 = t80*t0 + t89*t72 + t99*t72 + t114*t0;
         const float t116 = t93*t108 + t81;
@@ -4455,23 +4449,23 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t123 = (0.5f)*t122;
         const float t124 = -t78 - t80*t76 - t123*t75;
         const float t125 = t121*t90;
-        const float t126 = -t80*t84 + t123*t85;
+        const float t126 = t123*t85 - t80*t84;
         const float t127 = (0.5f)*t125 + (0.5f)*t126;
         const float t128 = t121*t84;
         const float t129 = (0.5f)*t80*dt*omega_0 - t81;
         const float t130 = (0.5f)*t128 + (0.5f)*t129;
         const float t131 = t121*t85;
-        const float t132 = -t123*t90 + t79;
+        const float t132 = t79 - t123*t90;
         const float t133 = (0.5f)*t131 + (0.5f)*t132;
         const float t134 = -t78 - t127*t74 - t130*t75 - t133*t76;
         const float t135 = t124*t90;
         const float t136 = t130*t85 - t133*t84;
         const float t137 = (0.5f)*t135 + (0.5f)*t136;
         const float t138 = t124*t84;
-        const float t139 = -t127*t85 + (0.5f)*t133*dt*omega_0 - t81;
+        const float t139 = (0.5f)*t133*dt*omega_0 - t127*t85 - t81;
         const float t140 = (0.5f)*t138 + (0.5f)*t139;
         const float t141 = t124*t85;
-        const float t142 = t127*t84 - t130*t90 + t79;
+        const float t142 = t127*t84 + t79 - t130*t90;
         const float t143 = (0.5f)*t141 + (0.5f)*t142;
         const float t144 = -t78 - t137*t90 - t140*t84 - t143*t85;
         const float t145 = t121*t0 + t124*t72 + t134*t72 + t144*t0;
@@ -4480,11 +4474,11 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t148 = (0.5f)*t146 + (0.5f)*t147;
         const float t149 = t5 + t127*t72 + t137*t72 + t148*t0;
         const float t150 = t134*t107;
-        const float t151 = -t137*t108 + t143*dt*omega_0 - t81;
+        const float t151 = t143*dt*omega_0 - t137*t108 - t81;
         const float t152 = (0.5f)*t150 + (0.5f)*t151;
         const float t153 = t123*t0 + t130*t72 + t140*t72 + t152*t0;
         const float t154 = t134*t108;
-        const float t155 = t137*t107 - t140*t105 + t79;
+        const float t155 = t137*t107 + t79 - t140*t105;
         const float t156 = (0.5f)*t154 + (0.5f)*t155;
         const float t157 = t80*t0 + t133*t72 + t143*t72 + t156*t0;
         const float t158 = ((t56*t145)/t70) + ((t61*t149)/t70) + ((t65*t153)/t70) + ((t69*t157)/t70);
@@ -4493,20 +4487,20 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t161 = (0.5f)*t160;
         const float t162 = -t80 - t82*t74 - t161*t76;
         const float t163 = t159*t90;
-        const float t164 = -t161*t84 + t81;
+        const float t164 = t81 - t161*t84;
         const float t165 = (0.5f)*t163 + (0.5f)*t164;
         const float t166 = t159*t84;
-        const float t167 = -t82*t85 + (0.5f)*t161*dt*omega_0;
+        const float t167 = (0.5f)*t161*dt*omega_0 - t82*t85;
         const float t168 = (0.5f)*t166 + (0.5f)*t167;
         const float t169 = t159*t85;
         const float t170 = (0.5f)*t82*dt*omega_1 - t77;
         const float t171 = (0.5f)*t169 + (0.5f)*t170;
         const float t172 = -t80 - t165*t74 - t168*t75 - t171*t76;
         const float t173 = t162*t90;
-        const float t174 = t168*t85 - t171*t84 + t81;
+        const float t174 = t168*t85 + t81 - t171*t84;
         const float t175 = (0.5f)*t173 + (0.5f)*t174;
         const float t176 = t162*t84;
-        const float t177 = -t165*t85 + (0.5f)*t171*dt*omega_0;
+        const float t177 = (0.5f)*t171*dt*omega_0 - t165*t85;
         const float t178 = (0.5f)*t176 + (0.5f)*t177;
         const float t179 = t162*t85;
         const float t180 = (0.5f)*t165*dt*omega_1 - t168*t90 - t77;
@@ -4514,11 +4508,11 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t182 = -t80 - t175*t90 - t178*t84 - t181*t85;
         const float t183 = t159*t0 + t162*t72 + t172*t72 + t182*t0;
         const float t184 = t172*t105;
-        const float t185 = t178*t108 - t181*t107 + t81;
+        const float t185 = t178*t108 + t81 - t181*t107;
         const float t186 = (0.5f)*t184 + (0.5f)*t185;
         const float t187 = t82*t0 + t165*t72 + t175*t72 + t186*t0;
         const float t188 = t172*t107;
-        const float t189 = -t175*t108 + t181*dt*omega_0;
+        const float t189 = t181*dt*omega_0 - t175*t108;
         const float t190 = (0.5f)*t188 + (0.5f)*t189;
         const float t191 = t5 + t168*t72 + t178*t72 + t190*t0;
         const float t192 = t172*t108;
@@ -4534,17 +4528,17 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t202 = (0.5f)*t78*dt*omega_2 - t79;
         const float t203 = (0.5f)*t201 + (0.5f)*t202;
         const float t204 = t197*t84;
-        const float t205 = -t199*t85 + t77;
+        const float t205 = t77 - t199*t85;
         const float t206 = (0.5f)*t204 + (0.5f)*t205;
         const float t207 = t197*t85;
-        const float t208 = -t78*t90 + t199*t84;
+        const float t208 = t199*t84 - t78*t90;
         const float t209 = (0.5f)*t207 + (0.5f)*t208;
         const float t210 = -t82 - t203*t74 - t206*t75 - t209*t76;
         const float t211 = t200*t90;
         const float t212 = (0.5f)*t206*dt*omega_2 - t209*t84 - t79;
         const float t213 = (0.5f)*t211 + (0.5f)*t212;
         const float t214 = t200*t84;
-        const float t215 = -t203*t85 + t209*t90 + t77;
+        const float t215 = t209*t90 + t77 - t203*t85;
         const float t216 = (0.5f)*t214 + (0.5f)*t215;
         const float t217 = t200*t85;
         const float t218 = t203*t84 - t206*t90;
@@ -4556,7 +4550,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t224 = (0.5f)*t222 + (0.5f)*t223;
         const float t225 = t199*t0 + t203*t72 + t213*t72 + t224*t0;
         const float t226 = t210*t107;
-        const float t227 = -t213*t108 + t219*t105 + t77;
+        const float t227 = t219*t105 + t77 - t213*t108;
         const float t228 = (0.5f)*t226 + (0.5f)*t227;
         const float t229 = t78*t0 + t206*t72 + t216*t72 + t228*t0;
         const float t230 = t210*t108;
@@ -4591,13 +4585,13 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t244 = -t25*t73 - t243*t76 - t74*t240 - t75*t241 - t238;
         const float t246 = t6 + t245*dt;
         const float t247 = t239*t90 + t246;
-        const float t248 = -t243*t84 + t85*t241;
+        const float t248 = t85*t241 - t243*t84;
         const float t249 = (0.5f)*t247 + (0.5f)*t248;
         const float t250 = t239*t84;
         const float t251 = t243*t90 + t18 - t85*t240;
         const float t252 = (0.5f)*t250 + (0.5f)*t251;
         const float t253 = t239*t85;
-        const float t254 = -t22 - t90*t241 + (0.5f)*t240*dt*omega_1;
+        const float t254 = (0.5f)*t240*dt*omega_1 - t22 - t90*t241;
         const float t255 = (0.5f)*t253 + (0.5f)*t254;
         const float t256 = -t39*t73 - t249*t74 - t252*t75 - t255*t76 - t238;
         const float t257 = t53*dt;
@@ -4605,7 +4599,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t259 = t252*t85 - t255*t84;
         const float t260 = (0.5f)*t258 + (0.5f)*t259;
         const float t261 = t244*t84;
-        const float t262 = -t249*t85 + t255*t90 + t32;
+        const float t262 = t255*t90 + t32 - t249*t85;
         const float t263 = (0.5f)*t261 + (0.5f)*t262;
         const float t264 = t244*t85;
         const float t265 = (0.5f)*t249*dt*omega_1 - t252*t90 - t36;
@@ -4619,7 +4613,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t273 = t256*t107;
         const float t274 = t45*dt;
         const float t275 = t12 + t274;
-        const float t276 = -t260*t108 + t266*t105 + t275;
+        const float t276 = t266*t105 + t275 - t260*t108;
         const float t277 = (0.5f)*t273 + (0.5f)*t276;
         const float t278 = t252*t72 + t263*t72 + t277*t0 + t0*t241;
         const float t279 = t256*t108;
@@ -4635,10 +4629,10 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t289 = (0.5f)*t288;
         const float t290 = -t289*t74 - t21*t73 - t75*t240 - t76*t238 - t286;
         const float t291 = t287*t90;
-        const float t292 = -t18 - t84*t238 + (0.5f)*t240*dt*omega_2;
+        const float t292 = (0.5f)*t240*dt*omega_2 - t18 - t84*t238;
         const float t293 = (0.5f)*t291 + (0.5f)*t292;
         const float t294 = t287*t84 + t246;
-        const float t295 = -t289*t85 + (0.5f)*t238*dt*omega_0;
+        const float t295 = (0.5f)*t238*dt*omega_0 - t289*t85;
         const float t296 = (0.5f)*t294 + (0.5f)*t295;
         const float t297 = t287*t85;
         const float t298 = t289*t84 + t26 - t90*t240;
@@ -4648,10 +4642,10 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t302 = (0.5f)*t296*dt*omega_2 - t299*t84 - t32;
         const float t303 = (0.5f)*t301 + (0.5f)*t302;
         const float t304 = t290*t84 + t42;
-        const float t305 = -t293*t85 + (0.5f)*t299*dt*omega_0;
+        const float t305 = (0.5f)*t299*dt*omega_0 - t293*t85;
         const float t306 = (0.5f)*t304 + (0.5f)*t305;
         const float t307 = t290*t85;
-        const float t308 = t293*t84 - t296*t90 + t40;
+        const float t308 = t293*t84 + t40 - t296*t90;
         const float t309 = (0.5f)*t307 + (0.5f)*t308;
         const float t310 = -t303*t90 - t306*t84 - t309*t85 - 0.5f*t280 - t286;
         const float t311 = t287*t0 + t290*t72 + t300*t72 + t310*t0;
@@ -4660,12 +4654,12 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t314 = (0.5f)*t312 + (0.5f)*t313;
         const float t315 = t289*t0 + t293*t72 + t303*t72 + t314*t0;
         const float t316 = t300*t107 + t57;
-        const float t317 = -t303*t108 + t309*dt*omega_0;
+        const float t317 = t309*dt*omega_0 - t303*t108;
         const float t318 = (0.5f)*t316 + (0.5f)*t317;
         const float t319 = t296*t72 + t306*t72 + t318*t0 + t0*t240;
         const float t320 = t300*t108;
         const float t321 = t10 + t257;
-        const float t322 = t303*t107 - t306*t105 + t321;
+        const float t322 = t303*t107 + t321 - t306*t105;
         const float t323 = (0.5f)*t320 + (0.5f)*t322;
         const float t324 = t299*t72 + t309*t72 + t323*t0 + t0*t238;
         const float t325 = ((t56*t311)/t70) + ((t61*t315)/t70) + ((t65*t319)/t70) + ((t69*t324)/t70);
@@ -4677,17 +4671,17 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t331 = t328*t85 + t22 - t84*t240;
         const float t332 = (0.5f)*t330 + (0.5f)*t331;
         const float t333 = t326*t84;
-        const float t334 = -t26 - t85*t286 + (0.5f)*t240*dt*omega_0;
+        const float t334 = (0.5f)*t240*dt*omega_0 - t26 - t85*t286;
         const float t335 = (0.5f)*t333 + (0.5f)*t334;
         const float t336 = t326*t85 + t246;
-        const float t337 = -t328*t90 + t84*t286;
+        const float t337 = t84*t286 - t328*t90;
         const float t338 = (0.5f)*t336 + (0.5f)*t337;
         const float t339 = -t332*t74 - t335*t75 - t31*t73 - t338*t76 - t241;
         const float t340 = t329*t90;
-        const float t341 = t335*t85 - t338*t84 + t36;
+        const float t341 = t335*t85 + t36 - t338*t84;
         const float t342 = (0.5f)*t340 + (0.5f)*t341;
         const float t343 = t329*t84;
-        const float t344 = -t332*t85 + (0.5f)*t338*dt*omega_0 - t40;
+        const float t344 = (0.5f)*t338*dt*omega_0 - t332*t85 - t40;
         const float t345 = (0.5f)*t343 + (0.5f)*t344;
         const float t346 = t329*t85 + t42;
         const float t347 = t332*t84 - t335*t90;
@@ -4695,11 +4689,11 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t349 = -t342*t90 - t345*t84 - t348*t85 - 0.5f*t274 - t241;
         const float t350 = t326*t0 + t329*t72 + t339*t72 + t349*t0;
         const float t351 = t339*t105;
-        const float t352 = t345*t108 - t348*t107 + t281;
+        const float t352 = t345*t108 + t281 - t348*t107;
         const float t353 = (0.5f)*t351 + (0.5f)*t352;
         const float t354 = t332*t72 + t342*t72 + t353*t0 + t0*t286;
         const float t355 = t339*t107;
-        const float t356 = -t342*t108 + t348*dt*omega_0 - t321;
+        const float t356 = t348*dt*omega_0 - t342*t108 - t321;
         const float t357 = (0.5f)*t355 + (0.5f)*t356;
         const float t358 = t328*t0 + t335*t72 + t345*t72 + t357*t0;
         const float t359 = t339*t108 + t57;
@@ -4729,7 +4723,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t369 = t21*t9 - 0.5f*t17*omega_1;
         const float t370 = (0.5f)*t368 + (0.5f)*t369;
         const float t371 = t245*omega_1;
-        const float t372 = -t25*t9 + (0.5f)*t17*omega_0;
+        const float t372 = (0.5f)*t17*omega_0 - t25*t9;
         const float t373 = (0.5f)*t371 + (0.5f)*t372;
         const float t374 = t245*omega_2;
         const float t375 = t25*t8 - t21*t7;
@@ -4739,7 +4733,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t379 = t35*t9 + t373*t85 - t31*t8 - t376*t84;
         const float t380 = (0.5f)*t378 + (0.5f)*t379;
         const float t381 = t27*t8 + t367*t84;
-        const float t382 = -t39*t9 - t370*t85 + (0.5f)*t31*omega_0 + (0.5f)*t376*dt*omega_0;
+        const float t382 = (0.5f)*t31*omega_0 + (0.5f)*t376*dt*omega_0 - t39*t9 - t370*t85;
         const float t383 = (0.5f)*t381 + (0.5f)*t382;
         const float t384 = t27*t9 + t367*t85;
         const float t385 = t39*t8 + t370*t84 - t35*t7 - t373*t90;
@@ -4751,7 +4745,7 @@ static void qsf__integrate_rk4_body_full(const float q[4], const float omega[3],
         const float t391 = (0.5f)*t389 + (0.5f)*t390;
         const float t392 = (0.16666667f)*t25 + (0.33333334f)*t39 + t370*t72 + (0.33333334f)*t53 + t380*t72 + (0.16666667f)*t60 + t391*t0;
         const float t393 = t41*omega_1 + t377*t107;
-        const float t394 = -t53*omega_2 - t380*t108 + t45*omega_0 + t386*dt*omega_0;
+        const float t394 = t45*omega_0 + t386*dt*omega_0 - t53*omega_2 - t380*t108;
         const float t395 = (0.5f)*t393 + (0.5f)*t394;
         const float t396 = (0.16666667f)*t21 + (0.33333334f)*t35 + t373*t72 + (0.33333334f)*t49 + t383*t72 + (0.16666667f)*t64 + t395*t0;
         const float t397 = t41*omega_2 + t377*t108;
@@ -4802,7 +4796,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t13 = -t10*t7 - t11*t8 - t12*t9;
         const float t14 = (0.5f)*dt;
         const float t15 = t6*omega_2;
-        const float t16 = -t10*omega_1 + t11*omega_0;
+        const float t16 = t11*omega_0 - t10*omega_1;
         const float t17 = (0.5f)*t16 + (0.5f)*t15;
         const float t18 = t17*t14 + t12;
         const float t19 = t6*omega_1;
@@ -4810,7 +4804,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t21 = (0.5f)*t19 + (0.5f)*t20;
         const float t22 = t21*t14 + t11;
         const float t23 = t6*omega_0;
-        const float t24 = -t11*omega_2 + t12*omega_1;
+        const float t24 = t12*omega_1 - t11*omega_2;
         const float t25 = (0.5f)*t23 + (0.5f)*t24;
         const float t26 = t25*t14 + t10;
         const float t27 = -t22*t8 - t26*t7 - t9*t18;
@@ -4824,7 +4818,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t35 = (0.5f)*t33 + (0.5f)*t34;
         const float t36 = t35*t14 + t11;
         const float t37 = t28*omega_0;
-        const float t38 = -t22*omega_2 + t18*omega_1;
+        const float t38 = t18*omega_1 - t22*omega_2;
         const float t39 = (0.5f)*t37 + (0.5f)*t38;
         const float t40 = t10 + t39*t14;
         const float t41 = -t32*t9 - t36*t8 - t40*t7;
@@ -4834,7 +4828,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t45 = (0.5f)*t43 + (0.5f)*t44;
         const float t46 = t45*dt + t12;
         const float t47 = t42*omega_1;
-        const float t48 = -t32*omega_0 + t40*omega_2;
+        const float t48 = t40*omega_2 - t32*omega_0;
         const float t49 = (0.5f)*t47 + (0.5f)*t48;
         const float t50 = t11 + t49*dt;
         const float t51 = t42*omega_0;
@@ -4849,7 +4843,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t60 = (0.5f)*t58 + (0.5f)*t59;
         const float t61 = t10 + t0*(t25 + 2.0f*t39 + 2.0f*t53 + t60);
         const float t62 = t57*omega_1;
-        const float t63 = -t46*omega_0 + t54*omega_2;
+        const float t63 = t54*omega_2 - t46*omega_0;
         const float t64 = (0.5f)*t62 + (0.5f)*t63;
         const float t65 = t11 + t0*(t21 + 2.0f*t35 + 2.0f*t49 + t64);
         const float t66 = t57*omega_2;
@@ -4884,7 +4878,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t13 = -t10*t7 - t11*t8 - t12*t9;
     const float t14 = (0.5f)*dt;
     const float t15 = t6*omega_2;
-    const float t16 = -t10*omega_1 + t11*omega_0;
+    const float t16 = t11*omega_0 - t10*omega_1;
     const float t17 = (0.5f)*t16 + (0.5f)*t15;
     const float t18 = t17*t14 + t12;
     const float t19 = t6*omega_1;
@@ -4892,7 +4886,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t21 = (0.5f)*t19 + (0.5f)*t20;
     const float t22 = t21*t14 + t11;
     const float t23 = t6*omega_0;
-    const float t24 = -t11*omega_2 + t12*omega_1;
+    const float t24 = t12*omega_1 - t11*omega_2;
     const float t25 = (0.5f)*t23 + (0.5f)*t24;
     const float t26 = t25*t14 + t10;
     const float t27 = -t22*t8 - t26*t7 - t9*t18;
@@ -4906,7 +4900,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t35 = (0.5f)*t33 + (0.5f)*t34;
     const float t36 = t35*t14 + t11;
     const float t37 = t28*omega_0;
-    const float t38 = -t22*omega_2 + t18*omega_1;
+    const float t38 = t18*omega_1 - t22*omega_2;
     const float t39 = (0.5f)*t37 + (0.5f)*t38;
     const float t40 = t10 + t39*t14;
     const float t41 = -t32*t9 - t36*t8 - t40*t7;
@@ -4916,7 +4910,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t45 = (0.5f)*t43 + (0.5f)*t44;
     const float t46 = t45*dt + t12;
     const float t47 = t42*omega_1;
-    const float t48 = -t32*omega_0 + t40*omega_2;
+    const float t48 = t40*omega_2 - t32*omega_0;
     const float t49 = (0.5f)*t47 + (0.5f)*t48;
     const float t50 = t11 + t49*dt;
     const float t51 = t42*omega_0;
@@ -4931,7 +4925,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
     const float t60 = (0.5f)*t58 + (0.5f)*t59;
     const float t61 = t10 + t0*(t25 + 2.0f*t39 + 2.0f*t53 + t60);
     const float t62 = t57*omega_1;
-    const float t63 = -t46*omega_0 + t54*omega_2;
+    const float t63 = t54*omega_2 - t46*omega_0;
     const float t64 = (0.5f)*t62 + (0.5f)*t63;
     const float t65 = t11 + t0*(t21 + 2.0f*t35 + 2.0f*t49 + t64);
     const float t66 = t57*omega_2;
@@ -4963,26 +4957,26 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t81 = t5*omega_2;
         const float t82 = (0.5f)*t81;
         const float t83 = -t78*t74 - t80*t75 - t82*t76;
-        const float t85 = -t80*t84 + (0.5f)*t82*dt*omega_1;
+        const float t85 = (0.5f)*t82*dt*omega_1 - t80*t84;
         const float t86 = (0.5f)*t85 + (0.5f)*t77;
         const float t88 = t78*t84 - t82*t87;
         const float t89 = (0.5f)*t88 + (0.5f)*t79;
-        const float t91 = -t78*t90 + (0.5f)*t80*dt*omega_0;
+        const float t91 = (0.5f)*t80*dt*omega_0 - t78*t90;
         const float t92 = (0.5f)*t91 + (0.5f)*t81;
         const float t93 = -t86*t74 - t89*t75 - t92*t76;
         const float t94 = t83*t87 + t77;
-        const float t95 = -t89*t84 + (0.5f)*t92*dt*omega_1;
+        const float t95 = (0.5f)*t92*dt*omega_1 - t89*t84;
         const float t96 = (0.5f)*t94 + (0.5f)*t95;
         const float t97 = t83*t90 + t79;
         const float t98 = t86*t84 - t92*t87;
         const float t99 = (0.5f)*t97 + (0.5f)*t98;
         const float t100 = t83*t84 + t81;
-        const float t101 = -t86*t90 + (0.5f)*t89*dt*omega_0;
+        const float t101 = (0.5f)*t89*dt*omega_0 - t86*t90;
         const float t102 = (0.5f)*t100 + (0.5f)*t101;
         const float t103 = -t96*t87 - t99*t90 - t102*t84;
         const float t104 = t5 + t83*t72 + t93*t72 + t103*t0;
         const float t106 = t93*t105 + t77;
-        const float t108 = -t99*t107 + t102*dt*omega_1;
+        const float t108 = t102*dt*omega_1 - t99*t107;
         const float t109 = (0.5f)*t106 + (0.5f)*t108;
         const float t110 = t78*t0 + t86*t72 + t96*t72 + t109*t0;
         const float t112 = t93*t111 + t79;
@@ -4990,7 +4984,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t114 = (0.5f)*t112 + (0.5f)*t113;
         const float t115 = t80*t0 + t89*t72 + t99*t72 + t114*t0;
         const float t116 = t93*t107 + t81;
-        const float t117 = -t96*t111 + t99*dt*omega_0;
+        const float t117 = t99*dt*omega_0 - t96*t111;
         const float t118 = (0.5f)*t116 + (0.5f)*t117;
         const float t119 = t82*t0 + t92*t72 + t102*t72 + t118*t0;
         const float t120 = ((t56*t104)/t70) + ((t61*t110)/t70) + ((t65*t115)/t70) + ((t69*t119)/t70);
@@ -4999,36 +4993,36 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t123 = (0.5f)*t122;
         const float t124 = -t78 - t82*t75 - t123*t76;
         const float t125 = t121*t87;
-        const float t126 = -t82*t84 + (0.5f)*t123*dt*omega_1;
+        const float t126 = (0.5f)*t123*dt*omega_1 - t82*t84;
         const float t127 = (0.5f)*t125 + (0.5f)*t126;
         const float t128 = t121*t90;
-        const float t129 = -t123*t87 + t81;
+        const float t129 = t81 - t123*t87;
         const float t130 = (0.5f)*t128 + (0.5f)*t129;
         const float t131 = t121*t84;
         const float t132 = (0.5f)*t82*dt*omega_0 - t79;
         const float t133 = (0.5f)*t131 + (0.5f)*t132;
         const float t134 = -t78 - t127*t74 - t130*t75 - t133*t76;
         const float t135 = t124*t87;
-        const float t136 = -t130*t84 + (0.5f)*t133*dt*omega_1;
+        const float t136 = (0.5f)*t133*dt*omega_1 - t130*t84;
         const float t137 = (0.5f)*t135 + (0.5f)*t136;
         const float t138 = t124*t90;
-        const float t139 = t127*t84 - t133*t87 + t81;
+        const float t139 = t127*t84 + t81 - t133*t87;
         const float t140 = (0.5f)*t138 + (0.5f)*t139;
         const float t141 = t124*t84;
-        const float t142 = -t127*t90 + (0.5f)*t130*dt*omega_0 - t79;
+        const float t142 = (0.5f)*t130*dt*omega_0 - t127*t90 - t79;
         const float t143 = (0.5f)*t141 + (0.5f)*t142;
         const float t144 = -t78 - t137*t87 - t140*t90 - t143*t84;
         const float t145 = t121*t0 + t124*t72 + t134*t72 + t144*t0;
         const float t146 = t134*t105;
-        const float t147 = -t140*t107 + t143*dt*omega_1;
+        const float t147 = t143*dt*omega_1 - t140*t107;
         const float t148 = (0.5f)*t146 + (0.5f)*t147;
         const float t149 = t5 + t127*t72 + t137*t72 + t148*t0;
         const float t150 = t134*t111;
-        const float t151 = t137*t107 - t143*t105 + t81;
+        const float t151 = t137*t107 + t81 - t143*t105;
         const float t152 = (0.5f)*t150 + (0.5f)*t151;
         const float t153 = t82*t0 + t130*t72 + t140*t72 + t152*t0;
         const float t154 = t134*t107;
-        const float t155 = -t137*t111 + t140*dt*omega_0 - t79;
+        const float t155 = t140*dt*omega_0 - t137*t111 - t79;
         const float t156 = (0.5f)*t154 + (0.5f)*t155;
         const float t157 = t123*t0 + t133*t72 + t143*t72 + t156*t0;
         const float t158 = ((t56*t145)/t70) + ((t61*t149)/t70) + ((t65*t153)/t70) + ((t69*t157)/t70);
@@ -5040,25 +5034,25 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t164 = (0.5f)*t78*dt*omega_1 - t81;
         const float t165 = (0.5f)*t163 + (0.5f)*t164;
         const float t166 = t159*t90;
-        const float t167 = -t78*t87 + t161*t84;
+        const float t167 = t161*t84 - t78*t87;
         const float t168 = (0.5f)*t166 + (0.5f)*t167;
         const float t169 = t159*t84;
-        const float t170 = -t161*t90 + t77;
+        const float t170 = t77 - t161*t90;
         const float t171 = (0.5f)*t169 + (0.5f)*t170;
         const float t172 = -t80 - t165*t74 - t168*t75 - t171*t76;
         const float t173 = t162*t87;
-        const float t174 = -t168*t84 + (0.5f)*t171*dt*omega_1 - t81;
+        const float t174 = (0.5f)*t171*dt*omega_1 - t168*t84 - t81;
         const float t175 = (0.5f)*t173 + (0.5f)*t174;
         const float t176 = t162*t90;
         const float t177 = t165*t84 - t171*t87;
         const float t178 = (0.5f)*t176 + (0.5f)*t177;
         const float t179 = t162*t84;
-        const float t180 = -t165*t90 + t168*t87 + t77;
+        const float t180 = t168*t87 + t77 - t165*t90;
         const float t181 = (0.5f)*t179 + (0.5f)*t180;
         const float t182 = -t80 - t175*t87 - t178*t90 - t181*t84;
         const float t183 = t159*t0 + t162*t72 + t172*t72 + t182*t0;
         const float t184 = t172*t105;
-        const float t185 = -t178*t107 + t181*dt*omega_1 - t81;
+        const float t185 = t181*dt*omega_1 - t178*t107 - t81;
         const float t186 = (0.5f)*t184 + (0.5f)*t185;
         const float t187 = t161*t0 + t165*t72 + t175*t72 + t186*t0;
         const float t188 = t172*t111;
@@ -5066,7 +5060,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t190 = (0.5f)*t188 + (0.5f)*t189;
         const float t191 = t5 + t168*t72 + t178*t72 + t190*t0;
         const float t192 = t172*t107;
-        const float t193 = -t175*t111 + t178*t105 + t77;
+        const float t193 = t178*t105 + t77 - t175*t111;
         const float t194 = (0.5f)*t192 + (0.5f)*t193;
         const float t195 = t78*t0 + t171*t72 + t181*t72 + t194*t0;
         const float t196 = ((t56*t183)/t70) + ((t61*t187)/t70) + ((t65*t191)/t70) + ((t69*t195)/t70);
@@ -5075,28 +5069,28 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t199 = (0.5f)*t198;
         const float t200 = -t80*t74 - t199*t75 - t82;
         const float t201 = t197*t87;
-        const float t202 = -t199*t84 + t79;
+        const float t202 = t79 - t199*t84;
         const float t203 = (0.5f)*t201 + (0.5f)*t202;
         const float t204 = t197*t90;
         const float t205 = (0.5f)*t80*dt*omega_2 - t77;
         const float t206 = (0.5f)*t204 + (0.5f)*t205;
         const float t207 = t197*t84;
-        const float t208 = -t80*t90 + (0.5f)*t199*dt*omega_0;
+        const float t208 = (0.5f)*t199*dt*omega_0 - t80*t90;
         const float t209 = (0.5f)*t207 + (0.5f)*t208;
         const float t210 = -t82 - t203*t74 - t206*t75 - t209*t76;
         const float t211 = t200*t87;
-        const float t212 = -t206*t84 + t209*t90 + t79;
+        const float t212 = t209*t90 + t79 - t206*t84;
         const float t213 = (0.5f)*t211 + (0.5f)*t212;
         const float t214 = t200*t90;
         const float t215 = (0.5f)*t203*dt*omega_2 - t209*t87 - t77;
         const float t216 = (0.5f)*t214 + (0.5f)*t215;
         const float t217 = t200*t84;
-        const float t218 = -t203*t90 + (0.5f)*t206*dt*omega_0;
+        const float t218 = (0.5f)*t206*dt*omega_0 - t203*t90;
         const float t219 = (0.5f)*t217 + (0.5f)*t218;
         const float t220 = -t82 - t213*t87 - t216*t90 - t219*t84;
         const float t221 = t197*t0 + t200*t72 + t210*t72 + t220*t0;
         const float t222 = t210*t105;
-        const float t223 = -t216*t107 + t219*t111 + t79;
+        const float t223 = t219*t111 + t79 - t216*t107;
         const float t224 = (0.5f)*t222 + (0.5f)*t223;
         const float t225 = t80*t0 + t203*t72 + t213*t72 + t224*t0;
         const float t226 = t210*t111;
@@ -5104,7 +5098,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t228 = (0.5f)*t226 + (0.5f)*t227;
         const float t229 = t199*t0 + t206*t72 + t216*t72 + t228*t0;
         const float t230 = t210*t107;
-        const float t231 = -t213*t111 + t216*dt*omega_0;
+        const float t231 = t216*dt*omega_0 - t213*t111;
         const float t232 = (0.5f)*t230 + (0.5f)*t231;
         const float t233 = t5 + t209*t72 + t219*t72 + t232*t0;
         const float t234 = ((t56*t221)/t70) + ((t61*t225)/t70) + ((t65*t229)/t70) + ((t69*t233)/t70);
@@ -5135,10 +5129,10 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t244 = -t25*t73 - t242*t75 - t74*t240 - t76*t243 - t238;
         const float t246 = t6 + t245*dt;
         const float t247 = t239*t87 + t246;
-        const float t248 = -t242*t84 + (0.5f)*t243*dt*omega_1;
+        const float t248 = (0.5f)*t243*dt*omega_1 - t242*t84;
         const float t249 = (0.5f)*t247 + (0.5f)*t248;
         const float t250 = t239*t90;
-        const float t251 = -t18 - t87*t243 + (0.5f)*t240*dt*omega_2;
+        const float t251 = (0.5f)*t240*dt*omega_2 - t18 - t87*t243;
         const float t252 = (0.5f)*t250 + (0.5f)*t251;
         const float t253 = t239*t84;
         const float t254 = t242*t87 + t22 - t90*t240;
@@ -5146,18 +5140,18 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t256 = -t39*t73 - t249*t74 - t252*t75 - t255*t76 - t238;
         const float t257 = t53*dt;
         const float t258 = t244*t87 + t42;
-        const float t259 = -t252*t84 + (0.5f)*t255*dt*omega_1;
+        const float t259 = (0.5f)*t255*dt*omega_1 - t252*t84;
         const float t260 = (0.5f)*t258 + (0.5f)*t259;
         const float t261 = t244*t90;
         const float t262 = (0.5f)*t249*dt*omega_2 - t255*t87 - t32;
         const float t263 = (0.5f)*t261 + (0.5f)*t262;
         const float t264 = t244*t84;
-        const float t265 = -t249*t90 + t252*t87 + t36;
+        const float t265 = t252*t87 + t36 - t249*t90;
         const float t266 = (0.5f)*t264 + (0.5f)*t265;
         const float t267 = -t260*t87 - t263*t90 - t266*t84 - 0.5f*t257 - t238;
         const float t268 = t239*t0 + t244*t72 + t256*t72 + t267*t0;
         const float t269 = t256*t105 + t57;
-        const float t270 = -t263*t107 + t266*dt*omega_1;
+        const float t270 = t266*dt*omega_1 - t263*t107;
         const float t271 = (0.5f)*t269 + (0.5f)*t270;
         const float t272 = t249*t72 + t260*t72 + t271*t0 + t0*t240;
         const float t273 = t256*t111;
@@ -5169,7 +5163,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t279 = t256*t107;
         const float t280 = t49*dt;
         const float t281 = t11 + t280;
-        const float t282 = -t260*t111 + t263*t105 + t281;
+        const float t282 = t263*t105 + t281 - t260*t111;
         const float t283 = (0.5f)*t279 + (0.5f)*t282;
         const float t284 = t255*t72 + t266*t72 + t283*t0 + t0*t243;
         const float t285 = ((t56*t268)/t70) + ((t61*t272)/t70) + ((t65*t278)/t70) + ((t69*t284)/t70);
@@ -5182,25 +5176,25 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t292 = t289*t90 + t18 - t84*t240;
         const float t293 = (0.5f)*t291 + (0.5f)*t292;
         const float t294 = t286*t90 + t246;
-        const float t295 = -t289*t87 + t84*t287;
+        const float t295 = t84*t287 - t289*t87;
         const float t296 = (0.5f)*t294 + (0.5f)*t295;
         const float t297 = t286*t84;
-        const float t298 = -t26 - t90*t287 + (0.5f)*t240*dt*omega_0;
+        const float t298 = (0.5f)*t240*dt*omega_0 - t26 - t90*t287;
         const float t299 = (0.5f)*t297 + (0.5f)*t298;
         const float t300 = -t293*t74 - t35*t73 - t296*t75 - t299*t76 - t243;
         const float t301 = t290*t87;
-        const float t302 = -t296*t84 + t299*t90 + t32;
+        const float t302 = t299*t90 + t32 - t296*t84;
         const float t303 = (0.5f)*t301 + (0.5f)*t302;
         const float t304 = t290*t90 + t42;
         const float t305 = t293*t84 - t299*t87;
         const float t306 = (0.5f)*t304 + (0.5f)*t305;
         const float t307 = t290*t84;
-        const float t308 = -t293*t90 + (0.5f)*t296*dt*omega_0 - t40;
+        const float t308 = (0.5f)*t296*dt*omega_0 - t293*t90 - t40;
         const float t309 = (0.5f)*t307 + (0.5f)*t308;
         const float t310 = -t303*t87 - t306*t90 - t309*t84 - 0.5f*t280 - t243;
         const float t311 = t286*t0 + t290*t72 + t300*t72 + t310*t0;
         const float t312 = t300*t105;
-        const float t313 = -t306*t107 + t309*t111 + t275;
+        const float t313 = t309*t111 + t275 - t306*t107;
         const float t314 = (0.5f)*t312 + (0.5f)*t313;
         const float t315 = t293*t72 + t303*t72 + t314*t0 + t0*t287;
         const float t316 = t300*t111 + t57;
@@ -5209,7 +5203,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t319 = t296*t72 + t306*t72 + t318*t0 + t0*t240;
         const float t320 = t300*t107;
         const float t321 = t10 + t257;
-        const float t322 = -t303*t111 + t306*dt*omega_0 - t321;
+        const float t322 = t306*dt*omega_0 - t303*t111 - t321;
         const float t323 = (0.5f)*t320 + (0.5f)*t322;
         const float t324 = t289*t0 + t299*t72 + t309*t72 + t323*t0;
         const float t325 = ((t56*t311)/t70) + ((t61*t315)/t70) + ((t65*t319)/t70) + ((t69*t324)/t70);
@@ -5218,36 +5212,36 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t328 = (0.5f)*t327;
         const float t329 = -t328*t74 - t17*t73 - t75*t238 - t76*t240 - t287;
         const float t330 = t326*t87;
-        const float t331 = -t22 - t84*t238 + (0.5f)*t240*dt*omega_1;
+        const float t331 = (0.5f)*t240*dt*omega_1 - t22 - t84*t238;
         const float t332 = (0.5f)*t330 + (0.5f)*t331;
         const float t333 = t326*t90;
         const float t334 = t328*t84 + t26 - t87*t240;
         const float t335 = (0.5f)*t333 + (0.5f)*t334;
         const float t336 = t326*t84 + t246;
-        const float t337 = -t328*t90 + (0.5f)*t238*dt*omega_0;
+        const float t337 = (0.5f)*t238*dt*omega_0 - t328*t90;
         const float t338 = (0.5f)*t336 + (0.5f)*t337;
         const float t339 = -t332*t74 - t335*t75 - t31*t73 - t338*t76 - t287;
         const float t340 = t329*t87;
-        const float t341 = -t335*t84 + (0.5f)*t338*dt*omega_1 - t36;
+        const float t341 = (0.5f)*t338*dt*omega_1 - t335*t84 - t36;
         const float t342 = (0.5f)*t340 + (0.5f)*t341;
         const float t343 = t329*t90;
-        const float t344 = t332*t84 - t338*t87 + t40;
+        const float t344 = t332*t84 + t40 - t338*t87;
         const float t345 = (0.5f)*t343 + (0.5f)*t344;
         const float t346 = t329*t84 + t42;
-        const float t347 = -t332*t90 + (0.5f)*t335*dt*omega_0;
+        const float t347 = (0.5f)*t335*dt*omega_0 - t332*t90;
         const float t348 = (0.5f)*t346 + (0.5f)*t347;
         const float t349 = -t342*t87 - t345*t90 - t348*t84 - 0.5f*t274 - t287;
         const float t350 = t326*t0 + t329*t72 + t339*t72 + t349*t0;
         const float t351 = t339*t105;
-        const float t352 = -t345*t107 + t348*dt*omega_1 - t281;
+        const float t352 = t348*dt*omega_1 - t345*t107 - t281;
         const float t353 = (0.5f)*t351 + (0.5f)*t352;
         const float t354 = t328*t0 + t332*t72 + t342*t72 + t353*t0;
         const float t355 = t339*t111;
-        const float t356 = t342*t107 - t348*t105 + t321;
+        const float t356 = t342*t107 + t321 - t348*t105;
         const float t357 = (0.5f)*t355 + (0.5f)*t356;
         const float t358 = t335*t72 + t345*t72 + t357*t0 + t0*t238;
         const float t359 = t339*t107 + t57;
-        const float t360 = -t342*t111 + t345*dt*omega_0;
+        const float t360 = t345*dt*omega_0 - t342*t111;
         const float t361 = (0.5f)*t359 + (0.5f)*t360;
         const float t362 = t338*t72 + t348*t72 + t361*t0 + t0*t240;
         const float t363 = ((t56*t350)/t70) + ((t61*t354)/t70) + ((t65*t358)/t70) + ((t69*t362)/t70);
@@ -5270,28 +5264,28 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t366 = (0.25f)*omega_2;
         const float t367 = -t25*t364 - t21*t365 - t17*t366;
         const float t368 = t245*omega_0;
-        const float t369 = -t21*t9 + (0.5f)*t17*omega_1;
+        const float t369 = (0.5f)*t17*omega_1 - t21*t9;
         const float t370 = (0.5f)*t368 + (0.5f)*t369;
         const float t371 = t245*omega_1;
         const float t372 = t25*t9 - 0.5f*t17*omega_0;
         const float t373 = (0.5f)*t371 + (0.5f)*t372;
         const float t374 = t245*omega_2;
-        const float t375 = -t25*t8 + (0.5f)*t21*omega_0;
+        const float t375 = (0.5f)*t21*omega_0 - t25*t8;
         const float t376 = (0.5f)*t374 + (0.5f)*t375;
         const float t377 = -t39*t364 - t370*t74 - t35*t365 - t373*t75 - t31*t366 - t376*t76;
         const float t378 = t27*t7 + t367*t87;
-        const float t379 = -t35*t9 - t373*t84 + (0.5f)*t31*omega_1 + (0.5f)*t376*dt*omega_1;
+        const float t379 = (0.5f)*t31*omega_1 + (0.5f)*t376*dt*omega_1 - t35*t9 - t373*t84;
         const float t380 = (0.5f)*t378 + (0.5f)*t379;
         const float t381 = t27*t8 + t367*t90;
         const float t382 = t39*t9 + t370*t84 - t31*t7 - t376*t87;
         const float t383 = (0.5f)*t381 + (0.5f)*t382;
         const float t384 = t27*t9 + t367*t84;
-        const float t385 = -t39*t8 - t370*t90 + (0.5f)*t35*omega_0 + (0.5f)*t373*dt*omega_0;
+        const float t385 = (0.5f)*t35*omega_0 + (0.5f)*t373*dt*omega_0 - t39*t8 - t370*t90;
         const float t386 = (0.5f)*t384 + (0.5f)*t385;
         const float t387 = -t53*t7 - t380*t87 - t49*t8 - t383*t90 - t45*t9 - t386*t84;
         const float t388 = (0.16666667f)*t13 + (0.33333334f)*t27 + t367*t72 + (0.33333334f)*t41 + t377*t72 + (0.16666667f)*t55 + t387*t0;
         const float t389 = t41*omega_0 + t377*t105;
-        const float t390 = -t49*omega_2 - t383*t107 + t45*omega_1 + t386*dt*omega_1;
+        const float t390 = t45*omega_1 + t386*dt*omega_1 - t49*omega_2 - t383*t107;
         const float t391 = (0.5f)*t389 + (0.5f)*t390;
         const float t392 = (0.16666667f)*t25 + (0.33333334f)*t39 + t370*t72 + (0.33333334f)*t53 + t380*t72 + (0.16666667f)*t60 + t391*t0;
         const float t393 = t41*omega_1 + t377*t111;
@@ -5299,7 +5293,7 @@ static void qsf__integrate_rk4_world_full(const float q[4], const float omega[3]
         const float t395 = (0.5f)*t393 + (0.5f)*t394;
         const float t396 = (0.16666667f)*t21 + (0.33333334f)*t35 + t373*t72 + (0.33333334f)*t49 + t383*t72 + (0.16666667f)*t64 + t395*t0;
         const float t397 = t41*omega_2 + t377*t107;
-        const float t398 = -t53*omega_1 - t380*t111 + t49*omega_0 + t383*dt*omega_0;
+        const float t398 = t49*omega_0 + t383*dt*omega_0 - t53*omega_1 - t380*t111;
         const float t399 = (0.5f)*t397 + (0.5f)*t398;
         const float t400 = (0.16666667f)*t17 + (0.33333334f)*t31 + t376*t72 + (0.33333334f)*t45 + t386*t72 + (0.16666667f)*t68 + t399*t0;
         const float t401 = ((t56*t388)/t70) + ((t61*t392)/t70) + ((t65*t396)/t70) + ((t69*t400)/t70);
@@ -5370,13 +5364,13 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
             const float t36 = t8 + t18;
             const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const float t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const float t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const float t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const float t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -5465,13 +5459,13 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t36 = t8 + t18;
         const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const float t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const float t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const float t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const float t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -5613,7 +5607,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t95 = t5*t94;
         const float t96 = t4*t74;
         const float t97 = (t5/t9/t9);
-        const float t98 = -t95*t97 + t94;
+        const float t98 = t94 - t95*t97;
         const float t99 = t98*t75 + t96;
         const float t104 = -t103 + ((-t102)/t100/t9/t9);
         const float t105 = (t94/t100/t19);
@@ -5651,7 +5645,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t143 = t140*t104 + t54*t105 + t58*t105;
         const float t144 = t140*t72 + t143*t73 + t142;
         const float t145 = t144*t70;
-        const float t146 = -t140*t109 + t94;
+        const float t146 = t94 - t140*t109;
         const float t147 = t146*t75 + t96;
         const float t148 = t140*t76 + t143*t77 + t147;
         const float t149 = t148*t70;
@@ -5683,7 +5677,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t175 = t174*t75;
         const float t176 = t168*t76 + t171*t77 + t175;
         const float t177 = t176*t70;
-        const float t178 = -t168*t114 + t94;
+        const float t178 = t94 - t168*t114;
         const float t179 = t178*t75 + t96;
         const float t180 = t168*t78 + t171*t79 + t179;
         const float t181 = t180*t70;
@@ -5715,7 +5709,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t207 = t206*t75;
         const float t208 = t196*t78 + t199*t79 + t207;
         const float t209 = t208*t70;
-        const float t210 = -t196*t119 + t94;
+        const float t210 = t94 - t196*t119;
         const float t211 = t210*t75 + t96;
         const float t212 = t196*t80 + t199*t81 + t211;
         const float t213 = t212*t70;
@@ -5743,10 +5737,10 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t229 = t226*t228;
         const float t230 = (t226/t19);
         const float t231 = t15*t228;
-        const float t232 = t231*t227 + t53*t229 + t57*t230*t225;
+        const float t232 = t231*t227 + t225*t57*t230 + t53*t229;
         const float t233 = (t15/t19/t19);
-        const float t234 = -t231*t233 + t228;
-        const float t235 = t232*t73 + t234*t90 + t74*t225 + t224;
+        const float t234 = t228 - t231*t233;
+        const float t235 = t225*t74 + t232*t73 + t234*t90 + t224;
         const float t236 = t235*t70;
         const float t237 = (t16/t19/t19);
         const float t238 = -t231*t237;
@@ -5772,12 +5766,12 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t258 = t257*t129;
         const float t259 = t252*t125 + t254*t126 + t256*t127 + t258*t128;
         const float t260 = t16*t228;
-        const float t261 = t260*t227 + t54*t229 + t58*t230*t225;
+        const float t261 = t260*t227 + t225*t58*t230 + t54*t229;
         const float t262 = -t260*t233;
         const float t263 = t261*t73 + t262*t90;
         const float t264 = t263*t70;
-        const float t265 = -t260*t237 + t228;
-        const float t266 = t261*t77 + t265*t90 + t74*t225 + t224;
+        const float t265 = t228 - t260*t237;
+        const float t266 = t225*t74 + t261*t77 + t265*t90 + t224;
         const float t267 = t266*t70;
         const float t268 = -t260*t241;
         const float t269 = t261*t79 + t268*t90;
@@ -5796,15 +5790,15 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t282 = t281*t129;
         const float t283 = t276*t125 + t278*t126 + t280*t127 + t282*t128;
         const float t284 = t17*t228;
-        const float t285 = t284*t227 + t55*t229 + t59*t230*t225;
+        const float t285 = t284*t227 + t225*t59*t230 + t55*t229;
         const float t286 = -t284*t233;
         const float t287 = t285*t73 + t286*t90;
         const float t288 = t287*t70;
         const float t289 = -t284*t237;
         const float t290 = t285*t77 + t289*t90;
         const float t291 = t290*t70;
-        const float t292 = -t284*t241 + t228;
-        const float t293 = t285*t79 + t292*t90 + t74*t225 + t224;
+        const float t292 = t228 - t284*t241;
+        const float t293 = t225*t74 + t285*t79 + t292*t90 + t224;
         const float t294 = t293*t70;
         const float t295 = -t284*t245;
         const float t296 = t285*t81 + t295*t90;
@@ -5820,7 +5814,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t306 = t305*t129;
         const float t307 = t300*t125 + t302*t126 + t304*t127 + t306*t128;
         const float t308 = t18*t228;
-        const float t309 = t308*t227 + t56*t229 + t60*t230*t225;
+        const float t309 = t308*t227 + t225*t60*t230 + t56*t229;
         const float t310 = -t308*t233;
         const float t311 = t309*t73 + t310*t90;
         const float t312 = t311*t70;
@@ -5830,8 +5824,8 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t316 = -t308*t241;
         const float t317 = t309*t79 + t316*t90;
         const float t318 = t317*t70;
-        const float t319 = -t308*t245 + t228;
-        const float t320 = t309*t81 + t319*t90 + t74*t225 + t224;
+        const float t319 = t228 - t308*t245;
+        const float t320 = t225*t74 + t309*t81 + t319*t90 + t224;
         const float t321 = t320*t70;
         const float t322 = t312*t66 + t315*t67 + t318*t68 + t321*t69;
         const float t323 = t309*t83 + t310*t75;
@@ -5907,13 +5901,13 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
             const float t36 = t8 + t18;
             const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const float t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const float t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const float t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const float t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -6000,13 +5994,13 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t36 = t8 + t18;
         const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const float t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const float t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const float t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const float t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -6149,7 +6143,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t98 = t5*t97;
         const float t99 = t4*t77;
         const float t100 = (t5/t9/t9);
-        const float t101 = -t98*t100 + t97;
+        const float t101 = t97 - t98*t100;
         const float t102 = t101*t78 + t99;
         const float t107 = -t106 + ((-t105)/t103/t9/t9);
         const float t108 = (t97/t103/t19);
@@ -6187,7 +6181,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t146 = t143*t107 + t56*t108 + t60*t108;
         const float t147 = t143*t75 + t146*t76 + t145;
         const float t148 = t147*t73;
-        const float t149 = -t143*t112 + t97;
+        const float t149 = t97 - t143*t112;
         const float t150 = t149*t78 + t99;
         const float t151 = t143*t79 + t146*t80 + t150;
         const float t152 = t151*t73;
@@ -6219,7 +6213,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t178 = t177*t78;
         const float t179 = t171*t79 + t174*t80 + t178;
         const float t180 = t179*t73;
-        const float t181 = -t171*t117 + t97;
+        const float t181 = t97 - t171*t117;
         const float t182 = t181*t78 + t99;
         const float t183 = t171*t81 + t174*t82 + t182;
         const float t184 = t183*t73;
@@ -6251,7 +6245,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t210 = t209*t78;
         const float t211 = t199*t81 + t202*t82 + t210;
         const float t212 = t211*t73;
-        const float t213 = -t199*t122 + t97;
+        const float t213 = t97 - t199*t122;
         const float t214 = t213*t78 + t99;
         const float t215 = t199*t83 + t202*t84 + t214;
         const float t216 = t215*t73;
@@ -6279,10 +6273,10 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t232 = t229*t231;
         const float t233 = (t229/t19);
         const float t234 = t15*t231;
-        const float t235 = t234*t230 + t55*t232 + t59*t233*t228;
+        const float t235 = t234*t230 + t228*t59*t233 + t55*t232;
         const float t236 = (t15/t19/t19);
-        const float t237 = -t234*t236 + t231;
-        const float t238 = t235*t76 + t237*t93 + t77*t228 + t227;
+        const float t237 = t231 - t234*t236;
+        const float t238 = t228*t77 + t235*t76 + t237*t93 + t227;
         const float t239 = t238*t73;
         const float t240 = (t16/t19/t19);
         const float t241 = -t234*t240;
@@ -6308,12 +6302,12 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t261 = t260*t132;
         const float t262 = t255*t128 + t257*t129 + t259*t130 + t261*t131;
         const float t263 = t16*t231;
-        const float t264 = t263*t230 + t56*t232 + t60*t233*t228;
+        const float t264 = t263*t230 + t228*t60*t233 + t56*t232;
         const float t265 = -t263*t236;
         const float t266 = t264*t76 + t265*t93;
         const float t267 = t266*t73;
-        const float t268 = -t263*t240 + t231;
-        const float t269 = t264*t80 + t268*t93 + t77*t228 + t227;
+        const float t268 = t231 - t263*t240;
+        const float t269 = t228*t77 + t264*t80 + t268*t93 + t227;
         const float t270 = t269*t73;
         const float t271 = -t263*t244;
         const float t272 = t264*t82 + t271*t93;
@@ -6332,15 +6326,15 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t285 = t284*t132;
         const float t286 = t279*t128 + t281*t129 + t283*t130 + t285*t131;
         const float t287 = t17*t231;
-        const float t288 = t287*t230 + t57*t232 + t61*t233*t228;
+        const float t288 = t287*t230 + t228*t61*t233 + t57*t232;
         const float t289 = -t287*t236;
         const float t290 = t288*t76 + t289*t93;
         const float t291 = t290*t73;
         const float t292 = -t287*t240;
         const float t293 = t288*t80 + t292*t93;
         const float t294 = t293*t73;
-        const float t295 = -t287*t244 + t231;
-        const float t296 = t288*t82 + t295*t93 + t77*t228 + t227;
+        const float t295 = t231 - t287*t244;
+        const float t296 = t228*t77 + t288*t82 + t295*t93 + t227;
         const float t297 = t296*t73;
         const float t298 = -t287*t248;
         const float t299 = t288*t84 + t298*t93;
@@ -6356,7 +6350,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t309 = t308*t132;
         const float t310 = t303*t128 + t305*t129 + t307*t130 + t309*t131;
         const float t311 = t18*t231;
-        const float t312 = t311*t230 + t58*t232 + t62*t233*t228;
+        const float t312 = t311*t230 + t228*t62*t233 + t58*t232;
         const float t313 = -t311*t236;
         const float t314 = t312*t76 + t313*t93;
         const float t315 = t314*t73;
@@ -6366,8 +6360,8 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t319 = -t311*t244;
         const float t320 = t312*t82 + t319*t93;
         const float t321 = t320*t73;
-        const float t322 = -t311*t248 + t231;
-        const float t323 = t312*t84 + t322*t93 + t77*t228 + t227;
+        const float t322 = t231 - t311*t248;
+        const float t323 = t228*t77 + t312*t84 + t322*t93 + t227;
         const float t324 = t323*t73;
         const float t325 = t315*t69 + t318*t70 + t321*t71 + t324*t72;
         const float t326 = t312*t86 + t313*t78;
@@ -6443,13 +6437,13 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
             const float t36 = t8 + t18;
             const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
             const float t38 = t37*t15;
-            t21 = -t38 + (t29/t9);
+            t21 = (t29/t9) - t38;
             const float t39 = t37*t16;
-            t22 = -t39 + (t30/t9);
+            t22 = (t30/t9) - t39;
             const float t40 = t37*t17;
-            t23 = -t40 + (t31/t9);
+            t23 = (t31/t9) - t40;
             const float t41 = t37*t18;
-            t24 = -t41 + (t32/t9);
+            t24 = (t32/t9) - t41;
             t25 = t38 + (t33/t9);
             t26 = t39 + (t34/t9);
             t27 = t40 + (t35/t9);
@@ -6522,13 +6516,13 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t36 = t8 + t18;
         const float t37 = ((t29*t33 + t30*t34 + t31*t35 + t32*t36)/t9/t19/(t9 + t19));
         const float t38 = t37*t15;
-        t21 = -t38 + (t29/t9);
+        t21 = (t29/t9) - t38;
         const float t39 = t37*t16;
-        t22 = -t39 + (t30/t9);
+        t22 = (t30/t9) - t39;
         const float t40 = t37*t17;
-        t23 = -t40 + (t31/t9);
+        t23 = (t31/t9) - t40;
         const float t41 = t37*t18;
-        t24 = -t41 + (t32/t9);
+        t24 = (t32/t9) - t41;
         t25 = t38 + (t33/t9);
         t26 = t39 + (t34/t9);
         t27 = t40 + (t35/t9);
@@ -6630,7 +6624,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t91 = t5*t90;
         const float t92 = t4*t70;
         const float t93 = (t5/t9/t9);
-        const float t94 = -t91*t93 + t90;
+        const float t94 = t90 - t91*t93;
         const float t95 = t94*t71 + t92;
         const float t100 = -t99 + ((-t98)/t96/t9/t9);
         const float t101 = (t90/t96/t19);
@@ -6659,7 +6653,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t128 = t127*t71;
         const float t129 = t126*t100 + t54*t101 + t58*t101;
         const float t130 = t126*t68 + t129*t69 + t128;
-        const float t131 = -t126*t104 + t90;
+        const float t131 = t90 - t126*t104;
         const float t132 = t131*t71 + t92;
         const float t133 = t126*t72 + t129*t73 + t132;
         const float t134 = -t126*t108;
@@ -6682,7 +6676,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t151 = -t146*t104;
         const float t152 = t151*t71;
         const float t153 = t146*t72 + t149*t73 + t152;
-        const float t154 = -t146*t108 + t90;
+        const float t154 = t90 - t146*t108;
         const float t155 = t154*t71 + t92;
         const float t156 = t146*t74 + t149*t75 + t155;
         const float t157 = -t146*t112;
@@ -6705,7 +6699,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t174 = -t166*t108;
         const float t175 = t174*t71;
         const float t176 = t166*t74 + t169*t75 + t175;
-        const float t177 = -t166*t112 + t90;
+        const float t177 = t90 - t166*t112;
         const float t178 = t177*t71 + t92;
         const float t179 = t166*t76 + t169*t77 + t178;
         const float t180 = t170*t64 + t173*t65 + t176*t66 + t179*t67;
@@ -6728,10 +6722,10 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t191 = t188*t190;
         const float t192 = (t188/t19);
         const float t193 = t15*t190;
-        const float t194 = t193*t189 + t53*t191 + t57*t192*t187;
+        const float t194 = t193*t189 + t187*t57*t192 + t53*t191;
         const float t195 = (t15/t19/t19);
-        const float t196 = -t193*t195 + t190;
-        const float t197 = t194*t69 + t196*t86 + t70*t187 + t186;
+        const float t196 = t190 - t193*t195;
+        const float t197 = t187*t70 + t194*t69 + t196*t86 + t186;
         const float t198 = (t16/t19/t19);
         const float t199 = -t193*t198;
         const float t200 = t194*t73 + t199*t86;
@@ -6749,11 +6743,11 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t212 = t194*t85 + t205*t71;
         const float t213 = t209*t117 + t210*t118 + t211*t119 + t212*t120;
         const float t214 = t16*t190;
-        const float t215 = t214*t189 + t54*t191 + t58*t192*t187;
+        const float t215 = t214*t189 + t187*t58*t192 + t54*t191;
         const float t216 = -t214*t195;
         const float t217 = t215*t69 + t216*t86;
-        const float t218 = -t214*t198 + t190;
-        const float t219 = t215*t73 + t218*t86 + t70*t187 + t186;
+        const float t218 = t190 - t214*t198;
+        const float t219 = t187*t70 + t215*t73 + t218*t86 + t186;
         const float t220 = -t214*t201;
         const float t221 = t215*t75 + t220*t86;
         const float t222 = -t214*t204;
@@ -6765,13 +6759,13 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t228 = t215*t85 + t222*t71;
         const float t229 = t225*t117 + t226*t118 + t227*t119 + t228*t120;
         const float t230 = t17*t190;
-        const float t231 = t230*t189 + t55*t191 + t59*t192*t187;
+        const float t231 = t230*t189 + t187*t59*t192 + t55*t191;
         const float t232 = -t230*t195;
         const float t233 = t231*t69 + t232*t86;
         const float t234 = -t230*t198;
         const float t235 = t231*t73 + t234*t86;
-        const float t236 = -t230*t201 + t190;
-        const float t237 = t231*t75 + t236*t86 + t70*t187 + t186;
+        const float t236 = t190 - t230*t201;
+        const float t237 = t187*t70 + t231*t75 + t236*t86 + t186;
         const float t238 = -t230*t204;
         const float t239 = t231*t77 + t238*t86;
         const float t240 = t233*t64 + t235*t65 + t237*t66 + t239*t67;
@@ -6781,15 +6775,15 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t244 = t231*t85 + t238*t71;
         const float t245 = t241*t117 + t242*t118 + t243*t119 + t244*t120;
         const float t246 = t18*t190;
-        const float t247 = t246*t189 + t56*t191 + t60*t192*t187;
+        const float t247 = t246*t189 + t187*t60*t192 + t56*t191;
         const float t248 = -t246*t195;
         const float t249 = t247*t69 + t248*t86;
         const float t250 = -t246*t198;
         const float t251 = t247*t73 + t250*t86;
         const float t252 = -t246*t201;
         const float t253 = t247*t75 + t252*t86;
-        const float t254 = -t246*t204 + t190;
-        const float t255 = t247*t77 + t254*t86 + t70*t187 + t186;
+        const float t254 = t190 - t246*t204;
+        const float t255 = t187*t70 + t247*t77 + t254*t86 + t186;
         const float t256 = t249*t64 + t251*t65 + t253*t66 + t255*t67;
         const float t257 = t247*t79 + t248*t71;
         const float t258 = t247*t81 + t250*t71;
@@ -6967,8 +6961,8 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
         float t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const float t7 = -t3*(-t3*(-t3*(0.0001984127f - 2.7557319e-06f*t3) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t5 = sqrtf(-t3*(t7*t7) + 1.0f);
+            const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
+            t5 = sqrtf(1.0f - t3*(t7*t7));
             t6 = t7;
         } else {
             const float t8 = hypotf(hypotf(t0, t1), t2);
@@ -6989,7 +6983,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
     const float t2 = (0.5f)*r_2;
     const float t3 = (t0*t0) + (t1*t1) + (t2*t2);
     const int t4 = (t3 < 0.1f);
-    const float t7 = -t3*(-t3*(-t3*(0.0001984127f - 2.7557319e-06f*t3) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
     float t12, t13, t14, t15, t16, t17, t18;
     /* small angle: series, exact at 0 */
     if (t4) {
@@ -6997,7 +6991,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
         t13 = 0.0f;
         t14 = 0.0f;
         const float t19 = (t7*t7);
-        const float t20 = (1.0f/sqrtf(-t3*t19 + 1.0f));
+        const float t20 = (1.0f/sqrtf(1.0f - t3*t19));
         t15 = -0.5f*t19*t20;
         t16 = -t3*t7*t20;
         t17 = 0.0f;
@@ -7015,7 +7009,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
     float t5, t6, t21, t22;
     /* small angle: series, exact at 0 */
     if (t4) {
-        t5 = sqrtf(-t3*(t7*t7) + 1.0f);
+        t5 = sqrtf(1.0f - t3*(t7*t7));
         t6 = t7;
         t21 = 0.0f;
         t22 = 0.0f;
@@ -7032,7 +7026,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
     const float t24 = (0.5f)*t17;
     const float t25 = ((t12*t24)/t8);
     const float t26 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t27 = t3*(0.008333334f - t26) - t3*(-t3*((5.5114638e-06f)*t3 - 0.0001984127f) + t26 - 0.008333334f) - 0.16666667f;
+    const float t27 = t3*(0.008333334f - t26) - t3*(t26 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t28 = t0*t27;
     const float t29 = t0*t15 + t25*t21 + t28*t16;
     const float t30 = ((t13*t24)/t8);
@@ -7092,7 +7086,7 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
             const float t10 = (t3/t1);
             const float t11 = (t4/t1);
             const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const float t13 = -t12*(-t12*(-t12*(0.14285715f - 0.11111111f*t12) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
             t6 = t9*t13;
             t7 = t10*t13;
             t8 = t11*t13;
@@ -7182,13 +7176,13 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
     float t6, t7, t8, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56;
     if (t5) {
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const float t13 = -t12*(-t12*(-t12*(0.14285715f - 0.11111111f*t12) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
         t46 = t13;
         const float t57 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t58 = t12*(0.2f - t57) - t12*(-t12*((0.22222222f)*t12 - 0.14285715f) + t57 - 0.2f) - 0.33333334f;
+        const float t58 = t12*(0.2f - t57) - t12*(t57 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
         t47 = t9*t58;
         t48 = 0.0f;
         t49 = 0.0f;
@@ -7304,15 +7298,15 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
         const float t2 = t1*t0;
-        const float t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const float t3 = q_1*q_ref_0 - q_0*q_ref_1;
         const float t4 = q_2*q_ref_3 - q_3*q_ref_2;
         const float t5 = t3 + t4;
         const float t6 = t1*t5;
-        const float t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const float t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const float t7 = q_2*q_ref_0 - q_0*q_ref_2;
+        const float t8 = q_3*q_ref_1 - q_1*q_ref_3;
         const float t9 = t7 + t8;
         const float t10 = t1*t9;
-        const float t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const float t11 = q_3*q_ref_0 - q_0*q_ref_3;
         const float t12 = q_1*q_ref_2 - q_2*q_ref_1;
         const float t13 = t11 + t12;
         const float t14 = t1*t13;
@@ -7323,7 +7317,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
             const float t20 = (t10/t2);
             const float t21 = (t14/t2);
             const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const float t23 = -t22*(-t22*(-t22*(0.14285715f - 0.11111111f*t22) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
             t16 = t19*t23;
             t17 = t20*t23;
             t18 = t21*t23;
@@ -7372,15 +7366,15 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
     const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t2 = t1*t0;
-    const float t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const float t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const float t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const float t5 = t3 + t4;
     const float t6 = t1*t5;
-    const float t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const float t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const float t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const float t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const float t9 = t7 + t8;
     const float t10 = t1*t9;
-    const float t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const float t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const float t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t13 = t11 + t12;
     const float t14 = t1*t13;
@@ -7391,7 +7385,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t20 = (t10/t2);
         const float t21 = (t14/t2);
         const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const float t23 = -t22*(-t22*(-t22*(0.14285715f - 0.11111111f*t22) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -7461,9 +7455,9 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
     float t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
     if (t15) {
         const float t76 = (t46*t46) + (t47*t47) + (t48*t48);
-        t65 = -t76*(-t76*(-t76*(0.14285715f - 0.11111111f*t76) + 0.2f) + 0.33333334f) + 1.0f;
+        t65 = 1.0f - t76*(0.33333334f - t76*(0.2f - t76*(0.14285715f - 0.11111111f*t76)));
         const float t77 = t76*(0.14285715f - 0.11111111f*t76);
-        const float t78 = t76*(0.2f - t77) - t76*(-t76*((0.22222222f)*t76 - 0.14285715f) + t77 - 0.2f) - 0.33333334f;
+        const float t78 = t76*(0.2f - t77) - t76*(t77 - t76*((0.22222222f)*t76 - 0.14285715f) - 0.2f) - 0.33333334f;
         t66 = t46*t78;
         t67 = 0.0f;
         t68 = 0.0f;
@@ -7518,7 +7512,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
     const float t161 = (t62/t64);
     if (d_q != NULL) {
         const float t88 = -q_ref_1;
-        const float t89 = t1*t88;
+        const float t89 = t88*t1;
         const float t91 = t90*q_ref_0;
         const float t92 = (t89/t45) - t91*t87;
         const float t97 = -q_ref_2;
@@ -7539,7 +7533,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t115 = t92*t65 + t104*t66 + t112*t67 + t114*t68 + t69*q_ref_0;
         const float t116 = t1*q_ref_0;
         const float t117 = t90*q_ref_1;
-        const float t118 = -t117*t87 + (t116/t45);
+        const float t118 = (t116/t45) - t117*t87;
         const float t119 = (t102/t45) - t117*t96;
         const float t120 = t1*q_ref_2;
         const float t121 = (t120/t45) - t117*t100;
@@ -7554,7 +7548,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t130 = t1*q_ref_3;
         const float t131 = t90*q_ref_2;
         const float t132 = (t130/t45) - t131*t87;
-        const float t133 = -t131*t96 + (t116/t45);
+        const float t133 = (t116/t45) - t131*t96;
         const float t134 = (t89/t45) - t131*t100;
         const float t135 = t132*t93 + t133*t94 + t134*t95;
         const float t136 = t130*t105;
@@ -7566,7 +7560,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t142 = (t98/t45) - t141*t87;
         const float t143 = t1*q_ref_1;
         const float t144 = (t143/t45) - t141*t96;
-        const float t145 = -t141*t100 + (t116/t45);
+        const float t145 = (t116/t45) - t141*t100;
         const float t146 = t142*t93 + t144*t94 + t145*t95;
         const float t147 = t143*t105;
         const float t148 = t147*t59;
@@ -7605,11 +7599,11 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
     if (d_q_ref != NULL) {
         const float t170 = t1*q_1;
         const float t171 = t90*q_0;
-        const float t172 = -t171*t87 + (t170/t45);
+        const float t172 = (t170/t45) - t171*t87;
         const float t173 = t1*q_2;
-        const float t174 = -t171*t96 + (t173/t45);
+        const float t174 = (t173/t45) - t171*t96;
         const float t175 = t1*q_3;
-        const float t176 = -t171*t100 + (t175/t45);
+        const float t176 = (t175/t45) - t171*t100;
         const float t177 = t172*t93 + t174*t94 + t176*t95;
         const float t178 = t105*t170;
         const float t179 = t178*t59;
@@ -7621,10 +7615,10 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t185 = (t179/t63) - t184*t113;
         const float t186 = t172*t65 + t177*t66 + t184*t67 + t185*t68 + t69*q_0;
         const float t187 = -q_0;
-        const float t188 = t1*t187;
+        const float t188 = t187*t1;
         const float t189 = t90*q_1;
         const float t190 = (t188/t45) - t189*t87;
-        const float t191 = -t189*t96 + (t175/t45);
+        const float t191 = (t175/t45) - t189*t96;
         const float t192 = -q_2;
         const float t193 = t1*t192;
         const float t194 = (t193/t45) - t189*t100;
@@ -7641,7 +7635,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t205 = t90*q_2;
         const float t206 = (t204/t45) - t205*t87;
         const float t207 = (t188/t45) - t205*t96;
-        const float t208 = -t205*t100 + (t170/t45);
+        const float t208 = (t170/t45) - t205*t100;
         const float t209 = t206*t93 + t207*t94 + t208*t95;
         const float t210 = t204*t105;
         const float t211 = t210*t59;
@@ -7649,7 +7643,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t213 = (t211/t63) - t212*t113;
         const float t214 = t206*t65 + t209*t66 + t212*t67 + t213*t68 + t69*q_2;
         const float t215 = t90*q_3;
-        const float t216 = -t215*t87 + (t173/t45);
+        const float t216 = (t173/t45) - t215*t87;
         const float t217 = -q_1;
         const float t218 = t1*t217;
         const float t219 = (t218/t45) - t215*t96;
@@ -7914,10 +7908,10 @@ void qsf_sub(const float q[4], const float p[4], float out[4])
     const float p_1 = p[1];
     const float p_2 = p[2];
     const float p_3 = p[3];
-    out[0] = -p_0 + q_0;
-    out[1] = -p_1 + q_1;
-    out[2] = -p_2 + q_2;
-    out[3] = -p_3 + q_3;
+    out[0] = q_0 - p_0;
+    out[1] = q_1 - p_1;
+    out[2] = q_2 - p_2;
+    out[3] = q_3 - p_3;
 }
 
 /* spec entry: sub (value and Jacobians); 8 operations */
@@ -7932,10 +7926,10 @@ void qsf_sub_with_jacobians(const float q[4], const float p[4], float out[4], fl
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        out[0] = -p_0 + q_0;
-        out[1] = -p_1 + q_1;
-        out[2] = -p_2 + q_2;
-        out[3] = -p_3 + q_3;
+        out[0] = q_0 - p_0;
+        out[1] = q_1 - p_1;
+        out[2] = q_2 - p_2;
+        out[3] = q_3 - p_3;
         return;
     }
     if (d_q != NULL) {
@@ -7974,10 +7968,10 @@ void qsf_sub_with_jacobians(const float q[4], const float p[4], float out[4], fl
         d_p[14] = 0.0f;
         d_p[15] = -1.0f;
     }
-    out[0] = -p_0 + q_0;
-    out[1] = -p_1 + q_1;
-    out[2] = -p_2 + q_2;
-    out[3] = -p_3 + q_3;
+    out[0] = q_0 - p_0;
+    out[1] = q_1 - p_1;
+    out[2] = q_2 - p_2;
+    out[3] = q_3 - p_3;
 }
 
 /* spec entry: scale (value); 4 operations */
@@ -8205,18 +8199,18 @@ void qsf_multiply(const float q[4], const float p[4], float out[4])
     const float p_2 = p[2];
     const float p_3 = p[3];
     const float t0 = p_0*q_1 + p_1*q_0;
-    const float t1 = -p_2*q_3 + p_3*q_2;
+    const float t1 = p_3*q_2 - p_2*q_3;
     const float t2 = p_0*q_2 + p_2*q_0;
     const float t3 = p_1*q_3 - p_3*q_1;
     const float t4 = p_0*q_3 + p_3*q_0;
-    const float t5 = -p_1*q_2 + p_2*q_1;
+    const float t5 = p_2*q_1 - p_1*q_2;
     out[0] = p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3;
     out[1] = t0 + t1;
     out[2] = t2 + t3;
     out[3] = t4 + t5;
 }
 
-/* spec entry: multiply (value and Jacobians); 34 operations */
+/* spec entry: multiply (value and Jacobians); 40 operations */
 void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -8229,11 +8223,11 @@ void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
         const float t0 = p_0*q_1 + p_1*q_0;
-        const float t1 = -p_2*q_3 + p_3*q_2;
+        const float t1 = p_3*q_2 - p_2*q_3;
         const float t2 = p_0*q_2 + p_2*q_0;
         const float t3 = p_1*q_3 - p_3*q_1;
         const float t4 = p_0*q_3 + p_3*q_0;
-        const float t5 = -p_1*q_2 + p_2*q_1;
+        const float t5 = p_2*q_1 - p_1*q_2;
         out[0] = p_0*q_0 - p_1*q_1 - p_2*q_2 - p_3*q_3;
         out[1] = t0 + t1;
         out[2] = t2 + t3;
@@ -8241,56 +8235,50 @@ void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4
         return;
     }
     const float t0 = p_0*q_1 + p_1*q_0;
-    const float t1 = -p_2*q_3 + p_3*q_2;
+    const float t1 = p_3*q_2 - p_2*q_3;
     const float t2 = p_0*q_2 + p_2*q_0;
     const float t3 = p_1*q_3 - p_3*q_1;
     const float t4 = p_0*q_3 + p_3*q_0;
-    const float t5 = -p_1*q_2 + p_2*q_1;
+    const float t5 = p_2*q_1 - p_1*q_2;
     if (d_q != NULL) {
-        const float t6 = -p_1;
-        const float t7 = -p_2;
-        const float t8 = -p_3;
-        const float t9 = t7;
-        const float t10 = t8;
-        const float t11 = t6;
+        const float t6 = -p_2;
+        const float t7 = -p_3;
+        const float t8 = -p_1;
         d_q[0] = p_0;
-        d_q[1] = t6;
-        d_q[2] = t7;
-        d_q[3] = t8;
+        d_q[1] = -p_1;
+        d_q[2] = -p_2;
+        d_q[3] = -p_3;
         d_q[4] = p_1;
         d_q[5] = p_0;
         d_q[6] = p_3;
-        d_q[7] = t9;
+        d_q[7] = t6;
         d_q[8] = p_2;
-        d_q[9] = t10;
+        d_q[9] = t7;
         d_q[10] = p_0;
         d_q[11] = p_1;
         d_q[12] = p_3;
         d_q[13] = p_2;
-        d_q[14] = t11;
+        d_q[14] = t8;
         d_q[15] = p_0;
     }
     if (d_p != NULL) {
-        const float t12 = -q_1;
-        const float t13 = -q_2;
-        const float t14 = -q_3;
-        const float t15 = t14;
-        const float t16 = t12;
-        const float t17 = t13;
+        const float t9 = -q_3;
+        const float t10 = -q_1;
+        const float t11 = -q_2;
         d_p[0] = q_0;
-        d_p[1] = t12;
-        d_p[2] = t13;
-        d_p[3] = t14;
+        d_p[1] = -q_1;
+        d_p[2] = -q_2;
+        d_p[3] = -q_3;
         d_p[4] = q_1;
         d_p[5] = q_0;
-        d_p[6] = t15;
+        d_p[6] = t9;
         d_p[7] = q_2;
         d_p[8] = q_2;
         d_p[9] = q_3;
         d_p[10] = q_0;
-        d_p[11] = t16;
+        d_p[11] = t10;
         d_p[12] = q_3;
-        d_p[13] = t17;
+        d_p[13] = t11;
         d_p[14] = q_1;
         d_p[15] = q_0;
     }
@@ -8358,22 +8346,22 @@ void qsf_normalize_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t12 = (q_1/t1/t1);
     const float t13 = (q_2/t1/t1);
     const float t14 = (q_3/t1/t1);
-    d_q[0] = -t5*t2 + (1.0f/(t1));
+    d_q[0] = (1.0f/(t1)) - t5*t2;
     d_q[1] = -t7*t2;
     d_q[2] = -t9*t2;
     d_q[3] = -t11*t2;
     d_q[4] = -t5*t12;
-    d_q[5] = -t7*t12 + (1.0f/(t1));
+    d_q[5] = (1.0f/(t1)) - t7*t12;
     d_q[6] = -t9*t12;
     d_q[7] = -t11*t12;
     d_q[8] = -t5*t13;
     d_q[9] = -t7*t13;
-    d_q[10] = -t9*t13 + (1.0f/(t1));
+    d_q[10] = (1.0f/(t1)) - t9*t13;
     d_q[11] = -t11*t13;
     d_q[12] = -t5*t14;
     d_q[13] = -t7*t14;
     d_q[14] = -t9*t14;
-    d_q[15] = -t11*t14 + (1.0f/(t1));
+    d_q[15] = (1.0f/(t1)) - t11*t14;
     out[0] = (q_0/t1);
     out[1] = (q_1/t1);
     out[2] = (q_2/t1);
@@ -8445,22 +8433,22 @@ void qsf_inverse_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t7 = (q_1/t1/t1);
     const float t8 = (q_2/t1/t1);
     const float t9 = (q_3/t1/t1);
-    d_q[0] = -t3*t2 + (1.0f/(t1));
+    d_q[0] = (1.0f/(t1)) - t3*t2;
     d_q[1] = -t4*t2;
     d_q[2] = -t5*t2;
     d_q[3] = -t6*t2;
     d_q[4] = t3*t7;
-    d_q[5] = ((-1.0f)/t1) + ((t4*q_1)/t1/t1);
+    d_q[5] = ((t4*q_1)/t1/t1) + ((-1.0f)/t1);
     d_q[6] = t5*t7;
     d_q[7] = t6*t7;
     d_q[8] = t3*t8;
     d_q[9] = t4*t8;
-    d_q[10] = ((-1.0f)/t1) + ((t5*q_2)/t1/t1);
+    d_q[10] = ((t5*q_2)/t1/t1) + ((-1.0f)/t1);
     d_q[11] = t6*t8;
     d_q[12] = t3*t9;
     d_q[13] = t4*t9;
     d_q[14] = t5*t9;
-    d_q[15] = ((-1.0f)/t1) + ((t6*q_3)/t1/t1);
+    d_q[15] = ((t6*q_3)/t1/t1) + ((-1.0f)/t1);
     out[0] = (q_0/t1);
     out[1] = ((-q_1)/t1);
     out[2] = ((-q_2)/t1);
@@ -8484,8 +8472,8 @@ void qsf_exp(const float q[4], float out[4])
     float t3, t4;
     /* small angle: series, exact at 0 */
     if (t2) {
-        const float t5 = -t1*(-t1*(-t1*(0.0001984127f - 2.7557319e-06f*t1) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t3 = sqrtf(-(t5*t5)*t1 + 1.0f);
+        const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+        t3 = sqrtf(1.0f - (t5*t5)*t1);
         t4 = t5;
     } else {
         const float t6 = sqrtf(t1);
@@ -8523,8 +8511,8 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
         float t3, t4;
         /* small angle: series, exact at 0 */
         if (t2) {
-            const float t5 = -t1*(-t1*(-t1*(0.0001984127f - 2.7557319e-06f*t1) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t3 = sqrtf(-(t5*t5)*t1 + 1.0f);
+            const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+            t3 = sqrtf(1.0f - (t5*t5)*t1);
             t4 = t5;
         } else {
             const float t6 = sqrtf(t1);
@@ -8555,11 +8543,11 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     /* small angle: series, exact at 0 */
     if (t2) {
         t14 = 1.0f;
-        const float t5 = -t1*(-t1*(-t1*(0.0001984127f - 2.7557319e-06f*t1) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t3 = sqrtf(-(t5*t5)*t1 + 1.0f);
+        const float t5 = 1.0f - t1*(0.16666667f - t1*(0.008333334f - t1*(0.0001984127f - 2.7557319e-06f*t1)));
+        t3 = sqrtf(1.0f - (t5*t5)*t1);
         t4 = t5;
         const float t21 = (t5*t5);
-        const float t22 = (1.0f/sqrtf(-t1*t21 + 1.0f));
+        const float t22 = (1.0f/sqrtf(1.0f - t1*t21));
         t15 = -0.5f*t21*t22;
         t16 = 0.0f;
         t17 = -t5*t1*t22;
@@ -8593,7 +8581,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t28 = t26*t18;
     const float t29 = t28*t27;
     const float t30 = t1*(0.0001984127f - 2.7557319e-06f*t1);
-    const float t31 = t1*(0.008333334f - t30) - t1*(-t1*((5.5114638e-06f)*t1 - 0.0001984127f) + t30 - 0.008333334f) - 0.16666667f;
+    const float t31 = t1*(0.008333334f - t30) - t1*(t30 - t1*((5.5114638e-06f)*t1 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t32 = t26*t31;
     const float t33 = t26*t15 + t29*t16 + t32*t17;
     const float t34 = t33*t0;
@@ -8673,7 +8661,7 @@ void qsf_log(const float q[4], float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f)) : (log1pf(t4)));
+        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
         t3 = (0.5f)*t5;
     } else {
         t3 = (0.5f)*logf(t1);
@@ -8695,7 +8683,7 @@ void qsf_log(const float q[4], float out[4])
             const float t15 = (q_2/q_0);
             const float t16 = (q_3/q_0);
             const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
-            const float t18 = -t17*(-t17*(-t17*(0.14285715f - 0.11111111f*t17) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
@@ -8725,7 +8713,7 @@ void qsf_log(const float q[4], float out[4])
                     const float t30 = atanf((t26/t29));
                     t28 = ((t19) ? (t30) : (t30 + 3.1415927f));
                 } else {
-                    t28 = -atanf((q_0/t26)) + 1.5707964f;
+                    t28 = 1.5707964f - atanf((q_0/t26));
                 }
                 const float t31 = (t28/t26);
                 t10 = t31*t22;
@@ -8759,7 +8747,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f)) : (log1pf(t4)));
+            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
             t3 = (0.5f)*t5;
         } else {
             t3 = (0.5f)*logf(t1);
@@ -8781,7 +8769,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                 const float t15 = (q_2/q_0);
                 const float t16 = (q_3/q_0);
                 const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
-                const float t18 = -t17*(-t17*(-t17*(0.14285715f - 0.11111111f*t17) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
                 t10 = t14*t18;
                 t11 = t15*t18;
                 t12 = t16*t18;
@@ -8811,7 +8799,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                         const float t30 = atanf((t26/t29));
                         t28 = ((t19) ? (t30) : (t30 + 3.1415927f));
                     } else {
-                        t28 = -atanf((q_0/t26)) + 1.5707964f;
+                        t28 = 1.5707964f - atanf((q_0/t26));
                     }
                     const float t31 = (t28/t26);
                     t10 = t31*t22;
@@ -8840,9 +8828,9 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         float t5, t35;
         /* tiny argument: series */
         if ((fabsf(t4) < 9.536743e-07f)) {
-            t5 = t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f);
+            t5 = t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)));
             const float t36 = t4*(0.33333334f - 0.25f*t4);
-            t35 = -t4*(0.5f - t36) + t4*(-t4*((0.5f)*t4 - 0.33333334f) + t36 - 0.5f) + 1.0f;
+            t35 = t4*(t36 - t4*((0.5f)*t4 - 0.33333334f) - 0.5f) + 1.0f - t4*(0.5f - t36);
         } else {
             t5 = log1pf(t4);
             t35 = (1.0f/((t4 + 1.0f)));
@@ -8868,7 +8856,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t15 = (q_2/t38);
     const float t16 = (q_3/t38);
     const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
-    const float t18 = -t17*(-t17*(-t17*(0.14285715f - 0.11111111f*t17) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
     const int t19 = (q_0 >= 0.0f);
     const int t20 = (t6 && t7 && t8 && t19);
     const int t21 = (!(t37 && (!(t6 && t7 && t8))));
@@ -8892,7 +8880,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         t41 = 0.0f;
         t42 = 0.0f;
     } else {
-        t28 = -atanf((q_0/t26)) + 1.5707964f;
+        t28 = 1.5707964f - atanf((q_0/t26));
         t39 = 0.0f;
         const float t43 = 1.0f + ((q_0*q_0)/t26/t26);
         t40 = ((-1.0f)/t43/t26);
@@ -8941,7 +8929,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         t62 = 0.0f;
         t63 = t18;
         const float t70 = t17*(0.14285715f - 0.11111111f*t17);
-        const float t71 = t17*(0.2f - t70) - t17*(-t17*((0.22222222f)*t17 - 0.14285715f) + t70 - 0.2f) - 0.33333334f;
+        const float t71 = t17*(0.2f - t70) - t17*(t70 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
         t64 = t14*t71;
         t65 = 0.0f;
         t66 = 0.0f;
@@ -9065,7 +9053,7 @@ void qsf_power(const float q[4], float t, float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f)) : (log1pf(t4)));
+        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
         t3 = (0.5f)*t5;
     } else {
         t3 = (0.5f)*logf(t1);
@@ -9079,14 +9067,14 @@ void qsf_power(const float q[4], float t, float out[4])
         const float t14 = (q_2/q_0);
         const float t15 = (q_3/q_0);
         const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
-        const float t17 = -t16*(-t16*(-t16*(0.14285715f - 0.11111111f*t16) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
         const float t18 = t16*(t17*t17)*(t*t);
         const int t19 = (t18 < 0.1f);
         float t20;
         /* small angle: series, exact at 0 */
         if (t19) {
-            const float t21 = -t18*(-t18*(-t18*(0.0001984127f - 2.7557319e-06f*t18) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t9 = sqrtf(-t18*(t21*t21) + 1.0f);
+            const float t21 = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
+            t9 = sqrtf(1.0f - t18*(t21*t21));
             t20 = t21;
         } else {
             const float t22 = sqrtf(t18);
@@ -9119,7 +9107,7 @@ void qsf_power(const float q[4], float t, float out[4])
                 const float t33 = atanf((t29/t32));
                 t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
             } else {
-                t30 = -atanf((q_0/t29)) + 1.5707964f;
+                t30 = 1.5707964f - atanf((q_0/t29));
             }
         }
         const float t34 = t30*t;
@@ -9162,7 +9150,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t2) {
             const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f)) : (log1pf(t4)));
+            const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
             t3 = (0.5f)*t5;
         } else {
             t3 = (0.5f)*logf(t1);
@@ -9176,14 +9164,14 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             const float t14 = (q_2/q_0);
             const float t15 = (q_3/q_0);
             const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
-            const float t17 = -t16*(-t16*(-t16*(0.14285715f - 0.11111111f*t16) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
             const float t18 = t16*(t17*t17)*(t*t);
             const int t19 = (t18 < 0.1f);
             float t20;
             /* small angle: series, exact at 0 */
             if (t19) {
-                const float t21 = -t18*(-t18*(-t18*(0.0001984127f - 2.7557319e-06f*t18) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t9 = sqrtf(-t18*(t21*t21) + 1.0f);
+                const float t21 = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
+                t9 = sqrtf(1.0f - t18*(t21*t21));
                 t20 = t21;
             } else {
                 const float t22 = sqrtf(t18);
@@ -9216,7 +9204,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
                     const float t33 = atanf((t29/t32));
                     t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
                 } else {
-                    t30 = -atanf((q_0/t29)) + 1.5707964f;
+                    t30 = 1.5707964f - atanf((q_0/t29));
                 }
             }
             const float t34 = t30*t;
@@ -9251,7 +9239,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(-t4*(-t4*(0.33333334f - 0.25f*t4) + 0.5f) + 1.0f)) : (log1pf(t4)));
+        const float t5 = (((fabsf(t4) < 9.536743e-07f)) ? (t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)))) : (log1pf(t4)));
         t3 = (0.5f)*t5;
     } else {
         t3 = (0.5f)*logf(t1);
@@ -9265,14 +9253,14 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t14 = (q_2/q_0);
         const float t15 = (q_3/q_0);
         const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
-        const float t17 = -t16*(-t16*(-t16*(0.14285715f - 0.11111111f*t16) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
         const float t18 = t16*(t17*t17)*(t*t);
         const int t19 = (t18 < 0.1f);
         float t20;
         /* small angle: series, exact at 0 */
         if (t19) {
-            const float t21 = -t18*(-t18*(-t18*(0.0001984127f - 2.7557319e-06f*t18) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t9 = sqrtf(-t18*(t21*t21) + 1.0f);
+            const float t21 = 1.0f - t18*(0.16666667f - t18*(0.008333334f - t18*(0.0001984127f - 2.7557319e-06f*t18)));
+            t9 = sqrtf(1.0f - t18*(t21*t21));
             t20 = t21;
         } else {
             const float t22 = sqrtf(t18);
@@ -9305,7 +9293,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
                 const float t33 = atanf((t29/t32));
                 t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
             } else {
-                t30 = -atanf((q_0/t29)) + 1.5707964f;
+                t30 = 1.5707964f - atanf((q_0/t29));
             }
         }
         const float t34 = t30*t;
@@ -9343,7 +9331,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             t52 = 0.0f;
             t53 = 0.0f;
         } else {
-            t50 = -atanf((q_0/t47)) + 1.5707964f;
+            t50 = 1.5707964f - atanf((q_0/t47));
             t51 = 0.0f;
             const float t55 = 1.0f + ((q_0*q_0)/t47/t47);
             t52 = ((-1.0f)/t55/t47);
@@ -9356,15 +9344,15 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     const float t59 = (q_2/t57);
     const float t60 = (q_3/t57);
     const float t61 = (t58*t58) + (t59*t59) + (t60*t60);
-    const float t62 = -t61*(-t61*(-t61*(0.14285715f - 0.11111111f*t61) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t62 = 1.0f - t61*(0.33333334f - t61*(0.2f - t61*(0.14285715f - 0.11111111f*t61)));
     const float t63 = t61*(t62*t62)*(t*t);
     const int t64 = (t63 < 0.1f);
-    const float t65 = -t63*(-t63*(-t63*(0.0001984127f - 2.7557319e-06f*t63) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t65 = 1.0f - t63*(0.16666667f - t63*(0.008333334f - t63*(0.0001984127f - 2.7557319e-06f*t63)));
     float t66, t67, t68, t69, t70;
     if (t64) {
         t66 = 1.0f;
         const float t71 = (t65*t65);
-        const float t72 = (1.0f/sqrtf(-t63*t71 + 1.0f));
+        const float t72 = (1.0f/sqrtf(1.0f - t63*t71));
         t67 = -0.5f*t71*t72;
         t68 = -t63*t65*t72;
         t69 = 0.0f;
@@ -9435,7 +9423,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     const float t105 = 2.0f*t61;
     const float t120 = (0.5f)/sqrtf(t66);
     const float t123 = t63*(0.0001984127f - 2.7557319e-06f*t63);
-    const float t124 = t63*(0.008333334f - t123) - t63*(-t63*((5.5114638e-06f)*t63 - 0.0001984127f) + t123 - 0.008333334f) - 0.16666667f;
+    const float t124 = t63*(0.008333334f - t123) - t63*(t123 - t63*((5.5114638e-06f)*t63 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t132 = (((fabsf(t6) < 9.536743e-07f)) ? (t6*((0.16666667f)*t6 + 0.5f) + t6*((0.33333334f)*t6 + 0.5f) + 1.0f) : (expf(t6)));
     float t133, t134, t135;
     /* |q| near 1: log1p keeps ln|q| exact */
@@ -9445,7 +9433,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         float t137;
         if ((fabsf(t136) < 9.536743e-07f)) {
             const float t138 = t136*(0.33333334f - 0.25f*t136);
-            t137 = -t136*(0.5f - t138) + t136*(-t136*((0.5f)*t136 - 0.33333334f) + t138 - 0.5f) + 1.0f;
+            t137 = t136*(t138 - t136*((0.5f)*t136 - 0.33333334f) - 0.5f) + 1.0f - t136*(0.5f - t138);
         } else {
             t137 = (1.0f/((t136 + 1.0f)));
         }
@@ -9478,7 +9466,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t114 = -t111*q_3;
         const float t115 = t112*t107 + t113*t108 + t114*t109;
         const float t116 = t61*(0.14285715f - 0.11111111f*t61);
-        const float t117 = t61*(0.2f - t116) - t61*(-t61*((0.22222222f)*t61 - 0.14285715f) + t116 - 0.2f) - 0.33333334f;
+        const float t117 = t61*(0.2f - t116) - t61*(t116 - t61*((0.22222222f)*t61 - 0.14285715f) - 0.2f) - 0.33333334f;
         const float t118 = t115*t117;
         const float t119 = t115*t104 + t118*t106;
         const float t121 = t119*t69;
@@ -9569,13 +9557,13 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
         const float t218 = t7*t81;
         const float t219 = t152*t100 + t153*t70;
         const float t220 = (t74/t127);
-        const float t221 = -t159*t220 + t163*t215;
+        const float t221 = t163*t215 - t159*t220;
         const float t222 = t219*t209 + t147*t210 + t221*t211 + t169*t10 + t149*t212 + t157*t218;
         const float t223 = t175*t100 + t176*t70;
-        const float t224 = -t179*t220 + t182*t215;
+        const float t224 = t182*t215 - t179*t220;
         const float t225 = t223*t209 + t224*t211 + t188*t10 + t172*t212;
         const float t226 = t194*t100 + t195*t70;
-        const float t227 = -t198*t220 + t201*t215;
+        const float t227 = t201*t215 - t198*t220;
         const float t228 = t226*t209 + t227*t211 + t207*t10 + t191*t212;
         const float t231 = t7*t84;
         const float t232 = t213*t229 + t216*t230 + t145*t11 + t113*t210 + t118*t231;
@@ -9660,7 +9648,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
             const float t9 = (q_2/q_0);
             const float t10 = (q_3/q_0);
             const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const float t12 = -t11*(-t11*(-t11*(0.14285715f - 0.11111111f*t11) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -9690,7 +9678,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
                     const float t24 = atanf((t20/t23));
                     t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
                 } else {
-                    t22 = -atanf((q_0/t20)) + 1.5707964f;
+                    t22 = 1.5707964f - atanf((q_0/t20));
                 }
                 const float t25 = (t22/t20);
                 t4 = t25*t16;
@@ -9710,18 +9698,18 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(-t30*(-t30*(0.33333334f - 0.25f*t30) + 0.5f) + 1.0f)) : (log1pf(t30)));
+        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
         t29 = (0.5f)*t31;
     } else {
         t29 = (0.5f)*logf(t27);
     }
-    const float t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
     const float t34 = t4*p_0 + t29*p_1;
     const float t35 = t5*p_3 - t6*p_2;
     const float t36 = t34 + t35;
     const float t37 = t5*p_0 + t29*p_2;
-    const float t38 = -t4*p_3 + t6*p_1;
+    const float t38 = t6*p_1 - t4*p_3;
     const float t39 = t37 + t38;
     const float t40 = t6*p_0 + t29*p_3;
     const float t41 = t4*p_2 - t5*p_1;
@@ -9735,8 +9723,8 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
     float t45, t46;
     /* small angle: series, exact at 0 */
     if (t44) {
-        const float t47 = -t43*(-t43*(-t43*(0.0001984127f - 2.7557319e-06f*t43) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t45 = sqrtf(-t43*(t47*t47) + 1.0f);
+        const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
+        t45 = sqrtf(1.0f - t43*(t47*t47));
         t46 = t47;
     } else {
         const float t48 = sqrtf(t43);
@@ -9789,7 +9777,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                 const float t9 = (q_2/q_0);
                 const float t10 = (q_3/q_0);
                 const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const float t12 = -t11*(-t11*(-t11*(0.14285715f - 0.11111111f*t11) + 0.2f) + 0.33333334f) + 1.0f;
+                const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
                 t4 = t8*t12;
                 t5 = t9*t12;
                 t6 = t10*t12;
@@ -9819,7 +9807,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                         const float t24 = atanf((t20/t23));
                         t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
                     } else {
-                        t22 = -atanf((q_0/t20)) + 1.5707964f;
+                        t22 = 1.5707964f - atanf((q_0/t20));
                     }
                     const float t25 = (t22/t20);
                     t4 = t25*t16;
@@ -9839,18 +9827,18 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t28) {
             const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(-t30*(-t30*(0.33333334f - 0.25f*t30) + 0.5f) + 1.0f)) : (log1pf(t30)));
+            const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
             t29 = (0.5f)*t31;
         } else {
             t29 = (0.5f)*logf(t27);
         }
-        const float t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+        const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
         const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
         const float t34 = t4*p_0 + t29*p_1;
         const float t35 = t5*p_3 - t6*p_2;
         const float t36 = t34 + t35;
         const float t37 = t5*p_0 + t29*p_2;
-        const float t38 = -t4*p_3 + t6*p_1;
+        const float t38 = t6*p_1 - t4*p_3;
         const float t39 = t37 + t38;
         const float t40 = t6*p_0 + t29*p_3;
         const float t41 = t4*p_2 - t5*p_1;
@@ -9864,8 +9852,8 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         float t45, t46;
         /* small angle: series, exact at 0 */
         if (t44) {
-            const float t47 = -t43*(-t43*(-t43*(0.0001984127f - 2.7557319e-06f*t43) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t45 = sqrtf(-t43*(t47*t47) + 1.0f);
+            const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
+            t45 = sqrtf(1.0f - t43*(t47*t47));
             t46 = t47;
         } else {
             const float t48 = sqrtf(t43);
@@ -9906,7 +9894,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
             const float t9 = (q_2/q_0);
             const float t10 = (q_3/q_0);
             const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const float t12 = -t11*(-t11*(-t11*(0.14285715f - 0.11111111f*t11) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
@@ -9936,7 +9924,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                     const float t24 = atanf((t20/t23));
                     t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
                 } else {
-                    t22 = -atanf((q_0/t20)) + 1.5707964f;
+                    t22 = 1.5707964f - atanf((q_0/t20));
                 }
                 const float t25 = (t22/t20);
                 t4 = t25*t16;
@@ -9956,18 +9944,18 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t28) {
         const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(-t30*(-t30*(0.33333334f - 0.25f*t30) + 0.5f) + 1.0f)) : (log1pf(t30)));
+        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
         t29 = (0.5f)*t31;
     } else {
         t29 = (0.5f)*logf(t27);
     }
-    const float t32 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
+    const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
     const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
     const float t34 = t4*p_0 + t29*p_1;
     const float t35 = t5*p_3 - t6*p_2;
     const float t36 = t34 + t35;
     const float t37 = t5*p_0 + t29*p_2;
-    const float t38 = -t4*p_3 + t6*p_1;
+    const float t38 = t6*p_1 - t4*p_3;
     const float t39 = t37 + t38;
     const float t40 = t6*p_0 + t29*p_3;
     const float t41 = t4*p_2 - t5*p_1;
@@ -9981,8 +9969,8 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     float t45, t46;
     /* small angle: series, exact at 0 */
     if (t44) {
-        const float t47 = -t43*(-t43*(-t43*(0.0001984127f - 2.7557319e-06f*t43) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t45 = sqrtf(-t43*(t47*t47) + 1.0f);
+        const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
+        t45 = sqrtf(1.0f - t43*(t47*t47));
         t46 = t47;
     } else {
         const float t48 = sqrtf(t43);
@@ -10020,7 +10008,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         t74 = 0.0f;
         t75 = 0.0f;
     } else {
-        t71 = -atanf((q_0/t68)) + 1.5707964f;
+        t71 = 1.5707964f - atanf((q_0/t68));
         t72 = 0.0f;
         const float t77 = 1.0f + ((q_0*q_0)/t68/t68);
         t73 = ((-1.0f)/t77/t68);
@@ -10031,9 +10019,9 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     /* small angle: series, exact at 0 */
     if (t44) {
         t78 = 1.0f;
-        const float t85 = -t43*(-t43*(-t43*(0.0001984127f - 2.7557319e-06f*t43) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t85 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
         const float t86 = (t85*t85);
-        const float t87 = (1.0f/sqrtf(-t43*t86 + 1.0f));
+        const float t87 = (1.0f/sqrtf(1.0f - t43*t86));
         t79 = -0.5f*t86*t87;
         t80 = 0.0f;
         t81 = -t43*t85*t87;
@@ -10056,10 +10044,10 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     float t93, t94, t95, t96, t97, t98, t99, t100;
     if (t56) {
         const float t101 = (t59*t59) + (t60*t60) + (t61*t61);
-        t94 = -t101*(-t101*(-t101*(0.14285715f - 0.11111111f*t101) + 0.2f) + 0.33333334f) + 1.0f;
+        t94 = 1.0f - t101*(0.33333334f - t101*(0.2f - t101*(0.14285715f - 0.11111111f*t101)));
         t93 = 0.0f;
         const float t102 = t101*(0.14285715f - 0.11111111f*t101);
-        const float t103 = t101*(0.2f - t102) - t101*(-t101*((0.22222222f)*t101 - 0.14285715f) + t102 - 0.2f) - 0.33333334f;
+        const float t103 = t101*(0.2f - t102) - t101*(t102 - t101*((0.22222222f)*t101 - 0.14285715f) - 0.2f) - 0.33333334f;
         t95 = t59*t103;
         t96 = 0.0f;
         t97 = t60*t103;
@@ -10092,7 +10080,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         float t130;
         if ((fabsf(t129) < 9.536743e-07f)) {
             const float t131 = t129*(0.33333334f - 0.25f*t129);
-            t130 = -t129*(0.5f - t131) + t129*(-t129*((0.5f)*t129 - 0.33333334f) + t131 - 0.5f) + 1.0f;
+            t130 = t129*(t131 - t129*((0.5f)*t129 - 0.33333334f) - 0.5f) + 1.0f - t129*(0.5f - t131);
         } else {
             t130 = (1.0f/((t129 + 1.0f)));
         }
@@ -10108,7 +10096,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
     const float t140 = 2.0f*t42;
     const float t151 = (0.5f)/sqrtf(t78);
     const float t154 = t43*(0.0001984127f - 2.7557319e-06f*t43);
-    const float t155 = t43*(0.008333334f - t154) - t43*(-t43*((5.5114638e-06f)*t43 - 0.0001984127f) + t154 - 0.008333334f) - 0.16666667f;
+    const float t155 = t43*(0.008333334f - t154) - t43*(t154 - t43*((5.5114638e-06f)*t43 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t261 = t50*t90;
     const float t274 = t52*t90;
     const float t283 = t54*t90;
@@ -10140,12 +10128,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const int t134 = (!t28);
         const float t135 = ((t134) ? (0.0f) : (t132));
         const float t136 = t133*t126 + t135*t127;
-        const float t137 = -t121*p_1 - t123*p_2 - t125*p_3 + t136*p_0;
+        const float t137 = t136*p_0 - t121*p_1 - t123*p_2 - t125*p_3;
         const float t141 = t121*p_0 + t136*p_1;
         const float t142 = t123*p_3 - t125*p_2;
         const float t143 = t141 + t142;
         const float t144 = t123*p_0 + t136*p_2;
-        const float t145 = -t121*p_3 + t125*p_1;
+        const float t145 = t125*p_1 - t121*p_3;
         const float t146 = t144 + t145;
         const float t147 = t125*p_0 + t136*p_3;
         const float t148 = t121*p_2 - t123*p_1;
@@ -10178,12 +10166,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t178 = t177*t128;
         const float t179 = ((t134) ? (0.0f) : (t177));
         const float t180 = t178*t126 + t179*t127;
-        const float t181 = -t172*p_1 - t174*p_2 - t176*p_3 + t180*p_0;
+        const float t181 = t180*p_0 - t172*p_1 - t174*p_2 - t176*p_3;
         const float t182 = t172*p_0 + t180*p_1;
         const float t183 = t174*p_3 - t176*p_2;
         const float t184 = t182 + t183;
         const float t185 = t174*p_0 + t180*p_2;
-        const float t186 = -t172*p_3 + t176*p_1;
+        const float t186 = t176*p_1 - t172*p_3;
         const float t187 = t185 + t186;
         const float t188 = t176*p_0 + t180*p_3;
         const float t189 = t172*p_2 - t174*p_1;
@@ -10210,12 +10198,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t210 = t209*t128;
         const float t211 = ((t134) ? (0.0f) : (t209));
         const float t212 = t210*t126 + t211*t127;
-        const float t213 = -t204*p_1 - t206*p_2 - t208*p_3 + t212*p_0;
+        const float t213 = t212*p_0 - t204*p_1 - t206*p_2 - t208*p_3;
         const float t214 = t204*p_0 + t212*p_1;
         const float t215 = t206*p_3 - t208*p_2;
         const float t216 = t214 + t215;
         const float t217 = t206*p_0 + t212*p_2;
-        const float t218 = -t204*p_3 + t208*p_1;
+        const float t218 = t208*p_1 - t204*p_3;
         const float t219 = t217 + t218;
         const float t220 = t208*p_0 + t212*p_3;
         const float t221 = t204*p_2 - t206*p_1;
@@ -10242,12 +10230,12 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t242 = t241*t128;
         const float t243 = ((t134) ? (0.0f) : (t241));
         const float t244 = t242*t126 + t243*t127;
-        const float t245 = -t236*p_1 - t238*p_2 - t240*p_3 + t244*p_0;
+        const float t245 = t244*p_0 - t236*p_1 - t238*p_2 - t240*p_3;
         const float t246 = t236*p_0 + t244*p_1;
         const float t247 = t238*p_3 - t240*p_2;
         const float t248 = t246 + t247;
         const float t249 = t238*p_0 + t244*p_2;
-        const float t250 = -t236*p_3 + t240*p_1;
+        const float t250 = t240*p_1 - t236*p_3;
         const float t251 = t249 + t250;
         const float t252 = t240*p_0 + t244*p_3;
         const float t253 = t236*p_2 - t238*p_1;
@@ -10317,20 +10305,20 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t302 = t301*t151;
         const float t303 = t300*t155;
         const float t304 = t300*t79 + t302*t80 + t303*t81;
-        const float t305 = t304*t33 + t298*t91;
+        const float t305 = t298*t91 + t304*t33;
         const float t306 = -t6;
         const float t307 = t4*t140 + t29*t139 + t306*t138;
         const float t308 = t307*t82;
         const float t309 = t308*t151;
         const float t310 = t307*t155;
         const float t311 = t307*t79 + t309*t80 + t310*t81;
-        const float t312 = t311*t33 + t299*t91;
+        const float t312 = t299*t91 + t311*t33;
         const float t313 = t5*t138 + t29*t140 + t298*t139;
         const float t314 = t313*t82;
         const float t315 = t314*t151;
         const float t316 = t313*t155;
         const float t317 = t313*t79 + t315*t80 + t316*t81;
-        const float t318 = t317*t33 + t306*t91;
+        const float t318 = t306*t91 + t317*t33;
         const float t319 = t4*t46;
         const float t320 = t294*t83 + t295*t84;
         const float t321 = t36*t320 + t319;
@@ -10338,31 +10326,31 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
         const float t323 = t29*t46;
         const float t324 = t302*t83 + t303*t84;
         const float t325 = t36*t324 + t323;
-        const float t326 = t325*t33 + t298*t261;
+        const float t326 = t298*t261 + t325*t33;
         const float t327 = t309*t83 + t310*t84;
-        const float t328 = t36*t327 + t46*t306;
-        const float t329 = t328*t33 + t299*t261;
+        const float t328 = t306*t46 + t36*t327;
+        const float t329 = t299*t261 + t328*t33;
         const float t330 = t5*t46;
         const float t331 = t315*t83 + t316*t84;
         const float t332 = t36*t331 + t330;
-        const float t333 = t332*t33 + t306*t261;
+        const float t333 = t306*t261 + t332*t33;
         const float t334 = t39*t320 + t330;
         const float t335 = t29*t274 + t334*t33;
         const float t336 = t6*t46;
         const float t337 = t39*t324 + t336;
-        const float t338 = t337*t33 + t298*t274;
+        const float t338 = t298*t274 + t337*t33;
         const float t339 = t39*t327 + t323;
-        const float t340 = t339*t33 + t299*t274;
-        const float t341 = t39*t331 + t46*t298;
-        const float t342 = t341*t33 + t306*t274;
+        const float t340 = t299*t274 + t339*t33;
+        const float t341 = t298*t46 + t39*t331;
+        const float t342 = t306*t274 + t341*t33;
         const float t343 = t42*t320 + t336;
         const float t344 = t29*t283 + t343*t33;
-        const float t345 = t42*t324 + t46*t299;
-        const float t346 = t345*t33 + t298*t283;
+        const float t345 = t299*t46 + t42*t324;
+        const float t346 = t298*t283 + t345*t33;
         const float t347 = t42*t327 + t319;
-        const float t348 = t347*t33 + t299*t283;
+        const float t348 = t299*t283 + t347*t33;
         const float t349 = t42*t331 + t323;
-        const float t350 = t349*t33 + t306*t283;
+        const float t350 = t306*t283 + t349*t33;
         d_p[0] = t297;
         d_p[1] = t305;
         d_p[2] = t312;
@@ -10406,7 +10394,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     const float t2 = q0_2*q1_3 - q0_3*q1_2;
     const float t3 = t1 + t2;
     const float t4 = q0_0*q1_2 - q0_2*q1_0;
-    const float t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const float t5 = q0_3*q1_1 - q0_1*q1_3;
     const float t6 = t4 + t5;
     const float t7 = q0_0*q1_3 - q0_3*q1_0;
     const float t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10422,7 +10410,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const float t14 = t10 + (t0 - 1.0f)*(t0 + 1.0f);
-        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(-t14*(-t14*(0.33333334f - 0.25f*t14) + 0.5f) + 1.0f)) : (log1pf(t14)));
+        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)))) : (log1pf(t14)));
         t13 = (0.5f)*t15;
     } else {
         t13 = (0.5f)*logf(t11);
@@ -10436,14 +10424,14 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
         const float t24 = (t6/t0);
         const float t25 = (t9/t0);
         const float t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        const float t27 = -t26*(-t26*(-t26*(0.14285715f - 0.11111111f*t26) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t27 = 1.0f - t26*(0.33333334f - t26*(0.2f - t26*(0.14285715f - 0.11111111f*t26)));
         const float t28 = t26*(t27*t27)*(t*t);
         const int t29 = (t28 < 0.1f);
         float t30;
         /* small angle: series, exact at 0 */
         if (t29) {
-            const float t31 = -t28*(-t28*(-t28*(0.0001984127f - 2.7557319e-06f*t28) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t19 = sqrtf(-t28*(t31*t31) + 1.0f);
+            const float t31 = 1.0f - t28*(0.16666667f - t28*(0.008333334f - t28*(0.0001984127f - 2.7557319e-06f*t28)));
+            t19 = sqrtf(1.0f - t28*(t31*t31));
             t30 = t31;
         } else {
             const float t32 = sqrtf(t28);
@@ -10476,7 +10464,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
                 const float t43 = atanf((t39/t42));
                 t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
             } else {
-                t40 = -atanf((t0/t39)) + 1.5707964f;
+                t40 = 1.5707964f - atanf((t0/t39));
             }
         }
         const float t44 = t40*t;
@@ -10493,7 +10481,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
     const float t50 = t46*q0_1 + t47*q0_0;
     const float t51 = t48*q0_3 - t49*q0_2;
     const float t52 = t46*q0_2 + t48*q0_0;
-    const float t53 = -t47*q0_3 + t49*q0_1;
+    const float t53 = t49*q0_1 - t47*q0_3;
     const float t54 = t46*q0_3 + t49*q0_0;
     const float t55 = t47*q0_2 - t48*q0_1;
     out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
@@ -10523,7 +10511,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t2 = q0_2*q1_3 - q0_3*q1_2;
         const float t3 = t1 + t2;
         const float t4 = q0_0*q1_2 - q0_2*q1_0;
-        const float t5 = -q0_1*q1_3 + q0_3*q1_1;
+        const float t5 = q0_3*q1_1 - q0_1*q1_3;
         const float t6 = t4 + t5;
         const float t7 = q0_0*q1_3 - q0_3*q1_0;
         const float t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10539,7 +10527,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t12) {
             const float t14 = t10 + (t0 - 1.0f)*(t0 + 1.0f);
-            const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(-t14*(-t14*(0.33333334f - 0.25f*t14) + 0.5f) + 1.0f)) : (log1pf(t14)));
+            const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)))) : (log1pf(t14)));
             t13 = (0.5f)*t15;
         } else {
             t13 = (0.5f)*logf(t11);
@@ -10553,14 +10541,14 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
             const float t24 = (t6/t0);
             const float t25 = (t9/t0);
             const float t26 = (t23*t23) + (t24*t24) + (t25*t25);
-            const float t27 = -t26*(-t26*(-t26*(0.14285715f - 0.11111111f*t26) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t27 = 1.0f - t26*(0.33333334f - t26*(0.2f - t26*(0.14285715f - 0.11111111f*t26)));
             const float t28 = t26*(t27*t27)*(t*t);
             const int t29 = (t28 < 0.1f);
             float t30;
             /* small angle: series, exact at 0 */
             if (t29) {
-                const float t31 = -t28*(-t28*(-t28*(0.0001984127f - 2.7557319e-06f*t28) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t19 = sqrtf(-t28*(t31*t31) + 1.0f);
+                const float t31 = 1.0f - t28*(0.16666667f - t28*(0.008333334f - t28*(0.0001984127f - 2.7557319e-06f*t28)));
+                t19 = sqrtf(1.0f - t28*(t31*t31));
                 t30 = t31;
             } else {
                 const float t32 = sqrtf(t28);
@@ -10593,7 +10581,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
                     const float t43 = atanf((t39/t42));
                     t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
                 } else {
-                    t40 = -atanf((t0/t39)) + 1.5707964f;
+                    t40 = 1.5707964f - atanf((t0/t39));
                 }
             }
             const float t44 = t40*t;
@@ -10610,7 +10598,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t50 = t46*q0_1 + t47*q0_0;
         const float t51 = t48*q0_3 - t49*q0_2;
         const float t52 = t46*q0_2 + t48*q0_0;
-        const float t53 = -t47*q0_3 + t49*q0_1;
+        const float t53 = t49*q0_1 - t47*q0_3;
         const float t54 = t46*q0_3 + t49*q0_0;
         const float t55 = t47*q0_2 - t48*q0_1;
         out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
@@ -10628,7 +10616,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t2 = q0_2*q1_3 - q0_3*q1_2;
     const float t3 = t1 + t2;
     const float t4 = q0_0*q1_2 - q0_2*q1_0;
-    const float t5 = -q0_1*q1_3 + q0_3*q1_1;
+    const float t5 = q0_3*q1_1 - q0_1*q1_3;
     const float t6 = t4 + t5;
     const float t7 = q0_0*q1_3 - q0_3*q1_0;
     const float t8 = q0_1*q1_2 - q0_2*q1_1;
@@ -10644,7 +10632,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
         const float t14 = t10 + (t0 - 1.0f)*(t0 + 1.0f);
-        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(-t14*(-t14*(0.33333334f - 0.25f*t14) + 0.5f) + 1.0f)) : (log1pf(t14)));
+        const float t15 = (((fabsf(t14) < 9.536743e-07f)) ? (t14*(1.0f - t14*(0.5f - t14*(0.33333334f - 0.25f*t14)))) : (log1pf(t14)));
         t13 = (0.5f)*t15;
     } else {
         t13 = (0.5f)*logf(t11);
@@ -10658,14 +10646,14 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t24 = (t6/t0);
         const float t25 = (t9/t0);
         const float t26 = (t23*t23) + (t24*t24) + (t25*t25);
-        const float t27 = -t26*(-t26*(-t26*(0.14285715f - 0.11111111f*t26) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t27 = 1.0f - t26*(0.33333334f - t26*(0.2f - t26*(0.14285715f - 0.11111111f*t26)));
         const float t28 = t26*(t27*t27)*(t*t);
         const int t29 = (t28 < 0.1f);
         float t30;
         /* small angle: series, exact at 0 */
         if (t29) {
-            const float t31 = -t28*(-t28*(-t28*(0.0001984127f - 2.7557319e-06f*t28) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t19 = sqrtf(-t28*(t31*t31) + 1.0f);
+            const float t31 = 1.0f - t28*(0.16666667f - t28*(0.008333334f - t28*(0.0001984127f - 2.7557319e-06f*t28)));
+            t19 = sqrtf(1.0f - t28*(t31*t31));
             t30 = t31;
         } else {
             const float t32 = sqrtf(t28);
@@ -10698,7 +10686,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
                 const float t43 = atanf((t39/t42));
                 t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
             } else {
-                t40 = -atanf((t0/t39)) + 1.5707964f;
+                t40 = 1.5707964f - atanf((t0/t39));
             }
         }
         const float t44 = t40*t;
@@ -10715,7 +10703,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t50 = t46*q0_1 + t47*q0_0;
     const float t51 = t48*q0_3 - t49*q0_2;
     const float t52 = t46*q0_2 + t48*q0_0;
-    const float t53 = -t47*q0_3 + t49*q0_1;
+    const float t53 = t49*q0_1 - t47*q0_3;
     const float t54 = t46*q0_3 + t49*q0_0;
     const float t55 = t47*q0_2 - t48*q0_1;
     const int t56 = ((t3 == 0.0f) && (t6 == 0.0f) && (t9 == 0.0f));
@@ -10742,7 +10730,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
             t68 = 1.0f;
             t69 = 0.0f;
         } else {
-            t66 = -atanf((t0/t63)) + 1.5707964f;
+            t66 = 1.5707964f - atanf((t0/t63));
             const float t71 = 1.0f + ((t0*t0)/t63/t63);
             t67 = (t0/t71/t63/t63);
             t68 = 0.0f;
@@ -10755,15 +10743,15 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t75 = (t6/t73);
     const float t76 = (t9/t73);
     const float t77 = (t74*t74) + (t75*t75) + (t76*t76);
-    const float t78 = -t77*(-t77*(-t77*(0.14285715f - 0.11111111f*t77) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t78 = 1.0f - t77*(0.33333334f - t77*(0.2f - t77*(0.14285715f - 0.11111111f*t77)));
     const float t79 = t77*(t78*t78)*(t*t);
     const int t80 = (t79 < 0.1f);
-    const float t81 = -t79*(-t79*(-t79*(0.0001984127f - 2.7557319e-06f*t79) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t81 = 1.0f - t79*(0.16666667f - t79*(0.008333334f - t79*(0.0001984127f - 2.7557319e-06f*t79)));
     float t82, t83, t84, t85, t86;
     if (t80) {
         t82 = 1.0f;
         const float t87 = (t81*t81);
-        const float t88 = (1.0f/sqrtf(-t79*t87 + 1.0f));
+        const float t88 = (1.0f/sqrtf(1.0f - t79*t87));
         t83 = -0.5f*t87*t88;
         t84 = -t79*t81*t88;
         t85 = 0.0f;
@@ -10844,10 +10832,10 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     const float t132 = (t6/t73/t73);
     const float t135 = (t9/t73/t73);
     const float t138 = t77*(0.14285715f - 0.11111111f*t77);
-    const float t139 = t77*(0.2f - t138) - t77*(-t77*((0.22222222f)*t77 - 0.14285715f) + t138 - 0.2f) - 0.33333334f;
+    const float t139 = t77*(0.2f - t138) - t77*(t138 - t77*((0.22222222f)*t77 - 0.14285715f) - 0.2f) - 0.33333334f;
     const float t142 = (0.5f)/sqrtf(t82);
     const float t145 = t79*(0.0001984127f - 2.7557319e-06f*t79);
-    const float t146 = t79*(0.008333334f - t145) - t79*(-t79*((5.5114638e-06f)*t79 - 0.0001984127f) + t145 - 0.008333334f) - 0.16666667f;
+    const float t146 = t79*(0.008333334f - t145) - t79*(t145 - t79*((5.5114638e-06f)*t79 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t149 = ((t64) ? (0.0f) : (1.0f));
     const float t150 = (0.5f)/sqrtf(t62);
     const float t151 = 2.0f*t59;
@@ -10867,7 +10855,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         float t173;
         if ((fabsf(t172) < 9.536743e-07f)) {
             const float t174 = t172*(0.33333334f - 0.25f*t172);
-            t173 = -t172*(0.5f - t174) + t172*(-t172*((0.5f)*t172 - 0.33333334f) + t174 - 0.5f) + 1.0f;
+            t173 = t172*(t174 - t172*((0.5f)*t172 - 0.33333334f) - 0.5f) + 1.0f - t172*(0.5f - t174);
         } else {
             t173 = (1.0f/((t172 + 1.0f)));
         }
@@ -10904,11 +10892,11 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     if (d_q0 != NULL) {
         const float t126 = (q1_1/t73);
         const float t129 = t128*q1_0;
-        const float t130 = -t129*t127 + t126;
+        const float t130 = t126 - t129*t127;
         const float t131 = (q1_2/t73);
-        const float t133 = -t129*t132 + t131;
+        const float t133 = t131 - t129*t132;
         const float t134 = (q1_3/t73);
-        const float t136 = -t129*t135 + t134;
+        const float t136 = t134 - t129*t135;
         const float t137 = t130*t123 + t133*t124 + t136*t125;
         const float t140 = t137*t139;
         const float t141 = t137*t120 + t140*t122;
@@ -10933,16 +10921,16 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t189 = t188*t168;
         const float t190 = t148*t113 + t167*t114 + t189*t19;
         const float t196 = t144*t116 + t147*t86;
-        const float t200 = -t159*t197 + t167*t199;
+        const float t200 = t167*t199 - t159*t197;
         const float t201 = t130*t191 + t140*t192 + t196*t193 + t200*t195 + t189*t20 + t155*t194;
         const float t205 = t133*t191 + t140*t202 + t196*t203 + t200*t204 + t189*t21 + t156*t194;
         const float t209 = t136*t191 + t140*t206 + t196*t207 + t200*t208 + t189*t22 + t157*t194;
         const float t210 = -q1_0;
         const float t211 = t128*q1_1;
-        const float t212 = -t211*t127 + (t210/t73);
+        const float t212 = (t210/t73) - t211*t127;
         const float t213 = -q1_3;
-        const float t214 = -t211*t132 + (t213/t73);
-        const float t215 = -t211*t135 + t131;
+        const float t214 = (t213/t73) - t211*t132;
+        const float t215 = t131 - t211*t135;
         const float t216 = t212*t123 + t214*t124 + t215*t125;
         const float t217 = t216*t139;
         const float t218 = t216*t120 + t217*t122;
@@ -10958,23 +10946,23 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t228 = t164*q1_1;
         const float t229 = (t226/t162/t65) - t228*t163;
         const float t230 = t227*t67 + t229*t68 + t69*q1_1;
-        const float t231 = t213*t177 + t210*t176 + t175*q1_1 + t178*q1_2;
+        const float t231 = t210*t176 + t213*t177 + t175*q1_1 + t178*q1_2;
         const float t232 = t231*t171;
-        const float t233 = t213*t184 + t210*t183 + t182*q1_1 + t185*q1_2;
+        const float t233 = t210*t183 + t213*t184 + t182*q1_1 + t185*q1_2;
         const float t234 = t232*t169 + t233*t170;
         const float t235 = t234*t;
         const float t236 = t235*t168;
         const float t237 = t222*t113 + t230*t114 + t236*t19;
         const float t238 = t220*t116 + t221*t86;
-        const float t239 = -t226*t197 + t230*t199;
+        const float t239 = t230*t199 - t226*t197;
         const float t240 = t212*t191 + t217*t192 + t238*t193 + t223*t194 + t239*t195 + t236*t20;
         const float t241 = t214*t191 + t217*t202 + t238*t203 + t224*t194 + t239*t204 + t236*t21;
         const float t242 = t215*t191 + t217*t206 + t238*t207 + t239*t208 + t236*t22 + t156*t194;
         const float t243 = t128*q1_2;
-        const float t244 = -t243*t127 + t134;
-        const float t245 = -t243*t132 + (t210/t73);
+        const float t244 = t134 - t243*t127;
+        const float t245 = (t210/t73) - t243*t132;
         const float t246 = -q1_1;
-        const float t247 = -t243*t135 + (t246/t73);
+        const float t247 = (t246/t73) - t243*t135;
         const float t248 = t244*t123 + t245*t124 + t247*t125;
         const float t249 = t248*t139;
         const float t250 = t248*t120 + t249*t122;
@@ -10989,23 +10977,23 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t259 = t164*q1_2;
         const float t260 = (t257/t162/t65) - t259*t163;
         const float t261 = t258*t67 + t260*t68 + t69*q1_2;
-        const float t262 = t246*t178 + t210*t177 + t175*q1_2 + t176*q1_3;
+        const float t262 = t210*t177 + t246*t178 + t175*q1_2 + t176*q1_3;
         const float t263 = t262*t171;
-        const float t264 = t246*t185 + t210*t184 + t182*q1_2 + t183*q1_3;
+        const float t264 = t210*t184 + t246*t185 + t182*q1_2 + t183*q1_3;
         const float t265 = t263*t169 + t264*t170;
         const float t266 = t265*t;
         const float t267 = t266*t168;
         const float t268 = t254*t113 + t261*t114 + t267*t19;
         const float t269 = t252*t116 + t253*t86;
-        const float t270 = -t257*t197 + t261*t199;
+        const float t270 = t261*t199 - t257*t197;
         const float t271 = t244*t191 + t249*t192 + t269*t193 + t270*t195 + t267*t20 + t157*t194;
         const float t272 = t245*t191 + t249*t202 + t269*t203 + t223*t194 + t270*t204 + t267*t21;
         const float t273 = t247*t191 + t249*t206 + t269*t207 + t255*t194 + t270*t208 + t267*t22;
         const float t274 = -q1_2;
         const float t275 = t128*q1_3;
-        const float t276 = -t275*t127 + (t274/t73);
-        const float t277 = -t275*t132 + t126;
-        const float t278 = -t275*t135 + (t210/t73);
+        const float t276 = (t274/t73) - t275*t127;
+        const float t277 = t126 - t275*t132;
+        const float t278 = (t210/t73) - t275*t135;
         const float t279 = t276*t123 + t277*t124 + t278*t125;
         const float t280 = t279*t139;
         const float t281 = t279*t120 + t280*t122;
@@ -11020,15 +11008,15 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t290 = t164*q1_3;
         const float t291 = (t288/t162/t65) - t290*t163;
         const float t292 = t289*t67 + t291*t68 + t69*q1_3;
-        const float t293 = t274*t176 + t210*t178 + t175*q1_3 + t177*q1_1;
+        const float t293 = t210*t178 + t274*t176 + t175*q1_3 + t177*q1_1;
         const float t294 = t293*t171;
-        const float t295 = t274*t183 + t210*t185 + t182*q1_3 + t184*q1_1;
+        const float t295 = t210*t185 + t274*t183 + t182*q1_3 + t184*q1_1;
         const float t296 = t294*t169 + t295*t170;
         const float t297 = t296*t;
         const float t298 = t297*t168;
         const float t299 = t285*t113 + t292*t114 + t298*t19;
         const float t300 = t283*t116 + t284*t86;
-        const float t301 = -t288*t197 + t292*t199;
+        const float t301 = t292*t199 - t288*t197;
         const float t302 = t276*t191 + t280*t192 + t300*t193 + t286*t194 + t301*t195 + t298*t20;
         const float t303 = t277*t191 + t280*t202 + t300*t203 + t301*t204 + t298*t21 + t155*t194;
         const float t304 = t278*t191 + t280*t206 + t300*t207 + t223*t194 + t301*t208 + t298*t22;
@@ -11041,13 +11029,13 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t311 = t299*q0_1 + t302*q0_0;
         const float t312 = t48 + t303*q0_3 - t304*q0_2;
         const float t313 = t190*q0_2 + t48 + t205*q0_0;
-        const float t314 = -t201*q0_3 + t209*q0_1;
+        const float t314 = t209*q0_1 - t201*q0_3;
         const float t315 = t237*q0_2 + t241*q0_0;
-        const float t316 = -t240*q0_3 + t49 + t242*q0_1;
+        const float t316 = t49 + t242*q0_1 - t240*q0_3;
         const float t317 = t46 + t268*q0_2 + t272*q0_0;
-        const float t318 = -t271*q0_3 + t273*q0_1;
+        const float t318 = t273*q0_1 - t271*q0_3;
         const float t319 = t299*q0_2 + t303*q0_0;
-        const float t320 = -t47 - t302*q0_3 + t304*q0_1;
+        const float t320 = t304*q0_1 - t47 - t302*q0_3;
         const float t321 = t190*q0_3 + t49 + t209*q0_0;
         const float t322 = t201*q0_2 - t205*q0_1;
         const float t323 = t237*q0_3 + t242*q0_0;
@@ -11076,11 +11064,11 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
     if (d_q1 != NULL) {
         const float t329 = -q0_1;
         const float t330 = t128*q0_0;
-        const float t331 = -t330*t127 + (t329/t73);
+        const float t331 = (t329/t73) - t330*t127;
         const float t332 = -q0_2;
-        const float t333 = -t330*t132 + (t332/t73);
+        const float t333 = (t332/t73) - t330*t132;
         const float t334 = -q0_3;
-        const float t335 = -t330*t135 + (t334/t73);
+        const float t335 = (t334/t73) - t330*t135;
         const float t336 = t331*t123 + t333*t124 + t335*t125;
         const float t337 = t336*t139;
         const float t338 = t336*t120 + t337*t122;
@@ -11105,15 +11093,15 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t357 = t356*t168;
         const float t358 = t342*t113 + t351*t114 + t357*t19;
         const float t359 = t340*t116 + t341*t86;
-        const float t360 = -t347*t197 + t351*t199;
+        const float t360 = t351*t199 - t347*t197;
         const float t361 = t331*t191 + t337*t192 + t359*t193 + t343*t194 + t360*t195 + t357*t20;
         const float t362 = t333*t191 + t337*t202 + t359*t203 + t344*t194 + t360*t204 + t357*t21;
         const float t363 = t335*t191 + t337*t206 + t359*t207 + t345*t194 + t360*t208 + t357*t22;
         const float t364 = (q0_0/t73);
         const float t365 = t128*q0_1;
-        const float t366 = -t365*t127 + t364;
-        const float t367 = -t365*t132 + (q0_3/t73);
-        const float t368 = -t365*t135 + (t332/t73);
+        const float t366 = t364 - t365*t127;
+        const float t367 = (q0_3/t73) - t365*t132;
+        const float t368 = (t332/t73) - t365*t135;
         const float t369 = t366*t123 + t367*t124 + t368*t125;
         const float t370 = t369*t139;
         const float t371 = t369*t120 + t370*t122;
@@ -11137,14 +11125,14 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t389 = t388*t168;
         const float t390 = t375*t113 + t383*t114 + t389*t19;
         const float t391 = t373*t116 + t374*t86;
-        const float t392 = -t379*t197 + t383*t199;
+        const float t392 = t383*t199 - t379*t197;
         const float t393 = t366*t191 + t370*t192 + t391*t193 + t392*t195 + t389*t20 + t376*t194;
         const float t394 = t367*t191 + t370*t202 + t391*t203 + t377*t194 + t392*t204 + t389*t21;
         const float t395 = t368*t191 + t370*t206 + t391*t207 + t344*t194 + t392*t208 + t389*t22;
         const float t396 = t128*q0_2;
-        const float t397 = -t396*t127 + (t334/t73);
-        const float t398 = -t396*t132 + t364;
-        const float t399 = -t396*t135 + (q0_1/t73);
+        const float t397 = (t334/t73) - t396*t127;
+        const float t398 = t364 - t396*t132;
+        const float t399 = (q0_1/t73) - t396*t135;
         const float t400 = t397*t123 + t398*t124 + t399*t125;
         const float t401 = t400*t139;
         const float t402 = t400*t120 + t401*t122;
@@ -11167,14 +11155,14 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t419 = t418*t168;
         const float t420 = t406*t113 + t413*t114 + t419*t19;
         const float t421 = t404*t116 + t405*t86;
-        const float t422 = -t409*t197 + t413*t199;
+        const float t422 = t413*t199 - t409*t197;
         const float t423 = t397*t191 + t401*t192 + t421*t193 + t345*t194 + t422*t195 + t419*t20;
         const float t424 = t398*t191 + t401*t202 + t421*t203 + t422*t204 + t419*t21 + t376*t194;
         const float t425 = t399*t191 + t401*t206 + t421*t207 + t407*t194 + t422*t208 + t419*t22;
         const float t426 = t128*q0_3;
-        const float t427 = -t426*t127 + (q0_2/t73);
-        const float t428 = -t426*t132 + (t329/t73);
-        const float t429 = -t426*t135 + t364;
+        const float t427 = (q0_2/t73) - t426*t127;
+        const float t428 = (t329/t73) - t426*t132;
+        const float t429 = t364 - t426*t135;
         const float t430 = t427*t123 + t428*t124 + t429*t125;
         const float t431 = t430*t139;
         const float t432 = t430*t120 + t431*t122;
@@ -11197,7 +11185,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t449 = t448*t168;
         const float t450 = t436*t113 + t443*t114 + t449*t19;
         const float t451 = t434*t116 + t435*t86;
-        const float t452 = -t439*t197 + t443*t199;
+        const float t452 = t443*t199 - t439*t197;
         const float t453 = t427*t191 + t431*t192 + t451*t193 + t437*t194 + t452*t195 + t449*t20;
         const float t454 = t428*t191 + t431*t202 + t451*t203 + t343*t194 + t452*t204 + t449*t21;
         const float t455 = t429*t191 + t431*t206 + t451*t207 + t452*t208 + t449*t22 + t376*t194;
@@ -11210,13 +11198,13 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t462 = t450*q0_1 + t453*q0_0;
         const float t463 = t454*q0_3 - t455*q0_2;
         const float t464 = t358*q0_2 + t362*q0_0;
-        const float t465 = -t361*q0_3 + t363*q0_1;
+        const float t465 = t363*q0_1 - t361*q0_3;
         const float t466 = t390*q0_2 + t394*q0_0;
-        const float t467 = -t393*q0_3 + t395*q0_1;
+        const float t467 = t395*q0_1 - t393*q0_3;
         const float t468 = t420*q0_2 + t424*q0_0;
-        const float t469 = -t423*q0_3 + t425*q0_1;
+        const float t469 = t425*q0_1 - t423*q0_3;
         const float t470 = t450*q0_2 + t454*q0_0;
-        const float t471 = -t453*q0_3 + t455*q0_1;
+        const float t471 = t455*q0_1 - t453*q0_3;
         const float t472 = t358*q0_3 + t363*q0_0;
         const float t473 = t361*q0_2 - t362*q0_1;
         const float t474 = t390*q0_3 + t395*q0_0;
@@ -11258,7 +11246,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
         const float t492 = t486*q0_1 + t489*q0_0;
         const float t493 = t490*q0_3 - t491*q0_2;
         const float t494 = t486*q0_2 + t490*q0_0;
-        const float t495 = -t489*q0_3 + t491*q0_1;
+        const float t495 = t491*q0_1 - t489*q0_3;
         const float t496 = t486*q0_3 + t491*q0_0;
         const float t497 = t489*q0_2 - t490*q0_1;
         d_t[0] = t486*q0_0 - t489*q0_1 - t490*q0_2 - t491*q0_3;
@@ -11293,14 +11281,14 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float t3 = ((t0) ? (-q1_2) : (q1_2));
     const float t4 = ((t0) ? (-q1_3) : (q1_3));
     const float t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const float t6 = -t1*q0_1 + t2*q0_0;
-    const float t7 = -t3*q0_3 + t4*q0_2;
+    const float t6 = t2*q0_0 - t1*q0_1;
+    const float t7 = t4*q0_2 - t3*q0_3;
     const float t8 = t6 + t7;
-    const float t9 = -t1*q0_2 + t3*q0_0;
+    const float t9 = t3*q0_0 - t1*q0_2;
     const float t10 = t2*q0_3 - t4*q0_1;
     const float t11 = t9 + t10;
-    const float t12 = -t1*q0_3 + t4*q0_0;
-    const float t13 = -t2*q0_2 + t3*q0_1;
+    const float t12 = t4*q0_0 - t1*q0_3;
+    const float t13 = t3*q0_1 - t2*q0_2;
     const float t14 = t12 + t13;
     const float t15 = (t8*t8) + (t11*t11) + (t14*t14);
     const float t16 = (t5*t5) + t15;
@@ -11313,7 +11301,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const float t19 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(-t19*(-t19*(0.33333334f - 0.25f*t19) + 0.5f) + 1.0f)) : (log1pf(t19)));
+        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
         t18 = (0.5f)*t20;
     } else {
         t18 = (0.5f)*logf(t16);
@@ -11327,14 +11315,14 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
         const float t29 = (t11/t5);
         const float t30 = (t14/t5);
         const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const float t32 = -t31*(-t31*(-t31*(0.14285715f - 0.11111111f*t31) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
         const float t33 = t31*(t32*t32)*(t*t);
         const int t34 = (t33 < 0.1f);
         float t35;
         /* small angle: series, exact at 0 */
         if (t34) {
-            const float t36 = -t33*(-t33*(-t33*(0.0001984127f - 2.7557319e-06f*t33) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t24 = sqrtf(-t33*(t36*t36) + 1.0f);
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t24 = sqrtf(1.0f - t33*(t36*t36));
             t35 = t36;
         } else {
             const float t37 = sqrtf(t33);
@@ -11367,7 +11355,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
                 const float t48 = atanf((t44/t47));
                 t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
             } else {
-                t45 = -atanf((t5/t44)) + 1.5707964f;
+                t45 = 1.5707964f - atanf((t5/t44));
             }
         }
         const float t49 = t45*t;
@@ -11384,7 +11372,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
     const float t55 = t51*q0_1 + t52*q0_0;
     const float t56 = t53*q0_3 - t54*q0_2;
     const float t57 = t51*q0_2 + t53*q0_0;
-    const float t58 = -t52*q0_3 + t54*q0_1;
+    const float t58 = t54*q0_1 - t52*q0_3;
     const float t59 = t51*q0_3 + t54*q0_0;
     const float t60 = t52*q0_2 - t53*q0_1;
     out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
@@ -11415,14 +11403,14 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t3 = ((t0) ? (-q1_2) : (q1_2));
         const float t4 = ((t0) ? (-q1_3) : (q1_3));
         const float t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-        const float t6 = -t1*q0_1 + t2*q0_0;
-        const float t7 = -t3*q0_3 + t4*q0_2;
+        const float t6 = t2*q0_0 - t1*q0_1;
+        const float t7 = t4*q0_2 - t3*q0_3;
         const float t8 = t6 + t7;
-        const float t9 = -t1*q0_2 + t3*q0_0;
+        const float t9 = t3*q0_0 - t1*q0_2;
         const float t10 = t2*q0_3 - t4*q0_1;
         const float t11 = t9 + t10;
-        const float t12 = -t1*q0_3 + t4*q0_0;
-        const float t13 = -t2*q0_2 + t3*q0_1;
+        const float t12 = t4*q0_0 - t1*q0_3;
+        const float t13 = t3*q0_1 - t2*q0_2;
         const float t14 = t12 + t13;
         const float t15 = (t8*t8) + (t11*t11) + (t14*t14);
         const float t16 = (t5*t5) + t15;
@@ -11435,7 +11423,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         /* |q| near 1: log1p keeps ln|q| exact */
         if (t17) {
             const float t19 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-            const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(-t19*(-t19*(0.33333334f - 0.25f*t19) + 0.5f) + 1.0f)) : (log1pf(t19)));
+            const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
             t18 = (0.5f)*t20;
         } else {
             t18 = (0.5f)*logf(t16);
@@ -11449,14 +11437,14 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             const float t29 = (t11/t5);
             const float t30 = (t14/t5);
             const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-            const float t32 = -t31*(-t31*(-t31*(0.14285715f - 0.11111111f*t31) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
             const float t33 = t31*(t32*t32)*(t*t);
             const int t34 = (t33 < 0.1f);
             float t35;
             /* small angle: series, exact at 0 */
             if (t34) {
-                const float t36 = -t33*(-t33*(-t33*(0.0001984127f - 2.7557319e-06f*t33) + 0.008333334f) + 0.16666667f) + 1.0f;
-                t24 = sqrtf(-t33*(t36*t36) + 1.0f);
+                const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+                t24 = sqrtf(1.0f - t33*(t36*t36));
                 t35 = t36;
             } else {
                 const float t37 = sqrtf(t33);
@@ -11489,7 +11477,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
                     const float t48 = atanf((t44/t47));
                     t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
                 } else {
-                    t45 = -atanf((t5/t44)) + 1.5707964f;
+                    t45 = 1.5707964f - atanf((t5/t44));
                 }
             }
             const float t49 = t45*t;
@@ -11506,7 +11494,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t55 = t51*q0_1 + t52*q0_0;
         const float t56 = t53*q0_3 - t54*q0_2;
         const float t57 = t51*q0_2 + t53*q0_0;
-        const float t58 = -t52*q0_3 + t54*q0_1;
+        const float t58 = t54*q0_1 - t52*q0_3;
         const float t59 = t51*q0_3 + t54*q0_0;
         const float t60 = t52*q0_2 - t53*q0_1;
         out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
@@ -11525,14 +11513,14 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t3 = ((t0) ? (-q1_2) : (q1_2));
     const float t4 = ((t0) ? (-q1_3) : (q1_3));
     const float t5 = t1*q0_0 + t2*q0_1 + t3*q0_2 + t4*q0_3;
-    const float t6 = -t1*q0_1 + t2*q0_0;
-    const float t7 = -t3*q0_3 + t4*q0_2;
+    const float t6 = t2*q0_0 - t1*q0_1;
+    const float t7 = t4*q0_2 - t3*q0_3;
     const float t8 = t6 + t7;
-    const float t9 = -t1*q0_2 + t3*q0_0;
+    const float t9 = t3*q0_0 - t1*q0_2;
     const float t10 = t2*q0_3 - t4*q0_1;
     const float t11 = t9 + t10;
-    const float t12 = -t1*q0_3 + t4*q0_0;
-    const float t13 = -t2*q0_2 + t3*q0_1;
+    const float t12 = t4*q0_0 - t1*q0_3;
+    const float t13 = t3*q0_1 - t2*q0_2;
     const float t14 = t12 + t13;
     const float t15 = (t8*t8) + (t11*t11) + (t14*t14);
     const float t16 = (t5*t5) + t15;
@@ -11545,7 +11533,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
         const float t19 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(-t19*(-t19*(0.33333334f - 0.25f*t19) + 0.5f) + 1.0f)) : (log1pf(t19)));
+        const float t20 = (((fabsf(t19) < 9.536743e-07f)) ? (t19*(1.0f - t19*(0.5f - t19*(0.33333334f - 0.25f*t19)))) : (log1pf(t19)));
         t18 = (0.5f)*t20;
     } else {
         t18 = (0.5f)*logf(t16);
@@ -11559,14 +11547,14 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t29 = (t11/t5);
         const float t30 = (t14/t5);
         const float t31 = (t28*t28) + (t29*t29) + (t30*t30);
-        const float t32 = -t31*(-t31*(-t31*(0.14285715f - 0.11111111f*t31) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t32 = 1.0f - t31*(0.33333334f - t31*(0.2f - t31*(0.14285715f - 0.11111111f*t31)));
         const float t33 = t31*(t32*t32)*(t*t);
         const int t34 = (t33 < 0.1f);
         float t35;
         /* small angle: series, exact at 0 */
         if (t34) {
-            const float t36 = -t33*(-t33*(-t33*(0.0001984127f - 2.7557319e-06f*t33) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t24 = sqrtf(-t33*(t36*t36) + 1.0f);
+            const float t36 = 1.0f - t33*(0.16666667f - t33*(0.008333334f - t33*(0.0001984127f - 2.7557319e-06f*t33)));
+            t24 = sqrtf(1.0f - t33*(t36*t36));
             t35 = t36;
         } else {
             const float t37 = sqrtf(t33);
@@ -11599,7 +11587,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
                 const float t48 = atanf((t44/t47));
                 t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
             } else {
-                t45 = -atanf((t5/t44)) + 1.5707964f;
+                t45 = 1.5707964f - atanf((t5/t44));
             }
         }
         const float t49 = t45*t;
@@ -11616,7 +11604,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t55 = t51*q0_1 + t52*q0_0;
     const float t56 = t53*q0_3 - t54*q0_2;
     const float t57 = t51*q0_2 + t53*q0_0;
-    const float t58 = -t52*q0_3 + t54*q0_1;
+    const float t58 = t54*q0_1 - t52*q0_3;
     const float t59 = t51*q0_3 + t54*q0_0;
     const float t60 = t52*q0_2 - t53*q0_1;
     const int t61 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
@@ -11643,7 +11631,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             t73 = 0.0f;
             t74 = 1.0f;
         } else {
-            t71 = -atanf((t5/t68)) + 1.5707964f;
+            t71 = 1.5707964f - atanf((t5/t68));
             const float t76 = ((t5*t5)/t68/t68) + 1.0f;
             t72 = ((-1.0f)/t76/t68);
             t73 = (t5/t76/t68/t68);
@@ -11656,15 +11644,15 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t80 = (t11/t78);
     const float t81 = (t14/t78);
     const float t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const float t83 = -t82*(-t82*(-t82*(0.14285715f - 0.11111111f*t82) + 0.2f) + 0.33333334f) + 1.0f;
+    const float t83 = 1.0f - t82*(0.33333334f - t82*(0.2f - t82*(0.14285715f - 0.11111111f*t82)));
     const float t84 = t82*(t83*t83)*(t*t);
     const int t85 = (t84 < 0.1f);
-    const float t86 = -t84*(-t84*(-t84*(0.0001984127f - 2.7557319e-06f*t84) + 0.008333334f) + 0.16666667f) + 1.0f;
+    const float t86 = 1.0f - t84*(0.16666667f - t84*(0.008333334f - t84*(0.0001984127f - 2.7557319e-06f*t84)));
     float t87, t88, t89, t90, t91;
     if (t85) {
         t87 = 1.0f;
         const float t92 = (t86*t86);
-        const float t93 = (1.0f/sqrtf(-t84*t92 + 1.0f));
+        const float t93 = (1.0f/sqrtf(1.0f - t84*t92));
         t88 = -0.5f*t92*t93;
         t89 = -t84*t86*t93;
         t90 = 0.0f;
@@ -11745,10 +11733,10 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     const float t137 = (t11/t78/t78);
     const float t140 = (t14/t78/t78);
     const float t143 = t82*(0.14285715f - 0.11111111f*t82);
-    const float t144 = t82*(0.2f - t143) - t82*(-t82*((0.22222222f)*t82 - 0.14285715f) + t143 - 0.2f) - 0.33333334f;
+    const float t144 = t82*(0.2f - t143) - t82*(t143 - t82*((0.22222222f)*t82 - 0.14285715f) - 0.2f) - 0.33333334f;
     const float t147 = (0.5f)/sqrtf(t87);
     const float t150 = t84*(0.0001984127f - 2.7557319e-06f*t84);
-    const float t151 = t84*(0.008333334f - t150) - t84*(-t84*((5.5114638e-06f)*t84 - 0.0001984127f) + t150 - 0.008333334f) - 0.16666667f;
+    const float t151 = t84*(0.008333334f - t150) - t84*(t150 - t84*((5.5114638e-06f)*t84 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t154 = ((t69) ? (0.0f) : (1.0f));
     const float t155 = (0.5f)/sqrtf(t67);
     const float t156 = 2.0f*t64;
@@ -11768,7 +11756,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         float t178;
         if ((fabsf(t177) < 9.536743e-07f)) {
             const float t179 = t177*(0.33333334f - 0.25f*t177);
-            t178 = -t177*(0.5f - t179) + t177*(-t177*((0.5f)*t177 - 0.33333334f) + t179 - 0.5f) + 1.0f;
+            t178 = t177*(t179 - t177*((0.5f)*t177 - 0.33333334f) - 0.5f) + 1.0f - t177*(0.5f - t179);
         } else {
             t178 = (1.0f/((t177 + 1.0f)));
         }
@@ -11805,7 +11793,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
     if (d_q0 != NULL) {
         const float t131 = (t2/t78);
         const float t134 = t1*t133;
-        const float t135 = -t134*t132 + t131;
+        const float t135 = t131 - t134*t132;
         const float t136 = ((-t3)/t78);
         const float t138 = -t134*t137 - t136;
         const float t139 = ((-t4)/t78);
@@ -11834,15 +11822,15 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t194 = t193*t173;
         const float t195 = t153*t118 + t172*t119 + t194*t24;
         const float t201 = t149*t121 + t152*t91;
-        const float t205 = -t164*t202 + t172*t204;
+        const float t205 = t172*t204 - t164*t202;
         const float t206 = t135*t196 + t145*t197 + t201*t198 + t205*t200 + t194*t25 + t160*t199;
         const float t210 = t138*t196 + t145*t207 + t201*t208 + t205*t209 + t194*t26 + t161*t199;
         const float t214 = t141*t196 + t145*t211 + t201*t212 + t205*t213 + t194*t27 + t162*t199;
         const float t215 = -t1;
         const float t216 = t2*t133;
-        const float t217 = -t216*t132 + (t215/t78);
+        const float t217 = (t215/t78) - t216*t132;
         const float t218 = -t4;
-        const float t219 = -t216*t137 + (t218/t78);
+        const float t219 = (t218/t78) - t216*t137;
         const float t220 = -t216*t140 - t136;
         const float t221 = t217*t128 + t219*t129 + t220*t130;
         const float t222 = t221*t144;
@@ -11859,23 +11847,23 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t233 = t2*t169;
         const float t234 = (t231/t167/t70) - t233*t168;
         const float t235 = t2*t72 + t232*t73 + t234*t74;
-        const float t236 = t2*t180 + t3*t183 + t218*t182 + t215*t181;
+        const float t236 = t2*t180 + t3*t183 + t215*t181 + t218*t182;
         const float t237 = t236*t176;
-        const float t238 = t2*t187 + t3*t190 + t218*t189 + t215*t188;
+        const float t238 = t2*t187 + t3*t190 + t215*t188 + t218*t189;
         const float t239 = t237*t174 + t238*t175;
         const float t240 = t239*t;
         const float t241 = t240*t173;
         const float t242 = t227*t118 + t235*t119 + t241*t24;
         const float t243 = t225*t121 + t226*t91;
-        const float t244 = -t231*t202 + t235*t204;
+        const float t244 = t235*t204 - t231*t202;
         const float t245 = t217*t196 + t222*t197 + t243*t198 + t228*t199 + t244*t200 + t241*t25;
         const float t246 = t219*t196 + t222*t207 + t243*t208 + t229*t199 + t244*t209 + t241*t26;
         const float t247 = t220*t196 + t222*t211 + t243*t212 + t244*t213 + t241*t27 + t161*t199;
         const float t248 = t3*t133;
         const float t249 = -t248*t132 - t139;
-        const float t250 = -t248*t137 + (t215/t78);
+        const float t250 = (t215/t78) - t248*t137;
         const float t251 = -t2;
-        const float t252 = -t248*t140 + (t251/t78);
+        const float t252 = (t251/t78) - t248*t140;
         const float t253 = t249*t128 + t250*t129 + t252*t130;
         const float t254 = t253*t144;
         const float t255 = t253*t125 + t254*t127;
@@ -11890,23 +11878,23 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t264 = t3*t169;
         const float t265 = (t262/t167/t70) - t264*t168;
         const float t266 = t3*t72 + t263*t73 + t265*t74;
-        const float t267 = t3*t180 + t4*t181 + t251*t183 + t215*t182;
+        const float t267 = t3*t180 + t4*t181 + t215*t182 + t251*t183;
         const float t268 = t267*t176;
-        const float t269 = t3*t187 + t4*t188 + t251*t190 + t215*t189;
+        const float t269 = t3*t187 + t4*t188 + t215*t189 + t251*t190;
         const float t270 = t268*t174 + t269*t175;
         const float t271 = t270*t;
         const float t272 = t271*t173;
         const float t273 = t259*t118 + t266*t119 + t272*t24;
         const float t274 = t257*t121 + t258*t91;
-        const float t275 = -t262*t202 + t266*t204;
+        const float t275 = t266*t204 - t262*t202;
         const float t276 = t249*t196 + t254*t197 + t274*t198 + t275*t200 + t272*t25 + t162*t199;
         const float t277 = t250*t196 + t254*t207 + t274*t208 + t228*t199 + t275*t209 + t272*t26;
         const float t278 = t252*t196 + t254*t211 + t274*t212 + t260*t199 + t275*t213 + t272*t27;
         const float t279 = -t3;
         const float t280 = t4*t133;
-        const float t281 = -t280*t132 + (t279/t78);
-        const float t282 = -t280*t137 + t131;
-        const float t283 = -t280*t140 + (t215/t78);
+        const float t281 = (t279/t78) - t280*t132;
+        const float t282 = t131 - t280*t137;
+        const float t283 = (t215/t78) - t280*t140;
         const float t284 = t281*t128 + t282*t129 + t283*t130;
         const float t285 = t284*t144;
         const float t286 = t284*t125 + t285*t127;
@@ -11921,15 +11909,15 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t295 = t4*t169;
         const float t296 = (t293/t167/t70) - t295*t168;
         const float t297 = t4*t72 + t294*t73 + t296*t74;
-        const float t298 = t2*t182 + t4*t180 + t279*t181 + t215*t183;
+        const float t298 = t2*t182 + t4*t180 + t215*t183 + t279*t181;
         const float t299 = t298*t176;
-        const float t300 = t2*t189 + t4*t187 + t279*t188 + t215*t190;
+        const float t300 = t2*t189 + t4*t187 + t215*t190 + t279*t188;
         const float t301 = t299*t174 + t300*t175;
         const float t302 = t301*t;
         const float t303 = t302*t173;
         const float t304 = t290*t118 + t297*t119 + t303*t24;
         const float t305 = t288*t121 + t289*t91;
-        const float t306 = -t293*t202 + t297*t204;
+        const float t306 = t297*t204 - t293*t202;
         const float t307 = t281*t196 + t285*t197 + t305*t198 + t291*t199 + t306*t200 + t303*t25;
         const float t308 = t282*t196 + t285*t207 + t305*t208 + t306*t209 + t303*t26 + t160*t199;
         const float t309 = t283*t196 + t285*t211 + t305*t212 + t228*t199 + t306*t213 + t303*t27;
@@ -11942,13 +11930,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t316 = t304*q0_1 + t307*q0_0;
         const float t317 = t53 + t308*q0_3 - t309*q0_2;
         const float t318 = t195*q0_2 + t53 + t210*q0_0;
-        const float t319 = -t206*q0_3 + t214*q0_1;
+        const float t319 = t214*q0_1 - t206*q0_3;
         const float t320 = t242*q0_2 + t246*q0_0;
-        const float t321 = -t245*q0_3 + t54 + t247*q0_1;
+        const float t321 = t54 + t247*q0_1 - t245*q0_3;
         const float t322 = t51 + t273*q0_2 + t277*q0_0;
-        const float t323 = -t276*q0_3 + t278*q0_1;
+        const float t323 = t278*q0_1 - t276*q0_3;
         const float t324 = t304*q0_2 + t308*q0_0;
-        const float t325 = -t52 - t307*q0_3 + t309*q0_1;
+        const float t325 = t309*q0_1 - t52 - t307*q0_3;
         const float t326 = t195*q0_3 + t54 + t214*q0_0;
         const float t327 = t206*q0_2 - t210*q0_1;
         const float t328 = t242*q0_3 + t247*q0_0;
@@ -11979,11 +11967,11 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t335 = -t334*q0_1;
         const float t336 = t334*q0_0;
         const float t337 = t336*t133;
-        const float t338 = -t337*t132 + (t335/t78);
+        const float t338 = (t335/t78) - t337*t132;
         const float t339 = -t334*q0_2;
-        const float t340 = -t337*t137 + (t339/t78);
+        const float t340 = (t339/t78) - t337*t137;
         const float t341 = -t334*q0_3;
-        const float t342 = -t337*t140 + (t341/t78);
+        const float t342 = (t341/t78) - t337*t140;
         const float t343 = t338*t128 + t340*t129 + t342*t130;
         const float t344 = t343*t144;
         const float t345 = t343*t125 + t344*t127;
@@ -12008,7 +11996,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t364 = t363*t173;
         const float t365 = t349*t118 + t358*t119 + t364*t24;
         const float t366 = t347*t121 + t348*t91;
-        const float t367 = -t354*t202 + t358*t204;
+        const float t367 = t358*t204 - t354*t202;
         const float t368 = t338*t196 + t344*t197 + t366*t198 + t350*t199 + t367*t200 + t364*t25;
         const float t369 = t340*t196 + t344*t207 + t366*t208 + t351*t199 + t367*t209 + t364*t26;
         const float t370 = t342*t196 + t344*t211 + t366*t212 + t352*t199 + t367*t213 + t364*t27;
@@ -12016,8 +12004,8 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t372 = t371*t133;
         const float t373 = (t336/t78) - t372*t132;
         const float t374 = t334*q0_3;
-        const float t375 = -t372*t137 + (t374/t78);
-        const float t376 = -t372*t140 + (t339/t78);
+        const float t375 = (t374/t78) - t372*t137;
+        const float t376 = (t339/t78) - t372*t140;
         const float t377 = t373*t128 + t375*t129 + t376*t130;
         const float t378 = t377*t144;
         const float t379 = t377*t125 + t378*t127;
@@ -12041,13 +12029,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t397 = t396*t173;
         const float t398 = t383*t118 + t391*t119 + t397*t24;
         const float t399 = t381*t121 + t382*t91;
-        const float t400 = -t387*t202 + t391*t204;
+        const float t400 = t391*t204 - t387*t202;
         const float t401 = t373*t196 + t378*t197 + t399*t198 + t384*t199 + t400*t200 + t397*t25;
         const float t402 = t375*t196 + t378*t207 + t399*t208 + t385*t199 + t400*t209 + t397*t26;
         const float t403 = t376*t196 + t378*t211 + t399*t212 + t351*t199 + t400*t213 + t397*t27;
         const float t404 = t334*q0_2;
         const float t405 = t404*t133;
-        const float t406 = -t405*t132 + (t341/t78);
+        const float t406 = (t341/t78) - t405*t132;
         const float t407 = (t336/t78) - t405*t137;
         const float t408 = (t371/t78) - t405*t140;
         const float t409 = t406*t128 + t407*t129 + t408*t130;
@@ -12072,13 +12060,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t428 = t427*t173;
         const float t429 = t415*t118 + t422*t119 + t428*t24;
         const float t430 = t413*t121 + t414*t91;
-        const float t431 = -t418*t202 + t422*t204;
+        const float t431 = t422*t204 - t418*t202;
         const float t432 = t406*t196 + t410*t197 + t430*t198 + t352*t199 + t431*t200 + t428*t25;
         const float t433 = t407*t196 + t410*t207 + t430*t208 + t384*t199 + t431*t209 + t428*t26;
         const float t434 = t408*t196 + t410*t211 + t430*t212 + t416*t199 + t431*t213 + t428*t27;
         const float t435 = t374*t133;
         const float t436 = (t404/t78) - t435*t132;
-        const float t437 = -t435*t137 + (t335/t78);
+        const float t437 = (t335/t78) - t435*t137;
         const float t438 = (t336/t78) - t435*t140;
         const float t439 = t436*t128 + t437*t129 + t438*t130;
         const float t440 = t439*t144;
@@ -12102,7 +12090,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t458 = t457*t173;
         const float t459 = t445*t118 + t452*t119 + t458*t24;
         const float t460 = t443*t121 + t444*t91;
-        const float t461 = -t448*t202 + t452*t204;
+        const float t461 = t452*t204 - t448*t202;
         const float t462 = t436*t196 + t440*t197 + t460*t198 + t446*t199 + t461*t200 + t458*t25;
         const float t463 = t437*t196 + t440*t207 + t460*t208 + t350*t199 + t461*t209 + t458*t26;
         const float t464 = t438*t196 + t440*t211 + t460*t212 + t384*t199 + t461*t213 + t458*t27;
@@ -12115,13 +12103,13 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t471 = t459*q0_1 + t462*q0_0;
         const float t472 = t463*q0_3 - t464*q0_2;
         const float t473 = t365*q0_2 + t369*q0_0;
-        const float t474 = -t368*q0_3 + t370*q0_1;
+        const float t474 = t370*q0_1 - t368*q0_3;
         const float t475 = t398*q0_2 + t402*q0_0;
-        const float t476 = -t401*q0_3 + t403*q0_1;
+        const float t476 = t403*q0_1 - t401*q0_3;
         const float t477 = t429*q0_2 + t433*q0_0;
-        const float t478 = -t432*q0_3 + t434*q0_1;
+        const float t478 = t434*q0_1 - t432*q0_3;
         const float t479 = t459*q0_2 + t463*q0_0;
-        const float t480 = -t462*q0_3 + t464*q0_1;
+        const float t480 = t464*q0_1 - t462*q0_3;
         const float t481 = t365*q0_3 + t370*q0_0;
         const float t482 = t368*q0_2 - t369*q0_1;
         const float t483 = t398*q0_3 + t403*q0_0;
@@ -12163,7 +12151,7 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
         const float t501 = t495*q0_1 + t498*q0_0;
         const float t502 = t499*q0_3 - t500*q0_2;
         const float t503 = t495*q0_2 + t499*q0_0;
-        const float t504 = -t498*q0_3 + t500*q0_1;
+        const float t504 = t500*q0_1 - t498*q0_3;
         const float t505 = t495*q0_3 + t500*q0_0;
         const float t506 = t498*q0_2 - t499*q0_1;
         d_t[0] = t495*q0_0 - t498*q0_1 - t499*q0_2 - t500*q0_3;
@@ -12188,11 +12176,11 @@ void qsf_qdot_body(const float q[4], const float omega[3], float out[4])
     const float omega_1 = omega[1];
     const float omega_2 = omega[2];
     const float t0 = omega_0*q_0;
-    const float t1 = -omega_1*q_3 + omega_2*q_2;
+    const float t1 = omega_2*q_2 - omega_1*q_3;
     const float t2 = omega_1*q_0;
     const float t3 = omega_0*q_3 - omega_2*q_1;
     const float t4 = omega_2*q_0;
-    const float t5 = -omega_0*q_2 + omega_1*q_1;
+    const float t5 = omega_1*q_1 - omega_0*q_2;
     out[0] = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
     out[1] = (0.5f)*t0 + (0.5f)*t1;
     out[2] = (0.5f)*t2 + (0.5f)*t3;
@@ -12211,11 +12199,11 @@ void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float 
     const float omega_2 = omega[2];
     if (d_q == NULL && d_omega == NULL) {
         const float t0 = omega_0*q_0;
-        const float t1 = -omega_1*q_3 + omega_2*q_2;
+        const float t1 = omega_2*q_2 - omega_1*q_3;
         const float t2 = omega_1*q_0;
         const float t3 = omega_0*q_3 - omega_2*q_1;
         const float t4 = omega_2*q_0;
-        const float t5 = -omega_0*q_2 + omega_1*q_1;
+        const float t5 = omega_1*q_1 - omega_0*q_2;
         out[0] = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
         out[1] = (0.5f)*t0 + (0.5f)*t1;
         out[2] = (0.5f)*t2 + (0.5f)*t3;
@@ -12223,11 +12211,11 @@ void qsf_qdot_body_with_jacobians(const float q[4], const float omega[3], float 
         return;
     }
     const float t0 = omega_0*q_0;
-    const float t1 = -omega_1*q_3 + omega_2*q_2;
+    const float t1 = omega_2*q_2 - omega_1*q_3;
     const float t2 = omega_1*q_0;
     const float t3 = omega_0*q_3 - omega_2*q_1;
     const float t4 = omega_2*q_0;
-    const float t5 = -omega_0*q_2 + omega_1*q_1;
+    const float t5 = omega_1*q_1 - omega_0*q_2;
     if (d_q != NULL) {
         const float t6 = (0.5f)*omega_0;
         const float t7 = (0.5f)*omega_1;
@@ -12292,7 +12280,7 @@ void qsf_qdot_world(const float q[4], const float omega[3], float out[4])
     const float t0 = omega_0*q_0;
     const float t1 = omega_1*q_3 - omega_2*q_2;
     const float t2 = omega_1*q_0;
-    const float t3 = -omega_0*q_3 + omega_2*q_1;
+    const float t3 = omega_2*q_1 - omega_0*q_3;
     const float t4 = omega_2*q_0;
     const float t5 = omega_0*q_2 - omega_1*q_1;
     out[0] = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
@@ -12315,7 +12303,7 @@ void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float
         const float t0 = omega_0*q_0;
         const float t1 = omega_1*q_3 - omega_2*q_2;
         const float t2 = omega_1*q_0;
-        const float t3 = -omega_0*q_3 + omega_2*q_1;
+        const float t3 = omega_2*q_1 - omega_0*q_3;
         const float t4 = omega_2*q_0;
         const float t5 = omega_0*q_2 - omega_1*q_1;
         out[0] = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
@@ -12327,7 +12315,7 @@ void qsf_qdot_world_with_jacobians(const float q[4], const float omega[3], float
     const float t0 = omega_0*q_0;
     const float t1 = omega_1*q_3 - omega_2*q_2;
     const float t2 = omega_1*q_0;
-    const float t3 = -omega_0*q_3 + omega_2*q_1;
+    const float t3 = omega_2*q_1 - omega_0*q_3;
     const float t4 = omega_2*q_0;
     const float t5 = omega_0*q_2 - omega_1*q_1;
     if (d_q != NULL) {
@@ -12393,17 +12381,17 @@ void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]
     const float q1_2 = q1[2];
     const float q1_3 = q1[3];
     const float t0 = q0_0*q1_1 - q0_1*q1_0;
-    const float t1 = -q0_2*q1_3 + q0_3*q1_2;
+    const float t1 = q0_3*q1_2 - q0_2*q1_3;
     const float t2 = q0_0*q1_2 - q0_2*q1_0;
     const float t3 = q0_1*q1_3 - q0_3*q1_1;
     const float t4 = q0_0*q1_3 - q0_3*q1_0;
-    const float t5 = -q0_1*q1_2 + q0_2*q1_1;
+    const float t5 = q0_2*q1_1 - q0_1*q1_2;
     out[0] = ((2.0f*t0 + 2.0f*t1)/dt);
     out[1] = ((2.0f*t2 + 2.0f*t3)/dt);
     out[2] = ((2.0f*t4 + 2.0f*t5)/dt);
 }
 
-/* spec entry: omega_body (value and Jacobians); 75 operations */
+/* spec entry: omega_body (value and Jacobians); 80 operations */
 void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt)
 {
     const float q0_0 = q0[0];
@@ -12416,70 +12404,66 @@ void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float d
     const float q1_3 = q1[3];
     if (d_q0 == NULL && d_q1 == NULL && d_dt == NULL) {
         const float t0 = q0_0*q1_1 - q0_1*q1_0;
-        const float t1 = -q0_2*q1_3 + q0_3*q1_2;
+        const float t1 = q0_3*q1_2 - q0_2*q1_3;
         const float t2 = q0_0*q1_2 - q0_2*q1_0;
         const float t3 = q0_1*q1_3 - q0_3*q1_1;
         const float t4 = q0_0*q1_3 - q0_3*q1_0;
-        const float t5 = -q0_1*q1_2 + q0_2*q1_1;
+        const float t5 = q0_2*q1_1 - q0_1*q1_2;
         out[0] = ((2.0f*t0 + 2.0f*t1)/dt);
         out[1] = ((2.0f*t2 + 2.0f*t3)/dt);
         out[2] = ((2.0f*t4 + 2.0f*t5)/dt);
         return;
     }
     const float t0 = q0_0*q1_1 - q0_1*q1_0;
-    const float t1 = -q0_2*q1_3 + q0_3*q1_2;
+    const float t1 = q0_3*q1_2 - q0_2*q1_3;
     const float t2 = q0_0*q1_2 - q0_2*q1_0;
     const float t3 = q0_1*q1_3 - q0_3*q1_1;
     const float t4 = q0_0*q1_3 - q0_3*q1_0;
-    const float t5 = -q0_1*q1_2 + q0_2*q1_1;
+    const float t5 = q0_2*q1_1 - q0_1*q1_2;
     const float t6 = (2.0f/dt);
     if (d_q0 != NULL) {
         const float t7 = t6*q1_1;
         const float t8 = -q1_0;
-        const float t9 = t8;
-        const float t10 = -q1_3;
-        const float t11 = t6*q1_2;
-        const float t12 = t6*q1_3;
-        const float t13 = t8;
-        const float t14 = -q1_1;
-        const float t15 = -q1_2;
-        const float t16 = t8;
+        const float t9 = -q1_3;
+        const float t10 = t6*q1_2;
+        const float t11 = t6*q1_3;
+        const float t12 = -q1_0;
+        const float t13 = -q1_1;
+        const float t14 = -q1_2;
+        const float t15 = -q1_0;
         d_q0[0] = t7;
-        d_q0[1] = t9*t6;
-        d_q0[2] = t10*t6;
-        d_q0[3] = t11;
-        d_q0[4] = t11;
-        d_q0[5] = t12;
-        d_q0[6] = t13*t6;
-        d_q0[7] = t14*t6;
-        d_q0[8] = t12;
-        d_q0[9] = t15*t6;
+        d_q0[1] = t8*t6;
+        d_q0[2] = t9*t6;
+        d_q0[3] = t10;
+        d_q0[4] = t10;
+        d_q0[5] = t11;
+        d_q0[6] = t12*t6;
+        d_q0[7] = t13*t6;
+        d_q0[8] = t11;
+        d_q0[9] = t14*t6;
         d_q0[10] = t7;
-        d_q0[11] = t16*t6;
+        d_q0[11] = t15*t6;
     }
     if (d_q1 != NULL) {
-        const float t17 = -q0_1;
-        const float t18 = t17;
-        const float t19 = t6*q0_0;
-        const float t20 = -q0_2;
-        const float t21 = t20;
-        const float t22 = t20;
-        const float t23 = -q0_3;
-        const float t24 = t23;
-        const float t25 = t23;
-        const float t26 = t17;
-        d_q1[0] = t18*t6;
-        d_q1[1] = t19;
+        const float t16 = -q0_1;
+        const float t17 = t6*q0_0;
+        const float t18 = -q0_2;
+        const float t19 = -q0_2;
+        const float t20 = -q0_3;
+        const float t21 = -q0_3;
+        const float t22 = -q0_1;
+        d_q1[0] = t16*t6;
+        d_q1[1] = t17;
         d_q1[2] = t6*q0_3;
-        d_q1[3] = t21*t6;
-        d_q1[4] = t22*t6;
-        d_q1[5] = t24*t6;
-        d_q1[6] = t19;
+        d_q1[3] = t18*t6;
+        d_q1[4] = t19*t6;
+        d_q1[5] = t20*t6;
+        d_q1[6] = t17;
         d_q1[7] = t6*q0_1;
-        d_q1[8] = t25*t6;
+        d_q1[8] = t21*t6;
         d_q1[9] = t6*q0_2;
-        d_q1[10] = t26*t6;
-        d_q1[11] = t19;
+        d_q1[10] = t22*t6;
+        d_q1[11] = t17;
     }
     if (d_dt != NULL) {
         d_dt[0] = ((-2.0f*t0 - 2.0f*t1)/dt/dt);
@@ -12505,7 +12489,7 @@ void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3
     const float t0 = q0_0*q1_1 - q0_1*q1_0;
     const float t1 = q0_2*q1_3 - q0_3*q1_2;
     const float t2 = q0_0*q1_2 - q0_2*q1_0;
-    const float t3 = -q0_1*q1_3 + q0_3*q1_1;
+    const float t3 = q0_3*q1_1 - q0_1*q1_3;
     const float t4 = q0_0*q1_3 - q0_3*q1_0;
     const float t5 = q0_1*q1_2 - q0_2*q1_1;
     out[0] = ((2.0f*t0 + 2.0f*t1)/dt);
@@ -12513,7 +12497,7 @@ void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3
     out[2] = ((2.0f*t4 + 2.0f*t5)/dt);
 }
 
-/* spec entry: omega_world (value and Jacobians); 75 operations */
+/* spec entry: omega_world (value and Jacobians); 80 operations */
 void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt)
 {
     const float q0_0 = q0[0];
@@ -12528,7 +12512,7 @@ void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float 
         const float t0 = q0_0*q1_1 - q0_1*q1_0;
         const float t1 = q0_2*q1_3 - q0_3*q1_2;
         const float t2 = q0_0*q1_2 - q0_2*q1_0;
-        const float t3 = -q0_1*q1_3 + q0_3*q1_1;
+        const float t3 = q0_3*q1_1 - q0_1*q1_3;
         const float t4 = q0_0*q1_3 - q0_3*q1_0;
         const float t5 = q0_1*q1_2 - q0_2*q1_1;
         out[0] = ((2.0f*t0 + 2.0f*t1)/dt);
@@ -12539,57 +12523,53 @@ void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float 
     const float t0 = q0_0*q1_1 - q0_1*q1_0;
     const float t1 = q0_2*q1_3 - q0_3*q1_2;
     const float t2 = q0_0*q1_2 - q0_2*q1_0;
-    const float t3 = -q0_1*q1_3 + q0_3*q1_1;
+    const float t3 = q0_3*q1_1 - q0_1*q1_3;
     const float t4 = q0_0*q1_3 - q0_3*q1_0;
     const float t5 = q0_1*q1_2 - q0_2*q1_1;
     const float t6 = (2.0f/dt);
     if (d_q0 != NULL) {
         const float t7 = t6*q1_1;
         const float t8 = -q1_0;
-        const float t9 = t8;
-        const float t10 = t6*q1_3;
-        const float t11 = -q1_2;
-        const float t12 = t6*q1_2;
-        const float t13 = -q1_3;
-        const float t14 = t8;
-        const float t15 = -q1_1;
-        const float t16 = t8;
+        const float t9 = t6*q1_3;
+        const float t10 = -q1_2;
+        const float t11 = t6*q1_2;
+        const float t12 = -q1_3;
+        const float t13 = -q1_0;
+        const float t14 = -q1_1;
+        const float t15 = -q1_0;
         d_q0[0] = t7;
-        d_q0[1] = t9*t6;
-        d_q0[2] = t10;
-        d_q0[3] = t11*t6;
-        d_q0[4] = t12;
-        d_q0[5] = t13*t6;
-        d_q0[6] = t14*t6;
+        d_q0[1] = t8*t6;
+        d_q0[2] = t9;
+        d_q0[3] = t10*t6;
+        d_q0[4] = t11;
+        d_q0[5] = t12*t6;
+        d_q0[6] = t13*t6;
         d_q0[7] = t7;
-        d_q0[8] = t10;
-        d_q0[9] = t12;
-        d_q0[10] = t15*t6;
-        d_q0[11] = t16*t6;
+        d_q0[8] = t9;
+        d_q0[9] = t11;
+        d_q0[10] = t14*t6;
+        d_q0[11] = t15*t6;
     }
     if (d_q1 != NULL) {
-        const float t17 = -q0_1;
-        const float t18 = t17;
-        const float t19 = t6*q0_0;
-        const float t20 = -q0_3;
-        const float t21 = t20;
+        const float t16 = -q0_1;
+        const float t17 = t6*q0_0;
+        const float t18 = -q0_3;
+        const float t19 = -q0_2;
+        const float t20 = -q0_1;
+        const float t21 = -q0_3;
         const float t22 = -q0_2;
-        const float t23 = t22;
-        const float t24 = t17;
-        const float t25 = t20;
-        const float t26 = t22;
-        d_q1[0] = t18*t6;
-        d_q1[1] = t19;
-        d_q1[2] = t21*t6;
+        d_q1[0] = t16*t6;
+        d_q1[1] = t17;
+        d_q1[2] = t18*t6;
         d_q1[3] = t6*q0_2;
-        d_q1[4] = t23*t6;
+        d_q1[4] = t19*t6;
         d_q1[5] = t6*q0_3;
-        d_q1[6] = t19;
-        d_q1[7] = t24*t6;
-        d_q1[8] = t25*t6;
-        d_q1[9] = t26*t6;
+        d_q1[6] = t17;
+        d_q1[7] = t20*t6;
+        d_q1[8] = t21*t6;
+        d_q1[9] = t22*t6;
         d_q1[10] = t6*q0_1;
-        d_q1[11] = t19;
+        d_q1[11] = t17;
     }
     if (d_dt != NULL) {
         d_dt[0] = ((-2.0f*t0 - 2.0f*t1)/dt/dt);
@@ -12628,8 +12608,8 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = sqrtf(t4);
@@ -12640,18 +12620,18 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
     const float t11 = t2*t7;
     const float t12 = t3*t7;
     const float t13 = t6*q_1 + t10*q_0;
-    const float t14 = -t11*q_3 + t12*q_2;
+    const float t14 = t12*q_2 - t11*q_3;
     const float t15 = t11*q_0 + t6*q_2;
-    const float t16 = -t12*q_1 + t10*q_3;
+    const float t16 = t10*q_3 - t12*q_1;
     const float t17 = t12*q_0 + t6*q_3;
     const float t18 = t11*q_1 - t10*q_2;
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_body (value and Jacobians); 331 operations */
+/* spec entry: integrate_body (value and Jacobians); 334 operations */
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -12679,8 +12659,8 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         float t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+            const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+            t6 = sqrtf(1.0f - t4*(t8*t8));
             t7 = t8;
         } else {
             const float t9 = sqrtf(t4);
@@ -12691,12 +12671,12 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         const float t11 = t2*t7;
         const float t12 = t3*t7;
         const float t13 = t6*q_1 + t10*q_0;
-        const float t14 = -t11*q_3 + t12*q_2;
+        const float t14 = t12*q_2 - t11*q_3;
         const float t15 = t11*q_0 + t6*q_2;
-        const float t16 = -t12*q_1 + t10*q_3;
+        const float t16 = t10*q_3 - t12*q_1;
         const float t17 = t12*q_0 + t6*q_3;
         const float t18 = t11*q_1 - t10*q_2;
-        out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+        out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -12719,8 +12699,8 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = sqrtf(t4);
@@ -12731,18 +12711,18 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
     const float t11 = t2*t7;
     const float t12 = t3*t7;
     const float t13 = t6*q_1 + t10*q_0;
-    const float t14 = -t11*q_3 + t12*q_2;
+    const float t14 = t12*q_2 - t11*q_3;
     const float t15 = t11*q_0 + t6*q_2;
-    const float t16 = -t12*q_1 + t10*q_3;
+    const float t16 = t10*q_3 - t12*q_1;
     const float t17 = t12*q_0 + t6*q_3;
     const float t18 = t11*q_1 - t10*q_2;
     float t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0f;
-        const float t26 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t26 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
         const float t27 = (t26*t26);
-        const float t28 = (1.0f/sqrtf(-t4*t27 + 1.0f));
+        const float t28 = (1.0f/sqrtf(1.0f - t4*t27));
         t20 = -0.5f*t27*t28;
         t21 = 0.0f;
         t22 = -t4*t26*t28;
@@ -12760,120 +12740,117 @@ void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], f
         t24 = (cosf(t29)/t29) + ((-t30)/t29/t29);
         t25 = 0.0f;
     }
-    const float t37 = 2.0f*t1;
-    const float t39 = (0.5f)/sqrtf(t19);
-    const float t42 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t43 = t4*(0.008333334f - t42) - t4*(-t4*((5.5114638e-06f)*t4 - 0.0001984127f) + t42 - 0.008333334f) - 0.16666667f;
-    const float t50 = 2.0f*t2;
-    const float t60 = 2.0f*t3;
+    const float t34 = 2.0f*t1;
+    const float t36 = (0.5f)/sqrtf(t19);
+    const float t39 = t4*(0.0001984127f - 2.7557319e-06f*t4);
+    const float t40 = t4*(0.008333334f - t39) - t4*(t39 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t47 = 2.0f*t2;
+    const float t57 = 2.0f*t3;
     if (d_q != NULL) {
-        const float t31 = -t10;
-        const float t32 = -t11;
-        const float t33 = -t12;
-        const float t34 = t32;
-        const float t35 = t33;
-        const float t36 = t31;
+        const float t31 = -t11;
+        const float t32 = -t12;
+        const float t33 = -t10;
         d_q[0] = t6;
-        d_q[1] = t31;
-        d_q[2] = t32;
-        d_q[3] = t33;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
         d_q[6] = t12;
-        d_q[7] = t34;
+        d_q[7] = t31;
         d_q[8] = t11;
-        d_q[9] = t35;
+        d_q[9] = t32;
         d_q[10] = t6;
         d_q[11] = t10;
         d_q[12] = t12;
         d_q[13] = t11;
-        d_q[14] = t36;
+        d_q[14] = t33;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const float t38 = t0*t37;
-        const float t40 = t38*t23;
-        const float t41 = t40*t39;
-        const float t44 = t38*t43;
-        const float t45 = t38*t20 + t41*t21 + t44*t22;
-        const float t46 = t41*t24 + t44*t25;
-        const float t47 = t1*t46 + t7*t0;
-        const float t48 = t2*t46;
-        const float t49 = t3*t46;
-        const float t51 = t0*t50;
-        const float t52 = t51*t23;
-        const float t53 = t52*t39;
-        const float t54 = t51*t43;
-        const float t55 = t51*t20 + t53*t21 + t54*t22;
-        const float t56 = t53*t24 + t54*t25;
-        const float t57 = t1*t56;
-        const float t58 = t2*t56 + t7*t0;
-        const float t59 = t3*t56;
-        const float t61 = t0*t60;
-        const float t62 = t61*t23;
-        const float t63 = t62*t39;
-        const float t64 = t61*t43;
-        const float t65 = t61*t20 + t63*t21 + t64*t22;
-        const float t66 = t63*t24 + t64*t25;
-        const float t67 = t1*t66;
-        const float t68 = t2*t66;
-        const float t69 = t3*t66 + t7*t0;
-        const float t70 = t45*q_1 + t47*q_0;
-        const float t71 = -t48*q_3 + t49*q_2;
-        const float t72 = t55*q_1 + t57*q_0;
-        const float t73 = -t58*q_3 + t59*q_2;
-        const float t74 = t65*q_1 + t67*q_0;
-        const float t75 = -t68*q_3 + t69*q_2;
-        const float t76 = t48*q_0 + t45*q_2;
-        const float t77 = -t49*q_1 + t47*q_3;
-        const float t78 = t58*q_0 + t55*q_2;
-        const float t79 = -t59*q_1 + t57*q_3;
-        const float t80 = t68*q_0 + t65*q_2;
-        const float t81 = -t69*q_1 + t67*q_3;
-        const float t82 = t49*q_0 + t45*q_3;
-        const float t83 = t48*q_1 - t47*q_2;
-        const float t84 = t59*q_0 + t55*q_3;
-        const float t85 = t58*q_1 - t57*q_2;
-        const float t86 = t69*q_0 + t65*q_3;
-        const float t87 = t68*q_1 - t67*q_2;
-        d_omega[0] = -t48*q_2 - t49*q_3 + t45*q_0 - t47*q_1;
-        d_omega[1] = -t58*q_2 - t59*q_3 + t55*q_0 - t57*q_1;
-        d_omega[2] = -t68*q_2 - t69*q_3 + t65*q_0 - t67*q_1;
-        d_omega[3] = t70 + t71;
-        d_omega[4] = t72 + t73;
-        d_omega[5] = t74 + t75;
-        d_omega[6] = t76 + t77;
-        d_omega[7] = t78 + t79;
-        d_omega[8] = t80 + t81;
-        d_omega[9] = t82 + t83;
-        d_omega[10] = t84 + t85;
-        d_omega[11] = t86 + t87;
+        const float t35 = t0*t34;
+        const float t37 = t35*t23;
+        const float t38 = t37*t36;
+        const float t41 = t35*t40;
+        const float t42 = t35*t20 + t38*t21 + t41*t22;
+        const float t43 = t38*t24 + t41*t25;
+        const float t44 = t1*t43 + t7*t0;
+        const float t45 = t2*t43;
+        const float t46 = t3*t43;
+        const float t48 = t0*t47;
+        const float t49 = t48*t23;
+        const float t50 = t49*t36;
+        const float t51 = t48*t40;
+        const float t52 = t48*t20 + t50*t21 + t51*t22;
+        const float t53 = t50*t24 + t51*t25;
+        const float t54 = t1*t53;
+        const float t55 = t2*t53 + t7*t0;
+        const float t56 = t3*t53;
+        const float t58 = t0*t57;
+        const float t59 = t58*t23;
+        const float t60 = t59*t36;
+        const float t61 = t58*t40;
+        const float t62 = t58*t20 + t60*t21 + t61*t22;
+        const float t63 = t60*t24 + t61*t25;
+        const float t64 = t1*t63;
+        const float t65 = t2*t63;
+        const float t66 = t3*t63 + t7*t0;
+        const float t67 = t42*q_1 + t44*q_0;
+        const float t68 = t46*q_2 - t45*q_3;
+        const float t69 = t52*q_1 + t54*q_0;
+        const float t70 = t56*q_2 - t55*q_3;
+        const float t71 = t62*q_1 + t64*q_0;
+        const float t72 = t66*q_2 - t65*q_3;
+        const float t73 = t45*q_0 + t42*q_2;
+        const float t74 = t44*q_3 - t46*q_1;
+        const float t75 = t55*q_0 + t52*q_2;
+        const float t76 = t54*q_3 - t56*q_1;
+        const float t77 = t65*q_0 + t62*q_2;
+        const float t78 = t64*q_3 - t66*q_1;
+        const float t79 = t46*q_0 + t42*q_3;
+        const float t80 = t45*q_1 - t44*q_2;
+        const float t81 = t56*q_0 + t52*q_3;
+        const float t82 = t55*q_1 - t54*q_2;
+        const float t83 = t66*q_0 + t62*q_3;
+        const float t84 = t65*q_1 - t64*q_2;
+        d_omega[0] = t42*q_0 - t45*q_2 - t46*q_3 - t44*q_1;
+        d_omega[1] = t52*q_0 - t55*q_2 - t56*q_3 - t54*q_1;
+        d_omega[2] = t62*q_0 - t65*q_2 - t66*q_3 - t64*q_1;
+        d_omega[3] = t67 + t68;
+        d_omega[4] = t69 + t70;
+        d_omega[5] = t71 + t72;
+        d_omega[6] = t73 + t74;
+        d_omega[7] = t75 + t76;
+        d_omega[8] = t77 + t78;
+        d_omega[9] = t79 + t80;
+        d_omega[10] = t81 + t82;
+        d_omega[11] = t83 + t84;
     }
     if (d_dt != NULL) {
-        const float t88 = (0.5f)*omega_0;
-        const float t89 = (0.5f)*omega_1;
-        const float t90 = (0.5f)*omega_2;
-        const float t91 = t88*t37 + t89*t50 + t90*t60;
-        const float t92 = t91*t23;
-        const float t93 = t92*t39;
-        const float t94 = t91*t43;
-        const float t95 = t91*t20 + t93*t21 + t94*t22;
-        const float t96 = t93*t24 + t94*t25;
-        const float t97 = t1*t96 + t88*t7;
-        const float t98 = t2*t96 + t89*t7;
-        const float t99 = t3*t96 + t90*t7;
-        const float t100 = t95*q_1 + t97*q_0;
-        const float t101 = -t98*q_3 + t99*q_2;
-        const float t102 = t98*q_0 + t95*q_2;
-        const float t103 = -t99*q_1 + t97*q_3;
-        const float t104 = t99*q_0 + t95*q_3;
-        const float t105 = t98*q_1 - t97*q_2;
-        d_dt[0] = -t98*q_2 - t99*q_3 + t95*q_0 - t97*q_1;
-        d_dt[1] = t100 + t101;
-        d_dt[2] = t102 + t103;
-        d_dt[3] = t104 + t105;
+        const float t85 = (0.5f)*omega_0;
+        const float t86 = (0.5f)*omega_1;
+        const float t87 = (0.5f)*omega_2;
+        const float t88 = t85*t34 + t86*t47 + t87*t57;
+        const float t89 = t88*t23;
+        const float t90 = t89*t36;
+        const float t91 = t88*t40;
+        const float t92 = t88*t20 + t90*t21 + t91*t22;
+        const float t93 = t90*t24 + t91*t25;
+        const float t94 = t1*t93 + t85*t7;
+        const float t95 = t2*t93 + t86*t7;
+        const float t96 = t3*t93 + t87*t7;
+        const float t97 = t92*q_1 + t94*q_0;
+        const float t98 = t96*q_2 - t95*q_3;
+        const float t99 = t95*q_0 + t92*q_2;
+        const float t100 = t94*q_3 - t96*q_1;
+        const float t101 = t96*q_0 + t92*q_3;
+        const float t102 = t95*q_1 - t94*q_2;
+        d_dt[0] = t92*q_0 - t95*q_2 - t96*q_3 - t94*q_1;
+        d_dt[1] = t97 + t98;
+        d_dt[2] = t99 + t100;
+        d_dt[3] = t101 + t102;
     }
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -12906,8 +12883,8 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = sqrtf(t4);
@@ -12922,14 +12899,14 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
     const float t15 = t11*q_0 + t6*q_2;
     const float t16 = t12*q_1 - t10*q_3;
     const float t17 = t12*q_0 + t6*q_3;
-    const float t18 = -t11*q_1 + t10*q_2;
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    const float t18 = t10*q_2 - t11*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
 }
 
-/* spec entry: integrate_world (value and Jacobians); 331 operations */
+/* spec entry: integrate_world (value and Jacobians); 334 operations */
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -12957,8 +12934,8 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         float t6, t7;
         /* small angle: series, exact at 0 */
         if (t5) {
-            const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+            const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+            t6 = sqrtf(1.0f - t4*(t8*t8));
             t7 = t8;
         } else {
             const float t9 = sqrtf(t4);
@@ -12973,8 +12950,8 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         const float t15 = t11*q_0 + t6*q_2;
         const float t16 = t12*q_1 - t10*q_3;
         const float t17 = t12*q_0 + t6*q_3;
-        const float t18 = -t11*q_1 + t10*q_2;
-        out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+        const float t18 = t10*q_2 - t11*q_1;
+        out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
         out[1] = t13 + t14;
         out[2] = t15 + t16;
         out[3] = t17 + t18;
@@ -12997,8 +12974,8 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     float t6, t7;
     /* small angle: series, exact at 0 */
     if (t5) {
-        const float t8 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t6 = sqrtf(-t4*(t8*t8) + 1.0f);
+        const float t8 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
+        t6 = sqrtf(1.0f - t4*(t8*t8));
         t7 = t8;
     } else {
         const float t9 = sqrtf(t4);
@@ -13013,14 +12990,14 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
     const float t15 = t11*q_0 + t6*q_2;
     const float t16 = t12*q_1 - t10*q_3;
     const float t17 = t12*q_0 + t6*q_3;
-    const float t18 = -t11*q_1 + t10*q_2;
+    const float t18 = t10*q_2 - t11*q_1;
     float t19, t20, t21, t22, t23, t24, t25;
     /* small angle: series, exact at 0 */
     if (t5) {
         t19 = 1.0f;
-        const float t26 = -t4*(-t4*(-t4*(0.0001984127f - 2.7557319e-06f*t4) + 0.008333334f) + 0.16666667f) + 1.0f;
+        const float t26 = 1.0f - t4*(0.16666667f - t4*(0.008333334f - t4*(0.0001984127f - 2.7557319e-06f*t4)));
         const float t27 = (t26*t26);
-        const float t28 = (1.0f/sqrtf(-t4*t27 + 1.0f));
+        const float t28 = (1.0f/sqrtf(1.0f - t4*t27));
         t20 = -0.5f*t27*t28;
         t21 = 0.0f;
         t22 = -t4*t26*t28;
@@ -13038,120 +13015,117 @@ void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], 
         t24 = (cosf(t29)/t29) + ((-t30)/t29/t29);
         t25 = 0.0f;
     }
-    const float t37 = 2.0f*t1;
-    const float t39 = (0.5f)/sqrtf(t19);
-    const float t42 = t4*(0.0001984127f - 2.7557319e-06f*t4);
-    const float t43 = t4*(0.008333334f - t42) - t4*(-t4*((5.5114638e-06f)*t4 - 0.0001984127f) + t42 - 0.008333334f) - 0.16666667f;
-    const float t50 = 2.0f*t2;
-    const float t60 = 2.0f*t3;
+    const float t34 = 2.0f*t1;
+    const float t36 = (0.5f)/sqrtf(t19);
+    const float t39 = t4*(0.0001984127f - 2.7557319e-06f*t4);
+    const float t40 = t4*(0.008333334f - t39) - t4*(t39 - t4*((5.5114638e-06f)*t4 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t47 = 2.0f*t2;
+    const float t57 = 2.0f*t3;
     if (d_q != NULL) {
-        const float t31 = -t10;
-        const float t32 = -t11;
-        const float t33 = -t12;
-        const float t34 = t33;
-        const float t35 = t31;
-        const float t36 = t32;
+        const float t31 = -t12;
+        const float t32 = -t10;
+        const float t33 = -t11;
         d_q[0] = t6;
-        d_q[1] = t31;
-        d_q[2] = t32;
-        d_q[3] = t33;
+        d_q[1] = -t10;
+        d_q[2] = -t11;
+        d_q[3] = -t12;
         d_q[4] = t10;
         d_q[5] = t6;
-        d_q[6] = t34;
+        d_q[6] = t31;
         d_q[7] = t11;
         d_q[8] = t11;
         d_q[9] = t12;
         d_q[10] = t6;
-        d_q[11] = t35;
+        d_q[11] = t32;
         d_q[12] = t12;
-        d_q[13] = t36;
+        d_q[13] = t33;
         d_q[14] = t10;
         d_q[15] = t6;
     }
     if (d_omega != NULL) {
-        const float t38 = t0*t37;
-        const float t40 = t38*t23;
-        const float t41 = t40*t39;
-        const float t44 = t38*t43;
-        const float t45 = t38*t20 + t41*t21 + t44*t22;
-        const float t46 = t41*t24 + t44*t25;
-        const float t47 = t1*t46 + t7*t0;
-        const float t48 = t2*t46;
-        const float t49 = t3*t46;
-        const float t51 = t0*t50;
-        const float t52 = t51*t23;
-        const float t53 = t52*t39;
-        const float t54 = t51*t43;
-        const float t55 = t51*t20 + t53*t21 + t54*t22;
-        const float t56 = t53*t24 + t54*t25;
-        const float t57 = t1*t56;
-        const float t58 = t2*t56 + t7*t0;
-        const float t59 = t3*t56;
-        const float t61 = t0*t60;
-        const float t62 = t61*t23;
-        const float t63 = t62*t39;
-        const float t64 = t61*t43;
-        const float t65 = t61*t20 + t63*t21 + t64*t22;
-        const float t66 = t63*t24 + t64*t25;
-        const float t67 = t1*t66;
-        const float t68 = t2*t66;
-        const float t69 = t3*t66 + t7*t0;
-        const float t70 = t45*q_1 + t47*q_0;
-        const float t71 = t48*q_3 - t49*q_2;
-        const float t72 = t55*q_1 + t57*q_0;
-        const float t73 = t58*q_3 - t59*q_2;
-        const float t74 = t65*q_1 + t67*q_0;
-        const float t75 = t68*q_3 - t69*q_2;
-        const float t76 = t48*q_0 + t45*q_2;
-        const float t77 = t49*q_1 - t47*q_3;
-        const float t78 = t58*q_0 + t55*q_2;
-        const float t79 = t59*q_1 - t57*q_3;
-        const float t80 = t68*q_0 + t65*q_2;
-        const float t81 = t69*q_1 - t67*q_3;
-        const float t82 = t49*q_0 + t45*q_3;
-        const float t83 = -t48*q_1 + t47*q_2;
-        const float t84 = t59*q_0 + t55*q_3;
-        const float t85 = -t58*q_1 + t57*q_2;
-        const float t86 = t69*q_0 + t65*q_3;
-        const float t87 = -t68*q_1 + t67*q_2;
-        d_omega[0] = -t48*q_2 - t49*q_3 + t45*q_0 - t47*q_1;
-        d_omega[1] = -t58*q_2 - t59*q_3 + t55*q_0 - t57*q_1;
-        d_omega[2] = -t68*q_2 - t69*q_3 + t65*q_0 - t67*q_1;
-        d_omega[3] = t70 + t71;
-        d_omega[4] = t72 + t73;
-        d_omega[5] = t74 + t75;
-        d_omega[6] = t76 + t77;
-        d_omega[7] = t78 + t79;
-        d_omega[8] = t80 + t81;
-        d_omega[9] = t82 + t83;
-        d_omega[10] = t84 + t85;
-        d_omega[11] = t86 + t87;
+        const float t35 = t0*t34;
+        const float t37 = t35*t23;
+        const float t38 = t37*t36;
+        const float t41 = t35*t40;
+        const float t42 = t35*t20 + t38*t21 + t41*t22;
+        const float t43 = t38*t24 + t41*t25;
+        const float t44 = t1*t43 + t7*t0;
+        const float t45 = t2*t43;
+        const float t46 = t3*t43;
+        const float t48 = t0*t47;
+        const float t49 = t48*t23;
+        const float t50 = t49*t36;
+        const float t51 = t48*t40;
+        const float t52 = t48*t20 + t50*t21 + t51*t22;
+        const float t53 = t50*t24 + t51*t25;
+        const float t54 = t1*t53;
+        const float t55 = t2*t53 + t7*t0;
+        const float t56 = t3*t53;
+        const float t58 = t0*t57;
+        const float t59 = t58*t23;
+        const float t60 = t59*t36;
+        const float t61 = t58*t40;
+        const float t62 = t58*t20 + t60*t21 + t61*t22;
+        const float t63 = t60*t24 + t61*t25;
+        const float t64 = t1*t63;
+        const float t65 = t2*t63;
+        const float t66 = t3*t63 + t7*t0;
+        const float t67 = t42*q_1 + t44*q_0;
+        const float t68 = t45*q_3 - t46*q_2;
+        const float t69 = t52*q_1 + t54*q_0;
+        const float t70 = t55*q_3 - t56*q_2;
+        const float t71 = t62*q_1 + t64*q_0;
+        const float t72 = t65*q_3 - t66*q_2;
+        const float t73 = t45*q_0 + t42*q_2;
+        const float t74 = t46*q_1 - t44*q_3;
+        const float t75 = t55*q_0 + t52*q_2;
+        const float t76 = t56*q_1 - t54*q_3;
+        const float t77 = t65*q_0 + t62*q_2;
+        const float t78 = t66*q_1 - t64*q_3;
+        const float t79 = t46*q_0 + t42*q_3;
+        const float t80 = t44*q_2 - t45*q_1;
+        const float t81 = t56*q_0 + t52*q_3;
+        const float t82 = t54*q_2 - t55*q_1;
+        const float t83 = t66*q_0 + t62*q_3;
+        const float t84 = t64*q_2 - t65*q_1;
+        d_omega[0] = t42*q_0 - t45*q_2 - t46*q_3 - t44*q_1;
+        d_omega[1] = t52*q_0 - t55*q_2 - t56*q_3 - t54*q_1;
+        d_omega[2] = t62*q_0 - t65*q_2 - t66*q_3 - t64*q_1;
+        d_omega[3] = t67 + t68;
+        d_omega[4] = t69 + t70;
+        d_omega[5] = t71 + t72;
+        d_omega[6] = t73 + t74;
+        d_omega[7] = t75 + t76;
+        d_omega[8] = t77 + t78;
+        d_omega[9] = t79 + t80;
+        d_omega[10] = t81 + t82;
+        d_omega[11] = t83 + t84;
     }
     if (d_dt != NULL) {
-        const float t88 = (0.5f)*omega_0;
-        const float t89 = (0.5f)*omega_1;
-        const float t90 = (0.5f)*omega_2;
-        const float t91 = t88*t37 + t89*t50 + t90*t60;
-        const float t92 = t91*t23;
-        const float t93 = t92*t39;
-        const float t94 = t91*t43;
-        const float t95 = t91*t20 + t93*t21 + t94*t22;
-        const float t96 = t93*t24 + t94*t25;
-        const float t97 = t1*t96 + t88*t7;
-        const float t98 = t2*t96 + t89*t7;
-        const float t99 = t3*t96 + t90*t7;
-        const float t100 = t95*q_1 + t97*q_0;
-        const float t101 = t98*q_3 - t99*q_2;
-        const float t102 = t98*q_0 + t95*q_2;
-        const float t103 = t99*q_1 - t97*q_3;
-        const float t104 = t99*q_0 + t95*q_3;
-        const float t105 = -t98*q_1 + t97*q_2;
-        d_dt[0] = -t98*q_2 - t99*q_3 + t95*q_0 - t97*q_1;
-        d_dt[1] = t100 + t101;
-        d_dt[2] = t102 + t103;
-        d_dt[3] = t104 + t105;
+        const float t85 = (0.5f)*omega_0;
+        const float t86 = (0.5f)*omega_1;
+        const float t87 = (0.5f)*omega_2;
+        const float t88 = t85*t34 + t86*t47 + t87*t57;
+        const float t89 = t88*t23;
+        const float t90 = t89*t36;
+        const float t91 = t88*t40;
+        const float t92 = t88*t20 + t90*t21 + t91*t22;
+        const float t93 = t90*t24 + t91*t25;
+        const float t94 = t1*t93 + t85*t7;
+        const float t95 = t2*t93 + t86*t7;
+        const float t96 = t3*t93 + t87*t7;
+        const float t97 = t92*q_1 + t94*q_0;
+        const float t98 = t95*q_3 - t96*q_2;
+        const float t99 = t95*q_0 + t92*q_2;
+        const float t100 = t96*q_1 - t94*q_3;
+        const float t101 = t96*q_0 + t92*q_3;
+        const float t102 = t94*q_2 - t95*q_1;
+        d_dt[0] = t92*q_0 - t95*q_2 - t96*q_3 - t94*q_1;
+        d_dt[1] = t97 + t98;
+        d_dt[2] = t99 + t100;
+        d_dt[3] = t101 + t102;
     }
-    out[0] = -t11*q_2 - t12*q_3 + t6*q_0 - t10*q_1;
+    out[0] = t6*q_0 - t11*q_2 - t12*q_3 - t10*q_1;
     out[1] = t13 + t14;
     out[2] = t15 + t16;
     out[3] = t17 + t18;
@@ -13173,13 +13147,13 @@ void qsf_integrate_euler_body(const float q[4], const float omega[3], float dt, 
     }
     const float t0 = dt*(-0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3) + q_0;
     const float t1 = omega_0*q_0;
-    const float t2 = -omega_1*q_3 + omega_2*q_2;
+    const float t2 = omega_2*q_2 - omega_1*q_3;
     const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
     const float t4 = omega_1*q_0;
     const float t5 = omega_0*q_3 - omega_2*q_1;
     const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
     const float t7 = omega_2*q_0;
-    const float t8 = -omega_0*q_2 + omega_1*q_1;
+    const float t8 = omega_1*q_1 - omega_0*q_2;
     const float t9 = dt*((0.5f)*t7 + (0.5f)*t8) + q_3;
     const float t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
     if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
@@ -13218,13 +13192,13 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         }
         const float t0 = dt*(-0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3) + q_0;
         const float t1 = omega_0*q_0;
-        const float t2 = -omega_1*q_3 + omega_2*q_2;
+        const float t2 = omega_2*q_2 - omega_1*q_3;
         const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
         const float t4 = omega_1*q_0;
         const float t5 = omega_0*q_3 - omega_2*q_1;
         const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
         const float t7 = omega_2*q_0;
-        const float t8 = -omega_0*q_2 + omega_1*q_1;
+        const float t8 = omega_1*q_1 - omega_0*q_2;
         const float t9 = dt*((0.5f)*t7 + (0.5f)*t8) + q_3;
         const float t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
         if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
@@ -13252,13 +13226,13 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
     }
     const float t0 = dt*(-0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3) + q_0;
     const float t1 = omega_0*q_0;
-    const float t2 = -omega_1*q_3 + omega_2*q_2;
+    const float t2 = omega_2*q_2 - omega_1*q_3;
     const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
     const float t4 = omega_1*q_0;
     const float t5 = omega_0*q_3 - omega_2*q_1;
     const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
     const float t7 = omega_2*q_0;
-    const float t8 = -omega_0*q_2 + omega_1*q_1;
+    const float t8 = omega_1*q_1 - omega_0*q_2;
     const float t9 = dt*((0.5f)*t7 + (0.5f)*t8) + q_3;
     const float t10 = (t0*t0) + (t3*t3) + (t6*t6) + (t9*t9);
     if (!((t10 >= 2.3283064e-10f) && (t10 <= 4.2949673e+09f))) {
@@ -13311,22 +13285,22 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         const float t46 = t23;
         const float t47 = t43*t18 + t45*t19 + t46*t20 + t21;
         const float t48 = t47*t17;
-        d_q[0] = -t30*t16 + (1.0f/(t11));
-        d_q[1] = -t36*t16 + (t31/t11);
-        d_q[2] = -t42*t16 + (t37/t11);
-        d_q[3] = -t48*t16 + (t43/t11);
-        d_q[4] = -t30*t49 + (t24/t11);
-        d_q[5] = -t36*t49 + (1.0f/(t11));
-        d_q[6] = -t42*t49 + (t38/t11);
-        d_q[7] = -t48*t49 + (t45/t11);
-        d_q[8] = -t30*t50 + (t26/t11);
-        d_q[9] = -t36*t50 + (t33/t11);
-        d_q[10] = -t42*t50 + (1.0f/(t11));
-        d_q[11] = -t48*t50 + (t46/t11);
-        d_q[12] = -t30*t51 + (t28/t11);
-        d_q[13] = -t36*t51 + (t34/t11);
-        d_q[14] = -t42*t51 + (t40/t11);
-        d_q[15] = -t48*t51 + (1.0f/(t11));
+        d_q[0] = (1.0f/(t11)) - t30*t16;
+        d_q[1] = (t31/t11) - t36*t16;
+        d_q[2] = (t37/t11) - t42*t16;
+        d_q[3] = (t43/t11) - t48*t16;
+        d_q[4] = (t24/t11) - t30*t49;
+        d_q[5] = (1.0f/(t11)) - t36*t49;
+        d_q[6] = (t38/t11) - t42*t49;
+        d_q[7] = (t45/t11) - t48*t49;
+        d_q[8] = (t26/t11) - t30*t50;
+        d_q[9] = (t33/t11) - t36*t50;
+        d_q[10] = (1.0f/(t11)) - t42*t50;
+        d_q[11] = (t46/t11) - t48*t50;
+        d_q[12] = (t28/t11) - t30*t51;
+        d_q[13] = (t34/t11) - t36*t51;
+        d_q[14] = (t40/t11) - t42*t51;
+        d_q[15] = (1.0f/(t11)) - t48*t51;
     }
     if (d_omega != NULL) {
         const float t52 = t22*q_1;
@@ -13354,18 +13328,18 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         const float t74 = t54;
         const float t75 = t70*t18 + t71*t19 + t73*t20 + t74*t21;
         const float t76 = t75*t17;
-        d_omega[0] = -t61*t16 + (t53/t11);
-        d_omega[1] = -t69*t16 + (t63/t11);
-        d_omega[2] = -t76*t16 + (t70/t11);
-        d_omega[3] = -t61*t49 + (t55/t11);
-        d_omega[4] = -t69*t49 + (t65/t11);
-        d_omega[5] = -t76*t49 + (t71/t11);
-        d_omega[6] = -t61*t50 + (t57/t11);
-        d_omega[7] = -t69*t50 + (t66/t11);
-        d_omega[8] = -t76*t50 + (t73/t11);
-        d_omega[9] = -t61*t51 + (t59/t11);
-        d_omega[10] = -t69*t51 + (t67/t11);
-        d_omega[11] = -t76*t51 + (t74/t11);
+        d_omega[0] = (t53/t11) - t61*t16;
+        d_omega[1] = (t63/t11) - t69*t16;
+        d_omega[2] = (t70/t11) - t76*t16;
+        d_omega[3] = (t55/t11) - t61*t49;
+        d_omega[4] = (t65/t11) - t69*t49;
+        d_omega[5] = (t71/t11) - t76*t49;
+        d_omega[6] = (t57/t11) - t61*t50;
+        d_omega[7] = (t66/t11) - t69*t50;
+        d_omega[8] = (t73/t11) - t76*t50;
+        d_omega[9] = (t59/t11) - t61*t51;
+        d_omega[10] = (t67/t11) - t69*t51;
+        d_omega[11] = (t74/t11) - t76*t51;
     }
     if (d_dt != NULL) {
         const float t77 = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
@@ -13374,10 +13348,10 @@ void qsf_integrate_euler_body_with_jacobians(const float q[4], const float omega
         const float t80 = (0.5f)*t7 + (0.5f)*t8;
         const float t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21;
         const float t82 = t81*t17;
-        d_dt[0] = -t82*t16 + (t77/t11);
-        d_dt[1] = -t82*t49 + (t78/t11);
-        d_dt[2] = -t82*t50 + (t79/t11);
-        d_dt[3] = -t82*t51 + (t80/t11);
+        d_dt[0] = (t77/t11) - t82*t16;
+        d_dt[1] = (t78/t11) - t82*t49;
+        d_dt[2] = (t79/t11) - t82*t50;
+        d_dt[3] = (t80/t11) - t82*t51;
     }
     out[0] = (t0/t11);
     out[1] = (t3/t11);
@@ -13404,7 +13378,7 @@ void qsf_integrate_euler_world(const float q[4], const float omega[3], float dt,
     const float t2 = omega_1*q_3 - omega_2*q_2;
     const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
     const float t4 = omega_1*q_0;
-    const float t5 = -omega_0*q_3 + omega_2*q_1;
+    const float t5 = omega_2*q_1 - omega_0*q_3;
     const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
     const float t7 = omega_2*q_0;
     const float t8 = omega_0*q_2 - omega_1*q_1;
@@ -13449,7 +13423,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t2 = omega_1*q_3 - omega_2*q_2;
         const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
         const float t4 = omega_1*q_0;
-        const float t5 = -omega_0*q_3 + omega_2*q_1;
+        const float t5 = omega_2*q_1 - omega_0*q_3;
         const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
         const float t7 = omega_2*q_0;
         const float t8 = omega_0*q_2 - omega_1*q_1;
@@ -13483,7 +13457,7 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
     const float t2 = omega_1*q_3 - omega_2*q_2;
     const float t3 = dt*((0.5f)*t1 + (0.5f)*t2) + q_1;
     const float t4 = omega_1*q_0;
-    const float t5 = -omega_0*q_3 + omega_2*q_1;
+    const float t5 = omega_2*q_1 - omega_0*q_3;
     const float t6 = dt*((0.5f)*t4 + (0.5f)*t5) + q_2;
     const float t7 = omega_2*q_0;
     const float t8 = omega_0*q_2 - omega_1*q_1;
@@ -13539,22 +13513,22 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t46 = t45*t22;
         const float t47 = t43*t18 + t44*t19 + t46*t20 + t21;
         const float t48 = t47*t17;
-        d_q[0] = -t30*t16 + (1.0f/(t11));
-        d_q[1] = -t36*t16 + (t31/t11);
-        d_q[2] = -t42*t16 + (t37/t11);
-        d_q[3] = -t48*t16 + (t43/t11);
-        d_q[4] = -t30*t49 + (t24/t11);
-        d_q[5] = -t36*t49 + (1.0f/(t11));
-        d_q[6] = -t42*t49 + (t39/t11);
-        d_q[7] = -t48*t49 + (t44/t11);
-        d_q[8] = -t30*t50 + (t26/t11);
-        d_q[9] = -t36*t50 + (t32/t11);
-        d_q[10] = -t42*t50 + (1.0f/(t11));
-        d_q[11] = -t48*t50 + (t46/t11);
-        d_q[12] = -t30*t51 + (t28/t11);
-        d_q[13] = -t36*t51 + (t34/t11);
-        d_q[14] = -t42*t51 + (t40/t11);
-        d_q[15] = -t48*t51 + (1.0f/(t11));
+        d_q[0] = (1.0f/(t11)) - t30*t16;
+        d_q[1] = (t31/t11) - t36*t16;
+        d_q[2] = (t37/t11) - t42*t16;
+        d_q[3] = (t43/t11) - t48*t16;
+        d_q[4] = (t24/t11) - t30*t49;
+        d_q[5] = (1.0f/(t11)) - t36*t49;
+        d_q[6] = (t39/t11) - t42*t49;
+        d_q[7] = (t44/t11) - t48*t49;
+        d_q[8] = (t26/t11) - t30*t50;
+        d_q[9] = (t32/t11) - t36*t50;
+        d_q[10] = (1.0f/(t11)) - t42*t50;
+        d_q[11] = (t46/t11) - t48*t50;
+        d_q[12] = (t28/t11) - t30*t51;
+        d_q[13] = (t34/t11) - t36*t51;
+        d_q[14] = (t40/t11) - t42*t51;
+        d_q[15] = (1.0f/(t11)) - t48*t51;
     }
     if (d_omega != NULL) {
         const float t52 = t22*q_1;
@@ -13582,18 +13556,18 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t74 = t54;
         const float t75 = t70*t18 + t72*t19 + t73*t20 + t74*t21;
         const float t76 = t75*t17;
-        d_omega[0] = -t61*t16 + (t53/t11);
-        d_omega[1] = -t69*t16 + (t62/t11);
-        d_omega[2] = -t76*t16 + (t70/t11);
-        d_omega[3] = -t61*t49 + (t55/t11);
-        d_omega[4] = -t69*t49 + (t64/t11);
-        d_omega[5] = -t76*t49 + (t72/t11);
-        d_omega[6] = -t61*t50 + (t57/t11);
-        d_omega[7] = -t69*t50 + (t65/t11);
-        d_omega[8] = -t76*t50 + (t73/t11);
-        d_omega[9] = -t61*t51 + (t59/t11);
-        d_omega[10] = -t69*t51 + (t67/t11);
-        d_omega[11] = -t76*t51 + (t74/t11);
+        d_omega[0] = (t53/t11) - t61*t16;
+        d_omega[1] = (t62/t11) - t69*t16;
+        d_omega[2] = (t70/t11) - t76*t16;
+        d_omega[3] = (t55/t11) - t61*t49;
+        d_omega[4] = (t64/t11) - t69*t49;
+        d_omega[5] = (t72/t11) - t76*t49;
+        d_omega[6] = (t57/t11) - t61*t50;
+        d_omega[7] = (t65/t11) - t69*t50;
+        d_omega[8] = (t73/t11) - t76*t50;
+        d_omega[9] = (t59/t11) - t61*t51;
+        d_omega[10] = (t67/t11) - t69*t51;
+        d_omega[11] = (t74/t11) - t76*t51;
     }
     if (d_dt != NULL) {
         const float t77 = -0.5f*omega_0*q_1 - 0.5f*omega_1*q_2 - 0.5f*omega_2*q_3;
@@ -13602,10 +13576,10 @@ void qsf_integrate_euler_world_with_jacobians(const float q[4], const float omeg
         const float t80 = (0.5f)*t7 + (0.5f)*t8;
         const float t81 = t77*t18 + t78*t19 + t79*t20 + t80*t21;
         const float t82 = t81*t17;
-        d_dt[0] = -t82*t16 + (t77/t11);
-        d_dt[1] = -t82*t49 + (t78/t11);
-        d_dt[2] = -t82*t50 + (t79/t11);
-        d_dt[3] = -t82*t51 + (t80/t11);
+        d_dt[0] = (t77/t11) - t82*t16;
+        d_dt[1] = (t78/t11) - t82*t49;
+        d_dt[2] = (t79/t11) - t82*t50;
+        d_dt[3] = (t80/t11) - t82*t51;
     }
     out[0] = (t0/t11);
     out[1] = (t3/t11);
@@ -13634,7 +13608,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t4 = -t1*q_1 - t2*q_2 - t3*q_3;
     const float t5 = (0.5f)*dt;
     const float t6 = omega_2*q_0;
-    const float t7 = -omega_0*q_2 + omega_1*q_1;
+    const float t7 = omega_1*q_1 - omega_0*q_2;
     const float t8 = (0.5f)*t6 + (0.5f)*t7;
     const float t9 = t8*t5 + q_3;
     const float t10 = omega_1*q_0;
@@ -13642,13 +13616,13 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t12 = (0.5f)*t10 + (0.5f)*t11;
     const float t13 = t12*t5 + q_2;
     const float t14 = omega_0*q_0;
-    const float t15 = -omega_1*q_3 + omega_2*q_2;
+    const float t15 = omega_2*q_2 - omega_1*q_3;
     const float t16 = (0.5f)*t14 + (0.5f)*t15;
     const float t17 = t16*t5 + q_1;
     const float t18 = -t1*t17 - t2*t13 - t3*t9;
     const float t19 = t4*t5 + q_0;
     const float t20 = t19*omega_2;
-    const float t21 = -t13*omega_0 + t17*omega_1;
+    const float t21 = t17*omega_1 - t13*omega_0;
     const float t22 = (0.5f)*t20 + (0.5f)*t21;
     const float t23 = t22*t5 + q_3;
     const float t24 = t19*omega_1;
@@ -13656,17 +13630,17 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t26 = (0.5f)*t24 + (0.5f)*t25;
     const float t27 = t26*t5 + q_2;
     const float t28 = t19*omega_0;
-    const float t29 = -t9*omega_1 + t13*omega_2;
+    const float t29 = t13*omega_2 - t9*omega_1;
     const float t30 = (0.5f)*t28 + (0.5f)*t29;
     const float t31 = t30*t5 + q_1;
     const float t32 = -t1*t31 - t2*t27 - t3*t23;
     const float t33 = t18*t5 + q_0;
     const float t34 = t33*omega_2;
-    const float t35 = -t27*omega_0 + t31*omega_1;
+    const float t35 = t31*omega_1 - t27*omega_0;
     const float t36 = (0.5f)*t34 + (0.5f)*t35;
     const float t37 = t36*dt + q_3;
     const float t38 = t33*omega_1;
-    const float t39 = -t31*omega_2 + t23*omega_0;
+    const float t39 = t23*omega_0 - t31*omega_2;
     const float t40 = (0.5f)*t38 + (0.5f)*t39;
     const float t41 = t40*dt + q_2;
     const float t42 = t33*omega_0;
@@ -13677,7 +13651,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t47 = t0*(2.0f*t18 + 2.0f*t32 + t46 + t4) + q_0;
     const float t48 = t32*dt + q_0;
     const float t49 = t48*omega_0;
-    const float t50 = -t37*omega_1 + t41*omega_2;
+    const float t50 = t41*omega_2 - t37*omega_1;
     const float t51 = (0.5f)*t49 + (0.5f)*t50;
     const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
     const float t53 = t48*omega_1;
@@ -13685,7 +13659,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     const float t55 = (0.5f)*t53 + (0.5f)*t54;
     const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
     const float t57 = t48*omega_2;
-    const float t58 = -t41*omega_0 + t45*omega_1;
+    const float t58 = t45*omega_1 - t41*omega_0;
     const float t59 = (0.5f)*t57 + (0.5f)*t58;
     const float t60 = t0*(2.0f*t22 + 2.0f*t36 + t59 + t8) + q_3;
     const float t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -13708,7 +13682,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
     out[3] = (t60/t62);
 }
 
-/* spec entry: integrate_rk4_body (value and Jacobians); 1490 operations */
+/* spec entry: integrate_rk4_body (value and Jacobians); 1487 operations */
 void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -13730,7 +13704,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t4 = -t1*q_1 - t2*q_2 - t3*q_3;
         const float t5 = (0.5f)*dt;
         const float t6 = omega_2*q_0;
-        const float t7 = -omega_0*q_2 + omega_1*q_1;
+        const float t7 = omega_1*q_1 - omega_0*q_2;
         const float t8 = (0.5f)*t6 + (0.5f)*t7;
         const float t9 = t8*t5 + q_3;
         const float t10 = omega_1*q_0;
@@ -13738,13 +13712,13 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t12 = (0.5f)*t10 + (0.5f)*t11;
         const float t13 = t12*t5 + q_2;
         const float t14 = omega_0*q_0;
-        const float t15 = -omega_1*q_3 + omega_2*q_2;
+        const float t15 = omega_2*q_2 - omega_1*q_3;
         const float t16 = (0.5f)*t14 + (0.5f)*t15;
         const float t17 = t16*t5 + q_1;
         const float t18 = -t1*t17 - t2*t13 - t3*t9;
         const float t19 = t4*t5 + q_0;
         const float t20 = t19*omega_2;
-        const float t21 = -t13*omega_0 + t17*omega_1;
+        const float t21 = t17*omega_1 - t13*omega_0;
         const float t22 = (0.5f)*t20 + (0.5f)*t21;
         const float t23 = t22*t5 + q_3;
         const float t24 = t19*omega_1;
@@ -13752,17 +13726,17 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t26 = (0.5f)*t24 + (0.5f)*t25;
         const float t27 = t26*t5 + q_2;
         const float t28 = t19*omega_0;
-        const float t29 = -t9*omega_1 + t13*omega_2;
+        const float t29 = t13*omega_2 - t9*omega_1;
         const float t30 = (0.5f)*t28 + (0.5f)*t29;
         const float t31 = t30*t5 + q_1;
         const float t32 = -t1*t31 - t2*t27 - t3*t23;
         const float t33 = t18*t5 + q_0;
         const float t34 = t33*omega_2;
-        const float t35 = -t27*omega_0 + t31*omega_1;
+        const float t35 = t31*omega_1 - t27*omega_0;
         const float t36 = (0.5f)*t34 + (0.5f)*t35;
         const float t37 = t36*dt + q_3;
         const float t38 = t33*omega_1;
-        const float t39 = -t31*omega_2 + t23*omega_0;
+        const float t39 = t23*omega_0 - t31*omega_2;
         const float t40 = (0.5f)*t38 + (0.5f)*t39;
         const float t41 = t40*dt + q_2;
         const float t42 = t33*omega_0;
@@ -13773,7 +13747,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t47 = t0*(2.0f*t18 + 2.0f*t32 + t46 + t4) + q_0;
         const float t48 = t32*dt + q_0;
         const float t49 = t48*omega_0;
-        const float t50 = -t37*omega_1 + t41*omega_2;
+        const float t50 = t41*omega_2 - t37*omega_1;
         const float t51 = (0.5f)*t49 + (0.5f)*t50;
         const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
         const float t53 = t48*omega_1;
@@ -13781,7 +13755,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t55 = (0.5f)*t53 + (0.5f)*t54;
         const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
         const float t57 = t48*omega_2;
-        const float t58 = -t41*omega_0 + t45*omega_1;
+        const float t58 = t45*omega_1 - t41*omega_0;
         const float t59 = (0.5f)*t57 + (0.5f)*t58;
         const float t60 = t0*(2.0f*t22 + 2.0f*t36 + t59 + t8) + q_3;
         const float t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -13815,7 +13789,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t4 = -t1*q_1 - t2*q_2 - t3*q_3;
     const float t5 = (0.5f)*dt;
     const float t6 = omega_2*q_0;
-    const float t7 = -omega_0*q_2 + omega_1*q_1;
+    const float t7 = omega_1*q_1 - omega_0*q_2;
     const float t8 = (0.5f)*t6 + (0.5f)*t7;
     const float t9 = t8*t5 + q_3;
     const float t10 = omega_1*q_0;
@@ -13823,13 +13797,13 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t12 = (0.5f)*t10 + (0.5f)*t11;
     const float t13 = t12*t5 + q_2;
     const float t14 = omega_0*q_0;
-    const float t15 = -omega_1*q_3 + omega_2*q_2;
+    const float t15 = omega_2*q_2 - omega_1*q_3;
     const float t16 = (0.5f)*t14 + (0.5f)*t15;
     const float t17 = t16*t5 + q_1;
     const float t18 = -t1*t17 - t2*t13 - t3*t9;
     const float t19 = t4*t5 + q_0;
     const float t20 = t19*omega_2;
-    const float t21 = -t13*omega_0 + t17*omega_1;
+    const float t21 = t17*omega_1 - t13*omega_0;
     const float t22 = (0.5f)*t20 + (0.5f)*t21;
     const float t23 = t22*t5 + q_3;
     const float t24 = t19*omega_1;
@@ -13837,17 +13811,17 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t26 = (0.5f)*t24 + (0.5f)*t25;
     const float t27 = t26*t5 + q_2;
     const float t28 = t19*omega_0;
-    const float t29 = -t9*omega_1 + t13*omega_2;
+    const float t29 = t13*omega_2 - t9*omega_1;
     const float t30 = (0.5f)*t28 + (0.5f)*t29;
     const float t31 = t30*t5 + q_1;
     const float t32 = -t1*t31 - t2*t27 - t3*t23;
     const float t33 = t18*t5 + q_0;
     const float t34 = t33*omega_2;
-    const float t35 = -t27*omega_0 + t31*omega_1;
+    const float t35 = t31*omega_1 - t27*omega_0;
     const float t36 = (0.5f)*t34 + (0.5f)*t35;
     const float t37 = t36*dt + q_3;
     const float t38 = t33*omega_1;
-    const float t39 = -t31*omega_2 + t23*omega_0;
+    const float t39 = t23*omega_0 - t31*omega_2;
     const float t40 = (0.5f)*t38 + (0.5f)*t39;
     const float t41 = t40*dt + q_2;
     const float t42 = t33*omega_0;
@@ -13858,7 +13832,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t47 = t0*(2.0f*t18 + 2.0f*t32 + t46 + t4) + q_0;
     const float t48 = t32*dt + q_0;
     const float t49 = t48*omega_0;
-    const float t50 = -t37*omega_1 + t41*omega_2;
+    const float t50 = t41*omega_2 - t37*omega_1;
     const float t51 = (0.5f)*t49 + (0.5f)*t50;
     const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
     const float t53 = t48*omega_1;
@@ -13866,7 +13840,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
     const float t55 = (0.5f)*t53 + (0.5f)*t54;
     const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
     const float t57 = t48*omega_2;
-    const float t58 = -t41*omega_0 + t45*omega_1;
+    const float t58 = t45*omega_1 - t41*omega_0;
     const float t59 = (0.5f)*t57 + (0.5f)*t58;
     const float t60 = t0*(2.0f*t22 + 2.0f*t36 + t59 + t8) + q_3;
     const float t61 = (t47*t47) + (t52*t52) + (t56*t56) + (t60*t60);
@@ -13907,7 +13881,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t73 = -t1*t70 - t2*t71 - t3*t72;
         const float t76 = t2*t75 - t3*t74;
         const float t77 = (0.5f)*t76 + t1;
-        const float t78 = -t1*t75 + (0.5f)*t3*dt*omega_0;
+        const float t78 = (0.5f)*t3*dt*omega_0 - t1*t75;
         const float t79 = (0.5f)*t78 + t2;
         const float t81 = t1*t74 - t2*t80;
         const float t82 = (0.5f)*t81 + t3;
@@ -13916,7 +13890,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t85 = t79*t75 - t82*t74;
         const float t86 = (0.5f)*t84 + (0.5f)*t85;
         const float t87 = t73*t74 + omega_1;
-        const float t88 = -t77*t75 + (0.5f)*t82*dt*omega_0;
+        const float t88 = (0.5f)*t82*dt*omega_0 - t77*t75;
         const float t89 = (0.5f)*t87 + (0.5f)*t88;
         const float t90 = t73*t75 + omega_2;
         const float t91 = t77*t74 - t79*t80;
@@ -13928,7 +13902,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t105 = (0.5f)*t101 + (0.5f)*t104;
         const float t106 = t77*t68 + t86*t68 + t105*t0 + t1*t0;
         const float t107 = t83*t102 + omega_1;
-        const float t108 = -t86*t103 + t92*dt*omega_0;
+        const float t108 = t92*dt*omega_0 - t86*t103;
         const float t109 = (0.5f)*t107 + (0.5f)*t108;
         const float t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0;
         const float t111 = t83*t103 + omega_2;
@@ -13945,87 +13919,87 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t122 = t119*t75 - t2*t74;
         const float t123 = (0.5f)*t121 + (0.5f)*t122;
         const float t124 = t117*t74;
-        const float t125 = t2*t80 + t118;
+        const float t125 = t2*t80 - omega_2;
         const float t126 = (0.5f)*t124 + (0.5f)*t125;
         const float t127 = t117*t75;
-        const float t128 = -omega_1;
-        const float t129 = -t119*t80 - t128;
-        const float t130 = (0.5f)*t127 + (0.5f)*t129;
-        const float t131 = -t123*t70 - t126*t71 - t130*t72 - t1;
-        const float t132 = t120*t80;
-        const float t133 = t126*t75 - t130*t74;
-        const float t134 = (0.5f)*t132 + (0.5f)*t133;
-        const float t135 = t120*t74;
-        const float t136 = -t123*t75 + (0.5f)*t130*dt*omega_0 - omega_2;
-        const float t137 = (0.5f)*t135 + (0.5f)*t136;
-        const float t138 = t120*t75;
-        const float t139 = t123*t74 - t126*t80 + omega_1;
-        const float t140 = (0.5f)*t138 + (0.5f)*t139;
-        const float t141 = -t134*t80 - t137*t74 - t140*t75 - t1;
-        const float t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0;
-        const float t143 = t131*t100;
-        const float t144 = t137*t103 - t140*t102;
-        const float t145 = (0.5f)*t143 + (0.5f)*t144;
-        const float t146 = t123*t68 + t134*t68 + t145*t0 + 1.0f;
-        const float t147 = t131*t102;
-        const float t148 = -t134*t103 + t140*dt*omega_0 - omega_2;
-        const float t149 = (0.5f)*t147 + (0.5f)*t148;
-        const float t150 = t126*t68 + t137*t68 + t149*t0 + t119*t0;
-        const float t151 = t131*t103;
-        const float t152 = t134*t102 - t137*t100 + omega_1;
-        const float t153 = (0.5f)*t151 + (0.5f)*t152;
-        const float t154 = t130*t68 + t140*t68 + t153*t0 + t2*t0;
-        const float t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99;
-        const float t156 = t155*t95;
-        const float t157 = -t2;
-        const float t158 = -omega_0;
-        const float t159 = (0.5f)*t158;
-        const float t160 = -t159*t72 - t2 - t3*t70;
-        const float t161 = t157*t80;
-        const float t162 = -t159*t74 - t118;
-        const float t163 = (0.5f)*t161 + (0.5f)*t162;
-        const float t164 = t157*t74;
-        const float t165 = (0.5f)*t159*dt*omega_0 - t3*t75;
-        const float t166 = (0.5f)*t164 + (0.5f)*t165;
-        const float t167 = t157*t75;
-        const float t168 = t3*t74 + t158;
-        const float t169 = (0.5f)*t167 + (0.5f)*t168;
-        const float t170 = -t163*t70 - t166*t71 - t169*t72 - t2;
-        const float t171 = t160*t80;
-        const float t172 = t166*t75 - t169*t74 + omega_2;
-        const float t173 = (0.5f)*t171 + (0.5f)*t172;
-        const float t174 = t160*t74;
-        const float t175 = -t163*t75 + (0.5f)*t169*dt*omega_0;
-        const float t176 = (0.5f)*t174 + (0.5f)*t175;
-        const float t177 = t160*t75;
-        const float t178 = (0.5f)*t163*dt*omega_1 - t166*t80 - omega_0;
-        const float t179 = (0.5f)*t177 + (0.5f)*t178;
-        const float t180 = -t173*t80 - t176*t74 - t179*t75 - t2;
-        const float t181 = t160*t68 + t170*t68 + t180*t0 + t157*t0;
-        const float t182 = t170*t100;
-        const float t183 = t176*t103 - t179*t102 + omega_2;
-        const float t184 = (0.5f)*t182 + (0.5f)*t183;
-        const float t185 = t163*t68 + t173*t68 + t184*t0 + t0*t3;
-        const float t186 = t170*t102;
-        const float t187 = -t173*t103 + t179*dt*omega_0;
-        const float t188 = (0.5f)*t186 + (0.5f)*t187;
-        const float t189 = t166*t68 + t176*t68 + t188*t0 + 1.0f;
-        const float t190 = t170*t103;
-        const float t191 = t173*dt*omega_1 - t176*t100 - omega_0;
-        const float t192 = (0.5f)*t190 + (0.5f)*t191;
-        const float t193 = t169*t68 + t179*t68 + t192*t0 + t159*t0;
-        const float t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99;
-        const float t195 = t194*t95;
-        const float t196 = -t3;
-        const float t197 = (0.5f)*t128;
+        const float t128 = omega_1 - t119*t80;
+        const float t129 = (0.5f)*t127 + (0.5f)*t128;
+        const float t130 = -t123*t70 - t126*t71 - t129*t72 - t1;
+        const float t131 = t120*t80;
+        const float t132 = t126*t75 - t129*t74;
+        const float t133 = (0.5f)*t131 + (0.5f)*t132;
+        const float t134 = t120*t74;
+        const float t135 = (0.5f)*t129*dt*omega_0 - t123*t75 - omega_2;
+        const float t136 = (0.5f)*t134 + (0.5f)*t135;
+        const float t137 = t120*t75;
+        const float t138 = t123*t74 + omega_1 - t126*t80;
+        const float t139 = (0.5f)*t137 + (0.5f)*t138;
+        const float t140 = -t133*t80 - t136*t74 - t139*t75 - t1;
+        const float t141 = t120*t68 + t130*t68 + t140*t0 + t117*t0;
+        const float t142 = t130*t100;
+        const float t143 = t136*t103 - t139*t102;
+        const float t144 = (0.5f)*t142 + (0.5f)*t143;
+        const float t145 = t123*t68 + t133*t68 + t144*t0 + 1.0f;
+        const float t146 = t130*t102;
+        const float t147 = t139*dt*omega_0 - t133*t103 - omega_2;
+        const float t148 = (0.5f)*t146 + (0.5f)*t147;
+        const float t149 = t126*t68 + t136*t68 + t148*t0 + t119*t0;
+        const float t150 = t130*t103;
+        const float t151 = t133*t102 + omega_1 - t136*t100;
+        const float t152 = (0.5f)*t150 + (0.5f)*t151;
+        const float t153 = t129*t68 + t139*t68 + t152*t0 + t2*t0;
+        const float t154 = t141*t96 + t145*t97 + t149*t98 + t153*t99;
+        const float t155 = t154*t95;
+        const float t156 = -t2;
+        const float t157 = -omega_0;
+        const float t158 = (0.5f)*t157;
+        const float t159 = -t158*t72 - t2 - t3*t70;
+        const float t160 = t156*t80;
+        const float t161 = omega_2 - t158*t74;
+        const float t162 = (0.5f)*t160 + (0.5f)*t161;
+        const float t163 = t156*t74;
+        const float t164 = (0.5f)*t158*dt*omega_0 - t3*t75;
+        const float t165 = (0.5f)*t163 + (0.5f)*t164;
+        const float t166 = t156*t75;
+        const float t167 = t3*t74 - omega_0;
+        const float t168 = (0.5f)*t166 + (0.5f)*t167;
+        const float t169 = -t162*t70 - t165*t71 - t168*t72 - t2;
+        const float t170 = t159*t80;
+        const float t171 = t165*t75 + omega_2 - t168*t74;
+        const float t172 = (0.5f)*t170 + (0.5f)*t171;
+        const float t173 = t159*t74;
+        const float t174 = (0.5f)*t168*dt*omega_0 - t162*t75;
+        const float t175 = (0.5f)*t173 + (0.5f)*t174;
+        const float t176 = t159*t75;
+        const float t177 = (0.5f)*t162*dt*omega_1 - t165*t80 - omega_0;
+        const float t178 = (0.5f)*t176 + (0.5f)*t177;
+        const float t179 = -t172*t80 - t175*t74 - t178*t75 - t2;
+        const float t180 = t159*t68 + t169*t68 + t179*t0 + t156*t0;
+        const float t181 = t169*t100;
+        const float t182 = t175*t103 + omega_2 - t178*t102;
+        const float t183 = (0.5f)*t181 + (0.5f)*t182;
+        const float t184 = t162*t68 + t172*t68 + t183*t0 + t0*t3;
+        const float t185 = t169*t102;
+        const float t186 = t178*dt*omega_0 - t172*t103;
+        const float t187 = (0.5f)*t185 + (0.5f)*t186;
+        const float t188 = t165*t68 + t175*t68 + t187*t0 + 1.0f;
+        const float t189 = t169*t103;
+        const float t190 = t172*dt*omega_1 - t175*t100 - omega_0;
+        const float t191 = (0.5f)*t189 + (0.5f)*t190;
+        const float t192 = t168*t68 + t178*t68 + t191*t0 + t158*t0;
+        const float t193 = t180*t96 + t184*t97 + t188*t98 + t192*t99;
+        const float t194 = t193*t95;
+        const float t195 = -t3;
+        const float t196 = -omega_1;
+        const float t197 = (0.5f)*t196;
         const float t198 = -t197*t70 - t1*t71 - t3;
-        const float t199 = t196*t80;
-        const float t200 = t1*t75 + t128;
+        const float t199 = t195*t80;
+        const float t200 = t1*t75 - omega_1;
         const float t201 = (0.5f)*t199 + (0.5f)*t200;
-        const float t202 = t196*t74;
-        const float t203 = -t197*t75 - t158;
+        const float t202 = t195*t74;
+        const float t203 = omega_0 - t197*t75;
         const float t204 = (0.5f)*t202 + (0.5f)*t203;
-        const float t205 = t196*t75;
+        const float t205 = t195*t75;
         const float t206 = t197*t74 - t1*t80;
         const float t207 = (0.5f)*t205 + (0.5f)*t206;
         const float t208 = -t201*t70 - t204*t71 - t207*t72 - t3;
@@ -14033,19 +14007,19 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t210 = (0.5f)*t204*dt*omega_2 - t207*t74 - omega_1;
         const float t211 = (0.5f)*t209 + (0.5f)*t210;
         const float t212 = t198*t74;
-        const float t213 = -t201*t75 + t207*t80 + omega_0;
+        const float t213 = t207*t80 + omega_0 - t201*t75;
         const float t214 = (0.5f)*t212 + (0.5f)*t213;
         const float t215 = t198*t75;
         const float t216 = t201*t74 - t204*t80;
         const float t217 = (0.5f)*t215 + (0.5f)*t216;
         const float t218 = -t211*t80 - t214*t74 - t217*t75 - t3;
-        const float t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0;
+        const float t219 = t198*t68 + t208*t68 + t218*t0 + t195*t0;
         const float t220 = t208*t100;
         const float t221 = t214*dt*omega_2 - t217*t102 - omega_1;
         const float t222 = (0.5f)*t220 + (0.5f)*t221;
         const float t223 = t201*t68 + t211*t68 + t222*t0 + t197*t0;
         const float t224 = t208*t102;
-        const float t225 = -t211*t103 + t217*t100 + omega_0;
+        const float t225 = t217*t100 + omega_0 - t211*t103;
         const float t226 = (0.5f)*t224 + (0.5f)*t225;
         const float t227 = t204*t68 + t214*t68 + t226*t0 + t1*t0;
         const float t228 = t208*t103;
@@ -14055,20 +14029,20 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99;
         const float t233 = t232*t95;
         d_q[0] = (t94/t62) - t116*t67;
-        d_q[1] = (t142/t62) - t156*t67;
-        d_q[2] = (t181/t62) - t195*t67;
+        d_q[1] = (t141/t62) - t155*t67;
+        d_q[2] = (t180/t62) - t194*t67;
         d_q[3] = (t219/t62) - t233*t67;
         d_q[4] = (t106/t62) - t116*t234;
-        d_q[5] = (t146/t62) - t156*t234;
-        d_q[6] = (t185/t62) - t195*t234;
+        d_q[5] = (t145/t62) - t155*t234;
+        d_q[6] = (t184/t62) - t194*t234;
         d_q[7] = (t223/t62) - t233*t234;
         d_q[8] = (t110/t62) - t116*t235;
-        d_q[9] = (t150/t62) - t156*t235;
-        d_q[10] = (t189/t62) - t195*t235;
+        d_q[9] = (t149/t62) - t155*t235;
+        d_q[10] = (t188/t62) - t194*t235;
         d_q[11] = (t227/t62) - t233*t235;
         d_q[12] = (t114/t62) - t116*t236;
-        d_q[13] = (t154/t62) - t156*t236;
-        d_q[14] = (t193/t62) - t195*t236;
+        d_q[13] = (t153/t62) - t155*t236;
+        d_q[14] = (t192/t62) - t194*t236;
         d_q[15] = (t231/t62) - t233*t236;
     }
     if (d_omega != NULL) {
@@ -14080,13 +14054,13 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t242 = (0.5f)*t241;
         const float t243 = -t16*t69 - t242*t72 - t70*t239 - t71*t240 - t237;
         const float t244 = t238*t80 + t19;
-        const float t245 = -t242*t74 + t75*t240;
+        const float t245 = t75*t240 - t242*t74;
         const float t246 = (0.5f)*t244 + (0.5f)*t245;
         const float t247 = t238*t74;
         const float t248 = t242*t80 + t9 - t75*t239;
         const float t249 = (0.5f)*t247 + (0.5f)*t248;
         const float t250 = t238*t75;
-        const float t251 = -t13 - t80*t240 + (0.5f)*t239*dt*omega_1;
+        const float t251 = (0.5f)*t239*dt*omega_1 - t13 - t80*t240;
         const float t252 = (0.5f)*t250 + (0.5f)*t251;
         const float t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237;
         const float t254 = t44*dt;
@@ -14094,7 +14068,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t256 = t249*t75 - t252*t74;
         const float t257 = (0.5f)*t255 + (0.5f)*t256;
         const float t258 = t243*t74;
-        const float t259 = -t246*t75 + t252*t80 + t23;
+        const float t259 = t252*t80 + t23 - t246*t75;
         const float t260 = (0.5f)*t258 + (0.5f)*t259;
         const float t261 = t243*t75;
         const float t262 = (0.5f)*t246*dt*omega_1 - t249*t80 - t27;
@@ -14108,7 +14082,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t270 = t253*t102;
         const float t271 = t36*dt;
         const float t272 = t271 + q_3;
-        const float t273 = -t257*t103 + t263*t100 + t272;
+        const float t273 = t263*t100 + t272 - t257*t103;
         const float t274 = (0.5f)*t270 + (0.5f)*t273;
         const float t275 = t249*t68 + t260*t68 + t274*t0 + t0*t240;
         const float t276 = t253*t103;
@@ -14125,10 +14099,10 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t287 = (0.5f)*t286;
         const float t288 = -t287*t70 - t12*t69 - t71*t239 - t72*t237 - t284;
         const float t289 = t285*t80;
-        const float t290 = -t9 - t74*t237 + (0.5f)*t239*dt*omega_2;
+        const float t290 = (0.5f)*t239*dt*omega_2 - t9 - t74*t237;
         const float t291 = (0.5f)*t289 + (0.5f)*t290;
         const float t292 = t285*t74 + t19;
-        const float t293 = -t287*t75 + (0.5f)*t237*dt*omega_0;
+        const float t293 = (0.5f)*t237*dt*omega_0 - t287*t75;
         const float t294 = (0.5f)*t292 + (0.5f)*t293;
         const float t295 = t285*t75;
         const float t296 = t287*t74 + t17 - t80*t239;
@@ -14138,10 +14112,10 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t300 = (0.5f)*t294*dt*omega_2 - t297*t74 - t23;
         const float t301 = (0.5f)*t299 + (0.5f)*t300;
         const float t302 = t288*t74 + t33;
-        const float t303 = -t291*t75 + (0.5f)*t297*dt*omega_0;
+        const float t303 = (0.5f)*t297*dt*omega_0 - t291*t75;
         const float t304 = (0.5f)*t302 + (0.5f)*t303;
         const float t305 = t288*t75;
-        const float t306 = t291*t74 - t294*t80 + t31;
+        const float t306 = t291*t74 + t31 - t294*t80;
         const float t307 = (0.5f)*t305 + (0.5f)*t306;
         const float t308 = -t301*t80 - t304*t74 - t307*t75 - 0.5f*t277 - t284;
         const float t309 = t288*t68 + t298*t68 + t308*t0 + t285*t0;
@@ -14150,12 +14124,12 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t312 = (0.5f)*t310 + (0.5f)*t311;
         const float t313 = t291*t68 + t301*t68 + t312*t0 + t287*t0;
         const float t314 = t298*t102 + t48;
-        const float t315 = -t301*t103 + t307*dt*omega_0;
+        const float t315 = t307*dt*omega_0 - t301*t103;
         const float t316 = (0.5f)*t314 + (0.5f)*t315;
         const float t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239;
         const float t318 = t298*t103;
         const float t319 = t254 + q_1;
-        const float t320 = t301*t102 - t304*t100 + t319;
+        const float t320 = t301*t102 + t319 - t304*t100;
         const float t321 = (0.5f)*t318 + (0.5f)*t320;
         const float t322 = t297*t68 + t307*t68 + t321*t0 + t0*t237;
         const float t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99;
@@ -14168,17 +14142,17 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t330 = t327*t75 + t13 - t74*t239;
         const float t331 = (0.5f)*t329 + (0.5f)*t330;
         const float t332 = t325*t74;
-        const float t333 = -t17 - t75*t284 + (0.5f)*t239*dt*omega_0;
+        const float t333 = (0.5f)*t239*dt*omega_0 - t17 - t75*t284;
         const float t334 = (0.5f)*t332 + (0.5f)*t333;
         const float t335 = t325*t75 + t19;
-        const float t336 = -t327*t80 + t74*t284;
+        const float t336 = t74*t284 - t327*t80;
         const float t337 = (0.5f)*t335 + (0.5f)*t336;
         const float t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t240;
         const float t339 = t328*t80;
-        const float t340 = t334*t75 - t337*t74 + t27;
+        const float t340 = t334*t75 + t27 - t337*t74;
         const float t341 = (0.5f)*t339 + (0.5f)*t340;
         const float t342 = t328*t74;
-        const float t343 = -t331*t75 + (0.5f)*t337*dt*omega_0 - t31;
+        const float t343 = (0.5f)*t337*dt*omega_0 - t331*t75 - t31;
         const float t344 = (0.5f)*t342 + (0.5f)*t343;
         const float t345 = t328*t75 + t33;
         const float t346 = t331*t74 - t334*t80;
@@ -14186,11 +14160,11 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t348 = -t341*t80 - t344*t74 - t347*t75 - 0.5f*t271 - t240;
         const float t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0;
         const float t350 = t338*t100;
-        const float t351 = t344*t103 - t347*t102 + t278;
+        const float t351 = t344*t103 + t278 - t347*t102;
         const float t352 = (0.5f)*t350 + (0.5f)*t351;
         const float t353 = t331*t68 + t341*t68 + t352*t0 + t0*t284;
         const float t354 = t338*t102;
-        const float t355 = -t341*t103 + t347*dt*omega_0 - t319;
+        const float t355 = t347*dt*omega_0 - t341*t103 - t319;
         const float t356 = (0.5f)*t354 + (0.5f)*t355;
         const float t357 = t334*t68 + t344*t68 + t356*t0 + t327*t0;
         const float t358 = t338*t103 + t48;
@@ -14221,7 +14195,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t369 = t12*t3 - t8*t2;
         const float t370 = (0.5f)*t368 + (0.5f)*t369;
         const float t371 = t4*t2;
-        const float t372 = -t16*t3 + (0.5f)*t8*omega_0;
+        const float t372 = (0.5f)*t8*omega_0 - t16*t3;
         const float t373 = (0.5f)*t371 + (0.5f)*t372;
         const float t374 = t4*t3;
         const float t375 = t16*t2 - t12*t1;
@@ -14231,7 +14205,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t379 = t26*t3 + t373*t75 - t22*t2 - t376*t74;
         const float t380 = (0.5f)*t378 + (0.5f)*t379;
         const float t381 = t18*t2 + t367*t74;
-        const float t382 = -t30*t3 - t370*t75 + (0.5f)*t22*omega_0 + (0.5f)*t376*dt*omega_0;
+        const float t382 = (0.5f)*t22*omega_0 + (0.5f)*t376*dt*omega_0 - t30*t3 - t370*t75;
         const float t383 = (0.5f)*t381 + (0.5f)*t382;
         const float t384 = t18*t3 + t367*t75;
         const float t385 = t30*t2 + t370*t74 - t26*t1 - t373*t80;
@@ -14243,7 +14217,7 @@ void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3
         const float t391 = (0.5f)*t389 + (0.5f)*t390;
         const float t392 = (0.33333334f)*t30 + t370*t68 + (0.33333334f)*t44 + t380*t68 + (0.16666667f)*t51 + t391*t0 + (0.16666667f)*t16;
         const float t393 = t32*omega_1 + t377*t102;
-        const float t394 = -t44*omega_2 - t380*t103 + t36*omega_0 + t386*dt*omega_0;
+        const float t394 = t36*omega_0 + t386*dt*omega_0 - t44*omega_2 - t380*t103;
         const float t395 = (0.5f)*t393 + (0.5f)*t394;
         const float t396 = (0.33333334f)*t26 + t373*t68 + (0.33333334f)*t40 + t383*t68 + (0.16666667f)*t55 + t395*t0 + (0.16666667f)*t12;
         const float t397 = t32*omega_2 + t377*t103;
@@ -14288,7 +14262,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t8 = (0.5f)*t6 + (0.5f)*t7;
     const float t9 = t8*t5 + q_3;
     const float t10 = omega_1*q_0;
-    const float t11 = -omega_0*q_3 + omega_2*q_1;
+    const float t11 = omega_2*q_1 - omega_0*q_3;
     const float t12 = (0.5f)*t10 + (0.5f)*t11;
     const float t13 = t12*t5 + q_2;
     const float t14 = omega_0*q_0;
@@ -14302,7 +14276,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t22 = (0.5f)*t20 + (0.5f)*t21;
     const float t23 = t22*t5 + q_3;
     const float t24 = t19*omega_1;
-    const float t25 = -t9*omega_0 + t17*omega_2;
+    const float t25 = t17*omega_2 - t9*omega_0;
     const float t26 = (0.5f)*t24 + (0.5f)*t25;
     const float t27 = t26*t5 + q_2;
     const float t28 = t19*omega_0;
@@ -14320,7 +14294,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t40 = (0.5f)*t38 + (0.5f)*t39;
     const float t41 = t40*dt + q_2;
     const float t42 = t33*omega_0;
-    const float t43 = -t27*omega_2 + t23*omega_1;
+    const float t43 = t23*omega_1 - t27*omega_2;
     const float t44 = (0.5f)*t42 + (0.5f)*t43;
     const float t45 = t44*dt + q_1;
     const float t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14331,7 +14305,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     const float t51 = (0.5f)*t49 + (0.5f)*t50;
     const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
     const float t53 = t48*omega_1;
-    const float t54 = -t37*omega_0 + t45*omega_2;
+    const float t54 = t45*omega_2 - t37*omega_0;
     const float t55 = (0.5f)*t53 + (0.5f)*t54;
     const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
     const float t57 = t48*omega_2;
@@ -14358,7 +14332,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
     out[3] = (t60/t62);
 }
 
-/* spec entry: integrate_rk4_world (value and Jacobians); 1510 operations */
+/* spec entry: integrate_rk4_world (value and Jacobians); 1507 operations */
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt)
 {
     const float q_0 = q[0];
@@ -14384,7 +14358,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t8 = (0.5f)*t6 + (0.5f)*t7;
         const float t9 = t8*t5 + q_3;
         const float t10 = omega_1*q_0;
-        const float t11 = -omega_0*q_3 + omega_2*q_1;
+        const float t11 = omega_2*q_1 - omega_0*q_3;
         const float t12 = (0.5f)*t10 + (0.5f)*t11;
         const float t13 = t12*t5 + q_2;
         const float t14 = omega_0*q_0;
@@ -14398,7 +14372,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t22 = (0.5f)*t20 + (0.5f)*t21;
         const float t23 = t22*t5 + q_3;
         const float t24 = t19*omega_1;
-        const float t25 = -t9*omega_0 + t17*omega_2;
+        const float t25 = t17*omega_2 - t9*omega_0;
         const float t26 = (0.5f)*t24 + (0.5f)*t25;
         const float t27 = t26*t5 + q_2;
         const float t28 = t19*omega_0;
@@ -14416,7 +14390,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t40 = (0.5f)*t38 + (0.5f)*t39;
         const float t41 = t40*dt + q_2;
         const float t42 = t33*omega_0;
-        const float t43 = -t27*omega_2 + t23*omega_1;
+        const float t43 = t23*omega_1 - t27*omega_2;
         const float t44 = (0.5f)*t42 + (0.5f)*t43;
         const float t45 = t44*dt + q_1;
         const float t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14427,7 +14401,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t51 = (0.5f)*t49 + (0.5f)*t50;
         const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
         const float t53 = t48*omega_1;
-        const float t54 = -t37*omega_0 + t45*omega_2;
+        const float t54 = t45*omega_2 - t37*omega_0;
         const float t55 = (0.5f)*t53 + (0.5f)*t54;
         const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
         const float t57 = t48*omega_2;
@@ -14469,7 +14443,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t8 = (0.5f)*t6 + (0.5f)*t7;
     const float t9 = t8*t5 + q_3;
     const float t10 = omega_1*q_0;
-    const float t11 = -omega_0*q_3 + omega_2*q_1;
+    const float t11 = omega_2*q_1 - omega_0*q_3;
     const float t12 = (0.5f)*t10 + (0.5f)*t11;
     const float t13 = t12*t5 + q_2;
     const float t14 = omega_0*q_0;
@@ -14483,7 +14457,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t22 = (0.5f)*t20 + (0.5f)*t21;
     const float t23 = t22*t5 + q_3;
     const float t24 = t19*omega_1;
-    const float t25 = -t9*omega_0 + t17*omega_2;
+    const float t25 = t17*omega_2 - t9*omega_0;
     const float t26 = (0.5f)*t24 + (0.5f)*t25;
     const float t27 = t26*t5 + q_2;
     const float t28 = t19*omega_0;
@@ -14501,7 +14475,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t40 = (0.5f)*t38 + (0.5f)*t39;
     const float t41 = t40*dt + q_2;
     const float t42 = t33*omega_0;
-    const float t43 = -t27*omega_2 + t23*omega_1;
+    const float t43 = t23*omega_1 - t27*omega_2;
     const float t44 = (0.5f)*t42 + (0.5f)*t43;
     const float t45 = t44*dt + q_1;
     const float t46 = -t1*t45 - t2*t41 - t37*t3;
@@ -14512,7 +14486,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t51 = (0.5f)*t49 + (0.5f)*t50;
     const float t52 = t0*(2.0f*t30 + 2.0f*t44 + t51 + t16) + q_1;
     const float t53 = t48*omega_1;
-    const float t54 = -t37*omega_0 + t45*omega_2;
+    const float t54 = t45*omega_2 - t37*omega_0;
     const float t55 = (0.5f)*t53 + (0.5f)*t54;
     const float t56 = t0*(2.0f*t26 + 2.0f*t40 + t55 + t12) + q_2;
     const float t57 = t48*omega_2;
@@ -14555,26 +14529,26 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
     const float t236 = (t60/t62/t62);
     if (d_q != NULL) {
         const float t73 = -t1*t70 - t2*t71 - t3*t72;
-        const float t75 = -t2*t74 + (0.5f)*t3*dt*omega_1;
+        const float t75 = (0.5f)*t3*dt*omega_1 - t2*t74;
         const float t76 = (0.5f)*t75 + t1;
         const float t78 = t1*t74 - t3*t77;
         const float t79 = (0.5f)*t78 + t2;
-        const float t81 = -t1*t80 + (0.5f)*t2*dt*omega_0;
+        const float t81 = (0.5f)*t2*dt*omega_0 - t1*t80;
         const float t82 = (0.5f)*t81 + t3;
         const float t83 = -t76*t70 - t79*t71 - t82*t72;
         const float t84 = t73*t77 + omega_0;
-        const float t85 = -t79*t74 + (0.5f)*t82*dt*omega_1;
+        const float t85 = (0.5f)*t82*dt*omega_1 - t79*t74;
         const float t86 = (0.5f)*t84 + (0.5f)*t85;
         const float t87 = t73*t80 + omega_1;
         const float t88 = t76*t74 - t82*t77;
         const float t89 = (0.5f)*t87 + (0.5f)*t88;
         const float t90 = t73*t74 + omega_2;
-        const float t91 = -t76*t80 + (0.5f)*t79*dt*omega_0;
+        const float t91 = (0.5f)*t79*dt*omega_0 - t76*t80;
         const float t92 = (0.5f)*t90 + (0.5f)*t91;
         const float t93 = -t86*t77 - t89*t80 - t92*t74;
         const float t94 = t73*t68 + t83*t68 + t93*t0 + 1.0f;
         const float t101 = t83*t100 + omega_0;
-        const float t103 = -t89*t102 + t92*dt*omega_1;
+        const float t103 = t92*dt*omega_1 - t89*t102;
         const float t104 = (0.5f)*t101 + (0.5f)*t103;
         const float t105 = t76*t68 + t86*t68 + t104*t0 + t1*t0;
         const float t107 = t83*t106 + omega_1;
@@ -14582,7 +14556,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t109 = (0.5f)*t107 + (0.5f)*t108;
         const float t110 = t79*t68 + t89*t68 + t109*t0 + t2*t0;
         const float t111 = t83*t102 + omega_2;
-        const float t112 = -t86*t106 + t89*dt*omega_0;
+        const float t112 = t89*dt*omega_0 - t86*t106;
         const float t113 = (0.5f)*t111 + (0.5f)*t112;
         const float t114 = t82*t68 + t92*t68 + t113*t0 + t0*t3;
         const float t115 = t94*t96 + t105*t97 + t110*t98 + t114*t99;
@@ -14595,103 +14569,103 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t122 = (0.5f)*t119*dt*omega_1 - t3*t74;
         const float t123 = (0.5f)*t121 + (0.5f)*t122;
         const float t124 = t117*t80;
-        const float t125 = -omega_2;
-        const float t126 = -t119*t77 - t125;
-        const float t127 = (0.5f)*t124 + (0.5f)*t126;
-        const float t128 = t117*t74;
-        const float t129 = t3*t77 + t118;
-        const float t130 = (0.5f)*t128 + (0.5f)*t129;
-        const float t131 = -t123*t70 - t127*t71 - t130*t72 - t1;
-        const float t132 = t120*t77;
-        const float t133 = -t127*t74 + (0.5f)*t130*dt*omega_1;
-        const float t134 = (0.5f)*t132 + (0.5f)*t133;
-        const float t135 = t120*t80;
-        const float t136 = t123*t74 - t130*t77 + omega_2;
-        const float t137 = (0.5f)*t135 + (0.5f)*t136;
-        const float t138 = t120*t74;
-        const float t139 = -t123*t80 + (0.5f)*t127*dt*omega_0 - omega_1;
-        const float t140 = (0.5f)*t138 + (0.5f)*t139;
-        const float t141 = -t134*t77 - t137*t80 - t140*t74 - t1;
-        const float t142 = t120*t68 + t131*t68 + t141*t0 + t117*t0;
-        const float t143 = t131*t100;
-        const float t144 = -t137*t102 + t140*dt*omega_1;
-        const float t145 = (0.5f)*t143 + (0.5f)*t144;
-        const float t146 = t123*t68 + t134*t68 + t145*t0 + 1.0f;
-        const float t147 = t131*t106;
-        const float t148 = t134*t102 - t140*t100 + omega_2;
-        const float t149 = (0.5f)*t147 + (0.5f)*t148;
-        const float t150 = t127*t68 + t137*t68 + t149*t0 + t0*t3;
-        const float t151 = t131*t102;
-        const float t152 = -t134*t106 + t137*dt*omega_0 - omega_1;
-        const float t153 = (0.5f)*t151 + (0.5f)*t152;
-        const float t154 = t130*t68 + t140*t68 + t153*t0 + t119*t0;
-        const float t155 = t142*t96 + t146*t97 + t150*t98 + t154*t99;
-        const float t156 = t155*t95;
-        const float t157 = -t2;
-        const float t158 = (0.5f)*t125;
+        const float t125 = omega_2 - t119*t77;
+        const float t126 = (0.5f)*t124 + (0.5f)*t125;
+        const float t127 = t117*t74;
+        const float t128 = t3*t77 - omega_1;
+        const float t129 = (0.5f)*t127 + (0.5f)*t128;
+        const float t130 = -t123*t70 - t126*t71 - t129*t72 - t1;
+        const float t131 = t120*t77;
+        const float t132 = (0.5f)*t129*dt*omega_1 - t126*t74;
+        const float t133 = (0.5f)*t131 + (0.5f)*t132;
+        const float t134 = t120*t80;
+        const float t135 = t123*t74 + omega_2 - t129*t77;
+        const float t136 = (0.5f)*t134 + (0.5f)*t135;
+        const float t137 = t120*t74;
+        const float t138 = (0.5f)*t126*dt*omega_0 - t123*t80 - omega_1;
+        const float t139 = (0.5f)*t137 + (0.5f)*t138;
+        const float t140 = -t133*t77 - t136*t80 - t139*t74 - t1;
+        const float t141 = t120*t68 + t130*t68 + t140*t0 + t117*t0;
+        const float t142 = t130*t100;
+        const float t143 = t139*dt*omega_1 - t136*t102;
+        const float t144 = (0.5f)*t142 + (0.5f)*t143;
+        const float t145 = t123*t68 + t133*t68 + t144*t0 + 1.0f;
+        const float t146 = t130*t106;
+        const float t147 = t133*t102 + omega_2 - t139*t100;
+        const float t148 = (0.5f)*t146 + (0.5f)*t147;
+        const float t149 = t126*t68 + t136*t68 + t148*t0 + t0*t3;
+        const float t150 = t130*t102;
+        const float t151 = t136*dt*omega_0 - t133*t106 - omega_1;
+        const float t152 = (0.5f)*t150 + (0.5f)*t151;
+        const float t153 = t129*t68 + t139*t68 + t152*t0 + t119*t0;
+        const float t154 = t141*t96 + t145*t97 + t149*t98 + t153*t99;
+        const float t155 = t154*t95;
+        const float t156 = -t2;
+        const float t157 = -omega_2;
+        const float t158 = (0.5f)*t157;
         const float t159 = -t158*t70 - t1*t72 - t2;
-        const float t160 = t157*t77;
-        const float t161 = t1*t80 + t125;
+        const float t160 = t156*t77;
+        const float t161 = t1*t80 - omega_2;
         const float t162 = (0.5f)*t160 + (0.5f)*t161;
-        const float t163 = t157*t80;
+        const float t163 = t156*t80;
         const float t164 = t158*t74 - t1*t77;
         const float t165 = (0.5f)*t163 + (0.5f)*t164;
-        const float t166 = t157*t74;
-        const float t167 = -omega_0;
-        const float t168 = -t158*t80 - t167;
-        const float t169 = (0.5f)*t166 + (0.5f)*t168;
-        const float t170 = -t162*t70 - t165*t71 - t169*t72 - t2;
-        const float t171 = t159*t77;
-        const float t172 = -t165*t74 + (0.5f)*t169*dt*omega_1 - omega_2;
-        const float t173 = (0.5f)*t171 + (0.5f)*t172;
-        const float t174 = t159*t80;
-        const float t175 = t162*t74 - t169*t77;
-        const float t176 = (0.5f)*t174 + (0.5f)*t175;
-        const float t177 = t159*t74;
-        const float t178 = -t162*t80 + t165*t77 + omega_0;
-        const float t179 = (0.5f)*t177 + (0.5f)*t178;
-        const float t180 = -t173*t77 - t176*t80 - t179*t74 - t2;
-        const float t181 = t159*t68 + t170*t68 + t180*t0 + t157*t0;
-        const float t182 = t170*t100;
-        const float t183 = -t176*t102 + t179*dt*omega_1 - omega_2;
-        const float t184 = (0.5f)*t182 + (0.5f)*t183;
-        const float t185 = t162*t68 + t173*t68 + t184*t0 + t158*t0;
-        const float t186 = t170*t106;
-        const float t187 = t173*t102 - t179*t100;
-        const float t188 = (0.5f)*t186 + (0.5f)*t187;
-        const float t189 = t165*t68 + t176*t68 + t188*t0 + 1.0f;
-        const float t190 = t170*t102;
-        const float t191 = -t173*t106 + t176*t100 + omega_0;
-        const float t192 = (0.5f)*t190 + (0.5f)*t191;
-        const float t193 = t169*t68 + t179*t68 + t192*t0 + t1*t0;
-        const float t194 = t181*t96 + t185*t97 + t189*t98 + t193*t99;
-        const float t195 = t194*t95;
-        const float t196 = -t3;
-        const float t197 = (0.5f)*t167;
+        const float t166 = t156*t74;
+        const float t167 = omega_0 - t158*t80;
+        const float t168 = (0.5f)*t166 + (0.5f)*t167;
+        const float t169 = -t162*t70 - t165*t71 - t168*t72 - t2;
+        const float t170 = t159*t77;
+        const float t171 = (0.5f)*t168*dt*omega_1 - t165*t74 - omega_2;
+        const float t172 = (0.5f)*t170 + (0.5f)*t171;
+        const float t173 = t159*t80;
+        const float t174 = t162*t74 - t168*t77;
+        const float t175 = (0.5f)*t173 + (0.5f)*t174;
+        const float t176 = t159*t74;
+        const float t177 = t165*t77 + omega_0 - t162*t80;
+        const float t178 = (0.5f)*t176 + (0.5f)*t177;
+        const float t179 = -t172*t77 - t175*t80 - t178*t74 - t2;
+        const float t180 = t159*t68 + t169*t68 + t179*t0 + t156*t0;
+        const float t181 = t169*t100;
+        const float t182 = t178*dt*omega_1 - t175*t102 - omega_2;
+        const float t183 = (0.5f)*t181 + (0.5f)*t182;
+        const float t184 = t162*t68 + t172*t68 + t183*t0 + t158*t0;
+        const float t185 = t169*t106;
+        const float t186 = t172*t102 - t178*t100;
+        const float t187 = (0.5f)*t185 + (0.5f)*t186;
+        const float t188 = t165*t68 + t175*t68 + t187*t0 + 1.0f;
+        const float t189 = t169*t102;
+        const float t190 = t175*t100 + omega_0 - t172*t106;
+        const float t191 = (0.5f)*t189 + (0.5f)*t190;
+        const float t192 = t168*t68 + t178*t68 + t191*t0 + t1*t0;
+        const float t193 = t180*t96 + t184*t97 + t188*t98 + t192*t99;
+        const float t194 = t193*t95;
+        const float t195 = -t3;
+        const float t196 = -omega_0;
+        const float t197 = (0.5f)*t196;
         const float t198 = -t197*t71 - t2*t70 - t3;
-        const float t199 = t196*t77;
-        const float t200 = -t197*t74 - t118;
+        const float t199 = t195*t77;
+        const float t200 = omega_1 - t197*t74;
         const float t201 = (0.5f)*t199 + (0.5f)*t200;
-        const float t202 = t196*t80;
-        const float t203 = t2*t74 + t167;
+        const float t202 = t195*t80;
+        const float t203 = t2*t74 - omega_0;
         const float t204 = (0.5f)*t202 + (0.5f)*t203;
-        const float t205 = t196*t74;
+        const float t205 = t195*t74;
         const float t206 = (0.5f)*t197*dt*omega_0 - t2*t80;
         const float t207 = (0.5f)*t205 + (0.5f)*t206;
         const float t208 = -t201*t70 - t204*t71 - t207*t72 - t3;
         const float t209 = t198*t77;
-        const float t210 = -t204*t74 + t207*t80 + omega_1;
+        const float t210 = t207*t80 + omega_1 - t204*t74;
         const float t211 = (0.5f)*t209 + (0.5f)*t210;
         const float t212 = t198*t80;
         const float t213 = (0.5f)*t201*dt*omega_2 - t207*t77 - omega_0;
         const float t214 = (0.5f)*t212 + (0.5f)*t213;
         const float t215 = t198*t74;
-        const float t216 = -t201*t80 + (0.5f)*t204*dt*omega_0;
+        const float t216 = (0.5f)*t204*dt*omega_0 - t201*t80;
         const float t217 = (0.5f)*t215 + (0.5f)*t216;
         const float t218 = -t211*t77 - t214*t80 - t217*t74 - t3;
-        const float t219 = t198*t68 + t208*t68 + t218*t0 + t196*t0;
+        const float t219 = t198*t68 + t208*t68 + t218*t0 + t195*t0;
         const float t220 = t208*t100;
-        const float t221 = -t214*t102 + t217*t106 + omega_1;
+        const float t221 = t217*t106 + omega_1 - t214*t102;
         const float t222 = (0.5f)*t220 + (0.5f)*t221;
         const float t223 = t201*t68 + t211*t68 + t222*t0 + t2*t0;
         const float t224 = t208*t106;
@@ -14699,26 +14673,26 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t226 = (0.5f)*t224 + (0.5f)*t225;
         const float t227 = t204*t68 + t214*t68 + t226*t0 + t197*t0;
         const float t228 = t208*t102;
-        const float t229 = -t211*t106 + t214*dt*omega_0;
+        const float t229 = t214*dt*omega_0 - t211*t106;
         const float t230 = (0.5f)*t228 + (0.5f)*t229;
         const float t231 = t207*t68 + t217*t68 + t230*t0 + 1.0f;
         const float t232 = t219*t96 + t223*t97 + t227*t98 + t231*t99;
         const float t233 = t232*t95;
         d_q[0] = (t94/t62) - t116*t67;
-        d_q[1] = (t142/t62) - t156*t67;
-        d_q[2] = (t181/t62) - t195*t67;
+        d_q[1] = (t141/t62) - t155*t67;
+        d_q[2] = (t180/t62) - t194*t67;
         d_q[3] = (t219/t62) - t233*t67;
         d_q[4] = (t105/t62) - t116*t234;
-        d_q[5] = (t146/t62) - t156*t234;
-        d_q[6] = (t185/t62) - t195*t234;
+        d_q[5] = (t145/t62) - t155*t234;
+        d_q[6] = (t184/t62) - t194*t234;
         d_q[7] = (t223/t62) - t233*t234;
         d_q[8] = (t110/t62) - t116*t235;
-        d_q[9] = (t150/t62) - t156*t235;
-        d_q[10] = (t189/t62) - t195*t235;
+        d_q[9] = (t149/t62) - t155*t235;
+        d_q[10] = (t188/t62) - t194*t235;
         d_q[11] = (t227/t62) - t233*t235;
         d_q[12] = (t114/t62) - t116*t236;
-        d_q[13] = (t154/t62) - t156*t236;
-        d_q[14] = (t193/t62) - t195*t236;
+        d_q[13] = (t153/t62) - t155*t236;
+        d_q[14] = (t192/t62) - t194*t236;
         d_q[15] = (t231/t62) - t233*t236;
     }
     if (d_omega != NULL) {
@@ -14730,10 +14704,10 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t242 = (0.5f)*q_2;
         const float t243 = -t16*t69 - t241*t71 - t70*t239 - t72*t242 - t237;
         const float t244 = t238*t77 + t19;
-        const float t245 = -t241*t74 + (0.5f)*t242*dt*omega_1;
+        const float t245 = (0.5f)*t242*dt*omega_1 - t241*t74;
         const float t246 = (0.5f)*t244 + (0.5f)*t245;
         const float t247 = t238*t80;
-        const float t248 = -t9 - t77*t242 + (0.5f)*t239*dt*omega_2;
+        const float t248 = (0.5f)*t239*dt*omega_2 - t9 - t77*t242;
         const float t249 = (0.5f)*t247 + (0.5f)*t248;
         const float t250 = t238*t74;
         const float t251 = t241*t77 + t13 - t80*t239;
@@ -14741,18 +14715,18 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t253 = -t30*t69 - t246*t70 - t249*t71 - t252*t72 - t237;
         const float t254 = t44*dt;
         const float t255 = t243*t77 + t33;
-        const float t256 = -t249*t74 + (0.5f)*t252*dt*omega_1;
+        const float t256 = (0.5f)*t252*dt*omega_1 - t249*t74;
         const float t257 = (0.5f)*t255 + (0.5f)*t256;
         const float t258 = t243*t80;
         const float t259 = (0.5f)*t246*dt*omega_2 - t252*t77 - t23;
         const float t260 = (0.5f)*t258 + (0.5f)*t259;
         const float t261 = t243*t74;
-        const float t262 = -t246*t80 + t249*t77 + t27;
+        const float t262 = t249*t77 + t27 - t246*t80;
         const float t263 = (0.5f)*t261 + (0.5f)*t262;
         const float t264 = -t257*t77 - t260*t80 - t263*t74 - 0.5f*t254 - t237;
         const float t265 = t243*t68 + t253*t68 + t264*t0 + t238*t0;
         const float t266 = t253*t100 + t48;
-        const float t267 = -t260*t102 + t263*dt*omega_1;
+        const float t267 = t263*dt*omega_1 - t260*t102;
         const float t268 = (0.5f)*t266 + (0.5f)*t267;
         const float t269 = t246*t68 + t257*t68 + t268*t0 + t0*t239;
         const float t270 = t253*t106;
@@ -14764,7 +14738,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t276 = t253*t102;
         const float t277 = t40*dt;
         const float t278 = t277 + q_2;
-        const float t279 = -t257*t106 + t260*t100 + t278;
+        const float t279 = t260*t100 + t278 - t257*t106;
         const float t280 = (0.5f)*t276 + (0.5f)*t279;
         const float t281 = t252*t68 + t263*t68 + t280*t0 + t0*t242;
         const float t282 = t265*t96 + t269*t97 + t275*t98 + t281*t99;
@@ -14778,25 +14752,25 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t290 = t287*t80 + t9 - t74*t239;
         const float t291 = (0.5f)*t289 + (0.5f)*t290;
         const float t292 = t284*t80 + t19;
-        const float t293 = -t287*t77 + t74*t285;
+        const float t293 = t74*t285 - t287*t77;
         const float t294 = (0.5f)*t292 + (0.5f)*t293;
         const float t295 = t284*t74;
-        const float t296 = -t17 - t80*t285 + (0.5f)*t239*dt*omega_0;
+        const float t296 = (0.5f)*t239*dt*omega_0 - t17 - t80*t285;
         const float t297 = (0.5f)*t295 + (0.5f)*t296;
         const float t298 = -t291*t70 - t26*t69 - t294*t71 - t297*t72 - t242;
         const float t299 = t288*t77;
-        const float t300 = -t294*t74 + t297*t80 + t23;
+        const float t300 = t297*t80 + t23 - t294*t74;
         const float t301 = (0.5f)*t299 + (0.5f)*t300;
         const float t302 = t288*t80 + t33;
         const float t303 = t291*t74 - t297*t77;
         const float t304 = (0.5f)*t302 + (0.5f)*t303;
         const float t305 = t288*t74;
-        const float t306 = -t291*t80 + (0.5f)*t294*dt*omega_0 - t31;
+        const float t306 = (0.5f)*t294*dt*omega_0 - t291*t80 - t31;
         const float t307 = (0.5f)*t305 + (0.5f)*t306;
         const float t308 = -t301*t77 - t304*t80 - t307*t74 - 0.5f*t277 - t242;
         const float t309 = t288*t68 + t298*t68 + t308*t0 + t284*t0;
         const float t310 = t298*t100;
-        const float t311 = -t304*t102 + t307*t106 + t272;
+        const float t311 = t307*t106 + t272 - t304*t102;
         const float t312 = (0.5f)*t310 + (0.5f)*t311;
         const float t313 = t291*t68 + t301*t68 + t312*t0 + t0*t285;
         const float t314 = t298*t106 + t48;
@@ -14805,7 +14779,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t317 = t294*t68 + t304*t68 + t316*t0 + t0*t239;
         const float t318 = t298*t102;
         const float t319 = t254 + q_1;
-        const float t320 = -t301*t106 + t304*dt*omega_0 - t319;
+        const float t320 = t304*dt*omega_0 - t301*t106 - t319;
         const float t321 = (0.5f)*t318 + (0.5f)*t320;
         const float t322 = t297*t68 + t307*t68 + t321*t0 + t287*t0;
         const float t323 = t309*t96 + t313*t97 + t317*t98 + t322*t99;
@@ -14815,36 +14789,36 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t327 = (0.5f)*t326;
         const float t328 = -t327*t70 - t8*t69 - t71*t237 - t72*t239 - t285;
         const float t329 = t325*t77;
-        const float t330 = -t13 - t74*t237 + (0.5f)*t239*dt*omega_1;
+        const float t330 = (0.5f)*t239*dt*omega_1 - t13 - t74*t237;
         const float t331 = (0.5f)*t329 + (0.5f)*t330;
         const float t332 = t325*t80;
         const float t333 = t327*t74 + t17 - t77*t239;
         const float t334 = (0.5f)*t332 + (0.5f)*t333;
         const float t335 = t325*t74 + t19;
-        const float t336 = -t327*t80 + (0.5f)*t237*dt*omega_0;
+        const float t336 = (0.5f)*t237*dt*omega_0 - t327*t80;
         const float t337 = (0.5f)*t335 + (0.5f)*t336;
         const float t338 = -t331*t70 - t334*t71 - t22*t69 - t337*t72 - t285;
         const float t339 = t328*t77;
-        const float t340 = -t334*t74 + (0.5f)*t337*dt*omega_1 - t27;
+        const float t340 = (0.5f)*t337*dt*omega_1 - t334*t74 - t27;
         const float t341 = (0.5f)*t339 + (0.5f)*t340;
         const float t342 = t328*t80;
-        const float t343 = t331*t74 - t337*t77 + t31;
+        const float t343 = t331*t74 + t31 - t337*t77;
         const float t344 = (0.5f)*t342 + (0.5f)*t343;
         const float t345 = t328*t74 + t33;
-        const float t346 = -t331*t80 + (0.5f)*t334*dt*omega_0;
+        const float t346 = (0.5f)*t334*dt*omega_0 - t331*t80;
         const float t347 = (0.5f)*t345 + (0.5f)*t346;
         const float t348 = -t341*t77 - t344*t80 - t347*t74 - 0.5f*t271 - t285;
         const float t349 = t328*t68 + t338*t68 + t348*t0 + t325*t0;
         const float t350 = t338*t100;
-        const float t351 = -t344*t102 + t347*dt*omega_1 - t278;
+        const float t351 = t347*dt*omega_1 - t344*t102 - t278;
         const float t352 = (0.5f)*t350 + (0.5f)*t351;
         const float t353 = t331*t68 + t341*t68 + t352*t0 + t327*t0;
         const float t354 = t338*t106;
-        const float t355 = t341*t102 - t347*t100 + t319;
+        const float t355 = t341*t102 + t319 - t347*t100;
         const float t356 = (0.5f)*t354 + (0.5f)*t355;
         const float t357 = t334*t68 + t344*t68 + t356*t0 + t0*t237;
         const float t358 = t338*t102 + t48;
-        const float t359 = -t341*t106 + t344*dt*omega_0;
+        const float t359 = t344*dt*omega_0 - t341*t106;
         const float t360 = (0.5f)*t358 + (0.5f)*t359;
         const float t361 = t337*t68 + t347*t68 + t360*t0 + t0*t239;
         const float t362 = t349*t96 + t353*t97 + t357*t98 + t361*t99;
@@ -14868,28 +14842,28 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t366 = (0.25f)*omega_2;
         const float t367 = -t16*t364 - t12*t365 - t8*t366;
         const float t368 = t4*t1;
-        const float t369 = -t12*t3 + (0.5f)*t8*omega_1;
+        const float t369 = (0.5f)*t8*omega_1 - t12*t3;
         const float t370 = (0.5f)*t368 + (0.5f)*t369;
         const float t371 = t4*t2;
         const float t372 = t16*t3 - t8*t1;
         const float t373 = (0.5f)*t371 + (0.5f)*t372;
         const float t374 = t4*t3;
-        const float t375 = -t16*t2 + (0.5f)*t12*omega_0;
+        const float t375 = (0.5f)*t12*omega_0 - t16*t2;
         const float t376 = (0.5f)*t374 + (0.5f)*t375;
         const float t377 = -t30*t364 - t370*t70 - t26*t365 - t373*t71 - t22*t366 - t376*t72;
         const float t378 = t18*t1 + t367*t77;
-        const float t379 = -t26*t3 - t373*t74 + (0.5f)*t22*omega_1 + (0.5f)*t376*dt*omega_1;
+        const float t379 = (0.5f)*t22*omega_1 + (0.5f)*t376*dt*omega_1 - t26*t3 - t373*t74;
         const float t380 = (0.5f)*t378 + (0.5f)*t379;
         const float t381 = t18*t2 + t367*t80;
         const float t382 = t30*t3 + t370*t74 - t22*t1 - t376*t77;
         const float t383 = (0.5f)*t381 + (0.5f)*t382;
         const float t384 = t18*t3 + t367*t74;
-        const float t385 = -t30*t2 - t370*t80 + (0.5f)*t26*omega_0 + (0.5f)*t373*dt*omega_0;
+        const float t385 = (0.5f)*t26*omega_0 + (0.5f)*t373*dt*omega_0 - t30*t2 - t370*t80;
         const float t386 = (0.5f)*t384 + (0.5f)*t385;
         const float t387 = -t44*t1 - t380*t77 - t40*t2 - t383*t80 - t36*t3 - t386*t74;
         const float t388 = (0.33333334f)*t18 + t367*t68 + (0.33333334f)*t32 + t377*t68 + (0.16666667f)*t46 + t387*t0 + (0.16666667f)*t4;
         const float t389 = t32*omega_0 + t377*t100;
-        const float t390 = -t40*omega_2 - t383*t102 + t36*omega_1 + t386*dt*omega_1;
+        const float t390 = t36*omega_1 + t386*dt*omega_1 - t40*omega_2 - t383*t102;
         const float t391 = (0.5f)*t389 + (0.5f)*t390;
         const float t392 = (0.33333334f)*t30 + t370*t68 + (0.33333334f)*t44 + t380*t68 + (0.16666667f)*t51 + t391*t0 + (0.16666667f)*t16;
         const float t393 = t32*omega_1 + t377*t106;
@@ -14897,7 +14871,7 @@ void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[
         const float t395 = (0.5f)*t393 + (0.5f)*t394;
         const float t396 = (0.33333334f)*t26 + t373*t68 + (0.33333334f)*t40 + t383*t68 + (0.16666667f)*t55 + t395*t0 + (0.16666667f)*t12;
         const float t397 = t32*omega_2 + t377*t102;
-        const float t398 = -t44*omega_1 - t380*t106 + t40*omega_0 + t383*dt*omega_0;
+        const float t398 = t40*omega_0 + t383*dt*omega_0 - t44*omega_1 - t380*t106;
         const float t399 = (0.5f)*t397 + (0.5f)*t398;
         const float t400 = (0.33333334f)*t22 + t376*t68 + (0.33333334f)*t36 + t386*t68 + (0.16666667f)*t59 + t399*t0 + (0.16666667f)*t8;
         const float t401 = t388*t96 + t392*t97 + t396*t98 + t400*t99;
@@ -14940,23 +14914,23 @@ void qsf_distance_euclidean(const float q[4], const float p[4], float *out)
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15055,23 +15029,23 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         float t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const float t13 = -p_0 + q_0;
-            const float t14 = -p_1 + q_1;
-            const float t15 = -p_2 + q_2;
-            const float t16 = -p_3 + q_3;
+            const float t13 = q_0 - p_0;
+            const float t14 = q_1 - p_1;
+            const float t15 = q_2 - p_2;
+            const float t16 = q_3 - p_3;
             const float t17 = p_0 + q_0;
             const float t18 = p_1 + q_1;
             const float t19 = p_2 + q_2;
             const float t20 = p_3 + q_3;
             const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const float t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const float t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const float t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const float t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -15158,23 +15132,23 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15242,10 +15216,10 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         qsf__distance_euclidean_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t47 = -p_0 + q_0;
-    const float t48 = -p_1 + q_1;
-    const float t49 = -p_2 + q_2;
-    const float t50 = -p_3 + q_3;
+    const float t47 = q_0 - p_0;
+    const float t48 = q_1 - p_1;
+    const float t49 = q_2 - p_2;
+    const float t50 = q_3 - p_3;
     const float t51 = p_0 + q_0;
     const float t52 = p_1 + q_1;
     const float t53 = p_2 + q_2;
@@ -15364,7 +15338,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t101 = 2.0f*q_0;
         const float t102 = t101*t100;
         const float t103 = (q_0/t1/t1);
-        const float t104 = -t102*t103 + (1.0f/(t1));
+        const float t104 = (1.0f/(t1)) - t102*t103;
         const float t105 = t104*t80 + t81;
         const float t110 = -t109 + ((-t108)/t106/t1/t1);
         const float t115 = t102*t110 + t113 + t114;
@@ -15404,7 +15378,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t155 = t150*t110 + t153 + t154;
         const float t156 = t155*t78 + t150*t79 + t152;
         const float t157 = t156*t61;
-        const float t158 = -t150*t118 + (1.0f/(t1));
+        const float t158 = (1.0f/(t1)) - t150*t118;
         const float t159 = t158*t80 + t81;
         const float t160 = t155*t82 + t150*t83 + t159;
         const float t161 = t160*t61;
@@ -15439,7 +15413,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t192 = t191*t80;
         const float t193 = t188*t82 + t183*t83 + t192;
         const float t194 = t193*t61;
-        const float t195 = -t183*t123 + (1.0f/(t1));
+        const float t195 = (1.0f/(t1)) - t183*t123;
         const float t196 = t195*t80 + t81;
         const float t197 = t188*t84 + t183*t85 + t196;
         const float t198 = t197*t61;
@@ -15474,7 +15448,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t229 = t228*t80;
         const float t230 = t221*t84 + t216*t85 + t229;
         const float t231 = t230*t61;
-        const float t232 = -t216*t128 + (1.0f/(t1));
+        const float t232 = (1.0f/(t1)) - t216*t128;
         const float t233 = t232*t80 + t81;
         const float t234 = t221*t86 + t216*t87 + t233;
         const float t235 = t234*t61;
@@ -15503,7 +15477,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t252 = t251*t250;
         const float t253 = t252*t249 + t113 - t114;
         const float t254 = (p_0/t3/t3);
-        const float t255 = -t252*t254 + (1.0f/(t3));
+        const float t255 = (1.0f/(t3)) - t252*t254;
         const float t256 = t253*t78 + t255*t96 + t248;
         const float t257 = t256*t61;
         const float t258 = (p_1/t3/t3);
@@ -15537,7 +15511,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t286 = -t284*t254;
         const float t287 = t285*t78 + t286*t96;
         const float t288 = t287*t61;
-        const float t289 = -t284*t258 + (1.0f/(t3));
+        const float t289 = (1.0f/(t3)) - t284*t258;
         const float t290 = t285*t82 + t289*t96 + t248;
         const float t291 = t290*t61;
         const float t292 = -t284*t262;
@@ -15560,14 +15534,14 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t309 = t308*t68;
         const float t310 = 2.0f*p_2;
         const float t311 = t310*t250;
-        const float t312 = t311*t249 - t186 + t187;
+        const float t312 = t311*t249 + t187 - t186;
         const float t313 = -t311*t254;
         const float t314 = t312*t78 + t313*t96;
         const float t315 = t314*t61;
         const float t316 = -t311*t258;
         const float t317 = t312*t82 + t316*t96;
         const float t318 = t317*t61;
-        const float t319 = -t311*t262 + (1.0f/(t3));
+        const float t319 = (1.0f/(t3)) - t311*t262;
         const float t320 = t312*t84 + t319*t96 + t248;
         const float t321 = t320*t61;
         const float t322 = -t311*t266;
@@ -15587,7 +15561,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t336 = t335*t68;
         const float t337 = 2.0f*p_3;
         const float t338 = t337*t250;
-        const float t339 = t338*t249 - t219 + t220;
+        const float t339 = t338*t249 + t220 - t219;
         const float t340 = -t338*t254;
         const float t341 = t339*t78 + t340*t96;
         const float t342 = t341*t61;
@@ -15597,7 +15571,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
         const float t346 = -t338*t262;
         const float t347 = t339*t84 + t346*t96;
         const float t348 = t347*t61;
-        const float t349 = -t338*t266 + (1.0f/(t3));
+        const float t349 = (1.0f/(t3)) - t338*t266;
         const float t350 = t339*t86 + t349*t96 + t248;
         const float t351 = t350*t61;
         const float t352 = t342*t74 + t345*t75 + t348*t76 + t351*t77;
@@ -15647,23 +15621,23 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -15785,23 +15759,23 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         float t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const float t13 = -p_0 + q_0;
-            const float t14 = -p_1 + q_1;
-            const float t15 = -p_2 + q_2;
-            const float t16 = -p_3 + q_3;
+            const float t13 = q_0 - p_0;
+            const float t14 = q_1 - p_1;
+            const float t15 = q_2 - p_2;
+            const float t16 = q_3 - p_3;
             const float t17 = p_0 + q_0;
             const float t18 = p_1 + q_1;
             const float t19 = p_2 + q_2;
             const float t20 = p_3 + q_3;
             const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const float t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const float t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const float t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const float t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -15911,23 +15885,23 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16018,10 +15992,10 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t58 = -p_0 + q_0;
-    const float t59 = -p_1 + q_1;
-    const float t60 = -p_2 + q_2;
-    const float t61 = -p_3 + q_3;
+    const float t58 = q_0 - p_0;
+    const float t59 = q_1 - p_1;
+    const float t60 = q_2 - p_2;
+    const float t61 = q_3 - p_3;
     const float t62 = p_0 + q_0;
     const float t63 = p_1 + q_1;
     const float t64 = p_2 + q_2;
@@ -16190,7 +16164,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t128 = 2.0f*q_0;
         const float t129 = t128*t127;
         const float t130 = (q_0/t1/t1);
-        const float t131 = -t129*t130 + (1.0f/(t1));
+        const float t131 = (1.0f/(t1)) - t129*t130;
         const float t132 = t131*t107 + t108;
         const float t137 = -t136 + ((-t135)/t133/t1/t1);
         const float t142 = t129*t137 + t140 + t141;
@@ -16236,7 +16210,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t196 = t191*t137 + t194 + t195;
         const float t197 = t196*t105 + t191*t106 + t193;
         const float t198 = t197*t78;
-        const float t199 = -t191*t145 + (1.0f/(t1));
+        const float t199 = (1.0f/(t1)) - t191*t145;
         const float t200 = t199*t107 + t108;
         const float t201 = t196*t109 + t191*t110 + t200;
         const float t202 = t201*t78;
@@ -16277,7 +16251,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t239 = t238*t107;
         const float t240 = t235*t109 + t230*t110 + t239;
         const float t241 = t240*t78;
-        const float t242 = -t230*t150 + (1.0f/(t1));
+        const float t242 = (1.0f/(t1)) - t230*t150;
         const float t243 = t242*t107 + t108;
         const float t244 = t235*t111 + t230*t112 + t243;
         const float t245 = t244*t78;
@@ -16318,7 +16292,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t282 = t281*t107;
         const float t283 = t274*t111 + t269*t112 + t282;
         const float t284 = t283*t78;
-        const float t285 = -t269*t155 + (1.0f/(t1));
+        const float t285 = (1.0f/(t1)) - t269*t155;
         const float t286 = t285*t107 + t108;
         const float t287 = t274*t113 + t269*t114 + t286;
         const float t288 = t287*t78;
@@ -16353,7 +16327,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t311 = t310*t309;
         const float t312 = t311*t308 + t140 - t141;
         const float t313 = (p_0/t3/t3);
-        const float t314 = -t311*t313 + (1.0f/(t3));
+        const float t314 = (1.0f/(t3)) - t311*t313;
         const float t315 = t312*t105 + t314*t123 + t307;
         const float t316 = t315*t78;
         const float t317 = (p_1/t3/t3);
@@ -16393,7 +16367,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t351 = -t349*t313;
         const float t352 = t350*t105 + t351*t123;
         const float t353 = t352*t78;
-        const float t354 = -t349*t317 + (1.0f/(t3));
+        const float t354 = (1.0f/(t3)) - t349*t317;
         const float t355 = t350*t109 + t354*t123 + t307;
         const float t356 = t355*t78;
         const float t357 = -t349*t321;
@@ -16422,14 +16396,14 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t380 = (t374/t185/t83) - t379*t186;
         const float t381 = 2.0f*p_2;
         const float t382 = t381*t309;
-        const float t383 = t382*t308 - t233 + t234;
+        const float t383 = t382*t308 + t234 - t233;
         const float t384 = -t382*t313;
         const float t385 = t383*t105 + t384*t123;
         const float t386 = t385*t78;
         const float t387 = -t382*t317;
         const float t388 = t383*t109 + t387*t123;
         const float t389 = t388*t78;
-        const float t390 = -t382*t321 + (1.0f/(t3));
+        const float t390 = (1.0f/(t3)) - t382*t321;
         const float t391 = t383*t111 + t390*t123 + t307;
         const float t392 = t391*t78;
         const float t393 = -t382*t325;
@@ -16455,7 +16429,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t413 = (t407/t185/t83) - t412*t186;
         const float t414 = 2.0f*p_3;
         const float t415 = t414*t309;
-        const float t416 = t415*t308 - t272 + t273;
+        const float t416 = t415*t308 + t273 - t272;
         const float t417 = -t415*t313;
         const float t418 = t416*t105 + t417*t123;
         const float t419 = t418*t78;
@@ -16465,7 +16439,7 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         const float t423 = -t415*t321;
         const float t424 = t416*t111 + t423*t123;
         const float t425 = t424*t78;
-        const float t426 = -t415*t325 + (1.0f/(t3));
+        const float t426 = (1.0f/(t3)) - t415*t325;
         const float t427 = t416*t113 + t426*t123 + t307;
         const float t428 = t427*t78;
         const float t429 = t419*t101 + t422*t102 + t425*t103 + t428*t104;
@@ -16521,23 +16495,23 @@ void qsf_distance_inner(const float q[4], const float p[4], float *out)
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16610,23 +16584,23 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         float t5, t6, t7, t8, t9, t10, t11, t12;
         /* norms alike: no cancellation in the difference */
         if (t4) {
-            const float t13 = -p_0 + q_0;
-            const float t14 = -p_1 + q_1;
-            const float t15 = -p_2 + q_2;
-            const float t16 = -p_3 + q_3;
+            const float t13 = q_0 - p_0;
+            const float t14 = q_1 - p_1;
+            const float t15 = q_2 - p_2;
+            const float t16 = q_3 - p_3;
             const float t17 = p_0 + q_0;
             const float t18 = p_1 + q_1;
             const float t19 = p_2 + q_2;
             const float t20 = p_3 + q_3;
             const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
             const float t22 = t21*p_0;
-            t5 = -t22 + (t13/t1);
+            t5 = (t13/t1) - t22;
             const float t23 = t21*p_1;
-            t6 = -t23 + (t14/t1);
+            t6 = (t14/t1) - t23;
             const float t24 = t21*p_2;
-            t7 = -t24 + (t15/t1);
+            t7 = (t15/t1) - t24;
             const float t25 = t21*p_3;
-            t8 = -t25 + (t16/t1);
+            t8 = (t16/t1) - t25;
             t9 = t22 + (t17/t1);
             t10 = t23 + (t18/t1);
             t11 = t24 + (t19/t1);
@@ -16687,23 +16661,23 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
     float t5, t6, t7, t8, t9, t10, t11, t12;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t13 = -p_0 + q_0;
-        const float t14 = -p_1 + q_1;
-        const float t15 = -p_2 + q_2;
-        const float t16 = -p_3 + q_3;
+        const float t13 = q_0 - p_0;
+        const float t14 = q_1 - p_1;
+        const float t15 = q_2 - p_2;
+        const float t16 = q_3 - p_3;
         const float t17 = p_0 + q_0;
         const float t18 = p_1 + q_1;
         const float t19 = p_2 + q_2;
         const float t20 = p_3 + q_3;
         const float t21 = ((t19*t15 + t20*t16 + t13*t17 + t14*t18)/t1/t3/(t1 + t3));
         const float t22 = t21*p_0;
-        t5 = -t22 + (t13/t1);
+        t5 = (t13/t1) - t22;
         const float t23 = t21*p_1;
-        t6 = -t23 + (t14/t1);
+        t6 = (t14/t1) - t23;
         const float t24 = t21*p_2;
-        t7 = -t24 + (t15/t1);
+        t7 = (t15/t1) - t24;
         const float t25 = t21*p_3;
-        t8 = -t25 + (t16/t1);
+        t8 = (t16/t1) - t25;
         t9 = t22 + (t17/t1);
         t10 = t23 + (t18/t1);
         t11 = t24 + (t19/t1);
@@ -16745,10 +16719,10 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         qsf__distance_inner_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t45 = -p_0 + q_0;
-    const float t46 = -p_1 + q_1;
-    const float t47 = -p_2 + q_2;
-    const float t48 = -p_3 + q_3;
+    const float t45 = q_0 - p_0;
+    const float t46 = q_1 - p_1;
+    const float t47 = q_2 - p_2;
+    const float t48 = q_3 - p_3;
     const float t49 = p_0 + q_0;
     const float t50 = p_1 + q_1;
     const float t51 = p_2 + q_2;
@@ -16831,7 +16805,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t83 = 2.0f*q_0;
         const float t84 = t83*t82;
         const float t85 = (q_0/t1/t1);
-        const float t86 = -t84*t85 + (1.0f/(t1));
+        const float t86 = (1.0f/(t1)) - t84*t85;
         const float t87 = t86*t62 + t63;
         const float t92 = -t91 + ((-t90)/t88/t1/t1);
         const float t97 = t84*t92 + t95 + t96;
@@ -16860,7 +16834,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t124 = t123*t62;
         const float t127 = t122*t92 + t125 + t126;
         const float t128 = t127*t60 + t122*t61 + t124;
-        const float t129 = -t122*t99 + (1.0f/(t1));
+        const float t129 = (1.0f/(t1)) - t122*t99;
         const float t130 = t129*t62 + t63;
         const float t131 = t127*t64 + t122*t65 + t130;
         const float t132 = -t122*t103;
@@ -16884,7 +16858,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t152 = -t145*t99;
         const float t153 = t152*t62;
         const float t154 = t150*t64 + t145*t65 + t153;
-        const float t155 = -t145*t103 + (1.0f/(t1));
+        const float t155 = (1.0f/(t1)) - t145*t103;
         const float t156 = t155*t62 + t63;
         const float t157 = t150*t66 + t145*t67 + t156;
         const float t158 = -t145*t107;
@@ -16908,7 +16882,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t178 = -t168*t103;
         const float t179 = t178*t62;
         const float t180 = t173*t66 + t168*t67 + t179;
-        const float t181 = -t168*t107 + (1.0f/(t1));
+        const float t181 = (1.0f/(t1)) - t168*t107;
         const float t182 = t181*t62 + t63;
         const float t183 = t173*t68 + t168*t69 + t182;
         const float t184 = t174*t56 + t177*t57 + t180*t58 + t183*t59;
@@ -16930,7 +16904,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t194 = t193*t192;
         const float t195 = t194*t191 + t95 - t96;
         const float t196 = (p_0/t3/t3);
-        const float t197 = -t194*t196 + (1.0f/(t3));
+        const float t197 = (1.0f/(t3)) - t194*t196;
         const float t198 = t195*t60 + t197*t78 + t190;
         const float t199 = (p_1/t3/t3);
         const float t200 = -t194*t199;
@@ -16953,7 +16927,7 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t217 = t216*t191 + t125 - t126;
         const float t218 = -t216*t196;
         const float t219 = t217*t60 + t218*t78;
-        const float t220 = -t216*t199 + (1.0f/(t3));
+        const float t220 = (1.0f/(t3)) - t216*t199;
         const float t221 = t217*t64 + t220*t78 + t190;
         const float t222 = -t216*t202;
         const float t223 = t217*t66 + t222*t78;
@@ -16967,12 +16941,12 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t231 = t227*t112 + t228*t113 + t229*t114 + t230*t115;
         const float t232 = 2.0f*p_2;
         const float t233 = t232*t192;
-        const float t234 = t233*t191 - t148 + t149;
+        const float t234 = t233*t191 + t149 - t148;
         const float t235 = -t233*t196;
         const float t236 = t234*t60 + t235*t78;
         const float t237 = -t233*t199;
         const float t238 = t234*t64 + t237*t78;
-        const float t239 = -t233*t202 + (1.0f/(t3));
+        const float t239 = (1.0f/(t3)) - t233*t202;
         const float t240 = t234*t66 + t239*t78 + t190;
         const float t241 = -t233*t205;
         const float t242 = t234*t68 + t241*t78;
@@ -16984,14 +16958,14 @@ void qsf_distance_inner_with_jacobians(const float q[4], const float p[4], float
         const float t248 = t244*t112 + t245*t113 + t246*t114 + t247*t115;
         const float t249 = 2.0f*p_3;
         const float t250 = t249*t192;
-        const float t251 = t250*t191 - t171 + t172;
+        const float t251 = t250*t191 + t172 - t171;
         const float t252 = -t250*t196;
         const float t253 = t251*t60 + t252*t78;
         const float t254 = -t250*t199;
         const float t255 = t251*t64 + t254*t78;
         const float t256 = -t250*t202;
         const float t257 = t251*t66 + t256*t78;
-        const float t258 = -t250*t205 + (1.0f/(t3));
+        const float t258 = (1.0f/(t3)) - t250*t205;
         const float t259 = t251*t68 + t258*t78 + t190;
         const float t260 = t253*t56 + t255*t57 + t257*t58 + t259*t59;
         const float t261 = t251*t70 + t252*t62;
@@ -17021,11 +16995,11 @@ void qsf_rotate(const float q[4], const float v[3], float out[3])
     const float t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
     const float t2 = 2.0f*q_0;
     out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-    out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+    out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
     out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
 }
 
-/* spec entry: rotate (value and Jacobians); 96 operations */
+/* spec entry: rotate (value and Jacobians); 94 operations */
 void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v)
 {
     const float q_0 = q[0];
@@ -17040,7 +17014,7 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
         const float t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3);
         const float t2 = 2.0f*q_0;
         out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-        out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+        out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
         out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
         return;
     }
@@ -17051,8 +17025,8 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
         const float t3 = 2.0f*v_1;
         const float t4 = 2.0f*v_0;
         const float t5 = 2.0f*v_2;
-        const float t6 = -t3*q_3 + t4*q_0 + t5*q_2;
-        const float t7 = t3*q_1 - t4*q_2 + t5*q_0;
+        const float t6 = t4*q_0 + t5*q_2 - t3*q_3;
+        const float t7 = t3*q_1 + t5*q_0 - t4*q_2;
         const float t8 = t3*q_0 + t4*q_3 - 2.0f*q_1*v_2;
         d_q[0] = t6;
         d_q[1] = t0;
@@ -17070,31 +17044,29 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
     if (d_v != NULL) {
         const float t9 = (q_1*q_1);
         const float t10 = (q_2*q_2);
-        const float t11 = -t10;
-        const float t12 = (q_0*q_0);
-        const float t13 = (q_3*q_3);
-        const float t14 = -t13 + t12;
-        const float t15 = t2*q_3;
-        const float t16 = t2*q_2;
-        const float t17 = 2.0f*q_1;
-        const float t18 = -t9;
-        const float t19 = t2*q_1;
-        d_v[0] = t14 + t9 + t11;
-        d_v[1] = -t15 + 2.0f*q_1*q_2;
-        d_v[2] = t16 + t17*q_3;
-        d_v[3] = t15 + t17*q_2;
-        d_v[4] = t14 + t18 + t10;
-        d_v[5] = -t19 + 2.0f*q_2*q_3;
-        d_v[6] = -t16 + 2.0f*q_1*q_3;
-        d_v[7] = t19 + 2.0f*q_2*q_3;
-        d_v[8] = t13 + t18 + t11 + t12;
+        const float t11 = (q_0*q_0);
+        const float t12 = (q_3*q_3);
+        const float t13 = t11 - t12;
+        const float t14 = t2*q_3;
+        const float t15 = t2*q_2;
+        const float t16 = 2.0f*q_1;
+        const float t17 = t2*q_1;
+        d_v[0] = t13 + t9 - t10;
+        d_v[1] = 2.0f*q_1*q_2 - t14;
+        d_v[2] = t15 + t16*q_3;
+        d_v[3] = t14 + t16*q_2;
+        d_v[4] = t13 + t10 - t9;
+        d_v[5] = 2.0f*q_2*q_3 - t17;
+        d_v[6] = 2.0f*q_1*q_3 - t15;
+        d_v[7] = t17 + 2.0f*q_2*q_3;
+        d_v[8] = t12 + t11 - t9 - t10;
     }
     out[0] = t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1);
-    out[1] = t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0);
+    out[1] = t0*q_2 + t1*v_1 + t2*(q_3*v_0 - q_1*v_2);
     out[2] = t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0);
 }
 
-/* spec entry: to_matrix (value); 35 operations */
+/* spec entry: to_matrix (value); 33 operations */
 void qsf_to_matrix(const float q[4], float out[9])
 {
     const float q_0 = q[0];
@@ -17103,28 +17075,26 @@ void qsf_to_matrix(const float q[4], float out[9])
     const float q_3 = q[3];
     const float t0 = (q_1*q_1);
     const float t1 = (q_2*q_2);
-    const float t2 = -t1;
-    const float t3 = (q_0*q_0);
-    const float t4 = (q_3*q_3);
-    const float t5 = t3 - t4;
-    const float t6 = 2.0f*q_0;
-    const float t7 = t6*q_3;
-    const float t8 = t6*q_2;
-    const float t9 = 2.0f*q_1;
-    const float t10 = -t0;
-    const float t11 = t6*q_1;
-    out[0] = t0 + t2 + t5;
-    out[1] = -t7 + 2.0f*q_1*q_2;
-    out[2] = t8 + t9*q_3;
-    out[3] = t7 + t9*q_2;
-    out[4] = t1 + t10 + t5;
-    out[5] = -t11 + 2.0f*q_2*q_3;
-    out[6] = -t8 + 2.0f*q_1*q_3;
-    out[7] = t11 + 2.0f*q_2*q_3;
-    out[8] = t10 + t2 + t3 + t4;
+    const float t2 = (q_0*q_0);
+    const float t3 = (q_3*q_3);
+    const float t4 = t2 - t3;
+    const float t5 = 2.0f*q_0;
+    const float t6 = t5*q_3;
+    const float t7 = t5*q_2;
+    const float t8 = 2.0f*q_1;
+    const float t9 = t5*q_1;
+    out[0] = t0 + t4 - t1;
+    out[1] = 2.0f*q_1*q_2 - t6;
+    out[2] = t7 + t8*q_3;
+    out[3] = t6 + t8*q_2;
+    out[4] = t1 + t4 - t0;
+    out[5] = 2.0f*q_2*q_3 - t9;
+    out[6] = 2.0f*q_1*q_3 - t7;
+    out[7] = t9 + 2.0f*q_2*q_3;
+    out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: to_matrix (value and Jacobians); 43 operations */
+/* spec entry: to_matrix (value and Jacobians); 45 operations */
 void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q)
 {
     const float q_0 = q[0];
@@ -17134,93 +17104,87 @@ void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q)
     if (d_q == NULL) {
         const float t0 = (q_1*q_1);
         const float t1 = (q_2*q_2);
-        const float t2 = -t1;
-        const float t3 = (q_0*q_0);
-        const float t4 = (q_3*q_3);
-        const float t5 = t3 - t4;
-        const float t6 = 2.0f*q_0;
-        const float t7 = t6*q_3;
-        const float t8 = t6*q_2;
-        const float t9 = 2.0f*q_1;
-        const float t10 = -t0;
-        const float t11 = t6*q_1;
-        out[0] = t0 + t2 + t5;
-        out[1] = -t7 + 2.0f*q_1*q_2;
-        out[2] = t8 + t9*q_3;
-        out[3] = t7 + t9*q_2;
-        out[4] = t1 + t10 + t5;
-        out[5] = -t11 + 2.0f*q_2*q_3;
-        out[6] = -t8 + 2.0f*q_1*q_3;
-        out[7] = t11 + 2.0f*q_2*q_3;
-        out[8] = t10 + t2 + t3 + t4;
+        const float t2 = (q_0*q_0);
+        const float t3 = (q_3*q_3);
+        const float t4 = t2 - t3;
+        const float t5 = 2.0f*q_0;
+        const float t6 = t5*q_3;
+        const float t7 = t5*q_2;
+        const float t8 = 2.0f*q_1;
+        const float t9 = t5*q_1;
+        out[0] = t0 + t4 - t1;
+        out[1] = 2.0f*q_1*q_2 - t6;
+        out[2] = t7 + t8*q_3;
+        out[3] = t6 + t8*q_2;
+        out[4] = t1 + t4 - t0;
+        out[5] = 2.0f*q_2*q_3 - t9;
+        out[6] = 2.0f*q_1*q_3 - t7;
+        out[7] = t9 + 2.0f*q_2*q_3;
+        out[8] = t2 + t3 - t0 - t1;
         return;
     }
     const float t0 = (q_1*q_1);
     const float t1 = (q_2*q_2);
-    const float t2 = -t1;
-    const float t3 = (q_0*q_0);
-    const float t4 = (q_3*q_3);
-    const float t5 = t3 - t4;
-    const float t6 = 2.0f*q_0;
-    const float t7 = t6*q_3;
-    const float t8 = t6*q_2;
-    const float t9 = 2.0f*q_1;
-    const float t10 = -t0;
-    const float t11 = t6*q_1;
-    const float t12 = 2.0f*q_2;
-    const float t13 = -t12;
-    const float t14 = 2.0f*q_3;
-    const float t15 = -t14;
-    const float t16 = -2.0f*q_0;
-    const float t17 = -2.0f*q_1;
-    d_q[0] = t6;
-    d_q[1] = t9;
-    d_q[2] = t13;
-    d_q[3] = t15;
-    d_q[4] = t15;
-    d_q[5] = t12;
-    d_q[6] = t9;
-    d_q[7] = t16;
-    d_q[8] = t12;
-    d_q[9] = t14;
-    d_q[10] = t6;
-    d_q[11] = t9;
-    d_q[12] = t14;
-    d_q[13] = t12;
-    d_q[14] = t9;
-    d_q[15] = t6;
-    d_q[16] = t6;
-    d_q[17] = t17;
-    d_q[18] = t12;
-    d_q[19] = t15;
-    d_q[20] = t17;
-    d_q[21] = t16;
-    d_q[22] = t14;
-    d_q[23] = t12;
-    d_q[24] = t13;
-    d_q[25] = t14;
-    d_q[26] = t16;
-    d_q[27] = t9;
-    d_q[28] = t9;
-    d_q[29] = t6;
-    d_q[30] = t14;
-    d_q[31] = t12;
-    d_q[32] = t6;
-    d_q[33] = t17;
-    d_q[34] = t13;
-    d_q[35] = t14;
-    out[0] = t0 + t2 + t5;
-    out[1] = -t7 + 2.0f*q_1*q_2;
-    out[2] = t8 + t9*q_3;
-    out[3] = t7 + t9*q_2;
-    out[4] = t1 + t10 + t5;
-    out[5] = -t11 + 2.0f*q_2*q_3;
-    out[6] = -t8 + 2.0f*q_1*q_3;
-    out[7] = t11 + 2.0f*q_2*q_3;
-    out[8] = t10 + t2 + t3 + t4;
+    const float t2 = (q_0*q_0);
+    const float t3 = (q_3*q_3);
+    const float t4 = t2 - t3;
+    const float t5 = 2.0f*q_0;
+    const float t6 = t5*q_3;
+    const float t7 = t5*q_2;
+    const float t8 = 2.0f*q_1;
+    const float t9 = t5*q_1;
+    const float t10 = 2.0f*q_2;
+    const float t11 = 2.0f*q_3;
+    const float t12 = -2.0f*q_0;
+    const float t13 = -2.0f*q_1;
+    d_q[0] = t5;
+    d_q[1] = t8;
+    d_q[2] = -t10;
+    d_q[3] = -t11;
+    d_q[4] = -t11;
+    d_q[5] = t10;
+    d_q[6] = t8;
+    d_q[7] = t12;
+    d_q[8] = t10;
+    d_q[9] = t11;
+    d_q[10] = t5;
+    d_q[11] = t8;
+    d_q[12] = t11;
+    d_q[13] = t10;
+    d_q[14] = t8;
+    d_q[15] = t5;
+    d_q[16] = t5;
+    d_q[17] = t13;
+    d_q[18] = t10;
+    d_q[19] = -t11;
+    d_q[20] = t13;
+    d_q[21] = t12;
+    d_q[22] = t11;
+    d_q[23] = t10;
+    d_q[24] = -t10;
+    d_q[25] = t11;
+    d_q[26] = t12;
+    d_q[27] = t8;
+    d_q[28] = t8;
+    d_q[29] = t5;
+    d_q[30] = t11;
+    d_q[31] = t10;
+    d_q[32] = t5;
+    d_q[33] = t13;
+    d_q[34] = -t10;
+    d_q[35] = t11;
+    out[0] = t0 + t4 - t1;
+    out[1] = 2.0f*q_1*q_2 - t6;
+    out[2] = t7 + t8*q_3;
+    out[3] = t6 + t8*q_2;
+    out[4] = t1 + t4 - t0;
+    out[5] = 2.0f*q_2*q_3 - t9;
+    out[6] = 2.0f*q_1*q_3 - t7;
+    out[7] = t9 + 2.0f*q_2*q_3;
+    out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: from_matrix (value); 68 operations */
+/* spec entry: from_matrix (value); 67 operations */
 void qsf_from_matrix(const float R[9], float out[4])
 {
     const float R_0 = R[0];
@@ -17235,9 +17199,9 @@ void qsf_from_matrix(const float R[9], float out[4])
     const float t0 = R_0 + R_8;
     const float t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const float t3 = -0.5f*R_5 + (0.5f)*R_7;
+    const float t3 = (0.5f)*R_7 - 0.5f*R_5;
     const float t4 = R_2 - R_6;
-    const float t5 = -R_1 + R_3;
+    const float t5 = R_3 - R_1;
     float t6, t7, t8, t9;
     if (t2) {
         const float t10 = t1 + 1.0f;
@@ -17249,52 +17213,51 @@ void qsf_from_matrix(const float R[9], float out[4])
         t9 = t5*t12;
     } else {
         const int t13 = ((R_0 >= R_4) && (R_0 >= R_8));
-        const float t14 = -R_4;
-        const float t15 = R_0 - R_8;
-        const float t16 = R_1 + R_3;
-        const float t17 = R_2 + R_6;
+        const float t14 = R_0 - R_8;
+        const float t15 = R_1 + R_3;
+        const float t16 = R_2 + R_6;
         if (t13) {
-            const float t18 = t14 + t15 + 1.0f;
-            const float t19 = sqrtf(t18);
-            t6 = (t3/t19);
-            t7 = (0.5f)*t19;
-            const float t20 = ((0.5f)/t19);
-            t8 = t16*t20;
-            t9 = t17*t20;
+            const float t17 = t14 + 1.0f - R_4;
+            const float t18 = sqrtf(t17);
+            t6 = (t3/t18);
+            t7 = (0.5f)*t18;
+            const float t19 = ((0.5f)/t18);
+            t8 = t15*t19;
+            t9 = t16*t19;
         } else {
-            const int t21 = (R_4 >= R_8);
-            const float t22 = R_5 + R_7;
-            if (t21) {
-                const float t23 = -t0 - t14 + 1.0f;
-                const float t24 = sqrtf(t23);
-                const float t25 = ((0.5f)/t24);
-                t6 = t4*t25;
-                t7 = t25*t16;
-                t8 = (0.5f)*t24;
-                t9 = t25*t22;
+            const int t20 = (R_4 >= R_8);
+            const float t21 = R_5 + R_7;
+            if (t20) {
+                const float t22 = R_4 + 1.0f - t0;
+                const float t23 = sqrtf(t22);
+                const float t24 = ((0.5f)/t23);
+                t6 = t4*t24;
+                t7 = t24*t15;
+                t8 = (0.5f)*t23;
+                t9 = t24*t21;
             } else {
-                const float t26 = -R_4 - t15 + 1.0f;
-                const float t27 = sqrtf(t26);
-                const float t28 = ((0.5f)/t27);
-                t6 = t5*t28;
-                t7 = t28*t17;
-                t8 = t28*t22;
-                t9 = (0.5f)*t27;
+                const float t25 = 1.0f - R_4 - t14;
+                const float t26 = sqrtf(t25);
+                const float t27 = ((0.5f)/t26);
+                t6 = t5*t27;
+                t7 = t27*t16;
+                t8 = t27*t21;
+                t9 = (0.5f)*t26;
             }
         }
     }
-    const int t29 = (t6 < 0.0f);
-    const float t30 = ((t29) ? (-t6) : (t6));
-    const float t31 = ((t29) ? (-t7) : (t7));
-    const float t32 = ((t29) ? (-t8) : (t8));
-    const float t33 = ((t29) ? (-t9) : (t9));
-    out[0] = t30;
-    out[1] = t31;
-    out[2] = t32;
-    out[3] = t33;
+    const int t28 = (t6 < 0.0f);
+    const float t29 = ((t28) ? (-t6) : (t6));
+    const float t30 = ((t28) ? (-t7) : (t7));
+    const float t31 = ((t28) ? (-t8) : (t8));
+    const float t32 = ((t28) ? (-t9) : (t9));
+    out[0] = t29;
+    out[1] = t30;
+    out[2] = t31;
+    out[3] = t32;
 }
 
-/* spec entry: from_matrix (value and Jacobians); 290 operations */
+/* spec entry: from_matrix (value and Jacobians); 289 operations */
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
 {
     const float R_0 = R[0];
@@ -17310,9 +17273,9 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         const float t0 = R_0 + R_8;
         const float t1 = R_4 + t0;
         const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-        const float t3 = -0.5f*R_5 + (0.5f)*R_7;
+        const float t3 = (0.5f)*R_7 - 0.5f*R_5;
         const float t4 = R_2 - R_6;
-        const float t5 = -R_1 + R_3;
+        const float t5 = R_3 - R_1;
         float t6, t7, t8, t9;
         if (t2) {
             const float t10 = t1 + 1.0f;
@@ -17324,69 +17287,67 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
             t9 = t5*t12;
         } else {
             const int t13 = ((R_0 >= R_4) && (R_0 >= R_8));
-            const float t14 = -R_4;
-            const float t15 = R_0 - R_8;
-            const float t16 = R_1 + R_3;
-            const float t17 = R_2 + R_6;
+            const float t14 = R_0 - R_8;
+            const float t15 = R_1 + R_3;
+            const float t16 = R_2 + R_6;
             if (t13) {
-                const float t18 = t14 + t15 + 1.0f;
-                const float t19 = sqrtf(t18);
-                t6 = (t3/t19);
-                t7 = (0.5f)*t19;
-                const float t20 = ((0.5f)/t19);
-                t8 = t16*t20;
-                t9 = t17*t20;
+                const float t17 = t14 + 1.0f - R_4;
+                const float t18 = sqrtf(t17);
+                t6 = (t3/t18);
+                t7 = (0.5f)*t18;
+                const float t19 = ((0.5f)/t18);
+                t8 = t15*t19;
+                t9 = t16*t19;
             } else {
-                const int t21 = (R_4 >= R_8);
-                const float t22 = R_5 + R_7;
-                if (t21) {
-                    const float t23 = -t0 - t14 + 1.0f;
-                    const float t24 = sqrtf(t23);
-                    const float t25 = ((0.5f)/t24);
-                    t6 = t4*t25;
-                    t7 = t25*t16;
-                    t8 = (0.5f)*t24;
-                    t9 = t25*t22;
+                const int t20 = (R_4 >= R_8);
+                const float t21 = R_5 + R_7;
+                if (t20) {
+                    const float t22 = R_4 + 1.0f - t0;
+                    const float t23 = sqrtf(t22);
+                    const float t24 = ((0.5f)/t23);
+                    t6 = t4*t24;
+                    t7 = t24*t15;
+                    t8 = (0.5f)*t23;
+                    t9 = t24*t21;
                 } else {
-                    const float t26 = -R_4 - t15 + 1.0f;
-                    const float t27 = sqrtf(t26);
-                    const float t28 = ((0.5f)/t27);
-                    t6 = t5*t28;
-                    t7 = t28*t17;
-                    t8 = t28*t22;
-                    t9 = (0.5f)*t27;
+                    const float t25 = 1.0f - R_4 - t14;
+                    const float t26 = sqrtf(t25);
+                    const float t27 = ((0.5f)/t26);
+                    t6 = t5*t27;
+                    t7 = t27*t16;
+                    t8 = t27*t21;
+                    t9 = (0.5f)*t26;
                 }
             }
         }
-        const int t29 = (t6 < 0.0f);
-        const float t30 = ((t29) ? (-t6) : (t6));
-        const float t31 = ((t29) ? (-t7) : (t7));
-        const float t32 = ((t29) ? (-t8) : (t8));
-        const float t33 = ((t29) ? (-t9) : (t9));
-        out[0] = t30;
-        out[1] = t31;
-        out[2] = t32;
-        out[3] = t33;
+        const int t28 = (t6 < 0.0f);
+        const float t29 = ((t28) ? (-t6) : (t6));
+        const float t30 = ((t28) ? (-t7) : (t7));
+        const float t31 = ((t28) ? (-t8) : (t8));
+        const float t32 = ((t28) ? (-t9) : (t9));
+        out[0] = t29;
+        out[1] = t30;
+        out[2] = t31;
+        out[3] = t32;
         return;
     }
     const float t0 = R_0 + R_8;
     const float t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const int t34 = (!t2);
-    const float t10 = ((t34) ? (1.0f) : (t1 + 1.0f));
-    const int t13 = (t34 && (R_0 >= R_4) && (R_0 >= R_8));
-    const float t3 = -0.5f*R_5 + (0.5f)*R_7;
-    const int t35 = (!t13);
-    const float t14 = -R_4;
-    const float t15 = R_0 - R_8;
-    const float t18 = ((t35) ? (1.0f) : (t14 + t15 + 1.0f));
-    const int t21 = (t34 && t35 && (R_4 >= R_8));
+    const int t33 = (!t2);
+    const float t10 = ((t33) ? (1.0f) : (t1 + 1.0f));
+    const int t13 = (t33 && (R_0 >= R_4) && (R_0 >= R_8));
+    const float t3 = (0.5f)*R_7 - 0.5f*R_5;
+    const int t34 = (!t13);
+    const float t14 = R_0 - R_8;
+    const float t17 = ((t34) ? (1.0f) : (t14 + 1.0f - R_4));
+    const int t20 = (t33 && t34 && (R_4 >= R_8));
     const float t4 = R_2 - R_6;
-    const int t36 = (!t21);
-    const float t23 = ((t36) ? (1.0f) : (-t0 - t14 + 1.0f));
-    const float t5 = -R_1 + R_3;
-    const float t26 = (((!(t34 && t35 && t36))) ? (1.0f) : (-R_4 - t15 + 1.0f));
-    float t6, t7, t8, t9, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60;
+    const int t35 = (!t20);
+    const float t22 = ((t35) ? (1.0f) : (R_4 + 1.0f - t0));
+    const float t5 = R_3 - R_1;
+    const float t25 = (((!(t33 && t34 && t35))) ? (1.0f) : (1.0f - R_4 - t14));
+    float t6, t7, t8, t9, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59;
     if (t2) {
         const float t11 = sqrtf(t10);
         t6 = (0.5f)*t11;
@@ -17394,7 +17355,8 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         const float t12 = ((0.5f)/t11);
         t8 = t4*t12;
         t9 = t5*t12;
-        t37 = 0.5f;
+        t36 = 0.5f;
+        t37 = 0.0f;
         t38 = 0.0f;
         t39 = 0.0f;
         t40 = 0.0f;
@@ -17403,206 +17365,205 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         t43 = 0.0f;
         t44 = 0.0f;
         t45 = 0.0f;
-        t46 = 0.0f;
-        t47 = ((-t3)/t11/t11);
+        t46 = ((-t3)/t11/t11);
+        t47 = 0.0f;
         t48 = 0.0f;
         t49 = 0.0f;
-        t50 = 0.0f;
-        t51 = ((-0.5f)/t11);
-        t52 = t12;
-        const float t61 = ((0.5f)/t11/t11);
-        t53 = -t4*t61;
+        t50 = ((-0.5f)/t11);
+        t51 = t12;
+        const float t60 = ((0.5f)/t11/t11);
+        t52 = -t4*t60;
+        t53 = 0.0f;
         t54 = 0.0f;
         t55 = 0.0f;
-        t56 = 0.0f;
-        t57 = -t5*t61;
+        t56 = -t5*t60;
+        t57 = 0.0f;
         t58 = 0.0f;
         t59 = 0.0f;
-        t60 = 0.0f;
     } else {
-        const float t16 = R_1 + R_3;
-        const float t17 = R_2 + R_6;
+        const float t15 = R_1 + R_3;
+        const float t16 = R_2 + R_6;
         if (t13) {
-            const float t19 = sqrtf(t18);
-            t6 = (t3/t19);
-            t7 = (0.5f)*t19;
-            const float t20 = ((0.5f)/t19);
-            t8 = t16*t20;
-            t9 = t17*t20;
-            t38 = ((-t3)/t19/t19);
+            const float t18 = sqrtf(t17);
+            t6 = (t3/t18);
+            t7 = (0.5f)*t18;
+            const float t19 = ((0.5f)/t18);
+            t8 = t15*t19;
+            t9 = t16*t19;
+            t37 = ((-t3)/t18/t18);
+            t38 = 0.0f;
             t39 = 0.0f;
             t40 = 0.0f;
             t41 = 0.0f;
             t42 = 0.0f;
-            t43 = 0.0f;
-            t44 = ((-0.5f)/t19);
-            t45 = 0.0f;
-            t46 = t20;
-            t48 = 0.5f;
-            t49 = 0.0f;
-            t50 = 0.0f;
-            const float t62 = ((0.5f)/t19/t19);
-            t54 = -t16*t62;
-            t55 = 0.0f;
-            t56 = 0.0f;
-            t58 = -t17*t62;
-            t59 = 0.0f;
-            t60 = 0.0f;
-        } else {
-            const float t22 = R_5 + R_7;
-            if (t21) {
-                const float t24 = sqrtf(t23);
-                const float t25 = ((0.5f)/t24);
-                t6 = t4*t25;
-                t7 = t25*t16;
-                t8 = (0.5f)*t24;
-                t9 = t25*t22;
-                const float t63 = ((0.5f)/t24/t24);
-                t39 = -t4*t63;
-                t40 = 0.0f;
-                t41 = 0.0f;
-                t42 = t25;
-                t43 = 0.0f;
-                t45 = ((-0.5f)/t24);
-                t49 = -t16*t63;
-                t50 = 0.0f;
-                t55 = 0.5f;
-                t56 = 0.0f;
-                t59 = -t22*t63;
-                t60 = 0.0f;
-            } else {
-                const float t27 = sqrtf(t26);
-                const float t28 = ((0.5f)/t27);
-                t6 = t5*t28;
-                t7 = t28*t17;
-                t8 = t28*t22;
-                t9 = (0.5f)*t27;
-                t39 = 0.0f;
-                const float t64 = ((0.5f)/t27/t27);
-                t40 = -t5*t64;
-                t41 = ((-0.5f)/t27);
-                t42 = 0.0f;
-                t43 = t28;
-                t45 = 0.0f;
-                t49 = 0.0f;
-                t50 = -t17*t64;
-                t55 = 0.0f;
-                t56 = -t22*t64;
-                t59 = 0.0f;
-                t60 = 0.5f;
-            }
-            t38 = 0.0f;
+            t43 = ((-0.5f)/t18);
             t44 = 0.0f;
-            t46 = 0.0f;
+            t45 = t19;
+            t47 = 0.5f;
             t48 = 0.0f;
+            t49 = 0.0f;
+            const float t61 = ((0.5f)/t18/t18);
+            t53 = -t15*t61;
             t54 = 0.0f;
+            t55 = 0.0f;
+            t57 = -t16*t61;
             t58 = 0.0f;
+            t59 = 0.0f;
+        } else {
+            const float t21 = R_5 + R_7;
+            if (t20) {
+                const float t23 = sqrtf(t22);
+                const float t24 = ((0.5f)/t23);
+                t6 = t4*t24;
+                t7 = t24*t15;
+                t8 = (0.5f)*t23;
+                t9 = t24*t21;
+                const float t62 = ((0.5f)/t23/t23);
+                t38 = -t4*t62;
+                t39 = 0.0f;
+                t40 = 0.0f;
+                t41 = t24;
+                t42 = 0.0f;
+                t44 = ((-0.5f)/t23);
+                t48 = -t15*t62;
+                t49 = 0.0f;
+                t54 = 0.5f;
+                t55 = 0.0f;
+                t58 = -t21*t62;
+                t59 = 0.0f;
+            } else {
+                const float t26 = sqrtf(t25);
+                const float t27 = ((0.5f)/t26);
+                t6 = t5*t27;
+                t7 = t27*t16;
+                t8 = t27*t21;
+                t9 = (0.5f)*t26;
+                t38 = 0.0f;
+                const float t63 = ((0.5f)/t26/t26);
+                t39 = -t5*t63;
+                t40 = ((-0.5f)/t26);
+                t41 = 0.0f;
+                t42 = t27;
+                t44 = 0.0f;
+                t48 = 0.0f;
+                t49 = -t16*t63;
+                t54 = 0.0f;
+                t55 = -t21*t63;
+                t58 = 0.0f;
+                t59 = 0.5f;
+            }
+            t37 = 0.0f;
+            t43 = 0.0f;
+            t45 = 0.0f;
+            t47 = 0.0f;
+            t53 = 0.0f;
+            t57 = 0.0f;
         }
-        t37 = 0.0f;
-        t47 = 0.0f;
+        t36 = 0.0f;
+        t46 = 0.0f;
+        t50 = 0.0f;
         t51 = 0.0f;
         t52 = 0.0f;
-        t53 = 0.0f;
-        t57 = 0.0f;
+        t56 = 0.0f;
     }
-    const int t29 = (t6 < 0.0f);
-    const float t30 = ((t29) ? (-t6) : (t6));
-    const float t31 = ((t29) ? (-t7) : (t7));
-    const float t32 = ((t29) ? (-t8) : (t8));
-    const float t33 = ((t29) ? (-t9) : (t9));
-    const float t65 = ((t29) ? (-1.0f) : (1.0f));
-    const float t66 = (0.5f)/sqrtf(t10);
-    const float t67 = ((t34) ? (0.0f) : (1.0f));
-    const float t68 = t67*t66;
-    const float t69 = (0.5f)/sqrtf(t18);
-    const float t70 = ((t35) ? (0.0f) : (1.0f));
-    const float t71 = t70*t69;
-    const float t72 = (0.5f)/sqrtf(t23);
-    const float t73 = ((t36) ? (0.0f) : (-1.0f));
-    const float t74 = t73*t72;
-    const float t75 = (0.5f)/sqrtf(t26);
-    const int t76 = (!(t34 && t35 && t36));
-    const float t77 = ((t76) ? (0.0f) : (-1.0f));
-    const float t78 = t77*t75;
-    const float t79 = t68*t37 + t71*t38 + t74*t39 + t78*t40;
+    const int t28 = (t6 < 0.0f);
+    const float t29 = ((t28) ? (-t6) : (t6));
+    const float t30 = ((t28) ? (-t7) : (t7));
+    const float t31 = ((t28) ? (-t8) : (t8));
+    const float t32 = ((t28) ? (-t9) : (t9));
+    const float t64 = ((t28) ? (-1.0f) : (1.0f));
+    const float t65 = (0.5f)/sqrtf(t10);
+    const float t66 = ((t33) ? (0.0f) : (1.0f));
+    const float t67 = t66*t65;
+    const float t68 = (0.5f)/sqrtf(t17);
+    const float t69 = ((t34) ? (0.0f) : (1.0f));
+    const float t70 = t69*t68;
+    const float t71 = (0.5f)/sqrtf(t22);
+    const float t72 = ((t35) ? (0.0f) : (-1.0f));
+    const float t73 = t72*t71;
+    const float t74 = (0.5f)/sqrtf(t25);
+    const int t75 = (!(t33 && t34 && t35));
+    const float t76 = ((t75) ? (0.0f) : (-1.0f));
+    const float t77 = t76*t74;
+    const float t78 = t67*t36 + t70*t37 + t73*t38 + t77*t39;
+    const float t79 = t41;
     const float t80 = t42;
-    const float t81 = t43;
-    const float t82 = ((t35) ? (0.0f) : (-1.0f));
-    const float t83 = t82*t69;
-    const float t84 = ((t36) ? (0.0f) : (1.0f));
-    const float t85 = t84*t72;
-    const float t86 = t68*t37 + t83*t38 + t85*t39 + t78*t40;
-    const float t87 = t46;
-    const float t88 = ((t76) ? (0.0f) : (1.0f));
-    const float t89 = t88*t75;
-    const float t90 = t68*t37 + t83*t38 + t74*t39 + t89*t40;
-    const float t91 = t68*t47 + t71*t48 + t74*t49 + t78*t50;
+    const float t81 = ((t34) ? (0.0f) : (-1.0f));
+    const float t82 = t81*t68;
+    const float t83 = ((t35) ? (0.0f) : (1.0f));
+    const float t84 = t83*t71;
+    const float t85 = t67*t36 + t82*t37 + t84*t38 + t77*t39;
+    const float t86 = t45;
+    const float t87 = ((t75) ? (0.0f) : (1.0f));
+    const float t88 = t87*t74;
+    const float t89 = t67*t36 + t82*t37 + t73*t38 + t88*t39;
+    const float t90 = t67*t46 + t70*t47 + t73*t48 + t77*t49;
+    const float t91 = t41;
     const float t92 = t42;
-    const float t93 = t43;
-    const float t94 = t42;
-    const float t95 = t68*t47 + t83*t48 + t85*t49 + t78*t50;
-    const float t96 = t51;
-    const float t97 = t43;
-    const float t98 = t52;
-    const float t99 = t68*t47 + t83*t48 + t74*t49 + t89*t50;
-    const float t100 = t68*t53 + t71*t54 + t74*t55 + t78*t56;
-    const float t101 = t46;
-    const float t102 = t52;
-    const float t103 = t46;
-    const float t104 = t68*t53 + t83*t54 + t85*t55 + t78*t56;
-    const float t105 = t43;
-    const float t106 = t51;
-    const float t107 = t43;
-    const float t108 = t68*t53 + t83*t54 + t74*t55 + t89*t56;
-    const float t109 = t68*t57 + t71*t58 + t74*t59 + t78*t60;
-    const float t110 = t51;
-    const float t111 = t46;
-    const float t112 = t52;
-    const float t113 = t68*t57 + t83*t58 + t85*t59 + t78*t60;
-    const float t114 = t42;
-    const float t115 = t46;
-    const float t116 = t42;
-    const float t117 = t68*t57 + t83*t58 + t74*t59 + t89*t60;
-    d_R[0] = t79*t65;
-    d_R[1] = t41*t65;
-    d_R[2] = t80*t65;
-    d_R[3] = t81*t65;
-    d_R[4] = t86*t65;
-    d_R[5] = t44*t65;
-    d_R[6] = t45*t65;
-    d_R[7] = t87*t65;
-    d_R[8] = t90*t65;
-    d_R[9] = t91*t65;
-    d_R[10] = t92*t65;
-    d_R[11] = t93*t65;
-    d_R[12] = t94*t65;
-    d_R[13] = t95*t65;
-    d_R[14] = t96*t65;
-    d_R[15] = t97*t65;
-    d_R[16] = t98*t65;
-    d_R[17] = t99*t65;
-    d_R[18] = t100*t65;
-    d_R[19] = t101*t65;
-    d_R[20] = t102*t65;
-    d_R[21] = t103*t65;
-    d_R[22] = t104*t65;
-    d_R[23] = t105*t65;
-    d_R[24] = t106*t65;
-    d_R[25] = t107*t65;
-    d_R[26] = t108*t65;
-    d_R[27] = t109*t65;
-    d_R[28] = t110*t65;
-    d_R[29] = t111*t65;
-    d_R[30] = t112*t65;
-    d_R[31] = t113*t65;
-    d_R[32] = t114*t65;
-    d_R[33] = t115*t65;
-    d_R[34] = t116*t65;
-    d_R[35] = t117*t65;
-    out[0] = t30;
-    out[1] = t31;
-    out[2] = t32;
-    out[3] = t33;
+    const float t93 = t41;
+    const float t94 = t67*t46 + t82*t47 + t84*t48 + t77*t49;
+    const float t95 = t50;
+    const float t96 = t42;
+    const float t97 = t51;
+    const float t98 = t67*t46 + t82*t47 + t73*t48 + t88*t49;
+    const float t99 = t67*t52 + t70*t53 + t73*t54 + t77*t55;
+    const float t100 = t45;
+    const float t101 = t51;
+    const float t102 = t45;
+    const float t103 = t67*t52 + t82*t53 + t84*t54 + t77*t55;
+    const float t104 = t42;
+    const float t105 = t50;
+    const float t106 = t42;
+    const float t107 = t67*t52 + t82*t53 + t73*t54 + t88*t55;
+    const float t108 = t67*t56 + t70*t57 + t73*t58 + t77*t59;
+    const float t109 = t50;
+    const float t110 = t45;
+    const float t111 = t51;
+    const float t112 = t67*t56 + t82*t57 + t84*t58 + t77*t59;
+    const float t113 = t41;
+    const float t114 = t45;
+    const float t115 = t41;
+    const float t116 = t67*t56 + t82*t57 + t73*t58 + t88*t59;
+    d_R[0] = t78*t64;
+    d_R[1] = t40*t64;
+    d_R[2] = t79*t64;
+    d_R[3] = t80*t64;
+    d_R[4] = t85*t64;
+    d_R[5] = t43*t64;
+    d_R[6] = t44*t64;
+    d_R[7] = t86*t64;
+    d_R[8] = t89*t64;
+    d_R[9] = t90*t64;
+    d_R[10] = t91*t64;
+    d_R[11] = t92*t64;
+    d_R[12] = t93*t64;
+    d_R[13] = t94*t64;
+    d_R[14] = t95*t64;
+    d_R[15] = t96*t64;
+    d_R[16] = t97*t64;
+    d_R[17] = t98*t64;
+    d_R[18] = t99*t64;
+    d_R[19] = t100*t64;
+    d_R[20] = t101*t64;
+    d_R[21] = t102*t64;
+    d_R[22] = t103*t64;
+    d_R[23] = t104*t64;
+    d_R[24] = t105*t64;
+    d_R[25] = t106*t64;
+    d_R[26] = t107*t64;
+    d_R[27] = t108*t64;
+    d_R[28] = t109*t64;
+    d_R[29] = t110*t64;
+    d_R[30] = t111*t64;
+    d_R[31] = t112*t64;
+    d_R[32] = t113*t64;
+    d_R[33] = t114*t64;
+    d_R[34] = t115*t64;
+    d_R[35] = t116*t64;
+    out[0] = t29;
+    out[1] = t30;
+    out[2] = t31;
+    out[3] = t32;
 }
 
 /* spec entry: from_axis_angle (value); 6 operations */
@@ -17709,7 +17670,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
             const float t20 = atanf((t15/t19));
             t18 = ((((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) ? (t20) : (t20 + 3.1415927f));
         } else {
-            t18 = -atanf((t17/t15)) + 1.5707964f;
+            t18 = 1.5707964f - atanf((t17/t15));
         }
         t13 = 2.0f*t18;
     }
@@ -17773,7 +17734,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
                 const float t20 = atanf((t15/t19));
                 t18 = ((((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) ? (t20) : (t20 + 3.1415927f));
             } else {
-                t18 = -atanf((t17/t15)) + 1.5707964f;
+                t18 = 1.5707964f - atanf((t17/t15));
             }
             t13 = 2.0f*t18;
         }
@@ -17850,7 +17811,7 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
             t36 = 0.0f;
             t37 = 0.0f;
         } else {
-            t18 = -atanf((t17/t15)) + 1.5707964f;
+            t18 = 1.5707964f - atanf((t17/t15));
             t35 = 0.0f;
             const float t38 = (t1/(1.0f + ((q_0*q_0)/t15/t15)));
             t36 = ((-t38)/t15);
@@ -17931,8 +17892,8 @@ void qsf_from_rotvec(const float r[3], float out[4])
     float t5, t6;
     /* small angle: series, exact at 0 */
     if (t4) {
-        const float t7 = -t3*(-t3*(-t3*(0.0001984127f - 2.7557319e-06f*t3) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t5 = sqrtf(-t3*(t7*t7) + 1.0f);
+        const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
+        t5 = sqrtf(1.0f - t3*(t7*t7));
         t6 = t7;
     } else {
         const float t8 = sqrtf(t3);
@@ -17971,8 +17932,8 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
         float t5, t6;
         /* small angle: series, exact at 0 */
         if (t4) {
-            const float t7 = -t3*(-t3*(-t3*(0.0001984127f - 2.7557319e-06f*t3) + 0.008333334f) + 0.16666667f) + 1.0f;
-            t5 = sqrtf(-t3*(t7*t7) + 1.0f);
+            const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
+            t5 = sqrtf(1.0f - t3*(t7*t7));
             t6 = t7;
         } else {
             const float t8 = sqrtf(t3);
@@ -18005,11 +17966,11 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     /* small angle: series, exact at 0 */
     if (t4) {
         t12 = 1.0f;
-        const float t7 = -t3*(-t3*(-t3*(0.0001984127f - 2.7557319e-06f*t3) + 0.008333334f) + 0.16666667f) + 1.0f;
-        t5 = sqrtf(-t3*(t7*t7) + 1.0f);
+        const float t7 = 1.0f - t3*(0.16666667f - t3*(0.008333334f - t3*(0.0001984127f - 2.7557319e-06f*t3)));
+        t5 = sqrtf(1.0f - t3*(t7*t7));
         t6 = t7;
         const float t19 = (t7*t7);
-        const float t20 = (1.0f/sqrtf(-t3*t19 + 1.0f));
+        const float t20 = (1.0f/sqrtf(1.0f - t3*t19));
         t13 = -0.5f*t19*t20;
         t14 = 0.0f;
         t15 = -t3*t7*t20;
@@ -18036,7 +17997,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     const float t23 = t0*t16;
     const float t24 = t23*t22;
     const float t25 = t3*(0.0001984127f - 2.7557319e-06f*t3);
-    const float t26 = t3*(0.008333334f - t25) - t3*(-t3*((5.5114638e-06f)*t3 - 0.0001984127f) + t25 - 0.008333334f) - 0.16666667f;
+    const float t26 = t3*(0.008333334f - t25) - t3*(t25 - t3*((5.5114638e-06f)*t3 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     const float t27 = t0*t26;
     const float t28 = t0*t13 + t24*t14 + t27*t15;
     const float t29 = t1*t16;
@@ -18101,7 +18062,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
         const float t10 = (t3/t1);
         const float t11 = (t4/t1);
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const float t13 = -t12*(-t12*(-t12*(0.14285715f - 0.11111111f*t12) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
@@ -18134,7 +18095,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
                 const float t28 = atanf((t24/t27));
                 t26 = ((t17) ? (t28) : (t28 + 3.1415927f));
             } else {
-                t26 = -atanf((t1/t24)) + 1.5707964f;
+                t26 = 1.5707964f - atanf((t1/t24));
             }
             const float t29 = (t26/t24);
             t6 = t29*t20;
@@ -18171,7 +18132,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
             const float t10 = (t3/t1);
             const float t11 = (t4/t1);
             const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-            const float t13 = -t12*(-t12*(-t12*(0.14285715f - 0.11111111f*t12) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
             t6 = t9*t13;
             t7 = t10*t13;
             t8 = t11*t13;
@@ -18204,7 +18165,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                     const float t28 = atanf((t24/t27));
                     t26 = ((t17) ? (t28) : (t28 + 3.1415927f));
                 } else {
-                    t26 = -atanf((t1/t24)) + 1.5707964f;
+                    t26 = 1.5707964f - atanf((t1/t24));
                 }
                 const float t29 = (t26/t24);
                 t6 = t29*t20;
@@ -18257,7 +18218,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
         t34 = 0.0f;
         t35 = 0.0f;
     } else {
-        t26 = -atanf((t1/t24)) + 1.5707964f;
+        t26 = 1.5707964f - atanf((t1/t24));
         t32 = 0.0f;
         const float t36 = (t0/((((t0*t0)*(q_0*q_0))/t24/t24) + 1.0f));
         t33 = ((-t36)/t24);
@@ -18267,14 +18228,14 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     float t6, t7, t8, t37, t38, t39, t40, t41, t42, t43, t44;
     if (t5) {
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
-        const float t13 = -t12*(-t12*(-t12*(0.14285715f - 0.11111111f*t12) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
         t37 = 0.0f;
         t38 = t13;
         const float t45 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t46 = t12*(0.2f - t45) - t12*(-t12*((0.22222222f)*t12 - 0.14285715f) + t45 - 0.2f) - 0.33333334f;
+        const float t46 = t12*(0.2f - t45) - t12*(t45 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
         t39 = t9*t46;
         t40 = 0.0f;
         t41 = 0.0f;
@@ -18335,21 +18296,21 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float t72 = t71*t35;
     const float t73 = (1.0f/t58/t27);
     const float t74 = t71*t73;
-    const float t75 = -t71*t68 + t72*t67 + t74*t56;
+    const float t75 = t72*t67 + t74*t56 - t71*t68;
     const float t76 = t75*t37 + t64*t39 + t63*t38 + t40*t66;
     const float t77 = t63*t51;
     const float t78 = 2.0f*t21*t66;
     const float t79 = t78*t69;
     const float t80 = t79*t35;
     const float t81 = t79*t73;
-    const float t82 = -t79*t68 + t80*t67 + t81*t56;
+    const float t82 = t80*t67 + t81*t56 - t79*t68;
     const float t83 = t82*t37 + t77*t39;
     const float t84 = t63*t52;
     const float t85 = 2.0f*t22*t66;
     const float t86 = t85*t69;
     const float t87 = t86*t35;
     const float t88 = t86*t73;
-    const float t89 = -t86*t68 + t87*t67 + t88*t56;
+    const float t89 = t87*t67 + t88*t56 - t86*t68;
     const float t90 = t89*t37 + t84*t39;
     const float t91 = t61*t41 + t53*t38 + t55*t42;
     const float t92 = t75*t41 + t64*t42;
@@ -18503,13 +18464,13 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
     const float q_ref_3 = q_ref[3];
     const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const float t2 = q_1*q_ref_0 - q_0*q_ref_1;
     const float t3 = q_2*q_ref_3 - q_3*q_ref_2;
     const float t4 = t2 + t3;
-    const float t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const float t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const float t5 = q_2*q_ref_0 - q_0*q_ref_2;
+    const float t6 = q_3*q_ref_1 - q_1*q_ref_3;
     const float t7 = t5 + t6;
-    const float t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const float t8 = q_3*q_ref_0 - q_0*q_ref_3;
     const float t9 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t10 = t8 + t9;
     out[0] = t4*t1;
@@ -18517,7 +18478,7 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_vec (value and Jacobians); 59 operations */
+/* spec entry: attitude_error_vec (value and Jacobians); 64 operations */
 void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref)
 {
     const float q_0 = q[0];
@@ -18531,13 +18492,13 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
     if (d_q == NULL && d_q_ref == NULL) {
         const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
-        const float t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const float t2 = q_1*q_ref_0 - q_0*q_ref_1;
         const float t3 = q_2*q_ref_3 - q_3*q_ref_2;
         const float t4 = t2 + t3;
-        const float t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const float t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const float t5 = q_2*q_ref_0 - q_0*q_ref_2;
+        const float t6 = q_3*q_ref_1 - q_1*q_ref_3;
         const float t7 = t5 + t6;
-        const float t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const float t8 = q_3*q_ref_0 - q_0*q_ref_3;
         const float t9 = q_1*q_ref_2 - q_2*q_ref_1;
         const float t10 = t8 + t9;
         out[0] = t4*t1;
@@ -18547,62 +18508,58 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
     }
     const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t2 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const float t2 = q_1*q_ref_0 - q_0*q_ref_1;
     const float t3 = q_2*q_ref_3 - q_3*q_ref_2;
     const float t4 = t2 + t3;
-    const float t5 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const float t6 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const float t5 = q_2*q_ref_0 - q_0*q_ref_2;
+    const float t6 = q_3*q_ref_1 - q_1*q_ref_3;
     const float t7 = t5 + t6;
-    const float t8 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const float t8 = q_3*q_ref_0 - q_0*q_ref_3;
     const float t9 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t10 = t8 + t9;
     if (d_q != NULL) {
         const float t11 = -q_ref_1;
-        const float t12 = t11;
-        const float t13 = t1*q_ref_0;
+        const float t12 = t1*q_ref_0;
+        const float t13 = -q_ref_2;
         const float t14 = -q_ref_2;
-        const float t15 = t14;
-        const float t16 = t14;
-        const float t17 = -q_ref_3;
-        const float t18 = t17;
-        const float t19 = t17;
-        const float t20 = t11;
-        d_q[0] = t12*t1;
-        d_q[1] = t13;
+        const float t15 = -q_ref_3;
+        const float t16 = -q_ref_3;
+        const float t17 = -q_ref_1;
+        d_q[0] = t11*t1;
+        d_q[1] = t12;
         d_q[2] = t1*q_ref_3;
-        d_q[3] = t15*t1;
-        d_q[4] = t16*t1;
-        d_q[5] = t18*t1;
-        d_q[6] = t13;
+        d_q[3] = t13*t1;
+        d_q[4] = t14*t1;
+        d_q[5] = t15*t1;
+        d_q[6] = t12;
         d_q[7] = t1*q_ref_1;
-        d_q[8] = t19*t1;
+        d_q[8] = t16*t1;
         d_q[9] = t1*q_ref_2;
-        d_q[10] = t20*t1;
-        d_q[11] = t13;
+        d_q[10] = t17*t1;
+        d_q[11] = t12;
     }
     if (d_q_ref != NULL) {
-        const float t21 = t1*q_1;
-        const float t22 = -q_0;
-        const float t23 = t22;
-        const float t24 = -q_3;
-        const float t25 = t1*q_2;
-        const float t26 = t1*q_3;
-        const float t27 = t22;
-        const float t28 = -q_1;
-        const float t29 = -q_2;
-        const float t30 = t22;
-        d_q_ref[0] = t21;
-        d_q_ref[1] = t23*t1;
-        d_q_ref[2] = t24*t1;
-        d_q_ref[3] = t25;
-        d_q_ref[4] = t25;
-        d_q_ref[5] = t26;
-        d_q_ref[6] = t27*t1;
-        d_q_ref[7] = t28*t1;
-        d_q_ref[8] = t26;
-        d_q_ref[9] = t29*t1;
-        d_q_ref[10] = t21;
-        d_q_ref[11] = t30*t1;
+        const float t18 = t1*q_1;
+        const float t19 = -q_0;
+        const float t20 = -q_3;
+        const float t21 = t1*q_2;
+        const float t22 = t1*q_3;
+        const float t23 = -q_0;
+        const float t24 = -q_1;
+        const float t25 = -q_2;
+        const float t26 = -q_0;
+        d_q_ref[0] = t18;
+        d_q_ref[1] = t19*t1;
+        d_q_ref[2] = t20*t1;
+        d_q_ref[3] = t21;
+        d_q_ref[4] = t21;
+        d_q_ref[5] = t22;
+        d_q_ref[6] = t23*t1;
+        d_q_ref[7] = t24*t1;
+        d_q_ref[8] = t22;
+        d_q_ref[9] = t25*t1;
+        d_q_ref[10] = t18;
+        d_q_ref[11] = t26*t1;
     }
     out[0] = t4*t1;
     out[1] = t7*t1;
@@ -18627,15 +18584,15 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
     const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t2 = t1*t0;
-    const float t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const float t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const float t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const float t5 = t3 + t4;
     const float t6 = t1*t5;
-    const float t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const float t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const float t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const float t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const float t9 = t7 + t8;
     const float t10 = t1*t9;
-    const float t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const float t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const float t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t13 = t11 + t12;
     const float t14 = t1*t13;
@@ -18646,7 +18603,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
         const float t20 = (t10/t2);
         const float t21 = (t14/t2);
         const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const float t23 = -t22*(-t22*(-t22*(0.14285715f - 0.11111111f*t22) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -18679,7 +18636,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
                 const float t38 = atanf((t34/t37));
                 t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
             } else {
-                t36 = -atanf((t2/t34)) + 1.5707964f;
+                t36 = 1.5707964f - atanf((t2/t34));
             }
             const float t39 = (t36/t34);
             t16 = t30*t39;
@@ -18711,15 +18668,15 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
         const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
         const float t2 = t1*t0;
-        const float t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+        const float t3 = q_1*q_ref_0 - q_0*q_ref_1;
         const float t4 = q_2*q_ref_3 - q_3*q_ref_2;
         const float t5 = t3 + t4;
         const float t6 = t1*t5;
-        const float t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-        const float t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+        const float t7 = q_2*q_ref_0 - q_0*q_ref_2;
+        const float t8 = q_3*q_ref_1 - q_1*q_ref_3;
         const float t9 = t7 + t8;
         const float t10 = t1*t9;
-        const float t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+        const float t11 = q_3*q_ref_0 - q_0*q_ref_3;
         const float t12 = q_1*q_ref_2 - q_2*q_ref_1;
         const float t13 = t11 + t12;
         const float t14 = t1*t13;
@@ -18730,7 +18687,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
             const float t20 = (t10/t2);
             const float t21 = (t14/t2);
             const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-            const float t23 = -t22*(-t22*(-t22*(0.14285715f - 0.11111111f*t22) + 0.2f) + 0.33333334f) + 1.0f;
+            const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
             t16 = t19*t23;
             t17 = t20*t23;
             t18 = t21*t23;
@@ -18763,7 +18720,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                     const float t38 = atanf((t34/t37));
                     t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
                 } else {
-                    t36 = -atanf((t2/t34)) + 1.5707964f;
+                    t36 = 1.5707964f - atanf((t2/t34));
                 }
                 const float t39 = (t36/t34);
                 t16 = t30*t39;
@@ -18783,15 +18740,15 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     const float t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3;
     const float t1 = (((t0 < 0.0f)) ? (-1.0f) : (1.0f));
     const float t2 = t1*t0;
-    const float t3 = -q_0*q_ref_1 + q_1*q_ref_0;
+    const float t3 = q_1*q_ref_0 - q_0*q_ref_1;
     const float t4 = q_2*q_ref_3 - q_3*q_ref_2;
     const float t5 = t3 + t4;
     const float t6 = t1*t5;
-    const float t7 = -q_0*q_ref_2 + q_2*q_ref_0;
-    const float t8 = -q_1*q_ref_3 + q_3*q_ref_1;
+    const float t7 = q_2*q_ref_0 - q_0*q_ref_2;
+    const float t8 = q_3*q_ref_1 - q_1*q_ref_3;
     const float t9 = t7 + t8;
     const float t10 = t1*t9;
-    const float t11 = -q_0*q_ref_3 + q_3*q_ref_0;
+    const float t11 = q_3*q_ref_0 - q_0*q_ref_3;
     const float t12 = q_1*q_ref_2 - q_2*q_ref_1;
     const float t13 = t11 + t12;
     const float t14 = t1*t13;
@@ -18802,7 +18759,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t20 = (t10/t2);
         const float t21 = (t14/t2);
         const float t22 = (t19*t19) + (t20*t20) + (t21*t21);
-        const float t23 = -t22*(-t22*(-t22*(0.14285715f - 0.11111111f*t22) + 0.2f) + 0.33333334f) + 1.0f;
+        const float t23 = 1.0f - t22*(0.33333334f - t22*(0.2f - t22*(0.14285715f - 0.11111111f*t22)));
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
@@ -18835,7 +18792,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                 const float t38 = atanf((t34/t37));
                 t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
             } else {
-                t36 = -atanf((t2/t34)) + 1.5707964f;
+                t36 = 1.5707964f - atanf((t2/t34));
             }
             const float t39 = (t36/t34);
             t16 = t30*t39;
@@ -18869,7 +18826,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         t60 = 0.0f;
         t61 = 0.0f;
     } else {
-        t57 = -atanf((t2/t54)) + 1.5707964f;
+        t57 = 1.5707964f - atanf((t2/t54));
         const float t63 = (t1/((((t1*t1)*(t0*t0))/t54/t54) + 1.0f));
         t58 = ((t0*t63)/t54/t54);
         t59 = 0.0f;
@@ -18879,9 +18836,9 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     float t64, t65, t66, t67, t68, t69, t70, t71;
     if (t15) {
         const float t72 = (t42*t42) + (t43*t43) + (t44*t44);
-        t64 = -t72*(-t72*(-t72*(0.14285715f - 0.11111111f*t72) + 0.2f) + 0.33333334f) + 1.0f;
+        t64 = 1.0f - t72*(0.33333334f - t72*(0.2f - t72*(0.14285715f - 0.11111111f*t72)));
         const float t73 = t72*(0.14285715f - 0.11111111f*t72);
-        const float t74 = t72*(0.2f - t73) - t72*(-t72*((0.22222222f)*t72 - 0.14285715f) + t73 - 0.2f) - 0.33333334f;
+        const float t74 = t72*(0.2f - t73) - t72*(t73 - t72*((0.22222222f)*t72 - 0.14285715f) - 0.2f) - 0.33333334f;
         t65 = t42*t74;
         t66 = 0.0f;
         t67 = 0.0f;
@@ -18929,7 +18886,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     const float t112 = (((!(t55 && (t2 != 0.0f)))) ? (0.0f) : (t1));
     if (d_q != NULL) {
         const float t77 = -q_ref_1;
-        const float t78 = t1*t77;
+        const float t78 = t77*t1;
         const float t80 = t79*q_ref_0;
         const float t81 = (t78/t41) - t80*t76;
         const float t86 = -q_ref_2;
@@ -18947,11 +18904,11 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t109 = t108*t61;
         const float t113 = t112*q_ref_0;
         const float t114 = (t108/t110/t56) - t113*t111;
-        const float t115 = -t108*t100 + t109*t96 + t114*t97 + t98*q_ref_0;
+        const float t115 = t109*t96 + t114*t97 + t98*q_ref_0 - t108*t100;
         const float t116 = t81*t64 + t93*t65 + t95*t66 + t115*t67;
         const float t117 = t1*q_ref_0;
         const float t118 = t79*q_ref_1;
-        const float t119 = -t118*t76 + (t117/t41);
+        const float t119 = (t117/t41) - t118*t76;
         const float t120 = (t91/t41) - t118*t85;
         const float t121 = t1*q_ref_2;
         const float t122 = (t121/t41) - t118*t89;
@@ -18963,12 +18920,12 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t128 = t127*t61;
         const float t129 = t112*q_ref_1;
         const float t130 = (t127/t110/t56) - t129*t111;
-        const float t131 = -t127*t100 + t128*t96 + t130*t97 + t98*q_ref_1;
+        const float t131 = t128*t96 + t130*t97 + t98*q_ref_1 - t127*t100;
         const float t132 = t119*t64 + t123*t65 + t124*t66 + t131*t67;
         const float t133 = t1*q_ref_3;
         const float t134 = t79*q_ref_2;
         const float t135 = (t133/t41) - t134*t76;
-        const float t136 = -t134*t85 + (t117/t41);
+        const float t136 = (t117/t41) - t134*t85;
         const float t137 = (t78/t41) - t134*t89;
         const float t138 = t135*t82 + t136*t83 + t137*t84;
         const float t139 = t133*t94;
@@ -18977,13 +18934,13 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t142 = t141*t61;
         const float t143 = t112*q_ref_2;
         const float t144 = (t141/t110/t56) - t143*t111;
-        const float t145 = -t141*t100 + t142*t96 + t144*t97 + t98*q_ref_2;
+        const float t145 = t142*t96 + t144*t97 + t98*q_ref_2 - t141*t100;
         const float t146 = t135*t64 + t138*t65 + t139*t66 + t145*t67;
         const float t147 = t79*q_ref_3;
         const float t148 = (t87/t41) - t147*t76;
         const float t149 = t1*q_ref_1;
         const float t150 = (t149/t41) - t147*t85;
-        const float t151 = -t147*t89 + (t117/t41);
+        const float t151 = (t117/t41) - t147*t89;
         const float t152 = t148*t82 + t150*t83 + t151*t84;
         const float t153 = t149*t94;
         const float t154 = t124*t104 + t105*t102 + t153*t103;
@@ -18991,7 +18948,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t156 = t155*t61;
         const float t157 = t112*q_ref_3;
         const float t158 = (t155/t110/t56) - t157*t111;
-        const float t159 = -t155*t100 + t156*t96 + t158*t97 + t98*q_ref_3;
+        const float t159 = t156*t96 + t158*t97 + t98*q_ref_3 - t155*t100;
         const float t160 = t148*t64 + t152*t65 + t105*t66 + t159*t67;
         const float t161 = t88*t64 + t93*t68 + t105*t66 + t115*t69;
         const float t162 = t120*t64 + t123*t68 + t106*t66 + t131*t69;
@@ -19017,11 +18974,11 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
     if (d_q_ref != NULL) {
         const float t169 = t1*q_1;
         const float t170 = t79*q_0;
-        const float t171 = -t170*t76 + (t169/t41);
+        const float t171 = (t169/t41) - t170*t76;
         const float t172 = t1*q_2;
-        const float t173 = -t170*t85 + (t172/t41);
+        const float t173 = (t172/t41) - t170*t85;
         const float t174 = t1*q_3;
-        const float t175 = -t170*t89 + (t174/t41);
+        const float t175 = (t174/t41) - t170*t89;
         const float t176 = t171*t82 + t173*t83 + t175*t84;
         const float t177 = t94*t169;
         const float t178 = t94*t172;
@@ -19031,13 +18988,13 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t182 = t181*t61;
         const float t183 = t112*q_0;
         const float t184 = (t181/t110/t56) - t183*t111;
-        const float t185 = -t181*t100 + t182*t96 + t184*t97 + t98*q_0;
+        const float t185 = t182*t96 + t184*t97 + t98*q_0 - t181*t100;
         const float t186 = t171*t64 + t176*t65 + t177*t66 + t185*t67;
         const float t187 = -q_0;
-        const float t188 = t1*t187;
+        const float t188 = t187*t1;
         const float t189 = t79*q_1;
         const float t190 = (t188/t41) - t189*t76;
-        const float t191 = -t189*t85 + (t174/t41);
+        const float t191 = (t174/t41) - t189*t85;
         const float t192 = -q_2;
         const float t193 = t1*t192;
         const float t194 = (t193/t41) - t189*t89;
@@ -19049,14 +19006,14 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t200 = t199*t61;
         const float t201 = t112*q_1;
         const float t202 = (t199/t110/t56) - t201*t111;
-        const float t203 = -t199*t100 + t200*t96 + t202*t97 + t98*q_1;
+        const float t203 = t200*t96 + t202*t97 + t98*q_1 - t199*t100;
         const float t204 = t190*t64 + t195*t65 + t196*t66 + t203*t67;
         const float t205 = -q_3;
         const float t206 = t1*t205;
         const float t207 = t79*q_2;
         const float t208 = (t206/t41) - t207*t76;
         const float t209 = (t188/t41) - t207*t85;
-        const float t210 = -t207*t89 + (t169/t41);
+        const float t210 = (t169/t41) - t207*t89;
         const float t211 = t208*t82 + t209*t83 + t210*t84;
         const float t212 = t206*t94;
         const float t213 = t177*t104 + t196*t103 + t212*t102;
@@ -19064,10 +19021,10 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t215 = t214*t61;
         const float t216 = t112*q_2;
         const float t217 = (t214/t110/t56) - t216*t111;
-        const float t218 = -t214*t100 + t215*t96 + t217*t97 + t98*q_2;
+        const float t218 = t215*t96 + t217*t97 + t98*q_2 - t214*t100;
         const float t219 = t208*t64 + t211*t65 + t212*t66 + t218*t67;
         const float t220 = t79*q_3;
-        const float t221 = -t220*t76 + (t172/t41);
+        const float t221 = (t172/t41) - t220*t76;
         const float t222 = -q_1;
         const float t223 = t1*t222;
         const float t224 = (t223/t41) - t220*t85;
@@ -19079,7 +19036,7 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const float t230 = t229*t61;
         const float t231 = t112*q_3;
         const float t232 = (t229/t110/t56) - t231*t111;
-        const float t233 = -t229*t100 + t230*t96 + t232*t97 + t98*q_3;
+        const float t233 = t230*t96 + t232*t97 + t98*q_3 - t229*t100;
         const float t234 = t221*t64 + t226*t65 + t178*t66 + t233*t67;
         const float t235 = t173*t64 + t176*t68 + t178*t66 + t185*t69;
         const float t236 = t191*t64 + t195*t68 + t179*t66 + t203*t69;

@@ -200,7 +200,7 @@ void qsf_multiply(const float q[4], const float p[4], float out[4]);
  * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
  * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 34.
+ * Operation count: 40.
  */
 void qsf_multiply_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -376,7 +376,7 @@ void qsf_omega_body(const float q0[4], const float q1[4], float dt, float out[3]
  * Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Operation count: 80.
  */
 void qsf_omega_body_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
@@ -392,7 +392,7 @@ void qsf_omega_world(const float q0[4], const float q1[4], float dt, float out[3
  * Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
  * Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 75.
+ * Operation count: 80.
  */
 void qsf_omega_world_with_jacobians(const float q0[4], const float q1[4], float dt, float out[3], float *d_q0, float *d_q1, float *d_dt);
 
@@ -408,7 +408,7 @@ void qsf_integrate_body(const float q[4], const float omega[3], float dt, float 
  * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 331.
+ * Operation count: 334.
  */
 void qsf_integrate_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -424,7 +424,7 @@ void qsf_integrate_world(const float q[4], const float omega[3], float dt, float
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 331.
+ * Operation count: 334.
  */
 void qsf_integrate_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -472,7 +472,7 @@ void qsf_integrate_rk4_body(const float q[4], const float omega[3], float dt, fl
  * Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1490.
+ * Operation count: 1487.
  */
 void qsf_integrate_rk4_body_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -488,7 +488,7 @@ void qsf_integrate_rk4_world(const float q[4], const float omega[3], float dt, f
  * Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1510.
+ * Operation count: 1507.
  */
 void qsf_integrate_rk4_world_with_jacobians(const float q[4], const float omega[3], float dt, float out[4], float *d_q, float *d_omega, float *d_dt);
 
@@ -552,7 +552,7 @@ void qsf_rotate(const float q[4], const float v[3], float out[3]);
  * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 96.
+ * Operation count: 94.
  */
 void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3], float *d_q, float *d_v);
 
@@ -560,7 +560,7 @@ void qsf_rotate_with_jacobians(const float q[4], const float v[3], float out[3],
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 35.
+ * Operation count: 33.
  */
 void qsf_to_matrix(const float q[4], float out[9]);
 
@@ -568,7 +568,7 @@ void qsf_to_matrix(const float q[4], float out[9]);
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 43.
+ * Operation count: 45.
  */
 void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
 
@@ -576,7 +576,7 @@ void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 68.
+ * Operation count: 67.
  */
 void qsf_from_matrix(const float R[9], float out[4]);
 
@@ -584,7 +584,7 @@ void qsf_from_matrix(const float R[9], float out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 290.
+ * Operation count: 289.
  */
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R);
 
@@ -696,7 +696,7 @@ void qsf_attitude_error_vec(const float q[4], const float q_ref[4], float out[3]
  * Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 59.
+ * Operation count: 64.
  */
 void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "35c8e7d523a9a8c3";
+    return "6b2d4e8910f4fa5c";
 }
 
 /* spec entry: pure (value), batched */

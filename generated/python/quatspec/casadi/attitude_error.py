@@ -146,13 +146,13 @@ def attitude_error_vec(q, q_ref):
     q_ref_3 = q_ref[3]
     t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
     t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
-    t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
+    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
     t7 = t5 + t6
-    t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
     t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
     return (pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),)[0]
@@ -197,56 +197,52 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     q_ref_3 = q_ref[3]
     t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
     t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0 * q_ref_2 + q_2 * q_ref_0
-    t6 = -q_1 * q_ref_3 + q_3 * q_ref_1
+    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
     t7 = t5 + t6
-    t8 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
     t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
     t11 = -q_ref_1
-    t12 = t11
-    t13 = t1 * q_ref_0
+    t12 = t1 * q_ref_0
+    t13 = -q_ref_2
     t14 = -q_ref_2
-    t15 = t14
-    t16 = t14
-    t17 = -q_ref_3
-    t18 = t17
-    t19 = t17
-    t20 = t11
-    t21 = t1 * q_1
-    t22 = -q_0
-    t23 = t22
-    t24 = -q_3
-    t25 = t1 * q_2
-    t26 = t1 * q_3
-    t27 = t22
-    t28 = -q_1
-    t29 = -q_2
-    t30 = t22
+    t15 = -q_ref_3
+    t16 = -q_ref_3
+    t17 = -q_ref_1
+    t18 = t1 * q_1
+    t19 = -q_0
+    t20 = -q_3
+    t21 = t1 * q_2
+    t22 = t1 * q_3
+    t23 = -q_0
+    t24 = -q_1
+    t25 = -q_2
+    t26 = -q_0
     return (
         pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),
         pack(
             kind,
             (3, 4),
             [
-                t12 * t1,
-                t13,
+                t11 * t1,
+                t12,
                 t1 * q_ref_3,
+                t13 * t1,
+                t14 * t1,
                 t15 * t1,
-                t16 * t1,
-                t18 * t1,
-                t13,
+                t12,
                 t1 * q_ref_1,
-                t19 * t1,
+                t16 * t1,
                 t1 * q_ref_2,
-                t20 * t1,
-                t13,
+                t17 * t1,
+                t12,
             ],
         ),
-        pack(kind, (3, 4), [t21, t23 * t1, t24 * t1, t25, t25, t26, t27 * t1, t28 * t1, t26, t29 * t1, t21, t30 * t1]),
+        pack(kind, (3, 4), [t18, t19 * t1, t20 * t1, t21, t21, t22, t23 * t1, t24 * t1, t22, t25 * t1, t18, t26 * t1]),
     )
 
 
@@ -289,15 +285,15 @@ def attitude_error_rotvec(q, q_ref):
     t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
     t2 = t1 * t0
-    t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
     t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
     t6 = t1 * t5
-    t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
-    t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
+    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
     t9 = t7 + t8
     t10 = t1 * t9
-    t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
     t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
     t14 = t1 * t13
@@ -311,25 +307,21 @@ def attitude_error_rotvec(q, q_ref):
     t19 = t10 / t17
     t20 = t14 / t17
     t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = (
-        -t21
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
         * (
-            -t21
+            0.2
+            - t21
             * (
-                -t21
+                0.14285714285714285
+                - t21
                 * (
-                    -t21
-                    * (
-                        -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
-                        + 0.1111111111111111
-                    )
-                    + 0.14285714285714285
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
                 )
-                + 0.2
             )
-            + 0.3333333333333333
         )
-        + 1.0
     )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
@@ -347,7 +339,7 @@ def attitude_error_rotvec(q, q_ref):
     t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
     t37 = ca.atan((t33 / t36))
     t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2 / t35)) + 1.5707963267948966)
+    t39 = ca.if_else(t34, t38, 1.5707963267948966 - ca.atan((t2 / t35)))
     t40 = t39 / t33
     t41 = ca.if_else(t27, 0.0, t29 * t40)
     t42 = ca.if_else(t15, t18 * t22, t41)
@@ -398,15 +390,15 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
     t2 = t1 * t0
-    t3 = -q_0 * q_ref_1 + q_1 * q_ref_0
+    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
     t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
     t6 = t1 * t5
-    t7 = -q_0 * q_ref_2 + q_2 * q_ref_0
-    t8 = -q_1 * q_ref_3 + q_3 * q_ref_1
+    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
     t9 = t7 + t8
     t10 = t1 * t9
-    t11 = -q_0 * q_ref_3 + q_3 * q_ref_0
+    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
     t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
     t14 = t1 * t13
@@ -420,25 +412,21 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t19 = t10 / t17
     t20 = t14 / t17
     t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
-    t22 = (
-        -t21
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
         * (
-            -t21
+            0.2
+            - t21
             * (
-                -t21
+                0.14285714285714285
+                - t21
                 * (
-                    -t21
-                    * (
-                        -t21 * (-t21 * (0.07692307692307693 - 0.06666666666666667 * t21) + 0.09090909090909091)
-                        + 0.1111111111111111
-                    )
-                    + 0.14285714285714285
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
                 )
-                + 0.2
             )
-            + 0.3333333333333333
         )
-        + 1.0
     )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
@@ -456,7 +444,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
     t37 = ca.atan((t33 / t36))
     t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2 / t35)) + 1.5707963267948966)
+    t39 = ca.if_else(t34, t38, 1.5707963267948966 - ca.atan((t2 / t35)))
     t40 = t39 / t33
     t41 = ca.if_else(t27, 0.0, t29 * t40)
     t42 = ca.if_else(t15, t18 * t22, t41)
@@ -473,18 +461,18 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
         t21 * (0.2 - t51)
         - t21
         * (
-            -t21
+            t51
+            - t21
             * (
-                -t21
+                t50
+                - t21
                 * (
-                    -t21 * (-t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) + t48 - 0.09090909090909091)
-                    + t49
+                    t49
+                    - t21 * (t48 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
-                + t50
                 - 0.14285714285714285
             )
-            + t51
             - 0.2
         )
         - 0.3333333333333333
@@ -496,7 +484,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t57 = ca.if_else(t15, 0.0, t56)
     t58 = t6 / t17 / t17
     t59 = -q_ref_1
-    t60 = t1 * t59
+    t60 = t59 * t1
     t61 = ca.if_else(t16, 0.0, t1)
     t62 = t61 * q_ref_0
     t63 = (t60 / t17) - t62 * t58
@@ -538,11 +526,11 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t99 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
     t100 = t99 * q_ref_0
     t101 = (t94 / t97 / t36) - t100 * t98
-    t102 = -t94 * t86 + t96 * t80 + t101 * t82 + t84 * q_ref_0
+    t102 = t96 * t80 + t101 * t82 + t84 * q_ref_0 - t94 * t86
     t103 = t63 * t47 + t75 * t53 + t77 * t55 + t102 * t57
     t104 = t1 * q_ref_0
     t105 = t61 * q_ref_1
-    t106 = -t105 * t58 + (t104 / t17)
+    t106 = (t104 / t17) - t105 * t58
     t107 = (t73 / t17) - t105 * t67
     t108 = t1 * q_ref_2
     t109 = (t108 / t17) - t105 * t71
@@ -554,12 +542,12 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t115 = t114 * t95
     t116 = t99 * q_ref_1
     t117 = (t114 / t97 / t36) - t116 * t98
-    t118 = -t114 * t86 + t115 * t80 + t117 * t82 + t84 * q_ref_1
+    t118 = t115 * t80 + t117 * t82 + t84 * q_ref_1 - t114 * t86
     t119 = t106 * t47 + t110 * t53 + t111 * t55 + t118 * t57
     t120 = t1 * q_ref_3
     t121 = t61 * q_ref_2
     t122 = (t120 / t17) - t121 * t58
-    t123 = -t121 * t67 + (t104 / t17)
+    t123 = (t104 / t17) - t121 * t67
     t124 = (t60 / t17) - t121 * t71
     t125 = t122 * t64 + t123 * t65 + t124 * t66
     t126 = t120 * t76
@@ -568,13 +556,13 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t129 = t128 * t95
     t130 = t99 * q_ref_2
     t131 = (t128 / t97 / t36) - t130 * t98
-    t132 = -t128 * t86 + t129 * t80 + t131 * t82 + t84 * q_ref_2
+    t132 = t129 * t80 + t131 * t82 + t84 * q_ref_2 - t128 * t86
     t133 = t122 * t47 + t125 * t53 + t126 * t55 + t132 * t57
     t134 = t61 * q_ref_3
     t135 = (t69 / t17) - t134 * t58
     t136 = t1 * q_ref_1
     t137 = (t136 / t17) - t134 * t67
-    t138 = -t134 * t71 + (t104 / t17)
+    t138 = (t104 / t17) - t134 * t71
     t139 = t135 * t64 + t137 * t65 + t138 * t66
     t140 = t136 * t76
     t141 = t111 * t90 + t91 * t88 + t140 * t89
@@ -582,7 +570,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t143 = t142 * t95
     t144 = t99 * q_ref_3
     t145 = (t142 / t97 / t36) - t144 * t98
-    t146 = -t142 * t86 + t143 * t80 + t145 * t82 + t84 * q_ref_3
+    t146 = t143 * t80 + t145 * t82 + t84 * q_ref_3 - t142 * t86
     t147 = t135 * t47 + t139 * t53 + t91 * t55 + t146 * t57
     t148 = ca.if_else(t15, t19 * t52, 0.0)
     t149 = ca.if_else(t27, 0.0, t30)
@@ -600,11 +588,11 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t161 = t138 * t47 + t139 * t155 + t111 * t55 + t146 * t157
     t162 = t1 * q_1
     t163 = t61 * q_0
-    t164 = -t163 * t58 + (t162 / t17)
+    t164 = (t162 / t17) - t163 * t58
     t165 = t1 * q_2
-    t166 = -t163 * t67 + (t165 / t17)
+    t166 = (t165 / t17) - t163 * t67
     t167 = t1 * q_3
-    t168 = -t163 * t71 + (t167 / t17)
+    t168 = (t167 / t17) - t163 * t71
     t169 = t164 * t64 + t166 * t65 + t168 * t66
     t170 = t76 * t162
     t171 = t76 * t165
@@ -614,13 +602,13 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t175 = t174 * t95
     t176 = t99 * q_0
     t177 = (t174 / t97 / t36) - t176 * t98
-    t178 = -t174 * t86 + t175 * t80 + t177 * t82 + t84 * q_0
+    t178 = t175 * t80 + t177 * t82 + t84 * q_0 - t174 * t86
     t179 = t164 * t47 + t169 * t53 + t170 * t55 + t178 * t57
     t180 = -q_0
-    t181 = t1 * t180
+    t181 = t180 * t1
     t182 = t61 * q_1
     t183 = (t181 / t17) - t182 * t58
-    t184 = -t182 * t67 + (t167 / t17)
+    t184 = (t167 / t17) - t182 * t67
     t185 = -q_2
     t186 = t1 * t185
     t187 = (t186 / t17) - t182 * t71
@@ -632,14 +620,14 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t193 = t192 * t95
     t194 = t99 * q_1
     t195 = (t192 / t97 / t36) - t194 * t98
-    t196 = -t192 * t86 + t193 * t80 + t195 * t82 + t84 * q_1
+    t196 = t193 * t80 + t195 * t82 + t84 * q_1 - t192 * t86
     t197 = t183 * t47 + t188 * t53 + t189 * t55 + t196 * t57
     t198 = -q_3
     t199 = t1 * t198
     t200 = t61 * q_2
     t201 = (t199 / t17) - t200 * t58
     t202 = (t181 / t17) - t200 * t67
-    t203 = -t200 * t71 + (t162 / t17)
+    t203 = (t162 / t17) - t200 * t71
     t204 = t201 * t64 + t202 * t65 + t203 * t66
     t205 = t199 * t76
     t206 = t170 * t90 + t189 * t89 + t205 * t88
@@ -647,10 +635,10 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t208 = t207 * t95
     t209 = t99 * q_2
     t210 = (t207 / t97 / t36) - t209 * t98
-    t211 = -t207 * t86 + t208 * t80 + t210 * t82 + t84 * q_2
+    t211 = t208 * t80 + t210 * t82 + t84 * q_2 - t207 * t86
     t212 = t201 * t47 + t204 * t53 + t205 * t55 + t211 * t57
     t213 = t61 * q_3
-    t214 = -t213 * t58 + (t165 / t17)
+    t214 = (t165 / t17) - t213 * t58
     t215 = -q_1
     t216 = t1 * t215
     t217 = (t216 / t17) - t213 * t67
@@ -662,7 +650,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t223 = t222 * t95
     t224 = t99 * q_3
     t225 = (t222 / t97 / t36) - t224 * t98
-    t226 = -t222 * t86 + t223 * t80 + t225 * t82 + t84 * q_3
+    t226 = t223 * t80 + t225 * t82 + t84 * q_3 - t222 * t86
     t227 = t214 * t47 + t219 * t53 + t171 * t55 + t226 * t57
     t228 = t166 * t47 + t169 * t148 + t171 * t55 + t178 * t150
     t229 = t184 * t47 + t188 * t148 + t172 * t55 + t196 * t150

@@ -74,7 +74,7 @@ def rotate(q, v):
             (3, 1),
             [
                 t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
-                t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
                 t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
             ],
         ),
@@ -123,27 +123,25 @@ def rotate_with_jacobians(q, v):
     t3 = 2.0 * v_1
     t4 = 2.0 * v_0
     t5 = 2.0 * v_2
-    t6 = -t3 * q_3 + t4 * q_0 + t5 * q_2
-    t7 = t3 * q_1 - t4 * q_2 + t5 * q_0
+    t6 = t4 * q_0 + t5 * q_2 - t3 * q_3
+    t7 = t3 * q_1 + t5 * q_0 - t4 * q_2
     t8 = t3 * q_0 + t4 * q_3 - 2.0 * q_1 * v_2
     t9 = q_1 * q_1
     t10 = q_2 * q_2
-    t11 = -t10
-    t12 = q_0 * q_0
-    t13 = q_3 * q_3
-    t14 = -t13 + t12
-    t15 = t2 * q_3
-    t16 = t2 * q_2
-    t17 = 2.0 * q_1
-    t18 = -t9
-    t19 = t2 * q_1
+    t11 = q_0 * q_0
+    t12 = q_3 * q_3
+    t13 = t11 - t12
+    t14 = t2 * q_3
+    t15 = t2 * q_2
+    t16 = 2.0 * q_1
+    t17 = t2 * q_1
     return (
         pack(
             kind,
             (3, 1),
             [
                 t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
-                t0 * q_2 + t1 * v_1 + t2 * (-q_1 * v_2 + q_3 * v_0),
+                t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
                 t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
             ],
         ),
@@ -152,15 +150,15 @@ def rotate_with_jacobians(q, v):
             kind,
             (3, 3),
             [
-                t14 + t9 + t11,
-                -t15 + 2.0 * q_1 * q_2,
-                t16 + t17 * q_3,
-                t15 + t17 * q_2,
-                t14 + t18 + t10,
-                -t19 + 2.0 * q_2 * q_3,
-                -t16 + 2.0 * q_1 * q_3,
-                t19 + 2.0 * q_2 * q_3,
-                t13 + t18 + t11 + t12,
+                t13 + t9 - t10,
+                2.0 * q_1 * q_2 - t14,
+                t15 + t16 * q_3,
+                t14 + t16 * q_2,
+                t13 + t10 - t9,
+                2.0 * q_2 * q_3 - t17,
+                2.0 * q_1 * q_3 - t15,
+                t17 + 2.0 * q_2 * q_3,
+                t12 + t11 - t9 - t10,
             ],
         ),
     )
@@ -182,30 +180,28 @@ def to_matrix(q):
     q_3 = q[3]
     t0 = q_1 * q_1
     t1 = q_2 * q_2
-    t2 = -t1
-    t3 = q_0 * q_0
-    t4 = q_3 * q_3
-    t5 = t3 - t4
-    t6 = 2.0 * q_0
-    t7 = t6 * q_3
-    t8 = t6 * q_2
-    t9 = 2.0 * q_1
-    t10 = -t0
-    t11 = t6 * q_1
+    t2 = q_0 * q_0
+    t3 = q_3 * q_3
+    t4 = t2 - t3
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = t5 * q_2
+    t8 = 2.0 * q_1
+    t9 = t5 * q_1
     return (
         pack(
             kind,
             (3, 3),
             [
-                t0 + t2 + t5,
-                -t7 + 2.0 * q_1 * q_2,
-                t8 + t9 * q_3,
-                t7 + t9 * q_2,
-                t1 + t10 + t5,
-                -t11 + 2.0 * q_2 * q_3,
-                -t8 + 2.0 * q_1 * q_3,
-                t11 + 2.0 * q_2 * q_3,
-                t10 + t2 + t3 + t4,
+                t0 + t4 - t1,
+                2.0 * q_1 * q_2 - t6,
+                t7 + t8 * q_3,
+                t6 + t8 * q_2,
+                t1 + t4 - t0,
+                2.0 * q_2 * q_3 - t9,
+                2.0 * q_1 * q_3 - t7,
+                t9 + 2.0 * q_2 * q_3,
+                t2 + t3 - t0 - t1,
             ],
         ),
     )[0]
@@ -228,78 +224,74 @@ def to_matrix_with_jacobians(q):
     q_3 = q[3]
     t0 = q_1 * q_1
     t1 = q_2 * q_2
-    t2 = -t1
-    t3 = q_0 * q_0
-    t4 = q_3 * q_3
-    t5 = t3 - t4
-    t6 = 2.0 * q_0
-    t7 = t6 * q_3
-    t8 = t6 * q_2
-    t9 = 2.0 * q_1
-    t10 = -t0
-    t11 = t6 * q_1
-    t12 = 2.0 * q_2
-    t13 = -t12
-    t14 = 2.0 * q_3
-    t15 = -t14
-    t16 = -2.0 * q_0
-    t17 = -2.0 * q_1
+    t2 = q_0 * q_0
+    t3 = q_3 * q_3
+    t4 = t2 - t3
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = t5 * q_2
+    t8 = 2.0 * q_1
+    t9 = t5 * q_1
+    t10 = 2.0 * q_2
+    t11 = 2.0 * q_3
+    t12 = -2.0 * q_0
+    t13 = -2.0 * q_1
     return (
         pack(
             kind,
             (3, 3),
             [
-                t0 + t2 + t5,
-                -t7 + 2.0 * q_1 * q_2,
-                t8 + t9 * q_3,
-                t7 + t9 * q_2,
-                t1 + t10 + t5,
-                -t11 + 2.0 * q_2 * q_3,
-                -t8 + 2.0 * q_1 * q_3,
-                t11 + 2.0 * q_2 * q_3,
-                t10 + t2 + t3 + t4,
+                t0 + t4 - t1,
+                2.0 * q_1 * q_2 - t6,
+                t7 + t8 * q_3,
+                t6 + t8 * q_2,
+                t1 + t4 - t0,
+                2.0 * q_2 * q_3 - t9,
+                2.0 * q_1 * q_3 - t7,
+                t9 + 2.0 * q_2 * q_3,
+                t2 + t3 - t0 - t1,
             ],
         ),
         pack(
             kind,
             (9, 4),
             [
-                t6,
-                t9,
+                t5,
+                t8,
+                -t10,
+                -t11,
+                -t11,
+                t10,
+                t8,
+                t12,
+                t10,
+                t11,
+                t5,
+                t8,
+                t11,
+                t10,
+                t8,
+                t5,
+                t5,
                 t13,
-                t15,
-                t15,
-                t12,
-                t9,
-                t16,
-                t12,
-                t14,
-                t6,
-                t9,
-                t14,
-                t12,
-                t9,
-                t6,
-                t6,
-                t17,
-                t12,
-                t15,
-                t17,
-                t16,
-                t14,
-                t12,
+                t10,
+                -t11,
                 t13,
-                t14,
-                t16,
-                t9,
-                t9,
-                t6,
-                t14,
                 t12,
-                t6,
-                t17,
+                t11,
+                t10,
+                -t10,
+                t11,
+                t12,
+                t8,
+                t8,
+                t5,
+                t11,
+                t10,
+                t5,
                 t13,
-                t14,
+                -t10,
+                t11,
             ],
         ),
     )
@@ -331,45 +323,44 @@ def from_matrix(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5 * R_5 + (0.5) * R_7
+    t7 = (0.5) * R_7 - 0.5 * R_5
     t8 = ca.logic_not(t6)
-    t9 = -R_4
-    t10 = R_0 - R_8
-    t11 = ca.if_else(t8, 1.0, t9 + t10 + 1.0)
-    t12 = ca.sqrt(t11)
-    t13 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
-    t14 = R_2 - R_6
-    t15 = ca.logic_not(t13)
-    t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
-    t17 = ca.sqrt(t16)
-    t18 = (0.5) / t17
-    t19 = -R_1 + R_3
-    t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
-    t21 = ca.sqrt(t20)
-    t22 = (0.5) / t21
-    t23 = ca.if_else(t13, t14 * t18, t19 * t22)
-    t24 = ca.if_else(t6, (t7 / t12), t23)
-    t25 = ca.if_else(t2, (0.5) * t5, t24)
-    t26 = ca.lt(t25, 0.0)
-    t27 = ca.if_else(t26, -t25, t25)
-    t28 = R_1 + R_3
-    t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18 * t28, t22 * t29)
-    t31 = ca.if_else(t6, (0.5) * t12, t30)
-    t32 = ca.if_else(t2, (t7 / t5), t31)
-    t33 = ca.if_else(t26, -t32, t32)
-    t34 = (0.5) / t5
-    t35 = (0.5) / t12
-    t36 = R_5 + R_7
-    t37 = ca.if_else(t13, (0.5) * t17, t22 * t36)
-    t38 = ca.if_else(t6, t28 * t35, t37)
-    t39 = ca.if_else(t2, t14 * t34, t38)
-    t40 = ca.if_else(t26, -t39, t39)
-    t41 = ca.if_else(t13, t18 * t36, (0.5) * t21)
-    t42 = ca.if_else(t6, t29 * t35, t41)
-    t43 = ca.if_else(t2, t19 * t34, t42)
-    t44 = ca.if_else(t26, -t43, t43)
-    return (pack(kind, (4, 1), [t27, t33, t40, t44]),)[0]
+    t9 = R_0 - R_8
+    t10 = ca.if_else(t8, 1.0, t9 + 1.0 - R_4)
+    t11 = ca.sqrt(t10)
+    t12 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
+    t13 = R_2 - R_6
+    t14 = ca.logic_not(t12)
+    t15 = ca.if_else(t14, 1.0, R_4 + 1.0 - t0)
+    t16 = ca.sqrt(t15)
+    t17 = (0.5) / t16
+    t18 = R_3 - R_1
+    t19 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14)), 1.0, 1.0 - R_4 - t9)
+    t20 = ca.sqrt(t19)
+    t21 = (0.5) / t20
+    t22 = ca.if_else(t12, t13 * t17, t18 * t21)
+    t23 = ca.if_else(t6, (t7 / t11), t22)
+    t24 = ca.if_else(t2, (0.5) * t5, t23)
+    t25 = ca.lt(t24, 0.0)
+    t26 = ca.if_else(t25, -t24, t24)
+    t27 = R_1 + R_3
+    t28 = R_2 + R_6
+    t29 = ca.if_else(t12, t17 * t27, t21 * t28)
+    t30 = ca.if_else(t6, (0.5) * t11, t29)
+    t31 = ca.if_else(t2, (t7 / t5), t30)
+    t32 = ca.if_else(t25, -t31, t31)
+    t33 = (0.5) / t5
+    t34 = (0.5) / t11
+    t35 = R_5 + R_7
+    t36 = ca.if_else(t12, (0.5) * t16, t21 * t35)
+    t37 = ca.if_else(t6, t27 * t34, t36)
+    t38 = ca.if_else(t2, t13 * t33, t37)
+    t39 = ca.if_else(t25, -t38, t38)
+    t40 = ca.if_else(t12, t17 * t35, (0.5) * t20)
+    t41 = ca.if_else(t6, t28 * t34, t40)
+    t42 = ca.if_else(t2, t18 * t33, t41)
+    t43 = ca.if_else(t25, -t42, t42)
+    return (pack(kind, (4, 1), [t26, t32, t39, t43]),)[0]
 
 
 def from_matrix_with_jacobians(R):
@@ -399,197 +390,196 @@ def from_matrix_with_jacobians(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5 * R_5 + (0.5) * R_7
+    t7 = (0.5) * R_7 - 0.5 * R_5
     t8 = ca.logic_not(t6)
-    t9 = -R_4
-    t10 = R_0 - R_8
-    t11 = ca.if_else(t8, 1.0, t9 + t10 + 1.0)
-    t12 = ca.sqrt(t11)
-    t13 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
-    t14 = R_2 - R_6
-    t15 = ca.logic_not(t13)
-    t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
-    t17 = ca.sqrt(t16)
-    t18 = (0.5) / t17
-    t19 = -R_1 + R_3
-    t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
-    t21 = ca.sqrt(t20)
-    t22 = (0.5) / t21
-    t23 = ca.if_else(t13, t14 * t18, t19 * t22)
-    t24 = ca.if_else(t6, (t7 / t12), t23)
-    t25 = ca.if_else(t2, (0.5) * t5, t24)
-    t26 = ca.lt(t25, 0.0)
-    t27 = ca.if_else(t26, -t25, t25)
-    t28 = R_1 + R_3
-    t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18 * t28, t22 * t29)
-    t31 = ca.if_else(t6, (0.5) * t12, t30)
-    t32 = ca.if_else(t2, (t7 / t5), t31)
-    t33 = ca.if_else(t26, -t32, t32)
-    t34 = (0.5) / t5
-    t35 = (0.5) / t12
-    t36 = R_5 + R_7
-    t37 = ca.if_else(t13, (0.5) * t17, t22 * t36)
-    t38 = ca.if_else(t6, t28 * t35, t37)
-    t39 = ca.if_else(t2, t14 * t34, t38)
-    t40 = ca.if_else(t26, -t39, t39)
-    t41 = ca.if_else(t13, t18 * t36, (0.5) * t21)
-    t42 = ca.if_else(t6, t29 * t35, t41)
-    t43 = ca.if_else(t2, t19 * t34, t42)
-    t44 = ca.if_else(t26, -t43, t43)
-    t45 = ca.if_else(t26, -1.0, 1.0)
-    t46 = ca.if_else(t2, 0.5, 0.0)
-    t47 = ca.if_else(t6, ((-t7) / t12 / t12), 0.0)
-    t48 = ca.if_else(t2, 0.0, t47)
-    t49 = (0.5) / t17 / t17
-    t50 = ca.if_else(t13, -t14 * t49, 0.0)
-    t51 = ca.if_else(t6, 0.0, t50)
-    t52 = ca.if_else(t2, 0.0, t51)
-    t53 = (0.5) / t21 / t21
-    t54 = ca.if_else(t13, 0.0, -t19 * t53)
-    t55 = ca.if_else(t6, 0.0, t54)
-    t56 = ca.if_else(t2, 0.0, t55)
-    t57 = (0.5) / ca.sqrt(t4)
-    t58 = ca.if_else(t3, 0.0, 1.0)
-    t59 = t58 * t57
-    t60 = (0.5) / ca.sqrt(t11)
-    t61 = ca.if_else(t8, 0.0, 1.0)
-    t62 = t61 * t60
-    t63 = (0.5) / ca.sqrt(t16)
-    t64 = ca.if_else(t15, 0.0, -1.0)
-    t65 = t64 * t63
-    t66 = (0.5) / ca.sqrt(t20)
-    t67 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15))
-    t68 = ca.if_else(t67, 0.0, -1.0)
-    t69 = t68 * t66
-    t70 = t59 * t46 + t62 * t48 + t65 * t52 + t69 * t56
-    t71 = ca.if_else(t13, 0.0, ((-0.5) / t21))
-    t72 = ca.if_else(t6, 0.0, t71)
-    t73 = ca.if_else(t2, 0.0, t72)
-    t74 = ca.if_else(t13, t18, 0.0)
-    t75 = ca.if_else(t6, 0.0, t74)
-    t76 = ca.if_else(t2, 0.0, t75)
-    t77 = t76
-    t78 = ca.if_else(t13, 0.0, t22)
-    t79 = ca.if_else(t6, 0.0, t78)
-    t80 = ca.if_else(t2, 0.0, t79)
-    t81 = t80
-    t82 = ca.if_else(t8, 0.0, -1.0)
-    t83 = t82 * t60
-    t84 = ca.if_else(t15, 0.0, 1.0)
-    t85 = t84 * t63
-    t86 = t59 * t46 + t83 * t48 + t85 * t52 + t69 * t56
-    t87 = ca.if_else(t6, ((-0.5) / t12), 0.0)
-    t88 = ca.if_else(t2, 0.0, t87)
-    t89 = ca.if_else(t13, ((-0.5) / t17), 0.0)
-    t90 = ca.if_else(t6, 0.0, t89)
-    t91 = ca.if_else(t2, 0.0, t90)
-    t92 = ca.if_else(t6, t35, 0.0)
-    t93 = ca.if_else(t2, 0.0, t92)
-    t94 = t93
-    t95 = ca.if_else(t67, 0.0, 1.0)
-    t96 = t95 * t66
-    t97 = t59 * t46 + t83 * t48 + t65 * t52 + t96 * t56
-    t98 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
-    t99 = ca.if_else(t6, 0.5, 0.0)
-    t100 = ca.if_else(t2, 0.0, t99)
-    t101 = ca.if_else(t13, -t28 * t49, 0.0)
-    t102 = ca.if_else(t6, 0.0, t101)
-    t103 = ca.if_else(t2, 0.0, t102)
-    t104 = ca.if_else(t13, 0.0, -t29 * t53)
-    t105 = ca.if_else(t6, 0.0, t104)
-    t106 = ca.if_else(t2, 0.0, t105)
-    t107 = t59 * t98 + t62 * t100 + t65 * t103 + t69 * t106
-    t108 = t76
-    t109 = t80
-    t110 = t76
-    t111 = t59 * t98 + t83 * t100 + t85 * t103 + t69 * t106
-    t112 = ca.if_else(t2, ((-0.5) / t5), 0.0)
-    t113 = t112
-    t114 = t80
-    t115 = ca.if_else(t2, t34, 0.0)
-    t116 = t115
-    t117 = t59 * t98 + t83 * t100 + t65 * t103 + t96 * t106
-    t118 = (0.5) / t5 / t5
-    t119 = ca.if_else(t2, -t14 * t118, 0.0)
-    t120 = (0.5) / t12 / t12
-    t121 = ca.if_else(t6, -t28 * t120, 0.0)
-    t122 = ca.if_else(t2, 0.0, t121)
-    t123 = ca.if_else(t13, 0.5, 0.0)
-    t124 = ca.if_else(t6, 0.0, t123)
-    t125 = ca.if_else(t2, 0.0, t124)
-    t126 = ca.if_else(t13, 0.0, -t36 * t53)
-    t127 = ca.if_else(t6, 0.0, t126)
-    t128 = ca.if_else(t2, 0.0, t127)
-    t129 = t59 * t119 + t62 * t122 + t65 * t125 + t69 * t128
-    t130 = t93
-    t131 = t115
-    t132 = t93
-    t133 = t59 * t119 + t83 * t122 + t85 * t125 + t69 * t128
-    t134 = t80
-    t135 = t112
-    t136 = t80
-    t137 = t59 * t119 + t83 * t122 + t65 * t125 + t96 * t128
-    t138 = ca.if_else(t2, -t19 * t118, 0.0)
-    t139 = ca.if_else(t6, -t29 * t120, 0.0)
-    t140 = ca.if_else(t2, 0.0, t139)
-    t141 = ca.if_else(t13, -t36 * t49, 0.0)
-    t142 = ca.if_else(t6, 0.0, t141)
-    t143 = ca.if_else(t2, 0.0, t142)
-    t144 = ca.if_else(t13, 0.0, 0.5)
-    t145 = ca.if_else(t6, 0.0, t144)
-    t146 = ca.if_else(t2, 0.0, t145)
-    t147 = t59 * t138 + t62 * t140 + t65 * t143 + t69 * t146
-    t148 = t112
-    t149 = t93
-    t150 = t115
-    t151 = t59 * t138 + t83 * t140 + t85 * t143 + t69 * t146
-    t152 = t76
-    t153 = t93
-    t154 = t76
-    t155 = t59 * t138 + t83 * t140 + t65 * t143 + t96 * t146
+    t9 = R_0 - R_8
+    t10 = ca.if_else(t8, 1.0, t9 + 1.0 - R_4)
+    t11 = ca.sqrt(t10)
+    t12 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
+    t13 = R_2 - R_6
+    t14 = ca.logic_not(t12)
+    t15 = ca.if_else(t14, 1.0, R_4 + 1.0 - t0)
+    t16 = ca.sqrt(t15)
+    t17 = (0.5) / t16
+    t18 = R_3 - R_1
+    t19 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14)), 1.0, 1.0 - R_4 - t9)
+    t20 = ca.sqrt(t19)
+    t21 = (0.5) / t20
+    t22 = ca.if_else(t12, t13 * t17, t18 * t21)
+    t23 = ca.if_else(t6, (t7 / t11), t22)
+    t24 = ca.if_else(t2, (0.5) * t5, t23)
+    t25 = ca.lt(t24, 0.0)
+    t26 = ca.if_else(t25, -t24, t24)
+    t27 = R_1 + R_3
+    t28 = R_2 + R_6
+    t29 = ca.if_else(t12, t17 * t27, t21 * t28)
+    t30 = ca.if_else(t6, (0.5) * t11, t29)
+    t31 = ca.if_else(t2, (t7 / t5), t30)
+    t32 = ca.if_else(t25, -t31, t31)
+    t33 = (0.5) / t5
+    t34 = (0.5) / t11
+    t35 = R_5 + R_7
+    t36 = ca.if_else(t12, (0.5) * t16, t21 * t35)
+    t37 = ca.if_else(t6, t27 * t34, t36)
+    t38 = ca.if_else(t2, t13 * t33, t37)
+    t39 = ca.if_else(t25, -t38, t38)
+    t40 = ca.if_else(t12, t17 * t35, (0.5) * t20)
+    t41 = ca.if_else(t6, t28 * t34, t40)
+    t42 = ca.if_else(t2, t18 * t33, t41)
+    t43 = ca.if_else(t25, -t42, t42)
+    t44 = ca.if_else(t25, -1.0, 1.0)
+    t45 = ca.if_else(t2, 0.5, 0.0)
+    t46 = ca.if_else(t6, ((-t7) / t11 / t11), 0.0)
+    t47 = ca.if_else(t2, 0.0, t46)
+    t48 = (0.5) / t16 / t16
+    t49 = ca.if_else(t12, -t13 * t48, 0.0)
+    t50 = ca.if_else(t6, 0.0, t49)
+    t51 = ca.if_else(t2, 0.0, t50)
+    t52 = (0.5) / t20 / t20
+    t53 = ca.if_else(t12, 0.0, -t18 * t52)
+    t54 = ca.if_else(t6, 0.0, t53)
+    t55 = ca.if_else(t2, 0.0, t54)
+    t56 = (0.5) / ca.sqrt(t4)
+    t57 = ca.if_else(t3, 0.0, 1.0)
+    t58 = t57 * t56
+    t59 = (0.5) / ca.sqrt(t10)
+    t60 = ca.if_else(t8, 0.0, 1.0)
+    t61 = t60 * t59
+    t62 = (0.5) / ca.sqrt(t15)
+    t63 = ca.if_else(t14, 0.0, -1.0)
+    t64 = t63 * t62
+    t65 = (0.5) / ca.sqrt(t19)
+    t66 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t67 = ca.if_else(t66, 0.0, -1.0)
+    t68 = t67 * t65
+    t69 = t58 * t45 + t61 * t47 + t64 * t51 + t68 * t55
+    t70 = ca.if_else(t12, 0.0, ((-0.5) / t20))
+    t71 = ca.if_else(t6, 0.0, t70)
+    t72 = ca.if_else(t2, 0.0, t71)
+    t73 = ca.if_else(t12, t17, 0.0)
+    t74 = ca.if_else(t6, 0.0, t73)
+    t75 = ca.if_else(t2, 0.0, t74)
+    t76 = t75
+    t77 = ca.if_else(t12, 0.0, t21)
+    t78 = ca.if_else(t6, 0.0, t77)
+    t79 = ca.if_else(t2, 0.0, t78)
+    t80 = t79
+    t81 = ca.if_else(t8, 0.0, -1.0)
+    t82 = t81 * t59
+    t83 = ca.if_else(t14, 0.0, 1.0)
+    t84 = t83 * t62
+    t85 = t58 * t45 + t82 * t47 + t84 * t51 + t68 * t55
+    t86 = ca.if_else(t6, ((-0.5) / t11), 0.0)
+    t87 = ca.if_else(t2, 0.0, t86)
+    t88 = ca.if_else(t12, ((-0.5) / t16), 0.0)
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = ca.if_else(t2, 0.0, t89)
+    t91 = ca.if_else(t6, t34, 0.0)
+    t92 = ca.if_else(t2, 0.0, t91)
+    t93 = t92
+    t94 = ca.if_else(t66, 0.0, 1.0)
+    t95 = t94 * t65
+    t96 = t58 * t45 + t82 * t47 + t64 * t51 + t95 * t55
+    t97 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
+    t98 = ca.if_else(t6, 0.5, 0.0)
+    t99 = ca.if_else(t2, 0.0, t98)
+    t100 = ca.if_else(t12, -t27 * t48, 0.0)
+    t101 = ca.if_else(t6, 0.0, t100)
+    t102 = ca.if_else(t2, 0.0, t101)
+    t103 = ca.if_else(t12, 0.0, -t28 * t52)
+    t104 = ca.if_else(t6, 0.0, t103)
+    t105 = ca.if_else(t2, 0.0, t104)
+    t106 = t58 * t97 + t61 * t99 + t64 * t102 + t68 * t105
+    t107 = t75
+    t108 = t79
+    t109 = t75
+    t110 = t58 * t97 + t82 * t99 + t84 * t102 + t68 * t105
+    t111 = ca.if_else(t2, ((-0.5) / t5), 0.0)
+    t112 = t111
+    t113 = t79
+    t114 = ca.if_else(t2, t33, 0.0)
+    t115 = t114
+    t116 = t58 * t97 + t82 * t99 + t64 * t102 + t95 * t105
+    t117 = (0.5) / t5 / t5
+    t118 = ca.if_else(t2, -t13 * t117, 0.0)
+    t119 = (0.5) / t11 / t11
+    t120 = ca.if_else(t6, -t27 * t119, 0.0)
+    t121 = ca.if_else(t2, 0.0, t120)
+    t122 = ca.if_else(t12, 0.5, 0.0)
+    t123 = ca.if_else(t6, 0.0, t122)
+    t124 = ca.if_else(t2, 0.0, t123)
+    t125 = ca.if_else(t12, 0.0, -t35 * t52)
+    t126 = ca.if_else(t6, 0.0, t125)
+    t127 = ca.if_else(t2, 0.0, t126)
+    t128 = t58 * t118 + t61 * t121 + t64 * t124 + t68 * t127
+    t129 = t92
+    t130 = t114
+    t131 = t92
+    t132 = t58 * t118 + t82 * t121 + t84 * t124 + t68 * t127
+    t133 = t79
+    t134 = t111
+    t135 = t79
+    t136 = t58 * t118 + t82 * t121 + t64 * t124 + t95 * t127
+    t137 = ca.if_else(t2, -t18 * t117, 0.0)
+    t138 = ca.if_else(t6, -t28 * t119, 0.0)
+    t139 = ca.if_else(t2, 0.0, t138)
+    t140 = ca.if_else(t12, -t35 * t48, 0.0)
+    t141 = ca.if_else(t6, 0.0, t140)
+    t142 = ca.if_else(t2, 0.0, t141)
+    t143 = ca.if_else(t12, 0.0, 0.5)
+    t144 = ca.if_else(t6, 0.0, t143)
+    t145 = ca.if_else(t2, 0.0, t144)
+    t146 = t58 * t137 + t61 * t139 + t64 * t142 + t68 * t145
+    t147 = t111
+    t148 = t92
+    t149 = t114
+    t150 = t58 * t137 + t82 * t139 + t84 * t142 + t68 * t145
+    t151 = t75
+    t152 = t92
+    t153 = t75
+    t154 = t58 * t137 + t82 * t139 + t64 * t142 + t95 * t145
     return (
-        pack(kind, (4, 1), [t27, t33, t40, t44]),
+        pack(kind, (4, 1), [t26, t32, t39, t43]),
         pack(
             kind,
             (4, 9),
             [
-                t70 * t45,
-                t73 * t45,
-                t77 * t45,
-                t81 * t45,
-                t86 * t45,
-                t88 * t45,
-                t91 * t45,
-                t94 * t45,
-                t97 * t45,
-                t107 * t45,
-                t108 * t45,
-                t109 * t45,
-                t110 * t45,
-                t111 * t45,
-                t113 * t45,
-                t114 * t45,
-                t116 * t45,
-                t117 * t45,
-                t129 * t45,
-                t130 * t45,
-                t131 * t45,
-                t132 * t45,
-                t133 * t45,
-                t134 * t45,
-                t135 * t45,
-                t136 * t45,
-                t137 * t45,
-                t147 * t45,
-                t148 * t45,
-                t149 * t45,
-                t150 * t45,
-                t151 * t45,
-                t152 * t45,
-                t153 * t45,
-                t154 * t45,
-                t155 * t45,
+                t69 * t44,
+                t72 * t44,
+                t76 * t44,
+                t80 * t44,
+                t85 * t44,
+                t87 * t44,
+                t90 * t44,
+                t93 * t44,
+                t96 * t44,
+                t106 * t44,
+                t107 * t44,
+                t108 * t44,
+                t109 * t44,
+                t110 * t44,
+                t112 * t44,
+                t113 * t44,
+                t115 * t44,
+                t116 * t44,
+                t128 * t44,
+                t129 * t44,
+                t130 * t44,
+                t131 * t44,
+                t132 * t44,
+                t133 * t44,
+                t134 * t44,
+                t135 * t44,
+                t136 * t44,
+                t146 * t44,
+                t147 * t44,
+                t148 * t44,
+                t149 * t44,
+                t150 * t44,
+                t151 * t44,
+                t152 * t44,
+                t153 * t44,
+                t154 * t44,
             ],
         ),
     )
@@ -711,7 +701,7 @@ def to_axis_angle(q):
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
     t22 = ca.atan((t13 / t21))
     t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, -ca.atan((t19 / t20)) + 1.5707963267948966)
+    t24 = ca.if_else(t18, t23, 1.5707963267948966 - ca.atan((t19 / t20)))
     t25 = ca.if_else(t8, 0.0, 2.0 * t24)
     t26 = ca.fabs(t2)
     t27 = ca.fabs(t4)
@@ -761,7 +751,7 @@ def to_axis_angle_with_jacobians(q):
     t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
     t22 = ca.atan((t13 / t21))
     t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, -ca.atan((t19 / t20)) + 1.5707963267948966)
+    t24 = ca.if_else(t18, t23, 1.5707963267948966 - ca.atan((t19 / t20)))
     t25 = ca.if_else(t8, 0.0, 2.0 * t24)
     t26 = ca.fabs(t2)
     t27 = ca.fabs(t4)
@@ -848,27 +838,23 @@ def from_rotvec(r):
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = (
-        -t3
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
         * (
-            -t3
+            0.008333333333333333
+            - t3
             * (
-                -t3
+                0.0001984126984126984
+                - t3
                 * (
-                    -t3
-                    * (
-                        -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
-                        + 2.7557319223985893e-06
-                    )
-                    + 0.0001984126984126984
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
                 )
-                + 0.008333333333333333
             )
-            + 0.16666666666666666
         )
-        + 1.0
     )
-    t8 = ca.if_else(t4, ca.sqrt(-t3 * (t7 * t7) + 1.0), ca.cos(t6))
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
     t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
     t10 = t0 * t9
     t11 = t1 * t9
@@ -897,33 +883,29 @@ def from_rotvec_with_jacobians(r):
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = (
-        -t3
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
         * (
-            -t3
+            0.008333333333333333
+            - t3
             * (
-                -t3
+                0.0001984126984126984
+                - t3
                 * (
-                    -t3
-                    * (
-                        -t3 * (-t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3) + 2.505210838544172e-08)
-                        + 2.7557319223985893e-06
-                    )
-                    + 0.0001984126984126984
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
                 )
-                + 0.008333333333333333
             )
-            + 0.16666666666666666
         )
-        + 1.0
     )
-    t8 = ca.if_else(t4, ca.sqrt(-t3 * (t7 * t7) + 1.0), ca.cos(t6))
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
     t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
     t10 = t0 * t9
     t11 = t1 * t9
     t12 = t2 * t9
     t13 = t7 * t7
-    t14 = 1.0 / ca.sqrt(-t3 * t13 + 1.0)
+    t14 = 1.0 / ca.sqrt(1.0 - t3 * t13)
     t15 = ca.if_else(t4, -0.5 * t13 * t14, 0.0)
     t16 = ca.sin(t6)
     t17 = ca.if_else(t4, 0.0, -t16)
@@ -940,18 +922,18 @@ def from_rotvec_with_jacobians(r):
         t3 * (0.008333333333333333 - t26)
         - t3
         * (
-            -t3
+            t26
+            - t3
             * (
-                -t3
+                t25
+                - t3
                 * (
-                    -t3 * (-t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08)
-                    + t24
+                    t24
+                    - t3 * (t23 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
-                + t25
                 - 0.0001984126984126984
             )
-            + t26
             - 0.008333333333333333
         )
         - 0.16666666666666666
@@ -1016,25 +998,21 @@ def to_rotvec(q):
     t9 = t3 / t7
     t10 = t4 / t7
     t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
-    t12 = (
-        -t11
+    t12 = 1.0 - t11 * (
+        0.3333333333333333
+        - t11
         * (
-            -t11
+            0.2
+            - t11
             * (
-                -t11
+                0.14285714285714285
+                - t11
                 * (
-                    -t11
-                    * (
-                        -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
-                        + 0.1111111111111111
-                    )
-                    + 0.14285714285714285
+                    0.1111111111111111
+                    - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
                 )
-                + 0.2
             )
-            + 0.3333333333333333
         )
-        + 1.0
     )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
@@ -1052,7 +1030,7 @@ def to_rotvec(q):
     t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
     t27 = ca.atan((t23 / t26))
     t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, -ca.atan((t1 / t25)) + 1.5707963267948966)
+    t29 = ca.if_else(t24, t28, 1.5707963267948966 - ca.atan((t1 / t25)))
     t30 = t29 / t23
     t31 = ca.if_else(t17, 0.0, t30 * t19)
     t32 = ca.if_else(t5, t8 * t12, t31)
@@ -1093,25 +1071,21 @@ def to_rotvec_with_jacobians(q):
     t9 = t3 / t7
     t10 = t4 / t7
     t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
-    t12 = (
-        -t11
+    t12 = 1.0 - t11 * (
+        0.3333333333333333
+        - t11
         * (
-            -t11
+            0.2
+            - t11
             * (
-                -t11
+                0.14285714285714285
+                - t11
                 * (
-                    -t11
-                    * (
-                        -t11 * (-t11 * (0.07692307692307693 - 0.06666666666666667 * t11) + 0.09090909090909091)
-                        + 0.1111111111111111
-                    )
-                    + 0.14285714285714285
+                    0.1111111111111111
+                    - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
                 )
-                + 0.2
             )
-            + 0.3333333333333333
         )
-        + 1.0
     )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
@@ -1129,7 +1103,7 @@ def to_rotvec_with_jacobians(q):
     t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
     t27 = ca.atan((t23 / t26))
     t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, -ca.atan((t1 / t25)) + 1.5707963267948966)
+    t29 = ca.if_else(t24, t28, 1.5707963267948966 - ca.atan((t1 / t25)))
     t30 = t29 / t23
     t31 = ca.if_else(t17, 0.0, t30 * t19)
     t32 = ca.if_else(t5, t8 * t12, t31)
@@ -1148,18 +1122,18 @@ def to_rotvec_with_jacobians(q):
         t11 * (0.2 - t43)
         - t11
         * (
-            -t11
+            t43
+            - t11
             * (
-                -t11
+                t42
+                - t11
                 * (
-                    -t11 * (-t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) + t40 - 0.09090909090909091)
-                    + t41
+                    t41
+                    - t11 * (t40 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
-                + t42
                 - 0.14285714285714285
             )
-            + t43
             - 0.2
         )
         - 0.3333333333333333
@@ -1200,21 +1174,21 @@ def to_rotvec_with_jacobians(q):
     t78 = t76 * t77
     t79 = 1.0 / t58 / t26
     t80 = t76 * t79
-    t81 = -t76 * t73 + t78 * t72 + t80 * t56
+    t81 = t78 * t72 + t80 * t56 - t76 * t73
     t82 = t81 * t38 + t68 * t45 + t67 * t39 + t66 * t70
     t83 = t67 * t50
     t84 = 2.0 * t20 * t70
     t85 = t84 * t74
     t86 = t85 * t77
     t87 = t85 * t79
-    t88 = -t85 * t73 + t86 * t72 + t87 * t56
+    t88 = t86 * t72 + t87 * t56 - t85 * t73
     t89 = t88 * t38 + t83 * t45
     t90 = t67 * t51
     t91 = 2.0 * t21 * t70
     t92 = t91 * t74
     t93 = t92 * t77
     t94 = t92 * t79
-    t95 = -t92 * t73 + t93 * t72 + t94 * t56
+    t95 = t93 * t72 + t94 * t56 - t92 * t73
     t96 = t95 * t38 + t90 * t45
     t97 = ca.if_else(t17, 0.0, t20)
     t98 = ca.if_else(t5, 0.0, t97)
