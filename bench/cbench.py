@@ -1,4 +1,5 @@
-"""C: generated qs_* against Eigen 3.4, ns/op and callgrind instructions/op (bench/c/)."""
+"""C: generated qs_* against Eigen 3.4 and Sophus SO3, ns/op and callgrind instructions/op
+(bench/c/), once per compiler (gcc and clang, -O2; the C++ anchors with the same compiler)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import os
 import re
 import shutil
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -13,121 +15,219 @@ SRC = Path(__file__).resolve().parent / "c"
 BUILD = ROOT / "build" / "bench"
 CSTD = "-std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Wconversion -Wcast-qual -Wstrict-prototypes -Werror".split()
 OPT = ["-O2"]
-
-# op -> (quatspec kernel, Eigen kernel or None, baseline, Eigen is a proxy, FIELD-NOTES Eigen Ir/op)
-OPS = {
-    "multiply": ("qs_multiply", "eigen_multiply", "empty_ab_o", False, 38.0),
-    "rotate": ("qs_rotate", "eigen_rotate", "empty_ab_o", False, 55.0),
-    "to_matrix": ("qs_to_matrix", "eigen_to_matrix", "empty_a_o", False, 55.0),
-    "slerp_shortest": ("qs_slerp_shortest", "eigen_slerp", "empty_abt_o", False, 364.5),
-    "log": ("qs_log", "eigen_log", "empty_a_o", True, None),
-    "exp": ("qs_exp", "eigen_exp", "empty_a_o", True, None),
-}
-JAC_BASE = {
-    "multiply": "empty_ab_ojj",
-    "rotate": "empty_ab_ojj",
-    "to_matrix": "empty_a_oj",
-    "slerp_shortest": "empty_abt_ojjj",
-    "log": "empty_a_oj",
-    "exp": "empty_a_oj",
-}
+CXXSTD = ["-std=c++17"]  # Sophus 1.24 needs C++17 (std::optional); clang 14 defaults to C++14
+EIGEN_INCLUDE = Path("/usr/include/eigen3")
+N = 4096  # elements per loop in bench/c/harness.c
+COMPILERS = (("gcc", "g++"), ("clang", "clang++"))  # (C compiler, C++ compiler of the same family)
 
 
-def build(cc="cc", cxx="c++") -> Path:
-    BUILD.mkdir(parents=True, exist_ok=True)
+@dataclass(frozen=True)
+class Row:
+    op: str
+    kernel: str  # quatspec kernel; its _with_jacobians is kernel + "_with_jacobians"
+    anchor: str  # anchor kernel in the harness
+    anchor_name: str
+    base: str  # empty kernel of the plain signature
+    jac_base: str  # empty kernel of the _with_jacobians signature
+
+
+ROWS = (
+    Row("multiply", "qs_multiply", "eigen_multiply", "Eigen 3.4", "empty_ab_o", "empty_ab_ojj"),
+    Row("rotate", "qs_rotate", "eigen_rotate", "Eigen 3.4", "empty_ab_o", "empty_ab_ojj"),
+    Row("to_matrix", "qs_to_matrix", "eigen_to_matrix", "Eigen 3.4", "empty_a_o", "empty_a_oj"),
+    Row("slerp_shortest", "qs_slerp_shortest", "eigen_slerp", "Eigen 3.4", "empty_abt_o", "empty_abt_ojjj"),
+    Row("log", "qs_log", "sophus_log", "Sophus SO3::log", "empty_a_o", "empty_a_oj"),
+    Row("exp", "qs_exp", "sophus_exp", "Sophus SO3::exp", "empty_a_o", "empty_a_oj"),
+    Row("to_rotvec", "qs_to_rotvec", "sophus_log", "Sophus SO3::log", "empty_a_o", "empty_a_oj"),
+    Row("from_rotvec", "qs_from_rotvec", "sophus_exp", "Sophus SO3::exp", "empty_a_o", "empty_a_oj"),
+)
+
+
+def find_sophus(environ=os.environ) -> Path | None:
+    """The include root holding sophus/so3.hpp: $SOPHUS_DIR (a checkout), else a system install."""
+    candidates = [Path(environ["SOPHUS_DIR"])] if environ.get("SOPHUS_DIR") else []
+    candidates += [Path("/usr/local/include"), Path("/usr/include")]
+    for c in candidates:
+        if (c / "sophus" / "so3.hpp").is_file():
+            return c
+    return None
+
+
+def sophus_version(include: Path) -> str:
+    for f in (include / "SOPHUS_VERSION", include.parent / "SOPHUS_VERSION"):
+        if f.is_file():
+            return f.read_text().strip()
+    return "unknown version"
+
+
+def build(cc: str, cxx: str, sophus: Path | None) -> Path:
+    out = BUILD / cc
+    out.mkdir(parents=True, exist_ok=True)
     inc = ["-I", str(ROOT / "generated" / "c")]
+    harness_defs = ["-DQS_BENCH_SOPHUS"] if sophus else []
+    objs = ["harness.o", "empty.o", "eigen_ops.o", "quatspec.o"] + (["sophus_ops.o"] if sophus else [])
     steps = [
-        [cc, *CSTD, *OPT, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(BUILD / "quatspec.o")],
-        [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, "-c", str(SRC / "empty.c"), "-o", str(BUILD / "empty.o")],
-        [
-            cc,
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            *OPT,
-            *inc,
-            "-c",
-            str(SRC / "harness.c"),
-            "-o",
-            str(BUILD / "harness.o"),
-        ],
-        [cxx, *OPT, "-I/usr/include/eigen3", "-c", str(SRC / "eigen_ops.cpp"), "-o", str(BUILD / "eigen_ops.o")],
-        [
-            cxx,
-            "-o",
-            str(BUILD / "harness"),
-            *(str(BUILD / f) for f in ("harness.o", "empty.o", "eigen_ops.o", "quatspec.o")),
-            "-lm",
-        ],
+        [cc, *CSTD, *OPT, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(out / "quatspec.o")],
+        [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, "-c", str(SRC / "empty.c"), "-o", str(out / "empty.o")],
+        [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, *inc, *harness_defs, "-c", str(SRC / "harness.c")]
+        + ["-o", str(out / "harness.o")],
+        [cxx, *CXXSTD, *OPT, f"-I{EIGEN_INCLUDE}", "-c", str(SRC / "eigen_ops.cpp"), "-o", str(out / "eigen_ops.o")],
     ]
+    if sophus:
+        steps.append(
+            [cxx, *CXXSTD, *OPT, f"-I{EIGEN_INCLUDE}", f"-I{sophus}", "-c", str(SRC / "sophus_ops.cpp")]
+            + ["-o", str(out / "sophus_ops.o")]
+        )
+    steps.append([cxx, "-o", str(out / "harness"), *(str(out / f) for f in objs), "-lm"])
     for cmd in steps:
         subprocess.run(cmd, check=True)
-    return BUILD / "harness"
+    return out / "harness"
 
 
-def kernels(exe):
+def kernels(exe) -> list[str]:
     return subprocess.run([str(exe), "list"], capture_output=True, text=True, check=True).stdout.split()
 
 
-def time_ns(exe, names) -> dict:
+def parse_times(text: str) -> dict[str, float]:
+    """`harness time` output: one "name ns_per_element" line per kernel."""
+    return {k: float(v) for k, v in (line.split() for line in text.splitlines() if line.strip())}
+
+
+def time_ns(exe, names) -> dict[str, float]:
     out = subprocess.run([str(exe), "time", *names], capture_output=True, text=True, check=True).stdout
-    return {k: float(v) for k, v in (line.split() for line in out.splitlines())}
+    return parse_times(out)
 
 
-def instructions(exe, name, n=4096) -> float:
-    """Callgrind Ir inside bench_run (loop + callees, libm included) per element."""
-    out = BUILD / f"callgrind.{name}.out"
+def parse_total(text: str) -> int:
+    """Total Ir of a callgrind output file ("summary:" line, else "totals:")."""
+    m = re.search(r"^summary:\s+(\d+)", text, re.M) or re.search(r"^totals:\s+(\d+)", text, re.M)
+    if not m:
+        raise ValueError("callgrind output: no summary or totals line")
+    return int(m.group(1))
+
+
+_ANNOTATE_LINE = re.compile(r"^\s*([\d,]+)\s+(?:\([^)]*\)\s+)?(\S[^\[]*?)(?:\s+\[[^\]]*\])?\s*$")
+
+
+def parse_breakdown(text: str) -> dict[str, int]:
+    """Self Ir per function from `callgrind_annotate` output, summed over source files
+    (glibc's __atan_fma shows once for s_atan.c and once for the inlined fenv_private.h)."""
+    out: dict[str, int] = {}
+    for line in text.splitlines():
+        m = _ANNOTATE_LINE.match(line)
+        if not m or "PROGRAM TOTALS" in line:
+            continue
+        fn = short_name(m.group(2).partition(":")[2].strip())  # "file:function"
+        out[fn] = out.get(fn, 0) + int(m.group(1).replace(",", ""))
+    return out
+
+
+def short_name(fn: str) -> str:
+    """A C++ symbol without template arguments and parameter lists
+    (`Eigen::QuaternionBase<...>::slerp<...>(double, ...) const` -> `Eigen::QuaternionBase::slerp`)."""
+    out, depth = [], 0
+    for ch in fn:
+        if ch in "<(":
+            depth += 1
+        elif ch in ">)" and depth:
+            depth -= 1
+        elif depth == 0:
+            out.append(ch)
+    return "".join(out).replace(" const", "").strip() or fn
+
+
+def callgrind(exe, name) -> tuple[float, dict[str, float]]:
+    """Ir per element inside bench_run (loop + callees, libm included) and the self Ir per
+    element of each function called from it."""
+    out = exe.parent / f"callgrind.{name}.out"
     env = dict(os.environ, LD_BIND_NOW="1")  # no lazy-binding resolver in the count
     subprocess.run(
-        [
-            "valgrind",
-            "--tool=callgrind",
-            "--collect-atstart=no",
-            "--toggle-collect=bench_run",
-            f"--callgrind-out-file={out}",
-            str(exe),
-            "count",
-            name,
-        ],
+        ["valgrind", "--tool=callgrind", "--collect-atstart=no", "--toggle-collect=bench_run"]
+        + [f"--callgrind-out-file={out}", str(exe), "count", name],
         capture_output=True,
         text=True,
         check=True,
         env=env,
     )
-    m = re.search(r"^summary:\s+(\d+)", out.read_text(), re.M)
-    if not m:
-        m = re.search(r"^totals:\s+(\d+)", out.read_text(), re.M)
-    assert m, f"{out}: no instruction total"
-    return int(m.group(1)) / n
+    total = parse_total(out.read_text()) / N
+    ann = subprocess.run(
+        ["callgrind_annotate", "--threshold=100", "--auto=no", str(out)], capture_output=True, text=True, check=False
+    ).stdout
+    return total, {fn: ir / N for fn, ir in parse_breakdown(ann).items() if fn != "bench_run"}
 
 
-def run(log=print, cc="cc", cxx="c++") -> dict:
-    if shutil.which(cxx) is None or not Path("/usr/include/eigen3/Eigen/Geometry").exists():
-        return {"error": "Eigen 3 headers or a C++ compiler not found"}
-    exe = build(cc, cxx)
+def compiler_version(cc: str) -> str:
+    try:
+        return subprocess.run([cc, "--version"], capture_output=True, text=True, check=False).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        return "not found"
+
+
+def rows_from(ns: dict[str, float], ir: dict[str, float]) -> list[dict]:
+    """Per op: quatspec, its anchor and its _with_jacobians, each minus the empty baseline
+    of its own signature; None where a kernel was not measured (no Sophus, no valgrind)."""
+
+    def net(table, k, base):
+        return table[k] - table[base] if k in table and base in table else None
+
+    rows = []
+    for r in ROWS:
+        jk = r.kernel + "_with_jacobians"
+        rows.append(
+            {
+                "op": r.op,
+                "anchor": r.anchor_name,
+                "anchor_kernel": r.anchor,
+                "qs_ns": net(ns, r.kernel, r.base),
+                "anchor_ns": net(ns, r.anchor, r.base),
+                "jac_ns": net(ns, jk, r.jac_base),
+                "qs_ir": net(ir, r.kernel, r.base),
+                "anchor_ir": net(ir, r.anchor, r.base),
+                "jac_ir": net(ir, jk, r.jac_base),
+            }
+        )
+    return rows
+
+
+def run_compiler(cc: str, cxx: str, sophus: Path | None, log=print) -> dict:
+    exe = build(cc, cxx, sophus)
     names = kernels(exe)
-    log(f"  C: timing {len(names)} kernels")
+    log(f"  C ({cc}): timing {len(names)} kernels")
     ns: dict[str, float] = {}
     for _ in range(3):  # best of 3 runs of best-of-7
         for k, v in time_ns(exe, names).items():
             ns[k] = min(v, ns.get(k, float("inf")))
-    have_valgrind = shutil.which("valgrind") is not None
-    ir = {}
-    if have_valgrind:
-        log(f"  C: callgrind over {len(names)} kernels")
-        ir = {k: instructions(exe, k) for k in names}
-    rows = []
-    for op, (qk, ek, base, proxy, anchor) in OPS.items():
-        jk = qk + "_with_jacobians"
-        row = {"op": op, "proxy": proxy, "anchor_ir": anchor}
-        for key, k, b in (("qs", qk, base), ("eigen", ek, base), ("jac", jk, JAC_BASE[op])):
-            row[f"{key}_ns"] = ns[k] - ns[b]
-            row[f"{key}_ir"] = (ir[k] - ir[b]) if ir else None
-        rows.append(row)
+    ir: dict[str, float] = {}
+    breakdown: dict[str, dict[str, float]] = {}
+    if shutil.which("valgrind"):
+        log(f"  C ({cc}): callgrind over {len(names)} kernels")
+        for k in names:
+            ir[k], breakdown[k] = callgrind(exe, k)
     return {
-        "rows": rows,
+        "cc": f"{cc}: {compiler_version(cc)}",
+        "cxx": f"{cxx}: {compiler_version(cxx)}",
+        "rows": rows_from(ns, ir),
         "baselines": {k: (ns[k], ir.get(k)) for k in names if k.startswith("empty")},
+        "breakdown": breakdown,
         "raw_ns": ns,
         "raw_ir": ir,
     }
+
+
+def run(log=print) -> dict:
+    if not (EIGEN_INCLUDE / "Eigen" / "Geometry").exists():
+        return {"error": f"Eigen 3 headers not found under {EIGEN_INCLUDE}"}
+    sophus = find_sophus()
+    res: dict[str, object] = {
+        "sophus": f"{sophus} ({sophus_version(sophus)})"
+        if sophus
+        else "Sophus not available (set SOPHUS_DIR to a checkout, see docs/benchmarks.md)",
+        "compilers": {},
+        "valgrind": shutil.which("valgrind") is not None,
+    }
+    for cc, cxx in COMPILERS:
+        if shutil.which(cc) is None or shutil.which(cxx) is None:
+            res["compilers"][cc] = {"error": f"{cc} or {cxx} not found"}  # type: ignore[index]
+            continue
+        res["compilers"][cc] = run_compiler(cc, cxx, sophus, log)  # type: ignore[index]
+    return res

@@ -40,23 +40,4 @@ NOINLINE void eigen_slerp(const double *a, const double *b, double t, double *o)
     out = q0.slerp(t, q1);  // shortest path
 }
 
-// Proxies: Eigen has no quaternion log/exp.  Unit-quaternion log through AngleAxis
-// (half-angle times axis), exp through AngleAxis back to a quaternion.
-NOINLINE void eigen_log(const double *a, double *o)
-{
-    Map<const Quaterniond> q(a);
-    Eigen::AngleAxisd aa(q);
-    Map<Vector3d> out(o);
-    out = (0.5 * aa.angle()) * aa.axis();
-}
-
-NOINLINE void eigen_exp(const double *a, double *o)
-{
-    Map<const Vector3d> v(a);
-    const double n = v.norm();
-    Quaterniond r = n > 0.0 ? Quaterniond(Eigen::AngleAxisd(2.0 * n, v / n)) : Quaterniond::Identity();
-    Map<Quaterniond> out(o);
-    out = r;
-}
-
 }

@@ -1,4 +1,5 @@
-/* Per-op cost of the generated C (qs_*) against Eigen 3.4 (eigen_*), in-cache loops.
+/* Per-op cost of the generated C (qs_*) against Eigen 3.4 (eigen_*) and, when built with
+ * QS_BENCH_SOPHUS (a Sophus checkout was found), Sophus SO3 log/exp (sophus_*), in-cache loops.
  *
  *   harness list                 print the kernel names
  *   harness time  NAME...        best-of-7 ns per element of each kernel (one line each)
@@ -22,14 +23,16 @@
 #define N 4096
 
 enum sig { AB_O, A_O, ABT_O, AB_OJJ, A_OJ, ABT_OJJJ };
-enum in { IN_QQ, IN_QV, IN_Q, IN_PURE };
+enum in { IN_QQ, IN_QV, IN_Q, IN_PURE, IN_ROTVEC };
 
 void eigen_multiply(const double *, const double *, double *);
 void eigen_rotate(const double *, const double *, double *);
 void eigen_to_matrix(const double *, double *);
 void eigen_slerp(const double *, const double *, double, double *);
-void eigen_log(const double *, double *);
-void eigen_exp(const double *, double *);
+#ifdef QS_BENCH_SOPHUS
+void sophus_log(const double *, double *);
+void sophus_exp(const double *, double *);
+#endif
 void empty_ab_o(const double *, const double *, double *);
 void empty_a_o(const double *, double *);
 void empty_abt_o(const double *, const double *, double, double *);
@@ -69,21 +72,27 @@ static struct kernel kernels[] = {
     K("qs_slerp_shortest", ABT_O, IN_QQ, 0, qs_slerp_shortest, 4, 4, 4, 0, 0, 0),
     K("qs_log", A_O, IN_Q, 0, qs_log, 4, 0, 4, 0, 0, 0),
     K("qs_exp", A_O, IN_PURE, 0, qs_exp, 4, 0, 4, 0, 0, 0),
+    K("qs_to_rotvec", A_O, IN_Q, 0, qs_to_rotvec, 4, 0, 3, 0, 0, 0),
+    K("qs_from_rotvec", A_O, IN_ROTVEC, 0, qs_from_rotvec, 3, 0, 4, 0, 0, 0),
     K("qs_multiply_with_jacobians", AB_OJJ, IN_QQ, 0, qs_multiply_with_jacobians, 4, 4, 4, 16, 16, 0),
     K("qs_rotate_with_jacobians", AB_OJJ, IN_QV, 0, qs_rotate_with_jacobians, 4, 3, 3, 12, 9, 0),
     K("qs_to_matrix_with_jacobians", A_OJ, IN_Q, 0, qs_to_matrix_with_jacobians, 4, 0, 9, 36, 0, 0),
     K("qs_slerp_shortest_with_jacobians", ABT_OJJJ, IN_QQ, 0, qs_slerp_shortest_with_jacobians, 4, 4, 4, 16, 16, 4),
     K("qs_log_with_jacobians", A_OJ, IN_Q, 0, qs_log_with_jacobians, 4, 0, 4, 16, 0, 0),
     K("qs_exp_with_jacobians", A_OJ, IN_PURE, 0, qs_exp_with_jacobians, 4, 0, 4, 16, 0, 0),
+    K("qs_to_rotvec_with_jacobians", A_OJ, IN_Q, 0, qs_to_rotvec_with_jacobians, 4, 0, 3, 12, 0, 0),
+    K("qs_from_rotvec_with_jacobians", A_OJ, IN_ROTVEC, 0, qs_from_rotvec_with_jacobians, 3, 0, 4, 12, 0, 0),
     K("eigen_multiply", AB_O, IN_QQ, 1, eigen_multiply, 4, 4, 4, 0, 0, 0),
     K("eigen_rotate", AB_O, IN_QV, 1, eigen_rotate, 4, 3, 3, 0, 0, 0),
     K("eigen_to_matrix", A_O, IN_Q, 1, eigen_to_matrix, 4, 0, 9, 0, 0, 0),
     K("eigen_slerp", ABT_O, IN_QQ, 1, eigen_slerp, 4, 4, 4, 0, 0, 0),
-    K("eigen_log", A_O, IN_Q, 1, eigen_log, 4, 0, 3, 0, 0, 0),
-    K("eigen_exp", A_O, IN_PURE, 1, eigen_exp, 3, 0, 4, 0, 0, 0),
+#ifdef QS_BENCH_SOPHUS
+    K("sophus_log", A_O, IN_Q, 1, sophus_log, 4, 0, 3, 0, 0, 0),
+    K("sophus_exp", A_O, IN_ROTVEC, 1, sophus_exp, 3, 0, 4, 0, 0, 0),
+#endif
 };
 
-static double QA[N * 4], QB[N * 4], XA[N * 4], XB[N * 4], V[N * 3], PW[N * 4], PV[N * 3], T[N];
+static double QA[N * 4], QB[N * 4], XA[N * 4], XB[N * 4], V[N * 3], PW[N * 4], RV[N * 3], T[N];
 static double O[N * 9], J1[N * 36], J2[N * 16], J3[N * 4];
 
 static unsigned long long rng = 0x9E3779B97F4A7C15ull;
@@ -107,12 +116,13 @@ static void init(void)
         unit_quat(a); unit_quat(b);
         for (int k = 0; k < 4; ++k) { XA[4 * i + k] = a[(k + 1) % 4]; XB[4 * i + k] = b[(k + 1) % 4]; }
         for (int k = 0; k < 3; ++k) V[3 * i + k] = 2.0 * uniform() - 1.0;
-        /* exp input: pure quaternion, half-angle up to pi/2 (rotation angle up to pi) */
+        /* exp input: pure quaternion, half-angle up to pi/2 (rotation angle up to pi);
+         * from_rotvec / Sophus exp input: the rotation vector of the same rotation */
         double r[3], n2 = 0.0;
         for (int k = 0; k < 3; ++k) { r[k] = 2.0 * uniform() - 1.0; n2 += r[k] * r[k]; }
         const double s = 1.5707963267948966 * uniform() / sqrt(n2);
         PW[4 * i] = 0.0;
-        for (int k = 0; k < 3; ++k) { PW[4 * i + 1 + k] = s * r[k]; PV[3 * i + k] = s * r[k]; }
+        for (int k = 0; k < 3; ++k) { PW[4 * i + 1 + k] = s * r[k]; RV[3 * i + k] = 2.0 * s * r[k]; }
         T[i] = uniform();
     }
 }
@@ -132,7 +142,8 @@ __attribute__((noinline)) void bench_run(const struct kernel *k)
     case IN_QQ: a = k->xyzw ? XA : QA; b = k->xyzw ? XB : QB; break;
     case IN_QV: a = k->xyzw ? XA : QA; b = V; break;
     case IN_Q: a = k->xyzw ? XA : QA; break;
-    default: a = k->xyzw ? PV : PW; break;
+    case IN_ROTVEC: a = RV; break;
+    default: a = PW; break;
     }
     const int sa = k->sa, sb = k->sb, so = k->so, s1 = k->sj1, s2 = k->sj2, s3 = k->sj3;
     switch (k->sig) {
