@@ -1,72 +1,86 @@
-"""CasADi: SX instruction counts of quatspec.casadi (when that target exists) against
-liecasadi, and spec-derived Jacobians against CasADi's own AD of the same expression."""
+"""CasADi: SX instruction counts of quatspec.casadi against liecasadi, op by op, and
+CasADi's own AD Jacobian of each value (what IPOPT differentiates)."""
 
 from __future__ import annotations
 
 import importlib
 import importlib.util
-
-OPS = ["multiply", "rotate", "to_matrix", "log", "exp", "slerp_shortest"]
-FIELD_NOTES = {"multiply": (40, 46), "rotate": (63, 117), "to_matrix": (51, 45), "log": (27, 98), "exp": (27, 91)}
+from dataclasses import dataclass
 
 
-def _coeffs(x):
-    for attr in ("coeffs", "as_quat"):
-        if hasattr(x, attr):
-            x = getattr(x, attr)()
-    return getattr(x, "vec", x)
+@dataclass(frozen=True)
+class Pair:
+    label: str  # row label in the report
+    quatspec: str  # quatspec.casadi operation
+    liecasadi: str | None  # key of liecasadi_exprs, None: no counterpart
+
+
+# The issue-9 goals are judged on the rows whose label is a quatspec op name; the
+# "(vs ...)" rows set the op beside the liecasadi function that computes the same quantity
+# (liecasadi's log is a rotation vector, its exp takes one).
+PAIRS = (
+    Pair("multiply", "multiply", "multiply"),
+    Pair("rotate", "rotate", "rotate"),
+    Pair("to_matrix", "to_matrix", "to_matrix"),
+    Pair("log", "log", "log"),
+    Pair("to_rotvec (vs SO3.log)", "to_rotvec", "log"),
+    Pair("exp", "exp", "exp"),
+    Pair("from_rotvec (vs SO3Tangent.exp)", "from_rotvec", "exp"),
+    Pair("integrate_body", "integrate_body", "integrate_body"),
+    Pair("attitude_error_vec", "attitude_error_vec", "attitude_error_vec"),
+    Pair("slerp_shortest", "slerp_shortest", None),
+)
+GOAL_OPS = ("multiply", "rotate", "to_matrix", "log", "exp", "integrate_body")
 
 
 def _counts(ca, ins, out):
+    """(value, AD Jacobian of the value with respect to every input) SX instructions."""
     f = ca.Function("f", ins, [out])
-    jac = ca.jacobian(out, ca.vertcat(*ins))
+    jac = ca.jacobian(out, ca.vertcat(*[ca.vec(x) for x in ins]))
     return f.n_instructions(), ca.Function("j", ins, [jac]).n_instructions()
 
 
-def liecasadi_counts():
-    import casadi as ca
+def liecasadi_exprs(ca):
+    """key -> (SX inputs, liecasadi expression of them); liecasadi stores xyzw."""
     from liecasadi import SO3, SO3Tangent
 
-    q, p, v = ca.SX.sym("q", 4), ca.SX.sym("p", 4), ca.SX.sym("v", 3)
-    ca.SX.sym("t")
-    exprs = {
-        "multiply": ([q, p], lambda: _coeffs((SO3(q) * SO3(p)).as_quat())),
-        "rotate": ([q, v], lambda: SO3(q).act(v)),
-        "to_matrix": ([q], lambda: ca.vec(SO3(q).as_matrix())),
-        "log": ([q], lambda: _coeffs(SO3(q).log())),
-        "exp": ([v], lambda: _coeffs(SO3Tangent(v).exp().as_quat())),
-        # liecasadi slerp(q, p, n) returns n samples: no elementwise t to compare
+    q, p, v, dt = ca.SX.sym("q", 4), ca.SX.sym("p", 4), ca.SX.sym("v", 3), ca.SX.sym("dt")
+    return {
+        "multiply": ([q, p], lambda: (SO3(xyzw=q) * SO3(xyzw=p)).as_quat().coeffs()),
+        "rotate": ([q, v], lambda: SO3(xyzw=q).act(v)),
+        "to_matrix": ([q], lambda: ca.vec(SO3(xyzw=q).as_matrix())),
+        "log": ([q], lambda: SO3(xyzw=q).log().vec),
+        "exp": ([v], lambda: SO3Tangent(v).exp().as_quat().coeffs()),
+        # right-plus: q (x) exp(omega dt), the body-frame step (as in bench/ocpbench.py)
+        "integrate_body": ([q, v, dt], lambda: (SO3(xyzw=q) + SO3Tangent(v * dt)).as_quat().coeffs()),
+        "attitude_error_vec": ([q, p], lambda: (SO3(xyzw=p).inverse() * SO3(xyzw=q)).as_quat().coeffs()[:3]),
+        # liecasadi's slerp(q, p, n) returns n samples: no elementwise t to compare
     }
-    out = {}
-    for op, (ins, make) in exprs.items():
+
+
+def liecasadi_counts(ca) -> dict:
+    out: dict[str, object] = {}
+    for key, (ins, make) in liecasadi_exprs(ca).items():
         try:
-            out[op] = _counts(ca, ins, make())
-        except Exception as exc:  # API differences: record, do not fail the run
-            out[op] = f"{type(exc).__name__}: {exc}"[:80]
+            out[key] = _counts(ca, ins, make())
+        except Exception as exc:  # an anchor's API drifting must not sink the run
+            out[key] = f"{type(exc).__name__}: {exc}"[:80]
     return out
 
 
-def quatspec_counts():
-    """(value, spec Jacobian or None, CasADi AD Jacobian) per op; None if no target."""
+def quatspec_counts(ca) -> dict | None:
+    """op -> (value, CasADi AD Jacobian, spec `_with_jacobians`) SX instructions; None without the target."""
     if importlib.util.find_spec("quatspec.casadi") is None:
         return None
-    import casadi as ca
-
     qc = importlib.import_module("quatspec.casadi")
-    out = {}
-    for op in OPS:
+    out: dict[str, object] = {}
+    for op in sorted({p.quatspec for p in PAIRS}):
         try:
             f = qc.function(op)
             ins = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
             val = ca.vertcat(*[ca.vec(o) for o in f.call(ins)])
-            ad = ca.Function("ad", ins, [ca.jacobian(val, ca.vertcat(*[ca.vec(x) for x in ins]))]).n_instructions()
-            spec_jac = None
-            try:
-                fj = qc.function(op + "_with_jacobians")
-                spec_jac = fj.n_instructions()
-            except Exception:
-                pass
-            out[op] = (f.n_instructions(), spec_jac, ad)
+            _, ad = _counts(ca, ins, val)
+            out[op] = (f.n_instructions(), ad, qc.function(op + "_with_jacobians").n_instructions())
         except Exception as exc:
             out[op] = f"{type(exc).__name__}: {exc}"[:80]
     return out
@@ -74,12 +88,12 @@ def quatspec_counts():
 
 def run(log=print) -> dict:
     try:
-        import casadi  # noqa: F401
+        import casadi as ca
     except ImportError:
         return {"error": "casadi not installed"}
-    log("  CasADi: liecasadi and quatspec.casadi instruction counts")
+    log("  CasADi: liecasadi and quatspec.casadi SX instruction counts")
     try:
-        lie = liecasadi_counts()
+        lie: dict = liecasadi_counts(ca)
     except ImportError as exc:
         lie = {"error": str(exc)}
-    return {"liecasadi": lie, "quatspec": quatspec_counts()}
+    return {"liecasadi": lie, "quatspec": quatspec_counts(ca)}
