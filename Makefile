@@ -193,7 +193,9 @@ test: setup lint build ## lint, the C build matrix, the short fuzz run (log in b
 	if [ $$rc -eq 0 ] && [ -f build/git-status-before ]; then $(GIT_STATUS) | diff -u build/git-status-before - \
 	    || { echo "make test: the work tree changed (git status above)" >&2; exit 1; }; fi; exit $$rc
 
-bench: setup build ## benchmarks against the anchors (installs them; minutes)
+# SOPHUS_DIR=<a Sophus checkout> adds Sophus SO3 log/exp (docs/benchmarks.md); `python -m bench
+# --only c` writes build/bench/partial/ and leaves bench/results/ alone
+bench: setup build ## benchmarks against the anchors, goals table in bench/results/results.md (installs them; minutes)
 	$(PY) -m bench
 
 clean: ## remove build/ (stamps, libraries, logs)

@@ -47,12 +47,14 @@ def version(dist) -> str:
         return "not installed"
 
 
-def describe(cc="cc", cxx="c++") -> dict:
-    return {
+def describe(compilers=(("gcc", "g++"), ("clang", "clang++"))) -> dict:
+    out = {
         "CPU": f"{cpu_model()} ({os.cpu_count()} logical CPUs)",
         "OS": f"{platform.system()} {platform.release()} {platform.machine()}",
-        "C compiler": f"`{cc}`: {_first_line([cc, '--version'])}",
-        "C++ compiler": f"`{cxx}`: {_first_line([cxx, '--version'])}",
+    }
+    for cc, cxx in compilers:
+        out[f"{cc} / {cxx}"] = f"{_first_line([cc, '--version'])} / {_first_line([cxx, '--version'])}"
+    return out | {
         "valgrind": _first_line(["valgrind", "--version"]),
         "Eigen": eigen_version(),
         "Python": platform.python_version(),

@@ -1,8 +1,10 @@
-"""results.md (Markdown tables with met / not met per goal) and results.png."""
+"""results.md (the goals table, computed from the run, then one section per benchmark) and results.png."""
 
 from __future__ import annotations
 
 import datetime
+
+from .goals import Goal, all_goals
 
 
 def _f(x, nd=1):
@@ -15,93 +17,269 @@ def _table(head, rows):
     return "\n".join(out)
 
 
-def _met(ok):
-    return "**met**" if ok else "**not met**"
+def _ratio(a, b, nd=2):
+    return _f(a / b, nd) if a is not None and b else "n/a"
 
 
-def c_section(c):
-    if "error" in c:
-        return f"## C\n\nskipped: {c['error']}\n"
-    rows, goals = [], []
-    for r in c["rows"]:
-        shared = not r["proxy"]
-        ratio = r["qs_ir"] / r["eigen_ir"] if r["qs_ir"] and r["eigen_ir"] else None
-        jr = r["jac_ir"] / r["qs_ir"] if r["qs_ir"] else None
-        rows.append(
-            [
-                r["op"] + ("" if shared else " (Eigen proxy)"),
-                _f(r["qs_ir"]),
-                _f(r["eigen_ir"]),
-                _f(r["anchor_ir"]),
-                _f(ratio, 2),
-                _f(r["qs_ns"], 2),
-                _f(r["eigen_ns"], 2),
-                _f(r["jac_ir"]),
-                _f(r["jac_ns"], 2),
-                _f(jr, 2),
-            ]
-        )
-        if shared and ratio is not None:
-            goals.append([f"{r['op']}: Ir/op <= Eigen", f"{r['qs_ir']:.1f} vs {r['eigen_ir']:.1f}", _met(ratio <= 1.0)])
-    for r in c["rows"]:
-        if r["qs_ir"]:
-            jr = r["jac_ir"] / r["qs_ir"]
-            goals.append([f"{r['op']}_with_jacobians <= 3x plain", f"{jr:.2f}x", _met(jr <= 3.0)])
-    base = ", ".join(f"{k} {v[1]:.1f} Ir / {v[0]:.2f} ns" for k, v in c["baselines"].items() if v[1] is not None)
+def _value(x, unit):
+    if x is None:
+        return "n/a"
+    if unit == "s":
+        return f"{1e3 * x:.1f} ms"
+    if unit in ("it", "SX instr"):
+        return f"{x:.0f}"
+    return f"{x:.{2 if unit == 'ns' else 1}f} {unit}"
+
+
+def status(g: Goal) -> str:
+    return {True: "**met**", False: "**not met**", None: "not measured"}[g.met]
+
+
+def goals_section(goals: list[Goal]) -> str:
+    met = sum(g.met is True for g in goals)
+    missed = sum(g.met is False for g in goals)
+    unknown = sum(g.met is None for g in goals)
+    rows = [
+        [
+            g.issue,
+            g.area,
+            g.goal,
+            _value(g.measured, g.unit),
+            f"{_value(g.anchor, g.unit)} ({g.anchor_name})",
+            _f(g.ratio, 2),
+            ("< " if g.strict else "<= ") + f"{g.limit:g}",
+            status(g),
+        ]
+        for g in goals
+    ]
     return "\n".join(
         [
-            "## C: generated qs_* against Eigen 3.4 (both -O2, in-cache arrays of 4096)",
+            "## Goals",
             "",
-            "Instructions (callgrind Ir, libm included) and best-of time per element, empty-call baseline "
-            "of the same signature subtracted from both sides. `FIELD-NOTES` is the Eigen figure measured earlier "
-            "on this kind of machine; the goals are judged against Eigen measured in this run.",
+            f"{met} met, {missed} not met, {unknown} not measured (of {len(goals)}). Each row is computed from "
+            "this run: ratio = quatspec / anchor, met when the ratio is within the limit. A figure that could not "
+            "be measured (anchor not installed, no valgrind) is `not measured`, never met.",
             "",
-            _table(
-                [
-                    "op",
-                    "qs Ir/op",
-                    "Eigen Ir/op",
-                    "Eigen FIELD-NOTES",
-                    "qs/Eigen Ir",
-                    "qs ns/op",
-                    "Eigen ns/op",
-                    "qs _with_jacobians Ir/op",
-                    "jac ns/op",
-                    "jac/plain Ir",
-                ],
-                rows,
-            ),
-            "",
-            f"Baselines subtracted: {base}.",
-            "",
-            _table(["goal", "figure", "status"], goals),
+            _table(["issue", "area", "goal", "quatspec", "anchor", "ratio", "limit", "status"], rows),
             "",
         ]
     )
 
 
-def py_section(p):
+def _breakdown(b: dict, top=4) -> str:
+    items = sorted(b.items(), key=lambda kv: -kv[1])[:top]
+    return ", ".join(f"{fn} {v:.0f}" for fn, v in items if v >= 0.5) or "n/a"
+
+
+def c_section(c) -> str:
+    if "error" in c:
+        return f"## C\n\nskipped: {c['error']}\n"
+    parts = [
+        "## C: generated qs_* against Eigen 3.4 and Sophus SO3 (-O2, in-cache arrays of 4096)",
+        "",
+        "Per call: callgrind instructions (Ir, libm included) and best-of time, the empty-call baseline of the "
+        "same signature subtracted from both sides. The C++ anchors are compiled with the C compiler's C++ "
+        f"sibling. Sophus: {c.get('sophus', 'n/a')}.",
+        "",
+    ]
+    for cc, comp in c["compilers"].items():
+        if "error" in comp:
+            parts += [f"### {cc}", "", f"skipped: {comp['error']}", ""]
+            continue
+        rows = []
+        for r in comp["rows"]:
+            rows.append(
+                [
+                    r["op"],
+                    r["anchor"],
+                    _f(r["qs_ir"]),
+                    _f(r["anchor_ir"]),
+                    _ratio(r["qs_ir"], r["anchor_ir"]),
+                    _f(r["qs_ns"], 2),
+                    _f(r["anchor_ns"], 2),
+                    _ratio(r["qs_ns"], r["anchor_ns"]),
+                    _f(r["jac_ir"]),
+                    _ratio(r["jac_ir"], r["qs_ir"]),
+                    _f(r["jac_ns"], 2),
+                ]
+            )
+        base = ", ".join(f"{k} {v[1]:.0f} Ir / {v[0]:.2f} ns" for k, v in comp["baselines"].items() if v[1] is not None)
+        b = comp.get("breakdown", {})
+        where = []
+        for r in comp["rows"]:
+            k = "qs_" + r["op"]
+            where.append(
+                [
+                    r["op"],
+                    _breakdown(b.get(k, {})),
+                    _breakdown(b.get(k + "_with_jacobians", {})),
+                    _breakdown(b.get(r["anchor_kernel"], {})),
+                ]
+            )
+        parts += [
+            f"### {cc}",
+            "",
+            f"`{comp['cc']}`; `{comp['cxx']}`.",
+            "",
+            _table(
+                [
+                    "op",
+                    "anchor",
+                    "qs Ir",
+                    "anchor Ir",
+                    "qs/anchor Ir",
+                    "qs ns",
+                    "anchor ns",
+                    "qs/anchor ns",
+                    "_with_jacobians Ir",
+                    "jac/plain Ir",
+                    "jac ns",
+                ],
+                rows,
+            ),
+            "",
+            f"Baselines subtracted: {base or 'n/a'}.",
+            "",
+            "Where the instructions go (callgrind self Ir per call of the largest functions; the op's own body is "
+            "its name, the rest are libm):",
+            "",
+            _table(["op", "qs", "qs _with_jacobians", "anchor"], where),
+            "",
+        ]
+    return "\n".join(parts)
+
+
+def ocp_section(o) -> str:
+    if "error" in o:
+        return f"## Optimal control\n\nskipped: {o['error']}\n"
+    parts = [
+        f"## Optimal control: {o['n_steps']}-step attitude slew, casadi.Opti + IPOPT",
+        "",
+        "The same problem written with quatspec.casadi, liecasadi and a hand-written exp map (bench/ocpbench.py); "
+        f"best of {o['repeats']} fresh problems each, the variants interleaved. `solve` is the wall time of "
+        "`opti.solve()` (building the solver and its derivative functions, then IPOPT); `eval` is the time IPOPT "
+        "spent in function evaluations (sum of the t_wall_nlp_* stats; t_proc_* beside it); `build` is writing "
+        "the problem in Python.",
+        "",
+    ]
+    if o.get("missing"):
+        parts += ["Missing: " + "; ".join(f"{k}: {v}" for k, v in o["missing"].items()), ""]
+    for cname, per in o["configs"].items():
+        qs = per.get("quatspec", {})
+        rows = []
+        for v, r in per.items():
+            rows.append(
+                [
+                    v,
+                    r["iterations"],
+                    r["status"],
+                    f"{r['objective']:.10g}",
+                    _value(r["solve_s"], "s"),
+                    _value(r["eval_wall_s"], "s"),
+                    _value(r["eval_proc_s"], "s"),
+                    _value(r["build_s"], "s"),
+                    _ratio(qs.get("solve_s"), r["solve_s"]),
+                    _ratio(qs.get("eval_wall_s"), r["eval_wall_s"]),
+                ]
+            )
+        parts += [
+            f"### {cname}",
+            "",
+            _table(
+                [
+                    "variant",
+                    "iterations",
+                    "status",
+                    "objective",
+                    "solve",
+                    "eval (wall)",
+                    "eval (proc)",
+                    "build",
+                    "quatspec/this solve",
+                    "quatspec/this eval",
+                ],
+                rows,
+            ),
+            "",
+        ]
+    ins = o.get("instructions", {})
+    qs_ins = ins.get("quatspec", {})
+    rows = [
+        [
+            v,
+            r["step"],
+            _ratio(qs_ins.get("step"), r["step"]),
+            r["residual"],
+            _ratio(qs_ins.get("residual"), r["residual"]),
+        ]
+        for v, r in ins.items()
+    ]
+    parts += [
+        "SX instructions of one step (q, omega, dt symbols) and of the terminal residual (q, q_goal symbols):",
+        "",
+        _table(["variant", "step", "quatspec/this", "residual", "quatspec/this"], rows),
+        "",
+    ]
+    return "\n".join(parts)
+
+
+def casadi_section(c) -> str:
+    if "error" in c:
+        return f"## CasADi\n\nskipped: {c['error']}\n"
+    from .casadibench import PAIRS
+
+    lie, qs = c.get("liecasadi") or {}, c.get("quatspec")
+    rows = []
+    for p in PAIRS:
+        q = qs.get(p.quatspec) if qs else None
+        lv = lie.get(p.liecasadi) if p.liecasadi else None
+        qv, qad, qspec = q if isinstance(q, (tuple, list)) else ((q or "n/a"),) * 3
+        lval, lad = lv if isinstance(lv, (tuple, list)) else (("n/a" if lv is None else lv),) * 2
+        ratio = _ratio(qv, lval) if isinstance(qv, int) and isinstance(lval, int) else "n/a"
+        rows.append([p.label, qv, qad, qspec, lval, lad, ratio])
+    note = (
+        "**CasADi target not available** (`quatspec.casadi` not importable): only liecasadi is measured."
+        if qs is None
+        else "quatspec from `quatspec.casadi.function(op)` (SX); liecasadi's expressions in bench/casadibench.py."
+    )
+    return "\n".join(
+        [
+            "## CasADi: SX `n_instructions()`",
+            "",
+            note + " `AD Jacobian`: a Function of `jacobian(value, inputs)`, what IPOPT's derivatives are built from; "
+            "`spec Jacobian`: `function(op + '_with_jacobians')` (value and the spec's Jacobians).",
+            "",
+            _table(
+                [
+                    "op",
+                    "quatspec value",
+                    "quatspec AD Jacobian",
+                    "quatspec spec Jacobian",
+                    "liecasadi value",
+                    "liecasadi AD Jacobian",
+                    "quatspec/liecasadi value",
+                ],
+                rows,
+            ),
+            "",
+        ]
+    )
+
+
+def py_section(p) -> str:
     anchors = ["rowan", "scipy", "numpy-quaternion"]
-    rows, goals = [], []
+    rows = []
     for op, r in p["rows"].items():
         qs = r["quatspec"]
-        have = {a: r[a] for a in anchors if a in r}
-        fastest = min(have.values()) if have else None
         cells = [op, _f(qs), _f(r.get("quatspec_pure"))] + [_f(r.get(a)) for a in anchors]
         cells += [
-            _f(qs / r["rowan"], 2) if "rowan" in r else "n/a",
-            _f(qs / fastest, 2) if fastest else "n/a",
+            _ratio(qs, r.get("numpy-quaternion")),
+            _ratio(r.get("quatspec_pure"), r.get("numpy-quaternion")),
+            _ratio(qs, r.get("rowan")),
             f"{_f(r['quatspec_jac'])}" + ("" if r["jac_n"] == p["n"] else f" (N={r['jac_n']:.0e})"),
-            _f(r["quatspec_jac"] / qs, 2),
+            _ratio(r["quatspec_jac"], qs),
         ]
         rows.append(cells)
-        if "rowan" in r:
-            goals.append([f"{op}: faster than rowan", f"{qs / r['rowan']:.2f}x rowan", _met(qs < r["rowan"])])
-        if fastest:
-            name = min(have, key=have.get)
-            goals.append(
-                [f"{op}: within 1.5x of the fastest anchor", f"{qs / fastest:.2f}x {name}", _met(qs <= 1.5 * fastest)]
-            )
     miss = "".join(f"\n- {k}: {v}" for k, v in p["missing"].items())
     return "\n".join(
         [
@@ -111,7 +289,7 @@ def py_section(p):
             "rotation vector. numpy-quaternion's array views are free. n/a: the anchor has no elementwise version.",
             "",
             f"quatspec ran through {p.get('path', 'pure NumPy')}; the goals are judged on that column. "
-            "`quatspec pure` is the same package with QUATSPEC_PURE_NUMPY=1 (its fallback).",
+            "`quatspec pure` is the same package with its compiled path switched off (the pure-NumPy fallback).",
             "",
             _table(
                 [
@@ -121,8 +299,9 @@ def py_section(p):
                     "rowan",
                     "scipy",
                     "numpy-quaternion",
+                    "quatspec/npq",
+                    "pure/npq",
                     "quatspec/rowan",
-                    "quatspec/fastest",
                     "quatspec _with_jacobians",
                     "jac/plain",
                 ],
@@ -132,63 +311,11 @@ def py_section(p):
             f"Memory floor (read two (N,4) arrays, write one): {p['floor_ns']:.1f} ns/element."
             + (f"\n\nMissing:{miss}" if miss else ""),
             "",
-            _table(["goal", "figure", "status"], goals),
-            "",
         ]
     )
 
 
-def casadi_section(c):
-    if "error" in c:
-        return f"## CasADi\n\nskipped: {c['error']}\n"
-    lie = c["liecasadi"]
-    qs = c["quatspec"]
-    from .casadibench import FIELD_NOTES, OPS
-
-    rows = []
-    for op in OPS:
-        lie_op = lie.get(op) if isinstance(lie, dict) else None
-        lv, lj = lie_op if isinstance(lie_op, tuple) else ("n/a", "n/a")
-        fn = FIELD_NOTES.get(op, ("n/a", "n/a"))
-        if qs is None:
-            qv = qj = qa = "-"
-        elif isinstance(qs.get(op), tuple):
-            qv, qj, qa = (x if x is not None else "n/a" for x in qs[op])
-        else:
-            qv = qj = qa = str(qs.get(op, "n/a"))
-        rows.append([op, qv, qj, qa, lv, lj, f"{fn[0]} / {fn[1]}"])
-    note = (
-        (
-            "**CasADi target not available** (`quatspec.casadi` not importable on this branch): only the liecasadi "
-            "anchors are measured; the quatspec columns fill in once the target is merged."
-        )
-        if qs is None
-        else "quatspec columns from `quatspec.casadi.function(name)`."
-    )
-    return "\n".join(
-        [
-            "## CasADi: SX `n_instructions()`",
-            "",
-            note,
-            "",
-            _table(
-                [
-                    "op",
-                    "quatspec value",
-                    "quatspec spec Jacobian",
-                    "quatspec CasADi AD Jacobian",
-                    "liecasadi value",
-                    "liecasadi AD Jacobian",
-                    "liecasadi FIELD-NOTES value / Jacobian",
-                ],
-                rows,
-            ),
-            "",
-        ]
-    )
-
-
-def gen_section(g):
+def gen_section(g) -> str:
     lower = sorted(g["lower_s"].items(), key=lambda kv: -kv[1])
     top = ", ".join(f"{k} {v:.2f} s" for k, v in lower[:5])
     return "\n".join(
@@ -205,32 +332,43 @@ def gen_section(g):
                 ],
             ),
             "",
-            f"Slowest lowerings: {top}. An incremental generator (cache each op's `Lowered` keyed by a hash "
-            "of its spec entry) would pay one op's lowering plus rendering.",
+            f"Slowest lowerings: {top or 'n/a'}.",
             "",
         ]
     )
 
 
-def markdown(res) -> str:
+SECTIONS = {
+    "c": c_section,
+    "ocp": ocp_section,
+    "casadi": casadi_section,
+    "python": py_section,
+    "generator": gen_section,
+}
+
+
+def markdown(res, partial=False) -> str:
     m = res["machine"]
+    when = res.get("date") or datetime.date.today().isoformat()
+    what = (
+        f"a partial run (`python -m bench --only {' --only '.join(res.get('sections', []))}`)"
+        if partial
+        else "`make bench` (`python -m bench`)"
+    )
     parts = [
         "# quatspec benchmarks",
         "",
-        f"Generated by `make bench` (`python -m bench`) on {datetime.date.today().isoformat()} in {res['wall_s']:.0f} s. "
-        "All figures are from this one run on this machine; goals are ratios against anchors measured in it.",
+        f"Generated by {what} on {when} in {res['wall_s']:.0f} s. All figures are from this one run on this "
+        "machine; every goal is a ratio against anchors measured in it. Timings are noisy on a shared machine; "
+        "callgrind instruction counts and SX instruction counts are not (docs/benchmarks.md).",
         "",
         _table(["machine", ""], [[k, v] for k, v in m.items()]),
         "",
+        goals_section(all_goals(res)),
     ]
-    if "c" in res:
-        parts.append(c_section(res["c"]))
-    if "python" in res:
-        parts.append(py_section(res["python"]))
-    if "casadi" in res:
-        parts.append(casadi_section(res["casadi"]))
-    if "generator" in res:
-        parts.append(gen_section(res["generator"]))
+    for key, render in SECTIONS.items():
+        if isinstance(res.get(key), dict):
+            parts.append(render(res[key]))
     return "\n".join(parts)
 
 
@@ -242,34 +380,37 @@ def plot(res, path):
         import matplotlib.pyplot as plt
     except ImportError:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
-    if "c" in res and "rows" in res["c"]:
-        rows = res["c"]["rows"]
+    comps = [(cc, comp) for cc, comp in (res.get("c") or {}).get("compilers", {}).items() if "rows" in comp]
+    panels = len(comps) + (1 if "python" in res else 0)
+    if not panels:
+        return
+    fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 4.8), squeeze=False)
+    for ax, (cc, comp) in zip(axes[0], comps):
+        rows = comp["rows"]
         x = range(len(rows))
         w = 0.27
-        ax = axes[0]
         ax.bar([i - w for i in x], [r["qs_ir"] or 0 for r in rows], w, label="quatspec C")
-        ax.bar(list(x), [r["eigen_ir"] or 0 for r in rows], w, label="Eigen 3.4 (log/exp: proxy)")
+        ax.bar(list(x), [r["anchor_ir"] or 0 for r in rows], w, label="anchor (Eigen 3.4 / Sophus SO3)")
         ax.bar([i + w for i in x], [r["jac_ir"] or 0 for r in rows], w, label="quatspec _with_jacobians")
-        ax.set_xticks(list(x), [r["op"] for r in rows], rotation=20)
+        ax.set_xticks(list(x), [r["op"] for r in rows], rotation=25)
         ax.set_yscale("log")
-        ax.set_ylabel("callgrind instructions / op")
-        ax.set_title("C, -O2, arrays of 4096")
+        ax.set_ylabel("callgrind instructions / call")
+        ax.set_title(f"C, {cc} -O2, arrays of 4096")
         ax.legend(fontsize=8)
     if "python" in res:
+        ax = axes[0][-1]
         rows = res["python"]["rows"]
         ops = list(rows)
-        libs = ["quatspec", "rowan", "scipy", "numpy-quaternion"]
-        w = 0.2
-        ax = axes[1]
+        libs = ["quatspec", "quatspec_pure", "rowan", "scipy", "numpy-quaternion"]
+        w = 0.16
         for k, lib in enumerate(libs):
-            ax.bar([i + (k - 1.5) * w for i in range(len(ops))], [rows[o].get(lib, 0) for o in ops], w, label=lib)
-        ax.set_xticks(range(len(ops)), ops, rotation=20)
+            ax.bar([i + (k - 2) * w for i in range(len(ops))], [rows[o].get(lib) or 0 for o in ops], w, label=lib)
+        ax.set_xticks(range(len(ops)), ops, rotation=25)
         ax.set_yscale("log")
         ax.set_ylabel("ns / element")
         ax.set_title(f"Python, batches of {res['python']['n']:.0e}")
         ax.legend(fontsize=8)
     m = res["machine"]
-    fig.suptitle(f"{m['CPU']}; {m['C compiler'].split(': ')[-1]}; Eigen {m['Eigen']}; numpy {m['numpy']}", fontsize=9)
+    fig.suptitle(f"{m['CPU']}; Eigen {m['Eigen']}; numpy {m['numpy']}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -1,8 +1,15 @@
-"""Orchestration: install the anchors, run every section, write results.md and results.png."""
+"""Orchestration: install the anchors, run every section, write the report.
+
+A full run (`make bench`) writes bench/results/results.md, results.json (the raw figures
+the report was made from) and results.png.  `--only SECTION` runs some sections and writes
+build/bench/partial/ instead, so a partial run never replaces the committed full report.
+"""
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import json
 import os
 import subprocess
 import sys
@@ -11,6 +18,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
+PARTIAL = HERE.parent / "build" / "bench" / "partial"
+SECTIONS = ("c", "ocp", "casadi", "python", "generator")
 
 
 def install_requirements(log=print):
@@ -24,10 +33,25 @@ def install_requirements(log=print):
         log("bench: pip install failed; anchors that are not installed are reported as missing\n" + r.stderr[-500:])
 
 
+def output_dir(only) -> Path:
+    return PARTIAL if only else RESULTS
+
+
+def write(res: dict, out: Path, partial: bool) -> Path:
+    from . import report
+
+    out.mkdir(parents=True, exist_ok=True)
+    md = report.markdown(res, partial=partial)
+    (out / "results.md").write_text(md)
+    (out / "results.json").write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+    report.plot(res, out / "results.png")
+    return out / "results.md"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m bench", description=__doc__)
     ap.add_argument("--no-install", action="store_true")
-    ap.add_argument("--only", action="append", choices=["c", "python", "casadi", "generator"])
+    ap.add_argument("--only", action="append", choices=SECTIONS, help="run only these sections (repeatable)")
     args = ap.parse_args(argv)
     if not args.no_install:
         install_requirements()
@@ -35,25 +59,26 @@ def main(argv=None) -> int:
     for p in (root, os.path.join(root, "generated", "python")):  # this checkout's package first
         if p not in sys.path:
             sys.path.insert(0, p)
-    from . import casadibench, cbench, genbench, machine, pybench, report
+    from . import casadibench, cbench, genbench, machine, ocpbench, pybench
 
-    cc, cxx = os.environ.get("CC", "cc"), os.environ.get("CXX", "c++")
-    sections = args.only or ["c", "python", "casadi", "generator"]
+    runners = {
+        "c": cbench.run,
+        "ocp": ocpbench.run,
+        "casadi": casadibench.run,
+        "python": pybench.run,
+        "generator": genbench.run,
+    }
+    sections = [s for s in SECTIONS if s in (args.only or SECTIONS)]
     t0 = time.perf_counter()
-    res: dict[str, object] = {"machine": machine.describe(cc, cxx)}
-    if "c" in sections:
-        res["c"] = cbench.run(cc=cc, cxx=cxx)
-    if "python" in sections:
-        res["python"] = pybench.run()
-    if "casadi" in sections:
-        res["casadi"] = casadibench.run()
-    if "generator" in sections:
-        res["generator"] = genbench.run()
+    res: dict[str, object] = {
+        "machine": machine.describe(cbench.COMPILERS),
+        "date": datetime.date.today().isoformat(),
+        "sections": sections,
+    }
+    for s in sections:
+        res[s] = runners[s]()
     res["wall_s"] = time.perf_counter() - t0
-    RESULTS.mkdir(exist_ok=True)
-    md = report.markdown(res)
-    (RESULTS / "results.md").write_text(md)
-    report.plot(res, RESULTS / "results.png")
-    print(md)
-    print(f"bench: wrote {RESULTS / 'results.md'} and {RESULTS / 'results.png'} in {res['wall_s']:.0f} s")
+    path = write(res, output_dir(args.only), partial=bool(args.only))
+    print(path.read_text())
+    print(f"bench: wrote {path} (and results.json, results.png beside it) in {res['wall_s']:.0f} s")
     return 0

@@ -1,0 +1,208 @@
+"""The benchmark's parsing and report logic on synthetic inputs (no compiler, no valgrind,
+no timing): callgrind output, baseline subtraction, goals and their status, where a
+partial run writes."""
+
+from __future__ import annotations
+
+from bench import cbench, goals, ocpbench, report, run
+
+CALLGRIND_FILE = """version: 1
+creator: callgrind-3.19.0
+events: Ir
+summary: 811224
+totals: 811224
+"""
+
+ANNOTATE = """--------------------------------------------------------------------------------
+Ir                file:function
+--------------------------------------------------------------------------------
+446,137 (55.00%)  ???:qs_log [/x/harness]
+197,295 (24.32%)  ./math/../sysdeps/ieee754/dbl-64/s_atan.c:__atan_fma [/usr/lib/libm.so.6]
+ 40,950 ( 5.05%)  ./math/../sysdeps/x86/fpu/fenv_private.h:__atan_fma
+ 28,718 ( 3.54%)  ???:bench_run [/x/harness]
+329,701 (20.00%)  ???:Eigen::Quaternion<double, 0> Eigen::QuaternionBase<Eigen::Map<Eigen::Quaternion<double, 0> const, 0, Eigen::Stride<0, 0> > >::slerp<Eigen::Map<Eigen::Quaternion<double, 0> const, 0, Eigen::Stride<0, 0> > >(double, Eigen::QuaternionBase<Eigen::Map<Eigen::Quaternion<double, 0> const, 0, Eigen::Stride<0, 0> > > const&) const [/x/harness]
+      .           ???:main [/x/harness]
+"""
+
+
+def test_callgrind_total_and_breakdown():
+    assert cbench.parse_total(CALLGRIND_FILE) == 811224
+    assert cbench.parse_total("events: Ir\ntotals: 12\n") == 12
+    b = cbench.parse_breakdown(ANNOTATE)
+    assert b["qs_log"] == 446137
+    assert b["__atan_fma"] == 197295 + 40950  # one function, two source files
+    assert b["Eigen::Quaternion Eigen::QuaternionBase::slerp"] == 329701
+    assert "main" not in b  # no cost recorded
+
+
+def test_callgrind_without_total_is_an_error():
+    try:
+        cbench.parse_total("events: Ir\n")
+    except ValueError as exc:
+        assert "summary" in str(exc)
+    else:
+        raise AssertionError("no total must raise")
+
+
+def test_times_and_baseline_subtraction():
+    ns = cbench.parse_times("empty_ab_o 1.5\nqs_multiply 3.0\n\neigen_multiply 2.0\nempty_ab_ojj 2.0\n")
+    ir = {"empty_ab_o": 12.0, "qs_multiply": 50.0, "eigen_multiply": 40.0, "empty_ab_ojj": 20.0}
+    rows = {r["op"]: r for r in cbench.rows_from(ns, ir)}
+    m = rows["multiply"]
+    assert (m["qs_ns"], m["anchor_ns"], m["qs_ir"], m["anchor_ir"]) == (1.5, 0.5, 38.0, 28.0)
+    assert m["jac_ns"] is None and m["jac_ir"] is None  # not measured: None, not 0
+    assert rows["log"]["anchor"].startswith("Sophus") and rows["log"]["anchor_ir"] is None
+
+
+def test_find_sophus(tmp_path):
+    (tmp_path / "sophus").mkdir()
+    assert cbench.find_sophus({"SOPHUS_DIR": str(tmp_path)}) != tmp_path  # no so3.hpp yet
+    (tmp_path / "sophus" / "so3.hpp").write_text("")
+    (tmp_path / "SOPHUS_VERSION").write_text("1.24.6\n")
+    assert cbench.find_sophus({"SOPHUS_DIR": str(tmp_path)}) == tmp_path
+    assert cbench.sophus_version(tmp_path) == "1.24.6"
+
+
+def _c_row(op, qs, anchor, jac, qs_ns=1.0, anchor_ns=1.0, anchor_name="Eigen 3.4"):
+    return {
+        "op": op,
+        "anchor": anchor_name,
+        "anchor_kernel": "anchor_" + op,
+        "qs_ir": qs,
+        "anchor_ir": anchor,
+        "jac_ir": jac,
+        "qs_ns": qs_ns,
+        "anchor_ns": anchor_ns,
+        "jac_ns": 3.0,
+    }
+
+
+def _synthetic():
+    c_rows = [
+        _c_row("multiply", 30.0, 37.0, 60.0, qs_ns=2.0, anchor_ns=1.0),  # Ir met, time not met
+        _c_row("rotate", 70.0, 67.0, 250.0),  # Ir not met, jac 3.57x not met
+        _c_row("log", 200.0, None, 500.0, anchor_name="Sophus SO3::log"),  # no Sophus: not measured
+    ]
+    return {
+        "machine": {"CPU": "test CPU", "Eigen": "3.4.0", "numpy": "2"},
+        "date": "2000-01-01",
+        "wall_s": 1.0,
+        "c": {
+            "sophus": "Sophus not available",
+            "compilers": {
+                "gcc": {"cc": "gcc: x", "cxx": "g++: x", "rows": c_rows, "baselines": {}, "breakdown": {}},
+                "clang": {"error": "clang not found"},
+            },
+        },
+        "ocp": {
+            "n_steps": 40,
+            "repeats": 2,
+            "missing": {},
+            "instructions": {"quatspec": {"step": 60, "residual": 30}, "liecasadi": {"step": 64, "residual": 32}},
+            "configs": {
+                "MX (default)": {
+                    v: {
+                        "iterations": 8,
+                        "status": "Solve_Succeeded",
+                        "objective": 0.5,
+                        "solve_s": s,
+                        "eval_wall_s": e,
+                        "eval_proc_s": e,
+                        "build_s": 0.01,
+                    }
+                    for v, s, e in (("quatspec", 0.05, 0.02), ("liecasadi", 0.1, 0.01))
+                }
+            },
+        },
+        "casadi": {
+            "quatspec": {"multiply": [40, 52, 78], "log": [178, 496, 494]},
+            "liecasadi": {"multiply": [40, 52], "log": [27, 100]},
+        },
+        "python": {
+            "n": 10**6,
+            "floor_ns": 5.0,
+            "missing": {},
+            "rows": {
+                "log": {
+                    "quatspec": 36.0,
+                    "quatspec_pure": 100.0,
+                    "numpy-quaternion": 31.0,
+                    "rowan": 170.0,
+                    "quatspec_jac": 80.0,
+                    "jac_n": 10**6,
+                },
+                "exp": {
+                    "quatspec": 40.0,
+                    "quatspec_pure": 90.0,
+                    "numpy-quaternion": 26.0,
+                    "rowan": 140.0,
+                    "quatspec_jac": 70.0,
+                    "jac_n": 10**6,
+                },
+            },
+        },
+    }
+
+
+def _by_goal(gs):
+    return {(g.area, g.goal): g for g in gs}
+
+
+def test_goals_are_computed_from_the_figures():
+    gs = _by_goal(goals.all_goals(_synthetic()))
+    assert gs[("C gcc -O2", "multiply: instructions/call <= Eigen 3.4")].met is True
+    assert gs[("C gcc -O2", "multiply: time/call <= Eigen 3.4")].met is False
+    assert gs[("C gcc -O2", "rotate: instructions/call <= Eigen 3.4")].met is False
+    rot_jac = gs[("C gcc -O2", "rotate_with_jacobians: instructions <= 3x rotate")]
+    assert rot_jac.met is False and abs(rot_jac.ratio - 250 / 70) < 1e-12
+    assert gs[("C gcc -O2", "multiply_with_jacobians: instructions <= 3x multiply")].met is True
+    assert gs[("C gcc -O2", "log: instructions/call <= Sophus SO3::log")].met is None  # anchor missing
+    assert gs[("C gcc -O2", "log_with_jacobians: instructions <= 3x log")].met is True  # 2.5x, no anchor needed
+    assert gs[("C gcc -O2", "exp: instructions/call <= Sophus SO3")].met is None  # op not in the rows at all
+    clang = [g for g in gs.values() if g.area == "C clang -O2"]  # compiler missing: its goals stay, unmeasured
+    assert len(clang) == len([g for g in gs.values() if g.area == "C gcc -O2"]) and {g.met for g in clang} == {None}
+    assert gs[("OCP MX (default)", "opti.solve() time <= liecasadi")].met is True
+    assert gs[("OCP MX (default)", "IPOPT iterations <= liecasadi")].met is True
+    assert gs[("OCP MX (default)", "IPOPT function-evaluation time <= liecasadi")].met is False
+    assert gs[("CasADi SX", "multiply: SX instructions <= liecasadi")].met is True  # equal counts meet it
+    assert gs[("CasADi SX", "log: SX instructions <= liecasadi")].met is False
+    assert gs[("CasADi SX", "rotate: SX instructions <= liecasadi")].met is None
+    assert gs[("NumPy 10^6", "log: compiled path within 1.2x numpy-quaternion")].met is True  # 36/31 = 1.16
+    assert gs[("NumPy 10^6", "exp: compiled path within 1.2x numpy-quaternion")].met is False  # 40/26 = 1.54
+
+
+def test_strict_goal_is_not_met_on_a_tie():
+    g = goals.Goal(5, "x", "faster", 2.0, 2.0, "a", "ns", strict=True)
+    assert g.met is False and goals.Goal(5, "x", "no slower", 2.0, 2.0, "a", "ns").met is True
+
+
+def test_markdown_lists_every_goal_with_its_status():
+    res = _synthetic()
+    md = report.markdown(res)
+    gs = goals.all_goals(res)
+    lines = [line for line in md.splitlines() if line.startswith("| 9 |") or line.startswith("| 5 |")]
+    assert len(lines) == len(gs)
+    for g, line in zip(gs, lines):
+        assert g.goal in line and report.status(g) in line
+    met = sum(g.met is True for g in gs)
+    assert f"{met} met, {sum(g.met is False for g in gs)} not met" in md
+    assert "clang not found" in md and "Sophus not available" in md
+    assert "partial run" in report.markdown(dict(res, sections=["c"]), partial=True)
+
+
+def test_partial_run_writes_elsewhere(tmp_path):
+    assert run.output_dir(["c"]) == run.PARTIAL and run.output_dir(None) == run.RESULTS
+    assert run.PARTIAL != run.RESULTS
+    path = run.write(_synthetic(), tmp_path, partial=True)
+    assert path.read_text().startswith("# quatspec benchmarks") and (tmp_path / "results.json").exists()
+
+
+def test_ocp_stats_helpers():
+    st = {"t_wall_nlp_f": 0.1, "t_wall_nlp_jac_g": 0.2, "t_proc_nlp_f": 1.0, "t_wall_callback_fun": 9.0}
+    assert abs(ocpbench.eval_seconds(st) - 0.3) < 1e-15 and ocpbench.eval_seconds(st, "proc") == 1.0
+    runs = [
+        {"build_s": 2, "solve_s": 1, "eval_wall_s": 3, "eval_proc_s": 3, "iterations": 8},
+        {"build_s": 1, "solve_s": 2, "eval_wall_s": 1, "eval_proc_s": 4, "iterations": 8},
+    ]
+    b = ocpbench.best_of(runs)
+    assert (b["build_s"], b["solve_s"], b["eval_wall_s"], b["eval_proc_s"], b["runs"]) == (1, 1, 1, 3, 2)
