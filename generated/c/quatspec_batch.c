@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "e542b63c8e30bc77";
+    return "c82e5471de8fc7fb";
 }
 
 /* spec entry: pure (value), batched */
