@@ -39,6 +39,25 @@ class Format:
         """Machine epsilon 2^(1-p) (the spacing of the format at 1)."""
         return sp.Rational(1, 2 ** (self.p - 1))
 
+    def round(self, value):
+        """``value`` (an exact constant) rounded to nearest in this format, as a Rational."""
+        import mpmath
+
+        text = str(sp.N(value, 60))
+        with mpmath.workprec(self.p):
+            r = mpmath.mpf(text)  # a decimal string is rounded once, to p bits
+        if not r:
+            return sp.Integer(0)
+        man, exp = r.man_exp  # |r| = man 2^exp
+        return sp.sign(r) * sp.Integer(man) * sp.Integer(2) ** exp
+
+    def split(self, value):
+        """(hi, lo): ``value`` as a sum of two constants of this format, hi + lo exact to
+        ~2p bits, so that ``hi + (lo + t)`` adds ``value`` to a small ``t`` with one rounding
+        instead of the two of ``round(value) + t`` (the way libm's atan2 adds pi)."""
+        hi = self.round(value)
+        return hi, self.round(value - hi)
+
     @property
     def max_value(self):
         """The largest finite number, (2 - 2^(1-p)) 2^emax."""

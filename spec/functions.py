@@ -126,9 +126,16 @@ def angle(y, x):
     by_x = sp.Abs(x) >= y
     x_safe = guard(x, sp.And(by_x, sp.Not(sp.Eq(x, 0))), 1)
     y_safe = guard(y, sp.Not(by_x), 1)
+    fmt = current_build().fmt
     near_x = let(sp.atan(y / x_safe))  # in [-pi/4, pi/4]
-    side = where(x >= 0, near_x, sp.pi + near_x, why="x < 0: the angle beyond pi/2")
-    return where(by_x, side, sp.pi / 2 - sp.atan(x / y_safe), why="|x| >= y: atan of y/x")
+    # pi + t and pi/2 - t with the constant split in two (hi + (lo + t)), as libm's atan2 does:
+    # rounded pi alone is off by 0.55 eps, which near 180 deg is the whole error budget of log
+    pi_hi, pi_lo = fmt.split(sp.pi)
+    half_hi, half_lo = fmt.split(sp.pi / 2)
+    beyond = pi_hi + let(pi_lo + near_x)
+    side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
+    steep = half_hi + let(half_lo - sp.atan(x / y_safe))
+    return where(by_x, side, steep, why="|x| >= y: atan of y/x")
 
 
 def exp_pure(v):

@@ -8699,7 +8699,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log (value); 117 operations */
+/* spec entry: log (value); 121 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -8767,14 +8767,21 @@ void qs_log(const double q[4], double out[4])
                 if (t27) {
                     const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                     const double t30 = atan((t26/t29));
-                    t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t19) {
+                        t28 = t30;
+                    } else {
+                        const double t31 = t30 + 1.2246467991473532e-16;
+                        t28 = t31 + 3.141592653589793;
+                    }
                 } else {
-                    t28 = 1.5707963267948966 - atan((q_0/t26));
+                    const double t32 = 6.123233995736766e-17 - atan((q_0/t26));
+                    t28 = t32 + 1.5707963267948966;
                 }
-                const double t31 = (t28/t26);
-                t10 = t31*t22;
-                t11 = t31*t23;
-                t12 = t31*t24;
+                const double t33 = (t28/t26);
+                t10 = t33*t22;
+                t11 = t33*t23;
+                t12 = t33*t24;
             }
         }
     }
@@ -8784,7 +8791,7 @@ void qs_log(const double q[4], double out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 381 operations */
+/* spec entry: log (value and Jacobians); 399 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -8853,14 +8860,21 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                     if (t27) {
                         const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                         const double t30 = atan((t26/t29));
-                        t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t19) {
+                            t28 = t30;
+                        } else {
+                            const double t31 = t30 + 1.2246467991473532e-16;
+                            t28 = t31 + 3.141592653589793;
+                        }
                     } else {
-                        t28 = 1.5707963267948966 - atan((q_0/t26));
+                        const double t32 = 6.123233995736766e-17 - atan((q_0/t26));
+                        t28 = t32 + 1.5707963267948966;
                     }
-                    const double t31 = (t28/t26);
-                    t10 = t31*t22;
-                    t11 = t31*t23;
-                    t12 = t31*t24;
+                    const double t33 = (t28/t26);
+                    t10 = t33*t22;
+                    t11 = t33*t23;
+                    t12 = t33*t24;
                 }
             }
         }
@@ -8877,46 +8891,46 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t32, t33, t34;
+    double t3, t34, t35, t36;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        double t5, t35;
+        double t5, t37;
         /* tiny argument: series */
         if ((fabs(t4) < 9.5367431640625e-07)) {
             t5 = t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))));
-            const double t36 = t4*(0.25 - 0.2*t4);
-            const double t37 = t4*(0.3333333333333333 - t36);
-            t35 = t4*(t37 - t4*(t36 - t4*((0.4)*t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4*(0.5 - t37);
+            const double t38 = t4*(0.25 - 0.2*t4);
+            const double t39 = t4*(0.3333333333333333 - t38);
+            t37 = t4*(t39 - t4*(t38 - t4*((0.4)*t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4*(0.5 - t39);
         } else {
             t5 = log1p(t4);
-            t35 = (1.0/((t4 + 1.0)));
+            t37 = (1.0/((t4 + 1.0)));
         }
         t3 = (0.5)*t5;
-        t32 = 0.0;
-        t33 = (0.5)*t35;
         t34 = 0.0;
+        t35 = (0.5)*t37;
+        t36 = 0.0;
     } else {
         t3 = (0.5)*log(t1);
-        t32 = ((0.5)/t1);
-        t33 = 0.0;
-        t34 = 1.0;
+        t34 = ((0.5)/t1);
+        t35 = 0.0;
+        t36 = 1.0;
     }
     const int t6 = (q_1 == 0.0);
     const int t7 = (q_2 == 0.0);
     const int t8 = (q_3 == 0.0);
     const int t9 = (t6 && t7 && t8 && (q_0 < 0.0));
     const int t13 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t38 = (!t13);
-    const double t39 = ((t38) ? (1.0) : (q_0));
-    const double t14 = (q_1/t39);
-    const double t15 = (q_2/t39);
-    const double t16 = (q_3/t39);
+    const int t40 = (!t13);
+    const double t41 = ((t40) ? (1.0) : (q_0));
+    const double t14 = (q_1/t41);
+    const double t15 = (q_2/t41);
+    const double t16 = (q_3/t41);
     const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
     const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
     const int t19 = (q_0 >= 0.0);
     const int t20 = (t6 && t7 && t8 && t19);
-    const int t21 = (!(t38 && (!(t6 && t7 && t8))));
+    const int t21 = (!(t40 && (!(t6 && t7 && t8))));
     const double t22 = ((t21) ? (1.0) : (q_1));
     const double t23 = ((t21) ? (0.0) : (q_2));
     const double t24 = ((t21) ? (0.0) : (q_3));
@@ -8928,170 +8942,187 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
     const double t26 = sqrt(t25);
     const int t27 = (t26 <= fabs(q_0));
     const double t29 = (((!(t27 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t28, t40, t41, t42, t43;
+    double t42, t28, t43, t44, t45;
     if (t27) {
+        t42 = 1.0;
         const double t30 = atan((t26/t29));
-        t28 = ((t19) ? (t30) : (t30 + 3.141592653589793));
-        t40 = 1.0;
-        t41 = 0.0;
-        t42 = 0.0;
-        t43 = 0.0;
+        /* x < 0: the angle beyond pi/2 */
+        if (t19) {
+            t28 = t30;
+            t43 = 0.0;
+            t44 = 1.0;
+        } else {
+            const double t31 = t30 + 1.2246467991473532e-16;
+            t28 = t31 + 3.141592653589793;
+            t43 = 1.0;
+            t44 = 0.0;
+        }
+        t45 = 0.0;
     } else {
-        t28 = 1.5707963267948966 - atan((q_0/t26));
-        t40 = 0.0;
-        const double t44 = 1.0 + ((q_0*q_0)/t26/t26);
-        t41 = ((-1.0)/t44/t26);
-        t42 = (q_0/t44/t26/t26);
-        t43 = 1.0;
+        t42 = t26;
+        const double t32 = 6.123233995736766e-17 - atan((q_0/t42));
+        t28 = t32 + 1.5707963267948966;
+        t43 = 0.0;
+        t44 = 0.0;
+        t45 = 1.0;
     }
-    const double t31 = (t28/t26);
-    double t10, t11, t12, t45;
+    const double t33 = (t28/t26);
+    double t10, t11, t12, t46;
     /* negative real axis: angle pi about x */
     if (t9) {
         t10 = 3.141592653589793;
         t11 = 0.0;
         t12 = 0.0;
-        t45 = 0.0;
+        t46 = 0.0;
     } else {
         if (t13) {
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
         } else {
-            t10 = ((t20) ? (0.0) : (t31*t22));
-            t11 = ((t20) ? (0.0) : (t31*t23));
-            t12 = ((t20) ? (0.0) : (t31*t24));
+            t10 = ((t20) ? (0.0) : (t33*t22));
+            t11 = ((t20) ? (0.0) : (t33*t23));
+            t12 = ((t20) ? (0.0) : (t33*t24));
         }
-        t45 = 1.0;
+        t46 = 1.0;
     }
-    const double t46 = 2.0*q_0;
-    const double t47 = t46*t34;
-    const int t48 = (!t2);
-    const double t49 = ((t48) ? (0.0) : (t46));
-    const double t50 = t47*t32 + t49*t33;
-    const double t51 = 2.0*q_1;
-    const double t52 = t51*t34;
-    const double t53 = ((t48) ? (0.0) : (t51));
-    const double t54 = t52*t32 + t53*t33;
-    const double t55 = 2.0*q_2;
-    const double t56 = t55*t34;
-    const double t57 = ((t48) ? (0.0) : (t55));
-    const double t58 = t56*t32 + t57*t33;
-    const double t59 = 2.0*q_3;
-    const double t60 = t59*t34;
-    const double t61 = ((t48) ? (0.0) : (t59));
-    const double t62 = t60*t32 + t61*t33;
-    double t63, t64, t65, t66, t67, t68, t69, t70;
+    const double t47 = 2.0*q_0;
+    const double t48 = t47*t36;
+    const int t49 = (!t2);
+    const double t50 = ((t49) ? (0.0) : (t47));
+    const double t51 = t48*t34 + t50*t35;
+    const double t52 = 2.0*q_1;
+    const double t53 = t52*t36;
+    const double t54 = ((t49) ? (0.0) : (t52));
+    const double t55 = t53*t34 + t54*t35;
+    const double t56 = 2.0*q_2;
+    const double t57 = t56*t36;
+    const double t58 = ((t49) ? (0.0) : (t56));
+    const double t59 = t57*t34 + t58*t35;
+    const double t60 = 2.0*q_3;
+    const double t61 = t60*t36;
+    const double t62 = ((t49) ? (0.0) : (t60));
+    const double t63 = t61*t34 + t62*t35;
+    double t64, t65, t66, t67, t68, t69, t70, t71;
     if (t13) {
-        t63 = 0.0;
-        t64 = t18;
-        const double t71 = t17*(0.07692307692307693 - 0.06666666666666667*t17);
-        const double t72 = t17*(0.09090909090909091 - t71);
-        const double t73 = t17*(0.1111111111111111 - t72);
-        const double t74 = t17*(0.14285714285714285 - t73);
-        const double t75 = t17*(0.2 - t74) - t17*(t74 - t17*(t73 - t17*(t72 - t17*(t71 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t65 = t14*t75;
-        t66 = 0.0;
-        t67 = 0.0;
-        t68 = t15*t75;
-        t69 = 0.0;
-        t70 = t16*t75;
-    } else {
-        t63 = ((t20) ? (0.0) : (t22));
         t64 = 0.0;
-        t65 = 0.0;
-        t66 = ((t20) ? (0.0) : (t31));
-        t67 = ((t20) ? (0.0) : (t23));
+        t65 = t18;
+        const double t72 = t17*(0.07692307692307693 - 0.06666666666666667*t17);
+        const double t73 = t17*(0.09090909090909091 - t72);
+        const double t74 = t17*(0.1111111111111111 - t73);
+        const double t75 = t17*(0.14285714285714285 - t74);
+        const double t76 = t17*(0.2 - t75) - t17*(t75 - t17*(t74 - t17*(t73 - t17*(t72 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t66 = t14*t76;
+        t67 = 0.0;
         t68 = 0.0;
-        t69 = ((t20) ? (0.0) : (t24));
+        t69 = t15*t76;
         t70 = 0.0;
+        t71 = t16*t76;
+    } else {
+        t64 = ((t20) ? (0.0) : (t22));
+        t65 = 0.0;
+        t66 = 0.0;
+        t67 = ((t20) ? (0.0) : (t33));
+        t68 = ((t20) ? (0.0) : (t23));
+        t69 = 0.0;
+        t70 = ((t20) ? (0.0) : (t24));
+        t71 = 0.0;
     }
-    const double t76 = ((t38) ? (0.0) : (1.0));
-    const double t77 = (t76/t39/t39);
-    const double t78 = -t77*q_1;
-    const double t79 = 2.0*t14;
-    const double t80 = 2.0*t15;
-    const double t81 = 2.0*t16;
-    const double t82 = -t77*q_2;
-    const double t83 = -t77*q_3;
-    const double t84 = t78*t79 + t82*t80 + t83*t81;
-    const double t85 = (t40/t26);
+    const double t77 = ((t40) ? (0.0) : (1.0));
+    const double t78 = (t77/t41/t41);
+    const double t79 = -t78*q_1;
+    const double t80 = 2.0*t14;
+    const double t81 = 2.0*t15;
+    const double t82 = 2.0*t16;
+    const double t83 = -t78*q_2;
+    const double t84 = -t78*q_3;
+    const double t85 = t79*t80 + t83*t81 + t84*t82;
     const double t86 = (t26*t26);
     const double t87 = 1.0 + (t86/t29/t29);
     const double t88 = (((!(t27 && (q_0 != 0.0)))) ? (0.0) : (1.0));
     const double t89 = ((-t88*t26)/t87/t29/t29);
-    const double t90 = t89*t85 + (t41/t26);
-    const double t91 = t90*t63 + t78*t64 + t84*t65;
-    const double t92 = t91*t45;
-    const double t93 = (1.0/(t39));
-    const double t94 = t93*t79;
-    const double t95 = ((t21) ? (0.0) : (1.0));
-    const double t96 = (t42/t26);
-    const double t97 = (t28/t86);
-    const double t98 = (0.5)/sqrt(t25);
-    const double t99 = 2.0*t22*t95;
-    const double t100 = t99*t98;
-    const double t101 = t100*t43;
-    const double t102 = (1.0/t87/t29);
-    const double t103 = t100*t102;
-    const double t104 = t101*t96 + t103*t85 - t100*t97;
-    const double t105 = t104*t63 + t93*t64 + t94*t65 + t66*t95;
-    const double t106 = t105*t45;
-    const double t107 = t93*t80;
-    const double t108 = 2.0*t23*t95;
-    const double t109 = t108*t98;
-    const double t110 = t109*t43;
-    const double t111 = t109*t102;
-    const double t112 = t110*t96 + t111*t85 - t109*t97;
-    const double t113 = t112*t63 + t107*t65;
-    const double t114 = t113*t45;
-    const double t115 = t93*t81;
-    const double t116 = 2.0*t24*t95;
-    const double t117 = t116*t98;
-    const double t118 = t117*t43;
-    const double t119 = t117*t102;
-    const double t120 = t118*t96 + t119*t85 - t117*t97;
-    const double t121 = t120*t63 + t115*t65;
-    const double t122 = t121*t45;
-    const double t123 = t90*t67 + t82*t64 + t84*t68;
-    const double t124 = t123*t45;
-    const double t125 = t104*t67 + t94*t68;
-    const double t126 = t125*t45;
-    const double t127 = t112*t67 + t93*t64 + t107*t68 + t66*t95;
-    const double t128 = t127*t45;
-    const double t129 = t120*t67 + t115*t68;
-    const double t130 = t129*t45;
-    const double t131 = t90*t69 + t83*t64 + t84*t70;
-    const double t132 = t131*t45;
-    const double t133 = t104*t69 + t94*t70;
-    const double t134 = t133*t45;
-    const double t135 = t112*t69 + t107*t70;
-    const double t136 = t135*t45;
-    const double t137 = t120*t69 + t93*t64 + t115*t70 + t66*t95;
-    const double t138 = t137*t45;
-    d_q[0] = t50;
-    d_q[1] = t54;
-    d_q[2] = t58;
-    d_q[3] = t62;
-    d_q[4] = t92;
-    d_q[5] = t106;
-    d_q[6] = t114;
-    d_q[7] = t122;
-    d_q[8] = t124;
-    d_q[9] = t126;
-    d_q[10] = t128;
-    d_q[11] = t130;
-    d_q[12] = t132;
-    d_q[13] = t134;
-    d_q[14] = t136;
-    d_q[15] = t138;
+    const double t90 = (t89/t26);
+    const double t91 = (t45/t26);
+    const double t92 = 1.0 + ((q_0*q_0)/t42/t42);
+    const double t93 = ((-1.0)/t92/t42);
+    const double t94 = t93*t91 + t43*t90 + t90*t44;
+    const double t95 = t94*t64 + t79*t65 + t85*t66;
+    const double t96 = t95*t46;
+    const double t97 = (1.0/(t41));
+    const double t98 = t97*t80;
+    const double t99 = ((t21) ? (0.0) : (1.0));
+    const double t100 = (0.5)/sqrt(t25);
+    const double t101 = 2.0*t22*t99;
+    const double t102 = t101*t100;
+    const double t103 = (1.0/t87/t29);
+    const double t104 = t102*t103;
+    const double t105 = (t104/t26);
+    const double t106 = (t28/t86);
+    const double t107 = (q_0/t92/t42/t42);
+    const double t108 = t102*t45;
+    const double t109 = t108*t107;
+    const double t110 = t109*t91 + t43*t105 + t44*t105 - t102*t106;
+    const double t111 = t110*t64 + t97*t65 + t98*t66 + t67*t99;
+    const double t112 = t111*t46;
+    const double t113 = t97*t81;
+    const double t114 = 2.0*t23*t99;
+    const double t115 = t114*t100;
+    const double t116 = t115*t103;
+    const double t117 = (t116/t26);
+    const double t118 = t115*t45;
+    const double t119 = t118*t107;
+    const double t120 = t119*t91 + t43*t117 + t44*t117 - t115*t106;
+    const double t121 = t120*t64 + t113*t66;
+    const double t122 = t121*t46;
+    const double t123 = t97*t82;
+    const double t124 = 2.0*t24*t99;
+    const double t125 = t124*t100;
+    const double t126 = t125*t103;
+    const double t127 = (t126/t26);
+    const double t128 = t125*t45;
+    const double t129 = t128*t107;
+    const double t130 = t129*t91 + t43*t127 + t44*t127 - t125*t106;
+    const double t131 = t130*t64 + t123*t66;
+    const double t132 = t131*t46;
+    const double t133 = t94*t68 + t83*t65 + t85*t69;
+    const double t134 = t133*t46;
+    const double t135 = t110*t68 + t98*t69;
+    const double t136 = t135*t46;
+    const double t137 = t120*t68 + t97*t65 + t113*t69 + t67*t99;
+    const double t138 = t137*t46;
+    const double t139 = t130*t68 + t123*t69;
+    const double t140 = t139*t46;
+    const double t141 = t94*t70 + t84*t65 + t85*t71;
+    const double t142 = t141*t46;
+    const double t143 = t110*t70 + t98*t71;
+    const double t144 = t143*t46;
+    const double t145 = t120*t70 + t113*t71;
+    const double t146 = t145*t46;
+    const double t147 = t130*t70 + t97*t65 + t123*t71 + t67*t99;
+    const double t148 = t147*t46;
+    d_q[0] = t51;
+    d_q[1] = t55;
+    d_q[2] = t59;
+    d_q[3] = t63;
+    d_q[4] = t96;
+    d_q[5] = t112;
+    d_q[6] = t122;
+    d_q[7] = t132;
+    d_q[8] = t134;
+    d_q[9] = t136;
+    d_q[10] = t138;
+    d_q[11] = t140;
+    d_q[12] = t142;
+    d_q[13] = t144;
+    d_q[14] = t146;
+    d_q[15] = t148;
     out[0] = t3;
     out[1] = t10;
     out[2] = t11;
     out[3] = t12;
 }
 
-/* spec entry: power (value); 176 operations */
+/* spec entry: power (value); 181 operations */
 void qs_power(const double q[4], double t, double out[4])
 {
     const double q_0 = q[0];
@@ -9165,29 +9196,36 @@ void qs_power(const double q[4], double t, double out[4])
             if (t31) {
                 const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                 const double t33 = atan((t29/t32));
-                t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((q_0 >= 0.0)) {
+                    t30 = t33;
+                } else {
+                    const double t34 = t33 + 1.2246467991473532e-16;
+                    t30 = t34 + 3.141592653589793;
+                }
             } else {
-                t30 = 1.5707963267948966 - atan((q_0/t29));
+                const double t35 = 6.123233995736766e-17 - atan((q_0/t29));
+                t30 = t35 + 1.5707963267948966;
             }
         }
-        const double t34 = t30*t;
-        t9 = cos(t34);
-        const double t35 = (sin(t34)/t29);
-        t10 = t25*t35;
-        t11 = t26*t35;
-        t12 = t27*t35;
+        const double t36 = t30*t;
+        t9 = cos(t36);
+        const double t37 = (sin(t36)/t29);
+        t10 = t25*t37;
+        t11 = t26*t37;
+        t12 = t27*t37;
     }
-    const double t36 = t7*t9;
-    const double t37 = t7*t10;
-    const double t38 = t7*t11;
-    const double t39 = t7*t12;
-    out[0] = t36;
-    out[1] = t37;
-    out[2] = t38;
-    out[3] = t39;
+    const double t38 = t7*t9;
+    const double t39 = t7*t10;
+    const double t40 = t7*t11;
+    const double t41 = t7*t12;
+    out[0] = t38;
+    out[1] = t39;
+    out[2] = t40;
+    out[3] = t41;
 }
 
-/* spec entry: power (value and Jacobians); 815 operations */
+/* spec entry: power (value and Jacobians); 841 operations */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t)
 {
     const double q_0 = q[0];
@@ -9262,26 +9300,33 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
                 if (t31) {
                     const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                     const double t33 = atan((t29/t32));
-                    t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((q_0 >= 0.0)) {
+                        t30 = t33;
+                    } else {
+                        const double t34 = t33 + 1.2246467991473532e-16;
+                        t30 = t34 + 3.141592653589793;
+                    }
                 } else {
-                    t30 = 1.5707963267948966 - atan((q_0/t29));
+                    const double t35 = 6.123233995736766e-17 - atan((q_0/t29));
+                    t30 = t35 + 1.5707963267948966;
                 }
             }
-            const double t34 = t30*t;
-            t9 = cos(t34);
-            const double t35 = (sin(t34)/t29);
-            t10 = t25*t35;
-            t11 = t26*t35;
-            t12 = t27*t35;
+            const double t36 = t30*t;
+            t9 = cos(t36);
+            const double t37 = (sin(t36)/t29);
+            t10 = t25*t37;
+            t11 = t26*t37;
+            t12 = t27*t37;
         }
-        const double t36 = t7*t9;
-        const double t37 = t7*t10;
-        const double t38 = t7*t11;
-        const double t39 = t7*t12;
-        out[0] = t36;
-        out[1] = t37;
-        out[2] = t38;
-        out[3] = t39;
+        const double t38 = t7*t9;
+        const double t39 = t7*t10;
+        const double t40 = t7*t11;
+        const double t41 = t7*t12;
+        out[0] = t38;
+        out[1] = t39;
+        out[2] = t40;
+        out[3] = t41;
         return;
     }
     if (!((fabs(t) <= 3.402823669209385e+38))) {
@@ -9351,346 +9396,366 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
             if (t31) {
                 const double t32 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                 const double t33 = atan((t29/t32));
-                t30 = (((q_0 >= 0.0)) ? (t33) : (t33 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((q_0 >= 0.0)) {
+                    t30 = t33;
+                } else {
+                    const double t34 = t33 + 1.2246467991473532e-16;
+                    t30 = t34 + 3.141592653589793;
+                }
             } else {
-                t30 = 1.5707963267948966 - atan((q_0/t29));
+                const double t35 = 6.123233995736766e-17 - atan((q_0/t29));
+                t30 = t35 + 1.5707963267948966;
             }
         }
-        const double t34 = t30*t;
-        t9 = cos(t34);
-        const double t35 = (sin(t34)/t29);
-        t10 = t25*t35;
-        t11 = t26*t35;
-        t12 = t27*t35;
+        const double t36 = t30*t;
+        t9 = cos(t36);
+        const double t37 = (sin(t36)/t29);
+        t10 = t25*t37;
+        t11 = t26*t37;
+        t12 = t27*t37;
     }
-    const double t36 = t7*t9;
-    const double t37 = t7*t10;
-    const double t38 = t7*t11;
-    const double t39 = t7*t12;
-    const int t40 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
-    const int t41 = (!t8);
-    const int t42 = (!(t41 && (!t40)));
-    const double t43 = ((t42) ? (1.0) : (q_1));
-    const double t44 = ((t42) ? (0.0) : (q_2));
-    const double t45 = ((t42) ? (0.0) : (q_3));
-    const double t46 = (t43*t43) + (t44*t44) + (t45*t45);
-    const double t47 = sqrt(t46);
-    const int t48 = (t47 <= fabs(q_0));
-    const double t49 = (((!(t48 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t50, t51, t52, t53;
-    if (t40) {
-        t50 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
-        t51 = 0.0;
-        t52 = 0.0;
-        t53 = 0.0;
-    } else {
-        if (t48) {
-            const double t54 = atan((t47/t49));
-            t50 = (((q_0 >= 0.0)) ? (t54) : (t54 + 3.141592653589793));
-            t51 = 1.0;
-            t52 = 0.0;
-            t53 = 0.0;
-        } else {
-            t50 = 1.5707963267948966 - atan((q_0/t47));
-            t51 = 0.0;
-            const double t55 = 1.0 + ((q_0*q_0)/t47/t47);
-            t52 = ((-1.0)/t55/t47);
-            t53 = (q_0/t55/t47/t47);
-        }
-    }
-    const double t56 = t50*t;
-    const double t57 = ((t41) ? (1.0) : (q_0));
-    const double t58 = (q_1/t57);
-    const double t59 = (q_2/t57);
-    const double t60 = (q_3/t57);
-    const double t61 = (t58*t58) + (t59*t59) + (t60*t60);
-    const double t62 = 1.0 - t61*(0.3333333333333333 - t61*(0.2 - t61*(0.14285714285714285 - t61*(0.1111111111111111 - t61*(0.09090909090909091 - t61*(0.07692307692307693 - 0.06666666666666667*t61))))));
-    const double t63 = t61*(t62*t62)*(t*t);
-    const int t64 = (t63 < 0.1);
-    const double t65 = 1.0 - t63*(0.16666666666666666 - t63*(0.008333333333333333 - t63*(0.0001984126984126984 - t63*(2.7557319223985893e-06 - t63*(2.505210838544172e-08 - t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63))))));
-    double t66, t67, t68, t69, t70;
-    if (t64) {
+    const double t38 = t7*t9;
+    const double t39 = t7*t10;
+    const double t40 = t7*t11;
+    const double t41 = t7*t12;
+    const int t42 = ((q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0));
+    const int t43 = (!t8);
+    const int t44 = (!(t43 && (!t42)));
+    const double t45 = ((t44) ? (1.0) : (q_1));
+    const double t46 = ((t44) ? (0.0) : (q_2));
+    const double t47 = ((t44) ? (0.0) : (q_3));
+    const double t48 = (t45*t45) + (t46*t46) + (t47*t47);
+    const double t49 = sqrt(t48);
+    const int t50 = (t49 <= fabs(q_0));
+    const double t51 = ((t50) ? (1.0) : (t49));
+    const double t52 = (((!(t50 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    const double t53 = ((t43) ? (1.0) : (q_0));
+    const double t54 = (q_1/t53);
+    const double t55 = (q_2/t53);
+    const double t56 = (q_3/t53);
+    const double t57 = (t54*t54) + (t55*t55) + (t56*t56);
+    const double t58 = 1.0 - t57*(0.3333333333333333 - t57*(0.2 - t57*(0.14285714285714285 - t57*(0.1111111111111111 - t57*(0.09090909090909091 - t57*(0.07692307692307693 - 0.06666666666666667*t57))))));
+    const double t59 = t57*(t58*t58)*(t*t);
+    const int t60 = (t59 < 0.1);
+    const double t61 = 1.0 - t59*(0.16666666666666666 - t59*(0.008333333333333333 - t59*(0.0001984126984126984 - t59*(2.7557319223985893e-06 - t59*(2.505210838544172e-08 - t59*(1.6059043836821613e-10 - 7.647163731819816e-13*t59))))));
+    double t62, t63, t64, t65, t66;
+    if (t60) {
+        t62 = 1.0;
+        const double t67 = (t61*t61);
+        const double t68 = (1.0/sqrt(1.0 - t59*t67));
+        t63 = -0.5*t67*t68;
+        t64 = -t59*t61*t68;
+        t65 = 0.0;
         t66 = 1.0;
-        const double t71 = (t65*t65);
-        const double t72 = (1.0/sqrt(1.0 - t63*t71));
-        t67 = -0.5*t71*t72;
-        t68 = -t63*t65*t72;
-        t69 = 0.0;
-        t70 = 1.0;
     } else {
-        t66 = t63;
-        t67 = 0.0;
-        t68 = 0.0;
-        t69 = 1.0;
+        t62 = t59;
+        t63 = 0.0;
+        t64 = 0.0;
+        t65 = 1.0;
+        t66 = 0.0;
+    }
+    const double t69 = sqrt(t62);
+    double t70, t71;
+    if (t60) {
         t70 = 0.0;
+        t71 = 0.0;
+    } else {
+        const double t72 = sin(t69);
+        t70 = -t72;
+        t71 = (cos(t69)/t69) + ((-t72)/t69/t69);
     }
-    const double t73 = sqrt(t66);
-    const double t74 = sin(t56);
-    double t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91;
+    const double t73 = (t58*t58);
+    const double t76 = 2.0*t57;
+    const double t94 = (0.5)/sqrt(t62);
+    const double t97 = t59*(1.6059043836821613e-10 - 7.647163731819816e-13*t59);
+    const double t98 = t59*(2.505210838544172e-08 - t97);
+    const double t99 = t59*(2.7557319223985893e-06 - t98);
+    const double t100 = t59*(0.0001984126984126984 - t99);
+    const double t101 = t59*(0.008333333333333333 - t100) - t59*(t100 - t59*(t99 - t59*(t98 - t59*(t97 - t59*((1.5294327463639633e-12)*t59 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t104 = ((t50) ? (0.0) : (1.0));
+    double t105, t106, t107, t108;
+    if (t42) {
+        t105 = (((q_0 < 0.0)) ? (3.141592653589793) : (0.0));
+        t106 = 0.0;
+        t107 = 0.0;
+        t108 = 0.0;
+    } else {
+        if (t50) {
+            const double t109 = atan((t49/t52));
+            /* x < 0: the angle beyond pi/2 */
+            if ((q_0 >= 0.0)) {
+                t105 = t109;
+            } else {
+                const double t110 = t109 + 1.2246467991473532e-16;
+                t105 = t110 + 3.141592653589793;
+            }
+            const int t111 = (q_0 >= 0.0);
+            t106 = ((t111) ? (0.0) : (1.0));
+            t107 = ((t111) ? (1.0) : (0.0));
+        } else {
+            const double t112 = 6.123233995736766e-17 - atan((q_0/t51));
+            t105 = t112 + 1.5707963267948966;
+            t106 = 0.0;
+            t107 = 0.0;
+        }
+        t108 = t104;
+    }
+    const double t113 = t105*t;
+    const double t114 = sin(t113);
+    double t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131;
     if (t8) {
-        const double t92 = ((t64) ? (t65) : ((sin(t73)/t73)));
-        t78 = t92*t62*t;
-        t75 = 1.0;
-        t76 = 0.0;
-        const double t93 = t58*t;
-        t77 = t62*t93;
-        t79 = 0.0;
-        t80 = t92*t93;
-        t81 = 0.0;
-        const double t94 = t59*t;
-        t82 = t62*t94;
-        t83 = 0.0;
-        t84 = t92*t94;
-        const double t95 = t60*t;
-        t85 = t62*t95;
-        t86 = 0.0;
-        t87 = t92*t95;
-        t88 = 0.0;
-        const double t96 = t92*t62;
-        t89 = t58*t96;
-        t90 = t59*t96;
-        t91 = t60*t96;
+        const double t132 = ((t60) ? (t61) : ((sin(t69)/t69)));
+        t118 = t132*t58*t;
+        t115 = 1.0;
+        t116 = 0.0;
+        const double t133 = t54*t;
+        t117 = t58*t133;
+        t119 = 0.0;
+        t120 = t132*t133;
+        t121 = 0.0;
+        const double t134 = t55*t;
+        t122 = t58*t134;
+        t123 = 0.0;
+        t124 = t132*t134;
+        const double t135 = t56*t;
+        t125 = t58*t135;
+        t126 = 0.0;
+        t127 = t132*t135;
+        t128 = 0.0;
+        const double t136 = t132*t58;
+        t129 = t54*t136;
+        t130 = t55*t136;
+        t131 = t56*t136;
     } else {
-        t81 = (sin(t56)/t47);
-        t75 = 0.0;
-        t76 = -t74*t;
-        t77 = 0.0;
-        t78 = 0.0;
-        t79 = t43;
-        t80 = 0.0;
-        t82 = 0.0;
-        t83 = t44;
-        t84 = 0.0;
-        t85 = 0.0;
-        t86 = t45;
-        t87 = 0.0;
-        t88 = -t50*t74;
-        t89 = 0.0;
-        t90 = 0.0;
-        t91 = 0.0;
+        t121 = (sin(t113)/t49);
+        t115 = 0.0;
+        t116 = -t114*t;
+        t117 = 0.0;
+        t118 = 0.0;
+        t119 = t45;
+        t120 = 0.0;
+        t122 = 0.0;
+        t123 = t46;
+        t124 = 0.0;
+        t125 = 0.0;
+        t126 = t47;
+        t127 = 0.0;
+        t128 = -t105*t114;
+        t129 = 0.0;
+        t130 = 0.0;
+        t131 = 0.0;
     }
-    const double t97 = t7*t75;
-    double t99, t100;
-    if (t64) {
-        t99 = 0.0;
-        t100 = 0.0;
-    } else {
-        const double t101 = sin(t73);
-        t99 = -t101;
-        t100 = (cos(t73)/t73) + ((-t101)/t73/t73);
-    }
-    const double t102 = (t62*t62);
-    const double t105 = 2.0*t61;
-    const double t123 = (0.5)/sqrt(t66);
-    const double t126 = t63*(1.6059043836821613e-10 - 7.647163731819816e-13*t63);
-    const double t127 = t63*(2.505210838544172e-08 - t126);
-    const double t128 = t63*(2.7557319223985893e-06 - t127);
-    const double t129 = t63*(0.0001984126984126984 - t128);
-    const double t130 = t63*(0.008333333333333333 - t129) - t63*(t129 - t63*(t128 - t63*(t127 - t63*(t126 - t63*((1.5294327463639633e-12)*t63 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    double t138;
+    const double t137 = t7*t115;
+    double t146;
     /* tiny argument: series */
     if ((fabs(t6) < 9.5367431640625e-07)) {
-        const double t139 = t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5;
-        t138 = t6*t139 + t6*(t6*((0.08333333333333333)*t6 + 0.16666666666666666) + t139) + 1.0;
+        const double t147 = t6*((0.041666666666666664)*t6 + 0.16666666666666666) + 0.5;
+        t146 = t6*t147 + t6*(t6*((0.08333333333333333)*t6 + 0.16666666666666666) + t147) + 1.0;
     } else {
-        t138 = exp(t6);
+        t146 = exp(t6);
     }
-    double t140, t141, t142;
+    double t148, t149, t150;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
-        const double t143 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        t140 = 0.0;
-        double t144;
-        if ((fabs(t143) < 9.5367431640625e-07)) {
-            const double t145 = t143*(0.25 - 0.2*t143);
-            const double t146 = t143*(0.3333333333333333 - t145);
-            t144 = t143*(t146 - t143*(t145 - t143*((0.4)*t143 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t143*(0.5 - t146);
+        const double t151 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
+        t148 = 0.0;
+        double t152;
+        if ((fabs(t151) < 9.5367431640625e-07)) {
+            const double t153 = t151*(0.25 - 0.2*t151);
+            const double t154 = t151*(0.3333333333333333 - t153);
+            t152 = t151*(t154 - t151*(t153 - t151*((0.4)*t151 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t151*(0.5 - t154);
         } else {
-            t144 = (1.0/((t143 + 1.0)));
+            t152 = (1.0/((t151 + 1.0)));
         }
-        t141 = (0.5)*t144;
-        t142 = 0.0;
+        t149 = (0.5)*t152;
+        t150 = 0.0;
     } else {
-        t140 = ((0.5)/t1);
-        t141 = 0.0;
-        t142 = 1.0;
+        t148 = ((0.5)/t1);
+        t149 = 0.0;
+        t150 = 1.0;
     }
-    const double t217 = t7*t77;
-    const double t219 = t7*t79;
-    const double t222 = (cos(t56)/t47);
-    const double t237 = t7*t82;
-    const double t238 = t7*t83;
-    const double t244 = t7*t85;
-    const double t245 = t7*t86;
+    const double t228 = t7*t117;
+    const double t230 = t7*t119;
+    const double t233 = (cos(t113)/t49);
+    const double t248 = t7*t122;
+    const double t249 = t7*t123;
+    const double t255 = t7*t125;
+    const double t256 = t7*t126;
     if (d_q != NULL) {
-        const double t98 = t7*t76;
-        const double t103 = (t*t);
-        const double t104 = t102*t103;
-        const double t106 = t62*t103*t105;
-        const double t107 = 2.0*t58;
-        const double t108 = 2.0*t59;
-        const double t109 = 2.0*t60;
-        const double t110 = ((t41) ? (0.0) : (1.0));
-        const double t111 = (t110/t57/t57);
-        const double t112 = -t111*q_1;
-        const double t113 = -t111*q_2;
-        const double t114 = -t111*q_3;
-        const double t115 = t112*t107 + t113*t108 + t114*t109;
-        const double t116 = t61*(0.07692307692307693 - 0.06666666666666667*t61);
-        const double t117 = t61*(0.09090909090909091 - t116);
-        const double t118 = t61*(0.1111111111111111 - t117);
-        const double t119 = t61*(0.14285714285714285 - t118);
-        const double t120 = t61*(0.2 - t119) - t61*(t119 - t61*(t118 - t61*(t117 - t61*(t116 - t61*((0.13333333333333333)*t61 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        const double t121 = t115*t120;
-        const double t122 = t115*t104 + t121*t106;
-        const double t124 = t122*t69;
-        const double t125 = t124*t123;
-        const double t131 = t122*t130;
-        const double t132 = t122*t67 + t125*t99 + t131*t68;
-        const double t133 = (t47*t47);
-        const double t134 = 1.0 + (t133/t49/t49);
-        const double t135 = (((!(t48 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t136 = ((-t47*t135)/t134/t49/t49);
-        const double t137 = t136*t51 + t52;
-        const double t147 = 2.0*q_0;
-        const double t148 = t147*t142;
-        const int t149 = (!t2);
-        const double t150 = ((t149) ? (0.0) : (t147));
-        const double t151 = t148*t140 + t150*t141;
-        const double t152 = t151*t;
-        const double t153 = t152*t138;
-        const double t154 = t132*t97 + t137*t98 + t153*t9;
-        const double t155 = (1.0/(t57));
-        const double t156 = t155*t107;
-        const double t157 = t156*t120;
-        const double t158 = t156*t104 + t157*t106;
-        const double t159 = t158*t69;
-        const double t160 = t159*t123;
-        const double t161 = t158*t130;
-        const double t162 = t158*t67 + t160*t99 + t161*t68;
-        const double t163 = ((t48) ? (0.0) : (1.0));
-        const double t164 = (0.5)/sqrt(t46);
-        const double t165 = ((t42) ? (0.0) : (1.0));
-        const double t166 = 2.0*t43*t165;
-        const double t167 = t166*t164;
-        const double t168 = t167*t163;
-        const double t169 = (1.0/t134/t49);
-        const double t170 = t167*t169;
-        const double t171 = t168*t53 + t170*t51;
-        const double t172 = 2.0*q_1;
-        const double t173 = t172*t142;
-        const double t174 = ((t149) ? (0.0) : (t172));
-        const double t175 = t173*t140 + t174*t141;
-        const double t176 = t175*t;
-        const double t177 = t176*t138;
-        const double t178 = t162*t97 + t171*t98 + t177*t9;
-        const double t179 = t155*t108;
-        const double t180 = t179*t120;
-        const double t181 = t179*t104 + t180*t106;
-        const double t182 = t181*t69;
-        const double t183 = t182*t123;
-        const double t184 = t181*t130;
-        const double t185 = t181*t67 + t183*t99 + t184*t68;
-        const double t186 = 2.0*t44*t165;
-        const double t187 = t186*t164;
-        const double t188 = t187*t163;
-        const double t189 = t187*t169;
-        const double t190 = t188*t53 + t189*t51;
-        const double t191 = 2.0*q_2;
-        const double t192 = t191*t142;
-        const double t193 = ((t149) ? (0.0) : (t191));
-        const double t194 = t192*t140 + t193*t141;
-        const double t195 = t194*t;
-        const double t196 = t195*t138;
-        const double t197 = t185*t97 + t190*t98 + t196*t9;
-        const double t198 = t155*t109;
-        const double t199 = t198*t120;
-        const double t200 = t198*t104 + t199*t106;
-        const double t201 = t200*t69;
-        const double t202 = t201*t123;
-        const double t203 = t200*t130;
-        const double t204 = t200*t67 + t202*t99 + t203*t68;
-        const double t205 = 2.0*t45*t165;
-        const double t206 = t205*t164;
-        const double t207 = t206*t163;
-        const double t208 = t206*t169;
-        const double t209 = t207*t53 + t208*t51;
-        const double t210 = 2.0*q_3;
-        const double t211 = t210*t142;
-        const double t212 = ((t149) ? (0.0) : (t210));
-        const double t213 = t211*t140 + t212*t141;
-        const double t214 = t213*t;
-        const double t215 = t214*t138;
-        const double t216 = t204*t97 + t209*t98 + t215*t9;
-        const double t218 = t7*t78;
-        const double t220 = t7*t80;
-        const double t221 = t125*t100 + t131*t70;
-        const double t223 = t222*t;
-        const double t224 = t137*t223;
-        const double t225 = t221*t217 + t112*t218 + t224*t219 + t153*t10 + t121*t220;
-        const double t226 = t7*t81;
-        const double t227 = t160*t100 + t161*t70;
-        const double t228 = (t74/t133);
-        const double t229 = t171*t223 - t167*t228;
-        const double t230 = t227*t217 + t155*t218 + t229*t219 + t177*t10 + t157*t220 + t165*t226;
-        const double t231 = t183*t100 + t184*t70;
-        const double t232 = t190*t223 - t187*t228;
-        const double t233 = t231*t217 + t232*t219 + t196*t10 + t180*t220;
-        const double t234 = t202*t100 + t203*t70;
-        const double t235 = t209*t223 - t206*t228;
-        const double t236 = t234*t217 + t235*t219 + t215*t10 + t199*t220;
-        const double t239 = t7*t84;
-        const double t240 = t221*t237 + t224*t238 + t153*t11 + t113*t218 + t121*t239;
-        const double t241 = t227*t237 + t229*t238 + t177*t11 + t157*t239;
-        const double t242 = t231*t237 + t155*t218 + t232*t238 + t196*t11 + t180*t239 + t165*t226;
-        const double t243 = t234*t237 + t235*t238 + t215*t11 + t199*t239;
-        const double t246 = t7*t87;
-        const double t247 = t221*t244 + t224*t245 + t153*t12 + t114*t218 + t121*t246;
-        const double t248 = t227*t244 + t229*t245 + t177*t12 + t157*t246;
-        const double t249 = t231*t244 + t232*t245 + t196*t12 + t180*t246;
-        const double t250 = t234*t244 + t155*t218 + t235*t245 + t215*t12 + t199*t246 + t165*t226;
-        d_q[0] = t154;
-        d_q[1] = t178;
-        d_q[2] = t197;
-        d_q[3] = t216;
-        d_q[4] = t225;
-        d_q[5] = t230;
-        d_q[6] = t233;
-        d_q[7] = t236;
-        d_q[8] = t240;
-        d_q[9] = t241;
-        d_q[10] = t242;
-        d_q[11] = t243;
-        d_q[12] = t247;
-        d_q[13] = t248;
-        d_q[14] = t249;
-        d_q[15] = t250;
+        const double t74 = (t*t);
+        const double t75 = t73*t74;
+        const double t77 = t58*t74*t76;
+        const double t78 = 2.0*t54;
+        const double t79 = 2.0*t55;
+        const double t80 = 2.0*t56;
+        const double t81 = ((t43) ? (0.0) : (1.0));
+        const double t82 = (t81/t53/t53);
+        const double t83 = -t82*q_1;
+        const double t84 = -t82*q_2;
+        const double t85 = -t82*q_3;
+        const double t86 = t83*t78 + t84*t79 + t85*t80;
+        const double t87 = t57*(0.07692307692307693 - 0.06666666666666667*t57);
+        const double t88 = t57*(0.09090909090909091 - t87);
+        const double t89 = t57*(0.1111111111111111 - t88);
+        const double t90 = t57*(0.14285714285714285 - t89);
+        const double t91 = t57*(0.2 - t90) - t57*(t90 - t57*(t89 - t57*(t88 - t57*(t87 - t57*((0.13333333333333333)*t57 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        const double t92 = t86*t91;
+        const double t93 = t86*t75 + t92*t77;
+        const double t95 = t93*t65;
+        const double t96 = t95*t94;
+        const double t102 = t93*t101;
+        const double t103 = t93*t63 + t96*t70 + t102*t64;
+        const double t138 = t7*t116;
+        const double t139 = (t49*t49);
+        const double t140 = 1.0 + (t139/t52/t52);
+        const double t141 = (((!(t50 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t142 = ((-t49*t141)/t140/t52/t52);
+        const double t143 = 1.0 + ((q_0*q_0)/t51/t51);
+        const double t144 = ((-1.0)/t143/t51);
+        const double t145 = t142*t106 + t142*t107 + t144*t108;
+        const double t155 = 2.0*q_0;
+        const double t156 = t155*t150;
+        const int t157 = (!t2);
+        const double t158 = ((t157) ? (0.0) : (t155));
+        const double t159 = t156*t148 + t158*t149;
+        const double t160 = t159*t;
+        const double t161 = t160*t146;
+        const double t162 = t103*t137 + t145*t138 + t161*t9;
+        const double t163 = (1.0/(t53));
+        const double t164 = t163*t78;
+        const double t165 = t164*t91;
+        const double t166 = t164*t75 + t165*t77;
+        const double t167 = t166*t65;
+        const double t168 = t167*t94;
+        const double t169 = t166*t101;
+        const double t170 = t166*t63 + t168*t70 + t169*t64;
+        const double t171 = (1.0/t140/t52);
+        const double t172 = (0.5)/sqrt(t48);
+        const double t173 = ((t44) ? (0.0) : (1.0));
+        const double t174 = 2.0*t45*t173;
+        const double t175 = t174*t172;
+        const double t176 = t175*t171;
+        const double t177 = (q_0/t143/t51/t51);
+        const double t178 = t175*t104;
+        const double t179 = t178*t177;
+        const double t180 = t176*t106 + t176*t107 + t179*t108;
+        const double t181 = 2.0*q_1;
+        const double t182 = t181*t150;
+        const double t183 = ((t157) ? (0.0) : (t181));
+        const double t184 = t182*t148 + t183*t149;
+        const double t185 = t184*t;
+        const double t186 = t185*t146;
+        const double t187 = t170*t137 + t180*t138 + t186*t9;
+        const double t188 = t163*t79;
+        const double t189 = t188*t91;
+        const double t190 = t188*t75 + t189*t77;
+        const double t191 = t190*t65;
+        const double t192 = t191*t94;
+        const double t193 = t190*t101;
+        const double t194 = t190*t63 + t192*t70 + t193*t64;
+        const double t195 = 2.0*t46*t173;
+        const double t196 = t195*t172;
+        const double t197 = t196*t171;
+        const double t198 = t196*t104;
+        const double t199 = t198*t177;
+        const double t200 = t197*t106 + t197*t107 + t199*t108;
+        const double t201 = 2.0*q_2;
+        const double t202 = t201*t150;
+        const double t203 = ((t157) ? (0.0) : (t201));
+        const double t204 = t202*t148 + t203*t149;
+        const double t205 = t204*t;
+        const double t206 = t205*t146;
+        const double t207 = t194*t137 + t200*t138 + t206*t9;
+        const double t208 = t163*t80;
+        const double t209 = t208*t91;
+        const double t210 = t208*t75 + t209*t77;
+        const double t211 = t210*t65;
+        const double t212 = t211*t94;
+        const double t213 = t210*t101;
+        const double t214 = t210*t63 + t212*t70 + t213*t64;
+        const double t215 = 2.0*t47*t173;
+        const double t216 = t215*t172;
+        const double t217 = t216*t171;
+        const double t218 = t216*t104;
+        const double t219 = t218*t177;
+        const double t220 = t217*t106 + t217*t107 + t219*t108;
+        const double t221 = 2.0*q_3;
+        const double t222 = t221*t150;
+        const double t223 = ((t157) ? (0.0) : (t221));
+        const double t224 = t222*t148 + t223*t149;
+        const double t225 = t224*t;
+        const double t226 = t225*t146;
+        const double t227 = t214*t137 + t220*t138 + t226*t9;
+        const double t229 = t7*t118;
+        const double t231 = t7*t120;
+        const double t232 = t96*t71 + t102*t66;
+        const double t234 = t233*t;
+        const double t235 = t145*t234;
+        const double t236 = t232*t228 + t83*t229 + t235*t230 + t161*t10 + t92*t231;
+        const double t237 = t7*t121;
+        const double t238 = t168*t71 + t169*t66;
+        const double t239 = (t114/t139);
+        const double t240 = t180*t234 - t175*t239;
+        const double t241 = t238*t228 + t163*t229 + t240*t230 + t186*t10 + t165*t231 + t173*t237;
+        const double t242 = t192*t71 + t193*t66;
+        const double t243 = t200*t234 - t196*t239;
+        const double t244 = t242*t228 + t243*t230 + t206*t10 + t189*t231;
+        const double t245 = t212*t71 + t213*t66;
+        const double t246 = t220*t234 - t216*t239;
+        const double t247 = t245*t228 + t246*t230 + t226*t10 + t209*t231;
+        const double t250 = t7*t124;
+        const double t251 = t232*t248 + t235*t249 + t161*t11 + t84*t229 + t92*t250;
+        const double t252 = t238*t248 + t240*t249 + t186*t11 + t165*t250;
+        const double t253 = t242*t248 + t163*t229 + t243*t249 + t206*t11 + t189*t250 + t173*t237;
+        const double t254 = t245*t248 + t246*t249 + t226*t11 + t209*t250;
+        const double t257 = t7*t127;
+        const double t258 = t232*t255 + t235*t256 + t161*t12 + t85*t229 + t92*t257;
+        const double t259 = t238*t255 + t240*t256 + t186*t12 + t165*t257;
+        const double t260 = t242*t255 + t243*t256 + t206*t12 + t189*t257;
+        const double t261 = t245*t255 + t163*t229 + t246*t256 + t226*t12 + t209*t257 + t173*t237;
+        d_q[0] = t162;
+        d_q[1] = t187;
+        d_q[2] = t207;
+        d_q[3] = t227;
+        d_q[4] = t236;
+        d_q[5] = t241;
+        d_q[6] = t244;
+        d_q[7] = t247;
+        d_q[8] = t251;
+        d_q[9] = t252;
+        d_q[10] = t253;
+        d_q[11] = t254;
+        d_q[12] = t258;
+        d_q[13] = t259;
+        d_q[14] = t260;
+        d_q[15] = t261;
     }
     if (d_t != NULL) {
-        const double t251 = t102*t105*t;
-        const double t252 = t251*t69;
-        const double t253 = t252*t123;
-        const double t254 = t251*t130;
-        const double t255 = t251*t67 + t253*t99 + t254*t68;
-        const double t256 = t3*t138;
-        const double t257 = t255*t97 + t7*t88 + t256*t9;
-        const double t258 = t253*t100 + t254*t70;
-        const double t259 = t50*t222;
-        const double t260 = t258*t217 + t259*t219 + t7*t89 + t256*t10;
-        const double t261 = t258*t237 + t259*t238 + t7*t90 + t256*t11;
-        const double t262 = t258*t244 + t259*t245 + t7*t91 + t256*t12;
-        d_t[0] = t257;
-        d_t[1] = t260;
-        d_t[2] = t261;
-        d_t[3] = t262;
+        const double t262 = t73*t76*t;
+        const double t263 = t262*t65;
+        const double t264 = t263*t94;
+        const double t265 = t262*t101;
+        const double t266 = t262*t63 + t264*t70 + t265*t64;
+        const double t267 = t3*t146;
+        const double t268 = t266*t137 + t7*t128 + t267*t9;
+        const double t269 = t264*t71 + t265*t66;
+        const double t270 = t105*t233;
+        const double t271 = t269*t228 + t270*t230 + t7*t129 + t267*t10;
+        const double t272 = t269*t248 + t270*t249 + t7*t130 + t267*t11;
+        const double t273 = t269*t255 + t270*t256 + t7*t131 + t267*t12;
+        d_t[0] = t268;
+        d_t[1] = t271;
+        d_t[2] = t272;
+        d_t[3] = t273;
     }
-    out[0] = t36;
-    out[1] = t37;
-    out[2] = t38;
-    out[3] = t39;
+    out[0] = t38;
+    out[1] = t39;
+    out[2] = t40;
+    out[3] = t41;
 }
 
-/* spec entry: power_quat (value); 212 operations */
+/* spec entry: power_quat (value); 216 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -9750,75 +9815,82 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
                 if (t21) {
                     const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                     const double t24 = atan((t20/t23));
-                    t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t13) {
+                        t22 = t24;
+                    } else {
+                        const double t25 = t24 + 1.2246467991473532e-16;
+                        t22 = t25 + 3.141592653589793;
+                    }
                 } else {
-                    t22 = 1.5707963267948966 - atan((q_0/t20));
+                    const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
+                    t22 = t26 + 1.5707963267948966;
                 }
-                const double t25 = (t22/t20);
-                t4 = t25*t16;
-                t5 = t25*t17;
-                t6 = t25*t18;
+                const double t27 = (t22/t20);
+                t4 = t27*t16;
+                t5 = t27*t17;
+                t6 = t27*t18;
             }
         }
     }
-    const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-    double t29;
+    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+    double t31;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
-        t29 = (0.5)*t31;
+    if (t30) {
+        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
+        t31 = (0.5)*t33;
     } else {
-        t29 = (0.5)*log(t27);
+        t31 = (0.5)*log(t29);
     }
-    const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
-    const double t34 = t4*p_0 + t29*p_1;
-    const double t35 = t5*p_3 - t6*p_2;
-    const double t36 = t34 + t35;
-    const double t37 = t5*p_0 + t29*p_2;
-    const double t38 = t6*p_1 - t4*p_3;
-    const double t39 = t37 + t38;
-    const double t40 = t6*p_0 + t29*p_3;
-    const double t41 = t4*p_2 - t5*p_1;
-    const double t42 = t40 + t41;
-    const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
-    if (!((t43 <= 1.157920892373162e+77))) {
+    const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
+    const double t36 = t4*p_0 + t31*p_1;
+    const double t37 = t5*p_3 - t6*p_2;
+    const double t38 = t36 + t37;
+    const double t39 = t5*p_0 + t31*p_2;
+    const double t40 = t6*p_1 - t4*p_3;
+    const double t41 = t39 + t40;
+    const double t42 = t6*p_0 + t31*p_3;
+    const double t43 = t4*p_2 - t5*p_1;
+    const double t44 = t42 + t43;
+    const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
+    if (!((t45 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t44 = (t43 < 0.1);
-    double t45, t46;
+    const int t46 = (t45 < 0.1);
+    double t47, t48;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
-        t45 = sqrt(1.0 - t43*(t47*t47));
-        t46 = t47;
+    if (t46) {
+        const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
+        t47 = sqrt(1.0 - t45*(t49*t49));
+        t48 = t49;
     } else {
-        const double t48 = sqrt(t43);
-        t45 = cos(t48);
-        t46 = (sin(t48)/t48);
+        const double t50 = sqrt(t45);
+        t47 = cos(t50);
+        t48 = (sin(t50)/t50);
     }
-    const double t49 = t45*t33;
-    const double t50 = t36*t46;
-    const double t51 = t50*t33;
-    const double t52 = t39*t46;
-    const double t53 = t52*t33;
-    const double t54 = t42*t46;
-    const double t55 = t54*t33;
-    out[0] = t49;
-    out[1] = t51;
-    out[2] = t53;
-    out[3] = t55;
+    const double t51 = t47*t35;
+    const double t52 = t38*t48;
+    const double t53 = t52*t35;
+    const double t54 = t41*t48;
+    const double t55 = t54*t35;
+    const double t56 = t44*t48;
+    const double t57 = t56*t35;
+    out[0] = t51;
+    out[1] = t53;
+    out[2] = t55;
+    out[3] = t57;
 }
 
-/* spec entry: power_quat (value and Jacobians); 1057 operations */
+/* spec entry: power_quat (value and Jacobians); 1079 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -9879,72 +9951,79 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                     if (t21) {
                         const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                         const double t24 = atan((t20/t23));
-                        t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t22 = t24;
+                        } else {
+                            const double t25 = t24 + 1.2246467991473532e-16;
+                            t22 = t25 + 3.141592653589793;
+                        }
                     } else {
-                        t22 = 1.5707963267948966 - atan((q_0/t20));
+                        const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
+                        t22 = t26 + 1.5707963267948966;
                     }
-                    const double t25 = (t22/t20);
-                    t4 = t25*t16;
-                    t5 = t25*t17;
-                    t6 = t25*t18;
+                    const double t27 = (t22/t20);
+                    t4 = t27*t16;
+                    t5 = t27*t17;
+                    t6 = t27*t18;
                 }
             }
         }
-        const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t27 = t26 + (q_0*q_0);
-        if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+        const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double t29 = t28 + (q_0*q_0);
+        if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-        double t29;
+        const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+        double t31;
         /* |q| near 1: log1p keeps ln|q| exact */
-        if (t28) {
-            const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-            const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
-            t29 = (0.5)*t31;
+        if (t30) {
+            const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+            const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
+            t31 = (0.5)*t33;
         } else {
-            t29 = (0.5)*log(t27);
+            t31 = (0.5)*log(t29);
         }
-        const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
-        const double t34 = t4*p_0 + t29*p_1;
-        const double t35 = t5*p_3 - t6*p_2;
-        const double t36 = t34 + t35;
-        const double t37 = t5*p_0 + t29*p_2;
-        const double t38 = t6*p_1 - t4*p_3;
-        const double t39 = t37 + t38;
-        const double t40 = t6*p_0 + t29*p_3;
-        const double t41 = t4*p_2 - t5*p_1;
-        const double t42 = t40 + t41;
-        const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
-        if (!((t43 <= 1.157920892373162e+77))) {
+        const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+        const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
+        const double t36 = t4*p_0 + t31*p_1;
+        const double t37 = t5*p_3 - t6*p_2;
+        const double t38 = t36 + t37;
+        const double t39 = t5*p_0 + t31*p_2;
+        const double t40 = t6*p_1 - t4*p_3;
+        const double t41 = t39 + t40;
+        const double t42 = t6*p_0 + t31*p_3;
+        const double t43 = t4*p_2 - t5*p_1;
+        const double t44 = t42 + t43;
+        const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
+        if (!((t45 <= 1.157920892373162e+77))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t44 = (t43 < 0.1);
-        double t45, t46;
+        const int t46 = (t45 < 0.1);
+        double t47, t48;
         /* small angle: series, exact at 0 */
-        if (t44) {
-            const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
-            t45 = sqrt(1.0 - t43*(t47*t47));
-            t46 = t47;
+        if (t46) {
+            const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
+            t47 = sqrt(1.0 - t45*(t49*t49));
+            t48 = t49;
         } else {
-            const double t48 = sqrt(t43);
-            t45 = cos(t48);
-            t46 = (sin(t48)/t48);
+            const double t50 = sqrt(t45);
+            t47 = cos(t50);
+            t48 = (sin(t50)/t50);
         }
-        const double t49 = t45*t33;
-        const double t50 = t36*t46;
-        const double t51 = t50*t33;
-        const double t52 = t39*t46;
-        const double t53 = t52*t33;
-        const double t54 = t42*t46;
-        const double t55 = t54*t33;
-        out[0] = t49;
-        out[1] = t51;
-        out[2] = t53;
-        out[3] = t55;
+        const double t51 = t47*t35;
+        const double t52 = t38*t48;
+        const double t53 = t52*t35;
+        const double t54 = t41*t48;
+        const double t55 = t54*t35;
+        const double t56 = t44*t48;
+        const double t57 = t56*t35;
+        out[0] = t51;
+        out[1] = t53;
+        out[2] = t55;
+        out[3] = t57;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
@@ -9996,473 +10075,496 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                 if (t21) {
                     const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
                     const double t24 = atan((t20/t23));
-                    t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t13) {
+                        t22 = t24;
+                    } else {
+                        const double t25 = t24 + 1.2246467991473532e-16;
+                        t22 = t25 + 3.141592653589793;
+                    }
                 } else {
-                    t22 = 1.5707963267948966 - atan((q_0/t20));
+                    const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
+                    t22 = t26 + 1.5707963267948966;
                 }
-                const double t25 = (t22/t20);
-                t4 = t25*t16;
-                t5 = t25*t17;
-                t6 = t25*t18;
+                const double t27 = (t22/t20);
+                t4 = t27*t16;
+                t5 = t27*t17;
+                t6 = t27*t18;
             }
         }
     }
-    const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-    double t29;
+    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+    double t31;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t31 = (((fabs(t30) < 9.5367431640625e-07)) ? (t30*(1.0 - t30*(0.5 - t30*(0.3333333333333333 - t30*(0.25 - 0.2*t30))))) : (log1p(t30)));
-        t29 = (0.5)*t31;
+    if (t30) {
+        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
+        t31 = (0.5)*t33;
     } else {
-        t29 = (0.5)*log(t27);
+        t31 = (0.5)*log(t29);
     }
-    const double t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(t32*(t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t32)));
-    const double t34 = t4*p_0 + t29*p_1;
-    const double t35 = t5*p_3 - t6*p_2;
-    const double t36 = t34 + t35;
-    const double t37 = t5*p_0 + t29*p_2;
-    const double t38 = t6*p_1 - t4*p_3;
-    const double t39 = t37 + t38;
-    const double t40 = t6*p_0 + t29*p_3;
-    const double t41 = t4*p_2 - t5*p_1;
-    const double t42 = t40 + t41;
-    const double t43 = (t36*t36) + (t39*t39) + (t42*t42);
-    if (!((t43 <= 1.157920892373162e+77))) {
+    const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
+    const double t36 = t4*p_0 + t31*p_1;
+    const double t37 = t5*p_3 - t6*p_2;
+    const double t38 = t36 + t37;
+    const double t39 = t5*p_0 + t31*p_2;
+    const double t40 = t6*p_1 - t4*p_3;
+    const double t41 = t39 + t40;
+    const double t42 = t6*p_0 + t31*p_3;
+    const double t43 = t4*p_2 - t5*p_1;
+    const double t44 = t42 + t43;
+    const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
+    if (!((t45 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t44 = (t43 < 0.1);
-    double t45, t46;
+    const int t46 = (t45 < 0.1);
+    double t47, t48;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        const double t47 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
-        t45 = sqrt(1.0 - t43*(t47*t47));
-        t46 = t47;
+    if (t46) {
+        const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
+        t47 = sqrt(1.0 - t45*(t49*t49));
+        t48 = t49;
     } else {
-        const double t48 = sqrt(t43);
-        t45 = cos(t48);
-        t46 = (sin(t48)/t48);
+        const double t50 = sqrt(t45);
+        t47 = cos(t50);
+        t48 = (sin(t50)/t50);
     }
-    const double t49 = t45*t33;
-    const double t50 = t36*t46;
-    const double t51 = t50*t33;
-    const double t52 = t39*t46;
-    const double t53 = t52*t33;
-    const double t54 = t42*t46;
-    const double t55 = t54*t33;
-    const int t56 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t57 = (!t56);
-    const double t58 = ((t57) ? (1.0) : (q_0));
-    const double t59 = (q_1/t58);
-    const double t60 = (q_2/t58);
-    const double t61 = (q_3/t58);
-    const int t62 = (q_0 >= 0.0);
-    const int t63 = (!(t57 && (!(t0 && t1 && t2))));
-    const double t64 = ((t63) ? (1.0) : (q_1));
-    const double t65 = ((t63) ? (0.0) : (q_2));
-    const double t66 = ((t63) ? (0.0) : (q_3));
-    const double t67 = (t64*t64) + (t65*t65) + (t66*t66);
-    const double t68 = sqrt(t67);
-    const int t69 = (t68 <= fabs(q_0));
-    const double t70 = (((!(t69 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t71, t72, t73, t74, t75;
-    if (t69) {
-        const double t76 = atan((t68/t70));
-        t71 = ((t62) ? (t76) : (t76 + 3.141592653589793));
-        t72 = 1.0;
-        t73 = 0.0;
-        t74 = 0.0;
+    const double t51 = t47*t35;
+    const double t52 = t38*t48;
+    const double t53 = t52*t35;
+    const double t54 = t41*t48;
+    const double t55 = t54*t35;
+    const double t56 = t44*t48;
+    const double t57 = t56*t35;
+    const int t58 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    const int t59 = (!t58);
+    const double t60 = ((t59) ? (1.0) : (q_0));
+    const double t61 = (q_1/t60);
+    const double t62 = (q_2/t60);
+    const double t63 = (q_3/t60);
+    const int t64 = (q_0 >= 0.0);
+    const int t65 = (!(t59 && (!(t0 && t1 && t2))));
+    const double t66 = ((t65) ? (1.0) : (q_1));
+    const double t67 = ((t65) ? (0.0) : (q_2));
+    const double t68 = ((t65) ? (0.0) : (q_3));
+    const double t69 = (t66*t66) + (t67*t67) + (t68*t68);
+    const double t70 = sqrt(t69);
+    const int t71 = (t70 <= fabs(q_0));
+    const double t72 = (((!(t71 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t73, t74, t75, t76, t77;
+    if (t71) {
+        t73 = 1.0;
+        const double t78 = atan((t70/t72));
+        if (t64) {
+            t74 = t78;
+            t75 = 0.0;
+            t76 = 1.0;
+        } else {
+            const double t79 = t78 + 1.2246467991473532e-16;
+            t74 = t79 + 3.141592653589793;
+            t75 = 1.0;
+            t76 = 0.0;
+        }
+        t77 = 0.0;
+    } else {
+        t73 = t70;
+        const double t80 = 6.123233995736766e-17 - atan((q_0/t73));
+        t74 = t80 + 1.5707963267948966;
         t75 = 0.0;
-    } else {
-        t71 = 1.5707963267948966 - atan((q_0/t68));
-        t72 = 0.0;
-        const double t77 = 1.0 + ((q_0*q_0)/t68/t68);
-        t73 = ((-1.0)/t77/t68);
-        t74 = (q_0/t77/t68/t68);
-        t75 = 1.0;
+        t76 = 0.0;
+        t77 = 1.0;
     }
-    double t78, t79, t80, t81, t82, t83, t84;
+    double t81, t82, t83, t84, t85, t86, t87;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        t78 = 1.0;
-        const double t85 = 1.0 - t43*(0.16666666666666666 - t43*(0.008333333333333333 - t43*(0.0001984126984126984 - t43*(2.7557319223985893e-06 - t43*(2.505210838544172e-08 - t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43))))));
-        const double t86 = (t85*t85);
-        const double t87 = (1.0/sqrt(1.0 - t43*t86));
-        t79 = -0.5*t86*t87;
-        t80 = 0.0;
-        t81 = -t43*t85*t87;
-        t82 = 0.0;
+    if (t46) {
+        t81 = 1.0;
+        const double t88 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
+        const double t89 = (t88*t88);
+        const double t90 = (1.0/sqrt(1.0 - t45*t89));
+        t82 = -0.5*t89*t90;
         t83 = 0.0;
-        t84 = 1.0;
+        t84 = -t45*t88*t90;
+        t85 = 0.0;
+        t86 = 0.0;
+        t87 = 1.0;
     } else {
-        t78 = t43;
-        const double t88 = sqrt(t78);
-        t79 = 0.0;
-        const double t89 = sin(t88);
-        t80 = -t89;
-        t81 = 0.0;
-        t82 = 1.0;
-        t83 = (cos(t88)/t88) + ((-t89)/t88/t88);
+        t81 = t45;
+        const double t91 = sqrt(t81);
+        t82 = 0.0;
+        const double t92 = sin(t91);
+        t83 = -t92;
         t84 = 0.0;
+        t85 = 1.0;
+        t86 = (cos(t91)/t91) + ((-t92)/t91/t91);
+        t87 = 0.0;
     }
-    double t90;
+    double t93;
     /* tiny argument: series */
-    if ((fabs(t32) < 9.5367431640625e-07)) {
-        const double t91 = t32*((0.041666666666666664)*t32 + 0.16666666666666666) + 0.5;
-        t90 = t32*t91 + t32*(t32*((0.08333333333333333)*t32 + 0.16666666666666666) + t91) + 1.0;
+    if ((fabs(t34) < 9.5367431640625e-07)) {
+        const double t94 = t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5;
+        t93 = t34*t94 + t34*(t34*((0.08333333333333333)*t34 + 0.16666666666666666) + t94) + 1.0;
     } else {
-        t90 = exp(t32);
+        t93 = exp(t34);
     }
-    const double t92 = t45*t90;
-    double t94, t95, t96, t97, t98, t99, t100, t101;
-    if (t56) {
-        const double t102 = (t59*t59) + (t60*t60) + (t61*t61);
-        t95 = 1.0 - t102*(0.3333333333333333 - t102*(0.2 - t102*(0.14285714285714285 - t102*(0.1111111111111111 - t102*(0.09090909090909091 - t102*(0.07692307692307693 - 0.06666666666666667*t102))))));
-        t94 = 0.0;
-        const double t103 = t102*(0.07692307692307693 - 0.06666666666666667*t102);
-        const double t104 = t102*(0.09090909090909091 - t103);
-        const double t105 = t102*(0.1111111111111111 - t104);
-        const double t106 = t102*(0.14285714285714285 - t105);
-        const double t107 = t102*(0.2 - t106) - t102*(t106 - t102*(t105 - t102*(t104 - t102*(t103 - t102*((0.13333333333333333)*t102 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t96 = t59*t107;
+    const double t95 = t47*t93;
+    double t97, t98, t99, t100, t101, t102, t103, t104;
+    if (t58) {
+        const double t105 = (t61*t61) + (t62*t62) + (t63*t63);
+        t98 = 1.0 - t105*(0.3333333333333333 - t105*(0.2 - t105*(0.14285714285714285 - t105*(0.1111111111111111 - t105*(0.09090909090909091 - t105*(0.07692307692307693 - 0.06666666666666667*t105))))));
         t97 = 0.0;
-        t98 = t60*t107;
-        t99 = 0.0;
-        t100 = t61*t107;
-        t101 = 0.0;
-    } else {
-        const int t108 = (t0 && t1 && t2 && t62);
-        if (t108) {
-            t94 = 0.0;
-            t97 = 0.0;
-            t99 = 0.0;
-            t101 = 0.0;
-        } else {
-            t101 = (t71/t68);
-            t94 = t64;
-            t97 = t65;
-            t99 = t66;
-        }
-        t95 = 0.0;
-        t96 = 0.0;
-        t98 = 0.0;
+        const double t106 = t105*(0.07692307692307693 - 0.06666666666666667*t105);
+        const double t107 = t105*(0.09090909090909091 - t106);
+        const double t108 = t105*(0.1111111111111111 - t107);
+        const double t109 = t105*(0.14285714285714285 - t108);
+        const double t110 = t105*(0.2 - t109) - t105*(t109 - t105*(t108 - t105*(t107 - t105*(t106 - t105*((0.13333333333333333)*t105 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t99 = t61*t110;
         t100 = 0.0;
-    }
-    double t130, t131, t132;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const double t133 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t130 = 0.0;
-        double t134;
-        if ((fabs(t133) < 9.5367431640625e-07)) {
-            const double t135 = t133*(0.25 - 0.2*t133);
-            const double t136 = t133*(0.3333333333333333 - t135);
-            t134 = t133*(t136 - t133*(t135 - t133*((0.4)*t133 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t133*(0.5 - t136);
-        } else {
-            t134 = (1.0/((t133 + 1.0)));
-        }
-        t131 = (0.5)*t134;
-        t132 = 0.0;
+        t101 = t62*t110;
+        t102 = 0.0;
+        t103 = t63*t110;
+        t104 = 0.0;
     } else {
-        t130 = ((0.5)/t27);
-        t131 = 0.0;
-        t132 = 1.0;
+        const int t111 = (t0 && t1 && t2 && t64);
+        if (t111) {
+            t97 = 0.0;
+            t100 = 0.0;
+            t102 = 0.0;
+            t104 = 0.0;
+        } else {
+            t104 = (t74/t70);
+            t97 = t66;
+            t100 = t67;
+            t102 = t68;
+        }
+        t98 = 0.0;
+        t99 = 0.0;
+        t101 = 0.0;
+        t103 = 0.0;
     }
-    const double t143 = 2.0*t36;
-    const double t144 = 2.0*t39;
-    const double t145 = 2.0*t42;
-    const double t156 = (0.5)/sqrt(t78);
-    const double t159 = t43*(1.6059043836821613e-10 - 7.647163731819816e-13*t43);
-    const double t160 = t43*(2.505210838544172e-08 - t159);
-    const double t161 = t43*(2.7557319223985893e-06 - t160);
-    const double t162 = t43*(0.0001984126984126984 - t161);
-    const double t163 = t43*(0.008333333333333333 - t162) - t43*(t162 - t43*(t161 - t43*(t160 - t43*(t159 - t43*((1.5294327463639633e-12)*t43 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t269 = t50*t90;
-    const double t282 = t52*t90;
-    const double t291 = t54*t90;
+    double t136, t137, t138;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t30) {
+        const double t139 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+        t136 = 0.0;
+        double t140;
+        if ((fabs(t139) < 9.5367431640625e-07)) {
+            const double t141 = t139*(0.25 - 0.2*t139);
+            const double t142 = t139*(0.3333333333333333 - t141);
+            t140 = t139*(t142 - t139*(t141 - t139*((0.4)*t139 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t139*(0.5 - t142);
+        } else {
+            t140 = (1.0/((t139 + 1.0)));
+        }
+        t137 = (0.5)*t140;
+        t138 = 0.0;
+    } else {
+        t136 = ((0.5)/t29);
+        t137 = 0.0;
+        t138 = 1.0;
+    }
+    const double t149 = 2.0*t38;
+    const double t150 = 2.0*t41;
+    const double t151 = 2.0*t44;
+    const double t162 = (0.5)/sqrt(t81);
+    const double t165 = t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45);
+    const double t166 = t45*(2.505210838544172e-08 - t165);
+    const double t167 = t45*(2.7557319223985893e-06 - t166);
+    const double t168 = t45*(0.0001984126984126984 - t167);
+    const double t169 = t45*(0.008333333333333333 - t168) - t45*(t168 - t45*(t167 - t45*(t166 - t45*(t165 - t45*((1.5294327463639633e-12)*t45 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t281 = t52*t93;
+    const double t294 = t54*t93;
+    const double t303 = t56*t93;
     if (d_q != NULL) {
-        const double t93 = ((t3) ? (0.0) : (1.0));
-        const double t109 = ((t57) ? (0.0) : (1.0));
-        const double t110 = (t109/t58/t58);
-        const double t111 = -t110*q_1;
-        const double t112 = 2.0*t59;
-        const double t113 = 2.0*t60;
-        const double t114 = 2.0*t61;
-        const double t115 = -t110*q_2;
-        const double t116 = -t110*q_3;
-        const double t117 = t111*t112 + t115*t113 + t116*t114;
-        const double t118 = (t72/t68);
-        const double t119 = (t68*t68);
-        const double t120 = 1.0 + (t119/t70/t70);
-        const double t121 = (((!(t69 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t122 = ((-t121*t68)/t120/t70/t70);
-        const double t123 = t122*t118 + (t73/t68);
-        const double t124 = t123*t94 + t111*t95 + t117*t96;
-        const double t125 = t124*t93;
-        const double t126 = t123*t97 + t115*t95 + t117*t98;
-        const double t127 = t126*t93;
-        const double t128 = t123*t99 + t116*t95 + t117*t100;
-        const double t129 = t128*t93;
-        const double t137 = 2.0*q_0;
-        const double t138 = t137*t132;
-        const int t139 = (!t28);
-        const double t140 = ((t139) ? (0.0) : (t137));
-        const double t141 = t138*t130 + t140*t131;
-        const double t142 = t141*p_0 - t125*p_1 - t127*p_2 - t129*p_3;
-        const double t146 = t125*p_0 + t141*p_1;
-        const double t147 = t127*p_3 - t129*p_2;
-        const double t148 = t146 + t147;
-        const double t149 = t127*p_0 + t141*p_2;
-        const double t150 = t129*p_1 - t125*p_3;
-        const double t151 = t149 + t150;
-        const double t152 = t129*p_0 + t141*p_3;
-        const double t153 = t125*p_2 - t127*p_1;
+        const double t96 = ((t3) ? (0.0) : (1.0));
+        const double t112 = ((t59) ? (0.0) : (1.0));
+        const double t113 = (t112/t60/t60);
+        const double t114 = -t113*q_1;
+        const double t115 = 2.0*t61;
+        const double t116 = 2.0*t62;
+        const double t117 = 2.0*t63;
+        const double t118 = -t113*q_2;
+        const double t119 = -t113*q_3;
+        const double t120 = t114*t115 + t118*t116 + t119*t117;
+        const double t121 = (t70*t70);
+        const double t122 = 1.0 + (t121/t72/t72);
+        const double t123 = (((!(t71 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t124 = ((-t123*t70)/t122/t72/t72);
+        const double t125 = (t124/t70);
+        const double t126 = (t77/t70);
+        const double t127 = 1.0 + ((q_0*q_0)/t73/t73);
+        const double t128 = ((-1.0)/t127/t73);
+        const double t129 = t128*t126 + t75*t125 + t125*t76;
+        const double t130 = t129*t97 + t114*t98 + t120*t99;
+        const double t131 = t130*t96;
+        const double t132 = t129*t100 + t118*t98 + t120*t101;
+        const double t133 = t132*t96;
+        const double t134 = t129*t102 + t119*t98 + t120*t103;
+        const double t135 = t134*t96;
+        const double t143 = 2.0*q_0;
+        const double t144 = t143*t138;
+        const int t145 = (!t30);
+        const double t146 = ((t145) ? (0.0) : (t143));
+        const double t147 = t144*t136 + t146*t137;
+        const double t148 = t147*p_0 - t131*p_1 - t133*p_2 - t135*p_3;
+        const double t152 = t131*p_0 + t147*p_1;
+        const double t153 = t133*p_3 - t135*p_2;
         const double t154 = t152 + t153;
-        const double t155 = t148*t143 + t151*t144 + t154*t145;
-        const double t157 = t155*t82;
-        const double t158 = t157*t156;
-        const double t164 = t155*t163;
-        const double t165 = t155*t79 + t158*t80 + t164*t81;
-        const double t166 = t142*t92 + t165*t33;
-        const double t167 = (1.0/(t58));
-        const double t168 = t167*t112;
-        const double t169 = ((t63) ? (0.0) : (1.0));
-        const double t170 = (t74/t68);
-        const double t171 = (t71/t119);
-        const double t172 = (0.5)/sqrt(t67);
-        const double t173 = 2.0*t64*t169;
-        const double t174 = t173*t172;
-        const double t175 = t174*t75;
-        const double t176 = (1.0/t120/t70);
-        const double t177 = t174*t176;
-        const double t178 = t175*t170 + t177*t118 - t174*t171;
-        const double t179 = t178*t94 + t167*t95 + t168*t96 + t101*t169;
-        const double t180 = t179*t93;
-        const double t181 = t178*t97 + t168*t98;
-        const double t182 = t181*t93;
-        const double t183 = t178*t99 + t168*t100;
-        const double t184 = t183*t93;
-        const double t185 = 2.0*q_1;
-        const double t186 = t185*t132;
-        const double t187 = ((t139) ? (0.0) : (t185));
-        const double t188 = t186*t130 + t187*t131;
-        const double t189 = t188*p_0 - t180*p_1 - t182*p_2 - t184*p_3;
-        const double t190 = t180*p_0 + t188*p_1;
-        const double t191 = t182*p_3 - t184*p_2;
-        const double t192 = t190 + t191;
-        const double t193 = t182*p_0 + t188*p_2;
-        const double t194 = t184*p_1 - t180*p_3;
-        const double t195 = t193 + t194;
-        const double t196 = t184*p_0 + t188*p_3;
-        const double t197 = t180*p_2 - t182*p_1;
-        const double t198 = t196 + t197;
-        const double t199 = t192*t143 + t195*t144 + t198*t145;
-        const double t200 = t199*t82;
-        const double t201 = t200*t156;
-        const double t202 = t199*t163;
-        const double t203 = t199*t79 + t201*t80 + t202*t81;
-        const double t204 = t189*t92 + t203*t33;
-        const double t205 = t167*t113;
-        const double t206 = 2.0*t65*t169;
-        const double t207 = t206*t172;
-        const double t208 = t207*t75;
-        const double t209 = t207*t176;
-        const double t210 = t208*t170 + t209*t118 - t207*t171;
-        const double t211 = t210*t94 + t205*t96;
-        const double t212 = t211*t93;
-        const double t213 = t210*t97 + t167*t95 + t205*t98 + t101*t169;
-        const double t214 = t213*t93;
-        const double t215 = t210*t99 + t205*t100;
-        const double t216 = t215*t93;
-        const double t217 = 2.0*q_2;
-        const double t218 = t217*t132;
-        const double t219 = ((t139) ? (0.0) : (t217));
-        const double t220 = t218*t130 + t219*t131;
-        const double t221 = t220*p_0 - t212*p_1 - t214*p_2 - t216*p_3;
-        const double t222 = t212*p_0 + t220*p_1;
-        const double t223 = t214*p_3 - t216*p_2;
-        const double t224 = t222 + t223;
-        const double t225 = t214*p_0 + t220*p_2;
-        const double t226 = t216*p_1 - t212*p_3;
-        const double t227 = t225 + t226;
-        const double t228 = t216*p_0 + t220*p_3;
-        const double t229 = t212*p_2 - t214*p_1;
-        const double t230 = t228 + t229;
-        const double t231 = t224*t143 + t227*t144 + t230*t145;
-        const double t232 = t231*t82;
-        const double t233 = t232*t156;
-        const double t234 = t231*t163;
-        const double t235 = t231*t79 + t233*t80 + t234*t81;
-        const double t236 = t221*t92 + t235*t33;
-        const double t237 = t167*t114;
-        const double t238 = 2.0*t66*t169;
-        const double t239 = t238*t172;
-        const double t240 = t239*t75;
-        const double t241 = t239*t176;
-        const double t242 = t240*t170 + t241*t118 - t239*t171;
-        const double t243 = t242*t94 + t237*t96;
-        const double t244 = t243*t93;
-        const double t245 = t242*t97 + t237*t98;
-        const double t246 = t245*t93;
-        const double t247 = t242*t99 + t167*t95 + t237*t100 + t101*t169;
-        const double t248 = t247*t93;
-        const double t249 = 2.0*q_3;
-        const double t250 = t249*t132;
-        const double t251 = ((t139) ? (0.0) : (t249));
-        const double t252 = t250*t130 + t251*t131;
-        const double t253 = t252*p_0 - t244*p_1 - t246*p_2 - t248*p_3;
-        const double t254 = t244*p_0 + t252*p_1;
-        const double t255 = t246*p_3 - t248*p_2;
-        const double t256 = t254 + t255;
-        const double t257 = t246*p_0 + t252*p_2;
-        const double t258 = t248*p_1 - t244*p_3;
-        const double t259 = t257 + t258;
-        const double t260 = t248*p_0 + t252*p_3;
-        const double t261 = t244*p_2 - t246*p_1;
-        const double t262 = t260 + t261;
-        const double t263 = t256*t143 + t259*t144 + t262*t145;
-        const double t264 = t263*t82;
-        const double t265 = t264*t156;
-        const double t266 = t263*t163;
-        const double t267 = t263*t79 + t265*t80 + t266*t81;
-        const double t268 = t253*t92 + t267*t33;
-        const double t270 = t158*t83 + t164*t84;
-        const double t271 = t36*t270 + t148*t46;
-        const double t272 = t142*t269 + t271*t33;
-        const double t273 = t201*t83 + t202*t84;
-        const double t274 = t36*t273 + t192*t46;
-        const double t275 = t189*t269 + t274*t33;
-        const double t276 = t233*t83 + t234*t84;
-        const double t277 = t36*t276 + t224*t46;
-        const double t278 = t221*t269 + t277*t33;
-        const double t279 = t265*t83 + t266*t84;
-        const double t280 = t36*t279 + t256*t46;
-        const double t281 = t253*t269 + t280*t33;
-        const double t283 = t39*t270 + t151*t46;
-        const double t284 = t142*t282 + t283*t33;
-        const double t285 = t39*t273 + t195*t46;
-        const double t286 = t189*t282 + t285*t33;
-        const double t287 = t39*t276 + t227*t46;
-        const double t288 = t221*t282 + t287*t33;
-        const double t289 = t39*t279 + t259*t46;
-        const double t290 = t253*t282 + t289*t33;
-        const double t292 = t42*t270 + t154*t46;
-        const double t293 = t142*t291 + t292*t33;
-        const double t294 = t42*t273 + t198*t46;
-        const double t295 = t189*t291 + t294*t33;
-        const double t296 = t42*t276 + t230*t46;
-        const double t297 = t221*t291 + t296*t33;
-        const double t298 = t42*t279 + t262*t46;
-        const double t299 = t253*t291 + t298*t33;
-        d_q[0] = t166;
-        d_q[1] = t204;
-        d_q[2] = t236;
-        d_q[3] = t268;
-        d_q[4] = t272;
-        d_q[5] = t275;
-        d_q[6] = t278;
-        d_q[7] = t281;
-        d_q[8] = t284;
-        d_q[9] = t286;
-        d_q[10] = t288;
-        d_q[11] = t290;
-        d_q[12] = t293;
-        d_q[13] = t295;
-        d_q[14] = t297;
-        d_q[15] = t299;
+        const double t155 = t133*p_0 + t147*p_2;
+        const double t156 = t135*p_1 - t131*p_3;
+        const double t157 = t155 + t156;
+        const double t158 = t135*p_0 + t147*p_3;
+        const double t159 = t131*p_2 - t133*p_1;
+        const double t160 = t158 + t159;
+        const double t161 = t154*t149 + t157*t150 + t160*t151;
+        const double t163 = t161*t85;
+        const double t164 = t163*t162;
+        const double t170 = t161*t169;
+        const double t171 = t161*t82 + t164*t83 + t170*t84;
+        const double t172 = t148*t95 + t171*t35;
+        const double t173 = (1.0/(t60));
+        const double t174 = t173*t115;
+        const double t175 = ((t65) ? (0.0) : (1.0));
+        const double t176 = (0.5)/sqrt(t69);
+        const double t177 = 2.0*t66*t175;
+        const double t178 = t177*t176;
+        const double t179 = (1.0/t122/t72);
+        const double t180 = t178*t179;
+        const double t181 = (t180/t70);
+        const double t182 = (t74/t121);
+        const double t183 = (q_0/t127/t73/t73);
+        const double t184 = t178*t77;
+        const double t185 = t184*t183;
+        const double t186 = t185*t126 + t75*t181 + t76*t181 - t178*t182;
+        const double t187 = t186*t97 + t173*t98 + t174*t99 + t104*t175;
+        const double t188 = t187*t96;
+        const double t189 = t186*t100 + t174*t101;
+        const double t190 = t189*t96;
+        const double t191 = t186*t102 + t174*t103;
+        const double t192 = t191*t96;
+        const double t193 = 2.0*q_1;
+        const double t194 = t193*t138;
+        const double t195 = ((t145) ? (0.0) : (t193));
+        const double t196 = t194*t136 + t195*t137;
+        const double t197 = t196*p_0 - t188*p_1 - t190*p_2 - t192*p_3;
+        const double t198 = t188*p_0 + t196*p_1;
+        const double t199 = t190*p_3 - t192*p_2;
+        const double t200 = t198 + t199;
+        const double t201 = t190*p_0 + t196*p_2;
+        const double t202 = t192*p_1 - t188*p_3;
+        const double t203 = t201 + t202;
+        const double t204 = t192*p_0 + t196*p_3;
+        const double t205 = t188*p_2 - t190*p_1;
+        const double t206 = t204 + t205;
+        const double t207 = t200*t149 + t203*t150 + t206*t151;
+        const double t208 = t207*t85;
+        const double t209 = t208*t162;
+        const double t210 = t207*t169;
+        const double t211 = t207*t82 + t209*t83 + t210*t84;
+        const double t212 = t197*t95 + t211*t35;
+        const double t213 = t173*t116;
+        const double t214 = 2.0*t67*t175;
+        const double t215 = t214*t176;
+        const double t216 = t215*t179;
+        const double t217 = (t216/t70);
+        const double t218 = t215*t77;
+        const double t219 = t218*t183;
+        const double t220 = t219*t126 + t75*t217 + t76*t217 - t215*t182;
+        const double t221 = t220*t97 + t213*t99;
+        const double t222 = t221*t96;
+        const double t223 = t220*t100 + t173*t98 + t213*t101 + t104*t175;
+        const double t224 = t223*t96;
+        const double t225 = t220*t102 + t213*t103;
+        const double t226 = t225*t96;
+        const double t227 = 2.0*q_2;
+        const double t228 = t227*t138;
+        const double t229 = ((t145) ? (0.0) : (t227));
+        const double t230 = t228*t136 + t229*t137;
+        const double t231 = t230*p_0 - t222*p_1 - t224*p_2 - t226*p_3;
+        const double t232 = t222*p_0 + t230*p_1;
+        const double t233 = t224*p_3 - t226*p_2;
+        const double t234 = t232 + t233;
+        const double t235 = t224*p_0 + t230*p_2;
+        const double t236 = t226*p_1 - t222*p_3;
+        const double t237 = t235 + t236;
+        const double t238 = t226*p_0 + t230*p_3;
+        const double t239 = t222*p_2 - t224*p_1;
+        const double t240 = t238 + t239;
+        const double t241 = t234*t149 + t237*t150 + t240*t151;
+        const double t242 = t241*t85;
+        const double t243 = t242*t162;
+        const double t244 = t241*t169;
+        const double t245 = t241*t82 + t243*t83 + t244*t84;
+        const double t246 = t231*t95 + t245*t35;
+        const double t247 = t173*t117;
+        const double t248 = 2.0*t68*t175;
+        const double t249 = t248*t176;
+        const double t250 = t249*t179;
+        const double t251 = (t250/t70);
+        const double t252 = t249*t77;
+        const double t253 = t252*t183;
+        const double t254 = t253*t126 + t75*t251 + t76*t251 - t249*t182;
+        const double t255 = t254*t97 + t247*t99;
+        const double t256 = t255*t96;
+        const double t257 = t254*t100 + t247*t101;
+        const double t258 = t257*t96;
+        const double t259 = t254*t102 + t173*t98 + t247*t103 + t104*t175;
+        const double t260 = t259*t96;
+        const double t261 = 2.0*q_3;
+        const double t262 = t261*t138;
+        const double t263 = ((t145) ? (0.0) : (t261));
+        const double t264 = t262*t136 + t263*t137;
+        const double t265 = t264*p_0 - t256*p_1 - t258*p_2 - t260*p_3;
+        const double t266 = t256*p_0 + t264*p_1;
+        const double t267 = t258*p_3 - t260*p_2;
+        const double t268 = t266 + t267;
+        const double t269 = t258*p_0 + t264*p_2;
+        const double t270 = t260*p_1 - t256*p_3;
+        const double t271 = t269 + t270;
+        const double t272 = t260*p_0 + t264*p_3;
+        const double t273 = t256*p_2 - t258*p_1;
+        const double t274 = t272 + t273;
+        const double t275 = t268*t149 + t271*t150 + t274*t151;
+        const double t276 = t275*t85;
+        const double t277 = t276*t162;
+        const double t278 = t275*t169;
+        const double t279 = t275*t82 + t277*t83 + t278*t84;
+        const double t280 = t265*t95 + t279*t35;
+        const double t282 = t164*t86 + t170*t87;
+        const double t283 = t38*t282 + t154*t48;
+        const double t284 = t148*t281 + t283*t35;
+        const double t285 = t209*t86 + t210*t87;
+        const double t286 = t38*t285 + t200*t48;
+        const double t287 = t197*t281 + t286*t35;
+        const double t288 = t243*t86 + t244*t87;
+        const double t289 = t38*t288 + t234*t48;
+        const double t290 = t231*t281 + t289*t35;
+        const double t291 = t277*t86 + t278*t87;
+        const double t292 = t38*t291 + t268*t48;
+        const double t293 = t265*t281 + t292*t35;
+        const double t295 = t41*t282 + t157*t48;
+        const double t296 = t148*t294 + t295*t35;
+        const double t297 = t41*t285 + t203*t48;
+        const double t298 = t197*t294 + t297*t35;
+        const double t299 = t41*t288 + t237*t48;
+        const double t300 = t231*t294 + t299*t35;
+        const double t301 = t41*t291 + t271*t48;
+        const double t302 = t265*t294 + t301*t35;
+        const double t304 = t44*t282 + t160*t48;
+        const double t305 = t148*t303 + t304*t35;
+        const double t306 = t44*t285 + t206*t48;
+        const double t307 = t197*t303 + t306*t35;
+        const double t308 = t44*t288 + t240*t48;
+        const double t309 = t231*t303 + t308*t35;
+        const double t310 = t44*t291 + t274*t48;
+        const double t311 = t265*t303 + t310*t35;
+        d_q[0] = t172;
+        d_q[1] = t212;
+        d_q[2] = t246;
+        d_q[3] = t280;
+        d_q[4] = t284;
+        d_q[5] = t287;
+        d_q[6] = t290;
+        d_q[7] = t293;
+        d_q[8] = t296;
+        d_q[9] = t298;
+        d_q[10] = t300;
+        d_q[11] = t302;
+        d_q[12] = t305;
+        d_q[13] = t307;
+        d_q[14] = t309;
+        d_q[15] = t311;
     }
     if (d_p != NULL) {
-        const double t300 = t4*t143 + t5*t144 + t6*t145;
-        const double t301 = t300*t82;
-        const double t302 = t301*t156;
-        const double t303 = t300*t163;
-        const double t304 = t300*t79 + t302*t80 + t303*t81;
-        const double t305 = t29*t92 + t304*t33;
-        const double t306 = -t4;
-        const double t307 = -t5;
-        const double t308 = t6*t144 + t29*t143 + t307*t145;
-        const double t309 = t308*t82;
-        const double t310 = t309*t156;
-        const double t311 = t308*t163;
-        const double t312 = t308*t79 + t310*t80 + t311*t81;
-        const double t313 = t306*t92 + t312*t33;
-        const double t314 = -t6;
-        const double t315 = t4*t145 + t29*t144 + t314*t143;
-        const double t316 = t315*t82;
-        const double t317 = t316*t156;
-        const double t318 = t315*t163;
-        const double t319 = t315*t79 + t317*t80 + t318*t81;
-        const double t320 = t307*t92 + t319*t33;
-        const double t321 = t5*t143 + t29*t145 + t306*t144;
-        const double t322 = t321*t82;
-        const double t323 = t322*t156;
-        const double t324 = t321*t163;
-        const double t325 = t321*t79 + t323*t80 + t324*t81;
-        const double t326 = t314*t92 + t325*t33;
-        const double t327 = t4*t46;
-        const double t328 = t302*t83 + t303*t84;
-        const double t329 = t36*t328 + t327;
-        const double t330 = t29*t269 + t329*t33;
-        const double t331 = t29*t46;
-        const double t332 = t310*t83 + t311*t84;
-        const double t333 = t36*t332 + t331;
-        const double t334 = t306*t269 + t333*t33;
-        const double t335 = t317*t83 + t318*t84;
-        const double t336 = t314*t46 + t36*t335;
-        const double t337 = t307*t269 + t336*t33;
-        const double t338 = t5*t46;
-        const double t339 = t323*t83 + t324*t84;
-        const double t340 = t36*t339 + t338;
-        const double t341 = t314*t269 + t340*t33;
-        const double t342 = t39*t328 + t338;
-        const double t343 = t29*t282 + t342*t33;
-        const double t344 = t6*t46;
-        const double t345 = t39*t332 + t344;
-        const double t346 = t306*t282 + t345*t33;
-        const double t347 = t39*t335 + t331;
-        const double t348 = t307*t282 + t347*t33;
-        const double t349 = t306*t46 + t39*t339;
-        const double t350 = t314*t282 + t349*t33;
-        const double t351 = t42*t328 + t344;
-        const double t352 = t29*t291 + t351*t33;
-        const double t353 = t307*t46 + t42*t332;
-        const double t354 = t306*t291 + t353*t33;
-        const double t355 = t42*t335 + t327;
-        const double t356 = t307*t291 + t355*t33;
-        const double t357 = t42*t339 + t331;
-        const double t358 = t314*t291 + t357*t33;
-        d_p[0] = t305;
-        d_p[1] = t313;
-        d_p[2] = t320;
-        d_p[3] = t326;
-        d_p[4] = t330;
-        d_p[5] = t334;
-        d_p[6] = t337;
-        d_p[7] = t341;
-        d_p[8] = t343;
-        d_p[9] = t346;
-        d_p[10] = t348;
-        d_p[11] = t350;
-        d_p[12] = t352;
-        d_p[13] = t354;
-        d_p[14] = t356;
-        d_p[15] = t358;
+        const double t312 = t4*t149 + t5*t150 + t6*t151;
+        const double t313 = t312*t85;
+        const double t314 = t313*t162;
+        const double t315 = t312*t169;
+        const double t316 = t312*t82 + t314*t83 + t315*t84;
+        const double t317 = t31*t95 + t316*t35;
+        const double t318 = -t4;
+        const double t319 = -t5;
+        const double t320 = t6*t150 + t31*t149 + t319*t151;
+        const double t321 = t320*t85;
+        const double t322 = t321*t162;
+        const double t323 = t320*t169;
+        const double t324 = t320*t82 + t322*t83 + t323*t84;
+        const double t325 = t318*t95 + t324*t35;
+        const double t326 = -t6;
+        const double t327 = t4*t151 + t31*t150 + t326*t149;
+        const double t328 = t327*t85;
+        const double t329 = t328*t162;
+        const double t330 = t327*t169;
+        const double t331 = t327*t82 + t329*t83 + t330*t84;
+        const double t332 = t319*t95 + t331*t35;
+        const double t333 = t5*t149 + t31*t151 + t318*t150;
+        const double t334 = t333*t85;
+        const double t335 = t334*t162;
+        const double t336 = t333*t169;
+        const double t337 = t333*t82 + t335*t83 + t336*t84;
+        const double t338 = t326*t95 + t337*t35;
+        const double t339 = t4*t48;
+        const double t340 = t314*t86 + t315*t87;
+        const double t341 = t38*t340 + t339;
+        const double t342 = t31*t281 + t341*t35;
+        const double t343 = t31*t48;
+        const double t344 = t322*t86 + t323*t87;
+        const double t345 = t38*t344 + t343;
+        const double t346 = t318*t281 + t345*t35;
+        const double t347 = t329*t86 + t330*t87;
+        const double t348 = t326*t48 + t38*t347;
+        const double t349 = t319*t281 + t348*t35;
+        const double t350 = t5*t48;
+        const double t351 = t335*t86 + t336*t87;
+        const double t352 = t38*t351 + t350;
+        const double t353 = t326*t281 + t352*t35;
+        const double t354 = t41*t340 + t350;
+        const double t355 = t31*t294 + t354*t35;
+        const double t356 = t6*t48;
+        const double t357 = t41*t344 + t356;
+        const double t358 = t318*t294 + t357*t35;
+        const double t359 = t41*t347 + t343;
+        const double t360 = t319*t294 + t359*t35;
+        const double t361 = t318*t48 + t41*t351;
+        const double t362 = t326*t294 + t361*t35;
+        const double t363 = t44*t340 + t356;
+        const double t364 = t31*t303 + t363*t35;
+        const double t365 = t319*t48 + t44*t344;
+        const double t366 = t318*t303 + t365*t35;
+        const double t367 = t44*t347 + t339;
+        const double t368 = t319*t303 + t367*t35;
+        const double t369 = t44*t351 + t343;
+        const double t370 = t326*t303 + t369*t35;
+        d_p[0] = t317;
+        d_p[1] = t325;
+        d_p[2] = t332;
+        d_p[3] = t338;
+        d_p[4] = t342;
+        d_p[5] = t346;
+        d_p[6] = t349;
+        d_p[7] = t353;
+        d_p[8] = t355;
+        d_p[9] = t358;
+        d_p[10] = t360;
+        d_p[11] = t362;
+        d_p[12] = t364;
+        d_p[13] = t366;
+        d_p[14] = t368;
+        d_p[15] = t370;
     }
-    out[0] = t49;
-    out[1] = t51;
-    out[2] = t53;
-    out[3] = t55;
+    out[0] = t51;
+    out[1] = t53;
+    out[2] = t55;
+    out[3] = t57;
 }
 
-/* spec entry: slerp (value); 247 operations */
+/* spec entry: slerp (value); 252 operations */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -10550,35 +10652,42 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4])
             if (t41) {
                 const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
                 const double t43 = atan((t39/t42));
-                t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t0 >= 0.0)) {
+                    t40 = t43;
+                } else {
+                    const double t44 = t43 + 1.2246467991473532e-16;
+                    t40 = t44 + 3.141592653589793;
+                }
             } else {
-                t40 = 1.5707963267948966 - atan((t0/t39));
+                const double t45 = 6.123233995736766e-17 - atan((t0/t39));
+                t40 = t45 + 1.5707963267948966;
             }
         }
-        const double t44 = t40*t;
-        t19 = cos(t44);
-        const double t45 = (sin(t44)/t39);
-        t20 = t35*t45;
-        t21 = t36*t45;
-        t22 = t37*t45;
+        const double t46 = t40*t;
+        t19 = cos(t46);
+        const double t47 = (sin(t46)/t39);
+        t20 = t35*t47;
+        t21 = t36*t47;
+        t22 = t37*t47;
     }
-    const double t46 = t17*t19;
-    const double t47 = t17*t20;
-    const double t48 = t17*t21;
-    const double t49 = t17*t22;
-    const double t50 = t46*q0_1 + t47*q0_0;
-    const double t51 = t48*q0_3 - t49*q0_2;
-    const double t52 = t46*q0_2 + t48*q0_0;
-    const double t53 = t49*q0_1 - t47*q0_3;
-    const double t54 = t46*q0_3 + t49*q0_0;
-    const double t55 = t47*q0_2 - t48*q0_1;
-    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-    out[1] = t50 + t51;
-    out[2] = t52 + t53;
-    out[3] = t54 + t55;
+    const double t48 = t17*t19;
+    const double t49 = t17*t20;
+    const double t50 = t17*t21;
+    const double t51 = t17*t22;
+    const double t52 = t48*q0_1 + t49*q0_0;
+    const double t53 = t50*q0_3 - t51*q0_2;
+    const double t54 = t48*q0_2 + t50*q0_0;
+    const double t55 = t51*q0_1 - t49*q0_3;
+    const double t56 = t48*q0_3 + t51*q0_0;
+    const double t57 = t49*q0_2 - t50*q0_1;
+    out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+    out[1] = t52 + t53;
+    out[2] = t54 + t55;
+    out[3] = t56 + t57;
 }
 
-/* spec entry: slerp (value and Jacobians); 1780 operations */
+/* spec entry: slerp (value and Jacobians); 1838 operations */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -10667,32 +10776,39 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
                 if (t41) {
                     const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
                     const double t43 = atan((t39/t42));
-                    t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((t0 >= 0.0)) {
+                        t40 = t43;
+                    } else {
+                        const double t44 = t43 + 1.2246467991473532e-16;
+                        t40 = t44 + 3.141592653589793;
+                    }
                 } else {
-                    t40 = 1.5707963267948966 - atan((t0/t39));
+                    const double t45 = 6.123233995736766e-17 - atan((t0/t39));
+                    t40 = t45 + 1.5707963267948966;
                 }
             }
-            const double t44 = t40*t;
-            t19 = cos(t44);
-            const double t45 = (sin(t44)/t39);
-            t20 = t35*t45;
-            t21 = t36*t45;
-            t22 = t37*t45;
+            const double t46 = t40*t;
+            t19 = cos(t46);
+            const double t47 = (sin(t46)/t39);
+            t20 = t35*t47;
+            t21 = t36*t47;
+            t22 = t37*t47;
         }
-        const double t46 = t17*t19;
-        const double t47 = t17*t20;
-        const double t48 = t17*t21;
-        const double t49 = t17*t22;
-        const double t50 = t46*q0_1 + t47*q0_0;
-        const double t51 = t48*q0_3 - t49*q0_2;
-        const double t52 = t46*q0_2 + t48*q0_0;
-        const double t53 = t49*q0_1 - t47*q0_3;
-        const double t54 = t46*q0_3 + t49*q0_0;
-        const double t55 = t47*q0_2 - t48*q0_1;
-        out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-        out[1] = t50 + t51;
-        out[2] = t52 + t53;
-        out[3] = t54 + t55;
+        const double t48 = t17*t19;
+        const double t49 = t17*t20;
+        const double t50 = t17*t21;
+        const double t51 = t17*t22;
+        const double t52 = t48*q0_1 + t49*q0_0;
+        const double t53 = t50*q0_3 - t51*q0_2;
+        const double t54 = t48*q0_2 + t50*q0_0;
+        const double t55 = t51*q0_1 - t49*q0_3;
+        const double t56 = t48*q0_3 + t51*q0_0;
+        const double t57 = t49*q0_2 - t50*q0_1;
+        out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+        out[1] = t52 + t53;
+        out[2] = t54 + t55;
+        out[3] = t56 + t57;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
@@ -10772,597 +10888,621 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
             if (t41) {
                 const double t42 = (((t0 == 0.0)) ? (1.0) : (t0));
                 const double t43 = atan((t39/t42));
-                t40 = (((t0 >= 0.0)) ? (t43) : (t43 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t0 >= 0.0)) {
+                    t40 = t43;
+                } else {
+                    const double t44 = t43 + 1.2246467991473532e-16;
+                    t40 = t44 + 3.141592653589793;
+                }
             } else {
-                t40 = 1.5707963267948966 - atan((t0/t39));
+                const double t45 = 6.123233995736766e-17 - atan((t0/t39));
+                t40 = t45 + 1.5707963267948966;
             }
         }
-        const double t44 = t40*t;
-        t19 = cos(t44);
-        const double t45 = (sin(t44)/t39);
-        t20 = t35*t45;
-        t21 = t36*t45;
-        t22 = t37*t45;
+        const double t46 = t40*t;
+        t19 = cos(t46);
+        const double t47 = (sin(t46)/t39);
+        t20 = t35*t47;
+        t21 = t36*t47;
+        t22 = t37*t47;
     }
-    const double t46 = t17*t19;
-    const double t47 = t17*t20;
-    const double t48 = t17*t21;
-    const double t49 = t17*t22;
-    const double t50 = t46*q0_1 + t47*q0_0;
-    const double t51 = t48*q0_3 - t49*q0_2;
-    const double t52 = t46*q0_2 + t48*q0_0;
-    const double t53 = t49*q0_1 - t47*q0_3;
-    const double t54 = t46*q0_3 + t49*q0_0;
-    const double t55 = t47*q0_2 - t48*q0_1;
-    const int t56 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
-    const int t57 = (!t18);
-    const int t58 = (!(t57 && (!t56)));
-    const double t59 = ((t58) ? (1.0) : (t3));
-    const double t60 = ((t58) ? (0.0) : (t6));
-    const double t61 = ((t58) ? (0.0) : (t9));
-    const double t62 = (t59*t59) + (t60*t60) + (t61*t61);
-    const double t63 = sqrt(t62);
-    const int t64 = (t63 <= fabs(t0));
-    const double t65 = (((!(t64 && (t0 != 0.0)))) ? (1.0) : (t0));
-    double t66, t67, t68, t69;
-    if (t56) {
-        t66 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
-        t67 = 0.0;
-        t68 = 0.0;
-        t69 = 0.0;
-    } else {
-        if (t64) {
-            const double t70 = atan((t63/t65));
-            t66 = (((t0 >= 0.0)) ? (t70) : (t70 + 3.141592653589793));
-            t67 = 0.0;
-            t68 = 1.0;
-            t69 = 0.0;
-        } else {
-            t66 = 1.5707963267948966 - atan((t0/t63));
-            const double t71 = 1.0 + ((t0*t0)/t63/t63);
-            t67 = (t0/t71/t63/t63);
-            t68 = 0.0;
-            t69 = ((-1.0)/t71/t63);
-        }
-    }
-    const double t72 = t66*t;
-    const double t73 = ((t57) ? (1.0) : (t0));
-    const double t74 = (t3/t73);
-    const double t75 = (t6/t73);
-    const double t76 = (t9/t73);
-    const double t77 = (t74*t74) + (t75*t75) + (t76*t76);
-    const double t78 = 1.0 - t77*(0.3333333333333333 - t77*(0.2 - t77*(0.14285714285714285 - t77*(0.1111111111111111 - t77*(0.09090909090909091 - t77*(0.07692307692307693 - 0.06666666666666667*t77))))));
-    const double t79 = t77*(t78*t78)*(t*t);
-    const int t80 = (t79 < 0.1);
-    const double t81 = 1.0 - t79*(0.16666666666666666 - t79*(0.008333333333333333 - t79*(0.0001984126984126984 - t79*(2.7557319223985893e-06 - t79*(2.505210838544172e-08 - t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79))))));
-    double t82, t83, t84, t85, t86;
-    if (t80) {
+    const double t48 = t17*t19;
+    const double t49 = t17*t20;
+    const double t50 = t17*t21;
+    const double t51 = t17*t22;
+    const double t52 = t48*q0_1 + t49*q0_0;
+    const double t53 = t50*q0_3 - t51*q0_2;
+    const double t54 = t48*q0_2 + t50*q0_0;
+    const double t55 = t51*q0_1 - t49*q0_3;
+    const double t56 = t48*q0_3 + t51*q0_0;
+    const double t57 = t49*q0_2 - t50*q0_1;
+    const int t58 = ((t3 == 0.0) && (t6 == 0.0) && (t9 == 0.0));
+    const int t59 = (!t18);
+    const int t60 = (!(t59 && (!t58)));
+    const double t61 = ((t60) ? (1.0) : (t3));
+    const double t62 = ((t60) ? (0.0) : (t6));
+    const double t63 = ((t60) ? (0.0) : (t9));
+    const double t64 = (t61*t61) + (t62*t62) + (t63*t63);
+    const double t65 = sqrt(t64);
+    const int t66 = (t65 <= fabs(t0));
+    const double t67 = ((t66) ? (1.0) : (t65));
+    const double t68 = (((!(t66 && (t0 != 0.0)))) ? (1.0) : (t0));
+    const double t69 = ((t59) ? (1.0) : (t0));
+    const double t70 = (t3/t69);
+    const double t71 = (t6/t69);
+    const double t72 = (t9/t69);
+    const double t73 = (t70*t70) + (t71*t71) + (t72*t72);
+    const double t74 = 1.0 - t73*(0.3333333333333333 - t73*(0.2 - t73*(0.14285714285714285 - t73*(0.1111111111111111 - t73*(0.09090909090909091 - t73*(0.07692307692307693 - 0.06666666666666667*t73))))));
+    const double t75 = t73*(t74*t74)*(t*t);
+    const int t76 = (t75 < 0.1);
+    const double t77 = 1.0 - t75*(0.16666666666666666 - t75*(0.008333333333333333 - t75*(0.0001984126984126984 - t75*(2.7557319223985893e-06 - t75*(2.505210838544172e-08 - t75*(1.6059043836821613e-10 - 7.647163731819816e-13*t75))))));
+    double t78, t79, t80, t81, t82;
+    if (t76) {
+        t78 = 1.0;
+        const double t83 = (t77*t77);
+        const double t84 = (1.0/sqrt(1.0 - t75*t83));
+        t79 = -0.5*t83*t84;
+        t80 = -t75*t77*t84;
+        t81 = 0.0;
         t82 = 1.0;
-        const double t87 = (t81*t81);
-        const double t88 = (1.0/sqrt(1.0 - t79*t87));
-        t83 = -0.5*t87*t88;
-        t84 = -t79*t81*t88;
-        t85 = 0.0;
-        t86 = 1.0;
     } else {
-        t82 = t79;
-        t83 = 0.0;
-        t84 = 0.0;
-        t85 = 1.0;
+        t78 = t75;
+        t79 = 0.0;
+        t80 = 0.0;
+        t81 = 1.0;
+        t82 = 0.0;
+    }
+    const double t85 = sqrt(t78);
+    double t86, t87;
+    if (t76) {
         t86 = 0.0;
+        t87 = 0.0;
+    } else {
+        const double t88 = sin(t85);
+        t86 = -t88;
+        t87 = (cos(t85)/t85) + ((-t88)/t85/t85);
     }
-    const double t89 = sqrt(t82);
-    const double t90 = sin(t72);
-    double t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107;
+    const double t89 = (t74*t74);
+    const double t90 = (t*t);
+    const double t91 = t89*t90;
+    const double t92 = 2.0*t73;
+    const double t93 = t74*t90*t92;
+    const double t94 = 2.0*t70;
+    const double t95 = 2.0*t71;
+    const double t96 = 2.0*t72;
+    const double t98 = (t3/t69/t69);
+    const double t99 = ((t59) ? (0.0) : (1.0));
+    const double t103 = (t6/t69/t69);
+    const double t106 = (t9/t69/t69);
+    const double t109 = t73*(0.07692307692307693 - 0.06666666666666667*t73);
+    const double t110 = t73*(0.09090909090909091 - t109);
+    const double t111 = t73*(0.1111111111111111 - t110);
+    const double t112 = t73*(0.14285714285714285 - t111);
+    const double t113 = t73*(0.2 - t112) - t73*(t112 - t73*(t111 - t73*(t110 - t73*(t109 - t73*((0.13333333333333333)*t73 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+    const double t116 = (0.5)/sqrt(t78);
+    const double t119 = t75*(1.6059043836821613e-10 - 7.647163731819816e-13*t75);
+    const double t120 = t75*(2.505210838544172e-08 - t119);
+    const double t121 = t75*(2.7557319223985893e-06 - t120);
+    const double t122 = t75*(0.0001984126984126984 - t121);
+    const double t123 = t75*(0.008333333333333333 - t122) - t75*(t122 - t75*(t121 - t75*(t120 - t75*(t119 - t75*((1.5294327463639633e-12)*t75 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t126 = ((t66) ? (0.0) : (1.0));
+    double t127, t128, t129, t130;
+    if (t58) {
+        t127 = (((t0 < 0.0)) ? (3.141592653589793) : (0.0));
+        t128 = 0.0;
+        t129 = 0.0;
+        t130 = 0.0;
+    } else {
+        if (t66) {
+            const double t131 = atan((t65/t68));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t0 >= 0.0)) {
+                t127 = t131;
+            } else {
+                const double t132 = t131 + 1.2246467991473532e-16;
+                t127 = t132 + 3.141592653589793;
+            }
+            const int t133 = (t0 >= 0.0);
+            t128 = ((t133) ? (0.0) : (1.0));
+            t129 = ((t133) ? (1.0) : (0.0));
+        } else {
+            const double t134 = 6.123233995736766e-17 - atan((t0/t67));
+            t127 = t134 + 1.5707963267948966;
+            t128 = 0.0;
+            t129 = 0.0;
+        }
+        t130 = t126;
+    }
+    const double t135 = t127*t;
+    const double t136 = sin(t135);
+    double t137, t138, t139, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153;
     if (t18) {
-        const double t108 = ((t80) ? (t81) : ((sin(t89)/t89)));
-        t93 = t78*t108*t;
-        t91 = 1.0;
-        t92 = 0.0;
-        const double t109 = t74*t;
-        t94 = t108*t109;
-        t95 = t78*t109;
-        t96 = 0.0;
-        t97 = 0.0;
-        const double t110 = t75*t;
-        t98 = t108*t110;
-        t99 = t78*t110;
-        t100 = 0.0;
-        const double t111 = t76*t;
-        t101 = t108*t111;
-        t102 = t78*t111;
-        t103 = 0.0;
-        t104 = 0.0;
-        const double t112 = t78*t108;
-        t105 = t74*t112;
-        t106 = t75*t112;
-        t107 = t76*t112;
+        const double t154 = ((t76) ? (t77) : ((sin(t85)/t85)));
+        t139 = t74*t154*t;
+        t137 = 1.0;
+        t138 = 0.0;
+        const double t155 = t70*t;
+        t140 = t154*t155;
+        t141 = t74*t155;
+        t142 = 0.0;
+        t143 = 0.0;
+        const double t156 = t71*t;
+        t144 = t154*t156;
+        t145 = t74*t156;
+        t146 = 0.0;
+        const double t157 = t72*t;
+        t147 = t154*t157;
+        t148 = t74*t157;
+        t149 = 0.0;
+        t150 = 0.0;
+        const double t158 = t74*t154;
+        t151 = t70*t158;
+        t152 = t71*t158;
+        t153 = t72*t158;
     } else {
-        t96 = (sin(t72)/t63);
-        t91 = 0.0;
-        t92 = -t90*t;
-        t93 = 0.0;
-        t94 = 0.0;
-        t95 = 0.0;
-        t97 = t59;
-        t98 = 0.0;
-        t99 = 0.0;
-        t100 = t60;
-        t101 = 0.0;
-        t102 = 0.0;
-        t103 = t61;
-        t104 = -t66*t90;
-        t105 = 0.0;
-        t106 = 0.0;
-        t107 = 0.0;
+        t142 = (sin(t135)/t65);
+        t137 = 0.0;
+        t138 = -t136*t;
+        t139 = 0.0;
+        t140 = 0.0;
+        t141 = 0.0;
+        t143 = t61;
+        t144 = 0.0;
+        t145 = 0.0;
+        t146 = t62;
+        t147 = 0.0;
+        t148 = 0.0;
+        t149 = t63;
+        t150 = -t127*t136;
+        t151 = 0.0;
+        t152 = 0.0;
+        t153 = 0.0;
     }
-    const double t113 = t17*t91;
-    const double t114 = t17*t92;
-    double t115, t116;
-    if (t80) {
-        t115 = 0.0;
-        t116 = 0.0;
-    } else {
-        const double t117 = sin(t89);
-        t115 = -t117;
-        t116 = (cos(t89)/t89) + ((-t117)/t89/t89);
-    }
-    const double t118 = (t78*t78);
-    const double t119 = (t*t);
-    const double t120 = t118*t119;
-    const double t121 = 2.0*t77;
-    const double t122 = t78*t119*t121;
-    const double t123 = 2.0*t74;
-    const double t124 = 2.0*t75;
-    const double t125 = 2.0*t76;
-    const double t127 = (t3/t73/t73);
-    const double t128 = ((t57) ? (0.0) : (1.0));
-    const double t132 = (t6/t73/t73);
-    const double t135 = (t9/t73/t73);
-    const double t138 = t77*(0.07692307692307693 - 0.06666666666666667*t77);
-    const double t139 = t77*(0.09090909090909091 - t138);
-    const double t140 = t77*(0.1111111111111111 - t139);
-    const double t141 = t77*(0.14285714285714285 - t140);
-    const double t142 = t77*(0.2 - t141) - t77*(t141 - t77*(t140 - t77*(t139 - t77*(t138 - t77*((0.13333333333333333)*t77 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-    const double t145 = (0.5)/sqrt(t82);
-    const double t148 = t79*(1.6059043836821613e-10 - 7.647163731819816e-13*t79);
-    const double t149 = t79*(2.505210838544172e-08 - t148);
-    const double t150 = t79*(2.7557319223985893e-06 - t149);
-    const double t151 = t79*(0.0001984126984126984 - t150);
-    const double t152 = t79*(0.008333333333333333 - t151) - t79*(t151 - t79*(t150 - t79*(t149 - t79*(t148 - t79*((1.5294327463639633e-12)*t79 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t155 = ((t64) ? (0.0) : (1.0));
-    const double t156 = (0.5)/sqrt(t62);
-    const double t157 = 2.0*t59;
-    const double t158 = 2.0*t60;
-    const double t159 = 2.0*t61;
-    const double t160 = ((t58) ? (0.0) : (1.0));
-    const double t167 = (t63*t63);
-    const double t168 = 1.0 + (t167/t65/t65);
-    const double t169 = (t63/t168/t65/t65);
-    const double t170 = (((!(t64 && (t0 != 0.0)))) ? (0.0) : (1.0));
-    double t174;
+    const double t159 = t17*t137;
+    const double t160 = t17*t138;
+    const double t161 = (t65*t65);
+    const double t162 = 1.0 + (t161/t68/t68);
+    const double t163 = (t65/t162/t68/t68);
+    const double t164 = (0.5)/sqrt(t64);
+    const double t165 = 2.0*t61;
+    const double t166 = 2.0*t62;
+    const double t167 = 2.0*t63;
+    const double t168 = ((t60) ? (0.0) : (1.0));
+    const double t174 = (((!(t66 && (t0 != 0.0)))) ? (0.0) : (1.0));
+    const double t177 = 1.0 + ((t0*t0)/t67/t67);
+    const double t178 = (1.0/t177/t67);
+    double t182;
     /* tiny argument: series */
     if ((fabs(t16) < 9.5367431640625e-07)) {
-        const double t175 = t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5;
-        t174 = t16*t175 + t16*(t16*((0.08333333333333333)*t16 + 0.16666666666666666) + t175) + 1.0;
+        const double t183 = t16*((0.041666666666666664)*t16 + 0.16666666666666666) + 0.5;
+        t182 = t16*t183 + t16*(t16*((0.08333333333333333)*t16 + 0.16666666666666666) + t183) + 1.0;
     } else {
-        t174 = exp(t16);
+        t182 = exp(t16);
     }
-    double t176, t177, t178;
+    double t184, t185, t186;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
-        const double t179 = t10 + (t0 - 1.0)*(t0 + 1.0);
-        t176 = 0.0;
-        double t180;
-        if ((fabs(t179) < 9.5367431640625e-07)) {
-            const double t181 = t179*(0.25 - 0.2*t179);
-            const double t182 = t179*(0.3333333333333333 - t181);
-            t180 = t179*(t182 - t179*(t181 - t179*((0.4)*t179 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t179*(0.5 - t182);
+        const double t187 = t10 + (t0 - 1.0)*(t0 + 1.0);
+        t184 = 0.0;
+        double t188;
+        if ((fabs(t187) < 9.5367431640625e-07)) {
+            const double t189 = t187*(0.25 - 0.2*t187);
+            const double t190 = t187*(0.3333333333333333 - t189);
+            t188 = t187*(t190 - t187*(t189 - t187*((0.4)*t187 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t187*(0.5 - t190);
         } else {
-            t180 = (1.0/((t179 + 1.0)));
+            t188 = (1.0/((t187 + 1.0)));
         }
-        t177 = (0.5)*t180;
-        t178 = 0.0;
+        t185 = (0.5)*t188;
+        t186 = 0.0;
     } else {
-        t176 = ((0.5)/t11);
-        t177 = 0.0;
-        t178 = 1.0;
+        t184 = ((0.5)/t11);
+        t185 = 0.0;
+        t186 = 1.0;
     }
-    const double t183 = 2.0*t0;
-    const double t184 = 2.0*t3;
-    const double t185 = 2.0*t6;
-    const double t186 = 2.0*t9;
-    const int t189 = (!t12);
-    const double t190 = ((t189) ? (0.0) : (t183));
-    const double t191 = ((t189) ? (0.0) : (t184));
-    const double t192 = ((t189) ? (0.0) : (t185));
-    const double t193 = ((t189) ? (0.0) : (t186));
-    const double t199 = t17*t93;
-    const double t200 = t17*t94;
-    const double t201 = t17*t95;
-    const double t202 = t17*t96;
-    const double t203 = t17*t97;
-    const double t205 = (t90/t167);
-    const double t206 = (cos(t72)/t63);
-    const double t207 = t206*t;
-    const double t210 = t17*t98;
-    const double t211 = t17*t99;
-    const double t212 = t17*t100;
-    const double t214 = t17*t101;
-    const double t215 = t17*t102;
-    const double t216 = t17*t103;
+    const double t191 = 2.0*t0;
+    const double t192 = 2.0*t3;
+    const double t193 = 2.0*t6;
+    const double t194 = 2.0*t9;
+    const int t197 = (!t12);
+    const double t198 = ((t197) ? (0.0) : (t191));
+    const double t199 = ((t197) ? (0.0) : (t192));
+    const double t200 = ((t197) ? (0.0) : (t193));
+    const double t201 = ((t197) ? (0.0) : (t194));
+    const double t207 = t17*t139;
+    const double t208 = t17*t140;
+    const double t209 = t17*t141;
+    const double t210 = t17*t142;
+    const double t211 = t17*t143;
+    const double t213 = (t136/t161);
+    const double t214 = (cos(t135)/t65);
+    const double t215 = t214*t;
+    const double t218 = t17*t144;
+    const double t219 = t17*t145;
+    const double t220 = t17*t146;
+    const double t222 = t17*t147;
+    const double t223 = t17*t148;
+    const double t224 = t17*t149;
     if (d_q0 != NULL) {
-        const double t126 = (q1_1/t73);
-        const double t129 = t128*q1_0;
-        const double t130 = t126 - t129*t127;
-        const double t131 = (q1_2/t73);
-        const double t133 = t131 - t129*t132;
-        const double t134 = (q1_3/t73);
-        const double t136 = t134 - t129*t135;
-        const double t137 = t130*t123 + t133*t124 + t136*t125;
-        const double t143 = t137*t142;
-        const double t144 = t137*t120 + t143*t122;
-        const double t146 = t144*t85;
-        const double t147 = t146*t145;
-        const double t153 = t144*t152;
-        const double t154 = t144*t83 + t147*t115 + t153*t84;
-        const double t161 = t160*q1_1;
-        const double t162 = t160*q1_2;
-        const double t163 = t160*q1_3;
-        const double t164 = t161*t157 + t163*t159 + t162*t158;
-        const double t165 = t164*t156;
-        const double t166 = t165*t155;
-        const double t171 = t170*q1_0;
-        const double t172 = (t165/t168/t65) - t171*t169;
-        const double t173 = t166*t67 + t172*t68 + t69*q1_0;
-        const double t187 = t183*q1_0 + t184*q1_1 + t185*q1_2 + t186*q1_3;
-        const double t188 = t187*t178;
-        const double t194 = t190*q1_0 + t191*q1_1 + t192*q1_2 + t193*q1_3;
-        const double t195 = t188*t176 + t194*t177;
-        const double t196 = t195*t;
-        const double t197 = t196*t174;
-        const double t198 = t154*t113 + t173*t114 + t197*t19;
-        const double t204 = t147*t116 + t153*t86;
-        const double t208 = t173*t207 - t165*t205;
-        const double t209 = t130*t199 + t143*t200 + t204*t201 + t208*t203 + t197*t20 + t161*t202;
-        const double t213 = t133*t199 + t143*t210 + t204*t211 + t208*t212 + t197*t21 + t162*t202;
-        const double t217 = t136*t199 + t143*t214 + t204*t215 + t208*t216 + t197*t22 + t163*t202;
-        const double t218 = -q1_0;
-        const double t219 = t128*q1_1;
-        const double t220 = (t218/t73) - t219*t127;
-        const double t221 = -q1_3;
-        const double t222 = (t221/t73) - t219*t132;
-        const double t223 = t131 - t219*t135;
-        const double t224 = t220*t123 + t222*t124 + t223*t125;
-        const double t225 = t224*t142;
-        const double t226 = t224*t120 + t225*t122;
-        const double t227 = t226*t85;
-        const double t228 = t227*t145;
-        const double t229 = t226*t152;
-        const double t230 = t226*t83 + t228*t115 + t229*t84;
-        const double t231 = t218*t160;
-        const double t232 = t221*t160;
-        const double t233 = t231*t157 + t232*t158 + t162*t159;
-        const double t234 = t233*t156;
-        const double t235 = t234*t155;
-        const double t236 = t170*q1_1;
-        const double t237 = (t234/t168/t65) - t236*t169;
-        const double t238 = t235*t67 + t237*t68 + t69*q1_1;
-        const double t239 = t218*t184 + t221*t185 + t183*q1_1 + t186*q1_2;
-        const double t240 = t239*t178;
-        const double t241 = t218*t191 + t221*t192 + t190*q1_1 + t193*q1_2;
-        const double t242 = t240*t176 + t241*t177;
-        const double t243 = t242*t;
-        const double t244 = t243*t174;
-        const double t245 = t230*t113 + t238*t114 + t244*t19;
-        const double t246 = t228*t116 + t229*t86;
-        const double t247 = t238*t207 - t234*t205;
-        const double t248 = t220*t199 + t225*t200 + t246*t201 + t231*t202 + t247*t203 + t244*t20;
-        const double t249 = t222*t199 + t225*t210 + t246*t211 + t232*t202 + t247*t212 + t244*t21;
-        const double t250 = t223*t199 + t225*t214 + t246*t215 + t247*t216 + t244*t22 + t162*t202;
-        const double t251 = t128*q1_2;
-        const double t252 = t134 - t251*t127;
-        const double t253 = (t218/t73) - t251*t132;
-        const double t254 = -q1_1;
-        const double t255 = (t254/t73) - t251*t135;
-        const double t256 = t252*t123 + t253*t124 + t255*t125;
-        const double t257 = t256*t142;
-        const double t258 = t256*t120 + t257*t122;
-        const double t259 = t258*t85;
-        const double t260 = t259*t145;
-        const double t261 = t258*t152;
-        const double t262 = t258*t83 + t260*t115 + t261*t84;
-        const double t263 = t254*t160;
-        const double t264 = t231*t158 + t263*t159 + t163*t157;
-        const double t265 = t264*t156;
-        const double t266 = t265*t155;
-        const double t267 = t170*q1_2;
-        const double t268 = (t265/t168/t65) - t267*t169;
-        const double t269 = t266*t67 + t268*t68 + t69*q1_2;
-        const double t270 = t218*t185 + t254*t186 + t183*q1_2 + t184*q1_3;
-        const double t271 = t270*t178;
-        const double t272 = t218*t192 + t254*t193 + t190*q1_2 + t191*q1_3;
-        const double t273 = t271*t176 + t272*t177;
-        const double t274 = t273*t;
-        const double t275 = t274*t174;
-        const double t276 = t262*t113 + t269*t114 + t275*t19;
-        const double t277 = t260*t116 + t261*t86;
-        const double t278 = t269*t207 - t265*t205;
-        const double t279 = t252*t199 + t257*t200 + t277*t201 + t278*t203 + t275*t20 + t163*t202;
-        const double t280 = t253*t199 + t257*t210 + t277*t211 + t231*t202 + t278*t212 + t275*t21;
-        const double t281 = t255*t199 + t257*t214 + t277*t215 + t263*t202 + t278*t216 + t275*t22;
-        const double t282 = -q1_2;
-        const double t283 = t128*q1_3;
-        const double t284 = (t282/t73) - t283*t127;
-        const double t285 = t126 - t283*t132;
-        const double t286 = (t218/t73) - t283*t135;
-        const double t287 = t284*t123 + t285*t124 + t286*t125;
-        const double t288 = t287*t142;
-        const double t289 = t287*t120 + t288*t122;
-        const double t290 = t289*t85;
-        const double t291 = t290*t145;
-        const double t292 = t289*t152;
-        const double t293 = t289*t83 + t291*t115 + t292*t84;
-        const double t294 = t282*t160;
-        const double t295 = t231*t159 + t294*t157 + t161*t158;
-        const double t296 = t295*t156;
-        const double t297 = t296*t155;
-        const double t298 = t170*q1_3;
-        const double t299 = (t296/t168/t65) - t298*t169;
-        const double t300 = t297*t67 + t299*t68 + t69*q1_3;
-        const double t301 = t218*t186 + t282*t184 + t183*q1_3 + t185*q1_1;
-        const double t302 = t301*t178;
-        const double t303 = t218*t193 + t282*t191 + t190*q1_3 + t192*q1_1;
-        const double t304 = t302*t176 + t303*t177;
-        const double t305 = t304*t;
-        const double t306 = t305*t174;
-        const double t307 = t293*t113 + t300*t114 + t306*t19;
-        const double t308 = t291*t116 + t292*t86;
-        const double t309 = t300*t207 - t296*t205;
-        const double t310 = t284*t199 + t288*t200 + t308*t201 + t294*t202 + t309*t203 + t306*t20;
-        const double t311 = t285*t199 + t288*t210 + t308*t211 + t309*t212 + t306*t21 + t161*t202;
-        const double t312 = t286*t199 + t288*t214 + t308*t215 + t231*t202 + t309*t216 + t306*t22;
-        const double t313 = t198*q0_1 + t47 + t209*q0_0;
-        const double t314 = t213*q0_3 - t217*q0_2;
-        const double t315 = t46 + t245*q0_1 + t248*q0_0;
-        const double t316 = t249*q0_3 - t250*q0_2;
-        const double t317 = t276*q0_1 + t279*q0_0;
-        const double t318 = t280*q0_3 - t49 - t281*q0_2;
-        const double t319 = t307*q0_1 + t310*q0_0;
-        const double t320 = t48 + t311*q0_3 - t312*q0_2;
-        const double t321 = t198*q0_2 + t48 + t213*q0_0;
-        const double t322 = t217*q0_1 - t209*q0_3;
-        const double t323 = t245*q0_2 + t249*q0_0;
-        const double t324 = t49 + t250*q0_1 - t248*q0_3;
-        const double t325 = t46 + t276*q0_2 + t280*q0_0;
-        const double t326 = t281*q0_1 - t279*q0_3;
-        const double t327 = t307*q0_2 + t311*q0_0;
-        const double t328 = t312*q0_1 - t47 - t310*q0_3;
-        const double t329 = t198*q0_3 + t49 + t217*q0_0;
-        const double t330 = t209*q0_2 - t213*q0_1;
-        const double t331 = t245*q0_3 + t250*q0_0;
-        const double t332 = t248*q0_2 - t48 - t249*q0_1;
-        const double t333 = t276*q0_3 + t281*q0_0;
-        const double t334 = t47 + t279*q0_2 - t280*q0_1;
-        const double t335 = t46 + t307*q0_3 + t312*q0_0;
-        const double t336 = t310*q0_2 - t311*q0_1;
-        d_q0[0] = t46 + t198*q0_0 - t209*q0_1 - t213*q0_2 - t217*q0_3;
-        d_q0[1] = t245*q0_0 - t47 - t248*q0_1 - t249*q0_2 - t250*q0_3;
-        d_q0[2] = t276*q0_0 - t279*q0_1 - t48 - t280*q0_2 - t281*q0_3;
-        d_q0[3] = t307*q0_0 - t310*q0_1 - t311*q0_2 - t49 - t312*q0_3;
-        d_q0[4] = t313 + t314;
-        d_q0[5] = t315 + t316;
-        d_q0[6] = t317 + t318;
-        d_q0[7] = t319 + t320;
-        d_q0[8] = t321 + t322;
-        d_q0[9] = t323 + t324;
-        d_q0[10] = t325 + t326;
-        d_q0[11] = t327 + t328;
-        d_q0[12] = t329 + t330;
-        d_q0[13] = t331 + t332;
-        d_q0[14] = t333 + t334;
-        d_q0[15] = t335 + t336;
+        const double t97 = (q1_1/t69);
+        const double t100 = t99*q1_0;
+        const double t101 = t97 - t100*t98;
+        const double t102 = (q1_2/t69);
+        const double t104 = t102 - t100*t103;
+        const double t105 = (q1_3/t69);
+        const double t107 = t105 - t100*t106;
+        const double t108 = t101*t94 + t104*t95 + t107*t96;
+        const double t114 = t108*t113;
+        const double t115 = t108*t91 + t114*t93;
+        const double t117 = t115*t81;
+        const double t118 = t117*t116;
+        const double t124 = t115*t123;
+        const double t125 = t115*t79 + t118*t86 + t124*t80;
+        const double t169 = t168*q1_1;
+        const double t170 = t168*q1_2;
+        const double t171 = t168*q1_3;
+        const double t172 = t169*t165 + t171*t167 + t170*t166;
+        const double t173 = t172*t164;
+        const double t175 = t174*q1_0;
+        const double t176 = (t173/t162/t68) - t175*t163;
+        const double t179 = t173*t126;
+        const double t180 = ((t179*t0)/t177/t67/t67) - t178*q1_0;
+        const double t181 = t176*t128 + t176*t129 + t180*t130;
+        const double t195 = t191*q1_0 + t192*q1_1 + t193*q1_2 + t194*q1_3;
+        const double t196 = t195*t186;
+        const double t202 = t198*q1_0 + t199*q1_1 + t200*q1_2 + t201*q1_3;
+        const double t203 = t196*t184 + t202*t185;
+        const double t204 = t203*t;
+        const double t205 = t204*t182;
+        const double t206 = t125*t159 + t181*t160 + t205*t19;
+        const double t212 = t118*t87 + t124*t82;
+        const double t216 = t181*t215 - t173*t213;
+        const double t217 = t101*t207 + t114*t208 + t212*t209 + t216*t211 + t205*t20 + t169*t210;
+        const double t221 = t104*t207 + t114*t218 + t212*t219 + t216*t220 + t205*t21 + t170*t210;
+        const double t225 = t107*t207 + t114*t222 + t212*t223 + t216*t224 + t205*t22 + t171*t210;
+        const double t226 = -q1_0;
+        const double t227 = t99*q1_1;
+        const double t228 = (t226/t69) - t227*t98;
+        const double t229 = -q1_3;
+        const double t230 = (t229/t69) - t227*t103;
+        const double t231 = t102 - t227*t106;
+        const double t232 = t228*t94 + t230*t95 + t231*t96;
+        const double t233 = t232*t113;
+        const double t234 = t232*t91 + t233*t93;
+        const double t235 = t234*t81;
+        const double t236 = t235*t116;
+        const double t237 = t234*t123;
+        const double t238 = t234*t79 + t236*t86 + t237*t80;
+        const double t239 = t226*t168;
+        const double t240 = t229*t168;
+        const double t241 = t239*t165 + t240*t166 + t170*t167;
+        const double t242 = t241*t164;
+        const double t243 = t174*q1_1;
+        const double t244 = (t242/t162/t68) - t243*t163;
+        const double t245 = t242*t126;
+        const double t246 = ((t245*t0)/t177/t67/t67) - t178*q1_1;
+        const double t247 = t244*t128 + t244*t129 + t246*t130;
+        const double t248 = t226*t192 + t229*t193 + t191*q1_1 + t194*q1_2;
+        const double t249 = t248*t186;
+        const double t250 = t226*t199 + t229*t200 + t198*q1_1 + t201*q1_2;
+        const double t251 = t249*t184 + t250*t185;
+        const double t252 = t251*t;
+        const double t253 = t252*t182;
+        const double t254 = t238*t159 + t247*t160 + t253*t19;
+        const double t255 = t236*t87 + t237*t82;
+        const double t256 = t247*t215 - t242*t213;
+        const double t257 = t228*t207 + t233*t208 + t255*t209 + t239*t210 + t256*t211 + t253*t20;
+        const double t258 = t230*t207 + t233*t218 + t255*t219 + t240*t210 + t256*t220 + t253*t21;
+        const double t259 = t231*t207 + t233*t222 + t255*t223 + t256*t224 + t253*t22 + t170*t210;
+        const double t260 = t99*q1_2;
+        const double t261 = t105 - t260*t98;
+        const double t262 = (t226/t69) - t260*t103;
+        const double t263 = -q1_1;
+        const double t264 = (t263/t69) - t260*t106;
+        const double t265 = t261*t94 + t262*t95 + t264*t96;
+        const double t266 = t265*t113;
+        const double t267 = t265*t91 + t266*t93;
+        const double t268 = t267*t81;
+        const double t269 = t268*t116;
+        const double t270 = t267*t123;
+        const double t271 = t267*t79 + t269*t86 + t270*t80;
+        const double t272 = t263*t168;
+        const double t273 = t239*t166 + t272*t167 + t171*t165;
+        const double t274 = t273*t164;
+        const double t275 = t174*q1_2;
+        const double t276 = (t274/t162/t68) - t275*t163;
+        const double t277 = t274*t126;
+        const double t278 = ((t277*t0)/t177/t67/t67) - t178*q1_2;
+        const double t279 = t276*t128 + t276*t129 + t278*t130;
+        const double t280 = t226*t193 + t263*t194 + t191*q1_2 + t192*q1_3;
+        const double t281 = t280*t186;
+        const double t282 = t226*t200 + t263*t201 + t198*q1_2 + t199*q1_3;
+        const double t283 = t281*t184 + t282*t185;
+        const double t284 = t283*t;
+        const double t285 = t284*t182;
+        const double t286 = t271*t159 + t279*t160 + t285*t19;
+        const double t287 = t269*t87 + t270*t82;
+        const double t288 = t279*t215 - t274*t213;
+        const double t289 = t261*t207 + t266*t208 + t287*t209 + t288*t211 + t285*t20 + t171*t210;
+        const double t290 = t262*t207 + t266*t218 + t287*t219 + t239*t210 + t288*t220 + t285*t21;
+        const double t291 = t264*t207 + t266*t222 + t287*t223 + t272*t210 + t288*t224 + t285*t22;
+        const double t292 = -q1_2;
+        const double t293 = t99*q1_3;
+        const double t294 = (t292/t69) - t293*t98;
+        const double t295 = t97 - t293*t103;
+        const double t296 = (t226/t69) - t293*t106;
+        const double t297 = t294*t94 + t295*t95 + t296*t96;
+        const double t298 = t297*t113;
+        const double t299 = t297*t91 + t298*t93;
+        const double t300 = t299*t81;
+        const double t301 = t300*t116;
+        const double t302 = t299*t123;
+        const double t303 = t299*t79 + t301*t86 + t302*t80;
+        const double t304 = t292*t168;
+        const double t305 = t239*t167 + t304*t165 + t169*t166;
+        const double t306 = t305*t164;
+        const double t307 = t174*q1_3;
+        const double t308 = (t306/t162/t68) - t307*t163;
+        const double t309 = t306*t126;
+        const double t310 = ((t309*t0)/t177/t67/t67) - t178*q1_3;
+        const double t311 = t308*t128 + t308*t129 + t310*t130;
+        const double t312 = t226*t194 + t292*t192 + t191*q1_3 + t193*q1_1;
+        const double t313 = t312*t186;
+        const double t314 = t226*t201 + t292*t199 + t198*q1_3 + t200*q1_1;
+        const double t315 = t313*t184 + t314*t185;
+        const double t316 = t315*t;
+        const double t317 = t316*t182;
+        const double t318 = t303*t159 + t311*t160 + t317*t19;
+        const double t319 = t301*t87 + t302*t82;
+        const double t320 = t311*t215 - t306*t213;
+        const double t321 = t294*t207 + t298*t208 + t319*t209 + t304*t210 + t320*t211 + t317*t20;
+        const double t322 = t295*t207 + t298*t218 + t319*t219 + t320*t220 + t317*t21 + t169*t210;
+        const double t323 = t296*t207 + t298*t222 + t319*t223 + t239*t210 + t320*t224 + t317*t22;
+        const double t324 = t206*q0_1 + t49 + t217*q0_0;
+        const double t325 = t221*q0_3 - t225*q0_2;
+        const double t326 = t48 + t254*q0_1 + t257*q0_0;
+        const double t327 = t258*q0_3 - t259*q0_2;
+        const double t328 = t286*q0_1 + t289*q0_0;
+        const double t329 = t290*q0_3 - t51 - t291*q0_2;
+        const double t330 = t318*q0_1 + t321*q0_0;
+        const double t331 = t50 + t322*q0_3 - t323*q0_2;
+        const double t332 = t206*q0_2 + t50 + t221*q0_0;
+        const double t333 = t225*q0_1 - t217*q0_3;
+        const double t334 = t254*q0_2 + t258*q0_0;
+        const double t335 = t51 + t259*q0_1 - t257*q0_3;
+        const double t336 = t48 + t286*q0_2 + t290*q0_0;
+        const double t337 = t291*q0_1 - t289*q0_3;
+        const double t338 = t318*q0_2 + t322*q0_0;
+        const double t339 = t323*q0_1 - t49 - t321*q0_3;
+        const double t340 = t206*q0_3 + t51 + t225*q0_0;
+        const double t341 = t217*q0_2 - t221*q0_1;
+        const double t342 = t254*q0_3 + t259*q0_0;
+        const double t343 = t257*q0_2 - t50 - t258*q0_1;
+        const double t344 = t286*q0_3 + t291*q0_0;
+        const double t345 = t49 + t289*q0_2 - t290*q0_1;
+        const double t346 = t48 + t318*q0_3 + t323*q0_0;
+        const double t347 = t321*q0_2 - t322*q0_1;
+        d_q0[0] = t48 + t206*q0_0 - t217*q0_1 - t221*q0_2 - t225*q0_3;
+        d_q0[1] = t254*q0_0 - t49 - t257*q0_1 - t258*q0_2 - t259*q0_3;
+        d_q0[2] = t286*q0_0 - t289*q0_1 - t50 - t290*q0_2 - t291*q0_3;
+        d_q0[3] = t318*q0_0 - t321*q0_1 - t322*q0_2 - t51 - t323*q0_3;
+        d_q0[4] = t324 + t325;
+        d_q0[5] = t326 + t327;
+        d_q0[6] = t328 + t329;
+        d_q0[7] = t330 + t331;
+        d_q0[8] = t332 + t333;
+        d_q0[9] = t334 + t335;
+        d_q0[10] = t336 + t337;
+        d_q0[11] = t338 + t339;
+        d_q0[12] = t340 + t341;
+        d_q0[13] = t342 + t343;
+        d_q0[14] = t344 + t345;
+        d_q0[15] = t346 + t347;
     }
     if (d_q1 != NULL) {
-        const double t337 = -q0_1;
-        const double t338 = t128*q0_0;
-        const double t339 = (t337/t73) - t338*t127;
-        const double t340 = -q0_2;
-        const double t341 = (t340/t73) - t338*t132;
-        const double t342 = -q0_3;
-        const double t343 = (t342/t73) - t338*t135;
-        const double t344 = t339*t123 + t341*t124 + t343*t125;
-        const double t345 = t344*t142;
-        const double t346 = t344*t120 + t345*t122;
-        const double t347 = t346*t85;
-        const double t348 = t347*t145;
-        const double t349 = t346*t152;
-        const double t350 = t346*t83 + t348*t115 + t349*t84;
-        const double t351 = t337*t160;
-        const double t352 = t340*t160;
-        const double t353 = t342*t160;
-        const double t354 = t351*t157 + t352*t158 + t353*t159;
-        const double t355 = t354*t156;
-        const double t356 = t355*t155;
-        const double t357 = t170*q0_0;
-        const double t358 = (t355/t168/t65) - t357*t169;
-        const double t359 = t356*t67 + t358*t68 + t69*q0_0;
-        const double t360 = t337*t184 + t340*t185 + t342*t186 + t183*q0_0;
-        const double t361 = t360*t178;
-        const double t362 = t337*t191 + t340*t192 + t342*t193 + t190*q0_0;
-        const double t363 = t361*t176 + t362*t177;
-        const double t364 = t363*t;
-        const double t365 = t364*t174;
-        const double t366 = t350*t113 + t359*t114 + t365*t19;
-        const double t367 = t348*t116 + t349*t86;
-        const double t368 = t359*t207 - t355*t205;
-        const double t369 = t339*t199 + t345*t200 + t367*t201 + t351*t202 + t368*t203 + t365*t20;
-        const double t370 = t341*t199 + t345*t210 + t367*t211 + t352*t202 + t368*t212 + t365*t21;
-        const double t371 = t343*t199 + t345*t214 + t367*t215 + t353*t202 + t368*t216 + t365*t22;
-        const double t372 = (q0_0/t73);
-        const double t373 = t128*q0_1;
-        const double t374 = t372 - t373*t127;
-        const double t375 = (q0_3/t73) - t373*t132;
-        const double t376 = (t340/t73) - t373*t135;
-        const double t377 = t374*t123 + t375*t124 + t376*t125;
-        const double t378 = t377*t142;
-        const double t379 = t377*t120 + t378*t122;
-        const double t380 = t379*t85;
-        const double t381 = t380*t145;
-        const double t382 = t379*t152;
-        const double t383 = t379*t83 + t381*t115 + t382*t84;
-        const double t384 = t160*q0_0;
-        const double t385 = t160*q0_3;
-        const double t386 = t352*t159 + t385*t158 + t384*t157;
-        const double t387 = t386*t156;
-        const double t388 = t387*t155;
-        const double t389 = t170*q0_1;
-        const double t390 = (t387/t168/t65) - t389*t169;
-        const double t391 = t388*t67 + t390*t68 + t69*q0_1;
-        const double t392 = t340*t186 + t183*q0_1 + t184*q0_0 + t185*q0_3;
-        const double t393 = t392*t178;
-        const double t394 = t340*t193 + t190*q0_1 + t191*q0_0 + t192*q0_3;
-        const double t395 = t393*t176 + t394*t177;
-        const double t396 = t395*t;
-        const double t397 = t396*t174;
-        const double t398 = t383*t113 + t391*t114 + t397*t19;
-        const double t399 = t381*t116 + t382*t86;
-        const double t400 = t391*t207 - t387*t205;
-        const double t401 = t374*t199 + t378*t200 + t399*t201 + t400*t203 + t397*t20 + t384*t202;
-        const double t402 = t375*t199 + t378*t210 + t399*t211 + t385*t202 + t400*t212 + t397*t21;
-        const double t403 = t376*t199 + t378*t214 + t399*t215 + t352*t202 + t400*t216 + t397*t22;
-        const double t404 = t128*q0_2;
-        const double t405 = (t342/t73) - t404*t127;
-        const double t406 = t372 - t404*t132;
-        const double t407 = (q0_1/t73) - t404*t135;
-        const double t408 = t405*t123 + t406*t124 + t407*t125;
-        const double t409 = t408*t142;
-        const double t410 = t408*t120 + t409*t122;
-        const double t411 = t410*t85;
-        const double t412 = t411*t145;
-        const double t413 = t410*t152;
-        const double t414 = t410*t83 + t412*t115 + t413*t84;
-        const double t415 = t160*q0_1;
-        const double t416 = t353*t157 + t415*t159 + t384*t158;
-        const double t417 = t416*t156;
-        const double t418 = t417*t155;
-        const double t419 = t170*q0_2;
-        const double t420 = (t417/t168/t65) - t419*t169;
-        const double t421 = t418*t67 + t420*t68 + t69*q0_2;
-        const double t422 = t342*t184 + t183*q0_2 + t185*q0_0 + t186*q0_1;
-        const double t423 = t422*t178;
-        const double t424 = t342*t191 + t190*q0_2 + t192*q0_0 + t193*q0_1;
-        const double t425 = t423*t176 + t424*t177;
-        const double t426 = t425*t;
-        const double t427 = t426*t174;
-        const double t428 = t414*t113 + t421*t114 + t427*t19;
-        const double t429 = t412*t116 + t413*t86;
-        const double t430 = t421*t207 - t417*t205;
-        const double t431 = t405*t199 + t409*t200 + t429*t201 + t353*t202 + t430*t203 + t427*t20;
-        const double t432 = t406*t199 + t409*t210 + t429*t211 + t430*t212 + t427*t21 + t384*t202;
-        const double t433 = t407*t199 + t409*t214 + t429*t215 + t415*t202 + t430*t216 + t427*t22;
-        const double t434 = t128*q0_3;
-        const double t435 = (q0_2/t73) - t434*t127;
-        const double t436 = (t337/t73) - t434*t132;
-        const double t437 = t372 - t434*t135;
-        const double t438 = t435*t123 + t436*t124 + t437*t125;
-        const double t439 = t438*t142;
-        const double t440 = t438*t120 + t439*t122;
-        const double t441 = t440*t85;
-        const double t442 = t441*t145;
-        const double t443 = t440*t152;
-        const double t444 = t440*t83 + t442*t115 + t443*t84;
-        const double t445 = t160*q0_2;
-        const double t446 = t351*t158 + t445*t157 + t384*t159;
-        const double t447 = t446*t156;
-        const double t448 = t447*t155;
-        const double t449 = t170*q0_3;
-        const double t450 = (t447/t168/t65) - t449*t169;
-        const double t451 = t448*t67 + t450*t68 + t69*q0_3;
-        const double t452 = t337*t185 + t183*q0_3 + t184*q0_2 + t186*q0_0;
-        const double t453 = t452*t178;
-        const double t454 = t337*t192 + t190*q0_3 + t191*q0_2 + t193*q0_0;
-        const double t455 = t453*t176 + t454*t177;
-        const double t456 = t455*t;
-        const double t457 = t456*t174;
-        const double t458 = t444*t113 + t451*t114 + t457*t19;
-        const double t459 = t442*t116 + t443*t86;
-        const double t460 = t451*t207 - t447*t205;
-        const double t461 = t435*t199 + t439*t200 + t459*t201 + t445*t202 + t460*t203 + t457*t20;
-        const double t462 = t436*t199 + t439*t210 + t459*t211 + t351*t202 + t460*t212 + t457*t21;
-        const double t463 = t437*t199 + t439*t214 + t459*t215 + t460*t216 + t457*t22 + t384*t202;
-        const double t464 = t366*q0_1 + t369*q0_0;
-        const double t465 = t370*q0_3 - t371*q0_2;
-        const double t466 = t398*q0_1 + t401*q0_0;
-        const double t467 = t402*q0_3 - t403*q0_2;
-        const double t468 = t428*q0_1 + t431*q0_0;
-        const double t469 = t432*q0_3 - t433*q0_2;
-        const double t470 = t458*q0_1 + t461*q0_0;
-        const double t471 = t462*q0_3 - t463*q0_2;
-        const double t472 = t366*q0_2 + t370*q0_0;
-        const double t473 = t371*q0_1 - t369*q0_3;
-        const double t474 = t398*q0_2 + t402*q0_0;
-        const double t475 = t403*q0_1 - t401*q0_3;
-        const double t476 = t428*q0_2 + t432*q0_0;
-        const double t477 = t433*q0_1 - t431*q0_3;
-        const double t478 = t458*q0_2 + t462*q0_0;
-        const double t479 = t463*q0_1 - t461*q0_3;
-        const double t480 = t366*q0_3 + t371*q0_0;
-        const double t481 = t369*q0_2 - t370*q0_1;
-        const double t482 = t398*q0_3 + t403*q0_0;
-        const double t483 = t401*q0_2 - t402*q0_1;
-        const double t484 = t428*q0_3 + t433*q0_0;
-        const double t485 = t431*q0_2 - t432*q0_1;
-        const double t486 = t458*q0_3 + t463*q0_0;
-        const double t487 = t461*q0_2 - t462*q0_1;
-        d_q1[0] = t366*q0_0 - t369*q0_1 - t370*q0_2 - t371*q0_3;
-        d_q1[1] = t398*q0_0 - t401*q0_1 - t402*q0_2 - t403*q0_3;
-        d_q1[2] = t428*q0_0 - t431*q0_1 - t432*q0_2 - t433*q0_3;
-        d_q1[3] = t458*q0_0 - t461*q0_1 - t462*q0_2 - t463*q0_3;
-        d_q1[4] = t464 + t465;
-        d_q1[5] = t466 + t467;
-        d_q1[6] = t468 + t469;
-        d_q1[7] = t470 + t471;
-        d_q1[8] = t472 + t473;
-        d_q1[9] = t474 + t475;
-        d_q1[10] = t476 + t477;
-        d_q1[11] = t478 + t479;
-        d_q1[12] = t480 + t481;
-        d_q1[13] = t482 + t483;
-        d_q1[14] = t484 + t485;
-        d_q1[15] = t486 + t487;
+        const double t348 = -q0_1;
+        const double t349 = t99*q0_0;
+        const double t350 = (t348/t69) - t349*t98;
+        const double t351 = -q0_2;
+        const double t352 = (t351/t69) - t349*t103;
+        const double t353 = -q0_3;
+        const double t354 = (t353/t69) - t349*t106;
+        const double t355 = t350*t94 + t352*t95 + t354*t96;
+        const double t356 = t355*t113;
+        const double t357 = t355*t91 + t356*t93;
+        const double t358 = t357*t81;
+        const double t359 = t358*t116;
+        const double t360 = t357*t123;
+        const double t361 = t357*t79 + t359*t86 + t360*t80;
+        const double t362 = t348*t168;
+        const double t363 = t351*t168;
+        const double t364 = t353*t168;
+        const double t365 = t362*t165 + t363*t166 + t364*t167;
+        const double t366 = t365*t164;
+        const double t367 = t174*q0_0;
+        const double t368 = (t366/t162/t68) - t367*t163;
+        const double t369 = t366*t126;
+        const double t370 = ((t369*t0)/t177/t67/t67) - t178*q0_0;
+        const double t371 = t368*t128 + t368*t129 + t370*t130;
+        const double t372 = t348*t192 + t351*t193 + t353*t194 + t191*q0_0;
+        const double t373 = t372*t186;
+        const double t374 = t348*t199 + t351*t200 + t353*t201 + t198*q0_0;
+        const double t375 = t373*t184 + t374*t185;
+        const double t376 = t375*t;
+        const double t377 = t376*t182;
+        const double t378 = t361*t159 + t371*t160 + t377*t19;
+        const double t379 = t359*t87 + t360*t82;
+        const double t380 = t371*t215 - t366*t213;
+        const double t381 = t350*t207 + t356*t208 + t379*t209 + t362*t210 + t380*t211 + t377*t20;
+        const double t382 = t352*t207 + t356*t218 + t379*t219 + t363*t210 + t380*t220 + t377*t21;
+        const double t383 = t354*t207 + t356*t222 + t379*t223 + t364*t210 + t380*t224 + t377*t22;
+        const double t384 = (q0_0/t69);
+        const double t385 = t99*q0_1;
+        const double t386 = t384 - t385*t98;
+        const double t387 = (q0_3/t69) - t385*t103;
+        const double t388 = (t351/t69) - t385*t106;
+        const double t389 = t386*t94 + t387*t95 + t388*t96;
+        const double t390 = t389*t113;
+        const double t391 = t389*t91 + t390*t93;
+        const double t392 = t391*t81;
+        const double t393 = t392*t116;
+        const double t394 = t391*t123;
+        const double t395 = t391*t79 + t393*t86 + t394*t80;
+        const double t396 = t168*q0_0;
+        const double t397 = t168*q0_3;
+        const double t398 = t363*t167 + t397*t166 + t396*t165;
+        const double t399 = t398*t164;
+        const double t400 = t174*q0_1;
+        const double t401 = (t399/t162/t68) - t400*t163;
+        const double t402 = t399*t126;
+        const double t403 = ((t402*t0)/t177/t67/t67) - t178*q0_1;
+        const double t404 = t401*t128 + t401*t129 + t403*t130;
+        const double t405 = t351*t194 + t191*q0_1 + t192*q0_0 + t193*q0_3;
+        const double t406 = t405*t186;
+        const double t407 = t351*t201 + t198*q0_1 + t199*q0_0 + t200*q0_3;
+        const double t408 = t406*t184 + t407*t185;
+        const double t409 = t408*t;
+        const double t410 = t409*t182;
+        const double t411 = t395*t159 + t404*t160 + t410*t19;
+        const double t412 = t393*t87 + t394*t82;
+        const double t413 = t404*t215 - t399*t213;
+        const double t414 = t386*t207 + t390*t208 + t412*t209 + t413*t211 + t410*t20 + t396*t210;
+        const double t415 = t387*t207 + t390*t218 + t412*t219 + t397*t210 + t413*t220 + t410*t21;
+        const double t416 = t388*t207 + t390*t222 + t412*t223 + t363*t210 + t413*t224 + t410*t22;
+        const double t417 = t99*q0_2;
+        const double t418 = (t353/t69) - t417*t98;
+        const double t419 = t384 - t417*t103;
+        const double t420 = (q0_1/t69) - t417*t106;
+        const double t421 = t418*t94 + t419*t95 + t420*t96;
+        const double t422 = t421*t113;
+        const double t423 = t421*t91 + t422*t93;
+        const double t424 = t423*t81;
+        const double t425 = t424*t116;
+        const double t426 = t423*t123;
+        const double t427 = t423*t79 + t425*t86 + t426*t80;
+        const double t428 = t168*q0_1;
+        const double t429 = t364*t165 + t428*t167 + t396*t166;
+        const double t430 = t429*t164;
+        const double t431 = t174*q0_2;
+        const double t432 = (t430/t162/t68) - t431*t163;
+        const double t433 = t430*t126;
+        const double t434 = ((t433*t0)/t177/t67/t67) - t178*q0_2;
+        const double t435 = t432*t128 + t432*t129 + t434*t130;
+        const double t436 = t353*t192 + t191*q0_2 + t193*q0_0 + t194*q0_1;
+        const double t437 = t436*t186;
+        const double t438 = t353*t199 + t198*q0_2 + t200*q0_0 + t201*q0_1;
+        const double t439 = t437*t184 + t438*t185;
+        const double t440 = t439*t;
+        const double t441 = t440*t182;
+        const double t442 = t427*t159 + t435*t160 + t441*t19;
+        const double t443 = t425*t87 + t426*t82;
+        const double t444 = t435*t215 - t430*t213;
+        const double t445 = t418*t207 + t422*t208 + t443*t209 + t364*t210 + t444*t211 + t441*t20;
+        const double t446 = t419*t207 + t422*t218 + t443*t219 + t444*t220 + t441*t21 + t396*t210;
+        const double t447 = t420*t207 + t422*t222 + t443*t223 + t428*t210 + t444*t224 + t441*t22;
+        const double t448 = t99*q0_3;
+        const double t449 = (q0_2/t69) - t448*t98;
+        const double t450 = (t348/t69) - t448*t103;
+        const double t451 = t384 - t448*t106;
+        const double t452 = t449*t94 + t450*t95 + t451*t96;
+        const double t453 = t452*t113;
+        const double t454 = t452*t91 + t453*t93;
+        const double t455 = t454*t81;
+        const double t456 = t455*t116;
+        const double t457 = t454*t123;
+        const double t458 = t454*t79 + t456*t86 + t457*t80;
+        const double t459 = t168*q0_2;
+        const double t460 = t362*t166 + t459*t165 + t396*t167;
+        const double t461 = t460*t164;
+        const double t462 = t174*q0_3;
+        const double t463 = (t461/t162/t68) - t462*t163;
+        const double t464 = t461*t126;
+        const double t465 = ((t464*t0)/t177/t67/t67) - t178*q0_3;
+        const double t466 = t463*t128 + t463*t129 + t465*t130;
+        const double t467 = t348*t193 + t191*q0_3 + t192*q0_2 + t194*q0_0;
+        const double t468 = t467*t186;
+        const double t469 = t348*t200 + t198*q0_3 + t199*q0_2 + t201*q0_0;
+        const double t470 = t468*t184 + t469*t185;
+        const double t471 = t470*t;
+        const double t472 = t471*t182;
+        const double t473 = t458*t159 + t466*t160 + t472*t19;
+        const double t474 = t456*t87 + t457*t82;
+        const double t475 = t466*t215 - t461*t213;
+        const double t476 = t449*t207 + t453*t208 + t474*t209 + t459*t210 + t475*t211 + t472*t20;
+        const double t477 = t450*t207 + t453*t218 + t474*t219 + t362*t210 + t475*t220 + t472*t21;
+        const double t478 = t451*t207 + t453*t222 + t474*t223 + t475*t224 + t472*t22 + t396*t210;
+        const double t479 = t378*q0_1 + t381*q0_0;
+        const double t480 = t382*q0_3 - t383*q0_2;
+        const double t481 = t411*q0_1 + t414*q0_0;
+        const double t482 = t415*q0_3 - t416*q0_2;
+        const double t483 = t442*q0_1 + t445*q0_0;
+        const double t484 = t446*q0_3 - t447*q0_2;
+        const double t485 = t473*q0_1 + t476*q0_0;
+        const double t486 = t477*q0_3 - t478*q0_2;
+        const double t487 = t378*q0_2 + t382*q0_0;
+        const double t488 = t383*q0_1 - t381*q0_3;
+        const double t489 = t411*q0_2 + t415*q0_0;
+        const double t490 = t416*q0_1 - t414*q0_3;
+        const double t491 = t442*q0_2 + t446*q0_0;
+        const double t492 = t447*q0_1 - t445*q0_3;
+        const double t493 = t473*q0_2 + t477*q0_0;
+        const double t494 = t478*q0_1 - t476*q0_3;
+        const double t495 = t378*q0_3 + t383*q0_0;
+        const double t496 = t381*q0_2 - t382*q0_1;
+        const double t497 = t411*q0_3 + t416*q0_0;
+        const double t498 = t414*q0_2 - t415*q0_1;
+        const double t499 = t442*q0_3 + t447*q0_0;
+        const double t500 = t445*q0_2 - t446*q0_1;
+        const double t501 = t473*q0_3 + t478*q0_0;
+        const double t502 = t476*q0_2 - t477*q0_1;
+        d_q1[0] = t378*q0_0 - t381*q0_1 - t382*q0_2 - t383*q0_3;
+        d_q1[1] = t411*q0_0 - t414*q0_1 - t415*q0_2 - t416*q0_3;
+        d_q1[2] = t442*q0_0 - t445*q0_1 - t446*q0_2 - t447*q0_3;
+        d_q1[3] = t473*q0_0 - t476*q0_1 - t477*q0_2 - t478*q0_3;
+        d_q1[4] = t479 + t480;
+        d_q1[5] = t481 + t482;
+        d_q1[6] = t483 + t484;
+        d_q1[7] = t485 + t486;
+        d_q1[8] = t487 + t488;
+        d_q1[9] = t489 + t490;
+        d_q1[10] = t491 + t492;
+        d_q1[11] = t493 + t494;
+        d_q1[12] = t495 + t496;
+        d_q1[13] = t497 + t498;
+        d_q1[14] = t499 + t500;
+        d_q1[15] = t501 + t502;
     }
     if (d_t != NULL) {
-        const double t488 = t118*t121*t;
-        const double t489 = t488*t85;
-        const double t490 = t489*t145;
-        const double t491 = t488*t152;
-        const double t492 = t488*t83 + t490*t115 + t491*t84;
-        const double t493 = t13*t174;
-        const double t494 = t492*t113 + t17*t104 + t493*t19;
-        const double t495 = t490*t116 + t491*t86;
-        const double t496 = t66*t206;
-        const double t497 = t495*t201 + t496*t203 + t17*t105 + t493*t20;
-        const double t498 = t495*t211 + t496*t212 + t17*t106 + t493*t21;
-        const double t499 = t495*t215 + t496*t216 + t17*t107 + t493*t22;
-        const double t500 = t494*q0_1 + t497*q0_0;
-        const double t501 = t498*q0_3 - t499*q0_2;
-        const double t502 = t494*q0_2 + t498*q0_0;
-        const double t503 = t499*q0_1 - t497*q0_3;
-        const double t504 = t494*q0_3 + t499*q0_0;
-        const double t505 = t497*q0_2 - t498*q0_1;
-        d_t[0] = t494*q0_0 - t497*q0_1 - t498*q0_2 - t499*q0_3;
-        d_t[1] = t500 + t501;
-        d_t[2] = t502 + t503;
-        d_t[3] = t504 + t505;
+        const double t503 = t89*t92*t;
+        const double t504 = t503*t81;
+        const double t505 = t504*t116;
+        const double t506 = t503*t123;
+        const double t507 = t503*t79 + t505*t86 + t506*t80;
+        const double t508 = t13*t182;
+        const double t509 = t507*t159 + t17*t150 + t508*t19;
+        const double t510 = t505*t87 + t506*t82;
+        const double t511 = t127*t214;
+        const double t512 = t510*t209 + t511*t211 + t17*t151 + t508*t20;
+        const double t513 = t510*t219 + t511*t220 + t17*t152 + t508*t21;
+        const double t514 = t510*t223 + t511*t224 + t17*t153 + t508*t22;
+        const double t515 = t509*q0_1 + t512*q0_0;
+        const double t516 = t513*q0_3 - t514*q0_2;
+        const double t517 = t509*q0_2 + t513*q0_0;
+        const double t518 = t514*q0_1 - t512*q0_3;
+        const double t519 = t509*q0_3 + t514*q0_0;
+        const double t520 = t512*q0_2 - t513*q0_1;
+        d_t[0] = t509*q0_0 - t512*q0_1 - t513*q0_2 - t514*q0_3;
+        d_t[1] = t515 + t516;
+        d_t[2] = t517 + t518;
+        d_t[3] = t519 + t520;
     }
-    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-    out[1] = t50 + t51;
-    out[2] = t52 + t53;
-    out[3] = t54 + t55;
+    out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+    out[1] = t52 + t53;
+    out[2] = t54 + t55;
+    out[3] = t56 + t57;
 }
 
-/* spec entry: slerp_shortest (value); 263 operations */
+/* spec entry: slerp_shortest (value); 268 operations */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4])
 {
     const double q0_0 = q0[0];
@@ -11455,35 +11595,42 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
             if (t46) {
                 const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
                 const double t48 = atan((t44/t47));
-                t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t5 >= 0.0)) {
+                    t45 = t48;
+                } else {
+                    const double t49 = t48 + 1.2246467991473532e-16;
+                    t45 = t49 + 3.141592653589793;
+                }
             } else {
-                t45 = 1.5707963267948966 - atan((t5/t44));
+                const double t50 = 6.123233995736766e-17 - atan((t5/t44));
+                t45 = t50 + 1.5707963267948966;
             }
         }
-        const double t49 = t45*t;
-        t24 = cos(t49);
-        const double t50 = (sin(t49)/t44);
-        t25 = t40*t50;
-        t26 = t41*t50;
-        t27 = t42*t50;
+        const double t51 = t45*t;
+        t24 = cos(t51);
+        const double t52 = (sin(t51)/t44);
+        t25 = t40*t52;
+        t26 = t41*t52;
+        t27 = t42*t52;
     }
-    const double t51 = t22*t24;
-    const double t52 = t22*t25;
-    const double t53 = t22*t26;
-    const double t54 = t22*t27;
-    const double t55 = t51*q0_1 + t52*q0_0;
-    const double t56 = t53*q0_3 - t54*q0_2;
-    const double t57 = t51*q0_2 + t53*q0_0;
-    const double t58 = t54*q0_1 - t52*q0_3;
-    const double t59 = t51*q0_3 + t54*q0_0;
-    const double t60 = t52*q0_2 - t53*q0_1;
-    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-    out[1] = t55 + t56;
-    out[2] = t57 + t58;
-    out[3] = t59 + t60;
+    const double t53 = t22*t24;
+    const double t54 = t22*t25;
+    const double t55 = t22*t26;
+    const double t56 = t22*t27;
+    const double t57 = t53*q0_1 + t54*q0_0;
+    const double t58 = t55*q0_3 - t56*q0_2;
+    const double t59 = t53*q0_2 + t55*q0_0;
+    const double t60 = t56*q0_1 - t54*q0_3;
+    const double t61 = t53*q0_3 + t56*q0_0;
+    const double t62 = t54*q0_2 - t55*q0_1;
+    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+    out[1] = t57 + t58;
+    out[2] = t59 + t60;
+    out[3] = t61 + t62;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1813 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 1856 operations */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t)
 {
     const double q0_0 = q0[0];
@@ -11577,32 +11724,39 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
                 if (t46) {
                     const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
                     const double t48 = atan((t44/t47));
-                    t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((t5 >= 0.0)) {
+                        t45 = t48;
+                    } else {
+                        const double t49 = t48 + 1.2246467991473532e-16;
+                        t45 = t49 + 3.141592653589793;
+                    }
                 } else {
-                    t45 = 1.5707963267948966 - atan((t5/t44));
+                    const double t50 = 6.123233995736766e-17 - atan((t5/t44));
+                    t45 = t50 + 1.5707963267948966;
                 }
             }
-            const double t49 = t45*t;
-            t24 = cos(t49);
-            const double t50 = (sin(t49)/t44);
-            t25 = t40*t50;
-            t26 = t41*t50;
-            t27 = t42*t50;
+            const double t51 = t45*t;
+            t24 = cos(t51);
+            const double t52 = (sin(t51)/t44);
+            t25 = t40*t52;
+            t26 = t41*t52;
+            t27 = t42*t52;
         }
-        const double t51 = t22*t24;
-        const double t52 = t22*t25;
-        const double t53 = t22*t26;
-        const double t54 = t22*t27;
-        const double t55 = t51*q0_1 + t52*q0_0;
-        const double t56 = t53*q0_3 - t54*q0_2;
-        const double t57 = t51*q0_2 + t53*q0_0;
-        const double t58 = t54*q0_1 - t52*q0_3;
-        const double t59 = t51*q0_3 + t54*q0_0;
-        const double t60 = t52*q0_2 - t53*q0_1;
-        out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-        out[1] = t55 + t56;
-        out[2] = t57 + t58;
-        out[3] = t59 + t60;
+        const double t53 = t22*t24;
+        const double t54 = t22*t25;
+        const double t55 = t22*t26;
+        const double t56 = t22*t27;
+        const double t57 = t53*q0_1 + t54*q0_0;
+        const double t58 = t55*q0_3 - t56*q0_2;
+        const double t59 = t53*q0_2 + t55*q0_0;
+        const double t60 = t56*q0_1 - t54*q0_3;
+        const double t61 = t53*q0_3 + t56*q0_0;
+        const double t62 = t54*q0_2 - t55*q0_1;
+        out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+        out[1] = t57 + t58;
+        out[2] = t59 + t60;
+        out[3] = t61 + t62;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 1.157920892373162e+77) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 1.157920892373162e+77) && (fabs(t) <= 3.402823669209385e+38))) {
@@ -11687,598 +11841,623 @@ void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], do
             if (t46) {
                 const double t47 = (((t5 == 0.0)) ? (1.0) : (t5));
                 const double t48 = atan((t44/t47));
-                t45 = (((t5 >= 0.0)) ? (t48) : (t48 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t5 >= 0.0)) {
+                    t45 = t48;
+                } else {
+                    const double t49 = t48 + 1.2246467991473532e-16;
+                    t45 = t49 + 3.141592653589793;
+                }
             } else {
-                t45 = 1.5707963267948966 - atan((t5/t44));
+                const double t50 = 6.123233995736766e-17 - atan((t5/t44));
+                t45 = t50 + 1.5707963267948966;
             }
         }
-        const double t49 = t45*t;
-        t24 = cos(t49);
-        const double t50 = (sin(t49)/t44);
-        t25 = t40*t50;
-        t26 = t41*t50;
-        t27 = t42*t50;
+        const double t51 = t45*t;
+        t24 = cos(t51);
+        const double t52 = (sin(t51)/t44);
+        t25 = t40*t52;
+        t26 = t41*t52;
+        t27 = t42*t52;
     }
-    const double t51 = t22*t24;
-    const double t52 = t22*t25;
-    const double t53 = t22*t26;
-    const double t54 = t22*t27;
-    const double t55 = t51*q0_1 + t52*q0_0;
-    const double t56 = t53*q0_3 - t54*q0_2;
-    const double t57 = t51*q0_2 + t53*q0_0;
-    const double t58 = t54*q0_1 - t52*q0_3;
-    const double t59 = t51*q0_3 + t54*q0_0;
-    const double t60 = t52*q0_2 - t53*q0_1;
-    const int t61 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
-    const int t62 = (!t23);
-    const int t63 = (!(t62 && (!t61)));
-    const double t64 = ((t63) ? (1.0) : (t8));
-    const double t65 = ((t63) ? (0.0) : (t11));
-    const double t66 = ((t63) ? (0.0) : (t14));
-    const double t67 = (t64*t64) + (t65*t65) + (t66*t66);
-    const double t68 = sqrt(t67);
-    const int t69 = (t68 <= fabs(t5));
-    const double t70 = (((!(t69 && (t5 != 0.0)))) ? (1.0) : (t5));
-    double t71, t72, t73, t74;
-    if (t61) {
-        t71 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
-        t72 = 0.0;
-        t73 = 0.0;
-        t74 = 0.0;
-    } else {
-        if (t69) {
-            const double t75 = atan((t68/t70));
-            t71 = (((t5 >= 0.0)) ? (t75) : (t75 + 3.141592653589793));
-            t72 = 0.0;
-            t73 = 0.0;
-            t74 = 1.0;
-        } else {
-            t71 = 1.5707963267948966 - atan((t5/t68));
-            const double t76 = ((t5*t5)/t68/t68) + 1.0;
-            t72 = ((-1.0)/t76/t68);
-            t73 = (t5/t76/t68/t68);
-            t74 = 0.0;
-        }
-    }
-    const double t77 = t71*t;
-    const double t78 = ((t62) ? (1.0) : (t5));
-    const double t79 = (t8/t78);
-    const double t80 = (t11/t78);
-    const double t81 = (t14/t78);
-    const double t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const double t83 = 1.0 - t82*(0.3333333333333333 - t82*(0.2 - t82*(0.14285714285714285 - t82*(0.1111111111111111 - t82*(0.09090909090909091 - t82*(0.07692307692307693 - 0.06666666666666667*t82))))));
-    const double t84 = t82*(t83*t83)*(t*t);
-    const int t85 = (t84 < 0.1);
-    const double t86 = 1.0 - t84*(0.16666666666666666 - t84*(0.008333333333333333 - t84*(0.0001984126984126984 - t84*(2.7557319223985893e-06 - t84*(2.505210838544172e-08 - t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84))))));
-    double t87, t88, t89, t90, t91;
-    if (t85) {
+    const double t53 = t22*t24;
+    const double t54 = t22*t25;
+    const double t55 = t22*t26;
+    const double t56 = t22*t27;
+    const double t57 = t53*q0_1 + t54*q0_0;
+    const double t58 = t55*q0_3 - t56*q0_2;
+    const double t59 = t53*q0_2 + t55*q0_0;
+    const double t60 = t56*q0_1 - t54*q0_3;
+    const double t61 = t53*q0_3 + t56*q0_0;
+    const double t62 = t54*q0_2 - t55*q0_1;
+    const int t63 = ((t8 == 0.0) && (t11 == 0.0) && (t14 == 0.0));
+    const int t64 = (!t23);
+    const int t65 = (!(t64 && (!t63)));
+    const double t66 = ((t65) ? (1.0) : (t8));
+    const double t67 = ((t65) ? (0.0) : (t11));
+    const double t68 = ((t65) ? (0.0) : (t14));
+    const double t69 = (t66*t66) + (t67*t67) + (t68*t68);
+    const double t70 = sqrt(t69);
+    const int t71 = (t70 <= fabs(t5));
+    const double t72 = ((t71) ? (1.0) : (t70));
+    const double t73 = (((!(t71 && (t5 != 0.0)))) ? (1.0) : (t5));
+    const double t74 = ((t64) ? (1.0) : (t5));
+    const double t75 = (t8/t74);
+    const double t76 = (t11/t74);
+    const double t77 = (t14/t74);
+    const double t78 = (t75*t75) + (t76*t76) + (t77*t77);
+    const double t79 = 1.0 - t78*(0.3333333333333333 - t78*(0.2 - t78*(0.14285714285714285 - t78*(0.1111111111111111 - t78*(0.09090909090909091 - t78*(0.07692307692307693 - 0.06666666666666667*t78))))));
+    const double t80 = t78*(t79*t79)*(t*t);
+    const int t81 = (t80 < 0.1);
+    const double t82 = 1.0 - t80*(0.16666666666666666 - t80*(0.008333333333333333 - t80*(0.0001984126984126984 - t80*(2.7557319223985893e-06 - t80*(2.505210838544172e-08 - t80*(1.6059043836821613e-10 - 7.647163731819816e-13*t80))))));
+    double t83, t84, t85, t86, t87;
+    if (t81) {
+        t83 = 1.0;
+        const double t88 = (t82*t82);
+        const double t89 = (1.0/sqrt(1.0 - t80*t88));
+        t84 = -0.5*t88*t89;
+        t85 = -t80*t82*t89;
+        t86 = 0.0;
         t87 = 1.0;
-        const double t92 = (t86*t86);
-        const double t93 = (1.0/sqrt(1.0 - t84*t92));
-        t88 = -0.5*t92*t93;
-        t89 = -t84*t86*t93;
-        t90 = 0.0;
-        t91 = 1.0;
     } else {
-        t87 = t84;
-        t88 = 0.0;
-        t89 = 0.0;
-        t90 = 1.0;
+        t83 = t80;
+        t84 = 0.0;
+        t85 = 0.0;
+        t86 = 1.0;
+        t87 = 0.0;
+    }
+    const double t90 = sqrt(t83);
+    double t91, t92;
+    if (t81) {
         t91 = 0.0;
+        t92 = 0.0;
+    } else {
+        const double t93 = sin(t90);
+        t91 = -t93;
+        t92 = (cos(t90)/t90) + ((-t93)/t90/t90);
     }
-    const double t94 = sqrt(t87);
-    const double t95 = sin(t77);
-    double t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112;
+    const double t94 = (t79*t79);
+    const double t95 = (t*t);
+    const double t96 = t94*t95;
+    const double t97 = 2.0*t78;
+    const double t98 = t79*t95*t97;
+    const double t99 = 2.0*t75;
+    const double t100 = 2.0*t76;
+    const double t101 = 2.0*t77;
+    const double t103 = (t8/t74/t74);
+    const double t104 = ((t64) ? (0.0) : (1.0));
+    const double t108 = (t11/t74/t74);
+    const double t111 = (t14/t74/t74);
+    const double t114 = t78*(0.07692307692307693 - 0.06666666666666667*t78);
+    const double t115 = t78*(0.09090909090909091 - t114);
+    const double t116 = t78*(0.1111111111111111 - t115);
+    const double t117 = t78*(0.14285714285714285 - t116);
+    const double t118 = t78*(0.2 - t117) - t78*(t117 - t78*(t116 - t78*(t115 - t78*(t114 - t78*((0.13333333333333333)*t78 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+    const double t121 = (0.5)/sqrt(t83);
+    const double t124 = t80*(1.6059043836821613e-10 - 7.647163731819816e-13*t80);
+    const double t125 = t80*(2.505210838544172e-08 - t124);
+    const double t126 = t80*(2.7557319223985893e-06 - t125);
+    const double t127 = t80*(0.0001984126984126984 - t126);
+    const double t128 = t80*(0.008333333333333333 - t127) - t80*(t127 - t80*(t126 - t80*(t125 - t80*(t124 - t80*((1.5294327463639633e-12)*t80 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t131 = ((t71) ? (0.0) : (1.0));
+    double t132, t133, t134, t135;
+    if (t63) {
+        t132 = (((t5 < 0.0)) ? (3.141592653589793) : (0.0));
+        t133 = 0.0;
+        t134 = 0.0;
+        t135 = 0.0;
+    } else {
+        if (t71) {
+            const double t136 = atan((t70/t73));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t5 >= 0.0)) {
+                t132 = t136;
+            } else {
+                const double t137 = t136 + 1.2246467991473532e-16;
+                t132 = t137 + 3.141592653589793;
+            }
+            const int t138 = (t5 >= 0.0);
+            t133 = ((t138) ? (0.0) : (1.0));
+            t134 = ((t138) ? (1.0) : (0.0));
+        } else {
+            const double t139 = 6.123233995736766e-17 - atan((t5/t72));
+            t132 = t139 + 1.5707963267948966;
+            t133 = 0.0;
+            t134 = 0.0;
+        }
+        t135 = t131;
+    }
+    const double t140 = t132*t;
+    const double t141 = sin(t140);
+    double t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158;
     if (t23) {
-        const double t113 = ((t85) ? (t86) : ((sin(t94)/t94)));
-        t98 = t83*t113*t;
-        t96 = 1.0;
-        t97 = 0.0;
-        const double t114 = t79*t;
-        t99 = t113*t114;
-        t100 = t83*t114;
-        t101 = 0.0;
-        t102 = 0.0;
-        const double t115 = t80*t;
-        t103 = t113*t115;
-        t104 = t83*t115;
-        t105 = 0.0;
-        const double t116 = t81*t;
-        t106 = t113*t116;
-        t107 = t83*t116;
-        t108 = 0.0;
-        t109 = 0.0;
-        const double t117 = t83*t113;
-        t110 = t79*t117;
-        t111 = t80*t117;
-        t112 = t81*t117;
+        const double t159 = ((t81) ? (t82) : ((sin(t90)/t90)));
+        t144 = t79*t159*t;
+        t142 = 1.0;
+        t143 = 0.0;
+        const double t160 = t75*t;
+        t145 = t159*t160;
+        t146 = t79*t160;
+        t147 = 0.0;
+        t148 = 0.0;
+        const double t161 = t76*t;
+        t149 = t159*t161;
+        t150 = t79*t161;
+        t151 = 0.0;
+        const double t162 = t77*t;
+        t152 = t159*t162;
+        t153 = t79*t162;
+        t154 = 0.0;
+        t155 = 0.0;
+        const double t163 = t79*t159;
+        t156 = t75*t163;
+        t157 = t76*t163;
+        t158 = t77*t163;
     } else {
-        t101 = (sin(t77)/t68);
-        t96 = 0.0;
-        t97 = -t95*t;
-        t98 = 0.0;
-        t99 = 0.0;
-        t100 = 0.0;
-        t102 = t64;
-        t103 = 0.0;
-        t104 = 0.0;
-        t105 = t65;
-        t106 = 0.0;
-        t107 = 0.0;
-        t108 = t66;
-        t109 = -t71*t95;
-        t110 = 0.0;
-        t111 = 0.0;
-        t112 = 0.0;
+        t147 = (sin(t140)/t70);
+        t142 = 0.0;
+        t143 = -t141*t;
+        t144 = 0.0;
+        t145 = 0.0;
+        t146 = 0.0;
+        t148 = t66;
+        t149 = 0.0;
+        t150 = 0.0;
+        t151 = t67;
+        t152 = 0.0;
+        t153 = 0.0;
+        t154 = t68;
+        t155 = -t132*t141;
+        t156 = 0.0;
+        t157 = 0.0;
+        t158 = 0.0;
     }
-    const double t118 = t22*t96;
-    const double t119 = t22*t97;
-    double t120, t121;
-    if (t85) {
-        t120 = 0.0;
-        t121 = 0.0;
-    } else {
-        const double t122 = sin(t94);
-        t120 = -t122;
-        t121 = (cos(t94)/t94) + ((-t122)/t94/t94);
-    }
-    const double t123 = (t83*t83);
-    const double t124 = (t*t);
-    const double t125 = t123*t124;
-    const double t126 = 2.0*t82;
-    const double t127 = t83*t124*t126;
-    const double t128 = 2.0*t79;
-    const double t129 = 2.0*t80;
-    const double t130 = 2.0*t81;
-    const double t132 = (t8/t78/t78);
-    const double t133 = ((t62) ? (0.0) : (1.0));
-    const double t137 = (t11/t78/t78);
-    const double t140 = (t14/t78/t78);
-    const double t143 = t82*(0.07692307692307693 - 0.06666666666666667*t82);
-    const double t144 = t82*(0.09090909090909091 - t143);
-    const double t145 = t82*(0.1111111111111111 - t144);
-    const double t146 = t82*(0.14285714285714285 - t145);
-    const double t147 = t82*(0.2 - t146) - t82*(t146 - t82*(t145 - t82*(t144 - t82*(t143 - t82*((0.13333333333333333)*t82 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-    const double t150 = (0.5)/sqrt(t87);
-    const double t153 = t84*(1.6059043836821613e-10 - 7.647163731819816e-13*t84);
-    const double t154 = t84*(2.505210838544172e-08 - t153);
-    const double t155 = t84*(2.7557319223985893e-06 - t154);
-    const double t156 = t84*(0.0001984126984126984 - t155);
-    const double t157 = t84*(0.008333333333333333 - t156) - t84*(t156 - t84*(t155 - t84*(t154 - t84*(t153 - t84*((1.5294327463639633e-12)*t84 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t160 = ((t69) ? (0.0) : (1.0));
-    const double t161 = (0.5)/sqrt(t67);
-    const double t162 = 2.0*t64;
-    const double t163 = 2.0*t65;
-    const double t164 = 2.0*t66;
-    const double t165 = ((t63) ? (0.0) : (1.0));
-    const double t172 = (t68*t68);
-    const double t173 = 1.0 + (t172/t70/t70);
-    const double t174 = (t68/t173/t70/t70);
-    const double t175 = (((!(t69 && (t5 != 0.0)))) ? (0.0) : (1.0));
-    double t179;
+    const double t164 = t22*t142;
+    const double t165 = t22*t143;
+    const double t166 = (t70*t70);
+    const double t167 = 1.0 + (t166/t73/t73);
+    const double t168 = (t70/t167/t73/t73);
+    const double t169 = (0.5)/sqrt(t69);
+    const double t170 = 2.0*t66;
+    const double t171 = 2.0*t67;
+    const double t172 = 2.0*t68;
+    const double t173 = ((t65) ? (0.0) : (1.0));
+    const double t179 = (((!(t71 && (t5 != 0.0)))) ? (0.0) : (1.0));
+    const double t182 = ((t5*t5)/t72/t72) + 1.0;
+    const double t183 = (1.0/t182/t72);
+    double t187;
     /* tiny argument: series */
     if ((fabs(t21) < 9.5367431640625e-07)) {
-        const double t180 = t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5;
-        t179 = t21*t180 + t21*(t21*((0.08333333333333333)*t21 + 0.16666666666666666) + t180) + 1.0;
+        const double t188 = t21*((0.041666666666666664)*t21 + 0.16666666666666666) + 0.5;
+        t187 = t21*t188 + t21*(t21*((0.08333333333333333)*t21 + 0.16666666666666666) + t188) + 1.0;
     } else {
-        t179 = exp(t21);
+        t187 = exp(t21);
     }
-    double t181, t182, t183;
+    double t189, t190, t191;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
-        const double t184 = t15 + (t5 - 1.0)*(t5 + 1.0);
-        t181 = 0.0;
-        double t185;
-        if ((fabs(t184) < 9.5367431640625e-07)) {
-            const double t186 = t184*(0.25 - 0.2*t184);
-            const double t187 = t184*(0.3333333333333333 - t186);
-            t185 = t184*(t187 - t184*(t186 - t184*((0.4)*t184 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t184*(0.5 - t187);
+        const double t192 = t15 + (t5 - 1.0)*(t5 + 1.0);
+        t189 = 0.0;
+        double t193;
+        if ((fabs(t192) < 9.5367431640625e-07)) {
+            const double t194 = t192*(0.25 - 0.2*t192);
+            const double t195 = t192*(0.3333333333333333 - t194);
+            t193 = t192*(t195 - t192*(t194 - t192*((0.4)*t192 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t192*(0.5 - t195);
         } else {
-            t185 = (1.0/((t184 + 1.0)));
+            t193 = (1.0/((t192 + 1.0)));
         }
-        t182 = (0.5)*t185;
-        t183 = 0.0;
+        t190 = (0.5)*t193;
+        t191 = 0.0;
     } else {
-        t181 = ((0.5)/t16);
-        t182 = 0.0;
-        t183 = 1.0;
+        t189 = ((0.5)/t16);
+        t190 = 0.0;
+        t191 = 1.0;
     }
-    const double t188 = 2.0*t5;
-    const double t189 = 2.0*t8;
-    const double t190 = 2.0*t11;
-    const double t191 = 2.0*t14;
-    const int t194 = (!t17);
-    const double t195 = ((t194) ? (0.0) : (t188));
-    const double t196 = ((t194) ? (0.0) : (t189));
-    const double t197 = ((t194) ? (0.0) : (t190));
-    const double t198 = ((t194) ? (0.0) : (t191));
-    const double t204 = t22*t98;
-    const double t205 = t22*t99;
-    const double t206 = t22*t100;
-    const double t207 = t22*t101;
-    const double t208 = t22*t102;
-    const double t210 = (t95/t172);
-    const double t211 = (cos(t77)/t68);
-    const double t212 = t211*t;
-    const double t215 = t22*t103;
-    const double t216 = t22*t104;
-    const double t217 = t22*t105;
-    const double t219 = t22*t106;
-    const double t220 = t22*t107;
-    const double t221 = t22*t108;
+    const double t196 = 2.0*t5;
+    const double t197 = 2.0*t8;
+    const double t198 = 2.0*t11;
+    const double t199 = 2.0*t14;
+    const int t202 = (!t17);
+    const double t203 = ((t202) ? (0.0) : (t196));
+    const double t204 = ((t202) ? (0.0) : (t197));
+    const double t205 = ((t202) ? (0.0) : (t198));
+    const double t206 = ((t202) ? (0.0) : (t199));
+    const double t212 = t22*t144;
+    const double t213 = t22*t145;
+    const double t214 = t22*t146;
+    const double t215 = t22*t147;
+    const double t216 = t22*t148;
+    const double t218 = (t141/t166);
+    const double t219 = (cos(t140)/t70);
+    const double t220 = t219*t;
+    const double t223 = t22*t149;
+    const double t224 = t22*t150;
+    const double t225 = t22*t151;
+    const double t227 = t22*t152;
+    const double t228 = t22*t153;
+    const double t229 = t22*t154;
+    const double t282 = (t5/t182/t72/t72);
     if (d_q0 != NULL) {
-        const double t131 = (t2/t78);
-        const double t134 = t1*t133;
-        const double t135 = t131 - t134*t132;
-        const double t136 = ((-t3)/t78);
-        const double t138 = -t134*t137 - t136;
-        const double t139 = ((-t4)/t78);
-        const double t141 = -t134*t140 - t139;
-        const double t142 = t135*t128 + t138*t129 + t141*t130;
-        const double t148 = t142*t147;
-        const double t149 = t142*t125 + t148*t127;
-        const double t151 = t149*t90;
-        const double t152 = t151*t150;
-        const double t158 = t149*t157;
-        const double t159 = t149*t88 + t152*t120 + t158*t89;
-        const double t166 = t2*t165;
-        const double t167 = t3*t165;
-        const double t168 = t4*t165;
-        const double t169 = t166*t162 + t168*t164 + t167*t163;
-        const double t170 = t169*t161;
-        const double t171 = t170*t160;
-        const double t176 = t1*t175;
-        const double t177 = (t170/t173/t70) - t176*t174;
-        const double t178 = t1*t72 + t171*t73 + t177*t74;
-        const double t192 = t1*t188 + t2*t189 + t3*t190 + t4*t191;
-        const double t193 = t192*t183;
-        const double t199 = t1*t195 + t2*t196 + t3*t197 + t4*t198;
-        const double t200 = t193*t181 + t199*t182;
-        const double t201 = t200*t;
-        const double t202 = t201*t179;
-        const double t203 = t159*t118 + t178*t119 + t202*t24;
-        const double t209 = t152*t121 + t158*t91;
-        const double t213 = t178*t212 - t170*t210;
-        const double t214 = t135*t204 + t148*t205 + t209*t206 + t213*t208 + t202*t25 + t166*t207;
-        const double t218 = t138*t204 + t148*t215 + t209*t216 + t213*t217 + t202*t26 + t167*t207;
-        const double t222 = t141*t204 + t148*t219 + t209*t220 + t213*t221 + t202*t27 + t168*t207;
-        const double t223 = -t1;
-        const double t224 = t2*t133;
-        const double t225 = (t223/t78) - t224*t132;
-        const double t226 = -t4;
-        const double t227 = (t226/t78) - t224*t137;
-        const double t228 = -t224*t140 - t136;
-        const double t229 = t225*t128 + t227*t129 + t228*t130;
-        const double t230 = t229*t147;
-        const double t231 = t229*t125 + t230*t127;
-        const double t232 = t231*t90;
-        const double t233 = t232*t150;
-        const double t234 = t231*t157;
-        const double t235 = t231*t88 + t233*t120 + t234*t89;
-        const double t236 = t223*t165;
-        const double t237 = t226*t165;
-        const double t238 = t236*t162 + t237*t163 + t167*t164;
-        const double t239 = t238*t161;
-        const double t240 = t239*t160;
-        const double t241 = t2*t175;
-        const double t242 = (t239/t173/t70) - t241*t174;
-        const double t243 = t2*t72 + t240*t73 + t242*t74;
-        const double t244 = t2*t188 + t3*t191 + t223*t189 + t226*t190;
-        const double t245 = t244*t183;
-        const double t246 = t2*t195 + t3*t198 + t223*t196 + t226*t197;
-        const double t247 = t245*t181 + t246*t182;
-        const double t248 = t247*t;
-        const double t249 = t248*t179;
-        const double t250 = t235*t118 + t243*t119 + t249*t24;
-        const double t251 = t233*t121 + t234*t91;
-        const double t252 = t243*t212 - t239*t210;
-        const double t253 = t225*t204 + t230*t205 + t251*t206 + t236*t207 + t252*t208 + t249*t25;
-        const double t254 = t227*t204 + t230*t215 + t251*t216 + t237*t207 + t252*t217 + t249*t26;
-        const double t255 = t228*t204 + t230*t219 + t251*t220 + t252*t221 + t249*t27 + t167*t207;
-        const double t256 = t3*t133;
-        const double t257 = -t256*t132 - t139;
-        const double t258 = (t223/t78) - t256*t137;
-        const double t259 = -t2;
-        const double t260 = (t259/t78) - t256*t140;
-        const double t261 = t257*t128 + t258*t129 + t260*t130;
-        const double t262 = t261*t147;
-        const double t263 = t261*t125 + t262*t127;
-        const double t264 = t263*t90;
-        const double t265 = t264*t150;
-        const double t266 = t263*t157;
-        const double t267 = t263*t88 + t265*t120 + t266*t89;
-        const double t268 = t259*t165;
-        const double t269 = t236*t163 + t268*t164 + t168*t162;
-        const double t270 = t269*t161;
-        const double t271 = t270*t160;
-        const double t272 = t3*t175;
-        const double t273 = (t270/t173/t70) - t272*t174;
-        const double t274 = t3*t72 + t271*t73 + t273*t74;
-        const double t275 = t3*t188 + t4*t189 + t223*t190 + t259*t191;
-        const double t276 = t275*t183;
-        const double t277 = t3*t195 + t4*t196 + t223*t197 + t259*t198;
-        const double t278 = t276*t181 + t277*t182;
-        const double t279 = t278*t;
-        const double t280 = t279*t179;
-        const double t281 = t267*t118 + t274*t119 + t280*t24;
-        const double t282 = t265*t121 + t266*t91;
-        const double t283 = t274*t212 - t270*t210;
-        const double t284 = t257*t204 + t262*t205 + t282*t206 + t283*t208 + t280*t25 + t168*t207;
-        const double t285 = t258*t204 + t262*t215 + t282*t216 + t236*t207 + t283*t217 + t280*t26;
-        const double t286 = t260*t204 + t262*t219 + t282*t220 + t268*t207 + t283*t221 + t280*t27;
-        const double t287 = -t3;
-        const double t288 = t4*t133;
-        const double t289 = (t287/t78) - t288*t132;
-        const double t290 = t131 - t288*t137;
-        const double t291 = (t223/t78) - t288*t140;
-        const double t292 = t289*t128 + t290*t129 + t291*t130;
-        const double t293 = t292*t147;
-        const double t294 = t292*t125 + t293*t127;
-        const double t295 = t294*t90;
-        const double t296 = t295*t150;
-        const double t297 = t294*t157;
-        const double t298 = t294*t88 + t296*t120 + t297*t89;
-        const double t299 = t287*t165;
-        const double t300 = t236*t164 + t299*t162 + t166*t163;
-        const double t301 = t300*t161;
-        const double t302 = t301*t160;
-        const double t303 = t4*t175;
-        const double t304 = (t301/t173/t70) - t303*t174;
-        const double t305 = t4*t72 + t302*t73 + t304*t74;
-        const double t306 = t2*t190 + t4*t188 + t223*t191 + t287*t189;
-        const double t307 = t306*t183;
-        const double t308 = t2*t197 + t4*t195 + t223*t198 + t287*t196;
-        const double t309 = t307*t181 + t308*t182;
-        const double t310 = t309*t;
-        const double t311 = t310*t179;
-        const double t312 = t298*t118 + t305*t119 + t311*t24;
-        const double t313 = t296*t121 + t297*t91;
-        const double t314 = t305*t212 - t301*t210;
-        const double t315 = t289*t204 + t293*t205 + t313*t206 + t299*t207 + t314*t208 + t311*t25;
-        const double t316 = t290*t204 + t293*t215 + t313*t216 + t314*t217 + t311*t26 + t166*t207;
-        const double t317 = t291*t204 + t293*t219 + t313*t220 + t236*t207 + t314*t221 + t311*t27;
-        const double t318 = t203*q0_1 + t52 + t214*q0_0;
-        const double t319 = t218*q0_3 - t222*q0_2;
-        const double t320 = t51 + t250*q0_1 + t253*q0_0;
-        const double t321 = t254*q0_3 - t255*q0_2;
-        const double t322 = t281*q0_1 + t284*q0_0;
-        const double t323 = t285*q0_3 - t54 - t286*q0_2;
-        const double t324 = t312*q0_1 + t315*q0_0;
-        const double t325 = t53 + t316*q0_3 - t317*q0_2;
-        const double t326 = t203*q0_2 + t53 + t218*q0_0;
-        const double t327 = t222*q0_1 - t214*q0_3;
-        const double t328 = t250*q0_2 + t254*q0_0;
-        const double t329 = t54 + t255*q0_1 - t253*q0_3;
-        const double t330 = t51 + t281*q0_2 + t285*q0_0;
-        const double t331 = t286*q0_1 - t284*q0_3;
-        const double t332 = t312*q0_2 + t316*q0_0;
-        const double t333 = t317*q0_1 - t52 - t315*q0_3;
-        const double t334 = t203*q0_3 + t54 + t222*q0_0;
-        const double t335 = t214*q0_2 - t218*q0_1;
-        const double t336 = t250*q0_3 + t255*q0_0;
-        const double t337 = t253*q0_2 - t53 - t254*q0_1;
-        const double t338 = t281*q0_3 + t286*q0_0;
-        const double t339 = t52 + t284*q0_2 - t285*q0_1;
-        const double t340 = t51 + t312*q0_3 + t317*q0_0;
-        const double t341 = t315*q0_2 - t316*q0_1;
-        d_q0[0] = t51 + t203*q0_0 - t214*q0_1 - t218*q0_2 - t222*q0_3;
-        d_q0[1] = t250*q0_0 - t52 - t253*q0_1 - t254*q0_2 - t255*q0_3;
-        d_q0[2] = t281*q0_0 - t284*q0_1 - t53 - t285*q0_2 - t286*q0_3;
-        d_q0[3] = t312*q0_0 - t315*q0_1 - t316*q0_2 - t54 - t317*q0_3;
-        d_q0[4] = t318 + t319;
-        d_q0[5] = t320 + t321;
-        d_q0[6] = t322 + t323;
-        d_q0[7] = t324 + t325;
-        d_q0[8] = t326 + t327;
-        d_q0[9] = t328 + t329;
-        d_q0[10] = t330 + t331;
-        d_q0[11] = t332 + t333;
-        d_q0[12] = t334 + t335;
-        d_q0[13] = t336 + t337;
-        d_q0[14] = t338 + t339;
-        d_q0[15] = t340 + t341;
+        const double t102 = (t2/t74);
+        const double t105 = t1*t104;
+        const double t106 = t102 - t105*t103;
+        const double t107 = ((-t3)/t74);
+        const double t109 = -t105*t108 - t107;
+        const double t110 = ((-t4)/t74);
+        const double t112 = -t105*t111 - t110;
+        const double t113 = t106*t99 + t109*t100 + t112*t101;
+        const double t119 = t113*t118;
+        const double t120 = t113*t96 + t119*t98;
+        const double t122 = t120*t86;
+        const double t123 = t122*t121;
+        const double t129 = t120*t128;
+        const double t130 = t120*t84 + t123*t91 + t129*t85;
+        const double t174 = t2*t173;
+        const double t175 = t3*t173;
+        const double t176 = t4*t173;
+        const double t177 = t174*t170 + t176*t172 + t175*t171;
+        const double t178 = t177*t169;
+        const double t180 = t1*t179;
+        const double t181 = (t178/t167/t73) - t180*t168;
+        const double t184 = t178*t131;
+        const double t185 = ((t5*t184)/t182/t72/t72) - t1*t183;
+        const double t186 = t181*t133 + t181*t134 + t185*t135;
+        const double t200 = t1*t196 + t2*t197 + t3*t198 + t4*t199;
+        const double t201 = t200*t191;
+        const double t207 = t1*t203 + t2*t204 + t3*t205 + t4*t206;
+        const double t208 = t201*t189 + t207*t190;
+        const double t209 = t208*t;
+        const double t210 = t209*t187;
+        const double t211 = t130*t164 + t186*t165 + t210*t24;
+        const double t217 = t123*t92 + t129*t87;
+        const double t221 = t186*t220 - t178*t218;
+        const double t222 = t106*t212 + t119*t213 + t217*t214 + t221*t216 + t210*t25 + t174*t215;
+        const double t226 = t109*t212 + t119*t223 + t217*t224 + t221*t225 + t210*t26 + t175*t215;
+        const double t230 = t112*t212 + t119*t227 + t217*t228 + t221*t229 + t210*t27 + t176*t215;
+        const double t231 = -t1;
+        const double t232 = t2*t104;
+        const double t233 = (t231/t74) - t232*t103;
+        const double t234 = -t4;
+        const double t235 = (t234/t74) - t232*t108;
+        const double t236 = -t232*t111 - t107;
+        const double t237 = t233*t99 + t235*t100 + t236*t101;
+        const double t238 = t237*t118;
+        const double t239 = t237*t96 + t238*t98;
+        const double t240 = t239*t86;
+        const double t241 = t240*t121;
+        const double t242 = t239*t128;
+        const double t243 = t239*t84 + t241*t91 + t242*t85;
+        const double t244 = t231*t173;
+        const double t245 = t234*t173;
+        const double t246 = t244*t170 + t245*t171 + t175*t172;
+        const double t247 = t246*t169;
+        const double t248 = t2*t179;
+        const double t249 = (t247/t167/t73) - t248*t168;
+        const double t250 = t247*t131;
+        const double t251 = ((t5*t250)/t182/t72/t72) - t2*t183;
+        const double t252 = t249*t133 + t249*t134 + t251*t135;
+        const double t253 = t2*t196 + t3*t199 + t231*t197 + t234*t198;
+        const double t254 = t253*t191;
+        const double t255 = t2*t203 + t3*t206 + t231*t204 + t234*t205;
+        const double t256 = t254*t189 + t255*t190;
+        const double t257 = t256*t;
+        const double t258 = t257*t187;
+        const double t259 = t243*t164 + t252*t165 + t258*t24;
+        const double t260 = t241*t92 + t242*t87;
+        const double t261 = t252*t220 - t247*t218;
+        const double t262 = t233*t212 + t238*t213 + t260*t214 + t244*t215 + t261*t216 + t258*t25;
+        const double t263 = t235*t212 + t238*t223 + t260*t224 + t245*t215 + t261*t225 + t258*t26;
+        const double t264 = t236*t212 + t238*t227 + t260*t228 + t261*t229 + t258*t27 + t175*t215;
+        const double t265 = t3*t104;
+        const double t266 = -t265*t103 - t110;
+        const double t267 = (t231/t74) - t265*t108;
+        const double t268 = -t2;
+        const double t269 = (t268/t74) - t265*t111;
+        const double t270 = t266*t99 + t267*t100 + t269*t101;
+        const double t271 = t270*t118;
+        const double t272 = t270*t96 + t271*t98;
+        const double t273 = t272*t86;
+        const double t274 = t273*t121;
+        const double t275 = t272*t128;
+        const double t276 = t272*t84 + t274*t91 + t275*t85;
+        const double t277 = t268*t173;
+        const double t278 = t244*t171 + t277*t172 + t176*t170;
+        const double t279 = t278*t169;
+        const double t280 = t3*t179;
+        const double t281 = (t279/t167/t73) - t280*t168;
+        const double t283 = t279*t131;
+        const double t284 = t283*t282 - t3*t183;
+        const double t285 = t281*t133 + t281*t134 + t284*t135;
+        const double t286 = t3*t196 + t4*t197 + t231*t198 + t268*t199;
+        const double t287 = t286*t191;
+        const double t288 = t3*t203 + t4*t204 + t231*t205 + t268*t206;
+        const double t289 = t287*t189 + t288*t190;
+        const double t290 = t289*t;
+        const double t291 = t290*t187;
+        const double t292 = t276*t164 + t285*t165 + t291*t24;
+        const double t293 = t274*t92 + t275*t87;
+        const double t294 = t285*t220 - t279*t218;
+        const double t295 = t266*t212 + t271*t213 + t293*t214 + t294*t216 + t291*t25 + t176*t215;
+        const double t296 = t267*t212 + t271*t223 + t293*t224 + t244*t215 + t294*t225 + t291*t26;
+        const double t297 = t269*t212 + t271*t227 + t293*t228 + t277*t215 + t294*t229 + t291*t27;
+        const double t298 = -t3;
+        const double t299 = t4*t104;
+        const double t300 = (t298/t74) - t299*t103;
+        const double t301 = t102 - t299*t108;
+        const double t302 = (t231/t74) - t299*t111;
+        const double t303 = t300*t99 + t301*t100 + t302*t101;
+        const double t304 = t303*t118;
+        const double t305 = t303*t96 + t304*t98;
+        const double t306 = t305*t86;
+        const double t307 = t306*t121;
+        const double t308 = t305*t128;
+        const double t309 = t305*t84 + t307*t91 + t308*t85;
+        const double t310 = t298*t173;
+        const double t311 = t244*t172 + t310*t170 + t174*t171;
+        const double t312 = t311*t169;
+        const double t313 = t4*t179;
+        const double t314 = (t312/t167/t73) - t313*t168;
+        const double t315 = t312*t131;
+        const double t316 = t315*t282 - t4*t183;
+        const double t317 = t314*t133 + t314*t134 + t316*t135;
+        const double t318 = t2*t198 + t4*t196 + t231*t199 + t298*t197;
+        const double t319 = t318*t191;
+        const double t320 = t2*t205 + t4*t203 + t231*t206 + t298*t204;
+        const double t321 = t319*t189 + t320*t190;
+        const double t322 = t321*t;
+        const double t323 = t322*t187;
+        const double t324 = t309*t164 + t317*t165 + t323*t24;
+        const double t325 = t307*t92 + t308*t87;
+        const double t326 = t317*t220 - t312*t218;
+        const double t327 = t300*t212 + t304*t213 + t325*t214 + t310*t215 + t326*t216 + t323*t25;
+        const double t328 = t301*t212 + t304*t223 + t325*t224 + t326*t225 + t323*t26 + t174*t215;
+        const double t329 = t302*t212 + t304*t227 + t325*t228 + t244*t215 + t326*t229 + t323*t27;
+        const double t330 = t211*q0_1 + t54 + t222*q0_0;
+        const double t331 = t226*q0_3 - t230*q0_2;
+        const double t332 = t53 + t259*q0_1 + t262*q0_0;
+        const double t333 = t263*q0_3 - t264*q0_2;
+        const double t334 = t292*q0_1 + t295*q0_0;
+        const double t335 = t296*q0_3 - t56 - t297*q0_2;
+        const double t336 = t324*q0_1 + t327*q0_0;
+        const double t337 = t55 + t328*q0_3 - t329*q0_2;
+        const double t338 = t211*q0_2 + t55 + t226*q0_0;
+        const double t339 = t230*q0_1 - t222*q0_3;
+        const double t340 = t259*q0_2 + t263*q0_0;
+        const double t341 = t56 + t264*q0_1 - t262*q0_3;
+        const double t342 = t53 + t292*q0_2 + t296*q0_0;
+        const double t343 = t297*q0_1 - t295*q0_3;
+        const double t344 = t324*q0_2 + t328*q0_0;
+        const double t345 = t329*q0_1 - t54 - t327*q0_3;
+        const double t346 = t211*q0_3 + t56 + t230*q0_0;
+        const double t347 = t222*q0_2 - t226*q0_1;
+        const double t348 = t259*q0_3 + t264*q0_0;
+        const double t349 = t262*q0_2 - t55 - t263*q0_1;
+        const double t350 = t292*q0_3 + t297*q0_0;
+        const double t351 = t54 + t295*q0_2 - t296*q0_1;
+        const double t352 = t53 + t324*q0_3 + t329*q0_0;
+        const double t353 = t327*q0_2 - t328*q0_1;
+        d_q0[0] = t53 + t211*q0_0 - t222*q0_1 - t226*q0_2 - t230*q0_3;
+        d_q0[1] = t259*q0_0 - t54 - t262*q0_1 - t263*q0_2 - t264*q0_3;
+        d_q0[2] = t292*q0_0 - t295*q0_1 - t55 - t296*q0_2 - t297*q0_3;
+        d_q0[3] = t324*q0_0 - t327*q0_1 - t328*q0_2 - t56 - t329*q0_3;
+        d_q0[4] = t330 + t331;
+        d_q0[5] = t332 + t333;
+        d_q0[6] = t334 + t335;
+        d_q0[7] = t336 + t337;
+        d_q0[8] = t338 + t339;
+        d_q0[9] = t340 + t341;
+        d_q0[10] = t342 + t343;
+        d_q0[11] = t344 + t345;
+        d_q0[12] = t346 + t347;
+        d_q0[13] = t348 + t349;
+        d_q0[14] = t350 + t351;
+        d_q0[15] = t352 + t353;
     }
     if (d_q1 != NULL) {
-        const double t342 = ((t0) ? (-1.0) : (1.0));
-        const double t343 = -t342*q0_1;
-        const double t344 = t342*q0_0;
-        const double t345 = t344*t133;
-        const double t346 = (t343/t78) - t345*t132;
-        const double t347 = -t342*q0_2;
-        const double t348 = (t347/t78) - t345*t137;
-        const double t349 = -t342*q0_3;
-        const double t350 = (t349/t78) - t345*t140;
-        const double t351 = t346*t128 + t348*t129 + t350*t130;
-        const double t352 = t351*t147;
-        const double t353 = t351*t125 + t352*t127;
-        const double t354 = t353*t90;
-        const double t355 = t354*t150;
-        const double t356 = t353*t157;
-        const double t357 = t353*t88 + t355*t120 + t356*t89;
-        const double t358 = t343*t165;
-        const double t359 = t347*t165;
-        const double t360 = t349*t165;
-        const double t361 = t358*t162 + t359*t163 + t360*t164;
-        const double t362 = t361*t161;
-        const double t363 = t362*t160;
-        const double t364 = t344*t175;
-        const double t365 = (t362/t173/t70) - t364*t174;
-        const double t366 = t344*t72 + t363*t73 + t365*t74;
-        const double t367 = t344*t188 + t343*t189 + t347*t190 + t349*t191;
-        const double t368 = t367*t183;
-        const double t369 = t344*t195 + t343*t196 + t347*t197 + t349*t198;
-        const double t370 = t368*t181 + t369*t182;
-        const double t371 = t370*t;
-        const double t372 = t371*t179;
-        const double t373 = t357*t118 + t366*t119 + t372*t24;
-        const double t374 = t355*t121 + t356*t91;
-        const double t375 = t366*t212 - t362*t210;
-        const double t376 = t346*t204 + t352*t205 + t374*t206 + t358*t207 + t375*t208 + t372*t25;
-        const double t377 = t348*t204 + t352*t215 + t374*t216 + t359*t207 + t375*t217 + t372*t26;
-        const double t378 = t350*t204 + t352*t219 + t374*t220 + t360*t207 + t375*t221 + t372*t27;
-        const double t379 = t342*q0_1;
-        const double t380 = t379*t133;
-        const double t381 = (t344/t78) - t380*t132;
-        const double t382 = t342*q0_3;
-        const double t383 = (t382/t78) - t380*t137;
-        const double t384 = (t347/t78) - t380*t140;
-        const double t385 = t381*t128 + t383*t129 + t384*t130;
-        const double t386 = t385*t147;
-        const double t387 = t385*t125 + t386*t127;
-        const double t388 = t387*t90;
-        const double t389 = t388*t150;
-        const double t390 = t387*t157;
-        const double t391 = t387*t88 + t389*t120 + t390*t89;
-        const double t392 = t344*t165;
-        const double t393 = t382*t165;
-        const double t394 = t392*t162 + t359*t164 + t393*t163;
-        const double t395 = t394*t161;
-        const double t396 = t395*t160;
-        const double t397 = t379*t175;
-        const double t398 = (t395/t173/t70) - t397*t174;
-        const double t399 = t379*t72 + t396*t73 + t398*t74;
-        const double t400 = t344*t189 + t379*t188 + t347*t191 + t382*t190;
-        const double t401 = t400*t183;
-        const double t402 = t344*t196 + t379*t195 + t347*t198 + t382*t197;
-        const double t403 = t401*t181 + t402*t182;
-        const double t404 = t403*t;
-        const double t405 = t404*t179;
-        const double t406 = t391*t118 + t399*t119 + t405*t24;
-        const double t407 = t389*t121 + t390*t91;
-        const double t408 = t399*t212 - t395*t210;
-        const double t409 = t381*t204 + t386*t205 + t407*t206 + t392*t207 + t408*t208 + t405*t25;
-        const double t410 = t383*t204 + t386*t215 + t407*t216 + t393*t207 + t408*t217 + t405*t26;
-        const double t411 = t384*t204 + t386*t219 + t407*t220 + t359*t207 + t408*t221 + t405*t27;
-        const double t412 = t342*q0_2;
-        const double t413 = t412*t133;
-        const double t414 = (t349/t78) - t413*t132;
-        const double t415 = (t344/t78) - t413*t137;
-        const double t416 = (t379/t78) - t413*t140;
-        const double t417 = t414*t128 + t415*t129 + t416*t130;
-        const double t418 = t417*t147;
-        const double t419 = t417*t125 + t418*t127;
-        const double t420 = t419*t90;
-        const double t421 = t420*t150;
-        const double t422 = t419*t157;
-        const double t423 = t419*t88 + t421*t120 + t422*t89;
-        const double t424 = t379*t165;
-        const double t425 = t392*t163 + t360*t162 + t424*t164;
-        const double t426 = t425*t161;
-        const double t427 = t426*t160;
-        const double t428 = t412*t175;
-        const double t429 = (t426/t173/t70) - t428*t174;
-        const double t430 = t412*t72 + t427*t73 + t429*t74;
-        const double t431 = t344*t190 + t379*t191 + t412*t188 + t349*t189;
-        const double t432 = t431*t183;
-        const double t433 = t344*t197 + t379*t198 + t412*t195 + t349*t196;
-        const double t434 = t432*t181 + t433*t182;
-        const double t435 = t434*t;
-        const double t436 = t435*t179;
-        const double t437 = t423*t118 + t430*t119 + t436*t24;
-        const double t438 = t421*t121 + t422*t91;
-        const double t439 = t430*t212 - t426*t210;
-        const double t440 = t414*t204 + t418*t205 + t438*t206 + t360*t207 + t439*t208 + t436*t25;
-        const double t441 = t415*t204 + t418*t215 + t438*t216 + t392*t207 + t439*t217 + t436*t26;
-        const double t442 = t416*t204 + t418*t219 + t438*t220 + t424*t207 + t439*t221 + t436*t27;
-        const double t443 = t382*t133;
-        const double t444 = (t412/t78) - t443*t132;
-        const double t445 = (t343/t78) - t443*t137;
-        const double t446 = (t344/t78) - t443*t140;
-        const double t447 = t444*t128 + t445*t129 + t446*t130;
-        const double t448 = t447*t147;
-        const double t449 = t447*t125 + t448*t127;
-        const double t450 = t449*t90;
-        const double t451 = t450*t150;
-        const double t452 = t449*t157;
-        const double t453 = t449*t88 + t451*t120 + t452*t89;
-        const double t454 = t412*t165;
-        const double t455 = t358*t163 + t392*t164 + t454*t162;
-        const double t456 = t455*t161;
-        const double t457 = t456*t160;
-        const double t458 = t382*t175;
-        const double t459 = (t456/t173/t70) - t458*t174;
-        const double t460 = t457*t73 + t459*t74 + t382*t72;
-        const double t461 = t344*t191 + t412*t189 + t343*t190 + t382*t188;
-        const double t462 = t461*t183;
-        const double t463 = t344*t198 + t412*t196 + t343*t197 + t382*t195;
-        const double t464 = t462*t181 + t463*t182;
-        const double t465 = t464*t;
-        const double t466 = t465*t179;
-        const double t467 = t453*t118 + t460*t119 + t466*t24;
-        const double t468 = t451*t121 + t452*t91;
-        const double t469 = t460*t212 - t456*t210;
-        const double t470 = t444*t204 + t448*t205 + t468*t206 + t454*t207 + t469*t208 + t466*t25;
-        const double t471 = t445*t204 + t448*t215 + t468*t216 + t358*t207 + t469*t217 + t466*t26;
-        const double t472 = t446*t204 + t448*t219 + t468*t220 + t392*t207 + t469*t221 + t466*t27;
-        const double t473 = t373*q0_1 + t376*q0_0;
-        const double t474 = t377*q0_3 - t378*q0_2;
-        const double t475 = t406*q0_1 + t409*q0_0;
-        const double t476 = t410*q0_3 - t411*q0_2;
-        const double t477 = t437*q0_1 + t440*q0_0;
-        const double t478 = t441*q0_3 - t442*q0_2;
-        const double t479 = t467*q0_1 + t470*q0_0;
-        const double t480 = t471*q0_3 - t472*q0_2;
-        const double t481 = t373*q0_2 + t377*q0_0;
-        const double t482 = t378*q0_1 - t376*q0_3;
-        const double t483 = t406*q0_2 + t410*q0_0;
-        const double t484 = t411*q0_1 - t409*q0_3;
-        const double t485 = t437*q0_2 + t441*q0_0;
-        const double t486 = t442*q0_1 - t440*q0_3;
-        const double t487 = t467*q0_2 + t471*q0_0;
-        const double t488 = t472*q0_1 - t470*q0_3;
-        const double t489 = t373*q0_3 + t378*q0_0;
-        const double t490 = t376*q0_2 - t377*q0_1;
-        const double t491 = t406*q0_3 + t411*q0_0;
-        const double t492 = t409*q0_2 - t410*q0_1;
-        const double t493 = t437*q0_3 + t442*q0_0;
-        const double t494 = t440*q0_2 - t441*q0_1;
-        const double t495 = t467*q0_3 + t472*q0_0;
-        const double t496 = t470*q0_2 - t471*q0_1;
-        d_q1[0] = t373*q0_0 - t376*q0_1 - t377*q0_2 - t378*q0_3;
-        d_q1[1] = t406*q0_0 - t409*q0_1 - t410*q0_2 - t411*q0_3;
-        d_q1[2] = t437*q0_0 - t440*q0_1 - t441*q0_2 - t442*q0_3;
-        d_q1[3] = t467*q0_0 - t470*q0_1 - t471*q0_2 - t472*q0_3;
-        d_q1[4] = t473 + t474;
-        d_q1[5] = t475 + t476;
-        d_q1[6] = t477 + t478;
-        d_q1[7] = t479 + t480;
-        d_q1[8] = t481 + t482;
-        d_q1[9] = t483 + t484;
-        d_q1[10] = t485 + t486;
-        d_q1[11] = t487 + t488;
-        d_q1[12] = t489 + t490;
-        d_q1[13] = t491 + t492;
-        d_q1[14] = t493 + t494;
-        d_q1[15] = t495 + t496;
+        const double t354 = ((t0) ? (-1.0) : (1.0));
+        const double t355 = -t354*q0_1;
+        const double t356 = t354*q0_0;
+        const double t357 = t356*t104;
+        const double t358 = (t355/t74) - t357*t103;
+        const double t359 = -t354*q0_2;
+        const double t360 = (t359/t74) - t357*t108;
+        const double t361 = -t354*q0_3;
+        const double t362 = (t361/t74) - t357*t111;
+        const double t363 = t358*t99 + t360*t100 + t362*t101;
+        const double t364 = t363*t118;
+        const double t365 = t363*t96 + t364*t98;
+        const double t366 = t365*t86;
+        const double t367 = t366*t121;
+        const double t368 = t365*t128;
+        const double t369 = t365*t84 + t367*t91 + t368*t85;
+        const double t370 = t355*t173;
+        const double t371 = t359*t173;
+        const double t372 = t361*t173;
+        const double t373 = t370*t170 + t371*t171 + t372*t172;
+        const double t374 = t373*t169;
+        const double t375 = t356*t179;
+        const double t376 = (t374/t167/t73) - t375*t168;
+        const double t377 = t374*t131;
+        const double t378 = t377*t282 - t356*t183;
+        const double t379 = t376*t133 + t376*t134 + t378*t135;
+        const double t380 = t356*t196 + t355*t197 + t359*t198 + t361*t199;
+        const double t381 = t380*t191;
+        const double t382 = t356*t203 + t355*t204 + t359*t205 + t361*t206;
+        const double t383 = t381*t189 + t382*t190;
+        const double t384 = t383*t;
+        const double t385 = t384*t187;
+        const double t386 = t369*t164 + t379*t165 + t385*t24;
+        const double t387 = t367*t92 + t368*t87;
+        const double t388 = t379*t220 - t374*t218;
+        const double t389 = t358*t212 + t364*t213 + t387*t214 + t370*t215 + t388*t216 + t385*t25;
+        const double t390 = t360*t212 + t364*t223 + t387*t224 + t371*t215 + t388*t225 + t385*t26;
+        const double t391 = t362*t212 + t364*t227 + t387*t228 + t372*t215 + t388*t229 + t385*t27;
+        const double t392 = t354*q0_1;
+        const double t393 = t392*t104;
+        const double t394 = (t356/t74) - t393*t103;
+        const double t395 = t354*q0_3;
+        const double t396 = (t395/t74) - t393*t108;
+        const double t397 = (t359/t74) - t393*t111;
+        const double t398 = t394*t99 + t396*t100 + t397*t101;
+        const double t399 = t398*t118;
+        const double t400 = t398*t96 + t399*t98;
+        const double t401 = t400*t86;
+        const double t402 = t401*t121;
+        const double t403 = t400*t128;
+        const double t404 = t400*t84 + t402*t91 + t403*t85;
+        const double t405 = t356*t173;
+        const double t406 = t395*t173;
+        const double t407 = t405*t170 + t371*t172 + t406*t171;
+        const double t408 = t407*t169;
+        const double t409 = t392*t179;
+        const double t410 = (t408/t167/t73) - t409*t168;
+        const double t411 = t408*t131;
+        const double t412 = t411*t282 - t392*t183;
+        const double t413 = t410*t133 + t410*t134 + t412*t135;
+        const double t414 = t356*t197 + t392*t196 + t359*t199 + t395*t198;
+        const double t415 = t414*t191;
+        const double t416 = t356*t204 + t392*t203 + t359*t206 + t395*t205;
+        const double t417 = t415*t189 + t416*t190;
+        const double t418 = t417*t;
+        const double t419 = t418*t187;
+        const double t420 = t404*t164 + t413*t165 + t419*t24;
+        const double t421 = t402*t92 + t403*t87;
+        const double t422 = t413*t220 - t408*t218;
+        const double t423 = t394*t212 + t399*t213 + t421*t214 + t405*t215 + t422*t216 + t419*t25;
+        const double t424 = t396*t212 + t399*t223 + t421*t224 + t406*t215 + t422*t225 + t419*t26;
+        const double t425 = t397*t212 + t399*t227 + t421*t228 + t371*t215 + t422*t229 + t419*t27;
+        const double t426 = t354*q0_2;
+        const double t427 = t426*t104;
+        const double t428 = (t361/t74) - t427*t103;
+        const double t429 = (t356/t74) - t427*t108;
+        const double t430 = (t392/t74) - t427*t111;
+        const double t431 = t428*t99 + t429*t100 + t430*t101;
+        const double t432 = t431*t118;
+        const double t433 = t431*t96 + t432*t98;
+        const double t434 = t433*t86;
+        const double t435 = t434*t121;
+        const double t436 = t433*t128;
+        const double t437 = t433*t84 + t435*t91 + t436*t85;
+        const double t438 = t392*t173;
+        const double t439 = t405*t171 + t372*t170 + t438*t172;
+        const double t440 = t439*t169;
+        const double t441 = t426*t179;
+        const double t442 = (t440/t167/t73) - t441*t168;
+        const double t443 = t440*t131;
+        const double t444 = t443*t282 - t426*t183;
+        const double t445 = t442*t133 + t442*t134 + t444*t135;
+        const double t446 = t356*t198 + t392*t199 + t426*t196 + t361*t197;
+        const double t447 = t446*t191;
+        const double t448 = t356*t205 + t392*t206 + t426*t203 + t361*t204;
+        const double t449 = t447*t189 + t448*t190;
+        const double t450 = t449*t;
+        const double t451 = t450*t187;
+        const double t452 = t437*t164 + t445*t165 + t451*t24;
+        const double t453 = t435*t92 + t436*t87;
+        const double t454 = t445*t220 - t440*t218;
+        const double t455 = t428*t212 + t432*t213 + t453*t214 + t372*t215 + t454*t216 + t451*t25;
+        const double t456 = t429*t212 + t432*t223 + t453*t224 + t405*t215 + t454*t225 + t451*t26;
+        const double t457 = t430*t212 + t432*t227 + t453*t228 + t438*t215 + t454*t229 + t451*t27;
+        const double t458 = t395*t104;
+        const double t459 = (t426/t74) - t458*t103;
+        const double t460 = (t355/t74) - t458*t108;
+        const double t461 = (t356/t74) - t458*t111;
+        const double t462 = t459*t99 + t460*t100 + t461*t101;
+        const double t463 = t462*t118;
+        const double t464 = t462*t96 + t463*t98;
+        const double t465 = t464*t86;
+        const double t466 = t465*t121;
+        const double t467 = t464*t128;
+        const double t468 = t464*t84 + t466*t91 + t467*t85;
+        const double t469 = t426*t173;
+        const double t470 = t370*t171 + t405*t172 + t469*t170;
+        const double t471 = t470*t169;
+        const double t472 = t395*t179;
+        const double t473 = (t471/t167/t73) - t472*t168;
+        const double t474 = t471*t131;
+        const double t475 = t474*t282 - t395*t183;
+        const double t476 = t473*t133 + t473*t134 + t475*t135;
+        const double t477 = t356*t199 + t426*t197 + t355*t198 + t395*t196;
+        const double t478 = t477*t191;
+        const double t479 = t356*t206 + t426*t204 + t355*t205 + t395*t203;
+        const double t480 = t478*t189 + t479*t190;
+        const double t481 = t480*t;
+        const double t482 = t481*t187;
+        const double t483 = t468*t164 + t476*t165 + t482*t24;
+        const double t484 = t466*t92 + t467*t87;
+        const double t485 = t476*t220 - t471*t218;
+        const double t486 = t459*t212 + t463*t213 + t484*t214 + t469*t215 + t485*t216 + t482*t25;
+        const double t487 = t460*t212 + t463*t223 + t484*t224 + t370*t215 + t485*t225 + t482*t26;
+        const double t488 = t461*t212 + t463*t227 + t484*t228 + t405*t215 + t485*t229 + t482*t27;
+        const double t489 = t386*q0_1 + t389*q0_0;
+        const double t490 = t390*q0_3 - t391*q0_2;
+        const double t491 = t420*q0_1 + t423*q0_0;
+        const double t492 = t424*q0_3 - t425*q0_2;
+        const double t493 = t452*q0_1 + t455*q0_0;
+        const double t494 = t456*q0_3 - t457*q0_2;
+        const double t495 = t483*q0_1 + t486*q0_0;
+        const double t496 = t487*q0_3 - t488*q0_2;
+        const double t497 = t386*q0_2 + t390*q0_0;
+        const double t498 = t391*q0_1 - t389*q0_3;
+        const double t499 = t420*q0_2 + t424*q0_0;
+        const double t500 = t425*q0_1 - t423*q0_3;
+        const double t501 = t452*q0_2 + t456*q0_0;
+        const double t502 = t457*q0_1 - t455*q0_3;
+        const double t503 = t483*q0_2 + t487*q0_0;
+        const double t504 = t488*q0_1 - t486*q0_3;
+        const double t505 = t386*q0_3 + t391*q0_0;
+        const double t506 = t389*q0_2 - t390*q0_1;
+        const double t507 = t420*q0_3 + t425*q0_0;
+        const double t508 = t423*q0_2 - t424*q0_1;
+        const double t509 = t452*q0_3 + t457*q0_0;
+        const double t510 = t455*q0_2 - t456*q0_1;
+        const double t511 = t483*q0_3 + t488*q0_0;
+        const double t512 = t486*q0_2 - t487*q0_1;
+        d_q1[0] = t386*q0_0 - t389*q0_1 - t390*q0_2 - t391*q0_3;
+        d_q1[1] = t420*q0_0 - t423*q0_1 - t424*q0_2 - t425*q0_3;
+        d_q1[2] = t452*q0_0 - t455*q0_1 - t456*q0_2 - t457*q0_3;
+        d_q1[3] = t483*q0_0 - t486*q0_1 - t487*q0_2 - t488*q0_3;
+        d_q1[4] = t489 + t490;
+        d_q1[5] = t491 + t492;
+        d_q1[6] = t493 + t494;
+        d_q1[7] = t495 + t496;
+        d_q1[8] = t497 + t498;
+        d_q1[9] = t499 + t500;
+        d_q1[10] = t501 + t502;
+        d_q1[11] = t503 + t504;
+        d_q1[12] = t505 + t506;
+        d_q1[13] = t507 + t508;
+        d_q1[14] = t509 + t510;
+        d_q1[15] = t511 + t512;
     }
     if (d_t != NULL) {
-        const double t497 = t123*t126*t;
-        const double t498 = t497*t90;
-        const double t499 = t498*t150;
-        const double t500 = t497*t157;
-        const double t501 = t497*t88 + t499*t120 + t500*t89;
-        const double t502 = t18*t179;
-        const double t503 = t501*t118 + t22*t109 + t502*t24;
-        const double t504 = t499*t121 + t500*t91;
-        const double t505 = t71*t211;
-        const double t506 = t504*t206 + t505*t208 + t22*t110 + t502*t25;
-        const double t507 = t504*t216 + t505*t217 + t22*t111 + t502*t26;
-        const double t508 = t504*t220 + t505*t221 + t22*t112 + t502*t27;
-        const double t509 = t503*q0_1 + t506*q0_0;
-        const double t510 = t507*q0_3 - t508*q0_2;
-        const double t511 = t503*q0_2 + t507*q0_0;
-        const double t512 = t508*q0_1 - t506*q0_3;
-        const double t513 = t503*q0_3 + t508*q0_0;
-        const double t514 = t506*q0_2 - t507*q0_1;
-        d_t[0] = t503*q0_0 - t506*q0_1 - t507*q0_2 - t508*q0_3;
-        d_t[1] = t509 + t510;
-        d_t[2] = t511 + t512;
-        d_t[3] = t513 + t514;
+        const double t513 = t94*t97*t;
+        const double t514 = t513*t86;
+        const double t515 = t514*t121;
+        const double t516 = t513*t128;
+        const double t517 = t513*t84 + t515*t91 + t516*t85;
+        const double t518 = t18*t187;
+        const double t519 = t517*t164 + t22*t155 + t518*t24;
+        const double t520 = t515*t92 + t516*t87;
+        const double t521 = t132*t219;
+        const double t522 = t520*t214 + t521*t216 + t22*t156 + t518*t25;
+        const double t523 = t520*t224 + t521*t225 + t22*t157 + t518*t26;
+        const double t524 = t520*t228 + t521*t229 + t22*t158 + t518*t27;
+        const double t525 = t519*q0_1 + t522*q0_0;
+        const double t526 = t523*q0_3 - t524*q0_2;
+        const double t527 = t519*q0_2 + t523*q0_0;
+        const double t528 = t524*q0_1 - t522*q0_3;
+        const double t529 = t519*q0_3 + t524*q0_0;
+        const double t530 = t522*q0_2 - t523*q0_1;
+        d_t[0] = t519*q0_0 - t522*q0_1 - t523*q0_2 - t524*q0_3;
+        d_t[1] = t525 + t526;
+        d_t[2] = t527 + t528;
+        d_t[3] = t529 + t530;
     }
-    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-    out[1] = t55 + t56;
-    out[2] = t57 + t58;
-    out[3] = t59 + t60;
+    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+    out[1] = t57 + t58;
+    out[2] = t59 + t60;
+    out[3] = t61 + t62;
 }
 
 /* spec entry: qdot_body (value); 30 operations */
@@ -15716,7 +15895,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
     *out = t34;
 }
 
-/* spec entry: distance_intrinsic (value); 213 operations */
+/* spec entry: distance_intrinsic (value); 221 operations */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
 {
     const double q_0 = q[0];
@@ -15782,78 +15961,91 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out)
         t11 = t30 + t31;
         t12 = t32 + t33;
     }
-    const int t34 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
+    const int t34 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
     double t35;
     /* q = +-p exactly */
     if (t34) {
         t35 = 0.0;
     } else {
-        const double t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+        const double t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
         if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         t35 = sqrt(t36);
     }
-    const int t37 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
+    const int t37 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
     double t38;
     /* q = +-p exactly */
     if (t37) {
         t38 = 0.0;
     } else {
-        const double t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+        const double t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
         if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         t38 = sqrt(t39);
     }
-    const double t40 = -1.5707963267948966;
-    double t41;
+    double t40;
     /* nearer to p than to -p */
     if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-        const int t42 = (t38 <= fabs(t35));
-        double t43;
-        if (t42) {
-            const double t44 = (((t35 == 0.0)) ? (1.0) : (t35));
-            const double t45 = atan((t38/t44));
-            t43 = (((t35 >= 0.0)) ? (t45) : (t45 + 3.141592653589793));
+        const int t41 = (t35 <= fabs(t38));
+        double t42;
+        if (t41) {
+            const double t43 = (((t38 == 0.0)) ? (1.0) : (t38));
+            const double t44 = atan((t35/t43));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t38 >= 0.0)) {
+                t42 = t44;
+            } else {
+                const double t45 = t44 + 1.2246467991473532e-16;
+                t42 = t45 + 3.141592653589793;
+            }
         } else {
-            t43 = -t40 - atan((t35/t38));
+            const double t46 = 6.123233995736766e-17 - atan((t38/t35));
+            t42 = t46 + 1.5707963267948966;
         }
-        t41 = 2.0*t43;
+        t40 = 2.0*t42;
     } else {
-        const int t46 = (t35 <= fabs(t38));
-        double t47;
-        if (t46) {
-            const double t48 = (((t38 == 0.0)) ? (1.0) : (t38));
-            const double t49 = atan((t35/t48));
-            t47 = (((t38 >= 0.0)) ? (t49) : (t49 + 3.141592653589793));
+        const int t47 = (t38 <= fabs(t35));
+        double t48;
+        if (t47) {
+            const double t49 = (((t35 == 0.0)) ? (1.0) : (t35));
+            const double t50 = atan((t38/t49));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t35 >= 0.0)) {
+                t48 = t50;
+            } else {
+                const double t51 = t50 + 1.2246467991473532e-16;
+                t48 = t51 + 3.141592653589793;
+            }
         } else {
-            t47 = -t40 - atan((t38/t35));
+            const double t52 = 6.123233995736766e-17 - atan((t35/t38));
+            t48 = t52 + 1.5707963267948966;
         }
-        t41 = 2.0*t47;
+        t40 = 2.0*t48;
     }
-    const double t50 = fabs(q_0);
-    const double t51 = fabs(q_1);
-    const double t52 = fabs(q_2);
-    const double t53 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && (t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && ((t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39) || (t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39)))))) {
+    const double t53 = fabs(q_0);
+    const double t54 = fabs(q_1);
+    const double t55 = fabs(q_2);
+    const double t56 = fabs(q_3);
+    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && ((t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    const double t54 = fabs(p_0);
-    const double t55 = fabs(p_1);
-    const double t56 = fabs(p_2);
-    const double t57 = fabs(p_3);
-    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && (t57 <= 3.402823669209385e+38) && ((t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39) || (t57 >= 2.938735877055719e-39)))))) {
+    const double t57 = fabs(p_0);
+    const double t58 = fabs(p_1);
+    const double t59 = fabs(p_2);
+    const double t60 = fabs(p_3);
+    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t57 <= 3.402823669209385e+38) && (t58 <= 3.402823669209385e+38) && (t59 <= 3.402823669209385e+38) && (t60 <= 3.402823669209385e+38) && ((t57 >= 2.938735877055719e-39) || (t58 >= 2.938735877055719e-39) || (t59 >= 2.938735877055719e-39) || (t60 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    *out = t41;
+    *out = t40;
 }
 
-/* spec entry: distance_intrinsic (value and Jacobians); 1163 operations */
+/* spec entry: distance_intrinsic (value and Jacobians); 1225 operations */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -15920,75 +16112,88 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
             t11 = t30 + t31;
             t12 = t32 + t33;
         }
-        const int t34 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
+        const int t34 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
         double t35;
         /* q = +-p exactly */
         if (t34) {
             t35 = 0.0;
         } else {
-            const double t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+            const double t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
             if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
                 qs__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
             t35 = sqrt(t36);
         }
-        const int t37 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
+        const int t37 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
         double t38;
         /* q = +-p exactly */
         if (t37) {
             t38 = 0.0;
         } else {
-            const double t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+            const double t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
             if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
                 qs__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
             t38 = sqrt(t39);
         }
-        const double t40 = -1.5707963267948966;
-        double t41;
+        double t40;
         /* nearer to p than to -p */
         if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-            const int t42 = (t38 <= fabs(t35));
-            double t43;
-            if (t42) {
-                const double t44 = (((t35 == 0.0)) ? (1.0) : (t35));
-                const double t45 = atan((t38/t44));
-                t43 = (((t35 >= 0.0)) ? (t45) : (t45 + 3.141592653589793));
+            const int t41 = (t35 <= fabs(t38));
+            double t42;
+            if (t41) {
+                const double t43 = (((t38 == 0.0)) ? (1.0) : (t38));
+                const double t44 = atan((t35/t43));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t38 >= 0.0)) {
+                    t42 = t44;
+                } else {
+                    const double t45 = t44 + 1.2246467991473532e-16;
+                    t42 = t45 + 3.141592653589793;
+                }
             } else {
-                t43 = -t40 - atan((t35/t38));
+                const double t46 = 6.123233995736766e-17 - atan((t38/t35));
+                t42 = t46 + 1.5707963267948966;
             }
-            t41 = 2.0*t43;
+            t40 = 2.0*t42;
         } else {
-            const int t46 = (t35 <= fabs(t38));
-            double t47;
-            if (t46) {
-                const double t48 = (((t38 == 0.0)) ? (1.0) : (t38));
-                const double t49 = atan((t35/t48));
-                t47 = (((t38 >= 0.0)) ? (t49) : (t49 + 3.141592653589793));
+            const int t47 = (t38 <= fabs(t35));
+            double t48;
+            if (t47) {
+                const double t49 = (((t35 == 0.0)) ? (1.0) : (t35));
+                const double t50 = atan((t38/t49));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t35 >= 0.0)) {
+                    t48 = t50;
+                } else {
+                    const double t51 = t50 + 1.2246467991473532e-16;
+                    t48 = t51 + 3.141592653589793;
+                }
             } else {
-                t47 = -t40 - atan((t38/t35));
+                const double t52 = 6.123233995736766e-17 - atan((t35/t38));
+                t48 = t52 + 1.5707963267948966;
             }
-            t41 = 2.0*t47;
+            t40 = 2.0*t48;
         }
-        const double t50 = fabs(q_0);
-        const double t51 = fabs(q_1);
-        const double t52 = fabs(q_2);
-        const double t53 = fabs(q_3);
-        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && (t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && ((t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39) || (t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39)))))) {
+        const double t53 = fabs(q_0);
+        const double t54 = fabs(q_1);
+        const double t55 = fabs(q_2);
+        const double t56 = fabs(q_3);
+        if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && ((t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39)))))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        const double t54 = fabs(p_0);
-        const double t55 = fabs(p_1);
-        const double t56 = fabs(p_2);
-        const double t57 = fabs(p_3);
-        if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && (t57 <= 3.402823669209385e+38) && ((t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39) || (t57 >= 2.938735877055719e-39)))))) {
+        const double t57 = fabs(p_0);
+        const double t58 = fabs(p_1);
+        const double t59 = fabs(p_2);
+        const double t60 = fabs(p_3);
+        if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t57 <= 3.402823669209385e+38) && (t58 <= 3.402823669209385e+38) && (t59 <= 3.402823669209385e+38) && (t60 <= 3.402823669209385e+38) && ((t57 >= 2.938735877055719e-39) || (t58 >= 2.938735877055719e-39) || (t59 >= 2.938735877055719e-39) || (t60 >= 2.938735877055719e-39)))))) {
             qs__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        *out = t41;
+        *out = t40;
         return;
     }
     const double t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
@@ -16046,202 +16251,210 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         t11 = t30 + t31;
         t12 = t32 + t33;
     }
-    const int t34 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
+    const int t34 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
     double t35;
     /* q = +-p exactly */
     if (t34) {
         t35 = 0.0;
     } else {
-        const double t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+        const double t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
         if (!((t36 >= 8.636168555094445e-78) && (t36 <= 1.157920892373162e+77))) {
             qs__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
         t35 = sqrt(t36);
     }
-    const int t37 = ((t5 == 0.0) && (t6 == 0.0) && (t7 == 0.0) && (t8 == 0.0));
+    const int t37 = ((t9 == 0.0) && (t10 == 0.0) && (t11 == 0.0) && (t12 == 0.0));
     double t38;
     /* q = +-p exactly */
     if (t37) {
         t38 = 0.0;
     } else {
-        const double t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+        const double t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
         if (!((t39 >= 8.636168555094445e-78) && (t39 <= 1.157920892373162e+77))) {
             qs__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
         t38 = sqrt(t39);
     }
-    const double t40 = -1.5707963267948966;
-    double t41;
+    double t40;
     /* nearer to p than to -p */
     if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-        const int t42 = (t38 <= fabs(t35));
-        double t43;
-        if (t42) {
-            const double t44 = (((t35 == 0.0)) ? (1.0) : (t35));
-            const double t45 = atan((t38/t44));
-            t43 = (((t35 >= 0.0)) ? (t45) : (t45 + 3.141592653589793));
+        const int t41 = (t35 <= fabs(t38));
+        double t42;
+        if (t41) {
+            const double t43 = (((t38 == 0.0)) ? (1.0) : (t38));
+            const double t44 = atan((t35/t43));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t38 >= 0.0)) {
+                t42 = t44;
+            } else {
+                const double t45 = t44 + 1.2246467991473532e-16;
+                t42 = t45 + 3.141592653589793;
+            }
         } else {
-            t43 = -t40 - atan((t35/t38));
+            const double t46 = 6.123233995736766e-17 - atan((t38/t35));
+            t42 = t46 + 1.5707963267948966;
         }
-        t41 = 2.0*t43;
+        t40 = 2.0*t42;
     } else {
-        const int t46 = (t35 <= fabs(t38));
-        double t47;
-        if (t46) {
-            const double t48 = (((t38 == 0.0)) ? (1.0) : (t38));
-            const double t49 = atan((t35/t48));
-            t47 = (((t38 >= 0.0)) ? (t49) : (t49 + 3.141592653589793));
+        const int t47 = (t38 <= fabs(t35));
+        double t48;
+        if (t47) {
+            const double t49 = (((t35 == 0.0)) ? (1.0) : (t35));
+            const double t50 = atan((t38/t49));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t35 >= 0.0)) {
+                t48 = t50;
+            } else {
+                const double t51 = t50 + 1.2246467991473532e-16;
+                t48 = t51 + 3.141592653589793;
+            }
         } else {
-            t47 = -t40 - atan((t38/t35));
+            const double t52 = 6.123233995736766e-17 - atan((t35/t38));
+            t48 = t52 + 1.5707963267948966;
         }
-        t41 = 2.0*t47;
+        t40 = 2.0*t48;
     }
-    const double t50 = fabs(q_0);
-    const double t51 = fabs(q_1);
-    const double t52 = fabs(q_2);
-    const double t53 = fabs(q_3);
-    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t50 <= 3.402823669209385e+38) && (t51 <= 3.402823669209385e+38) && (t52 <= 3.402823669209385e+38) && (t53 <= 3.402823669209385e+38) && ((t50 >= 2.938735877055719e-39) || (t51 >= 2.938735877055719e-39) || (t52 >= 2.938735877055719e-39) || (t53 >= 2.938735877055719e-39)))))) {
+    const double t53 = fabs(q_0);
+    const double t54 = fabs(q_1);
+    const double t55 = fabs(q_2);
+    const double t56 = fabs(q_3);
+    if (!((((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0)) || ((t53 <= 3.402823669209385e+38) && (t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && ((t53 >= 2.938735877055719e-39) || (t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t54 = fabs(p_0);
-    const double t55 = fabs(p_1);
-    const double t56 = fabs(p_2);
-    const double t57 = fabs(p_3);
-    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t54 <= 3.402823669209385e+38) && (t55 <= 3.402823669209385e+38) && (t56 <= 3.402823669209385e+38) && (t57 <= 3.402823669209385e+38) && ((t54 >= 2.938735877055719e-39) || (t55 >= 2.938735877055719e-39) || (t56 >= 2.938735877055719e-39) || (t57 >= 2.938735877055719e-39)))))) {
+    const double t57 = fabs(p_0);
+    const double t58 = fabs(p_1);
+    const double t59 = fabs(p_2);
+    const double t60 = fabs(p_3);
+    if (!((((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0)) || ((t57 <= 3.402823669209385e+38) && (t58 <= 3.402823669209385e+38) && (t59 <= 3.402823669209385e+38) && (t60 <= 3.402823669209385e+38) && ((t57 >= 2.938735877055719e-39) || (t58 >= 2.938735877055719e-39) || (t59 >= 2.938735877055719e-39) || (t60 >= 2.938735877055719e-39)))))) {
         qs__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t58 = q_0 - p_0;
-    const double t59 = q_1 - p_1;
-    const double t60 = q_2 - p_2;
-    const double t61 = q_3 - p_3;
-    const double t62 = p_0 + q_0;
-    const double t63 = p_1 + q_1;
-    const double t64 = p_2 + q_2;
-    const double t65 = p_3 + q_3;
-    double t66, t67, t68, t69, t70, t71;
+    const double t61 = q_0 - p_0;
+    const double t62 = q_1 - p_1;
+    const double t63 = q_2 - p_2;
+    const double t64 = q_3 - p_3;
+    const double t65 = p_0 + q_0;
+    const double t66 = p_1 + q_1;
+    const double t67 = p_2 + q_2;
+    const double t68 = p_3 + q_3;
+    double t69, t70, t71, t72, t73, t74;
     /* q = +-p exactly */
     if (t34) {
-        t66 = 1.0;
-        t67 = 0.0;
-        t68 = 0.0;
-        t69 = 0.0;
+        t69 = 1.0;
         t70 = 0.0;
         t71 = 0.0;
+        t72 = 0.0;
+        t73 = 0.0;
+        t74 = 0.0;
     } else {
-        t66 = t9;
-        t67 = t10;
-        t68 = t11;
-        t69 = t12;
-        const double t72 = (t66*t66) + (t67*t67) + (t68*t68) + (t69*t69);
-        t70 = (0.5)/sqrt(t72);
-        t71 = 1.0;
+        t69 = t5;
+        t70 = t6;
+        t71 = t7;
+        t72 = t8;
+        const double t75 = (t69*t69) + (t70*t70) + (t71*t71) + (t72*t72);
+        t73 = (0.5)/sqrt(t75);
+        t74 = 1.0;
     }
-    double t73, t74, t75, t76, t77, t78;
+    double t76, t77, t78, t79, t80, t81;
     /* q = +-p exactly */
     if (t37) {
-        t73 = 1.0;
-        t74 = 0.0;
-        t75 = 0.0;
-        t76 = 0.0;
+        t76 = 1.0;
         t77 = 0.0;
         t78 = 0.0;
+        t79 = 0.0;
+        t80 = 0.0;
+        t81 = 0.0;
     } else {
-        t73 = t5;
-        t74 = t6;
-        t75 = t7;
-        t76 = t8;
-        const double t79 = (t73*t73) + (t74*t74) + (t75*t75) + (t76*t76);
-        t77 = (0.5)/sqrt(t79);
-        t78 = 1.0;
+        t76 = t9;
+        t77 = t10;
+        t78 = t11;
+        t79 = t12;
+        const double t82 = (t76*t76) + (t77*t77) + (t78*t78) + (t79*t79);
+        t80 = (0.5)/sqrt(t82);
+        t81 = 1.0;
     }
-    const int t80 = (t38 <= fabs(t35));
-    const double t81 = (((!(t80 && (t35 != 0.0)))) ? (1.0) : (t35));
-    const int t82 = (t35 <= fabs(t38));
-    const double t83 = (((!(t82 && (t38 != 0.0)))) ? (1.0) : (t38));
-    const int t84 = ((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12));
-    const double t85 = (t38*t38);
-    const double t86 = (t35*t35);
-    double t87, t88, t89, t90, t91, t92;
-    if (t84) {
-        t87 = 0.0;
-        double t93, t94, t95;
-        if (t80) {
-            t93 = 0.0;
-            t94 = 0.0;
-            t95 = 1.0;
+    const int t83 = (t35 <= fabs(t38));
+    const double t84 = ((t83) ? (1.0) : (t35));
+    const double t85 = (((!(t83 && (t38 != 0.0)))) ? (1.0) : (t38));
+    const int t86 = (t38 <= fabs(t35));
+    const double t87 = ((t86) ? (1.0) : (t38));
+    const double t88 = (((!(t86 && (t35 != 0.0)))) ? (1.0) : (t35));
+    const int t89 = ((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12));
+    const double t90 = ((t83) ? (0.0) : (1.0));
+    const double t91 = ((t86) ? (0.0) : (1.0));
+    double t92, t93, t94, t95, t96, t97;
+    if (t89) {
+        double t98, t99;
+        if (t83) {
+            const int t100 = (t38 >= 0.0);
+            t98 = ((t100) ? (0.0) : (1.0));
+            t99 = ((t100) ? (1.0) : (0.0));
         } else {
-            const double t96 = 1.0 + (t86/t38/t38);
-            t93 = ((-1.0)/t96/t38);
-            t94 = (t35/t96/t38/t38);
-            t95 = 0.0;
-        }
-        t88 = 2.0*t93;
-        t89 = 2.0*t94;
-        t90 = 2.0*t95;
-        t91 = 0.0;
-        t92 = 0.0;
-    } else {
-        double t97, t98, t99;
-        if (t82) {
-            t97 = 0.0;
             t98 = 0.0;
-            t99 = 1.0;
-        } else {
-            const double t100 = 1.0 + (t85/t35/t35);
-            t97 = ((-1.0)/t100/t35);
-            t98 = (t38/t100/t35/t35);
             t99 = 0.0;
         }
-        t87 = 2.0*t97;
-        t88 = 0.0;
-        t89 = 0.0;
-        t90 = 0.0;
-        t91 = 2.0*t98;
-        t92 = 2.0*t99;
+        t92 = 2.0*t98;
+        t93 = 2.0*t99;
+        t94 = 2.0*t90;
+        t95 = 0.0;
+        t96 = 0.0;
+        t97 = 0.0;
+    } else {
+        t92 = 0.0;
+        t93 = 0.0;
+        t94 = 0.0;
+        double t101, t102;
+        if (t86) {
+            const int t103 = (t35 >= 0.0);
+            t101 = ((t103) ? (0.0) : (1.0));
+            t102 = ((t103) ? (1.0) : (0.0));
+        } else {
+            t101 = 0.0;
+            t102 = 0.0;
+        }
+        t95 = 2.0*t101;
+        t96 = 2.0*t102;
+        t97 = 2.0*t91;
     }
-    const double t101 = 2.0*t73;
-    const double t102 = 2.0*t74;
-    const double t103 = 2.0*t75;
-    const double t104 = 2.0*t76;
-    double t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125;
+    const double t104 = (t35*t35);
+    const double t105 = 1.0 + (t104/t85/t85);
+    const double t106 = (t35/t105/t85/t85);
+    const double t107 = 2.0*t69;
+    const double t108 = 2.0*t70;
+    const double t109 = 2.0*t71;
+    const double t110 = 2.0*t72;
+    double t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const double t126 = ((t64*t60 + t65*t61 + t58*t62 + t59*t63)/t1/t3/(t1 + t3));
-        t105 = -p_0;
-        t106 = ((-t58)/t1/t1);
-        t107 = 0.0;
-        t108 = (1.0/(t1));
-        t109 = -p_1;
-        t110 = ((-t59)/t1/t1);
-        t111 = -p_2;
-        t112 = ((-t60)/t1/t1);
-        t113 = -p_3;
-        t114 = ((-t61)/t1/t1);
-        t115 = p_0;
+        const double t132 = ((t67*t63 + t68*t64 + t61*t65 + t62*t66)/t1/t3/(t1 + t3));
+        t111 = -p_0;
+        t112 = ((-t61)/t1/t1);
+        t113 = 0.0;
+        t114 = (1.0/(t1));
+        t115 = -p_1;
         t116 = ((-t62)/t1/t1);
-        t117 = p_1;
+        t117 = -p_2;
         t118 = ((-t63)/t1/t1);
-        t119 = p_2;
+        t119 = -p_3;
         t120 = ((-t64)/t1/t1);
-        t121 = p_3;
+        t121 = p_0;
         t122 = ((-t65)/t1/t1);
-        t123 = 0.0;
-        t124 = -t126;
-        t125 = t126;
+        t123 = p_1;
+        t124 = ((-t66)/t1/t1);
+        t125 = p_2;
+        t126 = ((-t67)/t1/t1);
+        t127 = p_3;
+        t128 = ((-t68)/t1/t1);
+        t129 = 0.0;
+        t130 = -t132;
+        t131 = t132;
     } else {
-        t105 = 0.0;
-        t106 = 0.0;
-        t107 = 1.0;
-        t108 = 0.0;
-        t109 = 0.0;
-        t110 = 0.0;
         t111 = 0.0;
         t112 = 0.0;
-        t113 = 0.0;
+        t113 = 1.0;
         t114 = 0.0;
         t115 = 0.0;
         t116 = 0.0;
@@ -16251,343 +16464,368 @@ void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], 
         t120 = 0.0;
         t121 = 0.0;
         t122 = 0.0;
-        t123 = -1.0;
+        t123 = 0.0;
         t124 = 0.0;
         t125 = 0.0;
+        t126 = 0.0;
+        t127 = 0.0;
+        t128 = 0.0;
+        t129 = -1.0;
+        t130 = 0.0;
+        t131 = 0.0;
     }
-    const double t133 = t1 + t3;
-    const double t134 = t64*t60 + t65*t61 + t58*t62 + t59*t63;
-    const double t135 = (t134/t3);
-    const double t136 = (t135/t133/t133/t1);
-    const double t138 = (1.0/t133/t1);
-    const double t139 = (t138/t3);
-    const double t140 = t58*t139;
-    const double t141 = t62*t139;
-    const double t162 = 2.0*t66;
-    const double t163 = 2.0*t67;
-    const double t164 = 2.0*t68;
-    const double t165 = 2.0*t69;
-    const double t176 = ((t80) ? (0.0) : (1.0));
-    const double t178 = 1.0 + (t85/t81/t81);
-    const double t179 = (t38/t178/t81/t81);
-    const double t180 = (((!(t80 && (t35 != 0.0)))) ? (0.0) : (1.0));
-    const double t183 = ((t82) ? (0.0) : (1.0));
-    const double t185 = 1.0 + (t86/t83/t83);
-    const double t186 = (t35/t185/t83/t83);
-    const double t187 = (((!(t82 && (t38 != 0.0)))) ? (0.0) : (1.0));
-    const double t194 = t59*t139;
-    const double t195 = t63*t139;
-    const double t233 = t64*t139;
-    const double t234 = t60*t139;
-    const double t272 = t65*t139;
-    const double t273 = t61*t139;
+    const double t139 = t1 + t3;
+    const double t140 = t67*t63 + t68*t64 + t61*t65 + t62*t66;
+    const double t141 = (t140/t3);
+    const double t142 = (t141/t139/t139/t1);
+    const double t144 = (1.0/t139/t1);
+    const double t145 = (t144/t3);
+    const double t146 = t61*t145;
+    const double t147 = t65*t145;
+    const double t168 = (((!(t83 && (t38 != 0.0)))) ? (0.0) : (1.0));
+    const double t169 = 2.0*t76;
+    const double t170 = 2.0*t77;
+    const double t171 = 2.0*t78;
+    const double t172 = 2.0*t79;
+    const double t185 = (t38*t38);
+    const double t186 = 1.0 + (t185/t84/t84);
+    const double t187 = (1.0/t186/t84);
+    const double t188 = (t38/t186/t84/t84);
+    const double t191 = 1.0 + (t185/t88/t88);
+    const double t192 = (t38/t191/t88/t88);
+    const double t193 = (((!(t86 && (t35 != 0.0)))) ? (0.0) : (1.0));
+    const double t196 = 1.0 + (t104/t87/t87);
+    const double t197 = (1.0/t196/t87);
+    const double t198 = (t35/t196/t87/t87);
+    const double t205 = t62*t145;
+    const double t206 = t66*t145;
+    const double t246 = t67*t145;
+    const double t247 = t63*t145;
+    const double t287 = t68*t145;
+    const double t288 = t64*t145;
     if (d_q != NULL) {
-        const double t127 = (0.5)/sqrt(t0);
-        const double t128 = 2.0*q_0;
-        const double t129 = t128*t127;
-        const double t130 = (q_0/t1/t1);
-        const double t131 = (1.0/(t1)) - t129*t130;
-        const double t132 = t131*t107 + t108;
-        const double t137 = -t136 + ((-t135)/t133/t1/t1);
-        const double t142 = t129*t137 + t140 + t141;
-        const double t143 = t142*t105 + t129*t106 + t132;
-        const double t144 = t143*t78;
-        const double t145 = (q_1/t1/t1);
-        const double t146 = -t129*t145;
-        const double t147 = t146*t107;
-        const double t148 = t142*t109 + t129*t110 + t147;
-        const double t149 = t148*t78;
-        const double t150 = (q_2/t1/t1);
-        const double t151 = -t129*t150;
-        const double t152 = t151*t107;
-        const double t153 = t142*t111 + t129*t112 + t152;
-        const double t154 = t153*t78;
-        const double t155 = (q_3/t1/t1);
-        const double t156 = -t129*t155;
-        const double t157 = t156*t107;
-        const double t158 = t142*t113 + t129*t114 + t157;
-        const double t159 = t158*t78;
-        const double t160 = t144*t101 + t149*t102 + t154*t103 + t159*t104;
-        const double t161 = t160*t77;
-        const double t166 = t142*t115 + t129*t116 + t132;
-        const double t167 = t166*t71;
-        const double t168 = t142*t117 + t129*t118 + t147;
-        const double t169 = t168*t71;
-        const double t170 = t142*t119 + t129*t120 + t152;
-        const double t171 = t170*t71;
-        const double t172 = t142*t121 + t129*t122 + t157;
-        const double t173 = t172*t71;
-        const double t174 = t167*t162 + t169*t163 + t171*t164 + t173*t165;
-        const double t175 = t174*t70;
-        const double t177 = t161*t176;
-        const double t181 = t175*t180;
-        const double t182 = (t161/t178/t81) - t181*t179;
-        const double t184 = t175*t183;
-        const double t188 = t161*t187;
-        const double t189 = (t175/t185/t83) - t188*t186;
-        const double t190 = 2.0*q_1;
-        const double t191 = t190*t127;
-        const double t192 = -t191*t130;
-        const double t193 = t192*t107;
-        const double t196 = t191*t137 + t194 + t195;
-        const double t197 = t196*t105 + t191*t106 + t193;
-        const double t198 = t197*t78;
-        const double t199 = (1.0/(t1)) - t191*t145;
-        const double t200 = t199*t107 + t108;
-        const double t201 = t196*t109 + t191*t110 + t200;
-        const double t202 = t201*t78;
-        const double t203 = -t191*t150;
-        const double t204 = t203*t107;
-        const double t205 = t196*t111 + t191*t112 + t204;
-        const double t206 = t205*t78;
-        const double t207 = -t191*t155;
-        const double t208 = t207*t107;
-        const double t209 = t196*t113 + t191*t114 + t208;
-        const double t210 = t209*t78;
-        const double t211 = t198*t101 + t202*t102 + t206*t103 + t210*t104;
-        const double t212 = t211*t77;
-        const double t213 = t196*t115 + t191*t116 + t193;
-        const double t214 = t213*t71;
-        const double t215 = t196*t117 + t191*t118 + t200;
-        const double t216 = t215*t71;
-        const double t217 = t196*t119 + t191*t120 + t204;
-        const double t218 = t217*t71;
-        const double t219 = t196*t121 + t191*t122 + t208;
-        const double t220 = t219*t71;
-        const double t221 = t214*t162 + t216*t163 + t218*t164 + t220*t165;
-        const double t222 = t221*t70;
-        const double t223 = t212*t176;
-        const double t224 = t222*t180;
-        const double t225 = (t212/t178/t81) - t224*t179;
-        const double t226 = t222*t183;
-        const double t227 = t212*t187;
-        const double t228 = (t222/t185/t83) - t227*t186;
-        const double t229 = 2.0*q_2;
-        const double t230 = t229*t127;
-        const double t231 = -t230*t130;
-        const double t232 = t231*t107;
-        const double t235 = t230*t137 + t233 + t234;
-        const double t236 = t235*t105 + t230*t106 + t232;
-        const double t237 = t236*t78;
-        const double t238 = -t230*t145;
-        const double t239 = t238*t107;
-        const double t240 = t235*t109 + t230*t110 + t239;
-        const double t241 = t240*t78;
-        const double t242 = (1.0/(t1)) - t230*t150;
-        const double t243 = t242*t107 + t108;
-        const double t244 = t235*t111 + t230*t112 + t243;
-        const double t245 = t244*t78;
-        const double t246 = -t230*t155;
-        const double t247 = t246*t107;
-        const double t248 = t235*t113 + t230*t114 + t247;
-        const double t249 = t248*t78;
-        const double t250 = t237*t101 + t241*t102 + t245*t103 + t249*t104;
-        const double t251 = t250*t77;
-        const double t252 = t235*t115 + t230*t116 + t232;
-        const double t253 = t252*t71;
-        const double t254 = t235*t117 + t230*t118 + t239;
-        const double t255 = t254*t71;
-        const double t256 = t235*t119 + t230*t120 + t243;
-        const double t257 = t256*t71;
-        const double t258 = t235*t121 + t230*t122 + t247;
-        const double t259 = t258*t71;
-        const double t260 = t253*t162 + t255*t163 + t257*t164 + t259*t165;
-        const double t261 = t260*t70;
-        const double t262 = t251*t176;
-        const double t263 = t261*t180;
-        const double t264 = (t251/t178/t81) - t263*t179;
-        const double t265 = t261*t183;
-        const double t266 = t251*t187;
-        const double t267 = (t261/t185/t83) - t266*t186;
-        const double t268 = 2.0*q_3;
-        const double t269 = t268*t127;
-        const double t270 = -t269*t130;
-        const double t271 = t270*t107;
-        const double t274 = t269*t137 + t272 + t273;
-        const double t275 = t274*t105 + t269*t106 + t271;
-        const double t276 = t275*t78;
-        const double t277 = -t269*t145;
-        const double t278 = t277*t107;
-        const double t279 = t274*t109 + t269*t110 + t278;
-        const double t280 = t279*t78;
-        const double t281 = -t269*t150;
-        const double t282 = t281*t107;
-        const double t283 = t274*t111 + t269*t112 + t282;
-        const double t284 = t283*t78;
-        const double t285 = (1.0/(t1)) - t269*t155;
-        const double t286 = t285*t107 + t108;
-        const double t287 = t274*t113 + t269*t114 + t286;
-        const double t288 = t287*t78;
-        const double t289 = t276*t101 + t280*t102 + t284*t103 + t288*t104;
-        const double t290 = t289*t77;
-        const double t291 = t274*t115 + t269*t116 + t271;
-        const double t292 = t291*t71;
-        const double t293 = t274*t117 + t269*t118 + t278;
-        const double t294 = t293*t71;
-        const double t295 = t274*t119 + t269*t120 + t282;
-        const double t296 = t295*t71;
-        const double t297 = t274*t121 + t269*t122 + t286;
-        const double t298 = t297*t71;
-        const double t299 = t292*t162 + t294*t163 + t296*t164 + t298*t165;
-        const double t300 = t299*t70;
-        const double t301 = t290*t176;
-        const double t302 = t300*t180;
-        const double t303 = (t290/t178/t81) - t302*t179;
-        const double t304 = t300*t183;
-        const double t305 = t290*t187;
-        const double t306 = (t300/t185/t83) - t305*t186;
-        d_q[0] = t161*t87 + t175*t88 + t177*t89 + t182*t90 + t184*t91 + t189*t92;
-        d_q[1] = t212*t87 + t222*t88 + t223*t89 + t225*t90 + t226*t91 + t228*t92;
-        d_q[2] = t251*t87 + t261*t88 + t262*t89 + t264*t90 + t265*t91 + t267*t92;
-        d_q[3] = t290*t87 + t300*t88 + t301*t89 + t303*t90 + t304*t91 + t306*t92;
+        const double t133 = (0.5)/sqrt(t0);
+        const double t134 = 2.0*q_0;
+        const double t135 = t134*t133;
+        const double t136 = (q_0/t1/t1);
+        const double t137 = (1.0/(t1)) - t135*t136;
+        const double t138 = t137*t113 + t114;
+        const double t143 = -t142 + ((-t141)/t139/t1/t1);
+        const double t148 = t135*t143 + t146 + t147;
+        const double t149 = t148*t111 + t135*t112 + t138;
+        const double t150 = t149*t74;
+        const double t151 = (q_1/t1/t1);
+        const double t152 = -t135*t151;
+        const double t153 = t152*t113;
+        const double t154 = t148*t115 + t135*t116 + t153;
+        const double t155 = t154*t74;
+        const double t156 = (q_2/t1/t1);
+        const double t157 = -t135*t156;
+        const double t158 = t157*t113;
+        const double t159 = t148*t117 + t135*t118 + t158;
+        const double t160 = t159*t74;
+        const double t161 = (q_3/t1/t1);
+        const double t162 = -t135*t161;
+        const double t163 = t162*t113;
+        const double t164 = t148*t119 + t135*t120 + t163;
+        const double t165 = t164*t74;
+        const double t166 = t150*t107 + t155*t108 + t160*t109 + t165*t110;
+        const double t167 = t166*t73;
+        const double t173 = t148*t121 + t135*t122 + t138;
+        const double t174 = t173*t81;
+        const double t175 = t148*t123 + t135*t124 + t153;
+        const double t176 = t175*t81;
+        const double t177 = t148*t125 + t135*t126 + t158;
+        const double t178 = t177*t81;
+        const double t179 = t148*t127 + t135*t128 + t163;
+        const double t180 = t179*t81;
+        const double t181 = t174*t169 + t176*t170 + t178*t171 + t180*t172;
+        const double t182 = t181*t80;
+        const double t183 = t182*t168;
+        const double t184 = (t167/t105/t85) - t183*t106;
+        const double t189 = t167*t90;
+        const double t190 = t189*t188 - t182*t187;
+        const double t194 = t167*t193;
+        const double t195 = (t182/t191/t88) - t194*t192;
+        const double t199 = t182*t91;
+        const double t200 = t199*t198 - t167*t197;
+        const double t201 = 2.0*q_1;
+        const double t202 = t201*t133;
+        const double t203 = -t202*t136;
+        const double t204 = t203*t113;
+        const double t207 = t202*t143 + t205 + t206;
+        const double t208 = t207*t111 + t202*t112 + t204;
+        const double t209 = t208*t74;
+        const double t210 = (1.0/(t1)) - t202*t151;
+        const double t211 = t210*t113 + t114;
+        const double t212 = t207*t115 + t202*t116 + t211;
+        const double t213 = t212*t74;
+        const double t214 = -t202*t156;
+        const double t215 = t214*t113;
+        const double t216 = t207*t117 + t202*t118 + t215;
+        const double t217 = t216*t74;
+        const double t218 = -t202*t161;
+        const double t219 = t218*t113;
+        const double t220 = t207*t119 + t202*t120 + t219;
+        const double t221 = t220*t74;
+        const double t222 = t209*t107 + t213*t108 + t217*t109 + t221*t110;
+        const double t223 = t222*t73;
+        const double t224 = t207*t121 + t202*t122 + t204;
+        const double t225 = t224*t81;
+        const double t226 = t207*t123 + t202*t124 + t211;
+        const double t227 = t226*t81;
+        const double t228 = t207*t125 + t202*t126 + t215;
+        const double t229 = t228*t81;
+        const double t230 = t207*t127 + t202*t128 + t219;
+        const double t231 = t230*t81;
+        const double t232 = t225*t169 + t227*t170 + t229*t171 + t231*t172;
+        const double t233 = t232*t80;
+        const double t234 = t233*t168;
+        const double t235 = (t223/t105/t85) - t234*t106;
+        const double t236 = t223*t90;
+        const double t237 = t236*t188 - t233*t187;
+        const double t238 = t223*t193;
+        const double t239 = (t233/t191/t88) - t238*t192;
+        const double t240 = t233*t91;
+        const double t241 = t240*t198 - t223*t197;
+        const double t242 = 2.0*q_2;
+        const double t243 = t242*t133;
+        const double t244 = -t243*t136;
+        const double t245 = t244*t113;
+        const double t248 = t243*t143 + t246 + t247;
+        const double t249 = t248*t111 + t243*t112 + t245;
+        const double t250 = t249*t74;
+        const double t251 = -t243*t151;
+        const double t252 = t251*t113;
+        const double t253 = t248*t115 + t243*t116 + t252;
+        const double t254 = t253*t74;
+        const double t255 = (1.0/(t1)) - t243*t156;
+        const double t256 = t255*t113 + t114;
+        const double t257 = t248*t117 + t243*t118 + t256;
+        const double t258 = t257*t74;
+        const double t259 = -t243*t161;
+        const double t260 = t259*t113;
+        const double t261 = t248*t119 + t243*t120 + t260;
+        const double t262 = t261*t74;
+        const double t263 = t250*t107 + t254*t108 + t258*t109 + t262*t110;
+        const double t264 = t263*t73;
+        const double t265 = t248*t121 + t243*t122 + t245;
+        const double t266 = t265*t81;
+        const double t267 = t248*t123 + t243*t124 + t252;
+        const double t268 = t267*t81;
+        const double t269 = t248*t125 + t243*t126 + t256;
+        const double t270 = t269*t81;
+        const double t271 = t248*t127 + t243*t128 + t260;
+        const double t272 = t271*t81;
+        const double t273 = t266*t169 + t268*t170 + t270*t171 + t272*t172;
+        const double t274 = t273*t80;
+        const double t275 = t274*t168;
+        const double t276 = (t264/t105/t85) - t275*t106;
+        const double t277 = t264*t90;
+        const double t278 = t277*t188 - t274*t187;
+        const double t279 = t264*t193;
+        const double t280 = (t274/t191/t88) - t279*t192;
+        const double t281 = t274*t91;
+        const double t282 = t281*t198 - t264*t197;
+        const double t283 = 2.0*q_3;
+        const double t284 = t283*t133;
+        const double t285 = -t284*t136;
+        const double t286 = t285*t113;
+        const double t289 = t284*t143 + t287 + t288;
+        const double t290 = t289*t111 + t284*t112 + t286;
+        const double t291 = t290*t74;
+        const double t292 = -t284*t151;
+        const double t293 = t292*t113;
+        const double t294 = t289*t115 + t284*t116 + t293;
+        const double t295 = t294*t74;
+        const double t296 = -t284*t156;
+        const double t297 = t296*t113;
+        const double t298 = t289*t117 + t284*t118 + t297;
+        const double t299 = t298*t74;
+        const double t300 = (1.0/(t1)) - t284*t161;
+        const double t301 = t300*t113 + t114;
+        const double t302 = t289*t119 + t284*t120 + t301;
+        const double t303 = t302*t74;
+        const double t304 = t291*t107 + t295*t108 + t299*t109 + t303*t110;
+        const double t305 = t304*t73;
+        const double t306 = t289*t121 + t284*t122 + t286;
+        const double t307 = t306*t81;
+        const double t308 = t289*t123 + t284*t124 + t293;
+        const double t309 = t308*t81;
+        const double t310 = t289*t125 + t284*t126 + t297;
+        const double t311 = t310*t81;
+        const double t312 = t289*t127 + t284*t128 + t301;
+        const double t313 = t312*t81;
+        const double t314 = t307*t169 + t309*t170 + t311*t171 + t313*t172;
+        const double t315 = t314*t80;
+        const double t316 = t315*t168;
+        const double t317 = (t305/t105/t85) - t316*t106;
+        const double t318 = t305*t90;
+        const double t319 = t318*t188 - t315*t187;
+        const double t320 = t305*t193;
+        const double t321 = (t315/t191/t88) - t320*t192;
+        const double t322 = t315*t91;
+        const double t323 = t322*t198 - t305*t197;
+        d_q[0] = t184*t92 + t184*t93 + t190*t94 + t195*t95 + t195*t96 + t200*t97;
+        d_q[1] = t235*t92 + t235*t93 + t237*t94 + t239*t95 + t239*t96 + t241*t97;
+        d_q[2] = t276*t92 + t276*t93 + t278*t94 + t280*t95 + t280*t96 + t282*t97;
+        d_q[3] = t317*t92 + t317*t93 + t319*t94 + t321*t95 + t321*t96 + t323*t97;
     }
     if (d_p != NULL) {
-        const double t307 = t124 - t108;
-        const double t308 = -t136 + ((-t138*t134)/t3/t3);
-        const double t309 = (0.5)/sqrt(t2);
-        const double t310 = 2.0*p_0;
-        const double t311 = t310*t309;
-        const double t312 = t311*t308 + t140 - t141;
-        const double t313 = (p_0/t3/t3);
-        const double t314 = (1.0/(t3)) - t311*t313;
-        const double t315 = t312*t105 + t314*t123 + t307;
-        const double t316 = t315*t78;
-        const double t317 = (p_1/t3/t3);
-        const double t318 = -t311*t317;
-        const double t319 = t312*t109 + t318*t123;
-        const double t320 = t319*t78;
-        const double t321 = (p_2/t3/t3);
-        const double t322 = -t311*t321;
-        const double t323 = t312*t111 + t322*t123;
-        const double t324 = t323*t78;
-        const double t325 = (p_3/t3/t3);
-        const double t326 = -t311*t325;
-        const double t327 = t312*t113 + t326*t123;
-        const double t328 = t327*t78;
-        const double t329 = t316*t101 + t320*t102 + t324*t103 + t328*t104;
-        const double t330 = t329*t77;
-        const double t331 = t125 + t108;
-        const double t332 = t312*t115 + t314*t107 + t331;
-        const double t333 = t332*t71;
-        const double t334 = t312*t117 + t318*t107;
-        const double t335 = t334*t71;
-        const double t336 = t312*t119 + t322*t107;
-        const double t337 = t336*t71;
-        const double t338 = t312*t121 + t326*t107;
-        const double t339 = t338*t71;
-        const double t340 = t333*t162 + t335*t163 + t337*t164 + t339*t165;
-        const double t341 = t340*t70;
-        const double t342 = t330*t176;
-        const double t343 = t341*t180;
-        const double t344 = (t330/t178/t81) - t343*t179;
-        const double t345 = t341*t183;
-        const double t346 = t330*t187;
-        const double t347 = (t341/t185/t83) - t346*t186;
-        const double t348 = 2.0*p_1;
-        const double t349 = t348*t309;
-        const double t350 = t349*t308 + t194 - t195;
-        const double t351 = -t349*t313;
-        const double t352 = t350*t105 + t351*t123;
-        const double t353 = t352*t78;
-        const double t354 = (1.0/(t3)) - t349*t317;
-        const double t355 = t350*t109 + t354*t123 + t307;
-        const double t356 = t355*t78;
-        const double t357 = -t349*t321;
-        const double t358 = t350*t111 + t357*t123;
-        const double t359 = t358*t78;
-        const double t360 = -t349*t325;
-        const double t361 = t350*t113 + t360*t123;
-        const double t362 = t361*t78;
-        const double t363 = t353*t101 + t356*t102 + t359*t103 + t362*t104;
-        const double t364 = t363*t77;
-        const double t365 = t350*t115 + t351*t107;
-        const double t366 = t365*t71;
-        const double t367 = t350*t117 + t354*t107 + t331;
-        const double t368 = t367*t71;
-        const double t369 = t350*t119 + t357*t107;
-        const double t370 = t369*t71;
-        const double t371 = t350*t121 + t360*t107;
-        const double t372 = t371*t71;
-        const double t373 = t366*t162 + t368*t163 + t370*t164 + t372*t165;
-        const double t374 = t373*t70;
-        const double t375 = t364*t176;
-        const double t376 = t374*t180;
-        const double t377 = (t364/t178/t81) - t376*t179;
-        const double t378 = t374*t183;
-        const double t379 = t364*t187;
-        const double t380 = (t374/t185/t83) - t379*t186;
-        const double t381 = 2.0*p_2;
-        const double t382 = t381*t309;
-        const double t383 = t382*t308 + t234 - t233;
-        const double t384 = -t382*t313;
-        const double t385 = t383*t105 + t384*t123;
-        const double t386 = t385*t78;
-        const double t387 = -t382*t317;
-        const double t388 = t383*t109 + t387*t123;
-        const double t389 = t388*t78;
-        const double t390 = (1.0/(t3)) - t382*t321;
-        const double t391 = t383*t111 + t390*t123 + t307;
-        const double t392 = t391*t78;
-        const double t393 = -t382*t325;
-        const double t394 = t383*t113 + t393*t123;
-        const double t395 = t394*t78;
-        const double t396 = t386*t101 + t389*t102 + t392*t103 + t395*t104;
-        const double t397 = t396*t77;
-        const double t398 = t383*t115 + t384*t107;
-        const double t399 = t398*t71;
-        const double t400 = t383*t117 + t387*t107;
-        const double t401 = t400*t71;
-        const double t402 = t383*t119 + t390*t107 + t331;
-        const double t403 = t402*t71;
-        const double t404 = t383*t121 + t393*t107;
-        const double t405 = t404*t71;
-        const double t406 = t399*t162 + t401*t163 + t403*t164 + t405*t165;
-        const double t407 = t406*t70;
-        const double t408 = t397*t176;
-        const double t409 = t407*t180;
-        const double t410 = (t397/t178/t81) - t409*t179;
-        const double t411 = t407*t183;
-        const double t412 = t397*t187;
-        const double t413 = (t407/t185/t83) - t412*t186;
-        const double t414 = 2.0*p_3;
-        const double t415 = t414*t309;
-        const double t416 = t415*t308 + t273 - t272;
-        const double t417 = -t415*t313;
-        const double t418 = t416*t105 + t417*t123;
-        const double t419 = t418*t78;
-        const double t420 = -t415*t317;
-        const double t421 = t416*t109 + t420*t123;
-        const double t422 = t421*t78;
-        const double t423 = -t415*t321;
-        const double t424 = t416*t111 + t423*t123;
-        const double t425 = t424*t78;
-        const double t426 = (1.0/(t3)) - t415*t325;
-        const double t427 = t416*t113 + t426*t123 + t307;
-        const double t428 = t427*t78;
-        const double t429 = t419*t101 + t422*t102 + t425*t103 + t428*t104;
-        const double t430 = t429*t77;
-        const double t431 = t416*t115 + t417*t107;
-        const double t432 = t431*t71;
-        const double t433 = t416*t117 + t420*t107;
-        const double t434 = t433*t71;
-        const double t435 = t416*t119 + t423*t107;
-        const double t436 = t435*t71;
-        const double t437 = t416*t121 + t426*t107 + t331;
-        const double t438 = t437*t71;
-        const double t439 = t432*t162 + t434*t163 + t436*t164 + t438*t165;
-        const double t440 = t439*t70;
-        const double t441 = t430*t176;
-        const double t442 = t440*t180;
-        const double t443 = (t430/t178/t81) - t442*t179;
-        const double t444 = t440*t183;
-        const double t445 = t430*t187;
-        const double t446 = (t440/t185/t83) - t445*t186;
-        d_p[0] = t330*t87 + t341*t88 + t342*t89 + t344*t90 + t345*t91 + t347*t92;
-        d_p[1] = t364*t87 + t374*t88 + t375*t89 + t377*t90 + t378*t91 + t380*t92;
-        d_p[2] = t397*t87 + t407*t88 + t408*t89 + t410*t90 + t411*t91 + t413*t92;
-        d_p[3] = t430*t87 + t440*t88 + t441*t89 + t443*t90 + t444*t91 + t446*t92;
+        const double t324 = t130 - t114;
+        const double t325 = -t142 + ((-t144*t140)/t3/t3);
+        const double t326 = (0.5)/sqrt(t2);
+        const double t327 = 2.0*p_0;
+        const double t328 = t327*t326;
+        const double t329 = t328*t325 + t146 - t147;
+        const double t330 = (p_0/t3/t3);
+        const double t331 = (1.0/(t3)) - t328*t330;
+        const double t332 = t329*t111 + t331*t129 + t324;
+        const double t333 = t332*t74;
+        const double t334 = (p_1/t3/t3);
+        const double t335 = -t328*t334;
+        const double t336 = t329*t115 + t335*t129;
+        const double t337 = t336*t74;
+        const double t338 = (p_2/t3/t3);
+        const double t339 = -t328*t338;
+        const double t340 = t329*t117 + t339*t129;
+        const double t341 = t340*t74;
+        const double t342 = (p_3/t3/t3);
+        const double t343 = -t328*t342;
+        const double t344 = t329*t119 + t343*t129;
+        const double t345 = t344*t74;
+        const double t346 = t333*t107 + t337*t108 + t341*t109 + t345*t110;
+        const double t347 = t346*t73;
+        const double t348 = t131 + t114;
+        const double t349 = t329*t121 + t331*t113 + t348;
+        const double t350 = t349*t81;
+        const double t351 = t329*t123 + t335*t113;
+        const double t352 = t351*t81;
+        const double t353 = t329*t125 + t339*t113;
+        const double t354 = t353*t81;
+        const double t355 = t329*t127 + t343*t113;
+        const double t356 = t355*t81;
+        const double t357 = t350*t169 + t352*t170 + t354*t171 + t356*t172;
+        const double t358 = t357*t80;
+        const double t359 = t358*t168;
+        const double t360 = (t347/t105/t85) - t359*t106;
+        const double t361 = t347*t90;
+        const double t362 = t361*t188 - t358*t187;
+        const double t363 = t347*t193;
+        const double t364 = (t358/t191/t88) - t363*t192;
+        const double t365 = t358*t91;
+        const double t366 = t365*t198 - t347*t197;
+        const double t367 = 2.0*p_1;
+        const double t368 = t367*t326;
+        const double t369 = t368*t325 + t205 - t206;
+        const double t370 = -t368*t330;
+        const double t371 = t369*t111 + t370*t129;
+        const double t372 = t371*t74;
+        const double t373 = (1.0/(t3)) - t368*t334;
+        const double t374 = t369*t115 + t373*t129 + t324;
+        const double t375 = t374*t74;
+        const double t376 = -t368*t338;
+        const double t377 = t369*t117 + t376*t129;
+        const double t378 = t377*t74;
+        const double t379 = -t368*t342;
+        const double t380 = t369*t119 + t379*t129;
+        const double t381 = t380*t74;
+        const double t382 = t372*t107 + t375*t108 + t378*t109 + t381*t110;
+        const double t383 = t382*t73;
+        const double t384 = t369*t121 + t370*t113;
+        const double t385 = t384*t81;
+        const double t386 = t369*t123 + t373*t113 + t348;
+        const double t387 = t386*t81;
+        const double t388 = t369*t125 + t376*t113;
+        const double t389 = t388*t81;
+        const double t390 = t369*t127 + t379*t113;
+        const double t391 = t390*t81;
+        const double t392 = t385*t169 + t387*t170 + t389*t171 + t391*t172;
+        const double t393 = t392*t80;
+        const double t394 = t393*t168;
+        const double t395 = (t383/t105/t85) - t394*t106;
+        const double t396 = t383*t90;
+        const double t397 = t396*t188 - t393*t187;
+        const double t398 = t383*t193;
+        const double t399 = (t393/t191/t88) - t398*t192;
+        const double t400 = t393*t91;
+        const double t401 = t400*t198 - t383*t197;
+        const double t402 = 2.0*p_2;
+        const double t403 = t402*t326;
+        const double t404 = t403*t325 + t247 - t246;
+        const double t405 = -t403*t330;
+        const double t406 = t404*t111 + t405*t129;
+        const double t407 = t406*t74;
+        const double t408 = -t403*t334;
+        const double t409 = t404*t115 + t408*t129;
+        const double t410 = t409*t74;
+        const double t411 = (1.0/(t3)) - t403*t338;
+        const double t412 = t404*t117 + t411*t129 + t324;
+        const double t413 = t412*t74;
+        const double t414 = -t403*t342;
+        const double t415 = t404*t119 + t414*t129;
+        const double t416 = t415*t74;
+        const double t417 = t407*t107 + t410*t108 + t413*t109 + t416*t110;
+        const double t418 = t417*t73;
+        const double t419 = t404*t121 + t405*t113;
+        const double t420 = t419*t81;
+        const double t421 = t404*t123 + t408*t113;
+        const double t422 = t421*t81;
+        const double t423 = t404*t125 + t411*t113 + t348;
+        const double t424 = t423*t81;
+        const double t425 = t404*t127 + t414*t113;
+        const double t426 = t425*t81;
+        const double t427 = t420*t169 + t422*t170 + t424*t171 + t426*t172;
+        const double t428 = t427*t80;
+        const double t429 = t428*t168;
+        const double t430 = (t418/t105/t85) - t429*t106;
+        const double t431 = t418*t90;
+        const double t432 = t431*t188 - t428*t187;
+        const double t433 = t418*t193;
+        const double t434 = (t428/t191/t88) - t433*t192;
+        const double t435 = t428*t91;
+        const double t436 = t435*t198 - t418*t197;
+        const double t437 = 2.0*p_3;
+        const double t438 = t437*t326;
+        const double t439 = t438*t325 + t288 - t287;
+        const double t440 = -t438*t330;
+        const double t441 = t439*t111 + t440*t129;
+        const double t442 = t441*t74;
+        const double t443 = -t438*t334;
+        const double t444 = t439*t115 + t443*t129;
+        const double t445 = t444*t74;
+        const double t446 = -t438*t338;
+        const double t447 = t439*t117 + t446*t129;
+        const double t448 = t447*t74;
+        const double t449 = (1.0/(t3)) - t438*t342;
+        const double t450 = t439*t119 + t449*t129 + t324;
+        const double t451 = t450*t74;
+        const double t452 = t442*t107 + t445*t108 + t448*t109 + t451*t110;
+        const double t453 = t452*t73;
+        const double t454 = t439*t121 + t440*t113;
+        const double t455 = t454*t81;
+        const double t456 = t439*t123 + t443*t113;
+        const double t457 = t456*t81;
+        const double t458 = t439*t125 + t446*t113;
+        const double t459 = t458*t81;
+        const double t460 = t439*t127 + t449*t113 + t348;
+        const double t461 = t460*t81;
+        const double t462 = t455*t169 + t457*t170 + t459*t171 + t461*t172;
+        const double t463 = t462*t80;
+        const double t464 = t463*t168;
+        const double t465 = (t453/t105/t85) - t464*t106;
+        const double t466 = t453*t90;
+        const double t467 = t466*t188 - t463*t187;
+        const double t468 = t453*t193;
+        const double t469 = (t463/t191/t88) - t468*t192;
+        const double t470 = t463*t91;
+        const double t471 = t470*t198 - t453*t197;
+        d_p[0] = t360*t92 + t360*t93 + t362*t94 + t364*t95 + t364*t96 + t366*t97;
+        d_p[1] = t395*t92 + t395*t93 + t397*t94 + t399*t95 + t399*t96 + t401*t97;
+        d_p[2] = t430*t92 + t430*t93 + t432*t94 + t434*t95 + t434*t96 + t436*t97;
+        d_p[3] = t465*t92 + t465*t93 + t467*t94 + t469*t95 + t469*t96 + t471*t97;
     }
-    *out = t41;
+    *out = t40;
 }
 
 /* spec entry: distance_inner (value); 153 operations */
@@ -17746,7 +17984,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
     out[3] = t1*axis_2;
 }
 
-/* spec entry: to_axis_angle (value); 66 operations */
+/* spec entry: to_axis_angle (value); 72 operations */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
 {
     const double q_0 = q[0];
@@ -17790,16 +18028,22 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
         if (t16) {
             const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
             const double t20 = atan((t15/t19));
-            t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
+            if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+                t18 = t20;
+            } else {
+                const double t21 = t20 + 1.2246467991473532e-16;
+                t18 = t21 + 3.141592653589793;
+            }
         } else {
-            t18 = 1.5707963267948966 - atan((t17/t15));
+            const double t22 = 6.123233995736766e-17 - atan((t17/t15));
+            t18 = t22 + 1.5707963267948966;
         }
         t13 = 2.0*t18;
     }
-    const double t21 = fabs(t2);
-    const double t22 = fabs(t4);
-    const double t23 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t23 = fabs(t2);
+    const double t24 = fabs(t4);
+    const double t25 = fabs(t6);
+    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
@@ -17809,7 +18053,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     *angle = t13;
 }
 
-/* spec entry: to_axis_angle (value and Jacobians); 155 operations */
+/* spec entry: to_axis_angle (value and Jacobians); 179 operations */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q)
 {
     const double q_0 = q[0];
@@ -17854,16 +18098,22 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
             if (t16) {
                 const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
                 const double t20 = atan((t15/t19));
-                t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
+                if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+                    t18 = t20;
+                } else {
+                    const double t21 = t20 + 1.2246467991473532e-16;
+                    t18 = t21 + 3.141592653589793;
+                }
             } else {
-                t18 = 1.5707963267948966 - atan((t17/t15));
+                const double t22 = 6.123233995736766e-17 - atan((t17/t15));
+                t18 = t22 + 1.5707963267948966;
             }
             t13 = 2.0*t18;
         }
-        const double t21 = fabs(t2);
-        const double t22 = fabs(t4);
-        const double t23 = fabs(t6);
-        if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+        const double t23 = fabs(t2);
+        const double t24 = fabs(t4);
+        const double t25 = fabs(t6);
+        if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -17886,10 +18136,10 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double t6 = t1*q_3;
     const int t7 = (t6 == 0.0);
     const int t8 = (t3 && t5 && t7);
-    const double t24 = ((t8) ? (1.0) : (t2));
-    const double t25 = ((t8) ? (0.0) : (t4));
-    const double t26 = ((t8) ? (0.0) : (t6));
-    const double t14 = (t24*t24) + (t25*t25) + (t26*t26);
+    const double t26 = ((t8) ? (1.0) : (t2));
+    const double t27 = ((t8) ? (0.0) : (t4));
+    const double t28 = ((t8) ? (0.0) : (t6));
+    const double t14 = (t26*t26) + (t27*t27) + (t28*t28);
     if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
@@ -17898,94 +18148,105 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     const double t9 = fabs(q_0);
     const int t16 = (t15 <= t9);
     const double t17 = t1*q_0;
+    const double t29 = ((t16) ? (1.0) : (t15));
     const double t19 = (((!(t16 && (q_0 != 0.0)))) ? (1.0) : (t17));
-    const double t21 = fabs(t2);
-    const double t22 = fabs(t4);
-    const double t23 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t23 = fabs(t2);
+    const double t24 = fabs(t4);
+    const double t25 = fabs(t6);
+    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const double t27 = (t15*t15);
-    double t10, t11, t12, t13, t28, t29, t30, t31, t32, t33, t34;
+    const double t30 = (t15*t15);
+    const double t31 = ((t8) ? (0.0) : (1.0));
+    const double t32 = t1*t31;
+    const double t33 = (0.5)/sqrt(t14);
+    const double t34 = 2.0*t26*t32;
+    const double t35 = t34*t33;
+    const double t36 = t1*t31;
+    const double t37 = 2.0*t27*t36;
+    const double t38 = t37*t33;
+    const double t39 = t1*t31;
+    const double t40 = 2.0*t28*t39;
+    const double t41 = t40*t33;
+    const double t42 = ((t16) ? (0.0) : (1.0));
+    double t10, t11, t12, t13, t43, t44, t45, t46, t47, t48, t49;
     /* angle 0: axis x by convention */
     if (t8) {
         t10 = 1.0;
         t11 = 0.0;
         t12 = 0.0;
         t13 = 0.0;
-        t28 = 0.0;
-        t29 = 0.0;
-        t30 = 0.0;
-        t31 = 0.0;
-        t32 = 0.0;
-        t33 = 0.0;
-        t34 = 0.0;
+        t43 = 0.0;
+        t44 = 0.0;
+        t45 = 0.0;
+        t46 = 0.0;
+        t47 = 0.0;
+        t48 = 0.0;
+        t49 = 0.0;
     } else {
-        t10 = (t24/t15);
-        t11 = (t25/t15);
-        t12 = (t26/t15);
-        double t18, t35, t36, t37;
+        t10 = (t26/t15);
+        t11 = (t27/t15);
+        t12 = (t28/t15);
+        double t18, t50, t51;
         if (t16) {
             const double t20 = atan((t15/t19));
-            t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
-            t35 = 1.0;
-            t36 = 0.0;
-            t37 = 0.0;
+            if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
+                t18 = t20;
+            } else {
+                const double t21 = t20 + 1.2246467991473532e-16;
+                t18 = t21 + 3.141592653589793;
+            }
+            const int t52 = ((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)));
+            t50 = ((t52) ? (0.0) : (1.0));
+            t51 = ((t52) ? (1.0) : (0.0));
         } else {
-            t18 = 1.5707963267948966 - atan((t17/t15));
-            t35 = 0.0;
-            const double t38 = (t1/(1.0 + ((q_0*q_0)/t15/t15)));
-            t36 = ((-t38)/t15);
-            t37 = ((t38*q_0)/t15/t15);
+            const double t22 = 6.123233995736766e-17 - atan((t17/t29));
+            t18 = t22 + 1.5707963267948966;
+            t50 = 0.0;
+            t51 = 0.0;
         }
         t13 = 2.0*t18;
-        t28 = (1.0/(t15));
-        t29 = ((-t24)/t27);
-        t30 = ((-t25)/t27);
-        t31 = ((-t26)/t27);
-        t32 = 2.0*t35;
-        t33 = 2.0*t36;
-        t34 = 2.0*t37;
+        t43 = (1.0/(t15));
+        t44 = ((-t26)/t30);
+        t45 = ((-t27)/t30);
+        t46 = ((-t28)/t30);
+        t47 = 2.0*t50;
+        t48 = 2.0*t51;
+        t49 = 2.0*t42;
     }
-    const double t39 = ((t8) ? (0.0) : (1.0));
-    const double t40 = t1*t39;
-    const double t41 = (0.5)/sqrt(t14);
-    const double t42 = 2.0*t24*t40;
-    const double t43 = t42*t41;
-    const double t44 = t1*t39;
-    const double t45 = 2.0*t25*t44;
-    const double t46 = t45*t41;
-    const double t47 = t1*t39;
-    const double t48 = 2.0*t26*t47;
-    const double t49 = t48*t41;
-    const double t50 = 1.0 + (t27/t19/t19);
-    const double t51 = (((!(t16 && (q_0 != 0.0)))) ? (0.0) : (t1));
-    const double t52 = ((-t15*t51)/t50/t19/t19);
-    const double t53 = ((t16) ? (0.0) : (1.0));
-    const double t54 = t43*t53;
-    const double t55 = (1.0/t50/t19);
-    const double t56 = t43*t55;
-    const double t57 = t46*t53;
-    const double t58 = t46*t55;
-    const double t59 = t49*t53;
-    const double t60 = t49*t55;
+    const double t53 = 1.0 + (t30/t19/t19);
+    const double t54 = (((!(t16 && (q_0 != 0.0)))) ? (0.0) : (t1));
+    const double t55 = ((-t15*t54)/t53/t19/t19);
+    const double t56 = (t1/(1.0 + ((q_0*q_0)/t29/t29)));
+    const double t57 = ((-t56)/t29);
+    const double t58 = (1.0/t53/t19);
+    const double t59 = t35*t58;
+    const double t60 = ((t56*q_0)/t29/t29);
+    const double t61 = t35*t42;
+    const double t62 = t61*t60;
+    const double t63 = t38*t58;
+    const double t64 = t38*t42;
+    const double t65 = t64*t60;
+    const double t66 = t41*t58;
+    const double t67 = t41*t42;
+    const double t68 = t67*t60;
     d_q[0] = 0.0;
-    d_q[1] = t40*t28 + t43*t29;
-    d_q[2] = t46*t29;
-    d_q[3] = t49*t29;
+    d_q[1] = t32*t43 + t35*t44;
+    d_q[2] = t38*t44;
+    d_q[3] = t41*t44;
     d_q[4] = 0.0;
-    d_q[5] = t43*t30;
-    d_q[6] = t44*t28 + t46*t30;
-    d_q[7] = t49*t30;
+    d_q[5] = t35*t45;
+    d_q[6] = t36*t43 + t38*t45;
+    d_q[7] = t41*t45;
     d_q[8] = 0.0;
-    d_q[9] = t43*t31;
-    d_q[10] = t46*t31;
-    d_q[11] = t47*t28 + t49*t31;
-    d_q[12] = t52*t32 + t33;
-    d_q[13] = t56*t32 + t54*t34;
-    d_q[14] = t58*t32 + t57*t34;
-    d_q[15] = t60*t32 + t59*t34;
+    d_q[9] = t35*t46;
+    d_q[10] = t38*t46;
+    d_q[11] = t39*t43 + t41*t46;
+    d_q[12] = t55*t47 + t55*t48 + t57*t49;
+    d_q[13] = t59*t47 + t59*t48 + t62*t49;
+    d_q[14] = t63*t47 + t63*t48 + t65*t49;
+    d_q[15] = t66*t47 + t66*t48 + t68*t49;
     axis[0] = t10;
     axis[1] = t11;
     axis[2] = t12;
@@ -18164,7 +18425,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec (value); 94 operations */
+/* spec entry: to_rotvec (value); 98 operations */
 void qs_to_rotvec(const double q[4], double out[3])
 {
     const double q_0 = q[0];
@@ -18218,14 +18479,21 @@ void qs_to_rotvec(const double q[4], double out[3])
             if (t25) {
                 const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
                 const double t28 = atan((t24/t27));
-                t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if (t17) {
+                    t26 = t28;
+                } else {
+                    const double t29 = t28 + 1.2246467991473532e-16;
+                    t26 = t29 + 3.141592653589793;
+                }
             } else {
-                t26 = 1.5707963267948966 - atan((t1/t24));
+                const double t30 = 6.123233995736766e-17 - atan((t1/t24));
+                t26 = t30 + 1.5707963267948966;
             }
-            const double t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
+            const double t31 = (t26/t24);
+            t6 = t31*t20;
+            t7 = t21*t31;
+            t8 = t22*t31;
         }
     }
     out[0] = 2.0*t6;
@@ -18233,7 +18501,7 @@ void qs_to_rotvec(const double q[4], double out[3])
     out[2] = 2.0*t8;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 299 operations */
+/* spec entry: to_rotvec (value and Jacobians); 317 operations */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -18288,14 +18556,21 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
                 if (t25) {
                     const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
                     const double t28 = atan((t24/t27));
-                    t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t17) {
+                        t26 = t28;
+                    } else {
+                        const double t29 = t28 + 1.2246467991473532e-16;
+                        t26 = t29 + 3.141592653589793;
+                    }
                 } else {
-                    t26 = 1.5707963267948966 - atan((t1/t24));
+                    const double t30 = 6.123233995736766e-17 - atan((t1/t24));
+                    t26 = t30 + 1.5707963267948966;
                 }
-                const double t29 = (t26/t24);
-                t6 = t29*t20;
-                t7 = t21*t29;
-                t8 = t22*t29;
+                const double t31 = (t26/t24);
+                t6 = t31*t20;
+                t7 = t21*t31;
+                t8 = t22*t31;
             }
         }
         out[0] = 2.0*t6;
@@ -18313,16 +18588,16 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t3 = t0*q_2;
     const double t4 = t0*q_3;
     const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t30 = (!t5);
-    const double t31 = ((t30) ? (1.0) : (t1));
-    const double t9 = (t2/t31);
-    const double t10 = (t3/t31);
-    const double t11 = (t4/t31);
+    const int t32 = (!t5);
+    const double t33 = ((t32) ? (1.0) : (t1));
+    const double t9 = (t2/t33);
+    const double t10 = (t3/t33);
+    const double t11 = (t4/t33);
     const int t14 = (t2 == 0.0);
     const int t15 = (t3 == 0.0);
     const int t16 = (t4 == 0.0);
     const int t17 = (t1 >= 0.0);
-    const int t19 = (!(t30 && (!(t14 && t15 && t16))));
+    const int t19 = (!(t32 && (!(t14 && t15 && t16))));
     const double t20 = ((t19) ? (1.0) : (t2));
     const double t21 = ((t19) ? (0.0) : (t3));
     const double t22 = ((t19) ? (0.0) : (t4));
@@ -18334,42 +18609,50 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t24 = sqrt(t23);
     const int t25 = (t24 <= fabs(t1));
     const double t27 = (((!(t25 && (t1 != 0.0)))) ? (1.0) : (t1));
-    double t26, t32, t33, t34, t35;
+    double t34, t26, t35, t36, t37;
     if (t25) {
+        t34 = 1.0;
         const double t28 = atan((t24/t27));
-        t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
-        t32 = 1.0;
-        t33 = 0.0;
-        t34 = 0.0;
-        t35 = 0.0;
+        /* x < 0: the angle beyond pi/2 */
+        if (t17) {
+            t26 = t28;
+            t35 = 0.0;
+            t36 = 1.0;
+        } else {
+            const double t29 = t28 + 1.2246467991473532e-16;
+            t26 = t29 + 3.141592653589793;
+            t35 = 1.0;
+            t36 = 0.0;
+        }
+        t37 = 0.0;
     } else {
-        t26 = 1.5707963267948966 - atan((t1/t24));
-        t32 = 0.0;
-        const double t36 = (t0/((((t0*t0)*(q_0*q_0))/t24/t24) + 1.0));
-        t33 = ((-t36)/t24);
-        t34 = ((t36*q_0)/t24/t24);
-        t35 = 1.0;
+        t34 = t24;
+        const double t30 = 6.123233995736766e-17 - atan((t1/t34));
+        t26 = t30 + 1.5707963267948966;
+        t35 = 0.0;
+        t36 = 0.0;
+        t37 = 1.0;
     }
-    double t6, t7, t8, t37, t38, t39, t40, t41, t42, t43, t44;
+    double t6, t7, t8, t38, t39, t40, t41, t42, t43, t44, t45;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t37 = 0.0;
-        t38 = t13;
-        const double t45 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t46 = t12*(0.09090909090909091 - t45);
-        const double t47 = t12*(0.1111111111111111 - t46);
-        const double t48 = t12*(0.14285714285714285 - t47);
-        const double t49 = t12*(0.2 - t48) - t12*(t48 - t12*(t47 - t12*(t46 - t12*(t45 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t39 = t9*t49;
-        t40 = 0.0;
+        t38 = 0.0;
+        t39 = t13;
+        const double t46 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
+        const double t47 = t12*(0.09090909090909091 - t46);
+        const double t48 = t12*(0.1111111111111111 - t47);
+        const double t49 = t12*(0.14285714285714285 - t48);
+        const double t50 = t12*(0.2 - t49) - t12*(t49 - t12*(t48 - t12*(t47 - t12*(t46 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t40 = t9*t50;
         t41 = 0.0;
-        t42 = t10*t49;
-        t43 = 0.0;
-        t44 = t11*t49;
+        t42 = 0.0;
+        t43 = t10*t50;
+        t44 = 0.0;
+        t45 = t11*t50;
     } else {
         const int t18 = (t14 && t15 && t16 && t17);
         /* v = 0: log of a real */
@@ -18377,89 +18660,98 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
-            t37 = 0.0;
-            t40 = 0.0;
+            t38 = 0.0;
             t41 = 0.0;
-            t43 = 0.0;
+            t42 = 0.0;
+            t44 = 0.0;
         } else {
-            const double t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
-            t37 = t20;
-            t40 = t29;
-            t41 = t21;
-            t43 = t22;
+            const double t31 = (t26/t24);
+            t6 = t31*t20;
+            t7 = t21*t31;
+            t8 = t22*t31;
+            t38 = t20;
+            t41 = t31;
+            t42 = t21;
+            t44 = t22;
         }
-        t38 = 0.0;
         t39 = 0.0;
-        t42 = 0.0;
-        t44 = 0.0;
+        t40 = 0.0;
+        t43 = 0.0;
+        t45 = 0.0;
     }
-    const double t50 = ((t30) ? (0.0) : (t0));
-    const double t51 = (t50/t31/t31);
-    const double t52 = -t2*t51;
-    const double t53 = 2.0*t9;
-    const double t54 = 2.0*t10;
-    const double t55 = 2.0*t11;
-    const double t56 = -t3*t51;
-    const double t57 = -t4*t51;
-    const double t58 = t52*t53 + t56*t54 + t57*t55;
-    const double t59 = (t32/t24);
+    const double t51 = ((t32) ? (0.0) : (t0));
+    const double t52 = (t51/t33/t33);
+    const double t53 = -t2*t52;
+    const double t54 = 2.0*t9;
+    const double t55 = 2.0*t10;
+    const double t56 = 2.0*t11;
+    const double t57 = -t3*t52;
+    const double t58 = -t4*t52;
+    const double t59 = t53*t54 + t57*t55 + t58*t56;
     const double t60 = (t24*t24);
     const double t61 = 1.0 + (t60/t27/t27);
     const double t62 = (((!(t25 && (t1 != 0.0)))) ? (0.0) : (t0));
     const double t63 = ((-t24*t62)/t61/t27/t27);
-    const double t64 = t63*t59 + (t33/t24);
-    const double t65 = t64*t37 + t52*t38 + t58*t39;
-    const double t66 = (t0/t31);
-    const double t67 = t66*t53;
-    const double t68 = ((t19) ? (0.0) : (1.0));
-    const double t69 = t0*t68;
-    const double t70 = (t34/t24);
-    const double t71 = (t26/t60);
-    const double t72 = (0.5)/sqrt(t23);
-    const double t73 = 2.0*t20*t69;
-    const double t74 = t73*t72;
-    const double t75 = t74*t35;
-    const double t76 = (1.0/t61/t27);
-    const double t77 = t74*t76;
-    const double t78 = t75*t70 + t77*t59 - t74*t71;
-    const double t79 = t78*t37 + t67*t39 + t66*t38 + t40*t69;
-    const double t80 = t66*t54;
-    const double t81 = 2.0*t21*t69;
-    const double t82 = t81*t72;
-    const double t83 = t82*t35;
-    const double t84 = t82*t76;
-    const double t85 = t83*t70 + t84*t59 - t82*t71;
-    const double t86 = t85*t37 + t80*t39;
-    const double t87 = t66*t55;
-    const double t88 = 2.0*t22*t69;
-    const double t89 = t88*t72;
-    const double t90 = t89*t35;
-    const double t91 = t89*t76;
-    const double t92 = t90*t70 + t91*t59 - t89*t71;
-    const double t93 = t92*t37 + t87*t39;
-    const double t94 = t64*t41 + t56*t38 + t58*t42;
-    const double t95 = t78*t41 + t67*t42;
-    const double t96 = t85*t41 + t80*t42 + t66*t38 + t40*t69;
-    const double t97 = t92*t41 + t87*t42;
-    const double t98 = t64*t43 + t57*t38 + t58*t44;
-    const double t99 = t78*t43 + t67*t44;
-    const double t100 = t85*t43 + t80*t44;
-    const double t101 = t92*t43 + t87*t44 + t66*t38 + t40*t69;
-    d_q[0] = 2.0*t65;
-    d_q[1] = 2.0*t79;
-    d_q[2] = 2.0*t86;
-    d_q[3] = 2.0*t93;
-    d_q[4] = 2.0*t94;
-    d_q[5] = 2.0*t95;
-    d_q[6] = 2.0*t96;
-    d_q[7] = 2.0*t97;
-    d_q[8] = 2.0*t98;
-    d_q[9] = 2.0*t99;
-    d_q[10] = 2.0*t100;
-    d_q[11] = 2.0*t101;
+    const double t64 = (t63/t24);
+    const double t65 = (t37/t24);
+    const double t66 = (t0/((((t0*t0)*(q_0*q_0))/t34/t34) + 1.0));
+    const double t67 = ((-t66)/t34);
+    const double t68 = t67*t65 + t35*t64 + t64*t36;
+    const double t69 = t68*t38 + t53*t39 + t59*t40;
+    const double t70 = (t0/t33);
+    const double t71 = t70*t54;
+    const double t72 = ((t19) ? (0.0) : (1.0));
+    const double t73 = t0*t72;
+    const double t74 = (0.5)/sqrt(t23);
+    const double t75 = 2.0*t20*t73;
+    const double t76 = t75*t74;
+    const double t77 = (1.0/t61/t27);
+    const double t78 = t76*t77;
+    const double t79 = (t78/t24);
+    const double t80 = (t26/t60);
+    const double t81 = ((t66*q_0)/t34/t34);
+    const double t82 = t76*t37;
+    const double t83 = t82*t81;
+    const double t84 = t83*t65 + t35*t79 + t36*t79 - t76*t80;
+    const double t85 = t84*t38 + t71*t40 + t70*t39 + t41*t73;
+    const double t86 = t70*t55;
+    const double t87 = 2.0*t21*t73;
+    const double t88 = t87*t74;
+    const double t89 = t88*t77;
+    const double t90 = (t89/t24);
+    const double t91 = t88*t37;
+    const double t92 = t91*t81;
+    const double t93 = t92*t65 + t35*t90 + t36*t90 - t88*t80;
+    const double t94 = t93*t38 + t86*t40;
+    const double t95 = t70*t56;
+    const double t96 = 2.0*t22*t73;
+    const double t97 = t96*t74;
+    const double t98 = t97*t77;
+    const double t99 = (t98/t24);
+    const double t100 = t97*t37;
+    const double t101 = t100*t81;
+    const double t102 = t101*t65 + t35*t99 + t36*t99 - t97*t80;
+    const double t103 = t102*t38 + t95*t40;
+    const double t104 = t68*t42 + t57*t39 + t59*t43;
+    const double t105 = t84*t42 + t71*t43;
+    const double t106 = t93*t42 + t86*t43 + t70*t39 + t41*t73;
+    const double t107 = t102*t42 + t95*t43;
+    const double t108 = t68*t44 + t58*t39 + t59*t45;
+    const double t109 = t84*t44 + t71*t45;
+    const double t110 = t93*t44 + t86*t45;
+    const double t111 = t102*t44 + t95*t45 + t70*t39 + t41*t73;
+    d_q[0] = 2.0*t69;
+    d_q[1] = 2.0*t85;
+    d_q[2] = 2.0*t94;
+    d_q[3] = 2.0*t103;
+    d_q[4] = 2.0*t104;
+    d_q[5] = 2.0*t105;
+    d_q[6] = 2.0*t106;
+    d_q[7] = 2.0*t107;
+    d_q[8] = 2.0*t108;
+    d_q[9] = 2.0*t109;
+    d_q[10] = 2.0*t110;
+    d_q[11] = 2.0*t111;
     out[0] = 2.0*t6;
     out[1] = 2.0*t7;
     out[2] = 2.0*t8;
@@ -18694,7 +18986,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_rotvec (value); 130 operations */
+/* spec entry: attitude_error_rotvec (value); 134 operations */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3])
 {
     const double q_0 = q[0];
@@ -18762,14 +19054,21 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
             if (t35) {
                 const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
                 const double t38 = atan((t34/t37));
-                t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if (t27) {
+                    t36 = t38;
+                } else {
+                    const double t39 = t38 + 1.2246467991473532e-16;
+                    t36 = t39 + 3.141592653589793;
+                }
             } else {
-                t36 = 1.5707963267948966 - atan((t2/t34));
+                const double t40 = 6.123233995736766e-17 - atan((t2/t34));
+                t36 = t40 + 1.5707963267948966;
             }
-            const double t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
+            const double t41 = (t36/t34);
+            t16 = t30*t41;
+            t17 = t31*t41;
+            t18 = t32*t41;
         }
     }
     out[0] = 2.0*t16;
@@ -18777,7 +19076,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     out[2] = 2.0*t18;
 }
 
-/* spec entry: attitude_error_rotvec (value and Jacobians); 779 operations */
+/* spec entry: attitude_error_rotvec (value and Jacobians); 846 operations */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -18846,14 +19145,21 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
                 if (t35) {
                     const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
                     const double t38 = atan((t34/t37));
-                    t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t36 = t38;
+                    } else {
+                        const double t39 = t38 + 1.2246467991473532e-16;
+                        t36 = t39 + 3.141592653589793;
+                    }
                 } else {
-                    t36 = 1.5707963267948966 - atan((t2/t34));
+                    const double t40 = 6.123233995736766e-17 - atan((t2/t34));
+                    t36 = t40 + 1.5707963267948966;
                 }
-                const double t39 = (t36/t34);
-                t16 = t30*t39;
-                t17 = t31*t39;
-                t18 = t32*t39;
+                const double t41 = (t36/t34);
+                t16 = t30*t41;
+                t17 = t31*t41;
+                t18 = t32*t41;
             }
         }
         out[0] = 2.0*t16;
@@ -18918,277 +19224,307 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
             if (t35) {
                 const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
                 const double t38 = atan((t34/t37));
-                t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
+                /* x < 0: the angle beyond pi/2 */
+                if (t27) {
+                    t36 = t38;
+                } else {
+                    const double t39 = t38 + 1.2246467991473532e-16;
+                    t36 = t39 + 3.141592653589793;
+                }
             } else {
-                t36 = 1.5707963267948966 - atan((t2/t34));
+                const double t40 = 6.123233995736766e-17 - atan((t2/t34));
+                t36 = t40 + 1.5707963267948966;
             }
-            const double t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
+            const double t41 = (t36/t34);
+            t16 = t30*t41;
+            t17 = t31*t41;
+            t18 = t32*t41;
         }
     }
-    const int t40 = (!t15);
-    const double t41 = ((t40) ? (1.0) : (t2));
-    const double t42 = (t6/t41);
-    const double t43 = (t10/t41);
-    const double t44 = (t14/t41);
-    const int t45 = (t6 == 0.0);
-    const int t46 = (t10 == 0.0);
-    const int t47 = (t14 == 0.0);
-    const int t48 = (t2 >= 0.0);
-    const int t49 = (!(t40 && (!(t45 && t46 && t47))));
-    const double t50 = ((t49) ? (1.0) : (t6));
-    const double t51 = ((t49) ? (0.0) : (t10));
-    const double t52 = ((t49) ? (0.0) : (t14));
-    const double t53 = (t50*t50) + (t51*t51) + (t52*t52);
-    const double t54 = sqrt(t53);
-    const int t55 = (t54 <= fabs(t2));
-    const double t56 = (((!(t55 && (t2 != 0.0)))) ? (1.0) : (t2));
-    double t57, t58, t59, t60, t61;
-    if (t55) {
-        const double t62 = atan((t54/t56));
-        t57 = ((t48) ? (t62) : (t62 + 3.141592653589793));
-        t58 = 0.0;
+    const int t42 = (!t15);
+    const double t43 = ((t42) ? (1.0) : (t2));
+    const double t44 = (t6/t43);
+    const double t45 = (t10/t43);
+    const double t46 = (t14/t43);
+    const int t47 = (t6 == 0.0);
+    const int t48 = (t10 == 0.0);
+    const int t49 = (t14 == 0.0);
+    const int t50 = (t2 >= 0.0);
+    const int t51 = (!(t42 && (!(t47 && t48 && t49))));
+    const double t52 = ((t51) ? (1.0) : (t6));
+    const double t53 = ((t51) ? (0.0) : (t10));
+    const double t54 = ((t51) ? (0.0) : (t14));
+    const double t55 = (t52*t52) + (t53*t53) + (t54*t54);
+    const double t56 = sqrt(t55);
+    const int t57 = (t56 <= fabs(t2));
+    const double t58 = (((!(t57 && (t2 != 0.0)))) ? (1.0) : (t2));
+    double t59, t60, t61, t62, t63;
+    if (t57) {
         t59 = 1.0;
-        t60 = 0.0;
-        t61 = 0.0;
-    } else {
-        t57 = 1.5707963267948966 - atan((t2/t54));
-        const double t63 = (t1/((((t1*t1)*(t0*t0))/t54/t54) + 1.0));
-        t58 = ((t0*t63)/t54/t54);
-        t59 = 0.0;
-        t60 = ((-t63)/t54);
-        t61 = 1.0;
-    }
-    double t64, t65, t66, t67, t68, t69, t70, t71;
-    if (t15) {
-        const double t72 = (t42*t42) + (t43*t43) + (t44*t44);
-        t64 = 1.0 - t72*(0.3333333333333333 - t72*(0.2 - t72*(0.14285714285714285 - t72*(0.1111111111111111 - t72*(0.09090909090909091 - t72*(0.07692307692307693 - 0.06666666666666667*t72))))));
-        const double t73 = t72*(0.07692307692307693 - 0.06666666666666667*t72);
-        const double t74 = t72*(0.09090909090909091 - t73);
-        const double t75 = t72*(0.1111111111111111 - t74);
-        const double t76 = t72*(0.14285714285714285 - t75);
-        const double t77 = t72*(0.2 - t76) - t72*(t76 - t72*(t75 - t72*(t74 - t72*(t73 - t72*((0.13333333333333333)*t72 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t65 = t42*t77;
-        t66 = 0.0;
-        t67 = 0.0;
-        t68 = t43*t77;
-        t69 = 0.0;
-        t70 = t44*t77;
-        t71 = 0.0;
-    } else {
-        const int t78 = (t45 && t46 && t47 && t48);
-        t64 = 0.0;
-        t65 = 0.0;
-        if (t78) {
-            t66 = 0.0;
-            t67 = 0.0;
-            t69 = 0.0;
-            t71 = 0.0;
+        const double t64 = atan((t56/t58));
+        if (t50) {
+            t60 = t64;
+            t61 = 0.0;
+            t62 = 1.0;
         } else {
-            t66 = (t57/t54);
-            t67 = t50;
-            t69 = t51;
-            t71 = t52;
+            const double t65 = t64 + 1.2246467991473532e-16;
+            t60 = t65 + 3.141592653589793;
+            t61 = 1.0;
+            t62 = 0.0;
         }
-        t68 = 0.0;
-        t70 = 0.0;
+        t63 = 0.0;
+    } else {
+        t59 = t56;
+        const double t66 = 6.123233995736766e-17 - atan((t2/t59));
+        t60 = t66 + 1.5707963267948966;
+        t61 = 0.0;
+        t62 = 0.0;
+        t63 = 1.0;
     }
-    const double t79 = (t6/t41/t41);
-    const double t82 = ((t40) ? (0.0) : (t1));
-    const double t85 = 2.0*t42;
-    const double t86 = 2.0*t43;
-    const double t87 = 2.0*t44;
-    const double t88 = (t10/t41/t41);
-    const double t92 = (t14/t41/t41);
-    const double t97 = ((t49) ? (0.0) : (1.0));
-    const double t99 = (t58/t54);
-    const double t100 = (t59/t54);
-    const double t101 = (t60/t54);
-    const double t102 = (t54*t54);
-    const double t103 = (t57/t102);
-    const double t104 = (0.5)/sqrt(t53);
-    const double t105 = 2.0*t50;
-    const double t106 = 2.0*t51;
-    const double t107 = 2.0*t52;
-    const double t113 = 1.0 + (t102/t56/t56);
-    const double t114 = (t54/t113/t56/t56);
-    const double t115 = (((!(t55 && (t2 != 0.0)))) ? (0.0) : (t1));
+    double t67, t68, t69, t70, t71, t72, t73, t74;
+    if (t15) {
+        const double t75 = (t44*t44) + (t45*t45) + (t46*t46);
+        t67 = 1.0 - t75*(0.3333333333333333 - t75*(0.2 - t75*(0.14285714285714285 - t75*(0.1111111111111111 - t75*(0.09090909090909091 - t75*(0.07692307692307693 - 0.06666666666666667*t75))))));
+        const double t76 = t75*(0.07692307692307693 - 0.06666666666666667*t75);
+        const double t77 = t75*(0.09090909090909091 - t76);
+        const double t78 = t75*(0.1111111111111111 - t77);
+        const double t79 = t75*(0.14285714285714285 - t78);
+        const double t80 = t75*(0.2 - t79) - t75*(t79 - t75*(t78 - t75*(t77 - t75*(t76 - t75*((0.13333333333333333)*t75 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t68 = t44*t80;
+        t69 = 0.0;
+        t70 = 0.0;
+        t71 = t45*t80;
+        t72 = 0.0;
+        t73 = t46*t80;
+        t74 = 0.0;
+    } else {
+        const int t81 = (t47 && t48 && t49 && t50);
+        t67 = 0.0;
+        t68 = 0.0;
+        if (t81) {
+            t69 = 0.0;
+            t70 = 0.0;
+            t72 = 0.0;
+            t74 = 0.0;
+        } else {
+            t69 = (t60/t56);
+            t70 = t52;
+            t72 = t53;
+            t74 = t54;
+        }
+        t71 = 0.0;
+        t73 = 0.0;
+    }
+    const double t82 = (t6/t43/t43);
+    const double t85 = ((t42) ? (0.0) : (t1));
+    const double t88 = 2.0*t44;
+    const double t89 = 2.0*t45;
+    const double t90 = 2.0*t46;
+    const double t91 = (t10/t43/t43);
+    const double t95 = (t14/t43/t43);
+    const double t100 = ((t51) ? (0.0) : (1.0));
+    const double t102 = (0.5)/sqrt(t55);
+    const double t103 = 2.0*t52;
+    const double t104 = 2.0*t53;
+    const double t105 = 2.0*t54;
+    const double t110 = (t56*t56);
+    const double t111 = 1.0 + (t110/t58/t58);
+    const double t112 = (t56/t111/t58/t58);
+    const double t113 = (((!(t57 && (t2 != 0.0)))) ? (0.0) : (t1));
+    const double t117 = (t63/t56);
+    const double t118 = (t60/t110);
+    const double t120 = (((t1*t1)*(t0*t0))/t59/t59) + 1.0;
+    const double t121 = (1.0/t120/t59);
     if (d_q != NULL) {
-        const double t80 = -q_ref_1;
-        const double t81 = t80*t1;
-        const double t83 = t82*q_ref_0;
-        const double t84 = (t81/t41) - t83*t79;
-        const double t89 = -q_ref_2;
-        const double t90 = t1*t89;
-        const double t91 = (t90/t41) - t83*t88;
-        const double t93 = -q_ref_3;
-        const double t94 = t1*t93;
-        const double t95 = (t94/t41) - t83*t92;
-        const double t96 = t84*t85 + t91*t86 + t95*t87;
-        const double t98 = t81*t97;
-        const double t108 = t90*t97;
-        const double t109 = t94*t97;
-        const double t110 = t98*t105 + t108*t106 + t109*t107;
-        const double t111 = t110*t104;
-        const double t112 = t111*t61;
-        const double t116 = t115*q_ref_0;
-        const double t117 = (t111/t113/t56) - t116*t114;
-        const double t118 = t112*t99 + t117*t100 + t101*q_ref_0 - t111*t103;
-        const double t119 = t84*t64 + t96*t65 + t98*t66 + t118*t67;
-        const double t120 = t1*q_ref_0;
-        const double t121 = t82*q_ref_1;
-        const double t122 = (t120/t41) - t121*t79;
-        const double t123 = (t94/t41) - t121*t88;
-        const double t124 = t1*q_ref_2;
-        const double t125 = (t124/t41) - t121*t92;
-        const double t126 = t122*t85 + t123*t86 + t125*t87;
-        const double t127 = t97*t120;
-        const double t128 = t124*t97;
-        const double t129 = t127*t105 + t109*t106 + t128*t107;
-        const double t130 = t129*t104;
-        const double t131 = t130*t61;
-        const double t132 = t115*q_ref_1;
-        const double t133 = (t130/t113/t56) - t132*t114;
-        const double t134 = t131*t99 + t133*t100 + t101*q_ref_1 - t130*t103;
-        const double t135 = t122*t64 + t126*t65 + t127*t66 + t134*t67;
-        const double t136 = t1*q_ref_3;
-        const double t137 = t82*q_ref_2;
-        const double t138 = (t136/t41) - t137*t79;
-        const double t139 = (t120/t41) - t137*t88;
-        const double t140 = (t81/t41) - t137*t92;
-        const double t141 = t138*t85 + t139*t86 + t140*t87;
-        const double t142 = t136*t97;
-        const double t143 = t98*t107 + t127*t106 + t142*t105;
-        const double t144 = t143*t104;
-        const double t145 = t144*t61;
-        const double t146 = t115*q_ref_2;
-        const double t147 = (t144/t113/t56) - t146*t114;
-        const double t148 = t145*t99 + t147*t100 + t101*q_ref_2 - t144*t103;
-        const double t149 = t138*t64 + t141*t65 + t142*t66 + t148*t67;
-        const double t150 = t82*q_ref_3;
-        const double t151 = (t90/t41) - t150*t79;
-        const double t152 = t1*q_ref_1;
-        const double t153 = (t152/t41) - t150*t88;
-        const double t154 = (t120/t41) - t150*t92;
-        const double t155 = t151*t85 + t153*t86 + t154*t87;
-        const double t156 = t152*t97;
-        const double t157 = t127*t107 + t108*t105 + t156*t106;
-        const double t158 = t157*t104;
-        const double t159 = t158*t61;
-        const double t160 = t115*q_ref_3;
-        const double t161 = (t158/t113/t56) - t160*t114;
-        const double t162 = t159*t99 + t161*t100 + t101*q_ref_3 - t158*t103;
-        const double t163 = t151*t64 + t155*t65 + t108*t66 + t162*t67;
-        const double t164 = t91*t64 + t96*t68 + t108*t66 + t118*t69;
-        const double t165 = t123*t64 + t126*t68 + t109*t66 + t134*t69;
-        const double t166 = t139*t64 + t141*t68 + t127*t66 + t148*t69;
-        const double t167 = t153*t64 + t155*t68 + t156*t66 + t162*t69;
-        const double t168 = t95*t64 + t96*t70 + t109*t66 + t118*t71;
-        const double t169 = t125*t64 + t126*t70 + t128*t66 + t134*t71;
-        const double t170 = t140*t64 + t141*t70 + t98*t66 + t148*t71;
-        const double t171 = t154*t64 + t155*t70 + t127*t66 + t162*t71;
-        d_q[0] = 2.0*t119;
-        d_q[1] = 2.0*t135;
-        d_q[2] = 2.0*t149;
-        d_q[3] = 2.0*t163;
-        d_q[4] = 2.0*t164;
-        d_q[5] = 2.0*t165;
-        d_q[6] = 2.0*t166;
-        d_q[7] = 2.0*t167;
-        d_q[8] = 2.0*t168;
-        d_q[9] = 2.0*t169;
-        d_q[10] = 2.0*t170;
-        d_q[11] = 2.0*t171;
+        const double t83 = -q_ref_1;
+        const double t84 = t83*t1;
+        const double t86 = t85*q_ref_0;
+        const double t87 = (t84/t43) - t86*t82;
+        const double t92 = -q_ref_2;
+        const double t93 = t1*t92;
+        const double t94 = (t93/t43) - t86*t91;
+        const double t96 = -q_ref_3;
+        const double t97 = t1*t96;
+        const double t98 = (t97/t43) - t86*t95;
+        const double t99 = t87*t88 + t94*t89 + t98*t90;
+        const double t101 = t84*t100;
+        const double t106 = t93*t100;
+        const double t107 = t97*t100;
+        const double t108 = t101*t103 + t106*t104 + t107*t105;
+        const double t109 = t108*t102;
+        const double t114 = t113*q_ref_0;
+        const double t115 = (t109/t111/t58) - t114*t112;
+        const double t116 = (t115/t56);
+        const double t119 = t1*q_ref_0;
+        const double t122 = t109*t63;
+        const double t123 = ((t1*t122*t0)/t120/t59/t59) - t121*t119;
+        const double t124 = t123*t117 + t61*t116 + t116*t62 - t109*t118;
+        const double t125 = t87*t67 + t99*t68 + t101*t69 + t124*t70;
+        const double t126 = t85*q_ref_1;
+        const double t127 = (t119/t43) - t126*t82;
+        const double t128 = (t97/t43) - t126*t91;
+        const double t129 = t1*q_ref_2;
+        const double t130 = (t129/t43) - t126*t95;
+        const double t131 = t127*t88 + t128*t89 + t130*t90;
+        const double t132 = t100*t119;
+        const double t133 = t129*t100;
+        const double t134 = t132*t103 + t107*t104 + t133*t105;
+        const double t135 = t134*t102;
+        const double t136 = t113*q_ref_1;
+        const double t137 = (t135/t111/t58) - t136*t112;
+        const double t138 = (t137/t56);
+        const double t139 = t1*q_ref_1;
+        const double t140 = t135*t63;
+        const double t141 = ((t1*t140*t0)/t120/t59/t59) - t121*t139;
+        const double t142 = t141*t117 + t61*t138 + t62*t138 - t135*t118;
+        const double t143 = t127*t67 + t131*t68 + t132*t69 + t142*t70;
+        const double t144 = t1*q_ref_3;
+        const double t145 = t85*q_ref_2;
+        const double t146 = (t144/t43) - t145*t82;
+        const double t147 = (t119/t43) - t145*t91;
+        const double t148 = (t84/t43) - t145*t95;
+        const double t149 = t146*t88 + t147*t89 + t148*t90;
+        const double t150 = t100*t144;
+        const double t151 = t101*t105 + t132*t104 + t150*t103;
+        const double t152 = t151*t102;
+        const double t153 = t113*q_ref_2;
+        const double t154 = (t152/t111/t58) - t153*t112;
+        const double t155 = (t154/t56);
+        const double t156 = t152*t63;
+        const double t157 = ((t1*t156*t0)/t120/t59/t59) - t129*t121;
+        const double t158 = t157*t117 + t61*t155 + t62*t155 - t152*t118;
+        const double t159 = t146*t67 + t149*t68 + t150*t69 + t158*t70;
+        const double t160 = t85*q_ref_3;
+        const double t161 = (t93/t43) - t160*t82;
+        const double t162 = (t139/t43) - t160*t91;
+        const double t163 = (t119/t43) - t160*t95;
+        const double t164 = t161*t88 + t162*t89 + t163*t90;
+        const double t165 = t100*t139;
+        const double t166 = t132*t105 + t106*t103 + t165*t104;
+        const double t167 = t166*t102;
+        const double t168 = t113*q_ref_3;
+        const double t169 = (t167/t111/t58) - t168*t112;
+        const double t170 = (t169/t56);
+        const double t171 = t167*t63;
+        const double t172 = ((t1*t171*t0)/t120/t59/t59) - t121*t144;
+        const double t173 = t172*t117 + t61*t170 + t62*t170 - t167*t118;
+        const double t174 = t161*t67 + t164*t68 + t106*t69 + t173*t70;
+        const double t175 = t94*t67 + t99*t71 + t106*t69 + t124*t72;
+        const double t176 = t128*t67 + t131*t71 + t107*t69 + t142*t72;
+        const double t177 = t147*t67 + t149*t71 + t132*t69 + t158*t72;
+        const double t178 = t162*t67 + t164*t71 + t165*t69 + t173*t72;
+        const double t179 = t98*t67 + t99*t73 + t107*t69 + t124*t74;
+        const double t180 = t130*t67 + t131*t73 + t133*t69 + t142*t74;
+        const double t181 = t148*t67 + t149*t73 + t101*t69 + t158*t74;
+        const double t182 = t163*t67 + t164*t73 + t132*t69 + t173*t74;
+        d_q[0] = 2.0*t125;
+        d_q[1] = 2.0*t143;
+        d_q[2] = 2.0*t159;
+        d_q[3] = 2.0*t174;
+        d_q[4] = 2.0*t175;
+        d_q[5] = 2.0*t176;
+        d_q[6] = 2.0*t177;
+        d_q[7] = 2.0*t178;
+        d_q[8] = 2.0*t179;
+        d_q[9] = 2.0*t180;
+        d_q[10] = 2.0*t181;
+        d_q[11] = 2.0*t182;
     }
     if (d_q_ref != NULL) {
-        const double t172 = t1*q_1;
-        const double t173 = t82*q_0;
-        const double t174 = (t172/t41) - t173*t79;
-        const double t175 = t1*q_2;
-        const double t176 = (t175/t41) - t173*t88;
-        const double t177 = t1*q_3;
-        const double t178 = (t177/t41) - t173*t92;
-        const double t179 = t174*t85 + t176*t86 + t178*t87;
-        const double t180 = t97*t172;
-        const double t181 = t97*t175;
-        const double t182 = t97*t177;
-        const double t183 = t180*t105 + t181*t106 + t182*t107;
-        const double t184 = t183*t104;
-        const double t185 = t184*t61;
-        const double t186 = t115*q_0;
-        const double t187 = (t184/t113/t56) - t186*t114;
-        const double t188 = t185*t99 + t187*t100 + t101*q_0 - t184*t103;
-        const double t189 = t174*t64 + t179*t65 + t180*t66 + t188*t67;
-        const double t190 = -q_0;
-        const double t191 = t190*t1;
-        const double t192 = t82*q_1;
-        const double t193 = (t191/t41) - t192*t79;
-        const double t194 = (t177/t41) - t192*t88;
-        const double t195 = -q_2;
-        const double t196 = t1*t195;
-        const double t197 = (t196/t41) - t192*t92;
-        const double t198 = t193*t85 + t194*t86 + t197*t87;
-        const double t199 = t191*t97;
-        const double t200 = t196*t97;
-        const double t201 = t199*t105 + t182*t106 + t200*t107;
-        const double t202 = t201*t104;
-        const double t203 = t202*t61;
-        const double t204 = t115*q_1;
-        const double t205 = (t202/t113/t56) - t204*t114;
-        const double t206 = t203*t99 + t205*t100 + t101*q_1 - t202*t103;
-        const double t207 = t193*t64 + t198*t65 + t199*t66 + t206*t67;
-        const double t208 = -q_3;
+        const double t183 = t1*q_1;
+        const double t184 = t85*q_0;
+        const double t185 = (t183/t43) - t184*t82;
+        const double t186 = t1*q_2;
+        const double t187 = (t186/t43) - t184*t91;
+        const double t188 = t1*q_3;
+        const double t189 = (t188/t43) - t184*t95;
+        const double t190 = t185*t88 + t187*t89 + t189*t90;
+        const double t191 = t100*t183;
+        const double t192 = t100*t186;
+        const double t193 = t100*t188;
+        const double t194 = t191*t103 + t192*t104 + t193*t105;
+        const double t195 = t194*t102;
+        const double t196 = t113*q_0;
+        const double t197 = (t195/t111/t58) - t196*t112;
+        const double t198 = (t197/t56);
+        const double t199 = t195*t63;
+        const double t200 = ((t1*t199*t0)/t120/t59/t59) - t1*t121*q_0;
+        const double t201 = t200*t117 + t61*t198 + t62*t198 - t195*t118;
+        const double t202 = t185*t67 + t190*t68 + t191*t69 + t201*t70;
+        const double t203 = -q_0;
+        const double t204 = t203*t1;
+        const double t205 = t85*q_1;
+        const double t206 = (t204/t43) - t205*t82;
+        const double t207 = (t188/t43) - t205*t91;
+        const double t208 = -q_2;
         const double t209 = t1*t208;
-        const double t210 = t82*q_2;
-        const double t211 = (t209/t41) - t210*t79;
-        const double t212 = (t191/t41) - t210*t88;
-        const double t213 = (t172/t41) - t210*t92;
-        const double t214 = t211*t85 + t212*t86 + t213*t87;
-        const double t215 = t209*t97;
-        const double t216 = t180*t107 + t199*t106 + t215*t105;
-        const double t217 = t216*t104;
-        const double t218 = t217*t61;
-        const double t219 = t115*q_2;
-        const double t220 = (t217/t113/t56) - t219*t114;
-        const double t221 = t218*t99 + t220*t100 + t101*q_2 - t217*t103;
-        const double t222 = t211*t64 + t214*t65 + t215*t66 + t221*t67;
-        const double t223 = t82*q_3;
-        const double t224 = (t175/t41) - t223*t79;
-        const double t225 = -q_1;
-        const double t226 = t1*t225;
-        const double t227 = (t226/t41) - t223*t88;
-        const double t228 = (t191/t41) - t223*t92;
-        const double t229 = t224*t85 + t227*t86 + t228*t87;
-        const double t230 = t226*t97;
-        const double t231 = t199*t107 + t181*t105 + t230*t106;
-        const double t232 = t231*t104;
-        const double t233 = t232*t61;
-        const double t234 = t115*q_3;
-        const double t235 = (t232/t113/t56) - t234*t114;
-        const double t236 = t233*t99 + t235*t100 + t101*q_3 - t232*t103;
-        const double t237 = t224*t64 + t229*t65 + t181*t66 + t236*t67;
-        const double t238 = t176*t64 + t179*t68 + t181*t66 + t188*t69;
-        const double t239 = t194*t64 + t198*t68 + t182*t66 + t206*t69;
-        const double t240 = t212*t64 + t214*t68 + t199*t66 + t221*t69;
-        const double t241 = t227*t64 + t229*t68 + t230*t66 + t236*t69;
-        const double t242 = t178*t64 + t179*t70 + t182*t66 + t188*t71;
-        const double t243 = t197*t64 + t198*t70 + t200*t66 + t206*t71;
-        const double t244 = t213*t64 + t214*t70 + t180*t66 + t221*t71;
-        const double t245 = t228*t64 + t229*t70 + t199*t66 + t236*t71;
-        d_q_ref[0] = 2.0*t189;
-        d_q_ref[1] = 2.0*t207;
-        d_q_ref[2] = 2.0*t222;
-        d_q_ref[3] = 2.0*t237;
-        d_q_ref[4] = 2.0*t238;
-        d_q_ref[5] = 2.0*t239;
-        d_q_ref[6] = 2.0*t240;
-        d_q_ref[7] = 2.0*t241;
-        d_q_ref[8] = 2.0*t242;
-        d_q_ref[9] = 2.0*t243;
-        d_q_ref[10] = 2.0*t244;
-        d_q_ref[11] = 2.0*t245;
+        const double t210 = (t209/t43) - t205*t95;
+        const double t211 = t206*t88 + t207*t89 + t210*t90;
+        const double t212 = t204*t100;
+        const double t213 = t209*t100;
+        const double t214 = t212*t103 + t193*t104 + t213*t105;
+        const double t215 = t214*t102;
+        const double t216 = t113*q_1;
+        const double t217 = (t215/t111/t58) - t216*t112;
+        const double t218 = (t217/t56);
+        const double t219 = t215*t63;
+        const double t220 = ((t1*t219*t0)/t120/t59/t59) - t121*t183;
+        const double t221 = t220*t117 + t61*t218 + t62*t218 - t215*t118;
+        const double t222 = t206*t67 + t211*t68 + t212*t69 + t221*t70;
+        const double t223 = -q_3;
+        const double t224 = t1*t223;
+        const double t225 = t85*q_2;
+        const double t226 = (t224/t43) - t225*t82;
+        const double t227 = (t204/t43) - t225*t91;
+        const double t228 = (t183/t43) - t225*t95;
+        const double t229 = t226*t88 + t227*t89 + t228*t90;
+        const double t230 = t224*t100;
+        const double t231 = t191*t105 + t212*t104 + t230*t103;
+        const double t232 = t231*t102;
+        const double t233 = t113*q_2;
+        const double t234 = (t232/t111/t58) - t233*t112;
+        const double t235 = (t234/t56);
+        const double t236 = t232*t63;
+        const double t237 = ((t1*t236*t0)/t120/t59/t59) - t121*t186;
+        const double t238 = t237*t117 + t61*t235 + t62*t235 - t232*t118;
+        const double t239 = t226*t67 + t229*t68 + t230*t69 + t238*t70;
+        const double t240 = t85*q_3;
+        const double t241 = (t186/t43) - t240*t82;
+        const double t242 = -q_1;
+        const double t243 = t1*t242;
+        const double t244 = (t243/t43) - t240*t91;
+        const double t245 = (t204/t43) - t240*t95;
+        const double t246 = t241*t88 + t244*t89 + t245*t90;
+        const double t247 = t243*t100;
+        const double t248 = t212*t105 + t192*t103 + t247*t104;
+        const double t249 = t248*t102;
+        const double t250 = t113*q_3;
+        const double t251 = (t249/t111/t58) - t250*t112;
+        const double t252 = (t251/t56);
+        const double t253 = t249*t63;
+        const double t254 = ((t1*t253*t0)/t120/t59/t59) - t121*t188;
+        const double t255 = t254*t117 + t61*t252 + t62*t252 - t249*t118;
+        const double t256 = t241*t67 + t246*t68 + t192*t69 + t255*t70;
+        const double t257 = t187*t67 + t190*t71 + t192*t69 + t201*t72;
+        const double t258 = t207*t67 + t211*t71 + t193*t69 + t221*t72;
+        const double t259 = t227*t67 + t229*t71 + t212*t69 + t238*t72;
+        const double t260 = t244*t67 + t246*t71 + t247*t69 + t255*t72;
+        const double t261 = t189*t67 + t190*t73 + t193*t69 + t201*t74;
+        const double t262 = t210*t67 + t211*t73 + t213*t69 + t221*t74;
+        const double t263 = t228*t67 + t229*t73 + t191*t69 + t238*t74;
+        const double t264 = t245*t67 + t246*t73 + t212*t69 + t255*t74;
+        d_q_ref[0] = 2.0*t202;
+        d_q_ref[1] = 2.0*t222;
+        d_q_ref[2] = 2.0*t239;
+        d_q_ref[3] = 2.0*t256;
+        d_q_ref[4] = 2.0*t257;
+        d_q_ref[5] = 2.0*t258;
+        d_q_ref[6] = 2.0*t259;
+        d_q_ref[7] = 2.0*t260;
+        d_q_ref[8] = 2.0*t261;
+        d_q_ref[9] = 2.0*t262;
+        d_q_ref[10] = 2.0*t263;
+        d_q_ref[11] = 2.0*t264;
     }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;

@@ -256,7 +256,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 117.
+ * Operation count: 121.
  */
 void qs_log(const double q[4], double out[4]);
 
@@ -264,7 +264,7 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 381.
+ * Operation count: 399.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
@@ -272,7 +272,7 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 176.
+ * Operation count: 181.
  */
 void qs_power(const double q[4], double t, double out[4]);
 
@@ -280,7 +280,7 @@ void qs_power(const double q[4], double t, double out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 815.
+ * Operation count: 841.
  */
 void qs_power_with_jacobians(const double q[4], double t, double out[4], double *d_q, double *d_t);
 
@@ -288,7 +288,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 212.
+ * Operation count: 216.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
@@ -296,7 +296,7 @@ void qs_power_quat(const double q[4], const double p[4], double out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1057.
+ * Operation count: 1079.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -304,7 +304,7 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 247.
+ * Operation count: 252.
  */
 void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -312,7 +312,7 @@ void qs_slerp(const double q0[4], const double q1[4], double t, double out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1780.
+ * Operation count: 1838.
  */
 void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -320,7 +320,7 @@ void qs_slerp_with_jacobians(const double q0[4], const double q1[4], double t, d
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 263.
+ * Operation count: 268.
  */
 void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double out[4]);
 
@@ -328,7 +328,7 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1813.
+ * Operation count: 1856.
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
@@ -512,7 +512,7 @@ void qs_distance_euclidean_with_jacobians(const double q[4], const double p[4], 
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 213.
+ * Operation count: 221.
  */
 void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
 
@@ -520,7 +520,7 @@ void qs_distance_intrinsic(const double q[4], const double p[4], double *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1163.
+ * Operation count: 1225.
  */
 void qs_distance_intrinsic_with_jacobians(const double q[4], const double p[4], double *out, double *d_q, double *d_p);
 
@@ -608,7 +608,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 66.
+ * Operation count: 72.
  */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 
@@ -616,7 +616,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 155.
+ * Operation count: 179.
  */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
@@ -640,7 +640,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 94.
+ * Operation count: 98.
  */
 void qs_to_rotvec(const double q[4], double out[3]);
 
@@ -648,7 +648,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 299.
+ * Operation count: 317.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -704,7 +704,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 130.
+ * Operation count: 134.
  */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
 
@@ -712,7 +712,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 779.
+ * Operation count: 846.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "7b59dfda541dcc74";
+    return "1704c1314a77e7f9";
 }
 
 /* spec entry: pure (value), batched */

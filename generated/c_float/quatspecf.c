@@ -8643,7 +8643,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log (value); 105 operations */
+/* spec entry: log (value); 110 operations */
 void qsf_log(const float q[4], float out[4])
 {
     const float q_0 = q[0];
@@ -8711,14 +8711,21 @@ void qsf_log(const float q[4], float out[4])
                 if (t27) {
                     const float t29 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                     const float t30 = atanf((t26/t29));
-                    t28 = ((t19) ? (t30) : (t30 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t19) {
+                        t28 = t30;
+                    } else {
+                        const float t31 = t30 - 8.742278e-08f;
+                        t28 = t31 + 3.1415927f;
+                    }
                 } else {
-                    t28 = 1.5707964f - atanf((q_0/t26));
+                    const float t32 = -atanf((q_0/t26)) - 4.371139e-08f;
+                    t28 = t32 + 1.5707964f;
                 }
-                const float t31 = (t28/t26);
-                t10 = t31*t22;
-                t11 = t31*t23;
-                t12 = t31*t24;
+                const float t33 = (t28/t26);
+                t10 = t33*t22;
+                t11 = t33*t23;
+                t12 = t33*t24;
             }
         }
     }
@@ -8728,7 +8735,7 @@ void qsf_log(const float q[4], float out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 340 operations */
+/* spec entry: log (value and Jacobians); 359 operations */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
@@ -8797,14 +8804,21 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                     if (t27) {
                         const float t29 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                         const float t30 = atanf((t26/t29));
-                        t28 = ((t19) ? (t30) : (t30 + 3.1415927f));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t19) {
+                            t28 = t30;
+                        } else {
+                            const float t31 = t30 - 8.742278e-08f;
+                            t28 = t31 + 3.1415927f;
+                        }
                     } else {
-                        t28 = 1.5707964f - atanf((q_0/t26));
+                        const float t32 = -atanf((q_0/t26)) - 4.371139e-08f;
+                        t28 = t32 + 1.5707964f;
                     }
-                    const float t31 = (t28/t26);
-                    t10 = t31*t22;
-                    t11 = t31*t23;
-                    t12 = t31*t24;
+                    const float t33 = (t28/t26);
+                    t10 = t33*t22;
+                    t11 = t33*t23;
+                    t12 = t33*t24;
                 }
             }
         }
@@ -8821,45 +8835,45 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5f) && (t1 < 2.0f));
-    float t3, t32, t33, t34;
+    float t3, t34, t35, t36;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        float t5, t35;
+        float t5, t37;
         /* tiny argument: series */
         if ((fabsf(t4) < 9.536743e-07f)) {
             t5 = t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)));
-            const float t36 = t4*(0.33333334f - 0.25f*t4);
-            t35 = t4*(t36 - t4*((0.5f)*t4 - 0.33333334f) - 0.5f) + 1.0f - t4*(0.5f - t36);
+            const float t38 = t4*(0.33333334f - 0.25f*t4);
+            t37 = t4*(t38 - t4*((0.5f)*t4 - 0.33333334f) - 0.5f) + 1.0f - t4*(0.5f - t38);
         } else {
             t5 = log1pf(t4);
-            t35 = (1.0f/((t4 + 1.0f)));
+            t37 = (1.0f/((t4 + 1.0f)));
         }
         t3 = (0.5f)*t5;
-        t32 = 0.0f;
-        t33 = (0.5f)*t35;
         t34 = 0.0f;
+        t35 = (0.5f)*t37;
+        t36 = 0.0f;
     } else {
         t3 = (0.5f)*logf(t1);
-        t32 = ((0.5f)/t1);
-        t33 = 0.0f;
-        t34 = 1.0f;
+        t34 = ((0.5f)/t1);
+        t35 = 0.0f;
+        t36 = 1.0f;
     }
     const int t6 = (q_1 == 0.0f);
     const int t7 = (q_2 == 0.0f);
     const int t8 = (q_3 == 0.0f);
     const int t9 = (t6 && t7 && t8 && (q_0 < 0.0f));
     const int t13 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t37 = (!t13);
-    const float t38 = ((t37) ? (1.0f) : (q_0));
-    const float t14 = (q_1/t38);
-    const float t15 = (q_2/t38);
-    const float t16 = (q_3/t38);
+    const int t39 = (!t13);
+    const float t40 = ((t39) ? (1.0f) : (q_0));
+    const float t14 = (q_1/t40);
+    const float t15 = (q_2/t40);
+    const float t16 = (q_3/t40);
     const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
     const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
     const int t19 = (q_0 >= 0.0f);
     const int t20 = (t6 && t7 && t8 && t19);
-    const int t21 = (!(t37 && (!(t6 && t7 && t8))));
+    const int t21 = (!(t39 && (!(t6 && t7 && t8))));
     const float t22 = ((t21) ? (1.0f) : (q_1));
     const float t23 = ((t21) ? (0.0f) : (q_2));
     const float t24 = ((t21) ? (0.0f) : (q_3));
@@ -8871,167 +8885,184 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
     const float t26 = sqrtf(t25);
     const int t27 = (t26 <= fabsf(q_0));
     const float t29 = (((!(t27 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
-    float t28, t39, t40, t41, t42;
+    float t41, t28, t42, t43, t44;
     if (t27) {
+        t41 = 1.0f;
         const float t30 = atanf((t26/t29));
-        t28 = ((t19) ? (t30) : (t30 + 3.1415927f));
-        t39 = 1.0f;
-        t40 = 0.0f;
-        t41 = 0.0f;
-        t42 = 0.0f;
+        /* x < 0: the angle beyond pi/2 */
+        if (t19) {
+            t28 = t30;
+            t42 = 0.0f;
+            t43 = 1.0f;
+        } else {
+            const float t31 = t30 - 8.742278e-08f;
+            t28 = t31 + 3.1415927f;
+            t42 = 1.0f;
+            t43 = 0.0f;
+        }
+        t44 = 0.0f;
     } else {
-        t28 = 1.5707964f - atanf((q_0/t26));
-        t39 = 0.0f;
-        const float t43 = 1.0f + ((q_0*q_0)/t26/t26);
-        t40 = ((-1.0f)/t43/t26);
-        t41 = (q_0/t43/t26/t26);
-        t42 = 1.0f;
+        t41 = t26;
+        const float t32 = -atanf((q_0/t41)) - 4.371139e-08f;
+        t28 = t32 + 1.5707964f;
+        t42 = 0.0f;
+        t43 = 0.0f;
+        t44 = 1.0f;
     }
-    const float t31 = (t28/t26);
-    float t10, t11, t12, t44;
+    const float t33 = (t28/t26);
+    float t10, t11, t12, t45;
     /* negative real axis: angle pi about x */
     if (t9) {
         t10 = 3.1415927f;
         t11 = 0.0f;
         t12 = 0.0f;
-        t44 = 0.0f;
+        t45 = 0.0f;
     } else {
         if (t13) {
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
         } else {
-            t10 = ((t20) ? (0.0f) : (t31*t22));
-            t11 = ((t20) ? (0.0f) : (t31*t23));
-            t12 = ((t20) ? (0.0f) : (t31*t24));
+            t10 = ((t20) ? (0.0f) : (t33*t22));
+            t11 = ((t20) ? (0.0f) : (t33*t23));
+            t12 = ((t20) ? (0.0f) : (t33*t24));
         }
-        t44 = 1.0f;
+        t45 = 1.0f;
     }
-    const float t45 = 2.0f*q_0;
-    const float t46 = t45*t34;
-    const int t47 = (!t2);
-    const float t48 = ((t47) ? (0.0f) : (t45));
-    const float t49 = t46*t32 + t48*t33;
-    const float t50 = 2.0f*q_1;
-    const float t51 = t50*t34;
-    const float t52 = ((t47) ? (0.0f) : (t50));
-    const float t53 = t51*t32 + t52*t33;
-    const float t54 = 2.0f*q_2;
-    const float t55 = t54*t34;
-    const float t56 = ((t47) ? (0.0f) : (t54));
-    const float t57 = t55*t32 + t56*t33;
-    const float t58 = 2.0f*q_3;
-    const float t59 = t58*t34;
-    const float t60 = ((t47) ? (0.0f) : (t58));
-    const float t61 = t59*t32 + t60*t33;
-    float t62, t63, t64, t65, t66, t67, t68, t69;
+    const float t46 = 2.0f*q_0;
+    const float t47 = t46*t36;
+    const int t48 = (!t2);
+    const float t49 = ((t48) ? (0.0f) : (t46));
+    const float t50 = t47*t34 + t49*t35;
+    const float t51 = 2.0f*q_1;
+    const float t52 = t51*t36;
+    const float t53 = ((t48) ? (0.0f) : (t51));
+    const float t54 = t52*t34 + t53*t35;
+    const float t55 = 2.0f*q_2;
+    const float t56 = t55*t36;
+    const float t57 = ((t48) ? (0.0f) : (t55));
+    const float t58 = t56*t34 + t57*t35;
+    const float t59 = 2.0f*q_3;
+    const float t60 = t59*t36;
+    const float t61 = ((t48) ? (0.0f) : (t59));
+    const float t62 = t60*t34 + t61*t35;
+    float t63, t64, t65, t66, t67, t68, t69, t70;
     if (t13) {
-        t62 = 0.0f;
-        t63 = t18;
-        const float t70 = t17*(0.14285715f - 0.11111111f*t17);
-        const float t71 = t17*(0.2f - t70) - t17*(t70 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t64 = t14*t71;
-        t65 = 0.0f;
-        t66 = 0.0f;
-        t67 = t15*t71;
-        t68 = 0.0f;
-        t69 = t16*t71;
-    } else {
-        t62 = ((t20) ? (0.0f) : (t22));
         t63 = 0.0f;
-        t64 = 0.0f;
-        t65 = ((t20) ? (0.0f) : (t31));
-        t66 = ((t20) ? (0.0f) : (t23));
+        t64 = t18;
+        const float t71 = t17*(0.14285715f - 0.11111111f*t17);
+        const float t72 = t17*(0.2f - t71) - t17*(t71 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t65 = t14*t72;
+        t66 = 0.0f;
         t67 = 0.0f;
-        t68 = ((t20) ? (0.0f) : (t24));
+        t68 = t15*t72;
         t69 = 0.0f;
+        t70 = t16*t72;
+    } else {
+        t63 = ((t20) ? (0.0f) : (t22));
+        t64 = 0.0f;
+        t65 = 0.0f;
+        t66 = ((t20) ? (0.0f) : (t33));
+        t67 = ((t20) ? (0.0f) : (t23));
+        t68 = 0.0f;
+        t69 = ((t20) ? (0.0f) : (t24));
+        t70 = 0.0f;
     }
-    const float t72 = ((t37) ? (0.0f) : (1.0f));
-    const float t73 = (t72/t38/t38);
-    const float t74 = -t73*q_1;
-    const float t75 = 2.0f*t14;
-    const float t76 = 2.0f*t15;
-    const float t77 = 2.0f*t16;
-    const float t78 = -t73*q_2;
-    const float t79 = -t73*q_3;
-    const float t80 = t74*t75 + t78*t76 + t79*t77;
-    const float t81 = (t39/t26);
+    const float t73 = ((t39) ? (0.0f) : (1.0f));
+    const float t74 = (t73/t40/t40);
+    const float t75 = -t74*q_1;
+    const float t76 = 2.0f*t14;
+    const float t77 = 2.0f*t15;
+    const float t78 = 2.0f*t16;
+    const float t79 = -t74*q_2;
+    const float t80 = -t74*q_3;
+    const float t81 = t75*t76 + t79*t77 + t80*t78;
     const float t82 = (t26*t26);
     const float t83 = 1.0f + (t82/t29/t29);
     const float t84 = (((!(t27 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
     const float t85 = ((-t84*t26)/t83/t29/t29);
-    const float t86 = t85*t81 + (t40/t26);
-    const float t87 = t86*t62 + t74*t63 + t80*t64;
-    const float t88 = t87*t44;
-    const float t89 = (1.0f/(t38));
-    const float t90 = t89*t75;
-    const float t91 = ((t21) ? (0.0f) : (1.0f));
-    const float t92 = (t41/t26);
-    const float t93 = (t28/t82);
-    const float t94 = (0.5f)/sqrtf(t25);
-    const float t95 = 2.0f*t22*t91;
-    const float t96 = t95*t94;
-    const float t97 = t96*t42;
-    const float t98 = (1.0f/t83/t29);
-    const float t99 = t96*t98;
-    const float t100 = t97*t92 + t99*t81 - t96*t93;
-    const float t101 = t100*t62 + t89*t63 + t90*t64 + t65*t91;
-    const float t102 = t101*t44;
-    const float t103 = t89*t76;
-    const float t104 = 2.0f*t23*t91;
-    const float t105 = t104*t94;
-    const float t106 = t105*t42;
-    const float t107 = t105*t98;
-    const float t108 = t106*t92 + t107*t81 - t105*t93;
-    const float t109 = t108*t62 + t103*t64;
-    const float t110 = t109*t44;
-    const float t111 = t89*t77;
-    const float t112 = 2.0f*t24*t91;
-    const float t113 = t112*t94;
-    const float t114 = t113*t42;
-    const float t115 = t113*t98;
-    const float t116 = t114*t92 + t115*t81 - t113*t93;
-    const float t117 = t116*t62 + t111*t64;
-    const float t118 = t117*t44;
-    const float t119 = t86*t66 + t78*t63 + t80*t67;
-    const float t120 = t119*t44;
-    const float t121 = t100*t66 + t90*t67;
-    const float t122 = t121*t44;
-    const float t123 = t108*t66 + t89*t63 + t103*t67 + t65*t91;
-    const float t124 = t123*t44;
-    const float t125 = t116*t66 + t111*t67;
-    const float t126 = t125*t44;
-    const float t127 = t86*t68 + t79*t63 + t80*t69;
-    const float t128 = t127*t44;
-    const float t129 = t100*t68 + t90*t69;
-    const float t130 = t129*t44;
-    const float t131 = t108*t68 + t103*t69;
-    const float t132 = t131*t44;
-    const float t133 = t116*t68 + t89*t63 + t111*t69 + t65*t91;
-    const float t134 = t133*t44;
-    d_q[0] = t49;
-    d_q[1] = t53;
-    d_q[2] = t57;
-    d_q[3] = t61;
-    d_q[4] = t88;
-    d_q[5] = t102;
-    d_q[6] = t110;
-    d_q[7] = t118;
-    d_q[8] = t120;
-    d_q[9] = t122;
-    d_q[10] = t124;
-    d_q[11] = t126;
-    d_q[12] = t128;
-    d_q[13] = t130;
-    d_q[14] = t132;
-    d_q[15] = t134;
+    const float t86 = (t85/t26);
+    const float t87 = (t44/t26);
+    const float t88 = 1.0f + ((q_0*q_0)/t41/t41);
+    const float t89 = ((-1.0f)/t88/t41);
+    const float t90 = t89*t87 + t42*t86 + t86*t43;
+    const float t91 = t90*t63 + t75*t64 + t81*t65;
+    const float t92 = t91*t45;
+    const float t93 = (1.0f/(t40));
+    const float t94 = t93*t76;
+    const float t95 = ((t21) ? (0.0f) : (1.0f));
+    const float t96 = (0.5f)/sqrtf(t25);
+    const float t97 = 2.0f*t22*t95;
+    const float t98 = t97*t96;
+    const float t99 = (1.0f/t83/t29);
+    const float t100 = t98*t99;
+    const float t101 = (t100/t26);
+    const float t102 = (t28/t82);
+    const float t103 = (q_0/t88/t41/t41);
+    const float t104 = t98*t44;
+    const float t105 = t104*t103;
+    const float t106 = t105*t87 + t42*t101 + t43*t101 - t98*t102;
+    const float t107 = t106*t63 + t93*t64 + t94*t65 + t66*t95;
+    const float t108 = t107*t45;
+    const float t109 = t93*t77;
+    const float t110 = 2.0f*t23*t95;
+    const float t111 = t110*t96;
+    const float t112 = t111*t99;
+    const float t113 = (t112/t26);
+    const float t114 = t111*t44;
+    const float t115 = t114*t103;
+    const float t116 = t115*t87 + t42*t113 + t43*t113 - t111*t102;
+    const float t117 = t116*t63 + t109*t65;
+    const float t118 = t117*t45;
+    const float t119 = t93*t78;
+    const float t120 = 2.0f*t24*t95;
+    const float t121 = t120*t96;
+    const float t122 = t121*t99;
+    const float t123 = (t122/t26);
+    const float t124 = t121*t44;
+    const float t125 = t124*t103;
+    const float t126 = t125*t87 + t42*t123 + t43*t123 - t121*t102;
+    const float t127 = t126*t63 + t119*t65;
+    const float t128 = t127*t45;
+    const float t129 = t90*t67 + t79*t64 + t81*t68;
+    const float t130 = t129*t45;
+    const float t131 = t106*t67 + t94*t68;
+    const float t132 = t131*t45;
+    const float t133 = t116*t67 + t93*t64 + t109*t68 + t66*t95;
+    const float t134 = t133*t45;
+    const float t135 = t126*t67 + t119*t68;
+    const float t136 = t135*t45;
+    const float t137 = t90*t69 + t80*t64 + t81*t70;
+    const float t138 = t137*t45;
+    const float t139 = t106*t69 + t94*t70;
+    const float t140 = t139*t45;
+    const float t141 = t116*t69 + t109*t70;
+    const float t142 = t141*t45;
+    const float t143 = t126*t69 + t93*t64 + t119*t70 + t66*t95;
+    const float t144 = t143*t45;
+    d_q[0] = t50;
+    d_q[1] = t54;
+    d_q[2] = t58;
+    d_q[3] = t62;
+    d_q[4] = t92;
+    d_q[5] = t108;
+    d_q[6] = t118;
+    d_q[7] = t128;
+    d_q[8] = t130;
+    d_q[9] = t132;
+    d_q[10] = t134;
+    d_q[11] = t136;
+    d_q[12] = t138;
+    d_q[13] = t140;
+    d_q[14] = t142;
+    d_q[15] = t144;
     out[0] = t3;
     out[1] = t10;
     out[2] = t11;
     out[3] = t12;
 }
 
-/* spec entry: power (value); 152 operations */
+/* spec entry: power (value); 158 operations */
 void qsf_power(const float q[4], float t, float out[4])
 {
     const float q_0 = q[0];
@@ -9105,29 +9136,36 @@ void qsf_power(const float q[4], float t, float out[4])
             if (t31) {
                 const float t32 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                 const float t33 = atanf((t29/t32));
-                t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((q_0 >= 0.0f)) {
+                    t30 = t33;
+                } else {
+                    const float t34 = t33 - 8.742278e-08f;
+                    t30 = t34 + 3.1415927f;
+                }
             } else {
-                t30 = 1.5707964f - atanf((q_0/t29));
+                const float t35 = -atanf((q_0/t29)) - 4.371139e-08f;
+                t30 = t35 + 1.5707964f;
             }
         }
-        const float t34 = t30*t;
-        t9 = cosf(t34);
-        const float t35 = (sinf(t34)/t29);
-        t10 = t25*t35;
-        t11 = t26*t35;
-        t12 = t27*t35;
+        const float t36 = t30*t;
+        t9 = cosf(t36);
+        const float t37 = (sinf(t36)/t29);
+        t10 = t25*t37;
+        t11 = t26*t37;
+        t12 = t27*t37;
     }
-    const float t36 = t7*t9;
-    const float t37 = t7*t10;
-    const float t38 = t7*t11;
-    const float t39 = t7*t12;
-    out[0] = t36;
-    out[1] = t37;
-    out[2] = t38;
-    out[3] = t39;
+    const float t38 = t7*t9;
+    const float t39 = t7*t10;
+    const float t40 = t7*t11;
+    const float t41 = t7*t12;
+    out[0] = t38;
+    out[1] = t39;
+    out[2] = t40;
+    out[3] = t41;
 }
 
-/* spec entry: power (value and Jacobians); 718 operations */
+/* spec entry: power (value and Jacobians); 746 operations */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t)
 {
     const float q_0 = q[0];
@@ -9202,26 +9240,33 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
                 if (t31) {
                     const float t32 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                     const float t33 = atanf((t29/t32));
-                    t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((q_0 >= 0.0f)) {
+                        t30 = t33;
+                    } else {
+                        const float t34 = t33 - 8.742278e-08f;
+                        t30 = t34 + 3.1415927f;
+                    }
                 } else {
-                    t30 = 1.5707964f - atanf((q_0/t29));
+                    const float t35 = -atanf((q_0/t29)) - 4.371139e-08f;
+                    t30 = t35 + 1.5707964f;
                 }
             }
-            const float t34 = t30*t;
-            t9 = cosf(t34);
-            const float t35 = (sinf(t34)/t29);
-            t10 = t25*t35;
-            t11 = t26*t35;
-            t12 = t27*t35;
+            const float t36 = t30*t;
+            t9 = cosf(t36);
+            const float t37 = (sinf(t36)/t29);
+            t10 = t25*t37;
+            t11 = t26*t37;
+            t12 = t27*t37;
         }
-        const float t36 = t7*t9;
-        const float t37 = t7*t10;
-        const float t38 = t7*t11;
-        const float t39 = t7*t12;
-        out[0] = t36;
-        out[1] = t37;
-        out[2] = t38;
-        out[3] = t39;
+        const float t38 = t7*t9;
+        const float t39 = t7*t10;
+        const float t40 = t7*t11;
+        const float t41 = t7*t12;
+        out[0] = t38;
+        out[1] = t39;
+        out[2] = t40;
+        out[3] = t41;
         return;
     }
     if (!((fabsf(t) <= 65536.0f))) {
@@ -9291,332 +9336,352 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
             if (t31) {
                 const float t32 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                 const float t33 = atanf((t29/t32));
-                t30 = (((q_0 >= 0.0f)) ? (t33) : (t33 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((q_0 >= 0.0f)) {
+                    t30 = t33;
+                } else {
+                    const float t34 = t33 - 8.742278e-08f;
+                    t30 = t34 + 3.1415927f;
+                }
             } else {
-                t30 = 1.5707964f - atanf((q_0/t29));
+                const float t35 = -atanf((q_0/t29)) - 4.371139e-08f;
+                t30 = t35 + 1.5707964f;
             }
         }
-        const float t34 = t30*t;
-        t9 = cosf(t34);
-        const float t35 = (sinf(t34)/t29);
-        t10 = t25*t35;
-        t11 = t26*t35;
-        t12 = t27*t35;
+        const float t36 = t30*t;
+        t9 = cosf(t36);
+        const float t37 = (sinf(t36)/t29);
+        t10 = t25*t37;
+        t11 = t26*t37;
+        t12 = t27*t37;
     }
-    const float t36 = t7*t9;
-    const float t37 = t7*t10;
-    const float t38 = t7*t11;
-    const float t39 = t7*t12;
-    const int t40 = ((q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f));
-    const int t41 = (!t8);
-    const int t42 = (!(t41 && (!t40)));
-    const float t43 = ((t42) ? (1.0f) : (q_1));
-    const float t44 = ((t42) ? (0.0f) : (q_2));
-    const float t45 = ((t42) ? (0.0f) : (q_3));
-    const float t46 = (t43*t43) + (t44*t44) + (t45*t45);
-    const float t47 = sqrtf(t46);
-    const int t48 = (t47 <= fabsf(q_0));
-    const float t49 = (((!(t48 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
-    float t50, t51, t52, t53;
-    if (t40) {
-        t50 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
-        t51 = 0.0f;
-        t52 = 0.0f;
-        t53 = 0.0f;
-    } else {
-        if (t48) {
-            const float t54 = atanf((t47/t49));
-            t50 = (((q_0 >= 0.0f)) ? (t54) : (t54 + 3.1415927f));
-            t51 = 1.0f;
-            t52 = 0.0f;
-            t53 = 0.0f;
-        } else {
-            t50 = 1.5707964f - atanf((q_0/t47));
-            t51 = 0.0f;
-            const float t55 = 1.0f + ((q_0*q_0)/t47/t47);
-            t52 = ((-1.0f)/t55/t47);
-            t53 = (q_0/t55/t47/t47);
-        }
-    }
-    const float t56 = t50*t;
-    const float t57 = ((t41) ? (1.0f) : (q_0));
-    const float t58 = (q_1/t57);
-    const float t59 = (q_2/t57);
-    const float t60 = (q_3/t57);
-    const float t61 = (t58*t58) + (t59*t59) + (t60*t60);
-    const float t62 = 1.0f - t61*(0.33333334f - t61*(0.2f - t61*(0.14285715f - 0.11111111f*t61)));
-    const float t63 = t61*(t62*t62)*(t*t);
-    const int t64 = (t63 < 0.1f);
-    const float t65 = 1.0f - t63*(0.16666667f - t63*(0.008333334f - t63*(0.0001984127f - 2.7557319e-06f*t63)));
-    float t66, t67, t68, t69, t70;
-    if (t64) {
+    const float t38 = t7*t9;
+    const float t39 = t7*t10;
+    const float t40 = t7*t11;
+    const float t41 = t7*t12;
+    const int t42 = ((q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f));
+    const int t43 = (!t8);
+    const int t44 = (!(t43 && (!t42)));
+    const float t45 = ((t44) ? (1.0f) : (q_1));
+    const float t46 = ((t44) ? (0.0f) : (q_2));
+    const float t47 = ((t44) ? (0.0f) : (q_3));
+    const float t48 = (t45*t45) + (t46*t46) + (t47*t47);
+    const float t49 = sqrtf(t48);
+    const int t50 = (t49 <= fabsf(q_0));
+    const float t51 = ((t50) ? (1.0f) : (t49));
+    const float t52 = (((!(t50 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
+    const float t53 = ((t43) ? (1.0f) : (q_0));
+    const float t54 = (q_1/t53);
+    const float t55 = (q_2/t53);
+    const float t56 = (q_3/t53);
+    const float t57 = (t54*t54) + (t55*t55) + (t56*t56);
+    const float t58 = 1.0f - t57*(0.33333334f - t57*(0.2f - t57*(0.14285715f - 0.11111111f*t57)));
+    const float t59 = t57*(t58*t58)*(t*t);
+    const int t60 = (t59 < 0.1f);
+    const float t61 = 1.0f - t59*(0.16666667f - t59*(0.008333334f - t59*(0.0001984127f - 2.7557319e-06f*t59)));
+    float t62, t63, t64, t65, t66;
+    if (t60) {
+        t62 = 1.0f;
+        const float t67 = (t61*t61);
+        const float t68 = (1.0f/sqrtf(1.0f - t59*t67));
+        t63 = -0.5f*t67*t68;
+        t64 = -t59*t61*t68;
+        t65 = 0.0f;
         t66 = 1.0f;
-        const float t71 = (t65*t65);
-        const float t72 = (1.0f/sqrtf(1.0f - t63*t71));
-        t67 = -0.5f*t71*t72;
-        t68 = -t63*t65*t72;
-        t69 = 0.0f;
-        t70 = 1.0f;
     } else {
-        t66 = t63;
-        t67 = 0.0f;
-        t68 = 0.0f;
-        t69 = 1.0f;
+        t62 = t59;
+        t63 = 0.0f;
+        t64 = 0.0f;
+        t65 = 1.0f;
+        t66 = 0.0f;
+    }
+    const float t69 = sqrtf(t62);
+    float t70, t71;
+    if (t60) {
         t70 = 0.0f;
-    }
-    const float t73 = sqrtf(t66);
-    const float t74 = sinf(t56);
-    float t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91;
-    if (t8) {
-        const float t92 = ((t64) ? (t65) : ((sinf(t73)/t73)));
-        t78 = t92*t62*t;
-        t75 = 1.0f;
-        t76 = 0.0f;
-        const float t93 = t58*t;
-        t77 = t62*t93;
-        t79 = 0.0f;
-        t80 = t92*t93;
-        t81 = 0.0f;
-        const float t94 = t59*t;
-        t82 = t62*t94;
-        t83 = 0.0f;
-        t84 = t92*t94;
-        const float t95 = t60*t;
-        t85 = t62*t95;
-        t86 = 0.0f;
-        t87 = t92*t95;
-        t88 = 0.0f;
-        const float t96 = t92*t62;
-        t89 = t58*t96;
-        t90 = t59*t96;
-        t91 = t60*t96;
+        t71 = 0.0f;
     } else {
-        t81 = (sinf(t56)/t47);
-        t75 = 0.0f;
-        t76 = -t74*t;
-        t77 = 0.0f;
-        t78 = 0.0f;
-        t79 = t43;
-        t80 = 0.0f;
-        t82 = 0.0f;
-        t83 = t44;
-        t84 = 0.0f;
-        t85 = 0.0f;
-        t86 = t45;
-        t87 = 0.0f;
-        t88 = -t50*t74;
-        t89 = 0.0f;
-        t90 = 0.0f;
-        t91 = 0.0f;
+        const float t72 = sinf(t69);
+        t70 = -t72;
+        t71 = (cosf(t69)/t69) + ((-t72)/t69/t69);
     }
-    const float t97 = t7*t75;
-    float t99, t100;
-    if (t64) {
-        t99 = 0.0f;
+    const float t73 = (t58*t58);
+    const float t76 = 2.0f*t57;
+    const float t91 = (0.5f)/sqrtf(t62);
+    const float t94 = t59*(0.0001984127f - 2.7557319e-06f*t59);
+    const float t95 = t59*(0.008333334f - t94) - t59*(t94 - t59*((5.5114638e-06f)*t59 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t98 = ((t50) ? (0.0f) : (1.0f));
+    float t99, t100, t101, t102;
+    if (t42) {
+        t99 = (((q_0 < 0.0f)) ? (3.1415927f) : (0.0f));
         t100 = 0.0f;
+        t101 = 0.0f;
+        t102 = 0.0f;
     } else {
-        const float t101 = sinf(t73);
-        t99 = -t101;
-        t100 = (cosf(t73)/t73) + ((-t101)/t73/t73);
+        if (t50) {
+            const float t103 = atanf((t49/t52));
+            /* x < 0: the angle beyond pi/2 */
+            if ((q_0 >= 0.0f)) {
+                t99 = t103;
+            } else {
+                const float t104 = t103 - 8.742278e-08f;
+                t99 = t104 + 3.1415927f;
+            }
+            const int t105 = (q_0 >= 0.0f);
+            t100 = ((t105) ? (0.0f) : (1.0f));
+            t101 = ((t105) ? (1.0f) : (0.0f));
+        } else {
+            const float t106 = -atanf((q_0/t51)) - 4.371139e-08f;
+            t99 = t106 + 1.5707964f;
+            t100 = 0.0f;
+            t101 = 0.0f;
+        }
+        t102 = t98;
     }
-    const float t102 = (t62*t62);
-    const float t105 = 2.0f*t61;
-    const float t120 = (0.5f)/sqrtf(t66);
-    const float t123 = t63*(0.0001984127f - 2.7557319e-06f*t63);
-    const float t124 = t63*(0.008333334f - t123) - t63*(t123 - t63*((5.5114638e-06f)*t63 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t132 = (((fabsf(t6) < 9.536743e-07f)) ? (t6*((0.16666667f)*t6 + 0.5f) + t6*((0.33333334f)*t6 + 0.5f) + 1.0f) : (expf(t6)));
-    float t133, t134, t135;
+    const float t107 = t99*t;
+    const float t108 = sinf(t107);
+    float t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125;
+    if (t8) {
+        const float t126 = ((t60) ? (t61) : ((sinf(t69)/t69)));
+        t112 = t126*t58*t;
+        t109 = 1.0f;
+        t110 = 0.0f;
+        const float t127 = t54*t;
+        t111 = t58*t127;
+        t113 = 0.0f;
+        t114 = t126*t127;
+        t115 = 0.0f;
+        const float t128 = t55*t;
+        t116 = t58*t128;
+        t117 = 0.0f;
+        t118 = t126*t128;
+        const float t129 = t56*t;
+        t119 = t58*t129;
+        t120 = 0.0f;
+        t121 = t126*t129;
+        t122 = 0.0f;
+        const float t130 = t126*t58;
+        t123 = t54*t130;
+        t124 = t55*t130;
+        t125 = t56*t130;
+    } else {
+        t115 = (sinf(t107)/t49);
+        t109 = 0.0f;
+        t110 = -t108*t;
+        t111 = 0.0f;
+        t112 = 0.0f;
+        t113 = t45;
+        t114 = 0.0f;
+        t116 = 0.0f;
+        t117 = t46;
+        t118 = 0.0f;
+        t119 = 0.0f;
+        t120 = t47;
+        t121 = 0.0f;
+        t122 = -t99*t108;
+        t123 = 0.0f;
+        t124 = 0.0f;
+        t125 = 0.0f;
+    }
+    const float t131 = t7*t109;
+    const float t140 = (((fabsf(t6) < 9.536743e-07f)) ? (t6*((0.16666667f)*t6 + 0.5f) + t6*((0.33333334f)*t6 + 0.5f) + 1.0f) : (expf(t6)));
+    float t141, t142, t143;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
-        const float t136 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        t133 = 0.0f;
-        float t137;
-        if ((fabsf(t136) < 9.536743e-07f)) {
-            const float t138 = t136*(0.33333334f - 0.25f*t136);
-            t137 = t136*(t138 - t136*((0.5f)*t136 - 0.33333334f) - 0.5f) + 1.0f - t136*(0.5f - t138);
+        const float t144 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        t141 = 0.0f;
+        float t145;
+        if ((fabsf(t144) < 9.536743e-07f)) {
+            const float t146 = t144*(0.33333334f - 0.25f*t144);
+            t145 = t144*(t146 - t144*((0.5f)*t144 - 0.33333334f) - 0.5f) + 1.0f - t144*(0.5f - t146);
         } else {
-            t137 = (1.0f/((t136 + 1.0f)));
+            t145 = (1.0f/((t144 + 1.0f)));
         }
-        t134 = (0.5f)*t137;
-        t135 = 0.0f;
+        t142 = (0.5f)*t145;
+        t143 = 0.0f;
     } else {
-        t133 = ((0.5f)/t1);
-        t134 = 0.0f;
-        t135 = 1.0f;
+        t141 = ((0.5f)/t1);
+        t142 = 0.0f;
+        t143 = 1.0f;
     }
-    const float t209 = t7*t77;
-    const float t211 = t7*t79;
-    const float t214 = (cosf(t56)/t47);
-    const float t229 = t7*t82;
-    const float t230 = t7*t83;
-    const float t236 = t7*t85;
-    const float t237 = t7*t86;
+    const float t220 = t7*t111;
+    const float t222 = t7*t113;
+    const float t225 = (cosf(t107)/t49);
+    const float t240 = t7*t116;
+    const float t241 = t7*t117;
+    const float t247 = t7*t119;
+    const float t248 = t7*t120;
     if (d_q != NULL) {
-        const float t98 = t7*t76;
-        const float t103 = (t*t);
-        const float t104 = t102*t103;
-        const float t106 = t62*t105*t103;
-        const float t107 = 2.0f*t58;
-        const float t108 = 2.0f*t59;
-        const float t109 = 2.0f*t60;
-        const float t110 = ((t41) ? (0.0f) : (1.0f));
-        const float t111 = (t110/t57/t57);
-        const float t112 = -t111*q_1;
-        const float t113 = -t111*q_2;
-        const float t114 = -t111*q_3;
-        const float t115 = t112*t107 + t113*t108 + t114*t109;
-        const float t116 = t61*(0.14285715f - 0.11111111f*t61);
-        const float t117 = t61*(0.2f - t116) - t61*(t116 - t61*((0.22222222f)*t61 - 0.14285715f) - 0.2f) - 0.33333334f;
-        const float t118 = t115*t117;
-        const float t119 = t115*t104 + t118*t106;
-        const float t121 = t119*t69;
-        const float t122 = t121*t120;
-        const float t125 = t119*t124;
-        const float t126 = t119*t67 + t122*t99 + t125*t68;
-        const float t127 = (t47*t47);
-        const float t128 = 1.0f + (t127/t49/t49);
-        const float t129 = (((!(t48 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
-        const float t130 = ((-t47*t129)/t128/t49/t49);
-        const float t131 = t130*t51 + t52;
-        const float t139 = 2.0f*q_0;
-        const float t140 = t139*t135;
-        const int t141 = (!t2);
-        const float t142 = ((t141) ? (0.0f) : (t139));
-        const float t143 = t140*t133 + t142*t134;
-        const float t144 = t143*t;
-        const float t145 = t144*t132;
-        const float t146 = t126*t97 + t131*t98 + t145*t9;
-        const float t147 = (1.0f/(t57));
-        const float t148 = t147*t107;
-        const float t149 = t148*t117;
-        const float t150 = t148*t104 + t149*t106;
-        const float t151 = t150*t69;
-        const float t152 = t151*t120;
-        const float t153 = t150*t124;
-        const float t154 = t150*t67 + t152*t99 + t153*t68;
-        const float t155 = ((t48) ? (0.0f) : (1.0f));
-        const float t156 = (0.5f)/sqrtf(t46);
-        const float t157 = ((t42) ? (0.0f) : (1.0f));
-        const float t158 = 2.0f*t43*t157;
-        const float t159 = t158*t156;
-        const float t160 = t159*t155;
-        const float t161 = (1.0f/t128/t49);
-        const float t162 = t159*t161;
-        const float t163 = t160*t53 + t162*t51;
-        const float t164 = 2.0f*q_1;
-        const float t165 = t164*t135;
-        const float t166 = ((t141) ? (0.0f) : (t164));
-        const float t167 = t165*t133 + t166*t134;
-        const float t168 = t167*t;
-        const float t169 = t168*t132;
-        const float t170 = t154*t97 + t163*t98 + t169*t9;
-        const float t171 = t147*t108;
-        const float t172 = t171*t117;
-        const float t173 = t171*t104 + t172*t106;
-        const float t174 = t173*t69;
-        const float t175 = t174*t120;
-        const float t176 = t173*t124;
-        const float t177 = t173*t67 + t175*t99 + t176*t68;
-        const float t178 = 2.0f*t44*t157;
-        const float t179 = t178*t156;
-        const float t180 = t179*t155;
-        const float t181 = t179*t161;
-        const float t182 = t180*t53 + t181*t51;
-        const float t183 = 2.0f*q_2;
-        const float t184 = t183*t135;
-        const float t185 = ((t141) ? (0.0f) : (t183));
-        const float t186 = t184*t133 + t185*t134;
-        const float t187 = t186*t;
-        const float t188 = t187*t132;
-        const float t189 = t177*t97 + t182*t98 + t188*t9;
-        const float t190 = t147*t109;
-        const float t191 = t190*t117;
-        const float t192 = t190*t104 + t191*t106;
-        const float t193 = t192*t69;
-        const float t194 = t193*t120;
-        const float t195 = t192*t124;
-        const float t196 = t192*t67 + t194*t99 + t195*t68;
-        const float t197 = 2.0f*t45*t157;
-        const float t198 = t197*t156;
-        const float t199 = t198*t155;
-        const float t200 = t198*t161;
-        const float t201 = t199*t53 + t200*t51;
-        const float t202 = 2.0f*q_3;
-        const float t203 = t202*t135;
-        const float t204 = ((t141) ? (0.0f) : (t202));
-        const float t205 = t203*t133 + t204*t134;
-        const float t206 = t205*t;
-        const float t207 = t206*t132;
-        const float t208 = t196*t97 + t201*t98 + t207*t9;
-        const float t210 = t7*t78;
-        const float t212 = t7*t80;
-        const float t213 = t122*t100 + t125*t70;
-        const float t215 = t214*t;
-        const float t216 = t131*t215;
-        const float t217 = t213*t209 + t112*t210 + t216*t211 + t145*t10 + t118*t212;
-        const float t218 = t7*t81;
-        const float t219 = t152*t100 + t153*t70;
-        const float t220 = (t74/t127);
-        const float t221 = t163*t215 - t159*t220;
-        const float t222 = t219*t209 + t147*t210 + t221*t211 + t169*t10 + t149*t212 + t157*t218;
-        const float t223 = t175*t100 + t176*t70;
-        const float t224 = t182*t215 - t179*t220;
-        const float t225 = t223*t209 + t224*t211 + t188*t10 + t172*t212;
-        const float t226 = t194*t100 + t195*t70;
-        const float t227 = t201*t215 - t198*t220;
-        const float t228 = t226*t209 + t227*t211 + t207*t10 + t191*t212;
-        const float t231 = t7*t84;
-        const float t232 = t213*t229 + t216*t230 + t145*t11 + t113*t210 + t118*t231;
-        const float t233 = t219*t229 + t221*t230 + t169*t11 + t149*t231;
-        const float t234 = t223*t229 + t147*t210 + t224*t230 + t188*t11 + t172*t231 + t157*t218;
-        const float t235 = t226*t229 + t227*t230 + t207*t11 + t191*t231;
-        const float t238 = t7*t87;
-        const float t239 = t213*t236 + t216*t237 + t145*t12 + t114*t210 + t118*t238;
-        const float t240 = t219*t236 + t221*t237 + t169*t12 + t149*t238;
-        const float t241 = t223*t236 + t224*t237 + t188*t12 + t172*t238;
-        const float t242 = t226*t236 + t147*t210 + t227*t237 + t207*t12 + t191*t238 + t157*t218;
-        d_q[0] = t146;
-        d_q[1] = t170;
-        d_q[2] = t189;
-        d_q[3] = t208;
-        d_q[4] = t217;
-        d_q[5] = t222;
-        d_q[6] = t225;
-        d_q[7] = t228;
-        d_q[8] = t232;
-        d_q[9] = t233;
-        d_q[10] = t234;
-        d_q[11] = t235;
-        d_q[12] = t239;
-        d_q[13] = t240;
-        d_q[14] = t241;
-        d_q[15] = t242;
+        const float t74 = (t*t);
+        const float t75 = t73*t74;
+        const float t77 = t58*t76*t74;
+        const float t78 = 2.0f*t54;
+        const float t79 = 2.0f*t55;
+        const float t80 = 2.0f*t56;
+        const float t81 = ((t43) ? (0.0f) : (1.0f));
+        const float t82 = (t81/t53/t53);
+        const float t83 = -t82*q_1;
+        const float t84 = -t82*q_2;
+        const float t85 = -t82*q_3;
+        const float t86 = t83*t78 + t84*t79 + t85*t80;
+        const float t87 = t57*(0.14285715f - 0.11111111f*t57);
+        const float t88 = t57*(0.2f - t87) - t57*(t87 - t57*((0.22222222f)*t57 - 0.14285715f) - 0.2f) - 0.33333334f;
+        const float t89 = t86*t88;
+        const float t90 = t86*t75 + t89*t77;
+        const float t92 = t90*t65;
+        const float t93 = t92*t91;
+        const float t96 = t90*t95;
+        const float t97 = t90*t63 + t93*t70 + t96*t64;
+        const float t132 = t7*t110;
+        const float t133 = (t49*t49);
+        const float t134 = 1.0f + (t133/t52/t52);
+        const float t135 = (((!(t50 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
+        const float t136 = ((-t49*t135)/t134/t52/t52);
+        const float t137 = 1.0f + ((q_0*q_0)/t51/t51);
+        const float t138 = ((-1.0f)/t137/t51);
+        const float t139 = t136*t100 + t136*t101 + t138*t102;
+        const float t147 = 2.0f*q_0;
+        const float t148 = t147*t143;
+        const int t149 = (!t2);
+        const float t150 = ((t149) ? (0.0f) : (t147));
+        const float t151 = t148*t141 + t150*t142;
+        const float t152 = t151*t;
+        const float t153 = t152*t140;
+        const float t154 = t97*t131 + t139*t132 + t153*t9;
+        const float t155 = (1.0f/(t53));
+        const float t156 = t155*t78;
+        const float t157 = t156*t88;
+        const float t158 = t156*t75 + t157*t77;
+        const float t159 = t158*t65;
+        const float t160 = t159*t91;
+        const float t161 = t158*t95;
+        const float t162 = t158*t63 + t160*t70 + t161*t64;
+        const float t163 = (1.0f/t134/t52);
+        const float t164 = (0.5f)/sqrtf(t48);
+        const float t165 = ((t44) ? (0.0f) : (1.0f));
+        const float t166 = 2.0f*t45*t165;
+        const float t167 = t166*t164;
+        const float t168 = t167*t163;
+        const float t169 = (q_0/t137/t51/t51);
+        const float t170 = t167*t98;
+        const float t171 = t170*t169;
+        const float t172 = t168*t100 + t168*t101 + t171*t102;
+        const float t173 = 2.0f*q_1;
+        const float t174 = t173*t143;
+        const float t175 = ((t149) ? (0.0f) : (t173));
+        const float t176 = t174*t141 + t175*t142;
+        const float t177 = t176*t;
+        const float t178 = t177*t140;
+        const float t179 = t162*t131 + t172*t132 + t178*t9;
+        const float t180 = t155*t79;
+        const float t181 = t180*t88;
+        const float t182 = t180*t75 + t181*t77;
+        const float t183 = t182*t65;
+        const float t184 = t183*t91;
+        const float t185 = t182*t95;
+        const float t186 = t182*t63 + t184*t70 + t185*t64;
+        const float t187 = 2.0f*t46*t165;
+        const float t188 = t187*t164;
+        const float t189 = t188*t163;
+        const float t190 = t188*t98;
+        const float t191 = t190*t169;
+        const float t192 = t189*t100 + t189*t101 + t191*t102;
+        const float t193 = 2.0f*q_2;
+        const float t194 = t193*t143;
+        const float t195 = ((t149) ? (0.0f) : (t193));
+        const float t196 = t194*t141 + t195*t142;
+        const float t197 = t196*t;
+        const float t198 = t197*t140;
+        const float t199 = t186*t131 + t192*t132 + t198*t9;
+        const float t200 = t155*t80;
+        const float t201 = t200*t88;
+        const float t202 = t200*t75 + t201*t77;
+        const float t203 = t202*t65;
+        const float t204 = t203*t91;
+        const float t205 = t202*t95;
+        const float t206 = t202*t63 + t204*t70 + t205*t64;
+        const float t207 = 2.0f*t47*t165;
+        const float t208 = t207*t164;
+        const float t209 = t208*t163;
+        const float t210 = t208*t98;
+        const float t211 = t210*t169;
+        const float t212 = t209*t100 + t209*t101 + t211*t102;
+        const float t213 = 2.0f*q_3;
+        const float t214 = t213*t143;
+        const float t215 = ((t149) ? (0.0f) : (t213));
+        const float t216 = t214*t141 + t215*t142;
+        const float t217 = t216*t;
+        const float t218 = t217*t140;
+        const float t219 = t206*t131 + t212*t132 + t218*t9;
+        const float t221 = t7*t112;
+        const float t223 = t7*t114;
+        const float t224 = t93*t71 + t96*t66;
+        const float t226 = t225*t;
+        const float t227 = t139*t226;
+        const float t228 = t224*t220 + t83*t221 + t227*t222 + t153*t10 + t89*t223;
+        const float t229 = t7*t115;
+        const float t230 = t160*t71 + t161*t66;
+        const float t231 = (t108/t133);
+        const float t232 = t172*t226 - t167*t231;
+        const float t233 = t230*t220 + t155*t221 + t232*t222 + t178*t10 + t157*t223 + t165*t229;
+        const float t234 = t184*t71 + t185*t66;
+        const float t235 = t192*t226 - t188*t231;
+        const float t236 = t234*t220 + t235*t222 + t198*t10 + t181*t223;
+        const float t237 = t204*t71 + t205*t66;
+        const float t238 = t212*t226 - t208*t231;
+        const float t239 = t237*t220 + t238*t222 + t218*t10 + t201*t223;
+        const float t242 = t7*t118;
+        const float t243 = t224*t240 + t227*t241 + t153*t11 + t84*t221 + t89*t242;
+        const float t244 = t230*t240 + t232*t241 + t178*t11 + t157*t242;
+        const float t245 = t234*t240 + t155*t221 + t235*t241 + t198*t11 + t181*t242 + t165*t229;
+        const float t246 = t237*t240 + t238*t241 + t218*t11 + t201*t242;
+        const float t249 = t7*t121;
+        const float t250 = t224*t247 + t227*t248 + t153*t12 + t85*t221 + t89*t249;
+        const float t251 = t230*t247 + t232*t248 + t178*t12 + t157*t249;
+        const float t252 = t234*t247 + t235*t248 + t198*t12 + t181*t249;
+        const float t253 = t237*t247 + t155*t221 + t238*t248 + t218*t12 + t201*t249 + t165*t229;
+        d_q[0] = t154;
+        d_q[1] = t179;
+        d_q[2] = t199;
+        d_q[3] = t219;
+        d_q[4] = t228;
+        d_q[5] = t233;
+        d_q[6] = t236;
+        d_q[7] = t239;
+        d_q[8] = t243;
+        d_q[9] = t244;
+        d_q[10] = t245;
+        d_q[11] = t246;
+        d_q[12] = t250;
+        d_q[13] = t251;
+        d_q[14] = t252;
+        d_q[15] = t253;
     }
     if (d_t != NULL) {
-        const float t243 = t105*t102*t;
-        const float t244 = t243*t69;
-        const float t245 = t244*t120;
-        const float t246 = t243*t124;
-        const float t247 = t243*t67 + t245*t99 + t246*t68;
-        const float t248 = t3*t132;
-        const float t249 = t247*t97 + t7*t88 + t248*t9;
-        const float t250 = t245*t100 + t246*t70;
-        const float t251 = t50*t214;
-        const float t252 = t250*t209 + t251*t211 + t7*t89 + t248*t10;
-        const float t253 = t250*t229 + t251*t230 + t7*t90 + t248*t11;
-        const float t254 = t250*t236 + t251*t237 + t7*t91 + t248*t12;
-        d_t[0] = t249;
-        d_t[1] = t252;
-        d_t[2] = t253;
-        d_t[3] = t254;
+        const float t254 = t76*t73*t;
+        const float t255 = t254*t65;
+        const float t256 = t255*t91;
+        const float t257 = t254*t95;
+        const float t258 = t254*t63 + t256*t70 + t257*t64;
+        const float t259 = t3*t140;
+        const float t260 = t258*t131 + t7*t122 + t259*t9;
+        const float t261 = t256*t71 + t257*t66;
+        const float t262 = t99*t225;
+        const float t263 = t261*t220 + t262*t222 + t7*t123 + t259*t10;
+        const float t264 = t261*t240 + t262*t241 + t7*t124 + t259*t11;
+        const float t265 = t261*t247 + t262*t248 + t7*t125 + t259*t12;
+        d_t[0] = t260;
+        d_t[1] = t263;
+        d_t[2] = t264;
+        d_t[3] = t265;
     }
-    out[0] = t36;
-    out[1] = t37;
-    out[2] = t38;
-    out[3] = t39;
+    out[0] = t38;
+    out[1] = t39;
+    out[2] = t40;
+    out[3] = t41;
 }
 
-/* spec entry: power_quat (value); 188 operations */
+/* spec entry: power_quat (value); 193 operations */
 void qsf_power_quat(const float q[4], const float p[4], float out[4])
 {
     const float q_0 = q[0];
@@ -9676,75 +9741,82 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
                 if (t21) {
                     const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                     const float t24 = atanf((t20/t23));
-                    t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t13) {
+                        t22 = t24;
+                    } else {
+                        const float t25 = t24 - 8.742278e-08f;
+                        t22 = t25 + 3.1415927f;
+                    }
                 } else {
-                    t22 = 1.5707964f - atanf((q_0/t20));
+                    const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
+                    t22 = t26 + 1.5707964f;
                 }
-                const float t25 = (t22/t20);
-                t4 = t25*t16;
-                t5 = t25*t17;
-                t6 = t25*t18;
+                const float t27 = (t22/t20);
+                t4 = t27*t16;
+                t5 = t27*t17;
+                t6 = t27*t18;
             }
         }
     }
-    const float t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 4.2949673e+09f) && (t27 >= 2.3283064e-10f))) {
+    const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t28 = ((t27 > 0.5f) && (t27 < 2.0f));
-    float t29;
+    const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
+    float t31;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
-        t29 = (0.5f)*t31;
+    if (t30) {
+        const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
+        t31 = (0.5f)*t33;
     } else {
-        t29 = (0.5f)*logf(t27);
+        t31 = (0.5f)*logf(t29);
     }
-    const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
-    const float t34 = t4*p_0 + t29*p_1;
-    const float t35 = t5*p_3 - t6*p_2;
-    const float t36 = t34 + t35;
-    const float t37 = t5*p_0 + t29*p_2;
-    const float t38 = t6*p_1 - t4*p_3;
-    const float t39 = t37 + t38;
-    const float t40 = t6*p_0 + t29*p_3;
-    const float t41 = t4*p_2 - t5*p_1;
-    const float t42 = t40 + t41;
-    const float t43 = (t36*t36) + (t39*t39) + (t42*t42);
-    if (!((t43 <= 4.2949673e+09f))) {
+    const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
+    const float t36 = t4*p_0 + t31*p_1;
+    const float t37 = t5*p_3 - t6*p_2;
+    const float t38 = t36 + t37;
+    const float t39 = t5*p_0 + t31*p_2;
+    const float t40 = t6*p_1 - t4*p_3;
+    const float t41 = t39 + t40;
+    const float t42 = t6*p_0 + t31*p_3;
+    const float t43 = t4*p_2 - t5*p_1;
+    const float t44 = t42 + t43;
+    const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
+    if (!((t45 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t44 = (t43 < 0.1f);
-    float t45, t46;
+    const int t46 = (t45 < 0.1f);
+    float t47, t48;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
-        t45 = sqrtf(1.0f - t43*(t47*t47));
-        t46 = t47;
+    if (t46) {
+        const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
+        t47 = sqrtf(1.0f - t45*(t49*t49));
+        t48 = t49;
     } else {
-        const float t48 = sqrtf(t43);
-        t45 = cosf(t48);
-        t46 = (sinf(t48)/t48);
+        const float t50 = sqrtf(t45);
+        t47 = cosf(t50);
+        t48 = (sinf(t50)/t50);
     }
-    const float t49 = t45*t33;
-    const float t50 = t36*t46;
-    const float t51 = t50*t33;
-    const float t52 = t39*t46;
-    const float t53 = t52*t33;
-    const float t54 = t42*t46;
-    const float t55 = t54*t33;
-    out[0] = t49;
-    out[1] = t51;
-    out[2] = t53;
-    out[3] = t55;
+    const float t51 = t47*t35;
+    const float t52 = t38*t48;
+    const float t53 = t52*t35;
+    const float t54 = t41*t48;
+    const float t55 = t54*t35;
+    const float t56 = t44*t48;
+    const float t57 = t56*t35;
+    out[0] = t51;
+    out[1] = t53;
+    out[2] = t55;
+    out[3] = t57;
 }
 
-/* spec entry: power_quat (value and Jacobians); 960 operations */
+/* spec entry: power_quat (value and Jacobians); 984 operations */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -9805,72 +9877,79 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                     if (t21) {
                         const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                         const float t24 = atanf((t20/t23));
-                        t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t22 = t24;
+                        } else {
+                            const float t25 = t24 - 8.742278e-08f;
+                            t22 = t25 + 3.1415927f;
+                        }
                     } else {
-                        t22 = 1.5707964f - atanf((q_0/t20));
+                        const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
+                        t22 = t26 + 1.5707964f;
                     }
-                    const float t25 = (t22/t20);
-                    t4 = t25*t16;
-                    t5 = t25*t17;
-                    t6 = t25*t18;
+                    const float t27 = (t22/t20);
+                    t4 = t27*t16;
+                    t5 = t27*t17;
+                    t6 = t27*t18;
                 }
             }
         }
-        const float t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const float t27 = t26 + (q_0*q_0);
-        if (!((t27 <= 4.2949673e+09f) && (t27 >= 2.3283064e-10f))) {
+        const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const float t29 = t28 + (q_0*q_0);
+        if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t28 = ((t27 > 0.5f) && (t27 < 2.0f));
-        float t29;
+        const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
+        float t31;
         /* |q| near 1: log1p keeps ln|q| exact */
-        if (t28) {
-            const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
-            t29 = (0.5f)*t31;
+        if (t30) {
+            const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
+            const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
+            t31 = (0.5f)*t33;
         } else {
-            t29 = (0.5f)*logf(t27);
+            t31 = (0.5f)*logf(t29);
         }
-        const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
-        const float t34 = t4*p_0 + t29*p_1;
-        const float t35 = t5*p_3 - t6*p_2;
-        const float t36 = t34 + t35;
-        const float t37 = t5*p_0 + t29*p_2;
-        const float t38 = t6*p_1 - t4*p_3;
-        const float t39 = t37 + t38;
-        const float t40 = t6*p_0 + t29*p_3;
-        const float t41 = t4*p_2 - t5*p_1;
-        const float t42 = t40 + t41;
-        const float t43 = (t36*t36) + (t39*t39) + (t42*t42);
-        if (!((t43 <= 4.2949673e+09f))) {
+        const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+        const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
+        const float t36 = t4*p_0 + t31*p_1;
+        const float t37 = t5*p_3 - t6*p_2;
+        const float t38 = t36 + t37;
+        const float t39 = t5*p_0 + t31*p_2;
+        const float t40 = t6*p_1 - t4*p_3;
+        const float t41 = t39 + t40;
+        const float t42 = t6*p_0 + t31*p_3;
+        const float t43 = t4*p_2 - t5*p_1;
+        const float t44 = t42 + t43;
+        const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
+        if (!((t45 <= 4.2949673e+09f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t44 = (t43 < 0.1f);
-        float t45, t46;
+        const int t46 = (t45 < 0.1f);
+        float t47, t48;
         /* small angle: series, exact at 0 */
-        if (t44) {
-            const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
-            t45 = sqrtf(1.0f - t43*(t47*t47));
-            t46 = t47;
+        if (t46) {
+            const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
+            t47 = sqrtf(1.0f - t45*(t49*t49));
+            t48 = t49;
         } else {
-            const float t48 = sqrtf(t43);
-            t45 = cosf(t48);
-            t46 = (sinf(t48)/t48);
+            const float t50 = sqrtf(t45);
+            t47 = cosf(t50);
+            t48 = (sinf(t50)/t50);
         }
-        const float t49 = t45*t33;
-        const float t50 = t36*t46;
-        const float t51 = t50*t33;
-        const float t52 = t39*t46;
-        const float t53 = t52*t33;
-        const float t54 = t42*t46;
-        const float t55 = t54*t33;
-        out[0] = t49;
-        out[1] = t51;
-        out[2] = t53;
-        out[3] = t55;
+        const float t51 = t47*t35;
+        const float t52 = t38*t48;
+        const float t53 = t52*t35;
+        const float t54 = t41*t48;
+        const float t55 = t54*t35;
+        const float t56 = t44*t48;
+        const float t57 = t56*t35;
+        out[0] = t51;
+        out[1] = t53;
+        out[2] = t55;
+        out[3] = t57;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
@@ -9922,459 +10001,482 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                 if (t21) {
                     const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
                     const float t24 = atanf((t20/t23));
-                    t22 = ((t13) ? (t24) : (t24 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t13) {
+                        t22 = t24;
+                    } else {
+                        const float t25 = t24 - 8.742278e-08f;
+                        t22 = t25 + 3.1415927f;
+                    }
                 } else {
-                    t22 = 1.5707964f - atanf((q_0/t20));
+                    const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
+                    t22 = t26 + 1.5707964f;
                 }
-                const float t25 = (t22/t20);
-                t4 = t25*t16;
-                t5 = t25*t17;
-                t6 = t25*t18;
+                const float t27 = (t22/t20);
+                t4 = t27*t16;
+                t5 = t27*t17;
+                t6 = t27*t18;
             }
         }
     }
-    const float t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 4.2949673e+09f) && (t27 >= 2.3283064e-10f))) {
+    const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t28 = ((t27 > 0.5f) && (t27 < 2.0f));
-    float t29;
+    const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
+    float t31;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const float t30 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t31 = (((fabsf(t30) < 9.536743e-07f)) ? (t30*(1.0f - t30*(0.5f - t30*(0.33333334f - 0.25f*t30)))) : (log1pf(t30)));
-        t29 = (0.5f)*t31;
+    if (t30) {
+        const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
+        t31 = (0.5f)*t33;
     } else {
-        t29 = (0.5f)*logf(t27);
+        t31 = (0.5f)*logf(t29);
     }
-    const float t32 = t29*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(t32*((0.16666667f)*t32 + 0.5f) + 1.0f) + 1.0f) : (expf(t32)));
-    const float t34 = t4*p_0 + t29*p_1;
-    const float t35 = t5*p_3 - t6*p_2;
-    const float t36 = t34 + t35;
-    const float t37 = t5*p_0 + t29*p_2;
-    const float t38 = t6*p_1 - t4*p_3;
-    const float t39 = t37 + t38;
-    const float t40 = t6*p_0 + t29*p_3;
-    const float t41 = t4*p_2 - t5*p_1;
-    const float t42 = t40 + t41;
-    const float t43 = (t36*t36) + (t39*t39) + (t42*t42);
-    if (!((t43 <= 4.2949673e+09f))) {
+    const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
+    const float t36 = t4*p_0 + t31*p_1;
+    const float t37 = t5*p_3 - t6*p_2;
+    const float t38 = t36 + t37;
+    const float t39 = t5*p_0 + t31*p_2;
+    const float t40 = t6*p_1 - t4*p_3;
+    const float t41 = t39 + t40;
+    const float t42 = t6*p_0 + t31*p_3;
+    const float t43 = t4*p_2 - t5*p_1;
+    const float t44 = t42 + t43;
+    const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
+    if (!((t45 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t44 = (t43 < 0.1f);
-    float t45, t46;
+    const int t46 = (t45 < 0.1f);
+    float t47, t48;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        const float t47 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
-        t45 = sqrtf(1.0f - t43*(t47*t47));
-        t46 = t47;
+    if (t46) {
+        const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
+        t47 = sqrtf(1.0f - t45*(t49*t49));
+        t48 = t49;
     } else {
-        const float t48 = sqrtf(t43);
-        t45 = cosf(t48);
-        t46 = (sinf(t48)/t48);
+        const float t50 = sqrtf(t45);
+        t47 = cosf(t50);
+        t48 = (sinf(t50)/t50);
     }
-    const float t49 = t45*t33;
-    const float t50 = t36*t46;
-    const float t51 = t50*t33;
-    const float t52 = t39*t46;
-    const float t53 = t52*t33;
-    const float t54 = t42*t46;
-    const float t55 = t54*t33;
-    const int t56 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t57 = (!t56);
-    const float t58 = ((t57) ? (1.0f) : (q_0));
-    const float t59 = (q_1/t58);
-    const float t60 = (q_2/t58);
-    const float t61 = (q_3/t58);
-    const int t62 = (q_0 >= 0.0f);
-    const int t63 = (!(t57 && (!(t0 && t1 && t2))));
-    const float t64 = ((t63) ? (1.0f) : (q_1));
-    const float t65 = ((t63) ? (0.0f) : (q_2));
-    const float t66 = ((t63) ? (0.0f) : (q_3));
-    const float t67 = (t64*t64) + (t65*t65) + (t66*t66);
-    const float t68 = sqrtf(t67);
-    const int t69 = (t68 <= fabsf(q_0));
-    const float t70 = (((!(t69 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
-    float t71, t72, t73, t74, t75;
-    if (t69) {
-        const float t76 = atanf((t68/t70));
-        t71 = ((t62) ? (t76) : (t76 + 3.1415927f));
-        t72 = 1.0f;
-        t73 = 0.0f;
-        t74 = 0.0f;
+    const float t51 = t47*t35;
+    const float t52 = t38*t48;
+    const float t53 = t52*t35;
+    const float t54 = t41*t48;
+    const float t55 = t54*t35;
+    const float t56 = t44*t48;
+    const float t57 = t56*t35;
+    const int t58 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+    const int t59 = (!t58);
+    const float t60 = ((t59) ? (1.0f) : (q_0));
+    const float t61 = (q_1/t60);
+    const float t62 = (q_2/t60);
+    const float t63 = (q_3/t60);
+    const int t64 = (q_0 >= 0.0f);
+    const int t65 = (!(t59 && (!(t0 && t1 && t2))));
+    const float t66 = ((t65) ? (1.0f) : (q_1));
+    const float t67 = ((t65) ? (0.0f) : (q_2));
+    const float t68 = ((t65) ? (0.0f) : (q_3));
+    const float t69 = (t66*t66) + (t67*t67) + (t68*t68);
+    const float t70 = sqrtf(t69);
+    const int t71 = (t70 <= fabsf(q_0));
+    const float t72 = (((!(t71 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
+    float t73, t74, t75, t76, t77;
+    if (t71) {
+        t73 = 1.0f;
+        const float t78 = atanf((t70/t72));
+        if (t64) {
+            t74 = t78;
+            t75 = 0.0f;
+            t76 = 1.0f;
+        } else {
+            const float t79 = t78 - 8.742278e-08f;
+            t74 = t79 + 3.1415927f;
+            t75 = 1.0f;
+            t76 = 0.0f;
+        }
+        t77 = 0.0f;
+    } else {
+        t73 = t70;
+        const float t80 = -atanf((q_0/t73)) - 4.371139e-08f;
+        t74 = t80 + 1.5707964f;
         t75 = 0.0f;
-    } else {
-        t71 = 1.5707964f - atanf((q_0/t68));
-        t72 = 0.0f;
-        const float t77 = 1.0f + ((q_0*q_0)/t68/t68);
-        t73 = ((-1.0f)/t77/t68);
-        t74 = (q_0/t77/t68/t68);
-        t75 = 1.0f;
+        t76 = 0.0f;
+        t77 = 1.0f;
     }
-    float t78, t79, t80, t81, t82, t83, t84;
+    float t81, t82, t83, t84, t85, t86, t87;
     /* small angle: series, exact at 0 */
-    if (t44) {
-        t78 = 1.0f;
-        const float t85 = 1.0f - t43*(0.16666667f - t43*(0.008333334f - t43*(0.0001984127f - 2.7557319e-06f*t43)));
-        const float t86 = (t85*t85);
-        const float t87 = (1.0f/sqrtf(1.0f - t43*t86));
-        t79 = -0.5f*t86*t87;
-        t80 = 0.0f;
-        t81 = -t43*t85*t87;
-        t82 = 0.0f;
+    if (t46) {
+        t81 = 1.0f;
+        const float t88 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
+        const float t89 = (t88*t88);
+        const float t90 = (1.0f/sqrtf(1.0f - t45*t89));
+        t82 = -0.5f*t89*t90;
         t83 = 0.0f;
-        t84 = 1.0f;
+        t84 = -t45*t88*t90;
+        t85 = 0.0f;
+        t86 = 0.0f;
+        t87 = 1.0f;
     } else {
-        t78 = t43;
-        const float t88 = sqrtf(t78);
-        t79 = 0.0f;
-        const float t89 = sinf(t88);
-        t80 = -t89;
-        t81 = 0.0f;
-        t82 = 1.0f;
-        t83 = (cosf(t88)/t88) + ((-t89)/t88/t88);
+        t81 = t45;
+        const float t91 = sqrtf(t81);
+        t82 = 0.0f;
+        const float t92 = sinf(t91);
+        t83 = -t92;
         t84 = 0.0f;
+        t85 = 1.0f;
+        t86 = (cosf(t91)/t91) + ((-t92)/t91/t91);
+        t87 = 0.0f;
     }
-    const float t90 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*((0.16666667f)*t32 + 0.5f) + t32*((0.33333334f)*t32 + 0.5f) + 1.0f) : (expf(t32)));
-    const float t91 = t45*t90;
-    float t93, t94, t95, t96, t97, t98, t99, t100;
-    if (t56) {
-        const float t101 = (t59*t59) + (t60*t60) + (t61*t61);
-        t94 = 1.0f - t101*(0.33333334f - t101*(0.2f - t101*(0.14285715f - 0.11111111f*t101)));
-        t93 = 0.0f;
-        const float t102 = t101*(0.14285715f - 0.11111111f*t101);
-        const float t103 = t101*(0.2f - t102) - t101*(t102 - t101*((0.22222222f)*t101 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t95 = t59*t103;
+    const float t93 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*((0.16666667f)*t34 + 0.5f) + t34*((0.33333334f)*t34 + 0.5f) + 1.0f) : (expf(t34)));
+    const float t94 = t47*t93;
+    float t96, t97, t98, t99, t100, t101, t102, t103;
+    if (t58) {
+        const float t104 = (t61*t61) + (t62*t62) + (t63*t63);
+        t97 = 1.0f - t104*(0.33333334f - t104*(0.2f - t104*(0.14285715f - 0.11111111f*t104)));
         t96 = 0.0f;
-        t97 = t60*t103;
-        t98 = 0.0f;
-        t99 = t61*t103;
-        t100 = 0.0f;
-    } else {
-        const int t104 = (t0 && t1 && t2 && t62);
-        if (t104) {
-            t93 = 0.0f;
-            t96 = 0.0f;
-            t98 = 0.0f;
-            t100 = 0.0f;
-        } else {
-            t100 = (t71/t68);
-            t93 = t64;
-            t96 = t65;
-            t98 = t66;
-        }
-        t94 = 0.0f;
-        t95 = 0.0f;
-        t97 = 0.0f;
+        const float t105 = t104*(0.14285715f - 0.11111111f*t104);
+        const float t106 = t104*(0.2f - t105) - t104*(t105 - t104*((0.22222222f)*t104 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t98 = t61*t106;
         t99 = 0.0f;
-    }
-    float t126, t127, t128;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const float t129 = t26 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        t126 = 0.0f;
-        float t130;
-        if ((fabsf(t129) < 9.536743e-07f)) {
-            const float t131 = t129*(0.33333334f - 0.25f*t129);
-            t130 = t129*(t131 - t129*((0.5f)*t129 - 0.33333334f) - 0.5f) + 1.0f - t129*(0.5f - t131);
-        } else {
-            t130 = (1.0f/((t129 + 1.0f)));
-        }
-        t127 = (0.5f)*t130;
-        t128 = 0.0f;
+        t100 = t62*t106;
+        t101 = 0.0f;
+        t102 = t63*t106;
+        t103 = 0.0f;
     } else {
-        t126 = ((0.5f)/t27);
-        t127 = 0.0f;
-        t128 = 1.0f;
+        const int t107 = (t0 && t1 && t2 && t64);
+        if (t107) {
+            t96 = 0.0f;
+            t99 = 0.0f;
+            t101 = 0.0f;
+            t103 = 0.0f;
+        } else {
+            t103 = (t74/t70);
+            t96 = t66;
+            t99 = t67;
+            t101 = t68;
+        }
+        t97 = 0.0f;
+        t98 = 0.0f;
+        t100 = 0.0f;
+        t102 = 0.0f;
     }
-    const float t138 = 2.0f*t36;
-    const float t139 = 2.0f*t39;
-    const float t140 = 2.0f*t42;
-    const float t151 = (0.5f)/sqrtf(t78);
-    const float t154 = t43*(0.0001984127f - 2.7557319e-06f*t43);
-    const float t155 = t43*(0.008333334f - t154) - t43*(t154 - t43*((5.5114638e-06f)*t43 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t261 = t50*t90;
-    const float t274 = t52*t90;
-    const float t283 = t54*t90;
+    float t132, t133, t134;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t30) {
+        const float t135 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        t132 = 0.0f;
+        float t136;
+        if ((fabsf(t135) < 9.536743e-07f)) {
+            const float t137 = t135*(0.33333334f - 0.25f*t135);
+            t136 = t135*(t137 - t135*((0.5f)*t135 - 0.33333334f) - 0.5f) + 1.0f - t135*(0.5f - t137);
+        } else {
+            t136 = (1.0f/((t135 + 1.0f)));
+        }
+        t133 = (0.5f)*t136;
+        t134 = 0.0f;
+    } else {
+        t132 = ((0.5f)/t29);
+        t133 = 0.0f;
+        t134 = 1.0f;
+    }
+    const float t144 = 2.0f*t38;
+    const float t145 = 2.0f*t41;
+    const float t146 = 2.0f*t44;
+    const float t157 = (0.5f)/sqrtf(t81);
+    const float t160 = t45*(0.0001984127f - 2.7557319e-06f*t45);
+    const float t161 = t45*(0.008333334f - t160) - t45*(t160 - t45*((5.5114638e-06f)*t45 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t273 = t52*t93;
+    const float t286 = t54*t93;
+    const float t295 = t56*t93;
     if (d_q != NULL) {
-        const float t92 = ((t3) ? (0.0f) : (1.0f));
-        const float t105 = ((t57) ? (0.0f) : (1.0f));
-        const float t106 = (t105/t58/t58);
-        const float t107 = -t106*q_1;
-        const float t108 = 2.0f*t59;
-        const float t109 = 2.0f*t60;
-        const float t110 = 2.0f*t61;
-        const float t111 = -t106*q_2;
-        const float t112 = -t106*q_3;
-        const float t113 = t107*t108 + t111*t109 + t112*t110;
-        const float t114 = (t72/t68);
-        const float t115 = (t68*t68);
-        const float t116 = 1.0f + (t115/t70/t70);
-        const float t117 = (((!(t69 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
-        const float t118 = ((-t117*t68)/t116/t70/t70);
-        const float t119 = t118*t114 + (t73/t68);
-        const float t120 = t119*t93 + t107*t94 + t113*t95;
-        const float t121 = t120*t92;
-        const float t122 = t119*t96 + t111*t94 + t113*t97;
-        const float t123 = t122*t92;
-        const float t124 = t119*t98 + t112*t94 + t113*t99;
-        const float t125 = t124*t92;
-        const float t132 = 2.0f*q_0;
-        const float t133 = t132*t128;
-        const int t134 = (!t28);
-        const float t135 = ((t134) ? (0.0f) : (t132));
-        const float t136 = t133*t126 + t135*t127;
-        const float t137 = t136*p_0 - t121*p_1 - t123*p_2 - t125*p_3;
-        const float t141 = t121*p_0 + t136*p_1;
-        const float t142 = t123*p_3 - t125*p_2;
-        const float t143 = t141 + t142;
-        const float t144 = t123*p_0 + t136*p_2;
-        const float t145 = t125*p_1 - t121*p_3;
-        const float t146 = t144 + t145;
-        const float t147 = t125*p_0 + t136*p_3;
-        const float t148 = t121*p_2 - t123*p_1;
+        const float t95 = ((t3) ? (0.0f) : (1.0f));
+        const float t108 = ((t59) ? (0.0f) : (1.0f));
+        const float t109 = (t108/t60/t60);
+        const float t110 = -t109*q_1;
+        const float t111 = 2.0f*t61;
+        const float t112 = 2.0f*t62;
+        const float t113 = 2.0f*t63;
+        const float t114 = -t109*q_2;
+        const float t115 = -t109*q_3;
+        const float t116 = t110*t111 + t114*t112 + t115*t113;
+        const float t117 = (t70*t70);
+        const float t118 = 1.0f + (t117/t72/t72);
+        const float t119 = (((!(t71 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
+        const float t120 = ((-t119*t70)/t118/t72/t72);
+        const float t121 = (t120/t70);
+        const float t122 = (t77/t70);
+        const float t123 = 1.0f + ((q_0*q_0)/t73/t73);
+        const float t124 = ((-1.0f)/t123/t73);
+        const float t125 = t124*t122 + t75*t121 + t121*t76;
+        const float t126 = t125*t96 + t110*t97 + t116*t98;
+        const float t127 = t126*t95;
+        const float t128 = t125*t99 + t114*t97 + t116*t100;
+        const float t129 = t128*t95;
+        const float t130 = t125*t101 + t115*t97 + t116*t102;
+        const float t131 = t130*t95;
+        const float t138 = 2.0f*q_0;
+        const float t139 = t138*t134;
+        const int t140 = (!t30);
+        const float t141 = ((t140) ? (0.0f) : (t138));
+        const float t142 = t139*t132 + t141*t133;
+        const float t143 = t142*p_0 - t127*p_1 - t129*p_2 - t131*p_3;
+        const float t147 = t127*p_0 + t142*p_1;
+        const float t148 = t129*p_3 - t131*p_2;
         const float t149 = t147 + t148;
-        const float t150 = t143*t138 + t146*t139 + t149*t140;
-        const float t152 = t150*t82;
-        const float t153 = t152*t151;
-        const float t156 = t150*t155;
-        const float t157 = t150*t79 + t153*t80 + t156*t81;
-        const float t158 = t137*t91 + t157*t33;
-        const float t159 = (1.0f/(t58));
-        const float t160 = t159*t108;
-        const float t161 = ((t63) ? (0.0f) : (1.0f));
-        const float t162 = (t74/t68);
-        const float t163 = (t71/t115);
-        const float t164 = (0.5f)/sqrtf(t67);
-        const float t165 = 2.0f*t64*t161;
-        const float t166 = t165*t164;
-        const float t167 = t166*t75;
-        const float t168 = (1.0f/t116/t70);
-        const float t169 = t166*t168;
-        const float t170 = t167*t162 + t169*t114 - t166*t163;
-        const float t171 = t170*t93 + t159*t94 + t160*t95 + t100*t161;
-        const float t172 = t171*t92;
-        const float t173 = t170*t96 + t160*t97;
-        const float t174 = t173*t92;
-        const float t175 = t170*t98 + t160*t99;
-        const float t176 = t175*t92;
-        const float t177 = 2.0f*q_1;
-        const float t178 = t177*t128;
-        const float t179 = ((t134) ? (0.0f) : (t177));
-        const float t180 = t178*t126 + t179*t127;
-        const float t181 = t180*p_0 - t172*p_1 - t174*p_2 - t176*p_3;
-        const float t182 = t172*p_0 + t180*p_1;
-        const float t183 = t174*p_3 - t176*p_2;
-        const float t184 = t182 + t183;
-        const float t185 = t174*p_0 + t180*p_2;
-        const float t186 = t176*p_1 - t172*p_3;
-        const float t187 = t185 + t186;
-        const float t188 = t176*p_0 + t180*p_3;
-        const float t189 = t172*p_2 - t174*p_1;
-        const float t190 = t188 + t189;
-        const float t191 = t184*t138 + t187*t139 + t190*t140;
-        const float t192 = t191*t82;
-        const float t193 = t192*t151;
-        const float t194 = t191*t155;
-        const float t195 = t191*t79 + t193*t80 + t194*t81;
-        const float t196 = t181*t91 + t195*t33;
-        const float t197 = t159*t109;
-        const float t198 = 2.0f*t65*t161;
-        const float t199 = t198*t164;
-        const float t200 = t199*t75;
-        const float t201 = t199*t168;
-        const float t202 = t200*t162 + t201*t114 - t199*t163;
-        const float t203 = t202*t93 + t197*t95;
-        const float t204 = t203*t92;
-        const float t205 = t202*t96 + t159*t94 + t197*t97 + t100*t161;
-        const float t206 = t205*t92;
-        const float t207 = t202*t98 + t197*t99;
-        const float t208 = t207*t92;
-        const float t209 = 2.0f*q_2;
-        const float t210 = t209*t128;
-        const float t211 = ((t134) ? (0.0f) : (t209));
-        const float t212 = t210*t126 + t211*t127;
-        const float t213 = t212*p_0 - t204*p_1 - t206*p_2 - t208*p_3;
-        const float t214 = t204*p_0 + t212*p_1;
-        const float t215 = t206*p_3 - t208*p_2;
-        const float t216 = t214 + t215;
-        const float t217 = t206*p_0 + t212*p_2;
-        const float t218 = t208*p_1 - t204*p_3;
-        const float t219 = t217 + t218;
-        const float t220 = t208*p_0 + t212*p_3;
-        const float t221 = t204*p_2 - t206*p_1;
-        const float t222 = t220 + t221;
-        const float t223 = t216*t138 + t219*t139 + t222*t140;
-        const float t224 = t223*t82;
-        const float t225 = t224*t151;
-        const float t226 = t223*t155;
-        const float t227 = t223*t79 + t225*t80 + t226*t81;
-        const float t228 = t213*t91 + t227*t33;
-        const float t229 = t159*t110;
-        const float t230 = 2.0f*t66*t161;
-        const float t231 = t230*t164;
-        const float t232 = t231*t75;
-        const float t233 = t231*t168;
-        const float t234 = t232*t162 + t233*t114 - t231*t163;
-        const float t235 = t234*t93 + t229*t95;
-        const float t236 = t235*t92;
-        const float t237 = t234*t96 + t229*t97;
-        const float t238 = t237*t92;
-        const float t239 = t234*t98 + t159*t94 + t229*t99 + t100*t161;
-        const float t240 = t239*t92;
-        const float t241 = 2.0f*q_3;
-        const float t242 = t241*t128;
-        const float t243 = ((t134) ? (0.0f) : (t241));
-        const float t244 = t242*t126 + t243*t127;
-        const float t245 = t244*p_0 - t236*p_1 - t238*p_2 - t240*p_3;
-        const float t246 = t236*p_0 + t244*p_1;
-        const float t247 = t238*p_3 - t240*p_2;
-        const float t248 = t246 + t247;
-        const float t249 = t238*p_0 + t244*p_2;
-        const float t250 = t240*p_1 - t236*p_3;
-        const float t251 = t249 + t250;
-        const float t252 = t240*p_0 + t244*p_3;
-        const float t253 = t236*p_2 - t238*p_1;
-        const float t254 = t252 + t253;
-        const float t255 = t248*t138 + t251*t139 + t254*t140;
-        const float t256 = t255*t82;
-        const float t257 = t256*t151;
-        const float t258 = t255*t155;
-        const float t259 = t255*t79 + t257*t80 + t258*t81;
-        const float t260 = t245*t91 + t259*t33;
-        const float t262 = t153*t83 + t156*t84;
-        const float t263 = t36*t262 + t143*t46;
-        const float t264 = t137*t261 + t263*t33;
-        const float t265 = t193*t83 + t194*t84;
-        const float t266 = t36*t265 + t184*t46;
-        const float t267 = t181*t261 + t266*t33;
-        const float t268 = t225*t83 + t226*t84;
-        const float t269 = t36*t268 + t216*t46;
-        const float t270 = t213*t261 + t269*t33;
-        const float t271 = t257*t83 + t258*t84;
-        const float t272 = t36*t271 + t248*t46;
-        const float t273 = t245*t261 + t272*t33;
-        const float t275 = t39*t262 + t146*t46;
-        const float t276 = t137*t274 + t275*t33;
-        const float t277 = t39*t265 + t187*t46;
-        const float t278 = t181*t274 + t277*t33;
-        const float t279 = t39*t268 + t219*t46;
-        const float t280 = t213*t274 + t279*t33;
-        const float t281 = t39*t271 + t251*t46;
-        const float t282 = t245*t274 + t281*t33;
-        const float t284 = t42*t262 + t149*t46;
-        const float t285 = t137*t283 + t284*t33;
-        const float t286 = t42*t265 + t190*t46;
-        const float t287 = t181*t283 + t286*t33;
-        const float t288 = t42*t268 + t222*t46;
-        const float t289 = t213*t283 + t288*t33;
-        const float t290 = t42*t271 + t254*t46;
-        const float t291 = t245*t283 + t290*t33;
-        d_q[0] = t158;
-        d_q[1] = t196;
-        d_q[2] = t228;
-        d_q[3] = t260;
-        d_q[4] = t264;
-        d_q[5] = t267;
-        d_q[6] = t270;
-        d_q[7] = t273;
-        d_q[8] = t276;
-        d_q[9] = t278;
-        d_q[10] = t280;
-        d_q[11] = t282;
-        d_q[12] = t285;
-        d_q[13] = t287;
-        d_q[14] = t289;
-        d_q[15] = t291;
+        const float t150 = t129*p_0 + t142*p_2;
+        const float t151 = t131*p_1 - t127*p_3;
+        const float t152 = t150 + t151;
+        const float t153 = t131*p_0 + t142*p_3;
+        const float t154 = t127*p_2 - t129*p_1;
+        const float t155 = t153 + t154;
+        const float t156 = t149*t144 + t152*t145 + t155*t146;
+        const float t158 = t156*t85;
+        const float t159 = t158*t157;
+        const float t162 = t156*t161;
+        const float t163 = t156*t82 + t159*t83 + t162*t84;
+        const float t164 = t143*t94 + t163*t35;
+        const float t165 = (1.0f/(t60));
+        const float t166 = t165*t111;
+        const float t167 = ((t65) ? (0.0f) : (1.0f));
+        const float t168 = (0.5f)/sqrtf(t69);
+        const float t169 = 2.0f*t66*t167;
+        const float t170 = t169*t168;
+        const float t171 = (1.0f/t118/t72);
+        const float t172 = t170*t171;
+        const float t173 = (t172/t70);
+        const float t174 = (t74/t117);
+        const float t175 = (q_0/t123/t73/t73);
+        const float t176 = t170*t77;
+        const float t177 = t176*t175;
+        const float t178 = t177*t122 + t75*t173 + t76*t173 - t170*t174;
+        const float t179 = t178*t96 + t165*t97 + t166*t98 + t103*t167;
+        const float t180 = t179*t95;
+        const float t181 = t178*t99 + t166*t100;
+        const float t182 = t181*t95;
+        const float t183 = t178*t101 + t166*t102;
+        const float t184 = t183*t95;
+        const float t185 = 2.0f*q_1;
+        const float t186 = t185*t134;
+        const float t187 = ((t140) ? (0.0f) : (t185));
+        const float t188 = t186*t132 + t187*t133;
+        const float t189 = t188*p_0 - t180*p_1 - t182*p_2 - t184*p_3;
+        const float t190 = t180*p_0 + t188*p_1;
+        const float t191 = t182*p_3 - t184*p_2;
+        const float t192 = t190 + t191;
+        const float t193 = t182*p_0 + t188*p_2;
+        const float t194 = t184*p_1 - t180*p_3;
+        const float t195 = t193 + t194;
+        const float t196 = t184*p_0 + t188*p_3;
+        const float t197 = t180*p_2 - t182*p_1;
+        const float t198 = t196 + t197;
+        const float t199 = t192*t144 + t195*t145 + t198*t146;
+        const float t200 = t199*t85;
+        const float t201 = t200*t157;
+        const float t202 = t199*t161;
+        const float t203 = t199*t82 + t201*t83 + t202*t84;
+        const float t204 = t189*t94 + t203*t35;
+        const float t205 = t165*t112;
+        const float t206 = 2.0f*t67*t167;
+        const float t207 = t206*t168;
+        const float t208 = t207*t171;
+        const float t209 = (t208/t70);
+        const float t210 = t207*t77;
+        const float t211 = t210*t175;
+        const float t212 = t211*t122 + t75*t209 + t76*t209 - t207*t174;
+        const float t213 = t212*t96 + t205*t98;
+        const float t214 = t213*t95;
+        const float t215 = t212*t99 + t165*t97 + t205*t100 + t103*t167;
+        const float t216 = t215*t95;
+        const float t217 = t212*t101 + t205*t102;
+        const float t218 = t217*t95;
+        const float t219 = 2.0f*q_2;
+        const float t220 = t219*t134;
+        const float t221 = ((t140) ? (0.0f) : (t219));
+        const float t222 = t220*t132 + t221*t133;
+        const float t223 = t222*p_0 - t214*p_1 - t216*p_2 - t218*p_3;
+        const float t224 = t214*p_0 + t222*p_1;
+        const float t225 = t216*p_3 - t218*p_2;
+        const float t226 = t224 + t225;
+        const float t227 = t216*p_0 + t222*p_2;
+        const float t228 = t218*p_1 - t214*p_3;
+        const float t229 = t227 + t228;
+        const float t230 = t218*p_0 + t222*p_3;
+        const float t231 = t214*p_2 - t216*p_1;
+        const float t232 = t230 + t231;
+        const float t233 = t226*t144 + t229*t145 + t232*t146;
+        const float t234 = t233*t85;
+        const float t235 = t234*t157;
+        const float t236 = t233*t161;
+        const float t237 = t233*t82 + t235*t83 + t236*t84;
+        const float t238 = t223*t94 + t237*t35;
+        const float t239 = t165*t113;
+        const float t240 = 2.0f*t68*t167;
+        const float t241 = t240*t168;
+        const float t242 = t241*t171;
+        const float t243 = (t242/t70);
+        const float t244 = t241*t77;
+        const float t245 = t244*t175;
+        const float t246 = t245*t122 + t75*t243 + t76*t243 - t241*t174;
+        const float t247 = t246*t96 + t239*t98;
+        const float t248 = t247*t95;
+        const float t249 = t246*t99 + t239*t100;
+        const float t250 = t249*t95;
+        const float t251 = t246*t101 + t165*t97 + t239*t102 + t103*t167;
+        const float t252 = t251*t95;
+        const float t253 = 2.0f*q_3;
+        const float t254 = t253*t134;
+        const float t255 = ((t140) ? (0.0f) : (t253));
+        const float t256 = t254*t132 + t255*t133;
+        const float t257 = t256*p_0 - t248*p_1 - t250*p_2 - t252*p_3;
+        const float t258 = t248*p_0 + t256*p_1;
+        const float t259 = t250*p_3 - t252*p_2;
+        const float t260 = t258 + t259;
+        const float t261 = t250*p_0 + t256*p_2;
+        const float t262 = t252*p_1 - t248*p_3;
+        const float t263 = t261 + t262;
+        const float t264 = t252*p_0 + t256*p_3;
+        const float t265 = t248*p_2 - t250*p_1;
+        const float t266 = t264 + t265;
+        const float t267 = t260*t144 + t263*t145 + t266*t146;
+        const float t268 = t267*t85;
+        const float t269 = t268*t157;
+        const float t270 = t267*t161;
+        const float t271 = t267*t82 + t269*t83 + t270*t84;
+        const float t272 = t257*t94 + t271*t35;
+        const float t274 = t159*t86 + t162*t87;
+        const float t275 = t38*t274 + t149*t48;
+        const float t276 = t143*t273 + t275*t35;
+        const float t277 = t201*t86 + t202*t87;
+        const float t278 = t38*t277 + t192*t48;
+        const float t279 = t189*t273 + t278*t35;
+        const float t280 = t235*t86 + t236*t87;
+        const float t281 = t38*t280 + t226*t48;
+        const float t282 = t223*t273 + t281*t35;
+        const float t283 = t269*t86 + t270*t87;
+        const float t284 = t38*t283 + t260*t48;
+        const float t285 = t257*t273 + t284*t35;
+        const float t287 = t41*t274 + t152*t48;
+        const float t288 = t143*t286 + t287*t35;
+        const float t289 = t41*t277 + t195*t48;
+        const float t290 = t189*t286 + t289*t35;
+        const float t291 = t41*t280 + t229*t48;
+        const float t292 = t223*t286 + t291*t35;
+        const float t293 = t41*t283 + t263*t48;
+        const float t294 = t257*t286 + t293*t35;
+        const float t296 = t44*t274 + t155*t48;
+        const float t297 = t143*t295 + t296*t35;
+        const float t298 = t44*t277 + t198*t48;
+        const float t299 = t189*t295 + t298*t35;
+        const float t300 = t44*t280 + t232*t48;
+        const float t301 = t223*t295 + t300*t35;
+        const float t302 = t44*t283 + t266*t48;
+        const float t303 = t257*t295 + t302*t35;
+        d_q[0] = t164;
+        d_q[1] = t204;
+        d_q[2] = t238;
+        d_q[3] = t272;
+        d_q[4] = t276;
+        d_q[5] = t279;
+        d_q[6] = t282;
+        d_q[7] = t285;
+        d_q[8] = t288;
+        d_q[9] = t290;
+        d_q[10] = t292;
+        d_q[11] = t294;
+        d_q[12] = t297;
+        d_q[13] = t299;
+        d_q[14] = t301;
+        d_q[15] = t303;
     }
     if (d_p != NULL) {
-        const float t292 = t4*t138 + t5*t139 + t6*t140;
-        const float t293 = t292*t82;
-        const float t294 = t293*t151;
-        const float t295 = t292*t155;
-        const float t296 = t292*t79 + t294*t80 + t295*t81;
-        const float t297 = t29*t91 + t296*t33;
-        const float t298 = -t4;
-        const float t299 = -t5;
-        const float t300 = t6*t139 + t29*t138 + t299*t140;
-        const float t301 = t300*t82;
-        const float t302 = t301*t151;
-        const float t303 = t300*t155;
-        const float t304 = t300*t79 + t302*t80 + t303*t81;
-        const float t305 = t298*t91 + t304*t33;
-        const float t306 = -t6;
-        const float t307 = t4*t140 + t29*t139 + t306*t138;
-        const float t308 = t307*t82;
-        const float t309 = t308*t151;
-        const float t310 = t307*t155;
-        const float t311 = t307*t79 + t309*t80 + t310*t81;
-        const float t312 = t299*t91 + t311*t33;
-        const float t313 = t5*t138 + t29*t140 + t298*t139;
-        const float t314 = t313*t82;
-        const float t315 = t314*t151;
-        const float t316 = t313*t155;
-        const float t317 = t313*t79 + t315*t80 + t316*t81;
-        const float t318 = t306*t91 + t317*t33;
-        const float t319 = t4*t46;
-        const float t320 = t294*t83 + t295*t84;
-        const float t321 = t36*t320 + t319;
-        const float t322 = t29*t261 + t321*t33;
-        const float t323 = t29*t46;
-        const float t324 = t302*t83 + t303*t84;
-        const float t325 = t36*t324 + t323;
-        const float t326 = t298*t261 + t325*t33;
-        const float t327 = t309*t83 + t310*t84;
-        const float t328 = t306*t46 + t36*t327;
-        const float t329 = t299*t261 + t328*t33;
-        const float t330 = t5*t46;
-        const float t331 = t315*t83 + t316*t84;
-        const float t332 = t36*t331 + t330;
-        const float t333 = t306*t261 + t332*t33;
-        const float t334 = t39*t320 + t330;
-        const float t335 = t29*t274 + t334*t33;
-        const float t336 = t6*t46;
-        const float t337 = t39*t324 + t336;
-        const float t338 = t298*t274 + t337*t33;
-        const float t339 = t39*t327 + t323;
-        const float t340 = t299*t274 + t339*t33;
-        const float t341 = t298*t46 + t39*t331;
-        const float t342 = t306*t274 + t341*t33;
-        const float t343 = t42*t320 + t336;
-        const float t344 = t29*t283 + t343*t33;
-        const float t345 = t299*t46 + t42*t324;
-        const float t346 = t298*t283 + t345*t33;
-        const float t347 = t42*t327 + t319;
-        const float t348 = t299*t283 + t347*t33;
-        const float t349 = t42*t331 + t323;
-        const float t350 = t306*t283 + t349*t33;
-        d_p[0] = t297;
-        d_p[1] = t305;
-        d_p[2] = t312;
-        d_p[3] = t318;
-        d_p[4] = t322;
-        d_p[5] = t326;
-        d_p[6] = t329;
-        d_p[7] = t333;
-        d_p[8] = t335;
-        d_p[9] = t338;
-        d_p[10] = t340;
-        d_p[11] = t342;
-        d_p[12] = t344;
-        d_p[13] = t346;
-        d_p[14] = t348;
-        d_p[15] = t350;
+        const float t304 = t4*t144 + t5*t145 + t6*t146;
+        const float t305 = t304*t85;
+        const float t306 = t305*t157;
+        const float t307 = t304*t161;
+        const float t308 = t304*t82 + t306*t83 + t307*t84;
+        const float t309 = t31*t94 + t308*t35;
+        const float t310 = -t4;
+        const float t311 = -t5;
+        const float t312 = t6*t145 + t31*t144 + t311*t146;
+        const float t313 = t312*t85;
+        const float t314 = t313*t157;
+        const float t315 = t312*t161;
+        const float t316 = t312*t82 + t314*t83 + t315*t84;
+        const float t317 = t310*t94 + t316*t35;
+        const float t318 = -t6;
+        const float t319 = t4*t146 + t31*t145 + t318*t144;
+        const float t320 = t319*t85;
+        const float t321 = t320*t157;
+        const float t322 = t319*t161;
+        const float t323 = t319*t82 + t321*t83 + t322*t84;
+        const float t324 = t311*t94 + t323*t35;
+        const float t325 = t5*t144 + t31*t146 + t310*t145;
+        const float t326 = t325*t85;
+        const float t327 = t326*t157;
+        const float t328 = t325*t161;
+        const float t329 = t325*t82 + t327*t83 + t328*t84;
+        const float t330 = t318*t94 + t329*t35;
+        const float t331 = t4*t48;
+        const float t332 = t306*t86 + t307*t87;
+        const float t333 = t38*t332 + t331;
+        const float t334 = t31*t273 + t333*t35;
+        const float t335 = t31*t48;
+        const float t336 = t314*t86 + t315*t87;
+        const float t337 = t38*t336 + t335;
+        const float t338 = t310*t273 + t337*t35;
+        const float t339 = t321*t86 + t322*t87;
+        const float t340 = t318*t48 + t38*t339;
+        const float t341 = t311*t273 + t340*t35;
+        const float t342 = t5*t48;
+        const float t343 = t327*t86 + t328*t87;
+        const float t344 = t38*t343 + t342;
+        const float t345 = t318*t273 + t344*t35;
+        const float t346 = t41*t332 + t342;
+        const float t347 = t31*t286 + t346*t35;
+        const float t348 = t6*t48;
+        const float t349 = t41*t336 + t348;
+        const float t350 = t310*t286 + t349*t35;
+        const float t351 = t41*t339 + t335;
+        const float t352 = t311*t286 + t351*t35;
+        const float t353 = t310*t48 + t41*t343;
+        const float t354 = t318*t286 + t353*t35;
+        const float t355 = t44*t332 + t348;
+        const float t356 = t31*t295 + t355*t35;
+        const float t357 = t311*t48 + t44*t336;
+        const float t358 = t310*t295 + t357*t35;
+        const float t359 = t44*t339 + t331;
+        const float t360 = t311*t295 + t359*t35;
+        const float t361 = t44*t343 + t335;
+        const float t362 = t318*t295 + t361*t35;
+        d_p[0] = t309;
+        d_p[1] = t317;
+        d_p[2] = t324;
+        d_p[3] = t330;
+        d_p[4] = t334;
+        d_p[5] = t338;
+        d_p[6] = t341;
+        d_p[7] = t345;
+        d_p[8] = t347;
+        d_p[9] = t350;
+        d_p[10] = t352;
+        d_p[11] = t354;
+        d_p[12] = t356;
+        d_p[13] = t358;
+        d_p[14] = t360;
+        d_p[15] = t362;
     }
-    out[0] = t49;
-    out[1] = t51;
-    out[2] = t53;
-    out[3] = t55;
+    out[0] = t51;
+    out[1] = t53;
+    out[2] = t55;
+    out[3] = t57;
 }
 
-/* spec entry: slerp (value); 223 operations */
+/* spec entry: slerp (value); 229 operations */
 void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -10462,35 +10564,42 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4])
             if (t41) {
                 const float t42 = (((t0 == 0.0f)) ? (1.0f) : (t0));
                 const float t43 = atanf((t39/t42));
-                t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t0 >= 0.0f)) {
+                    t40 = t43;
+                } else {
+                    const float t44 = t43 - 8.742278e-08f;
+                    t40 = t44 + 3.1415927f;
+                }
             } else {
-                t40 = 1.5707964f - atanf((t0/t39));
+                const float t45 = -atanf((t0/t39)) - 4.371139e-08f;
+                t40 = t45 + 1.5707964f;
             }
         }
-        const float t44 = t40*t;
-        t19 = cosf(t44);
-        const float t45 = (sinf(t44)/t39);
-        t20 = t35*t45;
-        t21 = t36*t45;
-        t22 = t37*t45;
+        const float t46 = t40*t;
+        t19 = cosf(t46);
+        const float t47 = (sinf(t46)/t39);
+        t20 = t35*t47;
+        t21 = t36*t47;
+        t22 = t37*t47;
     }
-    const float t46 = t17*t19;
-    const float t47 = t17*t20;
-    const float t48 = t17*t21;
-    const float t49 = t17*t22;
-    const float t50 = t46*q0_1 + t47*q0_0;
-    const float t51 = t48*q0_3 - t49*q0_2;
-    const float t52 = t46*q0_2 + t48*q0_0;
-    const float t53 = t49*q0_1 - t47*q0_3;
-    const float t54 = t46*q0_3 + t49*q0_0;
-    const float t55 = t47*q0_2 - t48*q0_1;
-    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-    out[1] = t50 + t51;
-    out[2] = t52 + t53;
-    out[3] = t54 + t55;
+    const float t48 = t17*t19;
+    const float t49 = t17*t20;
+    const float t50 = t17*t21;
+    const float t51 = t17*t22;
+    const float t52 = t48*q0_1 + t49*q0_0;
+    const float t53 = t50*q0_3 - t51*q0_2;
+    const float t54 = t48*q0_2 + t50*q0_0;
+    const float t55 = t51*q0_1 - t49*q0_3;
+    const float t56 = t48*q0_3 + t51*q0_0;
+    const float t57 = t49*q0_2 - t50*q0_1;
+    out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+    out[1] = t52 + t53;
+    out[2] = t54 + t55;
+    out[3] = t56 + t57;
 }
 
-/* spec entry: slerp (value and Jacobians); 1683 operations */
+/* spec entry: slerp (value and Jacobians); 1743 operations */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -10579,32 +10688,39 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
                 if (t41) {
                     const float t42 = (((t0 == 0.0f)) ? (1.0f) : (t0));
                     const float t43 = atanf((t39/t42));
-                    t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((t0 >= 0.0f)) {
+                        t40 = t43;
+                    } else {
+                        const float t44 = t43 - 8.742278e-08f;
+                        t40 = t44 + 3.1415927f;
+                    }
                 } else {
-                    t40 = 1.5707964f - atanf((t0/t39));
+                    const float t45 = -atanf((t0/t39)) - 4.371139e-08f;
+                    t40 = t45 + 1.5707964f;
                 }
             }
-            const float t44 = t40*t;
-            t19 = cosf(t44);
-            const float t45 = (sinf(t44)/t39);
-            t20 = t35*t45;
-            t21 = t36*t45;
-            t22 = t37*t45;
+            const float t46 = t40*t;
+            t19 = cosf(t46);
+            const float t47 = (sinf(t46)/t39);
+            t20 = t35*t47;
+            t21 = t36*t47;
+            t22 = t37*t47;
         }
-        const float t46 = t17*t19;
-        const float t47 = t17*t20;
-        const float t48 = t17*t21;
-        const float t49 = t17*t22;
-        const float t50 = t46*q0_1 + t47*q0_0;
-        const float t51 = t48*q0_3 - t49*q0_2;
-        const float t52 = t46*q0_2 + t48*q0_0;
-        const float t53 = t49*q0_1 - t47*q0_3;
-        const float t54 = t46*q0_3 + t49*q0_0;
-        const float t55 = t47*q0_2 - t48*q0_1;
-        out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-        out[1] = t50 + t51;
-        out[2] = t52 + t53;
-        out[3] = t54 + t55;
+        const float t48 = t17*t19;
+        const float t49 = t17*t20;
+        const float t50 = t17*t21;
+        const float t51 = t17*t22;
+        const float t52 = t48*q0_1 + t49*q0_0;
+        const float t53 = t50*q0_3 - t51*q0_2;
+        const float t54 = t48*q0_2 + t50*q0_0;
+        const float t55 = t51*q0_1 - t49*q0_3;
+        const float t56 = t48*q0_3 + t51*q0_0;
+        const float t57 = t49*q0_2 - t50*q0_1;
+        out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+        out[1] = t52 + t53;
+        out[2] = t54 + t55;
+        out[3] = t56 + t57;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
@@ -10684,583 +10800,607 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
             if (t41) {
                 const float t42 = (((t0 == 0.0f)) ? (1.0f) : (t0));
                 const float t43 = atanf((t39/t42));
-                t40 = (((t0 >= 0.0f)) ? (t43) : (t43 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t0 >= 0.0f)) {
+                    t40 = t43;
+                } else {
+                    const float t44 = t43 - 8.742278e-08f;
+                    t40 = t44 + 3.1415927f;
+                }
             } else {
-                t40 = 1.5707964f - atanf((t0/t39));
+                const float t45 = -atanf((t0/t39)) - 4.371139e-08f;
+                t40 = t45 + 1.5707964f;
             }
         }
-        const float t44 = t40*t;
-        t19 = cosf(t44);
-        const float t45 = (sinf(t44)/t39);
-        t20 = t35*t45;
-        t21 = t36*t45;
-        t22 = t37*t45;
+        const float t46 = t40*t;
+        t19 = cosf(t46);
+        const float t47 = (sinf(t46)/t39);
+        t20 = t35*t47;
+        t21 = t36*t47;
+        t22 = t37*t47;
     }
-    const float t46 = t17*t19;
-    const float t47 = t17*t20;
-    const float t48 = t17*t21;
-    const float t49 = t17*t22;
-    const float t50 = t46*q0_1 + t47*q0_0;
-    const float t51 = t48*q0_3 - t49*q0_2;
-    const float t52 = t46*q0_2 + t48*q0_0;
-    const float t53 = t49*q0_1 - t47*q0_3;
-    const float t54 = t46*q0_3 + t49*q0_0;
-    const float t55 = t47*q0_2 - t48*q0_1;
-    const int t56 = ((t3 == 0.0f) && (t6 == 0.0f) && (t9 == 0.0f));
-    const int t57 = (!t18);
-    const int t58 = (!(t57 && (!t56)));
-    const float t59 = ((t58) ? (1.0f) : (t3));
-    const float t60 = ((t58) ? (0.0f) : (t6));
-    const float t61 = ((t58) ? (0.0f) : (t9));
-    const float t62 = (t59*t59) + (t60*t60) + (t61*t61);
-    const float t63 = sqrtf(t62);
-    const int t64 = (t63 <= fabsf(t0));
-    const float t65 = (((!(t64 && (t0 != 0.0f)))) ? (1.0f) : (t0));
-    float t66, t67, t68, t69;
-    if (t56) {
-        t66 = (((t0 < 0.0f)) ? (3.1415927f) : (0.0f));
-        t67 = 0.0f;
-        t68 = 0.0f;
-        t69 = 0.0f;
-    } else {
-        if (t64) {
-            const float t70 = atanf((t63/t65));
-            t66 = (((t0 >= 0.0f)) ? (t70) : (t70 + 3.1415927f));
-            t67 = 0.0f;
-            t68 = 1.0f;
-            t69 = 0.0f;
-        } else {
-            t66 = 1.5707964f - atanf((t0/t63));
-            const float t71 = 1.0f + ((t0*t0)/t63/t63);
-            t67 = (t0/t71/t63/t63);
-            t68 = 0.0f;
-            t69 = ((-1.0f)/t71/t63);
-        }
-    }
-    const float t72 = t66*t;
-    const float t73 = ((t57) ? (1.0f) : (t0));
-    const float t74 = (t3/t73);
-    const float t75 = (t6/t73);
-    const float t76 = (t9/t73);
-    const float t77 = (t74*t74) + (t75*t75) + (t76*t76);
-    const float t78 = 1.0f - t77*(0.33333334f - t77*(0.2f - t77*(0.14285715f - 0.11111111f*t77)));
-    const float t79 = t77*(t78*t78)*(t*t);
-    const int t80 = (t79 < 0.1f);
-    const float t81 = 1.0f - t79*(0.16666667f - t79*(0.008333334f - t79*(0.0001984127f - 2.7557319e-06f*t79)));
-    float t82, t83, t84, t85, t86;
-    if (t80) {
+    const float t48 = t17*t19;
+    const float t49 = t17*t20;
+    const float t50 = t17*t21;
+    const float t51 = t17*t22;
+    const float t52 = t48*q0_1 + t49*q0_0;
+    const float t53 = t50*q0_3 - t51*q0_2;
+    const float t54 = t48*q0_2 + t50*q0_0;
+    const float t55 = t51*q0_1 - t49*q0_3;
+    const float t56 = t48*q0_3 + t51*q0_0;
+    const float t57 = t49*q0_2 - t50*q0_1;
+    const int t58 = ((t3 == 0.0f) && (t6 == 0.0f) && (t9 == 0.0f));
+    const int t59 = (!t18);
+    const int t60 = (!(t59 && (!t58)));
+    const float t61 = ((t60) ? (1.0f) : (t3));
+    const float t62 = ((t60) ? (0.0f) : (t6));
+    const float t63 = ((t60) ? (0.0f) : (t9));
+    const float t64 = (t61*t61) + (t62*t62) + (t63*t63);
+    const float t65 = sqrtf(t64);
+    const int t66 = (t65 <= fabsf(t0));
+    const float t67 = ((t66) ? (1.0f) : (t65));
+    const float t68 = (((!(t66 && (t0 != 0.0f)))) ? (1.0f) : (t0));
+    const float t69 = ((t59) ? (1.0f) : (t0));
+    const float t70 = (t3/t69);
+    const float t71 = (t6/t69);
+    const float t72 = (t9/t69);
+    const float t73 = (t70*t70) + (t71*t71) + (t72*t72);
+    const float t74 = 1.0f - t73*(0.33333334f - t73*(0.2f - t73*(0.14285715f - 0.11111111f*t73)));
+    const float t75 = t73*(t74*t74)*(t*t);
+    const int t76 = (t75 < 0.1f);
+    const float t77 = 1.0f - t75*(0.16666667f - t75*(0.008333334f - t75*(0.0001984127f - 2.7557319e-06f*t75)));
+    float t78, t79, t80, t81, t82;
+    if (t76) {
+        t78 = 1.0f;
+        const float t83 = (t77*t77);
+        const float t84 = (1.0f/sqrtf(1.0f - t75*t83));
+        t79 = -0.5f*t83*t84;
+        t80 = -t75*t77*t84;
+        t81 = 0.0f;
         t82 = 1.0f;
-        const float t87 = (t81*t81);
-        const float t88 = (1.0f/sqrtf(1.0f - t79*t87));
-        t83 = -0.5f*t87*t88;
-        t84 = -t79*t81*t88;
-        t85 = 0.0f;
-        t86 = 1.0f;
     } else {
-        t82 = t79;
-        t83 = 0.0f;
-        t84 = 0.0f;
-        t85 = 1.0f;
+        t78 = t75;
+        t79 = 0.0f;
+        t80 = 0.0f;
+        t81 = 1.0f;
+        t82 = 0.0f;
+    }
+    const float t85 = sqrtf(t78);
+    float t86, t87;
+    if (t76) {
         t86 = 0.0f;
+        t87 = 0.0f;
+    } else {
+        const float t88 = sinf(t85);
+        t86 = -t88;
+        t87 = (cosf(t85)/t85) + ((-t88)/t85/t85);
     }
-    const float t89 = sqrtf(t82);
-    const float t90 = sinf(t72);
-    float t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107;
+    const float t89 = (t74*t74);
+    const float t90 = (t*t);
+    const float t91 = t89*t90;
+    const float t92 = 2.0f*t73;
+    const float t93 = t74*t90*t92;
+    const float t94 = 2.0f*t70;
+    const float t95 = 2.0f*t71;
+    const float t96 = 2.0f*t72;
+    const float t98 = (t3/t69/t69);
+    const float t99 = ((t59) ? (0.0f) : (1.0f));
+    const float t103 = (t6/t69/t69);
+    const float t106 = (t9/t69/t69);
+    const float t109 = t73*(0.14285715f - 0.11111111f*t73);
+    const float t110 = t73*(0.2f - t109) - t73*(t109 - t73*((0.22222222f)*t73 - 0.14285715f) - 0.2f) - 0.33333334f;
+    const float t113 = (0.5f)/sqrtf(t78);
+    const float t116 = t75*(0.0001984127f - 2.7557319e-06f*t75);
+    const float t117 = t75*(0.008333334f - t116) - t75*(t116 - t75*((5.5114638e-06f)*t75 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t120 = ((t66) ? (0.0f) : (1.0f));
+    float t121, t122, t123, t124;
+    if (t58) {
+        t121 = (((t0 < 0.0f)) ? (3.1415927f) : (0.0f));
+        t122 = 0.0f;
+        t123 = 0.0f;
+        t124 = 0.0f;
+    } else {
+        if (t66) {
+            const float t125 = atanf((t65/t68));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t0 >= 0.0f)) {
+                t121 = t125;
+            } else {
+                const float t126 = t125 - 8.742278e-08f;
+                t121 = t126 + 3.1415927f;
+            }
+            const int t127 = (t0 >= 0.0f);
+            t122 = ((t127) ? (0.0f) : (1.0f));
+            t123 = ((t127) ? (1.0f) : (0.0f));
+        } else {
+            const float t128 = -atanf((t0/t67)) - 4.371139e-08f;
+            t121 = t128 + 1.5707964f;
+            t122 = 0.0f;
+            t123 = 0.0f;
+        }
+        t124 = t120;
+    }
+    const float t129 = t121*t;
+    const float t130 = sinf(t129);
+    float t131, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143, t144, t145, t146, t147;
     if (t18) {
-        const float t108 = ((t80) ? (t81) : ((sinf(t89)/t89)));
-        t93 = t78*t108*t;
-        t91 = 1.0f;
-        t92 = 0.0f;
-        const float t109 = t74*t;
-        t94 = t108*t109;
-        t95 = t78*t109;
-        t96 = 0.0f;
-        t97 = 0.0f;
-        const float t110 = t75*t;
-        t98 = t108*t110;
-        t99 = t78*t110;
-        t100 = 0.0f;
-        const float t111 = t76*t;
-        t101 = t108*t111;
-        t102 = t78*t111;
-        t103 = 0.0f;
-        t104 = 0.0f;
-        const float t112 = t78*t108;
-        t105 = t74*t112;
-        t106 = t75*t112;
-        t107 = t76*t112;
+        const float t148 = ((t76) ? (t77) : ((sinf(t85)/t85)));
+        t133 = t74*t148*t;
+        t131 = 1.0f;
+        t132 = 0.0f;
+        const float t149 = t70*t;
+        t134 = t148*t149;
+        t135 = t74*t149;
+        t136 = 0.0f;
+        t137 = 0.0f;
+        const float t150 = t71*t;
+        t138 = t148*t150;
+        t139 = t74*t150;
+        t140 = 0.0f;
+        const float t151 = t72*t;
+        t141 = t148*t151;
+        t142 = t74*t151;
+        t143 = 0.0f;
+        t144 = 0.0f;
+        const float t152 = t74*t148;
+        t145 = t70*t152;
+        t146 = t71*t152;
+        t147 = t72*t152;
     } else {
-        t96 = (sinf(t72)/t63);
-        t91 = 0.0f;
-        t92 = -t90*t;
-        t93 = 0.0f;
-        t94 = 0.0f;
-        t95 = 0.0f;
-        t97 = t59;
-        t98 = 0.0f;
-        t99 = 0.0f;
-        t100 = t60;
-        t101 = 0.0f;
-        t102 = 0.0f;
-        t103 = t61;
-        t104 = -t66*t90;
-        t105 = 0.0f;
-        t106 = 0.0f;
-        t107 = 0.0f;
+        t136 = (sinf(t129)/t65);
+        t131 = 0.0f;
+        t132 = -t130*t;
+        t133 = 0.0f;
+        t134 = 0.0f;
+        t135 = 0.0f;
+        t137 = t61;
+        t138 = 0.0f;
+        t139 = 0.0f;
+        t140 = t62;
+        t141 = 0.0f;
+        t142 = 0.0f;
+        t143 = t63;
+        t144 = -t121*t130;
+        t145 = 0.0f;
+        t146 = 0.0f;
+        t147 = 0.0f;
     }
-    const float t113 = t17*t91;
-    const float t114 = t17*t92;
-    float t115, t116;
-    if (t80) {
-        t115 = 0.0f;
-        t116 = 0.0f;
-    } else {
-        const float t117 = sinf(t89);
-        t115 = -t117;
-        t116 = (cosf(t89)/t89) + ((-t117)/t89/t89);
-    }
-    const float t118 = (t78*t78);
-    const float t119 = (t*t);
-    const float t120 = t118*t119;
-    const float t121 = 2.0f*t77;
-    const float t122 = t78*t119*t121;
-    const float t123 = 2.0f*t74;
-    const float t124 = 2.0f*t75;
-    const float t125 = 2.0f*t76;
-    const float t127 = (t3/t73/t73);
-    const float t128 = ((t57) ? (0.0f) : (1.0f));
-    const float t132 = (t6/t73/t73);
-    const float t135 = (t9/t73/t73);
-    const float t138 = t77*(0.14285715f - 0.11111111f*t77);
-    const float t139 = t77*(0.2f - t138) - t77*(t138 - t77*((0.22222222f)*t77 - 0.14285715f) - 0.2f) - 0.33333334f;
-    const float t142 = (0.5f)/sqrtf(t82);
-    const float t145 = t79*(0.0001984127f - 2.7557319e-06f*t79);
-    const float t146 = t79*(0.008333334f - t145) - t79*(t145 - t79*((5.5114638e-06f)*t79 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t149 = ((t64) ? (0.0f) : (1.0f));
-    const float t150 = (0.5f)/sqrtf(t62);
-    const float t151 = 2.0f*t59;
-    const float t152 = 2.0f*t60;
-    const float t153 = 2.0f*t61;
-    const float t154 = ((t58) ? (0.0f) : (1.0f));
-    const float t161 = (t63*t63);
-    const float t162 = 1.0f + (t161/t65/t65);
-    const float t163 = (t63/t162/t65/t65);
-    const float t164 = (((!(t64 && (t0 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t168 = (((fabsf(t16) < 9.536743e-07f)) ? (t16*((0.16666667f)*t16 + 0.5f) + t16*((0.33333334f)*t16 + 0.5f) + 1.0f) : (expf(t16)));
-    float t169, t170, t171;
+    const float t153 = t17*t131;
+    const float t154 = t17*t132;
+    const float t155 = (t65*t65);
+    const float t156 = 1.0f + (t155/t68/t68);
+    const float t157 = (t65/t156/t68/t68);
+    const float t158 = (0.5f)/sqrtf(t64);
+    const float t159 = 2.0f*t61;
+    const float t160 = 2.0f*t62;
+    const float t161 = 2.0f*t63;
+    const float t162 = ((t60) ? (0.0f) : (1.0f));
+    const float t168 = (((!(t66 && (t0 != 0.0f)))) ? (0.0f) : (1.0f));
+    const float t171 = 1.0f + ((t0*t0)/t67/t67);
+    const float t172 = (1.0f/t171/t67);
+    const float t176 = (((fabsf(t16) < 9.536743e-07f)) ? (t16*((0.16666667f)*t16 + 0.5f) + t16*((0.33333334f)*t16 + 0.5f) + 1.0f) : (expf(t16)));
+    float t177, t178, t179;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t12) {
-        const float t172 = t10 + (t0 - 1.0f)*(t0 + 1.0f);
-        t169 = 0.0f;
-        float t173;
-        if ((fabsf(t172) < 9.536743e-07f)) {
-            const float t174 = t172*(0.33333334f - 0.25f*t172);
-            t173 = t172*(t174 - t172*((0.5f)*t172 - 0.33333334f) - 0.5f) + 1.0f - t172*(0.5f - t174);
+        const float t180 = t10 + (t0 - 1.0f)*(t0 + 1.0f);
+        t177 = 0.0f;
+        float t181;
+        if ((fabsf(t180) < 9.536743e-07f)) {
+            const float t182 = t180*(0.33333334f - 0.25f*t180);
+            t181 = t180*(t182 - t180*((0.5f)*t180 - 0.33333334f) - 0.5f) + 1.0f - t180*(0.5f - t182);
         } else {
-            t173 = (1.0f/((t172 + 1.0f)));
+            t181 = (1.0f/((t180 + 1.0f)));
         }
-        t170 = (0.5f)*t173;
-        t171 = 0.0f;
+        t178 = (0.5f)*t181;
+        t179 = 0.0f;
     } else {
-        t169 = ((0.5f)/t11);
-        t170 = 0.0f;
-        t171 = 1.0f;
+        t177 = ((0.5f)/t11);
+        t178 = 0.0f;
+        t179 = 1.0f;
     }
-    const float t175 = 2.0f*t0;
-    const float t176 = 2.0f*t3;
-    const float t177 = 2.0f*t6;
-    const float t178 = 2.0f*t9;
-    const int t181 = (!t12);
-    const float t182 = ((t181) ? (0.0f) : (t175));
-    const float t183 = ((t181) ? (0.0f) : (t176));
-    const float t184 = ((t181) ? (0.0f) : (t177));
-    const float t185 = ((t181) ? (0.0f) : (t178));
-    const float t191 = t17*t93;
-    const float t192 = t17*t94;
-    const float t193 = t17*t95;
-    const float t194 = t17*t96;
-    const float t195 = t17*t97;
-    const float t197 = (t90/t161);
-    const float t198 = (cosf(t72)/t63);
-    const float t199 = t198*t;
-    const float t202 = t17*t98;
-    const float t203 = t17*t99;
-    const float t204 = t17*t100;
-    const float t206 = t17*t101;
-    const float t207 = t17*t102;
-    const float t208 = t17*t103;
+    const float t183 = 2.0f*t0;
+    const float t184 = 2.0f*t3;
+    const float t185 = 2.0f*t6;
+    const float t186 = 2.0f*t9;
+    const int t189 = (!t12);
+    const float t190 = ((t189) ? (0.0f) : (t183));
+    const float t191 = ((t189) ? (0.0f) : (t184));
+    const float t192 = ((t189) ? (0.0f) : (t185));
+    const float t193 = ((t189) ? (0.0f) : (t186));
+    const float t199 = t17*t133;
+    const float t200 = t17*t134;
+    const float t201 = t17*t135;
+    const float t202 = t17*t136;
+    const float t203 = t17*t137;
+    const float t205 = (t130/t155);
+    const float t206 = (cosf(t129)/t65);
+    const float t207 = t206*t;
+    const float t210 = t17*t138;
+    const float t211 = t17*t139;
+    const float t212 = t17*t140;
+    const float t214 = t17*t141;
+    const float t215 = t17*t142;
+    const float t216 = t17*t143;
     if (d_q0 != NULL) {
-        const float t126 = (q1_1/t73);
-        const float t129 = t128*q1_0;
-        const float t130 = t126 - t129*t127;
-        const float t131 = (q1_2/t73);
-        const float t133 = t131 - t129*t132;
-        const float t134 = (q1_3/t73);
-        const float t136 = t134 - t129*t135;
-        const float t137 = t130*t123 + t133*t124 + t136*t125;
-        const float t140 = t137*t139;
-        const float t141 = t137*t120 + t140*t122;
-        const float t143 = t141*t85;
-        const float t144 = t143*t142;
-        const float t147 = t141*t146;
-        const float t148 = t141*t83 + t144*t115 + t147*t84;
-        const float t155 = t154*q1_1;
-        const float t156 = t154*q1_2;
-        const float t157 = t154*q1_3;
-        const float t158 = t155*t151 + t157*t153 + t156*t152;
-        const float t159 = t158*t150;
-        const float t160 = t159*t149;
-        const float t165 = t164*q1_0;
-        const float t166 = (t159/t162/t65) - t165*t163;
-        const float t167 = t160*t67 + t166*t68 + t69*q1_0;
-        const float t179 = t175*q1_0 + t176*q1_1 + t177*q1_2 + t178*q1_3;
-        const float t180 = t179*t171;
-        const float t186 = t182*q1_0 + t183*q1_1 + t184*q1_2 + t185*q1_3;
-        const float t187 = t180*t169 + t186*t170;
-        const float t188 = t187*t;
-        const float t189 = t188*t168;
-        const float t190 = t148*t113 + t167*t114 + t189*t19;
-        const float t196 = t144*t116 + t147*t86;
-        const float t200 = t167*t199 - t159*t197;
-        const float t201 = t130*t191 + t140*t192 + t196*t193 + t200*t195 + t189*t20 + t155*t194;
-        const float t205 = t133*t191 + t140*t202 + t196*t203 + t200*t204 + t189*t21 + t156*t194;
-        const float t209 = t136*t191 + t140*t206 + t196*t207 + t200*t208 + t189*t22 + t157*t194;
-        const float t210 = -q1_0;
-        const float t211 = t128*q1_1;
-        const float t212 = (t210/t73) - t211*t127;
-        const float t213 = -q1_3;
-        const float t214 = (t213/t73) - t211*t132;
-        const float t215 = t131 - t211*t135;
-        const float t216 = t212*t123 + t214*t124 + t215*t125;
-        const float t217 = t216*t139;
-        const float t218 = t216*t120 + t217*t122;
-        const float t219 = t218*t85;
-        const float t220 = t219*t142;
-        const float t221 = t218*t146;
-        const float t222 = t218*t83 + t220*t115 + t221*t84;
-        const float t223 = t210*t154;
-        const float t224 = t213*t154;
-        const float t225 = t223*t151 + t224*t152 + t156*t153;
-        const float t226 = t225*t150;
-        const float t227 = t226*t149;
-        const float t228 = t164*q1_1;
-        const float t229 = (t226/t162/t65) - t228*t163;
-        const float t230 = t227*t67 + t229*t68 + t69*q1_1;
-        const float t231 = t210*t176 + t213*t177 + t175*q1_1 + t178*q1_2;
-        const float t232 = t231*t171;
-        const float t233 = t210*t183 + t213*t184 + t182*q1_1 + t185*q1_2;
-        const float t234 = t232*t169 + t233*t170;
-        const float t235 = t234*t;
-        const float t236 = t235*t168;
-        const float t237 = t222*t113 + t230*t114 + t236*t19;
-        const float t238 = t220*t116 + t221*t86;
-        const float t239 = t230*t199 - t226*t197;
-        const float t240 = t212*t191 + t217*t192 + t238*t193 + t223*t194 + t239*t195 + t236*t20;
-        const float t241 = t214*t191 + t217*t202 + t238*t203 + t224*t194 + t239*t204 + t236*t21;
-        const float t242 = t215*t191 + t217*t206 + t238*t207 + t239*t208 + t236*t22 + t156*t194;
-        const float t243 = t128*q1_2;
-        const float t244 = t134 - t243*t127;
-        const float t245 = (t210/t73) - t243*t132;
-        const float t246 = -q1_1;
-        const float t247 = (t246/t73) - t243*t135;
-        const float t248 = t244*t123 + t245*t124 + t247*t125;
-        const float t249 = t248*t139;
-        const float t250 = t248*t120 + t249*t122;
-        const float t251 = t250*t85;
-        const float t252 = t251*t142;
-        const float t253 = t250*t146;
-        const float t254 = t250*t83 + t252*t115 + t253*t84;
-        const float t255 = t246*t154;
-        const float t256 = t223*t152 + t255*t153 + t157*t151;
-        const float t257 = t256*t150;
-        const float t258 = t257*t149;
-        const float t259 = t164*q1_2;
-        const float t260 = (t257/t162/t65) - t259*t163;
-        const float t261 = t258*t67 + t260*t68 + t69*q1_2;
-        const float t262 = t210*t177 + t246*t178 + t175*q1_2 + t176*q1_3;
-        const float t263 = t262*t171;
-        const float t264 = t210*t184 + t246*t185 + t182*q1_2 + t183*q1_3;
-        const float t265 = t263*t169 + t264*t170;
-        const float t266 = t265*t;
-        const float t267 = t266*t168;
-        const float t268 = t254*t113 + t261*t114 + t267*t19;
-        const float t269 = t252*t116 + t253*t86;
-        const float t270 = t261*t199 - t257*t197;
-        const float t271 = t244*t191 + t249*t192 + t269*t193 + t270*t195 + t267*t20 + t157*t194;
-        const float t272 = t245*t191 + t249*t202 + t269*t203 + t223*t194 + t270*t204 + t267*t21;
-        const float t273 = t247*t191 + t249*t206 + t269*t207 + t255*t194 + t270*t208 + t267*t22;
-        const float t274 = -q1_2;
-        const float t275 = t128*q1_3;
-        const float t276 = (t274/t73) - t275*t127;
-        const float t277 = t126 - t275*t132;
-        const float t278 = (t210/t73) - t275*t135;
-        const float t279 = t276*t123 + t277*t124 + t278*t125;
-        const float t280 = t279*t139;
-        const float t281 = t279*t120 + t280*t122;
-        const float t282 = t281*t85;
-        const float t283 = t282*t142;
-        const float t284 = t281*t146;
-        const float t285 = t281*t83 + t283*t115 + t284*t84;
-        const float t286 = t274*t154;
-        const float t287 = t223*t153 + t286*t151 + t155*t152;
-        const float t288 = t287*t150;
-        const float t289 = t288*t149;
-        const float t290 = t164*q1_3;
-        const float t291 = (t288/t162/t65) - t290*t163;
-        const float t292 = t289*t67 + t291*t68 + t69*q1_3;
-        const float t293 = t210*t178 + t274*t176 + t175*q1_3 + t177*q1_1;
-        const float t294 = t293*t171;
-        const float t295 = t210*t185 + t274*t183 + t182*q1_3 + t184*q1_1;
-        const float t296 = t294*t169 + t295*t170;
-        const float t297 = t296*t;
-        const float t298 = t297*t168;
-        const float t299 = t285*t113 + t292*t114 + t298*t19;
-        const float t300 = t283*t116 + t284*t86;
-        const float t301 = t292*t199 - t288*t197;
-        const float t302 = t276*t191 + t280*t192 + t300*t193 + t286*t194 + t301*t195 + t298*t20;
-        const float t303 = t277*t191 + t280*t202 + t300*t203 + t301*t204 + t298*t21 + t155*t194;
-        const float t304 = t278*t191 + t280*t206 + t300*t207 + t223*t194 + t301*t208 + t298*t22;
-        const float t305 = t190*q0_1 + t47 + t201*q0_0;
-        const float t306 = t205*q0_3 - t209*q0_2;
-        const float t307 = t46 + t237*q0_1 + t240*q0_0;
-        const float t308 = t241*q0_3 - t242*q0_2;
-        const float t309 = t268*q0_1 + t271*q0_0;
-        const float t310 = t272*q0_3 - t49 - t273*q0_2;
-        const float t311 = t299*q0_1 + t302*q0_0;
-        const float t312 = t48 + t303*q0_3 - t304*q0_2;
-        const float t313 = t190*q0_2 + t48 + t205*q0_0;
-        const float t314 = t209*q0_1 - t201*q0_3;
-        const float t315 = t237*q0_2 + t241*q0_0;
-        const float t316 = t49 + t242*q0_1 - t240*q0_3;
-        const float t317 = t46 + t268*q0_2 + t272*q0_0;
-        const float t318 = t273*q0_1 - t271*q0_3;
-        const float t319 = t299*q0_2 + t303*q0_0;
-        const float t320 = t304*q0_1 - t47 - t302*q0_3;
-        const float t321 = t190*q0_3 + t49 + t209*q0_0;
-        const float t322 = t201*q0_2 - t205*q0_1;
-        const float t323 = t237*q0_3 + t242*q0_0;
-        const float t324 = t240*q0_2 - t48 - t241*q0_1;
-        const float t325 = t268*q0_3 + t273*q0_0;
-        const float t326 = t47 + t271*q0_2 - t272*q0_1;
-        const float t327 = t46 + t299*q0_3 + t304*q0_0;
-        const float t328 = t302*q0_2 - t303*q0_1;
-        d_q0[0] = t46 + t190*q0_0 - t201*q0_1 - t205*q0_2 - t209*q0_3;
-        d_q0[1] = t237*q0_0 - t47 - t240*q0_1 - t241*q0_2 - t242*q0_3;
-        d_q0[2] = t268*q0_0 - t271*q0_1 - t48 - t272*q0_2 - t273*q0_3;
-        d_q0[3] = t299*q0_0 - t302*q0_1 - t303*q0_2 - t49 - t304*q0_3;
-        d_q0[4] = t305 + t306;
-        d_q0[5] = t307 + t308;
-        d_q0[6] = t309 + t310;
-        d_q0[7] = t311 + t312;
-        d_q0[8] = t313 + t314;
-        d_q0[9] = t315 + t316;
-        d_q0[10] = t317 + t318;
-        d_q0[11] = t319 + t320;
-        d_q0[12] = t321 + t322;
-        d_q0[13] = t323 + t324;
-        d_q0[14] = t325 + t326;
-        d_q0[15] = t327 + t328;
+        const float t97 = (q1_1/t69);
+        const float t100 = t99*q1_0;
+        const float t101 = t97 - t100*t98;
+        const float t102 = (q1_2/t69);
+        const float t104 = t102 - t100*t103;
+        const float t105 = (q1_3/t69);
+        const float t107 = t105 - t100*t106;
+        const float t108 = t101*t94 + t104*t95 + t107*t96;
+        const float t111 = t108*t110;
+        const float t112 = t108*t91 + t111*t93;
+        const float t114 = t112*t81;
+        const float t115 = t114*t113;
+        const float t118 = t112*t117;
+        const float t119 = t112*t79 + t115*t86 + t118*t80;
+        const float t163 = t162*q1_1;
+        const float t164 = t162*q1_2;
+        const float t165 = t162*q1_3;
+        const float t166 = t163*t159 + t165*t161 + t164*t160;
+        const float t167 = t166*t158;
+        const float t169 = t168*q1_0;
+        const float t170 = (t167/t156/t68) - t169*t157;
+        const float t173 = t167*t120;
+        const float t174 = ((t173*t0)/t171/t67/t67) - t172*q1_0;
+        const float t175 = t170*t122 + t170*t123 + t174*t124;
+        const float t187 = t183*q1_0 + t184*q1_1 + t185*q1_2 + t186*q1_3;
+        const float t188 = t187*t179;
+        const float t194 = t190*q1_0 + t191*q1_1 + t192*q1_2 + t193*q1_3;
+        const float t195 = t188*t177 + t194*t178;
+        const float t196 = t195*t;
+        const float t197 = t196*t176;
+        const float t198 = t119*t153 + t175*t154 + t197*t19;
+        const float t204 = t115*t87 + t118*t82;
+        const float t208 = t175*t207 - t167*t205;
+        const float t209 = t101*t199 + t111*t200 + t204*t201 + t208*t203 + t197*t20 + t163*t202;
+        const float t213 = t104*t199 + t111*t210 + t204*t211 + t208*t212 + t197*t21 + t164*t202;
+        const float t217 = t107*t199 + t111*t214 + t204*t215 + t208*t216 + t197*t22 + t165*t202;
+        const float t218 = -q1_0;
+        const float t219 = t99*q1_1;
+        const float t220 = (t218/t69) - t219*t98;
+        const float t221 = -q1_3;
+        const float t222 = (t221/t69) - t219*t103;
+        const float t223 = t102 - t219*t106;
+        const float t224 = t220*t94 + t222*t95 + t223*t96;
+        const float t225 = t224*t110;
+        const float t226 = t224*t91 + t225*t93;
+        const float t227 = t226*t81;
+        const float t228 = t227*t113;
+        const float t229 = t226*t117;
+        const float t230 = t226*t79 + t228*t86 + t229*t80;
+        const float t231 = t218*t162;
+        const float t232 = t221*t162;
+        const float t233 = t231*t159 + t232*t160 + t164*t161;
+        const float t234 = t233*t158;
+        const float t235 = t168*q1_1;
+        const float t236 = (t234/t156/t68) - t235*t157;
+        const float t237 = t234*t120;
+        const float t238 = ((t237*t0)/t171/t67/t67) - t172*q1_1;
+        const float t239 = t236*t122 + t236*t123 + t238*t124;
+        const float t240 = t218*t184 + t221*t185 + t183*q1_1 + t186*q1_2;
+        const float t241 = t240*t179;
+        const float t242 = t218*t191 + t221*t192 + t190*q1_1 + t193*q1_2;
+        const float t243 = t241*t177 + t242*t178;
+        const float t244 = t243*t;
+        const float t245 = t244*t176;
+        const float t246 = t230*t153 + t239*t154 + t245*t19;
+        const float t247 = t228*t87 + t229*t82;
+        const float t248 = t239*t207 - t234*t205;
+        const float t249 = t220*t199 + t225*t200 + t247*t201 + t231*t202 + t248*t203 + t245*t20;
+        const float t250 = t222*t199 + t225*t210 + t247*t211 + t232*t202 + t248*t212 + t245*t21;
+        const float t251 = t223*t199 + t225*t214 + t247*t215 + t248*t216 + t245*t22 + t164*t202;
+        const float t252 = t99*q1_2;
+        const float t253 = t105 - t252*t98;
+        const float t254 = (t218/t69) - t252*t103;
+        const float t255 = -q1_1;
+        const float t256 = (t255/t69) - t252*t106;
+        const float t257 = t253*t94 + t254*t95 + t256*t96;
+        const float t258 = t257*t110;
+        const float t259 = t257*t91 + t258*t93;
+        const float t260 = t259*t81;
+        const float t261 = t260*t113;
+        const float t262 = t259*t117;
+        const float t263 = t259*t79 + t261*t86 + t262*t80;
+        const float t264 = t255*t162;
+        const float t265 = t231*t160 + t264*t161 + t165*t159;
+        const float t266 = t265*t158;
+        const float t267 = t168*q1_2;
+        const float t268 = (t266/t156/t68) - t267*t157;
+        const float t269 = t266*t120;
+        const float t270 = ((t269*t0)/t171/t67/t67) - t172*q1_2;
+        const float t271 = t268*t122 + t268*t123 + t270*t124;
+        const float t272 = t218*t185 + t255*t186 + t183*q1_2 + t184*q1_3;
+        const float t273 = t272*t179;
+        const float t274 = t218*t192 + t255*t193 + t190*q1_2 + t191*q1_3;
+        const float t275 = t273*t177 + t274*t178;
+        const float t276 = t275*t;
+        const float t277 = t276*t176;
+        const float t278 = t263*t153 + t271*t154 + t277*t19;
+        const float t279 = t261*t87 + t262*t82;
+        const float t280 = t271*t207 - t266*t205;
+        const float t281 = t253*t199 + t258*t200 + t279*t201 + t280*t203 + t277*t20 + t165*t202;
+        const float t282 = t254*t199 + t258*t210 + t279*t211 + t231*t202 + t280*t212 + t277*t21;
+        const float t283 = t256*t199 + t258*t214 + t279*t215 + t264*t202 + t280*t216 + t277*t22;
+        const float t284 = -q1_2;
+        const float t285 = t99*q1_3;
+        const float t286 = (t284/t69) - t285*t98;
+        const float t287 = t97 - t285*t103;
+        const float t288 = (t218/t69) - t285*t106;
+        const float t289 = t286*t94 + t287*t95 + t288*t96;
+        const float t290 = t289*t110;
+        const float t291 = t289*t91 + t290*t93;
+        const float t292 = t291*t81;
+        const float t293 = t292*t113;
+        const float t294 = t291*t117;
+        const float t295 = t291*t79 + t293*t86 + t294*t80;
+        const float t296 = t284*t162;
+        const float t297 = t231*t161 + t296*t159 + t163*t160;
+        const float t298 = t297*t158;
+        const float t299 = t168*q1_3;
+        const float t300 = (t298/t156/t68) - t299*t157;
+        const float t301 = t298*t120;
+        const float t302 = ((t301*t0)/t171/t67/t67) - t172*q1_3;
+        const float t303 = t300*t122 + t300*t123 + t302*t124;
+        const float t304 = t218*t186 + t284*t184 + t183*q1_3 + t185*q1_1;
+        const float t305 = t304*t179;
+        const float t306 = t218*t193 + t284*t191 + t190*q1_3 + t192*q1_1;
+        const float t307 = t305*t177 + t306*t178;
+        const float t308 = t307*t;
+        const float t309 = t308*t176;
+        const float t310 = t295*t153 + t303*t154 + t309*t19;
+        const float t311 = t293*t87 + t294*t82;
+        const float t312 = t303*t207 - t298*t205;
+        const float t313 = t286*t199 + t290*t200 + t311*t201 + t296*t202 + t312*t203 + t309*t20;
+        const float t314 = t287*t199 + t290*t210 + t311*t211 + t312*t212 + t309*t21 + t163*t202;
+        const float t315 = t288*t199 + t290*t214 + t311*t215 + t231*t202 + t312*t216 + t309*t22;
+        const float t316 = t198*q0_1 + t49 + t209*q0_0;
+        const float t317 = t213*q0_3 - t217*q0_2;
+        const float t318 = t48 + t246*q0_1 + t249*q0_0;
+        const float t319 = t250*q0_3 - t251*q0_2;
+        const float t320 = t278*q0_1 + t281*q0_0;
+        const float t321 = t282*q0_3 - t51 - t283*q0_2;
+        const float t322 = t310*q0_1 + t313*q0_0;
+        const float t323 = t50 + t314*q0_3 - t315*q0_2;
+        const float t324 = t198*q0_2 + t50 + t213*q0_0;
+        const float t325 = t217*q0_1 - t209*q0_3;
+        const float t326 = t246*q0_2 + t250*q0_0;
+        const float t327 = t51 + t251*q0_1 - t249*q0_3;
+        const float t328 = t48 + t278*q0_2 + t282*q0_0;
+        const float t329 = t283*q0_1 - t281*q0_3;
+        const float t330 = t310*q0_2 + t314*q0_0;
+        const float t331 = t315*q0_1 - t49 - t313*q0_3;
+        const float t332 = t198*q0_3 + t51 + t217*q0_0;
+        const float t333 = t209*q0_2 - t213*q0_1;
+        const float t334 = t246*q0_3 + t251*q0_0;
+        const float t335 = t249*q0_2 - t50 - t250*q0_1;
+        const float t336 = t278*q0_3 + t283*q0_0;
+        const float t337 = t49 + t281*q0_2 - t282*q0_1;
+        const float t338 = t48 + t310*q0_3 + t315*q0_0;
+        const float t339 = t313*q0_2 - t314*q0_1;
+        d_q0[0] = t48 + t198*q0_0 - t209*q0_1 - t213*q0_2 - t217*q0_3;
+        d_q0[1] = t246*q0_0 - t49 - t249*q0_1 - t250*q0_2 - t251*q0_3;
+        d_q0[2] = t278*q0_0 - t281*q0_1 - t50 - t282*q0_2 - t283*q0_3;
+        d_q0[3] = t310*q0_0 - t313*q0_1 - t314*q0_2 - t51 - t315*q0_3;
+        d_q0[4] = t316 + t317;
+        d_q0[5] = t318 + t319;
+        d_q0[6] = t320 + t321;
+        d_q0[7] = t322 + t323;
+        d_q0[8] = t324 + t325;
+        d_q0[9] = t326 + t327;
+        d_q0[10] = t328 + t329;
+        d_q0[11] = t330 + t331;
+        d_q0[12] = t332 + t333;
+        d_q0[13] = t334 + t335;
+        d_q0[14] = t336 + t337;
+        d_q0[15] = t338 + t339;
     }
     if (d_q1 != NULL) {
-        const float t329 = -q0_1;
-        const float t330 = t128*q0_0;
-        const float t331 = (t329/t73) - t330*t127;
-        const float t332 = -q0_2;
-        const float t333 = (t332/t73) - t330*t132;
-        const float t334 = -q0_3;
-        const float t335 = (t334/t73) - t330*t135;
-        const float t336 = t331*t123 + t333*t124 + t335*t125;
-        const float t337 = t336*t139;
-        const float t338 = t336*t120 + t337*t122;
-        const float t339 = t338*t85;
-        const float t340 = t339*t142;
-        const float t341 = t338*t146;
-        const float t342 = t338*t83 + t340*t115 + t341*t84;
-        const float t343 = t329*t154;
-        const float t344 = t332*t154;
-        const float t345 = t334*t154;
-        const float t346 = t343*t151 + t344*t152 + t345*t153;
-        const float t347 = t346*t150;
-        const float t348 = t347*t149;
-        const float t349 = t164*q0_0;
-        const float t350 = (t347/t162/t65) - t349*t163;
-        const float t351 = t348*t67 + t350*t68 + t69*q0_0;
-        const float t352 = t329*t176 + t332*t177 + t334*t178 + t175*q0_0;
-        const float t353 = t352*t171;
-        const float t354 = t329*t183 + t332*t184 + t334*t185 + t182*q0_0;
-        const float t355 = t353*t169 + t354*t170;
-        const float t356 = t355*t;
-        const float t357 = t356*t168;
-        const float t358 = t342*t113 + t351*t114 + t357*t19;
-        const float t359 = t340*t116 + t341*t86;
-        const float t360 = t351*t199 - t347*t197;
-        const float t361 = t331*t191 + t337*t192 + t359*t193 + t343*t194 + t360*t195 + t357*t20;
-        const float t362 = t333*t191 + t337*t202 + t359*t203 + t344*t194 + t360*t204 + t357*t21;
-        const float t363 = t335*t191 + t337*t206 + t359*t207 + t345*t194 + t360*t208 + t357*t22;
-        const float t364 = (q0_0/t73);
-        const float t365 = t128*q0_1;
-        const float t366 = t364 - t365*t127;
-        const float t367 = (q0_3/t73) - t365*t132;
-        const float t368 = (t332/t73) - t365*t135;
-        const float t369 = t366*t123 + t367*t124 + t368*t125;
-        const float t370 = t369*t139;
-        const float t371 = t369*t120 + t370*t122;
-        const float t372 = t371*t85;
-        const float t373 = t372*t142;
-        const float t374 = t371*t146;
-        const float t375 = t371*t83 + t373*t115 + t374*t84;
-        const float t376 = t154*q0_0;
-        const float t377 = t154*q0_3;
-        const float t378 = t344*t153 + t377*t152 + t376*t151;
-        const float t379 = t378*t150;
-        const float t380 = t379*t149;
-        const float t381 = t164*q0_1;
-        const float t382 = (t379/t162/t65) - t381*t163;
-        const float t383 = t380*t67 + t382*t68 + t69*q0_1;
-        const float t384 = t332*t178 + t175*q0_1 + t176*q0_0 + t177*q0_3;
-        const float t385 = t384*t171;
-        const float t386 = t332*t185 + t182*q0_1 + t183*q0_0 + t184*q0_3;
-        const float t387 = t385*t169 + t386*t170;
-        const float t388 = t387*t;
-        const float t389 = t388*t168;
-        const float t390 = t375*t113 + t383*t114 + t389*t19;
-        const float t391 = t373*t116 + t374*t86;
-        const float t392 = t383*t199 - t379*t197;
-        const float t393 = t366*t191 + t370*t192 + t391*t193 + t392*t195 + t389*t20 + t376*t194;
-        const float t394 = t367*t191 + t370*t202 + t391*t203 + t377*t194 + t392*t204 + t389*t21;
-        const float t395 = t368*t191 + t370*t206 + t391*t207 + t344*t194 + t392*t208 + t389*t22;
-        const float t396 = t128*q0_2;
-        const float t397 = (t334/t73) - t396*t127;
-        const float t398 = t364 - t396*t132;
-        const float t399 = (q0_1/t73) - t396*t135;
-        const float t400 = t397*t123 + t398*t124 + t399*t125;
-        const float t401 = t400*t139;
-        const float t402 = t400*t120 + t401*t122;
-        const float t403 = t402*t85;
-        const float t404 = t403*t142;
-        const float t405 = t402*t146;
-        const float t406 = t402*t83 + t404*t115 + t405*t84;
-        const float t407 = t154*q0_1;
-        const float t408 = t345*t151 + t407*t153 + t376*t152;
-        const float t409 = t408*t150;
-        const float t410 = t409*t149;
-        const float t411 = t164*q0_2;
-        const float t412 = (t409/t162/t65) - t411*t163;
-        const float t413 = t410*t67 + t412*t68 + t69*q0_2;
-        const float t414 = t334*t176 + t175*q0_2 + t177*q0_0 + t178*q0_1;
-        const float t415 = t414*t171;
-        const float t416 = t334*t183 + t182*q0_2 + t184*q0_0 + t185*q0_1;
-        const float t417 = t415*t169 + t416*t170;
-        const float t418 = t417*t;
-        const float t419 = t418*t168;
-        const float t420 = t406*t113 + t413*t114 + t419*t19;
-        const float t421 = t404*t116 + t405*t86;
-        const float t422 = t413*t199 - t409*t197;
-        const float t423 = t397*t191 + t401*t192 + t421*t193 + t345*t194 + t422*t195 + t419*t20;
-        const float t424 = t398*t191 + t401*t202 + t421*t203 + t422*t204 + t419*t21 + t376*t194;
-        const float t425 = t399*t191 + t401*t206 + t421*t207 + t407*t194 + t422*t208 + t419*t22;
-        const float t426 = t128*q0_3;
-        const float t427 = (q0_2/t73) - t426*t127;
-        const float t428 = (t329/t73) - t426*t132;
-        const float t429 = t364 - t426*t135;
-        const float t430 = t427*t123 + t428*t124 + t429*t125;
-        const float t431 = t430*t139;
-        const float t432 = t430*t120 + t431*t122;
-        const float t433 = t432*t85;
-        const float t434 = t433*t142;
-        const float t435 = t432*t146;
-        const float t436 = t432*t83 + t434*t115 + t435*t84;
-        const float t437 = t154*q0_2;
-        const float t438 = t343*t152 + t437*t151 + t376*t153;
-        const float t439 = t438*t150;
-        const float t440 = t439*t149;
-        const float t441 = t164*q0_3;
-        const float t442 = (t439/t162/t65) - t441*t163;
-        const float t443 = t440*t67 + t442*t68 + t69*q0_3;
-        const float t444 = t329*t177 + t175*q0_3 + t176*q0_2 + t178*q0_0;
-        const float t445 = t444*t171;
-        const float t446 = t329*t184 + t182*q0_3 + t183*q0_2 + t185*q0_0;
-        const float t447 = t445*t169 + t446*t170;
-        const float t448 = t447*t;
-        const float t449 = t448*t168;
-        const float t450 = t436*t113 + t443*t114 + t449*t19;
-        const float t451 = t434*t116 + t435*t86;
-        const float t452 = t443*t199 - t439*t197;
-        const float t453 = t427*t191 + t431*t192 + t451*t193 + t437*t194 + t452*t195 + t449*t20;
-        const float t454 = t428*t191 + t431*t202 + t451*t203 + t343*t194 + t452*t204 + t449*t21;
-        const float t455 = t429*t191 + t431*t206 + t451*t207 + t452*t208 + t449*t22 + t376*t194;
-        const float t456 = t358*q0_1 + t361*q0_0;
-        const float t457 = t362*q0_3 - t363*q0_2;
-        const float t458 = t390*q0_1 + t393*q0_0;
-        const float t459 = t394*q0_3 - t395*q0_2;
-        const float t460 = t420*q0_1 + t423*q0_0;
-        const float t461 = t424*q0_3 - t425*q0_2;
-        const float t462 = t450*q0_1 + t453*q0_0;
-        const float t463 = t454*q0_3 - t455*q0_2;
-        const float t464 = t358*q0_2 + t362*q0_0;
-        const float t465 = t363*q0_1 - t361*q0_3;
-        const float t466 = t390*q0_2 + t394*q0_0;
-        const float t467 = t395*q0_1 - t393*q0_3;
-        const float t468 = t420*q0_2 + t424*q0_0;
-        const float t469 = t425*q0_1 - t423*q0_3;
-        const float t470 = t450*q0_2 + t454*q0_0;
-        const float t471 = t455*q0_1 - t453*q0_3;
-        const float t472 = t358*q0_3 + t363*q0_0;
-        const float t473 = t361*q0_2 - t362*q0_1;
-        const float t474 = t390*q0_3 + t395*q0_0;
-        const float t475 = t393*q0_2 - t394*q0_1;
-        const float t476 = t420*q0_3 + t425*q0_0;
-        const float t477 = t423*q0_2 - t424*q0_1;
-        const float t478 = t450*q0_3 + t455*q0_0;
-        const float t479 = t453*q0_2 - t454*q0_1;
-        d_q1[0] = t358*q0_0 - t361*q0_1 - t362*q0_2 - t363*q0_3;
-        d_q1[1] = t390*q0_0 - t393*q0_1 - t394*q0_2 - t395*q0_3;
-        d_q1[2] = t420*q0_0 - t423*q0_1 - t424*q0_2 - t425*q0_3;
-        d_q1[3] = t450*q0_0 - t453*q0_1 - t454*q0_2 - t455*q0_3;
-        d_q1[4] = t456 + t457;
-        d_q1[5] = t458 + t459;
-        d_q1[6] = t460 + t461;
-        d_q1[7] = t462 + t463;
-        d_q1[8] = t464 + t465;
-        d_q1[9] = t466 + t467;
-        d_q1[10] = t468 + t469;
-        d_q1[11] = t470 + t471;
-        d_q1[12] = t472 + t473;
-        d_q1[13] = t474 + t475;
-        d_q1[14] = t476 + t477;
-        d_q1[15] = t478 + t479;
+        const float t340 = -q0_1;
+        const float t341 = t99*q0_0;
+        const float t342 = (t340/t69) - t341*t98;
+        const float t343 = -q0_2;
+        const float t344 = (t343/t69) - t341*t103;
+        const float t345 = -q0_3;
+        const float t346 = (t345/t69) - t341*t106;
+        const float t347 = t342*t94 + t344*t95 + t346*t96;
+        const float t348 = t347*t110;
+        const float t349 = t347*t91 + t348*t93;
+        const float t350 = t349*t81;
+        const float t351 = t350*t113;
+        const float t352 = t349*t117;
+        const float t353 = t349*t79 + t351*t86 + t352*t80;
+        const float t354 = t340*t162;
+        const float t355 = t343*t162;
+        const float t356 = t345*t162;
+        const float t357 = t354*t159 + t355*t160 + t356*t161;
+        const float t358 = t357*t158;
+        const float t359 = t168*q0_0;
+        const float t360 = (t358/t156/t68) - t359*t157;
+        const float t361 = t358*t120;
+        const float t362 = ((t361*t0)/t171/t67/t67) - t172*q0_0;
+        const float t363 = t360*t122 + t360*t123 + t362*t124;
+        const float t364 = t340*t184 + t343*t185 + t345*t186 + t183*q0_0;
+        const float t365 = t364*t179;
+        const float t366 = t340*t191 + t343*t192 + t345*t193 + t190*q0_0;
+        const float t367 = t365*t177 + t366*t178;
+        const float t368 = t367*t;
+        const float t369 = t368*t176;
+        const float t370 = t353*t153 + t363*t154 + t369*t19;
+        const float t371 = t351*t87 + t352*t82;
+        const float t372 = t363*t207 - t358*t205;
+        const float t373 = t342*t199 + t348*t200 + t371*t201 + t354*t202 + t372*t203 + t369*t20;
+        const float t374 = t344*t199 + t348*t210 + t371*t211 + t355*t202 + t372*t212 + t369*t21;
+        const float t375 = t346*t199 + t348*t214 + t371*t215 + t356*t202 + t372*t216 + t369*t22;
+        const float t376 = (q0_0/t69);
+        const float t377 = t99*q0_1;
+        const float t378 = t376 - t377*t98;
+        const float t379 = (q0_3/t69) - t377*t103;
+        const float t380 = (t343/t69) - t377*t106;
+        const float t381 = t378*t94 + t379*t95 + t380*t96;
+        const float t382 = t381*t110;
+        const float t383 = t381*t91 + t382*t93;
+        const float t384 = t383*t81;
+        const float t385 = t384*t113;
+        const float t386 = t383*t117;
+        const float t387 = t383*t79 + t385*t86 + t386*t80;
+        const float t388 = t162*q0_0;
+        const float t389 = t162*q0_3;
+        const float t390 = t355*t161 + t389*t160 + t388*t159;
+        const float t391 = t390*t158;
+        const float t392 = t168*q0_1;
+        const float t393 = (t391/t156/t68) - t392*t157;
+        const float t394 = t391*t120;
+        const float t395 = ((t394*t0)/t171/t67/t67) - t172*q0_1;
+        const float t396 = t393*t122 + t393*t123 + t395*t124;
+        const float t397 = t343*t186 + t183*q0_1 + t184*q0_0 + t185*q0_3;
+        const float t398 = t397*t179;
+        const float t399 = t343*t193 + t190*q0_1 + t191*q0_0 + t192*q0_3;
+        const float t400 = t398*t177 + t399*t178;
+        const float t401 = t400*t;
+        const float t402 = t401*t176;
+        const float t403 = t387*t153 + t396*t154 + t402*t19;
+        const float t404 = t385*t87 + t386*t82;
+        const float t405 = t396*t207 - t391*t205;
+        const float t406 = t378*t199 + t382*t200 + t404*t201 + t405*t203 + t402*t20 + t388*t202;
+        const float t407 = t379*t199 + t382*t210 + t404*t211 + t389*t202 + t405*t212 + t402*t21;
+        const float t408 = t380*t199 + t382*t214 + t404*t215 + t355*t202 + t405*t216 + t402*t22;
+        const float t409 = t99*q0_2;
+        const float t410 = (t345/t69) - t409*t98;
+        const float t411 = t376 - t409*t103;
+        const float t412 = (q0_1/t69) - t409*t106;
+        const float t413 = t410*t94 + t411*t95 + t412*t96;
+        const float t414 = t413*t110;
+        const float t415 = t413*t91 + t414*t93;
+        const float t416 = t415*t81;
+        const float t417 = t416*t113;
+        const float t418 = t415*t117;
+        const float t419 = t415*t79 + t417*t86 + t418*t80;
+        const float t420 = t162*q0_1;
+        const float t421 = t356*t159 + t420*t161 + t388*t160;
+        const float t422 = t421*t158;
+        const float t423 = t168*q0_2;
+        const float t424 = (t422/t156/t68) - t423*t157;
+        const float t425 = t422*t120;
+        const float t426 = ((t425*t0)/t171/t67/t67) - t172*q0_2;
+        const float t427 = t424*t122 + t424*t123 + t426*t124;
+        const float t428 = t345*t184 + t183*q0_2 + t185*q0_0 + t186*q0_1;
+        const float t429 = t428*t179;
+        const float t430 = t345*t191 + t190*q0_2 + t192*q0_0 + t193*q0_1;
+        const float t431 = t429*t177 + t430*t178;
+        const float t432 = t431*t;
+        const float t433 = t432*t176;
+        const float t434 = t419*t153 + t427*t154 + t433*t19;
+        const float t435 = t417*t87 + t418*t82;
+        const float t436 = t427*t207 - t422*t205;
+        const float t437 = t410*t199 + t414*t200 + t435*t201 + t356*t202 + t436*t203 + t433*t20;
+        const float t438 = t411*t199 + t414*t210 + t435*t211 + t436*t212 + t433*t21 + t388*t202;
+        const float t439 = t412*t199 + t414*t214 + t435*t215 + t420*t202 + t436*t216 + t433*t22;
+        const float t440 = t99*q0_3;
+        const float t441 = (q0_2/t69) - t440*t98;
+        const float t442 = (t340/t69) - t440*t103;
+        const float t443 = t376 - t440*t106;
+        const float t444 = t441*t94 + t442*t95 + t443*t96;
+        const float t445 = t444*t110;
+        const float t446 = t444*t91 + t445*t93;
+        const float t447 = t446*t81;
+        const float t448 = t447*t113;
+        const float t449 = t446*t117;
+        const float t450 = t446*t79 + t448*t86 + t449*t80;
+        const float t451 = t162*q0_2;
+        const float t452 = t354*t160 + t451*t159 + t388*t161;
+        const float t453 = t452*t158;
+        const float t454 = t168*q0_3;
+        const float t455 = (t453/t156/t68) - t454*t157;
+        const float t456 = t453*t120;
+        const float t457 = ((t456*t0)/t171/t67/t67) - t172*q0_3;
+        const float t458 = t455*t122 + t455*t123 + t457*t124;
+        const float t459 = t340*t185 + t183*q0_3 + t184*q0_2 + t186*q0_0;
+        const float t460 = t459*t179;
+        const float t461 = t340*t192 + t190*q0_3 + t191*q0_2 + t193*q0_0;
+        const float t462 = t460*t177 + t461*t178;
+        const float t463 = t462*t;
+        const float t464 = t463*t176;
+        const float t465 = t450*t153 + t458*t154 + t464*t19;
+        const float t466 = t448*t87 + t449*t82;
+        const float t467 = t458*t207 - t453*t205;
+        const float t468 = t441*t199 + t445*t200 + t466*t201 + t451*t202 + t467*t203 + t464*t20;
+        const float t469 = t442*t199 + t445*t210 + t466*t211 + t354*t202 + t467*t212 + t464*t21;
+        const float t470 = t443*t199 + t445*t214 + t466*t215 + t467*t216 + t464*t22 + t388*t202;
+        const float t471 = t370*q0_1 + t373*q0_0;
+        const float t472 = t374*q0_3 - t375*q0_2;
+        const float t473 = t403*q0_1 + t406*q0_0;
+        const float t474 = t407*q0_3 - t408*q0_2;
+        const float t475 = t434*q0_1 + t437*q0_0;
+        const float t476 = t438*q0_3 - t439*q0_2;
+        const float t477 = t465*q0_1 + t468*q0_0;
+        const float t478 = t469*q0_3 - t470*q0_2;
+        const float t479 = t370*q0_2 + t374*q0_0;
+        const float t480 = t375*q0_1 - t373*q0_3;
+        const float t481 = t403*q0_2 + t407*q0_0;
+        const float t482 = t408*q0_1 - t406*q0_3;
+        const float t483 = t434*q0_2 + t438*q0_0;
+        const float t484 = t439*q0_1 - t437*q0_3;
+        const float t485 = t465*q0_2 + t469*q0_0;
+        const float t486 = t470*q0_1 - t468*q0_3;
+        const float t487 = t370*q0_3 + t375*q0_0;
+        const float t488 = t373*q0_2 - t374*q0_1;
+        const float t489 = t403*q0_3 + t408*q0_0;
+        const float t490 = t406*q0_2 - t407*q0_1;
+        const float t491 = t434*q0_3 + t439*q0_0;
+        const float t492 = t437*q0_2 - t438*q0_1;
+        const float t493 = t465*q0_3 + t470*q0_0;
+        const float t494 = t468*q0_2 - t469*q0_1;
+        d_q1[0] = t370*q0_0 - t373*q0_1 - t374*q0_2 - t375*q0_3;
+        d_q1[1] = t403*q0_0 - t406*q0_1 - t407*q0_2 - t408*q0_3;
+        d_q1[2] = t434*q0_0 - t437*q0_1 - t438*q0_2 - t439*q0_3;
+        d_q1[3] = t465*q0_0 - t468*q0_1 - t469*q0_2 - t470*q0_3;
+        d_q1[4] = t471 + t472;
+        d_q1[5] = t473 + t474;
+        d_q1[6] = t475 + t476;
+        d_q1[7] = t477 + t478;
+        d_q1[8] = t479 + t480;
+        d_q1[9] = t481 + t482;
+        d_q1[10] = t483 + t484;
+        d_q1[11] = t485 + t486;
+        d_q1[12] = t487 + t488;
+        d_q1[13] = t489 + t490;
+        d_q1[14] = t491 + t492;
+        d_q1[15] = t493 + t494;
     }
     if (d_t != NULL) {
-        const float t480 = t118*t121*t;
-        const float t481 = t480*t85;
-        const float t482 = t481*t142;
-        const float t483 = t480*t146;
-        const float t484 = t480*t83 + t482*t115 + t483*t84;
-        const float t485 = t13*t168;
-        const float t486 = t484*t113 + t17*t104 + t485*t19;
-        const float t487 = t482*t116 + t483*t86;
-        const float t488 = t66*t198;
-        const float t489 = t487*t193 + t488*t195 + t17*t105 + t485*t20;
-        const float t490 = t487*t203 + t488*t204 + t17*t106 + t485*t21;
-        const float t491 = t487*t207 + t488*t208 + t17*t107 + t485*t22;
-        const float t492 = t486*q0_1 + t489*q0_0;
-        const float t493 = t490*q0_3 - t491*q0_2;
-        const float t494 = t486*q0_2 + t490*q0_0;
-        const float t495 = t491*q0_1 - t489*q0_3;
-        const float t496 = t486*q0_3 + t491*q0_0;
-        const float t497 = t489*q0_2 - t490*q0_1;
-        d_t[0] = t486*q0_0 - t489*q0_1 - t490*q0_2 - t491*q0_3;
-        d_t[1] = t492 + t493;
-        d_t[2] = t494 + t495;
-        d_t[3] = t496 + t497;
+        const float t495 = t89*t92*t;
+        const float t496 = t495*t81;
+        const float t497 = t496*t113;
+        const float t498 = t495*t117;
+        const float t499 = t495*t79 + t497*t86 + t498*t80;
+        const float t500 = t13*t176;
+        const float t501 = t499*t153 + t17*t144 + t500*t19;
+        const float t502 = t497*t87 + t498*t82;
+        const float t503 = t121*t206;
+        const float t504 = t502*t201 + t503*t203 + t17*t145 + t500*t20;
+        const float t505 = t502*t211 + t503*t212 + t17*t146 + t500*t21;
+        const float t506 = t502*t215 + t503*t216 + t17*t147 + t500*t22;
+        const float t507 = t501*q0_1 + t504*q0_0;
+        const float t508 = t505*q0_3 - t506*q0_2;
+        const float t509 = t501*q0_2 + t505*q0_0;
+        const float t510 = t506*q0_1 - t504*q0_3;
+        const float t511 = t501*q0_3 + t506*q0_0;
+        const float t512 = t504*q0_2 - t505*q0_1;
+        d_t[0] = t501*q0_0 - t504*q0_1 - t505*q0_2 - t506*q0_3;
+        d_t[1] = t507 + t508;
+        d_t[2] = t509 + t510;
+        d_t[3] = t511 + t512;
     }
-    out[0] = t46*q0_0 - t47*q0_1 - t48*q0_2 - t49*q0_3;
-    out[1] = t50 + t51;
-    out[2] = t52 + t53;
-    out[3] = t54 + t55;
+    out[0] = t48*q0_0 - t49*q0_1 - t50*q0_2 - t51*q0_3;
+    out[1] = t52 + t53;
+    out[2] = t54 + t55;
+    out[3] = t56 + t57;
 }
 
-/* spec entry: slerp_shortest (value); 239 operations */
+/* spec entry: slerp_shortest (value); 245 operations */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4])
 {
     const float q0_0 = q0[0];
@@ -11353,35 +11493,42 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
             if (t46) {
                 const float t47 = (((t5 == 0.0f)) ? (1.0f) : (t5));
                 const float t48 = atanf((t44/t47));
-                t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t5 >= 0.0f)) {
+                    t45 = t48;
+                } else {
+                    const float t49 = t48 - 8.742278e-08f;
+                    t45 = t49 + 3.1415927f;
+                }
             } else {
-                t45 = 1.5707964f - atanf((t5/t44));
+                const float t50 = -atanf((t5/t44)) - 4.371139e-08f;
+                t45 = t50 + 1.5707964f;
             }
         }
-        const float t49 = t45*t;
-        t24 = cosf(t49);
-        const float t50 = (sinf(t49)/t44);
-        t25 = t40*t50;
-        t26 = t41*t50;
-        t27 = t42*t50;
+        const float t51 = t45*t;
+        t24 = cosf(t51);
+        const float t52 = (sinf(t51)/t44);
+        t25 = t40*t52;
+        t26 = t41*t52;
+        t27 = t42*t52;
     }
-    const float t51 = t22*t24;
-    const float t52 = t22*t25;
-    const float t53 = t22*t26;
-    const float t54 = t22*t27;
-    const float t55 = t51*q0_1 + t52*q0_0;
-    const float t56 = t53*q0_3 - t54*q0_2;
-    const float t57 = t51*q0_2 + t53*q0_0;
-    const float t58 = t54*q0_1 - t52*q0_3;
-    const float t59 = t51*q0_3 + t54*q0_0;
-    const float t60 = t52*q0_2 - t53*q0_1;
-    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-    out[1] = t55 + t56;
-    out[2] = t57 + t58;
-    out[3] = t59 + t60;
+    const float t53 = t22*t24;
+    const float t54 = t22*t25;
+    const float t55 = t22*t26;
+    const float t56 = t22*t27;
+    const float t57 = t53*q0_1 + t54*q0_0;
+    const float t58 = t55*q0_3 - t56*q0_2;
+    const float t59 = t53*q0_2 + t55*q0_0;
+    const float t60 = t56*q0_1 - t54*q0_3;
+    const float t61 = t53*q0_3 + t56*q0_0;
+    const float t62 = t54*q0_2 - t55*q0_1;
+    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+    out[1] = t57 + t58;
+    out[2] = t59 + t60;
+    out[3] = t61 + t62;
 }
 
-/* spec entry: slerp_shortest (value and Jacobians); 1716 operations */
+/* spec entry: slerp_shortest (value and Jacobians); 1761 operations */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t)
 {
     const float q0_0 = q0[0];
@@ -11475,32 +11622,39 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
                 if (t46) {
                     const float t47 = (((t5 == 0.0f)) ? (1.0f) : (t5));
                     const float t48 = atanf((t44/t47));
-                    t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if ((t5 >= 0.0f)) {
+                        t45 = t48;
+                    } else {
+                        const float t49 = t48 - 8.742278e-08f;
+                        t45 = t49 + 3.1415927f;
+                    }
                 } else {
-                    t45 = 1.5707964f - atanf((t5/t44));
+                    const float t50 = -atanf((t5/t44)) - 4.371139e-08f;
+                    t45 = t50 + 1.5707964f;
                 }
             }
-            const float t49 = t45*t;
-            t24 = cosf(t49);
-            const float t50 = (sinf(t49)/t44);
-            t25 = t40*t50;
-            t26 = t41*t50;
-            t27 = t42*t50;
+            const float t51 = t45*t;
+            t24 = cosf(t51);
+            const float t52 = (sinf(t51)/t44);
+            t25 = t40*t52;
+            t26 = t41*t52;
+            t27 = t42*t52;
         }
-        const float t51 = t22*t24;
-        const float t52 = t22*t25;
-        const float t53 = t22*t26;
-        const float t54 = t22*t27;
-        const float t55 = t51*q0_1 + t52*q0_0;
-        const float t56 = t53*q0_3 - t54*q0_2;
-        const float t57 = t51*q0_2 + t53*q0_0;
-        const float t58 = t54*q0_1 - t52*q0_3;
-        const float t59 = t51*q0_3 + t54*q0_0;
-        const float t60 = t52*q0_2 - t53*q0_1;
-        out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-        out[1] = t55 + t56;
-        out[2] = t57 + t58;
-        out[3] = t59 + t60;
+        const float t53 = t22*t24;
+        const float t54 = t22*t25;
+        const float t55 = t22*t26;
+        const float t56 = t22*t27;
+        const float t57 = t53*q0_1 + t54*q0_0;
+        const float t58 = t55*q0_3 - t56*q0_2;
+        const float t59 = t53*q0_2 + t55*q0_0;
+        const float t60 = t56*q0_1 - t54*q0_3;
+        const float t61 = t53*q0_3 + t56*q0_0;
+        const float t62 = t54*q0_2 - t55*q0_1;
+        out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+        out[1] = t57 + t58;
+        out[2] = t59 + t60;
+        out[3] = t61 + t62;
         return;
     }
     if (!(((q0_0*q0_0) + (q0_1*q0_1) + (q0_2*q0_2) + (q0_3*q0_3) <= 4.2949673e+09f) && ((q1_0*q1_0) + (q1_1*q1_1) + (q1_2*q1_2) + (q1_3*q1_3) <= 4.2949673e+09f) && (fabsf(t) <= 65536.0f))) {
@@ -11585,584 +11739,609 @@ void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], flo
             if (t46) {
                 const float t47 = (((t5 == 0.0f)) ? (1.0f) : (t5));
                 const float t48 = atanf((t44/t47));
-                t45 = (((t5 >= 0.0f)) ? (t48) : (t48 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t5 >= 0.0f)) {
+                    t45 = t48;
+                } else {
+                    const float t49 = t48 - 8.742278e-08f;
+                    t45 = t49 + 3.1415927f;
+                }
             } else {
-                t45 = 1.5707964f - atanf((t5/t44));
+                const float t50 = -atanf((t5/t44)) - 4.371139e-08f;
+                t45 = t50 + 1.5707964f;
             }
         }
-        const float t49 = t45*t;
-        t24 = cosf(t49);
-        const float t50 = (sinf(t49)/t44);
-        t25 = t40*t50;
-        t26 = t41*t50;
-        t27 = t42*t50;
+        const float t51 = t45*t;
+        t24 = cosf(t51);
+        const float t52 = (sinf(t51)/t44);
+        t25 = t40*t52;
+        t26 = t41*t52;
+        t27 = t42*t52;
     }
-    const float t51 = t22*t24;
-    const float t52 = t22*t25;
-    const float t53 = t22*t26;
-    const float t54 = t22*t27;
-    const float t55 = t51*q0_1 + t52*q0_0;
-    const float t56 = t53*q0_3 - t54*q0_2;
-    const float t57 = t51*q0_2 + t53*q0_0;
-    const float t58 = t54*q0_1 - t52*q0_3;
-    const float t59 = t51*q0_3 + t54*q0_0;
-    const float t60 = t52*q0_2 - t53*q0_1;
-    const int t61 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
-    const int t62 = (!t23);
-    const int t63 = (!(t62 && (!t61)));
-    const float t64 = ((t63) ? (1.0f) : (t8));
-    const float t65 = ((t63) ? (0.0f) : (t11));
-    const float t66 = ((t63) ? (0.0f) : (t14));
-    const float t67 = (t64*t64) + (t65*t65) + (t66*t66);
-    const float t68 = sqrtf(t67);
-    const int t69 = (t68 <= fabsf(t5));
-    const float t70 = (((!(t69 && (t5 != 0.0f)))) ? (1.0f) : (t5));
-    float t71, t72, t73, t74;
-    if (t61) {
-        t71 = (((t5 < 0.0f)) ? (3.1415927f) : (0.0f));
-        t72 = 0.0f;
-        t73 = 0.0f;
-        t74 = 0.0f;
-    } else {
-        if (t69) {
-            const float t75 = atanf((t68/t70));
-            t71 = (((t5 >= 0.0f)) ? (t75) : (t75 + 3.1415927f));
-            t72 = 0.0f;
-            t73 = 0.0f;
-            t74 = 1.0f;
-        } else {
-            t71 = 1.5707964f - atanf((t5/t68));
-            const float t76 = ((t5*t5)/t68/t68) + 1.0f;
-            t72 = ((-1.0f)/t76/t68);
-            t73 = (t5/t76/t68/t68);
-            t74 = 0.0f;
-        }
-    }
-    const float t77 = t71*t;
-    const float t78 = ((t62) ? (1.0f) : (t5));
-    const float t79 = (t8/t78);
-    const float t80 = (t11/t78);
-    const float t81 = (t14/t78);
-    const float t82 = (t79*t79) + (t80*t80) + (t81*t81);
-    const float t83 = 1.0f - t82*(0.33333334f - t82*(0.2f - t82*(0.14285715f - 0.11111111f*t82)));
-    const float t84 = t82*(t83*t83)*(t*t);
-    const int t85 = (t84 < 0.1f);
-    const float t86 = 1.0f - t84*(0.16666667f - t84*(0.008333334f - t84*(0.0001984127f - 2.7557319e-06f*t84)));
-    float t87, t88, t89, t90, t91;
-    if (t85) {
+    const float t53 = t22*t24;
+    const float t54 = t22*t25;
+    const float t55 = t22*t26;
+    const float t56 = t22*t27;
+    const float t57 = t53*q0_1 + t54*q0_0;
+    const float t58 = t55*q0_3 - t56*q0_2;
+    const float t59 = t53*q0_2 + t55*q0_0;
+    const float t60 = t56*q0_1 - t54*q0_3;
+    const float t61 = t53*q0_3 + t56*q0_0;
+    const float t62 = t54*q0_2 - t55*q0_1;
+    const int t63 = ((t8 == 0.0f) && (t11 == 0.0f) && (t14 == 0.0f));
+    const int t64 = (!t23);
+    const int t65 = (!(t64 && (!t63)));
+    const float t66 = ((t65) ? (1.0f) : (t8));
+    const float t67 = ((t65) ? (0.0f) : (t11));
+    const float t68 = ((t65) ? (0.0f) : (t14));
+    const float t69 = (t66*t66) + (t67*t67) + (t68*t68);
+    const float t70 = sqrtf(t69);
+    const int t71 = (t70 <= fabsf(t5));
+    const float t72 = ((t71) ? (1.0f) : (t70));
+    const float t73 = (((!(t71 && (t5 != 0.0f)))) ? (1.0f) : (t5));
+    const float t74 = ((t64) ? (1.0f) : (t5));
+    const float t75 = (t8/t74);
+    const float t76 = (t11/t74);
+    const float t77 = (t14/t74);
+    const float t78 = (t75*t75) + (t76*t76) + (t77*t77);
+    const float t79 = 1.0f - t78*(0.33333334f - t78*(0.2f - t78*(0.14285715f - 0.11111111f*t78)));
+    const float t80 = t78*(t79*t79)*(t*t);
+    const int t81 = (t80 < 0.1f);
+    const float t82 = 1.0f - t80*(0.16666667f - t80*(0.008333334f - t80*(0.0001984127f - 2.7557319e-06f*t80)));
+    float t83, t84, t85, t86, t87;
+    if (t81) {
+        t83 = 1.0f;
+        const float t88 = (t82*t82);
+        const float t89 = (1.0f/sqrtf(1.0f - t80*t88));
+        t84 = -0.5f*t88*t89;
+        t85 = -t80*t82*t89;
+        t86 = 0.0f;
         t87 = 1.0f;
-        const float t92 = (t86*t86);
-        const float t93 = (1.0f/sqrtf(1.0f - t84*t92));
-        t88 = -0.5f*t92*t93;
-        t89 = -t84*t86*t93;
-        t90 = 0.0f;
-        t91 = 1.0f;
     } else {
-        t87 = t84;
-        t88 = 0.0f;
-        t89 = 0.0f;
-        t90 = 1.0f;
+        t83 = t80;
+        t84 = 0.0f;
+        t85 = 0.0f;
+        t86 = 1.0f;
+        t87 = 0.0f;
+    }
+    const float t90 = sqrtf(t83);
+    float t91, t92;
+    if (t81) {
         t91 = 0.0f;
+        t92 = 0.0f;
+    } else {
+        const float t93 = sinf(t90);
+        t91 = -t93;
+        t92 = (cosf(t90)/t90) + ((-t93)/t90/t90);
     }
-    const float t94 = sqrtf(t87);
-    const float t95 = sinf(t77);
-    float t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110, t111, t112;
+    const float t94 = (t79*t79);
+    const float t95 = (t*t);
+    const float t96 = t94*t95;
+    const float t97 = 2.0f*t78;
+    const float t98 = t79*t95*t97;
+    const float t99 = 2.0f*t75;
+    const float t100 = 2.0f*t76;
+    const float t101 = 2.0f*t77;
+    const float t103 = (t8/t74/t74);
+    const float t104 = ((t64) ? (0.0f) : (1.0f));
+    const float t108 = (t11/t74/t74);
+    const float t111 = (t14/t74/t74);
+    const float t114 = t78*(0.14285715f - 0.11111111f*t78);
+    const float t115 = t78*(0.2f - t114) - t78*(t114 - t78*((0.22222222f)*t78 - 0.14285715f) - 0.2f) - 0.33333334f;
+    const float t118 = (0.5f)/sqrtf(t83);
+    const float t121 = t80*(0.0001984127f - 2.7557319e-06f*t80);
+    const float t122 = t80*(0.008333334f - t121) - t80*(t121 - t80*((5.5114638e-06f)*t80 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t125 = ((t71) ? (0.0f) : (1.0f));
+    float t126, t127, t128, t129;
+    if (t63) {
+        t126 = (((t5 < 0.0f)) ? (3.1415927f) : (0.0f));
+        t127 = 0.0f;
+        t128 = 0.0f;
+        t129 = 0.0f;
+    } else {
+        if (t71) {
+            const float t130 = atanf((t70/t73));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t5 >= 0.0f)) {
+                t126 = t130;
+            } else {
+                const float t131 = t130 - 8.742278e-08f;
+                t126 = t131 + 3.1415927f;
+            }
+            const int t132 = (t5 >= 0.0f);
+            t127 = ((t132) ? (0.0f) : (1.0f));
+            t128 = ((t132) ? (1.0f) : (0.0f));
+        } else {
+            const float t133 = -atanf((t5/t72)) - 4.371139e-08f;
+            t126 = t133 + 1.5707964f;
+            t127 = 0.0f;
+            t128 = 0.0f;
+        }
+        t129 = t125;
+    }
+    const float t134 = t126*t;
+    const float t135 = sinf(t134);
+    float t136, t137, t138, t139, t140, t141, t142, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152;
     if (t23) {
-        const float t113 = ((t85) ? (t86) : ((sinf(t94)/t94)));
-        t98 = t83*t113*t;
-        t96 = 1.0f;
-        t97 = 0.0f;
-        const float t114 = t79*t;
-        t99 = t113*t114;
-        t100 = t83*t114;
-        t101 = 0.0f;
-        t102 = 0.0f;
-        const float t115 = t80*t;
-        t103 = t113*t115;
-        t104 = t83*t115;
-        t105 = 0.0f;
-        const float t116 = t81*t;
-        t106 = t113*t116;
-        t107 = t83*t116;
-        t108 = 0.0f;
-        t109 = 0.0f;
-        const float t117 = t83*t113;
-        t110 = t79*t117;
-        t111 = t80*t117;
-        t112 = t81*t117;
+        const float t153 = ((t81) ? (t82) : ((sinf(t90)/t90)));
+        t138 = t79*t153*t;
+        t136 = 1.0f;
+        t137 = 0.0f;
+        const float t154 = t75*t;
+        t139 = t153*t154;
+        t140 = t79*t154;
+        t141 = 0.0f;
+        t142 = 0.0f;
+        const float t155 = t76*t;
+        t143 = t153*t155;
+        t144 = t79*t155;
+        t145 = 0.0f;
+        const float t156 = t77*t;
+        t146 = t153*t156;
+        t147 = t79*t156;
+        t148 = 0.0f;
+        t149 = 0.0f;
+        const float t157 = t79*t153;
+        t150 = t75*t157;
+        t151 = t76*t157;
+        t152 = t77*t157;
     } else {
-        t101 = (sinf(t77)/t68);
-        t96 = 0.0f;
-        t97 = -t95*t;
-        t98 = 0.0f;
-        t99 = 0.0f;
-        t100 = 0.0f;
-        t102 = t64;
-        t103 = 0.0f;
-        t104 = 0.0f;
-        t105 = t65;
-        t106 = 0.0f;
-        t107 = 0.0f;
-        t108 = t66;
-        t109 = -t71*t95;
-        t110 = 0.0f;
-        t111 = 0.0f;
-        t112 = 0.0f;
+        t141 = (sinf(t134)/t70);
+        t136 = 0.0f;
+        t137 = -t135*t;
+        t138 = 0.0f;
+        t139 = 0.0f;
+        t140 = 0.0f;
+        t142 = t66;
+        t143 = 0.0f;
+        t144 = 0.0f;
+        t145 = t67;
+        t146 = 0.0f;
+        t147 = 0.0f;
+        t148 = t68;
+        t149 = -t126*t135;
+        t150 = 0.0f;
+        t151 = 0.0f;
+        t152 = 0.0f;
     }
-    const float t118 = t22*t96;
-    const float t119 = t22*t97;
-    float t120, t121;
-    if (t85) {
-        t120 = 0.0f;
-        t121 = 0.0f;
-    } else {
-        const float t122 = sinf(t94);
-        t120 = -t122;
-        t121 = (cosf(t94)/t94) + ((-t122)/t94/t94);
-    }
-    const float t123 = (t83*t83);
-    const float t124 = (t*t);
-    const float t125 = t123*t124;
-    const float t126 = 2.0f*t82;
-    const float t127 = t83*t124*t126;
-    const float t128 = 2.0f*t79;
-    const float t129 = 2.0f*t80;
-    const float t130 = 2.0f*t81;
-    const float t132 = (t8/t78/t78);
-    const float t133 = ((t62) ? (0.0f) : (1.0f));
-    const float t137 = (t11/t78/t78);
-    const float t140 = (t14/t78/t78);
-    const float t143 = t82*(0.14285715f - 0.11111111f*t82);
-    const float t144 = t82*(0.2f - t143) - t82*(t143 - t82*((0.22222222f)*t82 - 0.14285715f) - 0.2f) - 0.33333334f;
-    const float t147 = (0.5f)/sqrtf(t87);
-    const float t150 = t84*(0.0001984127f - 2.7557319e-06f*t84);
-    const float t151 = t84*(0.008333334f - t150) - t84*(t150 - t84*((5.5114638e-06f)*t84 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t154 = ((t69) ? (0.0f) : (1.0f));
-    const float t155 = (0.5f)/sqrtf(t67);
-    const float t156 = 2.0f*t64;
-    const float t157 = 2.0f*t65;
-    const float t158 = 2.0f*t66;
-    const float t159 = ((t63) ? (0.0f) : (1.0f));
-    const float t166 = (t68*t68);
-    const float t167 = 1.0f + (t166/t70/t70);
-    const float t168 = (t68/t167/t70/t70);
-    const float t169 = (((!(t69 && (t5 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t173 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*((0.16666667f)*t21 + 0.5f) + t21*((0.33333334f)*t21 + 0.5f) + 1.0f) : (expf(t21)));
-    float t174, t175, t176;
+    const float t158 = t22*t136;
+    const float t159 = t22*t137;
+    const float t160 = (t70*t70);
+    const float t161 = 1.0f + (t160/t73/t73);
+    const float t162 = (t70/t161/t73/t73);
+    const float t163 = (0.5f)/sqrtf(t69);
+    const float t164 = 2.0f*t66;
+    const float t165 = 2.0f*t67;
+    const float t166 = 2.0f*t68;
+    const float t167 = ((t65) ? (0.0f) : (1.0f));
+    const float t173 = (((!(t71 && (t5 != 0.0f)))) ? (0.0f) : (1.0f));
+    const float t176 = ((t5*t5)/t72/t72) + 1.0f;
+    const float t177 = (1.0f/t176/t72);
+    const float t181 = (((fabsf(t21) < 9.536743e-07f)) ? (t21*((0.16666667f)*t21 + 0.5f) + t21*((0.33333334f)*t21 + 0.5f) + 1.0f) : (expf(t21)));
+    float t182, t183, t184;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t17) {
-        const float t177 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
-        t174 = 0.0f;
-        float t178;
-        if ((fabsf(t177) < 9.536743e-07f)) {
-            const float t179 = t177*(0.33333334f - 0.25f*t177);
-            t178 = t177*(t179 - t177*((0.5f)*t177 - 0.33333334f) - 0.5f) + 1.0f - t177*(0.5f - t179);
+        const float t185 = t15 + (t5 - 1.0f)*(t5 + 1.0f);
+        t182 = 0.0f;
+        float t186;
+        if ((fabsf(t185) < 9.536743e-07f)) {
+            const float t187 = t185*(0.33333334f - 0.25f*t185);
+            t186 = t185*(t187 - t185*((0.5f)*t185 - 0.33333334f) - 0.5f) + 1.0f - t185*(0.5f - t187);
         } else {
-            t178 = (1.0f/((t177 + 1.0f)));
+            t186 = (1.0f/((t185 + 1.0f)));
         }
-        t175 = (0.5f)*t178;
-        t176 = 0.0f;
+        t183 = (0.5f)*t186;
+        t184 = 0.0f;
     } else {
-        t174 = ((0.5f)/t16);
-        t175 = 0.0f;
-        t176 = 1.0f;
+        t182 = ((0.5f)/t16);
+        t183 = 0.0f;
+        t184 = 1.0f;
     }
-    const float t180 = 2.0f*t5;
-    const float t181 = 2.0f*t8;
-    const float t182 = 2.0f*t11;
-    const float t183 = 2.0f*t14;
-    const int t186 = (!t17);
-    const float t187 = ((t186) ? (0.0f) : (t180));
-    const float t188 = ((t186) ? (0.0f) : (t181));
-    const float t189 = ((t186) ? (0.0f) : (t182));
-    const float t190 = ((t186) ? (0.0f) : (t183));
-    const float t196 = t22*t98;
-    const float t197 = t22*t99;
-    const float t198 = t22*t100;
-    const float t199 = t22*t101;
-    const float t200 = t22*t102;
-    const float t202 = (t95/t166);
-    const float t203 = (cosf(t77)/t68);
-    const float t204 = t203*t;
-    const float t207 = t22*t103;
-    const float t208 = t22*t104;
-    const float t209 = t22*t105;
-    const float t211 = t22*t106;
-    const float t212 = t22*t107;
-    const float t213 = t22*t108;
+    const float t188 = 2.0f*t5;
+    const float t189 = 2.0f*t8;
+    const float t190 = 2.0f*t11;
+    const float t191 = 2.0f*t14;
+    const int t194 = (!t17);
+    const float t195 = ((t194) ? (0.0f) : (t188));
+    const float t196 = ((t194) ? (0.0f) : (t189));
+    const float t197 = ((t194) ? (0.0f) : (t190));
+    const float t198 = ((t194) ? (0.0f) : (t191));
+    const float t204 = t22*t138;
+    const float t205 = t22*t139;
+    const float t206 = t22*t140;
+    const float t207 = t22*t141;
+    const float t208 = t22*t142;
+    const float t210 = (t135/t160);
+    const float t211 = (cosf(t134)/t70);
+    const float t212 = t211*t;
+    const float t215 = t22*t143;
+    const float t216 = t22*t144;
+    const float t217 = t22*t145;
+    const float t219 = t22*t146;
+    const float t220 = t22*t147;
+    const float t221 = t22*t148;
+    const float t274 = (t5/t176/t72/t72);
     if (d_q0 != NULL) {
-        const float t131 = (t2/t78);
-        const float t134 = t1*t133;
-        const float t135 = t131 - t134*t132;
-        const float t136 = ((-t3)/t78);
-        const float t138 = -t134*t137 - t136;
-        const float t139 = ((-t4)/t78);
-        const float t141 = -t134*t140 - t139;
-        const float t142 = t135*t128 + t138*t129 + t141*t130;
-        const float t145 = t142*t144;
-        const float t146 = t142*t125 + t145*t127;
-        const float t148 = t146*t90;
-        const float t149 = t148*t147;
-        const float t152 = t146*t151;
-        const float t153 = t146*t88 + t149*t120 + t152*t89;
-        const float t160 = t2*t159;
-        const float t161 = t3*t159;
-        const float t162 = t4*t159;
-        const float t163 = t160*t156 + t162*t158 + t161*t157;
-        const float t164 = t163*t155;
-        const float t165 = t164*t154;
-        const float t170 = t1*t169;
-        const float t171 = (t164/t167/t70) - t170*t168;
-        const float t172 = t1*t72 + t165*t73 + t171*t74;
-        const float t184 = t1*t180 + t2*t181 + t3*t182 + t4*t183;
-        const float t185 = t184*t176;
-        const float t191 = t1*t187 + t2*t188 + t3*t189 + t4*t190;
-        const float t192 = t185*t174 + t191*t175;
-        const float t193 = t192*t;
-        const float t194 = t193*t173;
-        const float t195 = t153*t118 + t172*t119 + t194*t24;
-        const float t201 = t149*t121 + t152*t91;
-        const float t205 = t172*t204 - t164*t202;
-        const float t206 = t135*t196 + t145*t197 + t201*t198 + t205*t200 + t194*t25 + t160*t199;
-        const float t210 = t138*t196 + t145*t207 + t201*t208 + t205*t209 + t194*t26 + t161*t199;
-        const float t214 = t141*t196 + t145*t211 + t201*t212 + t205*t213 + t194*t27 + t162*t199;
-        const float t215 = -t1;
-        const float t216 = t2*t133;
-        const float t217 = (t215/t78) - t216*t132;
-        const float t218 = -t4;
-        const float t219 = (t218/t78) - t216*t137;
-        const float t220 = -t216*t140 - t136;
-        const float t221 = t217*t128 + t219*t129 + t220*t130;
-        const float t222 = t221*t144;
-        const float t223 = t221*t125 + t222*t127;
-        const float t224 = t223*t90;
-        const float t225 = t224*t147;
-        const float t226 = t223*t151;
-        const float t227 = t223*t88 + t225*t120 + t226*t89;
-        const float t228 = t215*t159;
-        const float t229 = t218*t159;
-        const float t230 = t228*t156 + t229*t157 + t161*t158;
-        const float t231 = t230*t155;
-        const float t232 = t231*t154;
-        const float t233 = t2*t169;
-        const float t234 = (t231/t167/t70) - t233*t168;
-        const float t235 = t2*t72 + t232*t73 + t234*t74;
-        const float t236 = t2*t180 + t3*t183 + t215*t181 + t218*t182;
-        const float t237 = t236*t176;
-        const float t238 = t2*t187 + t3*t190 + t215*t188 + t218*t189;
-        const float t239 = t237*t174 + t238*t175;
-        const float t240 = t239*t;
-        const float t241 = t240*t173;
-        const float t242 = t227*t118 + t235*t119 + t241*t24;
-        const float t243 = t225*t121 + t226*t91;
-        const float t244 = t235*t204 - t231*t202;
-        const float t245 = t217*t196 + t222*t197 + t243*t198 + t228*t199 + t244*t200 + t241*t25;
-        const float t246 = t219*t196 + t222*t207 + t243*t208 + t229*t199 + t244*t209 + t241*t26;
-        const float t247 = t220*t196 + t222*t211 + t243*t212 + t244*t213 + t241*t27 + t161*t199;
-        const float t248 = t3*t133;
-        const float t249 = -t248*t132 - t139;
-        const float t250 = (t215/t78) - t248*t137;
-        const float t251 = -t2;
-        const float t252 = (t251/t78) - t248*t140;
-        const float t253 = t249*t128 + t250*t129 + t252*t130;
-        const float t254 = t253*t144;
-        const float t255 = t253*t125 + t254*t127;
-        const float t256 = t255*t90;
-        const float t257 = t256*t147;
-        const float t258 = t255*t151;
-        const float t259 = t255*t88 + t257*t120 + t258*t89;
-        const float t260 = t251*t159;
-        const float t261 = t228*t157 + t260*t158 + t162*t156;
-        const float t262 = t261*t155;
-        const float t263 = t262*t154;
-        const float t264 = t3*t169;
-        const float t265 = (t262/t167/t70) - t264*t168;
-        const float t266 = t3*t72 + t263*t73 + t265*t74;
-        const float t267 = t3*t180 + t4*t181 + t215*t182 + t251*t183;
-        const float t268 = t267*t176;
-        const float t269 = t3*t187 + t4*t188 + t215*t189 + t251*t190;
-        const float t270 = t268*t174 + t269*t175;
-        const float t271 = t270*t;
-        const float t272 = t271*t173;
-        const float t273 = t259*t118 + t266*t119 + t272*t24;
-        const float t274 = t257*t121 + t258*t91;
-        const float t275 = t266*t204 - t262*t202;
-        const float t276 = t249*t196 + t254*t197 + t274*t198 + t275*t200 + t272*t25 + t162*t199;
-        const float t277 = t250*t196 + t254*t207 + t274*t208 + t228*t199 + t275*t209 + t272*t26;
-        const float t278 = t252*t196 + t254*t211 + t274*t212 + t260*t199 + t275*t213 + t272*t27;
-        const float t279 = -t3;
-        const float t280 = t4*t133;
-        const float t281 = (t279/t78) - t280*t132;
-        const float t282 = t131 - t280*t137;
-        const float t283 = (t215/t78) - t280*t140;
-        const float t284 = t281*t128 + t282*t129 + t283*t130;
-        const float t285 = t284*t144;
-        const float t286 = t284*t125 + t285*t127;
-        const float t287 = t286*t90;
-        const float t288 = t287*t147;
-        const float t289 = t286*t151;
-        const float t290 = t286*t88 + t288*t120 + t289*t89;
-        const float t291 = t279*t159;
-        const float t292 = t228*t158 + t291*t156 + t160*t157;
-        const float t293 = t292*t155;
-        const float t294 = t293*t154;
-        const float t295 = t4*t169;
-        const float t296 = (t293/t167/t70) - t295*t168;
-        const float t297 = t4*t72 + t294*t73 + t296*t74;
-        const float t298 = t2*t182 + t4*t180 + t215*t183 + t279*t181;
-        const float t299 = t298*t176;
-        const float t300 = t2*t189 + t4*t187 + t215*t190 + t279*t188;
-        const float t301 = t299*t174 + t300*t175;
-        const float t302 = t301*t;
-        const float t303 = t302*t173;
-        const float t304 = t290*t118 + t297*t119 + t303*t24;
-        const float t305 = t288*t121 + t289*t91;
-        const float t306 = t297*t204 - t293*t202;
-        const float t307 = t281*t196 + t285*t197 + t305*t198 + t291*t199 + t306*t200 + t303*t25;
-        const float t308 = t282*t196 + t285*t207 + t305*t208 + t306*t209 + t303*t26 + t160*t199;
-        const float t309 = t283*t196 + t285*t211 + t305*t212 + t228*t199 + t306*t213 + t303*t27;
-        const float t310 = t195*q0_1 + t52 + t206*q0_0;
-        const float t311 = t210*q0_3 - t214*q0_2;
-        const float t312 = t51 + t242*q0_1 + t245*q0_0;
-        const float t313 = t246*q0_3 - t247*q0_2;
-        const float t314 = t273*q0_1 + t276*q0_0;
-        const float t315 = t277*q0_3 - t54 - t278*q0_2;
-        const float t316 = t304*q0_1 + t307*q0_0;
-        const float t317 = t53 + t308*q0_3 - t309*q0_2;
-        const float t318 = t195*q0_2 + t53 + t210*q0_0;
-        const float t319 = t214*q0_1 - t206*q0_3;
-        const float t320 = t242*q0_2 + t246*q0_0;
-        const float t321 = t54 + t247*q0_1 - t245*q0_3;
-        const float t322 = t51 + t273*q0_2 + t277*q0_0;
-        const float t323 = t278*q0_1 - t276*q0_3;
-        const float t324 = t304*q0_2 + t308*q0_0;
-        const float t325 = t309*q0_1 - t52 - t307*q0_3;
-        const float t326 = t195*q0_3 + t54 + t214*q0_0;
-        const float t327 = t206*q0_2 - t210*q0_1;
-        const float t328 = t242*q0_3 + t247*q0_0;
-        const float t329 = t245*q0_2 - t53 - t246*q0_1;
-        const float t330 = t273*q0_3 + t278*q0_0;
-        const float t331 = t52 + t276*q0_2 - t277*q0_1;
-        const float t332 = t51 + t304*q0_3 + t309*q0_0;
-        const float t333 = t307*q0_2 - t308*q0_1;
-        d_q0[0] = t51 + t195*q0_0 - t206*q0_1 - t210*q0_2 - t214*q0_3;
-        d_q0[1] = t242*q0_0 - t52 - t245*q0_1 - t246*q0_2 - t247*q0_3;
-        d_q0[2] = t273*q0_0 - t276*q0_1 - t53 - t277*q0_2 - t278*q0_3;
-        d_q0[3] = t304*q0_0 - t307*q0_1 - t308*q0_2 - t54 - t309*q0_3;
-        d_q0[4] = t310 + t311;
-        d_q0[5] = t312 + t313;
-        d_q0[6] = t314 + t315;
-        d_q0[7] = t316 + t317;
-        d_q0[8] = t318 + t319;
-        d_q0[9] = t320 + t321;
-        d_q0[10] = t322 + t323;
-        d_q0[11] = t324 + t325;
-        d_q0[12] = t326 + t327;
-        d_q0[13] = t328 + t329;
-        d_q0[14] = t330 + t331;
-        d_q0[15] = t332 + t333;
+        const float t102 = (t2/t74);
+        const float t105 = t1*t104;
+        const float t106 = t102 - t105*t103;
+        const float t107 = ((-t3)/t74);
+        const float t109 = -t105*t108 - t107;
+        const float t110 = ((-t4)/t74);
+        const float t112 = -t105*t111 - t110;
+        const float t113 = t106*t99 + t109*t100 + t112*t101;
+        const float t116 = t113*t115;
+        const float t117 = t113*t96 + t116*t98;
+        const float t119 = t117*t86;
+        const float t120 = t119*t118;
+        const float t123 = t117*t122;
+        const float t124 = t117*t84 + t120*t91 + t123*t85;
+        const float t168 = t2*t167;
+        const float t169 = t3*t167;
+        const float t170 = t4*t167;
+        const float t171 = t168*t164 + t170*t166 + t169*t165;
+        const float t172 = t171*t163;
+        const float t174 = t1*t173;
+        const float t175 = (t172/t161/t73) - t174*t162;
+        const float t178 = t172*t125;
+        const float t179 = ((t5*t178)/t176/t72/t72) - t1*t177;
+        const float t180 = t175*t127 + t175*t128 + t179*t129;
+        const float t192 = t1*t188 + t2*t189 + t3*t190 + t4*t191;
+        const float t193 = t192*t184;
+        const float t199 = t1*t195 + t2*t196 + t3*t197 + t4*t198;
+        const float t200 = t193*t182 + t199*t183;
+        const float t201 = t200*t;
+        const float t202 = t201*t181;
+        const float t203 = t124*t158 + t180*t159 + t202*t24;
+        const float t209 = t120*t92 + t123*t87;
+        const float t213 = t180*t212 - t172*t210;
+        const float t214 = t106*t204 + t116*t205 + t209*t206 + t213*t208 + t202*t25 + t168*t207;
+        const float t218 = t109*t204 + t116*t215 + t209*t216 + t213*t217 + t202*t26 + t169*t207;
+        const float t222 = t112*t204 + t116*t219 + t209*t220 + t213*t221 + t202*t27 + t170*t207;
+        const float t223 = -t1;
+        const float t224 = t2*t104;
+        const float t225 = (t223/t74) - t224*t103;
+        const float t226 = -t4;
+        const float t227 = (t226/t74) - t224*t108;
+        const float t228 = -t224*t111 - t107;
+        const float t229 = t225*t99 + t227*t100 + t228*t101;
+        const float t230 = t229*t115;
+        const float t231 = t229*t96 + t230*t98;
+        const float t232 = t231*t86;
+        const float t233 = t232*t118;
+        const float t234 = t231*t122;
+        const float t235 = t231*t84 + t233*t91 + t234*t85;
+        const float t236 = t223*t167;
+        const float t237 = t226*t167;
+        const float t238 = t236*t164 + t237*t165 + t169*t166;
+        const float t239 = t238*t163;
+        const float t240 = t2*t173;
+        const float t241 = (t239/t161/t73) - t240*t162;
+        const float t242 = t239*t125;
+        const float t243 = ((t5*t242)/t176/t72/t72) - t2*t177;
+        const float t244 = t241*t127 + t241*t128 + t243*t129;
+        const float t245 = t2*t188 + t3*t191 + t223*t189 + t226*t190;
+        const float t246 = t245*t184;
+        const float t247 = t2*t195 + t3*t198 + t223*t196 + t226*t197;
+        const float t248 = t246*t182 + t247*t183;
+        const float t249 = t248*t;
+        const float t250 = t249*t181;
+        const float t251 = t235*t158 + t244*t159 + t250*t24;
+        const float t252 = t233*t92 + t234*t87;
+        const float t253 = t244*t212 - t239*t210;
+        const float t254 = t225*t204 + t230*t205 + t252*t206 + t236*t207 + t253*t208 + t250*t25;
+        const float t255 = t227*t204 + t230*t215 + t252*t216 + t237*t207 + t253*t217 + t250*t26;
+        const float t256 = t228*t204 + t230*t219 + t252*t220 + t253*t221 + t250*t27 + t169*t207;
+        const float t257 = t3*t104;
+        const float t258 = -t257*t103 - t110;
+        const float t259 = (t223/t74) - t257*t108;
+        const float t260 = -t2;
+        const float t261 = (t260/t74) - t257*t111;
+        const float t262 = t258*t99 + t259*t100 + t261*t101;
+        const float t263 = t262*t115;
+        const float t264 = t262*t96 + t263*t98;
+        const float t265 = t264*t86;
+        const float t266 = t265*t118;
+        const float t267 = t264*t122;
+        const float t268 = t264*t84 + t266*t91 + t267*t85;
+        const float t269 = t260*t167;
+        const float t270 = t236*t165 + t269*t166 + t170*t164;
+        const float t271 = t270*t163;
+        const float t272 = t3*t173;
+        const float t273 = (t271/t161/t73) - t272*t162;
+        const float t275 = t271*t125;
+        const float t276 = t275*t274 - t3*t177;
+        const float t277 = t273*t127 + t273*t128 + t276*t129;
+        const float t278 = t3*t188 + t4*t189 + t223*t190 + t260*t191;
+        const float t279 = t278*t184;
+        const float t280 = t3*t195 + t4*t196 + t223*t197 + t260*t198;
+        const float t281 = t279*t182 + t280*t183;
+        const float t282 = t281*t;
+        const float t283 = t282*t181;
+        const float t284 = t268*t158 + t277*t159 + t283*t24;
+        const float t285 = t266*t92 + t267*t87;
+        const float t286 = t277*t212 - t271*t210;
+        const float t287 = t258*t204 + t263*t205 + t285*t206 + t286*t208 + t283*t25 + t170*t207;
+        const float t288 = t259*t204 + t263*t215 + t285*t216 + t236*t207 + t286*t217 + t283*t26;
+        const float t289 = t261*t204 + t263*t219 + t285*t220 + t269*t207 + t286*t221 + t283*t27;
+        const float t290 = -t3;
+        const float t291 = t4*t104;
+        const float t292 = (t290/t74) - t291*t103;
+        const float t293 = t102 - t291*t108;
+        const float t294 = (t223/t74) - t291*t111;
+        const float t295 = t292*t99 + t293*t100 + t294*t101;
+        const float t296 = t295*t115;
+        const float t297 = t295*t96 + t296*t98;
+        const float t298 = t297*t86;
+        const float t299 = t298*t118;
+        const float t300 = t297*t122;
+        const float t301 = t297*t84 + t299*t91 + t300*t85;
+        const float t302 = t290*t167;
+        const float t303 = t236*t166 + t302*t164 + t168*t165;
+        const float t304 = t303*t163;
+        const float t305 = t4*t173;
+        const float t306 = (t304/t161/t73) - t305*t162;
+        const float t307 = t304*t125;
+        const float t308 = t307*t274 - t4*t177;
+        const float t309 = t306*t127 + t306*t128 + t308*t129;
+        const float t310 = t2*t190 + t4*t188 + t223*t191 + t290*t189;
+        const float t311 = t310*t184;
+        const float t312 = t2*t197 + t4*t195 + t223*t198 + t290*t196;
+        const float t313 = t311*t182 + t312*t183;
+        const float t314 = t313*t;
+        const float t315 = t314*t181;
+        const float t316 = t301*t158 + t309*t159 + t315*t24;
+        const float t317 = t299*t92 + t300*t87;
+        const float t318 = t309*t212 - t304*t210;
+        const float t319 = t292*t204 + t296*t205 + t317*t206 + t302*t207 + t318*t208 + t315*t25;
+        const float t320 = t293*t204 + t296*t215 + t317*t216 + t318*t217 + t315*t26 + t168*t207;
+        const float t321 = t294*t204 + t296*t219 + t317*t220 + t236*t207 + t318*t221 + t315*t27;
+        const float t322 = t203*q0_1 + t54 + t214*q0_0;
+        const float t323 = t218*q0_3 - t222*q0_2;
+        const float t324 = t53 + t251*q0_1 + t254*q0_0;
+        const float t325 = t255*q0_3 - t256*q0_2;
+        const float t326 = t284*q0_1 + t287*q0_0;
+        const float t327 = t288*q0_3 - t56 - t289*q0_2;
+        const float t328 = t316*q0_1 + t319*q0_0;
+        const float t329 = t55 + t320*q0_3 - t321*q0_2;
+        const float t330 = t203*q0_2 + t55 + t218*q0_0;
+        const float t331 = t222*q0_1 - t214*q0_3;
+        const float t332 = t251*q0_2 + t255*q0_0;
+        const float t333 = t56 + t256*q0_1 - t254*q0_3;
+        const float t334 = t53 + t284*q0_2 + t288*q0_0;
+        const float t335 = t289*q0_1 - t287*q0_3;
+        const float t336 = t316*q0_2 + t320*q0_0;
+        const float t337 = t321*q0_1 - t54 - t319*q0_3;
+        const float t338 = t203*q0_3 + t56 + t222*q0_0;
+        const float t339 = t214*q0_2 - t218*q0_1;
+        const float t340 = t251*q0_3 + t256*q0_0;
+        const float t341 = t254*q0_2 - t55 - t255*q0_1;
+        const float t342 = t284*q0_3 + t289*q0_0;
+        const float t343 = t54 + t287*q0_2 - t288*q0_1;
+        const float t344 = t53 + t316*q0_3 + t321*q0_0;
+        const float t345 = t319*q0_2 - t320*q0_1;
+        d_q0[0] = t53 + t203*q0_0 - t214*q0_1 - t218*q0_2 - t222*q0_3;
+        d_q0[1] = t251*q0_0 - t54 - t254*q0_1 - t255*q0_2 - t256*q0_3;
+        d_q0[2] = t284*q0_0 - t287*q0_1 - t55 - t288*q0_2 - t289*q0_3;
+        d_q0[3] = t316*q0_0 - t319*q0_1 - t320*q0_2 - t56 - t321*q0_3;
+        d_q0[4] = t322 + t323;
+        d_q0[5] = t324 + t325;
+        d_q0[6] = t326 + t327;
+        d_q0[7] = t328 + t329;
+        d_q0[8] = t330 + t331;
+        d_q0[9] = t332 + t333;
+        d_q0[10] = t334 + t335;
+        d_q0[11] = t336 + t337;
+        d_q0[12] = t338 + t339;
+        d_q0[13] = t340 + t341;
+        d_q0[14] = t342 + t343;
+        d_q0[15] = t344 + t345;
     }
     if (d_q1 != NULL) {
-        const float t334 = ((t0) ? (-1.0f) : (1.0f));
-        const float t335 = -t334*q0_1;
-        const float t336 = t334*q0_0;
-        const float t337 = t336*t133;
-        const float t338 = (t335/t78) - t337*t132;
-        const float t339 = -t334*q0_2;
-        const float t340 = (t339/t78) - t337*t137;
-        const float t341 = -t334*q0_3;
-        const float t342 = (t341/t78) - t337*t140;
-        const float t343 = t338*t128 + t340*t129 + t342*t130;
-        const float t344 = t343*t144;
-        const float t345 = t343*t125 + t344*t127;
-        const float t346 = t345*t90;
-        const float t347 = t346*t147;
-        const float t348 = t345*t151;
-        const float t349 = t345*t88 + t347*t120 + t348*t89;
-        const float t350 = t335*t159;
-        const float t351 = t339*t159;
-        const float t352 = t341*t159;
-        const float t353 = t350*t156 + t351*t157 + t352*t158;
-        const float t354 = t353*t155;
-        const float t355 = t354*t154;
-        const float t356 = t336*t169;
-        const float t357 = (t354/t167/t70) - t356*t168;
-        const float t358 = t336*t72 + t355*t73 + t357*t74;
-        const float t359 = t336*t180 + t335*t181 + t339*t182 + t341*t183;
-        const float t360 = t359*t176;
-        const float t361 = t336*t187 + t335*t188 + t339*t189 + t341*t190;
-        const float t362 = t360*t174 + t361*t175;
-        const float t363 = t362*t;
-        const float t364 = t363*t173;
-        const float t365 = t349*t118 + t358*t119 + t364*t24;
-        const float t366 = t347*t121 + t348*t91;
-        const float t367 = t358*t204 - t354*t202;
-        const float t368 = t338*t196 + t344*t197 + t366*t198 + t350*t199 + t367*t200 + t364*t25;
-        const float t369 = t340*t196 + t344*t207 + t366*t208 + t351*t199 + t367*t209 + t364*t26;
-        const float t370 = t342*t196 + t344*t211 + t366*t212 + t352*t199 + t367*t213 + t364*t27;
-        const float t371 = t334*q0_1;
-        const float t372 = t371*t133;
-        const float t373 = (t336/t78) - t372*t132;
-        const float t374 = t334*q0_3;
-        const float t375 = (t374/t78) - t372*t137;
-        const float t376 = (t339/t78) - t372*t140;
-        const float t377 = t373*t128 + t375*t129 + t376*t130;
-        const float t378 = t377*t144;
-        const float t379 = t377*t125 + t378*t127;
-        const float t380 = t379*t90;
-        const float t381 = t380*t147;
-        const float t382 = t379*t151;
-        const float t383 = t379*t88 + t381*t120 + t382*t89;
-        const float t384 = t336*t159;
-        const float t385 = t374*t159;
-        const float t386 = t384*t156 + t351*t158 + t385*t157;
-        const float t387 = t386*t155;
-        const float t388 = t387*t154;
-        const float t389 = t371*t169;
-        const float t390 = (t387/t167/t70) - t389*t168;
-        const float t391 = t371*t72 + t388*t73 + t390*t74;
-        const float t392 = t336*t181 + t371*t180 + t339*t183 + t374*t182;
-        const float t393 = t392*t176;
-        const float t394 = t336*t188 + t371*t187 + t339*t190 + t374*t189;
-        const float t395 = t393*t174 + t394*t175;
-        const float t396 = t395*t;
-        const float t397 = t396*t173;
-        const float t398 = t383*t118 + t391*t119 + t397*t24;
-        const float t399 = t381*t121 + t382*t91;
-        const float t400 = t391*t204 - t387*t202;
-        const float t401 = t373*t196 + t378*t197 + t399*t198 + t384*t199 + t400*t200 + t397*t25;
-        const float t402 = t375*t196 + t378*t207 + t399*t208 + t385*t199 + t400*t209 + t397*t26;
-        const float t403 = t376*t196 + t378*t211 + t399*t212 + t351*t199 + t400*t213 + t397*t27;
-        const float t404 = t334*q0_2;
-        const float t405 = t404*t133;
-        const float t406 = (t341/t78) - t405*t132;
-        const float t407 = (t336/t78) - t405*t137;
-        const float t408 = (t371/t78) - t405*t140;
-        const float t409 = t406*t128 + t407*t129 + t408*t130;
-        const float t410 = t409*t144;
-        const float t411 = t409*t125 + t410*t127;
-        const float t412 = t411*t90;
-        const float t413 = t412*t147;
-        const float t414 = t411*t151;
-        const float t415 = t411*t88 + t413*t120 + t414*t89;
-        const float t416 = t371*t159;
-        const float t417 = t384*t157 + t352*t156 + t416*t158;
-        const float t418 = t417*t155;
-        const float t419 = t418*t154;
-        const float t420 = t404*t169;
-        const float t421 = (t418/t167/t70) - t420*t168;
-        const float t422 = t404*t72 + t419*t73 + t421*t74;
-        const float t423 = t336*t182 + t371*t183 + t404*t180 + t341*t181;
-        const float t424 = t423*t176;
-        const float t425 = t336*t189 + t371*t190 + t404*t187 + t341*t188;
-        const float t426 = t424*t174 + t425*t175;
-        const float t427 = t426*t;
-        const float t428 = t427*t173;
-        const float t429 = t415*t118 + t422*t119 + t428*t24;
-        const float t430 = t413*t121 + t414*t91;
-        const float t431 = t422*t204 - t418*t202;
-        const float t432 = t406*t196 + t410*t197 + t430*t198 + t352*t199 + t431*t200 + t428*t25;
-        const float t433 = t407*t196 + t410*t207 + t430*t208 + t384*t199 + t431*t209 + t428*t26;
-        const float t434 = t408*t196 + t410*t211 + t430*t212 + t416*t199 + t431*t213 + t428*t27;
-        const float t435 = t374*t133;
-        const float t436 = (t404/t78) - t435*t132;
-        const float t437 = (t335/t78) - t435*t137;
-        const float t438 = (t336/t78) - t435*t140;
-        const float t439 = t436*t128 + t437*t129 + t438*t130;
-        const float t440 = t439*t144;
-        const float t441 = t439*t125 + t440*t127;
-        const float t442 = t441*t90;
-        const float t443 = t442*t147;
-        const float t444 = t441*t151;
-        const float t445 = t441*t88 + t443*t120 + t444*t89;
-        const float t446 = t404*t159;
-        const float t447 = t350*t157 + t384*t158 + t446*t156;
-        const float t448 = t447*t155;
-        const float t449 = t448*t154;
-        const float t450 = t374*t169;
-        const float t451 = (t448/t167/t70) - t450*t168;
-        const float t452 = t449*t73 + t451*t74 + t374*t72;
-        const float t453 = t336*t183 + t404*t181 + t335*t182 + t374*t180;
-        const float t454 = t453*t176;
-        const float t455 = t336*t190 + t404*t188 + t335*t189 + t374*t187;
-        const float t456 = t454*t174 + t455*t175;
-        const float t457 = t456*t;
-        const float t458 = t457*t173;
-        const float t459 = t445*t118 + t452*t119 + t458*t24;
-        const float t460 = t443*t121 + t444*t91;
-        const float t461 = t452*t204 - t448*t202;
-        const float t462 = t436*t196 + t440*t197 + t460*t198 + t446*t199 + t461*t200 + t458*t25;
-        const float t463 = t437*t196 + t440*t207 + t460*t208 + t350*t199 + t461*t209 + t458*t26;
-        const float t464 = t438*t196 + t440*t211 + t460*t212 + t384*t199 + t461*t213 + t458*t27;
-        const float t465 = t365*q0_1 + t368*q0_0;
-        const float t466 = t369*q0_3 - t370*q0_2;
-        const float t467 = t398*q0_1 + t401*q0_0;
-        const float t468 = t402*q0_3 - t403*q0_2;
-        const float t469 = t429*q0_1 + t432*q0_0;
-        const float t470 = t433*q0_3 - t434*q0_2;
-        const float t471 = t459*q0_1 + t462*q0_0;
-        const float t472 = t463*q0_3 - t464*q0_2;
-        const float t473 = t365*q0_2 + t369*q0_0;
-        const float t474 = t370*q0_1 - t368*q0_3;
-        const float t475 = t398*q0_2 + t402*q0_0;
-        const float t476 = t403*q0_1 - t401*q0_3;
-        const float t477 = t429*q0_2 + t433*q0_0;
-        const float t478 = t434*q0_1 - t432*q0_3;
-        const float t479 = t459*q0_2 + t463*q0_0;
-        const float t480 = t464*q0_1 - t462*q0_3;
-        const float t481 = t365*q0_3 + t370*q0_0;
-        const float t482 = t368*q0_2 - t369*q0_1;
-        const float t483 = t398*q0_3 + t403*q0_0;
-        const float t484 = t401*q0_2 - t402*q0_1;
-        const float t485 = t429*q0_3 + t434*q0_0;
-        const float t486 = t432*q0_2 - t433*q0_1;
-        const float t487 = t459*q0_3 + t464*q0_0;
-        const float t488 = t462*q0_2 - t463*q0_1;
-        d_q1[0] = t365*q0_0 - t368*q0_1 - t369*q0_2 - t370*q0_3;
-        d_q1[1] = t398*q0_0 - t401*q0_1 - t402*q0_2 - t403*q0_3;
-        d_q1[2] = t429*q0_0 - t432*q0_1 - t433*q0_2 - t434*q0_3;
-        d_q1[3] = t459*q0_0 - t462*q0_1 - t463*q0_2 - t464*q0_3;
-        d_q1[4] = t465 + t466;
-        d_q1[5] = t467 + t468;
-        d_q1[6] = t469 + t470;
-        d_q1[7] = t471 + t472;
-        d_q1[8] = t473 + t474;
-        d_q1[9] = t475 + t476;
-        d_q1[10] = t477 + t478;
-        d_q1[11] = t479 + t480;
-        d_q1[12] = t481 + t482;
-        d_q1[13] = t483 + t484;
-        d_q1[14] = t485 + t486;
-        d_q1[15] = t487 + t488;
+        const float t346 = ((t0) ? (-1.0f) : (1.0f));
+        const float t347 = -t346*q0_1;
+        const float t348 = t346*q0_0;
+        const float t349 = t348*t104;
+        const float t350 = (t347/t74) - t349*t103;
+        const float t351 = -t346*q0_2;
+        const float t352 = (t351/t74) - t349*t108;
+        const float t353 = -t346*q0_3;
+        const float t354 = (t353/t74) - t349*t111;
+        const float t355 = t350*t99 + t352*t100 + t354*t101;
+        const float t356 = t355*t115;
+        const float t357 = t355*t96 + t356*t98;
+        const float t358 = t357*t86;
+        const float t359 = t358*t118;
+        const float t360 = t357*t122;
+        const float t361 = t357*t84 + t359*t91 + t360*t85;
+        const float t362 = t347*t167;
+        const float t363 = t351*t167;
+        const float t364 = t353*t167;
+        const float t365 = t362*t164 + t363*t165 + t364*t166;
+        const float t366 = t365*t163;
+        const float t367 = t348*t173;
+        const float t368 = (t366/t161/t73) - t367*t162;
+        const float t369 = t366*t125;
+        const float t370 = t369*t274 - t348*t177;
+        const float t371 = t368*t127 + t368*t128 + t370*t129;
+        const float t372 = t348*t188 + t347*t189 + t351*t190 + t353*t191;
+        const float t373 = t372*t184;
+        const float t374 = t348*t195 + t347*t196 + t351*t197 + t353*t198;
+        const float t375 = t373*t182 + t374*t183;
+        const float t376 = t375*t;
+        const float t377 = t376*t181;
+        const float t378 = t361*t158 + t371*t159 + t377*t24;
+        const float t379 = t359*t92 + t360*t87;
+        const float t380 = t371*t212 - t366*t210;
+        const float t381 = t350*t204 + t356*t205 + t379*t206 + t362*t207 + t380*t208 + t377*t25;
+        const float t382 = t352*t204 + t356*t215 + t379*t216 + t363*t207 + t380*t217 + t377*t26;
+        const float t383 = t354*t204 + t356*t219 + t379*t220 + t364*t207 + t380*t221 + t377*t27;
+        const float t384 = t346*q0_1;
+        const float t385 = t384*t104;
+        const float t386 = (t348/t74) - t385*t103;
+        const float t387 = t346*q0_3;
+        const float t388 = (t387/t74) - t385*t108;
+        const float t389 = (t351/t74) - t385*t111;
+        const float t390 = t386*t99 + t388*t100 + t389*t101;
+        const float t391 = t390*t115;
+        const float t392 = t390*t96 + t391*t98;
+        const float t393 = t392*t86;
+        const float t394 = t393*t118;
+        const float t395 = t392*t122;
+        const float t396 = t392*t84 + t394*t91 + t395*t85;
+        const float t397 = t348*t167;
+        const float t398 = t387*t167;
+        const float t399 = t397*t164 + t363*t166 + t398*t165;
+        const float t400 = t399*t163;
+        const float t401 = t384*t173;
+        const float t402 = (t400/t161/t73) - t401*t162;
+        const float t403 = t400*t125;
+        const float t404 = t403*t274 - t384*t177;
+        const float t405 = t402*t127 + t402*t128 + t404*t129;
+        const float t406 = t348*t189 + t384*t188 + t351*t191 + t387*t190;
+        const float t407 = t406*t184;
+        const float t408 = t348*t196 + t384*t195 + t351*t198 + t387*t197;
+        const float t409 = t407*t182 + t408*t183;
+        const float t410 = t409*t;
+        const float t411 = t410*t181;
+        const float t412 = t396*t158 + t405*t159 + t411*t24;
+        const float t413 = t394*t92 + t395*t87;
+        const float t414 = t405*t212 - t400*t210;
+        const float t415 = t386*t204 + t391*t205 + t413*t206 + t397*t207 + t414*t208 + t411*t25;
+        const float t416 = t388*t204 + t391*t215 + t413*t216 + t398*t207 + t414*t217 + t411*t26;
+        const float t417 = t389*t204 + t391*t219 + t413*t220 + t363*t207 + t414*t221 + t411*t27;
+        const float t418 = t346*q0_2;
+        const float t419 = t418*t104;
+        const float t420 = (t353/t74) - t419*t103;
+        const float t421 = (t348/t74) - t419*t108;
+        const float t422 = (t384/t74) - t419*t111;
+        const float t423 = t420*t99 + t421*t100 + t422*t101;
+        const float t424 = t423*t115;
+        const float t425 = t423*t96 + t424*t98;
+        const float t426 = t425*t86;
+        const float t427 = t426*t118;
+        const float t428 = t425*t122;
+        const float t429 = t425*t84 + t427*t91 + t428*t85;
+        const float t430 = t384*t167;
+        const float t431 = t397*t165 + t364*t164 + t430*t166;
+        const float t432 = t431*t163;
+        const float t433 = t418*t173;
+        const float t434 = (t432/t161/t73) - t433*t162;
+        const float t435 = t432*t125;
+        const float t436 = t435*t274 - t418*t177;
+        const float t437 = t434*t127 + t434*t128 + t436*t129;
+        const float t438 = t348*t190 + t384*t191 + t418*t188 + t353*t189;
+        const float t439 = t438*t184;
+        const float t440 = t348*t197 + t384*t198 + t418*t195 + t353*t196;
+        const float t441 = t439*t182 + t440*t183;
+        const float t442 = t441*t;
+        const float t443 = t442*t181;
+        const float t444 = t429*t158 + t437*t159 + t443*t24;
+        const float t445 = t427*t92 + t428*t87;
+        const float t446 = t437*t212 - t432*t210;
+        const float t447 = t420*t204 + t424*t205 + t445*t206 + t364*t207 + t446*t208 + t443*t25;
+        const float t448 = t421*t204 + t424*t215 + t445*t216 + t397*t207 + t446*t217 + t443*t26;
+        const float t449 = t422*t204 + t424*t219 + t445*t220 + t430*t207 + t446*t221 + t443*t27;
+        const float t450 = t387*t104;
+        const float t451 = (t418/t74) - t450*t103;
+        const float t452 = (t347/t74) - t450*t108;
+        const float t453 = (t348/t74) - t450*t111;
+        const float t454 = t451*t99 + t452*t100 + t453*t101;
+        const float t455 = t454*t115;
+        const float t456 = t454*t96 + t455*t98;
+        const float t457 = t456*t86;
+        const float t458 = t457*t118;
+        const float t459 = t456*t122;
+        const float t460 = t456*t84 + t458*t91 + t459*t85;
+        const float t461 = t418*t167;
+        const float t462 = t362*t165 + t397*t166 + t461*t164;
+        const float t463 = t462*t163;
+        const float t464 = t387*t173;
+        const float t465 = (t463/t161/t73) - t464*t162;
+        const float t466 = t463*t125;
+        const float t467 = t466*t274 - t387*t177;
+        const float t468 = t465*t127 + t465*t128 + t467*t129;
+        const float t469 = t348*t191 + t418*t189 + t347*t190 + t387*t188;
+        const float t470 = t469*t184;
+        const float t471 = t348*t198 + t418*t196 + t347*t197 + t387*t195;
+        const float t472 = t470*t182 + t471*t183;
+        const float t473 = t472*t;
+        const float t474 = t473*t181;
+        const float t475 = t460*t158 + t468*t159 + t474*t24;
+        const float t476 = t458*t92 + t459*t87;
+        const float t477 = t468*t212 - t463*t210;
+        const float t478 = t451*t204 + t455*t205 + t476*t206 + t461*t207 + t477*t208 + t474*t25;
+        const float t479 = t452*t204 + t455*t215 + t476*t216 + t362*t207 + t477*t217 + t474*t26;
+        const float t480 = t453*t204 + t455*t219 + t476*t220 + t397*t207 + t477*t221 + t474*t27;
+        const float t481 = t378*q0_1 + t381*q0_0;
+        const float t482 = t382*q0_3 - t383*q0_2;
+        const float t483 = t412*q0_1 + t415*q0_0;
+        const float t484 = t416*q0_3 - t417*q0_2;
+        const float t485 = t444*q0_1 + t447*q0_0;
+        const float t486 = t448*q0_3 - t449*q0_2;
+        const float t487 = t475*q0_1 + t478*q0_0;
+        const float t488 = t479*q0_3 - t480*q0_2;
+        const float t489 = t378*q0_2 + t382*q0_0;
+        const float t490 = t383*q0_1 - t381*q0_3;
+        const float t491 = t412*q0_2 + t416*q0_0;
+        const float t492 = t417*q0_1 - t415*q0_3;
+        const float t493 = t444*q0_2 + t448*q0_0;
+        const float t494 = t449*q0_1 - t447*q0_3;
+        const float t495 = t475*q0_2 + t479*q0_0;
+        const float t496 = t480*q0_1 - t478*q0_3;
+        const float t497 = t378*q0_3 + t383*q0_0;
+        const float t498 = t381*q0_2 - t382*q0_1;
+        const float t499 = t412*q0_3 + t417*q0_0;
+        const float t500 = t415*q0_2 - t416*q0_1;
+        const float t501 = t444*q0_3 + t449*q0_0;
+        const float t502 = t447*q0_2 - t448*q0_1;
+        const float t503 = t475*q0_3 + t480*q0_0;
+        const float t504 = t478*q0_2 - t479*q0_1;
+        d_q1[0] = t378*q0_0 - t381*q0_1 - t382*q0_2 - t383*q0_3;
+        d_q1[1] = t412*q0_0 - t415*q0_1 - t416*q0_2 - t417*q0_3;
+        d_q1[2] = t444*q0_0 - t447*q0_1 - t448*q0_2 - t449*q0_3;
+        d_q1[3] = t475*q0_0 - t478*q0_1 - t479*q0_2 - t480*q0_3;
+        d_q1[4] = t481 + t482;
+        d_q1[5] = t483 + t484;
+        d_q1[6] = t485 + t486;
+        d_q1[7] = t487 + t488;
+        d_q1[8] = t489 + t490;
+        d_q1[9] = t491 + t492;
+        d_q1[10] = t493 + t494;
+        d_q1[11] = t495 + t496;
+        d_q1[12] = t497 + t498;
+        d_q1[13] = t499 + t500;
+        d_q1[14] = t501 + t502;
+        d_q1[15] = t503 + t504;
     }
     if (d_t != NULL) {
-        const float t489 = t123*t126*t;
-        const float t490 = t489*t90;
-        const float t491 = t490*t147;
-        const float t492 = t489*t151;
-        const float t493 = t489*t88 + t491*t120 + t492*t89;
-        const float t494 = t18*t173;
-        const float t495 = t493*t118 + t22*t109 + t494*t24;
-        const float t496 = t491*t121 + t492*t91;
-        const float t497 = t71*t203;
-        const float t498 = t496*t198 + t497*t200 + t22*t110 + t494*t25;
-        const float t499 = t496*t208 + t497*t209 + t22*t111 + t494*t26;
-        const float t500 = t496*t212 + t497*t213 + t22*t112 + t494*t27;
-        const float t501 = t495*q0_1 + t498*q0_0;
-        const float t502 = t499*q0_3 - t500*q0_2;
-        const float t503 = t495*q0_2 + t499*q0_0;
-        const float t504 = t500*q0_1 - t498*q0_3;
-        const float t505 = t495*q0_3 + t500*q0_0;
-        const float t506 = t498*q0_2 - t499*q0_1;
-        d_t[0] = t495*q0_0 - t498*q0_1 - t499*q0_2 - t500*q0_3;
-        d_t[1] = t501 + t502;
-        d_t[2] = t503 + t504;
-        d_t[3] = t505 + t506;
+        const float t505 = t94*t97*t;
+        const float t506 = t505*t86;
+        const float t507 = t506*t118;
+        const float t508 = t505*t122;
+        const float t509 = t505*t84 + t507*t91 + t508*t85;
+        const float t510 = t18*t181;
+        const float t511 = t509*t158 + t22*t149 + t510*t24;
+        const float t512 = t507*t92 + t508*t87;
+        const float t513 = t126*t211;
+        const float t514 = t512*t206 + t513*t208 + t22*t150 + t510*t25;
+        const float t515 = t512*t216 + t513*t217 + t22*t151 + t510*t26;
+        const float t516 = t512*t220 + t513*t221 + t22*t152 + t510*t27;
+        const float t517 = t511*q0_1 + t514*q0_0;
+        const float t518 = t515*q0_3 - t516*q0_2;
+        const float t519 = t511*q0_2 + t515*q0_0;
+        const float t520 = t516*q0_1 - t514*q0_3;
+        const float t521 = t511*q0_3 + t516*q0_0;
+        const float t522 = t514*q0_2 - t515*q0_1;
+        d_t[0] = t511*q0_0 - t514*q0_1 - t515*q0_2 - t516*q0_3;
+        d_t[1] = t517 + t518;
+        d_t[2] = t519 + t520;
+        d_t[3] = t521 + t522;
     }
-    out[0] = t51*q0_0 - t52*q0_1 - t53*q0_2 - t54*q0_3;
-    out[1] = t55 + t56;
-    out[2] = t57 + t58;
-    out[3] = t59 + t60;
+    out[0] = t53*q0_0 - t54*q0_1 - t55*q0_2 - t56*q0_3;
+    out[1] = t57 + t58;
+    out[2] = t59 + t60;
+    out[3] = t61 + t62;
 }
 
 /* spec entry: qdot_body (value); 30 operations */
@@ -15594,7 +15773,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
     *out = t34;
 }
 
-/* spec entry: distance_intrinsic (value); 213 operations */
+/* spec entry: distance_intrinsic (value); 223 operations */
 void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
 {
     const float q_0 = q[0];
@@ -15660,78 +15839,91 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out)
         t11 = t30 + t31;
         t12 = t32 + t33;
     }
-    const int t34 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
+    const int t34 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
     float t35;
     /* q = +-p exactly */
     if (t34) {
         t35 = 0.0f;
     } else {
-        const float t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+        const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
         if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         t35 = sqrtf(t36);
     }
-    const int t37 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
+    const int t37 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
     float t38;
     /* q = +-p exactly */
     if (t37) {
         t38 = 0.0f;
     } else {
-        const float t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+        const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
         if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
         t38 = sqrtf(t39);
     }
-    const float t40 = -1.5707964f;
-    float t41;
+    float t40;
     /* nearer to p than to -p */
     if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-        const int t42 = (t38 <= fabsf(t35));
-        float t43;
-        if (t42) {
-            const float t44 = (((t35 == 0.0f)) ? (1.0f) : (t35));
-            const float t45 = atanf((t38/t44));
-            t43 = (((t35 >= 0.0f)) ? (t45) : (t45 + 3.1415927f));
+        const int t41 = (t35 <= fabsf(t38));
+        float t42;
+        if (t41) {
+            const float t43 = (((t38 == 0.0f)) ? (1.0f) : (t38));
+            const float t44 = atanf((t35/t43));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t38 >= 0.0f)) {
+                t42 = t44;
+            } else {
+                const float t45 = t44 - 8.742278e-08f;
+                t42 = t45 + 3.1415927f;
+            }
         } else {
-            t43 = -t40 - atanf((t35/t38));
+            const float t46 = -atanf((t38/t35)) - 4.371139e-08f;
+            t42 = t46 + 1.5707964f;
         }
-        t41 = 2.0f*t43;
+        t40 = 2.0f*t42;
     } else {
-        const int t46 = (t35 <= fabsf(t38));
-        float t47;
-        if (t46) {
-            const float t48 = (((t38 == 0.0f)) ? (1.0f) : (t38));
-            const float t49 = atanf((t35/t48));
-            t47 = (((t38 >= 0.0f)) ? (t49) : (t49 + 3.1415927f));
+        const int t47 = (t38 <= fabsf(t35));
+        float t48;
+        if (t47) {
+            const float t49 = (((t35 == 0.0f)) ? (1.0f) : (t35));
+            const float t50 = atanf((t38/t49));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t35 >= 0.0f)) {
+                t48 = t50;
+            } else {
+                const float t51 = t50 - 8.742278e-08f;
+                t48 = t51 + 3.1415927f;
+            }
         } else {
-            t47 = -t40 - atanf((t38/t35));
+            const float t52 = -atanf((t35/t38)) - 4.371139e-08f;
+            t48 = t52 + 1.5707964f;
         }
-        t41 = 2.0f*t47;
+        t40 = 2.0f*t48;
     }
-    const float t50 = fabsf(q_0);
-    const float t51 = fabsf(q_1);
-    const float t52 = fabsf(q_2);
-    const float t53 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+    const float t53 = fabsf(q_0);
+    const float t54 = fabsf(q_1);
+    const float t55 = fabsf(q_2);
+    const float t56 = fabsf(q_3);
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    const float t54 = fabsf(p_0);
-    const float t55 = fabsf(p_1);
-    const float t56 = fabsf(p_2);
-    const float t57 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && (t57 <= 65536.0f) && ((t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f) || (t57 >= 1.5258789e-05f)))))) {
+    const float t57 = fabsf(p_0);
+    const float t58 = fabsf(p_1);
+    const float t59 = fabsf(p_2);
+    const float t60 = fabsf(p_3);
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
         return;
     }
-    *out = t41;
+    *out = t40;
 }
 
-/* spec entry: distance_intrinsic (value and Jacobians); 1163 operations */
+/* spec entry: distance_intrinsic (value and Jacobians); 1227 operations */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -15798,75 +15990,88 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
             t11 = t30 + t31;
             t12 = t32 + t33;
         }
-        const int t34 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
+        const int t34 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
         float t35;
         /* q = +-p exactly */
         if (t34) {
             t35 = 0.0f;
         } else {
-            const float t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+            const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
             if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
                 qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
             t35 = sqrtf(t36);
         }
-        const int t37 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
+        const int t37 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
         float t38;
         /* q = +-p exactly */
         if (t37) {
             t38 = 0.0f;
         } else {
-            const float t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+            const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
             if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
                 qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
                 return;
             }
             t38 = sqrtf(t39);
         }
-        const float t40 = -1.5707964f;
-        float t41;
+        float t40;
         /* nearer to p than to -p */
         if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-            const int t42 = (t38 <= fabsf(t35));
-            float t43;
-            if (t42) {
-                const float t44 = (((t35 == 0.0f)) ? (1.0f) : (t35));
-                const float t45 = atanf((t38/t44));
-                t43 = (((t35 >= 0.0f)) ? (t45) : (t45 + 3.1415927f));
+            const int t41 = (t35 <= fabsf(t38));
+            float t42;
+            if (t41) {
+                const float t43 = (((t38 == 0.0f)) ? (1.0f) : (t38));
+                const float t44 = atanf((t35/t43));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t38 >= 0.0f)) {
+                    t42 = t44;
+                } else {
+                    const float t45 = t44 - 8.742278e-08f;
+                    t42 = t45 + 3.1415927f;
+                }
             } else {
-                t43 = -t40 - atanf((t35/t38));
+                const float t46 = -atanf((t38/t35)) - 4.371139e-08f;
+                t42 = t46 + 1.5707964f;
             }
-            t41 = 2.0f*t43;
+            t40 = 2.0f*t42;
         } else {
-            const int t46 = (t35 <= fabsf(t38));
-            float t47;
-            if (t46) {
-                const float t48 = (((t38 == 0.0f)) ? (1.0f) : (t38));
-                const float t49 = atanf((t35/t48));
-                t47 = (((t38 >= 0.0f)) ? (t49) : (t49 + 3.1415927f));
+            const int t47 = (t38 <= fabsf(t35));
+            float t48;
+            if (t47) {
+                const float t49 = (((t35 == 0.0f)) ? (1.0f) : (t35));
+                const float t50 = atanf((t38/t49));
+                /* x < 0: the angle beyond pi/2 */
+                if ((t35 >= 0.0f)) {
+                    t48 = t50;
+                } else {
+                    const float t51 = t50 - 8.742278e-08f;
+                    t48 = t51 + 3.1415927f;
+                }
             } else {
-                t47 = -t40 - atanf((t38/t35));
+                const float t52 = -atanf((t35/t38)) - 4.371139e-08f;
+                t48 = t52 + 1.5707964f;
             }
-            t41 = 2.0f*t47;
+            t40 = 2.0f*t48;
         }
-        const float t50 = fabsf(q_0);
-        const float t51 = fabsf(q_1);
-        const float t52 = fabsf(q_2);
-        const float t53 = fabsf(q_3);
-        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+        const float t53 = fabsf(q_0);
+        const float t54 = fabsf(q_1);
+        const float t55 = fabsf(q_2);
+        const float t56 = fabsf(q_3);
+        if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        const float t54 = fabsf(p_0);
-        const float t55 = fabsf(p_1);
-        const float t56 = fabsf(p_2);
-        const float t57 = fabsf(p_3);
-        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && (t57 <= 65536.0f) && ((t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f) || (t57 >= 1.5258789e-05f)))))) {
+        const float t57 = fabsf(p_0);
+        const float t58 = fabsf(p_1);
+        const float t59 = fabsf(p_2);
+        const float t60 = fabsf(p_3);
+        if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
             qsf__distance_intrinsic_full(q, p, out, NULL, NULL);
             return;
         }
-        *out = t41;
+        *out = t40;
         return;
     }
     const float t0 = (q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
@@ -15924,202 +16129,210 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         t11 = t30 + t31;
         t12 = t32 + t33;
     }
-    const int t34 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
+    const int t34 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
     float t35;
     /* q = +-p exactly */
     if (t34) {
         t35 = 0.0f;
     } else {
-        const float t36 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
+        const float t36 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
         if (!((t36 >= 2.3283064e-10f) && (t36 <= 4.2949673e+09f))) {
             qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
         t35 = sqrtf(t36);
     }
-    const int t37 = ((t5 == 0.0f) && (t6 == 0.0f) && (t7 == 0.0f) && (t8 == 0.0f));
+    const int t37 = ((t9 == 0.0f) && (t10 == 0.0f) && (t11 == 0.0f) && (t12 == 0.0f));
     float t38;
     /* q = +-p exactly */
     if (t37) {
         t38 = 0.0f;
     } else {
-        const float t39 = (t5*t5) + (t6*t6) + (t7*t7) + (t8*t8);
+        const float t39 = (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12);
         if (!((t39 >= 2.3283064e-10f) && (t39 <= 4.2949673e+09f))) {
             qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
             return;
         }
         t38 = sqrtf(t39);
     }
-    const float t40 = -1.5707964f;
-    float t41;
+    float t40;
     /* nearer to p than to -p */
     if (((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12))) {
-        const int t42 = (t38 <= fabsf(t35));
-        float t43;
-        if (t42) {
-            const float t44 = (((t35 == 0.0f)) ? (1.0f) : (t35));
-            const float t45 = atanf((t38/t44));
-            t43 = (((t35 >= 0.0f)) ? (t45) : (t45 + 3.1415927f));
+        const int t41 = (t35 <= fabsf(t38));
+        float t42;
+        if (t41) {
+            const float t43 = (((t38 == 0.0f)) ? (1.0f) : (t38));
+            const float t44 = atanf((t35/t43));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t38 >= 0.0f)) {
+                t42 = t44;
+            } else {
+                const float t45 = t44 - 8.742278e-08f;
+                t42 = t45 + 3.1415927f;
+            }
         } else {
-            t43 = -t40 - atanf((t35/t38));
+            const float t46 = -atanf((t38/t35)) - 4.371139e-08f;
+            t42 = t46 + 1.5707964f;
         }
-        t41 = 2.0f*t43;
+        t40 = 2.0f*t42;
     } else {
-        const int t46 = (t35 <= fabsf(t38));
-        float t47;
-        if (t46) {
-            const float t48 = (((t38 == 0.0f)) ? (1.0f) : (t38));
-            const float t49 = atanf((t35/t48));
-            t47 = (((t38 >= 0.0f)) ? (t49) : (t49 + 3.1415927f));
+        const int t47 = (t38 <= fabsf(t35));
+        float t48;
+        if (t47) {
+            const float t49 = (((t35 == 0.0f)) ? (1.0f) : (t35));
+            const float t50 = atanf((t38/t49));
+            /* x < 0: the angle beyond pi/2 */
+            if ((t35 >= 0.0f)) {
+                t48 = t50;
+            } else {
+                const float t51 = t50 - 8.742278e-08f;
+                t48 = t51 + 3.1415927f;
+            }
         } else {
-            t47 = -t40 - atanf((t38/t35));
+            const float t52 = -atanf((t35/t38)) - 4.371139e-08f;
+            t48 = t52 + 1.5707964f;
         }
-        t41 = 2.0f*t47;
+        t40 = 2.0f*t48;
     }
-    const float t50 = fabsf(q_0);
-    const float t51 = fabsf(q_1);
-    const float t52 = fabsf(q_2);
-    const float t53 = fabsf(q_3);
-    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t50 <= 65536.0f) && (t51 <= 65536.0f) && (t52 <= 65536.0f) && (t53 <= 65536.0f) && ((t50 >= 1.5258789e-05f) || (t51 >= 1.5258789e-05f) || (t52 >= 1.5258789e-05f) || (t53 >= 1.5258789e-05f)))))) {
+    const float t53 = fabsf(q_0);
+    const float t54 = fabsf(q_1);
+    const float t55 = fabsf(q_2);
+    const float t56 = fabsf(q_3);
+    if (!((((q_0 == 0.0f) && (q_1 == 0.0f) && (q_2 == 0.0f) && (q_3 == 0.0f)) || ((t53 <= 65536.0f) && (t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && ((t53 >= 1.5258789e-05f) || (t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t54 = fabsf(p_0);
-    const float t55 = fabsf(p_1);
-    const float t56 = fabsf(p_2);
-    const float t57 = fabsf(p_3);
-    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t54 <= 65536.0f) && (t55 <= 65536.0f) && (t56 <= 65536.0f) && (t57 <= 65536.0f) && ((t54 >= 1.5258789e-05f) || (t55 >= 1.5258789e-05f) || (t56 >= 1.5258789e-05f) || (t57 >= 1.5258789e-05f)))))) {
+    const float t57 = fabsf(p_0);
+    const float t58 = fabsf(p_1);
+    const float t59 = fabsf(p_2);
+    const float t60 = fabsf(p_3);
+    if (!((((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f)) || ((t57 <= 65536.0f) && (t58 <= 65536.0f) && (t59 <= 65536.0f) && (t60 <= 65536.0f) && ((t57 >= 1.5258789e-05f) || (t58 >= 1.5258789e-05f) || (t59 >= 1.5258789e-05f) || (t60 >= 1.5258789e-05f)))))) {
         qsf__distance_intrinsic_full(q, p, out, d_q, d_p);
         return;
     }
-    const float t58 = q_0 - p_0;
-    const float t59 = q_1 - p_1;
-    const float t60 = q_2 - p_2;
-    const float t61 = q_3 - p_3;
-    const float t62 = p_0 + q_0;
-    const float t63 = p_1 + q_1;
-    const float t64 = p_2 + q_2;
-    const float t65 = p_3 + q_3;
-    float t66, t67, t68, t69, t70, t71;
+    const float t61 = q_0 - p_0;
+    const float t62 = q_1 - p_1;
+    const float t63 = q_2 - p_2;
+    const float t64 = q_3 - p_3;
+    const float t65 = p_0 + q_0;
+    const float t66 = p_1 + q_1;
+    const float t67 = p_2 + q_2;
+    const float t68 = p_3 + q_3;
+    float t69, t70, t71, t72, t73, t74;
     /* q = +-p exactly */
     if (t34) {
-        t66 = 1.0f;
-        t67 = 0.0f;
-        t68 = 0.0f;
-        t69 = 0.0f;
+        t69 = 1.0f;
         t70 = 0.0f;
         t71 = 0.0f;
+        t72 = 0.0f;
+        t73 = 0.0f;
+        t74 = 0.0f;
     } else {
-        t66 = t9;
-        t67 = t10;
-        t68 = t11;
-        t69 = t12;
-        const float t72 = (t66*t66) + (t67*t67) + (t68*t68) + (t69*t69);
-        t70 = (0.5f)/sqrtf(t72);
-        t71 = 1.0f;
+        t69 = t5;
+        t70 = t6;
+        t71 = t7;
+        t72 = t8;
+        const float t75 = (t69*t69) + (t70*t70) + (t71*t71) + (t72*t72);
+        t73 = (0.5f)/sqrtf(t75);
+        t74 = 1.0f;
     }
-    float t73, t74, t75, t76, t77, t78;
+    float t76, t77, t78, t79, t80, t81;
     /* q = +-p exactly */
     if (t37) {
-        t73 = 1.0f;
-        t74 = 0.0f;
-        t75 = 0.0f;
-        t76 = 0.0f;
+        t76 = 1.0f;
         t77 = 0.0f;
         t78 = 0.0f;
+        t79 = 0.0f;
+        t80 = 0.0f;
+        t81 = 0.0f;
     } else {
-        t73 = t5;
-        t74 = t6;
-        t75 = t7;
-        t76 = t8;
-        const float t79 = (t73*t73) + (t74*t74) + (t75*t75) + (t76*t76);
-        t77 = (0.5f)/sqrtf(t79);
-        t78 = 1.0f;
+        t76 = t9;
+        t77 = t10;
+        t78 = t11;
+        t79 = t12;
+        const float t82 = (t76*t76) + (t77*t77) + (t78*t78) + (t79*t79);
+        t80 = (0.5f)/sqrtf(t82);
+        t81 = 1.0f;
     }
-    const int t80 = (t38 <= fabsf(t35));
-    const float t81 = (((!(t80 && (t35 != 0.0f)))) ? (1.0f) : (t35));
-    const int t82 = (t35 <= fabsf(t38));
-    const float t83 = (((!(t82 && (t38 != 0.0f)))) ? (1.0f) : (t38));
-    const int t84 = ((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12));
-    const float t85 = (t38*t38);
-    const float t86 = (t35*t35);
-    float t87, t88, t89, t90, t91, t92;
-    if (t84) {
-        t87 = 0.0f;
-        float t93, t94, t95;
-        if (t80) {
-            t93 = 0.0f;
-            t94 = 0.0f;
-            t95 = 1.0f;
+    const int t83 = (t35 <= fabsf(t38));
+    const float t84 = ((t83) ? (1.0f) : (t35));
+    const float t85 = (((!(t83 && (t38 != 0.0f)))) ? (1.0f) : (t38));
+    const int t86 = (t38 <= fabsf(t35));
+    const float t87 = ((t86) ? (1.0f) : (t38));
+    const float t88 = (((!(t86 && (t35 != 0.0f)))) ? (1.0f) : (t35));
+    const int t89 = ((t5*t5) + (t6*t6) + (t7*t7) + (t8*t8) <= (t9*t9) + (t10*t10) + (t11*t11) + (t12*t12));
+    const float t90 = ((t83) ? (0.0f) : (1.0f));
+    const float t91 = ((t86) ? (0.0f) : (1.0f));
+    float t92, t93, t94, t95, t96, t97;
+    if (t89) {
+        float t98, t99;
+        if (t83) {
+            const int t100 = (t38 >= 0.0f);
+            t98 = ((t100) ? (0.0f) : (1.0f));
+            t99 = ((t100) ? (1.0f) : (0.0f));
         } else {
-            const float t96 = 1.0f + (t86/t38/t38);
-            t93 = ((-1.0f)/t96/t38);
-            t94 = (t35/t96/t38/t38);
-            t95 = 0.0f;
-        }
-        t88 = 2.0f*t93;
-        t89 = 2.0f*t94;
-        t90 = 2.0f*t95;
-        t91 = 0.0f;
-        t92 = 0.0f;
-    } else {
-        float t97, t98, t99;
-        if (t82) {
-            t97 = 0.0f;
             t98 = 0.0f;
-            t99 = 1.0f;
-        } else {
-            const float t100 = 1.0f + (t85/t35/t35);
-            t97 = ((-1.0f)/t100/t35);
-            t98 = (t38/t100/t35/t35);
             t99 = 0.0f;
         }
-        t87 = 2.0f*t97;
-        t88 = 0.0f;
-        t89 = 0.0f;
-        t90 = 0.0f;
-        t91 = 2.0f*t98;
-        t92 = 2.0f*t99;
+        t92 = 2.0f*t98;
+        t93 = 2.0f*t99;
+        t94 = 2.0f*t90;
+        t95 = 0.0f;
+        t96 = 0.0f;
+        t97 = 0.0f;
+    } else {
+        t92 = 0.0f;
+        t93 = 0.0f;
+        t94 = 0.0f;
+        float t101, t102;
+        if (t86) {
+            const int t103 = (t35 >= 0.0f);
+            t101 = ((t103) ? (0.0f) : (1.0f));
+            t102 = ((t103) ? (1.0f) : (0.0f));
+        } else {
+            t101 = 0.0f;
+            t102 = 0.0f;
+        }
+        t95 = 2.0f*t101;
+        t96 = 2.0f*t102;
+        t97 = 2.0f*t91;
     }
-    const float t101 = 2.0f*t73;
-    const float t102 = 2.0f*t74;
-    const float t103 = 2.0f*t75;
-    const float t104 = 2.0f*t76;
-    float t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125;
+    const float t104 = (t35*t35);
+    const float t105 = 1.0f + (t104/t85/t85);
+    const float t106 = (t35/t105/t85/t85);
+    const float t107 = 2.0f*t69;
+    const float t108 = 2.0f*t70;
+    const float t109 = 2.0f*t71;
+    const float t110 = 2.0f*t72;
+    float t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131;
     /* norms alike: no cancellation in the difference */
     if (t4) {
-        const float t126 = ((t64*t60 + t65*t61 + t58*t62 + t59*t63)/t1/t3/(t1 + t3));
-        t105 = -p_0;
-        t106 = ((-t58)/t1/t1);
-        t107 = 0.0f;
-        t108 = (1.0f/(t1));
-        t109 = -p_1;
-        t110 = ((-t59)/t1/t1);
-        t111 = -p_2;
-        t112 = ((-t60)/t1/t1);
-        t113 = -p_3;
-        t114 = ((-t61)/t1/t1);
-        t115 = p_0;
+        const float t132 = ((t67*t63 + t68*t64 + t61*t65 + t62*t66)/t1/t3/(t1 + t3));
+        t111 = -p_0;
+        t112 = ((-t61)/t1/t1);
+        t113 = 0.0f;
+        t114 = (1.0f/(t1));
+        t115 = -p_1;
         t116 = ((-t62)/t1/t1);
-        t117 = p_1;
+        t117 = -p_2;
         t118 = ((-t63)/t1/t1);
-        t119 = p_2;
+        t119 = -p_3;
         t120 = ((-t64)/t1/t1);
-        t121 = p_3;
+        t121 = p_0;
         t122 = ((-t65)/t1/t1);
-        t123 = 0.0f;
-        t124 = -t126;
-        t125 = t126;
+        t123 = p_1;
+        t124 = ((-t66)/t1/t1);
+        t125 = p_2;
+        t126 = ((-t67)/t1/t1);
+        t127 = p_3;
+        t128 = ((-t68)/t1/t1);
+        t129 = 0.0f;
+        t130 = -t132;
+        t131 = t132;
     } else {
-        t105 = 0.0f;
-        t106 = 0.0f;
-        t107 = 1.0f;
-        t108 = 0.0f;
-        t109 = 0.0f;
-        t110 = 0.0f;
         t111 = 0.0f;
         t112 = 0.0f;
-        t113 = 0.0f;
+        t113 = 1.0f;
         t114 = 0.0f;
         t115 = 0.0f;
         t116 = 0.0f;
@@ -16129,343 +16342,368 @@ void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], f
         t120 = 0.0f;
         t121 = 0.0f;
         t122 = 0.0f;
-        t123 = -1.0f;
+        t123 = 0.0f;
         t124 = 0.0f;
         t125 = 0.0f;
+        t126 = 0.0f;
+        t127 = 0.0f;
+        t128 = 0.0f;
+        t129 = -1.0f;
+        t130 = 0.0f;
+        t131 = 0.0f;
     }
-    const float t133 = t1 + t3;
-    const float t134 = t64*t60 + t65*t61 + t58*t62 + t59*t63;
-    const float t135 = (t134/t3);
-    const float t136 = (t135/t133/t133/t1);
-    const float t138 = (1.0f/t133/t1);
-    const float t139 = (t138/t3);
-    const float t140 = t58*t139;
-    const float t141 = t62*t139;
-    const float t162 = 2.0f*t66;
-    const float t163 = 2.0f*t67;
-    const float t164 = 2.0f*t68;
-    const float t165 = 2.0f*t69;
-    const float t176 = ((t80) ? (0.0f) : (1.0f));
-    const float t178 = 1.0f + (t85/t81/t81);
-    const float t179 = (t38/t178/t81/t81);
-    const float t180 = (((!(t80 && (t35 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t183 = ((t82) ? (0.0f) : (1.0f));
-    const float t185 = 1.0f + (t86/t83/t83);
-    const float t186 = (t35/t185/t83/t83);
-    const float t187 = (((!(t82 && (t38 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t194 = t59*t139;
-    const float t195 = t63*t139;
-    const float t233 = t64*t139;
-    const float t234 = t60*t139;
-    const float t272 = t65*t139;
-    const float t273 = t61*t139;
+    const float t139 = t1 + t3;
+    const float t140 = t67*t63 + t68*t64 + t61*t65 + t62*t66;
+    const float t141 = (t140/t3);
+    const float t142 = (t141/t139/t139/t1);
+    const float t144 = (1.0f/t139/t1);
+    const float t145 = (t144/t3);
+    const float t146 = t61*t145;
+    const float t147 = t65*t145;
+    const float t168 = (((!(t83 && (t38 != 0.0f)))) ? (0.0f) : (1.0f));
+    const float t169 = 2.0f*t76;
+    const float t170 = 2.0f*t77;
+    const float t171 = 2.0f*t78;
+    const float t172 = 2.0f*t79;
+    const float t185 = (t38*t38);
+    const float t186 = 1.0f + (t185/t84/t84);
+    const float t187 = (1.0f/t186/t84);
+    const float t188 = (t38/t186/t84/t84);
+    const float t191 = 1.0f + (t185/t88/t88);
+    const float t192 = (t38/t191/t88/t88);
+    const float t193 = (((!(t86 && (t35 != 0.0f)))) ? (0.0f) : (1.0f));
+    const float t196 = 1.0f + (t104/t87/t87);
+    const float t197 = (1.0f/t196/t87);
+    const float t198 = (t35/t196/t87/t87);
+    const float t205 = t62*t145;
+    const float t206 = t66*t145;
+    const float t246 = t67*t145;
+    const float t247 = t63*t145;
+    const float t287 = t68*t145;
+    const float t288 = t64*t145;
     if (d_q != NULL) {
-        const float t127 = (0.5f)/sqrtf(t0);
-        const float t128 = 2.0f*q_0;
-        const float t129 = t128*t127;
-        const float t130 = (q_0/t1/t1);
-        const float t131 = (1.0f/(t1)) - t129*t130;
-        const float t132 = t131*t107 + t108;
-        const float t137 = -t136 + ((-t135)/t133/t1/t1);
-        const float t142 = t129*t137 + t140 + t141;
-        const float t143 = t142*t105 + t129*t106 + t132;
-        const float t144 = t143*t78;
-        const float t145 = (q_1/t1/t1);
-        const float t146 = -t129*t145;
-        const float t147 = t146*t107;
-        const float t148 = t142*t109 + t129*t110 + t147;
-        const float t149 = t148*t78;
-        const float t150 = (q_2/t1/t1);
-        const float t151 = -t129*t150;
-        const float t152 = t151*t107;
-        const float t153 = t142*t111 + t129*t112 + t152;
-        const float t154 = t153*t78;
-        const float t155 = (q_3/t1/t1);
-        const float t156 = -t129*t155;
-        const float t157 = t156*t107;
-        const float t158 = t142*t113 + t129*t114 + t157;
-        const float t159 = t158*t78;
-        const float t160 = t144*t101 + t149*t102 + t154*t103 + t159*t104;
-        const float t161 = t160*t77;
-        const float t166 = t142*t115 + t129*t116 + t132;
-        const float t167 = t166*t71;
-        const float t168 = t142*t117 + t129*t118 + t147;
-        const float t169 = t168*t71;
-        const float t170 = t142*t119 + t129*t120 + t152;
-        const float t171 = t170*t71;
-        const float t172 = t142*t121 + t129*t122 + t157;
-        const float t173 = t172*t71;
-        const float t174 = t167*t162 + t169*t163 + t171*t164 + t173*t165;
-        const float t175 = t174*t70;
-        const float t177 = t161*t176;
-        const float t181 = t175*t180;
-        const float t182 = (t161/t178/t81) - t181*t179;
-        const float t184 = t175*t183;
-        const float t188 = t161*t187;
-        const float t189 = (t175/t185/t83) - t188*t186;
-        const float t190 = 2.0f*q_1;
-        const float t191 = t190*t127;
-        const float t192 = -t191*t130;
-        const float t193 = t192*t107;
-        const float t196 = t191*t137 + t194 + t195;
-        const float t197 = t196*t105 + t191*t106 + t193;
-        const float t198 = t197*t78;
-        const float t199 = (1.0f/(t1)) - t191*t145;
-        const float t200 = t199*t107 + t108;
-        const float t201 = t196*t109 + t191*t110 + t200;
-        const float t202 = t201*t78;
-        const float t203 = -t191*t150;
-        const float t204 = t203*t107;
-        const float t205 = t196*t111 + t191*t112 + t204;
-        const float t206 = t205*t78;
-        const float t207 = -t191*t155;
-        const float t208 = t207*t107;
-        const float t209 = t196*t113 + t191*t114 + t208;
-        const float t210 = t209*t78;
-        const float t211 = t198*t101 + t202*t102 + t206*t103 + t210*t104;
-        const float t212 = t211*t77;
-        const float t213 = t196*t115 + t191*t116 + t193;
-        const float t214 = t213*t71;
-        const float t215 = t196*t117 + t191*t118 + t200;
-        const float t216 = t215*t71;
-        const float t217 = t196*t119 + t191*t120 + t204;
-        const float t218 = t217*t71;
-        const float t219 = t196*t121 + t191*t122 + t208;
-        const float t220 = t219*t71;
-        const float t221 = t214*t162 + t216*t163 + t218*t164 + t220*t165;
-        const float t222 = t221*t70;
-        const float t223 = t212*t176;
-        const float t224 = t222*t180;
-        const float t225 = (t212/t178/t81) - t224*t179;
-        const float t226 = t222*t183;
-        const float t227 = t212*t187;
-        const float t228 = (t222/t185/t83) - t227*t186;
-        const float t229 = 2.0f*q_2;
-        const float t230 = t229*t127;
-        const float t231 = -t230*t130;
-        const float t232 = t231*t107;
-        const float t235 = t230*t137 + t233 + t234;
-        const float t236 = t235*t105 + t230*t106 + t232;
-        const float t237 = t236*t78;
-        const float t238 = -t230*t145;
-        const float t239 = t238*t107;
-        const float t240 = t235*t109 + t230*t110 + t239;
-        const float t241 = t240*t78;
-        const float t242 = (1.0f/(t1)) - t230*t150;
-        const float t243 = t242*t107 + t108;
-        const float t244 = t235*t111 + t230*t112 + t243;
-        const float t245 = t244*t78;
-        const float t246 = -t230*t155;
-        const float t247 = t246*t107;
-        const float t248 = t235*t113 + t230*t114 + t247;
-        const float t249 = t248*t78;
-        const float t250 = t237*t101 + t241*t102 + t245*t103 + t249*t104;
-        const float t251 = t250*t77;
-        const float t252 = t235*t115 + t230*t116 + t232;
-        const float t253 = t252*t71;
-        const float t254 = t235*t117 + t230*t118 + t239;
-        const float t255 = t254*t71;
-        const float t256 = t235*t119 + t230*t120 + t243;
-        const float t257 = t256*t71;
-        const float t258 = t235*t121 + t230*t122 + t247;
-        const float t259 = t258*t71;
-        const float t260 = t253*t162 + t255*t163 + t257*t164 + t259*t165;
-        const float t261 = t260*t70;
-        const float t262 = t251*t176;
-        const float t263 = t261*t180;
-        const float t264 = (t251/t178/t81) - t263*t179;
-        const float t265 = t261*t183;
-        const float t266 = t251*t187;
-        const float t267 = (t261/t185/t83) - t266*t186;
-        const float t268 = 2.0f*q_3;
-        const float t269 = t268*t127;
-        const float t270 = -t269*t130;
-        const float t271 = t270*t107;
-        const float t274 = t269*t137 + t272 + t273;
-        const float t275 = t274*t105 + t269*t106 + t271;
-        const float t276 = t275*t78;
-        const float t277 = -t269*t145;
-        const float t278 = t277*t107;
-        const float t279 = t274*t109 + t269*t110 + t278;
-        const float t280 = t279*t78;
-        const float t281 = -t269*t150;
-        const float t282 = t281*t107;
-        const float t283 = t274*t111 + t269*t112 + t282;
-        const float t284 = t283*t78;
-        const float t285 = (1.0f/(t1)) - t269*t155;
-        const float t286 = t285*t107 + t108;
-        const float t287 = t274*t113 + t269*t114 + t286;
-        const float t288 = t287*t78;
-        const float t289 = t276*t101 + t280*t102 + t284*t103 + t288*t104;
-        const float t290 = t289*t77;
-        const float t291 = t274*t115 + t269*t116 + t271;
-        const float t292 = t291*t71;
-        const float t293 = t274*t117 + t269*t118 + t278;
-        const float t294 = t293*t71;
-        const float t295 = t274*t119 + t269*t120 + t282;
-        const float t296 = t295*t71;
-        const float t297 = t274*t121 + t269*t122 + t286;
-        const float t298 = t297*t71;
-        const float t299 = t292*t162 + t294*t163 + t296*t164 + t298*t165;
-        const float t300 = t299*t70;
-        const float t301 = t290*t176;
-        const float t302 = t300*t180;
-        const float t303 = (t290/t178/t81) - t302*t179;
-        const float t304 = t300*t183;
-        const float t305 = t290*t187;
-        const float t306 = (t300/t185/t83) - t305*t186;
-        d_q[0] = t161*t87 + t175*t88 + t177*t89 + t182*t90 + t184*t91 + t189*t92;
-        d_q[1] = t212*t87 + t222*t88 + t223*t89 + t225*t90 + t226*t91 + t228*t92;
-        d_q[2] = t251*t87 + t261*t88 + t262*t89 + t264*t90 + t265*t91 + t267*t92;
-        d_q[3] = t290*t87 + t300*t88 + t301*t89 + t303*t90 + t304*t91 + t306*t92;
+        const float t133 = (0.5f)/sqrtf(t0);
+        const float t134 = 2.0f*q_0;
+        const float t135 = t134*t133;
+        const float t136 = (q_0/t1/t1);
+        const float t137 = (1.0f/(t1)) - t135*t136;
+        const float t138 = t137*t113 + t114;
+        const float t143 = -t142 + ((-t141)/t139/t1/t1);
+        const float t148 = t135*t143 + t146 + t147;
+        const float t149 = t148*t111 + t135*t112 + t138;
+        const float t150 = t149*t74;
+        const float t151 = (q_1/t1/t1);
+        const float t152 = -t135*t151;
+        const float t153 = t152*t113;
+        const float t154 = t148*t115 + t135*t116 + t153;
+        const float t155 = t154*t74;
+        const float t156 = (q_2/t1/t1);
+        const float t157 = -t135*t156;
+        const float t158 = t157*t113;
+        const float t159 = t148*t117 + t135*t118 + t158;
+        const float t160 = t159*t74;
+        const float t161 = (q_3/t1/t1);
+        const float t162 = -t135*t161;
+        const float t163 = t162*t113;
+        const float t164 = t148*t119 + t135*t120 + t163;
+        const float t165 = t164*t74;
+        const float t166 = t150*t107 + t155*t108 + t160*t109 + t165*t110;
+        const float t167 = t166*t73;
+        const float t173 = t148*t121 + t135*t122 + t138;
+        const float t174 = t173*t81;
+        const float t175 = t148*t123 + t135*t124 + t153;
+        const float t176 = t175*t81;
+        const float t177 = t148*t125 + t135*t126 + t158;
+        const float t178 = t177*t81;
+        const float t179 = t148*t127 + t135*t128 + t163;
+        const float t180 = t179*t81;
+        const float t181 = t174*t169 + t176*t170 + t178*t171 + t180*t172;
+        const float t182 = t181*t80;
+        const float t183 = t182*t168;
+        const float t184 = (t167/t105/t85) - t183*t106;
+        const float t189 = t167*t90;
+        const float t190 = t189*t188 - t182*t187;
+        const float t194 = t167*t193;
+        const float t195 = (t182/t191/t88) - t194*t192;
+        const float t199 = t182*t91;
+        const float t200 = t199*t198 - t167*t197;
+        const float t201 = 2.0f*q_1;
+        const float t202 = t201*t133;
+        const float t203 = -t202*t136;
+        const float t204 = t203*t113;
+        const float t207 = t202*t143 + t205 + t206;
+        const float t208 = t207*t111 + t202*t112 + t204;
+        const float t209 = t208*t74;
+        const float t210 = (1.0f/(t1)) - t202*t151;
+        const float t211 = t210*t113 + t114;
+        const float t212 = t207*t115 + t202*t116 + t211;
+        const float t213 = t212*t74;
+        const float t214 = -t202*t156;
+        const float t215 = t214*t113;
+        const float t216 = t207*t117 + t202*t118 + t215;
+        const float t217 = t216*t74;
+        const float t218 = -t202*t161;
+        const float t219 = t218*t113;
+        const float t220 = t207*t119 + t202*t120 + t219;
+        const float t221 = t220*t74;
+        const float t222 = t209*t107 + t213*t108 + t217*t109 + t221*t110;
+        const float t223 = t222*t73;
+        const float t224 = t207*t121 + t202*t122 + t204;
+        const float t225 = t224*t81;
+        const float t226 = t207*t123 + t202*t124 + t211;
+        const float t227 = t226*t81;
+        const float t228 = t207*t125 + t202*t126 + t215;
+        const float t229 = t228*t81;
+        const float t230 = t207*t127 + t202*t128 + t219;
+        const float t231 = t230*t81;
+        const float t232 = t225*t169 + t227*t170 + t229*t171 + t231*t172;
+        const float t233 = t232*t80;
+        const float t234 = t233*t168;
+        const float t235 = (t223/t105/t85) - t234*t106;
+        const float t236 = t223*t90;
+        const float t237 = t236*t188 - t233*t187;
+        const float t238 = t223*t193;
+        const float t239 = (t233/t191/t88) - t238*t192;
+        const float t240 = t233*t91;
+        const float t241 = t240*t198 - t223*t197;
+        const float t242 = 2.0f*q_2;
+        const float t243 = t242*t133;
+        const float t244 = -t243*t136;
+        const float t245 = t244*t113;
+        const float t248 = t243*t143 + t246 + t247;
+        const float t249 = t248*t111 + t243*t112 + t245;
+        const float t250 = t249*t74;
+        const float t251 = -t243*t151;
+        const float t252 = t251*t113;
+        const float t253 = t248*t115 + t243*t116 + t252;
+        const float t254 = t253*t74;
+        const float t255 = (1.0f/(t1)) - t243*t156;
+        const float t256 = t255*t113 + t114;
+        const float t257 = t248*t117 + t243*t118 + t256;
+        const float t258 = t257*t74;
+        const float t259 = -t243*t161;
+        const float t260 = t259*t113;
+        const float t261 = t248*t119 + t243*t120 + t260;
+        const float t262 = t261*t74;
+        const float t263 = t250*t107 + t254*t108 + t258*t109 + t262*t110;
+        const float t264 = t263*t73;
+        const float t265 = t248*t121 + t243*t122 + t245;
+        const float t266 = t265*t81;
+        const float t267 = t248*t123 + t243*t124 + t252;
+        const float t268 = t267*t81;
+        const float t269 = t248*t125 + t243*t126 + t256;
+        const float t270 = t269*t81;
+        const float t271 = t248*t127 + t243*t128 + t260;
+        const float t272 = t271*t81;
+        const float t273 = t266*t169 + t268*t170 + t270*t171 + t272*t172;
+        const float t274 = t273*t80;
+        const float t275 = t274*t168;
+        const float t276 = (t264/t105/t85) - t275*t106;
+        const float t277 = t264*t90;
+        const float t278 = t277*t188 - t274*t187;
+        const float t279 = t264*t193;
+        const float t280 = (t274/t191/t88) - t279*t192;
+        const float t281 = t274*t91;
+        const float t282 = t281*t198 - t264*t197;
+        const float t283 = 2.0f*q_3;
+        const float t284 = t283*t133;
+        const float t285 = -t284*t136;
+        const float t286 = t285*t113;
+        const float t289 = t284*t143 + t287 + t288;
+        const float t290 = t289*t111 + t284*t112 + t286;
+        const float t291 = t290*t74;
+        const float t292 = -t284*t151;
+        const float t293 = t292*t113;
+        const float t294 = t289*t115 + t284*t116 + t293;
+        const float t295 = t294*t74;
+        const float t296 = -t284*t156;
+        const float t297 = t296*t113;
+        const float t298 = t289*t117 + t284*t118 + t297;
+        const float t299 = t298*t74;
+        const float t300 = (1.0f/(t1)) - t284*t161;
+        const float t301 = t300*t113 + t114;
+        const float t302 = t289*t119 + t284*t120 + t301;
+        const float t303 = t302*t74;
+        const float t304 = t291*t107 + t295*t108 + t299*t109 + t303*t110;
+        const float t305 = t304*t73;
+        const float t306 = t289*t121 + t284*t122 + t286;
+        const float t307 = t306*t81;
+        const float t308 = t289*t123 + t284*t124 + t293;
+        const float t309 = t308*t81;
+        const float t310 = t289*t125 + t284*t126 + t297;
+        const float t311 = t310*t81;
+        const float t312 = t289*t127 + t284*t128 + t301;
+        const float t313 = t312*t81;
+        const float t314 = t307*t169 + t309*t170 + t311*t171 + t313*t172;
+        const float t315 = t314*t80;
+        const float t316 = t315*t168;
+        const float t317 = (t305/t105/t85) - t316*t106;
+        const float t318 = t305*t90;
+        const float t319 = t318*t188 - t315*t187;
+        const float t320 = t305*t193;
+        const float t321 = (t315/t191/t88) - t320*t192;
+        const float t322 = t315*t91;
+        const float t323 = t322*t198 - t305*t197;
+        d_q[0] = t184*t92 + t184*t93 + t190*t94 + t195*t95 + t195*t96 + t200*t97;
+        d_q[1] = t235*t92 + t235*t93 + t237*t94 + t239*t95 + t239*t96 + t241*t97;
+        d_q[2] = t276*t92 + t276*t93 + t278*t94 + t280*t95 + t280*t96 + t282*t97;
+        d_q[3] = t317*t92 + t317*t93 + t319*t94 + t321*t95 + t321*t96 + t323*t97;
     }
     if (d_p != NULL) {
-        const float t307 = t124 - t108;
-        const float t308 = -t136 + ((-t138*t134)/t3/t3);
-        const float t309 = (0.5f)/sqrtf(t2);
-        const float t310 = 2.0f*p_0;
-        const float t311 = t310*t309;
-        const float t312 = t311*t308 + t140 - t141;
-        const float t313 = (p_0/t3/t3);
-        const float t314 = (1.0f/(t3)) - t311*t313;
-        const float t315 = t312*t105 + t314*t123 + t307;
-        const float t316 = t315*t78;
-        const float t317 = (p_1/t3/t3);
-        const float t318 = -t311*t317;
-        const float t319 = t312*t109 + t318*t123;
-        const float t320 = t319*t78;
-        const float t321 = (p_2/t3/t3);
-        const float t322 = -t311*t321;
-        const float t323 = t312*t111 + t322*t123;
-        const float t324 = t323*t78;
-        const float t325 = (p_3/t3/t3);
-        const float t326 = -t311*t325;
-        const float t327 = t312*t113 + t326*t123;
-        const float t328 = t327*t78;
-        const float t329 = t316*t101 + t320*t102 + t324*t103 + t328*t104;
-        const float t330 = t329*t77;
-        const float t331 = t125 + t108;
-        const float t332 = t312*t115 + t314*t107 + t331;
-        const float t333 = t332*t71;
-        const float t334 = t312*t117 + t318*t107;
-        const float t335 = t334*t71;
-        const float t336 = t312*t119 + t322*t107;
-        const float t337 = t336*t71;
-        const float t338 = t312*t121 + t326*t107;
-        const float t339 = t338*t71;
-        const float t340 = t333*t162 + t335*t163 + t337*t164 + t339*t165;
-        const float t341 = t340*t70;
-        const float t342 = t330*t176;
-        const float t343 = t341*t180;
-        const float t344 = (t330/t178/t81) - t343*t179;
-        const float t345 = t341*t183;
-        const float t346 = t330*t187;
-        const float t347 = (t341/t185/t83) - t346*t186;
-        const float t348 = 2.0f*p_1;
-        const float t349 = t348*t309;
-        const float t350 = t349*t308 + t194 - t195;
-        const float t351 = -t349*t313;
-        const float t352 = t350*t105 + t351*t123;
-        const float t353 = t352*t78;
-        const float t354 = (1.0f/(t3)) - t349*t317;
-        const float t355 = t350*t109 + t354*t123 + t307;
-        const float t356 = t355*t78;
-        const float t357 = -t349*t321;
-        const float t358 = t350*t111 + t357*t123;
-        const float t359 = t358*t78;
-        const float t360 = -t349*t325;
-        const float t361 = t350*t113 + t360*t123;
-        const float t362 = t361*t78;
-        const float t363 = t353*t101 + t356*t102 + t359*t103 + t362*t104;
-        const float t364 = t363*t77;
-        const float t365 = t350*t115 + t351*t107;
-        const float t366 = t365*t71;
-        const float t367 = t350*t117 + t354*t107 + t331;
-        const float t368 = t367*t71;
-        const float t369 = t350*t119 + t357*t107;
-        const float t370 = t369*t71;
-        const float t371 = t350*t121 + t360*t107;
-        const float t372 = t371*t71;
-        const float t373 = t366*t162 + t368*t163 + t370*t164 + t372*t165;
-        const float t374 = t373*t70;
-        const float t375 = t364*t176;
-        const float t376 = t374*t180;
-        const float t377 = (t364/t178/t81) - t376*t179;
-        const float t378 = t374*t183;
-        const float t379 = t364*t187;
-        const float t380 = (t374/t185/t83) - t379*t186;
-        const float t381 = 2.0f*p_2;
-        const float t382 = t381*t309;
-        const float t383 = t382*t308 + t234 - t233;
-        const float t384 = -t382*t313;
-        const float t385 = t383*t105 + t384*t123;
-        const float t386 = t385*t78;
-        const float t387 = -t382*t317;
-        const float t388 = t383*t109 + t387*t123;
-        const float t389 = t388*t78;
-        const float t390 = (1.0f/(t3)) - t382*t321;
-        const float t391 = t383*t111 + t390*t123 + t307;
-        const float t392 = t391*t78;
-        const float t393 = -t382*t325;
-        const float t394 = t383*t113 + t393*t123;
-        const float t395 = t394*t78;
-        const float t396 = t386*t101 + t389*t102 + t392*t103 + t395*t104;
-        const float t397 = t396*t77;
-        const float t398 = t383*t115 + t384*t107;
-        const float t399 = t398*t71;
-        const float t400 = t383*t117 + t387*t107;
-        const float t401 = t400*t71;
-        const float t402 = t383*t119 + t390*t107 + t331;
-        const float t403 = t402*t71;
-        const float t404 = t383*t121 + t393*t107;
-        const float t405 = t404*t71;
-        const float t406 = t399*t162 + t401*t163 + t403*t164 + t405*t165;
-        const float t407 = t406*t70;
-        const float t408 = t397*t176;
-        const float t409 = t407*t180;
-        const float t410 = (t397/t178/t81) - t409*t179;
-        const float t411 = t407*t183;
-        const float t412 = t397*t187;
-        const float t413 = (t407/t185/t83) - t412*t186;
-        const float t414 = 2.0f*p_3;
-        const float t415 = t414*t309;
-        const float t416 = t415*t308 + t273 - t272;
-        const float t417 = -t415*t313;
-        const float t418 = t416*t105 + t417*t123;
-        const float t419 = t418*t78;
-        const float t420 = -t415*t317;
-        const float t421 = t416*t109 + t420*t123;
-        const float t422 = t421*t78;
-        const float t423 = -t415*t321;
-        const float t424 = t416*t111 + t423*t123;
-        const float t425 = t424*t78;
-        const float t426 = (1.0f/(t3)) - t415*t325;
-        const float t427 = t416*t113 + t426*t123 + t307;
-        const float t428 = t427*t78;
-        const float t429 = t419*t101 + t422*t102 + t425*t103 + t428*t104;
-        const float t430 = t429*t77;
-        const float t431 = t416*t115 + t417*t107;
-        const float t432 = t431*t71;
-        const float t433 = t416*t117 + t420*t107;
-        const float t434 = t433*t71;
-        const float t435 = t416*t119 + t423*t107;
-        const float t436 = t435*t71;
-        const float t437 = t416*t121 + t426*t107 + t331;
-        const float t438 = t437*t71;
-        const float t439 = t432*t162 + t434*t163 + t436*t164 + t438*t165;
-        const float t440 = t439*t70;
-        const float t441 = t430*t176;
-        const float t442 = t440*t180;
-        const float t443 = (t430/t178/t81) - t442*t179;
-        const float t444 = t440*t183;
-        const float t445 = t430*t187;
-        const float t446 = (t440/t185/t83) - t445*t186;
-        d_p[0] = t330*t87 + t341*t88 + t342*t89 + t344*t90 + t345*t91 + t347*t92;
-        d_p[1] = t364*t87 + t374*t88 + t375*t89 + t377*t90 + t378*t91 + t380*t92;
-        d_p[2] = t397*t87 + t407*t88 + t408*t89 + t410*t90 + t411*t91 + t413*t92;
-        d_p[3] = t430*t87 + t440*t88 + t441*t89 + t443*t90 + t444*t91 + t446*t92;
+        const float t324 = t130 - t114;
+        const float t325 = -t142 + ((-t144*t140)/t3/t3);
+        const float t326 = (0.5f)/sqrtf(t2);
+        const float t327 = 2.0f*p_0;
+        const float t328 = t327*t326;
+        const float t329 = t328*t325 + t146 - t147;
+        const float t330 = (p_0/t3/t3);
+        const float t331 = (1.0f/(t3)) - t328*t330;
+        const float t332 = t329*t111 + t331*t129 + t324;
+        const float t333 = t332*t74;
+        const float t334 = (p_1/t3/t3);
+        const float t335 = -t328*t334;
+        const float t336 = t329*t115 + t335*t129;
+        const float t337 = t336*t74;
+        const float t338 = (p_2/t3/t3);
+        const float t339 = -t328*t338;
+        const float t340 = t329*t117 + t339*t129;
+        const float t341 = t340*t74;
+        const float t342 = (p_3/t3/t3);
+        const float t343 = -t328*t342;
+        const float t344 = t329*t119 + t343*t129;
+        const float t345 = t344*t74;
+        const float t346 = t333*t107 + t337*t108 + t341*t109 + t345*t110;
+        const float t347 = t346*t73;
+        const float t348 = t131 + t114;
+        const float t349 = t329*t121 + t331*t113 + t348;
+        const float t350 = t349*t81;
+        const float t351 = t329*t123 + t335*t113;
+        const float t352 = t351*t81;
+        const float t353 = t329*t125 + t339*t113;
+        const float t354 = t353*t81;
+        const float t355 = t329*t127 + t343*t113;
+        const float t356 = t355*t81;
+        const float t357 = t350*t169 + t352*t170 + t354*t171 + t356*t172;
+        const float t358 = t357*t80;
+        const float t359 = t358*t168;
+        const float t360 = (t347/t105/t85) - t359*t106;
+        const float t361 = t347*t90;
+        const float t362 = t361*t188 - t358*t187;
+        const float t363 = t347*t193;
+        const float t364 = (t358/t191/t88) - t363*t192;
+        const float t365 = t358*t91;
+        const float t366 = t365*t198 - t347*t197;
+        const float t367 = 2.0f*p_1;
+        const float t368 = t367*t326;
+        const float t369 = t368*t325 + t205 - t206;
+        const float t370 = -t368*t330;
+        const float t371 = t369*t111 + t370*t129;
+        const float t372 = t371*t74;
+        const float t373 = (1.0f/(t3)) - t368*t334;
+        const float t374 = t369*t115 + t373*t129 + t324;
+        const float t375 = t374*t74;
+        const float t376 = -t368*t338;
+        const float t377 = t369*t117 + t376*t129;
+        const float t378 = t377*t74;
+        const float t379 = -t368*t342;
+        const float t380 = t369*t119 + t379*t129;
+        const float t381 = t380*t74;
+        const float t382 = t372*t107 + t375*t108 + t378*t109 + t381*t110;
+        const float t383 = t382*t73;
+        const float t384 = t369*t121 + t370*t113;
+        const float t385 = t384*t81;
+        const float t386 = t369*t123 + t373*t113 + t348;
+        const float t387 = t386*t81;
+        const float t388 = t369*t125 + t376*t113;
+        const float t389 = t388*t81;
+        const float t390 = t369*t127 + t379*t113;
+        const float t391 = t390*t81;
+        const float t392 = t385*t169 + t387*t170 + t389*t171 + t391*t172;
+        const float t393 = t392*t80;
+        const float t394 = t393*t168;
+        const float t395 = (t383/t105/t85) - t394*t106;
+        const float t396 = t383*t90;
+        const float t397 = t396*t188 - t393*t187;
+        const float t398 = t383*t193;
+        const float t399 = (t393/t191/t88) - t398*t192;
+        const float t400 = t393*t91;
+        const float t401 = t400*t198 - t383*t197;
+        const float t402 = 2.0f*p_2;
+        const float t403 = t402*t326;
+        const float t404 = t403*t325 + t247 - t246;
+        const float t405 = -t403*t330;
+        const float t406 = t404*t111 + t405*t129;
+        const float t407 = t406*t74;
+        const float t408 = -t403*t334;
+        const float t409 = t404*t115 + t408*t129;
+        const float t410 = t409*t74;
+        const float t411 = (1.0f/(t3)) - t403*t338;
+        const float t412 = t404*t117 + t411*t129 + t324;
+        const float t413 = t412*t74;
+        const float t414 = -t403*t342;
+        const float t415 = t404*t119 + t414*t129;
+        const float t416 = t415*t74;
+        const float t417 = t407*t107 + t410*t108 + t413*t109 + t416*t110;
+        const float t418 = t417*t73;
+        const float t419 = t404*t121 + t405*t113;
+        const float t420 = t419*t81;
+        const float t421 = t404*t123 + t408*t113;
+        const float t422 = t421*t81;
+        const float t423 = t404*t125 + t411*t113 + t348;
+        const float t424 = t423*t81;
+        const float t425 = t404*t127 + t414*t113;
+        const float t426 = t425*t81;
+        const float t427 = t420*t169 + t422*t170 + t424*t171 + t426*t172;
+        const float t428 = t427*t80;
+        const float t429 = t428*t168;
+        const float t430 = (t418/t105/t85) - t429*t106;
+        const float t431 = t418*t90;
+        const float t432 = t431*t188 - t428*t187;
+        const float t433 = t418*t193;
+        const float t434 = (t428/t191/t88) - t433*t192;
+        const float t435 = t428*t91;
+        const float t436 = t435*t198 - t418*t197;
+        const float t437 = 2.0f*p_3;
+        const float t438 = t437*t326;
+        const float t439 = t438*t325 + t288 - t287;
+        const float t440 = -t438*t330;
+        const float t441 = t439*t111 + t440*t129;
+        const float t442 = t441*t74;
+        const float t443 = -t438*t334;
+        const float t444 = t439*t115 + t443*t129;
+        const float t445 = t444*t74;
+        const float t446 = -t438*t338;
+        const float t447 = t439*t117 + t446*t129;
+        const float t448 = t447*t74;
+        const float t449 = (1.0f/(t3)) - t438*t342;
+        const float t450 = t439*t119 + t449*t129 + t324;
+        const float t451 = t450*t74;
+        const float t452 = t442*t107 + t445*t108 + t448*t109 + t451*t110;
+        const float t453 = t452*t73;
+        const float t454 = t439*t121 + t440*t113;
+        const float t455 = t454*t81;
+        const float t456 = t439*t123 + t443*t113;
+        const float t457 = t456*t81;
+        const float t458 = t439*t125 + t446*t113;
+        const float t459 = t458*t81;
+        const float t460 = t439*t127 + t449*t113 + t348;
+        const float t461 = t460*t81;
+        const float t462 = t455*t169 + t457*t170 + t459*t171 + t461*t172;
+        const float t463 = t462*t80;
+        const float t464 = t463*t168;
+        const float t465 = (t453/t105/t85) - t464*t106;
+        const float t466 = t453*t90;
+        const float t467 = t466*t188 - t463*t187;
+        const float t468 = t453*t193;
+        const float t469 = (t463/t191/t88) - t468*t192;
+        const float t470 = t463*t91;
+        const float t471 = t470*t198 - t453*t197;
+        d_p[0] = t360*t92 + t360*t93 + t362*t94 + t364*t95 + t364*t96 + t366*t97;
+        d_p[1] = t395*t92 + t395*t93 + t397*t94 + t399*t95 + t399*t96 + t401*t97;
+        d_p[2] = t430*t92 + t430*t93 + t432*t94 + t434*t95 + t434*t96 + t436*t97;
+        d_p[3] = t465*t92 + t465*t93 + t467*t94 + t469*t95 + t469*t96 + t471*t97;
     }
-    *out = t41;
+    *out = t40;
 }
 
 /* spec entry: distance_inner (value); 153 operations */
@@ -17624,7 +17862,7 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
     out[3] = t1*axis_2;
 }
 
-/* spec entry: to_axis_angle (value); 66 operations */
+/* spec entry: to_axis_angle (value); 73 operations */
 void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
 {
     const float q_0 = q[0];
@@ -17668,16 +17906,22 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
         if (t16) {
             const float t19 = (((q_0 == 0.0f)) ? (1.0f) : (t17));
             const float t20 = atanf((t15/t19));
-            t18 = ((((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) ? (t20) : (t20 + 3.1415927f));
+            if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+                t18 = t20;
+            } else {
+                const float t21 = t20 - 8.742278e-08f;
+                t18 = t21 + 3.1415927f;
+            }
         } else {
-            t18 = 1.5707964f - atanf((t17/t15));
+            const float t22 = -atanf((t17/t15)) - 4.371139e-08f;
+            t18 = t22 + 1.5707964f;
         }
         t13 = 2.0f*t18;
     }
-    const float t21 = fabsf(t2);
-    const float t22 = fabsf(t4);
-    const float t23 = fabsf(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t21 <= 65536.0f) && (t22 <= 65536.0f) && (t23 <= 65536.0f) && (t9 <= 65536.0f) && ((t21 >= 1.5258789e-05f) || (t22 >= 1.5258789e-05f) || (t23 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+    const float t23 = fabsf(t2);
+    const float t24 = fabsf(t4);
+    const float t25 = fabsf(t6);
+    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
@@ -17687,7 +17931,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     *angle = t13;
 }
 
-/* spec entry: to_axis_angle (value and Jacobians); 155 operations */
+/* spec entry: to_axis_angle (value and Jacobians); 180 operations */
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q)
 {
     const float q_0 = q[0];
@@ -17732,16 +17976,22 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
             if (t16) {
                 const float t19 = (((q_0 == 0.0f)) ? (1.0f) : (t17));
                 const float t20 = atanf((t15/t19));
-                t18 = ((((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) ? (t20) : (t20 + 3.1415927f));
+                if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+                    t18 = t20;
+                } else {
+                    const float t21 = t20 - 8.742278e-08f;
+                    t18 = t21 + 3.1415927f;
+                }
             } else {
-                t18 = 1.5707964f - atanf((t17/t15));
+                const float t22 = -atanf((t17/t15)) - 4.371139e-08f;
+                t18 = t22 + 1.5707964f;
             }
             t13 = 2.0f*t18;
         }
-        const float t21 = fabsf(t2);
-        const float t22 = fabsf(t4);
-        const float t23 = fabsf(t6);
-        if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t21 <= 65536.0f) && (t22 <= 65536.0f) && (t23 <= 65536.0f) && (t9 <= 65536.0f) && ((t21 >= 1.5258789e-05f) || (t22 >= 1.5258789e-05f) || (t23 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+        const float t23 = fabsf(t2);
+        const float t24 = fabsf(t4);
+        const float t25 = fabsf(t6);
+        if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
@@ -17764,10 +18014,10 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     const float t6 = t1*q_3;
     const int t7 = (t6 == 0.0f);
     const int t8 = (t3 && t5 && t7);
-    const float t24 = ((t8) ? (1.0f) : (t2));
-    const float t25 = ((t8) ? (0.0f) : (t4));
-    const float t26 = ((t8) ? (0.0f) : (t6));
-    const float t14 = (t24*t24) + (t25*t25) + (t26*t26);
+    const float t26 = ((t8) ? (1.0f) : (t2));
+    const float t27 = ((t8) ? (0.0f) : (t4));
+    const float t28 = ((t8) ? (0.0f) : (t6));
+    const float t14 = (t26*t26) + (t27*t27) + (t28*t28);
     if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
@@ -17776,94 +18026,105 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     const float t9 = fabsf(q_0);
     const int t16 = (t15 <= t9);
     const float t17 = t1*q_0;
+    const float t29 = ((t16) ? (1.0f) : (t15));
     const float t19 = (((!(t16 && (q_0 != 0.0f)))) ? (1.0f) : (t17));
-    const float t21 = fabsf(t2);
-    const float t22 = fabsf(t4);
-    const float t23 = fabsf(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t21 <= 65536.0f) && (t22 <= 65536.0f) && (t23 <= 65536.0f) && (t9 <= 65536.0f) && ((t21 >= 1.5258789e-05f) || (t22 >= 1.5258789e-05f) || (t23 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+    const float t23 = fabsf(t2);
+    const float t24 = fabsf(t4);
+    const float t25 = fabsf(t6);
+    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const float t27 = (t15*t15);
-    float t10, t11, t12, t13, t28, t29, t30, t31, t32, t33, t34;
+    const float t30 = (t15*t15);
+    const float t31 = ((t8) ? (0.0f) : (1.0f));
+    const float t32 = t1*t31;
+    const float t33 = (0.5f)/sqrtf(t14);
+    const float t34 = 2.0f*t26*t32;
+    const float t35 = t34*t33;
+    const float t36 = t1*t31;
+    const float t37 = 2.0f*t27*t36;
+    const float t38 = t37*t33;
+    const float t39 = t1*t31;
+    const float t40 = 2.0f*t28*t39;
+    const float t41 = t40*t33;
+    const float t42 = ((t16) ? (0.0f) : (1.0f));
+    float t10, t11, t12, t13, t43, t44, t45, t46, t47, t48, t49;
     /* angle 0: axis x by convention */
     if (t8) {
         t10 = 1.0f;
         t11 = 0.0f;
         t12 = 0.0f;
         t13 = 0.0f;
-        t28 = 0.0f;
-        t29 = 0.0f;
-        t30 = 0.0f;
-        t31 = 0.0f;
-        t32 = 0.0f;
-        t33 = 0.0f;
-        t34 = 0.0f;
+        t43 = 0.0f;
+        t44 = 0.0f;
+        t45 = 0.0f;
+        t46 = 0.0f;
+        t47 = 0.0f;
+        t48 = 0.0f;
+        t49 = 0.0f;
     } else {
-        t10 = (t24/t15);
-        t11 = (t25/t15);
-        t12 = (t26/t15);
-        float t18, t35, t36, t37;
+        t10 = (t26/t15);
+        t11 = (t27/t15);
+        t12 = (t28/t15);
+        float t18, t50, t51;
         if (t16) {
             const float t20 = atanf((t15/t19));
-            t18 = ((((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) ? (t20) : (t20 + 3.1415927f));
-            t35 = 1.0f;
-            t36 = 0.0f;
-            t37 = 0.0f;
+            if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
+                t18 = t20;
+            } else {
+                const float t21 = t20 - 8.742278e-08f;
+                t18 = t21 + 3.1415927f;
+            }
+            const int t52 = ((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)));
+            t50 = ((t52) ? (0.0f) : (1.0f));
+            t51 = ((t52) ? (1.0f) : (0.0f));
         } else {
-            t18 = 1.5707964f - atanf((t17/t15));
-            t35 = 0.0f;
-            const float t38 = (t1/(1.0f + ((q_0*q_0)/t15/t15)));
-            t36 = ((-t38)/t15);
-            t37 = ((t38*q_0)/t15/t15);
+            const float t22 = -atanf((t17/t29)) - 4.371139e-08f;
+            t18 = t22 + 1.5707964f;
+            t50 = 0.0f;
+            t51 = 0.0f;
         }
         t13 = 2.0f*t18;
-        t28 = (1.0f/(t15));
-        t29 = ((-t24)/t27);
-        t30 = ((-t25)/t27);
-        t31 = ((-t26)/t27);
-        t32 = 2.0f*t35;
-        t33 = 2.0f*t36;
-        t34 = 2.0f*t37;
+        t43 = (1.0f/(t15));
+        t44 = ((-t26)/t30);
+        t45 = ((-t27)/t30);
+        t46 = ((-t28)/t30);
+        t47 = 2.0f*t50;
+        t48 = 2.0f*t51;
+        t49 = 2.0f*t42;
     }
-    const float t39 = ((t8) ? (0.0f) : (1.0f));
-    const float t40 = t1*t39;
-    const float t41 = (0.5f)/sqrtf(t14);
-    const float t42 = 2.0f*t24*t40;
-    const float t43 = t42*t41;
-    const float t44 = t1*t39;
-    const float t45 = 2.0f*t25*t44;
-    const float t46 = t45*t41;
-    const float t47 = t1*t39;
-    const float t48 = 2.0f*t26*t47;
-    const float t49 = t48*t41;
-    const float t50 = 1.0f + (t27/t19/t19);
-    const float t51 = (((!(t16 && (q_0 != 0.0f)))) ? (0.0f) : (t1));
-    const float t52 = ((-t15*t51)/t50/t19/t19);
-    const float t53 = ((t16) ? (0.0f) : (1.0f));
-    const float t54 = t43*t53;
-    const float t55 = (1.0f/t50/t19);
-    const float t56 = t43*t55;
-    const float t57 = t46*t53;
-    const float t58 = t46*t55;
-    const float t59 = t49*t53;
-    const float t60 = t49*t55;
+    const float t53 = 1.0f + (t30/t19/t19);
+    const float t54 = (((!(t16 && (q_0 != 0.0f)))) ? (0.0f) : (t1));
+    const float t55 = ((-t15*t54)/t53/t19/t19);
+    const float t56 = (t1/(1.0f + ((q_0*q_0)/t29/t29)));
+    const float t57 = ((-t56)/t29);
+    const float t58 = (1.0f/t53/t19);
+    const float t59 = t35*t58;
+    const float t60 = ((t56*q_0)/t29/t29);
+    const float t61 = t35*t42;
+    const float t62 = t61*t60;
+    const float t63 = t38*t58;
+    const float t64 = t38*t42;
+    const float t65 = t64*t60;
+    const float t66 = t41*t58;
+    const float t67 = t41*t42;
+    const float t68 = t67*t60;
     d_q[0] = 0.0f;
-    d_q[1] = t40*t28 + t43*t29;
-    d_q[2] = t46*t29;
-    d_q[3] = t49*t29;
+    d_q[1] = t32*t43 + t35*t44;
+    d_q[2] = t38*t44;
+    d_q[3] = t41*t44;
     d_q[4] = 0.0f;
-    d_q[5] = t43*t30;
-    d_q[6] = t44*t28 + t46*t30;
-    d_q[7] = t49*t30;
+    d_q[5] = t35*t45;
+    d_q[6] = t36*t43 + t38*t45;
+    d_q[7] = t41*t45;
     d_q[8] = 0.0f;
-    d_q[9] = t43*t31;
-    d_q[10] = t46*t31;
-    d_q[11] = t47*t28 + t49*t31;
-    d_q[12] = t52*t32 + t33;
-    d_q[13] = t56*t32 + t54*t34;
-    d_q[14] = t58*t32 + t57*t34;
-    d_q[15] = t60*t32 + t59*t34;
+    d_q[9] = t35*t46;
+    d_q[10] = t38*t46;
+    d_q[11] = t39*t43 + t41*t46;
+    d_q[12] = t55*t47 + t55*t48 + t57*t49;
+    d_q[13] = t59*t47 + t59*t48 + t62*t49;
+    d_q[14] = t63*t47 + t63*t48 + t65*t49;
+    d_q[15] = t66*t47 + t66*t48 + t68*t49;
     axis[0] = t10;
     axis[1] = t11;
     axis[2] = t12;
@@ -18039,7 +18300,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec (value); 85 operations */
+/* spec entry: to_rotvec (value); 90 operations */
 void qsf_to_rotvec(const float q[4], float out[3])
 {
     const float q_0 = q[0];
@@ -18093,14 +18354,21 @@ void qsf_to_rotvec(const float q[4], float out[3])
             if (t25) {
                 const float t27 = (((t1 == 0.0f)) ? (1.0f) : (t1));
                 const float t28 = atanf((t24/t27));
-                t26 = ((t17) ? (t28) : (t28 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if (t17) {
+                    t26 = t28;
+                } else {
+                    const float t29 = t28 - 8.742278e-08f;
+                    t26 = t29 + 3.1415927f;
+                }
             } else {
-                t26 = 1.5707964f - atanf((t1/t24));
+                const float t30 = -atanf((t1/t24)) - 4.371139e-08f;
+                t26 = t30 + 1.5707964f;
             }
-            const float t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
+            const float t31 = (t26/t24);
+            t6 = t31*t20;
+            t7 = t21*t31;
+            t8 = t22*t31;
         }
     }
     out[0] = 2.0f*t6;
@@ -18108,7 +18376,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 269 operations */
+/* spec entry: to_rotvec (value and Jacobians); 288 operations */
 void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -18163,14 +18431,21 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
                 if (t25) {
                     const float t27 = (((t1 == 0.0f)) ? (1.0f) : (t1));
                     const float t28 = atanf((t24/t27));
-                    t26 = ((t17) ? (t28) : (t28 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t17) {
+                        t26 = t28;
+                    } else {
+                        const float t29 = t28 - 8.742278e-08f;
+                        t26 = t29 + 3.1415927f;
+                    }
                 } else {
-                    t26 = 1.5707964f - atanf((t1/t24));
+                    const float t30 = -atanf((t1/t24)) - 4.371139e-08f;
+                    t26 = t30 + 1.5707964f;
                 }
-                const float t29 = (t26/t24);
-                t6 = t29*t20;
-                t7 = t21*t29;
-                t8 = t22*t29;
+                const float t31 = (t26/t24);
+                t6 = t31*t20;
+                t7 = t21*t31;
+                t8 = t22*t31;
             }
         }
         out[0] = 2.0f*t6;
@@ -18188,16 +18463,16 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
     const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
-    const int t30 = (!t5);
-    const float t31 = ((t30) ? (1.0f) : (t1));
-    const float t9 = (t2/t31);
-    const float t10 = (t3/t31);
-    const float t11 = (t4/t31);
+    const int t32 = (!t5);
+    const float t33 = ((t32) ? (1.0f) : (t1));
+    const float t9 = (t2/t33);
+    const float t10 = (t3/t33);
+    const float t11 = (t4/t33);
     const int t14 = (t2 == 0.0f);
     const int t15 = (t3 == 0.0f);
     const int t16 = (t4 == 0.0f);
     const int t17 = (t1 >= 0.0f);
-    const int t19 = (!(t30 && (!(t14 && t15 && t16))));
+    const int t19 = (!(t32 && (!(t14 && t15 && t16))));
     const float t20 = ((t19) ? (1.0f) : (t2));
     const float t21 = ((t19) ? (0.0f) : (t3));
     const float t22 = ((t19) ? (0.0f) : (t4));
@@ -18209,39 +18484,47 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float t24 = sqrtf(t23);
     const int t25 = (t24 <= fabsf(t1));
     const float t27 = (((!(t25 && (t1 != 0.0f)))) ? (1.0f) : (t1));
-    float t26, t32, t33, t34, t35;
+    float t34, t26, t35, t36, t37;
     if (t25) {
+        t34 = 1.0f;
         const float t28 = atanf((t24/t27));
-        t26 = ((t17) ? (t28) : (t28 + 3.1415927f));
-        t32 = 1.0f;
-        t33 = 0.0f;
-        t34 = 0.0f;
-        t35 = 0.0f;
+        /* x < 0: the angle beyond pi/2 */
+        if (t17) {
+            t26 = t28;
+            t35 = 0.0f;
+            t36 = 1.0f;
+        } else {
+            const float t29 = t28 - 8.742278e-08f;
+            t26 = t29 + 3.1415927f;
+            t35 = 1.0f;
+            t36 = 0.0f;
+        }
+        t37 = 0.0f;
     } else {
-        t26 = 1.5707964f - atanf((t1/t24));
-        t32 = 0.0f;
-        const float t36 = (t0/((((t0*t0)*(q_0*q_0))/t24/t24) + 1.0f));
-        t33 = ((-t36)/t24);
-        t34 = ((t36*q_0)/t24/t24);
-        t35 = 1.0f;
+        t34 = t24;
+        const float t30 = -atanf((t1/t34)) - 4.371139e-08f;
+        t26 = t30 + 1.5707964f;
+        t35 = 0.0f;
+        t36 = 0.0f;
+        t37 = 1.0f;
     }
-    float t6, t7, t8, t37, t38, t39, t40, t41, t42, t43, t44;
+    float t6, t7, t8, t38, t39, t40, t41, t42, t43, t44, t45;
     if (t5) {
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t37 = 0.0f;
-        t38 = t13;
-        const float t45 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t46 = t12*(0.2f - t45) - t12*(t45 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t39 = t9*t46;
-        t40 = 0.0f;
+        t38 = 0.0f;
+        t39 = t13;
+        const float t46 = t12*(0.14285715f - 0.11111111f*t12);
+        const float t47 = t12*(0.2f - t46) - t12*(t46 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t40 = t9*t47;
         t41 = 0.0f;
-        t42 = t10*t46;
-        t43 = 0.0f;
-        t44 = t11*t46;
+        t42 = 0.0f;
+        t43 = t10*t47;
+        t44 = 0.0f;
+        t45 = t11*t47;
     } else {
         const int t18 = (t14 && t15 && t16 && t17);
         /* v = 0: log of a real */
@@ -18249,89 +18532,98 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
             t6 = 0.0f;
             t7 = 0.0f;
             t8 = 0.0f;
-            t37 = 0.0f;
-            t40 = 0.0f;
+            t38 = 0.0f;
             t41 = 0.0f;
-            t43 = 0.0f;
+            t42 = 0.0f;
+            t44 = 0.0f;
         } else {
-            const float t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
-            t37 = t20;
-            t40 = t29;
-            t41 = t21;
-            t43 = t22;
+            const float t31 = (t26/t24);
+            t6 = t31*t20;
+            t7 = t21*t31;
+            t8 = t22*t31;
+            t38 = t20;
+            t41 = t31;
+            t42 = t21;
+            t44 = t22;
         }
-        t38 = 0.0f;
         t39 = 0.0f;
-        t42 = 0.0f;
-        t44 = 0.0f;
+        t40 = 0.0f;
+        t43 = 0.0f;
+        t45 = 0.0f;
     }
-    const float t47 = ((t30) ? (0.0f) : (t0));
-    const float t48 = (t47/t31/t31);
-    const float t49 = -t2*t48;
-    const float t50 = 2.0f*t9;
-    const float t51 = 2.0f*t10;
-    const float t52 = 2.0f*t11;
-    const float t53 = -t3*t48;
-    const float t54 = -t4*t48;
-    const float t55 = t49*t50 + t53*t51 + t54*t52;
-    const float t56 = (t32/t24);
+    const float t48 = ((t32) ? (0.0f) : (t0));
+    const float t49 = (t48/t33/t33);
+    const float t50 = -t2*t49;
+    const float t51 = 2.0f*t9;
+    const float t52 = 2.0f*t10;
+    const float t53 = 2.0f*t11;
+    const float t54 = -t3*t49;
+    const float t55 = -t4*t49;
+    const float t56 = t50*t51 + t54*t52 + t55*t53;
     const float t57 = (t24*t24);
     const float t58 = 1.0f + (t57/t27/t27);
     const float t59 = (((!(t25 && (t1 != 0.0f)))) ? (0.0f) : (t0));
     const float t60 = ((-t24*t59)/t58/t27/t27);
-    const float t61 = t60*t56 + (t33/t24);
-    const float t62 = t61*t37 + t49*t38 + t55*t39;
-    const float t63 = (t0/t31);
-    const float t64 = t63*t50;
-    const float t65 = ((t19) ? (0.0f) : (1.0f));
-    const float t66 = t0*t65;
-    const float t67 = (t34/t24);
-    const float t68 = (t26/t57);
-    const float t69 = (0.5f)/sqrtf(t23);
-    const float t70 = 2.0f*t20*t66;
-    const float t71 = t70*t69;
-    const float t72 = t71*t35;
-    const float t73 = (1.0f/t58/t27);
-    const float t74 = t71*t73;
-    const float t75 = t72*t67 + t74*t56 - t71*t68;
-    const float t76 = t75*t37 + t64*t39 + t63*t38 + t40*t66;
-    const float t77 = t63*t51;
-    const float t78 = 2.0f*t21*t66;
-    const float t79 = t78*t69;
-    const float t80 = t79*t35;
-    const float t81 = t79*t73;
-    const float t82 = t80*t67 + t81*t56 - t79*t68;
-    const float t83 = t82*t37 + t77*t39;
-    const float t84 = t63*t52;
-    const float t85 = 2.0f*t22*t66;
-    const float t86 = t85*t69;
-    const float t87 = t86*t35;
-    const float t88 = t86*t73;
-    const float t89 = t87*t67 + t88*t56 - t86*t68;
-    const float t90 = t89*t37 + t84*t39;
-    const float t91 = t61*t41 + t53*t38 + t55*t42;
-    const float t92 = t75*t41 + t64*t42;
-    const float t93 = t82*t41 + t77*t42 + t63*t38 + t40*t66;
-    const float t94 = t89*t41 + t84*t42;
-    const float t95 = t61*t43 + t54*t38 + t55*t44;
-    const float t96 = t75*t43 + t64*t44;
-    const float t97 = t82*t43 + t77*t44;
-    const float t98 = t89*t43 + t84*t44 + t63*t38 + t40*t66;
-    d_q[0] = 2.0f*t62;
-    d_q[1] = 2.0f*t76;
-    d_q[2] = 2.0f*t83;
-    d_q[3] = 2.0f*t90;
-    d_q[4] = 2.0f*t91;
-    d_q[5] = 2.0f*t92;
-    d_q[6] = 2.0f*t93;
-    d_q[7] = 2.0f*t94;
-    d_q[8] = 2.0f*t95;
-    d_q[9] = 2.0f*t96;
-    d_q[10] = 2.0f*t97;
-    d_q[11] = 2.0f*t98;
+    const float t61 = (t60/t24);
+    const float t62 = (t37/t24);
+    const float t63 = (t0/((((t0*t0)*(q_0*q_0))/t34/t34) + 1.0f));
+    const float t64 = ((-t63)/t34);
+    const float t65 = t64*t62 + t35*t61 + t61*t36;
+    const float t66 = t65*t38 + t50*t39 + t56*t40;
+    const float t67 = (t0/t33);
+    const float t68 = t67*t51;
+    const float t69 = ((t19) ? (0.0f) : (1.0f));
+    const float t70 = t0*t69;
+    const float t71 = (0.5f)/sqrtf(t23);
+    const float t72 = 2.0f*t20*t70;
+    const float t73 = t72*t71;
+    const float t74 = (1.0f/t58/t27);
+    const float t75 = t73*t74;
+    const float t76 = (t75/t24);
+    const float t77 = (t26/t57);
+    const float t78 = ((t63*q_0)/t34/t34);
+    const float t79 = t73*t37;
+    const float t80 = t79*t78;
+    const float t81 = t80*t62 + t35*t76 + t36*t76 - t73*t77;
+    const float t82 = t81*t38 + t68*t40 + t67*t39 + t41*t70;
+    const float t83 = t67*t52;
+    const float t84 = 2.0f*t21*t70;
+    const float t85 = t84*t71;
+    const float t86 = t85*t74;
+    const float t87 = (t86/t24);
+    const float t88 = t85*t37;
+    const float t89 = t88*t78;
+    const float t90 = t89*t62 + t35*t87 + t36*t87 - t85*t77;
+    const float t91 = t90*t38 + t83*t40;
+    const float t92 = t67*t53;
+    const float t93 = 2.0f*t22*t70;
+    const float t94 = t93*t71;
+    const float t95 = t94*t74;
+    const float t96 = (t95/t24);
+    const float t97 = t94*t37;
+    const float t98 = t97*t78;
+    const float t99 = t98*t62 + t35*t96 + t36*t96 - t94*t77;
+    const float t100 = t99*t38 + t92*t40;
+    const float t101 = t65*t42 + t54*t39 + t56*t43;
+    const float t102 = t81*t42 + t68*t43;
+    const float t103 = t90*t42 + t83*t43 + t67*t39 + t41*t70;
+    const float t104 = t99*t42 + t92*t43;
+    const float t105 = t65*t44 + t55*t39 + t56*t45;
+    const float t106 = t81*t44 + t68*t45;
+    const float t107 = t90*t44 + t83*t45;
+    const float t108 = t99*t44 + t92*t45 + t67*t39 + t41*t70;
+    d_q[0] = 2.0f*t66;
+    d_q[1] = 2.0f*t82;
+    d_q[2] = 2.0f*t91;
+    d_q[3] = 2.0f*t100;
+    d_q[4] = 2.0f*t101;
+    d_q[5] = 2.0f*t102;
+    d_q[6] = 2.0f*t103;
+    d_q[7] = 2.0f*t104;
+    d_q[8] = 2.0f*t105;
+    d_q[9] = 2.0f*t106;
+    d_q[10] = 2.0f*t107;
+    d_q[11] = 2.0f*t108;
     out[0] = 2.0f*t6;
     out[1] = 2.0f*t7;
     out[2] = 2.0f*t8;
@@ -18566,7 +18858,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_rotvec (value); 121 operations */
+/* spec entry: attitude_error_rotvec (value); 126 operations */
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3])
 {
     const float q_0 = q[0];
@@ -18634,14 +18926,21 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
             if (t35) {
                 const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
                 const float t38 = atanf((t34/t37));
-                t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if (t27) {
+                    t36 = t38;
+                } else {
+                    const float t39 = t38 - 8.742278e-08f;
+                    t36 = t39 + 3.1415927f;
+                }
             } else {
-                t36 = 1.5707964f - atanf((t2/t34));
+                const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
+                t36 = t40 + 1.5707964f;
             }
-            const float t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
+            const float t41 = (t36/t34);
+            t16 = t30*t41;
+            t17 = t31*t41;
+            t18 = t32*t41;
         }
     }
     out[0] = 2.0f*t16;
@@ -18649,7 +18948,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
     out[2] = 2.0f*t18;
 }
 
-/* spec entry: attitude_error_rotvec (value and Jacobians); 740 operations */
+/* spec entry: attitude_error_rotvec (value and Jacobians); 809 operations */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref)
 {
     const float q_0 = q[0];
@@ -18718,14 +19017,21 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
                 if (t35) {
                     const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
                     const float t38 = atanf((t34/t37));
-                    t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t36 = t38;
+                    } else {
+                        const float t39 = t38 - 8.742278e-08f;
+                        t36 = t39 + 3.1415927f;
+                    }
                 } else {
-                    t36 = 1.5707964f - atanf((t2/t34));
+                    const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
+                    t36 = t40 + 1.5707964f;
                 }
-                const float t39 = (t36/t34);
-                t16 = t30*t39;
-                t17 = t31*t39;
-                t18 = t32*t39;
+                const float t41 = (t36/t34);
+                t16 = t30*t41;
+                t17 = t31*t41;
+                t18 = t32*t41;
             }
         }
         out[0] = 2.0f*t16;
@@ -18790,274 +19096,304 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
             if (t35) {
                 const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
                 const float t38 = atanf((t34/t37));
-                t36 = ((t27) ? (t38) : (t38 + 3.1415927f));
+                /* x < 0: the angle beyond pi/2 */
+                if (t27) {
+                    t36 = t38;
+                } else {
+                    const float t39 = t38 - 8.742278e-08f;
+                    t36 = t39 + 3.1415927f;
+                }
             } else {
-                t36 = 1.5707964f - atanf((t2/t34));
+                const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
+                t36 = t40 + 1.5707964f;
             }
-            const float t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
+            const float t41 = (t36/t34);
+            t16 = t30*t41;
+            t17 = t31*t41;
+            t18 = t32*t41;
         }
     }
-    const int t40 = (!t15);
-    const float t41 = ((t40) ? (1.0f) : (t2));
-    const float t42 = (t6/t41);
-    const float t43 = (t10/t41);
-    const float t44 = (t14/t41);
-    const int t45 = (t6 == 0.0f);
-    const int t46 = (t10 == 0.0f);
-    const int t47 = (t14 == 0.0f);
-    const int t48 = (t2 >= 0.0f);
-    const int t49 = (!(t40 && (!(t45 && t46 && t47))));
-    const float t50 = ((t49) ? (1.0f) : (t6));
-    const float t51 = ((t49) ? (0.0f) : (t10));
-    const float t52 = ((t49) ? (0.0f) : (t14));
-    const float t53 = (t50*t50) + (t51*t51) + (t52*t52);
-    const float t54 = sqrtf(t53);
-    const int t55 = (t54 <= fabsf(t2));
-    const float t56 = (((!(t55 && (t2 != 0.0f)))) ? (1.0f) : (t2));
-    float t57, t58, t59, t60, t61;
-    if (t55) {
-        const float t62 = atanf((t54/t56));
-        t57 = ((t48) ? (t62) : (t62 + 3.1415927f));
-        t58 = 0.0f;
+    const int t42 = (!t15);
+    const float t43 = ((t42) ? (1.0f) : (t2));
+    const float t44 = (t6/t43);
+    const float t45 = (t10/t43);
+    const float t46 = (t14/t43);
+    const int t47 = (t6 == 0.0f);
+    const int t48 = (t10 == 0.0f);
+    const int t49 = (t14 == 0.0f);
+    const int t50 = (t2 >= 0.0f);
+    const int t51 = (!(t42 && (!(t47 && t48 && t49))));
+    const float t52 = ((t51) ? (1.0f) : (t6));
+    const float t53 = ((t51) ? (0.0f) : (t10));
+    const float t54 = ((t51) ? (0.0f) : (t14));
+    const float t55 = (t52*t52) + (t53*t53) + (t54*t54);
+    const float t56 = sqrtf(t55);
+    const int t57 = (t56 <= fabsf(t2));
+    const float t58 = (((!(t57 && (t2 != 0.0f)))) ? (1.0f) : (t2));
+    float t59, t60, t61, t62, t63;
+    if (t57) {
         t59 = 1.0f;
-        t60 = 0.0f;
-        t61 = 0.0f;
-    } else {
-        t57 = 1.5707964f - atanf((t2/t54));
-        const float t63 = (t1/((((t1*t1)*(t0*t0))/t54/t54) + 1.0f));
-        t58 = ((t0*t63)/t54/t54);
-        t59 = 0.0f;
-        t60 = ((-t63)/t54);
-        t61 = 1.0f;
-    }
-    float t64, t65, t66, t67, t68, t69, t70, t71;
-    if (t15) {
-        const float t72 = (t42*t42) + (t43*t43) + (t44*t44);
-        t64 = 1.0f - t72*(0.33333334f - t72*(0.2f - t72*(0.14285715f - 0.11111111f*t72)));
-        const float t73 = t72*(0.14285715f - 0.11111111f*t72);
-        const float t74 = t72*(0.2f - t73) - t72*(t73 - t72*((0.22222222f)*t72 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t65 = t42*t74;
-        t66 = 0.0f;
-        t67 = 0.0f;
-        t68 = t43*t74;
-        t69 = 0.0f;
-        t70 = t44*t74;
-        t71 = 0.0f;
-    } else {
-        const int t75 = (t45 && t46 && t47 && t48);
-        t64 = 0.0f;
-        t65 = 0.0f;
-        if (t75) {
-            t66 = 0.0f;
-            t67 = 0.0f;
-            t69 = 0.0f;
-            t71 = 0.0f;
+        const float t64 = atanf((t56/t58));
+        if (t50) {
+            t60 = t64;
+            t61 = 0.0f;
+            t62 = 1.0f;
         } else {
-            t66 = (t57/t54);
-            t67 = t50;
-            t69 = t51;
-            t71 = t52;
+            const float t65 = t64 - 8.742278e-08f;
+            t60 = t65 + 3.1415927f;
+            t61 = 1.0f;
+            t62 = 0.0f;
         }
-        t68 = 0.0f;
-        t70 = 0.0f;
+        t63 = 0.0f;
+    } else {
+        t59 = t56;
+        const float t66 = -atanf((t2/t59)) - 4.371139e-08f;
+        t60 = t66 + 1.5707964f;
+        t61 = 0.0f;
+        t62 = 0.0f;
+        t63 = 1.0f;
     }
-    const float t76 = (t6/t41/t41);
-    const float t79 = ((t40) ? (0.0f) : (t1));
-    const float t82 = 2.0f*t42;
-    const float t83 = 2.0f*t43;
-    const float t84 = 2.0f*t44;
-    const float t85 = (t10/t41/t41);
-    const float t89 = (t14/t41/t41);
-    const float t94 = ((t49) ? (0.0f) : (1.0f));
-    const float t96 = (t58/t54);
-    const float t97 = (t59/t54);
-    const float t98 = (t60/t54);
-    const float t99 = (t54*t54);
-    const float t100 = (t57/t99);
-    const float t101 = (0.5f)/sqrtf(t53);
-    const float t102 = 2.0f*t50;
-    const float t103 = 2.0f*t51;
-    const float t104 = 2.0f*t52;
-    const float t110 = 1.0f + (t99/t56/t56);
-    const float t111 = (t54/t110/t56/t56);
-    const float t112 = (((!(t55 && (t2 != 0.0f)))) ? (0.0f) : (t1));
+    float t67, t68, t69, t70, t71, t72, t73, t74;
+    if (t15) {
+        const float t75 = (t44*t44) + (t45*t45) + (t46*t46);
+        t67 = 1.0f - t75*(0.33333334f - t75*(0.2f - t75*(0.14285715f - 0.11111111f*t75)));
+        const float t76 = t75*(0.14285715f - 0.11111111f*t75);
+        const float t77 = t75*(0.2f - t76) - t75*(t76 - t75*((0.22222222f)*t75 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t68 = t44*t77;
+        t69 = 0.0f;
+        t70 = 0.0f;
+        t71 = t45*t77;
+        t72 = 0.0f;
+        t73 = t46*t77;
+        t74 = 0.0f;
+    } else {
+        const int t78 = (t47 && t48 && t49 && t50);
+        t67 = 0.0f;
+        t68 = 0.0f;
+        if (t78) {
+            t69 = 0.0f;
+            t70 = 0.0f;
+            t72 = 0.0f;
+            t74 = 0.0f;
+        } else {
+            t69 = (t60/t56);
+            t70 = t52;
+            t72 = t53;
+            t74 = t54;
+        }
+        t71 = 0.0f;
+        t73 = 0.0f;
+    }
+    const float t79 = (t6/t43/t43);
+    const float t82 = ((t42) ? (0.0f) : (t1));
+    const float t85 = 2.0f*t44;
+    const float t86 = 2.0f*t45;
+    const float t87 = 2.0f*t46;
+    const float t88 = (t10/t43/t43);
+    const float t92 = (t14/t43/t43);
+    const float t97 = ((t51) ? (0.0f) : (1.0f));
+    const float t99 = (0.5f)/sqrtf(t55);
+    const float t100 = 2.0f*t52;
+    const float t101 = 2.0f*t53;
+    const float t102 = 2.0f*t54;
+    const float t107 = (t56*t56);
+    const float t108 = 1.0f + (t107/t58/t58);
+    const float t109 = (t56/t108/t58/t58);
+    const float t110 = (((!(t57 && (t2 != 0.0f)))) ? (0.0f) : (t1));
+    const float t114 = (t63/t56);
+    const float t115 = (t60/t107);
+    const float t117 = (((t1*t1)*(t0*t0))/t59/t59) + 1.0f;
+    const float t118 = (1.0f/t117/t59);
     if (d_q != NULL) {
-        const float t77 = -q_ref_1;
-        const float t78 = t77*t1;
-        const float t80 = t79*q_ref_0;
-        const float t81 = (t78/t41) - t80*t76;
-        const float t86 = -q_ref_2;
-        const float t87 = t1*t86;
-        const float t88 = (t87/t41) - t80*t85;
-        const float t90 = -q_ref_3;
-        const float t91 = t1*t90;
-        const float t92 = (t91/t41) - t80*t89;
-        const float t93 = t81*t82 + t88*t83 + t92*t84;
-        const float t95 = t78*t94;
-        const float t105 = t87*t94;
-        const float t106 = t91*t94;
-        const float t107 = t95*t102 + t105*t103 + t106*t104;
-        const float t108 = t107*t101;
-        const float t109 = t108*t61;
-        const float t113 = t112*q_ref_0;
-        const float t114 = (t108/t110/t56) - t113*t111;
-        const float t115 = t109*t96 + t114*t97 + t98*q_ref_0 - t108*t100;
-        const float t116 = t81*t64 + t93*t65 + t95*t66 + t115*t67;
-        const float t117 = t1*q_ref_0;
-        const float t118 = t79*q_ref_1;
-        const float t119 = (t117/t41) - t118*t76;
-        const float t120 = (t91/t41) - t118*t85;
-        const float t121 = t1*q_ref_2;
-        const float t122 = (t121/t41) - t118*t89;
-        const float t123 = t119*t82 + t120*t83 + t122*t84;
-        const float t124 = t94*t117;
-        const float t125 = t121*t94;
-        const float t126 = t124*t102 + t106*t103 + t125*t104;
-        const float t127 = t126*t101;
-        const float t128 = t127*t61;
-        const float t129 = t112*q_ref_1;
-        const float t130 = (t127/t110/t56) - t129*t111;
-        const float t131 = t128*t96 + t130*t97 + t98*q_ref_1 - t127*t100;
-        const float t132 = t119*t64 + t123*t65 + t124*t66 + t131*t67;
-        const float t133 = t1*q_ref_3;
-        const float t134 = t79*q_ref_2;
-        const float t135 = (t133/t41) - t134*t76;
-        const float t136 = (t117/t41) - t134*t85;
-        const float t137 = (t78/t41) - t134*t89;
-        const float t138 = t135*t82 + t136*t83 + t137*t84;
-        const float t139 = t133*t94;
-        const float t140 = t95*t104 + t124*t103 + t139*t102;
-        const float t141 = t140*t101;
-        const float t142 = t141*t61;
-        const float t143 = t112*q_ref_2;
-        const float t144 = (t141/t110/t56) - t143*t111;
-        const float t145 = t142*t96 + t144*t97 + t98*q_ref_2 - t141*t100;
-        const float t146 = t135*t64 + t138*t65 + t139*t66 + t145*t67;
-        const float t147 = t79*q_ref_3;
-        const float t148 = (t87/t41) - t147*t76;
-        const float t149 = t1*q_ref_1;
-        const float t150 = (t149/t41) - t147*t85;
-        const float t151 = (t117/t41) - t147*t89;
-        const float t152 = t148*t82 + t150*t83 + t151*t84;
-        const float t153 = t149*t94;
-        const float t154 = t124*t104 + t105*t102 + t153*t103;
-        const float t155 = t154*t101;
-        const float t156 = t155*t61;
-        const float t157 = t112*q_ref_3;
-        const float t158 = (t155/t110/t56) - t157*t111;
-        const float t159 = t156*t96 + t158*t97 + t98*q_ref_3 - t155*t100;
-        const float t160 = t148*t64 + t152*t65 + t105*t66 + t159*t67;
-        const float t161 = t88*t64 + t93*t68 + t105*t66 + t115*t69;
-        const float t162 = t120*t64 + t123*t68 + t106*t66 + t131*t69;
-        const float t163 = t136*t64 + t138*t68 + t124*t66 + t145*t69;
-        const float t164 = t150*t64 + t152*t68 + t153*t66 + t159*t69;
-        const float t165 = t92*t64 + t93*t70 + t106*t66 + t115*t71;
-        const float t166 = t122*t64 + t123*t70 + t125*t66 + t131*t71;
-        const float t167 = t137*t64 + t138*t70 + t95*t66 + t145*t71;
-        const float t168 = t151*t64 + t152*t70 + t124*t66 + t159*t71;
-        d_q[0] = 2.0f*t116;
-        d_q[1] = 2.0f*t132;
-        d_q[2] = 2.0f*t146;
-        d_q[3] = 2.0f*t160;
-        d_q[4] = 2.0f*t161;
-        d_q[5] = 2.0f*t162;
-        d_q[6] = 2.0f*t163;
-        d_q[7] = 2.0f*t164;
-        d_q[8] = 2.0f*t165;
-        d_q[9] = 2.0f*t166;
-        d_q[10] = 2.0f*t167;
-        d_q[11] = 2.0f*t168;
+        const float t80 = -q_ref_1;
+        const float t81 = t80*t1;
+        const float t83 = t82*q_ref_0;
+        const float t84 = (t81/t43) - t83*t79;
+        const float t89 = -q_ref_2;
+        const float t90 = t1*t89;
+        const float t91 = (t90/t43) - t83*t88;
+        const float t93 = -q_ref_3;
+        const float t94 = t1*t93;
+        const float t95 = (t94/t43) - t83*t92;
+        const float t96 = t84*t85 + t91*t86 + t95*t87;
+        const float t98 = t81*t97;
+        const float t103 = t90*t97;
+        const float t104 = t94*t97;
+        const float t105 = t98*t100 + t103*t101 + t104*t102;
+        const float t106 = t105*t99;
+        const float t111 = t110*q_ref_0;
+        const float t112 = (t106/t108/t58) - t111*t109;
+        const float t113 = (t112/t56);
+        const float t116 = t1*q_ref_0;
+        const float t119 = t106*t63;
+        const float t120 = ((t1*t119*t0)/t117/t59/t59) - t118*t116;
+        const float t121 = t120*t114 + t61*t113 + t113*t62 - t106*t115;
+        const float t122 = t84*t67 + t96*t68 + t98*t69 + t121*t70;
+        const float t123 = t82*q_ref_1;
+        const float t124 = (t116/t43) - t123*t79;
+        const float t125 = (t94/t43) - t123*t88;
+        const float t126 = t1*q_ref_2;
+        const float t127 = (t126/t43) - t123*t92;
+        const float t128 = t124*t85 + t125*t86 + t127*t87;
+        const float t129 = t97*t116;
+        const float t130 = t126*t97;
+        const float t131 = t129*t100 + t104*t101 + t130*t102;
+        const float t132 = t131*t99;
+        const float t133 = t110*q_ref_1;
+        const float t134 = (t132/t108/t58) - t133*t109;
+        const float t135 = (t134/t56);
+        const float t136 = t1*q_ref_1;
+        const float t137 = t132*t63;
+        const float t138 = ((t1*t137*t0)/t117/t59/t59) - t118*t136;
+        const float t139 = t138*t114 + t61*t135 + t62*t135 - t132*t115;
+        const float t140 = t124*t67 + t128*t68 + t129*t69 + t139*t70;
+        const float t141 = t1*q_ref_3;
+        const float t142 = t82*q_ref_2;
+        const float t143 = (t141/t43) - t142*t79;
+        const float t144 = (t116/t43) - t142*t88;
+        const float t145 = (t81/t43) - t142*t92;
+        const float t146 = t143*t85 + t144*t86 + t145*t87;
+        const float t147 = t97*t141;
+        const float t148 = t98*t102 + t129*t101 + t147*t100;
+        const float t149 = t148*t99;
+        const float t150 = t110*q_ref_2;
+        const float t151 = (t149/t108/t58) - t150*t109;
+        const float t152 = (t151/t56);
+        const float t153 = t149*t63;
+        const float t154 = ((t1*t153*t0)/t117/t59/t59) - t126*t118;
+        const float t155 = t154*t114 + t61*t152 + t62*t152 - t149*t115;
+        const float t156 = t143*t67 + t146*t68 + t147*t69 + t155*t70;
+        const float t157 = t82*q_ref_3;
+        const float t158 = (t90/t43) - t157*t79;
+        const float t159 = (t136/t43) - t157*t88;
+        const float t160 = (t116/t43) - t157*t92;
+        const float t161 = t158*t85 + t159*t86 + t160*t87;
+        const float t162 = t97*t136;
+        const float t163 = t129*t102 + t103*t100 + t162*t101;
+        const float t164 = t163*t99;
+        const float t165 = t110*q_ref_3;
+        const float t166 = (t164/t108/t58) - t165*t109;
+        const float t167 = (t166/t56);
+        const float t168 = t164*t63;
+        const float t169 = ((t1*t168*t0)/t117/t59/t59) - t118*t141;
+        const float t170 = t169*t114 + t61*t167 + t62*t167 - t164*t115;
+        const float t171 = t158*t67 + t161*t68 + t103*t69 + t170*t70;
+        const float t172 = t91*t67 + t96*t71 + t103*t69 + t121*t72;
+        const float t173 = t125*t67 + t128*t71 + t104*t69 + t139*t72;
+        const float t174 = t144*t67 + t146*t71 + t129*t69 + t155*t72;
+        const float t175 = t159*t67 + t161*t71 + t162*t69 + t170*t72;
+        const float t176 = t95*t67 + t96*t73 + t104*t69 + t121*t74;
+        const float t177 = t127*t67 + t128*t73 + t130*t69 + t139*t74;
+        const float t178 = t145*t67 + t146*t73 + t98*t69 + t155*t74;
+        const float t179 = t160*t67 + t161*t73 + t129*t69 + t170*t74;
+        d_q[0] = 2.0f*t122;
+        d_q[1] = 2.0f*t140;
+        d_q[2] = 2.0f*t156;
+        d_q[3] = 2.0f*t171;
+        d_q[4] = 2.0f*t172;
+        d_q[5] = 2.0f*t173;
+        d_q[6] = 2.0f*t174;
+        d_q[7] = 2.0f*t175;
+        d_q[8] = 2.0f*t176;
+        d_q[9] = 2.0f*t177;
+        d_q[10] = 2.0f*t178;
+        d_q[11] = 2.0f*t179;
     }
     if (d_q_ref != NULL) {
-        const float t169 = t1*q_1;
-        const float t170 = t79*q_0;
-        const float t171 = (t169/t41) - t170*t76;
-        const float t172 = t1*q_2;
-        const float t173 = (t172/t41) - t170*t85;
-        const float t174 = t1*q_3;
-        const float t175 = (t174/t41) - t170*t89;
-        const float t176 = t171*t82 + t173*t83 + t175*t84;
-        const float t177 = t94*t169;
-        const float t178 = t94*t172;
-        const float t179 = t94*t174;
-        const float t180 = t177*t102 + t178*t103 + t179*t104;
-        const float t181 = t180*t101;
-        const float t182 = t181*t61;
-        const float t183 = t112*q_0;
-        const float t184 = (t181/t110/t56) - t183*t111;
-        const float t185 = t182*t96 + t184*t97 + t98*q_0 - t181*t100;
-        const float t186 = t171*t64 + t176*t65 + t177*t66 + t185*t67;
-        const float t187 = -q_0;
-        const float t188 = t187*t1;
-        const float t189 = t79*q_1;
-        const float t190 = (t188/t41) - t189*t76;
-        const float t191 = (t174/t41) - t189*t85;
-        const float t192 = -q_2;
-        const float t193 = t1*t192;
-        const float t194 = (t193/t41) - t189*t89;
-        const float t195 = t190*t82 + t191*t83 + t194*t84;
-        const float t196 = t188*t94;
-        const float t197 = t193*t94;
-        const float t198 = t196*t102 + t179*t103 + t197*t104;
-        const float t199 = t198*t101;
-        const float t200 = t199*t61;
-        const float t201 = t112*q_1;
-        const float t202 = (t199/t110/t56) - t201*t111;
-        const float t203 = t200*t96 + t202*t97 + t98*q_1 - t199*t100;
-        const float t204 = t190*t64 + t195*t65 + t196*t66 + t203*t67;
-        const float t205 = -q_3;
+        const float t180 = t1*q_1;
+        const float t181 = t82*q_0;
+        const float t182 = (t180/t43) - t181*t79;
+        const float t183 = t1*q_2;
+        const float t184 = (t183/t43) - t181*t88;
+        const float t185 = t1*q_3;
+        const float t186 = (t185/t43) - t181*t92;
+        const float t187 = t182*t85 + t184*t86 + t186*t87;
+        const float t188 = t97*t180;
+        const float t189 = t97*t183;
+        const float t190 = t97*t185;
+        const float t191 = t188*t100 + t189*t101 + t190*t102;
+        const float t192 = t191*t99;
+        const float t193 = t110*q_0;
+        const float t194 = (t192/t108/t58) - t193*t109;
+        const float t195 = (t194/t56);
+        const float t196 = t192*t63;
+        const float t197 = ((t1*t196*t0)/t117/t59/t59) - t1*t118*q_0;
+        const float t198 = t197*t114 + t61*t195 + t62*t195 - t192*t115;
+        const float t199 = t182*t67 + t187*t68 + t188*t69 + t198*t70;
+        const float t200 = -q_0;
+        const float t201 = t200*t1;
+        const float t202 = t82*q_1;
+        const float t203 = (t201/t43) - t202*t79;
+        const float t204 = (t185/t43) - t202*t88;
+        const float t205 = -q_2;
         const float t206 = t1*t205;
-        const float t207 = t79*q_2;
-        const float t208 = (t206/t41) - t207*t76;
-        const float t209 = (t188/t41) - t207*t85;
-        const float t210 = (t169/t41) - t207*t89;
-        const float t211 = t208*t82 + t209*t83 + t210*t84;
-        const float t212 = t206*t94;
-        const float t213 = t177*t104 + t196*t103 + t212*t102;
-        const float t214 = t213*t101;
-        const float t215 = t214*t61;
-        const float t216 = t112*q_2;
-        const float t217 = (t214/t110/t56) - t216*t111;
-        const float t218 = t215*t96 + t217*t97 + t98*q_2 - t214*t100;
-        const float t219 = t208*t64 + t211*t65 + t212*t66 + t218*t67;
-        const float t220 = t79*q_3;
-        const float t221 = (t172/t41) - t220*t76;
-        const float t222 = -q_1;
-        const float t223 = t1*t222;
-        const float t224 = (t223/t41) - t220*t85;
-        const float t225 = (t188/t41) - t220*t89;
-        const float t226 = t221*t82 + t224*t83 + t225*t84;
-        const float t227 = t223*t94;
-        const float t228 = t196*t104 + t178*t102 + t227*t103;
-        const float t229 = t228*t101;
-        const float t230 = t229*t61;
-        const float t231 = t112*q_3;
-        const float t232 = (t229/t110/t56) - t231*t111;
-        const float t233 = t230*t96 + t232*t97 + t98*q_3 - t229*t100;
-        const float t234 = t221*t64 + t226*t65 + t178*t66 + t233*t67;
-        const float t235 = t173*t64 + t176*t68 + t178*t66 + t185*t69;
-        const float t236 = t191*t64 + t195*t68 + t179*t66 + t203*t69;
-        const float t237 = t209*t64 + t211*t68 + t196*t66 + t218*t69;
-        const float t238 = t224*t64 + t226*t68 + t227*t66 + t233*t69;
-        const float t239 = t175*t64 + t176*t70 + t179*t66 + t185*t71;
-        const float t240 = t194*t64 + t195*t70 + t197*t66 + t203*t71;
-        const float t241 = t210*t64 + t211*t70 + t177*t66 + t218*t71;
-        const float t242 = t225*t64 + t226*t70 + t196*t66 + t233*t71;
-        d_q_ref[0] = 2.0f*t186;
-        d_q_ref[1] = 2.0f*t204;
-        d_q_ref[2] = 2.0f*t219;
-        d_q_ref[3] = 2.0f*t234;
-        d_q_ref[4] = 2.0f*t235;
-        d_q_ref[5] = 2.0f*t236;
-        d_q_ref[6] = 2.0f*t237;
-        d_q_ref[7] = 2.0f*t238;
-        d_q_ref[8] = 2.0f*t239;
-        d_q_ref[9] = 2.0f*t240;
-        d_q_ref[10] = 2.0f*t241;
-        d_q_ref[11] = 2.0f*t242;
+        const float t207 = (t206/t43) - t202*t92;
+        const float t208 = t203*t85 + t204*t86 + t207*t87;
+        const float t209 = t201*t97;
+        const float t210 = t206*t97;
+        const float t211 = t209*t100 + t190*t101 + t210*t102;
+        const float t212 = t211*t99;
+        const float t213 = t110*q_1;
+        const float t214 = (t212/t108/t58) - t213*t109;
+        const float t215 = (t214/t56);
+        const float t216 = t212*t63;
+        const float t217 = ((t1*t216*t0)/t117/t59/t59) - t118*t180;
+        const float t218 = t217*t114 + t61*t215 + t62*t215 - t212*t115;
+        const float t219 = t203*t67 + t208*t68 + t209*t69 + t218*t70;
+        const float t220 = -q_3;
+        const float t221 = t1*t220;
+        const float t222 = t82*q_2;
+        const float t223 = (t221/t43) - t222*t79;
+        const float t224 = (t201/t43) - t222*t88;
+        const float t225 = (t180/t43) - t222*t92;
+        const float t226 = t223*t85 + t224*t86 + t225*t87;
+        const float t227 = t221*t97;
+        const float t228 = t188*t102 + t209*t101 + t227*t100;
+        const float t229 = t228*t99;
+        const float t230 = t110*q_2;
+        const float t231 = (t229/t108/t58) - t230*t109;
+        const float t232 = (t231/t56);
+        const float t233 = t229*t63;
+        const float t234 = ((t1*t233*t0)/t117/t59/t59) - t118*t183;
+        const float t235 = t234*t114 + t61*t232 + t62*t232 - t229*t115;
+        const float t236 = t223*t67 + t226*t68 + t227*t69 + t235*t70;
+        const float t237 = t82*q_3;
+        const float t238 = (t183/t43) - t237*t79;
+        const float t239 = -q_1;
+        const float t240 = t1*t239;
+        const float t241 = (t240/t43) - t237*t88;
+        const float t242 = (t201/t43) - t237*t92;
+        const float t243 = t238*t85 + t241*t86 + t242*t87;
+        const float t244 = t240*t97;
+        const float t245 = t209*t102 + t189*t100 + t244*t101;
+        const float t246 = t245*t99;
+        const float t247 = t110*q_3;
+        const float t248 = (t246/t108/t58) - t247*t109;
+        const float t249 = (t248/t56);
+        const float t250 = t246*t63;
+        const float t251 = ((t1*t250*t0)/t117/t59/t59) - t118*t185;
+        const float t252 = t251*t114 + t61*t249 + t62*t249 - t246*t115;
+        const float t253 = t238*t67 + t243*t68 + t189*t69 + t252*t70;
+        const float t254 = t184*t67 + t187*t71 + t189*t69 + t198*t72;
+        const float t255 = t204*t67 + t208*t71 + t190*t69 + t218*t72;
+        const float t256 = t224*t67 + t226*t71 + t209*t69 + t235*t72;
+        const float t257 = t241*t67 + t243*t71 + t244*t69 + t252*t72;
+        const float t258 = t186*t67 + t187*t73 + t190*t69 + t198*t74;
+        const float t259 = t207*t67 + t208*t73 + t210*t69 + t218*t74;
+        const float t260 = t225*t67 + t226*t73 + t188*t69 + t235*t74;
+        const float t261 = t242*t67 + t243*t73 + t209*t69 + t252*t74;
+        d_q_ref[0] = 2.0f*t199;
+        d_q_ref[1] = 2.0f*t219;
+        d_q_ref[2] = 2.0f*t236;
+        d_q_ref[3] = 2.0f*t253;
+        d_q_ref[4] = 2.0f*t254;
+        d_q_ref[5] = 2.0f*t255;
+        d_q_ref[6] = 2.0f*t256;
+        d_q_ref[7] = 2.0f*t257;
+        d_q_ref[8] = 2.0f*t258;
+        d_q_ref[9] = 2.0f*t259;
+        d_q_ref[10] = 2.0f*t260;
+        d_q_ref[11] = 2.0f*t261;
     }
     out[0] = 2.0f*t16;
     out[1] = 2.0f*t17;

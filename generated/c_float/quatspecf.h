@@ -256,7 +256,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 105.
+ * Operation count: 110.
  */
 void qsf_log(const float q[4], float out[4]);
 
@@ -264,7 +264,7 @@ void qsf_log(const float q[4], float out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 340.
+ * Operation count: 359.
  */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 
@@ -272,7 +272,7 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 152.
+ * Operation count: 158.
  */
 void qsf_power(const float q[4], float t, float out[4]);
 
@@ -280,7 +280,7 @@ void qsf_power(const float q[4], float t, float out[4]);
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 718.
+ * Operation count: 746.
  */
 void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_q, float *d_t);
 
@@ -288,7 +288,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 188.
+ * Operation count: 193.
  */
 void qsf_power_quat(const float q[4], const float p[4], float out[4]);
 
@@ -296,7 +296,7 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4]);
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
  * Singular points: as log: q = 0 and the negative real axis.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 960.
+ * Operation count: 984.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -304,7 +304,7 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 223.
+ * Operation count: 229.
  */
 void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
 
@@ -312,7 +312,7 @@ void qsf_slerp(const float q0[4], const float q1[4], float t, float out[4]);
  * Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1683.
+ * Operation count: 1743.
  */
 void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -320,7 +320,7 @@ void qsf_slerp_with_jacobians(const float q0[4], const float q1[4], float t, flo
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 239.
+ * Operation count: 245.
  */
 void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out[4]);
 
@@ -328,7 +328,7 @@ void qsf_slerp_shortest(const float q0[4], const float q1[4], float t, float out
  * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
  * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 1716.
+ * Operation count: 1761.
  */
 void qsf_slerp_shortest_with_jacobians(const float q0[4], const float q1[4], float t, float out[4], float *d_q0, float *d_q1, float *d_t);
 
@@ -512,7 +512,7 @@ void qsf_distance_euclidean_with_jacobians(const float q[4], const float p[4], f
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 213.
+ * Operation count: 223.
  */
 void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
 
@@ -520,7 +520,7 @@ void qsf_distance_intrinsic(const float q[4], const float p[4], float *out);
  * Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
  * Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 1163.
+ * Operation count: 1227.
  */
 void qsf_distance_intrinsic_with_jacobians(const float q[4], const float p[4], float *out, float *d_q, float *d_p);
 
@@ -608,7 +608,7 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 66.
+ * Operation count: 73.
  */
 void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
 
@@ -616,7 +616,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 155.
+ * Operation count: 180.
  */
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q);
 
@@ -640,7 +640,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 85.
+ * Operation count: 90.
  */
 void qsf_to_rotvec(const float q[4], float out[3]);
 
@@ -648,7 +648,7 @@ void qsf_to_rotvec(const float q[4], float out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 269.
+ * Operation count: 288.
  */
 void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
 
@@ -704,7 +704,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 121.
+ * Operation count: 126.
  */
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3]);
 
@@ -712,7 +712,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 740.
+ * Operation count: 809.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "6b2d4e8910f4fa5c";
+    return "fa8182b9f808f29b";
 }
 
 /* spec entry: pure (value), batched */

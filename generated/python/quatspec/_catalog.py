@@ -5,7 +5,7 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "7b59dfda541dcc74"
+FINGERPRINT = "1704c1314a77e7f9"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {

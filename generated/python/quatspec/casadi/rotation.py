@@ -698,17 +698,19 @@ def to_axis_angle(q):
     t18 = ca.le(t13, t17)
     t19 = t1 * q_0
     t20 = ca.if_else(t18, 1.0, t13)
-    t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t22 = ca.atan((t13 / t21))
-    t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, 1.5707963267948966 - ca.atan((t19 / t20)))
-    t25 = ca.if_else(t8, 0.0, 2.0 * t24)
-    t26 = ca.fabs(t2)
-    t27 = ca.fabs(t4)
-    t28 = ca.fabs(t6)
+    t21 = 6.123233995736766e-17 - ca.atan((t19 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
+    t23 = ca.atan((t13 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t18, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t8, 0.0, 2.0 * t26)
+    t28 = ca.fabs(t2)
+    t29 = ca.fabs(t4)
+    t30 = ca.fabs(t6)
     return (
         pack(kind, (3, 1), [t14, t15, t16]),
-        pack(kind, (1, 1), [t25]),
+        pack(kind, (1, 1), [t27]),
     )
 
 
@@ -748,71 +750,80 @@ def to_axis_angle_with_jacobians(q):
     t18 = ca.le(t13, t17)
     t19 = t1 * q_0
     t20 = ca.if_else(t18, 1.0, t13)
-    t21 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t22 = ca.atan((t13 / t21))
-    t23 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t22, t22 + 3.141592653589793)
-    t24 = ca.if_else(t18, t23, 1.5707963267948966 - ca.atan((t19 / t20)))
-    t25 = ca.if_else(t8, 0.0, 2.0 * t24)
-    t26 = ca.fabs(t2)
-    t27 = ca.fabs(t4)
-    t28 = ca.fabs(t6)
-    t29 = ca.if_else(t8, 0.0, (1.0 / (t13)))
-    t30 = t13 * t13
-    t31 = ca.if_else(t8, 0.0, ((-t9) / t30))
-    t32 = ca.if_else(t8, 0.0, 1.0)
-    t33 = t1 * t32
-    t34 = (0.5) / ca.sqrt(t12)
-    t35 = 2.0 * t9 * t33
-    t36 = t35 * t34
-    t37 = t1 * t32
-    t38 = 2.0 * t10 * t37
-    t39 = t38 * t34
-    t40 = t1 * t32
-    t41 = 2.0 * t11 * t40
-    t42 = t41 * t34
-    t43 = ca.if_else(t8, 0.0, ((-t10) / t30))
-    t44 = ca.if_else(t8, 0.0, ((-t11) / t30))
-    t45 = ca.if_else(t18, 1.0, 0.0)
-    t46 = ca.if_else(t8, 0.0, 2.0 * t45)
-    t47 = 1.0 + (t30 / t21 / t21)
-    t48 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 0.0, t1)
-    t49 = (-t13 * t48) / t47 / t21 / t21
-    t50 = t1 / (1.0 + ((q_0 * q_0) / t20 / t20))
-    t51 = ca.if_else(t18, 0.0, ((-t50) / t20))
-    t52 = ca.if_else(t8, 0.0, 2.0 * t51)
-    t53 = ca.if_else(t18, 0.0, ((t50 * q_0) / t20 / t20))
-    t54 = ca.if_else(t8, 0.0, 2.0 * t53)
-    t55 = ca.if_else(t18, 0.0, 1.0)
-    t56 = t36 * t55
-    t57 = 1.0 / t47 / t21
-    t58 = t36 * t57
-    t59 = t39 * t55
-    t60 = t39 * t57
-    t61 = t42 * t55
-    t62 = t42 * t57
+    t21 = 6.123233995736766e-17 - ca.atan((t19 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
+    t23 = ca.atan((t13 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t18, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t8, 0.0, 2.0 * t26)
+    t28 = ca.fabs(t2)
+    t29 = ca.fabs(t4)
+    t30 = ca.fabs(t6)
+    t31 = ca.if_else(t8, 0.0, (1.0 / (t13)))
+    t32 = t13 * t13
+    t33 = ca.if_else(t8, 0.0, ((-t9) / t32))
+    t34 = ca.if_else(t8, 0.0, 1.0)
+    t35 = t1 * t34
+    t36 = (0.5) / ca.sqrt(t12)
+    t37 = 2.0 * t9 * t35
+    t38 = t37 * t36
+    t39 = t1 * t34
+    t40 = 2.0 * t10 * t39
+    t41 = t40 * t36
+    t42 = t1 * t34
+    t43 = 2.0 * t11 * t42
+    t44 = t43 * t36
+    t45 = ca.if_else(t8, 0.0, ((-t10) / t32))
+    t46 = ca.if_else(t8, 0.0, ((-t11) / t32))
+    t47 = ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0))
+    t48 = ca.if_else(t47, 0.0, 1.0)
+    t49 = ca.if_else(t18, t48, 0.0)
+    t50 = ca.if_else(t8, 0.0, 2.0 * t49)
+    t51 = ca.if_else(t47, 1.0, 0.0)
+    t52 = ca.if_else(t18, t51, 0.0)
+    t53 = ca.if_else(t8, 0.0, 2.0 * t52)
+    t54 = ca.if_else(t18, 0.0, 1.0)
+    t55 = ca.if_else(t8, 0.0, 2.0 * t54)
+    t56 = 1.0 + (t32 / t22 / t22)
+    t57 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 0.0, t1)
+    t58 = (-t13 * t57) / t56 / t22 / t22
+    t59 = t1 / (1.0 + ((q_0 * q_0) / t20 / t20))
+    t60 = (-t59) / t20
+    t61 = 1.0 / t56 / t22
+    t62 = t38 * t61
+    t63 = (t59 * q_0) / t20 / t20
+    t64 = t38 * t54
+    t65 = t64 * t63
+    t66 = t41 * t61
+    t67 = t41 * t54
+    t68 = t67 * t63
+    t69 = t44 * t61
+    t70 = t44 * t54
+    t71 = t70 * t63
     return (
         pack(kind, (3, 1), [t14, t15, t16]),
-        pack(kind, (1, 1), [t25]),
+        pack(kind, (1, 1), [t27]),
         pack(
             kind,
             (4, 4),
             [
                 0.0,
-                t33 * t29 + t36 * t31,
-                t39 * t31,
-                t42 * t31,
+                t35 * t31 + t38 * t33,
+                t41 * t33,
+                t44 * t33,
                 0.0,
-                t36 * t43,
-                t37 * t29 + t39 * t43,
-                t42 * t43,
+                t38 * t45,
+                t39 * t31 + t41 * t45,
+                t44 * t45,
                 0.0,
-                t36 * t44,
-                t39 * t44,
-                t40 * t29 + t42 * t44,
-                t49 * t46 + t52,
-                t58 * t46 + t56 * t54,
-                t60 * t46 + t59 * t54,
-                t62 * t46 + t61 * t54,
+                t38 * t46,
+                t41 * t46,
+                t42 * t31 + t44 * t46,
+                t58 * t50 + t58 * t53 + t60 * t55,
+                t62 * t50 + t62 * t53 + t65 * t55,
+                t66 * t50 + t66 * t53 + t68 * t55,
+                t69 * t50 + t69 * t53 + t71 * t55,
             ],
         ),
     )
@@ -1027,18 +1038,20 @@ def to_rotvec(q):
     t23 = ca.sqrt(t22)
     t24 = ca.le(t23, ca.fabs(t1))
     t25 = ca.if_else(t24, 1.0, t23)
-    t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t27 = ca.atan((t23 / t26))
-    t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, 1.5707963267948966 - ca.atan((t1 / t25)))
-    t30 = t29 / t23
-    t31 = ca.if_else(t17, 0.0, t30 * t19)
-    t32 = ca.if_else(t5, t8 * t12, t31)
-    t33 = ca.if_else(t17, 0.0, t20 * t30)
-    t34 = ca.if_else(t5, t9 * t12, t33)
-    t35 = ca.if_else(t17, 0.0, t21 * t30)
-    t36 = ca.if_else(t5, t10 * t12, t35)
-    return (pack(kind, (3, 1), [2.0 * t32, 2.0 * t34, 2.0 * t36]),)[0]
+    t26 = 6.123233995736766e-17 - ca.atan((t1 / t25))
+    t27 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
+    t28 = ca.atan((t23 / t27))
+    t29 = t28 + 1.2246467991473532e-16
+    t30 = ca.if_else(t16, t28, t29 + 3.141592653589793)
+    t31 = ca.if_else(t24, t30, t26 + 1.5707963267948966)
+    t32 = t31 / t23
+    t33 = ca.if_else(t17, 0.0, t32 * t19)
+    t34 = ca.if_else(t5, t8 * t12, t33)
+    t35 = ca.if_else(t17, 0.0, t20 * t32)
+    t36 = ca.if_else(t5, t9 * t12, t35)
+    t37 = ca.if_else(t17, 0.0, t21 * t32)
+    t38 = ca.if_else(t5, t10 * t12, t37)
+    return (pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),)[0]
 
 
 def to_rotvec_with_jacobians(q):
@@ -1100,36 +1113,38 @@ def to_rotvec_with_jacobians(q):
     t23 = ca.sqrt(t22)
     t24 = ca.le(t23, ca.fabs(t1))
     t25 = ca.if_else(t24, 1.0, t23)
-    t26 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t27 = ca.atan((t23 / t26))
-    t28 = ca.if_else(t16, t27, t27 + 3.141592653589793)
-    t29 = ca.if_else(t24, t28, 1.5707963267948966 - ca.atan((t1 / t25)))
-    t30 = t29 / t23
-    t31 = ca.if_else(t17, 0.0, t30 * t19)
-    t32 = ca.if_else(t5, t8 * t12, t31)
-    t33 = ca.if_else(t17, 0.0, t20 * t30)
-    t34 = ca.if_else(t5, t9 * t12, t33)
-    t35 = ca.if_else(t17, 0.0, t21 * t30)
-    t36 = ca.if_else(t5, t10 * t12, t35)
-    t37 = ca.if_else(t17, 0.0, t19)
-    t38 = ca.if_else(t5, 0.0, t37)
-    t39 = ca.if_else(t5, t12, 0.0)
-    t40 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
-    t41 = t11 * (0.09090909090909091 - t40)
-    t42 = t11 * (0.1111111111111111 - t41)
-    t43 = t11 * (0.14285714285714285 - t42)
-    t44 = (
-        t11 * (0.2 - t43)
+    t26 = 6.123233995736766e-17 - ca.atan((t1 / t25))
+    t27 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
+    t28 = ca.atan((t23 / t27))
+    t29 = t28 + 1.2246467991473532e-16
+    t30 = ca.if_else(t16, t28, t29 + 3.141592653589793)
+    t31 = ca.if_else(t24, t30, t26 + 1.5707963267948966)
+    t32 = t31 / t23
+    t33 = ca.if_else(t17, 0.0, t32 * t19)
+    t34 = ca.if_else(t5, t8 * t12, t33)
+    t35 = ca.if_else(t17, 0.0, t20 * t32)
+    t36 = ca.if_else(t5, t9 * t12, t35)
+    t37 = ca.if_else(t17, 0.0, t21 * t32)
+    t38 = ca.if_else(t5, t10 * t12, t37)
+    t39 = ca.if_else(t17, 0.0, t19)
+    t40 = ca.if_else(t5, 0.0, t39)
+    t41 = ca.if_else(t5, t12, 0.0)
+    t42 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t43 = t11 * (0.09090909090909091 - t42)
+    t44 = t11 * (0.1111111111111111 - t43)
+    t45 = t11 * (0.14285714285714285 - t44)
+    t46 = (
+        t11 * (0.2 - t45)
         - t11
         * (
-            t43
+            t45
             - t11
             * (
-                t42
+                t44
                 - t11
                 * (
-                    t41
-                    - t11 * (t40 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    t43
+                    - t11 * (t42 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1138,90 +1153,99 @@ def to_rotvec_with_jacobians(q):
         )
         - 0.3333333333333333
     )
-    t45 = ca.if_else(t5, t8 * t44, 0.0)
-    t46 = ca.if_else(t6, 0.0, t0)
-    t47 = t46 / t7 / t7
-    t48 = -t2 * t47
-    t49 = 2.0 * t8
-    t50 = 2.0 * t9
-    t51 = 2.0 * t10
-    t52 = -t3 * t47
-    t53 = -t4 * t47
-    t54 = t48 * t49 + t52 * t50 + t53 * t51
-    t55 = ca.if_else(t24, 1.0, 0.0)
-    t56 = t55 / t23
-    t57 = t23 * t23
-    t58 = 1.0 + (t57 / t26 / t26)
-    t59 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 0.0, t0)
-    t60 = (-t23 * t59) / t58 / t26 / t26
-    t61 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0)
-    t62 = ca.if_else(t24, 0.0, ((-t61) / t25))
-    t63 = t60 * t56 + (t62 / t23)
-    t64 = t63 * t38 + t48 * t39 + t54 * t45
-    t65 = ca.if_else(t17, 0.0, t30)
-    t66 = ca.if_else(t5, 0.0, t65)
-    t67 = t0 / t7
-    t68 = t67 * t49
-    t69 = ca.if_else(t18, 0.0, 1.0)
-    t70 = t0 * t69
-    t71 = ca.if_else(t24, 0.0, ((t61 * q_0) / t25 / t25))
-    t72 = t71 / t23
-    t73 = t29 / t57
-    t74 = (0.5) / ca.sqrt(t22)
-    t75 = 2.0 * t19 * t70
-    t76 = t75 * t74
-    t77 = ca.if_else(t24, 0.0, 1.0)
-    t78 = t76 * t77
-    t79 = 1.0 / t58 / t26
-    t80 = t76 * t79
-    t81 = t78 * t72 + t80 * t56 - t76 * t73
-    t82 = t81 * t38 + t68 * t45 + t67 * t39 + t66 * t70
-    t83 = t67 * t50
-    t84 = 2.0 * t20 * t70
-    t85 = t84 * t74
-    t86 = t85 * t77
-    t87 = t85 * t79
-    t88 = t86 * t72 + t87 * t56 - t85 * t73
-    t89 = t88 * t38 + t83 * t45
-    t90 = t67 * t51
-    t91 = 2.0 * t21 * t70
-    t92 = t91 * t74
-    t93 = t92 * t77
-    t94 = t92 * t79
-    t95 = t93 * t72 + t94 * t56 - t92 * t73
-    t96 = t95 * t38 + t90 * t45
-    t97 = ca.if_else(t17, 0.0, t20)
-    t98 = ca.if_else(t5, 0.0, t97)
-    t99 = ca.if_else(t5, t9 * t44, 0.0)
-    t100 = t63 * t98 + t52 * t39 + t54 * t99
-    t101 = t81 * t98 + t68 * t99
-    t102 = t88 * t98 + t83 * t99 + t67 * t39 + t66 * t70
-    t103 = t95 * t98 + t90 * t99
-    t104 = ca.if_else(t17, 0.0, t21)
-    t105 = ca.if_else(t5, 0.0, t104)
-    t106 = ca.if_else(t5, t10 * t44, 0.0)
-    t107 = t63 * t105 + t53 * t39 + t54 * t106
-    t108 = t81 * t105 + t68 * t106
-    t109 = t88 * t105 + t83 * t106
-    t110 = t95 * t105 + t90 * t106 + t67 * t39 + t66 * t70
+    t47 = ca.if_else(t5, t8 * t46, 0.0)
+    t48 = ca.if_else(t6, 0.0, t0)
+    t49 = t48 / t7 / t7
+    t50 = -t2 * t49
+    t51 = 2.0 * t8
+    t52 = 2.0 * t9
+    t53 = 2.0 * t10
+    t54 = -t3 * t49
+    t55 = -t4 * t49
+    t56 = t50 * t51 + t54 * t52 + t55 * t53
+    t57 = ca.if_else(t16, 0.0, 1.0)
+    t58 = ca.if_else(t24, t57, 0.0)
+    t59 = t23 * t23
+    t60 = 1.0 + (t59 / t27 / t27)
+    t61 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 0.0, t0)
+    t62 = (-t23 * t61) / t60 / t27 / t27
+    t63 = t62 / t23
+    t64 = ca.if_else(t16, 1.0, 0.0)
+    t65 = ca.if_else(t24, t64, 0.0)
+    t66 = ca.if_else(t24, 0.0, 1.0)
+    t67 = t66 / t23
+    t68 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0)
+    t69 = (-t68) / t25
+    t70 = t69 * t67 + t58 * t63 + t63 * t65
+    t71 = t70 * t40 + t50 * t41 + t56 * t47
+    t72 = ca.if_else(t17, 0.0, t32)
+    t73 = ca.if_else(t5, 0.0, t72)
+    t74 = t0 / t7
+    t75 = t74 * t51
+    t76 = ca.if_else(t18, 0.0, 1.0)
+    t77 = t0 * t76
+    t78 = (0.5) / ca.sqrt(t22)
+    t79 = 2.0 * t19 * t77
+    t80 = t79 * t78
+    t81 = 1.0 / t60 / t27
+    t82 = t80 * t81
+    t83 = t82 / t23
+    t84 = t31 / t59
+    t85 = (t68 * q_0) / t25 / t25
+    t86 = t80 * t66
+    t87 = t86 * t85
+    t88 = t87 * t67 + t58 * t83 + t65 * t83 - t80 * t84
+    t89 = t88 * t40 + t75 * t47 + t74 * t41 + t73 * t77
+    t90 = t74 * t52
+    t91 = 2.0 * t20 * t77
+    t92 = t91 * t78
+    t93 = t92 * t81
+    t94 = t93 / t23
+    t95 = t92 * t66
+    t96 = t95 * t85
+    t97 = t96 * t67 + t58 * t94 + t65 * t94 - t92 * t84
+    t98 = t97 * t40 + t90 * t47
+    t99 = t74 * t53
+    t100 = 2.0 * t21 * t77
+    t101 = t100 * t78
+    t102 = t101 * t81
+    t103 = t102 / t23
+    t104 = t101 * t66
+    t105 = t104 * t85
+    t106 = t105 * t67 + t58 * t103 + t65 * t103 - t101 * t84
+    t107 = t106 * t40 + t99 * t47
+    t108 = ca.if_else(t17, 0.0, t20)
+    t109 = ca.if_else(t5, 0.0, t108)
+    t110 = ca.if_else(t5, t9 * t46, 0.0)
+    t111 = t70 * t109 + t54 * t41 + t56 * t110
+    t112 = t88 * t109 + t75 * t110
+    t113 = t97 * t109 + t90 * t110 + t74 * t41 + t73 * t77
+    t114 = t106 * t109 + t99 * t110
+    t115 = ca.if_else(t17, 0.0, t21)
+    t116 = ca.if_else(t5, 0.0, t115)
+    t117 = ca.if_else(t5, t10 * t46, 0.0)
+    t118 = t70 * t116 + t55 * t41 + t56 * t117
+    t119 = t88 * t116 + t75 * t117
+    t120 = t97 * t116 + t90 * t117
+    t121 = t106 * t116 + t99 * t117 + t74 * t41 + t73 * t77
     return (
-        pack(kind, (3, 1), [2.0 * t32, 2.0 * t34, 2.0 * t36]),
+        pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t64,
-                2.0 * t82,
+                2.0 * t71,
                 2.0 * t89,
-                2.0 * t96,
-                2.0 * t100,
-                2.0 * t101,
-                2.0 * t102,
-                2.0 * t103,
+                2.0 * t98,
                 2.0 * t107,
-                2.0 * t108,
-                2.0 * t109,
-                2.0 * t110,
+                2.0 * t111,
+                2.0 * t112,
+                2.0 * t113,
+                2.0 * t114,
+                2.0 * t118,
+                2.0 * t119,
+                2.0 * t120,
+                2.0 * t121,
             ],
         ),
     )
