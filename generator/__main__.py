@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def build_all(log=print, cache=None):
     """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
-    from spec.core import FLOAT64
+    from spec.core import FLOAT32, FLOAT64
 
     from .cache import Cache, run_key
     from .catalog import lower_catalog
@@ -51,19 +51,25 @@ def build_all(log=print, cache=None):
     targets = discover()
     names = ", ".join(t.name for t in targets)
     ops = list(spec.OPS.values())
+    formats = {"float64": FLOAT64, "float32": FLOAT32}
+    scalars = list(dict.fromkeys(t.scalar for t in targets))  # one lowering per format a target computes in
 
     def compute():
-        catalog = lower_catalog(ops, FLOAT64, cache, log, f" -> {names}")
+        catalogs = {}
+        for scalar in scalars:
+            log(f"{len(ops)} entries for {scalar}:")
+            catalogs[scalar] = lower_catalog(ops, formats[scalar], cache, log, f" -> {names}")
         files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
         files.update(install_files(targets))
         for k, target in enumerate(targets, 1):
             t = time.perf_counter()
-            rendered = target.render(catalog, spec.CONVENTIONS)
+            rendered = target.render(catalogs[target.scalar], spec.CONVENTIONS)
             files.update(rendered)
             log(
                 f"  [{k}/{len(targets)}] target {target.name:7s} {len(ops)} ops into {len(rendered)} files,"
                 f" {time.perf_counter() - t:5.2f} s"
             )
+        files = formatted(files)
         docs = reference_pages(ops, targets, spec.CONVENTIONS, spec.GROUPS)
         cache.keep_printed()
         return {"files": files, "docs": docs}
@@ -71,7 +77,8 @@ def build_all(log=print, cache=None):
     if cache.directory is None:
         result = compute()
     else:
-        key = run_key([cache.key(op, FLOAT64) for op in ops], repr(spec.CONVENTIONS), repr(spec.GROUPS))
+        keys = [cache.key(op, formats[scalar]) for scalar in scalars for op in ops]
+        key = run_key(keys, repr(spec.CONVENTIONS), repr(spec.GROUPS), scalars)
         before = len(cache.misses) + len(cache.hits)
         result = cache.outputs("quatspec", key, compute)
         if len(cache.misses) + len(cache.hits) == before:
@@ -79,6 +86,36 @@ def build_all(log=print, cache=None):
     files, docs = result["files"], result["docs"]
     log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
     return files, docs
+
+
+def formatted(files: dict) -> dict:
+    """The generated Python as `ruff format` writes it (line length 120, as the project's own
+    code): readable, and as deterministic as the text it is given."""
+    import subprocess
+    import tempfile
+
+    py = {rel: text for rel, text in files.items() if rel.endswith((".py", ".pyi"))}
+    with tempfile.TemporaryDirectory() as tmp:
+        for rel, text in py.items():
+            path = Path(tmp) / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "ruff",
+                "format",
+                "--quiet",
+                "--no-cache",
+                "--isolated",
+                "--line-length",
+                "120",
+                tmp,
+            ],
+            check=True,
+        )
+        return {**files, **{rel: (Path(tmp) / rel).read_text() for rel in py}}
 
 
 def _parser():

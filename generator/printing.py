@@ -5,6 +5,7 @@ lowered functions for targets without branches, and templates."""
 from __future__ import annotations
 
 import hashlib
+import math
 from fractions import Fraction
 from pathlib import Path
 
@@ -20,6 +21,8 @@ def literal(value, scalar="float64") -> str:
     exact = Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
+    if not math.isfinite(f):  # a constant the format cannot hold: a spec constant not derived from it
+        raise ValueError(f"constant {value} is beyond the range of {scalar}")
     text = repr(f) if scalar == "float64" else _float32_text(f)
     if scalar == "float64":
         return text if ("." in text or "e" in text or "n" in text) else text + ".0"
@@ -44,6 +47,8 @@ def _round_to_float32(x: Fraction) -> float:
     q, r = divmod(x, ulp)
     if r * 2 > ulp or (r * 2 == ulp and q % 2 == 1):
         q += 1
+    if q * ulp > (2 - Fraction(1, 2**23)) * Fraction(2) ** 127:
+        return sign * math.inf
     return sign * float(q * ulp)
 
 
@@ -51,7 +56,9 @@ def _float32_text(f: float) -> str:
     """Shortest decimal that reads back as the float32 ``f``, with the C ``f`` suffix."""
     for digits in range(1, 18):
         text = f"{f:.{digits}g}"
-        if float(np.float32(text)) == f:
+        with np.errstate(over="ignore"):  # a short decimal may round above float max
+            back = float(np.float32(text))
+        if back == f:
             break
     if "." not in text and "e" not in text and "n" not in text:
         text += ".0"
@@ -169,6 +176,15 @@ class TargetPrinter:
         if ex.is_Integer and -4 <= ex <= -1:
             return f"({self._print(sp.Integer(1))}/(" + "*".join([b] * int(-ex)) + "))"
         return f"{self.POW}({self._print(base)}, {self._print(ex)})"
+
+    def _as_ordered_terms(self, expr, order=None):
+        """SymPy's canonical order of a sum's terms, positive ones first: ``a + b - c``
+        rather than ``-c + a + b``, which costs a negation (every target prints the same
+        order, so they all associate the same way)."""
+        terms = super()._as_ordered_terms(expr, order=order)
+        if not expr.is_Add:
+            return terms
+        return sorted(terms, key=lambda t: t.could_extract_minus_sign())
 
     def _print_Mul(self, e):
         if not e.free_symbols:  # a constant such as pi/2: its correctly rounded value
@@ -294,3 +310,45 @@ def flat_names(flat, inputs) -> dict:
         if kind == "let" and sym not in table:
             table[sym] = f"t{len(table)}"
     return table
+
+
+def flat_lines(f, printer, element, check_name="ok"):
+    """Python statements of ``f``'s flat form: the used components of each array input
+    unpacked as ``name = <element(arg name, index text)>``, every assignment, and the
+    conjunction of its checks (where each applies) as ``check_name`` (True if none)."""
+    flat = flatten(f.every_arm_body)  # every arm is evaluated: keep every guard
+    printer.table = flat_names(flat, f.inputs)
+    used = f.used_inputs()
+    lines = []
+    for a, syms in f.inputs:
+        if a.shape == ():
+            printer.table[syms[0]] = a.name
+            continue
+        for i, s in enumerate(syms):
+            if s in used:
+                printer.table[s] = s.name
+                idx = str(i) if len(a.shape) == 1 else f"{i // a.shape[1]}, {i % a.shape[1]}"
+                lines.append(f"{s.name} = {element(a.name, idx)}")
+    conds = []
+    for kind, x, e in flat:
+        if kind == "let":
+            lines.append(f"{printer.table[x]} = {printer.doprint(e)}")
+        elif kind == "note":
+            lines.append(f"# {e}")
+        else:  # where the path to it holds, the check must
+            conds.append(sp.Or(sp.Not(x), e) if x is not sp.true else e)
+    if conds:
+        lines.append(f"{check_name} = {printer.doprint(sp.And(*conds))}")
+    return lines, conds != []
+
+
+def flat_results(f, printer, dims=lambda shape: shape):
+    """(name, dims, printed flat items) of every output, then every d_<arg>."""
+    out = []
+    for r in f.results:
+        if r.group is None:
+            items = [printer.doprint(e) for name, _, e in f.stores if name == r.name]
+        else:
+            items = [printer.doprint(e) for name, g, ents in f.jacobian_stores if name == r.name for e in ents]
+        out.append((r.name, dims(r.shape), items))
+    return out

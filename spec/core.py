@@ -39,6 +39,25 @@ class Format:
         """Machine epsilon 2^(1-p) (the spacing of the format at 1)."""
         return sp.Rational(1, 2 ** (self.p - 1))
 
+    def round(self, value):
+        """``value`` (an exact constant) rounded to nearest in this format, as a Rational."""
+        import mpmath
+
+        text = str(sp.N(value, 60))
+        with mpmath.workprec(self.p):
+            r = mpmath.mpf(text)  # a decimal string is rounded once, to p bits
+        if not r:
+            return sp.Integer(0)
+        man, exp = r.man_exp  # |r| = man 2^exp
+        return sp.sign(r) * sp.Integer(man) * sp.Integer(2) ** exp
+
+    def split(self, value):
+        """(hi, lo): ``value`` as a sum of two constants of this format, hi + lo exact to
+        ~2p bits, so that ``hi + (lo + t)`` adds ``value`` to a small ``t`` with one rounding
+        instead of the two of ``round(value) + t`` (the way libm's atan2 adds pi)."""
+        hi = self.round(value)
+        return hi, self.round(value - hi)
+
     @property
     def max_value(self):
         """The largest finite number, (2 - 2^(1-p)) 2^emax."""
@@ -261,6 +280,7 @@ class Op:
     conditioning: Callable | None = None
     near_singular: Callable | None = None
     discontinuous: Callable | None = None
+    rounding_decided: Callable | None = None
     finite_domain: dict | None = None
     derivative_overflow: dict | None = None
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
@@ -607,6 +627,7 @@ def op(
     conditioning=None,
     near_singular=None,
     discontinuous=None,
+    rounding_decided=None,
     finite_domain=None,
     derivative_overflow=None,
     name=None,
@@ -643,6 +664,10 @@ def op(
     jumps (a branch decided by an exact equality): there any evaluation that rounds
     differently from the spec's program lands on the other side; tests that evaluate the
     entry by another route (e.g. CasADi's graph) leave these inputs out.
+    ``rounding_decided``: predicate ``(inputs, eps)`` true where, at a precision of that
+    eps, rounding decides which side of a jump the value lands on (a sign that cancels to
+    within a few eps, not exactly zero): the vector set of that precision reports the case
+    out of range.  ``near_singular`` predicates may take ``eps`` too (default: double's).
     ``finite_domain``: where every result is finite for finite, moderate inputs (each
     component 0 or of magnitude in [1e-100, 1e100]): ``{"values": names, "jacobians":
     names}``, each a tuple of input names that must not be all zero (``()``: everywhere);
@@ -672,6 +697,7 @@ def op(
             conditioning=conditioning,
             near_singular=near_singular,
             discontinuous=discontinuous,
+            rounding_decided=rounding_decided,
             finite_domain=finite_domain,
             derivative_overflow=derivative_overflow,
             formula=formula,

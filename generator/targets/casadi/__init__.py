@@ -20,7 +20,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 from ...ir import memo
-from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, flat_lines, flat_results, runtime_files, template_env
 from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
@@ -132,11 +132,9 @@ def signature(op, jac: bool) -> str:
 
 
 def _kernel(f, printer):
-    """(kernel lines, results) of ``f`` (kernel_lines names its values)."""
-    from ..numpy import kernel_lines, results
-
-    body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
-    return body, results(f, printer, _dims)
+    """(kernel lines, results) of ``f`` (flat_lines names its values)."""
+    body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+    return body, flat_results(f, printer, _dims)
 
 
 def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):

@@ -6,12 +6,20 @@ CasADi expressions of the spec entries in spec/attitude_error.py: arguments SX, 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["attitude_error_dot", "attitude_error_dot_with_jacobians", "attitude_error_vec", "attitude_error_vec_with_jacobians", "attitude_error_rotvec", "attitude_error_rotvec_with_jacobians", ]
+__all__ = [
+    "attitude_error_dot",
+    "attitude_error_dot_with_jacobians",
+    "attitude_error_vec",
+    "attitude_error_vec_with_jacobians",
+    "attitude_error_rotvec",
+    "attitude_error_rotvec_with_jacobians",
+]
 
 
 def attitude_error_dot(q, q_ref):
@@ -21,12 +29,27 @@ def attitude_error_dot(q, q_ref):
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_dot", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_dot",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_dot", (q, q_ref,))
+        return call(
+            "attitude_error_dot",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -35,10 +58,8 @@ def attitude_error_dot(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-    return (
-        pack(kind, (1, 1), [1.0 - (t0*t0)]),
-    )[0]
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+    return (pack(kind, (1, 1), [1.0 - (t0 * t0)]),)[0]
 
 
 def attitude_error_dot_with_jacobians(q, q_ref):
@@ -49,12 +70,27 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_dot", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_dot",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_dot_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_dot_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -63,12 +99,12 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-    t1 = 2.0*t0
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+    t1 = 2.0 * t0
     return (
-        pack(kind, (1, 1), [1.0 - (t0*t0)]),
-        pack(kind, (1, 4), [-t1*q_ref_0, -t1*q_ref_1, -t1*q_ref_2, -t1*q_ref_3]),
-        pack(kind, (1, 4), [-t1*q_0, -t1*q_1, -t1*q_2, -t1*q_3]),
+        pack(kind, (1, 1), [1.0 - (t0 * t0)]),
+        pack(kind, (1, 4), [-t1 * q_ref_0, -t1 * q_ref_1, -t1 * q_ref_2, -t1 * q_ref_3]),
+        pack(kind, (1, 4), [-t1 * q_0, -t1 * q_1, -t1 * q_2, -t1 * q_3]),
     )
 
 
@@ -79,12 +115,27 @@ def attitude_error_vec(q, q_ref):
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_vec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_vec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_vec", (q, q_ref,))
+        return call(
+            "attitude_error_vec",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -93,20 +144,18 @@ def attitude_error_vec(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0*q_ref_1 + q_1*q_ref_0
-    t3 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
+    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0*q_ref_2 + q_2*q_ref_0
-    t6 = -q_1*q_ref_3 + q_3*q_ref_1
+    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
     t7 = t5 + t6
-    t8 = -q_0*q_ref_3 + q_3*q_ref_0
-    t9 = q_1*q_ref_2 - q_2*q_ref_1
+    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
-    return (
-        pack(kind, (3, 1), [t4*t1, t7*t1, t10*t1]),
-    )[0]
+    return (pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),)[0]
 
 
 def attitude_error_vec_with_jacobians(q, q_ref):
@@ -117,12 +166,27 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_vec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_vec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_vec_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_vec_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -131,41 +195,54 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = -q_0*q_ref_1 + q_1*q_ref_0
-    t3 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = q_1 * q_ref_0 - q_0 * q_ref_1
+    t3 = q_2 * q_ref_3 - q_3 * q_ref_2
     t4 = t2 + t3
-    t5 = -q_0*q_ref_2 + q_2*q_ref_0
-    t6 = -q_1*q_ref_3 + q_3*q_ref_1
+    t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t6 = q_3 * q_ref_1 - q_1 * q_ref_3
     t7 = t5 + t6
-    t8 = -q_0*q_ref_3 + q_3*q_ref_0
-    t9 = q_1*q_ref_2 - q_2*q_ref_1
+    t8 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t9 = q_1 * q_ref_2 - q_2 * q_ref_1
     t10 = t8 + t9
     t11 = -q_ref_1
-    t12 = t11
-    t13 = t1*q_ref_0
+    t12 = t1 * q_ref_0
+    t13 = -q_ref_2
     t14 = -q_ref_2
-    t15 = t14
-    t16 = t14
-    t17 = -q_ref_3
-    t18 = t17
-    t19 = t17
-    t20 = t11
-    t21 = t1*q_1
-    t22 = -q_0
-    t23 = t22
-    t24 = -q_3
-    t25 = t1*q_2
-    t26 = t1*q_3
-    t27 = t22
-    t28 = -q_1
-    t29 = -q_2
-    t30 = t22
+    t15 = -q_ref_3
+    t16 = -q_ref_3
+    t17 = -q_ref_1
+    t18 = t1 * q_1
+    t19 = -q_0
+    t20 = -q_3
+    t21 = t1 * q_2
+    t22 = t1 * q_3
+    t23 = -q_0
+    t24 = -q_1
+    t25 = -q_2
+    t26 = -q_0
     return (
-        pack(kind, (3, 1), [t4*t1, t7*t1, t10*t1]),
-        pack(kind, (3, 4), [t12*t1, t13, t1*q_ref_3, t15*t1, t16*t1, t18*t1, t13, t1*q_ref_1, t19*t1, t1*q_ref_2, t20*t1, t13]),
-        pack(kind, (3, 4), [t21, t23*t1, t24*t1, t25, t25, t26, t27*t1, t28*t1, t26, t29*t1, t21, t30*t1]),
+        pack(kind, (3, 1), [t4 * t1, t7 * t1, t10 * t1]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t11 * t1,
+                t12,
+                t1 * q_ref_3,
+                t13 * t1,
+                t14 * t1,
+                t15 * t1,
+                t12,
+                t1 * q_ref_1,
+                t16 * t1,
+                t1 * q_ref_2,
+                t17 * t1,
+                t12,
+            ],
+        ),
+        pack(kind, (3, 4), [t18, t19 * t1, t20 * t1, t21, t21, t22, t23 * t1, t24 * t1, t22, t25 * t1, t18, t26 * t1]),
     )
 
 
@@ -176,12 +253,27 @@ def attitude_error_rotvec(q, q_ref):
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), kind = prepare("attitude_error_rotvec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_rotvec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_rotvec", (q, q_ref,))
+        return call(
+            "attitude_error_rotvec",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -190,29 +282,47 @@ def attitude_error_rotvec(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -q_0*q_ref_1 + q_1*q_ref_0
-    t4 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = t1 * t0
+    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
+    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -q_0*q_ref_2 + q_2*q_ref_0
-    t8 = -q_1*q_ref_3 + q_3*q_ref_1
+    t6 = t1 * t5
+    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -q_0*q_ref_3 + q_3*q_ref_0
-    t12 = q_1*q_ref_2 - q_2*q_ref_1
+    t10 = t1 * t9
+    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
+        * (
+            0.2
+            - t21
+            * (
+                0.14285714285714285
+                - t21
+                * (
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                )
+            )
+        )
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -222,24 +332,24 @@ def attitude_error_rotvec(q, q_ref):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
-    t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
-    t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
-    return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-    )[0]
+    t36 = 6.123233995736766e-17 - ca.atan((t2 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(t26, t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = t41 / t33
+    t43 = ca.if_else(t27, 0.0, t29 * t42)
+    t44 = ca.if_else(t15, t18 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t30 * t42)
+    t46 = ca.if_else(t15, t19 * t22, t45)
+    t47 = ca.if_else(t27, 0.0, t31 * t42)
+    t48 = ca.if_else(t15, t20 * t22, t47)
+    return (pack(kind, (3, 1), [2.0 * t44, 2.0 * t46, 2.0 * t48]),)[0]
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref):
@@ -250,12 +360,27 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, q_ref,), kind = prepare("attitude_error_rotvec", (
-        ("q", q, (4, 1)),
-        ("q_ref", q_ref, (4, 1)),
-    ))
+    (
+        (
+            q,
+            q_ref,
+        ),
+        kind,
+    ) = prepare(
+        "attitude_error_rotvec",
+        (
+            ("q", q, (4, 1)),
+            ("q_ref", q_ref, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("attitude_error_rotvec_with_jacobians", (q, q_ref,))
+        return call(
+            "attitude_error_rotvec_with_jacobians",
+            (
+                q,
+                q_ref,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -264,29 +389,47 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     q_ref_1 = q_ref[1]
     q_ref_2 = q_ref[2]
     q_ref_3 = q_ref[3]
-    t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+    t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -q_0*q_ref_1 + q_1*q_ref_0
-    t4 = q_2*q_ref_3 - q_3*q_ref_2
+    t2 = t1 * t0
+    t3 = q_1 * q_ref_0 - q_0 * q_ref_1
+    t4 = q_2 * q_ref_3 - q_3 * q_ref_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -q_0*q_ref_2 + q_2*q_ref_0
-    t8 = -q_1*q_ref_3 + q_3*q_ref_1
+    t6 = t1 * t5
+    t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+    t8 = q_3 * q_ref_1 - q_1 * q_ref_3
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -q_0*q_ref_3 + q_3*q_ref_0
-    t12 = q_1*q_ref_2 - q_2*q_ref_1
+    t10 = t1 * t9
+    t11 = q_3 * q_ref_0 - q_0 * q_ref_3
+    t12 = q_1 * q_ref_2 - q_2 * q_ref_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
+        * (
+            0.2
+            - t21
+            * (
+                0.14285714285714285
+                - t21
+                * (
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                )
+            )
+        )
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -296,212 +439,283 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
-    t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
-    t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
-    t47 = ca.if_else(t15, t22, 0.0)
-    t48 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-    t49 = t21*(0.09090909090909091 - t48)
-    t50 = t21*(0.1111111111111111 - t49)
-    t51 = t21*(0.14285714285714285 - t50)
-    t52 = t21*(0.2 - t51) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t48 - 0.09090909090909091) + t49 - 0.1111111111111111) + t50 - 0.14285714285714285) + t51 - 0.2) - 0.3333333333333333
-    t53 = ca.if_else(t15, t18*t52, 0.0)
-    t54 = ca.if_else(t27, 0.0, t40)
-    t55 = ca.if_else(t15, 0.0, t54)
-    t56 = ca.if_else(t27, 0.0, t29)
+    t36 = 6.123233995736766e-17 - ca.atan((t2 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(t26, t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = t41 / t33
+    t43 = ca.if_else(t27, 0.0, t29 * t42)
+    t44 = ca.if_else(t15, t18 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t30 * t42)
+    t46 = ca.if_else(t15, t19 * t22, t45)
+    t47 = ca.if_else(t27, 0.0, t31 * t42)
+    t48 = ca.if_else(t15, t20 * t22, t47)
+    t49 = ca.if_else(t15, t22, 0.0)
+    t50 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+    t51 = t21 * (0.09090909090909091 - t50)
+    t52 = t21 * (0.1111111111111111 - t51)
+    t53 = t21 * (0.14285714285714285 - t52)
+    t54 = (
+        t21 * (0.2 - t53)
+        - t21
+        * (
+            t53
+            - t21
+            * (
+                t52
+                - t21
+                * (
+                    t51
+                    - t21 * (t50 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t55 = ca.if_else(t15, t18 * t54, 0.0)
+    t56 = ca.if_else(t27, 0.0, t42)
     t57 = ca.if_else(t15, 0.0, t56)
-    t58 = (t6/t17/t17)
-    t59 = -q_ref_1
-    t60 = t1*t59
-    t61 = ca.if_else(t16, 0.0, t1)
-    t62 = t61*q_ref_0
-    t63 = (t60/t17) - t62*t58
-    t64 = 2.0*t18
-    t65 = 2.0*t19
-    t66 = 2.0*t20
-    t67 = (t10/t17/t17)
-    t68 = -q_ref_2
-    t69 = t1*t68
-    t70 = (t69/t17) - t62*t67
-    t71 = (t14/t17/t17)
-    t72 = -q_ref_3
-    t73 = t1*t72
-    t74 = (t73/t17) - t62*t71
-    t75 = t63*t64 + t70*t65 + t74*t66
-    t76 = ca.if_else(t28, 0.0, 1.0)
-    t77 = t60*t76
-    t78 = (t1/((((t1*t1)*(t0*t0))/t35/t35) + 1.0))
-    t79 = ca.if_else(t34, 0.0, ((t0*t78)/t35/t35))
-    t80 = (t79/t33)
-    t81 = ca.if_else(t34, 1.0, 0.0)
-    t82 = (t81/t33)
-    t83 = ca.if_else(t34, 0.0, ((-t78)/t35))
-    t84 = (t83/t33)
-    t85 = (t33*t33)
-    t86 = (t39/t85)
-    t87 = (0.5)/ca.sqrt(t32)
-    t88 = 2.0*t29
-    t89 = 2.0*t30
-    t90 = 2.0*t31
-    t91 = t69*t76
-    t92 = t73*t76
-    t93 = t77*t88 + t91*t89 + t92*t90
-    t94 = t93*t87
-    t95 = ca.if_else(t34, 0.0, 1.0)
-    t96 = t94*t95
-    t97 = 1.0 + (t85/t36/t36)
-    t98 = (t33/t97/t36/t36)
-    t99 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
-    t100 = t99*q_ref_0
-    t101 = (t94/t97/t36) - t100*t98
-    t102 = -t94*t86 + t96*t80 + t101*t82 + t84*q_ref_0
-    t103 = t63*t47 + t75*t53 + t77*t55 + t102*t57
-    t104 = t1*q_ref_0
-    t105 = t61*q_ref_1
-    t106 = -t105*t58 + (t104/t17)
-    t107 = (t73/t17) - t105*t67
-    t108 = t1*q_ref_2
-    t109 = (t108/t17) - t105*t71
-    t110 = t106*t64 + t107*t65 + t109*t66
-    t111 = t76*t104
-    t112 = t108*t76
-    t113 = t111*t88 + t92*t89 + t112*t90
-    t114 = t113*t87
-    t115 = t114*t95
-    t116 = t99*q_ref_1
-    t117 = (t114/t97/t36) - t116*t98
-    t118 = -t114*t86 + t115*t80 + t117*t82 + t84*q_ref_1
-    t119 = t106*t47 + t110*t53 + t111*t55 + t118*t57
-    t120 = t1*q_ref_3
-    t121 = t61*q_ref_2
-    t122 = (t120/t17) - t121*t58
-    t123 = -t121*t67 + (t104/t17)
-    t124 = (t60/t17) - t121*t71
-    t125 = t122*t64 + t123*t65 + t124*t66
-    t126 = t120*t76
-    t127 = t77*t90 + t111*t89 + t126*t88
-    t128 = t127*t87
-    t129 = t128*t95
-    t130 = t99*q_ref_2
-    t131 = (t128/t97/t36) - t130*t98
-    t132 = -t128*t86 + t129*t80 + t131*t82 + t84*q_ref_2
-    t133 = t122*t47 + t125*t53 + t126*t55 + t132*t57
-    t134 = t61*q_ref_3
-    t135 = (t69/t17) - t134*t58
-    t136 = t1*q_ref_1
-    t137 = (t136/t17) - t134*t67
-    t138 = -t134*t71 + (t104/t17)
-    t139 = t135*t64 + t137*t65 + t138*t66
-    t140 = t136*t76
-    t141 = t111*t90 + t91*t88 + t140*t89
-    t142 = t141*t87
-    t143 = t142*t95
-    t144 = t99*q_ref_3
-    t145 = (t142/t97/t36) - t144*t98
-    t146 = -t142*t86 + t143*t80 + t145*t82 + t84*q_ref_3
-    t147 = t135*t47 + t139*t53 + t91*t55 + t146*t57
-    t148 = ca.if_else(t15, t19*t52, 0.0)
-    t149 = ca.if_else(t27, 0.0, t30)
-    t150 = ca.if_else(t15, 0.0, t149)
-    t151 = t70*t47 + t75*t148 + t91*t55 + t102*t150
-    t152 = t107*t47 + t110*t148 + t92*t55 + t118*t150
-    t153 = t123*t47 + t125*t148 + t111*t55 + t132*t150
-    t154 = t137*t47 + t139*t148 + t140*t55 + t146*t150
-    t155 = ca.if_else(t15, t20*t52, 0.0)
-    t156 = ca.if_else(t27, 0.0, t31)
-    t157 = ca.if_else(t15, 0.0, t156)
-    t158 = t74*t47 + t75*t155 + t92*t55 + t102*t157
-    t159 = t109*t47 + t110*t155 + t112*t55 + t118*t157
-    t160 = t124*t47 + t125*t155 + t77*t55 + t132*t157
-    t161 = t138*t47 + t139*t155 + t111*t55 + t146*t157
-    t162 = t1*q_1
-    t163 = t61*q_0
-    t164 = -t163*t58 + (t162/t17)
-    t165 = t1*q_2
-    t166 = -t163*t67 + (t165/t17)
-    t167 = t1*q_3
-    t168 = -t163*t71 + (t167/t17)
-    t169 = t164*t64 + t166*t65 + t168*t66
-    t170 = t76*t162
-    t171 = t76*t165
-    t172 = t76*t167
-    t173 = t170*t88 + t171*t89 + t172*t90
-    t174 = t173*t87
-    t175 = t174*t95
-    t176 = t99*q_0
-    t177 = (t174/t97/t36) - t176*t98
-    t178 = -t174*t86 + t175*t80 + t177*t82 + t84*q_0
-    t179 = t164*t47 + t169*t53 + t170*t55 + t178*t57
-    t180 = -q_0
-    t181 = t1*t180
-    t182 = t61*q_1
-    t183 = (t181/t17) - t182*t58
-    t184 = -t182*t67 + (t167/t17)
-    t185 = -q_2
-    t186 = t1*t185
-    t187 = (t186/t17) - t182*t71
-    t188 = t183*t64 + t184*t65 + t187*t66
-    t189 = t181*t76
-    t190 = t186*t76
-    t191 = t189*t88 + t172*t89 + t190*t90
-    t192 = t191*t87
-    t193 = t192*t95
-    t194 = t99*q_1
-    t195 = (t192/t97/t36) - t194*t98
-    t196 = -t192*t86 + t193*t80 + t195*t82 + t84*q_1
-    t197 = t183*t47 + t188*t53 + t189*t55 + t196*t57
-    t198 = -q_3
-    t199 = t1*t198
-    t200 = t61*q_2
-    t201 = (t199/t17) - t200*t58
-    t202 = (t181/t17) - t200*t67
-    t203 = -t200*t71 + (t162/t17)
-    t204 = t201*t64 + t202*t65 + t203*t66
-    t205 = t199*t76
-    t206 = t170*t90 + t189*t89 + t205*t88
-    t207 = t206*t87
-    t208 = t207*t95
-    t209 = t99*q_2
-    t210 = (t207/t97/t36) - t209*t98
-    t211 = -t207*t86 + t208*t80 + t210*t82 + t84*q_2
-    t212 = t201*t47 + t204*t53 + t205*t55 + t211*t57
-    t213 = t61*q_3
-    t214 = -t213*t58 + (t165/t17)
-    t215 = -q_1
-    t216 = t1*t215
-    t217 = (t216/t17) - t213*t67
-    t218 = (t181/t17) - t213*t71
-    t219 = t214*t64 + t217*t65 + t218*t66
-    t220 = t216*t76
-    t221 = t189*t90 + t171*t88 + t220*t89
-    t222 = t221*t87
-    t223 = t222*t95
-    t224 = t99*q_3
-    t225 = (t222/t97/t36) - t224*t98
-    t226 = -t222*t86 + t223*t80 + t225*t82 + t84*q_3
-    t227 = t214*t47 + t219*t53 + t171*t55 + t226*t57
-    t228 = t166*t47 + t169*t148 + t171*t55 + t178*t150
-    t229 = t184*t47 + t188*t148 + t172*t55 + t196*t150
-    t230 = t202*t47 + t204*t148 + t189*t55 + t211*t150
-    t231 = t217*t47 + t219*t148 + t220*t55 + t226*t150
-    t232 = t168*t47 + t169*t155 + t172*t55 + t178*t157
-    t233 = t187*t47 + t188*t155 + t190*t55 + t196*t157
-    t234 = t203*t47 + t204*t155 + t170*t55 + t211*t157
-    t235 = t218*t47 + t219*t155 + t189*t55 + t226*t157
+    t58 = ca.if_else(t27, 0.0, t29)
+    t59 = ca.if_else(t15, 0.0, t58)
+    t60 = t6 / t17 / t17
+    t61 = -q_ref_1
+    t62 = t61 * t1
+    t63 = ca.if_else(t16, 0.0, t1)
+    t64 = t63 * q_ref_0
+    t65 = (t62 / t17) - t64 * t60
+    t66 = 2.0 * t18
+    t67 = 2.0 * t19
+    t68 = 2.0 * t20
+    t69 = t10 / t17 / t17
+    t70 = -q_ref_2
+    t71 = t1 * t70
+    t72 = (t71 / t17) - t64 * t69
+    t73 = t14 / t17 / t17
+    t74 = -q_ref_3
+    t75 = t1 * t74
+    t76 = (t75 / t17) - t64 * t73
+    t77 = t65 * t66 + t72 * t67 + t76 * t68
+    t78 = ca.if_else(t28, 0.0, 1.0)
+    t79 = t62 * t78
+    t80 = ca.if_else(t26, 0.0, 1.0)
+    t81 = ca.if_else(t34, t80, 0.0)
+    t82 = (0.5) / ca.sqrt(t32)
+    t83 = 2.0 * t29
+    t84 = 2.0 * t30
+    t85 = 2.0 * t31
+    t86 = t71 * t78
+    t87 = t75 * t78
+    t88 = t79 * t83 + t86 * t84 + t87 * t85
+    t89 = t88 * t82
+    t90 = t33 * t33
+    t91 = 1.0 + (t90 / t37 / t37)
+    t92 = t33 / t91 / t37 / t37
+    t93 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
+    t94 = t93 * q_ref_0
+    t95 = (t89 / t91 / t37) - t94 * t92
+    t96 = t95 / t33
+    t97 = ca.if_else(t26, 1.0, 0.0)
+    t98 = ca.if_else(t34, t97, 0.0)
+    t99 = ca.if_else(t34, 0.0, 1.0)
+    t100 = t99 / t33
+    t101 = t41 / t90
+    t102 = t1 * q_ref_0
+    t103 = (((t1 * t1) * (t0 * t0)) / t35 / t35) + 1.0
+    t104 = 1.0 / t103 / t35
+    t105 = t89 * t99
+    t106 = ((t1 * t105 * t0) / t103 / t35 / t35) - t104 * t102
+    t107 = t106 * t100 + t81 * t96 + t96 * t98 - t89 * t101
+    t108 = t65 * t49 + t77 * t55 + t79 * t57 + t107 * t59
+    t109 = t63 * q_ref_1
+    t110 = (t102 / t17) - t109 * t60
+    t111 = (t75 / t17) - t109 * t69
+    t112 = t1 * q_ref_2
+    t113 = (t112 / t17) - t109 * t73
+    t114 = t110 * t66 + t111 * t67 + t113 * t68
+    t115 = t78 * t102
+    t116 = t112 * t78
+    t117 = t115 * t83 + t87 * t84 + t116 * t85
+    t118 = t117 * t82
+    t119 = t93 * q_ref_1
+    t120 = (t118 / t91 / t37) - t119 * t92
+    t121 = t120 / t33
+    t122 = t1 * q_ref_1
+    t123 = t118 * t99
+    t124 = ((t1 * t123 * t0) / t103 / t35 / t35) - t104 * t122
+    t125 = t124 * t100 + t81 * t121 + t98 * t121 - t118 * t101
+    t126 = t110 * t49 + t114 * t55 + t115 * t57 + t125 * t59
+    t127 = t1 * q_ref_3
+    t128 = t63 * q_ref_2
+    t129 = (t127 / t17) - t128 * t60
+    t130 = (t102 / t17) - t128 * t69
+    t131 = (t62 / t17) - t128 * t73
+    t132 = t129 * t66 + t130 * t67 + t131 * t68
+    t133 = t78 * t127
+    t134 = t79 * t85 + t115 * t84 + t133 * t83
+    t135 = t134 * t82
+    t136 = t93 * q_ref_2
+    t137 = (t135 / t91 / t37) - t136 * t92
+    t138 = t137 / t33
+    t139 = t135 * t99
+    t140 = ((t1 * t139 * t0) / t103 / t35 / t35) - t112 * t104
+    t141 = t140 * t100 + t81 * t138 + t98 * t138 - t135 * t101
+    t142 = t129 * t49 + t132 * t55 + t133 * t57 + t141 * t59
+    t143 = t63 * q_ref_3
+    t144 = (t71 / t17) - t143 * t60
+    t145 = (t122 / t17) - t143 * t69
+    t146 = (t102 / t17) - t143 * t73
+    t147 = t144 * t66 + t145 * t67 + t146 * t68
+    t148 = t78 * t122
+    t149 = t115 * t85 + t86 * t83 + t148 * t84
+    t150 = t149 * t82
+    t151 = t93 * q_ref_3
+    t152 = (t150 / t91 / t37) - t151 * t92
+    t153 = t152 / t33
+    t154 = t150 * t99
+    t155 = ((t1 * t154 * t0) / t103 / t35 / t35) - t104 * t127
+    t156 = t155 * t100 + t81 * t153 + t98 * t153 - t150 * t101
+    t157 = t144 * t49 + t147 * t55 + t86 * t57 + t156 * t59
+    t158 = ca.if_else(t15, t19 * t54, 0.0)
+    t159 = ca.if_else(t27, 0.0, t30)
+    t160 = ca.if_else(t15, 0.0, t159)
+    t161 = t72 * t49 + t77 * t158 + t86 * t57 + t107 * t160
+    t162 = t111 * t49 + t114 * t158 + t87 * t57 + t125 * t160
+    t163 = t130 * t49 + t132 * t158 + t115 * t57 + t141 * t160
+    t164 = t145 * t49 + t147 * t158 + t148 * t57 + t156 * t160
+    t165 = ca.if_else(t15, t20 * t54, 0.0)
+    t166 = ca.if_else(t27, 0.0, t31)
+    t167 = ca.if_else(t15, 0.0, t166)
+    t168 = t76 * t49 + t77 * t165 + t87 * t57 + t107 * t167
+    t169 = t113 * t49 + t114 * t165 + t116 * t57 + t125 * t167
+    t170 = t131 * t49 + t132 * t165 + t79 * t57 + t141 * t167
+    t171 = t146 * t49 + t147 * t165 + t115 * t57 + t156 * t167
+    t172 = t1 * q_1
+    t173 = t63 * q_0
+    t174 = (t172 / t17) - t173 * t60
+    t175 = t1 * q_2
+    t176 = (t175 / t17) - t173 * t69
+    t177 = t1 * q_3
+    t178 = (t177 / t17) - t173 * t73
+    t179 = t174 * t66 + t176 * t67 + t178 * t68
+    t180 = t78 * t172
+    t181 = t78 * t175
+    t182 = t78 * t177
+    t183 = t180 * t83 + t181 * t84 + t182 * t85
+    t184 = t183 * t82
+    t185 = t93 * q_0
+    t186 = (t184 / t91 / t37) - t185 * t92
+    t187 = t186 / t33
+    t188 = t184 * t99
+    t189 = ((t1 * t188 * t0) / t103 / t35 / t35) - t1 * t104 * q_0
+    t190 = t189 * t100 + t81 * t187 + t98 * t187 - t184 * t101
+    t191 = t174 * t49 + t179 * t55 + t180 * t57 + t190 * t59
+    t192 = -q_0
+    t193 = t192 * t1
+    t194 = t63 * q_1
+    t195 = (t193 / t17) - t194 * t60
+    t196 = (t177 / t17) - t194 * t69
+    t197 = -q_2
+    t198 = t1 * t197
+    t199 = (t198 / t17) - t194 * t73
+    t200 = t195 * t66 + t196 * t67 + t199 * t68
+    t201 = t193 * t78
+    t202 = t198 * t78
+    t203 = t201 * t83 + t182 * t84 + t202 * t85
+    t204 = t203 * t82
+    t205 = t93 * q_1
+    t206 = (t204 / t91 / t37) - t205 * t92
+    t207 = t206 / t33
+    t208 = t204 * t99
+    t209 = ((t1 * t208 * t0) / t103 / t35 / t35) - t104 * t172
+    t210 = t209 * t100 + t81 * t207 + t98 * t207 - t204 * t101
+    t211 = t195 * t49 + t200 * t55 + t201 * t57 + t210 * t59
+    t212 = -q_3
+    t213 = t1 * t212
+    t214 = t63 * q_2
+    t215 = (t213 / t17) - t214 * t60
+    t216 = (t193 / t17) - t214 * t69
+    t217 = (t172 / t17) - t214 * t73
+    t218 = t215 * t66 + t216 * t67 + t217 * t68
+    t219 = t213 * t78
+    t220 = t180 * t85 + t201 * t84 + t219 * t83
+    t221 = t220 * t82
+    t222 = t93 * q_2
+    t223 = (t221 / t91 / t37) - t222 * t92
+    t224 = t223 / t33
+    t225 = t221 * t99
+    t226 = ((t1 * t225 * t0) / t103 / t35 / t35) - t104 * t175
+    t227 = t226 * t100 + t81 * t224 + t98 * t224 - t221 * t101
+    t228 = t215 * t49 + t218 * t55 + t219 * t57 + t227 * t59
+    t229 = t63 * q_3
+    t230 = (t175 / t17) - t229 * t60
+    t231 = -q_1
+    t232 = t1 * t231
+    t233 = (t232 / t17) - t229 * t69
+    t234 = (t193 / t17) - t229 * t73
+    t235 = t230 * t66 + t233 * t67 + t234 * t68
+    t236 = t232 * t78
+    t237 = t201 * t85 + t181 * t83 + t236 * t84
+    t238 = t237 * t82
+    t239 = t93 * q_3
+    t240 = (t238 / t91 / t37) - t239 * t92
+    t241 = t240 / t33
+    t242 = t238 * t99
+    t243 = ((t1 * t242 * t0) / t103 / t35 / t35) - t104 * t177
+    t244 = t243 * t100 + t81 * t241 + t98 * t241 - t238 * t101
+    t245 = t230 * t49 + t235 * t55 + t181 * t57 + t244 * t59
+    t246 = t176 * t49 + t179 * t158 + t181 * t57 + t190 * t160
+    t247 = t196 * t49 + t200 * t158 + t182 * t57 + t210 * t160
+    t248 = t216 * t49 + t218 * t158 + t201 * t57 + t227 * t160
+    t249 = t233 * t49 + t235 * t158 + t236 * t57 + t244 * t160
+    t250 = t178 * t49 + t179 * t165 + t182 * t57 + t190 * t167
+    t251 = t199 * t49 + t200 * t165 + t202 * t57 + t210 * t167
+    t252 = t217 * t49 + t218 * t165 + t180 * t57 + t227 * t167
+    t253 = t234 * t49 + t235 * t165 + t201 * t57 + t244 * t167
     return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-        pack(kind, (3, 4), [2.0*t103, 2.0*t119, 2.0*t133, 2.0*t147, 2.0*t151, 2.0*t152, 2.0*t153, 2.0*t154, 2.0*t158, 2.0*t159, 2.0*t160, 2.0*t161]),
-        pack(kind, (3, 4), [2.0*t179, 2.0*t197, 2.0*t212, 2.0*t227, 2.0*t228, 2.0*t229, 2.0*t230, 2.0*t231, 2.0*t232, 2.0*t233, 2.0*t234, 2.0*t235]),
+        pack(kind, (3, 1), [2.0 * t44, 2.0 * t46, 2.0 * t48]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t108,
+                2.0 * t126,
+                2.0 * t142,
+                2.0 * t157,
+                2.0 * t161,
+                2.0 * t162,
+                2.0 * t163,
+                2.0 * t164,
+                2.0 * t168,
+                2.0 * t169,
+                2.0 * t170,
+                2.0 * t171,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t191,
+                2.0 * t211,
+                2.0 * t228,
+                2.0 * t245,
+                2.0 * t246,
+                2.0 * t247,
+                2.0 * t248,
+                2.0 * t249,
+                2.0 * t250,
+                2.0 * t251,
+                2.0 * t252,
+                2.0 * t253,
+            ],
+        ),
     )

@@ -6,12 +6,22 @@ CasADi expressions of the spec entries in spec/exp_log.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
+__all__ = [
+    "exp",
+    "exp_with_jacobians",
+    "log",
+    "log_with_jacobians",
+    "power",
+    "power_with_jacobians",
+    "power_quat",
+    "power_quat_with_jacobians",
+]
 
 
 def exp(q):
@@ -21,33 +31,48 @@ def exp(q):
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.exp(q_0)
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    return (
-        pack(kind, (4, 1), [t7, t10, t12, t14]),
-    )[0]
+    t5 = 1.0 - t1 * (
+        0.16666666666666666
+        - t1
+        * (
+            0.008333333333333333
+            - t1
+            * (
+                0.0001984126984126984
+                - t1
+                * (
+                    2.7557319223985893e-06
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                )
+            )
+        )
+    )
+    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
 
 def exp_with_jacobians(q):
@@ -58,91 +83,133 @@ def exp_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.exp(q_0)
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    t15 = t7
-    t16 = (t5*t5)
-    t17 = (1.0/ca.sqrt(-t1*t16 + 1.0))
-    t18 = ca.if_else(t2, -0.5*t16*t17, 0.0)
-    t19 = ca.sin(t4)
-    t20 = ca.if_else(t2, 0.0, -t19)
-    t21 = ca.if_else(t2, -t5*t1*t17, 0.0)
-    t22 = 2.0*q_1
-    t23 = (0.5)/ca.sqrt(t3)
-    t24 = ca.if_else(t2, 0.0, 1.0)
-    t25 = t22*t24
-    t26 = t25*t23
-    t27 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1)
-    t28 = t1*(2.505210838544172e-08 - t27)
-    t29 = t1*(2.7557319223985893e-06 - t28)
-    t30 = t1*(0.0001984126984126984 - t29)
-    t31 = t1*(0.008333333333333333 - t30) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t27 - 2.505210838544172e-08) + t28 - 2.7557319223985893e-06) + t29 - 0.0001984126984126984) + t30 - 0.008333333333333333) - 0.16666666666666666
-    t32 = t22*t31
-    t33 = t22*t18 + t26*t20 + t32*t21
-    t34 = t33*t0
-    t35 = 2.0*q_2
-    t36 = t35*t24
-    t37 = t36*t23
-    t38 = t35*t31
-    t39 = t35*t18 + t37*t20 + t38*t21
-    t40 = t39*t0
-    t41 = 2.0*q_3
-    t42 = t41*t24
-    t43 = t42*t23
-    t44 = t41*t31
-    t45 = t41*t18 + t43*t20 + t44*t21
-    t46 = t45*t0
-    t47 = t10
-    t48 = ca.if_else(t2, 0.0, (ca.cos(t4)/t4) + ((-t19)/t4/t4))
-    t49 = ca.if_else(t2, 1.0, 0.0)
-    t50 = t26*t48 + t32*t49
-    t51 = t8 + t50*q_1
-    t52 = t51*t0
-    t53 = t37*t48 + t38*t49
-    t54 = t53*q_1
-    t55 = t54*t0
-    t56 = t43*t48 + t44*t49
-    t57 = t56*q_1
-    t58 = t57*t0
-    t59 = t12
-    t60 = t50*q_2
-    t61 = t60*t0
-    t62 = t8 + t53*q_2
-    t63 = t62*t0
-    t64 = t56*q_2
-    t65 = t64*t0
-    t66 = t14
-    t67 = t50*q_3
-    t68 = t67*t0
-    t69 = t53*q_3
-    t70 = t69*t0
-    t71 = t8 + t56*q_3
-    t72 = t71*t0
+    t5 = 1.0 - t1 * (
+        0.16666666666666666
+        - t1
+        * (
+            0.008333333333333333
+            - t1
+            * (
+                0.0001984126984126984
+                - t1
+                * (
+                    2.7557319223985893e-06
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                )
+            )
+        )
+    )
+    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
+    t16 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        t15 * q_0 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666)) + 1.0,
+        ca.exp(q_0),
+    )
+    t17 = t6 * t16
+    t18 = t5 * t5
+    t19 = 1.0 / ca.sqrt(1.0 - t1 * t18)
+    t20 = ca.if_else(t2, -0.5 * t18 * t19, 0.0)
+    t21 = ca.sin(t4)
+    t22 = ca.if_else(t2, 0.0, -t21)
+    t23 = ca.if_else(t2, -t5 * t1 * t19, 0.0)
+    t24 = 2.0 * q_1
+    t25 = (0.5) / ca.sqrt(t3)
+    t26 = ca.if_else(t2, 0.0, 1.0)
+    t27 = t24 * t26
+    t28 = t27 * t25
+    t29 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
+    t30 = t1 * (2.505210838544172e-08 - t29)
+    t31 = t1 * (2.7557319223985893e-06 - t30)
+    t32 = t1 * (0.0001984126984126984 - t31)
+    t33 = (
+        t1 * (0.008333333333333333 - t32)
+        - t1
+        * (
+            t32
+            - t1
+            * (
+                t31
+                - t1
+                * (
+                    t30
+                    - t1 * (t29 - t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t34 = t24 * t33
+    t35 = t24 * t20 + t28 * t22 + t34 * t23
+    t36 = t35 * t0
+    t37 = 2.0 * q_2
+    t38 = t37 * t26
+    t39 = t38 * t25
+    t40 = t37 * t33
+    t41 = t37 * t20 + t39 * t22 + t40 * t23
+    t42 = t41 * t0
+    t43 = 2.0 * q_3
+    t44 = t43 * t26
+    t45 = t44 * t25
+    t46 = t43 * t33
+    t47 = t43 * t20 + t45 * t22 + t46 * t23
+    t48 = t47 * t0
+    t49 = t9 * t16
+    t50 = ca.if_else(t2, 0.0, (ca.cos(t4) / t4) + ((-t21) / t4 / t4))
+    t51 = ca.if_else(t2, 1.0, 0.0)
+    t52 = t28 * t50 + t34 * t51
+    t53 = t8 + t52 * q_1
+    t54 = t53 * t0
+    t55 = t39 * t50 + t40 * t51
+    t56 = t55 * q_1
+    t57 = t56 * t0
+    t58 = t45 * t50 + t46 * t51
+    t59 = t58 * q_1
+    t60 = t59 * t0
+    t61 = t11 * t16
+    t62 = t52 * q_2
+    t63 = t62 * t0
+    t64 = t8 + t55 * q_2
+    t65 = t64 * t0
+    t66 = t58 * q_2
+    t67 = t66 * t0
+    t68 = t13 * t16
+    t69 = t52 * q_3
+    t70 = t69 * t0
+    t71 = t55 * q_3
+    t72 = t71 * t0
+    t73 = t8 + t58 * q_3
+    t74 = t73 * t0
     return (
         pack(kind, (4, 1), [t7, t10, t12, t14]),
-        pack(kind, (4, 4), [t15, t34, t40, t46, t47, t52, t55, t58, t59, t61, t63, t65, t66, t68, t70, t72]),
+        pack(kind, (4, 4), [t17, t36, t42, t48, t49, t54, t57, t60, t61, t63, t65, t67, t68, t70, t72, t74]),
     )
 
 
@@ -153,60 +220,81 @@ def log(q):
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.eq(q_1, 0.0)
-    t7 = ca.eq(q_2, 0.0)
-    t8 = ca.eq(q_3, 0.0)
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), ca.lt(q_0, 0.0))
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t11 = ca.logic_not(t10)
-    t12 = ca.if_else(t11, 1.0, q_0)
-    t13 = (q_1/t12)
-    t14 = (q_2/t12)
-    t15 = (q_3/t12)
-    t16 = (t13*t13) + (t14*t14) + (t15*t15)
-    t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t18 = ca.ge(q_0, 0.0)
-    t19 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), t18)
-    t20 = ca.logic_not(ca.logic_and(t11, ca.logic_not(ca.logic_and(ca.logic_and(t6, t7), t8))))
-    t21 = ca.if_else(t20, 1.0, q_1)
-    t22 = ca.if_else(t20, 0.0, q_2)
-    t23 = ca.if_else(t20, 0.0, q_3)
-    t24 = (t21*t21) + (t22*t22) + (t23*t23)
-    t25 = ca.sqrt(t24)
-    t26 = ca.le(t25, ca.fabs(q_0))
-    t27 = ca.if_else(t26, 1.0, t25)
-    t28 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t29 = ca.atan((t25/t28))
-    t30 = ca.if_else(t18, t29, t29 + 3.141592653589793)
-    t31 = ca.if_else(t26, t30, -ca.atan((q_0/t27)) + 1.5707963267948966)
-    t32 = (t31/t25)
-    t33 = ca.if_else(t19, 0.0, t32*t21)
-    t34 = ca.if_else(t10, t13*t17, t33)
-    t35 = ca.if_else(t9, 3.141592653589793, t34)
-    t36 = ca.if_else(t19, 0.0, t32*t22)
-    t37 = ca.if_else(t10, t14*t17, t36)
-    t38 = ca.if_else(t9, 0.0, t37)
-    t39 = ca.if_else(t19, 0.0, t32*t23)
-    t40 = ca.if_else(t10, t15*t17, t39)
-    t41 = ca.if_else(t9, 0.0, t40)
-    return (
-        pack(kind, (4, 1), [t5, t35, t38, t41]),
-    )[0]
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t12 = ca.logic_not(t11)
+    t13 = ca.if_else(t12, 1.0, q_0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
+        0.3333333333333333
+        - t17
+        * (
+            0.2
+            - t17
+            * (
+                0.14285714285714285
+                - t17
+                * (
+                    0.1111111111111111
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                )
+            )
+        )
+    )
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
+    t22 = ca.if_else(t21, 1.0, q_1)
+    t23 = ca.if_else(t21, 0.0, q_2)
+    t24 = ca.if_else(t21, 0.0, q_3)
+    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
+    t26 = ca.sqrt(t25)
+    t27 = ca.le(t26, ca.fabs(q_0))
+    t28 = ca.if_else(t27, 1.0, t26)
+    t29 = 6.123233995736766e-17 - ca.atan((q_0 / t28))
+    t30 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t31 = ca.atan((t26 / t30))
+    t32 = t31 + 1.2246467991473532e-16
+    t33 = ca.if_else(t19, t31, t32 + 3.141592653589793)
+    t34 = ca.if_else(t27, t33, t29 + 1.5707963267948966)
+    t35 = t34 / t26
+    t36 = ca.if_else(t20, 0.0, t35 * t22)
+    t37 = ca.if_else(t11, t14 * t18, t36)
+    t38 = ca.if_else(t10, 3.141592653589793, t37)
+    t39 = ca.if_else(t20, 0.0, t35 * t23)
+    t40 = ca.if_else(t11, t15 * t18, t39)
+    t41 = ca.if_else(t10, 0.0, t40)
+    t42 = ca.if_else(t20, 0.0, t35 * t24)
+    t43 = ca.if_else(t11, t16 * t18, t42)
+    t44 = ca.if_else(t10, 0.0, t43)
+    return (pack(kind, (4, 1), [t6, t38, t41, t44]),)[0]
 
 
 def log_with_jacobians(q):
@@ -217,166 +305,226 @@ def log_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.eq(q_1, 0.0)
-    t7 = ca.eq(q_2, 0.0)
-    t8 = ca.eq(q_3, 0.0)
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), ca.lt(q_0, 0.0))
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t11 = ca.logic_not(t10)
-    t12 = ca.if_else(t11, 1.0, q_0)
-    t13 = (q_1/t12)
-    t14 = (q_2/t12)
-    t15 = (q_3/t12)
-    t16 = (t13*t13) + (t14*t14) + (t15*t15)
-    t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t18 = ca.ge(q_0, 0.0)
-    t19 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), t18)
-    t20 = ca.logic_not(ca.logic_and(t11, ca.logic_not(ca.logic_and(ca.logic_and(t6, t7), t8))))
-    t21 = ca.if_else(t20, 1.0, q_1)
-    t22 = ca.if_else(t20, 0.0, q_2)
-    t23 = ca.if_else(t20, 0.0, q_3)
-    t24 = (t21*t21) + (t22*t22) + (t23*t23)
-    t25 = ca.sqrt(t24)
-    t26 = ca.le(t25, ca.fabs(q_0))
-    t27 = ca.if_else(t26, 1.0, t25)
-    t28 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t29 = ca.atan((t25/t28))
-    t30 = ca.if_else(t18, t29, t29 + 3.141592653589793)
-    t31 = ca.if_else(t26, t30, -ca.atan((q_0/t27)) + 1.5707963267948966)
-    t32 = (t31/t25)
-    t33 = ca.if_else(t19, 0.0, t32*t21)
-    t34 = ca.if_else(t10, t13*t17, t33)
-    t35 = ca.if_else(t9, 3.141592653589793, t34)
-    t36 = ca.if_else(t19, 0.0, t32*t22)
-    t37 = ca.if_else(t10, t14*t17, t36)
-    t38 = ca.if_else(t9, 0.0, t37)
-    t39 = ca.if_else(t19, 0.0, t32*t23)
-    t40 = ca.if_else(t10, t15*t17, t39)
-    t41 = ca.if_else(t9, 0.0, t40)
-    t42 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t43 = ca.if_else(t2, ((0.5)/(t4 + 1.0)), 0.0)
-    t44 = ca.if_else(t2, 0.0, 1.0)
-    t45 = 2.0*q_0
-    t46 = t45*t44
-    t47 = ca.logic_not(t2)
-    t48 = ca.if_else(t47, 0.0, t45)
-    t49 = t46*t42 + t48*t43
-    t50 = 2.0*q_1
-    t51 = t50*t44
-    t52 = ca.if_else(t47, 0.0, t50)
-    t53 = t51*t42 + t52*t43
-    t54 = 2.0*q_2
-    t55 = t54*t44
-    t56 = ca.if_else(t47, 0.0, t54)
-    t57 = t55*t42 + t56*t43
-    t58 = 2.0*q_3
-    t59 = t58*t44
-    t60 = ca.if_else(t47, 0.0, t58)
-    t61 = t59*t42 + t60*t43
-    t62 = ca.if_else(t9, 0.0, 1.0)
-    t63 = ca.if_else(t19, 0.0, t21)
-    t64 = ca.if_else(t10, 0.0, t63)
-    t65 = ca.if_else(t10, t17, 0.0)
-    t66 = t16*(0.07692307692307693 - 0.06666666666666667*t16)
-    t67 = t16*(0.09090909090909091 - t66)
-    t68 = t16*(0.1111111111111111 - t67)
-    t69 = t16*(0.14285714285714285 - t68)
-    t70 = t16*(0.2 - t69) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t66 - 0.09090909090909091) + t67 - 0.1111111111111111) + t68 - 0.14285714285714285) + t69 - 0.2) - 0.3333333333333333
-    t71 = ca.if_else(t10, t13*t70, 0.0)
-    t72 = ca.if_else(t11, 0.0, 1.0)
-    t73 = (t72/t12/t12)
-    t74 = -t73*q_1
-    t75 = 2.0*t13
-    t76 = 2.0*t14
-    t77 = 2.0*t15
-    t78 = -t73*q_2
-    t79 = -t73*q_3
-    t80 = t74*t75 + t78*t76 + t79*t77
-    t81 = ca.if_else(t26, 1.0, 0.0)
-    t82 = (t81/t25)
-    t83 = (t25*t25)
-    t84 = 1.0 + (t83/t28/t28)
-    t85 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t86 = ((-t85*t25)/t84/t28/t28)
-    t87 = 1.0 + ((q_0*q_0)/t27/t27)
-    t88 = ca.if_else(t26, 0.0, ((-1.0)/t87/t27))
-    t89 = t86*t82 + (t88/t25)
-    t90 = t89*t64 + t74*t65 + t80*t71
-    t91 = t90*t62
-    t92 = ca.if_else(t19, 0.0, t32)
-    t93 = ca.if_else(t10, 0.0, t92)
-    t94 = (1.0/(t12))
-    t95 = t94*t75
-    t96 = ca.if_else(t20, 0.0, 1.0)
-    t97 = ca.if_else(t26, 0.0, (q_0/t87/t27/t27))
-    t98 = (t97/t25)
-    t99 = (t31/t83)
-    t100 = (0.5)/ca.sqrt(t24)
-    t101 = 2.0*t21*t96
-    t102 = t101*t100
-    t103 = ca.if_else(t26, 0.0, 1.0)
-    t104 = t102*t103
-    t105 = (1.0/t84/t28)
-    t106 = t102*t105
-    t107 = t104*t98 + t106*t82 - t102*t99
-    t108 = t107*t64 + t94*t65 + t95*t71 + t93*t96
-    t109 = t108*t62
-    t110 = t94*t76
-    t111 = 2.0*t22*t96
-    t112 = t111*t100
-    t113 = t112*t103
-    t114 = t112*t105
-    t115 = t113*t98 + t114*t82 - t112*t99
-    t116 = t115*t64 + t110*t71
-    t117 = t116*t62
-    t118 = t94*t77
-    t119 = 2.0*t23*t96
-    t120 = t119*t100
-    t121 = t120*t103
-    t122 = t120*t105
-    t123 = t121*t98 + t122*t82 - t120*t99
-    t124 = t123*t64 + t118*t71
-    t125 = t124*t62
-    t126 = ca.if_else(t19, 0.0, t22)
-    t127 = ca.if_else(t10, 0.0, t126)
-    t128 = ca.if_else(t10, t14*t70, 0.0)
-    t129 = t89*t127 + t78*t65 + t80*t128
-    t130 = t129*t62
-    t131 = t107*t127 + t95*t128
-    t132 = t131*t62
-    t133 = t115*t127 + t94*t65 + t110*t128 + t93*t96
-    t134 = t133*t62
-    t135 = t123*t127 + t118*t128
-    t136 = t135*t62
-    t137 = ca.if_else(t19, 0.0, t23)
-    t138 = ca.if_else(t10, 0.0, t137)
-    t139 = ca.if_else(t10, t15*t70, 0.0)
-    t140 = t89*t138 + t79*t65 + t80*t139
-    t141 = t140*t62
-    t142 = t107*t138 + t95*t139
-    t143 = t142*t62
-    t144 = t115*t138 + t110*t139
-    t145 = t144*t62
-    t146 = t123*t138 + t94*t65 + t118*t139 + t93*t96
-    t147 = t146*t62
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t12 = ca.logic_not(t11)
+    t13 = ca.if_else(t12, 1.0, q_0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
+        0.3333333333333333
+        - t17
+        * (
+            0.2
+            - t17
+            * (
+                0.14285714285714285
+                - t17
+                * (
+                    0.1111111111111111
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                )
+            )
+        )
+    )
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
+    t22 = ca.if_else(t21, 1.0, q_1)
+    t23 = ca.if_else(t21, 0.0, q_2)
+    t24 = ca.if_else(t21, 0.0, q_3)
+    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
+    t26 = ca.sqrt(t25)
+    t27 = ca.le(t26, ca.fabs(q_0))
+    t28 = ca.if_else(t27, 1.0, t26)
+    t29 = 6.123233995736766e-17 - ca.atan((q_0 / t28))
+    t30 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t31 = ca.atan((t26 / t30))
+    t32 = t31 + 1.2246467991473532e-16
+    t33 = ca.if_else(t19, t31, t32 + 3.141592653589793)
+    t34 = ca.if_else(t27, t33, t29 + 1.5707963267948966)
+    t35 = t34 / t26
+    t36 = ca.if_else(t20, 0.0, t35 * t22)
+    t37 = ca.if_else(t11, t14 * t18, t36)
+    t38 = ca.if_else(t10, 3.141592653589793, t37)
+    t39 = ca.if_else(t20, 0.0, t35 * t23)
+    t40 = ca.if_else(t11, t15 * t18, t39)
+    t41 = ca.if_else(t10, 0.0, t40)
+    t42 = ca.if_else(t20, 0.0, t35 * t24)
+    t43 = ca.if_else(t11, t16 * t18, t42)
+    t44 = ca.if_else(t10, 0.0, t43)
+    t45 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t46 = t4 * (0.25 - 0.2 * t4)
+    t47 = t4 * (0.3333333333333333 - t46)
+    t48 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (t47 - t4 * (t46 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t47),
+        (1.0 / (t4 + 1.0)),
+    )
+    t49 = ca.if_else(t2, (0.5) * t48, 0.0)
+    t50 = ca.if_else(t2, 0.0, 1.0)
+    t51 = 2.0 * q_0
+    t52 = t51 * t50
+    t53 = ca.logic_not(t2)
+    t54 = ca.if_else(t53, 0.0, t51)
+    t55 = t52 * t45 + t54 * t49
+    t56 = 2.0 * q_1
+    t57 = t56 * t50
+    t58 = ca.if_else(t53, 0.0, t56)
+    t59 = t57 * t45 + t58 * t49
+    t60 = 2.0 * q_2
+    t61 = t60 * t50
+    t62 = ca.if_else(t53, 0.0, t60)
+    t63 = t61 * t45 + t62 * t49
+    t64 = 2.0 * q_3
+    t65 = t64 * t50
+    t66 = ca.if_else(t53, 0.0, t64)
+    t67 = t65 * t45 + t66 * t49
+    t68 = ca.if_else(t10, 0.0, 1.0)
+    t69 = ca.if_else(t20, 0.0, t22)
+    t70 = ca.if_else(t11, 0.0, t69)
+    t71 = ca.if_else(t11, t18, 0.0)
+    t72 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+    t73 = t17 * (0.09090909090909091 - t72)
+    t74 = t17 * (0.1111111111111111 - t73)
+    t75 = t17 * (0.14285714285714285 - t74)
+    t76 = (
+        t17 * (0.2 - t75)
+        - t17
+        * (
+            t75
+            - t17
+            * (
+                t74
+                - t17
+                * (
+                    t73
+                    - t17 * (t72 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t77 = ca.if_else(t11, t14 * t76, 0.0)
+    t78 = ca.if_else(t12, 0.0, 1.0)
+    t79 = t78 / t13 / t13
+    t80 = -t79 * q_1
+    t81 = 2.0 * t14
+    t82 = 2.0 * t15
+    t83 = 2.0 * t16
+    t84 = -t79 * q_2
+    t85 = -t79 * q_3
+    t86 = t80 * t81 + t84 * t82 + t85 * t83
+    t87 = ca.if_else(t19, 0.0, 1.0)
+    t88 = ca.if_else(t27, t87, 0.0)
+    t89 = t26 * t26
+    t90 = 1.0 + (t89 / t30 / t30)
+    t91 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t92 = (-t91 * t26) / t90 / t30 / t30
+    t93 = t92 / t26
+    t94 = ca.if_else(t19, 1.0, 0.0)
+    t95 = ca.if_else(t27, t94, 0.0)
+    t96 = ca.if_else(t27, 0.0, 1.0)
+    t97 = t96 / t26
+    t98 = 1.0 + ((q_0 * q_0) / t28 / t28)
+    t99 = (-1.0) / t98 / t28
+    t100 = t99 * t97 + t88 * t93 + t93 * t95
+    t101 = t100 * t70 + t80 * t71 + t86 * t77
+    t102 = t101 * t68
+    t103 = ca.if_else(t20, 0.0, t35)
+    t104 = ca.if_else(t11, 0.0, t103)
+    t105 = 1.0 / (t13)
+    t106 = t105 * t81
+    t107 = ca.if_else(t21, 0.0, 1.0)
+    t108 = (0.5) / ca.sqrt(t25)
+    t109 = 2.0 * t22 * t107
+    t110 = t109 * t108
+    t111 = 1.0 / t90 / t30
+    t112 = t110 * t111
+    t113 = t112 / t26
+    t114 = t34 / t89
+    t115 = q_0 / t98 / t28 / t28
+    t116 = t110 * t96
+    t117 = t116 * t115
+    t118 = t117 * t97 + t88 * t113 + t95 * t113 - t110 * t114
+    t119 = t118 * t70 + t105 * t71 + t106 * t77 + t104 * t107
+    t120 = t119 * t68
+    t121 = t105 * t82
+    t122 = 2.0 * t23 * t107
+    t123 = t122 * t108
+    t124 = t123 * t111
+    t125 = t124 / t26
+    t126 = t123 * t96
+    t127 = t126 * t115
+    t128 = t127 * t97 + t88 * t125 + t95 * t125 - t123 * t114
+    t129 = t128 * t70 + t121 * t77
+    t130 = t129 * t68
+    t131 = t105 * t83
+    t132 = 2.0 * t24 * t107
+    t133 = t132 * t108
+    t134 = t133 * t111
+    t135 = t134 / t26
+    t136 = t133 * t96
+    t137 = t136 * t115
+    t138 = t137 * t97 + t88 * t135 + t95 * t135 - t133 * t114
+    t139 = t138 * t70 + t131 * t77
+    t140 = t139 * t68
+    t141 = ca.if_else(t20, 0.0, t23)
+    t142 = ca.if_else(t11, 0.0, t141)
+    t143 = ca.if_else(t11, t15 * t76, 0.0)
+    t144 = t100 * t142 + t84 * t71 + t86 * t143
+    t145 = t144 * t68
+    t146 = t118 * t142 + t106 * t143
+    t147 = t146 * t68
+    t148 = t128 * t142 + t105 * t71 + t121 * t143 + t104 * t107
+    t149 = t148 * t68
+    t150 = t138 * t142 + t131 * t143
+    t151 = t150 * t68
+    t152 = ca.if_else(t20, 0.0, t24)
+    t153 = ca.if_else(t11, 0.0, t152)
+    t154 = ca.if_else(t11, t16 * t76, 0.0)
+    t155 = t100 * t153 + t85 * t71 + t86 * t154
+    t156 = t155 * t68
+    t157 = t118 * t153 + t106 * t154
+    t158 = t157 * t68
+    t159 = t128 * t153 + t121 * t154
+    t160 = t159 * t68
+    t161 = t138 * t153 + t105 * t71 + t131 * t154 + t104 * t107
+    t162 = t161 * t68
     return (
-        pack(kind, (4, 1), [t5, t35, t38, t41]),
-        pack(kind, (4, 4), [t49, t53, t57, t61, t91, t109, t117, t125, t130, t132, t134, t136, t141, t143, t145, t147]),
+        pack(kind, (4, 1), [t6, t38, t41, t44]),
+        pack(
+            kind, (4, 4), [t55, t59, t63, t67, t102, t120, t130, t140, t145, t147, t149, t151, t156, t158, t160, t162]
+        ),
     )
 
 
@@ -387,67 +535,125 @@ def power(q, t):
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power", (q, t,))
+        return call(
+            "power",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.exp(t5*t)
-    t7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t8 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t9 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t10 = ca.logic_not(t7)
-    t11 = ca.logic_not(ca.logic_and(t10, ca.logic_not(t8)))
-    t12 = ca.if_else(t11, 1.0, q_1)
-    t13 = ca.if_else(t11, 0.0, q_2)
-    t14 = ca.if_else(t11, 0.0, q_3)
-    t15 = (t12*t12) + (t13*t13) + (t14*t14)
-    t16 = ca.sqrt(t15)
-    t17 = ca.le(t16, ca.fabs(q_0))
-    t18 = ca.if_else(t17, 1.0, t16)
-    t19 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t20 = ca.atan((t16/t19))
-    t21 = ca.if_else(ca.ge(q_0, 0.0), t20, t20 + 3.141592653589793)
-    t22 = ca.if_else(t17, t21, -ca.atan((q_0/t18)) + 1.5707963267948966)
-    t23 = ca.if_else(t8, t9, t22)
-    t24 = t23*t
-    t25 = ca.if_else(t10, 1.0, q_0)
-    t26 = (q_1/t25)
-    t27 = (q_2/t25)
-    t28 = (q_3/t25)
-    t29 = (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t31 = t29*(t30*t30)*(t*t)
-    t32 = ca.lt(t31, 0.1)
-    t33 = ca.if_else(t32, 1.0, t31)
-    t34 = ca.sqrt(t33)
-    t35 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t36 = ca.if_else(t32, ca.sqrt(-t31*(t35*t35) + 1.0), ca.cos(t34))
-    t37 = ca.if_else(t7, t36, ca.cos(t24))
-    t38 = t6*t37
-    t39 = ca.if_else(t32, t35, (ca.sin(t34)/t34))
-    t40 = t39*t30*t
-    t41 = (ca.sin(t24)/t16)
-    t42 = ca.if_else(t7, t26*t40, t12*t41)
-    t43 = t6*t42
-    t44 = ca.if_else(t7, t27*t40, t13*t41)
-    t45 = t6*t44
-    t46 = ca.if_else(t7, t28*t40, t14*t41)
-    t47 = t6*t46
-    return (
-        pack(kind, (4, 1), [t38, t43, t45, t47]),
-    )[0]
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
+    t14 = ca.if_else(t13, 1.0, q_1)
+    t15 = ca.if_else(t13, 0.0, q_2)
+    t16 = ca.if_else(t13, 0.0, q_3)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t20 = ca.if_else(t19, 1.0, t18)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t10, t11, t26)
+    t28 = t27 * t
+    t29 = ca.if_else(t12, 1.0, q_0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
+        0.3333333333333333
+        - t33
+        * (
+            0.2
+            - t33
+            * (
+                0.14285714285714285
+                - t33
+                * (
+                    0.1111111111111111
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                )
+            )
+        )
+    )
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t37 = ca.if_else(t36, 1.0, t35)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
+        0.16666666666666666
+        - t35
+        * (
+            0.008333333333333333
+            - t35
+            * (
+                0.0001984126984126984
+                - t35
+                * (
+                    2.7557319223985893e-06
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                )
+            )
+        )
+    )
+    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
+    t41 = ca.if_else(t9, t40, ca.cos(t28))
+    t42 = t8 * t41
+    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28) / t18
+    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
+    t49 = t8 * t48
+    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
+    t51 = t8 * t50
+    return (pack(kind, (4, 1), [t42, t47, t49, t51]),)[0]
 
 
 def power_with_jacobians(q, t):
@@ -458,260 +664,386 @@ def power_with_jacobians(q, t):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_with_jacobians", (q, t,))
+        return call(
+            "power_with_jacobians",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.exp(t5*t)
-    t7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t8 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t9 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t10 = ca.logic_not(t7)
-    t11 = ca.logic_not(ca.logic_and(t10, ca.logic_not(t8)))
-    t12 = ca.if_else(t11, 1.0, q_1)
-    t13 = ca.if_else(t11, 0.0, q_2)
-    t14 = ca.if_else(t11, 0.0, q_3)
-    t15 = (t12*t12) + (t13*t13) + (t14*t14)
-    t16 = ca.sqrt(t15)
-    t17 = ca.le(t16, ca.fabs(q_0))
-    t18 = ca.if_else(t17, 1.0, t16)
-    t19 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t20 = ca.atan((t16/t19))
-    t21 = ca.if_else(ca.ge(q_0, 0.0), t20, t20 + 3.141592653589793)
-    t22 = ca.if_else(t17, t21, -ca.atan((q_0/t18)) + 1.5707963267948966)
-    t23 = ca.if_else(t8, t9, t22)
-    t24 = t23*t
-    t25 = ca.if_else(t10, 1.0, q_0)
-    t26 = (q_1/t25)
-    t27 = (q_2/t25)
-    t28 = (q_3/t25)
-    t29 = (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t31 = t29*(t30*t30)*(t*t)
-    t32 = ca.lt(t31, 0.1)
-    t33 = ca.if_else(t32, 1.0, t31)
-    t34 = ca.sqrt(t33)
-    t35 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t36 = ca.if_else(t32, ca.sqrt(-t31*(t35*t35) + 1.0), ca.cos(t34))
-    t37 = ca.if_else(t7, t36, ca.cos(t24))
-    t38 = t6*t37
-    t39 = ca.if_else(t32, t35, (ca.sin(t34)/t34))
-    t40 = t39*t30*t
-    t41 = (ca.sin(t24)/t16)
-    t42 = ca.if_else(t7, t26*t40, t12*t41)
-    t43 = t6*t42
-    t44 = ca.if_else(t7, t27*t40, t13*t41)
-    t45 = t6*t44
-    t46 = ca.if_else(t7, t28*t40, t14*t41)
-    t47 = t6*t46
-    t48 = ca.if_else(t7, 1.0, 0.0)
-    t49 = t6*t48
-    t50 = ca.sin(t24)
-    t51 = ca.if_else(t7, 0.0, -t50*t)
-    t52 = t6*t51
-    t53 = (t35*t35)
-    t54 = (1.0/ca.sqrt(-t31*t53 + 1.0))
-    t55 = ca.if_else(t32, -0.5*t53*t54, 0.0)
-    t56 = ca.sin(t34)
-    t57 = ca.if_else(t32, 0.0, -t56)
-    t58 = ca.if_else(t32, -t31*t35*t54, 0.0)
-    t59 = (t30*t30)
-    t60 = (t*t)
-    t61 = t59*t60
-    t62 = 2.0*t29
-    t63 = t30*t60*t62
-    t64 = 2.0*t26
-    t65 = 2.0*t27
-    t66 = 2.0*t28
-    t67 = ca.if_else(t10, 0.0, 1.0)
-    t68 = (t67/t25/t25)
-    t69 = -t68*q_1
-    t70 = -t68*q_2
-    t71 = -t68*q_3
-    t72 = t69*t64 + t70*t65 + t71*t66
-    t73 = t29*(0.07692307692307693 - 0.06666666666666667*t29)
-    t74 = t29*(0.09090909090909091 - t73)
-    t75 = t29*(0.1111111111111111 - t74)
-    t76 = t29*(0.14285714285714285 - t75)
-    t77 = t29*(0.2 - t76) - t29*(-t29*(-t29*(-t29*(-t29*((0.13333333333333333)*t29 - 0.07692307692307693) + t73 - 0.09090909090909091) + t74 - 0.1111111111111111) + t75 - 0.14285714285714285) + t76 - 0.2) - 0.3333333333333333
-    t78 = t72*t77
-    t79 = t72*t61 + t78*t63
-    t80 = (0.5)/ca.sqrt(t33)
-    t81 = ca.if_else(t32, 0.0, 1.0)
-    t82 = t79*t81
-    t83 = t82*t80
-    t84 = t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31)
-    t85 = t31*(2.505210838544172e-08 - t84)
-    t86 = t31*(2.7557319223985893e-06 - t85)
-    t87 = t31*(0.0001984126984126984 - t86)
-    t88 = t31*(0.008333333333333333 - t87) - t31*(-t31*(-t31*(-t31*(-t31*((1.5294327463639633e-12)*t31 - 1.6059043836821613e-10) + t84 - 2.505210838544172e-08) + t85 - 2.7557319223985893e-06) + t86 - 0.0001984126984126984) + t87 - 0.008333333333333333) - 0.16666666666666666
-    t89 = t79*t88
-    t90 = t79*t55 + t83*t57 + t89*t58
-    t91 = ca.if_else(t17, 1.0, 0.0)
-    t92 = ca.if_else(t8, 0.0, t91)
-    t93 = (t16*t16)
-    t94 = 1.0 + (t93/t19/t19)
-    t95 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t96 = ((-t16*t95)/t94/t19/t19)
-    t97 = 1.0 + ((q_0*q_0)/t18/t18)
-    t98 = ca.if_else(t17, 0.0, ((-1.0)/t97/t18))
-    t99 = ca.if_else(t8, 0.0, t98)
-    t100 = t96*t92 + t99
-    t101 = t6*t
-    t102 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t103 = ca.if_else(t2, ((0.5)/(t4 + 1.0)), 0.0)
-    t104 = ca.if_else(t2, 0.0, 1.0)
-    t105 = 2.0*q_0
-    t106 = t105*t104
-    t107 = ca.logic_not(t2)
-    t108 = ca.if_else(t107, 0.0, t105)
-    t109 = t106*t102 + t108*t103
-    t110 = t109*t101
-    t111 = t90*t49 + t100*t52 + t110*t37
-    t112 = (1.0/(t25))
-    t113 = t112*t64
-    t114 = t113*t77
-    t115 = t113*t61 + t114*t63
-    t116 = t115*t81
-    t117 = t116*t80
-    t118 = t115*t88
-    t119 = t115*t55 + t117*t57 + t118*t58
-    t120 = ca.if_else(t17, 0.0, (q_0/t97/t18/t18))
-    t121 = ca.if_else(t8, 0.0, t120)
-    t122 = ca.if_else(t17, 0.0, 1.0)
-    t123 = (0.5)/ca.sqrt(t15)
-    t124 = ca.if_else(t11, 0.0, 1.0)
-    t125 = 2.0*t12*t124
-    t126 = t125*t123
-    t127 = t126*t122
-    t128 = (1.0/t94/t19)
-    t129 = t126*t128
-    t130 = t127*t121 + t129*t92
-    t131 = 2.0*q_1
-    t132 = t131*t104
-    t133 = ca.if_else(t107, 0.0, t131)
-    t134 = t132*t102 + t133*t103
-    t135 = t134*t101
-    t136 = t119*t49 + t130*t52 + t135*t37
-    t137 = t112*t65
-    t138 = t137*t77
-    t139 = t137*t61 + t138*t63
-    t140 = t139*t81
-    t141 = t140*t80
-    t142 = t139*t88
-    t143 = t139*t55 + t141*t57 + t142*t58
-    t144 = 2.0*t13*t124
-    t145 = t144*t123
-    t146 = t145*t122
-    t147 = t145*t128
-    t148 = t146*t121 + t147*t92
-    t149 = 2.0*q_2
-    t150 = t149*t104
-    t151 = ca.if_else(t107, 0.0, t149)
-    t152 = t150*t102 + t151*t103
-    t153 = t152*t101
-    t154 = t143*t49 + t148*t52 + t153*t37
-    t155 = t112*t66
-    t156 = t155*t77
-    t157 = t155*t61 + t156*t63
-    t158 = t157*t81
-    t159 = t158*t80
-    t160 = t157*t88
-    t161 = t157*t55 + t159*t57 + t160*t58
-    t162 = 2.0*t14*t124
-    t163 = t162*t123
-    t164 = t163*t122
-    t165 = t163*t128
-    t166 = t164*t121 + t165*t92
-    t167 = 2.0*q_3
-    t168 = t167*t104
-    t169 = ca.if_else(t107, 0.0, t167)
-    t170 = t168*t102 + t169*t103
-    t171 = t170*t101
-    t172 = t161*t49 + t166*t52 + t171*t37
-    t173 = t26*t
-    t174 = ca.if_else(t7, t30*t173, 0.0)
-    t175 = t6*t174
-    t176 = ca.if_else(t7, t40, 0.0)
-    t177 = t6*t176
-    t178 = ca.if_else(t7, 0.0, t12)
-    t179 = t6*t178
-    t180 = ca.if_else(t7, t39*t173, 0.0)
-    t181 = t6*t180
-    t182 = ca.if_else(t32, 0.0, (ca.cos(t34)/t34) + ((-t56)/t34/t34))
-    t183 = ca.if_else(t32, 1.0, 0.0)
-    t184 = t83*t182 + t89*t183
-    t185 = (ca.cos(t24)/t16)
-    t186 = t185*t
-    t187 = t100*t186
-    t188 = t184*t175 + t69*t177 + t187*t179 + t110*t42 + t78*t181
-    t189 = ca.if_else(t7, 0.0, t41)
-    t190 = t6*t189
-    t191 = t117*t182 + t118*t183
-    t192 = (t50/t93)
-    t193 = -t126*t192 + t130*t186
-    t194 = t191*t175 + t112*t177 + t193*t179 + t135*t42 + t114*t181 + t124*t190
-    t195 = t141*t182 + t142*t183
-    t196 = -t145*t192 + t148*t186
-    t197 = t195*t175 + t196*t179 + t153*t42 + t138*t181
-    t198 = t159*t182 + t160*t183
-    t199 = -t163*t192 + t166*t186
-    t200 = t198*t175 + t199*t179 + t171*t42 + t156*t181
-    t201 = t27*t
-    t202 = ca.if_else(t7, t30*t201, 0.0)
-    t203 = t6*t202
-    t204 = ca.if_else(t7, 0.0, t13)
-    t205 = t6*t204
-    t206 = ca.if_else(t7, t39*t201, 0.0)
-    t207 = t6*t206
-    t208 = t184*t203 + t187*t205 + t110*t44 + t70*t177 + t78*t207
-    t209 = t191*t203 + t193*t205 + t135*t44 + t114*t207
-    t210 = t195*t203 + t112*t177 + t196*t205 + t153*t44 + t138*t207 + t124*t190
-    t211 = t198*t203 + t199*t205 + t171*t44 + t156*t207
-    t212 = t28*t
-    t213 = ca.if_else(t7, t30*t212, 0.0)
-    t214 = t6*t213
-    t215 = ca.if_else(t7, 0.0, t14)
-    t216 = t6*t215
-    t217 = ca.if_else(t7, t39*t212, 0.0)
-    t218 = t6*t217
-    t219 = t184*t214 + t187*t216 + t110*t46 + t71*t177 + t78*t218
-    t220 = t191*t214 + t193*t216 + t135*t46 + t114*t218
-    t221 = t195*t214 + t196*t216 + t153*t46 + t138*t218
-    t222 = t198*t214 + t112*t177 + t199*t216 + t171*t46 + t156*t218 + t124*t190
-    t223 = t59*t62*t
-    t224 = t223*t81
-    t225 = t224*t80
-    t226 = t223*t88
-    t227 = t223*t55 + t225*t57 + t226*t58
-    t228 = t5*t6
-    t229 = ca.if_else(t7, 0.0, -t23*t50)
-    t230 = t227*t49 + t6*t229 + t228*t37
-    t231 = t225*t182 + t226*t183
-    t232 = t23*t185
-    t233 = t39*t30
-    t234 = ca.if_else(t7, t26*t233, 0.0)
-    t235 = t231*t175 + t232*t179 + t6*t234 + t228*t42
-    t236 = ca.if_else(t7, t27*t233, 0.0)
-    t237 = t231*t203 + t232*t205 + t6*t236 + t228*t44
-    t238 = ca.if_else(t7, t28*t233, 0.0)
-    t239 = t231*t214 + t232*t216 + t6*t238 + t228*t46
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
+    t14 = ca.if_else(t13, 1.0, q_1)
+    t15 = ca.if_else(t13, 0.0, q_2)
+    t16 = ca.if_else(t13, 0.0, q_3)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t20 = ca.if_else(t19, 1.0, t18)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t10, t11, t26)
+    t28 = t27 * t
+    t29 = ca.if_else(t12, 1.0, q_0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
+        0.3333333333333333
+        - t33
+        * (
+            0.2
+            - t33
+            * (
+                0.14285714285714285
+                - t33
+                * (
+                    0.1111111111111111
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                )
+            )
+        )
+    )
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t37 = ca.if_else(t36, 1.0, t35)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
+        0.16666666666666666
+        - t35
+        * (
+            0.008333333333333333
+            - t35
+            * (
+                0.0001984126984126984
+                - t35
+                * (
+                    2.7557319223985893e-06
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                )
+            )
+        )
+    )
+    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
+    t41 = ca.if_else(t9, t40, ca.cos(t28))
+    t42 = t8 * t41
+    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28) / t18
+    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
+    t49 = t8 * t48
+    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
+    t51 = t8 * t50
+    t52 = ca.if_else(t9, 1.0, 0.0)
+    t53 = t8 * t52
+    t54 = ca.sin(t28)
+    t55 = ca.if_else(t9, 0.0, -t54 * t)
+    t56 = t8 * t55
+    t57 = t39 * t39
+    t58 = 1.0 / ca.sqrt(1.0 - t35 * t57)
+    t59 = ca.if_else(t36, -0.5 * t57 * t58, 0.0)
+    t60 = ca.sin(t38)
+    t61 = ca.if_else(t36, 0.0, -t60)
+    t62 = ca.if_else(t36, -t35 * t39 * t58, 0.0)
+    t63 = t34 * t34
+    t64 = t * t
+    t65 = t63 * t64
+    t66 = 2.0 * t33
+    t67 = t34 * t64 * t66
+    t68 = 2.0 * t30
+    t69 = 2.0 * t31
+    t70 = 2.0 * t32
+    t71 = ca.if_else(t12, 0.0, 1.0)
+    t72 = t71 / t29 / t29
+    t73 = -t72 * q_1
+    t74 = -t72 * q_2
+    t75 = -t72 * q_3
+    t76 = t73 * t68 + t74 * t69 + t75 * t70
+    t77 = t33 * (0.07692307692307693 - 0.06666666666666667 * t33)
+    t78 = t33 * (0.09090909090909091 - t77)
+    t79 = t33 * (0.1111111111111111 - t78)
+    t80 = t33 * (0.14285714285714285 - t79)
+    t81 = (
+        t33 * (0.2 - t80)
+        - t33
+        * (
+            t80
+            - t33
+            * (
+                t79
+                - t33
+                * (
+                    t78
+                    - t33 * (t77 - t33 * ((0.13333333333333333) * t33 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t82 = t76 * t81
+    t83 = t76 * t65 + t82 * t67
+    t84 = (0.5) / ca.sqrt(t37)
+    t85 = ca.if_else(t36, 0.0, 1.0)
+    t86 = t83 * t85
+    t87 = t86 * t84
+    t88 = t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35)
+    t89 = t35 * (2.505210838544172e-08 - t88)
+    t90 = t35 * (2.7557319223985893e-06 - t89)
+    t91 = t35 * (0.0001984126984126984 - t90)
+    t92 = (
+        t35 * (0.008333333333333333 - t91)
+        - t35
+        * (
+            t91
+            - t35
+            * (
+                t90
+                - t35
+                * (
+                    t89
+                    - t35
+                    * (t88 - t35 * ((1.5294327463639633e-12) * t35 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t93 = t83 * t92
+    t94 = t83 * t59 + t87 * t61 + t93 * t62
+    t95 = ca.ge(q_0, 0.0)
+    t96 = ca.if_else(t95, 0.0, 1.0)
+    t97 = ca.if_else(t19, t96, 0.0)
+    t98 = ca.if_else(t10, 0.0, t97)
+    t99 = ca.if_else(t95, 1.0, 0.0)
+    t100 = ca.if_else(t19, t99, 0.0)
+    t101 = ca.if_else(t10, 0.0, t100)
+    t102 = ca.if_else(t19, 0.0, 1.0)
+    t103 = ca.if_else(t10, 0.0, t102)
+    t104 = t18 * t18
+    t105 = 1.0 + (t104 / t22 / t22)
+    t106 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t107 = (-t18 * t106) / t105 / t22 / t22
+    t108 = 1.0 + ((q_0 * q_0) / t20 / t20)
+    t109 = (-1.0) / t108 / t20
+    t110 = t107 * t98 + t107 * t101 + t109 * t103
+    t111 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
+    t112 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * t111 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t111) + 1.0,
+        ca.exp(t7),
+    )
+    t113 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t114 = t4 * (0.25 - 0.2 * t4)
+    t115 = t4 * (0.3333333333333333 - t114)
+    t116 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (t115 - t4 * (t114 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t115),
+        (1.0 / (t4 + 1.0)),
+    )
+    t117 = ca.if_else(t2, (0.5) * t116, 0.0)
+    t118 = ca.if_else(t2, 0.0, 1.0)
+    t119 = 2.0 * q_0
+    t120 = t119 * t118
+    t121 = ca.logic_not(t2)
+    t122 = ca.if_else(t121, 0.0, t119)
+    t123 = t120 * t113 + t122 * t117
+    t124 = t123 * t
+    t125 = t124 * t112
+    t126 = t94 * t53 + t110 * t56 + t125 * t41
+    t127 = 1.0 / (t29)
+    t128 = t127 * t68
+    t129 = t128 * t81
+    t130 = t128 * t65 + t129 * t67
+    t131 = t130 * t85
+    t132 = t131 * t84
+    t133 = t130 * t92
+    t134 = t130 * t59 + t132 * t61 + t133 * t62
+    t135 = 1.0 / t105 / t22
+    t136 = (0.5) / ca.sqrt(t17)
+    t137 = ca.if_else(t13, 0.0, 1.0)
+    t138 = 2.0 * t14 * t137
+    t139 = t138 * t136
+    t140 = t139 * t135
+    t141 = q_0 / t108 / t20 / t20
+    t142 = t139 * t102
+    t143 = t142 * t141
+    t144 = t140 * t98 + t140 * t101 + t143 * t103
+    t145 = 2.0 * q_1
+    t146 = t145 * t118
+    t147 = ca.if_else(t121, 0.0, t145)
+    t148 = t146 * t113 + t147 * t117
+    t149 = t148 * t
+    t150 = t149 * t112
+    t151 = t134 * t53 + t144 * t56 + t150 * t41
+    t152 = t127 * t69
+    t153 = t152 * t81
+    t154 = t152 * t65 + t153 * t67
+    t155 = t154 * t85
+    t156 = t155 * t84
+    t157 = t154 * t92
+    t158 = t154 * t59 + t156 * t61 + t157 * t62
+    t159 = 2.0 * t15 * t137
+    t160 = t159 * t136
+    t161 = t160 * t135
+    t162 = t160 * t102
+    t163 = t162 * t141
+    t164 = t161 * t98 + t161 * t101 + t163 * t103
+    t165 = 2.0 * q_2
+    t166 = t165 * t118
+    t167 = ca.if_else(t121, 0.0, t165)
+    t168 = t166 * t113 + t167 * t117
+    t169 = t168 * t
+    t170 = t169 * t112
+    t171 = t158 * t53 + t164 * t56 + t170 * t41
+    t172 = t127 * t70
+    t173 = t172 * t81
+    t174 = t172 * t65 + t173 * t67
+    t175 = t174 * t85
+    t176 = t175 * t84
+    t177 = t174 * t92
+    t178 = t174 * t59 + t176 * t61 + t177 * t62
+    t179 = 2.0 * t16 * t137
+    t180 = t179 * t136
+    t181 = t180 * t135
+    t182 = t180 * t102
+    t183 = t182 * t141
+    t184 = t181 * t98 + t181 * t101 + t183 * t103
+    t185 = 2.0 * q_3
+    t186 = t185 * t118
+    t187 = ca.if_else(t121, 0.0, t185)
+    t188 = t186 * t113 + t187 * t117
+    t189 = t188 * t
+    t190 = t189 * t112
+    t191 = t178 * t53 + t184 * t56 + t190 * t41
+    t192 = t30 * t
+    t193 = ca.if_else(t9, t34 * t192, 0.0)
+    t194 = t8 * t193
+    t195 = ca.if_else(t9, t44, 0.0)
+    t196 = t8 * t195
+    t197 = ca.if_else(t9, 0.0, t14)
+    t198 = t8 * t197
+    t199 = ca.if_else(t9, t43 * t192, 0.0)
+    t200 = t8 * t199
+    t201 = ca.if_else(t36, 0.0, (ca.cos(t38) / t38) + ((-t60) / t38 / t38))
+    t202 = ca.if_else(t36, 1.0, 0.0)
+    t203 = t87 * t201 + t93 * t202
+    t204 = ca.cos(t28) / t18
+    t205 = t204 * t
+    t206 = t110 * t205
+    t207 = t203 * t194 + t73 * t196 + t206 * t198 + t125 * t46 + t82 * t200
+    t208 = ca.if_else(t9, 0.0, t45)
+    t209 = t8 * t208
+    t210 = t132 * t201 + t133 * t202
+    t211 = t54 / t104
+    t212 = t144 * t205 - t139 * t211
+    t213 = t210 * t194 + t127 * t196 + t212 * t198 + t150 * t46 + t129 * t200 + t137 * t209
+    t214 = t156 * t201 + t157 * t202
+    t215 = t164 * t205 - t160 * t211
+    t216 = t214 * t194 + t215 * t198 + t170 * t46 + t153 * t200
+    t217 = t176 * t201 + t177 * t202
+    t218 = t184 * t205 - t180 * t211
+    t219 = t217 * t194 + t218 * t198 + t190 * t46 + t173 * t200
+    t220 = t31 * t
+    t221 = ca.if_else(t9, t34 * t220, 0.0)
+    t222 = t8 * t221
+    t223 = ca.if_else(t9, 0.0, t15)
+    t224 = t8 * t223
+    t225 = ca.if_else(t9, t43 * t220, 0.0)
+    t226 = t8 * t225
+    t227 = t203 * t222 + t206 * t224 + t125 * t48 + t74 * t196 + t82 * t226
+    t228 = t210 * t222 + t212 * t224 + t150 * t48 + t129 * t226
+    t229 = t214 * t222 + t127 * t196 + t215 * t224 + t170 * t48 + t153 * t226 + t137 * t209
+    t230 = t217 * t222 + t218 * t224 + t190 * t48 + t173 * t226
+    t231 = t32 * t
+    t232 = ca.if_else(t9, t34 * t231, 0.0)
+    t233 = t8 * t232
+    t234 = ca.if_else(t9, 0.0, t16)
+    t235 = t8 * t234
+    t236 = ca.if_else(t9, t43 * t231, 0.0)
+    t237 = t8 * t236
+    t238 = t203 * t233 + t206 * t235 + t125 * t50 + t75 * t196 + t82 * t237
+    t239 = t210 * t233 + t212 * t235 + t150 * t50 + t129 * t237
+    t240 = t214 * t233 + t215 * t235 + t170 * t50 + t153 * t237
+    t241 = t217 * t233 + t127 * t196 + t218 * t235 + t190 * t50 + t173 * t237 + t137 * t209
+    t242 = t63 * t66 * t
+    t243 = t242 * t85
+    t244 = t243 * t84
+    t245 = t242 * t92
+    t246 = t242 * t59 + t244 * t61 + t245 * t62
+    t247 = t6 * t112
+    t248 = ca.if_else(t9, 0.0, -t27 * t54)
+    t249 = t246 * t53 + t8 * t248 + t247 * t41
+    t250 = t244 * t201 + t245 * t202
+    t251 = t27 * t204
+    t252 = t43 * t34
+    t253 = ca.if_else(t9, t30 * t252, 0.0)
+    t254 = t250 * t194 + t251 * t198 + t8 * t253 + t247 * t46
+    t255 = ca.if_else(t9, t31 * t252, 0.0)
+    t256 = t250 * t222 + t251 * t224 + t8 * t255 + t247 * t48
+    t257 = ca.if_else(t9, t32 * t252, 0.0)
+    t258 = t250 * t233 + t251 * t235 + t8 * t257 + t247 * t50
     return (
-        pack(kind, (4, 1), [t38, t43, t45, t47]),
-        pack(kind, (4, 4), [t111, t136, t154, t172, t188, t194, t197, t200, t208, t209, t210, t211, t219, t220, t221, t222]),
-        pack(kind, (4, 1), [t230, t235, t237, t239]),
+        pack(kind, (4, 1), [t42, t47, t49, t51]),
+        pack(
+            kind,
+            (4, 4),
+            [t126, t151, t171, t191, t207, t213, t216, t219, t227, t228, t229, t230, t238, t239, t240, t241],
+        ),
+        pack(kind, (4, 1), [t249, t254, t256, t258]),
     )
 
 
@@ -722,12 +1054,27 @@ def power_quat(q, p):
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat", (q, p,))
+        return call(
+            "power_quat",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -740,72 +1087,114 @@ def power_quat(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = 1.0 - t10 * (
+        0.3333333333333333
+        - t10
+        * (
+            0.2
+            - t10
+            * (
+                0.14285714285714285
+                - t10
+                * (
+                    0.1111111111111111
+                    - t10 * (0.09090909090909091 - t10 * (0.07692307692307693 - 0.06666666666666667 * t10))
+                )
+            )
+        )
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
     t15 = ca.if_else(t14, 1.0, q_1)
     t16 = ca.if_else(t14, 0.0, q_2)
     t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15*t15) + (t16*t16) + (t17*t17)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
     t19 = ca.sqrt(t18)
     t20 = ca.le(t19, ca.fabs(q_0))
     t21 = ca.if_else(t20, 1.0, t19)
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t19/t22))
-    t24 = ca.if_else(t12, t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t20, t24, -ca.atan((q_0/t21)) + 1.5707963267948966)
-    t26 = (t25/t19)
-    t27 = ca.if_else(t13, 0.0, t26*t15)
-    t28 = ca.if_else(t4, t7*t11, t27)
-    t29 = ca.if_else(t3, 3.141592653589793, t28)
-    t30 = ca.if_else(t13, 0.0, t26*t16)
-    t31 = ca.if_else(t4, t8*t11, t30)
-    t32 = ca.if_else(t3, 0.0, t31)
-    t33 = ca.if_else(t13, 0.0, t26*t17)
-    t34 = ca.if_else(t4, t9*t11, t33)
-    t35 = ca.if_else(t3, 0.0, t34)
-    t36 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t37 = t36 + (q_0*q_0)
-    t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
-    t39 = ca.if_else(t38, 1.0, t37)
-    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0)*(q_0 + 1.0))
-    t41 = ca.if_else(t38, (0.5)*ca.log1p(t40), (0.5)*ca.log(t39))
-    t42 = -t29*p_1 - t32*p_2 - t35*p_3 + t41*p_0
-    t43 = ca.exp(t42)
-    t44 = t29*p_0 + t41*p_1
-    t45 = t32*p_3 - t35*p_2
-    t46 = t44 + t45
-    t47 = t32*p_0 + t41*p_2
-    t48 = -t29*p_3 + t35*p_1
+    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t24 = ca.atan((t19 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(t12, t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
+    t28 = t27 / t19
+    t29 = ca.if_else(t13, 0.0, t28 * t15)
+    t30 = ca.if_else(t4, t7 * t11, t29)
+    t31 = ca.if_else(t3, 3.141592653589793, t30)
+    t32 = ca.if_else(t13, 0.0, t28 * t16)
+    t33 = ca.if_else(t4, t8 * t11, t32)
+    t34 = ca.if_else(t3, 0.0, t33)
+    t35 = ca.if_else(t13, 0.0, t28 * t17)
+    t36 = ca.if_else(t4, t9 * t11, t35)
+    t37 = ca.if_else(t3, 0.0, t36)
+    t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t39 = t38 + (q_0 * q_0)
+    t40 = ca.logic_and(ca.gt(t39, 0.5), ca.lt(t39, 2.0))
+    t41 = ca.if_else(t40, 1.0, t39)
+    t42 = ca.if_else(ca.logic_not(t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
+    t43 = ca.if_else(
+        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
+        t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
+        ca.log1p(t42),
+    )
+    t44 = ca.if_else(t40, (0.5) * t43, (0.5) * ca.log(t41))
+    t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
+    t46 = ca.if_else(
+        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
+        t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t45),
+    )
+    t47 = t31 * p_0 + t44 * p_1
+    t48 = t34 * p_3 - t37 * p_2
     t49 = t47 + t48
-    t50 = t35*p_0 + t41*p_3
-    t51 = t29*p_2 - t32*p_1
+    t50 = t34 * p_0 + t44 * p_2
+    t51 = t37 * p_1 - t31 * p_3
     t52 = t50 + t51
-    t53 = (t46*t46) + (t49*t49) + (t52*t52)
-    t54 = ca.lt(t53, 0.1)
-    t55 = ca.if_else(t54, 1.0, t53)
-    t56 = ca.sqrt(t55)
-    t57 = -t53*(-t53*(-t53*(-t53*(-t53*(-t53*(1.6059043836821613e-10 - 7.647163731819816e-13*t53) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t58 = ca.if_else(t54, ca.sqrt(-t53*(t57*t57) + 1.0), ca.cos(t56))
-    t59 = t58*t43
-    t60 = ca.if_else(t54, t57, (ca.sin(t56)/t56))
-    t61 = t46*t60
-    t62 = t61*t43
-    t63 = t49*t60
-    t64 = t63*t43
-    t65 = t52*t60
-    t66 = t65*t43
-    return (
-        pack(kind, (4, 1), [t59, t62, t64, t66]),
-    )[0]
+    t53 = t37 * p_0 + t44 * p_3
+    t54 = t31 * p_2 - t34 * p_1
+    t55 = t53 + t54
+    t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
+    t57 = ca.lt(t56, 0.1)
+    t58 = ca.if_else(t57, 1.0, t56)
+    t59 = ca.sqrt(t58)
+    t60 = 1.0 - t56 * (
+        0.16666666666666666
+        - t56
+        * (
+            0.008333333333333333
+            - t56
+            * (
+                0.0001984126984126984
+                - t56
+                * (
+                    2.7557319223985893e-06
+                    - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                )
+            )
+        )
+    )
+    t61 = ca.if_else(t57, ca.sqrt(1.0 - t56 * (t60 * t60)), ca.cos(t59))
+    t62 = t61 * t46
+    t63 = ca.if_else(t57, t60, (ca.sin(t59) / t59))
+    t64 = t49 * t63
+    t65 = t64 * t46
+    t66 = t52 * t63
+    t67 = t66 * t46
+    t68 = t55 * t63
+    t69 = t68 * t46
+    return (pack(kind, (4, 1), [t62, t65, t67, t69]),)[0]
 
 
 def power_quat_with_jacobians(q, p):
@@ -816,12 +1205,27 @@ def power_quat_with_jacobians(q, p):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat_with_jacobians", (q, p,))
+        return call(
+            "power_quat_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -834,346 +1238,463 @@ def power_quat_with_jacobians(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = 1.0 - t10 * (
+        0.3333333333333333
+        - t10
+        * (
+            0.2
+            - t10
+            * (
+                0.14285714285714285
+                - t10
+                * (
+                    0.1111111111111111
+                    - t10 * (0.09090909090909091 - t10 * (0.07692307692307693 - 0.06666666666666667 * t10))
+                )
+            )
+        )
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
     t15 = ca.if_else(t14, 1.0, q_1)
     t16 = ca.if_else(t14, 0.0, q_2)
     t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15*t15) + (t16*t16) + (t17*t17)
+    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
     t19 = ca.sqrt(t18)
     t20 = ca.le(t19, ca.fabs(q_0))
     t21 = ca.if_else(t20, 1.0, t19)
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t23 = ca.atan((t19/t22))
-    t24 = ca.if_else(t12, t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t20, t24, -ca.atan((q_0/t21)) + 1.5707963267948966)
-    t26 = (t25/t19)
-    t27 = ca.if_else(t13, 0.0, t26*t15)
-    t28 = ca.if_else(t4, t7*t11, t27)
-    t29 = ca.if_else(t3, 3.141592653589793, t28)
-    t30 = ca.if_else(t13, 0.0, t26*t16)
-    t31 = ca.if_else(t4, t8*t11, t30)
-    t32 = ca.if_else(t3, 0.0, t31)
-    t33 = ca.if_else(t13, 0.0, t26*t17)
-    t34 = ca.if_else(t4, t9*t11, t33)
-    t35 = ca.if_else(t3, 0.0, t34)
-    t36 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t37 = t36 + (q_0*q_0)
-    t38 = ca.logic_and(ca.gt(t37, 0.5), ca.lt(t37, 2.0))
-    t39 = ca.if_else(t38, 1.0, t37)
-    t40 = ca.if_else(ca.logic_not(t38), 0.0, t36 + (q_0 - 1.0)*(q_0 + 1.0))
-    t41 = ca.if_else(t38, (0.5)*ca.log1p(t40), (0.5)*ca.log(t39))
-    t42 = -t29*p_1 - t32*p_2 - t35*p_3 + t41*p_0
-    t43 = ca.exp(t42)
-    t44 = t29*p_0 + t41*p_1
-    t45 = t32*p_3 - t35*p_2
-    t46 = t44 + t45
-    t47 = t32*p_0 + t41*p_2
-    t48 = -t29*p_3 + t35*p_1
+    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t24 = ca.atan((t19 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(t12, t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
+    t28 = t27 / t19
+    t29 = ca.if_else(t13, 0.0, t28 * t15)
+    t30 = ca.if_else(t4, t7 * t11, t29)
+    t31 = ca.if_else(t3, 3.141592653589793, t30)
+    t32 = ca.if_else(t13, 0.0, t28 * t16)
+    t33 = ca.if_else(t4, t8 * t11, t32)
+    t34 = ca.if_else(t3, 0.0, t33)
+    t35 = ca.if_else(t13, 0.0, t28 * t17)
+    t36 = ca.if_else(t4, t9 * t11, t35)
+    t37 = ca.if_else(t3, 0.0, t36)
+    t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t39 = t38 + (q_0 * q_0)
+    t40 = ca.logic_and(ca.gt(t39, 0.5), ca.lt(t39, 2.0))
+    t41 = ca.if_else(t40, 1.0, t39)
+    t42 = ca.if_else(ca.logic_not(t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
+    t43 = ca.if_else(
+        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
+        t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
+        ca.log1p(t42),
+    )
+    t44 = ca.if_else(t40, (0.5) * t43, (0.5) * ca.log(t41))
+    t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
+    t46 = ca.if_else(
+        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
+        t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t45),
+    )
+    t47 = t31 * p_0 + t44 * p_1
+    t48 = t34 * p_3 - t37 * p_2
     t49 = t47 + t48
-    t50 = t35*p_0 + t41*p_3
-    t51 = t29*p_2 - t32*p_1
+    t50 = t34 * p_0 + t44 * p_2
+    t51 = t37 * p_1 - t31 * p_3
     t52 = t50 + t51
-    t53 = (t46*t46) + (t49*t49) + (t52*t52)
-    t54 = ca.lt(t53, 0.1)
-    t55 = ca.if_else(t54, 1.0, t53)
-    t56 = ca.sqrt(t55)
-    t57 = -t53*(-t53*(-t53*(-t53*(-t53*(-t53*(1.6059043836821613e-10 - 7.647163731819816e-13*t53) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t58 = ca.if_else(t54, ca.sqrt(-t53*(t57*t57) + 1.0), ca.cos(t56))
-    t59 = t58*t43
-    t60 = ca.if_else(t54, t57, (ca.sin(t56)/t56))
-    t61 = t46*t60
-    t62 = t61*t43
-    t63 = t49*t60
-    t64 = t63*t43
-    t65 = t52*t60
-    t66 = t65*t43
-    t67 = ca.if_else(t3, 0.0, 1.0)
-    t68 = ca.if_else(t13, 0.0, t15)
-    t69 = ca.if_else(t4, 0.0, t68)
-    t70 = ca.if_else(t4, t11, 0.0)
-    t71 = t10*(0.07692307692307693 - 0.06666666666666667*t10)
-    t72 = t10*(0.09090909090909091 - t71)
-    t73 = t10*(0.1111111111111111 - t72)
-    t74 = t10*(0.14285714285714285 - t73)
-    t75 = t10*(0.2 - t74) - t10*(-t10*(-t10*(-t10*(-t10*((0.13333333333333333)*t10 - 0.07692307692307693) + t71 - 0.09090909090909091) + t72 - 0.1111111111111111) + t73 - 0.14285714285714285) + t74 - 0.2) - 0.3333333333333333
-    t76 = ca.if_else(t4, t7*t75, 0.0)
-    t77 = ca.if_else(t5, 0.0, 1.0)
-    t78 = (t77/t6/t6)
-    t79 = -t78*q_1
-    t80 = 2.0*t7
-    t81 = 2.0*t8
-    t82 = 2.0*t9
-    t83 = -t78*q_2
-    t84 = -t78*q_3
-    t85 = t79*t80 + t83*t81 + t84*t82
-    t86 = ca.if_else(t20, 1.0, 0.0)
-    t87 = (t86/t19)
-    t88 = (t19*t19)
-    t89 = 1.0 + (t88/t22/t22)
-    t90 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t91 = ((-t90*t19)/t89/t22/t22)
-    t92 = 1.0 + ((q_0*q_0)/t21/t21)
-    t93 = ca.if_else(t20, 0.0, ((-1.0)/t92/t21))
-    t94 = t91*t87 + (t93/t19)
-    t95 = t94*t69 + t79*t70 + t85*t76
-    t96 = t95*t67
-    t97 = ca.if_else(t13, 0.0, t16)
-    t98 = ca.if_else(t4, 0.0, t97)
-    t99 = ca.if_else(t4, t8*t75, 0.0)
-    t100 = t94*t98 + t83*t70 + t85*t99
-    t101 = t100*t67
-    t102 = ca.if_else(t13, 0.0, t17)
-    t103 = ca.if_else(t4, 0.0, t102)
-    t104 = ca.if_else(t4, t9*t75, 0.0)
-    t105 = t94*t103 + t84*t70 + t85*t104
-    t106 = t105*t67
-    t107 = ca.if_else(t38, 0.0, ((0.5)/t39))
-    t108 = ca.if_else(t38, ((0.5)/(t40 + 1.0)), 0.0)
-    t109 = ca.if_else(t38, 0.0, 1.0)
-    t110 = 2.0*q_0
-    t111 = t110*t109
-    t112 = ca.logic_not(t38)
-    t113 = ca.if_else(t112, 0.0, t110)
-    t114 = t111*t107 + t113*t108
-    t115 = -t96*p_1 - t101*p_2 - t106*p_3 + t114*p_0
-    t116 = (t57*t57)
-    t117 = (1.0/ca.sqrt(-t53*t116 + 1.0))
-    t118 = ca.if_else(t54, -0.5*t116*t117, 0.0)
-    t119 = ca.sin(t56)
-    t120 = ca.if_else(t54, 0.0, -t119)
-    t121 = ca.if_else(t54, -t53*t57*t117, 0.0)
-    t122 = 2.0*t46
-    t123 = 2.0*t49
-    t124 = 2.0*t52
-    t125 = t96*p_0 + t114*p_1
-    t126 = t101*p_3 - t106*p_2
-    t127 = t125 + t126
-    t128 = t101*p_0 + t114*p_2
-    t129 = -t96*p_3 + t106*p_1
-    t130 = t128 + t129
-    t131 = t106*p_0 + t114*p_3
-    t132 = t96*p_2 - t101*p_1
-    t133 = t131 + t132
-    t134 = t127*t122 + t130*t123 + t133*t124
-    t135 = (0.5)/ca.sqrt(t55)
-    t136 = ca.if_else(t54, 0.0, 1.0)
-    t137 = t134*t136
-    t138 = t137*t135
-    t139 = t53*(1.6059043836821613e-10 - 7.647163731819816e-13*t53)
-    t140 = t53*(2.505210838544172e-08 - t139)
-    t141 = t53*(2.7557319223985893e-06 - t140)
-    t142 = t53*(0.0001984126984126984 - t141)
-    t143 = t53*(0.008333333333333333 - t142) - t53*(-t53*(-t53*(-t53*(-t53*((1.5294327463639633e-12)*t53 - 1.6059043836821613e-10) + t139 - 2.505210838544172e-08) + t140 - 2.7557319223985893e-06) + t141 - 0.0001984126984126984) + t142 - 0.008333333333333333) - 0.16666666666666666
-    t144 = t134*t143
-    t145 = t134*t118 + t138*t120 + t144*t121
-    t146 = t115*t59 + t145*t43
-    t147 = ca.if_else(t13, 0.0, t26)
-    t148 = ca.if_else(t4, 0.0, t147)
-    t149 = (1.0/(t6))
-    t150 = t149*t80
-    t151 = ca.if_else(t14, 0.0, 1.0)
-    t152 = ca.if_else(t20, 0.0, (q_0/t92/t21/t21))
-    t153 = (t152/t19)
-    t154 = (t25/t88)
-    t155 = (0.5)/ca.sqrt(t18)
-    t156 = 2.0*t15*t151
-    t157 = t156*t155
-    t158 = ca.if_else(t20, 0.0, 1.0)
-    t159 = t157*t158
-    t160 = (1.0/t89/t22)
-    t161 = t157*t160
-    t162 = t159*t153 + t161*t87 - t157*t154
-    t163 = t162*t69 + t149*t70 + t150*t76 + t148*t151
-    t164 = t163*t67
-    t165 = t162*t98 + t150*t99
-    t166 = t165*t67
-    t167 = t162*t103 + t150*t104
-    t168 = t167*t67
-    t169 = 2.0*q_1
-    t170 = t169*t109
-    t171 = ca.if_else(t112, 0.0, t169)
-    t172 = t170*t107 + t171*t108
-    t173 = -t164*p_1 - t166*p_2 - t168*p_3 + t172*p_0
-    t174 = t164*p_0 + t172*p_1
-    t175 = t166*p_3 - t168*p_2
-    t176 = t174 + t175
-    t177 = t166*p_0 + t172*p_2
-    t178 = -t164*p_3 + t168*p_1
-    t179 = t177 + t178
-    t180 = t168*p_0 + t172*p_3
-    t181 = t164*p_2 - t166*p_1
-    t182 = t180 + t181
-    t183 = t176*t122 + t179*t123 + t182*t124
-    t184 = t183*t136
-    t185 = t184*t135
-    t186 = t183*t143
-    t187 = t183*t118 + t185*t120 + t186*t121
-    t188 = t173*t59 + t187*t43
-    t189 = t149*t81
-    t190 = 2.0*t16*t151
-    t191 = t190*t155
-    t192 = t191*t158
-    t193 = t191*t160
-    t194 = t192*t153 + t193*t87 - t191*t154
-    t195 = t194*t69 + t189*t76
-    t196 = t195*t67
-    t197 = t194*t98 + t149*t70 + t189*t99 + t148*t151
-    t198 = t197*t67
-    t199 = t194*t103 + t189*t104
-    t200 = t199*t67
-    t201 = 2.0*q_2
-    t202 = t201*t109
-    t203 = ca.if_else(t112, 0.0, t201)
-    t204 = t202*t107 + t203*t108
-    t205 = -t196*p_1 - t198*p_2 - t200*p_3 + t204*p_0
-    t206 = t196*p_0 + t204*p_1
-    t207 = t198*p_3 - t200*p_2
-    t208 = t206 + t207
-    t209 = t198*p_0 + t204*p_2
-    t210 = -t196*p_3 + t200*p_1
-    t211 = t209 + t210
-    t212 = t200*p_0 + t204*p_3
-    t213 = t196*p_2 - t198*p_1
-    t214 = t212 + t213
-    t215 = t208*t122 + t211*t123 + t214*t124
-    t216 = t215*t136
-    t217 = t216*t135
-    t218 = t215*t143
-    t219 = t215*t118 + t217*t120 + t218*t121
-    t220 = t205*t59 + t219*t43
-    t221 = t149*t82
-    t222 = 2.0*t17*t151
-    t223 = t222*t155
-    t224 = t223*t158
-    t225 = t223*t160
-    t226 = t224*t153 + t225*t87 - t223*t154
-    t227 = t226*t69 + t221*t76
-    t228 = t227*t67
-    t229 = t226*t98 + t221*t99
-    t230 = t229*t67
-    t231 = t226*t103 + t149*t70 + t221*t104 + t148*t151
-    t232 = t231*t67
-    t233 = 2.0*q_3
-    t234 = t233*t109
-    t235 = ca.if_else(t112, 0.0, t233)
-    t236 = t234*t107 + t235*t108
-    t237 = -t228*p_1 - t230*p_2 - t232*p_3 + t236*p_0
-    t238 = t228*p_0 + t236*p_1
-    t239 = t230*p_3 - t232*p_2
-    t240 = t238 + t239
-    t241 = t230*p_0 + t236*p_2
-    t242 = -t228*p_3 + t232*p_1
-    t243 = t241 + t242
-    t244 = t232*p_0 + t236*p_3
-    t245 = t228*p_2 - t230*p_1
-    t246 = t244 + t245
-    t247 = t240*t122 + t243*t123 + t246*t124
-    t248 = t247*t136
-    t249 = t248*t135
-    t250 = t247*t143
-    t251 = t247*t118 + t249*t120 + t250*t121
-    t252 = t237*t59 + t251*t43
-    t253 = ca.if_else(t54, 0.0, (ca.cos(t56)/t56) + ((-t119)/t56/t56))
-    t254 = ca.if_else(t54, 1.0, 0.0)
-    t255 = t138*t253 + t144*t254
-    t256 = t46*t255 + t127*t60
-    t257 = t115*t62 + t256*t43
-    t258 = t185*t253 + t186*t254
-    t259 = t46*t258 + t176*t60
-    t260 = t173*t62 + t259*t43
-    t261 = t217*t253 + t218*t254
-    t262 = t46*t261 + t208*t60
-    t263 = t205*t62 + t262*t43
-    t264 = t249*t253 + t250*t254
-    t265 = t46*t264 + t240*t60
-    t266 = t237*t62 + t265*t43
-    t267 = t49*t255 + t130*t60
-    t268 = t115*t64 + t267*t43
-    t269 = t49*t258 + t179*t60
-    t270 = t173*t64 + t269*t43
-    t271 = t49*t261 + t211*t60
-    t272 = t205*t64 + t271*t43
-    t273 = t49*t264 + t243*t60
-    t274 = t237*t64 + t273*t43
-    t275 = t52*t255 + t133*t60
-    t276 = t115*t66 + t275*t43
-    t277 = t52*t258 + t182*t60
-    t278 = t173*t66 + t277*t43
-    t279 = t52*t261 + t214*t60
-    t280 = t205*t66 + t279*t43
-    t281 = t52*t264 + t246*t60
-    t282 = t237*t66 + t281*t43
-    t283 = t29*t122 + t32*t123 + t35*t124
-    t284 = t283*t136
-    t285 = t284*t135
-    t286 = t283*t143
-    t287 = t283*t118 + t285*t120 + t286*t121
-    t288 = t41*t59 + t287*t43
-    t289 = -t29
-    t290 = -t32
-    t291 = t35*t123 + t41*t122 + t290*t124
-    t292 = t291*t136
-    t293 = t292*t135
-    t294 = t291*t143
-    t295 = t291*t118 + t293*t120 + t294*t121
-    t296 = t295*t43 + t59*t289
-    t297 = -t35
-    t298 = t29*t124 + t41*t123 + t297*t122
-    t299 = t298*t136
-    t300 = t299*t135
-    t301 = t298*t143
-    t302 = t298*t118 + t300*t120 + t301*t121
-    t303 = t302*t43 + t59*t290
-    t304 = t32*t122 + t41*t124 + t289*t123
-    t305 = t304*t136
-    t306 = t305*t135
-    t307 = t304*t143
-    t308 = t304*t118 + t306*t120 + t307*t121
-    t309 = t308*t43 + t59*t297
-    t310 = t29*t60
-    t311 = t285*t253 + t286*t254
-    t312 = t46*t311 + t310
-    t313 = t41*t62 + t312*t43
-    t314 = t41*t60
-    t315 = t293*t253 + t294*t254
-    t316 = t46*t315 + t314
-    t317 = t316*t43 + t62*t289
-    t318 = t300*t253 + t301*t254
-    t319 = t46*t318 + t60*t297
-    t320 = t319*t43 + t62*t290
-    t321 = t32*t60
-    t322 = t306*t253 + t307*t254
-    t323 = t46*t322 + t321
-    t324 = t323*t43 + t62*t297
-    t325 = t49*t311 + t321
-    t326 = t41*t64 + t325*t43
-    t327 = t35*t60
-    t328 = t49*t315 + t327
-    t329 = t328*t43 + t64*t289
-    t330 = t49*t318 + t314
-    t331 = t330*t43 + t64*t290
-    t332 = t49*t322 + t60*t289
-    t333 = t332*t43 + t64*t297
-    t334 = t52*t311 + t327
-    t335 = t41*t66 + t334*t43
-    t336 = t52*t315 + t60*t290
-    t337 = t336*t43 + t66*t289
-    t338 = t52*t318 + t310
-    t339 = t338*t43 + t66*t290
-    t340 = t52*t322 + t314
-    t341 = t340*t43 + t66*t297
+    t53 = t37 * p_0 + t44 * p_3
+    t54 = t31 * p_2 - t34 * p_1
+    t55 = t53 + t54
+    t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
+    t57 = ca.lt(t56, 0.1)
+    t58 = ca.if_else(t57, 1.0, t56)
+    t59 = ca.sqrt(t58)
+    t60 = 1.0 - t56 * (
+        0.16666666666666666
+        - t56
+        * (
+            0.008333333333333333
+            - t56
+            * (
+                0.0001984126984126984
+                - t56
+                * (
+                    2.7557319223985893e-06
+                    - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                )
+            )
+        )
+    )
+    t61 = ca.if_else(t57, ca.sqrt(1.0 - t56 * (t60 * t60)), ca.cos(t59))
+    t62 = t61 * t46
+    t63 = ca.if_else(t57, t60, (ca.sin(t59) / t59))
+    t64 = t49 * t63
+    t65 = t64 * t46
+    t66 = t52 * t63
+    t67 = t66 * t46
+    t68 = t55 * t63
+    t69 = t68 * t46
+    t70 = t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5
+    t71 = ca.if_else(
+        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
+        t45 * t70 + t45 * (t45 * ((0.08333333333333333) * t45 + 0.16666666666666666) + t70) + 1.0,
+        ca.exp(t45),
+    )
+    t72 = t61 * t71
+    t73 = ca.if_else(t3, 0.0, 1.0)
+    t74 = ca.if_else(t13, 0.0, t15)
+    t75 = ca.if_else(t4, 0.0, t74)
+    t76 = ca.if_else(t4, t11, 0.0)
+    t77 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t78 = t10 * (0.09090909090909091 - t77)
+    t79 = t10 * (0.1111111111111111 - t78)
+    t80 = t10 * (0.14285714285714285 - t79)
+    t81 = (
+        t10 * (0.2 - t80)
+        - t10
+        * (
+            t80
+            - t10
+            * (
+                t79
+                - t10
+                * (
+                    t78
+                    - t10 * (t77 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t82 = ca.if_else(t4, t7 * t81, 0.0)
+    t83 = ca.if_else(t5, 0.0, 1.0)
+    t84 = t83 / t6 / t6
+    t85 = -t84 * q_1
+    t86 = 2.0 * t7
+    t87 = 2.0 * t8
+    t88 = 2.0 * t9
+    t89 = -t84 * q_2
+    t90 = -t84 * q_3
+    t91 = t85 * t86 + t89 * t87 + t90 * t88
+    t92 = ca.if_else(t12, 0.0, 1.0)
+    t93 = ca.if_else(t20, t92, 0.0)
+    t94 = t19 * t19
+    t95 = 1.0 + (t94 / t23 / t23)
+    t96 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t97 = (-t96 * t19) / t95 / t23 / t23
+    t98 = t97 / t19
+    t99 = ca.if_else(t12, 1.0, 0.0)
+    t100 = ca.if_else(t20, t99, 0.0)
+    t101 = ca.if_else(t20, 0.0, 1.0)
+    t102 = t101 / t19
+    t103 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t104 = (-1.0) / t103 / t21
+    t105 = t104 * t102 + t93 * t98 + t98 * t100
+    t106 = t105 * t75 + t85 * t76 + t91 * t82
+    t107 = t106 * t73
+    t108 = ca.if_else(t13, 0.0, t16)
+    t109 = ca.if_else(t4, 0.0, t108)
+    t110 = ca.if_else(t4, t8 * t81, 0.0)
+    t111 = t105 * t109 + t89 * t76 + t91 * t110
+    t112 = t111 * t73
+    t113 = ca.if_else(t13, 0.0, t17)
+    t114 = ca.if_else(t4, 0.0, t113)
+    t115 = ca.if_else(t4, t9 * t81, 0.0)
+    t116 = t105 * t114 + t90 * t76 + t91 * t115
+    t117 = t116 * t73
+    t118 = ca.if_else(t40, 0.0, ((0.5) / t41))
+    t119 = t42 * (0.25 - 0.2 * t42)
+    t120 = t42 * (0.3333333333333333 - t119)
+    t121 = ca.if_else(
+        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
+        t42 * (t120 - t42 * (t119 - t42 * ((0.4) * t42 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t42 * (0.5 - t120),
+        (1.0 / (t42 + 1.0)),
+    )
+    t122 = ca.if_else(t40, (0.5) * t121, 0.0)
+    t123 = ca.if_else(t40, 0.0, 1.0)
+    t124 = 2.0 * q_0
+    t125 = t124 * t123
+    t126 = ca.logic_not(t40)
+    t127 = ca.if_else(t126, 0.0, t124)
+    t128 = t125 * t118 + t127 * t122
+    t129 = t128 * p_0 - t107 * p_1 - t112 * p_2 - t117 * p_3
+    t130 = t60 * t60
+    t131 = 1.0 / ca.sqrt(1.0 - t56 * t130)
+    t132 = ca.if_else(t57, -0.5 * t130 * t131, 0.0)
+    t133 = ca.sin(t59)
+    t134 = ca.if_else(t57, 0.0, -t133)
+    t135 = ca.if_else(t57, -t56 * t60 * t131, 0.0)
+    t136 = 2.0 * t49
+    t137 = 2.0 * t52
+    t138 = 2.0 * t55
+    t139 = t107 * p_0 + t128 * p_1
+    t140 = t112 * p_3 - t117 * p_2
+    t141 = t139 + t140
+    t142 = t112 * p_0 + t128 * p_2
+    t143 = t117 * p_1 - t107 * p_3
+    t144 = t142 + t143
+    t145 = t117 * p_0 + t128 * p_3
+    t146 = t107 * p_2 - t112 * p_1
+    t147 = t145 + t146
+    t148 = t141 * t136 + t144 * t137 + t147 * t138
+    t149 = (0.5) / ca.sqrt(t58)
+    t150 = ca.if_else(t57, 0.0, 1.0)
+    t151 = t148 * t150
+    t152 = t151 * t149
+    t153 = t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56)
+    t154 = t56 * (2.505210838544172e-08 - t153)
+    t155 = t56 * (2.7557319223985893e-06 - t154)
+    t156 = t56 * (0.0001984126984126984 - t155)
+    t157 = (
+        t56 * (0.008333333333333333 - t156)
+        - t56
+        * (
+            t156
+            - t56
+            * (
+                t155
+                - t56
+                * (
+                    t154
+                    - t56
+                    * (t153 - t56 * ((1.5294327463639633e-12) * t56 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t158 = t148 * t157
+    t159 = t148 * t132 + t152 * t134 + t158 * t135
+    t160 = t129 * t72 + t159 * t46
+    t161 = ca.if_else(t13, 0.0, t28)
+    t162 = ca.if_else(t4, 0.0, t161)
+    t163 = 1.0 / (t6)
+    t164 = t163 * t86
+    t165 = ca.if_else(t14, 0.0, 1.0)
+    t166 = (0.5) / ca.sqrt(t18)
+    t167 = 2.0 * t15 * t165
+    t168 = t167 * t166
+    t169 = 1.0 / t95 / t23
+    t170 = t168 * t169
+    t171 = t170 / t19
+    t172 = t27 / t94
+    t173 = q_0 / t103 / t21 / t21
+    t174 = t168 * t101
+    t175 = t174 * t173
+    t176 = t175 * t102 + t93 * t171 + t100 * t171 - t168 * t172
+    t177 = t176 * t75 + t163 * t76 + t164 * t82 + t162 * t165
+    t178 = t177 * t73
+    t179 = t176 * t109 + t164 * t110
+    t180 = t179 * t73
+    t181 = t176 * t114 + t164 * t115
+    t182 = t181 * t73
+    t183 = 2.0 * q_1
+    t184 = t183 * t123
+    t185 = ca.if_else(t126, 0.0, t183)
+    t186 = t184 * t118 + t185 * t122
+    t187 = t186 * p_0 - t178 * p_1 - t180 * p_2 - t182 * p_3
+    t188 = t178 * p_0 + t186 * p_1
+    t189 = t180 * p_3 - t182 * p_2
+    t190 = t188 + t189
+    t191 = t180 * p_0 + t186 * p_2
+    t192 = t182 * p_1 - t178 * p_3
+    t193 = t191 + t192
+    t194 = t182 * p_0 + t186 * p_3
+    t195 = t178 * p_2 - t180 * p_1
+    t196 = t194 + t195
+    t197 = t190 * t136 + t193 * t137 + t196 * t138
+    t198 = t197 * t150
+    t199 = t198 * t149
+    t200 = t197 * t157
+    t201 = t197 * t132 + t199 * t134 + t200 * t135
+    t202 = t187 * t72 + t201 * t46
+    t203 = t163 * t87
+    t204 = 2.0 * t16 * t165
+    t205 = t204 * t166
+    t206 = t205 * t169
+    t207 = t206 / t19
+    t208 = t205 * t101
+    t209 = t208 * t173
+    t210 = t209 * t102 + t93 * t207 + t100 * t207 - t205 * t172
+    t211 = t210 * t75 + t203 * t82
+    t212 = t211 * t73
+    t213 = t210 * t109 + t163 * t76 + t203 * t110 + t162 * t165
+    t214 = t213 * t73
+    t215 = t210 * t114 + t203 * t115
+    t216 = t215 * t73
+    t217 = 2.0 * q_2
+    t218 = t217 * t123
+    t219 = ca.if_else(t126, 0.0, t217)
+    t220 = t218 * t118 + t219 * t122
+    t221 = t220 * p_0 - t212 * p_1 - t214 * p_2 - t216 * p_3
+    t222 = t212 * p_0 + t220 * p_1
+    t223 = t214 * p_3 - t216 * p_2
+    t224 = t222 + t223
+    t225 = t214 * p_0 + t220 * p_2
+    t226 = t216 * p_1 - t212 * p_3
+    t227 = t225 + t226
+    t228 = t216 * p_0 + t220 * p_3
+    t229 = t212 * p_2 - t214 * p_1
+    t230 = t228 + t229
+    t231 = t224 * t136 + t227 * t137 + t230 * t138
+    t232 = t231 * t150
+    t233 = t232 * t149
+    t234 = t231 * t157
+    t235 = t231 * t132 + t233 * t134 + t234 * t135
+    t236 = t221 * t72 + t235 * t46
+    t237 = t163 * t88
+    t238 = 2.0 * t17 * t165
+    t239 = t238 * t166
+    t240 = t239 * t169
+    t241 = t240 / t19
+    t242 = t239 * t101
+    t243 = t242 * t173
+    t244 = t243 * t102 + t93 * t241 + t100 * t241 - t239 * t172
+    t245 = t244 * t75 + t237 * t82
+    t246 = t245 * t73
+    t247 = t244 * t109 + t237 * t110
+    t248 = t247 * t73
+    t249 = t244 * t114 + t163 * t76 + t237 * t115 + t162 * t165
+    t250 = t249 * t73
+    t251 = 2.0 * q_3
+    t252 = t251 * t123
+    t253 = ca.if_else(t126, 0.0, t251)
+    t254 = t252 * t118 + t253 * t122
+    t255 = t254 * p_0 - t246 * p_1 - t248 * p_2 - t250 * p_3
+    t256 = t246 * p_0 + t254 * p_1
+    t257 = t248 * p_3 - t250 * p_2
+    t258 = t256 + t257
+    t259 = t248 * p_0 + t254 * p_2
+    t260 = t250 * p_1 - t246 * p_3
+    t261 = t259 + t260
+    t262 = t250 * p_0 + t254 * p_3
+    t263 = t246 * p_2 - t248 * p_1
+    t264 = t262 + t263
+    t265 = t258 * t136 + t261 * t137 + t264 * t138
+    t266 = t265 * t150
+    t267 = t266 * t149
+    t268 = t265 * t157
+    t269 = t265 * t132 + t267 * t134 + t268 * t135
+    t270 = t255 * t72 + t269 * t46
+    t271 = t64 * t71
+    t272 = ca.if_else(t57, 0.0, (ca.cos(t59) / t59) + ((-t133) / t59 / t59))
+    t273 = ca.if_else(t57, 1.0, 0.0)
+    t274 = t152 * t272 + t158 * t273
+    t275 = t49 * t274 + t141 * t63
+    t276 = t129 * t271 + t275 * t46
+    t277 = t199 * t272 + t200 * t273
+    t278 = t49 * t277 + t190 * t63
+    t279 = t187 * t271 + t278 * t46
+    t280 = t233 * t272 + t234 * t273
+    t281 = t49 * t280 + t224 * t63
+    t282 = t221 * t271 + t281 * t46
+    t283 = t267 * t272 + t268 * t273
+    t284 = t49 * t283 + t258 * t63
+    t285 = t255 * t271 + t284 * t46
+    t286 = t66 * t71
+    t287 = t52 * t274 + t144 * t63
+    t288 = t129 * t286 + t287 * t46
+    t289 = t52 * t277 + t193 * t63
+    t290 = t187 * t286 + t289 * t46
+    t291 = t52 * t280 + t227 * t63
+    t292 = t221 * t286 + t291 * t46
+    t293 = t52 * t283 + t261 * t63
+    t294 = t255 * t286 + t293 * t46
+    t295 = t68 * t71
+    t296 = t55 * t274 + t147 * t63
+    t297 = t129 * t295 + t296 * t46
+    t298 = t55 * t277 + t196 * t63
+    t299 = t187 * t295 + t298 * t46
+    t300 = t55 * t280 + t230 * t63
+    t301 = t221 * t295 + t300 * t46
+    t302 = t55 * t283 + t264 * t63
+    t303 = t255 * t295 + t302 * t46
+    t304 = t31 * t136 + t34 * t137 + t37 * t138
+    t305 = t304 * t150
+    t306 = t305 * t149
+    t307 = t304 * t157
+    t308 = t304 * t132 + t306 * t134 + t307 * t135
+    t309 = t44 * t72 + t308 * t46
+    t310 = -t31
+    t311 = -t34
+    t312 = t37 * t137 + t44 * t136 + t311 * t138
+    t313 = t312 * t150
+    t314 = t313 * t149
+    t315 = t312 * t157
+    t316 = t312 * t132 + t314 * t134 + t315 * t135
+    t317 = t310 * t72 + t316 * t46
+    t318 = -t37
+    t319 = t31 * t138 + t44 * t137 + t318 * t136
+    t320 = t319 * t150
+    t321 = t320 * t149
+    t322 = t319 * t157
+    t323 = t319 * t132 + t321 * t134 + t322 * t135
+    t324 = t311 * t72 + t323 * t46
+    t325 = t34 * t136 + t44 * t138 + t310 * t137
+    t326 = t325 * t150
+    t327 = t326 * t149
+    t328 = t325 * t157
+    t329 = t325 * t132 + t327 * t134 + t328 * t135
+    t330 = t318 * t72 + t329 * t46
+    t331 = t31 * t63
+    t332 = t306 * t272 + t307 * t273
+    t333 = t49 * t332 + t331
+    t334 = t44 * t271 + t333 * t46
+    t335 = t44 * t63
+    t336 = t314 * t272 + t315 * t273
+    t337 = t49 * t336 + t335
+    t338 = t310 * t271 + t337 * t46
+    t339 = t321 * t272 + t322 * t273
+    t340 = t318 * t63 + t49 * t339
+    t341 = t311 * t271 + t340 * t46
+    t342 = t34 * t63
+    t343 = t327 * t272 + t328 * t273
+    t344 = t49 * t343 + t342
+    t345 = t318 * t271 + t344 * t46
+    t346 = t52 * t332 + t342
+    t347 = t44 * t286 + t346 * t46
+    t348 = t37 * t63
+    t349 = t52 * t336 + t348
+    t350 = t310 * t286 + t349 * t46
+    t351 = t52 * t339 + t335
+    t352 = t311 * t286 + t351 * t46
+    t353 = t310 * t63 + t52 * t343
+    t354 = t318 * t286 + t353 * t46
+    t355 = t55 * t332 + t348
+    t356 = t44 * t295 + t355 * t46
+    t357 = t311 * t63 + t55 * t336
+    t358 = t310 * t295 + t357 * t46
+    t359 = t55 * t339 + t331
+    t360 = t311 * t295 + t359 * t46
+    t361 = t55 * t343 + t335
+    t362 = t318 * t295 + t361 * t46
     return (
-        pack(kind, (4, 1), [t59, t62, t64, t66]),
-        pack(kind, (4, 4), [t146, t188, t220, t252, t257, t260, t263, t266, t268, t270, t272, t274, t276, t278, t280, t282]),
-        pack(kind, (4, 4), [t288, t296, t303, t309, t313, t317, t320, t324, t326, t329, t331, t333, t335, t337, t339, t341]),
+        pack(kind, (4, 1), [t62, t65, t67, t69]),
+        pack(
+            kind,
+            (4, 4),
+            [t160, t202, t236, t270, t276, t279, t282, t285, t288, t290, t292, t294, t297, t299, t301, t303],
+        ),
+        pack(
+            kind,
+            (4, 4),
+            [t309, t317, t324, t330, t334, t338, t341, t345, t347, t350, t352, t354, t356, t358, t360, t362],
+        ),
     )
