@@ -28,8 +28,13 @@ def lower_catalog(ops, fmt, cache: Cache, log=lambda *_: None, into: str = "") -
     return catalog
 
 
+_VALIDATED: dict = {}  # id -> entry: validated in this process (once, whatever the formats)
+
+
 def _validated_and_lowered(op, fmt):
-    validate(op)
+    if _VALIDATED.get(id(op)) is not op:
+        validate(op)
+        _VALIDATED[id(op)] = op
     try:
         return lower_entry(op, fmt)
     except SpecError:
