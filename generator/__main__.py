@@ -42,6 +42,7 @@ def build_all(log=print, cache=None):
 
     from .cache import Cache, run_key
     from .catalog import lower_catalog
+    from .formatting import formatted
     from .install import install_files
     from .reference_docs import reference_pages
     from .target import discover, targets_json, targets_mk
@@ -86,36 +87,6 @@ def build_all(log=print, cache=None):
     files, docs = result["files"], result["docs"]
     log(f"generated {len(files)} files and {len(docs)} reference pages in {time.perf_counter() - t0:.1f} s")
     return files, docs
-
-
-def formatted(files: dict) -> dict:
-    """The generated Python as `ruff format` writes it (line length 120, as the project's own
-    code): readable, and as deterministic as the text it is given."""
-    import subprocess
-    import tempfile
-
-    py = {rel: text for rel, text in files.items() if rel.endswith((".py", ".pyi"))}
-    with tempfile.TemporaryDirectory() as tmp:
-        for rel, text in py.items():
-            path = Path(tmp) / rel
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
-        subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "ruff",
-                "format",
-                "--quiet",
-                "--no-cache",
-                "--isolated",
-                "--line-length",
-                "120",
-                tmp,
-            ],
-            check=True,
-        )
-        return {**files, **{rel: (Path(tmp) / rel).read_text() for rel in py}}
 
 
 def _parser():

@@ -22,6 +22,7 @@ from spec.user import SpecModule
 
 from .cache import Cache, run_key
 from .catalog import lower_catalog
+from .formatting import formatted
 from .printing import license_line
 from .target import Package, Target
 
@@ -152,6 +153,7 @@ def build(req: Request, targets: list[Target], cache: Cache, log=lambda *_: None
         init = f"python/{req.name}/__init__.py"
         if any(k.startswith(f"python/{req.name}/") for k in files) and init not in files:
             files[init] = _bare_init(package)
+        files = formatted(files)
         cache.keep_printed()
         return files
 
