@@ -36,4 +36,3 @@ def formatted(files: dict) -> dict:
             check=True,
         )
         return {**files, **{rel: (Path(tmp) / rel).read_text() for rel in py}}
-
