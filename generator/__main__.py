@@ -15,7 +15,8 @@ A standalone package (docs/your-own-functions.md): your own entries, or a subset
   python -m generator --op rotate --op multiply --prefix fw_ --target c --out DIR
       quatspec's own entries, the same way (package name "quatspec" unless --name); with
       --spec, --op picks entries of the file, or of quatspec's catalog where the file has none.
-  --scalar double|float  the C functions' type (float: once the float32 C target exists)
+  --scalar double|float  the C functions' type (float: lowered for float32, as quatspec's
+                         c_float target; default prefix qsf_ for quatspec's entries)
   --check                exit 1 with a diff if DIR is not what would be written
 
 Every entry is validated and lowered once per version of its source: the results are cached
@@ -102,7 +103,7 @@ def _parser():
     ap.add_argument("--spec", type=Path, help="a spec module of your own entries (spec.user)")
     ap.add_argument("--op", action="append", help="only this entry (repeatable)")
     ap.add_argument("--name", help="the package name (default: the --spec file's stem, or quatspec)")
-    ap.add_argument("--prefix", help="the C functions' prefix (default: <name>_, or qs_ for quatspec)")
+    ap.add_argument("--prefix", help="the C functions' prefix (default: <name>_, or qs_ / qsf_ for quatspec)")
     ap.add_argument("--target", action="append", help="c, numpy or casadi (repeatable; default: every one)")
     ap.add_argument("--scalar", default="double", help="the C functions' type: double (default) or float")
     ap.add_argument("--cache", type=Path, help="the cache folder (default build/cache/generator)")
@@ -114,13 +115,13 @@ def _package(args, cache, log):
     """{path under OUT: text} of the standalone package the arguments ask for."""
     import spec.user
 
-    from .package import Request, UsageError, build, command_of, select
+    from .package import Request, UsageError, build, command_of, default_prefix, select
     from .target import discover
 
     module = spec.user.load(args.spec) if args.spec else None
     ops = select(module, args.op)
     name = args.name or (module.name if module is not None else "quatspec")
-    prefix = args.prefix if args.prefix is not None else ("qs_" if name == "quatspec" else f"{name}_")
+    prefix = args.prefix if args.prefix is not None else default_prefix(name, args.scalar)
     targets = discover()
     chosen = tuple(dict.fromkeys(args.target or [t.name for t in targets if t.package is not None]))
     if args.out is None:

@@ -100,6 +100,16 @@ def command_of(spec_label, names, prefix, targets, scalar) -> str:
     return shlex.join(parts) + " --out <this folder>"
 
 
+def default_prefix(name: str, scalar: str) -> str:
+    """``<name>_``; for quatspec's own entries the prefix of its C library of that scalar
+    (qs_, qsf_), so that its tools (conformance.verify) find them by default."""
+    from .targets.c import flavours
+
+    if scalar not in SCALARS:
+        raise UsageError(f"--scalar must be one of {', '.join(SCALARS)}, not {scalar!r}")
+    return flavours()[scalar].prefix if name == "quatspec" else f"{name}_"
+
+
 def formats(req: Request) -> list:
     """The spec formats the request's entries are lowered for: float64 for NumPy and
     CasADi, the C scalar's for C."""
@@ -109,13 +119,6 @@ def formats(req: Request) -> list:
     if "c" in req.targets and req.scalar == "float":
         out.append(FLOAT32)
     return out
-
-
-def scalar_available(targets: list, scalar: str) -> bool:
-    """Whether the C target can print ``scalar`` (it has a flavour of that C type)."""
-    from .targets import c
-
-    return scalar in c.flavours() and any(t.name == "c" for t in targets)
 
 
 def build(req: Request, targets: list[Target], cache: Cache, log=lambda *_: None) -> dict:
@@ -130,11 +133,6 @@ def build(req: Request, targets: list[Target], cache: Cache, log=lambda *_: None
         chosen.append(t)
     if req.scalar not in SCALARS:
         raise UsageError(f"--scalar must be one of {', '.join(SCALARS)}, not {req.scalar!r}")
-    if req.scalar == "float" and "c" in req.targets and not scalar_available(targets, "float"):
-        raise UsageError(
-            "--scalar float is not available yet: the C target has no float flavour (the float32"
-            " C target is being added); generate with --scalar double"
-        )
     check_name(req.name)
     check_name(req.prefix.rstrip("_") or "x", "--prefix")
     package = package_of(req)

@@ -68,17 +68,33 @@ def test_check_says_whether_the_package_is_current(tmp_path):
     assert res.returncode == 1 and "stale: 1 file(s)" in res.stderr
 
 
-def test_float_c_is_refused_until_the_float32_c_target_exists(tmp_path):
-    from generator.targets import c
+def test_a_float_subset_is_quatspecs_float32_c_and_passes_the_float32_vectors(tmp_path):
+    out = tmp_path / "f"
+    res = _generator("--op", "rotate", "--op", "log", "--target", "c", "--scalar", "float", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    header = (out / "c" / "quatspec.h").read_text()
+    assert "void qsf_rotate(const float q[4], const float v[3], float out[3]);" in header  # qsf_ by default
+    assert "double" not in (out / "c" / "quatspec.c").read_text()
+    # the functions are those of quatspec's own float32 C target, under the same names
+    shipped = (ROOT / "generated" / "c_float" / "quatspecf.c").read_text()
+    for fn in ("qsf_rotate", "qsf_log_with_jacobians"):
+        assert _function(out / "c" / "quatspec.c", fn) == _function_text(shipped, fn)
+    src = str(out / "c" / "quatspec.c")
+    for cc in ("gcc", "clang"):
+        subprocess.run([cc, *STRICT, "-O2", "-c", src, "-o", str(tmp_path / f"{cc}.o")], check=True)
+    verify = [sys.executable, "-m", "conformance.verify", "--c-source", src, "--precision", "float32"]
+    res = subprocess.run([*verify, "--op", "rotate", "--op", "log"], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr
+    assert "2 pass, 0 fail" in res.stdout and "float32" in res.stdout
 
-    res = _generator("--op", "rotate", "--target", "c", "--scalar", "float", "--out", str(tmp_path / "f"))
-    if "float" in c.flavours():  # the float32 C target has landed: the package is float
-        assert res.returncode == 0, res.stderr
-        assert "const float q[4]" in (tmp_path / "f" / "c" / "quatspec.h").read_text()
-    else:
-        assert res.returncode == 2
-        assert "--scalar float is not available yet" in res.stderr
-        assert not (tmp_path / "f").exists()
+
+def _function_text(source: str, name: str) -> str:
+    start = source.index(f"void {name}(")
+    return source[start : source.index("\n}\n", start) + 3]
+
+
+def _function(path, name: str) -> str:
+    return _function_text(path.read_text(), name)
 
 
 @pytest.mark.parametrize(
@@ -89,6 +105,7 @@ def test_float_c_is_refused_until_the_float32_c_target_exists(tmp_path):
         (["--op", "rotat", "--out", "x"], "unknown entry rotat"),
         (["--prefix", "my_"], "--prefix makes a standalone package"),
         (["--op", "rotate", "--name", "not-a-name", "--out", "x"], "is not a C and Python identifier"),
+        (["--op", "rotate", "--scalar", "half", "--out", "x"], "--scalar must be one of double, float"),
     ],
 )
 def test_usage_errors_say_what_is_wrong(args, says):

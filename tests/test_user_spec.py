@@ -44,8 +44,10 @@ def walkthrough(tmp_path_factory):
 
 def test_the_walkthrough_runs_as_written_and_every_package_passes(walkthrough):
     out, stdout = walkthrough
-    # three verify runs, each exiting 0 only if every entry passes (set -e), each a table
-    assert stdout.count("2 pass, 0 fail (0 with a defect), 0 not provided") == 3, stdout[-2000:]
+    # four verify runs (C, NumPy, CasADi; the float C at float32), each exiting 0 only if
+    # every entry passes (set -e), each a table
+    assert stdout.count("2 pass, 0 fail (0 with a defect), 0 not provided") == 4, stdout[-2000:]
+    assert "out of range for float32" in stdout
     assert "NumPy: (2, 3) (2, 3, 4) (2, 3, 3)" in stdout
     assert "attitude_control_error_with_jacobians:(q[4],q_ref[4],omega[3],omega_ref[3])" in stdout
     assert re.search(r"r = \(-?\d+\.\d{6}, ", stdout)
@@ -69,16 +71,25 @@ def test_the_walkthrough_wrote_the_package_it_describes(walkthrough):
 
 
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
-def test_the_example_c_compiles_with_the_strict_flags(walkthrough, cc, tmp_path):
+@pytest.mark.parametrize("folder, prefix", [("c", "my_"), ("float/c", "myf_")])
+def test_the_example_c_compiles_with_the_strict_flags(walkthrough, cc, folder, prefix, tmp_path):
     out, _ = walkthrough
     lib = tmp_path / "libmy.so"
     subprocess.run(
-        [cc, *STRICT, "-O2", "-fPIC", "-shared", str(out / "c" / "my_residuals.c"), "-o", str(lib), "-lm"],
+        [cc, *STRICT, "-O2", "-fPIC", "-shared", str(out / folder / "my_residuals.c"), "-o", str(lib), "-lm"],
         check=True,
     )
     nm = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True).stdout
     exported = sorted(line.split()[-1] for line in nm.splitlines() if " T " in line)
-    assert exported == sorted(f"my_{e}{s}" for e in ENTRIES for s in ("", "_with_jacobians"))
+    assert exported == sorted(f"{prefix}{e}{s}" for e in ENTRIES for s in ("", "_with_jacobians"))
+
+
+def test_the_example_in_float_computes_in_float_only(walkthrough):
+    out, _ = walkthrough
+    header = (out / "float" / "c" / "my_residuals.h").read_text()
+    assert "void myf_gravity_residual(const float q[4], const float f_body[3], float r[3]);" in header
+    source = (out / "float" / "c" / "my_residuals.c").read_text()
+    assert "double" not in source and "sqrtf(" in source
 
 
 def _passes(impl, out, covers="full"):

@@ -5,6 +5,8 @@ vectors and check all three (docs/your-own-functions.md):
 
     python -m generator --spec examples/user_spec/my_residuals.py --prefix my_ --out build/my_residuals
     python -m conformance.vectors --spec examples/user_spec/my_residuals.py --out build/my_residuals/vectors
+    python -m generator --spec examples/user_spec/my_residuals.py --prefix myf_ --target c --scalar float \
+        --out build/my_residuals/float
 """
 
 import sympy as sp
@@ -37,6 +39,9 @@ def gravity_residual(q, f_body):
     singular="e_att flips across 180 deg (as attitude_error_rotvec); q or q_ref = 0: e_rate NaN",
     # radians and radians per second side by side: errors against 2 rad and the rates' sizes
     error_scale=lambda q, q_ref, omega, omega_ref: 2 + Norm(*omega) + Norm(*omega_ref),
+    # e_att is attitude_error_rotvec's: where rounding at a precision decides the side of its
+    # 180 deg flip, so it does here (the float32 vectors report those cases out of range)
+    rounding_decided=qs.attitude_error_rotvec.rounding_decided,
 )
 def attitude_control_error(q, q_ref, omega, omega_ref):
     e = qs.normalize(qs.multiply(qs.conjugate(q_ref), q))

@@ -35,6 +35,7 @@ class CFlavour:
 
 
 DOUBLE = CFlavour("float64", "double", "qs_", "quatspec", "")
+FLOAT = CFlavour("float32", "float", "qsf_", "quatspecf", "f")  # the c_float target's
 
 
 def printer_for(flavour: CFlavour):
@@ -329,15 +330,15 @@ def render(catalog, conventions):
 
 
 def flavours() -> dict:
-    """Every C flavour this target defines, by C scalar type ("double", "float")."""
-    return {v.ctype: v for v in globals().values() if isinstance(v, CFlavour)}
+    """Every C flavour there is, by C scalar type ("double", "float")."""
+    return {f.ctype: f for f in (DOUBLE, FLOAT)}
 
 
 def scalar_format(ctype: str):
     """The spec format a flavour's functions are lowered for."""
     from spec.core import FLOAT32, FLOAT64
 
-    return {"double": FLOAT64, "float": FLOAT32}[ctype]
+    return {"float64": FLOAT64, "float32": FLOAT32}[flavours()[ctype].scalar]
 
 
 def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:

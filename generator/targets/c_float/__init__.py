@@ -9,11 +9,10 @@ and libm's float functions (sinf, sqrtf, ...), no double arithmetic anywhere.
 from __future__ import annotations
 
 from ...target import CBuild, Check, Target
-from ..c import CFlavour, declarations, render_flavour
+from ..c import FLOAT, declarations, render_flavour
 
 NAME = "c_float"
 OUT_DIR = "c_float"
-FLOAT = CFlavour("float32", "float", "qsf_", "quatspecf", "f")
 
 
 def render(catalog, conventions):
