@@ -15,14 +15,20 @@ or ``--no-cache`` disables it):
   prints nothing.
 
 An entry's key is a SHA-256 of: the cache format, quatspec's version, the Python and SymPy
-versions, the generator's lowering modules (:data:`LOWERING_MODULES`), spec/core.py (the
-vocabulary, Op.program and the symbolic differentiation), the entry's declared fields, and
-the source of the entry's function and of everything it reaches by name (:func:`closure`):
-helper functions and classes of spec/ and of the user's module's folder, quatspec entries
-called through spec.catalog (their functions, in turn), and the values of module-level
-constants they read.  Changing one entry therefore re-derives that entry and every entry
-that calls it, nothing else.  What a function reaches only through computed names
-(getattr with a string built at run time) is not seen: spec/ has none.
+versions, the generator's lowering modules (:data:`LOWERING_MODULES`), every file of spec/
+that defines no entry (:func:`shared_spec_sources`: core.py with the vocabulary, Op.program,
+Build/Format and the symbolic differentiation, functions.py with the shared numerics,
+__init__.py, catalog.py, user.py), the format lowered for, every declared field of the
+entry (:func:`declared`: doc, tolerance, shapes, the per-op facts and the functions they
+are given by), and the source of the entry's function and of everything it reaches by name
+(:func:`closure`): helper functions and classes of its spec/ module and of the user's
+module's folder, quatspec entries called through spec.catalog (their functions, in turn),
+the values of module-level constants they read, and the functions and classes such
+constants hold.  Changing one entry therefore re-derives that entry and every entry that
+calls it; changing a shared spec file re-derives every entry.  What a function reaches only
+through computed names (getattr with a string built at run time) is not seen: spec/ has none.
+A run's key adds every generator source, the targets and scalar asked for, and the versions
+of SymPy, NumPy, Jinja2 and ruff (:func:`run_key`).
 
 The cache never changes what is written: a cached entry is the pickled result of the same
 lowering, and tests compare a cached run with a cold one (tests/test_generator_cache.py).
@@ -40,6 +46,7 @@ import platform
 import sys
 import types
 from fractions import Fraction
+from importlib import metadata
 from pathlib import Path
 
 import sympy as sp
@@ -71,8 +78,9 @@ def _files_digest(paths) -> str:
 
 
 def generator_sources() -> list[Path]:
-    """Every file of the generator (code, templates, runtime files), in a fixed order."""
-    return sorted(p for p in GENERATOR.rglob("*") if p.is_file() and p.suffix in (".py", ".j2"))
+    """Every file of the generator (code, templates, runtime files, whatever their suffix),
+    in a fixed order."""
+    return sorted(p for p in GENERATOR.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
 
 
 PRINTED_BY = ("printed by",)  # Function.printed: the digest of the generator that printed it
@@ -156,6 +164,8 @@ def closure(fn, roots) -> list:
                 todo.append(obj.build)
             continue
         key = f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', repr(obj))}"
+        if "<lambda>" in key:  # lambdas share a name: each is one of its own (by text, not line)
+            key += f":{_sha(_source(obj), obj.__code__.co_code)[:16]}"
         if key in seen:
             continue
         seen[key] = _source(obj)
@@ -185,7 +195,30 @@ def closure(fn, roots) -> list:
             elif _tracked_file(_file_of(sys.modules.get(where.rsplit(".", 1)[0])), roots):
                 text = _plain(v)  # a constant of a tracked module: its value counts
                 seen[f"value {where}"] = text if text is not None else f"<{type(v).__qualname__}>"
+                if text is None:  # what it holds that has a source: a table of functions, an object
+                    todo.extend(x for x in _held(v) if isinstance(x, Op) or _tracked_file(_file_of(x), roots))
     return sorted(seen.items())
+
+
+def _held(value, depth=0) -> list:
+    """The functions, classes and entries a non-plain constant holds (in containers, in an
+    object's attributes), and the class of an object, for :func:`closure` to follow."""
+    from spec.core import Op
+
+    if depth > 4:
+        return []
+    if isinstance(value, Op) or inspect.isfunction(value) or isinstance(value, type):
+        return [value]
+    if isinstance(value, dict):
+        items = list(value.keys()) + list(value.values())
+    elif isinstance(value, (tuple, list, frozenset, set)):
+        items = list(value)
+    elif isinstance(value, (types.ModuleType, sp.Basic, sp.MatrixBase)):
+        return []
+    else:
+        items = [type(value), *getattr(value, "__dict__", {}).values()]
+        return [x for v in items for x in _held(v, depth + 1)]
+    return [x for v in items for x in _held(v, depth + 1)]
 
 
 def _file_of(obj):
@@ -195,30 +228,63 @@ def _file_of(obj):
         return None
 
 
+def shared_spec_sources() -> list[Path]:
+    """spec/'s files that define none of quatspec's entries (the vocabulary and Op in
+    core.py, the shared numerics in functions.py, the catalog and the user-module loader),
+    hashed whole into every entry's key: an entry reaches them in ways a name does not show
+    (methods of their objects, Build and Format, tables of functions), and a stale lowering
+    costs more than deriving again after an edit there."""
+    import spec
+
+    defining = {Path(inspect.getfile(op.build)).resolve() for op in spec.OPS.values()}
+    return sorted(p for p in SPEC.glob("*.py") if p.resolve() not in defining)
+
+
+# Op fields that do not describe what is derived: the function (its closure is hashed), the
+# user's file (by name only, below) and line (only error messages quote it), the memo
+_NOT_DECLARED = ("build", "origin", "line", "_cache")
+
+
+def declared(op, roots) -> list:
+    """(field, text) of every declared field of entry ``op``: plain values by value, the
+    functions it declares (error_scale, conditioning, near_singular, ...) by their closure."""
+    out = [("origin", Path(op.origin).name if op.origin else "")]
+    for f in dataclasses.fields(op):
+        if f.name not in _NOT_DECLARED:
+            out += _declared_value(f.name, getattr(op, f.name), roots)
+    return out
+
+
+def _declared_value(where: str, value, roots, depth=0) -> list:
+    """(where, text) of a declared value: functions by their closure, dicts and sequences
+    item by item (derivative_overflow holds functions), plain data by value; never a repr
+    holding an address, which would change the key in every process."""
+    if callable(value) and not isinstance(value, type):
+        return [(f"{where}: {k}", v) for k, v in closure(value, roots)]
+    text = _plain(value)
+    if text is not None or depth > 4:
+        return [(where, text if text is not None else f"<{type(value).__qualname__}>")]
+    if isinstance(value, dict):
+        items = sorted(((_plain(k) or repr(type(k))), v) for k, v in value.items())
+        return [x for k, v in items for x in _declared_value(f"{where}[{k}]", v, roots, depth + 1)]
+    if isinstance(value, (tuple, list)):
+        return [x for i, v in enumerate(value) for x in _declared_value(f"{where}[{i}]", v, roots, depth + 1)]
+    return [(where, f"<{type(value).__qualname__}>")]
+
+
 def entry_key(op, fmt) -> str:
     """The cache key of spec entry ``op`` lowered for ``fmt`` (see the module docstring)."""
     roots = [SPEC.resolve()]
     if op.origin:
         roots.append(Path(op.origin).resolve().parent)
-    declared = (
-        op.name,
-        op.group,
-        op.doc,
-        op.eq,
-        op.singular,
-        op.tolerance_eps,
-        op.inputs,
-        op.outputs,
-        Path(op.origin).name if op.origin else None,
-    )
     return _sha(
         FORMAT,
         version(),
         platform.python_version(),
         sp.__version__,
-        _files_digest([GENERATOR / m for m in LOWERING_MODULES] + [SPEC / "core.py"]),
-        repr(declared),
+        _files_digest([GENERATOR / m for m in LOWERING_MODULES] + shared_spec_sources()),
         repr(fmt),
+        *[f"{k}\n{v}" for k, v in declared(op, roots)],
         *[f"{k}\n{v}" for k, v in closure(op.build, roots)],
     )[:32]
 
@@ -344,9 +410,26 @@ def _prune(versions):
         old.unlink(missing_ok=True)
 
 
+# what turns lowered entries into text: SymPy's printers, NumPy (float32 literals), Jinja2
+# (templates) and ruff (the generated Python is ruff-formatted, generator.formatting)
+TOOLS = ("sympy", "numpy", "jinja2", "ruff")
+
+
+def tool_versions() -> tuple:
+    """The Python version and the installed version of each of :data:`TOOLS`."""
+    versions = [platform.python_version()]
+    for name in TOOLS:
+        try:
+            versions.append(f"{name} {metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            versions.append(f"{name} none")
+    return tuple(versions)
+
+
 def run_key(entry_keys, *options) -> str:
-    """The key of a whole run's output: its entries' keys, its options and every generator
-    source file (a printer, template or runtime file changes the output, not the entries)."""
-    return _sha(FORMAT, version(), _files_digest(generator_sources() + [SPEC / "__init__.py"]), *entry_keys, *options)[
-        :32
-    ]
+    """The key of a whole run's output: its entries' keys (each of its format), its options
+    (targets, scalar, package...), every generator source file (a printer, template or
+    runtime file changes the output, not the entries), every spec file that is not an
+    entry's (conventions, groups) and the tools' versions."""
+    sources = generator_sources() + shared_spec_sources()
+    return _sha(FORMAT, version(), *tool_versions(), _files_digest(sources), *entry_keys, *options)[:32]

@@ -143,3 +143,90 @@ def test_printed_texts_are_kept_until_a_printer_changes(tmp_path, monkeypatch):
         old.unlink()
     again, hits, _ = _run(path, store)
     assert again == first and len(hits) == 3
+
+
+def _key_of(tmp_path, text, name="keyed"):
+    from spec.core import FLOAT64
+
+    path = tmp_path / f"{name}.py"
+    path.write_text(text)
+    return {n: cache_module.entry_key(op, FLOAT64) for n, op in spec.user.load(path).ops.items()}
+
+
+FACTS = """
+from spec import Q, S, op
+
+
+def _far(x):
+    return abs(x["q"][0]) > 0.5
+
+
+CHECKS = {"far": _far}
+
+
+@op(doc="The w component.", inputs={"q": Q}, outputs={"w": S}, tol=4,
+    near_singular=lambda x: abs(x["q"][0]) < 1e-8, rounding_decided=lambda x, eps: CHECKS["far"](x))
+def w_of(q):
+    return q[0]
+
+
+@op(doc="The x component.", inputs={"q": Q}, outputs={"x": S}, tol=4)
+def x_of(q):
+    return q[1]
+"""
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("< 1e-8", "< 1e-9"),  # a per-op fact's function
+        ("> 0.5", "> 0.25"),  # a helper reached only through a table of functions a fact reads
+        ("tol=4,\n    near", "tol=5,\n    near"),  # a declared value
+    ],
+)
+def test_an_entrys_key_covers_its_declared_facts_and_what_they_reach(tmp_path, old, new):
+    before = _key_of(tmp_path, FACTS)
+    assert old in FACTS
+    after = _key_of(tmp_path, FACTS.replace(old, new))
+    assert after["w_of"] != before["w_of"] and after["x_of"] == before["x_of"]
+
+
+def test_an_entrys_key_does_not_move_with_its_line(tmp_path):
+    """Lines added above an entry (its lambdas' lines move) leave its key alone."""
+    before = _key_of(tmp_path, FACTS)
+    assert _key_of(tmp_path, FACTS.replace("def _far", "# a comment\n\n\ndef _far")) == before
+
+
+def test_every_key_covers_the_shared_spec_files(tmp_path, monkeypatch):
+    from spec.core import FLOAT64
+
+    shared = tmp_path / "functions.py"
+    shared.write_text("a")
+    monkeypatch.setattr(cache_module, "shared_spec_sources", lambda: [shared])
+    op = spec.OPS["rotate"]
+    before = cache_module.entry_key(op, FLOAT64), run_key(["k"], "options")
+    shared.write_text("b")
+    assert cache_module.entry_key(op, FLOAT64) != before[0] and run_key(["k"], "options") != before[1]
+
+
+def test_the_shared_spec_files_are_those_that_define_no_entry():
+    names = [p.name for p in cache_module.shared_spec_sources()]
+    assert {"core.py", "functions.py", "__init__.py"} <= set(names)
+    assert not set(names) & {f"{op.group}.py" for op in spec.OPS.values()}
+
+
+def test_a_run_key_covers_the_tools_and_the_options(monkeypatch):
+    from importlib import metadata
+
+    assert f"ruff {metadata.version('ruff')}" in cache_module.tool_versions()  # it formats the Python
+    before = run_key(["k"], "options")
+    assert run_key(["k"], "other options") != before and run_key(["k2"], "options") != before
+    monkeypatch.setattr(cache_module, "tool_versions", lambda: ("another ruff",))
+    assert run_key(["k"], "options") != before
+
+
+def test_an_entry_has_a_key_per_format():
+    from spec.core import FLOAT32, FLOAT64
+
+    op = spec.OPS["log"]
+    assert cache_module.entry_key(op, FLOAT64) != cache_module.entry_key(op, FLOAT32)
