@@ -37,6 +37,7 @@ lowering, and tests compare a cached run with a cold one (tests/test_generator_c
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import inspect
 import json
@@ -99,8 +100,13 @@ def printers_digest() -> str:
 def _tracked_file(path, roots) -> bool:
     if not path:
         return False
-    p = Path(path).resolve()
+    p = _resolved(path)
     return any(p.is_relative_to(r) for r in roots)
+
+
+@functools.cache
+def _resolved(path) -> Path:
+    return Path(path).resolve()
 
 
 def _plain(value, depth=0):
@@ -236,8 +242,8 @@ def shared_spec_sources() -> list[Path]:
     costs more than deriving again after an edit there."""
     import spec
 
-    defining = {Path(inspect.getfile(op.build)).resolve() for op in spec.OPS.values()}
-    return sorted(p for p in SPEC.glob("*.py") if p.resolve() not in defining)
+    defining = {_resolved(inspect.getfile(op.build)) for op in spec.OPS.values()}
+    return sorted(p for p in SPEC.glob("*.py") if _resolved(p) not in defining)
 
 
 # Op fields that do not describe what is derived: the function (its closure is hashed), the
@@ -272,8 +278,8 @@ def _declared_value(where: str, value, roots, depth=0) -> list:
     return [(where, f"<{type(value).__qualname__}>")]
 
 
-def entry_key(op, fmt) -> str:
-    """The cache key of spec entry ``op`` lowered for ``fmt`` (see the module docstring)."""
+def entry_digest(op) -> str:
+    """Everything of :func:`entry_key` but the format (the costly part: the closure)."""
     roots = [SPEC.resolve()]
     if op.origin:
         roots.append(Path(op.origin).resolve().parent)
@@ -283,10 +289,15 @@ def entry_key(op, fmt) -> str:
         platform.python_version(),
         sp.__version__,
         _files_digest([GENERATOR / m for m in LOWERING_MODULES] + shared_spec_sources()),
-        repr(fmt),
         *[f"{k}\n{v}" for k, v in declared(op, roots)],
         *[f"{k}\n{v}" for k, v in closure(op.build, roots)],
-    )[:32]
+    )
+
+
+def entry_key(op, fmt, digest: str | None = None) -> str:
+    """The cache key of spec entry ``op`` lowered for ``fmt`` (see the module docstring);
+    ``digest``: its :func:`entry_digest`, if known."""
+    return _sha(digest or entry_digest(op), repr(fmt))[:32]
 
 
 # ------------------------------------------------------------------------------ the cache
@@ -313,10 +324,13 @@ class Cache:
         self._kept: list = []  # (path, functions, how much of them was printed when kept)
 
     def key(self, op, fmt) -> str:
-        """:func:`entry_key`, once per entry and format in this process."""
+        """:func:`entry_key`, once per entry and format in this process (the closure once
+        per entry, whatever the formats)."""
         k = (id(op), fmt)
         if k not in self._keys:
-            self._keys[k] = (op, entry_key(op, fmt))  # the entry is kept: its id stays its own
+            if id(op) not in self._keys:
+                self._keys[id(op)] = (op, entry_digest(op))  # the entry is kept: its id stays its own
+            self._keys[k] = (op, entry_key(op, fmt, self._keys[id(op)][1]))
         return self._keys[k][1]
 
     def _write(self, path: Path, data: bytes):
