@@ -37,10 +37,12 @@ def classes(xs):
     return ["nan" if math.isnan(x) else ("+inf" if x == math.inf else "-inf" if x == -math.inf else "f") for x in xs]
 
 
-def run(seconds, seed, out=print):
+def run(seconds, seed, out=print, ops=None):
+    """Random calls for ``seconds`` (over the ``ops`` named, default every op); the number of
+    mismatches."""
     rng = random.Random(seed)
     lib = CLibrary()
-    ops = list(spec.OPS.values())
+    ops = [spec.OPS[name] for name in ops] if ops else list(spec.OPS.values())
     t_end = time.perf_counter() + seconds
     n = bad = 0
     while time.perf_counter() < t_end:

@@ -28,7 +28,7 @@ def test_a_wrong_numpy_result_is_a_mismatch(monkeypatch):
 
     monkeypatch.setattr(quatspec, "rotate", slightly_wrong)
     lines = []
-    bad = differential.run(0.5, 1, out=lines.append)
+    bad = differential.run(0.5, 1, out=lines.append, ops=["rotate"])  # only rotate: a loaded machine still calls it
     assert bad > 0 and any("MISMATCH rotate" in ln for ln in lines), lines[-3:]
 
 

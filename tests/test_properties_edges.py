@@ -190,10 +190,13 @@ def test_conjugate_negate_involutions(t, q, p, s):
 @given(q=UNIT_Q, p=UNIT_Q, v=vectors())
 def test_multiply_composes_p_first(t, q, p, v):
     # multiply(q, p) applies p first: R(q p) = R(q) R(p) and rotate(q p, v) = rotate(q, rotate(p, v)).
-    # Each side ~2-3 eps relative (products of unit-size terms; 1.5 eps seen): 4 eps apart
+    # Each side ~2-3 eps relative (products of unit-size terms; 1.5 eps seen): 4 eps apart.
+    # rotate(q, rotate(p, v)) rounds twice (rotate: <= 2.72 eps each in the conformance table)
+    # and rotate(q p, v) once more after multiply's (<= 1.09 eps, doubled by the rotation): 8
+    # eps apart (4.5 eps seen: q = p a half turn, q p = -1 exactly)
     check(t.to_matrix(t.multiply(q, p)), t.to_matrix(q) @ t.to_matrix(p), 4 * EPS, "R(q p) = R(q) R(p)")
     nv = np.linalg.norm(v)
-    check(t.rotate(t.multiply(q, p), v), t.rotate(q, t.rotate(p, v)), 4 * EPS * nv, "rotate(q p, v)")
+    check(t.rotate(t.multiply(q, p), v), t.rotate(q, t.rotate(p, v)), 8 * EPS * nv, "rotate(q p, v)")
 
 
 # ------------------------------------------------------------------------------ rotation
@@ -451,9 +454,15 @@ def test_metrics_match_relative_angle_and_each_other(t, pq, s0, s1):
     check(de, 2 * math.sin(h / 2), 4 * EPS, "distance_euclidean vs 2 sin(theta/4)")
     check(dn, 2 * math.sin(h / 2) ** 2, 4 * EPS * (math.sin(h) + EPS), "distance_inner vs 1 - cos(theta/2)")
     # consistency on the same doubles (no input rounding between them): relative accuracy,
-    # 4 eps each side (squaring doubles the relative error of d_euclid)
-    check(dn, de * de / 2, 6 * EPS * dn + SUB, "d_inner = d_euclid^2 / 2")
-    check(di, 2 * math.asin(de / 2), 6 * EPS * di + SUB, "d_intrinsic = 2 asin(d_euclid / 2)")
+    # 4 eps each side (squaring doubles the relative error of d_euclid) -- where the norms are
+    # alike.  Otherwise the spec normalizes first (metrics._e_f), exact to ~1 eps absolute in
+    # q^ - p^, and two programs may round it differently (one falls back to the full range
+    # where |q^ - p^|^2 underflows): an absolute error d <= 2 eps in d_euclid moves
+    # d_euclid^2 / 2 by d_euclid d + d^2 / 2 and 2 asin(d_euclid / 2) by ~d, for each of the two
+    alike = s0 < 2 * s1 and s1 < 2 * s0
+    d = 0.0 if alike else 2 * EPS
+    check(dn, de * de / 2, 6 * EPS * dn + 2 * (de * d + d * d / 2) + SUB, "d_inner = d_euclid^2 / 2")
+    check(di, 2 * math.asin(de / 2), 6 * EPS * di + 2 * d + SUB, "d_intrinsic = 2 asin(d_euclid / 2)")
 
 
 # ------------------------------------------------------------------------------ kinematics
