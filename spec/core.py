@@ -207,10 +207,11 @@ def finite(x):
 
 
 def not_nan(x):
-    """x is a number (any finite value or +-inf), written as two comparisons with the largest
-    finite number because SymPy folds x == x to true."""
+    """x is a number (any finite value or +-inf): x <= max or x >= -max, which only a NaN
+    fails.  Not x == x, which SymPy folds to true; nor |x| <= max or |x| > max, which SymPy
+    also folds to true (complementary relations of one expression)."""
     m = current_build().fmt.max_value
-    return sp.Or(sp.Abs(x) <= m, sp.Abs(x) > m)
+    return sp.Or(x <= m, x >= -m)
 
 
 def ordinary_case(cond):
