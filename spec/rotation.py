@@ -88,7 +88,9 @@ def from_matrix(R):
         for i in range(4)
     ]
     q = let(sp.Matrix(pick))
-    return where(q[0] < 0, -q, q, why="w >= 0 by convention")
+    # w >= 0 picks one of q, -q; a NaN w picks neither: every component is NaN (w itself)
+    w = q[0]
+    return where(w < 0, -q, where(not_nan(w), q, sp.Matrix([w] * 4)), why="w >= 0 by convention")
 
 
 @op(
@@ -120,10 +122,12 @@ def from_axis_angle(axis, angle):
 )
 def to_axis_angle(q):
     w = q[0]
-    sign = where(w < 0, -1, 1)
+    # the sign that makes w >= 0 (q and -q alike); a NaN w has none: it is the NaN itself,
+    # so that the axis is NaN too rather than the direction of v
+    sign = where(w < 0, -1, where(not_nan(w), 1, w))
     u = let(sign * im(q))
-    # angle 0 (the axis convention applies); a NaN w is not angle 0: it reaches every output
-    vz = sp.And(all_zero(*u), not_nan(w))
+    # angle 0 (the axis convention applies); with a NaN w, u is NaN (sign): never angle 0
+    vz = all_zero(*u)
     u_safe, s, c = scaled_vector(u, sp.Not(vz))  # the axis is scale-invariant: c u
     axis = where(vz, E1, u_safe / s, why="angle 0: axis x by convention")
     # the angle is invariant under scaling (u, w) together: a factor from u alone (2^787
