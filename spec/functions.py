@@ -25,6 +25,7 @@ from .core import (
     let,
     log1p,
     magnitude,
+    not_nan,
     ordinary_exponent,
     pow2_rescale,
     quat,
@@ -148,7 +149,8 @@ def log_vector(v, w):
     atan2(|v|, w) times the unit vector v/|v| (see :func:`scaled_vector`).  At v = 0 with
     w >= 0 it is 0 (the log of a non-negative real), although the negative real axis is
     genuinely singular there (callers override with their own convention); at v = 0 with a
-    NaN w the closed form is taken on its safe argument, so the NaN reaches every component.
+    NaN w it is (w, w, w): the NaN reaches every component by itself, not as NaN * 0 (the
+    closed form on its safe argument E1), which CasADi folds to 0 when it builds the graph.
     """
     small, ratios, t2 = _log_series_domain(v, w)
     series_side = horner(-t2, series(_atan_coeff, LOG_SERIES_T2)) * sp.Matrix(ratios)  # v atan(|v|/w)/|v|
@@ -160,7 +162,12 @@ def log_vector(v, w):
         where(
             small,
             series_side,
-            where(zero, sp.zeros(3, 1), closed, why="v = 0: log of a real"),
+            where(
+                zero,
+                sp.zeros(3, 1),
+                where(sp.Or(sp.Not(v_zero), not_nan(w)), closed, sp.Matrix([w, w, w]), why="v = 0, w NaN"),
+                why="v = 0: log of a real",
+            ),
             why="w dominates v: atan series",
         )
     )
