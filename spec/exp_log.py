@@ -2,8 +2,8 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, hamilton, let, op
-from .functions import exp_general, log_general, power_general
+from .core import Norm, Q, S, all_zero, current_build, hamilton, let, op, quat, where
+from .functions import exp_general, finite_nonzero, log_general, power_general
 
 
 @op(
@@ -43,7 +43,7 @@ def log(q):
     inputs={"q": Q, "t": S},
     outputs={"out": Q},
     tol=16,
-    singular="as log: q = 0 and the negative real axis",
+    singular="as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included)",
     # d q^t / dt = log(q) q^t: relative condition |t| |log q| (|t ln|q|| off the sphere)
     conditioning=lambda q, t: sp.Abs(t) * Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])),
     # the Jacobian grows like 1/|v| within 1e-6 (relative) of the negative real axis
@@ -60,9 +60,15 @@ def power(q, t):
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=16,
-    singular="as log: q = 0 and the negative real axis",
+    singular="as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included)",
     # exp(log(q) (x) p): the exponent is known to |log q| |p| eps
     conditioning=lambda q, p: Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])) * Norm(*p),
 )
 def power_quat(q, p):
-    return exp_general(let(hamilton(log_general(q), p)))
+    general = exp_general(let(hamilton(log_general(q), p)))
+    if current_build().range == "ordinary":
+        return general  # q finite and nonzero there (log's range assumption)
+    # q^0 = 1 for every q, as power(q, 0) (IEEE pow(x, 0) = 1): explicitly where ln|q| does
+    # not exist (q = 0, infinite or NaN components), where log(q) (x) 0 would be NaN
+    p0 = sp.And(all_zero(*p), sp.Not(finite_nonzero(q)))
+    return where(p0, quat(1, sp.zeros(3, 1)), general, why="q^0 = 1 where ln|q| does not exist")
