@@ -45,7 +45,9 @@ BAD_TAGS = ("nan-inf", "zero", "subnormal", "huge", "dt=0", "t-outside", "r-outs
 # The NaN sweep's base points: (first quaternion, second quaternion, vector) of each; a
 # matrix is the rotation matrix of the first quaternion, a scalar keeps its ordinary value.
 # The rotations where the spec branches: generic, identity, a tiny angle, near pi, w < 0,
-# and v = 0 off the unit sphere (w < 0 for the first, the negative real axis of log).
+# and v = 0 off the unit sphere (w < 0 for the first, the negative real axis of log).  The
+# vector near pi is not along the quaternion's axis: there the outputs a NaN leaves finite
+# (qdot's v x omega part) would be pure cancellation, measured against their own size.
 NAN_SWEEP_BASES = {
     "generic": (ORDINARY_Q, ORDINARY_P, ORDINARY_V),
     "identity": ([1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
@@ -57,7 +59,7 @@ NAN_SWEEP_BASES = {
     "near-pi": (
         quat_axis_angle(AXES["generic"], "pi-1e-6"),
         quat_axis_angle(AXES["(1,1,1)/sqrt3"], "pi-1e-6"),
-        scaled_axis(ORDINARY_V, "pi-1e-6"),
+        scaled_axis(AXES["(0.6,-0.8,0)"], "pi-1e-6"),
     ),
     "w<0": (neg(ORDINARY_Q), neg(ORDINARY_P), neg(ORDINARY_V)),
     "v=0": ([-0.5, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
