@@ -16,9 +16,7 @@ from .schedule import Branch, Check, Stmt
 
 def literal(value, scalar="float64") -> str:
     """The correctly rounded ``scalar`` of an exact constant, printed so it round-trips."""
-    exact = (
-        Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
-    )
+    exact = Fraction(int(value.p), int(value.q)) if isinstance(value, sp.Rational) else Fraction(str(sp.N(value, 60)))
     # round the exact value once, to the target's format (never through a double first)
     f = float(exact) if scalar == "float64" else _round_to_float32(exact)
     text = repr(f) if scalar == "float64" else _float32_text(f)
