@@ -122,11 +122,12 @@ def from_axis_angle(axis, angle):
 )
 def to_axis_angle(q):
     w = q[0]
-    # the sign that makes w >= 0 (q and -q alike); a NaN w has none: it is the NaN itself,
-    # so that the axis is NaN too rather than the direction of v
-    sign = where(w < 0, -1, where(not_nan(w), 1, w))
-    u = let(sign * im(q))
-    # angle 0 (the axis convention applies); with a NaN w, u is NaN (sign): never angle 0
+    sign = where(w < 0, -1, 1)
+    # q and -q alike: u = sign(w) v; a NaN w has no sign, u is NaN (not the direction of v)
+    # and so is the axis.  (Not sign(NaN) = NaN in the angle too, where sign * w would be
+    # w^2, shared by CSE with |q|^2's range check, which then moves into one branch.)
+    u = let(where(not_nan(w), sign, w) * im(q))
+    # angle 0 (the axis convention applies); with a NaN w, u is NaN: never angle 0
     vz = all_zero(*u)
     u_safe, s, c = scaled_vector(u, sp.Not(vz))  # the axis is scale-invariant: c u
     axis = where(vz, E1, u_safe / s, why="angle 0: axis x by convention")
