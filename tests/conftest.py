@@ -91,3 +91,19 @@ def both_numpy_paths(request, c_library):
     """Use as an autouse fixture of a module: every test there runs on both NumPy paths."""
     with numpy_path(request.param, c_library):
         yield request.param
+
+
+@pytest.fixture(scope="session")
+def rows_driver(c_library, tmp_path_factory):
+    """tests/c/rows_driver.c linked to the session's C library (the equality tests)."""
+    from _equality import RowsDriver, build_rows_driver
+
+    return RowsDriver(build_rows_driver(tmp_path_factory.mktemp("rows") / "librows.so", c_library))
+
+
+@pytest.fixture(scope="session")
+def traced_driver(tmp_path_factory):
+    """tests/c/rows_driver.c with quatspec.c compiled in and every libm call counted."""
+    from _equality import RowsDriver, build_rows_driver
+
+    return RowsDriver(build_rows_driver(tmp_path_factory.mktemp("rows-traced") / "librows.so"))
