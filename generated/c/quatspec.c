@@ -332,7 +332,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log, full range (values and optional Jacobians); 325 operations */
+/* spec entry: log, full range (values and optional Jacobians); 329 operations */
 static void qs__log_full(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -380,30 +380,39 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     t10 = 0.0;
                     t11 = 0.0;
                 } else {
-                    const int t19 = (t5 && t6 && t7);
-                    const double t20 = ((t19) ? (1.0) : (q_1));
-                    const double t21 = fabs(t20);
-                    const double t22 = ((t19) ? (0.0) : (q_2));
-                    const double t23 = fabs(t22);
-                    const double t24 = ((t19) ? (0.0) : (q_3));
-                    const double t25 = fabs(t24);
-                    double t26;
-                    if (((t21 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t20 == 0.0) && (t22 == 0.0) && (t24 == 0.0))))) {
-                        t26 = 8.139666055761541e+236;
+                    const int t19 = (!(t5 && t6 && t7));
+                    const int t20 = (t19 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t20) {
+                        const int t21 = (!t19);
+                        const double t22 = ((t21) ? (1.0) : (q_1));
+                        const double t23 = fabs(t22);
+                        const double t24 = ((t21) ? (0.0) : (q_2));
+                        const double t25 = fabs(t24);
+                        const double t26 = ((t21) ? (0.0) : (q_3));
+                        const double t27 = fabs(t26);
+                        double t28;
+                        if (((t27 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t22 == 0.0) && (t24 == 0.0) && (t26 == 0.0))))) {
+                            t28 = 8.139666055761541e+236;
+                        } else {
+                            t28 = ((((t27 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        }
+                        const double t29 = t22*t28;
+                        const double t30 = t24*t28;
+                        const double t31 = t26*t28;
+                        const double t32 = hypot(hypot(t29, t30), t31);
+                        const double t33 = atan2((t32/t28), q_0);
+                        const double t34 = (t29/t32);
+                        t9 = t34*t33;
+                        const double t35 = (t30/t32);
+                        t10 = t35*t33;
+                        const double t36 = (t31/t32);
+                        t11 = t36*t33;
                     } else {
-                        t26 = ((((t21 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        t9 = q_0;
+                        t10 = q_0;
+                        t11 = q_0;
                     }
-                    const double t27 = t20*t26;
-                    const double t28 = t22*t26;
-                    const double t29 = t24*t26;
-                    const double t30 = hypot(hypot(t27, t28), t29);
-                    const double t31 = atan2((t30/t26), q_0);
-                    const double t32 = (t27/t30);
-                    t9 = t32*t31;
-                    const double t33 = (t28/t30);
-                    t10 = t33*t31;
-                    const double t34 = (t29/t30);
-                    t11 = t34*t31;
                 }
             }
         }
@@ -416,213 +425,233 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t35, t36, t37, t38, t39;
+    double t3, t37, t38, t39, t40, t41;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
         t3 = (0.5)*log1p(t4);
-        t35 = ((0.5)/(t4 + 1.0));
-        t36 = 0.0;
-        t37 = 0.0;
+        t37 = ((0.5)/(t4 + 1.0));
         t38 = 0.0;
         t39 = 0.0;
+        t40 = 0.0;
+        t41 = 0.0;
     } else {
         t3 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-        t35 = 0.0;
-        const double t40 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-        t36 = (q_0/t40/t40);
-        t37 = (q_1/t40/t40);
-        t38 = (q_2/t40/t40);
-        t39 = (q_3/t40/t40);
+        t37 = 0.0;
+        const double t42 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        t38 = (q_0/t42/t42);
+        t39 = (q_1/t42/t42);
+        t40 = (q_2/t42/t42);
+        t41 = (q_3/t42/t42);
     }
     const int t5 = (q_1 == 0.0);
     const int t6 = (q_2 == 0.0);
     const int t7 = (q_3 == 0.0);
     const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
     const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t41 = (!t12);
-    const double t42 = ((t41) ? (1.0) : (q_0));
-    const double t13 = (q_1/t42);
-    const double t14 = (q_2/t42);
-    const double t15 = (q_3/t42);
+    const int t43 = (!t12);
+    const double t44 = ((t43) ? (1.0) : (q_0));
+    const double t13 = (q_1/t44);
+    const double t14 = (q_2/t44);
+    const double t15 = (q_3/t44);
     const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
     const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
     const int t18 = (t5 && t6 && t7 && (q_0 >= 0.0));
-    const int t19 = (!(t41 && (!(t5 && t6 && t7))));
-    const double t20 = ((t19) ? (1.0) : (q_1));
-    const double t21 = fabs(t20);
-    const double t22 = ((t19) ? (0.0) : (q_2));
+    const int t19 = (!(t5 && t6 && t7));
+    const int t21 = (!(t43 && t19));
+    const double t22 = ((t21) ? (1.0) : (q_1));
     const double t23 = fabs(t22);
-    const double t24 = ((t19) ? (0.0) : (q_3));
+    const double t24 = ((t21) ? (0.0) : (q_2));
     const double t25 = fabs(t24);
-    double t26;
-    if (((t21 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t20 == 0.0) && (t22 == 0.0) && (t24 == 0.0))))) {
-        t26 = 8.139666055761541e+236;
+    const double t26 = ((t21) ? (0.0) : (q_3));
+    const double t27 = fabs(t26);
+    double t28;
+    if (((t27 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t22 == 0.0) && (t24 == 0.0) && (t26 == 0.0))))) {
+        t28 = 8.139666055761541e+236;
     } else {
-        t26 = ((((t21 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t28 = ((((t27 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t27 = t20*t26;
-    const double t28 = t22*t26;
-    const double t29 = t24*t26;
-    const double t30 = hypot(hypot(t27, t28), t29);
-    const double t31 = atan2((t30/t26), q_0);
-    const double t32 = (t27/t30);
-    const double t33 = (t28/t30);
-    const double t34 = (t29/t30);
-    double t9, t10, t11, t43;
+    const double t29 = t22*t28;
+    const double t30 = t24*t28;
+    const double t31 = t26*t28;
+    const double t32 = hypot(hypot(t29, t30), t31);
+    const double t33 = atan2((t32/t28), q_0);
+    const int t20 = (t19 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const double t34 = (t29/t32);
+    const double t35 = (t30/t32);
+    const double t36 = (t31/t32);
+    double t9, t10, t11, t45;
     /* negative real axis: angle pi about x */
     if (t8) {
         t9 = 3.141592653589793;
         t10 = 0.0;
         t11 = 0.0;
-        t43 = 0.0;
+        t45 = 0.0;
     } else {
         if (t12) {
             t9 = t13*t17;
             t10 = t14*t17;
             t11 = t15*t17;
         } else {
-            t9 = ((t18) ? (0.0) : (t32*t31));
-            t10 = ((t18) ? (0.0) : (t33*t31));
-            t11 = ((t18) ? (0.0) : (t34*t31));
+            /* v = 0: log of a real */
+            if (t18) {
+                t9 = 0.0;
+                t10 = 0.0;
+                t11 = 0.0;
+            } else {
+                t9 = ((t20) ? (t34*t33) : (q_0));
+                t10 = ((t20) ? (t35*t33) : (q_0));
+                t11 = ((t20) ? (t36*t33) : (q_0));
+            }
         }
-        t43 = 1.0;
+        t45 = 1.0;
     }
-    const int t44 = (!t2);
-    double t45, t46, t47, t48;
-    if (t44) {
-        t45 = 0.0;
-        t46 = 0.0;
+    const int t46 = (!t2);
+    double t47, t48, t49, t50;
+    if (t46) {
         t47 = 0.0;
         t48 = 0.0;
+        t49 = 0.0;
+        t50 = 0.0;
     } else {
-        t45 = 2.0*q_0;
-        t46 = 2.0*q_1;
-        t47 = 2.0*q_2;
-        t48 = 2.0*q_3;
+        t47 = 2.0*q_0;
+        t48 = 2.0*q_1;
+        t49 = 2.0*q_2;
+        t50 = 2.0*q_3;
     }
-    const double t49 = t45*t35 + t36;
-    const double t50 = t46*t35 + t37;
-    const double t51 = t47*t35 + t38;
-    const double t52 = t48*t35 + t39;
-    const double t53 = ((t41) ? (0.0) : (1.0));
-    const double t54 = (t53/t42/t42);
-    const double t55 = -t54*q_1;
-    const double t56 = 2.0*t13;
-    const double t57 = 2.0*t14;
-    const double t58 = 2.0*t15;
-    const double t59 = -t54*q_2;
-    const double t60 = -t54*q_3;
-    const double t61 = t55*t56 + t59*t57 + t60*t58;
-    const double t62 = (t30*t30);
-    double t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
+    const double t51 = t47*t37 + t38;
+    const double t52 = t48*t37 + t39;
+    const double t53 = t49*t37 + t40;
+    const double t54 = t50*t37 + t41;
+    const double t55 = ((t43) ? (0.0) : (1.0));
+    const double t56 = (t55/t44/t44);
+    const double t57 = -t56*q_1;
+    const double t58 = 2.0*t13;
+    const double t59 = 2.0*t14;
+    const double t60 = 2.0*t15;
+    const double t61 = -t56*q_2;
+    const double t62 = -t56*q_3;
+    const double t63 = t57*t58 + t61*t59 + t62*t60;
+    const double t64 = (t32*t32);
+    double t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
     if (t12) {
-        t63 = t17;
-        const double t74 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
-        const double t75 = t16*(0.09090909090909091 - t74);
-        const double t76 = t16*(0.1111111111111111 - t75);
-        const double t77 = t16*(0.14285714285714285 - t76);
-        const double t78 = t16*(0.2 - t77) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t74 - 0.09090909090909091) + t75 - 0.1111111111111111) + t76 - 0.14285714285714285) + t77 - 0.2) - 0.3333333333333333;
-        t64 = t13*t78;
+        t65 = t17;
+        const double t76 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
+        const double t77 = t16*(0.09090909090909091 - t76);
+        const double t78 = t16*(0.1111111111111111 - t77);
+        const double t79 = t16*(0.14285714285714285 - t78);
+        const double t80 = t16*(0.2 - t79) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t76 - 0.09090909090909091) + t77 - 0.1111111111111111) + t78 - 0.14285714285714285) + t79 - 0.2) - 0.3333333333333333;
+        t66 = t13*t80;
+        t67 = 0.0;
+        t68 = 0.0;
+        t69 = 0.0;
+        t70 = t14*t80;
+        t71 = 0.0;
+        t72 = 0.0;
+        t73 = t15*t80;
+        t74 = 0.0;
+        t75 = 0.0;
+    } else {
         t65 = 0.0;
         t66 = 0.0;
-        t67 = 0.0;
-        t68 = t14*t78;
-        t69 = 0.0;
-        t70 = 0.0;
-        t71 = t15*t78;
-        t72 = 0.0;
-        t73 = 0.0;
-    } else {
-        t63 = 0.0;
-        t64 = 0.0;
         /* v = 0: log of a real */
         if (t18) {
-            t65 = 0.0;
-            t66 = 0.0;
             t67 = 0.0;
+            t68 = 0.0;
             t69 = 0.0;
-            t70 = 0.0;
+            t71 = 0.0;
             t72 = 0.0;
-            t73 = 0.0;
+            t74 = 0.0;
+            t75 = 0.0;
         } else {
-            const double t79 = (1.0/t26/((q_0*q_0) + (t62/t26/t26)));
-            const double t80 = t32*t79;
-            t65 = -t30*t80;
-            t66 = t80*q_0;
-            t67 = t31;
-            const double t81 = t33*t79;
-            t69 = -t30*t81;
-            t70 = t81*q_0;
-            const double t82 = t34*t79;
-            t72 = -t30*t82;
-            t73 = t82*q_0;
+            /* v = 0, w NaN */
+            if (t20) {
+                const double t81 = (1.0/t28/((q_0*q_0) + (t64/t28/t28)));
+                const double t82 = t34*t81;
+                t67 = -t32*t82;
+                t68 = t82*q_0;
+                t69 = t33;
+                const double t83 = t35*t81;
+                t71 = -t32*t83;
+                t72 = t83*q_0;
+                const double t84 = t36*t81;
+                t74 = -t32*t84;
+                t75 = t84*q_0;
+            } else {
+                t67 = 1.0;
+                t68 = 0.0;
+                t69 = 0.0;
+                t71 = 1.0;
+                t72 = 0.0;
+                t74 = 1.0;
+                t75 = 0.0;
+            }
         }
-        t68 = 0.0;
-        t71 = 0.0;
+        t70 = 0.0;
+        t73 = 0.0;
     }
-    const double t83 = t55*t63 + t61*t64 + t65;
-    const double t84 = t83*t43;
-    const double t85 = (1.0/(t42));
-    const double t86 = t85*t56;
-    const double t87 = ((t19) ? (0.0) : (1.0));
-    const double t88 = t26*t87;
-    const double t89 = (t88/t30);
-    const double t90 = t27*t89;
-    const double t91 = (t27/t62);
-    const double t92 = -t90*t91 + t89;
-    const double t93 = t90*t66 + t92*t67 + t85*t63 + t86*t64;
-    const double t94 = t93*t43;
-    const double t95 = t85*t57;
-    const double t96 = ((t28*t88)/t30);
-    const double t97 = -t96*t91;
-    const double t98 = t96*t66 + t97*t67 + t95*t64;
-    const double t99 = t98*t43;
-    const double t100 = t85*t58;
-    const double t101 = ((t29*t88)/t30);
-    const double t102 = -t101*t91;
-    const double t103 = t101*t66 + t102*t67 + t100*t64;
-    const double t104 = t103*t43;
-    const double t105 = t59*t63 + t61*t68 + t69;
-    const double t106 = t105*t43;
-    const double t107 = (t28/t62);
-    const double t108 = -t90*t107;
-    const double t109 = t90*t70 + t108*t67 + t86*t68;
-    const double t110 = t109*t43;
-    const double t111 = -t96*t107 + (t88/t30);
-    const double t112 = t96*t70 + t111*t67 + t85*t63 + t95*t68;
-    const double t113 = t112*t43;
-    const double t114 = -t101*t107;
-    const double t115 = t101*t70 + t114*t67 + t100*t68;
-    const double t116 = t115*t43;
-    const double t117 = t60*t63 + t61*t71 + t72;
-    const double t118 = t117*t43;
-    const double t119 = (t29/t62);
-    const double t120 = -t90*t119;
-    const double t121 = t90*t73 + t120*t67 + t86*t71;
-    const double t122 = t121*t43;
-    const double t123 = -t96*t119;
-    const double t124 = t96*t73 + t123*t67 + t95*t71;
-    const double t125 = t124*t43;
-    const double t126 = -t101*t119 + (t88/t30);
-    const double t127 = t101*t73 + t126*t67 + t85*t63 + t100*t71;
-    const double t128 = t127*t43;
-    d_q[0] = t49;
-    d_q[1] = t50;
-    d_q[2] = t51;
-    d_q[3] = t52;
-    d_q[4] = t84;
-    d_q[5] = t94;
-    d_q[6] = t99;
-    d_q[7] = t104;
-    d_q[8] = t106;
-    d_q[9] = t110;
-    d_q[10] = t113;
-    d_q[11] = t116;
-    d_q[12] = t118;
-    d_q[13] = t122;
-    d_q[14] = t125;
-    d_q[15] = t128;
+    const double t85 = t57*t65 + t63*t66 + t67;
+    const double t86 = t85*t45;
+    const double t87 = (1.0/(t44));
+    const double t88 = t87*t58;
+    const double t89 = ((t21) ? (0.0) : (1.0));
+    const double t90 = t28*t89;
+    const double t91 = (t90/t32);
+    const double t92 = t29*t91;
+    const double t93 = (t29/t64);
+    const double t94 = -t92*t93 + t91;
+    const double t95 = t92*t68 + t94*t69 + t87*t65 + t88*t66;
+    const double t96 = t95*t45;
+    const double t97 = t87*t59;
+    const double t98 = ((t30*t90)/t32);
+    const double t99 = -t98*t93;
+    const double t100 = t98*t68 + t99*t69 + t97*t66;
+    const double t101 = t100*t45;
+    const double t102 = t87*t60;
+    const double t103 = ((t31*t90)/t32);
+    const double t104 = -t103*t93;
+    const double t105 = t103*t68 + t104*t69 + t102*t66;
+    const double t106 = t105*t45;
+    const double t107 = t61*t65 + t63*t70 + t71;
+    const double t108 = t107*t45;
+    const double t109 = (t30/t64);
+    const double t110 = -t92*t109;
+    const double t111 = t92*t72 + t110*t69 + t88*t70;
+    const double t112 = t111*t45;
+    const double t113 = -t98*t109 + (t90/t32);
+    const double t114 = t98*t72 + t113*t69 + t87*t65 + t97*t70;
+    const double t115 = t114*t45;
+    const double t116 = -t103*t109;
+    const double t117 = t103*t72 + t116*t69 + t102*t70;
+    const double t118 = t117*t45;
+    const double t119 = t62*t65 + t63*t73 + t74;
+    const double t120 = t119*t45;
+    const double t121 = (t31/t64);
+    const double t122 = -t92*t121;
+    const double t123 = t92*t75 + t122*t69 + t88*t73;
+    const double t124 = t123*t45;
+    const double t125 = -t98*t121;
+    const double t126 = t98*t75 + t125*t69 + t97*t73;
+    const double t127 = t126*t45;
+    const double t128 = -t103*t121 + (t90/t32);
+    const double t129 = t103*t75 + t128*t69 + t87*t65 + t102*t73;
+    const double t130 = t129*t45;
+    d_q[0] = t51;
+    d_q[1] = t52;
+    d_q[2] = t53;
+    d_q[3] = t54;
+    d_q[4] = t86;
+    d_q[5] = t96;
+    d_q[6] = t101;
+    d_q[7] = t106;
+    d_q[8] = t108;
+    d_q[9] = t112;
+    d_q[10] = t115;
+    d_q[11] = t118;
+    d_q[12] = t120;
+    d_q[13] = t124;
+    d_q[14] = t127;
+    d_q[15] = t130;
     out[0] = t3;
     out[1] = t9;
     out[2] = t10;
@@ -1044,7 +1073,7 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
     out[3] = t10;
 }
 
-/* spec entry: power_quat, full range (values and optional Jacobians); 921 operations */
+/* spec entry: power_quat, full range (values and optional Jacobians); 977 operations */
 static void qs__power_quat_full(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -1056,553 +1085,604 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     const double p_2 = p[2];
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        const int t0 = (q_1 == 0.0);
-        const int t1 = (q_2 == 0.0);
-        const int t2 = (q_3 == 0.0);
-        const int t3 = (t0 && t1 && t2 && (q_0 < 0.0));
-        double t4, t5, t6;
-        /* negative real axis: angle pi about x */
-        if (t3) {
-            t4 = 3.141592653589793;
-            t5 = 0.0;
-            t6 = 0.0;
+        const double t0 = fabs(q_1);
+        const double t1 = fabs(q_2);
+        const double t2 = fabs(q_3);
+        const int t3 = (q_1 == 0.0);
+        const int t4 = (q_2 == 0.0);
+        const int t5 = (q_3 == 0.0);
+        const int t6 = ((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0) && (!((t0 <= 1.7976931348623157e+308) && (t1 <= 1.7976931348623157e+308) && (t2 <= 1.7976931348623157e+308) && (fabs(q_0) <= 1.7976931348623157e+308) && (!(t3 && t4 && t5 && (q_0 == 0.0))))));
+        double t7, t8, t9, t10;
+        /* q^0 = 1 where ln|q| does not exist */
+        if (t6) {
+            t7 = 1.0;
+            t8 = 0.0;
+            t9 = 0.0;
+            t10 = 0.0;
         } else {
-            const int t7 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-            if (t7) {
-                const double t8 = (q_1/q_0);
-                const double t9 = (q_2/q_0);
-                const double t10 = (q_3/q_0);
-                const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-                t4 = t8*t12;
-                t5 = t9*t12;
-                t6 = t10*t12;
+            const int t11 = (t3 && t4 && t5 && (q_0 < 0.0));
+            double t12, t13, t14;
+            /* negative real axis: angle pi about x */
+            if (t11) {
+                t12 = 3.141592653589793;
+                t13 = 0.0;
+                t14 = 0.0;
             } else {
-                const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0));
-                /* v = 0: log of a real */
-                if (t13) {
-                    t4 = 0.0;
-                    t5 = 0.0;
-                    t6 = 0.0;
+                const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+                if (t15) {
+                    const double t16 = (q_1/q_0);
+                    const double t17 = (q_2/q_0);
+                    const double t18 = (q_3/q_0);
+                    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
+                    const double t20 = -t19*(-t19*(-t19*(-t19*(-t19*(-t19*(0.07692307692307693 - 0.06666666666666667*t19) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+                    t12 = t16*t20;
+                    t13 = t17*t20;
+                    t14 = t18*t20;
                 } else {
-                    const int t14 = (t0 && t1 && t2);
-                    const double t15 = ((t14) ? (1.0) : (q_1));
-                    const double t16 = fabs(t15);
-                    const double t17 = ((t14) ? (0.0) : (q_2));
-                    const double t18 = fabs(t17);
-                    const double t19 = ((t14) ? (0.0) : (q_3));
-                    const double t20 = fabs(t19);
-                    double t21;
-                    if (((t16 < 3.054936363499605e-151) && (t18 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (!((t15 == 0.0) && (t17 == 0.0) && (t19 == 0.0))))) {
-                        t21 = 8.139666055761541e+236;
+                    const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0));
+                    /* v = 0: log of a real */
+                    if (t21) {
+                        t12 = 0.0;
+                        t13 = 0.0;
+                        t14 = 0.0;
                     } else {
-                        t21 = ((((t16 > 3.273390607896142e+150) || (t18 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        const int t22 = (!(t3 && t4 && t5));
+                        const int t23 = (t22 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                        /* v = 0, w NaN */
+                        if (t23) {
+                            const int t24 = (!t22);
+                            const double t25 = ((t24) ? (1.0) : (q_1));
+                            const double t26 = fabs(t25);
+                            const double t27 = ((t24) ? (0.0) : (q_2));
+                            const double t28 = fabs(t27);
+                            const double t29 = ((t24) ? (0.0) : (q_3));
+                            const double t30 = fabs(t29);
+                            double t31;
+                            if (((t26 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (!((t25 == 0.0) && (t27 == 0.0) && (t29 == 0.0))))) {
+                                t31 = 8.139666055761541e+236;
+                            } else {
+                                t31 = ((((t26 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                            }
+                            const double t32 = t25*t31;
+                            const double t33 = t27*t31;
+                            const double t34 = t29*t31;
+                            const double t35 = hypot(hypot(t32, t33), t34);
+                            const double t36 = atan2((t35/t31), q_0);
+                            const double t37 = (t32/t35);
+                            t12 = t37*t36;
+                            const double t38 = (t33/t35);
+                            t13 = t38*t36;
+                            const double t39 = (t34/t35);
+                            t14 = t39*t36;
+                        } else {
+                            t12 = q_0;
+                            t13 = q_0;
+                            t14 = q_0;
+                        }
                     }
-                    const double t22 = t15*t21;
-                    const double t23 = t17*t21;
-                    const double t24 = t19*t21;
-                    const double t25 = hypot(hypot(t22, t23), t24);
-                    const double t26 = atan2((t25/t21), q_0);
-                    const double t27 = (t22/t25);
-                    t4 = t27*t26;
-                    const double t28 = (t23/t25);
-                    t5 = t28*t26;
-                    const double t29 = (t24/t25);
-                    t6 = t29*t26;
                 }
             }
+            const double t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+            const double t41 = t40 + (q_0*q_0);
+            const int t42 = ((t41 > 0.5) && (t41 < 2.0));
+            double t43;
+            /* |q| near 1: log1p keeps ln|q| exact */
+            if (t42) {
+                const double t44 = t40 + (q_0 - 1.0)*(q_0 + 1.0);
+                t43 = (0.5)*log1p(t44);
+            } else {
+                t43 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+            }
+            const double t45 = -t12*p_1 - t13*p_2 - t14*p_3 + t43*p_0;
+            const double t46 = exp(t45);
+            const double t47 = t12*p_0 + t43*p_1;
+            const double t48 = t13*p_3 - t14*p_2;
+            const double t49 = t47 + t48;
+            const double t50 = t13*p_0 + t43*p_2;
+            const double t51 = -t12*p_3 + t14*p_1;
+            const double t52 = t50 + t51;
+            const double t53 = t14*p_0 + t43*p_3;
+            const double t54 = t12*p_2 - t13*p_1;
+            const double t55 = t53 + t54;
+            const double t56 = (t49*t49) + (t52*t52) + (t55*t55);
+            const int t57 = (t56 < 0.1);
+            double t58, t59;
+            /* small angle: series, exact at 0 */
+            if (t57) {
+                const double t60 = -t56*(-t56*(-t56*(-t56*(-t56*(-t56*(1.6059043836821613e-10 - 7.647163731819816e-13*t56) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+                t58 = sqrt(-t56*(t60*t60) + 1.0);
+                t59 = t60;
+            } else {
+                const double t61 = hypot(hypot(t49, t52), t55);
+                t58 = cos(t61);
+                t59 = (sin(t61)/t61);
+            }
+            t7 = t58*t46;
+            const double t62 = t49*t59;
+            t8 = t62*t46;
+            const double t63 = t52*t59;
+            t9 = t63*t46;
+            const double t64 = t55*t59;
+            t10 = t64*t46;
         }
-        const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t31 = t30 + (q_0*q_0);
-        const int t32 = ((t31 > 0.5) && (t31 < 2.0));
-        double t33;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t32) {
-            const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
-            t33 = (0.5)*log1p(t34);
-        } else {
-            t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-        }
-        const double t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
-        const double t36 = exp(t35);
-        const double t37 = t4*p_0 + t33*p_1;
-        const double t38 = t5*p_3 - t6*p_2;
-        const double t39 = t37 + t38;
-        const double t40 = t5*p_0 + t33*p_2;
-        const double t41 = -t4*p_3 + t6*p_1;
-        const double t42 = t40 + t41;
-        const double t43 = t6*p_0 + t33*p_3;
-        const double t44 = t4*p_2 - t5*p_1;
-        const double t45 = t43 + t44;
-        const double t46 = (t39*t39) + (t42*t42) + (t45*t45);
-        const int t47 = (t46 < 0.1);
-        double t48, t49;
-        /* small angle: series, exact at 0 */
-        if (t47) {
-            const double t50 = -t46*(-t46*(-t46*(-t46*(-t46*(-t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t48 = sqrt(-t46*(t50*t50) + 1.0);
-            t49 = t50;
-        } else {
-            const double t51 = hypot(hypot(t39, t42), t45);
-            t48 = cos(t51);
-            t49 = (sin(t51)/t51);
-        }
-        const double t52 = t48*t36;
-        const double t53 = t39*t49;
-        const double t54 = t53*t36;
-        const double t55 = t42*t49;
-        const double t56 = t55*t36;
-        const double t57 = t45*t49;
-        const double t58 = t57*t36;
-        out[0] = t52;
-        out[1] = t54;
-        out[2] = t56;
-        out[3] = t58;
+        out[0] = t7;
+        out[1] = t8;
+        out[2] = t9;
+        out[3] = t10;
         return;
     }
-    const int t0 = (q_1 == 0.0);
-    const int t1 = (q_2 == 0.0);
-    const int t2 = (q_3 == 0.0);
-    const int t3 = (t0 && t1 && t2 && (q_0 < 0.0));
-    const int t7 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t59 = (!t7);
-    const double t60 = ((t59) ? (1.0) : (q_0));
-    const double t8 = (q_1/t60);
-    const double t9 = (q_2/t60);
-    const double t10 = (q_3/t60);
-    const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-    const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
-    const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0));
-    const int t14 = (!(t59 && (!(t0 && t1 && t2))));
-    const double t15 = ((t14) ? (1.0) : (q_1));
-    const double t16 = fabs(t15);
-    const double t17 = ((t14) ? (0.0) : (q_2));
-    const double t18 = fabs(t17);
-    const double t19 = ((t14) ? (0.0) : (q_3));
-    const double t20 = fabs(t19);
-    double t21;
-    if (((t16 < 3.054936363499605e-151) && (t18 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (!((t15 == 0.0) && (t17 == 0.0) && (t19 == 0.0))))) {
-        t21 = 8.139666055761541e+236;
+    const double t0 = fabs(q_1);
+    const double t1 = fabs(q_2);
+    const double t2 = fabs(q_3);
+    const int t3 = (q_1 == 0.0);
+    const int t4 = (q_2 == 0.0);
+    const int t5 = (q_3 == 0.0);
+    const int t6 = ((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0) && (!((t0 <= 1.7976931348623157e+308) && (t1 <= 1.7976931348623157e+308) && (t2 <= 1.7976931348623157e+308) && (fabs(q_0) <= 1.7976931348623157e+308) && (!(t3 && t4 && t5 && (q_0 == 0.0))))));
+    const int t11 = (t3 && t4 && t5 && (q_0 < 0.0));
+    const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+    const int t65 = (!t15);
+    const double t66 = ((t65) ? (1.0) : (q_0));
+    const double t16 = (q_1/t66);
+    const double t17 = (q_2/t66);
+    const double t18 = (q_3/t66);
+    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
+    const double t20 = -t19*(-t19*(-t19*(-t19*(-t19*(-t19*(0.07692307692307693 - 0.06666666666666667*t19) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+    const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0));
+    const int t22 = (!(t3 && t4 && t5));
+    const int t24 = (!(t65 && t22));
+    const double t25 = ((t24) ? (1.0) : (q_1));
+    const double t26 = fabs(t25);
+    const double t27 = ((t24) ? (0.0) : (q_2));
+    const double t28 = fabs(t27);
+    const double t29 = ((t24) ? (0.0) : (q_3));
+    const double t30 = fabs(t29);
+    double t31;
+    if (((t26 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (!((t25 == 0.0) && (t27 == 0.0) && (t29 == 0.0))))) {
+        t31 = 8.139666055761541e+236;
     } else {
-        t21 = ((((t16 > 3.273390607896142e+150) || (t18 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t31 = ((((t26 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t22 = t15*t21;
-    const double t23 = t17*t21;
-    const double t24 = t19*t21;
-    const double t25 = hypot(hypot(t22, t23), t24);
-    const double t26 = atan2((t25/t21), q_0);
-    const double t27 = (t22/t25);
-    const double t28 = (t23/t25);
-    const double t29 = (t24/t25);
-    double t4, t5, t6, t61;
+    const double t32 = t25*t31;
+    const double t33 = t27*t31;
+    const double t34 = t29*t31;
+    const double t35 = hypot(hypot(t32, t33), t34);
+    const double t36 = atan2((t35/t31), q_0);
+    const int t23 = (t22 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const double t37 = (t32/t35);
+    const double t38 = (t33/t35);
+    const double t39 = (t34/t35);
+    double t12, t13, t14, t67;
     /* negative real axis: angle pi about x */
-    if (t3) {
-        t4 = 3.141592653589793;
-        t5 = 0.0;
-        t6 = 0.0;
-        t61 = 0.0;
+    if (t11) {
+        t12 = 3.141592653589793;
+        t13 = 0.0;
+        t14 = 0.0;
+        t67 = 0.0;
     } else {
-        if (t7) {
-            t4 = t8*t12;
-            t5 = t9*t12;
-            t6 = t10*t12;
+        if (t15) {
+            t12 = t16*t20;
+            t13 = t17*t20;
+            t14 = t18*t20;
         } else {
-            t4 = ((t13) ? (0.0) : (t27*t26));
-            t5 = ((t13) ? (0.0) : (t28*t26));
-            t6 = ((t13) ? (0.0) : (t29*t26));
+            /* v = 0: log of a real */
+            if (t21) {
+                t12 = 0.0;
+                t13 = 0.0;
+                t14 = 0.0;
+            } else {
+                t12 = ((t23) ? (t37*t36) : (q_0));
+                t13 = ((t23) ? (t38*t36) : (q_0));
+                t14 = ((t23) ? (t39*t36) : (q_0));
+            }
         }
-        t61 = 1.0;
+        t67 = 1.0;
     }
-    const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t31 = t30 + (q_0*q_0);
-    const int t32 = ((t31 > 0.5) && (t31 < 2.0));
-    double t33, t62, t63, t64, t65, t66;
+    const double t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t41 = t40 + (q_0*q_0);
+    const int t42 = ((t41 > 0.5) && (t41 < 2.0));
+    double t43, t68, t69, t70, t71, t72;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t32) {
-        const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
-        t33 = (0.5)*log1p(t34);
-        t62 = ((0.5)/(t34 + 1.0));
-        t63 = 0.0;
-        t64 = 0.0;
-        t65 = 0.0;
-        t66 = 0.0;
+    if (t42) {
+        const double t44 = t40 + (q_0 - 1.0)*(q_0 + 1.0);
+        t43 = (0.5)*log1p(t44);
+        t68 = ((0.5)/(t44 + 1.0));
+        t69 = 0.0;
+        t70 = 0.0;
+        t71 = 0.0;
+        t72 = 0.0;
     } else {
-        t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-        t62 = 0.0;
-        const double t67 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-        t63 = (q_0/t67/t67);
-        t64 = (q_1/t67/t67);
-        t65 = (q_2/t67/t67);
-        t66 = (q_3/t67/t67);
+        t43 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+        t68 = 0.0;
+        const double t73 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        t69 = (q_0/t73/t73);
+        t70 = (q_1/t73/t73);
+        t71 = (q_2/t73/t73);
+        t72 = (q_3/t73/t73);
     }
-    const double t35 = -t4*p_1 - t5*p_2 - t6*p_3 + t33*p_0;
-    const double t36 = exp(t35);
-    const double t37 = t4*p_0 + t33*p_1;
-    const double t38 = t5*p_3 - t6*p_2;
-    const double t39 = t37 + t38;
-    const double t40 = t5*p_0 + t33*p_2;
-    const double t41 = -t4*p_3 + t6*p_1;
-    const double t42 = t40 + t41;
-    const double t43 = t6*p_0 + t33*p_3;
-    const double t44 = t4*p_2 - t5*p_1;
-    const double t45 = t43 + t44;
-    const double t46 = (t39*t39) + (t42*t42) + (t45*t45);
-    const int t47 = (t46 < 0.1);
-    const double t68 = ((t47) ? (1.0) : (t39));
-    const double t69 = ((t47) ? (0.0) : (t42));
-    const double t70 = ((t47) ? (0.0) : (t45));
-    const double t51 = hypot(hypot(t68, t69), t70);
-    const double t50 = -t46*(-t46*(-t46*(-t46*(-t46*(-t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-    const double t48 = ((t47) ? (sqrt(-t46*(t50*t50) + 1.0)) : (cos(t51)));
-    const double t52 = t48*t36;
-    const double t49 = ((t47) ? (t50) : ((sin(t51)/t51)));
-    const double t53 = t39*t49;
-    const double t54 = t53*t36;
-    const double t55 = t42*t49;
-    const double t56 = t55*t36;
-    const double t57 = t45*t49;
-    const double t58 = t57*t36;
-    const double t80 = (t25*t25);
-    double t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91;
-    if (t7) {
-        t81 = t12;
-        const double t92 = t11*(0.07692307692307693 - 0.06666666666666667*t11);
-        const double t93 = t11*(0.09090909090909091 - t92);
-        const double t94 = t11*(0.1111111111111111 - t93);
-        const double t95 = t11*(0.14285714285714285 - t94);
-        const double t96 = t11*(0.2 - t95) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t92 - 0.09090909090909091) + t93 - 0.1111111111111111) + t94 - 0.14285714285714285) + t95 - 0.2) - 0.3333333333333333;
-        t82 = t8*t96;
-        t83 = 0.0;
-        t84 = t9*t96;
-        t85 = 0.0;
-        t86 = t10*t96;
-        t87 = 0.0;
-        t88 = 0.0;
-        t89 = 0.0;
-        t90 = 0.0;
-        t91 = 0.0;
+    const double t45 = -t12*p_1 - t13*p_2 - t14*p_3 + t43*p_0;
+    const double t46 = exp(t45);
+    const double t47 = t12*p_0 + t43*p_1;
+    const double t48 = t13*p_3 - t14*p_2;
+    const double t49 = t47 + t48;
+    const double t50 = t13*p_0 + t43*p_2;
+    const double t51 = -t12*p_3 + t14*p_1;
+    const double t52 = t50 + t51;
+    const double t53 = t14*p_0 + t43*p_3;
+    const double t54 = t12*p_2 - t13*p_1;
+    const double t55 = t53 + t54;
+    const double t56 = (t49*t49) + (t52*t52) + (t55*t55);
+    const int t57 = (t56 < 0.1);
+    const double t74 = ((t57) ? (1.0) : (t49));
+    const double t75 = ((t57) ? (0.0) : (t52));
+    const double t76 = ((t57) ? (0.0) : (t55));
+    const double t61 = hypot(hypot(t74, t75), t76);
+    const double t60 = -t56*(-t56*(-t56*(-t56*(-t56*(-t56*(1.6059043836821613e-10 - 7.647163731819816e-13*t56) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    const double t58 = ((t57) ? (sqrt(-t56*(t60*t60) + 1.0)) : (cos(t61)));
+    const double t77 = t58*t46;
+    const double t7 = ((t6) ? (1.0) : (t77));
+    const double t59 = ((t57) ? (t60) : ((sin(t61)/t61)));
+    const double t62 = t49*t59;
+    const double t78 = t62*t46;
+    const double t8 = ((t6) ? (0.0) : (t78));
+    const double t63 = t52*t59;
+    const double t79 = t63*t46;
+    const double t9 = ((t6) ? (0.0) : (t79));
+    const double t64 = t55*t59;
+    const double t80 = t64*t46;
+    const double t10 = ((t6) ? (0.0) : (t80));
+    const double t81 = ((t6) ? (0.0) : (1.0));
+    const double t91 = (t35*t35);
+    double t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102;
+    if (t15) {
+        t92 = t20;
+        const double t103 = t19*(0.07692307692307693 - 0.06666666666666667*t19);
+        const double t104 = t19*(0.09090909090909091 - t103);
+        const double t105 = t19*(0.1111111111111111 - t104);
+        const double t106 = t19*(0.14285714285714285 - t105);
+        const double t107 = t19*(0.2 - t106) - t19*(-t19*(-t19*(-t19*(-t19*((0.13333333333333333)*t19 - 0.07692307692307693) + t103 - 0.09090909090909091) + t104 - 0.1111111111111111) + t105 - 0.14285714285714285) + t106 - 0.2) - 0.3333333333333333;
+        t93 = t16*t107;
+        t94 = 0.0;
+        t95 = t17*t107;
+        t96 = 0.0;
+        t97 = t18*t107;
+        t98 = 0.0;
+        t99 = 0.0;
+        t100 = 0.0;
+        t101 = 0.0;
+        t102 = 0.0;
     } else {
-        t81 = 0.0;
-        t82 = 0.0;
+        t92 = 0.0;
+        t93 = 0.0;
         /* v = 0: log of a real */
-        if (t13) {
-            t83 = 0.0;
-            t85 = 0.0;
-            t87 = 0.0;
-            t88 = 0.0;
-            t89 = 0.0;
-            t90 = 0.0;
-            t91 = 0.0;
+        if (t21) {
+            t94 = 0.0;
+            t96 = 0.0;
+            t98 = 0.0;
+            t99 = 0.0;
+            t100 = 0.0;
+            t101 = 0.0;
+            t102 = 0.0;
         } else {
-            const double t97 = (1.0/t21/((q_0*q_0) + (t80/t21/t21)));
-            const double t98 = t27*t97;
-            t83 = -t25*t98;
-            const double t99 = t28*t97;
-            t85 = -t25*t99;
-            const double t100 = t29*t97;
-            t87 = -t25*t100;
-            t88 = t98*q_0;
-            t89 = t26;
-            t90 = t99*q_0;
-            t91 = t100*q_0;
+            /* v = 0, w NaN */
+            if (t23) {
+                const double t108 = (1.0/t31/((q_0*q_0) + (t91/t31/t31)));
+                const double t109 = t37*t108;
+                t94 = -t35*t109;
+                const double t110 = t38*t108;
+                t96 = -t35*t110;
+                const double t111 = t39*t108;
+                t98 = -t35*t111;
+                t99 = t109*q_0;
+                t100 = t36;
+                t101 = t110*q_0;
+                t102 = t111*q_0;
+            } else {
+                t94 = 1.0;
+                t96 = 1.0;
+                t98 = 1.0;
+                t99 = 0.0;
+                t100 = 0.0;
+                t101 = 0.0;
+                t102 = 0.0;
+            }
         }
-        t84 = 0.0;
-        t86 = 0.0;
+        t95 = 0.0;
+        t97 = 0.0;
     }
-    const int t107 = (!t32);
-    double t108, t109, t110, t111;
-    if (t107) {
-        t108 = 0.0;
-        t109 = 0.0;
-        t110 = 0.0;
-        t111 = 0.0;
+    const int t118 = (!t42);
+    double t119, t120, t121, t122;
+    if (t118) {
+        t119 = 0.0;
+        t120 = 0.0;
+        t121 = 0.0;
+        t122 = 0.0;
     } else {
-        t108 = 2.0*q_0;
-        t109 = 2.0*q_1;
-        t110 = 2.0*q_2;
-        t111 = 2.0*q_3;
+        t119 = 2.0*q_0;
+        t120 = 2.0*q_1;
+        t121 = 2.0*q_2;
+        t122 = 2.0*q_3;
     }
-    const double t114 = (t50*t50);
-    const double t115 = (1.0/sqrt(-t46*t114 + 1.0));
-    const double t116 = ((t47) ? (-0.5*t114*t115) : (0.0));
-    const double t117 = sin(t51);
-    const double t118 = ((t47) ? (0.0) : (-t117));
-    const double t119 = ((t47) ? (-t46*t50*t115) : (0.0));
-    const double t120 = 2.0*t39;
-    const double t121 = 2.0*t42;
-    const double t122 = 2.0*t45;
-    const double t133 = (t68/t51);
-    const double t134 = (t69/t51);
-    const double t135 = (t70/t51);
-    const double t136 = ((t47) ? (0.0) : (1.0));
-    const double t141 = t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46);
-    const double t142 = t46*(2.505210838544172e-08 - t141);
-    const double t143 = t46*(2.7557319223985893e-06 - t142);
-    const double t144 = t46*(0.0001984126984126984 - t143);
-    const double t145 = t46*(0.008333333333333333 - t144) - t46*(-t46*(-t46*(-t46*(-t46*((1.5294327463639633e-12)*t46 - 1.6059043836821613e-10) + t141 - 2.505210838544172e-08) + t142 - 2.7557319223985893e-06) + t143 - 0.0001984126984126984) + t144 - 0.008333333333333333) - 0.16666666666666666;
-    const double t246 = ((t47) ? (0.0) : ((cos(t51)/t51) + ((-t117)/t51/t51)));
-    const double t247 = ((t47) ? (1.0) : (0.0));
+    const double t125 = (t60*t60);
+    const double t126 = (1.0/sqrt(-t56*t125 + 1.0));
+    const double t127 = ((t57) ? (-0.5*t125*t126) : (0.0));
+    const double t128 = sin(t61);
+    const double t129 = ((t57) ? (0.0) : (-t128));
+    const double t130 = ((t57) ? (-t56*t60*t126) : (0.0));
+    const double t131 = 2.0*t49;
+    const double t132 = 2.0*t52;
+    const double t133 = 2.0*t55;
+    const double t144 = (t74/t61);
+    const double t145 = (t75/t61);
+    const double t146 = (t76/t61);
+    const double t147 = ((t57) ? (0.0) : (1.0));
+    const double t152 = t56*(1.6059043836821613e-10 - 7.647163731819816e-13*t56);
+    const double t153 = t56*(2.505210838544172e-08 - t152);
+    const double t154 = t56*(2.7557319223985893e-06 - t153);
+    const double t155 = t56*(0.0001984126984126984 - t154);
+    const double t156 = t56*(0.008333333333333333 - t155) - t56*(-t56*(-t56*(-t56*(-t56*((1.5294327463639633e-12)*t56 - 1.6059043836821613e-10) + t152 - 2.505210838544172e-08) + t153 - 2.7557319223985893e-06) + t154 - 0.0001984126984126984) + t155 - 0.008333333333333333) - 0.16666666666666666;
+    const double t257 = ((t57) ? (0.0) : ((cos(t61)/t61) + ((-t128)/t61/t61)));
+    const double t258 = ((t57) ? (1.0) : (0.0));
     if (d_q != NULL) {
-        const double t71 = ((t59) ? (0.0) : (1.0));
-        const double t72 = (t71/t60/t60);
-        const double t73 = -t72*q_1;
-        const double t74 = 2.0*t8;
-        const double t75 = 2.0*t9;
-        const double t76 = 2.0*t10;
-        const double t77 = -t72*q_2;
-        const double t78 = -t72*q_3;
-        const double t79 = t73*t74 + t77*t75 + t78*t76;
-        const double t101 = t73*t81 + t79*t82 + t83;
-        const double t102 = t101*t61;
-        const double t103 = t77*t81 + t79*t84 + t85;
-        const double t104 = t103*t61;
-        const double t105 = t78*t81 + t79*t86 + t87;
-        const double t106 = t105*t61;
-        const double t112 = t108*t62 + t63;
-        const double t113 = -t102*p_1 - t104*p_2 - t106*p_3 + t112*p_0;
-        const double t123 = t102*p_0 + t112*p_1;
-        const double t124 = t104*p_3 - t106*p_2;
-        const double t125 = t123 + t124;
-        const double t126 = t104*p_0 + t112*p_2;
-        const double t127 = -t102*p_3 + t106*p_1;
-        const double t128 = t126 + t127;
-        const double t129 = t106*p_0 + t112*p_3;
-        const double t130 = t102*p_2 - t104*p_1;
-        const double t131 = t129 + t130;
-        const double t132 = t125*t120 + t128*t121 + t131*t122;
-        const double t137 = t125*t136;
-        const double t138 = t128*t136;
-        const double t139 = t131*t136;
-        const double t140 = t137*t133 + t138*t134 + t139*t135;
-        const double t146 = t132*t145;
-        const double t147 = t132*t116 + t140*t118 + t146*t119;
-        const double t148 = t113*t52 + t147*t36;
-        const double t149 = (1.0/(t60));
-        const double t150 = t149*t74;
-        const double t151 = ((t14) ? (0.0) : (1.0));
-        const double t152 = t21*t151;
-        const double t153 = (t152/t25);
-        const double t154 = t22*t153;
-        const double t155 = (t22/t80);
-        const double t156 = -t154*t155 + t153;
-        const double t157 = t154*t88 + t156*t89 + t149*t81 + t150*t82;
-        const double t158 = t157*t61;
-        const double t159 = (t23/t80);
-        const double t160 = -t154*t159;
-        const double t161 = t154*t90 + t160*t89 + t150*t84;
-        const double t162 = t161*t61;
-        const double t163 = (t24/t80);
-        const double t164 = -t154*t163;
-        const double t165 = t154*t91 + t164*t89 + t150*t86;
-        const double t166 = t165*t61;
-        const double t167 = t109*t62 + t64;
-        const double t168 = -t158*p_1 - t162*p_2 - t166*p_3 + t167*p_0;
-        const double t169 = t158*p_0 + t167*p_1;
-        const double t170 = t162*p_3 - t166*p_2;
-        const double t171 = t169 + t170;
-        const double t172 = t162*p_0 + t167*p_2;
-        const double t173 = -t158*p_3 + t166*p_1;
-        const double t174 = t172 + t173;
-        const double t175 = t166*p_0 + t167*p_3;
-        const double t176 = t158*p_2 - t162*p_1;
-        const double t177 = t175 + t176;
-        const double t178 = t171*t120 + t174*t121 + t177*t122;
-        const double t179 = t171*t136;
-        const double t180 = t174*t136;
-        const double t181 = t177*t136;
-        const double t182 = t179*t133 + t180*t134 + t181*t135;
-        const double t183 = t178*t145;
-        const double t184 = t178*t116 + t182*t118 + t183*t119;
-        const double t185 = t168*t52 + t184*t36;
-        const double t186 = t149*t75;
-        const double t187 = ((t23*t152)/t25);
-        const double t188 = -t187*t155;
-        const double t189 = t187*t88 + t188*t89 + t186*t82;
-        const double t190 = t189*t61;
-        const double t191 = -t187*t159 + (t152/t25);
-        const double t192 = t187*t90 + t191*t89 + t149*t81 + t186*t84;
-        const double t193 = t192*t61;
-        const double t194 = -t187*t163;
-        const double t195 = t187*t91 + t194*t89 + t186*t86;
-        const double t196 = t195*t61;
-        const double t197 = t110*t62 + t65;
-        const double t198 = -t190*p_1 - t193*p_2 - t196*p_3 + t197*p_0;
-        const double t199 = t190*p_0 + t197*p_1;
-        const double t200 = t193*p_3 - t196*p_2;
-        const double t201 = t199 + t200;
-        const double t202 = t193*p_0 + t197*p_2;
-        const double t203 = -t190*p_3 + t196*p_1;
-        const double t204 = t202 + t203;
-        const double t205 = t196*p_0 + t197*p_3;
-        const double t206 = t190*p_2 - t193*p_1;
-        const double t207 = t205 + t206;
-        const double t208 = t201*t120 + t204*t121 + t207*t122;
-        const double t209 = t201*t136;
-        const double t210 = t204*t136;
-        const double t211 = t207*t136;
-        const double t212 = t209*t133 + t210*t134 + t211*t135;
-        const double t213 = t208*t145;
-        const double t214 = t208*t116 + t212*t118 + t213*t119;
-        const double t215 = t198*t52 + t214*t36;
-        const double t216 = t149*t76;
-        const double t217 = ((t24*t152)/t25);
-        const double t218 = -t217*t155;
-        const double t219 = t217*t88 + t218*t89 + t216*t82;
-        const double t220 = t219*t61;
-        const double t221 = -t217*t159;
-        const double t222 = t217*t90 + t221*t89 + t216*t84;
-        const double t223 = t222*t61;
-        const double t224 = -t217*t163 + (t152/t25);
-        const double t225 = t217*t91 + t224*t89 + t149*t81 + t216*t86;
-        const double t226 = t225*t61;
-        const double t227 = t111*t62 + t66;
-        const double t228 = -t220*p_1 - t223*p_2 - t226*p_3 + t227*p_0;
-        const double t229 = t220*p_0 + t227*p_1;
-        const double t230 = t223*p_3 - t226*p_2;
-        const double t231 = t229 + t230;
-        const double t232 = t223*p_0 + t227*p_2;
-        const double t233 = -t220*p_3 + t226*p_1;
-        const double t234 = t232 + t233;
-        const double t235 = t226*p_0 + t227*p_3;
-        const double t236 = t220*p_2 - t223*p_1;
-        const double t237 = t235 + t236;
-        const double t238 = t231*t120 + t234*t121 + t237*t122;
-        const double t239 = t231*t136;
-        const double t240 = t234*t136;
-        const double t241 = t237*t136;
-        const double t242 = t239*t133 + t240*t134 + t241*t135;
-        const double t243 = t238*t145;
-        const double t244 = t238*t116 + t242*t118 + t243*t119;
-        const double t245 = t228*t52 + t244*t36;
-        const double t248 = t140*t246 + t146*t247;
-        const double t249 = t39*t248 + t125*t49;
-        const double t250 = t113*t54 + t249*t36;
-        const double t251 = t182*t246 + t183*t247;
-        const double t252 = t39*t251 + t171*t49;
-        const double t253 = t168*t54 + t252*t36;
-        const double t254 = t212*t246 + t213*t247;
-        const double t255 = t39*t254 + t201*t49;
-        const double t256 = t198*t54 + t255*t36;
-        const double t257 = t242*t246 + t243*t247;
-        const double t258 = t39*t257 + t231*t49;
-        const double t259 = t228*t54 + t258*t36;
-        const double t260 = t42*t248 + t128*t49;
-        const double t261 = t113*t56 + t260*t36;
-        const double t262 = t42*t251 + t174*t49;
-        const double t263 = t168*t56 + t262*t36;
-        const double t264 = t42*t254 + t204*t49;
-        const double t265 = t198*t56 + t264*t36;
-        const double t266 = t42*t257 + t234*t49;
-        const double t267 = t228*t56 + t266*t36;
-        const double t268 = t45*t248 + t131*t49;
-        const double t269 = t113*t58 + t268*t36;
-        const double t270 = t45*t251 + t177*t49;
-        const double t271 = t168*t58 + t270*t36;
-        const double t272 = t45*t254 + t207*t49;
-        const double t273 = t198*t58 + t272*t36;
-        const double t274 = t45*t257 + t237*t49;
-        const double t275 = t228*t58 + t274*t36;
-        d_q[0] = t148;
-        d_q[1] = t185;
-        d_q[2] = t215;
-        d_q[3] = t245;
-        d_q[4] = t250;
-        d_q[5] = t253;
-        d_q[6] = t256;
-        d_q[7] = t259;
-        d_q[8] = t261;
-        d_q[9] = t263;
-        d_q[10] = t265;
-        d_q[11] = t267;
-        d_q[12] = t269;
-        d_q[13] = t271;
-        d_q[14] = t273;
-        d_q[15] = t275;
+        const double t82 = ((t65) ? (0.0) : (1.0));
+        const double t83 = (t82/t66/t66);
+        const double t84 = -t83*q_1;
+        const double t85 = 2.0*t16;
+        const double t86 = 2.0*t17;
+        const double t87 = 2.0*t18;
+        const double t88 = -t83*q_2;
+        const double t89 = -t83*q_3;
+        const double t90 = t84*t85 + t88*t86 + t89*t87;
+        const double t112 = t84*t92 + t90*t93 + t94;
+        const double t113 = t112*t67;
+        const double t114 = t88*t92 + t90*t95 + t96;
+        const double t115 = t114*t67;
+        const double t116 = t89*t92 + t90*t97 + t98;
+        const double t117 = t116*t67;
+        const double t123 = t119*t68 + t69;
+        const double t124 = -t113*p_1 - t115*p_2 - t117*p_3 + t123*p_0;
+        const double t134 = t113*p_0 + t123*p_1;
+        const double t135 = t115*p_3 - t117*p_2;
+        const double t136 = t134 + t135;
+        const double t137 = t115*p_0 + t123*p_2;
+        const double t138 = -t113*p_3 + t117*p_1;
+        const double t139 = t137 + t138;
+        const double t140 = t117*p_0 + t123*p_3;
+        const double t141 = t113*p_2 - t115*p_1;
+        const double t142 = t140 + t141;
+        const double t143 = t136*t131 + t139*t132 + t142*t133;
+        const double t148 = t136*t147;
+        const double t149 = t139*t147;
+        const double t150 = t142*t147;
+        const double t151 = t148*t144 + t149*t145 + t150*t146;
+        const double t157 = t143*t156;
+        const double t158 = t143*t127 + t151*t129 + t157*t130;
+        const double t159 = t124*t77 + t158*t46;
+        const double t160 = (1.0/(t66));
+        const double t161 = t160*t85;
+        const double t162 = ((t24) ? (0.0) : (1.0));
+        const double t163 = t31*t162;
+        const double t164 = (t163/t35);
+        const double t165 = t32*t164;
+        const double t166 = (t32/t91);
+        const double t167 = -t165*t166 + t164;
+        const double t168 = t165*t99 + t167*t100 + t160*t92 + t161*t93;
+        const double t169 = t168*t67;
+        const double t170 = (t33/t91);
+        const double t171 = -t165*t170;
+        const double t172 = t165*t101 + t171*t100 + t161*t95;
+        const double t173 = t172*t67;
+        const double t174 = (t34/t91);
+        const double t175 = -t165*t174;
+        const double t176 = t165*t102 + t175*t100 + t161*t97;
+        const double t177 = t176*t67;
+        const double t178 = t120*t68 + t70;
+        const double t179 = -t169*p_1 - t173*p_2 - t177*p_3 + t178*p_0;
+        const double t180 = t169*p_0 + t178*p_1;
+        const double t181 = t173*p_3 - t177*p_2;
+        const double t182 = t180 + t181;
+        const double t183 = t173*p_0 + t178*p_2;
+        const double t184 = -t169*p_3 + t177*p_1;
+        const double t185 = t183 + t184;
+        const double t186 = t177*p_0 + t178*p_3;
+        const double t187 = t169*p_2 - t173*p_1;
+        const double t188 = t186 + t187;
+        const double t189 = t182*t131 + t185*t132 + t188*t133;
+        const double t190 = t182*t147;
+        const double t191 = t185*t147;
+        const double t192 = t188*t147;
+        const double t193 = t190*t144 + t191*t145 + t192*t146;
+        const double t194 = t189*t156;
+        const double t195 = t189*t127 + t193*t129 + t194*t130;
+        const double t196 = t179*t77 + t195*t46;
+        const double t197 = t160*t86;
+        const double t198 = ((t33*t163)/t35);
+        const double t199 = -t198*t166;
+        const double t200 = t198*t99 + t199*t100 + t197*t93;
+        const double t201 = t200*t67;
+        const double t202 = -t198*t170 + (t163/t35);
+        const double t203 = t198*t101 + t202*t100 + t160*t92 + t197*t95;
+        const double t204 = t203*t67;
+        const double t205 = -t198*t174;
+        const double t206 = t198*t102 + t205*t100 + t197*t97;
+        const double t207 = t206*t67;
+        const double t208 = t121*t68 + t71;
+        const double t209 = -t201*p_1 - t204*p_2 - t207*p_3 + t208*p_0;
+        const double t210 = t201*p_0 + t208*p_1;
+        const double t211 = t204*p_3 - t207*p_2;
+        const double t212 = t210 + t211;
+        const double t213 = t204*p_0 + t208*p_2;
+        const double t214 = -t201*p_3 + t207*p_1;
+        const double t215 = t213 + t214;
+        const double t216 = t207*p_0 + t208*p_3;
+        const double t217 = t201*p_2 - t204*p_1;
+        const double t218 = t216 + t217;
+        const double t219 = t212*t131 + t215*t132 + t218*t133;
+        const double t220 = t212*t147;
+        const double t221 = t215*t147;
+        const double t222 = t218*t147;
+        const double t223 = t220*t144 + t221*t145 + t222*t146;
+        const double t224 = t219*t156;
+        const double t225 = t219*t127 + t223*t129 + t224*t130;
+        const double t226 = t209*t77 + t225*t46;
+        const double t227 = t160*t87;
+        const double t228 = ((t34*t163)/t35);
+        const double t229 = -t228*t166;
+        const double t230 = t228*t99 + t229*t100 + t227*t93;
+        const double t231 = t230*t67;
+        const double t232 = -t228*t170;
+        const double t233 = t228*t101 + t232*t100 + t227*t95;
+        const double t234 = t233*t67;
+        const double t235 = -t228*t174 + (t163/t35);
+        const double t236 = t228*t102 + t235*t100 + t160*t92 + t227*t97;
+        const double t237 = t236*t67;
+        const double t238 = t122*t68 + t72;
+        const double t239 = -t231*p_1 - t234*p_2 - t237*p_3 + t238*p_0;
+        const double t240 = t231*p_0 + t238*p_1;
+        const double t241 = t234*p_3 - t237*p_2;
+        const double t242 = t240 + t241;
+        const double t243 = t234*p_0 + t238*p_2;
+        const double t244 = -t231*p_3 + t237*p_1;
+        const double t245 = t243 + t244;
+        const double t246 = t237*p_0 + t238*p_3;
+        const double t247 = t231*p_2 - t234*p_1;
+        const double t248 = t246 + t247;
+        const double t249 = t242*t131 + t245*t132 + t248*t133;
+        const double t250 = t242*t147;
+        const double t251 = t245*t147;
+        const double t252 = t248*t147;
+        const double t253 = t250*t144 + t251*t145 + t252*t146;
+        const double t254 = t249*t156;
+        const double t255 = t249*t127 + t253*t129 + t254*t130;
+        const double t256 = t239*t77 + t255*t46;
+        const double t259 = t151*t257 + t157*t258;
+        const double t260 = t49*t259 + t136*t59;
+        const double t261 = t124*t78 + t260*t46;
+        const double t262 = t193*t257 + t194*t258;
+        const double t263 = t49*t262 + t182*t59;
+        const double t264 = t179*t78 + t263*t46;
+        const double t265 = t223*t257 + t224*t258;
+        const double t266 = t49*t265 + t212*t59;
+        const double t267 = t209*t78 + t266*t46;
+        const double t268 = t253*t257 + t254*t258;
+        const double t269 = t49*t268 + t242*t59;
+        const double t270 = t239*t78 + t269*t46;
+        const double t271 = t52*t259 + t139*t59;
+        const double t272 = t124*t79 + t271*t46;
+        const double t273 = t52*t262 + t185*t59;
+        const double t274 = t179*t79 + t273*t46;
+        const double t275 = t52*t265 + t215*t59;
+        const double t276 = t209*t79 + t275*t46;
+        const double t277 = t52*t268 + t245*t59;
+        const double t278 = t239*t79 + t277*t46;
+        const double t279 = t55*t259 + t142*t59;
+        const double t280 = t124*t80 + t279*t46;
+        const double t281 = t55*t262 + t188*t59;
+        const double t282 = t179*t80 + t281*t46;
+        const double t283 = t55*t265 + t218*t59;
+        const double t284 = t209*t80 + t283*t46;
+        const double t285 = t55*t268 + t248*t59;
+        const double t286 = t239*t80 + t285*t46;
+        d_q[0] = t159*t81;
+        d_q[1] = t196*t81;
+        d_q[2] = t226*t81;
+        d_q[3] = t256*t81;
+        d_q[4] = t261*t81;
+        d_q[5] = t264*t81;
+        d_q[6] = t267*t81;
+        d_q[7] = t270*t81;
+        d_q[8] = t272*t81;
+        d_q[9] = t274*t81;
+        d_q[10] = t276*t81;
+        d_q[11] = t278*t81;
+        d_q[12] = t280*t81;
+        d_q[13] = t282*t81;
+        d_q[14] = t284*t81;
+        d_q[15] = t286*t81;
     }
     if (d_p != NULL) {
-        const double t276 = t4*t120 + t5*t121 + t6*t122;
-        const double t277 = t4*t136;
-        const double t278 = t5*t136;
-        const double t279 = t6*t136;
-        const double t280 = t277*t133 + t278*t134 + t279*t135;
-        const double t281 = t276*t145;
-        const double t282 = t276*t116 + t280*t118 + t281*t119;
-        const double t283 = t33*t52 + t282*t36;
-        const double t284 = -t4;
-        const double t285 = -t5;
-        const double t286 = t6*t121 + t33*t120 + t285*t122;
-        const double t287 = t33*t136;
-        const double t288 = t285*t136;
-        const double t289 = t288*t135 + t287*t133 + t279*t134;
-        const double t290 = t286*t145;
-        const double t291 = t286*t116 + t289*t118 + t290*t119;
-        const double t292 = t291*t36 + t52*t284;
-        const double t293 = -t6;
-        const double t294 = t4*t122 + t33*t121 + t293*t120;
-        const double t295 = t293*t136;
-        const double t296 = t295*t133 + t277*t135 + t287*t134;
-        const double t297 = t294*t145;
-        const double t298 = t294*t116 + t296*t118 + t297*t119;
-        const double t299 = t298*t36 + t52*t285;
-        const double t300 = t5*t120 + t33*t122 + t284*t121;
-        const double t301 = t284*t136;
-        const double t302 = t301*t134 + t287*t135 + t278*t133;
-        const double t303 = t300*t145;
-        const double t304 = t300*t116 + t302*t118 + t303*t119;
-        const double t305 = t304*t36 + t52*t293;
-        const double t306 = t4*t49;
-        const double t307 = t280*t246 + t281*t247;
-        const double t308 = t39*t307 + t306;
-        const double t309 = t33*t54 + t308*t36;
-        const double t310 = t33*t49;
-        const double t311 = t289*t246 + t290*t247;
-        const double t312 = t39*t311 + t310;
-        const double t313 = t312*t36 + t54*t284;
-        const double t314 = t296*t246 + t297*t247;
-        const double t315 = t39*t314 + t49*t293;
-        const double t316 = t315*t36 + t54*t285;
-        const double t317 = t5*t49;
-        const double t318 = t302*t246 + t303*t247;
-        const double t319 = t39*t318 + t317;
-        const double t320 = t319*t36 + t54*t293;
-        const double t321 = t42*t307 + t317;
-        const double t322 = t33*t56 + t321*t36;
-        const double t323 = t6*t49;
-        const double t324 = t42*t311 + t323;
-        const double t325 = t324*t36 + t56*t284;
-        const double t326 = t42*t314 + t310;
-        const double t327 = t326*t36 + t56*t285;
-        const double t328 = t42*t318 + t49*t284;
-        const double t329 = t328*t36 + t56*t293;
-        const double t330 = t45*t307 + t323;
-        const double t331 = t33*t58 + t330*t36;
-        const double t332 = t45*t311 + t49*t285;
-        const double t333 = t332*t36 + t58*t284;
-        const double t334 = t45*t314 + t306;
-        const double t335 = t334*t36 + t58*t285;
-        const double t336 = t45*t318 + t310;
-        const double t337 = t336*t36 + t58*t293;
-        d_p[0] = t283;
-        d_p[1] = t292;
-        d_p[2] = t299;
-        d_p[3] = t305;
-        d_p[4] = t309;
-        d_p[5] = t313;
-        d_p[6] = t316;
-        d_p[7] = t320;
-        d_p[8] = t322;
-        d_p[9] = t325;
-        d_p[10] = t327;
-        d_p[11] = t329;
-        d_p[12] = t331;
-        d_p[13] = t333;
-        d_p[14] = t335;
-        d_p[15] = t337;
+        const double t287 = t12*t131 + t13*t132 + t14*t133;
+        const double t288 = t12*t147;
+        const double t289 = t13*t147;
+        const double t290 = t14*t147;
+        const double t291 = t288*t144 + t289*t145 + t290*t146;
+        const double t292 = t287*t156;
+        const double t293 = t287*t127 + t291*t129 + t292*t130;
+        const double t294 = t43*t77 + t293*t46;
+        const double t295 = -t12;
+        const double t296 = -t13;
+        const double t297 = t14*t132 + t43*t131 + t296*t133;
+        const double t298 = t43*t147;
+        const double t299 = t296*t147;
+        const double t300 = t299*t146 + t298*t144 + t290*t145;
+        const double t301 = t297*t156;
+        const double t302 = t297*t127 + t300*t129 + t301*t130;
+        const double t303 = t302*t46 + t77*t295;
+        const double t304 = -t14;
+        const double t305 = t12*t133 + t43*t132 + t304*t131;
+        const double t306 = t304*t147;
+        const double t307 = t306*t144 + t288*t146 + t298*t145;
+        const double t308 = t305*t156;
+        const double t309 = t305*t127 + t307*t129 + t308*t130;
+        const double t310 = t309*t46 + t77*t296;
+        const double t311 = t13*t131 + t43*t133 + t295*t132;
+        const double t312 = t295*t147;
+        const double t313 = t312*t145 + t298*t146 + t289*t144;
+        const double t314 = t311*t156;
+        const double t315 = t311*t127 + t313*t129 + t314*t130;
+        const double t316 = t315*t46 + t77*t304;
+        const double t317 = t12*t59;
+        const double t318 = t291*t257 + t292*t258;
+        const double t319 = t49*t318 + t317;
+        const double t320 = t43*t78 + t319*t46;
+        const double t321 = t43*t59;
+        const double t322 = t300*t257 + t301*t258;
+        const double t323 = t49*t322 + t321;
+        const double t324 = t323*t46 + t78*t295;
+        const double t325 = t307*t257 + t308*t258;
+        const double t326 = t49*t325 + t59*t304;
+        const double t327 = t326*t46 + t78*t296;
+        const double t328 = t13*t59;
+        const double t329 = t313*t257 + t314*t258;
+        const double t330 = t49*t329 + t328;
+        const double t331 = t330*t46 + t78*t304;
+        const double t332 = t52*t318 + t328;
+        const double t333 = t43*t79 + t332*t46;
+        const double t334 = t14*t59;
+        const double t335 = t52*t322 + t334;
+        const double t336 = t335*t46 + t79*t295;
+        const double t337 = t52*t325 + t321;
+        const double t338 = t337*t46 + t79*t296;
+        const double t339 = t52*t329 + t59*t295;
+        const double t340 = t339*t46 + t79*t304;
+        const double t341 = t55*t318 + t334;
+        const double t342 = t43*t80 + t341*t46;
+        const double t343 = t55*t322 + t59*t296;
+        const double t344 = t343*t46 + t80*t295;
+        const double t345 = t55*t325 + t317;
+        const double t346 = t345*t46 + t80*t296;
+        const double t347 = t55*t329 + t321;
+        const double t348 = t347*t46 + t80*t304;
+        d_p[0] = t294*t81;
+        d_p[1] = t303*t81;
+        d_p[2] = t310*t81;
+        d_p[3] = t316*t81;
+        d_p[4] = t320*t81;
+        d_p[5] = t324*t81;
+        d_p[6] = t327*t81;
+        d_p[7] = t331*t81;
+        d_p[8] = t333*t81;
+        d_p[9] = t336*t81;
+        d_p[10] = t338*t81;
+        d_p[11] = t340*t81;
+        d_p[12] = t342*t81;
+        d_p[13] = t344*t81;
+        d_p[14] = t346*t81;
+        d_p[15] = t348*t81;
     }
-    out[0] = t52;
-    out[1] = t54;
-    out[2] = t56;
-    out[3] = t58;
+    out[0] = t7;
+    out[1] = t8;
+    out[2] = t9;
+    out[3] = t10;
 }
 
 /* spec entry: slerp, full range (values and optional Jacobians); 1653 operations */
@@ -6271,7 +6351,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
     *out = t52;
 }
 
-/* spec entry: to_axis_angle, full range (values and optional Jacobians); 123 operations */
+/* spec entry: to_axis_angle, full range (values and optional Jacobians); 154 operations */
 static void qs__to_axis_angle_full(const double q[4], double axis[3], double *angle, double *d_q)
 {
     const double q_0 = q[0];
@@ -6280,124 +6360,140 @@ static void qs__to_axis_angle_full(const double q[4], double axis[3], double *an
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-        const double t1 = t0*q_1;
-        const int t2 = (t1 == 0.0);
-        const double t3 = t0*q_2;
-        const int t4 = (t3 == 0.0);
-        const double t5 = t0*q_3;
-        const int t6 = (t5 == 0.0);
-        const int t7 = (t2 && t4 && t6);
-        double t8, t9, t10, t11;
+        const double t1 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t0) : (q_0));
+        const double t2 = t1*q_1;
+        const int t3 = (t2 == 0.0);
+        const double t4 = t1*q_2;
+        const int t5 = (t4 == 0.0);
+        const double t6 = t1*q_3;
+        const int t7 = (t6 == 0.0);
+        const int t8 = (t3 && t5 && t7);
+        double t9, t10, t11, t12;
         /* angle 0: axis x by convention */
-        if (t7) {
-            t8 = 1.0;
-            t9 = 0.0;
+        if (t8) {
+            t9 = 1.0;
             t10 = 0.0;
             t11 = 0.0;
+            t12 = 0.0;
         } else {
-            const double t12 = fabs(t1);
-            const double t13 = fabs(t3);
-            const double t14 = fabs(t5);
-            double t15;
-            if (((t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!((t1 == 0.0) && (t3 == 0.0) && (t5 == 0.0))))) {
-                t15 = 8.139666055761541e+236;
+            const double t13 = fabs(t2);
+            const double t14 = fabs(t4);
+            const double t15 = fabs(t6);
+            double t16;
+            if (((t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!((t2 == 0.0) && (t4 == 0.0) && (t6 == 0.0))))) {
+                t16 = 8.139666055761541e+236;
             } else {
-                t15 = ((((t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                t16 = ((((t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t16 = t1*t15;
-            const double t17 = t3*t15;
-            const double t18 = t5*t15;
-            const double t19 = hypot(hypot(t16, t17), t18);
-            t8 = (t16/t19);
-            t9 = (t17/t19);
-            t10 = (t18/t19);
-            const double t20 = fabs(q_0);
-            double t21;
-            if (((t20 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!(t2 && t4 && t6 && (q_0 == 0.0))))) {
-                t21 = 8.139666055761541e+236;
+            const double t17 = t2*t16;
+            const double t18 = t4*t16;
+            const double t19 = t6*t16;
+            const double t20 = hypot(hypot(t17, t18), t19);
+            t9 = (t17/t20);
+            t10 = (t18/t20);
+            t11 = (t19/t20);
+            const double t21 = fabs(q_0);
+            double t22;
+            if (((t21 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+                t22 = 8.139666055761541e+236;
             } else {
-                t21 = ((((t20 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                t22 = ((((t21 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t22 = (t21/t15);
-            t11 = 2.0*atan2(t19*t22, t21*t0*q_0);
+            const double t23 = (t22/t16);
+            t12 = 2.0*atan2(t20*t23, t22*t0*q_0);
         }
-        axis[0] = t8;
-        axis[1] = t9;
-        axis[2] = t10;
-        *angle = t11;
+        axis[0] = t9;
+        axis[1] = t10;
+        axis[2] = t11;
+        *angle = t12;
         return;
     }
     const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-    const double t1 = t0*q_1;
-    const int t2 = (t1 == 0.0);
-    const double t3 = t0*q_2;
-    const int t4 = (t3 == 0.0);
-    const double t5 = t0*q_3;
-    const int t6 = (t5 == 0.0);
-    const int t7 = (t2 && t4 && t6);
-    const double t23 = ((t7) ? (1.0) : (t1));
-    const double t12 = fabs(t23);
-    const double t24 = ((t7) ? (0.0) : (t3));
+    const double t1 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t0) : (q_0));
+    const double t2 = t1*q_1;
+    const int t3 = (t2 == 0.0);
+    const double t4 = t1*q_2;
+    const int t5 = (t4 == 0.0);
+    const double t6 = t1*q_3;
+    const int t7 = (t6 == 0.0);
+    const int t8 = (t3 && t5 && t7);
+    const double t24 = ((t8) ? (1.0) : (t2));
     const double t13 = fabs(t24);
-    const double t25 = ((t7) ? (0.0) : (t5));
+    const double t25 = ((t8) ? (0.0) : (t4));
     const double t14 = fabs(t25);
-    const double t26 = ((((t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
-    const double t15 = ((((t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0))))) ? (8.139666055761541e+236) : (t26));
-    const double t16 = t23*t15;
-    const double t17 = t24*t15;
-    const double t18 = t25*t15;
-    const double t19 = hypot(hypot(t16, t17), t18);
-    const double t8 = ((t7) ? (1.0) : ((t16/t19)));
-    const double t9 = ((t7) ? (0.0) : ((t17/t19)));
-    const double t10 = ((t7) ? (0.0) : ((t18/t19)));
-    const double t27 = fabs(t1);
-    const double t28 = fabs(t3);
-    const double t29 = fabs(t5);
-    const double t20 = fabs(q_0);
-    double t21;
-    if (((t29 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t27 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (!(t2 && t4 && t6 && (q_0 == 0.0))))) {
-        t21 = 8.139666055761541e+236;
+    const double t26 = ((t8) ? (0.0) : (t6));
+    const double t15 = fabs(t26);
+    const double t27 = ((((t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+    const double t16 = ((((t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!((t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0))))) ? (8.139666055761541e+236) : (t27));
+    const double t17 = t24*t16;
+    const double t18 = t25*t16;
+    const double t19 = t26*t16;
+    const double t20 = hypot(hypot(t17, t18), t19);
+    const double t9 = ((t8) ? (1.0) : ((t17/t20)));
+    const double t10 = ((t8) ? (0.0) : ((t18/t20)));
+    const double t11 = ((t8) ? (0.0) : ((t19/t20)));
+    const double t28 = fabs(t2);
+    const double t29 = fabs(t4);
+    const double t30 = fabs(t6);
+    const double t21 = fabs(q_0);
+    double t22;
+    if (((t29 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (t21 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+        t22 = 8.139666055761541e+236;
     } else {
-        t21 = ((((t29 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t27 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t22 = ((((t29 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150) || (t21 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t22 = (t21/t15);
-    const double t11 = ((t7) ? (0.0) : (2.0*atan2(t19*t22, t21*t0*q_0)));
-    const double t30 = (t19*t19);
-    const double t31 = ((t7) ? (0.0) : (((-t16)/t30)));
-    const double t32 = ((t7) ? (0.0) : ((1.0/(t19))));
-    const double t33 = ((t7) ? (0.0) : (1.0));
-    const double t34 = t0*t33;
-    const double t35 = t34*t15;
-    const double t36 = ((t16*t35)/t19);
-    const double t37 = t34*t15;
-    const double t38 = ((t17*t37)/t19);
-    const double t39 = t34*t15;
-    const double t40 = ((t18*t39)/t19);
-    const double t41 = ((t7) ? (0.0) : (((-t17)/t30)));
-    const double t42 = ((t7) ? (0.0) : (((-t18)/t30)));
-    const double t43 = ((2.0*t21*t22*t0)/((t21*t21)*(q_0*q_0) + (t22*t22)*t30));
-    const double t44 = ((t7) ? (0.0) : (-t19*t43));
-    const double t45 = ((t7) ? (0.0) : (t43*q_0));
-    d_q[0] = 0.0;
-    d_q[1] = t36*t31 + t35*t32;
-    d_q[2] = t38*t31;
-    d_q[3] = t40*t31;
-    d_q[4] = 0.0;
-    d_q[5] = t36*t41;
-    d_q[6] = t38*t41 + t37*t32;
-    d_q[7] = t40*t41;
-    d_q[8] = 0.0;
-    d_q[9] = t36*t42;
-    d_q[10] = t38*t42;
-    d_q[11] = t40*t42 + t39*t32;
-    d_q[12] = t44;
-    d_q[13] = t36*t45;
-    d_q[14] = t38*t45;
-    d_q[15] = t40*t45;
-    axis[0] = t8;
-    axis[1] = t9;
-    axis[2] = t10;
-    *angle = t11;
+    const double t23 = (t22/t16);
+    const double t12 = ((t8) ? (0.0) : (2.0*atan2(t20*t23, t22*t0*q_0)));
+    const double t31 = (t20*t20);
+    const double t32 = ((t8) ? (0.0) : (((-t17)/t31)));
+    const double t33 = ((t8) ? (0.0) : ((1.0/(t20))));
+    const double t34 = ((t8) ? (0.0) : (1.0));
+    const double t35 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (0.0) : (1.0));
+    const double t36 = t35*q_1;
+    const double t37 = t36*t34;
+    const double t38 = t37*t16;
+    const double t39 = (t17/t20);
+    const double t40 = (t18/t20);
+    const double t41 = (t19/t20);
+    const double t42 = t35*q_2;
+    const double t43 = t42*t34;
+    const double t44 = t43*t16;
+    const double t45 = t35*q_3;
+    const double t46 = t45*t34;
+    const double t47 = t46*t16;
+    const double t48 = t38*t39 + t44*t40 + t47*t41;
+    const double t49 = t1*t34;
+    const double t50 = t49*t16;
+    const double t51 = t50*t39;
+    const double t52 = t49*t16;
+    const double t53 = t52*t40;
+    const double t54 = t49*t16;
+    const double t55 = t54*t41;
+    const double t56 = ((t8) ? (0.0) : (((-t18)/t31)));
+    const double t57 = ((t8) ? (0.0) : (((-t19)/t31)));
+    const double t58 = ((2.0*t22*t23*t0)/((t22*t22)*(q_0*q_0) + (t23*t23)*t31));
+    const double t59 = ((t8) ? (0.0) : (t58*q_0));
+    const double t60 = ((t8) ? (0.0) : (-t20*t58));
+    d_q[0] = t48*t32 + t38*t33;
+    d_q[1] = t51*t32 + t50*t33;
+    d_q[2] = t53*t32;
+    d_q[3] = t55*t32;
+    d_q[4] = t48*t56 + t44*t33;
+    d_q[5] = t51*t56;
+    d_q[6] = t53*t56 + t52*t33;
+    d_q[7] = t55*t56;
+    d_q[8] = t48*t57 + t47*t33;
+    d_q[9] = t51*t57;
+    d_q[10] = t53*t57;
+    d_q[11] = t55*t57 + t54*t33;
+    d_q[12] = t48*t59 + t60;
+    d_q[13] = t51*t59;
+    d_q[14] = t53*t59;
+    d_q[15] = t55*t59;
+    axis[0] = t9;
+    axis[1] = t10;
+    axis[2] = t11;
+    *angle = t12;
 }
 
 /* spec entry: from_rotvec, full range (values and optional Jacobians); 158 operations */
@@ -6502,7 +6598,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec, full range (values and optional Jacobians); 289 operations */
+/* spec entry: to_rotvec, full range (values and optional Jacobians); 293 operations */
 static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -6537,30 +6633,39 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
                 t7 = 0.0;
                 t8 = 0.0;
             } else {
-                const int t18 = (t14 && t15 && t16);
-                const double t19 = ((t18) ? (0.0) : (t3));
-                const double t20 = fabs(t19);
-                const double t21 = ((t18) ? (0.0) : (t4));
-                const double t22 = fabs(t21);
-                const double t23 = ((t18) ? (1.0) : (t2));
-                const double t24 = fabs(t23);
-                double t25;
-                if (((t24 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t19 == 0.0) && (t21 == 0.0) && (t23 == 0.0))))) {
-                    t25 = 8.139666055761541e+236;
+                const int t18 = (!(t14 && t15 && t16));
+                const int t19 = (t18 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t19) {
+                    const int t20 = (!t18);
+                    const double t21 = ((t20) ? (0.0) : (t3));
+                    const double t22 = fabs(t21);
+                    const double t23 = ((t20) ? (0.0) : (t4));
+                    const double t24 = fabs(t23);
+                    const double t25 = ((t20) ? (1.0) : (t2));
+                    const double t26 = fabs(t25);
+                    double t27;
+                    if (((t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t21 == 0.0) && (t23 == 0.0) && (t25 == 0.0))))) {
+                        t27 = 8.139666055761541e+236;
+                    } else {
+                        t27 = ((((t24 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    }
+                    const double t28 = t27*t25;
+                    const double t29 = t21*t27;
+                    const double t30 = t23*t27;
+                    const double t31 = hypot(hypot(t28, t29), t30);
+                    const double t32 = atan2((t31/t27), t1);
+                    const double t33 = (t28/t31);
+                    t6 = t33*t32;
+                    const double t34 = (t29/t31);
+                    t7 = t34*t32;
+                    const double t35 = (t30/t31);
+                    t8 = t35*t32;
                 } else {
-                    t25 = ((((t24 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const double t26 = t25*t23;
-                const double t27 = t19*t25;
-                const double t28 = t21*t25;
-                const double t29 = hypot(hypot(t26, t27), t28);
-                const double t30 = atan2((t29/t25), t1);
-                const double t31 = (t26/t29);
-                t6 = t31*t30;
-                const double t32 = (t27/t29);
-                t7 = t32*t30;
-                const double t33 = (t28/t29);
-                t8 = t33*t30;
             }
         }
         out[0] = 2.0*t6;
@@ -6574,64 +6679,65 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
     const double t3 = t0*q_2;
     const double t4 = t0*q_3;
     const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t34 = (!t5);
-    const double t35 = ((t34) ? (1.0) : (t1));
-    const double t9 = (t2/t35);
-    const double t10 = (t3/t35);
-    const double t11 = (t4/t35);
+    const int t36 = (!t5);
+    const double t37 = ((t36) ? (1.0) : (t1));
+    const double t9 = (t2/t37);
+    const double t10 = (t3/t37);
+    const double t11 = (t4/t37);
     const int t14 = (t2 == 0.0);
     const int t15 = (t3 == 0.0);
     const int t16 = (t4 == 0.0);
-    const int t18 = (!(t34 && (!(t14 && t15 && t16))));
-    const double t19 = ((t18) ? (0.0) : (t3));
-    const double t20 = fabs(t19);
-    const double t21 = ((t18) ? (0.0) : (t4));
+    const int t18 = (!(t14 && t15 && t16));
+    const int t20 = (!(t36 && t18));
+    const double t21 = ((t20) ? (0.0) : (t3));
     const double t22 = fabs(t21);
-    const double t23 = ((t18) ? (1.0) : (t2));
+    const double t23 = ((t20) ? (0.0) : (t4));
     const double t24 = fabs(t23);
-    double t25;
-    if (((t24 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t19 == 0.0) && (t21 == 0.0) && (t23 == 0.0))))) {
-        t25 = 8.139666055761541e+236;
+    const double t25 = ((t20) ? (1.0) : (t2));
+    const double t26 = fabs(t25);
+    double t27;
+    if (((t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t21 == 0.0) && (t23 == 0.0) && (t25 == 0.0))))) {
+        t27 = 8.139666055761541e+236;
     } else {
-        t25 = ((((t24 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t27 = ((((t24 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t26 = t25*t23;
-    const double t27 = t19*t25;
-    const double t28 = t21*t25;
-    const double t29 = hypot(hypot(t26, t27), t28);
-    const double t36 = ((t34) ? (0.0) : (t0));
-    const double t37 = (t36/t35/t35);
-    const double t38 = -t2*t37;
-    const double t39 = 2.0*t9;
-    const double t40 = 2.0*t10;
-    const double t41 = 2.0*t11;
-    const double t42 = -t3*t37;
-    const double t43 = -t4*t37;
-    const double t44 = t38*t39 + t42*t40 + t43*t41;
-    const double t45 = (t29*t29);
-    double t6, t7, t8, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56;
+    const double t28 = t27*t25;
+    const double t29 = t21*t27;
+    const double t30 = t23*t27;
+    const double t31 = hypot(hypot(t28, t29), t30);
+    const double t38 = ((t36) ? (0.0) : (t0));
+    const double t39 = (t38/t37/t37);
+    const double t40 = -t2*t39;
+    const double t41 = 2.0*t9;
+    const double t42 = 2.0*t10;
+    const double t43 = 2.0*t11;
+    const double t44 = -t3*t39;
+    const double t45 = -t4*t39;
+    const double t46 = t40*t41 + t44*t42 + t45*t43;
+    const double t47 = (t31*t31);
+    double t6, t7, t8, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t46 = t13;
-        const double t57 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t58 = t12*(0.09090909090909091 - t57);
-        const double t59 = t12*(0.1111111111111111 - t58);
-        const double t60 = t12*(0.14285714285714285 - t59);
-        const double t61 = t12*(0.2 - t60) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t57 - 0.09090909090909091) + t58 - 0.1111111111111111) + t59 - 0.14285714285714285) + t60 - 0.2) - 0.3333333333333333;
-        t47 = t9*t61;
-        t48 = 0.0;
-        t49 = 0.0;
+        t48 = t13;
+        const double t59 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
+        const double t60 = t12*(0.09090909090909091 - t59);
+        const double t61 = t12*(0.1111111111111111 - t60);
+        const double t62 = t12*(0.14285714285714285 - t61);
+        const double t63 = t12*(0.2 - t62) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t59 - 0.09090909090909091) + t60 - 0.1111111111111111) + t61 - 0.14285714285714285) + t62 - 0.2) - 0.3333333333333333;
+        t49 = t9*t63;
         t50 = 0.0;
-        t51 = t10*t61;
+        t51 = 0.0;
         t52 = 0.0;
-        t53 = 0.0;
-        t54 = t11*t61;
+        t53 = t10*t63;
+        t54 = 0.0;
         t55 = 0.0;
-        t56 = 0.0;
+        t56 = t11*t63;
+        t57 = 0.0;
+        t58 = 0.0;
     } else {
         const int t17 = (t14 && t15 && t16 && (t1 >= 0.0));
         /* v = 0: log of a real */
@@ -6639,90 +6745,105 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
-            t48 = 0.0;
-            t49 = 0.0;
             t50 = 0.0;
+            t51 = 0.0;
             t52 = 0.0;
-            t53 = 0.0;
+            t54 = 0.0;
             t55 = 0.0;
-            t56 = 0.0;
+            t57 = 0.0;
+            t58 = 0.0;
         } else {
-            const double t30 = atan2((t29/t25), t1);
-            const double t31 = (t26/t29);
-            t6 = t31*t30;
-            const double t32 = (t27/t29);
-            t7 = t32*t30;
-            const double t33 = (t28/t29);
-            t8 = t33*t30;
-            const double t62 = (t0/t25/((t0*t0)*(q_0*q_0) + (t45/t25/t25)));
-            const double t63 = t31*t62;
-            t48 = -t29*t63;
-            t49 = t63*q_0;
-            t50 = t30;
-            const double t64 = t32*t62;
-            t52 = -t29*t64;
-            t53 = t64*q_0;
-            const double t65 = t33*t62;
-            t55 = -t29*t65;
-            t56 = t65*q_0;
+            const int t19 = (t18 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t19) {
+                const double t32 = atan2((t31/t27), t1);
+                const double t33 = (t28/t31);
+                t6 = t33*t32;
+                const double t34 = (t29/t31);
+                t7 = t34*t32;
+                const double t35 = (t30/t31);
+                t8 = t35*t32;
+                const double t64 = (t0/t27/((t0*t0)*(q_0*q_0) + (t47/t27/t27)));
+                const double t65 = t33*t64;
+                t50 = -t31*t65;
+                t51 = t65*q_0;
+                t52 = t32;
+                const double t66 = t34*t64;
+                t54 = -t31*t66;
+                t55 = t66*q_0;
+                const double t67 = t35*t64;
+                t57 = -t31*t67;
+                t58 = t67*q_0;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t50 = t0;
+                t51 = 0.0;
+                t52 = 0.0;
+                t54 = t0;
+                t55 = 0.0;
+                t57 = t0;
+                t58 = 0.0;
+            }
         }
-        t46 = 0.0;
-        t47 = 0.0;
-        t51 = 0.0;
-        t54 = 0.0;
+        t48 = 0.0;
+        t49 = 0.0;
+        t53 = 0.0;
+        t56 = 0.0;
     }
-    const double t66 = t38*t46 + t44*t47 + t48;
-    const double t67 = (t0/t35);
-    const double t68 = t67*t39;
-    const double t69 = ((t18) ? (0.0) : (1.0));
-    const double t70 = t0*t69;
-    const double t71 = t25*t70;
-    const double t72 = ((t26*t71)/t29);
-    const double t73 = (t26/t45);
-    const double t74 = (t71/t29) - t72*t73;
-    const double t75 = t72*t49 + t74*t50 + t68*t47 + t67*t46;
-    const double t76 = t67*t40;
-    const double t77 = ((t71*t27)/t29);
-    const double t78 = -t77*t73;
-    const double t79 = t77*t49 + t78*t50 + t76*t47;
-    const double t80 = t67*t41;
-    const double t81 = ((t71*t28)/t29);
-    const double t82 = -t81*t73;
-    const double t83 = t81*t49 + t82*t50 + t80*t47;
-    const double t84 = t42*t46 + t44*t51 + t52;
-    const double t85 = (t27/t45);
-    const double t86 = -t72*t85;
-    const double t87 = t72*t53 + t86*t50 + t68*t51;
-    const double t88 = (t71/t29) - t77*t85;
-    const double t89 = t77*t53 + t88*t50 + t76*t51 + t67*t46;
-    const double t90 = -t81*t85;
-    const double t91 = t81*t53 + t90*t50 + t80*t51;
-    const double t92 = t43*t46 + t44*t54 + t55;
-    const double t93 = (t28/t45);
-    const double t94 = -t72*t93;
-    const double t95 = t72*t56 + t94*t50 + t68*t54;
-    const double t96 = -t77*t93;
-    const double t97 = t77*t56 + t96*t50 + t76*t54;
-    const double t98 = (t71/t29) - t81*t93;
-    const double t99 = t81*t56 + t98*t50 + t80*t54 + t67*t46;
-    d_q[0] = 2.0*t66;
-    d_q[1] = 2.0*t75;
-    d_q[2] = 2.0*t79;
-    d_q[3] = 2.0*t83;
-    d_q[4] = 2.0*t84;
-    d_q[5] = 2.0*t87;
-    d_q[6] = 2.0*t89;
-    d_q[7] = 2.0*t91;
-    d_q[8] = 2.0*t92;
-    d_q[9] = 2.0*t95;
-    d_q[10] = 2.0*t97;
-    d_q[11] = 2.0*t99;
+    const double t68 = t40*t48 + t46*t49 + t50;
+    const double t69 = (t0/t37);
+    const double t70 = t69*t41;
+    const double t71 = ((t20) ? (0.0) : (1.0));
+    const double t72 = t0*t71;
+    const double t73 = t27*t72;
+    const double t74 = ((t28*t73)/t31);
+    const double t75 = (t28/t47);
+    const double t76 = (t73/t31) - t74*t75;
+    const double t77 = t74*t51 + t76*t52 + t70*t49 + t69*t48;
+    const double t78 = t69*t42;
+    const double t79 = ((t73*t29)/t31);
+    const double t80 = -t79*t75;
+    const double t81 = t79*t51 + t80*t52 + t78*t49;
+    const double t82 = t69*t43;
+    const double t83 = ((t73*t30)/t31);
+    const double t84 = -t83*t75;
+    const double t85 = t83*t51 + t84*t52 + t82*t49;
+    const double t86 = t44*t48 + t46*t53 + t54;
+    const double t87 = (t29/t47);
+    const double t88 = -t74*t87;
+    const double t89 = t74*t55 + t88*t52 + t70*t53;
+    const double t90 = (t73/t31) - t79*t87;
+    const double t91 = t79*t55 + t90*t52 + t78*t53 + t69*t48;
+    const double t92 = -t83*t87;
+    const double t93 = t83*t55 + t92*t52 + t82*t53;
+    const double t94 = t45*t48 + t46*t56 + t57;
+    const double t95 = (t30/t47);
+    const double t96 = -t74*t95;
+    const double t97 = t74*t58 + t96*t52 + t70*t56;
+    const double t98 = -t79*t95;
+    const double t99 = t79*t58 + t98*t52 + t78*t56;
+    const double t100 = (t73/t31) - t83*t95;
+    const double t101 = t83*t58 + t100*t52 + t82*t56 + t69*t48;
+    d_q[0] = 2.0*t68;
+    d_q[1] = 2.0*t77;
+    d_q[2] = 2.0*t81;
+    d_q[3] = 2.0*t85;
+    d_q[4] = 2.0*t86;
+    d_q[5] = 2.0*t89;
+    d_q[6] = 2.0*t91;
+    d_q[7] = 2.0*t93;
+    d_q[8] = 2.0*t94;
+    d_q[9] = 2.0*t97;
+    d_q[10] = 2.0*t99;
+    d_q[11] = 2.0*t101;
     out[0] = 2.0*t6;
     out[1] = 2.0*t7;
     out[2] = 2.0*t8;
 }
 
-/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 747 operations */
+/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 751 operations */
 static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -6771,30 +6892,39 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
                 t17 = 0.0;
                 t18 = 0.0;
             } else {
-                const int t28 = (t24 && t25 && t26);
-                const double t29 = ((t28) ? (1.0) : (t6));
-                const double t30 = fabs(t29);
-                const double t31 = ((t28) ? (0.0) : (t10));
-                const double t32 = fabs(t31);
-                const double t33 = ((t28) ? (0.0) : (t14));
-                const double t34 = fabs(t33);
-                double t35;
-                if (((t34 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t29 == 0.0) && (t31 == 0.0) && (t33 == 0.0))))) {
-                    t35 = 8.139666055761541e+236;
+                const int t28 = (!(t24 && t25 && t26));
+                const int t29 = (t28 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t29) {
+                    const int t30 = (!t28);
+                    const double t31 = ((t30) ? (1.0) : (t6));
+                    const double t32 = fabs(t31);
+                    const double t33 = ((t30) ? (0.0) : (t10));
+                    const double t34 = fabs(t33);
+                    const double t35 = ((t30) ? (0.0) : (t14));
+                    const double t36 = fabs(t35);
+                    double t37;
+                    if (((t34 < 3.054936363499605e-151) && (t36 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t31 == 0.0) && (t33 == 0.0) && (t35 == 0.0))))) {
+                        t37 = 8.139666055761541e+236;
+                    } else {
+                        t37 = ((((t34 > 3.273390607896142e+150) || (t36 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    }
+                    const double t38 = t31*t37;
+                    const double t39 = t33*t37;
+                    const double t40 = t35*t37;
+                    const double t41 = hypot(hypot(t38, t39), t40);
+                    const double t42 = atan2((t41/t37), t2);
+                    const double t43 = (t38/t41);
+                    t16 = t43*t42;
+                    const double t44 = (t39/t41);
+                    t17 = t44*t42;
+                    const double t45 = (t40/t41);
+                    t18 = t45*t42;
                 } else {
-                    t35 = ((((t34 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const double t36 = t29*t35;
-                const double t37 = t31*t35;
-                const double t38 = t33*t35;
-                const double t39 = hypot(hypot(t36, t37), t38);
-                const double t40 = atan2((t39/t35), t2);
-                const double t41 = (t36/t39);
-                t16 = t41*t40;
-                const double t42 = (t37/t39);
-                t17 = t42*t40;
-                const double t43 = (t38/t39);
-                t18 = t43*t40;
             }
         }
         out[0] = 2.0*t16;
@@ -6818,55 +6948,56 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
     const double t13 = t11 + t12;
     const double t14 = t1*t13;
     const int t15 = ((t2 > 0.0) && (t2 > 40.0*fabs(t6)) && (t2 > 40.0*fabs(t10)) && (t2 > 40.0*fabs(t14)));
-    const int t44 = (!t15);
-    const double t45 = ((t44) ? (1.0) : (t2));
-    const double t19 = (t6/t45);
-    const double t20 = (t10/t45);
-    const double t21 = (t14/t45);
+    const int t46 = (!t15);
+    const double t47 = ((t46) ? (1.0) : (t2));
+    const double t19 = (t6/t47);
+    const double t20 = (t10/t47);
+    const double t21 = (t14/t47);
     const int t24 = (t6 == 0.0);
     const int t25 = (t10 == 0.0);
     const int t26 = (t14 == 0.0);
-    const int t28 = (!(t44 && (!(t24 && t25 && t26))));
-    const double t29 = ((t28) ? (1.0) : (t6));
-    const double t30 = fabs(t29);
-    const double t31 = ((t28) ? (0.0) : (t10));
+    const int t28 = (!(t24 && t25 && t26));
+    const int t30 = (!(t46 && t28));
+    const double t31 = ((t30) ? (1.0) : (t6));
     const double t32 = fabs(t31);
-    const double t33 = ((t28) ? (0.0) : (t14));
+    const double t33 = ((t30) ? (0.0) : (t10));
     const double t34 = fabs(t33);
-    double t35;
-    if (((t34 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t29 == 0.0) && (t31 == 0.0) && (t33 == 0.0))))) {
-        t35 = 8.139666055761541e+236;
+    const double t35 = ((t30) ? (0.0) : (t14));
+    const double t36 = fabs(t35);
+    double t37;
+    if (((t34 < 3.054936363499605e-151) && (t36 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t31 == 0.0) && (t33 == 0.0) && (t35 == 0.0))))) {
+        t37 = 8.139666055761541e+236;
     } else {
-        t35 = ((((t34 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t37 = ((((t34 > 3.273390607896142e+150) || (t36 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t36 = t29*t35;
-    const double t37 = t31*t35;
-    const double t38 = t33*t35;
-    const double t39 = hypot(hypot(t36, t37), t38);
-    const double t46 = (t39*t39);
-    double t16, t17, t18, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57;
+    const double t38 = t31*t37;
+    const double t39 = t33*t37;
+    const double t40 = t35*t37;
+    const double t41 = hypot(hypot(t38, t39), t40);
+    const double t48 = (t41*t41);
+    double t16, t17, t18, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59;
     if (t15) {
         const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
         const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
-        t47 = t23;
-        const double t58 = t22*(0.07692307692307693 - 0.06666666666666667*t22);
-        const double t59 = t22*(0.09090909090909091 - t58);
-        const double t60 = t22*(0.1111111111111111 - t59);
-        const double t61 = t22*(0.14285714285714285 - t60);
-        const double t62 = t22*(0.2 - t61) - t22*(-t22*(-t22*(-t22*(-t22*((0.13333333333333333)*t22 - 0.07692307692307693) + t58 - 0.09090909090909091) + t59 - 0.1111111111111111) + t60 - 0.14285714285714285) + t61 - 0.2) - 0.3333333333333333;
-        t48 = t19*t62;
-        t49 = 0.0;
-        t50 = 0.0;
+        t49 = t23;
+        const double t60 = t22*(0.07692307692307693 - 0.06666666666666667*t22);
+        const double t61 = t22*(0.09090909090909091 - t60);
+        const double t62 = t22*(0.1111111111111111 - t61);
+        const double t63 = t22*(0.14285714285714285 - t62);
+        const double t64 = t22*(0.2 - t63) - t22*(-t22*(-t22*(-t22*(-t22*((0.13333333333333333)*t22 - 0.07692307692307693) + t60 - 0.09090909090909091) + t61 - 0.1111111111111111) + t62 - 0.14285714285714285) + t63 - 0.2) - 0.3333333333333333;
+        t50 = t19*t64;
         t51 = 0.0;
-        t52 = t20*t62;
+        t52 = 0.0;
         t53 = 0.0;
-        t54 = 0.0;
-        t55 = t21*t62;
+        t54 = t20*t64;
+        t55 = 0.0;
         t56 = 0.0;
-        t57 = 0.0;
+        t57 = t21*t64;
+        t58 = 0.0;
+        t59 = 0.0;
     } else {
         const int t27 = (t24 && t25 && t26 && (t2 >= 0.0));
         /* v = 0: log of a real */
@@ -6874,221 +7005,236 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
             t16 = 0.0;
             t17 = 0.0;
             t18 = 0.0;
-            t49 = 0.0;
-            t50 = 0.0;
             t51 = 0.0;
+            t52 = 0.0;
             t53 = 0.0;
-            t54 = 0.0;
+            t55 = 0.0;
             t56 = 0.0;
-            t57 = 0.0;
+            t58 = 0.0;
+            t59 = 0.0;
         } else {
-            const double t40 = atan2((t39/t35), t2);
-            const double t41 = (t36/t39);
-            t16 = t41*t40;
-            const double t42 = (t37/t39);
-            t17 = t42*t40;
-            const double t43 = (t38/t39);
-            t18 = t43*t40;
-            const double t63 = (t1/t35/((t1*t1)*(t0*t0) + (t46/t35/t35)));
-            const double t64 = t41*t63;
-            t49 = t0*t64;
-            t50 = t40;
-            t51 = -t39*t64;
-            const double t65 = t42*t63;
-            t53 = t0*t65;
-            t54 = -t39*t65;
-            const double t66 = t43*t63;
-            t56 = t0*t66;
-            t57 = -t39*t66;
+            const int t29 = (t28 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t29) {
+                const double t42 = atan2((t41/t37), t2);
+                const double t43 = (t38/t41);
+                t16 = t43*t42;
+                const double t44 = (t39/t41);
+                t17 = t44*t42;
+                const double t45 = (t40/t41);
+                t18 = t45*t42;
+                const double t65 = (t1/t37/((t1*t1)*(t0*t0) + (t48/t37/t37)));
+                const double t66 = t43*t65;
+                t51 = t0*t66;
+                t52 = t42;
+                t53 = -t41*t66;
+                const double t67 = t44*t65;
+                t55 = t0*t67;
+                t56 = -t41*t67;
+                const double t68 = t45*t65;
+                t58 = t0*t68;
+                t59 = -t41*t68;
+            } else {
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
+                t51 = 0.0;
+                t52 = 0.0;
+                t53 = t1;
+                t55 = 0.0;
+                t56 = t1;
+                t58 = 0.0;
+                t59 = t1;
+            }
         }
-        t47 = 0.0;
-        t48 = 0.0;
-        t52 = 0.0;
-        t55 = 0.0;
+        t49 = 0.0;
+        t50 = 0.0;
+        t54 = 0.0;
+        t57 = 0.0;
     }
-    const double t67 = (t6/t45/t45);
-    const double t70 = ((t44) ? (0.0) : (t1));
-    const double t73 = 2.0*t19;
-    const double t74 = 2.0*t20;
-    const double t75 = 2.0*t21;
-    const double t76 = (t10/t45/t45);
-    const double t80 = (t14/t45/t45);
-    const double t85 = ((t28) ? (0.0) : (1.0));
-    const double t93 = (t36/t46);
-    const double t132 = (t37/t46);
-    const double t141 = (t38/t46);
+    const double t69 = (t6/t47/t47);
+    const double t72 = ((t46) ? (0.0) : (t1));
+    const double t75 = 2.0*t19;
+    const double t76 = 2.0*t20;
+    const double t77 = 2.0*t21;
+    const double t78 = (t10/t47/t47);
+    const double t82 = (t14/t47/t47);
+    const double t87 = ((t30) ? (0.0) : (1.0));
+    const double t95 = (t38/t48);
+    const double t134 = (t39/t48);
+    const double t143 = (t40/t48);
     if (d_q != NULL) {
-        const double t68 = -q_ref_1;
-        const double t69 = t1*t68;
-        const double t71 = t70*q_ref_0;
-        const double t72 = (t69/t45) - t71*t67;
-        const double t77 = -q_ref_2;
-        const double t78 = t1*t77;
-        const double t79 = (t78/t45) - t71*t76;
-        const double t81 = -q_ref_3;
-        const double t82 = t1*t81;
-        const double t83 = (t82/t45) - t71*t80;
-        const double t84 = t72*t73 + t79*t74 + t83*t75;
-        const double t86 = t69*t85;
-        const double t87 = t86*t35;
-        const double t88 = t78*t85;
-        const double t89 = t88*t35;
-        const double t90 = t82*t85;
-        const double t91 = t90*t35;
-        const double t92 = ((t36*t87)/t39) + ((t37*t89)/t39) + ((t38*t91)/t39);
-        const double t94 = (t87/t39) - t92*t93;
-        const double t95 = t72*t47 + t84*t48 + t92*t49 + t94*t50 + t51*q_ref_0;
-        const double t96 = t1*q_ref_0;
-        const double t97 = t70*q_ref_1;
-        const double t98 = -t97*t67 + (t96/t45);
-        const double t99 = (t82/t45) - t97*t76;
-        const double t100 = t1*q_ref_2;
-        const double t101 = (t100/t45) - t97*t80;
-        const double t102 = t98*t73 + t99*t74 + t101*t75;
-        const double t103 = t85*t96;
-        const double t104 = t103*t35;
-        const double t105 = t100*t85;
-        const double t106 = t105*t35;
-        const double t107 = ((t36*t104)/t39) + ((t37*t91)/t39) + ((t38*t106)/t39);
-        const double t108 = (t104/t39) - t107*t93;
-        const double t109 = t98*t47 + t102*t48 + t107*t49 + t108*t50 + t51*q_ref_1;
-        const double t110 = t1*q_ref_3;
-        const double t111 = t70*q_ref_2;
-        const double t112 = (t110/t45) - t111*t67;
-        const double t113 = -t111*t76 + (t96/t45);
-        const double t114 = (t69/t45) - t111*t80;
-        const double t115 = t112*t73 + t113*t74 + t114*t75;
-        const double t116 = t110*t85;
-        const double t117 = t116*t35;
-        const double t118 = ((t36*t117)/t39) + ((t87*t38)/t39) + ((t104*t37)/t39);
-        const double t119 = (t117/t39) - t118*t93;
-        const double t120 = t112*t47 + t115*t48 + t118*t49 + t119*t50 + t51*q_ref_2;
-        const double t121 = t70*q_ref_3;
-        const double t122 = (t78/t45) - t121*t67;
-        const double t123 = t1*q_ref_1;
-        const double t124 = (t123/t45) - t121*t76;
-        const double t125 = -t121*t80 + (t96/t45);
-        const double t126 = t122*t73 + t124*t74 + t125*t75;
-        const double t127 = t123*t85;
-        const double t128 = t127*t35;
-        const double t129 = ((t36*t89)/t39) + ((t104*t38)/t39) + ((t37*t128)/t39);
-        const double t130 = (t89/t39) - t129*t93;
-        const double t131 = t122*t47 + t126*t48 + t129*t49 + t130*t50 + t51*q_ref_3;
-        const double t133 = (t89/t39) - t92*t132;
-        const double t134 = t79*t47 + t84*t52 + t92*t53 + t133*t50 + t54*q_ref_0;
-        const double t135 = (t91/t39) - t107*t132;
-        const double t136 = t99*t47 + t102*t52 + t107*t53 + t135*t50 + t54*q_ref_1;
-        const double t137 = (t104/t39) - t118*t132;
-        const double t138 = t113*t47 + t115*t52 + t118*t53 + t137*t50 + t54*q_ref_2;
-        const double t139 = (t128/t39) - t129*t132;
-        const double t140 = t124*t47 + t126*t52 + t129*t53 + t139*t50 + t54*q_ref_3;
-        const double t142 = (t91/t39) - t92*t141;
-        const double t143 = t83*t47 + t84*t55 + t92*t56 + t142*t50 + t57*q_ref_0;
-        const double t144 = (t106/t39) - t107*t141;
-        const double t145 = t101*t47 + t102*t55 + t107*t56 + t144*t50 + t57*q_ref_1;
-        const double t146 = (t87/t39) - t118*t141;
-        const double t147 = t114*t47 + t115*t55 + t118*t56 + t146*t50 + t57*q_ref_2;
-        const double t148 = (t104/t39) - t129*t141;
-        const double t149 = t125*t47 + t126*t55 + t129*t56 + t148*t50 + t57*q_ref_3;
-        d_q[0] = 2.0*t95;
-        d_q[1] = 2.0*t109;
-        d_q[2] = 2.0*t120;
-        d_q[3] = 2.0*t131;
-        d_q[4] = 2.0*t134;
-        d_q[5] = 2.0*t136;
-        d_q[6] = 2.0*t138;
-        d_q[7] = 2.0*t140;
-        d_q[8] = 2.0*t143;
-        d_q[9] = 2.0*t145;
-        d_q[10] = 2.0*t147;
-        d_q[11] = 2.0*t149;
+        const double t70 = -q_ref_1;
+        const double t71 = t1*t70;
+        const double t73 = t72*q_ref_0;
+        const double t74 = (t71/t47) - t73*t69;
+        const double t79 = -q_ref_2;
+        const double t80 = t1*t79;
+        const double t81 = (t80/t47) - t73*t78;
+        const double t83 = -q_ref_3;
+        const double t84 = t1*t83;
+        const double t85 = (t84/t47) - t73*t82;
+        const double t86 = t74*t75 + t81*t76 + t85*t77;
+        const double t88 = t71*t87;
+        const double t89 = t88*t37;
+        const double t90 = t80*t87;
+        const double t91 = t90*t37;
+        const double t92 = t84*t87;
+        const double t93 = t92*t37;
+        const double t94 = ((t38*t89)/t41) + ((t39*t91)/t41) + ((t40*t93)/t41);
+        const double t96 = (t89/t41) - t94*t95;
+        const double t97 = t74*t49 + t86*t50 + t94*t51 + t96*t52 + t53*q_ref_0;
+        const double t98 = t1*q_ref_0;
+        const double t99 = t72*q_ref_1;
+        const double t100 = -t99*t69 + (t98/t47);
+        const double t101 = (t84/t47) - t99*t78;
+        const double t102 = t1*q_ref_2;
+        const double t103 = (t102/t47) - t99*t82;
+        const double t104 = t100*t75 + t101*t76 + t103*t77;
+        const double t105 = t87*t98;
+        const double t106 = t105*t37;
+        const double t107 = t102*t87;
+        const double t108 = t107*t37;
+        const double t109 = ((t38*t106)/t41) + ((t39*t93)/t41) + ((t40*t108)/t41);
+        const double t110 = (t106/t41) - t109*t95;
+        const double t111 = t100*t49 + t104*t50 + t109*t51 + t110*t52 + t53*q_ref_1;
+        const double t112 = t1*q_ref_3;
+        const double t113 = t72*q_ref_2;
+        const double t114 = (t112/t47) - t113*t69;
+        const double t115 = -t113*t78 + (t98/t47);
+        const double t116 = (t71/t47) - t113*t82;
+        const double t117 = t114*t75 + t115*t76 + t116*t77;
+        const double t118 = t112*t87;
+        const double t119 = t118*t37;
+        const double t120 = ((t38*t119)/t41) + ((t89*t40)/t41) + ((t106*t39)/t41);
+        const double t121 = (t119/t41) - t120*t95;
+        const double t122 = t114*t49 + t117*t50 + t120*t51 + t121*t52 + t53*q_ref_2;
+        const double t123 = t72*q_ref_3;
+        const double t124 = (t80/t47) - t123*t69;
+        const double t125 = t1*q_ref_1;
+        const double t126 = (t125/t47) - t123*t78;
+        const double t127 = -t123*t82 + (t98/t47);
+        const double t128 = t124*t75 + t126*t76 + t127*t77;
+        const double t129 = t125*t87;
+        const double t130 = t129*t37;
+        const double t131 = ((t38*t91)/t41) + ((t106*t40)/t41) + ((t39*t130)/t41);
+        const double t132 = (t91/t41) - t131*t95;
+        const double t133 = t124*t49 + t128*t50 + t131*t51 + t132*t52 + t53*q_ref_3;
+        const double t135 = (t91/t41) - t94*t134;
+        const double t136 = t81*t49 + t86*t54 + t94*t55 + t135*t52 + t56*q_ref_0;
+        const double t137 = (t93/t41) - t109*t134;
+        const double t138 = t101*t49 + t104*t54 + t109*t55 + t137*t52 + t56*q_ref_1;
+        const double t139 = (t106/t41) - t120*t134;
+        const double t140 = t115*t49 + t117*t54 + t120*t55 + t139*t52 + t56*q_ref_2;
+        const double t141 = (t130/t41) - t131*t134;
+        const double t142 = t126*t49 + t128*t54 + t131*t55 + t141*t52 + t56*q_ref_3;
+        const double t144 = (t93/t41) - t94*t143;
+        const double t145 = t85*t49 + t86*t57 + t94*t58 + t144*t52 + t59*q_ref_0;
+        const double t146 = (t108/t41) - t109*t143;
+        const double t147 = t103*t49 + t104*t57 + t109*t58 + t146*t52 + t59*q_ref_1;
+        const double t148 = (t89/t41) - t120*t143;
+        const double t149 = t116*t49 + t117*t57 + t120*t58 + t148*t52 + t59*q_ref_2;
+        const double t150 = (t106/t41) - t131*t143;
+        const double t151 = t127*t49 + t128*t57 + t131*t58 + t150*t52 + t59*q_ref_3;
+        d_q[0] = 2.0*t97;
+        d_q[1] = 2.0*t111;
+        d_q[2] = 2.0*t122;
+        d_q[3] = 2.0*t133;
+        d_q[4] = 2.0*t136;
+        d_q[5] = 2.0*t138;
+        d_q[6] = 2.0*t140;
+        d_q[7] = 2.0*t142;
+        d_q[8] = 2.0*t145;
+        d_q[9] = 2.0*t147;
+        d_q[10] = 2.0*t149;
+        d_q[11] = 2.0*t151;
     }
     if (d_q_ref != NULL) {
-        const double t150 = t1*q_1;
-        const double t151 = t70*q_0;
-        const double t152 = -t151*t67 + (t150/t45);
-        const double t153 = t1*q_2;
-        const double t154 = -t151*t76 + (t153/t45);
-        const double t155 = t1*q_3;
-        const double t156 = -t151*t80 + (t155/t45);
-        const double t157 = t152*t73 + t154*t74 + t156*t75;
-        const double t158 = t85*t150;
-        const double t159 = t158*t35;
-        const double t160 = t85*t153;
-        const double t161 = t160*t35;
-        const double t162 = t85*t155;
-        const double t163 = t162*t35;
-        const double t164 = ((t36*t159)/t39) + ((t37*t161)/t39) + ((t38*t163)/t39);
-        const double t165 = (t159/t39) - t164*t93;
-        const double t166 = t152*t47 + t157*t48 + t164*t49 + t165*t50 + t51*q_0;
-        const double t167 = -q_0;
-        const double t168 = t1*t167;
-        const double t169 = t70*q_1;
-        const double t170 = (t168/t45) - t169*t67;
-        const double t171 = -t169*t76 + (t155/t45);
-        const double t172 = -q_2;
-        const double t173 = t1*t172;
-        const double t174 = (t173/t45) - t169*t80;
-        const double t175 = t170*t73 + t171*t74 + t174*t75;
-        const double t176 = t168*t85;
-        const double t177 = t176*t35;
-        const double t178 = t173*t85;
-        const double t179 = t178*t35;
-        const double t180 = ((t36*t177)/t39) + ((t37*t163)/t39) + ((t38*t179)/t39);
-        const double t181 = (t177/t39) - t180*t93;
-        const double t182 = t170*t47 + t175*t48 + t180*t49 + t181*t50 + t51*q_1;
-        const double t183 = -q_3;
-        const double t184 = t1*t183;
-        const double t185 = t70*q_2;
-        const double t186 = (t184/t45) - t185*t67;
-        const double t187 = (t168/t45) - t185*t76;
-        const double t188 = -t185*t80 + (t150/t45);
-        const double t189 = t186*t73 + t187*t74 + t188*t75;
-        const double t190 = t184*t85;
-        const double t191 = t190*t35;
-        const double t192 = ((t36*t191)/t39) + ((t159*t38)/t39) + ((t177*t37)/t39);
-        const double t193 = (t191/t39) - t192*t93;
-        const double t194 = t186*t47 + t189*t48 + t192*t49 + t193*t50 + t51*q_2;
-        const double t195 = t70*q_3;
-        const double t196 = -t195*t67 + (t153/t45);
-        const double t197 = -q_1;
-        const double t198 = t1*t197;
-        const double t199 = (t198/t45) - t195*t76;
-        const double t200 = (t168/t45) - t195*t80;
-        const double t201 = t196*t73 + t199*t74 + t200*t75;
-        const double t202 = t198*t85;
-        const double t203 = t202*t35;
-        const double t204 = ((t36*t161)/t39) + ((t177*t38)/t39) + ((t37*t203)/t39);
-        const double t205 = (t161/t39) - t204*t93;
-        const double t206 = t196*t47 + t201*t48 + t204*t49 + t205*t50 + t51*q_3;
-        const double t207 = (t161/t39) - t164*t132;
-        const double t208 = t154*t47 + t157*t52 + t164*t53 + t207*t50 + t54*q_0;
-        const double t209 = (t163/t39) - t180*t132;
-        const double t210 = t171*t47 + t175*t52 + t180*t53 + t209*t50 + t54*q_1;
-        const double t211 = (t177/t39) - t192*t132;
-        const double t212 = t187*t47 + t189*t52 + t192*t53 + t211*t50 + t54*q_2;
-        const double t213 = (t203/t39) - t204*t132;
-        const double t214 = t199*t47 + t201*t52 + t204*t53 + t213*t50 + t54*q_3;
-        const double t215 = (t163/t39) - t164*t141;
-        const double t216 = t156*t47 + t157*t55 + t164*t56 + t215*t50 + t57*q_0;
-        const double t217 = (t179/t39) - t180*t141;
-        const double t218 = t174*t47 + t175*t55 + t180*t56 + t217*t50 + t57*q_1;
-        const double t219 = (t159/t39) - t192*t141;
-        const double t220 = t188*t47 + t189*t55 + t192*t56 + t219*t50 + t57*q_2;
-        const double t221 = (t177/t39) - t204*t141;
-        const double t222 = t200*t47 + t201*t55 + t204*t56 + t221*t50 + t57*q_3;
-        d_q_ref[0] = 2.0*t166;
-        d_q_ref[1] = 2.0*t182;
-        d_q_ref[2] = 2.0*t194;
-        d_q_ref[3] = 2.0*t206;
-        d_q_ref[4] = 2.0*t208;
-        d_q_ref[5] = 2.0*t210;
-        d_q_ref[6] = 2.0*t212;
-        d_q_ref[7] = 2.0*t214;
-        d_q_ref[8] = 2.0*t216;
-        d_q_ref[9] = 2.0*t218;
-        d_q_ref[10] = 2.0*t220;
-        d_q_ref[11] = 2.0*t222;
+        const double t152 = t1*q_1;
+        const double t153 = t72*q_0;
+        const double t154 = -t153*t69 + (t152/t47);
+        const double t155 = t1*q_2;
+        const double t156 = -t153*t78 + (t155/t47);
+        const double t157 = t1*q_3;
+        const double t158 = -t153*t82 + (t157/t47);
+        const double t159 = t154*t75 + t156*t76 + t158*t77;
+        const double t160 = t87*t152;
+        const double t161 = t160*t37;
+        const double t162 = t87*t155;
+        const double t163 = t162*t37;
+        const double t164 = t87*t157;
+        const double t165 = t164*t37;
+        const double t166 = ((t38*t161)/t41) + ((t39*t163)/t41) + ((t40*t165)/t41);
+        const double t167 = (t161/t41) - t166*t95;
+        const double t168 = t154*t49 + t159*t50 + t166*t51 + t167*t52 + t53*q_0;
+        const double t169 = -q_0;
+        const double t170 = t1*t169;
+        const double t171 = t72*q_1;
+        const double t172 = (t170/t47) - t171*t69;
+        const double t173 = -t171*t78 + (t157/t47);
+        const double t174 = -q_2;
+        const double t175 = t1*t174;
+        const double t176 = (t175/t47) - t171*t82;
+        const double t177 = t172*t75 + t173*t76 + t176*t77;
+        const double t178 = t170*t87;
+        const double t179 = t178*t37;
+        const double t180 = t175*t87;
+        const double t181 = t180*t37;
+        const double t182 = ((t38*t179)/t41) + ((t39*t165)/t41) + ((t40*t181)/t41);
+        const double t183 = (t179/t41) - t182*t95;
+        const double t184 = t172*t49 + t177*t50 + t182*t51 + t183*t52 + t53*q_1;
+        const double t185 = -q_3;
+        const double t186 = t1*t185;
+        const double t187 = t72*q_2;
+        const double t188 = (t186/t47) - t187*t69;
+        const double t189 = (t170/t47) - t187*t78;
+        const double t190 = -t187*t82 + (t152/t47);
+        const double t191 = t188*t75 + t189*t76 + t190*t77;
+        const double t192 = t186*t87;
+        const double t193 = t192*t37;
+        const double t194 = ((t38*t193)/t41) + ((t161*t40)/t41) + ((t179*t39)/t41);
+        const double t195 = (t193/t41) - t194*t95;
+        const double t196 = t188*t49 + t191*t50 + t194*t51 + t195*t52 + t53*q_2;
+        const double t197 = t72*q_3;
+        const double t198 = -t197*t69 + (t155/t47);
+        const double t199 = -q_1;
+        const double t200 = t1*t199;
+        const double t201 = (t200/t47) - t197*t78;
+        const double t202 = (t170/t47) - t197*t82;
+        const double t203 = t198*t75 + t201*t76 + t202*t77;
+        const double t204 = t200*t87;
+        const double t205 = t204*t37;
+        const double t206 = ((t38*t163)/t41) + ((t179*t40)/t41) + ((t39*t205)/t41);
+        const double t207 = (t163/t41) - t206*t95;
+        const double t208 = t198*t49 + t203*t50 + t206*t51 + t207*t52 + t53*q_3;
+        const double t209 = (t163/t41) - t166*t134;
+        const double t210 = t156*t49 + t159*t54 + t166*t55 + t209*t52 + t56*q_0;
+        const double t211 = (t165/t41) - t182*t134;
+        const double t212 = t173*t49 + t177*t54 + t182*t55 + t211*t52 + t56*q_1;
+        const double t213 = (t179/t41) - t194*t134;
+        const double t214 = t189*t49 + t191*t54 + t194*t55 + t213*t52 + t56*q_2;
+        const double t215 = (t205/t41) - t206*t134;
+        const double t216 = t201*t49 + t203*t54 + t206*t55 + t215*t52 + t56*q_3;
+        const double t217 = (t165/t41) - t166*t143;
+        const double t218 = t158*t49 + t159*t57 + t166*t58 + t217*t52 + t59*q_0;
+        const double t219 = (t181/t41) - t182*t143;
+        const double t220 = t176*t49 + t177*t57 + t182*t58 + t219*t52 + t59*q_1;
+        const double t221 = (t161/t41) - t194*t143;
+        const double t222 = t190*t49 + t191*t57 + t194*t58 + t221*t52 + t59*q_2;
+        const double t223 = (t179/t41) - t206*t143;
+        const double t224 = t202*t49 + t203*t57 + t206*t58 + t223*t52 + t59*q_3;
+        d_q_ref[0] = 2.0*t168;
+        d_q_ref[1] = 2.0*t184;
+        d_q_ref[2] = 2.0*t196;
+        d_q_ref[3] = 2.0*t208;
+        d_q_ref[4] = 2.0*t210;
+        d_q_ref[5] = 2.0*t212;
+        d_q_ref[6] = 2.0*t214;
+        d_q_ref[7] = 2.0*t216;
+        d_q_ref[8] = 2.0*t218;
+        d_q_ref[9] = 2.0*t220;
+        d_q_ref[10] = 2.0*t222;
+        d_q_ref[11] = 2.0*t224;
     }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;
@@ -8058,7 +8204,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log (value); 102 operations */
+/* spec entry: log (value); 108 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -8110,29 +8256,38 @@ void qs_log(const double q[4], double out[4])
                 t10 = 0.0;
                 t11 = 0.0;
             } else {
-                const int t20 = (t5 && t6 && t7);
-                const double t21 = ((t20) ? (1.0) : (q_1));
-                const double t22 = ((t20) ? (0.0) : (q_2));
-                const double t23 = ((t20) ? (0.0) : (q_3));
-                const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-                if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
-                    qs__log_full(q, out, NULL);
-                    return;
-                }
-                const double t25 = sqrt(t24);
-                const int t26 = (t25 <= fabs(q_0));
-                double t27;
-                if (t26) {
-                    const double t28 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t29 = atan((t25/t28));
-                    t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
+                const int t20 = (!(t5 && t6 && t7));
+                const int t21 = (t20 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t21) {
+                    const int t22 = (!t20);
+                    const double t23 = ((t22) ? (1.0) : (q_1));
+                    const double t24 = ((t22) ? (0.0) : (q_2));
+                    const double t25 = ((t22) ? (0.0) : (q_3));
+                    const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+                    if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
+                        qs__log_full(q, out, NULL);
+                        return;
+                    }
+                    const double t27 = sqrt(t26);
+                    const int t28 = (t27 <= fabs(q_0));
+                    double t29;
+                    if (t28) {
+                        const double t30 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t31 = atan((t27/t30));
+                        t29 = ((t18) ? (t31) : (t31 + 3.141592653589793));
+                    } else {
+                        t29 = -atan((q_0/t27)) + 1.5707963267948966;
+                    }
+                    const double t32 = (t29/t27);
+                    t9 = t32*t23;
+                    t10 = t32*t24;
+                    t11 = t32*t25;
                 } else {
-                    t27 = -atan((q_0/t25)) + 1.5707963267948966;
+                    t9 = q_0;
+                    t10 = q_0;
+                    t11 = q_0;
                 }
-                const double t30 = (t27/t25);
-                t9 = t30*t21;
-                t10 = t30*t22;
-                t11 = t30*t23;
             }
         }
     }
@@ -8142,7 +8297,7 @@ void qs_log(const double q[4], double out[4])
     out[3] = t11;
 }
 
-/* spec entry: log (value and Jacobians); 341 operations */
+/* spec entry: log (value and Jacobians); 349 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -8195,29 +8350,38 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                     t10 = 0.0;
                     t11 = 0.0;
                 } else {
-                    const int t20 = (t5 && t6 && t7);
-                    const double t21 = ((t20) ? (1.0) : (q_1));
-                    const double t22 = ((t20) ? (0.0) : (q_2));
-                    const double t23 = ((t20) ? (0.0) : (q_3));
-                    const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-                    if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
-                        qs__log_full(q, out, NULL);
-                        return;
-                    }
-                    const double t25 = sqrt(t24);
-                    const int t26 = (t25 <= fabs(q_0));
-                    double t27;
-                    if (t26) {
-                        const double t28 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                        const double t29 = atan((t25/t28));
-                        t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
+                    const int t20 = (!(t5 && t6 && t7));
+                    const int t21 = (t20 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t21) {
+                        const int t22 = (!t20);
+                        const double t23 = ((t22) ? (1.0) : (q_1));
+                        const double t24 = ((t22) ? (0.0) : (q_2));
+                        const double t25 = ((t22) ? (0.0) : (q_3));
+                        const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+                        if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
+                            qs__log_full(q, out, NULL);
+                            return;
+                        }
+                        const double t27 = sqrt(t26);
+                        const int t28 = (t27 <= fabs(q_0));
+                        double t29;
+                        if (t28) {
+                            const double t30 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                            const double t31 = atan((t27/t30));
+                            t29 = ((t18) ? (t31) : (t31 + 3.141592653589793));
+                        } else {
+                            t29 = -atan((q_0/t27)) + 1.5707963267948966;
+                        }
+                        const double t32 = (t29/t27);
+                        t9 = t32*t23;
+                        t10 = t32*t24;
+                        t11 = t32*t25;
                     } else {
-                        t27 = -atan((q_0/t25)) + 1.5707963267948966;
+                        t9 = q_0;
+                        t10 = q_0;
+                        t11 = q_0;
                     }
-                    const double t30 = (t27/t25);
-                    t9 = t30*t21;
-                    t10 = t30*t22;
-                    t11 = t30*t23;
                 }
             }
         }
@@ -8234,203 +8398,223 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t31, t32, t33;
+    double t3, t33, t34, t35;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
         t3 = (0.5)*log1p(t4);
-        t31 = 0.0;
-        t32 = ((0.5)/(t4 + 1.0));
         t33 = 0.0;
+        t34 = ((0.5)/(t4 + 1.0));
+        t35 = 0.0;
     } else {
         t3 = (0.5)*log(t1);
-        t31 = ((0.5)/t1);
-        t32 = 0.0;
-        t33 = 1.0;
+        t33 = ((0.5)/t1);
+        t34 = 0.0;
+        t35 = 1.0;
     }
     const int t5 = (q_1 == 0.0);
     const int t6 = (q_2 == 0.0);
     const int t7 = (q_3 == 0.0);
     const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
     const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t34 = (!t12);
-    const double t35 = ((t34) ? (1.0) : (q_0));
-    const double t13 = (q_1/t35);
-    const double t14 = (q_2/t35);
-    const double t15 = (q_3/t35);
+    const int t36 = (!t12);
+    const double t37 = ((t36) ? (1.0) : (q_0));
+    const double t13 = (q_1/t37);
+    const double t14 = (q_2/t37);
+    const double t15 = (q_3/t37);
     const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
     const double t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
     const int t18 = (q_0 >= 0.0);
     const int t19 = (t5 && t6 && t7 && t18);
-    const int t20 = (!(t34 && (!(t5 && t6 && t7))));
-    const double t21 = ((t20) ? (1.0) : (q_1));
-    const double t22 = ((t20) ? (0.0) : (q_2));
-    const double t23 = ((t20) ? (0.0) : (q_3));
-    const double t24 = (t21*t21) + (t22*t22) + (t23*t23);
-    if (!((t24 >= 8.636168555094445e-78) && (t24 <= 1.157920892373162e+77))) {
+    const int t20 = (!(t5 && t6 && t7));
+    const int t21 = (t20 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const int t22 = (!(t36 && t20));
+    const double t23 = ((t22) ? (1.0) : (q_1));
+    const double t24 = ((t22) ? (0.0) : (q_2));
+    const double t25 = ((t22) ? (0.0) : (q_3));
+    const double t26 = (t23*t23) + (t24*t24) + (t25*t25);
+    if (!((t26 >= 8.636168555094445e-78) && (t26 <= 1.157920892373162e+77))) {
         qs__log_full(q, out, d_q);
         return;
     }
-    const double t25 = sqrt(t24);
-    const int t26 = (t25 <= fabs(q_0));
-    const double t28 = (((!(t26 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t27, t36, t37, t38, t39;
-    if (t26) {
-        const double t29 = atan((t25/t28));
-        t27 = ((t18) ? (t29) : (t29 + 3.141592653589793));
-        t36 = 1.0;
-        t37 = 0.0;
-        t38 = 0.0;
+    const double t27 = sqrt(t26);
+    const int t28 = (t27 <= fabs(q_0));
+    const double t30 = (((!(t28 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t29, t38, t39, t40, t41;
+    if (t28) {
+        const double t31 = atan((t27/t30));
+        t29 = ((t18) ? (t31) : (t31 + 3.141592653589793));
+        t38 = 1.0;
         t39 = 0.0;
+        t40 = 0.0;
+        t41 = 0.0;
     } else {
-        t27 = -atan((q_0/t25)) + 1.5707963267948966;
-        t36 = 0.0;
-        const double t40 = 1.0 + ((q_0*q_0)/t25/t25);
-        t37 = ((-1.0)/t40/t25);
-        t38 = (q_0/t40/t25/t25);
-        t39 = 1.0;
+        t29 = -atan((q_0/t27)) + 1.5707963267948966;
+        t38 = 0.0;
+        const double t42 = 1.0 + ((q_0*q_0)/t27/t27);
+        t39 = ((-1.0)/t42/t27);
+        t40 = (q_0/t42/t27/t27);
+        t41 = 1.0;
     }
-    const double t30 = (t27/t25);
-    double t9, t10, t11, t41;
+    const double t32 = (t29/t27);
+    double t9, t10, t11, t43;
     /* negative real axis: angle pi about x */
     if (t8) {
         t9 = 3.141592653589793;
         t10 = 0.0;
         t11 = 0.0;
-        t41 = 0.0;
+        t43 = 0.0;
     } else {
         if (t12) {
             t9 = t13*t17;
             t10 = t14*t17;
             t11 = t15*t17;
         } else {
-            t9 = ((t19) ? (0.0) : (t30*t21));
-            t10 = ((t19) ? (0.0) : (t30*t22));
-            t11 = ((t19) ? (0.0) : (t30*t23));
+            /* v = 0: log of a real */
+            if (t19) {
+                t9 = 0.0;
+                t10 = 0.0;
+                t11 = 0.0;
+            } else {
+                t9 = ((t21) ? (t32*t23) : (q_0));
+                t10 = ((t21) ? (t32*t24) : (q_0));
+                t11 = ((t21) ? (t32*t25) : (q_0));
+            }
         }
-        t41 = 1.0;
+        t43 = 1.0;
     }
-    const double t42 = 2.0*q_0;
-    const double t43 = t42*t33;
-    const int t44 = (!t2);
-    const double t45 = ((t44) ? (0.0) : (t42));
-    const double t46 = t43*t31 + t45*t32;
-    const double t47 = 2.0*q_1;
-    const double t48 = t47*t33;
-    const double t49 = ((t44) ? (0.0) : (t47));
-    const double t50 = t48*t31 + t49*t32;
-    const double t51 = 2.0*q_2;
-    const double t52 = t51*t33;
-    const double t53 = ((t44) ? (0.0) : (t51));
-    const double t54 = t52*t31 + t53*t32;
-    const double t55 = 2.0*q_3;
-    const double t56 = t55*t33;
-    const double t57 = ((t44) ? (0.0) : (t55));
-    const double t58 = t56*t31 + t57*t32;
-    double t59, t60, t61, t62, t63, t64, t65, t66;
+    const double t44 = 2.0*q_0;
+    const double t45 = t44*t35;
+    const int t46 = (!t2);
+    const double t47 = ((t46) ? (0.0) : (t44));
+    const double t48 = t45*t33 + t47*t34;
+    const double t49 = 2.0*q_1;
+    const double t50 = t49*t35;
+    const double t51 = ((t46) ? (0.0) : (t49));
+    const double t52 = t50*t33 + t51*t34;
+    const double t53 = 2.0*q_2;
+    const double t54 = t53*t35;
+    const double t55 = ((t46) ? (0.0) : (t53));
+    const double t56 = t54*t33 + t55*t34;
+    const double t57 = 2.0*q_3;
+    const double t58 = t57*t35;
+    const double t59 = ((t46) ? (0.0) : (t57));
+    const double t60 = t58*t33 + t59*t34;
+    double t61, t62, t63, t64, t65, t66, t67, t68, t69;
     if (t12) {
-        t59 = 0.0;
-        t60 = t17;
-        const double t67 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
-        const double t68 = t16*(0.09090909090909091 - t67);
-        const double t69 = t16*(0.1111111111111111 - t68);
-        const double t70 = t16*(0.14285714285714285 - t69);
-        const double t71 = t16*(0.2 - t70) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t67 - 0.09090909090909091) + t68 - 0.1111111111111111) + t69 - 0.14285714285714285) + t70 - 0.2) - 0.3333333333333333;
-        t61 = t13*t71;
+        t61 = 0.0;
+        t62 = t17;
+        const double t70 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
+        const double t71 = t16*(0.09090909090909091 - t70);
+        const double t72 = t16*(0.1111111111111111 - t71);
+        const double t73 = t16*(0.14285714285714285 - t72);
+        const double t74 = t16*(0.2 - t73) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t70 - 0.09090909090909091) + t71 - 0.1111111111111111) + t72 - 0.14285714285714285) + t73 - 0.2) - 0.3333333333333333;
+        t63 = t13*t74;
+        t64 = 0.0;
+        t65 = 0.0;
+        t66 = 0.0;
+        t67 = t14*t74;
+        t68 = 0.0;
+        t69 = t15*t74;
+    } else {
+        /* v = 0: log of a real */
+        if (t19) {
+            t61 = 0.0;
+            t64 = 0.0;
+            t65 = 0.0;
+            t66 = 0.0;
+            t68 = 0.0;
+        } else {
+            t61 = ((t21) ? (t23) : (0.0));
+            t64 = ((t21) ? (0.0) : (1.0));
+            t65 = ((t21) ? (t32) : (0.0));
+            t66 = ((t21) ? (t24) : (0.0));
+            t68 = ((t21) ? (t25) : (0.0));
+        }
         t62 = 0.0;
         t63 = 0.0;
-        t64 = t14*t71;
-        t65 = 0.0;
-        t66 = t15*t71;
-    } else {
-        t59 = ((t19) ? (0.0) : (t21));
-        t60 = 0.0;
-        t61 = 0.0;
-        t62 = ((t19) ? (0.0) : (t30));
-        t63 = ((t19) ? (0.0) : (t22));
-        t64 = 0.0;
-        t65 = ((t19) ? (0.0) : (t23));
-        t66 = 0.0;
+        t67 = 0.0;
+        t69 = 0.0;
     }
-    const double t72 = ((t34) ? (0.0) : (1.0));
-    const double t73 = (t72/t35/t35);
-    const double t74 = -t73*q_1;
-    const double t75 = 2.0*t13;
-    const double t76 = 2.0*t14;
-    const double t77 = 2.0*t15;
-    const double t78 = -t73*q_2;
-    const double t79 = -t73*q_3;
-    const double t80 = t74*t75 + t78*t76 + t79*t77;
-    const double t81 = (t36/t25);
-    const double t82 = (t25*t25);
-    const double t83 = 1.0 + (t82/t28/t28);
-    const double t84 = (((!(t26 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-    const double t85 = ((-t84*t25)/t83/t28/t28);
-    const double t86 = t85*t81 + (t37/t25);
-    const double t87 = t86*t59 + t74*t60 + t80*t61;
-    const double t88 = t87*t41;
-    const double t89 = (1.0/(t35));
-    const double t90 = t89*t75;
-    const double t91 = ((t20) ? (0.0) : (1.0));
-    const double t92 = (t38/t25);
-    const double t93 = (t27/t82);
-    const double t94 = (0.5)/sqrt(t24);
-    const double t95 = 2.0*t21*t91;
-    const double t96 = t95*t94;
-    const double t97 = t96*t39;
-    const double t98 = (1.0/t83/t28);
-    const double t99 = t96*t98;
-    const double t100 = t97*t92 + t99*t81 - t96*t93;
-    const double t101 = t100*t59 + t89*t60 + t90*t61 + t62*t91;
-    const double t102 = t101*t41;
-    const double t103 = t89*t76;
-    const double t104 = 2.0*t22*t91;
-    const double t105 = t104*t94;
-    const double t106 = t105*t39;
-    const double t107 = t105*t98;
-    const double t108 = t106*t92 + t107*t81 - t105*t93;
-    const double t109 = t108*t59 + t103*t61;
-    const double t110 = t109*t41;
-    const double t111 = t89*t77;
-    const double t112 = 2.0*t23*t91;
-    const double t113 = t112*t94;
-    const double t114 = t113*t39;
-    const double t115 = t113*t98;
-    const double t116 = t114*t92 + t115*t81 - t113*t93;
-    const double t117 = t116*t59 + t111*t61;
-    const double t118 = t117*t41;
-    const double t119 = t86*t63 + t78*t60 + t80*t64;
-    const double t120 = t119*t41;
-    const double t121 = t100*t63 + t90*t64;
-    const double t122 = t121*t41;
-    const double t123 = t108*t63 + t89*t60 + t103*t64 + t62*t91;
-    const double t124 = t123*t41;
-    const double t125 = t116*t63 + t111*t64;
-    const double t126 = t125*t41;
-    const double t127 = t86*t65 + t79*t60 + t80*t66;
-    const double t128 = t127*t41;
-    const double t129 = t100*t65 + t90*t66;
-    const double t130 = t129*t41;
-    const double t131 = t108*t65 + t103*t66;
-    const double t132 = t131*t41;
-    const double t133 = t116*t65 + t89*t60 + t111*t66 + t62*t91;
-    const double t134 = t133*t41;
-    d_q[0] = t46;
-    d_q[1] = t50;
-    d_q[2] = t54;
-    d_q[3] = t58;
-    d_q[4] = t88;
-    d_q[5] = t102;
-    d_q[6] = t110;
-    d_q[7] = t118;
-    d_q[8] = t120;
-    d_q[9] = t122;
-    d_q[10] = t124;
-    d_q[11] = t126;
-    d_q[12] = t128;
-    d_q[13] = t130;
-    d_q[14] = t132;
-    d_q[15] = t134;
+    const double t75 = ((t36) ? (0.0) : (1.0));
+    const double t76 = (t75/t37/t37);
+    const double t77 = -t76*q_1;
+    const double t78 = 2.0*t13;
+    const double t79 = 2.0*t14;
+    const double t80 = 2.0*t15;
+    const double t81 = -t76*q_2;
+    const double t82 = -t76*q_3;
+    const double t83 = t77*t78 + t81*t79 + t82*t80;
+    const double t84 = (t38/t27);
+    const double t85 = (t27*t27);
+    const double t86 = 1.0 + (t85/t30/t30);
+    const double t87 = (((!(t28 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+    const double t88 = ((-t87*t27)/t86/t30/t30);
+    const double t89 = t88*t84 + (t39/t27);
+    const double t90 = t89*t61 + t77*t62 + t83*t63 + t64;
+    const double t91 = t90*t43;
+    const double t92 = (1.0/(t37));
+    const double t93 = t92*t78;
+    const double t94 = ((t22) ? (0.0) : (1.0));
+    const double t95 = (t40/t27);
+    const double t96 = (t29/t85);
+    const double t97 = (0.5)/sqrt(t26);
+    const double t98 = 2.0*t23*t94;
+    const double t99 = t98*t97;
+    const double t100 = t99*t41;
+    const double t101 = (1.0/t86/t30);
+    const double t102 = t99*t101;
+    const double t103 = t100*t95 + t102*t84 - t99*t96;
+    const double t104 = t103*t61 + t92*t62 + t93*t63 + t65*t94;
+    const double t105 = t104*t43;
+    const double t106 = t92*t79;
+    const double t107 = 2.0*t24*t94;
+    const double t108 = t107*t97;
+    const double t109 = t108*t41;
+    const double t110 = t108*t101;
+    const double t111 = t109*t95 + t110*t84 - t108*t96;
+    const double t112 = t111*t61 + t106*t63;
+    const double t113 = t112*t43;
+    const double t114 = t92*t80;
+    const double t115 = 2.0*t25*t94;
+    const double t116 = t115*t97;
+    const double t117 = t116*t41;
+    const double t118 = t116*t101;
+    const double t119 = t117*t95 + t118*t84 - t116*t96;
+    const double t120 = t119*t61 + t114*t63;
+    const double t121 = t120*t43;
+    const double t122 = t89*t66 + t81*t62 + t83*t67 + t64;
+    const double t123 = t122*t43;
+    const double t124 = t103*t66 + t93*t67;
+    const double t125 = t124*t43;
+    const double t126 = t111*t66 + t92*t62 + t106*t67 + t65*t94;
+    const double t127 = t126*t43;
+    const double t128 = t119*t66 + t114*t67;
+    const double t129 = t128*t43;
+    const double t130 = t89*t68 + t82*t62 + t83*t69 + t64;
+    const double t131 = t130*t43;
+    const double t132 = t103*t68 + t93*t69;
+    const double t133 = t132*t43;
+    const double t134 = t111*t68 + t106*t69;
+    const double t135 = t134*t43;
+    const double t136 = t119*t68 + t92*t62 + t114*t69 + t65*t94;
+    const double t137 = t136*t43;
+    d_q[0] = t48;
+    d_q[1] = t52;
+    d_q[2] = t56;
+    d_q[3] = t60;
+    d_q[4] = t91;
+    d_q[5] = t105;
+    d_q[6] = t113;
+    d_q[7] = t121;
+    d_q[8] = t123;
+    d_q[9] = t125;
+    d_q[10] = t127;
+    d_q[11] = t129;
+    d_q[12] = t131;
+    d_q[13] = t133;
+    d_q[14] = t135;
+    d_q[15] = t137;
     out[0] = t3;
     out[1] = t9;
     out[2] = t10;
@@ -8919,7 +9103,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     out[3] = t39;
 }
 
-/* spec entry: power_quat (value); 184 operations */
+/* spec entry: power_quat (value); 190 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -8964,89 +9148,98 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
                 t5 = 0.0;
                 t6 = 0.0;
             } else {
-                const int t15 = (t0 && t1 && t2);
-                const double t16 = ((t15) ? (1.0) : (q_1));
-                const double t17 = ((t15) ? (0.0) : (q_2));
-                const double t18 = ((t15) ? (0.0) : (q_3));
-                const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
-                    qs__power_quat_full(q, p, out, NULL, NULL);
-                    return;
-                }
-                const double t20 = sqrt(t19);
-                const int t21 = (t20 <= fabs(q_0));
-                double t22;
-                if (t21) {
-                    const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t24 = atan((t20/t23));
-                    t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
+                const int t15 = (!(t0 && t1 && t2));
+                const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t16) {
+                    const int t17 = (!t15);
+                    const double t18 = ((t17) ? (1.0) : (q_1));
+                    const double t19 = ((t17) ? (0.0) : (q_2));
+                    const double t20 = ((t17) ? (0.0) : (q_3));
+                    const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                    if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
+                        qs__power_quat_full(q, p, out, NULL, NULL);
+                        return;
+                    }
+                    const double t22 = sqrt(t21);
+                    const int t23 = (t22 <= fabs(q_0));
+                    double t24;
+                    if (t23) {
+                        const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t26 = atan((t22/t25));
+                        t24 = ((t13) ? (t26) : (t26 + 3.141592653589793));
+                    } else {
+                        t24 = -atan((q_0/t22)) + 1.5707963267948966;
+                    }
+                    const double t27 = (t24/t22);
+                    t4 = t27*t18;
+                    t5 = t27*t19;
+                    t6 = t27*t20;
                 } else {
-                    t22 = -atan((q_0/t20)) + 1.5707963267948966;
+                    t4 = q_0;
+                    t5 = q_0;
+                    t6 = q_0;
                 }
-                const double t25 = (t22/t20);
-                t4 = t25*t16;
-                t5 = t25*t17;
-                t6 = t25*t18;
             }
         }
     }
-    const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-    double t29;
+    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+    double t31;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t29 = (0.5)*log1p(t30);
+    if (t30) {
+        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+        t31 = (0.5)*log1p(t32);
     } else {
-        t29 = (0.5)*log(t27);
+        t31 = (0.5)*log(t29);
     }
-    const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-    const double t32 = exp(t31);
-    const double t33 = t4*p_0 + t29*p_1;
-    const double t34 = t5*p_3 - t6*p_2;
-    const double t35 = t33 + t34;
-    const double t36 = t5*p_0 + t29*p_2;
-    const double t37 = -t4*p_3 + t6*p_1;
-    const double t38 = t36 + t37;
-    const double t39 = t6*p_0 + t29*p_3;
-    const double t40 = t4*p_2 - t5*p_1;
-    const double t41 = t39 + t40;
-    const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-    if (!((t42 <= 1.157920892373162e+77))) {
+    const double t33 = -t4*p_1 - t5*p_2 - t6*p_3 + t31*p_0;
+    const double t34 = exp(t33);
+    const double t35 = t4*p_0 + t31*p_1;
+    const double t36 = t5*p_3 - t6*p_2;
+    const double t37 = t35 + t36;
+    const double t38 = t5*p_0 + t31*p_2;
+    const double t39 = -t4*p_3 + t6*p_1;
+    const double t40 = t38 + t39;
+    const double t41 = t6*p_0 + t31*p_3;
+    const double t42 = t4*p_2 - t5*p_1;
+    const double t43 = t41 + t42;
+    const double t44 = (t37*t37) + (t40*t40) + (t43*t43);
+    if (!((t44 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t43 = (t42 < 0.1);
-    double t44, t45;
+    const int t45 = (t44 < 0.1);
+    double t46, t47;
     /* small angle: series, exact at 0 */
-    if (t43) {
-        const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t44 = sqrt(-t42*(t46*t46) + 1.0);
-        t45 = t46;
+    if (t45) {
+        const double t48 = -t44*(-t44*(-t44*(-t44*(-t44*(-t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        t46 = sqrt(-t44*(t48*t48) + 1.0);
+        t47 = t48;
     } else {
-        const double t47 = sqrt(t42);
-        t44 = cos(t47);
-        t45 = (sin(t47)/t47);
+        const double t49 = sqrt(t44);
+        t46 = cos(t49);
+        t47 = (sin(t49)/t49);
     }
-    const double t48 = t44*t32;
-    const double t49 = t35*t45;
-    const double t50 = t49*t32;
-    const double t51 = t38*t45;
-    const double t52 = t51*t32;
-    const double t53 = t41*t45;
-    const double t54 = t53*t32;
-    out[0] = t48;
-    out[1] = t50;
-    out[2] = t52;
-    out[3] = t54;
+    const double t50 = t46*t34;
+    const double t51 = t37*t47;
+    const double t52 = t51*t34;
+    const double t53 = t40*t47;
+    const double t54 = t53*t34;
+    const double t55 = t43*t47;
+    const double t56 = t55*t34;
+    out[0] = t50;
+    out[1] = t52;
+    out[2] = t54;
+    out[3] = t56;
 }
 
-/* spec entry: power_quat (value and Jacobians); 894 operations */
+/* spec entry: power_quat (value and Jacobians); 902 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -9092,86 +9285,95 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                     t5 = 0.0;
                     t6 = 0.0;
                 } else {
-                    const int t15 = (t0 && t1 && t2);
-                    const double t16 = ((t15) ? (1.0) : (q_1));
-                    const double t17 = ((t15) ? (0.0) : (q_2));
-                    const double t18 = ((t15) ? (0.0) : (q_3));
-                    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                    if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
-                        qs__power_quat_full(q, p, out, NULL, NULL);
-                        return;
-                    }
-                    const double t20 = sqrt(t19);
-                    const int t21 = (t20 <= fabs(q_0));
-                    double t22;
-                    if (t21) {
-                        const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                        const double t24 = atan((t20/t23));
-                        t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
+                    const int t15 = (!(t0 && t1 && t2));
+                    const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t16) {
+                        const int t17 = (!t15);
+                        const double t18 = ((t17) ? (1.0) : (q_1));
+                        const double t19 = ((t17) ? (0.0) : (q_2));
+                        const double t20 = ((t17) ? (0.0) : (q_3));
+                        const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                        if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
+                            qs__power_quat_full(q, p, out, NULL, NULL);
+                            return;
+                        }
+                        const double t22 = sqrt(t21);
+                        const int t23 = (t22 <= fabs(q_0));
+                        double t24;
+                        if (t23) {
+                            const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                            const double t26 = atan((t22/t25));
+                            t24 = ((t13) ? (t26) : (t26 + 3.141592653589793));
+                        } else {
+                            t24 = -atan((q_0/t22)) + 1.5707963267948966;
+                        }
+                        const double t27 = (t24/t22);
+                        t4 = t27*t18;
+                        t5 = t27*t19;
+                        t6 = t27*t20;
                     } else {
-                        t22 = -atan((q_0/t20)) + 1.5707963267948966;
+                        t4 = q_0;
+                        t5 = q_0;
+                        t6 = q_0;
                     }
-                    const double t25 = (t22/t20);
-                    t4 = t25*t16;
-                    t5 = t25*t17;
-                    t6 = t25*t18;
                 }
             }
         }
-        const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t27 = t26 + (q_0*q_0);
-        if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+        const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double t29 = t28 + (q_0*q_0);
+        if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-        double t29;
+        const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+        double t31;
         /* |q| near 1: log1p keeps ln|q| exact */
-        if (t28) {
-            const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-            t29 = (0.5)*log1p(t30);
+        if (t30) {
+            const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+            t31 = (0.5)*log1p(t32);
         } else {
-            t29 = (0.5)*log(t27);
+            t31 = (0.5)*log(t29);
         }
-        const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-        const double t32 = exp(t31);
-        const double t33 = t4*p_0 + t29*p_1;
-        const double t34 = t5*p_3 - t6*p_2;
-        const double t35 = t33 + t34;
-        const double t36 = t5*p_0 + t29*p_2;
-        const double t37 = -t4*p_3 + t6*p_1;
-        const double t38 = t36 + t37;
-        const double t39 = t6*p_0 + t29*p_3;
-        const double t40 = t4*p_2 - t5*p_1;
-        const double t41 = t39 + t40;
-        const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-        if (!((t42 <= 1.157920892373162e+77))) {
+        const double t33 = -t4*p_1 - t5*p_2 - t6*p_3 + t31*p_0;
+        const double t34 = exp(t33);
+        const double t35 = t4*p_0 + t31*p_1;
+        const double t36 = t5*p_3 - t6*p_2;
+        const double t37 = t35 + t36;
+        const double t38 = t5*p_0 + t31*p_2;
+        const double t39 = -t4*p_3 + t6*p_1;
+        const double t40 = t38 + t39;
+        const double t41 = t6*p_0 + t31*p_3;
+        const double t42 = t4*p_2 - t5*p_1;
+        const double t43 = t41 + t42;
+        const double t44 = (t37*t37) + (t40*t40) + (t43*t43);
+        if (!((t44 <= 1.157920892373162e+77))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t43 = (t42 < 0.1);
-        double t44, t45;
+        const int t45 = (t44 < 0.1);
+        double t46, t47;
         /* small angle: series, exact at 0 */
-        if (t43) {
-            const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-            t44 = sqrt(-t42*(t46*t46) + 1.0);
-            t45 = t46;
+        if (t45) {
+            const double t48 = -t44*(-t44*(-t44*(-t44*(-t44*(-t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+            t46 = sqrt(-t44*(t48*t48) + 1.0);
+            t47 = t48;
         } else {
-            const double t47 = sqrt(t42);
-            t44 = cos(t47);
-            t45 = (sin(t47)/t47);
+            const double t49 = sqrt(t44);
+            t46 = cos(t49);
+            t47 = (sin(t49)/t49);
         }
-        const double t48 = t44*t32;
-        const double t49 = t35*t45;
-        const double t50 = t49*t32;
-        const double t51 = t38*t45;
-        const double t52 = t51*t32;
-        const double t53 = t41*t45;
-        const double t54 = t53*t32;
-        out[0] = t48;
-        out[1] = t50;
-        out[2] = t52;
-        out[3] = t54;
+        const double t50 = t46*t34;
+        const double t51 = t37*t47;
+        const double t52 = t51*t34;
+        const double t53 = t40*t47;
+        const double t54 = t53*t34;
+        const double t55 = t43*t47;
+        const double t56 = t55*t34;
+        out[0] = t50;
+        out[1] = t52;
+        out[2] = t54;
+        out[3] = t56;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
@@ -9183,441 +9385,461 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
     const int t2 = (q_3 == 0.0);
     const int t3 = (t0 && t1 && t2 && (q_0 < 0.0));
     const int t7 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t55 = (!t7);
-    const double t56 = ((t55) ? (1.0) : (q_0));
-    const double t8 = (q_1/t56);
-    const double t9 = (q_2/t56);
-    const double t10 = (q_3/t56);
+    const int t57 = (!t7);
+    const double t58 = ((t57) ? (1.0) : (q_0));
+    const double t8 = (q_1/t58);
+    const double t9 = (q_2/t58);
+    const double t10 = (q_3/t58);
     const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
     const double t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
     const int t13 = (q_0 >= 0.0);
     const int t14 = (t0 && t1 && t2 && t13);
-    const int t15 = (!(t55 && (!(t0 && t1 && t2))));
-    const double t16 = ((t15) ? (1.0) : (q_1));
-    const double t17 = ((t15) ? (0.0) : (q_2));
-    const double t18 = ((t15) ? (0.0) : (q_3));
-    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-    if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
+    const int t15 = (!(t0 && t1 && t2));
+    const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const int t17 = (!(t57 && t15));
+    const double t18 = ((t17) ? (1.0) : (q_1));
+    const double t19 = ((t17) ? (0.0) : (q_2));
+    const double t20 = ((t17) ? (0.0) : (q_3));
+    const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+    if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const double t20 = sqrt(t19);
-    const int t21 = (t20 <= fabs(q_0));
-    const double t23 = (((!(t21 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t22, t57, t58, t59, t60;
-    if (t21) {
-        const double t24 = atan((t20/t23));
-        t22 = ((t13) ? (t24) : (t24 + 3.141592653589793));
-        t57 = 1.0;
-        t58 = 0.0;
-        t59 = 0.0;
+    const double t22 = sqrt(t21);
+    const int t23 = (t22 <= fabs(q_0));
+    const double t25 = (((!(t23 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t24, t59, t60, t61, t62;
+    if (t23) {
+        const double t26 = atan((t22/t25));
+        t24 = ((t13) ? (t26) : (t26 + 3.141592653589793));
+        t59 = 1.0;
         t60 = 0.0;
+        t61 = 0.0;
+        t62 = 0.0;
     } else {
-        t22 = -atan((q_0/t20)) + 1.5707963267948966;
-        t57 = 0.0;
-        const double t61 = 1.0 + ((q_0*q_0)/t20/t20);
-        t58 = ((-1.0)/t61/t20);
-        t59 = (q_0/t61/t20/t20);
-        t60 = 1.0;
+        t24 = -atan((q_0/t22)) + 1.5707963267948966;
+        t59 = 0.0;
+        const double t63 = 1.0 + ((q_0*q_0)/t22/t22);
+        t60 = ((-1.0)/t63/t22);
+        t61 = (q_0/t63/t22/t22);
+        t62 = 1.0;
     }
-    const double t25 = (t22/t20);
-    double t4, t5, t6, t62;
+    const double t27 = (t24/t22);
+    double t4, t5, t6, t64;
     /* negative real axis: angle pi about x */
     if (t3) {
         t4 = 3.141592653589793;
         t5 = 0.0;
         t6 = 0.0;
-        t62 = 0.0;
+        t64 = 0.0;
     } else {
         if (t7) {
             t4 = t8*t12;
             t5 = t9*t12;
             t6 = t10*t12;
         } else {
-            t4 = ((t14) ? (0.0) : (t25*t16));
-            t5 = ((t14) ? (0.0) : (t25*t17));
-            t6 = ((t14) ? (0.0) : (t25*t18));
+            /* v = 0: log of a real */
+            if (t14) {
+                t4 = 0.0;
+                t5 = 0.0;
+                t6 = 0.0;
+            } else {
+                t4 = ((t16) ? (t27*t18) : (q_0));
+                t5 = ((t16) ? (t27*t19) : (q_0));
+                t6 = ((t16) ? (t27*t20) : (q_0));
+            }
         }
-        t62 = 1.0;
+        t64 = 1.0;
     }
-    const double t26 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t27 = t26 + (q_0*q_0);
-    if (!((t27 <= 1.157920892373162e+77) && (t27 >= 8.636168555094445e-78))) {
+    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t29 = t28 + (q_0*q_0);
+    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t28 = ((t27 > 0.5) && (t27 < 2.0));
-    double t29, t63, t64, t65;
+    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
+    double t31, t65, t66, t67;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t28) {
-        const double t30 = t26 + (q_0 - 1.0)*(q_0 + 1.0);
-        t29 = (0.5)*log1p(t30);
-        t63 = 0.0;
-        t64 = ((0.5)/(t30 + 1.0));
+    if (t30) {
+        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
+        t31 = (0.5)*log1p(t32);
         t65 = 0.0;
+        t66 = ((0.5)/(t32 + 1.0));
+        t67 = 0.0;
     } else {
-        t29 = (0.5)*log(t27);
-        t63 = ((0.5)/t27);
-        t64 = 0.0;
-        t65 = 1.0;
+        t31 = (0.5)*log(t29);
+        t65 = ((0.5)/t29);
+        t66 = 0.0;
+        t67 = 1.0;
     }
-    const double t31 = -t4*p_1 - t5*p_2 - t6*p_3 + t29*p_0;
-    const double t32 = exp(t31);
-    const double t33 = t4*p_0 + t29*p_1;
-    const double t34 = t5*p_3 - t6*p_2;
-    const double t35 = t33 + t34;
-    const double t36 = t5*p_0 + t29*p_2;
-    const double t37 = -t4*p_3 + t6*p_1;
-    const double t38 = t36 + t37;
-    const double t39 = t6*p_0 + t29*p_3;
-    const double t40 = t4*p_2 - t5*p_1;
-    const double t41 = t39 + t40;
-    const double t42 = (t35*t35) + (t38*t38) + (t41*t41);
-    if (!((t42 <= 1.157920892373162e+77))) {
+    const double t33 = -t4*p_1 - t5*p_2 - t6*p_3 + t31*p_0;
+    const double t34 = exp(t33);
+    const double t35 = t4*p_0 + t31*p_1;
+    const double t36 = t5*p_3 - t6*p_2;
+    const double t37 = t35 + t36;
+    const double t38 = t5*p_0 + t31*p_2;
+    const double t39 = -t4*p_3 + t6*p_1;
+    const double t40 = t38 + t39;
+    const double t41 = t6*p_0 + t31*p_3;
+    const double t42 = t4*p_2 - t5*p_1;
+    const double t43 = t41 + t42;
+    const double t44 = (t37*t37) + (t40*t40) + (t43*t43);
+    if (!((t44 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t43 = (t42 < 0.1);
-    double t66, t44, t45, t67, t68, t69, t70, t71, t72;
+    const int t45 = (t44 < 0.1);
+    double t68, t46, t47, t69, t70, t71, t72, t73, t74;
     /* small angle: series, exact at 0 */
-    if (t43) {
-        t66 = 1.0;
-        const double t46 = -t42*(-t42*(-t42*(-t42*(-t42*(-t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
-        t44 = sqrt(-t42*(t46*t46) + 1.0);
-        t45 = t46;
-        const double t73 = (t46*t46);
-        const double t74 = (1.0/sqrt(-t42*t73 + 1.0));
-        t67 = -0.5*t73*t74;
-        t68 = 0.0;
-        t69 = -t42*t46*t74;
+    if (t45) {
+        t68 = 1.0;
+        const double t48 = -t44*(-t44*(-t44*(-t44*(-t44*(-t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+        t46 = sqrt(-t44*(t48*t48) + 1.0);
+        t47 = t48;
+        const double t75 = (t48*t48);
+        const double t76 = (1.0/sqrt(-t44*t75 + 1.0));
+        t69 = -0.5*t75*t76;
         t70 = 0.0;
+        t71 = -t44*t48*t76;
+        t72 = 0.0;
+        t73 = 0.0;
+        t74 = 1.0;
+    } else {
+        t68 = t44;
+        const double t49 = sqrt(t68);
+        t46 = cos(t49);
+        t47 = (sin(t49)/t49);
+        t69 = 0.0;
+        const double t77 = sin(t49);
+        t70 = -t77;
         t71 = 0.0;
         t72 = 1.0;
-    } else {
-        t66 = t42;
-        const double t47 = sqrt(t66);
-        t44 = cos(t47);
-        t45 = (sin(t47)/t47);
-        t67 = 0.0;
-        const double t75 = sin(t47);
-        t68 = -t75;
-        t69 = 0.0;
-        t70 = 1.0;
-        t71 = (cos(t47)/t47) + ((-t75)/t47/t47);
-        t72 = 0.0;
+        t73 = (cos(t49)/t49) + ((-t77)/t49/t49);
+        t74 = 0.0;
     }
-    const double t48 = t44*t32;
-    const double t49 = t35*t45;
-    const double t50 = t49*t32;
-    const double t51 = t38*t45;
-    const double t52 = t51*t32;
-    const double t53 = t41*t45;
-    const double t54 = t53*t32;
-    double t76, t77, t78, t79, t80, t81, t82, t83;
+    const double t50 = t46*t34;
+    const double t51 = t37*t47;
+    const double t52 = t51*t34;
+    const double t53 = t40*t47;
+    const double t54 = t53*t34;
+    const double t55 = t43*t47;
+    const double t56 = t55*t34;
+    double t78, t79, t80, t81, t82, t83, t84, t85, t86;
     if (t7) {
-        t76 = 0.0;
-        t77 = t12;
-        const double t84 = t11*(0.07692307692307693 - 0.06666666666666667*t11);
-        const double t85 = t11*(0.09090909090909091 - t84);
-        const double t86 = t11*(0.1111111111111111 - t85);
-        const double t87 = t11*(0.14285714285714285 - t86);
-        const double t88 = t11*(0.2 - t87) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t84 - 0.09090909090909091) + t85 - 0.1111111111111111) + t86 - 0.14285714285714285) + t87 - 0.2) - 0.3333333333333333;
-        t78 = t8*t88;
-        t79 = 0.0;
-        t80 = t9*t88;
-        t81 = 0.0;
-        t82 = t10*t88;
-        t83 = 0.0;
-    } else {
-        t76 = ((t14) ? (0.0) : (t16));
-        t77 = 0.0;
         t78 = 0.0;
-        t79 = ((t14) ? (0.0) : (t17));
-        t80 = 0.0;
-        t81 = ((t14) ? (0.0) : (t18));
+        t79 = t12;
+        const double t87 = t11*(0.07692307692307693 - 0.06666666666666667*t11);
+        const double t88 = t11*(0.09090909090909091 - t87);
+        const double t89 = t11*(0.1111111111111111 - t88);
+        const double t90 = t11*(0.14285714285714285 - t89);
+        const double t91 = t11*(0.2 - t90) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t87 - 0.09090909090909091) + t88 - 0.1111111111111111) + t89 - 0.14285714285714285) + t90 - 0.2) - 0.3333333333333333;
+        t80 = t8*t91;
+        t81 = 0.0;
         t82 = 0.0;
-        t83 = ((t14) ? (0.0) : (t25));
+        t83 = t9*t91;
+        t84 = 0.0;
+        t85 = t10*t91;
+        t86 = 0.0;
+    } else {
+        /* v = 0: log of a real */
+        if (t14) {
+            t78 = 0.0;
+            t81 = 0.0;
+            t82 = 0.0;
+            t84 = 0.0;
+            t86 = 0.0;
+        } else {
+            t78 = ((t16) ? (t18) : (0.0));
+            t81 = ((t16) ? (0.0) : (1.0));
+            t82 = ((t16) ? (t19) : (0.0));
+            t84 = ((t16) ? (t20) : (0.0));
+            t86 = ((t16) ? (t27) : (0.0));
+        }
+        t79 = 0.0;
+        t80 = 0.0;
+        t83 = 0.0;
+        t85 = 0.0;
     }
-    const double t116 = 2.0*t35;
-    const double t117 = 2.0*t38;
-    const double t118 = 2.0*t41;
-    const double t129 = (0.5)/sqrt(t66);
-    const double t132 = t42*(1.6059043836821613e-10 - 7.647163731819816e-13*t42);
-    const double t133 = t42*(2.505210838544172e-08 - t132);
-    const double t134 = t42*(2.7557319223985893e-06 - t133);
-    const double t135 = t42*(0.0001984126984126984 - t134);
-    const double t136 = t42*(0.008333333333333333 - t135) - t42*(-t42*(-t42*(-t42*(-t42*((1.5294327463639633e-12)*t42 - 1.6059043836821613e-10) + t132 - 2.505210838544172e-08) + t133 - 2.7557319223985893e-06) + t134 - 0.0001984126984126984) + t135 - 0.008333333333333333) - 0.16666666666666666;
+    const double t119 = 2.0*t37;
+    const double t120 = 2.0*t40;
+    const double t121 = 2.0*t43;
+    const double t132 = (0.5)/sqrt(t68);
+    const double t135 = t44*(1.6059043836821613e-10 - 7.647163731819816e-13*t44);
+    const double t136 = t44*(2.505210838544172e-08 - t135);
+    const double t137 = t44*(2.7557319223985893e-06 - t136);
+    const double t138 = t44*(0.0001984126984126984 - t137);
+    const double t139 = t44*(0.008333333333333333 - t138) - t44*(-t44*(-t44*(-t44*(-t44*((1.5294327463639633e-12)*t44 - 1.6059043836821613e-10) + t135 - 2.505210838544172e-08) + t136 - 2.7557319223985893e-06) + t137 - 0.0001984126984126984) + t138 - 0.008333333333333333) - 0.16666666666666666;
     if (d_q != NULL) {
-        const double t89 = ((t55) ? (0.0) : (1.0));
-        const double t90 = (t89/t56/t56);
-        const double t91 = -t90*q_1;
-        const double t92 = 2.0*t8;
-        const double t93 = 2.0*t9;
-        const double t94 = 2.0*t10;
-        const double t95 = -t90*q_2;
-        const double t96 = -t90*q_3;
-        const double t97 = t91*t92 + t95*t93 + t96*t94;
-        const double t98 = (t57/t20);
-        const double t99 = (t20*t20);
-        const double t100 = 1.0 + (t99/t23/t23);
-        const double t101 = (((!(t21 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t102 = ((-t101*t20)/t100/t23/t23);
-        const double t103 = t102*t98 + (t58/t20);
-        const double t104 = t103*t76 + t91*t77 + t97*t78;
-        const double t105 = t104*t62;
-        const double t106 = t103*t79 + t95*t77 + t97*t80;
-        const double t107 = t106*t62;
-        const double t108 = t103*t81 + t96*t77 + t97*t82;
-        const double t109 = t108*t62;
-        const double t110 = 2.0*q_0;
-        const double t111 = t110*t65;
-        const int t112 = (!t28);
-        const double t113 = ((t112) ? (0.0) : (t110));
-        const double t114 = t111*t63 + t113*t64;
-        const double t115 = -t105*p_1 - t107*p_2 - t109*p_3 + t114*p_0;
-        const double t119 = t105*p_0 + t114*p_1;
-        const double t120 = t107*p_3 - t109*p_2;
-        const double t121 = t119 + t120;
-        const double t122 = t107*p_0 + t114*p_2;
-        const double t123 = -t105*p_3 + t109*p_1;
+        const double t92 = ((t57) ? (0.0) : (1.0));
+        const double t93 = (t92/t58/t58);
+        const double t94 = -t93*q_1;
+        const double t95 = 2.0*t8;
+        const double t96 = 2.0*t9;
+        const double t97 = 2.0*t10;
+        const double t98 = -t93*q_2;
+        const double t99 = -t93*q_3;
+        const double t100 = t94*t95 + t98*t96 + t99*t97;
+        const double t101 = (t59/t22);
+        const double t102 = (t22*t22);
+        const double t103 = 1.0 + (t102/t25/t25);
+        const double t104 = (((!(t23 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t105 = ((-t104*t22)/t103/t25/t25);
+        const double t106 = t105*t101 + (t60/t22);
+        const double t107 = t106*t78 + t94*t79 + t100*t80 + t81;
+        const double t108 = t107*t64;
+        const double t109 = t106*t82 + t98*t79 + t100*t83 + t81;
+        const double t110 = t109*t64;
+        const double t111 = t106*t84 + t99*t79 + t100*t85 + t81;
+        const double t112 = t111*t64;
+        const double t113 = 2.0*q_0;
+        const double t114 = t113*t67;
+        const int t115 = (!t30);
+        const double t116 = ((t115) ? (0.0) : (t113));
+        const double t117 = t114*t65 + t116*t66;
+        const double t118 = -t108*p_1 - t110*p_2 - t112*p_3 + t117*p_0;
+        const double t122 = t108*p_0 + t117*p_1;
+        const double t123 = t110*p_3 - t112*p_2;
         const double t124 = t122 + t123;
-        const double t125 = t109*p_0 + t114*p_3;
-        const double t126 = t105*p_2 - t107*p_1;
+        const double t125 = t110*p_0 + t117*p_2;
+        const double t126 = -t108*p_3 + t112*p_1;
         const double t127 = t125 + t126;
-        const double t128 = t121*t116 + t124*t117 + t127*t118;
-        const double t130 = t128*t70;
-        const double t131 = t130*t129;
-        const double t137 = t128*t136;
-        const double t138 = t128*t67 + t131*t68 + t137*t69;
-        const double t139 = t115*t48 + t138*t32;
-        const double t140 = (1.0/(t56));
-        const double t141 = t140*t92;
-        const double t142 = ((t15) ? (0.0) : (1.0));
-        const double t143 = (t59/t20);
-        const double t144 = (t22/t99);
-        const double t145 = (0.5)/sqrt(t19);
-        const double t146 = 2.0*t16*t142;
-        const double t147 = t146*t145;
-        const double t148 = t147*t60;
-        const double t149 = (1.0/t100/t23);
-        const double t150 = t147*t149;
-        const double t151 = t148*t143 + t150*t98 - t147*t144;
-        const double t152 = t151*t76 + t140*t77 + t141*t78 + t83*t142;
-        const double t153 = t152*t62;
-        const double t154 = t151*t79 + t141*t80;
-        const double t155 = t154*t62;
-        const double t156 = t151*t81 + t141*t82;
-        const double t157 = t156*t62;
-        const double t158 = 2.0*q_1;
-        const double t159 = t158*t65;
-        const double t160 = ((t112) ? (0.0) : (t158));
-        const double t161 = t159*t63 + t160*t64;
-        const double t162 = -t153*p_1 - t155*p_2 - t157*p_3 + t161*p_0;
-        const double t163 = t153*p_0 + t161*p_1;
-        const double t164 = t155*p_3 - t157*p_2;
-        const double t165 = t163 + t164;
-        const double t166 = t155*p_0 + t161*p_2;
-        const double t167 = -t153*p_3 + t157*p_1;
+        const double t128 = t112*p_0 + t117*p_3;
+        const double t129 = t108*p_2 - t110*p_1;
+        const double t130 = t128 + t129;
+        const double t131 = t124*t119 + t127*t120 + t130*t121;
+        const double t133 = t131*t72;
+        const double t134 = t133*t132;
+        const double t140 = t131*t139;
+        const double t141 = t131*t69 + t134*t70 + t140*t71;
+        const double t142 = t118*t50 + t141*t34;
+        const double t143 = (1.0/(t58));
+        const double t144 = t143*t95;
+        const double t145 = ((t17) ? (0.0) : (1.0));
+        const double t146 = (t61/t22);
+        const double t147 = (t24/t102);
+        const double t148 = (0.5)/sqrt(t21);
+        const double t149 = 2.0*t18*t145;
+        const double t150 = t149*t148;
+        const double t151 = t150*t62;
+        const double t152 = (1.0/t103/t25);
+        const double t153 = t150*t152;
+        const double t154 = t151*t146 + t153*t101 - t150*t147;
+        const double t155 = t154*t78 + t143*t79 + t144*t80 + t86*t145;
+        const double t156 = t155*t64;
+        const double t157 = t154*t82 + t144*t83;
+        const double t158 = t157*t64;
+        const double t159 = t154*t84 + t144*t85;
+        const double t160 = t159*t64;
+        const double t161 = 2.0*q_1;
+        const double t162 = t161*t67;
+        const double t163 = ((t115) ? (0.0) : (t161));
+        const double t164 = t162*t65 + t163*t66;
+        const double t165 = -t156*p_1 - t158*p_2 - t160*p_3 + t164*p_0;
+        const double t166 = t156*p_0 + t164*p_1;
+        const double t167 = t158*p_3 - t160*p_2;
         const double t168 = t166 + t167;
-        const double t169 = t157*p_0 + t161*p_3;
-        const double t170 = t153*p_2 - t155*p_1;
+        const double t169 = t158*p_0 + t164*p_2;
+        const double t170 = -t156*p_3 + t160*p_1;
         const double t171 = t169 + t170;
-        const double t172 = t165*t116 + t168*t117 + t171*t118;
-        const double t173 = t172*t70;
-        const double t174 = t173*t129;
-        const double t175 = t172*t136;
-        const double t176 = t172*t67 + t174*t68 + t175*t69;
-        const double t177 = t162*t48 + t176*t32;
-        const double t178 = t140*t93;
-        const double t179 = 2.0*t17*t142;
-        const double t180 = t179*t145;
-        const double t181 = t180*t60;
-        const double t182 = t180*t149;
-        const double t183 = t181*t143 + t182*t98 - t180*t144;
-        const double t184 = t183*t76 + t178*t78;
-        const double t185 = t184*t62;
-        const double t186 = t183*t79 + t140*t77 + t178*t80 + t83*t142;
-        const double t187 = t186*t62;
-        const double t188 = t183*t81 + t178*t82;
-        const double t189 = t188*t62;
-        const double t190 = 2.0*q_2;
-        const double t191 = t190*t65;
-        const double t192 = ((t112) ? (0.0) : (t190));
-        const double t193 = t191*t63 + t192*t64;
-        const double t194 = -t185*p_1 - t187*p_2 - t189*p_3 + t193*p_0;
-        const double t195 = t185*p_0 + t193*p_1;
-        const double t196 = t187*p_3 - t189*p_2;
-        const double t197 = t195 + t196;
-        const double t198 = t187*p_0 + t193*p_2;
-        const double t199 = -t185*p_3 + t189*p_1;
+        const double t172 = t160*p_0 + t164*p_3;
+        const double t173 = t156*p_2 - t158*p_1;
+        const double t174 = t172 + t173;
+        const double t175 = t168*t119 + t171*t120 + t174*t121;
+        const double t176 = t175*t72;
+        const double t177 = t176*t132;
+        const double t178 = t175*t139;
+        const double t179 = t175*t69 + t177*t70 + t178*t71;
+        const double t180 = t165*t50 + t179*t34;
+        const double t181 = t143*t96;
+        const double t182 = 2.0*t19*t145;
+        const double t183 = t182*t148;
+        const double t184 = t183*t62;
+        const double t185 = t183*t152;
+        const double t186 = t184*t146 + t185*t101 - t183*t147;
+        const double t187 = t186*t78 + t181*t80;
+        const double t188 = t187*t64;
+        const double t189 = t186*t82 + t143*t79 + t181*t83 + t86*t145;
+        const double t190 = t189*t64;
+        const double t191 = t186*t84 + t181*t85;
+        const double t192 = t191*t64;
+        const double t193 = 2.0*q_2;
+        const double t194 = t193*t67;
+        const double t195 = ((t115) ? (0.0) : (t193));
+        const double t196 = t194*t65 + t195*t66;
+        const double t197 = -t188*p_1 - t190*p_2 - t192*p_3 + t196*p_0;
+        const double t198 = t188*p_0 + t196*p_1;
+        const double t199 = t190*p_3 - t192*p_2;
         const double t200 = t198 + t199;
-        const double t201 = t189*p_0 + t193*p_3;
-        const double t202 = t185*p_2 - t187*p_1;
+        const double t201 = t190*p_0 + t196*p_2;
+        const double t202 = -t188*p_3 + t192*p_1;
         const double t203 = t201 + t202;
-        const double t204 = t197*t116 + t200*t117 + t203*t118;
-        const double t205 = t204*t70;
-        const double t206 = t205*t129;
-        const double t207 = t204*t136;
-        const double t208 = t204*t67 + t206*t68 + t207*t69;
-        const double t209 = t194*t48 + t208*t32;
-        const double t210 = t140*t94;
-        const double t211 = 2.0*t18*t142;
-        const double t212 = t211*t145;
-        const double t213 = t212*t60;
-        const double t214 = t212*t149;
-        const double t215 = t213*t143 + t214*t98 - t212*t144;
-        const double t216 = t215*t76 + t210*t78;
-        const double t217 = t216*t62;
-        const double t218 = t215*t79 + t210*t80;
-        const double t219 = t218*t62;
-        const double t220 = t215*t81 + t140*t77 + t210*t82 + t83*t142;
-        const double t221 = t220*t62;
-        const double t222 = 2.0*q_3;
-        const double t223 = t222*t65;
-        const double t224 = ((t112) ? (0.0) : (t222));
-        const double t225 = t223*t63 + t224*t64;
-        const double t226 = -t217*p_1 - t219*p_2 - t221*p_3 + t225*p_0;
-        const double t227 = t217*p_0 + t225*p_1;
-        const double t228 = t219*p_3 - t221*p_2;
-        const double t229 = t227 + t228;
-        const double t230 = t219*p_0 + t225*p_2;
-        const double t231 = -t217*p_3 + t221*p_1;
+        const double t204 = t192*p_0 + t196*p_3;
+        const double t205 = t188*p_2 - t190*p_1;
+        const double t206 = t204 + t205;
+        const double t207 = t200*t119 + t203*t120 + t206*t121;
+        const double t208 = t207*t72;
+        const double t209 = t208*t132;
+        const double t210 = t207*t139;
+        const double t211 = t207*t69 + t209*t70 + t210*t71;
+        const double t212 = t197*t50 + t211*t34;
+        const double t213 = t143*t97;
+        const double t214 = 2.0*t20*t145;
+        const double t215 = t214*t148;
+        const double t216 = t215*t62;
+        const double t217 = t215*t152;
+        const double t218 = t216*t146 + t217*t101 - t215*t147;
+        const double t219 = t218*t78 + t213*t80;
+        const double t220 = t219*t64;
+        const double t221 = t218*t82 + t213*t83;
+        const double t222 = t221*t64;
+        const double t223 = t218*t84 + t143*t79 + t213*t85 + t86*t145;
+        const double t224 = t223*t64;
+        const double t225 = 2.0*q_3;
+        const double t226 = t225*t67;
+        const double t227 = ((t115) ? (0.0) : (t225));
+        const double t228 = t226*t65 + t227*t66;
+        const double t229 = -t220*p_1 - t222*p_2 - t224*p_3 + t228*p_0;
+        const double t230 = t220*p_0 + t228*p_1;
+        const double t231 = t222*p_3 - t224*p_2;
         const double t232 = t230 + t231;
-        const double t233 = t221*p_0 + t225*p_3;
-        const double t234 = t217*p_2 - t219*p_1;
+        const double t233 = t222*p_0 + t228*p_2;
+        const double t234 = -t220*p_3 + t224*p_1;
         const double t235 = t233 + t234;
-        const double t236 = t229*t116 + t232*t117 + t235*t118;
-        const double t237 = t236*t70;
-        const double t238 = t237*t129;
-        const double t239 = t236*t136;
-        const double t240 = t236*t67 + t238*t68 + t239*t69;
-        const double t241 = t226*t48 + t240*t32;
-        const double t242 = t131*t71 + t137*t72;
-        const double t243 = t35*t242 + t121*t45;
-        const double t244 = t115*t50 + t243*t32;
-        const double t245 = t174*t71 + t175*t72;
-        const double t246 = t35*t245 + t165*t45;
-        const double t247 = t162*t50 + t246*t32;
-        const double t248 = t206*t71 + t207*t72;
-        const double t249 = t35*t248 + t197*t45;
-        const double t250 = t194*t50 + t249*t32;
-        const double t251 = t238*t71 + t239*t72;
-        const double t252 = t35*t251 + t229*t45;
-        const double t253 = t226*t50 + t252*t32;
-        const double t254 = t38*t242 + t124*t45;
-        const double t255 = t115*t52 + t254*t32;
-        const double t256 = t38*t245 + t168*t45;
-        const double t257 = t162*t52 + t256*t32;
-        const double t258 = t38*t248 + t200*t45;
-        const double t259 = t194*t52 + t258*t32;
-        const double t260 = t38*t251 + t232*t45;
-        const double t261 = t226*t52 + t260*t32;
-        const double t262 = t41*t242 + t127*t45;
-        const double t263 = t115*t54 + t262*t32;
-        const double t264 = t41*t245 + t171*t45;
-        const double t265 = t162*t54 + t264*t32;
-        const double t266 = t41*t248 + t203*t45;
-        const double t267 = t194*t54 + t266*t32;
-        const double t268 = t41*t251 + t235*t45;
-        const double t269 = t226*t54 + t268*t32;
-        d_q[0] = t139;
-        d_q[1] = t177;
-        d_q[2] = t209;
-        d_q[3] = t241;
-        d_q[4] = t244;
-        d_q[5] = t247;
-        d_q[6] = t250;
-        d_q[7] = t253;
-        d_q[8] = t255;
-        d_q[9] = t257;
-        d_q[10] = t259;
-        d_q[11] = t261;
-        d_q[12] = t263;
-        d_q[13] = t265;
-        d_q[14] = t267;
-        d_q[15] = t269;
+        const double t236 = t224*p_0 + t228*p_3;
+        const double t237 = t220*p_2 - t222*p_1;
+        const double t238 = t236 + t237;
+        const double t239 = t232*t119 + t235*t120 + t238*t121;
+        const double t240 = t239*t72;
+        const double t241 = t240*t132;
+        const double t242 = t239*t139;
+        const double t243 = t239*t69 + t241*t70 + t242*t71;
+        const double t244 = t229*t50 + t243*t34;
+        const double t245 = t134*t73 + t140*t74;
+        const double t246 = t37*t245 + t124*t47;
+        const double t247 = t118*t52 + t246*t34;
+        const double t248 = t177*t73 + t178*t74;
+        const double t249 = t37*t248 + t168*t47;
+        const double t250 = t165*t52 + t249*t34;
+        const double t251 = t209*t73 + t210*t74;
+        const double t252 = t37*t251 + t200*t47;
+        const double t253 = t197*t52 + t252*t34;
+        const double t254 = t241*t73 + t242*t74;
+        const double t255 = t37*t254 + t232*t47;
+        const double t256 = t229*t52 + t255*t34;
+        const double t257 = t40*t245 + t127*t47;
+        const double t258 = t118*t54 + t257*t34;
+        const double t259 = t40*t248 + t171*t47;
+        const double t260 = t165*t54 + t259*t34;
+        const double t261 = t40*t251 + t203*t47;
+        const double t262 = t197*t54 + t261*t34;
+        const double t263 = t40*t254 + t235*t47;
+        const double t264 = t229*t54 + t263*t34;
+        const double t265 = t43*t245 + t130*t47;
+        const double t266 = t118*t56 + t265*t34;
+        const double t267 = t43*t248 + t174*t47;
+        const double t268 = t165*t56 + t267*t34;
+        const double t269 = t43*t251 + t206*t47;
+        const double t270 = t197*t56 + t269*t34;
+        const double t271 = t43*t254 + t238*t47;
+        const double t272 = t229*t56 + t271*t34;
+        d_q[0] = t142;
+        d_q[1] = t180;
+        d_q[2] = t212;
+        d_q[3] = t244;
+        d_q[4] = t247;
+        d_q[5] = t250;
+        d_q[6] = t253;
+        d_q[7] = t256;
+        d_q[8] = t258;
+        d_q[9] = t260;
+        d_q[10] = t262;
+        d_q[11] = t264;
+        d_q[12] = t266;
+        d_q[13] = t268;
+        d_q[14] = t270;
+        d_q[15] = t272;
     }
     if (d_p != NULL) {
-        const double t270 = t4*t116 + t5*t117 + t6*t118;
-        const double t271 = t270*t70;
-        const double t272 = t271*t129;
-        const double t273 = t270*t136;
-        const double t274 = t270*t67 + t272*t68 + t273*t69;
-        const double t275 = t29*t48 + t274*t32;
-        const double t276 = -t4;
-        const double t277 = -t5;
-        const double t278 = t6*t117 + t29*t116 + t277*t118;
-        const double t279 = t278*t70;
-        const double t280 = t279*t129;
-        const double t281 = t278*t136;
-        const double t282 = t278*t67 + t280*t68 + t281*t69;
-        const double t283 = t282*t32 + t48*t276;
-        const double t284 = -t6;
-        const double t285 = t4*t118 + t29*t117 + t284*t116;
-        const double t286 = t285*t70;
-        const double t287 = t286*t129;
-        const double t288 = t285*t136;
-        const double t289 = t285*t67 + t287*t68 + t288*t69;
-        const double t290 = t289*t32 + t48*t277;
-        const double t291 = t5*t116 + t29*t118 + t276*t117;
-        const double t292 = t291*t70;
-        const double t293 = t292*t129;
-        const double t294 = t291*t136;
-        const double t295 = t291*t67 + t293*t68 + t294*t69;
-        const double t296 = t295*t32 + t48*t284;
-        const double t297 = t4*t45;
-        const double t298 = t272*t71 + t273*t72;
-        const double t299 = t35*t298 + t297;
-        const double t300 = t29*t50 + t299*t32;
-        const double t301 = t29*t45;
-        const double t302 = t280*t71 + t281*t72;
-        const double t303 = t35*t302 + t301;
-        const double t304 = t303*t32 + t50*t276;
-        const double t305 = t287*t71 + t288*t72;
-        const double t306 = t35*t305 + t45*t284;
-        const double t307 = t306*t32 + t50*t277;
-        const double t308 = t5*t45;
-        const double t309 = t293*t71 + t294*t72;
-        const double t310 = t35*t309 + t308;
-        const double t311 = t310*t32 + t50*t284;
-        const double t312 = t38*t298 + t308;
-        const double t313 = t29*t52 + t312*t32;
-        const double t314 = t6*t45;
-        const double t315 = t38*t302 + t314;
-        const double t316 = t315*t32 + t52*t276;
-        const double t317 = t38*t305 + t301;
-        const double t318 = t317*t32 + t52*t277;
-        const double t319 = t38*t309 + t45*t276;
-        const double t320 = t319*t32 + t52*t284;
-        const double t321 = t41*t298 + t314;
-        const double t322 = t29*t54 + t321*t32;
-        const double t323 = t41*t302 + t45*t277;
-        const double t324 = t323*t32 + t54*t276;
-        const double t325 = t41*t305 + t297;
-        const double t326 = t325*t32 + t54*t277;
-        const double t327 = t41*t309 + t301;
-        const double t328 = t327*t32 + t54*t284;
-        d_p[0] = t275;
-        d_p[1] = t283;
-        d_p[2] = t290;
-        d_p[3] = t296;
-        d_p[4] = t300;
-        d_p[5] = t304;
-        d_p[6] = t307;
-        d_p[7] = t311;
-        d_p[8] = t313;
-        d_p[9] = t316;
-        d_p[10] = t318;
-        d_p[11] = t320;
-        d_p[12] = t322;
-        d_p[13] = t324;
-        d_p[14] = t326;
-        d_p[15] = t328;
+        const double t273 = t4*t119 + t5*t120 + t6*t121;
+        const double t274 = t273*t72;
+        const double t275 = t274*t132;
+        const double t276 = t273*t139;
+        const double t277 = t273*t69 + t275*t70 + t276*t71;
+        const double t278 = t31*t50 + t277*t34;
+        const double t279 = -t4;
+        const double t280 = -t5;
+        const double t281 = t6*t120 + t31*t119 + t280*t121;
+        const double t282 = t281*t72;
+        const double t283 = t282*t132;
+        const double t284 = t281*t139;
+        const double t285 = t281*t69 + t283*t70 + t284*t71;
+        const double t286 = t285*t34 + t50*t279;
+        const double t287 = -t6;
+        const double t288 = t4*t121 + t31*t120 + t287*t119;
+        const double t289 = t288*t72;
+        const double t290 = t289*t132;
+        const double t291 = t288*t139;
+        const double t292 = t288*t69 + t290*t70 + t291*t71;
+        const double t293 = t292*t34 + t50*t280;
+        const double t294 = t5*t119 + t31*t121 + t279*t120;
+        const double t295 = t294*t72;
+        const double t296 = t295*t132;
+        const double t297 = t294*t139;
+        const double t298 = t294*t69 + t296*t70 + t297*t71;
+        const double t299 = t298*t34 + t50*t287;
+        const double t300 = t4*t47;
+        const double t301 = t275*t73 + t276*t74;
+        const double t302 = t37*t301 + t300;
+        const double t303 = t31*t52 + t302*t34;
+        const double t304 = t31*t47;
+        const double t305 = t283*t73 + t284*t74;
+        const double t306 = t37*t305 + t304;
+        const double t307 = t306*t34 + t52*t279;
+        const double t308 = t290*t73 + t291*t74;
+        const double t309 = t37*t308 + t47*t287;
+        const double t310 = t309*t34 + t52*t280;
+        const double t311 = t5*t47;
+        const double t312 = t296*t73 + t297*t74;
+        const double t313 = t37*t312 + t311;
+        const double t314 = t313*t34 + t52*t287;
+        const double t315 = t40*t301 + t311;
+        const double t316 = t31*t54 + t315*t34;
+        const double t317 = t6*t47;
+        const double t318 = t40*t305 + t317;
+        const double t319 = t318*t34 + t54*t279;
+        const double t320 = t40*t308 + t304;
+        const double t321 = t320*t34 + t54*t280;
+        const double t322 = t40*t312 + t47*t279;
+        const double t323 = t322*t34 + t54*t287;
+        const double t324 = t43*t301 + t317;
+        const double t325 = t31*t56 + t324*t34;
+        const double t326 = t43*t305 + t47*t280;
+        const double t327 = t326*t34 + t56*t279;
+        const double t328 = t43*t308 + t300;
+        const double t329 = t328*t34 + t56*t280;
+        const double t330 = t43*t312 + t304;
+        const double t331 = t330*t34 + t56*t287;
+        d_p[0] = t278;
+        d_p[1] = t286;
+        d_p[2] = t293;
+        d_p[3] = t299;
+        d_p[4] = t303;
+        d_p[5] = t307;
+        d_p[6] = t310;
+        d_p[7] = t314;
+        d_p[8] = t316;
+        d_p[9] = t319;
+        d_p[10] = t321;
+        d_p[11] = t323;
+        d_p[12] = t325;
+        d_p[13] = t327;
+        d_p[14] = t329;
+        d_p[15] = t331;
     }
-    out[0] = t48;
-    out[1] = t50;
-    out[2] = t52;
-    out[3] = t54;
+    out[0] = t50;
+    out[1] = t52;
+    out[2] = t54;
+    out[3] = t56;
 }
 
 /* spec entry: slerp (value); 220 operations */
@@ -16142,7 +16364,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
     out[8] = t10 + t2 + t3 + t4;
 }
 
-/* spec entry: from_matrix (value); 68 operations */
+/* spec entry: from_matrix (value); 71 operations */
 void qs_from_matrix(const double R[9], double out[4])
 {
     const double R_0 = R[0];
@@ -16206,17 +16428,27 @@ void qs_from_matrix(const double R[9], double out[4])
         }
     }
     const int t29 = (t6 < 0.0);
-    const double t30 = ((t29) ? (-t6) : (t6));
-    const double t31 = ((t29) ? (-t7) : (t7));
-    const double t32 = ((t29) ? (-t8) : (t8));
-    const double t33 = ((t29) ? (-t9) : (t9));
+    double t30, t31, t32, t33;
+    /* w >= 0 by convention */
+    if (t29) {
+        t30 = -t6;
+        t31 = -t7;
+        t32 = -t8;
+        t33 = -t9;
+    } else {
+        t30 = t6;
+        const int t34 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+        t31 = ((t34) ? (t7) : (t6));
+        t32 = ((t34) ? (t8) : (t6));
+        t33 = ((t34) ? (t9) : (t6));
+    }
     out[0] = t30;
     out[1] = t31;
     out[2] = t32;
     out[3] = t33;
 }
 
-/* spec entry: from_matrix (value and Jacobians); 290 operations */
+/* spec entry: from_matrix (value and Jacobians); 331 operations */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R)
 {
     const double R_0 = R[0];
@@ -16281,10 +16513,20 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             }
         }
         const int t29 = (t6 < 0.0);
-        const double t30 = ((t29) ? (-t6) : (t6));
-        const double t31 = ((t29) ? (-t7) : (t7));
-        const double t32 = ((t29) ? (-t8) : (t8));
-        const double t33 = ((t29) ? (-t9) : (t9));
+        double t30, t31, t32, t33;
+        /* w >= 0 by convention */
+        if (t29) {
+            t30 = -t6;
+            t31 = -t7;
+            t32 = -t8;
+            t33 = -t9;
+        } else {
+            t30 = t6;
+            const int t34 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+            t31 = ((t34) ? (t7) : (t6));
+            t32 = ((t34) ? (t8) : (t6));
+            t33 = ((t34) ? (t9) : (t6));
+        }
         out[0] = t30;
         out[1] = t31;
         out[2] = t32;
@@ -16294,21 +16536,21 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
     const double t0 = R_0 + R_8;
     const double t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const int t34 = (!t2);
-    const double t10 = ((t34) ? (1.0) : (t1 + 1.0));
-    const int t13 = (t34 && (R_0 >= R_4) && (R_0 >= R_8));
+    const int t35 = (!t2);
+    const double t10 = ((t35) ? (1.0) : (t1 + 1.0));
+    const int t13 = (t35 && (R_0 >= R_4) && (R_0 >= R_8));
     const double t3 = -0.5*R_5 + (0.5)*R_7;
-    const int t35 = (!t13);
+    const int t36 = (!t13);
     const double t14 = -R_4;
     const double t15 = R_0 - R_8;
-    const double t18 = ((t35) ? (1.0) : (t14 + t15 + 1.0));
-    const int t21 = (t34 && t35 && (R_4 >= R_8));
+    const double t18 = ((t36) ? (1.0) : (t14 + t15 + 1.0));
+    const int t21 = (t35 && t36 && (R_4 >= R_8));
     const double t4 = R_2 - R_6;
-    const int t36 = (!t21);
-    const double t23 = ((t36) ? (1.0) : (-t0 - t14 + 1.0));
+    const int t37 = (!t21);
+    const double t23 = ((t37) ? (1.0) : (-t0 - t14 + 1.0));
     const double t5 = -R_1 + R_3;
-    const double t26 = (((!(t34 && t35 && t36))) ? (1.0) : (-R_4 - t15 + 1.0));
-    double t6, t7, t8, t9, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60;
+    const double t26 = (((!(t35 && t36 && t37))) ? (1.0) : (-R_4 - t15 + 1.0));
+    double t6, t7, t8, t9, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61;
     if (t2) {
         const double t11 = sqrt(t10);
         t6 = (0.5)*t11;
@@ -16316,8 +16558,7 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         const double t12 = ((0.5)/t11);
         t8 = t4*t12;
         t9 = t5*t12;
-        t37 = 0.5;
-        t38 = 0.0;
+        t38 = 0.5;
         t39 = 0.0;
         t40 = 0.0;
         t41 = 0.0;
@@ -16326,21 +16567,22 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         t44 = 0.0;
         t45 = 0.0;
         t46 = 0.0;
-        t47 = ((-t3)/t11/t11);
-        t48 = 0.0;
+        t47 = 0.0;
+        t48 = ((-t3)/t11/t11);
         t49 = 0.0;
         t50 = 0.0;
-        t51 = ((-0.5)/t11);
-        t52 = t12;
-        const double t61 = ((0.5)/t11/t11);
-        t53 = -t4*t61;
-        t54 = 0.0;
+        t51 = 0.0;
+        t52 = ((-0.5)/t11);
+        t53 = t12;
+        const double t62 = ((0.5)/t11/t11);
+        t54 = -t4*t62;
         t55 = 0.0;
         t56 = 0.0;
-        t57 = -t5*t61;
-        t58 = 0.0;
+        t57 = 0.0;
+        t58 = -t5*t62;
         t59 = 0.0;
         t60 = 0.0;
+        t61 = 0.0;
     } else {
         const double t16 = R_1 + R_3;
         const double t17 = R_2 + R_6;
@@ -16351,25 +16593,25 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             const double t20 = ((0.5)/t19);
             t8 = t16*t20;
             t9 = t17*t20;
-            t38 = ((-t3)/t19/t19);
-            t39 = 0.0;
+            t39 = ((-t3)/t19/t19);
             t40 = 0.0;
             t41 = 0.0;
             t42 = 0.0;
             t43 = 0.0;
-            t44 = ((-0.5)/t19);
-            t45 = 0.0;
-            t46 = t20;
-            t48 = 0.5;
-            t49 = 0.0;
+            t44 = 0.0;
+            t45 = ((-0.5)/t19);
+            t46 = 0.0;
+            t47 = t20;
+            t49 = 0.5;
             t50 = 0.0;
-            const double t62 = ((0.5)/t19/t19);
-            t54 = -t16*t62;
-            t55 = 0.0;
+            t51 = 0.0;
+            const double t63 = ((0.5)/t19/t19);
+            t55 = -t16*t63;
             t56 = 0.0;
-            t58 = -t17*t62;
-            t59 = 0.0;
+            t57 = 0.0;
+            t59 = -t17*t63;
             t60 = 0.0;
+            t61 = 0.0;
         } else {
             const double t22 = R_5 + R_7;
             if (t21) {
@@ -16379,19 +16621,19 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
                 t7 = t25*t16;
                 t8 = (0.5)*t24;
                 t9 = t25*t22;
-                const double t63 = ((0.5)/t24/t24);
-                t39 = -t4*t63;
-                t40 = 0.0;
+                const double t64 = ((0.5)/t24/t24);
+                t40 = -t4*t64;
                 t41 = 0.0;
-                t42 = t25;
-                t43 = 0.0;
-                t45 = ((-0.5)/t24);
-                t49 = -t16*t63;
-                t50 = 0.0;
-                t55 = 0.5;
-                t56 = 0.0;
-                t59 = -t22*t63;
-                t60 = 0.0;
+                t42 = 0.0;
+                t43 = t25;
+                t44 = 0.0;
+                t46 = ((-0.5)/t24);
+                t50 = -t16*t64;
+                t51 = 0.0;
+                t56 = 0.5;
+                t57 = 0.0;
+                t60 = -t22*t64;
+                t61 = 0.0;
             } else {
                 const double t27 = sqrt(t26);
                 const double t28 = ((0.5)/t27);
@@ -16399,128 +16641,152 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
                 t7 = t28*t17;
                 t8 = t28*t22;
                 t9 = (0.5)*t27;
-                t39 = 0.0;
-                const double t64 = ((0.5)/t27/t27);
-                t40 = -t5*t64;
-                t41 = ((-0.5)/t27);
-                t42 = 0.0;
-                t43 = t28;
-                t45 = 0.0;
-                t49 = 0.0;
-                t50 = -t17*t64;
-                t55 = 0.0;
-                t56 = -t22*t64;
-                t59 = 0.0;
-                t60 = 0.5;
+                t40 = 0.0;
+                const double t65 = ((0.5)/t27/t27);
+                t41 = -t5*t65;
+                t42 = ((-0.5)/t27);
+                t43 = 0.0;
+                t44 = t28;
+                t46 = 0.0;
+                t50 = 0.0;
+                t51 = -t17*t65;
+                t56 = 0.0;
+                t57 = -t22*t65;
+                t60 = 0.0;
+                t61 = 0.5;
             }
-            t38 = 0.0;
-            t44 = 0.0;
-            t46 = 0.0;
-            t48 = 0.0;
-            t54 = 0.0;
-            t58 = 0.0;
+            t39 = 0.0;
+            t45 = 0.0;
+            t47 = 0.0;
+            t49 = 0.0;
+            t55 = 0.0;
+            t59 = 0.0;
         }
-        t37 = 0.0;
-        t47 = 0.0;
-        t51 = 0.0;
+        t38 = 0.0;
+        t48 = 0.0;
         t52 = 0.0;
         t53 = 0.0;
-        t57 = 0.0;
+        t54 = 0.0;
+        t58 = 0.0;
     }
     const int t29 = (t6 < 0.0);
-    const double t30 = ((t29) ? (-t6) : (t6));
-    const double t31 = ((t29) ? (-t7) : (t7));
-    const double t32 = ((t29) ? (-t8) : (t8));
-    const double t33 = ((t29) ? (-t9) : (t9));
-    const double t65 = ((t29) ? (-1.0) : (1.0));
-    const double t66 = (0.5)/sqrt(t10);
-    const double t67 = ((t34) ? (0.0) : (1.0));
-    const double t68 = t67*t66;
-    const double t69 = (0.5)/sqrt(t18);
+    double t30, t31, t32, t33, t66, t67, t68;
+    /* w >= 0 by convention */
+    if (t29) {
+        t30 = -t6;
+        t31 = -t7;
+        t32 = -t8;
+        t33 = -t9;
+        t66 = -1.0;
+        t67 = 0.0;
+        t68 = -1.0;
+    } else {
+        t30 = t6;
+        const int t34 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+        t31 = ((t34) ? (t7) : (t6));
+        t32 = ((t34) ? (t8) : (t6));
+        t33 = ((t34) ? (t9) : (t6));
+        t66 = 1.0;
+        t67 = ((t34) ? (0.0) : (1.0));
+        t68 = ((t34) ? (1.0) : (0.0));
+    }
+    const double t69 = (0.5)/sqrt(t10);
     const double t70 = ((t35) ? (0.0) : (1.0));
     const double t71 = t70*t69;
-    const double t72 = (0.5)/sqrt(t23);
-    const double t73 = ((t36) ? (0.0) : (-1.0));
+    const double t72 = (0.5)/sqrt(t18);
+    const double t73 = ((t36) ? (0.0) : (1.0));
     const double t74 = t73*t72;
-    const double t75 = (0.5)/sqrt(t26);
-    const int t76 = (!(t34 && t35 && t36));
-    const double t77 = ((t76) ? (0.0) : (-1.0));
-    const double t78 = t77*t75;
-    const double t79 = t68*t37 + t71*t38 + t74*t39 + t78*t40;
-    const double t80 = t42;
-    const double t81 = t43;
-    const double t82 = ((t35) ? (0.0) : (-1.0));
-    const double t83 = t82*t69;
-    const double t84 = ((t36) ? (0.0) : (1.0));
-    const double t85 = t84*t72;
-    const double t86 = t68*t37 + t83*t38 + t85*t39 + t78*t40;
-    const double t87 = t46;
-    const double t88 = ((t76) ? (0.0) : (1.0));
-    const double t89 = t88*t75;
-    const double t90 = t68*t37 + t83*t38 + t74*t39 + t89*t40;
-    const double t91 = t68*t47 + t71*t48 + t74*t49 + t78*t50;
-    const double t92 = t42;
-    const double t93 = t43;
-    const double t94 = t42;
-    const double t95 = t68*t47 + t83*t48 + t85*t49 + t78*t50;
-    const double t96 = t51;
+    const double t75 = (0.5)/sqrt(t23);
+    const double t76 = ((t37) ? (0.0) : (-1.0));
+    const double t77 = t76*t75;
+    const double t78 = (0.5)/sqrt(t26);
+    const int t79 = (!(t35 && t36 && t37));
+    const double t80 = ((t79) ? (0.0) : (-1.0));
+    const double t81 = t80*t78;
+    const double t82 = t71*t38 + t74*t39 + t77*t40 + t81*t41;
+    const double t83 = t43;
+    const double t84 = t44;
+    const double t85 = ((t36) ? (0.0) : (-1.0));
+    const double t86 = t85*t72;
+    const double t87 = ((t37) ? (0.0) : (1.0));
+    const double t88 = t87*t75;
+    const double t89 = t71*t38 + t86*t39 + t88*t40 + t81*t41;
+    const double t90 = t47;
+    const double t91 = ((t79) ? (0.0) : (1.0));
+    const double t92 = t91*t78;
+    const double t93 = t71*t38 + t86*t39 + t77*t40 + t92*t41;
+    const double t94 = t82*t67;
+    const double t95 = t71*t48 + t74*t49 + t77*t50 + t81*t51;
+    const double t96 = t42*t67;
     const double t97 = t43;
-    const double t98 = t52;
-    const double t99 = t68*t47 + t83*t48 + t74*t49 + t89*t50;
-    const double t100 = t68*t53 + t71*t54 + t74*t55 + t78*t56;
-    const double t101 = t46;
-    const double t102 = t52;
-    const double t103 = t46;
-    const double t104 = t68*t53 + t83*t54 + t85*t55 + t78*t56;
-    const double t105 = t43;
-    const double t106 = t51;
-    const double t107 = t43;
-    const double t108 = t68*t53 + t83*t54 + t74*t55 + t89*t56;
-    const double t109 = t68*t57 + t71*t58 + t74*t59 + t78*t60;
-    const double t110 = t51;
-    const double t111 = t46;
-    const double t112 = t52;
-    const double t113 = t68*t57 + t83*t58 + t85*t59 + t78*t60;
-    const double t114 = t42;
-    const double t115 = t46;
-    const double t116 = t42;
-    const double t117 = t68*t57 + t83*t58 + t74*t59 + t89*t60;
-    d_R[0] = t79*t65;
-    d_R[1] = t41*t65;
-    d_R[2] = t80*t65;
-    d_R[3] = t81*t65;
-    d_R[4] = t86*t65;
-    d_R[5] = t44*t65;
-    d_R[6] = t45*t65;
-    d_R[7] = t87*t65;
-    d_R[8] = t90*t65;
-    d_R[9] = t91*t65;
-    d_R[10] = t92*t65;
-    d_R[11] = t93*t65;
-    d_R[12] = t94*t65;
-    d_R[13] = t95*t65;
-    d_R[14] = t96*t65;
-    d_R[15] = t97*t65;
-    d_R[16] = t98*t65;
-    d_R[17] = t99*t65;
-    d_R[18] = t100*t65;
-    d_R[19] = t101*t65;
-    d_R[20] = t102*t65;
-    d_R[21] = t103*t65;
-    d_R[22] = t104*t65;
-    d_R[23] = t105*t65;
-    d_R[24] = t106*t65;
-    d_R[25] = t107*t65;
-    d_R[26] = t108*t65;
-    d_R[27] = t109*t65;
-    d_R[28] = t110*t65;
-    d_R[29] = t111*t65;
-    d_R[30] = t112*t65;
-    d_R[31] = t113*t65;
-    d_R[32] = t114*t65;
-    d_R[33] = t115*t65;
-    d_R[34] = t116*t65;
-    d_R[35] = t117*t65;
+    const double t98 = t83*t67;
+    const double t99 = t44;
+    const double t100 = t84*t67;
+    const double t101 = t43;
+    const double t102 = t89*t67;
+    const double t103 = t71*t48 + t86*t49 + t88*t50 + t81*t51;
+    const double t104 = t45*t67;
+    const double t105 = t52;
+    const double t106 = t46*t67;
+    const double t107 = t44;
+    const double t108 = t90*t67;
+    const double t109 = t53;
+    const double t110 = t93*t67;
+    const double t111 = t71*t48 + t86*t49 + t77*t50 + t92*t51;
+    const double t112 = t71*t54 + t74*t55 + t77*t56 + t81*t57;
+    const double t113 = t47;
+    const double t114 = t53;
+    const double t115 = t47;
+    const double t116 = t71*t54 + t86*t55 + t88*t56 + t81*t57;
+    const double t117 = t44;
+    const double t118 = t52;
+    const double t119 = t44;
+    const double t120 = t71*t54 + t86*t55 + t77*t56 + t92*t57;
+    const double t121 = t71*t58 + t74*t59 + t77*t60 + t81*t61;
+    const double t122 = t52;
+    const double t123 = t47;
+    const double t124 = t53;
+    const double t125 = t71*t58 + t86*t59 + t88*t60 + t81*t61;
+    const double t126 = t43;
+    const double t127 = t47;
+    const double t128 = t43;
+    const double t129 = t71*t58 + t86*t59 + t77*t60 + t92*t61;
+    d_R[0] = t82*t66;
+    d_R[1] = t42*t66;
+    d_R[2] = t83*t66;
+    d_R[3] = t84*t66;
+    d_R[4] = t89*t66;
+    d_R[5] = t45*t66;
+    d_R[6] = t46*t66;
+    d_R[7] = t90*t66;
+    d_R[8] = t93*t66;
+    d_R[9] = t95*t68 + t94;
+    d_R[10] = t97*t68 + t96;
+    d_R[11] = t99*t68 + t98;
+    d_R[12] = t101*t68 + t100;
+    d_R[13] = t103*t68 + t102;
+    d_R[14] = t105*t68 + t104;
+    d_R[15] = t107*t68 + t106;
+    d_R[16] = t109*t68 + t108;
+    d_R[17] = t111*t68 + t110;
+    d_R[18] = t112*t68 + t94;
+    d_R[19] = t113*t68 + t96;
+    d_R[20] = t114*t68 + t98;
+    d_R[21] = t115*t68 + t100;
+    d_R[22] = t116*t68 + t102;
+    d_R[23] = t117*t68 + t104;
+    d_R[24] = t118*t68 + t106;
+    d_R[25] = t119*t68 + t108;
+    d_R[26] = t120*t68 + t110;
+    d_R[27] = t121*t68 + t94;
+    d_R[28] = t122*t68 + t96;
+    d_R[29] = t123*t68 + t98;
+    d_R[30] = t124*t68 + t100;
+    d_R[31] = t125*t68 + t102;
+    d_R[32] = t126*t68 + t104;
+    d_R[33] = t127*t68 + t106;
+    d_R[34] = t128*t68 + t108;
+    d_R[35] = t129*t68 + t110;
     out[0] = t30;
     out[1] = t31;
     out[2] = t32;
@@ -16585,7 +16851,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
     out[3] = t1*axis_2;
 }
 
-/* spec entry: to_axis_angle (value); 66 operations */
+/* spec entry: to_axis_angle (value); 69 operations */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
 {
     const double q_0 = q[0];
@@ -16598,57 +16864,58 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     }
     const int t0 = (q_0 < 0.0);
     const double t1 = ((t0) ? (-1.0) : (1.0));
-    const double t2 = t1*q_1;
-    const int t3 = (t2 == 0.0);
-    const double t4 = t1*q_2;
-    const int t5 = (t4 == 0.0);
-    const double t6 = t1*q_3;
-    const int t7 = (t6 == 0.0);
-    const int t8 = (t3 && t5 && t7);
-    const double t9 = fabs(q_0);
-    double t10, t11, t12, t13;
+    const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+    const double t3 = t2*q_1;
+    const int t4 = (t3 == 0.0);
+    const double t5 = t2*q_2;
+    const int t6 = (t5 == 0.0);
+    const double t7 = t2*q_3;
+    const int t8 = (t7 == 0.0);
+    const int t9 = (t4 && t6 && t8);
+    const double t10 = fabs(q_0);
+    double t11, t12, t13, t14;
     /* angle 0: axis x by convention */
-    if (t8) {
-        t10 = 1.0;
-        t11 = 0.0;
+    if (t9) {
+        t11 = 1.0;
         t12 = 0.0;
         t13 = 0.0;
+        t14 = 0.0;
     } else {
-        const double t14 = (t2*t2) + (t4*t4) + (t6*t6);
-        if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+        const double t15 = (t3*t3) + (t5*t5) + (t7*t7);
+        if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        const double t15 = sqrt(t14);
-        t10 = (t2/t15);
-        t11 = (t4/t15);
-        t12 = (t6/t15);
-        const int t16 = (t15 <= t9);
-        const double t17 = t1*q_0;
-        double t18;
-        if (t16) {
-            const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
-            const double t20 = atan((t15/t19));
-            t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
+        const double t16 = sqrt(t15);
+        t11 = (t3/t16);
+        t12 = (t5/t16);
+        t13 = (t7/t16);
+        const int t17 = (t16 <= t10);
+        const double t18 = t1*q_0;
+        double t19;
+        if (t17) {
+            const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
+            const double t21 = atan((t16/t20));
+            t19 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t21) : (t21 + 3.141592653589793));
         } else {
-            t18 = -atan((t17/t15)) + 1.5707963267948966;
+            t19 = -atan((t18/t16)) + 1.5707963267948966;
         }
-        t13 = 2.0*t18;
+        t14 = 2.0*t19;
     }
-    const double t21 = fabs(t2);
-    const double t22 = fabs(t4);
-    const double t23 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t22 = fabs(t3);
+    const double t23 = fabs(t5);
+    const double t24 = fabs(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
-/* spec entry: to_axis_angle (value and Jacobians); 165 operations */
+/* spec entry: to_axis_angle (value and Jacobians); 197 operations */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q)
 {
     const double q_0 = q[0];
@@ -16662,54 +16929,55 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
         }
         const int t0 = (q_0 < 0.0);
         const double t1 = ((t0) ? (-1.0) : (1.0));
-        const double t2 = t1*q_1;
-        const int t3 = (t2 == 0.0);
-        const double t4 = t1*q_2;
-        const int t5 = (t4 == 0.0);
-        const double t6 = t1*q_3;
-        const int t7 = (t6 == 0.0);
-        const int t8 = (t3 && t5 && t7);
-        const double t9 = fabs(q_0);
-        double t10, t11, t12, t13;
+        const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+        const double t3 = t2*q_1;
+        const int t4 = (t3 == 0.0);
+        const double t5 = t2*q_2;
+        const int t6 = (t5 == 0.0);
+        const double t7 = t2*q_3;
+        const int t8 = (t7 == 0.0);
+        const int t9 = (t4 && t6 && t8);
+        const double t10 = fabs(q_0);
+        double t11, t12, t13, t14;
         /* angle 0: axis x by convention */
-        if (t8) {
-            t10 = 1.0;
-            t11 = 0.0;
+        if (t9) {
+            t11 = 1.0;
             t12 = 0.0;
             t13 = 0.0;
+            t14 = 0.0;
         } else {
-            const double t14 = (t2*t2) + (t4*t4) + (t6*t6);
-            if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+            const double t15 = (t3*t3) + (t5*t5) + (t7*t7);
+            if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
                 qs__to_axis_angle_full(q, axis, angle, NULL);
                 return;
             }
-            const double t15 = sqrt(t14);
-            t10 = (t2/t15);
-            t11 = (t4/t15);
-            t12 = (t6/t15);
-            const int t16 = (t15 <= t9);
-            const double t17 = t1*q_0;
-            double t18;
-            if (t16) {
-                const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
-                const double t20 = atan((t15/t19));
-                t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
+            const double t16 = sqrt(t15);
+            t11 = (t3/t16);
+            t12 = (t5/t16);
+            t13 = (t7/t16);
+            const int t17 = (t16 <= t10);
+            const double t18 = t1*q_0;
+            double t19;
+            if (t17) {
+                const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
+                const double t21 = atan((t16/t20));
+                t19 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t21) : (t21 + 3.141592653589793));
             } else {
-                t18 = -atan((t17/t15)) + 1.5707963267948966;
+                t19 = -atan((t18/t16)) + 1.5707963267948966;
             }
-            t13 = 2.0*t18;
+            t14 = 2.0*t19;
         }
-        const double t21 = fabs(t2);
-        const double t22 = fabs(t4);
-        const double t23 = fabs(t6);
-        if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+        const double t22 = fabs(t3);
+        const double t23 = fabs(t5);
+        const double t24 = fabs(t7);
+        if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        axis[0] = t10;
-        axis[1] = t11;
-        axis[2] = t12;
-        *angle = t13;
+        axis[0] = t11;
+        axis[1] = t12;
+        axis[2] = t13;
+        *angle = t14;
         return;
     }
     if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))) {
@@ -16718,102 +16986,116 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     }
     const int t0 = (q_0 < 0.0);
     const double t1 = ((t0) ? (-1.0) : (1.0));
-    const double t2 = t1*q_1;
-    const int t3 = (t2 == 0.0);
-    const double t4 = t1*q_2;
-    const int t5 = (t4 == 0.0);
-    const double t6 = t1*q_3;
-    const int t7 = (t6 == 0.0);
-    const int t8 = (t3 && t5 && t7);
-    const double t24 = ((t8) ? (1.0) : (t2));
-    const double t25 = ((t8) ? (0.0) : (t4));
-    const double t26 = ((t8) ? (0.0) : (t6));
-    const double t14 = (t24*t24) + (t25*t25) + (t26*t26);
-    if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+    const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+    const double t3 = t2*q_1;
+    const int t4 = (t3 == 0.0);
+    const double t5 = t2*q_2;
+    const int t6 = (t5 == 0.0);
+    const double t7 = t2*q_3;
+    const int t8 = (t7 == 0.0);
+    const int t9 = (t4 && t6 && t8);
+    const double t25 = ((t9) ? (1.0) : (t3));
+    const double t26 = ((t9) ? (0.0) : (t5));
+    const double t27 = ((t9) ? (0.0) : (t7));
+    const double t15 = (t25*t25) + (t26*t26) + (t27*t27);
+    if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const double t15 = sqrt(t14);
-    const double t10 = ((t8) ? (1.0) : ((t24/t15)));
-    const double t11 = ((t8) ? (0.0) : ((t25/t15)));
-    const double t12 = ((t8) ? (0.0) : ((t26/t15)));
-    const double t9 = fabs(q_0);
-    const int t16 = (t15 <= t9);
-    const double t17 = t1*q_0;
-    const double t19 = (((!(t16 && (q_0 != 0.0)))) ? (1.0) : (t17));
-    double t18, t27, t28, t29, t30;
-    if (t16) {
-        const double t20 = atan((t15/t19));
-        t18 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t20) : (t20 + 3.141592653589793));
-        t27 = 1.0;
-        t28 = 0.0;
+    const double t16 = sqrt(t15);
+    const double t11 = ((t9) ? (1.0) : ((t25/t16)));
+    const double t12 = ((t9) ? (0.0) : ((t26/t16)));
+    const double t13 = ((t9) ? (0.0) : ((t27/t16)));
+    const double t10 = fabs(q_0);
+    const int t17 = (t16 <= t10);
+    const double t18 = t1*q_0;
+    const double t20 = (((!(t17 && (q_0 != 0.0)))) ? (1.0) : (t18));
+    double t19, t28, t29, t30, t31;
+    if (t17) {
+        const double t21 = atan((t16/t20));
+        t19 = ((((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) ? (t21) : (t21 + 3.141592653589793));
+        t28 = 1.0;
         t29 = 0.0;
         t30 = 0.0;
+        t31 = 0.0;
     } else {
-        t18 = -atan((t17/t15)) + 1.5707963267948966;
-        t27 = 0.0;
-        const double t31 = (t1/(1.0 + ((q_0*q_0)/t15/t15)));
-        t28 = ((-t31)/t15);
-        t29 = ((t31*q_0)/t15/t15);
+        t19 = -atan((t18/t16)) + 1.5707963267948966;
+        t28 = 0.0;
+        const double t32 = (t1/(1.0 + ((q_0*q_0)/t16/t16)));
+        t29 = ((t32*q_0)/t16/t16);
         t30 = 1.0;
+        t31 = ((-t32)/t16);
     }
-    const double t13 = ((t8) ? (0.0) : (2.0*t18));
-    const double t21 = fabs(t2);
-    const double t22 = fabs(t4);
-    const double t23 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t21 <= 3.402823669209385e+38) && (t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t21 >= 2.938735877055719e-39) || (t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t14 = ((t9) ? (0.0) : (2.0*t19));
+    const double t22 = fabs(t3);
+    const double t23 = fabs(t5);
+    const double t24 = fabs(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t22 <= 3.402823669209385e+38) && (t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t22 >= 2.938735877055719e-39) || (t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const double t32 = ((t8) ? (0.0) : ((1.0/(t15))));
-    const double t33 = (t15*t15);
-    const double t34 = ((t8) ? (0.0) : (((-t24)/t33)));
-    const double t35 = ((t8) ? (0.0) : (1.0));
-    const double t36 = t1*t35;
-    const double t37 = (0.5)/sqrt(t14);
-    const double t38 = 2.0*t24*t36;
-    const double t39 = t38*t37;
-    const double t40 = t1*t35;
-    const double t41 = 2.0*t25*t40;
-    const double t42 = t41*t37;
-    const double t43 = t1*t35;
-    const double t44 = 2.0*t26*t43;
-    const double t45 = t44*t37;
-    const double t46 = ((t8) ? (0.0) : (((-t25)/t33)));
-    const double t47 = ((t8) ? (0.0) : (((-t26)/t33)));
-    const double t48 = ((t8) ? (0.0) : (2.0*t27));
-    const double t49 = 1.0 + (t33/t19/t19);
-    const double t50 = (((!(t16 && (q_0 != 0.0)))) ? (0.0) : (t1));
-    const double t51 = ((-t15*t50)/t49/t19/t19);
-    const double t52 = ((t8) ? (0.0) : (2.0*t28));
-    const double t53 = ((t8) ? (0.0) : (2.0*t29));
-    const double t54 = t39*t30;
-    const double t55 = (1.0/t49/t19);
-    const double t56 = t39*t55;
-    const double t57 = t42*t30;
-    const double t58 = t42*t55;
-    const double t59 = t45*t30;
-    const double t60 = t45*t55;
-    d_q[0] = 0.0;
-    d_q[1] = t36*t32 + t39*t34;
-    d_q[2] = t42*t34;
-    d_q[3] = t45*t34;
-    d_q[4] = 0.0;
-    d_q[5] = t39*t46;
-    d_q[6] = t40*t32 + t42*t46;
-    d_q[7] = t45*t46;
-    d_q[8] = 0.0;
-    d_q[9] = t39*t47;
-    d_q[10] = t42*t47;
-    d_q[11] = t43*t32 + t45*t47;
-    d_q[12] = t51*t48 + t52;
-    d_q[13] = t56*t48 + t54*t53;
-    d_q[14] = t58*t48 + t57*t53;
-    d_q[15] = t60*t48 + t59*t53;
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    const double t33 = ((t9) ? (0.0) : ((1.0/(t16))));
+    const double t34 = (t16*t16);
+    const double t35 = ((t9) ? (0.0) : (((-t25)/t34)));
+    const double t36 = ((t9) ? (0.0) : (1.0));
+    const double t37 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (0.0) : (1.0));
+    const double t38 = t37*q_1;
+    const double t39 = t38*t36;
+    const double t40 = (0.5)/sqrt(t15);
+    const double t41 = 2.0*t25;
+    const double t42 = 2.0*t26;
+    const double t43 = 2.0*t27;
+    const double t44 = t37*q_2;
+    const double t45 = t44*t36;
+    const double t46 = t37*q_3;
+    const double t47 = t46*t36;
+    const double t48 = t39*t41 + t45*t42 + t47*t43;
+    const double t49 = t48*t40;
+    const double t50 = t2*t36;
+    const double t51 = t50*t41;
+    const double t52 = t51*t40;
+    const double t53 = t2*t36;
+    const double t54 = t53*t42;
+    const double t55 = t54*t40;
+    const double t56 = t2*t36;
+    const double t57 = t56*t43;
+    const double t58 = t57*t40;
+    const double t59 = ((t9) ? (0.0) : (((-t26)/t34)));
+    const double t60 = ((t9) ? (0.0) : (((-t27)/t34)));
+    const double t61 = ((t9) ? (0.0) : (2.0*t28));
+    const double t62 = ((t9) ? (0.0) : (2.0*t29));
+    const double t63 = t49*t30;
+    const double t64 = 1.0 + (t34/t20/t20);
+    const double t65 = (((!(t17 && (q_0 != 0.0)))) ? (0.0) : (t1));
+    const double t66 = ((-t16*t65)/t64/t20/t20) + (t49/t64/t20);
+    const double t67 = ((t9) ? (0.0) : (2.0*t31));
+    const double t68 = t52*t30;
+    const double t69 = (1.0/t64/t20);
+    const double t70 = t52*t69;
+    const double t71 = t55*t30;
+    const double t72 = t55*t69;
+    const double t73 = t58*t30;
+    const double t74 = t58*t69;
+    d_q[0] = t39*t33 + t49*t35;
+    d_q[1] = t50*t33 + t52*t35;
+    d_q[2] = t55*t35;
+    d_q[3] = t58*t35;
+    d_q[4] = t45*t33 + t49*t59;
+    d_q[5] = t52*t59;
+    d_q[6] = t53*t33 + t55*t59;
+    d_q[7] = t58*t59;
+    d_q[8] = t47*t33 + t49*t60;
+    d_q[9] = t52*t60;
+    d_q[10] = t55*t60;
+    d_q[11] = t56*t33 + t58*t60;
+    d_q[12] = t66*t61 + t63*t62 + t67;
+    d_q[13] = t70*t61 + t68*t62;
+    d_q[14] = t72*t61 + t71*t62;
+    d_q[15] = t74*t61 + t73*t62;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
 /* spec entry: from_rotvec (value); 50 operations */
@@ -16988,7 +17270,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec (value); 94 operations */
+/* spec entry: to_rotvec (value); 100 operations */
 void qs_to_rotvec(const double q[4], double out[3])
 {
     const double q_0 = q[0];
@@ -17020,36 +17302,45 @@ void qs_to_rotvec(const double q[4], double out[3])
         const int t15 = (t3 == 0.0);
         const int t16 = (t4 == 0.0);
         const int t17 = (t1 >= 0.0);
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
         } else {
-            const int t19 = (t14 && t15 && t16);
-            const double t20 = ((t19) ? (1.0) : (t2));
-            const double t21 = ((t19) ? (0.0) : (t3));
-            const double t22 = ((t19) ? (0.0) : (t4));
-            const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-            if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
-                qs__to_rotvec_full(q, out, NULL);
-                return;
-            }
-            const double t24 = sqrt(t23);
-            const int t25 = (t24 <= fabs(t1));
-            double t26;
-            if (t25) {
-                const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
-                const double t28 = atan((t24/t27));
-                t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
+            const int t19 = (!(t14 && t15 && t16));
+            const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t20) {
+                const int t21 = (!t19);
+                const double t22 = ((t21) ? (1.0) : (t2));
+                const double t23 = ((t21) ? (0.0) : (t3));
+                const double t24 = ((t21) ? (0.0) : (t4));
+                const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+                    qs__to_rotvec_full(q, out, NULL);
+                    return;
+                }
+                const double t26 = sqrt(t25);
+                const int t27 = (t26 <= fabs(t1));
+                double t28;
+                if (t27) {
+                    const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
+                    const double t30 = atan((t26/t29));
+                    t28 = ((t17) ? (t30) : (t30 + 3.141592653589793));
+                } else {
+                    t28 = -atan((t1/t26)) + 1.5707963267948966;
+                }
+                const double t31 = (t28/t26);
+                t6 = t31*t22;
+                t7 = t23*t31;
+                t8 = t24*t31;
             } else {
-                t26 = -atan((t1/t24)) + 1.5707963267948966;
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
             }
-            const double t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
         }
     }
     out[0] = 2.0*t6;
@@ -17057,7 +17348,7 @@ void qs_to_rotvec(const double q[4], double out[3])
     out[2] = 2.0*t8;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 299 operations */
+/* spec entry: to_rotvec (value and Jacobians); 306 operations */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -17090,36 +17381,45 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             const int t15 = (t3 == 0.0);
             const int t16 = (t4 == 0.0);
             const int t17 = (t1 >= 0.0);
-            const int t18 = (t14 && t15 && t16 && t17);
+            const int t18 = (t17 && t14 && t15 && t16);
             /* v = 0: log of a real */
             if (t18) {
                 t6 = 0.0;
                 t7 = 0.0;
                 t8 = 0.0;
             } else {
-                const int t19 = (t14 && t15 && t16);
-                const double t20 = ((t19) ? (1.0) : (t2));
-                const double t21 = ((t19) ? (0.0) : (t3));
-                const double t22 = ((t19) ? (0.0) : (t4));
-                const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-                if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
-                    qs__to_rotvec_full(q, out, NULL);
-                    return;
-                }
-                const double t24 = sqrt(t23);
-                const int t25 = (t24 <= fabs(t1));
-                double t26;
-                if (t25) {
-                    const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
-                    const double t28 = atan((t24/t27));
-                    t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
+                const int t19 = (!(t14 && t15 && t16));
+                const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t20) {
+                    const int t21 = (!t19);
+                    const double t22 = ((t21) ? (1.0) : (t2));
+                    const double t23 = ((t21) ? (0.0) : (t3));
+                    const double t24 = ((t21) ? (0.0) : (t4));
+                    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+                        qs__to_rotvec_full(q, out, NULL);
+                        return;
+                    }
+                    const double t26 = sqrt(t25);
+                    const int t27 = (t26 <= fabs(t1));
+                    double t28;
+                    if (t27) {
+                        const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
+                        const double t30 = atan((t26/t29));
+                        t28 = ((t17) ? (t30) : (t30 + 3.141592653589793));
+                    } else {
+                        t28 = -atan((t1/t26)) + 1.5707963267948966;
+                    }
+                    const double t31 = (t28/t26);
+                    t6 = t31*t22;
+                    t7 = t23*t31;
+                    t8 = t24*t31;
                 } else {
-                    t26 = -atan((t1/t24)) + 1.5707963267948966;
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const double t29 = (t26/t24);
-                t6 = t29*t20;
-                t7 = t21*t29;
-                t8 = t22*t29;
             }
         }
         out[0] = 2.0*t6;
@@ -17137,153 +17437,170 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t3 = t0*q_2;
     const double t4 = t0*q_3;
     const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t30 = (!t5);
-    const double t31 = ((t30) ? (1.0) : (t1));
-    const double t9 = (t2/t31);
-    const double t10 = (t3/t31);
-    const double t11 = (t4/t31);
+    const int t32 = (!t5);
+    const double t33 = ((t32) ? (1.0) : (t1));
+    const double t9 = (t2/t33);
+    const double t10 = (t3/t33);
+    const double t11 = (t4/t33);
     const int t14 = (t2 == 0.0);
     const int t15 = (t3 == 0.0);
     const int t16 = (t4 == 0.0);
     const int t17 = (t1 >= 0.0);
-    const int t19 = (!(t30 && (!(t14 && t15 && t16))));
-    const double t20 = ((t19) ? (1.0) : (t2));
-    const double t21 = ((t19) ? (0.0) : (t3));
-    const double t22 = ((t19) ? (0.0) : (t4));
-    const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-    if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
+    const int t19 = (!(t14 && t15 && t16));
+    const int t21 = (!(t32 && t19));
+    const double t22 = ((t21) ? (1.0) : (t2));
+    const double t23 = ((t21) ? (0.0) : (t3));
+    const double t24 = ((t21) ? (0.0) : (t4));
+    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
         qs__to_rotvec_full(q, out, d_q);
         return;
     }
-    const double t24 = sqrt(t23);
-    const int t25 = (t24 <= fabs(t1));
-    const double t27 = (((!(t25 && (t1 != 0.0)))) ? (1.0) : (t1));
-    double t26, t32, t33, t34, t35;
-    if (t25) {
-        const double t28 = atan((t24/t27));
-        t26 = ((t17) ? (t28) : (t28 + 3.141592653589793));
-        t32 = 1.0;
-        t33 = 0.0;
-        t34 = 0.0;
+    const double t26 = sqrt(t25);
+    const int t27 = (t26 <= fabs(t1));
+    const double t29 = (((!(t27 && (t1 != 0.0)))) ? (1.0) : (t1));
+    double t28, t34, t35, t36, t37;
+    if (t27) {
+        const double t30 = atan((t26/t29));
+        t28 = ((t17) ? (t30) : (t30 + 3.141592653589793));
+        t34 = 1.0;
         t35 = 0.0;
+        t36 = 0.0;
+        t37 = 0.0;
     } else {
-        t26 = -atan((t1/t24)) + 1.5707963267948966;
-        t32 = 0.0;
-        const double t36 = (t0/((((t0*t0)*(q_0*q_0))/t24/t24) + 1.0));
-        t33 = ((-t36)/t24);
-        t34 = ((t36*q_0)/t24/t24);
-        t35 = 1.0;
+        t28 = -atan((t1/t26)) + 1.5707963267948966;
+        t34 = 0.0;
+        const double t38 = (t0/((((t0*t0)*(q_0*q_0))/t26/t26) + 1.0));
+        t35 = ((-t38)/t26);
+        t36 = ((t38*q_0)/t26/t26);
+        t37 = 1.0;
     }
-    double t6, t7, t8, t37, t38, t39, t40, t41, t42, t43, t44;
+    double t6, t7, t8, t39, t40, t41, t42, t43, t44, t45, t46, t47;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const double t13 = -t12*(-t12*(-t12*(-t12*(-t12*(-t12*(0.07692307692307693 - 0.06666666666666667*t12) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t37 = 0.0;
-        t38 = t13;
-        const double t45 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t46 = t12*(0.09090909090909091 - t45);
-        const double t47 = t12*(0.1111111111111111 - t46);
-        const double t48 = t12*(0.14285714285714285 - t47);
-        const double t49 = t12*(0.2 - t48) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t45 - 0.09090909090909091) + t46 - 0.1111111111111111) + t47 - 0.14285714285714285) + t48 - 0.2) - 0.3333333333333333;
-        t39 = t9*t49;
-        t40 = 0.0;
-        t41 = 0.0;
-        t42 = t10*t49;
+        t39 = 0.0;
+        t40 = t13;
+        const double t48 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
+        const double t49 = t12*(0.09090909090909091 - t48);
+        const double t50 = t12*(0.1111111111111111 - t49);
+        const double t51 = t12*(0.14285714285714285 - t50);
+        const double t52 = t12*(0.2 - t51) - t12*(-t12*(-t12*(-t12*(-t12*((0.13333333333333333)*t12 - 0.07692307692307693) + t48 - 0.09090909090909091) + t49 - 0.1111111111111111) + t50 - 0.14285714285714285) + t51 - 0.2) - 0.3333333333333333;
+        t41 = t9*t52;
+        t42 = 0.0;
         t43 = 0.0;
-        t44 = t11*t49;
+        t44 = 0.0;
+        t45 = t10*t52;
+        t46 = 0.0;
+        t47 = t11*t52;
     } else {
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
-            t37 = 0.0;
-            t40 = 0.0;
-            t41 = 0.0;
+            t39 = 0.0;
+            t42 = 0.0;
             t43 = 0.0;
+            t44 = 0.0;
+            t46 = 0.0;
         } else {
-            const double t29 = (t26/t24);
-            t6 = t29*t20;
-            t7 = t21*t29;
-            t8 = t22*t29;
-            t37 = t20;
-            t40 = t29;
-            t41 = t21;
-            t43 = t22;
+            const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t20) {
+                const double t31 = (t28/t26);
+                t6 = t31*t22;
+                t7 = t23*t31;
+                t8 = t24*t31;
+                t39 = t22;
+                t42 = 0.0;
+                t43 = t31;
+                t44 = t23;
+                t46 = t24;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t39 = 0.0;
+                t42 = t0;
+                t43 = 0.0;
+                t44 = 0.0;
+                t46 = 0.0;
+            }
         }
-        t38 = 0.0;
-        t39 = 0.0;
-        t42 = 0.0;
-        t44 = 0.0;
+        t40 = 0.0;
+        t41 = 0.0;
+        t45 = 0.0;
+        t47 = 0.0;
     }
-    const double t50 = ((t30) ? (0.0) : (t0));
-    const double t51 = (t50/t31/t31);
-    const double t52 = -t2*t51;
-    const double t53 = 2.0*t9;
-    const double t54 = 2.0*t10;
-    const double t55 = 2.0*t11;
-    const double t56 = -t3*t51;
-    const double t57 = -t4*t51;
-    const double t58 = t52*t53 + t56*t54 + t57*t55;
-    const double t59 = (t32/t24);
-    const double t60 = (t24*t24);
-    const double t61 = 1.0 + (t60/t27/t27);
-    const double t62 = (((!(t25 && (t1 != 0.0)))) ? (0.0) : (t0));
-    const double t63 = ((-t24*t62)/t61/t27/t27);
-    const double t64 = t63*t59 + (t33/t24);
-    const double t65 = t64*t37 + t52*t38 + t58*t39;
-    const double t66 = (t0/t31);
-    const double t67 = t66*t53;
-    const double t68 = ((t19) ? (0.0) : (1.0));
-    const double t69 = t0*t68;
-    const double t70 = (t34/t24);
-    const double t71 = (t26/t60);
-    const double t72 = (0.5)/sqrt(t23);
-    const double t73 = 2.0*t20*t69;
-    const double t74 = t73*t72;
-    const double t75 = t74*t35;
-    const double t76 = (1.0/t61/t27);
-    const double t77 = t74*t76;
-    const double t78 = -t74*t71 + t75*t70 + t77*t59;
-    const double t79 = t78*t37 + t67*t39 + t66*t38 + t40*t69;
-    const double t80 = t66*t54;
-    const double t81 = 2.0*t21*t69;
-    const double t82 = t81*t72;
-    const double t83 = t82*t35;
-    const double t84 = t82*t76;
-    const double t85 = -t82*t71 + t83*t70 + t84*t59;
-    const double t86 = t85*t37 + t80*t39;
-    const double t87 = t66*t55;
-    const double t88 = 2.0*t22*t69;
-    const double t89 = t88*t72;
-    const double t90 = t89*t35;
-    const double t91 = t89*t76;
-    const double t92 = -t89*t71 + t90*t70 + t91*t59;
-    const double t93 = t92*t37 + t87*t39;
-    const double t94 = t64*t41 + t56*t38 + t58*t42;
-    const double t95 = t78*t41 + t67*t42;
-    const double t96 = t85*t41 + t80*t42 + t66*t38 + t40*t69;
-    const double t97 = t92*t41 + t87*t42;
-    const double t98 = t64*t43 + t57*t38 + t58*t44;
-    const double t99 = t78*t43 + t67*t44;
-    const double t100 = t85*t43 + t80*t44;
-    const double t101 = t92*t43 + t87*t44 + t66*t38 + t40*t69;
-    d_q[0] = 2.0*t65;
-    d_q[1] = 2.0*t79;
-    d_q[2] = 2.0*t86;
-    d_q[3] = 2.0*t93;
-    d_q[4] = 2.0*t94;
-    d_q[5] = 2.0*t95;
-    d_q[6] = 2.0*t96;
-    d_q[7] = 2.0*t97;
-    d_q[8] = 2.0*t98;
-    d_q[9] = 2.0*t99;
-    d_q[10] = 2.0*t100;
-    d_q[11] = 2.0*t101;
+    const double t53 = ((t32) ? (0.0) : (t0));
+    const double t54 = (t53/t33/t33);
+    const double t55 = -t2*t54;
+    const double t56 = 2.0*t9;
+    const double t57 = 2.0*t10;
+    const double t58 = 2.0*t11;
+    const double t59 = -t3*t54;
+    const double t60 = -t4*t54;
+    const double t61 = t55*t56 + t59*t57 + t60*t58;
+    const double t62 = (t34/t26);
+    const double t63 = (t26*t26);
+    const double t64 = 1.0 + (t63/t29/t29);
+    const double t65 = (((!(t27 && (t1 != 0.0)))) ? (0.0) : (t0));
+    const double t66 = ((-t26*t65)/t64/t29/t29);
+    const double t67 = t66*t62 + (t35/t26);
+    const double t68 = t67*t39 + t55*t40 + t61*t41 + t42;
+    const double t69 = (t0/t33);
+    const double t70 = t69*t56;
+    const double t71 = ((t21) ? (0.0) : (1.0));
+    const double t72 = t0*t71;
+    const double t73 = (t36/t26);
+    const double t74 = (t28/t63);
+    const double t75 = (0.5)/sqrt(t25);
+    const double t76 = 2.0*t22*t72;
+    const double t77 = t76*t75;
+    const double t78 = t77*t37;
+    const double t79 = (1.0/t64/t29);
+    const double t80 = t77*t79;
+    const double t81 = -t77*t74 + t78*t73 + t80*t62;
+    const double t82 = t81*t39 + t70*t41 + t69*t40 + t43*t72;
+    const double t83 = t69*t57;
+    const double t84 = 2.0*t23*t72;
+    const double t85 = t84*t75;
+    const double t86 = t85*t37;
+    const double t87 = t85*t79;
+    const double t88 = -t85*t74 + t86*t73 + t87*t62;
+    const double t89 = t88*t39 + t83*t41;
+    const double t90 = t69*t58;
+    const double t91 = 2.0*t24*t72;
+    const double t92 = t91*t75;
+    const double t93 = t92*t37;
+    const double t94 = t92*t79;
+    const double t95 = -t92*t74 + t93*t73 + t94*t62;
+    const double t96 = t95*t39 + t90*t41;
+    const double t97 = t67*t44 + t59*t40 + t61*t45 + t42;
+    const double t98 = t81*t44 + t70*t45;
+    const double t99 = t88*t44 + t83*t45 + t69*t40 + t43*t72;
+    const double t100 = t95*t44 + t90*t45;
+    const double t101 = t67*t46 + t60*t40 + t61*t47 + t42;
+    const double t102 = t81*t46 + t70*t47;
+    const double t103 = t88*t46 + t83*t47;
+    const double t104 = t95*t46 + t90*t47 + t69*t40 + t43*t72;
+    d_q[0] = 2.0*t68;
+    d_q[1] = 2.0*t82;
+    d_q[2] = 2.0*t89;
+    d_q[3] = 2.0*t96;
+    d_q[4] = 2.0*t97;
+    d_q[5] = 2.0*t98;
+    d_q[6] = 2.0*t99;
+    d_q[7] = 2.0*t100;
+    d_q[8] = 2.0*t101;
+    d_q[9] = 2.0*t102;
+    d_q[10] = 2.0*t103;
+    d_q[11] = 2.0*t104;
     out[0] = 2.0*t6;
     out[1] = 2.0*t7;
     out[2] = 2.0*t8;
@@ -17522,7 +17839,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_rotvec (value); 130 operations */
+/* spec entry: attitude_error_rotvec (value); 136 operations */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3])
 {
     const double q_0 = q[0];
@@ -17568,36 +17885,45 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
         const int t25 = (t10 == 0.0);
         const int t26 = (t14 == 0.0);
         const int t27 = (t2 >= 0.0);
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0;
             t17 = 0.0;
             t18 = 0.0;
         } else {
-            const int t29 = (t24 && t25 && t26);
-            const double t30 = ((t29) ? (1.0) : (t6));
-            const double t31 = ((t29) ? (0.0) : (t10));
-            const double t32 = ((t29) ? (0.0) : (t14));
-            const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
-                qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                return;
-            }
-            const double t34 = sqrt(t33);
-            const int t35 = (t34 <= fabs(t2));
-            double t36;
-            if (t35) {
-                const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
-                const double t38 = atan((t34/t37));
-                t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
+            const int t29 = (!(t24 && t25 && t26));
+            const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t30) {
+                const int t31 = (!t29);
+                const double t32 = ((t31) ? (1.0) : (t6));
+                const double t33 = ((t31) ? (0.0) : (t10));
+                const double t34 = ((t31) ? (0.0) : (t14));
+                const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
+                    qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                    return;
+                }
+                const double t36 = sqrt(t35);
+                const int t37 = (t36 <= fabs(t2));
+                double t38;
+                if (t37) {
+                    const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
+                    const double t40 = atan((t36/t39));
+                    t38 = ((t27) ? (t40) : (t40 + 3.141592653589793));
+                } else {
+                    t38 = -atan((t2/t36)) + 1.5707963267948966;
+                }
+                const double t41 = (t38/t36);
+                t16 = t32*t41;
+                t17 = t33*t41;
+                t18 = t34*t41;
             } else {
-                t36 = -atan((t2/t34)) + 1.5707963267948966;
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const double t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
         }
     }
     out[0] = 2.0*t16;
@@ -17605,7 +17931,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     out[2] = 2.0*t18;
 }
 
-/* spec entry: attitude_error_rotvec (value and Jacobians); 723 operations */
+/* spec entry: attitude_error_rotvec (value and Jacobians); 759 operations */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -17652,36 +17978,45 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
             const int t25 = (t10 == 0.0);
             const int t26 = (t14 == 0.0);
             const int t27 = (t2 >= 0.0);
-            const int t28 = (t24 && t25 && t26 && t27);
+            const int t28 = (t27 && t24 && t25 && t26);
             /* v = 0: log of a real */
             if (t28) {
                 t16 = 0.0;
                 t17 = 0.0;
                 t18 = 0.0;
             } else {
-                const int t29 = (t24 && t25 && t26);
-                const double t30 = ((t29) ? (1.0) : (t6));
-                const double t31 = ((t29) ? (0.0) : (t10));
-                const double t32 = ((t29) ? (0.0) : (t14));
-                const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-                if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
-                    qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                    return;
-                }
-                const double t34 = sqrt(t33);
-                const int t35 = (t34 <= fabs(t2));
-                double t36;
-                if (t35) {
-                    const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
-                    const double t38 = atan((t34/t37));
-                    t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
+                const int t29 = (!(t24 && t25 && t26));
+                const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t30) {
+                    const int t31 = (!t29);
+                    const double t32 = ((t31) ? (1.0) : (t6));
+                    const double t33 = ((t31) ? (0.0) : (t10));
+                    const double t34 = ((t31) ? (0.0) : (t14));
+                    const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                    if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
+                        qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                        return;
+                    }
+                    const double t36 = sqrt(t35);
+                    const int t37 = (t36 <= fabs(t2));
+                    double t38;
+                    if (t37) {
+                        const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
+                        const double t40 = atan((t36/t39));
+                        t38 = ((t27) ? (t40) : (t40 + 3.141592653589793));
+                    } else {
+                        t38 = -atan((t2/t36)) + 1.5707963267948966;
+                    }
+                    const double t41 = (t38/t36);
+                    t16 = t32*t41;
+                    t17 = t33*t41;
+                    t18 = t34*t41;
                 } else {
-                    t36 = -atan((t2/t34)) + 1.5707963267948966;
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const double t39 = (t36/t34);
-                t16 = t30*t39;
-                t17 = t31*t39;
-                t18 = t32*t39;
             }
         }
         out[0] = 2.0*t16;
@@ -17709,283 +18044,308 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     const double t13 = t11 + t12;
     const double t14 = t1*t13;
     const int t15 = ((t2 > 0.0) && (t2 > 40.0*fabs(t6)) && (t2 > 40.0*fabs(t10)) && (t2 > 40.0*fabs(t14)));
-    const int t40 = (!t15);
-    const double t41 = ((t40) ? (1.0) : (t2));
-    const double t19 = (t6/t41);
-    const double t20 = (t10/t41);
-    const double t21 = (t14/t41);
+    const int t42 = (!t15);
+    const double t43 = ((t42) ? (1.0) : (t2));
+    const double t19 = (t6/t43);
+    const double t20 = (t10/t43);
+    const double t21 = (t14/t43);
     const int t24 = (t6 == 0.0);
     const int t25 = (t10 == 0.0);
     const int t26 = (t14 == 0.0);
     const int t27 = (t2 >= 0.0);
-    const int t29 = (!(t40 && (!(t24 && t25 && t26))));
-    const double t30 = ((t29) ? (1.0) : (t6));
-    const double t31 = ((t29) ? (0.0) : (t10));
-    const double t32 = ((t29) ? (0.0) : (t14));
-    const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-    if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
+    const int t29 = (!(t24 && t25 && t26));
+    const int t31 = (!(t42 && t29));
+    const double t32 = ((t31) ? (1.0) : (t6));
+    const double t33 = ((t31) ? (0.0) : (t10));
+    const double t34 = ((t31) ? (0.0) : (t14));
+    const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+    if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
         qs__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
         return;
     }
-    const double t34 = sqrt(t33);
-    const int t35 = (t34 <= fabs(t2));
-    const double t37 = (((!(t35 && (t2 != 0.0)))) ? (1.0) : (t2));
-    double t36, t42, t43, t44, t45;
-    if (t35) {
-        const double t38 = atan((t34/t37));
-        t36 = ((t27) ? (t38) : (t38 + 3.141592653589793));
-        t42 = 0.0;
-        t43 = 1.0;
+    const double t36 = sqrt(t35);
+    const int t37 = (t36 <= fabs(t2));
+    const double t39 = (((!(t37 && (t2 != 0.0)))) ? (1.0) : (t2));
+    double t38, t44, t45, t46, t47;
+    if (t37) {
+        const double t40 = atan((t36/t39));
+        t38 = ((t27) ? (t40) : (t40 + 3.141592653589793));
         t44 = 0.0;
-        t45 = 0.0;
-    } else {
-        t36 = -atan((t2/t34)) + 1.5707963267948966;
-        const double t46 = (t1/((((t1*t1)*(t0*t0))/t34/t34) + 1.0));
-        t42 = ((t0*t46)/t34/t34);
-        t43 = 0.0;
-        t44 = ((-t46)/t34);
         t45 = 1.0;
+        t46 = 0.0;
+        t47 = 0.0;
+    } else {
+        t38 = -atan((t2/t36)) + 1.5707963267948966;
+        const double t48 = (t1/((((t1*t1)*(t0*t0))/t36/t36) + 1.0));
+        t44 = ((t0*t48)/t36/t36);
+        t45 = 0.0;
+        t46 = ((-t48)/t36);
+        t47 = 1.0;
     }
-    double t16, t17, t18, t47, t48, t49, t50, t51, t52, t53, t54;
+    double t16, t17, t18, t49, t50, t51, t52, t53, t54, t55, t56, t57;
     if (t15) {
         const double t22 = (t19*t19) + (t20*t20) + (t21*t21);
         const double t23 = -t22*(-t22*(-t22*(-t22*(-t22*(-t22*(0.07692307692307693 - 0.06666666666666667*t22) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
         t16 = t19*t23;
         t17 = t20*t23;
         t18 = t21*t23;
-        t47 = t23;
-        const double t55 = t22*(0.07692307692307693 - 0.06666666666666667*t22);
-        const double t56 = t22*(0.09090909090909091 - t55);
-        const double t57 = t22*(0.1111111111111111 - t56);
-        const double t58 = t22*(0.14285714285714285 - t57);
-        const double t59 = t22*(0.2 - t58) - t22*(-t22*(-t22*(-t22*(-t22*((0.13333333333333333)*t22 - 0.07692307692307693) + t55 - 0.09090909090909091) + t56 - 0.1111111111111111) + t57 - 0.14285714285714285) + t58 - 0.2) - 0.3333333333333333;
-        t48 = t19*t59;
-        t49 = 0.0;
-        t50 = 0.0;
-        t51 = t20*t59;
+        t49 = t23;
+        const double t58 = t22*(0.07692307692307693 - 0.06666666666666667*t22);
+        const double t59 = t22*(0.09090909090909091 - t58);
+        const double t60 = t22*(0.1111111111111111 - t59);
+        const double t61 = t22*(0.14285714285714285 - t60);
+        const double t62 = t22*(0.2 - t61) - t22*(-t22*(-t22*(-t22*(-t22*((0.13333333333333333)*t22 - 0.07692307692307693) + t58 - 0.09090909090909091) + t59 - 0.1111111111111111) + t60 - 0.14285714285714285) + t61 - 0.2) - 0.3333333333333333;
+        t50 = t19*t62;
+        t51 = 0.0;
         t52 = 0.0;
-        t53 = t21*t59;
-        t54 = 0.0;
+        t53 = 0.0;
+        t54 = t20*t62;
+        t55 = 0.0;
+        t56 = t21*t62;
+        t57 = 0.0;
     } else {
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0;
             t17 = 0.0;
             t18 = 0.0;
-            t49 = 0.0;
-            t50 = 0.0;
+            t51 = 0.0;
             t52 = 0.0;
-            t54 = 0.0;
+            t53 = 0.0;
+            t55 = 0.0;
+            t57 = 0.0;
         } else {
-            const double t39 = (t36/t34);
-            t16 = t30*t39;
-            t17 = t31*t39;
-            t18 = t32*t39;
-            t49 = t39;
-            t50 = t30;
-            t52 = t31;
-            t54 = t32;
+            const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t30) {
+                const double t41 = (t38/t36);
+                t16 = t32*t41;
+                t17 = t33*t41;
+                t18 = t34*t41;
+                t51 = t41;
+                t52 = t32;
+                t53 = 0.0;
+                t55 = t33;
+                t57 = t34;
+            } else {
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
+                t51 = 0.0;
+                t52 = 0.0;
+                t53 = t1;
+                t55 = 0.0;
+                t57 = 0.0;
+            }
         }
-        t47 = 0.0;
-        t48 = 0.0;
-        t51 = 0.0;
-        t53 = 0.0;
+        t49 = 0.0;
+        t50 = 0.0;
+        t54 = 0.0;
+        t56 = 0.0;
     }
-    const double t60 = (t6/t41/t41);
-    const double t63 = ((t40) ? (0.0) : (t1));
-    const double t66 = 2.0*t19;
-    const double t67 = 2.0*t20;
-    const double t68 = 2.0*t21;
-    const double t69 = (t10/t41/t41);
-    const double t73 = (t14/t41/t41);
-    const double t78 = ((t29) ? (0.0) : (1.0));
-    const double t80 = (t42/t34);
-    const double t81 = (t43/t34);
-    const double t82 = (t44/t34);
-    const double t83 = (t34*t34);
-    const double t84 = (t36/t83);
-    const double t85 = (0.5)/sqrt(t33);
-    const double t86 = 2.0*t30;
-    const double t87 = 2.0*t31;
-    const double t88 = 2.0*t32;
-    const double t94 = 1.0 + (t83/t37/t37);
-    const double t95 = (t34/t94/t37/t37);
-    const double t96 = (((!(t35 && (t2 != 0.0)))) ? (0.0) : (t1));
+    const double t64 = (t6/t43/t43);
+    const double t67 = ((t42) ? (0.0) : (t1));
+    const double t70 = 2.0*t19;
+    const double t71 = 2.0*t20;
+    const double t72 = 2.0*t21;
+    const double t73 = (t10/t43/t43);
+    const double t77 = (t14/t43/t43);
+    const double t82 = ((t31) ? (0.0) : (1.0));
+    const double t84 = (t44/t36);
+    const double t85 = (t45/t36);
+    const double t86 = (t46/t36);
+    const double t87 = (t36*t36);
+    const double t88 = (t38/t87);
+    const double t89 = (0.5)/sqrt(t35);
+    const double t90 = 2.0*t32;
+    const double t91 = 2.0*t33;
+    const double t92 = 2.0*t34;
+    const double t98 = 1.0 + (t87/t39/t39);
+    const double t99 = (t36/t98/t39/t39);
+    const double t100 = (((!(t37 && (t2 != 0.0)))) ? (0.0) : (t1));
     if (d_q != NULL) {
-        const double t61 = -q_ref_1;
-        const double t62 = t1*t61;
-        const double t64 = t63*q_ref_0;
-        const double t65 = (t62/t41) - t64*t60;
-        const double t70 = -q_ref_2;
-        const double t71 = t1*t70;
-        const double t72 = (t71/t41) - t64*t69;
-        const double t74 = -q_ref_3;
+        const double t63 = t53*q_ref_0;
+        const double t65 = -q_ref_1;
+        const double t66 = t1*t65;
+        const double t68 = t67*q_ref_0;
+        const double t69 = (t66/t43) - t68*t64;
+        const double t74 = -q_ref_2;
         const double t75 = t1*t74;
-        const double t76 = (t75/t41) - t64*t73;
-        const double t77 = t65*t66 + t72*t67 + t76*t68;
-        const double t79 = t62*t78;
-        const double t89 = t71*t78;
-        const double t90 = t75*t78;
-        const double t91 = t79*t86 + t89*t87 + t90*t88;
-        const double t92 = t91*t85;
-        const double t93 = t92*t45;
-        const double t97 = t96*q_ref_0;
-        const double t98 = (t92/t94/t37) - t97*t95;
-        const double t99 = -t92*t84 + t93*t80 + t98*t81 + t82*q_ref_0;
-        const double t100 = t65*t47 + t77*t48 + t79*t49 + t99*t50;
-        const double t101 = t1*q_ref_0;
-        const double t102 = t63*q_ref_1;
-        const double t103 = -t102*t60 + (t101/t41);
-        const double t104 = (t75/t41) - t102*t69;
-        const double t105 = t1*q_ref_2;
-        const double t106 = (t105/t41) - t102*t73;
-        const double t107 = t103*t66 + t104*t67 + t106*t68;
-        const double t108 = t78*t101;
-        const double t109 = t105*t78;
-        const double t110 = t108*t86 + t90*t87 + t109*t88;
-        const double t111 = t110*t85;
-        const double t112 = t111*t45;
-        const double t113 = t96*q_ref_1;
-        const double t114 = (t111/t94/t37) - t113*t95;
-        const double t115 = -t111*t84 + t112*t80 + t114*t81 + t82*q_ref_1;
-        const double t116 = t103*t47 + t107*t48 + t108*t49 + t115*t50;
-        const double t117 = t1*q_ref_3;
-        const double t118 = t63*q_ref_2;
-        const double t119 = (t117/t41) - t118*t60;
-        const double t120 = -t118*t69 + (t101/t41);
-        const double t121 = (t62/t41) - t118*t73;
-        const double t122 = t119*t66 + t120*t67 + t121*t68;
-        const double t123 = t117*t78;
-        const double t124 = t79*t88 + t108*t87 + t123*t86;
-        const double t125 = t124*t85;
-        const double t126 = t125*t45;
-        const double t127 = t96*q_ref_2;
-        const double t128 = (t125/t94/t37) - t127*t95;
-        const double t129 = -t125*t84 + t126*t80 + t128*t81 + t82*q_ref_2;
-        const double t130 = t119*t47 + t122*t48 + t123*t49 + t129*t50;
-        const double t131 = t63*q_ref_3;
-        const double t132 = (t71/t41) - t131*t60;
-        const double t133 = t1*q_ref_1;
-        const double t134 = (t133/t41) - t131*t69;
-        const double t135 = -t131*t73 + (t101/t41);
-        const double t136 = t132*t66 + t134*t67 + t135*t68;
-        const double t137 = t133*t78;
-        const double t138 = t108*t88 + t89*t86 + t137*t87;
-        const double t139 = t138*t85;
-        const double t140 = t139*t45;
-        const double t141 = t96*q_ref_3;
-        const double t142 = (t139/t94/t37) - t141*t95;
-        const double t143 = -t139*t84 + t140*t80 + t142*t81 + t82*q_ref_3;
-        const double t144 = t132*t47 + t136*t48 + t89*t49 + t143*t50;
-        const double t145 = t72*t47 + t77*t51 + t89*t49 + t99*t52;
-        const double t146 = t104*t47 + t107*t51 + t90*t49 + t115*t52;
-        const double t147 = t120*t47 + t122*t51 + t108*t49 + t129*t52;
-        const double t148 = t134*t47 + t136*t51 + t137*t49 + t143*t52;
-        const double t149 = t76*t47 + t77*t53 + t90*t49 + t99*t54;
-        const double t150 = t106*t47 + t107*t53 + t109*t49 + t115*t54;
-        const double t151 = t121*t47 + t122*t53 + t79*t49 + t129*t54;
-        const double t152 = t135*t47 + t136*t53 + t108*t49 + t143*t54;
-        d_q[0] = 2.0*t100;
-        d_q[1] = 2.0*t116;
-        d_q[2] = 2.0*t130;
-        d_q[3] = 2.0*t144;
-        d_q[4] = 2.0*t145;
-        d_q[5] = 2.0*t146;
-        d_q[6] = 2.0*t147;
-        d_q[7] = 2.0*t148;
-        d_q[8] = 2.0*t149;
-        d_q[9] = 2.0*t150;
-        d_q[10] = 2.0*t151;
-        d_q[11] = 2.0*t152;
+        const double t76 = (t75/t43) - t68*t73;
+        const double t78 = -q_ref_3;
+        const double t79 = t1*t78;
+        const double t80 = (t79/t43) - t68*t77;
+        const double t81 = t69*t70 + t76*t71 + t80*t72;
+        const double t83 = t66*t82;
+        const double t93 = t75*t82;
+        const double t94 = t79*t82;
+        const double t95 = t83*t90 + t93*t91 + t94*t92;
+        const double t96 = t95*t89;
+        const double t97 = t96*t47;
+        const double t101 = t100*q_ref_0;
+        const double t102 = (t96/t98/t39) - t101*t99;
+        const double t103 = -t96*t88 + t97*t84 + t102*t85 + t86*q_ref_0;
+        const double t104 = t69*t49 + t81*t50 + t83*t51 + t103*t52 + t63;
+        const double t105 = t53*q_ref_1;
+        const double t106 = t1*q_ref_0;
+        const double t107 = t67*q_ref_1;
+        const double t108 = -t107*t64 + (t106/t43);
+        const double t109 = (t79/t43) - t107*t73;
+        const double t110 = t1*q_ref_2;
+        const double t111 = (t110/t43) - t107*t77;
+        const double t112 = t108*t70 + t109*t71 + t111*t72;
+        const double t113 = t82*t106;
+        const double t114 = t110*t82;
+        const double t115 = t113*t90 + t94*t91 + t114*t92;
+        const double t116 = t115*t89;
+        const double t117 = t116*t47;
+        const double t118 = t100*q_ref_1;
+        const double t119 = (t116/t98/t39) - t118*t99;
+        const double t120 = -t116*t88 + t117*t84 + t119*t85 + t86*q_ref_1;
+        const double t121 = t108*t49 + t112*t50 + t113*t51 + t120*t52 + t105;
+        const double t122 = t53*q_ref_2;
+        const double t123 = t1*q_ref_3;
+        const double t124 = t67*q_ref_2;
+        const double t125 = (t123/t43) - t124*t64;
+        const double t126 = -t124*t73 + (t106/t43);
+        const double t127 = (t66/t43) - t124*t77;
+        const double t128 = t125*t70 + t126*t71 + t127*t72;
+        const double t129 = t123*t82;
+        const double t130 = t83*t92 + t113*t91 + t129*t90;
+        const double t131 = t130*t89;
+        const double t132 = t131*t47;
+        const double t133 = t100*q_ref_2;
+        const double t134 = (t131/t98/t39) - t133*t99;
+        const double t135 = -t131*t88 + t132*t84 + t134*t85 + t86*q_ref_2;
+        const double t136 = t125*t49 + t128*t50 + t129*t51 + t135*t52 + t122;
+        const double t137 = t53*q_ref_3;
+        const double t138 = t67*q_ref_3;
+        const double t139 = (t75/t43) - t138*t64;
+        const double t140 = t1*q_ref_1;
+        const double t141 = (t140/t43) - t138*t73;
+        const double t142 = -t138*t77 + (t106/t43);
+        const double t143 = t139*t70 + t141*t71 + t142*t72;
+        const double t144 = t140*t82;
+        const double t145 = t113*t92 + t93*t90 + t144*t91;
+        const double t146 = t145*t89;
+        const double t147 = t146*t47;
+        const double t148 = t100*q_ref_3;
+        const double t149 = (t146/t98/t39) - t148*t99;
+        const double t150 = -t146*t88 + t147*t84 + t149*t85 + t86*q_ref_3;
+        const double t151 = t139*t49 + t143*t50 + t93*t51 + t150*t52 + t137;
+        const double t152 = t76*t49 + t81*t54 + t93*t51 + t103*t55 + t63;
+        const double t153 = t109*t49 + t112*t54 + t94*t51 + t120*t55 + t105;
+        const double t154 = t126*t49 + t128*t54 + t113*t51 + t135*t55 + t122;
+        const double t155 = t141*t49 + t143*t54 + t144*t51 + t150*t55 + t137;
+        const double t156 = t80*t49 + t81*t56 + t94*t51 + t103*t57 + t63;
+        const double t157 = t111*t49 + t112*t56 + t114*t51 + t120*t57 + t105;
+        const double t158 = t127*t49 + t128*t56 + t83*t51 + t135*t57 + t122;
+        const double t159 = t142*t49 + t143*t56 + t113*t51 + t150*t57 + t137;
+        d_q[0] = 2.0*t104;
+        d_q[1] = 2.0*t121;
+        d_q[2] = 2.0*t136;
+        d_q[3] = 2.0*t151;
+        d_q[4] = 2.0*t152;
+        d_q[5] = 2.0*t153;
+        d_q[6] = 2.0*t154;
+        d_q[7] = 2.0*t155;
+        d_q[8] = 2.0*t156;
+        d_q[9] = 2.0*t157;
+        d_q[10] = 2.0*t158;
+        d_q[11] = 2.0*t159;
     }
     if (d_q_ref != NULL) {
-        const double t153 = t1*q_1;
-        const double t154 = t63*q_0;
-        const double t155 = -t154*t60 + (t153/t41);
-        const double t156 = t1*q_2;
-        const double t157 = -t154*t69 + (t156/t41);
-        const double t158 = t1*q_3;
-        const double t159 = -t154*t73 + (t158/t41);
-        const double t160 = t155*t66 + t157*t67 + t159*t68;
-        const double t161 = t78*t153;
-        const double t162 = t78*t156;
-        const double t163 = t78*t158;
-        const double t164 = t161*t86 + t162*t87 + t163*t88;
-        const double t165 = t164*t85;
-        const double t166 = t165*t45;
-        const double t167 = t96*q_0;
-        const double t168 = (t165/t94/t37) - t167*t95;
-        const double t169 = -t165*t84 + t166*t80 + t168*t81 + t82*q_0;
-        const double t170 = t155*t47 + t160*t48 + t161*t49 + t169*t50;
-        const double t171 = -q_0;
-        const double t172 = t1*t171;
-        const double t173 = t63*q_1;
-        const double t174 = (t172/t41) - t173*t60;
-        const double t175 = -t173*t69 + (t158/t41);
-        const double t176 = -q_2;
-        const double t177 = t1*t176;
-        const double t178 = (t177/t41) - t173*t73;
-        const double t179 = t174*t66 + t175*t67 + t178*t68;
-        const double t180 = t172*t78;
-        const double t181 = t177*t78;
-        const double t182 = t180*t86 + t163*t87 + t181*t88;
-        const double t183 = t182*t85;
-        const double t184 = t183*t45;
-        const double t185 = t96*q_1;
-        const double t186 = (t183/t94/t37) - t185*t95;
-        const double t187 = -t183*t84 + t184*t80 + t186*t81 + t82*q_1;
-        const double t188 = t174*t47 + t179*t48 + t180*t49 + t187*t50;
-        const double t189 = -q_3;
-        const double t190 = t1*t189;
-        const double t191 = t63*q_2;
-        const double t192 = (t190/t41) - t191*t60;
-        const double t193 = (t172/t41) - t191*t69;
-        const double t194 = -t191*t73 + (t153/t41);
-        const double t195 = t192*t66 + t193*t67 + t194*t68;
-        const double t196 = t190*t78;
-        const double t197 = t161*t88 + t180*t87 + t196*t86;
-        const double t198 = t197*t85;
-        const double t199 = t198*t45;
-        const double t200 = t96*q_2;
-        const double t201 = (t198/t94/t37) - t200*t95;
-        const double t202 = -t198*t84 + t199*t80 + t201*t81 + t82*q_2;
-        const double t203 = t192*t47 + t195*t48 + t196*t49 + t202*t50;
-        const double t204 = t63*q_3;
-        const double t205 = -t204*t60 + (t156/t41);
-        const double t206 = -q_1;
-        const double t207 = t1*t206;
-        const double t208 = (t207/t41) - t204*t69;
-        const double t209 = (t172/t41) - t204*t73;
-        const double t210 = t205*t66 + t208*t67 + t209*t68;
-        const double t211 = t207*t78;
-        const double t212 = t180*t88 + t162*t86 + t211*t87;
-        const double t213 = t212*t85;
-        const double t214 = t213*t45;
-        const double t215 = t96*q_3;
-        const double t216 = (t213/t94/t37) - t215*t95;
-        const double t217 = -t213*t84 + t214*t80 + t216*t81 + t82*q_3;
-        const double t218 = t205*t47 + t210*t48 + t162*t49 + t217*t50;
-        const double t219 = t157*t47 + t160*t51 + t162*t49 + t169*t52;
-        const double t220 = t175*t47 + t179*t51 + t163*t49 + t187*t52;
-        const double t221 = t193*t47 + t195*t51 + t180*t49 + t202*t52;
-        const double t222 = t208*t47 + t210*t51 + t211*t49 + t217*t52;
-        const double t223 = t159*t47 + t160*t53 + t163*t49 + t169*t54;
-        const double t224 = t178*t47 + t179*t53 + t181*t49 + t187*t54;
-        const double t225 = t194*t47 + t195*t53 + t161*t49 + t202*t54;
-        const double t226 = t209*t47 + t210*t53 + t180*t49 + t217*t54;
-        d_q_ref[0] = 2.0*t170;
-        d_q_ref[1] = 2.0*t188;
-        d_q_ref[2] = 2.0*t203;
-        d_q_ref[3] = 2.0*t218;
-        d_q_ref[4] = 2.0*t219;
-        d_q_ref[5] = 2.0*t220;
-        d_q_ref[6] = 2.0*t221;
-        d_q_ref[7] = 2.0*t222;
-        d_q_ref[8] = 2.0*t223;
-        d_q_ref[9] = 2.0*t224;
-        d_q_ref[10] = 2.0*t225;
-        d_q_ref[11] = 2.0*t226;
+        const double t160 = t53*q_0;
+        const double t161 = t1*q_1;
+        const double t162 = t67*q_0;
+        const double t163 = -t162*t64 + (t161/t43);
+        const double t164 = t1*q_2;
+        const double t165 = -t162*t73 + (t164/t43);
+        const double t166 = t1*q_3;
+        const double t167 = -t162*t77 + (t166/t43);
+        const double t168 = t163*t70 + t165*t71 + t167*t72;
+        const double t169 = t82*t161;
+        const double t170 = t82*t164;
+        const double t171 = t82*t166;
+        const double t172 = t169*t90 + t170*t91 + t171*t92;
+        const double t173 = t172*t89;
+        const double t174 = t173*t47;
+        const double t175 = t100*q_0;
+        const double t176 = (t173/t98/t39) - t175*t99;
+        const double t177 = -t173*t88 + t174*t84 + t176*t85 + t86*q_0;
+        const double t178 = t163*t49 + t168*t50 + t169*t51 + t177*t52 + t160;
+        const double t179 = t53*q_1;
+        const double t180 = -q_0;
+        const double t181 = t1*t180;
+        const double t182 = t67*q_1;
+        const double t183 = (t181/t43) - t182*t64;
+        const double t184 = -t182*t73 + (t166/t43);
+        const double t185 = -q_2;
+        const double t186 = t1*t185;
+        const double t187 = (t186/t43) - t182*t77;
+        const double t188 = t183*t70 + t184*t71 + t187*t72;
+        const double t189 = t181*t82;
+        const double t190 = t186*t82;
+        const double t191 = t189*t90 + t171*t91 + t190*t92;
+        const double t192 = t191*t89;
+        const double t193 = t192*t47;
+        const double t194 = t100*q_1;
+        const double t195 = (t192/t98/t39) - t194*t99;
+        const double t196 = -t192*t88 + t193*t84 + t195*t85 + t86*q_1;
+        const double t197 = t183*t49 + t188*t50 + t189*t51 + t196*t52 + t179;
+        const double t198 = t53*q_2;
+        const double t199 = -q_3;
+        const double t200 = t1*t199;
+        const double t201 = t67*q_2;
+        const double t202 = (t200/t43) - t201*t64;
+        const double t203 = (t181/t43) - t201*t73;
+        const double t204 = -t201*t77 + (t161/t43);
+        const double t205 = t202*t70 + t203*t71 + t204*t72;
+        const double t206 = t200*t82;
+        const double t207 = t169*t92 + t189*t91 + t206*t90;
+        const double t208 = t207*t89;
+        const double t209 = t208*t47;
+        const double t210 = t100*q_2;
+        const double t211 = (t208/t98/t39) - t210*t99;
+        const double t212 = -t208*t88 + t209*t84 + t211*t85 + t86*q_2;
+        const double t213 = t202*t49 + t205*t50 + t206*t51 + t212*t52 + t198;
+        const double t214 = t53*q_3;
+        const double t215 = t67*q_3;
+        const double t216 = -t215*t64 + (t164/t43);
+        const double t217 = -q_1;
+        const double t218 = t1*t217;
+        const double t219 = (t218/t43) - t215*t73;
+        const double t220 = (t181/t43) - t215*t77;
+        const double t221 = t216*t70 + t219*t71 + t220*t72;
+        const double t222 = t218*t82;
+        const double t223 = t189*t92 + t170*t90 + t222*t91;
+        const double t224 = t223*t89;
+        const double t225 = t224*t47;
+        const double t226 = t100*q_3;
+        const double t227 = (t224/t98/t39) - t226*t99;
+        const double t228 = -t224*t88 + t225*t84 + t227*t85 + t86*q_3;
+        const double t229 = t216*t49 + t221*t50 + t170*t51 + t228*t52 + t214;
+        const double t230 = t165*t49 + t168*t54 + t170*t51 + t177*t55 + t160;
+        const double t231 = t184*t49 + t188*t54 + t171*t51 + t196*t55 + t179;
+        const double t232 = t203*t49 + t205*t54 + t189*t51 + t212*t55 + t198;
+        const double t233 = t219*t49 + t221*t54 + t222*t51 + t228*t55 + t214;
+        const double t234 = t167*t49 + t168*t56 + t171*t51 + t177*t57 + t160;
+        const double t235 = t187*t49 + t188*t56 + t190*t51 + t196*t57 + t179;
+        const double t236 = t204*t49 + t205*t56 + t169*t51 + t212*t57 + t198;
+        const double t237 = t220*t49 + t221*t56 + t189*t51 + t228*t57 + t214;
+        d_q_ref[0] = 2.0*t178;
+        d_q_ref[1] = 2.0*t197;
+        d_q_ref[2] = 2.0*t213;
+        d_q_ref[3] = 2.0*t229;
+        d_q_ref[4] = 2.0*t230;
+        d_q_ref[5] = 2.0*t231;
+        d_q_ref[6] = 2.0*t232;
+        d_q_ref[7] = 2.0*t233;
+        d_q_ref[8] = 2.0*t234;
+        d_q_ref[9] = 2.0*t235;
+        d_q_ref[10] = 2.0*t236;
+        d_q_ref[11] = 2.0*t237;
     }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;

@@ -256,7 +256,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 102.
+ * Operation count: 108.
  */
 void qs_log(const double q[4], double out[4]);
 
@@ -264,13 +264,13 @@ void qs_log(const double q[4], double out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 341.
+ * Operation count: 349.
  */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q);
 
 /* power: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 149.
  */
@@ -278,7 +278,7 @@ void qs_power(const double q[4], double t, double out[4]);
 
 /* power_with_jacobians: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 673.
  */
@@ -286,17 +286,17 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
 
 /* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 184.
+ * Operation count: 190.
  */
 void qs_power_quat(const double q[4], const double p[4], double out[4]);
 
 /* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 894.
+ * Operation count: 902.
  */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
@@ -576,7 +576,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 68.
+ * Operation count: 71.
  */
 void qs_from_matrix(const double R[9], double out[4]);
 
@@ -584,7 +584,7 @@ void qs_from_matrix(const double R[9], double out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 290.
+ * Operation count: 331.
  */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R);
 
@@ -608,7 +608,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 66.
+ * Operation count: 69.
  */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
 
@@ -616,7 +616,7 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 165.
+ * Operation count: 197.
  */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q);
 
@@ -640,7 +640,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 94.
+ * Operation count: 100.
  */
 void qs_to_rotvec(const double q[4], double out[3]);
 
@@ -648,7 +648,7 @@ void qs_to_rotvec(const double q[4], double out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 299.
+ * Operation count: 306.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -704,7 +704,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 130.
+ * Operation count: 136.
  */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3]);
 
@@ -712,7 +712,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 723.
+ * Operation count: 759.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "e542b63c8e30bc77";
+    return "1d75a2d936ba83ed";
 }
 
 /* spec entry: pure (value), batched */
