@@ -56,7 +56,8 @@ def _magnitudes(rs, n):
 def random_inputs(op, n, seed):
     """n random rows per input of ``op`` (arrays of shape (n, *arg.shape)): each argument's
     own random values (conformance.inputs roles), quaternions also at tiny angles and near
-    pi and of either sign, every argument scaled by its own magnitude factor."""
+    pi and of either sign, every argument scaled by its own magnitude factor, and in a tenth
+    of the rows every component by its own."""
     rng = random.Random(seed)
     rs = np.random.default_rng(seed)
     out = []
@@ -72,7 +73,11 @@ def random_inputs(op, n, seed):
             near_pi = np.hstack([np.sin(half), np.cos(half) * axis])
             x = np.where(kind == 1, small, np.where(kind == 2, near_pi, x))
             x = x * np.where(rs.random(n) < 0.5, -1.0, 1.0)[:, None]
-        out.append(x * _magnitudes(rs, n).reshape((n,) + (1,) * len(a.shape)))
+        factor = np.broadcast_to(_magnitudes(rs, n).reshape((n,) + (1,) * len(a.shape)), x.shape).copy()
+        # and a tenth of the rows with every component at its own magnitude (1e-200 next to 1)
+        mixed = rs.random(n) < 0.1
+        factor[mixed] = 10.0 ** rs.uniform(-200, 200, (int(mixed.sum()),) + a.shape)
+        out.append(x * factor)
     return out
 
 
