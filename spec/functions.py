@@ -10,6 +10,7 @@ second derivatives (~eps/s^2) and are the same for every format.
 
 from __future__ import annotations
 
+import math
 from math import factorial
 
 import sympy as sp
@@ -82,6 +83,40 @@ def _atan_coeff(k):
     return sp.Rational(1, 2 * k + 1)
 
 
+# exp(x) and log1p(x) by their series for |x| below TINY_ARGUMENT in the ordinary build:
+# ln|q| of a unit quaternion is ~1e-16 and the w of a pure quaternion 0, where a libm call
+# would cost more than the rest of the formula; the series' lengths follow from the format.
+TINY_ARGUMENT = sp.Rational(1, 2**20)
+
+
+def exp_of(x):
+    """e^x (series for tiny |x| in the ordinary build: exact, with exact derivatives)."""
+    if current_build().range == "full":
+        return sp.exp(x)
+    x = let(x)
+    tiny = sp.Abs(x) < TINY_ARGUMENT
+    return where(
+        tiny,
+        horner(x, series(lambda k: sp.Rational(1, factorial(k)), TINY_ARGUMENT)),
+        sp.exp(x),
+        why="tiny argument: series",
+    )
+
+
+def log1p_of(x):
+    """log(1 + x) (series for tiny |x| in the ordinary build, as exp_of)."""
+    if current_build().range == "full":
+        return log1p(x)
+    x = let(x)
+    tiny = sp.Abs(x) < TINY_ARGUMENT
+    return where(
+        tiny,
+        x * horner(-x, series(lambda k: sp.Rational(1, k + 1), TINY_ARGUMENT)),
+        log1p(x),
+        why="tiny argument: series",
+    )
+
+
 def angle(y, x):
     """atan2(y, x) for y >= 0 (an angle in [0, pi]).  In the ordinary build through atan of
     a ratio in [-1, 1] on the side of |x| >= y, pi/2 - atan(x/y) on the other: the same
@@ -92,9 +127,16 @@ def angle(y, x):
     by_x = sp.Abs(x) >= y
     x_safe = guard(x, sp.And(by_x, sp.Not(sp.Eq(x, 0))), 1)
     y_safe = guard(y, sp.Not(by_x), 1)
+    fmt = current_build().fmt
     near_x = let(sp.atan(y / x_safe))  # in [-pi/4, pi/4]
-    side = where(x >= 0, near_x, sp.pi + near_x, why="x < 0: the angle beyond pi/2")
-    return where(by_x, side, sp.pi / 2 - sp.atan(x / y_safe), why="|x| >= y: atan of y/x")
+    # pi + t and pi/2 - t with the constant split in two (hi + (lo + t)), as libm's atan2 does:
+    # rounded pi alone is off by 0.55 eps, which near 180 deg is the whole error budget of log
+    pi_hi, pi_lo = fmt.split(sp.pi)
+    half_hi, half_lo = fmt.split(sp.pi / 2)
+    beyond = pi_hi + let(pi_lo + near_x)
+    side = where(x >= 0, near_x, beyond, why="x < 0: the angle beyond pi/2")
+    steep = half_hi + let(half_lo - sp.atan(x / y_safe))
+    return where(by_x, side, steep, why="|x| >= y: atan of y/x")
 
 
 def exp_pure(v):
@@ -206,7 +248,7 @@ def log_norm(q):
         assume(n2 >= 1 / sp.Integer(2) ** (2 * ordinary_exponent(current_build().fmt)))
     else:
         far = sp.log(magnitude(*q))
-    return let(where(near, log1p(guard(arg, near, 0)) / 2, far, why="|q| near 1: log1p keeps ln|q| exact"))
+    return let(where(near, log1p_of(guard(arg, near, 0)) / 2, far, why="|q| near 1: log1p keeps ln|q| exact"))
 
 
 def log_general(q):
@@ -261,7 +303,7 @@ def power_general(q, t):
     theta = let(where(zero, where(w < 0, sp.pi, 0), angle(s / c, w), why="v = 0: a real q"))
     cos_part = where(small, cos_small, sp.cos(t * theta), why="w dominates v: atan series")
     vec = where(small, (t * g * sinc) * sp.Matrix(ratios), along(sp.sin(t * theta), v_safe, s))
-    mag = let(sp.exp(t * log_norm(q)))
+    mag = let(exp_of(t * log_norm(q)))
     general = let(mag * quat(cos_part, vec))
     if current_build().range == "ordinary":
         return general  # q finite and nonzero there (log_norm's range assumption)
@@ -272,4 +314,13 @@ def power_general(q, t):
 def exp_general(q):
     """Seed eq. 10: exp(w) (cos|v|, v sin|v|/|v|)."""
     q = let(q)
-    return let(sp.exp(q[0]) * exp_pure(sp.Matrix(q[1:])))
+    return let(exp_of(q[0]) * exp_pure(sp.Matrix(q[1:])))
+
+
+def near_sign_change(q, p, margin, zero=False):
+    """0 < |q . p| <= margin |q| |p| (or = 0 as well with ``zero``): the sign of the dot
+    product, on which shortest-path and attitude conventions branch, is within ``margin``
+    (relative) of changing, so rounding of that size decides it."""
+    nq, np_ = math.hypot(*q), math.hypot(*p)
+    d = abs(sum(a * b for a, b in zip(q, p)))
+    return 0 < nq * np_ < math.inf and (zero or d > 0) and d <= margin * nq * np_

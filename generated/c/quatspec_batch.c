@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "1d75a2d936ba83ed";
+    return "a85534c0c97d240a";
 }
 
 /* spec entry: pure (value), batched */

@@ -5,50 +5,145 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "1d75a2d936ba83ed"
+FINGERPRINT = "a85534c0c97d240a"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {
-    "pure": (("v", (3,)), ),
-    "vec": (("q", (4,)), ),
-    "negate": (("q", (4,)), ),
-    "add": (("q", (4,)), ("p", (4,)), ),
-    "sub": (("q", (4,)), ("p", (4,)), ),
-    "scale": (("q", (4,)), ("s", ()), ),
-    "conjugate": (("q", (4,)), ),
-    "norm": (("q", (4,)), ),
-    "dot": (("q", (4,)), ("p", (4,)), ),
-    "multiply": (("q", (4,)), ("p", (4,)), ),
-    "normalize": (("q", (4,)), ),
-    "inverse": (("q", (4,)), ),
-    "exp": (("q", (4,)), ),
-    "log": (("q", (4,)), ),
-    "power": (("q", (4,)), ("t", ()), ),
-    "power_quat": (("q", (4,)), ("p", (4,)), ),
-    "slerp": (("q0", (4,)), ("q1", (4,)), ("t", ()), ),
-    "slerp_shortest": (("q0", (4,)), ("q1", (4,)), ("t", ()), ),
-    "qdot_body": (("q", (4,)), ("omega", (3,)), ),
-    "qdot_world": (("q", (4,)), ("omega", (3,)), ),
-    "omega_body": (("q0", (4,)), ("q1", (4,)), ("dt", ()), ),
-    "omega_world": (("q0", (4,)), ("q1", (4,)), ("dt", ()), ),
-    "integrate_body": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "integrate_world": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "integrate_euler_body": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "integrate_euler_world": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "integrate_rk4_body": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "integrate_rk4_world": (("q", (4,)), ("omega", (3,)), ("dt", ()), ),
-    "distance_euclidean": (("q", (4,)), ("p", (4,)), ),
-    "distance_intrinsic": (("q", (4,)), ("p", (4,)), ),
-    "distance_inner": (("q", (4,)), ("p", (4,)), ),
-    "rotate": (("q", (4,)), ("v", (3,)), ),
-    "to_matrix": (("q", (4,)), ),
-    "from_matrix": (("R", (3, 3)), ),
-    "from_axis_angle": (("axis", (3,)), ("angle", ()), ),
-    "to_axis_angle": (("q", (4,)), ),
-    "from_rotvec": (("r", (3,)), ),
-    "to_rotvec": (("q", (4,)), ),
-    "random_uniform": (("r1", ()), ("r2", ()), ("r3", ()), ),
-    "attitude_error_dot": (("q", (4,)), ("q_ref", (4,)), ),
-    "attitude_error_vec": (("q", (4,)), ("q_ref", (4,)), ),
-    "attitude_error_rotvec": (("q", (4,)), ("q_ref", (4,)), ),
+    "pure": (("v", (3,)),),
+    "vec": (("q", (4,)),),
+    "negate": (("q", (4,)),),
+    "add": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "sub": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "scale": (
+        ("q", (4,)),
+        ("s", ()),
+    ),
+    "conjugate": (("q", (4,)),),
+    "norm": (("q", (4,)),),
+    "dot": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "multiply": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "normalize": (("q", (4,)),),
+    "inverse": (("q", (4,)),),
+    "exp": (("q", (4,)),),
+    "log": (("q", (4,)),),
+    "power": (
+        ("q", (4,)),
+        ("t", ()),
+    ),
+    "power_quat": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "slerp": (
+        ("q0", (4,)),
+        ("q1", (4,)),
+        ("t", ()),
+    ),
+    "slerp_shortest": (
+        ("q0", (4,)),
+        ("q1", (4,)),
+        ("t", ()),
+    ),
+    "qdot_body": (
+        ("q", (4,)),
+        ("omega", (3,)),
+    ),
+    "qdot_world": (
+        ("q", (4,)),
+        ("omega", (3,)),
+    ),
+    "omega_body": (
+        ("q0", (4,)),
+        ("q1", (4,)),
+        ("dt", ()),
+    ),
+    "omega_world": (
+        ("q0", (4,)),
+        ("q1", (4,)),
+        ("dt", ()),
+    ),
+    "integrate_body": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "integrate_world": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "integrate_euler_body": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "integrate_euler_world": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "integrate_rk4_body": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "integrate_rk4_world": (
+        ("q", (4,)),
+        ("omega", (3,)),
+        ("dt", ()),
+    ),
+    "distance_euclidean": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "distance_intrinsic": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "distance_inner": (
+        ("q", (4,)),
+        ("p", (4,)),
+    ),
+    "rotate": (
+        ("q", (4,)),
+        ("v", (3,)),
+    ),
+    "to_matrix": (("q", (4,)),),
+    "from_matrix": (("R", (3, 3)),),
+    "from_axis_angle": (
+        ("axis", (3,)),
+        ("angle", ()),
+    ),
+    "to_axis_angle": (("q", (4,)),),
+    "from_rotvec": (("r", (3,)),),
+    "to_rotvec": (("q", (4,)),),
+    "random_uniform": (
+        ("r1", ()),
+        ("r2", ()),
+        ("r3", ()),
+    ),
+    "attitude_error_dot": (
+        ("q", (4,)),
+        ("q_ref", (4,)),
+    ),
+    "attitude_error_vec": (
+        ("q", (4,)),
+        ("q_ref", (4,)),
+    ),
+    "attitude_error_rotvec": (
+        ("q", (4,)),
+        ("q_ref", (4,)),
+    ),
 }

@@ -28,7 +28,13 @@ def attitude_error_dot(q, q_ref):
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_dot",
         (
             ("q", q, (4,)),
@@ -43,7 +49,7 @@ def attitude_error_dot(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_dot_batch",
-        ((), ),
+        ((),),
         None,
     )
 
@@ -58,10 +64,8 @@ def _attitude_error_dot(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-        return (
-            pack(shape, (), [1.0 - (t0*t0)]),
-        ), True
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+        return (pack(shape, (), [1.0 - (t0 * t0)]),), True
 
 
 def attitude_error_dot_with_jacobians(q, q_ref):
@@ -72,7 +76,13 @@ def attitude_error_dot_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 1, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_dot",
         (
             ("q", q, (4,)),
@@ -87,7 +97,11 @@ def attitude_error_dot_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_dot_with_jacobians_batch",
-        ((), (1, 4), (1, 4), ),
+        (
+            (),
+            (1, 4),
+            (1, 4),
+        ),
         None,
     )
 
@@ -102,12 +116,12 @@ def _attitude_error_dot_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
-        t1 = 2.0*t0
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
+        t1 = 2.0 * t0
         return (
-            pack(shape, (), [1.0 - (t0*t0)]),
-            pack(shape, (1, 4), [-t1*q_ref_0, -t1*q_ref_1, -t1*q_ref_2, -t1*q_ref_3]),
-            pack(shape, (1, 4), [-t1*q_0, -t1*q_1, -t1*q_2, -t1*q_3]),
+            pack(shape, (), [1.0 - (t0 * t0)]),
+            pack(shape, (1, 4), [-t1 * q_ref_0, -t1 * q_ref_1, -t1 * q_ref_2, -t1 * q_ref_3]),
+            pack(shape, (1, 4), [-t1 * q_0, -t1 * q_1, -t1 * q_2, -t1 * q_3]),
         ), True
 
 
@@ -118,7 +132,13 @@ def attitude_error_vec(q, q_ref):
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_vec",
         (
             ("q", q, (4,)),
@@ -133,7 +153,7 @@ def attitude_error_vec(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_vec_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -148,20 +168,18 @@ def _attitude_error_vec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = -q_0*q_ref_1 + q_1*q_ref_0
-        t3 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = q_1 * q_ref_0 - q_0 * q_ref_1
+        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
         t4 = t2 + t3
-        t5 = -q_0*q_ref_2 + q_2*q_ref_0
-        t6 = -q_1*q_ref_3 + q_3*q_ref_1
+        t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+        t6 = q_3 * q_ref_1 - q_1 * q_ref_3
         t7 = t5 + t6
-        t8 = -q_0*q_ref_3 + q_3*q_ref_0
-        t9 = q_1*q_ref_2 - q_2*q_ref_1
+        t8 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
         t10 = t8 + t9
-        return (
-            pack(shape, (3,), [t4*t1, t7*t1, t10*t1]),
-        ), True
+        return (pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),), True
 
 
 def attitude_error_vec_with_jacobians(q, q_ref):
@@ -172,7 +190,13 @@ def attitude_error_vec_with_jacobians(q, q_ref):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_vec",
         (
             ("q", q, (4,)),
@@ -187,7 +211,11 @@ def attitude_error_vec_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_vec_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+        ),
         None,
     )
 
@@ -202,41 +230,58 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = -q_0*q_ref_1 + q_1*q_ref_0
-        t3 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = q_1 * q_ref_0 - q_0 * q_ref_1
+        t3 = q_2 * q_ref_3 - q_3 * q_ref_2
         t4 = t2 + t3
-        t5 = -q_0*q_ref_2 + q_2*q_ref_0
-        t6 = -q_1*q_ref_3 + q_3*q_ref_1
+        t5 = q_2 * q_ref_0 - q_0 * q_ref_2
+        t6 = q_3 * q_ref_1 - q_1 * q_ref_3
         t7 = t5 + t6
-        t8 = -q_0*q_ref_3 + q_3*q_ref_0
-        t9 = q_1*q_ref_2 - q_2*q_ref_1
+        t8 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t9 = q_1 * q_ref_2 - q_2 * q_ref_1
         t10 = t8 + t9
         t11 = -q_ref_1
-        t12 = t11
-        t13 = t1*q_ref_0
+        t12 = t1 * q_ref_0
+        t13 = -q_ref_2
         t14 = -q_ref_2
-        t15 = t14
-        t16 = t14
-        t17 = -q_ref_3
-        t18 = t17
-        t19 = t17
-        t20 = t11
-        t21 = t1*q_1
-        t22 = -q_0
-        t23 = t22
-        t24 = -q_3
-        t25 = t1*q_2
-        t26 = t1*q_3
-        t27 = t22
-        t28 = -q_1
-        t29 = -q_2
-        t30 = t22
+        t15 = -q_ref_3
+        t16 = -q_ref_3
+        t17 = -q_ref_1
+        t18 = t1 * q_1
+        t19 = -q_0
+        t20 = -q_3
+        t21 = t1 * q_2
+        t22 = t1 * q_3
+        t23 = -q_0
+        t24 = -q_1
+        t25 = -q_2
+        t26 = -q_0
         return (
-            pack(shape, (3,), [t4*t1, t7*t1, t10*t1]),
-            pack(shape, (3, 4), [t12*t1, t13, t1*q_ref_3, t15*t1, t16*t1, t18*t1, t13, t1*q_ref_1, t19*t1, t1*q_ref_2, t20*t1, t13]),
-            pack(shape, (3, 4), [t21, t23*t1, t24*t1, t25, t25, t26, t27*t1, t28*t1, t26, t29*t1, t21, t30*t1]),
+            pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    t11 * t1,
+                    t12,
+                    t1 * q_ref_3,
+                    t13 * t1,
+                    t14 * t1,
+                    t15 * t1,
+                    t12,
+                    t1 * q_ref_1,
+                    t16 * t1,
+                    t1 * q_ref_2,
+                    t17 * t1,
+                    t12,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [t18, t19 * t1, t20 * t1, t21, t21, t22, t23 * t1, t24 * t1, t22, t25 * t1, t18, t26 * t1],
+            ),
         ), True
 
 
@@ -247,7 +292,13 @@ def attitude_error_rotvec(q, q_ref):
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_rotvec",
         (
             ("q", q, (4,)),
@@ -262,7 +313,7 @@ def attitude_error_rotvec(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_rotvec_batch",
-        ((3,), ),
+        ((3,),),
         _attitude_error_rotvec__full,
     )
 
@@ -277,62 +328,85 @@ def _attitude_error_rotvec(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t2 >= 0.0)
-        t27 = (t26 & t23 & t24 & t25)
-        t28 = (~(t23 & t24 & t25))
-        t29 = (t28 | (t2 >= -1.7976931348623157e+308) | (t2 <= 1.7976931348623157e+308))
-        t30 = (~(t16 & t28))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = 1.0 - t21 * (
+            0.3333333333333333
+            - t21
+            * (
+                0.2
+                - t21
+                * (
+                    0.14285714285714285
+                    - t21
+                    * (
+                        0.1111111111111111
+                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    )
+                )
+            )
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t2 >= 0.0
+        t27 = t26 & t23 & t24 & t25
+        t28 = ~(t23 & t24 & t25)
+        t29 = t28 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
+        t30 = ~(t16 & t28)
         t31 = np.where(t30, 1.0, t6)
         t32 = np.where(t30, 0.0, t10)
         t33 = np.where(t30, 0.0, t14)
-        t34 = (t31*t31) + (t32*t32) + (t33*t33)
+        t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
         t35 = np.sqrt(t34)
-        t36 = (t35 <= np.abs(t2))
+        t36 = t35 <= np.abs(t2)
         t37 = np.where(t36, 1.0, t35)
-        t38 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
-        t39 = np.arctan((t35/t38))
-        t40 = np.where(t26, t39, t39 + 3.141592653589793)
-        t41 = np.where(t36, t40, -np.arctan((t2/t37)) + 1.5707963267948966)
-        t42 = (t41/t35)
-        t43 = np.where(t29, t31*t42, t2)
-        t44 = np.where(t27, 0.0, t43)
-        t45 = np.where(t15, t18*t22, t44)
-        t46 = np.where(t29, t32*t42, t2)
-        t47 = np.where(t27, 0.0, t46)
-        t48 = np.where(t15, t19*t22, t47)
-        t49 = np.where(t29, t33*t42, t2)
-        t50 = np.where(t27, 0.0, t49)
-        t51 = np.where(t15, t20*t22, t50)
-        ok = ((t34 >= 8.636168555094445e-78) & (t34 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (3,), [2.0*t45, 2.0*t48, 2.0*t51]),
-        ), ok
+        t38 = 6.123233995736766e-17 - np.arctan((t2 / t37))
+        t39 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
+        t40 = np.arctan((t35 / t39))
+        t41 = t40 + 1.2246467991473532e-16
+        t42 = np.where(t26, t40, t41 + 3.141592653589793)
+        t43 = np.where(t36, t42, t38 + 1.5707963267948966)
+        t44 = t43 / t35
+        t45 = np.where(t29, t31 * t44, t2)
+        t46 = np.where(t27, 0.0, t45)
+        t47 = np.where(t15, t18 * t22, t46)
+        t48 = np.where(t29, t32 * t44, t2)
+        t49 = np.where(t27, 0.0, t48)
+        t50 = np.where(t15, t19 * t22, t49)
+        t51 = np.where(t29, t33 * t44, t2)
+        t52 = np.where(t27, 0.0, t51)
+        t53 = np.where(t15, t20 * t22, t52)
+        ok = (
+            (t34 >= 8.636168555094445e-78)
+            & (t34 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
+                <= 1.157920892373162e77
+            )
+        )
+        return (pack(shape, (3,), [2.0 * t47, 2.0 * t50, 2.0 * t53]),), ok
 
 
 def attitude_error_rotvec_with_jacobians(q, q_ref):
@@ -343,7 +417,13 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, q_ref,), shape = prepare(
+    (
+        (
+            q,
+            q_ref,
+        ),
+        shape,
+    ) = prepare(
         "attitude_error_rotvec",
         (
             ("q", q, (4,)),
@@ -358,7 +438,11 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
             (q_ref, (4,)),
         ),
         "qs_attitude_error_rotvec_with_jacobians_batch",
-        ((3,), (3, 4), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 4),
+        ),
         _attitude_error_rotvec__full,
     )
 
@@ -373,267 +457,361 @@ def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t2 >= 0.0)
-        t27 = (t26 & t23 & t24 & t25)
-        t28 = (~(t23 & t24 & t25))
-        t29 = (t28 | (t2 >= -1.7976931348623157e+308) | (t2 <= 1.7976931348623157e+308))
-        t30 = (~(t16 & t28))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = 1.0 - t21 * (
+            0.3333333333333333
+            - t21
+            * (
+                0.2
+                - t21
+                * (
+                    0.14285714285714285
+                    - t21
+                    * (
+                        0.1111111111111111
+                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    )
+                )
+            )
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t2 >= 0.0
+        t27 = t26 & t23 & t24 & t25
+        t28 = ~(t23 & t24 & t25)
+        t29 = t28 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
+        t30 = ~(t16 & t28)
         t31 = np.where(t30, 1.0, t6)
         t32 = np.where(t30, 0.0, t10)
         t33 = np.where(t30, 0.0, t14)
-        t34 = (t31*t31) + (t32*t32) + (t33*t33)
+        t34 = (t31 * t31) + (t32 * t32) + (t33 * t33)
         t35 = np.sqrt(t34)
-        t36 = (t35 <= np.abs(t2))
+        t36 = t35 <= np.abs(t2)
         t37 = np.where(t36, 1.0, t35)
-        t38 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
-        t39 = np.arctan((t35/t38))
-        t40 = np.where(t26, t39, t39 + 3.141592653589793)
-        t41 = np.where(t36, t40, -np.arctan((t2/t37)) + 1.5707963267948966)
-        t42 = (t41/t35)
-        t43 = np.where(t29, t31*t42, t2)
-        t44 = np.where(t27, 0.0, t43)
-        t45 = np.where(t15, t18*t22, t44)
-        t46 = np.where(t29, t32*t42, t2)
-        t47 = np.where(t27, 0.0, t46)
-        t48 = np.where(t15, t19*t22, t47)
-        t49 = np.where(t29, t33*t42, t2)
-        t50 = np.where(t27, 0.0, t49)
-        t51 = np.where(t15, t20*t22, t50)
-        t52 = np.where(t15, t22, 0.0)
-        t53 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-        t54 = t21*(0.09090909090909091 - t53)
-        t55 = t21*(0.1111111111111111 - t54)
-        t56 = t21*(0.14285714285714285 - t55)
-        t57 = t21*(0.2 - t56) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t53 - 0.09090909090909091) + t54 - 0.1111111111111111) + t55 - 0.14285714285714285) + t56 - 0.2) - 0.3333333333333333
-        t58 = np.where(t15, t18*t57, 0.0)
-        t59 = np.where(t29, t42, 0.0)
-        t60 = np.where(t27, 0.0, t59)
-        t61 = np.where(t15, 0.0, t60)
-        t62 = np.where(t29, t31, 0.0)
-        t63 = np.where(t27, 0.0, t62)
-        t64 = np.where(t15, 0.0, t63)
-        t65 = np.where(t29, 0.0, t1)
-        t66 = np.where(t27, 0.0, t65)
-        t67 = np.where(t15, 0.0, t66)
-        t68 = t67*q_ref_0
-        t69 = (t6/t17/t17)
-        t70 = -q_ref_1
-        t71 = t1*t70
-        t72 = np.where(t16, 0.0, t1)
-        t73 = t72*q_ref_0
-        t74 = (t71/t17) - t73*t69
-        t75 = 2.0*t18
-        t76 = 2.0*t19
-        t77 = 2.0*t20
-        t78 = (t10/t17/t17)
-        t79 = -q_ref_2
-        t80 = t1*t79
-        t81 = (t80/t17) - t73*t78
-        t82 = (t14/t17/t17)
-        t83 = -q_ref_3
-        t84 = t1*t83
-        t85 = (t84/t17) - t73*t82
-        t86 = t74*t75 + t81*t76 + t85*t77
-        t87 = np.where(t30, 0.0, 1.0)
-        t88 = t71*t87
-        t89 = (t1/((((t1*t1)*(t0*t0))/t37/t37) + 1.0))
-        t90 = np.where(t36, 0.0, ((t0*t89)/t37/t37))
-        t91 = (t90/t35)
-        t92 = np.where(t36, 1.0, 0.0)
-        t93 = (t92/t35)
-        t94 = np.where(t36, 0.0, ((-t89)/t37))
-        t95 = (t94/t35)
-        t96 = (t35*t35)
-        t97 = (t41/t96)
-        t98 = (0.5)/np.sqrt(t34)
-        t99 = 2.0*t31
-        t100 = 2.0*t32
-        t101 = 2.0*t33
-        t102 = t80*t87
-        t103 = t84*t87
-        t104 = t88*t99 + t102*t100 + t103*t101
-        t105 = t104*t98
-        t106 = np.where(t36, 0.0, 1.0)
-        t107 = t105*t106
-        t108 = 1.0 + (t96/t38/t38)
-        t109 = (t35/t108/t38/t38)
-        t110 = np.where((~(t36 & (t2 != 0.0))), 0.0, t1)
-        t111 = t110*q_ref_0
-        t112 = (t105/t108/t38) - t111*t109
-        t113 = -t105*t97 + t107*t91 + t112*t93 + t95*q_ref_0
-        t114 = t74*t52 + t86*t58 + t88*t61 + t113*t64 + t68
-        t115 = t67*q_ref_1
-        t116 = t1*q_ref_0
-        t117 = t72*q_ref_1
-        t118 = -t117*t69 + (t116/t17)
-        t119 = (t84/t17) - t117*t78
-        t120 = t1*q_ref_2
-        t121 = (t120/t17) - t117*t82
-        t122 = t118*t75 + t119*t76 + t121*t77
-        t123 = t87*t116
-        t124 = t120*t87
-        t125 = t123*t99 + t103*t100 + t124*t101
-        t126 = t125*t98
-        t127 = t126*t106
-        t128 = t110*q_ref_1
-        t129 = (t126/t108/t38) - t128*t109
-        t130 = -t126*t97 + t127*t91 + t129*t93 + t95*q_ref_1
-        t131 = t118*t52 + t122*t58 + t123*t61 + t130*t64 + t115
-        t132 = t67*q_ref_2
-        t133 = t1*q_ref_3
-        t134 = t72*q_ref_2
-        t135 = (t133/t17) - t134*t69
-        t136 = -t134*t78 + (t116/t17)
-        t137 = (t71/t17) - t134*t82
-        t138 = t135*t75 + t136*t76 + t137*t77
-        t139 = t133*t87
-        t140 = t88*t101 + t123*t100 + t139*t99
-        t141 = t140*t98
-        t142 = t141*t106
-        t143 = t110*q_ref_2
-        t144 = (t141/t108/t38) - t143*t109
-        t145 = -t141*t97 + t142*t91 + t144*t93 + t95*q_ref_2
-        t146 = t135*t52 + t138*t58 + t139*t61 + t145*t64 + t132
-        t147 = t67*q_ref_3
-        t148 = t72*q_ref_3
-        t149 = (t80/t17) - t148*t69
-        t150 = t1*q_ref_1
-        t151 = (t150/t17) - t148*t78
-        t152 = -t148*t82 + (t116/t17)
-        t153 = t149*t75 + t151*t76 + t152*t77
-        t154 = t150*t87
-        t155 = t123*t101 + t102*t99 + t154*t100
-        t156 = t155*t98
-        t157 = t156*t106
-        t158 = t110*q_ref_3
-        t159 = (t156/t108/t38) - t158*t109
-        t160 = -t156*t97 + t157*t91 + t159*t93 + t95*q_ref_3
-        t161 = t149*t52 + t153*t58 + t102*t61 + t160*t64 + t147
-        t162 = np.where(t15, t19*t57, 0.0)
-        t163 = np.where(t29, t32, 0.0)
-        t164 = np.where(t27, 0.0, t163)
-        t165 = np.where(t15, 0.0, t164)
-        t166 = t81*t52 + t86*t162 + t102*t61 + t113*t165 + t68
-        t167 = t119*t52 + t122*t162 + t103*t61 + t130*t165 + t115
-        t168 = t136*t52 + t138*t162 + t123*t61 + t145*t165 + t132
-        t169 = t151*t52 + t153*t162 + t154*t61 + t160*t165 + t147
-        t170 = np.where(t15, t20*t57, 0.0)
-        t171 = np.where(t29, t33, 0.0)
-        t172 = np.where(t27, 0.0, t171)
-        t173 = np.where(t15, 0.0, t172)
-        t174 = t85*t52 + t86*t170 + t103*t61 + t113*t173 + t68
-        t175 = t121*t52 + t122*t170 + t124*t61 + t130*t173 + t115
-        t176 = t137*t52 + t138*t170 + t88*t61 + t145*t173 + t132
-        t177 = t152*t52 + t153*t170 + t123*t61 + t160*t173 + t147
-        t178 = t67*q_0
-        t179 = t1*q_1
-        t180 = t72*q_0
-        t181 = -t180*t69 + (t179/t17)
-        t182 = t1*q_2
-        t183 = -t180*t78 + (t182/t17)
-        t184 = t1*q_3
-        t185 = -t180*t82 + (t184/t17)
-        t186 = t181*t75 + t183*t76 + t185*t77
-        t187 = t87*t179
-        t188 = t87*t182
-        t189 = t87*t184
-        t190 = t187*t99 + t188*t100 + t189*t101
-        t191 = t190*t98
-        t192 = t191*t106
-        t193 = t110*q_0
-        t194 = (t191/t108/t38) - t193*t109
-        t195 = -t191*t97 + t192*t91 + t194*t93 + t95*q_0
-        t196 = t181*t52 + t186*t58 + t187*t61 + t195*t64 + t178
-        t197 = t67*q_1
-        t198 = -q_0
-        t199 = t1*t198
-        t200 = t72*q_1
-        t201 = (t199/t17) - t200*t69
-        t202 = -t200*t78 + (t184/t17)
-        t203 = -q_2
-        t204 = t1*t203
-        t205 = (t204/t17) - t200*t82
-        t206 = t201*t75 + t202*t76 + t205*t77
-        t207 = t199*t87
-        t208 = t204*t87
-        t209 = t207*t99 + t189*t100 + t208*t101
-        t210 = t209*t98
-        t211 = t210*t106
-        t212 = t110*q_1
-        t213 = (t210/t108/t38) - t212*t109
-        t214 = -t210*t97 + t211*t91 + t213*t93 + t95*q_1
-        t215 = t201*t52 + t206*t58 + t207*t61 + t214*t64 + t197
-        t216 = t67*q_2
-        t217 = -q_3
-        t218 = t1*t217
-        t219 = t72*q_2
-        t220 = (t218/t17) - t219*t69
-        t221 = (t199/t17) - t219*t78
-        t222 = -t219*t82 + (t179/t17)
-        t223 = t220*t75 + t221*t76 + t222*t77
-        t224 = t218*t87
-        t225 = t187*t101 + t207*t100 + t224*t99
-        t226 = t225*t98
-        t227 = t226*t106
-        t228 = t110*q_2
-        t229 = (t226/t108/t38) - t228*t109
-        t230 = -t226*t97 + t227*t91 + t229*t93 + t95*q_2
-        t231 = t220*t52 + t223*t58 + t224*t61 + t230*t64 + t216
-        t232 = t67*q_3
-        t233 = t72*q_3
-        t234 = -t233*t69 + (t182/t17)
-        t235 = -q_1
-        t236 = t1*t235
-        t237 = (t236/t17) - t233*t78
-        t238 = (t199/t17) - t233*t82
-        t239 = t234*t75 + t237*t76 + t238*t77
-        t240 = t236*t87
-        t241 = t207*t101 + t188*t99 + t240*t100
-        t242 = t241*t98
-        t243 = t242*t106
-        t244 = t110*q_3
-        t245 = (t242/t108/t38) - t244*t109
-        t246 = -t242*t97 + t243*t91 + t245*t93 + t95*q_3
-        t247 = t234*t52 + t239*t58 + t188*t61 + t246*t64 + t232
-        t248 = t183*t52 + t186*t162 + t188*t61 + t195*t165 + t178
-        t249 = t202*t52 + t206*t162 + t189*t61 + t214*t165 + t197
-        t250 = t221*t52 + t223*t162 + t207*t61 + t230*t165 + t216
-        t251 = t237*t52 + t239*t162 + t240*t61 + t246*t165 + t232
-        t252 = t185*t52 + t186*t170 + t189*t61 + t195*t173 + t178
-        t253 = t205*t52 + t206*t170 + t208*t61 + t214*t173 + t197
-        t254 = t222*t52 + t223*t170 + t187*t61 + t230*t173 + t216
-        t255 = t238*t52 + t239*t170 + t207*t61 + t246*t173 + t232
-        ok = ((t34 >= 8.636168555094445e-78) & (t34 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((q_ref_0*q_ref_0) + (q_ref_1*q_ref_1) + (q_ref_2*q_ref_2) + (q_ref_3*q_ref_3) <= 1.157920892373162e+77))
+        t38 = 6.123233995736766e-17 - np.arctan((t2 / t37))
+        t39 = np.where((~(t36 & (t2 != 0.0))), 1.0, t2)
+        t40 = np.arctan((t35 / t39))
+        t41 = t40 + 1.2246467991473532e-16
+        t42 = np.where(t26, t40, t41 + 3.141592653589793)
+        t43 = np.where(t36, t42, t38 + 1.5707963267948966)
+        t44 = t43 / t35
+        t45 = np.where(t29, t31 * t44, t2)
+        t46 = np.where(t27, 0.0, t45)
+        t47 = np.where(t15, t18 * t22, t46)
+        t48 = np.where(t29, t32 * t44, t2)
+        t49 = np.where(t27, 0.0, t48)
+        t50 = np.where(t15, t19 * t22, t49)
+        t51 = np.where(t29, t33 * t44, t2)
+        t52 = np.where(t27, 0.0, t51)
+        t53 = np.where(t15, t20 * t22, t52)
+        t54 = np.where(t15, t22, 0.0)
+        t55 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+        t56 = t21 * (0.09090909090909091 - t55)
+        t57 = t21 * (0.1111111111111111 - t56)
+        t58 = t21 * (0.14285714285714285 - t57)
+        t59 = (
+            t21 * (0.2 - t58)
+            - t21
+            * (
+                t58
+                - t21
+                * (
+                    t57
+                    - t21
+                    * (
+                        t56
+                        - t21 * (t55 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t60 = np.where(t15, t18 * t59, 0.0)
+        t61 = np.where(t29, t44, 0.0)
+        t62 = np.where(t27, 0.0, t61)
+        t63 = np.where(t15, 0.0, t62)
+        t64 = np.where(t29, t31, 0.0)
+        t65 = np.where(t27, 0.0, t64)
+        t66 = np.where(t15, 0.0, t65)
+        t67 = np.where(t29, 0.0, t1)
+        t68 = np.where(t27, 0.0, t67)
+        t69 = np.where(t15, 0.0, t68)
+        t70 = t69 * q_ref_0
+        t71 = t6 / t17 / t17
+        t72 = -q_ref_1
+        t73 = t72 * t1
+        t74 = np.where(t16, 0.0, t1)
+        t75 = t74 * q_ref_0
+        t76 = (t73 / t17) - t75 * t71
+        t77 = 2.0 * t18
+        t78 = 2.0 * t19
+        t79 = 2.0 * t20
+        t80 = t10 / t17 / t17
+        t81 = -q_ref_2
+        t82 = t1 * t81
+        t83 = (t82 / t17) - t75 * t80
+        t84 = t14 / t17 / t17
+        t85 = -q_ref_3
+        t86 = t1 * t85
+        t87 = (t86 / t17) - t75 * t84
+        t88 = t76 * t77 + t83 * t78 + t87 * t79
+        t89 = np.where(t30, 0.0, 1.0)
+        t90 = t73 * t89
+        t91 = np.where(t26, 0.0, 1.0)
+        t92 = np.where(t36, t91, 0.0)
+        t93 = (0.5) / np.sqrt(t34)
+        t94 = 2.0 * t31
+        t95 = 2.0 * t32
+        t96 = 2.0 * t33
+        t97 = t82 * t89
+        t98 = t86 * t89
+        t99 = t90 * t94 + t97 * t95 + t98 * t96
+        t100 = t99 * t93
+        t101 = t35 * t35
+        t102 = 1.0 + (t101 / t39 / t39)
+        t103 = t35 / t102 / t39 / t39
+        t104 = np.where((~(t36 & (t2 != 0.0))), 0.0, t1)
+        t105 = t104 * q_ref_0
+        t106 = (t100 / t102 / t39) - t105 * t103
+        t107 = t106 / t35
+        t108 = np.where(t26, 1.0, 0.0)
+        t109 = np.where(t36, t108, 0.0)
+        t110 = np.where(t36, 0.0, 1.0)
+        t111 = t110 / t35
+        t112 = t43 / t101
+        t113 = t1 * q_ref_0
+        t114 = (((t1 * t1) * (t0 * t0)) / t37 / t37) + 1.0
+        t115 = 1.0 / t114 / t37
+        t116 = t100 * t110
+        t117 = ((t1 * t116 * t0) / t114 / t37 / t37) - t115 * t113
+        t118 = t117 * t111 + t92 * t107 + t107 * t109 - t100 * t112
+        t119 = t76 * t54 + t88 * t60 + t90 * t63 + t118 * t66 + t70
+        t120 = t69 * q_ref_1
+        t121 = t74 * q_ref_1
+        t122 = (t113 / t17) - t121 * t71
+        t123 = (t86 / t17) - t121 * t80
+        t124 = t1 * q_ref_2
+        t125 = (t124 / t17) - t121 * t84
+        t126 = t122 * t77 + t123 * t78 + t125 * t79
+        t127 = t89 * t113
+        t128 = t124 * t89
+        t129 = t127 * t94 + t98 * t95 + t128 * t96
+        t130 = t129 * t93
+        t131 = t104 * q_ref_1
+        t132 = (t130 / t102 / t39) - t131 * t103
+        t133 = t132 / t35
+        t134 = t1 * q_ref_1
+        t135 = t130 * t110
+        t136 = ((t1 * t135 * t0) / t114 / t37 / t37) - t115 * t134
+        t137 = t136 * t111 + t92 * t133 + t109 * t133 - t130 * t112
+        t138 = t122 * t54 + t126 * t60 + t127 * t63 + t137 * t66 + t120
+        t139 = t69 * q_ref_2
+        t140 = t1 * q_ref_3
+        t141 = t74 * q_ref_2
+        t142 = (t140 / t17) - t141 * t71
+        t143 = (t113 / t17) - t141 * t80
+        t144 = (t73 / t17) - t141 * t84
+        t145 = t142 * t77 + t143 * t78 + t144 * t79
+        t146 = t89 * t140
+        t147 = t90 * t96 + t127 * t95 + t146 * t94
+        t148 = t147 * t93
+        t149 = t104 * q_ref_2
+        t150 = (t148 / t102 / t39) - t149 * t103
+        t151 = t150 / t35
+        t152 = t148 * t110
+        t153 = ((t1 * t152 * t0) / t114 / t37 / t37) - t124 * t115
+        t154 = t153 * t111 + t92 * t151 + t109 * t151 - t148 * t112
+        t155 = t142 * t54 + t145 * t60 + t146 * t63 + t154 * t66 + t139
+        t156 = t69 * q_ref_3
+        t157 = t74 * q_ref_3
+        t158 = (t82 / t17) - t157 * t71
+        t159 = (t134 / t17) - t157 * t80
+        t160 = (t113 / t17) - t157 * t84
+        t161 = t158 * t77 + t159 * t78 + t160 * t79
+        t162 = t89 * t134
+        t163 = t127 * t96 + t97 * t94 + t162 * t95
+        t164 = t163 * t93
+        t165 = t104 * q_ref_3
+        t166 = (t164 / t102 / t39) - t165 * t103
+        t167 = t166 / t35
+        t168 = t164 * t110
+        t169 = ((t1 * t168 * t0) / t114 / t37 / t37) - t115 * t140
+        t170 = t169 * t111 + t92 * t167 + t109 * t167 - t164 * t112
+        t171 = t158 * t54 + t161 * t60 + t97 * t63 + t170 * t66 + t156
+        t172 = np.where(t15, t19 * t59, 0.0)
+        t173 = np.where(t29, t32, 0.0)
+        t174 = np.where(t27, 0.0, t173)
+        t175 = np.where(t15, 0.0, t174)
+        t176 = t83 * t54 + t88 * t172 + t97 * t63 + t118 * t175 + t70
+        t177 = t123 * t54 + t126 * t172 + t98 * t63 + t137 * t175 + t120
+        t178 = t143 * t54 + t145 * t172 + t127 * t63 + t154 * t175 + t139
+        t179 = t159 * t54 + t161 * t172 + t162 * t63 + t170 * t175 + t156
+        t180 = np.where(t15, t20 * t59, 0.0)
+        t181 = np.where(t29, t33, 0.0)
+        t182 = np.where(t27, 0.0, t181)
+        t183 = np.where(t15, 0.0, t182)
+        t184 = t87 * t54 + t88 * t180 + t98 * t63 + t118 * t183 + t70
+        t185 = t125 * t54 + t126 * t180 + t128 * t63 + t137 * t183 + t120
+        t186 = t144 * t54 + t145 * t180 + t90 * t63 + t154 * t183 + t139
+        t187 = t160 * t54 + t161 * t180 + t127 * t63 + t170 * t183 + t156
+        t188 = t69 * q_0
+        t189 = t1 * q_1
+        t190 = t74 * q_0
+        t191 = (t189 / t17) - t190 * t71
+        t192 = t1 * q_2
+        t193 = (t192 / t17) - t190 * t80
+        t194 = t1 * q_3
+        t195 = (t194 / t17) - t190 * t84
+        t196 = t191 * t77 + t193 * t78 + t195 * t79
+        t197 = t89 * t189
+        t198 = t89 * t192
+        t199 = t89 * t194
+        t200 = t197 * t94 + t198 * t95 + t199 * t96
+        t201 = t200 * t93
+        t202 = t104 * q_0
+        t203 = (t201 / t102 / t39) - t202 * t103
+        t204 = t203 / t35
+        t205 = t201 * t110
+        t206 = ((t1 * t205 * t0) / t114 / t37 / t37) - t1 * t115 * q_0
+        t207 = t206 * t111 + t92 * t204 + t109 * t204 - t201 * t112
+        t208 = t191 * t54 + t196 * t60 + t197 * t63 + t207 * t66 + t188
+        t209 = t69 * q_1
+        t210 = -q_0
+        t211 = t210 * t1
+        t212 = t74 * q_1
+        t213 = (t211 / t17) - t212 * t71
+        t214 = (t194 / t17) - t212 * t80
+        t215 = -q_2
+        t216 = t1 * t215
+        t217 = (t216 / t17) - t212 * t84
+        t218 = t213 * t77 + t214 * t78 + t217 * t79
+        t219 = t211 * t89
+        t220 = t216 * t89
+        t221 = t219 * t94 + t199 * t95 + t220 * t96
+        t222 = t221 * t93
+        t223 = t104 * q_1
+        t224 = (t222 / t102 / t39) - t223 * t103
+        t225 = t224 / t35
+        t226 = t222 * t110
+        t227 = ((t1 * t226 * t0) / t114 / t37 / t37) - t115 * t189
+        t228 = t227 * t111 + t92 * t225 + t109 * t225 - t222 * t112
+        t229 = t213 * t54 + t218 * t60 + t219 * t63 + t228 * t66 + t209
+        t230 = t69 * q_2
+        t231 = -q_3
+        t232 = t1 * t231
+        t233 = t74 * q_2
+        t234 = (t232 / t17) - t233 * t71
+        t235 = (t211 / t17) - t233 * t80
+        t236 = (t189 / t17) - t233 * t84
+        t237 = t234 * t77 + t235 * t78 + t236 * t79
+        t238 = t232 * t89
+        t239 = t197 * t96 + t219 * t95 + t238 * t94
+        t240 = t239 * t93
+        t241 = t104 * q_2
+        t242 = (t240 / t102 / t39) - t241 * t103
+        t243 = t242 / t35
+        t244 = t240 * t110
+        t245 = ((t1 * t244 * t0) / t114 / t37 / t37) - t115 * t192
+        t246 = t245 * t111 + t92 * t243 + t109 * t243 - t240 * t112
+        t247 = t234 * t54 + t237 * t60 + t238 * t63 + t246 * t66 + t230
+        t248 = t69 * q_3
+        t249 = t74 * q_3
+        t250 = (t192 / t17) - t249 * t71
+        t251 = -q_1
+        t252 = t1 * t251
+        t253 = (t252 / t17) - t249 * t80
+        t254 = (t211 / t17) - t249 * t84
+        t255 = t250 * t77 + t253 * t78 + t254 * t79
+        t256 = t252 * t89
+        t257 = t219 * t96 + t198 * t94 + t256 * t95
+        t258 = t257 * t93
+        t259 = t104 * q_3
+        t260 = (t258 / t102 / t39) - t259 * t103
+        t261 = t260 / t35
+        t262 = t258 * t110
+        t263 = ((t1 * t262 * t0) / t114 / t37 / t37) - t115 * t194
+        t264 = t263 * t111 + t92 * t261 + t109 * t261 - t258 * t112
+        t265 = t250 * t54 + t255 * t60 + t198 * t63 + t264 * t66 + t248
+        t266 = t193 * t54 + t196 * t172 + t198 * t63 + t207 * t175 + t188
+        t267 = t214 * t54 + t218 * t172 + t199 * t63 + t228 * t175 + t209
+        t268 = t235 * t54 + t237 * t172 + t219 * t63 + t246 * t175 + t230
+        t269 = t253 * t54 + t255 * t172 + t256 * t63 + t264 * t175 + t248
+        t270 = t195 * t54 + t196 * t180 + t199 * t63 + t207 * t183 + t188
+        t271 = t217 * t54 + t218 * t180 + t220 * t63 + t228 * t183 + t209
+        t272 = t236 * t54 + t237 * t180 + t197 * t63 + t246 * t183 + t230
+        t273 = t254 * t54 + t255 * t180 + t219 * t63 + t264 * t183 + t248
+        ok = (
+            (t34 >= 8.636168555094445e-78)
+            & (t34 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (q_ref_0 * q_ref_0) + (q_ref_1 * q_ref_1) + (q_ref_2 * q_ref_2) + (q_ref_3 * q_ref_3)
+                <= 1.157920892373162e77
+            )
+        )
         return (
-            pack(shape, (3,), [2.0*t45, 2.0*t48, 2.0*t51]),
-            pack(shape, (3, 4), [2.0*t114, 2.0*t131, 2.0*t146, 2.0*t161, 2.0*t166, 2.0*t167, 2.0*t168, 2.0*t169, 2.0*t174, 2.0*t175, 2.0*t176, 2.0*t177]),
-            pack(shape, (3, 4), [2.0*t196, 2.0*t215, 2.0*t231, 2.0*t247, 2.0*t248, 2.0*t249, 2.0*t250, 2.0*t251, 2.0*t252, 2.0*t253, 2.0*t254, 2.0*t255]),
+            pack(shape, (3,), [2.0 * t47, 2.0 * t50, 2.0 * t53]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t119,
+                    2.0 * t138,
+                    2.0 * t155,
+                    2.0 * t171,
+                    2.0 * t176,
+                    2.0 * t177,
+                    2.0 * t178,
+                    2.0 * t179,
+                    2.0 * t184,
+                    2.0 * t185,
+                    2.0 * t186,
+                    2.0 * t187,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t208,
+                    2.0 * t229,
+                    2.0 * t247,
+                    2.0 * t265,
+                    2.0 * t266,
+                    2.0 * t267,
+                    2.0 * t268,
+                    2.0 * t269,
+                    2.0 * t270,
+                    2.0 * t271,
+                    2.0 * t272,
+                    2.0 * t273,
+                ],
+            ),
         ), ok
 
 
@@ -647,254 +825,335 @@ def _attitude_error_rotvec__full(shape, q, q_ref):
         q_ref_1 = q_ref[..., 1]
         q_ref_2 = q_ref[..., 2]
         q_ref_3 = q_ref[..., 3]
-        t0 = q_0*q_ref_0 + q_1*q_ref_1 + q_2*q_ref_2 + q_3*q_ref_3
+        t0 = q_0 * q_ref_0 + q_1 * q_ref_1 + q_2 * q_ref_2 + q_3 * q_ref_3
         t1 = np.where((t0 < 0.0), -1.0, 1.0)
-        t2 = t1*t0
-        t3 = -q_0*q_ref_1 + q_1*q_ref_0
-        t4 = q_2*q_ref_3 - q_3*q_ref_2
+        t2 = t1 * t0
+        t3 = q_1 * q_ref_0 - q_0 * q_ref_1
+        t4 = q_2 * q_ref_3 - q_3 * q_ref_2
         t5 = t3 + t4
-        t6 = t1*t5
-        t7 = -q_0*q_ref_2 + q_2*q_ref_0
-        t8 = -q_1*q_ref_3 + q_3*q_ref_1
+        t6 = t1 * t5
+        t7 = q_2 * q_ref_0 - q_0 * q_ref_2
+        t8 = q_3 * q_ref_1 - q_1 * q_ref_3
         t9 = t7 + t8
-        t10 = t1*t9
-        t11 = -q_0*q_ref_3 + q_3*q_ref_0
-        t12 = q_1*q_ref_2 - q_2*q_ref_1
+        t10 = t1 * t9
+        t11 = q_3 * q_ref_0 - q_0 * q_ref_3
+        t12 = q_1 * q_ref_2 - q_2 * q_ref_1
         t13 = t11 + t12
-        t14 = t1*t13
-        t15 = ((t2 > 0.0) & (t2 > 40.0*np.abs(t6)) & (t2 > 40.0*np.abs(t10)) & (t2 > 40.0*np.abs(t14)))
-        t16 = (~t15)
+        t14 = t1 * t13
+        t15 = (t2 > 0.0) & (t2 > 40.0 * np.abs(t6)) & (t2 > 40.0 * np.abs(t10)) & (t2 > 40.0 * np.abs(t14))
+        t16 = ~t15
         t17 = np.where(t16, 1.0, t2)
-        t18 = (t6/t17)
-        t19 = (t10/t17)
-        t20 = (t14/t17)
-        t21 = (t18*t18) + (t19*t19) + (t20*t20)
-        t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t23 = (t6 == 0.0)
-        t24 = (t10 == 0.0)
-        t25 = (t14 == 0.0)
-        t26 = (t23 & t24 & t25 & (t2 >= 0.0))
-        t27 = (~(t23 & t24 & t25))
-        t28 = (~(t16 & t27))
+        t18 = t6 / t17
+        t19 = t10 / t17
+        t20 = t14 / t17
+        t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+        t22 = 1.0 - t21 * (
+            0.3333333333333333
+            - t21
+            * (
+                0.2
+                - t21
+                * (
+                    0.14285714285714285
+                    - t21
+                    * (
+                        0.1111111111111111
+                        - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                    )
+                )
+            )
+        )
+        t23 = t6 == 0.0
+        t24 = t10 == 0.0
+        t25 = t14 == 0.0
+        t26 = t23 & t24 & t25 & (t2 >= 0.0)
+        t27 = ~(t23 & t24 & t25)
+        t28 = ~(t16 & t27)
         t29 = np.where(t28, 1.0, t6)
         t30 = np.abs(t29)
         t31 = np.where(t28, 0.0, t10)
         t32 = np.abs(t31)
         t33 = np.where(t28, 0.0, t14)
         t34 = np.abs(t33)
-        t35 = np.where(((t32 > 3.273390607896142e+150) | (t34 > 3.273390607896142e+150) | (t30 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t36 = np.where(((t32 < 3.054936363499605e-151) & (t34 < 3.054936363499605e-151) & (t30 < 3.054936363499605e-151) & (~((t29 == 0.0) & (t31 == 0.0) & (t33 == 0.0)))), 8.139666055761541e+236, t35)
-        t37 = t29*t36
-        t38 = t31*t36
-        t39 = t33*t36
+        t35 = np.where(
+            ((t32 > 3.273390607896142e150) | (t34 > 3.273390607896142e150) | (t30 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t36 = np.where(
+            (
+                (t32 < 3.054936363499605e-151)
+                & (t34 < 3.054936363499605e-151)
+                & (t30 < 3.054936363499605e-151)
+                & (~((t29 == 0.0) & (t31 == 0.0) & (t33 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t35,
+        )
+        t37 = t29 * t36
+        t38 = t31 * t36
+        t39 = t33 * t36
         t40 = np.hypot(np.hypot(t37, t38), t39)
-        t41 = np.arctan2((t40/t36), t2)
-        t42 = (t27 | (t2 >= -1.7976931348623157e+308) | (t2 <= 1.7976931348623157e+308))
-        t43 = (t37/t40)
-        t44 = np.where(t42, t43*t41, t2)
+        t41 = np.arctan2((t40 / t36), t2)
+        t42 = t27 | (t2 >= -1.7976931348623157e308) | (t2 <= 1.7976931348623157e308)
+        t43 = t37 / t40
+        t44 = np.where(t42, t43 * t41, t2)
         t45 = np.where(t26, 0.0, t44)
-        t46 = np.where(t15, t18*t22, t45)
-        t47 = (t38/t40)
-        t48 = np.where(t42, t47*t41, t2)
+        t46 = np.where(t15, t18 * t22, t45)
+        t47 = t38 / t40
+        t48 = np.where(t42, t47 * t41, t2)
         t49 = np.where(t26, 0.0, t48)
-        t50 = np.where(t15, t19*t22, t49)
-        t51 = (t39/t40)
-        t52 = np.where(t42, t51*t41, t2)
+        t50 = np.where(t15, t19 * t22, t49)
+        t51 = t39 / t40
+        t52 = np.where(t42, t51 * t41, t2)
         t53 = np.where(t26, 0.0, t52)
-        t54 = np.where(t15, t20*t22, t53)
+        t54 = np.where(t15, t20 * t22, t53)
         t55 = np.where(t15, t22, 0.0)
-        t56 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-        t57 = t21*(0.09090909090909091 - t56)
-        t58 = t21*(0.1111111111111111 - t57)
-        t59 = t21*(0.14285714285714285 - t58)
-        t60 = t21*(0.2 - t59) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t56 - 0.09090909090909091) + t57 - 0.1111111111111111) + t58 - 0.14285714285714285) + t59 - 0.2) - 0.3333333333333333
-        t61 = np.where(t15, t18*t60, 0.0)
-        t62 = (t40*t40)
-        t63 = (t1/t36/((t1*t1)*(t0*t0) + (t62/t36/t36)))
-        t64 = t43*t63
-        t65 = np.where(t42, t0*t64, 0.0)
+        t56 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+        t57 = t21 * (0.09090909090909091 - t56)
+        t58 = t21 * (0.1111111111111111 - t57)
+        t59 = t21 * (0.14285714285714285 - t58)
+        t60 = (
+            t21 * (0.2 - t59)
+            - t21
+            * (
+                t59
+                - t21
+                * (
+                    t58
+                    - t21
+                    * (
+                        t57
+                        - t21 * (t56 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t61 = np.where(t15, t18 * t60, 0.0)
+        t62 = t40 * t40
+        t63 = t1 / t36 / ((t1 * t1) * (t0 * t0) + (t62 / t36 / t36))
+        t64 = t43 * t63
+        t65 = np.where(t42, t0 * t64, 0.0)
         t66 = np.where(t26, 0.0, t65)
         t67 = np.where(t15, 0.0, t66)
         t68 = np.where(t42, t41, 0.0)
         t69 = np.where(t26, 0.0, t68)
         t70 = np.where(t15, 0.0, t69)
-        t71 = np.where(t42, -t40*t64, t1)
+        t71 = np.where(t42, -t40 * t64, t1)
         t72 = np.where(t26, 0.0, t71)
         t73 = np.where(t15, 0.0, t72)
-        t74 = (t6/t17/t17)
+        t74 = t6 / t17 / t17
         t75 = -q_ref_1
-        t76 = t1*t75
+        t76 = t75 * t1
         t77 = np.where(t16, 0.0, t1)
-        t78 = t77*q_ref_0
-        t79 = (t76/t17) - t78*t74
-        t80 = 2.0*t18
-        t81 = 2.0*t19
-        t82 = 2.0*t20
-        t83 = (t10/t17/t17)
+        t78 = t77 * q_ref_0
+        t79 = (t76 / t17) - t78 * t74
+        t80 = 2.0 * t18
+        t81 = 2.0 * t19
+        t82 = 2.0 * t20
+        t83 = t10 / t17 / t17
         t84 = -q_ref_2
-        t85 = t1*t84
-        t86 = (t85/t17) - t78*t83
-        t87 = (t14/t17/t17)
+        t85 = t1 * t84
+        t86 = (t85 / t17) - t78 * t83
+        t87 = t14 / t17 / t17
         t88 = -q_ref_3
-        t89 = t1*t88
-        t90 = (t89/t17) - t78*t87
-        t91 = t79*t80 + t86*t81 + t90*t82
+        t89 = t1 * t88
+        t90 = (t89 / t17) - t78 * t87
+        t91 = t79 * t80 + t86 * t81 + t90 * t82
         t92 = np.where(t28, 0.0, 1.0)
-        t93 = t76*t92
-        t94 = t93*t36
-        t95 = t85*t92
-        t96 = t95*t36
-        t97 = t89*t92
-        t98 = t97*t36
-        t99 = ((t37*t94)/t40) + ((t38*t96)/t40) + ((t39*t98)/t40)
-        t100 = (t37/t62)
-        t101 = (t94/t40) - t99*t100
-        t102 = t79*t55 + t91*t61 + t99*t67 + t101*t70 + t73*q_ref_0
-        t103 = t1*q_ref_0
-        t104 = t77*q_ref_1
-        t105 = -t104*t74 + (t103/t17)
-        t106 = (t89/t17) - t104*t83
-        t107 = t1*q_ref_2
-        t108 = (t107/t17) - t104*t87
-        t109 = t105*t80 + t106*t81 + t108*t82
-        t110 = t92*t103
-        t111 = t110*t36
-        t112 = t107*t92
-        t113 = t112*t36
-        t114 = ((t37*t111)/t40) + ((t38*t98)/t40) + ((t39*t113)/t40)
-        t115 = (t111/t40) - t114*t100
-        t116 = t105*t55 + t109*t61 + t114*t67 + t115*t70 + t73*q_ref_1
-        t117 = t1*q_ref_3
-        t118 = t77*q_ref_2
-        t119 = (t117/t17) - t118*t74
-        t120 = -t118*t83 + (t103/t17)
-        t121 = (t76/t17) - t118*t87
-        t122 = t119*t80 + t120*t81 + t121*t82
-        t123 = t117*t92
-        t124 = t123*t36
-        t125 = ((t37*t124)/t40) + ((t94*t39)/t40) + ((t111*t38)/t40)
-        t126 = (t124/t40) - t125*t100
-        t127 = t119*t55 + t122*t61 + t125*t67 + t126*t70 + t73*q_ref_2
-        t128 = t77*q_ref_3
-        t129 = (t85/t17) - t128*t74
-        t130 = t1*q_ref_1
-        t131 = (t130/t17) - t128*t83
-        t132 = -t128*t87 + (t103/t17)
-        t133 = t129*t80 + t131*t81 + t132*t82
-        t134 = t130*t92
-        t135 = t134*t36
-        t136 = ((t37*t96)/t40) + ((t111*t39)/t40) + ((t38*t135)/t40)
-        t137 = (t96/t40) - t136*t100
-        t138 = t129*t55 + t133*t61 + t136*t67 + t137*t70 + t73*q_ref_3
-        t139 = np.where(t15, t19*t60, 0.0)
-        t140 = t47*t63
-        t141 = np.where(t42, t0*t140, 0.0)
+        t93 = t76 * t92
+        t94 = t93 * t36
+        t95 = t85 * t92
+        t96 = t95 * t36
+        t97 = t89 * t92
+        t98 = t97 * t36
+        t99 = ((t37 * t94) / t40) + ((t38 * t96) / t40) + ((t39 * t98) / t40)
+        t100 = t37 / t62
+        t101 = (t94 / t40) - t99 * t100
+        t102 = t79 * t55 + t91 * t61 + t99 * t67 + t101 * t70 + t73 * q_ref_0
+        t103 = t1 * q_ref_0
+        t104 = t77 * q_ref_1
+        t105 = (t103 / t17) - t104 * t74
+        t106 = (t89 / t17) - t104 * t83
+        t107 = t1 * q_ref_2
+        t108 = (t107 / t17) - t104 * t87
+        t109 = t105 * t80 + t106 * t81 + t108 * t82
+        t110 = t92 * t103
+        t111 = t110 * t36
+        t112 = t107 * t92
+        t113 = t112 * t36
+        t114 = ((t37 * t111) / t40) + ((t38 * t98) / t40) + ((t39 * t113) / t40)
+        t115 = (t111 / t40) - t114 * t100
+        t116 = t105 * t55 + t109 * t61 + t114 * t67 + t115 * t70 + t73 * q_ref_1
+        t117 = t1 * q_ref_3
+        t118 = t77 * q_ref_2
+        t119 = (t117 / t17) - t118 * t74
+        t120 = (t103 / t17) - t118 * t83
+        t121 = (t76 / t17) - t118 * t87
+        t122 = t119 * t80 + t120 * t81 + t121 * t82
+        t123 = t117 * t92
+        t124 = t123 * t36
+        t125 = ((t37 * t124) / t40) + ((t94 * t39) / t40) + ((t111 * t38) / t40)
+        t126 = (t124 / t40) - t125 * t100
+        t127 = t119 * t55 + t122 * t61 + t125 * t67 + t126 * t70 + t73 * q_ref_2
+        t128 = t77 * q_ref_3
+        t129 = (t85 / t17) - t128 * t74
+        t130 = t1 * q_ref_1
+        t131 = (t130 / t17) - t128 * t83
+        t132 = (t103 / t17) - t128 * t87
+        t133 = t129 * t80 + t131 * t81 + t132 * t82
+        t134 = t130 * t92
+        t135 = t134 * t36
+        t136 = ((t37 * t96) / t40) + ((t111 * t39) / t40) + ((t38 * t135) / t40)
+        t137 = (t96 / t40) - t136 * t100
+        t138 = t129 * t55 + t133 * t61 + t136 * t67 + t137 * t70 + t73 * q_ref_3
+        t139 = np.where(t15, t19 * t60, 0.0)
+        t140 = t47 * t63
+        t141 = np.where(t42, t0 * t140, 0.0)
         t142 = np.where(t26, 0.0, t141)
         t143 = np.where(t15, 0.0, t142)
-        t144 = np.where(t42, -t40*t140, t1)
+        t144 = np.where(t42, -t40 * t140, t1)
         t145 = np.where(t26, 0.0, t144)
         t146 = np.where(t15, 0.0, t145)
-        t147 = (t38/t62)
-        t148 = (t96/t40) - t99*t147
-        t149 = t86*t55 + t91*t139 + t99*t143 + t148*t70 + t146*q_ref_0
-        t150 = (t98/t40) - t114*t147
-        t151 = t106*t55 + t109*t139 + t114*t143 + t150*t70 + t146*q_ref_1
-        t152 = (t111/t40) - t125*t147
-        t153 = t120*t55 + t122*t139 + t125*t143 + t152*t70 + t146*q_ref_2
-        t154 = (t135/t40) - t136*t147
-        t155 = t131*t55 + t133*t139 + t136*t143 + t154*t70 + t146*q_ref_3
-        t156 = np.where(t15, t20*t60, 0.0)
-        t157 = t51*t63
-        t158 = np.where(t42, t0*t157, 0.0)
+        t147 = t38 / t62
+        t148 = (t96 / t40) - t99 * t147
+        t149 = t86 * t55 + t91 * t139 + t99 * t143 + t148 * t70 + t146 * q_ref_0
+        t150 = (t98 / t40) - t114 * t147
+        t151 = t106 * t55 + t109 * t139 + t114 * t143 + t150 * t70 + t146 * q_ref_1
+        t152 = (t111 / t40) - t125 * t147
+        t153 = t120 * t55 + t122 * t139 + t125 * t143 + t152 * t70 + t146 * q_ref_2
+        t154 = (t135 / t40) - t136 * t147
+        t155 = t131 * t55 + t133 * t139 + t136 * t143 + t154 * t70 + t146 * q_ref_3
+        t156 = np.where(t15, t20 * t60, 0.0)
+        t157 = t51 * t63
+        t158 = np.where(t42, t0 * t157, 0.0)
         t159 = np.where(t26, 0.0, t158)
         t160 = np.where(t15, 0.0, t159)
-        t161 = np.where(t42, -t40*t157, t1)
+        t161 = np.where(t42, -t40 * t157, t1)
         t162 = np.where(t26, 0.0, t161)
         t163 = np.where(t15, 0.0, t162)
-        t164 = (t39/t62)
-        t165 = (t98/t40) - t99*t164
-        t166 = t90*t55 + t91*t156 + t99*t160 + t165*t70 + t163*q_ref_0
-        t167 = (t113/t40) - t114*t164
-        t168 = t108*t55 + t109*t156 + t114*t160 + t167*t70 + t163*q_ref_1
-        t169 = (t94/t40) - t125*t164
-        t170 = t121*t55 + t122*t156 + t125*t160 + t169*t70 + t163*q_ref_2
-        t171 = (t111/t40) - t136*t164
-        t172 = t132*t55 + t133*t156 + t136*t160 + t171*t70 + t163*q_ref_3
-        t173 = t1*q_1
-        t174 = t77*q_0
-        t175 = -t174*t74 + (t173/t17)
-        t176 = t1*q_2
-        t177 = -t174*t83 + (t176/t17)
-        t178 = t1*q_3
-        t179 = -t174*t87 + (t178/t17)
-        t180 = t175*t80 + t177*t81 + t179*t82
-        t181 = t92*t173
-        t182 = t181*t36
-        t183 = t92*t176
-        t184 = t183*t36
-        t185 = t92*t178
-        t186 = t185*t36
-        t187 = ((t37*t182)/t40) + ((t38*t184)/t40) + ((t39*t186)/t40)
-        t188 = (t182/t40) - t187*t100
-        t189 = t175*t55 + t180*t61 + t187*t67 + t188*t70 + t73*q_0
+        t164 = t39 / t62
+        t165 = (t98 / t40) - t99 * t164
+        t166 = t90 * t55 + t91 * t156 + t99 * t160 + t165 * t70 + t163 * q_ref_0
+        t167 = (t113 / t40) - t114 * t164
+        t168 = t108 * t55 + t109 * t156 + t114 * t160 + t167 * t70 + t163 * q_ref_1
+        t169 = (t94 / t40) - t125 * t164
+        t170 = t121 * t55 + t122 * t156 + t125 * t160 + t169 * t70 + t163 * q_ref_2
+        t171 = (t111 / t40) - t136 * t164
+        t172 = t132 * t55 + t133 * t156 + t136 * t160 + t171 * t70 + t163 * q_ref_3
+        t173 = t1 * q_1
+        t174 = t77 * q_0
+        t175 = (t173 / t17) - t174 * t74
+        t176 = t1 * q_2
+        t177 = (t176 / t17) - t174 * t83
+        t178 = t1 * q_3
+        t179 = (t178 / t17) - t174 * t87
+        t180 = t175 * t80 + t177 * t81 + t179 * t82
+        t181 = t92 * t173
+        t182 = t181 * t36
+        t183 = t92 * t176
+        t184 = t183 * t36
+        t185 = t92 * t178
+        t186 = t185 * t36
+        t187 = ((t37 * t182) / t40) + ((t38 * t184) / t40) + ((t39 * t186) / t40)
+        t188 = (t182 / t40) - t187 * t100
+        t189 = t175 * t55 + t180 * t61 + t187 * t67 + t188 * t70 + t73 * q_0
         t190 = -q_0
-        t191 = t1*t190
-        t192 = t77*q_1
-        t193 = (t191/t17) - t192*t74
-        t194 = -t192*t83 + (t178/t17)
+        t191 = t190 * t1
+        t192 = t77 * q_1
+        t193 = (t191 / t17) - t192 * t74
+        t194 = (t178 / t17) - t192 * t83
         t195 = -q_2
-        t196 = t1*t195
-        t197 = (t196/t17) - t192*t87
-        t198 = t193*t80 + t194*t81 + t197*t82
-        t199 = t191*t92
-        t200 = t199*t36
-        t201 = t196*t92
-        t202 = t201*t36
-        t203 = ((t37*t200)/t40) + ((t38*t186)/t40) + ((t39*t202)/t40)
-        t204 = (t200/t40) - t203*t100
-        t205 = t193*t55 + t198*t61 + t203*t67 + t204*t70 + t73*q_1
+        t196 = t1 * t195
+        t197 = (t196 / t17) - t192 * t87
+        t198 = t193 * t80 + t194 * t81 + t197 * t82
+        t199 = t191 * t92
+        t200 = t199 * t36
+        t201 = t196 * t92
+        t202 = t201 * t36
+        t203 = ((t37 * t200) / t40) + ((t38 * t186) / t40) + ((t39 * t202) / t40)
+        t204 = (t200 / t40) - t203 * t100
+        t205 = t193 * t55 + t198 * t61 + t203 * t67 + t204 * t70 + t73 * q_1
         t206 = -q_3
-        t207 = t1*t206
-        t208 = t77*q_2
-        t209 = (t207/t17) - t208*t74
-        t210 = (t191/t17) - t208*t83
-        t211 = -t208*t87 + (t173/t17)
-        t212 = t209*t80 + t210*t81 + t211*t82
-        t213 = t207*t92
-        t214 = t213*t36
-        t215 = ((t37*t214)/t40) + ((t182*t39)/t40) + ((t200*t38)/t40)
-        t216 = (t214/t40) - t215*t100
-        t217 = t209*t55 + t212*t61 + t215*t67 + t216*t70 + t73*q_2
-        t218 = t77*q_3
-        t219 = -t218*t74 + (t176/t17)
+        t207 = t1 * t206
+        t208 = t77 * q_2
+        t209 = (t207 / t17) - t208 * t74
+        t210 = (t191 / t17) - t208 * t83
+        t211 = (t173 / t17) - t208 * t87
+        t212 = t209 * t80 + t210 * t81 + t211 * t82
+        t213 = t207 * t92
+        t214 = t213 * t36
+        t215 = ((t37 * t214) / t40) + ((t182 * t39) / t40) + ((t200 * t38) / t40)
+        t216 = (t214 / t40) - t215 * t100
+        t217 = t209 * t55 + t212 * t61 + t215 * t67 + t216 * t70 + t73 * q_2
+        t218 = t77 * q_3
+        t219 = (t176 / t17) - t218 * t74
         t220 = -q_1
-        t221 = t1*t220
-        t222 = (t221/t17) - t218*t83
-        t223 = (t191/t17) - t218*t87
-        t224 = t219*t80 + t222*t81 + t223*t82
-        t225 = t221*t92
-        t226 = t225*t36
-        t227 = ((t37*t184)/t40) + ((t200*t39)/t40) + ((t38*t226)/t40)
-        t228 = (t184/t40) - t227*t100
-        t229 = t219*t55 + t224*t61 + t227*t67 + t228*t70 + t73*q_3
-        t230 = (t184/t40) - t187*t147
-        t231 = t177*t55 + t180*t139 + t187*t143 + t230*t70 + t146*q_0
-        t232 = (t186/t40) - t203*t147
-        t233 = t194*t55 + t198*t139 + t203*t143 + t232*t70 + t146*q_1
-        t234 = (t200/t40) - t215*t147
-        t235 = t210*t55 + t212*t139 + t215*t143 + t234*t70 + t146*q_2
-        t236 = (t226/t40) - t227*t147
-        t237 = t222*t55 + t224*t139 + t227*t143 + t236*t70 + t146*q_3
-        t238 = (t186/t40) - t187*t164
-        t239 = t179*t55 + t180*t156 + t187*t160 + t238*t70 + t163*q_0
-        t240 = (t202/t40) - t203*t164
-        t241 = t197*t55 + t198*t156 + t203*t160 + t240*t70 + t163*q_1
-        t242 = (t182/t40) - t215*t164
-        t243 = t211*t55 + t212*t156 + t215*t160 + t242*t70 + t163*q_2
-        t244 = (t200/t40) - t227*t164
-        t245 = t223*t55 + t224*t156 + t227*t160 + t244*t70 + t163*q_3
+        t221 = t1 * t220
+        t222 = (t221 / t17) - t218 * t83
+        t223 = (t191 / t17) - t218 * t87
+        t224 = t219 * t80 + t222 * t81 + t223 * t82
+        t225 = t221 * t92
+        t226 = t225 * t36
+        t227 = ((t37 * t184) / t40) + ((t200 * t39) / t40) + ((t38 * t226) / t40)
+        t228 = (t184 / t40) - t227 * t100
+        t229 = t219 * t55 + t224 * t61 + t227 * t67 + t228 * t70 + t73 * q_3
+        t230 = (t184 / t40) - t187 * t147
+        t231 = t177 * t55 + t180 * t139 + t187 * t143 + t230 * t70 + t146 * q_0
+        t232 = (t186 / t40) - t203 * t147
+        t233 = t194 * t55 + t198 * t139 + t203 * t143 + t232 * t70 + t146 * q_1
+        t234 = (t200 / t40) - t215 * t147
+        t235 = t210 * t55 + t212 * t139 + t215 * t143 + t234 * t70 + t146 * q_2
+        t236 = (t226 / t40) - t227 * t147
+        t237 = t222 * t55 + t224 * t139 + t227 * t143 + t236 * t70 + t146 * q_3
+        t238 = (t186 / t40) - t187 * t164
+        t239 = t179 * t55 + t180 * t156 + t187 * t160 + t238 * t70 + t163 * q_0
+        t240 = (t202 / t40) - t203 * t164
+        t241 = t197 * t55 + t198 * t156 + t203 * t160 + t240 * t70 + t163 * q_1
+        t242 = (t182 / t40) - t215 * t164
+        t243 = t211 * t55 + t212 * t156 + t215 * t160 + t242 * t70 + t163 * q_2
+        t244 = (t200 / t40) - t227 * t164
+        t245 = t223 * t55 + t224 * t156 + t227 * t160 + t244 * t70 + t163 * q_3
         return (
-            pack(shape, (3,), [2.0*t46, 2.0*t50, 2.0*t54]),
-            pack(shape, (3, 4), [2.0*t102, 2.0*t116, 2.0*t127, 2.0*t138, 2.0*t149, 2.0*t151, 2.0*t153, 2.0*t155, 2.0*t166, 2.0*t168, 2.0*t170, 2.0*t172]),
-            pack(shape, (3, 4), [2.0*t189, 2.0*t205, 2.0*t217, 2.0*t229, 2.0*t231, 2.0*t233, 2.0*t235, 2.0*t237, 2.0*t239, 2.0*t241, 2.0*t243, 2.0*t245]),
+            pack(shape, (3,), [2.0 * t46, 2.0 * t50, 2.0 * t54]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t102,
+                    2.0 * t116,
+                    2.0 * t127,
+                    2.0 * t138,
+                    2.0 * t149,
+                    2.0 * t151,
+                    2.0 * t153,
+                    2.0 * t155,
+                    2.0 * t166,
+                    2.0 * t168,
+                    2.0 * t170,
+                    2.0 * t172,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t189,
+                    2.0 * t205,
+                    2.0 * t217,
+                    2.0 * t229,
+                    2.0 * t231,
+                    2.0 * t233,
+                    2.0 * t235,
+                    2.0 * t237,
+                    2.0 * t239,
+                    2.0 * t241,
+                    2.0 * t243,
+                    2.0 * t245,
+                ],
+            ),
         ), True

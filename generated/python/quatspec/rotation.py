@@ -36,7 +36,13 @@ def rotate(q, v):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, v,), shape = prepare(
+    (
+        (
+            q,
+            v,
+        ),
+        shape,
+    ) = prepare(
         "rotate",
         (
             ("q", q, (4,)),
@@ -51,7 +57,7 @@ def rotate(q, v):
             (v, (3,)),
         ),
         "qs_rotate_batch",
-        ((3,), ),
+        ((3,),),
         None,
     )
 
@@ -65,11 +71,19 @@ def _rotate(shape, q, v):
         v_0 = v[..., 0]
         v_1 = v[..., 1]
         v_2 = v[..., 2]
-        t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-        t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-        t2 = 2.0*q_0
+        t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+        t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+        t2 = 2.0 * q_0
         return (
-            pack(shape, (3,), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+            pack(
+                shape,
+                (3,),
+                [
+                    t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                    t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
+                    t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+                ],
+            ),
         ), True
 
 
@@ -81,7 +95,13 @@ def rotate_with_jacobians(q, v):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> has shape (..., 3, size of arg), row-major.
     """
-    (q, v,), shape = prepare(
+    (
+        (
+            q,
+            v,
+        ),
+        shape,
+    ) = prepare(
         "rotate",
         (
             ("q", q, (4,)),
@@ -96,7 +116,11 @@ def rotate_with_jacobians(q, v):
             (v, (3,)),
         ),
         "qs_rotate_with_jacobians_batch",
-        ((3,), (3, 4), (3, 3), ),
+        (
+            (3,),
+            (3, 4),
+            (3, 3),
+        ),
         None,
     )
 
@@ -110,30 +134,50 @@ def _rotate_with_jacobians(shape, q, v):
         v_0 = v[..., 0]
         v_1 = v[..., 1]
         v_2 = v[..., 2]
-        t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-        t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-        t2 = 2.0*q_0
-        t3 = 2.0*v_1
-        t4 = 2.0*v_0
-        t5 = 2.0*v_2
-        t6 = -t3*q_3 + t4*q_0 + t5*q_2
-        t7 = t3*q_1 - t4*q_2 + t5*q_0
-        t8 = t3*q_0 + t4*q_3 - 2.0*q_1*v_2
-        t9 = (q_1*q_1)
-        t10 = (q_2*q_2)
-        t11 = -t10
-        t12 = (q_0*q_0)
-        t13 = (q_3*q_3)
-        t14 = -t13 + t12
-        t15 = t2*q_3
-        t16 = t2*q_2
-        t17 = 2.0*q_1
-        t18 = -t9
-        t19 = t2*q_1
+        t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+        t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+        t2 = 2.0 * q_0
+        t3 = 2.0 * v_1
+        t4 = 2.0 * v_0
+        t5 = 2.0 * v_2
+        t6 = t4 * q_0 + t5 * q_2 - t3 * q_3
+        t7 = t3 * q_1 + t5 * q_0 - t4 * q_2
+        t8 = t3 * q_0 + t4 * q_3 - 2.0 * q_1 * v_2
+        t9 = q_1 * q_1
+        t10 = q_2 * q_2
+        t11 = q_0 * q_0
+        t12 = q_3 * q_3
+        t13 = t11 - t12
+        t14 = t2 * q_3
+        t15 = t2 * q_2
+        t16 = 2.0 * q_1
+        t17 = t2 * q_1
         return (
-            pack(shape, (3,), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+            pack(
+                shape,
+                (3,),
+                [
+                    t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                    t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
+                    t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+                ],
+            ),
             pack(shape, (3, 4), [t6, t0, t7, -t8, t8, -t7, t0, t6, t7, t8, -t6, t0]),
-            pack(shape, (3, 3), [t14 + t9 + t11, -t15 + 2.0*q_1*q_2, t16 + t17*q_3, t15 + t17*q_2, t14 + t18 + t10, -t19 + 2.0*q_2*q_3, -t16 + 2.0*q_1*q_3, t19 + 2.0*q_2*q_3, t13 + t18 + t11 + t12]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t13 + t9 - t10,
+                    2.0 * q_1 * q_2 - t14,
+                    t15 + t16 * q_3,
+                    t14 + t16 * q_2,
+                    t13 + t10 - t9,
+                    2.0 * q_2 * q_3 - t17,
+                    2.0 * q_1 * q_3 - t15,
+                    t17 + 2.0 * q_2 * q_3,
+                    t12 + t11 - t9 - t10,
+                ],
+            ),
         ), True
 
 
@@ -146,18 +190,14 @@ def to_matrix(q):
     """
     (q,), shape = prepare(
         "to_matrix",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_matrix,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_matrix_batch",
-        ((3, 3), ),
+        ((3, 3),),
         None,
     )
 
@@ -168,20 +208,32 @@ def _to_matrix(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_1*q_1)
-        t1 = (q_2*q_2)
-        t2 = -t1
-        t3 = (q_0*q_0)
-        t4 = (q_3*q_3)
-        t5 = t3 - t4
-        t6 = 2.0*q_0
-        t7 = t6*q_3
-        t8 = t6*q_2
-        t9 = 2.0*q_1
-        t10 = -t0
-        t11 = t6*q_1
+        t0 = q_1 * q_1
+        t1 = q_2 * q_2
+        t2 = q_0 * q_0
+        t3 = q_3 * q_3
+        t4 = t2 - t3
+        t5 = 2.0 * q_0
+        t6 = t5 * q_3
+        t7 = t5 * q_2
+        t8 = 2.0 * q_1
+        t9 = t5 * q_1
         return (
-            pack(shape, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t0 + t4 - t1,
+                    2.0 * q_1 * q_2 - t6,
+                    t7 + t8 * q_3,
+                    t6 + t8 * q_2,
+                    t1 + t4 - t0,
+                    2.0 * q_2 * q_3 - t9,
+                    2.0 * q_1 * q_3 - t7,
+                    t9 + 2.0 * q_2 * q_3,
+                    t2 + t3 - t0 - t1,
+                ],
+            ),
         ), True
 
 
@@ -195,18 +247,17 @@ def to_matrix_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_matrix",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_matrix_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_matrix_with_jacobians_batch",
-        ((3, 3), (9, 4), ),
+        (
+            (3, 3),
+            (9, 4),
+        ),
         None,
     )
 
@@ -217,27 +268,78 @@ def _to_matrix_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_1*q_1)
-        t1 = (q_2*q_2)
-        t2 = -t1
-        t3 = (q_0*q_0)
-        t4 = (q_3*q_3)
-        t5 = t3 - t4
-        t6 = 2.0*q_0
-        t7 = t6*q_3
-        t8 = t6*q_2
-        t9 = 2.0*q_1
-        t10 = -t0
-        t11 = t6*q_1
-        t12 = 2.0*q_2
-        t13 = -t12
-        t14 = 2.0*q_3
-        t15 = -t14
-        t16 = -2.0*q_0
-        t17 = -2.0*q_1
+        t0 = q_1 * q_1
+        t1 = q_2 * q_2
+        t2 = q_0 * q_0
+        t3 = q_3 * q_3
+        t4 = t2 - t3
+        t5 = 2.0 * q_0
+        t6 = t5 * q_3
+        t7 = t5 * q_2
+        t8 = 2.0 * q_1
+        t9 = t5 * q_1
+        t10 = 2.0 * q_2
+        t11 = 2.0 * q_3
+        t12 = -2.0 * q_0
+        t13 = -2.0 * q_1
         return (
-            pack(shape, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
-            pack(shape, (9, 4), [t6, t9, t13, t15, t15, t12, t9, t16, t12, t14, t6, t9, t14, t12, t9, t6, t6, t17, t12, t15, t17, t16, t14, t12, t13, t14, t16, t9, t9, t6, t14, t12, t6, t17, t13, t14]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t0 + t4 - t1,
+                    2.0 * q_1 * q_2 - t6,
+                    t7 + t8 * q_3,
+                    t6 + t8 * q_2,
+                    t1 + t4 - t0,
+                    2.0 * q_2 * q_3 - t9,
+                    2.0 * q_1 * q_3 - t7,
+                    t9 + 2.0 * q_2 * q_3,
+                    t2 + t3 - t0 - t1,
+                ],
+            ),
+            pack(
+                shape,
+                (9, 4),
+                [
+                    t5,
+                    t8,
+                    -t10,
+                    -t11,
+                    -t11,
+                    t10,
+                    t8,
+                    t12,
+                    t10,
+                    t11,
+                    t5,
+                    t8,
+                    t11,
+                    t10,
+                    t8,
+                    t5,
+                    t5,
+                    t13,
+                    t10,
+                    -t11,
+                    t13,
+                    t12,
+                    t11,
+                    t10,
+                    -t10,
+                    t11,
+                    t12,
+                    t8,
+                    t8,
+                    t5,
+                    t11,
+                    t10,
+                    t5,
+                    t13,
+                    -t10,
+                    t11,
+                ],
+            ),
         ), True
 
 
@@ -250,18 +352,14 @@ def from_matrix(R):
     """
     (R,), shape = prepare(
         "from_matrix",
-        (
-            ("R", R, (3, 3)),
-        ),
+        (("R", R, (3, 3)),),
     )
     return blocked(
         _from_matrix,
         shape,
-        (
-            (R, (3, 3)),
-        ),
+        ((R, (3, 3)),),
         "qs_from_matrix_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -279,56 +377,53 @@ def _from_matrix(shape, R):
         R_8 = R[..., 2, 2]
         t0 = R_0 + R_8
         t1 = R_4 + t0
-        t2 = ((R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1))
-        t3 = (~t2)
+        t2 = (R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1)
+        t3 = ~t2
         t4 = np.where(t3, 1.0, t1 + 1.0)
         t5 = np.sqrt(t4)
-        t6 = (t3 & (R_0 >= R_4) & (R_0 >= R_8))
-        t7 = -0.5*R_5 + (0.5)*R_7
-        t8 = (~t6)
-        t9 = -R_4
-        t10 = R_0 - R_8
-        t11 = np.where(t8, 1.0, t9 + t10 + 1.0)
-        t12 = np.sqrt(t11)
-        t13 = (t3 & t8 & (R_4 >= R_8))
-        t14 = R_2 - R_6
-        t15 = (~t13)
-        t16 = np.where(t15, 1.0, -t0 - t9 + 1.0)
-        t17 = np.sqrt(t16)
-        t18 = ((0.5)/t17)
-        t19 = -R_1 + R_3
-        t20 = np.where((~(t3 & t8 & t15)), 1.0, -R_4 - t10 + 1.0)
-        t21 = np.sqrt(t20)
-        t22 = ((0.5)/t21)
-        t23 = np.where(t13, t14*t18, t19*t22)
-        t24 = np.where(t6, (t7/t12), t23)
-        t25 = np.where(t2, (0.5)*t5, t24)
-        t26 = (t25 < 0.0)
-        t27 = np.where(t26, -t25, t25)
-        t28 = R_1 + R_3
-        t29 = R_2 + R_6
-        t30 = np.where(t13, t18*t28, t22*t29)
-        t31 = np.where(t6, (0.5)*t12, t30)
-        t32 = np.where(t2, (t7/t5), t31)
-        t33 = ((t25 >= -1.7976931348623157e+308) | (t25 <= 1.7976931348623157e+308))
-        t34 = np.where(t33, t32, t25)
-        t35 = np.where(t26, -t32, t34)
-        t36 = ((0.5)/t5)
-        t37 = ((0.5)/t12)
-        t38 = R_5 + R_7
-        t39 = np.where(t13, (0.5)*t17, t22*t38)
-        t40 = np.where(t6, t28*t37, t39)
-        t41 = np.where(t2, t14*t36, t40)
-        t42 = np.where(t33, t41, t25)
-        t43 = np.where(t26, -t41, t42)
-        t44 = np.where(t13, t18*t38, (0.5)*t21)
-        t45 = np.where(t6, t29*t37, t44)
-        t46 = np.where(t2, t19*t36, t45)
-        t47 = np.where(t33, t46, t25)
-        t48 = np.where(t26, -t46, t47)
-        return (
-            pack(shape, (4,), [t27, t35, t43, t48]),
-        ), True
+        t6 = t3 & (R_0 >= R_4) & (R_0 >= R_8)
+        t7 = (0.5) * R_7 - 0.5 * R_5
+        t8 = ~t6
+        t9 = R_0 - R_8
+        t10 = np.where(t8, 1.0, t9 + 1.0 - R_4)
+        t11 = np.sqrt(t10)
+        t12 = t3 & t8 & (R_4 >= R_8)
+        t13 = R_2 - R_6
+        t14 = ~t12
+        t15 = np.where(t14, 1.0, R_4 + 1.0 - t0)
+        t16 = np.sqrt(t15)
+        t17 = (0.5) / t16
+        t18 = R_3 - R_1
+        t19 = np.where((~(t3 & t8 & t14)), 1.0, 1.0 - R_4 - t9)
+        t20 = np.sqrt(t19)
+        t21 = (0.5) / t20
+        t22 = np.where(t12, t13 * t17, t18 * t21)
+        t23 = np.where(t6, (t7 / t11), t22)
+        t24 = np.where(t2, (0.5) * t5, t23)
+        t25 = t24 < 0.0
+        t26 = np.where(t25, -t24, t24)
+        t27 = R_1 + R_3
+        t28 = R_2 + R_6
+        t29 = np.where(t12, t17 * t27, t21 * t28)
+        t30 = np.where(t6, (0.5) * t11, t29)
+        t31 = np.where(t2, (t7 / t5), t30)
+        t32 = (t24 >= -1.7976931348623157e308) | (t24 <= 1.7976931348623157e308)
+        t33 = np.where(t32, t31, t24)
+        t34 = np.where(t25, -t31, t33)
+        t35 = (0.5) / t5
+        t36 = (0.5) / t11
+        t37 = R_5 + R_7
+        t38 = np.where(t12, (0.5) * t16, t21 * t37)
+        t39 = np.where(t6, t27 * t36, t38)
+        t40 = np.where(t2, t13 * t35, t39)
+        t41 = np.where(t32, t40, t24)
+        t42 = np.where(t25, -t40, t41)
+        t43 = np.where(t12, t17 * t37, (0.5) * t20)
+        t44 = np.where(t6, t28 * t36, t43)
+        t45 = np.where(t2, t18 * t35, t44)
+        t46 = np.where(t32, t45, t24)
+        t47 = np.where(t25, -t45, t46)
+        return (pack(shape, (4,), [t26, t34, t42, t47]),), True
 
 
 def from_matrix_with_jacobians(R):
@@ -341,18 +436,17 @@ def from_matrix_with_jacobians(R):
     """
     (R,), shape = prepare(
         "from_matrix",
-        (
-            ("R", R, (3, 3)),
-        ),
+        (("R", R, (3, 3)),),
     )
     return blocked(
         _from_matrix_with_jacobians,
         shape,
-        (
-            (R, (3, 3)),
-        ),
+        ((R, (3, 3)),),
         "qs_from_matrix_with_jacobians_batch",
-        ((4,), (4, 9), ),
+        (
+            (4,),
+            (4, 9),
+        ),
         None,
     )
 
@@ -370,180 +464,220 @@ def _from_matrix_with_jacobians(shape, R):
         R_8 = R[..., 2, 2]
         t0 = R_0 + R_8
         t1 = R_4 + t0
-        t2 = ((R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1))
-        t3 = (~t2)
+        t2 = (R_0 <= t1) & (R_4 <= t1) & (R_8 <= t1)
+        t3 = ~t2
         t4 = np.where(t3, 1.0, t1 + 1.0)
         t5 = np.sqrt(t4)
-        t6 = (t3 & (R_0 >= R_4) & (R_0 >= R_8))
-        t7 = -0.5*R_5 + (0.5)*R_7
-        t8 = (~t6)
-        t9 = -R_4
-        t10 = R_0 - R_8
-        t11 = np.where(t8, 1.0, t9 + t10 + 1.0)
-        t12 = np.sqrt(t11)
-        t13 = (t3 & t8 & (R_4 >= R_8))
-        t14 = R_2 - R_6
-        t15 = (~t13)
-        t16 = np.where(t15, 1.0, -t0 - t9 + 1.0)
-        t17 = np.sqrt(t16)
-        t18 = ((0.5)/t17)
-        t19 = -R_1 + R_3
-        t20 = np.where((~(t3 & t8 & t15)), 1.0, -R_4 - t10 + 1.0)
-        t21 = np.sqrt(t20)
-        t22 = ((0.5)/t21)
-        t23 = np.where(t13, t14*t18, t19*t22)
-        t24 = np.where(t6, (t7/t12), t23)
-        t25 = np.where(t2, (0.5)*t5, t24)
-        t26 = (t25 < 0.0)
-        t27 = np.where(t26, -t25, t25)
-        t28 = R_1 + R_3
-        t29 = R_2 + R_6
-        t30 = np.where(t13, t18*t28, t22*t29)
-        t31 = np.where(t6, (0.5)*t12, t30)
-        t32 = np.where(t2, (t7/t5), t31)
-        t33 = ((t25 >= -1.7976931348623157e+308) | (t25 <= 1.7976931348623157e+308))
-        t34 = np.where(t33, t32, t25)
-        t35 = np.where(t26, -t32, t34)
-        t36 = ((0.5)/t5)
-        t37 = ((0.5)/t12)
-        t38 = R_5 + R_7
-        t39 = np.where(t13, (0.5)*t17, t22*t38)
-        t40 = np.where(t6, t28*t37, t39)
-        t41 = np.where(t2, t14*t36, t40)
-        t42 = np.where(t33, t41, t25)
-        t43 = np.where(t26, -t41, t42)
-        t44 = np.where(t13, t18*t38, (0.5)*t21)
-        t45 = np.where(t6, t29*t37, t44)
-        t46 = np.where(t2, t19*t36, t45)
-        t47 = np.where(t33, t46, t25)
-        t48 = np.where(t26, -t46, t47)
-        t49 = np.where(t26, -1.0, 1.0)
-        t50 = np.where(t2, 0.5, 0.0)
-        t51 = np.where(t6, ((-t7)/t12/t12), 0.0)
-        t52 = np.where(t2, 0.0, t51)
-        t53 = ((0.5)/t17/t17)
-        t54 = np.where(t13, -t14*t53, 0.0)
-        t55 = np.where(t6, 0.0, t54)
-        t56 = np.where(t2, 0.0, t55)
-        t57 = ((0.5)/t21/t21)
-        t58 = np.where(t13, 0.0, -t19*t57)
-        t59 = np.where(t6, 0.0, t58)
-        t60 = np.where(t2, 0.0, t59)
-        t61 = (0.5)/np.sqrt(t4)
-        t62 = np.where(t3, 0.0, 1.0)
-        t63 = t62*t61
-        t64 = (0.5)/np.sqrt(t11)
-        t65 = np.where(t8, 0.0, 1.0)
-        t66 = t65*t64
-        t67 = (0.5)/np.sqrt(t16)
-        t68 = np.where(t15, 0.0, -1.0)
-        t69 = t68*t67
-        t70 = (0.5)/np.sqrt(t20)
-        t71 = (~(t3 & t8 & t15))
-        t72 = np.where(t71, 0.0, -1.0)
-        t73 = t72*t70
-        t74 = t63*t50 + t66*t52 + t69*t56 + t73*t60
-        t75 = np.where(t13, 0.0, ((-0.5)/t21))
-        t76 = np.where(t6, 0.0, t75)
-        t77 = np.where(t2, 0.0, t76)
-        t78 = np.where(t13, t18, 0.0)
-        t79 = np.where(t6, 0.0, t78)
-        t80 = np.where(t2, 0.0, t79)
-        t81 = t80
-        t82 = np.where(t13, 0.0, t22)
-        t83 = np.where(t6, 0.0, t82)
-        t84 = np.where(t2, 0.0, t83)
-        t85 = t84
-        t86 = np.where(t8, 0.0, -1.0)
-        t87 = t86*t64
-        t88 = np.where(t15, 0.0, 1.0)
-        t89 = t88*t67
-        t90 = t63*t50 + t87*t52 + t89*t56 + t73*t60
-        t91 = np.where(t6, ((-0.5)/t12), 0.0)
-        t92 = np.where(t2, 0.0, t91)
-        t93 = np.where(t13, ((-0.5)/t17), 0.0)
-        t94 = np.where(t6, 0.0, t93)
-        t95 = np.where(t2, 0.0, t94)
-        t96 = np.where(t6, t37, 0.0)
-        t97 = np.where(t2, 0.0, t96)
-        t98 = t97
-        t99 = np.where(t71, 0.0, 1.0)
-        t100 = t99*t70
-        t101 = t63*t50 + t87*t52 + t69*t56 + t100*t60
-        t102 = np.where(t33, 0.0, 1.0)
-        t103 = np.where(t26, 0.0, t102)
-        t104 = t74*t103
-        t105 = np.where(t33, 1.0, 0.0)
-        t106 = np.where(t26, -1.0, t105)
-        t107 = np.where(t2, ((-t7)/t5/t5), 0.0)
-        t108 = np.where(t6, 0.5, 0.0)
-        t109 = np.where(t2, 0.0, t108)
-        t110 = np.where(t13, -t28*t53, 0.0)
-        t111 = np.where(t6, 0.0, t110)
-        t112 = np.where(t2, 0.0, t111)
-        t113 = np.where(t13, 0.0, -t29*t57)
-        t114 = np.where(t6, 0.0, t113)
-        t115 = np.where(t2, 0.0, t114)
-        t116 = t63*t107 + t66*t109 + t69*t112 + t73*t115
-        t117 = t77*t103
-        t118 = t80
-        t119 = t81*t103
-        t120 = t84
-        t121 = t85*t103
-        t122 = t80
-        t123 = t90*t103
-        t124 = t63*t107 + t87*t109 + t89*t112 + t73*t115
-        t125 = t92*t103
-        t126 = np.where(t2, ((-0.5)/t5), 0.0)
-        t127 = t126
-        t128 = t95*t103
-        t129 = t84
-        t130 = t98*t103
-        t131 = np.where(t2, t36, 0.0)
-        t132 = t131
-        t133 = t101*t103
-        t134 = t63*t107 + t87*t109 + t69*t112 + t100*t115
-        t135 = ((0.5)/t5/t5)
-        t136 = np.where(t2, -t14*t135, 0.0)
-        t137 = ((0.5)/t12/t12)
-        t138 = np.where(t6, -t28*t137, 0.0)
-        t139 = np.where(t2, 0.0, t138)
-        t140 = np.where(t13, 0.5, 0.0)
-        t141 = np.where(t6, 0.0, t140)
-        t142 = np.where(t2, 0.0, t141)
-        t143 = np.where(t13, 0.0, -t38*t57)
-        t144 = np.where(t6, 0.0, t143)
-        t145 = np.where(t2, 0.0, t144)
-        t146 = t63*t136 + t66*t139 + t69*t142 + t73*t145
-        t147 = t97
-        t148 = t131
-        t149 = t97
-        t150 = t63*t136 + t87*t139 + t89*t142 + t73*t145
-        t151 = t84
-        t152 = t126
-        t153 = t84
-        t154 = t63*t136 + t87*t139 + t69*t142 + t100*t145
-        t155 = np.where(t2, -t19*t135, 0.0)
-        t156 = np.where(t6, -t29*t137, 0.0)
-        t157 = np.where(t2, 0.0, t156)
-        t158 = np.where(t13, -t38*t53, 0.0)
-        t159 = np.where(t6, 0.0, t158)
-        t160 = np.where(t2, 0.0, t159)
-        t161 = np.where(t13, 0.0, 0.5)
-        t162 = np.where(t6, 0.0, t161)
-        t163 = np.where(t2, 0.0, t162)
-        t164 = t63*t155 + t66*t157 + t69*t160 + t73*t163
-        t165 = t126
-        t166 = t97
-        t167 = t131
-        t168 = t63*t155 + t87*t157 + t89*t160 + t73*t163
-        t169 = t80
-        t170 = t97
-        t171 = t80
-        t172 = t63*t155 + t87*t157 + t69*t160 + t100*t163
+        t6 = t3 & (R_0 >= R_4) & (R_0 >= R_8)
+        t7 = (0.5) * R_7 - 0.5 * R_5
+        t8 = ~t6
+        t9 = R_0 - R_8
+        t10 = np.where(t8, 1.0, t9 + 1.0 - R_4)
+        t11 = np.sqrt(t10)
+        t12 = t3 & t8 & (R_4 >= R_8)
+        t13 = R_2 - R_6
+        t14 = ~t12
+        t15 = np.where(t14, 1.0, R_4 + 1.0 - t0)
+        t16 = np.sqrt(t15)
+        t17 = (0.5) / t16
+        t18 = R_3 - R_1
+        t19 = np.where((~(t3 & t8 & t14)), 1.0, 1.0 - R_4 - t9)
+        t20 = np.sqrt(t19)
+        t21 = (0.5) / t20
+        t22 = np.where(t12, t13 * t17, t18 * t21)
+        t23 = np.where(t6, (t7 / t11), t22)
+        t24 = np.where(t2, (0.5) * t5, t23)
+        t25 = t24 < 0.0
+        t26 = np.where(t25, -t24, t24)
+        t27 = R_1 + R_3
+        t28 = R_2 + R_6
+        t29 = np.where(t12, t17 * t27, t21 * t28)
+        t30 = np.where(t6, (0.5) * t11, t29)
+        t31 = np.where(t2, (t7 / t5), t30)
+        t32 = (t24 >= -1.7976931348623157e308) | (t24 <= 1.7976931348623157e308)
+        t33 = np.where(t32, t31, t24)
+        t34 = np.where(t25, -t31, t33)
+        t35 = (0.5) / t5
+        t36 = (0.5) / t11
+        t37 = R_5 + R_7
+        t38 = np.where(t12, (0.5) * t16, t21 * t37)
+        t39 = np.where(t6, t27 * t36, t38)
+        t40 = np.where(t2, t13 * t35, t39)
+        t41 = np.where(t32, t40, t24)
+        t42 = np.where(t25, -t40, t41)
+        t43 = np.where(t12, t17 * t37, (0.5) * t20)
+        t44 = np.where(t6, t28 * t36, t43)
+        t45 = np.where(t2, t18 * t35, t44)
+        t46 = np.where(t32, t45, t24)
+        t47 = np.where(t25, -t45, t46)
+        t48 = np.where(t25, -1.0, 1.0)
+        t49 = np.where(t2, 0.5, 0.0)
+        t50 = np.where(t6, ((-t7) / t11 / t11), 0.0)
+        t51 = np.where(t2, 0.0, t50)
+        t52 = (0.5) / t16 / t16
+        t53 = np.where(t12, -t13 * t52, 0.0)
+        t54 = np.where(t6, 0.0, t53)
+        t55 = np.where(t2, 0.0, t54)
+        t56 = (0.5) / t20 / t20
+        t57 = np.where(t12, 0.0, -t18 * t56)
+        t58 = np.where(t6, 0.0, t57)
+        t59 = np.where(t2, 0.0, t58)
+        t60 = (0.5) / np.sqrt(t4)
+        t61 = np.where(t3, 0.0, 1.0)
+        t62 = t61 * t60
+        t63 = (0.5) / np.sqrt(t10)
+        t64 = np.where(t8, 0.0, 1.0)
+        t65 = t64 * t63
+        t66 = (0.5) / np.sqrt(t15)
+        t67 = np.where(t14, 0.0, -1.0)
+        t68 = t67 * t66
+        t69 = (0.5) / np.sqrt(t19)
+        t70 = ~(t3 & t8 & t14)
+        t71 = np.where(t70, 0.0, -1.0)
+        t72 = t71 * t69
+        t73 = t62 * t49 + t65 * t51 + t68 * t55 + t72 * t59
+        t74 = np.where(t12, 0.0, ((-0.5) / t20))
+        t75 = np.where(t6, 0.0, t74)
+        t76 = np.where(t2, 0.0, t75)
+        t77 = np.where(t12, t17, 0.0)
+        t78 = np.where(t6, 0.0, t77)
+        t79 = np.where(t2, 0.0, t78)
+        t80 = t79
+        t81 = np.where(t12, 0.0, t21)
+        t82 = np.where(t6, 0.0, t81)
+        t83 = np.where(t2, 0.0, t82)
+        t84 = t83
+        t85 = np.where(t8, 0.0, -1.0)
+        t86 = t85 * t63
+        t87 = np.where(t14, 0.0, 1.0)
+        t88 = t87 * t66
+        t89 = t62 * t49 + t86 * t51 + t88 * t55 + t72 * t59
+        t90 = np.where(t6, ((-0.5) / t11), 0.0)
+        t91 = np.where(t2, 0.0, t90)
+        t92 = np.where(t12, ((-0.5) / t16), 0.0)
+        t93 = np.where(t6, 0.0, t92)
+        t94 = np.where(t2, 0.0, t93)
+        t95 = np.where(t6, t36, 0.0)
+        t96 = np.where(t2, 0.0, t95)
+        t97 = t96
+        t98 = np.where(t70, 0.0, 1.0)
+        t99 = t98 * t69
+        t100 = t62 * t49 + t86 * t51 + t68 * t55 + t99 * t59
+        t101 = np.where(t32, 0.0, 1.0)
+        t102 = np.where(t25, 0.0, t101)
+        t103 = t73 * t102
+        t104 = np.where(t32, 1.0, 0.0)
+        t105 = np.where(t25, -1.0, t104)
+        t106 = np.where(t2, ((-t7) / t5 / t5), 0.0)
+        t107 = np.where(t6, 0.5, 0.0)
+        t108 = np.where(t2, 0.0, t107)
+        t109 = np.where(t12, -t27 * t52, 0.0)
+        t110 = np.where(t6, 0.0, t109)
+        t111 = np.where(t2, 0.0, t110)
+        t112 = np.where(t12, 0.0, -t28 * t56)
+        t113 = np.where(t6, 0.0, t112)
+        t114 = np.where(t2, 0.0, t113)
+        t115 = t62 * t106 + t65 * t108 + t68 * t111 + t72 * t114
+        t116 = t76 * t102
+        t117 = t79
+        t118 = t80 * t102
+        t119 = t83
+        t120 = t84 * t102
+        t121 = t79
+        t122 = t89 * t102
+        t123 = t62 * t106 + t86 * t108 + t88 * t111 + t72 * t114
+        t124 = t91 * t102
+        t125 = np.where(t2, ((-0.5) / t5), 0.0)
+        t126 = t125
+        t127 = t94 * t102
+        t128 = t83
+        t129 = t97 * t102
+        t130 = np.where(t2, t35, 0.0)
+        t131 = t130
+        t132 = t100 * t102
+        t133 = t62 * t106 + t86 * t108 + t68 * t111 + t99 * t114
+        t134 = (0.5) / t5 / t5
+        t135 = np.where(t2, -t13 * t134, 0.0)
+        t136 = (0.5) / t11 / t11
+        t137 = np.where(t6, -t27 * t136, 0.0)
+        t138 = np.where(t2, 0.0, t137)
+        t139 = np.where(t12, 0.5, 0.0)
+        t140 = np.where(t6, 0.0, t139)
+        t141 = np.where(t2, 0.0, t140)
+        t142 = np.where(t12, 0.0, -t37 * t56)
+        t143 = np.where(t6, 0.0, t142)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = t62 * t135 + t65 * t138 + t68 * t141 + t72 * t144
+        t146 = t96
+        t147 = t130
+        t148 = t96
+        t149 = t62 * t135 + t86 * t138 + t88 * t141 + t72 * t144
+        t150 = t83
+        t151 = t125
+        t152 = t83
+        t153 = t62 * t135 + t86 * t138 + t68 * t141 + t99 * t144
+        t154 = np.where(t2, -t18 * t134, 0.0)
+        t155 = np.where(t6, -t28 * t136, 0.0)
+        t156 = np.where(t2, 0.0, t155)
+        t157 = np.where(t12, -t37 * t52, 0.0)
+        t158 = np.where(t6, 0.0, t157)
+        t159 = np.where(t2, 0.0, t158)
+        t160 = np.where(t12, 0.0, 0.5)
+        t161 = np.where(t6, 0.0, t160)
+        t162 = np.where(t2, 0.0, t161)
+        t163 = t62 * t154 + t65 * t156 + t68 * t159 + t72 * t162
+        t164 = t125
+        t165 = t96
+        t166 = t130
+        t167 = t62 * t154 + t86 * t156 + t88 * t159 + t72 * t162
+        t168 = t79
+        t169 = t96
+        t170 = t79
+        t171 = t62 * t154 + t86 * t156 + t68 * t159 + t99 * t162
         return (
-            pack(shape, (4,), [t27, t35, t43, t48]),
-            pack(shape, (4, 9), [t74*t49, t77*t49, t81*t49, t85*t49, t90*t49, t92*t49, t95*t49, t98*t49, t101*t49, t116*t106 + t104, t118*t106 + t117, t120*t106 + t119, t122*t106 + t121, t124*t106 + t123, t127*t106 + t125, t129*t106 + t128, t132*t106 + t130, t134*t106 + t133, t146*t106 + t104, t147*t106 + t117, t148*t106 + t119, t149*t106 + t121, t150*t106 + t123, t151*t106 + t125, t152*t106 + t128, t153*t106 + t130, t154*t106 + t133, t164*t106 + t104, t165*t106 + t117, t166*t106 + t119, t167*t106 + t121, t168*t106 + t123, t169*t106 + t125, t170*t106 + t128, t171*t106 + t130, t172*t106 + t133]),
+            pack(shape, (4,), [t26, t34, t42, t47]),
+            pack(
+                shape,
+                (4, 9),
+                [
+                    t73 * t48,
+                    t76 * t48,
+                    t80 * t48,
+                    t84 * t48,
+                    t89 * t48,
+                    t91 * t48,
+                    t94 * t48,
+                    t97 * t48,
+                    t100 * t48,
+                    t115 * t105 + t103,
+                    t117 * t105 + t116,
+                    t119 * t105 + t118,
+                    t121 * t105 + t120,
+                    t123 * t105 + t122,
+                    t126 * t105 + t124,
+                    t128 * t105 + t127,
+                    t131 * t105 + t129,
+                    t133 * t105 + t132,
+                    t145 * t105 + t103,
+                    t146 * t105 + t116,
+                    t147 * t105 + t118,
+                    t148 * t105 + t120,
+                    t149 * t105 + t122,
+                    t150 * t105 + t124,
+                    t151 * t105 + t127,
+                    t152 * t105 + t129,
+                    t153 * t105 + t132,
+                    t163 * t105 + t103,
+                    t164 * t105 + t116,
+                    t165 * t105 + t118,
+                    t166 * t105 + t120,
+                    t167 * t105 + t122,
+                    t168 * t105 + t124,
+                    t169 * t105 + t127,
+                    t170 * t105 + t129,
+                    t171 * t105 + t132,
+                ],
+            ),
         ), True
 
 
@@ -554,7 +688,13 @@ def from_axis_angle(axis, angle):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (axis, angle,), shape = prepare(
+    (
+        (
+            axis,
+            angle,
+        ),
+        shape,
+    ) = prepare(
         "from_axis_angle",
         (
             ("axis", axis, (3,)),
@@ -569,7 +709,7 @@ def from_axis_angle(axis, angle):
             (angle, ()),
         ),
         "qs_from_axis_angle_batch",
-        ((4,), ),
+        ((4,),),
         None,
     )
 
@@ -579,11 +719,9 @@ def _from_axis_angle(shape, axis, angle):
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
         axis_2 = axis[..., 2]
-        t0 = (0.5)*angle
+        t0 = (0.5) * angle
         t1 = np.sin(t0)
-        return (
-            pack(shape, (4,), [np.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
-        ), True
+        return (pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),), True
 
 
 def from_axis_angle_with_jacobians(axis, angle):
@@ -594,7 +732,13 @@ def from_axis_angle_with_jacobians(axis, angle):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> has shape (..., 4, size of arg), row-major.
     """
-    (axis, angle,), shape = prepare(
+    (
+        (
+            axis,
+            angle,
+        ),
+        shape,
+    ) = prepare(
         "from_axis_angle",
         (
             ("axis", axis, (3,)),
@@ -609,7 +753,11 @@ def from_axis_angle_with_jacobians(axis, angle):
             (angle, ()),
         ),
         "qs_from_axis_angle_with_jacobians_batch",
-        ((4,), (4, 3), (4, 1), ),
+        (
+            (4,),
+            (4, 3),
+            (4, 1),
+        ),
         None,
     )
 
@@ -619,13 +767,13 @@ def _from_axis_angle_with_jacobians(shape, axis, angle):
         axis_0 = axis[..., 0]
         axis_1 = axis[..., 1]
         axis_2 = axis[..., 2]
-        t0 = (0.5)*angle
+        t0 = (0.5) * angle
         t1 = np.sin(t0)
-        t2 = (0.5)*np.cos(t0)
+        t2 = (0.5) * np.cos(t0)
         return (
-            pack(shape, (4,), [np.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
+            pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
             pack(shape, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-            pack(shape, (4, 1), [-0.5*t1, t2*axis_0, t2*axis_1, t2*axis_2]),
+            pack(shape, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
         ), True
 
 
@@ -638,18 +786,17 @@ def to_axis_angle(q):
     """
     (q,), shape = prepare(
         "to_axis_angle",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_axis_angle,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_axis_angle_batch",
-        ((3,), (), ),
+        (
+            (3,),
+            (),
+        ),
         _to_axis_angle__full,
     )
 
@@ -660,40 +807,61 @@ def _to_axis_angle(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0 < 0.0)
+        t0 = q_0 < 0.0
         t1 = np.where(t0, -1.0, 1.0)
-        t2 = np.where(((q_0 >= -1.7976931348623157e+308) | (q_0 <= 1.7976931348623157e+308)), t1, q_0)
-        t3 = t2*q_1
-        t4 = (t3 == 0.0)
-        t5 = t2*q_2
-        t6 = (t5 == 0.0)
-        t7 = t2*q_3
-        t8 = (t7 == 0.0)
-        t9 = (t4 & t6 & t8)
+        t2 = np.where(((q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)), t1, q_0)
+        t3 = t2 * q_1
+        t4 = t3 == 0.0
+        t5 = t2 * q_2
+        t6 = t5 == 0.0
+        t7 = t2 * q_3
+        t8 = t7 == 0.0
+        t9 = t4 & t6 & t8
         t10 = np.where(t9, 1.0, t3)
         t11 = np.where(t9, 0.0, t5)
         t12 = np.where(t9, 0.0, t7)
-        t13 = (t10*t10) + (t11*t11) + (t12*t12)
+        t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
         t14 = np.sqrt(t13)
-        t15 = np.where(t9, 1.0, (t10/t14))
-        t16 = np.where(t9, 0.0, (t11/t14))
-        t17 = np.where(t9, 0.0, (t12/t14))
+        t15 = np.where(t9, 1.0, (t10 / t14))
+        t16 = np.where(t9, 0.0, (t11 / t14))
+        t17 = np.where(t9, 0.0, (t12 / t14))
         t18 = np.abs(q_0)
-        t19 = (t14 <= t18)
-        t20 = t1*q_0
+        t19 = t14 <= t18
+        t20 = t1 * q_0
         t21 = np.where(t19, 1.0, t14)
-        t22 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
-        t23 = np.arctan((t14/t22))
-        t24 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t23, t23 + 3.141592653589793)
-        t25 = np.where(t19, t24, -np.arctan((t20/t21)) + 1.5707963267948966)
-        t26 = np.where(t9, 0.0, 2.0*t25)
-        t27 = np.abs(t3)
-        t28 = np.abs(t5)
-        t29 = np.abs(t7)
-        ok = ((t13 >= 8.636168555094445e-78) & (t13 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((t4 & t6 & t8 & (q_0 == 0.0)) | ((t27 <= 3.402823669209385e+38) & (t28 <= 3.402823669209385e+38) & (t29 <= 3.402823669209385e+38) & (t18 <= 3.402823669209385e+38) & ((t27 >= 2.938735877055719e-39) | (t28 >= 2.938735877055719e-39) | (t29 >= 2.938735877055719e-39) | (t18 >= 2.938735877055719e-39)))))
+        t22 = 6.123233995736766e-17 - np.arctan((t20 / t21))
+        t23 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
+        t24 = np.arctan((t14 / t23))
+        t25 = t24 + 1.2246467991473532e-16
+        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24, t25 + 3.141592653589793)
+        t27 = np.where(t19, t26, t22 + 1.5707963267948966)
+        t28 = np.where(t9, 0.0, 2.0 * t27)
+        t29 = np.abs(t3)
+        t30 = np.abs(t5)
+        t31 = np.abs(t7)
+        ok = (
+            (t13 >= 8.636168555094445e-78)
+            & (t13 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (t4 & t6 & t8 & (q_0 == 0.0))
+                | (
+                    (t29 <= 3.402823669209385e38)
+                    & (t30 <= 3.402823669209385e38)
+                    & (t31 <= 3.402823669209385e38)
+                    & (t18 <= 3.402823669209385e38)
+                    & (
+                        (t29 >= 2.938735877055719e-39)
+                        | (t30 >= 2.938735877055719e-39)
+                        | (t31 >= 2.938735877055719e-39)
+                        | (t18 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
             pack(shape, (3,), [t15, t16, t17]),
-            pack(shape, (), [t26]),
+            pack(shape, (), [t28]),
         ), ok
 
 
@@ -707,18 +875,18 @@ def to_axis_angle_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_axis_angle",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_axis_angle_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_axis_angle_with_jacobians_batch",
-        ((3,), (), (4, 4), ),
+        (
+            (3,),
+            (),
+            (4, 4),
+        ),
         _to_axis_angle__full,
     )
 
@@ -729,88 +897,138 @@ def _to_axis_angle_with_jacobians(shape, q):
         q_1 = q[..., 1]
         q_2 = q[..., 2]
         q_3 = q[..., 3]
-        t0 = (q_0 < 0.0)
+        t0 = q_0 < 0.0
         t1 = np.where(t0, -1.0, 1.0)
-        t2 = np.where(((q_0 >= -1.7976931348623157e+308) | (q_0 <= 1.7976931348623157e+308)), t1, q_0)
-        t3 = t2*q_1
-        t4 = (t3 == 0.0)
-        t5 = t2*q_2
-        t6 = (t5 == 0.0)
-        t7 = t2*q_3
-        t8 = (t7 == 0.0)
-        t9 = (t4 & t6 & t8)
+        t2 = np.where(((q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)), t1, q_0)
+        t3 = t2 * q_1
+        t4 = t3 == 0.0
+        t5 = t2 * q_2
+        t6 = t5 == 0.0
+        t7 = t2 * q_3
+        t8 = t7 == 0.0
+        t9 = t4 & t6 & t8
         t10 = np.where(t9, 1.0, t3)
         t11 = np.where(t9, 0.0, t5)
         t12 = np.where(t9, 0.0, t7)
-        t13 = (t10*t10) + (t11*t11) + (t12*t12)
+        t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
         t14 = np.sqrt(t13)
-        t15 = np.where(t9, 1.0, (t10/t14))
-        t16 = np.where(t9, 0.0, (t11/t14))
-        t17 = np.where(t9, 0.0, (t12/t14))
+        t15 = np.where(t9, 1.0, (t10 / t14))
+        t16 = np.where(t9, 0.0, (t11 / t14))
+        t17 = np.where(t9, 0.0, (t12 / t14))
         t18 = np.abs(q_0)
-        t19 = (t14 <= t18)
-        t20 = t1*q_0
+        t19 = t14 <= t18
+        t20 = t1 * q_0
         t21 = np.where(t19, 1.0, t14)
-        t22 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
-        t23 = np.arctan((t14/t22))
-        t24 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t23, t23 + 3.141592653589793)
-        t25 = np.where(t19, t24, -np.arctan((t20/t21)) + 1.5707963267948966)
-        t26 = np.where(t9, 0.0, 2.0*t25)
-        t27 = np.abs(t3)
-        t28 = np.abs(t5)
-        t29 = np.abs(t7)
-        t30 = np.where(t9, 0.0, (1.0/(t14)))
-        t31 = (t14*t14)
-        t32 = np.where(t9, 0.0, ((-t10)/t31))
-        t33 = np.where(t9, 0.0, 1.0)
-        t34 = np.where(((q_0 >= -1.7976931348623157e+308) | (q_0 <= 1.7976931348623157e+308)), 0.0, 1.0)
-        t35 = t34*q_1
-        t36 = t35*t33
-        t37 = (0.5)/np.sqrt(t13)
-        t38 = 2.0*t10
-        t39 = 2.0*t11
-        t40 = 2.0*t12
-        t41 = t34*q_2
-        t42 = t41*t33
-        t43 = t34*q_3
-        t44 = t43*t33
-        t45 = t36*t38 + t42*t39 + t44*t40
-        t46 = t45*t37
-        t47 = t2*t33
-        t48 = t47*t38
-        t49 = t48*t37
-        t50 = t2*t33
-        t51 = t50*t39
-        t52 = t51*t37
-        t53 = t2*t33
-        t54 = t53*t40
-        t55 = t54*t37
-        t56 = np.where(t9, 0.0, ((-t11)/t31))
-        t57 = np.where(t9, 0.0, ((-t12)/t31))
-        t58 = np.where(t19, 1.0, 0.0)
-        t59 = np.where(t9, 0.0, 2.0*t58)
-        t60 = (t1/(1.0 + ((q_0*q_0)/t21/t21)))
-        t61 = np.where(t19, 0.0, ((t60*q_0)/t21/t21))
-        t62 = np.where(t9, 0.0, 2.0*t61)
-        t63 = np.where(t19, 0.0, 1.0)
-        t64 = t46*t63
-        t65 = 1.0 + (t31/t22/t22)
-        t66 = np.where((~(t19 & (q_0 != 0.0))), 0.0, t1)
-        t67 = ((-t14*t66)/t65/t22/t22) + (t46/t65/t22)
-        t68 = np.where(t19, 0.0, ((-t60)/t21))
-        t69 = np.where(t9, 0.0, 2.0*t68)
-        t70 = t49*t63
-        t71 = (1.0/t65/t22)
-        t72 = t49*t71
-        t73 = t52*t63
-        t74 = t52*t71
-        t75 = t55*t63
-        t76 = t55*t71
-        ok = ((t13 >= 8.636168555094445e-78) & (t13 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77) & ((t4 & t6 & t8 & (q_0 == 0.0)) | ((t27 <= 3.402823669209385e+38) & (t28 <= 3.402823669209385e+38) & (t29 <= 3.402823669209385e+38) & (t18 <= 3.402823669209385e+38) & ((t27 >= 2.938735877055719e-39) | (t28 >= 2.938735877055719e-39) | (t29 >= 2.938735877055719e-39) | (t18 >= 2.938735877055719e-39)))))
+        t22 = 6.123233995736766e-17 - np.arctan((t20 / t21))
+        t23 = np.where((~(t19 & (q_0 != 0.0))), 1.0, t20)
+        t24 = np.arctan((t14 / t23))
+        t25 = t24 + 1.2246467991473532e-16
+        t26 = np.where(np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0)), t24, t25 + 3.141592653589793)
+        t27 = np.where(t19, t26, t22 + 1.5707963267948966)
+        t28 = np.where(t9, 0.0, 2.0 * t27)
+        t29 = np.abs(t3)
+        t30 = np.abs(t5)
+        t31 = np.abs(t7)
+        t32 = np.where(t9, 0.0, (1.0 / (t14)))
+        t33 = t14 * t14
+        t34 = np.where(t9, 0.0, ((-t10) / t33))
+        t35 = np.where(t9, 0.0, 1.0)
+        t36 = np.where(((q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)), 0.0, 1.0)
+        t37 = t36 * q_1
+        t38 = t37 * t35
+        t39 = (0.5) / np.sqrt(t13)
+        t40 = 2.0 * t10
+        t41 = 2.0 * t11
+        t42 = 2.0 * t12
+        t43 = t36 * q_2
+        t44 = t43 * t35
+        t45 = t36 * q_3
+        t46 = t45 * t35
+        t47 = t38 * t40 + t44 * t41 + t46 * t42
+        t48 = t47 * t39
+        t49 = t2 * t35
+        t50 = t49 * t40
+        t51 = t50 * t39
+        t52 = t2 * t35
+        t53 = t52 * t41
+        t54 = t53 * t39
+        t55 = t2 * t35
+        t56 = t55 * t42
+        t57 = t56 * t39
+        t58 = np.where(t9, 0.0, ((-t11) / t33))
+        t59 = np.where(t9, 0.0, ((-t12) / t33))
+        t60 = np.where(t0, (q_0 <= 0.0), (q_0 >= 0.0))
+        t61 = np.where(t60, 0.0, 1.0)
+        t62 = np.where(t19, t61, 0.0)
+        t63 = np.where(t9, 0.0, 2.0 * t62)
+        t64 = np.where(t60, 1.0, 0.0)
+        t65 = np.where(t19, t64, 0.0)
+        t66 = np.where(t9, 0.0, 2.0 * t65)
+        t67 = np.where(t19, 0.0, 1.0)
+        t68 = np.where(t9, 0.0, 2.0 * t67)
+        t69 = 1.0 + (t33 / t23 / t23)
+        t70 = np.where((~(t19 & (q_0 != 0.0))), 0.0, t1)
+        t71 = (t48 / t69 / t23) + ((-t14 * t70) / t69 / t23 / t23)
+        t72 = 1.0 + ((q_0 * q_0) / t21 / t21)
+        t73 = t1 / t72
+        t74 = t48 * t67
+        t75 = ((t74 * t1 * q_0) / t72 / t21 / t21) + ((-t73) / t21)
+        t76 = 1.0 / t69 / t23
+        t77 = t51 * t76
+        t78 = (t73 * q_0) / t21 / t21
+        t79 = t51 * t67
+        t80 = t79 * t78
+        t81 = t54 * t76
+        t82 = t54 * t67
+        t83 = t82 * t78
+        t84 = t57 * t76
+        t85 = t57 * t67
+        t86 = t85 * t78
+        ok = (
+            (t13 >= 8.636168555094445e-78)
+            & (t13 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+            & (
+                (t4 & t6 & t8 & (q_0 == 0.0))
+                | (
+                    (t29 <= 3.402823669209385e38)
+                    & (t30 <= 3.402823669209385e38)
+                    & (t31 <= 3.402823669209385e38)
+                    & (t18 <= 3.402823669209385e38)
+                    & (
+                        (t29 >= 2.938735877055719e-39)
+                        | (t30 >= 2.938735877055719e-39)
+                        | (t31 >= 2.938735877055719e-39)
+                        | (t18 >= 2.938735877055719e-39)
+                    )
+                )
+            )
+        )
         return (
             pack(shape, (3,), [t15, t16, t17]),
-            pack(shape, (), [t26]),
-            pack(shape, (4, 4), [t36*t30 + t46*t32, t47*t30 + t49*t32, t52*t32, t55*t32, t42*t30 + t46*t56, t49*t56, t50*t30 + t52*t56, t55*t56, t44*t30 + t46*t57, t49*t57, t52*t57, t53*t30 + t55*t57, t67*t59 + t64*t62 + t69, t72*t59 + t70*t62, t74*t59 + t73*t62, t76*t59 + t75*t62]),
+            pack(shape, (), [t28]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t38 * t32 + t48 * t34,
+                    t49 * t32 + t51 * t34,
+                    t54 * t34,
+                    t57 * t34,
+                    t44 * t32 + t48 * t58,
+                    t51 * t58,
+                    t52 * t32 + t54 * t58,
+                    t57 * t58,
+                    t46 * t32 + t48 * t59,
+                    t51 * t59,
+                    t54 * t59,
+                    t55 * t32 + t57 * t59,
+                    t71 * t63 + t71 * t66 + t75 * t68,
+                    t77 * t63 + t77 * t66 + t80 * t68,
+                    t81 * t63 + t81 * t66 + t83 * t68,
+                    t84 * t63 + t84 * t66 + t86 * t68,
+                ],
+            ),
         ), ok
 
 
@@ -821,71 +1039,124 @@ def _to_axis_angle__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = np.where(((q_0 >= -1.7976931348623157e+308) | (q_0 <= 1.7976931348623157e+308)), t0, q_0)
-        t2 = t1*q_1
-        t3 = (t2 == 0.0)
-        t4 = t1*q_2
-        t5 = (t4 == 0.0)
-        t6 = t1*q_3
-        t7 = (t6 == 0.0)
-        t8 = (t3 & t5 & t7)
+        t1 = np.where(((q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)), t0, q_0)
+        t2 = t1 * q_1
+        t3 = t2 == 0.0
+        t4 = t1 * q_2
+        t5 = t4 == 0.0
+        t6 = t1 * q_3
+        t7 = t6 == 0.0
+        t8 = t3 & t5 & t7
         t9 = np.where(t8, 1.0, t2)
         t10 = np.abs(t9)
         t11 = np.where(t8, 0.0, t4)
         t12 = np.abs(t11)
         t13 = np.where(t8, 0.0, t6)
         t14 = np.abs(t13)
-        t15 = np.where(((t10 > 3.273390607896142e+150) | (t12 > 3.273390607896142e+150) | (t14 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t16 = np.where(((t10 < 3.054936363499605e-151) & (t12 < 3.054936363499605e-151) & (t14 < 3.054936363499605e-151) & (~((t9 == 0.0) & (t11 == 0.0) & (t13 == 0.0)))), 8.139666055761541e+236, t15)
-        t17 = t9*t16
-        t18 = t11*t16
-        t19 = t13*t16
+        t15 = np.where(
+            ((t10 > 3.273390607896142e150) | (t12 > 3.273390607896142e150) | (t14 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t16 = np.where(
+            (
+                (t10 < 3.054936363499605e-151)
+                & (t12 < 3.054936363499605e-151)
+                & (t14 < 3.054936363499605e-151)
+                & (~((t9 == 0.0) & (t11 == 0.0) & (t13 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t15,
+        )
+        t17 = t9 * t16
+        t18 = t11 * t16
+        t19 = t13 * t16
         t20 = np.hypot(np.hypot(t17, t18), t19)
-        t21 = np.where(t8, 1.0, (t17/t20))
-        t22 = np.where(t8, 0.0, (t18/t20))
-        t23 = np.where(t8, 0.0, (t19/t20))
+        t21 = np.where(t8, 1.0, (t17 / t20))
+        t22 = np.where(t8, 0.0, (t18 / t20))
+        t23 = np.where(t8, 0.0, (t19 / t20))
         t24 = np.abs(t2)
         t25 = np.abs(t4)
         t26 = np.abs(t6)
         t27 = np.abs(q_0)
-        t28 = np.where(((t25 > 3.273390607896142e+150) | (t26 > 3.273390607896142e+150) | (t27 > 3.273390607896142e+150) | (t24 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t29 = np.where(((t25 < 3.054936363499605e-151) & (t26 < 3.054936363499605e-151) & (t27 < 3.054936363499605e-151) & (t24 < 3.054936363499605e-151) & (~(t3 & t5 & t7 & (q_0 == 0.0)))), 8.139666055761541e+236, t28)
-        t30 = (t29/t16)
-        t31 = np.where(t8, 0.0, 2.0*np.arctan2(t20*t30, t29*t0*q_0))
-        t32 = (t20*t20)
-        t33 = np.where(t8, 0.0, ((-t17)/t32))
-        t34 = np.where(t8, 0.0, (1.0/(t20)))
+        t28 = np.where(
+            (
+                (t25 > 3.273390607896142e150)
+                | (t26 > 3.273390607896142e150)
+                | (t27 > 3.273390607896142e150)
+                | (t24 > 3.273390607896142e150)
+            ),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t29 = np.where(
+            (
+                (t25 < 3.054936363499605e-151)
+                & (t26 < 3.054936363499605e-151)
+                & (t27 < 3.054936363499605e-151)
+                & (t24 < 3.054936363499605e-151)
+                & (~(t3 & t5 & t7 & (q_0 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t28,
+        )
+        t30 = t29 / t16
+        t31 = np.where(t8, 0.0, 2.0 * np.arctan2(t20 * t30, t29 * t0 * q_0))
+        t32 = t20 * t20
+        t33 = np.where(t8, 0.0, ((-t17) / t32))
+        t34 = np.where(t8, 0.0, (1.0 / (t20)))
         t35 = np.where(t8, 0.0, 1.0)
-        t36 = np.where(((q_0 >= -1.7976931348623157e+308) | (q_0 <= 1.7976931348623157e+308)), 0.0, 1.0)
-        t37 = t36*q_1
-        t38 = t37*t35
-        t39 = t38*t16
-        t40 = (t17/t20)
-        t41 = (t18/t20)
-        t42 = (t19/t20)
-        t43 = t36*q_2
-        t44 = t43*t35
-        t45 = t44*t16
-        t46 = t36*q_3
-        t47 = t46*t35
-        t48 = t47*t16
-        t49 = t39*t40 + t45*t41 + t48*t42
-        t50 = t1*t35
-        t51 = t50*t16
-        t52 = t51*t40
-        t53 = t50*t16
-        t54 = t53*t41
-        t55 = t50*t16
-        t56 = t55*t42
-        t57 = np.where(t8, 0.0, ((-t18)/t32))
-        t58 = np.where(t8, 0.0, ((-t19)/t32))
-        t59 = ((2.0*t29*t30*t0)/((t29*t29)*(q_0*q_0) + (t30*t30)*t32))
-        t60 = np.where(t8, 0.0, t59*q_0)
-        t61 = np.where(t8, 0.0, -t20*t59)
+        t36 = np.where(((q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)), 0.0, 1.0)
+        t37 = t36 * q_1
+        t38 = t37 * t35
+        t39 = t38 * t16
+        t40 = t17 / t20
+        t41 = t18 / t20
+        t42 = t19 / t20
+        t43 = t36 * q_2
+        t44 = t43 * t35
+        t45 = t44 * t16
+        t46 = t36 * q_3
+        t47 = t46 * t35
+        t48 = t47 * t16
+        t49 = t39 * t40 + t45 * t41 + t48 * t42
+        t50 = t1 * t35
+        t51 = t50 * t16
+        t52 = t51 * t40
+        t53 = t50 * t16
+        t54 = t53 * t41
+        t55 = t50 * t16
+        t56 = t55 * t42
+        t57 = np.where(t8, 0.0, ((-t18) / t32))
+        t58 = np.where(t8, 0.0, ((-t19) / t32))
+        t59 = (2.0 * t29 * t30 * t0) / ((t29 * t29) * (q_0 * q_0) + (t30 * t30) * t32)
+        t60 = np.where(t8, 0.0, t59 * q_0)
+        t61 = np.where(t8, 0.0, -t20 * t59)
         return (
             pack(shape, (3,), [t21, t22, t23]),
             pack(shape, (), [t31]),
-            pack(shape, (4, 4), [t49*t33 + t39*t34, t52*t33 + t51*t34, t54*t33, t56*t33, t49*t57 + t45*t34, t52*t57, t54*t57 + t53*t34, t56*t57, t49*t58 + t48*t34, t52*t58, t54*t58, t56*t58 + t55*t34, t49*t60 + t61, t52*t60, t54*t60, t56*t60]),
+            pack(
+                shape,
+                (4, 4),
+                [
+                    t49 * t33 + t39 * t34,
+                    t52 * t33 + t51 * t34,
+                    t54 * t33,
+                    t56 * t33,
+                    t49 * t57 + t45 * t34,
+                    t52 * t57,
+                    t54 * t57 + t53 * t34,
+                    t56 * t57,
+                    t49 * t58 + t48 * t34,
+                    t52 * t58,
+                    t54 * t58,
+                    t56 * t58 + t55 * t34,
+                    t49 * t60 + t61,
+                    t52 * t60,
+                    t54 * t60,
+                    t56 * t60,
+                ],
+            ),
         ), True
 
 
@@ -898,18 +1169,14 @@ def from_rotvec(r):
     """
     (r,), shape = prepare(
         "from_rotvec",
-        (
-            ("r", r, (3,)),
-        ),
+        (("r", r, (3,)),),
     )
     return blocked(
         _from_rotvec,
         shape,
-        (
-            (r, (3,)),
-        ),
+        ((r, (3,)),),
         "qs_from_rotvec_batch",
-        ((4,), ),
+        ((4,),),
         _from_rotvec__full,
     )
 
@@ -919,23 +1186,36 @@ def _from_rotvec(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t3)
         t6 = np.sqrt(t5)
-        t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t8 = np.where(t4, np.sqrt(-t3*(t7*t7) + 1.0), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6)/t6))
-        t10 = t0*t9
-        t11 = t1*t9
-        t12 = t2*t9
-        ok = ((t3 <= 1.157920892373162e+77) & ((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (4,), [t8, t10, t11, t12]),
-        ), ok
+        t7 = 1.0 - t3 * (
+            0.16666666666666666
+            - t3
+            * (
+                0.008333333333333333
+                - t3
+                * (
+                    0.0001984126984126984
+                    - t3
+                    * (
+                        2.7557319223985893e-06
+                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    )
+                )
+            )
+        )
+        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
+        t9 = np.where(t4, t7, (np.sin(t6) / t6))
+        t10 = t0 * t9
+        t11 = t1 * t9
+        t12 = t2 * t9
+        ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
+        return (pack(shape, (4,), [t8, t10, t11, t12]),), ok
 
 
 def from_rotvec_with_jacobians(r):
@@ -948,18 +1228,17 @@ def from_rotvec_with_jacobians(r):
     """
     (r,), shape = prepare(
         "from_rotvec",
-        (
-            ("r", r, (3,)),
-        ),
+        (("r", r, (3,)),),
     )
     return blocked(
         _from_rotvec_with_jacobians,
         shape,
-        (
-            (r, (3,)),
-        ),
+        ((r, (3,)),),
         "qs_from_rotvec_with_jacobians_batch",
-        ((4,), (4, 3), ),
+        (
+            (4,),
+            (4, 3),
+        ),
         _from_rotvec__full,
     )
 
@@ -969,60 +1248,95 @@ def _from_rotvec_with_jacobians(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t3)
         t6 = np.sqrt(t5)
-        t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t8 = np.where(t4, np.sqrt(-t3*(t7*t7) + 1.0), np.cos(t6))
-        t9 = np.where(t4, t7, (np.sin(t6)/t6))
-        t10 = t0*t9
-        t11 = t1*t9
-        t12 = t2*t9
-        t13 = (t7*t7)
-        t14 = (1.0/np.sqrt(-t3*t13 + 1.0))
-        t15 = np.where(t4, -0.5*t13*t14, 0.0)
+        t7 = 1.0 - t3 * (
+            0.16666666666666666
+            - t3
+            * (
+                0.008333333333333333
+                - t3
+                * (
+                    0.0001984126984126984
+                    - t3
+                    * (
+                        2.7557319223985893e-06
+                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    )
+                )
+            )
+        )
+        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
+        t9 = np.where(t4, t7, (np.sin(t6) / t6))
+        t10 = t0 * t9
+        t11 = t1 * t9
+        t12 = t2 * t9
+        t13 = t7 * t7
+        t14 = 1.0 / np.sqrt(1.0 - t3 * t13)
+        t15 = np.where(t4, -0.5 * t13 * t14, 0.0)
         t16 = np.sin(t6)
         t17 = np.where(t4, 0.0, -t16)
-        t18 = np.where(t4, -t3*t7*t14, 0.0)
-        t19 = (0.5)/np.sqrt(t5)
+        t18 = np.where(t4, -t3 * t7 * t14, 0.0)
+        t19 = (0.5) / np.sqrt(t5)
         t20 = np.where(t4, 0.0, 1.0)
-        t21 = t0*t20
-        t22 = t21*t19
-        t23 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-        t24 = t3*(2.505210838544172e-08 - t23)
-        t25 = t3*(2.7557319223985893e-06 - t24)
-        t26 = t3*(0.0001984126984126984 - t25)
-        t27 = t3*(0.008333333333333333 - t26) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08) + t24 - 2.7557319223985893e-06) + t25 - 0.0001984126984126984) + t26 - 0.008333333333333333) - 0.16666666666666666
-        t28 = t0*t27
-        t29 = t0*t15 + t22*t17 + t28*t18
-        t30 = t1*t20
-        t31 = t30*t19
-        t32 = t1*t27
-        t33 = t1*t15 + t31*t17 + t32*t18
-        t34 = t2*t20
-        t35 = t34*t19
-        t36 = t2*t27
-        t37 = t2*t15 + t35*t17 + t36*t18
-        t38 = (0.5)*t9
-        t39 = np.where(t4, 0.0, (np.cos(t6)/t6) + ((-t16)/t6/t6))
+        t21 = t0 * t20
+        t22 = t21 * t19
+        t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t24 = t3 * (2.505210838544172e-08 - t23)
+        t25 = t3 * (2.7557319223985893e-06 - t24)
+        t26 = t3 * (0.0001984126984126984 - t25)
+        t27 = (
+            t3 * (0.008333333333333333 - t26)
+            - t3
+            * (
+                t26
+                - t3
+                * (
+                    t25
+                    - t3
+                    * (
+                        t24
+                        - t3
+                        * (t23 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t28 = t0 * t27
+        t29 = t0 * t15 + t22 * t17 + t28 * t18
+        t30 = t1 * t20
+        t31 = t30 * t19
+        t32 = t1 * t27
+        t33 = t1 * t15 + t31 * t17 + t32 * t18
+        t34 = t2 * t20
+        t35 = t34 * t19
+        t36 = t2 * t27
+        t37 = t2 * t15 + t35 * t17 + t36 * t18
+        t38 = (0.5) * t9
+        t39 = np.where(t4, 0.0, (np.cos(t6) / t6) + ((-t16) / t6 / t6))
         t40 = np.where(t4, 1.0, 0.0)
-        t41 = t22*t39 + t28*t40
-        t42 = t0*t41 + t38
-        t43 = t31*t39 + t32*t40
-        t44 = t0*t43
-        t45 = t35*t39 + t36*t40
-        t46 = t0*t45
-        t47 = t1*t41
-        t48 = t1*t43 + t38
-        t49 = t1*t45
-        t50 = t2*t41
-        t51 = t2*t43
-        t52 = t2*t45 + t38
-        ok = ((t3 <= 1.157920892373162e+77) & ((r_0*r_0) + (r_1*r_1) + (r_2*r_2) <= 1.157920892373162e+77))
+        t41 = t22 * t39 + t28 * t40
+        t42 = t0 * t41 + t38
+        t43 = t31 * t39 + t32 * t40
+        t44 = t0 * t43
+        t45 = t35 * t39 + t36 * t40
+        t46 = t0 * t45
+        t47 = t1 * t41
+        t48 = t1 * t43 + t38
+        t49 = t1 * t45
+        t50 = t2 * t41
+        t51 = t2 * t43
+        t52 = t2 * t45 + t38
+        ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
         return (
             pack(shape, (4,), [t8, t10, t11, t12]),
             pack(shape, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
@@ -1034,58 +1348,93 @@ def _from_rotvec__full(shape, r):
         r_0 = r[..., 0]
         r_1 = r[..., 1]
         r_2 = r[..., 2]
-        t0 = (0.5)*r_0
-        t1 = (0.5)*r_1
-        t2 = (0.5)*r_2
-        t3 = (t0*t0) + (t1*t1) + (t2*t2)
-        t4 = (t3 < 0.1)
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
         t5 = np.where(t4, 1.0, t0)
         t6 = np.where(t4, 0.0, t1)
         t7 = np.where(t4, 0.0, t2)
         t8 = np.hypot(np.hypot(t5, t6), t7)
-        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-        t10 = np.where(t4, np.sqrt(-t3*(t9*t9) + 1.0), np.cos(t8))
-        t11 = np.where(t4, t9, (np.sin(t8)/t8))
-        t12 = t0*t11
-        t13 = t1*t11
-        t14 = t11*t2
-        t15 = (t9*t9)
-        t16 = (1.0/np.sqrt(-t3*t15 + 1.0))
-        t17 = np.where(t4, -0.5*t15*t16, 0.0)
+        t9 = 1.0 - t3 * (
+            0.16666666666666666
+            - t3
+            * (
+                0.008333333333333333
+                - t3
+                * (
+                    0.0001984126984126984
+                    - t3
+                    * (
+                        2.7557319223985893e-06
+                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    )
+                )
+            )
+        )
+        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
+        t11 = np.where(t4, t9, (np.sin(t8) / t8))
+        t12 = t0 * t11
+        t13 = t1 * t11
+        t14 = t11 * t2
+        t15 = t9 * t9
+        t16 = 1.0 / np.sqrt(1.0 - t3 * t15)
+        t17 = np.where(t4, -0.5 * t15 * t16, 0.0)
         t18 = np.sin(t8)
         t19 = np.where(t4, 0.0, -t18)
-        t20 = np.where(t4, -t3*t9*t16, 0.0)
+        t20 = np.where(t4, -t3 * t9 * t16, 0.0)
         t21 = np.where(t4, 0.0, 1.0)
-        t22 = (0.5)*t21
-        t23 = ((t5*t22)/t8)
-        t24 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-        t25 = t3*(2.505210838544172e-08 - t24)
-        t26 = t3*(2.7557319223985893e-06 - t25)
-        t27 = t3*(0.0001984126984126984 - t26)
-        t28 = t3*(0.008333333333333333 - t27) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t24 - 2.505210838544172e-08) + t25 - 2.7557319223985893e-06) + t26 - 0.0001984126984126984) + t27 - 0.008333333333333333) - 0.16666666666666666
-        t29 = t0*t28
-        t30 = t0*t17 + t23*t19 + t29*t20
-        t31 = ((t6*t22)/t8)
-        t32 = t1*t28
-        t33 = t1*t17 + t31*t19 + t32*t20
-        t34 = ((t7*t22)/t8)
-        t35 = t2*t28
-        t36 = t2*t17 + t34*t19 + t35*t20
-        t37 = (0.5)*t11
-        t38 = np.where(t4, 0.0, (np.cos(t8)/t8) + ((-t18)/t8/t8))
+        t22 = (0.5) * t21
+        t23 = (t5 * t22) / t8
+        t24 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t25 = t3 * (2.505210838544172e-08 - t24)
+        t26 = t3 * (2.7557319223985893e-06 - t25)
+        t27 = t3 * (0.0001984126984126984 - t26)
+        t28 = (
+            t3 * (0.008333333333333333 - t27)
+            - t3
+            * (
+                t27
+                - t3
+                * (
+                    t26
+                    - t3
+                    * (
+                        t25
+                        - t3
+                        * (t24 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t29 = t0 * t28
+        t30 = t0 * t17 + t23 * t19 + t29 * t20
+        t31 = (t6 * t22) / t8
+        t32 = t1 * t28
+        t33 = t1 * t17 + t31 * t19 + t32 * t20
+        t34 = (t7 * t22) / t8
+        t35 = t2 * t28
+        t36 = t2 * t17 + t34 * t19 + t35 * t20
+        t37 = (0.5) * t11
+        t38 = np.where(t4, 0.0, (np.cos(t8) / t8) + ((-t18) / t8 / t8))
         t39 = np.where(t4, 1.0, 0.0)
-        t40 = t23*t38 + t29*t39
-        t41 = t0*t40 + t37
-        t42 = t31*t38 + t32*t39
-        t43 = t0*t42
-        t44 = t34*t38 + t35*t39
-        t45 = t0*t44
-        t46 = t1*t40
-        t47 = t1*t42 + t37
-        t48 = t1*t44
-        t49 = t40*t2
-        t50 = t42*t2
-        t51 = t44*t2 + t37
+        t40 = t23 * t38 + t29 * t39
+        t41 = t0 * t40 + t37
+        t42 = t31 * t38 + t32 * t39
+        t43 = t0 * t42
+        t44 = t34 * t38 + t35 * t39
+        t45 = t0 * t44
+        t46 = t1 * t40
+        t47 = t1 * t42 + t37
+        t48 = t1 * t44
+        t49 = t40 * t2
+        t50 = t42 * t2
+        t51 = t44 * t2 + t37
         return (
             pack(shape, (4,), [t10, t12, t13, t14]),
             pack(shape, (4, 3), [t30, t33, t36, t41, t43, t45, t46, t47, t48, t49, t50, t51]),
@@ -1101,18 +1450,14 @@ def to_rotvec(q):
     """
     (q,), shape = prepare(
         "to_rotvec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_rotvec,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_rotvec_batch",
-        ((3,), ),
+        ((3,),),
         _to_rotvec__full,
     )
 
@@ -1124,51 +1469,70 @@ def _to_rotvec(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t1 >= 0.0)
-        t17 = (t16 & t13 & t14 & t15)
-        t18 = (~(t13 & t14 & t15))
-        t19 = (t18 | (t1 >= -1.7976931348623157e+308) | (t1 <= 1.7976931348623157e+308))
-        t20 = (~(t6 & t18))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = 1.0 - t11 * (
+            0.3333333333333333
+            - t11
+            * (
+                0.2
+                - t11
+                * (
+                    0.14285714285714285
+                    - t11
+                    * (
+                        0.1111111111111111
+                        - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                    )
+                )
+            )
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t1 >= 0.0
+        t17 = t16 & t13 & t14 & t15
+        t18 = ~(t13 & t14 & t15)
+        t19 = t18 | (t1 >= -1.7976931348623157e308) | (t1 <= 1.7976931348623157e308)
+        t20 = ~(t6 & t18)
         t21 = np.where(t20, 1.0, t2)
         t22 = np.where(t20, 0.0, t3)
         t23 = np.where(t20, 0.0, t4)
-        t24 = (t22*t22) + (t23*t23) + (t21*t21)
+        t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
         t25 = np.sqrt(t24)
-        t26 = (t25 <= np.abs(t1))
+        t26 = t25 <= np.abs(t1)
         t27 = np.where(t26, 1.0, t25)
-        t28 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
-        t29 = np.arctan((t25/t28))
-        t30 = np.where(t16, t29, t29 + 3.141592653589793)
-        t31 = np.where(t26, t30, -np.arctan((t1/t27)) + 1.5707963267948966)
-        t32 = (t31/t25)
-        t33 = np.where(t19, t32*t21, t1)
-        t34 = np.where(t17, 0.0, t33)
-        t35 = np.where(t5, t8*t12, t34)
-        t36 = np.where(t19, t22*t32, t1)
-        t37 = np.where(t17, 0.0, t36)
-        t38 = np.where(t5, t9*t12, t37)
-        t39 = np.where(t19, t23*t32, t1)
-        t40 = np.where(t17, 0.0, t39)
-        t41 = np.where(t5, t10*t12, t40)
-        ok = ((t24 >= 8.636168555094445e-78) & (t24 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
-        return (
-            pack(shape, (3,), [2.0*t35, 2.0*t38, 2.0*t41]),
-        ), ok
+        t28 = 6.123233995736766e-17 - np.arctan((t1 / t27))
+        t29 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
+        t30 = np.arctan((t25 / t29))
+        t31 = t30 + 1.2246467991473532e-16
+        t32 = np.where(t16, t30, t31 + 3.141592653589793)
+        t33 = np.where(t26, t32, t28 + 1.5707963267948966)
+        t34 = t33 / t25
+        t35 = np.where(t19, t34 * t21, t1)
+        t36 = np.where(t17, 0.0, t35)
+        t37 = np.where(t5, t8 * t12, t36)
+        t38 = np.where(t19, t22 * t34, t1)
+        t39 = np.where(t17, 0.0, t38)
+        t40 = np.where(t5, t9 * t12, t39)
+        t41 = np.where(t19, t23 * t34, t1)
+        t42 = np.where(t17, 0.0, t41)
+        t43 = np.where(t5, t10 * t12, t42)
+        ok = (
+            (t24 >= 8.636168555094445e-78)
+            & (t24 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
+        return (pack(shape, (3,), [2.0 * t37, 2.0 * t40, 2.0 * t43]),), ok
 
 
 def to_rotvec_with_jacobians(q):
@@ -1181,18 +1545,17 @@ def to_rotvec_with_jacobians(q):
     """
     (q,), shape = prepare(
         "to_rotvec",
-        (
-            ("q", q, (4,)),
-        ),
+        (("q", q, (4,)),),
     )
     return blocked(
         _to_rotvec_with_jacobians,
         shape,
-        (
-            (q, (4,)),
-        ),
+        ((q, (4,)),),
         "qs_to_rotvec_with_jacobians_batch",
-        ((3,), (3, 4), ),
+        (
+            (3,),
+            (3, 4),
+        ),
         _to_rotvec__full,
     )
 
@@ -1204,132 +1567,198 @@ def _to_rotvec_with_jacobians(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t1 >= 0.0)
-        t17 = (t16 & t13 & t14 & t15)
-        t18 = (~(t13 & t14 & t15))
-        t19 = (t18 | (t1 >= -1.7976931348623157e+308) | (t1 <= 1.7976931348623157e+308))
-        t20 = (~(t6 & t18))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = 1.0 - t11 * (
+            0.3333333333333333
+            - t11
+            * (
+                0.2
+                - t11
+                * (
+                    0.14285714285714285
+                    - t11
+                    * (
+                        0.1111111111111111
+                        - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                    )
+                )
+            )
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t1 >= 0.0
+        t17 = t16 & t13 & t14 & t15
+        t18 = ~(t13 & t14 & t15)
+        t19 = t18 | (t1 >= -1.7976931348623157e308) | (t1 <= 1.7976931348623157e308)
+        t20 = ~(t6 & t18)
         t21 = np.where(t20, 1.0, t2)
         t22 = np.where(t20, 0.0, t3)
         t23 = np.where(t20, 0.0, t4)
-        t24 = (t22*t22) + (t23*t23) + (t21*t21)
+        t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
         t25 = np.sqrt(t24)
-        t26 = (t25 <= np.abs(t1))
+        t26 = t25 <= np.abs(t1)
         t27 = np.where(t26, 1.0, t25)
-        t28 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
-        t29 = np.arctan((t25/t28))
-        t30 = np.where(t16, t29, t29 + 3.141592653589793)
-        t31 = np.where(t26, t30, -np.arctan((t1/t27)) + 1.5707963267948966)
-        t32 = (t31/t25)
-        t33 = np.where(t19, t32*t21, t1)
-        t34 = np.where(t17, 0.0, t33)
-        t35 = np.where(t5, t8*t12, t34)
-        t36 = np.where(t19, t22*t32, t1)
-        t37 = np.where(t17, 0.0, t36)
-        t38 = np.where(t5, t9*t12, t37)
-        t39 = np.where(t19, t23*t32, t1)
-        t40 = np.where(t17, 0.0, t39)
-        t41 = np.where(t5, t10*t12, t40)
-        t42 = np.where(t19, t21, 0.0)
-        t43 = np.where(t17, 0.0, t42)
-        t44 = np.where(t5, 0.0, t43)
-        t45 = np.where(t5, t12, 0.0)
-        t46 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-        t47 = t11*(0.09090909090909091 - t46)
-        t48 = t11*(0.1111111111111111 - t47)
-        t49 = t11*(0.14285714285714285 - t48)
-        t50 = t11*(0.2 - t49) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t46 - 0.09090909090909091) + t47 - 0.1111111111111111) + t48 - 0.14285714285714285) + t49 - 0.2) - 0.3333333333333333
-        t51 = np.where(t5, t8*t50, 0.0)
-        t52 = np.where(t19, 0.0, t0)
-        t53 = np.where(t17, 0.0, t52)
-        t54 = np.where(t5, 0.0, t53)
-        t55 = np.where(t6, 0.0, t0)
-        t56 = (t55/t7/t7)
-        t57 = -t2*t56
-        t58 = 2.0*t8
-        t59 = 2.0*t9
-        t60 = 2.0*t10
-        t61 = -t3*t56
-        t62 = -t4*t56
-        t63 = t57*t58 + t61*t59 + t62*t60
-        t64 = np.where(t26, 1.0, 0.0)
-        t65 = (t64/t25)
-        t66 = (t25*t25)
-        t67 = 1.0 + (t66/t28/t28)
-        t68 = np.where((~(t26 & (t1 != 0.0))), 0.0, t0)
-        t69 = ((-t25*t68)/t67/t28/t28)
-        t70 = (t0/((((t0*t0)*(q_0*q_0))/t27/t27) + 1.0))
-        t71 = np.where(t26, 0.0, ((-t70)/t27))
-        t72 = t69*t65 + (t71/t25)
-        t73 = t72*t44 + t57*t45 + t63*t51 + t54
-        t74 = np.where(t19, t32, 0.0)
-        t75 = np.where(t17, 0.0, t74)
-        t76 = np.where(t5, 0.0, t75)
-        t77 = (t0/t7)
-        t78 = t77*t58
-        t79 = np.where(t20, 0.0, 1.0)
-        t80 = t0*t79
-        t81 = np.where(t26, 0.0, ((t70*q_0)/t27/t27))
-        t82 = (t81/t25)
-        t83 = (t31/t66)
-        t84 = (0.5)/np.sqrt(t24)
-        t85 = 2.0*t21*t80
-        t86 = t85*t84
-        t87 = np.where(t26, 0.0, 1.0)
-        t88 = t86*t87
-        t89 = (1.0/t67/t28)
-        t90 = t86*t89
-        t91 = -t86*t83 + t88*t82 + t90*t65
-        t92 = t91*t44 + t78*t51 + t77*t45 + t76*t80
-        t93 = t77*t59
-        t94 = 2.0*t22*t80
-        t95 = t94*t84
-        t96 = t95*t87
-        t97 = t95*t89
-        t98 = -t95*t83 + t96*t82 + t97*t65
-        t99 = t98*t44 + t93*t51
-        t100 = t77*t60
-        t101 = 2.0*t23*t80
-        t102 = t101*t84
-        t103 = t102*t87
-        t104 = t102*t89
-        t105 = -t102*t83 + t103*t82 + t104*t65
-        t106 = t105*t44 + t100*t51
-        t107 = np.where(t19, t22, 0.0)
-        t108 = np.where(t17, 0.0, t107)
-        t109 = np.where(t5, 0.0, t108)
-        t110 = np.where(t5, t9*t50, 0.0)
-        t111 = t72*t109 + t61*t45 + t63*t110 + t54
-        t112 = t91*t109 + t78*t110
-        t113 = t98*t109 + t93*t110 + t77*t45 + t76*t80
-        t114 = t105*t109 + t100*t110
-        t115 = np.where(t19, t23, 0.0)
-        t116 = np.where(t17, 0.0, t115)
-        t117 = np.where(t5, 0.0, t116)
-        t118 = np.where(t5, t10*t50, 0.0)
-        t119 = t72*t117 + t62*t45 + t63*t118 + t54
-        t120 = t91*t117 + t78*t118
-        t121 = t98*t117 + t93*t118
-        t122 = t105*t117 + t100*t118 + t77*t45 + t76*t80
-        ok = ((t24 >= 8.636168555094445e-78) & (t24 <= 1.157920892373162e+77) & ((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))
+        t28 = 6.123233995736766e-17 - np.arctan((t1 / t27))
+        t29 = np.where((~(t26 & (t1 != 0.0))), 1.0, t1)
+        t30 = np.arctan((t25 / t29))
+        t31 = t30 + 1.2246467991473532e-16
+        t32 = np.where(t16, t30, t31 + 3.141592653589793)
+        t33 = np.where(t26, t32, t28 + 1.5707963267948966)
+        t34 = t33 / t25
+        t35 = np.where(t19, t34 * t21, t1)
+        t36 = np.where(t17, 0.0, t35)
+        t37 = np.where(t5, t8 * t12, t36)
+        t38 = np.where(t19, t22 * t34, t1)
+        t39 = np.where(t17, 0.0, t38)
+        t40 = np.where(t5, t9 * t12, t39)
+        t41 = np.where(t19, t23 * t34, t1)
+        t42 = np.where(t17, 0.0, t41)
+        t43 = np.where(t5, t10 * t12, t42)
+        t44 = np.where(t19, t21, 0.0)
+        t45 = np.where(t17, 0.0, t44)
+        t46 = np.where(t5, 0.0, t45)
+        t47 = np.where(t5, t12, 0.0)
+        t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t49 = t11 * (0.09090909090909091 - t48)
+        t50 = t11 * (0.1111111111111111 - t49)
+        t51 = t11 * (0.14285714285714285 - t50)
+        t52 = (
+            t11 * (0.2 - t51)
+            - t11
+            * (
+                t51
+                - t11
+                * (
+                    t50
+                    - t11
+                    * (
+                        t49
+                        - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t53 = np.where(t5, t8 * t52, 0.0)
+        t54 = np.where(t19, 0.0, t0)
+        t55 = np.where(t17, 0.0, t54)
+        t56 = np.where(t5, 0.0, t55)
+        t57 = np.where(t6, 0.0, t0)
+        t58 = t57 / t7 / t7
+        t59 = -t2 * t58
+        t60 = 2.0 * t8
+        t61 = 2.0 * t9
+        t62 = 2.0 * t10
+        t63 = -t3 * t58
+        t64 = -t4 * t58
+        t65 = t59 * t60 + t63 * t61 + t64 * t62
+        t66 = np.where(t16, 0.0, 1.0)
+        t67 = np.where(t26, t66, 0.0)
+        t68 = t25 * t25
+        t69 = 1.0 + (t68 / t29 / t29)
+        t70 = np.where((~(t26 & (t1 != 0.0))), 0.0, t0)
+        t71 = (-t25 * t70) / t69 / t29 / t29
+        t72 = t71 / t25
+        t73 = np.where(t16, 1.0, 0.0)
+        t74 = np.where(t26, t73, 0.0)
+        t75 = np.where(t26, 0.0, 1.0)
+        t76 = t75 / t25
+        t77 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0)
+        t78 = (-t77) / t27
+        t79 = t78 * t76 + t67 * t72 + t72 * t74
+        t80 = t79 * t46 + t59 * t47 + t65 * t53 + t56
+        t81 = np.where(t19, t34, 0.0)
+        t82 = np.where(t17, 0.0, t81)
+        t83 = np.where(t5, 0.0, t82)
+        t84 = t0 / t7
+        t85 = t84 * t60
+        t86 = np.where(t20, 0.0, 1.0)
+        t87 = t0 * t86
+        t88 = (0.5) / np.sqrt(t24)
+        t89 = 2.0 * t21 * t87
+        t90 = t89 * t88
+        t91 = 1.0 / t69 / t29
+        t92 = t90 * t91
+        t93 = t92 / t25
+        t94 = t33 / t68
+        t95 = (t77 * q_0) / t27 / t27
+        t96 = t90 * t75
+        t97 = t96 * t95
+        t98 = t97 * t76 + t67 * t93 + t74 * t93 - t90 * t94
+        t99 = t98 * t46 + t85 * t53 + t84 * t47 + t83 * t87
+        t100 = t84 * t61
+        t101 = 2.0 * t22 * t87
+        t102 = t101 * t88
+        t103 = t102 * t91
+        t104 = t103 / t25
+        t105 = t102 * t75
+        t106 = t105 * t95
+        t107 = t106 * t76 + t67 * t104 + t74 * t104 - t102 * t94
+        t108 = t107 * t46 + t100 * t53
+        t109 = t84 * t62
+        t110 = 2.0 * t23 * t87
+        t111 = t110 * t88
+        t112 = t111 * t91
+        t113 = t112 / t25
+        t114 = t111 * t75
+        t115 = t114 * t95
+        t116 = t115 * t76 + t67 * t113 + t74 * t113 - t111 * t94
+        t117 = t116 * t46 + t109 * t53
+        t118 = np.where(t19, t22, 0.0)
+        t119 = np.where(t17, 0.0, t118)
+        t120 = np.where(t5, 0.0, t119)
+        t121 = np.where(t5, t9 * t52, 0.0)
+        t122 = t79 * t120 + t63 * t47 + t65 * t121 + t56
+        t123 = t98 * t120 + t85 * t121
+        t124 = t107 * t120 + t100 * t121 + t84 * t47 + t83 * t87
+        t125 = t116 * t120 + t109 * t121
+        t126 = np.where(t19, t23, 0.0)
+        t127 = np.where(t17, 0.0, t126)
+        t128 = np.where(t5, 0.0, t127)
+        t129 = np.where(t5, t10 * t52, 0.0)
+        t130 = t79 * t128 + t64 * t47 + t65 * t129 + t56
+        t131 = t98 * t128 + t85 * t129
+        t132 = t107 * t128 + t100 * t129
+        t133 = t116 * t128 + t109 * t129 + t84 * t47 + t83 * t87
+        ok = (
+            (t24 >= 8.636168555094445e-78)
+            & (t24 <= 1.157920892373162e77)
+            & ((q_0 * q_0) + (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3) <= 1.157920892373162e77)
+        )
         return (
-            pack(shape, (3,), [2.0*t35, 2.0*t38, 2.0*t41]),
-            pack(shape, (3, 4), [2.0*t73, 2.0*t92, 2.0*t99, 2.0*t106, 2.0*t111, 2.0*t112, 2.0*t113, 2.0*t114, 2.0*t119, 2.0*t120, 2.0*t121, 2.0*t122]),
+            pack(shape, (3,), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t80,
+                    2.0 * t99,
+                    2.0 * t108,
+                    2.0 * t117,
+                    2.0 * t122,
+                    2.0 * t123,
+                    2.0 * t124,
+                    2.0 * t125,
+                    2.0 * t130,
+                    2.0 * t131,
+                    2.0 * t132,
+                    2.0 * t133,
+                ],
+            ),
         ), ok
 
 
@@ -1340,129 +1769,193 @@ def _to_rotvec__full(shape, q):
         q_2 = q[..., 2]
         q_3 = q[..., 3]
         t0 = np.where((q_0 < 0.0), -1.0, 1.0)
-        t1 = t0*q_0
-        t2 = t0*q_1
-        t3 = t0*q_2
-        t4 = t0*q_3
-        t5 = ((t1 > 0.0) & (t1 > 40.0*np.abs(t2)) & (t1 > 40.0*np.abs(t3)) & (t1 > 40.0*np.abs(t4)))
-        t6 = (~t5)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
         t7 = np.where(t6, 1.0, t1)
-        t8 = (t2/t7)
-        t9 = (t3/t7)
-        t10 = (t4/t7)
-        t11 = (t8*t8) + (t9*t9) + (t10*t10)
-        t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-        t13 = (t2 == 0.0)
-        t14 = (t3 == 0.0)
-        t15 = (t4 == 0.0)
-        t16 = (t13 & t14 & t15 & (t1 >= 0.0))
-        t17 = (~(t13 & t14 & t15))
-        t18 = (~(t6 & t17))
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = 1.0 - t11 * (
+            0.3333333333333333
+            - t11
+            * (
+                0.2
+                - t11
+                * (
+                    0.14285714285714285
+                    - t11
+                    * (
+                        0.1111111111111111
+                        - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                    )
+                )
+            )
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t13 & t14 & t15 & (t1 >= 0.0)
+        t17 = ~(t13 & t14 & t15)
+        t18 = ~(t6 & t17)
         t19 = np.where(t18, 0.0, t3)
         t20 = np.abs(t19)
         t21 = np.where(t18, 0.0, t4)
         t22 = np.abs(t21)
         t23 = np.where(t18, 1.0, t2)
         t24 = np.abs(t23)
-        t25 = np.where(((t22 > 3.273390607896142e+150) | (t24 > 3.273390607896142e+150) | (t20 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
-        t26 = np.where(((t22 < 3.054936363499605e-151) & (t24 < 3.054936363499605e-151) & (t20 < 3.054936363499605e-151) & (~((t19 == 0.0) & (t21 == 0.0) & (t23 == 0.0)))), 8.139666055761541e+236, t25)
-        t27 = t26*t23
-        t28 = t19*t26
-        t29 = t21*t26
+        t25 = np.where(
+            ((t22 > 3.273390607896142e150) | (t24 > 3.273390607896142e150) | (t20 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t26 = np.where(
+            (
+                (t22 < 3.054936363499605e-151)
+                & (t24 < 3.054936363499605e-151)
+                & (t20 < 3.054936363499605e-151)
+                & (~((t19 == 0.0) & (t21 == 0.0) & (t23 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t25,
+        )
+        t27 = t26 * t23
+        t28 = t19 * t26
+        t29 = t21 * t26
         t30 = np.hypot(np.hypot(t27, t28), t29)
-        t31 = np.arctan2((t30/t26), t1)
-        t32 = (t17 | (t1 >= -1.7976931348623157e+308) | (t1 <= 1.7976931348623157e+308))
-        t33 = (t27/t30)
-        t34 = np.where(t32, t33*t31, t1)
+        t31 = np.arctan2((t30 / t26), t1)
+        t32 = t17 | (t1 >= -1.7976931348623157e308) | (t1 <= 1.7976931348623157e308)
+        t33 = t27 / t30
+        t34 = np.where(t32, t33 * t31, t1)
         t35 = np.where(t16, 0.0, t34)
-        t36 = np.where(t5, t8*t12, t35)
-        t37 = (t28/t30)
-        t38 = np.where(t32, t37*t31, t1)
+        t36 = np.where(t5, t8 * t12, t35)
+        t37 = t28 / t30
+        t38 = np.where(t32, t37 * t31, t1)
         t39 = np.where(t16, 0.0, t38)
-        t40 = np.where(t5, t9*t12, t39)
-        t41 = (t29/t30)
-        t42 = np.where(t32, t41*t31, t1)
+        t40 = np.where(t5, t9 * t12, t39)
+        t41 = t29 / t30
+        t42 = np.where(t32, t41 * t31, t1)
         t43 = np.where(t16, 0.0, t42)
-        t44 = np.where(t5, t10*t12, t43)
+        t44 = np.where(t5, t10 * t12, t43)
         t45 = np.where(t5, t12, 0.0)
-        t46 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-        t47 = t11*(0.09090909090909091 - t46)
-        t48 = t11*(0.1111111111111111 - t47)
-        t49 = t11*(0.14285714285714285 - t48)
-        t50 = t11*(0.2 - t49) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t46 - 0.09090909090909091) + t47 - 0.1111111111111111) + t48 - 0.14285714285714285) + t49 - 0.2) - 0.3333333333333333
-        t51 = np.where(t5, t8*t50, 0.0)
+        t46 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t47 = t11 * (0.09090909090909091 - t46)
+        t48 = t11 * (0.1111111111111111 - t47)
+        t49 = t11 * (0.14285714285714285 - t48)
+        t50 = (
+            t11 * (0.2 - t49)
+            - t11
+            * (
+                t49
+                - t11
+                * (
+                    t48
+                    - t11
+                    * (
+                        t47
+                        - t11 * (t46 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t51 = np.where(t5, t8 * t50, 0.0)
         t52 = np.where(t6, 0.0, t0)
-        t53 = (t52/t7/t7)
-        t54 = -t2*t53
-        t55 = 2.0*t8
-        t56 = 2.0*t9
-        t57 = 2.0*t10
-        t58 = -t3*t53
-        t59 = -t4*t53
-        t60 = t54*t55 + t58*t56 + t59*t57
-        t61 = (t30*t30)
-        t62 = (t0/t26/((t0*t0)*(q_0*q_0) + (t61/t26/t26)))
-        t63 = t33*t62
-        t64 = np.where(t32, -t30*t63, t0)
+        t53 = t52 / t7 / t7
+        t54 = -t2 * t53
+        t55 = 2.0 * t8
+        t56 = 2.0 * t9
+        t57 = 2.0 * t10
+        t58 = -t3 * t53
+        t59 = -t4 * t53
+        t60 = t54 * t55 + t58 * t56 + t59 * t57
+        t61 = t30 * t30
+        t62 = t0 / t26 / ((t0 * t0) * (q_0 * q_0) + (t61 / t26 / t26))
+        t63 = t33 * t62
+        t64 = np.where(t32, -t30 * t63, t0)
         t65 = np.where(t16, 0.0, t64)
         t66 = np.where(t5, 0.0, t65)
-        t67 = t54*t45 + t60*t51 + t66
-        t68 = np.where(t32, t63*q_0, 0.0)
+        t67 = t54 * t45 + t60 * t51 + t66
+        t68 = np.where(t32, t63 * q_0, 0.0)
         t69 = np.where(t16, 0.0, t68)
         t70 = np.where(t5, 0.0, t69)
         t71 = np.where(t32, t31, 0.0)
         t72 = np.where(t16, 0.0, t71)
         t73 = np.where(t5, 0.0, t72)
-        t74 = (t0/t7)
-        t75 = t74*t55
+        t74 = t0 / t7
+        t75 = t74 * t55
         t76 = np.where(t18, 0.0, 1.0)
-        t77 = t0*t76
-        t78 = t26*t77
-        t79 = ((t27*t78)/t30)
-        t80 = (t27/t61)
-        t81 = (t78/t30) - t79*t80
-        t82 = t79*t70 + t81*t73 + t75*t51 + t74*t45
-        t83 = t74*t56
-        t84 = ((t78*t28)/t30)
-        t85 = -t84*t80
-        t86 = t84*t70 + t85*t73 + t83*t51
-        t87 = t74*t57
-        t88 = ((t78*t29)/t30)
-        t89 = -t88*t80
-        t90 = t88*t70 + t89*t73 + t87*t51
-        t91 = np.where(t5, t9*t50, 0.0)
-        t92 = t37*t62
-        t93 = np.where(t32, -t30*t92, t0)
+        t77 = t0 * t76
+        t78 = t26 * t77
+        t79 = (t27 * t78) / t30
+        t80 = t27 / t61
+        t81 = (t78 / t30) - t79 * t80
+        t82 = t79 * t70 + t81 * t73 + t75 * t51 + t74 * t45
+        t83 = t74 * t56
+        t84 = (t78 * t28) / t30
+        t85 = -t84 * t80
+        t86 = t84 * t70 + t85 * t73 + t83 * t51
+        t87 = t74 * t57
+        t88 = (t78 * t29) / t30
+        t89 = -t88 * t80
+        t90 = t88 * t70 + t89 * t73 + t87 * t51
+        t91 = np.where(t5, t9 * t50, 0.0)
+        t92 = t37 * t62
+        t93 = np.where(t32, -t30 * t92, t0)
         t94 = np.where(t16, 0.0, t93)
         t95 = np.where(t5, 0.0, t94)
-        t96 = t58*t45 + t60*t91 + t95
-        t97 = np.where(t32, t92*q_0, 0.0)
+        t96 = t58 * t45 + t60 * t91 + t95
+        t97 = np.where(t32, t92 * q_0, 0.0)
         t98 = np.where(t16, 0.0, t97)
         t99 = np.where(t5, 0.0, t98)
-        t100 = (t28/t61)
-        t101 = -t79*t100
-        t102 = t79*t99 + t101*t73 + t75*t91
-        t103 = (t78/t30) - t84*t100
-        t104 = t84*t99 + t103*t73 + t83*t91 + t74*t45
-        t105 = -t88*t100
-        t106 = t88*t99 + t105*t73 + t87*t91
-        t107 = np.where(t5, t10*t50, 0.0)
-        t108 = t41*t62
-        t109 = np.where(t32, -t30*t108, t0)
+        t100 = t28 / t61
+        t101 = -t79 * t100
+        t102 = t79 * t99 + t101 * t73 + t75 * t91
+        t103 = (t78 / t30) - t84 * t100
+        t104 = t84 * t99 + t103 * t73 + t83 * t91 + t74 * t45
+        t105 = -t88 * t100
+        t106 = t88 * t99 + t105 * t73 + t87 * t91
+        t107 = np.where(t5, t10 * t50, 0.0)
+        t108 = t41 * t62
+        t109 = np.where(t32, -t30 * t108, t0)
         t110 = np.where(t16, 0.0, t109)
         t111 = np.where(t5, 0.0, t110)
-        t112 = t59*t45 + t60*t107 + t111
-        t113 = np.where(t32, t108*q_0, 0.0)
+        t112 = t59 * t45 + t60 * t107 + t111
+        t113 = np.where(t32, t108 * q_0, 0.0)
         t114 = np.where(t16, 0.0, t113)
         t115 = np.where(t5, 0.0, t114)
-        t116 = (t29/t61)
-        t117 = -t79*t116
-        t118 = t79*t115 + t117*t73 + t75*t107
-        t119 = -t84*t116
-        t120 = t84*t115 + t119*t73 + t83*t107
-        t121 = (t78/t30) - t88*t116
-        t122 = t88*t115 + t121*t73 + t87*t107 + t74*t45
+        t116 = t29 / t61
+        t117 = -t79 * t116
+        t118 = t79 * t115 + t117 * t73 + t75 * t107
+        t119 = -t84 * t116
+        t120 = t84 * t115 + t119 * t73 + t83 * t107
+        t121 = (t78 / t30) - t88 * t116
+        t122 = t88 * t115 + t121 * t73 + t87 * t107 + t74 * t45
         return (
-            pack(shape, (3,), [2.0*t36, 2.0*t40, 2.0*t44]),
-            pack(shape, (3, 4), [2.0*t67, 2.0*t82, 2.0*t86, 2.0*t90, 2.0*t96, 2.0*t102, 2.0*t104, 2.0*t106, 2.0*t112, 2.0*t118, 2.0*t120, 2.0*t122]),
+            pack(shape, (3,), [2.0 * t36, 2.0 * t40, 2.0 * t44]),
+            pack(
+                shape,
+                (3, 4),
+                [
+                    2.0 * t67,
+                    2.0 * t82,
+                    2.0 * t86,
+                    2.0 * t90,
+                    2.0 * t96,
+                    2.0 * t102,
+                    2.0 * t104,
+                    2.0 * t106,
+                    2.0 * t112,
+                    2.0 * t118,
+                    2.0 * t120,
+                    2.0 * t122,
+                ],
+            ),
         ), True

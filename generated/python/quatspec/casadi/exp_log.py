@@ -6,12 +6,22 @@ CasADi expressions of the spec entries in spec/exp_log.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["exp", "exp_with_jacobians", "log", "log_with_jacobians", "power", "power_with_jacobians", "power_quat", "power_quat_with_jacobians", ]
+__all__ = [
+    "exp",
+    "exp_with_jacobians",
+    "log",
+    "log_with_jacobians",
+    "power",
+    "power_with_jacobians",
+    "power_quat",
+    "power_quat_with_jacobians",
+]
 
 
 def exp(q):
@@ -21,33 +31,48 @@ def exp(q):
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.exp(q_0)
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    return (
-        pack(kind, (4, 1), [t7, t10, t12, t14]),
-    )[0]
+    t5 = 1.0 - t1 * (
+        0.16666666666666666
+        - t1
+        * (
+            0.008333333333333333
+            - t1
+            * (
+                0.0001984126984126984
+                - t1
+                * (
+                    2.7557319223985893e-06
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                )
+            )
+        )
+    )
+    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
 
 def exp_with_jacobians(q):
@@ -58,91 +83,133 @@ def exp_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("exp", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = ca.exp(q_0)
-    t1 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
+    t0 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        q_0 * (q_0 * (q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(q_0),
+    )
+    t1 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
     t2 = ca.lt(t1, 0.1)
     t3 = ca.if_else(t2, 1.0, t1)
     t4 = ca.sqrt(t3)
-    t5 = -t1*(-t1*(-t1*(-t1*(-t1*(-t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t6 = ca.if_else(t2, ca.sqrt(-(t5*t5)*t1 + 1.0), ca.cos(t4))
-    t7 = t6*t0
-    t8 = ca.if_else(t2, t5, (ca.sin(t4)/t4))
-    t9 = t8*q_1
-    t10 = t9*t0
-    t11 = t8*q_2
-    t12 = t11*t0
-    t13 = t8*q_3
-    t14 = t13*t0
-    t15 = t7
-    t16 = (t5*t5)
-    t17 = (1.0/ca.sqrt(-t1*t16 + 1.0))
-    t18 = ca.if_else(t2, -0.5*t16*t17, 0.0)
-    t19 = ca.sin(t4)
-    t20 = ca.if_else(t2, 0.0, -t19)
-    t21 = ca.if_else(t2, -t5*t1*t17, 0.0)
-    t22 = 2.0*q_1
-    t23 = (0.5)/ca.sqrt(t3)
-    t24 = ca.if_else(t2, 0.0, 1.0)
-    t25 = t22*t24
-    t26 = t25*t23
-    t27 = t1*(1.6059043836821613e-10 - 7.647163731819816e-13*t1)
-    t28 = t1*(2.505210838544172e-08 - t27)
-    t29 = t1*(2.7557319223985893e-06 - t28)
-    t30 = t1*(0.0001984126984126984 - t29)
-    t31 = t1*(0.008333333333333333 - t30) - t1*(-t1*(-t1*(-t1*(-t1*((1.5294327463639633e-12)*t1 - 1.6059043836821613e-10) + t27 - 2.505210838544172e-08) + t28 - 2.7557319223985893e-06) + t29 - 0.0001984126984126984) + t30 - 0.008333333333333333) - 0.16666666666666666
-    t32 = t22*t31
-    t33 = t22*t18 + t26*t20 + t32*t21
-    t34 = t33*t0
-    t35 = 2.0*q_2
-    t36 = t35*t24
-    t37 = t36*t23
-    t38 = t35*t31
-    t39 = t35*t18 + t37*t20 + t38*t21
-    t40 = t39*t0
-    t41 = 2.0*q_3
-    t42 = t41*t24
-    t43 = t42*t23
-    t44 = t41*t31
-    t45 = t41*t18 + t43*t20 + t44*t21
-    t46 = t45*t0
-    t47 = t10
-    t48 = ca.if_else(t2, 0.0, (ca.cos(t4)/t4) + ((-t19)/t4/t4))
-    t49 = ca.if_else(t2, 1.0, 0.0)
-    t50 = t26*t48 + t32*t49
-    t51 = t8 + t50*q_1
-    t52 = t51*t0
-    t53 = t37*t48 + t38*t49
-    t54 = t53*q_1
-    t55 = t54*t0
-    t56 = t43*t48 + t44*t49
-    t57 = t56*q_1
-    t58 = t57*t0
-    t59 = t12
-    t60 = t50*q_2
-    t61 = t60*t0
-    t62 = t8 + t53*q_2
-    t63 = t62*t0
-    t64 = t56*q_2
-    t65 = t64*t0
-    t66 = t14
-    t67 = t50*q_3
-    t68 = t67*t0
-    t69 = t53*q_3
-    t70 = t69*t0
-    t71 = t8 + t56*q_3
-    t72 = t71*t0
+    t5 = 1.0 - t1 * (
+        0.16666666666666666
+        - t1
+        * (
+            0.008333333333333333
+            - t1
+            * (
+                0.0001984126984126984
+                - t1
+                * (
+                    2.7557319223985893e-06
+                    - t1 * (2.505210838544172e-08 - t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1))
+                )
+            )
+        )
+    )
+    t6 = ca.if_else(t2, ca.sqrt(1.0 - (t5 * t5) * t1), ca.cos(t4))
+    t7 = t6 * t0
+    t8 = ca.if_else(t2, t5, (ca.sin(t4) / t4))
+    t9 = t8 * q_1
+    t10 = t9 * t0
+    t11 = t8 * q_2
+    t12 = t11 * t0
+    t13 = t8 * q_3
+    t14 = t13 * t0
+    t15 = q_0 * ((0.041666666666666664) * q_0 + 0.16666666666666666) + 0.5
+    t16 = ca.if_else(
+        ca.lt(ca.fabs(q_0), 9.5367431640625e-07),
+        t15 * q_0 + q_0 * (t15 + q_0 * ((0.08333333333333333) * q_0 + 0.16666666666666666)) + 1.0,
+        ca.exp(q_0),
+    )
+    t17 = t6 * t16
+    t18 = t5 * t5
+    t19 = 1.0 / ca.sqrt(1.0 - t1 * t18)
+    t20 = ca.if_else(t2, -0.5 * t18 * t19, 0.0)
+    t21 = ca.sin(t4)
+    t22 = ca.if_else(t2, 0.0, -t21)
+    t23 = ca.if_else(t2, -t5 * t1 * t19, 0.0)
+    t24 = 2.0 * q_1
+    t25 = (0.5) / ca.sqrt(t3)
+    t26 = ca.if_else(t2, 0.0, 1.0)
+    t27 = t24 * t26
+    t28 = t27 * t25
+    t29 = t1 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t1)
+    t30 = t1 * (2.505210838544172e-08 - t29)
+    t31 = t1 * (2.7557319223985893e-06 - t30)
+    t32 = t1 * (0.0001984126984126984 - t31)
+    t33 = (
+        t1 * (0.008333333333333333 - t32)
+        - t1
+        * (
+            t32
+            - t1
+            * (
+                t31
+                - t1
+                * (
+                    t30
+                    - t1 * (t29 - t1 * ((1.5294327463639633e-12) * t1 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t34 = t24 * t33
+    t35 = t24 * t20 + t28 * t22 + t34 * t23
+    t36 = t35 * t0
+    t37 = 2.0 * q_2
+    t38 = t37 * t26
+    t39 = t38 * t25
+    t40 = t37 * t33
+    t41 = t37 * t20 + t39 * t22 + t40 * t23
+    t42 = t41 * t0
+    t43 = 2.0 * q_3
+    t44 = t43 * t26
+    t45 = t44 * t25
+    t46 = t43 * t33
+    t47 = t43 * t20 + t45 * t22 + t46 * t23
+    t48 = t47 * t0
+    t49 = t9 * t16
+    t50 = ca.if_else(t2, 0.0, (ca.cos(t4) / t4) + ((-t21) / t4 / t4))
+    t51 = ca.if_else(t2, 1.0, 0.0)
+    t52 = t28 * t50 + t34 * t51
+    t53 = t8 + t52 * q_1
+    t54 = t53 * t0
+    t55 = t39 * t50 + t40 * t51
+    t56 = t55 * q_1
+    t57 = t56 * t0
+    t58 = t45 * t50 + t46 * t51
+    t59 = t58 * q_1
+    t60 = t59 * t0
+    t61 = t11 * t16
+    t62 = t52 * q_2
+    t63 = t62 * t0
+    t64 = t8 + t55 * q_2
+    t65 = t64 * t0
+    t66 = t58 * q_2
+    t67 = t66 * t0
+    t68 = t13 * t16
+    t69 = t52 * q_3
+    t70 = t69 * t0
+    t71 = t55 * q_3
+    t72 = t71 * t0
+    t73 = t8 + t58 * q_3
+    t74 = t73 * t0
     return (
         pack(kind, (4, 1), [t7, t10, t12, t14]),
-        pack(kind, (4, 4), [t15, t34, t40, t46, t47, t52, t55, t58, t59, t61, t63, t65, t66, t68, t70, t72]),
+        pack(kind, (4, 4), [t17, t36, t42, t48, t49, t54, t57, t60, t61, t63, t65, t67, t68, t70, t72, t74]),
     )
 
 
@@ -153,65 +220,86 @@ def log(q):
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.eq(q_1, 0.0)
-    t7 = ca.eq(q_2, 0.0)
-    t8 = ca.eq(q_3, 0.0)
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), ca.lt(q_0, 0.0))
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t11 = ca.logic_not(t10)
-    t12 = ca.if_else(t11, 1.0, q_0)
-    t13 = (q_1/t12)
-    t14 = (q_2/t12)
-    t15 = (q_3/t12)
-    t16 = (t13*t13) + (t14*t14) + (t15*t15)
-    t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t18 = ca.ge(q_0, 0.0)
-    t19 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), t18)
-    t20 = ca.logic_not(ca.logic_and(ca.logic_and(t6, t7), t8))
-    t21 = ca.logic_or(ca.logic_or(t20, ca.ge(q_0, -1.7976931348623157e+308)), ca.le(q_0, 1.7976931348623157e+308))
-    t22 = ca.logic_not(ca.logic_and(t11, t20))
-    t23 = ca.if_else(t22, 1.0, q_1)
-    t24 = ca.if_else(t22, 0.0, q_2)
-    t25 = ca.if_else(t22, 0.0, q_3)
-    t26 = (t23*t23) + (t24*t24) + (t25*t25)
-    t27 = ca.sqrt(t26)
-    t28 = ca.le(t27, ca.fabs(q_0))
-    t29 = ca.if_else(t28, 1.0, t27)
-    t30 = ca.if_else(ca.logic_not(ca.logic_and(t28, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t31 = ca.atan((t27/t30))
-    t32 = ca.if_else(t18, t31, t31 + 3.141592653589793)
-    t33 = ca.if_else(t28, t32, -ca.atan((q_0/t29)) + 1.5707963267948966)
-    t34 = (t33/t27)
-    t35 = ca.if_else(t21, t34*t23, q_0)
-    t36 = ca.if_else(t19, 0.0, t35)
-    t37 = ca.if_else(t10, t13*t17, t36)
-    t38 = ca.if_else(t9, 3.141592653589793, t37)
-    t39 = ca.if_else(t21, t34*t24, q_0)
-    t40 = ca.if_else(t19, 0.0, t39)
-    t41 = ca.if_else(t10, t14*t17, t40)
-    t42 = ca.if_else(t9, 0.0, t41)
-    t43 = ca.if_else(t21, t34*t25, q_0)
-    t44 = ca.if_else(t19, 0.0, t43)
-    t45 = ca.if_else(t10, t15*t17, t44)
-    t46 = ca.if_else(t9, 0.0, t45)
-    return (
-        pack(kind, (4, 1), [t5, t38, t42, t46]),
-    )[0]
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t12 = ca.logic_not(t11)
+    t13 = ca.if_else(t12, 1.0, q_0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
+        0.3333333333333333
+        - t17
+        * (
+            0.2
+            - t17
+            * (
+                0.14285714285714285
+                - t17
+                * (
+                    0.1111111111111111
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                )
+            )
+        )
+    )
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
+    t24 = ca.if_else(t23, 1.0, q_1)
+    t25 = ca.if_else(t23, 0.0, q_2)
+    t26 = ca.if_else(t23, 0.0, q_3)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t30 = ca.if_else(t29, 1.0, t28)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
+    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
+    t37 = t36 / t28
+    t38 = ca.if_else(t22, t37 * t24, q_0)
+    t39 = ca.if_else(t20, 0.0, t38)
+    t40 = ca.if_else(t11, t14 * t18, t39)
+    t41 = ca.if_else(t10, 3.141592653589793, t40)
+    t42 = ca.if_else(t22, t37 * t25, q_0)
+    t43 = ca.if_else(t20, 0.0, t42)
+    t44 = ca.if_else(t11, t15 * t18, t43)
+    t45 = ca.if_else(t10, 0.0, t44)
+    t46 = ca.if_else(t22, t37 * t26, q_0)
+    t47 = ca.if_else(t20, 0.0, t46)
+    t48 = ca.if_else(t11, t16 * t18, t47)
+    t49 = ca.if_else(t10, 0.0, t48)
+    return (pack(kind, (4, 1), [t6, t41, t45, t49]),)[0]
 
 
 def log_with_jacobians(q):
@@ -222,178 +310,238 @@ def log_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("log", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.eq(q_1, 0.0)
-    t7 = ca.eq(q_2, 0.0)
-    t8 = ca.eq(q_3, 0.0)
-    t9 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), ca.lt(q_0, 0.0))
-    t10 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t11 = ca.logic_not(t10)
-    t12 = ca.if_else(t11, 1.0, q_0)
-    t13 = (q_1/t12)
-    t14 = (q_2/t12)
-    t15 = (q_3/t12)
-    t16 = (t13*t13) + (t14*t14) + (t15*t15)
-    t17 = -t16*(-t16*(-t16*(-t16*(-t16*(-t16*(0.07692307692307693 - 0.06666666666666667*t16) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t18 = ca.ge(q_0, 0.0)
-    t19 = ca.logic_and(ca.logic_and(ca.logic_and(t6, t7), t8), t18)
-    t20 = ca.logic_not(ca.logic_and(ca.logic_and(t6, t7), t8))
-    t21 = ca.logic_or(ca.logic_or(t20, ca.ge(q_0, -1.7976931348623157e+308)), ca.le(q_0, 1.7976931348623157e+308))
-    t22 = ca.logic_not(ca.logic_and(t11, t20))
-    t23 = ca.if_else(t22, 1.0, q_1)
-    t24 = ca.if_else(t22, 0.0, q_2)
-    t25 = ca.if_else(t22, 0.0, q_3)
-    t26 = (t23*t23) + (t24*t24) + (t25*t25)
-    t27 = ca.sqrt(t26)
-    t28 = ca.le(t27, ca.fabs(q_0))
-    t29 = ca.if_else(t28, 1.0, t27)
-    t30 = ca.if_else(ca.logic_not(ca.logic_and(t28, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t31 = ca.atan((t27/t30))
-    t32 = ca.if_else(t18, t31, t31 + 3.141592653589793)
-    t33 = ca.if_else(t28, t32, -ca.atan((q_0/t29)) + 1.5707963267948966)
-    t34 = (t33/t27)
-    t35 = ca.if_else(t21, t34*t23, q_0)
-    t36 = ca.if_else(t19, 0.0, t35)
-    t37 = ca.if_else(t10, t13*t17, t36)
-    t38 = ca.if_else(t9, 3.141592653589793, t37)
-    t39 = ca.if_else(t21, t34*t24, q_0)
-    t40 = ca.if_else(t19, 0.0, t39)
-    t41 = ca.if_else(t10, t14*t17, t40)
-    t42 = ca.if_else(t9, 0.0, t41)
-    t43 = ca.if_else(t21, t34*t25, q_0)
-    t44 = ca.if_else(t19, 0.0, t43)
-    t45 = ca.if_else(t10, t15*t17, t44)
-    t46 = ca.if_else(t9, 0.0, t45)
-    t47 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t48 = ca.if_else(t2, ((0.5)/(t4 + 1.0)), 0.0)
-    t49 = ca.if_else(t2, 0.0, 1.0)
-    t50 = 2.0*q_0
-    t51 = t50*t49
-    t52 = ca.logic_not(t2)
-    t53 = ca.if_else(t52, 0.0, t50)
-    t54 = t51*t47 + t53*t48
-    t55 = 2.0*q_1
-    t56 = t55*t49
-    t57 = ca.if_else(t52, 0.0, t55)
-    t58 = t56*t47 + t57*t48
-    t59 = 2.0*q_2
-    t60 = t59*t49
-    t61 = ca.if_else(t52, 0.0, t59)
-    t62 = t60*t47 + t61*t48
-    t63 = 2.0*q_3
-    t64 = t63*t49
-    t65 = ca.if_else(t52, 0.0, t63)
-    t66 = t64*t47 + t65*t48
-    t67 = ca.if_else(t9, 0.0, 1.0)
-    t68 = ca.if_else(t21, t23, 0.0)
-    t69 = ca.if_else(t19, 0.0, t68)
-    t70 = ca.if_else(t10, 0.0, t69)
-    t71 = ca.if_else(t10, t17, 0.0)
-    t72 = t16*(0.07692307692307693 - 0.06666666666666667*t16)
-    t73 = t16*(0.09090909090909091 - t72)
-    t74 = t16*(0.1111111111111111 - t73)
-    t75 = t16*(0.14285714285714285 - t74)
-    t76 = t16*(0.2 - t75) - t16*(-t16*(-t16*(-t16*(-t16*((0.13333333333333333)*t16 - 0.07692307692307693) + t72 - 0.09090909090909091) + t73 - 0.1111111111111111) + t74 - 0.14285714285714285) + t75 - 0.2) - 0.3333333333333333
-    t77 = ca.if_else(t10, t13*t76, 0.0)
-    t78 = ca.if_else(t21, 0.0, 1.0)
-    t79 = ca.if_else(t19, 0.0, t78)
-    t80 = ca.if_else(t10, 0.0, t79)
-    t81 = ca.if_else(t11, 0.0, 1.0)
-    t82 = (t81/t12/t12)
-    t83 = -t82*q_1
-    t84 = 2.0*t13
-    t85 = 2.0*t14
-    t86 = 2.0*t15
-    t87 = -t82*q_2
-    t88 = -t82*q_3
-    t89 = t83*t84 + t87*t85 + t88*t86
-    t90 = ca.if_else(t28, 1.0, 0.0)
-    t91 = (t90/t27)
-    t92 = (t27*t27)
-    t93 = 1.0 + (t92/t30/t30)
-    t94 = ca.if_else(ca.logic_not(ca.logic_and(t28, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t95 = ((-t94*t27)/t93/t30/t30)
-    t96 = 1.0 + ((q_0*q_0)/t29/t29)
-    t97 = ca.if_else(t28, 0.0, ((-1.0)/t96/t29))
-    t98 = t95*t91 + (t97/t27)
-    t99 = t98*t70 + t83*t71 + t89*t77 + t80
-    t100 = t99*t67
-    t101 = ca.if_else(t21, t34, 0.0)
-    t102 = ca.if_else(t19, 0.0, t101)
-    t103 = ca.if_else(t10, 0.0, t102)
-    t104 = (1.0/(t12))
-    t105 = t104*t84
-    t106 = ca.if_else(t22, 0.0, 1.0)
-    t107 = ca.if_else(t28, 0.0, (q_0/t96/t29/t29))
-    t108 = (t107/t27)
-    t109 = (t33/t92)
-    t110 = (0.5)/ca.sqrt(t26)
-    t111 = 2.0*t23*t106
-    t112 = t111*t110
-    t113 = ca.if_else(t28, 0.0, 1.0)
-    t114 = t112*t113
-    t115 = (1.0/t93/t30)
-    t116 = t112*t115
-    t117 = t114*t108 + t116*t91 - t112*t109
-    t118 = t117*t70 + t104*t71 + t105*t77 + t103*t106
-    t119 = t118*t67
-    t120 = t104*t85
-    t121 = 2.0*t24*t106
-    t122 = t121*t110
-    t123 = t122*t113
-    t124 = t122*t115
-    t125 = t123*t108 + t124*t91 - t122*t109
-    t126 = t125*t70 + t120*t77
-    t127 = t126*t67
-    t128 = t104*t86
-    t129 = 2.0*t25*t106
-    t130 = t129*t110
-    t131 = t130*t113
-    t132 = t130*t115
-    t133 = t131*t108 + t132*t91 - t130*t109
-    t134 = t133*t70 + t128*t77
-    t135 = t134*t67
-    t136 = ca.if_else(t21, t24, 0.0)
-    t137 = ca.if_else(t19, 0.0, t136)
-    t138 = ca.if_else(t10, 0.0, t137)
-    t139 = ca.if_else(t10, t14*t76, 0.0)
-    t140 = t98*t138 + t87*t71 + t89*t139 + t80
-    t141 = t140*t67
-    t142 = t117*t138 + t105*t139
-    t143 = t142*t67
-    t144 = t125*t138 + t104*t71 + t120*t139 + t103*t106
-    t145 = t144*t67
-    t146 = t133*t138 + t128*t139
-    t147 = t146*t67
-    t148 = ca.if_else(t21, t25, 0.0)
-    t149 = ca.if_else(t19, 0.0, t148)
-    t150 = ca.if_else(t10, 0.0, t149)
-    t151 = ca.if_else(t10, t15*t76, 0.0)
-    t152 = t98*t150 + t88*t71 + t89*t151 + t80
-    t153 = t152*t67
-    t154 = t117*t150 + t105*t151
-    t155 = t154*t67
-    t156 = t125*t150 + t120*t151
-    t157 = t156*t67
-    t158 = t133*t150 + t104*t71 + t128*t151 + t103*t106
-    t159 = t158*t67
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = ca.eq(q_1, 0.0)
+    t8 = ca.eq(q_2, 0.0)
+    t9 = ca.eq(q_3, 0.0)
+    t10 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), ca.lt(q_0, 0.0))
+    t11 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t12 = ca.logic_not(t11)
+    t13 = ca.if_else(t12, 1.0, q_0)
+    t14 = q_1 / t13
+    t15 = q_2 / t13
+    t16 = q_3 / t13
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = 1.0 - t17 * (
+        0.3333333333333333
+        - t17
+        * (
+            0.2
+            - t17
+            * (
+                0.14285714285714285
+                - t17
+                * (
+                    0.1111111111111111
+                    - t17 * (0.09090909090909091 - t17 * (0.07692307692307693 - 0.06666666666666667 * t17))
+                )
+            )
+        )
+    )
+    t19 = ca.ge(q_0, 0.0)
+    t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
+    t24 = ca.if_else(t23, 1.0, q_1)
+    t25 = ca.if_else(t23, 0.0, q_2)
+    t26 = ca.if_else(t23, 0.0, q_3)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t30 = ca.if_else(t29, 1.0, t28)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
+    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
+    t37 = t36 / t28
+    t38 = ca.if_else(t22, t37 * t24, q_0)
+    t39 = ca.if_else(t20, 0.0, t38)
+    t40 = ca.if_else(t11, t14 * t18, t39)
+    t41 = ca.if_else(t10, 3.141592653589793, t40)
+    t42 = ca.if_else(t22, t37 * t25, q_0)
+    t43 = ca.if_else(t20, 0.0, t42)
+    t44 = ca.if_else(t11, t15 * t18, t43)
+    t45 = ca.if_else(t10, 0.0, t44)
+    t46 = ca.if_else(t22, t37 * t26, q_0)
+    t47 = ca.if_else(t20, 0.0, t46)
+    t48 = ca.if_else(t11, t16 * t18, t47)
+    t49 = ca.if_else(t10, 0.0, t48)
+    t50 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t51 = t4 * (0.25 - 0.2 * t4)
+    t52 = t4 * (0.3333333333333333 - t51)
+    t53 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (t52 - t4 * (t51 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t52),
+        (1.0 / (t4 + 1.0)),
+    )
+    t54 = ca.if_else(t2, (0.5) * t53, 0.0)
+    t55 = ca.if_else(t2, 0.0, 1.0)
+    t56 = 2.0 * q_0
+    t57 = t56 * t55
+    t58 = ca.logic_not(t2)
+    t59 = ca.if_else(t58, 0.0, t56)
+    t60 = t57 * t50 + t59 * t54
+    t61 = 2.0 * q_1
+    t62 = t61 * t55
+    t63 = ca.if_else(t58, 0.0, t61)
+    t64 = t62 * t50 + t63 * t54
+    t65 = 2.0 * q_2
+    t66 = t65 * t55
+    t67 = ca.if_else(t58, 0.0, t65)
+    t68 = t66 * t50 + t67 * t54
+    t69 = 2.0 * q_3
+    t70 = t69 * t55
+    t71 = ca.if_else(t58, 0.0, t69)
+    t72 = t70 * t50 + t71 * t54
+    t73 = ca.if_else(t10, 0.0, 1.0)
+    t74 = ca.if_else(t22, t24, 0.0)
+    t75 = ca.if_else(t20, 0.0, t74)
+    t76 = ca.if_else(t11, 0.0, t75)
+    t77 = ca.if_else(t11, t18, 0.0)
+    t78 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+    t79 = t17 * (0.09090909090909091 - t78)
+    t80 = t17 * (0.1111111111111111 - t79)
+    t81 = t17 * (0.14285714285714285 - t80)
+    t82 = (
+        t17 * (0.2 - t81)
+        - t17
+        * (
+            t81
+            - t17
+            * (
+                t80
+                - t17
+                * (
+                    t79
+                    - t17 * (t78 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t83 = ca.if_else(t11, t14 * t82, 0.0)
+    t84 = ca.if_else(t22, 0.0, 1.0)
+    t85 = ca.if_else(t20, 0.0, t84)
+    t86 = ca.if_else(t11, 0.0, t85)
+    t87 = ca.if_else(t12, 0.0, 1.0)
+    t88 = t87 / t13 / t13
+    t89 = -t88 * q_1
+    t90 = 2.0 * t14
+    t91 = 2.0 * t15
+    t92 = 2.0 * t16
+    t93 = -t88 * q_2
+    t94 = -t88 * q_3
+    t95 = t89 * t90 + t93 * t91 + t94 * t92
+    t96 = ca.if_else(t19, 0.0, 1.0)
+    t97 = ca.if_else(t29, t96, 0.0)
+    t98 = t28 * t28
+    t99 = 1.0 + (t98 / t32 / t32)
+    t100 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t101 = (-t100 * t28) / t99 / t32 / t32
+    t102 = t101 / t28
+    t103 = ca.if_else(t19, 1.0, 0.0)
+    t104 = ca.if_else(t29, t103, 0.0)
+    t105 = ca.if_else(t29, 0.0, 1.0)
+    t106 = t105 / t28
+    t107 = 1.0 + ((q_0 * q_0) / t30 / t30)
+    t108 = (-1.0) / t107 / t30
+    t109 = t108 * t106 + t97 * t102 + t102 * t104
+    t110 = t109 * t76 + t89 * t77 + t95 * t83 + t86
+    t111 = t110 * t73
+    t112 = ca.if_else(t22, t37, 0.0)
+    t113 = ca.if_else(t20, 0.0, t112)
+    t114 = ca.if_else(t11, 0.0, t113)
+    t115 = 1.0 / (t13)
+    t116 = t115 * t90
+    t117 = ca.if_else(t23, 0.0, 1.0)
+    t118 = (0.5) / ca.sqrt(t27)
+    t119 = 2.0 * t24 * t117
+    t120 = t119 * t118
+    t121 = 1.0 / t99 / t32
+    t122 = t120 * t121
+    t123 = t122 / t28
+    t124 = t36 / t98
+    t125 = q_0 / t107 / t30 / t30
+    t126 = t120 * t105
+    t127 = t126 * t125
+    t128 = t127 * t106 + t97 * t123 + t104 * t123 - t120 * t124
+    t129 = t128 * t76 + t115 * t77 + t116 * t83 + t114 * t117
+    t130 = t129 * t73
+    t131 = t115 * t91
+    t132 = 2.0 * t25 * t117
+    t133 = t132 * t118
+    t134 = t133 * t121
+    t135 = t134 / t28
+    t136 = t133 * t105
+    t137 = t136 * t125
+    t138 = t137 * t106 + t97 * t135 + t104 * t135 - t133 * t124
+    t139 = t138 * t76 + t131 * t83
+    t140 = t139 * t73
+    t141 = t115 * t92
+    t142 = 2.0 * t26 * t117
+    t143 = t142 * t118
+    t144 = t143 * t121
+    t145 = t144 / t28
+    t146 = t143 * t105
+    t147 = t146 * t125
+    t148 = t147 * t106 + t97 * t145 + t104 * t145 - t143 * t124
+    t149 = t148 * t76 + t141 * t83
+    t150 = t149 * t73
+    t151 = ca.if_else(t22, t25, 0.0)
+    t152 = ca.if_else(t20, 0.0, t151)
+    t153 = ca.if_else(t11, 0.0, t152)
+    t154 = ca.if_else(t11, t15 * t82, 0.0)
+    t155 = t109 * t153 + t93 * t77 + t95 * t154 + t86
+    t156 = t155 * t73
+    t157 = t128 * t153 + t116 * t154
+    t158 = t157 * t73
+    t159 = t138 * t153 + t115 * t77 + t131 * t154 + t114 * t117
+    t160 = t159 * t73
+    t161 = t148 * t153 + t141 * t154
+    t162 = t161 * t73
+    t163 = ca.if_else(t22, t26, 0.0)
+    t164 = ca.if_else(t20, 0.0, t163)
+    t165 = ca.if_else(t11, 0.0, t164)
+    t166 = ca.if_else(t11, t16 * t82, 0.0)
+    t167 = t109 * t165 + t94 * t77 + t95 * t166 + t86
+    t168 = t167 * t73
+    t169 = t128 * t165 + t116 * t166
+    t170 = t169 * t73
+    t171 = t138 * t165 + t131 * t166
+    t172 = t171 * t73
+    t173 = t148 * t165 + t115 * t77 + t141 * t166 + t114 * t117
+    t174 = t173 * t73
     return (
-        pack(kind, (4, 1), [t5, t38, t42, t46]),
-        pack(kind, (4, 4), [t54, t58, t62, t66, t100, t119, t127, t135, t141, t143, t145, t147, t153, t155, t157, t159]),
+        pack(kind, (4, 1), [t6, t41, t45, t49]),
+        pack(
+            kind, (4, 4), [t60, t64, t68, t72, t111, t130, t140, t150, t156, t158, t160, t162, t168, t170, t172, t174]
+        ),
     )
 
 
@@ -404,67 +552,125 @@ def power(q, t):
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power", (q, t,))
+        return call(
+            "power",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.exp(t5*t)
-    t7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t8 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t9 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t10 = ca.logic_not(t7)
-    t11 = ca.logic_not(ca.logic_and(t10, ca.logic_not(t8)))
-    t12 = ca.if_else(t11, 1.0, q_1)
-    t13 = ca.if_else(t11, 0.0, q_2)
-    t14 = ca.if_else(t11, 0.0, q_3)
-    t15 = (t12*t12) + (t13*t13) + (t14*t14)
-    t16 = ca.sqrt(t15)
-    t17 = ca.le(t16, ca.fabs(q_0))
-    t18 = ca.if_else(t17, 1.0, t16)
-    t19 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t20 = ca.atan((t16/t19))
-    t21 = ca.if_else(ca.ge(q_0, 0.0), t20, t20 + 3.141592653589793)
-    t22 = ca.if_else(t17, t21, -ca.atan((q_0/t18)) + 1.5707963267948966)
-    t23 = ca.if_else(t8, t9, t22)
-    t24 = t23*t
-    t25 = ca.if_else(t10, 1.0, q_0)
-    t26 = (q_1/t25)
-    t27 = (q_2/t25)
-    t28 = (q_3/t25)
-    t29 = (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t31 = t29*(t30*t30)*(t*t)
-    t32 = ca.lt(t31, 0.1)
-    t33 = ca.if_else(t32, 1.0, t31)
-    t34 = ca.sqrt(t33)
-    t35 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t36 = ca.if_else(t32, ca.sqrt(-t31*(t35*t35) + 1.0), ca.cos(t34))
-    t37 = ca.if_else(t7, t36, ca.cos(t24))
-    t38 = t6*t37
-    t39 = ca.if_else(t32, t35, (ca.sin(t34)/t34))
-    t40 = t39*t30*t
-    t41 = (ca.sin(t24)/t16)
-    t42 = ca.if_else(t7, t26*t40, t12*t41)
-    t43 = t6*t42
-    t44 = ca.if_else(t7, t27*t40, t13*t41)
-    t45 = t6*t44
-    t46 = ca.if_else(t7, t28*t40, t14*t41)
-    t47 = t6*t46
-    return (
-        pack(kind, (4, 1), [t38, t43, t45, t47]),
-    )[0]
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
+    t14 = ca.if_else(t13, 1.0, q_1)
+    t15 = ca.if_else(t13, 0.0, q_2)
+    t16 = ca.if_else(t13, 0.0, q_3)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t20 = ca.if_else(t19, 1.0, t18)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t10, t11, t26)
+    t28 = t27 * t
+    t29 = ca.if_else(t12, 1.0, q_0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
+        0.3333333333333333
+        - t33
+        * (
+            0.2
+            - t33
+            * (
+                0.14285714285714285
+                - t33
+                * (
+                    0.1111111111111111
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                )
+            )
+        )
+    )
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t37 = ca.if_else(t36, 1.0, t35)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
+        0.16666666666666666
+        - t35
+        * (
+            0.008333333333333333
+            - t35
+            * (
+                0.0001984126984126984
+                - t35
+                * (
+                    2.7557319223985893e-06
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                )
+            )
+        )
+    )
+    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
+    t41 = ca.if_else(t9, t40, ca.cos(t28))
+    t42 = t8 * t41
+    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28) / t18
+    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
+    t49 = t8 * t48
+    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
+    t51 = t8 * t50
+    return (pack(kind, (4, 1), [t42, t47, t49, t51]),)[0]
 
 
 def power_with_jacobians(q, t):
@@ -475,260 +681,386 @@ def power_with_jacobians(q, t):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, t,), kind = prepare("power", (
-        ("q", q, (4, 1)),
-        ("t", t, (1, 1)),
-    ))
+    (
+        (
+            q,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "power",
+        (
+            ("q", q, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_with_jacobians", (q, t,))
+        return call(
+            "power_with_jacobians",
+            (
+                q,
+                t,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t1 = t0 + (q_0*q_0)
+    t0 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t1 = t0 + (q_0 * q_0)
     t2 = ca.logic_and(ca.gt(t1, 0.5), ca.lt(t1, 2.0))
     t3 = ca.if_else(t2, 1.0, t1)
-    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0)*(q_0 + 1.0))
-    t5 = ca.if_else(t2, (0.5)*ca.log1p(t4), (0.5)*ca.log(t3))
-    t6 = ca.exp(t5*t)
-    t7 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
-    t8 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
-    t9 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
-    t10 = ca.logic_not(t7)
-    t11 = ca.logic_not(ca.logic_and(t10, ca.logic_not(t8)))
-    t12 = ca.if_else(t11, 1.0, q_1)
-    t13 = ca.if_else(t11, 0.0, q_2)
-    t14 = ca.if_else(t11, 0.0, q_3)
-    t15 = (t12*t12) + (t13*t13) + (t14*t14)
-    t16 = ca.sqrt(t15)
-    t17 = ca.le(t16, ca.fabs(q_0))
-    t18 = ca.if_else(t17, 1.0, t16)
-    t19 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t20 = ca.atan((t16/t19))
-    t21 = ca.if_else(ca.ge(q_0, 0.0), t20, t20 + 3.141592653589793)
-    t22 = ca.if_else(t17, t21, -ca.atan((q_0/t18)) + 1.5707963267948966)
-    t23 = ca.if_else(t8, t9, t22)
-    t24 = t23*t
-    t25 = ca.if_else(t10, 1.0, q_0)
-    t26 = (q_1/t25)
-    t27 = (q_2/t25)
-    t28 = (q_3/t25)
-    t29 = (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = -t29*(-t29*(-t29*(-t29*(-t29*(-t29*(0.07692307692307693 - 0.06666666666666667*t29) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
-    t31 = t29*(t30*t30)*(t*t)
-    t32 = ca.lt(t31, 0.1)
-    t33 = ca.if_else(t32, 1.0, t31)
-    t34 = ca.sqrt(t33)
-    t35 = -t31*(-t31*(-t31*(-t31*(-t31*(-t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t36 = ca.if_else(t32, ca.sqrt(-t31*(t35*t35) + 1.0), ca.cos(t34))
-    t37 = ca.if_else(t7, t36, ca.cos(t24))
-    t38 = t6*t37
-    t39 = ca.if_else(t32, t35, (ca.sin(t34)/t34))
-    t40 = t39*t30*t
-    t41 = (ca.sin(t24)/t16)
-    t42 = ca.if_else(t7, t26*t40, t12*t41)
-    t43 = t6*t42
-    t44 = ca.if_else(t7, t27*t40, t13*t41)
-    t45 = t6*t44
-    t46 = ca.if_else(t7, t28*t40, t14*t41)
-    t47 = t6*t46
-    t48 = ca.if_else(t7, 1.0, 0.0)
-    t49 = t6*t48
-    t50 = ca.sin(t24)
-    t51 = ca.if_else(t7, 0.0, -t50*t)
-    t52 = t6*t51
-    t53 = (t35*t35)
-    t54 = (1.0/ca.sqrt(-t31*t53 + 1.0))
-    t55 = ca.if_else(t32, -0.5*t53*t54, 0.0)
-    t56 = ca.sin(t34)
-    t57 = ca.if_else(t32, 0.0, -t56)
-    t58 = ca.if_else(t32, -t31*t35*t54, 0.0)
-    t59 = (t30*t30)
-    t60 = (t*t)
-    t61 = t59*t60
-    t62 = 2.0*t29
-    t63 = t30*t60*t62
-    t64 = 2.0*t26
-    t65 = 2.0*t27
-    t66 = 2.0*t28
-    t67 = ca.if_else(t10, 0.0, 1.0)
-    t68 = (t67/t25/t25)
-    t69 = -t68*q_1
-    t70 = -t68*q_2
-    t71 = -t68*q_3
-    t72 = t69*t64 + t70*t65 + t71*t66
-    t73 = t29*(0.07692307692307693 - 0.06666666666666667*t29)
-    t74 = t29*(0.09090909090909091 - t73)
-    t75 = t29*(0.1111111111111111 - t74)
-    t76 = t29*(0.14285714285714285 - t75)
-    t77 = t29*(0.2 - t76) - t29*(-t29*(-t29*(-t29*(-t29*((0.13333333333333333)*t29 - 0.07692307692307693) + t73 - 0.09090909090909091) + t74 - 0.1111111111111111) + t75 - 0.14285714285714285) + t76 - 0.2) - 0.3333333333333333
-    t78 = t72*t77
-    t79 = t72*t61 + t78*t63
-    t80 = (0.5)/ca.sqrt(t33)
-    t81 = ca.if_else(t32, 0.0, 1.0)
-    t82 = t79*t81
-    t83 = t82*t80
-    t84 = t31*(1.6059043836821613e-10 - 7.647163731819816e-13*t31)
-    t85 = t31*(2.505210838544172e-08 - t84)
-    t86 = t31*(2.7557319223985893e-06 - t85)
-    t87 = t31*(0.0001984126984126984 - t86)
-    t88 = t31*(0.008333333333333333 - t87) - t31*(-t31*(-t31*(-t31*(-t31*((1.5294327463639633e-12)*t31 - 1.6059043836821613e-10) + t84 - 2.505210838544172e-08) + t85 - 2.7557319223985893e-06) + t86 - 0.0001984126984126984) + t87 - 0.008333333333333333) - 0.16666666666666666
-    t89 = t79*t88
-    t90 = t79*t55 + t83*t57 + t89*t58
-    t91 = ca.if_else(t17, 1.0, 0.0)
-    t92 = ca.if_else(t8, 0.0, t91)
-    t93 = (t16*t16)
-    t94 = 1.0 + (t93/t19/t19)
-    t95 = ca.if_else(ca.logic_not(ca.logic_and(t17, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t96 = ((-t16*t95)/t94/t19/t19)
-    t97 = 1.0 + ((q_0*q_0)/t18/t18)
-    t98 = ca.if_else(t17, 0.0, ((-1.0)/t97/t18))
-    t99 = ca.if_else(t8, 0.0, t98)
-    t100 = t96*t92 + t99
-    t101 = t6*t
-    t102 = ca.if_else(t2, 0.0, ((0.5)/t3))
-    t103 = ca.if_else(t2, ((0.5)/(t4 + 1.0)), 0.0)
-    t104 = ca.if_else(t2, 0.0, 1.0)
-    t105 = 2.0*q_0
-    t106 = t105*t104
-    t107 = ca.logic_not(t2)
-    t108 = ca.if_else(t107, 0.0, t105)
-    t109 = t106*t102 + t108*t103
-    t110 = t109*t101
-    t111 = t90*t49 + t100*t52 + t110*t37
-    t112 = (1.0/(t25))
-    t113 = t112*t64
-    t114 = t113*t77
-    t115 = t113*t61 + t114*t63
-    t116 = t115*t81
-    t117 = t116*t80
-    t118 = t115*t88
-    t119 = t115*t55 + t117*t57 + t118*t58
-    t120 = ca.if_else(t17, 0.0, (q_0/t97/t18/t18))
-    t121 = ca.if_else(t8, 0.0, t120)
-    t122 = ca.if_else(t17, 0.0, 1.0)
-    t123 = (0.5)/ca.sqrt(t15)
-    t124 = ca.if_else(t11, 0.0, 1.0)
-    t125 = 2.0*t12*t124
-    t126 = t125*t123
-    t127 = t126*t122
-    t128 = (1.0/t94/t19)
-    t129 = t126*t128
-    t130 = t127*t121 + t129*t92
-    t131 = 2.0*q_1
-    t132 = t131*t104
-    t133 = ca.if_else(t107, 0.0, t131)
-    t134 = t132*t102 + t133*t103
-    t135 = t134*t101
-    t136 = t119*t49 + t130*t52 + t135*t37
-    t137 = t112*t65
-    t138 = t137*t77
-    t139 = t137*t61 + t138*t63
-    t140 = t139*t81
-    t141 = t140*t80
-    t142 = t139*t88
-    t143 = t139*t55 + t141*t57 + t142*t58
-    t144 = 2.0*t13*t124
-    t145 = t144*t123
-    t146 = t145*t122
-    t147 = t145*t128
-    t148 = t146*t121 + t147*t92
-    t149 = 2.0*q_2
-    t150 = t149*t104
-    t151 = ca.if_else(t107, 0.0, t149)
-    t152 = t150*t102 + t151*t103
-    t153 = t152*t101
-    t154 = t143*t49 + t148*t52 + t153*t37
-    t155 = t112*t66
-    t156 = t155*t77
-    t157 = t155*t61 + t156*t63
-    t158 = t157*t81
-    t159 = t158*t80
-    t160 = t157*t88
-    t161 = t157*t55 + t159*t57 + t160*t58
-    t162 = 2.0*t14*t124
-    t163 = t162*t123
-    t164 = t163*t122
-    t165 = t163*t128
-    t166 = t164*t121 + t165*t92
-    t167 = 2.0*q_3
-    t168 = t167*t104
-    t169 = ca.if_else(t107, 0.0, t167)
-    t170 = t168*t102 + t169*t103
-    t171 = t170*t101
-    t172 = t161*t49 + t166*t52 + t171*t37
-    t173 = t26*t
-    t174 = ca.if_else(t7, t30*t173, 0.0)
-    t175 = t6*t174
-    t176 = ca.if_else(t7, t40, 0.0)
-    t177 = t6*t176
-    t178 = ca.if_else(t7, 0.0, t12)
-    t179 = t6*t178
-    t180 = ca.if_else(t7, t39*t173, 0.0)
-    t181 = t6*t180
-    t182 = ca.if_else(t32, 0.0, (ca.cos(t34)/t34) + ((-t56)/t34/t34))
-    t183 = ca.if_else(t32, 1.0, 0.0)
-    t184 = t83*t182 + t89*t183
-    t185 = (ca.cos(t24)/t16)
-    t186 = t185*t
-    t187 = t100*t186
-    t188 = t184*t175 + t69*t177 + t187*t179 + t110*t42 + t78*t181
-    t189 = ca.if_else(t7, 0.0, t41)
-    t190 = t6*t189
-    t191 = t117*t182 + t118*t183
-    t192 = (t50/t93)
-    t193 = -t126*t192 + t130*t186
-    t194 = t191*t175 + t112*t177 + t193*t179 + t135*t42 + t114*t181 + t124*t190
-    t195 = t141*t182 + t142*t183
-    t196 = -t145*t192 + t148*t186
-    t197 = t195*t175 + t196*t179 + t153*t42 + t138*t181
-    t198 = t159*t182 + t160*t183
-    t199 = -t163*t192 + t166*t186
-    t200 = t198*t175 + t199*t179 + t171*t42 + t156*t181
-    t201 = t27*t
-    t202 = ca.if_else(t7, t30*t201, 0.0)
-    t203 = t6*t202
-    t204 = ca.if_else(t7, 0.0, t13)
-    t205 = t6*t204
-    t206 = ca.if_else(t7, t39*t201, 0.0)
-    t207 = t6*t206
-    t208 = t184*t203 + t187*t205 + t110*t44 + t70*t177 + t78*t207
-    t209 = t191*t203 + t193*t205 + t135*t44 + t114*t207
-    t210 = t195*t203 + t112*t177 + t196*t205 + t153*t44 + t138*t207 + t124*t190
-    t211 = t198*t203 + t199*t205 + t171*t44 + t156*t207
-    t212 = t28*t
-    t213 = ca.if_else(t7, t30*t212, 0.0)
-    t214 = t6*t213
-    t215 = ca.if_else(t7, 0.0, t14)
-    t216 = t6*t215
-    t217 = ca.if_else(t7, t39*t212, 0.0)
-    t218 = t6*t217
-    t219 = t184*t214 + t187*t216 + t110*t46 + t71*t177 + t78*t218
-    t220 = t191*t214 + t193*t216 + t135*t46 + t114*t218
-    t221 = t195*t214 + t196*t216 + t153*t46 + t138*t218
-    t222 = t198*t214 + t112*t177 + t199*t216 + t171*t46 + t156*t218 + t124*t190
-    t223 = t59*t62*t
-    t224 = t223*t81
-    t225 = t224*t80
-    t226 = t223*t88
-    t227 = t223*t55 + t225*t57 + t226*t58
-    t228 = t5*t6
-    t229 = ca.if_else(t7, 0.0, -t23*t50)
-    t230 = t227*t49 + t6*t229 + t228*t37
-    t231 = t225*t182 + t226*t183
-    t232 = t23*t185
-    t233 = t39*t30
-    t234 = ca.if_else(t7, t26*t233, 0.0)
-    t235 = t231*t175 + t232*t179 + t6*t234 + t228*t42
-    t236 = ca.if_else(t7, t27*t233, 0.0)
-    t237 = t231*t203 + t232*t205 + t6*t236 + t228*t44
-    t238 = ca.if_else(t7, t28*t233, 0.0)
-    t239 = t231*t214 + t232*t216 + t6*t238 + t228*t46
+    t4 = ca.if_else(ca.logic_not(t2), 0.0, t0 + (q_0 - 1.0) * (q_0 + 1.0))
+    t5 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (1.0 - t4 * (0.5 - t4 * (0.3333333333333333 - t4 * (0.25 - 0.2 * t4)))),
+        ca.log1p(t4),
+    )
+    t6 = ca.if_else(t2, (0.5) * t5, (0.5) * ca.log(t3))
+    t7 = t6 * t
+    t8 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * (t7 * (t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t7),
+    )
+    t9 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
+    t10 = ca.logic_and(ca.logic_and(ca.eq(q_1, 0.0), ca.eq(q_2, 0.0)), ca.eq(q_3, 0.0))
+    t11 = ca.if_else(ca.lt(q_0, 0.0), 3.141592653589793, 0.0)
+    t12 = ca.logic_not(t9)
+    t13 = ca.logic_not(ca.logic_and(t12, ca.logic_not(t10)))
+    t14 = ca.if_else(t13, 1.0, q_1)
+    t15 = ca.if_else(t13, 0.0, q_2)
+    t16 = ca.if_else(t13, 0.0, q_3)
+    t17 = (t14 * t14) + (t15 * t15) + (t16 * t16)
+    t18 = ca.sqrt(t17)
+    t19 = ca.le(t18, ca.fabs(q_0))
+    t20 = ca.if_else(t19, 1.0, t18)
+    t21 = 6.123233995736766e-17 - ca.atan((q_0 / t20))
+    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t23 = ca.atan((t18 / t22))
+    t24 = t23 + 1.2246467991473532e-16
+    t25 = ca.if_else(ca.ge(q_0, 0.0), t23, t24 + 3.141592653589793)
+    t26 = ca.if_else(t19, t25, t21 + 1.5707963267948966)
+    t27 = ca.if_else(t10, t11, t26)
+    t28 = t27 * t
+    t29 = ca.if_else(t12, 1.0, q_0)
+    t30 = q_1 / t29
+    t31 = q_2 / t29
+    t32 = q_3 / t29
+    t33 = (t30 * t30) + (t31 * t31) + (t32 * t32)
+    t34 = 1.0 - t33 * (
+        0.3333333333333333
+        - t33
+        * (
+            0.2
+            - t33
+            * (
+                0.14285714285714285
+                - t33
+                * (
+                    0.1111111111111111
+                    - t33 * (0.09090909090909091 - t33 * (0.07692307692307693 - 0.06666666666666667 * t33))
+                )
+            )
+        )
+    )
+    t35 = t33 * (t34 * t34) * (t * t)
+    t36 = ca.lt(t35, 0.1)
+    t37 = ca.if_else(t36, 1.0, t35)
+    t38 = ca.sqrt(t37)
+    t39 = 1.0 - t35 * (
+        0.16666666666666666
+        - t35
+        * (
+            0.008333333333333333
+            - t35
+            * (
+                0.0001984126984126984
+                - t35
+                * (
+                    2.7557319223985893e-06
+                    - t35 * (2.505210838544172e-08 - t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35))
+                )
+            )
+        )
+    )
+    t40 = ca.if_else(t36, ca.sqrt(1.0 - t35 * (t39 * t39)), ca.cos(t38))
+    t41 = ca.if_else(t9, t40, ca.cos(t28))
+    t42 = t8 * t41
+    t43 = ca.if_else(t36, t39, (ca.sin(t38) / t38))
+    t44 = t43 * t34 * t
+    t45 = ca.sin(t28) / t18
+    t46 = ca.if_else(t9, t30 * t44, t14 * t45)
+    t47 = t8 * t46
+    t48 = ca.if_else(t9, t31 * t44, t15 * t45)
+    t49 = t8 * t48
+    t50 = ca.if_else(t9, t32 * t44, t16 * t45)
+    t51 = t8 * t50
+    t52 = ca.if_else(t9, 1.0, 0.0)
+    t53 = t8 * t52
+    t54 = ca.sin(t28)
+    t55 = ca.if_else(t9, 0.0, -t54 * t)
+    t56 = t8 * t55
+    t57 = t39 * t39
+    t58 = 1.0 / ca.sqrt(1.0 - t35 * t57)
+    t59 = ca.if_else(t36, -0.5 * t57 * t58, 0.0)
+    t60 = ca.sin(t38)
+    t61 = ca.if_else(t36, 0.0, -t60)
+    t62 = ca.if_else(t36, -t35 * t39 * t58, 0.0)
+    t63 = t34 * t34
+    t64 = t * t
+    t65 = t63 * t64
+    t66 = 2.0 * t33
+    t67 = t34 * t64 * t66
+    t68 = 2.0 * t30
+    t69 = 2.0 * t31
+    t70 = 2.0 * t32
+    t71 = ca.if_else(t12, 0.0, 1.0)
+    t72 = t71 / t29 / t29
+    t73 = -t72 * q_1
+    t74 = -t72 * q_2
+    t75 = -t72 * q_3
+    t76 = t73 * t68 + t74 * t69 + t75 * t70
+    t77 = t33 * (0.07692307692307693 - 0.06666666666666667 * t33)
+    t78 = t33 * (0.09090909090909091 - t77)
+    t79 = t33 * (0.1111111111111111 - t78)
+    t80 = t33 * (0.14285714285714285 - t79)
+    t81 = (
+        t33 * (0.2 - t80)
+        - t33
+        * (
+            t80
+            - t33
+            * (
+                t79
+                - t33
+                * (
+                    t78
+                    - t33 * (t77 - t33 * ((0.13333333333333333) * t33 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t82 = t76 * t81
+    t83 = t76 * t65 + t82 * t67
+    t84 = (0.5) / ca.sqrt(t37)
+    t85 = ca.if_else(t36, 0.0, 1.0)
+    t86 = t83 * t85
+    t87 = t86 * t84
+    t88 = t35 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t35)
+    t89 = t35 * (2.505210838544172e-08 - t88)
+    t90 = t35 * (2.7557319223985893e-06 - t89)
+    t91 = t35 * (0.0001984126984126984 - t90)
+    t92 = (
+        t35 * (0.008333333333333333 - t91)
+        - t35
+        * (
+            t91
+            - t35
+            * (
+                t90
+                - t35
+                * (
+                    t89
+                    - t35
+                    * (t88 - t35 * ((1.5294327463639633e-12) * t35 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t93 = t83 * t92
+    t94 = t83 * t59 + t87 * t61 + t93 * t62
+    t95 = ca.ge(q_0, 0.0)
+    t96 = ca.if_else(t95, 0.0, 1.0)
+    t97 = ca.if_else(t19, t96, 0.0)
+    t98 = ca.if_else(t10, 0.0, t97)
+    t99 = ca.if_else(t95, 1.0, 0.0)
+    t100 = ca.if_else(t19, t99, 0.0)
+    t101 = ca.if_else(t10, 0.0, t100)
+    t102 = ca.if_else(t19, 0.0, 1.0)
+    t103 = ca.if_else(t10, 0.0, t102)
+    t104 = t18 * t18
+    t105 = 1.0 + (t104 / t22 / t22)
+    t106 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t107 = (-t18 * t106) / t105 / t22 / t22
+    t108 = 1.0 + ((q_0 * q_0) / t20 / t20)
+    t109 = (-1.0) / t108 / t20
+    t110 = t107 * t98 + t107 * t101 + t109 * t103
+    t111 = t7 * ((0.041666666666666664) * t7 + 0.16666666666666666) + 0.5
+    t112 = ca.if_else(
+        ca.lt(ca.fabs(t7), 9.5367431640625e-07),
+        t7 * t111 + t7 * (t7 * ((0.08333333333333333) * t7 + 0.16666666666666666) + t111) + 1.0,
+        ca.exp(t7),
+    )
+    t113 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t114 = t4 * (0.25 - 0.2 * t4)
+    t115 = t4 * (0.3333333333333333 - t114)
+    t116 = ca.if_else(
+        ca.lt(ca.fabs(t4), 9.5367431640625e-07),
+        t4 * (t115 - t4 * (t114 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t115),
+        (1.0 / (t4 + 1.0)),
+    )
+    t117 = ca.if_else(t2, (0.5) * t116, 0.0)
+    t118 = ca.if_else(t2, 0.0, 1.0)
+    t119 = 2.0 * q_0
+    t120 = t119 * t118
+    t121 = ca.logic_not(t2)
+    t122 = ca.if_else(t121, 0.0, t119)
+    t123 = t120 * t113 + t122 * t117
+    t124 = t123 * t
+    t125 = t124 * t112
+    t126 = t94 * t53 + t110 * t56 + t125 * t41
+    t127 = 1.0 / (t29)
+    t128 = t127 * t68
+    t129 = t128 * t81
+    t130 = t128 * t65 + t129 * t67
+    t131 = t130 * t85
+    t132 = t131 * t84
+    t133 = t130 * t92
+    t134 = t130 * t59 + t132 * t61 + t133 * t62
+    t135 = 1.0 / t105 / t22
+    t136 = (0.5) / ca.sqrt(t17)
+    t137 = ca.if_else(t13, 0.0, 1.0)
+    t138 = 2.0 * t14 * t137
+    t139 = t138 * t136
+    t140 = t139 * t135
+    t141 = q_0 / t108 / t20 / t20
+    t142 = t139 * t102
+    t143 = t142 * t141
+    t144 = t140 * t98 + t140 * t101 + t143 * t103
+    t145 = 2.0 * q_1
+    t146 = t145 * t118
+    t147 = ca.if_else(t121, 0.0, t145)
+    t148 = t146 * t113 + t147 * t117
+    t149 = t148 * t
+    t150 = t149 * t112
+    t151 = t134 * t53 + t144 * t56 + t150 * t41
+    t152 = t127 * t69
+    t153 = t152 * t81
+    t154 = t152 * t65 + t153 * t67
+    t155 = t154 * t85
+    t156 = t155 * t84
+    t157 = t154 * t92
+    t158 = t154 * t59 + t156 * t61 + t157 * t62
+    t159 = 2.0 * t15 * t137
+    t160 = t159 * t136
+    t161 = t160 * t135
+    t162 = t160 * t102
+    t163 = t162 * t141
+    t164 = t161 * t98 + t161 * t101 + t163 * t103
+    t165 = 2.0 * q_2
+    t166 = t165 * t118
+    t167 = ca.if_else(t121, 0.0, t165)
+    t168 = t166 * t113 + t167 * t117
+    t169 = t168 * t
+    t170 = t169 * t112
+    t171 = t158 * t53 + t164 * t56 + t170 * t41
+    t172 = t127 * t70
+    t173 = t172 * t81
+    t174 = t172 * t65 + t173 * t67
+    t175 = t174 * t85
+    t176 = t175 * t84
+    t177 = t174 * t92
+    t178 = t174 * t59 + t176 * t61 + t177 * t62
+    t179 = 2.0 * t16 * t137
+    t180 = t179 * t136
+    t181 = t180 * t135
+    t182 = t180 * t102
+    t183 = t182 * t141
+    t184 = t181 * t98 + t181 * t101 + t183 * t103
+    t185 = 2.0 * q_3
+    t186 = t185 * t118
+    t187 = ca.if_else(t121, 0.0, t185)
+    t188 = t186 * t113 + t187 * t117
+    t189 = t188 * t
+    t190 = t189 * t112
+    t191 = t178 * t53 + t184 * t56 + t190 * t41
+    t192 = t30 * t
+    t193 = ca.if_else(t9, t34 * t192, 0.0)
+    t194 = t8 * t193
+    t195 = ca.if_else(t9, t44, 0.0)
+    t196 = t8 * t195
+    t197 = ca.if_else(t9, 0.0, t14)
+    t198 = t8 * t197
+    t199 = ca.if_else(t9, t43 * t192, 0.0)
+    t200 = t8 * t199
+    t201 = ca.if_else(t36, 0.0, (ca.cos(t38) / t38) + ((-t60) / t38 / t38))
+    t202 = ca.if_else(t36, 1.0, 0.0)
+    t203 = t87 * t201 + t93 * t202
+    t204 = ca.cos(t28) / t18
+    t205 = t204 * t
+    t206 = t110 * t205
+    t207 = t203 * t194 + t73 * t196 + t206 * t198 + t125 * t46 + t82 * t200
+    t208 = ca.if_else(t9, 0.0, t45)
+    t209 = t8 * t208
+    t210 = t132 * t201 + t133 * t202
+    t211 = t54 / t104
+    t212 = t144 * t205 - t139 * t211
+    t213 = t210 * t194 + t127 * t196 + t212 * t198 + t150 * t46 + t129 * t200 + t137 * t209
+    t214 = t156 * t201 + t157 * t202
+    t215 = t164 * t205 - t160 * t211
+    t216 = t214 * t194 + t215 * t198 + t170 * t46 + t153 * t200
+    t217 = t176 * t201 + t177 * t202
+    t218 = t184 * t205 - t180 * t211
+    t219 = t217 * t194 + t218 * t198 + t190 * t46 + t173 * t200
+    t220 = t31 * t
+    t221 = ca.if_else(t9, t34 * t220, 0.0)
+    t222 = t8 * t221
+    t223 = ca.if_else(t9, 0.0, t15)
+    t224 = t8 * t223
+    t225 = ca.if_else(t9, t43 * t220, 0.0)
+    t226 = t8 * t225
+    t227 = t203 * t222 + t206 * t224 + t125 * t48 + t74 * t196 + t82 * t226
+    t228 = t210 * t222 + t212 * t224 + t150 * t48 + t129 * t226
+    t229 = t214 * t222 + t127 * t196 + t215 * t224 + t170 * t48 + t153 * t226 + t137 * t209
+    t230 = t217 * t222 + t218 * t224 + t190 * t48 + t173 * t226
+    t231 = t32 * t
+    t232 = ca.if_else(t9, t34 * t231, 0.0)
+    t233 = t8 * t232
+    t234 = ca.if_else(t9, 0.0, t16)
+    t235 = t8 * t234
+    t236 = ca.if_else(t9, t43 * t231, 0.0)
+    t237 = t8 * t236
+    t238 = t203 * t233 + t206 * t235 + t125 * t50 + t75 * t196 + t82 * t237
+    t239 = t210 * t233 + t212 * t235 + t150 * t50 + t129 * t237
+    t240 = t214 * t233 + t215 * t235 + t170 * t50 + t153 * t237
+    t241 = t217 * t233 + t127 * t196 + t218 * t235 + t190 * t50 + t173 * t237 + t137 * t209
+    t242 = t63 * t66 * t
+    t243 = t242 * t85
+    t244 = t243 * t84
+    t245 = t242 * t92
+    t246 = t242 * t59 + t244 * t61 + t245 * t62
+    t247 = t6 * t112
+    t248 = ca.if_else(t9, 0.0, -t27 * t54)
+    t249 = t246 * t53 + t8 * t248 + t247 * t41
+    t250 = t244 * t201 + t245 * t202
+    t251 = t27 * t204
+    t252 = t43 * t34
+    t253 = ca.if_else(t9, t30 * t252, 0.0)
+    t254 = t250 * t194 + t251 * t198 + t8 * t253 + t247 * t46
+    t255 = ca.if_else(t9, t31 * t252, 0.0)
+    t256 = t250 * t222 + t251 * t224 + t8 * t255 + t247 * t48
+    t257 = ca.if_else(t9, t32 * t252, 0.0)
+    t258 = t250 * t233 + t251 * t235 + t8 * t257 + t247 * t50
     return (
-        pack(kind, (4, 1), [t38, t43, t45, t47]),
-        pack(kind, (4, 4), [t111, t136, t154, t172, t188, t194, t197, t200, t208, t209, t210, t211, t219, t220, t221, t222]),
-        pack(kind, (4, 1), [t230, t235, t237, t239]),
+        pack(kind, (4, 1), [t42, t47, t49, t51]),
+        pack(
+            kind,
+            (4, 4),
+            [t126, t151, t171, t191, t207, t213, t216, t219, t227, t228, t229, t230, t238, t239, t240, t241],
+        ),
+        pack(kind, (4, 1), [t249, t254, t256, t258]),
     )
 
 
@@ -739,12 +1071,27 @@ def power_quat(q, p):
     Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat", (q, p,))
+        return call(
+            "power_quat",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -757,77 +1104,119 @@ def power_quat(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = 1.0 - t10 * (
+        0.3333333333333333
+        - t10
+        * (
+            0.2
+            - t10
+            * (
+                0.14285714285714285
+                - t10
+                * (
+                    0.1111111111111111
+                    - t10 * (0.09090909090909091 - t10 * (0.07692307692307693 - 0.06666666666666667 * t10))
+                )
+            )
+        )
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
-    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e+308)), ca.le(q_0, 1.7976931348623157e+308))
+    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t17 = ca.if_else(t16, 1.0, q_1)
     t18 = ca.if_else(t16, 0.0, q_2)
     t19 = ca.if_else(t16, 0.0, q_3)
-    t20 = (t17*t17) + (t18*t18) + (t19*t19)
+    t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
     t21 = ca.sqrt(t20)
     t22 = ca.le(t21, ca.fabs(q_0))
     t23 = ca.if_else(t22, 1.0, t21)
-    t24 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t25 = ca.atan((t21/t24))
-    t26 = ca.if_else(t12, t25, t25 + 3.141592653589793)
-    t27 = ca.if_else(t22, t26, -ca.atan((q_0/t23)) + 1.5707963267948966)
-    t28 = (t27/t21)
-    t29 = ca.if_else(t15, t28*t17, q_0)
-    t30 = ca.if_else(t13, 0.0, t29)
-    t31 = ca.if_else(t4, t7*t11, t30)
-    t32 = ca.if_else(t3, 3.141592653589793, t31)
-    t33 = ca.if_else(t15, t28*t18, q_0)
-    t34 = ca.if_else(t13, 0.0, t33)
-    t35 = ca.if_else(t4, t8*t11, t34)
-    t36 = ca.if_else(t3, 0.0, t35)
-    t37 = ca.if_else(t15, t28*t19, q_0)
-    t38 = ca.if_else(t13, 0.0, t37)
-    t39 = ca.if_else(t4, t9*t11, t38)
-    t40 = ca.if_else(t3, 0.0, t39)
-    t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t42 = t41 + (q_0*q_0)
-    t43 = ca.logic_and(ca.gt(t42, 0.5), ca.lt(t42, 2.0))
-    t44 = ca.if_else(t43, 1.0, t42)
-    t45 = ca.if_else(ca.logic_not(t43), 0.0, t41 + (q_0 - 1.0)*(q_0 + 1.0))
-    t46 = ca.if_else(t43, (0.5)*ca.log1p(t45), (0.5)*ca.log(t44))
-    t47 = -t32*p_1 - t36*p_2 - t40*p_3 + t46*p_0
-    t48 = ca.exp(t47)
-    t49 = t32*p_0 + t46*p_1
-    t50 = t36*p_3 - t40*p_2
-    t51 = t49 + t50
-    t52 = t36*p_0 + t46*p_2
-    t53 = -t32*p_3 + t40*p_1
+    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t26 = ca.atan((t21 / t25))
+    t27 = t26 + 1.2246467991473532e-16
+    t28 = ca.if_else(t12, t26, t27 + 3.141592653589793)
+    t29 = ca.if_else(t22, t28, t24 + 1.5707963267948966)
+    t30 = t29 / t21
+    t31 = ca.if_else(t15, t30 * t17, q_0)
+    t32 = ca.if_else(t13, 0.0, t31)
+    t33 = ca.if_else(t4, t7 * t11, t32)
+    t34 = ca.if_else(t3, 3.141592653589793, t33)
+    t35 = ca.if_else(t15, t30 * t18, q_0)
+    t36 = ca.if_else(t13, 0.0, t35)
+    t37 = ca.if_else(t4, t8 * t11, t36)
+    t38 = ca.if_else(t3, 0.0, t37)
+    t39 = ca.if_else(t15, t30 * t19, q_0)
+    t40 = ca.if_else(t13, 0.0, t39)
+    t41 = ca.if_else(t4, t9 * t11, t40)
+    t42 = ca.if_else(t3, 0.0, t41)
+    t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t44 = t43 + (q_0 * q_0)
+    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
+    t46 = ca.if_else(t45, 1.0, t44)
+    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t48 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+        ca.log1p(t47),
+    )
+    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
+    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t51 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t50),
+    )
+    t52 = t34 * p_0 + t49 * p_1
+    t53 = t38 * p_3 - t42 * p_2
     t54 = t52 + t53
-    t55 = t40*p_0 + t46*p_3
-    t56 = t32*p_2 - t36*p_1
+    t55 = t38 * p_0 + t49 * p_2
+    t56 = t42 * p_1 - t34 * p_3
     t57 = t55 + t56
-    t58 = (t51*t51) + (t54*t54) + (t57*t57)
-    t59 = ca.lt(t58, 0.1)
-    t60 = ca.if_else(t59, 1.0, t58)
-    t61 = ca.sqrt(t60)
-    t62 = -t58*(-t58*(-t58*(-t58*(-t58*(-t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t63 = ca.if_else(t59, ca.sqrt(-t58*(t62*t62) + 1.0), ca.cos(t61))
-    t64 = t63*t48
-    t65 = ca.if_else(t59, t62, (ca.sin(t61)/t61))
-    t66 = t51*t65
-    t67 = t66*t48
-    t68 = t54*t65
-    t69 = t68*t48
-    t70 = t57*t65
-    t71 = t70*t48
-    return (
-        pack(kind, (4, 1), [t64, t67, t69, t71]),
-    )[0]
+    t58 = t42 * p_0 + t49 * p_3
+    t59 = t34 * p_2 - t38 * p_1
+    t60 = t58 + t59
+    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+    t62 = ca.lt(t61, 0.1)
+    t63 = ca.if_else(t62, 1.0, t61)
+    t64 = ca.sqrt(t63)
+    t65 = 1.0 - t61 * (
+        0.16666666666666666
+        - t61
+        * (
+            0.008333333333333333
+            - t61
+            * (
+                0.0001984126984126984
+                - t61
+                * (
+                    2.7557319223985893e-06
+                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
+                )
+            )
+        )
+    )
+    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
+    t67 = t66 * t51
+    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
+    t69 = t54 * t68
+    t70 = t69 * t51
+    t71 = t57 * t68
+    t72 = t71 * t51
+    t73 = t60 * t68
+    t74 = t73 * t51
+    return (pack(kind, (4, 1), [t67, t70, t72, t74]),)[0]
 
 
 def power_quat_with_jacobians(q, p):
@@ -838,12 +1227,27 @@ def power_quat_with_jacobians(q, p):
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, p,), kind = prepare("power_quat", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "power_quat",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("power_quat_with_jacobians", (q, p,))
+        return call(
+            "power_quat_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -856,358 +1260,475 @@ def power_quat_with_jacobians(q, p):
     t1 = ca.eq(q_2, 0.0)
     t2 = ca.eq(q_3, 0.0)
     t3 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), ca.lt(q_0, 0.0))
-    t4 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0*ca.fabs(q_1))), ca.gt(q_0, 40.0*ca.fabs(q_2))), ca.gt(q_0, 40.0*ca.fabs(q_3)))
+    t4 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(q_0, 0.0), ca.gt(q_0, 40.0 * ca.fabs(q_1))), ca.gt(q_0, 40.0 * ca.fabs(q_2))),
+        ca.gt(q_0, 40.0 * ca.fabs(q_3)),
+    )
     t5 = ca.logic_not(t4)
     t6 = ca.if_else(t5, 1.0, q_0)
-    t7 = (q_1/t6)
-    t8 = (q_2/t6)
-    t9 = (q_3/t6)
-    t10 = (t7*t7) + (t8*t8) + (t9*t9)
-    t11 = -t10*(-t10*(-t10*(-t10*(-t10*(-t10*(0.07692307692307693 - 0.06666666666666667*t10) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t7 = q_1 / t6
+    t8 = q_2 / t6
+    t9 = q_3 / t6
+    t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
+    t11 = 1.0 - t10 * (
+        0.3333333333333333
+        - t10
+        * (
+            0.2
+            - t10
+            * (
+                0.14285714285714285
+                - t10
+                * (
+                    0.1111111111111111
+                    - t10 * (0.09090909090909091 - t10 * (0.07692307692307693 - 0.06666666666666667 * t10))
+                )
+            )
+        )
+    )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
     t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
-    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e+308)), ca.le(q_0, 1.7976931348623157e+308))
+    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
     t16 = ca.logic_not(ca.logic_and(t5, t14))
     t17 = ca.if_else(t16, 1.0, q_1)
     t18 = ca.if_else(t16, 0.0, q_2)
     t19 = ca.if_else(t16, 0.0, q_3)
-    t20 = (t17*t17) + (t18*t18) + (t19*t19)
+    t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
     t21 = ca.sqrt(t20)
     t22 = ca.le(t21, ca.fabs(q_0))
     t23 = ca.if_else(t22, 1.0, t21)
-    t24 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t25 = ca.atan((t21/t24))
-    t26 = ca.if_else(t12, t25, t25 + 3.141592653589793)
-    t27 = ca.if_else(t22, t26, -ca.atan((q_0/t23)) + 1.5707963267948966)
-    t28 = (t27/t21)
-    t29 = ca.if_else(t15, t28*t17, q_0)
-    t30 = ca.if_else(t13, 0.0, t29)
-    t31 = ca.if_else(t4, t7*t11, t30)
-    t32 = ca.if_else(t3, 3.141592653589793, t31)
-    t33 = ca.if_else(t15, t28*t18, q_0)
-    t34 = ca.if_else(t13, 0.0, t33)
-    t35 = ca.if_else(t4, t8*t11, t34)
-    t36 = ca.if_else(t3, 0.0, t35)
-    t37 = ca.if_else(t15, t28*t19, q_0)
-    t38 = ca.if_else(t13, 0.0, t37)
-    t39 = ca.if_else(t4, t9*t11, t38)
-    t40 = ca.if_else(t3, 0.0, t39)
-    t41 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3)
-    t42 = t41 + (q_0*q_0)
-    t43 = ca.logic_and(ca.gt(t42, 0.5), ca.lt(t42, 2.0))
-    t44 = ca.if_else(t43, 1.0, t42)
-    t45 = ca.if_else(ca.logic_not(t43), 0.0, t41 + (q_0 - 1.0)*(q_0 + 1.0))
-    t46 = ca.if_else(t43, (0.5)*ca.log1p(t45), (0.5)*ca.log(t44))
-    t47 = -t32*p_1 - t36*p_2 - t40*p_3 + t46*p_0
-    t48 = ca.exp(t47)
-    t49 = t32*p_0 + t46*p_1
-    t50 = t36*p_3 - t40*p_2
-    t51 = t49 + t50
-    t52 = t36*p_0 + t46*p_2
-    t53 = -t32*p_3 + t40*p_1
+    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t26 = ca.atan((t21 / t25))
+    t27 = t26 + 1.2246467991473532e-16
+    t28 = ca.if_else(t12, t26, t27 + 3.141592653589793)
+    t29 = ca.if_else(t22, t28, t24 + 1.5707963267948966)
+    t30 = t29 / t21
+    t31 = ca.if_else(t15, t30 * t17, q_0)
+    t32 = ca.if_else(t13, 0.0, t31)
+    t33 = ca.if_else(t4, t7 * t11, t32)
+    t34 = ca.if_else(t3, 3.141592653589793, t33)
+    t35 = ca.if_else(t15, t30 * t18, q_0)
+    t36 = ca.if_else(t13, 0.0, t35)
+    t37 = ca.if_else(t4, t8 * t11, t36)
+    t38 = ca.if_else(t3, 0.0, t37)
+    t39 = ca.if_else(t15, t30 * t19, q_0)
+    t40 = ca.if_else(t13, 0.0, t39)
+    t41 = ca.if_else(t4, t9 * t11, t40)
+    t42 = ca.if_else(t3, 0.0, t41)
+    t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t44 = t43 + (q_0 * q_0)
+    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
+    t46 = ca.if_else(t45, 1.0, t44)
+    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t48 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+        ca.log1p(t47),
+    )
+    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
+    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t51 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t50),
+    )
+    t52 = t34 * p_0 + t49 * p_1
+    t53 = t38 * p_3 - t42 * p_2
     t54 = t52 + t53
-    t55 = t40*p_0 + t46*p_3
-    t56 = t32*p_2 - t36*p_1
+    t55 = t38 * p_0 + t49 * p_2
+    t56 = t42 * p_1 - t34 * p_3
     t57 = t55 + t56
-    t58 = (t51*t51) + (t54*t54) + (t57*t57)
-    t59 = ca.lt(t58, 0.1)
-    t60 = ca.if_else(t59, 1.0, t58)
-    t61 = ca.sqrt(t60)
-    t62 = -t58*(-t58*(-t58*(-t58*(-t58*(-t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t63 = ca.if_else(t59, ca.sqrt(-t58*(t62*t62) + 1.0), ca.cos(t61))
-    t64 = t63*t48
-    t65 = ca.if_else(t59, t62, (ca.sin(t61)/t61))
-    t66 = t51*t65
-    t67 = t66*t48
-    t68 = t54*t65
-    t69 = t68*t48
-    t70 = t57*t65
-    t71 = t70*t48
-    t72 = ca.if_else(t3, 0.0, 1.0)
-    t73 = ca.if_else(t15, t17, 0.0)
-    t74 = ca.if_else(t13, 0.0, t73)
-    t75 = ca.if_else(t4, 0.0, t74)
-    t76 = ca.if_else(t4, t11, 0.0)
-    t77 = t10*(0.07692307692307693 - 0.06666666666666667*t10)
-    t78 = t10*(0.09090909090909091 - t77)
-    t79 = t10*(0.1111111111111111 - t78)
-    t80 = t10*(0.14285714285714285 - t79)
-    t81 = t10*(0.2 - t80) - t10*(-t10*(-t10*(-t10*(-t10*((0.13333333333333333)*t10 - 0.07692307692307693) + t77 - 0.09090909090909091) + t78 - 0.1111111111111111) + t79 - 0.14285714285714285) + t80 - 0.2) - 0.3333333333333333
-    t82 = ca.if_else(t4, t7*t81, 0.0)
-    t83 = ca.if_else(t15, 0.0, 1.0)
-    t84 = ca.if_else(t13, 0.0, t83)
-    t85 = ca.if_else(t4, 0.0, t84)
-    t86 = ca.if_else(t5, 0.0, 1.0)
-    t87 = (t86/t6/t6)
-    t88 = -t87*q_1
-    t89 = 2.0*t7
-    t90 = 2.0*t8
-    t91 = 2.0*t9
-    t92 = -t87*q_2
-    t93 = -t87*q_3
-    t94 = t88*t89 + t92*t90 + t93*t91
-    t95 = ca.if_else(t22, 1.0, 0.0)
-    t96 = (t95/t21)
-    t97 = (t21*t21)
-    t98 = 1.0 + (t97/t24/t24)
-    t99 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t100 = ((-t99*t21)/t98/t24/t24)
-    t101 = 1.0 + ((q_0*q_0)/t23/t23)
-    t102 = ca.if_else(t22, 0.0, ((-1.0)/t101/t23))
-    t103 = t100*t96 + (t102/t21)
-    t104 = t103*t75 + t88*t76 + t94*t82 + t85
-    t105 = t104*t72
-    t106 = ca.if_else(t15, t18, 0.0)
-    t107 = ca.if_else(t13, 0.0, t106)
-    t108 = ca.if_else(t4, 0.0, t107)
-    t109 = ca.if_else(t4, t8*t81, 0.0)
-    t110 = t103*t108 + t92*t76 + t94*t109 + t85
-    t111 = t110*t72
-    t112 = ca.if_else(t15, t19, 0.0)
-    t113 = ca.if_else(t13, 0.0, t112)
-    t114 = ca.if_else(t4, 0.0, t113)
-    t115 = ca.if_else(t4, t9*t81, 0.0)
-    t116 = t103*t114 + t93*t76 + t94*t115 + t85
-    t117 = t116*t72
-    t118 = ca.if_else(t43, 0.0, ((0.5)/t44))
-    t119 = ca.if_else(t43, ((0.5)/(t45 + 1.0)), 0.0)
-    t120 = ca.if_else(t43, 0.0, 1.0)
-    t121 = 2.0*q_0
-    t122 = t121*t120
-    t123 = ca.logic_not(t43)
-    t124 = ca.if_else(t123, 0.0, t121)
-    t125 = t122*t118 + t124*t119
-    t126 = -t105*p_1 - t111*p_2 - t117*p_3 + t125*p_0
-    t127 = (t62*t62)
-    t128 = (1.0/ca.sqrt(-t58*t127 + 1.0))
-    t129 = ca.if_else(t59, -0.5*t127*t128, 0.0)
-    t130 = ca.sin(t61)
-    t131 = ca.if_else(t59, 0.0, -t130)
-    t132 = ca.if_else(t59, -t58*t62*t128, 0.0)
-    t133 = 2.0*t51
-    t134 = 2.0*t54
-    t135 = 2.0*t57
-    t136 = t105*p_0 + t125*p_1
-    t137 = t111*p_3 - t117*p_2
-    t138 = t136 + t137
-    t139 = t111*p_0 + t125*p_2
-    t140 = -t105*p_3 + t117*p_1
-    t141 = t139 + t140
-    t142 = t117*p_0 + t125*p_3
-    t143 = t105*p_2 - t111*p_1
-    t144 = t142 + t143
-    t145 = t138*t133 + t141*t134 + t144*t135
-    t146 = (0.5)/ca.sqrt(t60)
-    t147 = ca.if_else(t59, 0.0, 1.0)
-    t148 = t145*t147
-    t149 = t148*t146
-    t150 = t58*(1.6059043836821613e-10 - 7.647163731819816e-13*t58)
-    t151 = t58*(2.505210838544172e-08 - t150)
-    t152 = t58*(2.7557319223985893e-06 - t151)
-    t153 = t58*(0.0001984126984126984 - t152)
-    t154 = t58*(0.008333333333333333 - t153) - t58*(-t58*(-t58*(-t58*(-t58*((1.5294327463639633e-12)*t58 - 1.6059043836821613e-10) + t150 - 2.505210838544172e-08) + t151 - 2.7557319223985893e-06) + t152 - 0.0001984126984126984) + t153 - 0.008333333333333333) - 0.16666666666666666
-    t155 = t145*t154
-    t156 = t145*t129 + t149*t131 + t155*t132
-    t157 = t126*t64 + t156*t48
-    t158 = ca.if_else(t15, t28, 0.0)
-    t159 = ca.if_else(t13, 0.0, t158)
-    t160 = ca.if_else(t4, 0.0, t159)
-    t161 = (1.0/(t6))
-    t162 = t161*t89
-    t163 = ca.if_else(t16, 0.0, 1.0)
-    t164 = ca.if_else(t22, 0.0, (q_0/t101/t23/t23))
-    t165 = (t164/t21)
-    t166 = (t27/t97)
-    t167 = (0.5)/ca.sqrt(t20)
-    t168 = 2.0*t17*t163
-    t169 = t168*t167
-    t170 = ca.if_else(t22, 0.0, 1.0)
-    t171 = t169*t170
-    t172 = (1.0/t98/t24)
-    t173 = t169*t172
-    t174 = t171*t165 + t173*t96 - t169*t166
-    t175 = t174*t75 + t161*t76 + t162*t82 + t160*t163
-    t176 = t175*t72
-    t177 = t174*t108 + t162*t109
-    t178 = t177*t72
-    t179 = t174*t114 + t162*t115
-    t180 = t179*t72
-    t181 = 2.0*q_1
-    t182 = t181*t120
-    t183 = ca.if_else(t123, 0.0, t181)
-    t184 = t182*t118 + t183*t119
-    t185 = -t176*p_1 - t178*p_2 - t180*p_3 + t184*p_0
-    t186 = t176*p_0 + t184*p_1
-    t187 = t178*p_3 - t180*p_2
-    t188 = t186 + t187
-    t189 = t178*p_0 + t184*p_2
-    t190 = -t176*p_3 + t180*p_1
-    t191 = t189 + t190
-    t192 = t180*p_0 + t184*p_3
-    t193 = t176*p_2 - t178*p_1
-    t194 = t192 + t193
-    t195 = t188*t133 + t191*t134 + t194*t135
-    t196 = t195*t147
-    t197 = t196*t146
-    t198 = t195*t154
-    t199 = t195*t129 + t197*t131 + t198*t132
-    t200 = t185*t64 + t199*t48
-    t201 = t161*t90
-    t202 = 2.0*t18*t163
-    t203 = t202*t167
-    t204 = t203*t170
-    t205 = t203*t172
-    t206 = t204*t165 + t205*t96 - t203*t166
-    t207 = t206*t75 + t201*t82
-    t208 = t207*t72
-    t209 = t206*t108 + t161*t76 + t201*t109 + t160*t163
-    t210 = t209*t72
-    t211 = t206*t114 + t201*t115
-    t212 = t211*t72
-    t213 = 2.0*q_2
-    t214 = t213*t120
-    t215 = ca.if_else(t123, 0.0, t213)
-    t216 = t214*t118 + t215*t119
-    t217 = -t208*p_1 - t210*p_2 - t212*p_3 + t216*p_0
-    t218 = t208*p_0 + t216*p_1
-    t219 = t210*p_3 - t212*p_2
-    t220 = t218 + t219
-    t221 = t210*p_0 + t216*p_2
-    t222 = -t208*p_3 + t212*p_1
-    t223 = t221 + t222
-    t224 = t212*p_0 + t216*p_3
-    t225 = t208*p_2 - t210*p_1
-    t226 = t224 + t225
-    t227 = t220*t133 + t223*t134 + t226*t135
-    t228 = t227*t147
-    t229 = t228*t146
-    t230 = t227*t154
-    t231 = t227*t129 + t229*t131 + t230*t132
-    t232 = t217*t64 + t231*t48
-    t233 = t161*t91
-    t234 = 2.0*t19*t163
-    t235 = t234*t167
-    t236 = t235*t170
-    t237 = t235*t172
-    t238 = t236*t165 + t237*t96 - t235*t166
-    t239 = t238*t75 + t233*t82
-    t240 = t239*t72
-    t241 = t238*t108 + t233*t109
-    t242 = t241*t72
-    t243 = t238*t114 + t161*t76 + t233*t115 + t160*t163
-    t244 = t243*t72
-    t245 = 2.0*q_3
-    t246 = t245*t120
-    t247 = ca.if_else(t123, 0.0, t245)
-    t248 = t246*t118 + t247*t119
-    t249 = -t240*p_1 - t242*p_2 - t244*p_3 + t248*p_0
-    t250 = t240*p_0 + t248*p_1
-    t251 = t242*p_3 - t244*p_2
-    t252 = t250 + t251
-    t253 = t242*p_0 + t248*p_2
-    t254 = -t240*p_3 + t244*p_1
-    t255 = t253 + t254
-    t256 = t244*p_0 + t248*p_3
-    t257 = t240*p_2 - t242*p_1
-    t258 = t256 + t257
-    t259 = t252*t133 + t255*t134 + t258*t135
-    t260 = t259*t147
-    t261 = t260*t146
-    t262 = t259*t154
-    t263 = t259*t129 + t261*t131 + t262*t132
-    t264 = t249*t64 + t263*t48
-    t265 = ca.if_else(t59, 0.0, (ca.cos(t61)/t61) + ((-t130)/t61/t61))
-    t266 = ca.if_else(t59, 1.0, 0.0)
-    t267 = t149*t265 + t155*t266
-    t268 = t51*t267 + t138*t65
-    t269 = t126*t67 + t268*t48
-    t270 = t197*t265 + t198*t266
-    t271 = t51*t270 + t188*t65
-    t272 = t185*t67 + t271*t48
-    t273 = t229*t265 + t230*t266
-    t274 = t51*t273 + t220*t65
-    t275 = t217*t67 + t274*t48
-    t276 = t261*t265 + t262*t266
-    t277 = t51*t276 + t252*t65
-    t278 = t249*t67 + t277*t48
-    t279 = t54*t267 + t141*t65
-    t280 = t126*t69 + t279*t48
-    t281 = t54*t270 + t191*t65
-    t282 = t185*t69 + t281*t48
-    t283 = t54*t273 + t223*t65
-    t284 = t217*t69 + t283*t48
-    t285 = t54*t276 + t255*t65
-    t286 = t249*t69 + t285*t48
-    t287 = t57*t267 + t144*t65
-    t288 = t126*t71 + t287*t48
-    t289 = t57*t270 + t194*t65
-    t290 = t185*t71 + t289*t48
-    t291 = t57*t273 + t226*t65
-    t292 = t217*t71 + t291*t48
-    t293 = t57*t276 + t258*t65
-    t294 = t249*t71 + t293*t48
-    t295 = t32*t133 + t36*t134 + t40*t135
-    t296 = t295*t147
-    t297 = t296*t146
-    t298 = t295*t154
-    t299 = t295*t129 + t297*t131 + t298*t132
-    t300 = t46*t64 + t299*t48
-    t301 = -t32
-    t302 = -t36
-    t303 = t40*t134 + t46*t133 + t302*t135
-    t304 = t303*t147
-    t305 = t304*t146
-    t306 = t303*t154
-    t307 = t303*t129 + t305*t131 + t306*t132
-    t308 = t307*t48 + t64*t301
-    t309 = -t40
-    t310 = t32*t135 + t46*t134 + t309*t133
-    t311 = t310*t147
-    t312 = t311*t146
-    t313 = t310*t154
-    t314 = t310*t129 + t312*t131 + t313*t132
-    t315 = t314*t48 + t64*t302
-    t316 = t36*t133 + t46*t135 + t301*t134
-    t317 = t316*t147
-    t318 = t317*t146
-    t319 = t316*t154
-    t320 = t316*t129 + t318*t131 + t319*t132
-    t321 = t320*t48 + t64*t309
-    t322 = t32*t65
-    t323 = t297*t265 + t298*t266
-    t324 = t51*t323 + t322
-    t325 = t46*t67 + t324*t48
-    t326 = t46*t65
-    t327 = t305*t265 + t306*t266
-    t328 = t51*t327 + t326
-    t329 = t328*t48 + t67*t301
-    t330 = t312*t265 + t313*t266
-    t331 = t51*t330 + t65*t309
-    t332 = t331*t48 + t67*t302
-    t333 = t36*t65
-    t334 = t318*t265 + t319*t266
-    t335 = t51*t334 + t333
-    t336 = t335*t48 + t67*t309
-    t337 = t54*t323 + t333
-    t338 = t46*t69 + t337*t48
-    t339 = t40*t65
-    t340 = t54*t327 + t339
-    t341 = t340*t48 + t69*t301
-    t342 = t54*t330 + t326
-    t343 = t342*t48 + t69*t302
-    t344 = t54*t334 + t65*t301
-    t345 = t344*t48 + t69*t309
-    t346 = t57*t323 + t339
-    t347 = t46*t71 + t346*t48
-    t348 = t57*t327 + t65*t302
-    t349 = t348*t48 + t71*t301
-    t350 = t57*t330 + t322
-    t351 = t350*t48 + t71*t302
-    t352 = t57*t334 + t326
-    t353 = t352*t48 + t71*t309
+    t58 = t42 * p_0 + t49 * p_3
+    t59 = t34 * p_2 - t38 * p_1
+    t60 = t58 + t59
+    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+    t62 = ca.lt(t61, 0.1)
+    t63 = ca.if_else(t62, 1.0, t61)
+    t64 = ca.sqrt(t63)
+    t65 = 1.0 - t61 * (
+        0.16666666666666666
+        - t61
+        * (
+            0.008333333333333333
+            - t61
+            * (
+                0.0001984126984126984
+                - t61
+                * (
+                    2.7557319223985893e-06
+                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
+                )
+            )
+        )
+    )
+    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
+    t67 = t66 * t51
+    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
+    t69 = t54 * t68
+    t70 = t69 * t51
+    t71 = t57 * t68
+    t72 = t71 * t51
+    t73 = t60 * t68
+    t74 = t73 * t51
+    t75 = t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5
+    t76 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * t75 + t50 * (t50 * ((0.08333333333333333) * t50 + 0.16666666666666666) + t75) + 1.0,
+        ca.exp(t50),
+    )
+    t77 = t66 * t76
+    t78 = ca.if_else(t3, 0.0, 1.0)
+    t79 = ca.if_else(t15, t17, 0.0)
+    t80 = ca.if_else(t13, 0.0, t79)
+    t81 = ca.if_else(t4, 0.0, t80)
+    t82 = ca.if_else(t4, t11, 0.0)
+    t83 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t84 = t10 * (0.09090909090909091 - t83)
+    t85 = t10 * (0.1111111111111111 - t84)
+    t86 = t10 * (0.14285714285714285 - t85)
+    t87 = (
+        t10 * (0.2 - t86)
+        - t10
+        * (
+            t86
+            - t10
+            * (
+                t85
+                - t10
+                * (
+                    t84
+                    - t10 * (t83 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t88 = ca.if_else(t4, t7 * t87, 0.0)
+    t89 = ca.if_else(t15, 0.0, 1.0)
+    t90 = ca.if_else(t13, 0.0, t89)
+    t91 = ca.if_else(t4, 0.0, t90)
+    t92 = ca.if_else(t5, 0.0, 1.0)
+    t93 = t92 / t6 / t6
+    t94 = -t93 * q_1
+    t95 = 2.0 * t7
+    t96 = 2.0 * t8
+    t97 = 2.0 * t9
+    t98 = -t93 * q_2
+    t99 = -t93 * q_3
+    t100 = t94 * t95 + t98 * t96 + t99 * t97
+    t101 = ca.if_else(t12, 0.0, 1.0)
+    t102 = ca.if_else(t22, t101, 0.0)
+    t103 = t21 * t21
+    t104 = 1.0 + (t103 / t25 / t25)
+    t105 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t106 = (-t105 * t21) / t104 / t25 / t25
+    t107 = t106 / t21
+    t108 = ca.if_else(t12, 1.0, 0.0)
+    t109 = ca.if_else(t22, t108, 0.0)
+    t110 = ca.if_else(t22, 0.0, 1.0)
+    t111 = t110 / t21
+    t112 = 1.0 + ((q_0 * q_0) / t23 / t23)
+    t113 = (-1.0) / t112 / t23
+    t114 = t113 * t111 + t102 * t107 + t107 * t109
+    t115 = t114 * t81 + t94 * t82 + t100 * t88 + t91
+    t116 = t115 * t78
+    t117 = ca.if_else(t15, t18, 0.0)
+    t118 = ca.if_else(t13, 0.0, t117)
+    t119 = ca.if_else(t4, 0.0, t118)
+    t120 = ca.if_else(t4, t8 * t87, 0.0)
+    t121 = t114 * t119 + t98 * t82 + t100 * t120 + t91
+    t122 = t121 * t78
+    t123 = ca.if_else(t15, t19, 0.0)
+    t124 = ca.if_else(t13, 0.0, t123)
+    t125 = ca.if_else(t4, 0.0, t124)
+    t126 = ca.if_else(t4, t9 * t87, 0.0)
+    t127 = t114 * t125 + t99 * t82 + t100 * t126 + t91
+    t128 = t127 * t78
+    t129 = ca.if_else(t45, 0.0, ((0.5) / t46))
+    t130 = t47 * (0.25 - 0.2 * t47)
+    t131 = t47 * (0.3333333333333333 - t130)
+    t132 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (t131 - t47 * (t130 - t47 * ((0.4) * t47 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t47 * (0.5 - t131),
+        (1.0 / (t47 + 1.0)),
+    )
+    t133 = ca.if_else(t45, (0.5) * t132, 0.0)
+    t134 = ca.if_else(t45, 0.0, 1.0)
+    t135 = 2.0 * q_0
+    t136 = t135 * t134
+    t137 = ca.logic_not(t45)
+    t138 = ca.if_else(t137, 0.0, t135)
+    t139 = t136 * t129 + t138 * t133
+    t140 = t139 * p_0 - t116 * p_1 - t122 * p_2 - t128 * p_3
+    t141 = t65 * t65
+    t142 = 1.0 / ca.sqrt(1.0 - t61 * t141)
+    t143 = ca.if_else(t62, -0.5 * t141 * t142, 0.0)
+    t144 = ca.sin(t64)
+    t145 = ca.if_else(t62, 0.0, -t144)
+    t146 = ca.if_else(t62, -t61 * t65 * t142, 0.0)
+    t147 = 2.0 * t54
+    t148 = 2.0 * t57
+    t149 = 2.0 * t60
+    t150 = t116 * p_0 + t139 * p_1
+    t151 = t122 * p_3 - t128 * p_2
+    t152 = t150 + t151
+    t153 = t122 * p_0 + t139 * p_2
+    t154 = t128 * p_1 - t116 * p_3
+    t155 = t153 + t154
+    t156 = t128 * p_0 + t139 * p_3
+    t157 = t116 * p_2 - t122 * p_1
+    t158 = t156 + t157
+    t159 = t152 * t147 + t155 * t148 + t158 * t149
+    t160 = (0.5) / ca.sqrt(t63)
+    t161 = ca.if_else(t62, 0.0, 1.0)
+    t162 = t159 * t161
+    t163 = t162 * t160
+    t164 = t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61)
+    t165 = t61 * (2.505210838544172e-08 - t164)
+    t166 = t61 * (2.7557319223985893e-06 - t165)
+    t167 = t61 * (0.0001984126984126984 - t166)
+    t168 = (
+        t61 * (0.008333333333333333 - t167)
+        - t61
+        * (
+            t167
+            - t61
+            * (
+                t166
+                - t61
+                * (
+                    t165
+                    - t61
+                    * (t164 - t61 * ((1.5294327463639633e-12) * t61 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t169 = t159 * t168
+    t170 = t159 * t143 + t163 * t145 + t169 * t146
+    t171 = t140 * t77 + t170 * t51
+    t172 = ca.if_else(t15, t30, 0.0)
+    t173 = ca.if_else(t13, 0.0, t172)
+    t174 = ca.if_else(t4, 0.0, t173)
+    t175 = 1.0 / (t6)
+    t176 = t175 * t95
+    t177 = ca.if_else(t16, 0.0, 1.0)
+    t178 = (0.5) / ca.sqrt(t20)
+    t179 = 2.0 * t17 * t177
+    t180 = t179 * t178
+    t181 = 1.0 / t104 / t25
+    t182 = t180 * t181
+    t183 = t182 / t21
+    t184 = t29 / t103
+    t185 = q_0 / t112 / t23 / t23
+    t186 = t180 * t110
+    t187 = t186 * t185
+    t188 = t187 * t111 + t102 * t183 + t109 * t183 - t180 * t184
+    t189 = t188 * t81 + t175 * t82 + t176 * t88 + t174 * t177
+    t190 = t189 * t78
+    t191 = t188 * t119 + t176 * t120
+    t192 = t191 * t78
+    t193 = t188 * t125 + t176 * t126
+    t194 = t193 * t78
+    t195 = 2.0 * q_1
+    t196 = t195 * t134
+    t197 = ca.if_else(t137, 0.0, t195)
+    t198 = t196 * t129 + t197 * t133
+    t199 = t198 * p_0 - t190 * p_1 - t192 * p_2 - t194 * p_3
+    t200 = t190 * p_0 + t198 * p_1
+    t201 = t192 * p_3 - t194 * p_2
+    t202 = t200 + t201
+    t203 = t192 * p_0 + t198 * p_2
+    t204 = t194 * p_1 - t190 * p_3
+    t205 = t203 + t204
+    t206 = t194 * p_0 + t198 * p_3
+    t207 = t190 * p_2 - t192 * p_1
+    t208 = t206 + t207
+    t209 = t202 * t147 + t205 * t148 + t208 * t149
+    t210 = t209 * t161
+    t211 = t210 * t160
+    t212 = t209 * t168
+    t213 = t209 * t143 + t211 * t145 + t212 * t146
+    t214 = t199 * t77 + t213 * t51
+    t215 = t175 * t96
+    t216 = 2.0 * t18 * t177
+    t217 = t216 * t178
+    t218 = t217 * t181
+    t219 = t218 / t21
+    t220 = t217 * t110
+    t221 = t220 * t185
+    t222 = t221 * t111 + t102 * t219 + t109 * t219 - t217 * t184
+    t223 = t222 * t81 + t215 * t88
+    t224 = t223 * t78
+    t225 = t222 * t119 + t175 * t82 + t215 * t120 + t174 * t177
+    t226 = t225 * t78
+    t227 = t222 * t125 + t215 * t126
+    t228 = t227 * t78
+    t229 = 2.0 * q_2
+    t230 = t229 * t134
+    t231 = ca.if_else(t137, 0.0, t229)
+    t232 = t230 * t129 + t231 * t133
+    t233 = t232 * p_0 - t224 * p_1 - t226 * p_2 - t228 * p_3
+    t234 = t224 * p_0 + t232 * p_1
+    t235 = t226 * p_3 - t228 * p_2
+    t236 = t234 + t235
+    t237 = t226 * p_0 + t232 * p_2
+    t238 = t228 * p_1 - t224 * p_3
+    t239 = t237 + t238
+    t240 = t228 * p_0 + t232 * p_3
+    t241 = t224 * p_2 - t226 * p_1
+    t242 = t240 + t241
+    t243 = t236 * t147 + t239 * t148 + t242 * t149
+    t244 = t243 * t161
+    t245 = t244 * t160
+    t246 = t243 * t168
+    t247 = t243 * t143 + t245 * t145 + t246 * t146
+    t248 = t233 * t77 + t247 * t51
+    t249 = t175 * t97
+    t250 = 2.0 * t19 * t177
+    t251 = t250 * t178
+    t252 = t251 * t181
+    t253 = t252 / t21
+    t254 = t251 * t110
+    t255 = t254 * t185
+    t256 = t255 * t111 + t102 * t253 + t109 * t253 - t251 * t184
+    t257 = t256 * t81 + t249 * t88
+    t258 = t257 * t78
+    t259 = t256 * t119 + t249 * t120
+    t260 = t259 * t78
+    t261 = t256 * t125 + t175 * t82 + t249 * t126 + t174 * t177
+    t262 = t261 * t78
+    t263 = 2.0 * q_3
+    t264 = t263 * t134
+    t265 = ca.if_else(t137, 0.0, t263)
+    t266 = t264 * t129 + t265 * t133
+    t267 = t266 * p_0 - t258 * p_1 - t260 * p_2 - t262 * p_3
+    t268 = t258 * p_0 + t266 * p_1
+    t269 = t260 * p_3 - t262 * p_2
+    t270 = t268 + t269
+    t271 = t260 * p_0 + t266 * p_2
+    t272 = t262 * p_1 - t258 * p_3
+    t273 = t271 + t272
+    t274 = t262 * p_0 + t266 * p_3
+    t275 = t258 * p_2 - t260 * p_1
+    t276 = t274 + t275
+    t277 = t270 * t147 + t273 * t148 + t276 * t149
+    t278 = t277 * t161
+    t279 = t278 * t160
+    t280 = t277 * t168
+    t281 = t277 * t143 + t279 * t145 + t280 * t146
+    t282 = t267 * t77 + t281 * t51
+    t283 = t69 * t76
+    t284 = ca.if_else(t62, 0.0, (ca.cos(t64) / t64) + ((-t144) / t64 / t64))
+    t285 = ca.if_else(t62, 1.0, 0.0)
+    t286 = t163 * t284 + t169 * t285
+    t287 = t54 * t286 + t152 * t68
+    t288 = t140 * t283 + t287 * t51
+    t289 = t211 * t284 + t212 * t285
+    t290 = t54 * t289 + t202 * t68
+    t291 = t199 * t283 + t290 * t51
+    t292 = t245 * t284 + t246 * t285
+    t293 = t54 * t292 + t236 * t68
+    t294 = t233 * t283 + t293 * t51
+    t295 = t279 * t284 + t280 * t285
+    t296 = t54 * t295 + t270 * t68
+    t297 = t267 * t283 + t296 * t51
+    t298 = t71 * t76
+    t299 = t57 * t286 + t155 * t68
+    t300 = t140 * t298 + t299 * t51
+    t301 = t57 * t289 + t205 * t68
+    t302 = t199 * t298 + t301 * t51
+    t303 = t57 * t292 + t239 * t68
+    t304 = t233 * t298 + t303 * t51
+    t305 = t57 * t295 + t273 * t68
+    t306 = t267 * t298 + t305 * t51
+    t307 = t73 * t76
+    t308 = t60 * t286 + t158 * t68
+    t309 = t140 * t307 + t308 * t51
+    t310 = t60 * t289 + t208 * t68
+    t311 = t199 * t307 + t310 * t51
+    t312 = t60 * t292 + t242 * t68
+    t313 = t233 * t307 + t312 * t51
+    t314 = t60 * t295 + t276 * t68
+    t315 = t267 * t307 + t314 * t51
+    t316 = t34 * t147 + t38 * t148 + t42 * t149
+    t317 = t316 * t161
+    t318 = t317 * t160
+    t319 = t316 * t168
+    t320 = t316 * t143 + t318 * t145 + t319 * t146
+    t321 = t49 * t77 + t320 * t51
+    t322 = -t34
+    t323 = -t38
+    t324 = t42 * t148 + t49 * t147 + t323 * t149
+    t325 = t324 * t161
+    t326 = t325 * t160
+    t327 = t324 * t168
+    t328 = t324 * t143 + t326 * t145 + t327 * t146
+    t329 = t322 * t77 + t328 * t51
+    t330 = -t42
+    t331 = t34 * t149 + t49 * t148 + t330 * t147
+    t332 = t331 * t161
+    t333 = t332 * t160
+    t334 = t331 * t168
+    t335 = t331 * t143 + t333 * t145 + t334 * t146
+    t336 = t323 * t77 + t335 * t51
+    t337 = t38 * t147 + t49 * t149 + t322 * t148
+    t338 = t337 * t161
+    t339 = t338 * t160
+    t340 = t337 * t168
+    t341 = t337 * t143 + t339 * t145 + t340 * t146
+    t342 = t330 * t77 + t341 * t51
+    t343 = t34 * t68
+    t344 = t318 * t284 + t319 * t285
+    t345 = t54 * t344 + t343
+    t346 = t49 * t283 + t345 * t51
+    t347 = t49 * t68
+    t348 = t326 * t284 + t327 * t285
+    t349 = t54 * t348 + t347
+    t350 = t322 * t283 + t349 * t51
+    t351 = t333 * t284 + t334 * t285
+    t352 = t330 * t68 + t54 * t351
+    t353 = t323 * t283 + t352 * t51
+    t354 = t38 * t68
+    t355 = t339 * t284 + t340 * t285
+    t356 = t54 * t355 + t354
+    t357 = t330 * t283 + t356 * t51
+    t358 = t57 * t344 + t354
+    t359 = t49 * t298 + t358 * t51
+    t360 = t42 * t68
+    t361 = t57 * t348 + t360
+    t362 = t322 * t298 + t361 * t51
+    t363 = t57 * t351 + t347
+    t364 = t323 * t298 + t363 * t51
+    t365 = t322 * t68 + t57 * t355
+    t366 = t330 * t298 + t365 * t51
+    t367 = t60 * t344 + t360
+    t368 = t49 * t307 + t367 * t51
+    t369 = t323 * t68 + t60 * t348
+    t370 = t322 * t307 + t369 * t51
+    t371 = t60 * t351 + t343
+    t372 = t323 * t307 + t371 * t51
+    t373 = t60 * t355 + t347
+    t374 = t330 * t307 + t373 * t51
     return (
-        pack(kind, (4, 1), [t64, t67, t69, t71]),
-        pack(kind, (4, 4), [t157, t200, t232, t264, t269, t272, t275, t278, t280, t282, t284, t286, t288, t290, t292, t294]),
-        pack(kind, (4, 4), [t300, t308, t315, t321, t325, t329, t332, t336, t338, t341, t343, t345, t347, t349, t351, t353]),
+        pack(kind, (4, 1), [t67, t70, t72, t74]),
+        pack(
+            kind,
+            (4, 4),
+            [t171, t214, t248, t282, t288, t291, t294, t297, t300, t302, t304, t306, t309, t311, t313, t315],
+        ),
+        pack(
+            kind,
+            (4, 4),
+            [t321, t329, t336, t342, t346, t350, t353, t357, t359, t362, t364, t366, t368, t370, t372, t374],
+        ),
     )

@@ -6,12 +6,28 @@ CasADi expressions of the spec entries in spec/rotation.py: arguments SX, MX or 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = [
+    "rotate",
+    "rotate_with_jacobians",
+    "to_matrix",
+    "to_matrix_with_jacobians",
+    "from_matrix",
+    "from_matrix_with_jacobians",
+    "from_axis_angle",
+    "from_axis_angle_with_jacobians",
+    "to_axis_angle",
+    "to_axis_angle_with_jacobians",
+    "from_rotvec",
+    "from_rotvec_with_jacobians",
+    "to_rotvec",
+    "to_rotvec_with_jacobians",
+]
 
 
 def rotate(q, v):
@@ -21,12 +37,27 @@ def rotate(q, v):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q, v,), kind = prepare("rotate", (
-        ("q", q, (4, 1)),
-        ("v", v, (3, 1)),
-    ))
+    (
+        (
+            q,
+            v,
+        ),
+        kind,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4, 1)),
+            ("v", v, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("rotate", (q, v,))
+        return call(
+            "rotate",
+            (
+                q,
+                v,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -34,11 +65,19 @@ def rotate(q, v):
     v_0 = v[0]
     v_1 = v[1]
     v_2 = v[2]
-    t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-    t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-    t2 = 2.0*q_0
+    t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+    t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+    t2 = 2.0 * q_0
     return (
-        pack(kind, (3, 1), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
+                t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+            ],
+        ),
     )[0]
 
 
@@ -50,12 +89,27 @@ def rotate_with_jacobians(q, v):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q, v,), kind = prepare("rotate", (
-        ("q", q, (4, 1)),
-        ("v", v, (3, 1)),
-    ))
+    (
+        (
+            q,
+            v,
+        ),
+        kind,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4, 1)),
+            ("v", v, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("rotate_with_jacobians", (q, v,))
+        return call(
+            "rotate_with_jacobians",
+            (
+                q,
+                v,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -63,30 +117,50 @@ def rotate_with_jacobians(q, v):
     v_0 = v[0]
     v_1 = v[1]
     v_2 = v[2]
-    t0 = 2.0*q_1*v_0 + 2.0*q_2*v_1 + 2.0*q_3*v_2
-    t1 = (q_0*q_0) - (q_1*q_1) - (q_2*q_2) - (q_3*q_3)
-    t2 = 2.0*q_0
-    t3 = 2.0*v_1
-    t4 = 2.0*v_0
-    t5 = 2.0*v_2
-    t6 = -t3*q_3 + t4*q_0 + t5*q_2
-    t7 = t3*q_1 - t4*q_2 + t5*q_0
-    t8 = t3*q_0 + t4*q_3 - 2.0*q_1*v_2
-    t9 = (q_1*q_1)
-    t10 = (q_2*q_2)
-    t11 = -t10
-    t12 = (q_0*q_0)
-    t13 = (q_3*q_3)
-    t14 = -t13 + t12
-    t15 = t2*q_3
-    t16 = t2*q_2
-    t17 = 2.0*q_1
-    t18 = -t9
-    t19 = t2*q_1
+    t0 = 2.0 * q_1 * v_0 + 2.0 * q_2 * v_1 + 2.0 * q_3 * v_2
+    t1 = (q_0 * q_0) - (q_1 * q_1) - (q_2 * q_2) - (q_3 * q_3)
+    t2 = 2.0 * q_0
+    t3 = 2.0 * v_1
+    t4 = 2.0 * v_0
+    t5 = 2.0 * v_2
+    t6 = t4 * q_0 + t5 * q_2 - t3 * q_3
+    t7 = t3 * q_1 + t5 * q_0 - t4 * q_2
+    t8 = t3 * q_0 + t4 * q_3 - 2.0 * q_1 * v_2
+    t9 = q_1 * q_1
+    t10 = q_2 * q_2
+    t11 = q_0 * q_0
+    t12 = q_3 * q_3
+    t13 = t11 - t12
+    t14 = t2 * q_3
+    t15 = t2 * q_2
+    t16 = 2.0 * q_1
+    t17 = t2 * q_1
     return (
-        pack(kind, (3, 1), [t0*q_1 + t1*v_0 + t2*(q_2*v_2 - q_3*v_1), t0*q_2 + t1*v_1 + t2*(-q_1*v_2 + q_3*v_0), t0*q_3 + t1*v_2 + t2*(q_1*v_1 - q_2*v_0)]),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t0 * q_1 + t1 * v_0 + t2 * (q_2 * v_2 - q_3 * v_1),
+                t0 * q_2 + t1 * v_1 + t2 * (q_3 * v_0 - q_1 * v_2),
+                t0 * q_3 + t1 * v_2 + t2 * (q_1 * v_1 - q_2 * v_0),
+            ],
+        ),
         pack(kind, (3, 4), [t6, t0, t7, -t8, t8, -t7, t0, t6, t7, t8, -t6, t0]),
-        pack(kind, (3, 3), [t14 + t9 + t11, -t15 + 2.0*q_1*q_2, t16 + t17*q_3, t15 + t17*q_2, t14 + t18 + t10, -t19 + 2.0*q_2*q_3, -t16 + 2.0*q_1*q_3, t19 + 2.0*q_2*q_3, t13 + t18 + t11 + t12]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t13 + t9 - t10,
+                2.0 * q_1 * q_2 - t14,
+                t15 + t16 * q_3,
+                t14 + t16 * q_2,
+                t13 + t10 - t9,
+                2.0 * q_2 * q_3 - t17,
+                2.0 * q_1 * q_3 - t15,
+                t17 + 2.0 * q_2 * q_3,
+                t12 + t11 - t9 - t10,
+            ],
+        ),
     )
 
 
@@ -97,29 +171,39 @@ def to_matrix(q):
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_matrix", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1)
-    t1 = (q_2*q_2)
-    t2 = -t1
-    t3 = (q_0*q_0)
-    t4 = (q_3*q_3)
-    t5 = t3 - t4
-    t6 = 2.0*q_0
-    t7 = t6*q_3
-    t8 = t6*q_2
-    t9 = 2.0*q_1
-    t10 = -t0
-    t11 = t6*q_1
+    t0 = q_1 * q_1
+    t1 = q_2 * q_2
+    t2 = q_0 * q_0
+    t3 = q_3 * q_3
+    t4 = t2 - t3
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = t5 * q_2
+    t8 = 2.0 * q_1
+    t9 = t5 * q_1
     return (
-        pack(kind, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t0 + t4 - t1,
+                2.0 * q_1 * q_2 - t6,
+                t7 + t8 * q_3,
+                t6 + t8 * q_2,
+                t1 + t4 - t0,
+                2.0 * q_2 * q_3 - t9,
+                2.0 * q_1 * q_3 - t7,
+                t9 + 2.0 * q_2 * q_3,
+                t2 + t3 - t0 - t1,
+            ],
+        ),
     )[0]
 
 
@@ -131,36 +215,85 @@ def to_matrix_with_jacobians(q):
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_matrix", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix_with_jacobians", (q,))
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
     q_3 = q[3]
-    t0 = (q_1*q_1)
-    t1 = (q_2*q_2)
-    t2 = -t1
-    t3 = (q_0*q_0)
-    t4 = (q_3*q_3)
-    t5 = t3 - t4
-    t6 = 2.0*q_0
-    t7 = t6*q_3
-    t8 = t6*q_2
-    t9 = 2.0*q_1
-    t10 = -t0
-    t11 = t6*q_1
-    t12 = 2.0*q_2
-    t13 = -t12
-    t14 = 2.0*q_3
-    t15 = -t14
-    t16 = -2.0*q_0
-    t17 = -2.0*q_1
+    t0 = q_1 * q_1
+    t1 = q_2 * q_2
+    t2 = q_0 * q_0
+    t3 = q_3 * q_3
+    t4 = t2 - t3
+    t5 = 2.0 * q_0
+    t6 = t5 * q_3
+    t7 = t5 * q_2
+    t8 = 2.0 * q_1
+    t9 = t5 * q_1
+    t10 = 2.0 * q_2
+    t11 = 2.0 * q_3
+    t12 = -2.0 * q_0
+    t13 = -2.0 * q_1
     return (
-        pack(kind, (3, 3), [t0 + t2 + t5, -t7 + 2.0*q_1*q_2, t8 + t9*q_3, t7 + t9*q_2, t1 + t10 + t5, -t11 + 2.0*q_2*q_3, -t8 + 2.0*q_1*q_3, t11 + 2.0*q_2*q_3, t10 + t2 + t3 + t4]),
-        pack(kind, (9, 4), [t6, t9, t13, t15, t15, t12, t9, t16, t12, t14, t6, t9, t14, t12, t9, t6, t6, t17, t12, t15, t17, t16, t14, t12, t13, t14, t16, t9, t9, t6, t14, t12, t6, t17, t13, t14]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t0 + t4 - t1,
+                2.0 * q_1 * q_2 - t6,
+                t7 + t8 * q_3,
+                t6 + t8 * q_2,
+                t1 + t4 - t0,
+                2.0 * q_2 * q_3 - t9,
+                2.0 * q_1 * q_3 - t7,
+                t9 + 2.0 * q_2 * q_3,
+                t2 + t3 - t0 - t1,
+            ],
+        ),
+        pack(
+            kind,
+            (9, 4),
+            [
+                t5,
+                t8,
+                -t10,
+                -t11,
+                -t11,
+                t10,
+                t8,
+                t12,
+                t10,
+                t11,
+                t5,
+                t8,
+                t11,
+                t10,
+                t8,
+                t5,
+                t5,
+                t13,
+                t10,
+                -t11,
+                t13,
+                t12,
+                t11,
+                t10,
+                -t10,
+                t11,
+                t12,
+                t8,
+                t8,
+                t5,
+                t11,
+                t10,
+                t5,
+                t13,
+                -t10,
+                t11,
+            ],
+        ),
     )
 
 
@@ -171,9 +304,7 @@ def from_matrix(R):
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (R,), kind = prepare("from_matrix", (
-        ("R", R, (3, 3)),
-    ))
+    (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix", (R,))
     R_0 = R[0, 0]
@@ -192,51 +323,48 @@ def from_matrix(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5*R_5 + (0.5)*R_7
+    t7 = (0.5) * R_7 - 0.5 * R_5
     t8 = ca.logic_not(t6)
-    t9 = -R_4
-    t10 = R_0 - R_8
-    t11 = ca.if_else(t8, 1.0, t9 + t10 + 1.0)
-    t12 = ca.sqrt(t11)
-    t13 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
-    t14 = R_2 - R_6
-    t15 = ca.logic_not(t13)
-    t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
-    t17 = ca.sqrt(t16)
-    t18 = ((0.5)/t17)
-    t19 = -R_1 + R_3
-    t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
-    t21 = ca.sqrt(t20)
-    t22 = ((0.5)/t21)
-    t23 = ca.if_else(t13, t14*t18, t19*t22)
-    t24 = ca.if_else(t6, (t7/t12), t23)
-    t25 = ca.if_else(t2, (0.5)*t5, t24)
-    t26 = ca.lt(t25, 0.0)
-    t27 = ca.if_else(t26, -t25, t25)
-    t28 = R_1 + R_3
-    t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18*t28, t22*t29)
-    t31 = ca.if_else(t6, (0.5)*t12, t30)
-    t32 = ca.if_else(t2, (t7/t5), t31)
-    t33 = ca.logic_or(ca.ge(t25, -1.7976931348623157e+308), ca.le(t25, 1.7976931348623157e+308))
-    t34 = ca.if_else(t33, t32, t25)
-    t35 = ca.if_else(t26, -t32, t34)
-    t36 = ((0.5)/t5)
-    t37 = ((0.5)/t12)
-    t38 = R_5 + R_7
-    t39 = ca.if_else(t13, (0.5)*t17, t22*t38)
-    t40 = ca.if_else(t6, t28*t37, t39)
-    t41 = ca.if_else(t2, t14*t36, t40)
-    t42 = ca.if_else(t33, t41, t25)
-    t43 = ca.if_else(t26, -t41, t42)
-    t44 = ca.if_else(t13, t18*t38, (0.5)*t21)
-    t45 = ca.if_else(t6, t29*t37, t44)
-    t46 = ca.if_else(t2, t19*t36, t45)
-    t47 = ca.if_else(t33, t46, t25)
-    t48 = ca.if_else(t26, -t46, t47)
-    return (
-        pack(kind, (4, 1), [t27, t35, t43, t48]),
-    )[0]
+    t9 = R_0 - R_8
+    t10 = ca.if_else(t8, 1.0, t9 + 1.0 - R_4)
+    t11 = ca.sqrt(t10)
+    t12 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
+    t13 = R_2 - R_6
+    t14 = ca.logic_not(t12)
+    t15 = ca.if_else(t14, 1.0, R_4 + 1.0 - t0)
+    t16 = ca.sqrt(t15)
+    t17 = (0.5) / t16
+    t18 = R_3 - R_1
+    t19 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14)), 1.0, 1.0 - R_4 - t9)
+    t20 = ca.sqrt(t19)
+    t21 = (0.5) / t20
+    t22 = ca.if_else(t12, t13 * t17, t18 * t21)
+    t23 = ca.if_else(t6, (t7 / t11), t22)
+    t24 = ca.if_else(t2, (0.5) * t5, t23)
+    t25 = ca.lt(t24, 0.0)
+    t26 = ca.if_else(t25, -t24, t24)
+    t27 = R_1 + R_3
+    t28 = R_2 + R_6
+    t29 = ca.if_else(t12, t17 * t27, t21 * t28)
+    t30 = ca.if_else(t6, (0.5) * t11, t29)
+    t31 = ca.if_else(t2, (t7 / t5), t30)
+    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t33 = ca.if_else(t32, t31, t24)
+    t34 = ca.if_else(t25, -t31, t33)
+    t35 = (0.5) / t5
+    t36 = (0.5) / t11
+    t37 = R_5 + R_7
+    t38 = ca.if_else(t12, (0.5) * t16, t21 * t37)
+    t39 = ca.if_else(t6, t27 * t36, t38)
+    t40 = ca.if_else(t2, t13 * t35, t39)
+    t41 = ca.if_else(t32, t40, t24)
+    t42 = ca.if_else(t25, -t40, t41)
+    t43 = ca.if_else(t12, t17 * t37, (0.5) * t20)
+    t44 = ca.if_else(t6, t28 * t36, t43)
+    t45 = ca.if_else(t2, t18 * t35, t44)
+    t46 = ca.if_else(t32, t45, t24)
+    t47 = ca.if_else(t25, -t45, t46)
+    return (pack(kind, (4, 1), [t26, t34, t42, t47]),)[0]
 
 
 def from_matrix_with_jacobians(R):
@@ -247,9 +375,7 @@ def from_matrix_with_jacobians(R):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_R: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (R,), kind = prepare("from_matrix", (
-        ("R", R, (3, 3)),
-    ))
+    (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix_with_jacobians", (R,))
     R_0 = R[0, 0]
@@ -268,175 +394,215 @@ def from_matrix_with_jacobians(R):
     t4 = ca.if_else(t3, 1.0, t1 + 1.0)
     t5 = ca.sqrt(t4)
     t6 = ca.logic_and(ca.logic_and(t3, ca.ge(R_0, R_4)), ca.ge(R_0, R_8))
-    t7 = -0.5*R_5 + (0.5)*R_7
+    t7 = (0.5) * R_7 - 0.5 * R_5
     t8 = ca.logic_not(t6)
-    t9 = -R_4
-    t10 = R_0 - R_8
-    t11 = ca.if_else(t8, 1.0, t9 + t10 + 1.0)
-    t12 = ca.sqrt(t11)
-    t13 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
-    t14 = R_2 - R_6
-    t15 = ca.logic_not(t13)
-    t16 = ca.if_else(t15, 1.0, -t0 - t9 + 1.0)
-    t17 = ca.sqrt(t16)
-    t18 = ((0.5)/t17)
-    t19 = -R_1 + R_3
-    t20 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15)), 1.0, -R_4 - t10 + 1.0)
-    t21 = ca.sqrt(t20)
-    t22 = ((0.5)/t21)
-    t23 = ca.if_else(t13, t14*t18, t19*t22)
-    t24 = ca.if_else(t6, (t7/t12), t23)
-    t25 = ca.if_else(t2, (0.5)*t5, t24)
-    t26 = ca.lt(t25, 0.0)
-    t27 = ca.if_else(t26, -t25, t25)
-    t28 = R_1 + R_3
-    t29 = R_2 + R_6
-    t30 = ca.if_else(t13, t18*t28, t22*t29)
-    t31 = ca.if_else(t6, (0.5)*t12, t30)
-    t32 = ca.if_else(t2, (t7/t5), t31)
-    t33 = ca.logic_or(ca.ge(t25, -1.7976931348623157e+308), ca.le(t25, 1.7976931348623157e+308))
-    t34 = ca.if_else(t33, t32, t25)
-    t35 = ca.if_else(t26, -t32, t34)
-    t36 = ((0.5)/t5)
-    t37 = ((0.5)/t12)
-    t38 = R_5 + R_7
-    t39 = ca.if_else(t13, (0.5)*t17, t22*t38)
-    t40 = ca.if_else(t6, t28*t37, t39)
-    t41 = ca.if_else(t2, t14*t36, t40)
-    t42 = ca.if_else(t33, t41, t25)
-    t43 = ca.if_else(t26, -t41, t42)
-    t44 = ca.if_else(t13, t18*t38, (0.5)*t21)
-    t45 = ca.if_else(t6, t29*t37, t44)
-    t46 = ca.if_else(t2, t19*t36, t45)
-    t47 = ca.if_else(t33, t46, t25)
-    t48 = ca.if_else(t26, -t46, t47)
-    t49 = ca.if_else(t26, -1.0, 1.0)
-    t50 = ca.if_else(t2, 0.5, 0.0)
-    t51 = ca.if_else(t6, ((-t7)/t12/t12), 0.0)
-    t52 = ca.if_else(t2, 0.0, t51)
-    t53 = ((0.5)/t17/t17)
-    t54 = ca.if_else(t13, -t14*t53, 0.0)
-    t55 = ca.if_else(t6, 0.0, t54)
-    t56 = ca.if_else(t2, 0.0, t55)
-    t57 = ((0.5)/t21/t21)
-    t58 = ca.if_else(t13, 0.0, -t19*t57)
-    t59 = ca.if_else(t6, 0.0, t58)
-    t60 = ca.if_else(t2, 0.0, t59)
-    t61 = (0.5)/ca.sqrt(t4)
-    t62 = ca.if_else(t3, 0.0, 1.0)
-    t63 = t62*t61
-    t64 = (0.5)/ca.sqrt(t11)
-    t65 = ca.if_else(t8, 0.0, 1.0)
-    t66 = t65*t64
-    t67 = (0.5)/ca.sqrt(t16)
-    t68 = ca.if_else(t15, 0.0, -1.0)
-    t69 = t68*t67
-    t70 = (0.5)/ca.sqrt(t20)
-    t71 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t15))
-    t72 = ca.if_else(t71, 0.0, -1.0)
-    t73 = t72*t70
-    t74 = t63*t50 + t66*t52 + t69*t56 + t73*t60
-    t75 = ca.if_else(t13, 0.0, ((-0.5)/t21))
-    t76 = ca.if_else(t6, 0.0, t75)
-    t77 = ca.if_else(t2, 0.0, t76)
-    t78 = ca.if_else(t13, t18, 0.0)
-    t79 = ca.if_else(t6, 0.0, t78)
-    t80 = ca.if_else(t2, 0.0, t79)
-    t81 = t80
-    t82 = ca.if_else(t13, 0.0, t22)
-    t83 = ca.if_else(t6, 0.0, t82)
-    t84 = ca.if_else(t2, 0.0, t83)
-    t85 = t84
-    t86 = ca.if_else(t8, 0.0, -1.0)
-    t87 = t86*t64
-    t88 = ca.if_else(t15, 0.0, 1.0)
-    t89 = t88*t67
-    t90 = t63*t50 + t87*t52 + t89*t56 + t73*t60
-    t91 = ca.if_else(t6, ((-0.5)/t12), 0.0)
-    t92 = ca.if_else(t2, 0.0, t91)
-    t93 = ca.if_else(t13, ((-0.5)/t17), 0.0)
-    t94 = ca.if_else(t6, 0.0, t93)
-    t95 = ca.if_else(t2, 0.0, t94)
-    t96 = ca.if_else(t6, t37, 0.0)
-    t97 = ca.if_else(t2, 0.0, t96)
-    t98 = t97
-    t99 = ca.if_else(t71, 0.0, 1.0)
-    t100 = t99*t70
-    t101 = t63*t50 + t87*t52 + t69*t56 + t100*t60
-    t102 = ca.if_else(t33, 0.0, 1.0)
-    t103 = ca.if_else(t26, 0.0, t102)
-    t104 = t74*t103
-    t105 = ca.if_else(t33, 1.0, 0.0)
-    t106 = ca.if_else(t26, -1.0, t105)
-    t107 = ca.if_else(t2, ((-t7)/t5/t5), 0.0)
-    t108 = ca.if_else(t6, 0.5, 0.0)
-    t109 = ca.if_else(t2, 0.0, t108)
-    t110 = ca.if_else(t13, -t28*t53, 0.0)
-    t111 = ca.if_else(t6, 0.0, t110)
-    t112 = ca.if_else(t2, 0.0, t111)
-    t113 = ca.if_else(t13, 0.0, -t29*t57)
-    t114 = ca.if_else(t6, 0.0, t113)
-    t115 = ca.if_else(t2, 0.0, t114)
-    t116 = t63*t107 + t66*t109 + t69*t112 + t73*t115
-    t117 = t77*t103
-    t118 = t80
-    t119 = t81*t103
-    t120 = t84
-    t121 = t85*t103
-    t122 = t80
-    t123 = t90*t103
-    t124 = t63*t107 + t87*t109 + t89*t112 + t73*t115
-    t125 = t92*t103
-    t126 = ca.if_else(t2, ((-0.5)/t5), 0.0)
-    t127 = t126
-    t128 = t95*t103
-    t129 = t84
-    t130 = t98*t103
-    t131 = ca.if_else(t2, t36, 0.0)
-    t132 = t131
-    t133 = t101*t103
-    t134 = t63*t107 + t87*t109 + t69*t112 + t100*t115
-    t135 = ((0.5)/t5/t5)
-    t136 = ca.if_else(t2, -t14*t135, 0.0)
-    t137 = ((0.5)/t12/t12)
-    t138 = ca.if_else(t6, -t28*t137, 0.0)
-    t139 = ca.if_else(t2, 0.0, t138)
-    t140 = ca.if_else(t13, 0.5, 0.0)
-    t141 = ca.if_else(t6, 0.0, t140)
-    t142 = ca.if_else(t2, 0.0, t141)
-    t143 = ca.if_else(t13, 0.0, -t38*t57)
-    t144 = ca.if_else(t6, 0.0, t143)
-    t145 = ca.if_else(t2, 0.0, t144)
-    t146 = t63*t136 + t66*t139 + t69*t142 + t73*t145
-    t147 = t97
-    t148 = t131
-    t149 = t97
-    t150 = t63*t136 + t87*t139 + t89*t142 + t73*t145
-    t151 = t84
-    t152 = t126
-    t153 = t84
-    t154 = t63*t136 + t87*t139 + t69*t142 + t100*t145
-    t155 = ca.if_else(t2, -t19*t135, 0.0)
-    t156 = ca.if_else(t6, -t29*t137, 0.0)
-    t157 = ca.if_else(t2, 0.0, t156)
-    t158 = ca.if_else(t13, -t38*t53, 0.0)
-    t159 = ca.if_else(t6, 0.0, t158)
-    t160 = ca.if_else(t2, 0.0, t159)
-    t161 = ca.if_else(t13, 0.0, 0.5)
-    t162 = ca.if_else(t6, 0.0, t161)
-    t163 = ca.if_else(t2, 0.0, t162)
-    t164 = t63*t155 + t66*t157 + t69*t160 + t73*t163
-    t165 = t126
-    t166 = t97
-    t167 = t131
-    t168 = t63*t155 + t87*t157 + t89*t160 + t73*t163
-    t169 = t80
-    t170 = t97
-    t171 = t80
-    t172 = t63*t155 + t87*t157 + t69*t160 + t100*t163
+    t9 = R_0 - R_8
+    t10 = ca.if_else(t8, 1.0, t9 + 1.0 - R_4)
+    t11 = ca.sqrt(t10)
+    t12 = ca.logic_and(ca.logic_and(t3, t8), ca.ge(R_4, R_8))
+    t13 = R_2 - R_6
+    t14 = ca.logic_not(t12)
+    t15 = ca.if_else(t14, 1.0, R_4 + 1.0 - t0)
+    t16 = ca.sqrt(t15)
+    t17 = (0.5) / t16
+    t18 = R_3 - R_1
+    t19 = ca.if_else(ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14)), 1.0, 1.0 - R_4 - t9)
+    t20 = ca.sqrt(t19)
+    t21 = (0.5) / t20
+    t22 = ca.if_else(t12, t13 * t17, t18 * t21)
+    t23 = ca.if_else(t6, (t7 / t11), t22)
+    t24 = ca.if_else(t2, (0.5) * t5, t23)
+    t25 = ca.lt(t24, 0.0)
+    t26 = ca.if_else(t25, -t24, t24)
+    t27 = R_1 + R_3
+    t28 = R_2 + R_6
+    t29 = ca.if_else(t12, t17 * t27, t21 * t28)
+    t30 = ca.if_else(t6, (0.5) * t11, t29)
+    t31 = ca.if_else(t2, (t7 / t5), t30)
+    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t33 = ca.if_else(t32, t31, t24)
+    t34 = ca.if_else(t25, -t31, t33)
+    t35 = (0.5) / t5
+    t36 = (0.5) / t11
+    t37 = R_5 + R_7
+    t38 = ca.if_else(t12, (0.5) * t16, t21 * t37)
+    t39 = ca.if_else(t6, t27 * t36, t38)
+    t40 = ca.if_else(t2, t13 * t35, t39)
+    t41 = ca.if_else(t32, t40, t24)
+    t42 = ca.if_else(t25, -t40, t41)
+    t43 = ca.if_else(t12, t17 * t37, (0.5) * t20)
+    t44 = ca.if_else(t6, t28 * t36, t43)
+    t45 = ca.if_else(t2, t18 * t35, t44)
+    t46 = ca.if_else(t32, t45, t24)
+    t47 = ca.if_else(t25, -t45, t46)
+    t48 = ca.if_else(t25, -1.0, 1.0)
+    t49 = ca.if_else(t2, 0.5, 0.0)
+    t50 = ca.if_else(t6, ((-t7) / t11 / t11), 0.0)
+    t51 = ca.if_else(t2, 0.0, t50)
+    t52 = (0.5) / t16 / t16
+    t53 = ca.if_else(t12, -t13 * t52, 0.0)
+    t54 = ca.if_else(t6, 0.0, t53)
+    t55 = ca.if_else(t2, 0.0, t54)
+    t56 = (0.5) / t20 / t20
+    t57 = ca.if_else(t12, 0.0, -t18 * t56)
+    t58 = ca.if_else(t6, 0.0, t57)
+    t59 = ca.if_else(t2, 0.0, t58)
+    t60 = (0.5) / ca.sqrt(t4)
+    t61 = ca.if_else(t3, 0.0, 1.0)
+    t62 = t61 * t60
+    t63 = (0.5) / ca.sqrt(t10)
+    t64 = ca.if_else(t8, 0.0, 1.0)
+    t65 = t64 * t63
+    t66 = (0.5) / ca.sqrt(t15)
+    t67 = ca.if_else(t14, 0.0, -1.0)
+    t68 = t67 * t66
+    t69 = (0.5) / ca.sqrt(t19)
+    t70 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t71 = ca.if_else(t70, 0.0, -1.0)
+    t72 = t71 * t69
+    t73 = t62 * t49 + t65 * t51 + t68 * t55 + t72 * t59
+    t74 = ca.if_else(t12, 0.0, ((-0.5) / t20))
+    t75 = ca.if_else(t6, 0.0, t74)
+    t76 = ca.if_else(t2, 0.0, t75)
+    t77 = ca.if_else(t12, t17, 0.0)
+    t78 = ca.if_else(t6, 0.0, t77)
+    t79 = ca.if_else(t2, 0.0, t78)
+    t80 = t79
+    t81 = ca.if_else(t12, 0.0, t21)
+    t82 = ca.if_else(t6, 0.0, t81)
+    t83 = ca.if_else(t2, 0.0, t82)
+    t84 = t83
+    t85 = ca.if_else(t8, 0.0, -1.0)
+    t86 = t85 * t63
+    t87 = ca.if_else(t14, 0.0, 1.0)
+    t88 = t87 * t66
+    t89 = t62 * t49 + t86 * t51 + t88 * t55 + t72 * t59
+    t90 = ca.if_else(t6, ((-0.5) / t11), 0.0)
+    t91 = ca.if_else(t2, 0.0, t90)
+    t92 = ca.if_else(t12, ((-0.5) / t16), 0.0)
+    t93 = ca.if_else(t6, 0.0, t92)
+    t94 = ca.if_else(t2, 0.0, t93)
+    t95 = ca.if_else(t6, t36, 0.0)
+    t96 = ca.if_else(t2, 0.0, t95)
+    t97 = t96
+    t98 = ca.if_else(t70, 0.0, 1.0)
+    t99 = t98 * t69
+    t100 = t62 * t49 + t86 * t51 + t68 * t55 + t99 * t59
+    t101 = ca.if_else(t32, 0.0, 1.0)
+    t102 = ca.if_else(t25, 0.0, t101)
+    t103 = t73 * t102
+    t104 = ca.if_else(t32, 1.0, 0.0)
+    t105 = ca.if_else(t25, -1.0, t104)
+    t106 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
+    t107 = ca.if_else(t6, 0.5, 0.0)
+    t108 = ca.if_else(t2, 0.0, t107)
+    t109 = ca.if_else(t12, -t27 * t52, 0.0)
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = ca.if_else(t2, 0.0, t110)
+    t112 = ca.if_else(t12, 0.0, -t28 * t56)
+    t113 = ca.if_else(t6, 0.0, t112)
+    t114 = ca.if_else(t2, 0.0, t113)
+    t115 = t62 * t106 + t65 * t108 + t68 * t111 + t72 * t114
+    t116 = t76 * t102
+    t117 = t79
+    t118 = t80 * t102
+    t119 = t83
+    t120 = t84 * t102
+    t121 = t79
+    t122 = t89 * t102
+    t123 = t62 * t106 + t86 * t108 + t88 * t111 + t72 * t114
+    t124 = t91 * t102
+    t125 = ca.if_else(t2, ((-0.5) / t5), 0.0)
+    t126 = t125
+    t127 = t94 * t102
+    t128 = t83
+    t129 = t97 * t102
+    t130 = ca.if_else(t2, t35, 0.0)
+    t131 = t130
+    t132 = t100 * t102
+    t133 = t62 * t106 + t86 * t108 + t68 * t111 + t99 * t114
+    t134 = (0.5) / t5 / t5
+    t135 = ca.if_else(t2, -t13 * t134, 0.0)
+    t136 = (0.5) / t11 / t11
+    t137 = ca.if_else(t6, -t27 * t136, 0.0)
+    t138 = ca.if_else(t2, 0.0, t137)
+    t139 = ca.if_else(t12, 0.5, 0.0)
+    t140 = ca.if_else(t6, 0.0, t139)
+    t141 = ca.if_else(t2, 0.0, t140)
+    t142 = ca.if_else(t12, 0.0, -t37 * t56)
+    t143 = ca.if_else(t6, 0.0, t142)
+    t144 = ca.if_else(t2, 0.0, t143)
+    t145 = t62 * t135 + t65 * t138 + t68 * t141 + t72 * t144
+    t146 = t96
+    t147 = t130
+    t148 = t96
+    t149 = t62 * t135 + t86 * t138 + t88 * t141 + t72 * t144
+    t150 = t83
+    t151 = t125
+    t152 = t83
+    t153 = t62 * t135 + t86 * t138 + t68 * t141 + t99 * t144
+    t154 = ca.if_else(t2, -t18 * t134, 0.0)
+    t155 = ca.if_else(t6, -t28 * t136, 0.0)
+    t156 = ca.if_else(t2, 0.0, t155)
+    t157 = ca.if_else(t12, -t37 * t52, 0.0)
+    t158 = ca.if_else(t6, 0.0, t157)
+    t159 = ca.if_else(t2, 0.0, t158)
+    t160 = ca.if_else(t12, 0.0, 0.5)
+    t161 = ca.if_else(t6, 0.0, t160)
+    t162 = ca.if_else(t2, 0.0, t161)
+    t163 = t62 * t154 + t65 * t156 + t68 * t159 + t72 * t162
+    t164 = t125
+    t165 = t96
+    t166 = t130
+    t167 = t62 * t154 + t86 * t156 + t88 * t159 + t72 * t162
+    t168 = t79
+    t169 = t96
+    t170 = t79
+    t171 = t62 * t154 + t86 * t156 + t68 * t159 + t99 * t162
     return (
-        pack(kind, (4, 1), [t27, t35, t43, t48]),
-        pack(kind, (4, 9), [t74*t49, t77*t49, t81*t49, t85*t49, t90*t49, t92*t49, t95*t49, t98*t49, t101*t49, t116*t106 + t104, t118*t106 + t117, t120*t106 + t119, t122*t106 + t121, t124*t106 + t123, t127*t106 + t125, t129*t106 + t128, t132*t106 + t130, t134*t106 + t133, t146*t106 + t104, t147*t106 + t117, t148*t106 + t119, t149*t106 + t121, t150*t106 + t123, t151*t106 + t125, t152*t106 + t128, t153*t106 + t130, t154*t106 + t133, t164*t106 + t104, t165*t106 + t117, t166*t106 + t119, t167*t106 + t121, t168*t106 + t123, t169*t106 + t125, t170*t106 + t128, t171*t106 + t130, t172*t106 + t133]),
+        pack(kind, (4, 1), [t26, t34, t42, t47]),
+        pack(
+            kind,
+            (4, 9),
+            [
+                t73 * t48,
+                t76 * t48,
+                t80 * t48,
+                t84 * t48,
+                t89 * t48,
+                t91 * t48,
+                t94 * t48,
+                t97 * t48,
+                t100 * t48,
+                t115 * t105 + t103,
+                t117 * t105 + t116,
+                t119 * t105 + t118,
+                t121 * t105 + t120,
+                t123 * t105 + t122,
+                t126 * t105 + t124,
+                t128 * t105 + t127,
+                t131 * t105 + t129,
+                t133 * t105 + t132,
+                t145 * t105 + t103,
+                t146 * t105 + t116,
+                t147 * t105 + t118,
+                t148 * t105 + t120,
+                t149 * t105 + t122,
+                t150 * t105 + t124,
+                t151 * t105 + t127,
+                t152 * t105 + t129,
+                t153 * t105 + t132,
+                t163 * t105 + t103,
+                t164 * t105 + t116,
+                t165 * t105 + t118,
+                t166 * t105 + t120,
+                t167 * t105 + t122,
+                t168 * t105 + t124,
+                t169 * t105 + t127,
+                t170 * t105 + t129,
+                t171 * t105 + t132,
+            ],
+        ),
     )
 
 
@@ -447,20 +613,33 @@ def from_axis_angle(axis, angle):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (axis, angle,), kind = prepare("from_axis_angle", (
-        ("axis", axis, (3, 1)),
-        ("angle", angle, (1, 1)),
-    ))
+    (
+        (
+            axis,
+            angle,
+        ),
+        kind,
+    ) = prepare(
+        "from_axis_angle",
+        (
+            ("axis", axis, (3, 1)),
+            ("angle", angle, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("from_axis_angle", (axis, angle,))
+        return call(
+            "from_axis_angle",
+            (
+                axis,
+                angle,
+            ),
+        )
     axis_0 = axis[0]
     axis_1 = axis[1]
     axis_2 = axis[2]
-    t0 = (0.5)*angle
+    t0 = (0.5) * angle
     t1 = ca.sin(t0)
-    return (
-        pack(kind, (4, 1), [ca.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
-    )[0]
+    return (pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),)[0]
 
 
 def from_axis_angle_with_jacobians(axis, angle):
@@ -471,22 +650,37 @@ def from_axis_angle_with_jacobians(axis, angle):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (axis, angle,), kind = prepare("from_axis_angle", (
-        ("axis", axis, (3, 1)),
-        ("angle", angle, (1, 1)),
-    ))
+    (
+        (
+            axis,
+            angle,
+        ),
+        kind,
+    ) = prepare(
+        "from_axis_angle",
+        (
+            ("axis", axis, (3, 1)),
+            ("angle", angle, (1, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("from_axis_angle_with_jacobians", (axis, angle,))
+        return call(
+            "from_axis_angle_with_jacobians",
+            (
+                axis,
+                angle,
+            ),
+        )
     axis_0 = axis[0]
     axis_1 = axis[1]
     axis_2 = axis[2]
-    t0 = (0.5)*angle
+    t0 = (0.5) * angle
     t1 = ca.sin(t0)
-    t2 = (0.5)*ca.cos(t0)
+    t2 = (0.5) * ca.cos(t0)
     return (
-        pack(kind, (4, 1), [ca.cos(t0), t1*axis_0, t1*axis_1, t1*axis_2]),
+        pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),
         pack(kind, (4, 3), [0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1, 0.0, 0.0, 0.0, t1]),
-        pack(kind, (4, 1), [-0.5*t1, t2*axis_0, t2*axis_1, t2*axis_2]),
+        pack(kind, (4, 1), [-0.5 * t1, t2 * axis_0, t2 * axis_1, t2 * axis_2]),
     )
 
 
@@ -497,9 +691,7 @@ def to_axis_angle(q):
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_axis_angle", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle", (q,))
     q_0 = q[0]
@@ -508,37 +700,39 @@ def to_axis_angle(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e+308), ca.le(q_0, 1.7976931348623157e+308)), t1, q_0)
-    t3 = t2*q_1
+    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t3 = t2 * q_1
     t4 = ca.eq(t3, 0.0)
-    t5 = t2*q_2
+    t5 = t2 * q_2
     t6 = ca.eq(t5, 0.0)
-    t7 = t2*q_3
+    t7 = t2 * q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(ca.logic_and(t4, t6), t8)
     t10 = ca.if_else(t9, 1.0, t3)
     t11 = ca.if_else(t9, 0.0, t5)
     t12 = ca.if_else(t9, 0.0, t7)
-    t13 = (t10*t10) + (t11*t11) + (t12*t12)
+    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
     t14 = ca.sqrt(t13)
-    t15 = ca.if_else(t9, 1.0, (t10/t14))
-    t16 = ca.if_else(t9, 0.0, (t11/t14))
-    t17 = ca.if_else(t9, 0.0, (t12/t14))
+    t15 = ca.if_else(t9, 1.0, (t10 / t14))
+    t16 = ca.if_else(t9, 0.0, (t11 / t14))
+    t17 = ca.if_else(t9, 0.0, (t12 / t14))
     t18 = ca.fabs(q_0)
     t19 = ca.le(t14, t18)
-    t20 = t1*q_0
+    t20 = t1 * q_0
     t21 = ca.if_else(t19, 1.0, t14)
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
-    t23 = ca.atan((t14/t22))
-    t24 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t19, t24, -ca.atan((t20/t21)) + 1.5707963267948966)
-    t26 = ca.if_else(t9, 0.0, 2.0*t25)
-    t27 = ca.fabs(t3)
-    t28 = ca.fabs(t5)
-    t29 = ca.fabs(t7)
+    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
+    t24 = ca.atan((t14 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t19, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t9, 0.0, 2.0 * t27)
+    t29 = ca.fabs(t3)
+    t30 = ca.fabs(t5)
+    t31 = ca.fabs(t7)
     return (
         pack(kind, (3, 1), [t15, t16, t17]),
-        pack(kind, (1, 1), [t26]),
+        pack(kind, (1, 1), [t28]),
     )
 
 
@@ -550,9 +744,7 @@ def to_axis_angle_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the outputs followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_axis_angle", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle_with_jacobians", (q,))
     q_0 = q[0]
@@ -561,85 +753,116 @@ def to_axis_angle_with_jacobians(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e+308), ca.le(q_0, 1.7976931348623157e+308)), t1, q_0)
-    t3 = t2*q_1
+    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t3 = t2 * q_1
     t4 = ca.eq(t3, 0.0)
-    t5 = t2*q_2
+    t5 = t2 * q_2
     t6 = ca.eq(t5, 0.0)
-    t7 = t2*q_3
+    t7 = t2 * q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(ca.logic_and(t4, t6), t8)
     t10 = ca.if_else(t9, 1.0, t3)
     t11 = ca.if_else(t9, 0.0, t5)
     t12 = ca.if_else(t9, 0.0, t7)
-    t13 = (t10*t10) + (t11*t11) + (t12*t12)
+    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
     t14 = ca.sqrt(t13)
-    t15 = ca.if_else(t9, 1.0, (t10/t14))
-    t16 = ca.if_else(t9, 0.0, (t11/t14))
-    t17 = ca.if_else(t9, 0.0, (t12/t14))
+    t15 = ca.if_else(t9, 1.0, (t10 / t14))
+    t16 = ca.if_else(t9, 0.0, (t11 / t14))
+    t17 = ca.if_else(t9, 0.0, (t12 / t14))
     t18 = ca.fabs(q_0)
     t19 = ca.le(t14, t18)
-    t20 = t1*q_0
+    t20 = t1 * q_0
     t21 = ca.if_else(t19, 1.0, t14)
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
-    t23 = ca.atan((t14/t22))
-    t24 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t23 + 3.141592653589793)
-    t25 = ca.if_else(t19, t24, -ca.atan((t20/t21)) + 1.5707963267948966)
-    t26 = ca.if_else(t9, 0.0, 2.0*t25)
-    t27 = ca.fabs(t3)
-    t28 = ca.fabs(t5)
-    t29 = ca.fabs(t7)
-    t30 = ca.if_else(t9, 0.0, (1.0/(t14)))
-    t31 = (t14*t14)
-    t32 = ca.if_else(t9, 0.0, ((-t10)/t31))
-    t33 = ca.if_else(t9, 0.0, 1.0)
-    t34 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e+308), ca.le(q_0, 1.7976931348623157e+308)), 0.0, 1.0)
-    t35 = t34*q_1
-    t36 = t35*t33
-    t37 = (0.5)/ca.sqrt(t13)
-    t38 = 2.0*t10
-    t39 = 2.0*t11
-    t40 = 2.0*t12
-    t41 = t34*q_2
-    t42 = t41*t33
-    t43 = t34*q_3
-    t44 = t43*t33
-    t45 = t36*t38 + t42*t39 + t44*t40
-    t46 = t45*t37
-    t47 = t2*t33
-    t48 = t47*t38
-    t49 = t48*t37
-    t50 = t2*t33
-    t51 = t50*t39
-    t52 = t51*t37
-    t53 = t2*t33
-    t54 = t53*t40
-    t55 = t54*t37
-    t56 = ca.if_else(t9, 0.0, ((-t11)/t31))
-    t57 = ca.if_else(t9, 0.0, ((-t12)/t31))
-    t58 = ca.if_else(t19, 1.0, 0.0)
-    t59 = ca.if_else(t9, 0.0, 2.0*t58)
-    t60 = (t1/(1.0 + ((q_0*q_0)/t21/t21)))
-    t61 = ca.if_else(t19, 0.0, ((t60*q_0)/t21/t21))
-    t62 = ca.if_else(t9, 0.0, 2.0*t61)
-    t63 = ca.if_else(t19, 0.0, 1.0)
-    t64 = t46*t63
-    t65 = 1.0 + (t31/t22/t22)
-    t66 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
-    t67 = ((-t14*t66)/t65/t22/t22) + (t46/t65/t22)
-    t68 = ca.if_else(t19, 0.0, ((-t60)/t21))
-    t69 = ca.if_else(t9, 0.0, 2.0*t68)
-    t70 = t49*t63
-    t71 = (1.0/t65/t22)
-    t72 = t49*t71
-    t73 = t52*t63
-    t74 = t52*t71
-    t75 = t55*t63
-    t76 = t55*t71
+    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
+    t24 = ca.atan((t14 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t19, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t9, 0.0, 2.0 * t27)
+    t29 = ca.fabs(t3)
+    t30 = ca.fabs(t5)
+    t31 = ca.fabs(t7)
+    t32 = ca.if_else(t9, 0.0, (1.0 / (t14)))
+    t33 = t14 * t14
+    t34 = ca.if_else(t9, 0.0, ((-t10) / t33))
+    t35 = ca.if_else(t9, 0.0, 1.0)
+    t36 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), 0.0, 1.0)
+    t37 = t36 * q_1
+    t38 = t37 * t35
+    t39 = (0.5) / ca.sqrt(t13)
+    t40 = 2.0 * t10
+    t41 = 2.0 * t11
+    t42 = 2.0 * t12
+    t43 = t36 * q_2
+    t44 = t43 * t35
+    t45 = t36 * q_3
+    t46 = t45 * t35
+    t47 = t38 * t40 + t44 * t41 + t46 * t42
+    t48 = t47 * t39
+    t49 = t2 * t35
+    t50 = t49 * t40
+    t51 = t50 * t39
+    t52 = t2 * t35
+    t53 = t52 * t41
+    t54 = t53 * t39
+    t55 = t2 * t35
+    t56 = t55 * t42
+    t57 = t56 * t39
+    t58 = ca.if_else(t9, 0.0, ((-t11) / t33))
+    t59 = ca.if_else(t9, 0.0, ((-t12) / t33))
+    t60 = ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0))
+    t61 = ca.if_else(t60, 0.0, 1.0)
+    t62 = ca.if_else(t19, t61, 0.0)
+    t63 = ca.if_else(t9, 0.0, 2.0 * t62)
+    t64 = ca.if_else(t60, 1.0, 0.0)
+    t65 = ca.if_else(t19, t64, 0.0)
+    t66 = ca.if_else(t9, 0.0, 2.0 * t65)
+    t67 = ca.if_else(t19, 0.0, 1.0)
+    t68 = ca.if_else(t9, 0.0, 2.0 * t67)
+    t69 = 1.0 + (t33 / t23 / t23)
+    t70 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
+    t71 = (t48 / t69 / t23) + ((-t14 * t70) / t69 / t23 / t23)
+    t72 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t73 = t1 / t72
+    t74 = t48 * t67
+    t75 = ((t74 * t1 * q_0) / t72 / t21 / t21) + ((-t73) / t21)
+    t76 = 1.0 / t69 / t23
+    t77 = t51 * t76
+    t78 = (t73 * q_0) / t21 / t21
+    t79 = t51 * t67
+    t80 = t79 * t78
+    t81 = t54 * t76
+    t82 = t54 * t67
+    t83 = t82 * t78
+    t84 = t57 * t76
+    t85 = t57 * t67
+    t86 = t85 * t78
     return (
         pack(kind, (3, 1), [t15, t16, t17]),
-        pack(kind, (1, 1), [t26]),
-        pack(kind, (4, 4), [t36*t30 + t46*t32, t47*t30 + t49*t32, t52*t32, t55*t32, t42*t30 + t46*t56, t49*t56, t50*t30 + t52*t56, t55*t56, t44*t30 + t46*t57, t49*t57, t52*t57, t53*t30 + t55*t57, t67*t59 + t64*t62 + t69, t72*t59 + t70*t62, t74*t59 + t73*t62, t76*t59 + t75*t62]),
+        pack(kind, (1, 1), [t28]),
+        pack(
+            kind,
+            (4, 4),
+            [
+                t38 * t32 + t48 * t34,
+                t49 * t32 + t51 * t34,
+                t54 * t34,
+                t57 * t34,
+                t44 * t32 + t48 * t58,
+                t51 * t58,
+                t52 * t32 + t54 * t58,
+                t57 * t58,
+                t46 * t32 + t48 * t59,
+                t51 * t59,
+                t54 * t59,
+                t55 * t32 + t57 * t59,
+                t71 * t63 + t71 * t66 + t75 * t68,
+                t77 * t63 + t77 * t66 + t80 * t68,
+                t81 * t63 + t81 * t66 + t83 * t68,
+                t84 * t63 + t84 * t66 + t86 * t68,
+            ],
+        ),
     )
 
 
@@ -650,30 +873,41 @@ def from_rotvec(r):
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (r,), kind = prepare("from_rotvec", (
-        ("r", r, (3, 1)),
-    ))
+    (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (0.5)*r_0
-    t1 = (0.5)*r_1
-    t2 = (0.5)*r_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * r_0
+    t1 = (0.5) * r_1
+    t2 = (0.5) * r_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    return (
-        pack(kind, (4, 1), [t8, t10, t11, t12]),
-    )[0]
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    return (pack(kind, (4, 1), [t8, t10, t11, t12]),)[0]
 
 
 def from_rotvec_with_jacobians(r):
@@ -684,67 +918,99 @@ def from_rotvec_with_jacobians(r):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
-    (r,), kind = prepare("from_rotvec", (
-        ("r", r, (3, 1)),
-    ))
+    (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (0.5)*r_0
-    t1 = (0.5)*r_1
-    t2 = (0.5)*r_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * r_0
+    t1 = (0.5) * r_1
+    t2 = (0.5) * r_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    t13 = (t7*t7)
-    t14 = (1.0/ca.sqrt(-t3*t13 + 1.0))
-    t15 = ca.if_else(t4, -0.5*t13*t14, 0.0)
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = t7 * t7
+    t14 = 1.0 / ca.sqrt(1.0 - t3 * t13)
+    t15 = ca.if_else(t4, -0.5 * t13 * t14, 0.0)
     t16 = ca.sin(t6)
     t17 = ca.if_else(t4, 0.0, -t16)
-    t18 = ca.if_else(t4, -t3*t7*t14, 0.0)
-    t19 = (0.5)/ca.sqrt(t5)
+    t18 = ca.if_else(t4, -t3 * t7 * t14, 0.0)
+    t19 = (0.5) / ca.sqrt(t5)
     t20 = ca.if_else(t4, 0.0, 1.0)
-    t21 = t0*t20
-    t22 = t21*t19
-    t23 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-    t24 = t3*(2.505210838544172e-08 - t23)
-    t25 = t3*(2.7557319223985893e-06 - t24)
-    t26 = t3*(0.0001984126984126984 - t25)
-    t27 = t3*(0.008333333333333333 - t26) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t23 - 2.505210838544172e-08) + t24 - 2.7557319223985893e-06) + t25 - 0.0001984126984126984) + t26 - 0.008333333333333333) - 0.16666666666666666
-    t28 = t0*t27
-    t29 = t0*t15 + t22*t17 + t28*t18
-    t30 = t1*t20
-    t31 = t30*t19
-    t32 = t1*t27
-    t33 = t1*t15 + t31*t17 + t32*t18
-    t34 = t2*t20
-    t35 = t34*t19
-    t36 = t2*t27
-    t37 = t2*t15 + t35*t17 + t36*t18
-    t38 = (0.5)*t9
-    t39 = ca.if_else(t4, 0.0, (ca.cos(t6)/t6) + ((-t16)/t6/t6))
+    t21 = t0 * t20
+    t22 = t21 * t19
+    t23 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t24 = t3 * (2.505210838544172e-08 - t23)
+    t25 = t3 * (2.7557319223985893e-06 - t24)
+    t26 = t3 * (0.0001984126984126984 - t25)
+    t27 = (
+        t3 * (0.008333333333333333 - t26)
+        - t3
+        * (
+            t26
+            - t3
+            * (
+                t25
+                - t3
+                * (
+                    t24
+                    - t3 * (t23 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t28 = t0 * t27
+    t29 = t0 * t15 + t22 * t17 + t28 * t18
+    t30 = t1 * t20
+    t31 = t30 * t19
+    t32 = t1 * t27
+    t33 = t1 * t15 + t31 * t17 + t32 * t18
+    t34 = t2 * t20
+    t35 = t34 * t19
+    t36 = t2 * t27
+    t37 = t2 * t15 + t35 * t17 + t36 * t18
+    t38 = (0.5) * t9
+    t39 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t16) / t6 / t6))
     t40 = ca.if_else(t4, 1.0, 0.0)
-    t41 = t22*t39 + t28*t40
-    t42 = t0*t41 + t38
-    t43 = t31*t39 + t32*t40
-    t44 = t0*t43
-    t45 = t35*t39 + t36*t40
-    t46 = t0*t45
-    t47 = t1*t41
-    t48 = t1*t43 + t38
-    t49 = t1*t45
-    t50 = t2*t41
-    t51 = t2*t43
-    t52 = t2*t45 + t38
+    t41 = t22 * t39 + t28 * t40
+    t42 = t0 * t41 + t38
+    t43 = t31 * t39 + t32 * t40
+    t44 = t0 * t43
+    t45 = t35 * t39 + t36 * t40
+    t46 = t0 * t45
+    t47 = t1 * t41
+    t48 = t1 * t43 + t38
+    t49 = t1 * t45
+    t50 = t2 * t41
+    t51 = t2 * t43
+    t52 = t2 * t45 + t38
     return (
         pack(kind, (4, 1), [t8, t10, t11, t12]),
         pack(kind, (4, 3), [t29, t33, t37, t42, t44, t46, t47, t48, t49, t50, t51, t52]),
@@ -758,9 +1024,7 @@ def to_rotvec(q):
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     """
-    (q,), kind = prepare("to_rotvec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec", (q,))
     q_0 = q[0]
@@ -768,50 +1032,68 @@ def to_rotvec(q):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
-    t1 = t0*q_0
-    t2 = t0*q_1
-    t3 = t0*q_2
-    t4 = t0*q_3
-    t5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0*ca.fabs(t2))), ca.gt(t1, 40.0*ca.fabs(t3))), ca.gt(t1, 40.0*ca.fabs(t4)))
+    t1 = t0 * q_0
+    t2 = t0 * q_1
+    t3 = t0 * q_2
+    t4 = t0 * q_3
+    t5 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0 * ca.fabs(t2))), ca.gt(t1, 40.0 * ca.fabs(t3))),
+        ca.gt(t1, 40.0 * ca.fabs(t4)),
+    )
     t6 = ca.logic_not(t5)
     t7 = ca.if_else(t6, 1.0, t1)
-    t8 = (t2/t7)
-    t9 = (t3/t7)
-    t10 = (t4/t7)
-    t11 = (t8*t8) + (t9*t9) + (t10*t10)
-    t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t8 = t2 / t7
+    t9 = t3 / t7
+    t10 = t4 / t7
+    t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+    t12 = 1.0 - t11 * (
+        0.3333333333333333
+        - t11
+        * (
+            0.2
+            - t11
+            * (
+                0.14285714285714285
+                - t11
+                * (
+                    0.1111111111111111
+                    - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                )
+            )
+        )
+    )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
     t16 = ca.ge(t1, 0.0)
     t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
     t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
-    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e+308)), ca.le(t1, 1.7976931348623157e+308))
+    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
     t20 = ca.logic_not(ca.logic_and(t6, t18))
     t21 = ca.if_else(t20, 1.0, t2)
     t22 = ca.if_else(t20, 0.0, t3)
     t23 = ca.if_else(t20, 0.0, t4)
-    t24 = (t22*t22) + (t23*t23) + (t21*t21)
+    t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
     t25 = ca.sqrt(t24)
     t26 = ca.le(t25, ca.fabs(t1))
     t27 = ca.if_else(t26, 1.0, t25)
-    t28 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
-    t29 = ca.atan((t25/t28))
-    t30 = ca.if_else(t16, t29, t29 + 3.141592653589793)
-    t31 = ca.if_else(t26, t30, -ca.atan((t1/t27)) + 1.5707963267948966)
-    t32 = (t31/t25)
-    t33 = ca.if_else(t19, t32*t21, t1)
-    t34 = ca.if_else(t17, 0.0, t33)
-    t35 = ca.if_else(t5, t8*t12, t34)
-    t36 = ca.if_else(t19, t22*t32, t1)
-    t37 = ca.if_else(t17, 0.0, t36)
-    t38 = ca.if_else(t5, t9*t12, t37)
-    t39 = ca.if_else(t19, t23*t32, t1)
-    t40 = ca.if_else(t17, 0.0, t39)
-    t41 = ca.if_else(t5, t10*t12, t40)
-    return (
-        pack(kind, (3, 1), [2.0*t35, 2.0*t38, 2.0*t41]),
-    )[0]
+    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
+    t30 = ca.atan((t25 / t29))
+    t31 = t30 + 1.2246467991473532e-16
+    t32 = ca.if_else(t16, t30, t31 + 3.141592653589793)
+    t33 = ca.if_else(t26, t32, t28 + 1.5707963267948966)
+    t34 = t33 / t25
+    t35 = ca.if_else(t19, t34 * t21, t1)
+    t36 = ca.if_else(t17, 0.0, t35)
+    t37 = ca.if_else(t5, t8 * t12, t36)
+    t38 = ca.if_else(t19, t22 * t34, t1)
+    t39 = ca.if_else(t17, 0.0, t38)
+    t40 = ca.if_else(t5, t9 * t12, t39)
+    t41 = ca.if_else(t19, t23 * t34, t1)
+    t42 = ca.if_else(t17, 0.0, t41)
+    t43 = ca.if_else(t5, t10 * t12, t42)
+    return (pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),)[0]
 
 
 def to_rotvec_with_jacobians(q):
@@ -822,9 +1104,7 @@ def to_rotvec_with_jacobians(q):
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
     """
-    (q,), kind = prepare("to_rotvec", (
-        ("q", q, (4, 1)),
-    ))
+    (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec_with_jacobians", (q,))
     q_0 = q[0]
@@ -832,129 +1112,194 @@ def to_rotvec_with_jacobians(q):
     q_2 = q[2]
     q_3 = q[3]
     t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
-    t1 = t0*q_0
-    t2 = t0*q_1
-    t3 = t0*q_2
-    t4 = t0*q_3
-    t5 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0*ca.fabs(t2))), ca.gt(t1, 40.0*ca.fabs(t3))), ca.gt(t1, 40.0*ca.fabs(t4)))
+    t1 = t0 * q_0
+    t2 = t0 * q_1
+    t3 = t0 * q_2
+    t4 = t0 * q_3
+    t5 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0 * ca.fabs(t2))), ca.gt(t1, 40.0 * ca.fabs(t3))),
+        ca.gt(t1, 40.0 * ca.fabs(t4)),
+    )
     t6 = ca.logic_not(t5)
     t7 = ca.if_else(t6, 1.0, t1)
-    t8 = (t2/t7)
-    t9 = (t3/t7)
-    t10 = (t4/t7)
-    t11 = (t8*t8) + (t9*t9) + (t10*t10)
-    t12 = -t11*(-t11*(-t11*(-t11*(-t11*(-t11*(0.07692307692307693 - 0.06666666666666667*t11) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t8 = t2 / t7
+    t9 = t3 / t7
+    t10 = t4 / t7
+    t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+    t12 = 1.0 - t11 * (
+        0.3333333333333333
+        - t11
+        * (
+            0.2
+            - t11
+            * (
+                0.14285714285714285
+                - t11
+                * (
+                    0.1111111111111111
+                    - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                )
+            )
+        )
+    )
     t13 = ca.eq(t2, 0.0)
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
     t16 = ca.ge(t1, 0.0)
     t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
     t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
-    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e+308)), ca.le(t1, 1.7976931348623157e+308))
+    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
     t20 = ca.logic_not(ca.logic_and(t6, t18))
     t21 = ca.if_else(t20, 1.0, t2)
     t22 = ca.if_else(t20, 0.0, t3)
     t23 = ca.if_else(t20, 0.0, t4)
-    t24 = (t22*t22) + (t23*t23) + (t21*t21)
+    t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
     t25 = ca.sqrt(t24)
     t26 = ca.le(t25, ca.fabs(t1))
     t27 = ca.if_else(t26, 1.0, t25)
-    t28 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
-    t29 = ca.atan((t25/t28))
-    t30 = ca.if_else(t16, t29, t29 + 3.141592653589793)
-    t31 = ca.if_else(t26, t30, -ca.atan((t1/t27)) + 1.5707963267948966)
-    t32 = (t31/t25)
-    t33 = ca.if_else(t19, t32*t21, t1)
-    t34 = ca.if_else(t17, 0.0, t33)
-    t35 = ca.if_else(t5, t8*t12, t34)
-    t36 = ca.if_else(t19, t22*t32, t1)
-    t37 = ca.if_else(t17, 0.0, t36)
-    t38 = ca.if_else(t5, t9*t12, t37)
-    t39 = ca.if_else(t19, t23*t32, t1)
-    t40 = ca.if_else(t17, 0.0, t39)
-    t41 = ca.if_else(t5, t10*t12, t40)
-    t42 = ca.if_else(t19, t21, 0.0)
-    t43 = ca.if_else(t17, 0.0, t42)
-    t44 = ca.if_else(t5, 0.0, t43)
-    t45 = ca.if_else(t5, t12, 0.0)
-    t46 = t11*(0.07692307692307693 - 0.06666666666666667*t11)
-    t47 = t11*(0.09090909090909091 - t46)
-    t48 = t11*(0.1111111111111111 - t47)
-    t49 = t11*(0.14285714285714285 - t48)
-    t50 = t11*(0.2 - t49) - t11*(-t11*(-t11*(-t11*(-t11*((0.13333333333333333)*t11 - 0.07692307692307693) + t46 - 0.09090909090909091) + t47 - 0.1111111111111111) + t48 - 0.14285714285714285) + t49 - 0.2) - 0.3333333333333333
-    t51 = ca.if_else(t5, t8*t50, 0.0)
-    t52 = ca.if_else(t19, 0.0, t0)
-    t53 = ca.if_else(t17, 0.0, t52)
-    t54 = ca.if_else(t5, 0.0, t53)
-    t55 = ca.if_else(t6, 0.0, t0)
-    t56 = (t55/t7/t7)
-    t57 = -t2*t56
-    t58 = 2.0*t8
-    t59 = 2.0*t9
-    t60 = 2.0*t10
-    t61 = -t3*t56
-    t62 = -t4*t56
-    t63 = t57*t58 + t61*t59 + t62*t60
-    t64 = ca.if_else(t26, 1.0, 0.0)
-    t65 = (t64/t25)
-    t66 = (t25*t25)
-    t67 = 1.0 + (t66/t28/t28)
-    t68 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
-    t69 = ((-t25*t68)/t67/t28/t28)
-    t70 = (t0/((((t0*t0)*(q_0*q_0))/t27/t27) + 1.0))
-    t71 = ca.if_else(t26, 0.0, ((-t70)/t27))
-    t72 = t69*t65 + (t71/t25)
-    t73 = t72*t44 + t57*t45 + t63*t51 + t54
-    t74 = ca.if_else(t19, t32, 0.0)
-    t75 = ca.if_else(t17, 0.0, t74)
-    t76 = ca.if_else(t5, 0.0, t75)
-    t77 = (t0/t7)
-    t78 = t77*t58
-    t79 = ca.if_else(t20, 0.0, 1.0)
-    t80 = t0*t79
-    t81 = ca.if_else(t26, 0.0, ((t70*q_0)/t27/t27))
-    t82 = (t81/t25)
-    t83 = (t31/t66)
-    t84 = (0.5)/ca.sqrt(t24)
-    t85 = 2.0*t21*t80
-    t86 = t85*t84
-    t87 = ca.if_else(t26, 0.0, 1.0)
-    t88 = t86*t87
-    t89 = (1.0/t67/t28)
-    t90 = t86*t89
-    t91 = -t86*t83 + t88*t82 + t90*t65
-    t92 = t91*t44 + t78*t51 + t77*t45 + t76*t80
-    t93 = t77*t59
-    t94 = 2.0*t22*t80
-    t95 = t94*t84
-    t96 = t95*t87
-    t97 = t95*t89
-    t98 = -t95*t83 + t96*t82 + t97*t65
-    t99 = t98*t44 + t93*t51
-    t100 = t77*t60
-    t101 = 2.0*t23*t80
-    t102 = t101*t84
-    t103 = t102*t87
-    t104 = t102*t89
-    t105 = -t102*t83 + t103*t82 + t104*t65
-    t106 = t105*t44 + t100*t51
-    t107 = ca.if_else(t19, t22, 0.0)
-    t108 = ca.if_else(t17, 0.0, t107)
-    t109 = ca.if_else(t5, 0.0, t108)
-    t110 = ca.if_else(t5, t9*t50, 0.0)
-    t111 = t72*t109 + t61*t45 + t63*t110 + t54
-    t112 = t91*t109 + t78*t110
-    t113 = t98*t109 + t93*t110 + t77*t45 + t76*t80
-    t114 = t105*t109 + t100*t110
-    t115 = ca.if_else(t19, t23, 0.0)
-    t116 = ca.if_else(t17, 0.0, t115)
-    t117 = ca.if_else(t5, 0.0, t116)
-    t118 = ca.if_else(t5, t10*t50, 0.0)
-    t119 = t72*t117 + t62*t45 + t63*t118 + t54
-    t120 = t91*t117 + t78*t118
-    t121 = t98*t117 + t93*t118
-    t122 = t105*t117 + t100*t118 + t77*t45 + t76*t80
+    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
+    t30 = ca.atan((t25 / t29))
+    t31 = t30 + 1.2246467991473532e-16
+    t32 = ca.if_else(t16, t30, t31 + 3.141592653589793)
+    t33 = ca.if_else(t26, t32, t28 + 1.5707963267948966)
+    t34 = t33 / t25
+    t35 = ca.if_else(t19, t34 * t21, t1)
+    t36 = ca.if_else(t17, 0.0, t35)
+    t37 = ca.if_else(t5, t8 * t12, t36)
+    t38 = ca.if_else(t19, t22 * t34, t1)
+    t39 = ca.if_else(t17, 0.0, t38)
+    t40 = ca.if_else(t5, t9 * t12, t39)
+    t41 = ca.if_else(t19, t23 * t34, t1)
+    t42 = ca.if_else(t17, 0.0, t41)
+    t43 = ca.if_else(t5, t10 * t12, t42)
+    t44 = ca.if_else(t19, t21, 0.0)
+    t45 = ca.if_else(t17, 0.0, t44)
+    t46 = ca.if_else(t5, 0.0, t45)
+    t47 = ca.if_else(t5, t12, 0.0)
+    t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t49 = t11 * (0.09090909090909091 - t48)
+    t50 = t11 * (0.1111111111111111 - t49)
+    t51 = t11 * (0.14285714285714285 - t50)
+    t52 = (
+        t11 * (0.2 - t51)
+        - t11
+        * (
+            t51
+            - t11
+            * (
+                t50
+                - t11
+                * (
+                    t49
+                    - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t53 = ca.if_else(t5, t8 * t52, 0.0)
+    t54 = ca.if_else(t19, 0.0, t0)
+    t55 = ca.if_else(t17, 0.0, t54)
+    t56 = ca.if_else(t5, 0.0, t55)
+    t57 = ca.if_else(t6, 0.0, t0)
+    t58 = t57 / t7 / t7
+    t59 = -t2 * t58
+    t60 = 2.0 * t8
+    t61 = 2.0 * t9
+    t62 = 2.0 * t10
+    t63 = -t3 * t58
+    t64 = -t4 * t58
+    t65 = t59 * t60 + t63 * t61 + t64 * t62
+    t66 = ca.if_else(t16, 0.0, 1.0)
+    t67 = ca.if_else(t26, t66, 0.0)
+    t68 = t25 * t25
+    t69 = 1.0 + (t68 / t29 / t29)
+    t70 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
+    t71 = (-t25 * t70) / t69 / t29 / t29
+    t72 = t71 / t25
+    t73 = ca.if_else(t16, 1.0, 0.0)
+    t74 = ca.if_else(t26, t73, 0.0)
+    t75 = ca.if_else(t26, 0.0, 1.0)
+    t76 = t75 / t25
+    t77 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0)
+    t78 = (-t77) / t27
+    t79 = t78 * t76 + t67 * t72 + t72 * t74
+    t80 = t79 * t46 + t59 * t47 + t65 * t53 + t56
+    t81 = ca.if_else(t19, t34, 0.0)
+    t82 = ca.if_else(t17, 0.0, t81)
+    t83 = ca.if_else(t5, 0.0, t82)
+    t84 = t0 / t7
+    t85 = t84 * t60
+    t86 = ca.if_else(t20, 0.0, 1.0)
+    t87 = t0 * t86
+    t88 = (0.5) / ca.sqrt(t24)
+    t89 = 2.0 * t21 * t87
+    t90 = t89 * t88
+    t91 = 1.0 / t69 / t29
+    t92 = t90 * t91
+    t93 = t92 / t25
+    t94 = t33 / t68
+    t95 = (t77 * q_0) / t27 / t27
+    t96 = t90 * t75
+    t97 = t96 * t95
+    t98 = t97 * t76 + t67 * t93 + t74 * t93 - t90 * t94
+    t99 = t98 * t46 + t85 * t53 + t84 * t47 + t83 * t87
+    t100 = t84 * t61
+    t101 = 2.0 * t22 * t87
+    t102 = t101 * t88
+    t103 = t102 * t91
+    t104 = t103 / t25
+    t105 = t102 * t75
+    t106 = t105 * t95
+    t107 = t106 * t76 + t67 * t104 + t74 * t104 - t102 * t94
+    t108 = t107 * t46 + t100 * t53
+    t109 = t84 * t62
+    t110 = 2.0 * t23 * t87
+    t111 = t110 * t88
+    t112 = t111 * t91
+    t113 = t112 / t25
+    t114 = t111 * t75
+    t115 = t114 * t95
+    t116 = t115 * t76 + t67 * t113 + t74 * t113 - t111 * t94
+    t117 = t116 * t46 + t109 * t53
+    t118 = ca.if_else(t19, t22, 0.0)
+    t119 = ca.if_else(t17, 0.0, t118)
+    t120 = ca.if_else(t5, 0.0, t119)
+    t121 = ca.if_else(t5, t9 * t52, 0.0)
+    t122 = t79 * t120 + t63 * t47 + t65 * t121 + t56
+    t123 = t98 * t120 + t85 * t121
+    t124 = t107 * t120 + t100 * t121 + t84 * t47 + t83 * t87
+    t125 = t116 * t120 + t109 * t121
+    t126 = ca.if_else(t19, t23, 0.0)
+    t127 = ca.if_else(t17, 0.0, t126)
+    t128 = ca.if_else(t5, 0.0, t127)
+    t129 = ca.if_else(t5, t10 * t52, 0.0)
+    t130 = t79 * t128 + t64 * t47 + t65 * t129 + t56
+    t131 = t98 * t128 + t85 * t129
+    t132 = t107 * t128 + t100 * t129
+    t133 = t116 * t128 + t109 * t129 + t84 * t47 + t83 * t87
     return (
-        pack(kind, (3, 1), [2.0*t35, 2.0*t38, 2.0*t41]),
-        pack(kind, (3, 4), [2.0*t73, 2.0*t92, 2.0*t99, 2.0*t106, 2.0*t111, 2.0*t112, 2.0*t113, 2.0*t114, 2.0*t119, 2.0*t120, 2.0*t121, 2.0*t122]),
+        pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t80,
+                2.0 * t99,
+                2.0 * t108,
+                2.0 * t117,
+                2.0 * t122,
+                2.0 * t123,
+                2.0 * t124,
+                2.0 * t125,
+                2.0 * t130,
+                2.0 * t131,
+                2.0 * t132,
+                2.0 * t133,
+            ],
+        ),
     )
