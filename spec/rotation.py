@@ -88,7 +88,9 @@ def from_matrix(R):
         for i in range(4)
     ]
     q = let(sp.Matrix(pick))
-    return where(q[0] < 0, -q, q, why="w >= 0 by convention")
+    # w >= 0 picks one of q, -q; a NaN w picks neither: every component is NaN (w itself)
+    w = q[0]
+    return where(w < 0, -q, where(not_nan(w), q, sp.Matrix([w] * 4)), why="w >= 0 by convention")
 
 
 @op(
@@ -121,9 +123,12 @@ def from_axis_angle(axis, angle):
 def to_axis_angle(q):
     w = q[0]
     sign = where(w < 0, -1, 1)
-    u = let(sign * im(q))
-    # angle 0 (the axis convention applies); a NaN w is not angle 0: it reaches every output
-    vz = sp.And(all_zero(*u), not_nan(w))
+    # q and -q alike: u = sign(w) v; a NaN w has no sign, u is NaN (not the direction of v)
+    # and so is the axis.  (Not sign(NaN) = NaN in the angle too, where sign * w would be
+    # w^2, shared by CSE with |q|^2's range check, which then moves into one branch.)
+    u = let(where(not_nan(w), sign, w) * im(q))
+    # angle 0 (the axis convention applies); with a NaN w, u is NaN: never angle 0
+    vz = all_zero(*u)
     u_safe, s, c = scaled_vector(u, sp.Not(vz))  # the axis is scale-invariant: c u
     axis = where(vz, E1, u_safe / s, why="angle 0: axis x by convention")
     # the angle is invariant under scaling (u, w) together: a factor from u alone (2^787

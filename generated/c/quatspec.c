@@ -353,7 +353,7 @@ static void qs__exp_full(const double q[4], double out[4], double *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log, full range (values and optional Jacobians); 325 operations */
+/* spec entry: log, full range (values and optional Jacobians); 329 operations */
 static void qs__log_full(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -401,30 +401,39 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
                     t10 = 0.0;
                     t11 = 0.0;
                 } else {
-                    const int t19 = (t5 && t6 && t7);
-                    const double t20 = ((t19) ? (1.0) : (q_1));
-                    const double t21 = fabs(t20);
-                    const double t22 = ((t19) ? (0.0) : (q_2));
-                    const double t23 = fabs(t22);
-                    const double t24 = ((t19) ? (0.0) : (q_3));
-                    const double t25 = fabs(t24);
-                    double t26;
-                    if (((t21 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t20 == 0.0) && (t22 == 0.0) && (t24 == 0.0))))) {
-                        t26 = 8.139666055761541e+236;
+                    const int t19 = (!(t5 && t6 && t7));
+                    const int t20 = (t19 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t20) {
+                        const int t21 = (!t19);
+                        const double t22 = ((t21) ? (1.0) : (q_1));
+                        const double t23 = fabs(t22);
+                        const double t24 = ((t21) ? (0.0) : (q_2));
+                        const double t25 = fabs(t24);
+                        const double t26 = ((t21) ? (0.0) : (q_3));
+                        const double t27 = fabs(t26);
+                        double t28;
+                        if (((t27 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t22 == 0.0) && (t24 == 0.0) && (t26 == 0.0))))) {
+                            t28 = 8.139666055761541e+236;
+                        } else {
+                            t28 = ((((t27 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        }
+                        const double t29 = t22*t28;
+                        const double t30 = t24*t28;
+                        const double t31 = t26*t28;
+                        const double t32 = hypot(hypot(t29, t30), t31);
+                        const double t33 = atan2((t32/t28), q_0);
+                        const double t34 = (t29/t32);
+                        t9 = t34*t33;
+                        const double t35 = (t30/t32);
+                        t10 = t35*t33;
+                        const double t36 = (t31/t32);
+                        t11 = t36*t33;
                     } else {
-                        t26 = ((((t21 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        t9 = q_0;
+                        t10 = q_0;
+                        t11 = q_0;
                     }
-                    const double t27 = t20*t26;
-                    const double t28 = t22*t26;
-                    const double t29 = t24*t26;
-                    const double t30 = hypot(hypot(t27, t28), t29);
-                    const double t31 = atan2((t30/t26), q_0);
-                    const double t32 = (t27/t30);
-                    t9 = t32*t31;
-                    const double t33 = (t28/t30);
-                    t10 = t33*t31;
-                    const double t34 = (t29/t30);
-                    t11 = t34*t31;
                 }
             }
         }
@@ -437,213 +446,233 @@ static void qs__log_full(const double q[4], double out[4], double *d_q)
     const double t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const double t1 = t0 + (q_0*q_0);
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t35, t36, t37, t38, t39;
+    double t3, t37, t38, t39, t40, t41;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
         t3 = (0.5)*log1p(t4);
-        t35 = ((0.5)/(t4 + 1.0));
-        t36 = 0.0;
-        t37 = 0.0;
+        t37 = ((0.5)/(t4 + 1.0));
         t38 = 0.0;
         t39 = 0.0;
+        t40 = 0.0;
+        t41 = 0.0;
     } else {
         t3 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-        t35 = 0.0;
-        const double t40 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-        t36 = (q_0/t40/t40);
-        t37 = (q_1/t40/t40);
-        t38 = (q_2/t40/t40);
-        t39 = (q_3/t40/t40);
+        t37 = 0.0;
+        const double t42 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        t38 = (q_0/t42/t42);
+        t39 = (q_1/t42/t42);
+        t40 = (q_2/t42/t42);
+        t41 = (q_3/t42/t42);
     }
     const int t5 = (q_1 == 0.0);
     const int t6 = (q_2 == 0.0);
     const int t7 = (q_3 == 0.0);
     const int t8 = (t5 && t6 && t7 && (q_0 < 0.0));
     const int t12 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t41 = (!t12);
-    const double t42 = ((t41) ? (1.0) : (q_0));
-    const double t13 = (q_1/t42);
-    const double t14 = (q_2/t42);
-    const double t15 = (q_3/t42);
+    const int t43 = (!t12);
+    const double t44 = ((t43) ? (1.0) : (q_0));
+    const double t13 = (q_1/t44);
+    const double t14 = (q_2/t44);
+    const double t15 = (q_3/t44);
     const double t16 = (t13*t13) + (t14*t14) + (t15*t15);
     const double t17 = 1.0 - t16*(0.3333333333333333 - t16*(0.2 - t16*(0.14285714285714285 - t16*(0.1111111111111111 - t16*(0.09090909090909091 - t16*(0.07692307692307693 - 0.06666666666666667*t16))))));
     const int t18 = (t5 && t6 && t7 && (q_0 >= 0.0));
-    const int t19 = (!(t41 && (!(t5 && t6 && t7))));
-    const double t20 = ((t19) ? (1.0) : (q_1));
-    const double t21 = fabs(t20);
-    const double t22 = ((t19) ? (0.0) : (q_2));
+    const int t19 = (!(t5 && t6 && t7));
+    const int t21 = (!(t43 && t19));
+    const double t22 = ((t21) ? (1.0) : (q_1));
     const double t23 = fabs(t22);
-    const double t24 = ((t19) ? (0.0) : (q_3));
+    const double t24 = ((t21) ? (0.0) : (q_2));
     const double t25 = fabs(t24);
-    double t26;
-    if (((t21 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t20 == 0.0) && (t22 == 0.0) && (t24 == 0.0))))) {
-        t26 = 8.139666055761541e+236;
+    const double t26 = ((t21) ? (0.0) : (q_3));
+    const double t27 = fabs(t26);
+    double t28;
+    if (((t27 < 3.054936363499605e-151) && (t23 < 3.054936363499605e-151) && (t25 < 3.054936363499605e-151) && (!((t22 == 0.0) && (t24 == 0.0) && (t26 == 0.0))))) {
+        t28 = 8.139666055761541e+236;
     } else {
-        t26 = ((((t21 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t28 = ((((t27 > 3.273390607896142e+150) || (t23 > 3.273390607896142e+150) || (t25 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t27 = t20*t26;
-    const double t28 = t22*t26;
-    const double t29 = t24*t26;
-    const double t30 = hypot(hypot(t27, t28), t29);
-    const double t31 = atan2((t30/t26), q_0);
-    const double t32 = (t27/t30);
-    const double t33 = (t28/t30);
-    const double t34 = (t29/t30);
-    double t9, t10, t11, t43;
+    const double t29 = t22*t28;
+    const double t30 = t24*t28;
+    const double t31 = t26*t28;
+    const double t32 = hypot(hypot(t29, t30), t31);
+    const double t33 = atan2((t32/t28), q_0);
+    const int t20 = (t19 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const double t34 = (t29/t32);
+    const double t35 = (t30/t32);
+    const double t36 = (t31/t32);
+    double t9, t10, t11, t45;
     /* negative real axis: angle pi about x */
     if (t8) {
         t9 = 3.141592653589793;
         t10 = 0.0;
         t11 = 0.0;
-        t43 = 0.0;
+        t45 = 0.0;
     } else {
         if (t12) {
             t9 = t13*t17;
             t10 = t14*t17;
             t11 = t15*t17;
         } else {
-            t9 = ((t18) ? (0.0) : (t32*t31));
-            t10 = ((t18) ? (0.0) : (t33*t31));
-            t11 = ((t18) ? (0.0) : (t34*t31));
+            /* v = 0: log of a real */
+            if (t18) {
+                t9 = 0.0;
+                t10 = 0.0;
+                t11 = 0.0;
+            } else {
+                t9 = ((t20) ? (t34*t33) : (q_0));
+                t10 = ((t20) ? (t35*t33) : (q_0));
+                t11 = ((t20) ? (t36*t33) : (q_0));
+            }
         }
-        t43 = 1.0;
+        t45 = 1.0;
     }
-    const int t44 = (!t2);
-    double t45, t46, t47, t48;
-    if (t44) {
-        t45 = 0.0;
-        t46 = 0.0;
+    const int t46 = (!t2);
+    double t47, t48, t49, t50;
+    if (t46) {
         t47 = 0.0;
         t48 = 0.0;
+        t49 = 0.0;
+        t50 = 0.0;
     } else {
-        t45 = 2.0*q_0;
-        t46 = 2.0*q_1;
-        t47 = 2.0*q_2;
-        t48 = 2.0*q_3;
+        t47 = 2.0*q_0;
+        t48 = 2.0*q_1;
+        t49 = 2.0*q_2;
+        t50 = 2.0*q_3;
     }
-    const double t49 = t45*t35 + t36;
-    const double t50 = t46*t35 + t37;
-    const double t51 = t47*t35 + t38;
-    const double t52 = t48*t35 + t39;
-    const double t53 = ((t41) ? (0.0) : (1.0));
-    const double t54 = (t53/t42/t42);
-    const double t55 = -t54*q_1;
-    const double t56 = 2.0*t13;
-    const double t57 = 2.0*t14;
-    const double t58 = 2.0*t15;
-    const double t59 = -t54*q_2;
-    const double t60 = -t54*q_3;
-    const double t61 = t55*t56 + t59*t57 + t60*t58;
-    const double t62 = (t30*t30);
-    double t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
+    const double t51 = t47*t37 + t38;
+    const double t52 = t48*t37 + t39;
+    const double t53 = t49*t37 + t40;
+    const double t54 = t50*t37 + t41;
+    const double t55 = ((t43) ? (0.0) : (1.0));
+    const double t56 = (t55/t44/t44);
+    const double t57 = -t56*q_1;
+    const double t58 = 2.0*t13;
+    const double t59 = 2.0*t14;
+    const double t60 = 2.0*t15;
+    const double t61 = -t56*q_2;
+    const double t62 = -t56*q_3;
+    const double t63 = t57*t58 + t61*t59 + t62*t60;
+    const double t64 = (t32*t32);
+    double t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
     if (t12) {
-        t63 = t17;
-        const double t74 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
-        const double t75 = t16*(0.09090909090909091 - t74);
-        const double t76 = t16*(0.1111111111111111 - t75);
-        const double t77 = t16*(0.14285714285714285 - t76);
-        const double t78 = t16*(0.2 - t77) - t16*(t77 - t16*(t76 - t16*(t75 - t16*(t74 - t16*((0.13333333333333333)*t16 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t64 = t13*t78;
+        t65 = t17;
+        const double t76 = t16*(0.07692307692307693 - 0.06666666666666667*t16);
+        const double t77 = t16*(0.09090909090909091 - t76);
+        const double t78 = t16*(0.1111111111111111 - t77);
+        const double t79 = t16*(0.14285714285714285 - t78);
+        const double t80 = t16*(0.2 - t79) - t16*(t79 - t16*(t78 - t16*(t77 - t16*(t76 - t16*((0.13333333333333333)*t16 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t66 = t13*t80;
+        t67 = 0.0;
+        t68 = 0.0;
+        t69 = 0.0;
+        t70 = t14*t80;
+        t71 = 0.0;
+        t72 = 0.0;
+        t73 = t15*t80;
+        t74 = 0.0;
+        t75 = 0.0;
+    } else {
         t65 = 0.0;
         t66 = 0.0;
-        t67 = 0.0;
-        t68 = t14*t78;
-        t69 = 0.0;
-        t70 = 0.0;
-        t71 = t15*t78;
-        t72 = 0.0;
-        t73 = 0.0;
-    } else {
-        t63 = 0.0;
-        t64 = 0.0;
         /* v = 0: log of a real */
         if (t18) {
-            t65 = 0.0;
-            t66 = 0.0;
             t67 = 0.0;
+            t68 = 0.0;
             t69 = 0.0;
-            t70 = 0.0;
+            t71 = 0.0;
             t72 = 0.0;
-            t73 = 0.0;
+            t74 = 0.0;
+            t75 = 0.0;
         } else {
-            const double t79 = (1.0/t26/((q_0*q_0) + (t62/t26/t26)));
-            const double t80 = t32*t79;
-            t65 = -t30*t80;
-            t66 = t80*q_0;
-            t67 = t31;
-            const double t81 = t33*t79;
-            t69 = -t30*t81;
-            t70 = t81*q_0;
-            const double t82 = t34*t79;
-            t72 = -t30*t82;
-            t73 = t82*q_0;
+            /* v = 0, w NaN */
+            if (t20) {
+                const double t81 = (1.0/t28/((q_0*q_0) + (t64/t28/t28)));
+                const double t82 = t34*t81;
+                t67 = -t32*t82;
+                t68 = t82*q_0;
+                t69 = t33;
+                const double t83 = t35*t81;
+                t71 = -t32*t83;
+                t72 = t83*q_0;
+                const double t84 = t36*t81;
+                t74 = -t32*t84;
+                t75 = t84*q_0;
+            } else {
+                t67 = 1.0;
+                t68 = 0.0;
+                t69 = 0.0;
+                t71 = 1.0;
+                t72 = 0.0;
+                t74 = 1.0;
+                t75 = 0.0;
+            }
         }
-        t68 = 0.0;
-        t71 = 0.0;
+        t70 = 0.0;
+        t73 = 0.0;
     }
-    const double t83 = t55*t63 + t61*t64 + t65;
-    const double t84 = t83*t43;
-    const double t85 = (1.0/(t42));
-    const double t86 = t85*t56;
-    const double t87 = ((t19) ? (0.0) : (1.0));
-    const double t88 = t26*t87;
-    const double t89 = (t88/t30);
-    const double t90 = t27*t89;
-    const double t91 = (t27/t62);
-    const double t92 = t89 - t90*t91;
-    const double t93 = t90*t66 + t92*t67 + t85*t63 + t86*t64;
-    const double t94 = t93*t43;
-    const double t95 = t85*t57;
-    const double t96 = ((t28*t88)/t30);
-    const double t97 = -t96*t91;
-    const double t98 = t96*t66 + t97*t67 + t95*t64;
-    const double t99 = t98*t43;
-    const double t100 = t85*t58;
-    const double t101 = ((t29*t88)/t30);
-    const double t102 = -t101*t91;
-    const double t103 = t101*t66 + t102*t67 + t100*t64;
-    const double t104 = t103*t43;
-    const double t105 = t59*t63 + t61*t68 + t69;
-    const double t106 = t105*t43;
-    const double t107 = (t28/t62);
-    const double t108 = -t90*t107;
-    const double t109 = t90*t70 + t108*t67 + t86*t68;
-    const double t110 = t109*t43;
-    const double t111 = (t88/t30) - t96*t107;
-    const double t112 = t96*t70 + t111*t67 + t85*t63 + t95*t68;
-    const double t113 = t112*t43;
-    const double t114 = -t101*t107;
-    const double t115 = t101*t70 + t114*t67 + t100*t68;
-    const double t116 = t115*t43;
-    const double t117 = t60*t63 + t61*t71 + t72;
-    const double t118 = t117*t43;
-    const double t119 = (t29/t62);
-    const double t120 = -t90*t119;
-    const double t121 = t90*t73 + t120*t67 + t86*t71;
-    const double t122 = t121*t43;
-    const double t123 = -t96*t119;
-    const double t124 = t96*t73 + t123*t67 + t95*t71;
-    const double t125 = t124*t43;
-    const double t126 = (t88/t30) - t101*t119;
-    const double t127 = t101*t73 + t126*t67 + t85*t63 + t100*t71;
-    const double t128 = t127*t43;
-    d_q[0] = t49;
-    d_q[1] = t50;
-    d_q[2] = t51;
-    d_q[3] = t52;
-    d_q[4] = t84;
-    d_q[5] = t94;
-    d_q[6] = t99;
-    d_q[7] = t104;
-    d_q[8] = t106;
-    d_q[9] = t110;
-    d_q[10] = t113;
-    d_q[11] = t116;
-    d_q[12] = t118;
-    d_q[13] = t122;
-    d_q[14] = t125;
-    d_q[15] = t128;
+    const double t85 = t57*t65 + t63*t66 + t67;
+    const double t86 = t85*t45;
+    const double t87 = (1.0/(t44));
+    const double t88 = t87*t58;
+    const double t89 = ((t21) ? (0.0) : (1.0));
+    const double t90 = t28*t89;
+    const double t91 = (t90/t32);
+    const double t92 = t29*t91;
+    const double t93 = (t29/t64);
+    const double t94 = t91 - t92*t93;
+    const double t95 = t92*t68 + t94*t69 + t87*t65 + t88*t66;
+    const double t96 = t95*t45;
+    const double t97 = t87*t59;
+    const double t98 = ((t30*t90)/t32);
+    const double t99 = -t98*t93;
+    const double t100 = t98*t68 + t99*t69 + t97*t66;
+    const double t101 = t100*t45;
+    const double t102 = t87*t60;
+    const double t103 = ((t31*t90)/t32);
+    const double t104 = -t103*t93;
+    const double t105 = t103*t68 + t104*t69 + t102*t66;
+    const double t106 = t105*t45;
+    const double t107 = t61*t65 + t63*t70 + t71;
+    const double t108 = t107*t45;
+    const double t109 = (t30/t64);
+    const double t110 = -t92*t109;
+    const double t111 = t92*t72 + t110*t69 + t88*t70;
+    const double t112 = t111*t45;
+    const double t113 = (t90/t32) - t98*t109;
+    const double t114 = t98*t72 + t113*t69 + t87*t65 + t97*t70;
+    const double t115 = t114*t45;
+    const double t116 = -t103*t109;
+    const double t117 = t103*t72 + t116*t69 + t102*t70;
+    const double t118 = t117*t45;
+    const double t119 = t62*t65 + t63*t73 + t74;
+    const double t120 = t119*t45;
+    const double t121 = (t31/t64);
+    const double t122 = -t92*t121;
+    const double t123 = t92*t75 + t122*t69 + t88*t73;
+    const double t124 = t123*t45;
+    const double t125 = -t98*t121;
+    const double t126 = t98*t75 + t125*t69 + t97*t73;
+    const double t127 = t126*t45;
+    const double t128 = (t90/t32) - t103*t121;
+    const double t129 = t103*t75 + t128*t69 + t87*t65 + t102*t73;
+    const double t130 = t129*t45;
+    d_q[0] = t51;
+    d_q[1] = t52;
+    d_q[2] = t53;
+    d_q[3] = t54;
+    d_q[4] = t86;
+    d_q[5] = t96;
+    d_q[6] = t101;
+    d_q[7] = t106;
+    d_q[8] = t108;
+    d_q[9] = t112;
+    d_q[10] = t115;
+    d_q[11] = t118;
+    d_q[12] = t120;
+    d_q[13] = t124;
+    d_q[14] = t127;
+    d_q[15] = t130;
     out[0] = t3;
     out[1] = t9;
     out[2] = t10;
@@ -1192,7 +1221,7 @@ static void qs__power_full(const double q[4], double t, double out[4], double *d
     out[3] = t10;
 }
 
-/* spec entry: power_quat, full range (values and optional Jacobians); 1006 operations */
+/* spec entry: power_quat, full range (values and optional Jacobians); 1137 operations */
 static void qs__power_quat_full(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -1204,618 +1233,727 @@ static void qs__power_quat_full(const double q[4], const double p[4], double out
     const double p_2 = p[2];
     const double p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        const int t0 = (q_1 == 0.0);
-        const int t1 = (q_2 == 0.0);
-        const int t2 = (q_3 == 0.0);
-        const int t3 = (t0 && t1 && t2 && (q_0 < 0.0));
-        double t4, t5, t6;
-        /* negative real axis: angle pi about x */
-        if (t3) {
-            t4 = 3.141592653589793;
-            t5 = 0.0;
-            t6 = 0.0;
+        const double t0 = fabs(q_1);
+        const double t1 = fabs(q_2);
+        const double t2 = fabs(q_3);
+        const int t3 = (q_1 == 0.0);
+        const int t4 = (q_2 == 0.0);
+        const int t5 = (q_3 == 0.0);
+        const int t6 = ((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0) && (!((t0 <= 1.7976931348623157e+308) && (t1 <= 1.7976931348623157e+308) && (t2 <= 1.7976931348623157e+308) && (fabs(q_0) <= 1.7976931348623157e+308) && (!(t3 && t4 && t5 && (q_0 == 0.0))))));
+        double t7, t8, t9, t10;
+        /* q^0 = 1 where ln|q| does not exist */
+        if (t6) {
+            t7 = 1.0;
+            t8 = 0.0;
+            t9 = 0.0;
+            t10 = 0.0;
         } else {
-            const int t7 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-            if (t7) {
-                const double t8 = (q_1/q_0);
-                const double t9 = (q_2/q_0);
-                const double t10 = (q_3/q_0);
-                const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
-                t4 = t8*t12;
-                t5 = t9*t12;
-                t6 = t10*t12;
+            const int t11 = (t3 && t4 && t5 && (q_0 < 0.0));
+            double t12, t13, t14;
+            /* negative real axis: angle pi about x */
+            if (t11) {
+                t12 = 3.141592653589793;
+                t13 = 0.0;
+                t14 = 0.0;
             } else {
-                const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0));
-                /* v = 0: log of a real */
-                if (t13) {
-                    t4 = 0.0;
-                    t5 = 0.0;
-                    t6 = 0.0;
+                const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+                if (t15) {
+                    const double t16 = (q_1/q_0);
+                    const double t17 = (q_2/q_0);
+                    const double t18 = (q_3/q_0);
+                    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
+                    const double t20 = 1.0 - t19*(0.3333333333333333 - t19*(0.2 - t19*(0.14285714285714285 - t19*(0.1111111111111111 - t19*(0.09090909090909091 - t19*(0.07692307692307693 - 0.06666666666666667*t19))))));
+                    t12 = t16*t20;
+                    t13 = t17*t20;
+                    t14 = t18*t20;
                 } else {
-                    const int t14 = (t0 && t1 && t2);
-                    const double t15 = ((t14) ? (1.0) : (q_1));
-                    const double t16 = fabs(t15);
-                    const double t17 = ((t14) ? (0.0) : (q_2));
-                    const double t18 = fabs(t17);
-                    const double t19 = ((t14) ? (0.0) : (q_3));
-                    const double t20 = fabs(t19);
-                    double t21;
-                    if (((t16 < 3.054936363499605e-151) && (t18 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (!((t15 == 0.0) && (t17 == 0.0) && (t19 == 0.0))))) {
-                        t21 = 8.139666055761541e+236;
+                    const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0));
+                    /* v = 0: log of a real */
+                    if (t21) {
+                        t12 = 0.0;
+                        t13 = 0.0;
+                        t14 = 0.0;
                     } else {
-                        t21 = ((((t16 > 3.273390607896142e+150) || (t18 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        const int t22 = (!(t3 && t4 && t5));
+                        const int t23 = (t22 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                        /* v = 0, w NaN */
+                        if (t23) {
+                            const int t24 = (!t22);
+                            const double t25 = ((t24) ? (1.0) : (q_1));
+                            const double t26 = fabs(t25);
+                            const double t27 = ((t24) ? (0.0) : (q_2));
+                            const double t28 = fabs(t27);
+                            const double t29 = ((t24) ? (0.0) : (q_3));
+                            const double t30 = fabs(t29);
+                            double t31;
+                            if (((t26 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (!((t25 == 0.0) && (t27 == 0.0) && (t29 == 0.0))))) {
+                                t31 = 8.139666055761541e+236;
+                            } else {
+                                t31 = ((((t26 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                            }
+                            const double t32 = t25*t31;
+                            const double t33 = t27*t31;
+                            const double t34 = t29*t31;
+                            const double t35 = hypot(hypot(t32, t33), t34);
+                            const double t36 = atan2((t35/t31), q_0);
+                            const double t37 = (t32/t35);
+                            t12 = t37*t36;
+                            const double t38 = (t33/t35);
+                            t13 = t38*t36;
+                            const double t39 = (t34/t35);
+                            t14 = t39*t36;
+                        } else {
+                            t12 = q_0;
+                            t13 = q_0;
+                            t14 = q_0;
+                        }
                     }
-                    const double t22 = t15*t21;
-                    const double t23 = t17*t21;
-                    const double t24 = t19*t21;
-                    const double t25 = hypot(hypot(t22, t23), t24);
-                    const double t26 = atan2((t25/t21), q_0);
-                    const double t27 = (t22/t25);
-                    t4 = t27*t26;
-                    const double t28 = (t23/t25);
-                    t5 = t28*t26;
-                    const double t29 = (t24/t25);
-                    t6 = t29*t26;
                 }
             }
+            const double t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+            const double t41 = t40 + (q_0*q_0);
+            const int t42 = ((t41 > 0.5) && (t41 < 2.0));
+            double t43;
+            /* |q| near 1: log1p keeps ln|q| exact */
+            if (t42) {
+                const double t44 = t40 + (q_0 - 1.0)*(q_0 + 1.0);
+                t43 = (0.5)*log1p(t44);
+            } else {
+                t43 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+            }
+            const double t45 = t43*p_0 - t12*p_1 - t13*p_2 - t14*p_3;
+            const double t46 = exp(t45);
+            const double t47 = t12*p_0 + t43*p_1;
+            const double t48 = t13*p_3 - t14*p_2;
+            const double t49 = t47 + t48;
+            const double t50 = t13*p_0 + t43*p_2;
+            const double t51 = t14*p_1 - t12*p_3;
+            const double t52 = t50 + t51;
+            const double t53 = t14*p_0 + t43*p_3;
+            const double t54 = t12*p_2 - t13*p_1;
+            const double t55 = t53 + t54;
+            const double t56 = (t49*t49) + (t52*t52) + (t55*t55);
+            const int t57 = (t56 < 0.1);
+            double t58, t59;
+            /* small angle: series, exact at 0 */
+            if (t57) {
+                const double t60 = 1.0 - t56*(0.16666666666666666 - t56*(0.008333333333333333 - t56*(0.0001984126984126984 - t56*(2.7557319223985893e-06 - t56*(2.505210838544172e-08 - t56*(1.6059043836821613e-10 - 7.647163731819816e-13*t56))))));
+                t58 = sqrt(1.0 - t56*(t60*t60));
+                t59 = t60;
+            } else {
+                const double t61 = hypot(hypot(t49, t52), t55);
+                t58 = cos(t61);
+                t59 = (sin(t61)/t61);
+            }
+            t7 = t58*t46;
+            const double t62 = t49*t59;
+            t8 = t62*t46;
+            const double t63 = t52*t59;
+            t9 = t63*t46;
+            const double t64 = t55*t59;
+            t10 = t64*t46;
         }
-        const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t31 = t30 + (q_0*q_0);
-        const int t32 = ((t31 > 0.5) && (t31 < 2.0));
-        double t33;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t32) {
-            const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
-            t33 = (0.5)*log1p(t34);
-        } else {
-            t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-        }
-        const double t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const double t36 = exp(t35);
-        const double t37 = t4*p_0 + t33*p_1;
-        const double t38 = t5*p_3 - t6*p_2;
-        const double t39 = t37 + t38;
-        const double t40 = t5*p_0 + t33*p_2;
-        const double t41 = t6*p_1 - t4*p_3;
-        const double t42 = t40 + t41;
-        const double t43 = t6*p_0 + t33*p_3;
-        const double t44 = t4*p_2 - t5*p_1;
-        const double t45 = t43 + t44;
-        const double t46 = (t39*t39) + (t42*t42) + (t45*t45);
-        const int t47 = (t46 < 0.1);
-        double t48, t49;
-        /* small angle: series, exact at 0 */
-        if (t47) {
-            const double t50 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
-            t48 = sqrt(1.0 - t46*(t50*t50));
-            t49 = t50;
-        } else {
-            const double t51 = hypot(hypot(t39, t42), t45);
-            t48 = cos(t51);
-            t49 = (sin(t51)/t51);
-        }
-        const double t52 = t48*t36;
-        const double t53 = t39*t49;
-        const double t54 = t53*t36;
-        const double t55 = t42*t49;
-        const double t56 = t55*t36;
-        const double t57 = t45*t49;
-        const double t58 = t57*t36;
-        out[0] = t52;
-        out[1] = t54;
-        out[2] = t56;
-        out[3] = t58;
+        out[0] = t7;
+        out[1] = t8;
+        out[2] = t9;
+        out[3] = t10;
         return;
     }
-    const int t0 = (q_1 == 0.0);
-    const int t1 = (q_2 == 0.0);
-    const int t2 = (q_3 == 0.0);
-    const int t3 = (t0 && t1 && t2 && (q_0 < 0.0));
-    double t4, t5, t6;
-    /* negative real axis: angle pi about x */
-    if (t3) {
-        t4 = 3.141592653589793;
-        t5 = 0.0;
-        t6 = 0.0;
+    const double t0 = fabs(q_1);
+    const double t1 = fabs(q_2);
+    const double t2 = fabs(q_3);
+    const int t3 = (q_1 == 0.0);
+    const int t4 = (q_2 == 0.0);
+    const int t5 = (q_3 == 0.0);
+    const int t6 = ((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0) && (!((t0 <= 1.7976931348623157e+308) && (t1 <= 1.7976931348623157e+308) && (t2 <= 1.7976931348623157e+308) && (fabs(q_0) <= 1.7976931348623157e+308) && (!(t3 && t4 && t5 && (q_0 == 0.0))))));
+    double t7, t8, t9, t10;
+    /* q^0 = 1 where ln|q| does not exist */
+    if (t6) {
+        t7 = 1.0;
+        t8 = 0.0;
+        t9 = 0.0;
+        t10 = 0.0;
     } else {
-        const int t7 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-        if (t7) {
-            const double t8 = (q_1/q_0);
-            const double t9 = (q_2/q_0);
-            const double t10 = (q_3/q_0);
-            const double t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const double t12 = 1.0 - t11*(0.3333333333333333 - t11*(0.2 - t11*(0.14285714285714285 - t11*(0.1111111111111111 - t11*(0.09090909090909091 - t11*(0.07692307692307693 - 0.06666666666666667*t11))))));
-            t4 = t8*t12;
-            t5 = t9*t12;
-            t6 = t10*t12;
+        const int t11 = (t3 && t4 && t5 && (q_0 < 0.0));
+        double t12, t13, t14;
+        /* negative real axis: angle pi about x */
+        if (t11) {
+            t12 = 3.141592653589793;
+            t13 = 0.0;
+            t14 = 0.0;
         } else {
-            const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0));
-            /* v = 0: log of a real */
-            if (t13) {
-                t4 = 0.0;
-                t5 = 0.0;
-                t6 = 0.0;
+            const int t15 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+            if (t15) {
+                const double t16 = (q_1/q_0);
+                const double t17 = (q_2/q_0);
+                const double t18 = (q_3/q_0);
+                const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
+                const double t20 = 1.0 - t19*(0.3333333333333333 - t19*(0.2 - t19*(0.14285714285714285 - t19*(0.1111111111111111 - t19*(0.09090909090909091 - t19*(0.07692307692307693 - 0.06666666666666667*t19))))));
+                t12 = t16*t20;
+                t13 = t17*t20;
+                t14 = t18*t20;
             } else {
-                const int t14 = (t0 && t1 && t2);
-                const double t15 = ((t14) ? (1.0) : (q_1));
-                const double t16 = fabs(t15);
-                const double t17 = ((t14) ? (0.0) : (q_2));
-                const double t18 = fabs(t17);
-                const double t19 = ((t14) ? (0.0) : (q_3));
-                const double t20 = fabs(t19);
-                double t21;
-                if (((t16 < 3.054936363499605e-151) && (t18 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (!((t15 == 0.0) && (t17 == 0.0) && (t19 == 0.0))))) {
-                    t21 = 8.139666055761541e+236;
+                const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0));
+                /* v = 0: log of a real */
+                if (t21) {
+                    t12 = 0.0;
+                    t13 = 0.0;
+                    t14 = 0.0;
                 } else {
-                    t21 = ((((t16 > 3.273390607896142e+150) || (t18 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    const int t22 = (!(t3 && t4 && t5));
+                    const int t23 = (t22 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t23) {
+                        const int t24 = (!t22);
+                        const double t25 = ((t24) ? (1.0) : (q_1));
+                        const double t26 = fabs(t25);
+                        const double t27 = ((t24) ? (0.0) : (q_2));
+                        const double t28 = fabs(t27);
+                        const double t29 = ((t24) ? (0.0) : (q_3));
+                        const double t30 = fabs(t29);
+                        double t31;
+                        if (((t26 < 3.054936363499605e-151) && (t28 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (!((t25 == 0.0) && (t27 == 0.0) && (t29 == 0.0))))) {
+                            t31 = 8.139666055761541e+236;
+                        } else {
+                            t31 = ((((t26 > 3.273390607896142e+150) || (t28 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                        }
+                        const double t32 = t25*t31;
+                        const double t33 = t27*t31;
+                        const double t34 = t29*t31;
+                        const double t35 = hypot(hypot(t32, t33), t34);
+                        const double t36 = atan2((t35/t31), q_0);
+                        const double t37 = (t32/t35);
+                        t12 = t37*t36;
+                        const double t38 = (t33/t35);
+                        t13 = t38*t36;
+                        const double t39 = (t34/t35);
+                        t14 = t39*t36;
+                    } else {
+                        t12 = q_0;
+                        t13 = q_0;
+                        t14 = q_0;
+                    }
                 }
-                const double t22 = t15*t21;
-                const double t23 = t17*t21;
-                const double t24 = t19*t21;
-                const double t25 = hypot(hypot(t22, t23), t24);
-                const double t26 = atan2((t25/t21), q_0);
-                const double t27 = (t22/t25);
-                t4 = t27*t26;
-                const double t28 = (t23/t25);
-                t5 = t28*t26;
-                const double t29 = (t24/t25);
-                t6 = t29*t26;
             }
         }
-    }
-    const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t31 = t30 + (q_0*q_0);
-    const int t32 = ((t31 > 0.5) && (t31 < 2.0));
-    double t33;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t32) {
-        const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
-        t33 = (0.5)*log1p(t34);
-    } else {
-        t33 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
-    }
-    const double t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const double t36 = exp(t35);
-    const double t37 = t4*p_0 + t33*p_1;
-    const double t38 = t5*p_3 - t6*p_2;
-    const double t39 = t37 + t38;
-    const double t40 = t5*p_0 + t33*p_2;
-    const double t41 = t6*p_1 - t4*p_3;
-    const double t42 = t40 + t41;
-    const double t43 = t6*p_0 + t33*p_3;
-    const double t44 = t4*p_2 - t5*p_1;
-    const double t45 = t43 + t44;
-    const double t46 = (t39*t39) + (t42*t42) + (t45*t45);
-    const int t47 = (t46 < 0.1);
-    double t48, t49;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        const double t50 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
-        t48 = sqrt(1.0 - t46*(t50*t50));
-        t49 = t50;
-    } else {
-        const double t51 = hypot(hypot(t39, t42), t45);
-        t48 = cos(t51);
-        t49 = (sin(t51)/t51);
-    }
-    const double t52 = t48*t36;
-    const double t53 = t39*t49;
-    const double t54 = t53*t36;
-    const double t55 = t42*t49;
-    const double t56 = t55*t36;
-    const double t57 = t45*t49;
-    const double t58 = t57*t36;
-    const int t59 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t60 = (!t59);
-    const double t61 = ((t60) ? (1.0) : (q_0));
-    const double t62 = (q_1/t61);
-    const double t63 = (q_2/t61);
-    const double t64 = (q_3/t61);
-    const int t65 = (!(t60 && (!(t0 && t1 && t2))));
-    const double t66 = ((t65) ? (1.0) : (q_1));
-    const double t67 = fabs(t66);
-    const double t68 = ((t65) ? (0.0) : (q_2));
-    const double t69 = fabs(t68);
-    const double t70 = ((t65) ? (0.0) : (q_3));
-    const double t71 = fabs(t70);
-    double t72;
-    if (((t67 < 3.054936363499605e-151) && (t69 < 3.054936363499605e-151) && (t71 < 3.054936363499605e-151) && (!((t66 == 0.0) && (t68 == 0.0) && (t70 == 0.0))))) {
-        t72 = 8.139666055761541e+236;
-    } else {
-        t72 = ((((t67 > 3.273390607896142e+150) || (t69 > 3.273390607896142e+150) || (t71 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
-    }
-    const double t73 = t66*t72;
-    const double t74 = t68*t72;
-    const double t75 = t70*t72;
-    const double t76 = hypot(hypot(t73, t74), t75);
-    double t77, t78, t79, t80, t81, t82, t83;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        t77 = 1.0;
-        t78 = 0.0;
-        t79 = 0.0;
-        const double t84 = 1.0 - t46*(0.16666666666666666 - t46*(0.008333333333333333 - t46*(0.0001984126984126984 - t46*(2.7557319223985893e-06 - t46*(2.505210838544172e-08 - t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46))))));
-        const double t85 = (t84*t84);
-        const double t86 = (1.0/sqrt(1.0 - t46*t85));
-        t80 = -0.5*t85*t86;
-        t81 = -t46*t84*t86;
-        t82 = 0.0;
-        t83 = 1.0;
-    } else {
-        t77 = t39;
-        t78 = t42;
-        t79 = t45;
-        t80 = 0.0;
-        t81 = 0.0;
-        t82 = 1.0;
-        t83 = 0.0;
-    }
-    const double t87 = hypot(hypot(t77, t78), t79);
-    const double t98 = (t76*t76);
-    double t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109;
-    if (t59) {
-        const double t110 = (t62*t62) + (t63*t63) + (t64*t64);
-        t99 = 1.0 - t110*(0.3333333333333333 - t110*(0.2 - t110*(0.14285714285714285 - t110*(0.1111111111111111 - t110*(0.09090909090909091 - t110*(0.07692307692307693 - 0.06666666666666667*t110))))));
-        const double t111 = t110*(0.07692307692307693 - 0.06666666666666667*t110);
-        const double t112 = t110*(0.09090909090909091 - t111);
-        const double t113 = t110*(0.1111111111111111 - t112);
-        const double t114 = t110*(0.14285714285714285 - t113);
-        const double t115 = t110*(0.2 - t114) - t110*(t114 - t110*(t113 - t110*(t112 - t110*(t111 - t110*((0.13333333333333333)*t110 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t100 = t62*t115;
-        t101 = 0.0;
-        t102 = t63*t115;
-        t103 = 0.0;
-        t104 = t64*t115;
-        t105 = 0.0;
-        t106 = 0.0;
-        t107 = 0.0;
-        t108 = 0.0;
-        t109 = 0.0;
-    } else {
-        const int t116 = (t0 && t1 && t2 && (q_0 >= 0.0));
-        t99 = 0.0;
-        t100 = 0.0;
-        if (t116) {
-            t101 = 0.0;
-            t103 = 0.0;
-            t105 = 0.0;
-            t106 = 0.0;
-            t107 = 0.0;
-            t108 = 0.0;
-            t109 = 0.0;
+        const double t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double t41 = t40 + (q_0*q_0);
+        const int t42 = ((t41 > 0.5) && (t41 < 2.0));
+        double t43;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t42) {
+            const double t44 = t40 + (q_0 - 1.0)*(q_0 + 1.0);
+            t43 = (0.5)*log1p(t44);
         } else {
-            t107 = atan2((t76/t72), q_0);
-            const double t117 = (t73/t76);
-            const double t118 = (t74/t76);
-            const double t119 = (t75/t76);
-            const double t120 = (1.0/t72/((q_0*q_0) + (t98/t72/t72)));
-            const double t121 = t117*t120;
-            t101 = -t76*t121;
-            const double t122 = t118*t120;
-            t103 = -t76*t122;
-            const double t123 = t119*t120;
-            t105 = -t76*t123;
-            t106 = t121*q_0;
-            t108 = t122*q_0;
-            t109 = t123*q_0;
+            t43 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
         }
+        const double t45 = t43*p_0 - t12*p_1 - t13*p_2 - t14*p_3;
+        const double t46 = exp(t45);
+        const double t47 = t12*p_0 + t43*p_1;
+        const double t48 = t13*p_3 - t14*p_2;
+        const double t49 = t47 + t48;
+        const double t50 = t13*p_0 + t43*p_2;
+        const double t51 = t14*p_1 - t12*p_3;
+        const double t52 = t50 + t51;
+        const double t53 = t14*p_0 + t43*p_3;
+        const double t54 = t12*p_2 - t13*p_1;
+        const double t55 = t53 + t54;
+        const double t56 = (t49*t49) + (t52*t52) + (t55*t55);
+        const int t57 = (t56 < 0.1);
+        double t58, t59;
+        /* small angle: series, exact at 0 */
+        if (t57) {
+            const double t60 = 1.0 - t56*(0.16666666666666666 - t56*(0.008333333333333333 - t56*(0.0001984126984126984 - t56*(2.7557319223985893e-06 - t56*(2.505210838544172e-08 - t56*(1.6059043836821613e-10 - 7.647163731819816e-13*t56))))));
+            t58 = sqrt(1.0 - t56*(t60*t60));
+            t59 = t60;
+        } else {
+            const double t61 = hypot(hypot(t49, t52), t55);
+            t58 = cos(t61);
+            t59 = (sin(t61)/t61);
+        }
+        t7 = t58*t46;
+        const double t62 = t49*t59;
+        t8 = t62*t46;
+        const double t63 = t52*t59;
+        t9 = t63*t46;
+        const double t64 = t55*t59;
+        t10 = t64*t46;
+    }
+    const int t65 = (t3 && t4 && t5 && (q_0 < 0.0));
+    const int t66 = ((q_0 > 0.0) && (q_0 > 40.0*t0) && (q_0 > 40.0*t1) && (q_0 > 40.0*t2));
+    const int t67 = (!t66);
+    const double t68 = ((t67) ? (1.0) : (q_0));
+    const double t69 = (q_1/t68);
+    const double t70 = (q_2/t68);
+    const double t71 = (q_3/t68);
+    const double t72 = (t69*t69) + (t70*t70) + (t71*t71);
+    const double t73 = 1.0 - t72*(0.3333333333333333 - t72*(0.2 - t72*(0.14285714285714285 - t72*(0.1111111111111111 - t72*(0.09090909090909091 - t72*(0.07692307692307693 - 0.06666666666666667*t72))))));
+    const int t74 = (t3 && t4 && t5 && (q_0 >= 0.0));
+    const int t75 = (!(t3 && t4 && t5));
+    const int t76 = (!(t67 && t75));
+    const double t77 = ((t76) ? (1.0) : (q_1));
+    const double t78 = fabs(t77);
+    const double t79 = ((t76) ? (0.0) : (q_2));
+    const double t80 = fabs(t79);
+    const double t81 = ((t76) ? (0.0) : (q_3));
+    const double t82 = fabs(t81);
+    double t83;
+    if (((t78 < 3.054936363499605e-151) && (t80 < 3.054936363499605e-151) && (t82 < 3.054936363499605e-151) && (!((t77 == 0.0) && (t79 == 0.0) && (t81 == 0.0))))) {
+        t83 = 8.139666055761541e+236;
+    } else {
+        t83 = ((((t78 > 3.273390607896142e+150) || (t80 > 3.273390607896142e+150) || (t82 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+    }
+    const double t84 = t77*t83;
+    const double t85 = t79*t83;
+    const double t86 = t81*t83;
+    const double t87 = hypot(hypot(t84, t85), t86);
+    const double t88 = atan2((t87/t83), q_0);
+    const int t89 = (t75 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const double t90 = (t84/t87);
+    const double t91 = (t85/t87);
+    const double t92 = (t86/t87);
+    double t93, t94, t95, t96;
+    if (t65) {
+        t93 = 3.141592653589793;
+        t94 = 0.0;
+        t95 = 0.0;
+        t96 = 0.0;
+    } else {
+        if (t66) {
+            t93 = t69*t73;
+            t94 = t70*t73;
+            t95 = t71*t73;
+        } else {
+            if (t74) {
+                t93 = 0.0;
+                t94 = 0.0;
+                t95 = 0.0;
+            } else {
+                t93 = ((t89) ? (t90*t88) : (q_0));
+                t94 = ((t89) ? (t91*t88) : (q_0));
+                t95 = ((t89) ? (t92*t88) : (q_0));
+            }
+        }
+        t96 = 1.0;
+    }
+    const double t97 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t98 = t97 + (q_0*q_0);
+    const int t99 = ((t98 > 0.5) && (t98 < 2.0));
+    double t100, t101, t102, t103, t104, t105;
+    if (t99) {
+        const double t106 = t97 + (q_0 - 1.0)*(q_0 + 1.0);
+        t100 = (0.5)*log1p(t106);
+        t101 = ((0.5)/(t106 + 1.0));
         t102 = 0.0;
+        t103 = 0.0;
         t104 = 0.0;
+        t105 = 0.0;
+    } else {
+        t100 = log(hypot(hypot(q_0, q_1), hypot(q_2, q_3)));
+        t101 = 0.0;
+        const double t107 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
+        t102 = (q_0/t107/t107);
+        t103 = (q_1/t107/t107);
+        t104 = (q_2/t107/t107);
+        t105 = (q_3/t107/t107);
     }
-    double t130, t131, t132, t133, t134;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t32) {
-        const double t135 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
-        t130 = ((0.5)/(t135 + 1.0));
-        t131 = 0.0;
-        t132 = 0.0;
-        t133 = 0.0;
+    const double t108 = t100*p_0 - t93*p_1 - t94*p_2 - t95*p_3;
+    const double t109 = exp(t108);
+    const double t110 = t93*p_0 + t100*p_1;
+    const double t111 = t94*p_3 - t95*p_2;
+    const double t112 = t110 + t111;
+    const double t113 = t94*p_0 + t100*p_2;
+    const double t114 = t95*p_1 - t93*p_3;
+    const double t115 = t113 + t114;
+    const double t116 = t95*p_0 + t100*p_3;
+    const double t117 = t93*p_2 - t94*p_1;
+    const double t118 = t116 + t117;
+    const double t119 = (t112*t112) + (t115*t115) + (t118*t118);
+    const int t120 = (t119 < 0.1);
+    const double t121 = 1.0 - t119*(0.16666666666666666 - t119*(0.008333333333333333 - t119*(0.0001984126984126984 - t119*(2.7557319223985893e-06 - t119*(2.505210838544172e-08 - t119*(1.6059043836821613e-10 - 7.647163731819816e-13*t119))))));
+    double t122, t123, t124, t125, t126, t127, t128;
+    if (t120) {
+        t122 = 1.0;
+        t123 = 0.0;
+        t124 = 0.0;
+        const double t129 = (t121*t121);
+        const double t130 = (1.0/sqrt(1.0 - t119*t129));
+        t125 = -0.5*t129*t130;
+        t126 = -t119*t121*t130;
+        t127 = 0.0;
+        t128 = 1.0;
+    } else {
+        t122 = t112;
+        t123 = t115;
+        t124 = t118;
+        t125 = 0.0;
+        t126 = 0.0;
+        t127 = 1.0;
+        t128 = 0.0;
+    }
+    const double t131 = hypot(hypot(t122, t123), t124);
+    double t132, t133, t134, t135;
+    if (t120) {
+        t132 = sqrt(1.0 - t119*(t121*t121));
+        t133 = t121;
         t134 = 0.0;
+        t135 = 0.0;
     } else {
-        t130 = 0.0;
-        const double t136 = hypot(hypot(q_0, q_1), hypot(q_2, q_3));
-        t131 = (q_0/t136/t136);
-        t132 = (q_1/t136/t136);
-        t133 = (q_2/t136/t136);
-        t134 = (q_3/t136/t136);
+        t132 = cos(t131);
+        t133 = (sin(t131)/t131);
+        const double t136 = sin(t131);
+        t134 = -t136;
+        t135 = (cos(t131)/t131) + ((-t136)/t131/t131);
     }
-    const int t137 = (!t32);
-    double t138, t139, t140, t141;
-    if (t137) {
-        t138 = 0.0;
-        t139 = 0.0;
-        t140 = 0.0;
-        t141 = 0.0;
+    const double t137 = t132*t109;
+    const double t138 = t112*t133;
+    const double t139 = t138*t109;
+    const double t140 = t115*t133;
+    const double t141 = t140*t109;
+    const double t142 = t118*t133;
+    const double t143 = t142*t109;
+    const double t144 = ((t6) ? (0.0) : (1.0));
+    const double t154 = (t87*t87);
+    double t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165;
+    if (t66) {
+        t155 = t73;
+        const double t166 = t72*(0.07692307692307693 - 0.06666666666666667*t72);
+        const double t167 = t72*(0.09090909090909091 - t166);
+        const double t168 = t72*(0.1111111111111111 - t167);
+        const double t169 = t72*(0.14285714285714285 - t168);
+        const double t170 = t72*(0.2 - t169) - t72*(t169 - t72*(t168 - t72*(t167 - t72*(t166 - t72*((0.13333333333333333)*t72 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t156 = t69*t170;
+        t157 = 0.0;
+        t158 = t70*t170;
+        t159 = 0.0;
+        t160 = t71*t170;
+        t161 = 0.0;
+        t162 = 0.0;
+        t163 = 0.0;
+        t164 = 0.0;
+        t165 = 0.0;
     } else {
-        t138 = 2.0*q_0;
-        t139 = 2.0*q_1;
-        t140 = 2.0*q_2;
-        t141 = 2.0*q_3;
+        t155 = 0.0;
+        t156 = 0.0;
+        if (t74) {
+            t157 = 0.0;
+            t159 = 0.0;
+            t161 = 0.0;
+            t162 = 0.0;
+            t163 = 0.0;
+            t164 = 0.0;
+            t165 = 0.0;
+        } else {
+            if (t89) {
+                const double t171 = (1.0/t83/((q_0*q_0) + (t154/t83/t83)));
+                const double t172 = t90*t171;
+                t157 = -t87*t172;
+                const double t173 = t91*t171;
+                t159 = -t87*t173;
+                const double t174 = t92*t171;
+                t161 = -t87*t174;
+                t162 = t172*q_0;
+                t163 = t88;
+                t164 = t173*q_0;
+                t165 = t174*q_0;
+            } else {
+                t157 = 1.0;
+                t159 = 1.0;
+                t161 = 1.0;
+                t162 = 0.0;
+                t163 = 0.0;
+                t164 = 0.0;
+                t165 = 0.0;
+            }
+        }
+        t158 = 0.0;
+        t160 = 0.0;
     }
-    double t144, t145;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        t144 = 0.0;
-        t145 = 0.0;
+    const int t181 = (!t99);
+    double t182, t183, t184, t185;
+    if (t181) {
+        t182 = 0.0;
+        t183 = 0.0;
+        t184 = 0.0;
+        t185 = 0.0;
     } else {
-        const double t146 = sin(t87);
-        t144 = -t146;
-        t145 = (cos(t87)/t87) + ((-t146)/t87/t87);
+        t182 = 2.0*q_0;
+        t183 = 2.0*q_1;
+        t184 = 2.0*q_2;
+        t185 = 2.0*q_3;
     }
-    const double t147 = 2.0*t39;
-    const double t148 = 2.0*t42;
-    const double t149 = 2.0*t45;
-    const double t160 = (t77/t87);
-    const double t161 = (t78/t87);
-    const double t162 = (t79/t87);
-    const double t167 = t46*(1.6059043836821613e-10 - 7.647163731819816e-13*t46);
-    const double t168 = t46*(2.505210838544172e-08 - t167);
-    const double t169 = t46*(2.7557319223985893e-06 - t168);
-    const double t170 = t46*(0.0001984126984126984 - t169);
-    const double t171 = t46*(0.008333333333333333 - t170) - t46*(t170 - t46*(t169 - t46*(t168 - t46*(t167 - t46*((1.5294327463639633e-12)*t46 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t188 = 2.0*t112;
+    const double t189 = 2.0*t115;
+    const double t190 = 2.0*t118;
+    const double t201 = (t122/t131);
+    const double t202 = (t123/t131);
+    const double t203 = (t124/t131);
+    const double t208 = t119*(1.6059043836821613e-10 - 7.647163731819816e-13*t119);
+    const double t209 = t119*(2.505210838544172e-08 - t208);
+    const double t210 = t119*(2.7557319223985893e-06 - t209);
+    const double t211 = t119*(0.0001984126984126984 - t210);
+    const double t212 = t119*(0.008333333333333333 - t211) - t119*(t211 - t119*(t210 - t119*(t209 - t119*(t208 - t119*((1.5294327463639633e-12)*t119 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
     if (d_q != NULL) {
-        const double t88 = ((t3) ? (0.0) : (1.0));
-        const double t89 = ((t60) ? (0.0) : (1.0));
-        const double t90 = (t89/t61/t61);
-        const double t91 = -t90*q_1;
-        const double t92 = 2.0*t62;
-        const double t93 = 2.0*t63;
-        const double t94 = 2.0*t64;
-        const double t95 = -t90*q_2;
-        const double t96 = -t90*q_3;
-        const double t97 = t91*t92 + t95*t93 + t96*t94;
-        const double t124 = t91*t99 + t97*t100 + t101;
-        const double t125 = t124*t88;
-        const double t126 = t95*t99 + t97*t102 + t103;
-        const double t127 = t126*t88;
-        const double t128 = t96*t99 + t97*t104 + t105;
-        const double t129 = t128*t88;
-        const double t142 = t138*t130 + t131;
-        const double t143 = t142*p_0 - t125*p_1 - t127*p_2 - t129*p_3;
-        const double t150 = t125*p_0 + t142*p_1;
-        const double t151 = t127*p_3 - t129*p_2;
-        const double t152 = t150 + t151;
-        const double t153 = t127*p_0 + t142*p_2;
-        const double t154 = t129*p_1 - t125*p_3;
-        const double t155 = t153 + t154;
-        const double t156 = t129*p_0 + t142*p_3;
-        const double t157 = t125*p_2 - t127*p_1;
-        const double t158 = t156 + t157;
-        const double t159 = t152*t147 + t155*t148 + t158*t149;
-        const double t163 = t152*t82;
-        const double t164 = t155*t82;
-        const double t165 = t158*t82;
-        const double t166 = t163*t160 + t164*t161 + t165*t162;
-        const double t172 = t159*t171;
-        const double t173 = t159*t80 + t166*t144 + t172*t81;
-        const double t174 = t143*t52 + t173*t36;
-        const double t175 = (1.0/(t61));
-        const double t176 = t175*t92;
-        const double t177 = ((t65) ? (0.0) : (1.0));
-        const double t178 = t72*t177;
-        const double t179 = (t178/t76);
-        const double t180 = t73*t179;
-        const double t181 = (t73/t98);
-        const double t182 = t179 - t180*t181;
-        const double t183 = t180*t106 + t182*t107 + t175*t99 + t176*t100;
-        const double t184 = t183*t88;
-        const double t185 = (t74/t98);
-        const double t186 = -t180*t185;
-        const double t187 = t180*t108 + t186*t107 + t176*t102;
-        const double t188 = t187*t88;
-        const double t189 = (t75/t98);
-        const double t190 = -t180*t189;
-        const double t191 = t180*t109 + t190*t107 + t176*t104;
-        const double t192 = t191*t88;
-        const double t193 = t139*t130 + t132;
-        const double t194 = t193*p_0 - t184*p_1 - t188*p_2 - t192*p_3;
-        const double t195 = t184*p_0 + t193*p_1;
-        const double t196 = t188*p_3 - t192*p_2;
-        const double t197 = t195 + t196;
-        const double t198 = t188*p_0 + t193*p_2;
-        const double t199 = t192*p_1 - t184*p_3;
-        const double t200 = t198 + t199;
-        const double t201 = t192*p_0 + t193*p_3;
-        const double t202 = t184*p_2 - t188*p_1;
-        const double t203 = t201 + t202;
-        const double t204 = t197*t147 + t200*t148 + t203*t149;
-        const double t205 = t197*t82;
-        const double t206 = t200*t82;
-        const double t207 = t203*t82;
-        const double t208 = t205*t160 + t206*t161 + t207*t162;
-        const double t209 = t204*t171;
-        const double t210 = t204*t80 + t208*t144 + t209*t81;
-        const double t211 = t194*t52 + t210*t36;
-        const double t212 = t175*t93;
-        const double t213 = ((t74*t178)/t76);
-        const double t214 = -t213*t181;
-        const double t215 = t213*t106 + t214*t107 + t212*t100;
-        const double t216 = t215*t88;
-        const double t217 = (t178/t76) - t213*t185;
-        const double t218 = t213*t108 + t217*t107 + t175*t99 + t212*t102;
-        const double t219 = t218*t88;
-        const double t220 = -t213*t189;
-        const double t221 = t213*t109 + t220*t107 + t212*t104;
-        const double t222 = t221*t88;
-        const double t223 = t140*t130 + t133;
-        const double t224 = t223*p_0 - t216*p_1 - t219*p_2 - t222*p_3;
-        const double t225 = t216*p_0 + t223*p_1;
-        const double t226 = t219*p_3 - t222*p_2;
-        const double t227 = t225 + t226;
-        const double t228 = t219*p_0 + t223*p_2;
-        const double t229 = t222*p_1 - t216*p_3;
-        const double t230 = t228 + t229;
-        const double t231 = t222*p_0 + t223*p_3;
-        const double t232 = t216*p_2 - t219*p_1;
-        const double t233 = t231 + t232;
-        const double t234 = t227*t147 + t230*t148 + t233*t149;
-        const double t235 = t227*t82;
-        const double t236 = t230*t82;
-        const double t237 = t233*t82;
-        const double t238 = t235*t160 + t236*t161 + t237*t162;
-        const double t239 = t234*t171;
-        const double t240 = t234*t80 + t238*t144 + t239*t81;
-        const double t241 = t224*t52 + t240*t36;
-        const double t242 = t175*t94;
-        const double t243 = ((t75*t178)/t76);
-        const double t244 = -t243*t181;
-        const double t245 = t243*t106 + t244*t107 + t242*t100;
-        const double t246 = t245*t88;
-        const double t247 = -t243*t185;
-        const double t248 = t243*t108 + t247*t107 + t242*t102;
-        const double t249 = t248*t88;
-        const double t250 = (t178/t76) - t243*t189;
-        const double t251 = t243*t109 + t250*t107 + t175*t99 + t242*t104;
-        const double t252 = t251*t88;
-        const double t253 = t141*t130 + t134;
-        const double t254 = t253*p_0 - t246*p_1 - t249*p_2 - t252*p_3;
-        const double t255 = t246*p_0 + t253*p_1;
-        const double t256 = t249*p_3 - t252*p_2;
-        const double t257 = t255 + t256;
-        const double t258 = t249*p_0 + t253*p_2;
-        const double t259 = t252*p_1 - t246*p_3;
-        const double t260 = t258 + t259;
-        const double t261 = t252*p_0 + t253*p_3;
-        const double t262 = t246*p_2 - t249*p_1;
-        const double t263 = t261 + t262;
-        const double t264 = t257*t147 + t260*t148 + t263*t149;
-        const double t265 = t257*t82;
-        const double t266 = t260*t82;
-        const double t267 = t263*t82;
-        const double t268 = t265*t160 + t266*t161 + t267*t162;
-        const double t269 = t264*t171;
-        const double t270 = t264*t80 + t268*t144 + t269*t81;
-        const double t271 = t254*t52 + t270*t36;
-        const double t272 = t166*t145 + t172*t83;
-        const double t273 = t39*t272 + t152*t49;
-        const double t274 = t143*t54 + t273*t36;
-        const double t275 = t208*t145 + t209*t83;
-        const double t276 = t39*t275 + t197*t49;
-        const double t277 = t194*t54 + t276*t36;
-        const double t278 = t238*t145 + t239*t83;
-        const double t279 = t39*t278 + t227*t49;
-        const double t280 = t224*t54 + t279*t36;
-        const double t281 = t268*t145 + t269*t83;
-        const double t282 = t39*t281 + t257*t49;
-        const double t283 = t254*t54 + t282*t36;
-        const double t284 = t42*t272 + t155*t49;
-        const double t285 = t143*t56 + t284*t36;
-        const double t286 = t42*t275 + t200*t49;
-        const double t287 = t194*t56 + t286*t36;
-        const double t288 = t42*t278 + t230*t49;
-        const double t289 = t224*t56 + t288*t36;
-        const double t290 = t42*t281 + t260*t49;
-        const double t291 = t254*t56 + t290*t36;
-        const double t292 = t45*t272 + t158*t49;
-        const double t293 = t143*t58 + t292*t36;
-        const double t294 = t45*t275 + t203*t49;
-        const double t295 = t194*t58 + t294*t36;
-        const double t296 = t45*t278 + t233*t49;
-        const double t297 = t224*t58 + t296*t36;
-        const double t298 = t45*t281 + t263*t49;
-        const double t299 = t254*t58 + t298*t36;
-        d_q[0] = t174;
-        d_q[1] = t211;
-        d_q[2] = t241;
-        d_q[3] = t271;
-        d_q[4] = t274;
-        d_q[5] = t277;
-        d_q[6] = t280;
-        d_q[7] = t283;
-        d_q[8] = t285;
-        d_q[9] = t287;
-        d_q[10] = t289;
-        d_q[11] = t291;
-        d_q[12] = t293;
-        d_q[13] = t295;
-        d_q[14] = t297;
-        d_q[15] = t299;
+        const double t145 = ((t67) ? (0.0) : (1.0));
+        const double t146 = (t145/t68/t68);
+        const double t147 = -t146*q_1;
+        const double t148 = 2.0*t69;
+        const double t149 = 2.0*t70;
+        const double t150 = 2.0*t71;
+        const double t151 = -t146*q_2;
+        const double t152 = -t146*q_3;
+        const double t153 = t147*t148 + t151*t149 + t152*t150;
+        const double t175 = t147*t155 + t153*t156 + t157;
+        const double t176 = t175*t96;
+        const double t177 = t151*t155 + t153*t158 + t159;
+        const double t178 = t177*t96;
+        const double t179 = t152*t155 + t153*t160 + t161;
+        const double t180 = t179*t96;
+        const double t186 = t182*t101 + t102;
+        const double t187 = t186*p_0 - t176*p_1 - t178*p_2 - t180*p_3;
+        const double t191 = t176*p_0 + t186*p_1;
+        const double t192 = t178*p_3 - t180*p_2;
+        const double t193 = t191 + t192;
+        const double t194 = t178*p_0 + t186*p_2;
+        const double t195 = t180*p_1 - t176*p_3;
+        const double t196 = t194 + t195;
+        const double t197 = t180*p_0 + t186*p_3;
+        const double t198 = t176*p_2 - t178*p_1;
+        const double t199 = t197 + t198;
+        const double t200 = t193*t188 + t196*t189 + t199*t190;
+        const double t204 = t193*t127;
+        const double t205 = t196*t127;
+        const double t206 = t199*t127;
+        const double t207 = t204*t201 + t205*t202 + t206*t203;
+        const double t213 = t200*t212;
+        const double t214 = t200*t125 + t207*t134 + t213*t126;
+        const double t215 = t187*t137 + t214*t109;
+        const double t216 = (1.0/(t68));
+        const double t217 = t216*t148;
+        const double t218 = ((t76) ? (0.0) : (1.0));
+        const double t219 = t83*t218;
+        const double t220 = (t219/t87);
+        const double t221 = t84*t220;
+        const double t222 = (t84/t154);
+        const double t223 = t220 - t221*t222;
+        const double t224 = t221*t162 + t223*t163 + t216*t155 + t217*t156;
+        const double t225 = t224*t96;
+        const double t226 = (t85/t154);
+        const double t227 = -t221*t226;
+        const double t228 = t221*t164 + t227*t163 + t217*t158;
+        const double t229 = t228*t96;
+        const double t230 = (t86/t154);
+        const double t231 = -t221*t230;
+        const double t232 = t221*t165 + t231*t163 + t217*t160;
+        const double t233 = t232*t96;
+        const double t234 = t183*t101 + t103;
+        const double t235 = t234*p_0 - t225*p_1 - t229*p_2 - t233*p_3;
+        const double t236 = t225*p_0 + t234*p_1;
+        const double t237 = t229*p_3 - t233*p_2;
+        const double t238 = t236 + t237;
+        const double t239 = t229*p_0 + t234*p_2;
+        const double t240 = t233*p_1 - t225*p_3;
+        const double t241 = t239 + t240;
+        const double t242 = t233*p_0 + t234*p_3;
+        const double t243 = t225*p_2 - t229*p_1;
+        const double t244 = t242 + t243;
+        const double t245 = t238*t188 + t241*t189 + t244*t190;
+        const double t246 = t238*t127;
+        const double t247 = t241*t127;
+        const double t248 = t244*t127;
+        const double t249 = t246*t201 + t247*t202 + t248*t203;
+        const double t250 = t245*t212;
+        const double t251 = t245*t125 + t249*t134 + t250*t126;
+        const double t252 = t235*t137 + t251*t109;
+        const double t253 = t216*t149;
+        const double t254 = ((t85*t219)/t87);
+        const double t255 = -t254*t222;
+        const double t256 = t254*t162 + t255*t163 + t253*t156;
+        const double t257 = t256*t96;
+        const double t258 = (t219/t87) - t254*t226;
+        const double t259 = t254*t164 + t258*t163 + t216*t155 + t253*t158;
+        const double t260 = t259*t96;
+        const double t261 = -t254*t230;
+        const double t262 = t254*t165 + t261*t163 + t253*t160;
+        const double t263 = t262*t96;
+        const double t264 = t184*t101 + t104;
+        const double t265 = t264*p_0 - t257*p_1 - t260*p_2 - t263*p_3;
+        const double t266 = t257*p_0 + t264*p_1;
+        const double t267 = t260*p_3 - t263*p_2;
+        const double t268 = t266 + t267;
+        const double t269 = t260*p_0 + t264*p_2;
+        const double t270 = t263*p_1 - t257*p_3;
+        const double t271 = t269 + t270;
+        const double t272 = t263*p_0 + t264*p_3;
+        const double t273 = t257*p_2 - t260*p_1;
+        const double t274 = t272 + t273;
+        const double t275 = t268*t188 + t271*t189 + t274*t190;
+        const double t276 = t268*t127;
+        const double t277 = t271*t127;
+        const double t278 = t274*t127;
+        const double t279 = t276*t201 + t277*t202 + t278*t203;
+        const double t280 = t275*t212;
+        const double t281 = t275*t125 + t279*t134 + t280*t126;
+        const double t282 = t265*t137 + t281*t109;
+        const double t283 = t216*t150;
+        const double t284 = ((t86*t219)/t87);
+        const double t285 = -t284*t222;
+        const double t286 = t284*t162 + t285*t163 + t283*t156;
+        const double t287 = t286*t96;
+        const double t288 = -t284*t226;
+        const double t289 = t284*t164 + t288*t163 + t283*t158;
+        const double t290 = t289*t96;
+        const double t291 = (t219/t87) - t284*t230;
+        const double t292 = t284*t165 + t291*t163 + t216*t155 + t283*t160;
+        const double t293 = t292*t96;
+        const double t294 = t185*t101 + t105;
+        const double t295 = t294*p_0 - t287*p_1 - t290*p_2 - t293*p_3;
+        const double t296 = t287*p_0 + t294*p_1;
+        const double t297 = t290*p_3 - t293*p_2;
+        const double t298 = t296 + t297;
+        const double t299 = t290*p_0 + t294*p_2;
+        const double t300 = t293*p_1 - t287*p_3;
+        const double t301 = t299 + t300;
+        const double t302 = t293*p_0 + t294*p_3;
+        const double t303 = t287*p_2 - t290*p_1;
+        const double t304 = t302 + t303;
+        const double t305 = t298*t188 + t301*t189 + t304*t190;
+        const double t306 = t298*t127;
+        const double t307 = t301*t127;
+        const double t308 = t304*t127;
+        const double t309 = t306*t201 + t307*t202 + t308*t203;
+        const double t310 = t305*t212;
+        const double t311 = t305*t125 + t309*t134 + t310*t126;
+        const double t312 = t295*t137 + t311*t109;
+        const double t313 = t207*t135 + t213*t128;
+        const double t314 = t193*t133 + t112*t313;
+        const double t315 = t187*t139 + t314*t109;
+        const double t316 = t249*t135 + t250*t128;
+        const double t317 = t238*t133 + t112*t316;
+        const double t318 = t235*t139 + t317*t109;
+        const double t319 = t279*t135 + t280*t128;
+        const double t320 = t268*t133 + t112*t319;
+        const double t321 = t265*t139 + t320*t109;
+        const double t322 = t309*t135 + t310*t128;
+        const double t323 = t298*t133 + t112*t322;
+        const double t324 = t295*t139 + t323*t109;
+        const double t325 = t196*t133 + t115*t313;
+        const double t326 = t187*t141 + t325*t109;
+        const double t327 = t241*t133 + t115*t316;
+        const double t328 = t235*t141 + t327*t109;
+        const double t329 = t271*t133 + t115*t319;
+        const double t330 = t265*t141 + t329*t109;
+        const double t331 = t301*t133 + t115*t322;
+        const double t332 = t295*t141 + t331*t109;
+        const double t333 = t199*t133 + t118*t313;
+        const double t334 = t187*t143 + t333*t109;
+        const double t335 = t244*t133 + t118*t316;
+        const double t336 = t235*t143 + t335*t109;
+        const double t337 = t274*t133 + t118*t319;
+        const double t338 = t265*t143 + t337*t109;
+        const double t339 = t304*t133 + t118*t322;
+        const double t340 = t295*t143 + t339*t109;
+        d_q[0] = t215*t144;
+        d_q[1] = t252*t144;
+        d_q[2] = t282*t144;
+        d_q[3] = t312*t144;
+        d_q[4] = t315*t144;
+        d_q[5] = t318*t144;
+        d_q[6] = t321*t144;
+        d_q[7] = t324*t144;
+        d_q[8] = t326*t144;
+        d_q[9] = t328*t144;
+        d_q[10] = t330*t144;
+        d_q[11] = t332*t144;
+        d_q[12] = t334*t144;
+        d_q[13] = t336*t144;
+        d_q[14] = t338*t144;
+        d_q[15] = t340*t144;
     }
     if (d_p != NULL) {
-        const double t300 = t4*t147 + t5*t148 + t6*t149;
-        const double t301 = t4*t82;
-        const double t302 = t5*t82;
-        const double t303 = t6*t82;
-        const double t304 = t301*t160 + t302*t161 + t303*t162;
-        const double t305 = t300*t171;
-        const double t306 = t300*t80 + t304*t144 + t305*t81;
-        const double t307 = t33*t52 + t306*t36;
-        const double t308 = -t4;
-        const double t309 = -t5;
-        const double t310 = t6*t148 + t33*t147 + t309*t149;
-        const double t311 = t33*t82;
-        const double t312 = t309*t82;
-        const double t313 = t312*t162 + t311*t160 + t303*t161;
-        const double t314 = t310*t171;
-        const double t315 = t310*t80 + t313*t144 + t314*t81;
-        const double t316 = t308*t52 + t315*t36;
-        const double t317 = -t6;
-        const double t318 = t4*t149 + t33*t148 + t317*t147;
-        const double t319 = t317*t82;
-        const double t320 = t319*t160 + t301*t162 + t311*t161;
-        const double t321 = t318*t171;
-        const double t322 = t318*t80 + t320*t144 + t321*t81;
-        const double t323 = t309*t52 + t322*t36;
-        const double t324 = t5*t147 + t33*t149 + t308*t148;
-        const double t325 = t308*t82;
-        const double t326 = t325*t161 + t311*t162 + t302*t160;
-        const double t327 = t324*t171;
-        const double t328 = t324*t80 + t326*t144 + t327*t81;
-        const double t329 = t317*t52 + t328*t36;
-        const double t330 = t4*t49;
-        const double t331 = t304*t145 + t305*t83;
-        const double t332 = t39*t331 + t330;
-        const double t333 = t33*t54 + t332*t36;
-        const double t334 = t33*t49;
-        const double t335 = t313*t145 + t314*t83;
-        const double t336 = t39*t335 + t334;
-        const double t337 = t308*t54 + t336*t36;
-        const double t338 = t320*t145 + t321*t83;
-        const double t339 = t317*t49 + t39*t338;
-        const double t340 = t309*t54 + t339*t36;
-        const double t341 = t5*t49;
-        const double t342 = t326*t145 + t327*t83;
-        const double t343 = t39*t342 + t341;
-        const double t344 = t317*t54 + t343*t36;
-        const double t345 = t42*t331 + t341;
-        const double t346 = t33*t56 + t345*t36;
-        const double t347 = t6*t49;
-        const double t348 = t42*t335 + t347;
-        const double t349 = t308*t56 + t348*t36;
-        const double t350 = t42*t338 + t334;
-        const double t351 = t309*t56 + t350*t36;
-        const double t352 = t308*t49 + t42*t342;
-        const double t353 = t317*t56 + t352*t36;
-        const double t354 = t45*t331 + t347;
-        const double t355 = t33*t58 + t354*t36;
-        const double t356 = t309*t49 + t45*t335;
-        const double t357 = t308*t58 + t356*t36;
-        const double t358 = t45*t338 + t330;
-        const double t359 = t309*t58 + t358*t36;
-        const double t360 = t45*t342 + t334;
-        const double t361 = t317*t58 + t360*t36;
-        d_p[0] = t307;
-        d_p[1] = t316;
-        d_p[2] = t323;
-        d_p[3] = t329;
-        d_p[4] = t333;
-        d_p[5] = t337;
-        d_p[6] = t340;
-        d_p[7] = t344;
-        d_p[8] = t346;
-        d_p[9] = t349;
-        d_p[10] = t351;
-        d_p[11] = t353;
-        d_p[12] = t355;
-        d_p[13] = t357;
-        d_p[14] = t359;
-        d_p[15] = t361;
+        const double t341 = t93*t188 + t94*t189 + t95*t190;
+        const double t342 = t93*t127;
+        const double t343 = t94*t127;
+        const double t344 = t95*t127;
+        const double t345 = t342*t201 + t343*t202 + t344*t203;
+        const double t346 = t341*t212;
+        const double t347 = t341*t125 + t345*t134 + t346*t126;
+        const double t348 = t100*t137 + t347*t109;
+        const double t349 = -t93;
+        const double t350 = -t94;
+        const double t351 = t95*t189 + t100*t188 + t350*t190;
+        const double t352 = t100*t127;
+        const double t353 = t350*t127;
+        const double t354 = t353*t203 + t352*t201 + t344*t202;
+        const double t355 = t351*t212;
+        const double t356 = t351*t125 + t354*t134 + t355*t126;
+        const double t357 = t349*t137 + t356*t109;
+        const double t358 = -t95;
+        const double t359 = t93*t190 + t100*t189 + t358*t188;
+        const double t360 = t358*t127;
+        const double t361 = t360*t201 + t342*t203 + t352*t202;
+        const double t362 = t359*t212;
+        const double t363 = t359*t125 + t361*t134 + t362*t126;
+        const double t364 = t350*t137 + t363*t109;
+        const double t365 = t94*t188 + t100*t190 + t349*t189;
+        const double t366 = t349*t127;
+        const double t367 = t366*t202 + t352*t203 + t343*t201;
+        const double t368 = t365*t212;
+        const double t369 = t365*t125 + t367*t134 + t368*t126;
+        const double t370 = t358*t137 + t369*t109;
+        const double t371 = t93*t133;
+        const double t372 = t345*t135 + t346*t128;
+        const double t373 = t112*t372 + t371;
+        const double t374 = t100*t139 + t373*t109;
+        const double t375 = t100*t133;
+        const double t376 = t354*t135 + t355*t128;
+        const double t377 = t112*t376 + t375;
+        const double t378 = t349*t139 + t377*t109;
+        const double t379 = t361*t135 + t362*t128;
+        const double t380 = t358*t133 + t112*t379;
+        const double t381 = t350*t139 + t380*t109;
+        const double t382 = t94*t133;
+        const double t383 = t367*t135 + t368*t128;
+        const double t384 = t112*t383 + t382;
+        const double t385 = t358*t139 + t384*t109;
+        const double t386 = t115*t372 + t382;
+        const double t387 = t100*t141 + t386*t109;
+        const double t388 = t95*t133;
+        const double t389 = t115*t376 + t388;
+        const double t390 = t349*t141 + t389*t109;
+        const double t391 = t115*t379 + t375;
+        const double t392 = t350*t141 + t391*t109;
+        const double t393 = t349*t133 + t115*t383;
+        const double t394 = t358*t141 + t393*t109;
+        const double t395 = t118*t372 + t388;
+        const double t396 = t100*t143 + t395*t109;
+        const double t397 = t350*t133 + t118*t376;
+        const double t398 = t349*t143 + t397*t109;
+        const double t399 = t118*t379 + t371;
+        const double t400 = t350*t143 + t399*t109;
+        const double t401 = t118*t383 + t375;
+        const double t402 = t358*t143 + t401*t109;
+        d_p[0] = t348*t144;
+        d_p[1] = t357*t144;
+        d_p[2] = t364*t144;
+        d_p[3] = t370*t144;
+        d_p[4] = t374*t144;
+        d_p[5] = t378*t144;
+        d_p[6] = t381*t144;
+        d_p[7] = t385*t144;
+        d_p[8] = t387*t144;
+        d_p[9] = t390*t144;
+        d_p[10] = t392*t144;
+        d_p[11] = t394*t144;
+        d_p[12] = t396*t144;
+        d_p[13] = t398*t144;
+        d_p[14] = t400*t144;
+        d_p[15] = t402*t144;
     }
-    out[0] = t52;
-    out[1] = t54;
-    out[2] = t56;
-    out[3] = t58;
+    out[0] = t7;
+    out[1] = t8;
+    out[2] = t9;
+    out[3] = t10;
 }
 
 /* spec entry: slerp, full range (values and optional Jacobians); 1758 operations */
@@ -6834,7 +6972,7 @@ static void qs__distance_inner_full(const double q[4], const double p[4], double
     *out = t52;
 }
 
-/* spec entry: to_axis_angle, full range (values and optional Jacobians); 115 operations */
+/* spec entry: to_axis_angle, full range (values and optional Jacobians); 146 operations */
 static void qs__to_axis_angle_full(const double q[4], double axis[3], double *angle, double *d_q)
 {
     const double q_0 = q[0];
@@ -6843,143 +6981,159 @@ static void qs__to_axis_angle_full(const double q[4], double axis[3], double *an
     const double q_3 = q[3];
     if (d_q == NULL) {
         const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-        const double t1 = t0*q_1;
-        const int t2 = (t1 == 0.0);
-        const double t3 = t0*q_2;
-        const int t4 = (t3 == 0.0);
-        const double t5 = t0*q_3;
-        const int t6 = (t5 == 0.0);
-        const int t7 = (t2 && t4 && t6);
-        double t8, t9, t10, t11;
+        const double t1 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t0) : (q_0));
+        const double t2 = t1*q_1;
+        const int t3 = (t2 == 0.0);
+        const double t4 = t1*q_2;
+        const int t5 = (t4 == 0.0);
+        const double t6 = t1*q_3;
+        const int t7 = (t6 == 0.0);
+        const int t8 = (t3 && t5 && t7);
+        double t9, t10, t11, t12;
         /* angle 0: axis x by convention */
-        if (t7) {
-            t8 = 1.0;
-            t9 = 0.0;
+        if (t8) {
+            t9 = 1.0;
             t10 = 0.0;
             t11 = 0.0;
+            t12 = 0.0;
         } else {
-            const double t12 = fabs(t1);
-            const double t13 = fabs(t3);
-            const double t14 = fabs(t5);
-            double t15;
-            if (((t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!((t1 == 0.0) && (t3 == 0.0) && (t5 == 0.0))))) {
-                t15 = 8.139666055761541e+236;
+            const double t13 = fabs(t2);
+            const double t14 = fabs(t4);
+            const double t15 = fabs(t6);
+            double t16;
+            if (((t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!((t2 == 0.0) && (t4 == 0.0) && (t6 == 0.0))))) {
+                t16 = 8.139666055761541e+236;
             } else {
-                t15 = ((((t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                t16 = ((((t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t16 = t1*t15;
-            const double t17 = t3*t15;
-            const double t18 = t5*t15;
-            const double t19 = hypot(hypot(t16, t17), t18);
-            t8 = (t16/t19);
-            t9 = (t17/t19);
-            t10 = (t18/t19);
-            const double t20 = fabs(q_0);
-            double t21;
-            if (((t20 < 3.054936363499605e-151) && (t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!(t2 && t4 && t6 && (q_0 == 0.0))))) {
-                t21 = 8.139666055761541e+236;
+            const double t17 = t2*t16;
+            const double t18 = t4*t16;
+            const double t19 = t6*t16;
+            const double t20 = hypot(hypot(t17, t18), t19);
+            t9 = (t17/t20);
+            t10 = (t18/t20);
+            t11 = (t19/t20);
+            const double t21 = fabs(q_0);
+            double t22;
+            if (((t21 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+                t22 = 8.139666055761541e+236;
             } else {
-                t21 = ((((t20 > 3.273390607896142e+150) || (t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                t22 = ((((t21 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t22 = (t21/t15);
-            t11 = 2.0*atan2(t19*t22, t21*t0*q_0);
+            const double t23 = (t22/t16);
+            t12 = 2.0*atan2(t20*t23, t22*t0*q_0);
         }
-        axis[0] = t8;
-        axis[1] = t9;
-        axis[2] = t10;
-        *angle = t11;
+        axis[0] = t9;
+        axis[1] = t10;
+        axis[2] = t11;
+        *angle = t12;
         return;
     }
     const double t0 = (((q_0 < 0.0)) ? (-1.0) : (1.0));
-    const double t1 = t0*q_1;
-    const int t2 = (t1 == 0.0);
-    const double t3 = t0*q_2;
-    const int t4 = (t3 == 0.0);
-    const double t5 = t0*q_3;
-    const int t6 = (t5 == 0.0);
-    const int t7 = (t2 && t4 && t6);
-    const double t23 = ((t7) ? (1.0) : (t1));
-    const double t12 = fabs(t23);
-    const double t24 = ((t7) ? (0.0) : (t3));
+    const double t1 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t0) : (q_0));
+    const double t2 = t1*q_1;
+    const int t3 = (t2 == 0.0);
+    const double t4 = t1*q_2;
+    const int t5 = (t4 == 0.0);
+    const double t6 = t1*q_3;
+    const int t7 = (t6 == 0.0);
+    const int t8 = (t3 && t5 && t7);
+    const double t24 = ((t8) ? (1.0) : (t2));
     const double t13 = fabs(t24);
-    const double t25 = ((t7) ? (0.0) : (t5));
+    const double t25 = ((t8) ? (0.0) : (t4));
     const double t14 = fabs(t25);
-    double t15;
-    if (((t12 < 3.054936363499605e-151) && (t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (!((t23 == 0.0) && (t24 == 0.0) && (t25 == 0.0))))) {
-        t15 = 8.139666055761541e+236;
+    const double t26 = ((t8) ? (0.0) : (t6));
+    const double t15 = fabs(t26);
+    double t16;
+    if (((t13 < 3.054936363499605e-151) && (t14 < 3.054936363499605e-151) && (t15 < 3.054936363499605e-151) && (!((t24 == 0.0) && (t25 == 0.0) && (t26 == 0.0))))) {
+        t16 = 8.139666055761541e+236;
     } else {
-        t15 = ((((t12 > 3.273390607896142e+150) || (t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t16 = ((((t13 > 3.273390607896142e+150) || (t14 > 3.273390607896142e+150) || (t15 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t16 = t23*t15;
-    const double t17 = t24*t15;
-    const double t18 = t25*t15;
-    const double t19 = hypot(hypot(t16, t17), t18);
-    double t8, t9, t10, t11, t26, t27, t28, t29, t30, t31;
+    const double t17 = t24*t16;
+    const double t18 = t25*t16;
+    const double t19 = t26*t16;
+    const double t20 = hypot(hypot(t17, t18), t19);
+    double t9, t10, t11, t12, t27, t28, t29, t30, t31, t32;
     /* angle 0: axis x by convention */
-    if (t7) {
-        t8 = 1.0;
-        t9 = 0.0;
+    if (t8) {
+        t9 = 1.0;
         t10 = 0.0;
         t11 = 0.0;
-        t26 = 0.0;
+        t12 = 0.0;
         t27 = 0.0;
         t28 = 0.0;
         t29 = 0.0;
         t30 = 0.0;
         t31 = 0.0;
+        t32 = 0.0;
     } else {
-        t8 = (t16/t19);
-        t9 = (t17/t19);
-        t10 = (t18/t19);
-        const double t32 = fabs(t1);
-        const double t33 = fabs(t3);
-        const double t34 = fabs(t5);
-        const double t20 = fabs(q_0);
-        double t21;
-        if (((t34 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (t33 < 3.054936363499605e-151) && (!(t2 && t4 && t6 && (q_0 == 0.0))))) {
-            t21 = 8.139666055761541e+236;
+        t9 = (t17/t20);
+        t10 = (t18/t20);
+        t11 = (t19/t20);
+        const double t33 = fabs(t2);
+        const double t34 = fabs(t4);
+        const double t35 = fabs(t6);
+        const double t21 = fabs(q_0);
+        double t22;
+        if (((t34 < 3.054936363499605e-151) && (t35 < 3.054936363499605e-151) && (t21 < 3.054936363499605e-151) && (t33 < 3.054936363499605e-151) && (!(t3 && t5 && t7 && (q_0 == 0.0))))) {
+            t22 = 8.139666055761541e+236;
         } else {
-            t21 = ((((t34 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150) || (t33 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+            t22 = ((((t34 > 3.273390607896142e+150) || (t35 > 3.273390607896142e+150) || (t21 > 3.273390607896142e+150) || (t33 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
-        const double t22 = (t21/t15);
-        t11 = 2.0*atan2(t19*t22, t21*t0*q_0);
-        const double t35 = (t19*t19);
-        t26 = ((-t16)/t35);
-        t27 = (1.0/(t19));
-        t28 = ((-t17)/t35);
-        t29 = ((-t18)/t35);
-        const double t36 = ((2.0*t21*t22*t0)/((t21*t21)*(q_0*q_0) + (t22*t22)*t35));
-        t30 = -t19*t36;
-        t31 = t36*q_0;
+        const double t23 = (t22/t16);
+        t12 = 2.0*atan2(t20*t23, t22*t0*q_0);
+        const double t36 = (t20*t20);
+        t27 = ((-t17)/t36);
+        t28 = (1.0/(t20));
+        t29 = ((-t18)/t36);
+        t30 = ((-t19)/t36);
+        const double t37 = ((2.0*t22*t23*t0)/((t22*t22)*(q_0*q_0) + (t23*t23)*t36));
+        t31 = t37*q_0;
+        t32 = -t20*t37;
     }
-    const double t37 = ((t7) ? (0.0) : (1.0));
-    const double t38 = t0*t37;
-    const double t39 = t38*t15;
-    const double t40 = ((t16*t39)/t19);
-    const double t41 = t38*t15;
-    const double t42 = ((t17*t41)/t19);
-    const double t43 = t38*t15;
-    const double t44 = ((t18*t43)/t19);
-    d_q[0] = 0.0;
-    d_q[1] = t40*t26 + t39*t27;
-    d_q[2] = t42*t26;
-    d_q[3] = t44*t26;
-    d_q[4] = 0.0;
-    d_q[5] = t40*t28;
-    d_q[6] = t42*t28 + t41*t27;
-    d_q[7] = t44*t28;
-    d_q[8] = 0.0;
-    d_q[9] = t40*t29;
-    d_q[10] = t42*t29;
-    d_q[11] = t44*t29 + t43*t27;
-    d_q[12] = t30;
-    d_q[13] = t40*t31;
-    d_q[14] = t42*t31;
-    d_q[15] = t44*t31;
-    axis[0] = t8;
-    axis[1] = t9;
-    axis[2] = t10;
-    *angle = t11;
+    const double t38 = ((t8) ? (0.0) : (1.0));
+    const double t39 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (0.0) : (1.0));
+    const double t40 = t39*q_1;
+    const double t41 = t40*t38;
+    const double t42 = t41*t16;
+    const double t43 = (t17/t20);
+    const double t44 = (t18/t20);
+    const double t45 = (t19/t20);
+    const double t46 = t39*q_2;
+    const double t47 = t46*t38;
+    const double t48 = t47*t16;
+    const double t49 = t39*q_3;
+    const double t50 = t49*t38;
+    const double t51 = t50*t16;
+    const double t52 = t42*t43 + t48*t44 + t51*t45;
+    const double t53 = t1*t38;
+    const double t54 = t53*t16;
+    const double t55 = t54*t43;
+    const double t56 = t53*t16;
+    const double t57 = t56*t44;
+    const double t58 = t53*t16;
+    const double t59 = t58*t45;
+    d_q[0] = t52*t27 + t42*t28;
+    d_q[1] = t55*t27 + t54*t28;
+    d_q[2] = t57*t27;
+    d_q[3] = t59*t27;
+    d_q[4] = t52*t29 + t48*t28;
+    d_q[5] = t55*t29;
+    d_q[6] = t57*t29 + t56*t28;
+    d_q[7] = t59*t29;
+    d_q[8] = t52*t30 + t51*t28;
+    d_q[9] = t55*t30;
+    d_q[10] = t57*t30;
+    d_q[11] = t59*t30 + t58*t28;
+    d_q[12] = t52*t31 + t32;
+    d_q[13] = t55*t31;
+    d_q[14] = t57*t31;
+    d_q[15] = t59*t31;
+    axis[0] = t9;
+    axis[1] = t10;
+    axis[2] = t11;
+    *angle = t12;
 }
 
 /* spec entry: from_rotvec, full range (values and optional Jacobians); 147 operations */
@@ -7105,7 +7259,7 @@ static void qs__from_rotvec_full(const double r[3], double out[4], double *d_r)
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec, full range (values and optional Jacobians); 289 operations */
+/* spec entry: to_rotvec, full range (values and optional Jacobians); 293 operations */
 static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -7140,30 +7294,39 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
                 t7 = 0.0;
                 t8 = 0.0;
             } else {
-                const int t18 = (t14 && t15 && t16);
-                const double t19 = ((t18) ? (0.0) : (t3));
-                const double t20 = fabs(t19);
-                const double t21 = ((t18) ? (0.0) : (t4));
-                const double t22 = fabs(t21);
-                const double t23 = ((t18) ? (1.0) : (t2));
-                const double t24 = fabs(t23);
-                double t25;
-                if (((t24 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t19 == 0.0) && (t21 == 0.0) && (t23 == 0.0))))) {
-                    t25 = 8.139666055761541e+236;
+                const int t18 = (!(t14 && t15 && t16));
+                const int t19 = (t18 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t19) {
+                    const int t20 = (!t18);
+                    const double t21 = ((t20) ? (0.0) : (t3));
+                    const double t22 = fabs(t21);
+                    const double t23 = ((t20) ? (0.0) : (t4));
+                    const double t24 = fabs(t23);
+                    const double t25 = ((t20) ? (1.0) : (t2));
+                    const double t26 = fabs(t25);
+                    double t27;
+                    if (((t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t21 == 0.0) && (t23 == 0.0) && (t25 == 0.0))))) {
+                        t27 = 8.139666055761541e+236;
+                    } else {
+                        t27 = ((((t24 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    }
+                    const double t28 = t27*t25;
+                    const double t29 = t21*t27;
+                    const double t30 = t23*t27;
+                    const double t31 = hypot(hypot(t28, t29), t30);
+                    const double t32 = atan2((t31/t27), t1);
+                    const double t33 = (t28/t31);
+                    t6 = t33*t32;
+                    const double t34 = (t29/t31);
+                    t7 = t34*t32;
+                    const double t35 = (t30/t31);
+                    t8 = t35*t32;
                 } else {
-                    t25 = ((((t24 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const double t26 = t25*t23;
-                const double t27 = t19*t25;
-                const double t28 = t21*t25;
-                const double t29 = hypot(hypot(t26, t27), t28);
-                const double t30 = atan2((t29/t25), t1);
-                const double t31 = (t26/t29);
-                t6 = t31*t30;
-                const double t32 = (t27/t29);
-                t7 = t32*t30;
-                const double t33 = (t28/t29);
-                t8 = t33*t30;
             }
         }
         out[0] = 2.0*t6;
@@ -7177,64 +7340,65 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
     const double t3 = t0*q_2;
     const double t4 = t0*q_3;
     const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t34 = (!t5);
-    const double t35 = ((t34) ? (1.0) : (t1));
-    const double t9 = (t2/t35);
-    const double t10 = (t3/t35);
-    const double t11 = (t4/t35);
+    const int t36 = (!t5);
+    const double t37 = ((t36) ? (1.0) : (t1));
+    const double t9 = (t2/t37);
+    const double t10 = (t3/t37);
+    const double t11 = (t4/t37);
     const int t14 = (t2 == 0.0);
     const int t15 = (t3 == 0.0);
     const int t16 = (t4 == 0.0);
-    const int t18 = (!(t34 && (!(t14 && t15 && t16))));
-    const double t19 = ((t18) ? (0.0) : (t3));
-    const double t20 = fabs(t19);
-    const double t21 = ((t18) ? (0.0) : (t4));
+    const int t18 = (!(t14 && t15 && t16));
+    const int t20 = (!(t36 && t18));
+    const double t21 = ((t20) ? (0.0) : (t3));
     const double t22 = fabs(t21);
-    const double t23 = ((t18) ? (1.0) : (t2));
+    const double t23 = ((t20) ? (0.0) : (t4));
     const double t24 = fabs(t23);
-    double t25;
-    if (((t24 < 3.054936363499605e-151) && (t20 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t19 == 0.0) && (t21 == 0.0) && (t23 == 0.0))))) {
-        t25 = 8.139666055761541e+236;
+    const double t25 = ((t20) ? (1.0) : (t2));
+    const double t26 = fabs(t25);
+    double t27;
+    if (((t24 < 3.054936363499605e-151) && (t26 < 3.054936363499605e-151) && (t22 < 3.054936363499605e-151) && (!((t21 == 0.0) && (t23 == 0.0) && (t25 == 0.0))))) {
+        t27 = 8.139666055761541e+236;
     } else {
-        t25 = ((((t24 > 3.273390607896142e+150) || (t20 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t27 = ((((t24 > 3.273390607896142e+150) || (t26 > 3.273390607896142e+150) || (t22 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t26 = t25*t23;
-    const double t27 = t19*t25;
-    const double t28 = t21*t25;
-    const double t29 = hypot(hypot(t26, t27), t28);
-    const double t36 = ((t34) ? (0.0) : (t0));
-    const double t37 = (t36/t35/t35);
-    const double t38 = -t2*t37;
-    const double t39 = 2.0*t9;
-    const double t40 = 2.0*t10;
-    const double t41 = 2.0*t11;
-    const double t42 = -t3*t37;
-    const double t43 = -t4*t37;
-    const double t44 = t38*t39 + t42*t40 + t43*t41;
-    const double t45 = (t29*t29);
-    double t6, t7, t8, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56;
+    const double t28 = t27*t25;
+    const double t29 = t21*t27;
+    const double t30 = t23*t27;
+    const double t31 = hypot(hypot(t28, t29), t30);
+    const double t38 = ((t36) ? (0.0) : (t0));
+    const double t39 = (t38/t37/t37);
+    const double t40 = -t2*t39;
+    const double t41 = 2.0*t9;
+    const double t42 = 2.0*t10;
+    const double t43 = 2.0*t11;
+    const double t44 = -t3*t39;
+    const double t45 = -t4*t39;
+    const double t46 = t40*t41 + t44*t42 + t45*t43;
+    const double t47 = (t31*t31);
+    double t6, t7, t8, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t46 = t13;
-        const double t57 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t58 = t12*(0.09090909090909091 - t57);
-        const double t59 = t12*(0.1111111111111111 - t58);
-        const double t60 = t12*(0.14285714285714285 - t59);
-        const double t61 = t12*(0.2 - t60) - t12*(t60 - t12*(t59 - t12*(t58 - t12*(t57 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t47 = t9*t61;
-        t48 = 0.0;
-        t49 = 0.0;
+        t48 = t13;
+        const double t59 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
+        const double t60 = t12*(0.09090909090909091 - t59);
+        const double t61 = t12*(0.1111111111111111 - t60);
+        const double t62 = t12*(0.14285714285714285 - t61);
+        const double t63 = t12*(0.2 - t62) - t12*(t62 - t12*(t61 - t12*(t60 - t12*(t59 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t49 = t9*t63;
         t50 = 0.0;
-        t51 = t10*t61;
+        t51 = 0.0;
         t52 = 0.0;
-        t53 = 0.0;
-        t54 = t11*t61;
+        t53 = t10*t63;
+        t54 = 0.0;
         t55 = 0.0;
-        t56 = 0.0;
+        t56 = t11*t63;
+        t57 = 0.0;
+        t58 = 0.0;
     } else {
         const int t17 = (t14 && t15 && t16 && (t1 >= 0.0));
         /* v = 0: log of a real */
@@ -7242,90 +7406,105 @@ static void qs__to_rotvec_full(const double q[4], double out[3], double *d_q)
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
-            t48 = 0.0;
-            t49 = 0.0;
             t50 = 0.0;
+            t51 = 0.0;
             t52 = 0.0;
-            t53 = 0.0;
+            t54 = 0.0;
             t55 = 0.0;
-            t56 = 0.0;
+            t57 = 0.0;
+            t58 = 0.0;
         } else {
-            const double t30 = atan2((t29/t25), t1);
-            const double t31 = (t26/t29);
-            t6 = t31*t30;
-            const double t32 = (t27/t29);
-            t7 = t32*t30;
-            const double t33 = (t28/t29);
-            t8 = t33*t30;
-            const double t62 = (t0/t25/((t0*t0)*(q_0*q_0) + (t45/t25/t25)));
-            const double t63 = t31*t62;
-            t48 = -t29*t63;
-            t49 = t63*q_0;
-            t50 = t30;
-            const double t64 = t32*t62;
-            t52 = -t29*t64;
-            t53 = t64*q_0;
-            const double t65 = t33*t62;
-            t55 = -t29*t65;
-            t56 = t65*q_0;
+            const int t19 = (t18 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t19) {
+                const double t32 = atan2((t31/t27), t1);
+                const double t33 = (t28/t31);
+                t6 = t33*t32;
+                const double t34 = (t29/t31);
+                t7 = t34*t32;
+                const double t35 = (t30/t31);
+                t8 = t35*t32;
+                const double t64 = (t0/t27/((t0*t0)*(q_0*q_0) + (t47/t27/t27)));
+                const double t65 = t33*t64;
+                t50 = -t31*t65;
+                t51 = t65*q_0;
+                t52 = t32;
+                const double t66 = t34*t64;
+                t54 = -t31*t66;
+                t55 = t66*q_0;
+                const double t67 = t35*t64;
+                t57 = -t31*t67;
+                t58 = t67*q_0;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t50 = t0;
+                t51 = 0.0;
+                t52 = 0.0;
+                t54 = t0;
+                t55 = 0.0;
+                t57 = t0;
+                t58 = 0.0;
+            }
         }
-        t46 = 0.0;
-        t47 = 0.0;
-        t51 = 0.0;
-        t54 = 0.0;
+        t48 = 0.0;
+        t49 = 0.0;
+        t53 = 0.0;
+        t56 = 0.0;
     }
-    const double t66 = t38*t46 + t44*t47 + t48;
-    const double t67 = (t0/t35);
-    const double t68 = t67*t39;
-    const double t69 = ((t18) ? (0.0) : (1.0));
-    const double t70 = t0*t69;
-    const double t71 = t25*t70;
-    const double t72 = ((t26*t71)/t29);
-    const double t73 = (t26/t45);
-    const double t74 = (t71/t29) - t72*t73;
-    const double t75 = t72*t49 + t74*t50 + t68*t47 + t67*t46;
-    const double t76 = t67*t40;
-    const double t77 = ((t71*t27)/t29);
-    const double t78 = -t77*t73;
-    const double t79 = t77*t49 + t78*t50 + t76*t47;
-    const double t80 = t67*t41;
-    const double t81 = ((t71*t28)/t29);
-    const double t82 = -t81*t73;
-    const double t83 = t81*t49 + t82*t50 + t80*t47;
-    const double t84 = t42*t46 + t44*t51 + t52;
-    const double t85 = (t27/t45);
-    const double t86 = -t72*t85;
-    const double t87 = t72*t53 + t86*t50 + t68*t51;
-    const double t88 = (t71/t29) - t77*t85;
-    const double t89 = t77*t53 + t88*t50 + t76*t51 + t67*t46;
-    const double t90 = -t81*t85;
-    const double t91 = t81*t53 + t90*t50 + t80*t51;
-    const double t92 = t43*t46 + t44*t54 + t55;
-    const double t93 = (t28/t45);
-    const double t94 = -t72*t93;
-    const double t95 = t72*t56 + t94*t50 + t68*t54;
-    const double t96 = -t77*t93;
-    const double t97 = t77*t56 + t96*t50 + t76*t54;
-    const double t98 = (t71/t29) - t81*t93;
-    const double t99 = t81*t56 + t98*t50 + t80*t54 + t67*t46;
-    d_q[0] = 2.0*t66;
-    d_q[1] = 2.0*t75;
-    d_q[2] = 2.0*t79;
-    d_q[3] = 2.0*t83;
-    d_q[4] = 2.0*t84;
-    d_q[5] = 2.0*t87;
-    d_q[6] = 2.0*t89;
-    d_q[7] = 2.0*t91;
-    d_q[8] = 2.0*t92;
-    d_q[9] = 2.0*t95;
-    d_q[10] = 2.0*t97;
-    d_q[11] = 2.0*t99;
+    const double t68 = t40*t48 + t46*t49 + t50;
+    const double t69 = (t0/t37);
+    const double t70 = t69*t41;
+    const double t71 = ((t20) ? (0.0) : (1.0));
+    const double t72 = t0*t71;
+    const double t73 = t27*t72;
+    const double t74 = ((t28*t73)/t31);
+    const double t75 = (t28/t47);
+    const double t76 = (t73/t31) - t74*t75;
+    const double t77 = t74*t51 + t76*t52 + t70*t49 + t69*t48;
+    const double t78 = t69*t42;
+    const double t79 = ((t73*t29)/t31);
+    const double t80 = -t79*t75;
+    const double t81 = t79*t51 + t80*t52 + t78*t49;
+    const double t82 = t69*t43;
+    const double t83 = ((t73*t30)/t31);
+    const double t84 = -t83*t75;
+    const double t85 = t83*t51 + t84*t52 + t82*t49;
+    const double t86 = t44*t48 + t46*t53 + t54;
+    const double t87 = (t29/t47);
+    const double t88 = -t74*t87;
+    const double t89 = t74*t55 + t88*t52 + t70*t53;
+    const double t90 = (t73/t31) - t79*t87;
+    const double t91 = t79*t55 + t90*t52 + t78*t53 + t69*t48;
+    const double t92 = -t83*t87;
+    const double t93 = t83*t55 + t92*t52 + t82*t53;
+    const double t94 = t45*t48 + t46*t56 + t57;
+    const double t95 = (t30/t47);
+    const double t96 = -t74*t95;
+    const double t97 = t74*t58 + t96*t52 + t70*t56;
+    const double t98 = -t79*t95;
+    const double t99 = t79*t58 + t98*t52 + t78*t56;
+    const double t100 = (t73/t31) - t83*t95;
+    const double t101 = t83*t58 + t100*t52 + t82*t56 + t69*t48;
+    d_q[0] = 2.0*t68;
+    d_q[1] = 2.0*t77;
+    d_q[2] = 2.0*t81;
+    d_q[3] = 2.0*t85;
+    d_q[4] = 2.0*t86;
+    d_q[5] = 2.0*t89;
+    d_q[6] = 2.0*t91;
+    d_q[7] = 2.0*t93;
+    d_q[8] = 2.0*t94;
+    d_q[9] = 2.0*t97;
+    d_q[10] = 2.0*t99;
+    d_q[11] = 2.0*t101;
     out[0] = 2.0*t6;
     out[1] = 2.0*t7;
     out[2] = 2.0*t8;
 }
 
-/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 812 operations */
+/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 822 operations */
 static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -7374,30 +7553,39 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
                 t17 = 0.0;
                 t18 = 0.0;
             } else {
-                const int t28 = (t24 && t25 && t26);
-                const double t29 = ((t28) ? (1.0) : (t6));
-                const double t30 = fabs(t29);
-                const double t31 = ((t28) ? (0.0) : (t10));
-                const double t32 = fabs(t31);
-                const double t33 = ((t28) ? (0.0) : (t14));
-                const double t34 = fabs(t33);
-                double t35;
-                if (((t34 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t29 == 0.0) && (t31 == 0.0) && (t33 == 0.0))))) {
-                    t35 = 8.139666055761541e+236;
+                const int t28 = (!(t24 && t25 && t26));
+                const int t29 = (t28 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t29) {
+                    const int t30 = (!t28);
+                    const double t31 = ((t30) ? (1.0) : (t6));
+                    const double t32 = fabs(t31);
+                    const double t33 = ((t30) ? (0.0) : (t10));
+                    const double t34 = fabs(t33);
+                    const double t35 = ((t30) ? (0.0) : (t14));
+                    const double t36 = fabs(t35);
+                    double t37;
+                    if (((t34 < 3.054936363499605e-151) && (t36 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t31 == 0.0) && (t33 == 0.0) && (t35 == 0.0))))) {
+                        t37 = 8.139666055761541e+236;
+                    } else {
+                        t37 = ((((t34 > 3.273390607896142e+150) || (t36 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    }
+                    const double t38 = t31*t37;
+                    const double t39 = t33*t37;
+                    const double t40 = t35*t37;
+                    const double t41 = hypot(hypot(t38, t39), t40);
+                    const double t42 = atan2((t41/t37), t2);
+                    const double t43 = (t38/t41);
+                    t16 = t43*t42;
+                    const double t44 = (t39/t41);
+                    t17 = t44*t42;
+                    const double t45 = (t40/t41);
+                    t18 = t45*t42;
                 } else {
-                    t35 = ((((t34 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const double t36 = t29*t35;
-                const double t37 = t31*t35;
-                const double t38 = t33*t35;
-                const double t39 = hypot(hypot(t36, t37), t38);
-                const double t40 = atan2((t39/t35), t2);
-                const double t41 = (t36/t39);
-                t16 = t41*t40;
-                const double t42 = (t37/t39);
-                t17 = t42*t40;
-                const double t43 = (t38/t39);
-                t18 = t43*t40;
             }
         }
         out[0] = 2.0*t16;
@@ -7442,291 +7630,312 @@ static void qs__attitude_error_rotvec_full(const double q[4], const double q_ref
             t17 = 0.0;
             t18 = 0.0;
         } else {
-            const int t28 = (t24 && t25 && t26);
-            const double t29 = ((t28) ? (1.0) : (t6));
-            const double t30 = fabs(t29);
-            const double t31 = ((t28) ? (0.0) : (t10));
-            const double t32 = fabs(t31);
-            const double t33 = ((t28) ? (0.0) : (t14));
-            const double t34 = fabs(t33);
-            double t35;
-            if (((t34 < 3.054936363499605e-151) && (t30 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t29 == 0.0) && (t31 == 0.0) && (t33 == 0.0))))) {
-                t35 = 8.139666055761541e+236;
+            const int t28 = (!(t24 && t25 && t26));
+            const int t29 = (t28 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t29) {
+                const int t30 = (!t28);
+                const double t31 = ((t30) ? (1.0) : (t6));
+                const double t32 = fabs(t31);
+                const double t33 = ((t30) ? (0.0) : (t10));
+                const double t34 = fabs(t33);
+                const double t35 = ((t30) ? (0.0) : (t14));
+                const double t36 = fabs(t35);
+                double t37;
+                if (((t34 < 3.054936363499605e-151) && (t36 < 3.054936363499605e-151) && (t32 < 3.054936363499605e-151) && (!((t31 == 0.0) && (t33 == 0.0) && (t35 == 0.0))))) {
+                    t37 = 8.139666055761541e+236;
+                } else {
+                    t37 = ((((t34 > 3.273390607896142e+150) || (t36 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                }
+                const double t38 = t31*t37;
+                const double t39 = t33*t37;
+                const double t40 = t35*t37;
+                const double t41 = hypot(hypot(t38, t39), t40);
+                const double t42 = atan2((t41/t37), t2);
+                const double t43 = (t38/t41);
+                t16 = t43*t42;
+                const double t44 = (t39/t41);
+                t17 = t44*t42;
+                const double t45 = (t40/t41);
+                t18 = t45*t42;
             } else {
-                t35 = ((((t34 > 3.273390607896142e+150) || (t30 > 3.273390607896142e+150) || (t32 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const double t36 = t29*t35;
-            const double t37 = t31*t35;
-            const double t38 = t33*t35;
-            const double t39 = hypot(hypot(t36, t37), t38);
-            const double t40 = atan2((t39/t35), t2);
-            const double t41 = (t36/t39);
-            t16 = t41*t40;
-            const double t42 = (t37/t39);
-            t17 = t42*t40;
-            const double t43 = (t38/t39);
-            t18 = t43*t40;
         }
     }
-    const int t44 = (!t15);
-    const double t45 = ((t44) ? (1.0) : (t2));
-    const double t46 = (t6/t45);
-    const double t47 = (t10/t45);
-    const double t48 = (t14/t45);
-    const int t49 = (t6 == 0.0);
-    const int t50 = (t10 == 0.0);
-    const int t51 = (t14 == 0.0);
-    const int t52 = (!(t44 && (!(t49 && t50 && t51))));
-    const double t53 = ((t52) ? (1.0) : (t6));
-    const double t54 = fabs(t53);
-    const double t55 = ((t52) ? (0.0) : (t10));
-    const double t56 = fabs(t55);
-    const double t57 = ((t52) ? (0.0) : (t14));
-    const double t58 = fabs(t57);
-    double t59;
-    if (((t58 < 3.054936363499605e-151) && (t54 < 3.054936363499605e-151) && (t56 < 3.054936363499605e-151) && (!((t53 == 0.0) && (t55 == 0.0) && (t57 == 0.0))))) {
-        t59 = 8.139666055761541e+236;
+    const int t46 = (!t15);
+    const double t47 = ((t46) ? (1.0) : (t2));
+    const double t48 = (t6/t47);
+    const double t49 = (t10/t47);
+    const double t50 = (t14/t47);
+    const int t51 = (t6 == 0.0);
+    const int t52 = (t10 == 0.0);
+    const int t53 = (t14 == 0.0);
+    const int t54 = (!(t51 && t52 && t53));
+    const int t55 = (!(t46 && t54));
+    const double t56 = ((t55) ? (1.0) : (t6));
+    const double t57 = fabs(t56);
+    const double t58 = ((t55) ? (0.0) : (t10));
+    const double t59 = fabs(t58);
+    const double t60 = ((t55) ? (0.0) : (t14));
+    const double t61 = fabs(t60);
+    double t62;
+    if (((t59 < 3.054936363499605e-151) && (t61 < 3.054936363499605e-151) && (t57 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t58 == 0.0) && (t60 == 0.0))))) {
+        t62 = 8.139666055761541e+236;
     } else {
-        t59 = ((((t58 > 3.273390607896142e+150) || (t54 > 3.273390607896142e+150) || (t56 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
+        t62 = ((((t59 > 3.273390607896142e+150) || (t61 > 3.273390607896142e+150) || (t57 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
-    const double t60 = t53*t59;
-    const double t61 = t55*t59;
-    const double t62 = t57*t59;
-    const double t63 = hypot(hypot(t60, t61), t62);
-    const double t64 = (t63*t63);
-    double t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
+    const double t63 = t56*t62;
+    const double t64 = t58*t62;
+    const double t65 = t60*t62;
+    const double t66 = hypot(hypot(t63, t64), t65);
+    const double t67 = (t66*t66);
+    double t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78;
     if (t15) {
-        const double t76 = (t46*t46) + (t47*t47) + (t48*t48);
-        t65 = 1.0 - t76*(0.3333333333333333 - t76*(0.2 - t76*(0.14285714285714285 - t76*(0.1111111111111111 - t76*(0.09090909090909091 - t76*(0.07692307692307693 - 0.06666666666666667*t76))))));
-        const double t77 = t76*(0.07692307692307693 - 0.06666666666666667*t76);
-        const double t78 = t76*(0.09090909090909091 - t77);
-        const double t79 = t76*(0.1111111111111111 - t78);
-        const double t80 = t76*(0.14285714285714285 - t79);
-        const double t81 = t76*(0.2 - t80) - t76*(t80 - t76*(t79 - t76*(t78 - t76*(t77 - t76*((0.13333333333333333)*t76 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t66 = t46*t81;
-        t67 = 0.0;
-        t68 = 0.0;
-        t69 = 0.0;
-        t70 = t47*t81;
+        const double t79 = (t48*t48) + (t49*t49) + (t50*t50);
+        t68 = 1.0 - t79*(0.3333333333333333 - t79*(0.2 - t79*(0.14285714285714285 - t79*(0.1111111111111111 - t79*(0.09090909090909091 - t79*(0.07692307692307693 - 0.06666666666666667*t79))))));
+        const double t80 = t79*(0.07692307692307693 - 0.06666666666666667*t79);
+        const double t81 = t79*(0.09090909090909091 - t80);
+        const double t82 = t79*(0.1111111111111111 - t81);
+        const double t83 = t79*(0.14285714285714285 - t82);
+        const double t84 = t79*(0.2 - t83) - t79*(t83 - t79*(t82 - t79*(t81 - t79*(t80 - t79*((0.13333333333333333)*t79 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t69 = t48*t84;
+        t70 = 0.0;
         t71 = 0.0;
         t72 = 0.0;
-        t73 = t48*t81;
+        t73 = t49*t84;
         t74 = 0.0;
         t75 = 0.0;
+        t76 = t50*t84;
+        t77 = 0.0;
+        t78 = 0.0;
     } else {
-        const int t82 = (t49 && t50 && t51 && (t2 >= 0.0));
-        t65 = 0.0;
-        t66 = 0.0;
-        if (t82) {
-            t67 = 0.0;
-            t68 = 0.0;
-            t69 = 0.0;
+        const int t85 = (t51 && t52 && t53 && (t2 >= 0.0));
+        t68 = 0.0;
+        t69 = 0.0;
+        if (t85) {
+            t70 = 0.0;
             t71 = 0.0;
             t72 = 0.0;
             t74 = 0.0;
             t75 = 0.0;
+            t77 = 0.0;
+            t78 = 0.0;
         } else {
-            t68 = atan2((t63/t59), t2);
-            const double t83 = (t60/t63);
-            const double t84 = (t61/t63);
-            const double t85 = (t62/t63);
-            const double t86 = (t1/t59/((t1*t1)*(t0*t0) + (t64/t59/t59)));
-            const double t87 = t83*t86;
-            t67 = t0*t87;
-            t69 = -t63*t87;
-            const double t88 = t84*t86;
-            t71 = t0*t88;
-            t72 = -t63*t88;
-            const double t89 = t85*t86;
-            t74 = t0*t89;
-            t75 = -t63*t89;
+            const int t86 = (t54 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            if (t86) {
+                t71 = atan2((t66/t62), t2);
+                const double t87 = (t63/t66);
+                const double t88 = (t64/t66);
+                const double t89 = (t65/t66);
+                const double t90 = (t1/t62/((t1*t1)*(t0*t0) + (t67/t62/t62)));
+                const double t91 = t87*t90;
+                t70 = t0*t91;
+                t72 = -t66*t91;
+                const double t92 = t88*t90;
+                t74 = t0*t92;
+                t75 = -t66*t92;
+                const double t93 = t89*t90;
+                t77 = t0*t93;
+                t78 = -t66*t93;
+            } else {
+                t70 = 0.0;
+                t71 = 0.0;
+                t72 = t1;
+                t74 = 0.0;
+                t75 = t1;
+                t77 = 0.0;
+                t78 = t1;
+            }
         }
-        t70 = 0.0;
         t73 = 0.0;
+        t76 = 0.0;
     }
-    const double t90 = (t6/t45/t45);
-    const double t93 = ((t44) ? (0.0) : (t1));
-    const double t96 = 2.0*t46;
-    const double t97 = 2.0*t47;
-    const double t98 = 2.0*t48;
-    const double t99 = (t10/t45/t45);
-    const double t103 = (t14/t45/t45);
-    const double t108 = ((t52) ? (0.0) : (1.0));
-    const double t116 = (t60/t64);
-    const double t155 = (t61/t64);
-    const double t164 = (t62/t64);
+    const double t94 = (t6/t47/t47);
+    const double t97 = ((t46) ? (0.0) : (t1));
+    const double t100 = 2.0*t48;
+    const double t101 = 2.0*t49;
+    const double t102 = 2.0*t50;
+    const double t103 = (t10/t47/t47);
+    const double t107 = (t14/t47/t47);
+    const double t112 = ((t55) ? (0.0) : (1.0));
+    const double t120 = (t63/t67);
+    const double t159 = (t64/t67);
+    const double t168 = (t65/t67);
     if (d_q != NULL) {
-        const double t91 = -q_ref_1;
-        const double t92 = t91*t1;
-        const double t94 = t93*q_ref_0;
-        const double t95 = (t92/t45) - t94*t90;
-        const double t100 = -q_ref_2;
-        const double t101 = t1*t100;
-        const double t102 = (t101/t45) - t94*t99;
-        const double t104 = -q_ref_3;
+        const double t95 = -q_ref_1;
+        const double t96 = t95*t1;
+        const double t98 = t97*q_ref_0;
+        const double t99 = (t96/t47) - t98*t94;
+        const double t104 = -q_ref_2;
         const double t105 = t1*t104;
-        const double t106 = (t105/t45) - t94*t103;
-        const double t107 = t95*t96 + t102*t97 + t106*t98;
-        const double t109 = t92*t108;
-        const double t110 = t109*t59;
-        const double t111 = t101*t108;
-        const double t112 = t111*t59;
-        const double t113 = t105*t108;
-        const double t114 = t113*t59;
-        const double t115 = ((t110*t60)/t63) + ((t112*t61)/t63) + ((t114*t62)/t63);
-        const double t117 = (t110/t63) - t115*t116;
-        const double t118 = t95*t65 + t107*t66 + t115*t67 + t117*t68 + t69*q_ref_0;
-        const double t119 = t1*q_ref_0;
-        const double t120 = t93*q_ref_1;
-        const double t121 = (t119/t45) - t120*t90;
-        const double t122 = (t105/t45) - t120*t99;
-        const double t123 = t1*q_ref_2;
-        const double t124 = (t123/t45) - t120*t103;
-        const double t125 = t121*t96 + t122*t97 + t124*t98;
-        const double t126 = t108*t119;
-        const double t127 = t126*t59;
-        const double t128 = t123*t108;
-        const double t129 = t128*t59;
-        const double t130 = ((t127*t60)/t63) + ((t61*t114)/t63) + ((t129*t62)/t63);
-        const double t131 = (t127/t63) - t130*t116;
-        const double t132 = t121*t65 + t125*t66 + t130*t67 + t131*t68 + t69*q_ref_1;
-        const double t133 = t1*q_ref_3;
-        const double t134 = t93*q_ref_2;
-        const double t135 = (t133/t45) - t134*t90;
-        const double t136 = (t119/t45) - t134*t99;
-        const double t137 = (t92/t45) - t134*t103;
-        const double t138 = t135*t96 + t136*t97 + t137*t98;
-        const double t139 = t133*t108;
-        const double t140 = t139*t59;
-        const double t141 = ((t110*t62)/t63) + ((t127*t61)/t63) + ((t140*t60)/t63);
-        const double t142 = (t140/t63) - t141*t116;
-        const double t143 = t135*t65 + t138*t66 + t141*t67 + t142*t68 + t69*q_ref_2;
-        const double t144 = t93*q_ref_3;
-        const double t145 = (t101/t45) - t144*t90;
-        const double t146 = t1*q_ref_1;
-        const double t147 = (t146/t45) - t144*t99;
-        const double t148 = (t119/t45) - t144*t103;
-        const double t149 = t145*t96 + t147*t97 + t148*t98;
-        const double t150 = t146*t108;
-        const double t151 = t150*t59;
-        const double t152 = ((t127*t62)/t63) + ((t60*t112)/t63) + ((t151*t61)/t63);
-        const double t153 = (t112/t63) - t152*t116;
-        const double t154 = t145*t65 + t149*t66 + t152*t67 + t153*t68 + t69*q_ref_3;
-        const double t156 = (t112/t63) - t115*t155;
-        const double t157 = t102*t65 + t107*t70 + t115*t71 + t156*t68 + t72*q_ref_0;
-        const double t158 = (t114/t63) - t130*t155;
-        const double t159 = t122*t65 + t125*t70 + t130*t71 + t158*t68 + t72*q_ref_1;
-        const double t160 = (t127/t63) - t141*t155;
-        const double t161 = t136*t65 + t138*t70 + t141*t71 + t160*t68 + t72*q_ref_2;
-        const double t162 = (t151/t63) - t152*t155;
-        const double t163 = t147*t65 + t149*t70 + t152*t71 + t162*t68 + t72*q_ref_3;
-        const double t165 = (t114/t63) - t115*t164;
-        const double t166 = t106*t65 + t107*t73 + t115*t74 + t165*t68 + t75*q_ref_0;
-        const double t167 = (t129/t63) - t130*t164;
-        const double t168 = t124*t65 + t125*t73 + t130*t74 + t167*t68 + t75*q_ref_1;
-        const double t169 = (t110/t63) - t141*t164;
-        const double t170 = t137*t65 + t138*t73 + t141*t74 + t169*t68 + t75*q_ref_2;
-        const double t171 = (t127/t63) - t152*t164;
-        const double t172 = t148*t65 + t149*t73 + t152*t74 + t171*t68 + t75*q_ref_3;
-        d_q[0] = 2.0*t118;
-        d_q[1] = 2.0*t132;
-        d_q[2] = 2.0*t143;
-        d_q[3] = 2.0*t154;
-        d_q[4] = 2.0*t157;
-        d_q[5] = 2.0*t159;
-        d_q[6] = 2.0*t161;
-        d_q[7] = 2.0*t163;
-        d_q[8] = 2.0*t166;
-        d_q[9] = 2.0*t168;
-        d_q[10] = 2.0*t170;
-        d_q[11] = 2.0*t172;
+        const double t106 = (t105/t47) - t98*t103;
+        const double t108 = -q_ref_3;
+        const double t109 = t1*t108;
+        const double t110 = (t109/t47) - t98*t107;
+        const double t111 = t99*t100 + t106*t101 + t110*t102;
+        const double t113 = t96*t112;
+        const double t114 = t113*t62;
+        const double t115 = t105*t112;
+        const double t116 = t115*t62;
+        const double t117 = t109*t112;
+        const double t118 = t117*t62;
+        const double t119 = ((t114*t63)/t66) + ((t116*t64)/t66) + ((t118*t65)/t66);
+        const double t121 = (t114/t66) - t119*t120;
+        const double t122 = t99*t68 + t111*t69 + t119*t70 + t121*t71 + t72*q_ref_0;
+        const double t123 = t1*q_ref_0;
+        const double t124 = t97*q_ref_1;
+        const double t125 = (t123/t47) - t124*t94;
+        const double t126 = (t109/t47) - t124*t103;
+        const double t127 = t1*q_ref_2;
+        const double t128 = (t127/t47) - t124*t107;
+        const double t129 = t125*t100 + t126*t101 + t128*t102;
+        const double t130 = t112*t123;
+        const double t131 = t130*t62;
+        const double t132 = t127*t112;
+        const double t133 = t132*t62;
+        const double t134 = ((t131*t63)/t66) + ((t64*t118)/t66) + ((t133*t65)/t66);
+        const double t135 = (t131/t66) - t134*t120;
+        const double t136 = t125*t68 + t129*t69 + t134*t70 + t135*t71 + t72*q_ref_1;
+        const double t137 = t1*q_ref_3;
+        const double t138 = t97*q_ref_2;
+        const double t139 = (t137/t47) - t138*t94;
+        const double t140 = (t123/t47) - t138*t103;
+        const double t141 = (t96/t47) - t138*t107;
+        const double t142 = t139*t100 + t140*t101 + t141*t102;
+        const double t143 = t137*t112;
+        const double t144 = t143*t62;
+        const double t145 = ((t114*t65)/t66) + ((t131*t64)/t66) + ((t144*t63)/t66);
+        const double t146 = (t144/t66) - t145*t120;
+        const double t147 = t139*t68 + t142*t69 + t145*t70 + t146*t71 + t72*q_ref_2;
+        const double t148 = t97*q_ref_3;
+        const double t149 = (t105/t47) - t148*t94;
+        const double t150 = t1*q_ref_1;
+        const double t151 = (t150/t47) - t148*t103;
+        const double t152 = (t123/t47) - t148*t107;
+        const double t153 = t149*t100 + t151*t101 + t152*t102;
+        const double t154 = t150*t112;
+        const double t155 = t154*t62;
+        const double t156 = ((t131*t65)/t66) + ((t63*t116)/t66) + ((t155*t64)/t66);
+        const double t157 = (t116/t66) - t156*t120;
+        const double t158 = t149*t68 + t153*t69 + t156*t70 + t157*t71 + t72*q_ref_3;
+        const double t160 = (t116/t66) - t119*t159;
+        const double t161 = t106*t68 + t111*t73 + t119*t74 + t160*t71 + t75*q_ref_0;
+        const double t162 = (t118/t66) - t134*t159;
+        const double t163 = t126*t68 + t129*t73 + t134*t74 + t162*t71 + t75*q_ref_1;
+        const double t164 = (t131/t66) - t145*t159;
+        const double t165 = t140*t68 + t142*t73 + t145*t74 + t164*t71 + t75*q_ref_2;
+        const double t166 = (t155/t66) - t156*t159;
+        const double t167 = t151*t68 + t153*t73 + t156*t74 + t166*t71 + t75*q_ref_3;
+        const double t169 = (t118/t66) - t119*t168;
+        const double t170 = t110*t68 + t111*t76 + t119*t77 + t169*t71 + t78*q_ref_0;
+        const double t171 = (t133/t66) - t134*t168;
+        const double t172 = t128*t68 + t129*t76 + t134*t77 + t171*t71 + t78*q_ref_1;
+        const double t173 = (t114/t66) - t145*t168;
+        const double t174 = t141*t68 + t142*t76 + t145*t77 + t173*t71 + t78*q_ref_2;
+        const double t175 = (t131/t66) - t156*t168;
+        const double t176 = t152*t68 + t153*t76 + t156*t77 + t175*t71 + t78*q_ref_3;
+        d_q[0] = 2.0*t122;
+        d_q[1] = 2.0*t136;
+        d_q[2] = 2.0*t147;
+        d_q[3] = 2.0*t158;
+        d_q[4] = 2.0*t161;
+        d_q[5] = 2.0*t163;
+        d_q[6] = 2.0*t165;
+        d_q[7] = 2.0*t167;
+        d_q[8] = 2.0*t170;
+        d_q[9] = 2.0*t172;
+        d_q[10] = 2.0*t174;
+        d_q[11] = 2.0*t176;
     }
     if (d_q_ref != NULL) {
-        const double t173 = t1*q_1;
-        const double t174 = t93*q_0;
-        const double t175 = (t173/t45) - t174*t90;
-        const double t176 = t1*q_2;
-        const double t177 = (t176/t45) - t174*t99;
-        const double t178 = t1*q_3;
-        const double t179 = (t178/t45) - t174*t103;
-        const double t180 = t175*t96 + t177*t97 + t179*t98;
-        const double t181 = t108*t173;
-        const double t182 = t181*t59;
-        const double t183 = t108*t176;
-        const double t184 = t183*t59;
-        const double t185 = t108*t178;
-        const double t186 = t185*t59;
-        const double t187 = ((t182*t60)/t63) + ((t184*t61)/t63) + ((t186*t62)/t63);
-        const double t188 = (t182/t63) - t187*t116;
-        const double t189 = t175*t65 + t180*t66 + t187*t67 + t188*t68 + t69*q_0;
-        const double t190 = -q_0;
-        const double t191 = t190*t1;
-        const double t192 = t93*q_1;
-        const double t193 = (t191/t45) - t192*t90;
-        const double t194 = (t178/t45) - t192*t99;
-        const double t195 = -q_2;
-        const double t196 = t1*t195;
-        const double t197 = (t196/t45) - t192*t103;
-        const double t198 = t193*t96 + t194*t97 + t197*t98;
-        const double t199 = t191*t108;
-        const double t200 = t199*t59;
-        const double t201 = t196*t108;
-        const double t202 = t201*t59;
-        const double t203 = ((t200*t60)/t63) + ((t61*t186)/t63) + ((t202*t62)/t63);
-        const double t204 = (t200/t63) - t203*t116;
-        const double t205 = t193*t65 + t198*t66 + t203*t67 + t204*t68 + t69*q_1;
-        const double t206 = -q_3;
-        const double t207 = t1*t206;
-        const double t208 = t93*q_2;
-        const double t209 = (t207/t45) - t208*t90;
-        const double t210 = (t191/t45) - t208*t99;
-        const double t211 = (t173/t45) - t208*t103;
-        const double t212 = t209*t96 + t210*t97 + t211*t98;
-        const double t213 = t207*t108;
-        const double t214 = t213*t59;
-        const double t215 = ((t182*t62)/t63) + ((t200*t61)/t63) + ((t214*t60)/t63);
-        const double t216 = (t214/t63) - t215*t116;
-        const double t217 = t209*t65 + t212*t66 + t215*t67 + t216*t68 + t69*q_2;
-        const double t218 = t93*q_3;
-        const double t219 = (t176/t45) - t218*t90;
-        const double t220 = -q_1;
-        const double t221 = t1*t220;
-        const double t222 = (t221/t45) - t218*t99;
-        const double t223 = (t191/t45) - t218*t103;
-        const double t224 = t219*t96 + t222*t97 + t223*t98;
-        const double t225 = t221*t108;
-        const double t226 = t225*t59;
-        const double t227 = ((t200*t62)/t63) + ((t60*t184)/t63) + ((t226*t61)/t63);
-        const double t228 = (t184/t63) - t227*t116;
-        const double t229 = t219*t65 + t224*t66 + t227*t67 + t228*t68 + t69*q_3;
-        const double t230 = (t184/t63) - t187*t155;
-        const double t231 = t177*t65 + t180*t70 + t187*t71 + t230*t68 + t72*q_0;
-        const double t232 = (t186/t63) - t203*t155;
-        const double t233 = t194*t65 + t198*t70 + t203*t71 + t232*t68 + t72*q_1;
-        const double t234 = (t200/t63) - t215*t155;
-        const double t235 = t210*t65 + t212*t70 + t215*t71 + t234*t68 + t72*q_2;
-        const double t236 = (t226/t63) - t227*t155;
-        const double t237 = t222*t65 + t224*t70 + t227*t71 + t236*t68 + t72*q_3;
-        const double t238 = (t186/t63) - t187*t164;
-        const double t239 = t179*t65 + t180*t73 + t187*t74 + t238*t68 + t75*q_0;
-        const double t240 = (t202/t63) - t203*t164;
-        const double t241 = t197*t65 + t198*t73 + t203*t74 + t240*t68 + t75*q_1;
-        const double t242 = (t182/t63) - t215*t164;
-        const double t243 = t211*t65 + t212*t73 + t215*t74 + t242*t68 + t75*q_2;
-        const double t244 = (t200/t63) - t227*t164;
-        const double t245 = t223*t65 + t224*t73 + t227*t74 + t244*t68 + t75*q_3;
-        d_q_ref[0] = 2.0*t189;
-        d_q_ref[1] = 2.0*t205;
-        d_q_ref[2] = 2.0*t217;
-        d_q_ref[3] = 2.0*t229;
-        d_q_ref[4] = 2.0*t231;
-        d_q_ref[5] = 2.0*t233;
-        d_q_ref[6] = 2.0*t235;
-        d_q_ref[7] = 2.0*t237;
-        d_q_ref[8] = 2.0*t239;
-        d_q_ref[9] = 2.0*t241;
-        d_q_ref[10] = 2.0*t243;
-        d_q_ref[11] = 2.0*t245;
+        const double t177 = t1*q_1;
+        const double t178 = t97*q_0;
+        const double t179 = (t177/t47) - t178*t94;
+        const double t180 = t1*q_2;
+        const double t181 = (t180/t47) - t178*t103;
+        const double t182 = t1*q_3;
+        const double t183 = (t182/t47) - t178*t107;
+        const double t184 = t179*t100 + t181*t101 + t183*t102;
+        const double t185 = t112*t177;
+        const double t186 = t185*t62;
+        const double t187 = t112*t180;
+        const double t188 = t187*t62;
+        const double t189 = t112*t182;
+        const double t190 = t189*t62;
+        const double t191 = ((t186*t63)/t66) + ((t188*t64)/t66) + ((t190*t65)/t66);
+        const double t192 = (t186/t66) - t191*t120;
+        const double t193 = t179*t68 + t184*t69 + t191*t70 + t192*t71 + t72*q_0;
+        const double t194 = -q_0;
+        const double t195 = t194*t1;
+        const double t196 = t97*q_1;
+        const double t197 = (t195/t47) - t196*t94;
+        const double t198 = (t182/t47) - t196*t103;
+        const double t199 = -q_2;
+        const double t200 = t1*t199;
+        const double t201 = (t200/t47) - t196*t107;
+        const double t202 = t197*t100 + t198*t101 + t201*t102;
+        const double t203 = t195*t112;
+        const double t204 = t203*t62;
+        const double t205 = t200*t112;
+        const double t206 = t205*t62;
+        const double t207 = ((t204*t63)/t66) + ((t64*t190)/t66) + ((t206*t65)/t66);
+        const double t208 = (t204/t66) - t207*t120;
+        const double t209 = t197*t68 + t202*t69 + t207*t70 + t208*t71 + t72*q_1;
+        const double t210 = -q_3;
+        const double t211 = t1*t210;
+        const double t212 = t97*q_2;
+        const double t213 = (t211/t47) - t212*t94;
+        const double t214 = (t195/t47) - t212*t103;
+        const double t215 = (t177/t47) - t212*t107;
+        const double t216 = t213*t100 + t214*t101 + t215*t102;
+        const double t217 = t211*t112;
+        const double t218 = t217*t62;
+        const double t219 = ((t186*t65)/t66) + ((t204*t64)/t66) + ((t218*t63)/t66);
+        const double t220 = (t218/t66) - t219*t120;
+        const double t221 = t213*t68 + t216*t69 + t219*t70 + t220*t71 + t72*q_2;
+        const double t222 = t97*q_3;
+        const double t223 = (t180/t47) - t222*t94;
+        const double t224 = -q_1;
+        const double t225 = t1*t224;
+        const double t226 = (t225/t47) - t222*t103;
+        const double t227 = (t195/t47) - t222*t107;
+        const double t228 = t223*t100 + t226*t101 + t227*t102;
+        const double t229 = t225*t112;
+        const double t230 = t229*t62;
+        const double t231 = ((t204*t65)/t66) + ((t63*t188)/t66) + ((t230*t64)/t66);
+        const double t232 = (t188/t66) - t231*t120;
+        const double t233 = t223*t68 + t228*t69 + t231*t70 + t232*t71 + t72*q_3;
+        const double t234 = (t188/t66) - t191*t159;
+        const double t235 = t181*t68 + t184*t73 + t191*t74 + t234*t71 + t75*q_0;
+        const double t236 = (t190/t66) - t207*t159;
+        const double t237 = t198*t68 + t202*t73 + t207*t74 + t236*t71 + t75*q_1;
+        const double t238 = (t204/t66) - t219*t159;
+        const double t239 = t214*t68 + t216*t73 + t219*t74 + t238*t71 + t75*q_2;
+        const double t240 = (t230/t66) - t231*t159;
+        const double t241 = t226*t68 + t228*t73 + t231*t74 + t240*t71 + t75*q_3;
+        const double t242 = (t190/t66) - t191*t168;
+        const double t243 = t183*t68 + t184*t76 + t191*t77 + t242*t71 + t78*q_0;
+        const double t244 = (t206/t66) - t207*t168;
+        const double t245 = t201*t68 + t202*t76 + t207*t77 + t244*t71 + t78*q_1;
+        const double t246 = (t186/t66) - t219*t168;
+        const double t247 = t215*t68 + t216*t76 + t219*t77 + t246*t71 + t78*q_2;
+        const double t248 = (t204/t66) - t231*t168;
+        const double t249 = t227*t68 + t228*t76 + t231*t77 + t248*t71 + t78*q_3;
+        d_q_ref[0] = 2.0*t193;
+        d_q_ref[1] = 2.0*t209;
+        d_q_ref[2] = 2.0*t221;
+        d_q_ref[3] = 2.0*t233;
+        d_q_ref[4] = 2.0*t235;
+        d_q_ref[5] = 2.0*t237;
+        d_q_ref[6] = 2.0*t239;
+        d_q_ref[7] = 2.0*t241;
+        d_q_ref[8] = 2.0*t243;
+        d_q_ref[9] = 2.0*t245;
+        d_q_ref[10] = 2.0*t247;
+        d_q_ref[11] = 2.0*t249;
     }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;
@@ -8699,7 +8908,7 @@ void qs_exp_with_jacobians(const double q[4], double out[4], double *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log (value); 121 operations */
+/* spec entry: log (value); 127 operations */
 void qs_log(const double q[4], double out[4])
 {
     const double q_0 = q[0];
@@ -8752,36 +8961,45 @@ void qs_log(const double q[4], double out[4])
                 t11 = 0.0;
                 t12 = 0.0;
             } else {
-                const int t21 = (t6 && t7 && t8);
-                const double t22 = ((t21) ? (1.0) : (q_1));
-                const double t23 = ((t21) ? (0.0) : (q_2));
-                const double t24 = ((t21) ? (0.0) : (q_3));
-                const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
-                    qs__log_full(q, out, NULL);
-                    return;
-                }
-                const double t26 = sqrt(t25);
-                const int t27 = (t26 <= fabs(q_0));
-                double t28;
-                if (t27) {
-                    const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t30 = atan((t26/t29));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t19) {
-                        t28 = t30;
-                    } else {
-                        const double t31 = t30 + 1.2246467991473532e-16;
-                        t28 = t31 + 3.141592653589793;
+                const int t21 = (!(t6 && t7 && t8));
+                const int t22 = (t21 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t22) {
+                    const int t23 = (!t21);
+                    const double t24 = ((t23) ? (1.0) : (q_1));
+                    const double t25 = ((t23) ? (0.0) : (q_2));
+                    const double t26 = ((t23) ? (0.0) : (q_3));
+                    const double t27 = (t24*t24) + (t25*t25) + (t26*t26);
+                    if (!((t27 >= 8.636168555094445e-78) && (t27 <= 1.157920892373162e+77))) {
+                        qs__log_full(q, out, NULL);
+                        return;
                     }
+                    const double t28 = sqrt(t27);
+                    const int t29 = (t28 <= fabs(q_0));
+                    double t30;
+                    if (t29) {
+                        const double t31 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t32 = atan((t28/t31));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t19) {
+                            t30 = t32;
+                        } else {
+                            const double t33 = t32 + 1.2246467991473532e-16;
+                            t30 = t33 + 3.141592653589793;
+                        }
+                    } else {
+                        const double t34 = 6.123233995736766e-17 - atan((q_0/t28));
+                        t30 = t34 + 1.5707963267948966;
+                    }
+                    const double t35 = (t30/t28);
+                    t10 = t35*t24;
+                    t11 = t35*t25;
+                    t12 = t35*t26;
                 } else {
-                    const double t32 = 6.123233995736766e-17 - atan((q_0/t26));
-                    t28 = t32 + 1.5707963267948966;
+                    t10 = q_0;
+                    t11 = q_0;
+                    t12 = q_0;
                 }
-                const double t33 = (t28/t26);
-                t10 = t33*t22;
-                t11 = t33*t23;
-                t12 = t33*t24;
             }
         }
     }
@@ -8791,7 +9009,7 @@ void qs_log(const double q[4], double out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 399 operations */
+/* spec entry: log (value and Jacobians); 407 operations */
 void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
 {
     const double q_0 = q[0];
@@ -8845,36 +9063,45 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
                     t11 = 0.0;
                     t12 = 0.0;
                 } else {
-                    const int t21 = (t6 && t7 && t8);
-                    const double t22 = ((t21) ? (1.0) : (q_1));
-                    const double t23 = ((t21) ? (0.0) : (q_2));
-                    const double t24 = ((t21) ? (0.0) : (q_3));
-                    const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
-                        qs__log_full(q, out, NULL);
-                        return;
-                    }
-                    const double t26 = sqrt(t25);
-                    const int t27 = (t26 <= fabs(q_0));
-                    double t28;
-                    if (t27) {
-                        const double t29 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                        const double t30 = atan((t26/t29));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t19) {
-                            t28 = t30;
-                        } else {
-                            const double t31 = t30 + 1.2246467991473532e-16;
-                            t28 = t31 + 3.141592653589793;
+                    const int t21 = (!(t6 && t7 && t8));
+                    const int t22 = (t21 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t22) {
+                        const int t23 = (!t21);
+                        const double t24 = ((t23) ? (1.0) : (q_1));
+                        const double t25 = ((t23) ? (0.0) : (q_2));
+                        const double t26 = ((t23) ? (0.0) : (q_3));
+                        const double t27 = (t24*t24) + (t25*t25) + (t26*t26);
+                        if (!((t27 >= 8.636168555094445e-78) && (t27 <= 1.157920892373162e+77))) {
+                            qs__log_full(q, out, NULL);
+                            return;
                         }
+                        const double t28 = sqrt(t27);
+                        const int t29 = (t28 <= fabs(q_0));
+                        double t30;
+                        if (t29) {
+                            const double t31 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                            const double t32 = atan((t28/t31));
+                            /* x < 0: the angle beyond pi/2 */
+                            if (t19) {
+                                t30 = t32;
+                            } else {
+                                const double t33 = t32 + 1.2246467991473532e-16;
+                                t30 = t33 + 3.141592653589793;
+                            }
+                        } else {
+                            const double t34 = 6.123233995736766e-17 - atan((q_0/t28));
+                            t30 = t34 + 1.5707963267948966;
+                        }
+                        const double t35 = (t30/t28);
+                        t10 = t35*t24;
+                        t11 = t35*t25;
+                        t12 = t35*t26;
                     } else {
-                        const double t32 = 6.123233995736766e-17 - atan((q_0/t26));
-                        t28 = t32 + 1.5707963267948966;
+                        t10 = q_0;
+                        t11 = q_0;
+                        t12 = q_0;
                     }
-                    const double t33 = (t28/t26);
-                    t10 = t33*t22;
-                    t11 = t33*t23;
-                    t12 = t33*t24;
                 }
             }
         }
@@ -8891,231 +9118,251 @@ void qs_log_with_jacobians(const double q[4], double out[4], double *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5) && (t1 < 2.0));
-    double t3, t34, t35, t36;
+    double t3, t36, t37, t38;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const double t4 = t0 + (q_0 - 1.0)*(q_0 + 1.0);
-        double t5, t37;
+        double t5, t39;
         /* tiny argument: series */
         if ((fabs(t4) < 9.5367431640625e-07)) {
             t5 = t4*(1.0 - t4*(0.5 - t4*(0.3333333333333333 - t4*(0.25 - 0.2*t4))));
-            const double t38 = t4*(0.25 - 0.2*t4);
-            const double t39 = t4*(0.3333333333333333 - t38);
-            t37 = t4*(t39 - t4*(t38 - t4*((0.4)*t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4*(0.5 - t39);
+            const double t40 = t4*(0.25 - 0.2*t4);
+            const double t41 = t4*(0.3333333333333333 - t40);
+            t39 = t4*(t41 - t4*(t40 - t4*((0.4)*t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4*(0.5 - t41);
         } else {
             t5 = log1p(t4);
-            t37 = (1.0/((t4 + 1.0)));
+            t39 = (1.0/((t4 + 1.0)));
         }
         t3 = (0.5)*t5;
-        t34 = 0.0;
-        t35 = (0.5)*t37;
         t36 = 0.0;
+        t37 = (0.5)*t39;
+        t38 = 0.0;
     } else {
         t3 = (0.5)*log(t1);
-        t34 = ((0.5)/t1);
-        t35 = 0.0;
-        t36 = 1.0;
+        t36 = ((0.5)/t1);
+        t37 = 0.0;
+        t38 = 1.0;
     }
     const int t6 = (q_1 == 0.0);
     const int t7 = (q_2 == 0.0);
     const int t8 = (q_3 == 0.0);
     const int t9 = (t6 && t7 && t8 && (q_0 < 0.0));
     const int t13 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t40 = (!t13);
-    const double t41 = ((t40) ? (1.0) : (q_0));
-    const double t14 = (q_1/t41);
-    const double t15 = (q_2/t41);
-    const double t16 = (q_3/t41);
+    const int t42 = (!t13);
+    const double t43 = ((t42) ? (1.0) : (q_0));
+    const double t14 = (q_1/t43);
+    const double t15 = (q_2/t43);
+    const double t16 = (q_3/t43);
     const double t17 = (t14*t14) + (t15*t15) + (t16*t16);
     const double t18 = 1.0 - t17*(0.3333333333333333 - t17*(0.2 - t17*(0.14285714285714285 - t17*(0.1111111111111111 - t17*(0.09090909090909091 - t17*(0.07692307692307693 - 0.06666666666666667*t17))))));
     const int t19 = (q_0 >= 0.0);
     const int t20 = (t6 && t7 && t8 && t19);
-    const int t21 = (!(t40 && (!(t6 && t7 && t8))));
-    const double t22 = ((t21) ? (1.0) : (q_1));
-    const double t23 = ((t21) ? (0.0) : (q_2));
-    const double t24 = ((t21) ? (0.0) : (q_3));
-    const double t25 = (t22*t22) + (t23*t23) + (t24*t24);
-    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+    const int t21 = (!(t6 && t7 && t8));
+    const int t22 = (t21 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+    const int t23 = (!(t42 && t21));
+    const double t24 = ((t23) ? (1.0) : (q_1));
+    const double t25 = ((t23) ? (0.0) : (q_2));
+    const double t26 = ((t23) ? (0.0) : (q_3));
+    const double t27 = (t24*t24) + (t25*t25) + (t26*t26);
+    if (!((t27 >= 8.636168555094445e-78) && (t27 <= 1.157920892373162e+77))) {
         qs__log_full(q, out, d_q);
         return;
     }
-    const double t26 = sqrt(t25);
-    const int t27 = (t26 <= fabs(q_0));
-    const double t29 = (((!(t27 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t42, t28, t43, t44, t45;
-    if (t27) {
-        t42 = 1.0;
-        const double t30 = atan((t26/t29));
+    const double t28 = sqrt(t27);
+    const int t29 = (t28 <= fabs(q_0));
+    const double t31 = (((!(t29 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t44, t30, t45, t46, t47;
+    if (t29) {
+        t44 = 1.0;
+        const double t32 = atan((t28/t31));
         /* x < 0: the angle beyond pi/2 */
         if (t19) {
-            t28 = t30;
-            t43 = 0.0;
-            t44 = 1.0;
+            t30 = t32;
+            t45 = 0.0;
+            t46 = 1.0;
         } else {
-            const double t31 = t30 + 1.2246467991473532e-16;
-            t28 = t31 + 3.141592653589793;
-            t43 = 1.0;
-            t44 = 0.0;
+            const double t33 = t32 + 1.2246467991473532e-16;
+            t30 = t33 + 3.141592653589793;
+            t45 = 1.0;
+            t46 = 0.0;
         }
-        t45 = 0.0;
+        t47 = 0.0;
     } else {
-        t42 = t26;
-        const double t32 = 6.123233995736766e-17 - atan((q_0/t42));
-        t28 = t32 + 1.5707963267948966;
-        t43 = 0.0;
-        t44 = 0.0;
-        t45 = 1.0;
+        t44 = t28;
+        const double t34 = 6.123233995736766e-17 - atan((q_0/t44));
+        t30 = t34 + 1.5707963267948966;
+        t45 = 0.0;
+        t46 = 0.0;
+        t47 = 1.0;
     }
-    const double t33 = (t28/t26);
-    double t10, t11, t12, t46;
+    const double t35 = (t30/t28);
+    double t10, t11, t12, t48;
     /* negative real axis: angle pi about x */
     if (t9) {
         t10 = 3.141592653589793;
         t11 = 0.0;
         t12 = 0.0;
-        t46 = 0.0;
+        t48 = 0.0;
     } else {
         if (t13) {
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
         } else {
-            t10 = ((t20) ? (0.0) : (t33*t22));
-            t11 = ((t20) ? (0.0) : (t33*t23));
-            t12 = ((t20) ? (0.0) : (t33*t24));
+            /* v = 0: log of a real */
+            if (t20) {
+                t10 = 0.0;
+                t11 = 0.0;
+                t12 = 0.0;
+            } else {
+                t10 = ((t22) ? (t35*t24) : (q_0));
+                t11 = ((t22) ? (t35*t25) : (q_0));
+                t12 = ((t22) ? (t35*t26) : (q_0));
+            }
         }
-        t46 = 1.0;
+        t48 = 1.0;
     }
-    const double t47 = 2.0*q_0;
-    const double t48 = t47*t36;
-    const int t49 = (!t2);
-    const double t50 = ((t49) ? (0.0) : (t47));
-    const double t51 = t48*t34 + t50*t35;
-    const double t52 = 2.0*q_1;
-    const double t53 = t52*t36;
-    const double t54 = ((t49) ? (0.0) : (t52));
-    const double t55 = t53*t34 + t54*t35;
-    const double t56 = 2.0*q_2;
-    const double t57 = t56*t36;
-    const double t58 = ((t49) ? (0.0) : (t56));
-    const double t59 = t57*t34 + t58*t35;
-    const double t60 = 2.0*q_3;
-    const double t61 = t60*t36;
-    const double t62 = ((t49) ? (0.0) : (t60));
-    const double t63 = t61*t34 + t62*t35;
-    double t64, t65, t66, t67, t68, t69, t70, t71;
+    const double t49 = 2.0*q_0;
+    const double t50 = t49*t38;
+    const int t51 = (!t2);
+    const double t52 = ((t51) ? (0.0) : (t49));
+    const double t53 = t50*t36 + t52*t37;
+    const double t54 = 2.0*q_1;
+    const double t55 = t54*t38;
+    const double t56 = ((t51) ? (0.0) : (t54));
+    const double t57 = t55*t36 + t56*t37;
+    const double t58 = 2.0*q_2;
+    const double t59 = t58*t38;
+    const double t60 = ((t51) ? (0.0) : (t58));
+    const double t61 = t59*t36 + t60*t37;
+    const double t62 = 2.0*q_3;
+    const double t63 = t62*t38;
+    const double t64 = ((t51) ? (0.0) : (t62));
+    const double t65 = t63*t36 + t64*t37;
+    double t66, t67, t68, t69, t70, t71, t72, t73, t74;
     if (t13) {
-        t64 = 0.0;
-        t65 = t18;
-        const double t72 = t17*(0.07692307692307693 - 0.06666666666666667*t17);
-        const double t73 = t17*(0.09090909090909091 - t72);
-        const double t74 = t17*(0.1111111111111111 - t73);
-        const double t75 = t17*(0.14285714285714285 - t74);
-        const double t76 = t17*(0.2 - t75) - t17*(t75 - t17*(t74 - t17*(t73 - t17*(t72 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t66 = t14*t76;
+        t66 = 0.0;
+        t67 = t18;
+        const double t75 = t17*(0.07692307692307693 - 0.06666666666666667*t17);
+        const double t76 = t17*(0.09090909090909091 - t75);
+        const double t77 = t17*(0.1111111111111111 - t76);
+        const double t78 = t17*(0.14285714285714285 - t77);
+        const double t79 = t17*(0.2 - t78) - t17*(t78 - t17*(t77 - t17*(t76 - t17*(t75 - t17*((0.13333333333333333)*t17 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t68 = t14*t79;
+        t69 = 0.0;
+        t70 = 0.0;
+        t71 = 0.0;
+        t72 = t15*t79;
+        t73 = 0.0;
+        t74 = t16*t79;
+    } else {
+        /* v = 0: log of a real */
+        if (t20) {
+            t66 = 0.0;
+            t69 = 0.0;
+            t70 = 0.0;
+            t71 = 0.0;
+            t73 = 0.0;
+        } else {
+            t66 = ((t22) ? (t24) : (0.0));
+            t69 = ((t22) ? (0.0) : (1.0));
+            t70 = ((t22) ? (t35) : (0.0));
+            t71 = ((t22) ? (t25) : (0.0));
+            t73 = ((t22) ? (t26) : (0.0));
+        }
         t67 = 0.0;
         t68 = 0.0;
-        t69 = t15*t76;
-        t70 = 0.0;
-        t71 = t16*t76;
-    } else {
-        t64 = ((t20) ? (0.0) : (t22));
-        t65 = 0.0;
-        t66 = 0.0;
-        t67 = ((t20) ? (0.0) : (t33));
-        t68 = ((t20) ? (0.0) : (t23));
-        t69 = 0.0;
-        t70 = ((t20) ? (0.0) : (t24));
-        t71 = 0.0;
+        t72 = 0.0;
+        t74 = 0.0;
     }
-    const double t77 = ((t40) ? (0.0) : (1.0));
-    const double t78 = (t77/t41/t41);
-    const double t79 = -t78*q_1;
-    const double t80 = 2.0*t14;
-    const double t81 = 2.0*t15;
-    const double t82 = 2.0*t16;
-    const double t83 = -t78*q_2;
-    const double t84 = -t78*q_3;
-    const double t85 = t79*t80 + t83*t81 + t84*t82;
-    const double t86 = (t26*t26);
-    const double t87 = 1.0 + (t86/t29/t29);
-    const double t88 = (((!(t27 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-    const double t89 = ((-t88*t26)/t87/t29/t29);
-    const double t90 = (t89/t26);
-    const double t91 = (t45/t26);
-    const double t92 = 1.0 + ((q_0*q_0)/t42/t42);
-    const double t93 = ((-1.0)/t92/t42);
-    const double t94 = t93*t91 + t43*t90 + t90*t44;
-    const double t95 = t94*t64 + t79*t65 + t85*t66;
-    const double t96 = t95*t46;
-    const double t97 = (1.0/(t41));
-    const double t98 = t97*t80;
-    const double t99 = ((t21) ? (0.0) : (1.0));
-    const double t100 = (0.5)/sqrt(t25);
-    const double t101 = 2.0*t22*t99;
-    const double t102 = t101*t100;
-    const double t103 = (1.0/t87/t29);
-    const double t104 = t102*t103;
-    const double t105 = (t104/t26);
-    const double t106 = (t28/t86);
-    const double t107 = (q_0/t92/t42/t42);
-    const double t108 = t102*t45;
-    const double t109 = t108*t107;
-    const double t110 = t109*t91 + t43*t105 + t44*t105 - t102*t106;
-    const double t111 = t110*t64 + t97*t65 + t98*t66 + t67*t99;
-    const double t112 = t111*t46;
-    const double t113 = t97*t81;
-    const double t114 = 2.0*t23*t99;
-    const double t115 = t114*t100;
-    const double t116 = t115*t103;
-    const double t117 = (t116/t26);
-    const double t118 = t115*t45;
-    const double t119 = t118*t107;
-    const double t120 = t119*t91 + t43*t117 + t44*t117 - t115*t106;
-    const double t121 = t120*t64 + t113*t66;
-    const double t122 = t121*t46;
-    const double t123 = t97*t82;
-    const double t124 = 2.0*t24*t99;
-    const double t125 = t124*t100;
-    const double t126 = t125*t103;
-    const double t127 = (t126/t26);
-    const double t128 = t125*t45;
-    const double t129 = t128*t107;
-    const double t130 = t129*t91 + t43*t127 + t44*t127 - t125*t106;
-    const double t131 = t130*t64 + t123*t66;
-    const double t132 = t131*t46;
-    const double t133 = t94*t68 + t83*t65 + t85*t69;
-    const double t134 = t133*t46;
-    const double t135 = t110*t68 + t98*t69;
-    const double t136 = t135*t46;
-    const double t137 = t120*t68 + t97*t65 + t113*t69 + t67*t99;
-    const double t138 = t137*t46;
-    const double t139 = t130*t68 + t123*t69;
-    const double t140 = t139*t46;
-    const double t141 = t94*t70 + t84*t65 + t85*t71;
-    const double t142 = t141*t46;
-    const double t143 = t110*t70 + t98*t71;
-    const double t144 = t143*t46;
-    const double t145 = t120*t70 + t113*t71;
-    const double t146 = t145*t46;
-    const double t147 = t130*t70 + t97*t65 + t123*t71 + t67*t99;
-    const double t148 = t147*t46;
-    d_q[0] = t51;
-    d_q[1] = t55;
-    d_q[2] = t59;
-    d_q[3] = t63;
-    d_q[4] = t96;
-    d_q[5] = t112;
-    d_q[6] = t122;
-    d_q[7] = t132;
-    d_q[8] = t134;
-    d_q[9] = t136;
-    d_q[10] = t138;
-    d_q[11] = t140;
-    d_q[12] = t142;
-    d_q[13] = t144;
-    d_q[14] = t146;
-    d_q[15] = t148;
+    const double t80 = ((t42) ? (0.0) : (1.0));
+    const double t81 = (t80/t43/t43);
+    const double t82 = -t81*q_1;
+    const double t83 = 2.0*t14;
+    const double t84 = 2.0*t15;
+    const double t85 = 2.0*t16;
+    const double t86 = -t81*q_2;
+    const double t87 = -t81*q_3;
+    const double t88 = t82*t83 + t86*t84 + t87*t85;
+    const double t89 = (t28*t28);
+    const double t90 = 1.0 + (t89/t31/t31);
+    const double t91 = (((!(t29 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+    const double t92 = ((-t91*t28)/t90/t31/t31);
+    const double t93 = (t92/t28);
+    const double t94 = (t47/t28);
+    const double t95 = 1.0 + ((q_0*q_0)/t44/t44);
+    const double t96 = ((-1.0)/t95/t44);
+    const double t97 = t96*t94 + t45*t93 + t93*t46;
+    const double t98 = t97*t66 + t82*t67 + t88*t68 + t69;
+    const double t99 = t98*t48;
+    const double t100 = (1.0/(t43));
+    const double t101 = t100*t83;
+    const double t102 = ((t23) ? (0.0) : (1.0));
+    const double t103 = (0.5)/sqrt(t27);
+    const double t104 = 2.0*t24*t102;
+    const double t105 = t104*t103;
+    const double t106 = (1.0/t90/t31);
+    const double t107 = t105*t106;
+    const double t108 = (t107/t28);
+    const double t109 = (t30/t89);
+    const double t110 = (q_0/t95/t44/t44);
+    const double t111 = t105*t47;
+    const double t112 = t111*t110;
+    const double t113 = t112*t94 + t45*t108 + t46*t108 - t105*t109;
+    const double t114 = t113*t66 + t100*t67 + t101*t68 + t70*t102;
+    const double t115 = t114*t48;
+    const double t116 = t100*t84;
+    const double t117 = 2.0*t25*t102;
+    const double t118 = t117*t103;
+    const double t119 = t118*t106;
+    const double t120 = (t119/t28);
+    const double t121 = t118*t47;
+    const double t122 = t121*t110;
+    const double t123 = t122*t94 + t45*t120 + t46*t120 - t118*t109;
+    const double t124 = t123*t66 + t116*t68;
+    const double t125 = t124*t48;
+    const double t126 = t100*t85;
+    const double t127 = 2.0*t26*t102;
+    const double t128 = t127*t103;
+    const double t129 = t128*t106;
+    const double t130 = (t129/t28);
+    const double t131 = t128*t47;
+    const double t132 = t131*t110;
+    const double t133 = t132*t94 + t45*t130 + t46*t130 - t128*t109;
+    const double t134 = t133*t66 + t126*t68;
+    const double t135 = t134*t48;
+    const double t136 = t97*t71 + t86*t67 + t88*t72 + t69;
+    const double t137 = t136*t48;
+    const double t138 = t113*t71 + t101*t72;
+    const double t139 = t138*t48;
+    const double t140 = t123*t71 + t100*t67 + t116*t72 + t70*t102;
+    const double t141 = t140*t48;
+    const double t142 = t133*t71 + t126*t72;
+    const double t143 = t142*t48;
+    const double t144 = t97*t73 + t87*t67 + t88*t74 + t69;
+    const double t145 = t144*t48;
+    const double t146 = t113*t73 + t101*t74;
+    const double t147 = t146*t48;
+    const double t148 = t123*t73 + t116*t74;
+    const double t149 = t148*t48;
+    const double t150 = t133*t73 + t100*t67 + t126*t74 + t70*t102;
+    const double t151 = t150*t48;
+    d_q[0] = t53;
+    d_q[1] = t57;
+    d_q[2] = t61;
+    d_q[3] = t65;
+    d_q[4] = t99;
+    d_q[5] = t115;
+    d_q[6] = t125;
+    d_q[7] = t135;
+    d_q[8] = t137;
+    d_q[9] = t139;
+    d_q[10] = t141;
+    d_q[11] = t143;
+    d_q[12] = t145;
+    d_q[13] = t147;
+    d_q[14] = t149;
+    d_q[15] = t151;
     out[0] = t3;
     out[1] = t10;
     out[2] = t11;
@@ -9755,7 +10002,7 @@ void qs_power_with_jacobians(const double q[4], double t, double out[4], double 
     out[3] = t41;
 }
 
-/* spec entry: power_quat (value); 216 operations */
+/* spec entry: power_quat (value); 222 operations */
 void qs_power_quat(const double q[4], const double p[4], double out[4])
 {
     const double q_0 = q[0];
@@ -9800,97 +10047,106 @@ void qs_power_quat(const double q[4], const double p[4], double out[4])
                 t5 = 0.0;
                 t6 = 0.0;
             } else {
-                const int t15 = (t0 && t1 && t2);
-                const double t16 = ((t15) ? (1.0) : (q_1));
-                const double t17 = ((t15) ? (0.0) : (q_2));
-                const double t18 = ((t15) ? (0.0) : (q_3));
-                const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
-                    qs__power_quat_full(q, p, out, NULL, NULL);
-                    return;
-                }
-                const double t20 = sqrt(t19);
-                const int t21 = (t20 <= fabs(q_0));
-                double t22;
-                if (t21) {
-                    const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t24 = atan((t20/t23));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t13) {
-                        t22 = t24;
-                    } else {
-                        const double t25 = t24 + 1.2246467991473532e-16;
-                        t22 = t25 + 3.141592653589793;
+                const int t15 = (!(t0 && t1 && t2));
+                const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t16) {
+                    const int t17 = (!t15);
+                    const double t18 = ((t17) ? (1.0) : (q_1));
+                    const double t19 = ((t17) ? (0.0) : (q_2));
+                    const double t20 = ((t17) ? (0.0) : (q_3));
+                    const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                    if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
+                        qs__power_quat_full(q, p, out, NULL, NULL);
+                        return;
                     }
+                    const double t22 = sqrt(t21);
+                    const int t23 = (t22 <= fabs(q_0));
+                    double t24;
+                    if (t23) {
+                        const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t26 = atan((t22/t25));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t24 = t26;
+                        } else {
+                            const double t27 = t26 + 1.2246467991473532e-16;
+                            t24 = t27 + 3.141592653589793;
+                        }
+                    } else {
+                        const double t28 = 6.123233995736766e-17 - atan((q_0/t22));
+                        t24 = t28 + 1.5707963267948966;
+                    }
+                    const double t29 = (t24/t22);
+                    t4 = t29*t18;
+                    t5 = t29*t19;
+                    t6 = t29*t20;
                 } else {
-                    const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
-                    t22 = t26 + 1.5707963267948966;
+                    t4 = q_0;
+                    t5 = q_0;
+                    t6 = q_0;
                 }
-                const double t27 = (t22/t20);
-                t4 = t27*t16;
-                t5 = t27*t17;
-                t6 = t27*t18;
             }
         }
     }
-    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t29 = t28 + (q_0*q_0);
-    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
+    const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t31 = t30 + (q_0*q_0);
+    if (!((t31 <= 1.157920892373162e+77) && (t31 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
-    double t31;
+    const int t32 = ((t31 > 0.5) && (t31 < 2.0));
+    double t33;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
-        t31 = (0.5)*t33;
+    if (t32) {
+        const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(1.0 - t34*(0.5 - t34*(0.3333333333333333 - t34*(0.25 - 0.2*t34))))) : (log1p(t34)));
+        t33 = (0.5)*t35;
     } else {
-        t31 = (0.5)*log(t29);
+        t33 = (0.5)*log(t31);
     }
-    const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
-    const double t36 = t4*p_0 + t31*p_1;
-    const double t37 = t5*p_3 - t6*p_2;
-    const double t38 = t36 + t37;
-    const double t39 = t5*p_0 + t31*p_2;
-    const double t40 = t6*p_1 - t4*p_3;
-    const double t41 = t39 + t40;
-    const double t42 = t6*p_0 + t31*p_3;
-    const double t43 = t4*p_2 - t5*p_1;
-    const double t44 = t42 + t43;
-    const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
-    if (!((t45 <= 1.157920892373162e+77))) {
+    const double t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const double t37 = (((fabs(t36) < 9.5367431640625e-07)) ? (t36*(t36*(t36*((0.041666666666666664)*t36 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t36)));
+    const double t38 = t4*p_0 + t33*p_1;
+    const double t39 = t5*p_3 - t6*p_2;
+    const double t40 = t38 + t39;
+    const double t41 = t5*p_0 + t33*p_2;
+    const double t42 = t6*p_1 - t4*p_3;
+    const double t43 = t41 + t42;
+    const double t44 = t6*p_0 + t33*p_3;
+    const double t45 = t4*p_2 - t5*p_1;
+    const double t46 = t44 + t45;
+    const double t47 = (t40*t40) + (t43*t43) + (t46*t46);
+    if (!((t47 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t46 = (t45 < 0.1);
-    double t47, t48;
+    const int t48 = (t47 < 0.1);
+    double t49, t50;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
-        t47 = sqrt(1.0 - t45*(t49*t49));
-        t48 = t49;
+    if (t48) {
+        const double t51 = 1.0 - t47*(0.16666666666666666 - t47*(0.008333333333333333 - t47*(0.0001984126984126984 - t47*(2.7557319223985893e-06 - t47*(2.505210838544172e-08 - t47*(1.6059043836821613e-10 - 7.647163731819816e-13*t47))))));
+        t49 = sqrt(1.0 - t47*(t51*t51));
+        t50 = t51;
     } else {
-        const double t50 = sqrt(t45);
-        t47 = cos(t50);
-        t48 = (sin(t50)/t50);
+        const double t52 = sqrt(t47);
+        t49 = cos(t52);
+        t50 = (sin(t52)/t52);
     }
-    const double t51 = t47*t35;
-    const double t52 = t38*t48;
-    const double t53 = t52*t35;
-    const double t54 = t41*t48;
-    const double t55 = t54*t35;
-    const double t56 = t44*t48;
-    const double t57 = t56*t35;
-    out[0] = t51;
-    out[1] = t53;
-    out[2] = t55;
-    out[3] = t57;
+    const double t53 = t49*t37;
+    const double t54 = t40*t50;
+    const double t55 = t54*t37;
+    const double t56 = t43*t50;
+    const double t57 = t56*t37;
+    const double t58 = t46*t50;
+    const double t59 = t58*t37;
+    out[0] = t53;
+    out[1] = t55;
+    out[2] = t57;
+    out[3] = t59;
 }
 
-/* spec entry: power_quat (value and Jacobians); 1079 operations */
+/* spec entry: power_quat (value and Jacobians); 1092 operations */
 void qs_power_quat_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p)
 {
     const double q_0 = q[0];
@@ -9936,94 +10192,103 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                     t5 = 0.0;
                     t6 = 0.0;
                 } else {
-                    const int t15 = (t0 && t1 && t2);
-                    const double t16 = ((t15) ? (1.0) : (q_1));
-                    const double t17 = ((t15) ? (0.0) : (q_2));
-                    const double t18 = ((t15) ? (0.0) : (q_3));
-                    const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                    if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
-                        qs__power_quat_full(q, p, out, NULL, NULL);
-                        return;
-                    }
-                    const double t20 = sqrt(t19);
-                    const int t21 = (t20 <= fabs(q_0));
-                    double t22;
-                    if (t21) {
-                        const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                        const double t24 = atan((t20/t23));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t13) {
-                            t22 = t24;
-                        } else {
-                            const double t25 = t24 + 1.2246467991473532e-16;
-                            t22 = t25 + 3.141592653589793;
+                    const int t15 = (!(t0 && t1 && t2));
+                    const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                    /* v = 0, w NaN */
+                    if (t16) {
+                        const int t17 = (!t15);
+                        const double t18 = ((t17) ? (1.0) : (q_1));
+                        const double t19 = ((t17) ? (0.0) : (q_2));
+                        const double t20 = ((t17) ? (0.0) : (q_3));
+                        const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                        if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
+                            qs__power_quat_full(q, p, out, NULL, NULL);
+                            return;
                         }
+                        const double t22 = sqrt(t21);
+                        const int t23 = (t22 <= fabs(q_0));
+                        double t24;
+                        if (t23) {
+                            const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                            const double t26 = atan((t22/t25));
+                            /* x < 0: the angle beyond pi/2 */
+                            if (t13) {
+                                t24 = t26;
+                            } else {
+                                const double t27 = t26 + 1.2246467991473532e-16;
+                                t24 = t27 + 3.141592653589793;
+                            }
+                        } else {
+                            const double t28 = 6.123233995736766e-17 - atan((q_0/t22));
+                            t24 = t28 + 1.5707963267948966;
+                        }
+                        const double t29 = (t24/t22);
+                        t4 = t29*t18;
+                        t5 = t29*t19;
+                        t6 = t29*t20;
                     } else {
-                        const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
-                        t22 = t26 + 1.5707963267948966;
+                        t4 = q_0;
+                        t5 = q_0;
+                        t6 = q_0;
                     }
-                    const double t27 = (t22/t20);
-                    t4 = t27*t16;
-                    t5 = t27*t17;
-                    t6 = t27*t18;
                 }
             }
         }
-        const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const double t29 = t28 + (q_0*q_0);
-        if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
+        const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const double t31 = t30 + (q_0*q_0);
+        if (!((t31 <= 1.157920892373162e+77) && (t31 >= 8.636168555094445e-78))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t30 = ((t29 > 0.5) && (t29 < 2.0));
-        double t31;
+        const int t32 = ((t31 > 0.5) && (t31 < 2.0));
+        double t33;
         /* |q| near 1: log1p keeps ln|q| exact */
-        if (t30) {
-            const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
-            const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
-            t31 = (0.5)*t33;
+        if (t32) {
+            const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
+            const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(1.0 - t34*(0.5 - t34*(0.3333333333333333 - t34*(0.25 - 0.2*t34))))) : (log1p(t34)));
+            t33 = (0.5)*t35;
         } else {
-            t31 = (0.5)*log(t29);
+            t33 = (0.5)*log(t31);
         }
-        const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
-        const double t36 = t4*p_0 + t31*p_1;
-        const double t37 = t5*p_3 - t6*p_2;
-        const double t38 = t36 + t37;
-        const double t39 = t5*p_0 + t31*p_2;
-        const double t40 = t6*p_1 - t4*p_3;
-        const double t41 = t39 + t40;
-        const double t42 = t6*p_0 + t31*p_3;
-        const double t43 = t4*p_2 - t5*p_1;
-        const double t44 = t42 + t43;
-        const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
-        if (!((t45 <= 1.157920892373162e+77))) {
+        const double t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+        const double t37 = (((fabs(t36) < 9.5367431640625e-07)) ? (t36*(t36*(t36*((0.041666666666666664)*t36 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t36)));
+        const double t38 = t4*p_0 + t33*p_1;
+        const double t39 = t5*p_3 - t6*p_2;
+        const double t40 = t38 + t39;
+        const double t41 = t5*p_0 + t33*p_2;
+        const double t42 = t6*p_1 - t4*p_3;
+        const double t43 = t41 + t42;
+        const double t44 = t6*p_0 + t33*p_3;
+        const double t45 = t4*p_2 - t5*p_1;
+        const double t46 = t44 + t45;
+        const double t47 = (t40*t40) + (t43*t43) + (t46*t46);
+        if (!((t47 <= 1.157920892373162e+77))) {
             qs__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t46 = (t45 < 0.1);
-        double t47, t48;
+        const int t48 = (t47 < 0.1);
+        double t49, t50;
         /* small angle: series, exact at 0 */
-        if (t46) {
-            const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
-            t47 = sqrt(1.0 - t45*(t49*t49));
-            t48 = t49;
+        if (t48) {
+            const double t51 = 1.0 - t47*(0.16666666666666666 - t47*(0.008333333333333333 - t47*(0.0001984126984126984 - t47*(2.7557319223985893e-06 - t47*(2.505210838544172e-08 - t47*(1.6059043836821613e-10 - 7.647163731819816e-13*t47))))));
+            t49 = sqrt(1.0 - t47*(t51*t51));
+            t50 = t51;
         } else {
-            const double t50 = sqrt(t45);
-            t47 = cos(t50);
-            t48 = (sin(t50)/t50);
+            const double t52 = sqrt(t47);
+            t49 = cos(t52);
+            t50 = (sin(t52)/t52);
         }
-        const double t51 = t47*t35;
-        const double t52 = t38*t48;
-        const double t53 = t52*t35;
-        const double t54 = t41*t48;
-        const double t55 = t54*t35;
-        const double t56 = t44*t48;
-        const double t57 = t56*t35;
-        out[0] = t51;
-        out[1] = t53;
-        out[2] = t55;
-        out[3] = t57;
+        const double t53 = t49*t37;
+        const double t54 = t40*t50;
+        const double t55 = t54*t37;
+        const double t56 = t43*t50;
+        const double t57 = t56*t37;
+        const double t58 = t46*t50;
+        const double t59 = t58*t37;
+        out[0] = t53;
+        out[1] = t55;
+        out[2] = t57;
+        out[3] = t59;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 1.157920892373162e+77))) {
@@ -10060,508 +10325,530 @@ void qs_power_quat_with_jacobians(const double q[4], const double p[4], double o
                 t5 = 0.0;
                 t6 = 0.0;
             } else {
-                const int t15 = (t0 && t1 && t2);
-                const double t16 = ((t15) ? (1.0) : (q_1));
-                const double t17 = ((t15) ? (0.0) : (q_2));
-                const double t18 = ((t15) ? (0.0) : (q_3));
-                const double t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                if (!((t19 >= 8.636168555094445e-78) && (t19 <= 1.157920892373162e+77))) {
-                    qs__power_quat_full(q, p, out, d_q, d_p);
-                    return;
-                }
-                const double t20 = sqrt(t19);
-                const int t21 = (t20 <= fabs(q_0));
-                double t22;
-                if (t21) {
-                    const double t23 = (((q_0 == 0.0)) ? (1.0) : (q_0));
-                    const double t24 = atan((t20/t23));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t13) {
-                        t22 = t24;
-                    } else {
-                        const double t25 = t24 + 1.2246467991473532e-16;
-                        t22 = t25 + 3.141592653589793;
+                const int t15 = (!(t0 && t1 && t2));
+                const int t16 = (t15 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t16) {
+                    const int t17 = (!t15);
+                    const double t18 = ((t17) ? (1.0) : (q_1));
+                    const double t19 = ((t17) ? (0.0) : (q_2));
+                    const double t20 = ((t17) ? (0.0) : (q_3));
+                    const double t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                    if (!((t21 >= 8.636168555094445e-78) && (t21 <= 1.157920892373162e+77))) {
+                        qs__power_quat_full(q, p, out, d_q, d_p);
+                        return;
                     }
+                    const double t22 = sqrt(t21);
+                    const int t23 = (t22 <= fabs(q_0));
+                    double t24;
+                    if (t23) {
+                        const double t25 = (((q_0 == 0.0)) ? (1.0) : (q_0));
+                        const double t26 = atan((t22/t25));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t24 = t26;
+                        } else {
+                            const double t27 = t26 + 1.2246467991473532e-16;
+                            t24 = t27 + 3.141592653589793;
+                        }
+                    } else {
+                        const double t28 = 6.123233995736766e-17 - atan((q_0/t22));
+                        t24 = t28 + 1.5707963267948966;
+                    }
+                    const double t29 = (t24/t22);
+                    t4 = t29*t18;
+                    t5 = t29*t19;
+                    t6 = t29*t20;
                 } else {
-                    const double t26 = 6.123233995736766e-17 - atan((q_0/t20));
-                    t22 = t26 + 1.5707963267948966;
+                    t4 = q_0;
+                    t5 = q_0;
+                    t6 = q_0;
                 }
-                const double t27 = (t22/t20);
-                t4 = t27*t16;
-                t5 = t27*t17;
-                t6 = t27*t18;
             }
         }
     }
-    const double t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const double t29 = t28 + (q_0*q_0);
-    if (!((t29 <= 1.157920892373162e+77) && (t29 >= 8.636168555094445e-78))) {
+    const double t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const double t31 = t30 + (q_0*q_0);
+    if (!((t31 <= 1.157920892373162e+77) && (t31 >= 8.636168555094445e-78))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t30 = ((t29 > 0.5) && (t29 < 2.0));
-    double t31;
+    const int t32 = ((t31 > 0.5) && (t31 < 2.0));
+    double t33;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const double t32 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
-        const double t33 = (((fabs(t32) < 9.5367431640625e-07)) ? (t32*(1.0 - t32*(0.5 - t32*(0.3333333333333333 - t32*(0.25 - 0.2*t32))))) : (log1p(t32)));
-        t31 = (0.5)*t33;
+    if (t32) {
+        const double t34 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
+        const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(1.0 - t34*(0.5 - t34*(0.3333333333333333 - t34*(0.25 - 0.2*t34))))) : (log1p(t34)));
+        t33 = (0.5)*t35;
     } else {
-        t31 = (0.5)*log(t29);
+        t33 = (0.5)*log(t31);
     }
-    const double t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const double t35 = (((fabs(t34) < 9.5367431640625e-07)) ? (t34*(t34*(t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t34)));
-    const double t36 = t4*p_0 + t31*p_1;
-    const double t37 = t5*p_3 - t6*p_2;
-    const double t38 = t36 + t37;
-    const double t39 = t5*p_0 + t31*p_2;
-    const double t40 = t6*p_1 - t4*p_3;
-    const double t41 = t39 + t40;
-    const double t42 = t6*p_0 + t31*p_3;
-    const double t43 = t4*p_2 - t5*p_1;
-    const double t44 = t42 + t43;
-    const double t45 = (t38*t38) + (t41*t41) + (t44*t44);
-    if (!((t45 <= 1.157920892373162e+77))) {
+    const double t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const double t37 = (((fabs(t36) < 9.5367431640625e-07)) ? (t36*(t36*(t36*((0.041666666666666664)*t36 + 0.16666666666666666) + 0.5) + 1.0) + 1.0) : (exp(t36)));
+    const double t38 = t4*p_0 + t33*p_1;
+    const double t39 = t5*p_3 - t6*p_2;
+    const double t40 = t38 + t39;
+    const double t41 = t5*p_0 + t33*p_2;
+    const double t42 = t6*p_1 - t4*p_3;
+    const double t43 = t41 + t42;
+    const double t44 = t6*p_0 + t33*p_3;
+    const double t45 = t4*p_2 - t5*p_1;
+    const double t46 = t44 + t45;
+    const double t47 = (t40*t40) + (t43*t43) + (t46*t46);
+    if (!((t47 <= 1.157920892373162e+77))) {
         qs__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t46 = (t45 < 0.1);
-    double t47, t48;
+    const int t48 = (t47 < 0.1);
+    double t49, t50;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        const double t49 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
-        t47 = sqrt(1.0 - t45*(t49*t49));
-        t48 = t49;
+    if (t48) {
+        const double t51 = 1.0 - t47*(0.16666666666666666 - t47*(0.008333333333333333 - t47*(0.0001984126984126984 - t47*(2.7557319223985893e-06 - t47*(2.505210838544172e-08 - t47*(1.6059043836821613e-10 - 7.647163731819816e-13*t47))))));
+        t49 = sqrt(1.0 - t47*(t51*t51));
+        t50 = t51;
     } else {
-        const double t50 = sqrt(t45);
-        t47 = cos(t50);
-        t48 = (sin(t50)/t50);
+        const double t52 = sqrt(t47);
+        t49 = cos(t52);
+        t50 = (sin(t52)/t52);
     }
-    const double t51 = t47*t35;
-    const double t52 = t38*t48;
-    const double t53 = t52*t35;
-    const double t54 = t41*t48;
-    const double t55 = t54*t35;
-    const double t56 = t44*t48;
-    const double t57 = t56*t35;
-    const int t58 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
-    const int t59 = (!t58);
-    const double t60 = ((t59) ? (1.0) : (q_0));
-    const double t61 = (q_1/t60);
-    const double t62 = (q_2/t60);
-    const double t63 = (q_3/t60);
-    const int t64 = (q_0 >= 0.0);
-    const int t65 = (!(t59 && (!(t0 && t1 && t2))));
-    const double t66 = ((t65) ? (1.0) : (q_1));
-    const double t67 = ((t65) ? (0.0) : (q_2));
-    const double t68 = ((t65) ? (0.0) : (q_3));
-    const double t69 = (t66*t66) + (t67*t67) + (t68*t68);
-    const double t70 = sqrt(t69);
-    const int t71 = (t70 <= fabs(q_0));
-    const double t72 = (((!(t71 && (q_0 != 0.0)))) ? (1.0) : (q_0));
-    double t73, t74, t75, t76, t77;
-    if (t71) {
-        t73 = 1.0;
-        const double t78 = atan((t70/t72));
-        if (t64) {
-            t74 = t78;
-            t75 = 0.0;
-            t76 = 1.0;
+    const double t53 = t49*t37;
+    const double t54 = t40*t50;
+    const double t55 = t54*t37;
+    const double t56 = t43*t50;
+    const double t57 = t56*t37;
+    const double t58 = t46*t50;
+    const double t59 = t58*t37;
+    const int t60 = ((q_0 > 0.0) && (q_0 > 40.0*fabs(q_1)) && (q_0 > 40.0*fabs(q_2)) && (q_0 > 40.0*fabs(q_3)));
+    const int t61 = (!t60);
+    const double t62 = ((t61) ? (1.0) : (q_0));
+    const double t63 = (q_1/t62);
+    const double t64 = (q_2/t62);
+    const double t65 = (q_3/t62);
+    const int t66 = (q_0 >= 0.0);
+    const int t67 = (!(t0 && t1 && t2));
+    const int t68 = (!(t61 && t67));
+    const double t69 = ((t68) ? (1.0) : (q_1));
+    const double t70 = ((t68) ? (0.0) : (q_2));
+    const double t71 = ((t68) ? (0.0) : (q_3));
+    const double t72 = (t69*t69) + (t70*t70) + (t71*t71);
+    const double t73 = sqrt(t72);
+    const int t74 = (t73 <= fabs(q_0));
+    const double t75 = (((!(t74 && (q_0 != 0.0)))) ? (1.0) : (q_0));
+    double t76, t77, t78, t79, t80;
+    if (t74) {
+        t76 = 1.0;
+        const double t81 = atan((t73/t75));
+        if (t66) {
+            t77 = t81;
+            t78 = 0.0;
+            t79 = 1.0;
         } else {
-            const double t79 = t78 + 1.2246467991473532e-16;
-            t74 = t79 + 3.141592653589793;
-            t75 = 1.0;
-            t76 = 0.0;
+            const double t82 = t81 + 1.2246467991473532e-16;
+            t77 = t82 + 3.141592653589793;
+            t78 = 1.0;
+            t79 = 0.0;
         }
-        t77 = 0.0;
+        t80 = 0.0;
     } else {
-        t73 = t70;
-        const double t80 = 6.123233995736766e-17 - atan((q_0/t73));
-        t74 = t80 + 1.5707963267948966;
-        t75 = 0.0;
-        t76 = 0.0;
-        t77 = 1.0;
+        t76 = t73;
+        const double t83 = 6.123233995736766e-17 - atan((q_0/t76));
+        t77 = t83 + 1.5707963267948966;
+        t78 = 0.0;
+        t79 = 0.0;
+        t80 = 1.0;
     }
-    double t81, t82, t83, t84, t85, t86, t87;
+    double t84, t85, t86, t87, t88, t89, t90;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        t81 = 1.0;
-        const double t88 = 1.0 - t45*(0.16666666666666666 - t45*(0.008333333333333333 - t45*(0.0001984126984126984 - t45*(2.7557319223985893e-06 - t45*(2.505210838544172e-08 - t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45))))));
-        const double t89 = (t88*t88);
-        const double t90 = (1.0/sqrt(1.0 - t45*t89));
-        t82 = -0.5*t89*t90;
-        t83 = 0.0;
-        t84 = -t45*t88*t90;
-        t85 = 0.0;
+    if (t48) {
+        t84 = 1.0;
+        const double t91 = 1.0 - t47*(0.16666666666666666 - t47*(0.008333333333333333 - t47*(0.0001984126984126984 - t47*(2.7557319223985893e-06 - t47*(2.505210838544172e-08 - t47*(1.6059043836821613e-10 - 7.647163731819816e-13*t47))))));
+        const double t92 = (t91*t91);
+        const double t93 = (1.0/sqrt(1.0 - t47*t92));
+        t85 = -0.5*t92*t93;
         t86 = 0.0;
-        t87 = 1.0;
+        t87 = -t47*t91*t93;
+        t88 = 0.0;
+        t89 = 0.0;
+        t90 = 1.0;
     } else {
-        t81 = t45;
-        const double t91 = sqrt(t81);
-        t82 = 0.0;
-        const double t92 = sin(t91);
-        t83 = -t92;
-        t84 = 0.0;
-        t85 = 1.0;
-        t86 = (cos(t91)/t91) + ((-t92)/t91/t91);
+        t84 = t47;
+        const double t94 = sqrt(t84);
+        t85 = 0.0;
+        const double t95 = sin(t94);
+        t86 = -t95;
         t87 = 0.0;
+        t88 = 1.0;
+        t89 = (cos(t94)/t94) + ((-t95)/t94/t94);
+        t90 = 0.0;
     }
-    double t93;
+    double t96;
     /* tiny argument: series */
-    if ((fabs(t34) < 9.5367431640625e-07)) {
-        const double t94 = t34*((0.041666666666666664)*t34 + 0.16666666666666666) + 0.5;
-        t93 = t34*t94 + t34*(t34*((0.08333333333333333)*t34 + 0.16666666666666666) + t94) + 1.0;
+    if ((fabs(t36) < 9.5367431640625e-07)) {
+        const double t97 = t36*((0.041666666666666664)*t36 + 0.16666666666666666) + 0.5;
+        t96 = t36*t97 + t36*(t36*((0.08333333333333333)*t36 + 0.16666666666666666) + t97) + 1.0;
     } else {
-        t93 = exp(t34);
+        t96 = exp(t36);
     }
-    const double t95 = t47*t93;
-    double t97, t98, t99, t100, t101, t102, t103, t104;
-    if (t58) {
-        const double t105 = (t61*t61) + (t62*t62) + (t63*t63);
-        t98 = 1.0 - t105*(0.3333333333333333 - t105*(0.2 - t105*(0.14285714285714285 - t105*(0.1111111111111111 - t105*(0.09090909090909091 - t105*(0.07692307692307693 - 0.06666666666666667*t105))))));
-        t97 = 0.0;
-        const double t106 = t105*(0.07692307692307693 - 0.06666666666666667*t105);
-        const double t107 = t105*(0.09090909090909091 - t106);
-        const double t108 = t105*(0.1111111111111111 - t107);
-        const double t109 = t105*(0.14285714285714285 - t108);
-        const double t110 = t105*(0.2 - t109) - t105*(t109 - t105*(t108 - t105*(t107 - t105*(t106 - t105*((0.13333333333333333)*t105 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t99 = t61*t110;
+    const double t98 = t49*t96;
+    double t100, t101, t102, t103, t104, t105, t106, t107, t108;
+    if (t60) {
+        const double t109 = (t63*t63) + (t64*t64) + (t65*t65);
+        t101 = 1.0 - t109*(0.3333333333333333 - t109*(0.2 - t109*(0.14285714285714285 - t109*(0.1111111111111111 - t109*(0.09090909090909091 - t109*(0.07692307692307693 - 0.06666666666666667*t109))))));
         t100 = 0.0;
-        t101 = t62*t110;
-        t102 = 0.0;
-        t103 = t63*t110;
-        t104 = 0.0;
-    } else {
-        const int t111 = (t0 && t1 && t2 && t64);
-        if (t111) {
-            t97 = 0.0;
-            t100 = 0.0;
-            t102 = 0.0;
-            t104 = 0.0;
-        } else {
-            t104 = (t74/t70);
-            t97 = t66;
-            t100 = t67;
-            t102 = t68;
-        }
-        t98 = 0.0;
-        t99 = 0.0;
-        t101 = 0.0;
+        const double t110 = t109*(0.07692307692307693 - 0.06666666666666667*t109);
+        const double t111 = t109*(0.09090909090909091 - t110);
+        const double t112 = t109*(0.1111111111111111 - t111);
+        const double t113 = t109*(0.14285714285714285 - t112);
+        const double t114 = t109*(0.2 - t113) - t109*(t113 - t109*(t112 - t109*(t111 - t109*(t110 - t109*((0.13333333333333333)*t109 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t102 = t63*t114;
         t103 = 0.0;
-    }
-    double t136, t137, t138;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const double t139 = t28 + (q_0 - 1.0)*(q_0 + 1.0);
-        t136 = 0.0;
-        double t140;
-        if ((fabs(t139) < 9.5367431640625e-07)) {
-            const double t141 = t139*(0.25 - 0.2*t139);
-            const double t142 = t139*(0.3333333333333333 - t141);
-            t140 = t139*(t142 - t139*(t141 - t139*((0.4)*t139 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t139*(0.5 - t142);
-        } else {
-            t140 = (1.0/((t139 + 1.0)));
-        }
-        t137 = (0.5)*t140;
-        t138 = 0.0;
+        t104 = 0.0;
+        t105 = t64*t114;
+        t106 = 0.0;
+        t107 = t65*t114;
+        t108 = 0.0;
     } else {
-        t136 = ((0.5)/t29);
-        t137 = 0.0;
-        t138 = 1.0;
+        const int t115 = (t0 && t1 && t2 && t66);
+        if (t115) {
+            t100 = 0.0;
+            t103 = 0.0;
+            t104 = 0.0;
+            t106 = 0.0;
+            t108 = 0.0;
+        } else {
+            const int t116 = (t67 || (q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308));
+            if (t116) {
+                t108 = (t77/t73);
+                t100 = t69;
+                t103 = 0.0;
+                t104 = t70;
+                t106 = t71;
+            } else {
+                t100 = 0.0;
+                t103 = 1.0;
+                t104 = 0.0;
+                t106 = 0.0;
+                t108 = 0.0;
+            }
+        }
+        t101 = 0.0;
+        t102 = 0.0;
+        t105 = 0.0;
+        t107 = 0.0;
     }
-    const double t149 = 2.0*t38;
-    const double t150 = 2.0*t41;
-    const double t151 = 2.0*t44;
-    const double t162 = (0.5)/sqrt(t81);
-    const double t165 = t45*(1.6059043836821613e-10 - 7.647163731819816e-13*t45);
-    const double t166 = t45*(2.505210838544172e-08 - t165);
-    const double t167 = t45*(2.7557319223985893e-06 - t166);
-    const double t168 = t45*(0.0001984126984126984 - t167);
-    const double t169 = t45*(0.008333333333333333 - t168) - t45*(t168 - t45*(t167 - t45*(t166 - t45*(t165 - t45*((1.5294327463639633e-12)*t45 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
-    const double t281 = t52*t93;
-    const double t294 = t54*t93;
-    const double t303 = t56*t93;
+    double t141, t142, t143;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t32) {
+        const double t144 = t30 + (q_0 - 1.0)*(q_0 + 1.0);
+        t141 = 0.0;
+        double t145;
+        if ((fabs(t144) < 9.5367431640625e-07)) {
+            const double t146 = t144*(0.25 - 0.2*t144);
+            const double t147 = t144*(0.3333333333333333 - t146);
+            t145 = t144*(t147 - t144*(t146 - t144*((0.4)*t144 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t144*(0.5 - t147);
+        } else {
+            t145 = (1.0/((t144 + 1.0)));
+        }
+        t142 = (0.5)*t145;
+        t143 = 0.0;
+    } else {
+        t141 = ((0.5)/t31);
+        t142 = 0.0;
+        t143 = 1.0;
+    }
+    const double t154 = 2.0*t40;
+    const double t155 = 2.0*t43;
+    const double t156 = 2.0*t46;
+    const double t167 = (0.5)/sqrt(t84);
+    const double t170 = t47*(1.6059043836821613e-10 - 7.647163731819816e-13*t47);
+    const double t171 = t47*(2.505210838544172e-08 - t170);
+    const double t172 = t47*(2.7557319223985893e-06 - t171);
+    const double t173 = t47*(0.0001984126984126984 - t172);
+    const double t174 = t47*(0.008333333333333333 - t173) - t47*(t173 - t47*(t172 - t47*(t171 - t47*(t170 - t47*((1.5294327463639633e-12)*t47 - 1.6059043836821613e-10) - 2.505210838544172e-08) - 2.7557319223985893e-06) - 0.0001984126984126984) - 0.008333333333333333) - 0.16666666666666666;
+    const double t286 = t54*t96;
+    const double t299 = t56*t96;
+    const double t308 = t58*t96;
     if (d_q != NULL) {
-        const double t96 = ((t3) ? (0.0) : (1.0));
-        const double t112 = ((t59) ? (0.0) : (1.0));
-        const double t113 = (t112/t60/t60);
-        const double t114 = -t113*q_1;
-        const double t115 = 2.0*t61;
-        const double t116 = 2.0*t62;
-        const double t117 = 2.0*t63;
-        const double t118 = -t113*q_2;
-        const double t119 = -t113*q_3;
-        const double t120 = t114*t115 + t118*t116 + t119*t117;
-        const double t121 = (t70*t70);
-        const double t122 = 1.0 + (t121/t72/t72);
-        const double t123 = (((!(t71 && (q_0 != 0.0)))) ? (0.0) : (1.0));
-        const double t124 = ((-t123*t70)/t122/t72/t72);
-        const double t125 = (t124/t70);
-        const double t126 = (t77/t70);
-        const double t127 = 1.0 + ((q_0*q_0)/t73/t73);
-        const double t128 = ((-1.0)/t127/t73);
-        const double t129 = t128*t126 + t75*t125 + t125*t76;
-        const double t130 = t129*t97 + t114*t98 + t120*t99;
-        const double t131 = t130*t96;
-        const double t132 = t129*t100 + t118*t98 + t120*t101;
-        const double t133 = t132*t96;
-        const double t134 = t129*t102 + t119*t98 + t120*t103;
-        const double t135 = t134*t96;
-        const double t143 = 2.0*q_0;
-        const double t144 = t143*t138;
-        const int t145 = (!t30);
-        const double t146 = ((t145) ? (0.0) : (t143));
-        const double t147 = t144*t136 + t146*t137;
-        const double t148 = t147*p_0 - t131*p_1 - t133*p_2 - t135*p_3;
-        const double t152 = t131*p_0 + t147*p_1;
-        const double t153 = t133*p_3 - t135*p_2;
-        const double t154 = t152 + t153;
-        const double t155 = t133*p_0 + t147*p_2;
-        const double t156 = t135*p_1 - t131*p_3;
-        const double t157 = t155 + t156;
-        const double t158 = t135*p_0 + t147*p_3;
-        const double t159 = t131*p_2 - t133*p_1;
-        const double t160 = t158 + t159;
-        const double t161 = t154*t149 + t157*t150 + t160*t151;
-        const double t163 = t161*t85;
-        const double t164 = t163*t162;
-        const double t170 = t161*t169;
-        const double t171 = t161*t82 + t164*t83 + t170*t84;
-        const double t172 = t148*t95 + t171*t35;
-        const double t173 = (1.0/(t60));
-        const double t174 = t173*t115;
-        const double t175 = ((t65) ? (0.0) : (1.0));
-        const double t176 = (0.5)/sqrt(t69);
-        const double t177 = 2.0*t66*t175;
-        const double t178 = t177*t176;
-        const double t179 = (1.0/t122/t72);
-        const double t180 = t178*t179;
-        const double t181 = (t180/t70);
-        const double t182 = (t74/t121);
-        const double t183 = (q_0/t127/t73/t73);
-        const double t184 = t178*t77;
-        const double t185 = t184*t183;
-        const double t186 = t185*t126 + t75*t181 + t76*t181 - t178*t182;
-        const double t187 = t186*t97 + t173*t98 + t174*t99 + t104*t175;
-        const double t188 = t187*t96;
-        const double t189 = t186*t100 + t174*t101;
-        const double t190 = t189*t96;
-        const double t191 = t186*t102 + t174*t103;
-        const double t192 = t191*t96;
-        const double t193 = 2.0*q_1;
-        const double t194 = t193*t138;
-        const double t195 = ((t145) ? (0.0) : (t193));
-        const double t196 = t194*t136 + t195*t137;
-        const double t197 = t196*p_0 - t188*p_1 - t190*p_2 - t192*p_3;
-        const double t198 = t188*p_0 + t196*p_1;
-        const double t199 = t190*p_3 - t192*p_2;
-        const double t200 = t198 + t199;
-        const double t201 = t190*p_0 + t196*p_2;
-        const double t202 = t192*p_1 - t188*p_3;
-        const double t203 = t201 + t202;
-        const double t204 = t192*p_0 + t196*p_3;
-        const double t205 = t188*p_2 - t190*p_1;
-        const double t206 = t204 + t205;
-        const double t207 = t200*t149 + t203*t150 + t206*t151;
-        const double t208 = t207*t85;
-        const double t209 = t208*t162;
-        const double t210 = t207*t169;
-        const double t211 = t207*t82 + t209*t83 + t210*t84;
-        const double t212 = t197*t95 + t211*t35;
-        const double t213 = t173*t116;
-        const double t214 = 2.0*t67*t175;
-        const double t215 = t214*t176;
-        const double t216 = t215*t179;
-        const double t217 = (t216/t70);
-        const double t218 = t215*t77;
-        const double t219 = t218*t183;
-        const double t220 = t219*t126 + t75*t217 + t76*t217 - t215*t182;
-        const double t221 = t220*t97 + t213*t99;
-        const double t222 = t221*t96;
-        const double t223 = t220*t100 + t173*t98 + t213*t101 + t104*t175;
-        const double t224 = t223*t96;
-        const double t225 = t220*t102 + t213*t103;
-        const double t226 = t225*t96;
-        const double t227 = 2.0*q_2;
-        const double t228 = t227*t138;
-        const double t229 = ((t145) ? (0.0) : (t227));
-        const double t230 = t228*t136 + t229*t137;
-        const double t231 = t230*p_0 - t222*p_1 - t224*p_2 - t226*p_3;
-        const double t232 = t222*p_0 + t230*p_1;
-        const double t233 = t224*p_3 - t226*p_2;
-        const double t234 = t232 + t233;
-        const double t235 = t224*p_0 + t230*p_2;
-        const double t236 = t226*p_1 - t222*p_3;
-        const double t237 = t235 + t236;
-        const double t238 = t226*p_0 + t230*p_3;
-        const double t239 = t222*p_2 - t224*p_1;
-        const double t240 = t238 + t239;
-        const double t241 = t234*t149 + t237*t150 + t240*t151;
-        const double t242 = t241*t85;
-        const double t243 = t242*t162;
-        const double t244 = t241*t169;
-        const double t245 = t241*t82 + t243*t83 + t244*t84;
-        const double t246 = t231*t95 + t245*t35;
-        const double t247 = t173*t117;
-        const double t248 = 2.0*t68*t175;
-        const double t249 = t248*t176;
-        const double t250 = t249*t179;
-        const double t251 = (t250/t70);
-        const double t252 = t249*t77;
-        const double t253 = t252*t183;
-        const double t254 = t253*t126 + t75*t251 + t76*t251 - t249*t182;
-        const double t255 = t254*t97 + t247*t99;
-        const double t256 = t255*t96;
-        const double t257 = t254*t100 + t247*t101;
-        const double t258 = t257*t96;
-        const double t259 = t254*t102 + t173*t98 + t247*t103 + t104*t175;
-        const double t260 = t259*t96;
-        const double t261 = 2.0*q_3;
-        const double t262 = t261*t138;
-        const double t263 = ((t145) ? (0.0) : (t261));
-        const double t264 = t262*t136 + t263*t137;
-        const double t265 = t264*p_0 - t256*p_1 - t258*p_2 - t260*p_3;
-        const double t266 = t256*p_0 + t264*p_1;
-        const double t267 = t258*p_3 - t260*p_2;
-        const double t268 = t266 + t267;
-        const double t269 = t258*p_0 + t264*p_2;
-        const double t270 = t260*p_1 - t256*p_3;
-        const double t271 = t269 + t270;
-        const double t272 = t260*p_0 + t264*p_3;
-        const double t273 = t256*p_2 - t258*p_1;
-        const double t274 = t272 + t273;
-        const double t275 = t268*t149 + t271*t150 + t274*t151;
-        const double t276 = t275*t85;
-        const double t277 = t276*t162;
-        const double t278 = t275*t169;
-        const double t279 = t275*t82 + t277*t83 + t278*t84;
-        const double t280 = t265*t95 + t279*t35;
-        const double t282 = t164*t86 + t170*t87;
-        const double t283 = t38*t282 + t154*t48;
-        const double t284 = t148*t281 + t283*t35;
-        const double t285 = t209*t86 + t210*t87;
-        const double t286 = t38*t285 + t200*t48;
-        const double t287 = t197*t281 + t286*t35;
-        const double t288 = t243*t86 + t244*t87;
-        const double t289 = t38*t288 + t234*t48;
-        const double t290 = t231*t281 + t289*t35;
-        const double t291 = t277*t86 + t278*t87;
-        const double t292 = t38*t291 + t268*t48;
-        const double t293 = t265*t281 + t292*t35;
-        const double t295 = t41*t282 + t157*t48;
-        const double t296 = t148*t294 + t295*t35;
-        const double t297 = t41*t285 + t203*t48;
-        const double t298 = t197*t294 + t297*t35;
-        const double t299 = t41*t288 + t237*t48;
-        const double t300 = t231*t294 + t299*t35;
-        const double t301 = t41*t291 + t271*t48;
-        const double t302 = t265*t294 + t301*t35;
-        const double t304 = t44*t282 + t160*t48;
-        const double t305 = t148*t303 + t304*t35;
-        const double t306 = t44*t285 + t206*t48;
-        const double t307 = t197*t303 + t306*t35;
-        const double t308 = t44*t288 + t240*t48;
-        const double t309 = t231*t303 + t308*t35;
-        const double t310 = t44*t291 + t274*t48;
-        const double t311 = t265*t303 + t310*t35;
-        d_q[0] = t172;
-        d_q[1] = t212;
-        d_q[2] = t246;
-        d_q[3] = t280;
-        d_q[4] = t284;
-        d_q[5] = t287;
-        d_q[6] = t290;
-        d_q[7] = t293;
-        d_q[8] = t296;
-        d_q[9] = t298;
-        d_q[10] = t300;
-        d_q[11] = t302;
-        d_q[12] = t305;
-        d_q[13] = t307;
-        d_q[14] = t309;
-        d_q[15] = t311;
+        const double t99 = ((t3) ? (0.0) : (1.0));
+        const double t117 = ((t61) ? (0.0) : (1.0));
+        const double t118 = (t117/t62/t62);
+        const double t119 = -t118*q_1;
+        const double t120 = 2.0*t63;
+        const double t121 = 2.0*t64;
+        const double t122 = 2.0*t65;
+        const double t123 = -t118*q_2;
+        const double t124 = -t118*q_3;
+        const double t125 = t119*t120 + t123*t121 + t124*t122;
+        const double t126 = (t73*t73);
+        const double t127 = 1.0 + (t126/t75/t75);
+        const double t128 = (((!(t74 && (q_0 != 0.0)))) ? (0.0) : (1.0));
+        const double t129 = ((-t128*t73)/t127/t75/t75);
+        const double t130 = (t129/t73);
+        const double t131 = (t80/t73);
+        const double t132 = 1.0 + ((q_0*q_0)/t76/t76);
+        const double t133 = ((-1.0)/t132/t76);
+        const double t134 = t133*t131 + t78*t130 + t130*t79;
+        const double t135 = t134*t100 + t119*t101 + t125*t102 + t103;
+        const double t136 = t135*t99;
+        const double t137 = t134*t104 + t123*t101 + t125*t105 + t103;
+        const double t138 = t137*t99;
+        const double t139 = t134*t106 + t124*t101 + t125*t107 + t103;
+        const double t140 = t139*t99;
+        const double t148 = 2.0*q_0;
+        const double t149 = t148*t143;
+        const int t150 = (!t32);
+        const double t151 = ((t150) ? (0.0) : (t148));
+        const double t152 = t149*t141 + t151*t142;
+        const double t153 = t152*p_0 - t136*p_1 - t138*p_2 - t140*p_3;
+        const double t157 = t136*p_0 + t152*p_1;
+        const double t158 = t138*p_3 - t140*p_2;
+        const double t159 = t157 + t158;
+        const double t160 = t138*p_0 + t152*p_2;
+        const double t161 = t140*p_1 - t136*p_3;
+        const double t162 = t160 + t161;
+        const double t163 = t140*p_0 + t152*p_3;
+        const double t164 = t136*p_2 - t138*p_1;
+        const double t165 = t163 + t164;
+        const double t166 = t159*t154 + t162*t155 + t165*t156;
+        const double t168 = t166*t88;
+        const double t169 = t168*t167;
+        const double t175 = t166*t174;
+        const double t176 = t166*t85 + t169*t86 + t175*t87;
+        const double t177 = t153*t98 + t176*t37;
+        const double t178 = (1.0/(t62));
+        const double t179 = t178*t120;
+        const double t180 = ((t68) ? (0.0) : (1.0));
+        const double t181 = (0.5)/sqrt(t72);
+        const double t182 = 2.0*t69*t180;
+        const double t183 = t182*t181;
+        const double t184 = (1.0/t127/t75);
+        const double t185 = t183*t184;
+        const double t186 = (t185/t73);
+        const double t187 = (t77/t126);
+        const double t188 = (q_0/t132/t76/t76);
+        const double t189 = t183*t80;
+        const double t190 = t189*t188;
+        const double t191 = t190*t131 + t78*t186 + t79*t186 - t183*t187;
+        const double t192 = t191*t100 + t178*t101 + t179*t102 + t108*t180;
+        const double t193 = t192*t99;
+        const double t194 = t191*t104 + t179*t105;
+        const double t195 = t194*t99;
+        const double t196 = t191*t106 + t179*t107;
+        const double t197 = t196*t99;
+        const double t198 = 2.0*q_1;
+        const double t199 = t198*t143;
+        const double t200 = ((t150) ? (0.0) : (t198));
+        const double t201 = t199*t141 + t200*t142;
+        const double t202 = t201*p_0 - t193*p_1 - t195*p_2 - t197*p_3;
+        const double t203 = t193*p_0 + t201*p_1;
+        const double t204 = t195*p_3 - t197*p_2;
+        const double t205 = t203 + t204;
+        const double t206 = t195*p_0 + t201*p_2;
+        const double t207 = t197*p_1 - t193*p_3;
+        const double t208 = t206 + t207;
+        const double t209 = t197*p_0 + t201*p_3;
+        const double t210 = t193*p_2 - t195*p_1;
+        const double t211 = t209 + t210;
+        const double t212 = t205*t154 + t208*t155 + t211*t156;
+        const double t213 = t212*t88;
+        const double t214 = t213*t167;
+        const double t215 = t212*t174;
+        const double t216 = t212*t85 + t214*t86 + t215*t87;
+        const double t217 = t202*t98 + t216*t37;
+        const double t218 = t178*t121;
+        const double t219 = 2.0*t70*t180;
+        const double t220 = t219*t181;
+        const double t221 = t220*t184;
+        const double t222 = (t221/t73);
+        const double t223 = t220*t80;
+        const double t224 = t223*t188;
+        const double t225 = t224*t131 + t78*t222 + t79*t222 - t220*t187;
+        const double t226 = t225*t100 + t218*t102;
+        const double t227 = t226*t99;
+        const double t228 = t225*t104 + t178*t101 + t218*t105 + t108*t180;
+        const double t229 = t228*t99;
+        const double t230 = t225*t106 + t218*t107;
+        const double t231 = t230*t99;
+        const double t232 = 2.0*q_2;
+        const double t233 = t232*t143;
+        const double t234 = ((t150) ? (0.0) : (t232));
+        const double t235 = t233*t141 + t234*t142;
+        const double t236 = t235*p_0 - t227*p_1 - t229*p_2 - t231*p_3;
+        const double t237 = t227*p_0 + t235*p_1;
+        const double t238 = t229*p_3 - t231*p_2;
+        const double t239 = t237 + t238;
+        const double t240 = t229*p_0 + t235*p_2;
+        const double t241 = t231*p_1 - t227*p_3;
+        const double t242 = t240 + t241;
+        const double t243 = t231*p_0 + t235*p_3;
+        const double t244 = t227*p_2 - t229*p_1;
+        const double t245 = t243 + t244;
+        const double t246 = t239*t154 + t242*t155 + t245*t156;
+        const double t247 = t246*t88;
+        const double t248 = t247*t167;
+        const double t249 = t246*t174;
+        const double t250 = t246*t85 + t248*t86 + t249*t87;
+        const double t251 = t236*t98 + t250*t37;
+        const double t252 = t178*t122;
+        const double t253 = 2.0*t71*t180;
+        const double t254 = t253*t181;
+        const double t255 = t254*t184;
+        const double t256 = (t255/t73);
+        const double t257 = t254*t80;
+        const double t258 = t257*t188;
+        const double t259 = t258*t131 + t78*t256 + t79*t256 - t254*t187;
+        const double t260 = t259*t100 + t252*t102;
+        const double t261 = t260*t99;
+        const double t262 = t259*t104 + t252*t105;
+        const double t263 = t262*t99;
+        const double t264 = t259*t106 + t178*t101 + t252*t107 + t108*t180;
+        const double t265 = t264*t99;
+        const double t266 = 2.0*q_3;
+        const double t267 = t266*t143;
+        const double t268 = ((t150) ? (0.0) : (t266));
+        const double t269 = t267*t141 + t268*t142;
+        const double t270 = t269*p_0 - t261*p_1 - t263*p_2 - t265*p_3;
+        const double t271 = t261*p_0 + t269*p_1;
+        const double t272 = t263*p_3 - t265*p_2;
+        const double t273 = t271 + t272;
+        const double t274 = t263*p_0 + t269*p_2;
+        const double t275 = t265*p_1 - t261*p_3;
+        const double t276 = t274 + t275;
+        const double t277 = t265*p_0 + t269*p_3;
+        const double t278 = t261*p_2 - t263*p_1;
+        const double t279 = t277 + t278;
+        const double t280 = t273*t154 + t276*t155 + t279*t156;
+        const double t281 = t280*t88;
+        const double t282 = t281*t167;
+        const double t283 = t280*t174;
+        const double t284 = t280*t85 + t282*t86 + t283*t87;
+        const double t285 = t270*t98 + t284*t37;
+        const double t287 = t169*t89 + t175*t90;
+        const double t288 = t40*t287 + t159*t50;
+        const double t289 = t153*t286 + t288*t37;
+        const double t290 = t214*t89 + t215*t90;
+        const double t291 = t40*t290 + t205*t50;
+        const double t292 = t202*t286 + t291*t37;
+        const double t293 = t248*t89 + t249*t90;
+        const double t294 = t40*t293 + t239*t50;
+        const double t295 = t236*t286 + t294*t37;
+        const double t296 = t282*t89 + t283*t90;
+        const double t297 = t40*t296 + t273*t50;
+        const double t298 = t270*t286 + t297*t37;
+        const double t300 = t43*t287 + t162*t50;
+        const double t301 = t153*t299 + t300*t37;
+        const double t302 = t43*t290 + t208*t50;
+        const double t303 = t202*t299 + t302*t37;
+        const double t304 = t43*t293 + t242*t50;
+        const double t305 = t236*t299 + t304*t37;
+        const double t306 = t43*t296 + t276*t50;
+        const double t307 = t270*t299 + t306*t37;
+        const double t309 = t46*t287 + t165*t50;
+        const double t310 = t153*t308 + t309*t37;
+        const double t311 = t46*t290 + t211*t50;
+        const double t312 = t202*t308 + t311*t37;
+        const double t313 = t46*t293 + t245*t50;
+        const double t314 = t236*t308 + t313*t37;
+        const double t315 = t46*t296 + t279*t50;
+        const double t316 = t270*t308 + t315*t37;
+        d_q[0] = t177;
+        d_q[1] = t217;
+        d_q[2] = t251;
+        d_q[3] = t285;
+        d_q[4] = t289;
+        d_q[5] = t292;
+        d_q[6] = t295;
+        d_q[7] = t298;
+        d_q[8] = t301;
+        d_q[9] = t303;
+        d_q[10] = t305;
+        d_q[11] = t307;
+        d_q[12] = t310;
+        d_q[13] = t312;
+        d_q[14] = t314;
+        d_q[15] = t316;
     }
     if (d_p != NULL) {
-        const double t312 = t4*t149 + t5*t150 + t6*t151;
-        const double t313 = t312*t85;
-        const double t314 = t313*t162;
-        const double t315 = t312*t169;
-        const double t316 = t312*t82 + t314*t83 + t315*t84;
-        const double t317 = t31*t95 + t316*t35;
-        const double t318 = -t4;
-        const double t319 = -t5;
-        const double t320 = t6*t150 + t31*t149 + t319*t151;
-        const double t321 = t320*t85;
-        const double t322 = t321*t162;
-        const double t323 = t320*t169;
-        const double t324 = t320*t82 + t322*t83 + t323*t84;
-        const double t325 = t318*t95 + t324*t35;
-        const double t326 = -t6;
-        const double t327 = t4*t151 + t31*t150 + t326*t149;
-        const double t328 = t327*t85;
-        const double t329 = t328*t162;
-        const double t330 = t327*t169;
-        const double t331 = t327*t82 + t329*t83 + t330*t84;
-        const double t332 = t319*t95 + t331*t35;
-        const double t333 = t5*t149 + t31*t151 + t318*t150;
-        const double t334 = t333*t85;
-        const double t335 = t334*t162;
-        const double t336 = t333*t169;
-        const double t337 = t333*t82 + t335*t83 + t336*t84;
-        const double t338 = t326*t95 + t337*t35;
-        const double t339 = t4*t48;
-        const double t340 = t314*t86 + t315*t87;
-        const double t341 = t38*t340 + t339;
-        const double t342 = t31*t281 + t341*t35;
-        const double t343 = t31*t48;
-        const double t344 = t322*t86 + t323*t87;
-        const double t345 = t38*t344 + t343;
-        const double t346 = t318*t281 + t345*t35;
-        const double t347 = t329*t86 + t330*t87;
-        const double t348 = t326*t48 + t38*t347;
-        const double t349 = t319*t281 + t348*t35;
-        const double t350 = t5*t48;
-        const double t351 = t335*t86 + t336*t87;
-        const double t352 = t38*t351 + t350;
-        const double t353 = t326*t281 + t352*t35;
-        const double t354 = t41*t340 + t350;
-        const double t355 = t31*t294 + t354*t35;
-        const double t356 = t6*t48;
-        const double t357 = t41*t344 + t356;
-        const double t358 = t318*t294 + t357*t35;
-        const double t359 = t41*t347 + t343;
-        const double t360 = t319*t294 + t359*t35;
-        const double t361 = t318*t48 + t41*t351;
-        const double t362 = t326*t294 + t361*t35;
-        const double t363 = t44*t340 + t356;
-        const double t364 = t31*t303 + t363*t35;
-        const double t365 = t319*t48 + t44*t344;
-        const double t366 = t318*t303 + t365*t35;
-        const double t367 = t44*t347 + t339;
-        const double t368 = t319*t303 + t367*t35;
-        const double t369 = t44*t351 + t343;
-        const double t370 = t326*t303 + t369*t35;
-        d_p[0] = t317;
-        d_p[1] = t325;
-        d_p[2] = t332;
-        d_p[3] = t338;
-        d_p[4] = t342;
-        d_p[5] = t346;
-        d_p[6] = t349;
-        d_p[7] = t353;
-        d_p[8] = t355;
-        d_p[9] = t358;
-        d_p[10] = t360;
-        d_p[11] = t362;
-        d_p[12] = t364;
-        d_p[13] = t366;
-        d_p[14] = t368;
-        d_p[15] = t370;
+        const double t317 = t4*t154 + t5*t155 + t6*t156;
+        const double t318 = t317*t88;
+        const double t319 = t318*t167;
+        const double t320 = t317*t174;
+        const double t321 = t317*t85 + t319*t86 + t320*t87;
+        const double t322 = t33*t98 + t321*t37;
+        const double t323 = -t4;
+        const double t324 = -t5;
+        const double t325 = t6*t155 + t33*t154 + t324*t156;
+        const double t326 = t325*t88;
+        const double t327 = t326*t167;
+        const double t328 = t325*t174;
+        const double t329 = t325*t85 + t327*t86 + t328*t87;
+        const double t330 = t323*t98 + t329*t37;
+        const double t331 = -t6;
+        const double t332 = t4*t156 + t33*t155 + t331*t154;
+        const double t333 = t332*t88;
+        const double t334 = t333*t167;
+        const double t335 = t332*t174;
+        const double t336 = t332*t85 + t334*t86 + t335*t87;
+        const double t337 = t324*t98 + t336*t37;
+        const double t338 = t5*t154 + t33*t156 + t323*t155;
+        const double t339 = t338*t88;
+        const double t340 = t339*t167;
+        const double t341 = t338*t174;
+        const double t342 = t338*t85 + t340*t86 + t341*t87;
+        const double t343 = t331*t98 + t342*t37;
+        const double t344 = t4*t50;
+        const double t345 = t319*t89 + t320*t90;
+        const double t346 = t40*t345 + t344;
+        const double t347 = t33*t286 + t346*t37;
+        const double t348 = t33*t50;
+        const double t349 = t327*t89 + t328*t90;
+        const double t350 = t40*t349 + t348;
+        const double t351 = t323*t286 + t350*t37;
+        const double t352 = t334*t89 + t335*t90;
+        const double t353 = t331*t50 + t40*t352;
+        const double t354 = t324*t286 + t353*t37;
+        const double t355 = t5*t50;
+        const double t356 = t340*t89 + t341*t90;
+        const double t357 = t40*t356 + t355;
+        const double t358 = t331*t286 + t357*t37;
+        const double t359 = t43*t345 + t355;
+        const double t360 = t33*t299 + t359*t37;
+        const double t361 = t6*t50;
+        const double t362 = t43*t349 + t361;
+        const double t363 = t323*t299 + t362*t37;
+        const double t364 = t43*t352 + t348;
+        const double t365 = t324*t299 + t364*t37;
+        const double t366 = t323*t50 + t43*t356;
+        const double t367 = t331*t299 + t366*t37;
+        const double t368 = t46*t345 + t361;
+        const double t369 = t33*t308 + t368*t37;
+        const double t370 = t324*t50 + t46*t349;
+        const double t371 = t323*t308 + t370*t37;
+        const double t372 = t46*t352 + t344;
+        const double t373 = t324*t308 + t372*t37;
+        const double t374 = t46*t356 + t348;
+        const double t375 = t331*t308 + t374*t37;
+        d_p[0] = t322;
+        d_p[1] = t330;
+        d_p[2] = t337;
+        d_p[3] = t343;
+        d_p[4] = t347;
+        d_p[5] = t351;
+        d_p[6] = t354;
+        d_p[7] = t358;
+        d_p[8] = t360;
+        d_p[9] = t363;
+        d_p[10] = t365;
+        d_p[11] = t367;
+        d_p[12] = t369;
+        d_p[13] = t371;
+        d_p[14] = t373;
+        d_p[15] = t375;
     }
-    out[0] = t51;
-    out[1] = t53;
-    out[2] = t55;
-    out[3] = t57;
+    out[0] = t53;
+    out[1] = t55;
+    out[2] = t57;
+    out[3] = t59;
 }
 
 /* spec entry: slerp (value); 252 operations */
@@ -17544,7 +17831,7 @@ void qs_to_matrix_with_jacobians(const double q[4], double out[9], double *d_q)
     out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: from_matrix (value); 67 operations */
+/* spec entry: from_matrix (value); 70 operations */
 void qs_from_matrix(const double R[9], double out[4])
 {
     const double R_0 = R[0];
@@ -17607,17 +17894,27 @@ void qs_from_matrix(const double R[9], double out[4])
         }
     }
     const int t28 = (t6 < 0.0);
-    const double t29 = ((t28) ? (-t6) : (t6));
-    const double t30 = ((t28) ? (-t7) : (t7));
-    const double t31 = ((t28) ? (-t8) : (t8));
-    const double t32 = ((t28) ? (-t9) : (t9));
+    double t29, t30, t31, t32;
+    /* w >= 0 by convention */
+    if (t28) {
+        t29 = -t6;
+        t30 = -t7;
+        t31 = -t8;
+        t32 = -t9;
+    } else {
+        t29 = t6;
+        const int t33 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+        t30 = ((t33) ? (t7) : (t6));
+        t31 = ((t33) ? (t8) : (t6));
+        t32 = ((t33) ? (t9) : (t6));
+    }
     out[0] = t29;
     out[1] = t30;
     out[2] = t31;
     out[3] = t32;
 }
 
-/* spec entry: from_matrix (value and Jacobians); 289 operations */
+/* spec entry: from_matrix (value and Jacobians); 330 operations */
 void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R)
 {
     const double R_0 = R[0];
@@ -17681,10 +17978,20 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             }
         }
         const int t28 = (t6 < 0.0);
-        const double t29 = ((t28) ? (-t6) : (t6));
-        const double t30 = ((t28) ? (-t7) : (t7));
-        const double t31 = ((t28) ? (-t8) : (t8));
-        const double t32 = ((t28) ? (-t9) : (t9));
+        double t29, t30, t31, t32;
+        /* w >= 0 by convention */
+        if (t28) {
+            t29 = -t6;
+            t30 = -t7;
+            t31 = -t8;
+            t32 = -t9;
+        } else {
+            t29 = t6;
+            const int t33 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+            t30 = ((t33) ? (t7) : (t6));
+            t31 = ((t33) ? (t8) : (t6));
+            t32 = ((t33) ? (t9) : (t6));
+        }
         out[0] = t29;
         out[1] = t30;
         out[2] = t31;
@@ -17694,20 +18001,20 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
     const double t0 = R_0 + R_8;
     const double t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const int t33 = (!t2);
-    const double t10 = ((t33) ? (1.0) : (t1 + 1.0));
-    const int t13 = (t33 && (R_0 >= R_4) && (R_0 >= R_8));
+    const int t34 = (!t2);
+    const double t10 = ((t34) ? (1.0) : (t1 + 1.0));
+    const int t13 = (t34 && (R_0 >= R_4) && (R_0 >= R_8));
     const double t3 = (0.5)*R_7 - 0.5*R_5;
-    const int t34 = (!t13);
+    const int t35 = (!t13);
     const double t14 = R_0 - R_8;
-    const double t17 = ((t34) ? (1.0) : (t14 + 1.0 - R_4));
-    const int t20 = (t33 && t34 && (R_4 >= R_8));
+    const double t17 = ((t35) ? (1.0) : (t14 + 1.0 - R_4));
+    const int t20 = (t34 && t35 && (R_4 >= R_8));
     const double t4 = R_2 - R_6;
-    const int t35 = (!t20);
-    const double t22 = ((t35) ? (1.0) : (R_4 + 1.0 - t0));
+    const int t36 = (!t20);
+    const double t22 = ((t36) ? (1.0) : (R_4 + 1.0 - t0));
     const double t5 = R_3 - R_1;
-    const double t25 = (((!(t33 && t34 && t35))) ? (1.0) : (1.0 - R_4 - t14));
-    double t6, t7, t8, t9, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59;
+    const double t25 = (((!(t34 && t35 && t36))) ? (1.0) : (1.0 - R_4 - t14));
+    double t6, t7, t8, t9, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60;
     if (t2) {
         const double t11 = sqrt(t10);
         t6 = (0.5)*t11;
@@ -17715,8 +18022,7 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         const double t12 = ((0.5)/t11);
         t8 = t4*t12;
         t9 = t5*t12;
-        t36 = 0.5;
-        t37 = 0.0;
+        t37 = 0.5;
         t38 = 0.0;
         t39 = 0.0;
         t40 = 0.0;
@@ -17725,21 +18031,22 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
         t43 = 0.0;
         t44 = 0.0;
         t45 = 0.0;
-        t46 = ((-t3)/t11/t11);
-        t47 = 0.0;
+        t46 = 0.0;
+        t47 = ((-t3)/t11/t11);
         t48 = 0.0;
         t49 = 0.0;
-        t50 = ((-0.5)/t11);
-        t51 = t12;
-        const double t60 = ((0.5)/t11/t11);
-        t52 = -t4*t60;
-        t53 = 0.0;
+        t50 = 0.0;
+        t51 = ((-0.5)/t11);
+        t52 = t12;
+        const double t61 = ((0.5)/t11/t11);
+        t53 = -t4*t61;
         t54 = 0.0;
         t55 = 0.0;
-        t56 = -t5*t60;
-        t57 = 0.0;
+        t56 = 0.0;
+        t57 = -t5*t61;
         t58 = 0.0;
         t59 = 0.0;
+        t60 = 0.0;
     } else {
         const double t15 = R_1 + R_3;
         const double t16 = R_2 + R_6;
@@ -17750,25 +18057,25 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
             const double t19 = ((0.5)/t18);
             t8 = t15*t19;
             t9 = t16*t19;
-            t37 = ((-t3)/t18/t18);
-            t38 = 0.0;
+            t38 = ((-t3)/t18/t18);
             t39 = 0.0;
             t40 = 0.0;
             t41 = 0.0;
             t42 = 0.0;
-            t43 = ((-0.5)/t18);
-            t44 = 0.0;
-            t45 = t19;
-            t47 = 0.5;
-            t48 = 0.0;
+            t43 = 0.0;
+            t44 = ((-0.5)/t18);
+            t45 = 0.0;
+            t46 = t19;
+            t48 = 0.5;
             t49 = 0.0;
-            const double t61 = ((0.5)/t18/t18);
-            t53 = -t15*t61;
-            t54 = 0.0;
+            t50 = 0.0;
+            const double t62 = ((0.5)/t18/t18);
+            t54 = -t15*t62;
             t55 = 0.0;
-            t57 = -t16*t61;
-            t58 = 0.0;
+            t56 = 0.0;
+            t58 = -t16*t62;
             t59 = 0.0;
+            t60 = 0.0;
         } else {
             const double t21 = R_5 + R_7;
             if (t20) {
@@ -17778,19 +18085,19 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
                 t7 = t24*t15;
                 t8 = (0.5)*t23;
                 t9 = t24*t21;
-                const double t62 = ((0.5)/t23/t23);
-                t38 = -t4*t62;
-                t39 = 0.0;
+                const double t63 = ((0.5)/t23/t23);
+                t39 = -t4*t63;
                 t40 = 0.0;
-                t41 = t24;
-                t42 = 0.0;
-                t44 = ((-0.5)/t23);
-                t48 = -t15*t62;
-                t49 = 0.0;
-                t54 = 0.5;
-                t55 = 0.0;
-                t58 = -t21*t62;
-                t59 = 0.0;
+                t41 = 0.0;
+                t42 = t24;
+                t43 = 0.0;
+                t45 = ((-0.5)/t23);
+                t49 = -t15*t63;
+                t50 = 0.0;
+                t55 = 0.5;
+                t56 = 0.0;
+                t59 = -t21*t63;
+                t60 = 0.0;
             } else {
                 const double t26 = sqrt(t25);
                 const double t27 = ((0.5)/t26);
@@ -17798,128 +18105,152 @@ void qs_from_matrix_with_jacobians(const double R[9], double out[4], double *d_R
                 t7 = t27*t16;
                 t8 = t27*t21;
                 t9 = (0.5)*t26;
-                t38 = 0.0;
-                const double t63 = ((0.5)/t26/t26);
-                t39 = -t5*t63;
-                t40 = ((-0.5)/t26);
-                t41 = 0.0;
-                t42 = t27;
-                t44 = 0.0;
-                t48 = 0.0;
-                t49 = -t16*t63;
-                t54 = 0.0;
-                t55 = -t21*t63;
-                t58 = 0.0;
-                t59 = 0.5;
+                t39 = 0.0;
+                const double t64 = ((0.5)/t26/t26);
+                t40 = -t5*t64;
+                t41 = ((-0.5)/t26);
+                t42 = 0.0;
+                t43 = t27;
+                t45 = 0.0;
+                t49 = 0.0;
+                t50 = -t16*t64;
+                t55 = 0.0;
+                t56 = -t21*t64;
+                t59 = 0.0;
+                t60 = 0.5;
             }
-            t37 = 0.0;
-            t43 = 0.0;
-            t45 = 0.0;
-            t47 = 0.0;
-            t53 = 0.0;
-            t57 = 0.0;
+            t38 = 0.0;
+            t44 = 0.0;
+            t46 = 0.0;
+            t48 = 0.0;
+            t54 = 0.0;
+            t58 = 0.0;
         }
-        t36 = 0.0;
-        t46 = 0.0;
-        t50 = 0.0;
+        t37 = 0.0;
+        t47 = 0.0;
         t51 = 0.0;
         t52 = 0.0;
-        t56 = 0.0;
+        t53 = 0.0;
+        t57 = 0.0;
     }
     const int t28 = (t6 < 0.0);
-    const double t29 = ((t28) ? (-t6) : (t6));
-    const double t30 = ((t28) ? (-t7) : (t7));
-    const double t31 = ((t28) ? (-t8) : (t8));
-    const double t32 = ((t28) ? (-t9) : (t9));
-    const double t64 = ((t28) ? (-1.0) : (1.0));
-    const double t65 = (0.5)/sqrt(t10);
-    const double t66 = ((t33) ? (0.0) : (1.0));
-    const double t67 = t66*t65;
-    const double t68 = (0.5)/sqrt(t17);
+    double t29, t30, t31, t32, t65, t66, t67;
+    /* w >= 0 by convention */
+    if (t28) {
+        t29 = -t6;
+        t30 = -t7;
+        t31 = -t8;
+        t32 = -t9;
+        t65 = -1.0;
+        t66 = 0.0;
+        t67 = -1.0;
+    } else {
+        t29 = t6;
+        const int t33 = ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308));
+        t30 = ((t33) ? (t7) : (t6));
+        t31 = ((t33) ? (t8) : (t6));
+        t32 = ((t33) ? (t9) : (t6));
+        t65 = 1.0;
+        t66 = ((t33) ? (0.0) : (1.0));
+        t67 = ((t33) ? (1.0) : (0.0));
+    }
+    const double t68 = (0.5)/sqrt(t10);
     const double t69 = ((t34) ? (0.0) : (1.0));
     const double t70 = t69*t68;
-    const double t71 = (0.5)/sqrt(t22);
-    const double t72 = ((t35) ? (0.0) : (-1.0));
+    const double t71 = (0.5)/sqrt(t17);
+    const double t72 = ((t35) ? (0.0) : (1.0));
     const double t73 = t72*t71;
-    const double t74 = (0.5)/sqrt(t25);
-    const int t75 = (!(t33 && t34 && t35));
-    const double t76 = ((t75) ? (0.0) : (-1.0));
-    const double t77 = t76*t74;
-    const double t78 = t67*t36 + t70*t37 + t73*t38 + t77*t39;
-    const double t79 = t41;
-    const double t80 = t42;
-    const double t81 = ((t34) ? (0.0) : (-1.0));
-    const double t82 = t81*t68;
-    const double t83 = ((t35) ? (0.0) : (1.0));
-    const double t84 = t83*t71;
-    const double t85 = t67*t36 + t82*t37 + t84*t38 + t77*t39;
-    const double t86 = t45;
-    const double t87 = ((t75) ? (0.0) : (1.0));
-    const double t88 = t87*t74;
-    const double t89 = t67*t36 + t82*t37 + t73*t38 + t88*t39;
-    const double t90 = t67*t46 + t70*t47 + t73*t48 + t77*t49;
-    const double t91 = t41;
-    const double t92 = t42;
-    const double t93 = t41;
-    const double t94 = t67*t46 + t82*t47 + t84*t48 + t77*t49;
-    const double t95 = t50;
+    const double t74 = (0.5)/sqrt(t22);
+    const double t75 = ((t36) ? (0.0) : (-1.0));
+    const double t76 = t75*t74;
+    const double t77 = (0.5)/sqrt(t25);
+    const int t78 = (!(t34 && t35 && t36));
+    const double t79 = ((t78) ? (0.0) : (-1.0));
+    const double t80 = t79*t77;
+    const double t81 = t70*t37 + t73*t38 + t76*t39 + t80*t40;
+    const double t82 = t42;
+    const double t83 = t43;
+    const double t84 = ((t35) ? (0.0) : (-1.0));
+    const double t85 = t84*t71;
+    const double t86 = ((t36) ? (0.0) : (1.0));
+    const double t87 = t86*t74;
+    const double t88 = t70*t37 + t85*t38 + t87*t39 + t80*t40;
+    const double t89 = t46;
+    const double t90 = ((t78) ? (0.0) : (1.0));
+    const double t91 = t90*t77;
+    const double t92 = t70*t37 + t85*t38 + t76*t39 + t91*t40;
+    const double t93 = t81*t66;
+    const double t94 = t70*t47 + t73*t48 + t76*t49 + t80*t50;
+    const double t95 = t41*t66;
     const double t96 = t42;
-    const double t97 = t51;
-    const double t98 = t67*t46 + t82*t47 + t73*t48 + t88*t49;
-    const double t99 = t67*t52 + t70*t53 + t73*t54 + t77*t55;
-    const double t100 = t45;
-    const double t101 = t51;
-    const double t102 = t45;
-    const double t103 = t67*t52 + t82*t53 + t84*t54 + t77*t55;
-    const double t104 = t42;
-    const double t105 = t50;
-    const double t106 = t42;
-    const double t107 = t67*t52 + t82*t53 + t73*t54 + t88*t55;
-    const double t108 = t67*t56 + t70*t57 + t73*t58 + t77*t59;
-    const double t109 = t50;
-    const double t110 = t45;
-    const double t111 = t51;
-    const double t112 = t67*t56 + t82*t57 + t84*t58 + t77*t59;
-    const double t113 = t41;
-    const double t114 = t45;
-    const double t115 = t41;
-    const double t116 = t67*t56 + t82*t57 + t73*t58 + t88*t59;
-    d_R[0] = t78*t64;
-    d_R[1] = t40*t64;
-    d_R[2] = t79*t64;
-    d_R[3] = t80*t64;
-    d_R[4] = t85*t64;
-    d_R[5] = t43*t64;
-    d_R[6] = t44*t64;
-    d_R[7] = t86*t64;
-    d_R[8] = t89*t64;
-    d_R[9] = t90*t64;
-    d_R[10] = t91*t64;
-    d_R[11] = t92*t64;
-    d_R[12] = t93*t64;
-    d_R[13] = t94*t64;
-    d_R[14] = t95*t64;
-    d_R[15] = t96*t64;
-    d_R[16] = t97*t64;
-    d_R[17] = t98*t64;
-    d_R[18] = t99*t64;
-    d_R[19] = t100*t64;
-    d_R[20] = t101*t64;
-    d_R[21] = t102*t64;
-    d_R[22] = t103*t64;
-    d_R[23] = t104*t64;
-    d_R[24] = t105*t64;
-    d_R[25] = t106*t64;
-    d_R[26] = t107*t64;
-    d_R[27] = t108*t64;
-    d_R[28] = t109*t64;
-    d_R[29] = t110*t64;
-    d_R[30] = t111*t64;
-    d_R[31] = t112*t64;
-    d_R[32] = t113*t64;
-    d_R[33] = t114*t64;
-    d_R[34] = t115*t64;
-    d_R[35] = t116*t64;
+    const double t97 = t82*t66;
+    const double t98 = t43;
+    const double t99 = t83*t66;
+    const double t100 = t42;
+    const double t101 = t88*t66;
+    const double t102 = t70*t47 + t85*t48 + t87*t49 + t80*t50;
+    const double t103 = t44*t66;
+    const double t104 = t51;
+    const double t105 = t45*t66;
+    const double t106 = t43;
+    const double t107 = t89*t66;
+    const double t108 = t52;
+    const double t109 = t92*t66;
+    const double t110 = t70*t47 + t85*t48 + t76*t49 + t91*t50;
+    const double t111 = t70*t53 + t73*t54 + t76*t55 + t80*t56;
+    const double t112 = t46;
+    const double t113 = t52;
+    const double t114 = t46;
+    const double t115 = t70*t53 + t85*t54 + t87*t55 + t80*t56;
+    const double t116 = t43;
+    const double t117 = t51;
+    const double t118 = t43;
+    const double t119 = t70*t53 + t85*t54 + t76*t55 + t91*t56;
+    const double t120 = t70*t57 + t73*t58 + t76*t59 + t80*t60;
+    const double t121 = t51;
+    const double t122 = t46;
+    const double t123 = t52;
+    const double t124 = t70*t57 + t85*t58 + t87*t59 + t80*t60;
+    const double t125 = t42;
+    const double t126 = t46;
+    const double t127 = t42;
+    const double t128 = t70*t57 + t85*t58 + t76*t59 + t91*t60;
+    d_R[0] = t81*t65;
+    d_R[1] = t41*t65;
+    d_R[2] = t82*t65;
+    d_R[3] = t83*t65;
+    d_R[4] = t88*t65;
+    d_R[5] = t44*t65;
+    d_R[6] = t45*t65;
+    d_R[7] = t89*t65;
+    d_R[8] = t92*t65;
+    d_R[9] = t94*t67 + t93;
+    d_R[10] = t96*t67 + t95;
+    d_R[11] = t98*t67 + t97;
+    d_R[12] = t100*t67 + t99;
+    d_R[13] = t102*t67 + t101;
+    d_R[14] = t104*t67 + t103;
+    d_R[15] = t106*t67 + t105;
+    d_R[16] = t108*t67 + t107;
+    d_R[17] = t110*t67 + t109;
+    d_R[18] = t111*t67 + t93;
+    d_R[19] = t112*t67 + t95;
+    d_R[20] = t113*t67 + t97;
+    d_R[21] = t114*t67 + t99;
+    d_R[22] = t115*t67 + t101;
+    d_R[23] = t116*t67 + t103;
+    d_R[24] = t117*t67 + t105;
+    d_R[25] = t118*t67 + t107;
+    d_R[26] = t119*t67 + t109;
+    d_R[27] = t120*t67 + t93;
+    d_R[28] = t121*t67 + t95;
+    d_R[29] = t122*t67 + t97;
+    d_R[30] = t123*t67 + t99;
+    d_R[31] = t124*t67 + t101;
+    d_R[32] = t125*t67 + t103;
+    d_R[33] = t126*t67 + t105;
+    d_R[34] = t127*t67 + t107;
+    d_R[35] = t128*t67 + t109;
     out[0] = t29;
     out[1] = t30;
     out[2] = t31;
@@ -17984,7 +18315,7 @@ void qs_from_axis_angle_with_jacobians(const double axis[3], double angle, doubl
     out[3] = t1*axis_2;
 }
 
-/* spec entry: to_axis_angle (value); 72 operations */
+/* spec entry: to_axis_angle (value); 75 operations */
 void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
 {
     const double q_0 = q[0];
@@ -17997,63 +18328,64 @@ void qs_to_axis_angle(const double q[4], double axis[3], double *angle)
     }
     const int t0 = (q_0 < 0.0);
     const double t1 = ((t0) ? (-1.0) : (1.0));
-    const double t2 = t1*q_1;
-    const int t3 = (t2 == 0.0);
-    const double t4 = t1*q_2;
-    const int t5 = (t4 == 0.0);
-    const double t6 = t1*q_3;
-    const int t7 = (t6 == 0.0);
-    const int t8 = (t3 && t5 && t7);
-    const double t9 = fabs(q_0);
-    double t10, t11, t12, t13;
+    const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+    const double t3 = t2*q_1;
+    const int t4 = (t3 == 0.0);
+    const double t5 = t2*q_2;
+    const int t6 = (t5 == 0.0);
+    const double t7 = t2*q_3;
+    const int t8 = (t7 == 0.0);
+    const int t9 = (t4 && t6 && t8);
+    const double t10 = fabs(q_0);
+    double t11, t12, t13, t14;
     /* angle 0: axis x by convention */
-    if (t8) {
-        t10 = 1.0;
-        t11 = 0.0;
+    if (t9) {
+        t11 = 1.0;
         t12 = 0.0;
         t13 = 0.0;
+        t14 = 0.0;
     } else {
-        const double t14 = (t2*t2) + (t4*t4) + (t6*t6);
-        if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+        const double t15 = (t3*t3) + (t5*t5) + (t7*t7);
+        if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        const double t15 = sqrt(t14);
-        t10 = (t2/t15);
-        t11 = (t4/t15);
-        t12 = (t6/t15);
-        const int t16 = (t15 <= t9);
-        const double t17 = t1*q_0;
-        double t18;
-        if (t16) {
-            const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
-            const double t20 = atan((t15/t19));
+        const double t16 = sqrt(t15);
+        t11 = (t3/t16);
+        t12 = (t5/t16);
+        t13 = (t7/t16);
+        const int t17 = (t16 <= t10);
+        const double t18 = t1*q_0;
+        double t19;
+        if (t17) {
+            const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
+            const double t21 = atan((t16/t20));
             if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
-                t18 = t20;
+                t19 = t21;
             } else {
-                const double t21 = t20 + 1.2246467991473532e-16;
-                t18 = t21 + 3.141592653589793;
+                const double t22 = t21 + 1.2246467991473532e-16;
+                t19 = t22 + 3.141592653589793;
             }
         } else {
-            const double t22 = 6.123233995736766e-17 - atan((t17/t15));
-            t18 = t22 + 1.5707963267948966;
+            const double t23 = 6.123233995736766e-17 - atan((t18/t16));
+            t19 = t23 + 1.5707963267948966;
         }
-        t13 = 2.0*t18;
+        t14 = 2.0*t19;
     }
-    const double t23 = fabs(t2);
-    const double t24 = fabs(t4);
-    const double t25 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t24 = fabs(t3);
+    const double t25 = fabs(t5);
+    const double t26 = fabs(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t26 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t26 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
-/* spec entry: to_axis_angle (value and Jacobians); 179 operations */
+/* spec entry: to_axis_angle (value and Jacobians); 214 operations */
 void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *angle, double *d_q)
 {
     const double q_0 = q[0];
@@ -18067,60 +18399,61 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
         }
         const int t0 = (q_0 < 0.0);
         const double t1 = ((t0) ? (-1.0) : (1.0));
-        const double t2 = t1*q_1;
-        const int t3 = (t2 == 0.0);
-        const double t4 = t1*q_2;
-        const int t5 = (t4 == 0.0);
-        const double t6 = t1*q_3;
-        const int t7 = (t6 == 0.0);
-        const int t8 = (t3 && t5 && t7);
-        const double t9 = fabs(q_0);
-        double t10, t11, t12, t13;
+        const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+        const double t3 = t2*q_1;
+        const int t4 = (t3 == 0.0);
+        const double t5 = t2*q_2;
+        const int t6 = (t5 == 0.0);
+        const double t7 = t2*q_3;
+        const int t8 = (t7 == 0.0);
+        const int t9 = (t4 && t6 && t8);
+        const double t10 = fabs(q_0);
+        double t11, t12, t13, t14;
         /* angle 0: axis x by convention */
-        if (t8) {
-            t10 = 1.0;
-            t11 = 0.0;
+        if (t9) {
+            t11 = 1.0;
             t12 = 0.0;
             t13 = 0.0;
+            t14 = 0.0;
         } else {
-            const double t14 = (t2*t2) + (t4*t4) + (t6*t6);
-            if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+            const double t15 = (t3*t3) + (t5*t5) + (t7*t7);
+            if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
                 qs__to_axis_angle_full(q, axis, angle, NULL);
                 return;
             }
-            const double t15 = sqrt(t14);
-            t10 = (t2/t15);
-            t11 = (t4/t15);
-            t12 = (t6/t15);
-            const int t16 = (t15 <= t9);
-            const double t17 = t1*q_0;
-            double t18;
-            if (t16) {
-                const double t19 = (((q_0 == 0.0)) ? (1.0) : (t17));
-                const double t20 = atan((t15/t19));
+            const double t16 = sqrt(t15);
+            t11 = (t3/t16);
+            t12 = (t5/t16);
+            t13 = (t7/t16);
+            const int t17 = (t16 <= t10);
+            const double t18 = t1*q_0;
+            double t19;
+            if (t17) {
+                const double t20 = (((q_0 == 0.0)) ? (1.0) : (t18));
+                const double t21 = atan((t16/t20));
                 if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
-                    t18 = t20;
+                    t19 = t21;
                 } else {
-                    const double t21 = t20 + 1.2246467991473532e-16;
-                    t18 = t21 + 3.141592653589793;
+                    const double t22 = t21 + 1.2246467991473532e-16;
+                    t19 = t22 + 3.141592653589793;
                 }
             } else {
-                const double t22 = 6.123233995736766e-17 - atan((t17/t15));
-                t18 = t22 + 1.5707963267948966;
+                const double t23 = 6.123233995736766e-17 - atan((t18/t16));
+                t19 = t23 + 1.5707963267948966;
             }
-            t13 = 2.0*t18;
+            t14 = 2.0*t19;
         }
-        const double t23 = fabs(t2);
-        const double t24 = fabs(t4);
-        const double t25 = fabs(t6);
-        if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+        const double t24 = fabs(t3);
+        const double t25 = fabs(t5);
+        const double t26 = fabs(t7);
+        if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t26 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t26 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
             qs__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        axis[0] = t10;
-        axis[1] = t11;
-        axis[2] = t12;
-        *angle = t13;
+        axis[0] = t11;
+        axis[1] = t12;
+        axis[2] = t13;
+        *angle = t14;
         return;
     }
     if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 1.157920892373162e+77))) {
@@ -18129,128 +18462,143 @@ void qs_to_axis_angle_with_jacobians(const double q[4], double axis[3], double *
     }
     const int t0 = (q_0 < 0.0);
     const double t1 = ((t0) ? (-1.0) : (1.0));
-    const double t2 = t1*q_1;
-    const int t3 = (t2 == 0.0);
-    const double t4 = t1*q_2;
-    const int t5 = (t4 == 0.0);
-    const double t6 = t1*q_3;
-    const int t7 = (t6 == 0.0);
-    const int t8 = (t3 && t5 && t7);
-    const double t26 = ((t8) ? (1.0) : (t2));
-    const double t27 = ((t8) ? (0.0) : (t4));
-    const double t28 = ((t8) ? (0.0) : (t6));
-    const double t14 = (t26*t26) + (t27*t27) + (t28*t28);
-    if (!((t14 >= 8.636168555094445e-78) && (t14 <= 1.157920892373162e+77))) {
+    const double t2 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (t1) : (q_0));
+    const double t3 = t2*q_1;
+    const int t4 = (t3 == 0.0);
+    const double t5 = t2*q_2;
+    const int t6 = (t5 == 0.0);
+    const double t7 = t2*q_3;
+    const int t8 = (t7 == 0.0);
+    const int t9 = (t4 && t6 && t8);
+    const double t27 = ((t9) ? (1.0) : (t3));
+    const double t28 = ((t9) ? (0.0) : (t5));
+    const double t29 = ((t9) ? (0.0) : (t7));
+    const double t15 = (t27*t27) + (t28*t28) + (t29*t29);
+    if (!((t15 >= 8.636168555094445e-78) && (t15 <= 1.157920892373162e+77))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const double t15 = sqrt(t14);
-    const double t9 = fabs(q_0);
-    const int t16 = (t15 <= t9);
-    const double t17 = t1*q_0;
-    const double t29 = ((t16) ? (1.0) : (t15));
-    const double t19 = (((!(t16 && (q_0 != 0.0)))) ? (1.0) : (t17));
-    const double t23 = fabs(t2);
-    const double t24 = fabs(t4);
-    const double t25 = fabs(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0)) || ((t23 <= 3.402823669209385e+38) && (t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t9 <= 3.402823669209385e+38) && ((t23 >= 2.938735877055719e-39) || (t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t9 >= 2.938735877055719e-39)))))) {
+    const double t16 = sqrt(t15);
+    const double t10 = fabs(q_0);
+    const int t17 = (t16 <= t10);
+    const double t18 = t1*q_0;
+    const double t30 = ((t17) ? (1.0) : (t16));
+    const double t20 = (((!(t17 && (q_0 != 0.0)))) ? (1.0) : (t18));
+    const double t24 = fabs(t3);
+    const double t25 = fabs(t5);
+    const double t26 = fabs(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0)) || ((t24 <= 3.402823669209385e+38) && (t25 <= 3.402823669209385e+38) && (t26 <= 3.402823669209385e+38) && (t10 <= 3.402823669209385e+38) && ((t24 >= 2.938735877055719e-39) || (t25 >= 2.938735877055719e-39) || (t26 >= 2.938735877055719e-39) || (t10 >= 2.938735877055719e-39)))))) {
         qs__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const double t30 = (t15*t15);
-    const double t31 = ((t8) ? (0.0) : (1.0));
-    const double t32 = t1*t31;
-    const double t33 = (0.5)/sqrt(t14);
-    const double t34 = 2.0*t26*t32;
-    const double t35 = t34*t33;
-    const double t36 = t1*t31;
-    const double t37 = 2.0*t27*t36;
-    const double t38 = t37*t33;
-    const double t39 = t1*t31;
-    const double t40 = 2.0*t28*t39;
-    const double t41 = t40*t33;
-    const double t42 = ((t16) ? (0.0) : (1.0));
-    double t10, t11, t12, t13, t43, t44, t45, t46, t47, t48, t49;
+    const double t31 = (t16*t16);
+    const double t32 = ((t9) ? (0.0) : (1.0));
+    const double t33 = ((((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308))) ? (0.0) : (1.0));
+    const double t34 = t33*q_1;
+    const double t35 = t34*t32;
+    const double t36 = (0.5)/sqrt(t15);
+    const double t37 = 2.0*t27;
+    const double t38 = 2.0*t28;
+    const double t39 = 2.0*t29;
+    const double t40 = t33*q_2;
+    const double t41 = t40*t32;
+    const double t42 = t33*q_3;
+    const double t43 = t42*t32;
+    const double t44 = t35*t37 + t41*t38 + t43*t39;
+    const double t45 = t44*t36;
+    const double t46 = t2*t32;
+    const double t47 = t46*t37;
+    const double t48 = t47*t36;
+    const double t49 = t2*t32;
+    const double t50 = t49*t38;
+    const double t51 = t50*t36;
+    const double t52 = t2*t32;
+    const double t53 = t52*t39;
+    const double t54 = t53*t36;
+    const double t55 = ((t17) ? (0.0) : (1.0));
+    double t11, t12, t13, t14, t56, t57, t58, t59, t60, t61, t62;
     /* angle 0: axis x by convention */
-    if (t8) {
-        t10 = 1.0;
-        t11 = 0.0;
+    if (t9) {
+        t11 = 1.0;
         t12 = 0.0;
         t13 = 0.0;
-        t43 = 0.0;
-        t44 = 0.0;
-        t45 = 0.0;
-        t46 = 0.0;
-        t47 = 0.0;
-        t48 = 0.0;
-        t49 = 0.0;
+        t14 = 0.0;
+        t56 = 0.0;
+        t57 = 0.0;
+        t58 = 0.0;
+        t59 = 0.0;
+        t60 = 0.0;
+        t61 = 0.0;
+        t62 = 0.0;
     } else {
-        t10 = (t26/t15);
-        t11 = (t27/t15);
-        t12 = (t28/t15);
-        double t18, t50, t51;
-        if (t16) {
-            const double t20 = atan((t15/t19));
+        t11 = (t27/t16);
+        t12 = (t28/t16);
+        t13 = (t29/t16);
+        double t19, t63, t64;
+        if (t17) {
+            const double t21 = atan((t16/t20));
             if (((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)))) {
-                t18 = t20;
+                t19 = t21;
             } else {
-                const double t21 = t20 + 1.2246467991473532e-16;
-                t18 = t21 + 3.141592653589793;
+                const double t22 = t21 + 1.2246467991473532e-16;
+                t19 = t22 + 3.141592653589793;
             }
-            const int t52 = ((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)));
-            t50 = ((t52) ? (0.0) : (1.0));
-            t51 = ((t52) ? (1.0) : (0.0));
+            const int t65 = ((t0) ? ((q_0 <= 0.0)) : ((q_0 >= 0.0)));
+            t63 = ((t65) ? (0.0) : (1.0));
+            t64 = ((t65) ? (1.0) : (0.0));
         } else {
-            const double t22 = 6.123233995736766e-17 - atan((t17/t29));
-            t18 = t22 + 1.5707963267948966;
-            t50 = 0.0;
-            t51 = 0.0;
+            const double t23 = 6.123233995736766e-17 - atan((t18/t30));
+            t19 = t23 + 1.5707963267948966;
+            t63 = 0.0;
+            t64 = 0.0;
         }
-        t13 = 2.0*t18;
-        t43 = (1.0/(t15));
-        t44 = ((-t26)/t30);
-        t45 = ((-t27)/t30);
-        t46 = ((-t28)/t30);
-        t47 = 2.0*t50;
-        t48 = 2.0*t51;
-        t49 = 2.0*t42;
+        t14 = 2.0*t19;
+        t56 = (1.0/(t16));
+        t57 = ((-t27)/t31);
+        t58 = ((-t28)/t31);
+        t59 = ((-t29)/t31);
+        t60 = 2.0*t63;
+        t61 = 2.0*t64;
+        t62 = 2.0*t55;
     }
-    const double t53 = 1.0 + (t30/t19/t19);
-    const double t54 = (((!(t16 && (q_0 != 0.0)))) ? (0.0) : (t1));
-    const double t55 = ((-t15*t54)/t53/t19/t19);
-    const double t56 = (t1/(1.0 + ((q_0*q_0)/t29/t29)));
-    const double t57 = ((-t56)/t29);
-    const double t58 = (1.0/t53/t19);
-    const double t59 = t35*t58;
-    const double t60 = ((t56*q_0)/t29/t29);
-    const double t61 = t35*t42;
-    const double t62 = t61*t60;
-    const double t63 = t38*t58;
-    const double t64 = t38*t42;
-    const double t65 = t64*t60;
-    const double t66 = t41*t58;
-    const double t67 = t41*t42;
-    const double t68 = t67*t60;
-    d_q[0] = 0.0;
-    d_q[1] = t32*t43 + t35*t44;
-    d_q[2] = t38*t44;
-    d_q[3] = t41*t44;
-    d_q[4] = 0.0;
-    d_q[5] = t35*t45;
-    d_q[6] = t36*t43 + t38*t45;
-    d_q[7] = t41*t45;
-    d_q[8] = 0.0;
-    d_q[9] = t35*t46;
-    d_q[10] = t38*t46;
-    d_q[11] = t39*t43 + t41*t46;
-    d_q[12] = t55*t47 + t55*t48 + t57*t49;
-    d_q[13] = t59*t47 + t59*t48 + t62*t49;
-    d_q[14] = t63*t47 + t63*t48 + t65*t49;
-    d_q[15] = t66*t47 + t66*t48 + t68*t49;
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    const double t66 = 1.0 + (t31/t20/t20);
+    const double t67 = (((!(t17 && (q_0 != 0.0)))) ? (0.0) : (t1));
+    const double t68 = (t45/t66/t20) + ((-t16*t67)/t66/t20/t20);
+    const double t69 = 1.0 + ((q_0*q_0)/t30/t30);
+    const double t70 = (t1/t69);
+    const double t71 = t45*t55;
+    const double t72 = ((t71*t1*q_0)/t69/t30/t30) + ((-t70)/t30);
+    const double t73 = (1.0/t66/t20);
+    const double t74 = t48*t73;
+    const double t75 = ((t70*q_0)/t30/t30);
+    const double t76 = t48*t55;
+    const double t77 = t76*t75;
+    const double t78 = t51*t73;
+    const double t79 = t51*t55;
+    const double t80 = t79*t75;
+    const double t81 = t54*t73;
+    const double t82 = t54*t55;
+    const double t83 = t82*t75;
+    d_q[0] = t35*t56 + t45*t57;
+    d_q[1] = t46*t56 + t48*t57;
+    d_q[2] = t51*t57;
+    d_q[3] = t54*t57;
+    d_q[4] = t41*t56 + t45*t58;
+    d_q[5] = t48*t58;
+    d_q[6] = t49*t56 + t51*t58;
+    d_q[7] = t54*t58;
+    d_q[8] = t43*t56 + t45*t59;
+    d_q[9] = t48*t59;
+    d_q[10] = t51*t59;
+    d_q[11] = t52*t56 + t54*t59;
+    d_q[12] = t68*t60 + t68*t61 + t72*t62;
+    d_q[13] = t74*t60 + t74*t61 + t77*t62;
+    d_q[14] = t78*t60 + t78*t61 + t80*t62;
+    d_q[15] = t81*t60 + t81*t61 + t83*t62;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
 /* spec entry: from_rotvec (value); 50 operations */
@@ -18425,7 +18773,7 @@ void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec (value); 98 operations */
+/* spec entry: to_rotvec (value); 104 operations */
 void qs_to_rotvec(const double q[4], double out[3])
 {
     const double q_0 = q[0];
@@ -18457,43 +18805,52 @@ void qs_to_rotvec(const double q[4], double out[3])
         const int t15 = (t3 == 0.0);
         const int t16 = (t4 == 0.0);
         const int t17 = (t1 >= 0.0);
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
         } else {
-            const int t19 = (t14 && t15 && t16);
-            const double t20 = ((t19) ? (1.0) : (t2));
-            const double t21 = ((t19) ? (0.0) : (t3));
-            const double t22 = ((t19) ? (0.0) : (t4));
-            const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-            if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
-                qs__to_rotvec_full(q, out, NULL);
-                return;
-            }
-            const double t24 = sqrt(t23);
-            const int t25 = (t24 <= fabs(t1));
-            double t26;
-            if (t25) {
-                const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
-                const double t28 = atan((t24/t27));
-                /* x < 0: the angle beyond pi/2 */
-                if (t17) {
-                    t26 = t28;
-                } else {
-                    const double t29 = t28 + 1.2246467991473532e-16;
-                    t26 = t29 + 3.141592653589793;
+            const int t19 = (!(t14 && t15 && t16));
+            const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t20) {
+                const int t21 = (!t19);
+                const double t22 = ((t21) ? (1.0) : (t2));
+                const double t23 = ((t21) ? (0.0) : (t3));
+                const double t24 = ((t21) ? (0.0) : (t4));
+                const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+                    qs__to_rotvec_full(q, out, NULL);
+                    return;
                 }
+                const double t26 = sqrt(t25);
+                const int t27 = (t26 <= fabs(t1));
+                double t28;
+                if (t27) {
+                    const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
+                    const double t30 = atan((t26/t29));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t17) {
+                        t28 = t30;
+                    } else {
+                        const double t31 = t30 + 1.2246467991473532e-16;
+                        t28 = t31 + 3.141592653589793;
+                    }
+                } else {
+                    const double t32 = 6.123233995736766e-17 - atan((t1/t26));
+                    t28 = t32 + 1.5707963267948966;
+                }
+                const double t33 = (t28/t26);
+                t6 = t33*t22;
+                t7 = t23*t33;
+                t8 = t24*t33;
             } else {
-                const double t30 = 6.123233995736766e-17 - atan((t1/t24));
-                t26 = t30 + 1.5707963267948966;
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
             }
-            const double t31 = (t26/t24);
-            t6 = t31*t20;
-            t7 = t21*t31;
-            t8 = t22*t31;
         }
     }
     out[0] = 2.0*t6;
@@ -18501,7 +18858,7 @@ void qs_to_rotvec(const double q[4], double out[3])
     out[2] = 2.0*t8;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 317 operations */
+/* spec entry: to_rotvec (value and Jacobians); 324 operations */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -18534,43 +18891,52 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
             const int t15 = (t3 == 0.0);
             const int t16 = (t4 == 0.0);
             const int t17 = (t1 >= 0.0);
-            const int t18 = (t14 && t15 && t16 && t17);
+            const int t18 = (t17 && t14 && t15 && t16);
             /* v = 0: log of a real */
             if (t18) {
                 t6 = 0.0;
                 t7 = 0.0;
                 t8 = 0.0;
             } else {
-                const int t19 = (t14 && t15 && t16);
-                const double t20 = ((t19) ? (1.0) : (t2));
-                const double t21 = ((t19) ? (0.0) : (t3));
-                const double t22 = ((t19) ? (0.0) : (t4));
-                const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-                if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
-                    qs__to_rotvec_full(q, out, NULL);
-                    return;
-                }
-                const double t24 = sqrt(t23);
-                const int t25 = (t24 <= fabs(t1));
-                double t26;
-                if (t25) {
-                    const double t27 = (((t1 == 0.0)) ? (1.0) : (t1));
-                    const double t28 = atan((t24/t27));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t17) {
-                        t26 = t28;
-                    } else {
-                        const double t29 = t28 + 1.2246467991473532e-16;
-                        t26 = t29 + 3.141592653589793;
+                const int t19 = (!(t14 && t15 && t16));
+                const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t20) {
+                    const int t21 = (!t19);
+                    const double t22 = ((t21) ? (1.0) : (t2));
+                    const double t23 = ((t21) ? (0.0) : (t3));
+                    const double t24 = ((t21) ? (0.0) : (t4));
+                    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
+                        qs__to_rotvec_full(q, out, NULL);
+                        return;
                     }
+                    const double t26 = sqrt(t25);
+                    const int t27 = (t26 <= fabs(t1));
+                    double t28;
+                    if (t27) {
+                        const double t29 = (((t1 == 0.0)) ? (1.0) : (t1));
+                        const double t30 = atan((t26/t29));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t17) {
+                            t28 = t30;
+                        } else {
+                            const double t31 = t30 + 1.2246467991473532e-16;
+                            t28 = t31 + 3.141592653589793;
+                        }
+                    } else {
+                        const double t32 = 6.123233995736766e-17 - atan((t1/t26));
+                        t28 = t32 + 1.5707963267948966;
+                    }
+                    const double t33 = (t28/t26);
+                    t6 = t33*t22;
+                    t7 = t23*t33;
+                    t8 = t24*t33;
                 } else {
-                    const double t30 = 6.123233995736766e-17 - atan((t1/t24));
-                    t26 = t30 + 1.5707963267948966;
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const double t31 = (t26/t24);
-                t6 = t31*t20;
-                t7 = t21*t31;
-                t8 = t22*t31;
             }
         }
         out[0] = 2.0*t6;
@@ -18588,170 +18954,187 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     const double t3 = t0*q_2;
     const double t4 = t0*q_3;
     const int t5 = ((t1 > 0.0) && (t1 > 40.0*fabs(t2)) && (t1 > 40.0*fabs(t3)) && (t1 > 40.0*fabs(t4)));
-    const int t32 = (!t5);
-    const double t33 = ((t32) ? (1.0) : (t1));
-    const double t9 = (t2/t33);
-    const double t10 = (t3/t33);
-    const double t11 = (t4/t33);
+    const int t34 = (!t5);
+    const double t35 = ((t34) ? (1.0) : (t1));
+    const double t9 = (t2/t35);
+    const double t10 = (t3/t35);
+    const double t11 = (t4/t35);
     const int t14 = (t2 == 0.0);
     const int t15 = (t3 == 0.0);
     const int t16 = (t4 == 0.0);
     const int t17 = (t1 >= 0.0);
-    const int t19 = (!(t32 && (!(t14 && t15 && t16))));
-    const double t20 = ((t19) ? (1.0) : (t2));
-    const double t21 = ((t19) ? (0.0) : (t3));
-    const double t22 = ((t19) ? (0.0) : (t4));
-    const double t23 = (t21*t21) + (t22*t22) + (t20*t20);
-    if (!((t23 >= 8.636168555094445e-78) && (t23 <= 1.157920892373162e+77))) {
+    const int t19 = (!(t14 && t15 && t16));
+    const int t21 = (!(t34 && t19));
+    const double t22 = ((t21) ? (1.0) : (t2));
+    const double t23 = ((t21) ? (0.0) : (t3));
+    const double t24 = ((t21) ? (0.0) : (t4));
+    const double t25 = (t23*t23) + (t24*t24) + (t22*t22);
+    if (!((t25 >= 8.636168555094445e-78) && (t25 <= 1.157920892373162e+77))) {
         qs__to_rotvec_full(q, out, d_q);
         return;
     }
-    const double t24 = sqrt(t23);
-    const int t25 = (t24 <= fabs(t1));
-    const double t27 = (((!(t25 && (t1 != 0.0)))) ? (1.0) : (t1));
-    double t34, t26, t35, t36, t37;
-    if (t25) {
-        t34 = 1.0;
-        const double t28 = atan((t24/t27));
+    const double t26 = sqrt(t25);
+    const int t27 = (t26 <= fabs(t1));
+    const double t29 = (((!(t27 && (t1 != 0.0)))) ? (1.0) : (t1));
+    double t36, t28, t37, t38, t39;
+    if (t27) {
+        t36 = 1.0;
+        const double t30 = atan((t26/t29));
         /* x < 0: the angle beyond pi/2 */
         if (t17) {
-            t26 = t28;
-            t35 = 0.0;
-            t36 = 1.0;
+            t28 = t30;
+            t37 = 0.0;
+            t38 = 1.0;
         } else {
-            const double t29 = t28 + 1.2246467991473532e-16;
-            t26 = t29 + 3.141592653589793;
-            t35 = 1.0;
-            t36 = 0.0;
+            const double t31 = t30 + 1.2246467991473532e-16;
+            t28 = t31 + 3.141592653589793;
+            t37 = 1.0;
+            t38 = 0.0;
         }
-        t37 = 0.0;
+        t39 = 0.0;
     } else {
-        t34 = t24;
-        const double t30 = 6.123233995736766e-17 - atan((t1/t34));
-        t26 = t30 + 1.5707963267948966;
-        t35 = 0.0;
-        t36 = 0.0;
-        t37 = 1.0;
+        t36 = t26;
+        const double t32 = 6.123233995736766e-17 - atan((t1/t36));
+        t28 = t32 + 1.5707963267948966;
+        t37 = 0.0;
+        t38 = 0.0;
+        t39 = 1.0;
     }
-    double t6, t7, t8, t38, t39, t40, t41, t42, t43, t44, t45;
+    double t6, t7, t8, t40, t41, t42, t43, t44, t45, t46, t47, t48;
     if (t5) {
         const double t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const double t13 = 1.0 - t12*(0.3333333333333333 - t12*(0.2 - t12*(0.14285714285714285 - t12*(0.1111111111111111 - t12*(0.09090909090909091 - t12*(0.07692307692307693 - 0.06666666666666667*t12))))));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t38 = 0.0;
-        t39 = t13;
-        const double t46 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
-        const double t47 = t12*(0.09090909090909091 - t46);
-        const double t48 = t12*(0.1111111111111111 - t47);
-        const double t49 = t12*(0.14285714285714285 - t48);
-        const double t50 = t12*(0.2 - t49) - t12*(t49 - t12*(t48 - t12*(t47 - t12*(t46 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t40 = t9*t50;
-        t41 = 0.0;
-        t42 = 0.0;
-        t43 = t10*t50;
+        t40 = 0.0;
+        t41 = t13;
+        const double t49 = t12*(0.07692307692307693 - 0.06666666666666667*t12);
+        const double t50 = t12*(0.09090909090909091 - t49);
+        const double t51 = t12*(0.1111111111111111 - t50);
+        const double t52 = t12*(0.14285714285714285 - t51);
+        const double t53 = t12*(0.2 - t52) - t12*(t52 - t12*(t51 - t12*(t50 - t12*(t49 - t12*((0.13333333333333333)*t12 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t42 = t9*t53;
+        t43 = 0.0;
         t44 = 0.0;
-        t45 = t11*t50;
+        t45 = 0.0;
+        t46 = t10*t53;
+        t47 = 0.0;
+        t48 = t11*t53;
     } else {
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0;
             t7 = 0.0;
             t8 = 0.0;
-            t38 = 0.0;
-            t41 = 0.0;
-            t42 = 0.0;
+            t40 = 0.0;
+            t43 = 0.0;
             t44 = 0.0;
+            t45 = 0.0;
+            t47 = 0.0;
         } else {
-            const double t31 = (t26/t24);
-            t6 = t31*t20;
-            t7 = t21*t31;
-            t8 = t22*t31;
-            t38 = t20;
-            t41 = t31;
-            t42 = t21;
-            t44 = t22;
+            const int t20 = (t19 || (t1 >= -1.7976931348623157e+308) || (t1 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t20) {
+                const double t33 = (t28/t26);
+                t6 = t33*t22;
+                t7 = t23*t33;
+                t8 = t24*t33;
+                t40 = t22;
+                t43 = 0.0;
+                t44 = t33;
+                t45 = t23;
+                t47 = t24;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t40 = 0.0;
+                t43 = t0;
+                t44 = 0.0;
+                t45 = 0.0;
+                t47 = 0.0;
+            }
         }
-        t39 = 0.0;
-        t40 = 0.0;
-        t43 = 0.0;
-        t45 = 0.0;
+        t41 = 0.0;
+        t42 = 0.0;
+        t46 = 0.0;
+        t48 = 0.0;
     }
-    const double t51 = ((t32) ? (0.0) : (t0));
-    const double t52 = (t51/t33/t33);
-    const double t53 = -t2*t52;
-    const double t54 = 2.0*t9;
-    const double t55 = 2.0*t10;
-    const double t56 = 2.0*t11;
-    const double t57 = -t3*t52;
-    const double t58 = -t4*t52;
-    const double t59 = t53*t54 + t57*t55 + t58*t56;
-    const double t60 = (t24*t24);
-    const double t61 = 1.0 + (t60/t27/t27);
-    const double t62 = (((!(t25 && (t1 != 0.0)))) ? (0.0) : (t0));
-    const double t63 = ((-t24*t62)/t61/t27/t27);
-    const double t64 = (t63/t24);
-    const double t65 = (t37/t24);
-    const double t66 = (t0/((((t0*t0)*(q_0*q_0))/t34/t34) + 1.0));
-    const double t67 = ((-t66)/t34);
-    const double t68 = t67*t65 + t35*t64 + t64*t36;
-    const double t69 = t68*t38 + t53*t39 + t59*t40;
-    const double t70 = (t0/t33);
-    const double t71 = t70*t54;
-    const double t72 = ((t19) ? (0.0) : (1.0));
-    const double t73 = t0*t72;
-    const double t74 = (0.5)/sqrt(t23);
-    const double t75 = 2.0*t20*t73;
-    const double t76 = t75*t74;
-    const double t77 = (1.0/t61/t27);
-    const double t78 = t76*t77;
-    const double t79 = (t78/t24);
-    const double t80 = (t26/t60);
-    const double t81 = ((t66*q_0)/t34/t34);
-    const double t82 = t76*t37;
-    const double t83 = t82*t81;
-    const double t84 = t83*t65 + t35*t79 + t36*t79 - t76*t80;
-    const double t85 = t84*t38 + t71*t40 + t70*t39 + t41*t73;
-    const double t86 = t70*t55;
-    const double t87 = 2.0*t21*t73;
-    const double t88 = t87*t74;
-    const double t89 = t88*t77;
-    const double t90 = (t89/t24);
-    const double t91 = t88*t37;
-    const double t92 = t91*t81;
-    const double t93 = t92*t65 + t35*t90 + t36*t90 - t88*t80;
-    const double t94 = t93*t38 + t86*t40;
-    const double t95 = t70*t56;
-    const double t96 = 2.0*t22*t73;
-    const double t97 = t96*t74;
-    const double t98 = t97*t77;
-    const double t99 = (t98/t24);
-    const double t100 = t97*t37;
-    const double t101 = t100*t81;
-    const double t102 = t101*t65 + t35*t99 + t36*t99 - t97*t80;
-    const double t103 = t102*t38 + t95*t40;
-    const double t104 = t68*t42 + t57*t39 + t59*t43;
-    const double t105 = t84*t42 + t71*t43;
-    const double t106 = t93*t42 + t86*t43 + t70*t39 + t41*t73;
-    const double t107 = t102*t42 + t95*t43;
-    const double t108 = t68*t44 + t58*t39 + t59*t45;
-    const double t109 = t84*t44 + t71*t45;
-    const double t110 = t93*t44 + t86*t45;
-    const double t111 = t102*t44 + t95*t45 + t70*t39 + t41*t73;
-    d_q[0] = 2.0*t69;
-    d_q[1] = 2.0*t85;
-    d_q[2] = 2.0*t94;
-    d_q[3] = 2.0*t103;
-    d_q[4] = 2.0*t104;
-    d_q[5] = 2.0*t105;
-    d_q[6] = 2.0*t106;
-    d_q[7] = 2.0*t107;
-    d_q[8] = 2.0*t108;
-    d_q[9] = 2.0*t109;
-    d_q[10] = 2.0*t110;
-    d_q[11] = 2.0*t111;
+    const double t54 = ((t34) ? (0.0) : (t0));
+    const double t55 = (t54/t35/t35);
+    const double t56 = -t2*t55;
+    const double t57 = 2.0*t9;
+    const double t58 = 2.0*t10;
+    const double t59 = 2.0*t11;
+    const double t60 = -t3*t55;
+    const double t61 = -t4*t55;
+    const double t62 = t56*t57 + t60*t58 + t61*t59;
+    const double t63 = (t26*t26);
+    const double t64 = 1.0 + (t63/t29/t29);
+    const double t65 = (((!(t27 && (t1 != 0.0)))) ? (0.0) : (t0));
+    const double t66 = ((-t26*t65)/t64/t29/t29);
+    const double t67 = (t66/t26);
+    const double t68 = (t39/t26);
+    const double t69 = (t0/((((t0*t0)*(q_0*q_0))/t36/t36) + 1.0));
+    const double t70 = ((-t69)/t36);
+    const double t71 = t70*t68 + t37*t67 + t67*t38;
+    const double t72 = t71*t40 + t56*t41 + t62*t42 + t43;
+    const double t73 = (t0/t35);
+    const double t74 = t73*t57;
+    const double t75 = ((t21) ? (0.0) : (1.0));
+    const double t76 = t0*t75;
+    const double t77 = (0.5)/sqrt(t25);
+    const double t78 = 2.0*t22*t76;
+    const double t79 = t78*t77;
+    const double t80 = (1.0/t64/t29);
+    const double t81 = t79*t80;
+    const double t82 = (t81/t26);
+    const double t83 = (t28/t63);
+    const double t84 = ((t69*q_0)/t36/t36);
+    const double t85 = t79*t39;
+    const double t86 = t85*t84;
+    const double t87 = t86*t68 + t37*t82 + t38*t82 - t79*t83;
+    const double t88 = t87*t40 + t74*t42 + t73*t41 + t44*t76;
+    const double t89 = t73*t58;
+    const double t90 = 2.0*t23*t76;
+    const double t91 = t90*t77;
+    const double t92 = t91*t80;
+    const double t93 = (t92/t26);
+    const double t94 = t91*t39;
+    const double t95 = t94*t84;
+    const double t96 = t95*t68 + t37*t93 + t38*t93 - t91*t83;
+    const double t97 = t96*t40 + t89*t42;
+    const double t98 = t73*t59;
+    const double t99 = 2.0*t24*t76;
+    const double t100 = t99*t77;
+    const double t101 = t100*t80;
+    const double t102 = (t101/t26);
+    const double t103 = t100*t39;
+    const double t104 = t103*t84;
+    const double t105 = t104*t68 + t37*t102 + t38*t102 - t100*t83;
+    const double t106 = t105*t40 + t98*t42;
+    const double t107 = t71*t45 + t60*t41 + t62*t46 + t43;
+    const double t108 = t87*t45 + t74*t46;
+    const double t109 = t96*t45 + t89*t46 + t73*t41 + t44*t76;
+    const double t110 = t105*t45 + t98*t46;
+    const double t111 = t71*t47 + t61*t41 + t62*t48 + t43;
+    const double t112 = t87*t47 + t74*t48;
+    const double t113 = t96*t47 + t89*t48;
+    const double t114 = t105*t47 + t98*t48 + t73*t41 + t44*t76;
+    d_q[0] = 2.0*t72;
+    d_q[1] = 2.0*t88;
+    d_q[2] = 2.0*t97;
+    d_q[3] = 2.0*t106;
+    d_q[4] = 2.0*t107;
+    d_q[5] = 2.0*t108;
+    d_q[6] = 2.0*t109;
+    d_q[7] = 2.0*t110;
+    d_q[8] = 2.0*t111;
+    d_q[9] = 2.0*t112;
+    d_q[10] = 2.0*t113;
+    d_q[11] = 2.0*t114;
     out[0] = 2.0*t6;
     out[1] = 2.0*t7;
     out[2] = 2.0*t8;
@@ -18986,7 +19369,7 @@ void qs_attitude_error_vec_with_jacobians(const double q[4], const double q_ref[
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_rotvec (value); 134 operations */
+/* spec entry: attitude_error_rotvec (value); 140 operations */
 void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double out[3])
 {
     const double q_0 = q[0];
@@ -19032,43 +19415,52 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
         const int t25 = (t10 == 0.0);
         const int t26 = (t14 == 0.0);
         const int t27 = (t2 >= 0.0);
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0;
             t17 = 0.0;
             t18 = 0.0;
         } else {
-            const int t29 = (t24 && t25 && t26);
-            const double t30 = ((t29) ? (1.0) : (t6));
-            const double t31 = ((t29) ? (0.0) : (t10));
-            const double t32 = ((t29) ? (0.0) : (t14));
-            const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
-                qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                return;
-            }
-            const double t34 = sqrt(t33);
-            const int t35 = (t34 <= fabs(t2));
-            double t36;
-            if (t35) {
-                const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
-                const double t38 = atan((t34/t37));
-                /* x < 0: the angle beyond pi/2 */
-                if (t27) {
-                    t36 = t38;
-                } else {
-                    const double t39 = t38 + 1.2246467991473532e-16;
-                    t36 = t39 + 3.141592653589793;
+            const int t29 = (!(t24 && t25 && t26));
+            const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t30) {
+                const int t31 = (!t29);
+                const double t32 = ((t31) ? (1.0) : (t6));
+                const double t33 = ((t31) ? (0.0) : (t10));
+                const double t34 = ((t31) ? (0.0) : (t14));
+                const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
+                    qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                    return;
                 }
+                const double t36 = sqrt(t35);
+                const int t37 = (t36 <= fabs(t2));
+                double t38;
+                if (t37) {
+                    const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
+                    const double t40 = atan((t36/t39));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t38 = t40;
+                    } else {
+                        const double t41 = t40 + 1.2246467991473532e-16;
+                        t38 = t41 + 3.141592653589793;
+                    }
+                } else {
+                    const double t42 = 6.123233995736766e-17 - atan((t2/t36));
+                    t38 = t42 + 1.5707963267948966;
+                }
+                const double t43 = (t38/t36);
+                t16 = t32*t43;
+                t17 = t33*t43;
+                t18 = t34*t43;
             } else {
-                const double t40 = 6.123233995736766e-17 - atan((t2/t34));
-                t36 = t40 + 1.5707963267948966;
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const double t41 = (t36/t34);
-            t16 = t30*t41;
-            t17 = t31*t41;
-            t18 = t32*t41;
         }
     }
     out[0] = 2.0*t16;
@@ -19076,7 +19468,7 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
     out[2] = 2.0*t18;
 }
 
-/* spec entry: attitude_error_rotvec (value and Jacobians); 846 operations */
+/* spec entry: attitude_error_rotvec (value and Jacobians); 888 operations */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref)
 {
     const double q_0 = q[0];
@@ -19123,43 +19515,52 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
             const int t25 = (t10 == 0.0);
             const int t26 = (t14 == 0.0);
             const int t27 = (t2 >= 0.0);
-            const int t28 = (t24 && t25 && t26 && t27);
+            const int t28 = (t27 && t24 && t25 && t26);
             /* v = 0: log of a real */
             if (t28) {
                 t16 = 0.0;
                 t17 = 0.0;
                 t18 = 0.0;
             } else {
-                const int t29 = (t24 && t25 && t26);
-                const double t30 = ((t29) ? (1.0) : (t6));
-                const double t31 = ((t29) ? (0.0) : (t10));
-                const double t32 = ((t29) ? (0.0) : (t14));
-                const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-                if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
-                    qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                    return;
-                }
-                const double t34 = sqrt(t33);
-                const int t35 = (t34 <= fabs(t2));
-                double t36;
-                if (t35) {
-                    const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
-                    const double t38 = atan((t34/t37));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t27) {
-                        t36 = t38;
-                    } else {
-                        const double t39 = t38 + 1.2246467991473532e-16;
-                        t36 = t39 + 3.141592653589793;
+                const int t29 = (!(t24 && t25 && t26));
+                const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+                /* v = 0, w NaN */
+                if (t30) {
+                    const int t31 = (!t29);
+                    const double t32 = ((t31) ? (1.0) : (t6));
+                    const double t33 = ((t31) ? (0.0) : (t10));
+                    const double t34 = ((t31) ? (0.0) : (t14));
+                    const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                    if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
+                        qs__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                        return;
                     }
+                    const double t36 = sqrt(t35);
+                    const int t37 = (t36 <= fabs(t2));
+                    double t38;
+                    if (t37) {
+                        const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
+                        const double t40 = atan((t36/t39));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t27) {
+                            t38 = t40;
+                        } else {
+                            const double t41 = t40 + 1.2246467991473532e-16;
+                            t38 = t41 + 3.141592653589793;
+                        }
+                    } else {
+                        const double t42 = 6.123233995736766e-17 - atan((t2/t36));
+                        t38 = t42 + 1.5707963267948966;
+                    }
+                    const double t43 = (t38/t36);
+                    t16 = t32*t43;
+                    t17 = t33*t43;
+                    t18 = t34*t43;
                 } else {
-                    const double t40 = 6.123233995736766e-17 - atan((t2/t34));
-                    t36 = t40 + 1.5707963267948966;
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const double t41 = (t36/t34);
-                t16 = t30*t41;
-                t17 = t31*t41;
-                t18 = t32*t41;
             }
         }
         out[0] = 2.0*t16;
@@ -19202,329 +19603,359 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
         const int t25 = (t10 == 0.0);
         const int t26 = (t14 == 0.0);
         const int t27 = (t2 >= 0.0);
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0;
             t17 = 0.0;
             t18 = 0.0;
         } else {
-            const int t29 = (t24 && t25 && t26);
-            const double t30 = ((t29) ? (1.0) : (t6));
-            const double t31 = ((t29) ? (0.0) : (t10));
-            const double t32 = ((t29) ? (0.0) : (t14));
-            const double t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            if (!((t33 >= 8.636168555094445e-78) && (t33 <= 1.157920892373162e+77))) {
-                qs__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
-                return;
-            }
-            const double t34 = sqrt(t33);
-            const int t35 = (t34 <= fabs(t2));
-            double t36;
-            if (t35) {
-                const double t37 = (((t2 == 0.0)) ? (1.0) : (t2));
-                const double t38 = atan((t34/t37));
-                /* x < 0: the angle beyond pi/2 */
-                if (t27) {
-                    t36 = t38;
-                } else {
-                    const double t39 = t38 + 1.2246467991473532e-16;
-                    t36 = t39 + 3.141592653589793;
+            const int t29 = (!(t24 && t25 && t26));
+            const int t30 = (t29 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            /* v = 0, w NaN */
+            if (t30) {
+                const int t31 = (!t29);
+                const double t32 = ((t31) ? (1.0) : (t6));
+                const double t33 = ((t31) ? (0.0) : (t10));
+                const double t34 = ((t31) ? (0.0) : (t14));
+                const double t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                if (!((t35 >= 8.636168555094445e-78) && (t35 <= 1.157920892373162e+77))) {
+                    qs__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
+                    return;
                 }
+                const double t36 = sqrt(t35);
+                const int t37 = (t36 <= fabs(t2));
+                double t38;
+                if (t37) {
+                    const double t39 = (((t2 == 0.0)) ? (1.0) : (t2));
+                    const double t40 = atan((t36/t39));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t38 = t40;
+                    } else {
+                        const double t41 = t40 + 1.2246467991473532e-16;
+                        t38 = t41 + 3.141592653589793;
+                    }
+                } else {
+                    const double t42 = 6.123233995736766e-17 - atan((t2/t36));
+                    t38 = t42 + 1.5707963267948966;
+                }
+                const double t43 = (t38/t36);
+                t16 = t32*t43;
+                t17 = t33*t43;
+                t18 = t34*t43;
             } else {
-                const double t40 = 6.123233995736766e-17 - atan((t2/t34));
-                t36 = t40 + 1.5707963267948966;
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const double t41 = (t36/t34);
-            t16 = t30*t41;
-            t17 = t31*t41;
-            t18 = t32*t41;
         }
     }
-    const int t42 = (!t15);
-    const double t43 = ((t42) ? (1.0) : (t2));
-    const double t44 = (t6/t43);
-    const double t45 = (t10/t43);
-    const double t46 = (t14/t43);
-    const int t47 = (t6 == 0.0);
-    const int t48 = (t10 == 0.0);
-    const int t49 = (t14 == 0.0);
-    const int t50 = (t2 >= 0.0);
-    const int t51 = (!(t42 && (!(t47 && t48 && t49))));
-    const double t52 = ((t51) ? (1.0) : (t6));
-    const double t53 = ((t51) ? (0.0) : (t10));
-    const double t54 = ((t51) ? (0.0) : (t14));
-    const double t55 = (t52*t52) + (t53*t53) + (t54*t54);
-    const double t56 = sqrt(t55);
-    const int t57 = (t56 <= fabs(t2));
-    const double t58 = (((!(t57 && (t2 != 0.0)))) ? (1.0) : (t2));
-    double t59, t60, t61, t62, t63;
-    if (t57) {
-        t59 = 1.0;
-        const double t64 = atan((t56/t58));
-        if (t50) {
-            t60 = t64;
-            t61 = 0.0;
-            t62 = 1.0;
+    const int t44 = (!t15);
+    const double t45 = ((t44) ? (1.0) : (t2));
+    const double t46 = (t6/t45);
+    const double t47 = (t10/t45);
+    const double t48 = (t14/t45);
+    const int t49 = (t6 == 0.0);
+    const int t50 = (t10 == 0.0);
+    const int t51 = (t14 == 0.0);
+    const int t52 = (t2 >= 0.0);
+    const int t53 = (!(t49 && t50 && t51));
+    const int t54 = (!(t44 && t53));
+    const double t55 = ((t54) ? (1.0) : (t6));
+    const double t56 = ((t54) ? (0.0) : (t10));
+    const double t57 = ((t54) ? (0.0) : (t14));
+    const double t58 = (t55*t55) + (t56*t56) + (t57*t57);
+    const double t59 = sqrt(t58);
+    const int t60 = (t59 <= fabs(t2));
+    const double t61 = (((!(t60 && (t2 != 0.0)))) ? (1.0) : (t2));
+    double t62, t63, t64, t65, t66;
+    if (t60) {
+        t62 = 1.0;
+        const double t67 = atan((t59/t61));
+        if (t52) {
+            t63 = t67;
+            t64 = 0.0;
+            t65 = 1.0;
         } else {
-            const double t65 = t64 + 1.2246467991473532e-16;
-            t60 = t65 + 3.141592653589793;
-            t61 = 1.0;
-            t62 = 0.0;
+            const double t68 = t67 + 1.2246467991473532e-16;
+            t63 = t68 + 3.141592653589793;
+            t64 = 1.0;
+            t65 = 0.0;
         }
-        t63 = 0.0;
+        t66 = 0.0;
     } else {
-        t59 = t56;
-        const double t66 = 6.123233995736766e-17 - atan((t2/t59));
-        t60 = t66 + 1.5707963267948966;
-        t61 = 0.0;
-        t62 = 0.0;
-        t63 = 1.0;
+        t62 = t59;
+        const double t69 = 6.123233995736766e-17 - atan((t2/t62));
+        t63 = t69 + 1.5707963267948966;
+        t64 = 0.0;
+        t65 = 0.0;
+        t66 = 1.0;
     }
-    double t67, t68, t69, t70, t71, t72, t73, t74;
+    double t70, t71, t72, t73, t74, t75, t76, t77, t78;
     if (t15) {
-        const double t75 = (t44*t44) + (t45*t45) + (t46*t46);
-        t67 = 1.0 - t75*(0.3333333333333333 - t75*(0.2 - t75*(0.14285714285714285 - t75*(0.1111111111111111 - t75*(0.09090909090909091 - t75*(0.07692307692307693 - 0.06666666666666667*t75))))));
-        const double t76 = t75*(0.07692307692307693 - 0.06666666666666667*t75);
-        const double t77 = t75*(0.09090909090909091 - t76);
-        const double t78 = t75*(0.1111111111111111 - t77);
-        const double t79 = t75*(0.14285714285714285 - t78);
-        const double t80 = t75*(0.2 - t79) - t75*(t79 - t75*(t78 - t75*(t77 - t75*(t76 - t75*((0.13333333333333333)*t75 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
-        t68 = t44*t80;
-        t69 = 0.0;
-        t70 = 0.0;
-        t71 = t45*t80;
+        const double t79 = (t46*t46) + (t47*t47) + (t48*t48);
+        t70 = 1.0 - t79*(0.3333333333333333 - t79*(0.2 - t79*(0.14285714285714285 - t79*(0.1111111111111111 - t79*(0.09090909090909091 - t79*(0.07692307692307693 - 0.06666666666666667*t79))))));
+        const double t80 = t79*(0.07692307692307693 - 0.06666666666666667*t79);
+        const double t81 = t79*(0.09090909090909091 - t80);
+        const double t82 = t79*(0.1111111111111111 - t81);
+        const double t83 = t79*(0.14285714285714285 - t82);
+        const double t84 = t79*(0.2 - t83) - t79*(t83 - t79*(t82 - t79*(t81 - t79*(t80 - t79*((0.13333333333333333)*t79 - 0.07692307692307693) - 0.09090909090909091) - 0.1111111111111111) - 0.14285714285714285) - 0.2) - 0.3333333333333333;
+        t71 = t46*t84;
         t72 = 0.0;
-        t73 = t46*t80;
-        t74 = 0.0;
-    } else {
-        const int t81 = (t47 && t48 && t49 && t50);
-        t67 = 0.0;
-        t68 = 0.0;
-        if (t81) {
-            t69 = 0.0;
-            t70 = 0.0;
-            t72 = 0.0;
-            t74 = 0.0;
-        } else {
-            t69 = (t60/t56);
-            t70 = t52;
-            t72 = t53;
-            t74 = t54;
-        }
-        t71 = 0.0;
         t73 = 0.0;
+        t74 = 0.0;
+        t75 = t47*t84;
+        t76 = 0.0;
+        t77 = t48*t84;
+        t78 = 0.0;
+    } else {
+        const int t85 = (t52 && t49 && t50 && t51);
+        t70 = 0.0;
+        t71 = 0.0;
+        if (t85) {
+            t72 = 0.0;
+            t73 = 0.0;
+            t74 = 0.0;
+            t76 = 0.0;
+            t78 = 0.0;
+        } else {
+            const int t86 = (t53 || (t2 >= -1.7976931348623157e+308) || (t2 <= 1.7976931348623157e+308));
+            if (t86) {
+                t72 = (t63/t59);
+                t73 = t55;
+                t74 = 0.0;
+                t76 = t56;
+                t78 = t57;
+            } else {
+                t72 = 0.0;
+                t73 = 0.0;
+                t74 = t1;
+                t76 = 0.0;
+                t78 = 0.0;
+            }
+        }
+        t75 = 0.0;
+        t77 = 0.0;
     }
-    const double t82 = (t6/t43/t43);
-    const double t85 = ((t42) ? (0.0) : (t1));
-    const double t88 = 2.0*t44;
-    const double t89 = 2.0*t45;
-    const double t90 = 2.0*t46;
-    const double t91 = (t10/t43/t43);
-    const double t95 = (t14/t43/t43);
-    const double t100 = ((t51) ? (0.0) : (1.0));
-    const double t102 = (0.5)/sqrt(t55);
-    const double t103 = 2.0*t52;
-    const double t104 = 2.0*t53;
-    const double t105 = 2.0*t54;
-    const double t110 = (t56*t56);
-    const double t111 = 1.0 + (t110/t58/t58);
-    const double t112 = (t56/t111/t58/t58);
-    const double t113 = (((!(t57 && (t2 != 0.0)))) ? (0.0) : (t1));
-    const double t117 = (t63/t56);
-    const double t118 = (t60/t110);
-    const double t120 = (((t1*t1)*(t0*t0))/t59/t59) + 1.0;
-    const double t121 = (1.0/t120/t59);
+    const double t88 = (t6/t45/t45);
+    const double t91 = ((t44) ? (0.0) : (t1));
+    const double t94 = 2.0*t46;
+    const double t95 = 2.0*t47;
+    const double t96 = 2.0*t48;
+    const double t97 = (t10/t45/t45);
+    const double t101 = (t14/t45/t45);
+    const double t106 = ((t54) ? (0.0) : (1.0));
+    const double t108 = (0.5)/sqrt(t58);
+    const double t109 = 2.0*t55;
+    const double t110 = 2.0*t56;
+    const double t111 = 2.0*t57;
+    const double t116 = (t59*t59);
+    const double t117 = 1.0 + (t116/t61/t61);
+    const double t118 = (t59/t117/t61/t61);
+    const double t119 = (((!(t60 && (t2 != 0.0)))) ? (0.0) : (t1));
+    const double t123 = (t66/t59);
+    const double t124 = (t63/t116);
+    const double t126 = (((t1*t1)*(t0*t0))/t62/t62) + 1.0;
+    const double t127 = (1.0/t126/t62);
     if (d_q != NULL) {
-        const double t83 = -q_ref_1;
-        const double t84 = t83*t1;
-        const double t86 = t85*q_ref_0;
-        const double t87 = (t84/t43) - t86*t82;
-        const double t92 = -q_ref_2;
-        const double t93 = t1*t92;
-        const double t94 = (t93/t43) - t86*t91;
-        const double t96 = -q_ref_3;
-        const double t97 = t1*t96;
-        const double t98 = (t97/t43) - t86*t95;
-        const double t99 = t87*t88 + t94*t89 + t98*t90;
-        const double t101 = t84*t100;
-        const double t106 = t93*t100;
-        const double t107 = t97*t100;
-        const double t108 = t101*t103 + t106*t104 + t107*t105;
-        const double t109 = t108*t102;
-        const double t114 = t113*q_ref_0;
-        const double t115 = (t109/t111/t58) - t114*t112;
-        const double t116 = (t115/t56);
-        const double t119 = t1*q_ref_0;
-        const double t122 = t109*t63;
-        const double t123 = ((t1*t122*t0)/t120/t59/t59) - t121*t119;
-        const double t124 = t123*t117 + t61*t116 + t116*t62 - t109*t118;
-        const double t125 = t87*t67 + t99*t68 + t101*t69 + t124*t70;
-        const double t126 = t85*q_ref_1;
-        const double t127 = (t119/t43) - t126*t82;
-        const double t128 = (t97/t43) - t126*t91;
-        const double t129 = t1*q_ref_2;
-        const double t130 = (t129/t43) - t126*t95;
-        const double t131 = t127*t88 + t128*t89 + t130*t90;
-        const double t132 = t100*t119;
-        const double t133 = t129*t100;
-        const double t134 = t132*t103 + t107*t104 + t133*t105;
-        const double t135 = t134*t102;
-        const double t136 = t113*q_ref_1;
-        const double t137 = (t135/t111/t58) - t136*t112;
-        const double t138 = (t137/t56);
-        const double t139 = t1*q_ref_1;
-        const double t140 = t135*t63;
-        const double t141 = ((t1*t140*t0)/t120/t59/t59) - t121*t139;
-        const double t142 = t141*t117 + t61*t138 + t62*t138 - t135*t118;
-        const double t143 = t127*t67 + t131*t68 + t132*t69 + t142*t70;
-        const double t144 = t1*q_ref_3;
-        const double t145 = t85*q_ref_2;
-        const double t146 = (t144/t43) - t145*t82;
-        const double t147 = (t119/t43) - t145*t91;
-        const double t148 = (t84/t43) - t145*t95;
-        const double t149 = t146*t88 + t147*t89 + t148*t90;
-        const double t150 = t100*t144;
-        const double t151 = t101*t105 + t132*t104 + t150*t103;
-        const double t152 = t151*t102;
-        const double t153 = t113*q_ref_2;
-        const double t154 = (t152/t111/t58) - t153*t112;
-        const double t155 = (t154/t56);
-        const double t156 = t152*t63;
-        const double t157 = ((t1*t156*t0)/t120/t59/t59) - t129*t121;
-        const double t158 = t157*t117 + t61*t155 + t62*t155 - t152*t118;
-        const double t159 = t146*t67 + t149*t68 + t150*t69 + t158*t70;
-        const double t160 = t85*q_ref_3;
-        const double t161 = (t93/t43) - t160*t82;
-        const double t162 = (t139/t43) - t160*t91;
-        const double t163 = (t119/t43) - t160*t95;
-        const double t164 = t161*t88 + t162*t89 + t163*t90;
-        const double t165 = t100*t139;
-        const double t166 = t132*t105 + t106*t103 + t165*t104;
-        const double t167 = t166*t102;
-        const double t168 = t113*q_ref_3;
-        const double t169 = (t167/t111/t58) - t168*t112;
-        const double t170 = (t169/t56);
-        const double t171 = t167*t63;
-        const double t172 = ((t1*t171*t0)/t120/t59/t59) - t121*t144;
-        const double t173 = t172*t117 + t61*t170 + t62*t170 - t167*t118;
-        const double t174 = t161*t67 + t164*t68 + t106*t69 + t173*t70;
-        const double t175 = t94*t67 + t99*t71 + t106*t69 + t124*t72;
-        const double t176 = t128*t67 + t131*t71 + t107*t69 + t142*t72;
-        const double t177 = t147*t67 + t149*t71 + t132*t69 + t158*t72;
-        const double t178 = t162*t67 + t164*t71 + t165*t69 + t173*t72;
-        const double t179 = t98*t67 + t99*t73 + t107*t69 + t124*t74;
-        const double t180 = t130*t67 + t131*t73 + t133*t69 + t142*t74;
-        const double t181 = t148*t67 + t149*t73 + t101*t69 + t158*t74;
-        const double t182 = t163*t67 + t164*t73 + t132*t69 + t173*t74;
-        d_q[0] = 2.0*t125;
-        d_q[1] = 2.0*t143;
-        d_q[2] = 2.0*t159;
-        d_q[3] = 2.0*t174;
-        d_q[4] = 2.0*t175;
-        d_q[5] = 2.0*t176;
-        d_q[6] = 2.0*t177;
-        d_q[7] = 2.0*t178;
-        d_q[8] = 2.0*t179;
-        d_q[9] = 2.0*t180;
-        d_q[10] = 2.0*t181;
-        d_q[11] = 2.0*t182;
+        const double t87 = t74*q_ref_0;
+        const double t89 = -q_ref_1;
+        const double t90 = t89*t1;
+        const double t92 = t91*q_ref_0;
+        const double t93 = (t90/t45) - t92*t88;
+        const double t98 = -q_ref_2;
+        const double t99 = t1*t98;
+        const double t100 = (t99/t45) - t92*t97;
+        const double t102 = -q_ref_3;
+        const double t103 = t1*t102;
+        const double t104 = (t103/t45) - t92*t101;
+        const double t105 = t93*t94 + t100*t95 + t104*t96;
+        const double t107 = t90*t106;
+        const double t112 = t99*t106;
+        const double t113 = t103*t106;
+        const double t114 = t107*t109 + t112*t110 + t113*t111;
+        const double t115 = t114*t108;
+        const double t120 = t119*q_ref_0;
+        const double t121 = (t115/t117/t61) - t120*t118;
+        const double t122 = (t121/t59);
+        const double t125 = t1*q_ref_0;
+        const double t128 = t115*t66;
+        const double t129 = ((t1*t128*t0)/t126/t62/t62) - t127*t125;
+        const double t130 = t129*t123 + t64*t122 + t122*t65 - t115*t124;
+        const double t131 = t93*t70 + t105*t71 + t107*t72 + t130*t73 + t87;
+        const double t132 = t74*q_ref_1;
+        const double t133 = t91*q_ref_1;
+        const double t134 = (t125/t45) - t133*t88;
+        const double t135 = (t103/t45) - t133*t97;
+        const double t136 = t1*q_ref_2;
+        const double t137 = (t136/t45) - t133*t101;
+        const double t138 = t134*t94 + t135*t95 + t137*t96;
+        const double t139 = t106*t125;
+        const double t140 = t136*t106;
+        const double t141 = t139*t109 + t113*t110 + t140*t111;
+        const double t142 = t141*t108;
+        const double t143 = t119*q_ref_1;
+        const double t144 = (t142/t117/t61) - t143*t118;
+        const double t145 = (t144/t59);
+        const double t146 = t1*q_ref_1;
+        const double t147 = t142*t66;
+        const double t148 = ((t1*t147*t0)/t126/t62/t62) - t127*t146;
+        const double t149 = t148*t123 + t64*t145 + t65*t145 - t142*t124;
+        const double t150 = t134*t70 + t138*t71 + t139*t72 + t149*t73 + t132;
+        const double t151 = t74*q_ref_2;
+        const double t152 = t1*q_ref_3;
+        const double t153 = t91*q_ref_2;
+        const double t154 = (t152/t45) - t153*t88;
+        const double t155 = (t125/t45) - t153*t97;
+        const double t156 = (t90/t45) - t153*t101;
+        const double t157 = t154*t94 + t155*t95 + t156*t96;
+        const double t158 = t106*t152;
+        const double t159 = t107*t111 + t139*t110 + t158*t109;
+        const double t160 = t159*t108;
+        const double t161 = t119*q_ref_2;
+        const double t162 = (t160/t117/t61) - t161*t118;
+        const double t163 = (t162/t59);
+        const double t164 = t160*t66;
+        const double t165 = ((t1*t164*t0)/t126/t62/t62) - t136*t127;
+        const double t166 = t165*t123 + t64*t163 + t65*t163 - t160*t124;
+        const double t167 = t154*t70 + t157*t71 + t158*t72 + t166*t73 + t151;
+        const double t168 = t74*q_ref_3;
+        const double t169 = t91*q_ref_3;
+        const double t170 = (t99/t45) - t169*t88;
+        const double t171 = (t146/t45) - t169*t97;
+        const double t172 = (t125/t45) - t169*t101;
+        const double t173 = t170*t94 + t171*t95 + t172*t96;
+        const double t174 = t106*t146;
+        const double t175 = t139*t111 + t112*t109 + t174*t110;
+        const double t176 = t175*t108;
+        const double t177 = t119*q_ref_3;
+        const double t178 = (t176/t117/t61) - t177*t118;
+        const double t179 = (t178/t59);
+        const double t180 = t176*t66;
+        const double t181 = ((t1*t180*t0)/t126/t62/t62) - t127*t152;
+        const double t182 = t181*t123 + t64*t179 + t65*t179 - t176*t124;
+        const double t183 = t170*t70 + t173*t71 + t112*t72 + t182*t73 + t168;
+        const double t184 = t100*t70 + t105*t75 + t112*t72 + t130*t76 + t87;
+        const double t185 = t135*t70 + t138*t75 + t113*t72 + t149*t76 + t132;
+        const double t186 = t155*t70 + t157*t75 + t139*t72 + t166*t76 + t151;
+        const double t187 = t171*t70 + t173*t75 + t174*t72 + t182*t76 + t168;
+        const double t188 = t104*t70 + t105*t77 + t113*t72 + t130*t78 + t87;
+        const double t189 = t137*t70 + t138*t77 + t140*t72 + t149*t78 + t132;
+        const double t190 = t156*t70 + t157*t77 + t107*t72 + t166*t78 + t151;
+        const double t191 = t172*t70 + t173*t77 + t139*t72 + t182*t78 + t168;
+        d_q[0] = 2.0*t131;
+        d_q[1] = 2.0*t150;
+        d_q[2] = 2.0*t167;
+        d_q[3] = 2.0*t183;
+        d_q[4] = 2.0*t184;
+        d_q[5] = 2.0*t185;
+        d_q[6] = 2.0*t186;
+        d_q[7] = 2.0*t187;
+        d_q[8] = 2.0*t188;
+        d_q[9] = 2.0*t189;
+        d_q[10] = 2.0*t190;
+        d_q[11] = 2.0*t191;
     }
     if (d_q_ref != NULL) {
-        const double t183 = t1*q_1;
-        const double t184 = t85*q_0;
-        const double t185 = (t183/t43) - t184*t82;
-        const double t186 = t1*q_2;
-        const double t187 = (t186/t43) - t184*t91;
-        const double t188 = t1*q_3;
-        const double t189 = (t188/t43) - t184*t95;
-        const double t190 = t185*t88 + t187*t89 + t189*t90;
-        const double t191 = t100*t183;
-        const double t192 = t100*t186;
-        const double t193 = t100*t188;
-        const double t194 = t191*t103 + t192*t104 + t193*t105;
-        const double t195 = t194*t102;
-        const double t196 = t113*q_0;
-        const double t197 = (t195/t111/t58) - t196*t112;
-        const double t198 = (t197/t56);
-        const double t199 = t195*t63;
-        const double t200 = ((t1*t199*t0)/t120/t59/t59) - t1*t121*q_0;
-        const double t201 = t200*t117 + t61*t198 + t62*t198 - t195*t118;
-        const double t202 = t185*t67 + t190*t68 + t191*t69 + t201*t70;
-        const double t203 = -q_0;
-        const double t204 = t203*t1;
-        const double t205 = t85*q_1;
-        const double t206 = (t204/t43) - t205*t82;
-        const double t207 = (t188/t43) - t205*t91;
-        const double t208 = -q_2;
-        const double t209 = t1*t208;
-        const double t210 = (t209/t43) - t205*t95;
-        const double t211 = t206*t88 + t207*t89 + t210*t90;
-        const double t212 = t204*t100;
-        const double t213 = t209*t100;
-        const double t214 = t212*t103 + t193*t104 + t213*t105;
-        const double t215 = t214*t102;
-        const double t216 = t113*q_1;
-        const double t217 = (t215/t111/t58) - t216*t112;
-        const double t218 = (t217/t56);
-        const double t219 = t215*t63;
-        const double t220 = ((t1*t219*t0)/t120/t59/t59) - t121*t183;
-        const double t221 = t220*t117 + t61*t218 + t62*t218 - t215*t118;
-        const double t222 = t206*t67 + t211*t68 + t212*t69 + t221*t70;
-        const double t223 = -q_3;
-        const double t224 = t1*t223;
-        const double t225 = t85*q_2;
-        const double t226 = (t224/t43) - t225*t82;
-        const double t227 = (t204/t43) - t225*t91;
-        const double t228 = (t183/t43) - t225*t95;
-        const double t229 = t226*t88 + t227*t89 + t228*t90;
-        const double t230 = t224*t100;
-        const double t231 = t191*t105 + t212*t104 + t230*t103;
-        const double t232 = t231*t102;
-        const double t233 = t113*q_2;
-        const double t234 = (t232/t111/t58) - t233*t112;
-        const double t235 = (t234/t56);
-        const double t236 = t232*t63;
-        const double t237 = ((t1*t236*t0)/t120/t59/t59) - t121*t186;
-        const double t238 = t237*t117 + t61*t235 + t62*t235 - t232*t118;
-        const double t239 = t226*t67 + t229*t68 + t230*t69 + t238*t70;
-        const double t240 = t85*q_3;
-        const double t241 = (t186/t43) - t240*t82;
-        const double t242 = -q_1;
-        const double t243 = t1*t242;
-        const double t244 = (t243/t43) - t240*t91;
-        const double t245 = (t204/t43) - t240*t95;
-        const double t246 = t241*t88 + t244*t89 + t245*t90;
-        const double t247 = t243*t100;
-        const double t248 = t212*t105 + t192*t103 + t247*t104;
-        const double t249 = t248*t102;
-        const double t250 = t113*q_3;
-        const double t251 = (t249/t111/t58) - t250*t112;
-        const double t252 = (t251/t56);
-        const double t253 = t249*t63;
-        const double t254 = ((t1*t253*t0)/t120/t59/t59) - t121*t188;
-        const double t255 = t254*t117 + t61*t252 + t62*t252 - t249*t118;
-        const double t256 = t241*t67 + t246*t68 + t192*t69 + t255*t70;
-        const double t257 = t187*t67 + t190*t71 + t192*t69 + t201*t72;
-        const double t258 = t207*t67 + t211*t71 + t193*t69 + t221*t72;
-        const double t259 = t227*t67 + t229*t71 + t212*t69 + t238*t72;
-        const double t260 = t244*t67 + t246*t71 + t247*t69 + t255*t72;
-        const double t261 = t189*t67 + t190*t73 + t193*t69 + t201*t74;
-        const double t262 = t210*t67 + t211*t73 + t213*t69 + t221*t74;
-        const double t263 = t228*t67 + t229*t73 + t191*t69 + t238*t74;
-        const double t264 = t245*t67 + t246*t73 + t212*t69 + t255*t74;
-        d_q_ref[0] = 2.0*t202;
-        d_q_ref[1] = 2.0*t222;
-        d_q_ref[2] = 2.0*t239;
-        d_q_ref[3] = 2.0*t256;
-        d_q_ref[4] = 2.0*t257;
-        d_q_ref[5] = 2.0*t258;
-        d_q_ref[6] = 2.0*t259;
-        d_q_ref[7] = 2.0*t260;
-        d_q_ref[8] = 2.0*t261;
-        d_q_ref[9] = 2.0*t262;
-        d_q_ref[10] = 2.0*t263;
-        d_q_ref[11] = 2.0*t264;
+        const double t192 = t74*q_0;
+        const double t193 = t1*q_1;
+        const double t194 = t91*q_0;
+        const double t195 = (t193/t45) - t194*t88;
+        const double t196 = t1*q_2;
+        const double t197 = (t196/t45) - t194*t97;
+        const double t198 = t1*q_3;
+        const double t199 = (t198/t45) - t194*t101;
+        const double t200 = t195*t94 + t197*t95 + t199*t96;
+        const double t201 = t106*t193;
+        const double t202 = t106*t196;
+        const double t203 = t106*t198;
+        const double t204 = t201*t109 + t202*t110 + t203*t111;
+        const double t205 = t204*t108;
+        const double t206 = t119*q_0;
+        const double t207 = (t205/t117/t61) - t206*t118;
+        const double t208 = (t207/t59);
+        const double t209 = t205*t66;
+        const double t210 = ((t1*t209*t0)/t126/t62/t62) - t1*t127*q_0;
+        const double t211 = t210*t123 + t64*t208 + t65*t208 - t205*t124;
+        const double t212 = t195*t70 + t200*t71 + t201*t72 + t211*t73 + t192;
+        const double t213 = t74*q_1;
+        const double t214 = -q_0;
+        const double t215 = t214*t1;
+        const double t216 = t91*q_1;
+        const double t217 = (t215/t45) - t216*t88;
+        const double t218 = (t198/t45) - t216*t97;
+        const double t219 = -q_2;
+        const double t220 = t1*t219;
+        const double t221 = (t220/t45) - t216*t101;
+        const double t222 = t217*t94 + t218*t95 + t221*t96;
+        const double t223 = t215*t106;
+        const double t224 = t220*t106;
+        const double t225 = t223*t109 + t203*t110 + t224*t111;
+        const double t226 = t225*t108;
+        const double t227 = t119*q_1;
+        const double t228 = (t226/t117/t61) - t227*t118;
+        const double t229 = (t228/t59);
+        const double t230 = t226*t66;
+        const double t231 = ((t1*t230*t0)/t126/t62/t62) - t127*t193;
+        const double t232 = t231*t123 + t64*t229 + t65*t229 - t226*t124;
+        const double t233 = t217*t70 + t222*t71 + t223*t72 + t232*t73 + t213;
+        const double t234 = t74*q_2;
+        const double t235 = -q_3;
+        const double t236 = t1*t235;
+        const double t237 = t91*q_2;
+        const double t238 = (t236/t45) - t237*t88;
+        const double t239 = (t215/t45) - t237*t97;
+        const double t240 = (t193/t45) - t237*t101;
+        const double t241 = t238*t94 + t239*t95 + t240*t96;
+        const double t242 = t236*t106;
+        const double t243 = t201*t111 + t223*t110 + t242*t109;
+        const double t244 = t243*t108;
+        const double t245 = t119*q_2;
+        const double t246 = (t244/t117/t61) - t245*t118;
+        const double t247 = (t246/t59);
+        const double t248 = t244*t66;
+        const double t249 = ((t1*t248*t0)/t126/t62/t62) - t127*t196;
+        const double t250 = t249*t123 + t64*t247 + t65*t247 - t244*t124;
+        const double t251 = t238*t70 + t241*t71 + t242*t72 + t250*t73 + t234;
+        const double t252 = t74*q_3;
+        const double t253 = t91*q_3;
+        const double t254 = (t196/t45) - t253*t88;
+        const double t255 = -q_1;
+        const double t256 = t1*t255;
+        const double t257 = (t256/t45) - t253*t97;
+        const double t258 = (t215/t45) - t253*t101;
+        const double t259 = t254*t94 + t257*t95 + t258*t96;
+        const double t260 = t256*t106;
+        const double t261 = t223*t111 + t202*t109 + t260*t110;
+        const double t262 = t261*t108;
+        const double t263 = t119*q_3;
+        const double t264 = (t262/t117/t61) - t263*t118;
+        const double t265 = (t264/t59);
+        const double t266 = t262*t66;
+        const double t267 = ((t1*t266*t0)/t126/t62/t62) - t127*t198;
+        const double t268 = t267*t123 + t64*t265 + t65*t265 - t262*t124;
+        const double t269 = t254*t70 + t259*t71 + t202*t72 + t268*t73 + t252;
+        const double t270 = t197*t70 + t200*t75 + t202*t72 + t211*t76 + t192;
+        const double t271 = t218*t70 + t222*t75 + t203*t72 + t232*t76 + t213;
+        const double t272 = t239*t70 + t241*t75 + t223*t72 + t250*t76 + t234;
+        const double t273 = t257*t70 + t259*t75 + t260*t72 + t268*t76 + t252;
+        const double t274 = t199*t70 + t200*t77 + t203*t72 + t211*t78 + t192;
+        const double t275 = t221*t70 + t222*t77 + t224*t72 + t232*t78 + t213;
+        const double t276 = t240*t70 + t241*t77 + t201*t72 + t250*t78 + t234;
+        const double t277 = t258*t70 + t259*t77 + t223*t72 + t268*t78 + t252;
+        d_q_ref[0] = 2.0*t212;
+        d_q_ref[1] = 2.0*t233;
+        d_q_ref[2] = 2.0*t251;
+        d_q_ref[3] = 2.0*t269;
+        d_q_ref[4] = 2.0*t270;
+        d_q_ref[5] = 2.0*t271;
+        d_q_ref[6] = 2.0*t272;
+        d_q_ref[7] = 2.0*t273;
+        d_q_ref[8] = 2.0*t274;
+        d_q_ref[9] = 2.0*t275;
+        d_q_ref[10] = 2.0*t276;
+        d_q_ref[11] = 2.0*t277;
     }
     out[0] = 2.0*t16;
     out[1] = 2.0*t17;

@@ -256,7 +256,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 110.
+ * Operation count: 116.
  */
 void qsf_log(const float q[4], float out[4]);
 
@@ -264,13 +264,13 @@ void qsf_log(const float q[4], float out[4]);
  * Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
  * Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 359.
+ * Operation count: 367.
  */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q);
 
 /* power: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 158.
  */
@@ -278,7 +278,7 @@ void qsf_power(const float q[4], float t, float out[4]);
 
 /* power_with_jacobians: q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
  * Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
  * Operation count: 746.
  */
@@ -286,17 +286,17 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
 
 /* power_quat: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 193.
+ * Operation count: 199.
  */
 void qsf_power_quat(const float q[4], const float p[4], float out[4]);
 
 /* power_quat_with_jacobians: q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
  * Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
- * Singular points: as log: q = 0 and the negative real axis.
+ * Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
  * Tolerance: 16 eps normwise against the spec at 60 digits.
- * Operation count: 984.
+ * Operation count: 997.
  */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p);
 
@@ -576,7 +576,7 @@ void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 67.
+ * Operation count: 70.
  */
 void qsf_from_matrix(const float R[9], float out[4]);
 
@@ -584,7 +584,7 @@ void qsf_from_matrix(const float R[9], float out[4]);
  * Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
  * Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 289.
+ * Operation count: 330.
  */
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R);
 
@@ -608,7 +608,7 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 73.
+ * Operation count: 76.
  */
 void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
 
@@ -616,7 +616,7 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle);
  * Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
  * Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 180.
+ * Operation count: 215.
  */
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q);
 
@@ -640,7 +640,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 90.
+ * Operation count: 96.
  */
 void qsf_to_rotvec(const float q[4], float out[3]);
 
@@ -648,7 +648,7 @@ void qsf_to_rotvec(const float q[4], float out[3]);
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 288.
+ * Operation count: 295.
  */
 void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
 
@@ -704,7 +704,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 126.
+ * Operation count: 132.
  */
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3]);
 
@@ -712,7 +712,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
  * Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 809.
+ * Operation count: 851.
  */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "fa8182b9f808f29b";
+    return "ddd642a4ba96d318";
 }
 
 /* spec entry: pure (value), batched */

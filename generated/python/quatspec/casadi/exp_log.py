@@ -270,31 +270,36 @@ def log(q):
     )
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
-    t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
-    t22 = ca.if_else(t21, 1.0, q_1)
-    t23 = ca.if_else(t21, 0.0, q_2)
-    t24 = ca.if_else(t21, 0.0, q_3)
-    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
-    t26 = ca.sqrt(t25)
-    t27 = ca.le(t26, ca.fabs(q_0))
-    t28 = ca.if_else(t27, 1.0, t26)
-    t29 = 6.123233995736766e-17 - ca.atan((q_0 / t28))
-    t30 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t31 = ca.atan((t26 / t30))
-    t32 = t31 + 1.2246467991473532e-16
-    t33 = ca.if_else(t19, t31, t32 + 3.141592653589793)
-    t34 = ca.if_else(t27, t33, t29 + 1.5707963267948966)
-    t35 = t34 / t26
-    t36 = ca.if_else(t20, 0.0, t35 * t22)
-    t37 = ca.if_else(t11, t14 * t18, t36)
-    t38 = ca.if_else(t10, 3.141592653589793, t37)
-    t39 = ca.if_else(t20, 0.0, t35 * t23)
-    t40 = ca.if_else(t11, t15 * t18, t39)
-    t41 = ca.if_else(t10, 0.0, t40)
-    t42 = ca.if_else(t20, 0.0, t35 * t24)
-    t43 = ca.if_else(t11, t16 * t18, t42)
-    t44 = ca.if_else(t10, 0.0, t43)
-    return (pack(kind, (4, 1), [t6, t38, t41, t44]),)[0]
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
+    t24 = ca.if_else(t23, 1.0, q_1)
+    t25 = ca.if_else(t23, 0.0, q_2)
+    t26 = ca.if_else(t23, 0.0, q_3)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t30 = ca.if_else(t29, 1.0, t28)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
+    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
+    t37 = t36 / t28
+    t38 = ca.if_else(t22, t37 * t24, q_0)
+    t39 = ca.if_else(t20, 0.0, t38)
+    t40 = ca.if_else(t11, t14 * t18, t39)
+    t41 = ca.if_else(t10, 3.141592653589793, t40)
+    t42 = ca.if_else(t22, t37 * t25, q_0)
+    t43 = ca.if_else(t20, 0.0, t42)
+    t44 = ca.if_else(t11, t15 * t18, t43)
+    t45 = ca.if_else(t10, 0.0, t44)
+    t46 = ca.if_else(t22, t37 * t26, q_0)
+    t47 = ca.if_else(t20, 0.0, t46)
+    t48 = ca.if_else(t11, t16 * t18, t47)
+    t49 = ca.if_else(t10, 0.0, t48)
+    return (pack(kind, (4, 1), [t6, t41, t45, t49]),)[0]
 
 
 def log_with_jacobians(q):
@@ -355,77 +360,83 @@ def log_with_jacobians(q):
     )
     t19 = ca.ge(q_0, 0.0)
     t20 = ca.logic_and(ca.logic_and(ca.logic_and(t7, t8), t9), t19)
-    t21 = ca.logic_not(ca.logic_and(t12, ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))))
-    t22 = ca.if_else(t21, 1.0, q_1)
-    t23 = ca.if_else(t21, 0.0, q_2)
-    t24 = ca.if_else(t21, 0.0, q_3)
-    t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
-    t26 = ca.sqrt(t25)
-    t27 = ca.le(t26, ca.fabs(q_0))
-    t28 = ca.if_else(t27, 1.0, t26)
-    t29 = 6.123233995736766e-17 - ca.atan((q_0 / t28))
-    t30 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t31 = ca.atan((t26 / t30))
-    t32 = t31 + 1.2246467991473532e-16
-    t33 = ca.if_else(t19, t31, t32 + 3.141592653589793)
-    t34 = ca.if_else(t27, t33, t29 + 1.5707963267948966)
-    t35 = t34 / t26
-    t36 = ca.if_else(t20, 0.0, t35 * t22)
-    t37 = ca.if_else(t11, t14 * t18, t36)
-    t38 = ca.if_else(t10, 3.141592653589793, t37)
-    t39 = ca.if_else(t20, 0.0, t35 * t23)
-    t40 = ca.if_else(t11, t15 * t18, t39)
-    t41 = ca.if_else(t10, 0.0, t40)
-    t42 = ca.if_else(t20, 0.0, t35 * t24)
-    t43 = ca.if_else(t11, t16 * t18, t42)
-    t44 = ca.if_else(t10, 0.0, t43)
-    t45 = ca.if_else(t2, 0.0, ((0.5) / t3))
-    t46 = t4 * (0.25 - 0.2 * t4)
-    t47 = t4 * (0.3333333333333333 - t46)
-    t48 = ca.if_else(
+    t21 = ca.logic_not(ca.logic_and(ca.logic_and(t7, t8), t9))
+    t22 = ca.logic_or(ca.logic_or(t21, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t23 = ca.logic_not(ca.logic_and(t12, t21))
+    t24 = ca.if_else(t23, 1.0, q_1)
+    t25 = ca.if_else(t23, 0.0, q_2)
+    t26 = ca.if_else(t23, 0.0, q_3)
+    t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+    t28 = ca.sqrt(t27)
+    t29 = ca.le(t28, ca.fabs(q_0))
+    t30 = ca.if_else(t29, 1.0, t28)
+    t31 = 6.123233995736766e-17 - ca.atan((q_0 / t30))
+    t32 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t33 = ca.atan((t28 / t32))
+    t34 = t33 + 1.2246467991473532e-16
+    t35 = ca.if_else(t19, t33, t34 + 3.141592653589793)
+    t36 = ca.if_else(t29, t35, t31 + 1.5707963267948966)
+    t37 = t36 / t28
+    t38 = ca.if_else(t22, t37 * t24, q_0)
+    t39 = ca.if_else(t20, 0.0, t38)
+    t40 = ca.if_else(t11, t14 * t18, t39)
+    t41 = ca.if_else(t10, 3.141592653589793, t40)
+    t42 = ca.if_else(t22, t37 * t25, q_0)
+    t43 = ca.if_else(t20, 0.0, t42)
+    t44 = ca.if_else(t11, t15 * t18, t43)
+    t45 = ca.if_else(t10, 0.0, t44)
+    t46 = ca.if_else(t22, t37 * t26, q_0)
+    t47 = ca.if_else(t20, 0.0, t46)
+    t48 = ca.if_else(t11, t16 * t18, t47)
+    t49 = ca.if_else(t10, 0.0, t48)
+    t50 = ca.if_else(t2, 0.0, ((0.5) / t3))
+    t51 = t4 * (0.25 - 0.2 * t4)
+    t52 = t4 * (0.3333333333333333 - t51)
+    t53 = ca.if_else(
         ca.lt(ca.fabs(t4), 9.5367431640625e-07),
-        t4 * (t47 - t4 * (t46 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t47),
+        t4 * (t52 - t4 * (t51 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t52),
         (1.0 / (t4 + 1.0)),
     )
-    t49 = ca.if_else(t2, (0.5) * t48, 0.0)
-    t50 = ca.if_else(t2, 0.0, 1.0)
-    t51 = 2.0 * q_0
-    t52 = t51 * t50
-    t53 = ca.logic_not(t2)
-    t54 = ca.if_else(t53, 0.0, t51)
-    t55 = t52 * t45 + t54 * t49
-    t56 = 2.0 * q_1
-    t57 = t56 * t50
-    t58 = ca.if_else(t53, 0.0, t56)
-    t59 = t57 * t45 + t58 * t49
-    t60 = 2.0 * q_2
-    t61 = t60 * t50
-    t62 = ca.if_else(t53, 0.0, t60)
-    t63 = t61 * t45 + t62 * t49
-    t64 = 2.0 * q_3
-    t65 = t64 * t50
-    t66 = ca.if_else(t53, 0.0, t64)
-    t67 = t65 * t45 + t66 * t49
-    t68 = ca.if_else(t10, 0.0, 1.0)
-    t69 = ca.if_else(t20, 0.0, t22)
-    t70 = ca.if_else(t11, 0.0, t69)
-    t71 = ca.if_else(t11, t18, 0.0)
-    t72 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
-    t73 = t17 * (0.09090909090909091 - t72)
-    t74 = t17 * (0.1111111111111111 - t73)
-    t75 = t17 * (0.14285714285714285 - t74)
-    t76 = (
-        t17 * (0.2 - t75)
+    t54 = ca.if_else(t2, (0.5) * t53, 0.0)
+    t55 = ca.if_else(t2, 0.0, 1.0)
+    t56 = 2.0 * q_0
+    t57 = t56 * t55
+    t58 = ca.logic_not(t2)
+    t59 = ca.if_else(t58, 0.0, t56)
+    t60 = t57 * t50 + t59 * t54
+    t61 = 2.0 * q_1
+    t62 = t61 * t55
+    t63 = ca.if_else(t58, 0.0, t61)
+    t64 = t62 * t50 + t63 * t54
+    t65 = 2.0 * q_2
+    t66 = t65 * t55
+    t67 = ca.if_else(t58, 0.0, t65)
+    t68 = t66 * t50 + t67 * t54
+    t69 = 2.0 * q_3
+    t70 = t69 * t55
+    t71 = ca.if_else(t58, 0.0, t69)
+    t72 = t70 * t50 + t71 * t54
+    t73 = ca.if_else(t10, 0.0, 1.0)
+    t74 = ca.if_else(t22, t24, 0.0)
+    t75 = ca.if_else(t20, 0.0, t74)
+    t76 = ca.if_else(t11, 0.0, t75)
+    t77 = ca.if_else(t11, t18, 0.0)
+    t78 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+    t79 = t17 * (0.09090909090909091 - t78)
+    t80 = t17 * (0.1111111111111111 - t79)
+    t81 = t17 * (0.14285714285714285 - t80)
+    t82 = (
+        t17 * (0.2 - t81)
         - t17
         * (
-            t75
+            t81
             - t17
             * (
-                t74
+                t80
                 - t17
                 * (
-                    t73
-                    - t17 * (t72 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
+                    t79
+                    - t17 * (t78 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -434,96 +445,102 @@ def log_with_jacobians(q):
         )
         - 0.3333333333333333
     )
-    t77 = ca.if_else(t11, t14 * t76, 0.0)
-    t78 = ca.if_else(t12, 0.0, 1.0)
-    t79 = t78 / t13 / t13
-    t80 = -t79 * q_1
-    t81 = 2.0 * t14
-    t82 = 2.0 * t15
-    t83 = 2.0 * t16
-    t84 = -t79 * q_2
-    t85 = -t79 * q_3
-    t86 = t80 * t81 + t84 * t82 + t85 * t83
-    t87 = ca.if_else(t19, 0.0, 1.0)
-    t88 = ca.if_else(t27, t87, 0.0)
-    t89 = t26 * t26
-    t90 = 1.0 + (t89 / t30 / t30)
-    t91 = ca.if_else(ca.logic_not(ca.logic_and(t27, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t92 = (-t91 * t26) / t90 / t30 / t30
-    t93 = t92 / t26
-    t94 = ca.if_else(t19, 1.0, 0.0)
-    t95 = ca.if_else(t27, t94, 0.0)
-    t96 = ca.if_else(t27, 0.0, 1.0)
-    t97 = t96 / t26
-    t98 = 1.0 + ((q_0 * q_0) / t28 / t28)
-    t99 = (-1.0) / t98 / t28
-    t100 = t99 * t97 + t88 * t93 + t93 * t95
-    t101 = t100 * t70 + t80 * t71 + t86 * t77
-    t102 = t101 * t68
-    t103 = ca.if_else(t20, 0.0, t35)
-    t104 = ca.if_else(t11, 0.0, t103)
-    t105 = 1.0 / (t13)
-    t106 = t105 * t81
-    t107 = ca.if_else(t21, 0.0, 1.0)
-    t108 = (0.5) / ca.sqrt(t25)
-    t109 = 2.0 * t22 * t107
-    t110 = t109 * t108
-    t111 = 1.0 / t90 / t30
-    t112 = t110 * t111
-    t113 = t112 / t26
-    t114 = t34 / t89
-    t115 = q_0 / t98 / t28 / t28
-    t116 = t110 * t96
-    t117 = t116 * t115
-    t118 = t117 * t97 + t88 * t113 + t95 * t113 - t110 * t114
-    t119 = t118 * t70 + t105 * t71 + t106 * t77 + t104 * t107
-    t120 = t119 * t68
-    t121 = t105 * t82
-    t122 = 2.0 * t23 * t107
-    t123 = t122 * t108
-    t124 = t123 * t111
-    t125 = t124 / t26
-    t126 = t123 * t96
-    t127 = t126 * t115
-    t128 = t127 * t97 + t88 * t125 + t95 * t125 - t123 * t114
-    t129 = t128 * t70 + t121 * t77
-    t130 = t129 * t68
-    t131 = t105 * t83
-    t132 = 2.0 * t24 * t107
-    t133 = t132 * t108
-    t134 = t133 * t111
-    t135 = t134 / t26
-    t136 = t133 * t96
-    t137 = t136 * t115
-    t138 = t137 * t97 + t88 * t135 + t95 * t135 - t133 * t114
-    t139 = t138 * t70 + t131 * t77
-    t140 = t139 * t68
-    t141 = ca.if_else(t20, 0.0, t23)
-    t142 = ca.if_else(t11, 0.0, t141)
-    t143 = ca.if_else(t11, t15 * t76, 0.0)
-    t144 = t100 * t142 + t84 * t71 + t86 * t143
-    t145 = t144 * t68
-    t146 = t118 * t142 + t106 * t143
-    t147 = t146 * t68
-    t148 = t128 * t142 + t105 * t71 + t121 * t143 + t104 * t107
-    t149 = t148 * t68
-    t150 = t138 * t142 + t131 * t143
-    t151 = t150 * t68
-    t152 = ca.if_else(t20, 0.0, t24)
+    t83 = ca.if_else(t11, t14 * t82, 0.0)
+    t84 = ca.if_else(t22, 0.0, 1.0)
+    t85 = ca.if_else(t20, 0.0, t84)
+    t86 = ca.if_else(t11, 0.0, t85)
+    t87 = ca.if_else(t12, 0.0, 1.0)
+    t88 = t87 / t13 / t13
+    t89 = -t88 * q_1
+    t90 = 2.0 * t14
+    t91 = 2.0 * t15
+    t92 = 2.0 * t16
+    t93 = -t88 * q_2
+    t94 = -t88 * q_3
+    t95 = t89 * t90 + t93 * t91 + t94 * t92
+    t96 = ca.if_else(t19, 0.0, 1.0)
+    t97 = ca.if_else(t29, t96, 0.0)
+    t98 = t28 * t28
+    t99 = 1.0 + (t98 / t32 / t32)
+    t100 = ca.if_else(ca.logic_not(ca.logic_and(t29, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t101 = (-t100 * t28) / t99 / t32 / t32
+    t102 = t101 / t28
+    t103 = ca.if_else(t19, 1.0, 0.0)
+    t104 = ca.if_else(t29, t103, 0.0)
+    t105 = ca.if_else(t29, 0.0, 1.0)
+    t106 = t105 / t28
+    t107 = 1.0 + ((q_0 * q_0) / t30 / t30)
+    t108 = (-1.0) / t107 / t30
+    t109 = t108 * t106 + t97 * t102 + t102 * t104
+    t110 = t109 * t76 + t89 * t77 + t95 * t83 + t86
+    t111 = t110 * t73
+    t112 = ca.if_else(t22, t37, 0.0)
+    t113 = ca.if_else(t20, 0.0, t112)
+    t114 = ca.if_else(t11, 0.0, t113)
+    t115 = 1.0 / (t13)
+    t116 = t115 * t90
+    t117 = ca.if_else(t23, 0.0, 1.0)
+    t118 = (0.5) / ca.sqrt(t27)
+    t119 = 2.0 * t24 * t117
+    t120 = t119 * t118
+    t121 = 1.0 / t99 / t32
+    t122 = t120 * t121
+    t123 = t122 / t28
+    t124 = t36 / t98
+    t125 = q_0 / t107 / t30 / t30
+    t126 = t120 * t105
+    t127 = t126 * t125
+    t128 = t127 * t106 + t97 * t123 + t104 * t123 - t120 * t124
+    t129 = t128 * t76 + t115 * t77 + t116 * t83 + t114 * t117
+    t130 = t129 * t73
+    t131 = t115 * t91
+    t132 = 2.0 * t25 * t117
+    t133 = t132 * t118
+    t134 = t133 * t121
+    t135 = t134 / t28
+    t136 = t133 * t105
+    t137 = t136 * t125
+    t138 = t137 * t106 + t97 * t135 + t104 * t135 - t133 * t124
+    t139 = t138 * t76 + t131 * t83
+    t140 = t139 * t73
+    t141 = t115 * t92
+    t142 = 2.0 * t26 * t117
+    t143 = t142 * t118
+    t144 = t143 * t121
+    t145 = t144 / t28
+    t146 = t143 * t105
+    t147 = t146 * t125
+    t148 = t147 * t106 + t97 * t145 + t104 * t145 - t143 * t124
+    t149 = t148 * t76 + t141 * t83
+    t150 = t149 * t73
+    t151 = ca.if_else(t22, t25, 0.0)
+    t152 = ca.if_else(t20, 0.0, t151)
     t153 = ca.if_else(t11, 0.0, t152)
-    t154 = ca.if_else(t11, t16 * t76, 0.0)
-    t155 = t100 * t153 + t85 * t71 + t86 * t154
-    t156 = t155 * t68
-    t157 = t118 * t153 + t106 * t154
-    t158 = t157 * t68
-    t159 = t128 * t153 + t121 * t154
-    t160 = t159 * t68
-    t161 = t138 * t153 + t105 * t71 + t131 * t154 + t104 * t107
-    t162 = t161 * t68
+    t154 = ca.if_else(t11, t15 * t82, 0.0)
+    t155 = t109 * t153 + t93 * t77 + t95 * t154 + t86
+    t156 = t155 * t73
+    t157 = t128 * t153 + t116 * t154
+    t158 = t157 * t73
+    t159 = t138 * t153 + t115 * t77 + t131 * t154 + t114 * t117
+    t160 = t159 * t73
+    t161 = t148 * t153 + t141 * t154
+    t162 = t161 * t73
+    t163 = ca.if_else(t22, t26, 0.0)
+    t164 = ca.if_else(t20, 0.0, t163)
+    t165 = ca.if_else(t11, 0.0, t164)
+    t166 = ca.if_else(t11, t16 * t82, 0.0)
+    t167 = t109 * t165 + t94 * t77 + t95 * t166 + t86
+    t168 = t167 * t73
+    t169 = t128 * t165 + t116 * t166
+    t170 = t169 * t73
+    t171 = t138 * t165 + t131 * t166
+    t172 = t171 * t73
+    t173 = t148 * t165 + t115 * t77 + t141 * t166 + t114 * t117
+    t174 = t173 * t73
     return (
-        pack(kind, (4, 1), [t6, t38, t41, t44]),
+        pack(kind, (4, 1), [t6, t41, t45, t49]),
         pack(
-            kind, (4, 4), [t55, t59, t63, t67, t102, t120, t130, t140, t145, t147, t149, t151, t156, t158, t160, t162]
+            kind, (4, 4), [t60, t64, t68, t72, t111, t130, t140, t150, t156, t158, t160, t162, t168, t170, t172, t174]
         ),
     )
 
@@ -532,7 +549,7 @@ def power(q, t):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
     (
@@ -660,7 +677,7 @@ def power_with_jacobians(q, t):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
@@ -1051,7 +1068,7 @@ def power_quat(q, p):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     """
     (
@@ -1115,93 +1132,98 @@ def power_quat(q, p):
     )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
-    t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
-    t15 = ca.if_else(t14, 1.0, q_1)
-    t16 = ca.if_else(t14, 0.0, q_2)
-    t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = ca.sqrt(t18)
-    t20 = ca.le(t19, ca.fabs(q_0))
-    t21 = ca.if_else(t20, 1.0, t19)
-    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
-    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t24 = ca.atan((t19 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(t12, t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
-    t28 = t27 / t19
-    t29 = ca.if_else(t13, 0.0, t28 * t15)
-    t30 = ca.if_else(t4, t7 * t11, t29)
-    t31 = ca.if_else(t3, 3.141592653589793, t30)
-    t32 = ca.if_else(t13, 0.0, t28 * t16)
-    t33 = ca.if_else(t4, t8 * t11, t32)
-    t34 = ca.if_else(t3, 0.0, t33)
-    t35 = ca.if_else(t13, 0.0, t28 * t17)
-    t36 = ca.if_else(t4, t9 * t11, t35)
-    t37 = ca.if_else(t3, 0.0, t36)
-    t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t39 = t38 + (q_0 * q_0)
-    t40 = ca.logic_and(ca.gt(t39, 0.5), ca.lt(t39, 2.0))
-    t41 = ca.if_else(t40, 1.0, t39)
-    t42 = ca.if_else(ca.logic_not(t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
-    t43 = ca.if_else(
-        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
-        t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
-        ca.log1p(t42),
+    t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
+    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t16 = ca.logic_not(ca.logic_and(t5, t14))
+    t17 = ca.if_else(t16, 1.0, q_1)
+    t18 = ca.if_else(t16, 0.0, q_2)
+    t19 = ca.if_else(t16, 0.0, q_3)
+    t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
+    t21 = ca.sqrt(t20)
+    t22 = ca.le(t21, ca.fabs(q_0))
+    t23 = ca.if_else(t22, 1.0, t21)
+    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t26 = ca.atan((t21 / t25))
+    t27 = t26 + 1.2246467991473532e-16
+    t28 = ca.if_else(t12, t26, t27 + 3.141592653589793)
+    t29 = ca.if_else(t22, t28, t24 + 1.5707963267948966)
+    t30 = t29 / t21
+    t31 = ca.if_else(t15, t30 * t17, q_0)
+    t32 = ca.if_else(t13, 0.0, t31)
+    t33 = ca.if_else(t4, t7 * t11, t32)
+    t34 = ca.if_else(t3, 3.141592653589793, t33)
+    t35 = ca.if_else(t15, t30 * t18, q_0)
+    t36 = ca.if_else(t13, 0.0, t35)
+    t37 = ca.if_else(t4, t8 * t11, t36)
+    t38 = ca.if_else(t3, 0.0, t37)
+    t39 = ca.if_else(t15, t30 * t19, q_0)
+    t40 = ca.if_else(t13, 0.0, t39)
+    t41 = ca.if_else(t4, t9 * t11, t40)
+    t42 = ca.if_else(t3, 0.0, t41)
+    t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t44 = t43 + (q_0 * q_0)
+    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
+    t46 = ca.if_else(t45, 1.0, t44)
+    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t48 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+        ca.log1p(t47),
     )
-    t44 = ca.if_else(t40, (0.5) * t43, (0.5) * ca.log(t41))
-    t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
-    t46 = ca.if_else(
-        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
-        t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t45),
+    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
+    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t51 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t50),
     )
-    t47 = t31 * p_0 + t44 * p_1
-    t48 = t34 * p_3 - t37 * p_2
-    t49 = t47 + t48
-    t50 = t34 * p_0 + t44 * p_2
-    t51 = t37 * p_1 - t31 * p_3
-    t52 = t50 + t51
-    t53 = t37 * p_0 + t44 * p_3
-    t54 = t31 * p_2 - t34 * p_1
-    t55 = t53 + t54
-    t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
-    t57 = ca.lt(t56, 0.1)
-    t58 = ca.if_else(t57, 1.0, t56)
-    t59 = ca.sqrt(t58)
-    t60 = 1.0 - t56 * (
+    t52 = t34 * p_0 + t49 * p_1
+    t53 = t38 * p_3 - t42 * p_2
+    t54 = t52 + t53
+    t55 = t38 * p_0 + t49 * p_2
+    t56 = t42 * p_1 - t34 * p_3
+    t57 = t55 + t56
+    t58 = t42 * p_0 + t49 * p_3
+    t59 = t34 * p_2 - t38 * p_1
+    t60 = t58 + t59
+    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+    t62 = ca.lt(t61, 0.1)
+    t63 = ca.if_else(t62, 1.0, t61)
+    t64 = ca.sqrt(t63)
+    t65 = 1.0 - t61 * (
         0.16666666666666666
-        - t56
+        - t61
         * (
             0.008333333333333333
-            - t56
+            - t61
             * (
                 0.0001984126984126984
-                - t56
+                - t61
                 * (
                     2.7557319223985893e-06
-                    - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
                 )
             )
         )
     )
-    t61 = ca.if_else(t57, ca.sqrt(1.0 - t56 * (t60 * t60)), ca.cos(t59))
-    t62 = t61 * t46
-    t63 = ca.if_else(t57, t60, (ca.sin(t59) / t59))
-    t64 = t49 * t63
-    t65 = t64 * t46
-    t66 = t52 * t63
-    t67 = t66 * t46
-    t68 = t55 * t63
-    t69 = t68 * t46
-    return (pack(kind, (4, 1), [t62, t65, t67, t69]),)[0]
+    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
+    t67 = t66 * t51
+    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
+    t69 = t54 * t68
+    t70 = t69 * t51
+    t71 = t57 * t68
+    t72 = t71 * t51
+    t73 = t60 * t68
+    t74 = t73 * t51
+    return (pack(kind, (4, 1), [t67, t70, t72, t74]),)[0]
 
 
 def power_quat_with_jacobians(q, p):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     """
@@ -1266,112 +1288,118 @@ def power_quat_with_jacobians(q, p):
     )
     t12 = ca.ge(q_0, 0.0)
     t13 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t2), t12)
-    t14 = ca.logic_not(ca.logic_and(t5, ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))))
-    t15 = ca.if_else(t14, 1.0, q_1)
-    t16 = ca.if_else(t14, 0.0, q_2)
-    t17 = ca.if_else(t14, 0.0, q_3)
-    t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-    t19 = ca.sqrt(t18)
-    t20 = ca.le(t19, ca.fabs(q_0))
-    t21 = ca.if_else(t20, 1.0, t19)
-    t22 = 6.123233995736766e-17 - ca.atan((q_0 / t21))
-    t23 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 1.0, q_0)
-    t24 = ca.atan((t19 / t23))
-    t25 = t24 + 1.2246467991473532e-16
-    t26 = ca.if_else(t12, t24, t25 + 3.141592653589793)
-    t27 = ca.if_else(t20, t26, t22 + 1.5707963267948966)
-    t28 = t27 / t19
-    t29 = ca.if_else(t13, 0.0, t28 * t15)
-    t30 = ca.if_else(t4, t7 * t11, t29)
-    t31 = ca.if_else(t3, 3.141592653589793, t30)
-    t32 = ca.if_else(t13, 0.0, t28 * t16)
-    t33 = ca.if_else(t4, t8 * t11, t32)
-    t34 = ca.if_else(t3, 0.0, t33)
-    t35 = ca.if_else(t13, 0.0, t28 * t17)
-    t36 = ca.if_else(t4, t9 * t11, t35)
-    t37 = ca.if_else(t3, 0.0, t36)
-    t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-    t39 = t38 + (q_0 * q_0)
-    t40 = ca.logic_and(ca.gt(t39, 0.5), ca.lt(t39, 2.0))
-    t41 = ca.if_else(t40, 1.0, t39)
-    t42 = ca.if_else(ca.logic_not(t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
-    t43 = ca.if_else(
-        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
-        t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
-        ca.log1p(t42),
+    t14 = ca.logic_not(ca.logic_and(ca.logic_and(t0, t1), t2))
+    t15 = ca.logic_or(ca.logic_or(t14, ca.ge(q_0, -1.7976931348623157e308)), ca.le(q_0, 1.7976931348623157e308))
+    t16 = ca.logic_not(ca.logic_and(t5, t14))
+    t17 = ca.if_else(t16, 1.0, q_1)
+    t18 = ca.if_else(t16, 0.0, q_2)
+    t19 = ca.if_else(t16, 0.0, q_3)
+    t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
+    t21 = ca.sqrt(t20)
+    t22 = ca.le(t21, ca.fabs(q_0))
+    t23 = ca.if_else(t22, 1.0, t21)
+    t24 = 6.123233995736766e-17 - ca.atan((q_0 / t23))
+    t25 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 1.0, q_0)
+    t26 = ca.atan((t21 / t25))
+    t27 = t26 + 1.2246467991473532e-16
+    t28 = ca.if_else(t12, t26, t27 + 3.141592653589793)
+    t29 = ca.if_else(t22, t28, t24 + 1.5707963267948966)
+    t30 = t29 / t21
+    t31 = ca.if_else(t15, t30 * t17, q_0)
+    t32 = ca.if_else(t13, 0.0, t31)
+    t33 = ca.if_else(t4, t7 * t11, t32)
+    t34 = ca.if_else(t3, 3.141592653589793, t33)
+    t35 = ca.if_else(t15, t30 * t18, q_0)
+    t36 = ca.if_else(t13, 0.0, t35)
+    t37 = ca.if_else(t4, t8 * t11, t36)
+    t38 = ca.if_else(t3, 0.0, t37)
+    t39 = ca.if_else(t15, t30 * t19, q_0)
+    t40 = ca.if_else(t13, 0.0, t39)
+    t41 = ca.if_else(t4, t9 * t11, t40)
+    t42 = ca.if_else(t3, 0.0, t41)
+    t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+    t44 = t43 + (q_0 * q_0)
+    t45 = ca.logic_and(ca.gt(t44, 0.5), ca.lt(t44, 2.0))
+    t46 = ca.if_else(t45, 1.0, t44)
+    t47 = ca.if_else(ca.logic_not(t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+    t48 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+        ca.log1p(t47),
     )
-    t44 = ca.if_else(t40, (0.5) * t43, (0.5) * ca.log(t41))
-    t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
-    t46 = ca.if_else(
-        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
-        t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-        ca.exp(t45),
+    t49 = ca.if_else(t45, (0.5) * t48, (0.5) * ca.log(t46))
+    t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+    t51 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t50),
     )
-    t47 = t31 * p_0 + t44 * p_1
-    t48 = t34 * p_3 - t37 * p_2
-    t49 = t47 + t48
-    t50 = t34 * p_0 + t44 * p_2
-    t51 = t37 * p_1 - t31 * p_3
-    t52 = t50 + t51
-    t53 = t37 * p_0 + t44 * p_3
-    t54 = t31 * p_2 - t34 * p_1
-    t55 = t53 + t54
-    t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
-    t57 = ca.lt(t56, 0.1)
-    t58 = ca.if_else(t57, 1.0, t56)
-    t59 = ca.sqrt(t58)
-    t60 = 1.0 - t56 * (
+    t52 = t34 * p_0 + t49 * p_1
+    t53 = t38 * p_3 - t42 * p_2
+    t54 = t52 + t53
+    t55 = t38 * p_0 + t49 * p_2
+    t56 = t42 * p_1 - t34 * p_3
+    t57 = t55 + t56
+    t58 = t42 * p_0 + t49 * p_3
+    t59 = t34 * p_2 - t38 * p_1
+    t60 = t58 + t59
+    t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+    t62 = ca.lt(t61, 0.1)
+    t63 = ca.if_else(t62, 1.0, t61)
+    t64 = ca.sqrt(t63)
+    t65 = 1.0 - t61 * (
         0.16666666666666666
-        - t56
+        - t61
         * (
             0.008333333333333333
-            - t56
+            - t61
             * (
                 0.0001984126984126984
-                - t56
+                - t61
                 * (
                     2.7557319223985893e-06
-                    - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                    - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
                 )
             )
         )
     )
-    t61 = ca.if_else(t57, ca.sqrt(1.0 - t56 * (t60 * t60)), ca.cos(t59))
-    t62 = t61 * t46
-    t63 = ca.if_else(t57, t60, (ca.sin(t59) / t59))
-    t64 = t49 * t63
-    t65 = t64 * t46
-    t66 = t52 * t63
-    t67 = t66 * t46
-    t68 = t55 * t63
-    t69 = t68 * t46
-    t70 = t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5
-    t71 = ca.if_else(
-        ca.lt(ca.fabs(t45), 9.5367431640625e-07),
-        t45 * t70 + t45 * (t45 * ((0.08333333333333333) * t45 + 0.16666666666666666) + t70) + 1.0,
-        ca.exp(t45),
+    t66 = ca.if_else(t62, ca.sqrt(1.0 - t61 * (t65 * t65)), ca.cos(t64))
+    t67 = t66 * t51
+    t68 = ca.if_else(t62, t65, (ca.sin(t64) / t64))
+    t69 = t54 * t68
+    t70 = t69 * t51
+    t71 = t57 * t68
+    t72 = t71 * t51
+    t73 = t60 * t68
+    t74 = t73 * t51
+    t75 = t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5
+    t76 = ca.if_else(
+        ca.lt(ca.fabs(t50), 9.5367431640625e-07),
+        t50 * t75 + t50 * (t50 * ((0.08333333333333333) * t50 + 0.16666666666666666) + t75) + 1.0,
+        ca.exp(t50),
     )
-    t72 = t61 * t71
-    t73 = ca.if_else(t3, 0.0, 1.0)
-    t74 = ca.if_else(t13, 0.0, t15)
-    t75 = ca.if_else(t4, 0.0, t74)
-    t76 = ca.if_else(t4, t11, 0.0)
-    t77 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
-    t78 = t10 * (0.09090909090909091 - t77)
-    t79 = t10 * (0.1111111111111111 - t78)
-    t80 = t10 * (0.14285714285714285 - t79)
-    t81 = (
-        t10 * (0.2 - t80)
+    t77 = t66 * t76
+    t78 = ca.if_else(t3, 0.0, 1.0)
+    t79 = ca.if_else(t15, t17, 0.0)
+    t80 = ca.if_else(t13, 0.0, t79)
+    t81 = ca.if_else(t4, 0.0, t80)
+    t82 = ca.if_else(t4, t11, 0.0)
+    t83 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+    t84 = t10 * (0.09090909090909091 - t83)
+    t85 = t10 * (0.1111111111111111 - t84)
+    t86 = t10 * (0.14285714285714285 - t85)
+    t87 = (
+        t10 * (0.2 - t86)
         - t10
         * (
-            t80
+            t86
             - t10
             * (
-                t79
+                t85
                 - t10
                 * (
-                    t78
-                    - t10 * (t77 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                    t84
+                    - t10 * (t83 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1380,98 +1408,103 @@ def power_quat_with_jacobians(q, p):
         )
         - 0.3333333333333333
     )
-    t82 = ca.if_else(t4, t7 * t81, 0.0)
-    t83 = ca.if_else(t5, 0.0, 1.0)
-    t84 = t83 / t6 / t6
-    t85 = -t84 * q_1
-    t86 = 2.0 * t7
-    t87 = 2.0 * t8
-    t88 = 2.0 * t9
-    t89 = -t84 * q_2
-    t90 = -t84 * q_3
-    t91 = t85 * t86 + t89 * t87 + t90 * t88
-    t92 = ca.if_else(t12, 0.0, 1.0)
-    t93 = ca.if_else(t20, t92, 0.0)
-    t94 = t19 * t19
-    t95 = 1.0 + (t94 / t23 / t23)
-    t96 = ca.if_else(ca.logic_not(ca.logic_and(t20, ca.ne(q_0, 0.0))), 0.0, 1.0)
-    t97 = (-t96 * t19) / t95 / t23 / t23
-    t98 = t97 / t19
-    t99 = ca.if_else(t12, 1.0, 0.0)
-    t100 = ca.if_else(t20, t99, 0.0)
-    t101 = ca.if_else(t20, 0.0, 1.0)
-    t102 = t101 / t19
-    t103 = 1.0 + ((q_0 * q_0) / t21 / t21)
-    t104 = (-1.0) / t103 / t21
-    t105 = t104 * t102 + t93 * t98 + t98 * t100
-    t106 = t105 * t75 + t85 * t76 + t91 * t82
-    t107 = t106 * t73
-    t108 = ca.if_else(t13, 0.0, t16)
-    t109 = ca.if_else(t4, 0.0, t108)
-    t110 = ca.if_else(t4, t8 * t81, 0.0)
-    t111 = t105 * t109 + t89 * t76 + t91 * t110
-    t112 = t111 * t73
-    t113 = ca.if_else(t13, 0.0, t17)
-    t114 = ca.if_else(t4, 0.0, t113)
-    t115 = ca.if_else(t4, t9 * t81, 0.0)
-    t116 = t105 * t114 + t90 * t76 + t91 * t115
-    t117 = t116 * t73
-    t118 = ca.if_else(t40, 0.0, ((0.5) / t41))
-    t119 = t42 * (0.25 - 0.2 * t42)
-    t120 = t42 * (0.3333333333333333 - t119)
-    t121 = ca.if_else(
-        ca.lt(ca.fabs(t42), 9.5367431640625e-07),
-        t42 * (t120 - t42 * (t119 - t42 * ((0.4) * t42 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t42 * (0.5 - t120),
-        (1.0 / (t42 + 1.0)),
+    t88 = ca.if_else(t4, t7 * t87, 0.0)
+    t89 = ca.if_else(t15, 0.0, 1.0)
+    t90 = ca.if_else(t13, 0.0, t89)
+    t91 = ca.if_else(t4, 0.0, t90)
+    t92 = ca.if_else(t5, 0.0, 1.0)
+    t93 = t92 / t6 / t6
+    t94 = -t93 * q_1
+    t95 = 2.0 * t7
+    t96 = 2.0 * t8
+    t97 = 2.0 * t9
+    t98 = -t93 * q_2
+    t99 = -t93 * q_3
+    t100 = t94 * t95 + t98 * t96 + t99 * t97
+    t101 = ca.if_else(t12, 0.0, 1.0)
+    t102 = ca.if_else(t22, t101, 0.0)
+    t103 = t21 * t21
+    t104 = 1.0 + (t103 / t25 / t25)
+    t105 = ca.if_else(ca.logic_not(ca.logic_and(t22, ca.ne(q_0, 0.0))), 0.0, 1.0)
+    t106 = (-t105 * t21) / t104 / t25 / t25
+    t107 = t106 / t21
+    t108 = ca.if_else(t12, 1.0, 0.0)
+    t109 = ca.if_else(t22, t108, 0.0)
+    t110 = ca.if_else(t22, 0.0, 1.0)
+    t111 = t110 / t21
+    t112 = 1.0 + ((q_0 * q_0) / t23 / t23)
+    t113 = (-1.0) / t112 / t23
+    t114 = t113 * t111 + t102 * t107 + t107 * t109
+    t115 = t114 * t81 + t94 * t82 + t100 * t88 + t91
+    t116 = t115 * t78
+    t117 = ca.if_else(t15, t18, 0.0)
+    t118 = ca.if_else(t13, 0.0, t117)
+    t119 = ca.if_else(t4, 0.0, t118)
+    t120 = ca.if_else(t4, t8 * t87, 0.0)
+    t121 = t114 * t119 + t98 * t82 + t100 * t120 + t91
+    t122 = t121 * t78
+    t123 = ca.if_else(t15, t19, 0.0)
+    t124 = ca.if_else(t13, 0.0, t123)
+    t125 = ca.if_else(t4, 0.0, t124)
+    t126 = ca.if_else(t4, t9 * t87, 0.0)
+    t127 = t114 * t125 + t99 * t82 + t100 * t126 + t91
+    t128 = t127 * t78
+    t129 = ca.if_else(t45, 0.0, ((0.5) / t46))
+    t130 = t47 * (0.25 - 0.2 * t47)
+    t131 = t47 * (0.3333333333333333 - t130)
+    t132 = ca.if_else(
+        ca.lt(ca.fabs(t47), 9.5367431640625e-07),
+        t47 * (t131 - t47 * (t130 - t47 * ((0.4) * t47 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t47 * (0.5 - t131),
+        (1.0 / (t47 + 1.0)),
     )
-    t122 = ca.if_else(t40, (0.5) * t121, 0.0)
-    t123 = ca.if_else(t40, 0.0, 1.0)
-    t124 = 2.0 * q_0
-    t125 = t124 * t123
-    t126 = ca.logic_not(t40)
-    t127 = ca.if_else(t126, 0.0, t124)
-    t128 = t125 * t118 + t127 * t122
-    t129 = t128 * p_0 - t107 * p_1 - t112 * p_2 - t117 * p_3
-    t130 = t60 * t60
-    t131 = 1.0 / ca.sqrt(1.0 - t56 * t130)
-    t132 = ca.if_else(t57, -0.5 * t130 * t131, 0.0)
-    t133 = ca.sin(t59)
-    t134 = ca.if_else(t57, 0.0, -t133)
-    t135 = ca.if_else(t57, -t56 * t60 * t131, 0.0)
-    t136 = 2.0 * t49
-    t137 = 2.0 * t52
-    t138 = 2.0 * t55
-    t139 = t107 * p_0 + t128 * p_1
-    t140 = t112 * p_3 - t117 * p_2
-    t141 = t139 + t140
-    t142 = t112 * p_0 + t128 * p_2
-    t143 = t117 * p_1 - t107 * p_3
-    t144 = t142 + t143
-    t145 = t117 * p_0 + t128 * p_3
-    t146 = t107 * p_2 - t112 * p_1
-    t147 = t145 + t146
-    t148 = t141 * t136 + t144 * t137 + t147 * t138
-    t149 = (0.5) / ca.sqrt(t58)
-    t150 = ca.if_else(t57, 0.0, 1.0)
-    t151 = t148 * t150
-    t152 = t151 * t149
-    t153 = t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56)
-    t154 = t56 * (2.505210838544172e-08 - t153)
-    t155 = t56 * (2.7557319223985893e-06 - t154)
-    t156 = t56 * (0.0001984126984126984 - t155)
-    t157 = (
-        t56 * (0.008333333333333333 - t156)
-        - t56
+    t133 = ca.if_else(t45, (0.5) * t132, 0.0)
+    t134 = ca.if_else(t45, 0.0, 1.0)
+    t135 = 2.0 * q_0
+    t136 = t135 * t134
+    t137 = ca.logic_not(t45)
+    t138 = ca.if_else(t137, 0.0, t135)
+    t139 = t136 * t129 + t138 * t133
+    t140 = t139 * p_0 - t116 * p_1 - t122 * p_2 - t128 * p_3
+    t141 = t65 * t65
+    t142 = 1.0 / ca.sqrt(1.0 - t61 * t141)
+    t143 = ca.if_else(t62, -0.5 * t141 * t142, 0.0)
+    t144 = ca.sin(t64)
+    t145 = ca.if_else(t62, 0.0, -t144)
+    t146 = ca.if_else(t62, -t61 * t65 * t142, 0.0)
+    t147 = 2.0 * t54
+    t148 = 2.0 * t57
+    t149 = 2.0 * t60
+    t150 = t116 * p_0 + t139 * p_1
+    t151 = t122 * p_3 - t128 * p_2
+    t152 = t150 + t151
+    t153 = t122 * p_0 + t139 * p_2
+    t154 = t128 * p_1 - t116 * p_3
+    t155 = t153 + t154
+    t156 = t128 * p_0 + t139 * p_3
+    t157 = t116 * p_2 - t122 * p_1
+    t158 = t156 + t157
+    t159 = t152 * t147 + t155 * t148 + t158 * t149
+    t160 = (0.5) / ca.sqrt(t63)
+    t161 = ca.if_else(t62, 0.0, 1.0)
+    t162 = t159 * t161
+    t163 = t162 * t160
+    t164 = t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61)
+    t165 = t61 * (2.505210838544172e-08 - t164)
+    t166 = t61 * (2.7557319223985893e-06 - t165)
+    t167 = t61 * (0.0001984126984126984 - t166)
+    t168 = (
+        t61 * (0.008333333333333333 - t167)
+        - t61
         * (
-            t156
-            - t56
+            t167
+            - t61
             * (
-                t155
-                - t56
+                t166
+                - t61
                 * (
-                    t154
-                    - t56
-                    * (t153 - t56 * ((1.5294327463639633e-12) * t56 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    t165
+                    - t61
+                    * (t164 - t61 * ((1.5294327463639633e-12) * t61 - 1.6059043836821613e-10) - 2.505210838544172e-08)
                     - 2.7557319223985893e-06
                 )
                 - 0.0001984126984126984
@@ -1480,221 +1513,222 @@ def power_quat_with_jacobians(q, p):
         )
         - 0.16666666666666666
     )
-    t158 = t148 * t157
-    t159 = t148 * t132 + t152 * t134 + t158 * t135
-    t160 = t129 * t72 + t159 * t46
-    t161 = ca.if_else(t13, 0.0, t28)
-    t162 = ca.if_else(t4, 0.0, t161)
-    t163 = 1.0 / (t6)
-    t164 = t163 * t86
-    t165 = ca.if_else(t14, 0.0, 1.0)
-    t166 = (0.5) / ca.sqrt(t18)
-    t167 = 2.0 * t15 * t165
-    t168 = t167 * t166
-    t169 = 1.0 / t95 / t23
-    t170 = t168 * t169
-    t171 = t170 / t19
-    t172 = t27 / t94
-    t173 = q_0 / t103 / t21 / t21
-    t174 = t168 * t101
-    t175 = t174 * t173
-    t176 = t175 * t102 + t93 * t171 + t100 * t171 - t168 * t172
-    t177 = t176 * t75 + t163 * t76 + t164 * t82 + t162 * t165
-    t178 = t177 * t73
-    t179 = t176 * t109 + t164 * t110
-    t180 = t179 * t73
-    t181 = t176 * t114 + t164 * t115
-    t182 = t181 * t73
-    t183 = 2.0 * q_1
-    t184 = t183 * t123
-    t185 = ca.if_else(t126, 0.0, t183)
-    t186 = t184 * t118 + t185 * t122
-    t187 = t186 * p_0 - t178 * p_1 - t180 * p_2 - t182 * p_3
-    t188 = t178 * p_0 + t186 * p_1
-    t189 = t180 * p_3 - t182 * p_2
-    t190 = t188 + t189
-    t191 = t180 * p_0 + t186 * p_2
-    t192 = t182 * p_1 - t178 * p_3
-    t193 = t191 + t192
-    t194 = t182 * p_0 + t186 * p_3
-    t195 = t178 * p_2 - t180 * p_1
-    t196 = t194 + t195
-    t197 = t190 * t136 + t193 * t137 + t196 * t138
-    t198 = t197 * t150
-    t199 = t198 * t149
-    t200 = t197 * t157
-    t201 = t197 * t132 + t199 * t134 + t200 * t135
-    t202 = t187 * t72 + t201 * t46
-    t203 = t163 * t87
-    t204 = 2.0 * t16 * t165
-    t205 = t204 * t166
-    t206 = t205 * t169
-    t207 = t206 / t19
-    t208 = t205 * t101
-    t209 = t208 * t173
-    t210 = t209 * t102 + t93 * t207 + t100 * t207 - t205 * t172
-    t211 = t210 * t75 + t203 * t82
-    t212 = t211 * t73
-    t213 = t210 * t109 + t163 * t76 + t203 * t110 + t162 * t165
-    t214 = t213 * t73
-    t215 = t210 * t114 + t203 * t115
-    t216 = t215 * t73
-    t217 = 2.0 * q_2
-    t218 = t217 * t123
-    t219 = ca.if_else(t126, 0.0, t217)
-    t220 = t218 * t118 + t219 * t122
-    t221 = t220 * p_0 - t212 * p_1 - t214 * p_2 - t216 * p_3
-    t222 = t212 * p_0 + t220 * p_1
-    t223 = t214 * p_3 - t216 * p_2
-    t224 = t222 + t223
-    t225 = t214 * p_0 + t220 * p_2
-    t226 = t216 * p_1 - t212 * p_3
-    t227 = t225 + t226
-    t228 = t216 * p_0 + t220 * p_3
-    t229 = t212 * p_2 - t214 * p_1
-    t230 = t228 + t229
-    t231 = t224 * t136 + t227 * t137 + t230 * t138
-    t232 = t231 * t150
-    t233 = t232 * t149
-    t234 = t231 * t157
-    t235 = t231 * t132 + t233 * t134 + t234 * t135
-    t236 = t221 * t72 + t235 * t46
-    t237 = t163 * t88
-    t238 = 2.0 * t17 * t165
-    t239 = t238 * t166
-    t240 = t239 * t169
-    t241 = t240 / t19
-    t242 = t239 * t101
-    t243 = t242 * t173
-    t244 = t243 * t102 + t93 * t241 + t100 * t241 - t239 * t172
-    t245 = t244 * t75 + t237 * t82
-    t246 = t245 * t73
-    t247 = t244 * t109 + t237 * t110
-    t248 = t247 * t73
-    t249 = t244 * t114 + t163 * t76 + t237 * t115 + t162 * t165
-    t250 = t249 * t73
-    t251 = 2.0 * q_3
-    t252 = t251 * t123
-    t253 = ca.if_else(t126, 0.0, t251)
-    t254 = t252 * t118 + t253 * t122
-    t255 = t254 * p_0 - t246 * p_1 - t248 * p_2 - t250 * p_3
-    t256 = t246 * p_0 + t254 * p_1
-    t257 = t248 * p_3 - t250 * p_2
-    t258 = t256 + t257
-    t259 = t248 * p_0 + t254 * p_2
-    t260 = t250 * p_1 - t246 * p_3
-    t261 = t259 + t260
-    t262 = t250 * p_0 + t254 * p_3
-    t263 = t246 * p_2 - t248 * p_1
-    t264 = t262 + t263
-    t265 = t258 * t136 + t261 * t137 + t264 * t138
-    t266 = t265 * t150
-    t267 = t266 * t149
-    t268 = t265 * t157
-    t269 = t265 * t132 + t267 * t134 + t268 * t135
-    t270 = t255 * t72 + t269 * t46
-    t271 = t64 * t71
-    t272 = ca.if_else(t57, 0.0, (ca.cos(t59) / t59) + ((-t133) / t59 / t59))
-    t273 = ca.if_else(t57, 1.0, 0.0)
-    t274 = t152 * t272 + t158 * t273
-    t275 = t49 * t274 + t141 * t63
-    t276 = t129 * t271 + t275 * t46
-    t277 = t199 * t272 + t200 * t273
-    t278 = t49 * t277 + t190 * t63
-    t279 = t187 * t271 + t278 * t46
-    t280 = t233 * t272 + t234 * t273
-    t281 = t49 * t280 + t224 * t63
-    t282 = t221 * t271 + t281 * t46
-    t283 = t267 * t272 + t268 * t273
-    t284 = t49 * t283 + t258 * t63
-    t285 = t255 * t271 + t284 * t46
-    t286 = t66 * t71
-    t287 = t52 * t274 + t144 * t63
-    t288 = t129 * t286 + t287 * t46
-    t289 = t52 * t277 + t193 * t63
-    t290 = t187 * t286 + t289 * t46
-    t291 = t52 * t280 + t227 * t63
-    t292 = t221 * t286 + t291 * t46
-    t293 = t52 * t283 + t261 * t63
-    t294 = t255 * t286 + t293 * t46
-    t295 = t68 * t71
-    t296 = t55 * t274 + t147 * t63
-    t297 = t129 * t295 + t296 * t46
-    t298 = t55 * t277 + t196 * t63
-    t299 = t187 * t295 + t298 * t46
-    t300 = t55 * t280 + t230 * t63
-    t301 = t221 * t295 + t300 * t46
-    t302 = t55 * t283 + t264 * t63
-    t303 = t255 * t295 + t302 * t46
-    t304 = t31 * t136 + t34 * t137 + t37 * t138
-    t305 = t304 * t150
-    t306 = t305 * t149
-    t307 = t304 * t157
-    t308 = t304 * t132 + t306 * t134 + t307 * t135
-    t309 = t44 * t72 + t308 * t46
-    t310 = -t31
-    t311 = -t34
-    t312 = t37 * t137 + t44 * t136 + t311 * t138
-    t313 = t312 * t150
-    t314 = t313 * t149
-    t315 = t312 * t157
-    t316 = t312 * t132 + t314 * t134 + t315 * t135
-    t317 = t310 * t72 + t316 * t46
-    t318 = -t37
-    t319 = t31 * t138 + t44 * t137 + t318 * t136
-    t320 = t319 * t150
-    t321 = t320 * t149
-    t322 = t319 * t157
-    t323 = t319 * t132 + t321 * t134 + t322 * t135
-    t324 = t311 * t72 + t323 * t46
-    t325 = t34 * t136 + t44 * t138 + t310 * t137
-    t326 = t325 * t150
-    t327 = t326 * t149
-    t328 = t325 * t157
-    t329 = t325 * t132 + t327 * t134 + t328 * t135
-    t330 = t318 * t72 + t329 * t46
-    t331 = t31 * t63
-    t332 = t306 * t272 + t307 * t273
-    t333 = t49 * t332 + t331
-    t334 = t44 * t271 + t333 * t46
-    t335 = t44 * t63
-    t336 = t314 * t272 + t315 * t273
-    t337 = t49 * t336 + t335
-    t338 = t310 * t271 + t337 * t46
-    t339 = t321 * t272 + t322 * t273
-    t340 = t318 * t63 + t49 * t339
-    t341 = t311 * t271 + t340 * t46
-    t342 = t34 * t63
-    t343 = t327 * t272 + t328 * t273
-    t344 = t49 * t343 + t342
-    t345 = t318 * t271 + t344 * t46
-    t346 = t52 * t332 + t342
-    t347 = t44 * t286 + t346 * t46
-    t348 = t37 * t63
-    t349 = t52 * t336 + t348
-    t350 = t310 * t286 + t349 * t46
-    t351 = t52 * t339 + t335
-    t352 = t311 * t286 + t351 * t46
-    t353 = t310 * t63 + t52 * t343
-    t354 = t318 * t286 + t353 * t46
-    t355 = t55 * t332 + t348
-    t356 = t44 * t295 + t355 * t46
-    t357 = t311 * t63 + t55 * t336
-    t358 = t310 * t295 + t357 * t46
-    t359 = t55 * t339 + t331
-    t360 = t311 * t295 + t359 * t46
-    t361 = t55 * t343 + t335
-    t362 = t318 * t295 + t361 * t46
+    t169 = t159 * t168
+    t170 = t159 * t143 + t163 * t145 + t169 * t146
+    t171 = t140 * t77 + t170 * t51
+    t172 = ca.if_else(t15, t30, 0.0)
+    t173 = ca.if_else(t13, 0.0, t172)
+    t174 = ca.if_else(t4, 0.0, t173)
+    t175 = 1.0 / (t6)
+    t176 = t175 * t95
+    t177 = ca.if_else(t16, 0.0, 1.0)
+    t178 = (0.5) / ca.sqrt(t20)
+    t179 = 2.0 * t17 * t177
+    t180 = t179 * t178
+    t181 = 1.0 / t104 / t25
+    t182 = t180 * t181
+    t183 = t182 / t21
+    t184 = t29 / t103
+    t185 = q_0 / t112 / t23 / t23
+    t186 = t180 * t110
+    t187 = t186 * t185
+    t188 = t187 * t111 + t102 * t183 + t109 * t183 - t180 * t184
+    t189 = t188 * t81 + t175 * t82 + t176 * t88 + t174 * t177
+    t190 = t189 * t78
+    t191 = t188 * t119 + t176 * t120
+    t192 = t191 * t78
+    t193 = t188 * t125 + t176 * t126
+    t194 = t193 * t78
+    t195 = 2.0 * q_1
+    t196 = t195 * t134
+    t197 = ca.if_else(t137, 0.0, t195)
+    t198 = t196 * t129 + t197 * t133
+    t199 = t198 * p_0 - t190 * p_1 - t192 * p_2 - t194 * p_3
+    t200 = t190 * p_0 + t198 * p_1
+    t201 = t192 * p_3 - t194 * p_2
+    t202 = t200 + t201
+    t203 = t192 * p_0 + t198 * p_2
+    t204 = t194 * p_1 - t190 * p_3
+    t205 = t203 + t204
+    t206 = t194 * p_0 + t198 * p_3
+    t207 = t190 * p_2 - t192 * p_1
+    t208 = t206 + t207
+    t209 = t202 * t147 + t205 * t148 + t208 * t149
+    t210 = t209 * t161
+    t211 = t210 * t160
+    t212 = t209 * t168
+    t213 = t209 * t143 + t211 * t145 + t212 * t146
+    t214 = t199 * t77 + t213 * t51
+    t215 = t175 * t96
+    t216 = 2.0 * t18 * t177
+    t217 = t216 * t178
+    t218 = t217 * t181
+    t219 = t218 / t21
+    t220 = t217 * t110
+    t221 = t220 * t185
+    t222 = t221 * t111 + t102 * t219 + t109 * t219 - t217 * t184
+    t223 = t222 * t81 + t215 * t88
+    t224 = t223 * t78
+    t225 = t222 * t119 + t175 * t82 + t215 * t120 + t174 * t177
+    t226 = t225 * t78
+    t227 = t222 * t125 + t215 * t126
+    t228 = t227 * t78
+    t229 = 2.0 * q_2
+    t230 = t229 * t134
+    t231 = ca.if_else(t137, 0.0, t229)
+    t232 = t230 * t129 + t231 * t133
+    t233 = t232 * p_0 - t224 * p_1 - t226 * p_2 - t228 * p_3
+    t234 = t224 * p_0 + t232 * p_1
+    t235 = t226 * p_3 - t228 * p_2
+    t236 = t234 + t235
+    t237 = t226 * p_0 + t232 * p_2
+    t238 = t228 * p_1 - t224 * p_3
+    t239 = t237 + t238
+    t240 = t228 * p_0 + t232 * p_3
+    t241 = t224 * p_2 - t226 * p_1
+    t242 = t240 + t241
+    t243 = t236 * t147 + t239 * t148 + t242 * t149
+    t244 = t243 * t161
+    t245 = t244 * t160
+    t246 = t243 * t168
+    t247 = t243 * t143 + t245 * t145 + t246 * t146
+    t248 = t233 * t77 + t247 * t51
+    t249 = t175 * t97
+    t250 = 2.0 * t19 * t177
+    t251 = t250 * t178
+    t252 = t251 * t181
+    t253 = t252 / t21
+    t254 = t251 * t110
+    t255 = t254 * t185
+    t256 = t255 * t111 + t102 * t253 + t109 * t253 - t251 * t184
+    t257 = t256 * t81 + t249 * t88
+    t258 = t257 * t78
+    t259 = t256 * t119 + t249 * t120
+    t260 = t259 * t78
+    t261 = t256 * t125 + t175 * t82 + t249 * t126 + t174 * t177
+    t262 = t261 * t78
+    t263 = 2.0 * q_3
+    t264 = t263 * t134
+    t265 = ca.if_else(t137, 0.0, t263)
+    t266 = t264 * t129 + t265 * t133
+    t267 = t266 * p_0 - t258 * p_1 - t260 * p_2 - t262 * p_3
+    t268 = t258 * p_0 + t266 * p_1
+    t269 = t260 * p_3 - t262 * p_2
+    t270 = t268 + t269
+    t271 = t260 * p_0 + t266 * p_2
+    t272 = t262 * p_1 - t258 * p_3
+    t273 = t271 + t272
+    t274 = t262 * p_0 + t266 * p_3
+    t275 = t258 * p_2 - t260 * p_1
+    t276 = t274 + t275
+    t277 = t270 * t147 + t273 * t148 + t276 * t149
+    t278 = t277 * t161
+    t279 = t278 * t160
+    t280 = t277 * t168
+    t281 = t277 * t143 + t279 * t145 + t280 * t146
+    t282 = t267 * t77 + t281 * t51
+    t283 = t69 * t76
+    t284 = ca.if_else(t62, 0.0, (ca.cos(t64) / t64) + ((-t144) / t64 / t64))
+    t285 = ca.if_else(t62, 1.0, 0.0)
+    t286 = t163 * t284 + t169 * t285
+    t287 = t54 * t286 + t152 * t68
+    t288 = t140 * t283 + t287 * t51
+    t289 = t211 * t284 + t212 * t285
+    t290 = t54 * t289 + t202 * t68
+    t291 = t199 * t283 + t290 * t51
+    t292 = t245 * t284 + t246 * t285
+    t293 = t54 * t292 + t236 * t68
+    t294 = t233 * t283 + t293 * t51
+    t295 = t279 * t284 + t280 * t285
+    t296 = t54 * t295 + t270 * t68
+    t297 = t267 * t283 + t296 * t51
+    t298 = t71 * t76
+    t299 = t57 * t286 + t155 * t68
+    t300 = t140 * t298 + t299 * t51
+    t301 = t57 * t289 + t205 * t68
+    t302 = t199 * t298 + t301 * t51
+    t303 = t57 * t292 + t239 * t68
+    t304 = t233 * t298 + t303 * t51
+    t305 = t57 * t295 + t273 * t68
+    t306 = t267 * t298 + t305 * t51
+    t307 = t73 * t76
+    t308 = t60 * t286 + t158 * t68
+    t309 = t140 * t307 + t308 * t51
+    t310 = t60 * t289 + t208 * t68
+    t311 = t199 * t307 + t310 * t51
+    t312 = t60 * t292 + t242 * t68
+    t313 = t233 * t307 + t312 * t51
+    t314 = t60 * t295 + t276 * t68
+    t315 = t267 * t307 + t314 * t51
+    t316 = t34 * t147 + t38 * t148 + t42 * t149
+    t317 = t316 * t161
+    t318 = t317 * t160
+    t319 = t316 * t168
+    t320 = t316 * t143 + t318 * t145 + t319 * t146
+    t321 = t49 * t77 + t320 * t51
+    t322 = -t34
+    t323 = -t38
+    t324 = t42 * t148 + t49 * t147 + t323 * t149
+    t325 = t324 * t161
+    t326 = t325 * t160
+    t327 = t324 * t168
+    t328 = t324 * t143 + t326 * t145 + t327 * t146
+    t329 = t322 * t77 + t328 * t51
+    t330 = -t42
+    t331 = t34 * t149 + t49 * t148 + t330 * t147
+    t332 = t331 * t161
+    t333 = t332 * t160
+    t334 = t331 * t168
+    t335 = t331 * t143 + t333 * t145 + t334 * t146
+    t336 = t323 * t77 + t335 * t51
+    t337 = t38 * t147 + t49 * t149 + t322 * t148
+    t338 = t337 * t161
+    t339 = t338 * t160
+    t340 = t337 * t168
+    t341 = t337 * t143 + t339 * t145 + t340 * t146
+    t342 = t330 * t77 + t341 * t51
+    t343 = t34 * t68
+    t344 = t318 * t284 + t319 * t285
+    t345 = t54 * t344 + t343
+    t346 = t49 * t283 + t345 * t51
+    t347 = t49 * t68
+    t348 = t326 * t284 + t327 * t285
+    t349 = t54 * t348 + t347
+    t350 = t322 * t283 + t349 * t51
+    t351 = t333 * t284 + t334 * t285
+    t352 = t330 * t68 + t54 * t351
+    t353 = t323 * t283 + t352 * t51
+    t354 = t38 * t68
+    t355 = t339 * t284 + t340 * t285
+    t356 = t54 * t355 + t354
+    t357 = t330 * t283 + t356 * t51
+    t358 = t57 * t344 + t354
+    t359 = t49 * t298 + t358 * t51
+    t360 = t42 * t68
+    t361 = t57 * t348 + t360
+    t362 = t322 * t298 + t361 * t51
+    t363 = t57 * t351 + t347
+    t364 = t323 * t298 + t363 * t51
+    t365 = t322 * t68 + t57 * t355
+    t366 = t330 * t298 + t365 * t51
+    t367 = t60 * t344 + t360
+    t368 = t49 * t307 + t367 * t51
+    t369 = t323 * t68 + t60 * t348
+    t370 = t322 * t307 + t369 * t51
+    t371 = t60 * t351 + t343
+    t372 = t323 * t307 + t371 * t51
+    t373 = t60 * t355 + t347
+    t374 = t330 * t307 + t373 * t51
     return (
-        pack(kind, (4, 1), [t62, t65, t67, t69]),
+        pack(kind, (4, 1), [t67, t70, t72, t74]),
         pack(
             kind,
             (4, 4),
-            [t160, t202, t236, t270, t276, t279, t282, t285, t288, t290, t292, t294, t297, t299, t301, t303],
+            [t171, t214, t248, t282, t288, t291, t294, t297, t300, t302, t304, t306, t309, t311, t313, t315],
         ),
         pack(
             kind,
             (4, 4),
-            [t309, t317, t324, t330, t334, t338, t341, t345, t347, t350, t352, t354, t356, t358, t360, t362],
+            [t321, t329, t336, t342, t346, t350, t353, t357, t359, t362, t364, t366, t368, t370, t372, t374],
         ),
     )
