@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "1704c1314a77e7f9";
+    return "a85534c0c97d240a";
 }
 
 /* spec entry: pure (value), batched */

@@ -10,7 +10,7 @@
 
 #include "quatspecf.h"
 
-/* Floating-point semantics this file relies on (quatspecf.h, "Compiler flags").
+/* Floating-point semantics this file relies on (quatspec.h, "Compiler flags").
  *
  * No contraction of a*b + c into a fused multiply-add: the spec's formulas round every
  * product before it is added, and the results depend on it (q (x) q* has an exactly zero
@@ -43,7 +43,7 @@
  * build says it knows (gcc defines the macros of the parts, clang only the first two). */
 #if !defined(QUATSPEC_ALLOW_FAST_MATH)
 #if defined(__FAST_MATH__)
-#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspecf.h, Compiler flags)"
+#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspec.h, Compiler flags)"
 #elif defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 #error "quatspec: compiled with -ffinite-math-only (__FINITE_MATH_ONLY__ is 1): the NaN and inf guards would be removed; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
 #elif defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)
@@ -350,7 +350,7 @@ static void qsf__exp_full(const float q[4], float out[4], float *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log, full range (values and optional Jacobians); 295 operations */
+/* spec entry: log, full range (values and optional Jacobians); 299 operations */
 static void qsf__log_full(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
@@ -398,30 +398,39 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
                     t10 = 0.0f;
                     t11 = 0.0f;
                 } else {
-                    const int t19 = (t5 && t6 && t7);
-                    const float t20 = ((t19) ? (1.0f) : (q_1));
-                    const float t21 = fabsf(t20);
-                    const float t22 = ((t19) ? (0.0f) : (q_2));
-                    const float t23 = fabsf(t22);
-                    const float t24 = ((t19) ? (0.0f) : (q_3));
-                    const float t25 = fabsf(t24);
-                    float t26;
-                    if (((t21 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t20 == 0.0f) && (t22 == 0.0f) && (t24 == 0.0f))))) {
-                        t26 = 1.2676506e+30f;
+                    const int t19 = (!(t5 && t6 && t7));
+                    const int t20 = (t19 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    /* v = 0, w NaN */
+                    if (t20) {
+                        const int t21 = (!t19);
+                        const float t22 = ((t21) ? (1.0f) : (q_1));
+                        const float t23 = fabsf(t22);
+                        const float t24 = ((t21) ? (0.0f) : (q_2));
+                        const float t25 = fabsf(t24);
+                        const float t26 = ((t21) ? (0.0f) : (q_3));
+                        const float t27 = fabsf(t26);
+                        float t28;
+                        if (((t27 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
+                            t28 = 1.2676506e+30f;
+                        } else {
+                            t28 = ((((t27 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        }
+                        const float t29 = t22*t28;
+                        const float t30 = t24*t28;
+                        const float t31 = t26*t28;
+                        const float t32 = hypotf(hypotf(t29, t30), t31);
+                        const float t33 = atan2f((t32/t28), q_0);
+                        const float t34 = (t29/t32);
+                        t9 = t34*t33;
+                        const float t35 = (t30/t32);
+                        t10 = t35*t33;
+                        const float t36 = (t31/t32);
+                        t11 = t36*t33;
                     } else {
-                        t26 = ((((t21 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        t9 = q_0;
+                        t10 = q_0;
+                        t11 = q_0;
                     }
-                    const float t27 = t20*t26;
-                    const float t28 = t22*t26;
-                    const float t29 = t24*t26;
-                    const float t30 = hypotf(hypotf(t27, t28), t29);
-                    const float t31 = atan2f((t30/t26), q_0);
-                    const float t32 = (t27/t30);
-                    t9 = t32*t31;
-                    const float t33 = (t28/t30);
-                    t10 = t33*t31;
-                    const float t34 = (t29/t30);
-                    t11 = t34*t31;
                 }
             }
         }
@@ -434,210 +443,230 @@ static void qsf__log_full(const float q[4], float out[4], float *d_q)
     const float t0 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
     const float t1 = t0 + (q_0*q_0);
     const int t2 = ((t1 > 0.5f) && (t1 < 2.0f));
-    float t3, t35, t36, t37, t38, t39;
+    float t3, t37, t38, t39, t40, t41;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
         t3 = (0.5f)*log1pf(t4);
-        t35 = ((0.5f)/(t4 + 1.0f));
-        t36 = 0.0f;
-        t37 = 0.0f;
+        t37 = ((0.5f)/(t4 + 1.0f));
         t38 = 0.0f;
         t39 = 0.0f;
+        t40 = 0.0f;
+        t41 = 0.0f;
     } else {
         t3 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
-        t35 = 0.0f;
-        const float t40 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
-        t36 = (q_0/t40/t40);
-        t37 = (q_1/t40/t40);
-        t38 = (q_2/t40/t40);
-        t39 = (q_3/t40/t40);
+        t37 = 0.0f;
+        const float t42 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
+        t38 = (q_0/t42/t42);
+        t39 = (q_1/t42/t42);
+        t40 = (q_2/t42/t42);
+        t41 = (q_3/t42/t42);
     }
     const int t5 = (q_1 == 0.0f);
     const int t6 = (q_2 == 0.0f);
     const int t7 = (q_3 == 0.0f);
     const int t8 = (t5 && t6 && t7 && (q_0 < 0.0f));
     const int t12 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t41 = (!t12);
-    const float t42 = ((t41) ? (1.0f) : (q_0));
-    const float t13 = (q_1/t42);
-    const float t14 = (q_2/t42);
-    const float t15 = (q_3/t42);
+    const int t43 = (!t12);
+    const float t44 = ((t43) ? (1.0f) : (q_0));
+    const float t13 = (q_1/t44);
+    const float t14 = (q_2/t44);
+    const float t15 = (q_3/t44);
     const float t16 = (t13*t13) + (t14*t14) + (t15*t15);
     const float t17 = 1.0f - t16*(0.33333334f - t16*(0.2f - t16*(0.14285715f - 0.11111111f*t16)));
     const int t18 = (t5 && t6 && t7 && (q_0 >= 0.0f));
-    const int t19 = (!(t41 && (!(t5 && t6 && t7))));
-    const float t20 = ((t19) ? (1.0f) : (q_1));
-    const float t21 = fabsf(t20);
-    const float t22 = ((t19) ? (0.0f) : (q_2));
+    const int t19 = (!(t5 && t6 && t7));
+    const int t21 = (!(t43 && t19));
+    const float t22 = ((t21) ? (1.0f) : (q_1));
     const float t23 = fabsf(t22);
-    const float t24 = ((t19) ? (0.0f) : (q_3));
+    const float t24 = ((t21) ? (0.0f) : (q_2));
     const float t25 = fabsf(t24);
-    float t26;
-    if (((t21 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t20 == 0.0f) && (t22 == 0.0f) && (t24 == 0.0f))))) {
-        t26 = 1.2676506e+30f;
+    const float t26 = ((t21) ? (0.0f) : (q_3));
+    const float t27 = fabsf(t26);
+    float t28;
+    if (((t27 < 2.220446e-16f) && (t23 < 2.220446e-16f) && (t25 < 2.220446e-16f) && (!((t22 == 0.0f) && (t24 == 0.0f) && (t26 == 0.0f))))) {
+        t28 = 1.2676506e+30f;
     } else {
-        t26 = ((((t21 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t28 = ((((t27 > 4.5035996e+15f) || (t23 > 4.5035996e+15f) || (t25 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t27 = t20*t26;
-    const float t28 = t22*t26;
-    const float t29 = t24*t26;
-    const float t30 = hypotf(hypotf(t27, t28), t29);
-    const float t31 = atan2f((t30/t26), q_0);
-    const float t32 = (t27/t30);
-    const float t33 = (t28/t30);
-    const float t34 = (t29/t30);
-    float t9, t10, t11, t43;
+    const float t29 = t22*t28;
+    const float t30 = t24*t28;
+    const float t31 = t26*t28;
+    const float t32 = hypotf(hypotf(t29, t30), t31);
+    const float t33 = atan2f((t32/t28), q_0);
+    const int t20 = (t19 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+    const float t34 = (t29/t32);
+    const float t35 = (t30/t32);
+    const float t36 = (t31/t32);
+    float t9, t10, t11, t45;
     /* negative real axis: angle pi about x */
     if (t8) {
         t9 = 3.1415927f;
         t10 = 0.0f;
         t11 = 0.0f;
-        t43 = 0.0f;
+        t45 = 0.0f;
     } else {
         if (t12) {
             t9 = t13*t17;
             t10 = t14*t17;
             t11 = t15*t17;
         } else {
-            t9 = ((t18) ? (0.0f) : (t32*t31));
-            t10 = ((t18) ? (0.0f) : (t33*t31));
-            t11 = ((t18) ? (0.0f) : (t34*t31));
+            /* v = 0: log of a real */
+            if (t18) {
+                t9 = 0.0f;
+                t10 = 0.0f;
+                t11 = 0.0f;
+            } else {
+                t9 = ((t20) ? (t34*t33) : (q_0));
+                t10 = ((t20) ? (t35*t33) : (q_0));
+                t11 = ((t20) ? (t36*t33) : (q_0));
+            }
         }
-        t43 = 1.0f;
+        t45 = 1.0f;
     }
-    const int t44 = (!t2);
-    float t45, t46, t47, t48;
-    if (t44) {
-        t45 = 0.0f;
-        t46 = 0.0f;
+    const int t46 = (!t2);
+    float t47, t48, t49, t50;
+    if (t46) {
         t47 = 0.0f;
         t48 = 0.0f;
+        t49 = 0.0f;
+        t50 = 0.0f;
     } else {
-        t45 = 2.0f*q_0;
-        t46 = 2.0f*q_1;
-        t47 = 2.0f*q_2;
-        t48 = 2.0f*q_3;
+        t47 = 2.0f*q_0;
+        t48 = 2.0f*q_1;
+        t49 = 2.0f*q_2;
+        t50 = 2.0f*q_3;
     }
-    const float t49 = t45*t35 + t36;
-    const float t50 = t46*t35 + t37;
-    const float t51 = t47*t35 + t38;
-    const float t52 = t48*t35 + t39;
-    const float t53 = ((t41) ? (0.0f) : (1.0f));
-    const float t54 = (t53/t42/t42);
-    const float t55 = -t54*q_1;
-    const float t56 = 2.0f*t13;
-    const float t57 = 2.0f*t14;
-    const float t58 = 2.0f*t15;
-    const float t59 = -t54*q_2;
-    const float t60 = -t54*q_3;
-    const float t61 = t55*t56 + t59*t57 + t60*t58;
-    const float t62 = (t30*t30);
-    float t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73;
+    const float t51 = t47*t37 + t38;
+    const float t52 = t48*t37 + t39;
+    const float t53 = t49*t37 + t40;
+    const float t54 = t50*t37 + t41;
+    const float t55 = ((t43) ? (0.0f) : (1.0f));
+    const float t56 = (t55/t44/t44);
+    const float t57 = -t56*q_1;
+    const float t58 = 2.0f*t13;
+    const float t59 = 2.0f*t14;
+    const float t60 = 2.0f*t15;
+    const float t61 = -t56*q_2;
+    const float t62 = -t56*q_3;
+    const float t63 = t57*t58 + t61*t59 + t62*t60;
+    const float t64 = (t32*t32);
+    float t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
     if (t12) {
-        t63 = t17;
-        const float t74 = t16*(0.14285715f - 0.11111111f*t16);
-        const float t75 = t16*(0.2f - t74) - t16*(t74 - t16*((0.22222222f)*t16 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t64 = t13*t75;
+        t65 = t17;
+        const float t76 = t16*(0.14285715f - 0.11111111f*t16);
+        const float t77 = t16*(0.2f - t76) - t16*(t76 - t16*((0.22222222f)*t16 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t66 = t13*t77;
+        t67 = 0.0f;
+        t68 = 0.0f;
+        t69 = 0.0f;
+        t70 = t14*t77;
+        t71 = 0.0f;
+        t72 = 0.0f;
+        t73 = t15*t77;
+        t74 = 0.0f;
+        t75 = 0.0f;
+    } else {
         t65 = 0.0f;
         t66 = 0.0f;
-        t67 = 0.0f;
-        t68 = t14*t75;
-        t69 = 0.0f;
-        t70 = 0.0f;
-        t71 = t15*t75;
-        t72 = 0.0f;
-        t73 = 0.0f;
-    } else {
-        t63 = 0.0f;
-        t64 = 0.0f;
         /* v = 0: log of a real */
         if (t18) {
-            t65 = 0.0f;
-            t66 = 0.0f;
             t67 = 0.0f;
+            t68 = 0.0f;
             t69 = 0.0f;
-            t70 = 0.0f;
+            t71 = 0.0f;
             t72 = 0.0f;
-            t73 = 0.0f;
+            t74 = 0.0f;
+            t75 = 0.0f;
         } else {
-            const float t76 = (1.0f/t26/((q_0*q_0) + (t62/t26/t26)));
-            const float t77 = t32*t76;
-            t65 = -t30*t77;
-            t66 = t77*q_0;
-            t67 = t31;
-            const float t78 = t33*t76;
-            t69 = -t30*t78;
-            t70 = t78*q_0;
-            const float t79 = t34*t76;
-            t72 = -t30*t79;
-            t73 = t79*q_0;
+            /* v = 0, w NaN */
+            if (t20) {
+                const float t78 = (1.0f/t28/((q_0*q_0) + (t64/t28/t28)));
+                const float t79 = t34*t78;
+                t67 = -t32*t79;
+                t68 = t79*q_0;
+                t69 = t33;
+                const float t80 = t35*t78;
+                t71 = -t32*t80;
+                t72 = t80*q_0;
+                const float t81 = t36*t78;
+                t74 = -t32*t81;
+                t75 = t81*q_0;
+            } else {
+                t67 = 1.0f;
+                t68 = 0.0f;
+                t69 = 0.0f;
+                t71 = 1.0f;
+                t72 = 0.0f;
+                t74 = 1.0f;
+                t75 = 0.0f;
+            }
         }
-        t68 = 0.0f;
-        t71 = 0.0f;
+        t70 = 0.0f;
+        t73 = 0.0f;
     }
-    const float t80 = t55*t63 + t61*t64 + t65;
-    const float t81 = t80*t43;
-    const float t82 = (1.0f/(t42));
-    const float t83 = t82*t56;
-    const float t84 = ((t19) ? (0.0f) : (1.0f));
-    const float t85 = t26*t84;
-    const float t86 = (t85/t30);
-    const float t87 = t27*t86;
-    const float t88 = (t27/t62);
-    const float t89 = t86 - t87*t88;
-    const float t90 = t87*t66 + t89*t67 + t82*t63 + t83*t64;
-    const float t91 = t90*t43;
-    const float t92 = t82*t57;
-    const float t93 = ((t28*t85)/t30);
-    const float t94 = -t93*t88;
-    const float t95 = t93*t66 + t94*t67 + t92*t64;
-    const float t96 = t95*t43;
-    const float t97 = t82*t58;
-    const float t98 = ((t29*t85)/t30);
-    const float t99 = -t98*t88;
-    const float t100 = t98*t66 + t99*t67 + t97*t64;
-    const float t101 = t100*t43;
-    const float t102 = t59*t63 + t61*t68 + t69;
-    const float t103 = t102*t43;
-    const float t104 = (t28/t62);
-    const float t105 = -t87*t104;
-    const float t106 = t87*t70 + t105*t67 + t83*t68;
-    const float t107 = t106*t43;
-    const float t108 = (t85/t30) - t93*t104;
-    const float t109 = t93*t70 + t108*t67 + t82*t63 + t92*t68;
-    const float t110 = t109*t43;
-    const float t111 = -t98*t104;
-    const float t112 = t98*t70 + t111*t67 + t97*t68;
-    const float t113 = t112*t43;
-    const float t114 = t60*t63 + t61*t71 + t72;
-    const float t115 = t114*t43;
-    const float t116 = (t29/t62);
-    const float t117 = -t87*t116;
-    const float t118 = t87*t73 + t117*t67 + t83*t71;
-    const float t119 = t118*t43;
-    const float t120 = -t93*t116;
-    const float t121 = t93*t73 + t120*t67 + t92*t71;
-    const float t122 = t121*t43;
-    const float t123 = (t85/t30) - t98*t116;
-    const float t124 = t98*t73 + t123*t67 + t82*t63 + t97*t71;
-    const float t125 = t124*t43;
-    d_q[0] = t49;
-    d_q[1] = t50;
-    d_q[2] = t51;
-    d_q[3] = t52;
-    d_q[4] = t81;
-    d_q[5] = t91;
-    d_q[6] = t96;
-    d_q[7] = t101;
-    d_q[8] = t103;
-    d_q[9] = t107;
-    d_q[10] = t110;
-    d_q[11] = t113;
-    d_q[12] = t115;
-    d_q[13] = t119;
-    d_q[14] = t122;
-    d_q[15] = t125;
+    const float t82 = t57*t65 + t63*t66 + t67;
+    const float t83 = t82*t45;
+    const float t84 = (1.0f/(t44));
+    const float t85 = t84*t58;
+    const float t86 = ((t21) ? (0.0f) : (1.0f));
+    const float t87 = t28*t86;
+    const float t88 = (t87/t32);
+    const float t89 = t29*t88;
+    const float t90 = (t29/t64);
+    const float t91 = t88 - t89*t90;
+    const float t92 = t89*t68 + t91*t69 + t84*t65 + t85*t66;
+    const float t93 = t92*t45;
+    const float t94 = t84*t59;
+    const float t95 = ((t30*t87)/t32);
+    const float t96 = -t95*t90;
+    const float t97 = t95*t68 + t96*t69 + t94*t66;
+    const float t98 = t97*t45;
+    const float t99 = t84*t60;
+    const float t100 = ((t31*t87)/t32);
+    const float t101 = -t100*t90;
+    const float t102 = t100*t68 + t101*t69 + t99*t66;
+    const float t103 = t102*t45;
+    const float t104 = t61*t65 + t63*t70 + t71;
+    const float t105 = t104*t45;
+    const float t106 = (t30/t64);
+    const float t107 = -t89*t106;
+    const float t108 = t89*t72 + t107*t69 + t85*t70;
+    const float t109 = t108*t45;
+    const float t110 = (t87/t32) - t95*t106;
+    const float t111 = t95*t72 + t110*t69 + t84*t65 + t94*t70;
+    const float t112 = t111*t45;
+    const float t113 = -t100*t106;
+    const float t114 = t100*t72 + t113*t69 + t99*t70;
+    const float t115 = t114*t45;
+    const float t116 = t62*t65 + t63*t73 + t74;
+    const float t117 = t116*t45;
+    const float t118 = (t31/t64);
+    const float t119 = -t89*t118;
+    const float t120 = t89*t75 + t119*t69 + t85*t73;
+    const float t121 = t120*t45;
+    const float t122 = -t95*t118;
+    const float t123 = t95*t75 + t122*t69 + t94*t73;
+    const float t124 = t123*t45;
+    const float t125 = (t87/t32) - t100*t118;
+    const float t126 = t100*t75 + t125*t69 + t84*t65 + t99*t73;
+    const float t127 = t126*t45;
+    d_q[0] = t51;
+    d_q[1] = t52;
+    d_q[2] = t53;
+    d_q[3] = t54;
+    d_q[4] = t83;
+    d_q[5] = t93;
+    d_q[6] = t98;
+    d_q[7] = t103;
+    d_q[8] = t105;
+    d_q[9] = t109;
+    d_q[10] = t112;
+    d_q[11] = t115;
+    d_q[12] = t117;
+    d_q[13] = t121;
+    d_q[14] = t124;
+    d_q[15] = t127;
     out[0] = t3;
     out[1] = t9;
     out[2] = t10;
@@ -1180,7 +1209,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
     out[3] = t10;
 }
 
-/* spec entry: power_quat, full range (values and optional Jacobians); 928 operations */
+/* spec entry: power_quat, full range (values and optional Jacobians); 1059 operations */
 static void qsf__power_quat_full(const float q[4], const float p[4], float out[4], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -1192,612 +1221,721 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
     const float p_2 = p[2];
     const float p_3 = p[3];
     if (d_q == NULL && d_p == NULL) {
-        const int t0 = (q_1 == 0.0f);
-        const int t1 = (q_2 == 0.0f);
-        const int t2 = (q_3 == 0.0f);
-        const int t3 = (t0 && t1 && t2 && (q_0 < 0.0f));
-        float t4, t5, t6;
-        /* negative real axis: angle pi about x */
-        if (t3) {
-            t4 = 3.1415927f;
-            t5 = 0.0f;
-            t6 = 0.0f;
+        const float t0 = fabsf(q_1);
+        const float t1 = fabsf(q_2);
+        const float t2 = fabsf(q_3);
+        const int t3 = (q_1 == 0.0f);
+        const int t4 = (q_2 == 0.0f);
+        const int t5 = (q_3 == 0.0f);
+        const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+        float t7, t8, t9, t10;
+        /* q^0 = 1 where ln|q| does not exist */
+        if (t6) {
+            t7 = 1.0f;
+            t8 = 0.0f;
+            t9 = 0.0f;
+            t10 = 0.0f;
         } else {
-            const int t7 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-            if (t7) {
-                const float t8 = (q_1/q_0);
-                const float t9 = (q_2/q_0);
-                const float t10 = (q_3/q_0);
-                const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-                const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
-                t4 = t8*t12;
-                t5 = t9*t12;
-                t6 = t10*t12;
+            const int t11 = (t3 && t4 && t5 && (q_0 < 0.0f));
+            float t12, t13, t14;
+            /* negative real axis: angle pi about x */
+            if (t11) {
+                t12 = 3.1415927f;
+                t13 = 0.0f;
+                t14 = 0.0f;
             } else {
-                const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0f));
-                /* v = 0: log of a real */
-                if (t13) {
-                    t4 = 0.0f;
-                    t5 = 0.0f;
-                    t6 = 0.0f;
+                const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+                if (t15) {
+                    const float t16 = (q_1/q_0);
+                    const float t17 = (q_2/q_0);
+                    const float t18 = (q_3/q_0);
+                    const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
+                    const float t20 = 1.0f - t19*(0.33333334f - t19*(0.2f - t19*(0.14285715f - 0.11111111f*t19)));
+                    t12 = t16*t20;
+                    t13 = t17*t20;
+                    t14 = t18*t20;
                 } else {
-                    const int t14 = (t0 && t1 && t2);
-                    const float t15 = ((t14) ? (1.0f) : (q_1));
-                    const float t16 = fabsf(t15);
-                    const float t17 = ((t14) ? (0.0f) : (q_2));
-                    const float t18 = fabsf(t17);
-                    const float t19 = ((t14) ? (0.0f) : (q_3));
-                    const float t20 = fabsf(t19);
-                    float t21;
-                    if (((t16 < 2.220446e-16f) && (t18 < 2.220446e-16f) && (t20 < 2.220446e-16f) && (!((t15 == 0.0f) && (t17 == 0.0f) && (t19 == 0.0f))))) {
-                        t21 = 1.2676506e+30f;
+                    const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0f));
+                    /* v = 0: log of a real */
+                    if (t21) {
+                        t12 = 0.0f;
+                        t13 = 0.0f;
+                        t14 = 0.0f;
                     } else {
-                        t21 = ((((t16 > 4.5035996e+15f) || (t18 > 4.5035996e+15f) || (t20 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        const int t22 = (!(t3 && t4 && t5));
+                        const int t23 = (t22 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                        /* v = 0, w NaN */
+                        if (t23) {
+                            const int t24 = (!t22);
+                            const float t25 = ((t24) ? (1.0f) : (q_1));
+                            const float t26 = fabsf(t25);
+                            const float t27 = ((t24) ? (0.0f) : (q_2));
+                            const float t28 = fabsf(t27);
+                            const float t29 = ((t24) ? (0.0f) : (q_3));
+                            const float t30 = fabsf(t29);
+                            float t31;
+                            if (((t26 < 2.220446e-16f) && (t28 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
+                                t31 = 1.2676506e+30f;
+                            } else {
+                                t31 = ((((t26 > 4.5035996e+15f) || (t28 > 4.5035996e+15f) || (t30 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                            }
+                            const float t32 = t25*t31;
+                            const float t33 = t27*t31;
+                            const float t34 = t29*t31;
+                            const float t35 = hypotf(hypotf(t32, t33), t34);
+                            const float t36 = atan2f((t35/t31), q_0);
+                            const float t37 = (t32/t35);
+                            t12 = t37*t36;
+                            const float t38 = (t33/t35);
+                            t13 = t38*t36;
+                            const float t39 = (t34/t35);
+                            t14 = t39*t36;
+                        } else {
+                            t12 = q_0;
+                            t13 = q_0;
+                            t14 = q_0;
+                        }
                     }
-                    const float t22 = t15*t21;
-                    const float t23 = t17*t21;
-                    const float t24 = t19*t21;
-                    const float t25 = hypotf(hypotf(t22, t23), t24);
-                    const float t26 = atan2f((t25/t21), q_0);
-                    const float t27 = (t22/t25);
-                    t4 = t27*t26;
-                    const float t28 = (t23/t25);
-                    t5 = t28*t26;
-                    const float t29 = (t24/t25);
-                    t6 = t29*t26;
                 }
             }
+            const float t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+            const float t41 = t40 + (q_0*q_0);
+            const int t42 = ((t41 > 0.5f) && (t41 < 2.0f));
+            float t43;
+            /* |q| near 1: log1p keeps ln|q| exact */
+            if (t42) {
+                const float t44 = t40 + (q_0 - 1.0f)*(q_0 + 1.0f);
+                t43 = (0.5f)*log1pf(t44);
+            } else {
+                t43 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
+            }
+            const float t45 = t43*p_0 - t12*p_1 - t13*p_2 - t14*p_3;
+            const float t46 = expf(t45);
+            const float t47 = t12*p_0 + t43*p_1;
+            const float t48 = t13*p_3 - t14*p_2;
+            const float t49 = t47 + t48;
+            const float t50 = t13*p_0 + t43*p_2;
+            const float t51 = t14*p_1 - t12*p_3;
+            const float t52 = t50 + t51;
+            const float t53 = t14*p_0 + t43*p_3;
+            const float t54 = t12*p_2 - t13*p_1;
+            const float t55 = t53 + t54;
+            const float t56 = (t49*t49) + (t52*t52) + (t55*t55);
+            const int t57 = (t56 < 0.1f);
+            float t58, t59;
+            /* small angle: series, exact at 0 */
+            if (t57) {
+                const float t60 = 1.0f - t56*(0.16666667f - t56*(0.008333334f - t56*(0.0001984127f - 2.7557319e-06f*t56)));
+                t58 = sqrtf(1.0f - t56*(t60*t60));
+                t59 = t60;
+            } else {
+                const float t61 = hypotf(hypotf(t49, t52), t55);
+                t58 = cosf(t61);
+                t59 = (sinf(t61)/t61);
+            }
+            t7 = t58*t46;
+            const float t62 = t49*t59;
+            t8 = t62*t46;
+            const float t63 = t52*t59;
+            t9 = t63*t46;
+            const float t64 = t55*t59;
+            t10 = t64*t46;
         }
-        const float t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const float t31 = t30 + (q_0*q_0);
-        const int t32 = ((t31 > 0.5f) && (t31 < 2.0f));
-        float t33;
-        /* |q| near 1: log1p keeps ln|q| exact */
-        if (t32) {
-            const float t34 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            t33 = (0.5f)*log1pf(t34);
-        } else {
-            t33 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
-        }
-        const float t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const float t36 = expf(t35);
-        const float t37 = t4*p_0 + t33*p_1;
-        const float t38 = t5*p_3 - t6*p_2;
-        const float t39 = t37 + t38;
-        const float t40 = t5*p_0 + t33*p_2;
-        const float t41 = t6*p_1 - t4*p_3;
-        const float t42 = t40 + t41;
-        const float t43 = t6*p_0 + t33*p_3;
-        const float t44 = t4*p_2 - t5*p_1;
-        const float t45 = t43 + t44;
-        const float t46 = (t39*t39) + (t42*t42) + (t45*t45);
-        const int t47 = (t46 < 0.1f);
-        float t48, t49;
-        /* small angle: series, exact at 0 */
-        if (t47) {
-            const float t50 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
-            t48 = sqrtf(1.0f - t46*(t50*t50));
-            t49 = t50;
-        } else {
-            const float t51 = hypotf(hypotf(t39, t42), t45);
-            t48 = cosf(t51);
-            t49 = (sinf(t51)/t51);
-        }
-        const float t52 = t48*t36;
-        const float t53 = t39*t49;
-        const float t54 = t53*t36;
-        const float t55 = t42*t49;
-        const float t56 = t55*t36;
-        const float t57 = t45*t49;
-        const float t58 = t57*t36;
-        out[0] = t52;
-        out[1] = t54;
-        out[2] = t56;
-        out[3] = t58;
+        out[0] = t7;
+        out[1] = t8;
+        out[2] = t9;
+        out[3] = t10;
         return;
     }
-    const int t0 = (q_1 == 0.0f);
-    const int t1 = (q_2 == 0.0f);
-    const int t2 = (q_3 == 0.0f);
-    const int t3 = (t0 && t1 && t2 && (q_0 < 0.0f));
-    float t4, t5, t6;
-    /* negative real axis: angle pi about x */
-    if (t3) {
-        t4 = 3.1415927f;
-        t5 = 0.0f;
-        t6 = 0.0f;
+    const float t0 = fabsf(q_1);
+    const float t1 = fabsf(q_2);
+    const float t2 = fabsf(q_3);
+    const int t3 = (q_1 == 0.0f);
+    const int t4 = (q_2 == 0.0f);
+    const int t5 = (q_3 == 0.0f);
+    const int t6 = ((p_0 == 0.0f) && (p_1 == 0.0f) && (p_2 == 0.0f) && (p_3 == 0.0f) && (!((t0 <= 3.4028235e+38f) && (t1 <= 3.4028235e+38f) && (t2 <= 3.4028235e+38f) && (fabsf(q_0) <= 3.4028235e+38f) && (!(t3 && t4 && t5 && (q_0 == 0.0f))))));
+    float t7, t8, t9, t10;
+    /* q^0 = 1 where ln|q| does not exist */
+    if (t6) {
+        t7 = 1.0f;
+        t8 = 0.0f;
+        t9 = 0.0f;
+        t10 = 0.0f;
     } else {
-        const int t7 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-        if (t7) {
-            const float t8 = (q_1/q_0);
-            const float t9 = (q_2/q_0);
-            const float t10 = (q_3/q_0);
-            const float t11 = (t8*t8) + (t9*t9) + (t10*t10);
-            const float t12 = 1.0f - t11*(0.33333334f - t11*(0.2f - t11*(0.14285715f - 0.11111111f*t11)));
-            t4 = t8*t12;
-            t5 = t9*t12;
-            t6 = t10*t12;
+        const int t11 = (t3 && t4 && t5 && (q_0 < 0.0f));
+        float t12, t13, t14;
+        /* negative real axis: angle pi about x */
+        if (t11) {
+            t12 = 3.1415927f;
+            t13 = 0.0f;
+            t14 = 0.0f;
         } else {
-            const int t13 = (t0 && t1 && t2 && (q_0 >= 0.0f));
-            /* v = 0: log of a real */
-            if (t13) {
-                t4 = 0.0f;
-                t5 = 0.0f;
-                t6 = 0.0f;
+            const int t15 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+            if (t15) {
+                const float t16 = (q_1/q_0);
+                const float t17 = (q_2/q_0);
+                const float t18 = (q_3/q_0);
+                const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
+                const float t20 = 1.0f - t19*(0.33333334f - t19*(0.2f - t19*(0.14285715f - 0.11111111f*t19)));
+                t12 = t16*t20;
+                t13 = t17*t20;
+                t14 = t18*t20;
             } else {
-                const int t14 = (t0 && t1 && t2);
-                const float t15 = ((t14) ? (1.0f) : (q_1));
-                const float t16 = fabsf(t15);
-                const float t17 = ((t14) ? (0.0f) : (q_2));
-                const float t18 = fabsf(t17);
-                const float t19 = ((t14) ? (0.0f) : (q_3));
-                const float t20 = fabsf(t19);
-                float t21;
-                if (((t16 < 2.220446e-16f) && (t18 < 2.220446e-16f) && (t20 < 2.220446e-16f) && (!((t15 == 0.0f) && (t17 == 0.0f) && (t19 == 0.0f))))) {
-                    t21 = 1.2676506e+30f;
+                const int t21 = (t3 && t4 && t5 && (q_0 >= 0.0f));
+                /* v = 0: log of a real */
+                if (t21) {
+                    t12 = 0.0f;
+                    t13 = 0.0f;
+                    t14 = 0.0f;
                 } else {
-                    t21 = ((((t16 > 4.5035996e+15f) || (t18 > 4.5035996e+15f) || (t20 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    const int t22 = (!(t3 && t4 && t5));
+                    const int t23 = (t22 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    /* v = 0, w NaN */
+                    if (t23) {
+                        const int t24 = (!t22);
+                        const float t25 = ((t24) ? (1.0f) : (q_1));
+                        const float t26 = fabsf(t25);
+                        const float t27 = ((t24) ? (0.0f) : (q_2));
+                        const float t28 = fabsf(t27);
+                        const float t29 = ((t24) ? (0.0f) : (q_3));
+                        const float t30 = fabsf(t29);
+                        float t31;
+                        if (((t26 < 2.220446e-16f) && (t28 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (!((t25 == 0.0f) && (t27 == 0.0f) && (t29 == 0.0f))))) {
+                            t31 = 1.2676506e+30f;
+                        } else {
+                            t31 = ((((t26 > 4.5035996e+15f) || (t28 > 4.5035996e+15f) || (t30 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                        }
+                        const float t32 = t25*t31;
+                        const float t33 = t27*t31;
+                        const float t34 = t29*t31;
+                        const float t35 = hypotf(hypotf(t32, t33), t34);
+                        const float t36 = atan2f((t35/t31), q_0);
+                        const float t37 = (t32/t35);
+                        t12 = t37*t36;
+                        const float t38 = (t33/t35);
+                        t13 = t38*t36;
+                        const float t39 = (t34/t35);
+                        t14 = t39*t36;
+                    } else {
+                        t12 = q_0;
+                        t13 = q_0;
+                        t14 = q_0;
+                    }
                 }
-                const float t22 = t15*t21;
-                const float t23 = t17*t21;
-                const float t24 = t19*t21;
-                const float t25 = hypotf(hypotf(t22, t23), t24);
-                const float t26 = atan2f((t25/t21), q_0);
-                const float t27 = (t22/t25);
-                t4 = t27*t26;
-                const float t28 = (t23/t25);
-                t5 = t28*t26;
-                const float t29 = (t24/t25);
-                t6 = t29*t26;
             }
         }
-    }
-    const float t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t31 = t30 + (q_0*q_0);
-    const int t32 = ((t31 > 0.5f) && (t31 < 2.0f));
-    float t33;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t32) {
-        const float t34 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        t33 = (0.5f)*log1pf(t34);
-    } else {
-        t33 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
-    }
-    const float t35 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const float t36 = expf(t35);
-    const float t37 = t4*p_0 + t33*p_1;
-    const float t38 = t5*p_3 - t6*p_2;
-    const float t39 = t37 + t38;
-    const float t40 = t5*p_0 + t33*p_2;
-    const float t41 = t6*p_1 - t4*p_3;
-    const float t42 = t40 + t41;
-    const float t43 = t6*p_0 + t33*p_3;
-    const float t44 = t4*p_2 - t5*p_1;
-    const float t45 = t43 + t44;
-    const float t46 = (t39*t39) + (t42*t42) + (t45*t45);
-    const int t47 = (t46 < 0.1f);
-    float t48, t49;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        const float t50 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
-        t48 = sqrtf(1.0f - t46*(t50*t50));
-        t49 = t50;
-    } else {
-        const float t51 = hypotf(hypotf(t39, t42), t45);
-        t48 = cosf(t51);
-        t49 = (sinf(t51)/t51);
-    }
-    const float t52 = t48*t36;
-    const float t53 = t39*t49;
-    const float t54 = t53*t36;
-    const float t55 = t42*t49;
-    const float t56 = t55*t36;
-    const float t57 = t45*t49;
-    const float t58 = t57*t36;
-    const int t59 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t60 = (!t59);
-    const float t61 = ((t60) ? (1.0f) : (q_0));
-    const float t62 = (q_1/t61);
-    const float t63 = (q_2/t61);
-    const float t64 = (q_3/t61);
-    const int t65 = (!(t60 && (!(t0 && t1 && t2))));
-    const float t66 = ((t65) ? (1.0f) : (q_1));
-    const float t67 = fabsf(t66);
-    const float t68 = ((t65) ? (0.0f) : (q_2));
-    const float t69 = fabsf(t68);
-    const float t70 = ((t65) ? (0.0f) : (q_3));
-    const float t71 = fabsf(t70);
-    float t72;
-    if (((t67 < 2.220446e-16f) && (t69 < 2.220446e-16f) && (t71 < 2.220446e-16f) && (!((t66 == 0.0f) && (t68 == 0.0f) && (t70 == 0.0f))))) {
-        t72 = 1.2676506e+30f;
-    } else {
-        t72 = ((((t67 > 4.5035996e+15f) || (t69 > 4.5035996e+15f) || (t71 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
-    }
-    const float t73 = t66*t72;
-    const float t74 = t68*t72;
-    const float t75 = t70*t72;
-    const float t76 = hypotf(hypotf(t73, t74), t75);
-    float t77, t78, t79, t80, t81, t82, t83;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        t77 = 1.0f;
-        t78 = 0.0f;
-        t79 = 0.0f;
-        const float t84 = 1.0f - t46*(0.16666667f - t46*(0.008333334f - t46*(0.0001984127f - 2.7557319e-06f*t46)));
-        const float t85 = (t84*t84);
-        const float t86 = (1.0f/sqrtf(1.0f - t46*t85));
-        t80 = -0.5f*t85*t86;
-        t81 = -t46*t84*t86;
-        t82 = 0.0f;
-        t83 = 1.0f;
-    } else {
-        t77 = t39;
-        t78 = t42;
-        t79 = t45;
-        t80 = 0.0f;
-        t81 = 0.0f;
-        t82 = 1.0f;
-        t83 = 0.0f;
-    }
-    const float t87 = hypotf(hypotf(t77, t78), t79);
-    const float t98 = (t76*t76);
-    float t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109;
-    if (t59) {
-        const float t110 = (t62*t62) + (t63*t63) + (t64*t64);
-        t99 = 1.0f - t110*(0.33333334f - t110*(0.2f - t110*(0.14285715f - 0.11111111f*t110)));
-        const float t111 = t110*(0.14285715f - 0.11111111f*t110);
-        const float t112 = t110*(0.2f - t111) - t110*(t111 - t110*((0.22222222f)*t110 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t100 = t62*t112;
-        t101 = 0.0f;
-        t102 = t63*t112;
-        t103 = 0.0f;
-        t104 = t64*t112;
-        t105 = 0.0f;
-        t106 = 0.0f;
-        t107 = 0.0f;
-        t108 = 0.0f;
-        t109 = 0.0f;
-    } else {
-        const int t113 = (t0 && t1 && t2 && (q_0 >= 0.0f));
-        t99 = 0.0f;
-        t100 = 0.0f;
-        if (t113) {
-            t101 = 0.0f;
-            t103 = 0.0f;
-            t105 = 0.0f;
-            t106 = 0.0f;
-            t107 = 0.0f;
-            t108 = 0.0f;
-            t109 = 0.0f;
+        const float t40 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const float t41 = t40 + (q_0*q_0);
+        const int t42 = ((t41 > 0.5f) && (t41 < 2.0f));
+        float t43;
+        /* |q| near 1: log1p keeps ln|q| exact */
+        if (t42) {
+            const float t44 = t40 + (q_0 - 1.0f)*(q_0 + 1.0f);
+            t43 = (0.5f)*log1pf(t44);
         } else {
-            t107 = atan2f((t76/t72), q_0);
-            const float t114 = (t73/t76);
-            const float t115 = (t74/t76);
-            const float t116 = (t75/t76);
-            const float t117 = (1.0f/t72/((q_0*q_0) + (t98/t72/t72)));
-            const float t118 = t114*t117;
-            t101 = -t76*t118;
-            const float t119 = t115*t117;
-            t103 = -t76*t119;
-            const float t120 = t116*t117;
-            t105 = -t76*t120;
-            t106 = t118*q_0;
-            t108 = t119*q_0;
-            t109 = t120*q_0;
+            t43 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
         }
+        const float t45 = t43*p_0 - t12*p_1 - t13*p_2 - t14*p_3;
+        const float t46 = expf(t45);
+        const float t47 = t12*p_0 + t43*p_1;
+        const float t48 = t13*p_3 - t14*p_2;
+        const float t49 = t47 + t48;
+        const float t50 = t13*p_0 + t43*p_2;
+        const float t51 = t14*p_1 - t12*p_3;
+        const float t52 = t50 + t51;
+        const float t53 = t14*p_0 + t43*p_3;
+        const float t54 = t12*p_2 - t13*p_1;
+        const float t55 = t53 + t54;
+        const float t56 = (t49*t49) + (t52*t52) + (t55*t55);
+        const int t57 = (t56 < 0.1f);
+        float t58, t59;
+        /* small angle: series, exact at 0 */
+        if (t57) {
+            const float t60 = 1.0f - t56*(0.16666667f - t56*(0.008333334f - t56*(0.0001984127f - 2.7557319e-06f*t56)));
+            t58 = sqrtf(1.0f - t56*(t60*t60));
+            t59 = t60;
+        } else {
+            const float t61 = hypotf(hypotf(t49, t52), t55);
+            t58 = cosf(t61);
+            t59 = (sinf(t61)/t61);
+        }
+        t7 = t58*t46;
+        const float t62 = t49*t59;
+        t8 = t62*t46;
+        const float t63 = t52*t59;
+        t9 = t63*t46;
+        const float t64 = t55*t59;
+        t10 = t64*t46;
+    }
+    const int t65 = (t3 && t4 && t5 && (q_0 < 0.0f));
+    const int t66 = ((q_0 > 0.0f) && (q_0 > 4e+01f*t0) && (q_0 > 4e+01f*t1) && (q_0 > 4e+01f*t2));
+    const int t67 = (!t66);
+    const float t68 = ((t67) ? (1.0f) : (q_0));
+    const float t69 = (q_1/t68);
+    const float t70 = (q_2/t68);
+    const float t71 = (q_3/t68);
+    const float t72 = (t69*t69) + (t70*t70) + (t71*t71);
+    const float t73 = 1.0f - t72*(0.33333334f - t72*(0.2f - t72*(0.14285715f - 0.11111111f*t72)));
+    const int t74 = (t3 && t4 && t5 && (q_0 >= 0.0f));
+    const int t75 = (!(t3 && t4 && t5));
+    const int t76 = (!(t67 && t75));
+    const float t77 = ((t76) ? (1.0f) : (q_1));
+    const float t78 = fabsf(t77);
+    const float t79 = ((t76) ? (0.0f) : (q_2));
+    const float t80 = fabsf(t79);
+    const float t81 = ((t76) ? (0.0f) : (q_3));
+    const float t82 = fabsf(t81);
+    float t83;
+    if (((t78 < 2.220446e-16f) && (t80 < 2.220446e-16f) && (t82 < 2.220446e-16f) && (!((t77 == 0.0f) && (t79 == 0.0f) && (t81 == 0.0f))))) {
+        t83 = 1.2676506e+30f;
+    } else {
+        t83 = ((((t78 > 4.5035996e+15f) || (t80 > 4.5035996e+15f) || (t82 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+    }
+    const float t84 = t77*t83;
+    const float t85 = t79*t83;
+    const float t86 = t81*t83;
+    const float t87 = hypotf(hypotf(t84, t85), t86);
+    const float t88 = atan2f((t87/t83), q_0);
+    const int t89 = (t75 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+    const float t90 = (t84/t87);
+    const float t91 = (t85/t87);
+    const float t92 = (t86/t87);
+    float t93, t94, t95, t96;
+    if (t65) {
+        t93 = 3.1415927f;
+        t94 = 0.0f;
+        t95 = 0.0f;
+        t96 = 0.0f;
+    } else {
+        if (t66) {
+            t93 = t69*t73;
+            t94 = t70*t73;
+            t95 = t71*t73;
+        } else {
+            if (t74) {
+                t93 = 0.0f;
+                t94 = 0.0f;
+                t95 = 0.0f;
+            } else {
+                t93 = ((t89) ? (t90*t88) : (q_0));
+                t94 = ((t89) ? (t91*t88) : (q_0));
+                t95 = ((t89) ? (t92*t88) : (q_0));
+            }
+        }
+        t96 = 1.0f;
+    }
+    const float t97 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t98 = t97 + (q_0*q_0);
+    const int t99 = ((t98 > 0.5f) && (t98 < 2.0f));
+    float t100, t101, t102, t103, t104, t105;
+    if (t99) {
+        const float t106 = t97 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        t100 = (0.5f)*log1pf(t106);
+        t101 = ((0.5f)/(t106 + 1.0f));
         t102 = 0.0f;
+        t103 = 0.0f;
         t104 = 0.0f;
-    }
-    float t127, t128, t129, t130, t131;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t32) {
-        const float t132 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        t127 = ((0.5f)/(t132 + 1.0f));
-        t128 = 0.0f;
-        t129 = 0.0f;
-        t130 = 0.0f;
-        t131 = 0.0f;
+        t105 = 0.0f;
     } else {
+        t100 = logf(hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3)));
+        t101 = 0.0f;
+        const float t107 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
+        t102 = (q_0/t107/t107);
+        t103 = (q_1/t107/t107);
+        t104 = (q_2/t107/t107);
+        t105 = (q_3/t107/t107);
+    }
+    const float t108 = t100*p_0 - t93*p_1 - t94*p_2 - t95*p_3;
+    const float t109 = expf(t108);
+    const float t110 = t93*p_0 + t100*p_1;
+    const float t111 = t94*p_3 - t95*p_2;
+    const float t112 = t110 + t111;
+    const float t113 = t94*p_0 + t100*p_2;
+    const float t114 = t95*p_1 - t93*p_3;
+    const float t115 = t113 + t114;
+    const float t116 = t95*p_0 + t100*p_3;
+    const float t117 = t93*p_2 - t94*p_1;
+    const float t118 = t116 + t117;
+    const float t119 = (t112*t112) + (t115*t115) + (t118*t118);
+    const int t120 = (t119 < 0.1f);
+    const float t121 = 1.0f - t119*(0.16666667f - t119*(0.008333334f - t119*(0.0001984127f - 2.7557319e-06f*t119)));
+    float t122, t123, t124, t125, t126, t127, t128;
+    if (t120) {
+        t122 = 1.0f;
+        t123 = 0.0f;
+        t124 = 0.0f;
+        const float t129 = (t121*t121);
+        const float t130 = (1.0f/sqrtf(1.0f - t119*t129));
+        t125 = -0.5f*t129*t130;
+        t126 = -t119*t121*t130;
         t127 = 0.0f;
-        const float t133 = hypotf(hypotf(q_0, q_1), hypotf(q_2, q_3));
-        t128 = (q_0/t133/t133);
-        t129 = (q_1/t133/t133);
-        t130 = (q_2/t133/t133);
-        t131 = (q_3/t133/t133);
+        t128 = 1.0f;
+    } else {
+        t122 = t112;
+        t123 = t115;
+        t124 = t118;
+        t125 = 0.0f;
+        t126 = 0.0f;
+        t127 = 1.0f;
+        t128 = 0.0f;
     }
-    const int t134 = (!t32);
-    float t135, t136, t137, t138;
-    if (t134) {
+    const float t131 = hypotf(hypotf(t122, t123), t124);
+    float t132, t133, t134, t135;
+    if (t120) {
+        t132 = sqrtf(1.0f - t119*(t121*t121));
+        t133 = t121;
+        t134 = 0.0f;
         t135 = 0.0f;
-        t136 = 0.0f;
-        t137 = 0.0f;
-        t138 = 0.0f;
     } else {
-        t135 = 2.0f*q_0;
-        t136 = 2.0f*q_1;
-        t137 = 2.0f*q_2;
-        t138 = 2.0f*q_3;
+        t132 = cosf(t131);
+        t133 = (sinf(t131)/t131);
+        const float t136 = sinf(t131);
+        t134 = -t136;
+        t135 = (cosf(t131)/t131) + ((-t136)/t131/t131);
     }
-    float t141, t142;
-    /* small angle: series, exact at 0 */
-    if (t47) {
-        t141 = 0.0f;
-        t142 = 0.0f;
+    const float t137 = t132*t109;
+    const float t138 = t112*t133;
+    const float t139 = t138*t109;
+    const float t140 = t115*t133;
+    const float t141 = t140*t109;
+    const float t142 = t118*t133;
+    const float t143 = t142*t109;
+    const float t144 = ((t6) ? (0.0f) : (1.0f));
+    const float t154 = (t87*t87);
+    float t155, t156, t157, t158, t159, t160, t161, t162, t163, t164, t165;
+    if (t66) {
+        t155 = t73;
+        const float t166 = t72*(0.14285715f - 0.11111111f*t72);
+        const float t167 = t72*(0.2f - t166) - t72*(t166 - t72*((0.22222222f)*t72 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t156 = t69*t167;
+        t157 = 0.0f;
+        t158 = t70*t167;
+        t159 = 0.0f;
+        t160 = t71*t167;
+        t161 = 0.0f;
+        t162 = 0.0f;
+        t163 = 0.0f;
+        t164 = 0.0f;
+        t165 = 0.0f;
     } else {
-        const float t143 = sinf(t87);
-        t141 = -t143;
-        t142 = (cosf(t87)/t87) + ((-t143)/t87/t87);
+        t155 = 0.0f;
+        t156 = 0.0f;
+        if (t74) {
+            t157 = 0.0f;
+            t159 = 0.0f;
+            t161 = 0.0f;
+            t162 = 0.0f;
+            t163 = 0.0f;
+            t164 = 0.0f;
+            t165 = 0.0f;
+        } else {
+            if (t89) {
+                const float t168 = (1.0f/t83/((q_0*q_0) + (t154/t83/t83)));
+                const float t169 = t90*t168;
+                t157 = -t87*t169;
+                const float t170 = t91*t168;
+                t159 = -t87*t170;
+                const float t171 = t92*t168;
+                t161 = -t87*t171;
+                t162 = t169*q_0;
+                t163 = t88;
+                t164 = t170*q_0;
+                t165 = t171*q_0;
+            } else {
+                t157 = 1.0f;
+                t159 = 1.0f;
+                t161 = 1.0f;
+                t162 = 0.0f;
+                t163 = 0.0f;
+                t164 = 0.0f;
+                t165 = 0.0f;
+            }
+        }
+        t158 = 0.0f;
+        t160 = 0.0f;
     }
-    const float t144 = 2.0f*t39;
-    const float t145 = 2.0f*t42;
-    const float t146 = 2.0f*t45;
-    const float t157 = (t77/t87);
-    const float t158 = (t78/t87);
-    const float t159 = (t79/t87);
-    const float t164 = t46*(0.0001984127f - 2.7557319e-06f*t46);
-    const float t165 = t46*(0.008333334f - t164) - t46*(t164 - t46*((5.5114638e-06f)*t46 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const int t178 = (!t99);
+    float t179, t180, t181, t182;
+    if (t178) {
+        t179 = 0.0f;
+        t180 = 0.0f;
+        t181 = 0.0f;
+        t182 = 0.0f;
+    } else {
+        t179 = 2.0f*q_0;
+        t180 = 2.0f*q_1;
+        t181 = 2.0f*q_2;
+        t182 = 2.0f*q_3;
+    }
+    const float t185 = 2.0f*t112;
+    const float t186 = 2.0f*t115;
+    const float t187 = 2.0f*t118;
+    const float t198 = (t122/t131);
+    const float t199 = (t123/t131);
+    const float t200 = (t124/t131);
+    const float t205 = t119*(0.0001984127f - 2.7557319e-06f*t119);
+    const float t206 = t119*(0.008333334f - t205) - t119*(t205 - t119*((5.5114638e-06f)*t119 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
     if (d_q != NULL) {
-        const float t88 = ((t3) ? (0.0f) : (1.0f));
-        const float t89 = ((t60) ? (0.0f) : (1.0f));
-        const float t90 = (t89/t61/t61);
-        const float t91 = -t90*q_1;
-        const float t92 = 2.0f*t62;
-        const float t93 = 2.0f*t63;
-        const float t94 = 2.0f*t64;
-        const float t95 = -t90*q_2;
-        const float t96 = -t90*q_3;
-        const float t97 = t91*t92 + t95*t93 + t96*t94;
-        const float t121 = t91*t99 + t97*t100 + t101;
-        const float t122 = t121*t88;
-        const float t123 = t95*t99 + t97*t102 + t103;
-        const float t124 = t123*t88;
-        const float t125 = t96*t99 + t97*t104 + t105;
-        const float t126 = t125*t88;
-        const float t139 = t135*t127 + t128;
-        const float t140 = t139*p_0 - t122*p_1 - t124*p_2 - t126*p_3;
-        const float t147 = t122*p_0 + t139*p_1;
-        const float t148 = t124*p_3 - t126*p_2;
-        const float t149 = t147 + t148;
-        const float t150 = t124*p_0 + t139*p_2;
-        const float t151 = t126*p_1 - t122*p_3;
-        const float t152 = t150 + t151;
-        const float t153 = t126*p_0 + t139*p_3;
-        const float t154 = t122*p_2 - t124*p_1;
-        const float t155 = t153 + t154;
-        const float t156 = t149*t144 + t152*t145 + t155*t146;
-        const float t160 = t149*t82;
-        const float t161 = t152*t82;
-        const float t162 = t155*t82;
-        const float t163 = t160*t157 + t161*t158 + t162*t159;
-        const float t166 = t156*t165;
-        const float t167 = t156*t80 + t163*t141 + t166*t81;
-        const float t168 = t140*t52 + t167*t36;
-        const float t169 = (1.0f/(t61));
-        const float t170 = t169*t92;
-        const float t171 = ((t65) ? (0.0f) : (1.0f));
-        const float t172 = t72*t171;
-        const float t173 = (t172/t76);
-        const float t174 = t73*t173;
-        const float t175 = (t73/t98);
-        const float t176 = t173 - t174*t175;
-        const float t177 = t174*t106 + t176*t107 + t169*t99 + t170*t100;
-        const float t178 = t177*t88;
-        const float t179 = (t74/t98);
-        const float t180 = -t174*t179;
-        const float t181 = t174*t108 + t180*t107 + t170*t102;
-        const float t182 = t181*t88;
-        const float t183 = (t75/t98);
-        const float t184 = -t174*t183;
-        const float t185 = t174*t109 + t184*t107 + t170*t104;
-        const float t186 = t185*t88;
-        const float t187 = t136*t127 + t129;
-        const float t188 = t187*p_0 - t178*p_1 - t182*p_2 - t186*p_3;
-        const float t189 = t178*p_0 + t187*p_1;
-        const float t190 = t182*p_3 - t186*p_2;
-        const float t191 = t189 + t190;
-        const float t192 = t182*p_0 + t187*p_2;
-        const float t193 = t186*p_1 - t178*p_3;
-        const float t194 = t192 + t193;
-        const float t195 = t186*p_0 + t187*p_3;
-        const float t196 = t178*p_2 - t182*p_1;
-        const float t197 = t195 + t196;
-        const float t198 = t191*t144 + t194*t145 + t197*t146;
-        const float t199 = t191*t82;
-        const float t200 = t194*t82;
-        const float t201 = t197*t82;
-        const float t202 = t199*t157 + t200*t158 + t201*t159;
-        const float t203 = t198*t165;
-        const float t204 = t198*t80 + t202*t141 + t203*t81;
-        const float t205 = t188*t52 + t204*t36;
-        const float t206 = t169*t93;
-        const float t207 = ((t74*t172)/t76);
-        const float t208 = -t207*t175;
-        const float t209 = t207*t106 + t208*t107 + t206*t100;
-        const float t210 = t209*t88;
-        const float t211 = (t172/t76) - t207*t179;
-        const float t212 = t207*t108 + t211*t107 + t169*t99 + t206*t102;
-        const float t213 = t212*t88;
-        const float t214 = -t207*t183;
-        const float t215 = t207*t109 + t214*t107 + t206*t104;
-        const float t216 = t215*t88;
-        const float t217 = t137*t127 + t130;
-        const float t218 = t217*p_0 - t210*p_1 - t213*p_2 - t216*p_3;
-        const float t219 = t210*p_0 + t217*p_1;
-        const float t220 = t213*p_3 - t216*p_2;
-        const float t221 = t219 + t220;
-        const float t222 = t213*p_0 + t217*p_2;
-        const float t223 = t216*p_1 - t210*p_3;
-        const float t224 = t222 + t223;
-        const float t225 = t216*p_0 + t217*p_3;
-        const float t226 = t210*p_2 - t213*p_1;
-        const float t227 = t225 + t226;
-        const float t228 = t221*t144 + t224*t145 + t227*t146;
-        const float t229 = t221*t82;
-        const float t230 = t224*t82;
-        const float t231 = t227*t82;
-        const float t232 = t229*t157 + t230*t158 + t231*t159;
-        const float t233 = t228*t165;
-        const float t234 = t228*t80 + t232*t141 + t233*t81;
-        const float t235 = t218*t52 + t234*t36;
-        const float t236 = t169*t94;
-        const float t237 = ((t75*t172)/t76);
-        const float t238 = -t237*t175;
-        const float t239 = t237*t106 + t238*t107 + t236*t100;
-        const float t240 = t239*t88;
-        const float t241 = -t237*t179;
-        const float t242 = t237*t108 + t241*t107 + t236*t102;
-        const float t243 = t242*t88;
-        const float t244 = (t172/t76) - t237*t183;
-        const float t245 = t237*t109 + t244*t107 + t169*t99 + t236*t104;
-        const float t246 = t245*t88;
-        const float t247 = t138*t127 + t131;
-        const float t248 = t247*p_0 - t240*p_1 - t243*p_2 - t246*p_3;
-        const float t249 = t240*p_0 + t247*p_1;
-        const float t250 = t243*p_3 - t246*p_2;
-        const float t251 = t249 + t250;
-        const float t252 = t243*p_0 + t247*p_2;
-        const float t253 = t246*p_1 - t240*p_3;
-        const float t254 = t252 + t253;
-        const float t255 = t246*p_0 + t247*p_3;
-        const float t256 = t240*p_2 - t243*p_1;
-        const float t257 = t255 + t256;
-        const float t258 = t251*t144 + t254*t145 + t257*t146;
-        const float t259 = t251*t82;
-        const float t260 = t254*t82;
-        const float t261 = t257*t82;
-        const float t262 = t259*t157 + t260*t158 + t261*t159;
-        const float t263 = t258*t165;
-        const float t264 = t258*t80 + t262*t141 + t263*t81;
-        const float t265 = t248*t52 + t264*t36;
-        const float t266 = t163*t142 + t166*t83;
-        const float t267 = t39*t266 + t149*t49;
-        const float t268 = t140*t54 + t267*t36;
-        const float t269 = t202*t142 + t203*t83;
-        const float t270 = t39*t269 + t191*t49;
-        const float t271 = t188*t54 + t270*t36;
-        const float t272 = t232*t142 + t233*t83;
-        const float t273 = t39*t272 + t221*t49;
-        const float t274 = t218*t54 + t273*t36;
-        const float t275 = t262*t142 + t263*t83;
-        const float t276 = t39*t275 + t251*t49;
-        const float t277 = t248*t54 + t276*t36;
-        const float t278 = t42*t266 + t152*t49;
-        const float t279 = t140*t56 + t278*t36;
-        const float t280 = t42*t269 + t194*t49;
-        const float t281 = t188*t56 + t280*t36;
-        const float t282 = t42*t272 + t224*t49;
-        const float t283 = t218*t56 + t282*t36;
-        const float t284 = t42*t275 + t254*t49;
-        const float t285 = t248*t56 + t284*t36;
-        const float t286 = t45*t266 + t155*t49;
-        const float t287 = t140*t58 + t286*t36;
-        const float t288 = t45*t269 + t197*t49;
-        const float t289 = t188*t58 + t288*t36;
-        const float t290 = t45*t272 + t227*t49;
-        const float t291 = t218*t58 + t290*t36;
-        const float t292 = t45*t275 + t257*t49;
-        const float t293 = t248*t58 + t292*t36;
-        d_q[0] = t168;
-        d_q[1] = t205;
-        d_q[2] = t235;
-        d_q[3] = t265;
-        d_q[4] = t268;
-        d_q[5] = t271;
-        d_q[6] = t274;
-        d_q[7] = t277;
-        d_q[8] = t279;
-        d_q[9] = t281;
-        d_q[10] = t283;
-        d_q[11] = t285;
-        d_q[12] = t287;
-        d_q[13] = t289;
-        d_q[14] = t291;
-        d_q[15] = t293;
+        const float t145 = ((t67) ? (0.0f) : (1.0f));
+        const float t146 = (t145/t68/t68);
+        const float t147 = -t146*q_1;
+        const float t148 = 2.0f*t69;
+        const float t149 = 2.0f*t70;
+        const float t150 = 2.0f*t71;
+        const float t151 = -t146*q_2;
+        const float t152 = -t146*q_3;
+        const float t153 = t147*t148 + t151*t149 + t152*t150;
+        const float t172 = t147*t155 + t153*t156 + t157;
+        const float t173 = t172*t96;
+        const float t174 = t151*t155 + t153*t158 + t159;
+        const float t175 = t174*t96;
+        const float t176 = t152*t155 + t153*t160 + t161;
+        const float t177 = t176*t96;
+        const float t183 = t179*t101 + t102;
+        const float t184 = t183*p_0 - t173*p_1 - t175*p_2 - t177*p_3;
+        const float t188 = t173*p_0 + t183*p_1;
+        const float t189 = t175*p_3 - t177*p_2;
+        const float t190 = t188 + t189;
+        const float t191 = t175*p_0 + t183*p_2;
+        const float t192 = t177*p_1 - t173*p_3;
+        const float t193 = t191 + t192;
+        const float t194 = t177*p_0 + t183*p_3;
+        const float t195 = t173*p_2 - t175*p_1;
+        const float t196 = t194 + t195;
+        const float t197 = t190*t185 + t193*t186 + t196*t187;
+        const float t201 = t190*t127;
+        const float t202 = t193*t127;
+        const float t203 = t196*t127;
+        const float t204 = t201*t198 + t202*t199 + t203*t200;
+        const float t207 = t197*t206;
+        const float t208 = t197*t125 + t204*t134 + t207*t126;
+        const float t209 = t184*t137 + t208*t109;
+        const float t210 = (1.0f/(t68));
+        const float t211 = t210*t148;
+        const float t212 = ((t76) ? (0.0f) : (1.0f));
+        const float t213 = t83*t212;
+        const float t214 = (t213/t87);
+        const float t215 = t84*t214;
+        const float t216 = (t84/t154);
+        const float t217 = t214 - t215*t216;
+        const float t218 = t215*t162 + t217*t163 + t210*t155 + t211*t156;
+        const float t219 = t218*t96;
+        const float t220 = (t85/t154);
+        const float t221 = -t215*t220;
+        const float t222 = t215*t164 + t221*t163 + t211*t158;
+        const float t223 = t222*t96;
+        const float t224 = (t86/t154);
+        const float t225 = -t215*t224;
+        const float t226 = t215*t165 + t225*t163 + t211*t160;
+        const float t227 = t226*t96;
+        const float t228 = t180*t101 + t103;
+        const float t229 = t228*p_0 - t219*p_1 - t223*p_2 - t227*p_3;
+        const float t230 = t219*p_0 + t228*p_1;
+        const float t231 = t223*p_3 - t227*p_2;
+        const float t232 = t230 + t231;
+        const float t233 = t223*p_0 + t228*p_2;
+        const float t234 = t227*p_1 - t219*p_3;
+        const float t235 = t233 + t234;
+        const float t236 = t227*p_0 + t228*p_3;
+        const float t237 = t219*p_2 - t223*p_1;
+        const float t238 = t236 + t237;
+        const float t239 = t232*t185 + t235*t186 + t238*t187;
+        const float t240 = t232*t127;
+        const float t241 = t235*t127;
+        const float t242 = t238*t127;
+        const float t243 = t240*t198 + t241*t199 + t242*t200;
+        const float t244 = t239*t206;
+        const float t245 = t239*t125 + t243*t134 + t244*t126;
+        const float t246 = t229*t137 + t245*t109;
+        const float t247 = t210*t149;
+        const float t248 = ((t85*t213)/t87);
+        const float t249 = -t248*t216;
+        const float t250 = t248*t162 + t249*t163 + t247*t156;
+        const float t251 = t250*t96;
+        const float t252 = (t213/t87) - t248*t220;
+        const float t253 = t248*t164 + t252*t163 + t210*t155 + t247*t158;
+        const float t254 = t253*t96;
+        const float t255 = -t248*t224;
+        const float t256 = t248*t165 + t255*t163 + t247*t160;
+        const float t257 = t256*t96;
+        const float t258 = t181*t101 + t104;
+        const float t259 = t258*p_0 - t251*p_1 - t254*p_2 - t257*p_3;
+        const float t260 = t251*p_0 + t258*p_1;
+        const float t261 = t254*p_3 - t257*p_2;
+        const float t262 = t260 + t261;
+        const float t263 = t254*p_0 + t258*p_2;
+        const float t264 = t257*p_1 - t251*p_3;
+        const float t265 = t263 + t264;
+        const float t266 = t257*p_0 + t258*p_3;
+        const float t267 = t251*p_2 - t254*p_1;
+        const float t268 = t266 + t267;
+        const float t269 = t262*t185 + t265*t186 + t268*t187;
+        const float t270 = t262*t127;
+        const float t271 = t265*t127;
+        const float t272 = t268*t127;
+        const float t273 = t270*t198 + t271*t199 + t272*t200;
+        const float t274 = t269*t206;
+        const float t275 = t269*t125 + t273*t134 + t274*t126;
+        const float t276 = t259*t137 + t275*t109;
+        const float t277 = t210*t150;
+        const float t278 = ((t86*t213)/t87);
+        const float t279 = -t278*t216;
+        const float t280 = t278*t162 + t279*t163 + t277*t156;
+        const float t281 = t280*t96;
+        const float t282 = -t278*t220;
+        const float t283 = t278*t164 + t282*t163 + t277*t158;
+        const float t284 = t283*t96;
+        const float t285 = (t213/t87) - t278*t224;
+        const float t286 = t278*t165 + t285*t163 + t210*t155 + t277*t160;
+        const float t287 = t286*t96;
+        const float t288 = t182*t101 + t105;
+        const float t289 = t288*p_0 - t281*p_1 - t284*p_2 - t287*p_3;
+        const float t290 = t281*p_0 + t288*p_1;
+        const float t291 = t284*p_3 - t287*p_2;
+        const float t292 = t290 + t291;
+        const float t293 = t284*p_0 + t288*p_2;
+        const float t294 = t287*p_1 - t281*p_3;
+        const float t295 = t293 + t294;
+        const float t296 = t287*p_0 + t288*p_3;
+        const float t297 = t281*p_2 - t284*p_1;
+        const float t298 = t296 + t297;
+        const float t299 = t292*t185 + t295*t186 + t298*t187;
+        const float t300 = t292*t127;
+        const float t301 = t295*t127;
+        const float t302 = t298*t127;
+        const float t303 = t300*t198 + t301*t199 + t302*t200;
+        const float t304 = t299*t206;
+        const float t305 = t299*t125 + t303*t134 + t304*t126;
+        const float t306 = t289*t137 + t305*t109;
+        const float t307 = t204*t135 + t207*t128;
+        const float t308 = t190*t133 + t112*t307;
+        const float t309 = t184*t139 + t308*t109;
+        const float t310 = t243*t135 + t244*t128;
+        const float t311 = t232*t133 + t112*t310;
+        const float t312 = t229*t139 + t311*t109;
+        const float t313 = t273*t135 + t274*t128;
+        const float t314 = t262*t133 + t112*t313;
+        const float t315 = t259*t139 + t314*t109;
+        const float t316 = t303*t135 + t304*t128;
+        const float t317 = t292*t133 + t112*t316;
+        const float t318 = t289*t139 + t317*t109;
+        const float t319 = t193*t133 + t115*t307;
+        const float t320 = t184*t141 + t319*t109;
+        const float t321 = t235*t133 + t115*t310;
+        const float t322 = t229*t141 + t321*t109;
+        const float t323 = t265*t133 + t115*t313;
+        const float t324 = t259*t141 + t323*t109;
+        const float t325 = t295*t133 + t115*t316;
+        const float t326 = t289*t141 + t325*t109;
+        const float t327 = t196*t133 + t118*t307;
+        const float t328 = t184*t143 + t327*t109;
+        const float t329 = t238*t133 + t118*t310;
+        const float t330 = t229*t143 + t329*t109;
+        const float t331 = t268*t133 + t118*t313;
+        const float t332 = t259*t143 + t331*t109;
+        const float t333 = t298*t133 + t118*t316;
+        const float t334 = t289*t143 + t333*t109;
+        d_q[0] = t209*t144;
+        d_q[1] = t246*t144;
+        d_q[2] = t276*t144;
+        d_q[3] = t306*t144;
+        d_q[4] = t309*t144;
+        d_q[5] = t312*t144;
+        d_q[6] = t315*t144;
+        d_q[7] = t318*t144;
+        d_q[8] = t320*t144;
+        d_q[9] = t322*t144;
+        d_q[10] = t324*t144;
+        d_q[11] = t326*t144;
+        d_q[12] = t328*t144;
+        d_q[13] = t330*t144;
+        d_q[14] = t332*t144;
+        d_q[15] = t334*t144;
     }
     if (d_p != NULL) {
-        const float t294 = t4*t144 + t5*t145 + t6*t146;
-        const float t295 = t4*t82;
-        const float t296 = t5*t82;
-        const float t297 = t6*t82;
-        const float t298 = t295*t157 + t296*t158 + t297*t159;
-        const float t299 = t294*t165;
-        const float t300 = t294*t80 + t298*t141 + t299*t81;
-        const float t301 = t33*t52 + t300*t36;
-        const float t302 = -t4;
-        const float t303 = -t5;
-        const float t304 = t6*t145 + t33*t144 + t303*t146;
-        const float t305 = t33*t82;
-        const float t306 = t303*t82;
-        const float t307 = t306*t159 + t305*t157 + t297*t158;
-        const float t308 = t304*t165;
-        const float t309 = t304*t80 + t307*t141 + t308*t81;
-        const float t310 = t302*t52 + t309*t36;
-        const float t311 = -t6;
-        const float t312 = t4*t146 + t33*t145 + t311*t144;
-        const float t313 = t311*t82;
-        const float t314 = t313*t157 + t295*t159 + t305*t158;
-        const float t315 = t312*t165;
-        const float t316 = t312*t80 + t314*t141 + t315*t81;
-        const float t317 = t303*t52 + t316*t36;
-        const float t318 = t5*t144 + t33*t146 + t302*t145;
-        const float t319 = t302*t82;
-        const float t320 = t319*t158 + t305*t159 + t296*t157;
-        const float t321 = t318*t165;
-        const float t322 = t318*t80 + t320*t141 + t321*t81;
-        const float t323 = t311*t52 + t322*t36;
-        const float t324 = t4*t49;
-        const float t325 = t298*t142 + t299*t83;
-        const float t326 = t39*t325 + t324;
-        const float t327 = t33*t54 + t326*t36;
-        const float t328 = t33*t49;
-        const float t329 = t307*t142 + t308*t83;
-        const float t330 = t39*t329 + t328;
-        const float t331 = t302*t54 + t330*t36;
-        const float t332 = t314*t142 + t315*t83;
-        const float t333 = t311*t49 + t39*t332;
-        const float t334 = t303*t54 + t333*t36;
-        const float t335 = t5*t49;
-        const float t336 = t320*t142 + t321*t83;
-        const float t337 = t39*t336 + t335;
-        const float t338 = t311*t54 + t337*t36;
-        const float t339 = t42*t325 + t335;
-        const float t340 = t33*t56 + t339*t36;
-        const float t341 = t6*t49;
-        const float t342 = t42*t329 + t341;
-        const float t343 = t302*t56 + t342*t36;
-        const float t344 = t42*t332 + t328;
-        const float t345 = t303*t56 + t344*t36;
-        const float t346 = t302*t49 + t42*t336;
-        const float t347 = t311*t56 + t346*t36;
-        const float t348 = t45*t325 + t341;
-        const float t349 = t33*t58 + t348*t36;
-        const float t350 = t303*t49 + t45*t329;
-        const float t351 = t302*t58 + t350*t36;
-        const float t352 = t45*t332 + t324;
-        const float t353 = t303*t58 + t352*t36;
-        const float t354 = t45*t336 + t328;
-        const float t355 = t311*t58 + t354*t36;
-        d_p[0] = t301;
-        d_p[1] = t310;
-        d_p[2] = t317;
-        d_p[3] = t323;
-        d_p[4] = t327;
-        d_p[5] = t331;
-        d_p[6] = t334;
-        d_p[7] = t338;
-        d_p[8] = t340;
-        d_p[9] = t343;
-        d_p[10] = t345;
-        d_p[11] = t347;
-        d_p[12] = t349;
-        d_p[13] = t351;
-        d_p[14] = t353;
-        d_p[15] = t355;
+        const float t335 = t93*t185 + t94*t186 + t95*t187;
+        const float t336 = t93*t127;
+        const float t337 = t94*t127;
+        const float t338 = t95*t127;
+        const float t339 = t336*t198 + t337*t199 + t338*t200;
+        const float t340 = t335*t206;
+        const float t341 = t335*t125 + t339*t134 + t340*t126;
+        const float t342 = t100*t137 + t341*t109;
+        const float t343 = -t93;
+        const float t344 = -t94;
+        const float t345 = t95*t186 + t100*t185 + t344*t187;
+        const float t346 = t100*t127;
+        const float t347 = t344*t127;
+        const float t348 = t347*t200 + t346*t198 + t338*t199;
+        const float t349 = t345*t206;
+        const float t350 = t345*t125 + t348*t134 + t349*t126;
+        const float t351 = t343*t137 + t350*t109;
+        const float t352 = -t95;
+        const float t353 = t93*t187 + t100*t186 + t352*t185;
+        const float t354 = t352*t127;
+        const float t355 = t354*t198 + t336*t200 + t346*t199;
+        const float t356 = t353*t206;
+        const float t357 = t353*t125 + t355*t134 + t356*t126;
+        const float t358 = t344*t137 + t357*t109;
+        const float t359 = t94*t185 + t100*t187 + t343*t186;
+        const float t360 = t343*t127;
+        const float t361 = t360*t199 + t346*t200 + t337*t198;
+        const float t362 = t359*t206;
+        const float t363 = t359*t125 + t361*t134 + t362*t126;
+        const float t364 = t352*t137 + t363*t109;
+        const float t365 = t93*t133;
+        const float t366 = t339*t135 + t340*t128;
+        const float t367 = t112*t366 + t365;
+        const float t368 = t100*t139 + t367*t109;
+        const float t369 = t100*t133;
+        const float t370 = t348*t135 + t349*t128;
+        const float t371 = t112*t370 + t369;
+        const float t372 = t343*t139 + t371*t109;
+        const float t373 = t355*t135 + t356*t128;
+        const float t374 = t352*t133 + t112*t373;
+        const float t375 = t344*t139 + t374*t109;
+        const float t376 = t94*t133;
+        const float t377 = t361*t135 + t362*t128;
+        const float t378 = t112*t377 + t376;
+        const float t379 = t352*t139 + t378*t109;
+        const float t380 = t115*t366 + t376;
+        const float t381 = t100*t141 + t380*t109;
+        const float t382 = t95*t133;
+        const float t383 = t115*t370 + t382;
+        const float t384 = t343*t141 + t383*t109;
+        const float t385 = t115*t373 + t369;
+        const float t386 = t344*t141 + t385*t109;
+        const float t387 = t343*t133 + t115*t377;
+        const float t388 = t352*t141 + t387*t109;
+        const float t389 = t118*t366 + t382;
+        const float t390 = t100*t143 + t389*t109;
+        const float t391 = t344*t133 + t118*t370;
+        const float t392 = t343*t143 + t391*t109;
+        const float t393 = t118*t373 + t365;
+        const float t394 = t344*t143 + t393*t109;
+        const float t395 = t118*t377 + t369;
+        const float t396 = t352*t143 + t395*t109;
+        d_p[0] = t342*t144;
+        d_p[1] = t351*t144;
+        d_p[2] = t358*t144;
+        d_p[3] = t364*t144;
+        d_p[4] = t368*t144;
+        d_p[5] = t372*t144;
+        d_p[6] = t375*t144;
+        d_p[7] = t379*t144;
+        d_p[8] = t381*t144;
+        d_p[9] = t384*t144;
+        d_p[10] = t386*t144;
+        d_p[11] = t388*t144;
+        d_p[12] = t390*t144;
+        d_p[13] = t392*t144;
+        d_p[14] = t394*t144;
+        d_p[15] = t396*t144;
     }
-    out[0] = t52;
-    out[1] = t54;
-    out[2] = t56;
-    out[3] = t58;
+    out[0] = t7;
+    out[1] = t8;
+    out[2] = t9;
+    out[3] = t10;
 }
 
 /* spec entry: slerp, full range (values and optional Jacobians); 1680 operations */
@@ -6798,7 +6936,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
     *out = t52;
 }
 
-/* spec entry: to_axis_angle, full range (values and optional Jacobians); 115 operations */
+/* spec entry: to_axis_angle, full range (values and optional Jacobians); 146 operations */
 static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angle, float *d_q)
 {
     const float q_0 = q[0];
@@ -6807,143 +6945,159 @@ static void qsf__to_axis_angle_full(const float q[4], float axis[3], float *angl
     const float q_3 = q[3];
     if (d_q == NULL) {
         const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-        const float t1 = t0*q_1;
-        const int t2 = (t1 == 0.0f);
-        const float t3 = t0*q_2;
-        const int t4 = (t3 == 0.0f);
-        const float t5 = t0*q_3;
-        const int t6 = (t5 == 0.0f);
-        const int t7 = (t2 && t4 && t6);
-        float t8, t9, t10, t11;
+        const float t1 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t0) : (q_0));
+        const float t2 = t1*q_1;
+        const int t3 = (t2 == 0.0f);
+        const float t4 = t1*q_2;
+        const int t5 = (t4 == 0.0f);
+        const float t6 = t1*q_3;
+        const int t7 = (t6 == 0.0f);
+        const int t8 = (t3 && t5 && t7);
+        float t9, t10, t11, t12;
         /* angle 0: axis x by convention */
-        if (t7) {
-            t8 = 1.0f;
-            t9 = 0.0f;
+        if (t8) {
+            t9 = 1.0f;
             t10 = 0.0f;
             t11 = 0.0f;
+            t12 = 0.0f;
         } else {
-            const float t12 = fabsf(t1);
-            const float t13 = fabsf(t3);
-            const float t14 = fabsf(t5);
-            float t15;
-            if (((t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (!((t1 == 0.0f) && (t3 == 0.0f) && (t5 == 0.0f))))) {
-                t15 = 1.2676506e+30f;
+            const float t13 = fabsf(t2);
+            const float t14 = fabsf(t4);
+            const float t15 = fabsf(t6);
+            float t16;
+            if (((t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (!((t2 == 0.0f) && (t4 == 0.0f) && (t6 == 0.0f))))) {
+                t16 = 1.2676506e+30f;
             } else {
-                t15 = ((((t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t16 = ((((t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t16 = t1*t15;
-            const float t17 = t3*t15;
-            const float t18 = t5*t15;
-            const float t19 = hypotf(hypotf(t16, t17), t18);
-            t8 = (t16/t19);
-            t9 = (t17/t19);
-            t10 = (t18/t19);
-            const float t20 = fabsf(q_0);
-            float t21;
-            if (((t20 < 2.220446e-16f) && (t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (!(t2 && t4 && t6 && (q_0 == 0.0f))))) {
-                t21 = 1.2676506e+30f;
+            const float t17 = t2*t16;
+            const float t18 = t4*t16;
+            const float t19 = t6*t16;
+            const float t20 = hypotf(hypotf(t17, t18), t19);
+            t9 = (t17/t20);
+            t10 = (t18/t20);
+            t11 = (t19/t20);
+            const float t21 = fabsf(q_0);
+            float t22;
+            if (((t21 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q_0 == 0.0f))))) {
+                t22 = 1.2676506e+30f;
             } else {
-                t21 = ((((t20 > 4.5035996e+15f) || (t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t22 = ((((t21 > 4.5035996e+15f) || (t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t22 = (t21/t15);
-            t11 = 2.0f*atan2f(t19*t22, t21*t0*q_0);
+            const float t23 = (t22/t16);
+            t12 = 2.0f*atan2f(t20*t23, t22*t0*q_0);
         }
-        axis[0] = t8;
-        axis[1] = t9;
-        axis[2] = t10;
-        *angle = t11;
+        axis[0] = t9;
+        axis[1] = t10;
+        axis[2] = t11;
+        *angle = t12;
         return;
     }
     const float t0 = (((q_0 < 0.0f)) ? (-1.0f) : (1.0f));
-    const float t1 = t0*q_1;
-    const int t2 = (t1 == 0.0f);
-    const float t3 = t0*q_2;
-    const int t4 = (t3 == 0.0f);
-    const float t5 = t0*q_3;
-    const int t6 = (t5 == 0.0f);
-    const int t7 = (t2 && t4 && t6);
-    const float t23 = ((t7) ? (1.0f) : (t1));
-    const float t12 = fabsf(t23);
-    const float t24 = ((t7) ? (0.0f) : (t3));
+    const float t1 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t0) : (q_0));
+    const float t2 = t1*q_1;
+    const int t3 = (t2 == 0.0f);
+    const float t4 = t1*q_2;
+    const int t5 = (t4 == 0.0f);
+    const float t6 = t1*q_3;
+    const int t7 = (t6 == 0.0f);
+    const int t8 = (t3 && t5 && t7);
+    const float t24 = ((t8) ? (1.0f) : (t2));
     const float t13 = fabsf(t24);
-    const float t25 = ((t7) ? (0.0f) : (t5));
+    const float t25 = ((t8) ? (0.0f) : (t4));
     const float t14 = fabsf(t25);
-    float t15;
-    if (((t12 < 2.220446e-16f) && (t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (!((t23 == 0.0f) && (t24 == 0.0f) && (t25 == 0.0f))))) {
-        t15 = 1.2676506e+30f;
+    const float t26 = ((t8) ? (0.0f) : (t6));
+    const float t15 = fabsf(t26);
+    float t16;
+    if (((t13 < 2.220446e-16f) && (t14 < 2.220446e-16f) && (t15 < 2.220446e-16f) && (!((t24 == 0.0f) && (t25 == 0.0f) && (t26 == 0.0f))))) {
+        t16 = 1.2676506e+30f;
     } else {
-        t15 = ((((t12 > 4.5035996e+15f) || (t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t16 = ((((t13 > 4.5035996e+15f) || (t14 > 4.5035996e+15f) || (t15 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t16 = t23*t15;
-    const float t17 = t24*t15;
-    const float t18 = t25*t15;
-    const float t19 = hypotf(hypotf(t16, t17), t18);
-    float t8, t9, t10, t11, t26, t27, t28, t29, t30, t31;
+    const float t17 = t24*t16;
+    const float t18 = t25*t16;
+    const float t19 = t26*t16;
+    const float t20 = hypotf(hypotf(t17, t18), t19);
+    float t9, t10, t11, t12, t27, t28, t29, t30, t31, t32;
     /* angle 0: axis x by convention */
-    if (t7) {
-        t8 = 1.0f;
-        t9 = 0.0f;
+    if (t8) {
+        t9 = 1.0f;
         t10 = 0.0f;
         t11 = 0.0f;
-        t26 = 0.0f;
+        t12 = 0.0f;
         t27 = 0.0f;
         t28 = 0.0f;
         t29 = 0.0f;
         t30 = 0.0f;
         t31 = 0.0f;
+        t32 = 0.0f;
     } else {
-        t8 = (t16/t19);
-        t9 = (t17/t19);
-        t10 = (t18/t19);
-        const float t32 = fabsf(t1);
-        const float t33 = fabsf(t3);
-        const float t34 = fabsf(t5);
-        const float t20 = fabsf(q_0);
-        float t21;
-        if (((t34 < 2.220446e-16f) && (t20 < 2.220446e-16f) && (t32 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!(t2 && t4 && t6 && (q_0 == 0.0f))))) {
-            t21 = 1.2676506e+30f;
+        t9 = (t17/t20);
+        t10 = (t18/t20);
+        t11 = (t19/t20);
+        const float t33 = fabsf(t2);
+        const float t34 = fabsf(t4);
+        const float t35 = fabsf(t6);
+        const float t21 = fabsf(q_0);
+        float t22;
+        if (((t34 < 2.220446e-16f) && (t35 < 2.220446e-16f) && (t21 < 2.220446e-16f) && (t33 < 2.220446e-16f) && (!(t3 && t5 && t7 && (q_0 == 0.0f))))) {
+            t22 = 1.2676506e+30f;
         } else {
-            t21 = ((((t34 > 4.5035996e+15f) || (t20 > 4.5035996e+15f) || (t32 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+            t22 = ((((t34 > 4.5035996e+15f) || (t35 > 4.5035996e+15f) || (t21 > 4.5035996e+15f) || (t33 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
-        const float t22 = (t21/t15);
-        t11 = 2.0f*atan2f(t19*t22, t21*t0*q_0);
-        const float t35 = (t19*t19);
-        t26 = ((-t16)/t35);
-        t27 = (1.0f/(t19));
-        t28 = ((-t17)/t35);
-        t29 = ((-t18)/t35);
-        const float t36 = ((2.0f*t21*t22*t0)/((t21*t21)*(q_0*q_0) + (t22*t22)*t35));
-        t30 = -t19*t36;
-        t31 = t36*q_0;
+        const float t23 = (t22/t16);
+        t12 = 2.0f*atan2f(t20*t23, t22*t0*q_0);
+        const float t36 = (t20*t20);
+        t27 = ((-t17)/t36);
+        t28 = (1.0f/(t20));
+        t29 = ((-t18)/t36);
+        t30 = ((-t19)/t36);
+        const float t37 = ((2.0f*t22*t23*t0)/((t22*t22)*(q_0*q_0) + (t23*t23)*t36));
+        t31 = t37*q_0;
+        t32 = -t20*t37;
     }
-    const float t37 = ((t7) ? (0.0f) : (1.0f));
-    const float t38 = t0*t37;
-    const float t39 = t38*t15;
-    const float t40 = ((t16*t39)/t19);
-    const float t41 = t38*t15;
-    const float t42 = ((t17*t41)/t19);
-    const float t43 = t38*t15;
-    const float t44 = ((t18*t43)/t19);
-    d_q[0] = 0.0f;
-    d_q[1] = t40*t26 + t39*t27;
-    d_q[2] = t42*t26;
-    d_q[3] = t44*t26;
-    d_q[4] = 0.0f;
-    d_q[5] = t40*t28;
-    d_q[6] = t42*t28 + t41*t27;
-    d_q[7] = t44*t28;
-    d_q[8] = 0.0f;
-    d_q[9] = t40*t29;
-    d_q[10] = t42*t29;
-    d_q[11] = t44*t29 + t43*t27;
-    d_q[12] = t30;
-    d_q[13] = t40*t31;
-    d_q[14] = t42*t31;
-    d_q[15] = t44*t31;
-    axis[0] = t8;
-    axis[1] = t9;
-    axis[2] = t10;
-    *angle = t11;
+    const float t38 = ((t8) ? (0.0f) : (1.0f));
+    const float t39 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (0.0f) : (1.0f));
+    const float t40 = t39*q_1;
+    const float t41 = t40*t38;
+    const float t42 = t41*t16;
+    const float t43 = (t17/t20);
+    const float t44 = (t18/t20);
+    const float t45 = (t19/t20);
+    const float t46 = t39*q_2;
+    const float t47 = t46*t38;
+    const float t48 = t47*t16;
+    const float t49 = t39*q_3;
+    const float t50 = t49*t38;
+    const float t51 = t50*t16;
+    const float t52 = t42*t43 + t48*t44 + t51*t45;
+    const float t53 = t1*t38;
+    const float t54 = t53*t16;
+    const float t55 = t54*t43;
+    const float t56 = t53*t16;
+    const float t57 = t56*t44;
+    const float t58 = t53*t16;
+    const float t59 = t58*t45;
+    d_q[0] = t52*t27 + t42*t28;
+    d_q[1] = t55*t27 + t54*t28;
+    d_q[2] = t57*t27;
+    d_q[3] = t59*t27;
+    d_q[4] = t52*t29 + t48*t28;
+    d_q[5] = t55*t29;
+    d_q[6] = t57*t29 + t56*t28;
+    d_q[7] = t59*t29;
+    d_q[8] = t52*t30 + t51*t28;
+    d_q[9] = t55*t30;
+    d_q[10] = t57*t30;
+    d_q[11] = t59*t30 + t58*t28;
+    d_q[12] = t52*t31 + t32;
+    d_q[13] = t55*t31;
+    d_q[14] = t57*t31;
+    d_q[15] = t59*t31;
+    axis[0] = t9;
+    axis[1] = t10;
+    axis[2] = t11;
+    *angle = t12;
 }
 
 /* spec entry: from_rotvec, full range (values and optional Jacobians); 117 operations */
@@ -7066,7 +7220,7 @@ static void qsf__from_rotvec_full(const float r[3], float out[4], float *d_r)
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec, full range (values and optional Jacobians); 259 operations */
+/* spec entry: to_rotvec, full range (values and optional Jacobians); 263 operations */
 static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -7101,30 +7255,39 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
                 t7 = 0.0f;
                 t8 = 0.0f;
             } else {
-                const int t18 = (t14 && t15 && t16);
-                const float t19 = ((t18) ? (0.0f) : (t3));
-                const float t20 = fabsf(t19);
-                const float t21 = ((t18) ? (0.0f) : (t4));
-                const float t22 = fabsf(t21);
-                const float t23 = ((t18) ? (1.0f) : (t2));
-                const float t24 = fabsf(t23);
-                float t25;
-                if (((t24 < 2.220446e-16f) && (t20 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t19 == 0.0f) && (t21 == 0.0f) && (t23 == 0.0f))))) {
-                    t25 = 1.2676506e+30f;
+                const int t18 = (!(t14 && t15 && t16));
+                const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t19) {
+                    const int t20 = (!t18);
+                    const float t21 = ((t20) ? (0.0f) : (t3));
+                    const float t22 = fabsf(t21);
+                    const float t23 = ((t20) ? (0.0f) : (t4));
+                    const float t24 = fabsf(t23);
+                    const float t25 = ((t20) ? (1.0f) : (t2));
+                    const float t26 = fabsf(t25);
+                    float t27;
+                    if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+                        t27 = 1.2676506e+30f;
+                    } else {
+                        t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    }
+                    const float t28 = t27*t25;
+                    const float t29 = t21*t27;
+                    const float t30 = t23*t27;
+                    const float t31 = hypotf(hypotf(t28, t29), t30);
+                    const float t32 = atan2f((t31/t27), t1);
+                    const float t33 = (t28/t31);
+                    t6 = t33*t32;
+                    const float t34 = (t29/t31);
+                    t7 = t34*t32;
+                    const float t35 = (t30/t31);
+                    t8 = t35*t32;
                 } else {
-                    t25 = ((((t24 > 4.5035996e+15f) || (t20 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const float t26 = t25*t23;
-                const float t27 = t19*t25;
-                const float t28 = t21*t25;
-                const float t29 = hypotf(hypotf(t26, t27), t28);
-                const float t30 = atan2f((t29/t25), t1);
-                const float t31 = (t26/t29);
-                t6 = t31*t30;
-                const float t32 = (t27/t29);
-                t7 = t32*t30;
-                const float t33 = (t28/t29);
-                t8 = t33*t30;
             }
         }
         out[0] = 2.0f*t6;
@@ -7138,61 +7301,62 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
     const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
-    const int t34 = (!t5);
-    const float t35 = ((t34) ? (1.0f) : (t1));
-    const float t9 = (t2/t35);
-    const float t10 = (t3/t35);
-    const float t11 = (t4/t35);
+    const int t36 = (!t5);
+    const float t37 = ((t36) ? (1.0f) : (t1));
+    const float t9 = (t2/t37);
+    const float t10 = (t3/t37);
+    const float t11 = (t4/t37);
     const int t14 = (t2 == 0.0f);
     const int t15 = (t3 == 0.0f);
     const int t16 = (t4 == 0.0f);
-    const int t18 = (!(t34 && (!(t14 && t15 && t16))));
-    const float t19 = ((t18) ? (0.0f) : (t3));
-    const float t20 = fabsf(t19);
-    const float t21 = ((t18) ? (0.0f) : (t4));
+    const int t18 = (!(t14 && t15 && t16));
+    const int t20 = (!(t36 && t18));
+    const float t21 = ((t20) ? (0.0f) : (t3));
     const float t22 = fabsf(t21);
-    const float t23 = ((t18) ? (1.0f) : (t2));
+    const float t23 = ((t20) ? (0.0f) : (t4));
     const float t24 = fabsf(t23);
-    float t25;
-    if (((t24 < 2.220446e-16f) && (t20 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t19 == 0.0f) && (t21 == 0.0f) && (t23 == 0.0f))))) {
-        t25 = 1.2676506e+30f;
+    const float t25 = ((t20) ? (1.0f) : (t2));
+    const float t26 = fabsf(t25);
+    float t27;
+    if (((t24 < 2.220446e-16f) && (t26 < 2.220446e-16f) && (t22 < 2.220446e-16f) && (!((t21 == 0.0f) && (t23 == 0.0f) && (t25 == 0.0f))))) {
+        t27 = 1.2676506e+30f;
     } else {
-        t25 = ((((t24 > 4.5035996e+15f) || (t20 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t27 = ((((t24 > 4.5035996e+15f) || (t26 > 4.5035996e+15f) || (t22 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t26 = t25*t23;
-    const float t27 = t19*t25;
-    const float t28 = t21*t25;
-    const float t29 = hypotf(hypotf(t26, t27), t28);
-    const float t36 = ((t34) ? (0.0f) : (t0));
-    const float t37 = (t36/t35/t35);
-    const float t38 = -t2*t37;
-    const float t39 = 2.0f*t9;
-    const float t40 = 2.0f*t10;
-    const float t41 = 2.0f*t11;
-    const float t42 = -t3*t37;
-    const float t43 = -t4*t37;
-    const float t44 = t38*t39 + t42*t40 + t43*t41;
-    const float t45 = (t29*t29);
-    float t6, t7, t8, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56;
+    const float t28 = t27*t25;
+    const float t29 = t21*t27;
+    const float t30 = t23*t27;
+    const float t31 = hypotf(hypotf(t28, t29), t30);
+    const float t38 = ((t36) ? (0.0f) : (t0));
+    const float t39 = (t38/t37/t37);
+    const float t40 = -t2*t39;
+    const float t41 = 2.0f*t9;
+    const float t42 = 2.0f*t10;
+    const float t43 = 2.0f*t11;
+    const float t44 = -t3*t39;
+    const float t45 = -t4*t39;
+    const float t46 = t40*t41 + t44*t42 + t45*t43;
+    const float t47 = (t31*t31);
+    float t6, t7, t8, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58;
     if (t5) {
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t46 = t13;
-        const float t57 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t58 = t12*(0.2f - t57) - t12*(t57 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t47 = t9*t58;
-        t48 = 0.0f;
-        t49 = 0.0f;
+        t48 = t13;
+        const float t59 = t12*(0.14285715f - 0.11111111f*t12);
+        const float t60 = t12*(0.2f - t59) - t12*(t59 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t49 = t9*t60;
         t50 = 0.0f;
-        t51 = t10*t58;
+        t51 = 0.0f;
         t52 = 0.0f;
-        t53 = 0.0f;
-        t54 = t11*t58;
+        t53 = t10*t60;
+        t54 = 0.0f;
         t55 = 0.0f;
-        t56 = 0.0f;
+        t56 = t11*t60;
+        t57 = 0.0f;
+        t58 = 0.0f;
     } else {
         const int t17 = (t14 && t15 && t16 && (t1 >= 0.0f));
         /* v = 0: log of a real */
@@ -7200,90 +7364,105 @@ static void qsf__to_rotvec_full(const float q[4], float out[3], float *d_q)
             t6 = 0.0f;
             t7 = 0.0f;
             t8 = 0.0f;
-            t48 = 0.0f;
-            t49 = 0.0f;
             t50 = 0.0f;
+            t51 = 0.0f;
             t52 = 0.0f;
-            t53 = 0.0f;
+            t54 = 0.0f;
             t55 = 0.0f;
-            t56 = 0.0f;
+            t57 = 0.0f;
+            t58 = 0.0f;
         } else {
-            const float t30 = atan2f((t29/t25), t1);
-            const float t31 = (t26/t29);
-            t6 = t31*t30;
-            const float t32 = (t27/t29);
-            t7 = t32*t30;
-            const float t33 = (t28/t29);
-            t8 = t33*t30;
-            const float t59 = (t0/t25/((t0*t0)*(q_0*q_0) + (t45/t25/t25)));
-            const float t60 = t31*t59;
-            t48 = -t29*t60;
-            t49 = t60*q_0;
-            t50 = t30;
-            const float t61 = t32*t59;
-            t52 = -t29*t61;
-            t53 = t61*q_0;
-            const float t62 = t33*t59;
-            t55 = -t29*t62;
-            t56 = t62*q_0;
+            const int t19 = (t18 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t19) {
+                const float t32 = atan2f((t31/t27), t1);
+                const float t33 = (t28/t31);
+                t6 = t33*t32;
+                const float t34 = (t29/t31);
+                t7 = t34*t32;
+                const float t35 = (t30/t31);
+                t8 = t35*t32;
+                const float t61 = (t0/t27/((t0*t0)*(q_0*q_0) + (t47/t27/t27)));
+                const float t62 = t33*t61;
+                t50 = -t31*t62;
+                t51 = t62*q_0;
+                t52 = t32;
+                const float t63 = t34*t61;
+                t54 = -t31*t63;
+                t55 = t63*q_0;
+                const float t64 = t35*t61;
+                t57 = -t31*t64;
+                t58 = t64*q_0;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t50 = t0;
+                t51 = 0.0f;
+                t52 = 0.0f;
+                t54 = t0;
+                t55 = 0.0f;
+                t57 = t0;
+                t58 = 0.0f;
+            }
         }
-        t46 = 0.0f;
-        t47 = 0.0f;
-        t51 = 0.0f;
-        t54 = 0.0f;
+        t48 = 0.0f;
+        t49 = 0.0f;
+        t53 = 0.0f;
+        t56 = 0.0f;
     }
-    const float t63 = t38*t46 + t44*t47 + t48;
-    const float t64 = (t0/t35);
-    const float t65 = t64*t39;
-    const float t66 = ((t18) ? (0.0f) : (1.0f));
-    const float t67 = t0*t66;
-    const float t68 = t25*t67;
-    const float t69 = ((t26*t68)/t29);
-    const float t70 = (t26/t45);
-    const float t71 = (t68/t29) - t69*t70;
-    const float t72 = t69*t49 + t71*t50 + t65*t47 + t64*t46;
-    const float t73 = t64*t40;
-    const float t74 = ((t68*t27)/t29);
-    const float t75 = -t74*t70;
-    const float t76 = t74*t49 + t75*t50 + t73*t47;
-    const float t77 = t64*t41;
-    const float t78 = ((t68*t28)/t29);
-    const float t79 = -t78*t70;
-    const float t80 = t78*t49 + t79*t50 + t77*t47;
-    const float t81 = t42*t46 + t44*t51 + t52;
-    const float t82 = (t27/t45);
-    const float t83 = -t69*t82;
-    const float t84 = t69*t53 + t83*t50 + t65*t51;
-    const float t85 = (t68/t29) - t74*t82;
-    const float t86 = t74*t53 + t85*t50 + t73*t51 + t64*t46;
-    const float t87 = -t78*t82;
-    const float t88 = t78*t53 + t87*t50 + t77*t51;
-    const float t89 = t43*t46 + t44*t54 + t55;
-    const float t90 = (t28/t45);
-    const float t91 = -t69*t90;
-    const float t92 = t69*t56 + t91*t50 + t65*t54;
-    const float t93 = -t74*t90;
-    const float t94 = t74*t56 + t93*t50 + t73*t54;
-    const float t95 = (t68/t29) - t78*t90;
-    const float t96 = t78*t56 + t95*t50 + t77*t54 + t64*t46;
-    d_q[0] = 2.0f*t63;
-    d_q[1] = 2.0f*t72;
-    d_q[2] = 2.0f*t76;
-    d_q[3] = 2.0f*t80;
-    d_q[4] = 2.0f*t81;
-    d_q[5] = 2.0f*t84;
-    d_q[6] = 2.0f*t86;
-    d_q[7] = 2.0f*t88;
-    d_q[8] = 2.0f*t89;
-    d_q[9] = 2.0f*t92;
-    d_q[10] = 2.0f*t94;
-    d_q[11] = 2.0f*t96;
+    const float t65 = t40*t48 + t46*t49 + t50;
+    const float t66 = (t0/t37);
+    const float t67 = t66*t41;
+    const float t68 = ((t20) ? (0.0f) : (1.0f));
+    const float t69 = t0*t68;
+    const float t70 = t27*t69;
+    const float t71 = ((t28*t70)/t31);
+    const float t72 = (t28/t47);
+    const float t73 = (t70/t31) - t71*t72;
+    const float t74 = t71*t51 + t73*t52 + t67*t49 + t66*t48;
+    const float t75 = t66*t42;
+    const float t76 = ((t70*t29)/t31);
+    const float t77 = -t76*t72;
+    const float t78 = t76*t51 + t77*t52 + t75*t49;
+    const float t79 = t66*t43;
+    const float t80 = ((t70*t30)/t31);
+    const float t81 = -t80*t72;
+    const float t82 = t80*t51 + t81*t52 + t79*t49;
+    const float t83 = t44*t48 + t46*t53 + t54;
+    const float t84 = (t29/t47);
+    const float t85 = -t71*t84;
+    const float t86 = t71*t55 + t85*t52 + t67*t53;
+    const float t87 = (t70/t31) - t76*t84;
+    const float t88 = t76*t55 + t87*t52 + t75*t53 + t66*t48;
+    const float t89 = -t80*t84;
+    const float t90 = t80*t55 + t89*t52 + t79*t53;
+    const float t91 = t45*t48 + t46*t56 + t57;
+    const float t92 = (t30/t47);
+    const float t93 = -t71*t92;
+    const float t94 = t71*t58 + t93*t52 + t67*t56;
+    const float t95 = -t76*t92;
+    const float t96 = t76*t58 + t95*t52 + t75*t56;
+    const float t97 = (t70/t31) - t80*t92;
+    const float t98 = t80*t58 + t97*t52 + t79*t56 + t66*t48;
+    d_q[0] = 2.0f*t65;
+    d_q[1] = 2.0f*t74;
+    d_q[2] = 2.0f*t78;
+    d_q[3] = 2.0f*t82;
+    d_q[4] = 2.0f*t83;
+    d_q[5] = 2.0f*t86;
+    d_q[6] = 2.0f*t88;
+    d_q[7] = 2.0f*t90;
+    d_q[8] = 2.0f*t91;
+    d_q[9] = 2.0f*t94;
+    d_q[10] = 2.0f*t96;
+    d_q[11] = 2.0f*t98;
     out[0] = 2.0f*t6;
     out[1] = 2.0f*t7;
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 773 operations */
+/* spec entry: attitude_error_rotvec, full range (values and optional Jacobians); 783 operations */
 static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref)
 {
     const float q_0 = q[0];
@@ -7332,30 +7511,39 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
                 t17 = 0.0f;
                 t18 = 0.0f;
             } else {
-                const int t28 = (t24 && t25 && t26);
-                const float t29 = ((t28) ? (1.0f) : (t6));
-                const float t30 = fabsf(t29);
-                const float t31 = ((t28) ? (0.0f) : (t10));
-                const float t32 = fabsf(t31);
-                const float t33 = ((t28) ? (0.0f) : (t14));
-                const float t34 = fabsf(t33);
-                float t35;
-                if (((t34 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (t32 < 2.220446e-16f) && (!((t29 == 0.0f) && (t31 == 0.0f) && (t33 == 0.0f))))) {
-                    t35 = 1.2676506e+30f;
+                const int t28 = (!(t24 && t25 && t26));
+                const int t29 = (t28 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t29) {
+                    const int t30 = (!t28);
+                    const float t31 = ((t30) ? (1.0f) : (t6));
+                    const float t32 = fabsf(t31);
+                    const float t33 = ((t30) ? (0.0f) : (t10));
+                    const float t34 = fabsf(t33);
+                    const float t35 = ((t30) ? (0.0f) : (t14));
+                    const float t36 = fabsf(t35);
+                    float t37;
+                    if (((t34 < 2.220446e-16f) && (t36 < 2.220446e-16f) && (t32 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f) && (t35 == 0.0f))))) {
+                        t37 = 1.2676506e+30f;
+                    } else {
+                        t37 = ((((t34 > 4.5035996e+15f) || (t36 > 4.5035996e+15f) || (t32 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    }
+                    const float t38 = t31*t37;
+                    const float t39 = t33*t37;
+                    const float t40 = t35*t37;
+                    const float t41 = hypotf(hypotf(t38, t39), t40);
+                    const float t42 = atan2f((t41/t37), t2);
+                    const float t43 = (t38/t41);
+                    t16 = t43*t42;
+                    const float t44 = (t39/t41);
+                    t17 = t44*t42;
+                    const float t45 = (t40/t41);
+                    t18 = t45*t42;
                 } else {
-                    t35 = ((((t34 > 4.5035996e+15f) || (t30 > 4.5035996e+15f) || (t32 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const float t36 = t29*t35;
-                const float t37 = t31*t35;
-                const float t38 = t33*t35;
-                const float t39 = hypotf(hypotf(t36, t37), t38);
-                const float t40 = atan2f((t39/t35), t2);
-                const float t41 = (t36/t39);
-                t16 = t41*t40;
-                const float t42 = (t37/t39);
-                t17 = t42*t40;
-                const float t43 = (t38/t39);
-                t18 = t43*t40;
             }
         }
         out[0] = 2.0f*t16;
@@ -7400,288 +7588,309 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
             t17 = 0.0f;
             t18 = 0.0f;
         } else {
-            const int t28 = (t24 && t25 && t26);
-            const float t29 = ((t28) ? (1.0f) : (t6));
-            const float t30 = fabsf(t29);
-            const float t31 = ((t28) ? (0.0f) : (t10));
-            const float t32 = fabsf(t31);
-            const float t33 = ((t28) ? (0.0f) : (t14));
-            const float t34 = fabsf(t33);
-            float t35;
-            if (((t34 < 2.220446e-16f) && (t30 < 2.220446e-16f) && (t32 < 2.220446e-16f) && (!((t29 == 0.0f) && (t31 == 0.0f) && (t33 == 0.0f))))) {
-                t35 = 1.2676506e+30f;
+            const int t28 = (!(t24 && t25 && t26));
+            const int t29 = (t28 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t29) {
+                const int t30 = (!t28);
+                const float t31 = ((t30) ? (1.0f) : (t6));
+                const float t32 = fabsf(t31);
+                const float t33 = ((t30) ? (0.0f) : (t10));
+                const float t34 = fabsf(t33);
+                const float t35 = ((t30) ? (0.0f) : (t14));
+                const float t36 = fabsf(t35);
+                float t37;
+                if (((t34 < 2.220446e-16f) && (t36 < 2.220446e-16f) && (t32 < 2.220446e-16f) && (!((t31 == 0.0f) && (t33 == 0.0f) && (t35 == 0.0f))))) {
+                    t37 = 1.2676506e+30f;
+                } else {
+                    t37 = ((((t34 > 4.5035996e+15f) || (t36 > 4.5035996e+15f) || (t32 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                }
+                const float t38 = t31*t37;
+                const float t39 = t33*t37;
+                const float t40 = t35*t37;
+                const float t41 = hypotf(hypotf(t38, t39), t40);
+                const float t42 = atan2f((t41/t37), t2);
+                const float t43 = (t38/t41);
+                t16 = t43*t42;
+                const float t44 = (t39/t41);
+                t17 = t44*t42;
+                const float t45 = (t40/t41);
+                t18 = t45*t42;
             } else {
-                t35 = ((((t34 > 4.5035996e+15f) || (t30 > 4.5035996e+15f) || (t32 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const float t36 = t29*t35;
-            const float t37 = t31*t35;
-            const float t38 = t33*t35;
-            const float t39 = hypotf(hypotf(t36, t37), t38);
-            const float t40 = atan2f((t39/t35), t2);
-            const float t41 = (t36/t39);
-            t16 = t41*t40;
-            const float t42 = (t37/t39);
-            t17 = t42*t40;
-            const float t43 = (t38/t39);
-            t18 = t43*t40;
         }
     }
-    const int t44 = (!t15);
-    const float t45 = ((t44) ? (1.0f) : (t2));
-    const float t46 = (t6/t45);
-    const float t47 = (t10/t45);
-    const float t48 = (t14/t45);
-    const int t49 = (t6 == 0.0f);
-    const int t50 = (t10 == 0.0f);
-    const int t51 = (t14 == 0.0f);
-    const int t52 = (!(t44 && (!(t49 && t50 && t51))));
-    const float t53 = ((t52) ? (1.0f) : (t6));
-    const float t54 = fabsf(t53);
-    const float t55 = ((t52) ? (0.0f) : (t10));
-    const float t56 = fabsf(t55);
-    const float t57 = ((t52) ? (0.0f) : (t14));
-    const float t58 = fabsf(t57);
-    float t59;
-    if (((t58 < 2.220446e-16f) && (t54 < 2.220446e-16f) && (t56 < 2.220446e-16f) && (!((t53 == 0.0f) && (t55 == 0.0f) && (t57 == 0.0f))))) {
-        t59 = 1.2676506e+30f;
+    const int t46 = (!t15);
+    const float t47 = ((t46) ? (1.0f) : (t2));
+    const float t48 = (t6/t47);
+    const float t49 = (t10/t47);
+    const float t50 = (t14/t47);
+    const int t51 = (t6 == 0.0f);
+    const int t52 = (t10 == 0.0f);
+    const int t53 = (t14 == 0.0f);
+    const int t54 = (!(t51 && t52 && t53));
+    const int t55 = (!(t46 && t54));
+    const float t56 = ((t55) ? (1.0f) : (t6));
+    const float t57 = fabsf(t56);
+    const float t58 = ((t55) ? (0.0f) : (t10));
+    const float t59 = fabsf(t58);
+    const float t60 = ((t55) ? (0.0f) : (t14));
+    const float t61 = fabsf(t60);
+    float t62;
+    if (((t59 < 2.220446e-16f) && (t61 < 2.220446e-16f) && (t57 < 2.220446e-16f) && (!((t56 == 0.0f) && (t58 == 0.0f) && (t60 == 0.0f))))) {
+        t62 = 1.2676506e+30f;
     } else {
-        t59 = ((((t58 > 4.5035996e+15f) || (t54 > 4.5035996e+15f) || (t56 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
+        t62 = ((((t59 > 4.5035996e+15f) || (t61 > 4.5035996e+15f) || (t57 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
-    const float t60 = t53*t59;
-    const float t61 = t55*t59;
-    const float t62 = t57*t59;
-    const float t63 = hypotf(hypotf(t60, t61), t62);
-    const float t64 = (t63*t63);
-    float t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75;
+    const float t63 = t56*t62;
+    const float t64 = t58*t62;
+    const float t65 = t60*t62;
+    const float t66 = hypotf(hypotf(t63, t64), t65);
+    const float t67 = (t66*t66);
+    float t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78;
     if (t15) {
-        const float t76 = (t46*t46) + (t47*t47) + (t48*t48);
-        t65 = 1.0f - t76*(0.33333334f - t76*(0.2f - t76*(0.14285715f - 0.11111111f*t76)));
-        const float t77 = t76*(0.14285715f - 0.11111111f*t76);
-        const float t78 = t76*(0.2f - t77) - t76*(t77 - t76*((0.22222222f)*t76 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t66 = t46*t78;
-        t67 = 0.0f;
-        t68 = 0.0f;
-        t69 = 0.0f;
-        t70 = t47*t78;
+        const float t79 = (t48*t48) + (t49*t49) + (t50*t50);
+        t68 = 1.0f - t79*(0.33333334f - t79*(0.2f - t79*(0.14285715f - 0.11111111f*t79)));
+        const float t80 = t79*(0.14285715f - 0.11111111f*t79);
+        const float t81 = t79*(0.2f - t80) - t79*(t80 - t79*((0.22222222f)*t79 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t69 = t48*t81;
+        t70 = 0.0f;
         t71 = 0.0f;
         t72 = 0.0f;
-        t73 = t48*t78;
+        t73 = t49*t81;
         t74 = 0.0f;
         t75 = 0.0f;
+        t76 = t50*t81;
+        t77 = 0.0f;
+        t78 = 0.0f;
     } else {
-        const int t79 = (t49 && t50 && t51 && (t2 >= 0.0f));
-        t65 = 0.0f;
-        t66 = 0.0f;
-        if (t79) {
-            t67 = 0.0f;
-            t68 = 0.0f;
-            t69 = 0.0f;
+        const int t82 = (t51 && t52 && t53 && (t2 >= 0.0f));
+        t68 = 0.0f;
+        t69 = 0.0f;
+        if (t82) {
+            t70 = 0.0f;
             t71 = 0.0f;
             t72 = 0.0f;
             t74 = 0.0f;
             t75 = 0.0f;
+            t77 = 0.0f;
+            t78 = 0.0f;
         } else {
-            t68 = atan2f((t63/t59), t2);
-            const float t80 = (t60/t63);
-            const float t81 = (t61/t63);
-            const float t82 = (t62/t63);
-            const float t83 = (t1/t59/((t1*t1)*(t0*t0) + (t64/t59/t59)));
-            const float t84 = t80*t83;
-            t67 = t0*t84;
-            t69 = -t63*t84;
-            const float t85 = t81*t83;
-            t71 = t0*t85;
-            t72 = -t63*t85;
-            const float t86 = t82*t83;
-            t74 = t0*t86;
-            t75 = -t63*t86;
+            const int t83 = (t54 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+            if (t83) {
+                t71 = atan2f((t66/t62), t2);
+                const float t84 = (t63/t66);
+                const float t85 = (t64/t66);
+                const float t86 = (t65/t66);
+                const float t87 = (t1/t62/((t1*t1)*(t0*t0) + (t67/t62/t62)));
+                const float t88 = t84*t87;
+                t70 = t0*t88;
+                t72 = -t66*t88;
+                const float t89 = t85*t87;
+                t74 = t0*t89;
+                t75 = -t66*t89;
+                const float t90 = t86*t87;
+                t77 = t0*t90;
+                t78 = -t66*t90;
+            } else {
+                t70 = 0.0f;
+                t71 = 0.0f;
+                t72 = t1;
+                t74 = 0.0f;
+                t75 = t1;
+                t77 = 0.0f;
+                t78 = t1;
+            }
         }
-        t70 = 0.0f;
         t73 = 0.0f;
+        t76 = 0.0f;
     }
-    const float t87 = (t6/t45/t45);
-    const float t90 = ((t44) ? (0.0f) : (t1));
-    const float t93 = 2.0f*t46;
-    const float t94 = 2.0f*t47;
-    const float t95 = 2.0f*t48;
-    const float t96 = (t10/t45/t45);
-    const float t100 = (t14/t45/t45);
-    const float t105 = ((t52) ? (0.0f) : (1.0f));
-    const float t113 = (t60/t64);
-    const float t152 = (t61/t64);
-    const float t161 = (t62/t64);
+    const float t91 = (t6/t47/t47);
+    const float t94 = ((t46) ? (0.0f) : (t1));
+    const float t97 = 2.0f*t48;
+    const float t98 = 2.0f*t49;
+    const float t99 = 2.0f*t50;
+    const float t100 = (t10/t47/t47);
+    const float t104 = (t14/t47/t47);
+    const float t109 = ((t55) ? (0.0f) : (1.0f));
+    const float t117 = (t63/t67);
+    const float t156 = (t64/t67);
+    const float t165 = (t65/t67);
     if (d_q != NULL) {
-        const float t88 = -q_ref_1;
-        const float t89 = t88*t1;
-        const float t91 = t90*q_ref_0;
-        const float t92 = (t89/t45) - t91*t87;
-        const float t97 = -q_ref_2;
-        const float t98 = t1*t97;
-        const float t99 = (t98/t45) - t91*t96;
-        const float t101 = -q_ref_3;
+        const float t92 = -q_ref_1;
+        const float t93 = t92*t1;
+        const float t95 = t94*q_ref_0;
+        const float t96 = (t93/t47) - t95*t91;
+        const float t101 = -q_ref_2;
         const float t102 = t1*t101;
-        const float t103 = (t102/t45) - t91*t100;
-        const float t104 = t92*t93 + t99*t94 + t103*t95;
-        const float t106 = t89*t105;
-        const float t107 = t106*t59;
-        const float t108 = t98*t105;
-        const float t109 = t108*t59;
-        const float t110 = t102*t105;
-        const float t111 = t110*t59;
-        const float t112 = ((t107*t60)/t63) + ((t109*t61)/t63) + ((t111*t62)/t63);
-        const float t114 = (t107/t63) - t112*t113;
-        const float t115 = t92*t65 + t104*t66 + t112*t67 + t114*t68 + t69*q_ref_0;
-        const float t116 = t1*q_ref_0;
-        const float t117 = t90*q_ref_1;
-        const float t118 = (t116/t45) - t117*t87;
-        const float t119 = (t102/t45) - t117*t96;
-        const float t120 = t1*q_ref_2;
-        const float t121 = (t120/t45) - t117*t100;
-        const float t122 = t118*t93 + t119*t94 + t121*t95;
-        const float t123 = t105*t116;
-        const float t124 = t123*t59;
-        const float t125 = t120*t105;
-        const float t126 = t125*t59;
-        const float t127 = ((t124*t60)/t63) + ((t61*t111)/t63) + ((t126*t62)/t63);
-        const float t128 = (t124/t63) - t127*t113;
-        const float t129 = t118*t65 + t122*t66 + t127*t67 + t128*t68 + t69*q_ref_1;
-        const float t130 = t1*q_ref_3;
-        const float t131 = t90*q_ref_2;
-        const float t132 = (t130/t45) - t131*t87;
-        const float t133 = (t116/t45) - t131*t96;
-        const float t134 = (t89/t45) - t131*t100;
-        const float t135 = t132*t93 + t133*t94 + t134*t95;
-        const float t136 = t130*t105;
-        const float t137 = t136*t59;
-        const float t138 = ((t107*t62)/t63) + ((t124*t61)/t63) + ((t137*t60)/t63);
-        const float t139 = (t137/t63) - t138*t113;
-        const float t140 = t132*t65 + t135*t66 + t138*t67 + t139*t68 + t69*q_ref_2;
-        const float t141 = t90*q_ref_3;
-        const float t142 = (t98/t45) - t141*t87;
-        const float t143 = t1*q_ref_1;
-        const float t144 = (t143/t45) - t141*t96;
-        const float t145 = (t116/t45) - t141*t100;
-        const float t146 = t142*t93 + t144*t94 + t145*t95;
-        const float t147 = t143*t105;
-        const float t148 = t147*t59;
-        const float t149 = ((t124*t62)/t63) + ((t60*t109)/t63) + ((t148*t61)/t63);
-        const float t150 = (t109/t63) - t149*t113;
-        const float t151 = t142*t65 + t146*t66 + t149*t67 + t150*t68 + t69*q_ref_3;
-        const float t153 = (t109/t63) - t112*t152;
-        const float t154 = t99*t65 + t104*t70 + t112*t71 + t153*t68 + t72*q_ref_0;
-        const float t155 = (t111/t63) - t127*t152;
-        const float t156 = t119*t65 + t122*t70 + t127*t71 + t155*t68 + t72*q_ref_1;
-        const float t157 = (t124/t63) - t138*t152;
-        const float t158 = t133*t65 + t135*t70 + t138*t71 + t157*t68 + t72*q_ref_2;
-        const float t159 = (t148/t63) - t149*t152;
-        const float t160 = t144*t65 + t146*t70 + t149*t71 + t159*t68 + t72*q_ref_3;
-        const float t162 = (t111/t63) - t112*t161;
-        const float t163 = t103*t65 + t104*t73 + t112*t74 + t162*t68 + t75*q_ref_0;
-        const float t164 = (t126/t63) - t127*t161;
-        const float t165 = t121*t65 + t122*t73 + t127*t74 + t164*t68 + t75*q_ref_1;
-        const float t166 = (t107/t63) - t138*t161;
-        const float t167 = t134*t65 + t135*t73 + t138*t74 + t166*t68 + t75*q_ref_2;
-        const float t168 = (t124/t63) - t149*t161;
-        const float t169 = t145*t65 + t146*t73 + t149*t74 + t168*t68 + t75*q_ref_3;
-        d_q[0] = 2.0f*t115;
-        d_q[1] = 2.0f*t129;
-        d_q[2] = 2.0f*t140;
-        d_q[3] = 2.0f*t151;
-        d_q[4] = 2.0f*t154;
-        d_q[5] = 2.0f*t156;
-        d_q[6] = 2.0f*t158;
-        d_q[7] = 2.0f*t160;
-        d_q[8] = 2.0f*t163;
-        d_q[9] = 2.0f*t165;
-        d_q[10] = 2.0f*t167;
-        d_q[11] = 2.0f*t169;
+        const float t103 = (t102/t47) - t95*t100;
+        const float t105 = -q_ref_3;
+        const float t106 = t1*t105;
+        const float t107 = (t106/t47) - t95*t104;
+        const float t108 = t96*t97 + t103*t98 + t107*t99;
+        const float t110 = t93*t109;
+        const float t111 = t110*t62;
+        const float t112 = t102*t109;
+        const float t113 = t112*t62;
+        const float t114 = t106*t109;
+        const float t115 = t114*t62;
+        const float t116 = ((t111*t63)/t66) + ((t113*t64)/t66) + ((t115*t65)/t66);
+        const float t118 = (t111/t66) - t116*t117;
+        const float t119 = t96*t68 + t108*t69 + t116*t70 + t118*t71 + t72*q_ref_0;
+        const float t120 = t1*q_ref_0;
+        const float t121 = t94*q_ref_1;
+        const float t122 = (t120/t47) - t121*t91;
+        const float t123 = (t106/t47) - t121*t100;
+        const float t124 = t1*q_ref_2;
+        const float t125 = (t124/t47) - t121*t104;
+        const float t126 = t122*t97 + t123*t98 + t125*t99;
+        const float t127 = t109*t120;
+        const float t128 = t127*t62;
+        const float t129 = t124*t109;
+        const float t130 = t129*t62;
+        const float t131 = ((t128*t63)/t66) + ((t64*t115)/t66) + ((t130*t65)/t66);
+        const float t132 = (t128/t66) - t131*t117;
+        const float t133 = t122*t68 + t126*t69 + t131*t70 + t132*t71 + t72*q_ref_1;
+        const float t134 = t1*q_ref_3;
+        const float t135 = t94*q_ref_2;
+        const float t136 = (t134/t47) - t135*t91;
+        const float t137 = (t120/t47) - t135*t100;
+        const float t138 = (t93/t47) - t135*t104;
+        const float t139 = t136*t97 + t137*t98 + t138*t99;
+        const float t140 = t134*t109;
+        const float t141 = t140*t62;
+        const float t142 = ((t111*t65)/t66) + ((t128*t64)/t66) + ((t141*t63)/t66);
+        const float t143 = (t141/t66) - t142*t117;
+        const float t144 = t136*t68 + t139*t69 + t142*t70 + t143*t71 + t72*q_ref_2;
+        const float t145 = t94*q_ref_3;
+        const float t146 = (t102/t47) - t145*t91;
+        const float t147 = t1*q_ref_1;
+        const float t148 = (t147/t47) - t145*t100;
+        const float t149 = (t120/t47) - t145*t104;
+        const float t150 = t146*t97 + t148*t98 + t149*t99;
+        const float t151 = t147*t109;
+        const float t152 = t151*t62;
+        const float t153 = ((t128*t65)/t66) + ((t63*t113)/t66) + ((t152*t64)/t66);
+        const float t154 = (t113/t66) - t153*t117;
+        const float t155 = t146*t68 + t150*t69 + t153*t70 + t154*t71 + t72*q_ref_3;
+        const float t157 = (t113/t66) - t116*t156;
+        const float t158 = t103*t68 + t108*t73 + t116*t74 + t157*t71 + t75*q_ref_0;
+        const float t159 = (t115/t66) - t131*t156;
+        const float t160 = t123*t68 + t126*t73 + t131*t74 + t159*t71 + t75*q_ref_1;
+        const float t161 = (t128/t66) - t142*t156;
+        const float t162 = t137*t68 + t139*t73 + t142*t74 + t161*t71 + t75*q_ref_2;
+        const float t163 = (t152/t66) - t153*t156;
+        const float t164 = t148*t68 + t150*t73 + t153*t74 + t163*t71 + t75*q_ref_3;
+        const float t166 = (t115/t66) - t116*t165;
+        const float t167 = t107*t68 + t108*t76 + t116*t77 + t166*t71 + t78*q_ref_0;
+        const float t168 = (t130/t66) - t131*t165;
+        const float t169 = t125*t68 + t126*t76 + t131*t77 + t168*t71 + t78*q_ref_1;
+        const float t170 = (t111/t66) - t142*t165;
+        const float t171 = t138*t68 + t139*t76 + t142*t77 + t170*t71 + t78*q_ref_2;
+        const float t172 = (t128/t66) - t153*t165;
+        const float t173 = t149*t68 + t150*t76 + t153*t77 + t172*t71 + t78*q_ref_3;
+        d_q[0] = 2.0f*t119;
+        d_q[1] = 2.0f*t133;
+        d_q[2] = 2.0f*t144;
+        d_q[3] = 2.0f*t155;
+        d_q[4] = 2.0f*t158;
+        d_q[5] = 2.0f*t160;
+        d_q[6] = 2.0f*t162;
+        d_q[7] = 2.0f*t164;
+        d_q[8] = 2.0f*t167;
+        d_q[9] = 2.0f*t169;
+        d_q[10] = 2.0f*t171;
+        d_q[11] = 2.0f*t173;
     }
     if (d_q_ref != NULL) {
-        const float t170 = t1*q_1;
-        const float t171 = t90*q_0;
-        const float t172 = (t170/t45) - t171*t87;
-        const float t173 = t1*q_2;
-        const float t174 = (t173/t45) - t171*t96;
-        const float t175 = t1*q_3;
-        const float t176 = (t175/t45) - t171*t100;
-        const float t177 = t172*t93 + t174*t94 + t176*t95;
-        const float t178 = t105*t170;
-        const float t179 = t178*t59;
-        const float t180 = t105*t173;
-        const float t181 = t180*t59;
-        const float t182 = t105*t175;
-        const float t183 = t182*t59;
-        const float t184 = ((t179*t60)/t63) + ((t181*t61)/t63) + ((t183*t62)/t63);
-        const float t185 = (t179/t63) - t184*t113;
-        const float t186 = t172*t65 + t177*t66 + t184*t67 + t185*t68 + t69*q_0;
-        const float t187 = -q_0;
-        const float t188 = t187*t1;
-        const float t189 = t90*q_1;
-        const float t190 = (t188/t45) - t189*t87;
-        const float t191 = (t175/t45) - t189*t96;
-        const float t192 = -q_2;
-        const float t193 = t1*t192;
-        const float t194 = (t193/t45) - t189*t100;
-        const float t195 = t190*t93 + t191*t94 + t194*t95;
-        const float t196 = t188*t105;
-        const float t197 = t196*t59;
-        const float t198 = t193*t105;
-        const float t199 = t198*t59;
-        const float t200 = ((t197*t60)/t63) + ((t61*t183)/t63) + ((t199*t62)/t63);
-        const float t201 = (t197/t63) - t200*t113;
-        const float t202 = t190*t65 + t195*t66 + t200*t67 + t201*t68 + t69*q_1;
-        const float t203 = -q_3;
-        const float t204 = t1*t203;
-        const float t205 = t90*q_2;
-        const float t206 = (t204/t45) - t205*t87;
-        const float t207 = (t188/t45) - t205*t96;
-        const float t208 = (t170/t45) - t205*t100;
-        const float t209 = t206*t93 + t207*t94 + t208*t95;
-        const float t210 = t204*t105;
-        const float t211 = t210*t59;
-        const float t212 = ((t179*t62)/t63) + ((t197*t61)/t63) + ((t211*t60)/t63);
-        const float t213 = (t211/t63) - t212*t113;
-        const float t214 = t206*t65 + t209*t66 + t212*t67 + t213*t68 + t69*q_2;
-        const float t215 = t90*q_3;
-        const float t216 = (t173/t45) - t215*t87;
-        const float t217 = -q_1;
-        const float t218 = t1*t217;
-        const float t219 = (t218/t45) - t215*t96;
-        const float t220 = (t188/t45) - t215*t100;
-        const float t221 = t216*t93 + t219*t94 + t220*t95;
-        const float t222 = t218*t105;
-        const float t223 = t222*t59;
-        const float t224 = ((t197*t62)/t63) + ((t60*t181)/t63) + ((t223*t61)/t63);
-        const float t225 = (t181/t63) - t224*t113;
-        const float t226 = t216*t65 + t221*t66 + t224*t67 + t225*t68 + t69*q_3;
-        const float t227 = (t181/t63) - t184*t152;
-        const float t228 = t174*t65 + t177*t70 + t184*t71 + t227*t68 + t72*q_0;
-        const float t229 = (t183/t63) - t200*t152;
-        const float t230 = t191*t65 + t195*t70 + t200*t71 + t229*t68 + t72*q_1;
-        const float t231 = (t197/t63) - t212*t152;
-        const float t232 = t207*t65 + t209*t70 + t212*t71 + t231*t68 + t72*q_2;
-        const float t233 = (t223/t63) - t224*t152;
-        const float t234 = t219*t65 + t221*t70 + t224*t71 + t233*t68 + t72*q_3;
-        const float t235 = (t183/t63) - t184*t161;
-        const float t236 = t176*t65 + t177*t73 + t184*t74 + t235*t68 + t75*q_0;
-        const float t237 = (t199/t63) - t200*t161;
-        const float t238 = t194*t65 + t195*t73 + t200*t74 + t237*t68 + t75*q_1;
-        const float t239 = (t179/t63) - t212*t161;
-        const float t240 = t208*t65 + t209*t73 + t212*t74 + t239*t68 + t75*q_2;
-        const float t241 = (t197/t63) - t224*t161;
-        const float t242 = t220*t65 + t221*t73 + t224*t74 + t241*t68 + t75*q_3;
-        d_q_ref[0] = 2.0f*t186;
-        d_q_ref[1] = 2.0f*t202;
-        d_q_ref[2] = 2.0f*t214;
-        d_q_ref[3] = 2.0f*t226;
-        d_q_ref[4] = 2.0f*t228;
-        d_q_ref[5] = 2.0f*t230;
-        d_q_ref[6] = 2.0f*t232;
-        d_q_ref[7] = 2.0f*t234;
-        d_q_ref[8] = 2.0f*t236;
-        d_q_ref[9] = 2.0f*t238;
-        d_q_ref[10] = 2.0f*t240;
-        d_q_ref[11] = 2.0f*t242;
+        const float t174 = t1*q_1;
+        const float t175 = t94*q_0;
+        const float t176 = (t174/t47) - t175*t91;
+        const float t177 = t1*q_2;
+        const float t178 = (t177/t47) - t175*t100;
+        const float t179 = t1*q_3;
+        const float t180 = (t179/t47) - t175*t104;
+        const float t181 = t176*t97 + t178*t98 + t180*t99;
+        const float t182 = t109*t174;
+        const float t183 = t182*t62;
+        const float t184 = t109*t177;
+        const float t185 = t184*t62;
+        const float t186 = t109*t179;
+        const float t187 = t186*t62;
+        const float t188 = ((t183*t63)/t66) + ((t185*t64)/t66) + ((t187*t65)/t66);
+        const float t189 = (t183/t66) - t188*t117;
+        const float t190 = t176*t68 + t181*t69 + t188*t70 + t189*t71 + t72*q_0;
+        const float t191 = -q_0;
+        const float t192 = t191*t1;
+        const float t193 = t94*q_1;
+        const float t194 = (t192/t47) - t193*t91;
+        const float t195 = (t179/t47) - t193*t100;
+        const float t196 = -q_2;
+        const float t197 = t1*t196;
+        const float t198 = (t197/t47) - t193*t104;
+        const float t199 = t194*t97 + t195*t98 + t198*t99;
+        const float t200 = t192*t109;
+        const float t201 = t200*t62;
+        const float t202 = t197*t109;
+        const float t203 = t202*t62;
+        const float t204 = ((t201*t63)/t66) + ((t64*t187)/t66) + ((t203*t65)/t66);
+        const float t205 = (t201/t66) - t204*t117;
+        const float t206 = t194*t68 + t199*t69 + t204*t70 + t205*t71 + t72*q_1;
+        const float t207 = -q_3;
+        const float t208 = t1*t207;
+        const float t209 = t94*q_2;
+        const float t210 = (t208/t47) - t209*t91;
+        const float t211 = (t192/t47) - t209*t100;
+        const float t212 = (t174/t47) - t209*t104;
+        const float t213 = t210*t97 + t211*t98 + t212*t99;
+        const float t214 = t208*t109;
+        const float t215 = t214*t62;
+        const float t216 = ((t183*t65)/t66) + ((t201*t64)/t66) + ((t215*t63)/t66);
+        const float t217 = (t215/t66) - t216*t117;
+        const float t218 = t210*t68 + t213*t69 + t216*t70 + t217*t71 + t72*q_2;
+        const float t219 = t94*q_3;
+        const float t220 = (t177/t47) - t219*t91;
+        const float t221 = -q_1;
+        const float t222 = t1*t221;
+        const float t223 = (t222/t47) - t219*t100;
+        const float t224 = (t192/t47) - t219*t104;
+        const float t225 = t220*t97 + t223*t98 + t224*t99;
+        const float t226 = t222*t109;
+        const float t227 = t226*t62;
+        const float t228 = ((t201*t65)/t66) + ((t63*t185)/t66) + ((t227*t64)/t66);
+        const float t229 = (t185/t66) - t228*t117;
+        const float t230 = t220*t68 + t225*t69 + t228*t70 + t229*t71 + t72*q_3;
+        const float t231 = (t185/t66) - t188*t156;
+        const float t232 = t178*t68 + t181*t73 + t188*t74 + t231*t71 + t75*q_0;
+        const float t233 = (t187/t66) - t204*t156;
+        const float t234 = t195*t68 + t199*t73 + t204*t74 + t233*t71 + t75*q_1;
+        const float t235 = (t201/t66) - t216*t156;
+        const float t236 = t211*t68 + t213*t73 + t216*t74 + t235*t71 + t75*q_2;
+        const float t237 = (t227/t66) - t228*t156;
+        const float t238 = t223*t68 + t225*t73 + t228*t74 + t237*t71 + t75*q_3;
+        const float t239 = (t187/t66) - t188*t165;
+        const float t240 = t180*t68 + t181*t76 + t188*t77 + t239*t71 + t78*q_0;
+        const float t241 = (t203/t66) - t204*t165;
+        const float t242 = t198*t68 + t199*t76 + t204*t77 + t241*t71 + t78*q_1;
+        const float t243 = (t183/t66) - t216*t165;
+        const float t244 = t212*t68 + t213*t76 + t216*t77 + t243*t71 + t78*q_2;
+        const float t245 = (t201/t66) - t228*t165;
+        const float t246 = t224*t68 + t225*t76 + t228*t77 + t245*t71 + t78*q_3;
+        d_q_ref[0] = 2.0f*t190;
+        d_q_ref[1] = 2.0f*t206;
+        d_q_ref[2] = 2.0f*t218;
+        d_q_ref[3] = 2.0f*t230;
+        d_q_ref[4] = 2.0f*t232;
+        d_q_ref[5] = 2.0f*t234;
+        d_q_ref[6] = 2.0f*t236;
+        d_q_ref[7] = 2.0f*t238;
+        d_q_ref[8] = 2.0f*t240;
+        d_q_ref[9] = 2.0f*t242;
+        d_q_ref[10] = 2.0f*t244;
+        d_q_ref[11] = 2.0f*t246;
     }
     out[0] = 2.0f*t16;
     out[1] = 2.0f*t17;
@@ -8643,7 +8852,7 @@ void qsf_exp_with_jacobians(const float q[4], float out[4], float *d_q)
     out[3] = t13;
 }
 
-/* spec entry: log (value); 110 operations */
+/* spec entry: log (value); 116 operations */
 void qsf_log(const float q[4], float out[4])
 {
     const float q_0 = q[0];
@@ -8696,36 +8905,45 @@ void qsf_log(const float q[4], float out[4])
                 t11 = 0.0f;
                 t12 = 0.0f;
             } else {
-                const int t21 = (t6 && t7 && t8);
-                const float t22 = ((t21) ? (1.0f) : (q_1));
-                const float t23 = ((t21) ? (0.0f) : (q_2));
-                const float t24 = ((t21) ? (0.0f) : (q_3));
-                const float t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
-                    qsf__log_full(q, out, NULL);
-                    return;
-                }
-                const float t26 = sqrtf(t25);
-                const int t27 = (t26 <= fabsf(q_0));
-                float t28;
-                if (t27) {
-                    const float t29 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-                    const float t30 = atanf((t26/t29));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t19) {
-                        t28 = t30;
-                    } else {
-                        const float t31 = t30 - 8.742278e-08f;
-                        t28 = t31 + 3.1415927f;
+                const int t21 = (!(t6 && t7 && t8));
+                const int t22 = (t21 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t22) {
+                    const int t23 = (!t21);
+                    const float t24 = ((t23) ? (1.0f) : (q_1));
+                    const float t25 = ((t23) ? (0.0f) : (q_2));
+                    const float t26 = ((t23) ? (0.0f) : (q_3));
+                    const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
+                    if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
+                        qsf__log_full(q, out, NULL);
+                        return;
                     }
+                    const float t28 = sqrtf(t27);
+                    const int t29 = (t28 <= fabsf(q_0));
+                    float t30;
+                    if (t29) {
+                        const float t31 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                        const float t32 = atanf((t28/t31));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t19) {
+                            t30 = t32;
+                        } else {
+                            const float t33 = t32 - 8.742278e-08f;
+                            t30 = t33 + 3.1415927f;
+                        }
+                    } else {
+                        const float t34 = -atanf((q_0/t28)) - 4.371139e-08f;
+                        t30 = t34 + 1.5707964f;
+                    }
+                    const float t35 = (t30/t28);
+                    t10 = t35*t24;
+                    t11 = t35*t25;
+                    t12 = t35*t26;
                 } else {
-                    const float t32 = -atanf((q_0/t26)) - 4.371139e-08f;
-                    t28 = t32 + 1.5707964f;
+                    t10 = q_0;
+                    t11 = q_0;
+                    t12 = q_0;
                 }
-                const float t33 = (t28/t26);
-                t10 = t33*t22;
-                t11 = t33*t23;
-                t12 = t33*t24;
             }
         }
     }
@@ -8735,7 +8953,7 @@ void qsf_log(const float q[4], float out[4])
     out[3] = t12;
 }
 
-/* spec entry: log (value and Jacobians); 359 operations */
+/* spec entry: log (value and Jacobians); 367 operations */
 void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
 {
     const float q_0 = q[0];
@@ -8789,36 +9007,45 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
                     t11 = 0.0f;
                     t12 = 0.0f;
                 } else {
-                    const int t21 = (t6 && t7 && t8);
-                    const float t22 = ((t21) ? (1.0f) : (q_1));
-                    const float t23 = ((t21) ? (0.0f) : (q_2));
-                    const float t24 = ((t21) ? (0.0f) : (q_3));
-                    const float t25 = (t22*t22) + (t23*t23) + (t24*t24);
-                    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
-                        qsf__log_full(q, out, NULL);
-                        return;
-                    }
-                    const float t26 = sqrtf(t25);
-                    const int t27 = (t26 <= fabsf(q_0));
-                    float t28;
-                    if (t27) {
-                        const float t29 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-                        const float t30 = atanf((t26/t29));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t19) {
-                            t28 = t30;
-                        } else {
-                            const float t31 = t30 - 8.742278e-08f;
-                            t28 = t31 + 3.1415927f;
+                    const int t21 = (!(t6 && t7 && t8));
+                    const int t22 = (t21 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    /* v = 0, w NaN */
+                    if (t22) {
+                        const int t23 = (!t21);
+                        const float t24 = ((t23) ? (1.0f) : (q_1));
+                        const float t25 = ((t23) ? (0.0f) : (q_2));
+                        const float t26 = ((t23) ? (0.0f) : (q_3));
+                        const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
+                        if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
+                            qsf__log_full(q, out, NULL);
+                            return;
                         }
+                        const float t28 = sqrtf(t27);
+                        const int t29 = (t28 <= fabsf(q_0));
+                        float t30;
+                        if (t29) {
+                            const float t31 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                            const float t32 = atanf((t28/t31));
+                            /* x < 0: the angle beyond pi/2 */
+                            if (t19) {
+                                t30 = t32;
+                            } else {
+                                const float t33 = t32 - 8.742278e-08f;
+                                t30 = t33 + 3.1415927f;
+                            }
+                        } else {
+                            const float t34 = -atanf((q_0/t28)) - 4.371139e-08f;
+                            t30 = t34 + 1.5707964f;
+                        }
+                        const float t35 = (t30/t28);
+                        t10 = t35*t24;
+                        t11 = t35*t25;
+                        t12 = t35*t26;
                     } else {
-                        const float t32 = -atanf((q_0/t26)) - 4.371139e-08f;
-                        t28 = t32 + 1.5707964f;
+                        t10 = q_0;
+                        t11 = q_0;
+                        t12 = q_0;
                     }
-                    const float t33 = (t28/t26);
-                    t10 = t33*t22;
-                    t11 = t33*t23;
-                    t12 = t33*t24;
                 }
             }
         }
@@ -8835,227 +9062,247 @@ void qsf_log_with_jacobians(const float q[4], float out[4], float *d_q)
         return;
     }
     const int t2 = ((t1 > 0.5f) && (t1 < 2.0f));
-    float t3, t34, t35, t36;
+    float t3, t36, t37, t38;
     /* |q| near 1: log1p keeps ln|q| exact */
     if (t2) {
         const float t4 = t0 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        float t5, t37;
+        float t5, t39;
         /* tiny argument: series */
         if ((fabsf(t4) < 9.536743e-07f)) {
             t5 = t4*(1.0f - t4*(0.5f - t4*(0.33333334f - 0.25f*t4)));
-            const float t38 = t4*(0.33333334f - 0.25f*t4);
-            t37 = t4*(t38 - t4*((0.5f)*t4 - 0.33333334f) - 0.5f) + 1.0f - t4*(0.5f - t38);
+            const float t40 = t4*(0.33333334f - 0.25f*t4);
+            t39 = t4*(t40 - t4*((0.5f)*t4 - 0.33333334f) - 0.5f) + 1.0f - t4*(0.5f - t40);
         } else {
             t5 = log1pf(t4);
-            t37 = (1.0f/((t4 + 1.0f)));
+            t39 = (1.0f/((t4 + 1.0f)));
         }
         t3 = (0.5f)*t5;
-        t34 = 0.0f;
-        t35 = (0.5f)*t37;
         t36 = 0.0f;
+        t37 = (0.5f)*t39;
+        t38 = 0.0f;
     } else {
         t3 = (0.5f)*logf(t1);
-        t34 = ((0.5f)/t1);
-        t35 = 0.0f;
-        t36 = 1.0f;
+        t36 = ((0.5f)/t1);
+        t37 = 0.0f;
+        t38 = 1.0f;
     }
     const int t6 = (q_1 == 0.0f);
     const int t7 = (q_2 == 0.0f);
     const int t8 = (q_3 == 0.0f);
     const int t9 = (t6 && t7 && t8 && (q_0 < 0.0f));
     const int t13 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t39 = (!t13);
-    const float t40 = ((t39) ? (1.0f) : (q_0));
-    const float t14 = (q_1/t40);
-    const float t15 = (q_2/t40);
-    const float t16 = (q_3/t40);
+    const int t41 = (!t13);
+    const float t42 = ((t41) ? (1.0f) : (q_0));
+    const float t14 = (q_1/t42);
+    const float t15 = (q_2/t42);
+    const float t16 = (q_3/t42);
     const float t17 = (t14*t14) + (t15*t15) + (t16*t16);
     const float t18 = 1.0f - t17*(0.33333334f - t17*(0.2f - t17*(0.14285715f - 0.11111111f*t17)));
     const int t19 = (q_0 >= 0.0f);
     const int t20 = (t6 && t7 && t8 && t19);
-    const int t21 = (!(t39 && (!(t6 && t7 && t8))));
-    const float t22 = ((t21) ? (1.0f) : (q_1));
-    const float t23 = ((t21) ? (0.0f) : (q_2));
-    const float t24 = ((t21) ? (0.0f) : (q_3));
-    const float t25 = (t22*t22) + (t23*t23) + (t24*t24);
-    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+    const int t21 = (!(t6 && t7 && t8));
+    const int t22 = (t21 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+    const int t23 = (!(t41 && t21));
+    const float t24 = ((t23) ? (1.0f) : (q_1));
+    const float t25 = ((t23) ? (0.0f) : (q_2));
+    const float t26 = ((t23) ? (0.0f) : (q_3));
+    const float t27 = (t24*t24) + (t25*t25) + (t26*t26);
+    if (!((t27 >= 2.3283064e-10f) && (t27 <= 4.2949673e+09f))) {
         qsf__log_full(q, out, d_q);
         return;
     }
-    const float t26 = sqrtf(t25);
-    const int t27 = (t26 <= fabsf(q_0));
-    const float t29 = (((!(t27 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
-    float t41, t28, t42, t43, t44;
-    if (t27) {
-        t41 = 1.0f;
-        const float t30 = atanf((t26/t29));
+    const float t28 = sqrtf(t27);
+    const int t29 = (t28 <= fabsf(q_0));
+    const float t31 = (((!(t29 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
+    float t43, t30, t44, t45, t46;
+    if (t29) {
+        t43 = 1.0f;
+        const float t32 = atanf((t28/t31));
         /* x < 0: the angle beyond pi/2 */
         if (t19) {
-            t28 = t30;
-            t42 = 0.0f;
-            t43 = 1.0f;
+            t30 = t32;
+            t44 = 0.0f;
+            t45 = 1.0f;
         } else {
-            const float t31 = t30 - 8.742278e-08f;
-            t28 = t31 + 3.1415927f;
-            t42 = 1.0f;
-            t43 = 0.0f;
+            const float t33 = t32 - 8.742278e-08f;
+            t30 = t33 + 3.1415927f;
+            t44 = 1.0f;
+            t45 = 0.0f;
         }
-        t44 = 0.0f;
+        t46 = 0.0f;
     } else {
-        t41 = t26;
-        const float t32 = -atanf((q_0/t41)) - 4.371139e-08f;
-        t28 = t32 + 1.5707964f;
-        t42 = 0.0f;
-        t43 = 0.0f;
-        t44 = 1.0f;
+        t43 = t28;
+        const float t34 = -atanf((q_0/t43)) - 4.371139e-08f;
+        t30 = t34 + 1.5707964f;
+        t44 = 0.0f;
+        t45 = 0.0f;
+        t46 = 1.0f;
     }
-    const float t33 = (t28/t26);
-    float t10, t11, t12, t45;
+    const float t35 = (t30/t28);
+    float t10, t11, t12, t47;
     /* negative real axis: angle pi about x */
     if (t9) {
         t10 = 3.1415927f;
         t11 = 0.0f;
         t12 = 0.0f;
-        t45 = 0.0f;
+        t47 = 0.0f;
     } else {
         if (t13) {
             t10 = t14*t18;
             t11 = t15*t18;
             t12 = t16*t18;
         } else {
-            t10 = ((t20) ? (0.0f) : (t33*t22));
-            t11 = ((t20) ? (0.0f) : (t33*t23));
-            t12 = ((t20) ? (0.0f) : (t33*t24));
+            /* v = 0: log of a real */
+            if (t20) {
+                t10 = 0.0f;
+                t11 = 0.0f;
+                t12 = 0.0f;
+            } else {
+                t10 = ((t22) ? (t35*t24) : (q_0));
+                t11 = ((t22) ? (t35*t25) : (q_0));
+                t12 = ((t22) ? (t35*t26) : (q_0));
+            }
         }
-        t45 = 1.0f;
+        t47 = 1.0f;
     }
-    const float t46 = 2.0f*q_0;
-    const float t47 = t46*t36;
-    const int t48 = (!t2);
-    const float t49 = ((t48) ? (0.0f) : (t46));
-    const float t50 = t47*t34 + t49*t35;
-    const float t51 = 2.0f*q_1;
-    const float t52 = t51*t36;
-    const float t53 = ((t48) ? (0.0f) : (t51));
-    const float t54 = t52*t34 + t53*t35;
-    const float t55 = 2.0f*q_2;
-    const float t56 = t55*t36;
-    const float t57 = ((t48) ? (0.0f) : (t55));
-    const float t58 = t56*t34 + t57*t35;
-    const float t59 = 2.0f*q_3;
-    const float t60 = t59*t36;
-    const float t61 = ((t48) ? (0.0f) : (t59));
-    const float t62 = t60*t34 + t61*t35;
-    float t63, t64, t65, t66, t67, t68, t69, t70;
+    const float t48 = 2.0f*q_0;
+    const float t49 = t48*t38;
+    const int t50 = (!t2);
+    const float t51 = ((t50) ? (0.0f) : (t48));
+    const float t52 = t49*t36 + t51*t37;
+    const float t53 = 2.0f*q_1;
+    const float t54 = t53*t38;
+    const float t55 = ((t50) ? (0.0f) : (t53));
+    const float t56 = t54*t36 + t55*t37;
+    const float t57 = 2.0f*q_2;
+    const float t58 = t57*t38;
+    const float t59 = ((t50) ? (0.0f) : (t57));
+    const float t60 = t58*t36 + t59*t37;
+    const float t61 = 2.0f*q_3;
+    const float t62 = t61*t38;
+    const float t63 = ((t50) ? (0.0f) : (t61));
+    const float t64 = t62*t36 + t63*t37;
+    float t65, t66, t67, t68, t69, t70, t71, t72, t73;
     if (t13) {
-        t63 = 0.0f;
-        t64 = t18;
-        const float t71 = t17*(0.14285715f - 0.11111111f*t17);
-        const float t72 = t17*(0.2f - t71) - t17*(t71 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t65 = t14*t72;
+        t65 = 0.0f;
+        t66 = t18;
+        const float t74 = t17*(0.14285715f - 0.11111111f*t17);
+        const float t75 = t17*(0.2f - t74) - t17*(t74 - t17*((0.22222222f)*t17 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t67 = t14*t75;
+        t68 = 0.0f;
+        t69 = 0.0f;
+        t70 = 0.0f;
+        t71 = t15*t75;
+        t72 = 0.0f;
+        t73 = t16*t75;
+    } else {
+        /* v = 0: log of a real */
+        if (t20) {
+            t65 = 0.0f;
+            t68 = 0.0f;
+            t69 = 0.0f;
+            t70 = 0.0f;
+            t72 = 0.0f;
+        } else {
+            t65 = ((t22) ? (t24) : (0.0f));
+            t68 = ((t22) ? (0.0f) : (1.0f));
+            t69 = ((t22) ? (t35) : (0.0f));
+            t70 = ((t22) ? (t25) : (0.0f));
+            t72 = ((t22) ? (t26) : (0.0f));
+        }
         t66 = 0.0f;
         t67 = 0.0f;
-        t68 = t15*t72;
-        t69 = 0.0f;
-        t70 = t16*t72;
-    } else {
-        t63 = ((t20) ? (0.0f) : (t22));
-        t64 = 0.0f;
-        t65 = 0.0f;
-        t66 = ((t20) ? (0.0f) : (t33));
-        t67 = ((t20) ? (0.0f) : (t23));
-        t68 = 0.0f;
-        t69 = ((t20) ? (0.0f) : (t24));
-        t70 = 0.0f;
+        t71 = 0.0f;
+        t73 = 0.0f;
     }
-    const float t73 = ((t39) ? (0.0f) : (1.0f));
-    const float t74 = (t73/t40/t40);
-    const float t75 = -t74*q_1;
-    const float t76 = 2.0f*t14;
-    const float t77 = 2.0f*t15;
-    const float t78 = 2.0f*t16;
-    const float t79 = -t74*q_2;
-    const float t80 = -t74*q_3;
-    const float t81 = t75*t76 + t79*t77 + t80*t78;
-    const float t82 = (t26*t26);
-    const float t83 = 1.0f + (t82/t29/t29);
-    const float t84 = (((!(t27 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
-    const float t85 = ((-t84*t26)/t83/t29/t29);
-    const float t86 = (t85/t26);
-    const float t87 = (t44/t26);
-    const float t88 = 1.0f + ((q_0*q_0)/t41/t41);
-    const float t89 = ((-1.0f)/t88/t41);
-    const float t90 = t89*t87 + t42*t86 + t86*t43;
-    const float t91 = t90*t63 + t75*t64 + t81*t65;
-    const float t92 = t91*t45;
-    const float t93 = (1.0f/(t40));
-    const float t94 = t93*t76;
-    const float t95 = ((t21) ? (0.0f) : (1.0f));
-    const float t96 = (0.5f)/sqrtf(t25);
-    const float t97 = 2.0f*t22*t95;
-    const float t98 = t97*t96;
-    const float t99 = (1.0f/t83/t29);
-    const float t100 = t98*t99;
-    const float t101 = (t100/t26);
-    const float t102 = (t28/t82);
-    const float t103 = (q_0/t88/t41/t41);
-    const float t104 = t98*t44;
-    const float t105 = t104*t103;
-    const float t106 = t105*t87 + t42*t101 + t43*t101 - t98*t102;
-    const float t107 = t106*t63 + t93*t64 + t94*t65 + t66*t95;
-    const float t108 = t107*t45;
-    const float t109 = t93*t77;
-    const float t110 = 2.0f*t23*t95;
-    const float t111 = t110*t96;
-    const float t112 = t111*t99;
-    const float t113 = (t112/t26);
-    const float t114 = t111*t44;
-    const float t115 = t114*t103;
-    const float t116 = t115*t87 + t42*t113 + t43*t113 - t111*t102;
-    const float t117 = t116*t63 + t109*t65;
-    const float t118 = t117*t45;
-    const float t119 = t93*t78;
-    const float t120 = 2.0f*t24*t95;
-    const float t121 = t120*t96;
-    const float t122 = t121*t99;
-    const float t123 = (t122/t26);
-    const float t124 = t121*t44;
-    const float t125 = t124*t103;
-    const float t126 = t125*t87 + t42*t123 + t43*t123 - t121*t102;
-    const float t127 = t126*t63 + t119*t65;
-    const float t128 = t127*t45;
-    const float t129 = t90*t67 + t79*t64 + t81*t68;
-    const float t130 = t129*t45;
-    const float t131 = t106*t67 + t94*t68;
-    const float t132 = t131*t45;
-    const float t133 = t116*t67 + t93*t64 + t109*t68 + t66*t95;
-    const float t134 = t133*t45;
-    const float t135 = t126*t67 + t119*t68;
-    const float t136 = t135*t45;
-    const float t137 = t90*t69 + t80*t64 + t81*t70;
-    const float t138 = t137*t45;
-    const float t139 = t106*t69 + t94*t70;
-    const float t140 = t139*t45;
-    const float t141 = t116*t69 + t109*t70;
-    const float t142 = t141*t45;
-    const float t143 = t126*t69 + t93*t64 + t119*t70 + t66*t95;
-    const float t144 = t143*t45;
-    d_q[0] = t50;
-    d_q[1] = t54;
-    d_q[2] = t58;
-    d_q[3] = t62;
-    d_q[4] = t92;
-    d_q[5] = t108;
-    d_q[6] = t118;
-    d_q[7] = t128;
-    d_q[8] = t130;
-    d_q[9] = t132;
-    d_q[10] = t134;
-    d_q[11] = t136;
-    d_q[12] = t138;
-    d_q[13] = t140;
-    d_q[14] = t142;
-    d_q[15] = t144;
+    const float t76 = ((t41) ? (0.0f) : (1.0f));
+    const float t77 = (t76/t42/t42);
+    const float t78 = -t77*q_1;
+    const float t79 = 2.0f*t14;
+    const float t80 = 2.0f*t15;
+    const float t81 = 2.0f*t16;
+    const float t82 = -t77*q_2;
+    const float t83 = -t77*q_3;
+    const float t84 = t78*t79 + t82*t80 + t83*t81;
+    const float t85 = (t28*t28);
+    const float t86 = 1.0f + (t85/t31/t31);
+    const float t87 = (((!(t29 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
+    const float t88 = ((-t87*t28)/t86/t31/t31);
+    const float t89 = (t88/t28);
+    const float t90 = (t46/t28);
+    const float t91 = 1.0f + ((q_0*q_0)/t43/t43);
+    const float t92 = ((-1.0f)/t91/t43);
+    const float t93 = t92*t90 + t44*t89 + t89*t45;
+    const float t94 = t93*t65 + t78*t66 + t84*t67 + t68;
+    const float t95 = t94*t47;
+    const float t96 = (1.0f/(t42));
+    const float t97 = t96*t79;
+    const float t98 = ((t23) ? (0.0f) : (1.0f));
+    const float t99 = (0.5f)/sqrtf(t27);
+    const float t100 = 2.0f*t24*t98;
+    const float t101 = t100*t99;
+    const float t102 = (1.0f/t86/t31);
+    const float t103 = t101*t102;
+    const float t104 = (t103/t28);
+    const float t105 = (t30/t85);
+    const float t106 = (q_0/t91/t43/t43);
+    const float t107 = t101*t46;
+    const float t108 = t107*t106;
+    const float t109 = t108*t90 + t44*t104 + t45*t104 - t101*t105;
+    const float t110 = t109*t65 + t96*t66 + t97*t67 + t69*t98;
+    const float t111 = t110*t47;
+    const float t112 = t96*t80;
+    const float t113 = 2.0f*t25*t98;
+    const float t114 = t113*t99;
+    const float t115 = t114*t102;
+    const float t116 = (t115/t28);
+    const float t117 = t114*t46;
+    const float t118 = t117*t106;
+    const float t119 = t118*t90 + t44*t116 + t45*t116 - t114*t105;
+    const float t120 = t119*t65 + t112*t67;
+    const float t121 = t120*t47;
+    const float t122 = t96*t81;
+    const float t123 = 2.0f*t26*t98;
+    const float t124 = t123*t99;
+    const float t125 = t124*t102;
+    const float t126 = (t125/t28);
+    const float t127 = t124*t46;
+    const float t128 = t127*t106;
+    const float t129 = t128*t90 + t44*t126 + t45*t126 - t124*t105;
+    const float t130 = t129*t65 + t122*t67;
+    const float t131 = t130*t47;
+    const float t132 = t93*t70 + t82*t66 + t84*t71 + t68;
+    const float t133 = t132*t47;
+    const float t134 = t109*t70 + t97*t71;
+    const float t135 = t134*t47;
+    const float t136 = t119*t70 + t96*t66 + t112*t71 + t69*t98;
+    const float t137 = t136*t47;
+    const float t138 = t129*t70 + t122*t71;
+    const float t139 = t138*t47;
+    const float t140 = t93*t72 + t83*t66 + t84*t73 + t68;
+    const float t141 = t140*t47;
+    const float t142 = t109*t72 + t97*t73;
+    const float t143 = t142*t47;
+    const float t144 = t119*t72 + t112*t73;
+    const float t145 = t144*t47;
+    const float t146 = t129*t72 + t96*t66 + t122*t73 + t69*t98;
+    const float t147 = t146*t47;
+    d_q[0] = t52;
+    d_q[1] = t56;
+    d_q[2] = t60;
+    d_q[3] = t64;
+    d_q[4] = t95;
+    d_q[5] = t111;
+    d_q[6] = t121;
+    d_q[7] = t131;
+    d_q[8] = t133;
+    d_q[9] = t135;
+    d_q[10] = t137;
+    d_q[11] = t139;
+    d_q[12] = t141;
+    d_q[13] = t143;
+    d_q[14] = t145;
+    d_q[15] = t147;
     out[0] = t3;
     out[1] = t10;
     out[2] = t11;
@@ -9681,7 +9928,7 @@ void qsf_power_with_jacobians(const float q[4], float t, float out[4], float *d_
     out[3] = t41;
 }
 
-/* spec entry: power_quat (value); 193 operations */
+/* spec entry: power_quat (value); 199 operations */
 void qsf_power_quat(const float q[4], const float p[4], float out[4])
 {
     const float q_0 = q[0];
@@ -9726,97 +9973,106 @@ void qsf_power_quat(const float q[4], const float p[4], float out[4])
                 t5 = 0.0f;
                 t6 = 0.0f;
             } else {
-                const int t15 = (t0 && t1 && t2);
-                const float t16 = ((t15) ? (1.0f) : (q_1));
-                const float t17 = ((t15) ? (0.0f) : (q_2));
-                const float t18 = ((t15) ? (0.0f) : (q_3));
-                const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                if (!((t19 >= 2.3283064e-10f) && (t19 <= 4.2949673e+09f))) {
-                    qsf__power_quat_full(q, p, out, NULL, NULL);
-                    return;
-                }
-                const float t20 = sqrtf(t19);
-                const int t21 = (t20 <= fabsf(q_0));
-                float t22;
-                if (t21) {
-                    const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-                    const float t24 = atanf((t20/t23));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t13) {
-                        t22 = t24;
-                    } else {
-                        const float t25 = t24 - 8.742278e-08f;
-                        t22 = t25 + 3.1415927f;
+                const int t15 = (!(t0 && t1 && t2));
+                const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t16) {
+                    const int t17 = (!t15);
+                    const float t18 = ((t17) ? (1.0f) : (q_1));
+                    const float t19 = ((t17) ? (0.0f) : (q_2));
+                    const float t20 = ((t17) ? (0.0f) : (q_3));
+                    const float t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                    if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                        qsf__power_quat_full(q, p, out, NULL, NULL);
+                        return;
                     }
+                    const float t22 = sqrtf(t21);
+                    const int t23 = (t22 <= fabsf(q_0));
+                    float t24;
+                    if (t23) {
+                        const float t25 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                        const float t26 = atanf((t22/t25));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t24 = t26;
+                        } else {
+                            const float t27 = t26 - 8.742278e-08f;
+                            t24 = t27 + 3.1415927f;
+                        }
+                    } else {
+                        const float t28 = -atanf((q_0/t22)) - 4.371139e-08f;
+                        t24 = t28 + 1.5707964f;
+                    }
+                    const float t29 = (t24/t22);
+                    t4 = t29*t18;
+                    t5 = t29*t19;
+                    t6 = t29*t20;
                 } else {
-                    const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
-                    t22 = t26 + 1.5707964f;
+                    t4 = q_0;
+                    t5 = q_0;
+                    t6 = q_0;
                 }
-                const float t27 = (t22/t20);
-                t4 = t27*t16;
-                t5 = t27*t17;
-                t6 = t27*t18;
             }
         }
     }
-    const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t29 = t28 + (q_0*q_0);
-    if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
+    const float t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t31 = t30 + (q_0*q_0);
+    if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
-    float t31;
+    const int t32 = ((t31 > 0.5f) && (t31 < 2.0f));
+    float t33;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
-        t31 = (0.5f)*t33;
+    if (t32) {
+        const float t34 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
+        t33 = (0.5f)*t35;
     } else {
-        t31 = (0.5f)*logf(t29);
+        t33 = (0.5f)*logf(t31);
     }
-    const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
-    const float t36 = t4*p_0 + t31*p_1;
-    const float t37 = t5*p_3 - t6*p_2;
-    const float t38 = t36 + t37;
-    const float t39 = t5*p_0 + t31*p_2;
-    const float t40 = t6*p_1 - t4*p_3;
-    const float t41 = t39 + t40;
-    const float t42 = t6*p_0 + t31*p_3;
-    const float t43 = t4*p_2 - t5*p_1;
-    const float t44 = t42 + t43;
-    const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
-    if (!((t45 <= 4.2949673e+09f))) {
+    const float t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const float t37 = (((fabsf(t36) < 9.536743e-07f)) ? (t36*(t36*((0.16666667f)*t36 + 0.5f) + 1.0f) + 1.0f) : (expf(t36)));
+    const float t38 = t4*p_0 + t33*p_1;
+    const float t39 = t5*p_3 - t6*p_2;
+    const float t40 = t38 + t39;
+    const float t41 = t5*p_0 + t33*p_2;
+    const float t42 = t6*p_1 - t4*p_3;
+    const float t43 = t41 + t42;
+    const float t44 = t6*p_0 + t33*p_3;
+    const float t45 = t4*p_2 - t5*p_1;
+    const float t46 = t44 + t45;
+    const float t47 = (t40*t40) + (t43*t43) + (t46*t46);
+    if (!((t47 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, NULL, NULL);
         return;
     }
-    const int t46 = (t45 < 0.1f);
-    float t47, t48;
+    const int t48 = (t47 < 0.1f);
+    float t49, t50;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
-        t47 = sqrtf(1.0f - t45*(t49*t49));
-        t48 = t49;
+    if (t48) {
+        const float t51 = 1.0f - t47*(0.16666667f - t47*(0.008333334f - t47*(0.0001984127f - 2.7557319e-06f*t47)));
+        t49 = sqrtf(1.0f - t47*(t51*t51));
+        t50 = t51;
     } else {
-        const float t50 = sqrtf(t45);
-        t47 = cosf(t50);
-        t48 = (sinf(t50)/t50);
+        const float t52 = sqrtf(t47);
+        t49 = cosf(t52);
+        t50 = (sinf(t52)/t52);
     }
-    const float t51 = t47*t35;
-    const float t52 = t38*t48;
-    const float t53 = t52*t35;
-    const float t54 = t41*t48;
-    const float t55 = t54*t35;
-    const float t56 = t44*t48;
-    const float t57 = t56*t35;
-    out[0] = t51;
-    out[1] = t53;
-    out[2] = t55;
-    out[3] = t57;
+    const float t53 = t49*t37;
+    const float t54 = t40*t50;
+    const float t55 = t54*t37;
+    const float t56 = t43*t50;
+    const float t57 = t56*t37;
+    const float t58 = t46*t50;
+    const float t59 = t58*t37;
+    out[0] = t53;
+    out[1] = t55;
+    out[2] = t57;
+    out[3] = t59;
 }
 
-/* spec entry: power_quat (value and Jacobians); 984 operations */
+/* spec entry: power_quat (value and Jacobians); 997 operations */
 void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out[4], float *d_q, float *d_p)
 {
     const float q_0 = q[0];
@@ -9862,94 +10118,103 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                     t5 = 0.0f;
                     t6 = 0.0f;
                 } else {
-                    const int t15 = (t0 && t1 && t2);
-                    const float t16 = ((t15) ? (1.0f) : (q_1));
-                    const float t17 = ((t15) ? (0.0f) : (q_2));
-                    const float t18 = ((t15) ? (0.0f) : (q_3));
-                    const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                    if (!((t19 >= 2.3283064e-10f) && (t19 <= 4.2949673e+09f))) {
-                        qsf__power_quat_full(q, p, out, NULL, NULL);
-                        return;
-                    }
-                    const float t20 = sqrtf(t19);
-                    const int t21 = (t20 <= fabsf(q_0));
-                    float t22;
-                    if (t21) {
-                        const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-                        const float t24 = atanf((t20/t23));
-                        /* x < 0: the angle beyond pi/2 */
-                        if (t13) {
-                            t22 = t24;
-                        } else {
-                            const float t25 = t24 - 8.742278e-08f;
-                            t22 = t25 + 3.1415927f;
+                    const int t15 = (!(t0 && t1 && t2));
+                    const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                    /* v = 0, w NaN */
+                    if (t16) {
+                        const int t17 = (!t15);
+                        const float t18 = ((t17) ? (1.0f) : (q_1));
+                        const float t19 = ((t17) ? (0.0f) : (q_2));
+                        const float t20 = ((t17) ? (0.0f) : (q_3));
+                        const float t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                        if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                            qsf__power_quat_full(q, p, out, NULL, NULL);
+                            return;
                         }
+                        const float t22 = sqrtf(t21);
+                        const int t23 = (t22 <= fabsf(q_0));
+                        float t24;
+                        if (t23) {
+                            const float t25 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                            const float t26 = atanf((t22/t25));
+                            /* x < 0: the angle beyond pi/2 */
+                            if (t13) {
+                                t24 = t26;
+                            } else {
+                                const float t27 = t26 - 8.742278e-08f;
+                                t24 = t27 + 3.1415927f;
+                            }
+                        } else {
+                            const float t28 = -atanf((q_0/t22)) - 4.371139e-08f;
+                            t24 = t28 + 1.5707964f;
+                        }
+                        const float t29 = (t24/t22);
+                        t4 = t29*t18;
+                        t5 = t29*t19;
+                        t6 = t29*t20;
                     } else {
-                        const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
-                        t22 = t26 + 1.5707964f;
+                        t4 = q_0;
+                        t5 = q_0;
+                        t6 = q_0;
                     }
-                    const float t27 = (t22/t20);
-                    t4 = t27*t16;
-                    t5 = t27*t17;
-                    t6 = t27*t18;
                 }
             }
         }
-        const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-        const float t29 = t28 + (q_0*q_0);
-        if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
+        const float t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+        const float t31 = t30 + (q_0*q_0);
+        if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
-        float t31;
+        const int t32 = ((t31 > 0.5f) && (t31 < 2.0f));
+        float t33;
         /* |q| near 1: log1p keeps ln|q| exact */
-        if (t30) {
-            const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
-            const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
-            t31 = (0.5f)*t33;
+        if (t32) {
+            const float t34 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
+            const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
+            t33 = (0.5f)*t35;
         } else {
-            t31 = (0.5f)*logf(t29);
+            t33 = (0.5f)*logf(t31);
         }
-        const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-        const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
-        const float t36 = t4*p_0 + t31*p_1;
-        const float t37 = t5*p_3 - t6*p_2;
-        const float t38 = t36 + t37;
-        const float t39 = t5*p_0 + t31*p_2;
-        const float t40 = t6*p_1 - t4*p_3;
-        const float t41 = t39 + t40;
-        const float t42 = t6*p_0 + t31*p_3;
-        const float t43 = t4*p_2 - t5*p_1;
-        const float t44 = t42 + t43;
-        const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
-        if (!((t45 <= 4.2949673e+09f))) {
+        const float t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+        const float t37 = (((fabsf(t36) < 9.536743e-07f)) ? (t36*(t36*((0.16666667f)*t36 + 0.5f) + 1.0f) + 1.0f) : (expf(t36)));
+        const float t38 = t4*p_0 + t33*p_1;
+        const float t39 = t5*p_3 - t6*p_2;
+        const float t40 = t38 + t39;
+        const float t41 = t5*p_0 + t33*p_2;
+        const float t42 = t6*p_1 - t4*p_3;
+        const float t43 = t41 + t42;
+        const float t44 = t6*p_0 + t33*p_3;
+        const float t45 = t4*p_2 - t5*p_1;
+        const float t46 = t44 + t45;
+        const float t47 = (t40*t40) + (t43*t43) + (t46*t46);
+        if (!((t47 <= 4.2949673e+09f))) {
             qsf__power_quat_full(q, p, out, NULL, NULL);
             return;
         }
-        const int t46 = (t45 < 0.1f);
-        float t47, t48;
+        const int t48 = (t47 < 0.1f);
+        float t49, t50;
         /* small angle: series, exact at 0 */
-        if (t46) {
-            const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
-            t47 = sqrtf(1.0f - t45*(t49*t49));
-            t48 = t49;
+        if (t48) {
+            const float t51 = 1.0f - t47*(0.16666667f - t47*(0.008333334f - t47*(0.0001984127f - 2.7557319e-06f*t47)));
+            t49 = sqrtf(1.0f - t47*(t51*t51));
+            t50 = t51;
         } else {
-            const float t50 = sqrtf(t45);
-            t47 = cosf(t50);
-            t48 = (sinf(t50)/t50);
+            const float t52 = sqrtf(t47);
+            t49 = cosf(t52);
+            t50 = (sinf(t52)/t52);
         }
-        const float t51 = t47*t35;
-        const float t52 = t38*t48;
-        const float t53 = t52*t35;
-        const float t54 = t41*t48;
-        const float t55 = t54*t35;
-        const float t56 = t44*t48;
-        const float t57 = t56*t35;
-        out[0] = t51;
-        out[1] = t53;
-        out[2] = t55;
-        out[3] = t57;
+        const float t53 = t49*t37;
+        const float t54 = t40*t50;
+        const float t55 = t54*t37;
+        const float t56 = t43*t50;
+        const float t57 = t56*t37;
+        const float t58 = t46*t50;
+        const float t59 = t58*t37;
+        out[0] = t53;
+        out[1] = t55;
+        out[2] = t57;
+        out[3] = t59;
         return;
     }
     if (!(((p_0*p_0) + (p_1*p_1) + (p_2*p_2) + (p_3*p_3) <= 4.2949673e+09f))) {
@@ -9986,494 +10251,516 @@ void qsf_power_quat_with_jacobians(const float q[4], const float p[4], float out
                 t5 = 0.0f;
                 t6 = 0.0f;
             } else {
-                const int t15 = (t0 && t1 && t2);
-                const float t16 = ((t15) ? (1.0f) : (q_1));
-                const float t17 = ((t15) ? (0.0f) : (q_2));
-                const float t18 = ((t15) ? (0.0f) : (q_3));
-                const float t19 = (t16*t16) + (t17*t17) + (t18*t18);
-                if (!((t19 >= 2.3283064e-10f) && (t19 <= 4.2949673e+09f))) {
-                    qsf__power_quat_full(q, p, out, d_q, d_p);
-                    return;
-                }
-                const float t20 = sqrtf(t19);
-                const int t21 = (t20 <= fabsf(q_0));
-                float t22;
-                if (t21) {
-                    const float t23 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
-                    const float t24 = atanf((t20/t23));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t13) {
-                        t22 = t24;
-                    } else {
-                        const float t25 = t24 - 8.742278e-08f;
-                        t22 = t25 + 3.1415927f;
+                const int t15 = (!(t0 && t1 && t2));
+                const int t16 = (t15 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t16) {
+                    const int t17 = (!t15);
+                    const float t18 = ((t17) ? (1.0f) : (q_1));
+                    const float t19 = ((t17) ? (0.0f) : (q_2));
+                    const float t20 = ((t17) ? (0.0f) : (q_3));
+                    const float t21 = (t18*t18) + (t19*t19) + (t20*t20);
+                    if (!((t21 >= 2.3283064e-10f) && (t21 <= 4.2949673e+09f))) {
+                        qsf__power_quat_full(q, p, out, d_q, d_p);
+                        return;
                     }
+                    const float t22 = sqrtf(t21);
+                    const int t23 = (t22 <= fabsf(q_0));
+                    float t24;
+                    if (t23) {
+                        const float t25 = (((q_0 == 0.0f)) ? (1.0f) : (q_0));
+                        const float t26 = atanf((t22/t25));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t13) {
+                            t24 = t26;
+                        } else {
+                            const float t27 = t26 - 8.742278e-08f;
+                            t24 = t27 + 3.1415927f;
+                        }
+                    } else {
+                        const float t28 = -atanf((q_0/t22)) - 4.371139e-08f;
+                        t24 = t28 + 1.5707964f;
+                    }
+                    const float t29 = (t24/t22);
+                    t4 = t29*t18;
+                    t5 = t29*t19;
+                    t6 = t29*t20;
                 } else {
-                    const float t26 = -atanf((q_0/t20)) - 4.371139e-08f;
-                    t22 = t26 + 1.5707964f;
+                    t4 = q_0;
+                    t5 = q_0;
+                    t6 = q_0;
                 }
-                const float t27 = (t22/t20);
-                t4 = t27*t16;
-                t5 = t27*t17;
-                t6 = t27*t18;
             }
         }
     }
-    const float t28 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
-    const float t29 = t28 + (q_0*q_0);
-    if (!((t29 <= 4.2949673e+09f) && (t29 >= 2.3283064e-10f))) {
+    const float t30 = (q_1*q_1) + (q_2*q_2) + (q_3*q_3);
+    const float t31 = t30 + (q_0*q_0);
+    if (!((t31 <= 4.2949673e+09f) && (t31 >= 2.3283064e-10f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t30 = ((t29 > 0.5f) && (t29 < 2.0f));
-    float t31;
+    const int t32 = ((t31 > 0.5f) && (t31 < 2.0f));
+    float t33;
     /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const float t32 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        const float t33 = (((fabsf(t32) < 9.536743e-07f)) ? (t32*(1.0f - t32*(0.5f - t32*(0.33333334f - 0.25f*t32)))) : (log1pf(t32)));
-        t31 = (0.5f)*t33;
+    if (t32) {
+        const float t34 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(1.0f - t34*(0.5f - t34*(0.33333334f - 0.25f*t34)))) : (log1pf(t34)));
+        t33 = (0.5f)*t35;
     } else {
-        t31 = (0.5f)*logf(t29);
+        t33 = (0.5f)*logf(t31);
     }
-    const float t34 = t31*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
-    const float t35 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*(t34*((0.16666667f)*t34 + 0.5f) + 1.0f) + 1.0f) : (expf(t34)));
-    const float t36 = t4*p_0 + t31*p_1;
-    const float t37 = t5*p_3 - t6*p_2;
-    const float t38 = t36 + t37;
-    const float t39 = t5*p_0 + t31*p_2;
-    const float t40 = t6*p_1 - t4*p_3;
-    const float t41 = t39 + t40;
-    const float t42 = t6*p_0 + t31*p_3;
-    const float t43 = t4*p_2 - t5*p_1;
-    const float t44 = t42 + t43;
-    const float t45 = (t38*t38) + (t41*t41) + (t44*t44);
-    if (!((t45 <= 4.2949673e+09f))) {
+    const float t36 = t33*p_0 - t4*p_1 - t5*p_2 - t6*p_3;
+    const float t37 = (((fabsf(t36) < 9.536743e-07f)) ? (t36*(t36*((0.16666667f)*t36 + 0.5f) + 1.0f) + 1.0f) : (expf(t36)));
+    const float t38 = t4*p_0 + t33*p_1;
+    const float t39 = t5*p_3 - t6*p_2;
+    const float t40 = t38 + t39;
+    const float t41 = t5*p_0 + t33*p_2;
+    const float t42 = t6*p_1 - t4*p_3;
+    const float t43 = t41 + t42;
+    const float t44 = t6*p_0 + t33*p_3;
+    const float t45 = t4*p_2 - t5*p_1;
+    const float t46 = t44 + t45;
+    const float t47 = (t40*t40) + (t43*t43) + (t46*t46);
+    if (!((t47 <= 4.2949673e+09f))) {
         qsf__power_quat_full(q, p, out, d_q, d_p);
         return;
     }
-    const int t46 = (t45 < 0.1f);
-    float t47, t48;
+    const int t48 = (t47 < 0.1f);
+    float t49, t50;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        const float t49 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
-        t47 = sqrtf(1.0f - t45*(t49*t49));
-        t48 = t49;
+    if (t48) {
+        const float t51 = 1.0f - t47*(0.16666667f - t47*(0.008333334f - t47*(0.0001984127f - 2.7557319e-06f*t47)));
+        t49 = sqrtf(1.0f - t47*(t51*t51));
+        t50 = t51;
     } else {
-        const float t50 = sqrtf(t45);
-        t47 = cosf(t50);
-        t48 = (sinf(t50)/t50);
+        const float t52 = sqrtf(t47);
+        t49 = cosf(t52);
+        t50 = (sinf(t52)/t52);
     }
-    const float t51 = t47*t35;
-    const float t52 = t38*t48;
-    const float t53 = t52*t35;
-    const float t54 = t41*t48;
-    const float t55 = t54*t35;
-    const float t56 = t44*t48;
-    const float t57 = t56*t35;
-    const int t58 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
-    const int t59 = (!t58);
-    const float t60 = ((t59) ? (1.0f) : (q_0));
-    const float t61 = (q_1/t60);
-    const float t62 = (q_2/t60);
-    const float t63 = (q_3/t60);
-    const int t64 = (q_0 >= 0.0f);
-    const int t65 = (!(t59 && (!(t0 && t1 && t2))));
-    const float t66 = ((t65) ? (1.0f) : (q_1));
-    const float t67 = ((t65) ? (0.0f) : (q_2));
-    const float t68 = ((t65) ? (0.0f) : (q_3));
-    const float t69 = (t66*t66) + (t67*t67) + (t68*t68);
-    const float t70 = sqrtf(t69);
-    const int t71 = (t70 <= fabsf(q_0));
-    const float t72 = (((!(t71 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
-    float t73, t74, t75, t76, t77;
-    if (t71) {
-        t73 = 1.0f;
-        const float t78 = atanf((t70/t72));
-        if (t64) {
-            t74 = t78;
-            t75 = 0.0f;
-            t76 = 1.0f;
+    const float t53 = t49*t37;
+    const float t54 = t40*t50;
+    const float t55 = t54*t37;
+    const float t56 = t43*t50;
+    const float t57 = t56*t37;
+    const float t58 = t46*t50;
+    const float t59 = t58*t37;
+    const int t60 = ((q_0 > 0.0f) && (q_0 > 4e+01f*fabsf(q_1)) && (q_0 > 4e+01f*fabsf(q_2)) && (q_0 > 4e+01f*fabsf(q_3)));
+    const int t61 = (!t60);
+    const float t62 = ((t61) ? (1.0f) : (q_0));
+    const float t63 = (q_1/t62);
+    const float t64 = (q_2/t62);
+    const float t65 = (q_3/t62);
+    const int t66 = (q_0 >= 0.0f);
+    const int t67 = (!(t0 && t1 && t2));
+    const int t68 = (!(t61 && t67));
+    const float t69 = ((t68) ? (1.0f) : (q_1));
+    const float t70 = ((t68) ? (0.0f) : (q_2));
+    const float t71 = ((t68) ? (0.0f) : (q_3));
+    const float t72 = (t69*t69) + (t70*t70) + (t71*t71);
+    const float t73 = sqrtf(t72);
+    const int t74 = (t73 <= fabsf(q_0));
+    const float t75 = (((!(t74 && (q_0 != 0.0f)))) ? (1.0f) : (q_0));
+    float t76, t77, t78, t79, t80;
+    if (t74) {
+        t76 = 1.0f;
+        const float t81 = atanf((t73/t75));
+        if (t66) {
+            t77 = t81;
+            t78 = 0.0f;
+            t79 = 1.0f;
         } else {
-            const float t79 = t78 - 8.742278e-08f;
-            t74 = t79 + 3.1415927f;
-            t75 = 1.0f;
-            t76 = 0.0f;
+            const float t82 = t81 - 8.742278e-08f;
+            t77 = t82 + 3.1415927f;
+            t78 = 1.0f;
+            t79 = 0.0f;
         }
-        t77 = 0.0f;
+        t80 = 0.0f;
     } else {
-        t73 = t70;
-        const float t80 = -atanf((q_0/t73)) - 4.371139e-08f;
-        t74 = t80 + 1.5707964f;
-        t75 = 0.0f;
-        t76 = 0.0f;
-        t77 = 1.0f;
+        t76 = t73;
+        const float t83 = -atanf((q_0/t76)) - 4.371139e-08f;
+        t77 = t83 + 1.5707964f;
+        t78 = 0.0f;
+        t79 = 0.0f;
+        t80 = 1.0f;
     }
-    float t81, t82, t83, t84, t85, t86, t87;
+    float t84, t85, t86, t87, t88, t89, t90;
     /* small angle: series, exact at 0 */
-    if (t46) {
-        t81 = 1.0f;
-        const float t88 = 1.0f - t45*(0.16666667f - t45*(0.008333334f - t45*(0.0001984127f - 2.7557319e-06f*t45)));
-        const float t89 = (t88*t88);
-        const float t90 = (1.0f/sqrtf(1.0f - t45*t89));
-        t82 = -0.5f*t89*t90;
-        t83 = 0.0f;
-        t84 = -t45*t88*t90;
-        t85 = 0.0f;
+    if (t48) {
+        t84 = 1.0f;
+        const float t91 = 1.0f - t47*(0.16666667f - t47*(0.008333334f - t47*(0.0001984127f - 2.7557319e-06f*t47)));
+        const float t92 = (t91*t91);
+        const float t93 = (1.0f/sqrtf(1.0f - t47*t92));
+        t85 = -0.5f*t92*t93;
         t86 = 0.0f;
-        t87 = 1.0f;
+        t87 = -t47*t91*t93;
+        t88 = 0.0f;
+        t89 = 0.0f;
+        t90 = 1.0f;
     } else {
-        t81 = t45;
-        const float t91 = sqrtf(t81);
-        t82 = 0.0f;
-        const float t92 = sinf(t91);
-        t83 = -t92;
-        t84 = 0.0f;
-        t85 = 1.0f;
-        t86 = (cosf(t91)/t91) + ((-t92)/t91/t91);
+        t84 = t47;
+        const float t94 = sqrtf(t84);
+        t85 = 0.0f;
+        const float t95 = sinf(t94);
+        t86 = -t95;
         t87 = 0.0f;
+        t88 = 1.0f;
+        t89 = (cosf(t94)/t94) + ((-t95)/t94/t94);
+        t90 = 0.0f;
     }
-    const float t93 = (((fabsf(t34) < 9.536743e-07f)) ? (t34*((0.16666667f)*t34 + 0.5f) + t34*((0.33333334f)*t34 + 0.5f) + 1.0f) : (expf(t34)));
-    const float t94 = t47*t93;
-    float t96, t97, t98, t99, t100, t101, t102, t103;
-    if (t58) {
-        const float t104 = (t61*t61) + (t62*t62) + (t63*t63);
-        t97 = 1.0f - t104*(0.33333334f - t104*(0.2f - t104*(0.14285715f - 0.11111111f*t104)));
-        t96 = 0.0f;
-        const float t105 = t104*(0.14285715f - 0.11111111f*t104);
-        const float t106 = t104*(0.2f - t105) - t104*(t105 - t104*((0.22222222f)*t104 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t98 = t61*t106;
+    const float t96 = (((fabsf(t36) < 9.536743e-07f)) ? (t36*((0.16666667f)*t36 + 0.5f) + t36*((0.33333334f)*t36 + 0.5f) + 1.0f) : (expf(t36)));
+    const float t97 = t49*t96;
+    float t99, t100, t101, t102, t103, t104, t105, t106, t107;
+    if (t60) {
+        const float t108 = (t63*t63) + (t64*t64) + (t65*t65);
+        t100 = 1.0f - t108*(0.33333334f - t108*(0.2f - t108*(0.14285715f - 0.11111111f*t108)));
         t99 = 0.0f;
-        t100 = t62*t106;
-        t101 = 0.0f;
-        t102 = t63*t106;
-        t103 = 0.0f;
-    } else {
-        const int t107 = (t0 && t1 && t2 && t64);
-        if (t107) {
-            t96 = 0.0f;
-            t99 = 0.0f;
-            t101 = 0.0f;
-            t103 = 0.0f;
-        } else {
-            t103 = (t74/t70);
-            t96 = t66;
-            t99 = t67;
-            t101 = t68;
-        }
-        t97 = 0.0f;
-        t98 = 0.0f;
-        t100 = 0.0f;
+        const float t109 = t108*(0.14285715f - 0.11111111f*t108);
+        const float t110 = t108*(0.2f - t109) - t108*(t109 - t108*((0.22222222f)*t108 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t101 = t63*t110;
         t102 = 0.0f;
-    }
-    float t132, t133, t134;
-    /* |q| near 1: log1p keeps ln|q| exact */
-    if (t30) {
-        const float t135 = t28 + (q_0 - 1.0f)*(q_0 + 1.0f);
-        t132 = 0.0f;
-        float t136;
-        if ((fabsf(t135) < 9.536743e-07f)) {
-            const float t137 = t135*(0.33333334f - 0.25f*t135);
-            t136 = t135*(t137 - t135*((0.5f)*t135 - 0.33333334f) - 0.5f) + 1.0f - t135*(0.5f - t137);
-        } else {
-            t136 = (1.0f/((t135 + 1.0f)));
-        }
-        t133 = (0.5f)*t136;
-        t134 = 0.0f;
+        t103 = 0.0f;
+        t104 = t64*t110;
+        t105 = 0.0f;
+        t106 = t65*t110;
+        t107 = 0.0f;
     } else {
-        t132 = ((0.5f)/t29);
-        t133 = 0.0f;
-        t134 = 1.0f;
+        const int t111 = (t0 && t1 && t2 && t66);
+        if (t111) {
+            t99 = 0.0f;
+            t102 = 0.0f;
+            t103 = 0.0f;
+            t105 = 0.0f;
+            t107 = 0.0f;
+        } else {
+            const int t112 = (t67 || (q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f));
+            if (t112) {
+                t107 = (t77/t73);
+                t99 = t69;
+                t102 = 0.0f;
+                t103 = t70;
+                t105 = t71;
+            } else {
+                t99 = 0.0f;
+                t102 = 1.0f;
+                t103 = 0.0f;
+                t105 = 0.0f;
+                t107 = 0.0f;
+            }
+        }
+        t100 = 0.0f;
+        t101 = 0.0f;
+        t104 = 0.0f;
+        t106 = 0.0f;
     }
-    const float t144 = 2.0f*t38;
-    const float t145 = 2.0f*t41;
-    const float t146 = 2.0f*t44;
-    const float t157 = (0.5f)/sqrtf(t81);
-    const float t160 = t45*(0.0001984127f - 2.7557319e-06f*t45);
-    const float t161 = t45*(0.008333334f - t160) - t45*(t160 - t45*((5.5114638e-06f)*t45 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
-    const float t273 = t52*t93;
-    const float t286 = t54*t93;
-    const float t295 = t56*t93;
+    float t137, t138, t139;
+    /* |q| near 1: log1p keeps ln|q| exact */
+    if (t32) {
+        const float t140 = t30 + (q_0 - 1.0f)*(q_0 + 1.0f);
+        t137 = 0.0f;
+        float t141;
+        if ((fabsf(t140) < 9.536743e-07f)) {
+            const float t142 = t140*(0.33333334f - 0.25f*t140);
+            t141 = t140*(t142 - t140*((0.5f)*t140 - 0.33333334f) - 0.5f) + 1.0f - t140*(0.5f - t142);
+        } else {
+            t141 = (1.0f/((t140 + 1.0f)));
+        }
+        t138 = (0.5f)*t141;
+        t139 = 0.0f;
+    } else {
+        t137 = ((0.5f)/t31);
+        t138 = 0.0f;
+        t139 = 1.0f;
+    }
+    const float t149 = 2.0f*t40;
+    const float t150 = 2.0f*t43;
+    const float t151 = 2.0f*t46;
+    const float t162 = (0.5f)/sqrtf(t84);
+    const float t165 = t47*(0.0001984127f - 2.7557319e-06f*t47);
+    const float t166 = t47*(0.008333334f - t165) - t47*(t165 - t47*((5.5114638e-06f)*t47 - 0.0001984127f) - 0.008333334f) - 0.16666667f;
+    const float t278 = t54*t96;
+    const float t291 = t56*t96;
+    const float t300 = t58*t96;
     if (d_q != NULL) {
-        const float t95 = ((t3) ? (0.0f) : (1.0f));
-        const float t108 = ((t59) ? (0.0f) : (1.0f));
-        const float t109 = (t108/t60/t60);
-        const float t110 = -t109*q_1;
-        const float t111 = 2.0f*t61;
-        const float t112 = 2.0f*t62;
-        const float t113 = 2.0f*t63;
-        const float t114 = -t109*q_2;
-        const float t115 = -t109*q_3;
-        const float t116 = t110*t111 + t114*t112 + t115*t113;
-        const float t117 = (t70*t70);
-        const float t118 = 1.0f + (t117/t72/t72);
-        const float t119 = (((!(t71 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
-        const float t120 = ((-t119*t70)/t118/t72/t72);
-        const float t121 = (t120/t70);
-        const float t122 = (t77/t70);
-        const float t123 = 1.0f + ((q_0*q_0)/t73/t73);
-        const float t124 = ((-1.0f)/t123/t73);
-        const float t125 = t124*t122 + t75*t121 + t121*t76;
-        const float t126 = t125*t96 + t110*t97 + t116*t98;
-        const float t127 = t126*t95;
-        const float t128 = t125*t99 + t114*t97 + t116*t100;
-        const float t129 = t128*t95;
-        const float t130 = t125*t101 + t115*t97 + t116*t102;
-        const float t131 = t130*t95;
-        const float t138 = 2.0f*q_0;
-        const float t139 = t138*t134;
-        const int t140 = (!t30);
-        const float t141 = ((t140) ? (0.0f) : (t138));
-        const float t142 = t139*t132 + t141*t133;
-        const float t143 = t142*p_0 - t127*p_1 - t129*p_2 - t131*p_3;
-        const float t147 = t127*p_0 + t142*p_1;
-        const float t148 = t129*p_3 - t131*p_2;
-        const float t149 = t147 + t148;
-        const float t150 = t129*p_0 + t142*p_2;
-        const float t151 = t131*p_1 - t127*p_3;
-        const float t152 = t150 + t151;
-        const float t153 = t131*p_0 + t142*p_3;
-        const float t154 = t127*p_2 - t129*p_1;
-        const float t155 = t153 + t154;
-        const float t156 = t149*t144 + t152*t145 + t155*t146;
-        const float t158 = t156*t85;
-        const float t159 = t158*t157;
-        const float t162 = t156*t161;
-        const float t163 = t156*t82 + t159*t83 + t162*t84;
-        const float t164 = t143*t94 + t163*t35;
-        const float t165 = (1.0f/(t60));
-        const float t166 = t165*t111;
-        const float t167 = ((t65) ? (0.0f) : (1.0f));
-        const float t168 = (0.5f)/sqrtf(t69);
-        const float t169 = 2.0f*t66*t167;
-        const float t170 = t169*t168;
-        const float t171 = (1.0f/t118/t72);
-        const float t172 = t170*t171;
-        const float t173 = (t172/t70);
-        const float t174 = (t74/t117);
-        const float t175 = (q_0/t123/t73/t73);
-        const float t176 = t170*t77;
-        const float t177 = t176*t175;
-        const float t178 = t177*t122 + t75*t173 + t76*t173 - t170*t174;
-        const float t179 = t178*t96 + t165*t97 + t166*t98 + t103*t167;
-        const float t180 = t179*t95;
-        const float t181 = t178*t99 + t166*t100;
-        const float t182 = t181*t95;
-        const float t183 = t178*t101 + t166*t102;
-        const float t184 = t183*t95;
-        const float t185 = 2.0f*q_1;
-        const float t186 = t185*t134;
-        const float t187 = ((t140) ? (0.0f) : (t185));
-        const float t188 = t186*t132 + t187*t133;
-        const float t189 = t188*p_0 - t180*p_1 - t182*p_2 - t184*p_3;
-        const float t190 = t180*p_0 + t188*p_1;
-        const float t191 = t182*p_3 - t184*p_2;
-        const float t192 = t190 + t191;
-        const float t193 = t182*p_0 + t188*p_2;
-        const float t194 = t184*p_1 - t180*p_3;
-        const float t195 = t193 + t194;
-        const float t196 = t184*p_0 + t188*p_3;
-        const float t197 = t180*p_2 - t182*p_1;
-        const float t198 = t196 + t197;
-        const float t199 = t192*t144 + t195*t145 + t198*t146;
-        const float t200 = t199*t85;
-        const float t201 = t200*t157;
-        const float t202 = t199*t161;
-        const float t203 = t199*t82 + t201*t83 + t202*t84;
-        const float t204 = t189*t94 + t203*t35;
-        const float t205 = t165*t112;
-        const float t206 = 2.0f*t67*t167;
-        const float t207 = t206*t168;
-        const float t208 = t207*t171;
-        const float t209 = (t208/t70);
-        const float t210 = t207*t77;
-        const float t211 = t210*t175;
-        const float t212 = t211*t122 + t75*t209 + t76*t209 - t207*t174;
-        const float t213 = t212*t96 + t205*t98;
-        const float t214 = t213*t95;
-        const float t215 = t212*t99 + t165*t97 + t205*t100 + t103*t167;
-        const float t216 = t215*t95;
-        const float t217 = t212*t101 + t205*t102;
-        const float t218 = t217*t95;
-        const float t219 = 2.0f*q_2;
-        const float t220 = t219*t134;
-        const float t221 = ((t140) ? (0.0f) : (t219));
-        const float t222 = t220*t132 + t221*t133;
-        const float t223 = t222*p_0 - t214*p_1 - t216*p_2 - t218*p_3;
-        const float t224 = t214*p_0 + t222*p_1;
-        const float t225 = t216*p_3 - t218*p_2;
-        const float t226 = t224 + t225;
-        const float t227 = t216*p_0 + t222*p_2;
-        const float t228 = t218*p_1 - t214*p_3;
-        const float t229 = t227 + t228;
-        const float t230 = t218*p_0 + t222*p_3;
-        const float t231 = t214*p_2 - t216*p_1;
-        const float t232 = t230 + t231;
-        const float t233 = t226*t144 + t229*t145 + t232*t146;
-        const float t234 = t233*t85;
-        const float t235 = t234*t157;
-        const float t236 = t233*t161;
-        const float t237 = t233*t82 + t235*t83 + t236*t84;
-        const float t238 = t223*t94 + t237*t35;
-        const float t239 = t165*t113;
-        const float t240 = 2.0f*t68*t167;
-        const float t241 = t240*t168;
-        const float t242 = t241*t171;
-        const float t243 = (t242/t70);
-        const float t244 = t241*t77;
-        const float t245 = t244*t175;
-        const float t246 = t245*t122 + t75*t243 + t76*t243 - t241*t174;
-        const float t247 = t246*t96 + t239*t98;
-        const float t248 = t247*t95;
-        const float t249 = t246*t99 + t239*t100;
-        const float t250 = t249*t95;
-        const float t251 = t246*t101 + t165*t97 + t239*t102 + t103*t167;
-        const float t252 = t251*t95;
-        const float t253 = 2.0f*q_3;
-        const float t254 = t253*t134;
-        const float t255 = ((t140) ? (0.0f) : (t253));
-        const float t256 = t254*t132 + t255*t133;
-        const float t257 = t256*p_0 - t248*p_1 - t250*p_2 - t252*p_3;
-        const float t258 = t248*p_0 + t256*p_1;
-        const float t259 = t250*p_3 - t252*p_2;
-        const float t260 = t258 + t259;
-        const float t261 = t250*p_0 + t256*p_2;
-        const float t262 = t252*p_1 - t248*p_3;
-        const float t263 = t261 + t262;
-        const float t264 = t252*p_0 + t256*p_3;
-        const float t265 = t248*p_2 - t250*p_1;
-        const float t266 = t264 + t265;
-        const float t267 = t260*t144 + t263*t145 + t266*t146;
-        const float t268 = t267*t85;
-        const float t269 = t268*t157;
-        const float t270 = t267*t161;
-        const float t271 = t267*t82 + t269*t83 + t270*t84;
-        const float t272 = t257*t94 + t271*t35;
-        const float t274 = t159*t86 + t162*t87;
-        const float t275 = t38*t274 + t149*t48;
-        const float t276 = t143*t273 + t275*t35;
-        const float t277 = t201*t86 + t202*t87;
-        const float t278 = t38*t277 + t192*t48;
-        const float t279 = t189*t273 + t278*t35;
-        const float t280 = t235*t86 + t236*t87;
-        const float t281 = t38*t280 + t226*t48;
-        const float t282 = t223*t273 + t281*t35;
-        const float t283 = t269*t86 + t270*t87;
-        const float t284 = t38*t283 + t260*t48;
-        const float t285 = t257*t273 + t284*t35;
-        const float t287 = t41*t274 + t152*t48;
-        const float t288 = t143*t286 + t287*t35;
-        const float t289 = t41*t277 + t195*t48;
-        const float t290 = t189*t286 + t289*t35;
-        const float t291 = t41*t280 + t229*t48;
-        const float t292 = t223*t286 + t291*t35;
-        const float t293 = t41*t283 + t263*t48;
-        const float t294 = t257*t286 + t293*t35;
-        const float t296 = t44*t274 + t155*t48;
-        const float t297 = t143*t295 + t296*t35;
-        const float t298 = t44*t277 + t198*t48;
-        const float t299 = t189*t295 + t298*t35;
-        const float t300 = t44*t280 + t232*t48;
-        const float t301 = t223*t295 + t300*t35;
-        const float t302 = t44*t283 + t266*t48;
-        const float t303 = t257*t295 + t302*t35;
-        d_q[0] = t164;
-        d_q[1] = t204;
-        d_q[2] = t238;
-        d_q[3] = t272;
-        d_q[4] = t276;
-        d_q[5] = t279;
-        d_q[6] = t282;
-        d_q[7] = t285;
-        d_q[8] = t288;
-        d_q[9] = t290;
-        d_q[10] = t292;
-        d_q[11] = t294;
-        d_q[12] = t297;
-        d_q[13] = t299;
-        d_q[14] = t301;
-        d_q[15] = t303;
+        const float t98 = ((t3) ? (0.0f) : (1.0f));
+        const float t113 = ((t61) ? (0.0f) : (1.0f));
+        const float t114 = (t113/t62/t62);
+        const float t115 = -t114*q_1;
+        const float t116 = 2.0f*t63;
+        const float t117 = 2.0f*t64;
+        const float t118 = 2.0f*t65;
+        const float t119 = -t114*q_2;
+        const float t120 = -t114*q_3;
+        const float t121 = t115*t116 + t119*t117 + t120*t118;
+        const float t122 = (t73*t73);
+        const float t123 = 1.0f + (t122/t75/t75);
+        const float t124 = (((!(t74 && (q_0 != 0.0f)))) ? (0.0f) : (1.0f));
+        const float t125 = ((-t124*t73)/t123/t75/t75);
+        const float t126 = (t125/t73);
+        const float t127 = (t80/t73);
+        const float t128 = 1.0f + ((q_0*q_0)/t76/t76);
+        const float t129 = ((-1.0f)/t128/t76);
+        const float t130 = t129*t127 + t78*t126 + t126*t79;
+        const float t131 = t130*t99 + t115*t100 + t121*t101 + t102;
+        const float t132 = t131*t98;
+        const float t133 = t130*t103 + t119*t100 + t121*t104 + t102;
+        const float t134 = t133*t98;
+        const float t135 = t130*t105 + t120*t100 + t121*t106 + t102;
+        const float t136 = t135*t98;
+        const float t143 = 2.0f*q_0;
+        const float t144 = t143*t139;
+        const int t145 = (!t32);
+        const float t146 = ((t145) ? (0.0f) : (t143));
+        const float t147 = t144*t137 + t146*t138;
+        const float t148 = t147*p_0 - t132*p_1 - t134*p_2 - t136*p_3;
+        const float t152 = t132*p_0 + t147*p_1;
+        const float t153 = t134*p_3 - t136*p_2;
+        const float t154 = t152 + t153;
+        const float t155 = t134*p_0 + t147*p_2;
+        const float t156 = t136*p_1 - t132*p_3;
+        const float t157 = t155 + t156;
+        const float t158 = t136*p_0 + t147*p_3;
+        const float t159 = t132*p_2 - t134*p_1;
+        const float t160 = t158 + t159;
+        const float t161 = t154*t149 + t157*t150 + t160*t151;
+        const float t163 = t161*t88;
+        const float t164 = t163*t162;
+        const float t167 = t161*t166;
+        const float t168 = t161*t85 + t164*t86 + t167*t87;
+        const float t169 = t148*t97 + t168*t37;
+        const float t170 = (1.0f/(t62));
+        const float t171 = t170*t116;
+        const float t172 = ((t68) ? (0.0f) : (1.0f));
+        const float t173 = (0.5f)/sqrtf(t72);
+        const float t174 = 2.0f*t69*t172;
+        const float t175 = t174*t173;
+        const float t176 = (1.0f/t123/t75);
+        const float t177 = t175*t176;
+        const float t178 = (t177/t73);
+        const float t179 = (t77/t122);
+        const float t180 = (q_0/t128/t76/t76);
+        const float t181 = t175*t80;
+        const float t182 = t181*t180;
+        const float t183 = t182*t127 + t78*t178 + t79*t178 - t175*t179;
+        const float t184 = t183*t99 + t170*t100 + t171*t101 + t107*t172;
+        const float t185 = t184*t98;
+        const float t186 = t183*t103 + t171*t104;
+        const float t187 = t186*t98;
+        const float t188 = t183*t105 + t171*t106;
+        const float t189 = t188*t98;
+        const float t190 = 2.0f*q_1;
+        const float t191 = t190*t139;
+        const float t192 = ((t145) ? (0.0f) : (t190));
+        const float t193 = t191*t137 + t192*t138;
+        const float t194 = t193*p_0 - t185*p_1 - t187*p_2 - t189*p_3;
+        const float t195 = t185*p_0 + t193*p_1;
+        const float t196 = t187*p_3 - t189*p_2;
+        const float t197 = t195 + t196;
+        const float t198 = t187*p_0 + t193*p_2;
+        const float t199 = t189*p_1 - t185*p_3;
+        const float t200 = t198 + t199;
+        const float t201 = t189*p_0 + t193*p_3;
+        const float t202 = t185*p_2 - t187*p_1;
+        const float t203 = t201 + t202;
+        const float t204 = t197*t149 + t200*t150 + t203*t151;
+        const float t205 = t204*t88;
+        const float t206 = t205*t162;
+        const float t207 = t204*t166;
+        const float t208 = t204*t85 + t206*t86 + t207*t87;
+        const float t209 = t194*t97 + t208*t37;
+        const float t210 = t170*t117;
+        const float t211 = 2.0f*t70*t172;
+        const float t212 = t211*t173;
+        const float t213 = t212*t176;
+        const float t214 = (t213/t73);
+        const float t215 = t212*t80;
+        const float t216 = t215*t180;
+        const float t217 = t216*t127 + t78*t214 + t79*t214 - t212*t179;
+        const float t218 = t217*t99 + t210*t101;
+        const float t219 = t218*t98;
+        const float t220 = t217*t103 + t170*t100 + t210*t104 + t107*t172;
+        const float t221 = t220*t98;
+        const float t222 = t217*t105 + t210*t106;
+        const float t223 = t222*t98;
+        const float t224 = 2.0f*q_2;
+        const float t225 = t224*t139;
+        const float t226 = ((t145) ? (0.0f) : (t224));
+        const float t227 = t225*t137 + t226*t138;
+        const float t228 = t227*p_0 - t219*p_1 - t221*p_2 - t223*p_3;
+        const float t229 = t219*p_0 + t227*p_1;
+        const float t230 = t221*p_3 - t223*p_2;
+        const float t231 = t229 + t230;
+        const float t232 = t221*p_0 + t227*p_2;
+        const float t233 = t223*p_1 - t219*p_3;
+        const float t234 = t232 + t233;
+        const float t235 = t223*p_0 + t227*p_3;
+        const float t236 = t219*p_2 - t221*p_1;
+        const float t237 = t235 + t236;
+        const float t238 = t231*t149 + t234*t150 + t237*t151;
+        const float t239 = t238*t88;
+        const float t240 = t239*t162;
+        const float t241 = t238*t166;
+        const float t242 = t238*t85 + t240*t86 + t241*t87;
+        const float t243 = t228*t97 + t242*t37;
+        const float t244 = t170*t118;
+        const float t245 = 2.0f*t71*t172;
+        const float t246 = t245*t173;
+        const float t247 = t246*t176;
+        const float t248 = (t247/t73);
+        const float t249 = t246*t80;
+        const float t250 = t249*t180;
+        const float t251 = t250*t127 + t78*t248 + t79*t248 - t246*t179;
+        const float t252 = t251*t99 + t244*t101;
+        const float t253 = t252*t98;
+        const float t254 = t251*t103 + t244*t104;
+        const float t255 = t254*t98;
+        const float t256 = t251*t105 + t170*t100 + t244*t106 + t107*t172;
+        const float t257 = t256*t98;
+        const float t258 = 2.0f*q_3;
+        const float t259 = t258*t139;
+        const float t260 = ((t145) ? (0.0f) : (t258));
+        const float t261 = t259*t137 + t260*t138;
+        const float t262 = t261*p_0 - t253*p_1 - t255*p_2 - t257*p_3;
+        const float t263 = t253*p_0 + t261*p_1;
+        const float t264 = t255*p_3 - t257*p_2;
+        const float t265 = t263 + t264;
+        const float t266 = t255*p_0 + t261*p_2;
+        const float t267 = t257*p_1 - t253*p_3;
+        const float t268 = t266 + t267;
+        const float t269 = t257*p_0 + t261*p_3;
+        const float t270 = t253*p_2 - t255*p_1;
+        const float t271 = t269 + t270;
+        const float t272 = t265*t149 + t268*t150 + t271*t151;
+        const float t273 = t272*t88;
+        const float t274 = t273*t162;
+        const float t275 = t272*t166;
+        const float t276 = t272*t85 + t274*t86 + t275*t87;
+        const float t277 = t262*t97 + t276*t37;
+        const float t279 = t164*t89 + t167*t90;
+        const float t280 = t40*t279 + t154*t50;
+        const float t281 = t148*t278 + t280*t37;
+        const float t282 = t206*t89 + t207*t90;
+        const float t283 = t40*t282 + t197*t50;
+        const float t284 = t194*t278 + t283*t37;
+        const float t285 = t240*t89 + t241*t90;
+        const float t286 = t40*t285 + t231*t50;
+        const float t287 = t228*t278 + t286*t37;
+        const float t288 = t274*t89 + t275*t90;
+        const float t289 = t40*t288 + t265*t50;
+        const float t290 = t262*t278 + t289*t37;
+        const float t292 = t43*t279 + t157*t50;
+        const float t293 = t148*t291 + t292*t37;
+        const float t294 = t43*t282 + t200*t50;
+        const float t295 = t194*t291 + t294*t37;
+        const float t296 = t43*t285 + t234*t50;
+        const float t297 = t228*t291 + t296*t37;
+        const float t298 = t43*t288 + t268*t50;
+        const float t299 = t262*t291 + t298*t37;
+        const float t301 = t46*t279 + t160*t50;
+        const float t302 = t148*t300 + t301*t37;
+        const float t303 = t46*t282 + t203*t50;
+        const float t304 = t194*t300 + t303*t37;
+        const float t305 = t46*t285 + t237*t50;
+        const float t306 = t228*t300 + t305*t37;
+        const float t307 = t46*t288 + t271*t50;
+        const float t308 = t262*t300 + t307*t37;
+        d_q[0] = t169;
+        d_q[1] = t209;
+        d_q[2] = t243;
+        d_q[3] = t277;
+        d_q[4] = t281;
+        d_q[5] = t284;
+        d_q[6] = t287;
+        d_q[7] = t290;
+        d_q[8] = t293;
+        d_q[9] = t295;
+        d_q[10] = t297;
+        d_q[11] = t299;
+        d_q[12] = t302;
+        d_q[13] = t304;
+        d_q[14] = t306;
+        d_q[15] = t308;
     }
     if (d_p != NULL) {
-        const float t304 = t4*t144 + t5*t145 + t6*t146;
-        const float t305 = t304*t85;
-        const float t306 = t305*t157;
-        const float t307 = t304*t161;
-        const float t308 = t304*t82 + t306*t83 + t307*t84;
-        const float t309 = t31*t94 + t308*t35;
-        const float t310 = -t4;
-        const float t311 = -t5;
-        const float t312 = t6*t145 + t31*t144 + t311*t146;
-        const float t313 = t312*t85;
-        const float t314 = t313*t157;
-        const float t315 = t312*t161;
-        const float t316 = t312*t82 + t314*t83 + t315*t84;
-        const float t317 = t310*t94 + t316*t35;
-        const float t318 = -t6;
-        const float t319 = t4*t146 + t31*t145 + t318*t144;
-        const float t320 = t319*t85;
-        const float t321 = t320*t157;
-        const float t322 = t319*t161;
-        const float t323 = t319*t82 + t321*t83 + t322*t84;
-        const float t324 = t311*t94 + t323*t35;
-        const float t325 = t5*t144 + t31*t146 + t310*t145;
-        const float t326 = t325*t85;
-        const float t327 = t326*t157;
-        const float t328 = t325*t161;
-        const float t329 = t325*t82 + t327*t83 + t328*t84;
-        const float t330 = t318*t94 + t329*t35;
-        const float t331 = t4*t48;
-        const float t332 = t306*t86 + t307*t87;
-        const float t333 = t38*t332 + t331;
-        const float t334 = t31*t273 + t333*t35;
-        const float t335 = t31*t48;
-        const float t336 = t314*t86 + t315*t87;
-        const float t337 = t38*t336 + t335;
-        const float t338 = t310*t273 + t337*t35;
-        const float t339 = t321*t86 + t322*t87;
-        const float t340 = t318*t48 + t38*t339;
-        const float t341 = t311*t273 + t340*t35;
-        const float t342 = t5*t48;
-        const float t343 = t327*t86 + t328*t87;
-        const float t344 = t38*t343 + t342;
-        const float t345 = t318*t273 + t344*t35;
-        const float t346 = t41*t332 + t342;
-        const float t347 = t31*t286 + t346*t35;
-        const float t348 = t6*t48;
-        const float t349 = t41*t336 + t348;
-        const float t350 = t310*t286 + t349*t35;
-        const float t351 = t41*t339 + t335;
-        const float t352 = t311*t286 + t351*t35;
-        const float t353 = t310*t48 + t41*t343;
-        const float t354 = t318*t286 + t353*t35;
-        const float t355 = t44*t332 + t348;
-        const float t356 = t31*t295 + t355*t35;
-        const float t357 = t311*t48 + t44*t336;
-        const float t358 = t310*t295 + t357*t35;
-        const float t359 = t44*t339 + t331;
-        const float t360 = t311*t295 + t359*t35;
-        const float t361 = t44*t343 + t335;
-        const float t362 = t318*t295 + t361*t35;
-        d_p[0] = t309;
-        d_p[1] = t317;
-        d_p[2] = t324;
-        d_p[3] = t330;
-        d_p[4] = t334;
-        d_p[5] = t338;
-        d_p[6] = t341;
-        d_p[7] = t345;
-        d_p[8] = t347;
-        d_p[9] = t350;
-        d_p[10] = t352;
-        d_p[11] = t354;
-        d_p[12] = t356;
-        d_p[13] = t358;
-        d_p[14] = t360;
-        d_p[15] = t362;
+        const float t309 = t4*t149 + t5*t150 + t6*t151;
+        const float t310 = t309*t88;
+        const float t311 = t310*t162;
+        const float t312 = t309*t166;
+        const float t313 = t309*t85 + t311*t86 + t312*t87;
+        const float t314 = t33*t97 + t313*t37;
+        const float t315 = -t4;
+        const float t316 = -t5;
+        const float t317 = t6*t150 + t33*t149 + t316*t151;
+        const float t318 = t317*t88;
+        const float t319 = t318*t162;
+        const float t320 = t317*t166;
+        const float t321 = t317*t85 + t319*t86 + t320*t87;
+        const float t322 = t315*t97 + t321*t37;
+        const float t323 = -t6;
+        const float t324 = t4*t151 + t33*t150 + t323*t149;
+        const float t325 = t324*t88;
+        const float t326 = t325*t162;
+        const float t327 = t324*t166;
+        const float t328 = t324*t85 + t326*t86 + t327*t87;
+        const float t329 = t316*t97 + t328*t37;
+        const float t330 = t5*t149 + t33*t151 + t315*t150;
+        const float t331 = t330*t88;
+        const float t332 = t331*t162;
+        const float t333 = t330*t166;
+        const float t334 = t330*t85 + t332*t86 + t333*t87;
+        const float t335 = t323*t97 + t334*t37;
+        const float t336 = t4*t50;
+        const float t337 = t311*t89 + t312*t90;
+        const float t338 = t40*t337 + t336;
+        const float t339 = t33*t278 + t338*t37;
+        const float t340 = t33*t50;
+        const float t341 = t319*t89 + t320*t90;
+        const float t342 = t40*t341 + t340;
+        const float t343 = t315*t278 + t342*t37;
+        const float t344 = t326*t89 + t327*t90;
+        const float t345 = t323*t50 + t40*t344;
+        const float t346 = t316*t278 + t345*t37;
+        const float t347 = t5*t50;
+        const float t348 = t332*t89 + t333*t90;
+        const float t349 = t40*t348 + t347;
+        const float t350 = t323*t278 + t349*t37;
+        const float t351 = t43*t337 + t347;
+        const float t352 = t33*t291 + t351*t37;
+        const float t353 = t6*t50;
+        const float t354 = t43*t341 + t353;
+        const float t355 = t315*t291 + t354*t37;
+        const float t356 = t43*t344 + t340;
+        const float t357 = t316*t291 + t356*t37;
+        const float t358 = t315*t50 + t43*t348;
+        const float t359 = t323*t291 + t358*t37;
+        const float t360 = t46*t337 + t353;
+        const float t361 = t33*t300 + t360*t37;
+        const float t362 = t316*t50 + t46*t341;
+        const float t363 = t315*t300 + t362*t37;
+        const float t364 = t46*t344 + t336;
+        const float t365 = t316*t300 + t364*t37;
+        const float t366 = t46*t348 + t340;
+        const float t367 = t323*t300 + t366*t37;
+        d_p[0] = t314;
+        d_p[1] = t322;
+        d_p[2] = t329;
+        d_p[3] = t335;
+        d_p[4] = t339;
+        d_p[5] = t343;
+        d_p[6] = t346;
+        d_p[7] = t350;
+        d_p[8] = t352;
+        d_p[9] = t355;
+        d_p[10] = t357;
+        d_p[11] = t359;
+        d_p[12] = t361;
+        d_p[13] = t363;
+        d_p[14] = t365;
+        d_p[15] = t367;
     }
-    out[0] = t51;
-    out[1] = t53;
-    out[2] = t55;
-    out[3] = t57;
+    out[0] = t53;
+    out[1] = t55;
+    out[2] = t57;
+    out[3] = t59;
 }
 
 /* spec entry: slerp (value); 229 operations */
@@ -17422,7 +17709,7 @@ void qsf_to_matrix_with_jacobians(const float q[4], float out[9], float *d_q)
     out[8] = t2 + t3 - t0 - t1;
 }
 
-/* spec entry: from_matrix (value); 67 operations */
+/* spec entry: from_matrix (value); 70 operations */
 void qsf_from_matrix(const float R[9], float out[4])
 {
     const float R_0 = R[0];
@@ -17485,17 +17772,27 @@ void qsf_from_matrix(const float R[9], float out[4])
         }
     }
     const int t28 = (t6 < 0.0f);
-    const float t29 = ((t28) ? (-t6) : (t6));
-    const float t30 = ((t28) ? (-t7) : (t7));
-    const float t31 = ((t28) ? (-t8) : (t8));
-    const float t32 = ((t28) ? (-t9) : (t9));
+    float t29, t30, t31, t32;
+    /* w >= 0 by convention */
+    if (t28) {
+        t29 = -t6;
+        t30 = -t7;
+        t31 = -t8;
+        t32 = -t9;
+    } else {
+        t29 = t6;
+        const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+        t30 = ((t33) ? (t7) : (t6));
+        t31 = ((t33) ? (t8) : (t6));
+        t32 = ((t33) ? (t9) : (t6));
+    }
     out[0] = t29;
     out[1] = t30;
     out[2] = t31;
     out[3] = t32;
 }
 
-/* spec entry: from_matrix (value and Jacobians); 289 operations */
+/* spec entry: from_matrix (value and Jacobians); 330 operations */
 void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
 {
     const float R_0 = R[0];
@@ -17559,10 +17856,20 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
             }
         }
         const int t28 = (t6 < 0.0f);
-        const float t29 = ((t28) ? (-t6) : (t6));
-        const float t30 = ((t28) ? (-t7) : (t7));
-        const float t31 = ((t28) ? (-t8) : (t8));
-        const float t32 = ((t28) ? (-t9) : (t9));
+        float t29, t30, t31, t32;
+        /* w >= 0 by convention */
+        if (t28) {
+            t29 = -t6;
+            t30 = -t7;
+            t31 = -t8;
+            t32 = -t9;
+        } else {
+            t29 = t6;
+            const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+            t30 = ((t33) ? (t7) : (t6));
+            t31 = ((t33) ? (t8) : (t6));
+            t32 = ((t33) ? (t9) : (t6));
+        }
         out[0] = t29;
         out[1] = t30;
         out[2] = t31;
@@ -17572,20 +17879,20 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
     const float t0 = R_0 + R_8;
     const float t1 = R_4 + t0;
     const int t2 = ((R_0 <= t1) && (R_4 <= t1) && (R_8 <= t1));
-    const int t33 = (!t2);
-    const float t10 = ((t33) ? (1.0f) : (t1 + 1.0f));
-    const int t13 = (t33 && (R_0 >= R_4) && (R_0 >= R_8));
+    const int t34 = (!t2);
+    const float t10 = ((t34) ? (1.0f) : (t1 + 1.0f));
+    const int t13 = (t34 && (R_0 >= R_4) && (R_0 >= R_8));
     const float t3 = (0.5f)*R_7 - 0.5f*R_5;
-    const int t34 = (!t13);
+    const int t35 = (!t13);
     const float t14 = R_0 - R_8;
-    const float t17 = ((t34) ? (1.0f) : (t14 + 1.0f - R_4));
-    const int t20 = (t33 && t34 && (R_4 >= R_8));
+    const float t17 = ((t35) ? (1.0f) : (t14 + 1.0f - R_4));
+    const int t20 = (t34 && t35 && (R_4 >= R_8));
     const float t4 = R_2 - R_6;
-    const int t35 = (!t20);
-    const float t22 = ((t35) ? (1.0f) : (R_4 + 1.0f - t0));
+    const int t36 = (!t20);
+    const float t22 = ((t36) ? (1.0f) : (R_4 + 1.0f - t0));
     const float t5 = R_3 - R_1;
-    const float t25 = (((!(t33 && t34 && t35))) ? (1.0f) : (1.0f - R_4 - t14));
-    float t6, t7, t8, t9, t36, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59;
+    const float t25 = (((!(t34 && t35 && t36))) ? (1.0f) : (1.0f - R_4 - t14));
+    float t6, t7, t8, t9, t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60;
     if (t2) {
         const float t11 = sqrtf(t10);
         t6 = (0.5f)*t11;
@@ -17593,8 +17900,7 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         const float t12 = ((0.5f)/t11);
         t8 = t4*t12;
         t9 = t5*t12;
-        t36 = 0.5f;
-        t37 = 0.0f;
+        t37 = 0.5f;
         t38 = 0.0f;
         t39 = 0.0f;
         t40 = 0.0f;
@@ -17603,21 +17909,22 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
         t43 = 0.0f;
         t44 = 0.0f;
         t45 = 0.0f;
-        t46 = ((-t3)/t11/t11);
-        t47 = 0.0f;
+        t46 = 0.0f;
+        t47 = ((-t3)/t11/t11);
         t48 = 0.0f;
         t49 = 0.0f;
-        t50 = ((-0.5f)/t11);
-        t51 = t12;
-        const float t60 = ((0.5f)/t11/t11);
-        t52 = -t4*t60;
-        t53 = 0.0f;
+        t50 = 0.0f;
+        t51 = ((-0.5f)/t11);
+        t52 = t12;
+        const float t61 = ((0.5f)/t11/t11);
+        t53 = -t4*t61;
         t54 = 0.0f;
         t55 = 0.0f;
-        t56 = -t5*t60;
-        t57 = 0.0f;
+        t56 = 0.0f;
+        t57 = -t5*t61;
         t58 = 0.0f;
         t59 = 0.0f;
+        t60 = 0.0f;
     } else {
         const float t15 = R_1 + R_3;
         const float t16 = R_2 + R_6;
@@ -17628,25 +17935,25 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
             const float t19 = ((0.5f)/t18);
             t8 = t15*t19;
             t9 = t16*t19;
-            t37 = ((-t3)/t18/t18);
-            t38 = 0.0f;
+            t38 = ((-t3)/t18/t18);
             t39 = 0.0f;
             t40 = 0.0f;
             t41 = 0.0f;
             t42 = 0.0f;
-            t43 = ((-0.5f)/t18);
-            t44 = 0.0f;
-            t45 = t19;
-            t47 = 0.5f;
-            t48 = 0.0f;
+            t43 = 0.0f;
+            t44 = ((-0.5f)/t18);
+            t45 = 0.0f;
+            t46 = t19;
+            t48 = 0.5f;
             t49 = 0.0f;
-            const float t61 = ((0.5f)/t18/t18);
-            t53 = -t15*t61;
-            t54 = 0.0f;
+            t50 = 0.0f;
+            const float t62 = ((0.5f)/t18/t18);
+            t54 = -t15*t62;
             t55 = 0.0f;
-            t57 = -t16*t61;
-            t58 = 0.0f;
+            t56 = 0.0f;
+            t58 = -t16*t62;
             t59 = 0.0f;
+            t60 = 0.0f;
         } else {
             const float t21 = R_5 + R_7;
             if (t20) {
@@ -17656,19 +17963,19 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
                 t7 = t24*t15;
                 t8 = (0.5f)*t23;
                 t9 = t24*t21;
-                const float t62 = ((0.5f)/t23/t23);
-                t38 = -t4*t62;
-                t39 = 0.0f;
+                const float t63 = ((0.5f)/t23/t23);
+                t39 = -t4*t63;
                 t40 = 0.0f;
-                t41 = t24;
-                t42 = 0.0f;
-                t44 = ((-0.5f)/t23);
-                t48 = -t15*t62;
-                t49 = 0.0f;
-                t54 = 0.5f;
-                t55 = 0.0f;
-                t58 = -t21*t62;
-                t59 = 0.0f;
+                t41 = 0.0f;
+                t42 = t24;
+                t43 = 0.0f;
+                t45 = ((-0.5f)/t23);
+                t49 = -t15*t63;
+                t50 = 0.0f;
+                t55 = 0.5f;
+                t56 = 0.0f;
+                t59 = -t21*t63;
+                t60 = 0.0f;
             } else {
                 const float t26 = sqrtf(t25);
                 const float t27 = ((0.5f)/t26);
@@ -17676,128 +17983,152 @@ void qsf_from_matrix_with_jacobians(const float R[9], float out[4], float *d_R)
                 t7 = t27*t16;
                 t8 = t27*t21;
                 t9 = (0.5f)*t26;
-                t38 = 0.0f;
-                const float t63 = ((0.5f)/t26/t26);
-                t39 = -t5*t63;
-                t40 = ((-0.5f)/t26);
-                t41 = 0.0f;
-                t42 = t27;
-                t44 = 0.0f;
-                t48 = 0.0f;
-                t49 = -t16*t63;
-                t54 = 0.0f;
-                t55 = -t21*t63;
-                t58 = 0.0f;
-                t59 = 0.5f;
+                t39 = 0.0f;
+                const float t64 = ((0.5f)/t26/t26);
+                t40 = -t5*t64;
+                t41 = ((-0.5f)/t26);
+                t42 = 0.0f;
+                t43 = t27;
+                t45 = 0.0f;
+                t49 = 0.0f;
+                t50 = -t16*t64;
+                t55 = 0.0f;
+                t56 = -t21*t64;
+                t59 = 0.0f;
+                t60 = 0.5f;
             }
-            t37 = 0.0f;
-            t43 = 0.0f;
-            t45 = 0.0f;
-            t47 = 0.0f;
-            t53 = 0.0f;
-            t57 = 0.0f;
+            t38 = 0.0f;
+            t44 = 0.0f;
+            t46 = 0.0f;
+            t48 = 0.0f;
+            t54 = 0.0f;
+            t58 = 0.0f;
         }
-        t36 = 0.0f;
-        t46 = 0.0f;
-        t50 = 0.0f;
+        t37 = 0.0f;
+        t47 = 0.0f;
         t51 = 0.0f;
         t52 = 0.0f;
-        t56 = 0.0f;
+        t53 = 0.0f;
+        t57 = 0.0f;
     }
     const int t28 = (t6 < 0.0f);
-    const float t29 = ((t28) ? (-t6) : (t6));
-    const float t30 = ((t28) ? (-t7) : (t7));
-    const float t31 = ((t28) ? (-t8) : (t8));
-    const float t32 = ((t28) ? (-t9) : (t9));
-    const float t64 = ((t28) ? (-1.0f) : (1.0f));
-    const float t65 = (0.5f)/sqrtf(t10);
-    const float t66 = ((t33) ? (0.0f) : (1.0f));
-    const float t67 = t66*t65;
-    const float t68 = (0.5f)/sqrtf(t17);
+    float t29, t30, t31, t32, t65, t66, t67;
+    /* w >= 0 by convention */
+    if (t28) {
+        t29 = -t6;
+        t30 = -t7;
+        t31 = -t8;
+        t32 = -t9;
+        t65 = -1.0f;
+        t66 = 0.0f;
+        t67 = -1.0f;
+    } else {
+        t29 = t6;
+        const int t33 = ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f));
+        t30 = ((t33) ? (t7) : (t6));
+        t31 = ((t33) ? (t8) : (t6));
+        t32 = ((t33) ? (t9) : (t6));
+        t65 = 1.0f;
+        t66 = ((t33) ? (0.0f) : (1.0f));
+        t67 = ((t33) ? (1.0f) : (0.0f));
+    }
+    const float t68 = (0.5f)/sqrtf(t10);
     const float t69 = ((t34) ? (0.0f) : (1.0f));
     const float t70 = t69*t68;
-    const float t71 = (0.5f)/sqrtf(t22);
-    const float t72 = ((t35) ? (0.0f) : (-1.0f));
+    const float t71 = (0.5f)/sqrtf(t17);
+    const float t72 = ((t35) ? (0.0f) : (1.0f));
     const float t73 = t72*t71;
-    const float t74 = (0.5f)/sqrtf(t25);
-    const int t75 = (!(t33 && t34 && t35));
-    const float t76 = ((t75) ? (0.0f) : (-1.0f));
-    const float t77 = t76*t74;
-    const float t78 = t67*t36 + t70*t37 + t73*t38 + t77*t39;
-    const float t79 = t41;
-    const float t80 = t42;
-    const float t81 = ((t34) ? (0.0f) : (-1.0f));
-    const float t82 = t81*t68;
-    const float t83 = ((t35) ? (0.0f) : (1.0f));
-    const float t84 = t83*t71;
-    const float t85 = t67*t36 + t82*t37 + t84*t38 + t77*t39;
-    const float t86 = t45;
-    const float t87 = ((t75) ? (0.0f) : (1.0f));
-    const float t88 = t87*t74;
-    const float t89 = t67*t36 + t82*t37 + t73*t38 + t88*t39;
-    const float t90 = t67*t46 + t70*t47 + t73*t48 + t77*t49;
-    const float t91 = t41;
-    const float t92 = t42;
-    const float t93 = t41;
-    const float t94 = t67*t46 + t82*t47 + t84*t48 + t77*t49;
-    const float t95 = t50;
+    const float t74 = (0.5f)/sqrtf(t22);
+    const float t75 = ((t36) ? (0.0f) : (-1.0f));
+    const float t76 = t75*t74;
+    const float t77 = (0.5f)/sqrtf(t25);
+    const int t78 = (!(t34 && t35 && t36));
+    const float t79 = ((t78) ? (0.0f) : (-1.0f));
+    const float t80 = t79*t77;
+    const float t81 = t70*t37 + t73*t38 + t76*t39 + t80*t40;
+    const float t82 = t42;
+    const float t83 = t43;
+    const float t84 = ((t35) ? (0.0f) : (-1.0f));
+    const float t85 = t84*t71;
+    const float t86 = ((t36) ? (0.0f) : (1.0f));
+    const float t87 = t86*t74;
+    const float t88 = t70*t37 + t85*t38 + t87*t39 + t80*t40;
+    const float t89 = t46;
+    const float t90 = ((t78) ? (0.0f) : (1.0f));
+    const float t91 = t90*t77;
+    const float t92 = t70*t37 + t85*t38 + t76*t39 + t91*t40;
+    const float t93 = t81*t66;
+    const float t94 = t70*t47 + t73*t48 + t76*t49 + t80*t50;
+    const float t95 = t41*t66;
     const float t96 = t42;
-    const float t97 = t51;
-    const float t98 = t67*t46 + t82*t47 + t73*t48 + t88*t49;
-    const float t99 = t67*t52 + t70*t53 + t73*t54 + t77*t55;
-    const float t100 = t45;
-    const float t101 = t51;
-    const float t102 = t45;
-    const float t103 = t67*t52 + t82*t53 + t84*t54 + t77*t55;
-    const float t104 = t42;
-    const float t105 = t50;
-    const float t106 = t42;
-    const float t107 = t67*t52 + t82*t53 + t73*t54 + t88*t55;
-    const float t108 = t67*t56 + t70*t57 + t73*t58 + t77*t59;
-    const float t109 = t50;
-    const float t110 = t45;
-    const float t111 = t51;
-    const float t112 = t67*t56 + t82*t57 + t84*t58 + t77*t59;
-    const float t113 = t41;
-    const float t114 = t45;
-    const float t115 = t41;
-    const float t116 = t67*t56 + t82*t57 + t73*t58 + t88*t59;
-    d_R[0] = t78*t64;
-    d_R[1] = t40*t64;
-    d_R[2] = t79*t64;
-    d_R[3] = t80*t64;
-    d_R[4] = t85*t64;
-    d_R[5] = t43*t64;
-    d_R[6] = t44*t64;
-    d_R[7] = t86*t64;
-    d_R[8] = t89*t64;
-    d_R[9] = t90*t64;
-    d_R[10] = t91*t64;
-    d_R[11] = t92*t64;
-    d_R[12] = t93*t64;
-    d_R[13] = t94*t64;
-    d_R[14] = t95*t64;
-    d_R[15] = t96*t64;
-    d_R[16] = t97*t64;
-    d_R[17] = t98*t64;
-    d_R[18] = t99*t64;
-    d_R[19] = t100*t64;
-    d_R[20] = t101*t64;
-    d_R[21] = t102*t64;
-    d_R[22] = t103*t64;
-    d_R[23] = t104*t64;
-    d_R[24] = t105*t64;
-    d_R[25] = t106*t64;
-    d_R[26] = t107*t64;
-    d_R[27] = t108*t64;
-    d_R[28] = t109*t64;
-    d_R[29] = t110*t64;
-    d_R[30] = t111*t64;
-    d_R[31] = t112*t64;
-    d_R[32] = t113*t64;
-    d_R[33] = t114*t64;
-    d_R[34] = t115*t64;
-    d_R[35] = t116*t64;
+    const float t97 = t82*t66;
+    const float t98 = t43;
+    const float t99 = t83*t66;
+    const float t100 = t42;
+    const float t101 = t88*t66;
+    const float t102 = t70*t47 + t85*t48 + t87*t49 + t80*t50;
+    const float t103 = t44*t66;
+    const float t104 = t51;
+    const float t105 = t45*t66;
+    const float t106 = t43;
+    const float t107 = t89*t66;
+    const float t108 = t52;
+    const float t109 = t92*t66;
+    const float t110 = t70*t47 + t85*t48 + t76*t49 + t91*t50;
+    const float t111 = t70*t53 + t73*t54 + t76*t55 + t80*t56;
+    const float t112 = t46;
+    const float t113 = t52;
+    const float t114 = t46;
+    const float t115 = t70*t53 + t85*t54 + t87*t55 + t80*t56;
+    const float t116 = t43;
+    const float t117 = t51;
+    const float t118 = t43;
+    const float t119 = t70*t53 + t85*t54 + t76*t55 + t91*t56;
+    const float t120 = t70*t57 + t73*t58 + t76*t59 + t80*t60;
+    const float t121 = t51;
+    const float t122 = t46;
+    const float t123 = t52;
+    const float t124 = t70*t57 + t85*t58 + t87*t59 + t80*t60;
+    const float t125 = t42;
+    const float t126 = t46;
+    const float t127 = t42;
+    const float t128 = t70*t57 + t85*t58 + t76*t59 + t91*t60;
+    d_R[0] = t81*t65;
+    d_R[1] = t41*t65;
+    d_R[2] = t82*t65;
+    d_R[3] = t83*t65;
+    d_R[4] = t88*t65;
+    d_R[5] = t44*t65;
+    d_R[6] = t45*t65;
+    d_R[7] = t89*t65;
+    d_R[8] = t92*t65;
+    d_R[9] = t94*t67 + t93;
+    d_R[10] = t96*t67 + t95;
+    d_R[11] = t98*t67 + t97;
+    d_R[12] = t100*t67 + t99;
+    d_R[13] = t102*t67 + t101;
+    d_R[14] = t104*t67 + t103;
+    d_R[15] = t106*t67 + t105;
+    d_R[16] = t108*t67 + t107;
+    d_R[17] = t110*t67 + t109;
+    d_R[18] = t111*t67 + t93;
+    d_R[19] = t112*t67 + t95;
+    d_R[20] = t113*t67 + t97;
+    d_R[21] = t114*t67 + t99;
+    d_R[22] = t115*t67 + t101;
+    d_R[23] = t116*t67 + t103;
+    d_R[24] = t117*t67 + t105;
+    d_R[25] = t118*t67 + t107;
+    d_R[26] = t119*t67 + t109;
+    d_R[27] = t120*t67 + t93;
+    d_R[28] = t121*t67 + t95;
+    d_R[29] = t122*t67 + t97;
+    d_R[30] = t123*t67 + t99;
+    d_R[31] = t124*t67 + t101;
+    d_R[32] = t125*t67 + t103;
+    d_R[33] = t126*t67 + t105;
+    d_R[34] = t127*t67 + t107;
+    d_R[35] = t128*t67 + t109;
     out[0] = t29;
     out[1] = t30;
     out[2] = t31;
@@ -17862,7 +18193,7 @@ void qsf_from_axis_angle_with_jacobians(const float axis[3], float angle, float 
     out[3] = t1*axis_2;
 }
 
-/* spec entry: to_axis_angle (value); 73 operations */
+/* spec entry: to_axis_angle (value); 76 operations */
 void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
 {
     const float q_0 = q[0];
@@ -17875,63 +18206,64 @@ void qsf_to_axis_angle(const float q[4], float axis[3], float *angle)
     }
     const int t0 = (q_0 < 0.0f);
     const float t1 = ((t0) ? (-1.0f) : (1.0f));
-    const float t2 = t1*q_1;
-    const int t3 = (t2 == 0.0f);
-    const float t4 = t1*q_2;
-    const int t5 = (t4 == 0.0f);
-    const float t6 = t1*q_3;
-    const int t7 = (t6 == 0.0f);
-    const int t8 = (t3 && t5 && t7);
-    const float t9 = fabsf(q_0);
-    float t10, t11, t12, t13;
+    const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+    const float t3 = t2*q_1;
+    const int t4 = (t3 == 0.0f);
+    const float t5 = t2*q_2;
+    const int t6 = (t5 == 0.0f);
+    const float t7 = t2*q_3;
+    const int t8 = (t7 == 0.0f);
+    const int t9 = (t4 && t6 && t8);
+    const float t10 = fabsf(q_0);
+    float t11, t12, t13, t14;
     /* angle 0: axis x by convention */
-    if (t8) {
-        t10 = 1.0f;
-        t11 = 0.0f;
+    if (t9) {
+        t11 = 1.0f;
         t12 = 0.0f;
         t13 = 0.0f;
+        t14 = 0.0f;
     } else {
-        const float t14 = (t2*t2) + (t4*t4) + (t6*t6);
-        if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+        const float t15 = (t3*t3) + (t5*t5) + (t7*t7);
+        if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        const float t15 = sqrtf(t14);
-        t10 = (t2/t15);
-        t11 = (t4/t15);
-        t12 = (t6/t15);
-        const int t16 = (t15 <= t9);
-        const float t17 = t1*q_0;
-        float t18;
-        if (t16) {
-            const float t19 = (((q_0 == 0.0f)) ? (1.0f) : (t17));
-            const float t20 = atanf((t15/t19));
+        const float t16 = sqrtf(t15);
+        t11 = (t3/t16);
+        t12 = (t5/t16);
+        t13 = (t7/t16);
+        const int t17 = (t16 <= t10);
+        const float t18 = t1*q_0;
+        float t19;
+        if (t17) {
+            const float t20 = (((q_0 == 0.0f)) ? (1.0f) : (t18));
+            const float t21 = atanf((t16/t20));
             if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
-                t18 = t20;
+                t19 = t21;
             } else {
-                const float t21 = t20 - 8.742278e-08f;
-                t18 = t21 + 3.1415927f;
+                const float t22 = t21 - 8.742278e-08f;
+                t19 = t22 + 3.1415927f;
             }
         } else {
-            const float t22 = -atanf((t17/t15)) - 4.371139e-08f;
-            t18 = t22 + 1.5707964f;
+            const float t23 = -atanf((t18/t16)) - 4.371139e-08f;
+            t19 = t23 + 1.5707964f;
         }
-        t13 = 2.0f*t18;
+        t14 = 2.0f*t19;
     }
-    const float t23 = fabsf(t2);
-    const float t24 = fabsf(t4);
-    const float t25 = fabsf(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+    const float t24 = fabsf(t3);
+    const float t25 = fabsf(t5);
+    const float t26 = fabsf(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, NULL);
         return;
     }
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
-/* spec entry: to_axis_angle (value and Jacobians); 180 operations */
+/* spec entry: to_axis_angle (value and Jacobians); 215 operations */
 void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *angle, float *d_q)
 {
     const float q_0 = q[0];
@@ -17945,60 +18277,61 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
         }
         const int t0 = (q_0 < 0.0f);
         const float t1 = ((t0) ? (-1.0f) : (1.0f));
-        const float t2 = t1*q_1;
-        const int t3 = (t2 == 0.0f);
-        const float t4 = t1*q_2;
-        const int t5 = (t4 == 0.0f);
-        const float t6 = t1*q_3;
-        const int t7 = (t6 == 0.0f);
-        const int t8 = (t3 && t5 && t7);
-        const float t9 = fabsf(q_0);
-        float t10, t11, t12, t13;
+        const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+        const float t3 = t2*q_1;
+        const int t4 = (t3 == 0.0f);
+        const float t5 = t2*q_2;
+        const int t6 = (t5 == 0.0f);
+        const float t7 = t2*q_3;
+        const int t8 = (t7 == 0.0f);
+        const int t9 = (t4 && t6 && t8);
+        const float t10 = fabsf(q_0);
+        float t11, t12, t13, t14;
         /* angle 0: axis x by convention */
-        if (t8) {
-            t10 = 1.0f;
-            t11 = 0.0f;
+        if (t9) {
+            t11 = 1.0f;
             t12 = 0.0f;
             t13 = 0.0f;
+            t14 = 0.0f;
         } else {
-            const float t14 = (t2*t2) + (t4*t4) + (t6*t6);
-            if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+            const float t15 = (t3*t3) + (t5*t5) + (t7*t7);
+            if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
                 qsf__to_axis_angle_full(q, axis, angle, NULL);
                 return;
             }
-            const float t15 = sqrtf(t14);
-            t10 = (t2/t15);
-            t11 = (t4/t15);
-            t12 = (t6/t15);
-            const int t16 = (t15 <= t9);
-            const float t17 = t1*q_0;
-            float t18;
-            if (t16) {
-                const float t19 = (((q_0 == 0.0f)) ? (1.0f) : (t17));
-                const float t20 = atanf((t15/t19));
+            const float t16 = sqrtf(t15);
+            t11 = (t3/t16);
+            t12 = (t5/t16);
+            t13 = (t7/t16);
+            const int t17 = (t16 <= t10);
+            const float t18 = t1*q_0;
+            float t19;
+            if (t17) {
+                const float t20 = (((q_0 == 0.0f)) ? (1.0f) : (t18));
+                const float t21 = atanf((t16/t20));
                 if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
-                    t18 = t20;
+                    t19 = t21;
                 } else {
-                    const float t21 = t20 - 8.742278e-08f;
-                    t18 = t21 + 3.1415927f;
+                    const float t22 = t21 - 8.742278e-08f;
+                    t19 = t22 + 3.1415927f;
                 }
             } else {
-                const float t22 = -atanf((t17/t15)) - 4.371139e-08f;
-                t18 = t22 + 1.5707964f;
+                const float t23 = -atanf((t18/t16)) - 4.371139e-08f;
+                t19 = t23 + 1.5707964f;
             }
-            t13 = 2.0f*t18;
+            t14 = 2.0f*t19;
         }
-        const float t23 = fabsf(t2);
-        const float t24 = fabsf(t4);
-        const float t25 = fabsf(t6);
-        if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+        const float t24 = fabsf(t3);
+        const float t25 = fabsf(t5);
+        const float t26 = fabsf(t7);
+        if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
             qsf__to_axis_angle_full(q, axis, angle, NULL);
             return;
         }
-        axis[0] = t10;
-        axis[1] = t11;
-        axis[2] = t12;
-        *angle = t13;
+        axis[0] = t11;
+        axis[1] = t12;
+        axis[2] = t13;
+        *angle = t14;
         return;
     }
     if (!(((q_0*q_0) + (q_1*q_1) + (q_2*q_2) + (q_3*q_3) <= 4.2949673e+09f))) {
@@ -18007,128 +18340,143 @@ void qsf_to_axis_angle_with_jacobians(const float q[4], float axis[3], float *an
     }
     const int t0 = (q_0 < 0.0f);
     const float t1 = ((t0) ? (-1.0f) : (1.0f));
-    const float t2 = t1*q_1;
-    const int t3 = (t2 == 0.0f);
-    const float t4 = t1*q_2;
-    const int t5 = (t4 == 0.0f);
-    const float t6 = t1*q_3;
-    const int t7 = (t6 == 0.0f);
-    const int t8 = (t3 && t5 && t7);
-    const float t26 = ((t8) ? (1.0f) : (t2));
-    const float t27 = ((t8) ? (0.0f) : (t4));
-    const float t28 = ((t8) ? (0.0f) : (t6));
-    const float t14 = (t26*t26) + (t27*t27) + (t28*t28);
-    if (!((t14 >= 2.3283064e-10f) && (t14 <= 4.2949673e+09f))) {
+    const float t2 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (t1) : (q_0));
+    const float t3 = t2*q_1;
+    const int t4 = (t3 == 0.0f);
+    const float t5 = t2*q_2;
+    const int t6 = (t5 == 0.0f);
+    const float t7 = t2*q_3;
+    const int t8 = (t7 == 0.0f);
+    const int t9 = (t4 && t6 && t8);
+    const float t27 = ((t9) ? (1.0f) : (t3));
+    const float t28 = ((t9) ? (0.0f) : (t5));
+    const float t29 = ((t9) ? (0.0f) : (t7));
+    const float t15 = (t27*t27) + (t28*t28) + (t29*t29);
+    if (!((t15 >= 2.3283064e-10f) && (t15 <= 4.2949673e+09f))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const float t15 = sqrtf(t14);
-    const float t9 = fabsf(q_0);
-    const int t16 = (t15 <= t9);
-    const float t17 = t1*q_0;
-    const float t29 = ((t16) ? (1.0f) : (t15));
-    const float t19 = (((!(t16 && (q_0 != 0.0f)))) ? (1.0f) : (t17));
-    const float t23 = fabsf(t2);
-    const float t24 = fabsf(t4);
-    const float t25 = fabsf(t6);
-    if (!(((t3 && t5 && t7 && (q_0 == 0.0f)) || ((t23 <= 65536.0f) && (t24 <= 65536.0f) && (t25 <= 65536.0f) && (t9 <= 65536.0f) && ((t23 >= 1.5258789e-05f) || (t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t9 >= 1.5258789e-05f)))))) {
+    const float t16 = sqrtf(t15);
+    const float t10 = fabsf(q_0);
+    const int t17 = (t16 <= t10);
+    const float t18 = t1*q_0;
+    const float t30 = ((t17) ? (1.0f) : (t16));
+    const float t20 = (((!(t17 && (q_0 != 0.0f)))) ? (1.0f) : (t18));
+    const float t24 = fabsf(t3);
+    const float t25 = fabsf(t5);
+    const float t26 = fabsf(t7);
+    if (!(((t4 && t6 && t8 && (q_0 == 0.0f)) || ((t24 <= 65536.0f) && (t25 <= 65536.0f) && (t26 <= 65536.0f) && (t10 <= 65536.0f) && ((t24 >= 1.5258789e-05f) || (t25 >= 1.5258789e-05f) || (t26 >= 1.5258789e-05f) || (t10 >= 1.5258789e-05f)))))) {
         qsf__to_axis_angle_full(q, axis, angle, d_q);
         return;
     }
-    const float t30 = (t15*t15);
-    const float t31 = ((t8) ? (0.0f) : (1.0f));
-    const float t32 = t1*t31;
-    const float t33 = (0.5f)/sqrtf(t14);
-    const float t34 = 2.0f*t26*t32;
-    const float t35 = t34*t33;
-    const float t36 = t1*t31;
-    const float t37 = 2.0f*t27*t36;
-    const float t38 = t37*t33;
-    const float t39 = t1*t31;
-    const float t40 = 2.0f*t28*t39;
-    const float t41 = t40*t33;
-    const float t42 = ((t16) ? (0.0f) : (1.0f));
-    float t10, t11, t12, t13, t43, t44, t45, t46, t47, t48, t49;
+    const float t31 = (t16*t16);
+    const float t32 = ((t9) ? (0.0f) : (1.0f));
+    const float t33 = ((((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f))) ? (0.0f) : (1.0f));
+    const float t34 = t33*q_1;
+    const float t35 = t34*t32;
+    const float t36 = (0.5f)/sqrtf(t15);
+    const float t37 = 2.0f*t27;
+    const float t38 = 2.0f*t28;
+    const float t39 = 2.0f*t29;
+    const float t40 = t33*q_2;
+    const float t41 = t40*t32;
+    const float t42 = t33*q_3;
+    const float t43 = t42*t32;
+    const float t44 = t35*t37 + t41*t38 + t43*t39;
+    const float t45 = t44*t36;
+    const float t46 = t2*t32;
+    const float t47 = t46*t37;
+    const float t48 = t47*t36;
+    const float t49 = t2*t32;
+    const float t50 = t49*t38;
+    const float t51 = t50*t36;
+    const float t52 = t2*t32;
+    const float t53 = t52*t39;
+    const float t54 = t53*t36;
+    const float t55 = ((t17) ? (0.0f) : (1.0f));
+    float t11, t12, t13, t14, t56, t57, t58, t59, t60, t61, t62;
     /* angle 0: axis x by convention */
-    if (t8) {
-        t10 = 1.0f;
-        t11 = 0.0f;
+    if (t9) {
+        t11 = 1.0f;
         t12 = 0.0f;
         t13 = 0.0f;
-        t43 = 0.0f;
-        t44 = 0.0f;
-        t45 = 0.0f;
-        t46 = 0.0f;
-        t47 = 0.0f;
-        t48 = 0.0f;
-        t49 = 0.0f;
+        t14 = 0.0f;
+        t56 = 0.0f;
+        t57 = 0.0f;
+        t58 = 0.0f;
+        t59 = 0.0f;
+        t60 = 0.0f;
+        t61 = 0.0f;
+        t62 = 0.0f;
     } else {
-        t10 = (t26/t15);
-        t11 = (t27/t15);
-        t12 = (t28/t15);
-        float t18, t50, t51;
-        if (t16) {
-            const float t20 = atanf((t15/t19));
+        t11 = (t27/t16);
+        t12 = (t28/t16);
+        t13 = (t29/t16);
+        float t19, t63, t64;
+        if (t17) {
+            const float t21 = atanf((t16/t20));
             if (((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)))) {
-                t18 = t20;
+                t19 = t21;
             } else {
-                const float t21 = t20 - 8.742278e-08f;
-                t18 = t21 + 3.1415927f;
+                const float t22 = t21 - 8.742278e-08f;
+                t19 = t22 + 3.1415927f;
             }
-            const int t52 = ((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)));
-            t50 = ((t52) ? (0.0f) : (1.0f));
-            t51 = ((t52) ? (1.0f) : (0.0f));
+            const int t65 = ((t0) ? ((q_0 <= 0.0f)) : ((q_0 >= 0.0f)));
+            t63 = ((t65) ? (0.0f) : (1.0f));
+            t64 = ((t65) ? (1.0f) : (0.0f));
         } else {
-            const float t22 = -atanf((t17/t29)) - 4.371139e-08f;
-            t18 = t22 + 1.5707964f;
-            t50 = 0.0f;
-            t51 = 0.0f;
+            const float t23 = -atanf((t18/t30)) - 4.371139e-08f;
+            t19 = t23 + 1.5707964f;
+            t63 = 0.0f;
+            t64 = 0.0f;
         }
-        t13 = 2.0f*t18;
-        t43 = (1.0f/(t15));
-        t44 = ((-t26)/t30);
-        t45 = ((-t27)/t30);
-        t46 = ((-t28)/t30);
-        t47 = 2.0f*t50;
-        t48 = 2.0f*t51;
-        t49 = 2.0f*t42;
+        t14 = 2.0f*t19;
+        t56 = (1.0f/(t16));
+        t57 = ((-t27)/t31);
+        t58 = ((-t28)/t31);
+        t59 = ((-t29)/t31);
+        t60 = 2.0f*t63;
+        t61 = 2.0f*t64;
+        t62 = 2.0f*t55;
     }
-    const float t53 = 1.0f + (t30/t19/t19);
-    const float t54 = (((!(t16 && (q_0 != 0.0f)))) ? (0.0f) : (t1));
-    const float t55 = ((-t15*t54)/t53/t19/t19);
-    const float t56 = (t1/(1.0f + ((q_0*q_0)/t29/t29)));
-    const float t57 = ((-t56)/t29);
-    const float t58 = (1.0f/t53/t19);
-    const float t59 = t35*t58;
-    const float t60 = ((t56*q_0)/t29/t29);
-    const float t61 = t35*t42;
-    const float t62 = t61*t60;
-    const float t63 = t38*t58;
-    const float t64 = t38*t42;
-    const float t65 = t64*t60;
-    const float t66 = t41*t58;
-    const float t67 = t41*t42;
-    const float t68 = t67*t60;
-    d_q[0] = 0.0f;
-    d_q[1] = t32*t43 + t35*t44;
-    d_q[2] = t38*t44;
-    d_q[3] = t41*t44;
-    d_q[4] = 0.0f;
-    d_q[5] = t35*t45;
-    d_q[6] = t36*t43 + t38*t45;
-    d_q[7] = t41*t45;
-    d_q[8] = 0.0f;
-    d_q[9] = t35*t46;
-    d_q[10] = t38*t46;
-    d_q[11] = t39*t43 + t41*t46;
-    d_q[12] = t55*t47 + t55*t48 + t57*t49;
-    d_q[13] = t59*t47 + t59*t48 + t62*t49;
-    d_q[14] = t63*t47 + t63*t48 + t65*t49;
-    d_q[15] = t66*t47 + t66*t48 + t68*t49;
-    axis[0] = t10;
-    axis[1] = t11;
-    axis[2] = t12;
-    *angle = t13;
+    const float t66 = 1.0f + (t31/t20/t20);
+    const float t67 = (((!(t17 && (q_0 != 0.0f)))) ? (0.0f) : (t1));
+    const float t68 = (t45/t66/t20) + ((-t16*t67)/t66/t20/t20);
+    const float t69 = 1.0f + ((q_0*q_0)/t30/t30);
+    const float t70 = (t1/t69);
+    const float t71 = t45*t55;
+    const float t72 = ((t71*t1*q_0)/t69/t30/t30) + ((-t70)/t30);
+    const float t73 = (1.0f/t66/t20);
+    const float t74 = t48*t73;
+    const float t75 = ((t70*q_0)/t30/t30);
+    const float t76 = t48*t55;
+    const float t77 = t76*t75;
+    const float t78 = t51*t73;
+    const float t79 = t51*t55;
+    const float t80 = t79*t75;
+    const float t81 = t54*t73;
+    const float t82 = t54*t55;
+    const float t83 = t82*t75;
+    d_q[0] = t35*t56 + t45*t57;
+    d_q[1] = t46*t56 + t48*t57;
+    d_q[2] = t51*t57;
+    d_q[3] = t54*t57;
+    d_q[4] = t41*t56 + t45*t58;
+    d_q[5] = t48*t58;
+    d_q[6] = t49*t56 + t51*t58;
+    d_q[7] = t54*t58;
+    d_q[8] = t43*t56 + t45*t59;
+    d_q[9] = t48*t59;
+    d_q[10] = t51*t59;
+    d_q[11] = t52*t56 + t54*t59;
+    d_q[12] = t68*t60 + t68*t61 + t72*t62;
+    d_q[13] = t74*t60 + t74*t61 + t77*t62;
+    d_q[14] = t78*t60 + t78*t61 + t80*t62;
+    d_q[15] = t81*t60 + t81*t61 + t83*t62;
+    axis[0] = t11;
+    axis[1] = t12;
+    axis[2] = t13;
+    *angle = t14;
 }
 
 /* spec entry: from_rotvec (value); 41 operations */
@@ -18300,7 +18648,7 @@ void qsf_from_rotvec_with_jacobians(const float r[3], float out[4], float *d_r)
     out[3] = t11;
 }
 
-/* spec entry: to_rotvec (value); 90 operations */
+/* spec entry: to_rotvec (value); 96 operations */
 void qsf_to_rotvec(const float q[4], float out[3])
 {
     const float q_0 = q[0];
@@ -18332,43 +18680,52 @@ void qsf_to_rotvec(const float q[4], float out[3])
         const int t15 = (t3 == 0.0f);
         const int t16 = (t4 == 0.0f);
         const int t17 = (t1 >= 0.0f);
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0f;
             t7 = 0.0f;
             t8 = 0.0f;
         } else {
-            const int t19 = (t14 && t15 && t16);
-            const float t20 = ((t19) ? (1.0f) : (t2));
-            const float t21 = ((t19) ? (0.0f) : (t3));
-            const float t22 = ((t19) ? (0.0f) : (t4));
-            const float t23 = (t21*t21) + (t22*t22) + (t20*t20);
-            if (!((t23 >= 2.3283064e-10f) && (t23 <= 4.2949673e+09f))) {
-                qsf__to_rotvec_full(q, out, NULL);
-                return;
-            }
-            const float t24 = sqrtf(t23);
-            const int t25 = (t24 <= fabsf(t1));
-            float t26;
-            if (t25) {
-                const float t27 = (((t1 == 0.0f)) ? (1.0f) : (t1));
-                const float t28 = atanf((t24/t27));
-                /* x < 0: the angle beyond pi/2 */
-                if (t17) {
-                    t26 = t28;
-                } else {
-                    const float t29 = t28 - 8.742278e-08f;
-                    t26 = t29 + 3.1415927f;
+            const int t19 = (!(t14 && t15 && t16));
+            const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t20) {
+                const int t21 = (!t19);
+                const float t22 = ((t21) ? (1.0f) : (t2));
+                const float t23 = ((t21) ? (0.0f) : (t3));
+                const float t24 = ((t21) ? (0.0f) : (t4));
+                const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+                    qsf__to_rotvec_full(q, out, NULL);
+                    return;
                 }
+                const float t26 = sqrtf(t25);
+                const int t27 = (t26 <= fabsf(t1));
+                float t28;
+                if (t27) {
+                    const float t29 = (((t1 == 0.0f)) ? (1.0f) : (t1));
+                    const float t30 = atanf((t26/t29));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t17) {
+                        t28 = t30;
+                    } else {
+                        const float t31 = t30 - 8.742278e-08f;
+                        t28 = t31 + 3.1415927f;
+                    }
+                } else {
+                    const float t32 = -atanf((t1/t26)) - 4.371139e-08f;
+                    t28 = t32 + 1.5707964f;
+                }
+                const float t33 = (t28/t26);
+                t6 = t33*t22;
+                t7 = t23*t33;
+                t8 = t24*t33;
             } else {
-                const float t30 = -atanf((t1/t24)) - 4.371139e-08f;
-                t26 = t30 + 1.5707964f;
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
             }
-            const float t31 = (t26/t24);
-            t6 = t31*t20;
-            t7 = t21*t31;
-            t8 = t22*t31;
         }
     }
     out[0] = 2.0f*t6;
@@ -18376,7 +18733,7 @@ void qsf_to_rotvec(const float q[4], float out[3])
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: to_rotvec (value and Jacobians); 288 operations */
+/* spec entry: to_rotvec (value and Jacobians); 295 operations */
 void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -18409,43 +18766,52 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
             const int t15 = (t3 == 0.0f);
             const int t16 = (t4 == 0.0f);
             const int t17 = (t1 >= 0.0f);
-            const int t18 = (t14 && t15 && t16 && t17);
+            const int t18 = (t17 && t14 && t15 && t16);
             /* v = 0: log of a real */
             if (t18) {
                 t6 = 0.0f;
                 t7 = 0.0f;
                 t8 = 0.0f;
             } else {
-                const int t19 = (t14 && t15 && t16);
-                const float t20 = ((t19) ? (1.0f) : (t2));
-                const float t21 = ((t19) ? (0.0f) : (t3));
-                const float t22 = ((t19) ? (0.0f) : (t4));
-                const float t23 = (t21*t21) + (t22*t22) + (t20*t20);
-                if (!((t23 >= 2.3283064e-10f) && (t23 <= 4.2949673e+09f))) {
-                    qsf__to_rotvec_full(q, out, NULL);
-                    return;
-                }
-                const float t24 = sqrtf(t23);
-                const int t25 = (t24 <= fabsf(t1));
-                float t26;
-                if (t25) {
-                    const float t27 = (((t1 == 0.0f)) ? (1.0f) : (t1));
-                    const float t28 = atanf((t24/t27));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t17) {
-                        t26 = t28;
-                    } else {
-                        const float t29 = t28 - 8.742278e-08f;
-                        t26 = t29 + 3.1415927f;
+                const int t19 = (!(t14 && t15 && t16));
+                const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t20) {
+                    const int t21 = (!t19);
+                    const float t22 = ((t21) ? (1.0f) : (t2));
+                    const float t23 = ((t21) ? (0.0f) : (t3));
+                    const float t24 = ((t21) ? (0.0f) : (t4));
+                    const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
+                    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
+                        qsf__to_rotvec_full(q, out, NULL);
+                        return;
                     }
+                    const float t26 = sqrtf(t25);
+                    const int t27 = (t26 <= fabsf(t1));
+                    float t28;
+                    if (t27) {
+                        const float t29 = (((t1 == 0.0f)) ? (1.0f) : (t1));
+                        const float t30 = atanf((t26/t29));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t17) {
+                            t28 = t30;
+                        } else {
+                            const float t31 = t30 - 8.742278e-08f;
+                            t28 = t31 + 3.1415927f;
+                        }
+                    } else {
+                        const float t32 = -atanf((t1/t26)) - 4.371139e-08f;
+                        t28 = t32 + 1.5707964f;
+                    }
+                    const float t33 = (t28/t26);
+                    t6 = t33*t22;
+                    t7 = t23*t33;
+                    t8 = t24*t33;
                 } else {
-                    const float t30 = -atanf((t1/t24)) - 4.371139e-08f;
-                    t26 = t30 + 1.5707964f;
+                    t6 = t1;
+                    t7 = t1;
+                    t8 = t1;
                 }
-                const float t31 = (t26/t24);
-                t6 = t31*t20;
-                t7 = t21*t31;
-                t8 = t22*t31;
             }
         }
         out[0] = 2.0f*t6;
@@ -18463,167 +18829,184 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q)
     const float t3 = t0*q_2;
     const float t4 = t0*q_3;
     const int t5 = ((t1 > 0.0f) && (t1 > 4e+01f*fabsf(t2)) && (t1 > 4e+01f*fabsf(t3)) && (t1 > 4e+01f*fabsf(t4)));
-    const int t32 = (!t5);
-    const float t33 = ((t32) ? (1.0f) : (t1));
-    const float t9 = (t2/t33);
-    const float t10 = (t3/t33);
-    const float t11 = (t4/t33);
+    const int t34 = (!t5);
+    const float t35 = ((t34) ? (1.0f) : (t1));
+    const float t9 = (t2/t35);
+    const float t10 = (t3/t35);
+    const float t11 = (t4/t35);
     const int t14 = (t2 == 0.0f);
     const int t15 = (t3 == 0.0f);
     const int t16 = (t4 == 0.0f);
     const int t17 = (t1 >= 0.0f);
-    const int t19 = (!(t32 && (!(t14 && t15 && t16))));
-    const float t20 = ((t19) ? (1.0f) : (t2));
-    const float t21 = ((t19) ? (0.0f) : (t3));
-    const float t22 = ((t19) ? (0.0f) : (t4));
-    const float t23 = (t21*t21) + (t22*t22) + (t20*t20);
-    if (!((t23 >= 2.3283064e-10f) && (t23 <= 4.2949673e+09f))) {
+    const int t19 = (!(t14 && t15 && t16));
+    const int t21 = (!(t34 && t19));
+    const float t22 = ((t21) ? (1.0f) : (t2));
+    const float t23 = ((t21) ? (0.0f) : (t3));
+    const float t24 = ((t21) ? (0.0f) : (t4));
+    const float t25 = (t23*t23) + (t24*t24) + (t22*t22);
+    if (!((t25 >= 2.3283064e-10f) && (t25 <= 4.2949673e+09f))) {
         qsf__to_rotvec_full(q, out, d_q);
         return;
     }
-    const float t24 = sqrtf(t23);
-    const int t25 = (t24 <= fabsf(t1));
-    const float t27 = (((!(t25 && (t1 != 0.0f)))) ? (1.0f) : (t1));
-    float t34, t26, t35, t36, t37;
-    if (t25) {
-        t34 = 1.0f;
-        const float t28 = atanf((t24/t27));
+    const float t26 = sqrtf(t25);
+    const int t27 = (t26 <= fabsf(t1));
+    const float t29 = (((!(t27 && (t1 != 0.0f)))) ? (1.0f) : (t1));
+    float t36, t28, t37, t38, t39;
+    if (t27) {
+        t36 = 1.0f;
+        const float t30 = atanf((t26/t29));
         /* x < 0: the angle beyond pi/2 */
         if (t17) {
-            t26 = t28;
-            t35 = 0.0f;
-            t36 = 1.0f;
+            t28 = t30;
+            t37 = 0.0f;
+            t38 = 1.0f;
         } else {
-            const float t29 = t28 - 8.742278e-08f;
-            t26 = t29 + 3.1415927f;
-            t35 = 1.0f;
-            t36 = 0.0f;
+            const float t31 = t30 - 8.742278e-08f;
+            t28 = t31 + 3.1415927f;
+            t37 = 1.0f;
+            t38 = 0.0f;
         }
-        t37 = 0.0f;
+        t39 = 0.0f;
     } else {
-        t34 = t24;
-        const float t30 = -atanf((t1/t34)) - 4.371139e-08f;
-        t26 = t30 + 1.5707964f;
-        t35 = 0.0f;
-        t36 = 0.0f;
-        t37 = 1.0f;
+        t36 = t26;
+        const float t32 = -atanf((t1/t36)) - 4.371139e-08f;
+        t28 = t32 + 1.5707964f;
+        t37 = 0.0f;
+        t38 = 0.0f;
+        t39 = 1.0f;
     }
-    float t6, t7, t8, t38, t39, t40, t41, t42, t43, t44, t45;
+    float t6, t7, t8, t40, t41, t42, t43, t44, t45, t46, t47, t48;
     if (t5) {
         const float t12 = (t9*t9) + (t10*t10) + (t11*t11);
         const float t13 = 1.0f - t12*(0.33333334f - t12*(0.2f - t12*(0.14285715f - 0.11111111f*t12)));
         t6 = t9*t13;
         t7 = t10*t13;
         t8 = t11*t13;
-        t38 = 0.0f;
-        t39 = t13;
-        const float t46 = t12*(0.14285715f - 0.11111111f*t12);
-        const float t47 = t12*(0.2f - t46) - t12*(t46 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t40 = t9*t47;
-        t41 = 0.0f;
-        t42 = 0.0f;
-        t43 = t10*t47;
+        t40 = 0.0f;
+        t41 = t13;
+        const float t49 = t12*(0.14285715f - 0.11111111f*t12);
+        const float t50 = t12*(0.2f - t49) - t12*(t49 - t12*((0.22222222f)*t12 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t42 = t9*t50;
+        t43 = 0.0f;
         t44 = 0.0f;
-        t45 = t11*t47;
+        t45 = 0.0f;
+        t46 = t10*t50;
+        t47 = 0.0f;
+        t48 = t11*t50;
     } else {
-        const int t18 = (t14 && t15 && t16 && t17);
+        const int t18 = (t17 && t14 && t15 && t16);
         /* v = 0: log of a real */
         if (t18) {
             t6 = 0.0f;
             t7 = 0.0f;
             t8 = 0.0f;
-            t38 = 0.0f;
-            t41 = 0.0f;
-            t42 = 0.0f;
+            t40 = 0.0f;
+            t43 = 0.0f;
             t44 = 0.0f;
+            t45 = 0.0f;
+            t47 = 0.0f;
         } else {
-            const float t31 = (t26/t24);
-            t6 = t31*t20;
-            t7 = t21*t31;
-            t8 = t22*t31;
-            t38 = t20;
-            t41 = t31;
-            t42 = t21;
-            t44 = t22;
+            const int t20 = (t19 || (t1 >= -3.4028235e+38f) || (t1 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t20) {
+                const float t33 = (t28/t26);
+                t6 = t33*t22;
+                t7 = t23*t33;
+                t8 = t24*t33;
+                t40 = t22;
+                t43 = 0.0f;
+                t44 = t33;
+                t45 = t23;
+                t47 = t24;
+            } else {
+                t6 = t1;
+                t7 = t1;
+                t8 = t1;
+                t40 = 0.0f;
+                t43 = t0;
+                t44 = 0.0f;
+                t45 = 0.0f;
+                t47 = 0.0f;
+            }
         }
-        t39 = 0.0f;
-        t40 = 0.0f;
-        t43 = 0.0f;
-        t45 = 0.0f;
+        t41 = 0.0f;
+        t42 = 0.0f;
+        t46 = 0.0f;
+        t48 = 0.0f;
     }
-    const float t48 = ((t32) ? (0.0f) : (t0));
-    const float t49 = (t48/t33/t33);
-    const float t50 = -t2*t49;
-    const float t51 = 2.0f*t9;
-    const float t52 = 2.0f*t10;
-    const float t53 = 2.0f*t11;
-    const float t54 = -t3*t49;
-    const float t55 = -t4*t49;
-    const float t56 = t50*t51 + t54*t52 + t55*t53;
-    const float t57 = (t24*t24);
-    const float t58 = 1.0f + (t57/t27/t27);
-    const float t59 = (((!(t25 && (t1 != 0.0f)))) ? (0.0f) : (t0));
-    const float t60 = ((-t24*t59)/t58/t27/t27);
-    const float t61 = (t60/t24);
-    const float t62 = (t37/t24);
-    const float t63 = (t0/((((t0*t0)*(q_0*q_0))/t34/t34) + 1.0f));
-    const float t64 = ((-t63)/t34);
-    const float t65 = t64*t62 + t35*t61 + t61*t36;
-    const float t66 = t65*t38 + t50*t39 + t56*t40;
-    const float t67 = (t0/t33);
-    const float t68 = t67*t51;
-    const float t69 = ((t19) ? (0.0f) : (1.0f));
-    const float t70 = t0*t69;
-    const float t71 = (0.5f)/sqrtf(t23);
-    const float t72 = 2.0f*t20*t70;
-    const float t73 = t72*t71;
-    const float t74 = (1.0f/t58/t27);
-    const float t75 = t73*t74;
-    const float t76 = (t75/t24);
-    const float t77 = (t26/t57);
-    const float t78 = ((t63*q_0)/t34/t34);
-    const float t79 = t73*t37;
-    const float t80 = t79*t78;
-    const float t81 = t80*t62 + t35*t76 + t36*t76 - t73*t77;
-    const float t82 = t81*t38 + t68*t40 + t67*t39 + t41*t70;
-    const float t83 = t67*t52;
-    const float t84 = 2.0f*t21*t70;
-    const float t85 = t84*t71;
-    const float t86 = t85*t74;
-    const float t87 = (t86/t24);
-    const float t88 = t85*t37;
-    const float t89 = t88*t78;
-    const float t90 = t89*t62 + t35*t87 + t36*t87 - t85*t77;
-    const float t91 = t90*t38 + t83*t40;
-    const float t92 = t67*t53;
-    const float t93 = 2.0f*t22*t70;
-    const float t94 = t93*t71;
-    const float t95 = t94*t74;
-    const float t96 = (t95/t24);
-    const float t97 = t94*t37;
-    const float t98 = t97*t78;
-    const float t99 = t98*t62 + t35*t96 + t36*t96 - t94*t77;
-    const float t100 = t99*t38 + t92*t40;
-    const float t101 = t65*t42 + t54*t39 + t56*t43;
-    const float t102 = t81*t42 + t68*t43;
-    const float t103 = t90*t42 + t83*t43 + t67*t39 + t41*t70;
-    const float t104 = t99*t42 + t92*t43;
-    const float t105 = t65*t44 + t55*t39 + t56*t45;
-    const float t106 = t81*t44 + t68*t45;
-    const float t107 = t90*t44 + t83*t45;
-    const float t108 = t99*t44 + t92*t45 + t67*t39 + t41*t70;
-    d_q[0] = 2.0f*t66;
-    d_q[1] = 2.0f*t82;
-    d_q[2] = 2.0f*t91;
-    d_q[3] = 2.0f*t100;
-    d_q[4] = 2.0f*t101;
-    d_q[5] = 2.0f*t102;
-    d_q[6] = 2.0f*t103;
-    d_q[7] = 2.0f*t104;
-    d_q[8] = 2.0f*t105;
-    d_q[9] = 2.0f*t106;
-    d_q[10] = 2.0f*t107;
-    d_q[11] = 2.0f*t108;
+    const float t51 = ((t34) ? (0.0f) : (t0));
+    const float t52 = (t51/t35/t35);
+    const float t53 = -t2*t52;
+    const float t54 = 2.0f*t9;
+    const float t55 = 2.0f*t10;
+    const float t56 = 2.0f*t11;
+    const float t57 = -t3*t52;
+    const float t58 = -t4*t52;
+    const float t59 = t53*t54 + t57*t55 + t58*t56;
+    const float t60 = (t26*t26);
+    const float t61 = 1.0f + (t60/t29/t29);
+    const float t62 = (((!(t27 && (t1 != 0.0f)))) ? (0.0f) : (t0));
+    const float t63 = ((-t26*t62)/t61/t29/t29);
+    const float t64 = (t63/t26);
+    const float t65 = (t39/t26);
+    const float t66 = (t0/((((t0*t0)*(q_0*q_0))/t36/t36) + 1.0f));
+    const float t67 = ((-t66)/t36);
+    const float t68 = t67*t65 + t37*t64 + t64*t38;
+    const float t69 = t68*t40 + t53*t41 + t59*t42 + t43;
+    const float t70 = (t0/t35);
+    const float t71 = t70*t54;
+    const float t72 = ((t21) ? (0.0f) : (1.0f));
+    const float t73 = t0*t72;
+    const float t74 = (0.5f)/sqrtf(t25);
+    const float t75 = 2.0f*t22*t73;
+    const float t76 = t75*t74;
+    const float t77 = (1.0f/t61/t29);
+    const float t78 = t76*t77;
+    const float t79 = (t78/t26);
+    const float t80 = (t28/t60);
+    const float t81 = ((t66*q_0)/t36/t36);
+    const float t82 = t76*t39;
+    const float t83 = t82*t81;
+    const float t84 = t83*t65 + t37*t79 + t38*t79 - t76*t80;
+    const float t85 = t84*t40 + t71*t42 + t70*t41 + t44*t73;
+    const float t86 = t70*t55;
+    const float t87 = 2.0f*t23*t73;
+    const float t88 = t87*t74;
+    const float t89 = t88*t77;
+    const float t90 = (t89/t26);
+    const float t91 = t88*t39;
+    const float t92 = t91*t81;
+    const float t93 = t92*t65 + t37*t90 + t38*t90 - t88*t80;
+    const float t94 = t93*t40 + t86*t42;
+    const float t95 = t70*t56;
+    const float t96 = 2.0f*t24*t73;
+    const float t97 = t96*t74;
+    const float t98 = t97*t77;
+    const float t99 = (t98/t26);
+    const float t100 = t97*t39;
+    const float t101 = t100*t81;
+    const float t102 = t101*t65 + t37*t99 + t38*t99 - t97*t80;
+    const float t103 = t102*t40 + t95*t42;
+    const float t104 = t68*t45 + t57*t41 + t59*t46 + t43;
+    const float t105 = t84*t45 + t71*t46;
+    const float t106 = t93*t45 + t86*t46 + t70*t41 + t44*t73;
+    const float t107 = t102*t45 + t95*t46;
+    const float t108 = t68*t47 + t58*t41 + t59*t48 + t43;
+    const float t109 = t84*t47 + t71*t48;
+    const float t110 = t93*t47 + t86*t48;
+    const float t111 = t102*t47 + t95*t48 + t70*t41 + t44*t73;
+    d_q[0] = 2.0f*t69;
+    d_q[1] = 2.0f*t85;
+    d_q[2] = 2.0f*t94;
+    d_q[3] = 2.0f*t103;
+    d_q[4] = 2.0f*t104;
+    d_q[5] = 2.0f*t105;
+    d_q[6] = 2.0f*t106;
+    d_q[7] = 2.0f*t107;
+    d_q[8] = 2.0f*t108;
+    d_q[9] = 2.0f*t109;
+    d_q[10] = 2.0f*t110;
+    d_q[11] = 2.0f*t111;
     out[0] = 2.0f*t6;
     out[1] = 2.0f*t7;
     out[2] = 2.0f*t8;
@@ -18858,7 +19241,7 @@ void qsf_attitude_error_vec_with_jacobians(const float q[4], const float q_ref[4
     out[2] = t10*t1;
 }
 
-/* spec entry: attitude_error_rotvec (value); 126 operations */
+/* spec entry: attitude_error_rotvec (value); 132 operations */
 void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out[3])
 {
     const float q_0 = q[0];
@@ -18904,43 +19287,52 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
         const int t25 = (t10 == 0.0f);
         const int t26 = (t14 == 0.0f);
         const int t27 = (t2 >= 0.0f);
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0f;
             t17 = 0.0f;
             t18 = 0.0f;
         } else {
-            const int t29 = (t24 && t25 && t26);
-            const float t30 = ((t29) ? (1.0f) : (t6));
-            const float t31 = ((t29) ? (0.0f) : (t10));
-            const float t32 = ((t29) ? (0.0f) : (t14));
-            const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            if (!((t33 >= 2.3283064e-10f) && (t33 <= 4.2949673e+09f))) {
-                qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                return;
-            }
-            const float t34 = sqrtf(t33);
-            const int t35 = (t34 <= fabsf(t2));
-            float t36;
-            if (t35) {
-                const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-                const float t38 = atanf((t34/t37));
-                /* x < 0: the angle beyond pi/2 */
-                if (t27) {
-                    t36 = t38;
-                } else {
-                    const float t39 = t38 - 8.742278e-08f;
-                    t36 = t39 + 3.1415927f;
+            const int t29 = (!(t24 && t25 && t26));
+            const int t30 = (t29 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t30) {
+                const int t31 = (!t29);
+                const float t32 = ((t31) ? (1.0f) : (t6));
+                const float t33 = ((t31) ? (0.0f) : (t10));
+                const float t34 = ((t31) ? (0.0f) : (t14));
+                const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+                    qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                    return;
                 }
+                const float t36 = sqrtf(t35);
+                const int t37 = (t36 <= fabsf(t2));
+                float t38;
+                if (t37) {
+                    const float t39 = (((t2 == 0.0f)) ? (1.0f) : (t2));
+                    const float t40 = atanf((t36/t39));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t38 = t40;
+                    } else {
+                        const float t41 = t40 - 8.742278e-08f;
+                        t38 = t41 + 3.1415927f;
+                    }
+                } else {
+                    const float t42 = -atanf((t2/t36)) - 4.371139e-08f;
+                    t38 = t42 + 1.5707964f;
+                }
+                const float t43 = (t38/t36);
+                t16 = t32*t43;
+                t17 = t33*t43;
+                t18 = t34*t43;
             } else {
-                const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
-                t36 = t40 + 1.5707964f;
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const float t41 = (t36/t34);
-            t16 = t30*t41;
-            t17 = t31*t41;
-            t18 = t32*t41;
         }
     }
     out[0] = 2.0f*t16;
@@ -18948,7 +19340,7 @@ void qsf_attitude_error_rotvec(const float q[4], const float q_ref[4], float out
     out[2] = 2.0f*t18;
 }
 
-/* spec entry: attitude_error_rotvec (value and Jacobians); 809 operations */
+/* spec entry: attitude_error_rotvec (value and Jacobians); 851 operations */
 void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_ref[4], float out[3], float *d_q, float *d_q_ref)
 {
     const float q_0 = q[0];
@@ -18995,43 +19387,52 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
             const int t25 = (t10 == 0.0f);
             const int t26 = (t14 == 0.0f);
             const int t27 = (t2 >= 0.0f);
-            const int t28 = (t24 && t25 && t26 && t27);
+            const int t28 = (t27 && t24 && t25 && t26);
             /* v = 0: log of a real */
             if (t28) {
                 t16 = 0.0f;
                 t17 = 0.0f;
                 t18 = 0.0f;
             } else {
-                const int t29 = (t24 && t25 && t26);
-                const float t30 = ((t29) ? (1.0f) : (t6));
-                const float t31 = ((t29) ? (0.0f) : (t10));
-                const float t32 = ((t29) ? (0.0f) : (t14));
-                const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-                if (!((t33 >= 2.3283064e-10f) && (t33 <= 4.2949673e+09f))) {
-                    qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
-                    return;
-                }
-                const float t34 = sqrtf(t33);
-                const int t35 = (t34 <= fabsf(t2));
-                float t36;
-                if (t35) {
-                    const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-                    const float t38 = atanf((t34/t37));
-                    /* x < 0: the angle beyond pi/2 */
-                    if (t27) {
-                        t36 = t38;
-                    } else {
-                        const float t39 = t38 - 8.742278e-08f;
-                        t36 = t39 + 3.1415927f;
+                const int t29 = (!(t24 && t25 && t26));
+                const int t30 = (t29 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+                /* v = 0, w NaN */
+                if (t30) {
+                    const int t31 = (!t29);
+                    const float t32 = ((t31) ? (1.0f) : (t6));
+                    const float t33 = ((t31) ? (0.0f) : (t10));
+                    const float t34 = ((t31) ? (0.0f) : (t14));
+                    const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                    if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+                        qsf__attitude_error_rotvec_full(q, q_ref, out, NULL, NULL);
+                        return;
                     }
+                    const float t36 = sqrtf(t35);
+                    const int t37 = (t36 <= fabsf(t2));
+                    float t38;
+                    if (t37) {
+                        const float t39 = (((t2 == 0.0f)) ? (1.0f) : (t2));
+                        const float t40 = atanf((t36/t39));
+                        /* x < 0: the angle beyond pi/2 */
+                        if (t27) {
+                            t38 = t40;
+                        } else {
+                            const float t41 = t40 - 8.742278e-08f;
+                            t38 = t41 + 3.1415927f;
+                        }
+                    } else {
+                        const float t42 = -atanf((t2/t36)) - 4.371139e-08f;
+                        t38 = t42 + 1.5707964f;
+                    }
+                    const float t43 = (t38/t36);
+                    t16 = t32*t43;
+                    t17 = t33*t43;
+                    t18 = t34*t43;
                 } else {
-                    const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
-                    t36 = t40 + 1.5707964f;
+                    t16 = t2;
+                    t17 = t2;
+                    t18 = t2;
                 }
-                const float t41 = (t36/t34);
-                t16 = t30*t41;
-                t17 = t31*t41;
-                t18 = t32*t41;
             }
         }
         out[0] = 2.0f*t16;
@@ -19074,326 +19475,356 @@ void qsf_attitude_error_rotvec_with_jacobians(const float q[4], const float q_re
         const int t25 = (t10 == 0.0f);
         const int t26 = (t14 == 0.0f);
         const int t27 = (t2 >= 0.0f);
-        const int t28 = (t24 && t25 && t26 && t27);
+        const int t28 = (t27 && t24 && t25 && t26);
         /* v = 0: log of a real */
         if (t28) {
             t16 = 0.0f;
             t17 = 0.0f;
             t18 = 0.0f;
         } else {
-            const int t29 = (t24 && t25 && t26);
-            const float t30 = ((t29) ? (1.0f) : (t6));
-            const float t31 = ((t29) ? (0.0f) : (t10));
-            const float t32 = ((t29) ? (0.0f) : (t14));
-            const float t33 = (t30*t30) + (t31*t31) + (t32*t32);
-            if (!((t33 >= 2.3283064e-10f) && (t33 <= 4.2949673e+09f))) {
-                qsf__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
-                return;
-            }
-            const float t34 = sqrtf(t33);
-            const int t35 = (t34 <= fabsf(t2));
-            float t36;
-            if (t35) {
-                const float t37 = (((t2 == 0.0f)) ? (1.0f) : (t2));
-                const float t38 = atanf((t34/t37));
-                /* x < 0: the angle beyond pi/2 */
-                if (t27) {
-                    t36 = t38;
-                } else {
-                    const float t39 = t38 - 8.742278e-08f;
-                    t36 = t39 + 3.1415927f;
+            const int t29 = (!(t24 && t25 && t26));
+            const int t30 = (t29 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+            /* v = 0, w NaN */
+            if (t30) {
+                const int t31 = (!t29);
+                const float t32 = ((t31) ? (1.0f) : (t6));
+                const float t33 = ((t31) ? (0.0f) : (t10));
+                const float t34 = ((t31) ? (0.0f) : (t14));
+                const float t35 = (t32*t32) + (t33*t33) + (t34*t34);
+                if (!((t35 >= 2.3283064e-10f) && (t35 <= 4.2949673e+09f))) {
+                    qsf__attitude_error_rotvec_full(q, q_ref, out, d_q, d_q_ref);
+                    return;
                 }
+                const float t36 = sqrtf(t35);
+                const int t37 = (t36 <= fabsf(t2));
+                float t38;
+                if (t37) {
+                    const float t39 = (((t2 == 0.0f)) ? (1.0f) : (t2));
+                    const float t40 = atanf((t36/t39));
+                    /* x < 0: the angle beyond pi/2 */
+                    if (t27) {
+                        t38 = t40;
+                    } else {
+                        const float t41 = t40 - 8.742278e-08f;
+                        t38 = t41 + 3.1415927f;
+                    }
+                } else {
+                    const float t42 = -atanf((t2/t36)) - 4.371139e-08f;
+                    t38 = t42 + 1.5707964f;
+                }
+                const float t43 = (t38/t36);
+                t16 = t32*t43;
+                t17 = t33*t43;
+                t18 = t34*t43;
             } else {
-                const float t40 = -atanf((t2/t34)) - 4.371139e-08f;
-                t36 = t40 + 1.5707964f;
+                t16 = t2;
+                t17 = t2;
+                t18 = t2;
             }
-            const float t41 = (t36/t34);
-            t16 = t30*t41;
-            t17 = t31*t41;
-            t18 = t32*t41;
         }
     }
-    const int t42 = (!t15);
-    const float t43 = ((t42) ? (1.0f) : (t2));
-    const float t44 = (t6/t43);
-    const float t45 = (t10/t43);
-    const float t46 = (t14/t43);
-    const int t47 = (t6 == 0.0f);
-    const int t48 = (t10 == 0.0f);
-    const int t49 = (t14 == 0.0f);
-    const int t50 = (t2 >= 0.0f);
-    const int t51 = (!(t42 && (!(t47 && t48 && t49))));
-    const float t52 = ((t51) ? (1.0f) : (t6));
-    const float t53 = ((t51) ? (0.0f) : (t10));
-    const float t54 = ((t51) ? (0.0f) : (t14));
-    const float t55 = (t52*t52) + (t53*t53) + (t54*t54);
-    const float t56 = sqrtf(t55);
-    const int t57 = (t56 <= fabsf(t2));
-    const float t58 = (((!(t57 && (t2 != 0.0f)))) ? (1.0f) : (t2));
-    float t59, t60, t61, t62, t63;
-    if (t57) {
-        t59 = 1.0f;
-        const float t64 = atanf((t56/t58));
-        if (t50) {
-            t60 = t64;
-            t61 = 0.0f;
-            t62 = 1.0f;
+    const int t44 = (!t15);
+    const float t45 = ((t44) ? (1.0f) : (t2));
+    const float t46 = (t6/t45);
+    const float t47 = (t10/t45);
+    const float t48 = (t14/t45);
+    const int t49 = (t6 == 0.0f);
+    const int t50 = (t10 == 0.0f);
+    const int t51 = (t14 == 0.0f);
+    const int t52 = (t2 >= 0.0f);
+    const int t53 = (!(t49 && t50 && t51));
+    const int t54 = (!(t44 && t53));
+    const float t55 = ((t54) ? (1.0f) : (t6));
+    const float t56 = ((t54) ? (0.0f) : (t10));
+    const float t57 = ((t54) ? (0.0f) : (t14));
+    const float t58 = (t55*t55) + (t56*t56) + (t57*t57);
+    const float t59 = sqrtf(t58);
+    const int t60 = (t59 <= fabsf(t2));
+    const float t61 = (((!(t60 && (t2 != 0.0f)))) ? (1.0f) : (t2));
+    float t62, t63, t64, t65, t66;
+    if (t60) {
+        t62 = 1.0f;
+        const float t67 = atanf((t59/t61));
+        if (t52) {
+            t63 = t67;
+            t64 = 0.0f;
+            t65 = 1.0f;
         } else {
-            const float t65 = t64 - 8.742278e-08f;
-            t60 = t65 + 3.1415927f;
-            t61 = 1.0f;
-            t62 = 0.0f;
+            const float t68 = t67 - 8.742278e-08f;
+            t63 = t68 + 3.1415927f;
+            t64 = 1.0f;
+            t65 = 0.0f;
         }
-        t63 = 0.0f;
+        t66 = 0.0f;
     } else {
-        t59 = t56;
-        const float t66 = -atanf((t2/t59)) - 4.371139e-08f;
-        t60 = t66 + 1.5707964f;
-        t61 = 0.0f;
-        t62 = 0.0f;
-        t63 = 1.0f;
+        t62 = t59;
+        const float t69 = -atanf((t2/t62)) - 4.371139e-08f;
+        t63 = t69 + 1.5707964f;
+        t64 = 0.0f;
+        t65 = 0.0f;
+        t66 = 1.0f;
     }
-    float t67, t68, t69, t70, t71, t72, t73, t74;
+    float t70, t71, t72, t73, t74, t75, t76, t77, t78;
     if (t15) {
-        const float t75 = (t44*t44) + (t45*t45) + (t46*t46);
-        t67 = 1.0f - t75*(0.33333334f - t75*(0.2f - t75*(0.14285715f - 0.11111111f*t75)));
-        const float t76 = t75*(0.14285715f - 0.11111111f*t75);
-        const float t77 = t75*(0.2f - t76) - t75*(t76 - t75*((0.22222222f)*t75 - 0.14285715f) - 0.2f) - 0.33333334f;
-        t68 = t44*t77;
-        t69 = 0.0f;
-        t70 = 0.0f;
-        t71 = t45*t77;
+        const float t79 = (t46*t46) + (t47*t47) + (t48*t48);
+        t70 = 1.0f - t79*(0.33333334f - t79*(0.2f - t79*(0.14285715f - 0.11111111f*t79)));
+        const float t80 = t79*(0.14285715f - 0.11111111f*t79);
+        const float t81 = t79*(0.2f - t80) - t79*(t80 - t79*((0.22222222f)*t79 - 0.14285715f) - 0.2f) - 0.33333334f;
+        t71 = t46*t81;
         t72 = 0.0f;
-        t73 = t46*t77;
-        t74 = 0.0f;
-    } else {
-        const int t78 = (t47 && t48 && t49 && t50);
-        t67 = 0.0f;
-        t68 = 0.0f;
-        if (t78) {
-            t69 = 0.0f;
-            t70 = 0.0f;
-            t72 = 0.0f;
-            t74 = 0.0f;
-        } else {
-            t69 = (t60/t56);
-            t70 = t52;
-            t72 = t53;
-            t74 = t54;
-        }
-        t71 = 0.0f;
         t73 = 0.0f;
+        t74 = 0.0f;
+        t75 = t47*t81;
+        t76 = 0.0f;
+        t77 = t48*t81;
+        t78 = 0.0f;
+    } else {
+        const int t82 = (t52 && t49 && t50 && t51);
+        t70 = 0.0f;
+        t71 = 0.0f;
+        if (t82) {
+            t72 = 0.0f;
+            t73 = 0.0f;
+            t74 = 0.0f;
+            t76 = 0.0f;
+            t78 = 0.0f;
+        } else {
+            const int t83 = (t53 || (t2 >= -3.4028235e+38f) || (t2 <= 3.4028235e+38f));
+            if (t83) {
+                t72 = (t63/t59);
+                t73 = t55;
+                t74 = 0.0f;
+                t76 = t56;
+                t78 = t57;
+            } else {
+                t72 = 0.0f;
+                t73 = 0.0f;
+                t74 = t1;
+                t76 = 0.0f;
+                t78 = 0.0f;
+            }
+        }
+        t75 = 0.0f;
+        t77 = 0.0f;
     }
-    const float t79 = (t6/t43/t43);
-    const float t82 = ((t42) ? (0.0f) : (t1));
-    const float t85 = 2.0f*t44;
-    const float t86 = 2.0f*t45;
-    const float t87 = 2.0f*t46;
-    const float t88 = (t10/t43/t43);
-    const float t92 = (t14/t43/t43);
-    const float t97 = ((t51) ? (0.0f) : (1.0f));
-    const float t99 = (0.5f)/sqrtf(t55);
-    const float t100 = 2.0f*t52;
-    const float t101 = 2.0f*t53;
-    const float t102 = 2.0f*t54;
-    const float t107 = (t56*t56);
-    const float t108 = 1.0f + (t107/t58/t58);
-    const float t109 = (t56/t108/t58/t58);
-    const float t110 = (((!(t57 && (t2 != 0.0f)))) ? (0.0f) : (t1));
-    const float t114 = (t63/t56);
-    const float t115 = (t60/t107);
-    const float t117 = (((t1*t1)*(t0*t0))/t59/t59) + 1.0f;
-    const float t118 = (1.0f/t117/t59);
+    const float t85 = (t6/t45/t45);
+    const float t88 = ((t44) ? (0.0f) : (t1));
+    const float t91 = 2.0f*t46;
+    const float t92 = 2.0f*t47;
+    const float t93 = 2.0f*t48;
+    const float t94 = (t10/t45/t45);
+    const float t98 = (t14/t45/t45);
+    const float t103 = ((t54) ? (0.0f) : (1.0f));
+    const float t105 = (0.5f)/sqrtf(t58);
+    const float t106 = 2.0f*t55;
+    const float t107 = 2.0f*t56;
+    const float t108 = 2.0f*t57;
+    const float t113 = (t59*t59);
+    const float t114 = 1.0f + (t113/t61/t61);
+    const float t115 = (t59/t114/t61/t61);
+    const float t116 = (((!(t60 && (t2 != 0.0f)))) ? (0.0f) : (t1));
+    const float t120 = (t66/t59);
+    const float t121 = (t63/t113);
+    const float t123 = (((t1*t1)*(t0*t0))/t62/t62) + 1.0f;
+    const float t124 = (1.0f/t123/t62);
     if (d_q != NULL) {
-        const float t80 = -q_ref_1;
-        const float t81 = t80*t1;
-        const float t83 = t82*q_ref_0;
-        const float t84 = (t81/t43) - t83*t79;
-        const float t89 = -q_ref_2;
-        const float t90 = t1*t89;
-        const float t91 = (t90/t43) - t83*t88;
-        const float t93 = -q_ref_3;
-        const float t94 = t1*t93;
-        const float t95 = (t94/t43) - t83*t92;
-        const float t96 = t84*t85 + t91*t86 + t95*t87;
-        const float t98 = t81*t97;
-        const float t103 = t90*t97;
-        const float t104 = t94*t97;
-        const float t105 = t98*t100 + t103*t101 + t104*t102;
-        const float t106 = t105*t99;
-        const float t111 = t110*q_ref_0;
-        const float t112 = (t106/t108/t58) - t111*t109;
-        const float t113 = (t112/t56);
-        const float t116 = t1*q_ref_0;
-        const float t119 = t106*t63;
-        const float t120 = ((t1*t119*t0)/t117/t59/t59) - t118*t116;
-        const float t121 = t120*t114 + t61*t113 + t113*t62 - t106*t115;
-        const float t122 = t84*t67 + t96*t68 + t98*t69 + t121*t70;
-        const float t123 = t82*q_ref_1;
-        const float t124 = (t116/t43) - t123*t79;
-        const float t125 = (t94/t43) - t123*t88;
-        const float t126 = t1*q_ref_2;
-        const float t127 = (t126/t43) - t123*t92;
-        const float t128 = t124*t85 + t125*t86 + t127*t87;
-        const float t129 = t97*t116;
-        const float t130 = t126*t97;
-        const float t131 = t129*t100 + t104*t101 + t130*t102;
-        const float t132 = t131*t99;
-        const float t133 = t110*q_ref_1;
-        const float t134 = (t132/t108/t58) - t133*t109;
-        const float t135 = (t134/t56);
-        const float t136 = t1*q_ref_1;
-        const float t137 = t132*t63;
-        const float t138 = ((t1*t137*t0)/t117/t59/t59) - t118*t136;
-        const float t139 = t138*t114 + t61*t135 + t62*t135 - t132*t115;
-        const float t140 = t124*t67 + t128*t68 + t129*t69 + t139*t70;
-        const float t141 = t1*q_ref_3;
-        const float t142 = t82*q_ref_2;
-        const float t143 = (t141/t43) - t142*t79;
-        const float t144 = (t116/t43) - t142*t88;
-        const float t145 = (t81/t43) - t142*t92;
-        const float t146 = t143*t85 + t144*t86 + t145*t87;
-        const float t147 = t97*t141;
-        const float t148 = t98*t102 + t129*t101 + t147*t100;
-        const float t149 = t148*t99;
-        const float t150 = t110*q_ref_2;
-        const float t151 = (t149/t108/t58) - t150*t109;
-        const float t152 = (t151/t56);
-        const float t153 = t149*t63;
-        const float t154 = ((t1*t153*t0)/t117/t59/t59) - t126*t118;
-        const float t155 = t154*t114 + t61*t152 + t62*t152 - t149*t115;
-        const float t156 = t143*t67 + t146*t68 + t147*t69 + t155*t70;
-        const float t157 = t82*q_ref_3;
-        const float t158 = (t90/t43) - t157*t79;
-        const float t159 = (t136/t43) - t157*t88;
-        const float t160 = (t116/t43) - t157*t92;
-        const float t161 = t158*t85 + t159*t86 + t160*t87;
-        const float t162 = t97*t136;
-        const float t163 = t129*t102 + t103*t100 + t162*t101;
-        const float t164 = t163*t99;
-        const float t165 = t110*q_ref_3;
-        const float t166 = (t164/t108/t58) - t165*t109;
-        const float t167 = (t166/t56);
-        const float t168 = t164*t63;
-        const float t169 = ((t1*t168*t0)/t117/t59/t59) - t118*t141;
-        const float t170 = t169*t114 + t61*t167 + t62*t167 - t164*t115;
-        const float t171 = t158*t67 + t161*t68 + t103*t69 + t170*t70;
-        const float t172 = t91*t67 + t96*t71 + t103*t69 + t121*t72;
-        const float t173 = t125*t67 + t128*t71 + t104*t69 + t139*t72;
-        const float t174 = t144*t67 + t146*t71 + t129*t69 + t155*t72;
-        const float t175 = t159*t67 + t161*t71 + t162*t69 + t170*t72;
-        const float t176 = t95*t67 + t96*t73 + t104*t69 + t121*t74;
-        const float t177 = t127*t67 + t128*t73 + t130*t69 + t139*t74;
-        const float t178 = t145*t67 + t146*t73 + t98*t69 + t155*t74;
-        const float t179 = t160*t67 + t161*t73 + t129*t69 + t170*t74;
-        d_q[0] = 2.0f*t122;
-        d_q[1] = 2.0f*t140;
-        d_q[2] = 2.0f*t156;
-        d_q[3] = 2.0f*t171;
-        d_q[4] = 2.0f*t172;
-        d_q[5] = 2.0f*t173;
-        d_q[6] = 2.0f*t174;
-        d_q[7] = 2.0f*t175;
-        d_q[8] = 2.0f*t176;
-        d_q[9] = 2.0f*t177;
-        d_q[10] = 2.0f*t178;
-        d_q[11] = 2.0f*t179;
+        const float t84 = t74*q_ref_0;
+        const float t86 = -q_ref_1;
+        const float t87 = t86*t1;
+        const float t89 = t88*q_ref_0;
+        const float t90 = (t87/t45) - t89*t85;
+        const float t95 = -q_ref_2;
+        const float t96 = t1*t95;
+        const float t97 = (t96/t45) - t89*t94;
+        const float t99 = -q_ref_3;
+        const float t100 = t1*t99;
+        const float t101 = (t100/t45) - t89*t98;
+        const float t102 = t90*t91 + t97*t92 + t101*t93;
+        const float t104 = t87*t103;
+        const float t109 = t96*t103;
+        const float t110 = t100*t103;
+        const float t111 = t104*t106 + t109*t107 + t110*t108;
+        const float t112 = t111*t105;
+        const float t117 = t116*q_ref_0;
+        const float t118 = (t112/t114/t61) - t117*t115;
+        const float t119 = (t118/t59);
+        const float t122 = t1*q_ref_0;
+        const float t125 = t112*t66;
+        const float t126 = ((t1*t125*t0)/t123/t62/t62) - t124*t122;
+        const float t127 = t126*t120 + t64*t119 + t119*t65 - t112*t121;
+        const float t128 = t90*t70 + t102*t71 + t104*t72 + t127*t73 + t84;
+        const float t129 = t74*q_ref_1;
+        const float t130 = t88*q_ref_1;
+        const float t131 = (t122/t45) - t130*t85;
+        const float t132 = (t100/t45) - t130*t94;
+        const float t133 = t1*q_ref_2;
+        const float t134 = (t133/t45) - t130*t98;
+        const float t135 = t131*t91 + t132*t92 + t134*t93;
+        const float t136 = t103*t122;
+        const float t137 = t133*t103;
+        const float t138 = t136*t106 + t110*t107 + t137*t108;
+        const float t139 = t138*t105;
+        const float t140 = t116*q_ref_1;
+        const float t141 = (t139/t114/t61) - t140*t115;
+        const float t142 = (t141/t59);
+        const float t143 = t1*q_ref_1;
+        const float t144 = t139*t66;
+        const float t145 = ((t1*t144*t0)/t123/t62/t62) - t124*t143;
+        const float t146 = t145*t120 + t64*t142 + t65*t142 - t139*t121;
+        const float t147 = t131*t70 + t135*t71 + t136*t72 + t146*t73 + t129;
+        const float t148 = t74*q_ref_2;
+        const float t149 = t1*q_ref_3;
+        const float t150 = t88*q_ref_2;
+        const float t151 = (t149/t45) - t150*t85;
+        const float t152 = (t122/t45) - t150*t94;
+        const float t153 = (t87/t45) - t150*t98;
+        const float t154 = t151*t91 + t152*t92 + t153*t93;
+        const float t155 = t103*t149;
+        const float t156 = t104*t108 + t136*t107 + t155*t106;
+        const float t157 = t156*t105;
+        const float t158 = t116*q_ref_2;
+        const float t159 = (t157/t114/t61) - t158*t115;
+        const float t160 = (t159/t59);
+        const float t161 = t157*t66;
+        const float t162 = ((t1*t161*t0)/t123/t62/t62) - t133*t124;
+        const float t163 = t162*t120 + t64*t160 + t65*t160 - t157*t121;
+        const float t164 = t151*t70 + t154*t71 + t155*t72 + t163*t73 + t148;
+        const float t165 = t74*q_ref_3;
+        const float t166 = t88*q_ref_3;
+        const float t167 = (t96/t45) - t166*t85;
+        const float t168 = (t143/t45) - t166*t94;
+        const float t169 = (t122/t45) - t166*t98;
+        const float t170 = t167*t91 + t168*t92 + t169*t93;
+        const float t171 = t103*t143;
+        const float t172 = t136*t108 + t109*t106 + t171*t107;
+        const float t173 = t172*t105;
+        const float t174 = t116*q_ref_3;
+        const float t175 = (t173/t114/t61) - t174*t115;
+        const float t176 = (t175/t59);
+        const float t177 = t173*t66;
+        const float t178 = ((t1*t177*t0)/t123/t62/t62) - t124*t149;
+        const float t179 = t178*t120 + t64*t176 + t65*t176 - t173*t121;
+        const float t180 = t167*t70 + t170*t71 + t109*t72 + t179*t73 + t165;
+        const float t181 = t97*t70 + t102*t75 + t109*t72 + t127*t76 + t84;
+        const float t182 = t132*t70 + t135*t75 + t110*t72 + t146*t76 + t129;
+        const float t183 = t152*t70 + t154*t75 + t136*t72 + t163*t76 + t148;
+        const float t184 = t168*t70 + t170*t75 + t171*t72 + t179*t76 + t165;
+        const float t185 = t101*t70 + t102*t77 + t110*t72 + t127*t78 + t84;
+        const float t186 = t134*t70 + t135*t77 + t137*t72 + t146*t78 + t129;
+        const float t187 = t153*t70 + t154*t77 + t104*t72 + t163*t78 + t148;
+        const float t188 = t169*t70 + t170*t77 + t136*t72 + t179*t78 + t165;
+        d_q[0] = 2.0f*t128;
+        d_q[1] = 2.0f*t147;
+        d_q[2] = 2.0f*t164;
+        d_q[3] = 2.0f*t180;
+        d_q[4] = 2.0f*t181;
+        d_q[5] = 2.0f*t182;
+        d_q[6] = 2.0f*t183;
+        d_q[7] = 2.0f*t184;
+        d_q[8] = 2.0f*t185;
+        d_q[9] = 2.0f*t186;
+        d_q[10] = 2.0f*t187;
+        d_q[11] = 2.0f*t188;
     }
     if (d_q_ref != NULL) {
-        const float t180 = t1*q_1;
-        const float t181 = t82*q_0;
-        const float t182 = (t180/t43) - t181*t79;
-        const float t183 = t1*q_2;
-        const float t184 = (t183/t43) - t181*t88;
-        const float t185 = t1*q_3;
-        const float t186 = (t185/t43) - t181*t92;
-        const float t187 = t182*t85 + t184*t86 + t186*t87;
-        const float t188 = t97*t180;
-        const float t189 = t97*t183;
-        const float t190 = t97*t185;
-        const float t191 = t188*t100 + t189*t101 + t190*t102;
-        const float t192 = t191*t99;
-        const float t193 = t110*q_0;
-        const float t194 = (t192/t108/t58) - t193*t109;
-        const float t195 = (t194/t56);
-        const float t196 = t192*t63;
-        const float t197 = ((t1*t196*t0)/t117/t59/t59) - t1*t118*q_0;
-        const float t198 = t197*t114 + t61*t195 + t62*t195 - t192*t115;
-        const float t199 = t182*t67 + t187*t68 + t188*t69 + t198*t70;
-        const float t200 = -q_0;
-        const float t201 = t200*t1;
-        const float t202 = t82*q_1;
-        const float t203 = (t201/t43) - t202*t79;
-        const float t204 = (t185/t43) - t202*t88;
-        const float t205 = -q_2;
-        const float t206 = t1*t205;
-        const float t207 = (t206/t43) - t202*t92;
-        const float t208 = t203*t85 + t204*t86 + t207*t87;
-        const float t209 = t201*t97;
-        const float t210 = t206*t97;
-        const float t211 = t209*t100 + t190*t101 + t210*t102;
-        const float t212 = t211*t99;
-        const float t213 = t110*q_1;
-        const float t214 = (t212/t108/t58) - t213*t109;
-        const float t215 = (t214/t56);
-        const float t216 = t212*t63;
-        const float t217 = ((t1*t216*t0)/t117/t59/t59) - t118*t180;
-        const float t218 = t217*t114 + t61*t215 + t62*t215 - t212*t115;
-        const float t219 = t203*t67 + t208*t68 + t209*t69 + t218*t70;
-        const float t220 = -q_3;
-        const float t221 = t1*t220;
-        const float t222 = t82*q_2;
-        const float t223 = (t221/t43) - t222*t79;
-        const float t224 = (t201/t43) - t222*t88;
-        const float t225 = (t180/t43) - t222*t92;
-        const float t226 = t223*t85 + t224*t86 + t225*t87;
-        const float t227 = t221*t97;
-        const float t228 = t188*t102 + t209*t101 + t227*t100;
-        const float t229 = t228*t99;
-        const float t230 = t110*q_2;
-        const float t231 = (t229/t108/t58) - t230*t109;
-        const float t232 = (t231/t56);
-        const float t233 = t229*t63;
-        const float t234 = ((t1*t233*t0)/t117/t59/t59) - t118*t183;
-        const float t235 = t234*t114 + t61*t232 + t62*t232 - t229*t115;
-        const float t236 = t223*t67 + t226*t68 + t227*t69 + t235*t70;
-        const float t237 = t82*q_3;
-        const float t238 = (t183/t43) - t237*t79;
-        const float t239 = -q_1;
-        const float t240 = t1*t239;
-        const float t241 = (t240/t43) - t237*t88;
-        const float t242 = (t201/t43) - t237*t92;
-        const float t243 = t238*t85 + t241*t86 + t242*t87;
-        const float t244 = t240*t97;
-        const float t245 = t209*t102 + t189*t100 + t244*t101;
-        const float t246 = t245*t99;
-        const float t247 = t110*q_3;
-        const float t248 = (t246/t108/t58) - t247*t109;
-        const float t249 = (t248/t56);
-        const float t250 = t246*t63;
-        const float t251 = ((t1*t250*t0)/t117/t59/t59) - t118*t185;
-        const float t252 = t251*t114 + t61*t249 + t62*t249 - t246*t115;
-        const float t253 = t238*t67 + t243*t68 + t189*t69 + t252*t70;
-        const float t254 = t184*t67 + t187*t71 + t189*t69 + t198*t72;
-        const float t255 = t204*t67 + t208*t71 + t190*t69 + t218*t72;
-        const float t256 = t224*t67 + t226*t71 + t209*t69 + t235*t72;
-        const float t257 = t241*t67 + t243*t71 + t244*t69 + t252*t72;
-        const float t258 = t186*t67 + t187*t73 + t190*t69 + t198*t74;
-        const float t259 = t207*t67 + t208*t73 + t210*t69 + t218*t74;
-        const float t260 = t225*t67 + t226*t73 + t188*t69 + t235*t74;
-        const float t261 = t242*t67 + t243*t73 + t209*t69 + t252*t74;
-        d_q_ref[0] = 2.0f*t199;
-        d_q_ref[1] = 2.0f*t219;
-        d_q_ref[2] = 2.0f*t236;
-        d_q_ref[3] = 2.0f*t253;
-        d_q_ref[4] = 2.0f*t254;
-        d_q_ref[5] = 2.0f*t255;
-        d_q_ref[6] = 2.0f*t256;
-        d_q_ref[7] = 2.0f*t257;
-        d_q_ref[8] = 2.0f*t258;
-        d_q_ref[9] = 2.0f*t259;
-        d_q_ref[10] = 2.0f*t260;
-        d_q_ref[11] = 2.0f*t261;
+        const float t189 = t74*q_0;
+        const float t190 = t1*q_1;
+        const float t191 = t88*q_0;
+        const float t192 = (t190/t45) - t191*t85;
+        const float t193 = t1*q_2;
+        const float t194 = (t193/t45) - t191*t94;
+        const float t195 = t1*q_3;
+        const float t196 = (t195/t45) - t191*t98;
+        const float t197 = t192*t91 + t194*t92 + t196*t93;
+        const float t198 = t103*t190;
+        const float t199 = t103*t193;
+        const float t200 = t103*t195;
+        const float t201 = t198*t106 + t199*t107 + t200*t108;
+        const float t202 = t201*t105;
+        const float t203 = t116*q_0;
+        const float t204 = (t202/t114/t61) - t203*t115;
+        const float t205 = (t204/t59);
+        const float t206 = t202*t66;
+        const float t207 = ((t1*t206*t0)/t123/t62/t62) - t1*t124*q_0;
+        const float t208 = t207*t120 + t64*t205 + t65*t205 - t202*t121;
+        const float t209 = t192*t70 + t197*t71 + t198*t72 + t208*t73 + t189;
+        const float t210 = t74*q_1;
+        const float t211 = -q_0;
+        const float t212 = t211*t1;
+        const float t213 = t88*q_1;
+        const float t214 = (t212/t45) - t213*t85;
+        const float t215 = (t195/t45) - t213*t94;
+        const float t216 = -q_2;
+        const float t217 = t1*t216;
+        const float t218 = (t217/t45) - t213*t98;
+        const float t219 = t214*t91 + t215*t92 + t218*t93;
+        const float t220 = t212*t103;
+        const float t221 = t217*t103;
+        const float t222 = t220*t106 + t200*t107 + t221*t108;
+        const float t223 = t222*t105;
+        const float t224 = t116*q_1;
+        const float t225 = (t223/t114/t61) - t224*t115;
+        const float t226 = (t225/t59);
+        const float t227 = t223*t66;
+        const float t228 = ((t1*t227*t0)/t123/t62/t62) - t124*t190;
+        const float t229 = t228*t120 + t64*t226 + t65*t226 - t223*t121;
+        const float t230 = t214*t70 + t219*t71 + t220*t72 + t229*t73 + t210;
+        const float t231 = t74*q_2;
+        const float t232 = -q_3;
+        const float t233 = t1*t232;
+        const float t234 = t88*q_2;
+        const float t235 = (t233/t45) - t234*t85;
+        const float t236 = (t212/t45) - t234*t94;
+        const float t237 = (t190/t45) - t234*t98;
+        const float t238 = t235*t91 + t236*t92 + t237*t93;
+        const float t239 = t233*t103;
+        const float t240 = t198*t108 + t220*t107 + t239*t106;
+        const float t241 = t240*t105;
+        const float t242 = t116*q_2;
+        const float t243 = (t241/t114/t61) - t242*t115;
+        const float t244 = (t243/t59);
+        const float t245 = t241*t66;
+        const float t246 = ((t1*t245*t0)/t123/t62/t62) - t124*t193;
+        const float t247 = t246*t120 + t64*t244 + t65*t244 - t241*t121;
+        const float t248 = t235*t70 + t238*t71 + t239*t72 + t247*t73 + t231;
+        const float t249 = t74*q_3;
+        const float t250 = t88*q_3;
+        const float t251 = (t193/t45) - t250*t85;
+        const float t252 = -q_1;
+        const float t253 = t1*t252;
+        const float t254 = (t253/t45) - t250*t94;
+        const float t255 = (t212/t45) - t250*t98;
+        const float t256 = t251*t91 + t254*t92 + t255*t93;
+        const float t257 = t253*t103;
+        const float t258 = t220*t108 + t199*t106 + t257*t107;
+        const float t259 = t258*t105;
+        const float t260 = t116*q_3;
+        const float t261 = (t259/t114/t61) - t260*t115;
+        const float t262 = (t261/t59);
+        const float t263 = t259*t66;
+        const float t264 = ((t1*t263*t0)/t123/t62/t62) - t124*t195;
+        const float t265 = t264*t120 + t64*t262 + t65*t262 - t259*t121;
+        const float t266 = t251*t70 + t256*t71 + t199*t72 + t265*t73 + t249;
+        const float t267 = t194*t70 + t197*t75 + t199*t72 + t208*t76 + t189;
+        const float t268 = t215*t70 + t219*t75 + t200*t72 + t229*t76 + t210;
+        const float t269 = t236*t70 + t238*t75 + t220*t72 + t247*t76 + t231;
+        const float t270 = t254*t70 + t256*t75 + t257*t72 + t265*t76 + t249;
+        const float t271 = t196*t70 + t197*t77 + t200*t72 + t208*t78 + t189;
+        const float t272 = t218*t70 + t219*t77 + t221*t72 + t229*t78 + t210;
+        const float t273 = t237*t70 + t238*t77 + t198*t72 + t247*t78 + t231;
+        const float t274 = t255*t70 + t256*t77 + t220*t72 + t265*t78 + t249;
+        d_q_ref[0] = 2.0f*t209;
+        d_q_ref[1] = 2.0f*t230;
+        d_q_ref[2] = 2.0f*t248;
+        d_q_ref[3] = 2.0f*t266;
+        d_q_ref[4] = 2.0f*t267;
+        d_q_ref[5] = 2.0f*t268;
+        d_q_ref[6] = 2.0f*t269;
+        d_q_ref[7] = 2.0f*t270;
+        d_q_ref[8] = 2.0f*t271;
+        d_q_ref[9] = 2.0f*t272;
+        d_q_ref[10] = 2.0f*t273;
+        d_q_ref[11] = 2.0f*t274;
     }
     out[0] = 2.0f*t16;
     out[1] = 2.0f*t17;

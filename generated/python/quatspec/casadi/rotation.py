@@ -348,19 +348,23 @@ def from_matrix(R):
     t29 = ca.if_else(t12, t17 * t27, t21 * t28)
     t30 = ca.if_else(t6, (0.5) * t11, t29)
     t31 = ca.if_else(t2, (t7 / t5), t30)
-    t32 = ca.if_else(t25, -t31, t31)
-    t33 = (0.5) / t5
-    t34 = (0.5) / t11
-    t35 = R_5 + R_7
-    t36 = ca.if_else(t12, (0.5) * t16, t21 * t35)
-    t37 = ca.if_else(t6, t27 * t34, t36)
-    t38 = ca.if_else(t2, t13 * t33, t37)
-    t39 = ca.if_else(t25, -t38, t38)
-    t40 = ca.if_else(t12, t17 * t35, (0.5) * t20)
-    t41 = ca.if_else(t6, t28 * t34, t40)
-    t42 = ca.if_else(t2, t18 * t33, t41)
-    t43 = ca.if_else(t25, -t42, t42)
-    return (pack(kind, (4, 1), [t26, t32, t39, t43]),)[0]
+    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t33 = ca.if_else(t32, t31, t24)
+    t34 = ca.if_else(t25, -t31, t33)
+    t35 = (0.5) / t5
+    t36 = (0.5) / t11
+    t37 = R_5 + R_7
+    t38 = ca.if_else(t12, (0.5) * t16, t21 * t37)
+    t39 = ca.if_else(t6, t27 * t36, t38)
+    t40 = ca.if_else(t2, t13 * t35, t39)
+    t41 = ca.if_else(t32, t40, t24)
+    t42 = ca.if_else(t25, -t40, t41)
+    t43 = ca.if_else(t12, t17 * t37, (0.5) * t20)
+    t44 = ca.if_else(t6, t28 * t36, t43)
+    t45 = ca.if_else(t2, t18 * t35, t44)
+    t46 = ca.if_else(t32, t45, t24)
+    t47 = ca.if_else(t25, -t45, t46)
+    return (pack(kind, (4, 1), [t26, t34, t42, t47]),)[0]
 
 
 def from_matrix_with_jacobians(R):
@@ -415,171 +419,188 @@ def from_matrix_with_jacobians(R):
     t29 = ca.if_else(t12, t17 * t27, t21 * t28)
     t30 = ca.if_else(t6, (0.5) * t11, t29)
     t31 = ca.if_else(t2, (t7 / t5), t30)
-    t32 = ca.if_else(t25, -t31, t31)
-    t33 = (0.5) / t5
-    t34 = (0.5) / t11
-    t35 = R_5 + R_7
-    t36 = ca.if_else(t12, (0.5) * t16, t21 * t35)
-    t37 = ca.if_else(t6, t27 * t34, t36)
-    t38 = ca.if_else(t2, t13 * t33, t37)
-    t39 = ca.if_else(t25, -t38, t38)
-    t40 = ca.if_else(t12, t17 * t35, (0.5) * t20)
-    t41 = ca.if_else(t6, t28 * t34, t40)
-    t42 = ca.if_else(t2, t18 * t33, t41)
-    t43 = ca.if_else(t25, -t42, t42)
-    t44 = ca.if_else(t25, -1.0, 1.0)
-    t45 = ca.if_else(t2, 0.5, 0.0)
-    t46 = ca.if_else(t6, ((-t7) / t11 / t11), 0.0)
-    t47 = ca.if_else(t2, 0.0, t46)
-    t48 = (0.5) / t16 / t16
-    t49 = ca.if_else(t12, -t13 * t48, 0.0)
-    t50 = ca.if_else(t6, 0.0, t49)
+    t32 = ca.logic_or(ca.ge(t24, -1.7976931348623157e308), ca.le(t24, 1.7976931348623157e308))
+    t33 = ca.if_else(t32, t31, t24)
+    t34 = ca.if_else(t25, -t31, t33)
+    t35 = (0.5) / t5
+    t36 = (0.5) / t11
+    t37 = R_5 + R_7
+    t38 = ca.if_else(t12, (0.5) * t16, t21 * t37)
+    t39 = ca.if_else(t6, t27 * t36, t38)
+    t40 = ca.if_else(t2, t13 * t35, t39)
+    t41 = ca.if_else(t32, t40, t24)
+    t42 = ca.if_else(t25, -t40, t41)
+    t43 = ca.if_else(t12, t17 * t37, (0.5) * t20)
+    t44 = ca.if_else(t6, t28 * t36, t43)
+    t45 = ca.if_else(t2, t18 * t35, t44)
+    t46 = ca.if_else(t32, t45, t24)
+    t47 = ca.if_else(t25, -t45, t46)
+    t48 = ca.if_else(t25, -1.0, 1.0)
+    t49 = ca.if_else(t2, 0.5, 0.0)
+    t50 = ca.if_else(t6, ((-t7) / t11 / t11), 0.0)
     t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (0.5) / t20 / t20
-    t53 = ca.if_else(t12, 0.0, -t18 * t52)
+    t52 = (0.5) / t16 / t16
+    t53 = ca.if_else(t12, -t13 * t52, 0.0)
     t54 = ca.if_else(t6, 0.0, t53)
     t55 = ca.if_else(t2, 0.0, t54)
-    t56 = (0.5) / ca.sqrt(t4)
-    t57 = ca.if_else(t3, 0.0, 1.0)
-    t58 = t57 * t56
-    t59 = (0.5) / ca.sqrt(t10)
-    t60 = ca.if_else(t8, 0.0, 1.0)
-    t61 = t60 * t59
-    t62 = (0.5) / ca.sqrt(t15)
-    t63 = ca.if_else(t14, 0.0, -1.0)
-    t64 = t63 * t62
-    t65 = (0.5) / ca.sqrt(t19)
-    t66 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
-    t67 = ca.if_else(t66, 0.0, -1.0)
-    t68 = t67 * t65
-    t69 = t58 * t45 + t61 * t47 + t64 * t51 + t68 * t55
-    t70 = ca.if_else(t12, 0.0, ((-0.5) / t20))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.if_else(t2, 0.0, t71)
-    t73 = ca.if_else(t12, t17, 0.0)
-    t74 = ca.if_else(t6, 0.0, t73)
-    t75 = ca.if_else(t2, 0.0, t74)
-    t76 = t75
-    t77 = ca.if_else(t12, 0.0, t21)
+    t56 = (0.5) / t20 / t20
+    t57 = ca.if_else(t12, 0.0, -t18 * t56)
+    t58 = ca.if_else(t6, 0.0, t57)
+    t59 = ca.if_else(t2, 0.0, t58)
+    t60 = (0.5) / ca.sqrt(t4)
+    t61 = ca.if_else(t3, 0.0, 1.0)
+    t62 = t61 * t60
+    t63 = (0.5) / ca.sqrt(t10)
+    t64 = ca.if_else(t8, 0.0, 1.0)
+    t65 = t64 * t63
+    t66 = (0.5) / ca.sqrt(t15)
+    t67 = ca.if_else(t14, 0.0, -1.0)
+    t68 = t67 * t66
+    t69 = (0.5) / ca.sqrt(t19)
+    t70 = ca.logic_not(ca.logic_and(ca.logic_and(t3, t8), t14))
+    t71 = ca.if_else(t70, 0.0, -1.0)
+    t72 = t71 * t69
+    t73 = t62 * t49 + t65 * t51 + t68 * t55 + t72 * t59
+    t74 = ca.if_else(t12, 0.0, ((-0.5) / t20))
+    t75 = ca.if_else(t6, 0.0, t74)
+    t76 = ca.if_else(t2, 0.0, t75)
+    t77 = ca.if_else(t12, t17, 0.0)
     t78 = ca.if_else(t6, 0.0, t77)
     t79 = ca.if_else(t2, 0.0, t78)
     t80 = t79
-    t81 = ca.if_else(t8, 0.0, -1.0)
-    t82 = t81 * t59
-    t83 = ca.if_else(t14, 0.0, 1.0)
-    t84 = t83 * t62
-    t85 = t58 * t45 + t82 * t47 + t84 * t51 + t68 * t55
-    t86 = ca.if_else(t6, ((-0.5) / t11), 0.0)
-    t87 = ca.if_else(t2, 0.0, t86)
-    t88 = ca.if_else(t12, ((-0.5) / t16), 0.0)
-    t89 = ca.if_else(t6, 0.0, t88)
-    t90 = ca.if_else(t2, 0.0, t89)
-    t91 = ca.if_else(t6, t34, 0.0)
-    t92 = ca.if_else(t2, 0.0, t91)
-    t93 = t92
-    t94 = ca.if_else(t66, 0.0, 1.0)
-    t95 = t94 * t65
-    t96 = t58 * t45 + t82 * t47 + t64 * t51 + t95 * t55
-    t97 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
-    t98 = ca.if_else(t6, 0.5, 0.0)
-    t99 = ca.if_else(t2, 0.0, t98)
-    t100 = ca.if_else(t12, -t27 * t48, 0.0)
-    t101 = ca.if_else(t6, 0.0, t100)
-    t102 = ca.if_else(t2, 0.0, t101)
-    t103 = ca.if_else(t12, 0.0, -t28 * t52)
-    t104 = ca.if_else(t6, 0.0, t103)
-    t105 = ca.if_else(t2, 0.0, t104)
-    t106 = t58 * t97 + t61 * t99 + t64 * t102 + t68 * t105
-    t107 = t75
-    t108 = t79
-    t109 = t75
-    t110 = t58 * t97 + t82 * t99 + t84 * t102 + t68 * t105
-    t111 = ca.if_else(t2, ((-0.5) / t5), 0.0)
-    t112 = t111
-    t113 = t79
-    t114 = ca.if_else(t2, t33, 0.0)
-    t115 = t114
-    t116 = t58 * t97 + t82 * t99 + t64 * t102 + t95 * t105
-    t117 = (0.5) / t5 / t5
-    t118 = ca.if_else(t2, -t13 * t117, 0.0)
-    t119 = (0.5) / t11 / t11
-    t120 = ca.if_else(t6, -t27 * t119, 0.0)
-    t121 = ca.if_else(t2, 0.0, t120)
-    t122 = ca.if_else(t12, 0.5, 0.0)
-    t123 = ca.if_else(t6, 0.0, t122)
-    t124 = ca.if_else(t2, 0.0, t123)
-    t125 = ca.if_else(t12, 0.0, -t35 * t52)
-    t126 = ca.if_else(t6, 0.0, t125)
-    t127 = ca.if_else(t2, 0.0, t126)
-    t128 = t58 * t118 + t61 * t121 + t64 * t124 + t68 * t127
-    t129 = t92
-    t130 = t114
-    t131 = t92
-    t132 = t58 * t118 + t82 * t121 + t84 * t124 + t68 * t127
-    t133 = t79
-    t134 = t111
-    t135 = t79
-    t136 = t58 * t118 + t82 * t121 + t64 * t124 + t95 * t127
-    t137 = ca.if_else(t2, -t18 * t117, 0.0)
-    t138 = ca.if_else(t6, -t28 * t119, 0.0)
-    t139 = ca.if_else(t2, 0.0, t138)
-    t140 = ca.if_else(t12, -t35 * t48, 0.0)
-    t141 = ca.if_else(t6, 0.0, t140)
-    t142 = ca.if_else(t2, 0.0, t141)
-    t143 = ca.if_else(t12, 0.0, 0.5)
-    t144 = ca.if_else(t6, 0.0, t143)
-    t145 = ca.if_else(t2, 0.0, t144)
-    t146 = t58 * t137 + t61 * t139 + t64 * t142 + t68 * t145
-    t147 = t111
-    t148 = t92
-    t149 = t114
-    t150 = t58 * t137 + t82 * t139 + t84 * t142 + t68 * t145
-    t151 = t75
-    t152 = t92
-    t153 = t75
-    t154 = t58 * t137 + t82 * t139 + t64 * t142 + t95 * t145
+    t81 = ca.if_else(t12, 0.0, t21)
+    t82 = ca.if_else(t6, 0.0, t81)
+    t83 = ca.if_else(t2, 0.0, t82)
+    t84 = t83
+    t85 = ca.if_else(t8, 0.0, -1.0)
+    t86 = t85 * t63
+    t87 = ca.if_else(t14, 0.0, 1.0)
+    t88 = t87 * t66
+    t89 = t62 * t49 + t86 * t51 + t88 * t55 + t72 * t59
+    t90 = ca.if_else(t6, ((-0.5) / t11), 0.0)
+    t91 = ca.if_else(t2, 0.0, t90)
+    t92 = ca.if_else(t12, ((-0.5) / t16), 0.0)
+    t93 = ca.if_else(t6, 0.0, t92)
+    t94 = ca.if_else(t2, 0.0, t93)
+    t95 = ca.if_else(t6, t36, 0.0)
+    t96 = ca.if_else(t2, 0.0, t95)
+    t97 = t96
+    t98 = ca.if_else(t70, 0.0, 1.0)
+    t99 = t98 * t69
+    t100 = t62 * t49 + t86 * t51 + t68 * t55 + t99 * t59
+    t101 = ca.if_else(t32, 0.0, 1.0)
+    t102 = ca.if_else(t25, 0.0, t101)
+    t103 = t73 * t102
+    t104 = ca.if_else(t32, 1.0, 0.0)
+    t105 = ca.if_else(t25, -1.0, t104)
+    t106 = ca.if_else(t2, ((-t7) / t5 / t5), 0.0)
+    t107 = ca.if_else(t6, 0.5, 0.0)
+    t108 = ca.if_else(t2, 0.0, t107)
+    t109 = ca.if_else(t12, -t27 * t52, 0.0)
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = ca.if_else(t2, 0.0, t110)
+    t112 = ca.if_else(t12, 0.0, -t28 * t56)
+    t113 = ca.if_else(t6, 0.0, t112)
+    t114 = ca.if_else(t2, 0.0, t113)
+    t115 = t62 * t106 + t65 * t108 + t68 * t111 + t72 * t114
+    t116 = t76 * t102
+    t117 = t79
+    t118 = t80 * t102
+    t119 = t83
+    t120 = t84 * t102
+    t121 = t79
+    t122 = t89 * t102
+    t123 = t62 * t106 + t86 * t108 + t88 * t111 + t72 * t114
+    t124 = t91 * t102
+    t125 = ca.if_else(t2, ((-0.5) / t5), 0.0)
+    t126 = t125
+    t127 = t94 * t102
+    t128 = t83
+    t129 = t97 * t102
+    t130 = ca.if_else(t2, t35, 0.0)
+    t131 = t130
+    t132 = t100 * t102
+    t133 = t62 * t106 + t86 * t108 + t68 * t111 + t99 * t114
+    t134 = (0.5) / t5 / t5
+    t135 = ca.if_else(t2, -t13 * t134, 0.0)
+    t136 = (0.5) / t11 / t11
+    t137 = ca.if_else(t6, -t27 * t136, 0.0)
+    t138 = ca.if_else(t2, 0.0, t137)
+    t139 = ca.if_else(t12, 0.5, 0.0)
+    t140 = ca.if_else(t6, 0.0, t139)
+    t141 = ca.if_else(t2, 0.0, t140)
+    t142 = ca.if_else(t12, 0.0, -t37 * t56)
+    t143 = ca.if_else(t6, 0.0, t142)
+    t144 = ca.if_else(t2, 0.0, t143)
+    t145 = t62 * t135 + t65 * t138 + t68 * t141 + t72 * t144
+    t146 = t96
+    t147 = t130
+    t148 = t96
+    t149 = t62 * t135 + t86 * t138 + t88 * t141 + t72 * t144
+    t150 = t83
+    t151 = t125
+    t152 = t83
+    t153 = t62 * t135 + t86 * t138 + t68 * t141 + t99 * t144
+    t154 = ca.if_else(t2, -t18 * t134, 0.0)
+    t155 = ca.if_else(t6, -t28 * t136, 0.0)
+    t156 = ca.if_else(t2, 0.0, t155)
+    t157 = ca.if_else(t12, -t37 * t52, 0.0)
+    t158 = ca.if_else(t6, 0.0, t157)
+    t159 = ca.if_else(t2, 0.0, t158)
+    t160 = ca.if_else(t12, 0.0, 0.5)
+    t161 = ca.if_else(t6, 0.0, t160)
+    t162 = ca.if_else(t2, 0.0, t161)
+    t163 = t62 * t154 + t65 * t156 + t68 * t159 + t72 * t162
+    t164 = t125
+    t165 = t96
+    t166 = t130
+    t167 = t62 * t154 + t86 * t156 + t88 * t159 + t72 * t162
+    t168 = t79
+    t169 = t96
+    t170 = t79
+    t171 = t62 * t154 + t86 * t156 + t68 * t159 + t99 * t162
     return (
-        pack(kind, (4, 1), [t26, t32, t39, t43]),
+        pack(kind, (4, 1), [t26, t34, t42, t47]),
         pack(
             kind,
             (4, 9),
             [
-                t69 * t44,
-                t72 * t44,
-                t76 * t44,
-                t80 * t44,
-                t85 * t44,
-                t87 * t44,
-                t90 * t44,
-                t93 * t44,
-                t96 * t44,
-                t106 * t44,
-                t107 * t44,
-                t108 * t44,
-                t109 * t44,
-                t110 * t44,
-                t112 * t44,
-                t113 * t44,
-                t115 * t44,
-                t116 * t44,
-                t128 * t44,
-                t129 * t44,
-                t130 * t44,
-                t131 * t44,
-                t132 * t44,
-                t133 * t44,
-                t134 * t44,
-                t135 * t44,
-                t136 * t44,
-                t146 * t44,
-                t147 * t44,
-                t148 * t44,
-                t149 * t44,
-                t150 * t44,
-                t151 * t44,
-                t152 * t44,
-                t153 * t44,
-                t154 * t44,
+                t73 * t48,
+                t76 * t48,
+                t80 * t48,
+                t84 * t48,
+                t89 * t48,
+                t91 * t48,
+                t94 * t48,
+                t97 * t48,
+                t100 * t48,
+                t115 * t105 + t103,
+                t117 * t105 + t116,
+                t119 * t105 + t118,
+                t121 * t105 + t120,
+                t123 * t105 + t122,
+                t126 * t105 + t124,
+                t128 * t105 + t127,
+                t131 * t105 + t129,
+                t133 * t105 + t132,
+                t145 * t105 + t103,
+                t146 * t105 + t116,
+                t147 * t105 + t118,
+                t148 * t105 + t120,
+                t149 * t105 + t122,
+                t150 * t105 + t124,
+                t151 * t105 + t127,
+                t152 * t105 + t129,
+                t153 * t105 + t132,
+                t163 * t105 + t103,
+                t164 * t105 + t116,
+                t165 * t105 + t118,
+                t166 * t105 + t120,
+                t167 * t105 + t122,
+                t168 * t105 + t124,
+                t169 * t105 + t127,
+                t170 * t105 + t129,
+                t171 * t105 + t132,
             ],
         ),
     )
@@ -679,38 +700,39 @@ def to_axis_angle(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = t1 * q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = t1 * q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = t1 * q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(t3, t5), t7)
-    t9 = ca.if_else(t8, 1.0, t2)
-    t10 = ca.if_else(t8, 0.0, t4)
-    t11 = ca.if_else(t8, 0.0, t6)
-    t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
-    t13 = ca.sqrt(t12)
-    t14 = ca.if_else(t8, 1.0, (t9 / t13))
-    t15 = ca.if_else(t8, 0.0, (t10 / t13))
-    t16 = ca.if_else(t8, 0.0, (t11 / t13))
-    t17 = ca.fabs(q_0)
-    t18 = ca.le(t13, t17)
-    t19 = t1 * q_0
-    t20 = ca.if_else(t18, 1.0, t13)
-    t21 = 6.123233995736766e-17 - ca.atan((t19 / t20))
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t23 = ca.atan((t13 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t18, t25, t21 + 1.5707963267948966)
-    t27 = ca.if_else(t8, 0.0, 2.0 * t26)
-    t28 = ca.fabs(t2)
-    t29 = ca.fabs(t4)
-    t30 = ca.fabs(t6)
+    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t3 = t2 * q_1
+    t4 = ca.eq(t3, 0.0)
+    t5 = t2 * q_2
+    t6 = ca.eq(t5, 0.0)
+    t7 = t2 * q_3
+    t8 = ca.eq(t7, 0.0)
+    t9 = ca.logic_and(ca.logic_and(t4, t6), t8)
+    t10 = ca.if_else(t9, 1.0, t3)
+    t11 = ca.if_else(t9, 0.0, t5)
+    t12 = ca.if_else(t9, 0.0, t7)
+    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
+    t14 = ca.sqrt(t13)
+    t15 = ca.if_else(t9, 1.0, (t10 / t14))
+    t16 = ca.if_else(t9, 0.0, (t11 / t14))
+    t17 = ca.if_else(t9, 0.0, (t12 / t14))
+    t18 = ca.fabs(q_0)
+    t19 = ca.le(t14, t18)
+    t20 = t1 * q_0
+    t21 = ca.if_else(t19, 1.0, t14)
+    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
+    t24 = ca.atan((t14 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t19, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t9, 0.0, 2.0 * t27)
+    t29 = ca.fabs(t3)
+    t30 = ca.fabs(t5)
+    t31 = ca.fabs(t7)
     return (
-        pack(kind, (3, 1), [t14, t15, t16]),
-        pack(kind, (1, 1), [t27]),
+        pack(kind, (3, 1), [t15, t16, t17]),
+        pack(kind, (1, 1), [t28]),
     )
 
 
@@ -731,99 +753,114 @@ def to_axis_angle_with_jacobians(q):
     q_3 = q[3]
     t0 = ca.lt(q_0, 0.0)
     t1 = ca.if_else(t0, -1.0, 1.0)
-    t2 = t1 * q_1
-    t3 = ca.eq(t2, 0.0)
-    t4 = t1 * q_2
-    t5 = ca.eq(t4, 0.0)
-    t6 = t1 * q_3
-    t7 = ca.eq(t6, 0.0)
-    t8 = ca.logic_and(ca.logic_and(t3, t5), t7)
-    t9 = ca.if_else(t8, 1.0, t2)
-    t10 = ca.if_else(t8, 0.0, t4)
-    t11 = ca.if_else(t8, 0.0, t6)
-    t12 = (t9 * t9) + (t10 * t10) + (t11 * t11)
-    t13 = ca.sqrt(t12)
-    t14 = ca.if_else(t8, 1.0, (t9 / t13))
-    t15 = ca.if_else(t8, 0.0, (t10 / t13))
-    t16 = ca.if_else(t8, 0.0, (t11 / t13))
-    t17 = ca.fabs(q_0)
-    t18 = ca.le(t13, t17)
-    t19 = t1 * q_0
-    t20 = ca.if_else(t18, 1.0, t13)
-    t21 = 6.123233995736766e-17 - ca.atan((t19 / t20))
-    t22 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 1.0, t19)
-    t23 = ca.atan((t13 / t22))
-    t24 = t23 + 1.2246467991473532e-16
-    t25 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t23, t24 + 3.141592653589793)
-    t26 = ca.if_else(t18, t25, t21 + 1.5707963267948966)
-    t27 = ca.if_else(t8, 0.0, 2.0 * t26)
-    t28 = ca.fabs(t2)
-    t29 = ca.fabs(t4)
-    t30 = ca.fabs(t6)
-    t31 = ca.if_else(t8, 0.0, (1.0 / (t13)))
-    t32 = t13 * t13
-    t33 = ca.if_else(t8, 0.0, ((-t9) / t32))
-    t34 = ca.if_else(t8, 0.0, 1.0)
-    t35 = t1 * t34
-    t36 = (0.5) / ca.sqrt(t12)
-    t37 = 2.0 * t9 * t35
-    t38 = t37 * t36
-    t39 = t1 * t34
-    t40 = 2.0 * t10 * t39
-    t41 = t40 * t36
-    t42 = t1 * t34
-    t43 = 2.0 * t11 * t42
-    t44 = t43 * t36
-    t45 = ca.if_else(t8, 0.0, ((-t10) / t32))
-    t46 = ca.if_else(t8, 0.0, ((-t11) / t32))
-    t47 = ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0))
-    t48 = ca.if_else(t47, 0.0, 1.0)
-    t49 = ca.if_else(t18, t48, 0.0)
-    t50 = ca.if_else(t8, 0.0, 2.0 * t49)
-    t51 = ca.if_else(t47, 1.0, 0.0)
-    t52 = ca.if_else(t18, t51, 0.0)
-    t53 = ca.if_else(t8, 0.0, 2.0 * t52)
-    t54 = ca.if_else(t18, 0.0, 1.0)
-    t55 = ca.if_else(t8, 0.0, 2.0 * t54)
-    t56 = 1.0 + (t32 / t22 / t22)
-    t57 = ca.if_else(ca.logic_not(ca.logic_and(t18, ca.ne(q_0, 0.0))), 0.0, t1)
-    t58 = (-t13 * t57) / t56 / t22 / t22
-    t59 = t1 / (1.0 + ((q_0 * q_0) / t20 / t20))
-    t60 = (-t59) / t20
-    t61 = 1.0 / t56 / t22
-    t62 = t38 * t61
-    t63 = (t59 * q_0) / t20 / t20
-    t64 = t38 * t54
-    t65 = t64 * t63
-    t66 = t41 * t61
-    t67 = t41 * t54
-    t68 = t67 * t63
-    t69 = t44 * t61
-    t70 = t44 * t54
-    t71 = t70 * t63
+    t2 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), t1, q_0)
+    t3 = t2 * q_1
+    t4 = ca.eq(t3, 0.0)
+    t5 = t2 * q_2
+    t6 = ca.eq(t5, 0.0)
+    t7 = t2 * q_3
+    t8 = ca.eq(t7, 0.0)
+    t9 = ca.logic_and(ca.logic_and(t4, t6), t8)
+    t10 = ca.if_else(t9, 1.0, t3)
+    t11 = ca.if_else(t9, 0.0, t5)
+    t12 = ca.if_else(t9, 0.0, t7)
+    t13 = (t10 * t10) + (t11 * t11) + (t12 * t12)
+    t14 = ca.sqrt(t13)
+    t15 = ca.if_else(t9, 1.0, (t10 / t14))
+    t16 = ca.if_else(t9, 0.0, (t11 / t14))
+    t17 = ca.if_else(t9, 0.0, (t12 / t14))
+    t18 = ca.fabs(q_0)
+    t19 = ca.le(t14, t18)
+    t20 = t1 * q_0
+    t21 = ca.if_else(t19, 1.0, t14)
+    t22 = 6.123233995736766e-17 - ca.atan((t20 / t21))
+    t23 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 1.0, t20)
+    t24 = ca.atan((t14 / t23))
+    t25 = t24 + 1.2246467991473532e-16
+    t26 = ca.if_else(ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0)), t24, t25 + 3.141592653589793)
+    t27 = ca.if_else(t19, t26, t22 + 1.5707963267948966)
+    t28 = ca.if_else(t9, 0.0, 2.0 * t27)
+    t29 = ca.fabs(t3)
+    t30 = ca.fabs(t5)
+    t31 = ca.fabs(t7)
+    t32 = ca.if_else(t9, 0.0, (1.0 / (t14)))
+    t33 = t14 * t14
+    t34 = ca.if_else(t9, 0.0, ((-t10) / t33))
+    t35 = ca.if_else(t9, 0.0, 1.0)
+    t36 = ca.if_else(ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)), 0.0, 1.0)
+    t37 = t36 * q_1
+    t38 = t37 * t35
+    t39 = (0.5) / ca.sqrt(t13)
+    t40 = 2.0 * t10
+    t41 = 2.0 * t11
+    t42 = 2.0 * t12
+    t43 = t36 * q_2
+    t44 = t43 * t35
+    t45 = t36 * q_3
+    t46 = t45 * t35
+    t47 = t38 * t40 + t44 * t41 + t46 * t42
+    t48 = t47 * t39
+    t49 = t2 * t35
+    t50 = t49 * t40
+    t51 = t50 * t39
+    t52 = t2 * t35
+    t53 = t52 * t41
+    t54 = t53 * t39
+    t55 = t2 * t35
+    t56 = t55 * t42
+    t57 = t56 * t39
+    t58 = ca.if_else(t9, 0.0, ((-t11) / t33))
+    t59 = ca.if_else(t9, 0.0, ((-t12) / t33))
+    t60 = ca.if_else(t0, ca.le(q_0, 0.0), ca.ge(q_0, 0.0))
+    t61 = ca.if_else(t60, 0.0, 1.0)
+    t62 = ca.if_else(t19, t61, 0.0)
+    t63 = ca.if_else(t9, 0.0, 2.0 * t62)
+    t64 = ca.if_else(t60, 1.0, 0.0)
+    t65 = ca.if_else(t19, t64, 0.0)
+    t66 = ca.if_else(t9, 0.0, 2.0 * t65)
+    t67 = ca.if_else(t19, 0.0, 1.0)
+    t68 = ca.if_else(t9, 0.0, 2.0 * t67)
+    t69 = 1.0 + (t33 / t23 / t23)
+    t70 = ca.if_else(ca.logic_not(ca.logic_and(t19, ca.ne(q_0, 0.0))), 0.0, t1)
+    t71 = (t48 / t69 / t23) + ((-t14 * t70) / t69 / t23 / t23)
+    t72 = 1.0 + ((q_0 * q_0) / t21 / t21)
+    t73 = t1 / t72
+    t74 = t48 * t67
+    t75 = ((t74 * t1 * q_0) / t72 / t21 / t21) + ((-t73) / t21)
+    t76 = 1.0 / t69 / t23
+    t77 = t51 * t76
+    t78 = (t73 * q_0) / t21 / t21
+    t79 = t51 * t67
+    t80 = t79 * t78
+    t81 = t54 * t76
+    t82 = t54 * t67
+    t83 = t82 * t78
+    t84 = t57 * t76
+    t85 = t57 * t67
+    t86 = t85 * t78
     return (
-        pack(kind, (3, 1), [t14, t15, t16]),
-        pack(kind, (1, 1), [t27]),
+        pack(kind, (3, 1), [t15, t16, t17]),
+        pack(kind, (1, 1), [t28]),
         pack(
             kind,
             (4, 4),
             [
-                0.0,
-                t35 * t31 + t38 * t33,
-                t41 * t33,
-                t44 * t33,
-                0.0,
-                t38 * t45,
-                t39 * t31 + t41 * t45,
-                t44 * t45,
-                0.0,
-                t38 * t46,
-                t41 * t46,
-                t42 * t31 + t44 * t46,
-                t58 * t50 + t58 * t53 + t60 * t55,
-                t62 * t50 + t62 * t53 + t65 * t55,
-                t66 * t50 + t66 * t53 + t68 * t55,
-                t69 * t50 + t69 * t53 + t71 * t55,
+                t38 * t32 + t48 * t34,
+                t49 * t32 + t51 * t34,
+                t54 * t34,
+                t57 * t34,
+                t44 * t32 + t48 * t58,
+                t51 * t58,
+                t52 * t32 + t54 * t58,
+                t57 * t58,
+                t46 * t32 + t48 * t59,
+                t51 * t59,
+                t54 * t59,
+                t55 * t32 + t57 * t59,
+                t71 * t63 + t71 * t66 + t75 * t68,
+                t77 * t63 + t77 * t66 + t80 * t68,
+                t81 * t63 + t81 * t66 + t83 * t68,
+                t84 * t63 + t84 * t66 + t86 * t68,
             ],
         ),
     )
@@ -1029,29 +1066,34 @@ def to_rotvec(q):
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
     t16 = ca.ge(t1, 0.0)
-    t17 = ca.logic_and(ca.logic_and(ca.logic_and(t13, t14), t15), t16)
-    t18 = ca.logic_not(ca.logic_and(t6, ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))))
-    t19 = ca.if_else(t18, 1.0, t2)
-    t20 = ca.if_else(t18, 0.0, t3)
-    t21 = ca.if_else(t18, 0.0, t4)
-    t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
-    t23 = ca.sqrt(t22)
-    t24 = ca.le(t23, ca.fabs(t1))
-    t25 = ca.if_else(t24, 1.0, t23)
-    t26 = 6.123233995736766e-17 - ca.atan((t1 / t25))
-    t27 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t28 = ca.atan((t23 / t27))
-    t29 = t28 + 1.2246467991473532e-16
-    t30 = ca.if_else(t16, t28, t29 + 3.141592653589793)
-    t31 = ca.if_else(t24, t30, t26 + 1.5707963267948966)
-    t32 = t31 / t23
-    t33 = ca.if_else(t17, 0.0, t32 * t19)
-    t34 = ca.if_else(t5, t8 * t12, t33)
-    t35 = ca.if_else(t17, 0.0, t20 * t32)
-    t36 = ca.if_else(t5, t9 * t12, t35)
-    t37 = ca.if_else(t17, 0.0, t21 * t32)
-    t38 = ca.if_else(t5, t10 * t12, t37)
-    return (pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),)[0]
+    t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
+    t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
+    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
+    t20 = ca.logic_not(ca.logic_and(t6, t18))
+    t21 = ca.if_else(t20, 1.0, t2)
+    t22 = ca.if_else(t20, 0.0, t3)
+    t23 = ca.if_else(t20, 0.0, t4)
+    t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
+    t25 = ca.sqrt(t24)
+    t26 = ca.le(t25, ca.fabs(t1))
+    t27 = ca.if_else(t26, 1.0, t25)
+    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
+    t30 = ca.atan((t25 / t29))
+    t31 = t30 + 1.2246467991473532e-16
+    t32 = ca.if_else(t16, t30, t31 + 3.141592653589793)
+    t33 = ca.if_else(t26, t32, t28 + 1.5707963267948966)
+    t34 = t33 / t25
+    t35 = ca.if_else(t19, t34 * t21, t1)
+    t36 = ca.if_else(t17, 0.0, t35)
+    t37 = ca.if_else(t5, t8 * t12, t36)
+    t38 = ca.if_else(t19, t22 * t34, t1)
+    t39 = ca.if_else(t17, 0.0, t38)
+    t40 = ca.if_else(t5, t9 * t12, t39)
+    t41 = ca.if_else(t19, t23 * t34, t1)
+    t42 = ca.if_else(t17, 0.0, t41)
+    t43 = ca.if_else(t5, t10 * t12, t42)
+    return (pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),)[0]
 
 
 def to_rotvec_with_jacobians(q):
@@ -1104,47 +1146,53 @@ def to_rotvec_with_jacobians(q):
     t14 = ca.eq(t3, 0.0)
     t15 = ca.eq(t4, 0.0)
     t16 = ca.ge(t1, 0.0)
-    t17 = ca.logic_and(ca.logic_and(ca.logic_and(t13, t14), t15), t16)
-    t18 = ca.logic_not(ca.logic_and(t6, ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))))
-    t19 = ca.if_else(t18, 1.0, t2)
-    t20 = ca.if_else(t18, 0.0, t3)
-    t21 = ca.if_else(t18, 0.0, t4)
-    t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
-    t23 = ca.sqrt(t22)
-    t24 = ca.le(t23, ca.fabs(t1))
-    t25 = ca.if_else(t24, 1.0, t23)
-    t26 = 6.123233995736766e-17 - ca.atan((t1 / t25))
-    t27 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
-    t28 = ca.atan((t23 / t27))
-    t29 = t28 + 1.2246467991473532e-16
-    t30 = ca.if_else(t16, t28, t29 + 3.141592653589793)
-    t31 = ca.if_else(t24, t30, t26 + 1.5707963267948966)
-    t32 = t31 / t23
-    t33 = ca.if_else(t17, 0.0, t32 * t19)
-    t34 = ca.if_else(t5, t8 * t12, t33)
-    t35 = ca.if_else(t17, 0.0, t20 * t32)
-    t36 = ca.if_else(t5, t9 * t12, t35)
-    t37 = ca.if_else(t17, 0.0, t21 * t32)
-    t38 = ca.if_else(t5, t10 * t12, t37)
-    t39 = ca.if_else(t17, 0.0, t19)
-    t40 = ca.if_else(t5, 0.0, t39)
-    t41 = ca.if_else(t5, t12, 0.0)
-    t42 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
-    t43 = t11 * (0.09090909090909091 - t42)
-    t44 = t11 * (0.1111111111111111 - t43)
-    t45 = t11 * (0.14285714285714285 - t44)
-    t46 = (
-        t11 * (0.2 - t45)
+    t17 = ca.logic_and(ca.logic_and(ca.logic_and(t16, t13), t14), t15)
+    t18 = ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))
+    t19 = ca.logic_or(ca.logic_or(t18, ca.ge(t1, -1.7976931348623157e308)), ca.le(t1, 1.7976931348623157e308))
+    t20 = ca.logic_not(ca.logic_and(t6, t18))
+    t21 = ca.if_else(t20, 1.0, t2)
+    t22 = ca.if_else(t20, 0.0, t3)
+    t23 = ca.if_else(t20, 0.0, t4)
+    t24 = (t22 * t22) + (t23 * t23) + (t21 * t21)
+    t25 = ca.sqrt(t24)
+    t26 = ca.le(t25, ca.fabs(t1))
+    t27 = ca.if_else(t26, 1.0, t25)
+    t28 = 6.123233995736766e-17 - ca.atan((t1 / t27))
+    t29 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 1.0, t1)
+    t30 = ca.atan((t25 / t29))
+    t31 = t30 + 1.2246467991473532e-16
+    t32 = ca.if_else(t16, t30, t31 + 3.141592653589793)
+    t33 = ca.if_else(t26, t32, t28 + 1.5707963267948966)
+    t34 = t33 / t25
+    t35 = ca.if_else(t19, t34 * t21, t1)
+    t36 = ca.if_else(t17, 0.0, t35)
+    t37 = ca.if_else(t5, t8 * t12, t36)
+    t38 = ca.if_else(t19, t22 * t34, t1)
+    t39 = ca.if_else(t17, 0.0, t38)
+    t40 = ca.if_else(t5, t9 * t12, t39)
+    t41 = ca.if_else(t19, t23 * t34, t1)
+    t42 = ca.if_else(t17, 0.0, t41)
+    t43 = ca.if_else(t5, t10 * t12, t42)
+    t44 = ca.if_else(t19, t21, 0.0)
+    t45 = ca.if_else(t17, 0.0, t44)
+    t46 = ca.if_else(t5, 0.0, t45)
+    t47 = ca.if_else(t5, t12, 0.0)
+    t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t49 = t11 * (0.09090909090909091 - t48)
+    t50 = t11 * (0.1111111111111111 - t49)
+    t51 = t11 * (0.14285714285714285 - t50)
+    t52 = (
+        t11 * (0.2 - t51)
         - t11
         * (
-            t45
+            t51
             - t11
             * (
-                t44
+                t50
                 - t11
                 * (
-                    t43
-                    - t11 * (t42 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    t49
+                    - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
                     - 0.1111111111111111
                 )
                 - 0.14285714285714285
@@ -1153,99 +1201,105 @@ def to_rotvec_with_jacobians(q):
         )
         - 0.3333333333333333
     )
-    t47 = ca.if_else(t5, t8 * t46, 0.0)
-    t48 = ca.if_else(t6, 0.0, t0)
-    t49 = t48 / t7 / t7
-    t50 = -t2 * t49
-    t51 = 2.0 * t8
-    t52 = 2.0 * t9
-    t53 = 2.0 * t10
-    t54 = -t3 * t49
-    t55 = -t4 * t49
-    t56 = t50 * t51 + t54 * t52 + t55 * t53
-    t57 = ca.if_else(t16, 0.0, 1.0)
-    t58 = ca.if_else(t24, t57, 0.0)
-    t59 = t23 * t23
-    t60 = 1.0 + (t59 / t27 / t27)
-    t61 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 0.0, t0)
-    t62 = (-t23 * t61) / t60 / t27 / t27
-    t63 = t62 / t23
-    t64 = ca.if_else(t16, 1.0, 0.0)
-    t65 = ca.if_else(t24, t64, 0.0)
-    t66 = ca.if_else(t24, 0.0, 1.0)
-    t67 = t66 / t23
-    t68 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0)
-    t69 = (-t68) / t25
-    t70 = t69 * t67 + t58 * t63 + t63 * t65
-    t71 = t70 * t40 + t50 * t41 + t56 * t47
-    t72 = ca.if_else(t17, 0.0, t32)
-    t73 = ca.if_else(t5, 0.0, t72)
-    t74 = t0 / t7
-    t75 = t74 * t51
-    t76 = ca.if_else(t18, 0.0, 1.0)
-    t77 = t0 * t76
-    t78 = (0.5) / ca.sqrt(t22)
-    t79 = 2.0 * t19 * t77
-    t80 = t79 * t78
-    t81 = 1.0 / t60 / t27
-    t82 = t80 * t81
-    t83 = t82 / t23
-    t84 = t31 / t59
-    t85 = (t68 * q_0) / t25 / t25
-    t86 = t80 * t66
-    t87 = t86 * t85
-    t88 = t87 * t67 + t58 * t83 + t65 * t83 - t80 * t84
-    t89 = t88 * t40 + t75 * t47 + t74 * t41 + t73 * t77
-    t90 = t74 * t52
-    t91 = 2.0 * t20 * t77
-    t92 = t91 * t78
-    t93 = t92 * t81
-    t94 = t93 / t23
-    t95 = t92 * t66
-    t96 = t95 * t85
-    t97 = t96 * t67 + t58 * t94 + t65 * t94 - t92 * t84
-    t98 = t97 * t40 + t90 * t47
-    t99 = t74 * t53
-    t100 = 2.0 * t21 * t77
-    t101 = t100 * t78
-    t102 = t101 * t81
-    t103 = t102 / t23
-    t104 = t101 * t66
-    t105 = t104 * t85
-    t106 = t105 * t67 + t58 * t103 + t65 * t103 - t101 * t84
-    t107 = t106 * t40 + t99 * t47
-    t108 = ca.if_else(t17, 0.0, t20)
-    t109 = ca.if_else(t5, 0.0, t108)
-    t110 = ca.if_else(t5, t9 * t46, 0.0)
-    t111 = t70 * t109 + t54 * t41 + t56 * t110
-    t112 = t88 * t109 + t75 * t110
-    t113 = t97 * t109 + t90 * t110 + t74 * t41 + t73 * t77
-    t114 = t106 * t109 + t99 * t110
-    t115 = ca.if_else(t17, 0.0, t21)
-    t116 = ca.if_else(t5, 0.0, t115)
-    t117 = ca.if_else(t5, t10 * t46, 0.0)
-    t118 = t70 * t116 + t55 * t41 + t56 * t117
-    t119 = t88 * t116 + t75 * t117
-    t120 = t97 * t116 + t90 * t117
-    t121 = t106 * t116 + t99 * t117 + t74 * t41 + t73 * t77
+    t53 = ca.if_else(t5, t8 * t52, 0.0)
+    t54 = ca.if_else(t19, 0.0, t0)
+    t55 = ca.if_else(t17, 0.0, t54)
+    t56 = ca.if_else(t5, 0.0, t55)
+    t57 = ca.if_else(t6, 0.0, t0)
+    t58 = t57 / t7 / t7
+    t59 = -t2 * t58
+    t60 = 2.0 * t8
+    t61 = 2.0 * t9
+    t62 = 2.0 * t10
+    t63 = -t3 * t58
+    t64 = -t4 * t58
+    t65 = t59 * t60 + t63 * t61 + t64 * t62
+    t66 = ca.if_else(t16, 0.0, 1.0)
+    t67 = ca.if_else(t26, t66, 0.0)
+    t68 = t25 * t25
+    t69 = 1.0 + (t68 / t29 / t29)
+    t70 = ca.if_else(ca.logic_not(ca.logic_and(t26, ca.ne(t1, 0.0))), 0.0, t0)
+    t71 = (-t25 * t70) / t69 / t29 / t29
+    t72 = t71 / t25
+    t73 = ca.if_else(t16, 1.0, 0.0)
+    t74 = ca.if_else(t26, t73, 0.0)
+    t75 = ca.if_else(t26, 0.0, 1.0)
+    t76 = t75 / t25
+    t77 = t0 / ((((t0 * t0) * (q_0 * q_0)) / t27 / t27) + 1.0)
+    t78 = (-t77) / t27
+    t79 = t78 * t76 + t67 * t72 + t72 * t74
+    t80 = t79 * t46 + t59 * t47 + t65 * t53 + t56
+    t81 = ca.if_else(t19, t34, 0.0)
+    t82 = ca.if_else(t17, 0.0, t81)
+    t83 = ca.if_else(t5, 0.0, t82)
+    t84 = t0 / t7
+    t85 = t84 * t60
+    t86 = ca.if_else(t20, 0.0, 1.0)
+    t87 = t0 * t86
+    t88 = (0.5) / ca.sqrt(t24)
+    t89 = 2.0 * t21 * t87
+    t90 = t89 * t88
+    t91 = 1.0 / t69 / t29
+    t92 = t90 * t91
+    t93 = t92 / t25
+    t94 = t33 / t68
+    t95 = (t77 * q_0) / t27 / t27
+    t96 = t90 * t75
+    t97 = t96 * t95
+    t98 = t97 * t76 + t67 * t93 + t74 * t93 - t90 * t94
+    t99 = t98 * t46 + t85 * t53 + t84 * t47 + t83 * t87
+    t100 = t84 * t61
+    t101 = 2.0 * t22 * t87
+    t102 = t101 * t88
+    t103 = t102 * t91
+    t104 = t103 / t25
+    t105 = t102 * t75
+    t106 = t105 * t95
+    t107 = t106 * t76 + t67 * t104 + t74 * t104 - t102 * t94
+    t108 = t107 * t46 + t100 * t53
+    t109 = t84 * t62
+    t110 = 2.0 * t23 * t87
+    t111 = t110 * t88
+    t112 = t111 * t91
+    t113 = t112 / t25
+    t114 = t111 * t75
+    t115 = t114 * t95
+    t116 = t115 * t76 + t67 * t113 + t74 * t113 - t111 * t94
+    t117 = t116 * t46 + t109 * t53
+    t118 = ca.if_else(t19, t22, 0.0)
+    t119 = ca.if_else(t17, 0.0, t118)
+    t120 = ca.if_else(t5, 0.0, t119)
+    t121 = ca.if_else(t5, t9 * t52, 0.0)
+    t122 = t79 * t120 + t63 * t47 + t65 * t121 + t56
+    t123 = t98 * t120 + t85 * t121
+    t124 = t107 * t120 + t100 * t121 + t84 * t47 + t83 * t87
+    t125 = t116 * t120 + t109 * t121
+    t126 = ca.if_else(t19, t23, 0.0)
+    t127 = ca.if_else(t17, 0.0, t126)
+    t128 = ca.if_else(t5, 0.0, t127)
+    t129 = ca.if_else(t5, t10 * t52, 0.0)
+    t130 = t79 * t128 + t64 * t47 + t65 * t129 + t56
+    t131 = t98 * t128 + t85 * t129
+    t132 = t107 * t128 + t100 * t129
+    t133 = t116 * t128 + t109 * t129 + t84 * t47 + t83 * t87
     return (
-        pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),
+        pack(kind, (3, 1), [2.0 * t37, 2.0 * t40, 2.0 * t43]),
         pack(
             kind,
             (3, 4),
             [
-                2.0 * t71,
-                2.0 * t89,
-                2.0 * t98,
-                2.0 * t107,
-                2.0 * t111,
-                2.0 * t112,
-                2.0 * t113,
-                2.0 * t114,
-                2.0 * t118,
-                2.0 * t119,
-                2.0 * t120,
-                2.0 * t121,
+                2.0 * t80,
+                2.0 * t99,
+                2.0 * t108,
+                2.0 * t117,
+                2.0 * t122,
+                2.0 * t123,
+                2.0 * t124,
+                2.0 * t125,
+                2.0 * t130,
+                2.0 * t131,
+                2.0 * t132,
+                2.0 * t133,
             ],
         ),
     )
