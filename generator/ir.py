@@ -100,3 +100,12 @@ def walk(items):
 
 
 __all__ = ["Function", "Result", "Stmt", "Branch", "Check", "walk"]
+
+
+def alias(sym, tag) -> sp.Symbol:
+    """A new symbol standing for ``sym`` (a copy or an arm's value of it), named so that it
+    sorts where ``sym`` does: SymPy orders a sum's terms and a product's factors by symbol
+    name, and a rename that moved a symbol in that order would change how a target
+    associates the sum, so one target's copy would round differently from another's
+    original.  The suffix starts with "!", which sorts below every character of a name."""
+    return sp.Symbol(f"{sym.name}!{tag}", real=True)

@@ -24,7 +24,7 @@ from sympy.logic.boolalg import Boolean
 
 from spec.core import Build
 
-from .ir import Function, Result, walk
+from .ir import Function, Result, alias, walk
 from .schedule import Branch, Check, Stmt, schedule, tidy
 
 
@@ -308,7 +308,7 @@ def _jacobian_region(prog: Program, value_tree, jac_stores):
         if r in defs and r not in available and r not in wanted:
             wanted.add(r)
             todo += list(sp.sympify(defs[r].expr).free_symbols)
-    rename = {r: sp.Symbol(f"{r.name}_j", real=True) for r in wanted}
+    rename = {r: alias(r, "j") for r in wanted}
     copies = [Stmt(rename[s.sym], sp.sympify(s.expr).xreplace(rename)) for s in prog.values if s.sym in wanted]
     stmts = copies + [Stmt(s.sym, sp.sympify(s.expr).xreplace(rename), s.declare, s.group) for s in prog.jacobian_stmts]
     jac_stores = [(n, g, [sp.sympify(e).xreplace(rename) for e in ents]) for n, g, ents in jac_stores]

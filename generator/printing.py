@@ -11,7 +11,7 @@ from fractions import Fraction
 import numpy as np
 import sympy as sp
 
-from .ir import Function, walk
+from .ir import Function, alias, walk
 from .schedule import Branch, Check, Stmt
 
 
@@ -281,7 +281,7 @@ def _flatten(items, path, out, renamed, fresh):
             for side, body in ((True, it.then), (False, it.other)):
                 inner = dict(renamed)
                 for s in it.selects:
-                    inner[s.sym] = sp.Symbol(f"_arm{next(fresh)}", real=True)
+                    inner[s.sym] = alias(s.sym, f"arm{next(fresh)}")
                 _flatten(body, sp.And(path, cond if side else sp.Not(cond)), out, inner, fresh)
                 arms.append(inner)
             for s in it.selects:

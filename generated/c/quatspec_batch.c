@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "a85534c0c97d240a";
+    return "2f2b92f546b2c013";
 }
 
 /* spec entry: pure (value), batched */

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "ddd642a4ba96d318";
+    return "5a3ba3e88b907f63";
 }
 
 /* spec entry: pure (value), batched */

@@ -5,7 +5,7 @@ What the hand-written runtime modules need to know about this build of the packa
 """
 
 # digest of every lowered program; the C batch library carries the same (qs_batch_fingerprint)
-FINGERPRINT = "a85534c0c97d240a"
+FINGERPRINT = "2f2b92f546b2c013"
 
 # every op's inputs, (name, trailing shape), in call order (quatspec._selftest sweeps them)
 INPUTS = {
