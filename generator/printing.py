@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from .ir import Function, memo, walk
+from .ir import Function, alias, memo, walk
 from .schedule import Branch, Check, Stmt
 
 
@@ -289,7 +289,7 @@ def _flatten(items, path, out, renamed, fresh):
             for side, body in ((True, it.then), (False, it.other)):
                 inner = dict(renamed)
                 for s in it.selects:
-                    inner[s.sym] = sp.Symbol(f"_arm{next(fresh)}", real=True)
+                    inner[s.sym] = alias(s.sym, f"arm{next(fresh)}")
                 _flatten(body, sp.And(path, cond if side else sp.Not(cond)), out, inner, fresh)
                 arms.append(inner)
             for s in it.selects:

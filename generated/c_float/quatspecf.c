@@ -10,7 +10,7 @@
 
 #include "quatspecf.h"
 
-/* Floating-point semantics this file relies on (quatspecf.h, "Compiler flags").
+/* Floating-point semantics this file relies on (quatspec.h, "Compiler flags").
  *
  * No contraction of a*b + c into a fused multiply-add: the spec's formulas round every
  * product before it is added, and the results depend on it (q (x) q* has an exactly zero
@@ -43,7 +43,7 @@
  * build says it knows (gcc defines the macros of the parts, clang only the first two). */
 #if !defined(QUATSPEC_ALLOW_FAST_MATH)
 #if defined(__FAST_MATH__)
-#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspecf.h, Compiler flags)"
+#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspec.h, Compiler flags)"
 #elif defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 #error "quatspec: compiled with -ffinite-math-only (__FINITE_MATH_ONLY__ is 1): the NaN and inf guards would be removed; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
 #elif defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)
@@ -1085,7 +1085,7 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
         const float t184 = t180*t88 + t182*t135 + t183*t89;
         const float t185 = ((t66) ? (0.0f) : (1.0f));
         const float t186 = t73*t185;
-        const float t187 = ((t186*t74)/t77);
+        const float t187 = ((t74*t186)/t77);
         const float t188 = t187*t165;
         const float t189 = t170*t55 + t57;
         const float t190 = t189*t167;
@@ -1189,14 +1189,14 @@ static void qsf__power_full(const float q[4], float t, float out[4], float *d_q,
         const float t273 = t270*t160;
         const float t274 = t270*t88 + t272*t135 + t273*t89;
         const float t275 = t54*t62;
-        const float t276 = t274*t133 + t275*t95 + t62*t112;
+        const float t276 = t274*t133 + t62*t112 + t275*t95;
         const float t277 = t276*t132;
         const float t278 = t272*t136 + t273*t91;
-        const float t279 = t278*t219 + t275*t96 + t62*t113;
+        const float t279 = t278*t219 + t62*t113 + t275*t96;
         const float t280 = t279*t132;
-        const float t281 = t278*t240 + t275*t97 + t62*t114;
+        const float t281 = t278*t240 + t62*t114 + t275*t97;
         const float t282 = t281*t132;
-        const float t283 = t278*t255 + t275*t98 + t62*t115;
+        const float t283 = t278*t255 + t62*t115 + t275*t98;
         const float t284 = t283*t132;
         d_t[0] = t277;
         d_t[1] = t280;
@@ -1808,32 +1808,32 @@ static void qsf__power_quat_full(const float q[4], const float p[4], float out[4
         const float t305 = t299*t125 + t303*t134 + t304*t126;
         const float t306 = t289*t137 + t305*t109;
         const float t307 = t204*t135 + t207*t128;
-        const float t308 = t190*t133 + t112*t307;
+        const float t308 = t112*t307 + t190*t133;
         const float t309 = t184*t139 + t308*t109;
         const float t310 = t243*t135 + t244*t128;
-        const float t311 = t232*t133 + t112*t310;
+        const float t311 = t112*t310 + t232*t133;
         const float t312 = t229*t139 + t311*t109;
         const float t313 = t273*t135 + t274*t128;
-        const float t314 = t262*t133 + t112*t313;
+        const float t314 = t112*t313 + t262*t133;
         const float t315 = t259*t139 + t314*t109;
         const float t316 = t303*t135 + t304*t128;
-        const float t317 = t292*t133 + t112*t316;
+        const float t317 = t112*t316 + t292*t133;
         const float t318 = t289*t139 + t317*t109;
-        const float t319 = t193*t133 + t115*t307;
+        const float t319 = t115*t307 + t193*t133;
         const float t320 = t184*t141 + t319*t109;
-        const float t321 = t235*t133 + t115*t310;
+        const float t321 = t115*t310 + t235*t133;
         const float t322 = t229*t141 + t321*t109;
-        const float t323 = t265*t133 + t115*t313;
+        const float t323 = t115*t313 + t265*t133;
         const float t324 = t259*t141 + t323*t109;
-        const float t325 = t295*t133 + t115*t316;
+        const float t325 = t115*t316 + t295*t133;
         const float t326 = t289*t141 + t325*t109;
-        const float t327 = t196*t133 + t118*t307;
+        const float t327 = t118*t307 + t196*t133;
         const float t328 = t184*t143 + t327*t109;
-        const float t329 = t238*t133 + t118*t310;
+        const float t329 = t118*t310 + t238*t133;
         const float t330 = t229*t143 + t329*t109;
-        const float t331 = t268*t133 + t118*t313;
+        const float t331 = t118*t313 + t268*t133;
         const float t332 = t259*t143 + t331*t109;
-        const float t333 = t298*t133 + t118*t316;
+        const float t333 = t118*t316 + t298*t133;
         const float t334 = t289*t143 + t333*t109;
         d_q[0] = t209*t144;
         d_q[1] = t246*t144;
@@ -2396,7 +2396,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t193 = t89*t192;
         const float t194 = t189*q1_3;
         const float t195 = t89*t194;
-        const float t196 = ((t191*t90)/t93) + ((t193*t91)/t93) + ((t195*t92)/t93);
+        const float t196 = ((t90*t191)/t93) + ((t91*t193)/t93) + ((t92*t195)/t93);
         const float t197 = t196*t186 + t187*q1_0;
         const float t204 = t200*q1_0 + t201*q1_1 + t202*q1_2 + t203*q1_3;
         const float t205 = t204*t71 + t72*q1_0 + t73*q1_1 + t74*q1_2 + t75*q1_3;
@@ -2430,7 +2430,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t247 = t246*t89;
         const float t248 = t236*t189;
         const float t249 = t248*t89;
-        const float t250 = ((t247*t90)/t93) + ((t193*t92)/t93) + ((t249*t91)/t93);
+        const float t250 = ((t90*t247)/t93) + ((t91*t249)/t93) + ((t193*t92)/t93);
         const float t251 = t250*t186 + t187*q1_1;
         const float t252 = t233*t201 + t236*t202 + t200*q1_1 + t203*q1_2;
         const float t253 = t233*t73 + t252*t71 + t236*t74 + t72*q1_1 + t75*q1_2;
@@ -2461,7 +2461,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t278 = t274*t104 + t276*t151 + t277*t105;
         const float t279 = t270*t189;
         const float t280 = t279*t89;
-        const float t281 = ((t247*t91)/t93) + ((t90*t195)/t93) + ((t280*t92)/t93);
+        const float t281 = ((t90*t195)/t93) + ((t247*t91)/t93) + ((t92*t280)/t93);
         const float t282 = t281*t186 + t187*q1_2;
         const float t283 = t233*t202 + t270*t203 + t200*q1_2 + t201*q1_3;
         const float t284 = t233*t74 + t283*t71 + t270*t75 + t72*q1_2 + t73*q1_3;
@@ -2492,7 +2492,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t309 = t305*t104 + t307*t151 + t308*t105;
         const float t310 = t298*t189;
         const float t311 = t310*t89;
-        const float t312 = ((t191*t91)/t93) + ((t247*t92)/t93) + ((t311*t90)/t93);
+        const float t312 = ((t90*t311)/t93) + ((t191*t91)/t93) + ((t247*t92)/t93);
         const float t313 = t312*t186 + t187*q1_3;
         const float t314 = t233*t203 + t298*t201 + t200*q1_3 + t202*q1_1;
         const float t315 = t233*t75 + t314*t71 + t298*t73 + t72*q1_3 + t74*q1_1;
@@ -2571,7 +2571,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t370 = t369*t89;
         const float t371 = t358*t189;
         const float t372 = t371*t89;
-        const float t373 = ((t368*t90)/t93) + ((t370*t91)/t93) + ((t372*t92)/t93);
+        const float t373 = ((t90*t368)/t93) + ((t91*t370)/t93) + ((t92*t372)/t93);
         const float t374 = t373*t186 + t187*q0_0;
         const float t375 = t353*t201 + t356*t202 + t358*t203 + t200*q0_0;
         const float t376 = t353*t73 + t356*t74 + t358*t75 + t375*t71 + t72*q0_0;
@@ -2604,7 +2604,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t403 = t89*t402;
         const float t404 = t189*q0_3;
         const float t405 = t404*t89;
-        const float t406 = ((t403*t90)/t93) + ((t370*t92)/t93) + ((t405*t91)/t93);
+        const float t406 = ((t90*t403)/t93) + ((t91*t405)/t93) + ((t370*t92)/t93);
         const float t407 = t406*t186 + t187*q0_1;
         const float t408 = t356*t203 + t200*q0_1 + t201*q0_0 + t202*q0_3;
         const float t409 = t356*t75 + t408*t71 + t72*q0_1 + t73*q0_0 + t74*q0_3;
@@ -2634,7 +2634,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t433 = t429*t104 + t431*t151 + t432*t105;
         const float t434 = t189*q0_1;
         const float t435 = t434*t89;
-        const float t436 = ((t403*t91)/t93) + ((t90*t372)/t93) + ((t435*t92)/t93);
+        const float t436 = ((t90*t372)/t93) + ((t403*t91)/t93) + ((t92*t435)/t93);
         const float t437 = t436*t186 + t187*q0_2;
         const float t438 = t358*t201 + t200*q0_2 + t202*q0_0 + t203*q0_1;
         const float t439 = t358*t73 + t438*t71 + t72*q0_2 + t74*q0_0 + t75*q0_1;
@@ -2664,7 +2664,7 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t463 = t459*t104 + t461*t151 + t462*t105;
         const float t464 = t189*q0_2;
         const float t465 = t464*t89;
-        const float t466 = ((t368*t91)/t93) + ((t403*t92)/t93) + ((t465*t90)/t93);
+        const float t466 = ((t90*t465)/t93) + ((t368*t91)/t93) + ((t403*t92)/t93);
         const float t467 = t466*t186 + t187*q0_3;
         const float t468 = t353*t202 + t200*q0_3 + t201*q0_2 + t203*q0_0;
         const float t469 = t353*t74 + t468*t71 + t72*q0_3 + t73*q0_2 + t75*q0_0;
@@ -2729,14 +2729,14 @@ static void qsf__slerp_full(const float q0[4], const float q1[4], float t, float
         const float t510 = t507*t182;
         const float t511 = t507*t104 + t509*t151 + t510*t105;
         const float t512 = t70*t78;
-        const float t513 = t511*t149 + t512*t111 + t78*t128;
+        const float t513 = t511*t149 + t78*t128 + t512*t111;
         const float t514 = t513*t148;
         const float t515 = t509*t152 + t510*t107;
-        const float t516 = t515*t211 + t512*t112 + t78*t129;
+        const float t516 = t515*t211 + t78*t129 + t512*t112;
         const float t517 = t516*t148;
-        const float t518 = t515*t220 + t512*t113 + t78*t130;
+        const float t518 = t515*t220 + t78*t130 + t512*t113;
         const float t519 = t518*t148;
-        const float t520 = t515*t227 + t512*t114 + t78*t131;
+        const float t520 = t515*t227 + t78*t131 + t512*t114;
         const float t521 = t520*t148;
         const float t522 = t514*q0_1 + t517*q0_0;
         const float t523 = t519*q0_3 - t521*q0_2;
@@ -3223,7 +3223,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t198 = t94*t197;
         const float t199 = t5*t194;
         const float t200 = t94*t199;
-        const float t201 = ((t196*t95)/t98) + ((t198*t96)/t98) + ((t200*t97)/t98);
+        const float t201 = ((t95*t196)/t98) + ((t96*t198)/t98) + ((t97*t200)/t98);
         const float t202 = t1*t191 + t201*t192;
         const float t209 = t1*t205 + t2*t206 + t4*t207 + t5*t208;
         const float t210 = t1*t76 + t2*t77 + t4*t78 + t5*t79 + t209*t80;
@@ -3257,7 +3257,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t252 = t251*t94;
         const float t253 = t241*t194;
         const float t254 = t253*t94;
-        const float t255 = ((t252*t95)/t98) + ((t198*t97)/t98) + ((t254*t96)/t98);
+        const float t255 = ((t95*t252)/t98) + ((t96*t254)/t98) + ((t198*t97)/t98);
         const float t256 = t2*t191 + t255*t192;
         const float t257 = t2*t205 + t4*t208 + t238*t206 + t241*t207;
         const float t258 = t2*t76 + t4*t79 + t257*t80 + t238*t77 + t241*t78;
@@ -3288,7 +3288,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t283 = t279*t109 + t281*t156 + t282*t110;
         const float t284 = t275*t194;
         const float t285 = t284*t94;
-        const float t286 = ((t252*t96)/t98) + ((t95*t200)/t98) + ((t285*t97)/t98);
+        const float t286 = ((t95*t200)/t98) + ((t252*t96)/t98) + ((t97*t285)/t98);
         const float t287 = t4*t191 + t286*t192;
         const float t288 = t4*t205 + t5*t206 + t238*t207 + t275*t208;
         const float t289 = t4*t76 + t5*t77 + t288*t80 + t238*t78 + t275*t79;
@@ -3319,7 +3319,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t314 = t310*t109 + t312*t156 + t313*t110;
         const float t315 = t303*t194;
         const float t316 = t315*t94;
-        const float t317 = ((t196*t96)/t98) + ((t252*t97)/t98) + ((t316*t95)/t98);
+        const float t317 = ((t95*t316)/t98) + ((t196*t96)/t98) + ((t252*t97)/t98);
         const float t318 = t5*t191 + t317*t192;
         const float t319 = t2*t207 + t5*t205 + t238*t208 + t303*t206;
         const float t320 = t2*t78 + t5*t76 + t319*t80 + t238*t79 + t303*t77;
@@ -3400,7 +3400,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t377 = t376*t94;
         const float t378 = t365*t194;
         const float t379 = t378*t94;
-        const float t380 = ((t375*t95)/t98) + ((t377*t96)/t98) + ((t379*t97)/t98);
+        const float t380 = ((t95*t375)/t98) + ((t96*t377)/t98) + ((t97*t379)/t98);
         const float t381 = t360*t191 + t380*t192;
         const float t382 = t360*t205 + t359*t206 + t363*t207 + t365*t208;
         const float t383 = t360*t76 + t382*t80 + t359*t77 + t363*t78 + t365*t79;
@@ -3434,7 +3434,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t411 = t410*t94;
         const float t412 = t400*t194;
         const float t413 = t412*t94;
-        const float t414 = ((t411*t95)/t98) + ((t377*t97)/t98) + ((t413*t96)/t98);
+        const float t414 = ((t95*t411)/t98) + ((t96*t413)/t98) + ((t377*t97)/t98);
         const float t415 = t397*t191 + t414*t192;
         const float t416 = t360*t206 + t397*t205 + t363*t208 + t400*t207;
         const float t417 = t360*t77 + t397*t76 + t416*t80 + t363*t79 + t400*t78;
@@ -3465,7 +3465,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t442 = t438*t109 + t440*t156 + t441*t110;
         const float t443 = t397*t194;
         const float t444 = t443*t94;
-        const float t445 = ((t411*t96)/t98) + ((t95*t379)/t98) + ((t444*t97)/t98);
+        const float t445 = ((t95*t379)/t98) + ((t411*t96)/t98) + ((t97*t444)/t98);
         const float t446 = t431*t191 + t445*t192;
         const float t447 = t360*t207 + t397*t208 + t431*t205 + t365*t206;
         const float t448 = t360*t78 + t397*t79 + t431*t76 + t447*t80 + t365*t77;
@@ -3495,7 +3495,7 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t472 = t468*t109 + t470*t156 + t471*t110;
         const float t473 = t431*t194;
         const float t474 = t473*t94;
-        const float t475 = ((t375*t96)/t98) + ((t411*t97)/t98) + ((t474*t95)/t98);
+        const float t475 = ((t95*t474)/t98) + ((t375*t96)/t98) + ((t411*t97)/t98);
         const float t476 = t475*t192 + t400*t191;
         const float t477 = t360*t208 + t431*t206 + t359*t207 + t400*t205;
         const float t478 = t360*t79 + t431*t77 + t477*t80 + t359*t78 + t400*t76;
@@ -3560,14 +3560,14 @@ static void qsf__slerp_shortest_full(const float q0[4], const float q1[4], float
         const float t519 = t516*t187;
         const float t520 = t516*t109 + t518*t156 + t519*t110;
         const float t521 = t75*t83;
-        const float t522 = t520*t154 + t521*t116 + t83*t133;
+        const float t522 = t520*t154 + t83*t133 + t521*t116;
         const float t523 = t522*t153;
         const float t524 = t518*t157 + t519*t112;
-        const float t525 = t524*t216 + t521*t117 + t83*t134;
+        const float t525 = t524*t216 + t83*t134 + t521*t117;
         const float t526 = t525*t153;
-        const float t527 = t524*t225 + t521*t118 + t83*t135;
+        const float t527 = t524*t225 + t83*t135 + t521*t118;
         const float t528 = t527*t153;
-        const float t529 = t524*t232 + t521*t119 + t83*t136;
+        const float t529 = t524*t232 + t83*t136 + t521*t119;
         const float t530 = t529*t153;
         const float t531 = t523*q0_1 + t526*q0_0;
         const float t532 = t528*q0_3 - t530*q0_2;
@@ -5875,7 +5875,7 @@ static void qsf__distance_euclidean_full(const float q[4], const float p[4], flo
         const float t229 = t226*t228;
         const float t230 = (t226/t19);
         const float t231 = t15*t228;
-        const float t232 = t231*t227 + t225*t57*t230 + t53*t229;
+        const float t232 = t231*t227 + t53*t229 + t225*t57*t230;
         const float t233 = (t15/t19/t19);
         const float t234 = t228 - t231*t233;
         const float t235 = t225*t74 + t232*t73 + t234*t90 + t224;
@@ -6411,7 +6411,7 @@ static void qsf__distance_intrinsic_full(const float q[4], const float p[4], flo
         const float t232 = t229*t231;
         const float t233 = (t229/t19);
         const float t234 = t15*t231;
-        const float t235 = t234*t230 + t228*t59*t233 + t55*t232;
+        const float t235 = t234*t230 + t55*t232 + t228*t59*t233;
         const float t236 = (t15/t19/t19);
         const float t237 = t231 - t234*t236;
         const float t238 = t228*t77 + t235*t76 + t237*t93 + t227;
@@ -6860,7 +6860,7 @@ static void qsf__distance_inner_full(const float q[4], const float p[4], float *
         const float t191 = t188*t190;
         const float t192 = (t188/t19);
         const float t193 = t15*t190;
-        const float t194 = t193*t189 + t187*t57*t192 + t53*t191;
+        const float t194 = t193*t189 + t53*t191 + t187*t57*t192;
         const float t195 = (t15/t19/t19);
         const float t196 = t190 - t193*t195;
         const float t197 = t187*t70 + t194*t69 + t196*t86 + t186;
@@ -7737,7 +7737,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t113 = t112*t62;
         const float t114 = t106*t109;
         const float t115 = t114*t62;
-        const float t116 = ((t111*t63)/t66) + ((t113*t64)/t66) + ((t115*t65)/t66);
+        const float t116 = ((t63*t111)/t66) + ((t64*t113)/t66) + ((t65*t115)/t66);
         const float t118 = (t111/t66) - t116*t117;
         const float t119 = t96*t68 + t108*t69 + t116*t70 + t118*t71 + t72*q_ref_0;
         const float t120 = t1*q_ref_0;
@@ -7751,7 +7751,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t128 = t127*t62;
         const float t129 = t124*t109;
         const float t130 = t129*t62;
-        const float t131 = ((t128*t63)/t66) + ((t64*t115)/t66) + ((t130*t65)/t66);
+        const float t131 = ((t63*t128)/t66) + ((t64*t115)/t66) + ((t65*t130)/t66);
         const float t132 = (t128/t66) - t131*t117;
         const float t133 = t122*t68 + t126*t69 + t131*t70 + t132*t71 + t72*q_ref_1;
         const float t134 = t1*q_ref_3;
@@ -7762,7 +7762,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t139 = t136*t97 + t137*t98 + t138*t99;
         const float t140 = t134*t109;
         const float t141 = t140*t62;
-        const float t142 = ((t111*t65)/t66) + ((t128*t64)/t66) + ((t141*t63)/t66);
+        const float t142 = ((t63*t141)/t66) + ((t111*t65)/t66) + ((t128*t64)/t66);
         const float t143 = (t141/t66) - t142*t117;
         const float t144 = t136*t68 + t139*t69 + t142*t70 + t143*t71 + t72*q_ref_2;
         const float t145 = t94*q_ref_3;
@@ -7773,7 +7773,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t150 = t146*t97 + t148*t98 + t149*t99;
         const float t151 = t147*t109;
         const float t152 = t151*t62;
-        const float t153 = ((t128*t65)/t66) + ((t63*t113)/t66) + ((t152*t64)/t66);
+        const float t153 = ((t63*t113)/t66) + ((t128*t65)/t66) + ((t64*t152)/t66);
         const float t154 = (t113/t66) - t153*t117;
         const float t155 = t146*t68 + t150*t69 + t153*t70 + t154*t71 + t72*q_ref_3;
         const float t157 = (t113/t66) - t116*t156;
@@ -7820,7 +7820,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t185 = t184*t62;
         const float t186 = t109*t179;
         const float t187 = t186*t62;
-        const float t188 = ((t183*t63)/t66) + ((t185*t64)/t66) + ((t187*t65)/t66);
+        const float t188 = ((t63*t183)/t66) + ((t64*t185)/t66) + ((t65*t187)/t66);
         const float t189 = (t183/t66) - t188*t117;
         const float t190 = t176*t68 + t181*t69 + t188*t70 + t189*t71 + t72*q_0;
         const float t191 = -q_0;
@@ -7836,7 +7836,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t201 = t200*t62;
         const float t202 = t197*t109;
         const float t203 = t202*t62;
-        const float t204 = ((t201*t63)/t66) + ((t64*t187)/t66) + ((t203*t65)/t66);
+        const float t204 = ((t63*t201)/t66) + ((t64*t187)/t66) + ((t65*t203)/t66);
         const float t205 = (t201/t66) - t204*t117;
         const float t206 = t194*t68 + t199*t69 + t204*t70 + t205*t71 + t72*q_1;
         const float t207 = -q_3;
@@ -7848,7 +7848,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t213 = t210*t97 + t211*t98 + t212*t99;
         const float t214 = t208*t109;
         const float t215 = t214*t62;
-        const float t216 = ((t183*t65)/t66) + ((t201*t64)/t66) + ((t215*t63)/t66);
+        const float t216 = ((t63*t215)/t66) + ((t183*t65)/t66) + ((t201*t64)/t66);
         const float t217 = (t215/t66) - t216*t117;
         const float t218 = t210*t68 + t213*t69 + t216*t70 + t217*t71 + t72*q_2;
         const float t219 = t94*q_3;
@@ -7860,7 +7860,7 @@ static void qsf__attitude_error_rotvec_full(const float q[4], const float q_ref[
         const float t225 = t220*t97 + t223*t98 + t224*t99;
         const float t226 = t222*t109;
         const float t227 = t226*t62;
-        const float t228 = ((t201*t65)/t66) + ((t63*t185)/t66) + ((t227*t64)/t66);
+        const float t228 = ((t63*t185)/t66) + ((t201*t65)/t66) + ((t64*t227)/t66);
         const float t229 = (t185/t66) - t228*t117;
         const float t230 = t220*t68 + t225*t69 + t228*t70 + t229*t71 + t72*q_3;
         const float t231 = (t185/t66) - t188*t156;
