@@ -8,7 +8,7 @@
 #include "quatspecf.h"
 #include "quatspecf_batch.h"
 
-/* Floating-point semantics this file relies on (quatspec.h, "Compiler flags").
+/* Floating-point semantics this file relies on (quatspecf.h, "Compiler flags").
  *
  * No contraction of a*b + c into a fused multiply-add: the spec's formulas round every
  * product before it is added, and the results depend on it (q (x) q* has an exactly zero
@@ -41,7 +41,7 @@
  * build says it knows (gcc defines the macros of the parts, clang only the first two). */
 #if !defined(QUATSPEC_ALLOW_FAST_MATH)
 #if defined(__FAST_MATH__)
-#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspec.h, Compiler flags)"
+#error "quatspec: compiled with -ffast-math or -Ofast (__FAST_MATH__ is defined): NaN/inf propagation, signed zeros and subnormals are not kept; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported; see quatspecf.h, Compiler flags)"
 #elif defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 #error "quatspec: compiled with -ffinite-math-only (__FINITE_MATH_ONLY__ is 1): the NaN and inf guards would be removed; build without it, or define QUATSPEC_ALLOW_FAST_MATH to build anyway (unsupported)"
 #elif defined(__ASSOCIATIVE_MATH__) || defined(__RECIPROCAL_MATH__) || defined(__NO_SIGNED_ZEROS__)

@@ -12,7 +12,9 @@ Where the library is looked for, first match wins:
   QUATSPEC_LIBRARY      the path of a libquatspec.so (only that one is tried; a missing
                         or rejected library there is a warning, never a silent fallback)
   <package>/libquatspec.so, then <repository>/build/c/libquatspec.so
-QUATSPEC_PURE_NUMPY=1 forces the NumPy code at any time.
+QUATSPEC_PURE_NUMPY=1 forces the NumPy code at any time.  A standalone package generated
+without compiled kernels (``python -m generator --spec``) has LIBRARY = None in its
+_catalog and never looks for a library.
 
 A library is loaded into this process only after a child process has loaded it and run
 quatspec._selftest (its qs_batch_fingerprint() is this package's FINGERPRINT; loading it
@@ -37,7 +39,12 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _catalog
 from ._catalog import FINGERPRINT
+
+# a standalone package generated without compiled kernels (python -m generator --spec)
+# says LIBRARY = None: it never looks for a library
+_HAS_LIBRARY = getattr(_catalog, "LIBRARY", "libquatspec.so") is not None
 
 _UNSET = object()
 _found = _UNSET  # (Backend, library or None) from the search, done once, on first use
@@ -163,6 +170,8 @@ def check(path):
 
 
 def _search():
+    if not _HAS_LIBRARY:
+        return Backend("pure-numpy", None, "this package has no compiled library: its NumPy kernels run"), None
     paths, explicit = _candidates()
     looked = []
     for path in paths:
