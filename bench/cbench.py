@@ -1,5 +1,7 @@
 """C: generated qs_* against Eigen 3.4 and Sophus SO3, ns/op and callgrind instructions/op
-(bench/c/), once per compiler (gcc and clang, -O2; the C++ anchors with the same compiler)."""
+(bench/c/), once per compiler (gcc and clang, -O2; the C++ anchors with the same compiler);
+the generated float32 qsf_* in the same harness, beside cmath3d's figures quoted from
+FIELD-NOTES (cmath3d is not installed here: its figures are never measured by this run)."""
 
 from __future__ import annotations
 
@@ -43,6 +45,26 @@ ROWS = (
 )
 
 
+@dataclass(frozen=True)
+class FloatRow:
+    op: str
+    kernel: str
+    base: str  # float empty kernel of the same signature
+    quoted_ir: float  # cmath3d float instructions/op, QUOTED_SOURCE
+    note: str  # how comparable the quoted op is
+
+
+QUOTED_NAME = "cmath3d"
+QUOTED_SOURCE = "FIELD-NOTES figure, x86-64 gcc -O2, arrays of 4096; not measured here"
+
+FLOAT_ROWS = (
+    FloatRow("multiply", "qsf_multiply", "emptyf_ab_o", 22.8, "cmath3d's qqmul(q, p) computes p (x) q: same work"),
+    FloatRow("rotate", "qsf_rotate", "emptyf_ab_o", 69.0, ""),
+    FloatRow("to_matrix", "qsf_to_matrix", "emptyf_a_o", 54.0, ""),
+    FloatRow("slerp_shortest", "qsf_slerp_shortest", "emptyf_abt_o", 204.9, "cmath3d's qslerp: nlerp above dot 0.99"),
+)
+
+
 def find_sophus(environ=os.environ) -> Path | None:
     """The include root holding sophus/so3.hpp: $SOPHUS_DIR (a checkout), else a system install."""
     candidates = [Path(environ["SOPHUS_DIR"])] if environ.get("SOPHUS_DIR") else []
@@ -63,11 +85,12 @@ def sophus_version(include: Path) -> str:
 def build(cc: str, cxx: str, sophus: Path | None) -> Path:
     out = BUILD / cc
     out.mkdir(parents=True, exist_ok=True)
-    inc = ["-I", str(ROOT / "generated" / "c")]
+    inc = ["-I", str(ROOT / "generated" / "c"), "-I", str(ROOT / "generated" / "c_float")]
     harness_defs = ["-DQS_BENCH_SOPHUS"] if sophus else []
-    objs = ["harness.o", "empty.o", "eigen_ops.o", "quatspec.o"] + (["sophus_ops.o"] if sophus else [])
+    objs = ["harness.o", "empty.o", "eigen_ops.o", "quatspec.o", "quatspecf.o"] + (["sophus_ops.o"] if sophus else [])
     steps = [
         [cc, *CSTD, *OPT, "-c", str(ROOT / "generated/c/quatspec.c"), "-o", str(out / "quatspec.o")],
+        [cc, *CSTD, *OPT, "-c", str(ROOT / "generated/c_float/quatspecf.c"), "-o", str(out / "quatspecf.o")],
         [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, "-c", str(SRC / "empty.c"), "-o", str(out / "empty.o")],
         [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", *OPT, *inc, *harness_defs, "-c", str(SRC / "harness.c")]
         + ["-o", str(out / "harness.o")],
@@ -163,13 +186,14 @@ def compiler_version(cc: str) -> str:
         return "not found"
 
 
+def net(table: dict[str, float], k: str, base: str) -> float | None:
+    """Kernel k minus the empty baseline of its signature; None where either was not measured."""
+    return table[k] - table[base] if k in table and base in table else None
+
+
 def rows_from(ns: dict[str, float], ir: dict[str, float]) -> list[dict]:
     """Per op: quatspec, its anchor and its _with_jacobians, each minus the empty baseline
     of its own signature; None where a kernel was not measured (no Sophus, no valgrind)."""
-
-    def net(table, k, base):
-        return table[k] - table[base] if k in table and base in table else None
-
     rows = []
     for r in ROWS:
         jk = r.kernel + "_with_jacobians"
@@ -184,6 +208,23 @@ def rows_from(ns: dict[str, float], ir: dict[str, float]) -> list[dict]:
                 "qs_ir": net(ir, r.kernel, r.base),
                 "anchor_ir": net(ir, r.anchor, r.base),
                 "jac_ir": net(ir, jk, r.jac_base),
+            }
+        )
+    return rows
+
+
+def float_rows_from(ns: dict[str, float], ir: dict[str, float]) -> list[dict]:
+    """Per op: qsf_* minus its float empty baseline (None where not measured) beside the
+    quoted cmath3d figure, which is carried as quoted so no reader mistakes it for this run's."""
+    rows = []
+    for r in FLOAT_ROWS:
+        rows.append(
+            {
+                "op": r.op,
+                "kernel": r.kernel,
+                "qsf_ns": net(ns, r.kernel, r.base),
+                "qsf_ir": net(ir, r.kernel, r.base),
+                "quoted": {"name": QUOTED_NAME, "ir": r.quoted_ir, "source": QUOTED_SOURCE, "note": r.note},
             }
         )
     return rows
@@ -207,6 +248,7 @@ def run_compiler(cc: str, cxx: str, sophus: Path | None, log=print) -> dict:
         "cc": f"{cc}: {compiler_version(cc)}",
         "cxx": f"{cxx}: {compiler_version(cxx)}",
         "rows": rows_from(ns, ir),
+        "float_rows": float_rows_from(ns, ir),
         "baselines": {k: (ns[k], ir.get(k)) for k in names if k.startswith("empty")},
         "breakdown": breakdown,
         "raw_ns": ns,

@@ -10,3 +10,6 @@ NOINLINE void empty_ab_ojj(const double *a, const double *b, double *o, double *
 NOINLINE void empty_a_oj(const double *a, double *o, double *j1) { (void)a; (void)o; (void)j1; }
 NOINLINE void empty_abt_ojjj(const double *a, const double *b, double t, double *o, double *j1, double *j2, double *j3)
 { (void)a; (void)b; (void)t; (void)o; (void)j1; (void)j2; (void)j3; }
+NOINLINE void emptyf_ab_o(const float *a, const float *b, float *o) { (void)a; (void)b; (void)o; }
+NOINLINE void emptyf_a_o(const float *a, float *o) { (void)a; (void)o; }
+NOINLINE void emptyf_abt_o(const float *a, const float *b, float t, float *o) { (void)a; (void)b; (void)t; (void)o; }

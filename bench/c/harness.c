@@ -1,5 +1,6 @@
 /* Per-op cost of the generated C (qs_*) against Eigen 3.4 (eigen_*) and, when built with
- * QS_BENCH_SOPHUS (a Sophus checkout was found), Sophus SO3 log/exp (sophus_*), in-cache loops.
+ * QS_BENCH_SOPHUS (a Sophus checkout was found), Sophus SO3 log/exp (sophus_*), in-cache loops;
+ * and of the generated float32 C (qsf_*) on the same inputs rounded to float.
  *
  *   harness list                 print the kernel names
  *   harness time  NAME...        best-of-7 ns per element of each kernel (one line each)
@@ -8,8 +9,9 @@
  *
  * Every kernel is one loop over N = 4096 elements calling the op through a function
  * pointer of its exact C signature; library functions live in other translation units,
- * so nothing is inlined into the loop.  The empty_* kernels call an empty function of the
- * same signature the same way: their cost is subtracted from every kernel that shares it.
+ * so nothing is inlined into the loop.  The empty_* (double) and emptyf_* (float) kernels
+ * call an empty function of the same signature the same way: their cost is subtracted from
+ * every kernel that shares it.
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -19,10 +21,11 @@
 #include <time.h>
 
 #include "quatspec.h"
+#include "quatspecf.h"
 
 #define N 4096
 
-enum sig { AB_O, A_O, ABT_O, AB_OJJ, A_OJ, ABT_OJJJ };
+enum sig { AB_O, A_O, ABT_O, AB_OJJ, A_OJ, ABT_OJJJ, F_AB_O, F_A_O, F_ABT_O };  /* F_: float arguments */
 enum in { IN_QQ, IN_QV, IN_Q, IN_PURE, IN_ROTVEC };
 
 void eigen_multiply(const double *, const double *, double *);
@@ -39,6 +42,9 @@ void empty_abt_o(const double *, const double *, double, double *);
 void empty_ab_ojj(const double *, const double *, double *, double *, double *);
 void empty_a_oj(const double *, double *, double *);
 void empty_abt_ojjj(const double *, const double *, double, double *, double *, double *, double *);
+void emptyf_ab_o(const float *, const float *, float *);
+void emptyf_a_o(const float *, float *);
+void emptyf_abt_o(const float *, const float *, float, float *);
 
 typedef void (*fn_ab_o)(const double *, const double *, double *);
 typedef void (*fn_a_o)(const double *, double *);
@@ -46,6 +52,9 @@ typedef void (*fn_abt_o)(const double *, const double *, double, double *);
 typedef void (*fn_ab_ojj)(const double *, const double *, double *, double *, double *);
 typedef void (*fn_a_oj)(const double *, double *, double *);
 typedef void (*fn_abt_ojjj)(const double *, const double *, double, double *, double *, double *, double *);
+typedef void (*fnf_ab_o)(const float *, const float *, float *);
+typedef void (*fnf_a_o)(const float *, float *);
+typedef void (*fnf_abt_o)(const float *, const float *, float, float *);
 
 struct kernel {
     const char *name;
@@ -53,7 +62,7 @@ struct kernel {
     enum in in;
     int xyzw;             /* Eigen storage order */
     void (*fn)(void);
-    int sa, sb, so, sj1, sj2, sj3;  /* strides in doubles */
+    int sa, sb, so, sj1, sj2, sj3;  /* strides in elements (doubles, or floats for F_ kernels) */
 };
 
 #define K(name, sig, in, xyzw, fn, sa, sb, so, j1, j2, j3) \
@@ -82,6 +91,13 @@ static struct kernel kernels[] = {
     K("qs_exp_with_jacobians", A_OJ, IN_PURE, 0, qs_exp_with_jacobians, 4, 0, 4, 16, 0, 0),
     K("qs_to_rotvec_with_jacobians", A_OJ, IN_Q, 0, qs_to_rotvec_with_jacobians, 4, 0, 3, 12, 0, 0),
     K("qs_from_rotvec_with_jacobians", A_OJ, IN_ROTVEC, 0, qs_from_rotvec_with_jacobians, 3, 0, 4, 12, 0, 0),
+    K("emptyf_ab_o", F_AB_O, IN_QQ, 0, emptyf_ab_o, 4, 4, 4, 0, 0, 0),
+    K("emptyf_a_o", F_A_O, IN_Q, 0, emptyf_a_o, 4, 0, 9, 0, 0, 0),
+    K("emptyf_abt_o", F_ABT_O, IN_QQ, 0, emptyf_abt_o, 4, 4, 4, 0, 0, 0),
+    K("qsf_multiply", F_AB_O, IN_QQ, 0, qsf_multiply, 4, 4, 4, 0, 0, 0),
+    K("qsf_rotate", F_AB_O, IN_QV, 0, qsf_rotate, 4, 3, 3, 0, 0, 0),
+    K("qsf_to_matrix", F_A_O, IN_Q, 0, qsf_to_matrix, 4, 0, 9, 0, 0, 0),
+    K("qsf_slerp_shortest", F_ABT_O, IN_QQ, 0, qsf_slerp_shortest, 4, 4, 4, 0, 0, 0),
     K("eigen_multiply", AB_O, IN_QQ, 1, eigen_multiply, 4, 4, 4, 0, 0, 0),
     K("eigen_rotate", AB_O, IN_QV, 1, eigen_rotate, 4, 3, 3, 0, 0, 0),
     K("eigen_to_matrix", A_O, IN_Q, 1, eigen_to_matrix, 4, 0, 9, 0, 0, 0),
@@ -94,6 +110,7 @@ static struct kernel kernels[] = {
 
 static double QA[N * 4], QB[N * 4], XA[N * 4], XB[N * 4], V[N * 3], PW[N * 4], RV[N * 3], T[N];
 static double O[N * 9], J1[N * 36], J2[N * 16], J3[N * 4];
+static float QAF[N * 4], QBF[N * 4], VF[N * 3], TF[N], OF[N * 9];  /* the same inputs rounded to float */
 
 static unsigned long long rng = 0x9E3779B97F4A7C15ull;
 static double uniform(void)
@@ -124,6 +141,9 @@ static void init(void)
         PW[4 * i] = 0.0;
         for (int k = 0; k < 3; ++k) { PW[4 * i + 1 + k] = s * r[k]; RV[3 * i + k] = 2.0 * s * r[k]; }
         T[i] = uniform();
+        for (int k = 0; k < 4; ++k) { QAF[4 * i + k] = (float)a[k]; QBF[4 * i + k] = (float)b[k]; }
+        for (int k = 0; k < 3; ++k) VF[3 * i + k] = (float)V[3 * i + k];
+        TF[i] = (float)T[i];
     }
 }
 
@@ -145,6 +165,7 @@ __attribute__((noinline)) void bench_run(const struct kernel *k)
     case IN_ROTVEC: a = RV; break;
     default: a = PW; break;
     }
+    const float *af = QAF, *bf = k->in == IN_QV ? VF : QBF;  /* float kernels: IN_QQ, IN_QV or IN_Q only */
     const int sa = k->sa, sb = k->sb, so = k->so, s1 = k->sj1, s2 = k->sj2, s3 = k->sj3;
     switch (k->sig) {
     case AB_O: { fn_ab_o f = (fn_ab_o)k->fn;
@@ -164,6 +185,15 @@ __attribute__((noinline)) void bench_run(const struct kernel *k)
         break; }
     case ABT_OJJJ: { fn_abt_ojjj f = (fn_abt_ojjj)k->fn;
         for (int i = 0; i < N; ++i) f(a + i * sa, b + i * sb, T[i], O + i * so, J1 + i * s1, J2 + i * s2, J3 + i * s3);
+        break; }
+    case F_AB_O: { fnf_ab_o f = (fnf_ab_o)k->fn;
+        for (int i = 0; i < N; ++i) f(af + i * sa, bf + i * sb, OF + i * so);
+        break; }
+    case F_A_O: { fnf_a_o f = (fnf_a_o)k->fn;
+        for (int i = 0; i < N; ++i) f(af + i * sa, OF + i * so);
+        break; }
+    case F_ABT_O: { fnf_abt_o f = (fnf_abt_o)k->fn;
+        for (int i = 0; i < N; ++i) f(af + i * sa, bf + i * sb, TF[i], OF + i * so);
         break; }
     }
 }
