@@ -75,7 +75,7 @@ def c_section(c) -> str:
     if "error" in c:
         return f"## C\n\nskipped: {c['error']}\n"
     parts = [
-        "## C: generated qs_* against Eigen 3.4 and Sophus SO3 (-O2, in-cache arrays of 4096)",
+        "## C: generated qs_* against Eigen 3.4 and Sophus SO3, float32 qsf_* (-O2, in-cache arrays of 4096)",
         "",
         "Per call: callgrind instructions (Ir, libm included) and best-of time, the empty-call baseline of the "
         "same signature subtracted from both sides. The C++ anchors are compiled with the C compiler's C++ "
@@ -146,7 +146,59 @@ def c_section(c) -> str:
             _table(["op", "qs", "qs _with_jacobians", "anchor"], where),
             "",
         ]
+        if comp.get("float_rows"):
+            parts.append(float_subsection(cc, comp))
     return "\n".join(parts)
+
+
+def float_subsection(cc: str, comp: dict) -> str:
+    """qsf_* as measured in this run beside the quoted cmath3d figure (labelled as quoted in the
+    column head, never entered as a goal) and this run's double qs_* and anchor."""
+    double = {r["op"]: r for r in comp["rows"]}
+    quoted = comp["float_rows"][0]["quoted"]
+    rows = []
+    for r in comp["float_rows"]:
+        q, d = r["quoted"], double.get(r["op"], {})
+        rows.append(
+            [
+                r["op"],
+                _f(r["qsf_ir"]),
+                _f(r["qsf_ns"], 2),
+                _f(q["ir"]),
+                _ratio(r["qsf_ir"], q["ir"]),
+                _f(d.get("qs_ir")),
+                f"{_f(d.get('anchor_ir'))} ({d.get('anchor', 'n/a')})",
+                _ratio(r["qsf_ir"], d.get("qs_ir")),
+                q["note"],
+            ]
+        )
+    name = quoted["name"]
+    across = "" if cc == "gcc" else f" Under {cc} the qsf/{name} ratio compares across compilers."
+    return "\n".join(
+        [
+            f"#### {cc}: float32 (qsf_*, generated/c_float) against {name}",
+            "",
+            f"qsf_* measured in this run as above (float inputs: the same quaternions rounded to float; float "
+            f"empty-call baselines). **{name} is not measured here**: its column is quoted ({quoted['source']})."
+            f"{across} Issue 11 sets no limit against it, so the goals table has no row for it.",
+            "",
+            _table(
+                [
+                    "op",
+                    "qsf Ir (measured)",
+                    "qsf ns (measured)",
+                    f"{name} Ir (FIELD-NOTES figure, not measured here)",
+                    f"qsf/{name} Ir (quoted anchor)",
+                    "qs double Ir (this run)",
+                    "anchor double Ir (this run)",
+                    "qsf/qs double Ir",
+                    "note",
+                ],
+                rows,
+            ),
+            "",
+        ]
+    )
 
 
 def ocp_section(o) -> str:

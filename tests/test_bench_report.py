@@ -54,6 +54,18 @@ def test_times_and_baseline_subtraction():
     assert rows["log"]["anchor"].startswith("Sophus") and rows["log"]["anchor_ir"] is None
 
 
+def test_float_rows_subtract_float_baselines_and_carry_the_quote():
+    ns = {"emptyf_ab_o": 1.0, "qsf_multiply": 2.5, "empty_ab_o": 0.5, "qsf_to_matrix": 2.0}
+    ir = {"emptyf_ab_o": 12.0, "qsf_multiply": 40.0, "emptyf_abt_o": 14.0, "qsf_slerp_shortest": 214.0}
+    rows = {r["op"]: r for r in cbench.float_rows_from(ns, ir)}
+    assert (rows["multiply"]["qsf_ir"], rows["multiply"]["qsf_ns"]) == (28.0, 1.5)
+    assert rows["slerp_shortest"]["qsf_ir"] == 200.0 and rows["slerp_shortest"]["qsf_ns"] is None
+    assert rows["to_matrix"]["qsf_ns"] is None  # no float baseline: the double one is never used instead
+    for r in rows.values():
+        assert r["quoted"]["name"] == "cmath3d" and "not measured here" in r["quoted"]["source"]
+        assert r["quoted"]["ir"] > 0
+
+
 def test_find_sophus(tmp_path):
     (tmp_path / "sophus").mkdir()
     assert cbench.find_sophus({"SOPHUS_DIR": str(tmp_path)}) != tmp_path  # no so3.hpp yet
@@ -169,6 +181,30 @@ def test_goals_are_computed_from_the_figures():
     assert gs[("CasADi SX", "rotate: SX instructions <= liecasadi")].met is None
     assert gs[("NumPy 10^6", "log: compiled path within 1.2x numpy-quaternion")].met is True  # 36/31 = 1.16
     assert gs[("NumPy 10^6", "exp: compiled path within 1.2x numpy-quaternion")].met is False  # 40/26 = 1.54
+
+
+def _with_float_rows(res):
+    ns = {"emptyf_ab_o": 1.0, "qsf_multiply": 2.0, "emptyf_a_o": 1.0, "qsf_to_matrix": 3.0}
+    ir = {"emptyf_ab_o": 10.0, "qsf_multiply": 45.6, "emptyf_a_o": 10.0}  # multiply: 35.6 Ir
+    res["c"]["compilers"]["gcc"]["float_rows"] = cbench.float_rows_from(ns, ir)
+    return res
+
+
+def test_float_section_quotes_cmath3d_as_quoted_and_adds_no_goal():
+    plain, res = _synthetic(), _with_float_rows(_synthetic())
+    assert [g.goal for g in goals.all_goals(res)] == [g.goal for g in goals.all_goals(plain)]
+    assert not any("cmath3d" in g.anchor_name or "cmath3d" in g.goal for g in goals.all_goals(res))
+    md = report.markdown(res)
+    assert "cmath3d is not measured here" in md and "(FIELD-NOTES figure, not measured here)" in md
+    quoted = {r["op"]: r["quoted"]["ir"] for r in res["c"]["compilers"]["gcc"]["float_rows"]}
+    line = next(x for x in md.splitlines() if x.startswith("| multiply | 35.6 |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[3] == f"{quoted['multiply']:.1f}" and cells[4] == f"{35.6 / quoted['multiply']:.2f}"
+    assert cells[5] == "30.0" and cells[6] == "37.0 (Eigen 3.4)"  # this run's double qs and its anchor
+    assert cells[7] == f"{35.6 / 30.0:.2f}"
+    rot = next(x for x in md.splitlines() if x.startswith("| rotate | n/a |"))
+    assert "| n/a |" in rot  # qsf_rotate not measured: no ratio against the quote either
+    assert "#### gcc: float32" not in report.markdown(plain)  # results without float rows render as before
 
 
 def test_strict_goal_is_not_met_on_a_tie():
