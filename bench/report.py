@@ -169,6 +169,7 @@ def float_subsection(cc: str, comp: dict) -> str:
                 _f(d.get("qs_ir")),
                 f"{_f(d.get('anchor_ir'))} ({d.get('anchor', 'n/a')})",
                 _ratio(r["qsf_ir"], d.get("qs_ir")),
+                _breakdown(comp.get("breakdown", {}).get(r["kernel"], {})),
                 q["note"],
             ]
         )
@@ -192,6 +193,7 @@ def float_subsection(cc: str, comp: dict) -> str:
                     "qs double Ir (this run)",
                     "anchor double Ir (this run)",
                     "qsf/qs double Ir",
+                    "where qsf's instructions go",
                     "note",
                 ],
                 rows,

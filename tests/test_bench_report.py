@@ -186,7 +186,9 @@ def test_goals_are_computed_from_the_figures():
 def _with_float_rows(res):
     ns = {"emptyf_ab_o": 1.0, "qsf_multiply": 2.0, "emptyf_a_o": 1.0, "qsf_to_matrix": 3.0}
     ir = {"emptyf_ab_o": 10.0, "qsf_multiply": 45.6, "emptyf_a_o": 10.0}  # multiply: 35.6 Ir
-    res["c"]["compilers"]["gcc"]["float_rows"] = cbench.float_rows_from(ns, ir)
+    gcc = res["c"]["compilers"]["gcc"]
+    gcc["float_rows"] = cbench.float_rows_from(ns, ir)
+    gcc["breakdown"] = {"qsf_multiply": {"qsf_multiply": 33.0, "sqrtf": 2.6}}
     return res
 
 
@@ -201,7 +203,7 @@ def test_float_section_quotes_cmath3d_as_quoted_and_adds_no_goal():
     cells = [c.strip() for c in line.strip("|").split("|")]
     assert cells[3] == f"{quoted['multiply']:.1f}" and cells[4] == f"{35.6 / quoted['multiply']:.2f}"
     assert cells[5] == "30.0" and cells[6] == "37.0 (Eigen 3.4)"  # this run's double qs and its anchor
-    assert cells[7] == f"{35.6 / 30.0:.2f}"
+    assert cells[7] == f"{35.6 / 30.0:.2f}" and cells[8] == "qsf_multiply 33, sqrtf 3"
     rot = next(x for x in md.splitlines() if x.startswith("| rotate | n/a |"))
     assert "| n/a |" in rot  # qsf_rotate not measured: no ratio against the quote either
     assert "#### gcc: float32" not in report.markdown(plain)  # results without float rows render as before
