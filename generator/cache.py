@@ -351,7 +351,10 @@ class Cache:
         stem = f"{op.group}.{op.name}.{fmt.name}"
         path = self.directory / "lowered" / f"{stem}-{self.key(op, fmt)}.pickle"
         try:
-            functions = pickle.loads(path.read_bytes())
+            # the stored expressions are canonical already: rebuilding them without SymPy's
+            # evaluation gives the same trees at a fraction of the cost
+            with sp.evaluate(False):
+                functions = pickle.loads(path.read_bytes())
         except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
             functions = None
         digest = printers_digest()
