@@ -1,0 +1,234 @@
+"""Euler angles: from_euler_<frame>_<seq> and to_euler_<frame>_<seq> for the 12 sequences,
+intrinsic and extrinsic, radians, registered in one loop (``_register``).
+
+Names: the frame is a word, ``intrinsic`` (rotations about the moving, body axes) or
+``extrinsic`` (about the fixed, world axes), because scipy's upper/lower-case convention
+("ZYX" vs "zyx") is easy to misread and is lost in case-insensitive contexts; the sequence
+lists the axes in the order their angles appear in ``angles``: angles[i] is the rotation
+about axis seq[i].  So intrinsic zyx is q_z(a0) (x) q_y(a1) (x) q_x(a2) (yaw, pitch, roll),
+and extrinsic xyz, q_z(a2) (x) q_y(a1) (x) q_x(a0), is the same rotation with the angles
+reversed; q_i(t) = (cos(t/2), sin(t/2) e_i) (seed eq. 20), products by seed eq. 14.
+
+to_euler works on the quaternion, never on the matrix, and uses no asin.  Every sequence
+is the product form q = q_A(b1) (x) q_B(b2) (x) q_C(b3) (intrinsic: (A, B, C) = seq, the
+angles as given; extrinsic: the reversed sequence, the angles reversed).  With
+e_A e_B = eps e_k (k the third axis, eps = +-1), P = w + i x_A and Q = x_B + i eps x_k are
+complex numbers, and multiplying out the product form gives
+
+  proper (A = C):    P = cos(b2/2) e^{i(b1+b3)/2},  Q = sin(b2/2) e^{i(b1-b3)/2};
+  Tait-Bryan (C = k): P + Q = (c + s) e^{i(b1+eps b3)/2},  P - Q = (c - s) e^{i(b1-eps b3)/2}
+                      with c, s = cos(b2/2), sin(b2/2).
+
+So with (U, V) = (P, Q) resp. (P + Q, P - Q): b1 = arg(U V) and b3 = arg(U conj(V)) (times
+eps for Tait-Bryan), each one atan2 of a complex product, in (-pi, pi] without wrapping and
+unchanged by q -> -q (U, V -> -U, -V), with the negative real axis mapped to +pi.  U and V
+are the input components themselves or a single rounded sum of two of them, so they carry
+full relative precision even when tiny: near gimbal lock (V or U -> 0) b1 and b3 stay
+exact.  Away from the lock (cos b2 >= 1/2) the Tait-Bryan products are expanded in the
+components instead (U V = P^2 - Q^2, U conj V = |P|^2 - |Q|^2 + 2i Im(Q conj P)), which
+keeps the tiny components that decide the side of the cut at +-pi.  The middle angle is
+2 atan2(|Q|, |P|) in [0, pi] (proper) or atan2(2 Re(P conj Q), |P + Q| |P - Q|) in
+[-pi/2, pi/2] (Tait-Bryan: sin b2 and cos b2, the latter a product of two accurate norms).
+
+Gimbal lock is U = 0 or V = 0 exactly (the middle angle at 0 or pi, resp. -+pi/2): only
+b1 + b3 or b1 - b3 (with eps) is defined; as scipy, the third angle of ``angles`` is set to
+0 (b3 intrinsic, b1 extrinsic) and the other one carries the sum, arg(W^2) for the nonzero
+W of U, V.
+"""
+
+import sympy as sp
+
+from .core import Norm, Q, V, all_zero, guard, let, op, pow2_rescale, quat, where
+
+SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
+FRAMES = ("intrinsic", "extrinsic")
+_INDEX = {"x": 1, "y": 2, "z": 3}
+
+
+def _axis_quat(axis, angle):
+    e = [0, 0, 0]
+    e[_INDEX[axis] - 1] = 1
+    return quat(sp.cos(angle / 2), [sp.sin(angle / 2) * c for c in e])
+
+
+def _hamilton_sparse(q, p):
+    # the Hamilton product (seed eq. 14) expanded, so that the zero components of axis
+    # quaternions drop out symbolically
+    qw, qx, qy, qz = q
+    pw, px, py, pz = p
+    return sp.Matrix(
+        [
+            qw * pw - qx * px - qy * py - qz * pz,
+            qw * px + qx * pw + qy * pz - qz * py,
+            qw * py - qx * pz + qy * pw + qz * px,
+            qw * pz + qx * py - qy * px + qz * pw,
+        ]
+    )
+
+
+def _product_form(frame, seq, angles):
+    """(axes A, B, C; angles b1, b2, b3) with q = q_A(b1) (x) q_B(b2) (x) q_C(b3)."""
+    if frame == "intrinsic":
+        return tuple(seq), tuple(angles)
+    return tuple(reversed(seq)), tuple(reversed(angles))
+
+
+def _parity(a, b):
+    """(k, eps) with e_a e_b = eps e_k for distinct axes a, b."""
+    k = ({"x", "y", "z"} - {a, b}).pop()
+    return k, (1 if (a + b + k) in ("xyz", "yzx", "zxy") else -1)
+
+
+def from_euler(frame, seq, angles):
+    axes, b = _product_form(frame, seq, list(angles))
+    q = _axis_quat(axes[0], b[0])
+    for axis, angle in zip(axes[1:], b[1:]):
+        q = let(_hamilton_sparse(q, _axis_quat(axis, angle)))
+    return q
+
+
+# ------------------------------------------------------------------- complex helpers
+def _cmul(a, b):
+    return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+
+def _cconj(a):
+    return (a[0], -a[1])
+
+
+def _direction(z):
+    """z/|z| for z != 0, formed from 2^k z (an exact power of two bringing a tiny or huge z
+    near 1): its argument, with full relative precision, at unit size, so that products of
+    directions and the derivative of atan2 (1/|z|^2) neither under- nor overflow, and each
+    derivative path carries one scale factor (2^k/|2^k z| = 1/|z|) only."""
+    c = pow2_rescale(list(z))
+    zs = (let(c * z[0]), let(c * z[1]))
+    n = let(Norm(*zs))
+    return (let(zs[0] / n), let(zs[1] / n))
+
+
+def _arg(z, sign=1):
+    """sign * arg(z) in (-pi, pi] (for sign = -1 as arg(conj z)).
+
+    On the negative real axis atan2 gives +-pi by the sign of a zero imaginary part, which
+    the order of operations decides (CSE, FMA, a target's own simplification), so there
+    the angle is pi - atan2(y, -x) = pi: the same value everywhere, and the same
+    derivatives as atan2(y, x)."""
+    y, x = let(sign * z[1]), z[0]
+    return where(sp.And(sp.Eq(y, 0), x < 0), sp.pi - sp.atan2(y, -x), sp.atan2(y, x))
+
+
+def _safe(z, usable):
+    """z where usable, else the harmless 1 (as the guard of spec.core, on a complex pair)."""
+    return tuple(let(where(sp.Not(usable), s, x)) for x, s in zip(z, (1, 0)))
+
+
+def _pairs(q, a_, b_, k, eps, proper):
+    """(P, Q, U, V) of the module docstring from the components of q."""
+    w, comp = q[0], {ax: q[i] for ax, i in _INDEX.items()}
+    p = (w, comp[a_])
+    r = (comp[b_], eps * comp[k])
+    if proper:
+        return p, r, p, r
+    return p, r, (let(p[0] + r[0]), let(p[1] + r[1])), (let(p[0] - r[0]), let(p[1] - r[1]))
+
+
+def to_euler(frame, seq, q):
+    axes, _ = _product_form(frame, seq, [0, 0, 0])
+    a_, b_, c_ = axes
+    proper = a_ == c_
+    k, eps = _parity(a_, b_)
+    sign3 = 1 if proper else eps
+    # the angles are invariant under scaling q: exactly (2^k q), so that U and V keep their
+    # exact zeros and full relative precision near the lock
+    qs = let(pow2_rescale(list(q)) * q)
+    _, _, u, v = _pairs(qs, a_, b_, k, eps, proper)
+    u_zero, v_zero = all_zero(*u), all_zero(*v)
+    lock = sp.Or(u_zero, v_zero)
+    # away from the lock: b1 = arg(U V), b3 = sign3 arg(U conj V)
+    us, vs = _direction(_safe(u, sp.Not(lock))), _direction(_safe(v, sp.Not(lock)))
+    b1 = _arg(_cmul(us, vs))
+    b3 = _arg(_cmul(us, _cconj(vs)), sign3)
+    # the middle angle from the unit quaternion (a rounding of eps changes it by eps only)
+    both = sp.And(u_zero, v_zero)  # q = 0
+    qn = let(guard(qs, sp.Not(both), sp.Matrix([1, 0, 0, 0])))
+    qn = let(qn / let(Norm(*qn)))
+    p, r, un, vn = _pairs(qn, a_, b_, k, eps, proper)
+    nu = let(where(u_zero, 0, Norm(*_safe(un, sp.Not(u_zero)))))
+    nv = let(where(v_zero, 0, Norm(*_safe(vn, sp.Not(v_zero)))))
+    if proper:
+        y, x = nv, nu  # 2 atan2(|Q|, |P|) in [0, pi]
+    else:
+        # atan2(sin b2, cos b2) = atan2(2 Re(P conj Q), |P + Q| |P - Q|) in [-pi/2, pi/2]; at
+        # the lock cos b2 = 0 exactly
+        y, x = let(2 * (p[0] * r[0] + p[1] * r[1])), let(nu * nv)
+        # Away from the lock (cos b2 >= 1/2) the Tait-Bryan products are formed from the
+        # components directly, U V = P^2 - Q^2 and U conj V = |P|^2 - |Q|^2 + 2i Im(Q conj P):
+        # P + Q rounds away the tiny components that decide on which side of the cut at
+        # +-pi b1 and b3 lie (e.g. w = 6e-62 of a rounded 180 deg rotation).
+        direct = x >= sp.Rational(1, 2)
+        z1 = (p[0] ** 2 - p[1] ** 2 - r[0] ** 2 + r[1] ** 2, 2 * (p[0] * p[1] - r[0] * r[1]))
+        z3 = (p[0] ** 2 + p[1] ** 2 - r[0] ** 2 - r[1] ** 2, 2 * (r[1] * p[0] - r[0] * p[1]))
+        b1 = where(direct, _arg(_safe(z1, direct)), b1)
+        b3 = where(direct, _arg(_safe(z3, direct), sign3), b3)
+    b2 = (2 if proper else 1) * sp.atan2(guard(y, sp.Not(both), 0), guard(x, sp.Not(both), 1))
+    b2 = where(both, 0, b2)
+    # at the lock the angle that is not set to 0 is arg(W^2), W the nonzero one of U, V
+    # (conj V when it is b3 that carries b1 - b3); q = 0 gives 0
+    zero_last = frame == "intrinsic"
+    wv = v if zero_last else _cconj(v)
+    wz = tuple(let(where(v_zero, x, y)) for x, y in zip(u, wv))
+    ws = _direction(_safe(wz, sp.Not(all_zero(*wz))))
+    locked = _arg(_cmul(ws, ws), 1 if zero_last else sign3)
+    b1 = where(lock, locked if zero_last else 0, b1)
+    b3 = where(lock, 0 if zero_last else locked, b3)
+    b = [b1, b2, b3]
+    return sp.Matrix(b if frame == "intrinsic" else b[::-1])
+
+
+def _names(frame, seq):
+    angles = ", ".join(f"a{i} about {axis}" for i, axis in enumerate(seq))
+    form = (
+        " (x) ".join(f"q_{axis}(a{i})" for i, axis in enumerate(seq))
+        if frame == "intrinsic"
+        else " (x) ".join(f"q_{axis}(a{i})" for i, axis in reversed(list(enumerate(seq))))
+    )
+    return angles, form
+
+
+def _register(frame, seq):
+    angles_txt, form = _names(frame, seq)
+    axes_txt = "moving (body) axes" if frame == "intrinsic" else "fixed (world) axes"
+    proper = seq[0] == seq[2]
+    mid = "[0, pi]" if proper else "[-pi/2, pi/2]"
+    lock_mid = "0 or pi" if proper else "+-pi/2"
+
+    def build_from(angles):
+        return from_euler(frame, seq, angles)
+
+    def build_to(q):
+        return to_euler(frame, seq, q)
+
+    op(
+        doc=f"Unit quaternion {form} of the {frame} {'-'.join(seq)} sequence about {axes_txt}: angles = ({angles_txt}), radians, any values.",
+        eq="20",
+        inputs={"angles": V},
+        outputs={"out": Q},
+        tol=4,
+        singular="none: smooth everywhere",
+        name=f"from_euler_{frame}_{seq}",
+    )(build_from)
+    op(
+        doc=f"{frame.capitalize()} {'-'.join(seq)} angles (a0, a1, a2) with q/|q| = +-{form}: a0, a2 in (-pi, pi], a1 in {mid}; q and -q alike, exact near gimbal lock.",
+        eq=None,
+        inputs={"q": Q},
+        outputs={"angles": V},
+        tol=4,
+        singular=f"gimbal lock (a1 = {lock_mid}, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0)",
+        name=f"to_euler_{frame}_{seq}",
+    )(build_to)
+
+
+for _frame in FRAMES:
+    for _seq in SEQUENCES:
+        _register(_frame, _seq)
