@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, where
+from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, vec3, where
 from .functions import exp_pure, log_vector
 
 
@@ -135,3 +135,54 @@ def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1))
     u = let(sign * im(q))
     return 2 * log_vector(u, sign * q[0])
+
+
+def _unit(x):
+    """x/|x| for nonzero x of any magnitude (formed from 2^k x, exact power of two), or the
+    harmless E1 where x = 0 (callers take another branch there)."""
+    c = pow2_rescale(x)
+    xs = let(guard(c * x, sp.Not(all_zero(*x)), E1))
+    return let(xs / let(Norm(*xs))), xs
+
+
+def _perpendicular(a):
+    """A unit vector perpendicular to the unit vector a: a x e_m for the coordinate axis e_m
+    of the smallest |a_m| (first of x, y, z on ties), normalized; the two components it is
+    made of hold at least 2/3 of |a|^2, so it never cancels."""
+    ax, ay, az = [sp.Abs(c) for c in a]
+    pick_x = sp.And(ax <= ay, ax <= az)
+    pick_y = sp.And(sp.Not(pick_x), ay <= az)
+    crosses = [vec3(0, a[2], -a[1]), vec3(-a[2], 0, a[0]), vec3(a[1], -a[0], 0)]
+    p = let(where(pick_x, crosses[0], where(pick_y, crosses[1], crosses[2])))
+    return p / let(Norm(*p))
+
+
+# Errors are measured against 1/cos(angle/2) = 2|a||b| / ||b| a + |a| b| (error_scale): the
+# axis of nearly antiparallel vectors is ill-conditioned, a relative change eps of an input
+# turns it by eps/cos(angle/2), and the rounding of a^ and b^ (or of a x b formed from the
+# inputs) is such a change in any double implementation without extra precision.  At
+# exact antiparallel the scale is infinite and the default (largest output) applies.
+@op(
+    doc="Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.",
+    eq=None,
+    inputs={"a": V, "b": V},
+    outputs={"out": Q},
+    tol=4,
+    singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
+    error_scale=lambda a, b: 2 * Norm(*a) * Norm(*b) / Norm(*(Norm(*b) * a + Norm(*a) * b)),
+)
+def from_two_vectors(a, b):
+    au, a_scaled = _unit(a)
+    bu, _ = _unit(b)
+    h = let(au + bu)
+    # exactly antiparallel: the cross product of the (exactly scaled) inputs is exactly 0 in
+    # any arithmetic (a_i b_j and a_j b_i are the same real number); h = 0 also catches the
+    # inputs that are nearly antiparallel and normalize to exact negatives
+    bs = pow2_rescale(b) * b
+    antiparallel = sp.Or(sp.And(all_zero(*cross(a_scaled, bs)), dot(a_scaled, bs) < 0), all_zero(*h))
+    hs = let(guard(h, sp.Not(antiparallel), E1))
+    nh = let(Norm(*hs))
+    general = quat(nh / 2, cross(au, bu) / nh)
+    half_turn = quat(0, _perpendicular(au))
+    zero = sp.Or(all_zero(*a), all_zero(*b))
+    return where(zero, sp.Matrix([1, 0, 0, 0]), where(antiparallel, half_turn, general))
