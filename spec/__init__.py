@@ -7,7 +7,9 @@ knows about any target language; ``generator/`` reads it, never the other way ro
 
 # registration order is the catalog order: the import order below is deliberate
 from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sampling  # noqa: F401  (registers)
-from . import attitude_error  # noqa: F401  (registers; last, so the catalog order of earlier groups stays)
+from . import attitude_error  # noqa: F401  (registers; after the seed groups, so their catalog order stays)
+from . import tangent  # noqa: F401  (registers; issue 14, after the groups that existed before)
+from . import euler  # noqa: F401  (registers; issue 14, after tangent, as in GROUPS)
 from .core import REGISTRY, Arg, Op, SpecError
 
 OPS = REGISTRY
@@ -21,6 +23,8 @@ GROUPS = {
     "metrics": "Distances between rotations (seed section 8)",
     "sampling": "Uniform random rotations (seed section 9)",
     "attitude_error": "Attitude-error residuals for optimal control (seed eqs. 8, 14, 11, 24)",
+    "tangent": "Tangent space: Lie Jacobians, retract and local (right perturbations)",
+    "euler": "Euler angles: 12 sequences, intrinsic and extrinsic",
 }
 
 CONVENTIONS = {
@@ -35,6 +39,19 @@ CONVENTIONS = {
     "jacobian_layout": "d_<arg>[i][j] = d out_flat[i] / d arg_flat[j]; outputs concatenated in order, row-major",
     "log_angle_range": "[0, pi] (atan2(|v|, w))",
     "slerp": "literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0",
+    "tangent": (
+        "right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), "
+        "retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| <= pi; "
+        "Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants "
+        "perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), "
+        "J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l"
+    ),
+    "euler_angles": (
+        "from_euler_<frame>_<seq>(angles): angles[i] (radians) about axis seq[i]; intrinsic (moving axes): "
+        "q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) "
+        "(x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); "
+        "at exact gimbal lock a2 = 0 (as scipy)"
+    ),
 }
 
 __all__ = ["OPS", "GROUPS", "CONVENTIONS", "Arg", "Op", "SpecError"]
