@@ -166,6 +166,12 @@ ILL_CONDITIONED_HUGE = {
     "integrate_world": ("omega", "dt"),
     "from_rotvec": ("r",),
     "from_axis_angle": ("angle",),
+    # issue 14: the tangent-space Jacobians and retract take sin/cos of |r| (|d|) as well
+    "right_jacobian": ("r",),
+    "right_jacobian_inverse": ("r",),
+    "left_jacobian": ("r",),
+    "left_jacobian_inverse": ("r",),
+    "retract": ("d",),
 }
 
 

@@ -7,6 +7,7 @@ carries tags saying why it is there.
 
 from __future__ import annotations
 
+import math
 import random
 import zlib
 from dataclasses import dataclass
@@ -43,11 +44,27 @@ def _near_negative_real_axis(q):
     return q[0] < 0 and max(abs(c) for c in q[1:]) < 1e-6 * abs(q[0])
 
 
+def _near_antiparallel(a, b):
+    """Within 1e-2 of antiparallel but not exactly (issue 14): there the rotation axis of
+    from_two_vectors, and so its Jacobian ~ 1/|a^ + b^|, is known to eps/|a^ + b^| only."""
+    if not all(math.isfinite(c) for c in a + b):
+        return False
+    with mpmath.workdps(60):
+        ma, mb = [mpmath.mpf(c) for c in a], [mpmath.mpf(c) for c in b]
+        na, nb = mpmath.sqrt(sum(c * c for c in ma)), mpmath.sqrt(sum(c * c for c in mb))
+        if na == 0 or nb == 0:
+            return False
+        h = mpmath.sqrt(sum((x / na + y / nb) ** 2 for x, y in zip(ma, mb)))
+        cross = [ma[1] * mb[2] - ma[2] * mb[1], ma[2] * mb[0] - ma[0] * mb[2], ma[0] * mb[1] - ma[1] * mb[0]]
+        return h < mpmath.mpf("1e-2") and any(c != 0 for c in cross)
+
+
 # Inputs within 1e-6 (relative) of an entry's singular set, where its Jacobian grows like 1/|v| and is
 # only known to about eps / |sin(t theta)| relative: values are checked there, Jacobians
 # are reported as "near-singular, not checked" (never counted as passed).
 NEAR_SINGULAR = {
     "power": lambda x: _near_negative_real_axis(x["q"]) and x["q"][1:] != [0.0, 0.0, 0.0],
+    "from_two_vectors": lambda x: _near_antiparallel(x["a"], x["b"]),
 }
 
 
@@ -170,6 +187,10 @@ def _pool(arg, rng):
             (["unit"], "x", [1.0, 0.0, 0.0]),
             (["generic"], "generic", [0.3, -0.5, 0.8]),
         ]
+        if name in ROTATION_VECTOR_ROLES:  # issue 14: tangent-series threshold, |r| near 2 pi
+            vs += rotation_vector_cases()
+        if name == "angles":  # issue 14: Euler angle triples, gimbal lock +- tiny
+            vs += euler_angle_cases()
         if name in ("r",):  # rotation vectors: |r| near pi and 2 pi
             vs += [
                 (["near-pi"], "|r|=pi-1e-9@generic", _scaled_axis(AXES["generic"], "pi-1e-9")),
@@ -373,9 +394,133 @@ def cases_for(op) -> list[Case]:
             inputs = {b.name: _random_value(b, rng) for b in op.inputs}
             inputs[a.name] = v
             add(tags, f"{a.name}={cid}", inputs)
+    # cases for argument roles that need values chosen jointly (issue 14, section below)
+    for tags, cid, inputs in role_cases(op):
+        add(tags, cid, inputs)
     # non-finite and degenerate inputs (issue 6), kept in their own module
     from .bad_input_cases import bad_cases
 
     for tags, cid, inputs in bad_cases(op):
         add(tags, cid, inputs)
     return cases
+
+
+# ------------------------------------------------- issue 14: tangent space, Euler, two vectors
+# Each function below serves one argument role of the issue-14 entries; cases_for and _pool
+# call them through role_cases, ROTATION_VECTOR_ROLES and the "angles" role only.
+ROTATION_VECTOR_ROLES = ("r", "d")  # rotation vectors: Lie-Jacobian argument, retract step
+
+
+def rotation_vector_cases():
+    """Rotation vectors on the tangent Jacobians' series threshold |r|^2 = 1 (both sides, at a
+    relative distance of 1e-12) and near 2 pi, where the inverse Jacobians are singular.  The
+    near-2-pi ones lie along x so that |r| is exact: about a generic axis the rounding of |r|
+    alone moves 2 pi - |r| by ~1e-15, a relative change of 1e-15/(2 pi - |r|) in the inverse."""
+    out = []
+    for side, f in (("below", 1 - 1e-12), ("above", 1 + 1e-12)):
+        out.append((["branch-threshold"], f"|r|^2 = 1 {side}@generic", _scaled_axis(AXES["generic"], f)))
+    for delta in ("-1e-3", "-1e-6", ""):
+        out.append(
+            (["near-2pi"], f"|r|=2pi{delta}@x", [float(2 * _angle("pi") + (float(delta) if delta else 0)), 0.0, 0.0])
+        )
+    out.append((["generic"], "|r|=4@generic", _scaled_axis(AXES["generic"], 4)))
+    return out
+
+
+def euler_angle_cases():
+    """Euler angle triples: the middle angle at every gimbal lock (0, pi, +-pi/2) and next to
+    it (+-1e-9, and 1e-300 next to 0), the outer angles generic, at +-pi, or zero."""
+    out = [(["euler"], "angles=0", [0.0, 0.0, 0.0]), (["euler"], "angles=big", [7.0, -8.5, 10.0])]
+    pi = float(_angle("pi"))
+    for mid, label in ((0.0, "0"), (pi, "pi"), (pi / 2, "pi/2"), (-pi / 2, "-pi/2")):
+        for d in (0.0, 1e-9, -1e-9):
+            out.append((["euler", "gimbal-lock"], f"a1={label}{d:+g}", [0.3, mid + d, -0.7]))
+    out.append((["euler", "gimbal-lock"], "a1=1e-300", [0.3, 1e-300, -0.7]))
+    out.append((["euler"], "outer=+-pi", [pi, 0.4, -pi]))
+    return out
+
+
+def euler_lock_quats():
+    """Quaternions at and next to the gimbal locks of every sequence, with the lock exact in
+    doubles (non-unit on purpose: the angles are scale-free).  Proper sequences about axis A
+    lock where x_B = x_k = 0 (a rotation about A) or w = x_A = 0 (a half-turn about an axis
+    perpendicular to A); Tait-Bryan ones where w = +-x_B and x_A = +-x_C (middle angle
+    +-pi/2).  Next to the lock: one component moved by 1e-9 relative, by 1 ulp, or 1e-300."""
+    out = []
+    for a in "xyz":
+        rest = [c for c in "xyz" if c != a]
+        about = {"w": 0.6, a: 0.8, rest[0]: 0.0, rest[1]: 0.0}
+        half = {"w": 0.0, a: 0.0, rest[0]: 0.6, rest[1]: -0.8}
+        for name, q, key, tiny in (("about", about, rest[0], 1e-300), ("half-turn", half, "w", -1e-300)):
+            out.append(_lock(AT, f"lock {name} {a}", q))
+            out.append(_lock(NEXT, f"lock {name} {a}, {key} {tiny:+g}", {**q, key: tiny}))
+            out.append(_lock(NEXT, f"lock {name} {a}, {key} +1e-9", {**q, key: q[key] + 1e-9}))
+    for b in "xyz":
+        a, c = [x for x in "xyz" if x != b]
+        for sb in (1, -1):
+            for sc in (1, -1):
+                q = {"w": 0.6, b: sb * 0.6, a: 0.8, c: sc * 0.8}
+                label = f"lock w={'+' if sb > 0 else '-'}{b}, {c}={'+' if sc > 0 else '-'}{a}"
+                out.append(_lock(AT, label, q))
+                out.append(_lock(NEXT, label + " +1ulp", {**q, b: math.nextafter(q[b], math.inf)}))
+                out.append(_lock(NEXT, label + " +1e-9", {**q, c: q[c] * (1 + 1e-9)}))
+    return out
+
+
+AT, NEXT = ["gimbal-lock"], ["near-gimbal-lock"]
+
+
+def _lock(tags, cid, comps):
+    return list(tags), cid, [float(comps[k]) for k in "wxyz"]
+
+
+def direction_pairs():
+    """(tags, id, a, b) for the two-vector rotation: parallel and exactly antiparallel pairs
+    (ratios exact in doubles), antiparallel +- tiny angles about a generic and an axis-aligned
+    direction, ties of the perpendicular-axis choice, and lengths 1e-300 .. 1e300."""
+    g = [0.3, -0.5, 0.8]
+    out = [
+        (["parallel"], "a=b", g, list(g)),
+        (["parallel"], "b=4a", g, [4 * c for c in g]),
+        (["antiparallel"], "b=-a", g, [-c for c in g]),
+        (["antiparallel"], "b=-2a", g, [-2 * c for c in g]),
+        (["antiparallel"], "(1,2,3),(-3,-6,-9)", [1.0, 2.0, 3.0], [-3.0, -6.0, -9.0]),
+        (["antiparallel"], "x,-x", [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        (["antiparallel", "tie"], "(1,1,1),-(1,1,1)", [1.0, 1.0, 1.0], [-1.0, -1.0, -1.0]),
+        (["antiparallel", "tie"], "(0,1,-1),-(0,1,-1)", [0.0, 1.0, -1.0], [0.0, -1.0, 1.0]),
+        (["antiparallel", "huge"], "2^996 g,-2^-996 g", [c * 2.0**996 for c in g], [-c * 2.0**-996 for c in g]),
+        (["orthogonal"], "x,y", [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        (["huge"], "1e-300 x,1e300 y", [1e-300, 0.0, 0.0], [0.0, 1e300, 0.0]),
+        (["subnormal"], "5e-324 x,g", [5e-324, 0.0, 0.0], g),
+    ]
+    for delta in (1e-6, 1e-12, 1e-15):
+        out.append((["near-antiparallel"], f"x,-x rotated {delta:g}", [1.0, 0.0, 0.0], [-1.0, delta, 0.0]))
+        b = _rotated([-c for c in g], (0.8, 0.0, -0.3), delta)
+        out.append((["near-antiparallel"], f"g,-g rotated {delta:g}", g, [3 * c for c in b]))
+    out.append((["near-parallel"], "g,g rotated 1e-12", g, _rotated(g, (0.8, 0.0, -0.3), 1e-12)))
+    return out
+
+
+def _rotated(v, axis, angle):
+    """Nearest doubles to v rotated by ``angle`` about ``axis`` (Rodrigues, 60 digits)."""
+    with mpmath.workdps(60):
+        k = [mpmath.mpf(c) for c in axis]
+        n = mpmath.sqrt(sum(c * c for c in k))
+        k = [c / n for c in k]
+        x = [mpmath.mpf(c) for c in v]
+        c, s = mpmath.cos(angle), mpmath.sin(angle)
+        kx = [k[1] * x[2] - k[2] * x[1], k[2] * x[0] - k[0] * x[2], k[0] * x[1] - k[1] * x[0]]
+        kv = sum(a * b for a, b in zip(k, x))
+        return [float(x[i] * c + kx[i] * s + k[i] * kv * (1 - c)) for i in range(3)]
+
+
+def role_cases(op):
+    """Cases whose arguments are chosen together, by the roles of the entry's arguments:
+    quaternion -> Euler angles entries get euler_lock_quats, two-direction entries (a, b)
+    get direction_pairs."""
+    roles = [(a.name, a.shape) for a in op.inputs]
+    if roles == [("q", (4,))] and [a.name for a in op.outputs] == ["angles"]:
+        return [(tags, f"q={cid}", {"q": q}) for tags, cid, q in euler_lock_quats()]
+    if roles == [("a", (3,)), ("b", (3,))]:
+        return [(tags, cid, {"a": a, "b": b}) for tags, cid, a, b in direction_pairs()]
+    return []
