@@ -8878,6 +8878,470 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q)
     out[2] = 2.0*t17;
 }
 
+/* spec entry: from_two_vectors (value); 137 operations */
+void qs_from_two_vectors(const double a[3], const double b[3], double out[4])
+{
+    const double a_0 = a[0];
+    const double a_1 = a[1];
+    const double a_2 = a[2];
+    const double b_0 = b[0];
+    const double b_1 = b[1];
+    const double b_2 = b[2];
+    const int x3 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
+    const int x8 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
+    const int x21 = (x3 || x8);
+    double w6, w8, w10, w12;
+    if (x21) {
+        w6 = 1.0;
+        w8 = 0.0;
+        w10 = 0.0;
+        w12 = 0.0;
+    } else {
+        double t1, t2, t3;
+        if (x3) {
+            t1 = 1.0;
+            t2 = 0.0;
+            t3 = 0.0;
+        } else {
+            const double x0 = fabs(a_0);
+            const double x1 = fabs(a_1);
+            const double x2 = fabs(a_2);
+            double t0;
+            if (((!x3) && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+                t0 = 4.149515568880993e+180;
+            } else {
+                const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t0 = w0;
+            }
+            t1 = t0*a_0;
+            t2 = t0*a_1;
+            t3 = t0*a_2;
+        }
+        const double x5 = fabs(b_0);
+        const double x6 = fabs(b_1);
+        const double x7 = fabs(b_2);
+        double x9;
+        if (((!x8) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151))) {
+            x9 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            x9 = w1;
+        }
+        const double t19 = x9;
+        const double x11 = t1*t19;
+        const double x12 = t19*b_0;
+        const double x13 = t19*t2;
+        const double x14 = t19*t3;
+        const double t4 = hypot(hypot(t1, t2), t3);
+        const double t5 = (t1/t4);
+        double t9, t10, t11;
+        if (x8) {
+            t9 = 1.0;
+            t10 = 0.0;
+            t11 = 0.0;
+        } else {
+            const double t8 = x9;
+            t9 = t8*b_0;
+            t10 = t8*b_1;
+            t11 = t8*b_2;
+        }
+        const double t12 = hypot(hypot(t9, t10), t11);
+        const double t13 = (t9/t12);
+        const double t16 = t13 + t5;
+        const double t6 = (t2/t4);
+        const double t14 = (t10/t12);
+        const double t17 = t14 + t6;
+        const double t7 = (t3/t4);
+        const double t15 = (t11/t12);
+        const double t18 = t15 + t7;
+        const int x15 = (((t16 == 0.0) && (t17 == 0.0) && (t18 == 0.0)) || ((-t2*x12 + b_1*x11 == 0.0) && (-t3*x12 + b_2*x11 == 0.0) && (-b_1*x14 + b_2*x13 == 0.0) && (b_0*x11 + b_1*x13 + b_2*x14 < 0.0)));
+        double w5, w7, w9, w11;
+        if (x15) {
+            const double x16 = fabs(t5);
+            const double x17 = fabs(t6);
+            const double x18 = fabs(t7);
+            const int x19 = ((x16 <= x17) && (x16 <= x18));
+            double t24, t25, t26;
+            if (x19) {
+                t24 = 0.0;
+                t25 = t7;
+                t26 = -t6;
+            } else {
+                const int x20 = ((!x19) && (x17 <= x18));
+                const double w2 = ((x20) ? (-t7) : (t6));
+                const double w3 = ((x20) ? (0.0) : (-t5));
+                const double w4 = ((x20) ? (t5) : (0.0));
+                t24 = w2;
+                t25 = w3;
+                t26 = w4;
+            }
+            const double t27 = hypot(hypot(t24, t25), t26);
+            w5 = 0.0;
+            w7 = (t24/t27);
+            w9 = (t25/t27);
+            w11 = (t26/t27);
+        } else {
+            const double t20 = t16;
+            const double t21 = t17;
+            const double t22 = t18;
+            const double t23 = hypot(hypot(t20, t21), t22);
+            w5 = (0.5)*t23;
+            w7 = ((-t14*t7 + t15*t6)/t23);
+            w9 = ((t13*t7 - t15*t5)/t23);
+            w11 = ((-t13*t6 + t14*t5)/t23);
+        }
+        w6 = w5;
+        w8 = w7;
+        w10 = w9;
+        w12 = w11;
+    }
+    out[0] = w6;
+    out[1] = w8;
+    out[2] = w10;
+    out[3] = w12;
+}
+
+/* spec entry: from_two_vectors (value and Jacobians); 519 operations */
+void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], double out[4], double *d_a, double *d_b)
+{
+    const double a_0 = a[0];
+    const double a_1 = a[1];
+    const double a_2 = a[2];
+    const double b_0 = b[0];
+    const double b_1 = b[1];
+    const double b_2 = b[2];
+    const int x3 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
+    const double x0 = fabs(a_0);
+    const double x1 = fabs(a_1);
+    const double x2 = fabs(a_2);
+    double t0;
+    if (((!x3) && (x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = ((x3) ? (1.0) : (t0*a_0));
+    const double x6 = fabs(b_0);
+    const double x7 = fabs(b_1);
+    const double x8 = fabs(b_2);
+    const int x9 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
+    double x10;
+    if (((!x9) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (x8 < 3.054936363499605e-151))) {
+        x10 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150) || (x8 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        x10 = w1;
+    }
+    const double t19 = x10;
+    const double x13 = t1*t19;
+    const double x14 = t19*b_0;
+    const double t2 = ((x3) ? (0.0) : (t0*a_1));
+    const double x15 = t19*t2;
+    const double t3 = ((x3) ? (0.0) : (t0*a_2));
+    const double x16 = t19*t3;
+    const double x4 = hypot(hypot(t1, t2), t3);
+    const double t4 = x4;
+    const double t5 = (t1/t4);
+    const double t8 = x10;
+    const double t9 = ((x9) ? (1.0) : (t8*b_0));
+    const double t10 = ((x9) ? (0.0) : (t8*b_1));
+    const double t11 = ((x9) ? (0.0) : (t8*b_2));
+    const double x11 = hypot(hypot(t9, t10), t11);
+    const double t12 = x11;
+    const double t13 = (t9/t12);
+    const double t16 = t13 + t5;
+    const double t6 = (t2/t4);
+    const double t14 = (t10/t12);
+    const double t17 = t14 + t6;
+    const double t7 = (t3/t4);
+    const double t15 = (t11/t12);
+    const double t18 = t15 + t7;
+    const int x17 = (((t16 == 0.0) && (t17 == 0.0) && (t18 == 0.0)) || ((-t2*x14 + b_1*x13 == 0.0) && (-t3*x14 + b_2*x13 == 0.0) && (-b_1*x16 + b_2*x15 == 0.0) && (b_0*x13 + b_1*x15 + b_2*x16 < 0.0)));
+    const int x52 = (x3 || x9);
+    const double t20 = ((x17) ? (1.0) : (t16));
+    const double t21 = ((x17) ? (0.0) : (t17));
+    const double t22 = ((x17) ? (0.0) : (t18));
+    const double x18 = hypot(hypot(t20, t21), t22);
+    const double t23 = x18;
+    const double x55 = -t14*t7 + t15*t6;
+    const double x19 = fabs(t5);
+    const double x20 = fabs(t6);
+    const double x21 = fabs(t7);
+    const int x22 = ((x19 <= x20) && (x19 <= x21));
+    const int x23 = ((!x22) && (x20 <= x21));
+    double t24, t25, t26;
+    if (x22) {
+        t24 = 0.0;
+        t25 = t7;
+        t26 = -t6;
+    } else {
+        const double w2 = ((x23) ? (-t7) : (t6));
+        const double w3 = ((x23) ? (0.0) : (-t5));
+        const double w4 = ((x23) ? (t5) : (0.0));
+        t24 = w2;
+        t25 = w3;
+        t26 = w4;
+    }
+    const double x24 = hypot(hypot(t24, t25), t26);
+    const double t27 = x24;
+    const double x56 = t13*t7 - t15*t5;
+    const double x57 = -t13*t6 + t14*t5;
+    double w6, w8, w10, w12;
+    if (x52) {
+        w6 = 1.0;
+        w8 = 0.0;
+        w10 = 0.0;
+        w12 = 0.0;
+    } else {
+        const double w5 = ((x17) ? (0.0) : ((0.5)*t23));
+        const double w7 = ((x17) ? ((t24/t27)) : ((x55/t23)));
+        const double w9 = ((x17) ? ((t25/t27)) : ((x56/t23)));
+        const double w11 = ((x17) ? ((t26/t27)) : ((x57/t23)));
+        w6 = w5;
+        w8 = w7;
+        w10 = w9;
+        w12 = w11;
+    }
+    if (d_a != NULL || d_b != NULL) {
+        const double x37 = ((x17) ? (0.0) : (1.0));
+        const double x39 = (t20/x18);
+        const double x40 = (t21/x18);
+        const double x41 = (t22/x18);
+        double x58, x60, x68, x73;
+        if (x52) {
+            x58 = 0.0;
+            x60 = 0.0;
+            x68 = 0.0;
+            x73 = 0.0;
+        } else {
+            const double w13 = ((x17) ? (0.0) : (0.5));
+            const double w14 = ((x17) ? (0.0) : (((-x55)/t23/t23)));
+            const double w15 = ((x17) ? (0.0) : (((-x56)/t23/t23)));
+            const double w16 = ((x17) ? (0.0) : (((-x57)/t23/t23)));
+            x58 = w13;
+            x60 = w14;
+            x68 = w15;
+            x73 = w16;
+        }
+        if (d_a != NULL) {
+            const double x28 = (t1/t4/t4);
+            const double x25 = ((x3) ? (0.0) : (t0));
+            const double t1_d0 = x25;
+            const double t4_d0 = ((t1*t1_d0)/x4);
+            const double t5_d0 = (t1_d0/t4) - t4_d0*x28;
+            const double t20_d0 = t5_d0*x37;
+            const double x29 = (t2/t4/t4);
+            const double t6_d0 = -t4_d0*x29;
+            const double t21_d0 = t6_d0*x37;
+            const double x30 = (t3/t4/t4);
+            const double t7_d0 = -t4_d0*x30;
+            const double t22_d0 = t7_d0*x37;
+            const double t23_d0 = t20_d0*x39 + t21_d0*x40 + t22_d0*x41;
+            const double t2_d1 = x25;
+            const double t4_d1 = ((t2*t2_d1)/x4);
+            const double t5_d1 = -t4_d1*x28;
+            const double t20_d1 = t5_d1*x37;
+            const double t6_d1 = (t2_d1/t4) - t4_d1*x29;
+            const double t21_d1 = t6_d1*x37;
+            const double t7_d1 = -t4_d1*x30;
+            const double t22_d1 = t7_d1*x37;
+            const double t23_d1 = t20_d1*x39 + t21_d1*x40 + t22_d1*x41;
+            const double t3_d2 = x25;
+            const double t4_d2 = ((t3*t3_d2)/x4);
+            const double t5_d2 = -t4_d2*x28;
+            const double t20_d2 = t5_d2*x37;
+            const double t6_d2 = -t4_d2*x29;
+            const double t21_d2 = t6_d2*x37;
+            const double t7_d2 = (t3_d2/t4) - t4_d2*x30;
+            const double t22_d2 = t7_d2*x37;
+            const double t23_d2 = t20_d2*x39 + t21_d2*x40 + t22_d2*x41;
+            double x61, x63, x65, x67, x69, x70, x72, x74, x75, x76;
+            if (x52) {
+                x61 = 0.0;
+                x63 = 0.0;
+                x65 = 0.0;
+                x67 = 0.0;
+                x69 = 0.0;
+                x70 = 0.0;
+                x72 = 0.0;
+                x74 = 0.0;
+                x75 = 0.0;
+                x76 = 0.0;
+            } else {
+                double w17, w18, w19, w20, w25, w26, w27, w28, w29, w30;
+                if (x17) {
+                    w17 = (1.0/(t27));
+                    w18 = ((-t24)/t27/t27);
+                    w19 = 0.0;
+                    w20 = 0.0;
+                    w25 = ((-t25)/t27/t27);
+                    w26 = 0.0;
+                    w27 = 0.0;
+                    w28 = ((-t26)/t27/t27);
+                    w29 = 0.0;
+                    w30 = 0.0;
+                } else {
+                    const double x64 = (t15/t23);
+                    const double x66 = (t14/t23);
+                    const double x71 = (t13/t23);
+                    w17 = 0.0;
+                    w18 = 0.0;
+                    w19 = x64;
+                    w20 = -x66;
+                    w25 = 0.0;
+                    w26 = -x64;
+                    w27 = x71;
+                    w28 = 0.0;
+                    w29 = x66;
+                    w30 = -x71;
+                }
+                x61 = w17;
+                x63 = w18;
+                x65 = w19;
+                x67 = w20;
+                x69 = w25;
+                x70 = w26;
+                x72 = w27;
+                x74 = w28;
+                x75 = w29;
+                x76 = w30;
+            }
+            double x42, x43, x44, x45, x46, x47;
+            if (x22) {
+                x42 = 0.0;
+                x43 = 0.0;
+                x44 = 0.0;
+                x45 = 1.0;
+                x46 = 0.0;
+                x47 = -1.0;
+            } else {
+                const double w21 = ((x23) ? (0.0) : (1.0));
+                const double w22 = ((x23) ? (-1.0) : (0.0));
+                const double w23 = ((x23) ? (0.0) : (-1.0));
+                const double w24 = ((x23) ? (1.0) : (0.0));
+                x42 = w21;
+                x43 = w22;
+                x44 = w23;
+                x45 = 0.0;
+                x46 = w24;
+                x47 = 0.0;
+            }
+            const double t24_d0 = t6_d0*x42 + t7_d0*x43;
+            const double x49 = (t24/x24);
+            const double x50 = (t25/x24);
+            const double x51 = (t26/x24);
+            const double t25_d0 = t5_d0*x44 + t7_d0*x45;
+            const double t26_d0 = t5_d0*x46 + t6_d0*x47;
+            const double t27_d0 = t24_d0*x49 + t25_d0*x50 + t26_d0*x51;
+            const double t24_d1 = t6_d1*x42 + t7_d1*x43;
+            const double t25_d1 = t5_d1*x44 + t7_d1*x45;
+            const double t26_d1 = t5_d1*x46 + t6_d1*x47;
+            const double t27_d1 = t24_d1*x49 + t25_d1*x50 + t26_d1*x51;
+            const double t24_d2 = t6_d2*x42 + t7_d2*x43;
+            const double t25_d2 = t5_d2*x44 + t7_d2*x45;
+            const double t26_d2 = t5_d2*x46 + t6_d2*x47;
+            const double t27_d2 = t24_d2*x49 + t25_d2*x50 + t26_d2*x51;
+            d_a[0] = t23_d0*x58;
+            d_a[1] = t23_d1*x58;
+            d_a[2] = t23_d2*x58;
+            d_a[3] = t23_d0*x60 + t24_d0*x61 + t27_d0*x63 + t6_d0*x65 + t7_d0*x67;
+            d_a[4] = t23_d1*x60 + t24_d1*x61 + t27_d1*x63 + t6_d1*x65 + t7_d1*x67;
+            d_a[5] = t23_d2*x60 + t24_d2*x61 + t27_d2*x63 + t6_d2*x65 + t7_d2*x67;
+            d_a[6] = t23_d0*x68 + t25_d0*x61 + t27_d0*x69 + t5_d0*x70 + t7_d0*x72;
+            d_a[7] = t23_d1*x68 + t25_d1*x61 + t27_d1*x69 + t5_d1*x70 + t7_d1*x72;
+            d_a[8] = t23_d2*x68 + t25_d2*x61 + t27_d2*x69 + t5_d2*x70 + t7_d2*x72;
+            d_a[9] = t23_d0*x73 + t26_d0*x61 + t27_d0*x74 + t5_d0*x75 + t6_d0*x76;
+            d_a[10] = t23_d1*x73 + t26_d1*x61 + t27_d1*x74 + t5_d1*x75 + t6_d1*x76;
+            d_a[11] = t23_d2*x73 + t26_d2*x61 + t27_d2*x74 + t5_d2*x75 + t6_d2*x76;
+        }
+        if (d_b != NULL) {
+            const double x34 = (t9/t12/t12);
+            const double x31 = ((x9) ? (0.0) : (t8));
+            const double t9_d3 = x31;
+            const double t12_d3 = ((t9*t9_d3)/x11);
+            const double t13_d3 = -t12_d3*x34 + (t9_d3/t12);
+            const double t20_d3 = t13_d3*x37;
+            const double x35 = (t10/t12/t12);
+            const double t14_d3 = -t12_d3*x35;
+            const double t21_d3 = t14_d3*x37;
+            const double x36 = (t11/t12/t12);
+            const double t15_d3 = -t12_d3*x36;
+            const double t22_d3 = t15_d3*x37;
+            const double t23_d3 = t20_d3*x39 + t21_d3*x40 + t22_d3*x41;
+            const double t10_d4 = x31;
+            const double t12_d4 = ((t10*t10_d4)/x11);
+            const double t13_d4 = -t12_d4*x34;
+            const double t20_d4 = t13_d4*x37;
+            const double t14_d4 = (t10_d4/t12) - t12_d4*x35;
+            const double t21_d4 = t14_d4*x37;
+            const double t15_d4 = -t12_d4*x36;
+            const double t22_d4 = t15_d4*x37;
+            const double t23_d4 = t20_d4*x39 + t21_d4*x40 + t22_d4*x41;
+            const double t11_d5 = x31;
+            const double t12_d5 = ((t11*t11_d5)/x11);
+            const double t13_d5 = -t12_d5*x34;
+            const double t20_d5 = t13_d5*x37;
+            const double t14_d5 = -t12_d5*x35;
+            const double t21_d5 = t14_d5*x37;
+            const double t15_d5 = (t11_d5/t12) - t12_d5*x36;
+            const double t22_d5 = t15_d5*x37;
+            const double t23_d5 = t20_d5*x39 + t21_d5*x40 + t22_d5*x41;
+            double x78, x80, x81, x83, x84, x85;
+            if (x52) {
+                x78 = 0.0;
+                x80 = 0.0;
+                x81 = 0.0;
+                x83 = 0.0;
+                x84 = 0.0;
+                x85 = 0.0;
+            } else {
+                double w31, w32, w33, w34, w35, w36;
+                if (x17) {
+                    w31 = 0.0;
+                    w32 = 0.0;
+                    w33 = 0.0;
+                    w34 = 0.0;
+                    w35 = 0.0;
+                    w36 = 0.0;
+                } else {
+                    const double x77 = (t7/t23);
+                    const double x79 = (t6/t23);
+                    const double x82 = (t5/t23);
+                    w31 = -x77;
+                    w32 = x79;
+                    w33 = x77;
+                    w34 = -x82;
+                    w35 = -x79;
+                    w36 = x82;
+                }
+                x78 = w31;
+                x80 = w32;
+                x81 = w33;
+                x83 = w34;
+                x84 = w35;
+                x85 = w36;
+            }
+            d_b[0] = t23_d3*x58;
+            d_b[1] = t23_d4*x58;
+            d_b[2] = t23_d5*x58;
+            d_b[3] = t14_d3*x78 + t15_d3*x80 + t23_d3*x60;
+            d_b[4] = t14_d4*x78 + t15_d4*x80 + t23_d4*x60;
+            d_b[5] = t14_d5*x78 + t15_d5*x80 + t23_d5*x60;
+            d_b[6] = t13_d3*x81 + t15_d3*x83 + t23_d3*x68;
+            d_b[7] = t13_d4*x81 + t15_d4*x83 + t23_d4*x68;
+            d_b[8] = t13_d5*x81 + t15_d5*x83 + t23_d5*x68;
+            d_b[9] = t13_d3*x84 + t14_d3*x85 + t23_d3*x73;
+            d_b[10] = t13_d4*x84 + t14_d4*x85 + t23_d4*x73;
+            d_b[11] = t13_d5*x84 + t14_d5*x85 + t23_d5*x73;
+        }
+    }
+    out[0] = w6;
+    out[1] = w8;
+    out[2] = w10;
+    out[3] = w12;
+}
+
 /* spec entry: random_uniform (value); 16 operations */
 void qs_random_uniform(double r1, double r2, double r3, double out[4])
 {
@@ -9479,5 +9943,23474 @@ void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_r
     out[0] = 2.0*t25;
     out[1] = 2.0*t26;
     out[2] = 2.0*t27;
+}
+
+/* spec entry: right_jacobian (value); 163 operations */
+void qs_right_jacobian(const double r[3], double out[9])
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+    if (x1) {
+        const int x0 = (t0 >= 1.0);
+        const double t4 = ((x0) ? (0.0) : (t0));
+        const double x3 = -t4;
+        const double t1 = ((x0) ? (0.0) : (r_0));
+        const double t13 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20) + 8.22063524662433e-18) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666;
+        const double t3 = ((x0) ? (0.0) : (r_2));
+        const double t12 = -t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22) - 4.110317623312165e-19) + 1.5619206968586225e-16) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) - 0.5;
+        const double x4 = t12*t3;
+        const double x5 = t1*t13;
+        const double t2 = ((x0) ? (0.0) : (r_1));
+        const double x6 = t2*x5;
+        const double x10 = t12*t2;
+        const double x11 = t3*x5;
+        const double x13 = t1*t12;
+        w0 = t13*((t1*t1) + x3) + 1.0;
+        w1 = -x4 + x6;
+        w2 = x10 + x11;
+        w3 = x4 + x6;
+        w4 = t13*((t2*t2) + x3) + 1.0;
+        w5 = t13*t2*t3 - x13;
+        w6 = -x10 + x11;
+        w7 = t13*t2*t3 + x13;
+        w8 = t13*((t3*t3) + x3) + 1.0;
+    } else {
+        const double t5 = r_0;
+        const double t6 = r_1;
+        const double t7 = r_2;
+        const double t8 = hypot(hypot(t5, t6), t7);
+        const double t9 = (t5/t8);
+        const double t15 = 1.0 + ((-sin(t8))/t8);
+        const double t11 = (t7/t8);
+        const double t14 = ((-2.0*((sin((0.5)*t8))*(sin((0.5)*t8))))/t8);
+        const double x7 = t11*t14;
+        const double x8 = t15*t9;
+        const double t10 = (t6/t8);
+        const double x9 = t10*x8;
+        const double x12 = t10*t14;
+        const double x14 = t14*t9;
+        const double x15 = t10*t11*t15;
+        w0 = t15*((t9*t9) - 1.0) + 1.0;
+        w1 = -x7 + x9;
+        w2 = t11*x8 + x12;
+        w3 = x7 + x9;
+        w4 = t15*((t10*t10) - 1.0) + 1.0;
+        w5 = -x14 + x15;
+        w6 = t11*t15*t9 - x12;
+        w7 = x14 + x15;
+        w8 = t15*((t11*t11) - 1.0) + 1.0;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: right_jacobian (value and Jacobians); 596 operations */
+void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r)
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    if (d_r == NULL) {
+        const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+        const int x1 = (t0 < 1.0);
+        double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+        if (x1) {
+            const int x0 = (t0 >= 1.0);
+            const double t4 = ((x0) ? (0.0) : (t0));
+            const double x38 = -t4;
+            const double t1 = ((x0) ? (0.0) : (r_0));
+            const double x39 = (t1*t1) + x38;
+            const double x14 = t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20;
+            const double x15 = t4*x14 + 8.22063524662433e-18;
+            const double x16 = t4*x15 - 2.8114572543455206e-15;
+            const double x17 = t4*x16 + 7.647163731819816e-13;
+            const double x18 = t4*x17 - 1.6059043836821613e-10;
+            const double x19 = t4*x18 + 2.505210838544172e-08;
+            const double x20 = t4*x19 - 2.7557319223985893e-06;
+            const double x21 = t4*x20 + 0.0001984126984126984;
+            const double x22 = t4*x21 - 0.008333333333333333;
+            const double t13 = t4*x22 + 0.16666666666666666;
+            const double t3 = ((x0) ? (0.0) : (r_2));
+            const double x4 = t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22;
+            const double x5 = t4*x4 - 4.110317623312165e-19;
+            const double x6 = t4*x5 + 1.5619206968586225e-16;
+            const double x7 = t4*x6 - 4.779477332387385e-14;
+            const double x8 = t4*x7 + 1.1470745597729725e-11;
+            const double x9 = t4*x8 - 2.08767569878681e-09;
+            const double x10 = t4*x9 + 2.755731922398589e-07;
+            const double x11 = t4*x10 - 2.48015873015873e-05;
+            const double x12 = t4*x11 + 0.001388888888888889;
+            const double x13 = t4*x12 - 0.041666666666666664;
+            const double t12 = -t4*x13 - 0.5;
+            const double x41 = t12*t3;
+            const double t2 = ((x0) ? (0.0) : (r_1));
+            const double x42 = t1*t2;
+            const double x43 = t13*x42;
+            const double x47 = t12*t2;
+            const double x48 = t1*t13;
+            const double x49 = t3*x48;
+            const double x51 = (t2*t2) + x38;
+            const double x53 = t1*t12;
+            const double x57 = t13*t2;
+            const double x58 = (t3*t3) + x38;
+            w0 = t13*x39 + 1.0;
+            w1 = -x41 + x43;
+            w2 = x47 + x49;
+            w3 = x41 + x43;
+            w4 = t13*x51 + 1.0;
+            w5 = t13*t2*t3 - x53;
+            w6 = -x47 + x49;
+            w7 = t3*x57 + x53;
+            w8 = t13*x58 + 1.0;
+        } else {
+            const double t5 = r_0;
+            const double t6 = r_1;
+            const double t7 = r_2;
+            const double x2 = hypot(hypot(t5, t6), t7);
+            const double t8 = x2;
+            const double t9 = (t5/t8);
+            const double x40 = (t9*t9) - 1.0;
+            const double x26 = sin(t8);
+            const double t15 = 1.0 + ((-x26)/t8);
+            const double t11 = (t7/t8);
+            const double x23 = (0.5)*t8;
+            const double x24 = sin(x23);
+            const double x25 = (x24*x24);
+            const double t14 = ((-2.0*x25)/t8);
+            const double x44 = t11*t14;
+            const double x45 = t15*t9;
+            const double t10 = (t6/t8);
+            const double x46 = t10*x45;
+            const double x50 = t10*t14;
+            const double x52 = (t10*t10) - 1.0;
+            const double x54 = t14*t9;
+            const double x55 = t10*t15;
+            const double x56 = t11*x55;
+            const double x59 = (t11*t11) - 1.0;
+            w0 = t15*x40 + 1.0;
+            w1 = -x44 + x46;
+            w2 = t11*x45 + x50;
+            w3 = x44 + x46;
+            w4 = t15*x52 + 1.0;
+            w5 = -x54 + x56;
+            w6 = t11*t15*t9 - x50;
+            w7 = x54 + x56;
+            w8 = t15*x59 + 1.0;
+        }
+        out[0] = w0;
+        out[1] = w1;
+        out[2] = w2;
+        out[3] = w3;
+        out[4] = w4;
+        out[5] = w5;
+        out[6] = w6;
+        out[7] = w7;
+        out[8] = w8;
+        return;
+    }
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    const int x0 = (t0 >= 1.0);
+    const double t4 = ((x0) ? (0.0) : (t0));
+    const double x38 = -t4;
+    const double t1 = ((x0) ? (0.0) : (r_0));
+    const double x39 = (t1*t1) + x38;
+    const double t5 = ((x1) ? (1.0) : (r_0));
+    const double t6 = ((x1) ? (0.0) : (r_1));
+    const double t7 = ((x1) ? (0.0) : (r_2));
+    const double x2 = hypot(hypot(t5, t6), t7);
+    const double t8 = x2;
+    const double t9 = (t5/t8);
+    const double x40 = (t9*t9) - 1.0;
+    const double x14 = t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20;
+    const double x15 = t4*x14 + 8.22063524662433e-18;
+    const double x16 = t4*x15 - 2.8114572543455206e-15;
+    const double x17 = t4*x16 + 7.647163731819816e-13;
+    const double x18 = t4*x17 - 1.6059043836821613e-10;
+    const double x19 = t4*x18 + 2.505210838544172e-08;
+    const double x20 = t4*x19 - 2.7557319223985893e-06;
+    const double x21 = t4*x20 + 0.0001984126984126984;
+    const double x22 = t4*x21 - 0.008333333333333333;
+    const double t13 = t4*x22 + 0.16666666666666666;
+    const double x26 = sin(t8);
+    const double t15 = 1.0 + ((-x26)/t8);
+    const double t3 = ((x0) ? (0.0) : (r_2));
+    const double x4 = t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22;
+    const double x5 = t4*x4 - 4.110317623312165e-19;
+    const double x6 = t4*x5 + 1.5619206968586225e-16;
+    const double x7 = t4*x6 - 4.779477332387385e-14;
+    const double x8 = t4*x7 + 1.1470745597729725e-11;
+    const double x9 = t4*x8 - 2.08767569878681e-09;
+    const double x10 = t4*x9 + 2.755731922398589e-07;
+    const double x11 = t4*x10 - 2.48015873015873e-05;
+    const double x12 = t4*x11 + 0.001388888888888889;
+    const double x13 = t4*x12 - 0.041666666666666664;
+    const double t12 = -t4*x13 - 0.5;
+    const double x41 = t12*t3;
+    const double t2 = ((x0) ? (0.0) : (r_1));
+    const double x42 = t1*t2;
+    const double x43 = t13*x42;
+    const double t11 = (t7/t8);
+    const double x23 = (0.5)*t8;
+    const double x24 = sin(x23);
+    const double x25 = (x24*x24);
+    const double t14 = ((-2.0*x25)/t8);
+    const double x44 = t11*t14;
+    const double x45 = t15*t9;
+    const double t10 = (t6/t8);
+    const double x46 = t10*x45;
+    const double x47 = t12*t2;
+    const double x48 = t1*t13;
+    const double x49 = t3*x48;
+    const double x50 = t10*t14;
+    const double x51 = (t2*t2) + x38;
+    const double x52 = (t10*t10) - 1.0;
+    const double x53 = t1*t12;
+    const double x54 = t14*t9;
+    const double x55 = t10*t15;
+    const double x56 = t11*x55;
+    const double x57 = t13*t2;
+    const double x58 = (t3*t3) + x38;
+    const double x59 = (t11*t11) - 1.0;
+    const double w0 = ((x1) ? (t13*x39 + 1.0) : (t15*x40 + 1.0));
+    const double w1 = ((x1) ? (-x41 + x43) : (-x44 + x46));
+    const double w2 = ((x1) ? (x47 + x49) : (t11*x45 + x50));
+    const double w3 = ((x1) ? (x41 + x43) : (x44 + x46));
+    const double w4 = ((x1) ? (t13*x51 + 1.0) : (t15*x52 + 1.0));
+    const double w5 = ((x1) ? (t13*t2*t3 - x53) : (-x54 + x56));
+    const double w6 = ((x1) ? (-x47 + x49) : (t11*t15*t9 - x50));
+    const double w7 = ((x1) ? (t3*x57 + x53) : (x54 + x56));
+    const double w8 = ((x1) ? (t13*x58 + 1.0) : (t15*x59 + 1.0));
+    const double x60 = ((x1) ? (x39) : (0.0));
+    const double x61 = ((x1) ? (0.0) : (x40));
+    const double x62 = ((x1) ? (-t13) : (0.0));
+    const double x27 = ((x0) ? (0.0) : (1.0));
+    const double t0_d0 = 2.0*r_0;
+    const double t4_d0 = t0_d0*x27;
+    const double x63 = t4_d0*x62;
+    const double x64 = ((x1) ? (0.0) : (2.0*x45));
+    const double t1_d0 = x27;
+    const double x31 = (t5/t8/t8);
+    const double x28 = ((x1) ? (0.0) : (1.0));
+    const double t5_d0 = x28;
+    const double t8_d0 = ((t5*t5_d0)/x2);
+    const double t9_d0 = (t5_d0/t8) - t8_d0*x31;
+    const double x35 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(3.868170170630684e-23 - 1.2893900568768947e-25*t4) + x14) + x15) + x16) + x17) + x18) + x19) + x20) + x21) + x22;
+    const double t13_d0 = t4_d0*x35;
+    const double x37 = ((-cos(t8))/t8) + (x26/t8/t8);
+    const double t15_d0 = t8_d0*x37;
+    const double t0_d1 = 2.0*r_1;
+    const double t4_d1 = t0_d1*x27;
+    const double x65 = t4_d1*x62;
+    const double t6_d1 = x28;
+    const double t8_d1 = ((t6*t6_d1)/x2);
+    const double t9_d1 = -t8_d1*x31;
+    const double t13_d1 = t4_d1*x35;
+    const double t15_d1 = t8_d1*x37;
+    const double t0_d2 = 2.0*r_2;
+    const double t4_d2 = t0_d2*x27;
+    const double x66 = t4_d2*x62;
+    const double t7_d2 = x28;
+    const double t8_d2 = ((t7*t7_d2)/x2);
+    const double t9_d2 = -t8_d2*x31;
+    const double t13_d2 = t4_d2*x35;
+    const double t15_d2 = t8_d2*x37;
+    const double x67 = ((x1) ? (0.0) : (-t14));
+    const double x68 = ((x1) ? (-t3) : (0.0));
+    const double x69 = ((x1) ? (0.0) : (-t11));
+    const double x70 = ((x1) ? (0.0) : (x45));
+    const double x71 = ((x1) ? (x42) : (0.0));
+    const double x72 = ((x1) ? (0.0) : (t10*t9));
+    const double x73 = ((x1) ? (x57) : (0.0));
+    const double x74 = ((x1) ? (0.0) : (x55));
+    const double x32 = (t6/t8/t8);
+    const double t10_d0 = -t8_d0*x32;
+    const double x75 = t10_d0*x70 + t13_d0*x71 + t15_d0*x72 + t1_d0*x73 + t9_d0*x74;
+    const double x33 = (t7/t8/t8);
+    const double t11_d0 = -t8_d0*x33;
+    const double x34 = -t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((4.959192526449595e-27)*t4 - 1.6117375710961184e-24) + x4) + x5) + x6) + x7) + x8) + x9) + x10) + x11) + x12) - x13;
+    const double t12_d0 = t4_d0*x34;
+    const double x36 = ((-2.0*x24*cos(x23))/t8) + ((2.0*x25)/t8/t8);
+    const double t14_d0 = t8_d0*x36;
+    const double x76 = ((x1) ? (x48) : (0.0));
+    const double t2_d1 = x27;
+    const double t10_d1 = (t6_d1/t8) - t8_d1*x32;
+    const double x77 = t10_d1*x70 + t13_d1*x71 + t15_d1*x72 + t2_d1*x76 + t9_d1*x74;
+    const double t11_d1 = -t8_d1*x33;
+    const double t12_d1 = t4_d1*x34;
+    const double t14_d1 = t8_d1*x36;
+    const double x78 = ((x1) ? (-t12) : (0.0));
+    const double t10_d2 = -t8_d2*x32;
+    const double x79 = t10_d2*x70 + t13_d2*x71 + t15_d2*x72 + t9_d2*x74;
+    const double t3_d2 = x27;
+    const double t11_d2 = (t7_d2/t8) - t8_d2*x33;
+    const double t12_d2 = t4_d2*x34;
+    const double t14_d2 = t8_d2*x36;
+    const double x80 = ((x1) ? (0.0) : (t14));
+    const double x81 = ((x1) ? (t2) : (0.0));
+    const double x82 = ((x1) ? (0.0) : (t10));
+    const double x83 = ((x1) ? (t1*t3) : (0.0));
+    const double x84 = ((x1) ? (0.0) : (t11*t9));
+    const double x85 = t13*t3;
+    const double x86 = ((x1) ? (x85) : (0.0));
+    const double x87 = t11*t15;
+    const double x88 = ((x1) ? (0.0) : (x87));
+    const double x89 = t11_d0*x70 + t13_d0*x83 + t15_d0*x84 + t1_d0*x86 + t9_d0*x88;
+    const double x90 = ((x1) ? (t12) : (0.0));
+    const double x91 = t11_d1*x70 + t13_d1*x83 + t15_d1*x84 + t9_d1*x88;
+    const double x92 = t11_d2*x70 + t13_d2*x83 + t15_d2*x84 + t3_d2*x76 + t9_d2*x88;
+    const double x93 = ((x1) ? (t3) : (0.0));
+    const double x94 = ((x1) ? (0.0) : (t11));
+    const double x95 = ((x1) ? (0.0) : (2.0*x55));
+    const double x96 = ((x1) ? (x51) : (0.0));
+    const double x97 = ((x1) ? (0.0) : (x52));
+    const double x98 = ((x1) ? (-t1) : (0.0));
+    const double x99 = ((x1) ? (0.0) : (-t9));
+    const double x100 = ((x1) ? (t2*t3) : (0.0));
+    const double x101 = ((x1) ? (0.0) : (t10*t11));
+    const double x102 = t10_d0*x88 + t11_d0*x74 + t13_d0*x100 + t15_d0*x101;
+    const double x103 = t10_d1*x88 + t11_d1*x74 + t13_d1*x100 + t15_d1*x101 + t2_d1*x86;
+    const double x104 = t10_d2*x88 + t11_d2*x74 + t13_d2*x100 + t15_d2*x101 + t3_d2*x73;
+    const double x105 = ((x1) ? (-t2) : (0.0));
+    const double x106 = ((x1) ? (0.0) : (-t10));
+    const double x107 = ((x1) ? (t1) : (0.0));
+    const double x108 = ((x1) ? (0.0) : (t9));
+    const double x109 = ((x1) ? (0.0) : (2.0*x87));
+    const double x110 = ((x1) ? (x58) : (0.0));
+    const double x111 = ((x1) ? (0.0) : (x59));
+    const double w9 = ((x1) ? (2.0*x48) : (0.0));
+    const double w10 = ((x1) ? (2.0*x57) : (0.0));
+    const double w11 = ((x1) ? (2.0*x85) : (0.0));
+    if (d_r != NULL) {
+        d_r[0] = t13_d0*x60 + t15_d0*x61 + t1_d0*w9 + t9_d0*x64 + x63;
+        d_r[1] = t13_d1*x60 + t15_d1*x61 + t9_d1*x64 + x65;
+        d_r[2] = t13_d2*x60 + t15_d2*x61 + t9_d2*x64 + x66;
+        d_r[3] = t11_d0*x67 + t12_d0*x68 + t14_d0*x69 + x75;
+        d_r[4] = t11_d1*x67 + t12_d1*x68 + t14_d1*x69 + x77;
+        d_r[5] = t11_d2*x67 + t12_d2*x68 + t14_d2*x69 + t3_d2*x78 + x79;
+        d_r[6] = t10_d0*x80 + t12_d0*x81 + t14_d0*x82 + x89;
+        d_r[7] = t10_d1*x80 + t12_d1*x81 + t14_d1*x82 + t2_d1*x90 + x91;
+        d_r[8] = t10_d2*x80 + t12_d2*x81 + t14_d2*x82 + x92;
+        d_r[9] = t11_d0*x80 + t12_d0*x93 + t14_d0*x94 + x75;
+        d_r[10] = t11_d1*x80 + t12_d1*x93 + t14_d1*x94 + x77;
+        d_r[11] = t11_d2*x80 + t12_d2*x93 + t14_d2*x94 + t3_d2*x90 + x79;
+        d_r[12] = t10_d0*x95 + t13_d0*x96 + t15_d0*x97 + x63;
+        d_r[13] = t10_d1*x95 + t13_d1*x96 + t15_d1*x97 + t2_d1*w10 + x65;
+        d_r[14] = t10_d2*x95 + t13_d2*x96 + t15_d2*x97 + x66;
+        d_r[15] = t12_d0*x98 + t14_d0*x99 + t1_d0*x78 + t9_d0*x67 + x102;
+        d_r[16] = t12_d1*x98 + t14_d1*x99 + t9_d1*x67 + x103;
+        d_r[17] = t12_d2*x98 + t14_d2*x99 + t9_d2*x67 + x104;
+        d_r[18] = t10_d0*x67 + t12_d0*x105 + t14_d0*x106 + x89;
+        d_r[19] = t10_d1*x67 + t12_d1*x105 + t14_d1*x106 + t2_d1*x78 + x91;
+        d_r[20] = t10_d2*x67 + t12_d2*x105 + t14_d2*x106 + x92;
+        d_r[21] = t12_d0*x107 + t14_d0*x108 + t1_d0*x90 + t9_d0*x80 + x102;
+        d_r[22] = t12_d1*x107 + t14_d1*x108 + t9_d1*x80 + x103;
+        d_r[23] = t12_d2*x107 + t14_d2*x108 + t9_d2*x80 + x104;
+        d_r[24] = t11_d0*x109 + t13_d0*x110 + t15_d0*x111 + x63;
+        d_r[25] = t11_d1*x109 + t13_d1*x110 + t15_d1*x111 + x65;
+        d_r[26] = t11_d2*x109 + t13_d2*x110 + t15_d2*x111 + t3_d2*w11 + x66;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: right_jacobian_inverse (value); 142 operations */
+void qs_right_jacobian_inverse(const double r[3], double out[9])
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+    if (x1) {
+        const int x0 = (t0 >= 1.0);
+        const double t4 = ((x0) ? (0.0) : (t0));
+        const double x4 = -t4;
+        const double t1 = ((x0) ? (0.0) : (r_0));
+        const double t12 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26) + 2.267952452337683e-24) + 8.953517427037546e-23) + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333;
+        const double t3 = ((x0) ? (0.0) : (r_2));
+        const double x5 = (0.5)*t3;
+        const double x6 = t1*t12;
+        const double t2 = ((x0) ? (0.0) : (r_1));
+        const double x7 = t2*x6;
+        const double x11 = (0.5)*t2;
+        const double x12 = t3*x6;
+        const double x14 = (0.5)*t1;
+        w0 = t12*((t1*t1) + x4) + 1.0;
+        w1 = -x5 + x7;
+        w2 = x11 + x12;
+        w3 = x5 + x7;
+        w4 = t12*((t2*t2) + x4) + 1.0;
+        w5 = t12*t2*t3 - x14;
+        w6 = -x11 + x12;
+        w7 = t12*t2*t3 + x14;
+        w8 = t12*((t3*t3) + x4) + 1.0;
+    } else {
+        const double t5 = r_0;
+        const double t6 = r_1;
+        const double t7 = r_2;
+        const double t8 = hypot(hypot(t5, t6), t7);
+        const double t9 = (t5/t8);
+        const double x3 = (0.5)*t8;
+        const double t14 = ((-x3*cos(x3))/(sin(x3))) + 1.0;
+        const double t11 = (t7/t8);
+        const double t13 = x3;
+        const double x8 = t11*t13;
+        const double x9 = t14*t9;
+        const double t10 = (t6/t8);
+        const double x10 = t10*x9;
+        const double x13 = t10*t13;
+        const double x15 = t13*t9;
+        const double x16 = t10*t11*t14;
+        w0 = t14*((t9*t9) - 1.0) + 1.0;
+        w1 = x10 - x8;
+        w2 = t11*x9 + x13;
+        w3 = x10 + x8;
+        w4 = t14*((t10*t10) - 1.0) + 1.0;
+        w5 = -x15 + x16;
+        w6 = t11*t14*t9 - x13;
+        w7 = x15 + x16;
+        w8 = t14*((t11*t11) - 1.0) + 1.0;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: right_jacobian_inverse (value and Jacobians); 513 operations */
+void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r)
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    if (d_r == NULL) {
+        const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+        const int x1 = (t0 < 1.0);
+        double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+        if (x1) {
+            const int x0 = (t0 >= 1.0);
+            const double t4 = ((x0) ? (0.0) : (t0));
+            const double x33 = -t4;
+            const double t1 = ((x0) ? (0.0) : (r_0));
+            const double x34 = (t1*t1) + x33;
+            const double x4 = t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26;
+            const double x5 = t4*x4 + 2.267952452337683e-24;
+            const double x6 = t4*x5 + 8.953517427037546e-23;
+            const double x7 = t4*x6 + 3.534707039629467e-21;
+            const double x8 = t4*x7 + 1.3954464685812522e-19;
+            const double x9 = t4*x8 + 5.5090028283602295e-18;
+            const double x10 = t4*x9 + 2.174868698558062e-16;
+            const double x11 = t4*x10 + 8.586062056277845e-15;
+            const double x12 = t4*x11 + 3.3896802963225827e-13;
+            const double x13 = t4*x12 + 1.3382536530684679e-11;
+            const double x14 = t4*x13 + 5.284190138687493e-10;
+            const double x15 = t4*x14 + 2.08767569878681e-08;
+            const double x16 = t4*x15 + 8.267195767195768e-07;
+            const double x17 = t4*x16 + 3.306878306878307e-05;
+            const double x18 = t4*x17 + 0.001388888888888889;
+            const double t12 = t4*x18 + 0.08333333333333333;
+            const double t3 = ((x0) ? (0.0) : (r_2));
+            const double x36 = (0.5)*t3;
+            const double t2 = ((x0) ? (0.0) : (r_1));
+            const double x37 = t1*t2;
+            const double x38 = t12*x37;
+            const double x42 = (0.5)*t2;
+            const double x43 = t1*t12;
+            const double x44 = t3*x43;
+            const double x46 = (t2*t2) + x33;
+            const double x48 = (0.5)*t1;
+            const double x52 = t12*t2;
+            const double x53 = (t3*t3) + x33;
+            w0 = t12*x34 + 1.0;
+            w1 = -x36 + x38;
+            w2 = x42 + x44;
+            w3 = x36 + x38;
+            w4 = t12*x46 + 1.0;
+            w5 = t12*t2*t3 - x48;
+            w6 = -x42 + x44;
+            w7 = t3*x52 + x48;
+            w8 = t12*x53 + 1.0;
+        } else {
+            const double t5 = r_0;
+            const double t6 = r_1;
+            const double t7 = r_2;
+            const double x2 = hypot(hypot(t5, t6), t7);
+            const double t8 = x2;
+            const double t9 = (t5/t8);
+            const double x35 = (t9*t9) - 1.0;
+            const double x19 = (0.5)*t8;
+            const double x20 = sin(x19);
+            const double x21 = cos(x19);
+            const double x22 = (x21/x20);
+            const double t14 = -x19*x22 + 1.0;
+            const double t11 = (t7/t8);
+            const double t13 = x19;
+            const double x39 = t11*t13;
+            const double x40 = t14*t9;
+            const double t10 = (t6/t8);
+            const double x41 = t10*x40;
+            const double x45 = t10*t13;
+            const double x47 = (t10*t10) - 1.0;
+            const double x49 = t13*t9;
+            const double x50 = t10*t14;
+            const double x51 = t11*x50;
+            const double x54 = (t11*t11) - 1.0;
+            w0 = t14*x35 + 1.0;
+            w1 = -x39 + x41;
+            w2 = t11*x40 + x45;
+            w3 = x39 + x41;
+            w4 = t14*x47 + 1.0;
+            w5 = -x49 + x51;
+            w6 = t11*t14*t9 - x45;
+            w7 = x49 + x51;
+            w8 = t14*x54 + 1.0;
+        }
+        out[0] = w0;
+        out[1] = w1;
+        out[2] = w2;
+        out[3] = w3;
+        out[4] = w4;
+        out[5] = w5;
+        out[6] = w6;
+        out[7] = w7;
+        out[8] = w8;
+        return;
+    }
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    const int x0 = (t0 >= 1.0);
+    const double t4 = ((x0) ? (0.0) : (t0));
+    const double x33 = -t4;
+    const double t1 = ((x0) ? (0.0) : (r_0));
+    const double x34 = (t1*t1) + x33;
+    const double t5 = ((x1) ? (1.0) : (r_0));
+    const double t6 = ((x1) ? (0.0) : (r_1));
+    const double t7 = ((x1) ? (0.0) : (r_2));
+    const double x2 = hypot(hypot(t5, t6), t7);
+    const double t8 = x2;
+    const double t9 = (t5/t8);
+    const double x35 = (t9*t9) - 1.0;
+    const double x4 = t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26;
+    const double x5 = t4*x4 + 2.267952452337683e-24;
+    const double x6 = t4*x5 + 8.953517427037546e-23;
+    const double x7 = t4*x6 + 3.534707039629467e-21;
+    const double x8 = t4*x7 + 1.3954464685812522e-19;
+    const double x9 = t4*x8 + 5.5090028283602295e-18;
+    const double x10 = t4*x9 + 2.174868698558062e-16;
+    const double x11 = t4*x10 + 8.586062056277845e-15;
+    const double x12 = t4*x11 + 3.3896802963225827e-13;
+    const double x13 = t4*x12 + 1.3382536530684679e-11;
+    const double x14 = t4*x13 + 5.284190138687493e-10;
+    const double x15 = t4*x14 + 2.08767569878681e-08;
+    const double x16 = t4*x15 + 8.267195767195768e-07;
+    const double x17 = t4*x16 + 3.306878306878307e-05;
+    const double x18 = t4*x17 + 0.001388888888888889;
+    const double t12 = t4*x18 + 0.08333333333333333;
+    const double x19 = (0.5)*t8;
+    const double x20 = sin(x19);
+    const double x21 = cos(x19);
+    const double x22 = (x21/x20);
+    const double t14 = -x19*x22 + 1.0;
+    const double t3 = ((x0) ? (0.0) : (r_2));
+    const double x36 = (0.5)*t3;
+    const double t2 = ((x0) ? (0.0) : (r_1));
+    const double x37 = t1*t2;
+    const double x38 = t12*x37;
+    const double t11 = (t7/t8);
+    const double t13 = x19;
+    const double x39 = t11*t13;
+    const double x40 = t14*t9;
+    const double t10 = (t6/t8);
+    const double x41 = t10*x40;
+    const double x42 = (0.5)*t2;
+    const double x43 = t1*t12;
+    const double x44 = t3*x43;
+    const double x45 = t10*t13;
+    const double x46 = (t2*t2) + x33;
+    const double x47 = (t10*t10) - 1.0;
+    const double x48 = (0.5)*t1;
+    const double x49 = t13*t9;
+    const double x50 = t10*t14;
+    const double x51 = t11*x50;
+    const double x52 = t12*t2;
+    const double x53 = (t3*t3) + x33;
+    const double x54 = (t11*t11) - 1.0;
+    const double w0 = ((x1) ? (t12*x34 + 1.0) : (t14*x35 + 1.0));
+    const double w1 = ((x1) ? (-x36 + x38) : (-x39 + x41));
+    const double w2 = ((x1) ? (x42 + x44) : (t11*x40 + x45));
+    const double w3 = ((x1) ? (x36 + x38) : (x39 + x41));
+    const double w4 = ((x1) ? (t12*x46 + 1.0) : (t14*x47 + 1.0));
+    const double w5 = ((x1) ? (t12*t2*t3 - x48) : (-x49 + x51));
+    const double w6 = ((x1) ? (-x42 + x44) : (t11*t14*t9 - x45));
+    const double w7 = ((x1) ? (t3*x52 + x48) : (x49 + x51));
+    const double w8 = ((x1) ? (t12*x53 + 1.0) : (t14*x54 + 1.0));
+    const double x55 = ((x1) ? (x34) : (0.0));
+    const double x56 = ((x1) ? (0.0) : (x35));
+    const double x57 = ((x1) ? (-t12) : (0.0));
+    const double x23 = ((x0) ? (0.0) : (1.0));
+    const double t0_d0 = 2.0*r_0;
+    const double t4_d0 = t0_d0*x23;
+    const double x58 = t4_d0*x57;
+    const double x59 = ((x1) ? (0.0) : (2.0*x40));
+    const double t1_d0 = x23;
+    const double x27 = (t5/t8/t8);
+    const double x24 = ((x1) ? (0.0) : (1.0));
+    const double t5_d0 = x24;
+    const double t8_d0 = ((t5*t5_d0)/x2);
+    const double t9_d0 = (t5_d0/t8) - t8_d0*x27;
+    const double x30 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((7.371989881330621e-29)*t4 + 1.455172475614865e-27) + x4) + x5) + x6) + x7) + x8) + x9) + x10) + x11) + x12) + x13) + x14) + x15) + x16) + x17) + x18;
+    const double t12_d0 = t4_d0*x30;
+    const double x31 = (0.25)*t8;
+    const double x32 = -0.5*x22 + x31 + (((x21*x21)*x31)/x20/x20);
+    const double t14_d0 = t8_d0*x32;
+    const double t0_d1 = 2.0*r_1;
+    const double t4_d1 = t0_d1*x23;
+    const double x60 = t4_d1*x57;
+    const double t6_d1 = x24;
+    const double t8_d1 = ((t6*t6_d1)/x2);
+    const double t9_d1 = -t8_d1*x27;
+    const double t12_d1 = t4_d1*x30;
+    const double t14_d1 = t8_d1*x32;
+    const double t0_d2 = 2.0*r_2;
+    const double t4_d2 = t0_d2*x23;
+    const double x61 = t4_d2*x57;
+    const double t7_d2 = x24;
+    const double t8_d2 = ((t7*t7_d2)/x2);
+    const double t9_d2 = -t8_d2*x27;
+    const double t12_d2 = t4_d2*x30;
+    const double t14_d2 = t8_d2*x32;
+    const double x62 = ((x1) ? (0.0) : (-t13));
+    const double x63 = ((x1) ? (0.0) : (-t11));
+    const double x64 = ((x1) ? (0.0) : (x40));
+    const double x65 = ((x1) ? (x37) : (0.0));
+    const double x66 = ((x1) ? (0.0) : (t10*t9));
+    const double x67 = ((x1) ? (x52) : (0.0));
+    const double x68 = ((x1) ? (0.0) : (x50));
+    const double x28 = (t6/t8/t8);
+    const double t10_d0 = -t8_d0*x28;
+    const double x69 = t10_d0*x64 + t12_d0*x65 + t14_d0*x66 + t1_d0*x67 + t9_d0*x68;
+    const double x29 = (t7/t8/t8);
+    const double t11_d0 = -t8_d0*x29;
+    const double t13_d0 = (0.5)*t8_d0;
+    const double x70 = ((x1) ? (x43) : (0.0));
+    const double t2_d1 = x23;
+    const double t10_d1 = (t6_d1/t8) - t8_d1*x28;
+    const double x71 = t10_d1*x64 + t12_d1*x65 + t14_d1*x66 + t2_d1*x70 + t9_d1*x68;
+    const double t11_d1 = -t8_d1*x29;
+    const double t13_d1 = (0.5)*t8_d1;
+    const double x72 = ((x1) ? (-0.5) : (0.0));
+    const double t10_d2 = -t8_d2*x28;
+    const double x73 = t10_d2*x64 + t12_d2*x65 + t14_d2*x66 + t9_d2*x68;
+    const double t3_d2 = x23;
+    const double t11_d2 = (t7_d2/t8) - t8_d2*x29;
+    const double t13_d2 = (0.5)*t8_d2;
+    const double x74 = ((x1) ? (0.0) : (t13));
+    const double x75 = ((x1) ? (0.0) : (t10));
+    const double x76 = ((x1) ? (t1*t3) : (0.0));
+    const double x77 = ((x1) ? (0.0) : (t11*t9));
+    const double x78 = t12*t3;
+    const double x79 = ((x1) ? (x78) : (0.0));
+    const double x80 = t11*t14;
+    const double x81 = ((x1) ? (0.0) : (x80));
+    const double x82 = t11_d0*x64 + t12_d0*x76 + t14_d0*x77 + t1_d0*x79 + t9_d0*x81;
+    const double x83 = ((x1) ? (0.5) : (0.0));
+    const double x84 = t11_d1*x64 + t12_d1*x76 + t14_d1*x77 + t9_d1*x81;
+    const double x85 = t11_d2*x64 + t12_d2*x76 + t14_d2*x77 + t3_d2*x70 + t9_d2*x81;
+    const double x86 = ((x1) ? (0.0) : (t11));
+    const double x87 = ((x1) ? (0.0) : (2.0*x50));
+    const double x88 = ((x1) ? (x46) : (0.0));
+    const double x89 = ((x1) ? (0.0) : (x47));
+    const double x90 = ((x1) ? (0.0) : (-t9));
+    const double x91 = ((x1) ? (t2*t3) : (0.0));
+    const double x92 = ((x1) ? (0.0) : (t10*t11));
+    const double x93 = t10_d0*x81 + t11_d0*x68 + t12_d0*x91 + t14_d0*x92;
+    const double x94 = t10_d1*x81 + t11_d1*x68 + t12_d1*x91 + t14_d1*x92 + t2_d1*x79;
+    const double x95 = t10_d2*x81 + t11_d2*x68 + t12_d2*x91 + t14_d2*x92 + t3_d2*x67;
+    const double x96 = ((x1) ? (0.0) : (-t10));
+    const double x97 = ((x1) ? (0.0) : (t9));
+    const double x98 = ((x1) ? (0.0) : (2.0*x80));
+    const double x99 = ((x1) ? (x53) : (0.0));
+    const double x100 = ((x1) ? (0.0) : (x54));
+    const double w9 = ((x1) ? (2.0*x43) : (0.0));
+    const double w10 = ((x1) ? (2.0*x52) : (0.0));
+    const double w11 = ((x1) ? (2.0*x78) : (0.0));
+    if (d_r != NULL) {
+        d_r[0] = t12_d0*x55 + t14_d0*x56 + t1_d0*w9 + t9_d0*x59 + x58;
+        d_r[1] = t12_d1*x55 + t14_d1*x56 + t9_d1*x59 + x60;
+        d_r[2] = t12_d2*x55 + t14_d2*x56 + t9_d2*x59 + x61;
+        d_r[3] = t11_d0*x62 + t13_d0*x63 + x69;
+        d_r[4] = t11_d1*x62 + t13_d1*x63 + x71;
+        d_r[5] = t11_d2*x62 + t13_d2*x63 + t3_d2*x72 + x73;
+        d_r[6] = t10_d0*x74 + t13_d0*x75 + x82;
+        d_r[7] = t10_d1*x74 + t13_d1*x75 + t2_d1*x83 + x84;
+        d_r[8] = t10_d2*x74 + t13_d2*x75 + x85;
+        d_r[9] = t11_d0*x74 + t13_d0*x86 + x69;
+        d_r[10] = t11_d1*x74 + t13_d1*x86 + x71;
+        d_r[11] = t11_d2*x74 + t13_d2*x86 + t3_d2*x83 + x73;
+        d_r[12] = t10_d0*x87 + t12_d0*x88 + t14_d0*x89 + x58;
+        d_r[13] = t10_d1*x87 + t12_d1*x88 + t14_d1*x89 + t2_d1*w10 + x60;
+        d_r[14] = t10_d2*x87 + t12_d2*x88 + t14_d2*x89 + x61;
+        d_r[15] = t13_d0*x90 + t1_d0*x72 + t9_d0*x62 + x93;
+        d_r[16] = t13_d1*x90 + t9_d1*x62 + x94;
+        d_r[17] = t13_d2*x90 + t9_d2*x62 + x95;
+        d_r[18] = t10_d0*x62 + t13_d0*x96 + x82;
+        d_r[19] = t10_d1*x62 + t13_d1*x96 + t2_d1*x72 + x84;
+        d_r[20] = t10_d2*x62 + t13_d2*x96 + x85;
+        d_r[21] = t13_d0*x97 + t1_d0*x83 + t9_d0*x74 + x93;
+        d_r[22] = t13_d1*x97 + t9_d1*x74 + x94;
+        d_r[23] = t13_d2*x97 + t9_d2*x74 + x95;
+        d_r[24] = t11_d0*x98 + t12_d0*x99 + t14_d0*x100 + x58;
+        d_r[25] = t11_d1*x98 + t12_d1*x99 + t14_d1*x100 + x60;
+        d_r[26] = t11_d2*x98 + t12_d2*x99 + t14_d2*x100 + t3_d2*w11 + x61;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: left_jacobian (value); 161 operations */
+void qs_left_jacobian(const double r[3], double out[9])
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+    if (x1) {
+        const int x0 = (t0 >= 1.0);
+        const double t4 = ((x0) ? (0.0) : (t0));
+        const double x3 = -t4;
+        const double t1 = ((x0) ? (0.0) : (r_0));
+        const double t13 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20) + 8.22063524662433e-18) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666;
+        const double t3 = ((x0) ? (0.0) : (r_2));
+        const double t12 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22) - 4.110317623312165e-19) + 1.5619206968586225e-16) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) + 0.5;
+        const double x4 = t12*t3;
+        const double x5 = t1*t13;
+        const double t2 = ((x0) ? (0.0) : (r_1));
+        const double x6 = t2*x5;
+        const double x10 = t12*t2;
+        const double x11 = t3*x5;
+        const double x13 = t1*t12;
+        w0 = t13*((t1*t1) + x3) + 1.0;
+        w1 = -x4 + x6;
+        w2 = x10 + x11;
+        w3 = x4 + x6;
+        w4 = t13*((t2*t2) + x3) + 1.0;
+        w5 = t13*t2*t3 - x13;
+        w6 = -x10 + x11;
+        w7 = t13*t2*t3 + x13;
+        w8 = t13*((t3*t3) + x3) + 1.0;
+    } else {
+        const double t5 = r_0;
+        const double t6 = r_1;
+        const double t7 = r_2;
+        const double t8 = hypot(hypot(t5, t6), t7);
+        const double t9 = (t5/t8);
+        const double t15 = 1.0 + ((-sin(t8))/t8);
+        const double t11 = (t7/t8);
+        const double t14 = ((2.0*((sin((0.5)*t8))*(sin((0.5)*t8))))/t8);
+        const double x7 = t11*t14;
+        const double x8 = t15*t9;
+        const double t10 = (t6/t8);
+        const double x9 = t10*x8;
+        const double x12 = t10*t14;
+        const double x14 = t14*t9;
+        const double x15 = t10*t11*t15;
+        w0 = t15*((t9*t9) - 1.0) + 1.0;
+        w1 = -x7 + x9;
+        w2 = t11*x8 + x12;
+        w3 = x7 + x9;
+        w4 = t15*((t10*t10) - 1.0) + 1.0;
+        w5 = -x14 + x15;
+        w6 = t11*t15*t9 - x12;
+        w7 = x14 + x15;
+        w8 = t15*((t11*t11) - 1.0) + 1.0;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: left_jacobian (value and Jacobians); 592 operations */
+void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r)
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    if (d_r == NULL) {
+        const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+        const int x1 = (t0 < 1.0);
+        double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+        if (x1) {
+            const int x0 = (t0 >= 1.0);
+            const double t4 = ((x0) ? (0.0) : (t0));
+            const double x38 = -t4;
+            const double t1 = ((x0) ? (0.0) : (r_0));
+            const double x39 = (t1*t1) + x38;
+            const double x14 = t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20;
+            const double x15 = t4*x14 + 8.22063524662433e-18;
+            const double x16 = t4*x15 - 2.8114572543455206e-15;
+            const double x17 = t4*x16 + 7.647163731819816e-13;
+            const double x18 = t4*x17 - 1.6059043836821613e-10;
+            const double x19 = t4*x18 + 2.505210838544172e-08;
+            const double x20 = t4*x19 - 2.7557319223985893e-06;
+            const double x21 = t4*x20 + 0.0001984126984126984;
+            const double x22 = t4*x21 - 0.008333333333333333;
+            const double t13 = t4*x22 + 0.16666666666666666;
+            const double t3 = ((x0) ? (0.0) : (r_2));
+            const double x4 = t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22;
+            const double x5 = t4*x4 - 4.110317623312165e-19;
+            const double x6 = t4*x5 + 1.5619206968586225e-16;
+            const double x7 = t4*x6 - 4.779477332387385e-14;
+            const double x8 = t4*x7 + 1.1470745597729725e-11;
+            const double x9 = t4*x8 - 2.08767569878681e-09;
+            const double x10 = t4*x9 + 2.755731922398589e-07;
+            const double x11 = t4*x10 - 2.48015873015873e-05;
+            const double x12 = t4*x11 + 0.001388888888888889;
+            const double x13 = t4*x12 - 0.041666666666666664;
+            const double t12 = t4*x13 + 0.5;
+            const double x41 = t12*t3;
+            const double t2 = ((x0) ? (0.0) : (r_1));
+            const double x42 = t1*t2;
+            const double x43 = t13*x42;
+            const double x47 = t12*t2;
+            const double x48 = t1*t13;
+            const double x49 = t3*x48;
+            const double x51 = (t2*t2) + x38;
+            const double x53 = t1*t12;
+            const double x57 = t13*t2;
+            const double x58 = (t3*t3) + x38;
+            w0 = t13*x39 + 1.0;
+            w1 = -x41 + x43;
+            w2 = x47 + x49;
+            w3 = x41 + x43;
+            w4 = t13*x51 + 1.0;
+            w5 = t13*t2*t3 - x53;
+            w6 = -x47 + x49;
+            w7 = t3*x57 + x53;
+            w8 = t13*x58 + 1.0;
+        } else {
+            const double t5 = r_0;
+            const double t6 = r_1;
+            const double t7 = r_2;
+            const double x2 = hypot(hypot(t5, t6), t7);
+            const double t8 = x2;
+            const double t9 = (t5/t8);
+            const double x40 = (t9*t9) - 1.0;
+            const double x26 = sin(t8);
+            const double t15 = 1.0 + ((-x26)/t8);
+            const double t11 = (t7/t8);
+            const double x23 = (0.5)*t8;
+            const double x24 = sin(x23);
+            const double x25 = 2.0*(x24*x24);
+            const double t14 = (x25/t8);
+            const double x44 = t11*t14;
+            const double x45 = t15*t9;
+            const double t10 = (t6/t8);
+            const double x46 = t10*x45;
+            const double x50 = t10*t14;
+            const double x52 = (t10*t10) - 1.0;
+            const double x54 = t14*t9;
+            const double x55 = t10*t15;
+            const double x56 = t11*x55;
+            const double x59 = (t11*t11) - 1.0;
+            w0 = t15*x40 + 1.0;
+            w1 = -x44 + x46;
+            w2 = t11*x45 + x50;
+            w3 = x44 + x46;
+            w4 = t15*x52 + 1.0;
+            w5 = -x54 + x56;
+            w6 = t11*t15*t9 - x50;
+            w7 = x54 + x56;
+            w8 = t15*x59 + 1.0;
+        }
+        out[0] = w0;
+        out[1] = w1;
+        out[2] = w2;
+        out[3] = w3;
+        out[4] = w4;
+        out[5] = w5;
+        out[6] = w6;
+        out[7] = w7;
+        out[8] = w8;
+        return;
+    }
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    const int x0 = (t0 >= 1.0);
+    const double t4 = ((x0) ? (0.0) : (t0));
+    const double x38 = -t4;
+    const double t1 = ((x0) ? (0.0) : (r_0));
+    const double x39 = (t1*t1) + x38;
+    const double t5 = ((x1) ? (1.0) : (r_0));
+    const double t6 = ((x1) ? (0.0) : (r_1));
+    const double t7 = ((x1) ? (0.0) : (r_2));
+    const double x2 = hypot(hypot(t5, t6), t7);
+    const double t8 = x2;
+    const double t9 = (t5/t8);
+    const double x40 = (t9*t9) - 1.0;
+    const double x14 = t4*(3.868170170630684e-23 - 6.446950284384474e-26*t4) - 1.9572941063391263e-20;
+    const double x15 = t4*x14 + 8.22063524662433e-18;
+    const double x16 = t4*x15 - 2.8114572543455206e-15;
+    const double x17 = t4*x16 + 7.647163731819816e-13;
+    const double x18 = t4*x17 - 1.6059043836821613e-10;
+    const double x19 = t4*x18 + 2.505210838544172e-08;
+    const double x20 = t4*x19 - 2.7557319223985893e-06;
+    const double x21 = t4*x20 + 0.0001984126984126984;
+    const double x22 = t4*x21 - 0.008333333333333333;
+    const double t13 = t4*x22 + 0.16666666666666666;
+    const double x26 = sin(t8);
+    const double t15 = 1.0 + ((-x26)/t8);
+    const double t3 = ((x0) ? (0.0) : (r_2));
+    const double x4 = t4*((2.4795962632247976e-27)*t4 - 1.6117375710961184e-24) + 8.896791392450574e-22;
+    const double x5 = t4*x4 - 4.110317623312165e-19;
+    const double x6 = t4*x5 + 1.5619206968586225e-16;
+    const double x7 = t4*x6 - 4.779477332387385e-14;
+    const double x8 = t4*x7 + 1.1470745597729725e-11;
+    const double x9 = t4*x8 - 2.08767569878681e-09;
+    const double x10 = t4*x9 + 2.755731922398589e-07;
+    const double x11 = t4*x10 - 2.48015873015873e-05;
+    const double x12 = t4*x11 + 0.001388888888888889;
+    const double x13 = t4*x12 - 0.041666666666666664;
+    const double t12 = t4*x13 + 0.5;
+    const double x41 = t12*t3;
+    const double t2 = ((x0) ? (0.0) : (r_1));
+    const double x42 = t1*t2;
+    const double x43 = t13*x42;
+    const double t11 = (t7/t8);
+    const double x23 = (0.5)*t8;
+    const double x24 = sin(x23);
+    const double x25 = 2.0*(x24*x24);
+    const double t14 = (x25/t8);
+    const double x44 = t11*t14;
+    const double x45 = t15*t9;
+    const double t10 = (t6/t8);
+    const double x46 = t10*x45;
+    const double x47 = t12*t2;
+    const double x48 = t1*t13;
+    const double x49 = t3*x48;
+    const double x50 = t10*t14;
+    const double x51 = (t2*t2) + x38;
+    const double x52 = (t10*t10) - 1.0;
+    const double x53 = t1*t12;
+    const double x54 = t14*t9;
+    const double x55 = t10*t15;
+    const double x56 = t11*x55;
+    const double x57 = t13*t2;
+    const double x58 = (t3*t3) + x38;
+    const double x59 = (t11*t11) - 1.0;
+    const double w0 = ((x1) ? (t13*x39 + 1.0) : (t15*x40 + 1.0));
+    const double w1 = ((x1) ? (-x41 + x43) : (-x44 + x46));
+    const double w2 = ((x1) ? (x47 + x49) : (t11*x45 + x50));
+    const double w3 = ((x1) ? (x41 + x43) : (x44 + x46));
+    const double w4 = ((x1) ? (t13*x51 + 1.0) : (t15*x52 + 1.0));
+    const double w5 = ((x1) ? (t13*t2*t3 - x53) : (-x54 + x56));
+    const double w6 = ((x1) ? (-x47 + x49) : (t11*t15*t9 - x50));
+    const double w7 = ((x1) ? (t3*x57 + x53) : (x54 + x56));
+    const double w8 = ((x1) ? (t13*x58 + 1.0) : (t15*x59 + 1.0));
+    const double x60 = ((x1) ? (x39) : (0.0));
+    const double x61 = ((x1) ? (0.0) : (x40));
+    const double x62 = ((x1) ? (-t13) : (0.0));
+    const double x27 = ((x0) ? (0.0) : (1.0));
+    const double t0_d0 = 2.0*r_0;
+    const double t4_d0 = t0_d0*x27;
+    const double x63 = t4_d0*x62;
+    const double x64 = ((x1) ? (0.0) : (2.0*x45));
+    const double t1_d0 = x27;
+    const double x31 = (t5/t8/t8);
+    const double x28 = ((x1) ? (0.0) : (1.0));
+    const double t5_d0 = x28;
+    const double t8_d0 = ((t5*t5_d0)/x2);
+    const double t9_d0 = (t5_d0/t8) - t8_d0*x31;
+    const double x35 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(3.868170170630684e-23 - 1.2893900568768947e-25*t4) + x14) + x15) + x16) + x17) + x18) + x19) + x20) + x21) + x22;
+    const double t13_d0 = t4_d0*x35;
+    const double x37 = ((-cos(t8))/t8) + (x26/t8/t8);
+    const double t15_d0 = t8_d0*x37;
+    const double t0_d1 = 2.0*r_1;
+    const double t4_d1 = t0_d1*x27;
+    const double x65 = t4_d1*x62;
+    const double t6_d1 = x28;
+    const double t8_d1 = ((t6*t6_d1)/x2);
+    const double t9_d1 = -t8_d1*x31;
+    const double t13_d1 = t4_d1*x35;
+    const double t15_d1 = t8_d1*x37;
+    const double t0_d2 = 2.0*r_2;
+    const double t4_d2 = t0_d2*x27;
+    const double x66 = t4_d2*x62;
+    const double t7_d2 = x28;
+    const double t8_d2 = ((t7*t7_d2)/x2);
+    const double t9_d2 = -t8_d2*x31;
+    const double t13_d2 = t4_d2*x35;
+    const double t15_d2 = t8_d2*x37;
+    const double x67 = ((x1) ? (0.0) : (-t14));
+    const double x68 = ((x1) ? (-t3) : (0.0));
+    const double x69 = ((x1) ? (0.0) : (-t11));
+    const double x70 = ((x1) ? (0.0) : (x45));
+    const double x71 = ((x1) ? (x42) : (0.0));
+    const double x72 = ((x1) ? (0.0) : (t10*t9));
+    const double x73 = ((x1) ? (x57) : (0.0));
+    const double x74 = ((x1) ? (0.0) : (x55));
+    const double x32 = (t6/t8/t8);
+    const double t10_d0 = -t8_d0*x32;
+    const double x75 = t10_d0*x70 + t13_d0*x71 + t15_d0*x72 + t1_d0*x73 + t9_d0*x74;
+    const double x33 = (t7/t8/t8);
+    const double t11_d0 = -t8_d0*x33;
+    const double x34 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((4.959192526449595e-27)*t4 - 1.6117375710961184e-24) + x4) + x5) + x6) + x7) + x8) + x9) + x10) + x11) + x12) + x13;
+    const double t12_d0 = t4_d0*x34;
+    const double x36 = ((2.0*x24*cos(x23))/t8) + ((-x25)/t8/t8);
+    const double t14_d0 = t8_d0*x36;
+    const double x76 = ((x1) ? (x48) : (0.0));
+    const double t2_d1 = x27;
+    const double t10_d1 = (t6_d1/t8) - t8_d1*x32;
+    const double x77 = t10_d1*x70 + t13_d1*x71 + t15_d1*x72 + t2_d1*x76 + t9_d1*x74;
+    const double t11_d1 = -t8_d1*x33;
+    const double t12_d1 = t4_d1*x34;
+    const double t14_d1 = t8_d1*x36;
+    const double x78 = ((x1) ? (-t12) : (0.0));
+    const double t10_d2 = -t8_d2*x32;
+    const double x79 = t10_d2*x70 + t13_d2*x71 + t15_d2*x72 + t9_d2*x74;
+    const double t3_d2 = x27;
+    const double t11_d2 = (t7_d2/t8) - t8_d2*x33;
+    const double t12_d2 = t4_d2*x34;
+    const double t14_d2 = t8_d2*x36;
+    const double x80 = ((x1) ? (0.0) : (t14));
+    const double x81 = ((x1) ? (t2) : (0.0));
+    const double x82 = ((x1) ? (0.0) : (t10));
+    const double x83 = ((x1) ? (t1*t3) : (0.0));
+    const double x84 = ((x1) ? (0.0) : (t11*t9));
+    const double x85 = t13*t3;
+    const double x86 = ((x1) ? (x85) : (0.0));
+    const double x87 = t11*t15;
+    const double x88 = ((x1) ? (0.0) : (x87));
+    const double x89 = t11_d0*x70 + t13_d0*x83 + t15_d0*x84 + t1_d0*x86 + t9_d0*x88;
+    const double x90 = ((x1) ? (t12) : (0.0));
+    const double x91 = t11_d1*x70 + t13_d1*x83 + t15_d1*x84 + t9_d1*x88;
+    const double x92 = t11_d2*x70 + t13_d2*x83 + t15_d2*x84 + t3_d2*x76 + t9_d2*x88;
+    const double x93 = ((x1) ? (t3) : (0.0));
+    const double x94 = ((x1) ? (0.0) : (t11));
+    const double x95 = ((x1) ? (0.0) : (2.0*x55));
+    const double x96 = ((x1) ? (x51) : (0.0));
+    const double x97 = ((x1) ? (0.0) : (x52));
+    const double x98 = ((x1) ? (-t1) : (0.0));
+    const double x99 = ((x1) ? (0.0) : (-t9));
+    const double x100 = ((x1) ? (t2*t3) : (0.0));
+    const double x101 = ((x1) ? (0.0) : (t10*t11));
+    const double x102 = t10_d0*x88 + t11_d0*x74 + t13_d0*x100 + t15_d0*x101;
+    const double x103 = t10_d1*x88 + t11_d1*x74 + t13_d1*x100 + t15_d1*x101 + t2_d1*x86;
+    const double x104 = t10_d2*x88 + t11_d2*x74 + t13_d2*x100 + t15_d2*x101 + t3_d2*x73;
+    const double x105 = ((x1) ? (-t2) : (0.0));
+    const double x106 = ((x1) ? (0.0) : (-t10));
+    const double x107 = ((x1) ? (t1) : (0.0));
+    const double x108 = ((x1) ? (0.0) : (t9));
+    const double x109 = ((x1) ? (0.0) : (2.0*x87));
+    const double x110 = ((x1) ? (x58) : (0.0));
+    const double x111 = ((x1) ? (0.0) : (x59));
+    const double w9 = ((x1) ? (2.0*x48) : (0.0));
+    const double w10 = ((x1) ? (2.0*x57) : (0.0));
+    const double w11 = ((x1) ? (2.0*x85) : (0.0));
+    if (d_r != NULL) {
+        d_r[0] = t13_d0*x60 + t15_d0*x61 + t1_d0*w9 + t9_d0*x64 + x63;
+        d_r[1] = t13_d1*x60 + t15_d1*x61 + t9_d1*x64 + x65;
+        d_r[2] = t13_d2*x60 + t15_d2*x61 + t9_d2*x64 + x66;
+        d_r[3] = t11_d0*x67 + t12_d0*x68 + t14_d0*x69 + x75;
+        d_r[4] = t11_d1*x67 + t12_d1*x68 + t14_d1*x69 + x77;
+        d_r[5] = t11_d2*x67 + t12_d2*x68 + t14_d2*x69 + t3_d2*x78 + x79;
+        d_r[6] = t10_d0*x80 + t12_d0*x81 + t14_d0*x82 + x89;
+        d_r[7] = t10_d1*x80 + t12_d1*x81 + t14_d1*x82 + t2_d1*x90 + x91;
+        d_r[8] = t10_d2*x80 + t12_d2*x81 + t14_d2*x82 + x92;
+        d_r[9] = t11_d0*x80 + t12_d0*x93 + t14_d0*x94 + x75;
+        d_r[10] = t11_d1*x80 + t12_d1*x93 + t14_d1*x94 + x77;
+        d_r[11] = t11_d2*x80 + t12_d2*x93 + t14_d2*x94 + t3_d2*x90 + x79;
+        d_r[12] = t10_d0*x95 + t13_d0*x96 + t15_d0*x97 + x63;
+        d_r[13] = t10_d1*x95 + t13_d1*x96 + t15_d1*x97 + t2_d1*w10 + x65;
+        d_r[14] = t10_d2*x95 + t13_d2*x96 + t15_d2*x97 + x66;
+        d_r[15] = t12_d0*x98 + t14_d0*x99 + t1_d0*x78 + t9_d0*x67 + x102;
+        d_r[16] = t12_d1*x98 + t14_d1*x99 + t9_d1*x67 + x103;
+        d_r[17] = t12_d2*x98 + t14_d2*x99 + t9_d2*x67 + x104;
+        d_r[18] = t10_d0*x67 + t12_d0*x105 + t14_d0*x106 + x89;
+        d_r[19] = t10_d1*x67 + t12_d1*x105 + t14_d1*x106 + t2_d1*x78 + x91;
+        d_r[20] = t10_d2*x67 + t12_d2*x105 + t14_d2*x106 + x92;
+        d_r[21] = t12_d0*x107 + t14_d0*x108 + t1_d0*x90 + t9_d0*x80 + x102;
+        d_r[22] = t12_d1*x107 + t14_d1*x108 + t9_d1*x80 + x103;
+        d_r[23] = t12_d2*x107 + t14_d2*x108 + t9_d2*x80 + x104;
+        d_r[24] = t11_d0*x109 + t13_d0*x110 + t15_d0*x111 + x63;
+        d_r[25] = t11_d1*x109 + t13_d1*x110 + t15_d1*x111 + x65;
+        d_r[26] = t11_d2*x109 + t13_d2*x110 + t15_d2*x111 + t3_d2*w11 + x66;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: left_jacobian_inverse (value); 143 operations */
+void qs_left_jacobian_inverse(const double r[3], double out[9])
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+    if (x1) {
+        const int x0 = (t0 >= 1.0);
+        const double t4 = ((x0) ? (0.0) : (t0));
+        const double x4 = -t4;
+        const double t1 = ((x0) ? (0.0) : (r_0));
+        const double t12 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26) + 2.267952452337683e-24) + 8.953517427037546e-23) + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333;
+        const double t3 = ((x0) ? (0.0) : (r_2));
+        const double x5 = (0.5)*t3;
+        const double x6 = t1*t12;
+        const double t2 = ((x0) ? (0.0) : (r_1));
+        const double x7 = t2*x6;
+        const double x11 = (0.5)*t2;
+        const double x12 = t3*x6;
+        const double x14 = (0.5)*t1;
+        w0 = t12*((t1*t1) + x4) + 1.0;
+        w1 = x5 + x7;
+        w2 = -x11 + x12;
+        w3 = -x5 + x7;
+        w4 = t12*((t2*t2) + x4) + 1.0;
+        w5 = t12*t2*t3 + x14;
+        w6 = x11 + x12;
+        w7 = t12*t2*t3 - x14;
+        w8 = t12*((t3*t3) + x4) + 1.0;
+    } else {
+        const double t5 = r_0;
+        const double t6 = r_1;
+        const double t7 = r_2;
+        const double t8 = hypot(hypot(t5, t6), t7);
+        const double t9 = (t5/t8);
+        const double x3 = (0.5)*t8;
+        const double t14 = ((-x3*cos(x3))/(sin(x3))) + 1.0;
+        const double t11 = (t7/t8);
+        const double t13 = -x3;
+        const double x8 = t11*t13;
+        const double x9 = t14*t9;
+        const double t10 = (t6/t8);
+        const double x10 = t10*x9;
+        const double x13 = t10*t13;
+        const double x15 = t13*t9;
+        const double x16 = t10*t11*t14;
+        w0 = t14*((t9*t9) - 1.0) + 1.0;
+        w1 = x10 - x8;
+        w2 = t11*x9 + x13;
+        w3 = x10 + x8;
+        w4 = t14*((t10*t10) - 1.0) + 1.0;
+        w5 = -x15 + x16;
+        w6 = t11*t14*t9 - x13;
+        w7 = x15 + x16;
+        w8 = t14*((t11*t11) - 1.0) + 1.0;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: left_jacobian_inverse (value and Jacobians); 517 operations */
+void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r)
+{
+    const double r_0 = r[0];
+    const double r_1 = r[1];
+    const double r_2 = r[2];
+    if (d_r == NULL) {
+        const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+        const int x1 = (t0 < 1.0);
+        double w0, w1, w2, w3, w4, w5, w6, w7, w8;
+        if (x1) {
+            const int x0 = (t0 >= 1.0);
+            const double t4 = ((x0) ? (0.0) : (t0));
+            const double x33 = -t4;
+            const double t1 = ((x0) ? (0.0) : (r_0));
+            const double x34 = (t1*t1) + x33;
+            const double x4 = t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26;
+            const double x5 = t4*x4 + 2.267952452337683e-24;
+            const double x6 = t4*x5 + 8.953517427037546e-23;
+            const double x7 = t4*x6 + 3.534707039629467e-21;
+            const double x8 = t4*x7 + 1.3954464685812522e-19;
+            const double x9 = t4*x8 + 5.5090028283602295e-18;
+            const double x10 = t4*x9 + 2.174868698558062e-16;
+            const double x11 = t4*x10 + 8.586062056277845e-15;
+            const double x12 = t4*x11 + 3.3896802963225827e-13;
+            const double x13 = t4*x12 + 1.3382536530684679e-11;
+            const double x14 = t4*x13 + 5.284190138687493e-10;
+            const double x15 = t4*x14 + 2.08767569878681e-08;
+            const double x16 = t4*x15 + 8.267195767195768e-07;
+            const double x17 = t4*x16 + 3.306878306878307e-05;
+            const double x18 = t4*x17 + 0.001388888888888889;
+            const double t12 = t4*x18 + 0.08333333333333333;
+            const double t3 = ((x0) ? (0.0) : (r_2));
+            const double x36 = (0.5)*t3;
+            const double t2 = ((x0) ? (0.0) : (r_1));
+            const double x37 = t1*t2;
+            const double x38 = t12*x37;
+            const double x42 = (0.5)*t2;
+            const double x43 = t1*t12;
+            const double x44 = t3*x43;
+            const double x46 = (t2*t2) + x33;
+            const double x48 = (0.5)*t1;
+            const double x49 = t12*t2;
+            const double x53 = (t3*t3) + x33;
+            w0 = t12*x34 + 1.0;
+            w1 = x36 + x38;
+            w2 = -x42 + x44;
+            w3 = -x36 + x38;
+            w4 = t12*x46 + 1.0;
+            w5 = t3*x49 + x48;
+            w6 = x42 + x44;
+            w7 = t12*t2*t3 - x48;
+            w8 = t12*x53 + 1.0;
+        } else {
+            const double t5 = r_0;
+            const double t6 = r_1;
+            const double t7 = r_2;
+            const double x2 = hypot(hypot(t5, t6), t7);
+            const double t8 = x2;
+            const double t9 = (t5/t8);
+            const double x35 = (t9*t9) - 1.0;
+            const double x19 = (0.5)*t8;
+            const double x20 = sin(x19);
+            const double x21 = cos(x19);
+            const double x22 = (x21/x20);
+            const double t14 = -x19*x22 + 1.0;
+            const double t11 = (t7/t8);
+            const double t13 = -x19;
+            const double x39 = t11*t13;
+            const double x40 = t14*t9;
+            const double t10 = (t6/t8);
+            const double x41 = t10*x40;
+            const double x45 = t10*t13;
+            const double x47 = (t10*t10) - 1.0;
+            const double x50 = t13*t9;
+            const double x51 = t10*t14;
+            const double x52 = t11*x51;
+            const double x54 = (t11*t11) - 1.0;
+            w0 = t14*x35 + 1.0;
+            w1 = -x39 + x41;
+            w2 = t11*x40 + x45;
+            w3 = x39 + x41;
+            w4 = t14*x47 + 1.0;
+            w5 = -x50 + x52;
+            w6 = t11*t14*t9 - x45;
+            w7 = x50 + x52;
+            w8 = t14*x54 + 1.0;
+        }
+        out[0] = w0;
+        out[1] = w1;
+        out[2] = w2;
+        out[3] = w3;
+        out[4] = w4;
+        out[5] = w5;
+        out[6] = w6;
+        out[7] = w7;
+        out[8] = w8;
+        return;
+    }
+    const double t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2);
+    const int x1 = (t0 < 1.0);
+    const int x0 = (t0 >= 1.0);
+    const double t4 = ((x0) ? (0.0) : (t0));
+    const double x33 = -t4;
+    const double t1 = ((x0) ? (0.0) : (r_0));
+    const double x34 = (t1*t1) + x33;
+    const double t5 = ((x1) ? (1.0) : (r_0));
+    const double t6 = ((x1) ? (0.0) : (r_1));
+    const double t7 = ((x1) ? (0.0) : (r_2));
+    const double x2 = hypot(hypot(t5, t6), t7);
+    const double t8 = x2;
+    const double t9 = (t5/t8);
+    const double x35 = (t9*t9) - 1.0;
+    const double x4 = t4*((3.6859949406653103e-29)*t4 + 1.455172475614865e-27) + 5.744790668872202e-26;
+    const double x5 = t4*x4 + 2.267952452337683e-24;
+    const double x6 = t4*x5 + 8.953517427037546e-23;
+    const double x7 = t4*x6 + 3.534707039629467e-21;
+    const double x8 = t4*x7 + 1.3954464685812522e-19;
+    const double x9 = t4*x8 + 5.5090028283602295e-18;
+    const double x10 = t4*x9 + 2.174868698558062e-16;
+    const double x11 = t4*x10 + 8.586062056277845e-15;
+    const double x12 = t4*x11 + 3.3896802963225827e-13;
+    const double x13 = t4*x12 + 1.3382536530684679e-11;
+    const double x14 = t4*x13 + 5.284190138687493e-10;
+    const double x15 = t4*x14 + 2.08767569878681e-08;
+    const double x16 = t4*x15 + 8.267195767195768e-07;
+    const double x17 = t4*x16 + 3.306878306878307e-05;
+    const double x18 = t4*x17 + 0.001388888888888889;
+    const double t12 = t4*x18 + 0.08333333333333333;
+    const double x19 = (0.5)*t8;
+    const double x20 = sin(x19);
+    const double x21 = cos(x19);
+    const double x22 = (x21/x20);
+    const double t14 = -x19*x22 + 1.0;
+    const double t3 = ((x0) ? (0.0) : (r_2));
+    const double x36 = (0.5)*t3;
+    const double t2 = ((x0) ? (0.0) : (r_1));
+    const double x37 = t1*t2;
+    const double x38 = t12*x37;
+    const double t11 = (t7/t8);
+    const double t13 = -x19;
+    const double x39 = t11*t13;
+    const double x40 = t14*t9;
+    const double t10 = (t6/t8);
+    const double x41 = t10*x40;
+    const double x42 = (0.5)*t2;
+    const double x43 = t1*t12;
+    const double x44 = t3*x43;
+    const double x45 = t10*t13;
+    const double x46 = (t2*t2) + x33;
+    const double x47 = (t10*t10) - 1.0;
+    const double x48 = (0.5)*t1;
+    const double x49 = t12*t2;
+    const double x50 = t13*t9;
+    const double x51 = t10*t14;
+    const double x52 = t11*x51;
+    const double x53 = (t3*t3) + x33;
+    const double x54 = (t11*t11) - 1.0;
+    const double w0 = ((x1) ? (t12*x34 + 1.0) : (t14*x35 + 1.0));
+    const double w1 = ((x1) ? (x36 + x38) : (-x39 + x41));
+    const double w2 = ((x1) ? (-x42 + x44) : (t11*x40 + x45));
+    const double w3 = ((x1) ? (-x36 + x38) : (x39 + x41));
+    const double w4 = ((x1) ? (t12*x46 + 1.0) : (t14*x47 + 1.0));
+    const double w5 = ((x1) ? (t3*x49 + x48) : (-x50 + x52));
+    const double w6 = ((x1) ? (x42 + x44) : (t11*t14*t9 - x45));
+    const double w7 = ((x1) ? (t12*t2*t3 - x48) : (x50 + x52));
+    const double w8 = ((x1) ? (t12*x53 + 1.0) : (t14*x54 + 1.0));
+    const double x55 = ((x1) ? (x34) : (0.0));
+    const double x56 = ((x1) ? (0.0) : (x35));
+    const double x57 = ((x1) ? (-t12) : (0.0));
+    const double x23 = ((x0) ? (0.0) : (1.0));
+    const double t0_d0 = 2.0*r_0;
+    const double t4_d0 = t0_d0*x23;
+    const double x58 = t4_d0*x57;
+    const double x59 = ((x1) ? (0.0) : (2.0*x40));
+    const double t1_d0 = x23;
+    const double x27 = (t5/t8/t8);
+    const double x24 = ((x1) ? (0.0) : (1.0));
+    const double t5_d0 = x24;
+    const double t8_d0 = ((t5*t5_d0)/x2);
+    const double t9_d0 = (t5_d0/t8) - t8_d0*x27;
+    const double x30 = t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*(t4*((7.371989881330621e-29)*t4 + 1.455172475614865e-27) + x4) + x5) + x6) + x7) + x8) + x9) + x10) + x11) + x12) + x13) + x14) + x15) + x16) + x17) + x18;
+    const double t12_d0 = t4_d0*x30;
+    const double x31 = (0.25)*t8;
+    const double x32 = -0.5*x22 + x31 + (((x21*x21)*x31)/x20/x20);
+    const double t14_d0 = t8_d0*x32;
+    const double t0_d1 = 2.0*r_1;
+    const double t4_d1 = t0_d1*x23;
+    const double x60 = t4_d1*x57;
+    const double t6_d1 = x24;
+    const double t8_d1 = ((t6*t6_d1)/x2);
+    const double t9_d1 = -t8_d1*x27;
+    const double t12_d1 = t4_d1*x30;
+    const double t14_d1 = t8_d1*x32;
+    const double t0_d2 = 2.0*r_2;
+    const double t4_d2 = t0_d2*x23;
+    const double x61 = t4_d2*x57;
+    const double t7_d2 = x24;
+    const double t8_d2 = ((t7*t7_d2)/x2);
+    const double t9_d2 = -t8_d2*x27;
+    const double t12_d2 = t4_d2*x30;
+    const double t14_d2 = t8_d2*x32;
+    const double x62 = ((x1) ? (0.0) : (-t13));
+    const double x63 = ((x1) ? (0.0) : (-t11));
+    const double x64 = ((x1) ? (0.0) : (x40));
+    const double x65 = ((x1) ? (x37) : (0.0));
+    const double x66 = ((x1) ? (0.0) : (t10*t9));
+    const double x67 = ((x1) ? (x49) : (0.0));
+    const double x68 = ((x1) ? (0.0) : (x51));
+    const double x28 = (t6/t8/t8);
+    const double t10_d0 = -t8_d0*x28;
+    const double x69 = t10_d0*x64 + t12_d0*x65 + t14_d0*x66 + t1_d0*x67 + t9_d0*x68;
+    const double x29 = (t7/t8/t8);
+    const double t11_d0 = -t8_d0*x29;
+    const double t13_d0 = -0.5*t8_d0;
+    const double x70 = ((x1) ? (x43) : (0.0));
+    const double t2_d1 = x23;
+    const double t10_d1 = (t6_d1/t8) - t8_d1*x28;
+    const double x71 = t10_d1*x64 + t12_d1*x65 + t14_d1*x66 + t2_d1*x70 + t9_d1*x68;
+    const double t11_d1 = -t8_d1*x29;
+    const double t13_d1 = -0.5*t8_d1;
+    const double x72 = ((x1) ? (0.5) : (0.0));
+    const double t10_d2 = -t8_d2*x28;
+    const double x73 = t10_d2*x64 + t12_d2*x65 + t14_d2*x66 + t9_d2*x68;
+    const double t3_d2 = x23;
+    const double t11_d2 = (t7_d2/t8) - t8_d2*x29;
+    const double t13_d2 = -0.5*t8_d2;
+    const double x74 = ((x1) ? (0.0) : (t13));
+    const double x75 = ((x1) ? (0.0) : (t10));
+    const double x76 = ((x1) ? (t1*t3) : (0.0));
+    const double x77 = ((x1) ? (0.0) : (t11*t9));
+    const double x78 = t12*t3;
+    const double x79 = ((x1) ? (x78) : (0.0));
+    const double x80 = t11*t14;
+    const double x81 = ((x1) ? (0.0) : (x80));
+    const double x82 = t11_d0*x64 + t12_d0*x76 + t14_d0*x77 + t1_d0*x79 + t9_d0*x81;
+    const double x83 = ((x1) ? (-0.5) : (0.0));
+    const double x84 = t11_d1*x64 + t12_d1*x76 + t14_d1*x77 + t9_d1*x81;
+    const double x85 = t11_d2*x64 + t12_d2*x76 + t14_d2*x77 + t3_d2*x70 + t9_d2*x81;
+    const double x86 = ((x1) ? (0.0) : (t11));
+    const double x87 = ((x1) ? (0.0) : (2.0*x51));
+    const double x88 = ((x1) ? (x46) : (0.0));
+    const double x89 = ((x1) ? (0.0) : (x47));
+    const double x90 = ((x1) ? (0.0) : (-t9));
+    const double x91 = ((x1) ? (t2*t3) : (0.0));
+    const double x92 = ((x1) ? (0.0) : (t10*t11));
+    const double x93 = t10_d0*x81 + t11_d0*x68 + t12_d0*x91 + t14_d0*x92;
+    const double x94 = t10_d1*x81 + t11_d1*x68 + t12_d1*x91 + t14_d1*x92 + t2_d1*x79;
+    const double x95 = t10_d2*x81 + t11_d2*x68 + t12_d2*x91 + t14_d2*x92 + t3_d2*x67;
+    const double x96 = ((x1) ? (0.0) : (-t10));
+    const double x97 = ((x1) ? (0.0) : (t9));
+    const double x98 = ((x1) ? (0.0) : (2.0*x80));
+    const double x99 = ((x1) ? (x53) : (0.0));
+    const double x100 = ((x1) ? (0.0) : (x54));
+    const double w9 = ((x1) ? (2.0*x43) : (0.0));
+    const double w10 = ((x1) ? (2.0*x49) : (0.0));
+    const double w11 = ((x1) ? (2.0*x78) : (0.0));
+    if (d_r != NULL) {
+        d_r[0] = t12_d0*x55 + t14_d0*x56 + t1_d0*w9 + t9_d0*x59 + x58;
+        d_r[1] = t12_d1*x55 + t14_d1*x56 + t9_d1*x59 + x60;
+        d_r[2] = t12_d2*x55 + t14_d2*x56 + t9_d2*x59 + x61;
+        d_r[3] = t11_d0*x62 + t13_d0*x63 + x69;
+        d_r[4] = t11_d1*x62 + t13_d1*x63 + x71;
+        d_r[5] = t11_d2*x62 + t13_d2*x63 + t3_d2*x72 + x73;
+        d_r[6] = t10_d0*x74 + t13_d0*x75 + x82;
+        d_r[7] = t10_d1*x74 + t13_d1*x75 + t2_d1*x83 + x84;
+        d_r[8] = t10_d2*x74 + t13_d2*x75 + x85;
+        d_r[9] = t11_d0*x74 + t13_d0*x86 + x69;
+        d_r[10] = t11_d1*x74 + t13_d1*x86 + x71;
+        d_r[11] = t11_d2*x74 + t13_d2*x86 + t3_d2*x83 + x73;
+        d_r[12] = t10_d0*x87 + t12_d0*x88 + t14_d0*x89 + x58;
+        d_r[13] = t10_d1*x87 + t12_d1*x88 + t14_d1*x89 + t2_d1*w10 + x60;
+        d_r[14] = t10_d2*x87 + t12_d2*x88 + t14_d2*x89 + x61;
+        d_r[15] = t13_d0*x90 + t1_d0*x72 + t9_d0*x62 + x93;
+        d_r[16] = t13_d1*x90 + t9_d1*x62 + x94;
+        d_r[17] = t13_d2*x90 + t9_d2*x62 + x95;
+        d_r[18] = t10_d0*x62 + t13_d0*x96 + x82;
+        d_r[19] = t10_d1*x62 + t13_d1*x96 + t2_d1*x72 + x84;
+        d_r[20] = t10_d2*x62 + t13_d2*x96 + x85;
+        d_r[21] = t13_d0*x97 + t1_d0*x83 + t9_d0*x74 + x93;
+        d_r[22] = t13_d1*x97 + t9_d1*x74 + x94;
+        d_r[23] = t13_d2*x97 + t9_d2*x74 + x95;
+        d_r[24] = t11_d0*x98 + t12_d0*x99 + t14_d0*x100 + x58;
+        d_r[25] = t11_d1*x98 + t12_d1*x99 + t14_d1*x100 + x60;
+        d_r[26] = t11_d2*x98 + t12_d2*x99 + t14_d2*x100 + t3_d2*w11 + x61;
+    }
+    out[0] = w0;
+    out[1] = w1;
+    out[2] = w2;
+    out[3] = w3;
+    out[4] = w4;
+    out[5] = w5;
+    out[6] = w6;
+    out[7] = w7;
+    out[8] = w8;
+}
+
+/* spec entry: retract (value); 96 operations */
+void qs_retract(const double q[4], const double d[3], double out[4])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double d_0 = d[0];
+    const double d_1 = d[1];
+    const double d_2 = d[2];
+    const double t0 = (0.5)*d_0;
+    const double t1 = (0.5)*d_1;
+    const double t2 = (0.5)*d_2;
+    const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
+    const int x0 = (t3 < 0.1);
+    double t8, t9;
+    if (x0) {
+        t8 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3) + 2.08767569878681e-09) + 2.755731922398589e-07) + 2.48015873015873e-05) + 0.001388888888888889) + 0.041666666666666664) + 0.5) + 1.0;
+        t9 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(-t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3) + 1.6059043836821613e-10) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0;
+    } else {
+        const double t4 = t0;
+        const double t5 = t1;
+        const double t6 = t2;
+        const double t7 = hypot(hypot(t4, t5), t6);
+        t8 = cos(t7);
+        t9 = (sin(t7)/t7);
+    }
+    const double t10 = t0*t9;
+    const double t11 = t1*t9;
+    const double t12 = t2*t9;
+    const double t13 = t10*q_0 + t8*q_1;
+    const double t16 = -t11*q_3 + t12*q_2;
+    const double t14 = t11*q_0 + t8*q_2;
+    const double t17 = t10*q_3 - t12*q_1;
+    const double t15 = t12*q_0 + t8*q_3;
+    const double t18 = -t10*q_2 + t11*q_1;
+    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t8*q_0;
+    out[1] = t13 + t16;
+    out[2] = t14 + t17;
+    out[3] = t15 + t18;
+}
+
+/* spec entry: retract (value and Jacobians); 285 operations */
+void qs_retract_with_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double d_0 = d[0];
+    const double d_1 = d[1];
+    const double d_2 = d[2];
+    const double t0 = (0.5)*d_0;
+    const double t1 = (0.5)*d_1;
+    const double t2 = (0.5)*d_2;
+    const double t3 = (t0*t0) + (t1*t1) + (t2*t2);
+    const int x0 = (t3 < 0.1);
+    const double x2 = t3*(1.1470745597729725e-11 - 4.779477332387385e-14*t3);
+    const double x3 = t3*(2.08767569878681e-09 - x2);
+    const double x4 = t3*(2.755731922398589e-07 - x3);
+    const double x5 = t3*(2.48015873015873e-05 - x4);
+    const double x6 = t3*(0.001388888888888889 - x5);
+    const double x7 = t3*(0.041666666666666664 - x6);
+    const double t4 = ((x0) ? (1.0) : (t0));
+    const double t5 = ((x0) ? (0.0) : (t1));
+    const double t6 = ((x0) ? (0.0) : (t2));
+    const double x1 = hypot(hypot(t4, t5), t6);
+    const double t7 = x1;
+    const double x8 = cos(t7);
+    const double t8 = ((x0) ? (-t3*(0.5 - x7) + 1.0) : (x8));
+    const double x9 = t3*(7.647163731819816e-13 - 2.8114572543455206e-15*t3);
+    const double x10 = t3*(1.6059043836821613e-10 - x9);
+    const double x11 = t3*(2.505210838544172e-08 - x10);
+    const double x12 = t3*(2.7557319223985893e-06 - x11);
+    const double x13 = t3*(0.0001984126984126984 - x12);
+    const double x14 = t3*(0.008333333333333333 - x13);
+    const double x16 = sin(t7);
+    const double t9 = ((x0) ? (-t3*(0.16666666666666666 - x14) + 1.0) : ((x16/t7)));
+    const double t10 = t0*t9;
+    const double t11 = t1*t9;
+    const double t12 = t2*t9;
+    const double t13 = t10*q_0 + t8*q_1;
+    const double t16 = -t11*q_3 + t12*q_2;
+    const double t14 = t11*q_0 + t8*q_2;
+    const double t17 = t10*q_3 - t12*q_1;
+    const double t15 = t12*q_0 + t8*q_3;
+    const double t18 = -t10*q_2 + t11*q_1;
+    if (d_q != NULL || d_d != NULL) {
+        if (d_q != NULL) {
+            const double x26 = -t10;
+            const double x24 = -t11;
+            const double x25 = -t12;
+            const double t16_d3 = x24;
+            const double t17_d1 = x25;
+            const double t18_d2 = x26;
+            d_q[0] = t8;
+            d_q[1] = x26;
+            d_q[2] = x24;
+            d_q[3] = x25;
+            d_q[4] = t10;
+            d_q[5] = t8;
+            d_q[6] = t12;
+            d_q[7] = t16_d3;
+            d_q[8] = t11;
+            d_q[9] = t17_d1;
+            d_q[10] = t8;
+            d_q[11] = t10;
+            d_q[12] = t12;
+            d_q[13] = t11;
+            d_q[14] = t18_d2;
+            d_q[15] = t8;
+        }
+        if (d_d != NULL) {
+            const double x19 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((9.55895466477477e-14)*t3 - 1.1470745597729725e-11) + x2 - 2.08767569878681e-09) + x3 - 2.755731922398589e-07) + x4 - 2.48015873015873e-05) + x5 - 0.001388888888888889) + x6 - 0.041666666666666664) + x7 - 0.5) : (0.0));
+            const double x20 = ((x0) ? (0.0) : (-x16));
+            const double w0 = ((x0) ? (0.0) : (1.0));
+            const double x17 = (0.5)*w0;
+            const double t4_d4 = x17;
+            const double t7_d4 = ((t4*t4_d4)/x1);
+            const double t8_d4 = t0*x19 + t7_d4*x20;
+            const double x23 = (0.5)*t9;
+            const double x21 = ((x0) ? (-t3*(-t3*(-t3*(-t3*(-t3*(-t3*((5.622914508691041e-15)*t3 - 7.647163731819816e-13) + x9 - 1.6059043836821613e-10) + x10 - 2.505210838544172e-08) + x11 - 2.7557319223985893e-06) + x12 - 0.0001984126984126984) + x13 - 0.008333333333333333) + x14 - 0.16666666666666666) : (0.0));
+            const double x22 = ((x0) ? (0.0) : ((x8/t7) + ((-x16)/t7/t7)));
+            const double t9_d4 = t0*x21 + t7_d4*x22;
+            const double t10_d4 = t0*t9_d4 + x23;
+            const double t11_d4 = t1*t9_d4;
+            const double t12_d4 = t2*t9_d4;
+            const double t5_d5 = x17;
+            const double t7_d5 = ((t5*t5_d5)/x1);
+            const double t8_d5 = t1*x19 + t7_d5*x20;
+            const double t9_d5 = t1*x21 + t7_d5*x22;
+            const double t10_d5 = t0*t9_d5;
+            const double t11_d5 = t1*t9_d5 + x23;
+            const double t12_d5 = t2*t9_d5;
+            const double t6_d6 = x17;
+            const double t7_d6 = ((t6*t6_d6)/x1);
+            const double t8_d6 = t2*x19 + t7_d6*x20;
+            const double t9_d6 = t2*x21 + t7_d6*x22;
+            const double t10_d6 = t0*t9_d6;
+            const double t11_d6 = t1*t9_d6;
+            const double t12_d6 = t2*t9_d6 + x23;
+            const double t13_d4 = t10_d4*q_0 + t8_d4*q_1;
+            const double t16_d4 = -t11_d4*q_3 + t12_d4*q_2;
+            const double t13_d5 = t10_d5*q_0 + t8_d5*q_1;
+            const double t16_d5 = -t11_d5*q_3 + t12_d5*q_2;
+            const double t13_d6 = t10_d6*q_0 + t8_d6*q_1;
+            const double t16_d6 = -t11_d6*q_3 + t12_d6*q_2;
+            const double t14_d4 = t11_d4*q_0 + t8_d4*q_2;
+            const double t17_d4 = t10_d4*q_3 - t12_d4*q_1;
+            const double t14_d5 = t11_d5*q_0 + t8_d5*q_2;
+            const double t17_d5 = t10_d5*q_3 - t12_d5*q_1;
+            const double t14_d6 = t11_d6*q_0 + t8_d6*q_2;
+            const double t17_d6 = t10_d6*q_3 - t12_d6*q_1;
+            const double t15_d4 = t12_d4*q_0 + t8_d4*q_3;
+            const double t18_d4 = -t10_d4*q_2 + t11_d4*q_1;
+            const double t15_d5 = t12_d5*q_0 + t8_d5*q_3;
+            const double t18_d5 = -t10_d5*q_2 + t11_d5*q_1;
+            const double t15_d6 = t12_d6*q_0 + t8_d6*q_3;
+            const double t18_d6 = -t10_d6*q_2 + t11_d6*q_1;
+            d_d[0] = -t10_d4*q_1 - t11_d4*q_2 - t12_d4*q_3 + t8_d4*q_0;
+            d_d[1] = -t10_d5*q_1 - t11_d5*q_2 - t12_d5*q_3 + t8_d5*q_0;
+            d_d[2] = -t10_d6*q_1 - t11_d6*q_2 - t12_d6*q_3 + t8_d6*q_0;
+            d_d[3] = t13_d4 + t16_d4;
+            d_d[4] = t13_d5 + t16_d5;
+            d_d[5] = t13_d6 + t16_d6;
+            d_d[6] = t14_d4 + t17_d4;
+            d_d[7] = t14_d5 + t17_d5;
+            d_d[8] = t14_d6 + t17_d6;
+            d_d[9] = t15_d4 + t18_d4;
+            d_d[10] = t15_d5 + t18_d5;
+            d_d[11] = t15_d6 + t18_d6;
+        }
+    }
+    out[0] = -t10*q_1 - t11*q_2 - t12*q_3 + t8*q_0;
+    out[1] = t13 + t16;
+    out[2] = t14 + t17;
+    out[3] = t15 + t18;
+}
+
+/* spec entry: local (value); 170 operations */
+void qs_local(const double q[4], const double p[4], double out[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double p_0 = p[0];
+    const double p_1 = p[1];
+    const double p_2 = p[2];
+    const double p_3 = p[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double x4 = fabs(p_0);
+    const double x5 = fabs(p_1);
+    const double x6 = fabs(p_2);
+    const double x7 = fabs(p_3);
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w1;
+    }
+    const double t6 = t5*p_0;
+    const double t7 = t5*p_1;
+    const double t8 = t5*p_2;
+    const double t9 = t5*p_3;
+    const double t16 = t1*t6 + t2*t7 + t3*t8 + t4*t9;
+    const double t20 = (((t16 < 0.0)) ? (-1.0) : (1.0));
+    const double x8 = t16*t20;
+    const double t10 = t1*t7 - t2*t6;
+    const double t13 = -t3*t9 + t4*t8;
+    const double t17 = t10 + t13;
+    const double t21 = t17*t20;
+    const double x9 = fabs(t21);
+    const double t11 = t1*t8 - t3*t6;
+    const double t14 = t2*t9 - t4*t7;
+    const double t18 = t11 + t14;
+    const double t22 = t18*t20;
+    const double x10 = fabs(t22);
+    const double t12 = t1*t9 - t4*t6;
+    const double t15 = -t2*t8 + t3*t7;
+    const double t19 = t12 + t15;
+    const double t23 = t19*t20;
+    const double x11 = fabs(t23);
+    const int x12 = ((x8 > 0.0) && (x8 > 40.0*x10) && (x8 > 40.0*x11) && (x8 > 40.0*x9));
+    const int x13 = (!x12);
+    double t35, t36, t37;
+    if (x12) {
+        const double t24 = ((x13) ? (1.0) : (x8));
+        const double t25 = (t21/t24);
+        const double t26 = (t22/t24);
+        const double t27 = (t23/t24);
+        const double t28 = (t25*t25) + (t26*t26) + (t27*t27);
+        const double x18 = -t28*(-t28*(-t28*(-t28*(-t28*(-t28*(0.07692307692307693 - 0.06666666666666667*t28) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0;
+        t35 = t25*x18;
+        t36 = t26*x18;
+        t37 = t27*x18;
+    } else {
+        const int x15 = ((t21 == 0.0) && (t22 == 0.0) && (t23 == 0.0));
+        double w3, w4, w5;
+        if (x15) {
+            w3 = 0.0;
+            w4 = 0.0;
+            w5 = 0.0;
+        } else {
+            const int x16 = (!x15);
+            const int x17 = (!(x13 && x16));
+            double t29;
+            if ((x16 && (x10 < 3.054936363499605e-151) && (x11 < 3.054936363499605e-151) && (x9 < 3.054936363499605e-151))) {
+                t29 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x10 > 3.273390607896142e+150) || (x11 > 3.273390607896142e+150) || (x9 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t29 = w2;
+            }
+            const double t30 = ((x17) ? (1.0) : (t21*t29));
+            const double t31 = ((x17) ? (0.0) : (t22*t29));
+            const double t32 = ((x17) ? (0.0) : (t23*t29));
+            const double t33 = hypot(hypot(t30, t31), t32);
+            const double t34 = atan2((t33/t29), x8);
+            const double x19 = (t34/t33);
+            w3 = t30*x19;
+            w4 = t31*x19;
+            w5 = t32*x19;
+        }
+        t35 = w3;
+        t36 = w4;
+        t37 = w5;
+    }
+    out[0] = 2.0*t35;
+    out[1] = 2.0*t36;
+    out[2] = 2.0*t37;
+}
+
+/* spec entry: local (value and Jacobians); 743 operations */
+void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double p_0 = p[0];
+    const double p_1 = p[1];
+    const double p_2 = p[2];
+    const double p_3 = p[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double x4 = fabs(p_0);
+    const double x5 = fabs(p_1);
+    const double x6 = fabs(p_2);
+    const double x7 = fabs(p_3);
+    double t5;
+    if (((x4 < 3.054936363499605e-151) && (x5 < 3.054936363499605e-151) && (x6 < 3.054936363499605e-151) && (x7 < 3.054936363499605e-151) && (!((p_0 == 0.0) && (p_1 == 0.0) && (p_2 == 0.0) && (p_3 == 0.0))))) {
+        t5 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x4 > 3.273390607896142e+150) || (x5 > 3.273390607896142e+150) || (x6 > 3.273390607896142e+150) || (x7 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t5 = w1;
+    }
+    const double t6 = t5*p_0;
+    const double t7 = t5*p_1;
+    const double t8 = t5*p_2;
+    const double t9 = t5*p_3;
+    const double t16 = t1*t6 + t2*t7 + t3*t8 + t4*t9;
+    const double t20 = (((t16 < 0.0)) ? (-1.0) : (1.0));
+    const double x8 = t16*t20;
+    const double t10 = t1*t7 - t2*t6;
+    const double t13 = -t3*t9 + t4*t8;
+    const double t17 = t10 + t13;
+    const double t21 = t17*t20;
+    const double x9 = fabs(t21);
+    const double t11 = t1*t8 - t3*t6;
+    const double t14 = t2*t9 - t4*t7;
+    const double t18 = t11 + t14;
+    const double t22 = t18*t20;
+    const double x10 = fabs(t22);
+    const double t12 = t1*t9 - t4*t6;
+    const double t15 = -t2*t8 + t3*t7;
+    const double t19 = t12 + t15;
+    const double t23 = t19*t20;
+    const double x11 = fabs(t23);
+    const int x12 = ((x8 > 0.0) && (x8 > 40.0*x10) && (x8 > 40.0*x11) && (x8 > 40.0*x9));
+    const int x15 = ((t21 == 0.0) && (t22 == 0.0) && (t23 == 0.0));
+    const int x13 = (!x12);
+    const double t24 = ((x13) ? (1.0) : (x8));
+    const double t25 = (t21/t24);
+    const double t26 = (t22/t24);
+    const double t27 = (t23/t24);
+    const double t28 = (t25*t25) + (t26*t26) + (t27*t27);
+    const double x21 = t28*(0.07692307692307693 - 0.06666666666666667*t28);
+    const double x22 = t28*(0.09090909090909091 - x21);
+    const double x23 = t28*(0.1111111111111111 - x22);
+    const double x24 = t28*(0.14285714285714285 - x23);
+    const double x25 = t28*(0.2 - x24);
+    const double x26 = -t28*(0.3333333333333333 - x25) + 1.0;
+    const int x16 = (!x15);
+    const int x17 = (!(x13 && x16));
+    double t29;
+    if ((x16 && (x10 < 3.054936363499605e-151) && (x11 < 3.054936363499605e-151) && (x9 < 3.054936363499605e-151))) {
+        t29 = 4.149515568880993e+180;
+    } else {
+        const double w2 = ((((x10 > 3.273390607896142e+150) || (x11 > 3.273390607896142e+150) || (x9 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t29 = w2;
+    }
+    const double t30 = ((x17) ? (1.0) : (t21*t29));
+    const double t31 = ((x17) ? (0.0) : (t22*t29));
+    const double t32 = ((x17) ? (0.0) : (t23*t29));
+    const double x18 = hypot(hypot(t30, t31), t32);
+    const double t33 = x18;
+    const double x20 = (t33/t29);
+    const double t34 = atan2(x20, x8);
+    const double x28 = (t34/t33);
+    double t35, t36, t37;
+    if (x12) {
+        t35 = t25*x26;
+        t36 = t26*x26;
+        t37 = t27*x26;
+    } else {
+        const double w3 = ((x15) ? (0.0) : (t30*x28));
+        const double w4 = ((x15) ? (0.0) : (t31*x28));
+        const double w5 = ((x15) ? (0.0) : (t32*x28));
+        t35 = w3;
+        t36 = w4;
+        t37 = w5;
+    }
+    if (d_q != NULL || d_p != NULL) {
+        const double x41 = ((x13) ? (0.0) : (t20));
+        const double x43 = (t21/t24/t24);
+        const double x44 = (t22/t24/t24);
+        const double x45 = (t23/t24/t24);
+        const double x46 = 2.0*t25;
+        const double x47 = 2.0*t26;
+        const double x48 = 2.0*t27;
+        const double x49 = ((x17) ? (0.0) : (t29));
+        const double x51 = (t30/x18);
+        const double x52 = (t31/x18);
+        const double x53 = (t32/x18);
+        const double x54 = (t33*t33);
+        const double x56 = (x8/t29/((t16*t16)*(t20*t20) + (x54/t29/t29)));
+        const double x57 = ((t20*x20)/((t16*t16)*(t20*t20) + (x54/t29/t29)));
+        double x58, x60, x61, x63, x64, x65, x66, x67, x68, x69, x70;
+        if (x12) {
+            const double x59 = -t28*(-t28*(-t28*(-t28*(-t28*((0.13333333333333333)*t28 - 0.07692307692307693) + x21 - 0.09090909090909091) + x22 - 0.1111111111111111) + x23 - 0.14285714285714285) + x24 - 0.2) + x25 - 0.3333333333333333;
+            x58 = x26;
+            x60 = t25*x59;
+            x61 = 0.0;
+            x63 = 0.0;
+            x64 = 0.0;
+            x65 = t26*x59;
+            x66 = 0.0;
+            x67 = 0.0;
+            x68 = t27*x59;
+            x69 = 0.0;
+            x70 = 0.0;
+        } else {
+            double w6, w7, w8, w9, w10, w11, w12;
+            if (x15) {
+                w6 = 0.0;
+                w7 = 0.0;
+                w8 = 0.0;
+                w9 = 0.0;
+                w10 = 0.0;
+                w11 = 0.0;
+                w12 = 0.0;
+            } else {
+                const double x62 = (t34/x54);
+                w6 = x28;
+                w7 = -t30*x62;
+                w8 = (t30/t33);
+                w9 = -t31*x62;
+                w10 = (t31/t33);
+                w11 = -t32*x62;
+                w12 = (t32/t33);
+            }
+            x58 = 0.0;
+            x60 = 0.0;
+            x61 = w6;
+            x63 = w7;
+            x64 = w8;
+            x65 = 0.0;
+            x66 = w9;
+            x67 = w10;
+            x68 = 0.0;
+            x69 = w11;
+            x70 = w12;
+        }
+        if (d_q != NULL) {
+            const double x29 = t0*t7;
+            const double t10_d0 = x29;
+            const double t21_d0 = t10_d0*t20;
+            const double x30 = t0*t6;
+            const double t16_d0 = x30;
+            const double t24_d0 = t16_d0*x41;
+            const double t25_d0 = (t21_d0/t24) - t24_d0*x43;
+            const double x35 = t0*t8;
+            const double t11_d0 = x35;
+            const double t22_d0 = t11_d0*t20;
+            const double t26_d0 = (t22_d0/t24) - t24_d0*x44;
+            const double x38 = t0*t9;
+            const double t12_d0 = x38;
+            const double t23_d0 = t12_d0*t20;
+            const double t27_d0 = (t23_d0/t24) - t24_d0*x45;
+            const double t28_d0 = t25_d0*x46 + t26_d0*x47 + t27_d0*x48;
+            const double t30_d0 = t21_d0*x49;
+            const double t31_d0 = t22_d0*x49;
+            const double t32_d0 = t23_d0*x49;
+            const double t33_d0 = t30_d0*x51 + t31_d0*x52 + t32_d0*x53;
+            const double t34_d0 = -t16_d0*x57 + t33_d0*x56;
+            const double t35_d0 = t25_d0*x58 + t28_d0*x60 + t30_d0*x61 + t33_d0*x63 + t34_d0*x64;
+            const double x31 = -x30;
+            const double t10_d1 = x31;
+            const double t21_d1 = t10_d1*t20;
+            const double t16_d1 = x29;
+            const double t24_d1 = t16_d1*x41;
+            const double t25_d1 = (t21_d1/t24) - t24_d1*x43;
+            const double t14_d1 = x38;
+            const double t22_d1 = t14_d1*t20;
+            const double t26_d1 = (t22_d1/t24) - t24_d1*x44;
+            const double t15_d1 = -x35;
+            const double t23_d1 = t15_d1*t20;
+            const double t27_d1 = (t23_d1/t24) - t24_d1*x45;
+            const double t28_d1 = t25_d1*x46 + t26_d1*x47 + t27_d1*x48;
+            const double t30_d1 = t21_d1*x49;
+            const double t31_d1 = t22_d1*x49;
+            const double t32_d1 = t23_d1*x49;
+            const double t33_d1 = t30_d1*x51 + t31_d1*x52 + t32_d1*x53;
+            const double t34_d1 = -t16_d1*x57 + t33_d1*x56;
+            const double t35_d1 = t25_d1*x58 + t28_d1*x60 + t30_d1*x61 + t33_d1*x63 + t34_d1*x64;
+            const double t13_d2 = -x38;
+            const double t21_d2 = t13_d2*t20;
+            const double t16_d2 = x35;
+            const double t24_d2 = t16_d2*x41;
+            const double t25_d2 = (t21_d2/t24) - t24_d2*x43;
+            const double t11_d2 = x31;
+            const double t22_d2 = t11_d2*t20;
+            const double t26_d2 = (t22_d2/t24) - t24_d2*x44;
+            const double t15_d2 = x29;
+            const double t23_d2 = t15_d2*t20;
+            const double t27_d2 = (t23_d2/t24) - t24_d2*x45;
+            const double t28_d2 = t25_d2*x46 + t26_d2*x47 + t27_d2*x48;
+            const double t30_d2 = t21_d2*x49;
+            const double t31_d2 = t22_d2*x49;
+            const double t32_d2 = t23_d2*x49;
+            const double t33_d2 = t30_d2*x51 + t31_d2*x52 + t32_d2*x53;
+            const double t34_d2 = -t16_d2*x57 + t33_d2*x56;
+            const double t35_d2 = t25_d2*x58 + t28_d2*x60 + t30_d2*x61 + t33_d2*x63 + t34_d2*x64;
+            const double t13_d3 = x35;
+            const double t21_d3 = t13_d3*t20;
+            const double t16_d3 = x38;
+            const double t24_d3 = t16_d3*x41;
+            const double t25_d3 = (t21_d3/t24) - t24_d3*x43;
+            const double t14_d3 = -x29;
+            const double t22_d3 = t14_d3*t20;
+            const double t26_d3 = (t22_d3/t24) - t24_d3*x44;
+            const double t12_d3 = x31;
+            const double t23_d3 = t12_d3*t20;
+            const double t27_d3 = (t23_d3/t24) - t24_d3*x45;
+            const double t28_d3 = t25_d3*x46 + t26_d3*x47 + t27_d3*x48;
+            const double t30_d3 = t21_d3*x49;
+            const double t31_d3 = t22_d3*x49;
+            const double t32_d3 = t23_d3*x49;
+            const double t33_d3 = t30_d3*x51 + t31_d3*x52 + t32_d3*x53;
+            const double t34_d3 = -t16_d3*x57 + t33_d3*x56;
+            const double t35_d3 = t25_d3*x58 + t28_d3*x60 + t30_d3*x61 + t33_d3*x63 + t34_d3*x64;
+            const double t36_d0 = t26_d0*x58 + t28_d0*x65 + t31_d0*x61 + t33_d0*x66 + t34_d0*x67;
+            const double t36_d1 = t26_d1*x58 + t28_d1*x65 + t31_d1*x61 + t33_d1*x66 + t34_d1*x67;
+            const double t36_d2 = t26_d2*x58 + t28_d2*x65 + t31_d2*x61 + t33_d2*x66 + t34_d2*x67;
+            const double t36_d3 = t26_d3*x58 + t28_d3*x65 + t31_d3*x61 + t33_d3*x66 + t34_d3*x67;
+            const double t37_d0 = t27_d0*x58 + t28_d0*x68 + t32_d0*x61 + t33_d0*x69 + t34_d0*x70;
+            const double t37_d1 = t27_d1*x58 + t28_d1*x68 + t32_d1*x61 + t33_d1*x69 + t34_d1*x70;
+            const double t37_d2 = t27_d2*x58 + t28_d2*x68 + t32_d2*x61 + t33_d2*x69 + t34_d2*x70;
+            const double t37_d3 = t27_d3*x58 + t28_d3*x68 + t32_d3*x61 + t33_d3*x69 + t34_d3*x70;
+            d_q[0] = 2.0*t35_d0;
+            d_q[1] = 2.0*t35_d1;
+            d_q[2] = 2.0*t35_d2;
+            d_q[3] = 2.0*t35_d3;
+            d_q[4] = 2.0*t36_d0;
+            d_q[5] = 2.0*t36_d1;
+            d_q[6] = 2.0*t36_d2;
+            d_q[7] = 2.0*t36_d3;
+            d_q[8] = 2.0*t37_d0;
+            d_q[9] = 2.0*t37_d1;
+            d_q[10] = 2.0*t37_d2;
+            d_q[11] = 2.0*t37_d3;
+        }
+        if (d_p != NULL) {
+            const double x32 = t2*t5;
+            const double x33 = -x32;
+            const double t10_d4 = x33;
+            const double t21_d4 = t10_d4*t20;
+            const double x34 = t1*t5;
+            const double t16_d4 = x34;
+            const double t24_d4 = t16_d4*x41;
+            const double t25_d4 = (t21_d4/t24) - t24_d4*x43;
+            const double x36 = t3*t5;
+            const double x37 = -x36;
+            const double t11_d4 = x37;
+            const double t22_d4 = t11_d4*t20;
+            const double t26_d4 = (t22_d4/t24) - t24_d4*x44;
+            const double x39 = t4*t5;
+            const double x40 = -x39;
+            const double t12_d4 = x40;
+            const double t23_d4 = t12_d4*t20;
+            const double t27_d4 = (t23_d4/t24) - t24_d4*x45;
+            const double t28_d4 = t25_d4*x46 + t26_d4*x47 + t27_d4*x48;
+            const double t30_d4 = t21_d4*x49;
+            const double t31_d4 = t22_d4*x49;
+            const double t32_d4 = t23_d4*x49;
+            const double t33_d4 = t30_d4*x51 + t31_d4*x52 + t32_d4*x53;
+            const double t34_d4 = -t16_d4*x57 + t33_d4*x56;
+            const double t35_d4 = t25_d4*x58 + t28_d4*x60 + t30_d4*x61 + t33_d4*x63 + t34_d4*x64;
+            const double t10_d5 = x34;
+            const double t21_d5 = t10_d5*t20;
+            const double t16_d5 = x32;
+            const double t24_d5 = t16_d5*x41;
+            const double t25_d5 = (t21_d5/t24) - t24_d5*x43;
+            const double t14_d5 = x40;
+            const double t22_d5 = t14_d5*t20;
+            const double t26_d5 = (t22_d5/t24) - t24_d5*x44;
+            const double t15_d5 = x36;
+            const double t23_d5 = t15_d5*t20;
+            const double t27_d5 = (t23_d5/t24) - t24_d5*x45;
+            const double t28_d5 = t25_d5*x46 + t26_d5*x47 + t27_d5*x48;
+            const double t30_d5 = t21_d5*x49;
+            const double t31_d5 = t22_d5*x49;
+            const double t32_d5 = t23_d5*x49;
+            const double t33_d5 = t30_d5*x51 + t31_d5*x52 + t32_d5*x53;
+            const double t34_d5 = -t16_d5*x57 + t33_d5*x56;
+            const double t35_d5 = t25_d5*x58 + t28_d5*x60 + t30_d5*x61 + t33_d5*x63 + t34_d5*x64;
+            const double t13_d6 = x39;
+            const double t21_d6 = t13_d6*t20;
+            const double t16_d6 = x36;
+            const double t24_d6 = t16_d6*x41;
+            const double t25_d6 = (t21_d6/t24) - t24_d6*x43;
+            const double t11_d6 = x34;
+            const double t22_d6 = t11_d6*t20;
+            const double t26_d6 = (t22_d6/t24) - t24_d6*x44;
+            const double t15_d6 = x33;
+            const double t23_d6 = t15_d6*t20;
+            const double t27_d6 = (t23_d6/t24) - t24_d6*x45;
+            const double t28_d6 = t25_d6*x46 + t26_d6*x47 + t27_d6*x48;
+            const double t30_d6 = t21_d6*x49;
+            const double t31_d6 = t22_d6*x49;
+            const double t32_d6 = t23_d6*x49;
+            const double t33_d6 = t30_d6*x51 + t31_d6*x52 + t32_d6*x53;
+            const double t34_d6 = -t16_d6*x57 + t33_d6*x56;
+            const double t35_d6 = t25_d6*x58 + t28_d6*x60 + t30_d6*x61 + t33_d6*x63 + t34_d6*x64;
+            const double t13_d7 = x37;
+            const double t21_d7 = t13_d7*t20;
+            const double t16_d7 = x39;
+            const double t24_d7 = t16_d7*x41;
+            const double t25_d7 = (t21_d7/t24) - t24_d7*x43;
+            const double t14_d7 = x32;
+            const double t22_d7 = t14_d7*t20;
+            const double t26_d7 = (t22_d7/t24) - t24_d7*x44;
+            const double t12_d7 = x34;
+            const double t23_d7 = t12_d7*t20;
+            const double t27_d7 = (t23_d7/t24) - t24_d7*x45;
+            const double t28_d7 = t25_d7*x46 + t26_d7*x47 + t27_d7*x48;
+            const double t30_d7 = t21_d7*x49;
+            const double t31_d7 = t22_d7*x49;
+            const double t32_d7 = t23_d7*x49;
+            const double t33_d7 = t30_d7*x51 + t31_d7*x52 + t32_d7*x53;
+            const double t34_d7 = -t16_d7*x57 + t33_d7*x56;
+            const double t35_d7 = t25_d7*x58 + t28_d7*x60 + t30_d7*x61 + t33_d7*x63 + t34_d7*x64;
+            const double t36_d4 = t26_d4*x58 + t28_d4*x65 + t31_d4*x61 + t33_d4*x66 + t34_d4*x67;
+            const double t36_d5 = t26_d5*x58 + t28_d5*x65 + t31_d5*x61 + t33_d5*x66 + t34_d5*x67;
+            const double t36_d6 = t26_d6*x58 + t28_d6*x65 + t31_d6*x61 + t33_d6*x66 + t34_d6*x67;
+            const double t36_d7 = t26_d7*x58 + t28_d7*x65 + t31_d7*x61 + t33_d7*x66 + t34_d7*x67;
+            const double t37_d4 = t27_d4*x58 + t28_d4*x68 + t32_d4*x61 + t33_d4*x69 + t34_d4*x70;
+            const double t37_d5 = t27_d5*x58 + t28_d5*x68 + t32_d5*x61 + t33_d5*x69 + t34_d5*x70;
+            const double t37_d6 = t27_d6*x58 + t28_d6*x68 + t32_d6*x61 + t33_d6*x69 + t34_d6*x70;
+            const double t37_d7 = t27_d7*x58 + t28_d7*x68 + t32_d7*x61 + t33_d7*x69 + t34_d7*x70;
+            d_p[0] = 2.0*t35_d4;
+            d_p[1] = 2.0*t35_d5;
+            d_p[2] = 2.0*t35_d6;
+            d_p[3] = 2.0*t35_d7;
+            d_p[4] = 2.0*t36_d4;
+            d_p[5] = 2.0*t36_d5;
+            d_p[6] = 2.0*t36_d6;
+            d_p[7] = 2.0*t36_d7;
+            d_p[8] = 2.0*t37_d4;
+            d_p[9] = 2.0*t37_d5;
+            d_p[10] = 2.0*t37_d6;
+            d_p[11] = 2.0*t37_d7;
+        }
+    }
+    out[0] = 2.0*t35;
+    out[1] = 2.0*t36;
+    out[2] = 2.0*t37;
+}
+
+/* spec entry: from_euler_intrinsic_xyz (value); 25 operations */
+void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t3 = x4*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double t1 = x3*x4;
+    const double t2 = x1*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_xyz (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x7 = sin(x2);
+        const double x9 = x5*x7;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x1*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x7 = sin(x2);
+    const double x9 = x5*x7;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x1*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double x20 = (0.5)*x6;
+    const double t0_d0 = -x20;
+    const double x21 = (0.5)*x8;
+    const double t3_d0 = x21;
+    const double t4_d0 = t0_d0*x11 - t3_d0*x13;
+    const double t0_d1 = -x21;
+    const double t3_d1 = x20;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t4_d2 = -0.5*x18 - 0.5*x19;
+    const double x22 = (0.5)*x4;
+    const double t1_d0 = x22;
+    const double x23 = -0.5*x9;
+    const double t2_d0 = x23;
+    const double t5_d0 = t1_d0*x11 + t2_d0*x13;
+    const double t1_d1 = x23;
+    const double t2_d1 = x22;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t5_d2 = (0.5)*t2*x11 - 0.5*x17;
+    const double t6_d0 = -t1_d0*x13 + t2_d0*x11;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -0.5*x15 - 0.5*x16;
+    const double t7_d0 = t0_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x12 - 0.5*x14;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_xyz (value); 209 operations */
+void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 - t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 - t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t34;
+    const double x21 = 2.0*t33;
+    const double t64 = 2.0*t62*t63;
+    const double t46 = t32*x20 + t35*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x22) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x23 = (t35*t35);
+            const double x24 = (t33*t33);
+            const double x25 = (t32*t32) - (t34*t34);
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t35*x20;
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t35 - t33*x20;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 - x34;
+        const double x17 = t15*t24;
+        const double t25 = t16*t23 + x17;
+        const double x36 = x33 + x34;
+        const double t26 = t16*t23 - x17;
+        const double w6 = ((((t25 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t25, -x35)) : (atan2(t25, x35)));
+        const double w11 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_xyz (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t3 = t0*q_2;
+        const double t5 = t1 + t3;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t4 = t0*q_3;
+        const double t6 = t2 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t3;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 - t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t34 = (t29/t31);
+        const double t36 = t32 + t34;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t33 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t34;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 - t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = t34*x25 + t35*x26;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x27) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x28 = (t35*t35);
+                const double x29 = (t33*t33);
+                const double x30 = (t32*t32) - (t34*t34);
+                const double x31 = 2.0*t34;
+                t48 = x28 - x29 + x30;
+                t49 = t33*x25 - t35*x31;
+                t50 = -x28 + x29 + x30;
+                t51 = -t34*x26 + t35*x25;
+            }
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = -x100 + x99;
+            const double x19 = t15*t24;
+            const double t25 = t16*t23 + x19;
+            const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+            const double x104 = x100 + x99;
+            const double t26 = t16*t23 - x19;
+            const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t25, x102);
+            } else {
+                w6 = atan2(t25, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t26, x105);
+            } else {
+                w11 = atan2(t26, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 - t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 - t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x31 = 2.0*t34;
+    const double x26 = 2.0*t33;
+    const double t46 = t34*x25 + t35*x26;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t48, t49, t50, t51;
+        if (x27) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x28 = (t35*t35);
+            const double x29 = (t33*t33);
+            const double x30 = (t32*t32) - (t34*t34);
+            t48 = x28 - x29 + x30;
+            t49 = t33*x25 - t35*x31;
+            t50 = -x28 + x29 + x30;
+            t51 = -t34*x26 + t35*x25;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t51)/((t50*t50) + (t51*t51)));
+        w41 = (t50/((t50*t50) + (t51*t51)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = -x100 + x99;
+        const double x19 = t15*t24;
+        const double t25 = t16*t23 + x19;
+        const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+        const double x104 = x100 + x99;
+        const double t26 = t16*t23 - x19;
+        const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+        const double x107 = (t25*t25);
+        const double x109 = t23*t25;
+        const double x112 = t24*t25;
+        const double x114 = t15*t25;
+        const double x116 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t25, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = (x112/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = (x116/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t25, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = (x112/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = (x116/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t26*t26);
+        const double x135 = t23*t26;
+        const double x138 = t24*t26;
+        const double x140 = t15*t26;
+        const double x142 = t16*t26;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t26, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = ((-x138)/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = ((-x142)/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t26, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = ((-x138)/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = ((-x142)/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double x74 = ((x27) ? (0.0) : (-x26));
+    const double x73 = 2.0*t35;
+    const double x75 = ((x27) ? (0.0) : (x73));
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x77 = ((x27) ? (0.0) : (-x31));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double x78 = t32_d0*x76 + t34_d0*x77;
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double t48_d0 = t33_d0*x74 + t35_d0*x75 + x78;
+    const double x82 = ((x27) ? (0.0) : (x26));
+    const double x83 = ((x27) ? (0.0) : (-x73));
+    const double t49_d0 = t32_d0*x82 + t33_d0*x76 + t34_d0*x83 + t35_d0*x77;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double x85 = t0*x69 + x84;
+    const double t54_d0 = x85;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double x43 = (t13/x13);
+    const double t10_d1 = x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x43;
+    const double t15_d1 = -t14_d1*x45;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x46;
+    const double x49 = (t21/x17);
+    const double t18_d1 = x40;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x49;
+    const double t23_d1 = -t22_d1*x51;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t34_d1 = -t31_d1*x63;
+    const double x79 = t32_d1*x76 + t34_d1*x77;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double t35_d1 = -t31_d1*x64;
+    const double t48_d1 = t33_d1*x74 + t35_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x76 + t34_d1*x83 + t35_d1*x77;
+    const double x89 = (t60/x35);
+    const double t55_d1 = x85;
+    const double t57_d1 = t55_d1*x86;
+    const double t60_d1 = t57_d1*t58;
+    const double t61_d1 = t60_d1*x89;
+    const double t62_d1 = -t61_d1*x91;
+    const double t63_d1 = (t60_d1/t61) - t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double t9_d2 = x40;
+    const double t12_d2 = t11*t9_d2;
+    const double t14_d2 = t12_d2*x42;
+    const double t15_d2 = (t12_d2/t14) - t14_d2*x45;
+    const double t16_d2 = -t14_d2*x46;
+    const double x38 = -t0;
+    const double t7_d2 = x38;
+    const double t17_d2 = t7_d2*x39;
+    const double t20_d2 = t17_d2*t19;
+    const double t22_d2 = t20_d2*x48;
+    const double t23_d2 = (t20_d2/t22) - t22_d2*x51;
+    const double t24_d2 = -t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double x80 = t32_d2*x76 + t34_d2*x77;
+    const double t33_d2 = -t31_d2*x62;
+    const double t35_d2 = -t31_d2*x64;
+    const double t48_d2 = t33_d2*x74 + t35_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x76 + t34_d2*x83 + t35_d2*x77;
+    const double t54_d2 = t7_d2*x69 + x84;
+    const double t56_d2 = t54_d2*x86;
+    const double t59_d2 = t56_d2*t58;
+    const double t61_d2 = t59_d2*x88;
+    const double t62_d2 = (t59_d2/t61) - t61_d2*x91;
+    const double t63_d2 = -t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t10_d3 = x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x43;
+    const double t15_d3 = -t14_d3*x45;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x46;
+    const double t8_d3 = x38;
+    const double t18_d3 = t8_d3*x39;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x49;
+    const double t23_d3 = -t22_d3*x51;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t34_d3 = -t31_d3*x63;
+    const double x81 = t32_d3*x76 + t34_d3*x77;
+    const double t33_d3 = -t31_d3*x62;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double t48_d3 = t33_d3*x74 + t35_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x76 + t34_d3*x83 + t35_d3*x77;
+    const double t55_d3 = t8_d3*x69 + x84;
+    const double t57_d3 = t55_d3*x86;
+    const double t60_d3 = t57_d3*t58;
+    const double t61_d3 = t60_d3*x89;
+    const double t62_d3 = -t61_d3*x91;
+    const double t63_d3 = (t60_d3/t61) - t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x31 + t33_d0*x73 + t34_d0*x25 + t35_d0*x26;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t34_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t33_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t34_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = t33_d0 - t35_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x31 + t33_d1*x73 + t34_d1*x25 + t35_d1*x26;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t34_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t33_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t34_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = t33_d1 - t35_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x31 + t33_d2*x73 + t34_d2*x25 + t35_d2*x26;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t34_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t33_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t34_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = t33_d2 - t35_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x31 + t33_d3*x73 + t34_d3*x25 + t35_d3*x26;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t34_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t33_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t34_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = t33_d3 - t35_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double t50_d0 = t33_d0*x82 + t35_d0*x83 + x78;
+    const double t51_d0 = t32_d0*x75 + t33_d0*x77 + t34_d0*x74 + t35_d0*x76;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t50_d1 = t33_d1*x82 + t35_d1*x83 + x79;
+    const double t51_d1 = t32_d1*x75 + t33_d1*x77 + t34_d1*x74 + t35_d1*x76;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t50_d2 = t33_d2*x82 + t35_d2*x83 + x80;
+    const double t51_d2 = t32_d2*x75 + t33_d2*x77 + t34_d2*x74 + t35_d2*x76;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t50_d3 = t33_d3*x82 + t35_d3*x83 + x81;
+    const double t51_d3 = t32_d3*x75 + t33_d3*x77 + t34_d3*x74 + t35_d3*x76;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t25_d0*x118 + t48_d0*x120 + t49_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t25_d1*x118 + t48_d1*x120 + t49_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t25_d2*x118 + t48_d2*x120 + t49_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t25_d3*x118 + t48_d3*x120 + t49_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t26_d0*x144 + t50_d0*x146 + t51_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t26_d1*x144 + t50_d1*x146 + t51_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t26_d2*x144 + t50_d2*x146 + t51_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t26_d3*x144 + t50_d3*x146 + t51_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_xzy (value); 26 operations */
+void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t2 = -x4*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double t1 = x3*x4;
+    const double t3 = x1*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_xzy (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x7 = sin(x2);
+        const double x8 = x5*x7;
+        const double t2 = -x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x1*x7;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x7 = sin(x2);
+    const double x8 = x5*x7;
+    const double t2 = -x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x1*x7;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double x21 = -0.5*x6;
+    const double t0_d0 = x21;
+    const double x22 = -0.5*x9;
+    const double t2_d0 = x22;
+    const double t4_d0 = t0_d0*x11 - t2_d0*x13;
+    const double t0_d1 = x22;
+    const double t2_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t4_d2 = -0.5*x17 - 0.5*x18;
+    const double x23 = (0.5)*x4;
+    const double t1_d0 = x23;
+    const double x24 = -0.5*x8;
+    const double t3_d0 = x24;
+    const double t5_d0 = t1_d0*x11 - t3_d0*x13;
+    const double t1_d1 = x24;
+    const double t3_d1 = x23;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t5_d2 = -0.5*x19 - 0.5*x20;
+    const double t6_d0 = t0_d0*x13 + t2_d0*x11;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = (0.5)*x12 - 0.5*x14;
+    const double t7_d0 = t1_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x15 - 0.5*x16;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_xzy (value); 210 operations */
+void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 - t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 - t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t33;
+    const double x22 = 2.0*t35;
+    const double t65 = 2.0*t63*t64;
+    const double t46 = t32*x22 - t34*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x23) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x24 = (t34*t34);
+            const double x25 = (t33*t33);
+            const double x26 = (t32*t32) - (t35*t35);
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t34*x22;
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t34 - t35*x21;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 - x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t25 = x17 + x18;
+        const double x37 = x34 + x35;
+        const double t26 = x17 - x18;
+        const double w6 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        const double w11 = ((((t26 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t26, -x37)) : (atan2(t26, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_xzy (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t4 = t0*q_3;
+        const double t5 = t1 + t4;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t3 = t0*q_2;
+        const double t6 = t2 - t3;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t4;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 + t3;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x107 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x108 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = t64*x38;
+        const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t35 = (t30/t31);
+        const double t36 = t32 + t35;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t34 = (t29/t31);
+        const double t37 = t33 - t34;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t35;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 + t34;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x111 = (t47 >= 0.5);
+        const double x27 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = -t34*x26 + t35*x27;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x110) {
+            const double x109 = -x108;
+            w4 = -x107 - atan2(t65, x109);
+        } else {
+            w4 = atan2(t65, x108);
+        }
+        double w7, w12;
+        if (x111) {
+            const int x28 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x28) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x29 = (t34*t34);
+                const double x30 = (t33*t33);
+                const double x31 = (t32*t32) - (t35*t35);
+                const double x32 = 2.0*t34;
+                t48 = x29 - x30 + x31;
+                t49 = t33*x27 + t35*x32;
+                t50 = -x29 + x30 + x31;
+                t51 = -t34*x27 - t35*x26;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x112 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x113 = t16*t24;
+            const double x114 = x112 - x113;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t25 = x19 + x20;
+            const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+            const double x117 = x112 + x113;
+            const double t26 = x19 - x20;
+            const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+            double w6;
+            if (x116) {
+                const double x115 = -x114;
+                w6 = -x107 - atan2(t25, x115);
+            } else {
+                w6 = atan2(t25, x114);
+            }
+            double w11;
+            if (x119) {
+                const double x118 = -x117;
+                w11 = -x107 - atan2(t26, x118);
+            } else {
+                w11 = atan2(t26, x117);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 - t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x107 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x108 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = t64*x38;
+    const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 - t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x111 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x27 = 2.0*t32;
+    const double x32 = 2.0*t34;
+    const double x26 = 2.0*t33;
+    const double t46 = -t34*x26 + t35*x27;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w30, w32, w34, w36, w38, w39, w40;
+    if (x111) {
+        double t48, t49, t50, t51;
+        if (x28) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x29 = (t34*t34);
+            const double x30 = (t33*t33);
+            const double x31 = (t32*t32) - (t35*t35);
+            t48 = x29 - x30 + x31;
+            t49 = t33*x27 + t35*x32;
+            t50 = -x29 + x30 + x31;
+            t51 = -t34*x27 - t35*x26;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w30 = 0.0;
+        w32 = 0.0;
+        w34 = 0.0;
+        w36 = 0.0;
+        w38 = 0.0;
+        w39 = ((-t52)/((t50*t50) + (t52*t52)));
+        w40 = (t50/((t50*t50) + (t52*t52)));
+    } else {
+        const double x112 = t15*t23;
+        const double x113 = t16*t24;
+        const double x114 = x112 - x113;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t25 = x19 + x20;
+        const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+        const double x117 = x112 + x113;
+        const double t26 = x19 - x20;
+        const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+        const double x120 = (t25*t25);
+        const double x122 = t23*t25;
+        const double x125 = t24*t25;
+        const double x127 = t15*t25;
+        const double x129 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x116) {
+            const double x115 = -x114;
+            w6 = -x107 - atan2(t25, x115);
+            w14 = ((-x122)/((x115*x115) + x120));
+            w16 = (x125/((x115*x115) + x120));
+            w18 = ((-x127)/((x115*x115) + x120));
+            w20 = (x129/((x115*x115) + x120));
+            w22 = ((-x115)/((x115*x115) + x120));
+        } else {
+            w6 = atan2(t25, x114);
+            w14 = ((-x122)/((x114*x114) + x120));
+            w16 = (x125/((x114*x114) + x120));
+            w18 = ((-x127)/((x114*x114) + x120));
+            w20 = (x129/((x114*x114) + x120));
+            w22 = (x114/((x114*x114) + x120));
+        }
+        const double x146 = (t26*t26);
+        const double x148 = t23*t26;
+        const double x151 = t24*t26;
+        const double x153 = t15*t26;
+        const double x155 = t16*t26;
+        double w11, w29, w31, w33, w35, w37;
+        if (x119) {
+            const double x118 = -x117;
+            w11 = -x107 - atan2(t26, x118);
+            w29 = ((-x148)/((x118*x118) + x146));
+            w31 = ((-x151)/((x118*x118) + x146));
+            w33 = ((-x153)/((x118*x118) + x146));
+            w35 = ((-x155)/((x118*x118) + x146));
+            w37 = ((-x118)/((x118*x118) + x146));
+        } else {
+            w11 = atan2(t26, x117);
+            w29 = ((-x148)/((x117*x117) + x146));
+            w31 = ((-x151)/((x117*x117) + x146));
+            w33 = ((-x153)/((x117*x117) + x146));
+            w35 = ((-x155)/((x117*x117) + x146));
+            w37 = (x117/((x117*x117) + x146));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w30 = w29;
+        w32 = w31;
+        w34 = w33;
+        w36 = w35;
+        w38 = w37;
+        w39 = 0.0;
+        w40 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x124 = ((x10) ? (0.0) : (w15));
+    const double x126 = ((x10) ? (0.0) : (w17));
+    const double x128 = ((x10) ? (0.0) : (w19));
+    const double x130 = ((x10) ? (0.0) : (w21));
+    const double x131 = ((x10) ? (0.0) : (w23));
+    const double x133 = ((x10) ? (0.0) : (w24));
+    const double x134 = ((x10) ? (0.0) : (w25));
+    const double x135 = (t65*t65);
+    const double x137 = t65*x38;
+    const double x106 = 2.0*t64;
+    const double x140 = t65*x106;
+    double w4, w26, w27, w28;
+    if (x110) {
+        const double x109 = -x108;
+        w4 = -x107 - atan2(t65, x109);
+        w26 = ((-x137)/((x109*x109) + x135));
+        w27 = (x140/((x109*x109) + x135));
+        w28 = ((-x109)/((x109*x109) + x135));
+    } else {
+        w4 = atan2(t65, x108);
+        w26 = ((-x137)/((x108*x108) + x135));
+        w27 = (x140/((x108*x108) + x135));
+        w28 = (x108/((x108*x108) + x135));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x139 = ((x10) ? (w26) : (0.0));
+    const double x141 = ((x10) ? (w27) : (0.0));
+    const double x142 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = x54 + x55 + x56;
+    const double x83 = ((x28) ? (0.0) : (-x26));
+    const double x84 = ((x28) ? (0.0) : (x32));
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x82 = 2.0*t35;
+    const double x86 = ((x28) ? (0.0) : (-x82));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double x87 = t32_d0*x85 + t35_d0*x86;
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double t48_d0 = t33_d0*x83 + t34_d0*x84 + x87;
+    const double x91 = ((x28) ? (0.0) : (x26));
+    const double x92 = ((x28) ? (0.0) : (x82));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x85 + t34_d0*x92 + t35_d0*x84;
+    const double x104 = (t60/t62/t62);
+    const double x99 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = t0*x78;
+    const double x96 = ((x9) ? (1.0) : (0.0));
+    const double x97 = t0*x96;
+    const double x98 = x95 + x97;
+    const double t55_d0 = x98;
+    const double t57_d0 = t55_d0*x99;
+    const double t60_d0 = t57_d0*t59;
+    const double x101 = (t60/x36);
+    const double t62_d0 = t60_d0*x101;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x104;
+    const double x105 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x105;
+    const double t65_d0 = t63_d0*x106 + t64_d0*x38;
+    const double x44 = (t13/x13);
+    const double t10_d1 = x41;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x44;
+    const double t15_d1 = -t14_d1*x46;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x47;
+    const double x50 = (t21/x17);
+    const double t18_d1 = x41;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x50;
+    const double t23_d1 = -t22_d1*x52;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t35_d1 = -t31_d1*x73;
+    const double x88 = t32_d1*x85 + t35_d1*x86;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double t34_d1 = -t31_d1*x72;
+    const double t48_d1 = t33_d1*x83 + t34_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x85 + t34_d1*x92 + t35_d1*x84;
+    const double x102 = (t61/x36);
+    const double t56_d1 = x98;
+    const double t58_d1 = t56_d1*x99;
+    const double t61_d1 = t58_d1*t59;
+    const double t62_d1 = t61_d1*x102;
+    const double t63_d1 = -t62_d1*x104;
+    const double t64_d1 = (t61_d1/t62) - t62_d1*x105;
+    const double t65_d1 = t63_d1*x106 + t64_d1*x38;
+    const double x39 = -t0;
+    const double t6_d2 = x39;
+    const double t10_d2 = t6_d2*x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x44;
+    const double t15_d2 = -t14_d2*x46;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x47;
+    const double t18_d2 = x41;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x50;
+    const double t23_d2 = -t22_d2*x52;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t35_d2 = -t31_d2*x73;
+    const double x89 = t32_d2*x85 + t35_d2*x86;
+    const double t33_d2 = -t31_d2*x71;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double t48_d2 = t33_d2*x83 + t34_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x85 + t34_d2*x92 + t35_d2*x84;
+    const double t56_d2 = t6_d2*x96 + x95;
+    const double t58_d2 = t56_d2*x99;
+    const double t61_d2 = t58_d2*t59;
+    const double t62_d2 = t61_d2*x102;
+    const double t63_d2 = -t62_d2*x104;
+    const double t64_d2 = (t61_d2/t62) - t62_d2*x105;
+    const double t65_d2 = t63_d2*x106 + t64_d2*x38;
+    const double t9_d3 = x41;
+    const double t12_d3 = t11*t9_d3;
+    const double t14_d3 = t12_d3*x43;
+    const double t15_d3 = (t12_d3/t14) - t14_d3*x46;
+    const double t16_d3 = -t14_d3*x47;
+    const double t7_d3 = x39;
+    const double t17_d3 = t7_d3*x40;
+    const double t20_d3 = t17_d3*t19;
+    const double t22_d3 = t20_d3*x49;
+    const double t23_d3 = (t20_d3/t22) - t22_d3*x52;
+    const double t24_d3 = -t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double x90 = t32_d3*x85 + t35_d3*x86;
+    const double t33_d3 = -t31_d3*x71;
+    const double t34_d3 = -t31_d3*x72;
+    const double t48_d3 = t33_d3*x83 + t34_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x85 + t34_d3*x92 + t35_d3*x84;
+    const double t55_d3 = t7_d3*x78 + x97;
+    const double t57_d3 = t55_d3*x99;
+    const double t60_d3 = t57_d3*t59;
+    const double t62_d3 = t60_d3*x101;
+    const double t63_d3 = (t60_d3/t62) - t62_d3*x104;
+    const double t64_d3 = -t62_d3*x105;
+    const double t65_d3 = t63_d3*x106 + t64_d3*x38;
+    const double x144 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x145 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x82 - t33_d0*x32 - t34_d0*x26 + t35_d0*x27;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t35_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = t33_d0 - t34_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t35_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t33_d0 + t34_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x82 - t33_d1*x32 - t34_d1*x26 + t35_d1*x27;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t35_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = t33_d1 - t34_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t35_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t33_d1 + t34_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x82 - t33_d2*x32 - t34_d2*x26 + t35_d2*x27;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t35_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = t33_d2 - t34_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t35_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t33_d2 + t34_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x82 - t33_d3*x32 - t34_d3*x26 + t35_d3*x27;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t35_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = t33_d3 - t34_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t35_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t33_d3 + t34_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x150 = ((x10) ? (0.0) : (w30));
+    const double x152 = ((x10) ? (0.0) : (w32));
+    const double x154 = ((x10) ? (0.0) : (w34));
+    const double x156 = ((x10) ? (0.0) : (w36));
+    const double x157 = ((x10) ? (0.0) : (w38));
+    const double x159 = ((x10) ? (0.0) : (w39));
+    const double x160 = ((x10) ? (0.0) : (w40));
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x93 = ((x28) ? (0.0) : (-x32));
+    const double t50_d0 = t33_d0*x91 + t34_d0*x93 + x87;
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x86 + t34_d0*x94 + t35_d0*x83;
+    const double t52_d0 = -t51_d0;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t50_d1 = t33_d1*x91 + t34_d1*x93 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x86 + t34_d1*x94 + t35_d1*x83;
+    const double t52_d1 = -t51_d1;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t50_d2 = t33_d2*x91 + t34_d2*x93 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x86 + t34_d2*x94 + t35_d2*x83;
+    const double t52_d2 = -t51_d2;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t50_d3 = t33_d3*x91 + t34_d3*x93 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x86 + t34_d3*x94 + t35_d3*x83;
+    const double t52_d3 = -t51_d3;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x124 + t16_d0*x126 + t23_d0*x128 + t24_d0*x130 + t25_d0*x131 + t48_d0*x133 + t49_d0*x134 + t63_d0*x139 + t64_d0*x141 + t65_d0*x142;
+        d_q[1] = t15_d1*x124 + t16_d1*x126 + t23_d1*x128 + t24_d1*x130 + t25_d1*x131 + t48_d1*x133 + t49_d1*x134 + t63_d1*x139 + t64_d1*x141 + t65_d1*x142;
+        d_q[2] = t15_d2*x124 + t16_d2*x126 + t23_d2*x128 + t24_d2*x130 + t25_d2*x131 + t48_d2*x133 + t49_d2*x134 + t63_d2*x139 + t64_d2*x141 + t65_d2*x142;
+        d_q[3] = t15_d3*x124 + t16_d3*x126 + t23_d3*x128 + t24_d3*x130 + t25_d3*x131 + t48_d3*x133 + t49_d3*x134 + t63_d3*x139 + t64_d3*x141 + t65_d3*x142;
+        d_q[4] = t53_d0*x144 + t54_d0*x145;
+        d_q[5] = t53_d1*x144 + t54_d1*x145;
+        d_q[6] = t53_d2*x144 + t54_d2*x145;
+        d_q[7] = t53_d3*x144 + t54_d3*x145;
+        d_q[8] = t15_d0*x150 + t16_d0*x152 + t23_d0*x154 + t24_d0*x156 + t26_d0*x157 + t50_d0*x159 + t52_d0*x160;
+        d_q[9] = t15_d1*x150 + t16_d1*x152 + t23_d1*x154 + t24_d1*x156 + t26_d1*x157 + t50_d1*x159 + t52_d1*x160;
+        d_q[10] = t15_d2*x150 + t16_d2*x152 + t23_d2*x154 + t24_d2*x156 + t26_d2*x157 + t50_d2*x159 + t52_d2*x160;
+        d_q[11] = t15_d3*x150 + t16_d3*x152 + t23_d3*x154 + t24_d3*x156 + t26_d3*x157 + t50_d3*x159 + t52_d3*x160;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_yxz (value); 26 operations */
+void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double x5 = sin(x0);
+    const double t3 = -x4*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double t1 = x1*x4;
+    const double t2 = x3*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_yxz (value and Jacobians); 72 operations */
+void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x7 = sin(x0);
+        const double x9 = x5*x7;
+        const double t3 = -x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x3*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x7 = sin(x0);
+    const double x9 = x5*x7;
+    const double t3 = -x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x3*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double x20 = -0.5*x8;
+    const double t0_d0 = x20;
+    const double x21 = -0.5*x6;
+    const double t3_d0 = x21;
+    const double t4_d0 = t0_d0*x11 - t3_d0*x13;
+    const double t0_d1 = x21;
+    const double t3_d1 = x20;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t4_d2 = -0.5*x18 - 0.5*x19;
+    const double x22 = -0.5*x9;
+    const double t1_d0 = x22;
+    const double x23 = (0.5)*x4;
+    const double t2_d0 = x23;
+    const double t5_d0 = t1_d0*x11 + t2_d0*x13;
+    const double t1_d1 = x23;
+    const double t2_d1 = x22;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t5_d2 = (0.5)*t2*x11 - 0.5*x17;
+    const double t6_d0 = -t1_d0*x13 + t2_d0*x11;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -0.5*x15 - 0.5*x16;
+    const double t7_d0 = t0_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x12 - 0.5*x14;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_yxz (value); 210 operations */
+void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 - t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 - t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t34;
+    const double x22 = 2.0*t33;
+    const double t65 = 2.0*t63*t64;
+    const double t46 = t32*x22 - t35*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x23) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x24 = (t35*t35);
+            const double x25 = (t34*t34);
+            const double x26 = (t32*t32) - (t33*t33);
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t35*x22;
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t35 - t33*x21;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 - x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t25 = x17 + x18;
+        const double x37 = x34 + x35;
+        const double t26 = x17 - x18;
+        const double w6 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        const double w11 = ((((t26 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t26, -x37)) : (atan2(t26, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_yxz (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t2 = t0*q_1;
+        const double t5 = t1 + t2;
+        const int x4 = (t5 == 0.0);
+        const double t3 = t0*q_2;
+        const double t4 = t0*q_3;
+        const double t6 = t3 - t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t2;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t3 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x107 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x108 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = t64*x38;
+        const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t33 = (t28/t31);
+        const double t36 = t32 + t33;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t34 = (t29/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t34 - t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t33;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t34 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x111 = (t47 >= 0.5);
+        const double x27 = 2.0*t32;
+        const double x26 = 2.0*t34;
+        const double t46 = t33*x27 - t35*x26;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x110) {
+            const double x109 = -x108;
+            w4 = -x107 - atan2(t65, x109);
+        } else {
+            w4 = atan2(t65, x108);
+        }
+        double w7, w12;
+        if (x111) {
+            const int x28 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x28) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x29 = (t35*t35);
+                const double x30 = (t34*t34);
+                const double x31 = (t32*t32) - (t33*t33);
+                const double x32 = 2.0*t33;
+                t48 = x29 - x30 + x31;
+                t49 = t34*x27 + t35*x32;
+                t50 = -x29 + x30 + x31;
+                t51 = -t34*x32 - t35*x27;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x112 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x113 = t16*t24;
+            const double x114 = x112 - x113;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t25 = x19 + x20;
+            const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+            const double x117 = x112 + x113;
+            const double t26 = x19 - x20;
+            const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+            double w6;
+            if (x116) {
+                const double x115 = -x114;
+                w6 = -x107 - atan2(t25, x115);
+            } else {
+                w6 = atan2(t25, x114);
+            }
+            double w11;
+            if (x119) {
+                const double x118 = -x117;
+                w11 = -x107 - atan2(t26, x118);
+            } else {
+                w11 = atan2(t26, x117);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 - t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x107 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x108 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = t64*x38;
+    const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 - t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x111 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x27 = 2.0*t32;
+    const double x32 = 2.0*t33;
+    const double x26 = 2.0*t34;
+    const double t46 = t33*x27 - t35*x26;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w30, w32, w34, w36, w38, w39, w40;
+    if (x111) {
+        double t48, t49, t50, t51;
+        if (x28) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x29 = (t35*t35);
+            const double x30 = (t34*t34);
+            const double x31 = (t32*t32) - (t33*t33);
+            t48 = x29 - x30 + x31;
+            t49 = t34*x27 + t35*x32;
+            t50 = -x29 + x30 + x31;
+            t51 = -t34*x32 - t35*x27;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w30 = 0.0;
+        w32 = 0.0;
+        w34 = 0.0;
+        w36 = 0.0;
+        w38 = 0.0;
+        w39 = ((-t52)/((t50*t50) + (t52*t52)));
+        w40 = (t50/((t50*t50) + (t52*t52)));
+    } else {
+        const double x112 = t15*t23;
+        const double x113 = t16*t24;
+        const double x114 = x112 - x113;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t25 = x19 + x20;
+        const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+        const double x117 = x112 + x113;
+        const double t26 = x19 - x20;
+        const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+        const double x120 = (t25*t25);
+        const double x122 = t23*t25;
+        const double x125 = t24*t25;
+        const double x127 = t15*t25;
+        const double x129 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x116) {
+            const double x115 = -x114;
+            w6 = -x107 - atan2(t25, x115);
+            w14 = ((-x122)/((x115*x115) + x120));
+            w16 = (x125/((x115*x115) + x120));
+            w18 = ((-x127)/((x115*x115) + x120));
+            w20 = (x129/((x115*x115) + x120));
+            w22 = ((-x115)/((x115*x115) + x120));
+        } else {
+            w6 = atan2(t25, x114);
+            w14 = ((-x122)/((x114*x114) + x120));
+            w16 = (x125/((x114*x114) + x120));
+            w18 = ((-x127)/((x114*x114) + x120));
+            w20 = (x129/((x114*x114) + x120));
+            w22 = (x114/((x114*x114) + x120));
+        }
+        const double x146 = (t26*t26);
+        const double x148 = t23*t26;
+        const double x151 = t24*t26;
+        const double x153 = t15*t26;
+        const double x155 = t16*t26;
+        double w11, w29, w31, w33, w35, w37;
+        if (x119) {
+            const double x118 = -x117;
+            w11 = -x107 - atan2(t26, x118);
+            w29 = ((-x148)/((x118*x118) + x146));
+            w31 = ((-x151)/((x118*x118) + x146));
+            w33 = ((-x153)/((x118*x118) + x146));
+            w35 = ((-x155)/((x118*x118) + x146));
+            w37 = ((-x118)/((x118*x118) + x146));
+        } else {
+            w11 = atan2(t26, x117);
+            w29 = ((-x148)/((x117*x117) + x146));
+            w31 = ((-x151)/((x117*x117) + x146));
+            w33 = ((-x153)/((x117*x117) + x146));
+            w35 = ((-x155)/((x117*x117) + x146));
+            w37 = (x117/((x117*x117) + x146));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w30 = w29;
+        w32 = w31;
+        w34 = w33;
+        w36 = w35;
+        w38 = w37;
+        w39 = 0.0;
+        w40 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x124 = ((x10) ? (0.0) : (w15));
+    const double x126 = ((x10) ? (0.0) : (w17));
+    const double x128 = ((x10) ? (0.0) : (w19));
+    const double x130 = ((x10) ? (0.0) : (w21));
+    const double x131 = ((x10) ? (0.0) : (w23));
+    const double x133 = ((x10) ? (0.0) : (w24));
+    const double x134 = ((x10) ? (0.0) : (w25));
+    const double x135 = (t65*t65);
+    const double x137 = t65*x38;
+    const double x106 = 2.0*t64;
+    const double x140 = t65*x106;
+    double w4, w26, w27, w28;
+    if (x110) {
+        const double x109 = -x108;
+        w4 = -x107 - atan2(t65, x109);
+        w26 = ((-x137)/((x109*x109) + x135));
+        w27 = (x140/((x109*x109) + x135));
+        w28 = ((-x109)/((x109*x109) + x135));
+    } else {
+        w4 = atan2(t65, x108);
+        w26 = ((-x137)/((x108*x108) + x135));
+        w27 = (x140/((x108*x108) + x135));
+        w28 = (x108/((x108*x108) + x135));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x139 = ((x10) ? (w26) : (0.0));
+    const double x141 = ((x10) ? (w27) : (0.0));
+    const double x142 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = x54 + x55 + x56;
+    const double x83 = ((x28) ? (0.0) : (-x26));
+    const double x82 = 2.0*t35;
+    const double x84 = ((x28) ? (0.0) : (x82));
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x86 = ((x28) ? (0.0) : (-x32));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x87 = t32_d0*x85 + t33_d0*x86;
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double t48_d0 = t34_d0*x83 + t35_d0*x84 + x87;
+    const double x91 = ((x28) ? (0.0) : (x26));
+    const double x92 = ((x28) ? (0.0) : (x32));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x84 + t34_d0*x85 + t35_d0*x92;
+    const double x104 = (t60/t62/t62);
+    const double x99 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = t0*x78;
+    const double x96 = ((x9) ? (1.0) : (0.0));
+    const double x97 = t0*x96;
+    const double x98 = x95 + x97;
+    const double t55_d0 = x98;
+    const double t57_d0 = t55_d0*x99;
+    const double t60_d0 = t57_d0*t59;
+    const double x101 = (t60/x36);
+    const double t62_d0 = t60_d0*x101;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x104;
+    const double x105 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x105;
+    const double t65_d0 = t63_d0*x106 + t64_d0*x38;
+    const double t9_d1 = x41;
+    const double t12_d1 = t11*t9_d1;
+    const double t14_d1 = t12_d1*x43;
+    const double t15_d1 = (t12_d1/t14) - t14_d1*x46;
+    const double t16_d1 = -t14_d1*x47;
+    const double x39 = -t0;
+    const double t7_d1 = x39;
+    const double t17_d1 = t7_d1*x40;
+    const double t20_d1 = t17_d1*t19;
+    const double t22_d1 = t20_d1*x49;
+    const double t23_d1 = (t20_d1/t22) - t22_d1*x52;
+    const double t24_d1 = -t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double x88 = t32_d1*x85 + t33_d1*x86;
+    const double t34_d1 = -t31_d1*x72;
+    const double t35_d1 = -t31_d1*x73;
+    const double t48_d1 = t34_d1*x83 + t35_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x84 + t34_d1*x85 + t35_d1*x92;
+    const double t55_d1 = t7_d1*x78 + x97;
+    const double t57_d1 = t55_d1*x99;
+    const double t60_d1 = t57_d1*t59;
+    const double t62_d1 = t60_d1*x101;
+    const double t63_d1 = (t60_d1/t62) - t62_d1*x104;
+    const double t64_d1 = -t62_d1*x105;
+    const double t65_d1 = t63_d1*x106 + t64_d1*x38;
+    const double x44 = (t13/x13);
+    const double t10_d2 = x41;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x44;
+    const double t15_d2 = -t14_d2*x46;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x47;
+    const double x50 = (t21/x17);
+    const double t18_d2 = x41;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x50;
+    const double t23_d2 = -t22_d2*x52;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t33_d2 = -t31_d2*x71;
+    const double x89 = t32_d2*x85 + t33_d2*x86;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double t35_d2 = -t31_d2*x73;
+    const double t48_d2 = t34_d2*x83 + t35_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x84 + t34_d2*x85 + t35_d2*x92;
+    const double x102 = (t61/x36);
+    const double t56_d2 = x98;
+    const double t58_d2 = t56_d2*x99;
+    const double t61_d2 = t58_d2*t59;
+    const double t62_d2 = t61_d2*x102;
+    const double t63_d2 = -t62_d2*x104;
+    const double t64_d2 = (t61_d2/t62) - t62_d2*x105;
+    const double t65_d2 = t63_d2*x106 + t64_d2*x38;
+    const double t6_d3 = x39;
+    const double t10_d3 = t6_d3*x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x44;
+    const double t15_d3 = -t14_d3*x46;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x47;
+    const double t18_d3 = x41;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x50;
+    const double t23_d3 = -t22_d3*x52;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t33_d3 = -t31_d3*x71;
+    const double x90 = t32_d3*x85 + t33_d3*x86;
+    const double t34_d3 = -t31_d3*x72;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double t48_d3 = t34_d3*x83 + t35_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x84 + t34_d3*x85 + t35_d3*x92;
+    const double t56_d3 = t6_d3*x96 + x95;
+    const double t58_d3 = t56_d3*x99;
+    const double t61_d3 = t58_d3*t59;
+    const double t62_d3 = t61_d3*x102;
+    const double t63_d3 = -t62_d3*x104;
+    const double t64_d3 = (t61_d3/t62) - t62_d3*x105;
+    const double t65_d3 = t63_d3*x106 + t64_d3*x38;
+    const double x144 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x145 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x32 + t33_d0*x27 - t34_d0*x82 - t35_d0*x26;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t33_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = t34_d0 - t35_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t33_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t34_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x32 + t33_d1*x27 - t34_d1*x82 - t35_d1*x26;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t33_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = t34_d1 - t35_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t33_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t34_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x32 + t33_d2*x27 - t34_d2*x82 - t35_d2*x26;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t33_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = t34_d2 - t35_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t33_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t34_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x32 + t33_d3*x27 - t34_d3*x82 - t35_d3*x26;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t33_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = t34_d3 - t35_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t33_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t34_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x150 = ((x10) ? (0.0) : (w30));
+    const double x152 = ((x10) ? (0.0) : (w32));
+    const double x154 = ((x10) ? (0.0) : (w34));
+    const double x156 = ((x10) ? (0.0) : (w36));
+    const double x157 = ((x10) ? (0.0) : (w38));
+    const double x159 = ((x10) ? (0.0) : (w39));
+    const double x160 = ((x10) ? (0.0) : (w40));
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x93 = ((x28) ? (0.0) : (-x82));
+    const double t50_d0 = t34_d0*x91 + t35_d0*x93 + x87;
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x83 + t34_d0*x86 + t35_d0*x94;
+    const double t52_d0 = -t51_d0;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t50_d1 = t34_d1*x91 + t35_d1*x93 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x83 + t34_d1*x86 + t35_d1*x94;
+    const double t52_d1 = -t51_d1;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t50_d2 = t34_d2*x91 + t35_d2*x93 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x83 + t34_d2*x86 + t35_d2*x94;
+    const double t52_d2 = -t51_d2;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t50_d3 = t34_d3*x91 + t35_d3*x93 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x83 + t34_d3*x86 + t35_d3*x94;
+    const double t52_d3 = -t51_d3;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x124 + t16_d0*x126 + t23_d0*x128 + t24_d0*x130 + t25_d0*x131 + t48_d0*x133 + t49_d0*x134 + t63_d0*x139 + t64_d0*x141 + t65_d0*x142;
+        d_q[1] = t15_d1*x124 + t16_d1*x126 + t23_d1*x128 + t24_d1*x130 + t25_d1*x131 + t48_d1*x133 + t49_d1*x134 + t63_d1*x139 + t64_d1*x141 + t65_d1*x142;
+        d_q[2] = t15_d2*x124 + t16_d2*x126 + t23_d2*x128 + t24_d2*x130 + t25_d2*x131 + t48_d2*x133 + t49_d2*x134 + t63_d2*x139 + t64_d2*x141 + t65_d2*x142;
+        d_q[3] = t15_d3*x124 + t16_d3*x126 + t23_d3*x128 + t24_d3*x130 + t25_d3*x131 + t48_d3*x133 + t49_d3*x134 + t63_d3*x139 + t64_d3*x141 + t65_d3*x142;
+        d_q[4] = t53_d0*x144 + t54_d0*x145;
+        d_q[5] = t53_d1*x144 + t54_d1*x145;
+        d_q[6] = t53_d2*x144 + t54_d2*x145;
+        d_q[7] = t53_d3*x144 + t54_d3*x145;
+        d_q[8] = t15_d0*x150 + t16_d0*x152 + t23_d0*x154 + t24_d0*x156 + t26_d0*x157 + t50_d0*x159 + t52_d0*x160;
+        d_q[9] = t15_d1*x150 + t16_d1*x152 + t23_d1*x154 + t24_d1*x156 + t26_d1*x157 + t50_d1*x159 + t52_d1*x160;
+        d_q[10] = t15_d2*x150 + t16_d2*x152 + t23_d2*x154 + t24_d2*x156 + t26_d2*x157 + t50_d2*x159 + t52_d2*x160;
+        d_q[11] = t15_d3*x150 + t16_d3*x152 + t23_d3*x154 + t24_d3*x156 + t26_d3*x157 + t50_d3*x159 + t52_d3*x160;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_yzx (value); 25 operations */
+void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t1 = x4*x5;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double t2 = x3*x4;
+    const double t3 = x1*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_yzx (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = x7;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x8 = x3*x5;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x1*x6;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = x7;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x8 = x3*x5;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x1*x6;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double x20 = (0.5)*x8;
+    const double t0_d0 = -x20;
+    const double x21 = (0.5)*x9;
+    const double t1_d0 = x21;
+    const double t4_d0 = t0_d0*x11 - t1_d0*x13;
+    const double t0_d1 = -x21;
+    const double t1_d1 = x20;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t4_d2 = -0.5*x15 - 0.5*x16;
+    const double t5_d0 = t0_d0*x13 + t1_d0*x11;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = (0.5)*x12 - 0.5*x14;
+    const double x22 = (0.5)*x4;
+    const double t2_d0 = x22;
+    const double x23 = -0.5*x7;
+    const double t3_d0 = x23;
+    const double t6_d0 = t2_d0*x11 + t3_d0*x13;
+    const double t2_d1 = x23;
+    const double t3_d1 = x22;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t6_d2 = (0.5)*t3*x11 - 0.5*x19;
+    const double t7_d0 = -t2_d0*x13 + t3_d0*x11;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -0.5*x17 - 0.5*x18;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_yzx (value); 209 operations */
+void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 + t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 + t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t35;
+    const double x21 = 2.0*t34;
+    const double t64 = 2.0*t62*t63;
+    const double t46 = t32*x20 + t33*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x22) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x23 = (t33*t33);
+            const double x24 = (t34*t34);
+            const double x25 = (t32*t32) - (t35*t35);
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t33*x20;
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t33 - t34*x20;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 - x34;
+        const double x17 = t15*t24;
+        const double t25 = t16*t23 + x17;
+        const double x36 = x33 + x34;
+        const double t26 = t16*t23 - x17;
+        const double w6 = ((((t25 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t25, -x35)) : (atan2(t25, x35)));
+        const double w11 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_yzx (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t4 = t0*q_3;
+        const double t5 = t1 + t4;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t3 = t0*q_2;
+        const double t6 = t2 + t3;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t4;
+        const int x7 = (t7 == 0.0);
+        const double t8 = -t2 + t3;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t35 = (t30/t31);
+        const double t36 = t32 + t35;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t34 = (t29/t31);
+        const double t37 = t33 + t34;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t35;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = -t33 + t34;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = t34*x26 + t35*x25;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x27) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x28 = (t33*t33);
+                const double x29 = (t34*t34);
+                const double x30 = (t32*t32) - (t35*t35);
+                const double x31 = 2.0*t34;
+                t48 = x28 - x29 + x30;
+                t49 = t34*x25 - t35*x26;
+                t50 = -x28 + x29 + x30;
+                t51 = t33*x25 - t35*x31;
+            }
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = -x100 + x99;
+            const double x19 = t15*t24;
+            const double t25 = t16*t23 + x19;
+            const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+            const double x104 = x100 + x99;
+            const double t26 = t16*t23 - x19;
+            const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t25, x102);
+            } else {
+                w6 = atan2(t25, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t26, x105);
+            } else {
+                w11 = atan2(t26, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 + t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 + t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x26 = 2.0*t33;
+    const double t46 = t34*x26 + t35*x25;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    const double x31 = 2.0*t34;
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t48, t49, t50, t51;
+        if (x27) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x28 = (t33*t33);
+            const double x29 = (t34*t34);
+            const double x30 = (t32*t32) - (t35*t35);
+            t48 = x28 - x29 + x30;
+            t49 = t34*x25 - t35*x26;
+            t50 = -x28 + x29 + x30;
+            t51 = t33*x25 - t35*x31;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t51)/((t50*t50) + (t51*t51)));
+        w41 = (t50/((t50*t50) + (t51*t51)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = -x100 + x99;
+        const double x19 = t15*t24;
+        const double t25 = t16*t23 + x19;
+        const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+        const double x104 = x100 + x99;
+        const double t26 = t16*t23 - x19;
+        const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+        const double x107 = (t25*t25);
+        const double x109 = t23*t25;
+        const double x112 = t24*t25;
+        const double x114 = t15*t25;
+        const double x116 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t25, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = (x112/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = (x116/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t25, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = (x112/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = (x116/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t26*t26);
+        const double x135 = t23*t26;
+        const double x138 = t24*t26;
+        const double x140 = t15*t26;
+        const double x142 = t16*t26;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t26, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = ((-x138)/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = ((-x142)/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t26, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = ((-x138)/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = ((-x142)/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double x74 = ((x27) ? (0.0) : (x26));
+    const double x75 = ((x27) ? (0.0) : (-x31));
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x73 = 2.0*t35;
+    const double x77 = ((x27) ? (0.0) : (-x73));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double x78 = t32_d0*x76 + t35_d0*x77;
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double t48_d0 = t33_d0*x74 + t34_d0*x75 + x78;
+    const double x82 = ((x27) ? (0.0) : (x31));
+    const double x83 = ((x27) ? (0.0) : (-x26));
+    const double t49_d0 = t32_d0*x82 + t33_d0*x77 + t34_d0*x76 + t35_d0*x83;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double x85 = t0*x69 + x84;
+    const double t54_d0 = x85;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double x43 = (t13/x13);
+    const double t10_d1 = x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x43;
+    const double t15_d1 = -t14_d1*x45;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x46;
+    const double x49 = (t21/x17);
+    const double x38 = -t0;
+    const double t8_d1 = x38;
+    const double t18_d1 = t8_d1*x39;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x49;
+    const double t23_d1 = -t22_d1*x51;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t35_d1 = -t31_d1*x64;
+    const double x79 = t32_d1*x76 + t35_d1*x77;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double t34_d1 = -t31_d1*x63;
+    const double t48_d1 = t33_d1*x74 + t34_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x77 + t34_d1*x76 + t35_d1*x83;
+    const double x89 = (t60/x35);
+    const double t55_d1 = t8_d1*x69 + x84;
+    const double t57_d1 = t55_d1*x86;
+    const double t60_d1 = t57_d1*t58;
+    const double t61_d1 = t60_d1*x89;
+    const double t62_d1 = -t61_d1*x91;
+    const double t63_d1 = (t60_d1/t61) - t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double t10_d2 = x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x43;
+    const double t15_d2 = -t14_d2*x45;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x46;
+    const double t18_d2 = x40;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x49;
+    const double t23_d2 = -t22_d2*x51;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t35_d2 = -t31_d2*x64;
+    const double x80 = t32_d2*x76 + t35_d2*x77;
+    const double t33_d2 = -t31_d2*x62;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double t48_d2 = t33_d2*x74 + t34_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x77 + t34_d2*x76 + t35_d2*x83;
+    const double t55_d2 = x85;
+    const double t57_d2 = t55_d2*x86;
+    const double t60_d2 = t57_d2*t58;
+    const double t61_d2 = t60_d2*x89;
+    const double t62_d2 = -t61_d2*x91;
+    const double t63_d2 = (t60_d2/t61) - t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t9_d3 = x40;
+    const double t12_d3 = t11*t9_d3;
+    const double t14_d3 = t12_d3*x42;
+    const double t15_d3 = (t12_d3/t14) - t14_d3*x45;
+    const double t16_d3 = -t14_d3*x46;
+    const double t7_d3 = x38;
+    const double t17_d3 = t7_d3*x39;
+    const double t20_d3 = t17_d3*t19;
+    const double t22_d3 = t20_d3*x48;
+    const double t23_d3 = (t20_d3/t22) - t22_d3*x51;
+    const double t24_d3 = -t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double x81 = t32_d3*x76 + t35_d3*x77;
+    const double t33_d3 = -t31_d3*x62;
+    const double t34_d3 = -t31_d3*x63;
+    const double t48_d3 = t33_d3*x74 + t34_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x77 + t34_d3*x76 + t35_d3*x83;
+    const double t54_d3 = t7_d3*x69 + x84;
+    const double t56_d3 = t54_d3*x86;
+    const double t59_d3 = t56_d3*t58;
+    const double t61_d3 = t59_d3*x88;
+    const double t62_d3 = (t59_d3/t61) - t61_d3*x91;
+    const double t63_d3 = -t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x73 + t33_d0*x31 + t34_d0*x26 + t35_d0*x25;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t35_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t33_d0 + t34_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t35_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = -t33_d0 + t34_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x73 + t33_d1*x31 + t34_d1*x26 + t35_d1*x25;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t35_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t33_d1 + t34_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t35_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = -t33_d1 + t34_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x73 + t33_d2*x31 + t34_d2*x26 + t35_d2*x25;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t35_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t33_d2 + t34_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t35_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = -t33_d2 + t34_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x73 + t33_d3*x31 + t34_d3*x26 + t35_d3*x25;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t35_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t33_d3 + t34_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t35_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = -t33_d3 + t34_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double t50_d0 = t33_d0*x83 + t34_d0*x82 + x78;
+    const double t51_d0 = t32_d0*x74 + t33_d0*x76 + t34_d0*x77 + t35_d0*x75;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t50_d1 = t33_d1*x83 + t34_d1*x82 + x79;
+    const double t51_d1 = t32_d1*x74 + t33_d1*x76 + t34_d1*x77 + t35_d1*x75;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t50_d2 = t33_d2*x83 + t34_d2*x82 + x80;
+    const double t51_d2 = t32_d2*x74 + t33_d2*x76 + t34_d2*x77 + t35_d2*x75;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t50_d3 = t33_d3*x83 + t34_d3*x82 + x81;
+    const double t51_d3 = t32_d3*x74 + t33_d3*x76 + t34_d3*x77 + t35_d3*x75;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t25_d0*x118 + t48_d0*x120 + t49_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t25_d1*x118 + t48_d1*x120 + t49_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t25_d2*x118 + t48_d2*x120 + t49_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t25_d3*x118 + t48_d3*x120 + t49_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t26_d0*x144 + t50_d0*x146 + t51_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t26_d1*x144 + t50_d1*x146 + t51_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t26_d2*x144 + t50_d2*x146 + t51_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t26_d3*x144 + t50_d3*x146 + t51_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_zxy (value); 25 operations */
+void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double x5 = sin(x0);
+    const double t2 = x4*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double t1 = x1*x4;
+    const double t3 = x3*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_zxy (value and Jacobians); 70 operations */
+void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x7 = sin(x0);
+        const double x8 = x5*x7;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x3*x7;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x7 = sin(x0);
+    const double x8 = x5*x7;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x3*x7;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double x21 = (0.5)*x9;
+    const double t0_d0 = -x21;
+    const double x22 = (0.5)*x6;
+    const double t2_d0 = x22;
+    const double t4_d0 = t0_d0*x11 - t2_d0*x13;
+    const double t0_d1 = -x22;
+    const double t2_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t4_d2 = -0.5*x17 - 0.5*x18;
+    const double x23 = -0.5*x8;
+    const double t1_d0 = x23;
+    const double x24 = (0.5)*x4;
+    const double t3_d0 = x24;
+    const double t5_d0 = t1_d0*x11 - t3_d0*x13;
+    const double t1_d1 = x24;
+    const double t3_d1 = x23;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t5_d2 = -0.5*x19 - 0.5*x20;
+    const double t6_d0 = t0_d0*x13 + t2_d0*x11;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = (0.5)*x12 - 0.5*x14;
+    const double t7_d0 = t1_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x15 - 0.5*x16;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_zxy (value); 209 operations */
+void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t33;
+    const double x21 = 2.0*t35;
+    const double t64 = 2.0*t62*t63;
+    const double t46 = t32*x20 + t34*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x22) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x23 = (t34*t34);
+            const double x24 = (t35*t35);
+            const double x25 = (t32*t32) - (t33*t33);
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t34*x20;
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t34 - t35*x20;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 - x34;
+        const double x17 = t15*t24;
+        const double t25 = t16*t23 + x17;
+        const double x36 = x33 + x34;
+        const double t26 = t16*t23 - x17;
+        const double w6 = ((((t25 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t25, -x35)) : (atan2(t25, x35)));
+        const double w11 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_zxy (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t2 = t0*q_1;
+        const double t5 = t1 + t2;
+        const int x4 = (t5 == 0.0);
+        const double t3 = t0*q_2;
+        const double t4 = t0*q_3;
+        const double t6 = t3 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t2;
+        const int x7 = (t7 == 0.0);
+        const double t8 = -t3 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t33 = (t28/t31);
+        const double t36 = t32 + t33;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t34 = (t29/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t34 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t33;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = -t34 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t34;
+        const double t46 = t33*x25 + t35*x26;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x27) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x28 = (t34*t34);
+                const double x29 = (t35*t35);
+                const double x30 = (t32*t32) - (t33*t33);
+                const double x31 = 2.0*t33;
+                t48 = x28 - x29 + x30;
+                t49 = -t34*x31 + t35*x25;
+                t50 = -x28 + x29 + x30;
+                t51 = t34*x25 - t35*x31;
+            }
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = -x100 + x99;
+            const double x19 = t15*t24;
+            const double t25 = t16*t23 + x19;
+            const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+            const double x104 = x100 + x99;
+            const double t26 = t16*t23 - x19;
+            const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t25, x102);
+            } else {
+                w6 = atan2(t25, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t26, x105);
+            } else {
+                w11 = atan2(t26, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x31 = 2.0*t33;
+    const double x26 = 2.0*t34;
+    const double t46 = t33*x25 + t35*x26;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t48, t49, t50, t51;
+        if (x27) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x28 = (t34*t34);
+            const double x29 = (t35*t35);
+            const double x30 = (t32*t32) - (t33*t33);
+            t48 = x28 - x29 + x30;
+            t49 = -t34*x31 + t35*x25;
+            t50 = -x28 + x29 + x30;
+            t51 = t34*x25 - t35*x31;
+        }
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t51)/((t50*t50) + (t51*t51)));
+        w41 = (t50/((t50*t50) + (t51*t51)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = -x100 + x99;
+        const double x19 = t15*t24;
+        const double t25 = t16*t23 + x19;
+        const int x103 = ((t25 == 0.0) && (x101 < 0.0));
+        const double x104 = x100 + x99;
+        const double t26 = t16*t23 - x19;
+        const int x106 = ((t26 == 0.0) && (x104 < 0.0));
+        const double x107 = (t25*t25);
+        const double x109 = t23*t25;
+        const double x112 = t24*t25;
+        const double x114 = t15*t25;
+        const double x116 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t25, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = (x112/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = (x116/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t25, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = (x112/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = (x116/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t26*t26);
+        const double x135 = t23*t26;
+        const double x138 = t24*t26;
+        const double x140 = t15*t26;
+        const double x142 = t16*t26;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t26, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = ((-x138)/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = ((-x142)/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t26, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = ((-x138)/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = ((-x142)/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double x74 = ((x27) ? (0.0) : (x26));
+    const double x73 = 2.0*t35;
+    const double x75 = ((x27) ? (0.0) : (-x73));
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x77 = ((x27) ? (0.0) : (-x31));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x78 = t32_d0*x76 + t33_d0*x77;
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double t48_d0 = t34_d0*x74 + t35_d0*x75 + x78;
+    const double x82 = ((x27) ? (0.0) : (x73));
+    const double x83 = ((x27) ? (0.0) : (-x26));
+    const double t49_d0 = t32_d0*x82 + t33_d0*x83 + t34_d0*x77 + t35_d0*x76;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double x85 = t0*x69 + x84;
+    const double t54_d0 = x85;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double t9_d1 = x40;
+    const double t12_d1 = t11*t9_d1;
+    const double t14_d1 = t12_d1*x42;
+    const double t15_d1 = (t12_d1/t14) - t14_d1*x45;
+    const double t16_d1 = -t14_d1*x46;
+    const double x38 = -t0;
+    const double t7_d1 = x38;
+    const double t17_d1 = t7_d1*x39;
+    const double t20_d1 = t17_d1*t19;
+    const double t22_d1 = t20_d1*x48;
+    const double t23_d1 = (t20_d1/t22) - t22_d1*x51;
+    const double t24_d1 = -t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double x79 = t32_d1*x76 + t33_d1*x77;
+    const double t34_d1 = -t31_d1*x63;
+    const double t35_d1 = -t31_d1*x64;
+    const double t48_d1 = t34_d1*x74 + t35_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x83 + t34_d1*x77 + t35_d1*x76;
+    const double t54_d1 = t7_d1*x69 + x84;
+    const double t56_d1 = t54_d1*x86;
+    const double t59_d1 = t56_d1*t58;
+    const double t61_d1 = t59_d1*x88;
+    const double t62_d1 = (t59_d1/t61) - t61_d1*x91;
+    const double t63_d1 = -t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double x43 = (t13/x13);
+    const double t10_d2 = x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x43;
+    const double t15_d2 = -t14_d2*x45;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x46;
+    const double x49 = (t21/x17);
+    const double t8_d2 = x38;
+    const double t18_d2 = t8_d2*x39;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x49;
+    const double t23_d2 = -t22_d2*x51;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t33_d2 = -t31_d2*x62;
+    const double x80 = t32_d2*x76 + t33_d2*x77;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double t35_d2 = -t31_d2*x64;
+    const double t48_d2 = t34_d2*x74 + t35_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x83 + t34_d2*x77 + t35_d2*x76;
+    const double x89 = (t60/x35);
+    const double t55_d2 = t8_d2*x69 + x84;
+    const double t57_d2 = t55_d2*x86;
+    const double t60_d2 = t57_d2*t58;
+    const double t61_d2 = t60_d2*x89;
+    const double t62_d2 = -t61_d2*x91;
+    const double t63_d2 = (t60_d2/t61) - t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t10_d3 = x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x43;
+    const double t15_d3 = -t14_d3*x45;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x46;
+    const double t18_d3 = x40;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x49;
+    const double t23_d3 = -t22_d3*x51;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t33_d3 = -t31_d3*x62;
+    const double x81 = t32_d3*x76 + t33_d3*x77;
+    const double t34_d3 = -t31_d3*x63;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double t48_d3 = t34_d3*x74 + t35_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x83 + t34_d3*x77 + t35_d3*x76;
+    const double t55_d3 = x85;
+    const double t57_d3 = t55_d3*x86;
+    const double t60_d3 = t57_d3*t58;
+    const double t61_d3 = t60_d3*x89;
+    const double t62_d3 = -t61_d3*x91;
+    const double t63_d3 = (t60_d3/t61) - t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x31 + t33_d0*x25 + t34_d0*x73 + t35_d0*x26;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t33_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t34_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t33_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = -t34_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x31 + t33_d1*x25 + t34_d1*x73 + t35_d1*x26;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t33_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t34_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t33_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = -t34_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x31 + t33_d2*x25 + t34_d2*x73 + t35_d2*x26;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t33_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t34_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t33_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = -t34_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x31 + t33_d3*x25 + t34_d3*x73 + t35_d3*x26;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t33_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t34_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t33_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = -t34_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double t50_d0 = t34_d0*x83 + t35_d0*x82 + x78;
+    const double t51_d0 = t32_d0*x74 + t33_d0*x75 + t34_d0*x76 + t35_d0*x77;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t50_d1 = t34_d1*x83 + t35_d1*x82 + x79;
+    const double t51_d1 = t32_d1*x74 + t33_d1*x75 + t34_d1*x76 + t35_d1*x77;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t50_d2 = t34_d2*x83 + t35_d2*x82 + x80;
+    const double t51_d2 = t32_d2*x74 + t33_d2*x75 + t34_d2*x76 + t35_d2*x77;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t50_d3 = t34_d3*x83 + t35_d3*x82 + x81;
+    const double t51_d3 = t32_d3*x74 + t33_d3*x75 + t34_d3*x76 + t35_d3*x77;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t25_d0*x118 + t48_d0*x120 + t49_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t25_d1*x118 + t48_d1*x120 + t49_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t25_d2*x118 + t48_d2*x120 + t49_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t25_d3*x118 + t48_d3*x120 + t49_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t26_d0*x144 + t50_d0*x146 + t51_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t26_d1*x144 + t50_d1*x146 + t51_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t26_d2*x144 + t50_d2*x146 + t51_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t26_d3*x144 + t50_d3*x146 + t51_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_zyx (value); 26 operations */
+void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t1 = -x4*x5;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double t2 = x1*x5;
+    const double t3 = x3*x4;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_zyx (value and Jacobians); 72 operations */
+void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = -x7;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x8 = x1*x6;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x3*x5;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = -x7;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x8 = x1*x6;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x3*x5;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double x20 = -0.5*x9;
+    const double t0_d0 = x20;
+    const double x21 = -0.5*x8;
+    const double t1_d0 = x21;
+    const double t4_d0 = t0_d0*x11 - t1_d0*x13;
+    const double t0_d1 = x21;
+    const double t1_d1 = x20;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t4_d2 = -0.5*x15 - 0.5*x16;
+    const double t5_d0 = t0_d0*x13 + t1_d0*x11;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = (0.5)*x12 - 0.5*x14;
+    const double x22 = -0.5*x7;
+    const double t2_d0 = x22;
+    const double x23 = (0.5)*x4;
+    const double t3_d0 = x23;
+    const double t6_d0 = t2_d0*x11 + t3_d0*x13;
+    const double t2_d1 = x23;
+    const double t3_d1 = x22;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t6_d2 = (0.5)*t3*x11 - 0.5*x19;
+    const double t7_d0 = -t2_d0*x13 + t3_d0*x11;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -0.5*x17 - 0.5*x18;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_zyx (value); 210 operations */
+void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = -t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = -t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t35;
+    const double x22 = 2.0*t34;
+    const double t65 = 2.0*t63*t64;
+    const double t46 = t32*x22 - t33*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t48, t49, t50, t51;
+        if (x23) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x24 = (t33*t33);
+            const double x25 = (t35*t35);
+            const double x26 = (t32*t32) - (t34*t34);
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t33*x22;
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t33 - t34*x21;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 - x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t25 = x17 + x18;
+        const double x37 = x34 + x35;
+        const double t26 = x17 - x18;
+        const double w6 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        const double w11 = ((((t26 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t26, -x37)) : (atan2(t26, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_intrinsic_zyx (value and Jacobians); 991 operations */
+void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t3 = t0*q_2;
+        const double t5 = t1 + t3;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t4 = t0*q_3;
+        const double t6 = -t2 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t3;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x107 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x108 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = t64*x38;
+        const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t34 = (t29/t31);
+        const double t36 = t32 + t34;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t35 = (t30/t31);
+        const double t37 = -t33 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t34;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x111 = (t47 >= 0.5);
+        const double x26 = 2.0*t33;
+        const double x27 = 2.0*t32;
+        const double t46 = t34*x27 - t35*x26;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x110) {
+            const double x109 = -x108;
+            w4 = -x107 - atan2(t65, x109);
+        } else {
+            w4 = atan2(t65, x108);
+        }
+        double w7, w12;
+        if (x111) {
+            const int x28 = (t47 < 0.5);
+            double t48, t49, t50, t51;
+            if (x28) {
+                t48 = 1.0;
+                t49 = 0.0;
+                t50 = 1.0;
+                t51 = 0.0;
+            } else {
+                const double x29 = (t33*t33);
+                const double x30 = (t35*t35);
+                const double x31 = (t32*t32) - (t34*t34);
+                const double x32 = 2.0*t34;
+                t48 = x29 - x30 + x31;
+                t49 = t34*x26 + t35*x27;
+                t50 = -x29 + x30 + x31;
+                t51 = -t33*x27 - t35*x32;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x112 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x113 = t16*t24;
+            const double x114 = x112 - x113;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t25 = x19 + x20;
+            const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+            const double x117 = x112 + x113;
+            const double t26 = x19 - x20;
+            const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+            double w6;
+            if (x116) {
+                const double x115 = -x114;
+                w6 = -x107 - atan2(t25, x115);
+            } else {
+                w6 = atan2(t25, x114);
+            }
+            double w11;
+            if (x119) {
+                const double x118 = -x117;
+                w11 = -x107 - atan2(t26, x118);
+            } else {
+                w11 = atan2(t26, x117);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = -t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x107 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x108 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = t64*x38;
+    const int x110 = ((t65 == 0.0) && (x108 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = -t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x111 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x26 = 2.0*t33;
+    const double x27 = 2.0*t32;
+    const double t46 = t34*x27 - t35*x26;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    const double x32 = 2.0*t34;
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w30, w32, w34, w36, w38, w39, w40;
+    if (x111) {
+        double t48, t49, t50, t51;
+        if (x28) {
+            t48 = 1.0;
+            t49 = 0.0;
+            t50 = 1.0;
+            t51 = 0.0;
+        } else {
+            const double x29 = (t33*t33);
+            const double x30 = (t35*t35);
+            const double x31 = (t32*t32) - (t34*t34);
+            t48 = x29 - x30 + x31;
+            t49 = t34*x26 + t35*x27;
+            t50 = -x29 + x30 + x31;
+            t51 = -t33*x27 - t35*x32;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x107 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        const double w10 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x107 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t49)/((t48*t48) + (t49*t49)));
+        w25 = (t48/((t48*t48) + (t49*t49)));
+        w30 = 0.0;
+        w32 = 0.0;
+        w34 = 0.0;
+        w36 = 0.0;
+        w38 = 0.0;
+        w39 = ((-t52)/((t50*t50) + (t52*t52)));
+        w40 = (t50/((t50*t50) + (t52*t52)));
+    } else {
+        const double x112 = t15*t23;
+        const double x113 = t16*t24;
+        const double x114 = x112 - x113;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t25 = x19 + x20;
+        const int x116 = ((t25 == 0.0) && (x114 < 0.0));
+        const double x117 = x112 + x113;
+        const double t26 = x19 - x20;
+        const int x119 = ((t26 == 0.0) && (x117 < 0.0));
+        const double x120 = (t25*t25);
+        const double x122 = t23*t25;
+        const double x125 = t24*t25;
+        const double x127 = t15*t25;
+        const double x129 = t16*t25;
+        double w6, w14, w16, w18, w20, w22;
+        if (x116) {
+            const double x115 = -x114;
+            w6 = -x107 - atan2(t25, x115);
+            w14 = ((-x122)/((x115*x115) + x120));
+            w16 = (x125/((x115*x115) + x120));
+            w18 = ((-x127)/((x115*x115) + x120));
+            w20 = (x129/((x115*x115) + x120));
+            w22 = ((-x115)/((x115*x115) + x120));
+        } else {
+            w6 = atan2(t25, x114);
+            w14 = ((-x122)/((x114*x114) + x120));
+            w16 = (x125/((x114*x114) + x120));
+            w18 = ((-x127)/((x114*x114) + x120));
+            w20 = (x129/((x114*x114) + x120));
+            w22 = (x114/((x114*x114) + x120));
+        }
+        const double x146 = (t26*t26);
+        const double x148 = t23*t26;
+        const double x151 = t24*t26;
+        const double x153 = t15*t26;
+        const double x155 = t16*t26;
+        double w11, w29, w31, w33, w35, w37;
+        if (x119) {
+            const double x118 = -x117;
+            w11 = -x107 - atan2(t26, x118);
+            w29 = ((-x148)/((x118*x118) + x146));
+            w31 = ((-x151)/((x118*x118) + x146));
+            w33 = ((-x153)/((x118*x118) + x146));
+            w35 = ((-x155)/((x118*x118) + x146));
+            w37 = ((-x118)/((x118*x118) + x146));
+        } else {
+            w11 = atan2(t26, x117);
+            w29 = ((-x148)/((x117*x117) + x146));
+            w31 = ((-x151)/((x117*x117) + x146));
+            w33 = ((-x153)/((x117*x117) + x146));
+            w35 = ((-x155)/((x117*x117) + x146));
+            w37 = (x117/((x117*x117) + x146));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w30 = w29;
+        w32 = w31;
+        w34 = w33;
+        w36 = w35;
+        w38 = w37;
+        w39 = 0.0;
+        w40 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x124 = ((x10) ? (0.0) : (w15));
+    const double x126 = ((x10) ? (0.0) : (w17));
+    const double x128 = ((x10) ? (0.0) : (w19));
+    const double x130 = ((x10) ? (0.0) : (w21));
+    const double x131 = ((x10) ? (0.0) : (w23));
+    const double x133 = ((x10) ? (0.0) : (w24));
+    const double x134 = ((x10) ? (0.0) : (w25));
+    const double x135 = (t65*t65);
+    const double x137 = t65*x38;
+    const double x106 = 2.0*t64;
+    const double x140 = t65*x106;
+    double w4, w26, w27, w28;
+    if (x110) {
+        const double x109 = -x108;
+        w4 = -x107 - atan2(t65, x109);
+        w26 = ((-x137)/((x109*x109) + x135));
+        w27 = (x140/((x109*x109) + x135));
+        w28 = ((-x109)/((x109*x109) + x135));
+    } else {
+        w4 = atan2(t65, x108);
+        w26 = ((-x137)/((x108*x108) + x135));
+        w27 = (x140/((x108*x108) + x135));
+        w28 = (x108/((x108*x108) + x135));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x139 = ((x10) ? (w26) : (0.0));
+    const double x141 = ((x10) ? (w27) : (0.0));
+    const double x142 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t25_d0 = x54 + x55 + x56;
+    const double x83 = ((x28) ? (0.0) : (x26));
+    const double x82 = 2.0*t35;
+    const double x84 = ((x28) ? (0.0) : (-x82));
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x86 = ((x28) ? (0.0) : (-x32));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double x87 = t32_d0*x85 + t34_d0*x86;
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double t48_d0 = t33_d0*x83 + t35_d0*x84 + x87;
+    const double x91 = ((x28) ? (0.0) : (x82));
+    const double x92 = ((x28) ? (0.0) : (x32));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x92 + t34_d0*x83 + t35_d0*x85;
+    const double x104 = (t60/t62/t62);
+    const double x99 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = t0*x78;
+    const double x96 = ((x9) ? (1.0) : (0.0));
+    const double x97 = t0*x96;
+    const double x98 = x95 + x97;
+    const double t55_d0 = x98;
+    const double t57_d0 = t55_d0*x99;
+    const double t60_d0 = t57_d0*t59;
+    const double x101 = (t60/x36);
+    const double t62_d0 = t60_d0*x101;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x104;
+    const double x105 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x105;
+    const double t65_d0 = t63_d0*x106 + t64_d0*x38;
+    const double x44 = (t13/x13);
+    const double x39 = -t0;
+    const double t6_d1 = x39;
+    const double t10_d1 = t6_d1*x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x44;
+    const double t15_d1 = -t14_d1*x46;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x47;
+    const double x50 = (t21/x17);
+    const double t18_d1 = x41;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x50;
+    const double t23_d1 = -t22_d1*x52;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t34_d1 = -t31_d1*x72;
+    const double x88 = t32_d1*x85 + t34_d1*x86;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double t35_d1 = -t31_d1*x73;
+    const double t48_d1 = t33_d1*x83 + t35_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x92 + t34_d1*x83 + t35_d1*x85;
+    const double x102 = (t61/x36);
+    const double t56_d1 = t6_d1*x96 + x95;
+    const double t58_d1 = t56_d1*x99;
+    const double t61_d1 = t58_d1*t59;
+    const double t62_d1 = t61_d1*x102;
+    const double t63_d1 = -t62_d1*x104;
+    const double t64_d1 = (t61_d1/t62) - t62_d1*x105;
+    const double t65_d1 = t63_d1*x106 + t64_d1*x38;
+    const double t9_d2 = x41;
+    const double t12_d2 = t11*t9_d2;
+    const double t14_d2 = t12_d2*x43;
+    const double t15_d2 = (t12_d2/t14) - t14_d2*x46;
+    const double t16_d2 = -t14_d2*x47;
+    const double t7_d2 = x39;
+    const double t17_d2 = t7_d2*x40;
+    const double t20_d2 = t17_d2*t19;
+    const double t22_d2 = t20_d2*x49;
+    const double t23_d2 = (t20_d2/t22) - t22_d2*x52;
+    const double t24_d2 = -t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double x89 = t32_d2*x85 + t34_d2*x86;
+    const double t33_d2 = -t31_d2*x71;
+    const double t35_d2 = -t31_d2*x73;
+    const double t48_d2 = t33_d2*x83 + t35_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x92 + t34_d2*x83 + t35_d2*x85;
+    const double t55_d2 = t7_d2*x78 + x97;
+    const double t57_d2 = t55_d2*x99;
+    const double t60_d2 = t57_d2*t59;
+    const double t62_d2 = t60_d2*x101;
+    const double t63_d2 = (t60_d2/t62) - t62_d2*x104;
+    const double t64_d2 = -t62_d2*x105;
+    const double t65_d2 = t63_d2*x106 + t64_d2*x38;
+    const double t10_d3 = x41;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x44;
+    const double t15_d3 = -t14_d3*x46;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x47;
+    const double t18_d3 = x41;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x50;
+    const double t23_d3 = -t22_d3*x52;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t34_d3 = -t31_d3*x72;
+    const double x90 = t32_d3*x85 + t34_d3*x86;
+    const double t33_d3 = -t31_d3*x71;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double t48_d3 = t33_d3*x83 + t35_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x92 + t34_d3*x83 + t35_d3*x85;
+    const double t56_d3 = x98;
+    const double t58_d3 = t56_d3*x99;
+    const double t61_d3 = t58_d3*t59;
+    const double t62_d3 = t61_d3*x102;
+    const double t63_d3 = -t62_d3*x104;
+    const double t64_d3 = (t61_d3/t62) - t62_d3*x105;
+    const double t65_d3 = t63_d3*x106 + t64_d3*x38;
+    const double x144 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x145 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x32 - t33_d0*x82 + t34_d0*x27 - t35_d0*x26;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t34_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = -t33_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t34_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t33_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x32 - t33_d1*x82 + t34_d1*x27 - t35_d1*x26;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t34_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = -t33_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t34_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t33_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x32 - t33_d2*x82 + t34_d2*x27 - t35_d2*x26;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t34_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = -t33_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t34_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t33_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x32 - t33_d3*x82 + t34_d3*x27 - t35_d3*x26;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t34_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = -t33_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t34_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t33_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x150 = ((x10) ? (0.0) : (w30));
+    const double x152 = ((x10) ? (0.0) : (w32));
+    const double x154 = ((x10) ? (0.0) : (w34));
+    const double x156 = ((x10) ? (0.0) : (w36));
+    const double x157 = ((x10) ? (0.0) : (w38));
+    const double x159 = ((x10) ? (0.0) : (w39));
+    const double x160 = ((x10) ? (0.0) : (w40));
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x93 = ((x28) ? (0.0) : (-x26));
+    const double t50_d0 = t33_d0*x93 + t35_d0*x91 + x87;
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x94 + t34_d0*x84 + t35_d0*x86;
+    const double t52_d0 = -t51_d0;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t50_d1 = t33_d1*x93 + t35_d1*x91 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x94 + t34_d1*x84 + t35_d1*x86;
+    const double t52_d1 = -t51_d1;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t50_d2 = t33_d2*x93 + t35_d2*x91 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x94 + t34_d2*x84 + t35_d2*x86;
+    const double t52_d2 = -t51_d2;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t50_d3 = t33_d3*x93 + t35_d3*x91 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x94 + t34_d3*x84 + t35_d3*x86;
+    const double t52_d3 = -t51_d3;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x124 + t16_d0*x126 + t23_d0*x128 + t24_d0*x130 + t25_d0*x131 + t48_d0*x133 + t49_d0*x134 + t63_d0*x139 + t64_d0*x141 + t65_d0*x142;
+        d_q[1] = t15_d1*x124 + t16_d1*x126 + t23_d1*x128 + t24_d1*x130 + t25_d1*x131 + t48_d1*x133 + t49_d1*x134 + t63_d1*x139 + t64_d1*x141 + t65_d1*x142;
+        d_q[2] = t15_d2*x124 + t16_d2*x126 + t23_d2*x128 + t24_d2*x130 + t25_d2*x131 + t48_d2*x133 + t49_d2*x134 + t63_d2*x139 + t64_d2*x141 + t65_d2*x142;
+        d_q[3] = t15_d3*x124 + t16_d3*x126 + t23_d3*x128 + t24_d3*x130 + t25_d3*x131 + t48_d3*x133 + t49_d3*x134 + t63_d3*x139 + t64_d3*x141 + t65_d3*x142;
+        d_q[4] = t53_d0*x144 + t54_d0*x145;
+        d_q[5] = t53_d1*x144 + t54_d1*x145;
+        d_q[6] = t53_d2*x144 + t54_d2*x145;
+        d_q[7] = t53_d3*x144 + t54_d3*x145;
+        d_q[8] = t15_d0*x150 + t16_d0*x152 + t23_d0*x154 + t24_d0*x156 + t26_d0*x157 + t50_d0*x159 + t52_d0*x160;
+        d_q[9] = t15_d1*x150 + t16_d1*x152 + t23_d1*x154 + t24_d1*x156 + t26_d1*x157 + t50_d1*x159 + t52_d1*x160;
+        d_q[10] = t15_d2*x150 + t16_d2*x152 + t23_d2*x154 + t24_d2*x156 + t26_d2*x157 + t50_d2*x159 + t52_d2*x160;
+        d_q[11] = t15_d3*x150 + t16_d3*x152 + t23_d3*x154 + t24_d3*x156 + t26_d3*x157 + t50_d3*x159 + t52_d3*x160;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_intrinsic_xyx (value); 25 operations */
+void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double t1 = x3*x4;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double x5 = sin(x2);
+    const double t2 = x1*x5;
+    const double t3 = x4*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_xyx (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x7 = sin(x2);
+        const double x8 = x1*x7;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x5*x7;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x7 = sin(x2);
+    const double x8 = x1*x7;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x5*x7;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double x20 = (0.5)*x6;
+    const double t0_d0 = -x20;
+    const double x22 = (0.5)*x4;
+    const double t1_d0 = x22;
+    const double t4_d0 = t0_d0*x11 - t1_d0*x13;
+    const double x21 = (0.5)*x8;
+    const double t0_d1 = -x21;
+    const double x23 = -0.5*x9;
+    const double t1_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t4_d2 = -0.5*x15 - 0.5*x16;
+    const double t5_d0 = t0_d0*x13 + t1_d0*x11;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = (0.5)*x12 - 0.5*x14;
+    const double t2_d0 = x23;
+    const double t3_d0 = x21;
+    const double t6_d0 = t2_d0*x11 + t3_d0*x13;
+    const double t2_d1 = x22;
+    const double t3_d1 = x20;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t6_d2 = (0.5)*t3*x11 - 0.5*x19;
+    const double t7_d0 = -t2_d0*x13 + t3_d0*x11;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -0.5*x17 - 0.5*x18;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_xyx (value); 156 operations */
+void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t3));
+        const double t41 = ((x9) ? (t2) : (t4));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t2;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t3;
+        const double x14 = fabs(t13);
+        const double t14 = t4;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 - x27;
+        const double x17 = t11*t20;
+        const double t21 = t12*t19 + x17;
+        const double x29 = x26 + x27;
+        const double t22 = t12*t19 - x17;
+        const double w5 = ((((t21 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t21, -x28)) : (atan2(t21, x28)));
+        const double w8 = ((((t22 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t22, -x29)) : (atan2(t22, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t25 = t3;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t30 = (t25/t27);
+            const double t35 = t30;
+            const double t31 = (t26/t27);
+            const double t36 = t31;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t29 = (t24/t27);
+            const double t33 = t29;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_xyx (value and Jacobians); 610 operations */
+void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t2 = t0*q_1;
+        const int x5 = (t2 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t3 = t0*q_2;
+        const int x7 = (t3 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x70 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t3));
+            const double t41 = ((x9) ? (t2) : (t4));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x71 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+            double w4;
+            if (x73) {
+                const double x72 = -x71;
+                w4 = -x70 - atan2(t50, x72);
+            } else {
+                w4 = atan2(t50, x71);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t2;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t3;
+            const double x15 = fabs(t13);
+            const double t14 = t4;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x74 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x75 = t12*t20;
+            const double x76 = x74 - x75;
+            const double x19 = t11*t20;
+            const double t21 = t12*t19 + x19;
+            const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+            const double x79 = x74 + x75;
+            const double t22 = t12*t19 - x19;
+            const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+            double w5;
+            if (x78) {
+                const double x77 = -x76;
+                w5 = -x70 - atan2(t21, x77);
+            } else {
+                w5 = atan2(t21, x76);
+            }
+            double w8;
+            if (x81) {
+                const double x80 = -x79;
+                w8 = -x70 - atan2(t22, x80);
+            } else {
+                w8 = atan2(t22, x79);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t25 = t3;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t30 = (t25/t27);
+                const double t35 = t30;
+                const double t31 = (t26/t27);
+                const double t36 = t31;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t29 = (t24/t27);
+                const double t33 = t29;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x70 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t3));
+    const double t41 = ((x9) ? (t2) : (t4));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x71 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t2));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t3));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t4));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x74 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x75 = t12*t20;
+    const double x76 = x74 - x75;
+    const double x19 = t11*t20;
+    const double t21 = t12*t19 + x19;
+    const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t30 = (t25/t27);
+    const double t35 = ((x9) ? (1.0) : (t30));
+    const double t31 = (t26/t27);
+    const double t36 = ((x9) ? (0.0) : (t31));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t29 = (t24/t27);
+    const double t33 = ((x6) ? (0.0) : (t29));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x79 = x74 + x75;
+    const double t22 = t12*t19 - x19;
+    const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x82 = (t21*t21);
+    const double x84 = t19*t21;
+    const double x87 = t20*t21;
+    const double x90 = (t50*t50);
+    const double x92 = t50*x30;
+    const double x69 = 2.0*t49;
+    const double x95 = t50*x69;
+    double w4, w13, w14, w15;
+    if (x73) {
+        const double x72 = -x71;
+        w4 = -x70 - atan2(t50, x72);
+        w13 = ((-x92)/((x72*x72) + x90));
+        w14 = (x95/((x72*x72) + x90));
+        w15 = ((-x72)/((x72*x72) + x90));
+    } else {
+        w4 = atan2(t50, x71);
+        w13 = ((-x92)/((x71*x71) + x90));
+        w14 = (x95/((x71*x71) + x90));
+        w15 = (x71/((x71*x71) + x90));
+    }
+    const double x94 = ((x10) ? (w13) : (0.0));
+    const double x96 = ((x10) ? (w14) : (0.0));
+    const double x97 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x67 = (t45/t47/t47);
+    const double x62 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x62;
+    const double t45_d0 = t42_d0*t44;
+    const double x64 = (t45/x28);
+    const double t47_d0 = t45_d0*x64;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x67;
+    const double x68 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x68;
+    const double t50_d0 = t48_d0*x69 + t49_d0*x30;
+    const double t6_d1 = x31;
+    const double t9_d1 = t6_d1*t7;
+    const double t10_d1 = ((t9*t9_d1)/x13);
+    const double t11_d1 = -t10_d1*x34;
+    const double t12_d1 = -t10_d1*x35 + (t9_d1/t10);
+    const double x41 = t11_d1*t20;
+    const double t21_d1 = t12_d1*t19 + x41;
+    const double x65 = (t46/x28);
+    const double t41_d1 = x60;
+    const double t43_d1 = t41_d1*x62;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x65;
+    const double t48_d1 = -t47_d1*x67;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x68;
+    const double t50_d1 = t48_d1*x69 + t49_d1*x30;
+    const double x98 = t11*t21;
+    const double x100 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x78) {
+        const double x77 = -x76;
+        w5 = -x70 - atan2(t21, x77);
+        w10 = ((-x84)/((x77*x77) + x82));
+        w11 = (x87/((x77*x77) + x82));
+        w12 = ((-x77)/((x77*x77) + x82));
+        w18 = ((-x98)/((x77*x77) + x82));
+        w19 = (x100/((x77*x77) + x82));
+    } else {
+        w5 = atan2(t21, x76);
+        w10 = ((-x84)/((x76*x76) + x82));
+        w11 = (x87/((x76*x76) + x82));
+        w12 = (x76/((x76*x76) + x82));
+        w18 = ((-x98)/((x76*x76) + x82));
+        w19 = (x100/((x76*x76) + x82));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x86 = ((x10) ? (0.0) : (w10));
+    const double x88 = ((x10) ? (0.0) : (w11));
+    const double x89 = ((x10) ? (0.0) : (w12));
+    const double x99 = ((x10) ? (0.0) : (w18));
+    const double x101 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t13_d2 = x31;
+    const double t16_d2 = t13_d2*t15;
+    const double t18_d2 = ((t16*t16_d2)/x17);
+    const double t19_d2 = (t16_d2/t18) - t18_d2*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d2 = -t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x61 = t0*x56;
+    const double t40_d2 = x61;
+    const double t42_d2 = t40_d2*x62;
+    const double t45_d2 = t42_d2*t44;
+    const double t47_d2 = t45_d2*x64;
+    const double t48_d2 = (t45_d2/t47) - t47_d2*x67;
+    const double t49_d2 = -t47_d2*x68;
+    const double t50_d2 = t48_d2*x69 + t49_d2*x30;
+    const double t14_d3 = x31;
+    const double t17_d3 = t14_d3*t15;
+    const double t18_d3 = ((t17*t17_d3)/x17);
+    const double t19_d3 = -t18_d3*x38;
+    const double t20_d3 = (t17_d3/t18) - t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t21_d3 = t12*t19_d3 + x43;
+    const double t41_d3 = x61;
+    const double t43_d3 = t41_d3*x62;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x65;
+    const double t48_d3 = -t47_d3*x67;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x68;
+    const double t50_d3 = t48_d3*x69 + t49_d3*x30;
+    const double x102 = (2.0/((t38*t38) + (t39*t39)));
+    const double x103 = ((x20) ? (0.0) : (t39*x102));
+    const double x104 = ((x20) ? (0.0) : (-t38*x102));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x50 = (t25/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t30_d0 = -t27_d0*x50;
+    const double t35_d0 = t30_d0*x56;
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t36_d0 = t31_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t33_d0 = t29_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t30_d1 = -t27_d1*x50;
+    const double t35_d1 = t30_d1*x56;
+    const double t31_d1 = -t27_d1*x51;
+    const double t36_d1 = t31_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t33_d1 = t29_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t35_d2 = t30_d2*x56;
+    const double t31_d2 = -t27_d2*x51;
+    const double t36_d2 = t31_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t29_d2 = -t27_d2*x49;
+    const double t33_d2 = t29_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t30_d3 = -t27_d3*x50;
+    const double t35_d3 = t30_d3*x56;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t36_d3 = t31_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t29_d3 = -t27_d3*x49;
+    const double t33_d3 = t29_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x105 = (t22*t22);
+    const double x107 = t19*t22;
+    const double x110 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double t22_d1 = t12_d1*t19 - x41;
+    const double x113 = t11*t22;
+    const double x115 = t12*t22;
+    double w8, w20, w21, w22, w23, w24;
+    if (x81) {
+        const double x80 = -x79;
+        w8 = -x70 - atan2(t22, x80);
+        w20 = ((-x107)/(x105 + (x80*x80)));
+        w21 = ((-x110)/(x105 + (x80*x80)));
+        w22 = ((-x80)/(x105 + (x80*x80)));
+        w23 = ((-x113)/(x105 + (x80*x80)));
+        w24 = ((-x115)/(x105 + (x80*x80)));
+    } else {
+        w8 = atan2(t22, x79);
+        w20 = ((-x107)/(x105 + (x79*x79)));
+        w21 = ((-x110)/(x105 + (x79*x79)));
+        w22 = (x79/(x105 + (x79*x79)));
+        w23 = ((-x113)/(x105 + (x79*x79)));
+        w24 = ((-x115)/(x105 + (x79*x79)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x109 = ((x10) ? (0.0) : (w20));
+    const double x111 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x114 = ((x10) ? (0.0) : (w23));
+    const double x116 = ((x10) ? (0.0) : (w24));
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double t22_d3 = t12*t19_d3 - x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x86 + t12_d0*x88 + t21_d0*x89 + t48_d0*x94 + t49_d0*x96 + t50_d0*x97;
+        d_q[1] = t11_d1*x86 + t12_d1*x88 + t21_d1*x89 + t48_d1*x94 + t49_d1*x96 + t50_d1*x97;
+        d_q[2] = t19_d2*x99 + t20_d2*x101 + t21_d2*x89 + t48_d2*x94 + t49_d2*x96 + t50_d2*x97;
+        d_q[3] = t19_d3*x99 + t20_d3*x101 + t21_d3*x89 + t48_d3*x94 + t49_d3*x96 + t50_d3*x97;
+        d_q[4] = t38_d0*x103 + t39_d0*x104;
+        d_q[5] = t38_d1*x103 + t39_d1*x104;
+        d_q[6] = t38_d2*x103 + t39_d2*x104;
+        d_q[7] = t38_d3*x103 + t39_d3*x104;
+        d_q[8] = t11_d0*x109 + t12_d0*x111 + t22_d0*x112;
+        d_q[9] = t11_d1*x109 + t12_d1*x111 + t22_d1*x112;
+        d_q[10] = t19_d2*x114 + t20_d2*x116 + t22_d2*x112;
+        d_q[11] = t19_d3*x114 + t20_d3*x116 + t22_d3*x112;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_intrinsic_xzx (value); 26 operations */
+void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double t1 = x3*x4;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double x5 = sin(x2);
+    const double t2 = -x4*x5;
+    const double t3 = x1*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_xzx (value and Jacobians); 72 operations */
+void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x7 = sin(x2);
+        const double x8 = x5*x7;
+        const double t2 = -x8;
+        const double x17 = t2*x11;
+        const double x9 = x1*x7;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x7 = sin(x2);
+    const double x8 = x5*x7;
+    const double t2 = -x8;
+    const double x17 = t2*x11;
+    const double x9 = x1*x7;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double x20 = -0.5*x6;
+    const double t0_d0 = x20;
+    const double x22 = (0.5)*x4;
+    const double t1_d0 = x22;
+    const double t4_d0 = t0_d0*x11 - t1_d0*x13;
+    const double x21 = -0.5*x9;
+    const double t0_d1 = x21;
+    const double x23 = -0.5*x8;
+    const double t1_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t4_d2 = -0.5*x15 - 0.5*x16;
+    const double t5_d0 = t0_d0*x13 + t1_d0*x11;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = (0.5)*x12 - 0.5*x14;
+    const double t2_d0 = x21;
+    const double t3_d0 = x23;
+    const double t6_d0 = t2_d0*x11 + t3_d0*x13;
+    const double t2_d1 = x20;
+    const double t3_d1 = x22;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t6_d2 = (0.5)*t3*x11 - 0.5*x19;
+    const double t7_d0 = -t2_d0*x13 + t3_d0*x11;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -0.5*x17 - 0.5*x18;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_xzx (value); 158 operations */
+void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x25 = -3.141592653589793;
+    const double x14 = -t3;
+    const int x19 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t4));
+        const double t41 = ((x9) ? (t2) : (x14));
+        const int x21 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x21) ? (1.0) : (t40));
+        const double x22 = fabs(t42);
+        const double t43 = ((x21) ? (0.0) : (t41));
+        const double x23 = fabs(t43);
+        double t44;
+        if (((x22 < 3.054936363499605e-151) && (x23 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x22 > 3.273390607896142e+150) || (x23 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x26 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x26 < 0.0))) ? (-x25 - atan2(t50, -x26)) : (atan2(t50, x26)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t2;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t4;
+        const double x15 = fabs(t13);
+        const double t14 = x14;
+        const double x16 = fabs(t14);
+        double t15;
+        if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x27 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x28 = t12*t20;
+        const double x29 = x27 - x28;
+        const double x18 = t11*t20;
+        const double t21 = t12*t19 + x18;
+        const double x30 = x27 + x28;
+        const double t22 = t12*t19 - x18;
+        const double w5 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x25 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        const double w8 = ((((t22 == 0.0) && (x30 < 0.0))) ? (-x25 - atan2(t22, -x30)) : (atan2(t22, x30)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x19) {
+        w7 = 0.0;
+    } else {
+        const double t26 = t4;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t25 = t3;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t31 = (t26/t27);
+            const double t35 = t31;
+            const double t30 = (t25/t27);
+            const double t36 = -t30;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t29 = (t24/t27);
+            const double t33 = t29;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_xzx (value and Jacobians); 618 operations */
+void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t2 = t0*q_1;
+        const int x5 = (t2 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t3 = t0*q_2;
+        const int x7 = (t3 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const double x15 = -t3;
+        const int x21 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t4));
+            const double t41 = ((x9) ? (t2) : (x15));
+            const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x26) ? (1.0) : (t40));
+            const double x27 = fabs(t42);
+            const double t43 = ((x26) ? (0.0) : (t41));
+            const double x28 = fabs(t43);
+            double t44;
+            if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x29 = hypot(t45, t46);
+            const double t47 = x29;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x31 = 2.0*t48;
+            const double t50 = t49*x31;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t2;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t4;
+            const double x16 = fabs(t13);
+            const double t14 = x15;
+            const double x17 = fabs(t14);
+            double t15;
+            if (((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x18 = hypot(t16, t17);
+            const double t18 = x18;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 - x76;
+            const double x20 = t11*t20;
+            const double t21 = t12*t19 + x20;
+            const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 + x76;
+            const double t22 = t12*t19 - x20;
+            const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t21, x78);
+            } else {
+                w5 = atan2(t21, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t22, x81);
+            } else {
+                w8 = atan2(t22, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x21) {
+            w7 = 0.0;
+        } else {
+            const double t26 = t4;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t25 = t3;
+            const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x22;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t31 = (t26/t27);
+                const double t35 = t31;
+                const double t30 = (t25/t27);
+                const double t36 = -t30;
+                const double x25 = hypot(t35, t36);
+                t37 = x25;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t29 = (t24/t27);
+                const double t33 = t29;
+                const double x24 = hypot(t32, t33);
+                t34 = x24;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t4));
+    const double x15 = -t3;
+    const double t41 = ((x9) ? (t2) : (x15));
+    const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x26) ? (1.0) : (t40));
+    const double x27 = fabs(t42);
+    const double t43 = ((x26) ? (0.0) : (t41));
+    const double x28 = fabs(t43);
+    const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x29 = hypot(t45, t46);
+    const double t47 = x29;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x31 = 2.0*t48;
+    const double t50 = t49*x31;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t2));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t4));
+    const double x16 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (x15));
+    const double x17 = fabs(t14);
+    const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x18 = hypot(t16, t17);
+    const double t18 = x18;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 - x76;
+    const double x20 = t11*t20;
+    const double t21 = t12*t19 + x20;
+    const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t26 = ((x21) ? (0.0) : (t4));
+    const double t23 = ((x21) ? (1.0) : (t1));
+    const double t24 = ((x21) ? (0.0) : (t2));
+    const double t25 = ((x21) ? (0.0) : (t3));
+    const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x22;
+    const double t31 = (t26/t27);
+    const double t35 = ((x9) ? (1.0) : (t31));
+    const double t30 = (t25/t27);
+    const double t36 = ((x9) ? (0.0) : (-t30));
+    const double x25 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x25));
+    const double t38 = ((x21) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t29 = (t24/t27);
+    const double t33 = ((x6) ? (0.0) : (t29));
+    const double x24 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x24));
+    const double t39 = ((x21) ? (1.0) : (t34));
+    const double x80 = x75 + x76;
+    const double t22 = t12*t19 - x20;
+    const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x21) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t21*t21);
+    const double x85 = t19*t21;
+    const double x88 = t20*t21;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x31;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x35 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x32 = t0*w16;
+    const double t5_d0 = x32;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x35 + (t8_d0/t10);
+    const double x36 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x36;
+    const double x41 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x41;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x26) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x62 = t0*w17;
+    const double t40_d0 = x62;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x29);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x31;
+    const double t6_d1 = x32;
+    const double t9_d1 = t6_d1*t7;
+    const double t10_d1 = ((t9*t9_d1)/x13);
+    const double t11_d1 = -t10_d1*x35;
+    const double t12_d1 = -t10_d1*x36 + (t9_d1/t10);
+    const double x42 = t11_d1*t20;
+    const double t21_d1 = t12_d1*t19 + x42;
+    const double x66 = (t46/x29);
+    const double t41_d1 = x62;
+    const double t43_d1 = t41_d1*x63;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x66;
+    const double t48_d1 = -t47_d1*x68;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x31;
+    const double x99 = t11*t21;
+    const double x101 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t21, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = (x88/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = (x101/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t21, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = (x88/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = (x101/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x39 = (t16/t18/t18);
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d2 = t0*w20;
+    const double t17_d2 = t14_d2*t15;
+    const double t18_d2 = ((t17*t17_d2)/x18);
+    const double t19_d2 = -t18_d2*x39;
+    const double x40 = (t17/t18/t18);
+    const double t20_d2 = (t17_d2/t18) - t18_d2*x40;
+    const double x43 = t11*t20_d2;
+    const double t21_d2 = t12*t19_d2 + x43;
+    const double x58 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d2 = t0*x58;
+    const double t43_d2 = t41_d2*x63;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x66;
+    const double t48_d2 = -t47_d2*x68;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x31;
+    const double t13_d3 = x32;
+    const double t16_d3 = t13_d3*t15;
+    const double t18_d3 = ((t16*t16_d3)/x18);
+    const double t19_d3 = (t16_d3/t18) - t18_d3*x39;
+    const double t20_d3 = -t18_d3*x40;
+    const double x44 = t11*t20_d3;
+    const double t21_d3 = t12*t19_d3 + x44;
+    const double x57 = ((x9) ? (0.0) : (1.0));
+    const double t40_d3 = t0*x57;
+    const double t42_d3 = t40_d3*x63;
+    const double t45_d3 = t42_d3*t44;
+    const double t47_d3 = t45_d3*x65;
+    const double t48_d3 = (t45_d3/t47) - t47_d3*x68;
+    const double t49_d3 = -t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x31;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x21) ? (0.0) : (t39*x103));
+    const double x105 = ((x21) ? (0.0) : (-t38*x103));
+    const double x45 = ((x21) ? (0.0) : (1.0));
+    const double x60 = ((x9) ? (0.0) : ((t35/x25)));
+    const double x61 = ((x9) ? (0.0) : ((t36/x25)));
+    const double x52 = (t26/t27/t27);
+    const double x46 = t0*x45;
+    const double t23_d0 = x46;
+    const double t27_d0 = ((t23*t23_d0)/x22);
+    const double t31_d0 = -t27_d0*x52;
+    const double t35_d0 = t31_d0*x57;
+    const double x51 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x51;
+    const double t36_d0 = t30_d0*x58;
+    const double t37_d0 = t35_d0*x60 + t36_d0*x61;
+    const double t38_d0 = t37_d0*x45;
+    const double x55 = ((x6) ? (0.0) : ((t32/x24)));
+    const double x56 = ((x6) ? (0.0) : ((t33/x24)));
+    const double x53 = ((x6) ? (0.0) : (1.0));
+    const double x49 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x49;
+    const double t32_d0 = t28_d0*x53;
+    const double x50 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x50;
+    const double t33_d0 = t29_d0*x53;
+    const double t34_d0 = t32_d0*x55 + t33_d0*x56;
+    const double t39_d0 = t34_d0*x45;
+    const double t24_d1 = x46;
+    const double t27_d1 = ((t24*t24_d1)/x22);
+    const double t31_d1 = -t27_d1*x52;
+    const double t35_d1 = t31_d1*x57;
+    const double t30_d1 = -t27_d1*x51;
+    const double t36_d1 = t30_d1*x58;
+    const double t37_d1 = t35_d1*x60 + t36_d1*x61;
+    const double t38_d1 = t37_d1*x45;
+    const double t28_d1 = -t27_d1*x49;
+    const double t32_d1 = t28_d1*x53;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x50;
+    const double t33_d1 = t29_d1*x53;
+    const double t34_d1 = t32_d1*x55 + t33_d1*x56;
+    const double t39_d1 = t34_d1*x45;
+    const double t25_d2 = x46;
+    const double t27_d2 = ((t25*t25_d2)/x22);
+    const double t31_d2 = -t27_d2*x52;
+    const double t35_d2 = t31_d2*x57;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x51;
+    const double t36_d2 = t30_d2*x58;
+    const double t37_d2 = t35_d2*x60 + t36_d2*x61;
+    const double t38_d2 = t37_d2*x45;
+    const double t28_d2 = -t27_d2*x49;
+    const double t32_d2 = t28_d2*x53;
+    const double t29_d2 = -t27_d2*x50;
+    const double t33_d2 = t29_d2*x53;
+    const double t34_d2 = t32_d2*x55 + t33_d2*x56;
+    const double t39_d2 = t34_d2*x45;
+    const double t26_d3 = x46;
+    const double t27_d3 = ((t26*t26_d3)/x22);
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x52;
+    const double t35_d3 = t31_d3*x57;
+    const double t30_d3 = -t27_d3*x51;
+    const double t36_d3 = t30_d3*x58;
+    const double t37_d3 = t35_d3*x60 + t36_d3*x61;
+    const double t38_d3 = t37_d3*x45;
+    const double t28_d3 = -t27_d3*x49;
+    const double t32_d3 = t28_d3*x53;
+    const double t29_d3 = -t27_d3*x50;
+    const double t33_d3 = t29_d3*x53;
+    const double t34_d3 = t32_d3*x55 + t33_d3*x56;
+    const double t39_d3 = t34_d3*x45;
+    const double x106 = (t22*t22);
+    const double x108 = t19*t22;
+    const double x111 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x41;
+    const double t22_d1 = t12_d1*t19 - x42;
+    const double x114 = t11*t22;
+    const double x116 = t12*t22;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t22, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = ((-x111)/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = ((-x116)/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t22, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = ((-x111)/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = ((-x116)/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t22_d2 = t12*t19_d2 - x43;
+    const double t22_d3 = t12*t19_d3 - x44;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t21_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t11_d1*x87 + t12_d1*x89 + t21_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t19_d2*x100 + t20_d2*x102 + t21_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t19_d3*x100 + t20_d3*x102 + t21_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t22_d0*x113;
+        d_q[9] = t11_d1*x110 + t12_d1*x112 + t22_d1*x113;
+        d_q[10] = t19_d2*x115 + t20_d2*x117 + t22_d2*x113;
+        d_q[11] = t19_d3*x115 + t20_d3*x117 + t22_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_intrinsic_yxy (value); 26 operations */
+void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x0);
+    const double t2 = x3*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double x4 = sin(x2);
+    const double t1 = x1*x4;
+    const double t3 = -x4*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_yxy (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x7 = sin(x0);
+        const double x8 = x3*x7;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x2);
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x5*x7;
+        const double t3 = -x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x7 = sin(x0);
+    const double x8 = x3*x7;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x2);
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x5*x7;
+    const double t3 = -x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double x21 = -0.5*x8;
+    const double t0_d0 = x21;
+    const double x24 = (0.5)*x4;
+    const double t2_d0 = x24;
+    const double t4_d0 = t0_d0*x11 - t2_d0*x13;
+    const double x22 = -0.5*x6;
+    const double t0_d1 = x22;
+    const double x23 = -0.5*x9;
+    const double t2_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t4_d2 = -0.5*x17 - 0.5*x18;
+    const double t1_d0 = x23;
+    const double t3_d0 = x22;
+    const double t5_d0 = t1_d0*x11 - t3_d0*x13;
+    const double t1_d1 = x24;
+    const double t3_d1 = x21;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t5_d2 = -0.5*x19 - 0.5*x20;
+    const double t6_d0 = t0_d0*x13 + t2_d0*x11;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = (0.5)*x12 - 0.5*x14;
+    const double t7_d0 = t1_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x15 - 0.5*x16;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_yxy (value); 158 operations */
+void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x25 = -3.141592653589793;
+    const double x14 = -t4;
+    const int x19 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t2));
+        const double t41 = ((x9) ? (t3) : (x14));
+        const int x21 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x21) ? (1.0) : (t40));
+        const double x22 = fabs(t42);
+        const double t43 = ((x21) ? (0.0) : (t41));
+        const double x23 = fabs(t43);
+        double t44;
+        if (((x22 < 3.054936363499605e-151) && (x23 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x22 > 3.273390607896142e+150) || (x23 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x26 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x26 < 0.0))) ? (-x25 - atan2(t50, -x26)) : (atan2(t50, x26)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t3;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t2;
+        const double x15 = fabs(t13);
+        const double t14 = x14;
+        const double x16 = fabs(t14);
+        double t15;
+        if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x27 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x28 = t12*t20;
+        const double x29 = x27 - x28;
+        const double x18 = t11*t20;
+        const double t21 = t12*t19 + x18;
+        const double x30 = x27 + x28;
+        const double t22 = t12*t19 - x18;
+        const double w5 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x25 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        const double w8 = ((((t22 == 0.0) && (x30 < 0.0))) ? (-x25 - atan2(t22, -x30)) : (atan2(t22, x30)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x19) {
+        w7 = 0.0;
+    } else {
+        const double t24 = t2;
+        const double t23 = t1;
+        const double t25 = t3;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t29 = (t24/t27);
+            const double t35 = t29;
+            const double t31 = (t26/t27);
+            const double t36 = -t31;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t30 = (t25/t27);
+            const double t33 = t30;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_yxy (value and Jacobians); 618 operations */
+void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t3 = t0*q_2;
+        const int x5 = (t3 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const double x15 = -t4;
+        const int x21 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t2));
+            const double t41 = ((x9) ? (t3) : (x15));
+            const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x26) ? (1.0) : (t40));
+            const double x27 = fabs(t42);
+            const double t43 = ((x26) ? (0.0) : (t41));
+            const double x28 = fabs(t43);
+            double t44;
+            if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x29 = hypot(t45, t46);
+            const double t47 = x29;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x31 = 2.0*t48;
+            const double t50 = t49*x31;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t3;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t2;
+            const double x16 = fabs(t13);
+            const double t14 = x15;
+            const double x17 = fabs(t14);
+            double t15;
+            if (((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x18 = hypot(t16, t17);
+            const double t18 = x18;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 - x76;
+            const double x20 = t11*t20;
+            const double t21 = t12*t19 + x20;
+            const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 + x76;
+            const double t22 = t12*t19 - x20;
+            const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t21, x78);
+            } else {
+                w5 = atan2(t21, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t22, x81);
+            } else {
+                w8 = atan2(t22, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x21) {
+            w7 = 0.0;
+        } else {
+            const double t24 = t2;
+            const double t23 = t1;
+            const double t25 = t3;
+            const double t26 = t4;
+            const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x22;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t29 = (t24/t27);
+                const double t35 = t29;
+                const double t31 = (t26/t27);
+                const double t36 = -t31;
+                const double x25 = hypot(t35, t36);
+                t37 = x25;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t30 = (t25/t27);
+                const double t33 = t30;
+                const double x24 = hypot(t32, t33);
+                t34 = x24;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t2));
+    const double x15 = -t4;
+    const double t41 = ((x9) ? (t3) : (x15));
+    const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x26) ? (1.0) : (t40));
+    const double x27 = fabs(t42);
+    const double t43 = ((x26) ? (0.0) : (t41));
+    const double x28 = fabs(t43);
+    const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x29 = hypot(t45, t46);
+    const double t47 = x29;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x31 = 2.0*t48;
+    const double t50 = t49*x31;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t3));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t2));
+    const double x16 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (x15));
+    const double x17 = fabs(t14);
+    const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x18 = hypot(t16, t17);
+    const double t18 = x18;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 - x76;
+    const double x20 = t11*t20;
+    const double t21 = t12*t19 + x20;
+    const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t24 = ((x21) ? (0.0) : (t2));
+    const double t23 = ((x21) ? (1.0) : (t1));
+    const double t25 = ((x21) ? (0.0) : (t3));
+    const double t26 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x22;
+    const double t29 = (t24/t27);
+    const double t35 = ((x9) ? (1.0) : (t29));
+    const double t31 = (t26/t27);
+    const double t36 = ((x9) ? (0.0) : (-t31));
+    const double x25 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x25));
+    const double t38 = ((x21) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t30 = (t25/t27);
+    const double t33 = ((x6) ? (0.0) : (t30));
+    const double x24 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x24));
+    const double t39 = ((x21) ? (1.0) : (t34));
+    const double x80 = x75 + x76;
+    const double t22 = t12*t19 - x20;
+    const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x21) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t21*t21);
+    const double x85 = t19*t21;
+    const double x88 = t20*t21;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x31;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x35 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x32 = t0*w16;
+    const double t5_d0 = x32;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x35 + (t8_d0/t10);
+    const double x36 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x36;
+    const double x41 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x41;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x26) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x62 = t0*w17;
+    const double t40_d0 = x62;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x29);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x31;
+    const double x99 = t11*t21;
+    const double x101 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t21, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = (x88/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = (x101/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t21, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = (x88/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = (x101/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x39 = (t16/t18/t18);
+    const double t13_d1 = x32;
+    const double t16_d1 = t13_d1*t15;
+    const double t18_d1 = ((t16*t16_d1)/x18);
+    const double t19_d1 = (t16_d1/t18) - t18_d1*x39;
+    const double x40 = (t17/t18/t18);
+    const double t20_d1 = -t18_d1*x40;
+    const double x42 = t11*t20_d1;
+    const double t21_d1 = t12*t19_d1 + x42;
+    const double x57 = ((x9) ? (0.0) : (1.0));
+    const double t40_d1 = t0*x57;
+    const double t42_d1 = t40_d1*x63;
+    const double t45_d1 = t42_d1*t44;
+    const double t47_d1 = t45_d1*x65;
+    const double t48_d1 = (t45_d1/t47) - t47_d1*x68;
+    const double t49_d1 = -t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x31;
+    const double t6_d2 = x32;
+    const double t9_d2 = t6_d2*t7;
+    const double t10_d2 = ((t9*t9_d2)/x13);
+    const double t11_d2 = -t10_d2*x35;
+    const double t12_d2 = -t10_d2*x36 + (t9_d2/t10);
+    const double x43 = t11_d2*t20;
+    const double t21_d2 = t12_d2*t19 + x43;
+    const double x66 = (t46/x29);
+    const double t41_d2 = x62;
+    const double t43_d2 = t41_d2*x63;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x66;
+    const double t48_d2 = -t47_d2*x68;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x31;
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d3 = t0*w20;
+    const double t17_d3 = t14_d3*t15;
+    const double t18_d3 = ((t17*t17_d3)/x18);
+    const double t19_d3 = -t18_d3*x39;
+    const double t20_d3 = (t17_d3/t18) - t18_d3*x40;
+    const double x44 = t11*t20_d3;
+    const double t21_d3 = t12*t19_d3 + x44;
+    const double x58 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d3 = t0*x58;
+    const double t43_d3 = t41_d3*x63;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x66;
+    const double t48_d3 = -t47_d3*x68;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x31;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x21) ? (0.0) : (t39*x103));
+    const double x105 = ((x21) ? (0.0) : (-t38*x103));
+    const double x45 = ((x21) ? (0.0) : (1.0));
+    const double x60 = ((x9) ? (0.0) : ((t35/x25)));
+    const double x61 = ((x9) ? (0.0) : ((t36/x25)));
+    const double x50 = (t24/t27/t27);
+    const double x46 = t0*x45;
+    const double t23_d0 = x46;
+    const double t27_d0 = ((t23*t23_d0)/x22);
+    const double t29_d0 = -t27_d0*x50;
+    const double t35_d0 = t29_d0*x57;
+    const double x52 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x52;
+    const double t36_d0 = t31_d0*x58;
+    const double t37_d0 = t35_d0*x60 + t36_d0*x61;
+    const double t38_d0 = t37_d0*x45;
+    const double x55 = ((x6) ? (0.0) : ((t32/x24)));
+    const double x56 = ((x6) ? (0.0) : ((t33/x24)));
+    const double x53 = ((x6) ? (0.0) : (1.0));
+    const double x49 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x49;
+    const double t32_d0 = t28_d0*x53;
+    const double x51 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x51;
+    const double t33_d0 = t30_d0*x53;
+    const double t34_d0 = t32_d0*x55 + t33_d0*x56;
+    const double t39_d0 = t34_d0*x45;
+    const double t24_d1 = x46;
+    const double t27_d1 = ((t24*t24_d1)/x22);
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x50;
+    const double t35_d1 = t29_d1*x57;
+    const double t31_d1 = -t27_d1*x52;
+    const double t36_d1 = t31_d1*x58;
+    const double t37_d1 = t35_d1*x60 + t36_d1*x61;
+    const double t38_d1 = t37_d1*x45;
+    const double t28_d1 = -t27_d1*x49;
+    const double t32_d1 = t28_d1*x53;
+    const double t30_d1 = -t27_d1*x51;
+    const double t33_d1 = t30_d1*x53;
+    const double t34_d1 = t32_d1*x55 + t33_d1*x56;
+    const double t39_d1 = t34_d1*x45;
+    const double t25_d2 = x46;
+    const double t27_d2 = ((t25*t25_d2)/x22);
+    const double t29_d2 = -t27_d2*x50;
+    const double t35_d2 = t29_d2*x57;
+    const double t31_d2 = -t27_d2*x52;
+    const double t36_d2 = t31_d2*x58;
+    const double t37_d2 = t35_d2*x60 + t36_d2*x61;
+    const double t38_d2 = t37_d2*x45;
+    const double t28_d2 = -t27_d2*x49;
+    const double t32_d2 = t28_d2*x53;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x51;
+    const double t33_d2 = t30_d2*x53;
+    const double t34_d2 = t32_d2*x55 + t33_d2*x56;
+    const double t39_d2 = t34_d2*x45;
+    const double t26_d3 = x46;
+    const double t27_d3 = ((t26*t26_d3)/x22);
+    const double t29_d3 = -t27_d3*x50;
+    const double t35_d3 = t29_d3*x57;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x52;
+    const double t36_d3 = t31_d3*x58;
+    const double t37_d3 = t35_d3*x60 + t36_d3*x61;
+    const double t38_d3 = t37_d3*x45;
+    const double t28_d3 = -t27_d3*x49;
+    const double t32_d3 = t28_d3*x53;
+    const double t30_d3 = -t27_d3*x51;
+    const double t33_d3 = t30_d3*x53;
+    const double t34_d3 = t32_d3*x55 + t33_d3*x56;
+    const double t39_d3 = t34_d3*x45;
+    const double x106 = (t22*t22);
+    const double x108 = t19*t22;
+    const double x111 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x41;
+    const double x114 = t11*t22;
+    const double x116 = t12*t22;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t22, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = ((-x111)/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = ((-x116)/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t22, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = ((-x111)/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = ((-x116)/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t22_d1 = t12*t19_d1 - x42;
+    const double t22_d2 = t12_d2*t19 - x43;
+    const double t22_d3 = t12*t19_d3 - x44;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t21_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t19_d1*x100 + t20_d1*x102 + t21_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t11_d2*x87 + t12_d2*x89 + t21_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t19_d3*x100 + t20_d3*x102 + t21_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t22_d0*x113;
+        d_q[9] = t19_d1*x115 + t20_d1*x117 + t22_d1*x113;
+        d_q[10] = t11_d2*x110 + t12_d2*x112 + t22_d2*x113;
+        d_q[11] = t19_d3*x115 + t20_d3*x117 + t22_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_intrinsic_yzy (value); 25 operations */
+void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double t2 = x3*x4;
+    const double t4 = t0*x7 - t2*x8;
+    const double x5 = sin(x2);
+    const double t1 = x4*x5;
+    const double t3 = x1*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_yzy (value and Jacobians); 70 operations */
+void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x8 = x3*x5;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = x7;
+        const double x15 = t1*x11;
+        const double x9 = x1*x6;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x8 = x3*x5;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = x7;
+    const double x15 = t1*x11;
+    const double x9 = x1*x6;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double x21 = (0.5)*x8;
+    const double t0_d0 = -x21;
+    const double x23 = (0.5)*x4;
+    const double t2_d0 = x23;
+    const double t4_d0 = t0_d0*x11 - t2_d0*x13;
+    const double x22 = (0.5)*x9;
+    const double t0_d1 = -x22;
+    const double x24 = -0.5*x7;
+    const double t2_d1 = x24;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t4_d2 = -0.5*x17 - 0.5*x18;
+    const double t1_d0 = x22;
+    const double t3_d0 = x24;
+    const double t5_d0 = t1_d0*x11 - t3_d0*x13;
+    const double t1_d1 = x21;
+    const double t3_d1 = x23;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t5_d2 = -0.5*x19 - 0.5*x20;
+    const double t6_d0 = t0_d0*x13 + t2_d0*x11;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = (0.5)*x12 - 0.5*x14;
+    const double t7_d0 = t1_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x15 - 0.5*x16;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_yzy (value); 156 operations */
+void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t4));
+        const double t41 = ((x9) ? (t3) : (t2));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t3;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t4;
+        const double x14 = fabs(t13);
+        const double t14 = t2;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 - x27;
+        const double x17 = t11*t20;
+        const double t21 = t12*t19 + x17;
+        const double x29 = x26 + x27;
+        const double t22 = t12*t19 - x17;
+        const double w5 = ((((t21 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t21, -x28)) : (atan2(t21, x28)));
+        const double w8 = ((((t22 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t22, -x29)) : (atan2(t22, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t26 = t4;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t25 = t3;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t31 = (t26/t27);
+            const double t35 = t31;
+            const double t29 = (t24/t27);
+            const double t36 = t29;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t30 = (t25/t27);
+            const double t33 = t30;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_yzy (value and Jacobians); 610 operations */
+void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t3 = t0*q_2;
+        const int x5 = (t3 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x70 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t4));
+            const double t41 = ((x9) ? (t3) : (t2));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x71 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+            double w4;
+            if (x73) {
+                const double x72 = -x71;
+                w4 = -x70 - atan2(t50, x72);
+            } else {
+                w4 = atan2(t50, x71);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t3;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t4;
+            const double x15 = fabs(t13);
+            const double t14 = t2;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x74 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x75 = t12*t20;
+            const double x76 = x74 - x75;
+            const double x19 = t11*t20;
+            const double t21 = t12*t19 + x19;
+            const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+            const double x79 = x74 + x75;
+            const double t22 = t12*t19 - x19;
+            const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+            double w5;
+            if (x78) {
+                const double x77 = -x76;
+                w5 = -x70 - atan2(t21, x77);
+            } else {
+                w5 = atan2(t21, x76);
+            }
+            double w8;
+            if (x81) {
+                const double x80 = -x79;
+                w8 = -x70 - atan2(t22, x80);
+            } else {
+                w8 = atan2(t22, x79);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t26 = t4;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t25 = t3;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t31 = (t26/t27);
+                const double t35 = t31;
+                const double t29 = (t24/t27);
+                const double t36 = t29;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t30 = (t25/t27);
+                const double t33 = t30;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x70 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t4));
+    const double t41 = ((x9) ? (t3) : (t2));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x71 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t3));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t4));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t2));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x74 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x75 = t12*t20;
+    const double x76 = x74 - x75;
+    const double x19 = t11*t20;
+    const double t21 = t12*t19 + x19;
+    const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t31 = (t26/t27);
+    const double t35 = ((x9) ? (1.0) : (t31));
+    const double t29 = (t24/t27);
+    const double t36 = ((x9) ? (0.0) : (t29));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t30 = (t25/t27);
+    const double t33 = ((x6) ? (0.0) : (t30));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x79 = x74 + x75;
+    const double t22 = t12*t19 - x19;
+    const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x82 = (t21*t21);
+    const double x84 = t19*t21;
+    const double x87 = t20*t21;
+    const double x90 = (t50*t50);
+    const double x92 = t50*x30;
+    const double x69 = 2.0*t49;
+    const double x95 = t50*x69;
+    double w4, w13, w14, w15;
+    if (x73) {
+        const double x72 = -x71;
+        w4 = -x70 - atan2(t50, x72);
+        w13 = ((-x92)/((x72*x72) + x90));
+        w14 = (x95/((x72*x72) + x90));
+        w15 = ((-x72)/((x72*x72) + x90));
+    } else {
+        w4 = atan2(t50, x71);
+        w13 = ((-x92)/((x71*x71) + x90));
+        w14 = (x95/((x71*x71) + x90));
+        w15 = (x71/((x71*x71) + x90));
+    }
+    const double x94 = ((x10) ? (w13) : (0.0));
+    const double x96 = ((x10) ? (w14) : (0.0));
+    const double x97 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x67 = (t45/t47/t47);
+    const double x62 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x62;
+    const double t45_d0 = t42_d0*t44;
+    const double x64 = (t45/x28);
+    const double t47_d0 = t45_d0*x64;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x67;
+    const double x68 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x68;
+    const double t50_d0 = t48_d0*x69 + t49_d0*x30;
+    const double x98 = t11*t21;
+    const double x100 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x78) {
+        const double x77 = -x76;
+        w5 = -x70 - atan2(t21, x77);
+        w10 = ((-x84)/((x77*x77) + x82));
+        w11 = (x87/((x77*x77) + x82));
+        w12 = ((-x77)/((x77*x77) + x82));
+        w18 = ((-x98)/((x77*x77) + x82));
+        w19 = (x100/((x77*x77) + x82));
+    } else {
+        w5 = atan2(t21, x76);
+        w10 = ((-x84)/((x76*x76) + x82));
+        w11 = (x87/((x76*x76) + x82));
+        w12 = (x76/((x76*x76) + x82));
+        w18 = ((-x98)/((x76*x76) + x82));
+        w19 = (x100/((x76*x76) + x82));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x86 = ((x10) ? (0.0) : (w10));
+    const double x88 = ((x10) ? (0.0) : (w11));
+    const double x89 = ((x10) ? (0.0) : (w12));
+    const double x99 = ((x10) ? (0.0) : (w18));
+    const double x101 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t14_d1 = x31;
+    const double t17_d1 = t14_d1*t15;
+    const double t18_d1 = ((t17*t17_d1)/x17);
+    const double t19_d1 = -t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = (t17_d1/t18) - t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double x65 = (t46/x28);
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x61 = t0*x56;
+    const double t41_d1 = x61;
+    const double t43_d1 = t41_d1*x62;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x65;
+    const double t48_d1 = -t47_d1*x67;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x68;
+    const double t50_d1 = t48_d1*x69 + t49_d1*x30;
+    const double t6_d2 = x31;
+    const double t9_d2 = t6_d2*t7;
+    const double t10_d2 = ((t9*t9_d2)/x13);
+    const double t11_d2 = -t10_d2*x34;
+    const double t12_d2 = -t10_d2*x35 + (t9_d2/t10);
+    const double x42 = t11_d2*t20;
+    const double t21_d2 = t12_d2*t19 + x42;
+    const double t41_d2 = x60;
+    const double t43_d2 = t41_d2*x62;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x65;
+    const double t48_d2 = -t47_d2*x67;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x68;
+    const double t50_d2 = t48_d2*x69 + t49_d2*x30;
+    const double t13_d3 = x31;
+    const double t16_d3 = t13_d3*t15;
+    const double t18_d3 = ((t16*t16_d3)/x17);
+    const double t19_d3 = (t16_d3/t18) - t18_d3*x38;
+    const double t20_d3 = -t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t21_d3 = t12*t19_d3 + x43;
+    const double t40_d3 = x61;
+    const double t42_d3 = t40_d3*x62;
+    const double t45_d3 = t42_d3*t44;
+    const double t47_d3 = t45_d3*x64;
+    const double t48_d3 = (t45_d3/t47) - t47_d3*x67;
+    const double t49_d3 = -t47_d3*x68;
+    const double t50_d3 = t48_d3*x69 + t49_d3*x30;
+    const double x102 = (2.0/((t38*t38) + (t39*t39)));
+    const double x103 = ((x20) ? (0.0) : (t39*x102));
+    const double x104 = ((x20) ? (0.0) : (-t38*x102));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x51 = (t26/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t31_d0 = -t27_d0*x51;
+    const double t35_d0 = t31_d0*x56;
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t36_d0 = t29_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t33_d0 = t30_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t31_d1 = -t27_d1*x51;
+    const double t35_d1 = t31_d1*x56;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t36_d1 = t29_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t30_d1 = -t27_d1*x50;
+    const double t33_d1 = t30_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t31_d2 = -t27_d2*x51;
+    const double t35_d2 = t31_d2*x56;
+    const double t29_d2 = -t27_d2*x49;
+    const double t36_d2 = t29_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t33_d2 = t30_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t35_d3 = t31_d3*x56;
+    const double t29_d3 = -t27_d3*x49;
+    const double t36_d3 = t29_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t30_d3 = -t27_d3*x50;
+    const double t33_d3 = t30_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x105 = (t22*t22);
+    const double x107 = t19*t22;
+    const double x110 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x113 = t11*t22;
+    const double x115 = t12*t22;
+    double w8, w20, w21, w22, w23, w24;
+    if (x81) {
+        const double x80 = -x79;
+        w8 = -x70 - atan2(t22, x80);
+        w20 = ((-x107)/(x105 + (x80*x80)));
+        w21 = ((-x110)/(x105 + (x80*x80)));
+        w22 = ((-x80)/(x105 + (x80*x80)));
+        w23 = ((-x113)/(x105 + (x80*x80)));
+        w24 = ((-x115)/(x105 + (x80*x80)));
+    } else {
+        w8 = atan2(t22, x79);
+        w20 = ((-x107)/(x105 + (x79*x79)));
+        w21 = ((-x110)/(x105 + (x79*x79)));
+        w22 = (x79/(x105 + (x79*x79)));
+        w23 = ((-x113)/(x105 + (x79*x79)));
+        w24 = ((-x115)/(x105 + (x79*x79)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x109 = ((x10) ? (0.0) : (w20));
+    const double x111 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x114 = ((x10) ? (0.0) : (w23));
+    const double x116 = ((x10) ? (0.0) : (w24));
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double t22_d2 = t12_d2*t19 - x42;
+    const double t22_d3 = t12*t19_d3 - x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x86 + t12_d0*x88 + t21_d0*x89 + t48_d0*x94 + t49_d0*x96 + t50_d0*x97;
+        d_q[1] = t19_d1*x99 + t20_d1*x101 + t21_d1*x89 + t48_d1*x94 + t49_d1*x96 + t50_d1*x97;
+        d_q[2] = t11_d2*x86 + t12_d2*x88 + t21_d2*x89 + t48_d2*x94 + t49_d2*x96 + t50_d2*x97;
+        d_q[3] = t19_d3*x99 + t20_d3*x101 + t21_d3*x89 + t48_d3*x94 + t49_d3*x96 + t50_d3*x97;
+        d_q[4] = t38_d0*x103 + t39_d0*x104;
+        d_q[5] = t38_d1*x103 + t39_d1*x104;
+        d_q[6] = t38_d2*x103 + t39_d2*x104;
+        d_q[7] = t38_d3*x103 + t39_d3*x104;
+        d_q[8] = t11_d0*x109 + t12_d0*x111 + t22_d0*x112;
+        d_q[9] = t19_d1*x114 + t20_d1*x116 + t22_d1*x112;
+        d_q[10] = t11_d2*x109 + t12_d2*x111 + t22_d2*x112;
+        d_q[11] = t19_d3*x114 + t20_d3*x116 + t22_d3*x112;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_intrinsic_zxz (value); 25 operations */
+void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x0);
+    const double t3 = x3*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double x4 = sin(x2);
+    const double t1 = x1*x4;
+    const double t2 = x4*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_zxz (value and Jacobians); 71 operations */
+void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x7 = sin(x0);
+        const double x9 = x3*x7;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x2);
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x5*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x7 = sin(x0);
+    const double x9 = x3*x7;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x2);
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x5*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double x20 = (0.5)*x9;
+    const double t0_d0 = -x20;
+    const double x23 = (0.5)*x4;
+    const double t3_d0 = x23;
+    const double t4_d0 = t0_d0*x11 - t3_d0*x13;
+    const double x21 = (0.5)*x6;
+    const double t0_d1 = -x21;
+    const double x22 = -0.5*x8;
+    const double t3_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t4_d2 = -0.5*x18 - 0.5*x19;
+    const double t1_d0 = x22;
+    const double t2_d0 = x21;
+    const double t5_d0 = t1_d0*x11 + t2_d0*x13;
+    const double t1_d1 = x23;
+    const double t2_d1 = x20;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t5_d2 = (0.5)*t2*x11 - 0.5*x17;
+    const double t6_d0 = -t1_d0*x13 + t2_d0*x11;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -0.5*x15 - 0.5*x16;
+    const double t7_d0 = t0_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x12 - 0.5*x14;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_zxz (value); 156 operations */
+void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t2));
+        const double t41 = ((x9) ? (t4) : (t3));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t4;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t2;
+        const double x14 = fabs(t13);
+        const double t14 = t3;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 - x27;
+        const double x17 = t11*t20;
+        const double t21 = t12*t19 + x17;
+        const double x29 = x26 + x27;
+        const double t22 = t12*t19 - x17;
+        const double w5 = ((((t21 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t21, -x28)) : (atan2(t21, x28)));
+        const double w8 = ((((t22 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t22, -x29)) : (atan2(t22, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t24 = t2;
+        const double t23 = t1;
+        const double t25 = t3;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t29 = (t24/t27);
+            const double t35 = t29;
+            const double t30 = (t25/t27);
+            const double t36 = t30;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t31 = (t26/t27);
+            const double t33 = t31;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_zxz (value and Jacobians); 610 operations */
+void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t4 = t0*q_3;
+        const int x5 = (t4 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t3 = t0*q_2;
+        const int x8 = (t3 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x70 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t2));
+            const double t41 = ((x9) ? (t4) : (t3));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x71 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+            double w4;
+            if (x73) {
+                const double x72 = -x71;
+                w4 = -x70 - atan2(t50, x72);
+            } else {
+                w4 = atan2(t50, x71);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t4;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t2;
+            const double x15 = fabs(t13);
+            const double t14 = t3;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x74 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x75 = t12*t20;
+            const double x76 = x74 - x75;
+            const double x19 = t11*t20;
+            const double t21 = t12*t19 + x19;
+            const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+            const double x79 = x74 + x75;
+            const double t22 = t12*t19 - x19;
+            const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+            double w5;
+            if (x78) {
+                const double x77 = -x76;
+                w5 = -x70 - atan2(t21, x77);
+            } else {
+                w5 = atan2(t21, x76);
+            }
+            double w8;
+            if (x81) {
+                const double x80 = -x79;
+                w8 = -x70 - atan2(t22, x80);
+            } else {
+                w8 = atan2(t22, x79);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t24 = t2;
+            const double t23 = t1;
+            const double t25 = t3;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t29 = (t24/t27);
+                const double t35 = t29;
+                const double t30 = (t25/t27);
+                const double t36 = t30;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t31 = (t26/t27);
+                const double t33 = t31;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x70 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t2));
+    const double t41 = ((x9) ? (t4) : (t3));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x71 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x73 = ((t50 == 0.0) && (x71 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t4));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t2));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t3));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x74 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x75 = t12*t20;
+    const double x76 = x74 - x75;
+    const double x19 = t11*t20;
+    const double t21 = t12*t19 + x19;
+    const int x78 = ((t21 == 0.0) && (x76 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t29 = (t24/t27);
+    const double t35 = ((x9) ? (1.0) : (t29));
+    const double t30 = (t25/t27);
+    const double t36 = ((x9) ? (0.0) : (t30));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t31 = (t26/t27);
+    const double t33 = ((x6) ? (0.0) : (t31));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x79 = x74 + x75;
+    const double t22 = t12*t19 - x19;
+    const int x81 = ((t22 == 0.0) && (x79 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x82 = (t21*t21);
+    const double x84 = t19*t21;
+    const double x87 = t20*t21;
+    const double x90 = (t50*t50);
+    const double x92 = t50*x30;
+    const double x69 = 2.0*t49;
+    const double x95 = t50*x69;
+    double w4, w13, w14, w15;
+    if (x73) {
+        const double x72 = -x71;
+        w4 = -x70 - atan2(t50, x72);
+        w13 = ((-x92)/((x72*x72) + x90));
+        w14 = (x95/((x72*x72) + x90));
+        w15 = ((-x72)/((x72*x72) + x90));
+    } else {
+        w4 = atan2(t50, x71);
+        w13 = ((-x92)/((x71*x71) + x90));
+        w14 = (x95/((x71*x71) + x90));
+        w15 = (x71/((x71*x71) + x90));
+    }
+    const double x94 = ((x10) ? (w13) : (0.0));
+    const double x96 = ((x10) ? (w14) : (0.0));
+    const double x97 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x67 = (t45/t47/t47);
+    const double x62 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x62;
+    const double t45_d0 = t42_d0*t44;
+    const double x64 = (t45/x28);
+    const double t47_d0 = t45_d0*x64;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x67;
+    const double x68 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x68;
+    const double t50_d0 = t48_d0*x69 + t49_d0*x30;
+    const double x98 = t11*t21;
+    const double x100 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x78) {
+        const double x77 = -x76;
+        w5 = -x70 - atan2(t21, x77);
+        w10 = ((-x84)/((x77*x77) + x82));
+        w11 = (x87/((x77*x77) + x82));
+        w12 = ((-x77)/((x77*x77) + x82));
+        w18 = ((-x98)/((x77*x77) + x82));
+        w19 = (x100/((x77*x77) + x82));
+    } else {
+        w5 = atan2(t21, x76);
+        w10 = ((-x84)/((x76*x76) + x82));
+        w11 = (x87/((x76*x76) + x82));
+        w12 = (x76/((x76*x76) + x82));
+        w18 = ((-x98)/((x76*x76) + x82));
+        w19 = (x100/((x76*x76) + x82));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x86 = ((x10) ? (0.0) : (w10));
+    const double x88 = ((x10) ? (0.0) : (w11));
+    const double x89 = ((x10) ? (0.0) : (w12));
+    const double x99 = ((x10) ? (0.0) : (w18));
+    const double x101 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t13_d1 = x31;
+    const double t16_d1 = t13_d1*t15;
+    const double t18_d1 = ((t16*t16_d1)/x17);
+    const double t19_d1 = (t16_d1/t18) - t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = -t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x61 = t0*x56;
+    const double t40_d1 = x61;
+    const double t42_d1 = t40_d1*x62;
+    const double t45_d1 = t42_d1*t44;
+    const double t47_d1 = t45_d1*x64;
+    const double t48_d1 = (t45_d1/t47) - t47_d1*x67;
+    const double t49_d1 = -t47_d1*x68;
+    const double t50_d1 = t48_d1*x69 + t49_d1*x30;
+    const double t14_d2 = x31;
+    const double t17_d2 = t14_d2*t15;
+    const double t18_d2 = ((t17*t17_d2)/x17);
+    const double t19_d2 = -t18_d2*x38;
+    const double t20_d2 = (t17_d2/t18) - t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double x65 = (t46/x28);
+    const double t41_d2 = x61;
+    const double t43_d2 = t41_d2*x62;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x65;
+    const double t48_d2 = -t47_d2*x67;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x68;
+    const double t50_d2 = t48_d2*x69 + t49_d2*x30;
+    const double t6_d3 = x31;
+    const double t9_d3 = t6_d3*t7;
+    const double t10_d3 = ((t9*t9_d3)/x13);
+    const double t11_d3 = -t10_d3*x34;
+    const double t12_d3 = -t10_d3*x35 + (t9_d3/t10);
+    const double x43 = t11_d3*t20;
+    const double t21_d3 = t12_d3*t19 + x43;
+    const double t41_d3 = x60;
+    const double t43_d3 = t41_d3*x62;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x65;
+    const double t48_d3 = -t47_d3*x67;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x68;
+    const double t50_d3 = t48_d3*x69 + t49_d3*x30;
+    const double x102 = (2.0/((t38*t38) + (t39*t39)));
+    const double x103 = ((x20) ? (0.0) : (t39*x102));
+    const double x104 = ((x20) ? (0.0) : (-t38*x102));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x49 = (t24/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t29_d0 = -t27_d0*x49;
+    const double t35_d0 = t29_d0*x56;
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t36_d0 = t30_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t33_d0 = t31_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t35_d1 = t29_d1*x56;
+    const double t30_d1 = -t27_d1*x50;
+    const double t36_d1 = t30_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t31_d1 = -t27_d1*x51;
+    const double t33_d1 = t31_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t29_d2 = -t27_d2*x49;
+    const double t35_d2 = t29_d2*x56;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t36_d2 = t30_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t31_d2 = -t27_d2*x51;
+    const double t33_d2 = t31_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t29_d3 = -t27_d3*x49;
+    const double t35_d3 = t29_d3*x56;
+    const double t30_d3 = -t27_d3*x50;
+    const double t36_d3 = t30_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t33_d3 = t31_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x105 = (t22*t22);
+    const double x107 = t19*t22;
+    const double x110 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x113 = t11*t22;
+    const double x115 = t12*t22;
+    double w8, w20, w21, w22, w23, w24;
+    if (x81) {
+        const double x80 = -x79;
+        w8 = -x70 - atan2(t22, x80);
+        w20 = ((-x107)/(x105 + (x80*x80)));
+        w21 = ((-x110)/(x105 + (x80*x80)));
+        w22 = ((-x80)/(x105 + (x80*x80)));
+        w23 = ((-x113)/(x105 + (x80*x80)));
+        w24 = ((-x115)/(x105 + (x80*x80)));
+    } else {
+        w8 = atan2(t22, x79);
+        w20 = ((-x107)/(x105 + (x79*x79)));
+        w21 = ((-x110)/(x105 + (x79*x79)));
+        w22 = (x79/(x105 + (x79*x79)));
+        w23 = ((-x113)/(x105 + (x79*x79)));
+        w24 = ((-x115)/(x105 + (x79*x79)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x109 = ((x10) ? (0.0) : (w20));
+    const double x111 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x114 = ((x10) ? (0.0) : (w23));
+    const double x116 = ((x10) ? (0.0) : (w24));
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double t22_d3 = t12_d3*t19 - x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x86 + t12_d0*x88 + t21_d0*x89 + t48_d0*x94 + t49_d0*x96 + t50_d0*x97;
+        d_q[1] = t19_d1*x99 + t20_d1*x101 + t21_d1*x89 + t48_d1*x94 + t49_d1*x96 + t50_d1*x97;
+        d_q[2] = t19_d2*x99 + t20_d2*x101 + t21_d2*x89 + t48_d2*x94 + t49_d2*x96 + t50_d2*x97;
+        d_q[3] = t11_d3*x86 + t12_d3*x88 + t21_d3*x89 + t48_d3*x94 + t49_d3*x96 + t50_d3*x97;
+        d_q[4] = t38_d0*x103 + t39_d0*x104;
+        d_q[5] = t38_d1*x103 + t39_d1*x104;
+        d_q[6] = t38_d2*x103 + t39_d2*x104;
+        d_q[7] = t38_d3*x103 + t39_d3*x104;
+        d_q[8] = t11_d0*x109 + t12_d0*x111 + t22_d0*x112;
+        d_q[9] = t19_d1*x114 + t20_d1*x116 + t22_d1*x112;
+        d_q[10] = t19_d2*x114 + t20_d2*x116 + t22_d2*x112;
+        d_q[11] = t11_d3*x109 + t12_d3*x111 + t22_d3*x112;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_intrinsic_zyz (value); 26 operations */
+void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_2;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double t3 = x3*x4;
+    const double t4 = t0*x7 - t3*x8;
+    const double x5 = sin(x2);
+    const double t1 = -x4*x5;
+    const double t2 = x1*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_intrinsic_zyz (value and Jacobians); 72 operations */
+void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_2;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_0;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_1;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x9 = x3*x5;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = -x7;
+        const double x15 = t1*x11;
+        const double x8 = x1*x6;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_2;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_0;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_1;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x9 = x3*x5;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = -x7;
+    const double x15 = t1*x11;
+    const double x8 = x1*x6;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double x20 = -0.5*x9;
+    const double t0_d0 = x20;
+    const double x23 = (0.5)*x4;
+    const double t3_d0 = x23;
+    const double t4_d0 = t0_d0*x11 - t3_d0*x13;
+    const double x21 = -0.5*x8;
+    const double t0_d1 = x21;
+    const double x22 = -0.5*x7;
+    const double t3_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t4_d2 = -0.5*x18 - 0.5*x19;
+    const double t1_d0 = x21;
+    const double t2_d0 = x22;
+    const double t5_d0 = t1_d0*x11 + t2_d0*x13;
+    const double t1_d1 = x20;
+    const double t2_d1 = x23;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t5_d2 = (0.5)*t2*x11 - 0.5*x17;
+    const double t6_d0 = -t1_d0*x13 + t2_d0*x11;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -0.5*x15 - 0.5*x16;
+    const double t7_d0 = t0_d0*x13 + t3_d0*x11;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = (0.5)*x12 - 0.5*x14;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_intrinsic_zyz (value); 158 operations */
+void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x25 = -3.141592653589793;
+    const double x14 = -t2;
+    const int x19 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t3));
+        const double t41 = ((x9) ? (t4) : (x14));
+        const int x21 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x21) ? (1.0) : (t40));
+        const double x22 = fabs(t42);
+        const double t43 = ((x21) ? (0.0) : (t41));
+        const double x23 = fabs(t43);
+        double t44;
+        if (((x22 < 3.054936363499605e-151) && (x23 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x22 > 3.273390607896142e+150) || (x23 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x26 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x26 < 0.0))) ? (-x25 - atan2(t50, -x26)) : (atan2(t50, x26)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t4;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t3;
+        const double x15 = fabs(t13);
+        const double t14 = x14;
+        const double x16 = fabs(t14);
+        double t15;
+        if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x27 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x28 = t12*t20;
+        const double x29 = x27 - x28;
+        const double x18 = t11*t20;
+        const double t21 = t12*t19 + x18;
+        const double x30 = x27 + x28;
+        const double t22 = t12*t19 - x18;
+        const double w5 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x25 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        const double w8 = ((((t22 == 0.0) && (x30 < 0.0))) ? (-x25 - atan2(t22, -x30)) : (atan2(t22, x30)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x19) {
+        w7 = 0.0;
+    } else {
+        const double t25 = t3;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t30 = (t25/t27);
+            const double t35 = t30;
+            const double t29 = (t24/t27);
+            const double t36 = -t29;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t31 = (t26/t27);
+            const double t33 = t31;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_intrinsic_zyz (value and Jacobians); 618 operations */
+void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t4 = t0*q_3;
+        const int x5 = (t4 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t3 = t0*q_2;
+        const int x8 = (t3 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const double x15 = -t2;
+        const int x21 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t3));
+            const double t41 = ((x9) ? (t4) : (x15));
+            const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x26) ? (1.0) : (t40));
+            const double x27 = fabs(t42);
+            const double t43 = ((x26) ? (0.0) : (t41));
+            const double x28 = fabs(t43);
+            double t44;
+            if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x29 = hypot(t45, t46);
+            const double t47 = x29;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x31 = 2.0*t48;
+            const double t50 = t49*x31;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t4;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t3;
+            const double x16 = fabs(t13);
+            const double t14 = x15;
+            const double x17 = fabs(t14);
+            double t15;
+            if (((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x18 = hypot(t16, t17);
+            const double t18 = x18;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 - x76;
+            const double x20 = t11*t20;
+            const double t21 = t12*t19 + x20;
+            const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 + x76;
+            const double t22 = t12*t19 - x20;
+            const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t21, x78);
+            } else {
+                w5 = atan2(t21, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t22, x81);
+            } else {
+                w8 = atan2(t22, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x21) {
+            w7 = 0.0;
+        } else {
+            const double t25 = t3;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t26 = t4;
+            const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x22;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t30 = (t25/t27);
+                const double t35 = t30;
+                const double t29 = (t24/t27);
+                const double t36 = -t29;
+                const double x25 = hypot(t35, t36);
+                t37 = x25;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t31 = (t26/t27);
+                const double t33 = t31;
+                const double x24 = hypot(t32, t33);
+                t34 = x24;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t3));
+    const double x15 = -t2;
+    const double t41 = ((x9) ? (t4) : (x15));
+    const int x26 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x26) ? (1.0) : (t40));
+    const double x27 = fabs(t42);
+    const double t43 = ((x26) ? (0.0) : (t41));
+    const double x28 = fabs(t43);
+    const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x29 = hypot(t45, t46);
+    const double t47 = x29;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x31 = 2.0*t48;
+    const double t50 = t49*x31;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t4));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t3));
+    const double x16 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (x15));
+    const double x17 = fabs(t14);
+    const double w3 = ((((x16 > 3.273390607896142e+150) || (x17 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x16 < 3.054936363499605e-151) && (x17 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x18 = hypot(t16, t17);
+    const double t18 = x18;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 - x76;
+    const double x20 = t11*t20;
+    const double t21 = t12*t19 + x20;
+    const int x79 = ((t21 == 0.0) && (x77 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t25 = ((x21) ? (0.0) : (t3));
+    const double t23 = ((x21) ? (1.0) : (t1));
+    const double t24 = ((x21) ? (0.0) : (t2));
+    const double t26 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x22;
+    const double t30 = (t25/t27);
+    const double t35 = ((x9) ? (1.0) : (t30));
+    const double t29 = (t24/t27);
+    const double t36 = ((x9) ? (0.0) : (-t29));
+    const double x25 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x25));
+    const double t38 = ((x21) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t31 = (t26/t27);
+    const double t33 = ((x6) ? (0.0) : (t31));
+    const double x24 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x24));
+    const double t39 = ((x21) ? (1.0) : (t34));
+    const double x80 = x75 + x76;
+    const double t22 = t12*t19 - x20;
+    const int x82 = ((t22 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x21) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t21*t21);
+    const double x85 = t19*t21;
+    const double x88 = t20*t21;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x31;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x35 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x32 = t0*w16;
+    const double t5_d0 = x32;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x35 + (t8_d0/t10);
+    const double x36 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x36;
+    const double x41 = t11_d0*t20;
+    const double t21_d0 = t12_d0*t19 + x41;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x26) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x62 = t0*w17;
+    const double t40_d0 = x62;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x29);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x31;
+    const double x99 = t11*t21;
+    const double x101 = t12*t21;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t21, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = (x88/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = (x101/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t21, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = (x88/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = (x101/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x39 = (t16/t18/t18);
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d1 = t0*w20;
+    const double t17_d1 = t14_d1*t15;
+    const double t18_d1 = ((t17*t17_d1)/x18);
+    const double t19_d1 = -t18_d1*x39;
+    const double x40 = (t17/t18/t18);
+    const double t20_d1 = (t17_d1/t18) - t18_d1*x40;
+    const double x42 = t11*t20_d1;
+    const double t21_d1 = t12*t19_d1 + x42;
+    const double x66 = (t46/x29);
+    const double x58 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d1 = t0*x58;
+    const double t43_d1 = t41_d1*x63;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x66;
+    const double t48_d1 = -t47_d1*x68;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x31;
+    const double t13_d2 = x32;
+    const double t16_d2 = t13_d2*t15;
+    const double t18_d2 = ((t16*t16_d2)/x18);
+    const double t19_d2 = (t16_d2/t18) - t18_d2*x39;
+    const double t20_d2 = -t18_d2*x40;
+    const double x43 = t11*t20_d2;
+    const double t21_d2 = t12*t19_d2 + x43;
+    const double x57 = ((x9) ? (0.0) : (1.0));
+    const double t40_d2 = t0*x57;
+    const double t42_d2 = t40_d2*x63;
+    const double t45_d2 = t42_d2*t44;
+    const double t47_d2 = t45_d2*x65;
+    const double t48_d2 = (t45_d2/t47) - t47_d2*x68;
+    const double t49_d2 = -t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x31;
+    const double t6_d3 = x32;
+    const double t9_d3 = t6_d3*t7;
+    const double t10_d3 = ((t9*t9_d3)/x13);
+    const double t11_d3 = -t10_d3*x35;
+    const double t12_d3 = -t10_d3*x36 + (t9_d3/t10);
+    const double x44 = t11_d3*t20;
+    const double t21_d3 = t12_d3*t19 + x44;
+    const double t41_d3 = x62;
+    const double t43_d3 = t41_d3*x63;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x66;
+    const double t48_d3 = -t47_d3*x68;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x31;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x21) ? (0.0) : (t39*x103));
+    const double x105 = ((x21) ? (0.0) : (-t38*x103));
+    const double x45 = ((x21) ? (0.0) : (1.0));
+    const double x60 = ((x9) ? (0.0) : ((t35/x25)));
+    const double x61 = ((x9) ? (0.0) : ((t36/x25)));
+    const double x51 = (t25/t27/t27);
+    const double x46 = t0*x45;
+    const double t23_d0 = x46;
+    const double t27_d0 = ((t23*t23_d0)/x22);
+    const double t30_d0 = -t27_d0*x51;
+    const double t35_d0 = t30_d0*x57;
+    const double x50 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x50;
+    const double t36_d0 = t29_d0*x58;
+    const double t37_d0 = t35_d0*x60 + t36_d0*x61;
+    const double t38_d0 = t37_d0*x45;
+    const double x55 = ((x6) ? (0.0) : ((t32/x24)));
+    const double x56 = ((x6) ? (0.0) : ((t33/x24)));
+    const double x53 = ((x6) ? (0.0) : (1.0));
+    const double x49 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x49;
+    const double t32_d0 = t28_d0*x53;
+    const double x52 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x52;
+    const double t33_d0 = t31_d0*x53;
+    const double t34_d0 = t32_d0*x55 + t33_d0*x56;
+    const double t39_d0 = t34_d0*x45;
+    const double t24_d1 = x46;
+    const double t27_d1 = ((t24*t24_d1)/x22);
+    const double t30_d1 = -t27_d1*x51;
+    const double t35_d1 = t30_d1*x57;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x50;
+    const double t36_d1 = t29_d1*x58;
+    const double t37_d1 = t35_d1*x60 + t36_d1*x61;
+    const double t38_d1 = t37_d1*x45;
+    const double t28_d1 = -t27_d1*x49;
+    const double t32_d1 = t28_d1*x53;
+    const double t31_d1 = -t27_d1*x52;
+    const double t33_d1 = t31_d1*x53;
+    const double t34_d1 = t32_d1*x55 + t33_d1*x56;
+    const double t39_d1 = t34_d1*x45;
+    const double t25_d2 = x46;
+    const double t27_d2 = ((t25*t25_d2)/x22);
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x51;
+    const double t35_d2 = t30_d2*x57;
+    const double t29_d2 = -t27_d2*x50;
+    const double t36_d2 = t29_d2*x58;
+    const double t37_d2 = t35_d2*x60 + t36_d2*x61;
+    const double t38_d2 = t37_d2*x45;
+    const double t28_d2 = -t27_d2*x49;
+    const double t32_d2 = t28_d2*x53;
+    const double t31_d2 = -t27_d2*x52;
+    const double t33_d2 = t31_d2*x53;
+    const double t34_d2 = t32_d2*x55 + t33_d2*x56;
+    const double t39_d2 = t34_d2*x45;
+    const double t26_d3 = x46;
+    const double t27_d3 = ((t26*t26_d3)/x22);
+    const double t30_d3 = -t27_d3*x51;
+    const double t35_d3 = t30_d3*x57;
+    const double t29_d3 = -t27_d3*x50;
+    const double t36_d3 = t29_d3*x58;
+    const double t37_d3 = t35_d3*x60 + t36_d3*x61;
+    const double t38_d3 = t37_d3*x45;
+    const double t28_d3 = -t27_d3*x49;
+    const double t32_d3 = t28_d3*x53;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x52;
+    const double t33_d3 = t31_d3*x53;
+    const double t34_d3 = t32_d3*x55 + t33_d3*x56;
+    const double t39_d3 = t34_d3*x45;
+    const double x106 = (t22*t22);
+    const double x108 = t19*t22;
+    const double x111 = t20*t22;
+    const double t22_d0 = t12_d0*t19 - x41;
+    const double x114 = t11*t22;
+    const double x116 = t12*t22;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t22, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = ((-x111)/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = ((-x116)/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t22, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = ((-x111)/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = ((-x116)/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t22_d1 = t12*t19_d1 - x42;
+    const double t22_d2 = t12*t19_d2 - x43;
+    const double t22_d3 = t12_d3*t19 - x44;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t21_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t19_d1*x100 + t20_d1*x102 + t21_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t19_d2*x100 + t20_d2*x102 + t21_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t11_d3*x87 + t12_d3*x89 + t21_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t22_d0*x113;
+        d_q[9] = t19_d1*x115 + t20_d1*x117 + t22_d1*x113;
+        d_q[10] = t19_d2*x115 + t20_d2*x117 + t22_d2*x113;
+        d_q[11] = t11_d3*x110 + t12_d3*x112 + t22_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_xyz (value); 26 operations */
+void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t1 = -x4*x5;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double t2 = x3*x4;
+    const double t3 = x1*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_xyz (value and Jacobians); 72 operations */
+void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = -x7;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x8 = x3*x5;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x1*x6;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = -x7;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x8 = x3*x5;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x1*x6;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double t4_d0 = -0.5*x15 - 0.5*x16;
+    const double x20 = -0.5*x8;
+    const double t0_d1 = x20;
+    const double x21 = -0.5*x9;
+    const double t1_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t0_d2 = x21;
+    const double t1_d2 = x20;
+    const double t4_d2 = t0_d2*x11 - t1_d2*x13;
+    const double t5_d0 = (0.5)*x12 - 0.5*x14;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = t0_d2*x13 + t1_d2*x11;
+    const double t6_d0 = (0.5)*t3*x11 - 0.5*x19;
+    const double x22 = (0.5)*x4;
+    const double t2_d1 = x22;
+    const double x23 = -0.5*x7;
+    const double t3_d1 = x23;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t2_d2 = x23;
+    const double t3_d2 = x22;
+    const double t6_d2 = t2_d2*x11 + t3_d2*x13;
+    const double t7_d0 = -0.5*x17 - 0.5*x18;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -t2_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_xyz (value); 212 operations */
+void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = -t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = -t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t35;
+    const double t65 = -2.0*t63*t64;
+    const double x22 = 2.0*t34;
+    const double t46 = t32*x22 - t33*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x23) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x24 = (t33*t33);
+            const double x25 = (t35*t35);
+            const double x26 = (t32*t32) - (t34*t34);
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t33 - t34*x21;
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t33*x22;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 + x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t26 = x17 - x18;
+        const double x37 = x34 - x35;
+        const double t25 = x17 + x18;
+        const double w6 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        const double w11 = ((((t25 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t25, -x37)) : (atan2(t25, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_xyz (value and Jacobians); 1001 operations */
+void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t3 = t0*q_2;
+        const double t5 = t1 + t3;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t4 = t0*q_3;
+        const double t6 = -t2 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t3;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x106 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (-t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x107 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = -t64*x38;
+        const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t34 = (t29/t31);
+        const double t36 = t32 + t34;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t35 = (t30/t31);
+        const double t37 = -t33 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t34;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x110 = (t47 >= 0.5);
+        const double x27 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = t34*x27 - t35*x26;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x109) {
+            const double x108 = -x107;
+            w4 = -x106 - atan2(t65, x108);
+        } else {
+            w4 = atan2(t65, x107);
+        }
+        double w7, w12;
+        if (x110) {
+            const int x28 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x28) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x29 = (t33*t33);
+                const double x30 = (t35*t35);
+                const double x31 = (t32*t32) - (t34*t34);
+                const double x32 = 2.0*t34;
+                t50 = -x29 + x30 + x31;
+                t51 = -t33*x27 - t35*x32;
+                t48 = x29 - x30 + x31;
+                t49 = t34*x26 + t35*x27;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x111 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x112 = t16*t24;
+            const double x113 = x111 + x112;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t26 = x19 - x20;
+            const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+            const double x116 = x111 - x112;
+            const double t25 = x19 + x20;
+            const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+            double w6;
+            if (x115) {
+                const double x114 = -x113;
+                w6 = -x106 - atan2(t26, x114);
+            } else {
+                w6 = atan2(t26, x113);
+            }
+            double w11;
+            if (x118) {
+                const double x117 = -x116;
+                w11 = -x106 - atan2(t25, x117);
+            } else {
+                w11 = atan2(t25, x116);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = -t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x106 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x107 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = -t64*x38;
+    const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = -t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x110 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x27 = 2.0*t32;
+    const double x32 = 2.0*t34;
+    const double x26 = 2.0*t33;
+    const double t46 = t34*x27 - t35*x26;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x110) {
+        double t50, t51, t48, t49;
+        if (x28) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x29 = (t33*t33);
+            const double x30 = (t35*t35);
+            const double x31 = (t32*t32) - (t34*t34);
+            t50 = -x29 + x30 + x31;
+            t51 = -t33*x27 - t35*x32;
+            t48 = x29 - x30 + x31;
+            t49 = t34*x26 + t35*x27;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t52)/((t50*t50) + (t52*t52)));
+        w25 = (t50/((t50*t50) + (t52*t52)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x111 = t15*t23;
+        const double x112 = t16*t24;
+        const double x113 = x111 + x112;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t26 = x19 - x20;
+        const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+        const double x116 = x111 - x112;
+        const double t25 = x19 + x20;
+        const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+        const double x119 = (t26*t26);
+        const double x121 = t23*t26;
+        const double x124 = t24*t26;
+        const double x126 = t15*t26;
+        const double x128 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x115) {
+            const double x114 = -x113;
+            w6 = -x106 - atan2(t26, x114);
+            w14 = ((-x121)/((x114*x114) + x119));
+            w16 = ((-x124)/((x114*x114) + x119));
+            w18 = ((-x126)/((x114*x114) + x119));
+            w20 = ((-x128)/((x114*x114) + x119));
+            w22 = ((-x114)/((x114*x114) + x119));
+        } else {
+            w6 = atan2(t26, x113);
+            w14 = ((-x121)/((x113*x113) + x119));
+            w16 = ((-x124)/((x113*x113) + x119));
+            w18 = ((-x126)/((x113*x113) + x119));
+            w20 = ((-x128)/((x113*x113) + x119));
+            w22 = (x113/((x113*x113) + x119));
+        }
+        const double x145 = (t25*t25);
+        const double x147 = t23*t25;
+        const double x150 = t24*t25;
+        const double x152 = t15*t25;
+        const double x154 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x118) {
+            const double x117 = -x116;
+            w11 = -x106 - atan2(t25, x117);
+            w30 = ((-x147)/((x117*x117) + x145));
+            w32 = (x150/((x117*x117) + x145));
+            w34 = ((-x152)/((x117*x117) + x145));
+            w36 = (x154/((x117*x117) + x145));
+            w38 = ((-x117)/((x117*x117) + x145));
+        } else {
+            w11 = atan2(t25, x116);
+            w30 = ((-x147)/((x116*x116) + x145));
+            w32 = (x150/((x116*x116) + x145));
+            w34 = ((-x152)/((x116*x116) + x145));
+            w36 = (x154/((x116*x116) + x145));
+            w38 = (x116/((x116*x116) + x145));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x123 = ((x10) ? (0.0) : (w15));
+    const double x125 = ((x10) ? (0.0) : (w17));
+    const double x127 = ((x10) ? (0.0) : (w19));
+    const double x129 = ((x10) ? (0.0) : (w21));
+    const double x130 = ((x10) ? (0.0) : (w23));
+    const double x132 = ((x10) ? (0.0) : (w24));
+    const double x133 = ((x10) ? (0.0) : (w25));
+    const double x134 = (t65*t65);
+    const double x136 = t65*x38;
+    const double x105 = 2.0*t64;
+    const double x139 = t65*x105;
+    double w4, w26, w27, w28;
+    if (x109) {
+        const double x108 = -x107;
+        w4 = -x106 - atan2(t65, x108);
+        w26 = ((-x136)/((x108*x108) + x134));
+        w27 = (x139/((x108*x108) + x134));
+        w28 = ((-x108)/((x108*x108) + x134));
+    } else {
+        w4 = atan2(t65, x107);
+        w26 = ((-x136)/((x107*x107) + x134));
+        w27 = (x139/((x107*x107) + x134));
+        w28 = (x107/((x107*x107) + x134));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x138 = ((x10) ? (w26) : (0.0));
+    const double x140 = ((x10) ? (w27) : (0.0));
+    const double x141 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x86 = ((x28) ? (0.0) : (-x32));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double x87 = t32_d0*x85 + t34_d0*x86;
+    const double x82 = 2.0*t35;
+    const double x91 = ((x28) ? (0.0) : (x82));
+    const double x93 = ((x28) ? (0.0) : (-x26));
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double t50_d0 = t33_d0*x93 + t35_d0*x91 + x87;
+    const double x84 = ((x28) ? (0.0) : (-x82));
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x94 + t34_d0*x84 + t35_d0*x86;
+    const double t52_d0 = -t51_d0;
+    const double x103 = (t60/t62/t62);
+    const double x98 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = ((x9) ? (1.0) : (0.0));
+    const double x96 = t0*x95;
+    const double t55_d0 = t0*x78 + x96;
+    const double t57_d0 = t55_d0*x98;
+    const double t60_d0 = t57_d0*t59;
+    const double x100 = (t60/x36);
+    const double t62_d0 = t60_d0*x100;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x103;
+    const double x104 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x104;
+    const double t65_d0 = -t63_d0*x105 - t64_d0*x38;
+    const double x44 = (t13/x13);
+    const double x39 = -t0;
+    const double t6_d1 = x39;
+    const double t10_d1 = t6_d1*x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x44;
+    const double t15_d1 = -t14_d1*x46;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x47;
+    const double x50 = (t21/x17);
+    const double t18_d1 = x41;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x50;
+    const double t23_d1 = -t22_d1*x52;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t34_d1 = -t31_d1*x72;
+    const double x88 = t32_d1*x85 + t34_d1*x86;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double t35_d1 = -t31_d1*x73;
+    const double t50_d1 = t33_d1*x93 + t35_d1*x91 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x94 + t34_d1*x84 + t35_d1*x86;
+    const double t52_d1 = -t51_d1;
+    const double x101 = (t61/x36);
+    const double w29 = ((x9) ? (0.0) : (-1.0));
+    const double x97 = t0*w29;
+    const double t56_d1 = t6_d1*x95 + x97;
+    const double t58_d1 = t56_d1*x98;
+    const double t61_d1 = t58_d1*t59;
+    const double t62_d1 = t61_d1*x101;
+    const double t63_d1 = -t62_d1*x103;
+    const double t64_d1 = (t61_d1/t62) - t62_d1*x104;
+    const double t65_d1 = -t63_d1*x105 - t64_d1*x38;
+    const double t9_d2 = x41;
+    const double t12_d2 = t11*t9_d2;
+    const double t14_d2 = t12_d2*x43;
+    const double t15_d2 = (t12_d2/t14) - t14_d2*x46;
+    const double t16_d2 = -t14_d2*x47;
+    const double t7_d2 = x39;
+    const double t17_d2 = t7_d2*x40;
+    const double t20_d2 = t17_d2*t19;
+    const double t22_d2 = t20_d2*x49;
+    const double t23_d2 = (t20_d2/t22) - t22_d2*x52;
+    const double t24_d2 = -t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double x89 = t32_d2*x85 + t34_d2*x86;
+    const double t33_d2 = -t31_d2*x71;
+    const double t35_d2 = -t31_d2*x73;
+    const double t50_d2 = t33_d2*x93 + t35_d2*x91 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x94 + t34_d2*x84 + t35_d2*x86;
+    const double t52_d2 = -t51_d2;
+    const double t55_d2 = t7_d2*x78 + x96;
+    const double t57_d2 = t55_d2*x98;
+    const double t60_d2 = t57_d2*t59;
+    const double t62_d2 = t60_d2*x100;
+    const double t63_d2 = (t60_d2/t62) - t62_d2*x103;
+    const double t64_d2 = -t62_d2*x104;
+    const double t65_d2 = -t63_d2*x105 - t64_d2*x38;
+    const double t10_d3 = x41;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x44;
+    const double t15_d3 = -t14_d3*x46;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x47;
+    const double t18_d3 = x41;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x50;
+    const double t23_d3 = -t22_d3*x52;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t34_d3 = -t31_d3*x72;
+    const double x90 = t32_d3*x85 + t34_d3*x86;
+    const double t33_d3 = -t31_d3*x71;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double t50_d3 = t33_d3*x93 + t35_d3*x91 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x94 + t34_d3*x84 + t35_d3*x86;
+    const double t52_d3 = -t51_d3;
+    const double t56_d3 = x96 + x97;
+    const double t58_d3 = t56_d3*x98;
+    const double t61_d3 = t58_d3*t59;
+    const double t62_d3 = t61_d3*x101;
+    const double t63_d3 = -t62_d3*x103;
+    const double t64_d3 = (t61_d3/t62) - t62_d3*x104;
+    const double t65_d3 = -t63_d3*x105 - t64_d3*x38;
+    const double x143 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x144 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x32 - t33_d0*x82 + t34_d0*x27 - t35_d0*x26;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t34_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = -t33_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t34_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t33_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x32 - t33_d1*x82 + t34_d1*x27 - t35_d1*x26;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t34_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = -t33_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t34_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t33_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x32 - t33_d2*x82 + t34_d2*x27 - t35_d2*x26;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t34_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = -t33_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t34_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t33_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x32 - t33_d3*x82 + t34_d3*x27 - t35_d3*x26;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t34_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = -t33_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t34_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t33_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x149 = ((x10) ? (0.0) : (w31));
+    const double x151 = ((x10) ? (0.0) : (w33));
+    const double x153 = ((x10) ? (0.0) : (w35));
+    const double x155 = ((x10) ? (0.0) : (w37));
+    const double x156 = ((x10) ? (0.0) : (w39));
+    const double x158 = ((x10) ? (0.0) : (w40));
+    const double x159 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = x54 + x55 + x56;
+    const double x83 = ((x28) ? (0.0) : (x26));
+    const double t48_d0 = t33_d0*x83 + t35_d0*x84 + x87;
+    const double x92 = ((x28) ? (0.0) : (x32));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x92 + t34_d0*x83 + t35_d0*x85;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t48_d1 = t33_d1*x83 + t35_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x92 + t34_d1*x83 + t35_d1*x85;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t48_d2 = t33_d2*x83 + t35_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x92 + t34_d2*x83 + t35_d2*x85;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t48_d3 = t33_d3*x83 + t35_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x92 + t34_d3*x83 + t35_d3*x85;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x123 + t16_d0*x125 + t23_d0*x127 + t24_d0*x129 + t26_d0*x130 + t50_d0*x132 + t52_d0*x133 + t63_d0*x138 + t64_d0*x140 + t65_d0*x141;
+        d_q[1] = t15_d1*x123 + t16_d1*x125 + t23_d1*x127 + t24_d1*x129 + t26_d1*x130 + t50_d1*x132 + t52_d1*x133 + t63_d1*x138 + t64_d1*x140 + t65_d1*x141;
+        d_q[2] = t15_d2*x123 + t16_d2*x125 + t23_d2*x127 + t24_d2*x129 + t26_d2*x130 + t50_d2*x132 + t52_d2*x133 + t63_d2*x138 + t64_d2*x140 + t65_d2*x141;
+        d_q[3] = t15_d3*x123 + t16_d3*x125 + t23_d3*x127 + t24_d3*x129 + t26_d3*x130 + t50_d3*x132 + t52_d3*x133 + t63_d3*x138 + t64_d3*x140 + t65_d3*x141;
+        d_q[4] = t53_d0*x143 + t54_d0*x144;
+        d_q[5] = t53_d1*x143 + t54_d1*x144;
+        d_q[6] = t53_d2*x143 + t54_d2*x144;
+        d_q[7] = t53_d3*x143 + t54_d3*x144;
+        d_q[8] = t15_d0*x149 + t16_d0*x151 + t23_d0*x153 + t24_d0*x155 + t25_d0*x156 + t48_d0*x158 + t49_d0*x159;
+        d_q[9] = t15_d1*x149 + t16_d1*x151 + t23_d1*x153 + t24_d1*x155 + t25_d1*x156 + t48_d1*x158 + t49_d1*x159;
+        d_q[10] = t15_d2*x149 + t16_d2*x151 + t23_d2*x153 + t24_d2*x155 + t25_d2*x156 + t48_d2*x158 + t49_d2*x159;
+        d_q[11] = t15_d3*x149 + t16_d3*x151 + t23_d3*x153 + t24_d3*x155 + t25_d3*x156 + t48_d3*x158 + t49_d3*x159;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_xzy (value); 25 operations */
+void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t1 = x4*x5;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double t2 = x1*x5;
+    const double t3 = x3*x4;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_xzy (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x6 = sin(x2);
+        const double x7 = x5*x6;
+        const double t1 = x7;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x8 = x1*x6;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x3*x5;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x6 = sin(x2);
+    const double x7 = x5*x6;
+    const double t1 = x7;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x8 = x1*x6;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x3*x5;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double t4_d0 = -0.5*x15 - 0.5*x16;
+    const double x20 = (0.5)*x9;
+    const double t0_d1 = -x20;
+    const double x21 = (0.5)*x8;
+    const double t1_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double t0_d2 = -x21;
+    const double t1_d2 = x20;
+    const double t4_d2 = t0_d2*x11 - t1_d2*x13;
+    const double t5_d0 = (0.5)*x12 - 0.5*x14;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = t0_d2*x13 + t1_d2*x11;
+    const double t6_d0 = (0.5)*t3*x11 - 0.5*x19;
+    const double x22 = -0.5*x7;
+    const double t2_d1 = x22;
+    const double x23 = (0.5)*x4;
+    const double t3_d1 = x23;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t2_d2 = x23;
+    const double t3_d2 = x22;
+    const double t6_d2 = t2_d2*x11 + t3_d2*x13;
+    const double t7_d0 = -0.5*x17 - 0.5*x18;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -t2_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_xzy (value); 210 operations */
+void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 + t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 + t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t35;
+    const double t64 = 2.0*t62*t63;
+    const double x21 = 2.0*t34;
+    const double t46 = t32*x20 + t33*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x22) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x23 = (t33*t33);
+            const double x24 = (t34*t34);
+            const double x25 = (t32*t32) - (t35*t35);
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t33 - t34*x20;
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t33*x20;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 + x34;
+        const double x17 = t15*t24;
+        const double t26 = t16*t23 - x17;
+        const double x36 = x33 - x34;
+        const double t25 = t16*t23 + x17;
+        const double w6 = ((((t26 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t26, -x35)) : (atan2(t26, x35)));
+        const double w11 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_xzy (value and Jacobians); 996 operations */
+void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t4 = t0*q_3;
+        const double t5 = t1 + t4;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t3 = t0*q_2;
+        const double t6 = t2 + t3;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t4;
+        const int x7 = (t7 == 0.0);
+        const double t8 = -t2 + t3;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (-t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t35 = (t30/t31);
+        const double t36 = t32 + t35;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t34 = (t29/t31);
+        const double t37 = t33 + t34;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t35;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = -t33 + t34;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = t34*x26 + t35*x25;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x27) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x28 = (t33*t33);
+                const double x29 = (t34*t34);
+                const double x30 = (t32*t32) - (t35*t35);
+                const double x31 = 2.0*t34;
+                t50 = -x28 + x29 + x30;
+                t51 = t33*x25 - t35*x31;
+                t48 = x28 - x29 + x30;
+                t49 = t34*x25 - t35*x26;
+            }
+            const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = x100 + x99;
+            const double x19 = t15*t24;
+            const double t26 = t16*t23 - x19;
+            const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+            const double x104 = -x100 + x99;
+            const double t25 = t16*t23 + x19;
+            const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t26, x102);
+            } else {
+                w6 = atan2(t26, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t25, x105);
+            } else {
+                w11 = atan2(t25, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 + t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 + t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x31 = 2.0*t34;
+    const double x26 = 2.0*t33;
+    const double t46 = t34*x26 + t35*x25;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t50, t51, t48, t49;
+        if (x27) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x28 = (t33*t33);
+            const double x29 = (t34*t34);
+            const double x30 = (t32*t32) - (t35*t35);
+            t50 = -x28 + x29 + x30;
+            t51 = t33*x25 - t35*x31;
+            t48 = x28 - x29 + x30;
+            t49 = t34*x25 - t35*x26;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t51)/((t50*t50) + (t51*t51)));
+        w25 = (t50/((t50*t50) + (t51*t51)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = x100 + x99;
+        const double x19 = t15*t24;
+        const double t26 = t16*t23 - x19;
+        const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+        const double x104 = -x100 + x99;
+        const double t25 = t16*t23 + x19;
+        const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+        const double x107 = (t26*t26);
+        const double x109 = t23*t26;
+        const double x112 = t24*t26;
+        const double x114 = t15*t26;
+        const double x116 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t26, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = ((-x112)/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = ((-x116)/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t26, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = ((-x112)/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = ((-x116)/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t25*t25);
+        const double x135 = t23*t25;
+        const double x138 = t24*t25;
+        const double x140 = t15*t25;
+        const double x142 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t25, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = (x138/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = (x142/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t25, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = (x138/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = (x142/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x73 = 2.0*t35;
+    const double x77 = ((x27) ? (0.0) : (-x73));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double x78 = t32_d0*x76 + t35_d0*x77;
+    const double x82 = ((x27) ? (0.0) : (x31));
+    const double x83 = ((x27) ? (0.0) : (-x26));
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double t50_d0 = t33_d0*x83 + t34_d0*x82 + x78;
+    const double x74 = ((x27) ? (0.0) : (x26));
+    const double x75 = ((x27) ? (0.0) : (-x31));
+    const double t51_d0 = t32_d0*x74 + t33_d0*x76 + t34_d0*x77 + t35_d0*x75;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double t54_d0 = t0*x69 + x84;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double x43 = (t13/x13);
+    const double t10_d1 = x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x43;
+    const double t15_d1 = -t14_d1*x45;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x46;
+    const double x49 = (t21/x17);
+    const double x38 = -t0;
+    const double t8_d1 = x38;
+    const double t18_d1 = t8_d1*x39;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x49;
+    const double t23_d1 = -t22_d1*x51;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t35_d1 = -t31_d1*x64;
+    const double x79 = t32_d1*x76 + t35_d1*x77;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double t34_d1 = -t31_d1*x63;
+    const double t50_d1 = t33_d1*x83 + t34_d1*x82 + x79;
+    const double t51_d1 = t32_d1*x74 + t33_d1*x76 + t34_d1*x77 + t35_d1*x75;
+    const double x89 = (t60/x35);
+    const double x85 = ((x9) ? (0.0) : (-1.0));
+    const double t55_d1 = t8_d1*x85 + x84;
+    const double t57_d1 = t55_d1*x86;
+    const double t60_d1 = t57_d1*t58;
+    const double t61_d1 = t60_d1*x89;
+    const double t62_d1 = -t61_d1*x91;
+    const double t63_d1 = (t60_d1/t61) - t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double t10_d2 = x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x43;
+    const double t15_d2 = -t14_d2*x45;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x46;
+    const double t18_d2 = x40;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x49;
+    const double t23_d2 = -t22_d2*x51;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t35_d2 = -t31_d2*x64;
+    const double x80 = t32_d2*x76 + t35_d2*x77;
+    const double t33_d2 = -t31_d2*x62;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double t50_d2 = t33_d2*x83 + t34_d2*x82 + x80;
+    const double t51_d2 = t32_d2*x74 + t33_d2*x76 + t34_d2*x77 + t35_d2*x75;
+    const double t55_d2 = t0*x85 + x84;
+    const double t57_d2 = t55_d2*x86;
+    const double t60_d2 = t57_d2*t58;
+    const double t61_d2 = t60_d2*x89;
+    const double t62_d2 = -t61_d2*x91;
+    const double t63_d2 = (t60_d2/t61) - t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t9_d3 = x40;
+    const double t12_d3 = t11*t9_d3;
+    const double t14_d3 = t12_d3*x42;
+    const double t15_d3 = (t12_d3/t14) - t14_d3*x45;
+    const double t16_d3 = -t14_d3*x46;
+    const double t7_d3 = x38;
+    const double t17_d3 = t7_d3*x39;
+    const double t20_d3 = t17_d3*t19;
+    const double t22_d3 = t20_d3*x48;
+    const double t23_d3 = (t20_d3/t22) - t22_d3*x51;
+    const double t24_d3 = -t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double x81 = t32_d3*x76 + t35_d3*x77;
+    const double t33_d3 = -t31_d3*x62;
+    const double t34_d3 = -t31_d3*x63;
+    const double t50_d3 = t33_d3*x83 + t34_d3*x82 + x81;
+    const double t51_d3 = t32_d3*x74 + t33_d3*x76 + t34_d3*x77 + t35_d3*x75;
+    const double t54_d3 = t7_d3*x69 + x84;
+    const double t56_d3 = t54_d3*x86;
+    const double t59_d3 = t56_d3*t58;
+    const double t61_d3 = t59_d3*x88;
+    const double t62_d3 = (t59_d3/t61) - t61_d3*x91;
+    const double t63_d3 = -t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x73 + t33_d0*x31 + t34_d0*x26 + t35_d0*x25;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t35_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t33_d0 + t34_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t35_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = -t33_d0 + t34_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x73 + t33_d1*x31 + t34_d1*x26 + t35_d1*x25;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t35_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t33_d1 + t34_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t35_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = -t33_d1 + t34_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x73 + t33_d2*x31 + t34_d2*x26 + t35_d2*x25;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t35_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t33_d2 + t34_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t35_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = -t33_d2 + t34_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x73 + t33_d3*x31 + t34_d3*x26 + t35_d3*x25;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t35_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t33_d3 + t34_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t35_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = -t33_d3 + t34_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double t48_d0 = t33_d0*x74 + t34_d0*x75 + x78;
+    const double t49_d0 = t32_d0*x82 + t33_d0*x77 + t34_d0*x76 + t35_d0*x83;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t48_d1 = t33_d1*x74 + t34_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x77 + t34_d1*x76 + t35_d1*x83;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t48_d2 = t33_d2*x74 + t34_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x77 + t34_d2*x76 + t35_d2*x83;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t48_d3 = t33_d3*x74 + t34_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x77 + t34_d3*x76 + t35_d3*x83;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t26_d0*x118 + t50_d0*x120 + t51_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t26_d1*x118 + t50_d1*x120 + t51_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t26_d2*x118 + t50_d2*x120 + t51_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t26_d3*x118 + t50_d3*x120 + t51_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t25_d0*x144 + t48_d0*x146 + t49_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t25_d1*x144 + t48_d1*x146 + t49_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t25_d2*x144 + t48_d2*x146 + t49_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t25_d3*x144 + t48_d3*x146 + t49_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_yxz (value); 25 operations */
+void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t2 = x4*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double t1 = x3*x4;
+    const double t3 = x1*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_yxz (value and Jacobians); 70 operations */
+void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x7 = sin(x2);
+        const double x8 = x5*x7;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x1*x7;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x7 = sin(x2);
+    const double x8 = x5*x7;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x1*x7;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double t4_d0 = -0.5*x17 - 0.5*x18;
+    const double x21 = (0.5)*x6;
+    const double t0_d1 = -x21;
+    const double x22 = (0.5)*x9;
+    const double t2_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t0_d2 = -x22;
+    const double t2_d2 = x21;
+    const double t4_d2 = t0_d2*x11 - t2_d2*x13;
+    const double t5_d0 = -0.5*x19 - 0.5*x20;
+    const double x23 = (0.5)*x4;
+    const double t1_d1 = x23;
+    const double x24 = -0.5*x8;
+    const double t3_d1 = x24;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t1_d2 = x24;
+    const double t3_d2 = x23;
+    const double t5_d2 = t1_d2*x11 - t3_d2*x13;
+    const double t6_d0 = (0.5)*x12 - 0.5*x14;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = t0_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x15 - 0.5*x16;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t1_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_yxz (value); 210 operations */
+void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t33;
+    const double t64 = 2.0*t62*t63;
+    const double x21 = 2.0*t35;
+    const double t46 = t32*x20 + t34*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x22) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x23 = (t34*t34);
+            const double x24 = (t35*t35);
+            const double x25 = (t32*t32) - (t33*t33);
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t34 - t35*x20;
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t34*x20;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 + x34;
+        const double x17 = t15*t24;
+        const double t26 = t16*t23 - x17;
+        const double x36 = x33 - x34;
+        const double t25 = t16*t23 + x17;
+        const double w6 = ((((t26 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t26, -x35)) : (atan2(t26, x35)));
+        const double w11 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_yxz (value and Jacobians); 996 operations */
+void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t2 = t0*q_1;
+        const double t5 = t1 + t2;
+        const int x4 = (t5 == 0.0);
+        const double t3 = t0*q_2;
+        const double t4 = t0*q_3;
+        const double t6 = t3 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t2;
+        const int x7 = (t7 == 0.0);
+        const double t8 = -t3 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (-t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t33 = (t28/t31);
+        const double t36 = t32 + t33;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t34 = (t29/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t34 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t33;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = -t34 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t34;
+        const double t46 = t33*x25 + t35*x26;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x27) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x28 = (t34*t34);
+                const double x29 = (t35*t35);
+                const double x30 = (t32*t32) - (t33*t33);
+                const double x31 = 2.0*t33;
+                t50 = -x28 + x29 + x30;
+                t51 = t34*x25 - t35*x31;
+                t48 = x28 - x29 + x30;
+                t49 = -t34*x31 + t35*x25;
+            }
+            const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = x100 + x99;
+            const double x19 = t15*t24;
+            const double t26 = t16*t23 - x19;
+            const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+            const double x104 = -x100 + x99;
+            const double t25 = t16*t23 + x19;
+            const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t26, x102);
+            } else {
+                w6 = atan2(t26, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t25, x105);
+            } else {
+                w11 = atan2(t25, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = -t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = -t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x31 = 2.0*t33;
+    const double x26 = 2.0*t34;
+    const double t46 = t33*x25 + t35*x26;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t50, t51, t48, t49;
+        if (x27) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x28 = (t34*t34);
+            const double x29 = (t35*t35);
+            const double x30 = (t32*t32) - (t33*t33);
+            t50 = -x28 + x29 + x30;
+            t51 = t34*x25 - t35*x31;
+            t48 = x28 - x29 + x30;
+            t49 = -t34*x31 + t35*x25;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t51)/((t50*t50) + (t51*t51)));
+        w25 = (t50/((t50*t50) + (t51*t51)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = x100 + x99;
+        const double x19 = t15*t24;
+        const double t26 = t16*t23 - x19;
+        const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+        const double x104 = -x100 + x99;
+        const double t25 = t16*t23 + x19;
+        const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+        const double x107 = (t26*t26);
+        const double x109 = t23*t26;
+        const double x112 = t24*t26;
+        const double x114 = t15*t26;
+        const double x116 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t26, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = ((-x112)/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = ((-x116)/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t26, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = ((-x112)/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = ((-x116)/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t25*t25);
+        const double x135 = t23*t25;
+        const double x138 = t24*t25;
+        const double x140 = t15*t25;
+        const double x142 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t25, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = (x138/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = (x142/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t25, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = (x138/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = (x142/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x77 = ((x27) ? (0.0) : (-x31));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x78 = t32_d0*x76 + t33_d0*x77;
+    const double x73 = 2.0*t35;
+    const double x82 = ((x27) ? (0.0) : (x73));
+    const double x83 = ((x27) ? (0.0) : (-x26));
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double t50_d0 = t34_d0*x83 + t35_d0*x82 + x78;
+    const double x74 = ((x27) ? (0.0) : (x26));
+    const double x75 = ((x27) ? (0.0) : (-x73));
+    const double t51_d0 = t32_d0*x74 + t33_d0*x75 + t34_d0*x76 + t35_d0*x77;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double t54_d0 = t0*x69 + x84;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double t9_d1 = x40;
+    const double t12_d1 = t11*t9_d1;
+    const double t14_d1 = t12_d1*x42;
+    const double t15_d1 = (t12_d1/t14) - t14_d1*x45;
+    const double t16_d1 = -t14_d1*x46;
+    const double x38 = -t0;
+    const double t7_d1 = x38;
+    const double t17_d1 = t7_d1*x39;
+    const double t20_d1 = t17_d1*t19;
+    const double t22_d1 = t20_d1*x48;
+    const double t23_d1 = (t20_d1/t22) - t22_d1*x51;
+    const double t24_d1 = -t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double x79 = t32_d1*x76 + t33_d1*x77;
+    const double t34_d1 = -t31_d1*x63;
+    const double t35_d1 = -t31_d1*x64;
+    const double t50_d1 = t34_d1*x83 + t35_d1*x82 + x79;
+    const double t51_d1 = t32_d1*x74 + t33_d1*x75 + t34_d1*x76 + t35_d1*x77;
+    const double t54_d1 = t7_d1*x69 + x84;
+    const double t56_d1 = t54_d1*x86;
+    const double t59_d1 = t56_d1*t58;
+    const double t61_d1 = t59_d1*x88;
+    const double t62_d1 = (t59_d1/t61) - t61_d1*x91;
+    const double t63_d1 = -t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double x43 = (t13/x13);
+    const double t10_d2 = x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x43;
+    const double t15_d2 = -t14_d2*x45;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x46;
+    const double x49 = (t21/x17);
+    const double t8_d2 = x38;
+    const double t18_d2 = t8_d2*x39;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x49;
+    const double t23_d2 = -t22_d2*x51;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t33_d2 = -t31_d2*x62;
+    const double x80 = t32_d2*x76 + t33_d2*x77;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double t35_d2 = -t31_d2*x64;
+    const double t50_d2 = t34_d2*x83 + t35_d2*x82 + x80;
+    const double t51_d2 = t32_d2*x74 + t33_d2*x75 + t34_d2*x76 + t35_d2*x77;
+    const double x89 = (t60/x35);
+    const double x85 = ((x9) ? (0.0) : (-1.0));
+    const double t55_d2 = t8_d2*x85 + x84;
+    const double t57_d2 = t55_d2*x86;
+    const double t60_d2 = t57_d2*t58;
+    const double t61_d2 = t60_d2*x89;
+    const double t62_d2 = -t61_d2*x91;
+    const double t63_d2 = (t60_d2/t61) - t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t10_d3 = x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x43;
+    const double t15_d3 = -t14_d3*x45;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x46;
+    const double t18_d3 = x40;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x49;
+    const double t23_d3 = -t22_d3*x51;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t33_d3 = -t31_d3*x62;
+    const double x81 = t32_d3*x76 + t33_d3*x77;
+    const double t34_d3 = -t31_d3*x63;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double t50_d3 = t34_d3*x83 + t35_d3*x82 + x81;
+    const double t51_d3 = t32_d3*x74 + t33_d3*x75 + t34_d3*x76 + t35_d3*x77;
+    const double t55_d3 = t0*x85 + x84;
+    const double t57_d3 = t55_d3*x86;
+    const double t60_d3 = t57_d3*t58;
+    const double t61_d3 = t60_d3*x89;
+    const double t62_d3 = -t61_d3*x91;
+    const double t63_d3 = (t60_d3/t61) - t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x31 + t33_d0*x25 + t34_d0*x73 + t35_d0*x26;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t33_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t34_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t33_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = -t34_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x31 + t33_d1*x25 + t34_d1*x73 + t35_d1*x26;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t33_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t34_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t33_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = -t34_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x31 + t33_d2*x25 + t34_d2*x73 + t35_d2*x26;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t33_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t34_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t33_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = -t34_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x31 + t33_d3*x25 + t34_d3*x73 + t35_d3*x26;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t33_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t34_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t33_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = -t34_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double t48_d0 = t34_d0*x74 + t35_d0*x75 + x78;
+    const double t49_d0 = t32_d0*x82 + t33_d0*x83 + t34_d0*x77 + t35_d0*x76;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t48_d1 = t34_d1*x74 + t35_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x83 + t34_d1*x77 + t35_d1*x76;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t48_d2 = t34_d2*x74 + t35_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x83 + t34_d2*x77 + t35_d2*x76;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t48_d3 = t34_d3*x74 + t35_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x83 + t34_d3*x77 + t35_d3*x76;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t26_d0*x118 + t50_d0*x120 + t51_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t26_d1*x118 + t50_d1*x120 + t51_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t26_d2*x118 + t50_d2*x120 + t51_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t26_d3*x118 + t50_d3*x120 + t51_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t25_d0*x144 + t48_d0*x146 + t49_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t25_d1*x144 + t48_d1*x146 + t49_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t25_d2*x144 + t48_d2*x146 + t49_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t25_d3*x144 + t48_d3*x146 + t49_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_yzx (value); 26 operations */
+void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double x5 = sin(x0);
+    const double t2 = -x4*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double t1 = x1*x4;
+    const double t3 = x3*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_yzx (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x7 = sin(x0);
+        const double x8 = x5*x7;
+        const double t2 = -x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x3*x7;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x7 = sin(x0);
+    const double x8 = x5*x7;
+    const double t2 = -x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x3*x7;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double t4_d0 = -0.5*x17 - 0.5*x18;
+    const double x21 = -0.5*x9;
+    const double t0_d1 = x21;
+    const double x22 = -0.5*x6;
+    const double t2_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double t0_d2 = x22;
+    const double t2_d2 = x21;
+    const double t4_d2 = t0_d2*x11 - t2_d2*x13;
+    const double t5_d0 = -0.5*x19 - 0.5*x20;
+    const double x23 = -0.5*x8;
+    const double t1_d1 = x23;
+    const double x24 = (0.5)*x4;
+    const double t3_d1 = x24;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t1_d2 = x24;
+    const double t3_d2 = x23;
+    const double t5_d2 = t1_d2*x11 - t3_d2*x13;
+    const double t6_d0 = (0.5)*x12 - 0.5*x14;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = t0_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x15 - 0.5*x16;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t1_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_yzx (value); 212 operations */
+void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 - t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 - t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t33;
+    const double t65 = -2.0*t63*t64;
+    const double x22 = 2.0*t35;
+    const double t46 = t32*x22 - t34*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x23) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x24 = (t34*t34);
+            const double x25 = (t33*t33);
+            const double x26 = (t32*t32) - (t35*t35);
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t34 - t35*x21;
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t34*x22;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 + x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t26 = x17 - x18;
+        const double x37 = x34 - x35;
+        const double t25 = x17 + x18;
+        const double w6 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        const double w11 = ((((t25 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t25, -x37)) : (atan2(t25, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_yzx (value and Jacobians); 1001 operations */
+void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t4 = t0*q_3;
+        const double t5 = t1 + t4;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t3 = t0*q_2;
+        const double t6 = t2 - t3;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t4;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 + t3;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x106 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (-t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x107 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = -t64*x38;
+        const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t35 = (t30/t31);
+        const double t36 = t32 + t35;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t34 = (t29/t31);
+        const double t37 = t33 - t34;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t35;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 + t34;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x110 = (t47 >= 0.5);
+        const double x26 = 2.0*t33;
+        const double x27 = 2.0*t32;
+        const double t46 = -t34*x26 + t35*x27;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x109) {
+            const double x108 = -x107;
+            w4 = -x106 - atan2(t65, x108);
+        } else {
+            w4 = atan2(t65, x107);
+        }
+        double w7, w12;
+        if (x110) {
+            const int x28 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x28) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x29 = (t34*t34);
+                const double x30 = (t33*t33);
+                const double x31 = (t32*t32) - (t35*t35);
+                const double x32 = 2.0*t34;
+                t50 = -x29 + x30 + x31;
+                t51 = -t34*x27 - t35*x26;
+                t48 = x29 - x30 + x31;
+                t49 = t33*x27 + t35*x32;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x111 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x112 = t16*t24;
+            const double x113 = x111 + x112;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t26 = x19 - x20;
+            const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+            const double x116 = x111 - x112;
+            const double t25 = x19 + x20;
+            const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+            double w6;
+            if (x115) {
+                const double x114 = -x113;
+                w6 = -x106 - atan2(t26, x114);
+            } else {
+                w6 = atan2(t26, x113);
+            }
+            double w11;
+            if (x118) {
+                const double x117 = -x116;
+                w11 = -x106 - atan2(t25, x117);
+            } else {
+                w11 = atan2(t25, x116);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t4 = t0*q_3;
+    const double t5 = t1 + t4;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t3 = t0*q_2;
+    const double t6 = t2 - t3;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t4;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 + t3;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x106 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x107 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = -t64*x38;
+    const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t35 = (t30/t31);
+    const double t36 = t32 + t35;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t34 = (t29/t31);
+    const double t37 = t33 - t34;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t35;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 + t34;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x110 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x26 = 2.0*t33;
+    const double x27 = 2.0*t32;
+    const double t46 = -t34*x26 + t35*x27;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    const double x32 = 2.0*t34;
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x110) {
+        double t50, t51, t48, t49;
+        if (x28) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x29 = (t34*t34);
+            const double x30 = (t33*t33);
+            const double x31 = (t32*t32) - (t35*t35);
+            t50 = -x29 + x30 + x31;
+            t51 = -t34*x27 - t35*x26;
+            t48 = x29 - x30 + x31;
+            t49 = t33*x27 + t35*x32;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t52)/((t50*t50) + (t52*t52)));
+        w25 = (t50/((t50*t50) + (t52*t52)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x111 = t15*t23;
+        const double x112 = t16*t24;
+        const double x113 = x111 + x112;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t26 = x19 - x20;
+        const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+        const double x116 = x111 - x112;
+        const double t25 = x19 + x20;
+        const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+        const double x119 = (t26*t26);
+        const double x121 = t23*t26;
+        const double x124 = t24*t26;
+        const double x126 = t15*t26;
+        const double x128 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x115) {
+            const double x114 = -x113;
+            w6 = -x106 - atan2(t26, x114);
+            w14 = ((-x121)/((x114*x114) + x119));
+            w16 = ((-x124)/((x114*x114) + x119));
+            w18 = ((-x126)/((x114*x114) + x119));
+            w20 = ((-x128)/((x114*x114) + x119));
+            w22 = ((-x114)/((x114*x114) + x119));
+        } else {
+            w6 = atan2(t26, x113);
+            w14 = ((-x121)/((x113*x113) + x119));
+            w16 = ((-x124)/((x113*x113) + x119));
+            w18 = ((-x126)/((x113*x113) + x119));
+            w20 = ((-x128)/((x113*x113) + x119));
+            w22 = (x113/((x113*x113) + x119));
+        }
+        const double x145 = (t25*t25);
+        const double x147 = t23*t25;
+        const double x150 = t24*t25;
+        const double x152 = t15*t25;
+        const double x154 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x118) {
+            const double x117 = -x116;
+            w11 = -x106 - atan2(t25, x117);
+            w30 = ((-x147)/((x117*x117) + x145));
+            w32 = (x150/((x117*x117) + x145));
+            w34 = ((-x152)/((x117*x117) + x145));
+            w36 = (x154/((x117*x117) + x145));
+            w38 = ((-x117)/((x117*x117) + x145));
+        } else {
+            w11 = atan2(t25, x116);
+            w30 = ((-x147)/((x116*x116) + x145));
+            w32 = (x150/((x116*x116) + x145));
+            w34 = ((-x152)/((x116*x116) + x145));
+            w36 = (x154/((x116*x116) + x145));
+            w38 = (x116/((x116*x116) + x145));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x123 = ((x10) ? (0.0) : (w15));
+    const double x125 = ((x10) ? (0.0) : (w17));
+    const double x127 = ((x10) ? (0.0) : (w19));
+    const double x129 = ((x10) ? (0.0) : (w21));
+    const double x130 = ((x10) ? (0.0) : (w23));
+    const double x132 = ((x10) ? (0.0) : (w24));
+    const double x133 = ((x10) ? (0.0) : (w25));
+    const double x134 = (t65*t65);
+    const double x136 = t65*x38;
+    const double x105 = 2.0*t64;
+    const double x139 = t65*x105;
+    double w4, w26, w27, w28;
+    if (x109) {
+        const double x108 = -x107;
+        w4 = -x106 - atan2(t65, x108);
+        w26 = ((-x136)/((x108*x108) + x134));
+        w27 = (x139/((x108*x108) + x134));
+        w28 = ((-x108)/((x108*x108) + x134));
+    } else {
+        w4 = atan2(t65, x107);
+        w26 = ((-x136)/((x107*x107) + x134));
+        w27 = (x139/((x107*x107) + x134));
+        w28 = (x107/((x107*x107) + x134));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x138 = ((x10) ? (w26) : (0.0));
+    const double x140 = ((x10) ? (w27) : (0.0));
+    const double x141 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x82 = 2.0*t35;
+    const double x86 = ((x28) ? (0.0) : (-x82));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double x87 = t32_d0*x85 + t35_d0*x86;
+    const double x91 = ((x28) ? (0.0) : (x26));
+    const double x93 = ((x28) ? (0.0) : (-x32));
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double t50_d0 = t33_d0*x91 + t34_d0*x93 + x87;
+    const double x83 = ((x28) ? (0.0) : (-x26));
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x86 + t34_d0*x94 + t35_d0*x83;
+    const double t52_d0 = -t51_d0;
+    const double x103 = (t60/t62/t62);
+    const double x98 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = ((x9) ? (1.0) : (0.0));
+    const double x96 = t0*x95;
+    const double t55_d0 = t0*x78 + x96;
+    const double t57_d0 = t55_d0*x98;
+    const double t60_d0 = t57_d0*t59;
+    const double x100 = (t60/x36);
+    const double t62_d0 = t60_d0*x100;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x103;
+    const double x104 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x104;
+    const double t65_d0 = -t63_d0*x105 - t64_d0*x38;
+    const double x44 = (t13/x13);
+    const double t10_d1 = x41;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x44;
+    const double t15_d1 = -t14_d1*x46;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x47;
+    const double x50 = (t21/x17);
+    const double t18_d1 = x41;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x50;
+    const double t23_d1 = -t22_d1*x52;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t35_d1 = -t31_d1*x73;
+    const double x88 = t32_d1*x85 + t35_d1*x86;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double t34_d1 = -t31_d1*x72;
+    const double t50_d1 = t33_d1*x91 + t34_d1*x93 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x86 + t34_d1*x94 + t35_d1*x83;
+    const double t52_d1 = -t51_d1;
+    const double x101 = (t61/x36);
+    const double w29 = ((x9) ? (0.0) : (-1.0));
+    const double x97 = t0*w29;
+    const double t56_d1 = x96 + x97;
+    const double t58_d1 = t56_d1*x98;
+    const double t61_d1 = t58_d1*t59;
+    const double t62_d1 = t61_d1*x101;
+    const double t63_d1 = -t62_d1*x103;
+    const double t64_d1 = (t61_d1/t62) - t62_d1*x104;
+    const double t65_d1 = -t63_d1*x105 - t64_d1*x38;
+    const double x39 = -t0;
+    const double t6_d2 = x39;
+    const double t10_d2 = t6_d2*x40;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x44;
+    const double t15_d2 = -t14_d2*x46;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x47;
+    const double t18_d2 = x41;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x50;
+    const double t23_d2 = -t22_d2*x52;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t35_d2 = -t31_d2*x73;
+    const double x89 = t32_d2*x85 + t35_d2*x86;
+    const double t33_d2 = -t31_d2*x71;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double t50_d2 = t33_d2*x91 + t34_d2*x93 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x86 + t34_d2*x94 + t35_d2*x83;
+    const double t52_d2 = -t51_d2;
+    const double t56_d2 = t6_d2*x95 + x97;
+    const double t58_d2 = t56_d2*x98;
+    const double t61_d2 = t58_d2*t59;
+    const double t62_d2 = t61_d2*x101;
+    const double t63_d2 = -t62_d2*x103;
+    const double t64_d2 = (t61_d2/t62) - t62_d2*x104;
+    const double t65_d2 = -t63_d2*x105 - t64_d2*x38;
+    const double t9_d3 = x41;
+    const double t12_d3 = t11*t9_d3;
+    const double t14_d3 = t12_d3*x43;
+    const double t15_d3 = (t12_d3/t14) - t14_d3*x46;
+    const double t16_d3 = -t14_d3*x47;
+    const double t7_d3 = x39;
+    const double t17_d3 = t7_d3*x40;
+    const double t20_d3 = t17_d3*t19;
+    const double t22_d3 = t20_d3*x49;
+    const double t23_d3 = (t20_d3/t22) - t22_d3*x52;
+    const double t24_d3 = -t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double x90 = t32_d3*x85 + t35_d3*x86;
+    const double t33_d3 = -t31_d3*x71;
+    const double t34_d3 = -t31_d3*x72;
+    const double t50_d3 = t33_d3*x91 + t34_d3*x93 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x86 + t34_d3*x94 + t35_d3*x83;
+    const double t52_d3 = -t51_d3;
+    const double t55_d3 = t7_d3*x78 + x96;
+    const double t57_d3 = t55_d3*x98;
+    const double t60_d3 = t57_d3*t59;
+    const double t62_d3 = t60_d3*x100;
+    const double t63_d3 = (t60_d3/t62) - t62_d3*x103;
+    const double t64_d3 = -t62_d3*x104;
+    const double t65_d3 = -t63_d3*x105 - t64_d3*x38;
+    const double x143 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x144 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x82 - t33_d0*x32 - t34_d0*x26 + t35_d0*x27;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t35_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = t33_d0 - t34_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t35_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t33_d0 + t34_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x82 - t33_d1*x32 - t34_d1*x26 + t35_d1*x27;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t35_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = t33_d1 - t34_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t35_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t33_d1 + t34_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x82 - t33_d2*x32 - t34_d2*x26 + t35_d2*x27;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t35_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = t33_d2 - t34_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t35_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t33_d2 + t34_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x82 - t33_d3*x32 - t34_d3*x26 + t35_d3*x27;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t35_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = t33_d3 - t34_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t35_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t33_d3 + t34_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x149 = ((x10) ? (0.0) : (w31));
+    const double x151 = ((x10) ? (0.0) : (w33));
+    const double x153 = ((x10) ? (0.0) : (w35));
+    const double x155 = ((x10) ? (0.0) : (w37));
+    const double x156 = ((x10) ? (0.0) : (w39));
+    const double x158 = ((x10) ? (0.0) : (w40));
+    const double x159 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = x54 + x55 + x56;
+    const double x84 = ((x28) ? (0.0) : (x32));
+    const double t48_d0 = t33_d0*x83 + t34_d0*x84 + x87;
+    const double x92 = ((x28) ? (0.0) : (x82));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x85 + t34_d0*x92 + t35_d0*x84;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t48_d1 = t33_d1*x83 + t34_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x85 + t34_d1*x92 + t35_d1*x84;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t48_d2 = t33_d2*x83 + t34_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x85 + t34_d2*x92 + t35_d2*x84;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t48_d3 = t33_d3*x83 + t34_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x85 + t34_d3*x92 + t35_d3*x84;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x123 + t16_d0*x125 + t23_d0*x127 + t24_d0*x129 + t26_d0*x130 + t50_d0*x132 + t52_d0*x133 + t63_d0*x138 + t64_d0*x140 + t65_d0*x141;
+        d_q[1] = t15_d1*x123 + t16_d1*x125 + t23_d1*x127 + t24_d1*x129 + t26_d1*x130 + t50_d1*x132 + t52_d1*x133 + t63_d1*x138 + t64_d1*x140 + t65_d1*x141;
+        d_q[2] = t15_d2*x123 + t16_d2*x125 + t23_d2*x127 + t24_d2*x129 + t26_d2*x130 + t50_d2*x132 + t52_d2*x133 + t63_d2*x138 + t64_d2*x140 + t65_d2*x141;
+        d_q[3] = t15_d3*x123 + t16_d3*x125 + t23_d3*x127 + t24_d3*x129 + t26_d3*x130 + t50_d3*x132 + t52_d3*x133 + t63_d3*x138 + t64_d3*x140 + t65_d3*x141;
+        d_q[4] = t53_d0*x143 + t54_d0*x144;
+        d_q[5] = t53_d1*x143 + t54_d1*x144;
+        d_q[6] = t53_d2*x143 + t54_d2*x144;
+        d_q[7] = t53_d3*x143 + t54_d3*x144;
+        d_q[8] = t15_d0*x149 + t16_d0*x151 + t23_d0*x153 + t24_d0*x155 + t25_d0*x156 + t48_d0*x158 + t49_d0*x159;
+        d_q[9] = t15_d1*x149 + t16_d1*x151 + t23_d1*x153 + t24_d1*x155 + t25_d1*x156 + t48_d1*x158 + t49_d1*x159;
+        d_q[10] = t15_d2*x149 + t16_d2*x151 + t23_d2*x153 + t24_d2*x155 + t25_d2*x156 + t48_d2*x158 + t49_d2*x159;
+        d_q[11] = t15_d3*x149 + t16_d3*x151 + t23_d3*x153 + t24_d3*x155 + t25_d3*x156 + t48_d3*x158 + t49_d3*x159;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_zxy (value); 26 operations */
+void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x0);
+    const double x5 = sin(x2);
+    const double t3 = -x4*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double t1 = x3*x4;
+    const double t2 = x1*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_zxy (value and Jacobians); 72 operations */
+void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x0);
+        const double x7 = sin(x2);
+        const double x9 = x5*x7;
+        const double t3 = -x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x1*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x0);
+    const double x7 = sin(x2);
+    const double x9 = x5*x7;
+    const double t3 = -x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x1*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double t4_d0 = -0.5*x18 - 0.5*x19;
+    const double x20 = -0.5*x6;
+    const double t0_d1 = x20;
+    const double x21 = -0.5*x8;
+    const double t3_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t0_d2 = x21;
+    const double t3_d2 = x20;
+    const double t4_d2 = t0_d2*x11 - t3_d2*x13;
+    const double t5_d0 = (0.5)*t2*x11 - 0.5*x17;
+    const double x22 = (0.5)*x4;
+    const double t1_d1 = x22;
+    const double x23 = -0.5*x9;
+    const double t2_d1 = x23;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t1_d2 = x23;
+    const double t2_d2 = x22;
+    const double t5_d2 = t1_d2*x11 + t2_d2*x13;
+    const double t6_d0 = -0.5*x15 - 0.5*x16;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -t1_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x12 - 0.5*x14;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t0_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_zxy (value); 212 operations */
+void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 - t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x31 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x27 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x27) ? (1.0) : (t55));
+    const double x28 = fabs(t57);
+    const double t58 = ((x27) ? (0.0) : (t56));
+    const double x29 = fabs(t58);
+    double t59;
+    if (((x28 < 3.054936363499605e-151) && (x29 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+        t59 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x28 > 3.273390607896142e+150) || (x29 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t59 = w1;
+    }
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double t62 = hypot(t60, t61);
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x32 = (t63*t63) - (t64*t64);
+    const int x19 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x19) ? (1.0) : (t1));
+    const double t28 = ((x19) ? (0.0) : (t2));
+    const double t29 = ((x19) ? (0.0) : (t3));
+    const double t30 = ((x19) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 - t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x33 = (t47 >= 0.5);
+    const double x21 = 2.0*t34;
+    const double t65 = -2.0*t63*t64;
+    const double x22 = 2.0*t33;
+    const double t46 = t32*x22 - t35*x21;
+    const double t53 = ((x19) ? (0.0) : (t46));
+    const double t54 = ((x19) ? (1.0) : (t47));
+    const double w4 = ((((t65 == 0.0) && (x32 < 0.0))) ? (-x31 - atan2(t65, -x32)) : (atan2(t65, x32)));
+    double w7, w12;
+    if (x33) {
+        const int x23 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x23) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x24 = (t35*t35);
+            const double x25 = (t34*t34);
+            const double x26 = (t32*t32) - (t33*t33);
+            t50 = -x24 + x25 + x26;
+            t51 = -2.0*t32*t35 - t33*x21;
+            t48 = x24 - x25 + x26;
+            t49 = t32*x21 + t35*x22;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x31 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x31 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x34 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x35 = t16*t24;
+        const double x36 = x34 + x35;
+        const double x17 = t15*t24;
+        const double x18 = t16*t23;
+        const double t26 = x17 - x18;
+        const double x37 = x34 - x35;
+        const double t25 = x17 + x18;
+        const double w6 = ((((t26 == 0.0) && (x36 < 0.0))) ? (-x31 - atan2(t26, -x36)) : (atan2(t26, x36)));
+        const double w11 = ((((t25 == 0.0) && (x37 < 0.0))) ? (-x31 - atan2(t25, -x37)) : (atan2(t25, x37)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x19) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_zxy (value and Jacobians); 1001 operations */
+void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t2 = t0*q_1;
+        const double t5 = t1 + t2;
+        const int x4 = (t5 == 0.0);
+        const double t3 = t0*q_2;
+        const double t4 = t0*q_3;
+        const double t6 = t3 - t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t2;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t3 + t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x106 = -3.141592653589793;
+        const double t55 = ((x9) ? (t5) : (t7));
+        const double t56 = ((x9) ? (t6) : (-t8));
+        const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+        const double t57 = ((x33) ? (1.0) : (t55));
+        const double x34 = fabs(t57);
+        const double t58 = ((x33) ? (0.0) : (t56));
+        const double x35 = fabs(t58);
+        double t59;
+        if (((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) {
+            t59 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t59 = w1;
+        }
+        const double t60 = t57*t59;
+        const double t61 = t58*t59;
+        const double x36 = hypot(t60, t61);
+        const double t62 = x36;
+        const double t63 = (t60/t62);
+        const double t64 = (t61/t62);
+        const double x107 = (t63*t63) - (t64*t64);
+        const double x38 = 2.0*t63;
+        const double t65 = -t64*x38;
+        const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+        const int x21 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x21) ? (1.0) : (t1));
+        const double t28 = ((x21) ? (0.0) : (t2));
+        const double t29 = ((x21) ? (0.0) : (t3));
+        const double t30 = ((x21) ? (0.0) : (t4));
+        const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x22;
+        const double t32 = (t27/t31);
+        const double t33 = (t28/t31);
+        const double t36 = t32 + t33;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t34 = (t29/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t34 - t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x24 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x24));
+        const double t38 = t32 - t33;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t34 + t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x25 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x25));
+        const double t47 = t42*t45;
+        const int x110 = (t47 >= 0.5);
+        const double x27 = 2.0*t32;
+        const double x26 = 2.0*t34;
+        const double t46 = t33*x27 - t35*x26;
+        const double t53 = ((x21) ? (0.0) : (t46));
+        const double t54 = ((x21) ? (1.0) : (t47));
+        double w4;
+        if (x109) {
+            const double x108 = -x107;
+            w4 = -x106 - atan2(t65, x108);
+        } else {
+            w4 = atan2(t65, x107);
+        }
+        double w7, w12;
+        if (x110) {
+            const int x28 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x28) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x29 = (t35*t35);
+                const double x30 = (t34*t34);
+                const double x31 = (t32*t32) - (t33*t33);
+                const double x32 = 2.0*t33;
+                t50 = -x29 + x30 + x31;
+                t51 = -t34*x32 - t35*x27;
+                t48 = x29 - x30 + x31;
+                t49 = t34*x27 + t35*x32;
+            }
+            const double t52 = -t51;
+            const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x111 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x112 = t16*t24;
+            const double x113 = x111 + x112;
+            const double x19 = t15*t24;
+            const double x20 = t16*t23;
+            const double t26 = x19 - x20;
+            const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+            const double x116 = x111 - x112;
+            const double t25 = x19 + x20;
+            const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+            double w6;
+            if (x115) {
+                const double x114 = -x113;
+                w6 = -x106 - atan2(t26, x114);
+            } else {
+                w6 = atan2(t26, x113);
+            }
+            double w11;
+            if (x118) {
+                const double x117 = -x116;
+                w11 = -x106 - atan2(t25, x117);
+            } else {
+                w11 = atan2(t25, x116);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t2 = t0*q_1;
+    const double t5 = t1 + t2;
+    const int x4 = (t5 == 0.0);
+    const double t3 = t0*q_2;
+    const double t4 = t0*q_3;
+    const double t6 = t3 - t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t2;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t3 + t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x106 = -3.141592653589793;
+    const double t55 = ((x9) ? (t5) : (t7));
+    const double t56 = ((x9) ? (t6) : (-t8));
+    const int x33 = ((t55 == 0.0) && (t56 == 0.0));
+    const double t57 = ((x33) ? (1.0) : (t55));
+    const double x34 = fabs(t57);
+    const double t58 = ((x33) ? (0.0) : (t56));
+    const double x35 = fabs(t58);
+    const double w1 = ((((x34 > 3.273390607896142e+150) || (x35 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t59 = ((((x34 < 3.054936363499605e-151) && (x35 < 3.054936363499605e-151) && (!((t57 == 0.0) && (t58 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t60 = t57*t59;
+    const double t61 = t58*t59;
+    const double x36 = hypot(t60, t61);
+    const double t62 = x36;
+    const double t63 = (t60/t62);
+    const double t64 = (t61/t62);
+    const double x107 = (t63*t63) - (t64*t64);
+    const double x38 = 2.0*t63;
+    const double t65 = -t64*x38;
+    const int x109 = ((t65 == 0.0) && (x107 < 0.0));
+    const int x21 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x21) ? (1.0) : (t1));
+    const double t28 = ((x21) ? (0.0) : (t2));
+    const double t29 = ((x21) ? (0.0) : (t3));
+    const double t30 = ((x21) ? (0.0) : (t4));
+    const double x22 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x22;
+    const double t32 = (t27/t31);
+    const double t33 = (t28/t31);
+    const double t36 = t32 + t33;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t34 = (t29/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t34 - t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x24 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x24));
+    const double t38 = t32 - t33;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t34 + t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x25 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x25));
+    const double t47 = t42*t45;
+    const int x110 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x28 = (t47 < 0.5);
+    const double x27 = 2.0*t32;
+    const double x32 = 2.0*t33;
+    const double x26 = 2.0*t34;
+    const double t46 = t33*x27 - t35*x26;
+    const double t53 = ((x21) ? (0.0) : (t46));
+    const double t54 = ((x21) ? (1.0) : (t47));
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x110) {
+        double t50, t51, t48, t49;
+        if (x28) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x29 = (t35*t35);
+            const double x30 = (t34*t34);
+            const double x31 = (t32*t32) - (t33*t33);
+            t50 = -x29 + x30 + x31;
+            t51 = -t34*x32 - t35*x27;
+            t48 = x29 - x30 + x31;
+            t49 = t34*x27 + t35*x32;
+        }
+        const double t52 = -t51;
+        const double w5 = ((((t52 == 0.0) && (t50 < 0.0))) ? (-x106 - atan2(t52, -t50)) : (atan2(t52, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x106 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t52)/((t50*t50) + (t52*t52)));
+        w25 = (t50/((t50*t50) + (t52*t52)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x111 = t15*t23;
+        const double x112 = t16*t24;
+        const double x113 = x111 + x112;
+        const double x19 = t15*t24;
+        const double x20 = t16*t23;
+        const double t26 = x19 - x20;
+        const int x115 = ((t26 == 0.0) && (x113 < 0.0));
+        const double x116 = x111 - x112;
+        const double t25 = x19 + x20;
+        const int x118 = ((t25 == 0.0) && (x116 < 0.0));
+        const double x119 = (t26*t26);
+        const double x121 = t23*t26;
+        const double x124 = t24*t26;
+        const double x126 = t15*t26;
+        const double x128 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x115) {
+            const double x114 = -x113;
+            w6 = -x106 - atan2(t26, x114);
+            w14 = ((-x121)/((x114*x114) + x119));
+            w16 = ((-x124)/((x114*x114) + x119));
+            w18 = ((-x126)/((x114*x114) + x119));
+            w20 = ((-x128)/((x114*x114) + x119));
+            w22 = ((-x114)/((x114*x114) + x119));
+        } else {
+            w6 = atan2(t26, x113);
+            w14 = ((-x121)/((x113*x113) + x119));
+            w16 = ((-x124)/((x113*x113) + x119));
+            w18 = ((-x126)/((x113*x113) + x119));
+            w20 = ((-x128)/((x113*x113) + x119));
+            w22 = (x113/((x113*x113) + x119));
+        }
+        const double x145 = (t25*t25);
+        const double x147 = t23*t25;
+        const double x150 = t24*t25;
+        const double x152 = t15*t25;
+        const double x154 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x118) {
+            const double x117 = -x116;
+            w11 = -x106 - atan2(t25, x117);
+            w30 = ((-x147)/((x117*x117) + x145));
+            w32 = (x150/((x117*x117) + x145));
+            w34 = ((-x152)/((x117*x117) + x145));
+            w36 = (x154/((x117*x117) + x145));
+            w38 = ((-x117)/((x117*x117) + x145));
+        } else {
+            w11 = atan2(t25, x116);
+            w30 = ((-x147)/((x116*x116) + x145));
+            w32 = (x150/((x116*x116) + x145));
+            w34 = ((-x152)/((x116*x116) + x145));
+            w36 = (x154/((x116*x116) + x145));
+            w38 = (x116/((x116*x116) + x145));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x21) ? (0.0) : (atan2(t53, t54)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x123 = ((x10) ? (0.0) : (w15));
+    const double x125 = ((x10) ? (0.0) : (w17));
+    const double x127 = ((x10) ? (0.0) : (w19));
+    const double x129 = ((x10) ? (0.0) : (w21));
+    const double x130 = ((x10) ? (0.0) : (w23));
+    const double x132 = ((x10) ? (0.0) : (w24));
+    const double x133 = ((x10) ? (0.0) : (w25));
+    const double x134 = (t65*t65);
+    const double x136 = t65*x38;
+    const double x105 = 2.0*t64;
+    const double x139 = t65*x105;
+    double w4, w26, w27, w28;
+    if (x109) {
+        const double x108 = -x107;
+        w4 = -x106 - atan2(t65, x108);
+        w26 = ((-x136)/((x108*x108) + x134));
+        w27 = (x139/((x108*x108) + x134));
+        w28 = ((-x108)/((x108*x108) + x134));
+    } else {
+        w4 = atan2(t65, x107);
+        w26 = ((-x136)/((x107*x107) + x134));
+        w27 = (x139/((x107*x107) + x134));
+        w28 = (x107/((x107*x107) + x134));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x138 = ((x10) ? (w26) : (0.0));
+    const double x140 = ((x10) ? (w27) : (0.0));
+    const double x141 = ((x10) ? (w28) : (0.0));
+    const double x46 = (t12/t14/t14);
+    const double x40 = ((x10) ? (0.0) : (1.0));
+    const double x41 = t0*x40;
+    const double t9_d0 = x41;
+    const double t12_d0 = t11*t9_d0;
+    const double x43 = (t12/x13);
+    const double t14_d0 = t12_d0*x43;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x46;
+    const double x47 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x47;
+    const double x52 = (t20/t22/t22);
+    const double t17_d0 = x41;
+    const double t20_d0 = t17_d0*t19;
+    const double x49 = (t20/x17);
+    const double t22_d0 = t20_d0*x49;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x52;
+    const double x53 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x53;
+    const double x54 = t16*t23_d0;
+    const double x55 = t16_d0*t23;
+    const double x56 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = -x54 - x55 + x56;
+    const double x85 = ((x28) ? (0.0) : (x27));
+    const double x86 = ((x28) ? (0.0) : (-x32));
+    const double x70 = (t27/t31/t31);
+    const double x66 = ((x21) ? (0.0) : (1.0));
+    const double x67 = t0*x66;
+    const double t27_d0 = x67;
+    const double t31_d0 = ((t27*t27_d0)/x22);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x70;
+    const double x71 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x71;
+    const double x87 = t32_d0*x85 + t33_d0*x86;
+    const double x91 = ((x28) ? (0.0) : (x26));
+    const double x82 = 2.0*t35;
+    const double x93 = ((x28) ? (0.0) : (-x82));
+    const double x72 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x72;
+    const double x73 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x73;
+    const double t50_d0 = t34_d0*x91 + t35_d0*x93 + x87;
+    const double x83 = ((x28) ? (0.0) : (-x26));
+    const double x94 = ((x28) ? (0.0) : (-x27));
+    const double t51_d0 = t32_d0*x93 + t33_d0*x83 + t34_d0*x86 + t35_d0*x94;
+    const double t52_d0 = -t51_d0;
+    const double x103 = (t60/t62/t62);
+    const double x98 = ((x33) ? (0.0) : (1.0));
+    const double x78 = ((x9) ? (0.0) : (1.0));
+    const double x95 = ((x9) ? (1.0) : (0.0));
+    const double x96 = t0*x95;
+    const double t55_d0 = t0*x78 + x96;
+    const double t57_d0 = t55_d0*x98;
+    const double t60_d0 = t57_d0*t59;
+    const double x100 = (t60/x36);
+    const double t62_d0 = t60_d0*x100;
+    const double t63_d0 = (t60_d0/t62) - t62_d0*x103;
+    const double x104 = (t61/t62/t62);
+    const double t64_d0 = -t62_d0*x104;
+    const double t65_d0 = -t63_d0*x105 - t64_d0*x38;
+    const double t9_d1 = x41;
+    const double t12_d1 = t11*t9_d1;
+    const double t14_d1 = t12_d1*x43;
+    const double t15_d1 = (t12_d1/t14) - t14_d1*x46;
+    const double t16_d1 = -t14_d1*x47;
+    const double x39 = -t0;
+    const double t7_d1 = x39;
+    const double t17_d1 = t7_d1*x40;
+    const double t20_d1 = t17_d1*t19;
+    const double t22_d1 = t20_d1*x49;
+    const double t23_d1 = (t20_d1/t22) - t22_d1*x52;
+    const double t24_d1 = -t22_d1*x53;
+    const double x57 = t16*t23_d1;
+    const double x58 = t16_d1*t23;
+    const double x59 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = -x57 - x58 + x59;
+    const double t28_d1 = x67;
+    const double t31_d1 = ((t28*t28_d1)/x22);
+    const double t32_d1 = -t31_d1*x70;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x71;
+    const double x88 = t32_d1*x85 + t33_d1*x86;
+    const double t34_d1 = -t31_d1*x72;
+    const double t35_d1 = -t31_d1*x73;
+    const double t50_d1 = t34_d1*x91 + t35_d1*x93 + x88;
+    const double t51_d1 = t32_d1*x93 + t33_d1*x83 + t34_d1*x86 + t35_d1*x94;
+    const double t52_d1 = -t51_d1;
+    const double t55_d1 = t7_d1*x78 + x96;
+    const double t57_d1 = t55_d1*x98;
+    const double t60_d1 = t57_d1*t59;
+    const double t62_d1 = t60_d1*x100;
+    const double t63_d1 = (t60_d1/t62) - t62_d1*x103;
+    const double t64_d1 = -t62_d1*x104;
+    const double t65_d1 = -t63_d1*x105 - t64_d1*x38;
+    const double x44 = (t13/x13);
+    const double t10_d2 = x41;
+    const double t13_d2 = t10_d2*t11;
+    const double t14_d2 = t13_d2*x44;
+    const double t15_d2 = -t14_d2*x46;
+    const double t16_d2 = (t13_d2/t14) - t14_d2*x47;
+    const double x50 = (t21/x17);
+    const double t18_d2 = x41;
+    const double t21_d2 = t18_d2*t19;
+    const double t22_d2 = t21_d2*x50;
+    const double t23_d2 = -t22_d2*x52;
+    const double t24_d2 = (t21_d2/t22) - t22_d2*x53;
+    const double x60 = t16*t23_d2;
+    const double x61 = t16_d2*t23;
+    const double x62 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = -x60 - x61 + x62;
+    const double t29_d2 = x67;
+    const double t31_d2 = ((t29*t29_d2)/x22);
+    const double t32_d2 = -t31_d2*x70;
+    const double t33_d2 = -t31_d2*x71;
+    const double x89 = t32_d2*x85 + t33_d2*x86;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x72;
+    const double t35_d2 = -t31_d2*x73;
+    const double t50_d2 = t34_d2*x91 + t35_d2*x93 + x89;
+    const double t51_d2 = t32_d2*x93 + t33_d2*x83 + t34_d2*x86 + t35_d2*x94;
+    const double t52_d2 = -t51_d2;
+    const double x101 = (t61/x36);
+    const double w29 = ((x9) ? (0.0) : (-1.0));
+    const double x97 = t0*w29;
+    const double t56_d2 = x96 + x97;
+    const double t58_d2 = t56_d2*x98;
+    const double t61_d2 = t58_d2*t59;
+    const double t62_d2 = t61_d2*x101;
+    const double t63_d2 = -t62_d2*x103;
+    const double t64_d2 = (t61_d2/t62) - t62_d2*x104;
+    const double t65_d2 = -t63_d2*x105 - t64_d2*x38;
+    const double t6_d3 = x39;
+    const double t10_d3 = t6_d3*x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x44;
+    const double t15_d3 = -t14_d3*x46;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x47;
+    const double t18_d3 = x41;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x50;
+    const double t23_d3 = -t22_d3*x52;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x53;
+    const double x63 = t16*t23_d3;
+    const double x64 = t16_d3*t23;
+    const double x65 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = -x63 - x64 + x65;
+    const double t30_d3 = x67;
+    const double t31_d3 = ((t30*t30_d3)/x22);
+    const double t32_d3 = -t31_d3*x70;
+    const double t33_d3 = -t31_d3*x71;
+    const double x90 = t32_d3*x85 + t33_d3*x86;
+    const double t34_d3 = -t31_d3*x72;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x73;
+    const double t50_d3 = t34_d3*x91 + t35_d3*x93 + x90;
+    const double t51_d3 = t32_d3*x93 + t33_d3*x83 + t34_d3*x86 + t35_d3*x94;
+    const double t52_d3 = -t51_d3;
+    const double t56_d3 = t6_d3*x95 + x97;
+    const double t58_d3 = t56_d3*x98;
+    const double t61_d3 = t58_d3*t59;
+    const double t62_d3 = t61_d3*x101;
+    const double t63_d3 = -t62_d3*x103;
+    const double t64_d3 = (t61_d3/t62) - t62_d3*x104;
+    const double t65_d3 = -t63_d3*x105 - t64_d3*x38;
+    const double x143 = ((x21) ? (0.0) : ((t54/((t53*t53) + (t54*t54)))));
+    const double x144 = ((x21) ? (0.0) : (((-t53)/((t53*t53) + (t54*t54)))));
+    const double t46_d0 = t32_d0*x32 + t33_d0*x27 - t34_d0*x82 - t35_d0*x26;
+    const double t53_d0 = t46_d0*x66;
+    const double x76 = ((x6) ? (0.0) : ((t40/x24)));
+    const double x77 = ((x6) ? (0.0) : ((t41/x24)));
+    const double x74 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t33_d0;
+    const double t40_d0 = t36_d0*x74;
+    const double t37_d0 = t34_d0 - t35_d0;
+    const double t41_d0 = t37_d0*x74;
+    const double t42_d0 = t40_d0*x76 + t41_d0*x77;
+    const double x80 = ((x9) ? (0.0) : ((t43/x25)));
+    const double x81 = ((x9) ? (0.0) : ((t44/x25)));
+    const double t38_d0 = t32_d0 - t33_d0;
+    const double t43_d0 = t38_d0*x78;
+    const double t39_d0 = t34_d0 + t35_d0;
+    const double t44_d0 = t39_d0*x78;
+    const double t45_d0 = t43_d0*x80 + t44_d0*x81;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t54_d0 = t47_d0*x66;
+    const double t46_d1 = t32_d1*x32 + t33_d1*x27 - t34_d1*x82 - t35_d1*x26;
+    const double t53_d1 = t46_d1*x66;
+    const double t36_d1 = t32_d1 + t33_d1;
+    const double t40_d1 = t36_d1*x74;
+    const double t37_d1 = t34_d1 - t35_d1;
+    const double t41_d1 = t37_d1*x74;
+    const double t42_d1 = t40_d1*x76 + t41_d1*x77;
+    const double t38_d1 = t32_d1 - t33_d1;
+    const double t43_d1 = t38_d1*x78;
+    const double t39_d1 = t34_d1 + t35_d1;
+    const double t44_d1 = t39_d1*x78;
+    const double t45_d1 = t43_d1*x80 + t44_d1*x81;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t54_d1 = t47_d1*x66;
+    const double t46_d2 = t32_d2*x32 + t33_d2*x27 - t34_d2*x82 - t35_d2*x26;
+    const double t53_d2 = t46_d2*x66;
+    const double t36_d2 = t32_d2 + t33_d2;
+    const double t40_d2 = t36_d2*x74;
+    const double t37_d2 = t34_d2 - t35_d2;
+    const double t41_d2 = t37_d2*x74;
+    const double t42_d2 = t40_d2*x76 + t41_d2*x77;
+    const double t38_d2 = t32_d2 - t33_d2;
+    const double t43_d2 = t38_d2*x78;
+    const double t39_d2 = t34_d2 + t35_d2;
+    const double t44_d2 = t39_d2*x78;
+    const double t45_d2 = t43_d2*x80 + t44_d2*x81;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t54_d2 = t47_d2*x66;
+    const double t46_d3 = t32_d3*x32 + t33_d3*x27 - t34_d3*x82 - t35_d3*x26;
+    const double t53_d3 = t46_d3*x66;
+    const double t36_d3 = t32_d3 + t33_d3;
+    const double t40_d3 = t36_d3*x74;
+    const double t37_d3 = t34_d3 - t35_d3;
+    const double t41_d3 = t37_d3*x74;
+    const double t42_d3 = t40_d3*x76 + t41_d3*x77;
+    const double t38_d3 = t32_d3 - t33_d3;
+    const double t43_d3 = t38_d3*x78;
+    const double t39_d3 = t34_d3 + t35_d3;
+    const double t44_d3 = t39_d3*x78;
+    const double t45_d3 = t43_d3*x80 + t44_d3*x81;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t54_d3 = t47_d3*x66;
+    const double x149 = ((x10) ? (0.0) : (w31));
+    const double x151 = ((x10) ? (0.0) : (w33));
+    const double x153 = ((x10) ? (0.0) : (w35));
+    const double x155 = ((x10) ? (0.0) : (w37));
+    const double x156 = ((x10) ? (0.0) : (w39));
+    const double x158 = ((x10) ? (0.0) : (w40));
+    const double x159 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = x54 + x55 + x56;
+    const double x84 = ((x28) ? (0.0) : (x82));
+    const double t48_d0 = t34_d0*x83 + t35_d0*x84 + x87;
+    const double x92 = ((x28) ? (0.0) : (x32));
+    const double t49_d0 = t32_d0*x91 + t33_d0*x84 + t34_d0*x85 + t35_d0*x92;
+    const double t25_d1 = x57 + x58 + x59;
+    const double t48_d1 = t34_d1*x83 + t35_d1*x84 + x88;
+    const double t49_d1 = t32_d1*x91 + t33_d1*x84 + t34_d1*x85 + t35_d1*x92;
+    const double t25_d2 = x60 + x61 + x62;
+    const double t48_d2 = t34_d2*x83 + t35_d2*x84 + x89;
+    const double t49_d2 = t32_d2*x91 + t33_d2*x84 + t34_d2*x85 + t35_d2*x92;
+    const double t25_d3 = x63 + x64 + x65;
+    const double t48_d3 = t34_d3*x83 + t35_d3*x84 + x90;
+    const double t49_d3 = t32_d3*x91 + t33_d3*x84 + t34_d3*x85 + t35_d3*x92;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x123 + t16_d0*x125 + t23_d0*x127 + t24_d0*x129 + t26_d0*x130 + t50_d0*x132 + t52_d0*x133 + t63_d0*x138 + t64_d0*x140 + t65_d0*x141;
+        d_q[1] = t15_d1*x123 + t16_d1*x125 + t23_d1*x127 + t24_d1*x129 + t26_d1*x130 + t50_d1*x132 + t52_d1*x133 + t63_d1*x138 + t64_d1*x140 + t65_d1*x141;
+        d_q[2] = t15_d2*x123 + t16_d2*x125 + t23_d2*x127 + t24_d2*x129 + t26_d2*x130 + t50_d2*x132 + t52_d2*x133 + t63_d2*x138 + t64_d2*x140 + t65_d2*x141;
+        d_q[3] = t15_d3*x123 + t16_d3*x125 + t23_d3*x127 + t24_d3*x129 + t26_d3*x130 + t50_d3*x132 + t52_d3*x133 + t63_d3*x138 + t64_d3*x140 + t65_d3*x141;
+        d_q[4] = t53_d0*x143 + t54_d0*x144;
+        d_q[5] = t53_d1*x143 + t54_d1*x144;
+        d_q[6] = t53_d2*x143 + t54_d2*x144;
+        d_q[7] = t53_d3*x143 + t54_d3*x144;
+        d_q[8] = t15_d0*x149 + t16_d0*x151 + t23_d0*x153 + t24_d0*x155 + t25_d0*x156 + t48_d0*x158 + t49_d0*x159;
+        d_q[9] = t15_d1*x149 + t16_d1*x151 + t23_d1*x153 + t24_d1*x155 + t25_d1*x156 + t48_d1*x158 + t49_d1*x159;
+        d_q[10] = t15_d2*x149 + t16_d2*x151 + t23_d2*x153 + t24_d2*x155 + t25_d2*x156 + t48_d2*x158 + t49_d2*x159;
+        d_q[11] = t15_d3*x149 + t16_d3*x151 + t23_d3*x153 + t24_d3*x155 + t25_d3*x156 + t48_d3*x158 + t49_d3*x159;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_zyx (value); 25 operations */
+void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double x5 = sin(x0);
+    const double t3 = x4*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double t1 = x1*x4;
+    const double t2 = x3*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_zyx (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x7 = sin(x0);
+        const double x9 = x5*x7;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x3*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x7 = sin(x0);
+    const double x9 = x5*x7;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x3*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double t4_d0 = -0.5*x18 - 0.5*x19;
+    const double x20 = (0.5)*x8;
+    const double t0_d1 = -x20;
+    const double x21 = (0.5)*x6;
+    const double t3_d1 = x21;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double t0_d2 = -x21;
+    const double t3_d2 = x20;
+    const double t4_d2 = t0_d2*x11 - t3_d2*x13;
+    const double t5_d0 = (0.5)*t2*x11 - 0.5*x17;
+    const double x22 = -0.5*x9;
+    const double t1_d1 = x22;
+    const double x23 = (0.5)*x4;
+    const double t2_d1 = x23;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t1_d2 = x23;
+    const double t2_d2 = x22;
+    const double t5_d2 = t1_d2*x11 + t2_d2*x13;
+    const double t6_d0 = -0.5*x15 - 0.5*x16;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -t1_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x12 - 0.5*x14;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t0_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_zyx (value); 210 operations */
+void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 - t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x30 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x26 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x26) ? (1.0) : (t54));
+    const double x27 = fabs(t56);
+    const double t57 = ((x26) ? (0.0) : (t55));
+    const double x28 = fabs(t57);
+    double t58;
+    if (((x27 < 3.054936363499605e-151) && (x28 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+        t58 = 4.149515568880993e+180;
+    } else {
+        const double w1 = ((((x27 > 3.273390607896142e+150) || (x28 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t58 = w1;
+    }
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double t61 = hypot(t59, t60);
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x31 = (t62*t62) - (t63*t63);
+    const int x18 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x18) ? (1.0) : (t1));
+    const double t28 = ((x18) ? (0.0) : (t2));
+    const double t29 = ((x18) ? (0.0) : (t3));
+    const double t30 = ((x18) ? (0.0) : (t4));
+    const double t31 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double t42 = ((x6) ? (0.0) : (hypot(t40, t41)));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 - t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double t45 = ((x9) ? (0.0) : (hypot(t43, t44)));
+    const double t47 = t42*t45;
+    const int x32 = (t47 >= 0.5);
+    const double x20 = 2.0*t34;
+    const double t64 = 2.0*t62*t63;
+    const double x21 = 2.0*t33;
+    const double t46 = t32*x20 + t35*x21;
+    const double t52 = ((x18) ? (0.0) : (t46));
+    const double t53 = ((x18) ? (1.0) : (t47));
+    const double w4 = ((((t64 == 0.0) && (x31 < 0.0))) ? (-x30 - atan2(t64, -x31)) : (atan2(t64, x31)));
+    double w7, w12;
+    if (x32) {
+        const int x22 = (t47 < 0.5);
+        double t50, t51, t48, t49;
+        if (x22) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x23 = (t35*t35);
+            const double x24 = (t33*t33);
+            const double x25 = (t32*t32) - (t34*t34);
+            t50 = -x23 + x24 + x25;
+            t51 = 2.0*t32*t35 - t33*x20;
+            t48 = x23 - x24 + x25;
+            t49 = t32*x21 - t35*x20;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x30 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x30 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+    } else {
+        const double t9 = ((x10) ? (1.0) : (t5));
+        const double t10 = ((x10) ? (0.0) : (t6));
+        const double x11 = fabs(t10);
+        const double x12 = fabs(t9);
+        double t11;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+            t11 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t11 = w2;
+        }
+        const double t12 = t11*t9;
+        const double t13 = t10*t11;
+        const double t14 = hypot(t12, t13);
+        const double t15 = (t12/t14);
+        const double t17 = ((x10) ? (1.0) : (t7));
+        const double x14 = fabs(t17);
+        const double t18 = ((x10) ? (0.0) : (t8));
+        const double x15 = fabs(t18);
+        double t19;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+            t19 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t19 = w3;
+        }
+        const double t20 = t17*t19;
+        const double t21 = t18*t19;
+        const double t22 = hypot(t20, t21);
+        const double t23 = (t20/t22);
+        const double x33 = t15*t23;
+        const double t16 = (t13/t14);
+        const double t24 = (t21/t22);
+        const double x34 = t16*t24;
+        const double x35 = x33 + x34;
+        const double x17 = t15*t24;
+        const double t26 = t16*t23 - x17;
+        const double x36 = x33 - x34;
+        const double t25 = t16*t23 + x17;
+        const double w6 = ((((t26 == 0.0) && (x35 < 0.0))) ? (-x30 - atan2(t26, -x35)) : (atan2(t26, x35)));
+        const double w11 = ((((t25 == 0.0) && (x36 < 0.0))) ? (-x30 - atan2(t25, -x36)) : (atan2(t25, x36)));
+        w7 = w6;
+        w12 = w11;
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double w9 = ((x18) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: to_euler_extrinsic_zyx (value and Jacobians); 996 operations */
+void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const double t3 = t0*q_2;
+        const double t5 = t1 + t3;
+        const int x4 = (t5 == 0.0);
+        const double t2 = t0*q_1;
+        const double t4 = t0*q_3;
+        const double t6 = t2 + t4;
+        const int x5 = (t6 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t7 = t1 - t3;
+        const int x7 = (t7 == 0.0);
+        const double t8 = t2 - t4;
+        const int x8 = (t8 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x94 = -3.141592653589793;
+        const double t54 = ((x9) ? (t5) : (t7));
+        const double t55 = ((x9) ? (t6) : (-t8));
+        const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+        const double t56 = ((x32) ? (1.0) : (t54));
+        const double x33 = fabs(t56);
+        const double t57 = ((x32) ? (0.0) : (t55));
+        const double x34 = fabs(t57);
+        double t58;
+        if (((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) {
+            t58 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t58 = w1;
+        }
+        const double t59 = t56*t58;
+        const double t60 = t57*t58;
+        const double x35 = hypot(t59, t60);
+        const double t61 = x35;
+        const double t62 = (t59/t61);
+        const double t63 = (t60/t61);
+        const double x95 = (t62*t62) - (t63*t63);
+        const double x37 = 2.0*t62;
+        const double t64 = t63*x37;
+        const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+        const int x20 = (x4 && x5 && x7 && x8);
+        const double t27 = ((x20) ? (1.0) : (t1));
+        const double t28 = ((x20) ? (0.0) : (t2));
+        const double t29 = ((x20) ? (0.0) : (t3));
+        const double t30 = ((x20) ? (0.0) : (t4));
+        const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+        const double t31 = x21;
+        const double t32 = (t27/t31);
+        const double t34 = (t29/t31);
+        const double t36 = t32 + t34;
+        const double t40 = ((x6) ? (1.0) : (t36));
+        const double t33 = (t28/t31);
+        const double t35 = (t30/t31);
+        const double t37 = t33 + t35;
+        const double t41 = ((x6) ? (0.0) : (t37));
+        const double x23 = hypot(t40, t41);
+        const double t42 = ((x6) ? (0.0) : (x23));
+        const double t38 = t32 - t34;
+        const double t43 = ((x9) ? (1.0) : (t38));
+        const double t39 = t33 - t35;
+        const double t44 = ((x9) ? (0.0) : (t39));
+        const double x24 = hypot(t43, t44);
+        const double t45 = ((x9) ? (0.0) : (x24));
+        const double t47 = t42*t45;
+        const int x98 = (t47 >= 0.5);
+        const double x25 = 2.0*t32;
+        const double x26 = 2.0*t33;
+        const double t46 = t34*x25 + t35*x26;
+        const double t52 = ((x20) ? (0.0) : (t46));
+        const double t53 = ((x20) ? (1.0) : (t47));
+        double w4;
+        if (x97) {
+            const double x96 = -x95;
+            w4 = -x94 - atan2(t64, x96);
+        } else {
+            w4 = atan2(t64, x95);
+        }
+        double w7, w12;
+        if (x98) {
+            const int x27 = (t47 < 0.5);
+            double t50, t51, t48, t49;
+            if (x27) {
+                t50 = 1.0;
+                t51 = 0.0;
+                t48 = 1.0;
+                t49 = 0.0;
+            } else {
+                const double x28 = (t35*t35);
+                const double x29 = (t33*t33);
+                const double x30 = (t32*t32) - (t34*t34);
+                const double x31 = 2.0*t34;
+                t50 = -x28 + x29 + x30;
+                t51 = -t34*x26 + t35*x25;
+                t48 = x28 - x29 + x30;
+                t49 = t33*x25 - t35*x31;
+            }
+            const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+            const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+            w7 = w5;
+            w12 = w10;
+        } else {
+            const double t9 = ((x10) ? (1.0) : (t5));
+            const double t10 = ((x10) ? (0.0) : (t6));
+            const double x11 = fabs(t10);
+            const double x12 = fabs(t9);
+            double t11;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) {
+                t11 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t11 = w2;
+            }
+            const double t12 = t11*t9;
+            const double t13 = t10*t11;
+            const double x13 = hypot(t12, t13);
+            const double t14 = x13;
+            const double t15 = (t12/t14);
+            const double t17 = ((x10) ? (1.0) : (t7));
+            const double x15 = fabs(t17);
+            const double t18 = ((x10) ? (0.0) : (t8));
+            const double x16 = fabs(t18);
+            double t19;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) {
+                t19 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t19 = w3;
+            }
+            const double t20 = t17*t19;
+            const double t21 = t18*t19;
+            const double x17 = hypot(t20, t21);
+            const double t22 = x17;
+            const double t23 = (t20/t22);
+            const double x99 = t15*t23;
+            const double t16 = (t13/t14);
+            const double t24 = (t21/t22);
+            const double x100 = t16*t24;
+            const double x101 = x100 + x99;
+            const double x19 = t15*t24;
+            const double t26 = t16*t23 - x19;
+            const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+            const double x104 = -x100 + x99;
+            const double t25 = t16*t23 + x19;
+            const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+            double w6;
+            if (x103) {
+                const double x102 = -x101;
+                w6 = -x94 - atan2(t26, x102);
+            } else {
+                w6 = atan2(t26, x101);
+            }
+            double w11;
+            if (x106) {
+                const double x105 = -x104;
+                w11 = -x94 - atan2(t25, x105);
+            } else {
+                w11 = atan2(t25, x104);
+            }
+            w7 = w6;
+            w12 = w11;
+        }
+        const double w8 = ((x10) ? (w4) : (w7));
+        const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+        const double w13 = ((x10) ? (0.0) : (w12));
+        angles[0] = w8;
+        angles[1] = w9;
+        angles[2] = w13;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const double t3 = t0*q_2;
+    const double t5 = t1 + t3;
+    const int x4 = (t5 == 0.0);
+    const double t2 = t0*q_1;
+    const double t4 = t0*q_3;
+    const double t6 = t2 + t4;
+    const int x5 = (t6 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t7 = t1 - t3;
+    const int x7 = (t7 == 0.0);
+    const double t8 = t2 - t4;
+    const int x8 = (t8 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x94 = -3.141592653589793;
+    const double t54 = ((x9) ? (t5) : (t7));
+    const double t55 = ((x9) ? (t6) : (-t8));
+    const int x32 = ((t54 == 0.0) && (t55 == 0.0));
+    const double t56 = ((x32) ? (1.0) : (t54));
+    const double x33 = fabs(t56);
+    const double t57 = ((x32) ? (0.0) : (t55));
+    const double x34 = fabs(t57);
+    const double w1 = ((((x33 > 3.273390607896142e+150) || (x34 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t58 = ((((x33 < 3.054936363499605e-151) && (x34 < 3.054936363499605e-151) && (!((t56 == 0.0) && (t57 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t59 = t56*t58;
+    const double t60 = t57*t58;
+    const double x35 = hypot(t59, t60);
+    const double t61 = x35;
+    const double t62 = (t59/t61);
+    const double t63 = (t60/t61);
+    const double x95 = (t62*t62) - (t63*t63);
+    const double x37 = 2.0*t62;
+    const double t64 = t63*x37;
+    const int x97 = ((t64 == 0.0) && (x95 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t27 = ((x20) ? (1.0) : (t1));
+    const double t28 = ((x20) ? (0.0) : (t2));
+    const double t29 = ((x20) ? (0.0) : (t3));
+    const double t30 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t27, t28), hypot(t29, t30));
+    const double t31 = x21;
+    const double t32 = (t27/t31);
+    const double t34 = (t29/t31);
+    const double t36 = t32 + t34;
+    const double t40 = ((x6) ? (1.0) : (t36));
+    const double t33 = (t28/t31);
+    const double t35 = (t30/t31);
+    const double t37 = t33 + t35;
+    const double t41 = ((x6) ? (0.0) : (t37));
+    const double x23 = hypot(t40, t41);
+    const double t42 = ((x6) ? (0.0) : (x23));
+    const double t38 = t32 - t34;
+    const double t43 = ((x9) ? (1.0) : (t38));
+    const double t39 = t33 - t35;
+    const double t44 = ((x9) ? (0.0) : (t39));
+    const double x24 = hypot(t43, t44);
+    const double t45 = ((x9) ? (0.0) : (x24));
+    const double t47 = t42*t45;
+    const int x98 = (t47 >= 0.5);
+    const double t9 = ((x10) ? (1.0) : (t5));
+    const double t10 = ((x10) ? (0.0) : (t6));
+    const double x11 = fabs(t10);
+    const double x12 = fabs(t9);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t11 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t9 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t12 = t11*t9;
+    const double t13 = t10*t11;
+    const double x13 = hypot(t12, t13);
+    const double t14 = x13;
+    const double t15 = (t12/t14);
+    const double t17 = ((x10) ? (1.0) : (t7));
+    const double x15 = fabs(t17);
+    const double t18 = ((x10) ? (0.0) : (t8));
+    const double x16 = fabs(t18);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t19 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t17 == 0.0) && (t18 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t20 = t17*t19;
+    const double t21 = t18*t19;
+    const double x17 = hypot(t20, t21);
+    const double t22 = x17;
+    const double t23 = (t20/t22);
+    const double t16 = (t13/t14);
+    const double t24 = (t21/t22);
+    const int x27 = (t47 < 0.5);
+    const double x25 = 2.0*t32;
+    const double x26 = 2.0*t33;
+    const double t46 = t34*x25 + t35*x26;
+    const double t52 = ((x20) ? (0.0) : (t46));
+    const double t53 = ((x20) ? (1.0) : (t47));
+    const double x31 = 2.0*t34;
+    double w7, w12, w15, w17, w19, w21, w23, w24, w25, w31, w33, w35, w37, w39, w40, w41;
+    if (x98) {
+        double t50, t51, t48, t49;
+        if (x27) {
+            t50 = 1.0;
+            t51 = 0.0;
+            t48 = 1.0;
+            t49 = 0.0;
+        } else {
+            const double x28 = (t35*t35);
+            const double x29 = (t33*t33);
+            const double x30 = (t32*t32) - (t34*t34);
+            t50 = -x28 + x29 + x30;
+            t51 = -t34*x26 + t35*x25;
+            t48 = x28 - x29 + x30;
+            t49 = t33*x25 - t35*x31;
+        }
+        const double w5 = ((((t51 == 0.0) && (t50 < 0.0))) ? (-x94 - atan2(t51, -t50)) : (atan2(t51, t50)));
+        const double w10 = ((((t49 == 0.0) && (t48 < 0.0))) ? (-x94 - atan2(t49, -t48)) : (atan2(t49, t48)));
+        w7 = w5;
+        w12 = w10;
+        w15 = 0.0;
+        w17 = 0.0;
+        w19 = 0.0;
+        w21 = 0.0;
+        w23 = 0.0;
+        w24 = ((-t51)/((t50*t50) + (t51*t51)));
+        w25 = (t50/((t50*t50) + (t51*t51)));
+        w31 = 0.0;
+        w33 = 0.0;
+        w35 = 0.0;
+        w37 = 0.0;
+        w39 = 0.0;
+        w40 = ((-t49)/((t48*t48) + (t49*t49)));
+        w41 = (t48/((t48*t48) + (t49*t49)));
+    } else {
+        const double x99 = t15*t23;
+        const double x100 = t16*t24;
+        const double x101 = x100 + x99;
+        const double x19 = t15*t24;
+        const double t26 = t16*t23 - x19;
+        const int x103 = ((t26 == 0.0) && (x101 < 0.0));
+        const double x104 = -x100 + x99;
+        const double t25 = t16*t23 + x19;
+        const int x106 = ((t25 == 0.0) && (x104 < 0.0));
+        const double x107 = (t26*t26);
+        const double x109 = t23*t26;
+        const double x112 = t24*t26;
+        const double x114 = t15*t26;
+        const double x116 = t16*t26;
+        double w6, w14, w16, w18, w20, w22;
+        if (x103) {
+            const double x102 = -x101;
+            w6 = -x94 - atan2(t26, x102);
+            w14 = ((-x109)/((x102*x102) + x107));
+            w16 = ((-x112)/((x102*x102) + x107));
+            w18 = ((-x114)/((x102*x102) + x107));
+            w20 = ((-x116)/((x102*x102) + x107));
+            w22 = ((-x102)/((x102*x102) + x107));
+        } else {
+            w6 = atan2(t26, x101);
+            w14 = ((-x109)/((x101*x101) + x107));
+            w16 = ((-x112)/((x101*x101) + x107));
+            w18 = ((-x114)/((x101*x101) + x107));
+            w20 = ((-x116)/((x101*x101) + x107));
+            w22 = (x101/((x101*x101) + x107));
+        }
+        const double x133 = (t25*t25);
+        const double x135 = t23*t25;
+        const double x138 = t24*t25;
+        const double x140 = t15*t25;
+        const double x142 = t16*t25;
+        double w11, w30, w32, w34, w36, w38;
+        if (x106) {
+            const double x105 = -x104;
+            w11 = -x94 - atan2(t25, x105);
+            w30 = ((-x135)/((x105*x105) + x133));
+            w32 = (x138/((x105*x105) + x133));
+            w34 = ((-x140)/((x105*x105) + x133));
+            w36 = (x142/((x105*x105) + x133));
+            w38 = ((-x105)/((x105*x105) + x133));
+        } else {
+            w11 = atan2(t25, x104);
+            w30 = ((-x135)/((x104*x104) + x133));
+            w32 = (x138/((x104*x104) + x133));
+            w34 = ((-x140)/((x104*x104) + x133));
+            w36 = (x142/((x104*x104) + x133));
+            w38 = (x104/((x104*x104) + x133));
+        }
+        w7 = w6;
+        w12 = w11;
+        w15 = w14;
+        w17 = w16;
+        w19 = w18;
+        w21 = w20;
+        w23 = w22;
+        w24 = 0.0;
+        w25 = 0.0;
+        w31 = w30;
+        w33 = w32;
+        w35 = w34;
+        w37 = w36;
+        w39 = w38;
+        w40 = 0.0;
+        w41 = 0.0;
+    }
+    const double w9 = ((x20) ? (0.0) : (atan2(t52, t53)));
+    const double w13 = ((x10) ? (0.0) : (w12));
+    const double x111 = ((x10) ? (0.0) : (w15));
+    const double x113 = ((x10) ? (0.0) : (w17));
+    const double x115 = ((x10) ? (0.0) : (w19));
+    const double x117 = ((x10) ? (0.0) : (w21));
+    const double x118 = ((x10) ? (0.0) : (w23));
+    const double x120 = ((x10) ? (0.0) : (w24));
+    const double x121 = ((x10) ? (0.0) : (w25));
+    const double x122 = (t64*t64);
+    const double x124 = t64*x37;
+    const double x93 = 2.0*t63;
+    const double x127 = t64*x93;
+    double w4, w26, w27, w28;
+    if (x97) {
+        const double x96 = -x95;
+        w4 = -x94 - atan2(t64, x96);
+        w26 = ((-x124)/(x122 + (x96*x96)));
+        w27 = (x127/(x122 + (x96*x96)));
+        w28 = ((-x96)/(x122 + (x96*x96)));
+    } else {
+        w4 = atan2(t64, x95);
+        w26 = ((-x124)/(x122 + (x95*x95)));
+        w27 = (x127/(x122 + (x95*x95)));
+        w28 = (x95/(x122 + (x95*x95)));
+    }
+    const double w8 = ((x10) ? (w4) : (w7));
+    const double x126 = ((x10) ? (w26) : (0.0));
+    const double x128 = ((x10) ? (w27) : (0.0));
+    const double x129 = ((x10) ? (w28) : (0.0));
+    const double x45 = (t12/t14/t14);
+    const double x39 = ((x10) ? (0.0) : (1.0));
+    const double x40 = t0*x39;
+    const double t9_d0 = x40;
+    const double t12_d0 = t11*t9_d0;
+    const double x42 = (t12/x13);
+    const double t14_d0 = t12_d0*x42;
+    const double t15_d0 = (t12_d0/t14) - t14_d0*x45;
+    const double x46 = (t13/t14/t14);
+    const double t16_d0 = -t14_d0*x46;
+    const double x51 = (t20/t22/t22);
+    const double t17_d0 = x40;
+    const double t20_d0 = t17_d0*t19;
+    const double x48 = (t20/x17);
+    const double t22_d0 = t20_d0*x48;
+    const double t23_d0 = (t20_d0/t22) - t22_d0*x51;
+    const double x52 = (t21/t22/t22);
+    const double t24_d0 = -t22_d0*x52;
+    const double x53 = t15*t24_d0 + t15_d0*t24;
+    const double t26_d0 = t16*t23_d0 + t16_d0*t23 - x53;
+    const double x76 = ((x27) ? (0.0) : (x25));
+    const double x77 = ((x27) ? (0.0) : (-x31));
+    const double x61 = (t27/t31/t31);
+    const double x57 = ((x20) ? (0.0) : (1.0));
+    const double x58 = t0*x57;
+    const double t27_d0 = x58;
+    const double t31_d0 = ((t27*t27_d0)/x21);
+    const double t32_d0 = (t27_d0/t31) - t31_d0*x61;
+    const double x63 = (t29/t31/t31);
+    const double t34_d0 = -t31_d0*x63;
+    const double x78 = t32_d0*x76 + t34_d0*x77;
+    const double x82 = ((x27) ? (0.0) : (x26));
+    const double x73 = 2.0*t35;
+    const double x83 = ((x27) ? (0.0) : (-x73));
+    const double x62 = (t28/t31/t31);
+    const double t33_d0 = -t31_d0*x62;
+    const double x64 = (t30/t31/t31);
+    const double t35_d0 = -t31_d0*x64;
+    const double t50_d0 = t33_d0*x82 + t35_d0*x83 + x78;
+    const double x74 = ((x27) ? (0.0) : (-x26));
+    const double x75 = ((x27) ? (0.0) : (x73));
+    const double t51_d0 = t32_d0*x75 + t33_d0*x77 + t34_d0*x74 + t35_d0*x76;
+    const double x91 = (t59/t61/t61);
+    const double x86 = ((x32) ? (0.0) : (1.0));
+    const double x69 = ((x9) ? (0.0) : (1.0));
+    const double w29 = ((x9) ? (1.0) : (0.0));
+    const double x84 = t0*w29;
+    const double t54_d0 = t0*x69 + x84;
+    const double t56_d0 = t54_d0*x86;
+    const double t59_d0 = t56_d0*t58;
+    const double x88 = (t59/x35);
+    const double t61_d0 = t59_d0*x88;
+    const double t62_d0 = (t59_d0/t61) - t61_d0*x91;
+    const double x92 = (t60/t61/t61);
+    const double t63_d0 = -t61_d0*x92;
+    const double t64_d0 = t62_d0*x93 + t63_d0*x37;
+    const double x43 = (t13/x13);
+    const double t10_d1 = x40;
+    const double t13_d1 = t10_d1*t11;
+    const double t14_d1 = t13_d1*x43;
+    const double t15_d1 = -t14_d1*x45;
+    const double t16_d1 = (t13_d1/t14) - t14_d1*x46;
+    const double x49 = (t21/x17);
+    const double t18_d1 = x40;
+    const double t21_d1 = t18_d1*t19;
+    const double t22_d1 = t21_d1*x49;
+    const double t23_d1 = -t22_d1*x51;
+    const double t24_d1 = (t21_d1/t22) - t22_d1*x52;
+    const double x54 = t15*t24_d1 + t15_d1*t24;
+    const double t26_d1 = t16*t23_d1 + t16_d1*t23 - x54;
+    const double t28_d1 = x58;
+    const double t31_d1 = ((t28*t28_d1)/x21);
+    const double t32_d1 = -t31_d1*x61;
+    const double t34_d1 = -t31_d1*x63;
+    const double x79 = t32_d1*x76 + t34_d1*x77;
+    const double t33_d1 = (t28_d1/t31) - t31_d1*x62;
+    const double t35_d1 = -t31_d1*x64;
+    const double t50_d1 = t33_d1*x82 + t35_d1*x83 + x79;
+    const double t51_d1 = t32_d1*x75 + t33_d1*x77 + t34_d1*x74 + t35_d1*x76;
+    const double x89 = (t60/x35);
+    const double x85 = ((x9) ? (0.0) : (-1.0));
+    const double t55_d1 = t0*x85 + x84;
+    const double t57_d1 = t55_d1*x86;
+    const double t60_d1 = t57_d1*t58;
+    const double t61_d1 = t60_d1*x89;
+    const double t62_d1 = -t61_d1*x91;
+    const double t63_d1 = (t60_d1/t61) - t61_d1*x92;
+    const double t64_d1 = t62_d1*x93 + t63_d1*x37;
+    const double t9_d2 = x40;
+    const double t12_d2 = t11*t9_d2;
+    const double t14_d2 = t12_d2*x42;
+    const double t15_d2 = (t12_d2/t14) - t14_d2*x45;
+    const double t16_d2 = -t14_d2*x46;
+    const double x38 = -t0;
+    const double t7_d2 = x38;
+    const double t17_d2 = t7_d2*x39;
+    const double t20_d2 = t17_d2*t19;
+    const double t22_d2 = t20_d2*x48;
+    const double t23_d2 = (t20_d2/t22) - t22_d2*x51;
+    const double t24_d2 = -t22_d2*x52;
+    const double x55 = t15*t24_d2 + t15_d2*t24;
+    const double t26_d2 = t16*t23_d2 + t16_d2*t23 - x55;
+    const double t29_d2 = x58;
+    const double t31_d2 = ((t29*t29_d2)/x21);
+    const double t32_d2 = -t31_d2*x61;
+    const double t34_d2 = (t29_d2/t31) - t31_d2*x63;
+    const double x80 = t32_d2*x76 + t34_d2*x77;
+    const double t33_d2 = -t31_d2*x62;
+    const double t35_d2 = -t31_d2*x64;
+    const double t50_d2 = t33_d2*x82 + t35_d2*x83 + x80;
+    const double t51_d2 = t32_d2*x75 + t33_d2*x77 + t34_d2*x74 + t35_d2*x76;
+    const double t54_d2 = t7_d2*x69 + x84;
+    const double t56_d2 = t54_d2*x86;
+    const double t59_d2 = t56_d2*t58;
+    const double t61_d2 = t59_d2*x88;
+    const double t62_d2 = (t59_d2/t61) - t61_d2*x91;
+    const double t63_d2 = -t61_d2*x92;
+    const double t64_d2 = t62_d2*x93 + t63_d2*x37;
+    const double t10_d3 = x40;
+    const double t13_d3 = t10_d3*t11;
+    const double t14_d3 = t13_d3*x43;
+    const double t15_d3 = -t14_d3*x45;
+    const double t16_d3 = (t13_d3/t14) - t14_d3*x46;
+    const double t8_d3 = x38;
+    const double t18_d3 = t8_d3*x39;
+    const double t21_d3 = t18_d3*t19;
+    const double t22_d3 = t21_d3*x49;
+    const double t23_d3 = -t22_d3*x51;
+    const double t24_d3 = (t21_d3/t22) - t22_d3*x52;
+    const double x56 = t15*t24_d3 + t15_d3*t24;
+    const double t26_d3 = t16*t23_d3 + t16_d3*t23 - x56;
+    const double t30_d3 = x58;
+    const double t31_d3 = ((t30*t30_d3)/x21);
+    const double t32_d3 = -t31_d3*x61;
+    const double t34_d3 = -t31_d3*x63;
+    const double x81 = t32_d3*x76 + t34_d3*x77;
+    const double t33_d3 = -t31_d3*x62;
+    const double t35_d3 = (t30_d3/t31) - t31_d3*x64;
+    const double t50_d3 = t33_d3*x82 + t35_d3*x83 + x81;
+    const double t51_d3 = t32_d3*x75 + t33_d3*x77 + t34_d3*x74 + t35_d3*x76;
+    const double t55_d3 = t8_d3*x85 + x84;
+    const double t57_d3 = t55_d3*x86;
+    const double t60_d3 = t57_d3*t58;
+    const double t61_d3 = t60_d3*x89;
+    const double t62_d3 = -t61_d3*x91;
+    const double t63_d3 = (t60_d3/t61) - t61_d3*x92;
+    const double t64_d3 = t62_d3*x93 + t63_d3*x37;
+    const double x131 = ((x20) ? (0.0) : ((t53/((t52*t52) + (t53*t53)))));
+    const double x132 = ((x20) ? (0.0) : (((-t52)/((t52*t52) + (t53*t53)))));
+    const double t46_d0 = t32_d0*x31 + t33_d0*x73 + t34_d0*x25 + t35_d0*x26;
+    const double t52_d0 = t46_d0*x57;
+    const double x67 = ((x6) ? (0.0) : ((t40/x23)));
+    const double x68 = ((x6) ? (0.0) : ((t41/x23)));
+    const double x65 = ((x6) ? (0.0) : (1.0));
+    const double t36_d0 = t32_d0 + t34_d0;
+    const double t40_d0 = t36_d0*x65;
+    const double t37_d0 = t33_d0 + t35_d0;
+    const double t41_d0 = t37_d0*x65;
+    const double t42_d0 = t40_d0*x67 + t41_d0*x68;
+    const double x71 = ((x9) ? (0.0) : ((t43/x24)));
+    const double x72 = ((x9) ? (0.0) : ((t44/x24)));
+    const double t38_d0 = t32_d0 - t34_d0;
+    const double t43_d0 = t38_d0*x69;
+    const double t39_d0 = t33_d0 - t35_d0;
+    const double t44_d0 = t39_d0*x69;
+    const double t45_d0 = t43_d0*x71 + t44_d0*x72;
+    const double t47_d0 = t42*t45_d0 + t42_d0*t45;
+    const double t53_d0 = t47_d0*x57;
+    const double t46_d1 = t32_d1*x31 + t33_d1*x73 + t34_d1*x25 + t35_d1*x26;
+    const double t52_d1 = t46_d1*x57;
+    const double t36_d1 = t32_d1 + t34_d1;
+    const double t40_d1 = t36_d1*x65;
+    const double t37_d1 = t33_d1 + t35_d1;
+    const double t41_d1 = t37_d1*x65;
+    const double t42_d1 = t40_d1*x67 + t41_d1*x68;
+    const double t38_d1 = t32_d1 - t34_d1;
+    const double t43_d1 = t38_d1*x69;
+    const double t39_d1 = t33_d1 - t35_d1;
+    const double t44_d1 = t39_d1*x69;
+    const double t45_d1 = t43_d1*x71 + t44_d1*x72;
+    const double t47_d1 = t42*t45_d1 + t42_d1*t45;
+    const double t53_d1 = t47_d1*x57;
+    const double t46_d2 = t32_d2*x31 + t33_d2*x73 + t34_d2*x25 + t35_d2*x26;
+    const double t52_d2 = t46_d2*x57;
+    const double t36_d2 = t32_d2 + t34_d2;
+    const double t40_d2 = t36_d2*x65;
+    const double t37_d2 = t33_d2 + t35_d2;
+    const double t41_d2 = t37_d2*x65;
+    const double t42_d2 = t40_d2*x67 + t41_d2*x68;
+    const double t38_d2 = t32_d2 - t34_d2;
+    const double t43_d2 = t38_d2*x69;
+    const double t39_d2 = t33_d2 - t35_d2;
+    const double t44_d2 = t39_d2*x69;
+    const double t45_d2 = t43_d2*x71 + t44_d2*x72;
+    const double t47_d2 = t42*t45_d2 + t42_d2*t45;
+    const double t53_d2 = t47_d2*x57;
+    const double t46_d3 = t32_d3*x31 + t33_d3*x73 + t34_d3*x25 + t35_d3*x26;
+    const double t52_d3 = t46_d3*x57;
+    const double t36_d3 = t32_d3 + t34_d3;
+    const double t40_d3 = t36_d3*x65;
+    const double t37_d3 = t33_d3 + t35_d3;
+    const double t41_d3 = t37_d3*x65;
+    const double t42_d3 = t40_d3*x67 + t41_d3*x68;
+    const double t38_d3 = t32_d3 - t34_d3;
+    const double t43_d3 = t38_d3*x69;
+    const double t39_d3 = t33_d3 - t35_d3;
+    const double t44_d3 = t39_d3*x69;
+    const double t45_d3 = t43_d3*x71 + t44_d3*x72;
+    const double t47_d3 = t42*t45_d3 + t42_d3*t45;
+    const double t53_d3 = t47_d3*x57;
+    const double x137 = ((x10) ? (0.0) : (w31));
+    const double x139 = ((x10) ? (0.0) : (w33));
+    const double x141 = ((x10) ? (0.0) : (w35));
+    const double x143 = ((x10) ? (0.0) : (w37));
+    const double x144 = ((x10) ? (0.0) : (w39));
+    const double x146 = ((x10) ? (0.0) : (w40));
+    const double x147 = ((x10) ? (0.0) : (w41));
+    const double t25_d0 = t16*t23_d0 + t16_d0*t23 + x53;
+    const double t48_d0 = t33_d0*x74 + t35_d0*x75 + x78;
+    const double t49_d0 = t32_d0*x82 + t33_d0*x76 + t34_d0*x83 + t35_d0*x77;
+    const double t25_d1 = t16*t23_d1 + t16_d1*t23 + x54;
+    const double t48_d1 = t33_d1*x74 + t35_d1*x75 + x79;
+    const double t49_d1 = t32_d1*x82 + t33_d1*x76 + t34_d1*x83 + t35_d1*x77;
+    const double t25_d2 = t16*t23_d2 + t16_d2*t23 + x55;
+    const double t48_d2 = t33_d2*x74 + t35_d2*x75 + x80;
+    const double t49_d2 = t32_d2*x82 + t33_d2*x76 + t34_d2*x83 + t35_d2*x77;
+    const double t25_d3 = t16*t23_d3 + t16_d3*t23 + x56;
+    const double t48_d3 = t33_d3*x74 + t35_d3*x75 + x81;
+    const double t49_d3 = t32_d3*x82 + t33_d3*x76 + t34_d3*x83 + t35_d3*x77;
+    if (d_q != NULL) {
+        d_q[0] = t15_d0*x111 + t16_d0*x113 + t23_d0*x115 + t24_d0*x117 + t26_d0*x118 + t50_d0*x120 + t51_d0*x121 + t62_d0*x126 + t63_d0*x128 + t64_d0*x129;
+        d_q[1] = t15_d1*x111 + t16_d1*x113 + t23_d1*x115 + t24_d1*x117 + t26_d1*x118 + t50_d1*x120 + t51_d1*x121 + t62_d1*x126 + t63_d1*x128 + t64_d1*x129;
+        d_q[2] = t15_d2*x111 + t16_d2*x113 + t23_d2*x115 + t24_d2*x117 + t26_d2*x118 + t50_d2*x120 + t51_d2*x121 + t62_d2*x126 + t63_d2*x128 + t64_d2*x129;
+        d_q[3] = t15_d3*x111 + t16_d3*x113 + t23_d3*x115 + t24_d3*x117 + t26_d3*x118 + t50_d3*x120 + t51_d3*x121 + t62_d3*x126 + t63_d3*x128 + t64_d3*x129;
+        d_q[4] = t52_d0*x131 + t53_d0*x132;
+        d_q[5] = t52_d1*x131 + t53_d1*x132;
+        d_q[6] = t52_d2*x131 + t53_d2*x132;
+        d_q[7] = t52_d3*x131 + t53_d3*x132;
+        d_q[8] = t15_d0*x137 + t16_d0*x139 + t23_d0*x141 + t24_d0*x143 + t25_d0*x144 + t48_d0*x146 + t49_d0*x147;
+        d_q[9] = t15_d1*x137 + t16_d1*x139 + t23_d1*x141 + t24_d1*x143 + t25_d1*x144 + t48_d1*x146 + t49_d1*x147;
+        d_q[10] = t15_d2*x137 + t16_d2*x139 + t23_d2*x141 + t24_d2*x143 + t25_d2*x144 + t48_d2*x146 + t49_d2*x147;
+        d_q[11] = t15_d3*x137 + t16_d3*x139 + t23_d3*x141 + t24_d3*x143 + t25_d3*x144 + t48_d3*x146 + t49_d3*x147;
+    }
+    angles[0] = w8;
+    angles[1] = w9;
+    angles[2] = w13;
+}
+
+/* spec entry: from_euler_extrinsic_xyx (value); 25 operations */
+void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double t1 = x1*x4;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double x5 = sin(x0);
+    const double t2 = x3*x5;
+    const double t3 = x4*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_xyx (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x7 = sin(x0);
+        const double x8 = x3*x7;
+        const double t2 = x8;
+        const double x17 = t2*x11;
+        const double x9 = x5*x7;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x7 = sin(x0);
+    const double x8 = x3*x7;
+    const double t2 = x8;
+    const double x17 = t2*x11;
+    const double x9 = x5*x7;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double t4_d0 = -0.5*x15 - 0.5*x16;
+    const double x20 = (0.5)*x8;
+    const double t0_d1 = -x20;
+    const double x22 = -0.5*x9;
+    const double t1_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double x21 = (0.5)*x6;
+    const double t0_d2 = -x21;
+    const double x23 = (0.5)*x4;
+    const double t1_d2 = x23;
+    const double t4_d2 = t0_d2*x11 - t1_d2*x13;
+    const double t5_d0 = (0.5)*x12 - 0.5*x14;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = t0_d2*x13 + t1_d2*x11;
+    const double t6_d0 = (0.5)*t3*x11 - 0.5*x19;
+    const double t2_d1 = x23;
+    const double t3_d1 = x21;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t2_d2 = x22;
+    const double t3_d2 = x20;
+    const double t6_d2 = t2_d2*x11 + t3_d2*x13;
+    const double t7_d0 = -0.5*x17 - 0.5*x18;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -t2_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_xyx (value); 157 operations */
+void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t3));
+        const double t41 = ((x9) ? (t2) : (-t4));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t2;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t3;
+        const double x14 = fabs(t13);
+        const double t14 = t4;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t25 = t3;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t30 = (t25/t27);
+            const double t35 = t30;
+            const double t31 = (t26/t27);
+            const double t36 = t31;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t29 = (t24/t27);
+            const double t33 = t29;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_xyx (value and Jacobians); 614 operations */
+void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t2 = t0*q_1;
+        const int x5 = (t2 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t3 = t0*q_2;
+        const int x7 = (t3 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x69 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t3));
+            const double t41 = ((x9) ? (t2) : (-t4));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x70 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+            double w4;
+            if (x72) {
+                const double x71 = -x70;
+                w4 = -x69 - atan2(t50, x71);
+            } else {
+                w4 = atan2(t50, x70);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t2;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t3;
+            const double x15 = fabs(t13);
+            const double t14 = t4;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x73 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x74 = t12*t20;
+            const double x75 = x73 + x74;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+            const double x78 = x73 - x74;
+            const double t21 = t12*t19 + x19;
+            const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+            double w5;
+            if (x77) {
+                const double x76 = -x75;
+                w5 = -x69 - atan2(t22, x76);
+            } else {
+                w5 = atan2(t22, x75);
+            }
+            double w8;
+            if (x80) {
+                const double x79 = -x78;
+                w8 = -x69 - atan2(t21, x79);
+            } else {
+                w8 = atan2(t21, x78);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t25 = t3;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t30 = (t25/t27);
+                const double t35 = t30;
+                const double t31 = (t26/t27);
+                const double t36 = t31;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t29 = (t24/t27);
+                const double t33 = t29;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x69 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t3));
+    const double t41 = ((x9) ? (t2) : (-t4));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x70 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t2));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t3));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t4));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x73 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x74 = t12*t20;
+    const double x75 = x73 + x74;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t30 = (t25/t27);
+    const double t35 = ((x9) ? (1.0) : (t30));
+    const double t31 = (t26/t27);
+    const double t36 = ((x9) ? (0.0) : (t31));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t29 = (t24/t27);
+    const double t33 = ((x6) ? (0.0) : (t29));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x78 = x73 - x74;
+    const double t21 = t12*t19 + x19;
+    const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x81 = (t22*t22);
+    const double x83 = t19*t22;
+    const double x86 = t20*t22;
+    const double x89 = (t50*t50);
+    const double x91 = t50*x30;
+    const double x68 = 2.0*t49;
+    const double x94 = t50*x68;
+    double w4, w13, w14, w15;
+    if (x72) {
+        const double x71 = -x70;
+        w4 = -x69 - atan2(t50, x71);
+        w13 = ((-x91)/((x71*x71) + x89));
+        w14 = (x94/((x71*x71) + x89));
+        w15 = ((-x71)/((x71*x71) + x89));
+    } else {
+        w4 = atan2(t50, x70);
+        w13 = ((-x91)/((x70*x70) + x89));
+        w14 = (x94/((x70*x70) + x89));
+        w15 = (x70/((x70*x70) + x89));
+    }
+    const double x93 = ((x10) ? (w13) : (0.0));
+    const double x95 = ((x10) ? (w14) : (0.0));
+    const double x96 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x66 = (t45/t47/t47);
+    const double x61 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x61;
+    const double t45_d0 = t42_d0*t44;
+    const double x63 = (t45/x28);
+    const double t47_d0 = t45_d0*x63;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x66;
+    const double x67 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x67;
+    const double t50_d0 = t48_d0*x68 + t49_d0*x30;
+    const double t6_d1 = x31;
+    const double t9_d1 = t6_d1*t7;
+    const double t10_d1 = ((t9*t9_d1)/x13);
+    const double t11_d1 = -t10_d1*x34;
+    const double t12_d1 = -t10_d1*x35 + (t9_d1/t10);
+    const double x41 = t11_d1*t20;
+    const double t22_d1 = t12_d1*t19 - x41;
+    const double x64 = (t46/x28);
+    const double t41_d1 = x60;
+    const double t43_d1 = t41_d1*x61;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x64;
+    const double t48_d1 = -t47_d1*x66;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x67;
+    const double t50_d1 = t48_d1*x68 + t49_d1*x30;
+    const double x97 = t11*t22;
+    const double x99 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x77) {
+        const double x76 = -x75;
+        w5 = -x69 - atan2(t22, x76);
+        w10 = ((-x83)/((x76*x76) + x81));
+        w11 = ((-x86)/((x76*x76) + x81));
+        w12 = ((-x76)/((x76*x76) + x81));
+        w18 = ((-x97)/((x76*x76) + x81));
+        w19 = ((-x99)/((x76*x76) + x81));
+    } else {
+        w5 = atan2(t22, x75);
+        w10 = ((-x83)/((x75*x75) + x81));
+        w11 = ((-x86)/((x75*x75) + x81));
+        w12 = (x75/((x75*x75) + x81));
+        w18 = ((-x97)/((x75*x75) + x81));
+        w19 = ((-x99)/((x75*x75) + x81));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x85 = ((x10) ? (0.0) : (w10));
+    const double x87 = ((x10) ? (0.0) : (w11));
+    const double x88 = ((x10) ? (0.0) : (w12));
+    const double x98 = ((x10) ? (0.0) : (w18));
+    const double x100 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t13_d2 = x31;
+    const double t16_d2 = t13_d2*t15;
+    const double t18_d2 = ((t16*t16_d2)/x17);
+    const double t19_d2 = (t16_d2/t18) - t18_d2*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d2 = -t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double t40_d2 = t0*x56;
+    const double t42_d2 = t40_d2*x61;
+    const double t45_d2 = t42_d2*t44;
+    const double t47_d2 = t45_d2*x63;
+    const double t48_d2 = (t45_d2/t47) - t47_d2*x66;
+    const double t49_d2 = -t47_d2*x67;
+    const double t50_d2 = t48_d2*x68 + t49_d2*x30;
+    const double t14_d3 = x31;
+    const double t17_d3 = t14_d3*t15;
+    const double t18_d3 = ((t17*t17_d3)/x17);
+    const double t19_d3 = -t18_d3*x38;
+    const double t20_d3 = (t17_d3/t18) - t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t22_d3 = t12*t19_d3 - x43;
+    const double w20 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d3 = t0*w20;
+    const double t43_d3 = t41_d3*x61;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x64;
+    const double t48_d3 = -t47_d3*x66;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x67;
+    const double t50_d3 = t48_d3*x68 + t49_d3*x30;
+    const double x101 = (2.0/((t38*t38) + (t39*t39)));
+    const double x102 = ((x20) ? (0.0) : (t39*x101));
+    const double x103 = ((x20) ? (0.0) : (-t38*x101));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x50 = (t25/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t30_d0 = -t27_d0*x50;
+    const double t35_d0 = t30_d0*x56;
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t36_d0 = t31_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t33_d0 = t29_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t30_d1 = -t27_d1*x50;
+    const double t35_d1 = t30_d1*x56;
+    const double t31_d1 = -t27_d1*x51;
+    const double t36_d1 = t31_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t33_d1 = t29_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t35_d2 = t30_d2*x56;
+    const double t31_d2 = -t27_d2*x51;
+    const double t36_d2 = t31_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t29_d2 = -t27_d2*x49;
+    const double t33_d2 = t29_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t30_d3 = -t27_d3*x50;
+    const double t35_d3 = t30_d3*x56;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t36_d3 = t31_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t29_d3 = -t27_d3*x49;
+    const double t33_d3 = t29_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x104 = (t21*t21);
+    const double x106 = t19*t21;
+    const double x109 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double t21_d1 = t12_d1*t19 + x41;
+    const double x112 = t11*t21;
+    const double x114 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x80) {
+        const double x79 = -x78;
+        w8 = -x69 - atan2(t21, x79);
+        w21 = ((-x106)/(x104 + (x79*x79)));
+        w22 = (x109/(x104 + (x79*x79)));
+        w23 = ((-x79)/(x104 + (x79*x79)));
+        w24 = ((-x112)/(x104 + (x79*x79)));
+        w25 = (x114/(x104 + (x79*x79)));
+    } else {
+        w8 = atan2(t21, x78);
+        w21 = ((-x106)/(x104 + (x78*x78)));
+        w22 = (x109/(x104 + (x78*x78)));
+        w23 = (x78/(x104 + (x78*x78)));
+        w24 = ((-x112)/(x104 + (x78*x78)));
+        w25 = (x114/(x104 + (x78*x78)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x108 = ((x10) ? (0.0) : (w21));
+    const double x110 = ((x10) ? (0.0) : (w22));
+    const double x111 = ((x10) ? (0.0) : (w23));
+    const double x113 = ((x10) ? (0.0) : (w24));
+    const double x115 = ((x10) ? (0.0) : (w25));
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double t21_d3 = t12*t19_d3 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x85 + t12_d0*x87 + t22_d0*x88 + t48_d0*x93 + t49_d0*x95 + t50_d0*x96;
+        d_q[1] = t11_d1*x85 + t12_d1*x87 + t22_d1*x88 + t48_d1*x93 + t49_d1*x95 + t50_d1*x96;
+        d_q[2] = t19_d2*x98 + t20_d2*x100 + t22_d2*x88 + t48_d2*x93 + t49_d2*x95 + t50_d2*x96;
+        d_q[3] = t19_d3*x98 + t20_d3*x100 + t22_d3*x88 + t48_d3*x93 + t49_d3*x95 + t50_d3*x96;
+        d_q[4] = t38_d0*x102 + t39_d0*x103;
+        d_q[5] = t38_d1*x102 + t39_d1*x103;
+        d_q[6] = t38_d2*x102 + t39_d2*x103;
+        d_q[7] = t38_d3*x102 + t39_d3*x103;
+        d_q[8] = t11_d0*x108 + t12_d0*x110 + t21_d0*x111;
+        d_q[9] = t11_d1*x108 + t12_d1*x110 + t21_d1*x111;
+        d_q[10] = t19_d2*x113 + t20_d2*x115 + t21_d2*x111;
+        d_q[11] = t19_d3*x113 + t20_d3*x115 + t21_d3*x111;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_xzx (value); 26 operations */
+void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x4 = sin(x2);
+    const double t1 = x1*x4;
+    const double t4 = t0*x7 - t1*x8;
+    const double t5 = t0*x8 + t1*x7;
+    const double x5 = sin(x0);
+    const double t2 = -x4*x5;
+    const double t3 = x3*x5;
+    const double t6 = t2*x7 + t3*x8;
+    const double t7 = -t2*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_xzx (value and Jacobians); 72 operations */
+void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x5 = sin(x2);
+        const double x6 = x1*x5;
+        const double t1 = x6;
+        const double x14 = t1*x13;
+        const double t4 = x12 - x14;
+        const double x15 = t0*x13;
+        const double x16 = t1*x11;
+        const double t5 = x15 + x16;
+        const double x7 = sin(x0);
+        const double x8 = x5*x7;
+        const double t2 = -x8;
+        const double x17 = t2*x11;
+        const double x9 = x3*x7;
+        const double t3 = x9;
+        const double x18 = t3*x13;
+        const double t6 = x17 + x18;
+        const double x19 = t2*x13;
+        const double t7 = t3*x11 - x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x5 = sin(x2);
+    const double x6 = x1*x5;
+    const double t1 = x6;
+    const double x14 = t1*x13;
+    const double t4 = x12 - x14;
+    const double x15 = t0*x13;
+    const double x16 = t1*x11;
+    const double t5 = x15 + x16;
+    const double x7 = sin(x0);
+    const double x8 = x5*x7;
+    const double t2 = -x8;
+    const double x17 = t2*x11;
+    const double x9 = x3*x7;
+    const double t3 = x9;
+    const double x18 = t3*x13;
+    const double t6 = x17 + x18;
+    const double x19 = t2*x13;
+    const double t7 = t3*x11 - x19;
+    const double t4_d0 = -0.5*x15 - 0.5*x16;
+    const double x20 = -0.5*x9;
+    const double t0_d1 = x20;
+    const double x22 = -0.5*x8;
+    const double t1_d1 = x22;
+    const double t4_d1 = t0_d1*x11 - t1_d1*x13;
+    const double x21 = -0.5*x6;
+    const double t0_d2 = x21;
+    const double x23 = (0.5)*x4;
+    const double t1_d2 = x23;
+    const double t4_d2 = t0_d2*x11 - t1_d2*x13;
+    const double t5_d0 = (0.5)*x12 - 0.5*x14;
+    const double t5_d1 = t0_d1*x13 + t1_d1*x11;
+    const double t5_d2 = t0_d2*x13 + t1_d2*x11;
+    const double t6_d0 = (0.5)*t3*x11 - 0.5*x19;
+    const double t2_d1 = x21;
+    const double t3_d1 = x23;
+    const double t6_d1 = t2_d1*x11 + t3_d1*x13;
+    const double t2_d2 = x20;
+    const double t3_d2 = x22;
+    const double t6_d2 = t2_d2*x11 + t3_d2*x13;
+    const double t7_d0 = -0.5*x17 - 0.5*x18;
+    const double t7_d1 = -t2_d1*x13 + t3_d1*x11;
+    const double t7_d2 = -t2_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_xzx (value); 158 operations */
+void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t4));
+        const double t41 = ((x9) ? (t2) : (t3));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t2;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t4;
+        const double x14 = fabs(t13);
+        const double t14 = -t3;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t26 = t4;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t25 = t3;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t31 = (t26/t27);
+            const double t35 = t31;
+            const double t30 = (t25/t27);
+            const double t36 = -t30;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t29 = (t24/t27);
+            const double t33 = t29;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_xzx (value and Jacobians); 617 operations */
+void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t2 = t0*q_1;
+        const int x5 = (t2 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t3 = t0*q_2;
+        const int x7 = (t3 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t4));
+            const double t41 = ((x9) ? (t2) : (t3));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t2;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t4;
+            const double x15 = fabs(t13);
+            const double t14 = -t3;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 + x76;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 - x76;
+            const double t21 = t12*t19 + x19;
+            const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t22, x78);
+            } else {
+                w5 = atan2(t22, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t21, x81);
+            } else {
+                w8 = atan2(t21, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t26 = t4;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t25 = t3;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t31 = (t26/t27);
+                const double t35 = t31;
+                const double t30 = (t25/t27);
+                const double t36 = -t30;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t29 = (t24/t27);
+                const double t33 = t29;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t2 = t0*q_1;
+    const int x5 = (t2 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t3 = t0*q_2;
+    const int x7 = (t3 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t4));
+    const double t41 = ((x9) ? (t2) : (t3));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t2));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t4));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (-t3));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 + x76;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t31 = (t26/t27);
+    const double t35 = ((x9) ? (1.0) : (t31));
+    const double t30 = (t25/t27);
+    const double t36 = ((x9) ? (0.0) : (-t30));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t29 = (t24/t27);
+    const double t33 = ((x6) ? (0.0) : (t29));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x80 = x75 - x76;
+    const double t21 = t12*t19 + x19;
+    const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t22*t22);
+    const double x85 = t19*t22;
+    const double x88 = t20*t22;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x30;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x61 = t0*w17;
+    const double t40_d0 = x61;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x28);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x30;
+    const double t6_d1 = x31;
+    const double t9_d1 = t6_d1*t7;
+    const double t10_d1 = ((t9*t9_d1)/x13);
+    const double t11_d1 = -t10_d1*x34;
+    const double t12_d1 = -t10_d1*x35 + (t9_d1/t10);
+    const double x41 = t11_d1*t20;
+    const double t22_d1 = t12_d1*t19 - x41;
+    const double x66 = (t46/x28);
+    const double t41_d1 = x61;
+    const double t43_d1 = t41_d1*x63;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x66;
+    const double t48_d1 = -t47_d1*x68;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x30;
+    const double x99 = t11*t22;
+    const double x101 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t22, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = ((-x88)/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = ((-x101)/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t22, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = ((-x88)/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = ((-x101)/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d2 = t0*w20;
+    const double t17_d2 = t14_d2*t15;
+    const double t18_d2 = ((t17*t17_d2)/x17);
+    const double t19_d2 = -t18_d2*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d2 = (t17_d2/t18) - t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x62 = t0*x56;
+    const double t41_d2 = x62;
+    const double t43_d2 = t41_d2*x63;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x66;
+    const double t48_d2 = -t47_d2*x68;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x30;
+    const double t13_d3 = x31;
+    const double t16_d3 = t13_d3*t15;
+    const double t18_d3 = ((t16*t16_d3)/x17);
+    const double t19_d3 = (t16_d3/t18) - t18_d3*x38;
+    const double t20_d3 = -t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t22_d3 = t12*t19_d3 - x43;
+    const double t40_d3 = x62;
+    const double t42_d3 = t40_d3*x63;
+    const double t45_d3 = t42_d3*t44;
+    const double t47_d3 = t45_d3*x65;
+    const double t48_d3 = (t45_d3/t47) - t47_d3*x68;
+    const double t49_d3 = -t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x30;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x20) ? (0.0) : (t39*x103));
+    const double x105 = ((x20) ? (0.0) : (-t38*x103));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x59 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x60 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x51 = (t26/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t31_d0 = -t27_d0*x51;
+    const double t35_d0 = t31_d0*x56;
+    const double x57 = ((x9) ? (0.0) : (-1.0));
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t36_d0 = t30_d0*x57;
+    const double t37_d0 = t35_d0*x59 + t36_d0*x60;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t33_d0 = t29_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t31_d1 = -t27_d1*x51;
+    const double t35_d1 = t31_d1*x56;
+    const double t30_d1 = -t27_d1*x50;
+    const double t36_d1 = t30_d1*x57;
+    const double t37_d1 = t35_d1*x59 + t36_d1*x60;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t33_d1 = t29_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t31_d2 = -t27_d2*x51;
+    const double t35_d2 = t31_d2*x56;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t36_d2 = t30_d2*x57;
+    const double t37_d2 = t35_d2*x59 + t36_d2*x60;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t29_d2 = -t27_d2*x49;
+    const double t33_d2 = t29_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t35_d3 = t31_d3*x56;
+    const double t30_d3 = -t27_d3*x50;
+    const double t36_d3 = t30_d3*x57;
+    const double t37_d3 = t35_d3*x59 + t36_d3*x60;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t29_d3 = -t27_d3*x49;
+    const double t33_d3 = t29_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x106 = (t21*t21);
+    const double x108 = t19*t21;
+    const double x111 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double t21_d1 = t12_d1*t19 + x41;
+    const double x114 = t11*t21;
+    const double x116 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t21, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = (x111/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = (x116/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t21, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = (x111/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = (x116/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double t21_d3 = t12*t19_d3 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t22_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t11_d1*x87 + t12_d1*x89 + t22_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t19_d2*x100 + t20_d2*x102 + t22_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t19_d3*x100 + t20_d3*x102 + t22_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t21_d0*x113;
+        d_q[9] = t11_d1*x110 + t12_d1*x112 + t21_d1*x113;
+        d_q[10] = t19_d2*x115 + t20_d2*x117 + t21_d2*x113;
+        d_q[11] = t19_d3*x115 + t20_d3*x117 + t21_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_yxy (value); 26 operations */
+void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x2);
+    const double t2 = x1*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double x4 = sin(x0);
+    const double t1 = x3*x4;
+    const double t3 = -x4*x5;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_yxy (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x7 = sin(x2);
+        const double x8 = x1*x7;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x0);
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x9 = x5*x7;
+        const double t3 = -x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x7 = sin(x2);
+    const double x8 = x1*x7;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x0);
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x9 = x5*x7;
+    const double t3 = -x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double t4_d0 = -0.5*x17 - 0.5*x18;
+    const double x21 = -0.5*x6;
+    const double t0_d1 = x21;
+    const double x24 = -0.5*x9;
+    const double t2_d1 = x24;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double x22 = -0.5*x8;
+    const double t0_d2 = x22;
+    const double x23 = (0.5)*x4;
+    const double t2_d2 = x23;
+    const double t4_d2 = t0_d2*x11 - t2_d2*x13;
+    const double t5_d0 = -0.5*x19 - 0.5*x20;
+    const double t1_d1 = x23;
+    const double t3_d1 = x22;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t1_d2 = x24;
+    const double t3_d2 = x21;
+    const double t5_d2 = t1_d2*x11 - t3_d2*x13;
+    const double t6_d0 = (0.5)*x12 - 0.5*x14;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = t0_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x15 - 0.5*x16;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t1_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_yxy (value); 158 operations */
+void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t2));
+        const double t41 = ((x9) ? (t3) : (t4));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t3;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t2;
+        const double x14 = fabs(t13);
+        const double t14 = -t4;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t24 = t2;
+        const double t23 = t1;
+        const double t25 = t3;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t29 = (t24/t27);
+            const double t35 = t29;
+            const double t31 = (t26/t27);
+            const double t36 = -t31;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t30 = (t25/t27);
+            const double t33 = t30;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_yxy (value and Jacobians); 617 operations */
+void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t3 = t0*q_2;
+        const int x5 = (t3 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t2));
+            const double t41 = ((x9) ? (t3) : (t4));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t3;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t2;
+            const double x15 = fabs(t13);
+            const double t14 = -t4;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 + x76;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 - x76;
+            const double t21 = t12*t19 + x19;
+            const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t22, x78);
+            } else {
+                w5 = atan2(t22, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t21, x81);
+            } else {
+                w8 = atan2(t21, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t24 = t2;
+            const double t23 = t1;
+            const double t25 = t3;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t29 = (t24/t27);
+                const double t35 = t29;
+                const double t31 = (t26/t27);
+                const double t36 = -t31;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t30 = (t25/t27);
+                const double t33 = t30;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t2));
+    const double t41 = ((x9) ? (t3) : (t4));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t3));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t2));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (-t4));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 + x76;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t29 = (t24/t27);
+    const double t35 = ((x9) ? (1.0) : (t29));
+    const double t31 = (t26/t27);
+    const double t36 = ((x9) ? (0.0) : (-t31));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t30 = (t25/t27);
+    const double t33 = ((x6) ? (0.0) : (t30));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x80 = x75 - x76;
+    const double t21 = t12*t19 + x19;
+    const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t22*t22);
+    const double x85 = t19*t22;
+    const double x88 = t20*t22;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x30;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x61 = t0*w17;
+    const double t40_d0 = x61;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x28);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x30;
+    const double x99 = t11*t22;
+    const double x101 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t22, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = ((-x88)/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = ((-x101)/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t22, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = ((-x88)/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = ((-x101)/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t13_d1 = x31;
+    const double t16_d1 = t13_d1*t15;
+    const double t18_d1 = ((t16*t16_d1)/x17);
+    const double t19_d1 = (t16_d1/t18) - t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = -t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x62 = t0*x56;
+    const double t40_d1 = x62;
+    const double t42_d1 = t40_d1*x63;
+    const double t45_d1 = t42_d1*t44;
+    const double t47_d1 = t45_d1*x65;
+    const double t48_d1 = (t45_d1/t47) - t47_d1*x68;
+    const double t49_d1 = -t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x30;
+    const double t6_d2 = x31;
+    const double t9_d2 = t6_d2*t7;
+    const double t10_d2 = ((t9*t9_d2)/x13);
+    const double t11_d2 = -t10_d2*x34;
+    const double t12_d2 = -t10_d2*x35 + (t9_d2/t10);
+    const double x42 = t11_d2*t20;
+    const double t22_d2 = t12_d2*t19 - x42;
+    const double x66 = (t46/x28);
+    const double t41_d2 = x61;
+    const double t43_d2 = t41_d2*x63;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x66;
+    const double t48_d2 = -t47_d2*x68;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x30;
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d3 = t0*w20;
+    const double t17_d3 = t14_d3*t15;
+    const double t18_d3 = ((t17*t17_d3)/x17);
+    const double t19_d3 = -t18_d3*x38;
+    const double t20_d3 = (t17_d3/t18) - t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t22_d3 = t12*t19_d3 - x43;
+    const double t41_d3 = x62;
+    const double t43_d3 = t41_d3*x63;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x66;
+    const double t48_d3 = -t47_d3*x68;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x30;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x20) ? (0.0) : (t39*x103));
+    const double x105 = ((x20) ? (0.0) : (-t38*x103));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x59 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x60 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x49 = (t24/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t29_d0 = -t27_d0*x49;
+    const double t35_d0 = t29_d0*x56;
+    const double x57 = ((x9) ? (0.0) : (-1.0));
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t36_d0 = t31_d0*x57;
+    const double t37_d0 = t35_d0*x59 + t36_d0*x60;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t33_d0 = t30_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t35_d1 = t29_d1*x56;
+    const double t31_d1 = -t27_d1*x51;
+    const double t36_d1 = t31_d1*x57;
+    const double t37_d1 = t35_d1*x59 + t36_d1*x60;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t30_d1 = -t27_d1*x50;
+    const double t33_d1 = t30_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t29_d2 = -t27_d2*x49;
+    const double t35_d2 = t29_d2*x56;
+    const double t31_d2 = -t27_d2*x51;
+    const double t36_d2 = t31_d2*x57;
+    const double t37_d2 = t35_d2*x59 + t36_d2*x60;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t33_d2 = t30_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t29_d3 = -t27_d3*x49;
+    const double t35_d3 = t29_d3*x56;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t36_d3 = t31_d3*x57;
+    const double t37_d3 = t35_d3*x59 + t36_d3*x60;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t30_d3 = -t27_d3*x50;
+    const double t33_d3 = t30_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x106 = (t21*t21);
+    const double x108 = t19*t21;
+    const double x111 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x114 = t11*t21;
+    const double x116 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t21, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = (x111/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = (x116/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t21, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = (x111/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = (x116/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double t21_d2 = t12_d2*t19 + x42;
+    const double t21_d3 = t12*t19_d3 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t22_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t19_d1*x100 + t20_d1*x102 + t22_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t11_d2*x87 + t12_d2*x89 + t22_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t19_d3*x100 + t20_d3*x102 + t22_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t21_d0*x113;
+        d_q[9] = t19_d1*x115 + t20_d1*x117 + t21_d1*x113;
+        d_q[10] = t11_d2*x110 + t12_d2*x112 + t21_d2*x113;
+        d_q[11] = t19_d3*x115 + t20_d3*x117 + t21_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_yzy (value); 25 operations */
+void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x2);
+    const double t2 = x1*x5;
+    const double t4 = t0*x7 - t2*x8;
+    const double x4 = sin(x0);
+    const double t1 = x4*x5;
+    const double t3 = x3*x4;
+    const double t5 = t1*x7 - t3*x8;
+    const double t6 = t0*x8 + t2*x7;
+    const double t7 = t1*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_yzy (value and Jacobians); 70 operations */
+void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x6 = sin(x2);
+        const double x8 = x1*x6;
+        const double t2 = x8;
+        const double x14 = t2*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x0);
+        const double x7 = x5*x6;
+        const double t1 = x7;
+        const double x15 = t1*x11;
+        const double x9 = x3*x5;
+        const double t3 = x9;
+        const double x16 = t3*x13;
+        const double t5 = x15 - x16;
+        const double x17 = t0*x13;
+        const double x18 = t2*x11;
+        const double t6 = x17 + x18;
+        const double x19 = t1*x13;
+        const double x20 = t3*x11;
+        const double t7 = x19 + x20;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x6 = sin(x2);
+    const double x8 = x1*x6;
+    const double t2 = x8;
+    const double x14 = t2*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x0);
+    const double x7 = x5*x6;
+    const double t1 = x7;
+    const double x15 = t1*x11;
+    const double x9 = x3*x5;
+    const double t3 = x9;
+    const double x16 = t3*x13;
+    const double t5 = x15 - x16;
+    const double x17 = t0*x13;
+    const double x18 = t2*x11;
+    const double t6 = x17 + x18;
+    const double x19 = t1*x13;
+    const double x20 = t3*x11;
+    const double t7 = x19 + x20;
+    const double t4_d0 = -0.5*x17 - 0.5*x18;
+    const double x21 = (0.5)*x9;
+    const double t0_d1 = -x21;
+    const double x23 = -0.5*x7;
+    const double t2_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t2_d1*x13;
+    const double x22 = (0.5)*x8;
+    const double t0_d2 = -x22;
+    const double x24 = (0.5)*x4;
+    const double t2_d2 = x24;
+    const double t4_d2 = t0_d2*x11 - t2_d2*x13;
+    const double t5_d0 = -0.5*x19 - 0.5*x20;
+    const double t1_d1 = x22;
+    const double t3_d1 = x24;
+    const double t5_d1 = t1_d1*x11 - t3_d1*x13;
+    const double t1_d2 = x21;
+    const double t3_d2 = x23;
+    const double t5_d2 = t1_d2*x11 - t3_d2*x13;
+    const double t6_d0 = (0.5)*x12 - 0.5*x14;
+    const double t6_d1 = t0_d1*x13 + t2_d1*x11;
+    const double t6_d2 = t0_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x15 - 0.5*x16;
+    const double t7_d1 = t1_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t1_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_yzy (value); 157 operations */
+void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t4));
+        const double t41 = ((x9) ? (t3) : (-t2));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t3;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t4;
+        const double x14 = fabs(t13);
+        const double t14 = t2;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t26 = t4;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t25 = t3;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t31 = (t26/t27);
+            const double t35 = t31;
+            const double t29 = (t24/t27);
+            const double t36 = t29;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t30 = (t25/t27);
+            const double t33 = t30;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_yzy (value and Jacobians); 614 operations */
+void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t3 = t0*q_2;
+        const int x5 = (t3 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t4 = t0*q_3;
+        const int x8 = (t4 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x69 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t4));
+            const double t41 = ((x9) ? (t3) : (-t2));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x70 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+            double w4;
+            if (x72) {
+                const double x71 = -x70;
+                w4 = -x69 - atan2(t50, x71);
+            } else {
+                w4 = atan2(t50, x70);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t3;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t4;
+            const double x15 = fabs(t13);
+            const double t14 = t2;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x73 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x74 = t12*t20;
+            const double x75 = x73 + x74;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+            const double x78 = x73 - x74;
+            const double t21 = t12*t19 + x19;
+            const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+            double w5;
+            if (x77) {
+                const double x76 = -x75;
+                w5 = -x69 - atan2(t22, x76);
+            } else {
+                w5 = atan2(t22, x75);
+            }
+            double w8;
+            if (x80) {
+                const double x79 = -x78;
+                w8 = -x69 - atan2(t21, x79);
+            } else {
+                w8 = atan2(t21, x78);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t26 = t4;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t25 = t3;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t31 = (t26/t27);
+                const double t35 = t31;
+                const double t29 = (t24/t27);
+                const double t36 = t29;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t30 = (t25/t27);
+                const double t33 = t30;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t3 = t0*q_2;
+    const int x5 = (t3 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t4 = t0*q_3;
+    const int x8 = (t4 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x69 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t4));
+    const double t41 = ((x9) ? (t3) : (-t2));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x70 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t3));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t4));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t2));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x73 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x74 = t12*t20;
+    const double x75 = x73 + x74;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t31 = (t26/t27);
+    const double t35 = ((x9) ? (1.0) : (t31));
+    const double t29 = (t24/t27);
+    const double t36 = ((x9) ? (0.0) : (t29));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t30 = (t25/t27);
+    const double t33 = ((x6) ? (0.0) : (t30));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x78 = x73 - x74;
+    const double t21 = t12*t19 + x19;
+    const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x81 = (t22*t22);
+    const double x83 = t19*t22;
+    const double x86 = t20*t22;
+    const double x89 = (t50*t50);
+    const double x91 = t50*x30;
+    const double x68 = 2.0*t49;
+    const double x94 = t50*x68;
+    double w4, w13, w14, w15;
+    if (x72) {
+        const double x71 = -x70;
+        w4 = -x69 - atan2(t50, x71);
+        w13 = ((-x91)/((x71*x71) + x89));
+        w14 = (x94/((x71*x71) + x89));
+        w15 = ((-x71)/((x71*x71) + x89));
+    } else {
+        w4 = atan2(t50, x70);
+        w13 = ((-x91)/((x70*x70) + x89));
+        w14 = (x94/((x70*x70) + x89));
+        w15 = (x70/((x70*x70) + x89));
+    }
+    const double x93 = ((x10) ? (w13) : (0.0));
+    const double x95 = ((x10) ? (w14) : (0.0));
+    const double x96 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x66 = (t45/t47/t47);
+    const double x61 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x61;
+    const double t45_d0 = t42_d0*t44;
+    const double x63 = (t45/x28);
+    const double t47_d0 = t45_d0*x63;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x66;
+    const double x67 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x67;
+    const double t50_d0 = t48_d0*x68 + t49_d0*x30;
+    const double x97 = t11*t22;
+    const double x99 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x77) {
+        const double x76 = -x75;
+        w5 = -x69 - atan2(t22, x76);
+        w10 = ((-x83)/((x76*x76) + x81));
+        w11 = ((-x86)/((x76*x76) + x81));
+        w12 = ((-x76)/((x76*x76) + x81));
+        w18 = ((-x97)/((x76*x76) + x81));
+        w19 = ((-x99)/((x76*x76) + x81));
+    } else {
+        w5 = atan2(t22, x75);
+        w10 = ((-x83)/((x75*x75) + x81));
+        w11 = ((-x86)/((x75*x75) + x81));
+        w12 = (x75/((x75*x75) + x81));
+        w18 = ((-x97)/((x75*x75) + x81));
+        w19 = ((-x99)/((x75*x75) + x81));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x85 = ((x10) ? (0.0) : (w10));
+    const double x87 = ((x10) ? (0.0) : (w11));
+    const double x88 = ((x10) ? (0.0) : (w12));
+    const double x98 = ((x10) ? (0.0) : (w18));
+    const double x100 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t14_d1 = x31;
+    const double t17_d1 = t14_d1*t15;
+    const double t18_d1 = ((t17*t17_d1)/x17);
+    const double t19_d1 = -t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = (t17_d1/t18) - t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double x64 = (t46/x28);
+    const double w20 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d1 = t0*w20;
+    const double t43_d1 = t41_d1*x61;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x64;
+    const double t48_d1 = -t47_d1*x66;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x67;
+    const double t50_d1 = t48_d1*x68 + t49_d1*x30;
+    const double t6_d2 = x31;
+    const double t9_d2 = t6_d2*t7;
+    const double t10_d2 = ((t9*t9_d2)/x13);
+    const double t11_d2 = -t10_d2*x34;
+    const double t12_d2 = -t10_d2*x35 + (t9_d2/t10);
+    const double x42 = t11_d2*t20;
+    const double t22_d2 = t12_d2*t19 - x42;
+    const double t41_d2 = x60;
+    const double t43_d2 = t41_d2*x61;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x64;
+    const double t48_d2 = -t47_d2*x66;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x67;
+    const double t50_d2 = t48_d2*x68 + t49_d2*x30;
+    const double t13_d3 = x31;
+    const double t16_d3 = t13_d3*t15;
+    const double t18_d3 = ((t16*t16_d3)/x17);
+    const double t19_d3 = (t16_d3/t18) - t18_d3*x38;
+    const double t20_d3 = -t18_d3*x39;
+    const double x43 = t11*t20_d3;
+    const double t22_d3 = t12*t19_d3 - x43;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double t40_d3 = t0*x56;
+    const double t42_d3 = t40_d3*x61;
+    const double t45_d3 = t42_d3*t44;
+    const double t47_d3 = t45_d3*x63;
+    const double t48_d3 = (t45_d3/t47) - t47_d3*x66;
+    const double t49_d3 = -t47_d3*x67;
+    const double t50_d3 = t48_d3*x68 + t49_d3*x30;
+    const double x101 = (2.0/((t38*t38) + (t39*t39)));
+    const double x102 = ((x20) ? (0.0) : (t39*x101));
+    const double x103 = ((x20) ? (0.0) : (-t38*x101));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x51 = (t26/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t31_d0 = -t27_d0*x51;
+    const double t35_d0 = t31_d0*x56;
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t36_d0 = t29_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t33_d0 = t30_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t31_d1 = -t27_d1*x51;
+    const double t35_d1 = t31_d1*x56;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t36_d1 = t29_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t30_d1 = -t27_d1*x50;
+    const double t33_d1 = t30_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t31_d2 = -t27_d2*x51;
+    const double t35_d2 = t31_d2*x56;
+    const double t29_d2 = -t27_d2*x49;
+    const double t36_d2 = t29_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t33_d2 = t30_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t35_d3 = t31_d3*x56;
+    const double t29_d3 = -t27_d3*x49;
+    const double t36_d3 = t29_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t30_d3 = -t27_d3*x50;
+    const double t33_d3 = t30_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x104 = (t21*t21);
+    const double x106 = t19*t21;
+    const double x109 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x112 = t11*t21;
+    const double x114 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x80) {
+        const double x79 = -x78;
+        w8 = -x69 - atan2(t21, x79);
+        w21 = ((-x106)/(x104 + (x79*x79)));
+        w22 = (x109/(x104 + (x79*x79)));
+        w23 = ((-x79)/(x104 + (x79*x79)));
+        w24 = ((-x112)/(x104 + (x79*x79)));
+        w25 = (x114/(x104 + (x79*x79)));
+    } else {
+        w8 = atan2(t21, x78);
+        w21 = ((-x106)/(x104 + (x78*x78)));
+        w22 = (x109/(x104 + (x78*x78)));
+        w23 = (x78/(x104 + (x78*x78)));
+        w24 = ((-x112)/(x104 + (x78*x78)));
+        w25 = (x114/(x104 + (x78*x78)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x108 = ((x10) ? (0.0) : (w21));
+    const double x110 = ((x10) ? (0.0) : (w22));
+    const double x111 = ((x10) ? (0.0) : (w23));
+    const double x113 = ((x10) ? (0.0) : (w24));
+    const double x115 = ((x10) ? (0.0) : (w25));
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double t21_d2 = t12_d2*t19 + x42;
+    const double t21_d3 = t12*t19_d3 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x85 + t12_d0*x87 + t22_d0*x88 + t48_d0*x93 + t49_d0*x95 + t50_d0*x96;
+        d_q[1] = t19_d1*x98 + t20_d1*x100 + t22_d1*x88 + t48_d1*x93 + t49_d1*x95 + t50_d1*x96;
+        d_q[2] = t11_d2*x85 + t12_d2*x87 + t22_d2*x88 + t48_d2*x93 + t49_d2*x95 + t50_d2*x96;
+        d_q[3] = t19_d3*x98 + t20_d3*x100 + t22_d3*x88 + t48_d3*x93 + t49_d3*x95 + t50_d3*x96;
+        d_q[4] = t38_d0*x102 + t39_d0*x103;
+        d_q[5] = t38_d1*x102 + t39_d1*x103;
+        d_q[6] = t38_d2*x102 + t39_d2*x103;
+        d_q[7] = t38_d3*x102 + t39_d3*x103;
+        d_q[8] = t11_d0*x108 + t12_d0*x110 + t21_d0*x111;
+        d_q[9] = t19_d1*x113 + t20_d1*x115 + t21_d1*x111;
+        d_q[10] = t11_d2*x108 + t12_d2*x110 + t21_d2*x111;
+        d_q[11] = t19_d3*x113 + t20_d3*x115 + t21_d3*x111;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_zxz (value); 25 operations */
+void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x2);
+    const double t3 = x1*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double x4 = sin(x0);
+    const double t1 = x3*x4;
+    const double t2 = x4*x5;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_zxz (value and Jacobians); 71 operations */
+void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x7 = sin(x2);
+        const double x9 = x1*x7;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x0);
+        const double x6 = x3*x5;
+        const double t1 = x6;
+        const double x15 = t1*x11;
+        const double x8 = x5*x7;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x7 = sin(x2);
+    const double x9 = x1*x7;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x0);
+    const double x6 = x3*x5;
+    const double t1 = x6;
+    const double x15 = t1*x11;
+    const double x8 = x5*x7;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double t4_d0 = -0.5*x18 - 0.5*x19;
+    const double x20 = (0.5)*x6;
+    const double t0_d1 = -x20;
+    const double x23 = -0.5*x8;
+    const double t3_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double x21 = (0.5)*x9;
+    const double t0_d2 = -x21;
+    const double x22 = (0.5)*x4;
+    const double t3_d2 = x22;
+    const double t4_d2 = t0_d2*x11 - t3_d2*x13;
+    const double t5_d0 = (0.5)*t2*x11 - 0.5*x17;
+    const double t1_d1 = x22;
+    const double t2_d1 = x21;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t1_d2 = x23;
+    const double t2_d2 = x20;
+    const double t5_d2 = t1_d2*x11 + t2_d2*x13;
+    const double t6_d0 = -0.5*x15 - 0.5*x16;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -t1_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x12 - 0.5*x14;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t0_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_zxz (value); 157 operations */
+void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t2));
+        const double t41 = ((x9) ? (t4) : (-t3));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t4;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t2;
+        const double x14 = fabs(t13);
+        const double t14 = t3;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t24 = t2;
+        const double t23 = t1;
+        const double t25 = t3;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t29 = (t24/t27);
+            const double t35 = t29;
+            const double t30 = (t25/t27);
+            const double t36 = t30;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t31 = (t26/t27);
+            const double t33 = t31;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_zxz (value and Jacobians); 614 operations */
+void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t4 = t0*q_3;
+        const int x5 = (t4 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t3 = t0*q_2;
+        const int x8 = (t3 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x69 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t2));
+            const double t41 = ((x9) ? (t4) : (-t3));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x70 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+            double w4;
+            if (x72) {
+                const double x71 = -x70;
+                w4 = -x69 - atan2(t50, x71);
+            } else {
+                w4 = atan2(t50, x70);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t4;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t2;
+            const double x15 = fabs(t13);
+            const double t14 = t3;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x73 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x74 = t12*t20;
+            const double x75 = x73 + x74;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+            const double x78 = x73 - x74;
+            const double t21 = t12*t19 + x19;
+            const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+            double w5;
+            if (x77) {
+                const double x76 = -x75;
+                w5 = -x69 - atan2(t22, x76);
+            } else {
+                w5 = atan2(t22, x75);
+            }
+            double w8;
+            if (x80) {
+                const double x79 = -x78;
+                w8 = -x69 - atan2(t21, x79);
+            } else {
+                w8 = atan2(t21, x78);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t24 = t2;
+            const double t23 = t1;
+            const double t25 = t3;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t29 = (t24/t27);
+                const double t35 = t29;
+                const double t30 = (t25/t27);
+                const double t36 = t30;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t31 = (t26/t27);
+                const double t33 = t31;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x69 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t2));
+    const double t41 = ((x9) ? (t4) : (-t3));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x70 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x72 = ((t50 == 0.0) && (x70 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t4));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t2));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (t3));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x73 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x74 = t12*t20;
+    const double x75 = x73 + x74;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x77 = ((t22 == 0.0) && (x75 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t29 = (t24/t27);
+    const double t35 = ((x9) ? (1.0) : (t29));
+    const double t30 = (t25/t27);
+    const double t36 = ((x9) ? (0.0) : (t30));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t31 = (t26/t27);
+    const double t33 = ((x6) ? (0.0) : (t31));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x78 = x73 - x74;
+    const double t21 = t12*t19 + x19;
+    const int x80 = ((t21 == 0.0) && (x78 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x81 = (t22*t22);
+    const double x83 = t19*t22;
+    const double x86 = t20*t22;
+    const double x89 = (t50*t50);
+    const double x91 = t50*x30;
+    const double x68 = 2.0*t49;
+    const double x94 = t50*x68;
+    double w4, w13, w14, w15;
+    if (x72) {
+        const double x71 = -x70;
+        w4 = -x69 - atan2(t50, x71);
+        w13 = ((-x91)/((x71*x71) + x89));
+        w14 = (x94/((x71*x71) + x89));
+        w15 = ((-x71)/((x71*x71) + x89));
+    } else {
+        w4 = atan2(t50, x70);
+        w13 = ((-x91)/((x70*x70) + x89));
+        w14 = (x94/((x70*x70) + x89));
+        w15 = (x70/((x70*x70) + x89));
+    }
+    const double x93 = ((x10) ? (w13) : (0.0));
+    const double x95 = ((x10) ? (w14) : (0.0));
+    const double x96 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x66 = (t45/t47/t47);
+    const double x61 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x60 = t0*w17;
+    const double t40_d0 = x60;
+    const double t42_d0 = t40_d0*x61;
+    const double t45_d0 = t42_d0*t44;
+    const double x63 = (t45/x28);
+    const double t47_d0 = t45_d0*x63;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x66;
+    const double x67 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x67;
+    const double t50_d0 = t48_d0*x68 + t49_d0*x30;
+    const double x97 = t11*t22;
+    const double x99 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x77) {
+        const double x76 = -x75;
+        w5 = -x69 - atan2(t22, x76);
+        w10 = ((-x83)/((x76*x76) + x81));
+        w11 = ((-x86)/((x76*x76) + x81));
+        w12 = ((-x76)/((x76*x76) + x81));
+        w18 = ((-x97)/((x76*x76) + x81));
+        w19 = ((-x99)/((x76*x76) + x81));
+    } else {
+        w5 = atan2(t22, x75);
+        w10 = ((-x83)/((x75*x75) + x81));
+        w11 = ((-x86)/((x75*x75) + x81));
+        w12 = (x75/((x75*x75) + x81));
+        w18 = ((-x97)/((x75*x75) + x81));
+        w19 = ((-x99)/((x75*x75) + x81));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x85 = ((x10) ? (0.0) : (w10));
+    const double x87 = ((x10) ? (0.0) : (w11));
+    const double x88 = ((x10) ? (0.0) : (w12));
+    const double x98 = ((x10) ? (0.0) : (w18));
+    const double x100 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double t13_d1 = x31;
+    const double t16_d1 = t13_d1*t15;
+    const double t18_d1 = ((t16*t16_d1)/x17);
+    const double t19_d1 = (t16_d1/t18) - t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = -t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double t40_d1 = t0*x56;
+    const double t42_d1 = t40_d1*x61;
+    const double t45_d1 = t42_d1*t44;
+    const double t47_d1 = t45_d1*x63;
+    const double t48_d1 = (t45_d1/t47) - t47_d1*x66;
+    const double t49_d1 = -t47_d1*x67;
+    const double t50_d1 = t48_d1*x68 + t49_d1*x30;
+    const double t14_d2 = x31;
+    const double t17_d2 = t14_d2*t15;
+    const double t18_d2 = ((t17*t17_d2)/x17);
+    const double t19_d2 = -t18_d2*x38;
+    const double t20_d2 = (t17_d2/t18) - t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double x64 = (t46/x28);
+    const double w20 = ((x9) ? (0.0) : (-1.0));
+    const double t41_d2 = t0*w20;
+    const double t43_d2 = t41_d2*x61;
+    const double t46_d2 = t43_d2*t44;
+    const double t47_d2 = t46_d2*x64;
+    const double t48_d2 = -t47_d2*x66;
+    const double t49_d2 = (t46_d2/t47) - t47_d2*x67;
+    const double t50_d2 = t48_d2*x68 + t49_d2*x30;
+    const double t6_d3 = x31;
+    const double t9_d3 = t6_d3*t7;
+    const double t10_d3 = ((t9*t9_d3)/x13);
+    const double t11_d3 = -t10_d3*x34;
+    const double t12_d3 = -t10_d3*x35 + (t9_d3/t10);
+    const double x43 = t11_d3*t20;
+    const double t22_d3 = t12_d3*t19 - x43;
+    const double t41_d3 = x60;
+    const double t43_d3 = t41_d3*x61;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x64;
+    const double t48_d3 = -t47_d3*x66;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x67;
+    const double t50_d3 = t48_d3*x68 + t49_d3*x30;
+    const double x101 = (2.0/((t38*t38) + (t39*t39)));
+    const double x102 = ((x20) ? (0.0) : (t39*x101));
+    const double x103 = ((x20) ? (0.0) : (-t38*x101));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x58 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x59 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x49 = (t24/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t29_d0 = -t27_d0*x49;
+    const double t35_d0 = t29_d0*x56;
+    const double x50 = (t25/t27/t27);
+    const double t30_d0 = -t27_d0*x50;
+    const double t36_d0 = t30_d0*x56;
+    const double t37_d0 = t35_d0*x58 + t36_d0*x59;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t33_d0 = t31_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t35_d1 = t29_d1*x56;
+    const double t30_d1 = -t27_d1*x50;
+    const double t36_d1 = t30_d1*x56;
+    const double t37_d1 = t35_d1*x58 + t36_d1*x59;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t31_d1 = -t27_d1*x51;
+    const double t33_d1 = t31_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t29_d2 = -t27_d2*x49;
+    const double t35_d2 = t29_d2*x56;
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t36_d2 = t30_d2*x56;
+    const double t37_d2 = t35_d2*x58 + t36_d2*x59;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t31_d2 = -t27_d2*x51;
+    const double t33_d2 = t31_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t29_d3 = -t27_d3*x49;
+    const double t35_d3 = t29_d3*x56;
+    const double t30_d3 = -t27_d3*x50;
+    const double t36_d3 = t30_d3*x56;
+    const double t37_d3 = t35_d3*x58 + t36_d3*x59;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t33_d3 = t31_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x104 = (t21*t21);
+    const double x106 = t19*t21;
+    const double x109 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x112 = t11*t21;
+    const double x114 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x80) {
+        const double x79 = -x78;
+        w8 = -x69 - atan2(t21, x79);
+        w21 = ((-x106)/(x104 + (x79*x79)));
+        w22 = (x109/(x104 + (x79*x79)));
+        w23 = ((-x79)/(x104 + (x79*x79)));
+        w24 = ((-x112)/(x104 + (x79*x79)));
+        w25 = (x114/(x104 + (x79*x79)));
+    } else {
+        w8 = atan2(t21, x78);
+        w21 = ((-x106)/(x104 + (x78*x78)));
+        w22 = (x109/(x104 + (x78*x78)));
+        w23 = (x78/(x104 + (x78*x78)));
+        w24 = ((-x112)/(x104 + (x78*x78)));
+        w25 = (x114/(x104 + (x78*x78)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x108 = ((x10) ? (0.0) : (w21));
+    const double x110 = ((x10) ? (0.0) : (w22));
+    const double x111 = ((x10) ? (0.0) : (w23));
+    const double x113 = ((x10) ? (0.0) : (w24));
+    const double x115 = ((x10) ? (0.0) : (w25));
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double t21_d3 = t12_d3*t19 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x85 + t12_d0*x87 + t22_d0*x88 + t48_d0*x93 + t49_d0*x95 + t50_d0*x96;
+        d_q[1] = t19_d1*x98 + t20_d1*x100 + t22_d1*x88 + t48_d1*x93 + t49_d1*x95 + t50_d1*x96;
+        d_q[2] = t19_d2*x98 + t20_d2*x100 + t22_d2*x88 + t48_d2*x93 + t49_d2*x95 + t50_d2*x96;
+        d_q[3] = t11_d3*x85 + t12_d3*x87 + t22_d3*x88 + t48_d3*x93 + t49_d3*x95 + t50_d3*x96;
+        d_q[4] = t38_d0*x102 + t39_d0*x103;
+        d_q[5] = t38_d1*x102 + t39_d1*x103;
+        d_q[6] = t38_d2*x102 + t39_d2*x103;
+        d_q[7] = t38_d3*x102 + t39_d3*x103;
+        d_q[8] = t11_d0*x108 + t12_d0*x110 + t21_d0*x111;
+        d_q[9] = t19_d1*x113 + t20_d1*x115 + t21_d1*x111;
+        d_q[10] = t19_d2*x113 + t20_d2*x115 + t21_d2*x111;
+        d_q[11] = t11_d3*x108 + t12_d3*x110 + t21_d3*x111;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: from_euler_extrinsic_zyz (value); 26 operations */
+void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4])
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    const double x6 = (0.5)*angles_0;
+    const double x7 = cos(x6);
+    const double x8 = sin(x6);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double t0 = x1*x3;
+    const double x5 = sin(x2);
+    const double t3 = x1*x5;
+    const double t4 = t0*x7 - t3*x8;
+    const double x4 = sin(x0);
+    const double t1 = -x4*x5;
+    const double t2 = x3*x4;
+    const double t5 = t1*x7 + t2*x8;
+    const double t6 = -t1*x8 + t2*x7;
+    const double t7 = t0*x8 + t3*x7;
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: from_euler_extrinsic_zyz (value and Jacobians); 72 operations */
+void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles)
+{
+    const double angles_0 = angles[0];
+    const double angles_1 = angles[1];
+    const double angles_2 = angles[2];
+    if (d_angles == NULL) {
+        const double x10 = (0.5)*angles_0;
+        const double x11 = cos(x10);
+        const double x0 = (0.5)*angles_1;
+        const double x1 = cos(x0);
+        const double x2 = (0.5)*angles_2;
+        const double x3 = cos(x2);
+        const double x4 = x1*x3;
+        const double t0 = x4;
+        const double x12 = t0*x11;
+        const double x13 = sin(x10);
+        const double x6 = sin(x2);
+        const double x9 = x1*x6;
+        const double t3 = x9;
+        const double x14 = t3*x13;
+        const double t4 = x12 - x14;
+        const double x5 = sin(x0);
+        const double x7 = x5*x6;
+        const double t1 = -x7;
+        const double x15 = t1*x11;
+        const double x8 = x3*x5;
+        const double t2 = x8;
+        const double x16 = t2*x13;
+        const double t5 = x15 + x16;
+        const double x17 = t1*x13;
+        const double t6 = t2*x11 - x17;
+        const double x18 = t0*x13;
+        const double x19 = t3*x11;
+        const double t7 = x18 + x19;
+        out[0] = t4;
+        out[1] = t5;
+        out[2] = t6;
+        out[3] = t7;
+        return;
+    }
+    const double x10 = (0.5)*angles_0;
+    const double x11 = cos(x10);
+    const double x0 = (0.5)*angles_1;
+    const double x1 = cos(x0);
+    const double x2 = (0.5)*angles_2;
+    const double x3 = cos(x2);
+    const double x4 = x1*x3;
+    const double t0 = x4;
+    const double x12 = t0*x11;
+    const double x13 = sin(x10);
+    const double x6 = sin(x2);
+    const double x9 = x1*x6;
+    const double t3 = x9;
+    const double x14 = t3*x13;
+    const double t4 = x12 - x14;
+    const double x5 = sin(x0);
+    const double x7 = x5*x6;
+    const double t1 = -x7;
+    const double x15 = t1*x11;
+    const double x8 = x3*x5;
+    const double t2 = x8;
+    const double x16 = t2*x13;
+    const double t5 = x15 + x16;
+    const double x17 = t1*x13;
+    const double t6 = t2*x11 - x17;
+    const double x18 = t0*x13;
+    const double x19 = t3*x11;
+    const double t7 = x18 + x19;
+    const double t4_d0 = -0.5*x18 - 0.5*x19;
+    const double x20 = -0.5*x8;
+    const double t0_d1 = x20;
+    const double x23 = -0.5*x7;
+    const double t3_d1 = x23;
+    const double t4_d1 = t0_d1*x11 - t3_d1*x13;
+    const double x21 = -0.5*x9;
+    const double t0_d2 = x21;
+    const double x22 = (0.5)*x4;
+    const double t3_d2 = x22;
+    const double t4_d2 = t0_d2*x11 - t3_d2*x13;
+    const double t5_d0 = (0.5)*t2*x11 - 0.5*x17;
+    const double t1_d1 = x21;
+    const double t2_d1 = x22;
+    const double t5_d1 = t1_d1*x11 + t2_d1*x13;
+    const double t1_d2 = x20;
+    const double t2_d2 = x23;
+    const double t5_d2 = t1_d2*x11 + t2_d2*x13;
+    const double t6_d0 = -0.5*x15 - 0.5*x16;
+    const double t6_d1 = -t1_d1*x13 + t2_d1*x11;
+    const double t6_d2 = -t1_d2*x13 + t2_d2*x11;
+    const double t7_d0 = (0.5)*x12 - 0.5*x14;
+    const double t7_d1 = t0_d1*x13 + t3_d1*x11;
+    const double t7_d2 = t0_d2*x13 + t3_d2*x11;
+    if (d_angles != NULL) {
+        d_angles[0] = t4_d0;
+        d_angles[1] = t4_d1;
+        d_angles[2] = t4_d2;
+        d_angles[3] = t5_d0;
+        d_angles[4] = t5_d1;
+        d_angles[5] = t5_d2;
+        d_angles[6] = t6_d0;
+        d_angles[7] = t6_d1;
+        d_angles[8] = t6_d2;
+        d_angles[9] = t7_d0;
+        d_angles[10] = t7_d1;
+        d_angles[11] = t7_d2;
+    }
+    out[0] = t4;
+    out[1] = t5;
+    out[2] = t6;
+    out[3] = t7;
+}
+
+/* spec entry: to_euler_extrinsic_zyz (value); 158 operations */
+void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x24 = -3.141592653589793;
+    const int x18 = (x4 && x5 && x7 && x8);
+    double w6, w9;
+    if (x10) {
+        const double t40 = ((x9) ? (t1) : (t3));
+        const double t41 = ((x9) ? (t4) : (t2));
+        const int x20 = ((t40 == 0.0) && (t41 == 0.0));
+        const double t42 = ((x20) ? (1.0) : (t40));
+        const double x21 = fabs(t42);
+        const double t43 = ((x20) ? (0.0) : (t41));
+        const double x22 = fabs(t43);
+        double t44;
+        if (((x21 < 3.054936363499605e-151) && (x22 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+            t44 = 4.149515568880993e+180;
+        } else {
+            const double w1 = ((((x21 > 3.273390607896142e+150) || (x22 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t44 = w1;
+        }
+        const double t45 = t42*t44;
+        const double t46 = t43*t44;
+        const double t47 = hypot(t45, t46);
+        const double t48 = (t45/t47);
+        const double t49 = (t46/t47);
+        const double x25 = (t48*t48) - (t49*t49);
+        const double t50 = 2.0*t48*t49;
+        const double w4 = ((((t50 == 0.0) && (x25 < 0.0))) ? (-x24 - atan2(t50, -x25)) : (atan2(t50, x25)));
+        w6 = w4;
+        w9 = 0.0;
+    } else {
+        const double t5 = t1;
+        const double x11 = fabs(t5);
+        const double t6 = t4;
+        const double x12 = fabs(t6);
+        double t7;
+        if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+            t7 = 4.149515568880993e+180;
+        } else {
+            const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t7 = w2;
+        }
+        const double t8 = t5*t7;
+        const double t9 = t6*t7;
+        const double t10 = hypot(t8, t9);
+        const double t11 = (t8/t10);
+        const double t13 = t3;
+        const double x14 = fabs(t13);
+        const double t14 = -t2;
+        const double x15 = fabs(t14);
+        double t15;
+        if (((x14 < 3.054936363499605e-151) && (x15 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+            t15 = 4.149515568880993e+180;
+        } else {
+            const double w3 = ((((x14 > 3.273390607896142e+150) || (x15 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t15 = w3;
+        }
+        const double t16 = t13*t15;
+        const double t17 = t14*t15;
+        const double t18 = hypot(t16, t17);
+        const double t19 = (t16/t18);
+        const double x26 = t11*t19;
+        const double t12 = (t9/t10);
+        const double t20 = (t17/t18);
+        const double x27 = t12*t20;
+        const double x28 = x26 + x27;
+        const double x17 = t11*t20;
+        const double t22 = t12*t19 - x17;
+        const double x29 = x26 - x27;
+        const double t21 = t12*t19 + x17;
+        const double w5 = ((((t22 == 0.0) && (x28 < 0.0))) ? (-x24 - atan2(t22, -x28)) : (atan2(t22, x28)));
+        const double w8 = ((((t21 == 0.0) && (x29 < 0.0))) ? (-x24 - atan2(t21, -x29)) : (atan2(t21, x29)));
+        w6 = w5;
+        w9 = w8;
+    }
+    double w7;
+    if (x18) {
+        w7 = 0.0;
+    } else {
+        const double t25 = t3;
+        const double t23 = t1;
+        const double t24 = t2;
+        const double t26 = t4;
+        const double t27 = hypot(hypot(t23, t24), hypot(t25, t26));
+        double t37;
+        if (x9) {
+            t37 = 0.0;
+        } else {
+            const double t30 = (t25/t27);
+            const double t35 = t30;
+            const double t29 = (t24/t27);
+            const double t36 = -t29;
+            t37 = hypot(t35, t36);
+        }
+        const double t38 = t37;
+        double t34;
+        if (x6) {
+            t34 = 0.0;
+        } else {
+            const double t28 = (t23/t27);
+            const double t32 = t28;
+            const double t31 = (t26/t27);
+            const double t33 = t31;
+            t34 = hypot(t32, t33);
+        }
+        const double t39 = t34;
+        w7 = 2.0*atan2(t38, t39);
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
+}
+
+/* spec entry: to_euler_extrinsic_zyz (value and Jacobians); 617 operations */
+void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q)
+{
+    const double q_0 = q[0];
+    const double q_1 = q[1];
+    const double q_2 = q[2];
+    const double q_3 = q[3];
+    if (d_q == NULL) {
+        const double x0 = fabs(q_0);
+        const double x1 = fabs(q_1);
+        const double x2 = fabs(q_2);
+        const double x3 = fabs(q_3);
+        double t0;
+        if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+            t0 = 4.149515568880993e+180;
+        } else {
+            const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+            t0 = w0;
+        }
+        const double t1 = t0*q_0;
+        const int x4 = (t1 == 0.0);
+        const double t4 = t0*q_3;
+        const int x5 = (t4 == 0.0);
+        const int x6 = (x4 && x5);
+        const double t2 = t0*q_1;
+        const int x7 = (t2 == 0.0);
+        const double t3 = t0*q_2;
+        const int x8 = (t3 == 0.0);
+        const int x9 = (x7 && x8);
+        const int x10 = (x6 || x9);
+        const double x71 = -3.141592653589793;
+        const int x20 = (x4 && x5 && x7 && x8);
+        double w6, w9;
+        if (x10) {
+            const double t40 = ((x9) ? (t1) : (t3));
+            const double t41 = ((x9) ? (t4) : (t2));
+            const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+            const double t42 = ((x25) ? (1.0) : (t40));
+            const double x26 = fabs(t42);
+            const double t43 = ((x25) ? (0.0) : (t41));
+            const double x27 = fabs(t43);
+            double t44;
+            if (((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) {
+                t44 = 4.149515568880993e+180;
+            } else {
+                const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t44 = w1;
+            }
+            const double t45 = t42*t44;
+            const double t46 = t43*t44;
+            const double x28 = hypot(t45, t46);
+            const double t47 = x28;
+            const double t48 = (t45/t47);
+            const double t49 = (t46/t47);
+            const double x72 = (t48*t48) - (t49*t49);
+            const double x30 = 2.0*t48;
+            const double t50 = t49*x30;
+            const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+            double w4;
+            if (x74) {
+                const double x73 = -x72;
+                w4 = -x71 - atan2(t50, x73);
+            } else {
+                w4 = atan2(t50, x72);
+            }
+            w6 = w4;
+            w9 = 0.0;
+        } else {
+            const double t5 = t1;
+            const double x11 = fabs(t5);
+            const double t6 = t4;
+            const double x12 = fabs(t6);
+            double t7;
+            if (((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
+                t7 = 4.149515568880993e+180;
+            } else {
+                const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t7 = w2;
+            }
+            const double t8 = t5*t7;
+            const double t9 = t6*t7;
+            const double x13 = hypot(t8, t9);
+            const double t10 = x13;
+            const double t11 = (t8/t10);
+            const double t13 = t3;
+            const double x15 = fabs(t13);
+            const double t14 = -t2;
+            const double x16 = fabs(t14);
+            double t15;
+            if (((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) {
+                t15 = 4.149515568880993e+180;
+            } else {
+                const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+                t15 = w3;
+            }
+            const double t16 = t13*t15;
+            const double t17 = t14*t15;
+            const double x17 = hypot(t16, t17);
+            const double t18 = x17;
+            const double t19 = (t16/t18);
+            const double x75 = t11*t19;
+            const double t12 = (t9/t10);
+            const double t20 = (t17/t18);
+            const double x76 = t12*t20;
+            const double x77 = x75 + x76;
+            const double x19 = t11*t20;
+            const double t22 = t12*t19 - x19;
+            const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+            const double x80 = x75 - x76;
+            const double t21 = t12*t19 + x19;
+            const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+            double w5;
+            if (x79) {
+                const double x78 = -x77;
+                w5 = -x71 - atan2(t22, x78);
+            } else {
+                w5 = atan2(t22, x77);
+            }
+            double w8;
+            if (x82) {
+                const double x81 = -x80;
+                w8 = -x71 - atan2(t21, x81);
+            } else {
+                w8 = atan2(t21, x80);
+            }
+            w6 = w5;
+            w9 = w8;
+        }
+        double w7;
+        if (x20) {
+            w7 = 0.0;
+        } else {
+            const double t25 = t3;
+            const double t23 = t1;
+            const double t24 = t2;
+            const double t26 = t4;
+            const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+            const double t27 = x21;
+            double t37;
+            if (x9) {
+                t37 = 0.0;
+            } else {
+                const double t30 = (t25/t27);
+                const double t35 = t30;
+                const double t29 = (t24/t27);
+                const double t36 = -t29;
+                const double x24 = hypot(t35, t36);
+                t37 = x24;
+            }
+            const double t38 = t37;
+            double t34;
+            if (x6) {
+                t34 = 0.0;
+            } else {
+                const double t28 = (t23/t27);
+                const double t32 = t28;
+                const double t31 = (t26/t27);
+                const double t33 = t31;
+                const double x23 = hypot(t32, t33);
+                t34 = x23;
+            }
+            const double t39 = t34;
+            w7 = 2.0*atan2(t38, t39);
+        }
+        angles[0] = w6;
+        angles[1] = w7;
+        angles[2] = w9;
+        return;
+    }
+    const double x0 = fabs(q_0);
+    const double x1 = fabs(q_1);
+    const double x2 = fabs(q_2);
+    const double x3 = fabs(q_3);
+    double t0;
+    if (((x0 < 3.054936363499605e-151) && (x1 < 3.054936363499605e-151) && (x2 < 3.054936363499605e-151) && (x3 < 3.054936363499605e-151) && (!((q_0 == 0.0) && (q_1 == 0.0) && (q_2 == 0.0) && (q_3 == 0.0))))) {
+        t0 = 4.149515568880993e+180;
+    } else {
+        const double w0 = ((((x0 > 3.273390607896142e+150) || (x1 > 3.273390607896142e+150) || (x2 > 3.273390607896142e+150) || (x3 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+        t0 = w0;
+    }
+    const double t1 = t0*q_0;
+    const int x4 = (t1 == 0.0);
+    const double t4 = t0*q_3;
+    const int x5 = (t4 == 0.0);
+    const int x6 = (x4 && x5);
+    const double t2 = t0*q_1;
+    const int x7 = (t2 == 0.0);
+    const double t3 = t0*q_2;
+    const int x8 = (t3 == 0.0);
+    const int x9 = (x7 && x8);
+    const int x10 = (x6 || x9);
+    const double x71 = -3.141592653589793;
+    const double t40 = ((x9) ? (t1) : (t3));
+    const double t41 = ((x9) ? (t4) : (t2));
+    const int x25 = ((t40 == 0.0) && (t41 == 0.0));
+    const double t42 = ((x25) ? (1.0) : (t40));
+    const double x26 = fabs(t42);
+    const double t43 = ((x25) ? (0.0) : (t41));
+    const double x27 = fabs(t43);
+    const double w1 = ((((x26 > 3.273390607896142e+150) || (x27 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t44 = ((((x26 < 3.054936363499605e-151) && (x27 < 3.054936363499605e-151) && (!((t42 == 0.0) && (t43 == 0.0))))) ? (4.149515568880993e+180) : (w1));
+    const double t45 = t42*t44;
+    const double t46 = t43*t44;
+    const double x28 = hypot(t45, t46);
+    const double t47 = x28;
+    const double t48 = (t45/t47);
+    const double t49 = (t46/t47);
+    const double x72 = (t48*t48) - (t49*t49);
+    const double x30 = 2.0*t48;
+    const double t50 = t49*x30;
+    const int x74 = ((t50 == 0.0) && (x72 < 0.0));
+    const double t5 = ((x10) ? (1.0) : (t1));
+    const double x11 = fabs(t5);
+    const double t6 = ((x10) ? (0.0) : (t4));
+    const double x12 = fabs(t6);
+    const double w2 = ((((x11 > 3.273390607896142e+150) || (x12 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t7 = ((((x11 < 3.054936363499605e-151) && (x12 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) ? (4.149515568880993e+180) : (w2));
+    const double t8 = t5*t7;
+    const double t9 = t6*t7;
+    const double x13 = hypot(t8, t9);
+    const double t10 = x13;
+    const double t11 = (t8/t10);
+    const double t13 = ((x10) ? (1.0) : (t3));
+    const double x15 = fabs(t13);
+    const double t14 = ((x10) ? (0.0) : (-t2));
+    const double x16 = fabs(t14);
+    const double w3 = ((((x15 > 3.273390607896142e+150) || (x16 > 3.273390607896142e+150))) ? (2.409919865102884e-181) : (1.0));
+    const double t15 = ((((x15 < 3.054936363499605e-151) && (x16 < 3.054936363499605e-151) && (!((t13 == 0.0) && (t14 == 0.0))))) ? (4.149515568880993e+180) : (w3));
+    const double t16 = t13*t15;
+    const double t17 = t14*t15;
+    const double x17 = hypot(t16, t17);
+    const double t18 = x17;
+    const double t19 = (t16/t18);
+    const double x75 = t11*t19;
+    const double t12 = (t9/t10);
+    const double t20 = (t17/t18);
+    const double x76 = t12*t20;
+    const double x77 = x75 + x76;
+    const double x19 = t11*t20;
+    const double t22 = t12*t19 - x19;
+    const int x79 = ((t22 == 0.0) && (x77 < 0.0));
+    const int x20 = (x4 && x5 && x7 && x8);
+    const double t25 = ((x20) ? (0.0) : (t3));
+    const double t23 = ((x20) ? (1.0) : (t1));
+    const double t24 = ((x20) ? (0.0) : (t2));
+    const double t26 = ((x20) ? (0.0) : (t4));
+    const double x21 = hypot(hypot(t23, t24), hypot(t25, t26));
+    const double t27 = x21;
+    const double t30 = (t25/t27);
+    const double t35 = ((x9) ? (1.0) : (t30));
+    const double t29 = (t24/t27);
+    const double t36 = ((x9) ? (0.0) : (-t29));
+    const double x24 = hypot(t35, t36);
+    const double t37 = ((x9) ? (0.0) : (x24));
+    const double t38 = ((x20) ? (0.0) : (t37));
+    const double t28 = (t23/t27);
+    const double t32 = ((x6) ? (1.0) : (t28));
+    const double t31 = (t26/t27);
+    const double t33 = ((x6) ? (0.0) : (t31));
+    const double x23 = hypot(t32, t33);
+    const double t34 = ((x6) ? (0.0) : (x23));
+    const double t39 = ((x20) ? (1.0) : (t34));
+    const double x80 = x75 - x76;
+    const double t21 = t12*t19 + x19;
+    const int x82 = ((t21 == 0.0) && (x80 < 0.0));
+    const double w7 = ((x20) ? (0.0) : (2.0*atan2(t38, t39)));
+    const double x83 = (t22*t22);
+    const double x85 = t19*t22;
+    const double x88 = t20*t22;
+    const double x91 = (t50*t50);
+    const double x93 = t50*x30;
+    const double x70 = 2.0*t49;
+    const double x96 = t50*x70;
+    double w4, w13, w14, w15;
+    if (x74) {
+        const double x73 = -x72;
+        w4 = -x71 - atan2(t50, x73);
+        w13 = ((-x93)/((x73*x73) + x91));
+        w14 = (x96/((x73*x73) + x91));
+        w15 = ((-x73)/((x73*x73) + x91));
+    } else {
+        w4 = atan2(t50, x72);
+        w13 = ((-x93)/((x72*x72) + x91));
+        w14 = (x96/((x72*x72) + x91));
+        w15 = (x72/((x72*x72) + x91));
+    }
+    const double x95 = ((x10) ? (w13) : (0.0));
+    const double x97 = ((x10) ? (w14) : (0.0));
+    const double x98 = ((x10) ? (w15) : (0.0));
+    const double x34 = (t8/t10/t10);
+    const double w16 = ((x10) ? (0.0) : (1.0));
+    const double x31 = t0*w16;
+    const double t5_d0 = x31;
+    const double t8_d0 = t5_d0*t7;
+    const double t10_d0 = ((t8*t8_d0)/x13);
+    const double t11_d0 = -t10_d0*x34 + (t8_d0/t10);
+    const double x35 = (t9/t10/t10);
+    const double t12_d0 = -t10_d0*x35;
+    const double x40 = t11_d0*t20;
+    const double t22_d0 = t12_d0*t19 - x40;
+    const double x68 = (t45/t47/t47);
+    const double x63 = ((x25) ? (0.0) : (1.0));
+    const double w17 = ((x9) ? (1.0) : (0.0));
+    const double x61 = t0*w17;
+    const double t40_d0 = x61;
+    const double t42_d0 = t40_d0*x63;
+    const double t45_d0 = t42_d0*t44;
+    const double x65 = (t45/x28);
+    const double t47_d0 = t45_d0*x65;
+    const double t48_d0 = (t45_d0/t47) - t47_d0*x68;
+    const double x69 = (t46/t47/t47);
+    const double t49_d0 = -t47_d0*x69;
+    const double t50_d0 = t48_d0*x70 + t49_d0*x30;
+    const double x99 = t11*t22;
+    const double x101 = t12*t22;
+    double w5, w10, w11, w12, w18, w19;
+    if (x79) {
+        const double x78 = -x77;
+        w5 = -x71 - atan2(t22, x78);
+        w10 = ((-x85)/((x78*x78) + x83));
+        w11 = ((-x88)/((x78*x78) + x83));
+        w12 = ((-x78)/((x78*x78) + x83));
+        w18 = ((-x99)/((x78*x78) + x83));
+        w19 = ((-x101)/((x78*x78) + x83));
+    } else {
+        w5 = atan2(t22, x77);
+        w10 = ((-x85)/((x77*x77) + x83));
+        w11 = ((-x88)/((x77*x77) + x83));
+        w12 = (x77/((x77*x77) + x83));
+        w18 = ((-x99)/((x77*x77) + x83));
+        w19 = ((-x101)/((x77*x77) + x83));
+    }
+    const double w6 = ((x10) ? (w4) : (w5));
+    const double x87 = ((x10) ? (0.0) : (w10));
+    const double x89 = ((x10) ? (0.0) : (w11));
+    const double x90 = ((x10) ? (0.0) : (w12));
+    const double x100 = ((x10) ? (0.0) : (w18));
+    const double x102 = ((x10) ? (0.0) : (w19));
+    const double x38 = (t16/t18/t18);
+    const double w20 = ((x10) ? (0.0) : (-1.0));
+    const double t14_d1 = t0*w20;
+    const double t17_d1 = t14_d1*t15;
+    const double t18_d1 = ((t17*t17_d1)/x17);
+    const double t19_d1 = -t18_d1*x38;
+    const double x39 = (t17/t18/t18);
+    const double t20_d1 = (t17_d1/t18) - t18_d1*x39;
+    const double x41 = t11*t20_d1;
+    const double t22_d1 = t12*t19_d1 - x41;
+    const double x66 = (t46/x28);
+    const double x56 = ((x9) ? (0.0) : (1.0));
+    const double x62 = t0*x56;
+    const double t41_d1 = x62;
+    const double t43_d1 = t41_d1*x63;
+    const double t46_d1 = t43_d1*t44;
+    const double t47_d1 = t46_d1*x66;
+    const double t48_d1 = -t47_d1*x68;
+    const double t49_d1 = (t46_d1/t47) - t47_d1*x69;
+    const double t50_d1 = t48_d1*x70 + t49_d1*x30;
+    const double t13_d2 = x31;
+    const double t16_d2 = t13_d2*t15;
+    const double t18_d2 = ((t16*t16_d2)/x17);
+    const double t19_d2 = (t16_d2/t18) - t18_d2*x38;
+    const double t20_d2 = -t18_d2*x39;
+    const double x42 = t11*t20_d2;
+    const double t22_d2 = t12*t19_d2 - x42;
+    const double t40_d2 = x62;
+    const double t42_d2 = t40_d2*x63;
+    const double t45_d2 = t42_d2*t44;
+    const double t47_d2 = t45_d2*x65;
+    const double t48_d2 = (t45_d2/t47) - t47_d2*x68;
+    const double t49_d2 = -t47_d2*x69;
+    const double t50_d2 = t48_d2*x70 + t49_d2*x30;
+    const double t6_d3 = x31;
+    const double t9_d3 = t6_d3*t7;
+    const double t10_d3 = ((t9*t9_d3)/x13);
+    const double t11_d3 = -t10_d3*x34;
+    const double t12_d3 = -t10_d3*x35 + (t9_d3/t10);
+    const double x43 = t11_d3*t20;
+    const double t22_d3 = t12_d3*t19 - x43;
+    const double t41_d3 = x61;
+    const double t43_d3 = t41_d3*x63;
+    const double t46_d3 = t43_d3*t44;
+    const double t47_d3 = t46_d3*x66;
+    const double t48_d3 = -t47_d3*x68;
+    const double t49_d3 = (t46_d3/t47) - t47_d3*x69;
+    const double t50_d3 = t48_d3*x70 + t49_d3*x30;
+    const double x103 = (2.0/((t38*t38) + (t39*t39)));
+    const double x104 = ((x20) ? (0.0) : (t39*x103));
+    const double x105 = ((x20) ? (0.0) : (-t38*x103));
+    const double x44 = ((x20) ? (0.0) : (1.0));
+    const double x59 = ((x9) ? (0.0) : ((t35/x24)));
+    const double x60 = ((x9) ? (0.0) : ((t36/x24)));
+    const double x50 = (t25/t27/t27);
+    const double x45 = t0*x44;
+    const double t23_d0 = x45;
+    const double t27_d0 = ((t23*t23_d0)/x21);
+    const double t30_d0 = -t27_d0*x50;
+    const double t35_d0 = t30_d0*x56;
+    const double x57 = ((x9) ? (0.0) : (-1.0));
+    const double x49 = (t24/t27/t27);
+    const double t29_d0 = -t27_d0*x49;
+    const double t36_d0 = t29_d0*x57;
+    const double t37_d0 = t35_d0*x59 + t36_d0*x60;
+    const double t38_d0 = t37_d0*x44;
+    const double x54 = ((x6) ? (0.0) : ((t32/x23)));
+    const double x55 = ((x6) ? (0.0) : ((t33/x23)));
+    const double x52 = ((x6) ? (0.0) : (1.0));
+    const double x48 = (t23/t27/t27);
+    const double t28_d0 = (t23_d0/t27) - t27_d0*x48;
+    const double t32_d0 = t28_d0*x52;
+    const double x51 = (t26/t27/t27);
+    const double t31_d0 = -t27_d0*x51;
+    const double t33_d0 = t31_d0*x52;
+    const double t34_d0 = t32_d0*x54 + t33_d0*x55;
+    const double t39_d0 = t34_d0*x44;
+    const double t24_d1 = x45;
+    const double t27_d1 = ((t24*t24_d1)/x21);
+    const double t30_d1 = -t27_d1*x50;
+    const double t35_d1 = t30_d1*x56;
+    const double t29_d1 = (t24_d1/t27) - t27_d1*x49;
+    const double t36_d1 = t29_d1*x57;
+    const double t37_d1 = t35_d1*x59 + t36_d1*x60;
+    const double t38_d1 = t37_d1*x44;
+    const double t28_d1 = -t27_d1*x48;
+    const double t32_d1 = t28_d1*x52;
+    const double t31_d1 = -t27_d1*x51;
+    const double t33_d1 = t31_d1*x52;
+    const double t34_d1 = t32_d1*x54 + t33_d1*x55;
+    const double t39_d1 = t34_d1*x44;
+    const double t25_d2 = x45;
+    const double t27_d2 = ((t25*t25_d2)/x21);
+    const double t30_d2 = (t25_d2/t27) - t27_d2*x50;
+    const double t35_d2 = t30_d2*x56;
+    const double t29_d2 = -t27_d2*x49;
+    const double t36_d2 = t29_d2*x57;
+    const double t37_d2 = t35_d2*x59 + t36_d2*x60;
+    const double t38_d2 = t37_d2*x44;
+    const double t28_d2 = -t27_d2*x48;
+    const double t32_d2 = t28_d2*x52;
+    const double t31_d2 = -t27_d2*x51;
+    const double t33_d2 = t31_d2*x52;
+    const double t34_d2 = t32_d2*x54 + t33_d2*x55;
+    const double t39_d2 = t34_d2*x44;
+    const double t26_d3 = x45;
+    const double t27_d3 = ((t26*t26_d3)/x21);
+    const double t30_d3 = -t27_d3*x50;
+    const double t35_d3 = t30_d3*x56;
+    const double t29_d3 = -t27_d3*x49;
+    const double t36_d3 = t29_d3*x57;
+    const double t37_d3 = t35_d3*x59 + t36_d3*x60;
+    const double t38_d3 = t37_d3*x44;
+    const double t28_d3 = -t27_d3*x48;
+    const double t32_d3 = t28_d3*x52;
+    const double t31_d3 = (t26_d3/t27) - t27_d3*x51;
+    const double t33_d3 = t31_d3*x52;
+    const double t34_d3 = t32_d3*x54 + t33_d3*x55;
+    const double t39_d3 = t34_d3*x44;
+    const double x106 = (t21*t21);
+    const double x108 = t19*t21;
+    const double x111 = t20*t21;
+    const double t21_d0 = t12_d0*t19 + x40;
+    const double x114 = t11*t21;
+    const double x116 = t12*t21;
+    double w8, w21, w22, w23, w24, w25;
+    if (x82) {
+        const double x81 = -x80;
+        w8 = -x71 - atan2(t21, x81);
+        w21 = ((-x108)/(x106 + (x81*x81)));
+        w22 = (x111/(x106 + (x81*x81)));
+        w23 = ((-x81)/(x106 + (x81*x81)));
+        w24 = ((-x114)/(x106 + (x81*x81)));
+        w25 = (x116/(x106 + (x81*x81)));
+    } else {
+        w8 = atan2(t21, x80);
+        w21 = ((-x108)/(x106 + (x80*x80)));
+        w22 = (x111/(x106 + (x80*x80)));
+        w23 = (x80/(x106 + (x80*x80)));
+        w24 = ((-x114)/(x106 + (x80*x80)));
+        w25 = (x116/(x106 + (x80*x80)));
+    }
+    const double w9 = ((x10) ? (0.0) : (w8));
+    const double x110 = ((x10) ? (0.0) : (w21));
+    const double x112 = ((x10) ? (0.0) : (w22));
+    const double x113 = ((x10) ? (0.0) : (w23));
+    const double x115 = ((x10) ? (0.0) : (w24));
+    const double x117 = ((x10) ? (0.0) : (w25));
+    const double t21_d1 = t12*t19_d1 + x41;
+    const double t21_d2 = t12*t19_d2 + x42;
+    const double t21_d3 = t12_d3*t19 + x43;
+    if (d_q != NULL) {
+        d_q[0] = t11_d0*x87 + t12_d0*x89 + t22_d0*x90 + t48_d0*x95 + t49_d0*x97 + t50_d0*x98;
+        d_q[1] = t19_d1*x100 + t20_d1*x102 + t22_d1*x90 + t48_d1*x95 + t49_d1*x97 + t50_d1*x98;
+        d_q[2] = t19_d2*x100 + t20_d2*x102 + t22_d2*x90 + t48_d2*x95 + t49_d2*x97 + t50_d2*x98;
+        d_q[3] = t11_d3*x87 + t12_d3*x89 + t22_d3*x90 + t48_d3*x95 + t49_d3*x97 + t50_d3*x98;
+        d_q[4] = t38_d0*x104 + t39_d0*x105;
+        d_q[5] = t38_d1*x104 + t39_d1*x105;
+        d_q[6] = t38_d2*x104 + t39_d2*x105;
+        d_q[7] = t38_d3*x104 + t39_d3*x105;
+        d_q[8] = t11_d0*x110 + t12_d0*x112 + t21_d0*x113;
+        d_q[9] = t19_d1*x115 + t20_d1*x117 + t21_d1*x113;
+        d_q[10] = t19_d2*x115 + t20_d2*x117 + t21_d2*x113;
+        d_q[11] = t11_d3*x110 + t12_d3*x112 + t21_d3*x113;
+    }
+    angles[0] = w6;
+    angles[1] = w7;
+    angles[2] = w9;
 }
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-FINGERPRINT = "e34cc794ec6e0948"
+FINGERPRINT = "3e7fadad762723dc"
 
 _UNSET = object()
 _found = _UNSET  # the library found by the search, or None; searched once, on first use

@@ -6,7 +6,7 @@ import numpy as np
 
 from ._validate import blocked, pack, prepare
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", "from_two_vectors", "from_two_vectors_with_jacobians", ]
 
 
 def rotate(q, v):
@@ -898,4 +898,283 @@ def _to_rotvec_with_jacobians(shape, q):
         return (
             pack(shape, (3,), [2.0*t15, 2.0*t16, 2.0*t17]),
             pack(shape, (3, 4), [2.0*t15_d0, 2.0*t15_d1, 2.0*t15_d2, 2.0*t15_d3, 2.0*t16_d0, 2.0*t16_d1, 2.0*t16_d2, 2.0*t16_d3, 2.0*t17_d0, 2.0*t17_d1, 2.0*t17_d2, 2.0*t17_d3]),
+        )
+
+
+def from_two_vectors(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    """
+    (a, b,), shape = prepare("from_two_vectors", (
+        ("a", a, (3,)),
+        ("b", b, (3,)),
+    ))
+    return blocked(_from_two_vectors, shape, (
+        (a, (3,)),
+        (b, (3,)),
+    ), "qs_from_two_vectors_batch", ((4,), ))
+
+
+def _from_two_vectors(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        x3 = ((a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0))
+        x0 = np.abs(a_0)
+        x1 = np.abs(a_1)
+        x2 = np.abs(a_2)
+        t0 = np.where(((~x3) & (x0 < 3.054936363499605e-151) & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x0 > 3.273390607896142e+150) | (x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t1 = np.where(x3, 1.0, t0*a_0)
+        x5 = np.abs(b_0)
+        x6 = np.abs(b_1)
+        x7 = np.abs(b_2)
+        x8 = ((b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0))
+        x9 = np.where(((~x8) & (x5 < 3.054936363499605e-151) & (x6 < 3.054936363499605e-151) & (x7 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x5 > 3.273390607896142e+150) | (x6 > 3.273390607896142e+150) | (x7 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t19 = x9
+        x11 = t1*t19
+        x12 = t19*b_0
+        t2 = np.where(x3, 0.0, t0*a_1)
+        x13 = t19*t2
+        t3 = np.where(x3, 0.0, t0*a_2)
+        x14 = t19*t3
+        t4 = np.hypot(np.hypot(t1, t2), t3)
+        t5 = (t1/t4)
+        t8 = x9
+        t9 = np.where(x8, 1.0, t8*b_0)
+        t10 = np.where(x8, 0.0, t8*b_1)
+        t11 = np.where(x8, 0.0, t8*b_2)
+        t12 = np.hypot(np.hypot(t9, t10), t11)
+        t13 = (t9/t12)
+        t16 = t13 + t5
+        t6 = (t2/t4)
+        t14 = (t10/t12)
+        t17 = t14 + t6
+        t7 = (t3/t4)
+        t15 = (t11/t12)
+        t18 = t15 + t7
+        x15 = (((t16 == 0.0) & (t17 == 0.0) & (t18 == 0.0)) | ((-t2*x12 + b_1*x11 == 0.0) & (-t3*x12 + b_2*x11 == 0.0) & (-b_1*x14 + b_2*x13 == 0.0) & (b_0*x11 + b_1*x13 + b_2*x14 < 0.0)))
+        x21 = (x3 | x8)
+        t20 = np.where(x15, 1.0, t16)
+        t21 = np.where(x15, 0.0, t17)
+        t22 = np.where(x15, 0.0, t18)
+        t23 = np.hypot(np.hypot(t20, t21), t22)
+        x16 = np.abs(t5)
+        x17 = np.abs(t6)
+        x18 = np.abs(t7)
+        x19 = ((x16 <= x17) & (x16 <= x18))
+        x20 = ((~x19) & (x17 <= x18))
+        t24 = np.where(x19, 0.0, np.where(x20, -t7, t6))
+        t25 = np.where(x19, t7, np.where(x20, 0.0, -t5))
+        t26 = np.where(x19, -t6, np.where(x20, t5, 0.0))
+        t27 = np.hypot(np.hypot(t24, t25), t26)
+        return (
+            pack(shape, (4,), [np.where(x21, 1.0, np.where(x15, 0.0, (0.5)*t23)), np.where(x21, 0.0, np.where(x15, (t24/t27), ((-t14*t7 + t15*t6)/t23))), np.where(x21, 0.0, np.where(x15, (t25/t27), ((t13*t7 - t15*t5)/t23))), np.where(x21, 0.0, np.where(x15, (t26/t27), ((-t13*t6 + t14*t5)/t23)))]),
+        )[0]
+
+
+def from_two_vectors_with_jacobians(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> has shape (..., 4, size of arg), row-major.
+    """
+    (a, b,), shape = prepare("from_two_vectors", (
+        ("a", a, (3,)),
+        ("b", b, (3,)),
+    ))
+    return blocked(_from_two_vectors_with_jacobians, shape, (
+        (a, (3,)),
+        (b, (3,)),
+    ), "qs_from_two_vectors_with_jacobians_batch", ((4,), (4, 3), (4, 3), ))
+
+
+def _from_two_vectors_with_jacobians(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        x3 = ((a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0))
+        x0 = np.abs(a_0)
+        x1 = np.abs(a_1)
+        x2 = np.abs(a_2)
+        t0 = np.where(((~x3) & (x0 < 3.054936363499605e-151) & (x1 < 3.054936363499605e-151) & (x2 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x0 > 3.273390607896142e+150) | (x1 > 3.273390607896142e+150) | (x2 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t1 = np.where(x3, 1.0, t0*a_0)
+        x6 = np.abs(b_0)
+        x7 = np.abs(b_1)
+        x8 = np.abs(b_2)
+        x9 = ((b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0))
+        x10 = np.where(((~x9) & (x6 < 3.054936363499605e-151) & (x7 < 3.054936363499605e-151) & (x8 < 3.054936363499605e-151)), 4.149515568880993e+180, np.where(((x6 > 3.273390607896142e+150) | (x7 > 3.273390607896142e+150) | (x8 > 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+        t19 = x10
+        x13 = t1*t19
+        x14 = t19*b_0
+        t2 = np.where(x3, 0.0, t0*a_1)
+        x15 = t19*t2
+        t3 = np.where(x3, 0.0, t0*a_2)
+        x16 = t19*t3
+        x4 = np.hypot(np.hypot(t1, t2), t3)
+        t4 = x4
+        t5 = (t1/t4)
+        t8 = x10
+        t9 = np.where(x9, 1.0, t8*b_0)
+        t10 = np.where(x9, 0.0, t8*b_1)
+        t11 = np.where(x9, 0.0, t8*b_2)
+        x11 = np.hypot(np.hypot(t9, t10), t11)
+        t12 = x11
+        t13 = (t9/t12)
+        t16 = t13 + t5
+        t6 = (t2/t4)
+        t14 = (t10/t12)
+        t17 = t14 + t6
+        t7 = (t3/t4)
+        t15 = (t11/t12)
+        t18 = t15 + t7
+        x17 = (((t16 == 0.0) & (t17 == 0.0) & (t18 == 0.0)) | ((-t2*x14 + b_1*x13 == 0.0) & (-t3*x14 + b_2*x13 == 0.0) & (-b_1*x16 + b_2*x15 == 0.0) & (b_0*x13 + b_1*x15 + b_2*x16 < 0.0)))
+        x52 = (x3 | x9)
+        t20 = np.where(x17, 1.0, t16)
+        t21 = np.where(x17, 0.0, t17)
+        t22 = np.where(x17, 0.0, t18)
+        x18 = np.hypot(np.hypot(t20, t21), t22)
+        t23 = x18
+        x55 = -t14*t7 + t15*t6
+        x19 = np.abs(t5)
+        x20 = np.abs(t6)
+        x21 = np.abs(t7)
+        x22 = ((x19 <= x20) & (x19 <= x21))
+        x23 = ((~x22) & (x20 <= x21))
+        t24 = np.where(x22, 0.0, np.where(x23, -t7, t6))
+        t25 = np.where(x22, t7, np.where(x23, 0.0, -t5))
+        t26 = np.where(x22, -t6, np.where(x23, t5, 0.0))
+        x24 = np.hypot(np.hypot(t24, t25), t26)
+        t27 = x24
+        x56 = t13*t7 - t15*t5
+        x57 = -t13*t6 + t14*t5
+        x37 = np.where(x17, 0.0, 1.0)
+        x39 = (t20/x18)
+        x40 = (t21/x18)
+        x41 = (t22/x18)
+        x58 = np.where(x52, 0.0, np.where(x17, 0.0, 0.5))
+        x60 = np.where(x52, 0.0, np.where(x17, 0.0, ((-x55)/t23/t23)))
+        x68 = np.where(x52, 0.0, np.where(x17, 0.0, ((-x56)/t23/t23)))
+        x73 = np.where(x52, 0.0, np.where(x17, 0.0, ((-x57)/t23/t23)))
+        x28 = (t1/t4/t4)
+        x25 = np.where(x3, 0.0, t0)
+        t1_d0 = x25
+        t4_d0 = ((t1*t1_d0)/x4)
+        t5_d0 = (t1_d0/t4) - t4_d0*x28
+        t20_d0 = t5_d0*x37
+        x29 = (t2/t4/t4)
+        t6_d0 = -t4_d0*x29
+        t21_d0 = t6_d0*x37
+        x30 = (t3/t4/t4)
+        t7_d0 = -t4_d0*x30
+        t22_d0 = t7_d0*x37
+        t23_d0 = t20_d0*x39 + t21_d0*x40 + t22_d0*x41
+        t2_d1 = x25
+        t4_d1 = ((t2*t2_d1)/x4)
+        t5_d1 = -t4_d1*x28
+        t20_d1 = t5_d1*x37
+        t6_d1 = (t2_d1/t4) - t4_d1*x29
+        t21_d1 = t6_d1*x37
+        t7_d1 = -t4_d1*x30
+        t22_d1 = t7_d1*x37
+        t23_d1 = t20_d1*x39 + t21_d1*x40 + t22_d1*x41
+        t3_d2 = x25
+        t4_d2 = ((t3*t3_d2)/x4)
+        t5_d2 = -t4_d2*x28
+        t20_d2 = t5_d2*x37
+        t6_d2 = -t4_d2*x29
+        t21_d2 = t6_d2*x37
+        t7_d2 = (t3_d2/t4) - t4_d2*x30
+        t22_d2 = t7_d2*x37
+        t23_d2 = t20_d2*x39 + t21_d2*x40 + t22_d2*x41
+        x61 = np.where(x52, 0.0, np.where(x17, (1.0/(t27)), 0.0))
+        x63 = np.where(x52, 0.0, np.where(x17, ((-t24)/t27/t27), 0.0))
+        x64 = (t15/t23)
+        x65 = np.where(x52, 0.0, np.where(x17, 0.0, x64))
+        x66 = (t14/t23)
+        x67 = np.where(x52, 0.0, np.where(x17, 0.0, -x66))
+        x42 = np.where(x22, 0.0, np.where(x23, 0.0, 1.0))
+        x43 = np.where(x22, 0.0, np.where(x23, -1.0, 0.0))
+        t24_d0 = t6_d0*x42 + t7_d0*x43
+        x49 = (t24/x24)
+        x50 = (t25/x24)
+        x51 = (t26/x24)
+        x44 = np.where(x22, 0.0, np.where(x23, 0.0, -1.0))
+        x45 = np.where(x22, 1.0, 0.0)
+        t25_d0 = t5_d0*x44 + t7_d0*x45
+        x46 = np.where(x22, 0.0, np.where(x23, 1.0, 0.0))
+        x47 = np.where(x22, -1.0, 0.0)
+        t26_d0 = t5_d0*x46 + t6_d0*x47
+        t27_d0 = t24_d0*x49 + t25_d0*x50 + t26_d0*x51
+        t24_d1 = t6_d1*x42 + t7_d1*x43
+        t25_d1 = t5_d1*x44 + t7_d1*x45
+        t26_d1 = t5_d1*x46 + t6_d1*x47
+        t27_d1 = t24_d1*x49 + t25_d1*x50 + t26_d1*x51
+        t24_d2 = t6_d2*x42 + t7_d2*x43
+        t25_d2 = t5_d2*x44 + t7_d2*x45
+        t26_d2 = t5_d2*x46 + t6_d2*x47
+        t27_d2 = t24_d2*x49 + t25_d2*x50 + t26_d2*x51
+        x69 = np.where(x52, 0.0, np.where(x17, ((-t25)/t27/t27), 0.0))
+        x70 = np.where(x52, 0.0, np.where(x17, 0.0, -x64))
+        x71 = (t13/t23)
+        x72 = np.where(x52, 0.0, np.where(x17, 0.0, x71))
+        x74 = np.where(x52, 0.0, np.where(x17, ((-t26)/t27/t27), 0.0))
+        x75 = np.where(x52, 0.0, np.where(x17, 0.0, x66))
+        x76 = np.where(x52, 0.0, np.where(x17, 0.0, -x71))
+        x34 = (t9/t12/t12)
+        x31 = np.where(x9, 0.0, t8)
+        t9_d3 = x31
+        t12_d3 = ((t9*t9_d3)/x11)
+        t13_d3 = -t12_d3*x34 + (t9_d3/t12)
+        t20_d3 = t13_d3*x37
+        x35 = (t10/t12/t12)
+        t14_d3 = -t12_d3*x35
+        t21_d3 = t14_d3*x37
+        x36 = (t11/t12/t12)
+        t15_d3 = -t12_d3*x36
+        t22_d3 = t15_d3*x37
+        t23_d3 = t20_d3*x39 + t21_d3*x40 + t22_d3*x41
+        t10_d4 = x31
+        t12_d4 = ((t10*t10_d4)/x11)
+        t13_d4 = -t12_d4*x34
+        t20_d4 = t13_d4*x37
+        t14_d4 = (t10_d4/t12) - t12_d4*x35
+        t21_d4 = t14_d4*x37
+        t15_d4 = -t12_d4*x36
+        t22_d4 = t15_d4*x37
+        t23_d4 = t20_d4*x39 + t21_d4*x40 + t22_d4*x41
+        t11_d5 = x31
+        t12_d5 = ((t11*t11_d5)/x11)
+        t13_d5 = -t12_d5*x34
+        t20_d5 = t13_d5*x37
+        t14_d5 = -t12_d5*x35
+        t21_d5 = t14_d5*x37
+        t15_d5 = (t11_d5/t12) - t12_d5*x36
+        t22_d5 = t15_d5*x37
+        t23_d5 = t20_d5*x39 + t21_d5*x40 + t22_d5*x41
+        x77 = (t7/t23)
+        x78 = np.where(x52, 0.0, np.where(x17, 0.0, -x77))
+        x79 = (t6/t23)
+        x80 = np.where(x52, 0.0, np.where(x17, 0.0, x79))
+        x81 = np.where(x52, 0.0, np.where(x17, 0.0, x77))
+        x82 = (t5/t23)
+        x83 = np.where(x52, 0.0, np.where(x17, 0.0, -x82))
+        x84 = np.where(x52, 0.0, np.where(x17, 0.0, -x79))
+        x85 = np.where(x52, 0.0, np.where(x17, 0.0, x82))
+        return (
+            pack(shape, (4,), [np.where(x52, 1.0, np.where(x17, 0.0, (0.5)*t23)), np.where(x52, 0.0, np.where(x17, (t24/t27), (x55/t23))), np.where(x52, 0.0, np.where(x17, (t25/t27), (x56/t23))), np.where(x52, 0.0, np.where(x17, (t26/t27), (x57/t23)))]),
+            pack(shape, (4, 3), [t23_d0*x58, t23_d1*x58, t23_d2*x58, t23_d0*x60 + t24_d0*x61 + t27_d0*x63 + t6_d0*x65 + t7_d0*x67, t23_d1*x60 + t24_d1*x61 + t27_d1*x63 + t6_d1*x65 + t7_d1*x67, t23_d2*x60 + t24_d2*x61 + t27_d2*x63 + t6_d2*x65 + t7_d2*x67, t23_d0*x68 + t25_d0*x61 + t27_d0*x69 + t5_d0*x70 + t7_d0*x72, t23_d1*x68 + t25_d1*x61 + t27_d1*x69 + t5_d1*x70 + t7_d1*x72, t23_d2*x68 + t25_d2*x61 + t27_d2*x69 + t5_d2*x70 + t7_d2*x72, t23_d0*x73 + t26_d0*x61 + t27_d0*x74 + t5_d0*x75 + t6_d0*x76, t23_d1*x73 + t26_d1*x61 + t27_d1*x74 + t5_d1*x75 + t6_d1*x76, t23_d2*x73 + t26_d2*x61 + t27_d2*x74 + t5_d2*x75 + t6_d2*x76]),
+            pack(shape, (4, 3), [t23_d3*x58, t23_d4*x58, t23_d5*x58, t14_d3*x78 + t15_d3*x80 + t23_d3*x60, t14_d4*x78 + t15_d4*x80 + t23_d4*x60, t14_d5*x78 + t15_d5*x80 + t23_d5*x60, t13_d3*x81 + t15_d3*x83 + t23_d3*x68, t13_d4*x81 + t15_d4*x83 + t23_d4*x68, t13_d5*x81 + t15_d5*x83 + t23_d5*x68, t13_d3*x84 + t14_d3*x85 + t23_d3*x73, t13_d4*x84 + t14_d4*x85 + t23_d4*x73, t13_d5*x84 + t14_d5*x85 + t23_d5*x73]),
         )

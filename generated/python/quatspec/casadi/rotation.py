@@ -9,7 +9,7 @@ import casadi as ca
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import pack, prepare
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", "from_two_vectors", "from_two_vectors_with_jacobians", ]
 
 
 def rotate(q, v):
@@ -799,4 +799,267 @@ def to_rotvec_with_jacobians(q):
     return (
         pack(kind, (3, 1), [2.0*t15, 2.0*t16, 2.0*t17]),
         pack(kind, (3, 4), [2.0*t15_d0, 2.0*t15_d1, 2.0*t15_d2, 2.0*t15_d3, 2.0*t16_d0, 2.0*t16_d1, 2.0*t16_d2, 2.0*t16_d3, 2.0*t17_d0, 2.0*t17_d1, 2.0*t17_d2, 2.0*t17_d3]),
+    )
+
+
+def from_two_vectors(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    """
+    (a, b,), kind = prepare("from_two_vectors", (
+        ("a", a, (3, 1)),
+        ("b", b, (3, 1)),
+    ))
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    x3 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    x0 = ca.fabs(a_0)
+    x1 = ca.fabs(a_1)
+    x2 = ca.fabs(a_2)
+    t0 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_not(x3), ca.lt(x0, 3.054936363499605e-151)), ca.lt(x1, 3.054936363499605e-151)), ca.lt(x2, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x0, 3.273390607896142e+150), ca.gt(x1, 3.273390607896142e+150)), ca.gt(x2, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t1 = ca.if_else(x3, 1.0, t0*a_0)
+    x5 = ca.fabs(b_0)
+    x6 = ca.fabs(b_1)
+    x7 = ca.fabs(b_2)
+    x8 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    x9 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_not(x8), ca.lt(x5, 3.054936363499605e-151)), ca.lt(x6, 3.054936363499605e-151)), ca.lt(x7, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x5, 3.273390607896142e+150), ca.gt(x6, 3.273390607896142e+150)), ca.gt(x7, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t19 = x9
+    x11 = t1*t19
+    x12 = t19*b_0
+    t2 = ca.if_else(x3, 0.0, t0*a_1)
+    x13 = t19*t2
+    t3 = ca.if_else(x3, 0.0, t0*a_2)
+    x14 = t19*t3
+    t4 = _s.norm(t1, t2, t3)
+    t5 = (t1/t4)
+    t8 = x9
+    t9 = ca.if_else(x8, 1.0, t8*b_0)
+    t10 = ca.if_else(x8, 0.0, t8*b_1)
+    t11 = ca.if_else(x8, 0.0, t8*b_2)
+    t12 = _s.norm(t9, t10, t11)
+    t13 = (t9/t12)
+    t16 = t13 + t5
+    t6 = (t2/t4)
+    t14 = (t10/t12)
+    t17 = t14 + t6
+    t7 = (t3/t4)
+    t15 = (t11/t12)
+    t18 = t15 + t7
+    x15 = ca.logic_or(ca.logic_and(ca.logic_and(ca.eq(t16, 0.0), ca.eq(t17, 0.0)), ca.eq(t18, 0.0)), ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(-t2*x12 + b_1*x11, 0.0), ca.eq(-t3*x12 + b_2*x11, 0.0)), ca.eq(-b_1*x14 + b_2*x13, 0.0)), ca.lt(b_0*x11 + b_1*x13 + b_2*x14, 0.0)))
+    x21 = ca.logic_or(x3, x8)
+    t20 = ca.if_else(x15, 1.0, t16)
+    t21 = ca.if_else(x15, 0.0, t17)
+    t22 = ca.if_else(x15, 0.0, t18)
+    t23 = _s.norm(t20, t21, t22)
+    x16 = ca.fabs(t5)
+    x17 = ca.fabs(t6)
+    x18 = ca.fabs(t7)
+    x19 = ca.logic_and(ca.le(x16, x17), ca.le(x16, x18))
+    x20 = ca.logic_and(ca.logic_not(x19), ca.le(x17, x18))
+    t24 = ca.if_else(x19, 0.0, ca.if_else(x20, -t7, t6))
+    t25 = ca.if_else(x19, t7, ca.if_else(x20, 0.0, -t5))
+    t26 = ca.if_else(x19, -t6, ca.if_else(x20, t5, 0.0))
+    t27 = _s.norm(t24, t25, t26)
+    return (
+        pack(kind, (4, 1), [ca.if_else(x21, 1.0, ca.if_else(x15, 0.0, (0.5)*t23)), ca.if_else(x21, 0.0, ca.if_else(x15, (t24/t27), ((-t14*t7 + t15*t6)/t23))), ca.if_else(x21, 0.0, ca.if_else(x15, (t25/t27), ((t13*t7 - t15*t5)/t23))), ca.if_else(x21, 0.0, ca.if_else(x15, (t26/t27), ((-t13*t6 + t14*t5)/t23)))]),
+    )[0]
+
+
+def from_two_vectors_with_jacobians(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    """
+    (a, b,), kind = prepare("from_two_vectors", (
+        ("a", a, (3, 1)),
+        ("b", b, (3, 1)),
+    ))
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    x3 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    x0 = ca.fabs(a_0)
+    x1 = ca.fabs(a_1)
+    x2 = ca.fabs(a_2)
+    t0 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_not(x3), ca.lt(x0, 3.054936363499605e-151)), ca.lt(x1, 3.054936363499605e-151)), ca.lt(x2, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x0, 3.273390607896142e+150), ca.gt(x1, 3.273390607896142e+150)), ca.gt(x2, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t1 = ca.if_else(x3, 1.0, t0*a_0)
+    x6 = ca.fabs(b_0)
+    x7 = ca.fabs(b_1)
+    x8 = ca.fabs(b_2)
+    x9 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    x10 = ca.if_else(ca.logic_and(ca.logic_and(ca.logic_and(ca.logic_not(x9), ca.lt(x6, 3.054936363499605e-151)), ca.lt(x7, 3.054936363499605e-151)), ca.lt(x8, 3.054936363499605e-151)), 4.149515568880993e+180, ca.if_else(ca.logic_or(ca.logic_or(ca.gt(x6, 3.273390607896142e+150), ca.gt(x7, 3.273390607896142e+150)), ca.gt(x8, 3.273390607896142e+150)), 2.409919865102884e-181, 1.0))
+    t19 = x10
+    x13 = t1*t19
+    x14 = t19*b_0
+    t2 = ca.if_else(x3, 0.0, t0*a_1)
+    x15 = t19*t2
+    t3 = ca.if_else(x3, 0.0, t0*a_2)
+    x16 = t19*t3
+    x4 = _s.norm(t1, t2, t3)
+    t4 = x4
+    t5 = (t1/t4)
+    t8 = x10
+    t9 = ca.if_else(x9, 1.0, t8*b_0)
+    t10 = ca.if_else(x9, 0.0, t8*b_1)
+    t11 = ca.if_else(x9, 0.0, t8*b_2)
+    x11 = _s.norm(t9, t10, t11)
+    t12 = x11
+    t13 = (t9/t12)
+    t16 = t13 + t5
+    t6 = (t2/t4)
+    t14 = (t10/t12)
+    t17 = t14 + t6
+    t7 = (t3/t4)
+    t15 = (t11/t12)
+    t18 = t15 + t7
+    x17 = ca.logic_or(ca.logic_and(ca.logic_and(ca.eq(t16, 0.0), ca.eq(t17, 0.0)), ca.eq(t18, 0.0)), ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(-t2*x14 + b_1*x13, 0.0), ca.eq(-t3*x14 + b_2*x13, 0.0)), ca.eq(-b_1*x16 + b_2*x15, 0.0)), ca.lt(b_0*x13 + b_1*x15 + b_2*x16, 0.0)))
+    x52 = ca.logic_or(x3, x9)
+    t20 = ca.if_else(x17, 1.0, t16)
+    t21 = ca.if_else(x17, 0.0, t17)
+    t22 = ca.if_else(x17, 0.0, t18)
+    x18 = _s.norm(t20, t21, t22)
+    t23 = x18
+    x55 = -t14*t7 + t15*t6
+    x19 = ca.fabs(t5)
+    x20 = ca.fabs(t6)
+    x21 = ca.fabs(t7)
+    x22 = ca.logic_and(ca.le(x19, x20), ca.le(x19, x21))
+    x23 = ca.logic_and(ca.logic_not(x22), ca.le(x20, x21))
+    t24 = ca.if_else(x22, 0.0, ca.if_else(x23, -t7, t6))
+    t25 = ca.if_else(x22, t7, ca.if_else(x23, 0.0, -t5))
+    t26 = ca.if_else(x22, -t6, ca.if_else(x23, t5, 0.0))
+    x24 = _s.norm(t24, t25, t26)
+    t27 = x24
+    x56 = t13*t7 - t15*t5
+    x57 = -t13*t6 + t14*t5
+    x37 = ca.if_else(x17, 0.0, 1.0)
+    x39 = (t20/x18)
+    x40 = (t21/x18)
+    x41 = (t22/x18)
+    x58 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, 0.5))
+    x60 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, ((-x55)/t23/t23)))
+    x68 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, ((-x56)/t23/t23)))
+    x73 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, ((-x57)/t23/t23)))
+    x28 = (t1/t4/t4)
+    x25 = ca.if_else(x3, 0.0, t0)
+    t1_d0 = x25
+    t4_d0 = ((t1*t1_d0)/x4)
+    t5_d0 = (t1_d0/t4) - t4_d0*x28
+    t20_d0 = t5_d0*x37
+    x29 = (t2/t4/t4)
+    t6_d0 = -t4_d0*x29
+    t21_d0 = t6_d0*x37
+    x30 = (t3/t4/t4)
+    t7_d0 = -t4_d0*x30
+    t22_d0 = t7_d0*x37
+    t23_d0 = t20_d0*x39 + t21_d0*x40 + t22_d0*x41
+    t2_d1 = x25
+    t4_d1 = ((t2*t2_d1)/x4)
+    t5_d1 = -t4_d1*x28
+    t20_d1 = t5_d1*x37
+    t6_d1 = (t2_d1/t4) - t4_d1*x29
+    t21_d1 = t6_d1*x37
+    t7_d1 = -t4_d1*x30
+    t22_d1 = t7_d1*x37
+    t23_d1 = t20_d1*x39 + t21_d1*x40 + t22_d1*x41
+    t3_d2 = x25
+    t4_d2 = ((t3*t3_d2)/x4)
+    t5_d2 = -t4_d2*x28
+    t20_d2 = t5_d2*x37
+    t6_d2 = -t4_d2*x29
+    t21_d2 = t6_d2*x37
+    t7_d2 = (t3_d2/t4) - t4_d2*x30
+    t22_d2 = t7_d2*x37
+    t23_d2 = t20_d2*x39 + t21_d2*x40 + t22_d2*x41
+    x61 = ca.if_else(x52, 0.0, ca.if_else(x17, (1.0/(t27)), 0.0))
+    x63 = ca.if_else(x52, 0.0, ca.if_else(x17, ((-t24)/t27/t27), 0.0))
+    x64 = (t15/t23)
+    x65 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x64))
+    x66 = (t14/t23)
+    x67 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x66))
+    x42 = ca.if_else(x22, 0.0, ca.if_else(x23, 0.0, 1.0))
+    x43 = ca.if_else(x22, 0.0, ca.if_else(x23, -1.0, 0.0))
+    t24_d0 = t6_d0*x42 + t7_d0*x43
+    x49 = (t24/x24)
+    x50 = (t25/x24)
+    x51 = (t26/x24)
+    x44 = ca.if_else(x22, 0.0, ca.if_else(x23, 0.0, -1.0))
+    x45 = ca.if_else(x22, 1.0, 0.0)
+    t25_d0 = t5_d0*x44 + t7_d0*x45
+    x46 = ca.if_else(x22, 0.0, ca.if_else(x23, 1.0, 0.0))
+    x47 = ca.if_else(x22, -1.0, 0.0)
+    t26_d0 = t5_d0*x46 + t6_d0*x47
+    t27_d0 = t24_d0*x49 + t25_d0*x50 + t26_d0*x51
+    t24_d1 = t6_d1*x42 + t7_d1*x43
+    t25_d1 = t5_d1*x44 + t7_d1*x45
+    t26_d1 = t5_d1*x46 + t6_d1*x47
+    t27_d1 = t24_d1*x49 + t25_d1*x50 + t26_d1*x51
+    t24_d2 = t6_d2*x42 + t7_d2*x43
+    t25_d2 = t5_d2*x44 + t7_d2*x45
+    t26_d2 = t5_d2*x46 + t6_d2*x47
+    t27_d2 = t24_d2*x49 + t25_d2*x50 + t26_d2*x51
+    x69 = ca.if_else(x52, 0.0, ca.if_else(x17, ((-t25)/t27/t27), 0.0))
+    x70 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x64))
+    x71 = (t13/t23)
+    x72 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x71))
+    x74 = ca.if_else(x52, 0.0, ca.if_else(x17, ((-t26)/t27/t27), 0.0))
+    x75 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x66))
+    x76 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x71))
+    x34 = (t9/t12/t12)
+    x31 = ca.if_else(x9, 0.0, t8)
+    t9_d3 = x31
+    t12_d3 = ((t9*t9_d3)/x11)
+    t13_d3 = -t12_d3*x34 + (t9_d3/t12)
+    t20_d3 = t13_d3*x37
+    x35 = (t10/t12/t12)
+    t14_d3 = -t12_d3*x35
+    t21_d3 = t14_d3*x37
+    x36 = (t11/t12/t12)
+    t15_d3 = -t12_d3*x36
+    t22_d3 = t15_d3*x37
+    t23_d3 = t20_d3*x39 + t21_d3*x40 + t22_d3*x41
+    t10_d4 = x31
+    t12_d4 = ((t10*t10_d4)/x11)
+    t13_d4 = -t12_d4*x34
+    t20_d4 = t13_d4*x37
+    t14_d4 = (t10_d4/t12) - t12_d4*x35
+    t21_d4 = t14_d4*x37
+    t15_d4 = -t12_d4*x36
+    t22_d4 = t15_d4*x37
+    t23_d4 = t20_d4*x39 + t21_d4*x40 + t22_d4*x41
+    t11_d5 = x31
+    t12_d5 = ((t11*t11_d5)/x11)
+    t13_d5 = -t12_d5*x34
+    t20_d5 = t13_d5*x37
+    t14_d5 = -t12_d5*x35
+    t21_d5 = t14_d5*x37
+    t15_d5 = (t11_d5/t12) - t12_d5*x36
+    t22_d5 = t15_d5*x37
+    t23_d5 = t20_d5*x39 + t21_d5*x40 + t22_d5*x41
+    x77 = (t7/t23)
+    x78 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x77))
+    x79 = (t6/t23)
+    x80 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x79))
+    x81 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x77))
+    x82 = (t5/t23)
+    x83 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x82))
+    x84 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, -x79))
+    x85 = ca.if_else(x52, 0.0, ca.if_else(x17, 0.0, x82))
+    return (
+        pack(kind, (4, 1), [ca.if_else(x52, 1.0, ca.if_else(x17, 0.0, (0.5)*t23)), ca.if_else(x52, 0.0, ca.if_else(x17, (t24/t27), (x55/t23))), ca.if_else(x52, 0.0, ca.if_else(x17, (t25/t27), (x56/t23))), ca.if_else(x52, 0.0, ca.if_else(x17, (t26/t27), (x57/t23)))]),
+        pack(kind, (4, 3), [t23_d0*x58, t23_d1*x58, t23_d2*x58, t23_d0*x60 + t24_d0*x61 + t27_d0*x63 + t6_d0*x65 + t7_d0*x67, t23_d1*x60 + t24_d1*x61 + t27_d1*x63 + t6_d1*x65 + t7_d1*x67, t23_d2*x60 + t24_d2*x61 + t27_d2*x63 + t6_d2*x65 + t7_d2*x67, t23_d0*x68 + t25_d0*x61 + t27_d0*x69 + t5_d0*x70 + t7_d0*x72, t23_d1*x68 + t25_d1*x61 + t27_d1*x69 + t5_d1*x70 + t7_d1*x72, t23_d2*x68 + t25_d2*x61 + t27_d2*x69 + t5_d2*x70 + t7_d2*x72, t23_d0*x73 + t26_d0*x61 + t27_d0*x74 + t5_d0*x75 + t6_d0*x76, t23_d1*x73 + t26_d1*x61 + t27_d1*x74 + t5_d1*x75 + t6_d1*x76, t23_d2*x73 + t26_d2*x61 + t27_d2*x74 + t5_d2*x75 + t6_d2*x76]),
+        pack(kind, (4, 3), [t23_d3*x58, t23_d4*x58, t23_d5*x58, t14_d3*x78 + t15_d3*x80 + t23_d3*x60, t14_d4*x78 + t15_d4*x80 + t23_d4*x60, t14_d5*x78 + t15_d5*x80 + t23_d5*x60, t13_d3*x81 + t15_d3*x83 + t23_d3*x68, t13_d4*x81 + t15_d4*x83 + t23_d4*x68, t13_d5*x81 + t15_d5*x83 + t23_d5*x68, t13_d3*x84 + t14_d3*x85 + t23_d3*x73, t13_d4*x84 + t14_d4*x85 + t23_d4*x73, t13_d5*x84 + t14_d5*x85 + t23_d5*x73]),
     )
