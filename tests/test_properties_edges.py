@@ -398,8 +398,10 @@ def test_metrics_symmetric_in_range_sign_invariant(t, pq, s0, s1):
         # symmetric formulas evaluated in another order (.../|q|/|p| vs .../|p|/|q|, the
         # |q| != |p| correction on one side): 2 eps relative, and for nearby rotations each
         # evaluation keeps the normalization's rounding, < 1/2 eps absolute (0.27 eps seen at
-        # q vs 10^0.25 q, exact distance 1.6e-18), so 1 eps absolute apart
-        check(getattr(t, m)(p, q), d, 2 * EPS * d + EPS, f"{m} symmetric")
+        # q vs 10^0.25 q, exact distance 1.6e-18), so 1 eps absolute apart; at a half turn
+        # both are ~1 and round independently: distance_inner of (180 deg about (1,1,1)/sqrt3,
+        # its half-turn product) is -1.72 eps one way and +1.28 eps the other, 3 eps apart
+        check(getattr(t, m)(p, q), d, 2 * EPS * d + 2 * EPS, f"{m} symmetric")
         # all three take min over |q^ - p^|^2 and |q^ + p^|^2, computed by the same formula on
         # different sums: negation swaps the two, so near a half turn (both equal) min() picks
         # the other rounding; same budget as for symmetry
