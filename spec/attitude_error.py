@@ -18,6 +18,7 @@ def _error(q, q_ref):
 @op(
     doc="1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).",
     eq="24",
+    formula=r"\mathrm{out} = 1 - (\mathbf q \cdot \mathbf q_{\mathrm{ref}})^2",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": S},
     tol=8,
@@ -32,20 +33,23 @@ def attitude_error_dot(q, q_ref):
 @op(
     doc="sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.",
     eq="14",
+    formula=r"\mathrm{out} = \operatorname{sign}(e_w)\operatorname{Im}\mathbf e, \quad \mathbf e = \mathbf q_{\mathrm{ref}}^* \otimes \mathbf q,\ \operatorname{sign}(0) = 1",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": V},
     tol=4,
     singular="jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|)",
     error_scale=lambda q, q_ref: Norm(*q) * Norm(*q_ref),
+    finite_domain={"values": (), "jacobians": ()},
 )
 def attitude_error_vec(q, q_ref):
     e = _error(q, q_ref)
-    return where(e[0] < 0, -1, 1) * im(e)
+    return where(e[0] < 0, -1, 1, why="w_e < 0: -e, the same rotation") * im(e)
 
 
 @op(
     doc="Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.",
     eq="11",
+    formula=r"\mathrm{out} = \operatorname{to\_rotvec}(\mathbf e), \quad \mathbf e = \mathbf q_{\mathrm{ref}}^* \otimes \mathbf q",
     inputs={"q": Q, "q_ref": Q},
     outputs={"out": V},
     tol=8,

@@ -38,7 +38,8 @@ W of U, V.
 
 import sympy as sp
 
-from .core import Norm, Q, V, all_zero, guard, let, op, pow2_rescale, quat, where
+from .core import Q, V, all_zero, guard, let, magnitude, op, pow2_rescale, quat, where
+from .functions import angle as nonneg_angle
 
 SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 FRAMES = ("intrinsic", "extrinsic")
@@ -103,7 +104,7 @@ def _direction(z):
     derivative path carries one scale factor (2^k/|2^k z| = 1/|z|) only."""
     c = pow2_rescale(list(z))
     zs = (let(c * z[0]), let(c * z[1]))
-    n = let(Norm(*zs))
+    n = let(magnitude(*zs))
     return (let(zs[0] / n), let(zs[1] / n))
 
 
@@ -115,7 +116,7 @@ def _arg(z, sign=1):
     the angle is pi - atan2(y, -x) = pi: the same value everywhere, and the same
     derivatives as atan2(y, x)."""
     y, x = let(sign * z[1]), z[0]
-    return where(sp.And(sp.Eq(y, 0), x < 0), sp.pi - sp.atan2(y, -x), sp.atan2(y, x))
+    return where(sp.And(sp.Eq(y, 0), x < 0), sp.pi - sp.atan2(y, -x), sp.atan2(y, x), why="negative real axis: +pi")
 
 
 def _safe(z, usable):
@@ -152,10 +153,10 @@ def to_euler(frame, seq, q):
     # the middle angle from the unit quaternion (a rounding of eps changes it by eps only)
     both = sp.And(u_zero, v_zero)  # q = 0
     qn = let(guard(qs, sp.Not(both), sp.Matrix([1, 0, 0, 0])))
-    qn = let(qn / let(Norm(*qn)))
+    qn = let(qn / let(magnitude(*qn)))
     p, r, un, vn = _pairs(qn, a_, b_, k, eps, proper)
-    nu = let(where(u_zero, 0, Norm(*_safe(un, sp.Not(u_zero)))))
-    nv = let(where(v_zero, 0, Norm(*_safe(vn, sp.Not(v_zero)))))
+    nu = let(where(u_zero, 0, magnitude(*_safe(un, sp.Not(u_zero))), why="U = 0: at the lock"))
+    nv = let(where(v_zero, 0, magnitude(*_safe(vn, sp.Not(v_zero))), why="V = 0: at the lock"))
     if proper:
         y, x = nv, nu  # 2 atan2(|Q|, |P|) in [0, pi]
     else:
@@ -169,18 +170,19 @@ def to_euler(frame, seq, q):
         direct = x >= sp.Rational(1, 2)
         z1 = (p[0] ** 2 - p[1] ** 2 - r[0] ** 2 + r[1] ** 2, 2 * (p[0] * p[1] - r[0] * r[1]))
         z3 = (p[0] ** 2 + p[1] ** 2 - r[0] ** 2 - r[1] ** 2, 2 * (r[1] * p[0] - r[0] * p[1]))
-        b1 = where(direct, _arg(_safe(z1, direct)), b1)
+        b1 = where(direct, _arg(_safe(z1, direct)), b1, why="cos b2 >= 1/2: products of the components")
         b3 = where(direct, _arg(_safe(z3, direct), sign3), b3)
-    b2 = (2 if proper else 1) * sp.atan2(guard(y, sp.Not(both), 0), guard(x, sp.Not(both), 1))
-    b2 = where(both, 0, b2)
+    y_safe, x_safe = guard(y, sp.Not(both), 0), guard(x, sp.Not(both), 1)
+    b2 = 2 * nonneg_angle(y_safe, x_safe) if proper else sp.atan2(y_safe, x_safe)  # proper: y = |Q| >= 0
+    b2 = where(both, 0, b2, why="q = 0: angles 0")
     # at the lock the angle that is not set to 0 is arg(W^2), W the nonzero one of U, V
     # (conj V when it is b3 that carries b1 - b3); q = 0 gives 0
     zero_last = frame == "intrinsic"
     wv = v if zero_last else _cconj(v)
-    wz = tuple(let(where(v_zero, x, y)) for x, y in zip(u, wv))
+    wz = tuple(let(where(v_zero, x, y, why="V = 0: W = U")) for x, y in zip(u, wv))
     ws = _direction(_safe(wz, sp.Not(all_zero(*wz))))
     locked = _arg(_cmul(ws, ws), 1 if zero_last else sign3)
-    b1 = where(lock, locked if zero_last else 0, b1)
+    b1 = where(lock, locked if zero_last else 0, b1, why="gimbal lock: the third angle 0, the first the sum")
     b3 = where(lock, 0 if zero_last else locked, b3)
     b = [b1, b2, b3]
     return sp.Matrix(b if frame == "intrinsic" else b[::-1])
@@ -194,6 +196,26 @@ def _names(frame, seq):
         else " (x) ".join(f"q_{axis}(a{i})" for i, axis in reversed(list(enumerate(seq))))
     )
     return angles, form
+
+
+def _product_latex(frame, seq):
+    factors = [rf"\mathbf q_{axis}(a_{i})" for i, axis in enumerate(seq)]
+    return r" \otimes ".join(factors if frame == "intrinsic" else factors[::-1])
+
+
+AXIS_QUATERNION = r"\mathbf q_e(a) = \left(\cos\tfrac a2,\ \mathbf e \sin\tfrac a2\right)"
+
+
+def _from_formula(frame, seq):
+    return rf"\mathrm{{out}} = {_product_latex(frame, seq)}, \quad {AXIS_QUATERNION}"
+
+
+def _to_formula(frame, seq, mid):
+    interval = mid.replace("pi", r"\pi")
+    return (
+        rf"(a_0, a_1, a_2):\ \hat{{\mathbf q}} = \pm {_product_latex(frame, seq)},\ "
+        rf"a_0, a_2 \in (-\pi, \pi],\ a_1 \in {interval}"
+    )
 
 
 def _register(frame, seq):
@@ -210,6 +232,7 @@ def _register(frame, seq):
         return to_euler(frame, seq, q)
 
     op(
+        formula=_from_formula(frame, seq),
         doc=f"Unit quaternion {form} of the {frame} {'-'.join(seq)} sequence about {axes_txt}: angles = ({angles_txt}), radians, any values.",
         eq="20",
         inputs={"angles": V},
@@ -219,6 +242,8 @@ def _register(frame, seq):
         name=f"from_euler_{frame}_{seq}",
     )(build_from)
     op(
+        formula=_to_formula(frame, seq, mid),
+        input_roles={"q": "gimbal_lock"},
         doc=f"{frame.capitalize()} {'-'.join(seq)} angles (a0, a1, a2) with q/|q| = +-{form}: a0, a2 in (-pi, pi], a1 in {mid}; q and -q alike, exact near gimbal lock.",
         eq=None,
         inputs={"q": Q},

@@ -1,16 +1,21 @@
 """Exponential, logarithm and powers of general quaternions (seed eqs. 10-13)."""
 
-from .core import Q, S, hamilton, let, op
+import sympy as sp
+
+from .core import Norm, Q, S, hamilton, let, op
 from .functions import exp_general, log_general, power_general
 
 
 @op(
     doc="exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.",
     eq="10",
+    formula=r"\exp(\mathbf q) = e^{q_w}\left(\cos\|\vec q\|,\ \frac{\vec q}{\|\vec q\|}\sin\|\vec q\|\right)",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (overflows to inf/NaN for w > 709)",
+    # e^w and the angle |v| are known to |w| and |v| eps (|v| is a rounded hypot)
+    conditioning=lambda q: Norm(*q),
 )
 def exp(q):
     return exp_general(q)
@@ -19,10 +24,13 @@ def exp(q):
 @op(
     doc="log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.",
     eq="11",
+    formula=r"\ln\mathbf q = \left(\ln\|\mathbf q\|,\ \frac{\vec q}{\|\vec q\|}\operatorname{atan2}(\|\vec q\|, q_w)\right)",
     inputs={"q": Q},
     outputs={"out": Q},
     tol=8,
     singular="q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there",
+    # automatic differentiation of the atan2(|v|, w) v/|v| branch forms 1/|v|^2
+    derivative_overflow={"ad": lambda x: x["q"][0] < 0 and 0 < max(map(abs, x["q"][1:])) < 1e-154 * -x["q"][0]},
 )
 def log(q):
     return log_general(q)
@@ -31,10 +39,15 @@ def log(q):
 @op(
     doc="q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).",
     eq="12",
+    formula=r"\mathbf q^t = \exp(t \ln\mathbf q) = \|\mathbf q\|^t\left(\cos t\phi,\ \hat u \sin t\phi\right), \quad \phi = \operatorname{atan2}(\|\vec q\|, q_w),\ \hat u = \vec q / \|\vec q\|",
     inputs={"q": Q, "t": S},
     outputs={"out": Q},
     tol=16,
     singular="as log: q = 0 and the negative real axis",
+    # d q^t / dt = log(q) q^t: relative condition |t| |log q| (|t ln|q|| off the sphere)
+    conditioning=lambda q, t: sp.Abs(t) * Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])),
+    # the Jacobian grows like 1/|v| within 1e-6 (relative) of the negative real axis
+    near_singular=lambda x: x["q"][0] < 0 and 0 < max(map(abs, x["q"][1:])) < 1e-6 * -x["q"][0],
 )
 def power(q, t):
     return power_general(q, t)
@@ -43,10 +56,13 @@ def power(q, t):
 @op(
     doc="q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).",
     eq="13",
+    formula=r"\mathbf q^{\mathbf p} = \exp(\ln(\mathbf q) \otimes \mathbf p)",
     inputs={"q": Q, "p": Q},
     outputs={"out": Q},
     tol=16,
     singular="as log: q = 0 and the negative real axis",
+    # exp(log(q) (x) p): the exponent is known to |log q| |p| eps
+    conditioning=lambda q, p: Norm(sp.log(Norm(*q)), sp.atan2(Norm(*q[1:]), q[0])) * Norm(*p),
 )
 def power_quat(q, p):
     return exp_general(let(hamilton(log_general(q), p)))

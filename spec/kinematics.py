@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from .core import Norm, Q, S, V, conj, hamilton, im, let, op, pow2_rescale, quat
+from .core import Norm, Q, S, V, conj, hamilton, im, let, magnitude, op, pow2_rescale, quat
 from .functions import exp_pure
 
 
@@ -20,7 +20,7 @@ def _qdot_world(q, omega):
 
 def _normalized(q):
     q = let(q)
-    return q / let(Norm(*q))
+    return q / let(magnitude(*q))
 
 
 def _rescaled(q):
@@ -42,15 +42,18 @@ def _rk4(f, q, dt):
 SMOOTH = "none: polynomial, defined and smooth everywhere"
 OMEGA_SING = "dt = 0 gives inf/NaN (IEEE division); smooth elsewhere"
 INTEG_SING = "q = 0 gives NaN (normalization of zero); smooth elsewhere"
+ANGLE_CONDITIONING = lambda q, omega, dt: Norm(*omega) * sp.Abs(dt) / 2
 
 
 @op(
     doc="qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).",
     eq="16",
+    formula=r"\dot{\mathbf q} = \tfrac12\,\mathbf q \otimes \bar{\boldsymbol\omega}",
     inputs={"q": Q, "omega": V},
     outputs={"out": Q},
     tol=4,
     singular=SMOOTH,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def qdot_body(q, omega):
     return _qdot_body(q, omega)
@@ -59,10 +62,12 @@ def qdot_body(q, omega):
 @op(
     doc="qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).",
     eq="17",
+    formula=r"\dot{\mathbf q} = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q",
     inputs={"q": Q, "omega": V},
     outputs={"out": Q},
     tol=4,
     singular=SMOOTH,
+    finite_domain={"values": (), "jacobians": ()},
 )
 def qdot_world(q, omega):
     return _qdot_world(q, omega)
@@ -71,6 +76,7 @@ def qdot_world(q, omega):
 @op(
     doc="Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
     eq="18",
+    formula=r"\boldsymbol\omega = \frac{2}{\Delta t}\operatorname{Im}(\mathbf q_0^* \otimes \mathbf q_1)",
     inputs={"q0": Q, "q1": Q, "dt": S},
     outputs={"out": V},
     tol=4,
@@ -84,6 +90,7 @@ def omega_body(q0, q1, dt):
 @op(
     doc="World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).",
     eq="19",
+    formula=r"\boldsymbol\omega = \frac{2}{\Delta t}\operatorname{Im}(\mathbf q_1 \otimes \mathbf q_0^*)",
     inputs={"q0": Q, "q1": Q, "dt": S},
     outputs={"out": V},
     tol=4,
@@ -97,10 +104,13 @@ def omega_world(q0, q1, dt):
 @op(
     doc="Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.",
     eq="20",
+    formula=r"\mathrm{out} = \mathbf q \otimes \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right)",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
+    # the rotation angle |omega dt|/2 is known to its own size in eps
+    conditioning=ANGLE_CONDITIONING,
 )
 def integrate_body(q, omega, dt):
     return hamilton(q, exp_pure(omega * dt / 2))
@@ -109,10 +119,13 @@ def integrate_body(q, omega, dt):
 @op(
     doc="Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.",
     eq="20",
+    formula=r"\mathrm{out} = \exp\left(\overline{\boldsymbol\omega\,\Delta t/2}\right) \otimes \mathbf q",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere (series for small |omega dt|)",
+    # the rotation angle |omega dt|/2 is known to its own size in eps
+    conditioning=ANGLE_CONDITIONING,
 )
 def integrate_world(q, omega, dt):
     return hamilton(exp_pure(omega * dt / 2), q)
@@ -121,6 +134,7 @@ def integrate_world(q, omega, dt):
 @op(
     doc="Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).",
     eq="16",
+    formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\mathbf q \otimes \bar{\boldsymbol\omega}, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -134,6 +148,7 @@ def integrate_euler_body(q, omega, dt):
 @op(
     doc="Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).",
     eq="17",
+    formula=r"\mathbf q_1 = \mathbf q + \Delta t\,\tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf q, \quad \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -147,6 +162,7 @@ def integrate_euler_world(q, omega, dt):
 @op(
     doc="Classical RK4 step of qdot_body with omega constant over the step, then normalized.",
     eq="16",
+    formula=r"f(\mathbf x) = \tfrac12\,\mathbf x \otimes \bar{\boldsymbol\omega}; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,
@@ -160,6 +176,7 @@ def integrate_rk4_body(q, omega, dt):
 @op(
     doc="Classical RK4 step of qdot_world with omega constant over the step, then normalized.",
     eq="17",
+    formula=r"f(\mathbf x) = \tfrac12\,\bar{\boldsymbol\omega} \otimes \mathbf x; \ k_1 = f(\mathbf q),\ k_2 = f(\mathbf q + \tfrac{\Delta t}{2}k_1),\ k_3 = f(\mathbf q + \tfrac{\Delta t}{2}k_2),\ k_4 = f(\mathbf q + \Delta t\,k_3); \ \mathbf q_1 = \mathbf q + \tfrac{\Delta t}{6}(k_1 + 2k_2 + 2k_3 + k_4),\ \mathrm{out} = \mathbf q_1 / \|\mathbf q_1\|",
     inputs={"q": Q, "omega": V, "dt": S},
     outputs={"out": Q},
     tol=8,

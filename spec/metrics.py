@@ -6,9 +6,12 @@ cancellation, because with unit a, b at angle alpha in R^4: |e| = 2 sin(alpha/2)
 eq. 24 is min(|e|, |f|)^2 / 2: none goes through arccos of a rounded dot product.
 """
 
+import math
+
 import sympy as sp
 
-from .core import Norm, Q, S, all_zero, dot, guard, let, op, pow2_rescale, where
+from .core import Q, S, all_zero, dot, guard, let, magnitude, op, pow2_rescale, where
+from .functions import angle
 
 
 def _e_f(q, p):
@@ -17,7 +20,7 @@ def _e_f(q, p):
     # (|p| of a subnormal p is itself subnormal, known only to 2^-1074 absolute)
     q = let(pow2_rescale(list(q)) * q)
     p = let(pow2_rescale(list(p)) * p)
-    nq, np_ = let(Norm(*q)), let(Norm(*p))
+    nq, np_ = let(magnitude(*q)), let(magnitude(*p))
     d = let(q - p)
     s = let(q + p)
     # q^ - p^ = d/|q| - k p with k = (|q|^2 - |p|^2) / (|q||p|(|q|+|p|)); |q|^2 - |p|^2 is
@@ -26,14 +29,21 @@ def _e_f(q, p):
     # that form cancels when |q| and |p| differ a lot; then normalizing first is exact enough
     alike = sp.And(nq < 2 * np_, np_ < 2 * nq)
     qh, ph = let(q / nq), let(p / np_)
-    e = let(where(alike, d / nq - k * p, qh - ph))
+    e = let(where(alike, d / nq - k * p, qh - ph, why="norms alike: no cancellation in the difference"))
     f = let(where(alike, s / nq + k * p, qh + ph))
     return e, f
 
 
 def _safe_norm(x):
     zero = all_zero(*x)
-    return let(where(zero, 0, Norm(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0])))))
+    return let(where(zero, 0, magnitude(*guard(x, sp.Not(zero), sp.Matrix([1, 0, 0, 0]))), why="q = +-p exactly"))
+
+
+def _on_ridge(x):
+    """Within 1e-12 (relative) of q . p = 0, where min(|e|, |f|) switches sides and the
+    Jacobian jumps: which side is taken there is decided by rounding."""
+    nq, np_ = math.hypot(*x["q"]), math.hypot(*x["p"])
+    return 0 < nq * np_ < math.inf and abs(sum(a * b for a, b in zip(x["q"], x["p"]))) <= 1e-12 * nq * np_
 
 
 DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0"
@@ -42,39 +52,48 @@ DIST_SING = "kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p 
 @op(
     doc="min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).",
     eq="22",
+    formula=r"\mathrm{out} = \min\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,
     singular=DIST_SING,
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_euclidean(q, p):
     e, f = _e_f(q, p)
-    return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f))
+    return where(dot(e, e) <= dot(f, f), _safe_norm(e), _safe_norm(f), why="nearer to p than to -p")
 
 
 @op(
     doc="arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).",
     eq="23",
+    formula=r"\mathrm{out} = \arccos|\hat{\mathbf q} \cdot \hat{\mathbf p}| = 2\operatorname{atan2}(a, b), \quad a, b = \min, \max\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,
     singular=DIST_SING,
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_intrinsic(q, p):
     e, f = _e_f(q, p)
     ne, nf = _safe_norm(e), _safe_norm(f)
-    return where(dot(e, e) <= dot(f, f), 2 * sp.atan2(ne, nf), 2 * sp.atan2(nf, ne))
+    return where(dot(e, e) <= dot(f, f), 2 * angle(ne, nf), 2 * angle(nf, ne), why="nearer to p than to -p")
 
 
 @op(
     doc="1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.",
     eq="24",
+    formula=r"\mathrm{out} = 1 - |\hat{\mathbf q} \cdot \hat{\mathbf p}| = a^2 / 2, \quad a = \min\left(\|\hat{\mathbf q} - \hat{\mathbf p}\|,\ \|\hat{\mathbf q} + \hat{\mathbf p}\|\right)",
     inputs={"q": Q, "p": Q},
     outputs={"out": S},
     tol=8,
     singular="kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0",
+    near_singular=_on_ridge,
+    finite_domain={"values": ("q", "p")},
 )
 def distance_inner(q, p):
     e, f = _e_f(q, p)
     ee, ff = let(dot(e, e)), let(dot(f, f))
-    return where(ee <= ff, ee / 2, ff / 2)
+    return where(ee <= ff, ee / 2, ff / 2, why="nearer to p than to -p")

@@ -1,18 +1,44 @@
 """Rotations of vectors and conversions to and from other rotation representations."""
 
+import math
+
+import mpmath
 import sympy as sp
 
-from .core import E1, M, Norm, Q, S, V, all_zero, cross, dot, guard, im, let, op, pow2_rescale, quat, vec3, where
-from .functions import exp_pure, log_vector
+from .core import (
+    E1,
+    M,
+    Norm,
+    Q,
+    S,
+    V,
+    all_zero,
+    cross,
+    dot,
+    guard,
+    im,
+    let,
+    magnitude,
+    not_nan,
+    op,
+    pow2_rescale,
+    quat,
+    vec3,
+    where,
+)
+from .functions import angle as atan2_nonneg
+from .functions import exp_pure, log_vector, scaled_vector
 
 
 @op(
     doc="Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.",
     eq="15",
+    formula=r"\mathrm{out} = \operatorname{Im}(\mathbf q \otimes \bar{\mathbf v} \otimes \mathbf q^*) = \|\mathbf q\|^2 R(\hat{\mathbf q})\,\mathbf v",
     inputs={"q": Q, "v": V},
     outputs={"out": V},
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
+    finite_domain={"values": (), "jacobians": ()},
 )
 def rotate(q, v):
     w, u = q[0], im(q)
@@ -23,10 +49,12 @@ def rotate(q, v):
 @op(
     doc="Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).",
     eq="5",
+    formula=r"\mathrm{out} = \|\mathbf q\|^2 R(\hat{\mathbf q}) \quad \text{(the polynomial of eq. 5)}",
     inputs={"q": Q},
     outputs={"out": M},
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
+    finite_domain={"values": (), "jacobians": ()},
 )
 def to_matrix(q):
     w, x, y, z = q
@@ -42,10 +70,13 @@ def to_matrix(q):
 @op(
     doc="Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.",
     eq="5",
+    formula=r"\mathrm{out} = \mathbf q \ \text{with}\ R(\mathbf q) = R,\ \|\mathbf q\| = 1,\ q_w \ge 0; \quad \text{e.g. } q_w = \tfrac12\sqrt{1 + \operatorname{tr} R},\ \vec q = \tfrac{1}{4 q_w}(R_{21} - R_{12},\ R_{02} - R_{20},\ R_{10} - R_{01})",
     inputs={"R": M},
     outputs={"out": Q},
     tol=8,
     singular="none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive",
+    # the chosen branch's radicand is the largest of 1 + tr and the 1 + 2 d_i - tr: at least 1
+    finite_domain={"values": ()},
 )
 def from_matrix(R):
     tr = R[0, 0] + R[1, 1] + R[2, 2]
@@ -70,17 +101,29 @@ def from_matrix(R):
     qx = branch(is_x, 1 + d[0] - d[1] - d[2], "x", {"w": a, "y": xy, "z": xz})
     qy = branch(is_y, 1 - d[0] + d[1] - d[2], "y", {"w": b, "x": xy, "z": yz})
     qz = branch(is_z, 1 - d[0] - d[1] + d[2], "z", {"w": c, "x": xz, "y": yz})
-    q = let(sp.Matrix([where(is_w, qw[i], where(is_x, qx[i], where(is_y, qy[i], qz[i]))) for i in range(4)]))
-    return where(q[0] < 0, -q, q)
+    pick = [
+        where(
+            is_w,
+            qw[i],
+            where(is_x, qx[i], where(is_y, qy[i], qz[i], why="largest: R_yy"), why="largest: R_xx"),
+            why="largest: the trace",
+        )
+        for i in range(4)
+    ]
+    q = let(sp.Matrix(pick))
+    return where(q[0] < 0, -q, q, why="w >= 0 by convention")
 
 
 @op(
     doc="(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.",
     eq="20",
+    formula=r"\mathrm{out} = \left(\cos\tfrac{\alpha}{2},\ \mathbf a \sin\tfrac{\alpha}{2}\right), \quad \mathbf a = \mathrm{axis},\ \alpha = \mathrm{angle}",
     inputs={"axis": V, "angle": S},
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere",
+    # an angle is known to its own rounding, eps |angle|, which moves the result by |angle|/2 eps
+    conditioning=lambda axis, angle: sp.Abs(angle) / 2,
 )
 def from_axis_angle(axis, angle):
     return quat(sp.cos(angle / 2), sp.sin(angle / 2) * axis)
@@ -89,35 +132,41 @@ def from_axis_angle(axis, angle):
 @op(
     doc="Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.",
     eq="11",
+    formula=r"\mathrm{angle} = 2\operatorname{atan2}(\|\vec q\|, |q_w|), \quad \mathrm{axis} = \sigma\,\vec q / \|\vec q\|, \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"axis": V, "angle": S},
     tol=8,
     singular="axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0",
+    finite_domain={"values": ()},
+    # the axis's second derivatives grow like 1/angle^2: beyond the double range below 1e-154
+    derivative_overflow={"second": lambda x: 0 < max(map(abs, x["q"][1:])) < 1e-154 * max(map(abs, x["q"]))},
 )
 def to_axis_angle(q):
     w = q[0]
     sign = where(w < 0, -1, 1)
     u = let(sign * im(q))
-    vz = all_zero(*u)
-    c = pow2_rescale(u)  # the axis is scale-invariant: work on c u
-    u_safe = let(guard(c * u, sp.Not(vz), E1))
-    s = let(Norm(*u_safe))
-    axis = where(vz, E1, u_safe / s)
-    # the angle is invariant under scaling (u, w) together: a factor from u alone (2^600
+    # angle 0 (the axis convention applies); a NaN w is not angle 0: it reaches every output
+    vz = sp.And(all_zero(*u), not_nan(w))
+    u_safe, s, c = scaled_vector(u, sp.Not(vz))  # the axis is scale-invariant: c u
+    axis = where(vz, E1, u_safe / s, why="angle 0: axis x by convention")
+    # the angle is invariant under scaling (u, w) together: a factor from u alone (2^787
     # for |u| = 1e-300 with w = 1) would overflow its derivative's (c w)^2
     ca = pow2_rescale([w, *u])
     r = let(ca / c)  # exact: a ratio of powers of two
-    angle = where(vz, 0, 2 * sp.atan2(s * r, ca * sign * w))
+    angle = where(vz, 0, 2 * atan2_nonneg(s * r, ca * sign * w))
     return axis, angle
 
 
 @op(
     doc="Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.",
     eq="20",
+    formula=r"\mathrm{out} = \exp(\bar{\mathbf r}/2) = \left(\cos\tfrac{\|\mathbf r\|}{2},\ \tfrac{\mathbf r}{\|\mathbf r\|}\sin\tfrac{\|\mathbf r\|}{2}\right)",
     inputs={"r": V},
     outputs={"out": Q},
     tol=8,
     singular="none: smooth everywhere",
+    # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
+    conditioning=lambda r: Norm(*r) / 2,
 )
 def from_rotvec(r):
     return exp_pure(r / 2)
@@ -126,13 +175,14 @@ def from_rotvec(r):
 @op(
     doc="Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.",
     eq="11",
+    formula=r"\mathrm{out} = 2\operatorname{atan2}(\|\vec q\|, |q_w|)\,\frac{\sigma\,\vec q}{\|\vec q\|} = 2\operatorname{Im}\ln(\sigma\hat{\mathbf q}), \quad \sigma = \operatorname{sign}(q_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q},
     outputs={"out": V},
     tol=8,
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
 )
 def to_rotvec(q):
-    sign = let(where(q[0] < 0, -1, 1))
+    sign = let(where(q[0] < 0, -1, 1, why="w < 0: -q, the same rotation"))
     u = let(sign * im(q))
     return 2 * log_vector(u, sign * q[0])
 
@@ -142,7 +192,7 @@ def _unit(x):
     harmless E1 where x = 0 (callers take another branch there)."""
     c = pow2_rescale(x)
     xs = let(guard(c * x, sp.Not(all_zero(*x)), E1))
-    return let(xs / let(Norm(*xs))), xs
+    return let(xs / let(magnitude(*xs))), xs
 
 
 def _perpendicular(a):
@@ -153,8 +203,15 @@ def _perpendicular(a):
     pick_x = sp.And(ax <= ay, ax <= az)
     pick_y = sp.And(sp.Not(pick_x), ay <= az)
     crosses = [vec3(0, a[2], -a[1]), vec3(-a[2], 0, a[0]), vec3(a[1], -a[0], 0)]
-    p = let(where(pick_x, crosses[0], where(pick_y, crosses[1], crosses[2])))
-    return p / let(Norm(*p))
+    p = let(
+        where(
+            pick_x,
+            crosses[0],
+            where(pick_y, crosses[1], crosses[2], why="smallest |a_y|: a x e_y, else a x e_z"),
+            why="smallest |a_x|: a x e_x",
+        )
+    )
+    return p / let(magnitude(*p))
 
 
 # Errors are measured against 1/cos(angle/2) = 2|a||b| / ||b| a + |a| b| (error_scale): the
@@ -165,11 +222,13 @@ def _perpendicular(a):
 @op(
     doc="Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.",
     eq=None,
+    formula=r"\mathrm{out} = \left(\tfrac{\|\mathbf h\|}{2},\ \frac{\hat{\mathbf a} \times \hat{\mathbf b}}{\|\mathbf h\|}\right), \quad \mathbf h = \hat{\mathbf a} + \hat{\mathbf b},\ \hat{\mathbf a} = \mathbf a / \|\mathbf a\|",
     inputs={"a": V, "b": V},
     outputs={"out": Q},
     tol=4,
     singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
     error_scale=lambda a, b: 2 * Norm(*a) * Norm(*b) / Norm(*(Norm(*b) * a + Norm(*a) * b)),
+    near_singular=lambda x: near_antiparallel(x["a"], x["b"]),
 )
 def from_two_vectors(a, b):
     au, a_scaled = _unit(a)
@@ -181,8 +240,28 @@ def from_two_vectors(a, b):
     bs = pow2_rescale(b) * b
     antiparallel = sp.Or(sp.And(all_zero(*cross(a_scaled, bs)), dot(a_scaled, bs) < 0), all_zero(*h))
     hs = let(guard(h, sp.Not(antiparallel), E1))
-    nh = let(Norm(*hs))
+    nh = let(magnitude(*hs))
     general = quat(nh / 2, cross(au, bu) / nh)
     half_turn = quat(0, _perpendicular(au))
     zero = sp.Or(all_zero(*a), all_zero(*b))
-    return where(zero, sp.Matrix([1, 0, 0, 0]), where(antiparallel, half_turn, general))
+    return where(
+        zero,
+        sp.Matrix([1, 0, 0, 0]),
+        where(antiparallel, half_turn, general, why="exactly antiparallel: half turn about a x e_m"),
+        why="a = 0 or b = 0: the identity",
+    )
+
+
+def near_antiparallel(a, b):
+    """Within 1e-2 of antiparallel but not exactly (float inputs): there the rotation axis of
+    from_two_vectors, and so its Jacobian ~ 1/|a^ + b^|, is known to eps/|a^ + b^| only."""
+    if not all(math.isfinite(c) for c in list(a) + list(b)):
+        return False
+    with mpmath.workdps(60):
+        ma, mb = [mpmath.mpf(c) for c in a], [mpmath.mpf(c) for c in b]
+        na, nb = mpmath.sqrt(sum(c * c for c in ma)), mpmath.sqrt(sum(c * c for c in mb))
+        if na == 0 or nb == 0:
+            return False
+        h = mpmath.sqrt(sum((x / na + y / nb) ** 2 for x, y in zip(ma, mb)))
+        cross_ab = [ma[1] * mb[2] - ma[2] * mb[1], ma[2] * mb[0] - ma[0] * mb[2], ma[0] * mb[1] - ma[1] * mb[0]]
+        return h < mpmath.mpf("1e-2") and any(c != 0 for c in cross_ab)

@@ -5,17 +5,41 @@ local(q, p) = to_rotvec(q* (x) p), so local(q, retract(q, d)) = d for |d| < pi. 
 Jacobian J_r(r) is the derivative that makes Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first
 order; the left one makes Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r); J_l(r) = J_r(-r) = J_r(r)^T.
 Each is I + alpha [r]x + beta [r]x^2 with even coefficients (Sola et al., "A micro Lie theory",
-eqs. 143-146), written once in ``_tangent_matrix``: series in |r|^2 below 1 (spec/series.py),
-closed forms in theta = |r| and the unit axis u = r/theta above, so that neither the series
-nor huge |r| over- or underflows.
+eqs. 143-146), written once in ``_tangent_matrix``: series in |r|^2 below 1, closed forms in
+theta = |r| and the unit axis u = r/theta above, so that neither the series nor huge |r|
+over- or underflows.  The coefficients are even functions of theta with a removable
+singularity at 0, (1 - cos t)/t^2, (t - sin t)/t^3 and (1 - (t/2) cot(t/2))/t^2, each a power
+series in x = theta^2 whose length follows from the format (spec.functions.series); above
+x = 1 the closed forms cancel by at most a factor ~12 (at theta = 1), about one eps against
+the unit-size Jacobian entries.
 """
+
+from math import factorial
 
 import sympy as sp
 
-from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, op, pow2_rescale, where
-from .functions import exp_pure
+from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, magnitude, op, pow2_rescale, where
+from .functions import exp_pure, horner, series
 from .rotation import to_rotvec
-from .series import HALF_COT, ONE_MINUS_COS, T_MINUS_SIN, TANGENT_SERIES_BELOW, series
+
+# x = |r|^2 below this uses the series (|r| < 1 rad)
+TANGENT_SERIES_BELOW = sp.Integer(1)
+
+
+def _one_minus_cos_coeff(k):  # (1 - cos t)/t^2 = sum_k (-x)^k / (2k+2)!
+    return sp.Rational((-1) ** k, factorial(2 * k + 2))
+
+
+def _t_minus_sin_coeff(k):  # (t - sin t)/t^3 = sum_k (-x)^k / (2k+3)!
+    return sp.Rational((-1) ** k, factorial(2 * k + 3))
+
+
+def _half_cot_coeff(k):  # (1 - (t/2) cot(t/2))/t^2 = sum_{n>=1} |B_2n| x^(n-1) / (2n)!, t < 2 pi
+    return abs(sp.bernoulli(2 * k + 2)) / factorial(2 * k + 2)
+
+
+def _series(x, coeff):
+    return horner(x, series(coeff, TANGENT_SERIES_BELOW))
 
 
 def skew(v):
@@ -43,7 +67,7 @@ def _tangent_matrix(r, near, far):
     # the other side is taken (a derivative is a sum of products with where()'s zeros)
     r_near, x_near = let(guard(r, small, sp.zeros(3, 1))), let(guard(x, small, 0))
     r_far = let(guard(r, sp.Not(small), E1))
-    theta = let(Norm(*r_far))
+    theta = let(magnitude(*r_far))
     u = let(r_far / theta)
     alpha, beta = near(x_near)
     alpha, beta = let(alpha), let(beta)
@@ -52,7 +76,7 @@ def _tangent_matrix(r, near, far):
     eye = sp.eye(3)
     series_side = eye + alpha * skew(r_near) + beta * (_outer(r_near, r_near) - x_near * eye)
     closed_side = eye + alpha_u * skew(u) + beta_u * (_outer(u, u) - eye)
-    return where(small, series_side, closed_side)
+    return where(small, series_side, closed_side, why="|r| < 1: series in |r|^2, exact at r = 0")
 
 
 def _one_minus_cos_over_t(theta):
@@ -61,7 +85,7 @@ def _one_minus_cos_over_t(theta):
 
 
 def _jr_near(x):
-    return -series(x, ONE_MINUS_COS), series(x, T_MINUS_SIN)
+    return -_series(x, _one_minus_cos_coeff), _series(x, _t_minus_sin_coeff)
 
 
 def _jr_far(theta):
@@ -84,7 +108,7 @@ def _half_cot_far(theta):
 
 
 def _jr_inv_near(x):
-    return sp.Rational(1, 2), series(x, HALF_COT)
+    return sp.Rational(1, 2), _series(x, _half_cot_coeff)
 
 
 def _jr_inv_far(theta):
@@ -92,11 +116,29 @@ def _jr_inv_far(theta):
 
 
 def _jl_inv_near(x):
-    return -sp.Rational(1, 2), series(x, HALF_COT)
+    return -sp.Rational(1, 2), _series(x, _half_cot_coeff)
 
 
 def _jl_inv_far(theta):
     return -theta / 2, _half_cot_far(theta)
+
+
+def _jacobian_conditioning(r):
+    """J_r, J_l: their values are bounded in the angle theta = |r| (a rounded hypot, known to
+    theta eps), their Jacobians are not: the sin and cos of theta in dJ/dr move by theta eps
+    against entries of size ~1/theta, measured theta/2 eps for theta from 10 to 1e5."""
+    return Norm(*r) / 2
+
+
+def _inverse_conditioning(r):
+    """J^-1 = I +- [r]x/2 + b(theta) (u u^T - I), b = 1 - h cot h, h = theta/2: a rounding of
+    theta by theta eps moves b by theta b'(theta) eps = h (h / sin^2 h - cot h) eps, against
+    entries of size max(1, h, |b|) (unbounded towards theta = 2 pi; measured within 1 eps of
+    this at theta = 3 and 5).  Evaluated at max(theta, 1): it grows with theta, and its
+    closed form cancels below 1 (where the series is used)."""
+    h = sp.Max(Norm(*r), 1) / 2
+    b = 1 - h * sp.cos(h) / sp.sin(h)
+    return sp.Abs(h * (h / sp.sin(h) ** 2 - sp.cos(h) / sp.sin(h))) / sp.Max(1, h, sp.Abs(b))
 
 
 JACOBIAN_SMOOTH = "none: smooth for every r (series below |r| = 1, exact at r = 0)"
@@ -109,10 +151,12 @@ INVERSE_SINGULAR = (
 @op(
     doc="Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.",
     eq=None,
+    formula=r"J_r(\mathbf r) = I - \frac{1 - \cos\theta}{\theta^2}[\mathbf r]_\times + \frac{\theta - \sin\theta}{\theta^3}[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
     inputs={"r": V},
     outputs={"out": M},
     tol=4,
     singular=JACOBIAN_SMOOTH,
+    conditioning=_jacobian_conditioning,
 )
 def right_jacobian(r):
     return _tangent_matrix(r, _jr_near, _jr_far)
@@ -121,10 +165,12 @@ def right_jacobian(r):
 @op(
     doc="Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.",
     eq=None,
+    formula=r"J_r^{-1}(\mathbf r) = I + \tfrac12[\mathbf r]_\times + \left(\frac{1}{\theta^2} - \frac{1 + \cos\theta}{2\theta\sin\theta}\right)[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
     inputs={"r": V},
     outputs={"out": M},
     tol=4,
     singular=INVERSE_SINGULAR,
+    conditioning=_inverse_conditioning,
 )
 def right_jacobian_inverse(r):
     return _tangent_matrix(r, _jr_inv_near, _jr_inv_far)
@@ -133,10 +179,12 @@ def right_jacobian_inverse(r):
 @op(
     doc="Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.",
     eq=None,
+    formula=r"J_l(\mathbf r) = J_r(-\mathbf r) = I + \frac{1 - \cos\theta}{\theta^2}[\mathbf r]_\times + \frac{\theta - \sin\theta}{\theta^3}[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
     inputs={"r": V},
     outputs={"out": M},
     tol=4,
     singular=JACOBIAN_SMOOTH,
+    conditioning=_jacobian_conditioning,
 )
 def left_jacobian(r):
     return _tangent_matrix(r, _jl_near, _jl_far)
@@ -145,10 +193,12 @@ def left_jacobian(r):
 @op(
     doc="Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.",
     eq=None,
+    formula=r"J_l^{-1}(\mathbf r) = I - \tfrac12[\mathbf r]_\times + \left(\frac{1}{\theta^2} - \frac{1 + \cos\theta}{2\theta\sin\theta}\right)[\mathbf r]_\times^2, \quad \theta = \|\mathbf r\|",
     inputs={"r": V},
     outputs={"out": M},
     tol=4,
     singular=INVERSE_SINGULAR,
+    conditioning=_inverse_conditioning,
 )
 def left_jacobian_inverse(r):
     return _tangent_matrix(r, _jl_inv_near, _jl_inv_far)
@@ -157,10 +207,13 @@ def left_jacobian_inverse(r):
 @op(
     doc="q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.",
     eq="20",
+    formula=r"\mathrm{out} = \mathbf q \otimes \operatorname{Exp}(\mathbf d), \quad \operatorname{Exp}(\mathbf d) = \left(\cos\tfrac{\|\mathbf d\|}{2},\ \tfrac{\mathbf d}{\|\mathbf d\|}\sin\tfrac{\|\mathbf d\|}{2}\right)",
     inputs={"q": Q, "d": V},
     outputs={"out": Q},
     tol=4,
     singular="none: smooth everywhere (series for small |d|)",
+    # the rotation angle |d|/2 is known to its own size in eps (|d| is a rounded hypot)
+    conditioning=lambda q, d: Norm(*d) / 2,
 )
 def retract(q, d):
     return hamilton(q, exp_pure(d / 2))
@@ -169,6 +222,7 @@ def retract(q, d):
 @op(
     doc="Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.",
     eq="11",
+    formula=r"\mathrm{out} = 2\operatorname{atan2}(\|\vec r\|, |r_w|)\,\frac{\sigma\,\vec r}{\|\vec r\|}, \quad \mathbf r = \hat{\mathbf q}^* \otimes \hat{\mathbf p},\ \sigma = \operatorname{sign}(r_w),\ \operatorname{sign}(0) = 1",
     inputs={"q": Q, "p": Q},
     outputs={"out": V},
     tol=8,

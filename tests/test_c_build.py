@@ -2,10 +2,12 @@
 runs clean under AddressSanitizer + UBSan over the whole vector set, and `make build`
 produces the static and shared libraries."""
 
+import json
 import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import ROOT, STRICT, build_c_library
@@ -48,14 +50,20 @@ def test_header_is_valid_cplusplus(tmp_path):
     )
 
 
-def test_make_build_makes_both_libraries(tmp_path):
-    env = dict(os.environ)
-    subprocess.run(["make", "-s", "build", f"BUILD={tmp_path}/c"], cwd=ROOT, env=env, check=True)
-    assert (tmp_path / "c/libquatspec.a").stat().st_size > 0
-    assert (tmp_path / "c/libquatspec.so").stat().st_size > 0
+def test_make_build_makes_both_libraries():
+    """Each C target's libraries where generated/targets.mk puts them, build/<out_dir>/
+    (the build rules come from the target descriptions, so the paths are fixed there)."""
+    subprocess.run(["make", "-s", "build"], cwd=ROOT, check=True)
+    described = json.loads((ROOT / "generated" / "targets.json").read_text())["targets"]
+    built = [t for t in described if t["c_build"]]
+    assert built
+    for t in built:
+        stem = ROOT / "build" / t["out_dir"] / f"lib{t['c_build']['library']}"
+        assert Path(f"{stem}.a").stat().st_size > 0
+        assert Path(f"{stem}.so").stat().st_size > 0
     from quatspec import _native
 
-    assert _native.load(tmp_path / "c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
+    assert _native.load(ROOT / "build/c/libquatspec.so") is not None, "no batch kernels in libquatspec.so"
 
 
 def test_sanitizers_over_all_vectors(tmp_path):
@@ -69,8 +77,8 @@ def test_sanitizers_over_all_vectors(tmp_path):
         "import sys, spec\n"
         "from conformance import adapters\n"
         "from conformance.runner import check_op\n"
-        f"run = adapters.c_adapter({str(lib)!r})\n"
-        "bad = [r.op for r in (check_op(run, n) for n in spec.OPS) if not r.ok]\n"
+        f"lib = adapters.CLibrary({str(lib)!r})\n"
+        "bad = [r.op for r in (check_op(lib, n) for n in spec.OPS) if not r.ok]\n"
         "print('checked', len(spec.OPS), 'ops; failing:', bad)\n"
         "sys.exit(1 if bad else 0)\n"
     )
@@ -85,3 +93,18 @@ def test_sanitizers_over_all_vectors(tmp_path):
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     assert "runtime error" not in res.stderr and "AddressSanitizer" not in res.stderr, res.stderr[-3000:]
     assert "failing: []" in res.stdout
+
+
+@pytest.mark.parametrize("src", ["quatspec.c", "quatspec_batch.c"])
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+@pytest.mark.parametrize("flag", ["-ffast-math", "-Ofast", "-ffinite-math-only"])
+def test_fast_math_is_refused_unless_allowed(cc, flag, src):
+    """The library's sources stop with an #error naming the flag and the opt-in macro."""
+    path = str(ROOT / "generated/c" / src)
+    res = subprocess.run([cc, *STRICT, flag, "-fsyntax-only", path], capture_output=True, text=True)
+    assert res.returncode != 0 and "QUATSPEC_ALLOW_FAST_MATH" in res.stderr, res.stderr
+    assert flag.lstrip("-") in res.stderr or "__FAST_MATH__" in res.stderr, res.stderr
+    allowed = subprocess.run(
+        [cc, *STRICT, flag, "-DQUATSPEC_ALLOW_FAST_MATH", "-fsyntax-only", path], capture_output=True, text=True
+    )
+    assert allowed.returncode == 0, allowed.stderr

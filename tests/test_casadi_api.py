@@ -80,9 +80,16 @@ def test_generated_code_style():
     pkg = C.ROOT / "generated" / "python" / "quatspec" / "casadi"
     for group in C.spec.GROUPS:
         text = (pkg / f"{group}.py").read_text()
+        license_line, text = text.split("\n", 1)  # the SPDX line opens every generated file
+        assert license_line == "# SPDX-License-Identifier: MIT"
         assert text.startswith(f'"""quatspec.casadi.{group}: GENERATED') and "DO NOT EDIT" in text.splitlines()[0]
         assert f"spec/{group}.py" in text.splitlines()[0]
         code = re.sub(r'"""(?:.|\n)*?"""', "", text)
+        # the one branch allowed is on the argument kind, not on a value: MX arguments become
+        # one call of the cached SX Function (and it is there in every function)
+        dispatch = re.compile(r"^    if kind is ca\.MX:.*\n        return call\(.*\n", re.M)
+        assert len(dispatch.findall(code)) == code.count("\ndef ")
+        code = dispatch.sub("", code)
         for bad in (
             r"\.sym\(",
             r"\bSX\(",

@@ -16,7 +16,7 @@ import pytest
 import quatspec as qs
 import spec
 from conformance import reference
-from conformance.cases import direction_pairs, euler_lock_quats
+from conformance.inputs import direction_pairs, euler_lock_quats
 from spec.euler import FRAMES, SEQUENCES
 
 RNG = random.Random(14)

@@ -19,7 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, printed_body, printed_results, template_env
+from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -114,28 +114,43 @@ def _dims(shape):
     return tuple(shape)
 
 
-def _function(lw, printer, jac):
-    body = printed_body(lw, printer, jac, lambda name, idx: f"{name}[{idx}]")
-    return body, printed_results(lw, printer, jac, _dims)
+def signature(op, jac: bool) -> str:
+    """Both call styles with CasADi shapes, for docs/reference/."""
+    name = op.name + ("_with_jacobians" if jac else "")
+    dims = lambda shape: "x".join(map(str, _dims(shape)))
+    results = [(a.name, a.shape) for a in op.outputs]
+    if jac:
+        results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
+    ins = ", ".join(f"{a.name}: {dims(a.shape)}" for a in op.inputs)
+    outs = ", ".join(f"{n}: {dims(s)}" for n, s in results)
+    outs = outs if len(results) == 1 else f"({outs})"
+    return (
+        f"quatspec.casadi.{name}({ins}) -> {outs}  # SX, MX or DM in, the same kind out\n"
+        f'quatspec.casadi.function("{name}", kind="SX")  # casadi.Function of the same inputs and outputs'
+    )
 
 
-def render(ops, lowered, conventions):
+def render(catalog, conventions):
+    from ..numpy import kernel_lines, results
+
     env = template_env(Path(__file__).parent)
     printer = Printer()
-    groups = by_group(ops)
+    groups = by_group([fs[0].op for fs in catalog.values()])
     files = {}
     for group, members in groups.items():
         funcs = []
         for op in members:
-            for jac in (False, True):
-                body, results = _function(lowered[(op.name, jac)], printer, jac)
+            for f in catalog[op.name]:
+                if f.internal:  # the declared range is the ordinary one: no fallback
+                    continue
+                body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
                 funcs.append(
                     {
                         "op": op,
-                        "jac": jac,
+                        "jac": f.kind == "jacobians",
                         "doc": doc_lines(op),
-                        "body": body,
-                        "results": results,
+                        "body": [line for line in body if not line.startswith("_in_range = ")],
+                        "results": results(f, printer, _dims),
                         "dims": [_dims(a.shape) for a in op.inputs],
                     }
                 )
@@ -146,12 +161,12 @@ def render(ops, lowered, conventions):
             "outputs": [(a.name, _dims(a.shape)) for a in op.outputs],
             "group": op.group,
         }
-        for op in ops
+        for op in (fs[0].op for fs in catalog.values())
     }
     files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
         groups=groups, conventions=conventions, signatures=signatures
     )
-    files[f"{OUT_DIR}/_support.py"] = env.get_template("_support.py.j2").render()
+    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _support
     return files
 
 
@@ -161,12 +176,13 @@ TARGET = Target(
     language="python",
     out_dir=OUT_DIR,
     scalar="float64",
-    covers="full",
+    covers="ordinary",
     header_suffixes=(".py",),
     checks=(
         Check("casadi-sx", "python-casadi", {"module": "quatspec.casadi", "graph": "SX"}),
         Check("casadi-mx", "python-casadi", {"module": "quatspec.casadi", "graph": "MX"}),
     ),
     render=render,
+    signature=signature,
     requires=("casadi",),
 )
