@@ -250,6 +250,12 @@ void qs_to_rotvec_batch(size_t n, const double *q, double *out);
 /* to_rotvec_with_jacobians over n elements (spec entry `to_rotvec`) */
 void qs_to_rotvec_with_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
 
+/* from_two_vectors over n elements (spec entry `from_two_vectors`) */
+void qs_from_two_vectors_batch(size_t n, const double *a, const double *b, double *out);
+
+/* from_two_vectors_with_jacobians over n elements (spec entry `from_two_vectors`) */
+void qs_from_two_vectors_with_jacobians_batch(size_t n, const double *a, const double *b, double *out, double *d_a, double *d_b);
+
 /* random_uniform over n elements (spec entry `random_uniform`) */
 void qs_random_uniform_batch(size_t n, const double *r1, const double *r2, const double *r3, double *out);
 
@@ -273,6 +279,330 @@ void qs_attitude_error_rotvec_batch(size_t n, const double *q, const double *q_r
 
 /* attitude_error_rotvec_with_jacobians over n elements (spec entry `attitude_error_rotvec`) */
 void qs_attitude_error_rotvec_with_jacobians_batch(size_t n, const double *q, const double *q_ref, double *out, double *d_q, double *d_q_ref);
+
+/* right_jacobian over n elements (spec entry `right_jacobian`) */
+void qs_right_jacobian_batch(size_t n, const double *r, double *out);
+
+/* right_jacobian_with_jacobians over n elements (spec entry `right_jacobian`) */
+void qs_right_jacobian_with_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
+
+/* right_jacobian_inverse over n elements (spec entry `right_jacobian_inverse`) */
+void qs_right_jacobian_inverse_batch(size_t n, const double *r, double *out);
+
+/* right_jacobian_inverse_with_jacobians over n elements (spec entry `right_jacobian_inverse`) */
+void qs_right_jacobian_inverse_with_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
+
+/* left_jacobian over n elements (spec entry `left_jacobian`) */
+void qs_left_jacobian_batch(size_t n, const double *r, double *out);
+
+/* left_jacobian_with_jacobians over n elements (spec entry `left_jacobian`) */
+void qs_left_jacobian_with_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
+
+/* left_jacobian_inverse over n elements (spec entry `left_jacobian_inverse`) */
+void qs_left_jacobian_inverse_batch(size_t n, const double *r, double *out);
+
+/* left_jacobian_inverse_with_jacobians over n elements (spec entry `left_jacobian_inverse`) */
+void qs_left_jacobian_inverse_with_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
+
+/* retract over n elements (spec entry `retract`) */
+void qs_retract_batch(size_t n, const double *q, const double *d, double *out);
+
+/* retract_with_jacobians over n elements (spec entry `retract`) */
+void qs_retract_with_jacobians_batch(size_t n, const double *q, const double *d, double *out, double *d_q, double *d_d);
+
+/* local over n elements (spec entry `local`) */
+void qs_local_batch(size_t n, const double *q, const double *p, double *out);
+
+/* local_with_jacobians over n elements (spec entry `local`) */
+void qs_local_with_jacobians_batch(size_t n, const double *q, const double *p, double *out, double *d_q, double *d_p);
+
+/* from_euler_intrinsic_xyz over n elements (spec entry `from_euler_intrinsic_xyz`) */
+void qs_from_euler_intrinsic_xyz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_xyz_with_jacobians over n elements (spec entry `from_euler_intrinsic_xyz`) */
+void qs_from_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_xyz over n elements (spec entry `to_euler_intrinsic_xyz`) */
+void qs_to_euler_intrinsic_xyz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_xyz_with_jacobians over n elements (spec entry `to_euler_intrinsic_xyz`) */
+void qs_to_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_xzy over n elements (spec entry `from_euler_intrinsic_xzy`) */
+void qs_from_euler_intrinsic_xzy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_xzy_with_jacobians over n elements (spec entry `from_euler_intrinsic_xzy`) */
+void qs_from_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_xzy over n elements (spec entry `to_euler_intrinsic_xzy`) */
+void qs_to_euler_intrinsic_xzy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_xzy_with_jacobians over n elements (spec entry `to_euler_intrinsic_xzy`) */
+void qs_to_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_yxz over n elements (spec entry `from_euler_intrinsic_yxz`) */
+void qs_from_euler_intrinsic_yxz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_yxz_with_jacobians over n elements (spec entry `from_euler_intrinsic_yxz`) */
+void qs_from_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_yxz over n elements (spec entry `to_euler_intrinsic_yxz`) */
+void qs_to_euler_intrinsic_yxz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_yxz_with_jacobians over n elements (spec entry `to_euler_intrinsic_yxz`) */
+void qs_to_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_yzx over n elements (spec entry `from_euler_intrinsic_yzx`) */
+void qs_from_euler_intrinsic_yzx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_yzx_with_jacobians over n elements (spec entry `from_euler_intrinsic_yzx`) */
+void qs_from_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_yzx over n elements (spec entry `to_euler_intrinsic_yzx`) */
+void qs_to_euler_intrinsic_yzx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_yzx_with_jacobians over n elements (spec entry `to_euler_intrinsic_yzx`) */
+void qs_to_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_zxy over n elements (spec entry `from_euler_intrinsic_zxy`) */
+void qs_from_euler_intrinsic_zxy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_zxy_with_jacobians over n elements (spec entry `from_euler_intrinsic_zxy`) */
+void qs_from_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_zxy over n elements (spec entry `to_euler_intrinsic_zxy`) */
+void qs_to_euler_intrinsic_zxy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_zxy_with_jacobians over n elements (spec entry `to_euler_intrinsic_zxy`) */
+void qs_to_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_zyx over n elements (spec entry `from_euler_intrinsic_zyx`) */
+void qs_from_euler_intrinsic_zyx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_zyx_with_jacobians over n elements (spec entry `from_euler_intrinsic_zyx`) */
+void qs_from_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_zyx over n elements (spec entry `to_euler_intrinsic_zyx`) */
+void qs_to_euler_intrinsic_zyx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_zyx_with_jacobians over n elements (spec entry `to_euler_intrinsic_zyx`) */
+void qs_to_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_xyx over n elements (spec entry `from_euler_intrinsic_xyx`) */
+void qs_from_euler_intrinsic_xyx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_xyx_with_jacobians over n elements (spec entry `from_euler_intrinsic_xyx`) */
+void qs_from_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_xyx over n elements (spec entry `to_euler_intrinsic_xyx`) */
+void qs_to_euler_intrinsic_xyx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_xyx_with_jacobians over n elements (spec entry `to_euler_intrinsic_xyx`) */
+void qs_to_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_xzx over n elements (spec entry `from_euler_intrinsic_xzx`) */
+void qs_from_euler_intrinsic_xzx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_xzx_with_jacobians over n elements (spec entry `from_euler_intrinsic_xzx`) */
+void qs_from_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_xzx over n elements (spec entry `to_euler_intrinsic_xzx`) */
+void qs_to_euler_intrinsic_xzx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_xzx_with_jacobians over n elements (spec entry `to_euler_intrinsic_xzx`) */
+void qs_to_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_yxy over n elements (spec entry `from_euler_intrinsic_yxy`) */
+void qs_from_euler_intrinsic_yxy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_yxy_with_jacobians over n elements (spec entry `from_euler_intrinsic_yxy`) */
+void qs_from_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_yxy over n elements (spec entry `to_euler_intrinsic_yxy`) */
+void qs_to_euler_intrinsic_yxy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_yxy_with_jacobians over n elements (spec entry `to_euler_intrinsic_yxy`) */
+void qs_to_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_yzy over n elements (spec entry `from_euler_intrinsic_yzy`) */
+void qs_from_euler_intrinsic_yzy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_yzy_with_jacobians over n elements (spec entry `from_euler_intrinsic_yzy`) */
+void qs_from_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_yzy over n elements (spec entry `to_euler_intrinsic_yzy`) */
+void qs_to_euler_intrinsic_yzy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_yzy_with_jacobians over n elements (spec entry `to_euler_intrinsic_yzy`) */
+void qs_to_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_zxz over n elements (spec entry `from_euler_intrinsic_zxz`) */
+void qs_from_euler_intrinsic_zxz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_zxz_with_jacobians over n elements (spec entry `from_euler_intrinsic_zxz`) */
+void qs_from_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_zxz over n elements (spec entry `to_euler_intrinsic_zxz`) */
+void qs_to_euler_intrinsic_zxz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_zxz_with_jacobians over n elements (spec entry `to_euler_intrinsic_zxz`) */
+void qs_to_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_intrinsic_zyz over n elements (spec entry `from_euler_intrinsic_zyz`) */
+void qs_from_euler_intrinsic_zyz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_intrinsic_zyz_with_jacobians over n elements (spec entry `from_euler_intrinsic_zyz`) */
+void qs_from_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_intrinsic_zyz over n elements (spec entry `to_euler_intrinsic_zyz`) */
+void qs_to_euler_intrinsic_zyz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_intrinsic_zyz_with_jacobians over n elements (spec entry `to_euler_intrinsic_zyz`) */
+void qs_to_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_xyz over n elements (spec entry `from_euler_extrinsic_xyz`) */
+void qs_from_euler_extrinsic_xyz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_xyz_with_jacobians over n elements (spec entry `from_euler_extrinsic_xyz`) */
+void qs_from_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_xyz over n elements (spec entry `to_euler_extrinsic_xyz`) */
+void qs_to_euler_extrinsic_xyz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_xyz_with_jacobians over n elements (spec entry `to_euler_extrinsic_xyz`) */
+void qs_to_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_xzy over n elements (spec entry `from_euler_extrinsic_xzy`) */
+void qs_from_euler_extrinsic_xzy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_xzy_with_jacobians over n elements (spec entry `from_euler_extrinsic_xzy`) */
+void qs_from_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_xzy over n elements (spec entry `to_euler_extrinsic_xzy`) */
+void qs_to_euler_extrinsic_xzy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_xzy_with_jacobians over n elements (spec entry `to_euler_extrinsic_xzy`) */
+void qs_to_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_yxz over n elements (spec entry `from_euler_extrinsic_yxz`) */
+void qs_from_euler_extrinsic_yxz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_yxz_with_jacobians over n elements (spec entry `from_euler_extrinsic_yxz`) */
+void qs_from_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_yxz over n elements (spec entry `to_euler_extrinsic_yxz`) */
+void qs_to_euler_extrinsic_yxz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_yxz_with_jacobians over n elements (spec entry `to_euler_extrinsic_yxz`) */
+void qs_to_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_yzx over n elements (spec entry `from_euler_extrinsic_yzx`) */
+void qs_from_euler_extrinsic_yzx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_yzx_with_jacobians over n elements (spec entry `from_euler_extrinsic_yzx`) */
+void qs_from_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_yzx over n elements (spec entry `to_euler_extrinsic_yzx`) */
+void qs_to_euler_extrinsic_yzx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_yzx_with_jacobians over n elements (spec entry `to_euler_extrinsic_yzx`) */
+void qs_to_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_zxy over n elements (spec entry `from_euler_extrinsic_zxy`) */
+void qs_from_euler_extrinsic_zxy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_zxy_with_jacobians over n elements (spec entry `from_euler_extrinsic_zxy`) */
+void qs_from_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_zxy over n elements (spec entry `to_euler_extrinsic_zxy`) */
+void qs_to_euler_extrinsic_zxy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_zxy_with_jacobians over n elements (spec entry `to_euler_extrinsic_zxy`) */
+void qs_to_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_zyx over n elements (spec entry `from_euler_extrinsic_zyx`) */
+void qs_from_euler_extrinsic_zyx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_zyx_with_jacobians over n elements (spec entry `from_euler_extrinsic_zyx`) */
+void qs_from_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_zyx over n elements (spec entry `to_euler_extrinsic_zyx`) */
+void qs_to_euler_extrinsic_zyx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_zyx_with_jacobians over n elements (spec entry `to_euler_extrinsic_zyx`) */
+void qs_to_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_xyx over n elements (spec entry `from_euler_extrinsic_xyx`) */
+void qs_from_euler_extrinsic_xyx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_xyx_with_jacobians over n elements (spec entry `from_euler_extrinsic_xyx`) */
+void qs_from_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_xyx over n elements (spec entry `to_euler_extrinsic_xyx`) */
+void qs_to_euler_extrinsic_xyx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_xyx_with_jacobians over n elements (spec entry `to_euler_extrinsic_xyx`) */
+void qs_to_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_xzx over n elements (spec entry `from_euler_extrinsic_xzx`) */
+void qs_from_euler_extrinsic_xzx_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_xzx_with_jacobians over n elements (spec entry `from_euler_extrinsic_xzx`) */
+void qs_from_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_xzx over n elements (spec entry `to_euler_extrinsic_xzx`) */
+void qs_to_euler_extrinsic_xzx_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_xzx_with_jacobians over n elements (spec entry `to_euler_extrinsic_xzx`) */
+void qs_to_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_yxy over n elements (spec entry `from_euler_extrinsic_yxy`) */
+void qs_from_euler_extrinsic_yxy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_yxy_with_jacobians over n elements (spec entry `from_euler_extrinsic_yxy`) */
+void qs_from_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_yxy over n elements (spec entry `to_euler_extrinsic_yxy`) */
+void qs_to_euler_extrinsic_yxy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_yxy_with_jacobians over n elements (spec entry `to_euler_extrinsic_yxy`) */
+void qs_to_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_yzy over n elements (spec entry `from_euler_extrinsic_yzy`) */
+void qs_from_euler_extrinsic_yzy_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_yzy_with_jacobians over n elements (spec entry `from_euler_extrinsic_yzy`) */
+void qs_from_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_yzy over n elements (spec entry `to_euler_extrinsic_yzy`) */
+void qs_to_euler_extrinsic_yzy_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_yzy_with_jacobians over n elements (spec entry `to_euler_extrinsic_yzy`) */
+void qs_to_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_zxz over n elements (spec entry `from_euler_extrinsic_zxz`) */
+void qs_from_euler_extrinsic_zxz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_zxz_with_jacobians over n elements (spec entry `from_euler_extrinsic_zxz`) */
+void qs_from_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_zxz over n elements (spec entry `to_euler_extrinsic_zxz`) */
+void qs_to_euler_extrinsic_zxz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_zxz_with_jacobians over n elements (spec entry `to_euler_extrinsic_zxz`) */
+void qs_to_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* from_euler_extrinsic_zyz over n elements (spec entry `from_euler_extrinsic_zyz`) */
+void qs_from_euler_extrinsic_zyz_batch(size_t n, const double *angles, double *out);
+
+/* from_euler_extrinsic_zyz_with_jacobians over n elements (spec entry `from_euler_extrinsic_zyz`) */
+void qs_from_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const double *angles, double *out, double *d_angles);
+
+/* to_euler_extrinsic_zyz over n elements (spec entry `to_euler_extrinsic_zyz`) */
+void qs_to_euler_extrinsic_zyz_batch(size_t n, const double *q, double *angles);
+
+/* to_euler_extrinsic_zyz_with_jacobians over n elements (spec entry `to_euler_extrinsic_zyz`) */
+void qs_to_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
 
 #ifdef __cplusplus
 }

@@ -388,6 +388,16 @@ static void qs__jac_to_rotvec(const double *const *in, double *const *out, doubl
     qs_to_rotvec_with_jacobians(in[0], out[0], jac[0]);
 }
 
+static void qs__value_from_two_vectors(const double *const *in, double *const *out)
+{
+    qs_from_two_vectors(in[0], in[1], out[0]);
+}
+
+static void qs__jac_from_two_vectors(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_two_vectors_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
 static void qs__value_random_uniform(const double *const *in, double *const *out)
 {
     qs_random_uniform(in[0][0], in[1][0], in[2][0], out[0]);
@@ -426,6 +436,546 @@ static void qs__value_attitude_error_rotvec(const double *const *in, double *con
 static void qs__jac_attitude_error_rotvec(const double *const *in, double *const *out, double *const *jac)
 {
     qs_attitude_error_rotvec_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
+static void qs__value_right_jacobian(const double *const *in, double *const *out)
+{
+    qs_right_jacobian(in[0], out[0]);
+}
+
+static void qs__jac_right_jacobian(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_right_jacobian_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_right_jacobian_inverse(const double *const *in, double *const *out)
+{
+    qs_right_jacobian_inverse(in[0], out[0]);
+}
+
+static void qs__jac_right_jacobian_inverse(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_right_jacobian_inverse_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_left_jacobian(const double *const *in, double *const *out)
+{
+    qs_left_jacobian(in[0], out[0]);
+}
+
+static void qs__jac_left_jacobian(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_left_jacobian_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_left_jacobian_inverse(const double *const *in, double *const *out)
+{
+    qs_left_jacobian_inverse(in[0], out[0]);
+}
+
+static void qs__jac_left_jacobian_inverse(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_left_jacobian_inverse_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_retract(const double *const *in, double *const *out)
+{
+    qs_retract(in[0], in[1], out[0]);
+}
+
+static void qs__jac_retract(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_retract_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
+static void qs__value_local(const double *const *in, double *const *out)
+{
+    qs_local(in[0], in[1], out[0]);
+}
+
+static void qs__jac_local(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_local_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
+static void qs__value_from_euler_intrinsic_xyz(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_xyz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_xyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_xyz(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_xyz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_xyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_xzy(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_xzy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_xzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_xzy(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_xzy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_xzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_yxz(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_yxz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_yxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_yxz(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_yxz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_yxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_yzx(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_yzx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_yzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_yzx(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_yzx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_yzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_zxy(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_zxy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_zxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_zxy(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_zxy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_zxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_zyx(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_zyx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_zyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_zyx(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_zyx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_zyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_xyx(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_xyx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_xyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_xyx(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_xyx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_xyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_xzx(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_xzx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_xzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_xzx(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_xzx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_xzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_yxy(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_yxy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_yxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_yxy(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_yxy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_yxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_yzy(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_yzy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_yzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_yzy(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_yzy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_yzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_zxz(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_zxz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_zxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_zxz(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_zxz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_zxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_intrinsic_zyz(const double *const *in, double *const *out)
+{
+    qs_from_euler_intrinsic_zyz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_intrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_intrinsic_zyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_intrinsic_zyz(const double *const *in, double *const *out)
+{
+    qs_to_euler_intrinsic_zyz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_intrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_intrinsic_zyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_xyz(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_xyz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_xyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_xyz(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_xyz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_xyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_xzy(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_xzy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_xzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_xzy(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_xzy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_xzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_yxz(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_yxz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_yxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_yxz(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_yxz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_yxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_yzx(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_yzx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_yzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_yzx(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_yzx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_yzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_zxy(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_zxy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_zxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_zxy(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_zxy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_zxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_zyx(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_zyx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_zyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_zyx(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_zyx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_zyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_xyx(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_xyx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_xyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_xyx(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_xyx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_xyx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_xzx(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_xzx(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_xzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_xzx(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_xzx(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_xzx_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_yxy(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_yxy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_yxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_yxy(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_yxy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_yxy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_yzy(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_yzy(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_yzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_yzy(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_yzy(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_yzy_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_zxz(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_zxz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_zxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_zxz(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_zxz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_zxz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_euler_extrinsic_zyz(const double *const *in, double *const *out)
+{
+    qs_from_euler_extrinsic_zyz(in[0], out[0]);
+}
+
+static void qs__jac_from_euler_extrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_euler_extrinsic_zyz_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_euler_extrinsic_zyz(const double *const *in, double *const *out)
+{
+    qs_to_euler_extrinsic_zyz(in[0], out[0]);
+}
+
+static void qs__jac_to_euler_extrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_euler_extrinsic_zyz_with_jacobians(in[0], out[0], jac[0]);
 }
 
 const qs_dispatch_entry qs_dispatch[] = {
@@ -543,6 +1093,9 @@ const qs_dispatch_entry qs_dispatch[] = {
     {"to_rotvec", 1, { "q" }, { 4 },
      1, { "out" }, { 3 },
      3, qs__value_to_rotvec, qs__jac_to_rotvec},
+    {"from_two_vectors", 2, { "a", "b" }, { 3, 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_two_vectors, qs__jac_from_two_vectors},
     {"random_uniform", 3, { "r1", "r2", "r3" }, { 0, 0, 0 },
      1, { "out" }, { 4 },
      4, qs__value_random_uniform, qs__jac_random_uniform},
@@ -555,6 +1108,168 @@ const qs_dispatch_entry qs_dispatch[] = {
     {"attitude_error_rotvec", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 3 },
      3, qs__value_attitude_error_rotvec, qs__jac_attitude_error_rotvec},
+    {"right_jacobian", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, qs__value_right_jacobian, qs__jac_right_jacobian},
+    {"right_jacobian_inverse", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, qs__value_right_jacobian_inverse, qs__jac_right_jacobian_inverse},
+    {"left_jacobian", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, qs__value_left_jacobian, qs__jac_left_jacobian},
+    {"left_jacobian_inverse", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, qs__value_left_jacobian_inverse, qs__jac_left_jacobian_inverse},
+    {"retract", 2, { "q", "d" }, { 4, 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_retract, qs__jac_retract},
+    {"local", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 3 },
+     3, qs__value_local, qs__jac_local},
+    {"from_euler_intrinsic_xyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_xyz, qs__jac_from_euler_intrinsic_xyz},
+    {"to_euler_intrinsic_xyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_xyz, qs__jac_to_euler_intrinsic_xyz},
+    {"from_euler_intrinsic_xzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_xzy, qs__jac_from_euler_intrinsic_xzy},
+    {"to_euler_intrinsic_xzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_xzy, qs__jac_to_euler_intrinsic_xzy},
+    {"from_euler_intrinsic_yxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_yxz, qs__jac_from_euler_intrinsic_yxz},
+    {"to_euler_intrinsic_yxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_yxz, qs__jac_to_euler_intrinsic_yxz},
+    {"from_euler_intrinsic_yzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_yzx, qs__jac_from_euler_intrinsic_yzx},
+    {"to_euler_intrinsic_yzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_yzx, qs__jac_to_euler_intrinsic_yzx},
+    {"from_euler_intrinsic_zxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_zxy, qs__jac_from_euler_intrinsic_zxy},
+    {"to_euler_intrinsic_zxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_zxy, qs__jac_to_euler_intrinsic_zxy},
+    {"from_euler_intrinsic_zyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_zyx, qs__jac_from_euler_intrinsic_zyx},
+    {"to_euler_intrinsic_zyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_zyx, qs__jac_to_euler_intrinsic_zyx},
+    {"from_euler_intrinsic_xyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_xyx, qs__jac_from_euler_intrinsic_xyx},
+    {"to_euler_intrinsic_xyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_xyx, qs__jac_to_euler_intrinsic_xyx},
+    {"from_euler_intrinsic_xzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_xzx, qs__jac_from_euler_intrinsic_xzx},
+    {"to_euler_intrinsic_xzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_xzx, qs__jac_to_euler_intrinsic_xzx},
+    {"from_euler_intrinsic_yxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_yxy, qs__jac_from_euler_intrinsic_yxy},
+    {"to_euler_intrinsic_yxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_yxy, qs__jac_to_euler_intrinsic_yxy},
+    {"from_euler_intrinsic_yzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_yzy, qs__jac_from_euler_intrinsic_yzy},
+    {"to_euler_intrinsic_yzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_yzy, qs__jac_to_euler_intrinsic_yzy},
+    {"from_euler_intrinsic_zxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_zxz, qs__jac_from_euler_intrinsic_zxz},
+    {"to_euler_intrinsic_zxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_zxz, qs__jac_to_euler_intrinsic_zxz},
+    {"from_euler_intrinsic_zyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_intrinsic_zyz, qs__jac_from_euler_intrinsic_zyz},
+    {"to_euler_intrinsic_zyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_intrinsic_zyz, qs__jac_to_euler_intrinsic_zyz},
+    {"from_euler_extrinsic_xyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_xyz, qs__jac_from_euler_extrinsic_xyz},
+    {"to_euler_extrinsic_xyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_xyz, qs__jac_to_euler_extrinsic_xyz},
+    {"from_euler_extrinsic_xzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_xzy, qs__jac_from_euler_extrinsic_xzy},
+    {"to_euler_extrinsic_xzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_xzy, qs__jac_to_euler_extrinsic_xzy},
+    {"from_euler_extrinsic_yxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_yxz, qs__jac_from_euler_extrinsic_yxz},
+    {"to_euler_extrinsic_yxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_yxz, qs__jac_to_euler_extrinsic_yxz},
+    {"from_euler_extrinsic_yzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_yzx, qs__jac_from_euler_extrinsic_yzx},
+    {"to_euler_extrinsic_yzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_yzx, qs__jac_to_euler_extrinsic_yzx},
+    {"from_euler_extrinsic_zxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_zxy, qs__jac_from_euler_extrinsic_zxy},
+    {"to_euler_extrinsic_zxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_zxy, qs__jac_to_euler_extrinsic_zxy},
+    {"from_euler_extrinsic_zyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_zyx, qs__jac_from_euler_extrinsic_zyx},
+    {"to_euler_extrinsic_zyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_zyx, qs__jac_to_euler_extrinsic_zyx},
+    {"from_euler_extrinsic_xyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_xyx, qs__jac_from_euler_extrinsic_xyx},
+    {"to_euler_extrinsic_xyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_xyx, qs__jac_to_euler_extrinsic_xyx},
+    {"from_euler_extrinsic_xzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_xzx, qs__jac_from_euler_extrinsic_xzx},
+    {"to_euler_extrinsic_xzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_xzx, qs__jac_to_euler_extrinsic_xzx},
+    {"from_euler_extrinsic_yxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_yxy, qs__jac_from_euler_extrinsic_yxy},
+    {"to_euler_extrinsic_yxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_yxy, qs__jac_to_euler_extrinsic_yxy},
+    {"from_euler_extrinsic_yzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_yzy, qs__jac_from_euler_extrinsic_yzy},
+    {"to_euler_extrinsic_yzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_yzy, qs__jac_to_euler_extrinsic_yzy},
+    {"from_euler_extrinsic_zxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_zxz, qs__jac_from_euler_extrinsic_zxz},
+    {"to_euler_extrinsic_zxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_zxz, qs__jac_to_euler_extrinsic_zxz},
+    {"from_euler_extrinsic_zyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, qs__value_from_euler_extrinsic_zyz, qs__jac_from_euler_extrinsic_zyz},
+    {"to_euler_extrinsic_zyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, qs__value_to_euler_extrinsic_zyz, qs__jac_to_euler_extrinsic_zyz},
 };
 
 const int qs_dispatch_count = (int)(sizeof qs_dispatch / sizeof qs_dispatch[0]);

@@ -15,6 +15,8 @@ Conventions:
     jacobian_layout: d_<arg>[i][j] = d out_flat[i] / d arg_flat[j]; outputs concatenated in order, row-major
     log_angle_range: [0, pi] (atan2(|v|, w))
     slerp: literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0
+    tangent: right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| <= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l
+    euler_angles: from_euler_<frame>_<seq>(angles): angles[i] (radians) about axis seq[i]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); at exact gimbal lock a2 = 0 (as scipy)
 """
 from .algebra import *  # noqa: F401,F403
 from .exp_log import *  # noqa: F401,F403
@@ -24,6 +26,8 @@ from .metrics import *  # noqa: F401,F403
 from .rotation import *  # noqa: F401,F403
 from .sampling import *  # noqa: F401,F403
 from .attitude_error import *  # noqa: F401,F403
+from .tangent import *  # noqa: F401,F403
+from .euler import *  # noqa: F401,F403
 from ._native import backend  # noqa: F401
 from ._random import random  # noqa: F401
 
@@ -42,6 +46,8 @@ CONVENTIONS = {
     "jacobian_layout": "d_\u003carg\u003e[i][j] = d out_flat[i] / d arg_flat[j]; outputs concatenated in order, row-major",
     "log_angle_range": "[0, pi] (atan2(|v|, w))",
     "slerp": "literal (no sign flip); slerp_shortest flips q1 when q0 . q1 \u003c 0",
+    "tangent": "right perturbations (Sola et al., \u0027A micro Lie theory\u0027): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| \u003c= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l",
+    "euler_angles": "from_euler_\u003cframe\u003e_\u003cseq\u003e(angles): angles[i] (radians) about axis seq[i]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); at exact gimbal lock a2 = 0 (as scipy)",
 }
 
 OPERATIONS = (
@@ -83,8 +89,63 @@ OPERATIONS = (
     "to_axis_angle",
     "from_rotvec",
     "to_rotvec",
+    "from_two_vectors",
     "random_uniform",
     "attitude_error_dot",
     "attitude_error_vec",
     "attitude_error_rotvec",
+    "right_jacobian",
+    "right_jacobian_inverse",
+    "left_jacobian",
+    "left_jacobian_inverse",
+    "retract",
+    "local",
+    "from_euler_intrinsic_xyz",
+    "to_euler_intrinsic_xyz",
+    "from_euler_intrinsic_xzy",
+    "to_euler_intrinsic_xzy",
+    "from_euler_intrinsic_yxz",
+    "to_euler_intrinsic_yxz",
+    "from_euler_intrinsic_yzx",
+    "to_euler_intrinsic_yzx",
+    "from_euler_intrinsic_zxy",
+    "to_euler_intrinsic_zxy",
+    "from_euler_intrinsic_zyx",
+    "to_euler_intrinsic_zyx",
+    "from_euler_intrinsic_xyx",
+    "to_euler_intrinsic_xyx",
+    "from_euler_intrinsic_xzx",
+    "to_euler_intrinsic_xzx",
+    "from_euler_intrinsic_yxy",
+    "to_euler_intrinsic_yxy",
+    "from_euler_intrinsic_yzy",
+    "to_euler_intrinsic_yzy",
+    "from_euler_intrinsic_zxz",
+    "to_euler_intrinsic_zxz",
+    "from_euler_intrinsic_zyz",
+    "to_euler_intrinsic_zyz",
+    "from_euler_extrinsic_xyz",
+    "to_euler_extrinsic_xyz",
+    "from_euler_extrinsic_xzy",
+    "to_euler_extrinsic_xzy",
+    "from_euler_extrinsic_yxz",
+    "to_euler_extrinsic_yxz",
+    "from_euler_extrinsic_yzx",
+    "to_euler_extrinsic_yzx",
+    "from_euler_extrinsic_zxy",
+    "to_euler_extrinsic_zxy",
+    "from_euler_extrinsic_zyx",
+    "to_euler_extrinsic_zyx",
+    "from_euler_extrinsic_xyx",
+    "to_euler_extrinsic_xyx",
+    "from_euler_extrinsic_xzx",
+    "to_euler_extrinsic_xzx",
+    "from_euler_extrinsic_yxy",
+    "to_euler_extrinsic_yxy",
+    "from_euler_extrinsic_yzy",
+    "to_euler_extrinsic_yzy",
+    "from_euler_extrinsic_zxz",
+    "to_euler_extrinsic_zxz",
+    "from_euler_extrinsic_zyz",
+    "to_euler_extrinsic_zyz",
 )

@@ -26,6 +26,8 @@ __all__ = [
     "from_rotvec_with_jacobians",
     "to_rotvec",
     "to_rotvec_with_jacobians",
+    "from_two_vectors",
+    "from_two_vectors_with_jacobians",
 ]
 
 
@@ -1385,4 +1387,557 @@ def _to_rotvec__full(shape, q):
         return (
             pack(shape, (3,), [2.0*t33, 2.0*t36, 2.0*t39]),
             pack(shape, (3, 4), [2.0*t61, 2.0*t74, 2.0*t78, 2.0*t82, 2.0*t87, 2.0*t92, 2.0*t94, 2.0*t96, 2.0*t101, 2.0*t106, 2.0*t108, 2.0*t110]),
+        ), True
+
+
+def from_two_vectors(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    """
+    (a, b,), shape = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3,)),
+            ("b", b, (3,)),
+        ),
+    )
+    return blocked(
+        _from_two_vectors,
+        shape,
+        (
+            (a, (3,)),
+            (b, (3,)),
+        ),
+        "qs_from_two_vectors_batch",
+        ((4,), ),
+        _from_two_vectors__full,
+    )
+
+
+def _from_two_vectors(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = ((a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0))
+        t1 = ((b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0))
+        t2 = (t0 | t1)
+        t3 = np.where(t0, 1.0, a_0)
+        t4 = np.where(t0, 0.0, a_1)
+        t5 = np.where(t0, 0.0, a_2)
+        t6 = (t3*t3) + (t4*t4) + (t5*t5)
+        t7 = np.sqrt(t6)
+        t8 = (t3/t7)
+        t9 = np.where(t1, 1.0, b_0)
+        t10 = np.where(t1, 0.0, b_1)
+        t11 = np.where(t1, 0.0, b_2)
+        t12 = (t11*t11) + (t9*t9) + (t10*t10)
+        t13 = np.sqrt(t12)
+        t14 = (t9/t13)
+        t15 = t14 + t8
+        t16 = (t4/t7)
+        t17 = (t10/t13)
+        t18 = t17 + t16
+        t19 = (t5/t7)
+        t20 = (t11/t13)
+        t21 = t20 + t19
+        t22 = (((t15 == 0.0) & (t18 == 0.0) & (t21 == 0.0)) | ((t3*b_1 - t4*b_0 == 0.0) & (t3*b_2 - t5*b_0 == 0.0) & (t4*b_2 - t5*b_1 == 0.0) & (t3*b_0 + t4*b_1 + t5*b_2 < 0.0)))
+        t23 = np.where(t22, 1.0, t15)
+        t24 = np.where(t22, 0.0, t18)
+        t25 = np.where(t22, 0.0, t21)
+        t26 = (t23*t23) + (t24*t24) + (t25*t25)
+        t27 = np.sqrt(t26)
+        t28 = np.where(t22, 0.0, (0.5)*t27)
+        t29 = np.where(t2, 1.0, t28)
+        t30 = np.abs(t8)
+        t31 = np.abs(t16)
+        t32 = np.abs(t19)
+        t33 = ((t30 <= t31) & (t30 <= t32))
+        t34 = ((~t33) & (t31 <= t32))
+        t35 = np.where(t34, -t19, t16)
+        t36 = np.where(t33, 0.0, t35)
+        t37 = np.where(t34, 0.0, -t8)
+        t38 = np.where(t33, t19, t37)
+        t39 = np.where(t34, t8, 0.0)
+        t40 = np.where(t33, -t16, t39)
+        t41 = (t36*t36) + (t38*t38) + (t40*t40)
+        t42 = np.sqrt(t41)
+        t43 = np.where(t22, (t36/t42), ((-t17*t19 + t20*t16)/t27))
+        t44 = np.where(t2, 0.0, t43)
+        t45 = np.where(t22, (t38/t42), ((t14*t19 - t20*t8)/t27))
+        t46 = np.where(t2, 0.0, t45)
+        t47 = np.where(t22, (t40/t42), ((-t14*t16 + t17*t8)/t27))
+        t48 = np.where(t2, 0.0, t47)
+        t49 = np.abs(a_0)
+        t50 = np.abs(a_1)
+        t51 = np.abs(a_2)
+        t52 = np.abs(b_0)
+        t53 = np.abs(b_1)
+        t54 = np.abs(b_2)
+        t55 = (t1 | ((t52 <= 3.402823669209385e+38) & (t53 <= 3.402823669209385e+38) & (t54 <= 3.402823669209385e+38) & ((t52 >= 2.938735877055719e-39) | (t53 >= 2.938735877055719e-39) | (t54 >= 2.938735877055719e-39))))
+        ok = (t55 & (t12 >= 8.636168555094445e-78) & (t26 >= 8.636168555094445e-78) & (t41 >= 8.636168555094445e-78) & (t6 >= 8.636168555094445e-78) & (t12 <= 1.157920892373162e+77) & (t26 <= 1.157920892373162e+77) & (t41 <= 1.157920892373162e+77) & (t6 <= 1.157920892373162e+77) & ((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 1.157920892373162e+77) & ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 1.157920892373162e+77) & (t0 | ((t49 <= 3.402823669209385e+38) & (t50 <= 3.402823669209385e+38) & (t51 <= 3.402823669209385e+38) & ((t49 >= 2.938735877055719e-39) | (t50 >= 2.938735877055719e-39) | (t51 >= 2.938735877055719e-39)))))
+        return (
+            pack(shape, (4,), [t29, t44, t46, t48]),
+        ), ok
+
+
+def from_two_vectors_with_jacobians(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> has shape (..., 4, size of arg), row-major.
+    """
+    (a, b,), shape = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3,)),
+            ("b", b, (3,)),
+        ),
+    )
+    return blocked(
+        _from_two_vectors_with_jacobians,
+        shape,
+        (
+            (a, (3,)),
+            (b, (3,)),
+        ),
+        "qs_from_two_vectors_with_jacobians_batch",
+        ((4,), (4, 3), (4, 3), ),
+        _from_two_vectors__full,
+    )
+
+
+def _from_two_vectors_with_jacobians(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = ((a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0))
+        t1 = ((b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0))
+        t2 = (t0 | t1)
+        t3 = np.where(t0, 1.0, a_0)
+        t4 = np.where(t0, 0.0, a_1)
+        t5 = np.where(t0, 0.0, a_2)
+        t6 = (t3*t3) + (t4*t4) + (t5*t5)
+        t7 = np.sqrt(t6)
+        t8 = (t3/t7)
+        t9 = np.where(t1, 1.0, b_0)
+        t10 = np.where(t1, 0.0, b_1)
+        t11 = np.where(t1, 0.0, b_2)
+        t12 = (t11*t11) + (t9*t9) + (t10*t10)
+        t13 = np.sqrt(t12)
+        t14 = (t9/t13)
+        t15 = t14 + t8
+        t16 = (t4/t7)
+        t17 = (t10/t13)
+        t18 = t17 + t16
+        t19 = (t5/t7)
+        t20 = (t11/t13)
+        t21 = t20 + t19
+        t22 = (((t15 == 0.0) & (t18 == 0.0) & (t21 == 0.0)) | ((t3*b_1 - t4*b_0 == 0.0) & (t3*b_2 - t5*b_0 == 0.0) & (t4*b_2 - t5*b_1 == 0.0) & (t3*b_0 + t4*b_1 + t5*b_2 < 0.0)))
+        t23 = np.where(t22, 1.0, t15)
+        t24 = np.where(t22, 0.0, t18)
+        t25 = np.where(t22, 0.0, t21)
+        t26 = (t23*t23) + (t24*t24) + (t25*t25)
+        t27 = np.sqrt(t26)
+        t28 = np.where(t22, 0.0, (0.5)*t27)
+        t29 = np.where(t2, 1.0, t28)
+        t30 = np.abs(t8)
+        t31 = np.abs(t16)
+        t32 = np.abs(t19)
+        t33 = ((t30 <= t31) & (t30 <= t32))
+        t34 = ((~t33) & (t31 <= t32))
+        t35 = np.where(t34, -t19, t16)
+        t36 = np.where(t33, 0.0, t35)
+        t37 = np.where(t34, 0.0, -t8)
+        t38 = np.where(t33, t19, t37)
+        t39 = np.where(t34, t8, 0.0)
+        t40 = np.where(t33, -t16, t39)
+        t41 = (t36*t36) + (t38*t38) + (t40*t40)
+        t42 = np.sqrt(t41)
+        t43 = np.where(t22, (t36/t42), ((-t17*t19 + t20*t16)/t27))
+        t44 = np.where(t2, 0.0, t43)
+        t45 = np.where(t22, (t38/t42), ((t14*t19 - t20*t8)/t27))
+        t46 = np.where(t2, 0.0, t45)
+        t47 = np.where(t22, (t40/t42), ((-t14*t16 + t17*t8)/t27))
+        t48 = np.where(t2, 0.0, t47)
+        t49 = np.abs(a_0)
+        t50 = np.abs(a_1)
+        t51 = np.abs(a_2)
+        t52 = np.abs(b_0)
+        t53 = np.abs(b_1)
+        t54 = np.abs(b_2)
+        t55 = (t1 | ((t52 <= 3.402823669209385e+38) & (t53 <= 3.402823669209385e+38) & (t54 <= 3.402823669209385e+38) & ((t52 >= 2.938735877055719e-39) | (t53 >= 2.938735877055719e-39) | (t54 >= 2.938735877055719e-39))))
+        t56 = np.where(t22, 0.0, 0.5)
+        t57 = np.where(t2, 0.0, t56)
+        t58 = (0.5)/np.sqrt(t26)
+        t59 = 2.0*t23
+        t60 = 2.0*t24
+        t61 = 2.0*t25
+        t62 = np.where(t22, 0.0, 1.0)
+        t63 = (t3/t7/t7)
+        t64 = np.where(t0, 0.0, 1.0)
+        t65 = (0.5)/np.sqrt(t6)
+        t66 = 2.0*t3*t64
+        t67 = t66*t65
+        t68 = -t67*t63 + (t64/t7)
+        t69 = t68*t62
+        t70 = (t4/t7/t7)
+        t71 = -t67*t70
+        t72 = t71*t62
+        t73 = (t5/t7/t7)
+        t74 = -t67*t73
+        t75 = t74*t62
+        t76 = t69*t59 + t72*t60 + t75*t61
+        t77 = t76*t58
+        t78 = 2.0*t4*t64
+        t79 = t78*t65
+        t80 = -t79*t63
+        t81 = t80*t62
+        t82 = -t79*t70 + (t64/t7)
+        t83 = t82*t62
+        t84 = -t79*t73
+        t85 = t84*t62
+        t86 = t81*t59 + t83*t60 + t85*t61
+        t87 = t86*t58
+        t88 = 2.0*t5*t64
+        t89 = t88*t65
+        t90 = -t89*t63
+        t91 = t90*t62
+        t92 = -t89*t70
+        t93 = t92*t62
+        t94 = -t89*t73 + (t64/t7)
+        t95 = t94*t62
+        t96 = t91*t59 + t93*t60 + t95*t61
+        t97 = t96*t58
+        t98 = np.where(t22, 0.0, ((t17*t19 - t20*t16)/t27/t27))
+        t99 = np.where(t2, 0.0, t98)
+        t100 = np.where(t22, (1.0/(t42)), 0.0)
+        t101 = np.where(t2, 0.0, t100)
+        t102 = np.where(t22, ((-t36)/t42/t42), 0.0)
+        t103 = np.where(t2, 0.0, t102)
+        t104 = (t20/t27)
+        t105 = np.where(t22, 0.0, t104)
+        t106 = np.where(t2, 0.0, t105)
+        t107 = (t17/t27)
+        t108 = np.where(t22, 0.0, -t107)
+        t109 = np.where(t2, 0.0, t108)
+        t110 = np.where(t34, 0.0, 1.0)
+        t111 = np.where(t33, 0.0, t110)
+        t112 = np.where(t34, -1.0, 0.0)
+        t113 = np.where(t33, 0.0, t112)
+        t114 = t71*t111 + t74*t113
+        t115 = (0.5)/np.sqrt(t41)
+        t116 = 2.0*t36
+        t117 = 2.0*t38
+        t118 = 2.0*t40
+        t119 = np.where(t34, 0.0, -1.0)
+        t120 = np.where(t33, 0.0, t119)
+        t121 = np.where(t33, 1.0, 0.0)
+        t122 = t68*t120 + t74*t121
+        t123 = np.where(t34, 1.0, 0.0)
+        t124 = np.where(t33, 0.0, t123)
+        t125 = np.where(t33, -1.0, 0.0)
+        t126 = t68*t124 + t71*t125
+        t127 = t114*t116 + t122*t117 + t126*t118
+        t128 = t127*t115
+        t129 = t82*t111 + t84*t113
+        t130 = t80*t120 + t84*t121
+        t131 = t80*t124 + t82*t125
+        t132 = t129*t116 + t130*t117 + t131*t118
+        t133 = t132*t115
+        t134 = t92*t111 + t94*t113
+        t135 = t90*t120 + t94*t121
+        t136 = t90*t124 + t92*t125
+        t137 = t134*t116 + t135*t117 + t136*t118
+        t138 = t137*t115
+        t139 = np.where(t22, 0.0, ((-t14*t19 + t20*t8)/t27/t27))
+        t140 = np.where(t2, 0.0, t139)
+        t141 = np.where(t22, ((-t38)/t42/t42), 0.0)
+        t142 = np.where(t2, 0.0, t141)
+        t143 = np.where(t22, 0.0, -t104)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = (t14/t27)
+        t146 = np.where(t22, 0.0, t145)
+        t147 = np.where(t2, 0.0, t146)
+        t148 = np.where(t22, 0.0, ((t14*t16 - t17*t8)/t27/t27))
+        t149 = np.where(t2, 0.0, t148)
+        t150 = np.where(t22, ((-t40)/t42/t42), 0.0)
+        t151 = np.where(t2, 0.0, t150)
+        t152 = np.where(t22, 0.0, t107)
+        t153 = np.where(t2, 0.0, t152)
+        t154 = np.where(t22, 0.0, -t145)
+        t155 = np.where(t2, 0.0, t154)
+        t156 = (t9/t13/t13)
+        t157 = np.where(t1, 0.0, 1.0)
+        t158 = (0.5)/np.sqrt(t12)
+        t159 = 2.0*t9*t157
+        t160 = t159*t158
+        t161 = -t160*t156 + (t157/t13)
+        t162 = t161*t62
+        t163 = (t10/t13/t13)
+        t164 = -t160*t163
+        t165 = t164*t62
+        t166 = (t11/t13/t13)
+        t167 = -t160*t166
+        t168 = t167*t62
+        t169 = t162*t59 + t165*t60 + t168*t61
+        t170 = t169*t58
+        t171 = 2.0*t10*t157
+        t172 = t171*t158
+        t173 = -t172*t156
+        t174 = t173*t62
+        t175 = -t172*t163 + (t157/t13)
+        t176 = t175*t62
+        t177 = -t172*t166
+        t178 = t177*t62
+        t179 = t174*t59 + t176*t60 + t178*t61
+        t180 = t179*t58
+        t181 = 2.0*t11*t157
+        t182 = t181*t158
+        t183 = -t182*t156
+        t184 = t183*t62
+        t185 = -t182*t163
+        t186 = t185*t62
+        t187 = -t182*t166 + (t157/t13)
+        t188 = t187*t62
+        t189 = t184*t59 + t186*t60 + t188*t61
+        t190 = t189*t58
+        t191 = (t19/t27)
+        t192 = np.where(t22, 0.0, -t191)
+        t193 = np.where(t2, 0.0, t192)
+        t194 = (t16/t27)
+        t195 = np.where(t22, 0.0, t194)
+        t196 = np.where(t2, 0.0, t195)
+        t197 = np.where(t22, 0.0, t191)
+        t198 = np.where(t2, 0.0, t197)
+        t199 = (t8/t27)
+        t200 = np.where(t22, 0.0, -t199)
+        t201 = np.where(t2, 0.0, t200)
+        t202 = np.where(t22, 0.0, -t194)
+        t203 = np.where(t2, 0.0, t202)
+        t204 = np.where(t22, 0.0, t199)
+        t205 = np.where(t2, 0.0, t204)
+        ok = (t55 & (t12 >= 8.636168555094445e-78) & (t26 >= 8.636168555094445e-78) & (t41 >= 8.636168555094445e-78) & (t6 >= 8.636168555094445e-78) & (t12 <= 1.157920892373162e+77) & (t26 <= 1.157920892373162e+77) & (t41 <= 1.157920892373162e+77) & (t6 <= 1.157920892373162e+77) & ((a_0*a_0) + (a_1*a_1) + (a_2*a_2) <= 1.157920892373162e+77) & ((b_0*b_0) + (b_1*b_1) + (b_2*b_2) <= 1.157920892373162e+77) & (t0 | ((t49 <= 3.402823669209385e+38) & (t50 <= 3.402823669209385e+38) & (t51 <= 3.402823669209385e+38) & ((t49 >= 2.938735877055719e-39) | (t50 >= 2.938735877055719e-39) | (t51 >= 2.938735877055719e-39)))))
+        return (
+            pack(shape, (4,), [t29, t44, t46, t48]),
+            pack(shape, (4, 3), [t77*t57, t87*t57, t97*t57, t77*t99 + t114*t101 + t128*t103 + t71*t106 + t74*t109, t87*t99 + t129*t101 + t133*t103 + t82*t106 + t84*t109, t97*t99 + t134*t101 + t138*t103 + t92*t106 + t94*t109, t77*t140 + t122*t101 + t128*t142 + t68*t144 + t74*t147, t87*t140 + t130*t101 + t133*t142 + t80*t144 + t84*t147, t97*t140 + t135*t101 + t138*t142 + t90*t144 + t94*t147, t77*t149 + t126*t101 + t128*t151 + t68*t153 + t71*t155, t87*t149 + t131*t101 + t133*t151 + t80*t153 + t82*t155, t97*t149 + t136*t101 + t138*t151 + t90*t153 + t92*t155]),
+            pack(shape, (4, 3), [t170*t57, t180*t57, t190*t57, t164*t193 + t167*t196 + t170*t99, t175*t193 + t177*t196 + t180*t99, t185*t193 + t187*t196 + t190*t99, t161*t198 + t167*t201 + t170*t140, t173*t198 + t177*t201 + t180*t140, t183*t198 + t187*t201 + t190*t140, t161*t203 + t164*t205 + t170*t149, t173*t203 + t175*t205 + t180*t149, t183*t203 + t185*t205 + t190*t149]),
+        ), ok
+
+
+def _from_two_vectors__full(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = ((a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0))
+        t1 = ((b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0))
+        t2 = (t0 | t1)
+        t3 = np.abs(a_0)
+        t4 = np.abs(a_1)
+        t5 = np.abs(a_2)
+        t6 = np.where(((t3 > 3.273390607896142e+150) | (t4 > 3.273390607896142e+150) | (t5 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
+        t7 = np.where(((~t0) & (t3 < 3.054936363499605e-151) & (t4 < 3.054936363499605e-151) & (t5 < 3.054936363499605e-151)), 8.139666055761541e+236, t6)
+        t8 = np.where(t0, 1.0, t7*a_0)
+        t9 = np.abs(b_0)
+        t10 = np.abs(b_1)
+        t11 = np.abs(b_2)
+        t12 = np.where(((t9 > 3.273390607896142e+150) | (t10 > 3.273390607896142e+150) | (t11 > 3.273390607896142e+150)), 4.1223352125421653e-230, 1.0)
+        t13 = np.where(((~t1) & (t9 < 3.054936363499605e-151) & (t10 < 3.054936363499605e-151) & (t11 < 3.054936363499605e-151)), 8.139666055761541e+236, t12)
+        t14 = t8*t13
+        t15 = t13*b_0
+        t16 = np.where(t0, 0.0, t7*a_1)
+        t17 = t16*t13
+        t18 = np.where(t0, 0.0, t7*a_2)
+        t19 = t18*t13
+        t20 = np.hypot(np.hypot(t8, t16), t18)
+        t21 = (t8/t20)
+        t22 = np.where(t1, 1.0, t13*b_0)
+        t23 = np.where(t1, 0.0, t13*b_1)
+        t24 = np.where(t1, 0.0, t13*b_2)
+        t25 = np.hypot(np.hypot(t22, t23), t24)
+        t26 = (t22/t25)
+        t27 = t26 + t21
+        t28 = (t16/t20)
+        t29 = (t23/t25)
+        t30 = t29 + t28
+        t31 = (t18/t20)
+        t32 = (t24/t25)
+        t33 = t32 + t31
+        t34 = (((t27 == 0.0) & (t30 == 0.0) & (t33 == 0.0)) | ((-t16*t15 + t14*b_1 == 0.0) & (-t18*t15 + t14*b_2 == 0.0) & (t17*b_2 - t19*b_1 == 0.0) & (t14*b_0 + t17*b_1 + t19*b_2 < 0.0)))
+        t35 = np.where(t34, 1.0, t27)
+        t36 = np.where(t34, 0.0, t30)
+        t37 = np.where(t34, 0.0, t33)
+        t38 = np.hypot(np.hypot(t35, t36), t37)
+        t39 = np.where(t34, 0.0, (0.5)*t38)
+        t40 = np.where(t2, 1.0, t39)
+        t41 = np.abs(t21)
+        t42 = np.abs(t28)
+        t43 = np.abs(t31)
+        t44 = ((t41 <= t42) & (t41 <= t43))
+        t45 = ((~t44) & (t42 <= t43))
+        t46 = np.where(t45, -t31, t28)
+        t47 = np.where(t44, 0.0, t46)
+        t48 = np.where(t45, 0.0, -t21)
+        t49 = np.where(t44, t31, t48)
+        t50 = np.where(t45, t21, 0.0)
+        t51 = np.where(t44, -t28, t50)
+        t52 = np.hypot(np.hypot(t47, t49), t51)
+        t53 = np.where(t34, (t47/t52), ((-t29*t31 + t32*t28)/t38))
+        t54 = np.where(t2, 0.0, t53)
+        t55 = np.where(t34, (t49/t52), ((t26*t31 - t32*t21)/t38))
+        t56 = np.where(t2, 0.0, t55)
+        t57 = np.where(t34, (t51/t52), ((-t26*t28 + t29*t21)/t38))
+        t58 = np.where(t2, 0.0, t57)
+        t59 = np.where(t34, 0.0, 0.5)
+        t60 = np.where(t2, 0.0, t59)
+        t61 = (t35/t38)
+        t62 = (t36/t38)
+        t63 = (t37/t38)
+        t64 = np.where(t34, 0.0, 1.0)
+        t65 = (t8/t20/t20)
+        t66 = np.where(t0, 0.0, t7)
+        t67 = ((t8*t66)/t20)
+        t68 = -t67*t65 + (t66/t20)
+        t69 = t68*t64
+        t70 = (t16/t20/t20)
+        t71 = -t67*t70
+        t72 = t71*t64
+        t73 = (t18/t20/t20)
+        t74 = -t67*t73
+        t75 = t74*t64
+        t76 = t69*t61 + t72*t62 + t75*t63
+        t77 = ((t16*t66)/t20)
+        t78 = -t77*t65
+        t79 = t78*t64
+        t80 = -t77*t70 + (t66/t20)
+        t81 = t80*t64
+        t82 = -t77*t73
+        t83 = t82*t64
+        t84 = t79*t61 + t81*t62 + t83*t63
+        t85 = ((t18*t66)/t20)
+        t86 = -t85*t65
+        t87 = t86*t64
+        t88 = -t85*t70
+        t89 = t88*t64
+        t90 = -t85*t73 + (t66/t20)
+        t91 = t90*t64
+        t92 = t87*t61 + t89*t62 + t91*t63
+        t93 = np.where(t34, 0.0, ((t29*t31 - t32*t28)/t38/t38))
+        t94 = np.where(t2, 0.0, t93)
+        t95 = np.where(t34, (1.0/(t52)), 0.0)
+        t96 = np.where(t2, 0.0, t95)
+        t97 = np.where(t34, ((-t47)/t52/t52), 0.0)
+        t98 = np.where(t2, 0.0, t97)
+        t99 = (t32/t38)
+        t100 = np.where(t34, 0.0, t99)
+        t101 = np.where(t2, 0.0, t100)
+        t102 = (t29/t38)
+        t103 = np.where(t34, 0.0, -t102)
+        t104 = np.where(t2, 0.0, t103)
+        t105 = np.where(t45, 0.0, 1.0)
+        t106 = np.where(t44, 0.0, t105)
+        t107 = np.where(t45, -1.0, 0.0)
+        t108 = np.where(t44, 0.0, t107)
+        t109 = t71*t106 + t74*t108
+        t110 = (t47/t52)
+        t111 = (t49/t52)
+        t112 = (t51/t52)
+        t113 = np.where(t45, 0.0, -1.0)
+        t114 = np.where(t44, 0.0, t113)
+        t115 = np.where(t44, 1.0, 0.0)
+        t116 = t68*t114 + t74*t115
+        t117 = np.where(t45, 1.0, 0.0)
+        t118 = np.where(t44, 0.0, t117)
+        t119 = np.where(t44, -1.0, 0.0)
+        t120 = t68*t118 + t71*t119
+        t121 = t109*t110 + t116*t111 + t120*t112
+        t122 = t80*t106 + t82*t108
+        t123 = t78*t114 + t82*t115
+        t124 = t78*t118 + t80*t119
+        t125 = t122*t110 + t123*t111 + t124*t112
+        t126 = t88*t106 + t90*t108
+        t127 = t86*t114 + t90*t115
+        t128 = t86*t118 + t88*t119
+        t129 = t126*t110 + t127*t111 + t128*t112
+        t130 = np.where(t34, 0.0, ((-t26*t31 + t32*t21)/t38/t38))
+        t131 = np.where(t2, 0.0, t130)
+        t132 = np.where(t34, ((-t49)/t52/t52), 0.0)
+        t133 = np.where(t2, 0.0, t132)
+        t134 = np.where(t34, 0.0, -t99)
+        t135 = np.where(t2, 0.0, t134)
+        t136 = (t26/t38)
+        t137 = np.where(t34, 0.0, t136)
+        t138 = np.where(t2, 0.0, t137)
+        t139 = np.where(t34, 0.0, ((t26*t28 - t29*t21)/t38/t38))
+        t140 = np.where(t2, 0.0, t139)
+        t141 = np.where(t34, ((-t51)/t52/t52), 0.0)
+        t142 = np.where(t2, 0.0, t141)
+        t143 = np.where(t34, 0.0, t102)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = np.where(t34, 0.0, -t136)
+        t146 = np.where(t2, 0.0, t145)
+        t147 = np.where(t1, 0.0, t13)
+        t148 = (t147/t25)
+        t149 = (t22/t25/t25)
+        t150 = t22*t148
+        t151 = -t150*t149 + t148
+        t152 = t151*t64
+        t153 = (t23/t25/t25)
+        t154 = -t150*t153
+        t155 = t154*t64
+        t156 = (t24/t25/t25)
+        t157 = -t150*t156
+        t158 = t157*t64
+        t159 = t152*t61 + t155*t62 + t158*t63
+        t160 = ((t23*t147)/t25)
+        t161 = -t160*t149
+        t162 = t161*t64
+        t163 = -t160*t153 + (t147/t25)
+        t164 = t163*t64
+        t165 = -t160*t156
+        t166 = t165*t64
+        t167 = t162*t61 + t164*t62 + t166*t63
+        t168 = ((t24*t147)/t25)
+        t169 = -t168*t149
+        t170 = t169*t64
+        t171 = -t168*t153
+        t172 = t171*t64
+        t173 = -t168*t156 + (t147/t25)
+        t174 = t173*t64
+        t175 = t170*t61 + t172*t62 + t174*t63
+        t176 = (t31/t38)
+        t177 = np.where(t34, 0.0, -t176)
+        t178 = np.where(t2, 0.0, t177)
+        t179 = (t28/t38)
+        t180 = np.where(t34, 0.0, t179)
+        t181 = np.where(t2, 0.0, t180)
+        t182 = np.where(t34, 0.0, t176)
+        t183 = np.where(t2, 0.0, t182)
+        t184 = (t21/t38)
+        t185 = np.where(t34, 0.0, -t184)
+        t186 = np.where(t2, 0.0, t185)
+        t187 = np.where(t34, 0.0, -t179)
+        t188 = np.where(t2, 0.0, t187)
+        t189 = np.where(t34, 0.0, t184)
+        t190 = np.where(t2, 0.0, t189)
+        return (
+            pack(shape, (4,), [t40, t54, t56, t58]),
+            pack(shape, (4, 3), [t76*t60, t84*t60, t92*t60, t76*t94 + t109*t96 + t121*t98 + t71*t101 + t74*t104, t84*t94 + t122*t96 + t125*t98 + t80*t101 + t82*t104, t92*t94 + t126*t96 + t129*t98 + t88*t101 + t90*t104, t76*t131 + t116*t96 + t121*t133 + t68*t135 + t74*t138, t84*t131 + t123*t96 + t125*t133 + t78*t135 + t82*t138, t92*t131 + t127*t96 + t129*t133 + t86*t135 + t90*t138, t76*t140 + t120*t96 + t121*t142 + t68*t144 + t71*t146, t84*t140 + t124*t96 + t125*t142 + t78*t144 + t80*t146, t92*t140 + t128*t96 + t129*t142 + t86*t144 + t88*t146]),
+            pack(shape, (4, 3), [t159*t60, t167*t60, t175*t60, t154*t178 + t157*t181 + t159*t94, t163*t178 + t165*t181 + t167*t94, t171*t178 + t173*t181 + t175*t94, t151*t183 + t157*t186 + t159*t131, t161*t183 + t165*t186 + t167*t131, t169*t183 + t173*t186 + t175*t131, t151*t188 + t154*t190 + t159*t140, t161*t188 + t163*t190 + t167*t140, t169*t188 + t171*t190 + t175*t140]),
         ), True

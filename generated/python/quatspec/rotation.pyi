@@ -7,7 +7,7 @@ float64 arrays; shapes are in each docstring.
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", "from_two_vectors", "from_two_vectors_with_jacobians", ]
 
 def rotate(q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
@@ -91,4 +91,16 @@ def to_rotvec_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Shapes: q (..., 4) -> out (..., 3), d_q (..., 3, 4).
+    """
+
+def from_two_vectors(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Shapes: a (..., 3), b (..., 3) -> out (..., 4).
+    """
+
+def from_two_vectors_with_jacobians(a: ArrayLike, b: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Shapes: a (..., 3), b (..., 3) -> out (..., 4), d_a (..., 4, 3), d_b (..., 4, 3).
     """

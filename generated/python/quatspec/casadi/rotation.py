@@ -11,7 +11,7 @@ import casadi as ca
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", ]
+__all__ = ["rotate", "rotate_with_jacobians", "to_matrix", "to_matrix_with_jacobians", "from_matrix", "from_matrix_with_jacobians", "from_axis_angle", "from_axis_angle_with_jacobians", "to_axis_angle", "to_axis_angle_with_jacobians", "from_rotvec", "from_rotvec_with_jacobians", "to_rotvec", "to_rotvec_with_jacobians", "from_two_vectors", "from_two_vectors_with_jacobians", ]
 
 
 def rotate(q, v):
@@ -904,4 +904,317 @@ def to_rotvec_with_jacobians(q):
     return (
         pack(kind, (3, 1), [2.0*t32, 2.0*t34, 2.0*t36]),
         pack(kind, (3, 4), [2.0*t64, 2.0*t82, 2.0*t89, 2.0*t96, 2.0*t100, 2.0*t101, 2.0*t102, 2.0*t103, 2.0*t107, 2.0*t108, 2.0*t109, 2.0*t110]),
+    )
+
+
+def from_two_vectors(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    """
+    (a, b,), kind = prepare("from_two_vectors", (
+        ("a", a, (3, 1)),
+        ("b", b, (3, 1)),
+    ))
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call("from_two_vectors", (a, b,))
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    t2 = ca.logic_or(t0, t1)
+    t3 = ca.if_else(t0, 1.0, a_0)
+    t4 = ca.if_else(t0, 0.0, a_1)
+    t5 = ca.if_else(t0, 0.0, a_2)
+    t6 = (t3*t3) + (t4*t4) + (t5*t5)
+    t7 = ca.sqrt(t6)
+    t8 = (t3/t7)
+    t9 = ca.if_else(t1, 1.0, b_0)
+    t10 = ca.if_else(t1, 0.0, b_1)
+    t11 = ca.if_else(t1, 0.0, b_2)
+    t12 = (t11*t11) + (t9*t9) + (t10*t10)
+    t13 = ca.sqrt(t12)
+    t14 = (t9/t13)
+    t15 = t14 + t8
+    t16 = (t4/t7)
+    t17 = (t10/t13)
+    t18 = t17 + t16
+    t19 = (t5/t7)
+    t20 = (t11/t13)
+    t21 = t20 + t19
+    t22 = ca.logic_or(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t18, 0.0)), ca.eq(t21, 0.0)), ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t3*b_1 - t4*b_0, 0.0), ca.eq(t3*b_2 - t5*b_0, 0.0)), ca.eq(t4*b_2 - t5*b_1, 0.0)), ca.lt(t3*b_0 + t4*b_1 + t5*b_2, 0.0)))
+    t23 = ca.if_else(t22, 1.0, t15)
+    t24 = ca.if_else(t22, 0.0, t18)
+    t25 = ca.if_else(t22, 0.0, t21)
+    t26 = (t23*t23) + (t24*t24) + (t25*t25)
+    t27 = ca.sqrt(t26)
+    t28 = ca.if_else(t22, 0.0, (0.5)*t27)
+    t29 = ca.if_else(t2, 1.0, t28)
+    t30 = ca.fabs(t8)
+    t31 = ca.fabs(t16)
+    t32 = ca.fabs(t19)
+    t33 = ca.logic_and(ca.le(t30, t31), ca.le(t30, t32))
+    t34 = ca.logic_and(ca.logic_not(t33), ca.le(t31, t32))
+    t35 = ca.if_else(t34, -t19, t16)
+    t36 = ca.if_else(t33, 0.0, t35)
+    t37 = ca.if_else(t34, 0.0, -t8)
+    t38 = ca.if_else(t33, t19, t37)
+    t39 = ca.if_else(t34, t8, 0.0)
+    t40 = ca.if_else(t33, -t16, t39)
+    t41 = (t36*t36) + (t38*t38) + (t40*t40)
+    t42 = ca.sqrt(t41)
+    t43 = ca.if_else(t22, (t36/t42), ((-t17*t19 + t20*t16)/t27))
+    t44 = ca.if_else(t2, 0.0, t43)
+    t45 = ca.if_else(t22, (t38/t42), ((t14*t19 - t20*t8)/t27))
+    t46 = ca.if_else(t2, 0.0, t45)
+    t47 = ca.if_else(t22, (t40/t42), ((-t14*t16 + t17*t8)/t27))
+    t48 = ca.if_else(t2, 0.0, t47)
+    t49 = ca.fabs(a_0)
+    t50 = ca.fabs(a_1)
+    t51 = ca.fabs(a_2)
+    t52 = ca.fabs(b_0)
+    t53 = ca.fabs(b_1)
+    t54 = ca.fabs(b_2)
+    t55 = ca.logic_or(t1, ca.logic_and(ca.logic_and(ca.logic_and(ca.le(t52, 3.402823669209385e+38), ca.le(t53, 3.402823669209385e+38)), ca.le(t54, 3.402823669209385e+38)), ca.logic_or(ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)), ca.ge(t54, 2.938735877055719e-39))))
+    return (
+        pack(kind, (4, 1), [t29, t44, t46, t48]),
+    )[0]
+
+
+def from_two_vectors_with_jacobians(a, b):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    """
+    (a, b,), kind = prepare("from_two_vectors", (
+        ("a", a, (3, 1)),
+        ("b", b, (3, 1)),
+    ))
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call("from_two_vectors_with_jacobians", (a, b,))
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    t2 = ca.logic_or(t0, t1)
+    t3 = ca.if_else(t0, 1.0, a_0)
+    t4 = ca.if_else(t0, 0.0, a_1)
+    t5 = ca.if_else(t0, 0.0, a_2)
+    t6 = (t3*t3) + (t4*t4) + (t5*t5)
+    t7 = ca.sqrt(t6)
+    t8 = (t3/t7)
+    t9 = ca.if_else(t1, 1.0, b_0)
+    t10 = ca.if_else(t1, 0.0, b_1)
+    t11 = ca.if_else(t1, 0.0, b_2)
+    t12 = (t11*t11) + (t9*t9) + (t10*t10)
+    t13 = ca.sqrt(t12)
+    t14 = (t9/t13)
+    t15 = t14 + t8
+    t16 = (t4/t7)
+    t17 = (t10/t13)
+    t18 = t17 + t16
+    t19 = (t5/t7)
+    t20 = (t11/t13)
+    t21 = t20 + t19
+    t22 = ca.logic_or(ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t18, 0.0)), ca.eq(t21, 0.0)), ca.logic_and(ca.logic_and(ca.logic_and(ca.eq(t3*b_1 - t4*b_0, 0.0), ca.eq(t3*b_2 - t5*b_0, 0.0)), ca.eq(t4*b_2 - t5*b_1, 0.0)), ca.lt(t3*b_0 + t4*b_1 + t5*b_2, 0.0)))
+    t23 = ca.if_else(t22, 1.0, t15)
+    t24 = ca.if_else(t22, 0.0, t18)
+    t25 = ca.if_else(t22, 0.0, t21)
+    t26 = (t23*t23) + (t24*t24) + (t25*t25)
+    t27 = ca.sqrt(t26)
+    t28 = ca.if_else(t22, 0.0, (0.5)*t27)
+    t29 = ca.if_else(t2, 1.0, t28)
+    t30 = ca.fabs(t8)
+    t31 = ca.fabs(t16)
+    t32 = ca.fabs(t19)
+    t33 = ca.logic_and(ca.le(t30, t31), ca.le(t30, t32))
+    t34 = ca.logic_and(ca.logic_not(t33), ca.le(t31, t32))
+    t35 = ca.if_else(t34, -t19, t16)
+    t36 = ca.if_else(t33, 0.0, t35)
+    t37 = ca.if_else(t34, 0.0, -t8)
+    t38 = ca.if_else(t33, t19, t37)
+    t39 = ca.if_else(t34, t8, 0.0)
+    t40 = ca.if_else(t33, -t16, t39)
+    t41 = (t36*t36) + (t38*t38) + (t40*t40)
+    t42 = ca.sqrt(t41)
+    t43 = ca.if_else(t22, (t36/t42), ((-t17*t19 + t20*t16)/t27))
+    t44 = ca.if_else(t2, 0.0, t43)
+    t45 = ca.if_else(t22, (t38/t42), ((t14*t19 - t20*t8)/t27))
+    t46 = ca.if_else(t2, 0.0, t45)
+    t47 = ca.if_else(t22, (t40/t42), ((-t14*t16 + t17*t8)/t27))
+    t48 = ca.if_else(t2, 0.0, t47)
+    t49 = ca.fabs(a_0)
+    t50 = ca.fabs(a_1)
+    t51 = ca.fabs(a_2)
+    t52 = ca.fabs(b_0)
+    t53 = ca.fabs(b_1)
+    t54 = ca.fabs(b_2)
+    t55 = ca.logic_or(t1, ca.logic_and(ca.logic_and(ca.logic_and(ca.le(t52, 3.402823669209385e+38), ca.le(t53, 3.402823669209385e+38)), ca.le(t54, 3.402823669209385e+38)), ca.logic_or(ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)), ca.ge(t54, 2.938735877055719e-39))))
+    t56 = ca.if_else(t22, 0.0, 0.5)
+    t57 = ca.if_else(t2, 0.0, t56)
+    t58 = (0.5)/ca.sqrt(t26)
+    t59 = 2.0*t23
+    t60 = 2.0*t24
+    t61 = 2.0*t25
+    t62 = ca.if_else(t22, 0.0, 1.0)
+    t63 = (t3/t7/t7)
+    t64 = ca.if_else(t0, 0.0, 1.0)
+    t65 = (0.5)/ca.sqrt(t6)
+    t66 = 2.0*t3*t64
+    t67 = t66*t65
+    t68 = -t67*t63 + (t64/t7)
+    t69 = t68*t62
+    t70 = (t4/t7/t7)
+    t71 = -t67*t70
+    t72 = t71*t62
+    t73 = (t5/t7/t7)
+    t74 = -t67*t73
+    t75 = t74*t62
+    t76 = t69*t59 + t72*t60 + t75*t61
+    t77 = t76*t58
+    t78 = 2.0*t4*t64
+    t79 = t78*t65
+    t80 = -t79*t63
+    t81 = t80*t62
+    t82 = -t79*t70 + (t64/t7)
+    t83 = t82*t62
+    t84 = -t79*t73
+    t85 = t84*t62
+    t86 = t81*t59 + t83*t60 + t85*t61
+    t87 = t86*t58
+    t88 = 2.0*t5*t64
+    t89 = t88*t65
+    t90 = -t89*t63
+    t91 = t90*t62
+    t92 = -t89*t70
+    t93 = t92*t62
+    t94 = -t89*t73 + (t64/t7)
+    t95 = t94*t62
+    t96 = t91*t59 + t93*t60 + t95*t61
+    t97 = t96*t58
+    t98 = ca.if_else(t22, 0.0, ((t17*t19 - t20*t16)/t27/t27))
+    t99 = ca.if_else(t2, 0.0, t98)
+    t100 = ca.if_else(t22, (1.0/(t42)), 0.0)
+    t101 = ca.if_else(t2, 0.0, t100)
+    t102 = ca.if_else(t22, ((-t36)/t42/t42), 0.0)
+    t103 = ca.if_else(t2, 0.0, t102)
+    t104 = (t20/t27)
+    t105 = ca.if_else(t22, 0.0, t104)
+    t106 = ca.if_else(t2, 0.0, t105)
+    t107 = (t17/t27)
+    t108 = ca.if_else(t22, 0.0, -t107)
+    t109 = ca.if_else(t2, 0.0, t108)
+    t110 = ca.if_else(t34, 0.0, 1.0)
+    t111 = ca.if_else(t33, 0.0, t110)
+    t112 = ca.if_else(t34, -1.0, 0.0)
+    t113 = ca.if_else(t33, 0.0, t112)
+    t114 = t71*t111 + t74*t113
+    t115 = (0.5)/ca.sqrt(t41)
+    t116 = 2.0*t36
+    t117 = 2.0*t38
+    t118 = 2.0*t40
+    t119 = ca.if_else(t34, 0.0, -1.0)
+    t120 = ca.if_else(t33, 0.0, t119)
+    t121 = ca.if_else(t33, 1.0, 0.0)
+    t122 = t68*t120 + t74*t121
+    t123 = ca.if_else(t34, 1.0, 0.0)
+    t124 = ca.if_else(t33, 0.0, t123)
+    t125 = ca.if_else(t33, -1.0, 0.0)
+    t126 = t68*t124 + t71*t125
+    t127 = t114*t116 + t122*t117 + t126*t118
+    t128 = t127*t115
+    t129 = t82*t111 + t84*t113
+    t130 = t80*t120 + t84*t121
+    t131 = t80*t124 + t82*t125
+    t132 = t129*t116 + t130*t117 + t131*t118
+    t133 = t132*t115
+    t134 = t92*t111 + t94*t113
+    t135 = t90*t120 + t94*t121
+    t136 = t90*t124 + t92*t125
+    t137 = t134*t116 + t135*t117 + t136*t118
+    t138 = t137*t115
+    t139 = ca.if_else(t22, 0.0, ((-t14*t19 + t20*t8)/t27/t27))
+    t140 = ca.if_else(t2, 0.0, t139)
+    t141 = ca.if_else(t22, ((-t38)/t42/t42), 0.0)
+    t142 = ca.if_else(t2, 0.0, t141)
+    t143 = ca.if_else(t22, 0.0, -t104)
+    t144 = ca.if_else(t2, 0.0, t143)
+    t145 = (t14/t27)
+    t146 = ca.if_else(t22, 0.0, t145)
+    t147 = ca.if_else(t2, 0.0, t146)
+    t148 = ca.if_else(t22, 0.0, ((t14*t16 - t17*t8)/t27/t27))
+    t149 = ca.if_else(t2, 0.0, t148)
+    t150 = ca.if_else(t22, ((-t40)/t42/t42), 0.0)
+    t151 = ca.if_else(t2, 0.0, t150)
+    t152 = ca.if_else(t22, 0.0, t107)
+    t153 = ca.if_else(t2, 0.0, t152)
+    t154 = ca.if_else(t22, 0.0, -t145)
+    t155 = ca.if_else(t2, 0.0, t154)
+    t156 = (t9/t13/t13)
+    t157 = ca.if_else(t1, 0.0, 1.0)
+    t158 = (0.5)/ca.sqrt(t12)
+    t159 = 2.0*t9*t157
+    t160 = t159*t158
+    t161 = -t160*t156 + (t157/t13)
+    t162 = t161*t62
+    t163 = (t10/t13/t13)
+    t164 = -t160*t163
+    t165 = t164*t62
+    t166 = (t11/t13/t13)
+    t167 = -t160*t166
+    t168 = t167*t62
+    t169 = t162*t59 + t165*t60 + t168*t61
+    t170 = t169*t58
+    t171 = 2.0*t10*t157
+    t172 = t171*t158
+    t173 = -t172*t156
+    t174 = t173*t62
+    t175 = -t172*t163 + (t157/t13)
+    t176 = t175*t62
+    t177 = -t172*t166
+    t178 = t177*t62
+    t179 = t174*t59 + t176*t60 + t178*t61
+    t180 = t179*t58
+    t181 = 2.0*t11*t157
+    t182 = t181*t158
+    t183 = -t182*t156
+    t184 = t183*t62
+    t185 = -t182*t163
+    t186 = t185*t62
+    t187 = -t182*t166 + (t157/t13)
+    t188 = t187*t62
+    t189 = t184*t59 + t186*t60 + t188*t61
+    t190 = t189*t58
+    t191 = (t19/t27)
+    t192 = ca.if_else(t22, 0.0, -t191)
+    t193 = ca.if_else(t2, 0.0, t192)
+    t194 = (t16/t27)
+    t195 = ca.if_else(t22, 0.0, t194)
+    t196 = ca.if_else(t2, 0.0, t195)
+    t197 = ca.if_else(t22, 0.0, t191)
+    t198 = ca.if_else(t2, 0.0, t197)
+    t199 = (t8/t27)
+    t200 = ca.if_else(t22, 0.0, -t199)
+    t201 = ca.if_else(t2, 0.0, t200)
+    t202 = ca.if_else(t22, 0.0, -t194)
+    t203 = ca.if_else(t2, 0.0, t202)
+    t204 = ca.if_else(t22, 0.0, t199)
+    t205 = ca.if_else(t2, 0.0, t204)
+    return (
+        pack(kind, (4, 1), [t29, t44, t46, t48]),
+        pack(kind, (4, 3), [t77*t57, t87*t57, t97*t57, t77*t99 + t114*t101 + t128*t103 + t71*t106 + t74*t109, t87*t99 + t129*t101 + t133*t103 + t82*t106 + t84*t109, t97*t99 + t134*t101 + t138*t103 + t92*t106 + t94*t109, t77*t140 + t122*t101 + t128*t142 + t68*t144 + t74*t147, t87*t140 + t130*t101 + t133*t142 + t80*t144 + t84*t147, t97*t140 + t135*t101 + t138*t142 + t90*t144 + t94*t147, t77*t149 + t126*t101 + t128*t151 + t68*t153 + t71*t155, t87*t149 + t131*t101 + t133*t151 + t80*t153 + t82*t155, t97*t149 + t136*t101 + t138*t151 + t90*t153 + t92*t155]),
+        pack(kind, (4, 3), [t170*t57, t180*t57, t190*t57, t164*t193 + t167*t196 + t170*t99, t175*t193 + t177*t196 + t180*t99, t185*t193 + t187*t196 + t190*t99, t161*t198 + t167*t201 + t170*t140, t173*t198 + t177*t201 + t180*t140, t183*t198 + t187*t201 + t190*t140, t161*t203 + t164*t205 + t170*t149, t173*t203 + t175*t205 + t180*t149, t183*t203 + t185*t205 + t190*t149]),
     )
