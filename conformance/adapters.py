@@ -58,10 +58,15 @@ class CLibrary:
         self.conventions = {"abi": f"C: {prefix}<op>[_with_jacobians] with {scalar} arguments"}
         self.notes: dict = {}
 
-    def functions(self, op, jacobians=True):
-        """(function, computes Jacobians) for op, or (None, False)."""
-        fj = getattr(self.lib, f"{self.prefix}{op}_with_jacobians", None) if jacobians else None
-        f = fj or getattr(self.lib, f"{self.prefix}{op}", None)
+    def functions(self, op, jacobians=True, function=None):
+        """(function, computes Jacobians) for op, or (None, False); ``function`` (a vector
+        document's, e.g. <op>_with_tangent_jacobians) computes both, its Jacobians optional."""
+        if function is not None:
+            f = getattr(self.lib, f"{self.prefix}{function}", None)
+            fj = f if jacobians else None
+        else:
+            fj = getattr(self.lib, f"{self.prefix}{op}_with_jacobians", None) if jacobians else None
+            f = fj or getattr(self.lib, f"{self.prefix}{op}", None)
         if f is not None:
             f.restype = None
         return f, fj is not None
@@ -70,10 +75,9 @@ class CLibrary:
         """One call: (outputs, jacobians) as {name: flat list of floats}."""
         T = _CTYPES[self.scalar]
         if fn is None:
-            fn, with_jacobians = self.functions(doc["op"], with_jacobians)
+            fn, with_jacobians = self.functions(doc["op"], with_jacobians, doc.get("function"))
             if fn is None:
-                raise ConformanceError(f"{self.path}: no function {self.prefix}{doc['op']}")
-        out_size = sum(size(o["shape"]) for o in doc["outputs"])
+                raise ConformanceError(f"{self.path}: no function {self.prefix}{doc.get('function', doc['op'])}")
         args, outs, jacs = [], {}, {}
         for a in doc["inputs"]:
             v = inputs[a["name"]]
@@ -83,15 +87,17 @@ class CLibrary:
             outs[o["name"]] = buf = (T * n)(*nan_list(n))
             args.append(buf)
         if with_jacobians:
-            for a in doc["inputs"]:
-                n = out_size * size(a["shape"])
-                jacs[f"d_{a['name']}"] = buf = (T * n)(*nan_list(n))
+            for j in doc["jacobians"]:
+                n = size(j["shape"])
+                jacs[j["name"]] = buf = (T * n)(*nan_list(n))
                 args.append(buf)
+        elif "function" in doc:  # no Jacobian requested: NULL pointers
+            args += [None] * len(doc["jacobians"])
         fn(*args)
         return {k: list(v) for k, v in outs.items()}, {k: list(v) for k, v in jacs.items()}
 
     def run(self, doc, inputs, jacobians=True):
-        fn, with_jacobians = self.functions(doc["op"], jacobians)
+        fn, with_jacobians = self.functions(doc["op"], jacobians, doc.get("function"))
         if fn is None:
             return None
         return [Answer(*self.call(doc, c, with_jacobians, fn)) for c in inputs]
@@ -130,7 +136,7 @@ class NumpyPackage:
             raise ConformanceError(f"{module}: path must be native or pure, not {path!r}")
 
     def run(self, doc, inputs, jacobians=True):
-        fn = getattr(self.mod, doc["op"] + "_with_jacobians", None)
+        fn = getattr(self.mod, doc.get("function", doc["op"] + "_with_jacobians"), None)
         if fn is None:
             return None
         with self.native.using(self.lib):
@@ -167,8 +173,8 @@ class CasadiPackage:
         self.conventions, self.notes = {}, {}
 
     def run(self, doc, inputs, jacobians=True):
-        name = doc["op"] + "_with_jacobians"
-        if name not in self.qc.OPERATIONS and doc["op"] not in self.qc.OPERATIONS:
+        name = doc.get("function", doc["op"] + "_with_jacobians")
+        if not hasattr(self.qc, name):
             return None
         f = self.qc.function(name, kind=self.graph).map(len(inputs))
         args = []

@@ -21,7 +21,7 @@ from spec.core import Build
 
 @functools.cache
 def _program(name):
-    op = spec.OPS[name]
+    op = spec.OPS[name] if name in spec.OPS else spec.TANGENT_OPS[name]
     prog = op.program(Build(range="ordinary"))
     if not prog.assumptions:
         return None

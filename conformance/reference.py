@@ -73,9 +73,10 @@ class _Printer(MpmathPrinter):
 
 
 def _op(name):
+    """The spec entry of a vector document: an entry, or <op>_tangent (spec.TANGENT_OPS)."""
     import spec
 
-    return spec.OPS[name]
+    return spec.OPS[name] if name in spec.OPS else spec.TANGENT_OPS[name]
 
 
 @functools.cache
@@ -175,10 +176,10 @@ def evaluate(name: str, inputs: dict, with_jacobians: bool = False):
         k += a.size
     jacs = {}
     if with_jacobians:
-        n = op.out_size
-        for a in op.inputs:
-            jacs[f"d_{a.name}"] = res[k : k + n * a.size]
-            k += n * a.size
+        for a, rows in zip(op.inputs, op.jacobian_program().jacobians):
+            n = len(rows) * len(rows[0])
+            jacs[f"d_{a.name}"] = res[k : k + n]
+            k += n
     return outs, jacs
 
 

@@ -128,7 +128,12 @@ def _header(op, precision) -> dict:
         "digits": reference.DIGITS,
         "inputs": [{"name": a.name, "shape": list(a.shape)} for a in op.inputs],
         "outputs": [{"name": a.name, "shape": list(a.shape)} for a in op.outputs],
-        "jacobians": [{"name": f"d_{a.name}", "shape": [op.out_size, a.size]} for a in op.inputs],
+        "jacobians": [
+            {"name": f"d_{a.name}", "shape": list(shape)}
+            for a, shape in zip(op.inputs, getattr(op, "jacobian_shapes", [(op.out_size, a.size) for a in op.inputs]))
+        ],
+        # the function that computes the case when it is not <op>_with_jacobians
+        **({"function": op.function} if hasattr(op, "function") else {}),
     }
 
 
@@ -179,12 +184,17 @@ def build_op(op, precisions=(judge.FLOAT64,)) -> dict:
 PRECISIONS = (judge.FLOAT64, judge.FLOAT32)
 
 
+def _entries(spec) -> dict:
+    """Every document's entry: the spec entries, then the tangent functions (<op>_tangent)."""
+    return {**spec.OPS, **spec.TANGENT_OPS}
+
+
 def _build_one(name):
     """(name, {precision: JSON text}, range defects, seconds) of one op (a pool task)."""
     import spec
 
     start, t = len(RANGE_DEFECTS), time.perf_counter()
-    docs = build_op(spec.OPS[name], PRECISIONS)
+    docs = build_op(_entries(spec)[name], PRECISIONS)
     return name, {p: dumps(d) for p, d in docs.items()}, RANGE_DEFECTS[start:], time.perf_counter() - t
 
 
@@ -194,7 +204,7 @@ def build_all(names=None, log=print, jobs=None) -> dict:
     the ops are independent and each is seeded by its name, so the result is the same)."""
     import spec
 
-    todo = [n for n in spec.OPS if not names or n in names]
+    todo = [n for n in _entries(spec) if not names or n in names]
     jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
     out = {}
     results: Iterable
@@ -245,7 +255,7 @@ def main(argv=None) -> int:
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
     ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
     args = ap.parse_args(argv)
-    names = [n for n in spec.OPS if not args.op or n in args.op]
+    names = [n for n in _entries(spec) if not args.op or n in args.op]
     if args.mirror:
         jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
         files = with_mirrors({k: (VECTOR_DIR / k).read_text() for k in jsons})
@@ -254,7 +264,7 @@ def main(argv=None) -> int:
         files = with_mirrors(build_all(args.op, jobs=args.jobs))
         _report_range_defects()
     for p in PRECISIONS:
-        files[_relative(p.name, INDEX)] = index_text(spec.OPS)
+        files[_relative(p.name, INDEX)] = index_text(_entries(spec))
     if args.check:
         stale = [
             n for n, text in files.items() if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text

@@ -17,6 +17,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
+_KIND_LABELS = {"value": "value", "jacobians": "with Jacobians", "tangent": "tangent"}
+
+
 def build_all(log=print):
     """({path under generated/: text}, {path under docs/reference/: text})."""
     import spec
@@ -38,9 +41,10 @@ def build_all(log=print):
         validate(op)
         catalog[op.name] = lower_entry(op, FLOAT64)
         counts = "/".join(str(f.count_ops()) for f in catalog[op.name])
+        kinds = "/".join(_KIND_LABELS[f.kind] + (" full range" if f.internal else "") for f in catalog[op.name])
         log(
             f"  [{i:2d}/{len(ops)}] {op.name:24s} derived + lowered {time.perf_counter() - t:5.2f} s,"
-            f" {counts:>13s} ops (value/with Jacobians/full range) -> {names}"
+            f" {counts:>13s} ops ({kinds}) -> {names}"
         )
     files = {"targets.json": targets_json(targets), "targets.mk": targets_mk(targets)}
     files.update(install_files(targets))

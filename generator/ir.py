@@ -13,7 +13,8 @@ A :class:`Function` is one generated function.  Its ``body`` is a list of items 
   function's result is ``fallback``'s (the full program) instead.
 
 ``stores`` say what each output component is, ``jacobian_stores`` each optional Jacobian's
-entries (row-major, group index = input index).  For a ``"jacobians"`` function,
+entries (row-major, group index = input index; a ``"tangent"`` function's are 3 columns
+for a quaternion input and 3 rows for a quaternion output).  For a ``"jacobians"`` function,
 ``value_body`` is the value program alone: what to run when no Jacobian is requested (the
 same statements as the ``"value"`` function of the entry, so both give the same bits).
 
@@ -49,7 +50,7 @@ class Result:
 class Function:
     name: str
     op: object
-    kind: str  # "value" or "jacobians"
+    kind: str  # "value", "jacobians" or "tangent" (Jacobians in the tangent space)
     build: object
     inputs: list  # (spec Arg, flat symbols)
     results: list  # Result: outputs, then d_<arg> for "jacobians"

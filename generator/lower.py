@@ -10,6 +10,9 @@ For one entry and one format, :func:`lower_entry` returns its :class:`ir.Functio
   ``sqrt`` norms.  Where that build needed range assumptions, they become :class:`Check` s in
   the body, and ``<op>__full`` (the full build, values and optional Jacobians) is the
   fallback wherever a check fails.  Entries without assumptions have no fallback.
+- For entries with ``tangent_jacobians``: ``<op>_with_tangent_jacobians`` (kind "tangent"),
+  the same lowering of ``Op.tangent_program`` (unit quaternion inputs, Jacobians in the
+  tangent space), with its own full-range fallback where it has checks.
 
 Each program is: CSE over its expressions; every select (``where``) lifted to the top of
 its own statement; copies (``a = b``) substituted away; then scheduled into branches by
@@ -157,10 +160,12 @@ class Program:
     """One lowered build of an entry: value statements, Jacobian statements (grouped by
     the input they differentiate), checks, flat outputs and Jacobian entries."""
 
-    def __init__(self, op, build: Build, with_jacobians: bool):
+    def __init__(self, op, build: Build, with_jacobians: bool, tangent_space: bool = False):
         self.op = op
         self.build = build
-        prog = op.program(build)
+        # tangent: values and Jacobians of Op.tangent_program (unit quaternion inputs)
+        source = op.tangent_program(build) if tangent_space else None
+        prog = source.value if source else op.program(build)
         namer = _Namer()
         lifted: dict = {}
         # values (with the range assumptions, so they share subexpressions)
@@ -181,7 +186,7 @@ class Program:
         self.jacobian_stmts: list = []
         if not with_jacobians:
             return
-        jp = op.jacobian_program(build)
+        jp = source or op.jacobian_program(build)
         tangent = jp.bindings[jp.n_value_bindings :]
         flat = [e for jac in jp.jacobians for row in jac for e in row]
         # read the value program's names (copies it dropped under what replaced them), and
@@ -195,10 +200,10 @@ class Program:
         j_assigns, j_reduced = _substitute_copies(j_assigns, j_reduced, alias)
         self.jacobians = []
         rest = list(j_reduced)
-        for arg_syms in jp.inputs:
-            cols = len(arg_syms)
-            take, rest = rest[: n_out * cols], rest[n_out * cols :]
-            self.jacobians.append([take[i * cols : (i + 1) * cols] for i in range(n_out)])
+        for arg_syms, jac_rows in zip(jp.inputs, jp.jacobians):
+            rows, cols = len(jac_rows), len(arg_syms) if not source else len(jac_rows[0])
+            take, rest = rest[: rows * cols], rest[rows * cols :]
+            self.jacobians.append([take[i * cols : (i + 1) * cols] for i in range(rows)])
         # group: the input whose Jacobian alone needs a statement, "shared" if several do
         value_syms = {s.sym for s in self.values}
         needs = []
@@ -210,10 +215,12 @@ class Program:
             self.jacobian_stmts.append(Stmt(s, e, group=owners[0] if len(owners) == 1 else "shared"))
 
 
-def _results(op, with_jacobians):
-    res = [Result(a.name, a.shape, a.size, None) for a in op.outputs]
+def _results(prog: Program, with_jacobians):
+    res = [Result(a.name, a.shape, a.size, None) for a in prog.op.outputs]
     if with_jacobians:
-        res += [Result(f"d_{a.name}", (op.out_size, a.size), op.out_size * a.size, k) for k, a in enumerate(op.inputs)]
+        for k, (a, rows) in enumerate(zip(prog.op.inputs, prog.jacobians)):
+            shape = (len(rows), len(rows[0]))
+            res.append(Result(f"d_{a.name}", shape, shape[0] * shape[1], k))
     return res
 
 
@@ -247,7 +254,7 @@ def _live(roots) -> set:
 
 
 def _function(op, name, kind, prog: Program, fallback):
-    jac = kind == "jacobians"
+    jac = kind != "value"
     stores, jac_stores = _stores(prog, jac)
     items = prog.values + (prog.jacobian_stmts if jac else []) + prog.checks
     every_arm = tidy(list(items), _live(_roots(stores, jac_stores)))  # flat: every select and guard as written
@@ -273,7 +280,7 @@ def _function(op, name, kind, prog: Program, fallback):
         kind=kind,
         build=prog.build,
         inputs=list(zip(op.inputs, prog.inputs)),
-        results=_results(op, jac),
+        results=_results(prog, jac),
         body=body,
         stores=stores,
         jacobian_stores=jac_stores,
@@ -328,6 +335,23 @@ def lower_entry(op, fmt) -> list[Function]:
         out.append(f)
     out.insert(0, _function(op, op.name, "value", value, fallback))
     out.insert(1, _function(op, f"{op.name}_with_jacobians", "jacobians", jac, fallback))
+    if op.tangent_jacobians:
+        out += _tangent_functions(op, fmt)
+    return out
+
+
+def _tangent_functions(op, fmt) -> list[Function]:
+    """``<op>_with_tangent_jacobians`` (kind "tangent": unit quaternion inputs, Jacobians in
+    the tangent space) and, where its ordinary build has range checks, its full-range
+    fallback ``<op>_with_tangent_jacobians__full``."""
+    name = f"{op.name}_with_tangent_jacobians"
+    prog = Program(op, Build(fmt, "ordinary"), True, tangent_space=True)
+    fallback = f"{name}__full" if prog.checks else None
+    out = [_function(op, name, "tangent", prog, fallback)]
+    if fallback:
+        full = _function(op, fallback, "tangent", Program(op, Build(fmt, "full"), True, tangent_space=True), None)
+        full.internal = True
+        out.insert(0, full)
     return out
 
 

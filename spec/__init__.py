@@ -10,9 +10,13 @@ from . import algebra, exp_log, interpolation, kinematics, metrics, rotation, sa
 from . import attitude_error  # noqa: F401  (registers; after the seed groups, so their catalog order stays)
 from . import tangent  # noqa: F401  (registers; issue 14, after the groups that existed before)
 from . import euler  # noqa: F401  (registers; issue 14, after tangent, as in GROUPS)
+from . import layout  # noqa: F401  (registers; issue 14, last)
 from .core import REGISTRY, Arg, Op, SpecError
+from .tangent_program import tangent_entries
 
 OPS = REGISTRY
+# <op>_with_tangent_jacobians as entries of their own ("<op>_tangent"), for the vector set
+TANGENT_OPS = tangent_entries(OPS)
 
 GROUPS = {
     "algebra": "Quaternion algebra (seed sections 2, 4 and eq. 14)",
@@ -25,6 +29,7 @@ GROUPS = {
     "attitude_error": "Attitude-error residuals for optimal control (seed eqs. 8, 14, 11, 24)",
     "tangent": "Tangent space: Lie Jacobians, retract and local (right perturbations)",
     "euler": "Euler angles: 12 sequences, intrinsic and extrinsic",
+    "layout": "Storage order: scalar-last (x, y, z, w) conversions",
 }
 
 CONVENTIONS = {
@@ -54,4 +59,4 @@ CONVENTIONS = {
     ),
 }
 
-__all__ = ["OPS", "GROUPS", "CONVENTIONS", "Arg", "Op", "SpecError"]
+__all__ = ["OPS", "TANGENT_OPS", "GROUPS", "CONVENTIONS", "Arg", "Op", "SpecError"]

@@ -144,6 +144,7 @@ def dot_product(q, p):
     tol=4,
     singular=EXACT,
     finite_domain={"values": (), "jacobians": ()},
+    tangent_jacobians=True,
 )
 def multiply(q, p):
     return hamilton(q, p)
@@ -172,6 +173,7 @@ def normalize(q):
     outputs={"out": Q},
     tol=4,
     singular="undefined at q = 0: every output is NaN (0/0)",
+    tangent_jacobians=True,
 )
 def inverse(q):
     n2 = let(dot(q, q))

@@ -265,6 +265,8 @@ class Op:
     derivative_overflow: dict | None = None
     formula: str | None = None  # LaTeX of what the entry computes (docs/reference/)
     input_roles: dict | None = None  # {input name: role name} (conformance.inputs.NAMED_ROLES)
+    tangent_jacobians: bool = False  # also <op>_with_tangent_jacobians (spec.tangent_program)
+    layout_fixed: bool = False  # its quaternions are in the order its name says (no scalar_first)
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ---- symbols -------------------------------------------------------------
@@ -314,7 +316,9 @@ class Op:
                 # NaN may pass its other checks (a series branch with w = inf) where its IEEE
                 # results would differ from the full program's
                 builder.assumptions[:0] = _inputs_in_range(self.symbols(), build.fmt)
-            self._cache[key] = Program(self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes)
+            self._cache[key] = Program(
+                self.flat_symbols(), builder.bindings, flat, builder.assumptions, builder.notes, builder.products
+            )
         return self._cache[key]
 
     def outputs_flat(self):
@@ -337,6 +341,16 @@ class Op:
             self._cache[key] = _differentiate(self.program(build))
         return self._cache[key]
 
+    def tangent_program(self, build: Build = DEFAULT_BUILD):
+        """Values and the tangent-space Jacobians for unit-quaternion inputs (right
+        perturbations, spec.tangent_program), derived from :meth:`jacobian_program`."""
+        key = ("tangent", build)
+        if key not in self._cache:
+            from .tangent_program import tangent_program
+
+            self._cache[key] = tangent_program(self, build)
+        return self._cache[key]
+
 
 @dataclass
 class Program:
@@ -352,6 +366,7 @@ class Program:
     outputs: list
     assumptions: list = field(default_factory=list)
     notes: dict = field(default_factory=dict)  # branch condition -> why it exists
+    products: list = field(default_factory=list)  # (result, q, p): entries of each hamilton(q, p)
 
 
 @dataclass
@@ -383,6 +398,7 @@ class _Builder:
         self.bindings = []
         self.assumptions = []
         self.notes = {}  # condition -> why (see where)
+        self.products = []  # (result, q, p) of every hamilton(q, p): spec.tangent_program's chain rule
 
 
 _ACTIVE: list = []
@@ -476,6 +492,8 @@ def op(
     name=None,
     formula=None,
     input_roles=None,
+    tangent_jacobians=False,
+    layout_fixed=False,
 ):
     """Register a spec entry.
 
@@ -518,6 +536,10 @@ def op(
     ``input_roles``: ``{input name: role name}`` for an argument whose conformance values
     are not the ones its shape and name give (conformance.inputs.NAMED_ROLES), e.g. the
     quaternion of to_euler, which also needs the gimbal locks of its sequence.
+    ``tangent_jacobians``: the entry also has ``<op>_with_tangent_jacobians``, for unit
+    quaternion inputs, with Jacobians in the tangent space (:meth:`Op.tangent_program`).
+    ``layout_fixed``: the entry's (4,) arguments are stored in the order its name says
+    (to_xyzw, from_xyzw), so its Python functions take no ``scalar_first`` option.
     """
 
     def deco(fn):
@@ -540,6 +562,8 @@ def op(
             derivative_overflow=derivative_overflow,
             formula=formula,
             input_roles=input_roles,
+            tangent_jacobians=tangent_jacobians,
+            layout_fixed=layout_fixed,
         )
         for what, text in (("doc", doc), ("singular", singular)):
             if not text or "\n" in text.strip():
@@ -596,7 +620,10 @@ def hamilton(q, p):
     pw, pv = p[0], sp.Matrix(p[1:])
     lin = let(qw * pv + pw * qv)
     rot = let(cross(qv, pv))
-    return quat(qw * pw - dot(qv, pv), lin + rot)
+    out = quat(qw * pw - dot(qv, pv), lin + rot)
+    if _ACTIVE:  # the tangent program differentiates a product by the group's chain rule
+        _ACTIVE[-1].products.append((tuple(out), tuple(q), tuple(p)))
+    return out
 
 
 def conj(q):

@@ -66,6 +66,7 @@ def slerp(q0, q1, t):
     tol=16,
     singular="switches branch (Jacobian jumps) where q0 . q1 changes sign",
     conditioning=lambda q0, q1, t: _conditioning(q0, where(dot(q0, q1) < 0, -q1, q1), t),
+    tangent_jacobians=True,
 )
 def slerp_shortest(q0, q1, t):
     q1s = let(where(dot(q0, q1) < 0, -q1, q1, why="q1 in the other hemisphere: the short way"))

@@ -111,6 +111,7 @@ def omega_world(q0, q1, dt):
     singular="none: smooth everywhere (series for small |omega dt|)",
     # the rotation angle |omega dt|/2 is known to its own size in eps
     conditioning=ANGLE_CONDITIONING,
+    tangent_jacobians=True,
 )
 def integrate_body(q, omega, dt):
     return hamilton(q, exp_pure(omega * dt / 2))
@@ -126,6 +127,7 @@ def integrate_body(q, omega, dt):
     singular="none: smooth everywhere (series for small |omega dt|)",
     # the rotation angle |omega dt|/2 is known to its own size in eps
     conditioning=ANGLE_CONDITIONING,
+    tangent_jacobians=True,
 )
 def integrate_world(q, omega, dt):
     return hamilton(exp_pure(omega * dt / 2), q)

@@ -39,6 +39,7 @@ from .functions import exp_pure, log_vector, scaled_vector
     tol=4,
     singular="none: polynomial, defined and smooth everywhere",
     finite_domain={"values": (), "jacobians": ()},
+    tangent_jacobians=True,
 )
 def rotate(q, v):
     w, u = q[0], im(q)
@@ -167,6 +168,7 @@ def to_axis_angle(q):
     singular="none: smooth everywhere",
     # the angle |r| is a rounded hypot, known to |r| eps: the result to |r|/2 eps
     conditioning=lambda r: Norm(*r) / 2,
+    tangent_jacobians=True,
 )
 def from_rotvec(r):
     return exp_pure(r / 2)
@@ -180,6 +182,7 @@ def from_rotvec(r):
     outputs={"out": V},
     tol=8,
     singular="flips to -r across angle pi (w = 0); q = 0 gives r = 0",
+    tangent_jacobians=True,
 )
 def to_rotvec(q):
     sign = let(where(q[0] < 0, -1, 1, why="w < 0: -q, the same rotation"))

@@ -214,6 +214,7 @@ def left_jacobian_inverse(r):
     singular="none: smooth everywhere (series for small |d|)",
     # the rotation angle |d|/2 is known to its own size in eps (|d| is a rounded hypot)
     conditioning=lambda q, d: Norm(*d) / 2,
+    tangent_jacobians=True,
 )
 def retract(q, d):
     return hamilton(q, exp_pure(d / 2))
@@ -228,6 +229,7 @@ def retract(q, d):
     tol=8,
     singular="flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free)",
     error_scale=lambda q, p: sp.Integer(2),
+    tangent_jacobians=True,
 )
 def local(q, p):
     # scale-free: each input brought near norm 1 by an exact power of two first, so that the

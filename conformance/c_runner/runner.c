@@ -424,7 +424,7 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
             in[i] = xmalloc(sizeof(double) * (size_t)width(e->input_sizes[i]));
             memcpy(in[i], inbuf + off, sizeof(double) * (size_t)width(e->input_sizes[i]));
             off += width(e->input_sizes[i]);
-            jac[i] = xmalloc(sizeof(double) * (size_t)(e->out_size * width(e->input_sizes[i])));
+            jac[i] = xmalloc(sizeof(double) * (size_t)e->jac_sizes[i]);
         }
         for (i = 0; i < e->n_outputs; i++) {
             out[i] = xmalloc(sizeof(double) * (size_t)width(e->output_sizes[i]));
@@ -443,7 +443,7 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
         if (!nojac) {
             for (i = 0; i < e->n_inputs; i++) {
                 char want[80];
-                int n = e->out_size * width(e->input_sizes[i]);
+                int n = e->jac_sizes[i];
                 if (i > 0) {
                     expect_line(&r, "jac");
                 }
@@ -482,7 +482,7 @@ static void run_op(const qs_dispatch_entry *e, const char *dir, long max_cases, 
                 for (i = 0; i < e->n_inputs; i++) {
                     char want[80];
                     snprintf(want, sizeof want, "d_%s", e->input_names[i]);
-                    err = error_eps(jac[i], exp_jac[i], e->out_size * width(e->input_sizes[i]), jac_scale[i]);
+                    err = error_eps(jac[i], exp_jac[i], e->jac_sizes[i], jac_scale[i]);
                     ok &= judge(res, &res->worst_jac, r.case_id, want, err, tol);
                 }
             }

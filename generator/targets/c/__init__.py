@@ -160,7 +160,7 @@ def _split_tails(f: Function):
     """Top-level Jacobian statements that only their own d_<arg> reads: they move into
     that Jacobian's ``if (d_<arg> != NULL)`` block, so an unrequested Jacobian costs nothing."""
     n_groups = len(f.inputs)
-    if f.kind != "jacobians" or n_groups == 1:
+    if f.kind == "value" or n_groups == 1:
         return f.body, {}
     readers: dict = {}
     for it in f.body:
@@ -283,12 +283,15 @@ def render_flavour(catalog, conventions, flavour: CFlavour, out_dir: str):
     funcs, internal = [], []
     functions = [f for fs in catalog.values() for f in fs]
     for fs in catalog.values():
-        fallback = next((f for f in fs if f.internal), None)
+        fallbacks = {f.name: f for f in fs if f.internal}
         for f in fs:
-            lines = render_function(f, flavour, fallback if not f.internal else None)
+            lines = render_function(f, flavour, fallbacks.get(f.fallback) if not f.internal else None)
             entry = {
                 "op": f.op,
-                "jac": f.kind == "jacobians",
+                "jac": f.kind != "value",
+                "kind": f.kind,
+                "fname": f.name,
+                "jac_sizes": [r.size for r in f.results if r.group is not None],
                 "name": c_name(f, flavour),
                 "signature": signature(f, flavour),
                 "doc": doc_lines(f.op),

@@ -114,6 +114,16 @@ def _dims(shape):
     return tuple(shape)
 
 
+def _casadi_layout(layout, f):
+    """NumPy's (axis -2, axis -1) permutations as CasADi's (rows, columns): a vector result
+    is a column, so its permutation is of rows; None where the entry has no scalar_first."""
+    if layout is None:
+        return None
+    return [
+        (last, None) if r.group is None else (second_last, last) for r, (second_last, last) in zip(f.results, layout)
+    ]
+
+
 def signature(op, jac: bool) -> str:
     """Both call styles with CasADi shapes, for docs/reference/."""
     name = op.name + ("_with_jacobians" if jac else "")
@@ -131,7 +141,7 @@ def signature(op, jac: bool) -> str:
 
 
 def render(catalog, conventions):
-    from ..numpy import kernel_lines, results
+    from ..numpy import kernel_lines, results, scalar_last_layout
 
     env = template_env(Path(__file__).parent)
     printer = Printer()
@@ -147,11 +157,15 @@ def render(catalog, conventions):
                 funcs.append(
                     {
                         "op": op,
-                        "jac": f.kind == "jacobians",
+                        "fname": f.name,
+                        "kind": f.kind,
+                        "jac": f.kind != "value",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
                         "results": results(f, printer, _dims),
                         "dims": [_dims(a.shape) for a in op.inputs],
+                        "layout": _casadi_layout(scalar_last_layout(f), f),
+                        "quaternion": tuple(a.shape == (4,) for a in op.inputs),
                     }
                 )
         files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)

@@ -11,6 +11,8 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
+from spec.tangent_program import tangent_shapes
+
 from ...printing import (
     TargetPrinter,
     by_group,
@@ -104,14 +106,45 @@ def kernel_lines(f, printer, element, check_name="ok"):
     return lines, conds != []
 
 
+SCALAR_LAST = (1, 2, 3, 0)  # (w, x, y, z)[SCALAR_LAST] = (x, y, z, w)
+
+
+def scalar_last_layout(f) -> list | None:
+    """For ``scalar_first=False``: per result of ``f``, the permutations of its last two
+    axes (None: kept) that put its quaternions in (x, y, z, w) order: a quaternion output's
+    components, an ambient Jacobian's rows of a quaternion output and columns of a quaternion
+    input (tangent-space rows and columns are not quaternion components); None for an entry
+    whose arguments are in a fixed order (``layout_fixed``)."""
+    op = f.op
+    if op.layout_fixed:
+        return None
+    rows: list = []
+    for a in op.outputs:
+        idx = list(range(len(rows), len(rows) + a.size))
+        rows += [idx[i] for i in SCALAR_LAST] if a.shape == (4,) else idx
+    row_perm = tuple(rows) if rows != sorted(rows) else None
+    out: list = []
+    for r in f.results:
+        if r.group is None:
+            out.append((None, SCALAR_LAST if r.shape == (4,) else None))
+        elif f.kind == "tangent":
+            out.append((None, None))
+        else:
+            out.append((row_perm, SCALAR_LAST if op.inputs[r.group].shape == (4,) else None))
+    return out
+
+
 def _shape(shape) -> str:
     return "(" + ", ".join(["..."] + [str(d) for d in shape]) + ")"
 
 
-def _results(op, jac):
-    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac``."""
+def _results(op, jac, tangent=False):
+    """(name, shape) of what the function returns: the outputs, then d_<arg> if ``jac`` (in
+    the tangent space if ``tangent``)."""
     results = [(a.name, a.shape) for a in op.outputs]
-    if jac:
+    if tangent:
+        results += [(f"d_{a.name}", s) for a, s in zip(op.inputs, tangent_shapes(op))]
+    elif jac:
         results += [(f"d_{a.name}", (op.out_size, a.size)) for a in op.inputs]
     return results
 
@@ -133,13 +166,15 @@ def stubs(ops, env) -> dict:
     for group, members in by_group(ops).items():
         funcs = []
         for op in members:
-            for jac in (False, True):
-                results = _results(op, jac)
+            for jac, suffix in ((False, ""), (True, "_with_jacobians"), ("tangent", "_with_tangent_jacobians")):
+                if jac == "tangent" and not op.tangent_jacobians:
+                    continue
+                results = _results(op, bool(jac), jac == "tangent")
                 ins = ", ".join(f"{a.name} {_shape(a.shape)}" for a in op.inputs)
                 outs = ", ".join(f"{n} {_shape(s)}" for n, s in results)
                 funcs.append(
                     {
-                        "name": op.name + ("_with_jacobians" if jac else ""),
+                        "name": op.name + suffix,
                         "op": op,
                         "doc": doc_lines(op),
                         "shapes": f"Shapes: {ins} -> {outs}.",
@@ -177,7 +212,8 @@ def render(catalog, conventions):
                     {
                         "op": op,
                         "f": f,
-                        "jac": f.kind == "jacobians",
+                        "jac": f.kind != "value",
+                        "layout": scalar_last_layout(f),
                         "doc": doc_lines(op),
                         "body": body,
                         "checked": checked,

@@ -1,0 +1,161 @@
+"""Every <op>_with_tangent_jacobians of the spec (spec.TANGENT_OPS) against an independent
+derivative of the entry itself: its 60-digit value (conformance.reference, the entry's own
+program, not the tangent program) at perturbed inputs, q (x) Exp(h e_j) for a quaternion
+input (Exp in mpmath, seed eq. 20) and x + h e_j otherwise, read through the output's right
+tangent Log(y^-1 (x) y(h)) (mpmath) for a quaternion output, differentiated by a central
+difference of step 1e-25 at 60 digits (error ~1e-35).  The inputs are unit to 60 digits,
+where the tangent program's unit-norm simplification is exact; so the two agree far below
+any double rounding.  No generated target is involved (they are checked against the
+vectors, conformance/vectors/<op>_tangent.json, by tests/test_targets_conform.py)."""
+
+import random
+
+import mpmath
+import pytest
+
+import spec
+from conformance import reference
+from spec.tangent_program import is_quaternion, tangent_shapes
+
+H = mpmath.mpf("1e-25")
+AGREE = mpmath.mpf("1e-20")
+RNG = random.Random(1414)
+ENTRIES = sorted(spec.TANGENT_OPS)
+
+
+def qmul(q, p):  # seed eq. 14
+    qw, qx, qy, qz = q
+    pw, px, py, pz = p
+    return [
+        qw * pw - qx * px - qy * py - qz * pz,
+        qx * pw + qw * px - qz * py + qy * pz,
+        qy * pw + qz * px + qw * py - qx * pz,
+        qz * pw - qy * px + qx * py + qw * pz,
+    ]
+
+
+def exp_axis(j, h):  # Exp(h e_j), seed eq. 20
+    e = [mpmath.mpf(0)] * 4
+    e[0] = mpmath.cos(h / 2)
+    e[1 + j] = mpmath.sin(h / 2)
+    return e
+
+
+def log_rotvec(q):  # 2 atan2(|v|, w) v/|v|, the right tangent of a unit q near 1
+    s = mpmath.sqrt(sum(c * c for c in q[1:]))
+    if s == 0:
+        return [mpmath.mpf(0)] * 3
+    return [2 * mpmath.atan2(s, q[0]) * c / s for c in q[1:]]
+
+
+def unit_quat():
+    q = [mpmath.mpf(RNG.gauss(0, 1)) for _ in range(4)]
+    n = mpmath.sqrt(sum(c * c for c in q))
+    return [c / n for c in q]
+
+
+def inputs_for(op):
+    with mpmath.workdps(60):
+        out = {}
+        for a in op.inputs:
+            if is_quaternion(a):
+                out[a.name] = unit_quat()
+            elif a.shape == ():
+                out[a.name] = mpmath.mpf(RNG.uniform(0.05, 0.9))
+            else:
+                out[a.name] = [mpmath.mpf(RNG.gauss(0, 0.8)) for _ in range(a.size)]
+        return out
+
+
+def value(op, inputs):
+    outs, _ = reference.evaluate(op.name, inputs)
+    return [x for a in op.outputs for x in outs[a.name]]
+
+
+def numeric_tangent_jacobians(op, inputs):
+    """{d_<arg>: rows} by central differences of the entry's value (see the module doc)."""
+    quat_out = len(op.outputs) == 1 and is_quaternion(op.outputs[0])
+    y0 = value(op, inputs)
+    y0_inv = [y0[0], -y0[1], -y0[2], -y0[3]] if quat_out else None
+
+    def read(y):
+        return log_rotvec(qmul(y0_inv, y)) if quat_out else y
+
+    jacs = {}
+    for a, (rows, cols) in zip(op.inputs, tangent_shapes(op)):
+        columns = []
+        for j in range(cols):
+            sides = []
+            for h in (H, -H):
+                moved = dict(inputs)
+                x = inputs[a.name]
+                if is_quaternion(a):
+                    moved[a.name] = qmul(x, exp_axis(j, h))
+                elif a.shape == ():
+                    moved[a.name] = x + h
+                else:
+                    moved[a.name] = [c + (h if i == j else 0) for i, c in enumerate(x)]
+                sides.append(read(value(op, moved)))
+            columns.append([(p - m) / (2 * H) for p, m in zip(*sides)])
+        jacs[f"d_{a.name}"] = [[columns[j][i] for j in range(cols)] for i in range(rows)]
+    return jacs
+
+
+@pytest.mark.parametrize("name", ENTRIES)
+def test_tangent_jacobians_match_the_derivative_of_the_entry(name):
+    entry = spec.TANGENT_OPS[name]
+    op = entry.base
+    for _ in range(4):
+        inputs = inputs_for(op)
+        with mpmath.workdps(60):
+            outs, jacs = reference.evaluate(name, inputs, with_jacobians=True)
+            want = numeric_tangent_jacobians(op, inputs)
+            got_value = [x for a in op.outputs for x in outs[a.name]]
+            for g, w in zip(got_value, value(op, inputs)):  # the value is the entry's, at unit inputs
+                assert abs(g - w) <= AGREE, (name, "value", g, w)
+            for key, rows in want.items():
+                flat = [x for row in rows for x in row]
+                scale = max([abs(x) for x in flat] + [mpmath.mpf(1)])
+                worst = max(abs(g - w) for g, w in zip(jacs[key], flat)) / scale
+                assert worst <= AGREE, (name, key, mpmath.nstr(worst, 5), inputs)
+
+
+def test_every_tangent_entry_is_derived_for_the_entries_issue_14_names():
+    # multiply, inverse, rotate, retract, local, from_rotvec, to_rotvec, slerp_shortest,
+    # integrate_body and integrate_world (issue 14) declare tangent_jacobians
+    want = {
+        "multiply",
+        "inverse",
+        "rotate",
+        "retract",
+        "local",
+        "from_rotvec",
+        "to_rotvec",
+        "slerp_shortest",
+        "integrate_body",
+        "integrate_world",
+    }
+    assert {e.base.name for e in spec.TANGENT_OPS.values()} == want
+
+
+def test_known_closed_forms_at_a_point():
+    """Two textbook forms the simplification must reach, at 60 digits: multiply's d_q is
+    R(p)^T and d_p the identity; inverse's d_q is -R(q) (Sola et al., "A micro Lie theory")."""
+    with mpmath.workdps(60):
+        q, p = unit_quat(), unit_quat()
+        _, jacs = reference.evaluate("multiply_tangent", {"q": q, "p": p}, with_jacobians=True)
+        R = rotation(p)
+        assert max(abs(jacs["d_q"][3 * i + j] - R[j][i]) for i in range(3) for j in range(3)) < AGREE
+        assert max(abs(jacs["d_p"][3 * i + j] - (i == j)) for i in range(3) for j in range(3)) < AGREE
+        _, jacs = reference.evaluate("inverse_tangent", {"q": q}, with_jacobians=True)
+        R = rotation(q)
+        assert max(abs(jacs["d_q"][3 * i + j] + R[i][j]) for i in range(3) for j in range(3)) < AGREE
+
+
+def rotation(q):  # seed eq. 5
+    w, x, y, z = q
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
