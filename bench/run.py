@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     for p in (root, os.path.join(root, "generated", "python")):  # this checkout's package first
         if p not in sys.path:
             sys.path.insert(0, p)
-    from . import casadibench, cbench, genbench, machine, pybench, report
+    from . import casadibench, cbench, genbench, machine, pybench, report, tangentbench
 
     cc, cxx = os.environ.get("CC", "cc"), os.environ.get("CXX", "c++")
     sections = args.only or ["c", "python", "casadi", "generator"]
@@ -49,6 +49,7 @@ def main(argv=None) -> int:
         res["casadi"] = casadibench.run()
     if "generator" in sections:
         res["generator"] = genbench.run()
+        res["tangent"] = tangentbench.run()  # operation counts against SymForce: results/tangent.md
     res["wall_s"] = time.perf_counter() - t0
     RESULTS.mkdir(exist_ok=True)
     md = report.markdown(res)

@@ -5,8 +5,8 @@ measurements y_i in the world frame, find the rotation q minimizing
 sum_i |rotate(q, v_i) - y_i|^2 (Wahba's problem).  Each step perturbs q on the right,
 q <- retract(q, d) = q (x) Exp(d), so the unknown is the 3-vector d and q stays a unit
 quaternion without any constraint.  The 3x3 Jacobian of each residual with respect to d is
-the chain of two Jacobians quatspec already provides: d rotate/d q (3x4) times
-d retract/d d at d = 0 (4x3).
+exactly what rotate_with_tangent_jacobians gives for q: d rotate(q (x) Exp(d), v) / d d at
+d = 0 (it is -R(q) [v]x, derived from the spec and simplified for unit q).
 
     python examples/attitude_fit.py
 """
@@ -27,9 +27,7 @@ def fit(body, world, q0=IDENTITY, max_iterations=50, step_tol=1e-15):
     iterations = 0
     while iterations < max_iterations:
         iterations += 1
-        predicted, d_rotate_dq, _ = qs.rotate_with_jacobians(q, body)  # (n, 3), (n, 3, 4)
-        _, _, d_retract_dd = qs.retract_with_jacobians(q, np.zeros(3))  # (4, 3) at d = 0
-        J = d_rotate_dq @ d_retract_dd  # (n, 3, 3): d residual_i / d d
+        predicted, J, _ = qs.rotate_with_tangent_jacobians(q, body)  # (n, 3), (n, 3, 3): d residual_i / d d
         r = predicted - world
         H = np.einsum("nki,nkj->ij", J, J)
         g = np.einsum("nki,nk->i", J, r)

@@ -1,5 +1,6 @@
-"""examples/attitude_fit.py: Gauss-Newton on the tangent space with retract and the existing
-Jacobians of rotate and retract, checked against the truth and Davenport's q-method."""
+"""examples/attitude_fit.py: Gauss-Newton on the tangent space with retract and
+rotate_with_tangent_jacobians, checked against the truth and Davenport's q-method; its
+Jacobian is the chain of the ambient Jacobians of rotate and retract."""
 
 import sys
 from pathlib import Path
@@ -43,6 +44,15 @@ def test_fit_from_an_almost_opposite_start():
     q, iterations, _ = attitude_fit.fit(body, world, q0=start)
     assert iterations < 50
     assert np.linalg.norm(qs.local(q_true, q)) < 16 * EPS
+
+
+def test_the_tangent_jacobian_is_the_chain_of_the_ambient_ones():
+    # d rotate(q (x) Exp(d), v)/d d at d = 0 = d rotate/d q (3x4) times d retract/d d (4x3)
+    q_true, body, _ = attitude_fit.simulate(seed=5)
+    _, J, _ = qs.rotate_with_tangent_jacobians(q_true, body)
+    _, d_rotate_dq, _ = qs.rotate_with_jacobians(q_true, body)
+    _, _, d_retract_dd = qs.retract_with_jacobians(q_true, np.zeros(3))
+    np.testing.assert_allclose(J, d_rotate_dq @ d_retract_dd, rtol=0, atol=8 * EPS)
 
 
 def test_example_runs(capsys):
