@@ -294,6 +294,7 @@ class TangentEntry:
             "error_scale",
             "conditioning",
             "near_singular",
+            "rounding_decided",
             "discontinuous",
             "formula",
             "input_roles",

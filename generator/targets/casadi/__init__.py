@@ -19,7 +19,16 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-from ...printing import TargetPrinter, by_group, doc_lines, runtime_files, template_env
+from ...printing import (
+    TargetPrinter,
+    by_group,
+    doc_lines,
+    flat_lines,
+    flat_results,
+    runtime_files,
+    scalar_last_layout,
+    template_env,
+)
 from ...target import Check, Target
 
 NAME = "casadi"
@@ -141,8 +150,6 @@ def signature(op, jac: bool) -> str:
 
 
 def render(catalog, conventions):
-    from ..numpy import kernel_lines, results, scalar_last_layout
-
     env = template_env(Path(__file__).parent)
     printer = Printer()
     groups = by_group([fs[0].op for fs in catalog.values()])
@@ -153,7 +160,7 @@ def render(catalog, conventions):
             for f in catalog[op.name]:
                 if f.internal:  # the declared range is the ordinary one: no fallback
                     continue
-                body, _ = kernel_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+                body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
                 funcs.append(
                     {
                         "op": op,
@@ -162,7 +169,7 @@ def render(catalog, conventions):
                         "jac": f.kind != "value",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
-                        "results": results(f, printer, _dims),
+                        "results": flat_results(f, printer, _dims),
                         "dims": [_dims(a.shape) for a in op.inputs],
                         "layout": _casadi_layout(scalar_last_layout(f), f),
                         "quaternion": tuple(a.shape == (4,) for a in op.inputs),
