@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "35c8e7d523a9a8c3";
+    return "fa8182b9f808f29b";
 }
 
 /* spec entry: pure (value), batched */
