@@ -14,10 +14,13 @@
  *   jacobian_layout: d_<arg>[i][j] = d out_flat[i] / d arg_flat[j]; outputs concatenated in order, row-major
  *   log_angle_range: [0, pi] (atan2(|v|, w))
  *   slerp: literal (no sign flip); slerp_shortest flips q1 when q0 . q1 < 0
+ *   tangent: right perturbations (Sola et al., 'A micro Lie theory'): Exp(d) = from_rotvec(d), retract(q, d) = q (x) Exp(d), local(q, p) = to_rotvec(q* (x) p) with |local| <= pi; Exp(r + dr) = Exp(r) (x) Exp(J_r(r) dr) to first order (right_jacobian). The left variants perturb in the world frame: Exp(d) (x) q, Exp(r + dr) = Exp(J_l(r) dr) (x) Exp(r), J_l(r) = J_r(-r) = J_r(r)^T = R(r) J_r(r); a left perturbation d_l equals the right one R(q)^T d_l
+ *   euler_angles: from_euler_<frame>_<seq>(angles): angles[i] (radians) about axis seq[i]; intrinsic (moving axes): q = q_seq0(a0) (x) q_seq1(a1) (x) q_seq2(a2); extrinsic (fixed axes): q = q_seq2(a2) (x) q_seq1(a1) (x) q_seq0(a0); to_euler: a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); at exact gimbal lock a2 = 0 (as scipy)
  *
  * Arrays are row-major doubles; outputs come last and may alias inputs.  In every
  * *_with_jacobians function any d_<arg> pointer may be NULL and is then not computed;
- * d_<arg> has (output size) x (size of arg) entries, row-major.
+ * d_<arg> has (output size) x (size of arg) entries, row-major (in the tangent space of
+ * a quaternion, 3 instead of 4, for *_with_tangent_jacobians).
  * Non-finite inputs propagate as IEEE arithmetic does; no function has undefined behaviour.
  *
  * Compiler flags.  Any C99 compiler, any optimization level, -march=native included.
@@ -204,6 +207,18 @@ void qs_multiply(const double q[4], const double p[4], double out[4]);
  */
 void qs_multiply_with_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
 
+/* multiply_with_tangent_jacobians: Hamilton product q (x) p, scalar first: applies p first, then q.
+ * Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+ * Singular points: none: polynomial in its inputs, defined and smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 62.
+ */
+void qs_multiply_with_tangent_jacobians(const double q[4], const double p[4], double out[4], double *d_q, double *d_p);
+
 /* normalize: q / |q| (unit quaternion along q); the zero quaternion gives NaN.
  * Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
  * Singular points: undefined at q = 0: every output is NaN (0/0).
@@ -235,6 +250,18 @@ void qs_inverse(const double q[4], double out[4]);
  * Operation count: 64.
  */
 void qs_inverse_with_jacobians(const double q[4], double out[4], double *d_q);
+
+/* inverse_with_tangent_jacobians: Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
+ * Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Singular points: undefined at q = 0: every output is NaN (0/0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 32.
+ */
+void qs_inverse_with_tangent_jacobians(const double q[4], double out[4], double *d_q);
 
 /* exp: exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
  * Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
@@ -332,6 +359,18 @@ void qs_slerp_shortest(const double q0[4], const double q1[4], double t, double 
  */
 void qs_slerp_shortest_with_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
 
+/* slerp_shortest_with_tangent_jacobians: Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+ * Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+ * Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
+ * Tolerance: 16 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 1809.
+ */
+void qs_slerp_shortest_with_tangent_jacobians(const double q0[4], const double q1[4], double t, double out[4], double *d_q0, double *d_q1, double *d_t);
+
 /* qdot_body: qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
  * Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
  * Singular points: none: polynomial, defined and smooth everywhere.
@@ -412,6 +451,18 @@ void qs_integrate_body(const double q[4], const double omega[3], double dt, doub
  */
 void qs_integrate_body_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
+/* integrate_body_with_tangent_jacobians: Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
+ * Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Singular points: none: smooth everywhere (series for small |omega dt|).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 354.
+ */
+void qs_integrate_body_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
+
 /* integrate_world: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
  * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
  * Singular points: none: smooth everywhere (series for small |omega dt|).
@@ -427,6 +478,18 @@ void qs_integrate_world(const double q[4], const double omega[3], double dt, dou
  * Operation count: 373.
  */
 void qs_integrate_world_with_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
+
+/* integrate_world_with_tangent_jacobians: Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
+ * Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+ * Singular points: none: smooth everywhere (series for small |omega dt|).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 449.
+ */
+void qs_integrate_world_with_tangent_jacobians(const double q[4], const double omega[3], double dt, double out[4], double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_euler_body: Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
  * Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
@@ -556,6 +619,18 @@ void qs_rotate(const double q[4], const double v[3], double out[3]);
  */
 void qs_rotate_with_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
 
+/* rotate_with_tangent_jacobians: Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
+ * Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+ * Singular points: none: polynomial, defined and smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 96.
+ */
+void qs_rotate_with_tangent_jacobians(const double q[4], const double v[3], double out[3], double *d_q, double *d_v);
+
 /* to_matrix: Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
  * Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
  * Singular points: none: polynomial, defined and smooth everywhere.
@@ -636,6 +711,18 @@ void qs_from_rotvec(const double r[3], double out[4]);
  */
 void qs_from_rotvec_with_jacobians(const double r[3], double out[4], double *d_r);
 
+/* from_rotvec_with_tangent_jacobians: Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
+ * Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 225.
+ */
+void qs_from_rotvec_with_tangent_jacobians(const double r[3], double out[4], double *d_r);
+
 /* to_rotvec: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
  * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
  * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
@@ -651,6 +738,34 @@ void qs_to_rotvec(const double q[4], double out[3]);
  * Operation count: 317.
  */
 void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
+
+/* to_rotvec_with_tangent_jacobians: Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+ * Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+ * Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 391.
+ */
+void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q);
+
+/* from_two_vectors: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 163.
+ */
+void qs_from_two_vectors(const double a[3], const double b[3], double out[4]);
+
+/* from_two_vectors_with_jacobians: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+ * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+ * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 622.
+ */
+void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], double out[4], double *d_a, double *d_b);
 
 /* random_uniform: Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
  * Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
@@ -715,6 +830,926 @@ void qs_attitude_error_rotvec(const double q[4], const double q_ref[4], double o
  * Operation count: 846.
  */
 void qs_attitude_error_rotvec_with_jacobians(const double q[4], const double q_ref[4], double out[3], double *d_q, double *d_q_ref);
+
+/* right_jacobian: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 141.
+ */
+void qs_right_jacobian(const double r[3], double out[9]);
+
+/* right_jacobian_with_jacobians: Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
+ * Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 601.
+ */
+void qs_right_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
+
+/* right_jacobian_inverse: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 123.
+ */
+void qs_right_jacobian_inverse(const double r[3], double out[9]);
+
+/* right_jacobian_inverse_with_jacobians: Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
+ * Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 518.
+ */
+void qs_right_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
+
+/* left_jacobian: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 139.
+ */
+void qs_left_jacobian(const double r[3], double out[9]);
+
+/* left_jacobian_with_jacobians: Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
+ * Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 599.
+ */
+void qs_left_jacobian_with_jacobians(const double r[3], double out[9], double *d_r);
+
+/* left_jacobian_inverse: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 124.
+ */
+void qs_left_jacobian_inverse(const double r[3], double out[9]);
+
+/* left_jacobian_inverse_with_jacobians: Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
+ * Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
+ * Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 522.
+ */
+void qs_left_jacobian_inverse_with_jacobians(const double r[3], double out[9], double *d_r);
+
+/* retract: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
+ * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere (series for small |d|).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 86.
+ */
+void qs_retract(const double q[4], const double d[3], double out[4]);
+
+/* retract_with_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
+ * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere (series for small |d|).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 306.
+ */
+void qs_retract_with_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
+
+/* retract_with_tangent_jacobians: q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
+ * Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere (series for small |d|).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 301.
+ */
+void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], double out[4], double *d_q, double *d_d);
+
+/* local: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+ * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 182.
+ */
+void qs_local(const double q[4], const double p[4], double out[3]);
+
+/* local_with_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+ * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Operation count: 894.
+ */
+void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
+
+/* local_with_tangent_jacobians: Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+ * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+ * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
+ * Tolerance: 8 eps normwise against the spec at 60 digits.
+ * Tangent space, for unit quaternion inputs: d_<arg> is d(output)/d(delta) for the right
+ * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
+ * derivative for any other arg; for a quaternion output, rows are its right tangent
+ * Log(out^-1 (x) out') (3 rows).
+ * Operation count: 800.
+ */
+void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
+
+/* from_euler_intrinsic_xyz: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_xyz(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_xyz_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_xyz: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 239.
+ */
+void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_xyz_with_jacobians: Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 935.
+ */
+void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_xzy: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_xzy(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_xzy_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_xzy: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 242.
+ */
+void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_xzy_with_jacobians: Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 953.
+ */
+void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_yxz: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_yxz(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_yxz_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_yxz: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 242.
+ */
+void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_yxz_with_jacobians: Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 953.
+ */
+void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_yzx: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_yzx(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_yzx_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_yzx: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 239.
+ */
+void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_yzx_with_jacobians: Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 935.
+ */
+void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_zxy: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_zxy(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_zxy_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 74.
+ */
+void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_zxy: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 239.
+ */
+void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_zxy_with_jacobians: Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 935.
+ */
+void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_zyx: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_zyx(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_zyx_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_zyx: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 242.
+ */
+void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_zyx_with_jacobians: Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 953.
+ */
+void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_xyx: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_xyx(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_xyx_with_jacobians: Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_xyx: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 200.
+ */
+void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_xyx_with_jacobians: Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 687.
+ */
+void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_xzx: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_xzx(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_xzx_with_jacobians: Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_xzx: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 203.
+ */
+void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_xzx_with_jacobians: Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 693.
+ */
+void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_yxy: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_yxy(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_yxy_with_jacobians: Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_yxy: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 203.
+ */
+void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_yxy_with_jacobians: Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 693.
+ */
+void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_yzy: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_yzy(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_yzy_with_jacobians: Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 74.
+ */
+void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_yzy: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 200.
+ */
+void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_yzy_with_jacobians: Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 687.
+ */
+void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_zxz: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_intrinsic_zxz(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_zxz_with_jacobians: Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_zxz: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 200.
+ */
+void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_zxz_with_jacobians: Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 687.
+ */
+void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_intrinsic_zyz: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_intrinsic_zyz(const double angles[3], double out[4]);
+
+/* from_euler_intrinsic_zyz_with_jacobians: Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_intrinsic_zyz: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 203.
+ */
+void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3]);
+
+/* to_euler_intrinsic_zyz_with_jacobians: Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 693.
+ */
+void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_xyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_xyz(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_xyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_xyz: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 244.
+ */
+void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_xyz_with_jacobians: Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 962.
+ */
+void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_xzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_xzy(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_xzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_xzy: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 240.
+ */
+void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_xzy_with_jacobians: Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 941.
+ */
+void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_yxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_yxz(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_yxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 74.
+ */
+void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_yxz: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 240.
+ */
+void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_yxz_with_jacobians: Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 941.
+ */
+void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_yzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_yzx(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_yzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_yzx: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 244.
+ */
+void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_yzx_with_jacobians: Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 962.
+ */
+void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_zxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_zxy(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_zxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_zxy: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 244.
+ */
+void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_zxy_with_jacobians: Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 962.
+ */
+void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_zyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_zyx(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_zyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_zyx: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 240.
+ */
+void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_zyx_with_jacobians: Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 941.
+ */
+void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_xyx: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_xyx(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_xyx_with_jacobians: Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_xyx: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 201.
+ */
+void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_xyx_with_jacobians: Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 690.
+ */
+void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_xzx: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_xzx(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_xzx_with_jacobians: Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
+ * Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_xzx: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 202.
+ */
+void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_xzx_with_jacobians: Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 691.
+ */
+void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_yxy: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_yxy(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_yxy_with_jacobians: Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_yxy: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 202.
+ */
+void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_yxy_with_jacobians: Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 691.
+ */
+void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_yzy: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_yzy(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_yzy_with_jacobians: Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
+ * Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 74.
+ */
+void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_yzy: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 201.
+ */
+void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_yzy_with_jacobians: Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 690.
+ */
+void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_zxz: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 25.
+ */
+void qs_from_euler_extrinsic_zxz(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_zxz_with_jacobians: Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 75.
+ */
+void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_zxz: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 201.
+ */
+void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_zxz_with_jacobians: Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 690.
+ */
+void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* from_euler_extrinsic_zyz: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 26.
+ */
+void qs_from_euler_extrinsic_zyz(const double angles[3], double out[4]);
+
+/* from_euler_extrinsic_zyz_with_jacobians: Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
+ * Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
+ * Singular points: none: smooth everywhere.
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 76.
+ */
+void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double out[4], double *d_angles);
+
+/* to_euler_extrinsic_zyz: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 202.
+ */
+void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3]);
+
+/* to_euler_extrinsic_zyz_with_jacobians: Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
+ * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
+ * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
+ * Tolerance: 4 eps normwise against the spec at 60 digits.
+ * Operation count: 691.
+ */
+void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q);
+
+/* to_xyzw: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
+ * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Singular points: none: a permutation, exact everywhere.
+ * Tolerance: 0 eps normwise against the spec at 60 digits.
+ * Operation count: 0.
+ */
+void qs_to_xyzw(const double q[4], double out[4]);
+
+/* to_xyzw_with_jacobians: The scalar-first quaternion (w, x, y, z) stored scalar last: (x, y, z, w); exact.
+ * Spec entry `to_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Singular points: none: a permutation, exact everywhere.
+ * Tolerance: 0 eps normwise against the spec at 60 digits.
+ * Operation count: 0.
+ */
+void qs_to_xyzw_with_jacobians(const double q[4], double out[4], double *d_q);
+
+/* from_xyzw: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
+ * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Singular points: none: a permutation, exact everywhere.
+ * Tolerance: 0 eps normwise against the spec at 60 digits.
+ * Operation count: 0.
+ */
+void qs_from_xyzw(const double q[4], double out[4]);
+
+/* from_xyzw_with_jacobians: A quaternion stored scalar last, q = (x, y, z, w), in the spec's scalar-first order (w, x, y, z); exact.
+ * Spec entry `from_xyzw` (spec/layout.py), beyond the seed; inputs q[4] -> outputs out[4].
+ * Singular points: none: a permutation, exact everywhere.
+ * Tolerance: 0 eps normwise against the spec at 60 digits.
+ * Operation count: 0.
+ */
+void qs_from_xyzw_with_jacobians(const double q[4], double out[4], double *d_q);
 
 #ifdef __cplusplus
 }

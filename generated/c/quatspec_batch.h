@@ -82,6 +82,9 @@ void qs_multiply_batch(size_t n, const double *q, const double *p, double *out);
 /* multiply_with_jacobians over n elements (spec entry `multiply`) */
 void qs_multiply_with_jacobians_batch(size_t n, const double *q, const double *p, double *out, double *d_q, double *d_p);
 
+/* multiply_with_tangent_jacobians over n elements (spec entry `multiply`) */
+void qs_multiply_with_tangent_jacobians_batch(size_t n, const double *q, const double *p, double *out, double *d_q, double *d_p);
+
 /* normalize over n elements (spec entry `normalize`) */
 void qs_normalize_batch(size_t n, const double *q, double *out);
 
@@ -93,6 +96,9 @@ void qs_inverse_batch(size_t n, const double *q, double *out);
 
 /* inverse_with_jacobians over n elements (spec entry `inverse`) */
 void qs_inverse_with_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
+
+/* inverse_with_tangent_jacobians over n elements (spec entry `inverse`) */
+void qs_inverse_with_tangent_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
 
 /* exp over n elements (spec entry `exp`) */
 void qs_exp_batch(size_t n, const double *q, double *out);
@@ -130,6 +136,9 @@ void qs_slerp_shortest_batch(size_t n, const double *q0, const double *q1, const
 /* slerp_shortest_with_jacobians over n elements (spec entry `slerp_shortest`) */
 void qs_slerp_shortest_with_jacobians_batch(size_t n, const double *q0, const double *q1, const double *t, double *out, double *d_q0, double *d_q1, double *d_t);
 
+/* slerp_shortest_with_tangent_jacobians over n elements (spec entry `slerp_shortest`) */
+void qs_slerp_shortest_with_tangent_jacobians_batch(size_t n, const double *q0, const double *q1, const double *t, double *out, double *d_q0, double *d_q1, double *d_t);
+
 /* qdot_body over n elements (spec entry `qdot_body`) */
 void qs_qdot_body_batch(size_t n, const double *q, const double *omega, double *out);
 
@@ -160,11 +169,17 @@ void qs_integrate_body_batch(size_t n, const double *q, const double *omega, con
 /* integrate_body_with_jacobians over n elements (spec entry `integrate_body`) */
 void qs_integrate_body_with_jacobians_batch(size_t n, const double *q, const double *omega, const double *dt, double *out, double *d_q, double *d_omega, double *d_dt);
 
+/* integrate_body_with_tangent_jacobians over n elements (spec entry `integrate_body`) */
+void qs_integrate_body_with_tangent_jacobians_batch(size_t n, const double *q, const double *omega, const double *dt, double *out, double *d_q, double *d_omega, double *d_dt);
+
 /* integrate_world over n elements (spec entry `integrate_world`) */
 void qs_integrate_world_batch(size_t n, const double *q, const double *omega, const double *dt, double *out);
 
 /* integrate_world_with_jacobians over n elements (spec entry `integrate_world`) */
 void qs_integrate_world_with_jacobians_batch(size_t n, const double *q, const double *omega, const double *dt, double *out, double *d_q, double *d_omega, double *d_dt);
+
+/* integrate_world_with_tangent_jacobians over n elements (spec entry `integrate_world`) */
+void qs_integrate_world_with_tangent_jacobians_batch(size_t n, const double *q, const double *omega, const double *dt, double *out, double *d_q, double *d_omega, double *d_dt);
 
 /* integrate_euler_body over n elements (spec entry `integrate_euler_body`) */
 void qs_integrate_euler_body_batch(size_t n, const double *q, const double *omega, const double *dt, double *out);
@@ -214,6 +229,9 @@ void qs_rotate_batch(size_t n, const double *q, const double *v, double *out);
 /* rotate_with_jacobians over n elements (spec entry `rotate`) */
 void qs_rotate_with_jacobians_batch(size_t n, const double *q, const double *v, double *out, double *d_q, double *d_v);
 
+/* rotate_with_tangent_jacobians over n elements (spec entry `rotate`) */
+void qs_rotate_with_tangent_jacobians_batch(size_t n, const double *q, const double *v, double *out, double *d_q, double *d_v);
+
 /* to_matrix over n elements (spec entry `to_matrix`) */
 void qs_to_matrix_batch(size_t n, const double *q, double *out);
 
@@ -244,11 +262,17 @@ void qs_from_rotvec_batch(size_t n, const double *r, double *out);
 /* from_rotvec_with_jacobians over n elements (spec entry `from_rotvec`) */
 void qs_from_rotvec_with_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
 
+/* from_rotvec_with_tangent_jacobians over n elements (spec entry `from_rotvec`) */
+void qs_from_rotvec_with_tangent_jacobians_batch(size_t n, const double *r, double *out, double *d_r);
+
 /* to_rotvec over n elements (spec entry `to_rotvec`) */
 void qs_to_rotvec_batch(size_t n, const double *q, double *out);
 
 /* to_rotvec_with_jacobians over n elements (spec entry `to_rotvec`) */
 void qs_to_rotvec_with_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
+
+/* to_rotvec_with_tangent_jacobians over n elements (spec entry `to_rotvec`) */
+void qs_to_rotvec_with_tangent_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
 
 /* from_two_vectors over n elements (spec entry `from_two_vectors`) */
 void qs_from_two_vectors_batch(size_t n, const double *a, const double *b, double *out);
@@ -310,11 +334,17 @@ void qs_retract_batch(size_t n, const double *q, const double *d, double *out);
 /* retract_with_jacobians over n elements (spec entry `retract`) */
 void qs_retract_with_jacobians_batch(size_t n, const double *q, const double *d, double *out, double *d_q, double *d_d);
 
+/* retract_with_tangent_jacobians over n elements (spec entry `retract`) */
+void qs_retract_with_tangent_jacobians_batch(size_t n, const double *q, const double *d, double *out, double *d_q, double *d_d);
+
 /* local over n elements (spec entry `local`) */
 void qs_local_batch(size_t n, const double *q, const double *p, double *out);
 
 /* local_with_jacobians over n elements (spec entry `local`) */
 void qs_local_with_jacobians_batch(size_t n, const double *q, const double *p, double *out, double *d_q, double *d_p);
+
+/* local_with_tangent_jacobians over n elements (spec entry `local`) */
+void qs_local_with_tangent_jacobians_batch(size_t n, const double *q, const double *p, double *out, double *d_q, double *d_p);
 
 /* from_euler_intrinsic_xyz over n elements (spec entry `from_euler_intrinsic_xyz`) */
 void qs_from_euler_intrinsic_xyz_batch(size_t n, const double *angles, double *out);
@@ -603,6 +633,18 @@ void qs_to_euler_extrinsic_zyz_batch(size_t n, const double *q, double *angles);
 
 /* to_euler_extrinsic_zyz_with_jacobians over n elements (spec entry `to_euler_extrinsic_zyz`) */
 void qs_to_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const double *q, double *angles, double *d_q);
+
+/* to_xyzw over n elements (spec entry `to_xyzw`) */
+void qs_to_xyzw_batch(size_t n, const double *q, double *out);
+
+/* to_xyzw_with_jacobians over n elements (spec entry `to_xyzw`) */
+void qs_to_xyzw_with_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
+
+/* from_xyzw over n elements (spec entry `from_xyzw`) */
+void qs_from_xyzw_batch(size_t n, const double *q, double *out);
+
+/* from_xyzw_with_jacobians over n elements (spec entry `from_xyzw`) */
+void qs_from_xyzw_with_jacobians_batch(size_t n, const double *q, double *out, double *d_q);
 
 #ifdef __cplusplus
 }

@@ -108,6 +108,16 @@ static void qs__jac_multiply(const double *const *in, double *const *out, double
     qs_multiply_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
 }
 
+static void qs__value_multiply_tangent(const double *const *in, double *const *out)
+{
+    qs_multiply_with_tangent_jacobians(in[0], in[1], out[0], NULL, NULL);
+}
+
+static void qs__jac_multiply_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_multiply_with_tangent_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
 static void qs__value_normalize(const double *const *in, double *const *out)
 {
     qs_normalize(in[0], out[0]);
@@ -126,6 +136,16 @@ static void qs__value_inverse(const double *const *in, double *const *out)
 static void qs__jac_inverse(const double *const *in, double *const *out, double *const *jac)
 {
     qs_inverse_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_inverse_tangent(const double *const *in, double *const *out)
+{
+    qs_inverse_with_tangent_jacobians(in[0], out[0], NULL);
+}
+
+static void qs__jac_inverse_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_inverse_with_tangent_jacobians(in[0], out[0], jac[0]);
 }
 
 static void qs__value_exp(const double *const *in, double *const *out)
@@ -188,6 +208,16 @@ static void qs__jac_slerp_shortest(const double *const *in, double *const *out, 
     qs_slerp_shortest_with_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
 }
 
+static void qs__value_slerp_shortest_tangent(const double *const *in, double *const *out)
+{
+    qs_slerp_shortest_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], NULL, NULL, NULL);
+}
+
+static void qs__jac_slerp_shortest_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_slerp_shortest_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
+}
+
 static void qs__value_qdot_body(const double *const *in, double *const *out)
 {
     qs_qdot_body(in[0], in[1], out[0]);
@@ -238,6 +268,16 @@ static void qs__jac_integrate_body(const double *const *in, double *const *out, 
     qs_integrate_body_with_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
 }
 
+static void qs__value_integrate_body_tangent(const double *const *in, double *const *out)
+{
+    qs_integrate_body_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], NULL, NULL, NULL);
+}
+
+static void qs__jac_integrate_body_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_integrate_body_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
+}
+
 static void qs__value_integrate_world(const double *const *in, double *const *out)
 {
     qs_integrate_world(in[0], in[1], in[2][0], out[0]);
@@ -246,6 +286,16 @@ static void qs__value_integrate_world(const double *const *in, double *const *ou
 static void qs__jac_integrate_world(const double *const *in, double *const *out, double *const *jac)
 {
     qs_integrate_world_with_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
+}
+
+static void qs__value_integrate_world_tangent(const double *const *in, double *const *out)
+{
+    qs_integrate_world_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], NULL, NULL, NULL);
+}
+
+static void qs__jac_integrate_world_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_integrate_world_with_tangent_jacobians(in[0], in[1], in[2][0], out[0], jac[0], jac[1], jac[2]);
 }
 
 static void qs__value_integrate_euler_body(const double *const *in, double *const *out)
@@ -328,6 +378,16 @@ static void qs__jac_rotate(const double *const *in, double *const *out, double *
     qs_rotate_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
 }
 
+static void qs__value_rotate_tangent(const double *const *in, double *const *out)
+{
+    qs_rotate_with_tangent_jacobians(in[0], in[1], out[0], NULL, NULL);
+}
+
+static void qs__jac_rotate_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_rotate_with_tangent_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
 static void qs__value_to_matrix(const double *const *in, double *const *out)
 {
     qs_to_matrix(in[0], out[0]);
@@ -378,6 +438,16 @@ static void qs__jac_from_rotvec(const double *const *in, double *const *out, dou
     qs_from_rotvec_with_jacobians(in[0], out[0], jac[0]);
 }
 
+static void qs__value_from_rotvec_tangent(const double *const *in, double *const *out)
+{
+    qs_from_rotvec_with_tangent_jacobians(in[0], out[0], NULL);
+}
+
+static void qs__jac_from_rotvec_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_rotvec_with_tangent_jacobians(in[0], out[0], jac[0]);
+}
+
 static void qs__value_to_rotvec(const double *const *in, double *const *out)
 {
     qs_to_rotvec(in[0], out[0]);
@@ -386,6 +456,16 @@ static void qs__value_to_rotvec(const double *const *in, double *const *out)
 static void qs__jac_to_rotvec(const double *const *in, double *const *out, double *const *jac)
 {
     qs_to_rotvec_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_to_rotvec_tangent(const double *const *in, double *const *out)
+{
+    qs_to_rotvec_with_tangent_jacobians(in[0], out[0], NULL);
+}
+
+static void qs__jac_to_rotvec_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_rotvec_with_tangent_jacobians(in[0], out[0], jac[0]);
 }
 
 static void qs__value_from_two_vectors(const double *const *in, double *const *out)
@@ -488,6 +568,16 @@ static void qs__jac_retract(const double *const *in, double *const *out, double 
     qs_retract_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
 }
 
+static void qs__value_retract_tangent(const double *const *in, double *const *out)
+{
+    qs_retract_with_tangent_jacobians(in[0], in[1], out[0], NULL, NULL);
+}
+
+static void qs__jac_retract_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_retract_with_tangent_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
 static void qs__value_local(const double *const *in, double *const *out)
 {
     qs_local(in[0], in[1], out[0]);
@@ -496,6 +586,16 @@ static void qs__value_local(const double *const *in, double *const *out)
 static void qs__jac_local(const double *const *in, double *const *out, double *const *jac)
 {
     qs_local_with_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
+}
+
+static void qs__value_local_tangent(const double *const *in, double *const *out)
+{
+    qs_local_with_tangent_jacobians(in[0], in[1], out[0], NULL, NULL);
+}
+
+static void qs__jac_local_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_local_with_tangent_jacobians(in[0], in[1], out[0], jac[0], jac[1]);
 }
 
 static void qs__value_from_euler_intrinsic_xyz(const double *const *in, double *const *out)
@@ -978,298 +1078,354 @@ static void qs__jac_to_euler_extrinsic_zyz(const double *const *in, double *cons
     qs_to_euler_extrinsic_zyz_with_jacobians(in[0], out[0], jac[0]);
 }
 
+static void qs__value_to_xyzw(const double *const *in, double *const *out)
+{
+    qs_to_xyzw(in[0], out[0]);
+}
+
+static void qs__jac_to_xyzw(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_to_xyzw_with_jacobians(in[0], out[0], jac[0]);
+}
+
+static void qs__value_from_xyzw(const double *const *in, double *const *out)
+{
+    qs_from_xyzw(in[0], out[0]);
+}
+
+static void qs__jac_from_xyzw(const double *const *in, double *const *out, double *const *jac)
+{
+    qs_from_xyzw_with_jacobians(in[0], out[0], jac[0]);
+}
+
 const qs_dispatch_entry qs_dispatch[] = {
     {"pure", 1, { "v" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_pure, qs__jac_pure},
+     4, { 12 }, qs__value_pure, qs__jac_pure},
     {"vec", 1, { "q" }, { 4 },
      1, { "out" }, { 3 },
-     3, qs__value_vec, qs__jac_vec},
+     3, { 12 }, qs__value_vec, qs__jac_vec},
     {"negate", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_negate, qs__jac_negate},
+     4, { 16 }, qs__value_negate, qs__jac_negate},
     {"add", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_add, qs__jac_add},
+     4, { 16, 16 }, qs__value_add, qs__jac_add},
     {"sub", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_sub, qs__jac_sub},
+     4, { 16, 16 }, qs__value_sub, qs__jac_sub},
     {"scale", 2, { "q", "s" }, { 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_scale, qs__jac_scale},
+     4, { 16, 4 }, qs__value_scale, qs__jac_scale},
     {"conjugate", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_conjugate, qs__jac_conjugate},
+     4, { 16 }, qs__value_conjugate, qs__jac_conjugate},
     {"norm", 1, { "q" }, { 4 },
      1, { "out" }, { 0 },
-     1, qs__value_norm, qs__jac_norm},
+     1, { 4 }, qs__value_norm, qs__jac_norm},
     {"dot", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_dot, qs__jac_dot},
+     1, { 4, 4 }, qs__value_dot, qs__jac_dot},
     {"multiply", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_multiply, qs__jac_multiply},
+     4, { 16, 16 }, qs__value_multiply, qs__jac_multiply},
+    {"multiply_tangent", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 4 },
+     4, { 9, 9 }, qs__value_multiply_tangent, qs__jac_multiply_tangent},
     {"normalize", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_normalize, qs__jac_normalize},
+     4, { 16 }, qs__value_normalize, qs__jac_normalize},
     {"inverse", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_inverse, qs__jac_inverse},
+     4, { 16 }, qs__value_inverse, qs__jac_inverse},
+    {"inverse_tangent", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 9 }, qs__value_inverse_tangent, qs__jac_inverse_tangent},
     {"exp", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_exp, qs__jac_exp},
+     4, { 16 }, qs__value_exp, qs__jac_exp},
     {"log", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_log, qs__jac_log},
+     4, { 16 }, qs__value_log, qs__jac_log},
     {"power", 2, { "q", "t" }, { 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_power, qs__jac_power},
+     4, { 16, 4 }, qs__value_power, qs__jac_power},
     {"power_quat", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_power_quat, qs__jac_power_quat},
+     4, { 16, 16 }, qs__value_power_quat, qs__jac_power_quat},
     {"slerp", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_slerp, qs__jac_slerp},
+     4, { 16, 16, 4 }, qs__value_slerp, qs__jac_slerp},
     {"slerp_shortest", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_slerp_shortest, qs__jac_slerp_shortest},
+     4, { 16, 16, 4 }, qs__value_slerp_shortest, qs__jac_slerp_shortest},
+    {"slerp_shortest_tangent", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_slerp_shortest_tangent, qs__jac_slerp_shortest_tangent},
     {"qdot_body", 2, { "q", "omega" }, { 4, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_qdot_body, qs__jac_qdot_body},
+     4, { 16, 12 }, qs__value_qdot_body, qs__jac_qdot_body},
     {"qdot_world", 2, { "q", "omega" }, { 4, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_qdot_world, qs__jac_qdot_world},
+     4, { 16, 12 }, qs__value_qdot_world, qs__jac_qdot_world},
     {"omega_body", 3, { "q0", "q1", "dt" }, { 4, 4, 0 },
      1, { "out" }, { 3 },
-     3, qs__value_omega_body, qs__jac_omega_body},
+     3, { 12, 12, 3 }, qs__value_omega_body, qs__jac_omega_body},
     {"omega_world", 3, { "q0", "q1", "dt" }, { 4, 4, 0 },
      1, { "out" }, { 3 },
-     3, qs__value_omega_world, qs__jac_omega_world},
+     3, { 12, 12, 3 }, qs__value_omega_world, qs__jac_omega_world},
     {"integrate_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_body, qs__jac_integrate_body},
+     4, { 16, 12, 4 }, qs__value_integrate_body, qs__jac_integrate_body},
+    {"integrate_body_tangent", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_integrate_body_tangent, qs__jac_integrate_body_tangent},
     {"integrate_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_world, qs__jac_integrate_world},
+     4, { 16, 12, 4 }, qs__value_integrate_world, qs__jac_integrate_world},
+    {"integrate_world_tangent", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_integrate_world_tangent, qs__jac_integrate_world_tangent},
     {"integrate_euler_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_euler_body, qs__jac_integrate_euler_body},
+     4, { 16, 12, 4 }, qs__value_integrate_euler_body, qs__jac_integrate_euler_body},
     {"integrate_euler_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_euler_world, qs__jac_integrate_euler_world},
+     4, { 16, 12, 4 }, qs__value_integrate_euler_world, qs__jac_integrate_euler_world},
     {"integrate_rk4_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_rk4_body, qs__jac_integrate_rk4_body},
+     4, { 16, 12, 4 }, qs__value_integrate_rk4_body, qs__jac_integrate_rk4_body},
     {"integrate_rk4_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_rk4_world, qs__jac_integrate_rk4_world},
+     4, { 16, 12, 4 }, qs__value_integrate_rk4_world, qs__jac_integrate_rk4_world},
     {"distance_euclidean", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_euclidean, qs__jac_distance_euclidean},
+     1, { 4, 4 }, qs__value_distance_euclidean, qs__jac_distance_euclidean},
     {"distance_intrinsic", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_intrinsic, qs__jac_distance_intrinsic},
+     1, { 4, 4 }, qs__value_distance_intrinsic, qs__jac_distance_intrinsic},
     {"distance_inner", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_inner, qs__jac_distance_inner},
+     1, { 4, 4 }, qs__value_distance_inner, qs__jac_distance_inner},
     {"rotate", 2, { "q", "v" }, { 4, 3 },
      1, { "out" }, { 3 },
-     3, qs__value_rotate, qs__jac_rotate},
+     3, { 12, 9 }, qs__value_rotate, qs__jac_rotate},
+    {"rotate_tangent", 2, { "q", "v" }, { 4, 3 },
+     1, { "out" }, { 3 },
+     3, { 9, 9 }, qs__value_rotate_tangent, qs__jac_rotate_tangent},
     {"to_matrix", 1, { "q" }, { 4 },
      1, { "out" }, { 9 },
-     9, qs__value_to_matrix, qs__jac_to_matrix},
+     9, { 36 }, qs__value_to_matrix, qs__jac_to_matrix},
     {"from_matrix", 1, { "R" }, { 9 },
      1, { "out" }, { 4 },
-     4, qs__value_from_matrix, qs__jac_from_matrix},
+     4, { 36 }, qs__value_from_matrix, qs__jac_from_matrix},
     {"from_axis_angle", 2, { "axis", "angle" }, { 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_from_axis_angle, qs__jac_from_axis_angle},
+     4, { 12, 4 }, qs__value_from_axis_angle, qs__jac_from_axis_angle},
     {"to_axis_angle", 1, { "q" }, { 4 },
      2, { "axis", "angle" }, { 3, 0 },
-     4, qs__value_to_axis_angle, qs__jac_to_axis_angle},
+     4, { 16 }, qs__value_to_axis_angle, qs__jac_to_axis_angle},
     {"from_rotvec", 1, { "r" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_rotvec, qs__jac_from_rotvec},
+     4, { 12 }, qs__value_from_rotvec, qs__jac_from_rotvec},
+    {"from_rotvec_tangent", 1, { "r" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 9 }, qs__value_from_rotvec_tangent, qs__jac_from_rotvec_tangent},
     {"to_rotvec", 1, { "q" }, { 4 },
      1, { "out" }, { 3 },
-     3, qs__value_to_rotvec, qs__jac_to_rotvec},
+     3, { 12 }, qs__value_to_rotvec, qs__jac_to_rotvec},
+    {"to_rotvec_tangent", 1, { "q" }, { 4 },
+     1, { "out" }, { 3 },
+     3, { 9 }, qs__value_to_rotvec_tangent, qs__jac_to_rotvec_tangent},
     {"from_two_vectors", 2, { "a", "b" }, { 3, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_two_vectors, qs__jac_from_two_vectors},
+     4, { 12, 12 }, qs__value_from_two_vectors, qs__jac_from_two_vectors},
     {"random_uniform", 3, { "r1", "r2", "r3" }, { 0, 0, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_random_uniform, qs__jac_random_uniform},
+     4, { 4, 4, 4 }, qs__value_random_uniform, qs__jac_random_uniform},
     {"attitude_error_dot", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_attitude_error_dot, qs__jac_attitude_error_dot},
+     1, { 4, 4 }, qs__value_attitude_error_dot, qs__jac_attitude_error_dot},
     {"attitude_error_vec", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 3 },
-     3, qs__value_attitude_error_vec, qs__jac_attitude_error_vec},
+     3, { 12, 12 }, qs__value_attitude_error_vec, qs__jac_attitude_error_vec},
     {"attitude_error_rotvec", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 3 },
-     3, qs__value_attitude_error_rotvec, qs__jac_attitude_error_rotvec},
+     3, { 12, 12 }, qs__value_attitude_error_rotvec, qs__jac_attitude_error_rotvec},
     {"right_jacobian", 1, { "r" }, { 3 },
      1, { "out" }, { 9 },
-     9, qs__value_right_jacobian, qs__jac_right_jacobian},
+     9, { 27 }, qs__value_right_jacobian, qs__jac_right_jacobian},
     {"right_jacobian_inverse", 1, { "r" }, { 3 },
      1, { "out" }, { 9 },
-     9, qs__value_right_jacobian_inverse, qs__jac_right_jacobian_inverse},
+     9, { 27 }, qs__value_right_jacobian_inverse, qs__jac_right_jacobian_inverse},
     {"left_jacobian", 1, { "r" }, { 3 },
      1, { "out" }, { 9 },
-     9, qs__value_left_jacobian, qs__jac_left_jacobian},
+     9, { 27 }, qs__value_left_jacobian, qs__jac_left_jacobian},
     {"left_jacobian_inverse", 1, { "r" }, { 3 },
      1, { "out" }, { 9 },
-     9, qs__value_left_jacobian_inverse, qs__jac_left_jacobian_inverse},
+     9, { 27 }, qs__value_left_jacobian_inverse, qs__jac_left_jacobian_inverse},
     {"retract", 2, { "q", "d" }, { 4, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_retract, qs__jac_retract},
+     4, { 16, 12 }, qs__value_retract, qs__jac_retract},
+    {"retract_tangent", 2, { "q", "d" }, { 4, 3 },
+     1, { "out" }, { 4 },
+     4, { 9, 9 }, qs__value_retract_tangent, qs__jac_retract_tangent},
     {"local", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 3 },
-     3, qs__value_local, qs__jac_local},
+     3, { 12, 12 }, qs__value_local, qs__jac_local},
+    {"local_tangent", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 3 },
+     3, { 9, 9 }, qs__value_local_tangent, qs__jac_local_tangent},
     {"from_euler_intrinsic_xyz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_xyz, qs__jac_from_euler_intrinsic_xyz},
+     4, { 12 }, qs__value_from_euler_intrinsic_xyz, qs__jac_from_euler_intrinsic_xyz},
     {"to_euler_intrinsic_xyz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_xyz, qs__jac_to_euler_intrinsic_xyz},
+     3, { 12 }, qs__value_to_euler_intrinsic_xyz, qs__jac_to_euler_intrinsic_xyz},
     {"from_euler_intrinsic_xzy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_xzy, qs__jac_from_euler_intrinsic_xzy},
+     4, { 12 }, qs__value_from_euler_intrinsic_xzy, qs__jac_from_euler_intrinsic_xzy},
     {"to_euler_intrinsic_xzy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_xzy, qs__jac_to_euler_intrinsic_xzy},
+     3, { 12 }, qs__value_to_euler_intrinsic_xzy, qs__jac_to_euler_intrinsic_xzy},
     {"from_euler_intrinsic_yxz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_yxz, qs__jac_from_euler_intrinsic_yxz},
+     4, { 12 }, qs__value_from_euler_intrinsic_yxz, qs__jac_from_euler_intrinsic_yxz},
     {"to_euler_intrinsic_yxz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_yxz, qs__jac_to_euler_intrinsic_yxz},
+     3, { 12 }, qs__value_to_euler_intrinsic_yxz, qs__jac_to_euler_intrinsic_yxz},
     {"from_euler_intrinsic_yzx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_yzx, qs__jac_from_euler_intrinsic_yzx},
+     4, { 12 }, qs__value_from_euler_intrinsic_yzx, qs__jac_from_euler_intrinsic_yzx},
     {"to_euler_intrinsic_yzx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_yzx, qs__jac_to_euler_intrinsic_yzx},
+     3, { 12 }, qs__value_to_euler_intrinsic_yzx, qs__jac_to_euler_intrinsic_yzx},
     {"from_euler_intrinsic_zxy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_zxy, qs__jac_from_euler_intrinsic_zxy},
+     4, { 12 }, qs__value_from_euler_intrinsic_zxy, qs__jac_from_euler_intrinsic_zxy},
     {"to_euler_intrinsic_zxy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_zxy, qs__jac_to_euler_intrinsic_zxy},
+     3, { 12 }, qs__value_to_euler_intrinsic_zxy, qs__jac_to_euler_intrinsic_zxy},
     {"from_euler_intrinsic_zyx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_zyx, qs__jac_from_euler_intrinsic_zyx},
+     4, { 12 }, qs__value_from_euler_intrinsic_zyx, qs__jac_from_euler_intrinsic_zyx},
     {"to_euler_intrinsic_zyx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_zyx, qs__jac_to_euler_intrinsic_zyx},
+     3, { 12 }, qs__value_to_euler_intrinsic_zyx, qs__jac_to_euler_intrinsic_zyx},
     {"from_euler_intrinsic_xyx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_xyx, qs__jac_from_euler_intrinsic_xyx},
+     4, { 12 }, qs__value_from_euler_intrinsic_xyx, qs__jac_from_euler_intrinsic_xyx},
     {"to_euler_intrinsic_xyx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_xyx, qs__jac_to_euler_intrinsic_xyx},
+     3, { 12 }, qs__value_to_euler_intrinsic_xyx, qs__jac_to_euler_intrinsic_xyx},
     {"from_euler_intrinsic_xzx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_xzx, qs__jac_from_euler_intrinsic_xzx},
+     4, { 12 }, qs__value_from_euler_intrinsic_xzx, qs__jac_from_euler_intrinsic_xzx},
     {"to_euler_intrinsic_xzx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_xzx, qs__jac_to_euler_intrinsic_xzx},
+     3, { 12 }, qs__value_to_euler_intrinsic_xzx, qs__jac_to_euler_intrinsic_xzx},
     {"from_euler_intrinsic_yxy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_yxy, qs__jac_from_euler_intrinsic_yxy},
+     4, { 12 }, qs__value_from_euler_intrinsic_yxy, qs__jac_from_euler_intrinsic_yxy},
     {"to_euler_intrinsic_yxy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_yxy, qs__jac_to_euler_intrinsic_yxy},
+     3, { 12 }, qs__value_to_euler_intrinsic_yxy, qs__jac_to_euler_intrinsic_yxy},
     {"from_euler_intrinsic_yzy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_yzy, qs__jac_from_euler_intrinsic_yzy},
+     4, { 12 }, qs__value_from_euler_intrinsic_yzy, qs__jac_from_euler_intrinsic_yzy},
     {"to_euler_intrinsic_yzy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_yzy, qs__jac_to_euler_intrinsic_yzy},
+     3, { 12 }, qs__value_to_euler_intrinsic_yzy, qs__jac_to_euler_intrinsic_yzy},
     {"from_euler_intrinsic_zxz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_zxz, qs__jac_from_euler_intrinsic_zxz},
+     4, { 12 }, qs__value_from_euler_intrinsic_zxz, qs__jac_from_euler_intrinsic_zxz},
     {"to_euler_intrinsic_zxz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_zxz, qs__jac_to_euler_intrinsic_zxz},
+     3, { 12 }, qs__value_to_euler_intrinsic_zxz, qs__jac_to_euler_intrinsic_zxz},
     {"from_euler_intrinsic_zyz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_intrinsic_zyz, qs__jac_from_euler_intrinsic_zyz},
+     4, { 12 }, qs__value_from_euler_intrinsic_zyz, qs__jac_from_euler_intrinsic_zyz},
     {"to_euler_intrinsic_zyz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_intrinsic_zyz, qs__jac_to_euler_intrinsic_zyz},
+     3, { 12 }, qs__value_to_euler_intrinsic_zyz, qs__jac_to_euler_intrinsic_zyz},
     {"from_euler_extrinsic_xyz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_xyz, qs__jac_from_euler_extrinsic_xyz},
+     4, { 12 }, qs__value_from_euler_extrinsic_xyz, qs__jac_from_euler_extrinsic_xyz},
     {"to_euler_extrinsic_xyz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_xyz, qs__jac_to_euler_extrinsic_xyz},
+     3, { 12 }, qs__value_to_euler_extrinsic_xyz, qs__jac_to_euler_extrinsic_xyz},
     {"from_euler_extrinsic_xzy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_xzy, qs__jac_from_euler_extrinsic_xzy},
+     4, { 12 }, qs__value_from_euler_extrinsic_xzy, qs__jac_from_euler_extrinsic_xzy},
     {"to_euler_extrinsic_xzy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_xzy, qs__jac_to_euler_extrinsic_xzy},
+     3, { 12 }, qs__value_to_euler_extrinsic_xzy, qs__jac_to_euler_extrinsic_xzy},
     {"from_euler_extrinsic_yxz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_yxz, qs__jac_from_euler_extrinsic_yxz},
+     4, { 12 }, qs__value_from_euler_extrinsic_yxz, qs__jac_from_euler_extrinsic_yxz},
     {"to_euler_extrinsic_yxz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_yxz, qs__jac_to_euler_extrinsic_yxz},
+     3, { 12 }, qs__value_to_euler_extrinsic_yxz, qs__jac_to_euler_extrinsic_yxz},
     {"from_euler_extrinsic_yzx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_yzx, qs__jac_from_euler_extrinsic_yzx},
+     4, { 12 }, qs__value_from_euler_extrinsic_yzx, qs__jac_from_euler_extrinsic_yzx},
     {"to_euler_extrinsic_yzx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_yzx, qs__jac_to_euler_extrinsic_yzx},
+     3, { 12 }, qs__value_to_euler_extrinsic_yzx, qs__jac_to_euler_extrinsic_yzx},
     {"from_euler_extrinsic_zxy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_zxy, qs__jac_from_euler_extrinsic_zxy},
+     4, { 12 }, qs__value_from_euler_extrinsic_zxy, qs__jac_from_euler_extrinsic_zxy},
     {"to_euler_extrinsic_zxy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_zxy, qs__jac_to_euler_extrinsic_zxy},
+     3, { 12 }, qs__value_to_euler_extrinsic_zxy, qs__jac_to_euler_extrinsic_zxy},
     {"from_euler_extrinsic_zyx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_zyx, qs__jac_from_euler_extrinsic_zyx},
+     4, { 12 }, qs__value_from_euler_extrinsic_zyx, qs__jac_from_euler_extrinsic_zyx},
     {"to_euler_extrinsic_zyx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_zyx, qs__jac_to_euler_extrinsic_zyx},
+     3, { 12 }, qs__value_to_euler_extrinsic_zyx, qs__jac_to_euler_extrinsic_zyx},
     {"from_euler_extrinsic_xyx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_xyx, qs__jac_from_euler_extrinsic_xyx},
+     4, { 12 }, qs__value_from_euler_extrinsic_xyx, qs__jac_from_euler_extrinsic_xyx},
     {"to_euler_extrinsic_xyx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_xyx, qs__jac_to_euler_extrinsic_xyx},
+     3, { 12 }, qs__value_to_euler_extrinsic_xyx, qs__jac_to_euler_extrinsic_xyx},
     {"from_euler_extrinsic_xzx", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_xzx, qs__jac_from_euler_extrinsic_xzx},
+     4, { 12 }, qs__value_from_euler_extrinsic_xzx, qs__jac_from_euler_extrinsic_xzx},
     {"to_euler_extrinsic_xzx", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_xzx, qs__jac_to_euler_extrinsic_xzx},
+     3, { 12 }, qs__value_to_euler_extrinsic_xzx, qs__jac_to_euler_extrinsic_xzx},
     {"from_euler_extrinsic_yxy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_yxy, qs__jac_from_euler_extrinsic_yxy},
+     4, { 12 }, qs__value_from_euler_extrinsic_yxy, qs__jac_from_euler_extrinsic_yxy},
     {"to_euler_extrinsic_yxy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_yxy, qs__jac_to_euler_extrinsic_yxy},
+     3, { 12 }, qs__value_to_euler_extrinsic_yxy, qs__jac_to_euler_extrinsic_yxy},
     {"from_euler_extrinsic_yzy", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_yzy, qs__jac_from_euler_extrinsic_yzy},
+     4, { 12 }, qs__value_from_euler_extrinsic_yzy, qs__jac_from_euler_extrinsic_yzy},
     {"to_euler_extrinsic_yzy", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_yzy, qs__jac_to_euler_extrinsic_yzy},
+     3, { 12 }, qs__value_to_euler_extrinsic_yzy, qs__jac_to_euler_extrinsic_yzy},
     {"from_euler_extrinsic_zxz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_zxz, qs__jac_from_euler_extrinsic_zxz},
+     4, { 12 }, qs__value_from_euler_extrinsic_zxz, qs__jac_from_euler_extrinsic_zxz},
     {"to_euler_extrinsic_zxz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_zxz, qs__jac_to_euler_extrinsic_zxz},
+     3, { 12 }, qs__value_to_euler_extrinsic_zxz, qs__jac_to_euler_extrinsic_zxz},
     {"from_euler_extrinsic_zyz", 1, { "angles" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_euler_extrinsic_zyz, qs__jac_from_euler_extrinsic_zyz},
+     4, { 12 }, qs__value_from_euler_extrinsic_zyz, qs__jac_from_euler_extrinsic_zyz},
     {"to_euler_extrinsic_zyz", 1, { "q" }, { 4 },
      1, { "angles" }, { 3 },
-     3, qs__value_to_euler_extrinsic_zyz, qs__jac_to_euler_extrinsic_zyz},
+     3, { 12 }, qs__value_to_euler_extrinsic_zyz, qs__jac_to_euler_extrinsic_zyz},
+    {"to_xyzw", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 16 }, qs__value_to_xyzw, qs__jac_to_xyzw},
+    {"from_xyzw", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 16 }, qs__value_from_xyzw, qs__jac_from_xyzw},
 };
 
 const int qs_dispatch_count = (int)(sizeof qs_dispatch / sizeof qs_dispatch[0]);

@@ -6,7 +6,8 @@
  *
  * Each wrapper takes the inputs as in[i] (a scalar argument is in[i][0]), writes the
  * outputs to out[j] (a scalar output is *out[j]) and, for with_jacobians, d_<arg> to
- * jac[i] (any jac[i] may be NULL).
+ * jac[i] (any jac[i] may be NULL).  An entry <op>_tangent is <op>_with_tangent_jacobians
+ * (value: the same function with every Jacobian NULL).
  */
 #ifndef QUATSPEC_DISPATCH_H
 #define QUATSPEC_DISPATCH_H
@@ -28,6 +29,7 @@ typedef struct qs_dispatch_entry {
     const char *output_names[QS_DISPATCH_MAX_ARGS];
     int output_sizes[QS_DISPATCH_MAX_ARGS]; /* number of doubles; 0 marks a scalar */
     int out_size;                           /* total number of output doubles */
+    int jac_sizes[QS_DISPATCH_MAX_ARGS];    /* doubles of each d_<arg> (tangent entries: 3 per quaternion) */
     void (*value)(const double *const *in, double *const *out);
     void (*with_jacobians)(const double *const *in, double *const *out, double *const *jac);
 } qs_dispatch_entry;

@@ -268,6 +268,35 @@ static void qs__jac_multiply(const double *const *in, double *const *out, double
     if (jac[1]) for (k = 0; k < 16; k++) jac[1][k] = (double)j1[k];
 }
 
+static void qs__value_multiply_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[4];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_multiply_with_tangent_jacobians(a0, a1, o0, NULL, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_multiply_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[4];
+    float j1[9];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_multiply_with_tangent_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+}
+
 static void qs__value_normalize(const double *const *in, double *const *out)
 {
     /* the library computes in float: inputs rounded to it, results widened back */
@@ -312,6 +341,29 @@ static void qs__jac_inverse(const double *const *in, double *const *out, double 
     qsf_inverse_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
     for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
     if (jac[0]) for (k = 0; k < 16; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_inverse_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_inverse_with_tangent_jacobians(a0, o0, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_inverse_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_inverse_with_tangent_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
 }
 
 static void qs__value_exp(const double *const *in, double *const *out)
@@ -488,6 +540,41 @@ static void qs__jac_slerp_shortest(const double *const *in, double *const *out, 
     if (jac[2]) for (k = 0; k < 4; k++) jac[2][k] = (double)j2[k];
 }
 
+static void qs__value_slerp_shortest_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[4];
+    float a2[1];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_slerp_shortest_with_tangent_jacobians(a0, a1, a2[0], o0, NULL, NULL, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_slerp_shortest_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[4];
+    float j1[9];
+    float a2[1];
+    float j2[3];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_slerp_shortest_with_tangent_jacobians(a0, a1, a2[0], o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL, jac[2] ? j2 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+    if (jac[2]) for (k = 0; k < 3; k++) jac[2][k] = (double)j2[k];
+}
+
 static void qs__value_qdot_body(const double *const *in, double *const *out)
 {
     /* the library computes in float: inputs rounded to it, results widened back */
@@ -651,6 +738,41 @@ static void qs__jac_integrate_body(const double *const *in, double *const *out, 
     if (jac[2]) for (k = 0; k < 4; k++) jac[2][k] = (double)j2[k];
 }
 
+static void qs__value_integrate_body_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[3];
+    float a2[1];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_integrate_body_with_tangent_jacobians(a0, a1, a2[0], o0, NULL, NULL, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_integrate_body_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[3];
+    float j1[9];
+    float a2[1];
+    float j2[3];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_integrate_body_with_tangent_jacobians(a0, a1, a2[0], o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL, jac[2] ? j2 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+    if (jac[2]) for (k = 0; k < 3; k++) jac[2][k] = (double)j2[k];
+}
+
 static void qs__value_integrate_world(const double *const *in, double *const *out)
 {
     /* the library computes in float: inputs rounded to it, results widened back */
@@ -684,6 +806,41 @@ static void qs__jac_integrate_world(const double *const *in, double *const *out,
     if (jac[0]) for (k = 0; k < 16; k++) jac[0][k] = (double)j0[k];
     if (jac[1]) for (k = 0; k < 12; k++) jac[1][k] = (double)j1[k];
     if (jac[2]) for (k = 0; k < 4; k++) jac[2][k] = (double)j2[k];
+}
+
+static void qs__value_integrate_world_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[3];
+    float a2[1];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_integrate_world_with_tangent_jacobians(a0, a1, a2[0], o0, NULL, NULL, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_integrate_world_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[3];
+    float j1[9];
+    float a2[1];
+    float j2[3];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    for (k = 0; k < 1; k++) a2[k] = (float)in[2][k];
+    qsf_integrate_world_with_tangent_jacobians(a0, a1, a2[0], o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL, jac[2] ? j2 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+    if (jac[2]) for (k = 0; k < 3; k++) jac[2][k] = (double)j2[k];
 }
 
 static void qs__value_integrate_euler_body(const double *const *in, double *const *out)
@@ -942,6 +1099,35 @@ static void qs__jac_rotate(const double *const *in, double *const *out, double *
     if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
 }
 
+static void qs__value_rotate_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[3];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_rotate_with_tangent_jacobians(a0, a1, o0, NULL, NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_rotate_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[3];
+    float j1[9];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_rotate_with_tangent_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+}
+
 static void qs__value_to_matrix(const double *const *in, double *const *out)
 {
     /* the library computes in float: inputs rounded to it, results widened back */
@@ -1067,6 +1253,29 @@ static void qs__jac_from_rotvec(const double *const *in, double *const *out, dou
     if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
 }
 
+static void qs__value_from_rotvec_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_rotvec_with_tangent_jacobians(a0, o0, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_rotvec_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[9];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_rotvec_with_tangent_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+}
+
 static void qs__value_to_rotvec(const double *const *in, double *const *out)
 {
     /* the library computes in float: inputs rounded to it, results widened back */
@@ -1088,6 +1297,58 @@ static void qs__jac_to_rotvec(const double *const *in, double *const *out, doubl
     qsf_to_rotvec_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
     for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
     if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_rotvec_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_rotvec_with_tangent_jacobians(a0, o0, NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_rotvec_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_rotvec_with_tangent_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_two_vectors(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float a1[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_from_two_vectors(a0, a1, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_two_vectors(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float a1[3];
+    float j1[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_from_two_vectors_with_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 12; k++) jac[1][k] = (double)j1[k];
 }
 
 static void qs__value_random_uniform(const double *const *in, double *const *out)
@@ -1212,133 +1473,1692 @@ static void qs__jac_attitude_error_rotvec(const double *const *in, double *const
     if (jac[1]) for (k = 0; k < 12; k++) jac[1][k] = (double)j1[k];
 }
 
+static void qs__value_right_jacobian(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_right_jacobian(a0, o0);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_right_jacobian(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[27];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_right_jacobian_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 27; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_right_jacobian_inverse(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_right_jacobian_inverse(a0, o0);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_right_jacobian_inverse(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[27];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_right_jacobian_inverse_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 27; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_left_jacobian(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_left_jacobian(a0, o0);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_left_jacobian(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[27];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_left_jacobian_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 27; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_left_jacobian_inverse(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_left_jacobian_inverse(a0, o0);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_left_jacobian_inverse(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[27];
+    float o0[9];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_left_jacobian_inverse_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 9; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 27; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_retract(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[3];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_retract(a0, a1, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_retract(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[16];
+    float a1[3];
+    float j1[12];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_retract_with_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 16; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 12; k++) jac[1][k] = (double)j1[k];
+}
+
+static void qs__value_retract_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[3];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_retract_with_tangent_jacobians(a0, a1, o0, NULL, NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_retract_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[3];
+    float j1[9];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 3; k++) a1[k] = (float)in[1][k];
+    qsf_retract_with_tangent_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+}
+
+static void qs__value_local(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_local(a0, a1, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_local(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float a1[4];
+    float j1[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_local_with_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 12; k++) jac[1][k] = (double)j1[k];
+}
+
+static void qs__value_local_tangent(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float a1[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_local_with_tangent_jacobians(a0, a1, o0, NULL, NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_local_tangent(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[9];
+    float a1[4];
+    float j1[9];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    for (k = 0; k < 4; k++) a1[k] = (float)in[1][k];
+    qsf_local_with_tangent_jacobians(a0, a1, o0, jac[0] ? j0 : NULL, jac[1] ? j1 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 9; k++) jac[0][k] = (double)j0[k];
+    if (jac[1]) for (k = 0; k < 9; k++) jac[1][k] = (double)j1[k];
+}
+
+static void qs__value_from_euler_intrinsic_xyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xyz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_xyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xyz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_xzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xzy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_xzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xzy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_yxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yxz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_yxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yxz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_yzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yzx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_yzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yzx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_zxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zxy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_zxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zxy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_zyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zyx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_zyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zyx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_xyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xyx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_xyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xyx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_xzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xzx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_xzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_xzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xzx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_xzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_yxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yxy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_yxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yxy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_yzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yzy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_yzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_yzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yzy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_yzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_zxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zxz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_zxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zxz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_intrinsic_zyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zyz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_intrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_intrinsic_zyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_intrinsic_zyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zyz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_intrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_intrinsic_zyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_xyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xyz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_xyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xyz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_xyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_xzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xzy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_xzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xzy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_xzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_yxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yxz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_yxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yxz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_yxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_yzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yzx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_yzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yzx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_yzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_zxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zxy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_zxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zxy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_zxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_zyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zyx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_zyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zyx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_zyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_xyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xyx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_xyx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xyx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_xyx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xyx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_xzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xzx(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_xzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_xzx(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xzx(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_xzx(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_xzx_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_yxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yxy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_yxy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yxy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_yxy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yxy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_yzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yzy(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_yzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_yzy(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yzy(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_yzy(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_yzy_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_zxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zxz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_zxz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zxz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_zxz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zxz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_euler_extrinsic_zyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[3];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zyz(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_euler_extrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[3];
+    float j0[12];
+    float o0[4];
+    for (k = 0; k < 3; k++) a0[k] = (float)in[0][k];
+    qsf_from_euler_extrinsic_zyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_euler_extrinsic_zyz(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zyz(a0, o0);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_euler_extrinsic_zyz(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[12];
+    float o0[3];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_euler_extrinsic_zyz_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 3; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 12; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_to_xyzw(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_xyzw(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_to_xyzw(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[16];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_to_xyzw_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 16; k++) jac[0][k] = (double)j0[k];
+}
+
+static void qs__value_from_xyzw(const double *const *in, double *const *out)
+{
+    /* the library computes in float: inputs rounded to it, results widened back */
+    int k;
+    float a0[4];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_from_xyzw(a0, o0);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+}
+
+static void qs__jac_from_xyzw(const double *const *in, double *const *out, double *const *jac)
+{
+    int k;
+    float a0[4];
+    float j0[16];
+    float o0[4];
+    for (k = 0; k < 4; k++) a0[k] = (float)in[0][k];
+    qsf_from_xyzw_with_jacobians(a0, o0, jac[0] ? j0 : NULL);
+    for (k = 0; k < 4; k++) out[0][k] = (double)o0[k];
+    if (jac[0]) for (k = 0; k < 16; k++) jac[0][k] = (double)j0[k];
+}
+
 const qs_dispatch_entry qs_dispatch[] = {
     {"pure", 1, { "v" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_pure, qs__jac_pure},
+     4, { 12 }, qs__value_pure, qs__jac_pure},
     {"vec", 1, { "q" }, { 4 },
      1, { "out" }, { 3 },
-     3, qs__value_vec, qs__jac_vec},
+     3, { 12 }, qs__value_vec, qs__jac_vec},
     {"negate", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_negate, qs__jac_negate},
+     4, { 16 }, qs__value_negate, qs__jac_negate},
     {"add", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_add, qs__jac_add},
+     4, { 16, 16 }, qs__value_add, qs__jac_add},
     {"sub", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_sub, qs__jac_sub},
+     4, { 16, 16 }, qs__value_sub, qs__jac_sub},
     {"scale", 2, { "q", "s" }, { 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_scale, qs__jac_scale},
+     4, { 16, 4 }, qs__value_scale, qs__jac_scale},
     {"conjugate", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_conjugate, qs__jac_conjugate},
+     4, { 16 }, qs__value_conjugate, qs__jac_conjugate},
     {"norm", 1, { "q" }, { 4 },
      1, { "out" }, { 0 },
-     1, qs__value_norm, qs__jac_norm},
+     1, { 4 }, qs__value_norm, qs__jac_norm},
     {"dot", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_dot, qs__jac_dot},
+     1, { 4, 4 }, qs__value_dot, qs__jac_dot},
     {"multiply", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_multiply, qs__jac_multiply},
+     4, { 16, 16 }, qs__value_multiply, qs__jac_multiply},
+    {"multiply_tangent", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 4 },
+     4, { 9, 9 }, qs__value_multiply_tangent, qs__jac_multiply_tangent},
     {"normalize", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_normalize, qs__jac_normalize},
+     4, { 16 }, qs__value_normalize, qs__jac_normalize},
     {"inverse", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_inverse, qs__jac_inverse},
+     4, { 16 }, qs__value_inverse, qs__jac_inverse},
+    {"inverse_tangent", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 9 }, qs__value_inverse_tangent, qs__jac_inverse_tangent},
     {"exp", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_exp, qs__jac_exp},
+     4, { 16 }, qs__value_exp, qs__jac_exp},
     {"log", 1, { "q" }, { 4 },
      1, { "out" }, { 4 },
-     4, qs__value_log, qs__jac_log},
+     4, { 16 }, qs__value_log, qs__jac_log},
     {"power", 2, { "q", "t" }, { 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_power, qs__jac_power},
+     4, { 16, 4 }, qs__value_power, qs__jac_power},
     {"power_quat", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 4 },
-     4, qs__value_power_quat, qs__jac_power_quat},
+     4, { 16, 16 }, qs__value_power_quat, qs__jac_power_quat},
     {"slerp", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_slerp, qs__jac_slerp},
+     4, { 16, 16, 4 }, qs__value_slerp, qs__jac_slerp},
     {"slerp_shortest", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_slerp_shortest, qs__jac_slerp_shortest},
+     4, { 16, 16, 4 }, qs__value_slerp_shortest, qs__jac_slerp_shortest},
+    {"slerp_shortest_tangent", 3, { "q0", "q1", "t" }, { 4, 4, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_slerp_shortest_tangent, qs__jac_slerp_shortest_tangent},
     {"qdot_body", 2, { "q", "omega" }, { 4, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_qdot_body, qs__jac_qdot_body},
+     4, { 16, 12 }, qs__value_qdot_body, qs__jac_qdot_body},
     {"qdot_world", 2, { "q", "omega" }, { 4, 3 },
      1, { "out" }, { 4 },
-     4, qs__value_qdot_world, qs__jac_qdot_world},
+     4, { 16, 12 }, qs__value_qdot_world, qs__jac_qdot_world},
     {"omega_body", 3, { "q0", "q1", "dt" }, { 4, 4, 0 },
      1, { "out" }, { 3 },
-     3, qs__value_omega_body, qs__jac_omega_body},
+     3, { 12, 12, 3 }, qs__value_omega_body, qs__jac_omega_body},
     {"omega_world", 3, { "q0", "q1", "dt" }, { 4, 4, 0 },
      1, { "out" }, { 3 },
-     3, qs__value_omega_world, qs__jac_omega_world},
+     3, { 12, 12, 3 }, qs__value_omega_world, qs__jac_omega_world},
     {"integrate_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_body, qs__jac_integrate_body},
+     4, { 16, 12, 4 }, qs__value_integrate_body, qs__jac_integrate_body},
+    {"integrate_body_tangent", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_integrate_body_tangent, qs__jac_integrate_body_tangent},
     {"integrate_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_world, qs__jac_integrate_world},
+     4, { 16, 12, 4 }, qs__value_integrate_world, qs__jac_integrate_world},
+    {"integrate_world_tangent", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
+     1, { "out" }, { 4 },
+     4, { 9, 9, 3 }, qs__value_integrate_world_tangent, qs__jac_integrate_world_tangent},
     {"integrate_euler_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_euler_body, qs__jac_integrate_euler_body},
+     4, { 16, 12, 4 }, qs__value_integrate_euler_body, qs__jac_integrate_euler_body},
     {"integrate_euler_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_euler_world, qs__jac_integrate_euler_world},
+     4, { 16, 12, 4 }, qs__value_integrate_euler_world, qs__jac_integrate_euler_world},
     {"integrate_rk4_body", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_rk4_body, qs__jac_integrate_rk4_body},
+     4, { 16, 12, 4 }, qs__value_integrate_rk4_body, qs__jac_integrate_rk4_body},
     {"integrate_rk4_world", 3, { "q", "omega", "dt" }, { 4, 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_integrate_rk4_world, qs__jac_integrate_rk4_world},
+     4, { 16, 12, 4 }, qs__value_integrate_rk4_world, qs__jac_integrate_rk4_world},
     {"distance_euclidean", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_euclidean, qs__jac_distance_euclidean},
+     1, { 4, 4 }, qs__value_distance_euclidean, qs__jac_distance_euclidean},
     {"distance_intrinsic", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_intrinsic, qs__jac_distance_intrinsic},
+     1, { 4, 4 }, qs__value_distance_intrinsic, qs__jac_distance_intrinsic},
     {"distance_inner", 2, { "q", "p" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_distance_inner, qs__jac_distance_inner},
+     1, { 4, 4 }, qs__value_distance_inner, qs__jac_distance_inner},
     {"rotate", 2, { "q", "v" }, { 4, 3 },
      1, { "out" }, { 3 },
-     3, qs__value_rotate, qs__jac_rotate},
+     3, { 12, 9 }, qs__value_rotate, qs__jac_rotate},
+    {"rotate_tangent", 2, { "q", "v" }, { 4, 3 },
+     1, { "out" }, { 3 },
+     3, { 9, 9 }, qs__value_rotate_tangent, qs__jac_rotate_tangent},
     {"to_matrix", 1, { "q" }, { 4 },
      1, { "out" }, { 9 },
-     9, qs__value_to_matrix, qs__jac_to_matrix},
+     9, { 36 }, qs__value_to_matrix, qs__jac_to_matrix},
     {"from_matrix", 1, { "R" }, { 9 },
      1, { "out" }, { 4 },
-     4, qs__value_from_matrix, qs__jac_from_matrix},
+     4, { 36 }, qs__value_from_matrix, qs__jac_from_matrix},
     {"from_axis_angle", 2, { "axis", "angle" }, { 3, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_from_axis_angle, qs__jac_from_axis_angle},
+     4, { 12, 4 }, qs__value_from_axis_angle, qs__jac_from_axis_angle},
     {"to_axis_angle", 1, { "q" }, { 4 },
      2, { "axis", "angle" }, { 3, 0 },
-     4, qs__value_to_axis_angle, qs__jac_to_axis_angle},
+     4, { 16 }, qs__value_to_axis_angle, qs__jac_to_axis_angle},
     {"from_rotvec", 1, { "r" }, { 3 },
      1, { "out" }, { 4 },
-     4, qs__value_from_rotvec, qs__jac_from_rotvec},
+     4, { 12 }, qs__value_from_rotvec, qs__jac_from_rotvec},
+    {"from_rotvec_tangent", 1, { "r" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 9 }, qs__value_from_rotvec_tangent, qs__jac_from_rotvec_tangent},
     {"to_rotvec", 1, { "q" }, { 4 },
      1, { "out" }, { 3 },
-     3, qs__value_to_rotvec, qs__jac_to_rotvec},
+     3, { 12 }, qs__value_to_rotvec, qs__jac_to_rotvec},
+    {"to_rotvec_tangent", 1, { "q" }, { 4 },
+     1, { "out" }, { 3 },
+     3, { 9 }, qs__value_to_rotvec_tangent, qs__jac_to_rotvec_tangent},
+    {"from_two_vectors", 2, { "a", "b" }, { 3, 3 },
+     1, { "out" }, { 4 },
+     4, { 12, 12 }, qs__value_from_two_vectors, qs__jac_from_two_vectors},
     {"random_uniform", 3, { "r1", "r2", "r3" }, { 0, 0, 0 },
      1, { "out" }, { 4 },
-     4, qs__value_random_uniform, qs__jac_random_uniform},
+     4, { 4, 4, 4 }, qs__value_random_uniform, qs__jac_random_uniform},
     {"attitude_error_dot", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 0 },
-     1, qs__value_attitude_error_dot, qs__jac_attitude_error_dot},
+     1, { 4, 4 }, qs__value_attitude_error_dot, qs__jac_attitude_error_dot},
     {"attitude_error_vec", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 3 },
-     3, qs__value_attitude_error_vec, qs__jac_attitude_error_vec},
+     3, { 12, 12 }, qs__value_attitude_error_vec, qs__jac_attitude_error_vec},
     {"attitude_error_rotvec", 2, { "q", "q_ref" }, { 4, 4 },
      1, { "out" }, { 3 },
-     3, qs__value_attitude_error_rotvec, qs__jac_attitude_error_rotvec},
+     3, { 12, 12 }, qs__value_attitude_error_rotvec, qs__jac_attitude_error_rotvec},
+    {"right_jacobian", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, { 27 }, qs__value_right_jacobian, qs__jac_right_jacobian},
+    {"right_jacobian_inverse", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, { 27 }, qs__value_right_jacobian_inverse, qs__jac_right_jacobian_inverse},
+    {"left_jacobian", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, { 27 }, qs__value_left_jacobian, qs__jac_left_jacobian},
+    {"left_jacobian_inverse", 1, { "r" }, { 3 },
+     1, { "out" }, { 9 },
+     9, { 27 }, qs__value_left_jacobian_inverse, qs__jac_left_jacobian_inverse},
+    {"retract", 2, { "q", "d" }, { 4, 3 },
+     1, { "out" }, { 4 },
+     4, { 16, 12 }, qs__value_retract, qs__jac_retract},
+    {"retract_tangent", 2, { "q", "d" }, { 4, 3 },
+     1, { "out" }, { 4 },
+     4, { 9, 9 }, qs__value_retract_tangent, qs__jac_retract_tangent},
+    {"local", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 3 },
+     3, { 12, 12 }, qs__value_local, qs__jac_local},
+    {"local_tangent", 2, { "q", "p" }, { 4, 4 },
+     1, { "out" }, { 3 },
+     3, { 9, 9 }, qs__value_local_tangent, qs__jac_local_tangent},
+    {"from_euler_intrinsic_xyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_xyz, qs__jac_from_euler_intrinsic_xyz},
+    {"to_euler_intrinsic_xyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_xyz, qs__jac_to_euler_intrinsic_xyz},
+    {"from_euler_intrinsic_xzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_xzy, qs__jac_from_euler_intrinsic_xzy},
+    {"to_euler_intrinsic_xzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_xzy, qs__jac_to_euler_intrinsic_xzy},
+    {"from_euler_intrinsic_yxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_yxz, qs__jac_from_euler_intrinsic_yxz},
+    {"to_euler_intrinsic_yxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_yxz, qs__jac_to_euler_intrinsic_yxz},
+    {"from_euler_intrinsic_yzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_yzx, qs__jac_from_euler_intrinsic_yzx},
+    {"to_euler_intrinsic_yzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_yzx, qs__jac_to_euler_intrinsic_yzx},
+    {"from_euler_intrinsic_zxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_zxy, qs__jac_from_euler_intrinsic_zxy},
+    {"to_euler_intrinsic_zxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_zxy, qs__jac_to_euler_intrinsic_zxy},
+    {"from_euler_intrinsic_zyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_zyx, qs__jac_from_euler_intrinsic_zyx},
+    {"to_euler_intrinsic_zyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_zyx, qs__jac_to_euler_intrinsic_zyx},
+    {"from_euler_intrinsic_xyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_xyx, qs__jac_from_euler_intrinsic_xyx},
+    {"to_euler_intrinsic_xyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_xyx, qs__jac_to_euler_intrinsic_xyx},
+    {"from_euler_intrinsic_xzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_xzx, qs__jac_from_euler_intrinsic_xzx},
+    {"to_euler_intrinsic_xzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_xzx, qs__jac_to_euler_intrinsic_xzx},
+    {"from_euler_intrinsic_yxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_yxy, qs__jac_from_euler_intrinsic_yxy},
+    {"to_euler_intrinsic_yxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_yxy, qs__jac_to_euler_intrinsic_yxy},
+    {"from_euler_intrinsic_yzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_yzy, qs__jac_from_euler_intrinsic_yzy},
+    {"to_euler_intrinsic_yzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_yzy, qs__jac_to_euler_intrinsic_yzy},
+    {"from_euler_intrinsic_zxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_zxz, qs__jac_from_euler_intrinsic_zxz},
+    {"to_euler_intrinsic_zxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_zxz, qs__jac_to_euler_intrinsic_zxz},
+    {"from_euler_intrinsic_zyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_intrinsic_zyz, qs__jac_from_euler_intrinsic_zyz},
+    {"to_euler_intrinsic_zyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_intrinsic_zyz, qs__jac_to_euler_intrinsic_zyz},
+    {"from_euler_extrinsic_xyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_xyz, qs__jac_from_euler_extrinsic_xyz},
+    {"to_euler_extrinsic_xyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_xyz, qs__jac_to_euler_extrinsic_xyz},
+    {"from_euler_extrinsic_xzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_xzy, qs__jac_from_euler_extrinsic_xzy},
+    {"to_euler_extrinsic_xzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_xzy, qs__jac_to_euler_extrinsic_xzy},
+    {"from_euler_extrinsic_yxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_yxz, qs__jac_from_euler_extrinsic_yxz},
+    {"to_euler_extrinsic_yxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_yxz, qs__jac_to_euler_extrinsic_yxz},
+    {"from_euler_extrinsic_yzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_yzx, qs__jac_from_euler_extrinsic_yzx},
+    {"to_euler_extrinsic_yzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_yzx, qs__jac_to_euler_extrinsic_yzx},
+    {"from_euler_extrinsic_zxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_zxy, qs__jac_from_euler_extrinsic_zxy},
+    {"to_euler_extrinsic_zxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_zxy, qs__jac_to_euler_extrinsic_zxy},
+    {"from_euler_extrinsic_zyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_zyx, qs__jac_from_euler_extrinsic_zyx},
+    {"to_euler_extrinsic_zyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_zyx, qs__jac_to_euler_extrinsic_zyx},
+    {"from_euler_extrinsic_xyx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_xyx, qs__jac_from_euler_extrinsic_xyx},
+    {"to_euler_extrinsic_xyx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_xyx, qs__jac_to_euler_extrinsic_xyx},
+    {"from_euler_extrinsic_xzx", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_xzx, qs__jac_from_euler_extrinsic_xzx},
+    {"to_euler_extrinsic_xzx", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_xzx, qs__jac_to_euler_extrinsic_xzx},
+    {"from_euler_extrinsic_yxy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_yxy, qs__jac_from_euler_extrinsic_yxy},
+    {"to_euler_extrinsic_yxy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_yxy, qs__jac_to_euler_extrinsic_yxy},
+    {"from_euler_extrinsic_yzy", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_yzy, qs__jac_from_euler_extrinsic_yzy},
+    {"to_euler_extrinsic_yzy", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_yzy, qs__jac_to_euler_extrinsic_yzy},
+    {"from_euler_extrinsic_zxz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_zxz, qs__jac_from_euler_extrinsic_zxz},
+    {"to_euler_extrinsic_zxz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_zxz, qs__jac_to_euler_extrinsic_zxz},
+    {"from_euler_extrinsic_zyz", 1, { "angles" }, { 3 },
+     1, { "out" }, { 4 },
+     4, { 12 }, qs__value_from_euler_extrinsic_zyz, qs__jac_from_euler_extrinsic_zyz},
+    {"to_euler_extrinsic_zyz", 1, { "q" }, { 4 },
+     1, { "angles" }, { 3 },
+     3, { 12 }, qs__value_to_euler_extrinsic_zyz, qs__jac_to_euler_extrinsic_zyz},
+    {"to_xyzw", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 16 }, qs__value_to_xyzw, qs__jac_to_xyzw},
+    {"from_xyzw", 1, { "q" }, { 4 },
+     1, { "out" }, { 4 },
+     4, { 16 }, qs__value_from_xyzw, qs__jac_from_xyzw},
 };
 
 const int qs_dispatch_count = (int)(sizeof qs_dispatch / sizeof qs_dispatch[0]);

@@ -82,6 +82,9 @@ void qsf_multiply_batch(size_t n, const float *q, const float *p, float *out);
 /* multiply_with_jacobians over n elements (spec entry `multiply`) */
 void qsf_multiply_with_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p);
 
+/* multiply_with_tangent_jacobians over n elements (spec entry `multiply`) */
+void qsf_multiply_with_tangent_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p);
+
 /* normalize over n elements (spec entry `normalize`) */
 void qsf_normalize_batch(size_t n, const float *q, float *out);
 
@@ -93,6 +96,9 @@ void qsf_inverse_batch(size_t n, const float *q, float *out);
 
 /* inverse_with_jacobians over n elements (spec entry `inverse`) */
 void qsf_inverse_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
+
+/* inverse_with_tangent_jacobians over n elements (spec entry `inverse`) */
+void qsf_inverse_with_tangent_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
 
 /* exp over n elements (spec entry `exp`) */
 void qsf_exp_batch(size_t n, const float *q, float *out);
@@ -130,6 +136,9 @@ void qsf_slerp_shortest_batch(size_t n, const float *q0, const float *q1, const 
 /* slerp_shortest_with_jacobians over n elements (spec entry `slerp_shortest`) */
 void qsf_slerp_shortest_with_jacobians_batch(size_t n, const float *q0, const float *q1, const float *t, float *out, float *d_q0, float *d_q1, float *d_t);
 
+/* slerp_shortest_with_tangent_jacobians over n elements (spec entry `slerp_shortest`) */
+void qsf_slerp_shortest_with_tangent_jacobians_batch(size_t n, const float *q0, const float *q1, const float *t, float *out, float *d_q0, float *d_q1, float *d_t);
+
 /* qdot_body over n elements (spec entry `qdot_body`) */
 void qsf_qdot_body_batch(size_t n, const float *q, const float *omega, float *out);
 
@@ -160,11 +169,17 @@ void qsf_integrate_body_batch(size_t n, const float *q, const float *omega, cons
 /* integrate_body_with_jacobians over n elements (spec entry `integrate_body`) */
 void qsf_integrate_body_with_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt);
 
+/* integrate_body_with_tangent_jacobians over n elements (spec entry `integrate_body`) */
+void qsf_integrate_body_with_tangent_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt);
+
 /* integrate_world over n elements (spec entry `integrate_world`) */
 void qsf_integrate_world_batch(size_t n, const float *q, const float *omega, const float *dt, float *out);
 
 /* integrate_world_with_jacobians over n elements (spec entry `integrate_world`) */
 void qsf_integrate_world_with_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt);
+
+/* integrate_world_with_tangent_jacobians over n elements (spec entry `integrate_world`) */
+void qsf_integrate_world_with_tangent_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt);
 
 /* integrate_euler_body over n elements (spec entry `integrate_euler_body`) */
 void qsf_integrate_euler_body_batch(size_t n, const float *q, const float *omega, const float *dt, float *out);
@@ -214,6 +229,9 @@ void qsf_rotate_batch(size_t n, const float *q, const float *v, float *out);
 /* rotate_with_jacobians over n elements (spec entry `rotate`) */
 void qsf_rotate_with_jacobians_batch(size_t n, const float *q, const float *v, float *out, float *d_q, float *d_v);
 
+/* rotate_with_tangent_jacobians over n elements (spec entry `rotate`) */
+void qsf_rotate_with_tangent_jacobians_batch(size_t n, const float *q, const float *v, float *out, float *d_q, float *d_v);
+
 /* to_matrix over n elements (spec entry `to_matrix`) */
 void qsf_to_matrix_batch(size_t n, const float *q, float *out);
 
@@ -244,11 +262,23 @@ void qsf_from_rotvec_batch(size_t n, const float *r, float *out);
 /* from_rotvec_with_jacobians over n elements (spec entry `from_rotvec`) */
 void qsf_from_rotvec_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
 
+/* from_rotvec_with_tangent_jacobians over n elements (spec entry `from_rotvec`) */
+void qsf_from_rotvec_with_tangent_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
+
 /* to_rotvec over n elements (spec entry `to_rotvec`) */
 void qsf_to_rotvec_batch(size_t n, const float *q, float *out);
 
 /* to_rotvec_with_jacobians over n elements (spec entry `to_rotvec`) */
 void qsf_to_rotvec_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
+
+/* to_rotvec_with_tangent_jacobians over n elements (spec entry `to_rotvec`) */
+void qsf_to_rotvec_with_tangent_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
+
+/* from_two_vectors over n elements (spec entry `from_two_vectors`) */
+void qsf_from_two_vectors_batch(size_t n, const float *a, const float *b, float *out);
+
+/* from_two_vectors_with_jacobians over n elements (spec entry `from_two_vectors`) */
+void qsf_from_two_vectors_with_jacobians_batch(size_t n, const float *a, const float *b, float *out, float *d_a, float *d_b);
 
 /* random_uniform over n elements (spec entry `random_uniform`) */
 void qsf_random_uniform_batch(size_t n, const float *r1, const float *r2, const float *r3, float *out);
@@ -273,6 +303,348 @@ void qsf_attitude_error_rotvec_batch(size_t n, const float *q, const float *q_re
 
 /* attitude_error_rotvec_with_jacobians over n elements (spec entry `attitude_error_rotvec`) */
 void qsf_attitude_error_rotvec_with_jacobians_batch(size_t n, const float *q, const float *q_ref, float *out, float *d_q, float *d_q_ref);
+
+/* right_jacobian over n elements (spec entry `right_jacobian`) */
+void qsf_right_jacobian_batch(size_t n, const float *r, float *out);
+
+/* right_jacobian_with_jacobians over n elements (spec entry `right_jacobian`) */
+void qsf_right_jacobian_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
+
+/* right_jacobian_inverse over n elements (spec entry `right_jacobian_inverse`) */
+void qsf_right_jacobian_inverse_batch(size_t n, const float *r, float *out);
+
+/* right_jacobian_inverse_with_jacobians over n elements (spec entry `right_jacobian_inverse`) */
+void qsf_right_jacobian_inverse_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
+
+/* left_jacobian over n elements (spec entry `left_jacobian`) */
+void qsf_left_jacobian_batch(size_t n, const float *r, float *out);
+
+/* left_jacobian_with_jacobians over n elements (spec entry `left_jacobian`) */
+void qsf_left_jacobian_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
+
+/* left_jacobian_inverse over n elements (spec entry `left_jacobian_inverse`) */
+void qsf_left_jacobian_inverse_batch(size_t n, const float *r, float *out);
+
+/* left_jacobian_inverse_with_jacobians over n elements (spec entry `left_jacobian_inverse`) */
+void qsf_left_jacobian_inverse_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r);
+
+/* retract over n elements (spec entry `retract`) */
+void qsf_retract_batch(size_t n, const float *q, const float *d, float *out);
+
+/* retract_with_jacobians over n elements (spec entry `retract`) */
+void qsf_retract_with_jacobians_batch(size_t n, const float *q, const float *d, float *out, float *d_q, float *d_d);
+
+/* retract_with_tangent_jacobians over n elements (spec entry `retract`) */
+void qsf_retract_with_tangent_jacobians_batch(size_t n, const float *q, const float *d, float *out, float *d_q, float *d_d);
+
+/* local over n elements (spec entry `local`) */
+void qsf_local_batch(size_t n, const float *q, const float *p, float *out);
+
+/* local_with_jacobians over n elements (spec entry `local`) */
+void qsf_local_with_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p);
+
+/* local_with_tangent_jacobians over n elements (spec entry `local`) */
+void qsf_local_with_tangent_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p);
+
+/* from_euler_intrinsic_xyz over n elements (spec entry `from_euler_intrinsic_xyz`) */
+void qsf_from_euler_intrinsic_xyz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_xyz_with_jacobians over n elements (spec entry `from_euler_intrinsic_xyz`) */
+void qsf_from_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_xyz over n elements (spec entry `to_euler_intrinsic_xyz`) */
+void qsf_to_euler_intrinsic_xyz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_xyz_with_jacobians over n elements (spec entry `to_euler_intrinsic_xyz`) */
+void qsf_to_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_xzy over n elements (spec entry `from_euler_intrinsic_xzy`) */
+void qsf_from_euler_intrinsic_xzy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_xzy_with_jacobians over n elements (spec entry `from_euler_intrinsic_xzy`) */
+void qsf_from_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_xzy over n elements (spec entry `to_euler_intrinsic_xzy`) */
+void qsf_to_euler_intrinsic_xzy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_xzy_with_jacobians over n elements (spec entry `to_euler_intrinsic_xzy`) */
+void qsf_to_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_yxz over n elements (spec entry `from_euler_intrinsic_yxz`) */
+void qsf_from_euler_intrinsic_yxz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_yxz_with_jacobians over n elements (spec entry `from_euler_intrinsic_yxz`) */
+void qsf_from_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_yxz over n elements (spec entry `to_euler_intrinsic_yxz`) */
+void qsf_to_euler_intrinsic_yxz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_yxz_with_jacobians over n elements (spec entry `to_euler_intrinsic_yxz`) */
+void qsf_to_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_yzx over n elements (spec entry `from_euler_intrinsic_yzx`) */
+void qsf_from_euler_intrinsic_yzx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_yzx_with_jacobians over n elements (spec entry `from_euler_intrinsic_yzx`) */
+void qsf_from_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_yzx over n elements (spec entry `to_euler_intrinsic_yzx`) */
+void qsf_to_euler_intrinsic_yzx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_yzx_with_jacobians over n elements (spec entry `to_euler_intrinsic_yzx`) */
+void qsf_to_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_zxy over n elements (spec entry `from_euler_intrinsic_zxy`) */
+void qsf_from_euler_intrinsic_zxy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_zxy_with_jacobians over n elements (spec entry `from_euler_intrinsic_zxy`) */
+void qsf_from_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_zxy over n elements (spec entry `to_euler_intrinsic_zxy`) */
+void qsf_to_euler_intrinsic_zxy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_zxy_with_jacobians over n elements (spec entry `to_euler_intrinsic_zxy`) */
+void qsf_to_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_zyx over n elements (spec entry `from_euler_intrinsic_zyx`) */
+void qsf_from_euler_intrinsic_zyx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_zyx_with_jacobians over n elements (spec entry `from_euler_intrinsic_zyx`) */
+void qsf_from_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_zyx over n elements (spec entry `to_euler_intrinsic_zyx`) */
+void qsf_to_euler_intrinsic_zyx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_zyx_with_jacobians over n elements (spec entry `to_euler_intrinsic_zyx`) */
+void qsf_to_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_xyx over n elements (spec entry `from_euler_intrinsic_xyx`) */
+void qsf_from_euler_intrinsic_xyx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_xyx_with_jacobians over n elements (spec entry `from_euler_intrinsic_xyx`) */
+void qsf_from_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_xyx over n elements (spec entry `to_euler_intrinsic_xyx`) */
+void qsf_to_euler_intrinsic_xyx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_xyx_with_jacobians over n elements (spec entry `to_euler_intrinsic_xyx`) */
+void qsf_to_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_xzx over n elements (spec entry `from_euler_intrinsic_xzx`) */
+void qsf_from_euler_intrinsic_xzx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_xzx_with_jacobians over n elements (spec entry `from_euler_intrinsic_xzx`) */
+void qsf_from_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_xzx over n elements (spec entry `to_euler_intrinsic_xzx`) */
+void qsf_to_euler_intrinsic_xzx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_xzx_with_jacobians over n elements (spec entry `to_euler_intrinsic_xzx`) */
+void qsf_to_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_yxy over n elements (spec entry `from_euler_intrinsic_yxy`) */
+void qsf_from_euler_intrinsic_yxy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_yxy_with_jacobians over n elements (spec entry `from_euler_intrinsic_yxy`) */
+void qsf_from_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_yxy over n elements (spec entry `to_euler_intrinsic_yxy`) */
+void qsf_to_euler_intrinsic_yxy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_yxy_with_jacobians over n elements (spec entry `to_euler_intrinsic_yxy`) */
+void qsf_to_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_yzy over n elements (spec entry `from_euler_intrinsic_yzy`) */
+void qsf_from_euler_intrinsic_yzy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_yzy_with_jacobians over n elements (spec entry `from_euler_intrinsic_yzy`) */
+void qsf_from_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_yzy over n elements (spec entry `to_euler_intrinsic_yzy`) */
+void qsf_to_euler_intrinsic_yzy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_yzy_with_jacobians over n elements (spec entry `to_euler_intrinsic_yzy`) */
+void qsf_to_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_zxz over n elements (spec entry `from_euler_intrinsic_zxz`) */
+void qsf_from_euler_intrinsic_zxz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_zxz_with_jacobians over n elements (spec entry `from_euler_intrinsic_zxz`) */
+void qsf_from_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_zxz over n elements (spec entry `to_euler_intrinsic_zxz`) */
+void qsf_to_euler_intrinsic_zxz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_zxz_with_jacobians over n elements (spec entry `to_euler_intrinsic_zxz`) */
+void qsf_to_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_intrinsic_zyz over n elements (spec entry `from_euler_intrinsic_zyz`) */
+void qsf_from_euler_intrinsic_zyz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_intrinsic_zyz_with_jacobians over n elements (spec entry `from_euler_intrinsic_zyz`) */
+void qsf_from_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_intrinsic_zyz over n elements (spec entry `to_euler_intrinsic_zyz`) */
+void qsf_to_euler_intrinsic_zyz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_intrinsic_zyz_with_jacobians over n elements (spec entry `to_euler_intrinsic_zyz`) */
+void qsf_to_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_xyz over n elements (spec entry `from_euler_extrinsic_xyz`) */
+void qsf_from_euler_extrinsic_xyz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_xyz_with_jacobians over n elements (spec entry `from_euler_extrinsic_xyz`) */
+void qsf_from_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_xyz over n elements (spec entry `to_euler_extrinsic_xyz`) */
+void qsf_to_euler_extrinsic_xyz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_xyz_with_jacobians over n elements (spec entry `to_euler_extrinsic_xyz`) */
+void qsf_to_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_xzy over n elements (spec entry `from_euler_extrinsic_xzy`) */
+void qsf_from_euler_extrinsic_xzy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_xzy_with_jacobians over n elements (spec entry `from_euler_extrinsic_xzy`) */
+void qsf_from_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_xzy over n elements (spec entry `to_euler_extrinsic_xzy`) */
+void qsf_to_euler_extrinsic_xzy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_xzy_with_jacobians over n elements (spec entry `to_euler_extrinsic_xzy`) */
+void qsf_to_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_yxz over n elements (spec entry `from_euler_extrinsic_yxz`) */
+void qsf_from_euler_extrinsic_yxz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_yxz_with_jacobians over n elements (spec entry `from_euler_extrinsic_yxz`) */
+void qsf_from_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_yxz over n elements (spec entry `to_euler_extrinsic_yxz`) */
+void qsf_to_euler_extrinsic_yxz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_yxz_with_jacobians over n elements (spec entry `to_euler_extrinsic_yxz`) */
+void qsf_to_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_yzx over n elements (spec entry `from_euler_extrinsic_yzx`) */
+void qsf_from_euler_extrinsic_yzx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_yzx_with_jacobians over n elements (spec entry `from_euler_extrinsic_yzx`) */
+void qsf_from_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_yzx over n elements (spec entry `to_euler_extrinsic_yzx`) */
+void qsf_to_euler_extrinsic_yzx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_yzx_with_jacobians over n elements (spec entry `to_euler_extrinsic_yzx`) */
+void qsf_to_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_zxy over n elements (spec entry `from_euler_extrinsic_zxy`) */
+void qsf_from_euler_extrinsic_zxy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_zxy_with_jacobians over n elements (spec entry `from_euler_extrinsic_zxy`) */
+void qsf_from_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_zxy over n elements (spec entry `to_euler_extrinsic_zxy`) */
+void qsf_to_euler_extrinsic_zxy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_zxy_with_jacobians over n elements (spec entry `to_euler_extrinsic_zxy`) */
+void qsf_to_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_zyx over n elements (spec entry `from_euler_extrinsic_zyx`) */
+void qsf_from_euler_extrinsic_zyx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_zyx_with_jacobians over n elements (spec entry `from_euler_extrinsic_zyx`) */
+void qsf_from_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_zyx over n elements (spec entry `to_euler_extrinsic_zyx`) */
+void qsf_to_euler_extrinsic_zyx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_zyx_with_jacobians over n elements (spec entry `to_euler_extrinsic_zyx`) */
+void qsf_to_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_xyx over n elements (spec entry `from_euler_extrinsic_xyx`) */
+void qsf_from_euler_extrinsic_xyx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_xyx_with_jacobians over n elements (spec entry `from_euler_extrinsic_xyx`) */
+void qsf_from_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_xyx over n elements (spec entry `to_euler_extrinsic_xyx`) */
+void qsf_to_euler_extrinsic_xyx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_xyx_with_jacobians over n elements (spec entry `to_euler_extrinsic_xyx`) */
+void qsf_to_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_xzx over n elements (spec entry `from_euler_extrinsic_xzx`) */
+void qsf_from_euler_extrinsic_xzx_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_xzx_with_jacobians over n elements (spec entry `from_euler_extrinsic_xzx`) */
+void qsf_from_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_xzx over n elements (spec entry `to_euler_extrinsic_xzx`) */
+void qsf_to_euler_extrinsic_xzx_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_xzx_with_jacobians over n elements (spec entry `to_euler_extrinsic_xzx`) */
+void qsf_to_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_yxy over n elements (spec entry `from_euler_extrinsic_yxy`) */
+void qsf_from_euler_extrinsic_yxy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_yxy_with_jacobians over n elements (spec entry `from_euler_extrinsic_yxy`) */
+void qsf_from_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_yxy over n elements (spec entry `to_euler_extrinsic_yxy`) */
+void qsf_to_euler_extrinsic_yxy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_yxy_with_jacobians over n elements (spec entry `to_euler_extrinsic_yxy`) */
+void qsf_to_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_yzy over n elements (spec entry `from_euler_extrinsic_yzy`) */
+void qsf_from_euler_extrinsic_yzy_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_yzy_with_jacobians over n elements (spec entry `from_euler_extrinsic_yzy`) */
+void qsf_from_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_yzy over n elements (spec entry `to_euler_extrinsic_yzy`) */
+void qsf_to_euler_extrinsic_yzy_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_yzy_with_jacobians over n elements (spec entry `to_euler_extrinsic_yzy`) */
+void qsf_to_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_zxz over n elements (spec entry `from_euler_extrinsic_zxz`) */
+void qsf_from_euler_extrinsic_zxz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_zxz_with_jacobians over n elements (spec entry `from_euler_extrinsic_zxz`) */
+void qsf_from_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_zxz over n elements (spec entry `to_euler_extrinsic_zxz`) */
+void qsf_to_euler_extrinsic_zxz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_zxz_with_jacobians over n elements (spec entry `to_euler_extrinsic_zxz`) */
+void qsf_to_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* from_euler_extrinsic_zyz over n elements (spec entry `from_euler_extrinsic_zyz`) */
+void qsf_from_euler_extrinsic_zyz_batch(size_t n, const float *angles, float *out);
+
+/* from_euler_extrinsic_zyz_with_jacobians over n elements (spec entry `from_euler_extrinsic_zyz`) */
+void qsf_from_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles);
+
+/* to_euler_extrinsic_zyz over n elements (spec entry `to_euler_extrinsic_zyz`) */
+void qsf_to_euler_extrinsic_zyz_batch(size_t n, const float *q, float *angles);
+
+/* to_euler_extrinsic_zyz_with_jacobians over n elements (spec entry `to_euler_extrinsic_zyz`) */
+void qsf_to_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q);
+
+/* to_xyzw over n elements (spec entry `to_xyzw`) */
+void qsf_to_xyzw_batch(size_t n, const float *q, float *out);
+
+/* to_xyzw_with_jacobians over n elements (spec entry `to_xyzw`) */
+void qsf_to_xyzw_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
+
+/* from_xyzw over n elements (spec entry `from_xyzw`) */
+void qsf_from_xyzw_batch(size_t n, const float *q, float *out);
+
+/* from_xyzw_with_jacobians over n elements (spec entry `from_xyzw`) */
+void qsf_from_xyzw_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q);
 
 #ifdef __cplusplus
 }

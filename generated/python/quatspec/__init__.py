@@ -29,6 +29,8 @@ from .sampling import *  # noqa: F401,F403
 from .attitude_error import *  # noqa: F401,F403
 from .tangent import *  # noqa: F401,F403
 from .euler import *  # noqa: F401,F403
+from .layout import *  # noqa: F401,F403
+from ._mean import mean  # noqa: F401
 from ._native import backend  # noqa: F401
 from ._random import random  # noqa: F401
 
@@ -149,4 +151,6 @@ OPERATIONS = (
     "to_euler_extrinsic_zxz",
     "from_euler_extrinsic_zyz",
     "to_euler_extrinsic_zyz",
+    "to_xyzw",
+    "from_xyzw",
 )

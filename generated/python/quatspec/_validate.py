@@ -43,13 +43,23 @@ def _as_float_array(op, name, value, shape):
         return arr.astype(np.float64, copy=False)
 
 
-def prepare(op, specs):
+# scalar_first=False: a quaternion stored (x, y, z, w) is (w, x, y, z) = xyzw[TO_SCALAR_FIRST]
+TO_SCALAR_FIRST = (3, 0, 1, 2)
+TO_SCALAR_LAST = (1, 2, 3, 0)
+
+
+def prepare(op, specs, scalar_first=True):
     """Checked float64 arrays for ``specs`` = ((name, value, trailing shape), ...), and
-    the broadcast batch shape of their leading axes."""
+    the broadcast batch shape of their leading axes.  With ``scalar_first=False`` every
+    quaternion (trailing shape (4,)) is read as (x, y, z, w) and returned scalar first."""
+    if not isinstance(scalar_first, (bool, np.bool_)):
+        raise TypeError(f"{op}: scalar_first must be True or False, got {scalar_first!r}")
     arrays = []
     batches = []
     for name, value, shape in specs:
         arr = _as_float_array(op, name, value, shape)
+        if not scalar_first and shape == (4,):
+            arr = arr[..., TO_SCALAR_FIRST]
         arrays.append(arr)
         batches.append(arr.shape[: arr.ndim - len(shape)])
     try:
@@ -58,6 +68,21 @@ def prepare(op, specs):
         detail = ", ".join(f"{n}: {b}" for (n, _, _), b in zip(specs, batches))
         raise ValueError(f"{op}: leading (batch) shapes do not broadcast ({detail})") from None
     return tuple(arrays), batch
+
+
+def scalar_last(results, layout):
+    """The results of a call with scalar_first=False: each quaternion output, and each
+    Jacobian's quaternion rows and columns, in (x, y, z, w) order.  ``layout`` has one
+    (permutation of axis -2, permutation of axis -1) per result, None for an axis kept."""
+    single = not isinstance(results, tuple)
+    out = []
+    for r, (second_last, last) in zip((results,) if single else results, layout):
+        if last is not None:
+            r = r[..., list(last)]
+        if second_last is not None:
+            r = r[..., list(second_last), :]
+        out.append(r)
+    return out[0] if single else tuple(out)
 
 
 def pack(batch, shape, items):

@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "pure",
@@ -32,25 +32,29 @@ __all__ = [
     "dot_with_jacobians",
     "multiply",
     "multiply_with_jacobians",
+    "multiply_with_tangent_jacobians",
     "normalize",
     "normalize_with_jacobians",
     "inverse",
     "inverse_with_jacobians",
+    "inverse_with_tangent_jacobians",
 ]
 
 
-def pure(v):
+def pure(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (v,), shape = prepare(
         "pure",
         (("v", v, (3,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _pure,
         shape,
         ((v, (3,)),),
@@ -58,6 +62,7 @@ def pure(v):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _pure(shape, v):
@@ -68,19 +73,21 @@ def _pure(shape, v):
         return (pack(shape, (4,), [0.0, v_0, v_1, v_2]),), True
 
 
-def pure_with_jacobians(v):
+def pure_with_jacobians(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_v: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (v,), shape = prepare(
         "pure",
         (("v", v, (3,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _pure_with_jacobians,
         shape,
         ((v, (3,)),),
@@ -91,6 +98,7 @@ def pure_with_jacobians(v):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
 
 
 def _pure_with_jacobians(shape, v):
@@ -104,18 +112,20 @@ def _pure_with_jacobians(shape, v):
         ), True
 
 
-def vec(q):
+def vec(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "vec",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _vec,
         shape,
         ((q, (4,)),),
@@ -123,6 +133,7 @@ def vec(q):
         ((3,),),
         None,
     )
+    return result
 
 
 def _vec(shape, q):
@@ -133,19 +144,21 @@ def _vec(shape, q):
         return (pack(shape, (3,), [q_1, q_2, q_3]),), True
 
 
-def vec_with_jacobians(q):
+def vec_with_jacobians(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "vec",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _vec_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -156,6 +169,7 @@ def vec_with_jacobians(q):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0))])
 
 
 def _vec_with_jacobians(shape, q):
@@ -169,18 +183,20 @@ def _vec_with_jacobians(shape, q):
         ), True
 
 
-def negate(q):
+def negate(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
     Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "negate",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _negate,
         shape,
         ((q, (4,)),),
@@ -188,6 +204,7 @@ def negate(q):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _negate(shape, q):
@@ -199,19 +216,21 @@ def _negate(shape, q):
         return (pack(shape, (4,), [-q_0, -q_1, -q_2, -q_3]),), True
 
 
-def negate_with_jacobians(q):
+def negate_with_jacobians(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
     Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "negate",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _negate_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -222,6 +241,7 @@ def negate_with_jacobians(q):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _negate_with_jacobians(shape, q):
@@ -236,12 +256,13 @@ def _negate_with_jacobians(shape, q):
         ), True
 
 
-def add(q, p):
+def add(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
     Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -255,8 +276,9 @@ def add(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _add,
         shape,
         (
@@ -267,6 +289,7 @@ def add(q, p):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _add(shape, q, p):
@@ -282,13 +305,14 @@ def _add(shape, q, p):
         return (pack(shape, (4,), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),), True
 
 
-def add_with_jacobians(q, p):
+def add_with_jacobians(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
     Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -302,8 +326,9 @@ def add_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _add_with_jacobians,
         shape,
         (
@@ -317,6 +342,11 @@ def add_with_jacobians(q, p):
             (4, 4),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
     )
 
 
@@ -337,12 +367,13 @@ def _add_with_jacobians(shape, q, p):
         ), True
 
 
-def sub(q, p):
+def sub(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
     Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -356,8 +387,9 @@ def sub(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _sub,
         shape,
         (
@@ -368,6 +400,7 @@ def sub(q, p):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _sub(shape, q, p):
@@ -383,13 +416,14 @@ def _sub(shape, q, p):
         return (pack(shape, (4,), [q_0 - p_0, q_1 - p_1, q_2 - p_2, q_3 - p_3]),), True
 
 
-def sub_with_jacobians(q, p):
+def sub_with_jacobians(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
     Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -403,8 +437,9 @@ def sub_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _sub_with_jacobians,
         shape,
         (
@@ -418,6 +453,11 @@ def sub_with_jacobians(q, p):
             (4, 4),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
     )
 
 
@@ -438,12 +478,13 @@ def _sub_with_jacobians(shape, q, p):
         ), True
 
 
-def scale(q, s):
+def scale(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
     Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -457,8 +498,9 @@ def scale(q, s):
             ("q", q, (4,)),
             ("s", s, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _scale,
         shape,
         (
@@ -469,6 +511,7 @@ def scale(q, s):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _scale(shape, q, s):
@@ -480,13 +523,14 @@ def _scale(shape, q, s):
         return (pack(shape, (4,), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),), True
 
 
-def scale_with_jacobians(q, s):
+def scale_with_jacobians(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
     Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -500,8 +544,9 @@ def scale_with_jacobians(q, s):
             ("q", q, (4,)),
             ("s", s, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _scale_with_jacobians,
         shape,
         (
@@ -515,6 +560,11 @@ def scale_with_jacobians(q, s):
             (4, 1),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
     )
 
 
@@ -531,18 +581,20 @@ def _scale_with_jacobians(shape, q, s):
         ), True
 
 
-def conjugate(q):
+def conjugate(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "conjugate",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _conjugate,
         shape,
         ((q, (4,)),),
@@ -550,6 +602,7 @@ def conjugate(q):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _conjugate(shape, q):
@@ -561,19 +614,21 @@ def _conjugate(shape, q):
         return (pack(shape, (4,), [q_0, -q_1, -q_2, -q_3]),), True
 
 
-def conjugate_with_jacobians(q):
+def conjugate_with_jacobians(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "conjugate",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _conjugate_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -584,6 +639,7 @@ def conjugate_with_jacobians(q):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _conjugate_with_jacobians(shape, q):
@@ -598,18 +654,20 @@ def _conjugate_with_jacobians(shape, q):
         ), True
 
 
-def norm(q):
+def norm(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "norm",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _norm,
         shape,
         ((q, (4,)),),
@@ -617,6 +675,7 @@ def norm(q):
         ((),),
         _norm__full,
     )
+    return result
 
 
 def _norm(shape, q):
@@ -631,19 +690,21 @@ def _norm(shape, q):
         return (pack(shape, (), [np.sqrt(t1)]),), ok
 
 
-def norm_with_jacobians(q):
+def norm_with_jacobians(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "norm",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _norm_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -654,6 +715,7 @@ def norm_with_jacobians(q):
         ),
         _norm__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0))])
 
 
 def _norm_with_jacobians(shape, q):
@@ -689,12 +751,13 @@ def _norm__full(shape, q):
         ), True
 
 
-def dot(q, p):
+def dot(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -708,8 +771,9 @@ def dot(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _dot,
         shape,
         (
@@ -720,6 +784,7 @@ def dot(q, p):
         ((),),
         None,
     )
+    return result
 
 
 def _dot(shape, q, p):
@@ -735,13 +800,14 @@ def _dot(shape, q, p):
         return (pack(shape, (), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),), True
 
 
-def dot_with_jacobians(q, p):
+def dot_with_jacobians(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -755,8 +821,9 @@ def dot_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _dot_with_jacobians,
         shape,
         (
@@ -771,6 +838,7 @@ def dot_with_jacobians(q, p):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _dot_with_jacobians(shape, q, p):
@@ -790,12 +858,13 @@ def _dot_with_jacobians(shape, q, p):
         ), True
 
 
-def multiply(q, p):
+def multiply(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -809,8 +878,9 @@ def multiply(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _multiply,
         shape,
         (
@@ -821,6 +891,7 @@ def multiply(q, p):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _multiply(shape, q, p):
@@ -842,13 +913,14 @@ def _multiply(shape, q, p):
         return (pack(shape, (4,), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),), True
 
 
-def multiply_with_jacobians(q, p):
+def multiply_with_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -862,8 +934,9 @@ def multiply_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _multiply_with_jacobians,
         shape,
         (
@@ -877,6 +950,11 @@ def multiply_with_jacobians(q, p):
             (4, 4),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
     )
 
 
@@ -909,18 +987,106 @@ def _multiply_with_jacobians(shape, q, p):
         ), True
 
 
-def normalize(q):
+def multiply_with_tangent_jacobians(q, p, scalar_first=True):
+    """Hamilton product q (x) p, scalar first: applies p first, then q.
+
+    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Singular points: none: polynomial in its inputs, defined and smooth everywhere.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            q,
+            p,
+        ),
+        shape,
+    ) = prepare(
+        "multiply",
+        (
+            ("q", q, (4,)),
+            ("p", p, (4,)),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _multiply_with_tangent_jacobians,
+        shape,
+        (
+            (q, (4,)),
+            (p, (4,)),
+        ),
+        "qs_multiply_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+            (3, 3),
+        ),
+        None,
+    )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None), (None, None)])
+
+
+def _multiply_with_tangent_jacobians(shape, q, p):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        p_0 = p[..., 0]
+        p_1 = p[..., 1]
+        p_2 = p[..., 2]
+        p_3 = p[..., 3]
+        t0 = p_0 * q_1 + p_1 * q_0
+        t1 = p_3 * q_2 - p_2 * q_3
+        t2 = p_0 * q_2 + p_2 * q_0
+        t3 = p_1 * q_3 - p_3 * q_1
+        t4 = p_0 * q_3 + p_3 * q_0
+        t5 = p_2 * q_1 - p_1 * q_2
+        t6 = 2.0 * (p_2 * p_2)
+        t7 = 2.0 * (p_3 * p_3) - 1.0
+        t8 = 2.0 * p_0
+        t9 = t8 * p_3
+        t10 = 2.0 * p_1
+        t11 = t8 * p_2
+        t12 = 2.0 * (p_1 * p_1)
+        t13 = t8 * p_1
+        return (
+            pack(shape, (4,), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    -t6 - t7,
+                    t9 + t10 * p_2,
+                    2.0 * p_1 * p_3 - t11,
+                    2.0 * p_1 * p_2 - t9,
+                    -t7 - t12,
+                    t13 + 2.0 * p_2 * p_3,
+                    t10 * p_3 + t11,
+                    2.0 * p_2 * p_3 - t13,
+                    1.0 - t6 - t12,
+                ],
+            ),
+            pack(shape, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        ), True
+
+
+def normalize(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "normalize",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _normalize,
         shape,
         ((q, (4,)),),
@@ -928,6 +1094,7 @@ def normalize(q):
         ((4,),),
         _normalize__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _normalize(shape, q):
@@ -942,19 +1109,21 @@ def _normalize(shape, q):
         return (pack(shape, (4,), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),), ok
 
 
-def normalize_with_jacobians(q):
+def normalize_with_jacobians(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "normalize",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _normalize_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -965,6 +1134,7 @@ def normalize_with_jacobians(q):
         ),
         _normalize__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _normalize_with_jacobians(shape, q):
@@ -1058,18 +1228,20 @@ def _normalize__full(shape, q):
         ), True
 
 
-def inverse(q):
+def inverse(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "inverse",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _inverse,
         shape,
         ((q, (4,)),),
@@ -1077,6 +1249,7 @@ def inverse(q):
         ((4,),),
         _inverse__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _inverse(shape, q):
@@ -1091,19 +1264,21 @@ def _inverse(shape, q):
         return (pack(shape, (4,), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),), ok
 
 
-def inverse_with_jacobians(q):
+def inverse_with_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "inverse",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _inverse_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -1114,6 +1289,7 @@ def inverse_with_jacobians(q):
         ),
         _inverse__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _inverse_with_jacobians(shape, q):
@@ -1225,5 +1401,60 @@ def _inverse__full(shape, q):
                     t23 * t34 + t25 * t35,
                     t26 * t34 + t28 * t35 + t31,
                 ],
+            ),
+        ), True
+
+
+def inverse_with_tangent_jacobians(q, scalar_first=True):
+    """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
+
+    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Singular points: undefined at q = 0: every output is NaN (0/0).
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (q,), shape = prepare(
+        "inverse",
+        (("q", q, (4,)),),
+        scalar_first,
+    )
+    result = blocked(
+        _inverse_with_tangent_jacobians,
+        shape,
+        ((q, (4,)),),
+        "qs_inverse_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+        ),
+        None,
+    )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None)])
+
+
+def _inverse_with_tangent_jacobians(shape, q):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        t0 = 2.0 * (q_2 * q_2)
+        t1 = 2.0 * (q_3 * q_3) - 1.0
+        t2 = 2.0 * q_2
+        t3 = t2 * q_1
+        t4 = 2.0 * q_3
+        t5 = t4 * q_0
+        t6 = t2 * q_0
+        t7 = t4 * q_1
+        t8 = 2.0 * (q_1 * q_1)
+        t9 = t2 * q_3
+        t10 = 2.0 * q_0 * q_1
+        return (
+            pack(shape, (4,), [q_0, -q_1, -q_2, -q_3]),
+            pack(
+                shape,
+                (3, 3),
+                [t0 + t1, t5 - t3, -t6 - t7, -t3 - t5, t1 + t8, t10 - t9, t6 - t7, -t10 - t9, t0 + t8 - 1.0],
             ),
         ), True

@@ -29,162 +29,184 @@ __all__ = [
     "dot_with_jacobians",
     "multiply",
     "multiply_with_jacobians",
+    "multiply_with_tangent_jacobians",
     "normalize",
     "normalize_with_jacobians",
     "inverse",
     "inverse_with_jacobians",
+    "inverse_with_tangent_jacobians",
 ]
 
-def pure(v: ArrayLike) -> NDArray[np.float64]:
+def pure(v: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Shapes: v (..., 3) -> out (..., 4).
     """
 
-def pure_with_jacobians(v: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def pure_with_jacobians(v: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Shapes: v (..., 3) -> out (..., 4), d_v (..., 4, 3).
     """
 
-def vec(q: ArrayLike) -> NDArray[np.float64]:
+def vec(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Shapes: q (..., 4) -> out (..., 3).
     """
 
-def vec_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def vec_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Shapes: q (..., 4) -> out (..., 3), d_q (..., 3, 4).
     """
 
-def negate(q: ArrayLike) -> NDArray[np.float64]:
+def negate(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """-q, the same rotation as q for unit q.
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def negate_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def negate_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """-q, the same rotation as q for unit q.
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
     """
 
-def add(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def add(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Componentwise q + p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
 def add_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Componentwise q + p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
     """
 
-def sub(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def sub(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Componentwise q - p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
 def sub_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Componentwise q - p (any quaternions).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
     """
 
-def scale(q: ArrayLike, s: ArrayLike) -> NDArray[np.float64]:
+def scale(q: ArrayLike, s: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """s * q for a real scalar s (division is scale by 1/s).
 
     Shapes: q (..., 4), s (...) -> out (..., 4).
     """
 
 def scale_with_jacobians(
-    q: ArrayLike, s: ArrayLike
+    q: ArrayLike, s: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """s * q for a real scalar s (division is scale by 1/s).
 
     Shapes: q (..., 4), s (...) -> out (..., 4), d_q (..., 4, 4), d_s (..., 4, 1).
     """
 
-def conjugate(q: ArrayLike) -> NDArray[np.float64]:
+def conjugate(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def conjugate_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def conjugate_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
     """
 
-def norm(q: ArrayLike) -> NDArray[np.float64]:
+def norm(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Shapes: q (..., 4) -> out (...).
     """
 
-def norm_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def norm_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Shapes: q (..., 4) -> out (...), d_q (..., 1, 4).
     """
 
-def dot(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def dot(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
 def dot_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
     """
 
-def multiply(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def multiply(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
 def multiply_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 4, 4), d_p (..., 4, 4).
     """
 
-def normalize(q: ArrayLike) -> NDArray[np.float64]:
+def multiply_with_tangent_jacobians(
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Hamilton product q (x) p, scalar first: applies p first, then q.
+
+    Shapes: q (..., 4), p (..., 4) -> out (..., 4), d_q (..., 3, 3), d_p (..., 3, 3).
+    """
+
+def normalize(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def normalize_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def normalize_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
     """
 
-def inverse(q: ArrayLike) -> NDArray[np.float64]:
+def inverse(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def inverse_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def inverse_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
+    """
+
+def inverse_with_tangent_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
+
+    Shapes: q (..., 4) -> out (..., 4), d_q (..., 3, 3).
     """

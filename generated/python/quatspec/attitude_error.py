@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "attitude_error_dot",
@@ -21,12 +21,13 @@ __all__ = [
 ]
 
 
-def attitude_error_dot(q, q_ref):
+def attitude_error_dot(q, q_ref, scalar_first=True):
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
     Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -40,8 +41,9 @@ def attitude_error_dot(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_dot,
         shape,
         (
@@ -52,6 +54,7 @@ def attitude_error_dot(q, q_ref):
         ((),),
         None,
     )
+    return result
 
 
 def _attitude_error_dot(shape, q, q_ref):
@@ -68,13 +71,14 @@ def _attitude_error_dot(shape, q, q_ref):
         return (pack(shape, (), [1.0 - (t0 * t0)]),), True
 
 
-def attitude_error_dot_with_jacobians(q, q_ref):
+def attitude_error_dot_with_jacobians(q, q_ref, scalar_first=True):
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
     Spec entry `attitude_error_dot` (spec/attitude_error.py), seed eq. 24; inputs q[4], q_ref[4] -> outputs out.
     Singular points: none: polynomial, smooth everywhere (cancels for nearby rotations: errors against |q|^2 |q_ref|^2).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -88,8 +92,9 @@ def attitude_error_dot_with_jacobians(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_dot_with_jacobians,
         shape,
         (
@@ -104,6 +109,7 @@ def attitude_error_dot_with_jacobians(q, q_ref):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _attitude_error_dot_with_jacobians(shape, q, q_ref):
@@ -125,12 +131,13 @@ def _attitude_error_dot_with_jacobians(shape, q, q_ref):
         ), True
 
 
-def attitude_error_vec(q, q_ref):
+def attitude_error_vec(q, q_ref, scalar_first=True):
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
     Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -144,8 +151,9 @@ def attitude_error_vec(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_vec,
         shape,
         (
@@ -156,6 +164,7 @@ def attitude_error_vec(q, q_ref):
         ((3,),),
         None,
     )
+    return result
 
 
 def _attitude_error_vec(shape, q, q_ref):
@@ -182,13 +191,14 @@ def _attitude_error_vec(shape, q, q_ref):
         return (pack(shape, (3,), [t4 * t1, t7 * t1, t10 * t1]),), True
 
 
-def attitude_error_vec_with_jacobians(q, q_ref):
+def attitude_error_vec_with_jacobians(q, q_ref, scalar_first=True):
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
     Spec entry `attitude_error_vec` (spec/attitude_error.py), seed eq. 14; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: jumps to its negative where e is 180 deg (w_e = 0); smooth elsewhere (errors against |q| |q_ref|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -202,8 +212,9 @@ def attitude_error_vec_with_jacobians(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_vec_with_jacobians,
         shape,
         (
@@ -218,6 +229,7 @@ def attitude_error_vec_with_jacobians(q, q_ref):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _attitude_error_vec_with_jacobians(shape, q, q_ref):
@@ -285,12 +297,13 @@ def _attitude_error_vec_with_jacobians(shape, q, q_ref):
         ), True
 
 
-def attitude_error_rotvec(q, q_ref):
+def attitude_error_rotvec(q, q_ref, scalar_first=True):
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 
     Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -304,8 +317,9 @@ def attitude_error_rotvec(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_rotvec,
         shape,
         (
@@ -316,6 +330,7 @@ def attitude_error_rotvec(q, q_ref):
         ((3,),),
         _attitude_error_rotvec__full,
     )
+    return result
 
 
 def _attitude_error_rotvec(shape, q, q_ref):
@@ -404,13 +419,14 @@ def _attitude_error_rotvec(shape, q, q_ref):
         return (pack(shape, (3,), [2.0 * t44, 2.0 * t46, 2.0 * t48]),), ok
 
 
-def attitude_error_rotvec_with_jacobians(q, q_ref):
+def attitude_error_rotvec_with_jacobians(q, q_ref, scalar_first=True):
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 
     Spec entry `attitude_error_rotvec` (spec/attitude_error.py), seed eq. 11; inputs q[4], q_ref[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w_e = 0); q or q_ref = 0 gives r = 0 (errors against 2 rad: e cancels for nearby rotations, r is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_q_ref: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -424,8 +440,9 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
             ("q", q, (4,)),
             ("q_ref", q_ref, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _attitude_error_rotvec_with_jacobians,
         shape,
         (
@@ -440,6 +457,7 @@ def attitude_error_rotvec_with_jacobians(q, q_ref):
         ),
         _attitude_error_rotvec__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _attitude_error_rotvec_with_jacobians(shape, q, q_ref):

@@ -17,42 +17,42 @@ __all__ = [
     "attitude_error_rotvec_with_jacobians",
 ]
 
-def attitude_error_dot(q: ArrayLike, q_ref: ArrayLike) -> NDArray[np.float64]:
+def attitude_error_dot(q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
     Shapes: q (..., 4), q_ref (..., 4) -> out (...).
     """
 
 def attitude_error_dot_with_jacobians(
-    q: ArrayLike, q_ref: ArrayLike
+    q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """1 - (q . q_ref)^2 = sin^2(angle/2) for unit inputs; polynomial, the same for q and -q (and q_ref and -q_ref).
 
     Shapes: q (..., 4), q_ref (..., 4) -> out (...), d_q (..., 1, 4), d_q_ref (..., 1, 4).
     """
 
-def attitude_error_vec(q: ArrayLike, q_ref: ArrayLike) -> NDArray[np.float64]:
+def attitude_error_vec(q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
     Shapes: q (..., 4), q_ref (..., 4) -> out (..., 3).
     """
 
 def attitude_error_vec_with_jacobians(
-    q: ArrayLike, q_ref: ArrayLike
+    q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """sign(w_e) Im(e) for e = q_ref* (x) q, sign(0) = +1: sin(angle/2) axis for unit inputs, the same for q and -q.
 
     Shapes: q (..., 4), q_ref (..., 4) -> out (..., 3), d_q (..., 3, 4), d_q_ref (..., 3, 4).
     """
 
-def attitude_error_rotvec(q: ArrayLike, q_ref: ArrayLike) -> NDArray[np.float64]:
+def attitude_error_rotvec(q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 
     Shapes: q (..., 4), q_ref (..., 4) -> out (..., 3).
     """
 
 def attitude_error_rotvec_with_jacobians(
-    q: ArrayLike, q_ref: ArrayLike
+    q: ArrayLike, q_ref: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Rotation vector of e = q_ref* (x) q with |r| <= pi (to_rotvec of e), the same for q and -q; exact at q = q_ref.
 

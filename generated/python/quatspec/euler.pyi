@@ -4,582 +4,776 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["from_euler_intrinsic_xyz", "from_euler_intrinsic_xyz_with_jacobians", "to_euler_intrinsic_xyz", "to_euler_intrinsic_xyz_with_jacobians", "from_euler_intrinsic_xzy", "from_euler_intrinsic_xzy_with_jacobians", "to_euler_intrinsic_xzy", "to_euler_intrinsic_xzy_with_jacobians", "from_euler_intrinsic_yxz", "from_euler_intrinsic_yxz_with_jacobians", "to_euler_intrinsic_yxz", "to_euler_intrinsic_yxz_with_jacobians", "from_euler_intrinsic_yzx", "from_euler_intrinsic_yzx_with_jacobians", "to_euler_intrinsic_yzx", "to_euler_intrinsic_yzx_with_jacobians", "from_euler_intrinsic_zxy", "from_euler_intrinsic_zxy_with_jacobians", "to_euler_intrinsic_zxy", "to_euler_intrinsic_zxy_with_jacobians", "from_euler_intrinsic_zyx", "from_euler_intrinsic_zyx_with_jacobians", "to_euler_intrinsic_zyx", "to_euler_intrinsic_zyx_with_jacobians", "from_euler_intrinsic_xyx", "from_euler_intrinsic_xyx_with_jacobians", "to_euler_intrinsic_xyx", "to_euler_intrinsic_xyx_with_jacobians", "from_euler_intrinsic_xzx", "from_euler_intrinsic_xzx_with_jacobians", "to_euler_intrinsic_xzx", "to_euler_intrinsic_xzx_with_jacobians", "from_euler_intrinsic_yxy", "from_euler_intrinsic_yxy_with_jacobians", "to_euler_intrinsic_yxy", "to_euler_intrinsic_yxy_with_jacobians", "from_euler_intrinsic_yzy", "from_euler_intrinsic_yzy_with_jacobians", "to_euler_intrinsic_yzy", "to_euler_intrinsic_yzy_with_jacobians", "from_euler_intrinsic_zxz", "from_euler_intrinsic_zxz_with_jacobians", "to_euler_intrinsic_zxz", "to_euler_intrinsic_zxz_with_jacobians", "from_euler_intrinsic_zyz", "from_euler_intrinsic_zyz_with_jacobians", "to_euler_intrinsic_zyz", "to_euler_intrinsic_zyz_with_jacobians", "from_euler_extrinsic_xyz", "from_euler_extrinsic_xyz_with_jacobians", "to_euler_extrinsic_xyz", "to_euler_extrinsic_xyz_with_jacobians", "from_euler_extrinsic_xzy", "from_euler_extrinsic_xzy_with_jacobians", "to_euler_extrinsic_xzy", "to_euler_extrinsic_xzy_with_jacobians", "from_euler_extrinsic_yxz", "from_euler_extrinsic_yxz_with_jacobians", "to_euler_extrinsic_yxz", "to_euler_extrinsic_yxz_with_jacobians", "from_euler_extrinsic_yzx", "from_euler_extrinsic_yzx_with_jacobians", "to_euler_extrinsic_yzx", "to_euler_extrinsic_yzx_with_jacobians", "from_euler_extrinsic_zxy", "from_euler_extrinsic_zxy_with_jacobians", "to_euler_extrinsic_zxy", "to_euler_extrinsic_zxy_with_jacobians", "from_euler_extrinsic_zyx", "from_euler_extrinsic_zyx_with_jacobians", "to_euler_extrinsic_zyx", "to_euler_extrinsic_zyx_with_jacobians", "from_euler_extrinsic_xyx", "from_euler_extrinsic_xyx_with_jacobians", "to_euler_extrinsic_xyx", "to_euler_extrinsic_xyx_with_jacobians", "from_euler_extrinsic_xzx", "from_euler_extrinsic_xzx_with_jacobians", "to_euler_extrinsic_xzx", "to_euler_extrinsic_xzx_with_jacobians", "from_euler_extrinsic_yxy", "from_euler_extrinsic_yxy_with_jacobians", "to_euler_extrinsic_yxy", "to_euler_extrinsic_yxy_with_jacobians", "from_euler_extrinsic_yzy", "from_euler_extrinsic_yzy_with_jacobians", "to_euler_extrinsic_yzy", "to_euler_extrinsic_yzy_with_jacobians", "from_euler_extrinsic_zxz", "from_euler_extrinsic_zxz_with_jacobians", "to_euler_extrinsic_zxz", "to_euler_extrinsic_zxz_with_jacobians", "from_euler_extrinsic_zyz", "from_euler_extrinsic_zyz_with_jacobians", "to_euler_extrinsic_zyz", "to_euler_extrinsic_zyz_with_jacobians", ]
+__all__ = [
+    "from_euler_intrinsic_xyz",
+    "from_euler_intrinsic_xyz_with_jacobians",
+    "to_euler_intrinsic_xyz",
+    "to_euler_intrinsic_xyz_with_jacobians",
+    "from_euler_intrinsic_xzy",
+    "from_euler_intrinsic_xzy_with_jacobians",
+    "to_euler_intrinsic_xzy",
+    "to_euler_intrinsic_xzy_with_jacobians",
+    "from_euler_intrinsic_yxz",
+    "from_euler_intrinsic_yxz_with_jacobians",
+    "to_euler_intrinsic_yxz",
+    "to_euler_intrinsic_yxz_with_jacobians",
+    "from_euler_intrinsic_yzx",
+    "from_euler_intrinsic_yzx_with_jacobians",
+    "to_euler_intrinsic_yzx",
+    "to_euler_intrinsic_yzx_with_jacobians",
+    "from_euler_intrinsic_zxy",
+    "from_euler_intrinsic_zxy_with_jacobians",
+    "to_euler_intrinsic_zxy",
+    "to_euler_intrinsic_zxy_with_jacobians",
+    "from_euler_intrinsic_zyx",
+    "from_euler_intrinsic_zyx_with_jacobians",
+    "to_euler_intrinsic_zyx",
+    "to_euler_intrinsic_zyx_with_jacobians",
+    "from_euler_intrinsic_xyx",
+    "from_euler_intrinsic_xyx_with_jacobians",
+    "to_euler_intrinsic_xyx",
+    "to_euler_intrinsic_xyx_with_jacobians",
+    "from_euler_intrinsic_xzx",
+    "from_euler_intrinsic_xzx_with_jacobians",
+    "to_euler_intrinsic_xzx",
+    "to_euler_intrinsic_xzx_with_jacobians",
+    "from_euler_intrinsic_yxy",
+    "from_euler_intrinsic_yxy_with_jacobians",
+    "to_euler_intrinsic_yxy",
+    "to_euler_intrinsic_yxy_with_jacobians",
+    "from_euler_intrinsic_yzy",
+    "from_euler_intrinsic_yzy_with_jacobians",
+    "to_euler_intrinsic_yzy",
+    "to_euler_intrinsic_yzy_with_jacobians",
+    "from_euler_intrinsic_zxz",
+    "from_euler_intrinsic_zxz_with_jacobians",
+    "to_euler_intrinsic_zxz",
+    "to_euler_intrinsic_zxz_with_jacobians",
+    "from_euler_intrinsic_zyz",
+    "from_euler_intrinsic_zyz_with_jacobians",
+    "to_euler_intrinsic_zyz",
+    "to_euler_intrinsic_zyz_with_jacobians",
+    "from_euler_extrinsic_xyz",
+    "from_euler_extrinsic_xyz_with_jacobians",
+    "to_euler_extrinsic_xyz",
+    "to_euler_extrinsic_xyz_with_jacobians",
+    "from_euler_extrinsic_xzy",
+    "from_euler_extrinsic_xzy_with_jacobians",
+    "to_euler_extrinsic_xzy",
+    "to_euler_extrinsic_xzy_with_jacobians",
+    "from_euler_extrinsic_yxz",
+    "from_euler_extrinsic_yxz_with_jacobians",
+    "to_euler_extrinsic_yxz",
+    "to_euler_extrinsic_yxz_with_jacobians",
+    "from_euler_extrinsic_yzx",
+    "from_euler_extrinsic_yzx_with_jacobians",
+    "to_euler_extrinsic_yzx",
+    "to_euler_extrinsic_yzx_with_jacobians",
+    "from_euler_extrinsic_zxy",
+    "from_euler_extrinsic_zxy_with_jacobians",
+    "to_euler_extrinsic_zxy",
+    "to_euler_extrinsic_zxy_with_jacobians",
+    "from_euler_extrinsic_zyx",
+    "from_euler_extrinsic_zyx_with_jacobians",
+    "to_euler_extrinsic_zyx",
+    "to_euler_extrinsic_zyx_with_jacobians",
+    "from_euler_extrinsic_xyx",
+    "from_euler_extrinsic_xyx_with_jacobians",
+    "to_euler_extrinsic_xyx",
+    "to_euler_extrinsic_xyx_with_jacobians",
+    "from_euler_extrinsic_xzx",
+    "from_euler_extrinsic_xzx_with_jacobians",
+    "to_euler_extrinsic_xzx",
+    "to_euler_extrinsic_xzx_with_jacobians",
+    "from_euler_extrinsic_yxy",
+    "from_euler_extrinsic_yxy_with_jacobians",
+    "to_euler_extrinsic_yxy",
+    "to_euler_extrinsic_yxy_with_jacobians",
+    "from_euler_extrinsic_yzy",
+    "from_euler_extrinsic_yzy_with_jacobians",
+    "to_euler_extrinsic_yzy",
+    "to_euler_extrinsic_yzy_with_jacobians",
+    "from_euler_extrinsic_zxz",
+    "from_euler_extrinsic_zxz_with_jacobians",
+    "to_euler_extrinsic_zxz",
+    "to_euler_extrinsic_zxz_with_jacobians",
+    "from_euler_extrinsic_zyz",
+    "from_euler_extrinsic_zyz_with_jacobians",
+    "to_euler_extrinsic_zyz",
+    "to_euler_extrinsic_zyz_with_jacobians",
+]
 
-def from_euler_intrinsic_xyz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_xyz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_xyz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_xyz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_xyz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_xyz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_xyz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_xyz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_xzy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_xzy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_xzy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_xzy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_xzy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_xzy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_xzy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_xzy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_yxz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_yxz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_yxz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_yxz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_yxz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_yxz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_yxz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_yxz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_yzx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_yzx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_yzx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_yzx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_yzx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_yzx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_yzx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_yzx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_zxy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_zxy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_zxy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_zxy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_zxy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_zxy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_zxy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_zxy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_zyx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_zyx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_zyx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_zyx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_zyx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_zyx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_zyx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_zyx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_xyx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_xyx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_xyx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_xyx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_xyx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_xyx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_xyx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_xyx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_xzx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_xzx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_xzx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_xzx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_xzx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_xzx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_xzx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_xzx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_yxy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_yxy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_yxy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_yxy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_yxy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_yxy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_yxy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_yxy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_yzy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_yzy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_yzy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_yzy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_yzy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_yzy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_yzy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_yzy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_zxz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_zxz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_zxz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_zxz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_zxz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_zxz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_zxz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_zxz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_intrinsic_zyz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_intrinsic_zyz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_intrinsic_zyz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_intrinsic_zyz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_intrinsic_zyz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_intrinsic_zyz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_intrinsic_zyz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_intrinsic_zyz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_xyz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_xyz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_xyz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_xyz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_xyz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_xyz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_xyz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_xyz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_xzy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_xzy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_xzy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_xzy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_xzy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_xzy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_xzy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_xzy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_yxz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_yxz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_yxz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_yxz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_yxz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_yxz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_yxz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_yxz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_yzx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_yzx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_yzx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_yzx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_yzx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_yzx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_yzx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_yzx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_zxy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_zxy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_zxy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_zxy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_zxy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_zxy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_zxy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_zxy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_zyx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_zyx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_zyx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_zyx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_zyx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_zyx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_zyx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_zyx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_xyx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_xyx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_xyx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_xyx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_xyx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_xyx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_xyx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_xyx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_xzx(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_xzx(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_xzx_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_xzx_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_xzx(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_xzx(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_xzx_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_xzx_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_yxy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_yxy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_yxy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_yxy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_yxy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_yxy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_yxy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_yxy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_yzy(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_yzy(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_yzy_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_yzy_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_yzy(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_yzy(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_yzy_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_yzy_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_zxz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_zxz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_zxz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_zxz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_zxz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_zxz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_zxz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_zxz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).
     """
 
-def from_euler_extrinsic_zyz(angles: ArrayLike) -> NDArray[np.float64]:
+def from_euler_extrinsic_zyz(angles: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4).
     """
 
-def from_euler_extrinsic_zyz_with_jacobians(angles: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_euler_extrinsic_zyz_with_jacobians(
+    angles: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Shapes: angles (..., 3) -> out (..., 4), d_angles (..., 4, 3).
     """
 
-def to_euler_extrinsic_zyz(q: ArrayLike) -> NDArray[np.float64]:
+def to_euler_extrinsic_zyz(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3).
     """
 
-def to_euler_extrinsic_zyz_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_euler_extrinsic_zyz_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Shapes: q (..., 4) -> angles (..., 3), d_q (..., 3, 4).

@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "exp",
@@ -23,18 +23,20 @@ __all__ = [
 ]
 
 
-def exp(q):
+def exp(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "exp",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _exp,
         shape,
         ((q, (4,)),),
@@ -42,6 +44,7 @@ def exp(q):
         ((4,),),
         _exp__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _exp(shape, q):
@@ -88,19 +91,21 @@ def _exp(shape, q):
         return (pack(shape, (4,), [t7, t10, t12, t14]),), ok
 
 
-def exp_with_jacobians(q):
+def exp_with_jacobians(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "exp",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _exp_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -111,6 +116,7 @@ def exp_with_jacobians(q):
         ),
         _exp__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _exp_with_jacobians(shape, q):
@@ -362,18 +368,20 @@ def _exp__full(shape, q):
         ), True
 
 
-def log(q):
+def log(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "log",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _log,
         shape,
         ((q, (4,)),),
@@ -381,6 +389,7 @@ def log(q):
         ((4,),),
         _log__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _log(shape, q):
@@ -462,19 +471,21 @@ def _log(shape, q):
         return (pack(shape, (4,), [t6, t38, t41, t44]),), ok
 
 
-def log_with_jacobians(q):
+def log_with_jacobians(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "log",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _log_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -485,6 +496,7 @@ def log_with_jacobians(q):
         ),
         _log__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
 
 
 def _log_with_jacobians(shape, q):
@@ -924,12 +936,13 @@ def _log__full(shape, q):
         ), True
 
 
-def power(q, t):
+def power(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -943,8 +956,9 @@ def power(q, t):
             ("q", q, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _power,
         shape,
         (
@@ -955,6 +969,7 @@ def power(q, t):
         ((4,),),
         _power__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _power(shape, q, t):
@@ -1063,13 +1078,14 @@ def _power(shape, q, t):
         return (pack(shape, (4,), [t42, t47, t49, t51]),), ok
 
 
-def power_with_jacobians(q, t):
+def power_with_jacobians(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1083,8 +1099,9 @@ def power_with_jacobians(q, t):
             ("q", q, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _power_with_jacobians,
         shape,
         (
@@ -1098,6 +1115,11 @@ def power_with_jacobians(q, t):
             (4, 1),
         ),
         _power__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
     )
 
 
@@ -1846,12 +1868,13 @@ def _power__full(shape, q, t):
         ), True
 
 
-def power_quat(q, p):
+def power_quat(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1865,8 +1888,9 @@ def power_quat(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _power_quat,
         shape,
         (
@@ -1877,6 +1901,7 @@ def power_quat(q, p):
         ((4,),),
         _power_quat__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _power_quat(shape, q, p):
@@ -2008,13 +2033,14 @@ def _power_quat(shape, q, p):
         return (pack(shape, (4,), [t62, t65, t67, t69]),), ok
 
 
-def power_quat_with_jacobians(q, p):
+def power_quat_with_jacobians(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2028,8 +2054,9 @@ def power_quat_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _power_quat_with_jacobians,
         shape,
         (
@@ -2043,6 +2070,11 @@ def power_quat_with_jacobians(q, p):
             (4, 4),
         ),
         _power_quat__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))])
     )
 
 

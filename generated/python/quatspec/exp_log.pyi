@@ -19,52 +19,52 @@ __all__ = [
     "power_quat_with_jacobians",
 ]
 
-def exp(q: ArrayLike) -> NDArray[np.float64]:
+def exp(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def exp_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def exp_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
     """
 
-def log(q: ArrayLike) -> NDArray[np.float64]:
+def log(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Shapes: q (..., 4) -> out (..., 4).
     """
 
-def log_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def log_with_jacobians(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Shapes: q (..., 4) -> out (..., 4), d_q (..., 4, 4).
     """
 
-def power(q: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
+def power(q: ArrayLike, t: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Shapes: q (..., 4), t (...) -> out (..., 4).
     """
 
 def power_with_jacobians(
-    q: ArrayLike, t: ArrayLike
+    q: ArrayLike, t: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Shapes: q (..., 4), t (...) -> out (..., 4), d_q (..., 4, 4), d_t (..., 4, 1).
     """
 
-def power_quat(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def power_quat(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 4).
     """
 
 def power_quat_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 

@@ -9,22 +9,24 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "slerp",
     "slerp_with_jacobians",
     "slerp_shortest",
     "slerp_shortest_with_jacobians",
+    "slerp_shortest_with_tangent_jacobians",
 ]
 
 
-def slerp(q0, q1, t):
+def slerp(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
     Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -40,8 +42,9 @@ def slerp(q0, q1, t):
             ("q1", q1, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _slerp,
         shape,
         (
@@ -53,6 +56,7 @@ def slerp(q0, q1, t):
         ((4,),),
         _slerp__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _slerp(shape, q0, q1, t):
@@ -185,13 +189,14 @@ def _slerp(shape, q0, q1, t):
         ), ok
 
 
-def slerp_with_jacobians(q0, q1, t):
+def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
     Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -207,8 +212,9 @@ def slerp_with_jacobians(q0, q1, t):
             ("q1", q1, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _slerp_with_jacobians,
         shape,
         (
@@ -224,6 +230,14 @@ def slerp_with_jacobians(q0, q1, t):
             (4, 1),
         ),
         _slerp__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result,
+            [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)],
+        )
     )
 
 
@@ -1560,12 +1574,13 @@ def _slerp__full(shape, q0, q1, t):
         ), True
 
 
-def slerp_shortest(q0, q1, t):
+def slerp_shortest(q0, q1, t, scalar_first=True):
     """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1581,8 +1596,9 @@ def slerp_shortest(q0, q1, t):
             ("q1", q1, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _slerp_shortest,
         shape,
         (
@@ -1594,6 +1610,7 @@ def slerp_shortest(q0, q1, t):
         ((4,),),
         _slerp_shortest__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _slerp_shortest(shape, q0, q1, t):
@@ -1731,13 +1748,14 @@ def _slerp_shortest(shape, q0, q1, t):
         ), ok
 
 
-def slerp_shortest_with_jacobians(q0, q1, t):
+def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1753,8 +1771,9 @@ def slerp_shortest_with_jacobians(q0, q1, t):
             ("q1", q1, (4,)),
             ("t", t, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _slerp_shortest_with_jacobians,
         shape,
         (
@@ -1770,6 +1789,14 @@ def slerp_shortest_with_jacobians(q0, q1, t):
             (4, 1),
         ),
         _slerp_shortest__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result,
+            [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)],
+        )
     )
 
 
@@ -3123,3 +3150,1459 @@ def _slerp_shortest__full(shape, q0, q1, t):
                 [t496 * q0_0 - t501 * q0_1 - t504 * q0_2 - t507 * q0_3, t508 + t509, t510 + t511, t512 + t513],
             ),
         ), True
+
+
+def _slerp_shortest_with_tangent_jacobians__full(shape, q0, q1, t):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q0_0 = q0[..., 0]
+        q0_1 = q0[..., 1]
+        q0_2 = q0[..., 2]
+        q0_3 = q0[..., 3]
+        q1_0 = q1[..., 0]
+        q1_1 = q1[..., 1]
+        q1_2 = q1[..., 2]
+        q1_3 = q1[..., 3]
+        t0 = q0_0 * q1_0 + q0_1 * q1_1 + q0_2 * q1_2 + q0_3 * q1_3 < 0.0
+        t1 = np.where(t0, -q1_0, q1_0)
+        t2 = np.where(t0, -q1_1, q1_1)
+        t3 = t2 * q0_0 - t1 * q0_1
+        t4 = np.where(t0, -q1_2, q1_2)
+        t5 = np.where(t0, -q1_3, q1_3)
+        t6 = t5 * q0_2 - t4 * q0_3
+        t7 = t3 + t6
+        t8 = np.abs(t7)
+        t9 = t4 * q0_0 - t1 * q0_2
+        t10 = t2 * q0_3 - t5 * q0_1
+        t11 = t9 + t10
+        t12 = np.abs(t11)
+        t13 = t5 * q0_0 - t1 * q0_3
+        t14 = t4 * q0_1 - t2 * q0_2
+        t15 = t13 + t14
+        t16 = np.abs(t15)
+        t17 = t7 == 0.0
+        t18 = t11 == 0.0
+        t19 = t15 == 0.0
+        t20 = t1 * q0_0 + t2 * q0_1 + t4 * q0_2 + t5 * q0_3
+        t21 = (t == 0.0) & (
+            ~(
+                (t8 <= 1.7976931348623157e308)
+                & (t12 <= 1.7976931348623157e308)
+                & (t16 <= 1.7976931348623157e308)
+                & (np.abs(t20) <= 1.7976931348623157e308)
+                & (~(t19 & t17 & t18 & (t20 == 0.0)))
+            )
+        )
+        t22 = (t7 * t7) + (t11 * t11) + (t15 * t15)
+        t23 = (t20 * t20) + t22
+        t24 = (t23 > 0.5) & (t23 < 2.0)
+        t25 = np.where((~t24), 0.0, t22 + (t20 - 1.0) * (t20 + 1.0))
+        t26 = np.where(t24, (0.5) * np.log1p(t25), np.log(np.hypot(np.hypot(t20, t7), np.hypot(t11, t15))))
+        t27 = np.exp(t26 * t)
+        t28 = (t20 > 0.0) & (t20 > 40.0 * t8) & (t20 > 40.0 * t12) & (t20 > 40.0 * t16)
+        t29 = t19 & t17 & t18
+        t30 = ~t28
+        t31 = ~(t30 & (~t29))
+        t32 = np.where(t31, 1.0, t7)
+        t33 = np.abs(t32)
+        t34 = np.where(t31, 0.0, t11)
+        t35 = np.abs(t34)
+        t36 = np.where(t31, 0.0, t15)
+        t37 = np.abs(t36)
+        t38 = np.where(
+            ((t33 > 3.273390607896142e150) | (t35 > 3.273390607896142e150) | (t37 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t39 = np.where(
+            (
+                (t33 < 3.054936363499605e-151)
+                & (t35 < 3.054936363499605e-151)
+                & (t37 < 3.054936363499605e-151)
+                & (~((t32 == 0.0) & (t34 == 0.0) & (t36 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t38,
+        )
+        t40 = t32 * t39
+        t41 = t34 * t39
+        t42 = t36 * t39
+        t43 = np.hypot(np.hypot(t40, t41), t42)
+        t44 = np.where((t20 < 0.0), 3.141592653589793, 0.0)
+        t45 = np.where(t29, t44, np.arctan2((t43 / t39), t20))
+        t46 = t45 * t
+        t47 = np.where(t30, 1.0, t20)
+        t48 = t7 / t47
+        t49 = t11 / t47
+        t50 = t15 / t47
+        t51 = (t48 * t48) + (t49 * t49) + (t50 * t50)
+        t52 = 1.0 - t51 * (
+            0.3333333333333333
+            - t51
+            * (
+                0.2
+                - t51
+                * (
+                    0.14285714285714285
+                    - t51
+                    * (
+                        0.1111111111111111
+                        - t51 * (0.09090909090909091 - t51 * (0.07692307692307693 - 0.06666666666666667 * t51))
+                    )
+                )
+            )
+        )
+        t53 = t51 * (t52 * t52) * (t * t)
+        t54 = t53 < 0.1
+        t55 = np.where(t54, 1.0, t53)
+        t56 = np.sqrt(t55)
+        t57 = 1.0 - t53 * (
+            0.16666666666666666
+            - t53
+            * (
+                0.008333333333333333
+                - t53
+                * (
+                    0.0001984126984126984
+                    - t53
+                    * (
+                        2.7557319223985893e-06
+                        - t53 * (2.505210838544172e-08 - t53 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t53))
+                    )
+                )
+            )
+        )
+        t58 = np.where(t54, np.sqrt(1.0 - t53 * (t57 * t57)), np.cos(t56))
+        t59 = np.where(t28, t58, np.cos(t46))
+        t60 = t27 * t59
+        t61 = np.where(t21, 1.0, t60)
+        t62 = np.where(t54, t57, (np.sin(t56) / t56))
+        t63 = t52 * t62 * t
+        t64 = np.sin(t46)
+        t65 = t40 / t43
+        t66 = np.where(t28, t48 * t63, t65 * t64)
+        t67 = t27 * t66
+        t68 = np.where(t21, 0.0, t67)
+        t69 = t41 / t43
+        t70 = np.where(t28, t49 * t63, t69 * t64)
+        t71 = t27 * t70
+        t72 = np.where(t21, 0.0, t71)
+        t73 = t42 / t43
+        t74 = np.where(t28, t50 * t63, t73 * t64)
+        t75 = t27 * t74
+        t76 = np.where(t21, 0.0, t75)
+        t77 = t61 * q0_1 + t68 * q0_0
+        t78 = t72 * q0_3 - t76 * q0_2
+        t79 = t61 * q0_2 + t72 * q0_0
+        t80 = t76 * q0_1 - t68 * q0_3
+        t81 = t61 * q0_3 + t76 * q0_0
+        t82 = t68 * q0_2 - t72 * q0_1
+        t83 = 2.0 * q0_0
+        t84 = t83 * q0_2
+        t85 = 2.0 * q0_1 * q0_3 - t84
+        t86 = np.where(t21, 0.0, 1.0)
+        t87 = np.where(t28, 1.0, 0.0)
+        t88 = t27 * t87
+        t89 = np.where(t28, 0.0, -t64 * t)
+        t90 = t27 * t89
+        t91 = t57 * t57
+        t92 = 1.0 / np.sqrt(1.0 - t53 * t91)
+        t93 = np.where(t54, -0.5 * t91 * t92, 0.0)
+        t94 = np.sin(t56)
+        t95 = np.where(t54, 0.0, -t94)
+        t96 = np.where(t54, -t53 * t57 * t92, 0.0)
+        t97 = t52 * t52
+        t98 = t * t
+        t99 = t97 * t98
+        t100 = 2.0 * t51
+        t101 = t52 * t98 * t100
+        t102 = 2.0 * t48
+        t103 = 2.0 * t49
+        t104 = 2.0 * t50
+        t105 = t7 / t47 / t47
+        t106 = (0.5) * t1
+        t107 = t106 * q0_0
+        t108 = (0.5) * t2
+        t109 = t108 * q0_1
+        t110 = -t109 - t107
+        t111 = (0.5) * t4
+        t112 = t111 * q0_2
+        t113 = (0.5) * t5
+        t114 = t113 * q0_3
+        t115 = t112 + t114
+        t116 = t110 + t115
+        t117 = np.where(t30, 0.0, 1.0)
+        t118 = t106 * q0_1
+        t119 = t111 * q0_3
+        t120 = t118 - t119
+        t121 = t113 * q0_2
+        t122 = t108 * q0_0
+        t123 = t122 - t120 - t121
+        t124 = t123 * t117
+        t125 = (t116 / t47) - t124 * t105
+        t126 = t11 / t47 / t47
+        t127 = t106 * q0_3
+        t128 = t111 * q0_1
+        t129 = -t127 - t128
+        t130 = t108 * q0_2
+        t131 = t113 * q0_0
+        t132 = -t130 - t131
+        t133 = t129 + t132
+        t134 = (t133 / t47) - t124 * t126
+        t135 = t15 / t47 / t47
+        t136 = t106 * q0_2
+        t137 = t113 * q0_1
+        t138 = t136 - t137
+        t139 = t108 * q0_3
+        t140 = t111 * q0_0
+        t141 = t140 - t139
+        t142 = t138 + t141
+        t143 = (t142 / t47) - t124 * t135
+        t144 = t125 * t102 + t134 * t103 + t143 * t104
+        t145 = t51 * (0.07692307692307693 - 0.06666666666666667 * t51)
+        t146 = t51 * (0.09090909090909091 - t145)
+        t147 = t51 * (0.1111111111111111 - t146)
+        t148 = t51 * (0.14285714285714285 - t147)
+        t149 = (
+            t51 * (0.2 - t148)
+            - t51
+            * (
+                t148
+                - t51
+                * (
+                    t147
+                    - t51
+                    * (
+                        t146
+                        - t51 * (t145 - t51 * ((0.13333333333333333) * t51 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t150 = t144 * t149
+        t151 = t144 * t99 + t150 * t101
+        t152 = (0.5) / np.sqrt(t55)
+        t153 = np.where(t54, 0.0, 1.0)
+        t154 = t151 * t153
+        t155 = t154 * t152
+        t156 = t53 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t53)
+        t157 = t53 * (2.505210838544172e-08 - t156)
+        t158 = t53 * (2.7557319223985893e-06 - t157)
+        t159 = t53 * (0.0001984126984126984 - t158)
+        t160 = (
+            t53 * (0.008333333333333333 - t159)
+            - t53
+            * (
+                t159
+                - t53
+                * (
+                    t158
+                    - t53
+                    * (
+                        t157
+                        - t53
+                        * (
+                            t156
+                            - t53 * ((1.5294327463639633e-12) * t53 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t161 = t151 * t160
+        t162 = t151 * t93 + t155 * t95 + t161 * t96
+        t163 = t43 * t43
+        t164 = 1.0 / t39 / ((t20 * t20) + (t163 / t39 / t39))
+        t165 = np.where(t29, 0.0, -t43 * t164)
+        t166 = np.where(t29, 0.0, t20 * t164)
+        t167 = np.where(t31, 0.0, 1.0)
+        t168 = t116 * t167
+        t169 = t168 * t39
+        t170 = t133 * t167
+        t171 = t170 * t39
+        t172 = t142 * t167
+        t173 = t172 * t39
+        t174 = ((t40 * t169) / t43) + ((t41 * t171) / t43) + ((t42 * t173) / t43)
+        t175 = t123 * t165 + t174 * t166
+        t176 = t27 * t
+        t177 = np.hypot(np.hypot(t20, t7), np.hypot(t11, t15))
+        t178 = np.where(t24, 0.0, (t20 / t177 / t177))
+        t179 = np.where(t24, 0.0, (t7 / t177 / t177))
+        t180 = np.where(t24, 0.0, (t11 / t177 / t177))
+        t181 = np.where(t24, 0.0, (t15 / t177 / t177))
+        t182 = np.where(t24, ((0.5) / (t25 + 1.0)), 0.0)
+        t183 = 2.0 * t20
+        t184 = ~t24
+        t185 = np.where(t184, 0.0, t183)
+        t186 = 2.0 * t7
+        t187 = np.where(t184, 0.0, t186)
+        t188 = 2.0 * t11
+        t189 = np.where(t184, 0.0, t188)
+        t190 = 2.0 * t15
+        t191 = np.where(t184, 0.0, t190)
+        t192 = t123 * t185 + t116 * t187 + t133 * t189 + t142 * t191
+        t193 = t123 * t178 + t116 * t179 + t133 * t180 + t142 * t181 + t192 * t182
+        t194 = t193 * t176
+        t195 = t162 * t88 + t175 * t90 + t194 * t59
+        t196 = t195 * t86
+        t197 = 2.0 * t196
+        t198 = np.where(t28, t63, 0.0)
+        t199 = t27 * t198
+        t200 = np.where(t28, 0.0, t64)
+        t201 = t27 * t200
+        t202 = t49 * t
+        t203 = np.where(t28, t62 * t202, 0.0)
+        t204 = t27 * t203
+        t205 = np.where(t28, t52 * t202, 0.0)
+        t206 = t27 * t205
+        t207 = np.cos(t46)
+        t208 = t69 * t207
+        t209 = np.where(t28, 0.0, t208 * t)
+        t210 = t27 * t209
+        t211 = np.where(t54, 0.0, (np.cos(t56) / t56) + ((-t94) / t56 / t56))
+        t212 = np.where(t54, 1.0, 0.0)
+        t213 = t155 * t211 + t161 * t212
+        t214 = t41 / t163
+        t215 = (t171 / t43) - t174 * t214
+        t216 = t134 * t199 + t150 * t204 + t213 * t206 + t175 * t210 + t215 * t201 + t194 * t70
+        t217 = t216 * t86
+        t218 = 2.0 * t217
+        t219 = t50 * t
+        t220 = np.where(t28, t62 * t219, 0.0)
+        t221 = t27 * t220
+        t222 = np.where(t28, t52 * t219, 0.0)
+        t223 = t27 * t222
+        t224 = t73 * t207
+        t225 = np.where(t28, 0.0, t224 * t)
+        t226 = t27 * t225
+        t227 = t42 / t163
+        t228 = (t173 / t43) - t174 * t227
+        t229 = t143 * t199 + t150 * t221 + t213 * t223 + t175 * t226 + t228 * t201 + t194 * t74
+        t230 = t229 * t86
+        t231 = 2.0 * t230
+        t232 = t48 * t
+        t233 = np.where(t28, t62 * t232, 0.0)
+        t234 = t27 * t233
+        t235 = np.where(t28, t52 * t232, 0.0)
+        t236 = t27 * t235
+        t237 = t65 * t207
+        t238 = np.where(t28, 0.0, t237 * t)
+        t239 = t27 * t238
+        t240 = t40 / t163
+        t241 = (t169 / t43) - t174 * t240
+        t242 = t125 * t199 + t150 * t234 + t213 * t236 + t175 * t239 + t241 * t201 + t194 * t66
+        t243 = t242 * t86
+        t244 = 2.0 * t243
+        t245 = t61 * t231 + t72 * t244 - t68 * t218 - t76 * t197
+        t246 = t83 * q0_3
+        t247 = 2.0 * q0_1
+        t248 = t246 + t247 * q0_2
+        t249 = t61 * t218 + t68 * t231 - t72 * t197 - t76 * t244
+        t250 = q0_1 * q0_1
+        t251 = q0_2 * q0_2
+        t252 = q0_0 * q0_0
+        t253 = q0_3 * q0_3
+        t254 = t252 - t253
+        t255 = t250 + t254 - t251
+        t256 = t61 * t244 + t76 * t218 - t68 * t197 - t72 * t231
+        t257 = t127 - t130
+        t258 = t128 - t131
+        t259 = -t258
+        t260 = t259 + t257
+        t261 = t136 + t139
+        t262 = t137 + t140 - t261
+        t263 = t262 * t117
+        t264 = (t260 / t47) - t263 * t105
+        t265 = -t112 - t107
+        t266 = t109 + t114
+        t267 = t265 + t266
+        t268 = (t267 / t47) - t263 * t126
+        t269 = -t118 - t121
+        t270 = -t119 - t122
+        t271 = t269 + t270
+        t272 = (t271 / t47) - t263 * t135
+        t273 = t264 * t102 + t268 * t103 + t272 * t104
+        t274 = t273 * t149
+        t275 = t273 * t99 + t274 * t101
+        t276 = t275 * t153
+        t277 = t276 * t152
+        t278 = t275 * t160
+        t279 = t275 * t93 + t277 * t95 + t278 * t96
+        t280 = t260 * t167
+        t281 = t280 * t39
+        t282 = t267 * t167
+        t283 = t282 * t39
+        t284 = t271 * t167
+        t285 = t284 * t39
+        t286 = ((t40 * t281) / t43) + ((t41 * t283) / t43) + ((t42 * t285) / t43)
+        t287 = t262 * t165 + t286 * t166
+        t288 = t262 * t185 + t260 * t187 + t267 * t189 + t271 * t191
+        t289 = t262 * t178 + t260 * t179 + t267 * t180 + t271 * t181 + t288 * t182
+        t290 = t289 * t176
+        t291 = t279 * t88 + t287 * t90 + t290 * t59
+        t292 = t291 * t86
+        t293 = 2.0 * t292
+        t294 = t277 * t211 + t278 * t212
+        t295 = (t283 / t43) - t286 * t214
+        t296 = t268 * t199 + t274 * t204 + t294 * t206 + t287 * t210 + t295 * t201 + t290 * t70
+        t297 = t296 * t86
+        t298 = 2.0 * t297
+        t299 = (t285 / t43) - t286 * t227
+        t300 = t272 * t199 + t274 * t221 + t294 * t223 + t287 * t226 + t299 * t201 + t290 * t74
+        t301 = t300 * t86
+        t302 = 2.0 * t301
+        t303 = (t281 / t43) - t286 * t240
+        t304 = t264 * t199 + t274 * t234 + t294 * t236 + t287 * t239 + t303 * t201 + t290 * t66
+        t305 = t304 * t86
+        t306 = 2.0 * t305
+        t307 = t61 * t302 + t72 * t306 - t68 * t298 - t76 * t293
+        t308 = t61 * t298 + t68 * t302 - t72 * t293 - t76 * t306
+        t309 = t61 * t306 + t76 * t298 - t68 * t293 - t72 * t302
+        t310 = -t261
+        t311 = -t137 - t140
+        t312 = t310 + t311
+        t313 = -t257 - t258
+        t314 = t313 * t117
+        t315 = (t312 / t47) - t314 * t105
+        t316 = t122 - t121
+        t317 = t316 + t120
+        t318 = (t317 / t47) - t314 * t126
+        t319 = -t114 - t107
+        t320 = t109 + t112
+        t321 = t319 + t320
+        t322 = (t321 / t47) - t314 * t135
+        t323 = t315 * t102 + t318 * t103 + t322 * t104
+        t324 = t323 * t149
+        t325 = t323 * t99 + t324 * t101
+        t326 = t325 * t153
+        t327 = t326 * t152
+        t328 = t325 * t160
+        t329 = t325 * t93 + t327 * t95 + t328 * t96
+        t330 = t312 * t167
+        t331 = t330 * t39
+        t332 = t317 * t167
+        t333 = t332 * t39
+        t334 = t321 * t167
+        t335 = t334 * t39
+        t336 = ((t40 * t331) / t43) + ((t41 * t333) / t43) + ((t42 * t335) / t43)
+        t337 = t313 * t165 + t336 * t166
+        t338 = t313 * t185 + t312 * t187 + t317 * t189 + t321 * t191
+        t339 = t313 * t178 + t312 * t179 + t317 * t180 + t321 * t181 + t338 * t182
+        t340 = t339 * t176
+        t341 = t329 * t88 + t337 * t90 + t340 * t59
+        t342 = t341 * t86
+        t343 = 2.0 * t342
+        t344 = t327 * t211 + t328 * t212
+        t345 = (t333 / t43) - t336 * t214
+        t346 = t318 * t199 + t324 * t204 + t344 * t206 + t337 * t210 + t345 * t201 + t340 * t70
+        t347 = t346 * t86
+        t348 = 2.0 * t347
+        t349 = (t335 / t43) - t336 * t227
+        t350 = t322 * t199 + t324 * t221 + t344 * t223 + t337 * t226 + t349 * t201 + t340 * t74
+        t351 = t350 * t86
+        t352 = 2.0 * t351
+        t353 = (t331 / t43) - t336 * t240
+        t354 = t315 * t199 + t324 * t234 + t344 * t236 + t337 * t239 + t353 * t201 + t340 * t66
+        t355 = t354 * t86
+        t356 = 2.0 * t355
+        t357 = t61 * t352 + t72 * t356 - t68 * t348 - t76 * t343
+        t358 = t61 * t348 + t68 * t352 - t72 * t343 - t76 * t356
+        t359 = t61 * t356 + t76 * t348 - t68 * t343 - t72 * t352
+        t360 = 2.0 * q0_1 * q0_2 - t246
+        t361 = t83 * q0_1
+        t362 = t361 + 2.0 * q0_2 * q0_3
+        t363 = t251 + t254 - t250
+        t364 = 2.0 * q0_2 * q0_3 - t361
+        t365 = t84 + t247 * q0_3
+        t366 = t252 + t253 - t250 - t251
+        t367 = np.where(t0, -1.0, 1.0)
+        t368 = (0.5) * t367
+        t369 = t368 * q1_1
+        t370 = -t369
+        t371 = t368 * q1_0
+        t372 = t371 * q0_0 - t370 * q0_1
+        t373 = t368 * q1_3
+        t374 = t368 * q1_2
+        t375 = -t374
+        t376 = t375 * q0_2 - t373 * q0_3
+        t377 = t372 + t376
+        t378 = t370 * q0_0 + t375 * q0_3 + t373 * q0_2 + t371 * q0_1
+        t379 = t378 * t117
+        t380 = (t377 / t47) - t379 * t105
+        t381 = t373 * q0_0 - t370 * q0_2
+        t382 = t371 * q0_3 - t375 * q0_1
+        t383 = t381 + t382
+        t384 = (t383 / t47) - t379 * t126
+        t385 = t375 * q0_0 - t370 * q0_3
+        t386 = t373 * q0_1 - t371 * q0_2
+        t387 = t385 + t386
+        t388 = (t387 / t47) - t379 * t135
+        t389 = t380 * t102 + t384 * t103 + t388 * t104
+        t390 = t389 * t149
+        t391 = t389 * t99 + t390 * t101
+        t392 = t391 * t153
+        t393 = t392 * t152
+        t394 = t391 * t160
+        t395 = t391 * t93 + t393 * t95 + t394 * t96
+        t396 = t377 * t167
+        t397 = t396 * t39
+        t398 = t383 * t167
+        t399 = t398 * t39
+        t400 = t387 * t167
+        t401 = t400 * t39
+        t402 = ((t40 * t397) / t43) + ((t41 * t399) / t43) + ((t42 * t401) / t43)
+        t403 = t378 * t165 + t402 * t166
+        t404 = t378 * t185 + t377 * t187 + t383 * t189 + t387 * t191
+        t405 = t378 * t178 + t377 * t179 + t383 * t180 + t387 * t181 + t404 * t182
+        t406 = t405 * t176
+        t407 = t395 * t88 + t403 * t90 + t406 * t59
+        t408 = t407 * t86
+        t409 = 2.0 * t408
+        t410 = t393 * t211 + t394 * t212
+        t411 = (t399 / t43) - t402 * t214
+        t412 = t384 * t199 + t390 * t204 + t410 * t206 + t403 * t210 + t411 * t201 + t406 * t70
+        t413 = t412 * t86
+        t414 = 2.0 * t413
+        t415 = (t401 / t43) - t402 * t227
+        t416 = t388 * t199 + t390 * t221 + t410 * t223 + t403 * t226 + t415 * t201 + t406 * t74
+        t417 = t416 * t86
+        t418 = 2.0 * t417
+        t419 = (t397 / t43) - t402 * t240
+        t420 = t380 * t199 + t390 * t234 + t410 * t236 + t403 * t239 + t419 * t201 + t406 * t66
+        t421 = t420 * t86
+        t422 = 2.0 * t421
+        t423 = t61 * t418 + t72 * t422 - t68 * t414 - t76 * t409
+        t424 = t61 * t414 + t68 * t418 - t72 * t409 - t76 * t422
+        t425 = t61 * t422 + t76 * t414 - t68 * t409 - t72 * t418
+        t426 = -t373
+        t427 = t426 * q0_0 - t375 * q0_1
+        t428 = t369 * q0_2 - t371 * q0_3
+        t429 = t427 + t428
+        t430 = t426 * q0_1 + t375 * q0_0 + t369 * q0_3 + t371 * q0_2
+        t431 = t430 * t117
+        t432 = (t429 / t47) - t431 * t105
+        t433 = t371 * q0_0 - t375 * q0_2
+        t434 = t426 * q0_3 - t369 * q0_1
+        t435 = t433 + t434
+        t436 = (t435 / t47) - t431 * t126
+        t437 = t369 * q0_0 - t375 * q0_3
+        t438 = t371 * q0_1 - t426 * q0_2
+        t439 = t437 + t438
+        t440 = (t439 / t47) - t431 * t135
+        t441 = t432 * t102 + t436 * t103 + t440 * t104
+        t442 = t441 * t149
+        t443 = t441 * t99 + t442 * t101
+        t444 = t443 * t153
+        t445 = t444 * t152
+        t446 = t443 * t160
+        t447 = t443 * t93 + t445 * t95 + t446 * t96
+        t448 = t429 * t167
+        t449 = t448 * t39
+        t450 = t435 * t167
+        t451 = t450 * t39
+        t452 = t439 * t167
+        t453 = t452 * t39
+        t454 = ((t40 * t449) / t43) + ((t41 * t451) / t43) + ((t42 * t453) / t43)
+        t455 = t430 * t165 + t454 * t166
+        t456 = t430 * t185 + t429 * t187 + t435 * t189 + t439 * t191
+        t457 = t430 * t178 + t429 * t179 + t435 * t180 + t439 * t181 + t456 * t182
+        t458 = t457 * t176
+        t459 = t447 * t88 + t455 * t90 + t458 * t59
+        t460 = t459 * t86
+        t461 = 2.0 * t460
+        t462 = t445 * t211 + t446 * t212
+        t463 = (t451 / t43) - t454 * t214
+        t464 = t436 * t199 + t442 * t204 + t462 * t206 + t455 * t210 + t463 * t201 + t458 * t70
+        t465 = t464 * t86
+        t466 = 2.0 * t465
+        t467 = (t453 / t43) - t454 * t227
+        t468 = t440 * t199 + t442 * t221 + t462 * t223 + t455 * t226 + t467 * t201 + t458 * t74
+        t469 = t468 * t86
+        t470 = 2.0 * t469
+        t471 = (t449 / t43) - t454 * t240
+        t472 = t432 * t199 + t442 * t234 + t462 * t236 + t455 * t239 + t471 * t201 + t458 * t66
+        t473 = t472 * t86
+        t474 = 2.0 * t473
+        t475 = t61 * t470 + t72 * t474 - t68 * t466 - t76 * t461
+        t476 = t61 * t466 + t68 * t470 - t72 * t461 - t76 * t474
+        t477 = t61 * t474 + t76 * t466 - t68 * t461 - t72 * t470
+        t478 = t374 * q0_0 - t426 * q0_1
+        t479 = t371 * q0_2 - t370 * q0_3
+        t480 = t478 + t479
+        t481 = t370 * q0_2 + t426 * q0_0 + t374 * q0_1 + t371 * q0_3
+        t482 = t481 * t117
+        t483 = (t480 / t47) - t482 * t105
+        t484 = t370 * q0_0 - t426 * q0_2
+        t485 = t374 * q0_3 - t371 * q0_1
+        t486 = t484 + t485
+        t487 = (t486 / t47) - t482 * t126
+        t488 = t371 * q0_0 - t426 * q0_3
+        t489 = t370 * q0_1 - t374 * q0_2
+        t490 = t488 + t489
+        t491 = (t490 / t47) - t482 * t135
+        t492 = t483 * t102 + t487 * t103 + t491 * t104
+        t493 = t492 * t149
+        t494 = t492 * t99 + t493 * t101
+        t495 = t494 * t153
+        t496 = t495 * t152
+        t497 = t494 * t160
+        t498 = t494 * t93 + t496 * t95 + t497 * t96
+        t499 = t480 * t167
+        t500 = t499 * t39
+        t501 = t486 * t167
+        t502 = t501 * t39
+        t503 = t490 * t167
+        t504 = t503 * t39
+        t505 = ((t40 * t500) / t43) + ((t41 * t502) / t43) + ((t42 * t504) / t43)
+        t506 = t481 * t165 + t505 * t166
+        t507 = t481 * t185 + t480 * t187 + t486 * t189 + t490 * t191
+        t508 = t481 * t178 + t480 * t179 + t486 * t180 + t490 * t181 + t507 * t182
+        t509 = t508 * t176
+        t510 = t498 * t88 + t506 * t90 + t509 * t59
+        t511 = t510 * t86
+        t512 = 2.0 * t511
+        t513 = t496 * t211 + t497 * t212
+        t514 = (t502 / t43) - t505 * t214
+        t515 = t487 * t199 + t493 * t204 + t513 * t206 + t506 * t210 + t514 * t201 + t509 * t70
+        t516 = t515 * t86
+        t517 = 2.0 * t516
+        t518 = (t504 / t43) - t505 * t227
+        t519 = t491 * t199 + t493 * t221 + t513 * t223 + t506 * t226 + t518 * t201 + t509 * t74
+        t520 = t519 * t86
+        t521 = 2.0 * t520
+        t522 = (t500 / t43) - t505 * t240
+        t523 = t483 * t199 + t493 * t234 + t513 * t236 + t506 * t239 + t522 * t201 + t509 * t66
+        t524 = t523 * t86
+        t525 = 2.0 * t524
+        t526 = t61 * t521 + t72 * t525 - t68 * t517 - t76 * t512
+        t527 = t61 * t517 + t68 * t521 - t72 * t512 - t76 * t525
+        t528 = t61 * t525 + t76 * t517 - t68 * t512 - t72 * t521
+        t529 = t97 * t100 * t
+        t530 = t529 * t153
+        t531 = t530 * t152
+        t532 = t529 * t160
+        t533 = t529 * t93 + t531 * t95 + t532 * t96
+        t534 = t26 * t27
+        t535 = np.where(t28, 0.0, -t45 * t64)
+        t536 = t533 * t88 + t27 * t535 + t534 * t59
+        t537 = t536 * t86
+        t538 = 2.0 * t537
+        t539 = t531 * t211 + t532 * t212
+        t540 = t52 * t62
+        t541 = np.where(t28, t49 * t540, t45 * t208)
+        t542 = t539 * t206 + t27 * t541 + t534 * t70
+        t543 = t542 * t86
+        t544 = 2.0 * t543
+        t545 = np.where(t28, t50 * t540, t45 * t224)
+        t546 = t539 * t223 + t27 * t545 + t534 * t74
+        t547 = t546 * t86
+        t548 = 2.0 * t547
+        t549 = np.where(t28, t48 * t540, t45 * t237)
+        t550 = t539 * t236 + t27 * t549 + t534 * t66
+        t551 = t550 * t86
+        t552 = 2.0 * t551
+        t553 = t61 * t548 + t72 * t552 - t68 * t544 - t76 * t538
+        t554 = t61 * t544 + t68 * t548 - t72 * t538 - t76 * t552
+        t555 = t61 * t552 + t76 * t544 - t68 * t538 - t72 * t548
+        return (
+            pack(shape, (4,), [t61 * q0_0 - t68 * q0_1 - t72 * q0_2 - t76 * q0_3, t77 + t78, t79 + t80, t81 + t82]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t85 * t245 + t248 * t249 + t255 * t256 + 1.0,
+                    t85 * t307 + t248 * t308 + t255 * t309,
+                    t85 * t357 + t248 * t358 + t255 * t359,
+                    t245 * t362 + t249 * t363 + t256 * t360,
+                    t307 * t362 + t308 * t363 + t309 * t360 + 1.0,
+                    t357 * t362 + t358 * t363 + t359 * t360,
+                    t245 * t366 + t249 * t364 + t256 * t365,
+                    t307 * t366 + t308 * t364 + t309 * t365,
+                    t357 * t366 + t358 * t364 + t359 * t365 + 1.0,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t85 * t423 + t248 * t424 + t255 * t425,
+                    t85 * t475 + t248 * t476 + t255 * t477,
+                    t85 * t526 + t248 * t527 + t255 * t528,
+                    t360 * t425 + t362 * t423 + t363 * t424,
+                    t360 * t477 + t362 * t475 + t363 * t476,
+                    t360 * t528 + t362 * t526 + t363 * t527,
+                    t364 * t424 + t365 * t425 + t366 * t423,
+                    t364 * t476 + t365 * t477 + t366 * t475,
+                    t364 * t527 + t365 * t528 + t366 * t526,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t85 * t553 + t248 * t554 + t255 * t555,
+                    t360 * t555 + t362 * t553 + t363 * t554,
+                    t364 * t554 + t365 * t555 + t366 * t553,
+                ],
+            ),
+        ), True
+
+
+def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
+    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+
+    Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
+    Tolerance: 16 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q0 d_q1 d_t: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            q0,
+            q1,
+            t,
+        ),
+        shape,
+    ) = prepare(
+        "slerp_shortest",
+        (
+            ("q0", q0, (4,)),
+            ("q1", q1, (4,)),
+            ("t", t, ()),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _slerp_shortest_with_tangent_jacobians,
+        shape,
+        (
+            (q0, (4,)),
+            (q1, (4,)),
+            (t, ()),
+        ),
+        "qs_slerp_shortest_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+            (3, 3),
+            (3, 1),
+        ),
+        _slerp_shortest_with_tangent_jacobians__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None), (None, None), (None, None)])
+    )
+
+
+def _slerp_shortest_with_tangent_jacobians(shape, q0, q1, t):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q0_0 = q0[..., 0]
+        q0_1 = q0[..., 1]
+        q0_2 = q0[..., 2]
+        q0_3 = q0[..., 3]
+        q1_0 = q1[..., 0]
+        q1_1 = q1[..., 1]
+        q1_2 = q1[..., 2]
+        q1_3 = q1[..., 3]
+        t0 = q0_0 * q1_0 + q0_1 * q1_1 + q0_2 * q1_2 + q0_3 * q1_3 < 0.0
+        t1 = np.where(t0, -q1_0, q1_0)
+        t2 = np.where(t0, -q1_1, q1_1)
+        t3 = np.where(t0, -q1_2, q1_2)
+        t4 = np.where(t0, -q1_3, q1_3)
+        t5 = t1 * q0_0 + t2 * q0_1 + t3 * q0_2 + t4 * q0_3
+        t6 = t2 * q0_0 - t1 * q0_1
+        t7 = t4 * q0_2 - t3 * q0_3
+        t8 = t6 + t7
+        t9 = t3 * q0_0 - t1 * q0_2
+        t10 = t2 * q0_3 - t4 * q0_1
+        t11 = t9 + t10
+        t12 = t4 * q0_0 - t1 * q0_3
+        t13 = t3 * q0_1 - t2 * q0_2
+        t14 = t12 + t13
+        t15 = (t8 * t8) + (t11 * t11) + (t14 * t14)
+        t16 = (t5 * t5) + t15
+        t17 = (t16 > 0.5) & (t16 < 2.0)
+        t18 = np.where(t17, 1.0, t16)
+        t19 = np.where((~t17), 0.0, t15 + (t5 - 1.0) * (t5 + 1.0))
+        t20 = np.where(
+            (np.abs(t19) < 9.5367431640625e-07),
+            t19 * (1.0 - t19 * (0.5 - t19 * (0.3333333333333333 - t19 * (0.25 - 0.2 * t19)))),
+            np.log1p(t19),
+        )
+        t21 = np.where(t17, (0.5) * t20, (0.5) * np.log(t18))
+        t22 = t21 * t
+        t23 = np.where(
+            (np.abs(t22) < 9.5367431640625e-07),
+            t22 * (t22 * (t22 * ((0.041666666666666664) * t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+            np.exp(t22),
+        )
+        t24 = (t5 > 0.0) & (t5 > 40.0 * np.abs(t8)) & (t5 > 40.0 * np.abs(t11)) & (t5 > 40.0 * np.abs(t14))
+        t25 = (t8 == 0.0) & (t11 == 0.0) & (t14 == 0.0)
+        t26 = np.where((t5 < 0.0), 3.141592653589793, 0.0)
+        t27 = ~t24
+        t28 = ~(t27 & (~t25))
+        t29 = np.where(t28, 1.0, t8)
+        t30 = np.where(t28, 0.0, t11)
+        t31 = np.where(t28, 0.0, t14)
+        t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
+        t33 = np.sqrt(t32)
+        t34 = t33 <= np.abs(t5)
+        t35 = np.where(t34, 1.0, t33)
+        t36 = 6.123233995736766e-17 - np.arctan((t5 / t35))
+        t37 = np.where((~(t34 & (t5 != 0.0))), 1.0, t5)
+        t38 = np.arctan((t33 / t37))
+        t39 = t38 + 1.2246467991473532e-16
+        t40 = np.where((t5 >= 0.0), t38, t39 + 3.141592653589793)
+        t41 = np.where(t34, t40, t36 + 1.5707963267948966)
+        t42 = np.where(t25, t26, t41)
+        t43 = t42 * t
+        t44 = np.where(t27, 1.0, t5)
+        t45 = t8 / t44
+        t46 = t11 / t44
+        t47 = t14 / t44
+        t48 = (t45 * t45) + (t46 * t46) + (t47 * t47)
+        t49 = 1.0 - t48 * (
+            0.3333333333333333
+            - t48
+            * (
+                0.2
+                - t48
+                * (
+                    0.14285714285714285
+                    - t48
+                    * (
+                        0.1111111111111111
+                        - t48 * (0.09090909090909091 - t48 * (0.07692307692307693 - 0.06666666666666667 * t48))
+                    )
+                )
+            )
+        )
+        t50 = t48 * (t49 * t49) * (t * t)
+        t51 = t50 < 0.1
+        t52 = np.where(t51, 1.0, t50)
+        t53 = np.sqrt(t52)
+        t54 = 1.0 - t50 * (
+            0.16666666666666666
+            - t50
+            * (
+                0.008333333333333333
+                - t50
+                * (
+                    0.0001984126984126984
+                    - t50
+                    * (
+                        2.7557319223985893e-06
+                        - t50 * (2.505210838544172e-08 - t50 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t50))
+                    )
+                )
+            )
+        )
+        t55 = np.where(t51, np.sqrt(1.0 - t50 * (t54 * t54)), np.cos(t53))
+        t56 = np.where(t24, t55, np.cos(t43))
+        t57 = t23 * t56
+        t58 = np.where(t51, t54, (np.sin(t53) / t53))
+        t59 = t49 * t58 * t
+        t60 = np.sin(t43) / t33
+        t61 = np.where(t24, t45 * t59, t29 * t60)
+        t62 = t23 * t61
+        t63 = np.where(t24, t46 * t59, t30 * t60)
+        t64 = t23 * t63
+        t65 = np.where(t24, t47 * t59, t31 * t60)
+        t66 = t23 * t65
+        t67 = t57 * q0_1 + t62 * q0_0
+        t68 = t64 * q0_3 - t66 * q0_2
+        t69 = t57 * q0_2 + t64 * q0_0
+        t70 = t66 * q0_1 - t62 * q0_3
+        t71 = t57 * q0_3 + t66 * q0_0
+        t72 = t62 * q0_2 - t64 * q0_1
+        t73 = (t1 * t1) + (t2 * t2) + (t3 * t3) + (t4 * t4)
+        t74 = 2.0 * q0_0
+        t75 = t74 * q0_2
+        t76 = 2.0 * q0_1 * q0_3 - t75
+        t77 = np.where(t24, 1.0, 0.0)
+        t78 = t23 * t77
+        t79 = np.sin(t43)
+        t80 = np.where(t24, 0.0, -t79 * t)
+        t81 = t23 * t80
+        t82 = t54 * t54
+        t83 = 1.0 / np.sqrt(1.0 - t50 * t82)
+        t84 = np.where(t51, -0.5 * t82 * t83, 0.0)
+        t85 = np.sin(t53)
+        t86 = np.where(t51, 0.0, -t85)
+        t87 = np.where(t51, -t50 * t54 * t83, 0.0)
+        t88 = t49 * t49
+        t89 = t * t
+        t90 = t88 * t89
+        t91 = 2.0 * t48
+        t92 = t49 * t89 * t91
+        t93 = 2.0 * t45
+        t94 = 2.0 * t46
+        t95 = 2.0 * t47
+        t96 = t8 / t44 / t44
+        t97 = (0.5) * t1
+        t98 = t97 * q0_0
+        t99 = (0.5) * t2
+        t100 = t99 * q0_1
+        t101 = -t100 - t98
+        t102 = (0.5) * t3
+        t103 = t102 * q0_2
+        t104 = (0.5) * t4
+        t105 = t104 * q0_3
+        t106 = t103 + t105
+        t107 = t101 + t106
+        t108 = np.where(t27, 0.0, 1.0)
+        t109 = t97 * q0_1
+        t110 = t102 * q0_3
+        t111 = t109 - t110
+        t112 = t104 * q0_2
+        t113 = t99 * q0_0
+        t114 = t113 - t111 - t112
+        t115 = t114 * t108
+        t116 = (t107 / t44) - t115 * t96
+        t117 = t11 / t44 / t44
+        t118 = t97 * q0_3
+        t119 = t102 * q0_1
+        t120 = -t118 - t119
+        t121 = t99 * q0_2
+        t122 = t104 * q0_0
+        t123 = -t121 - t122
+        t124 = t120 + t123
+        t125 = (t124 / t44) - t115 * t117
+        t126 = t14 / t44 / t44
+        t127 = t97 * q0_2
+        t128 = t104 * q0_1
+        t129 = t127 - t128
+        t130 = t99 * q0_3
+        t131 = t102 * q0_0
+        t132 = t131 - t130
+        t133 = t129 + t132
+        t134 = (t133 / t44) - t115 * t126
+        t135 = t116 * t93 + t125 * t94 + t134 * t95
+        t136 = t48 * (0.07692307692307693 - 0.06666666666666667 * t48)
+        t137 = t48 * (0.09090909090909091 - t136)
+        t138 = t48 * (0.1111111111111111 - t137)
+        t139 = t48 * (0.14285714285714285 - t138)
+        t140 = (
+            t48 * (0.2 - t139)
+            - t48
+            * (
+                t139
+                - t48
+                * (
+                    t138
+                    - t48
+                    * (
+                        t137
+                        - t48 * (t136 - t48 * ((0.13333333333333333) * t48 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t141 = t135 * t140
+        t142 = t135 * t90 + t141 * t92
+        t143 = (0.5) / np.sqrt(t52)
+        t144 = np.where(t51, 0.0, 1.0)
+        t145 = t142 * t144
+        t146 = t145 * t143
+        t147 = t50 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t50)
+        t148 = t50 * (2.505210838544172e-08 - t147)
+        t149 = t50 * (2.7557319223985893e-06 - t148)
+        t150 = t50 * (0.0001984126984126984 - t149)
+        t151 = (
+            t50 * (0.008333333333333333 - t150)
+            - t50
+            * (
+                t150
+                - t50
+                * (
+                    t149
+                    - t50
+                    * (
+                        t148
+                        - t50
+                        * (
+                            t147
+                            - t50 * ((1.5294327463639633e-12) * t50 - 1.6059043836821613e-10)
+                            - 2.505210838544172e-08
+                        )
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t152 = t142 * t151
+        t153 = t142 * t84 + t146 * t86 + t152 * t87
+        t154 = t5 >= 0.0
+        t155 = np.where(t154, 0.0, 1.0)
+        t156 = np.where(t34, t155, 0.0)
+        t157 = np.where(t25, 0.0, t156)
+        t158 = np.where(t154, 1.0, 0.0)
+        t159 = np.where(t34, t158, 0.0)
+        t160 = np.where(t25, 0.0, t159)
+        t161 = np.where(t34, 0.0, 1.0)
+        t162 = np.where(t25, 0.0, t161)
+        t163 = t33 * t33
+        t164 = 1.0 + (t163 / t37 / t37)
+        t165 = t33 / t164 / t37 / t37
+        t166 = (0.5) / np.sqrt(t32)
+        t167 = 2.0 * t29
+        t168 = 2.0 * t30
+        t169 = 2.0 * t31
+        t170 = np.where(t28, 0.0, 1.0)
+        t171 = t107 * t170
+        t172 = t124 * t170
+        t173 = t133 * t170
+        t174 = t171 * t167 + t172 * t168 + t173 * t169
+        t175 = t174 * t166
+        t176 = np.where((~(t34 & (t5 != 0.0))), 0.0, 1.0)
+        t177 = t114 * t176
+        t178 = (t175 / t164 / t37) - t177 * t165
+        t179 = ((t5 * t5) / t35 / t35) + 1.0
+        t180 = 1.0 / t179 / t35
+        t181 = t5 / t179 / t35 / t35
+        t182 = t175 * t161
+        t183 = t182 * t181 - t114 * t180
+        t184 = t178 * t157 + t178 * t160 + t183 * t162
+        t185 = t22 * ((0.041666666666666664) * t22 + 0.16666666666666666) + 0.5
+        t186 = np.where(
+            (np.abs(t22) < 9.5367431640625e-07),
+            t22 * t185 + t22 * (t22 * ((0.08333333333333333) * t22 + 0.16666666666666666) + t185) + 1.0,
+            np.exp(t22),
+        )
+        t187 = np.where(t17, 0.0, ((0.5) / t18))
+        t188 = t19 * (0.25 - 0.2 * t19)
+        t189 = t19 * (0.3333333333333333 - t188)
+        t190 = np.where(
+            (np.abs(t19) < 9.5367431640625e-07),
+            t19 * (t189 - t19 * (t188 - t19 * ((0.4) * t19 - 0.25) - 0.3333333333333333) - 0.5)
+            + 1.0
+            - t19 * (0.5 - t189),
+            (1.0 / (t19 + 1.0)),
+        )
+        t191 = np.where(t17, (0.5) * t190, 0.0)
+        t192 = np.where(t17, 0.0, 1.0)
+        t193 = 2.0 * t5
+        t194 = 2.0 * t8
+        t195 = 2.0 * t11
+        t196 = 2.0 * t14
+        t197 = t114 * t193 + t107 * t194 + t124 * t195 + t133 * t196
+        t198 = t197 * t192
+        t199 = ~t17
+        t200 = np.where(t199, 0.0, t193)
+        t201 = np.where(t199, 0.0, t194)
+        t202 = np.where(t199, 0.0, t195)
+        t203 = np.where(t199, 0.0, t196)
+        t204 = t114 * t200 + t107 * t201 + t124 * t202 + t133 * t203
+        t205 = t198 * t187 + t204 * t191
+        t206 = t205 * t
+        t207 = t206 * t186
+        t208 = t153 * t78 + t184 * t81 + t207 * t56
+        t209 = 2.0 * t208
+        t210 = np.where(t24, t59, 0.0)
+        t211 = t23 * t210
+        t212 = np.where(t24, 0.0, t60)
+        t213 = t23 * t212
+        t214 = t46 * t
+        t215 = np.where(t24, t58 * t214, 0.0)
+        t216 = t23 * t215
+        t217 = np.where(t24, t49 * t214, 0.0)
+        t218 = t23 * t217
+        t219 = np.where(t24, 0.0, t30)
+        t220 = t23 * t219
+        t221 = np.where(t51, 0.0, (np.cos(t53) / t53) + ((-t85) / t53 / t53))
+        t222 = np.where(t51, 1.0, 0.0)
+        t223 = t146 * t221 + t152 * t222
+        t224 = t79 / t163
+        t225 = np.cos(t43) / t33
+        t226 = t225 * t
+        t227 = t184 * t226 - t175 * t224
+        t228 = t125 * t211 + t141 * t216 + t223 * t218 + t172 * t213 + t227 * t220 + t207 * t63
+        t229 = 2.0 * t228
+        t230 = t47 * t
+        t231 = np.where(t24, t58 * t230, 0.0)
+        t232 = t23 * t231
+        t233 = np.where(t24, t49 * t230, 0.0)
+        t234 = t23 * t233
+        t235 = np.where(t24, 0.0, t31)
+        t236 = t23 * t235
+        t237 = t134 * t211 + t141 * t232 + t223 * t234 + t173 * t213 + t227 * t236 + t207 * t65
+        t238 = 2.0 * t237
+        t239 = t45 * t
+        t240 = np.where(t24, t58 * t239, 0.0)
+        t241 = t23 * t240
+        t242 = np.where(t24, t49 * t239, 0.0)
+        t243 = t23 * t242
+        t244 = np.where(t24, 0.0, t29)
+        t245 = t23 * t244
+        t246 = t116 * t211 + t141 * t241 + t223 * t243 + t171 * t213 + t227 * t245 + t207 * t61
+        t247 = 2.0 * t246
+        t248 = t57 * t238 + t64 * t247 - t62 * t229 - t66 * t209
+        t249 = t74 * q0_3
+        t250 = 2.0 * q0_1
+        t251 = t249 + t250 * q0_2
+        t252 = t57 * t229 + t62 * t238 - t64 * t209 - t66 * t247
+        t253 = q0_1 * q0_1
+        t254 = q0_2 * q0_2
+        t255 = q0_0 * q0_0
+        t256 = q0_3 * q0_3
+        t257 = t255 - t256
+        t258 = t253 + t257 - t254
+        t259 = t57 * t247 + t66 * t229 - t62 * t209 - t64 * t238
+        t260 = t118 - t121
+        t261 = t119 - t122
+        t262 = -t261
+        t263 = t262 + t260
+        t264 = t127 + t130
+        t265 = t128 + t131 - t264
+        t266 = t265 * t108
+        t267 = (t263 / t44) - t266 * t96
+        t268 = -t103 - t98
+        t269 = t100 + t105
+        t270 = t268 + t269
+        t271 = (t270 / t44) - t266 * t117
+        t272 = -t109 - t112
+        t273 = -t110 - t113
+        t274 = t272 + t273
+        t275 = (t274 / t44) - t266 * t126
+        t276 = t267 * t93 + t271 * t94 + t275 * t95
+        t277 = t276 * t140
+        t278 = t276 * t90 + t277 * t92
+        t279 = t278 * t144
+        t280 = t279 * t143
+        t281 = t278 * t151
+        t282 = t278 * t84 + t280 * t86 + t281 * t87
+        t283 = t263 * t170
+        t284 = t270 * t170
+        t285 = t274 * t170
+        t286 = t283 * t167 + t284 * t168 + t285 * t169
+        t287 = t286 * t166
+        t288 = t265 * t176
+        t289 = (t287 / t164 / t37) - t288 * t165
+        t290 = t287 * t161
+        t291 = t290 * t181 - t265 * t180
+        t292 = t289 * t157 + t289 * t160 + t291 * t162
+        t293 = t265 * t193 + t263 * t194 + t270 * t195 + t274 * t196
+        t294 = t293 * t192
+        t295 = t265 * t200 + t263 * t201 + t270 * t202 + t274 * t203
+        t296 = t294 * t187 + t295 * t191
+        t297 = t296 * t
+        t298 = t297 * t186
+        t299 = t282 * t78 + t292 * t81 + t298 * t56
+        t300 = 2.0 * t299
+        t301 = t280 * t221 + t281 * t222
+        t302 = t292 * t226 - t287 * t224
+        t303 = t271 * t211 + t277 * t216 + t301 * t218 + t284 * t213 + t302 * t220 + t298 * t63
+        t304 = 2.0 * t303
+        t305 = t275 * t211 + t277 * t232 + t301 * t234 + t285 * t213 + t302 * t236 + t298 * t65
+        t306 = 2.0 * t305
+        t307 = t267 * t211 + t277 * t241 + t301 * t243 + t283 * t213 + t302 * t245 + t298 * t61
+        t308 = 2.0 * t307
+        t309 = t57 * t306 + t64 * t308 - t62 * t304 - t66 * t300
+        t310 = t57 * t304 + t62 * t306 - t64 * t300 - t66 * t308
+        t311 = t57 * t308 + t66 * t304 - t62 * t300 - t64 * t306
+        t312 = -t264
+        t313 = -t128 - t131
+        t314 = t312 + t313
+        t315 = -t260 - t261
+        t316 = t315 * t108
+        t317 = (t314 / t44) - t316 * t96
+        t318 = t113 - t112
+        t319 = t318 + t111
+        t320 = (t319 / t44) - t316 * t117
+        t321 = -t105 - t98
+        t322 = t100 + t103
+        t323 = t321 + t322
+        t324 = (t323 / t44) - t316 * t126
+        t325 = t317 * t93 + t320 * t94 + t324 * t95
+        t326 = t325 * t140
+        t327 = t325 * t90 + t326 * t92
+        t328 = t327 * t144
+        t329 = t328 * t143
+        t330 = t327 * t151
+        t331 = t327 * t84 + t329 * t86 + t330 * t87
+        t332 = t314 * t170
+        t333 = t319 * t170
+        t334 = t323 * t170
+        t335 = t332 * t167 + t333 * t168 + t334 * t169
+        t336 = t335 * t166
+        t337 = t315 * t176
+        t338 = (t336 / t164 / t37) - t337 * t165
+        t339 = t336 * t161
+        t340 = t339 * t181 - t315 * t180
+        t341 = t338 * t157 + t338 * t160 + t340 * t162
+        t342 = t315 * t193 + t314 * t194 + t319 * t195 + t323 * t196
+        t343 = t342 * t192
+        t344 = t315 * t200 + t314 * t201 + t319 * t202 + t323 * t203
+        t345 = t343 * t187 + t344 * t191
+        t346 = t345 * t
+        t347 = t346 * t186
+        t348 = t331 * t78 + t341 * t81 + t347 * t56
+        t349 = 2.0 * t348
+        t350 = t329 * t221 + t330 * t222
+        t351 = t341 * t226 - t336 * t224
+        t352 = t320 * t211 + t326 * t216 + t350 * t218 + t333 * t213 + t351 * t220 + t347 * t63
+        t353 = 2.0 * t352
+        t354 = t324 * t211 + t326 * t232 + t350 * t234 + t334 * t213 + t351 * t236 + t347 * t65
+        t355 = 2.0 * t354
+        t356 = t317 * t211 + t326 * t241 + t350 * t243 + t332 * t213 + t351 * t245 + t347 * t61
+        t357 = 2.0 * t356
+        t358 = t57 * t355 + t64 * t357 - t62 * t353 - t66 * t349
+        t359 = t57 * t353 + t62 * t355 - t64 * t349 - t66 * t357
+        t360 = t57 * t357 + t66 * t353 - t62 * t349 - t64 * t355
+        t361 = 2.0 * q0_1 * q0_2 - t249
+        t362 = t74 * q0_1
+        t363 = t362 + 2.0 * q0_2 * q0_3
+        t364 = t254 + t257 - t253
+        t365 = 2.0 * q0_2 * q0_3 - t362
+        t366 = t75 + t250 * q0_3
+        t367 = t255 + t256 - t253 - t254
+        t368 = np.where(t0, -1.0, 1.0)
+        t369 = (0.5) * t368
+        t370 = t369 * q1_1
+        t371 = -t370
+        t372 = t369 * q1_0
+        t373 = t372 * q0_0 - t371 * q0_1
+        t374 = t369 * q1_3
+        t375 = t369 * q1_2
+        t376 = -t375
+        t377 = t376 * q0_2 - t374 * q0_3
+        t378 = t373 + t377
+        t379 = t371 * q0_0 + t376 * q0_3 + t374 * q0_2 + t372 * q0_1
+        t380 = t379 * t108
+        t381 = (t378 / t44) - t380 * t96
+        t382 = t374 * q0_0 - t371 * q0_2
+        t383 = t372 * q0_3 - t376 * q0_1
+        t384 = t382 + t383
+        t385 = (t384 / t44) - t380 * t117
+        t386 = t376 * q0_0 - t371 * q0_3
+        t387 = t374 * q0_1 - t372 * q0_2
+        t388 = t386 + t387
+        t389 = (t388 / t44) - t380 * t126
+        t390 = t381 * t93 + t385 * t94 + t389 * t95
+        t391 = t390 * t140
+        t392 = t390 * t90 + t391 * t92
+        t393 = t392 * t144
+        t394 = t393 * t143
+        t395 = t392 * t151
+        t396 = t392 * t84 + t394 * t86 + t395 * t87
+        t397 = t378 * t170
+        t398 = t384 * t170
+        t399 = t388 * t170
+        t400 = t397 * t167 + t398 * t168 + t399 * t169
+        t401 = t400 * t166
+        t402 = t379 * t176
+        t403 = (t401 / t164 / t37) - t402 * t165
+        t404 = t401 * t161
+        t405 = t404 * t181 - t379 * t180
+        t406 = t403 * t157 + t403 * t160 + t405 * t162
+        t407 = t379 * t193 + t378 * t194 + t384 * t195 + t388 * t196
+        t408 = t407 * t192
+        t409 = t379 * t200 + t378 * t201 + t384 * t202 + t388 * t203
+        t410 = t408 * t187 + t409 * t191
+        t411 = t410 * t
+        t412 = t411 * t186
+        t413 = t396 * t78 + t406 * t81 + t412 * t56
+        t414 = 2.0 * t413
+        t415 = t394 * t221 + t395 * t222
+        t416 = t406 * t226 - t401 * t224
+        t417 = t385 * t211 + t391 * t216 + t415 * t218 + t398 * t213 + t416 * t220 + t412 * t63
+        t418 = 2.0 * t417
+        t419 = t389 * t211 + t391 * t232 + t415 * t234 + t399 * t213 + t416 * t236 + t412 * t65
+        t420 = 2.0 * t419
+        t421 = t381 * t211 + t391 * t241 + t415 * t243 + t397 * t213 + t416 * t245 + t412 * t61
+        t422 = 2.0 * t421
+        t423 = t57 * t420 + t64 * t422 - t62 * t418 - t66 * t414
+        t424 = t57 * t418 + t62 * t420 - t64 * t414 - t66 * t422
+        t425 = t57 * t422 + t66 * t418 - t62 * t414 - t64 * t420
+        t426 = -t374
+        t427 = t426 * q0_0 - t376 * q0_1
+        t428 = t370 * q0_2 - t372 * q0_3
+        t429 = t427 + t428
+        t430 = t426 * q0_1 + t376 * q0_0 + t370 * q0_3 + t372 * q0_2
+        t431 = t430 * t108
+        t432 = (t429 / t44) - t431 * t96
+        t433 = t372 * q0_0 - t376 * q0_2
+        t434 = t426 * q0_3 - t370 * q0_1
+        t435 = t433 + t434
+        t436 = (t435 / t44) - t431 * t117
+        t437 = t370 * q0_0 - t376 * q0_3
+        t438 = t372 * q0_1 - t426 * q0_2
+        t439 = t437 + t438
+        t440 = (t439 / t44) - t431 * t126
+        t441 = t432 * t93 + t436 * t94 + t440 * t95
+        t442 = t441 * t140
+        t443 = t441 * t90 + t442 * t92
+        t444 = t443 * t144
+        t445 = t444 * t143
+        t446 = t443 * t151
+        t447 = t443 * t84 + t445 * t86 + t446 * t87
+        t448 = t429 * t170
+        t449 = t435 * t170
+        t450 = t439 * t170
+        t451 = t448 * t167 + t449 * t168 + t450 * t169
+        t452 = t451 * t166
+        t453 = t430 * t176
+        t454 = (t452 / t164 / t37) - t453 * t165
+        t455 = t452 * t161
+        t456 = t455 * t181 - t430 * t180
+        t457 = t454 * t157 + t454 * t160 + t456 * t162
+        t458 = t430 * t193 + t429 * t194 + t435 * t195 + t439 * t196
+        t459 = t458 * t192
+        t460 = t430 * t200 + t429 * t201 + t435 * t202 + t439 * t203
+        t461 = t459 * t187 + t460 * t191
+        t462 = t461 * t
+        t463 = t462 * t186
+        t464 = t447 * t78 + t457 * t81 + t463 * t56
+        t465 = 2.0 * t464
+        t466 = t445 * t221 + t446 * t222
+        t467 = t457 * t226 - t452 * t224
+        t468 = t436 * t211 + t442 * t216 + t466 * t218 + t449 * t213 + t467 * t220 + t463 * t63
+        t469 = 2.0 * t468
+        t470 = t440 * t211 + t442 * t232 + t466 * t234 + t450 * t213 + t467 * t236 + t463 * t65
+        t471 = 2.0 * t470
+        t472 = t432 * t211 + t442 * t241 + t466 * t243 + t448 * t213 + t467 * t245 + t463 * t61
+        t473 = 2.0 * t472
+        t474 = t57 * t471 + t64 * t473 - t62 * t469 - t66 * t465
+        t475 = t57 * t469 + t62 * t471 - t64 * t465 - t66 * t473
+        t476 = t57 * t473 + t66 * t469 - t62 * t465 - t64 * t471
+        t477 = t375 * q0_0 - t426 * q0_1
+        t478 = t372 * q0_2 - t371 * q0_3
+        t479 = t477 + t478
+        t480 = t371 * q0_2 + t426 * q0_0 + t375 * q0_1 + t372 * q0_3
+        t481 = t480 * t108
+        t482 = (t479 / t44) - t481 * t96
+        t483 = t371 * q0_0 - t426 * q0_2
+        t484 = t375 * q0_3 - t372 * q0_1
+        t485 = t483 + t484
+        t486 = (t485 / t44) - t481 * t117
+        t487 = t372 * q0_0 - t426 * q0_3
+        t488 = t371 * q0_1 - t375 * q0_2
+        t489 = t487 + t488
+        t490 = (t489 / t44) - t481 * t126
+        t491 = t482 * t93 + t486 * t94 + t490 * t95
+        t492 = t491 * t140
+        t493 = t491 * t90 + t492 * t92
+        t494 = t493 * t144
+        t495 = t494 * t143
+        t496 = t493 * t151
+        t497 = t493 * t84 + t495 * t86 + t496 * t87
+        t498 = t479 * t170
+        t499 = t485 * t170
+        t500 = t489 * t170
+        t501 = t498 * t167 + t499 * t168 + t500 * t169
+        t502 = t501 * t166
+        t503 = t480 * t176
+        t504 = (t502 / t164 / t37) - t503 * t165
+        t505 = t502 * t161
+        t506 = t505 * t181 - t480 * t180
+        t507 = t504 * t157 + t504 * t160 + t506 * t162
+        t508 = t480 * t193 + t479 * t194 + t485 * t195 + t489 * t196
+        t509 = t508 * t192
+        t510 = t480 * t200 + t479 * t201 + t485 * t202 + t489 * t203
+        t511 = t509 * t187 + t510 * t191
+        t512 = t511 * t
+        t513 = t512 * t186
+        t514 = t497 * t78 + t507 * t81 + t513 * t56
+        t515 = 2.0 * t514
+        t516 = t495 * t221 + t496 * t222
+        t517 = t507 * t226 - t502 * t224
+        t518 = t486 * t211 + t492 * t216 + t516 * t218 + t499 * t213 + t517 * t220 + t513 * t63
+        t519 = 2.0 * t518
+        t520 = t490 * t211 + t492 * t232 + t516 * t234 + t500 * t213 + t517 * t236 + t513 * t65
+        t521 = 2.0 * t520
+        t522 = t482 * t211 + t492 * t241 + t516 * t243 + t498 * t213 + t517 * t245 + t513 * t61
+        t523 = 2.0 * t522
+        t524 = t57 * t521 + t64 * t523 - t62 * t519 - t66 * t515
+        t525 = t57 * t519 + t62 * t521 - t64 * t515 - t66 * t523
+        t526 = t57 * t523 + t66 * t519 - t62 * t515 - t64 * t521
+        t527 = t88 * t91 * t
+        t528 = t527 * t144
+        t529 = t528 * t143
+        t530 = t527 * t151
+        t531 = t527 * t84 + t529 * t86 + t530 * t87
+        t532 = t21 * t186
+        t533 = np.where(t24, 0.0, -t42 * t79)
+        t534 = t531 * t78 + t23 * t533 + t532 * t56
+        t535 = 2.0 * t534
+        t536 = t529 * t221 + t530 * t222
+        t537 = t42 * t225
+        t538 = t49 * t58
+        t539 = np.where(t24, t46 * t538, 0.0)
+        t540 = t536 * t218 + t537 * t220 + t23 * t539 + t532 * t63
+        t541 = 2.0 * t540
+        t542 = np.where(t24, t47 * t538, 0.0)
+        t543 = t536 * t234 + t537 * t236 + t23 * t542 + t532 * t65
+        t544 = 2.0 * t543
+        t545 = np.where(t24, t45 * t538, 0.0)
+        t546 = t536 * t243 + t537 * t245 + t23 * t545 + t532 * t61
+        t547 = 2.0 * t546
+        t548 = t57 * t544 + t64 * t547 - t62 * t541 - t66 * t535
+        t549 = t57 * t541 + t62 * t544 - t64 * t535 - t66 * t547
+        t550 = t57 * t547 + t66 * t541 - t62 * t535 - t64 * t544
+        ok = (
+            (t32 >= 8.636168555094445e-78)
+            & (t73 >= 8.636168555094445e-78)
+            & (t32 <= 1.157920892373162e77)
+            & (t73 <= 1.157920892373162e77)
+            & (np.abs(t) <= 3.402823669209385e38)
+        )
+        return (
+            pack(shape, (4,), [t57 * q0_0 - t62 * q0_1 - t64 * q0_2 - t66 * q0_3, t67 + t68, t69 + t70, t71 + t72]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t76 * t248 + t251 * t252 + t258 * t259 + 1.0,
+                    t76 * t309 + t251 * t310 + t258 * t311,
+                    t76 * t358 + t251 * t359 + t258 * t360,
+                    t248 * t363 + t252 * t364 + t259 * t361,
+                    t309 * t363 + t310 * t364 + t311 * t361 + 1.0,
+                    t358 * t363 + t359 * t364 + t360 * t361,
+                    t248 * t367 + t252 * t365 + t259 * t366,
+                    t309 * t367 + t310 * t365 + t311 * t366,
+                    t358 * t367 + t359 * t365 + t360 * t366 + 1.0,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t76 * t423 + t251 * t424 + t258 * t425,
+                    t76 * t474 + t251 * t475 + t258 * t476,
+                    t76 * t524 + t251 * t525 + t258 * t526,
+                    t361 * t425 + t363 * t423 + t364 * t424,
+                    t361 * t476 + t363 * t474 + t364 * t475,
+                    t361 * t526 + t363 * t524 + t364 * t525,
+                    t365 * t424 + t366 * t425 + t367 * t423,
+                    t365 * t475 + t366 * t476 + t367 * t474,
+                    t365 * t525 + t366 * t526 + t367 * t524,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t76 * t548 + t251 * t549 + t258 * t550,
+                    t361 * t550 + t363 * t548 + t364 * t549,
+                    t365 * t549 + t366 * t550 + t367 * t548,
+                ],
+            ),
+        ), ok

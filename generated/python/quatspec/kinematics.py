@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "qdot_body",
@@ -22,8 +22,10 @@ __all__ = [
     "omega_world_with_jacobians",
     "integrate_body",
     "integrate_body_with_jacobians",
+    "integrate_body_with_tangent_jacobians",
     "integrate_world",
     "integrate_world_with_jacobians",
+    "integrate_world_with_tangent_jacobians",
     "integrate_euler_body",
     "integrate_euler_body_with_jacobians",
     "integrate_euler_world",
@@ -35,12 +37,13 @@ __all__ = [
 ]
 
 
-def qdot_body(q, omega):
+def qdot_body(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -54,8 +57,9 @@ def qdot_body(q, omega):
             ("q", q, (4,)),
             ("omega", omega, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _qdot_body,
         shape,
         (
@@ -66,6 +70,7 @@ def qdot_body(q, omega):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _qdot_body(shape, q, omega):
@@ -97,13 +102,14 @@ def _qdot_body(shape, q, omega):
         ), True
 
 
-def qdot_body_with_jacobians(q, omega):
+def qdot_body_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -117,8 +123,9 @@ def qdot_body_with_jacobians(q, omega):
             ("q", q, (4,)),
             ("omega", omega, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _qdot_body_with_jacobians,
         shape,
         (
@@ -132,6 +139,11 @@ def qdot_body_with_jacobians(q, omega):
             (4, 3),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
     )
 
 
@@ -185,12 +197,13 @@ def _qdot_body_with_jacobians(shape, q, omega):
         ), True
 
 
-def qdot_world(q, omega):
+def qdot_world(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -204,8 +217,9 @@ def qdot_world(q, omega):
             ("q", q, (4,)),
             ("omega", omega, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _qdot_world,
         shape,
         (
@@ -216,6 +230,7 @@ def qdot_world(q, omega):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _qdot_world(shape, q, omega):
@@ -247,13 +262,14 @@ def _qdot_world(shape, q, omega):
         ), True
 
 
-def qdot_world_with_jacobians(q, omega):
+def qdot_world_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -267,8 +283,9 @@ def qdot_world_with_jacobians(q, omega):
             ("q", q, (4,)),
             ("omega", omega, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _qdot_world_with_jacobians,
         shape,
         (
@@ -282,6 +299,11 @@ def qdot_world_with_jacobians(q, omega):
             (4, 3),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
     )
 
 
@@ -335,12 +357,13 @@ def _qdot_world_with_jacobians(shape, q, omega):
         ), True
 
 
-def omega_body(q0, q1, dt):
+def omega_body(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -356,8 +379,9 @@ def omega_body(q0, q1, dt):
             ("q1", q1, (4,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _omega_body,
         shape,
         (
@@ -369,6 +393,7 @@ def omega_body(q0, q1, dt):
         ((3,),),
         None,
     )
+    return result
 
 
 def _omega_body(shape, q0, q1, dt):
@@ -394,13 +419,14 @@ def _omega_body(shape, q0, q1, dt):
         ), True
 
 
-def omega_body_with_jacobians(q0, q1, dt):
+def omega_body_with_jacobians(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -416,8 +442,9 @@ def omega_body_with_jacobians(q0, q1, dt):
             ("q1", q1, (4,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _omega_body_with_jacobians,
         shape,
         (
@@ -433,6 +460,11 @@ def omega_body_with_jacobians(q0, q1, dt):
             (3, 1),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0)), (None, None)])
     )
 
 
@@ -504,12 +536,13 @@ def _omega_body_with_jacobians(shape, q0, q1, dt):
         ), True
 
 
-def omega_world(q0, q1, dt):
+def omega_world(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -525,8 +558,9 @@ def omega_world(q0, q1, dt):
             ("q1", q1, (4,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _omega_world,
         shape,
         (
@@ -538,6 +572,7 @@ def omega_world(q0, q1, dt):
         ((3,),),
         None,
     )
+    return result
 
 
 def _omega_world(shape, q0, q1, dt):
@@ -563,13 +598,14 @@ def _omega_world(shape, q0, q1, dt):
         ), True
 
 
-def omega_world_with_jacobians(q0, q1, dt):
+def omega_world_with_jacobians(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -585,8 +621,9 @@ def omega_world_with_jacobians(q0, q1, dt):
             ("q1", q1, (4,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _omega_world_with_jacobians,
         shape,
         (
@@ -602,6 +639,11 @@ def omega_world_with_jacobians(q0, q1, dt):
             (3, 1),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0)), (None, None)])
     )
 
 
@@ -673,12 +715,13 @@ def _omega_world_with_jacobians(shape, q0, q1, dt):
         ), True
 
 
-def integrate_body(q, omega, dt):
+def integrate_body(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -694,8 +737,9 @@ def integrate_body(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_body,
         shape,
         (
@@ -707,6 +751,7 @@ def integrate_body(q, omega, dt):
         ((4,),),
         _integrate_body__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_body(shape, q, omega, dt):
@@ -762,13 +807,14 @@ def _integrate_body(shape, q, omega, dt):
         return (pack(shape, (4,), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),), ok
 
 
-def integrate_body_with_jacobians(q, omega, dt):
+def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -784,8 +830,9 @@ def integrate_body_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_body_with_jacobians,
         shape,
         (
@@ -801,6 +848,13 @@ def integrate_body_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_body__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 
@@ -1162,12 +1216,422 @@ def _integrate_body__full(shape, q, omega, dt):
         ), True
 
 
-def integrate_world(q, omega, dt):
+def _integrate_body_with_tangent_jacobians__full(shape, q, omega, dt):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        omega_0 = omega[..., 0]
+        omega_1 = omega[..., 1]
+        omega_2 = omega[..., 2]
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
+        t6 = np.where(t5, 1.0, t1)
+        t7 = np.where(t5, 0.0, t2)
+        t8 = np.where(t5, 0.0, t3)
+        t9 = np.hypot(np.hypot(t6, t7), t8)
+        t10 = 1.0 - t4 * (
+            0.16666666666666666
+            - t4
+            * (
+                0.008333333333333333
+                - t4
+                * (
+                    0.0001984126984126984
+                    - t4
+                    * (
+                        2.7557319223985893e-06
+                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    )
+                )
+            )
+        )
+        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
+        t12 = np.where(t5, t10, (np.sin(t9) / t9))
+        t13 = t1 * t12
+        t14 = t2 * t12
+        t15 = t12 * t3
+        t16 = t13 * q_0 + t11 * q_1
+        t17 = t15 * q_2 - t14 * q_3
+        t18 = t14 * q_0 + t11 * q_2
+        t19 = t13 * q_3 - t15 * q_1
+        t20 = t15 * q_0 + t11 * q_3
+        t21 = t14 * q_1 - t13 * q_2
+        t22 = t11 * t11
+        t23 = t15 * t15
+        t24 = t13 * t13
+        t25 = t14 * t14
+        t26 = t24 - t25
+        t27 = 2.0 * t14
+        t28 = t13 * t27
+        t29 = 2.0 * t15
+        t30 = t11 * t29
+        t31 = t11 * t27
+        t32 = t13 * t29
+        t33 = 2.0 * t11
+        t34 = t13 * t33
+        t35 = 2.0 * t13
+        t36 = t10 * t10
+        t37 = 1.0 / np.sqrt(1.0 - t4 * t36)
+        t38 = np.where(t5, -0.5 * t36 * t37, 0.0)
+        t39 = np.sin(t9)
+        t40 = np.where(t5, 0.0, -t39)
+        t41 = np.where(t5, -t4 * t10 * t37, 0.0)
+        t42 = t1 * dt
+        t43 = t6 / t9
+        t44 = np.where(t5, 0.0, 1.0)
+        t45 = (0.5) * t44
+        t46 = t45 * dt
+        t47 = t46 * t43
+        t48 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t49 = t4 * (2.505210838544172e-08 - t48)
+        t50 = t4 * (2.7557319223985893e-06 - t49)
+        t51 = t4 * (0.0001984126984126984 - t50)
+        t52 = (
+            t4 * (0.008333333333333333 - t51)
+            - t4
+            * (
+                t51
+                - t4
+                * (
+                    t50
+                    - t4
+                    * (
+                        t49
+                        - t4
+                        * (t48 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t53 = t42 * t52
+        t54 = t42 * t38 + t47 * t40 + t53 * t41
+        t55 = (0.5) * t12
+        t56 = t55 * dt
+        t57 = np.where(t5, 0.0, (np.cos(t9) / t9) + ((-t39) / t9 / t9))
+        t58 = np.where(t5, 1.0, 0.0)
+        t59 = t47 * t57 + t53 * t58
+        t60 = t1 * t59 + t56
+        t61 = t2 * t59
+        t62 = t59 * t3
+        t63 = t2 * dt
+        t64 = t7 / t9
+        t65 = t46 * t64
+        t66 = t63 * t52
+        t67 = t63 * t38 + t65 * t40 + t66 * t41
+        t68 = t65 * t57 + t66 * t58
+        t69 = t1 * t68
+        t70 = t2 * t68 + t56
+        t71 = t68 * t3
+        t72 = t3 * dt
+        t73 = t8 / t9
+        t74 = t46 * t73
+        t75 = t72 * t52
+        t76 = t72 * t38 + t74 * t40 + t75 * t41
+        t77 = t74 * t57 + t75 * t58
+        t78 = t1 * t77
+        t79 = t2 * t77
+        t80 = t77 * t3 + t56
+        t81 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+        t82 = t45 * omega_0
+        t83 = t45 * omega_1
+        t84 = t45 * omega_2
+        t85 = t82 * t43 + t83 * t64 + t84 * t73
+        t86 = t81 * t52
+        t87 = t81 * t38 + t85 * t40 + t86 * t41
+        t88 = t85 * t57 + t86 * t58
+        t89 = t1 * t88 + t55 * omega_0
+        t90 = t2 * t88 + t55 * omega_1
+        t91 = t88 * t3 + t55 * omega_2
+        return (
+            pack(shape, (4,), [t11 * q_0 - t13 * q_1 - t14 * q_2 - t15 * q_3, t16 + t17, t18 + t19, t20 + t21]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t22 + t26 - t23,
+                    t28 + t30,
+                    t32 - t31,
+                    t28 - t30,
+                    t22 - t23 - t26,
+                    t15 * t27 + t34,
+                    t31 + t32,
+                    2.0 * t14 * t15 - t34,
+                    t22 + t23 - t24 - t25,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t60 * t33 + t61 * t29 - t62 * t27 - t54 * t35,
+                    t69 * t33 + t70 * t29 - t71 * t27 - t67 * t35,
+                    t78 * t33 + t79 * t29 - t80 * t27 - t76 * t35,
+                    t61 * t33 + t62 * t35 - t60 * t29 - t54 * t27,
+                    t70 * t33 + t71 * t35 - t69 * t29 - t67 * t27,
+                    t79 * t33 + t80 * t35 - t78 * t29 - t76 * t27,
+                    t60 * t27 + t62 * t33 - t61 * t35 - t54 * t29,
+                    t69 * t27 + t71 * t33 - t70 * t35 - t67 * t29,
+                    t78 * t27 + t80 * t33 - t79 * t35 - t76 * t29,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t89 * t33 + t90 * t29 - t91 * t27 - t87 * t35,
+                    t90 * t33 + t91 * t35 - t89 * t29 - t87 * t27,
+                    t89 * t27 + t91 * t33 - t90 * t35 - t87 * t29,
+                ],
+            ),
+        ), True
+
+
+def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
+    """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
+
+    Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Singular points: none: smooth everywhere (series for small |omega dt|).
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
+        "integrate_body",
+        (
+            ("q", q, (4,)),
+            ("omega", omega, (3,)),
+            ("dt", dt, ()),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _integrate_body_with_tangent_jacobians,
+        shape,
+        (
+            (q, (4,)),
+            (omega, (3,)),
+            (dt, ()),
+        ),
+        "qs_integrate_body_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+            (3, 3),
+            (3, 1),
+        ),
+        _integrate_body_with_tangent_jacobians__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None), (None, None), (None, None)])
+    )
+
+
+def _integrate_body_with_tangent_jacobians(shape, q, omega, dt):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        omega_0 = omega[..., 0]
+        omega_1 = omega[..., 1]
+        omega_2 = omega[..., 2]
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
+        t6 = np.where(t5, 1.0, t4)
+        t7 = np.sqrt(t6)
+        t8 = 1.0 - t4 * (
+            0.16666666666666666
+            - t4
+            * (
+                0.008333333333333333
+                - t4
+                * (
+                    0.0001984126984126984
+                    - t4
+                    * (
+                        2.7557319223985893e-06
+                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    )
+                )
+            )
+        )
+        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = t13 * q_2 - t12 * q_3
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = t11 * q_3 - t13 * q_1
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = t12 * q_1 - t11 * q_2
+        t20 = t13 * t13
+        t21 = t9 * t9
+        t22 = t12 * t12
+        t23 = t11 * t11
+        t24 = t22 - t23
+        t25 = 2.0 * t12
+        t26 = t11 * t25
+        t27 = 2.0 * t13
+        t28 = t9 * t27
+        t29 = t9 * t25
+        t30 = t13 * t25
+        t31 = 2.0 * t9
+        t32 = t11 * t31
+        t33 = 2.0 * t11
+        t34 = t8 * t8
+        t35 = 1.0 / np.sqrt(1.0 - t4 * t34)
+        t36 = np.where(t5, -0.5 * t34 * t35, 0.0)
+        t37 = np.sin(t7)
+        t38 = np.where(t5, 0.0, -t37)
+        t39 = np.where(t5, -t4 * t8 * t35, 0.0)
+        t40 = t1 * dt
+        t41 = (0.5) / np.sqrt(t6)
+        t42 = np.where(t5, 0.0, 1.0)
+        t43 = t40 * t42
+        t44 = t43 * t41
+        t45 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t46 = t4 * (2.505210838544172e-08 - t45)
+        t47 = t4 * (2.7557319223985893e-06 - t46)
+        t48 = t4 * (0.0001984126984126984 - t47)
+        t49 = (
+            t4 * (0.008333333333333333 - t48)
+            - t4
+            * (
+                t48
+                - t4
+                * (
+                    t47
+                    - t4
+                    * (
+                        t46
+                        - t4
+                        * (t45 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t50 = t40 * t49
+        t51 = t40 * t36 + t44 * t38 + t50 * t39
+        t52 = (0.5) * t10
+        t53 = t52 * dt
+        t54 = np.where(t5, 0.0, (np.cos(t7) / t7) + ((-t37) / t7 / t7))
+        t55 = np.where(t5, 1.0, 0.0)
+        t56 = t44 * t54 + t50 * t55
+        t57 = t1 * t56 + t53
+        t58 = t2 * t56
+        t59 = t3 * t56
+        t60 = t2 * dt
+        t61 = t60 * t42
+        t62 = t61 * t41
+        t63 = t60 * t49
+        t64 = t60 * t36 + t62 * t38 + t63 * t39
+        t65 = t62 * t54 + t63 * t55
+        t66 = t1 * t65
+        t67 = t2 * t65 + t53
+        t68 = t3 * t65
+        t69 = t3 * dt
+        t70 = t69 * t42
+        t71 = t70 * t41
+        t72 = t69 * t49
+        t73 = t69 * t36 + t71 * t38 + t72 * t39
+        t74 = t71 * t54 + t72 * t55
+        t75 = t1 * t74
+        t76 = t2 * t74
+        t77 = t3 * t74 + t53
+        t78 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+        t79 = t78 * t42
+        t80 = t79 * t41
+        t81 = t78 * t49
+        t82 = t78 * t36 + t80 * t38 + t81 * t39
+        t83 = t80 * t54 + t81 * t55
+        t84 = t1 * t83 + t52 * omega_0
+        t85 = t2 * t83 + t52 * omega_1
+        t86 = t3 * t83 + t52 * omega_2
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+        )
+        return (
+            pack(shape, (4,), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t21 - t20 - t24,
+                    t26 + t28,
+                    2.0 * t13 * t11 - t29,
+                    t26 - t28,
+                    t21 + t24 - t20,
+                    t30 + t32,
+                    t11 * t27 + t29,
+                    t30 - t32,
+                    t20 + t21 - t22 - t23,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t58 * t27 + t57 * t31 - t59 * t25 - t51 * t33,
+                    t67 * t27 + t66 * t31 - t68 * t25 - t64 * t33,
+                    t76 * t27 + t75 * t31 - t77 * t25 - t73 * t33,
+                    t58 * t31 + t59 * t33 - t51 * t25 - t57 * t27,
+                    t67 * t31 + t68 * t33 - t64 * t25 - t66 * t27,
+                    t76 * t31 + t77 * t33 - t73 * t25 - t75 * t27,
+                    t59 * t31 + t57 * t25 - t58 * t33 - t51 * t27,
+                    t68 * t31 + t66 * t25 - t67 * t33 - t64 * t27,
+                    t77 * t31 + t75 * t25 - t76 * t33 - t73 * t27,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t85 * t27 + t84 * t31 - t86 * t25 - t82 * t33,
+                    t85 * t31 + t86 * t33 - t82 * t25 - t84 * t27,
+                    t86 * t31 + t84 * t25 - t85 * t33 - t82 * t27,
+                ],
+            ),
+        ), ok
+
+
+def integrate_world(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1183,8 +1647,9 @@ def integrate_world(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_world,
         shape,
         (
@@ -1196,6 +1661,7 @@ def integrate_world(q, omega, dt):
         ((4,),),
         _integrate_world__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_world(shape, q, omega, dt):
@@ -1251,13 +1717,14 @@ def _integrate_world(shape, q, omega, dt):
         return (pack(shape, (4,), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),), ok
 
 
-def integrate_world_with_jacobians(q, omega, dt):
+def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1273,8 +1740,9 @@ def integrate_world_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_world_with_jacobians,
         shape,
         (
@@ -1290,6 +1758,13 @@ def integrate_world_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_world__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 
@@ -1651,12 +2126,444 @@ def _integrate_world__full(shape, q, omega, dt):
         ), True
 
 
-def integrate_euler_body(q, omega, dt):
+def _integrate_world_with_tangent_jacobians__full(shape, q, omega, dt):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        omega_0 = omega[..., 0]
+        omega_1 = omega[..., 1]
+        omega_2 = omega[..., 2]
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
+        t6 = np.where(t5, 1.0, t1)
+        t7 = np.where(t5, 0.0, t2)
+        t8 = np.where(t5, 0.0, t3)
+        t9 = np.hypot(np.hypot(t6, t7), t8)
+        t10 = 1.0 - t4 * (
+            0.16666666666666666
+            - t4
+            * (
+                0.008333333333333333
+                - t4
+                * (
+                    0.0001984126984126984
+                    - t4
+                    * (
+                        2.7557319223985893e-06
+                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    )
+                )
+            )
+        )
+        t11 = np.where(t5, np.sqrt(1.0 - t4 * (t10 * t10)), np.cos(t9))
+        t12 = np.where(t5, t10, (np.sin(t9) / t9))
+        t13 = t1 * t12
+        t14 = t2 * t12
+        t15 = t12 * t3
+        t16 = t13 * q_0 + t11 * q_1
+        t17 = t14 * q_3 - t15 * q_2
+        t18 = t14 * q_0 + t11 * q_2
+        t19 = t15 * q_1 - t13 * q_3
+        t20 = t15 * q_0 + t11 * q_3
+        t21 = t13 * q_2 - t14 * q_1
+        t22 = 2.0 * q_0
+        t23 = t22 * q_2
+        t24 = 2.0 * q_1 * q_3 - t23
+        t25 = 2.0 * t13
+        t26 = 2.0 * t15
+        t27 = t10 * t10
+        t28 = 1.0 / np.sqrt(1.0 - t4 * t27)
+        t29 = np.where(t5, -0.5 * t27 * t28, 0.0)
+        t30 = np.sin(t9)
+        t31 = np.where(t5, 0.0, -t30)
+        t32 = np.where(t5, -t4 * t10 * t28, 0.0)
+        t33 = t1 * dt
+        t34 = t6 / t9
+        t35 = np.where(t5, 0.0, 1.0)
+        t36 = (0.5) * t35
+        t37 = t36 * dt
+        t38 = t37 * t34
+        t39 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t40 = t4 * (2.505210838544172e-08 - t39)
+        t41 = t4 * (2.7557319223985893e-06 - t40)
+        t42 = t4 * (0.0001984126984126984 - t41)
+        t43 = (
+            t4 * (0.008333333333333333 - t42)
+            - t4
+            * (
+                t42
+                - t4
+                * (
+                    t41
+                    - t4
+                    * (
+                        t40
+                        - t4
+                        * (t39 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t44 = t33 * t43
+        t45 = t33 * t29 + t38 * t31 + t44 * t32
+        t46 = (0.5) * t12
+        t47 = t46 * dt
+        t48 = np.where(t5, 0.0, (np.cos(t9) / t9) + ((-t30) / t9 / t9))
+        t49 = np.where(t5, 1.0, 0.0)
+        t50 = t38 * t48 + t44 * t49
+        t51 = t1 * t50 + t47
+        t52 = t2 * t50
+        t53 = t50 * t3
+        t54 = 2.0 * t51 * t14 + 2.0 * t53 * t11 - t52 * t25 - t45 * t26
+        t55 = t22 * q_3
+        t56 = 2.0 * q_1
+        t57 = t55 + t56 * q_2
+        t58 = 2.0 * t14
+        t59 = 2.0 * t11
+        t60 = t52 * t59 + t53 * t25 - t51 * t26 - t45 * t58
+        t61 = q_1 * q_1
+        t62 = q_2 * q_2
+        t63 = q_0 * q_0
+        t64 = q_3 * q_3
+        t65 = t63 - t64
+        t66 = t61 + t65 - t62
+        t67 = 2.0 * t51 * t11 + 2.0 * t52 * t15 - t53 * t58 - t45 * t25
+        t68 = t2 * dt
+        t69 = t7 / t9
+        t70 = t37 * t69
+        t71 = t68 * t43
+        t72 = t68 * t29 + t70 * t31 + t71 * t32
+        t73 = t70 * t48 + t71 * t49
+        t74 = t1 * t73
+        t75 = t2 * t73 + t47
+        t76 = t73 * t3
+        t77 = 2.0 * t74 * t14 + 2.0 * t76 * t11 - t75 * t25 - t72 * t26
+        t78 = t75 * t59 + t76 * t25 - t74 * t26 - t72 * t58
+        t79 = 2.0 * t74 * t11 + 2.0 * t75 * t15 - t76 * t58 - t72 * t25
+        t80 = t3 * dt
+        t81 = t8 / t9
+        t82 = t37 * t81
+        t83 = t80 * t43
+        t84 = t80 * t29 + t82 * t31 + t83 * t32
+        t85 = t82 * t48 + t83 * t49
+        t86 = t1 * t85
+        t87 = t2 * t85
+        t88 = t85 * t3 + t47
+        t89 = 2.0 * t86 * t14 + 2.0 * t88 * t11 - t87 * t25 - t84 * t26
+        t90 = t87 * t59 + t88 * t25 - t86 * t26 - t84 * t58
+        t91 = 2.0 * t86 * t11 + 2.0 * t87 * t15 - t88 * t58 - t84 * t25
+        t92 = 2.0 * q_1 * q_2 - t55
+        t93 = t22 * q_1
+        t94 = t93 + 2.0 * q_2 * q_3
+        t95 = t62 + t65 - t61
+        t96 = 2.0 * q_2 * q_3 - t93
+        t97 = t23 + t56 * q_3
+        t98 = t63 + t64 - t61 - t62
+        t99 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+        t100 = t36 * omega_0
+        t101 = t36 * omega_1
+        t102 = t36 * omega_2
+        t103 = t100 * t34 + t101 * t69 + t102 * t81
+        t104 = t99 * t43
+        t105 = t99 * t29 + t103 * t31 + t104 * t32
+        t106 = t103 * t48 + t104 * t49
+        t107 = t1 * t106 + t46 * omega_0
+        t108 = t2 * t106 + t46 * omega_1
+        t109 = t106 * t3 + t46 * omega_2
+        t110 = 2.0 * t107 * t14 + 2.0 * t109 * t11 - t108 * t25 - t105 * t26
+        t111 = t108 * t59 + t109 * t25 - t107 * t26 - t105 * t58
+        t112 = 2.0 * t107 * t11 + 2.0 * t108 * t15 - t109 * t58 - t105 * t25
+        return (
+            pack(shape, (4,), [t11 * q_0 - t13 * q_1 - t14 * q_2 - t15 * q_3, t16 + t17, t18 + t19, t20 + t21]),
+            pack(shape, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t24 * t54 + t57 * t60 + t66 * t67,
+                    t24 * t77 + t57 * t78 + t66 * t79,
+                    t24 * t89 + t57 * t90 + t66 * t91,
+                    t54 * t94 + t60 * t95 + t67 * t92,
+                    t77 * t94 + t78 * t95 + t79 * t92,
+                    t89 * t94 + t90 * t95 + t91 * t92,
+                    t54 * t98 + t60 * t96 + t67 * t97,
+                    t77 * t98 + t78 * t96 + t79 * t97,
+                    t89 * t98 + t90 * t96 + t91 * t97,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t24 * t110 + t57 * t111 + t66 * t112,
+                    t92 * t112 + t94 * t110 + t95 * t111,
+                    t96 * t111 + t97 * t112 + t98 * t110,
+                ],
+            ),
+        ), True
+
+
+def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
+    """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
+
+    Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Singular points: none: smooth everywhere (series for small |omega dt|).
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        shape,
+    ) = prepare(
+        "integrate_world",
+        (
+            ("q", q, (4,)),
+            ("omega", omega, (3,)),
+            ("dt", dt, ()),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _integrate_world_with_tangent_jacobians,
+        shape,
+        (
+            (q, (4,)),
+            (omega, (3,)),
+            (dt, ()),
+        ),
+        "qs_integrate_world_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+            (3, 3),
+            (3, 1),
+        ),
+        _integrate_world_with_tangent_jacobians__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None), (None, None), (None, None)])
+    )
+
+
+def _integrate_world_with_tangent_jacobians(shape, q, omega, dt):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        omega_0 = omega[..., 0]
+        omega_1 = omega[..., 1]
+        omega_2 = omega[..., 2]
+        t0 = (0.5) * dt
+        t1 = t0 * omega_0
+        t2 = t0 * omega_1
+        t3 = t0 * omega_2
+        t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+        t5 = t4 < 0.1
+        t6 = np.where(t5, 1.0, t4)
+        t7 = np.sqrt(t6)
+        t8 = 1.0 - t4 * (
+            0.16666666666666666
+            - t4
+            * (
+                0.008333333333333333
+                - t4
+                * (
+                    0.0001984126984126984
+                    - t4
+                    * (
+                        2.7557319223985893e-06
+                        - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                    )
+                )
+            )
+        )
+        t9 = np.where(t5, np.sqrt(1.0 - t4 * (t8 * t8)), np.cos(t7))
+        t10 = np.where(t5, t8, (np.sin(t7) / t7))
+        t11 = t1 * t10
+        t12 = t2 * t10
+        t13 = t3 * t10
+        t14 = t9 * q_1 + t11 * q_0
+        t15 = t12 * q_3 - t13 * q_2
+        t16 = t12 * q_0 + t9 * q_2
+        t17 = t13 * q_1 - t11 * q_3
+        t18 = t13 * q_0 + t9 * q_3
+        t19 = t11 * q_2 - t12 * q_1
+        t20 = 2.0 * q_0
+        t21 = t20 * q_2
+        t22 = 2.0 * q_1 * q_3 - t21
+        t23 = t8 * t8
+        t24 = 1.0 / np.sqrt(1.0 - t4 * t23)
+        t25 = np.where(t5, -0.5 * t23 * t24, 0.0)
+        t26 = np.sin(t7)
+        t27 = np.where(t5, 0.0, -t26)
+        t28 = np.where(t5, -t4 * t8 * t24, 0.0)
+        t29 = t1 * dt
+        t30 = (0.5) / np.sqrt(t6)
+        t31 = np.where(t5, 0.0, 1.0)
+        t32 = t29 * t31
+        t33 = t32 * t30
+        t34 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+        t35 = t4 * (2.505210838544172e-08 - t34)
+        t36 = t4 * (2.7557319223985893e-06 - t35)
+        t37 = t4 * (0.0001984126984126984 - t36)
+        t38 = (
+            t4 * (0.008333333333333333 - t37)
+            - t4
+            * (
+                t37
+                - t4
+                * (
+                    t36
+                    - t4
+                    * (
+                        t35
+                        - t4
+                        * (t34 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t39 = t29 * t38
+        t40 = t29 * t25 + t33 * t27 + t39 * t28
+        t41 = 2.0 * t40
+        t42 = (0.5) * t10
+        t43 = t42 * dt
+        t44 = np.where(t5, 0.0, (np.cos(t7) / t7) + ((-t26) / t7 / t7))
+        t45 = np.where(t5, 1.0, 0.0)
+        t46 = t33 * t44 + t39 * t45
+        t47 = t1 * t46 + t43
+        t48 = 2.0 * t47
+        t49 = t3 * t46
+        t50 = 2.0 * t49
+        t51 = t2 * t46
+        t52 = t12 * t48 + t9 * t50 - 2.0 * t51 * t11 - t13 * t41
+        t53 = t20 * q_3
+        t54 = 2.0 * q_1
+        t55 = t53 + t54 * q_2
+        t56 = 2.0 * t51 * t9 + 2.0 * t49 * t11 - t12 * t41 - t13 * t48
+        t57 = q_1 * q_1
+        t58 = q_2 * q_2
+        t59 = q_0 * q_0
+        t60 = q_3 * q_3
+        t61 = t59 - t60
+        t62 = t57 + t61 - t58
+        t63 = 2.0 * t51 * t13 + 2.0 * t9 * t47 - t12 * t50 - t11 * t41
+        t64 = t2 * dt
+        t65 = t64 * t31
+        t66 = t65 * t30
+        t67 = t64 * t38
+        t68 = t64 * t25 + t66 * t27 + t67 * t28
+        t69 = 2.0 * t68
+        t70 = t66 * t44 + t67 * t45
+        t71 = t1 * t70
+        t72 = 2.0 * t71
+        t73 = t3 * t70
+        t74 = 2.0 * t73
+        t75 = t2 * t70 + t43
+        t76 = t12 * t72 + t9 * t74 - 2.0 * t75 * t11 - t13 * t69
+        t77 = 2.0 * t75 * t9 + 2.0 * t73 * t11 - t12 * t69 - t13 * t72
+        t78 = 2.0 * t75 * t13 + 2.0 * t9 * t71 - t12 * t74 - t11 * t69
+        t79 = t3 * dt
+        t80 = t79 * t31
+        t81 = t80 * t30
+        t82 = t79 * t38
+        t83 = t79 * t25 + t81 * t27 + t82 * t28
+        t84 = 2.0 * t83
+        t85 = t81 * t44 + t82 * t45
+        t86 = t1 * t85
+        t87 = 2.0 * t86
+        t88 = t3 * t85 + t43
+        t89 = 2.0 * t88
+        t90 = t2 * t85
+        t91 = t12 * t87 + t9 * t89 - 2.0 * t90 * t11 - t13 * t84
+        t92 = 2.0 * t90 * t9 + 2.0 * t88 * t11 - t12 * t84 - t13 * t87
+        t93 = 2.0 * t90 * t13 + 2.0 * t9 * t86 - t12 * t89 - t11 * t84
+        t94 = 2.0 * q_1 * q_2 - t53
+        t95 = t20 * q_1
+        t96 = t95 + 2.0 * q_2 * q_3
+        t97 = t58 + t61 - t57
+        t98 = 2.0 * q_2 * q_3 - t95
+        t99 = t21 + t54 * q_3
+        t100 = t59 + t60 - t57 - t58
+        t101 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+        t102 = t101 * t31
+        t103 = t102 * t30
+        t104 = t101 * t38
+        t105 = t101 * t25 + t103 * t27 + t104 * t28
+        t106 = 2.0 * t105
+        t107 = t103 * t44 + t104 * t45
+        t108 = t1 * t107 + t42 * omega_0
+        t109 = 2.0 * t108
+        t110 = t3 * t107 + t42 * omega_2
+        t111 = 2.0 * t110
+        t112 = t2 * t107 + t42 * omega_1
+        t113 = t12 * t109 + t9 * t111 - 2.0 * t112 * t11 - t13 * t106
+        t114 = 2.0 * t112 * t9 + 2.0 * t110 * t11 - t12 * t106 - t13 * t109
+        t115 = 2.0 * t112 * t13 + 2.0 * t9 * t108 - t12 * t111 - t11 * t106
+        ok = (
+            (t4 <= 1.157920892373162e77)
+            & (np.abs(dt) <= 3.402823669209385e38)
+            & ((omega_0 * omega_0) + (omega_1 * omega_1) + (omega_2 * omega_2) <= 1.157920892373162e77)
+        )
+        return (
+            pack(shape, (4,), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
+            pack(shape, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t22 * t52 + t55 * t56 + t62 * t63,
+                    t22 * t76 + t55 * t77 + t62 * t78,
+                    t22 * t91 + t55 * t92 + t62 * t93,
+                    t52 * t96 + t56 * t97 + t63 * t94,
+                    t76 * t96 + t77 * t97 + t78 * t94,
+                    t91 * t96 + t92 * t97 + t93 * t94,
+                    t52 * t100 + t56 * t98 + t63 * t99,
+                    t76 * t100 + t77 * t98 + t78 * t99,
+                    t91 * t100 + t92 * t98 + t93 * t99,
+                ],
+            ),
+            pack(
+                shape,
+                (3, 1),
+                [
+                    t22 * t113 + t55 * t114 + t62 * t115,
+                    t94 * t115 + t96 * t113 + t97 * t114,
+                    t98 * t114 + t99 * t115 + t100 * t113,
+                ],
+            ),
+        ), ok
+
+
+def integrate_euler_body(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1672,8 +2579,9 @@ def integrate_euler_body(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_euler_body,
         shape,
         (
@@ -1685,6 +2593,7 @@ def integrate_euler_body(q, omega, dt):
         ((4,),),
         _integrate_euler_body__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_euler_body(shape, q, omega, dt):
@@ -1737,13 +2646,14 @@ def _integrate_euler_body(shape, q, omega, dt):
         return (pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),), ok
 
 
-def integrate_euler_body_with_jacobians(q, omega, dt):
+def integrate_euler_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1759,8 +2669,9 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_euler_body_with_jacobians,
         shape,
         (
@@ -1776,6 +2687,13 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_euler_body__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 
@@ -2097,12 +3015,13 @@ def _integrate_euler_body__full(shape, q, omega, dt):
         ), True
 
 
-def integrate_euler_world(q, omega, dt):
+def integrate_euler_world(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2118,8 +3037,9 @@ def integrate_euler_world(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_euler_world,
         shape,
         (
@@ -2131,6 +3051,7 @@ def integrate_euler_world(q, omega, dt):
         ((4,),),
         _integrate_euler_world__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_euler_world(shape, q, omega, dt):
@@ -2183,13 +3104,14 @@ def _integrate_euler_world(shape, q, omega, dt):
         return (pack(shape, (4,), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),), ok
 
 
-def integrate_euler_world_with_jacobians(q, omega, dt):
+def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2205,8 +3127,9 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_euler_world_with_jacobians,
         shape,
         (
@@ -2222,6 +3145,13 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_euler_world__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 
@@ -2543,12 +3473,13 @@ def _integrate_euler_world__full(shape, q, omega, dt):
         ), True
 
 
-def integrate_rk4_body(q, omega, dt):
+def integrate_rk4_body(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2564,8 +3495,9 @@ def integrate_rk4_body(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_rk4_body,
         shape,
         (
@@ -2577,6 +3509,7 @@ def integrate_rk4_body(q, omega, dt):
         ((4,),),
         _integrate_rk4_body__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_rk4_body(shape, q, omega, dt):
@@ -2680,13 +3613,14 @@ def _integrate_rk4_body(shape, q, omega, dt):
         return (pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),), ok
 
 
-def integrate_rk4_body_with_jacobians(q, omega, dt):
+def integrate_rk4_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2702,8 +3636,9 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_rk4_body_with_jacobians,
         shape,
         (
@@ -2719,6 +3654,13 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_rk4_body__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 
@@ -3761,12 +4703,13 @@ def _integrate_rk4_body__full(shape, q, omega, dt):
         ), True
 
 
-def integrate_rk4_world(q, omega, dt):
+def integrate_rk4_world(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -3782,8 +4725,9 @@ def integrate_rk4_world(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_rk4_world,
         shape,
         (
@@ -3795,6 +4739,7 @@ def integrate_rk4_world(q, omega, dt):
         ((4,),),
         _integrate_rk4_world__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _integrate_rk4_world(shape, q, omega, dt):
@@ -3898,13 +4843,14 @@ def _integrate_rk4_world(shape, q, omega, dt):
         return (pack(shape, (4,), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),), ok
 
 
-def integrate_rk4_world_with_jacobians(q, omega, dt):
+def integrate_rk4_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -3920,8 +4866,9 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
             ("omega", omega, (3,)),
             ("dt", dt, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _integrate_rk4_world_with_jacobians,
         shape,
         (
@@ -3937,6 +4884,13 @@ def integrate_rk4_world_with_jacobians(q, omega, dt):
             (4, 1),
         ),
         _integrate_rk4_world__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 

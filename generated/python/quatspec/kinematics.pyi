@@ -19,8 +19,10 @@ __all__ = [
     "omega_world_with_jacobians",
     "integrate_body",
     "integrate_body_with_jacobians",
+    "integrate_body_with_tangent_jacobians",
     "integrate_world",
     "integrate_world_with_jacobians",
+    "integrate_world_with_tangent_jacobians",
     "integrate_euler_body",
     "integrate_euler_body_with_jacobians",
     "integrate_euler_world",
@@ -31,140 +33,162 @@ __all__ = [
     "integrate_rk4_world_with_jacobians",
 ]
 
-def qdot_body(q: ArrayLike, omega: ArrayLike) -> NDArray[np.float64]:
+def qdot_body(q: ArrayLike, omega: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4).
     """
 
 def qdot_body_with_jacobians(
-    q: ArrayLike, omega: ArrayLike
+    q: ArrayLike, omega: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3).
     """
 
-def qdot_world(q: ArrayLike, omega: ArrayLike) -> NDArray[np.float64]:
+def qdot_world(q: ArrayLike, omega: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4).
     """
 
 def qdot_world_with_jacobians(
-    q: ArrayLike, omega: ArrayLike
+    q: ArrayLike, omega: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Shapes: q (..., 4), omega (..., 3) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3).
     """
 
-def omega_body(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def omega_body(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3).
     """
 
 def omega_body_with_jacobians(
-    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike
+    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3), d_q0 (..., 3, 4), d_q1 (..., 3, 4), d_dt (..., 3, 1).
     """
 
-def omega_world(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def omega_world(q0: ArrayLike, q1: ArrayLike, dt: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3).
     """
 
 def omega_world_with_jacobians(
-    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike
+    q0: ArrayLike, q1: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Shapes: q0 (..., 4), q1 (..., 4), dt (...) -> out (..., 3), d_q0 (..., 3, 4), d_q1 (..., 3, 4), d_dt (..., 3, 1).
     """
 
-def integrate_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_body_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
     """
 
-def integrate_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_body_with_tangent_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
+
+    Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 3, 3), d_omega (..., 3, 3), d_dt (..., 3, 1).
+    """
+
+def integrate_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_world_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
     """
 
-def integrate_euler_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_world_with_tangent_jacobians(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
+
+    Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 3, 3), d_omega (..., 3, 3), d_dt (..., 3, 1).
+    """
+
+def integrate_euler_body(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
+) -> NDArray[np.float64]:
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_euler_body_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
     """
 
-def integrate_euler_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_euler_world(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
+) -> NDArray[np.float64]:
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_euler_world_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
     """
 
-def integrate_rk4_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_rk4_body(q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_rk4_body_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4), d_q (..., 4, 4), d_omega (..., 4, 3), d_dt (..., 4, 1).
     """
 
-def integrate_rk4_world(q: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> NDArray[np.float64]:
+def integrate_rk4_world(
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
+) -> NDArray[np.float64]:
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Shapes: q (..., 4), omega (..., 3), dt (...) -> out (..., 4).
     """
 
 def integrate_rk4_world_with_jacobians(
-    q: ArrayLike, omega: ArrayLike, dt: ArrayLike
+    q: ArrayLike, omega: ArrayLike, dt: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 

@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "distance_euclidean",
@@ -21,12 +21,13 @@ __all__ = [
 ]
 
 
-def distance_euclidean(q, p):
+def distance_euclidean(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -40,8 +41,9 @@ def distance_euclidean(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_euclidean,
         shape,
         (
@@ -52,6 +54,7 @@ def distance_euclidean(q, p):
         ((),),
         _distance_euclidean__full,
     )
+    return result
 
 
 def _distance_euclidean(shape, q, p):
@@ -171,13 +174,14 @@ def _distance_euclidean(shape, q, p):
         return (pack(shape, (), [t48]),), ok
 
 
-def distance_euclidean_with_jacobians(q, p):
+def distance_euclidean_with_jacobians(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -191,8 +195,9 @@ def distance_euclidean_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_euclidean_with_jacobians,
         shape,
         (
@@ -207,6 +212,7 @@ def distance_euclidean_with_jacobians(q, p):
         ),
         _distance_euclidean__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _distance_euclidean_with_jacobians(shape, q, p):
@@ -1041,12 +1047,13 @@ def _distance_euclidean__full(shape, q, p):
         ), True
 
 
-def distance_intrinsic(q, p):
+def distance_intrinsic(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1060,8 +1067,9 @@ def distance_intrinsic(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_intrinsic,
         shape,
         (
@@ -1072,6 +1080,7 @@ def distance_intrinsic(q, p):
         ((),),
         _distance_intrinsic__full,
     )
+    return result
 
 
 def _distance_intrinsic(shape, q, p):
@@ -1207,13 +1216,14 @@ def _distance_intrinsic(shape, q, p):
         return (pack(shape, (), [t64]),), ok
 
 
-def distance_intrinsic_with_jacobians(q, p):
+def distance_intrinsic_with_jacobians(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -1227,8 +1237,9 @@ def distance_intrinsic_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_intrinsic_with_jacobians,
         shape,
         (
@@ -1243,6 +1254,7 @@ def distance_intrinsic_with_jacobians(q, p):
         ),
         _distance_intrinsic__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _distance_intrinsic_with_jacobians(shape, q, p):
@@ -2200,12 +2212,13 @@ def _distance_intrinsic__full(shape, q, p):
         ), True
 
 
-def distance_inner(q, p):
+def distance_inner(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2219,8 +2232,9 @@ def distance_inner(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_inner,
         shape,
         (
@@ -2231,6 +2245,7 @@ def distance_inner(q, p):
         ((),),
         _distance_inner__full,
     )
+    return result
 
 
 def _distance_inner(shape, q, p):
@@ -2327,13 +2342,14 @@ def _distance_inner(shape, q, p):
         return (pack(shape, (), [t36]),), ok
 
 
-def distance_inner_with_jacobians(q, p):
+def distance_inner_with_jacobians(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 1, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -2347,8 +2363,9 @@ def distance_inner_with_jacobians(q, p):
             ("q", q, (4,)),
             ("p", p, (4,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _distance_inner_with_jacobians,
         shape,
         (
@@ -2363,6 +2380,7 @@ def distance_inner_with_jacobians(q, p):
         ),
         _distance_inner__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
 
 
 def _distance_inner_with_jacobians(shape, q, p):

@@ -17,42 +17,42 @@ __all__ = [
     "distance_inner_with_jacobians",
 ]
 
-def distance_euclidean(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def distance_euclidean(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
 def distance_euclidean_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
     """
 
-def distance_intrinsic(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def distance_intrinsic(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
 def distance_intrinsic_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Shapes: q (..., 4), p (..., 4) -> out (...), d_q (..., 1, 4), d_p (..., 1, 4).
     """
 
-def distance_inner(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def distance_inner(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Shapes: q (..., 4), p (..., 4) -> out (...).
     """
 
 def distance_inner_with_jacobians(
-    q: ArrayLike, p: ArrayLike
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 

@@ -9,11 +9,12 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "rotate",
     "rotate_with_jacobians",
+    "rotate_with_tangent_jacobians",
     "to_matrix",
     "to_matrix_with_jacobians",
     "from_matrix",
@@ -24,17 +25,22 @@ __all__ = [
     "to_axis_angle_with_jacobians",
     "from_rotvec",
     "from_rotvec_with_jacobians",
+    "from_rotvec_with_tangent_jacobians",
     "to_rotvec",
     "to_rotvec_with_jacobians",
+    "to_rotvec_with_tangent_jacobians",
+    "from_two_vectors",
+    "from_two_vectors_with_jacobians",
 ]
 
 
-def rotate(q, v):
+def rotate(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -48,8 +54,9 @@ def rotate(q, v):
             ("q", q, (4,)),
             ("v", v, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _rotate,
         shape,
         (
@@ -60,6 +67,7 @@ def rotate(q, v):
         ((3,),),
         None,
     )
+    return result
 
 
 def _rotate(shape, q, v):
@@ -87,13 +95,14 @@ def _rotate(shape, q, v):
         ), True
 
 
-def rotate_with_jacobians(q, v):
+def rotate_with_jacobians(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -107,8 +116,9 @@ def rotate_with_jacobians(q, v):
             ("q", q, (4,)),
             ("v", v, (3,)),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _rotate_with_jacobians,
         shape,
         (
@@ -123,6 +133,7 @@ def rotate_with_jacobians(q, v):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0)), (None, None)])
 
 
 def _rotate_with_jacobians(shape, q, v):
@@ -181,18 +192,123 @@ def _rotate_with_jacobians(shape, q, v):
         ), True
 
 
-def to_matrix(q):
+def rotate_with_tangent_jacobians(q, v, scalar_first=True):
+    """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
+
+    Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+    Singular points: none: polynomial, defined and smooth everywhere.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_v: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            q,
+            v,
+        ),
+        shape,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4,)),
+            ("v", v, (3,)),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _rotate_with_tangent_jacobians,
+        shape,
+        (
+            (q, (4,)),
+            (v, (3,)),
+        ),
+        "qs_rotate_with_tangent_jacobians_batch",
+        (
+            (3,),
+            (3, 3),
+            (3, 3),
+        ),
+        None,
+    )
+    return result
+
+
+def _rotate_with_tangent_jacobians(shape, q, v):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        v_0 = v[..., 0]
+        v_1 = v[..., 1]
+        v_2 = v[..., 2]
+        t0 = 2.0 * (q_2 * q_2)
+        t1 = 2.0 * (q_3 * q_3) - 1.0
+        t2 = 2.0 * q_2
+        t3 = t2 * q_1
+        t4 = 2.0 * q_3
+        t5 = t4 * q_0
+        t6 = t2 * q_0
+        t7 = t4 * q_1
+        t8 = 2.0 * (q_1 * q_1)
+        t9 = t2 * q_3
+        t10 = 2.0 * q_0 * q_1
+        t11 = t6 + t7
+        t12 = 2.0 * q_2
+        t13 = t5 - t12 * q_1
+        t14 = t0 + t1
+        t15 = t10 - t12 * q_3
+        t16 = t1 + t8
+        t17 = t3 + t5
+        t18 = t0 + t8 - 1.0
+        t19 = t10 + t9
+        t20 = 2.0 * q_3
+        t21 = t6 - t20 * q_1
+        return (
+            pack(
+                shape,
+                (3,),
+                [
+                    v_2 * (t6 + t7) - v_0 * (t0 + t1) - v_1 * (t5 - t3),
+                    v_0 * (t3 + t5) - v_1 * (t1 + t8) - v_2 * (t10 - t9),
+                    v_1 * (t10 + t9) - v_0 * (t6 - t7) - v_2 * (t0 + t8 - 1.0),
+                ],
+            ),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t11 * v_1 + t13 * v_2,
+                    -t11 * v_0 - t14 * v_2,
+                    t14 * v_1 - t13 * v_0,
+                    t16 * v_2 - t15 * v_1,
+                    t15 * v_0 + t17 * v_2,
+                    -t16 * v_0 - t17 * v_1,
+                    -t18 * v_1 - t19 * v_2,
+                    t18 * v_0 - t21 * v_2,
+                    t21 * v_1 + t19 * v_0,
+                ],
+            ),
+            pack(
+                shape, (3, 3), [-t14, t3 - t20 * q_0, t11, t17, -t16, t9 - 2.0 * q_0 * q_1, t7 - t12 * q_0, t19, -t18]
+            ),
+        ), True
+
+
+def to_matrix(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_matrix",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_matrix,
         shape,
         ((q, (4,)),),
@@ -200,6 +316,7 @@ def to_matrix(q):
         ((3, 3),),
         None,
     )
+    return result
 
 
 def _to_matrix(shape, q):
@@ -237,19 +354,21 @@ def _to_matrix(shape, q):
         ), True
 
 
-def to_matrix_with_jacobians(q):
+def to_matrix_with_jacobians(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 9, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_matrix",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_matrix_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -260,6 +379,7 @@ def to_matrix_with_jacobians(q):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0))])
 
 
 def _to_matrix_with_jacobians(shape, q):
@@ -343,18 +463,20 @@ def _to_matrix_with_jacobians(shape, q):
         ), True
 
 
-def from_matrix(R):
+def from_matrix(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (R,), shape = prepare(
         "from_matrix",
         (("R", R, (3, 3)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_matrix,
         shape,
         ((R, (3, 3)),),
@@ -362,6 +484,7 @@ def from_matrix(R):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _from_matrix(shape, R):
@@ -422,19 +545,21 @@ def _from_matrix(shape, R):
         return (pack(shape, (4,), [t26, t32, t39, t43]),), True
 
 
-def from_matrix_with_jacobians(R):
+def from_matrix_with_jacobians(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_R: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (R,), shape = prepare(
         "from_matrix",
         (("R", R, (3, 3)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_matrix_with_jacobians,
         shape,
         ((R, (3, 3)),),
@@ -445,6 +570,7 @@ def from_matrix_with_jacobians(R):
         ),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
 
 
 def _from_matrix_with_jacobians(shape, R):
@@ -660,12 +786,13 @@ def _from_matrix_with_jacobians(shape, R):
         ), True
 
 
-def from_axis_angle(axis, angle):
+def from_axis_angle(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -679,8 +806,9 @@ def from_axis_angle(axis, angle):
             ("axis", axis, (3,)),
             ("angle", angle, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_axis_angle,
         shape,
         (
@@ -691,6 +819,7 @@ def from_axis_angle(axis, angle):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _from_axis_angle(shape, axis, angle):
@@ -703,13 +832,14 @@ def _from_axis_angle(shape, axis, angle):
         return (pack(shape, (4,), [np.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),), True
 
 
-def from_axis_angle_with_jacobians(axis, angle):
+def from_axis_angle_with_jacobians(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -723,8 +853,9 @@ def from_axis_angle_with_jacobians(axis, angle):
             ("axis", axis, (3,)),
             ("angle", angle, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_axis_angle_with_jacobians,
         shape,
         (
@@ -738,6 +869,11 @@ def from_axis_angle_with_jacobians(axis, angle):
             (4, 1),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)])
     )
 
 
@@ -756,18 +892,20 @@ def _from_axis_angle_with_jacobians(shape, axis, angle):
         ), True
 
 
-def to_axis_angle(q):
+def to_axis_angle(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_axis_angle",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_axis_angle,
         shape,
         ((q, (4,)),),
@@ -778,6 +916,7 @@ def to_axis_angle(q):
         ),
         _to_axis_angle__full,
     )
+    return result
 
 
 def _to_axis_angle(shape, q):
@@ -843,19 +982,21 @@ def _to_axis_angle(shape, q):
         ), ok
 
 
-def to_axis_angle_with_jacobians(q):
+def to_axis_angle_with_jacobians(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the outputs followed by d_q: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_axis_angle",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_axis_angle_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -867,6 +1008,7 @@ def to_axis_angle_with_jacobians(q):
         ),
         _to_axis_angle__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, None), (None, (1, 2, 3, 0))])
 
 
 def _to_axis_angle_with_jacobians(shape, q):
@@ -1108,18 +1250,20 @@ def _to_axis_angle__full(shape, q):
         ), True
 
 
-def from_rotvec(r):
+def from_rotvec(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (r,), shape = prepare(
         "from_rotvec",
         (("r", r, (3,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_rotvec,
         shape,
         ((r, (3,)),),
@@ -1127,6 +1271,7 @@ def from_rotvec(r):
         ((4,),),
         _from_rotvec__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _from_rotvec(shape, r):
@@ -1166,19 +1311,21 @@ def _from_rotvec(shape, r):
         return (pack(shape, (4,), [t8, t10, t11, t12]),), ok
 
 
-def from_rotvec_with_jacobians(r):
+def from_rotvec_with_jacobians(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (r,), shape = prepare(
         "from_rotvec",
         (("r", r, (3,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _from_rotvec_with_jacobians,
         shape,
         ((r, (3,)),),
@@ -1189,6 +1336,7 @@ def from_rotvec_with_jacobians(r):
         ),
         _from_rotvec__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None)])
 
 
 def _from_rotvec_with_jacobians(shape, r):
@@ -1389,18 +1537,282 @@ def _from_rotvec__full(shape, r):
         ), True
 
 
-def to_rotvec(q):
+def _from_rotvec_with_tangent_jacobians__full(shape, r):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        r_0 = r[..., 0]
+        r_1 = r[..., 1]
+        r_2 = r[..., 2]
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
+        t5 = np.where(t4, 1.0, t0)
+        t6 = np.where(t4, 0.0, t1)
+        t7 = np.where(t4, 0.0, t2)
+        t8 = np.hypot(np.hypot(t5, t6), t7)
+        t9 = 1.0 - t3 * (
+            0.16666666666666666
+            - t3
+            * (
+                0.008333333333333333
+                - t3
+                * (
+                    0.0001984126984126984
+                    - t3
+                    * (
+                        2.7557319223985893e-06
+                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    )
+                )
+            )
+        )
+        t10 = np.where(t4, np.sqrt(1.0 - t3 * (t9 * t9)), np.cos(t8))
+        t11 = np.where(t4, t9, (np.sin(t8) / t8))
+        t12 = t0 * t11
+        t13 = t1 * t11
+        t14 = t11 * t2
+        t15 = 2.0 * t10
+        t16 = 2.0 * t14
+        t17 = 2.0 * t12
+        t18 = 2.0 * t13
+        t19 = t9 * t9
+        t20 = 1.0 / np.sqrt(1.0 - t3 * t19)
+        t21 = np.where(t4, -0.5 * t19 * t20, 0.0)
+        t22 = np.sin(t8)
+        t23 = np.where(t4, 0.0, -t22)
+        t24 = np.where(t4, -t3 * t9 * t20, 0.0)
+        t25 = np.where(t4, 0.0, 1.0)
+        t26 = (0.5) * t25
+        t27 = (t5 * t26) / t8
+        t28 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t29 = t3 * (2.505210838544172e-08 - t28)
+        t30 = t3 * (2.7557319223985893e-06 - t29)
+        t31 = t3 * (0.0001984126984126984 - t30)
+        t32 = (
+            t3 * (0.008333333333333333 - t31)
+            - t3
+            * (
+                t31
+                - t3
+                * (
+                    t30
+                    - t3
+                    * (
+                        t29
+                        - t3
+                        * (t28 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t33 = t0 * t32
+        t34 = t0 * t21 + t27 * t23 + t33 * t24
+        t35 = (0.5) * t11
+        t36 = np.where(t4, 0.0, (np.cos(t8) / t8) + ((-t22) / t8 / t8))
+        t37 = np.where(t4, 1.0, 0.0)
+        t38 = t27 * t36 + t33 * t37
+        t39 = t0 * t38 + t35
+        t40 = t1 * t38
+        t41 = t38 * t2
+        t42 = (t6 * t26) / t8
+        t43 = t1 * t32
+        t44 = t1 * t21 + t42 * t23 + t43 * t24
+        t45 = t42 * t36 + t43 * t37
+        t46 = t0 * t45
+        t47 = t1 * t45 + t35
+        t48 = t45 * t2
+        t49 = (t7 * t26) / t8
+        t50 = t2 * t32
+        t51 = t2 * t21 + t49 * t23 + t50 * t24
+        t52 = t49 * t36 + t50 * t37
+        t53 = t0 * t52
+        t54 = t1 * t52
+        t55 = t52 * t2 + t35
+        return (
+            pack(shape, (4,), [t10, t12, t13, t14]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t39 * t15 + t40 * t16 - t41 * t18 - t34 * t17,
+                    t46 * t15 + t47 * t16 - t48 * t18 - t44 * t17,
+                    t53 * t15 + t54 * t16 - t55 * t18 - t51 * t17,
+                    t40 * t15 + t41 * t17 - t39 * t16 - t34 * t18,
+                    t47 * t15 + t48 * t17 - t46 * t16 - t44 * t18,
+                    t54 * t15 + t55 * t17 - t53 * t16 - t51 * t18,
+                    t39 * t18 + t41 * t15 - t40 * t17 - t34 * t16,
+                    t46 * t18 + t48 * t15 - t47 * t17 - t44 * t16,
+                    t53 * t18 + t55 * t15 - t54 * t17 - t51 * t16,
+                ],
+            ),
+        ), True
+
+
+def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
+    """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
+
+    Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+    Singular points: none: smooth everywhere.
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_r: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (r,), shape = prepare(
+        "from_rotvec",
+        (("r", r, (3,)),),
+        scalar_first,
+    )
+    result = blocked(
+        _from_rotvec_with_tangent_jacobians,
+        shape,
+        ((r, (3,)),),
+        "qs_from_rotvec_with_tangent_jacobians_batch",
+        (
+            (4,),
+            (3, 3),
+        ),
+        _from_rotvec_with_tangent_jacobians__full,
+    )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0)), (None, None)])
+
+
+def _from_rotvec_with_tangent_jacobians(shape, r):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        r_0 = r[..., 0]
+        r_1 = r[..., 1]
+        r_2 = r[..., 2]
+        t0 = (0.5) * r_0
+        t1 = (0.5) * r_1
+        t2 = (0.5) * r_2
+        t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+        t4 = t3 < 0.1
+        t5 = np.where(t4, 1.0, t3)
+        t6 = np.sqrt(t5)
+        t7 = 1.0 - t3 * (
+            0.16666666666666666
+            - t3
+            * (
+                0.008333333333333333
+                - t3
+                * (
+                    0.0001984126984126984
+                    - t3
+                    * (
+                        2.7557319223985893e-06
+                        - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                    )
+                )
+            )
+        )
+        t8 = np.where(t4, np.sqrt(1.0 - t3 * (t7 * t7)), np.cos(t6))
+        t9 = np.where(t4, t7, (np.sin(t6) / t6))
+        t10 = t0 * t9
+        t11 = t1 * t9
+        t12 = t2 * t9
+        t13 = 2.0 * t12
+        t14 = 2.0 * t8
+        t15 = 2.0 * t11
+        t16 = 2.0 * t10
+        t17 = t7 * t7
+        t18 = 1.0 / np.sqrt(1.0 - t3 * t17)
+        t19 = np.where(t4, -0.5 * t17 * t18, 0.0)
+        t20 = np.sin(t6)
+        t21 = np.where(t4, 0.0, -t20)
+        t22 = np.where(t4, -t3 * t7 * t18, 0.0)
+        t23 = (0.5) / np.sqrt(t5)
+        t24 = np.where(t4, 0.0, 1.0)
+        t25 = t0 * t24
+        t26 = t25 * t23
+        t27 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+        t28 = t3 * (2.505210838544172e-08 - t27)
+        t29 = t3 * (2.7557319223985893e-06 - t28)
+        t30 = t3 * (0.0001984126984126984 - t29)
+        t31 = (
+            t3 * (0.008333333333333333 - t30)
+            - t3
+            * (
+                t30
+                - t3
+                * (
+                    t29
+                    - t3
+                    * (
+                        t28
+                        - t3
+                        * (t27 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                        - 2.7557319223985893e-06
+                    )
+                    - 0.0001984126984126984
+                )
+                - 0.008333333333333333
+            )
+            - 0.16666666666666666
+        )
+        t32 = t0 * t31
+        t33 = t0 * t19 + t26 * t21 + t32 * t22
+        t34 = (0.5) * t9
+        t35 = np.where(t4, 0.0, (np.cos(t6) / t6) + ((-t20) / t6 / t6))
+        t36 = np.where(t4, 1.0, 0.0)
+        t37 = t26 * t35 + t32 * t36
+        t38 = t0 * t37 + t34
+        t39 = t1 * t37
+        t40 = t2 * t37
+        t41 = t1 * t24
+        t42 = t41 * t23
+        t43 = t1 * t31
+        t44 = t1 * t19 + t42 * t21 + t43 * t22
+        t45 = t42 * t35 + t43 * t36
+        t46 = t0 * t45
+        t47 = t1 * t45 + t34
+        t48 = t2 * t45
+        t49 = t2 * t24
+        t50 = t49 * t23
+        t51 = t2 * t31
+        t52 = t2 * t19 + t50 * t21 + t51 * t22
+        t53 = t50 * t35 + t51 * t36
+        t54 = t0 * t53
+        t55 = t1 * t53
+        t56 = t2 * t53 + t34
+        ok = (t3 <= 1.157920892373162e77) & ((r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2) <= 1.157920892373162e77)
+        return (
+            pack(shape, (4,), [t8, t10, t11, t12]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    t39 * t13 + t38 * t14 - t40 * t15 - t33 * t16,
+                    t47 * t13 + t46 * t14 - t48 * t15 - t44 * t16,
+                    t55 * t13 + t54 * t14 - t56 * t15 - t52 * t16,
+                    t39 * t14 + t40 * t16 - t33 * t15 - t38 * t13,
+                    t47 * t14 + t48 * t16 - t44 * t15 - t46 * t13,
+                    t55 * t14 + t56 * t16 - t52 * t15 - t54 * t13,
+                    t40 * t14 + t38 * t15 - t39 * t16 - t33 * t13,
+                    t48 * t14 + t46 * t15 - t47 * t16 - t44 * t13,
+                    t56 * t14 + t54 * t15 - t55 * t16 - t52 * t13,
+                ],
+            ),
+        ), ok
+
+
+def to_rotvec(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_rotvec",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_rotvec,
         shape,
         ((q, (4,)),),
@@ -1408,6 +1820,7 @@ def to_rotvec(q):
         ((3,),),
         _to_rotvec__full,
     )
+    return result
 
 
 def _to_rotvec(shape, q):
@@ -1478,19 +1891,21 @@ def _to_rotvec(shape, q):
         return (pack(shape, (3,), [2.0 * t34, 2.0 * t36, 2.0 * t38]),), ok
 
 
-def to_rotvec_with_jacobians(q):
+def to_rotvec_with_jacobians(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> has shape (..., 3, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (q,), shape = prepare(
         "to_rotvec",
         (("q", q, (4,)),),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _to_rotvec_with_jacobians,
         shape,
         ((q, (4,)),),
@@ -1501,6 +1916,7 @@ def to_rotvec_with_jacobians(q):
         ),
         _to_rotvec__full,
     )
+    return result if scalar_first else scalar_last(result, [(None, None), (None, (1, 2, 3, 0))])
 
 
 def _to_rotvec_with_jacobians(shape, q):
@@ -1875,6 +2291,1184 @@ def _to_rotvec__full(shape, q):
                     2.0 * t106,
                     2.0 * t108,
                     2.0 * t110,
+                ],
+            ),
+        ), True
+
+
+def _to_rotvec_with_tangent_jacobians__full(shape, q):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        t0 = np.where((q_0 < 0.0), -1.0, 1.0)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
+        t7 = np.where(t6, 1.0, t1)
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = 1.0 - t11 * (
+            0.3333333333333333
+            - t11
+            * (
+                0.2
+                - t11
+                * (
+                    0.14285714285714285
+                    - t11
+                    * (
+                        0.1111111111111111
+                        - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                    )
+                )
+            )
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t13 & t14 & t15 & (t1 >= 0.0)
+        t17 = ~(t6 & (~(t13 & t14 & t15)))
+        t18 = np.where(t17, 0.0, t3)
+        t19 = np.abs(t18)
+        t20 = np.where(t17, 0.0, t4)
+        t21 = np.abs(t20)
+        t22 = np.where(t17, 1.0, t2)
+        t23 = np.abs(t22)
+        t24 = np.where(
+            ((t23 > 3.273390607896142e150) | (t19 > 3.273390607896142e150) | (t21 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t25 = np.where(
+            (
+                (t23 < 3.054936363499605e-151)
+                & (t19 < 3.054936363499605e-151)
+                & (t21 < 3.054936363499605e-151)
+                & (~((t18 == 0.0) & (t20 == 0.0) & (t22 == 0.0)))
+            ),
+            8.139666055761541e236,
+            t24,
+        )
+        t26 = t25 * t22
+        t27 = t18 * t25
+        t28 = t20 * t25
+        t29 = np.hypot(np.hypot(t26, t27), t28)
+        t30 = np.arctan2((t29 / t25), t1)
+        t31 = t26 / t29
+        t32 = np.where(t16, 0.0, t31 * t30)
+        t33 = np.where(t5, t8 * t12, t32)
+        t34 = t27 / t29
+        t35 = np.where(t16, 0.0, t34 * t30)
+        t36 = np.where(t5, t9 * t12, t35)
+        t37 = t28 / t29
+        t38 = np.where(t16, 0.0, t37 * t30)
+        t39 = np.where(t5, t10 * t12, t38)
+        t40 = t29 * t29
+        t41 = t0 / t25 / ((t0 * t0) * (q_0 * q_0) + (t40 / t25 / t25))
+        t42 = t31 * t41
+        t43 = np.where(t16, 0.0, t42 * q_0)
+        t44 = np.where(t5, 0.0, t43)
+        t45 = np.where(t16, 0.0, t30)
+        t46 = np.where(t5, 0.0, t45)
+        t47 = np.where(t5, t12, 0.0)
+        t48 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t49 = t11 * (0.09090909090909091 - t48)
+        t50 = t11 * (0.1111111111111111 - t49)
+        t51 = t11 * (0.14285714285714285 - t50)
+        t52 = (
+            t11 * (0.2 - t51)
+            - t11
+            * (
+                t51
+                - t11
+                * (
+                    t50
+                    - t11
+                    * (
+                        t49
+                        - t11 * (t48 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t53 = np.where(t5, t8 * t52, 0.0)
+        t54 = np.where(t16, 0.0, -t29 * t42)
+        t55 = np.where(t5, 0.0, t54)
+        t56 = (0.5) * t55
+        t57 = t2 / t7 / t7
+        t58 = (0.5) * t0
+        t59 = t58 * q_0
+        t60 = np.where(t6, 0.0, t0)
+        t61 = (0.5) * t60
+        t62 = -t61 * q_1
+        t63 = (t59 / t7) - t62 * t57
+        t64 = 2.0 * t8
+        t65 = 2.0 * t9
+        t66 = 2.0 * t10
+        t67 = t3 / t7 / t7
+        t68 = t58 * q_3
+        t69 = (t68 / t7) - t62 * t67
+        t70 = t4 / t7 / t7
+        t71 = t58 * q_2
+        t72 = -t71
+        t73 = (t72 / t7) - t62 * t70
+        t74 = t63 * t64 + t69 * t65 + t73 * t66
+        t75 = np.where(t17, 0.0, 1.0)
+        t76 = t59 * t75
+        t77 = t25 * t76
+        t78 = t75 * t68
+        t79 = t78 * t25
+        t80 = t72 * t75
+        t81 = t80 * t25
+        t82 = ((t26 * t77) / t29) + ((t27 * t79) / t29) + ((t28 * t81) / t29)
+        t83 = t26 / t40
+        t84 = (t77 / t29) - t82 * t83
+        t85 = t82 * t44 + t84 * t46 + t63 * t47 + t74 * t53 - t56 * q_1
+        t86 = -t68
+        t87 = -t61 * q_2
+        t88 = (t86 / t7) - t87 * t57
+        t89 = (t59 / t7) - t87 * t67
+        t90 = t58 * q_1
+        t91 = (t90 / t7) - t87 * t70
+        t92 = t88 * t64 + t89 * t65 + t91 * t66
+        t93 = t86 * t75
+        t94 = t25 * t93
+        t95 = t75 * t90
+        t96 = t95 * t25
+        t97 = ((t26 * t94) / t29) + ((t77 * t27) / t29) + ((t28 * t96) / t29)
+        t98 = (t94 / t29) - t97 * t83
+        t99 = t97 * t44 + t98 * t46 + t88 * t47 + t92 * t53 - t56 * q_2
+        t100 = -t61 * q_3
+        t101 = (t71 / t7) - t100 * t57
+        t102 = -t90
+        t103 = (t102 / t7) - t100 * t67
+        t104 = (t59 / t7) - t100 * t70
+        t105 = t101 * t64 + t103 * t65 + t104 * t66
+        t106 = t75 * t71
+        t107 = t25 * t106
+        t108 = t102 * t75
+        t109 = t108 * t25
+        t110 = ((t26 * t107) / t29) + ((t77 * t28) / t29) + ((t27 * t109) / t29)
+        t111 = (t107 / t29) - t110 * t83
+        t112 = t110 * t44 + t111 * t46 + t101 * t47 + t105 * t53 - t56 * q_3
+        t113 = t34 * t41
+        t114 = np.where(t16, 0.0, t113 * q_0)
+        t115 = np.where(t5, 0.0, t114)
+        t116 = np.where(t5, t9 * t52, 0.0)
+        t117 = np.where(t16, 0.0, -t29 * t113)
+        t118 = np.where(t5, 0.0, t117)
+        t119 = (0.5) * t118
+        t120 = t27 / t40
+        t121 = (t79 / t29) - t82 * t120
+        t122 = t82 * t115 + t121 * t46 + t69 * t47 + t74 * t116 - t119 * q_1
+        t123 = (t77 / t29) - t97 * t120
+        t124 = t97 * t115 + t123 * t46 + t89 * t47 + t92 * t116 - t119 * q_2
+        t125 = (t109 / t29) - t110 * t120
+        t126 = t110 * t115 + t125 * t46 + t103 * t47 + t105 * t116 - t119 * q_3
+        t127 = t37 * t41
+        t128 = np.where(t16, 0.0, t127 * q_0)
+        t129 = np.where(t5, 0.0, t128)
+        t130 = np.where(t5, t10 * t52, 0.0)
+        t131 = np.where(t16, 0.0, -t29 * t127)
+        t132 = np.where(t5, 0.0, t131)
+        t133 = (0.5) * t132
+        t134 = t28 / t40
+        t135 = (t81 / t29) - t82 * t134
+        t136 = t82 * t129 + t135 * t46 + t73 * t47 + t74 * t130 - t133 * q_1
+        t137 = (t96 / t29) - t97 * t134
+        t138 = t97 * t129 + t137 * t46 + t91 * t47 + t92 * t130 - t133 * q_2
+        t139 = (t77 / t29) - t110 * t134
+        t140 = t110 * t129 + t139 * t46 + t104 * t47 + t105 * t130 - t133 * q_3
+        return (
+            pack(shape, (3,), [2.0 * t33, 2.0 * t36, 2.0 * t39]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    2.0 * t85,
+                    2.0 * t99,
+                    2.0 * t112,
+                    2.0 * t122,
+                    2.0 * t124,
+                    2.0 * t126,
+                    2.0 * t136,
+                    2.0 * t138,
+                    2.0 * t140,
+                ],
+            ),
+        ), True
+
+
+def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
+    """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+
+    Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"), 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (q,), shape = prepare(
+        "to_rotvec",
+        (("q", q, (4,)),),
+        scalar_first,
+    )
+    result = blocked(
+        _to_rotvec_with_tangent_jacobians,
+        shape,
+        ((q, (4,)),),
+        "qs_to_rotvec_with_tangent_jacobians_batch",
+        (
+            (3,),
+            (3, 3),
+        ),
+        _to_rotvec_with_tangent_jacobians__full,
+    )
+    return result
+
+
+def _to_rotvec_with_tangent_jacobians(shape, q):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        q_0 = q[..., 0]
+        q_1 = q[..., 1]
+        q_2 = q[..., 2]
+        q_3 = q[..., 3]
+        t0 = np.where((q_0 < 0.0), -1.0, 1.0)
+        t1 = t0 * q_0
+        t2 = t0 * q_1
+        t3 = t0 * q_2
+        t4 = t0 * q_3
+        t5 = (t1 > 0.0) & (t1 > 40.0 * np.abs(t2)) & (t1 > 40.0 * np.abs(t3)) & (t1 > 40.0 * np.abs(t4))
+        t6 = ~t5
+        t7 = np.where(t6, 1.0, t1)
+        t8 = t2 / t7
+        t9 = t3 / t7
+        t10 = t4 / t7
+        t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+        t12 = 1.0 - t11 * (
+            0.3333333333333333
+            - t11
+            * (
+                0.2
+                - t11
+                * (
+                    0.14285714285714285
+                    - t11
+                    * (
+                        0.1111111111111111
+                        - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                    )
+                )
+            )
+        )
+        t13 = t2 == 0.0
+        t14 = t3 == 0.0
+        t15 = t4 == 0.0
+        t16 = t1 >= 0.0
+        t17 = t13 & t14 & t15 & t16
+        t18 = ~(t6 & (~(t13 & t14 & t15)))
+        t19 = np.where(t18, 1.0, t2)
+        t20 = np.where(t18, 0.0, t3)
+        t21 = np.where(t18, 0.0, t4)
+        t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
+        t23 = np.sqrt(t22)
+        t24 = t23 <= np.abs(t1)
+        t25 = np.where(t24, 1.0, t23)
+        t26 = 6.123233995736766e-17 - np.arctan((t1 / t25))
+        t27 = np.where((~(t24 & (t1 != 0.0))), 1.0, t1)
+        t28 = np.arctan((t23 / t27))
+        t29 = t28 + 1.2246467991473532e-16
+        t30 = np.where(t16, t28, t29 + 3.141592653589793)
+        t31 = np.where(t24, t30, t26 + 1.5707963267948966)
+        t32 = t31 / t23
+        t33 = np.where(t17, 0.0, t32 * t19)
+        t34 = np.where(t5, t8 * t12, t33)
+        t35 = np.where(t17, 0.0, t20 * t32)
+        t36 = np.where(t5, t9 * t12, t35)
+        t37 = np.where(t17, 0.0, t21 * t32)
+        t38 = np.where(t5, t10 * t12, t37)
+        t39 = np.where(t17, 0.0, t19)
+        t40 = np.where(t5, 0.0, t39)
+        t41 = np.where(t5, t12, 0.0)
+        t42 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+        t43 = t11 * (0.09090909090909091 - t42)
+        t44 = t11 * (0.1111111111111111 - t43)
+        t45 = t11 * (0.14285714285714285 - t44)
+        t46 = (
+            t11 * (0.2 - t45)
+            - t11
+            * (
+                t45
+                - t11
+                * (
+                    t44
+                    - t11
+                    * (
+                        t43
+                        - t11 * (t42 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                        - 0.1111111111111111
+                    )
+                    - 0.14285714285714285
+                )
+                - 0.2
+            )
+            - 0.3333333333333333
+        )
+        t47 = np.where(t5, t8 * t46, 0.0)
+        t48 = np.where(t17, 0.0, t32)
+        t49 = np.where(t5, 0.0, t48)
+        t50 = t2 / t7 / t7
+        t51 = (0.5) * t0
+        t52 = t51 * q_0
+        t53 = np.where(t6, 0.0, t0)
+        t54 = (0.5) * t53
+        t55 = -t54 * q_1
+        t56 = (t52 / t7) - t55 * t50
+        t57 = 2.0 * t8
+        t58 = 2.0 * t9
+        t59 = 2.0 * t10
+        t60 = t3 / t7 / t7
+        t61 = t51 * q_3
+        t62 = (t61 / t7) - t55 * t60
+        t63 = t4 / t7 / t7
+        t64 = t51 * q_2
+        t65 = -t64
+        t66 = (t65 / t7) - t55 * t63
+        t67 = t56 * t57 + t62 * t58 + t66 * t59
+        t68 = np.where(t18, 0.0, 1.0)
+        t69 = t52 * t68
+        t70 = np.where(t16, 0.0, 1.0)
+        t71 = np.where(t24, t70, 0.0)
+        t72 = (0.5) / np.sqrt(t22)
+        t73 = 2.0 * t20
+        t74 = 2.0 * t21
+        t75 = 2.0 * t19
+        t76 = t68 * t61
+        t77 = t65 * t68
+        t78 = t76 * t73 + t77 * t74 + t69 * t75
+        t79 = t78 * t72
+        t80 = t23 * t23
+        t81 = 1.0 + (t80 / t27 / t27)
+        t82 = t23 / t81 / t27 / t27
+        t83 = np.where((~(t24 & (t1 != 0.0))), 0.0, t0)
+        t84 = (0.5) * t83
+        t85 = -t84 * q_1
+        t86 = (t79 / t81 / t27) - t85 * t82
+        t87 = t86 / t23
+        t88 = np.where(t16, 1.0, 0.0)
+        t89 = np.where(t24, t88, 0.0)
+        t90 = np.where(t24, 0.0, 1.0)
+        t91 = t90 / t23
+        t92 = t31 / t80
+        t93 = t51 * q_1
+        t94 = (((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0
+        t95 = 1.0 / t94 / t25
+        t96 = (t0 * q_0) / t94 / t25 / t25
+        t97 = t79 * t90
+        t98 = t97 * t96 + t95 * t93
+        t99 = t98 * t91 + t71 * t87 + t87 * t89 - t79 * t92
+        t100 = t99 * t40 + t56 * t41 + t67 * t47 + t69 * t49
+        t101 = -t61
+        t102 = -t54 * q_2
+        t103 = (t101 / t7) - t102 * t50
+        t104 = (t52 / t7) - t102 * t60
+        t105 = (t93 / t7) - t102 * t63
+        t106 = t103 * t57 + t104 * t58 + t105 * t59
+        t107 = t101 * t68
+        t108 = t68 * t93
+        t109 = t108 * t74 + t69 * t73 + t107 * t75
+        t110 = t109 * t72
+        t111 = -t84 * q_2
+        t112 = (t110 / t81 / t27) - t111 * t82
+        t113 = t112 / t23
+        t114 = t110 * t90
+        t115 = t114 * t96 + t95 * t64
+        t116 = t115 * t91 + t71 * t113 + t89 * t113 - t110 * t92
+        t117 = t116 * t40 + t103 * t41 + t106 * t47 + t107 * t49
+        t118 = -t54 * q_3
+        t119 = (t64 / t7) - t118 * t50
+        t120 = -t93
+        t121 = (t120 / t7) - t118 * t60
+        t122 = (t52 / t7) - t118 * t63
+        t123 = t119 * t57 + t121 * t58 + t122 * t59
+        t124 = t68 * t64
+        t125 = t120 * t68
+        t126 = t125 * t73 + t69 * t74 + t124 * t75
+        t127 = t126 * t72
+        t128 = -t84 * q_3
+        t129 = (t127 / t81 / t27) - t128 * t82
+        t130 = t129 / t23
+        t131 = t127 * t90
+        t132 = t131 * t96 + t61 * t95
+        t133 = t132 * t91 + t71 * t130 + t89 * t130 - t127 * t92
+        t134 = t133 * t40 + t119 * t41 + t123 * t47 + t124 * t49
+        t135 = np.where(t17, 0.0, t20)
+        t136 = np.where(t5, 0.0, t135)
+        t137 = np.where(t5, t9 * t46, 0.0)
+        t138 = t76 * t49 + t99 * t136 + t62 * t41 + t67 * t137
+        t139 = t116 * t136 + t104 * t41 + t106 * t137 + t69 * t49
+        t140 = t125 * t49 + t133 * t136 + t121 * t41 + t123 * t137
+        t141 = np.where(t17, 0.0, t21)
+        t142 = np.where(t5, 0.0, t141)
+        t143 = np.where(t5, t10 * t46, 0.0)
+        t144 = t77 * t49 + t99 * t142 + t66 * t41 + t67 * t143
+        t145 = t108 * t49 + t116 * t142 + t105 * t41 + t106 * t143
+        t146 = t133 * t142 + t122 * t41 + t123 * t143 + t69 * t49
+        ok = (t22 >= 8.636168555094445e-78) & (t22 <= 1.157920892373162e77)
+        return (
+            pack(shape, (3,), [2.0 * t34, 2.0 * t36, 2.0 * t38]),
+            pack(
+                shape,
+                (3, 3),
+                [
+                    2.0 * t100,
+                    2.0 * t117,
+                    2.0 * t134,
+                    2.0 * t138,
+                    2.0 * t139,
+                    2.0 * t140,
+                    2.0 * t144,
+                    2.0 * t145,
+                    2.0 * t146,
+                ],
+            ),
+        ), ok
+
+
+def from_two_vectors(a, b, scalar_first=True):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            a,
+            b,
+        ),
+        shape,
+    ) = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3,)),
+            ("b", b, (3,)),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _from_two_vectors,
+        shape,
+        (
+            (a, (3,)),
+            (b, (3,)),
+        ),
+        "qs_from_two_vectors_batch",
+        ((4,),),
+        _from_two_vectors__full,
+    )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
+
+
+def _from_two_vectors(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = (a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0)
+        t1 = (b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0)
+        t2 = t0 | t1
+        t3 = np.where(t0, 1.0, a_0)
+        t4 = np.where(t0, 0.0, a_1)
+        t5 = np.where(t0, 0.0, a_2)
+        t6 = (t3 * t3) + (t4 * t4) + (t5 * t5)
+        t7 = np.sqrt(t6)
+        t8 = t3 / t7
+        t9 = np.where(t1, 1.0, b_0)
+        t10 = np.where(t1, 0.0, b_1)
+        t11 = np.where(t1, 0.0, b_2)
+        t12 = (t11 * t11) + (t9 * t9) + (t10 * t10)
+        t13 = np.sqrt(t12)
+        t14 = t9 / t13
+        t15 = t14 + t8
+        t16 = t4 / t7
+        t17 = t10 / t13
+        t18 = t17 + t16
+        t19 = t5 / t7
+        t20 = t11 / t13
+        t21 = t20 + t19
+        t22 = ((t15 == 0.0) & (t18 == 0.0) & (t21 == 0.0)) | (
+            (t3 * b_1 - t4 * b_0 == 0.0)
+            & (t3 * b_2 - t5 * b_0 == 0.0)
+            & (t4 * b_2 - t5 * b_1 == 0.0)
+            & (t3 * b_0 + t4 * b_1 + t5 * b_2 < 0.0)
+        )
+        t23 = np.where(t22, 1.0, t15)
+        t24 = np.where(t22, 0.0, t18)
+        t25 = np.where(t22, 0.0, t21)
+        t26 = (t23 * t23) + (t24 * t24) + (t25 * t25)
+        t27 = np.sqrt(t26)
+        t28 = np.where(t22, 0.0, (0.5) * t27)
+        t29 = np.where(t2, 1.0, t28)
+        t30 = np.abs(t8)
+        t31 = np.abs(t16)
+        t32 = np.abs(t19)
+        t33 = (t30 <= t31) & (t30 <= t32)
+        t34 = (~t33) & (t31 <= t32)
+        t35 = np.where(t34, -t19, t16)
+        t36 = np.where(t33, 0.0, t35)
+        t37 = np.where(t34, 0.0, -t8)
+        t38 = np.where(t33, t19, t37)
+        t39 = np.where(t34, t8, 0.0)
+        t40 = np.where(t33, -t16, t39)
+        t41 = (t36 * t36) + (t38 * t38) + (t40 * t40)
+        t42 = np.sqrt(t41)
+        t43 = np.where(t22, (t36 / t42), ((t20 * t16 - t17 * t19) / t27))
+        t44 = np.where(t2, 0.0, t43)
+        t45 = np.where(t22, (t38 / t42), ((t14 * t19 - t20 * t8) / t27))
+        t46 = np.where(t2, 0.0, t45)
+        t47 = np.where(t22, (t40 / t42), ((t17 * t8 - t14 * t16) / t27))
+        t48 = np.where(t2, 0.0, t47)
+        t49 = np.abs(a_0)
+        t50 = np.abs(a_1)
+        t51 = np.abs(a_2)
+        t52 = np.abs(b_0)
+        t53 = np.abs(b_1)
+        t54 = np.abs(b_2)
+        t55 = t1 | (
+            (t52 <= 3.402823669209385e38)
+            & (t53 <= 3.402823669209385e38)
+            & (t54 <= 3.402823669209385e38)
+            & ((t52 >= 2.938735877055719e-39) | (t53 >= 2.938735877055719e-39) | (t54 >= 2.938735877055719e-39))
+        )
+        ok = (
+            t55
+            & (t12 >= 8.636168555094445e-78)
+            & (t26 >= 8.636168555094445e-78)
+            & (t41 >= 8.636168555094445e-78)
+            & (t6 >= 8.636168555094445e-78)
+            & (t12 <= 1.157920892373162e77)
+            & (t26 <= 1.157920892373162e77)
+            & (t41 <= 1.157920892373162e77)
+            & (t6 <= 1.157920892373162e77)
+            & ((a_0 * a_0) + (a_1 * a_1) + (a_2 * a_2) <= 1.157920892373162e77)
+            & ((b_0 * b_0) + (b_1 * b_1) + (b_2 * b_2) <= 1.157920892373162e77)
+            & (
+                t0
+                | (
+                    (t49 <= 3.402823669209385e38)
+                    & (t50 <= 3.402823669209385e38)
+                    & (t51 <= 3.402823669209385e38)
+                    & ((t49 >= 2.938735877055719e-39) | (t50 >= 2.938735877055719e-39) | (t51 >= 2.938735877055719e-39))
+                )
+            )
+        )
+        return (pack(shape, (4,), [t29, t44, t46, t48]),), ok
+
+
+def from_two_vectors_with_jacobians(a, b, scalar_first=True):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    (
+        (
+            a,
+            b,
+        ),
+        shape,
+    ) = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3,)),
+            ("b", b, (3,)),
+        ),
+        scalar_first,
+    )
+    result = blocked(
+        _from_two_vectors_with_jacobians,
+        shape,
+        (
+            (a, (3,)),
+            (b, (3,)),
+        ),
+        "qs_from_two_vectors_with_jacobians_batch",
+        (
+            (4,),
+            (4, 3),
+            (4, 3),
+        ),
+        _from_two_vectors__full,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)])
+    )
+
+
+def _from_two_vectors_with_jacobians(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = (a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0)
+        t1 = (b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0)
+        t2 = t0 | t1
+        t3 = np.where(t0, 1.0, a_0)
+        t4 = np.where(t0, 0.0, a_1)
+        t5 = np.where(t0, 0.0, a_2)
+        t6 = (t3 * t3) + (t4 * t4) + (t5 * t5)
+        t7 = np.sqrt(t6)
+        t8 = t3 / t7
+        t9 = np.where(t1, 1.0, b_0)
+        t10 = np.where(t1, 0.0, b_1)
+        t11 = np.where(t1, 0.0, b_2)
+        t12 = (t11 * t11) + (t9 * t9) + (t10 * t10)
+        t13 = np.sqrt(t12)
+        t14 = t9 / t13
+        t15 = t14 + t8
+        t16 = t4 / t7
+        t17 = t10 / t13
+        t18 = t17 + t16
+        t19 = t5 / t7
+        t20 = t11 / t13
+        t21 = t20 + t19
+        t22 = ((t15 == 0.0) & (t18 == 0.0) & (t21 == 0.0)) | (
+            (t3 * b_1 - t4 * b_0 == 0.0)
+            & (t3 * b_2 - t5 * b_0 == 0.0)
+            & (t4 * b_2 - t5 * b_1 == 0.0)
+            & (t3 * b_0 + t4 * b_1 + t5 * b_2 < 0.0)
+        )
+        t23 = np.where(t22, 1.0, t15)
+        t24 = np.where(t22, 0.0, t18)
+        t25 = np.where(t22, 0.0, t21)
+        t26 = (t23 * t23) + (t24 * t24) + (t25 * t25)
+        t27 = np.sqrt(t26)
+        t28 = np.where(t22, 0.0, (0.5) * t27)
+        t29 = np.where(t2, 1.0, t28)
+        t30 = np.abs(t8)
+        t31 = np.abs(t16)
+        t32 = np.abs(t19)
+        t33 = (t30 <= t31) & (t30 <= t32)
+        t34 = (~t33) & (t31 <= t32)
+        t35 = np.where(t34, -t19, t16)
+        t36 = np.where(t33, 0.0, t35)
+        t37 = np.where(t34, 0.0, -t8)
+        t38 = np.where(t33, t19, t37)
+        t39 = np.where(t34, t8, 0.0)
+        t40 = np.where(t33, -t16, t39)
+        t41 = (t36 * t36) + (t38 * t38) + (t40 * t40)
+        t42 = np.sqrt(t41)
+        t43 = np.where(t22, (t36 / t42), ((t20 * t16 - t17 * t19) / t27))
+        t44 = np.where(t2, 0.0, t43)
+        t45 = np.where(t22, (t38 / t42), ((t14 * t19 - t20 * t8) / t27))
+        t46 = np.where(t2, 0.0, t45)
+        t47 = np.where(t22, (t40 / t42), ((t17 * t8 - t14 * t16) / t27))
+        t48 = np.where(t2, 0.0, t47)
+        t49 = np.abs(a_0)
+        t50 = np.abs(a_1)
+        t51 = np.abs(a_2)
+        t52 = np.abs(b_0)
+        t53 = np.abs(b_1)
+        t54 = np.abs(b_2)
+        t55 = t1 | (
+            (t52 <= 3.402823669209385e38)
+            & (t53 <= 3.402823669209385e38)
+            & (t54 <= 3.402823669209385e38)
+            & ((t52 >= 2.938735877055719e-39) | (t53 >= 2.938735877055719e-39) | (t54 >= 2.938735877055719e-39))
+        )
+        t56 = np.where(t22, 0.0, 0.5)
+        t57 = np.where(t2, 0.0, t56)
+        t58 = (0.5) / np.sqrt(t26)
+        t59 = 2.0 * t23
+        t60 = 2.0 * t24
+        t61 = 2.0 * t25
+        t62 = np.where(t22, 0.0, 1.0)
+        t63 = t3 / t7 / t7
+        t64 = np.where(t0, 0.0, 1.0)
+        t65 = (0.5) / np.sqrt(t6)
+        t66 = 2.0 * t3 * t64
+        t67 = t66 * t65
+        t68 = (t64 / t7) - t67 * t63
+        t69 = t68 * t62
+        t70 = t4 / t7 / t7
+        t71 = -t67 * t70
+        t72 = t71 * t62
+        t73 = t5 / t7 / t7
+        t74 = -t67 * t73
+        t75 = t74 * t62
+        t76 = t69 * t59 + t72 * t60 + t75 * t61
+        t77 = t76 * t58
+        t78 = 2.0 * t4 * t64
+        t79 = t78 * t65
+        t80 = -t79 * t63
+        t81 = t80 * t62
+        t82 = (t64 / t7) - t79 * t70
+        t83 = t82 * t62
+        t84 = -t79 * t73
+        t85 = t84 * t62
+        t86 = t81 * t59 + t83 * t60 + t85 * t61
+        t87 = t86 * t58
+        t88 = 2.0 * t5 * t64
+        t89 = t88 * t65
+        t90 = -t89 * t63
+        t91 = t90 * t62
+        t92 = -t89 * t70
+        t93 = t92 * t62
+        t94 = (t64 / t7) - t89 * t73
+        t95 = t94 * t62
+        t96 = t91 * t59 + t93 * t60 + t95 * t61
+        t97 = t96 * t58
+        t98 = np.where(t22, 0.0, ((t17 * t19 - t20 * t16) / t27 / t27))
+        t99 = np.where(t2, 0.0, t98)
+        t100 = np.where(t22, (1.0 / (t42)), 0.0)
+        t101 = np.where(t2, 0.0, t100)
+        t102 = np.where(t22, ((-t36) / t42 / t42), 0.0)
+        t103 = np.where(t2, 0.0, t102)
+        t104 = t20 / t27
+        t105 = np.where(t22, 0.0, t104)
+        t106 = np.where(t2, 0.0, t105)
+        t107 = t17 / t27
+        t108 = np.where(t22, 0.0, -t107)
+        t109 = np.where(t2, 0.0, t108)
+        t110 = np.where(t34, 0.0, 1.0)
+        t111 = np.where(t33, 0.0, t110)
+        t112 = np.where(t34, -1.0, 0.0)
+        t113 = np.where(t33, 0.0, t112)
+        t114 = t71 * t111 + t74 * t113
+        t115 = (0.5) / np.sqrt(t41)
+        t116 = 2.0 * t36
+        t117 = 2.0 * t38
+        t118 = 2.0 * t40
+        t119 = np.where(t34, 0.0, -1.0)
+        t120 = np.where(t33, 0.0, t119)
+        t121 = np.where(t33, 1.0, 0.0)
+        t122 = t68 * t120 + t74 * t121
+        t123 = np.where(t34, 1.0, 0.0)
+        t124 = np.where(t33, 0.0, t123)
+        t125 = np.where(t33, -1.0, 0.0)
+        t126 = t68 * t124 + t71 * t125
+        t127 = t114 * t116 + t122 * t117 + t126 * t118
+        t128 = t127 * t115
+        t129 = t82 * t111 + t84 * t113
+        t130 = t80 * t120 + t84 * t121
+        t131 = t80 * t124 + t82 * t125
+        t132 = t129 * t116 + t130 * t117 + t131 * t118
+        t133 = t132 * t115
+        t134 = t92 * t111 + t94 * t113
+        t135 = t90 * t120 + t94 * t121
+        t136 = t90 * t124 + t92 * t125
+        t137 = t134 * t116 + t135 * t117 + t136 * t118
+        t138 = t137 * t115
+        t139 = np.where(t22, 0.0, ((t20 * t8 - t14 * t19) / t27 / t27))
+        t140 = np.where(t2, 0.0, t139)
+        t141 = np.where(t22, ((-t38) / t42 / t42), 0.0)
+        t142 = np.where(t2, 0.0, t141)
+        t143 = np.where(t22, 0.0, -t104)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = t14 / t27
+        t146 = np.where(t22, 0.0, t145)
+        t147 = np.where(t2, 0.0, t146)
+        t148 = np.where(t22, 0.0, ((t14 * t16 - t17 * t8) / t27 / t27))
+        t149 = np.where(t2, 0.0, t148)
+        t150 = np.where(t22, ((-t40) / t42 / t42), 0.0)
+        t151 = np.where(t2, 0.0, t150)
+        t152 = np.where(t22, 0.0, t107)
+        t153 = np.where(t2, 0.0, t152)
+        t154 = np.where(t22, 0.0, -t145)
+        t155 = np.where(t2, 0.0, t154)
+        t156 = t9 / t13 / t13
+        t157 = np.where(t1, 0.0, 1.0)
+        t158 = (0.5) / np.sqrt(t12)
+        t159 = 2.0 * t9 * t157
+        t160 = t159 * t158
+        t161 = (t157 / t13) - t160 * t156
+        t162 = t161 * t62
+        t163 = t10 / t13 / t13
+        t164 = -t160 * t163
+        t165 = t164 * t62
+        t166 = t11 / t13 / t13
+        t167 = -t160 * t166
+        t168 = t167 * t62
+        t169 = t162 * t59 + t165 * t60 + t168 * t61
+        t170 = t169 * t58
+        t171 = 2.0 * t10 * t157
+        t172 = t171 * t158
+        t173 = -t172 * t156
+        t174 = t173 * t62
+        t175 = (t157 / t13) - t172 * t163
+        t176 = t175 * t62
+        t177 = -t172 * t166
+        t178 = t177 * t62
+        t179 = t174 * t59 + t176 * t60 + t178 * t61
+        t180 = t179 * t58
+        t181 = 2.0 * t11 * t157
+        t182 = t181 * t158
+        t183 = -t182 * t156
+        t184 = t183 * t62
+        t185 = -t182 * t163
+        t186 = t185 * t62
+        t187 = (t157 / t13) - t182 * t166
+        t188 = t187 * t62
+        t189 = t184 * t59 + t186 * t60 + t188 * t61
+        t190 = t189 * t58
+        t191 = t19 / t27
+        t192 = np.where(t22, 0.0, -t191)
+        t193 = np.where(t2, 0.0, t192)
+        t194 = t16 / t27
+        t195 = np.where(t22, 0.0, t194)
+        t196 = np.where(t2, 0.0, t195)
+        t197 = np.where(t22, 0.0, t191)
+        t198 = np.where(t2, 0.0, t197)
+        t199 = t8 / t27
+        t200 = np.where(t22, 0.0, -t199)
+        t201 = np.where(t2, 0.0, t200)
+        t202 = np.where(t22, 0.0, -t194)
+        t203 = np.where(t2, 0.0, t202)
+        t204 = np.where(t22, 0.0, t199)
+        t205 = np.where(t2, 0.0, t204)
+        ok = (
+            t55
+            & (t12 >= 8.636168555094445e-78)
+            & (t26 >= 8.636168555094445e-78)
+            & (t41 >= 8.636168555094445e-78)
+            & (t6 >= 8.636168555094445e-78)
+            & (t12 <= 1.157920892373162e77)
+            & (t26 <= 1.157920892373162e77)
+            & (t41 <= 1.157920892373162e77)
+            & (t6 <= 1.157920892373162e77)
+            & ((a_0 * a_0) + (a_1 * a_1) + (a_2 * a_2) <= 1.157920892373162e77)
+            & ((b_0 * b_0) + (b_1 * b_1) + (b_2 * b_2) <= 1.157920892373162e77)
+            & (
+                t0
+                | (
+                    (t49 <= 3.402823669209385e38)
+                    & (t50 <= 3.402823669209385e38)
+                    & (t51 <= 3.402823669209385e38)
+                    & ((t49 >= 2.938735877055719e-39) | (t50 >= 2.938735877055719e-39) | (t51 >= 2.938735877055719e-39))
+                )
+            )
+        )
+        return (
+            pack(shape, (4,), [t29, t44, t46, t48]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    t77 * t57,
+                    t87 * t57,
+                    t97 * t57,
+                    t77 * t99 + t114 * t101 + t128 * t103 + t71 * t106 + t74 * t109,
+                    t87 * t99 + t129 * t101 + t133 * t103 + t82 * t106 + t84 * t109,
+                    t97 * t99 + t134 * t101 + t138 * t103 + t92 * t106 + t94 * t109,
+                    t77 * t140 + t122 * t101 + t128 * t142 + t68 * t144 + t74 * t147,
+                    t87 * t140 + t130 * t101 + t133 * t142 + t80 * t144 + t84 * t147,
+                    t97 * t140 + t135 * t101 + t138 * t142 + t90 * t144 + t94 * t147,
+                    t77 * t149 + t126 * t101 + t128 * t151 + t68 * t153 + t71 * t155,
+                    t87 * t149 + t131 * t101 + t133 * t151 + t80 * t153 + t82 * t155,
+                    t97 * t149 + t136 * t101 + t138 * t151 + t90 * t153 + t92 * t155,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    t170 * t57,
+                    t180 * t57,
+                    t190 * t57,
+                    t164 * t193 + t167 * t196 + t170 * t99,
+                    t175 * t193 + t177 * t196 + t180 * t99,
+                    t185 * t193 + t187 * t196 + t190 * t99,
+                    t161 * t198 + t167 * t201 + t170 * t140,
+                    t173 * t198 + t177 * t201 + t180 * t140,
+                    t183 * t198 + t187 * t201 + t190 * t140,
+                    t161 * t203 + t164 * t205 + t170 * t149,
+                    t173 * t203 + t175 * t205 + t180 * t149,
+                    t183 * t203 + t185 * t205 + t190 * t149,
+                ],
+            ),
+        ), ok
+
+
+def _from_two_vectors__full(shape, a, b):
+    with np.errstate(all="ignore"):  # IEEE results, as in C: inf/NaN only where the spec says
+        a_0 = a[..., 0]
+        a_1 = a[..., 1]
+        a_2 = a[..., 2]
+        b_0 = b[..., 0]
+        b_1 = b[..., 1]
+        b_2 = b[..., 2]
+        t0 = (a_0 == 0.0) & (a_1 == 0.0) & (a_2 == 0.0)
+        t1 = (b_0 == 0.0) & (b_1 == 0.0) & (b_2 == 0.0)
+        t2 = t0 | t1
+        t3 = np.abs(a_0)
+        t4 = np.abs(a_1)
+        t5 = np.abs(a_2)
+        t6 = np.where(
+            ((t3 > 3.273390607896142e150) | (t4 > 3.273390607896142e150) | (t5 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t7 = np.where(
+            ((~t0) & (t3 < 3.054936363499605e-151) & (t4 < 3.054936363499605e-151) & (t5 < 3.054936363499605e-151)),
+            8.139666055761541e236,
+            t6,
+        )
+        t8 = np.where(t0, 1.0, t7 * a_0)
+        t9 = np.abs(b_0)
+        t10 = np.abs(b_1)
+        t11 = np.abs(b_2)
+        t12 = np.where(
+            ((t9 > 3.273390607896142e150) | (t10 > 3.273390607896142e150) | (t11 > 3.273390607896142e150)),
+            4.1223352125421653e-230,
+            1.0,
+        )
+        t13 = np.where(
+            ((~t1) & (t9 < 3.054936363499605e-151) & (t10 < 3.054936363499605e-151) & (t11 < 3.054936363499605e-151)),
+            8.139666055761541e236,
+            t12,
+        )
+        t14 = t8 * t13
+        t15 = t13 * b_0
+        t16 = np.where(t0, 0.0, t7 * a_1)
+        t17 = t16 * t13
+        t18 = np.where(t0, 0.0, t7 * a_2)
+        t19 = t18 * t13
+        t20 = np.hypot(np.hypot(t8, t16), t18)
+        t21 = t8 / t20
+        t22 = np.where(t1, 1.0, t13 * b_0)
+        t23 = np.where(t1, 0.0, t13 * b_1)
+        t24 = np.where(t1, 0.0, t13 * b_2)
+        t25 = np.hypot(np.hypot(t22, t23), t24)
+        t26 = t22 / t25
+        t27 = t26 + t21
+        t28 = t16 / t20
+        t29 = t23 / t25
+        t30 = t29 + t28
+        t31 = t18 / t20
+        t32 = t24 / t25
+        t33 = t32 + t31
+        t34 = ((t27 == 0.0) & (t30 == 0.0) & (t33 == 0.0)) | (
+            (t14 * b_1 - t16 * t15 == 0.0)
+            & (t14 * b_2 - t18 * t15 == 0.0)
+            & (t17 * b_2 - t19 * b_1 == 0.0)
+            & (t14 * b_0 + t17 * b_1 + t19 * b_2 < 0.0)
+        )
+        t35 = np.where(t34, 1.0, t27)
+        t36 = np.where(t34, 0.0, t30)
+        t37 = np.where(t34, 0.0, t33)
+        t38 = np.hypot(np.hypot(t35, t36), t37)
+        t39 = np.where(t34, 0.0, (0.5) * t38)
+        t40 = np.where(t2, 1.0, t39)
+        t41 = np.abs(t21)
+        t42 = np.abs(t28)
+        t43 = np.abs(t31)
+        t44 = (t41 <= t42) & (t41 <= t43)
+        t45 = (~t44) & (t42 <= t43)
+        t46 = np.where(t45, -t31, t28)
+        t47 = np.where(t44, 0.0, t46)
+        t48 = np.where(t45, 0.0, -t21)
+        t49 = np.where(t44, t31, t48)
+        t50 = np.where(t45, t21, 0.0)
+        t51 = np.where(t44, -t28, t50)
+        t52 = np.hypot(np.hypot(t47, t49), t51)
+        t53 = np.where(t34, (t47 / t52), ((t32 * t28 - t29 * t31) / t38))
+        t54 = np.where(t2, 0.0, t53)
+        t55 = np.where(t34, (t49 / t52), ((t26 * t31 - t32 * t21) / t38))
+        t56 = np.where(t2, 0.0, t55)
+        t57 = np.where(t34, (t51 / t52), ((t29 * t21 - t26 * t28) / t38))
+        t58 = np.where(t2, 0.0, t57)
+        t59 = np.where(t34, 0.0, 0.5)
+        t60 = np.where(t2, 0.0, t59)
+        t61 = t35 / t38
+        t62 = t36 / t38
+        t63 = t37 / t38
+        t64 = np.where(t34, 0.0, 1.0)
+        t65 = t8 / t20 / t20
+        t66 = np.where(t0, 0.0, t7)
+        t67 = (t8 * t66) / t20
+        t68 = (t66 / t20) - t67 * t65
+        t69 = t68 * t64
+        t70 = t16 / t20 / t20
+        t71 = -t67 * t70
+        t72 = t71 * t64
+        t73 = t18 / t20 / t20
+        t74 = -t67 * t73
+        t75 = t74 * t64
+        t76 = t69 * t61 + t72 * t62 + t75 * t63
+        t77 = (t16 * t66) / t20
+        t78 = -t77 * t65
+        t79 = t78 * t64
+        t80 = (t66 / t20) - t77 * t70
+        t81 = t80 * t64
+        t82 = -t77 * t73
+        t83 = t82 * t64
+        t84 = t79 * t61 + t81 * t62 + t83 * t63
+        t85 = (t18 * t66) / t20
+        t86 = -t85 * t65
+        t87 = t86 * t64
+        t88 = -t85 * t70
+        t89 = t88 * t64
+        t90 = (t66 / t20) - t85 * t73
+        t91 = t90 * t64
+        t92 = t87 * t61 + t89 * t62 + t91 * t63
+        t93 = np.where(t34, 0.0, ((t29 * t31 - t32 * t28) / t38 / t38))
+        t94 = np.where(t2, 0.0, t93)
+        t95 = np.where(t34, (1.0 / (t52)), 0.0)
+        t96 = np.where(t2, 0.0, t95)
+        t97 = np.where(t34, ((-t47) / t52 / t52), 0.0)
+        t98 = np.where(t2, 0.0, t97)
+        t99 = t32 / t38
+        t100 = np.where(t34, 0.0, t99)
+        t101 = np.where(t2, 0.0, t100)
+        t102 = t29 / t38
+        t103 = np.where(t34, 0.0, -t102)
+        t104 = np.where(t2, 0.0, t103)
+        t105 = np.where(t45, 0.0, 1.0)
+        t106 = np.where(t44, 0.0, t105)
+        t107 = np.where(t45, -1.0, 0.0)
+        t108 = np.where(t44, 0.0, t107)
+        t109 = t71 * t106 + t74 * t108
+        t110 = t47 / t52
+        t111 = t49 / t52
+        t112 = t51 / t52
+        t113 = np.where(t45, 0.0, -1.0)
+        t114 = np.where(t44, 0.0, t113)
+        t115 = np.where(t44, 1.0, 0.0)
+        t116 = t68 * t114 + t74 * t115
+        t117 = np.where(t45, 1.0, 0.0)
+        t118 = np.where(t44, 0.0, t117)
+        t119 = np.where(t44, -1.0, 0.0)
+        t120 = t68 * t118 + t71 * t119
+        t121 = t109 * t110 + t116 * t111 + t120 * t112
+        t122 = t80 * t106 + t82 * t108
+        t123 = t78 * t114 + t82 * t115
+        t124 = t78 * t118 + t80 * t119
+        t125 = t122 * t110 + t123 * t111 + t124 * t112
+        t126 = t88 * t106 + t90 * t108
+        t127 = t86 * t114 + t90 * t115
+        t128 = t86 * t118 + t88 * t119
+        t129 = t126 * t110 + t127 * t111 + t128 * t112
+        t130 = np.where(t34, 0.0, ((t32 * t21 - t26 * t31) / t38 / t38))
+        t131 = np.where(t2, 0.0, t130)
+        t132 = np.where(t34, ((-t49) / t52 / t52), 0.0)
+        t133 = np.where(t2, 0.0, t132)
+        t134 = np.where(t34, 0.0, -t99)
+        t135 = np.where(t2, 0.0, t134)
+        t136 = t26 / t38
+        t137 = np.where(t34, 0.0, t136)
+        t138 = np.where(t2, 0.0, t137)
+        t139 = np.where(t34, 0.0, ((t26 * t28 - t29 * t21) / t38 / t38))
+        t140 = np.where(t2, 0.0, t139)
+        t141 = np.where(t34, ((-t51) / t52 / t52), 0.0)
+        t142 = np.where(t2, 0.0, t141)
+        t143 = np.where(t34, 0.0, t102)
+        t144 = np.where(t2, 0.0, t143)
+        t145 = np.where(t34, 0.0, -t136)
+        t146 = np.where(t2, 0.0, t145)
+        t147 = np.where(t1, 0.0, t13)
+        t148 = t147 / t25
+        t149 = t22 / t25 / t25
+        t150 = t22 * t148
+        t151 = t148 - t150 * t149
+        t152 = t151 * t64
+        t153 = t23 / t25 / t25
+        t154 = -t150 * t153
+        t155 = t154 * t64
+        t156 = t24 / t25 / t25
+        t157 = -t150 * t156
+        t158 = t157 * t64
+        t159 = t152 * t61 + t155 * t62 + t158 * t63
+        t160 = (t23 * t147) / t25
+        t161 = -t160 * t149
+        t162 = t161 * t64
+        t163 = (t147 / t25) - t160 * t153
+        t164 = t163 * t64
+        t165 = -t160 * t156
+        t166 = t165 * t64
+        t167 = t162 * t61 + t164 * t62 + t166 * t63
+        t168 = (t24 * t147) / t25
+        t169 = -t168 * t149
+        t170 = t169 * t64
+        t171 = -t168 * t153
+        t172 = t171 * t64
+        t173 = (t147 / t25) - t168 * t156
+        t174 = t173 * t64
+        t175 = t170 * t61 + t172 * t62 + t174 * t63
+        t176 = t31 / t38
+        t177 = np.where(t34, 0.0, -t176)
+        t178 = np.where(t2, 0.0, t177)
+        t179 = t28 / t38
+        t180 = np.where(t34, 0.0, t179)
+        t181 = np.where(t2, 0.0, t180)
+        t182 = np.where(t34, 0.0, t176)
+        t183 = np.where(t2, 0.0, t182)
+        t184 = t21 / t38
+        t185 = np.where(t34, 0.0, -t184)
+        t186 = np.where(t2, 0.0, t185)
+        t187 = np.where(t34, 0.0, -t179)
+        t188 = np.where(t2, 0.0, t187)
+        t189 = np.where(t34, 0.0, t184)
+        t190 = np.where(t2, 0.0, t189)
+        return (
+            pack(shape, (4,), [t40, t54, t56, t58]),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    t76 * t60,
+                    t84 * t60,
+                    t92 * t60,
+                    t76 * t94 + t109 * t96 + t121 * t98 + t71 * t101 + t74 * t104,
+                    t84 * t94 + t122 * t96 + t125 * t98 + t80 * t101 + t82 * t104,
+                    t92 * t94 + t126 * t96 + t129 * t98 + t88 * t101 + t90 * t104,
+                    t76 * t131 + t116 * t96 + t121 * t133 + t68 * t135 + t74 * t138,
+                    t84 * t131 + t123 * t96 + t125 * t133 + t78 * t135 + t82 * t138,
+                    t92 * t131 + t127 * t96 + t129 * t133 + t86 * t135 + t90 * t138,
+                    t76 * t140 + t120 * t96 + t121 * t142 + t68 * t144 + t71 * t146,
+                    t84 * t140 + t124 * t96 + t125 * t142 + t78 * t144 + t80 * t146,
+                    t92 * t140 + t128 * t96 + t129 * t142 + t86 * t144 + t88 * t146,
+                ],
+            ),
+            pack(
+                shape,
+                (4, 3),
+                [
+                    t159 * t60,
+                    t167 * t60,
+                    t175 * t60,
+                    t154 * t178 + t157 * t181 + t159 * t94,
+                    t163 * t178 + t165 * t181 + t167 * t94,
+                    t171 * t178 + t173 * t181 + t175 * t94,
+                    t151 * t183 + t157 * t186 + t159 * t131,
+                    t161 * t183 + t165 * t186 + t167 * t131,
+                    t169 * t183 + t173 * t186 + t175 * t131,
+                    t151 * t188 + t154 * t190 + t159 * t140,
+                    t161 * t188 + t163 * t190 + t167 * t140,
+                    t169 * t188 + t171 * t190 + t175 * t140,
                 ],
             ),
         ), True

@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "rotate",
     "rotate_with_jacobians",
+    "rotate_with_tangent_jacobians",
     "to_matrix",
     "to_matrix_with_jacobians",
     "from_matrix",
@@ -21,94 +22,146 @@ __all__ = [
     "to_axis_angle_with_jacobians",
     "from_rotvec",
     "from_rotvec_with_jacobians",
+    "from_rotvec_with_tangent_jacobians",
     "to_rotvec",
     "to_rotvec_with_jacobians",
+    "to_rotvec_with_tangent_jacobians",
+    "from_two_vectors",
+    "from_two_vectors_with_jacobians",
 ]
 
-def rotate(q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+def rotate(q: ArrayLike, v: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Shapes: q (..., 4), v (..., 3) -> out (..., 3).
     """
 
 def rotate_with_jacobians(
-    q: ArrayLike, v: ArrayLike
+    q: ArrayLike, v: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Shapes: q (..., 4), v (..., 3) -> out (..., 3), d_q (..., 3, 4), d_v (..., 3, 3).
     """
 
-def to_matrix(q: ArrayLike) -> NDArray[np.float64]:
+def rotate_with_tangent_jacobians(
+    q: ArrayLike, v: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
+
+    Shapes: q (..., 4), v (..., 3) -> out (..., 3), d_q (..., 3, 3), d_v (..., 3, 3).
+    """
+
+def to_matrix(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Shapes: q (..., 4) -> out (..., 3, 3).
     """
 
-def to_matrix_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_matrix_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Shapes: q (..., 4) -> out (..., 3, 3), d_q (..., 9, 4).
     """
 
-def from_matrix(R: ArrayLike) -> NDArray[np.float64]:
+def from_matrix(R: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Shapes: R (..., 3, 3) -> out (..., 4).
     """
 
-def from_matrix_with_jacobians(R: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_matrix_with_jacobians(
+    R: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Shapes: R (..., 3, 3) -> out (..., 4), d_R (..., 4, 9).
     """
 
-def from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
+def from_axis_angle(axis: ArrayLike, angle: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Shapes: axis (..., 3), angle (...) -> out (..., 4).
     """
 
 def from_axis_angle_with_jacobians(
-    axis: ArrayLike, angle: ArrayLike
+    axis: ArrayLike, angle: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Shapes: axis (..., 3), angle (...) -> out (..., 4), d_axis (..., 4, 3), d_angle (..., 4, 1).
     """
 
-def to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_axis_angle(q: ArrayLike, scalar_first: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Shapes: q (..., 4) -> axis (..., 3), angle (...).
     """
 
-def to_axis_angle_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def to_axis_angle_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Shapes: q (..., 4) -> axis (..., 3), angle (...), d_q (..., 4, 4).
     """
 
-def from_rotvec(r: ArrayLike) -> NDArray[np.float64]:
+def from_rotvec(r: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 4).
     """
 
-def from_rotvec_with_jacobians(r: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def from_rotvec_with_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 4), d_r (..., 4, 3).
     """
 
-def to_rotvec(q: ArrayLike) -> NDArray[np.float64]:
+def from_rotvec_with_tangent_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
+
+    Shapes: r (..., 3) -> out (..., 4), d_r (..., 3, 3).
+    """
+
+def to_rotvec(q: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Shapes: q (..., 4) -> out (..., 3).
     """
 
-def to_rotvec_with_jacobians(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def to_rotvec_with_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Shapes: q (..., 4) -> out (..., 3), d_q (..., 3, 4).
+    """
+
+def to_rotvec_with_tangent_jacobians(
+    q: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+
+    Shapes: q (..., 4) -> out (..., 3), d_q (..., 3, 3).
+    """
+
+def from_two_vectors(a: ArrayLike, b: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Shapes: a (..., 3), b (..., 3) -> out (..., 4).
+    """
+
+def from_two_vectors_with_jacobians(
+    a: ArrayLike, b: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Shapes: a (..., 3), b (..., 3) -> out (..., 4), d_a (..., 4, 3), d_b (..., 4, 3).
     """

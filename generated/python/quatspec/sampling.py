@@ -9,7 +9,7 @@ below it: the entry's ordinary program over every row, and the full-range progra
 
 import numpy as np
 
-from ._validate import blocked, pack, prepare
+from ._validate import blocked, pack, prepare, scalar_last
 
 __all__ = [
     "random_uniform",
@@ -17,12 +17,13 @@ __all__ = [
 ]
 
 
-def random_uniform(r1, r2, r3):
+def random_uniform(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -38,8 +39,9 @@ def random_uniform(r1, r2, r3):
             ("r2", r2, ()),
             ("r3", r3, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _random_uniform,
         shape,
         (
@@ -51,6 +53,7 @@ def random_uniform(r1, r2, r3):
         ((4,),),
         None,
     )
+    return result if scalar_first else scalar_last(result, [(None, (1, 2, 3, 0))])
 
 
 def _random_uniform(shape, r1, r2, r3):
@@ -63,13 +66,14 @@ def _random_uniform(shape, r1, r2, r3):
         return (pack(shape, (4,), [t0 * np.sin(t2), t0 * np.cos(t2), t3 * np.sin(t4), t3 * np.cos(t4)]),), True
 
 
-def random_uniform_with_jacobians(r1, r2, r3):
+def random_uniform_with_jacobians(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r1 d_r2 d_r3: d_<arg> has shape (..., 4, size of arg), row-major.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
     (
         (
@@ -85,8 +89,9 @@ def random_uniform_with_jacobians(r1, r2, r3):
             ("r2", r2, ()),
             ("r3", r3, ()),
         ),
+        scalar_first,
     )
-    return blocked(
+    result = blocked(
         _random_uniform_with_jacobians,
         shape,
         (
@@ -102,6 +107,13 @@ def random_uniform_with_jacobians(r1, r2, r3):
             (4, 1),
         ),
         None,
+    )
+    return (
+        result
+        if scalar_first
+        else scalar_last(
+            result, [(None, (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     )
 
 

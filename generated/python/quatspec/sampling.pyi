@@ -13,14 +13,14 @@ __all__ = [
     "random_uniform_with_jacobians",
 ]
 
-def random_uniform(r1: ArrayLike, r2: ArrayLike, r3: ArrayLike) -> NDArray[np.float64]:
+def random_uniform(r1: ArrayLike, r2: ArrayLike, r3: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Shapes: r1 (...), r2 (...), r3 (...) -> out (..., 4).
     """
 
 def random_uniform_with_jacobians(
-    r1: ArrayLike, r2: ArrayLike, r3: ArrayLike
+    r1: ArrayLike, r2: ArrayLike, r3: ArrayLike, scalar_first: bool = True
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 

@@ -4,79 +4,123 @@
 Every function takes array-likes of real numbers, broadcasts over leading axes and returns
 float64 arrays; shapes are in each docstring.
 """
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["right_jacobian", "right_jacobian_with_jacobians", "right_jacobian_inverse", "right_jacobian_inverse_with_jacobians", "left_jacobian", "left_jacobian_with_jacobians", "left_jacobian_inverse", "left_jacobian_inverse_with_jacobians", "retract", "retract_with_jacobians", "local", "local_with_jacobians", ]
+__all__ = [
+    "right_jacobian",
+    "right_jacobian_with_jacobians",
+    "right_jacobian_inverse",
+    "right_jacobian_inverse_with_jacobians",
+    "left_jacobian",
+    "left_jacobian_with_jacobians",
+    "left_jacobian_inverse",
+    "left_jacobian_inverse_with_jacobians",
+    "retract",
+    "retract_with_jacobians",
+    "retract_with_tangent_jacobians",
+    "local",
+    "local_with_jacobians",
+    "local_with_tangent_jacobians",
+]
 
-def right_jacobian(r: ArrayLike) -> NDArray[np.float64]:
+def right_jacobian(r: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
     Shapes: r (..., 3) -> out (..., 3, 3).
     """
 
-def right_jacobian_with_jacobians(r: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def right_jacobian_with_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
     Shapes: r (..., 3) -> out (..., 3, 3), d_r (..., 9, 3).
     """
 
-def right_jacobian_inverse(r: ArrayLike) -> NDArray[np.float64]:
+def right_jacobian_inverse(r: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3).
     """
 
-def right_jacobian_inverse_with_jacobians(r: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def right_jacobian_inverse_with_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3), d_r (..., 9, 3).
     """
 
-def left_jacobian(r: ArrayLike) -> NDArray[np.float64]:
+def left_jacobian(r: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3).
     """
 
-def left_jacobian_with_jacobians(r: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def left_jacobian_with_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3), d_r (..., 9, 3).
     """
 
-def left_jacobian_inverse(r: ArrayLike) -> NDArray[np.float64]:
+def left_jacobian_inverse(r: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3).
     """
 
-def left_jacobian_inverse_with_jacobians(r: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def left_jacobian_inverse_with_jacobians(
+    r: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
     Shapes: r (..., 3) -> out (..., 3, 3), d_r (..., 9, 3).
     """
 
-def retract(q: ArrayLike, d: ArrayLike) -> NDArray[np.float64]:
+def retract(q: ArrayLike, d: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
     Shapes: q (..., 4), d (..., 3) -> out (..., 4).
     """
 
-def retract_with_jacobians(q: ArrayLike, d: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def retract_with_jacobians(
+    q: ArrayLike, d: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
     Shapes: q (..., 4), d (..., 3) -> out (..., 4), d_q (..., 4, 4), d_d (..., 4, 3).
     """
 
-def local(q: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
+def retract_with_tangent_jacobians(
+    q: ArrayLike, d: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
+
+    Shapes: q (..., 4), d (..., 3) -> out (..., 4), d_q (..., 3, 3), d_d (..., 3, 3).
+    """
+
+def local(q: ArrayLike, p: ArrayLike, scalar_first: bool = True) -> NDArray[np.float64]:
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 3).
     """
 
-def local_with_jacobians(q: ArrayLike, p: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def local_with_jacobians(
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
     Shapes: q (..., 4), p (..., 4) -> out (..., 3), d_q (..., 3, 4), d_p (..., 3, 4).
+    """
+
+def local_with_tangent_jacobians(
+    q: ArrayLike, p: ArrayLike, scalar_first: bool = True
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+
+    Shapes: q (..., 4), p (..., 4) -> out (..., 3), d_q (..., 3, 3), d_p (..., 3, 3).
     """

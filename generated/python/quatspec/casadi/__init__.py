@@ -25,6 +25,9 @@ from . import metrics  # noqa: F401
 from . import rotation  # noqa: F401
 from . import sampling  # noqa: F401
 from . import attitude_error  # noqa: F401
+from . import tangent  # noqa: F401
+from . import euler  # noqa: F401
+from . import layout  # noqa: F401
 from .algebra import *  # noqa: F401,F403
 from .exp_log import *  # noqa: F401,F403
 from .interpolation import *  # noqa: F401,F403
@@ -33,6 +36,9 @@ from .metrics import *  # noqa: F401,F403
 from .rotation import *  # noqa: F401,F403
 from .sampling import *  # noqa: F401,F403
 from .attitude_error import *  # noqa: F401,F403
+from .tangent import *  # noqa: F401,F403
+from .euler import *  # noqa: F401,F403
+from .layout import *  # noqa: F401,F403
 
 OPERATIONS = (
     "pure",
@@ -73,10 +79,67 @@ OPERATIONS = (
     "to_axis_angle",
     "from_rotvec",
     "to_rotvec",
+    "from_two_vectors",
     "random_uniform",
     "attitude_error_dot",
     "attitude_error_vec",
     "attitude_error_rotvec",
+    "right_jacobian",
+    "right_jacobian_inverse",
+    "left_jacobian",
+    "left_jacobian_inverse",
+    "retract",
+    "local",
+    "from_euler_intrinsic_xyz",
+    "to_euler_intrinsic_xyz",
+    "from_euler_intrinsic_xzy",
+    "to_euler_intrinsic_xzy",
+    "from_euler_intrinsic_yxz",
+    "to_euler_intrinsic_yxz",
+    "from_euler_intrinsic_yzx",
+    "to_euler_intrinsic_yzx",
+    "from_euler_intrinsic_zxy",
+    "to_euler_intrinsic_zxy",
+    "from_euler_intrinsic_zyx",
+    "to_euler_intrinsic_zyx",
+    "from_euler_intrinsic_xyx",
+    "to_euler_intrinsic_xyx",
+    "from_euler_intrinsic_xzx",
+    "to_euler_intrinsic_xzx",
+    "from_euler_intrinsic_yxy",
+    "to_euler_intrinsic_yxy",
+    "from_euler_intrinsic_yzy",
+    "to_euler_intrinsic_yzy",
+    "from_euler_intrinsic_zxz",
+    "to_euler_intrinsic_zxz",
+    "from_euler_intrinsic_zyz",
+    "to_euler_intrinsic_zyz",
+    "from_euler_extrinsic_xyz",
+    "to_euler_extrinsic_xyz",
+    "from_euler_extrinsic_xzy",
+    "to_euler_extrinsic_xzy",
+    "from_euler_extrinsic_yxz",
+    "to_euler_extrinsic_yxz",
+    "from_euler_extrinsic_yzx",
+    "to_euler_extrinsic_yzx",
+    "from_euler_extrinsic_zxy",
+    "to_euler_extrinsic_zxy",
+    "from_euler_extrinsic_zyx",
+    "to_euler_extrinsic_zyx",
+    "from_euler_extrinsic_xyx",
+    "to_euler_extrinsic_xyx",
+    "from_euler_extrinsic_xzx",
+    "to_euler_extrinsic_xzx",
+    "from_euler_extrinsic_yxy",
+    "to_euler_extrinsic_yxy",
+    "from_euler_extrinsic_yzy",
+    "to_euler_extrinsic_yzy",
+    "from_euler_extrinsic_zxz",
+    "to_euler_extrinsic_zxz",
+    "from_euler_extrinsic_zyz",
+    "to_euler_extrinsic_zyz",
+    "to_xyzw",
+    "from_xyzw",
 )
 
 # name -> {"inputs": [(arg, (rows, cols))], "outputs": [(arg, (rows, cols))], "group": group}
@@ -163,6 +226,7 @@ SIGNATURES = {
     "to_axis_angle": {"inputs": [("q", (4, 1))], "outputs": [("axis", (3, 1)), ("angle", (1, 1))], "group": "rotation"},
     "from_rotvec": {"inputs": [("r", (3, 1))], "outputs": [("out", (4, 1))], "group": "rotation"},
     "to_rotvec": {"inputs": [("q", (4, 1))], "outputs": [("out", (3, 1))], "group": "rotation"},
+    "from_two_vectors": {"inputs": [("a", (3, 1)), ("b", (3, 1))], "outputs": [("out", (4, 1))], "group": "rotation"},
     "random_uniform": {
         "inputs": [("r1", (1, 1)), ("r2", (1, 1)), ("r3", (1, 1))],
         "outputs": [("out", (4, 1))],
@@ -183,6 +247,62 @@ SIGNATURES = {
         "outputs": [("out", (3, 1))],
         "group": "attitude_error",
     },
+    "right_jacobian": {"inputs": [("r", (3, 1))], "outputs": [("out", (3, 3))], "group": "tangent"},
+    "right_jacobian_inverse": {"inputs": [("r", (3, 1))], "outputs": [("out", (3, 3))], "group": "tangent"},
+    "left_jacobian": {"inputs": [("r", (3, 1))], "outputs": [("out", (3, 3))], "group": "tangent"},
+    "left_jacobian_inverse": {"inputs": [("r", (3, 1))], "outputs": [("out", (3, 3))], "group": "tangent"},
+    "retract": {"inputs": [("q", (4, 1)), ("d", (3, 1))], "outputs": [("out", (4, 1))], "group": "tangent"},
+    "local": {"inputs": [("q", (4, 1)), ("p", (4, 1))], "outputs": [("out", (3, 1))], "group": "tangent"},
+    "from_euler_intrinsic_xyz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_xyz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_xzy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_xzy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_yxz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_yxz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_yzx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_yzx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_zxy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_zxy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_zyx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_zyx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_xyx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_xyx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_xzx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_xzx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_yxy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_yxy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_yzy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_yzy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_zxz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_zxz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_intrinsic_zyz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_intrinsic_zyz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_xyz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_xyz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_xzy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_xzy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_yxz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_yxz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_yzx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_yzx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_zxy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_zxy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_zyx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_zyx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_xyx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_xyx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_xzx": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_xzx": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_yxy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_yxy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_yzy": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_yzy": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_zxz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_zxz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "from_euler_extrinsic_zyz": {"inputs": [("angles", (3, 1))], "outputs": [("out", (4, 1))], "group": "euler"},
+    "to_euler_extrinsic_zyz": {"inputs": [("q", (4, 1))], "outputs": [("angles", (3, 1))], "group": "euler"},
+    "to_xyzw": {"inputs": [("q", (4, 1))], "outputs": [("out", (4, 1))], "group": "layout"},
+    "from_xyzw": {"inputs": [("q", (4, 1))], "outputs": [("out", (4, 1))], "group": "layout"},
 }
 
 _GROUPS = {
@@ -194,13 +314,16 @@ _GROUPS = {
     "rotation": rotation,
     "sampling": sampling,
     "attitude_error": attitude_error,
+    "tangent": tangent,
+    "euler": euler,
+    "layout": layout,
 }
-_SUFFIX = "_with_jacobians"
+_SUFFIXES = ("_with_tangent_jacobians", "_with_jacobians")
 
 
 @functools.lru_cache(maxsize=None)
 def _build(name, kind):
-    base = name[: -len(_SUFFIX)] if name.endswith(_SUFFIX) else name
+    base = next((name[: -len(x)] for x in _SUFFIXES if name.endswith(x)), name)
     if base not in SIGNATURES:
         raise ValueError(f"quatspec.casadi.function: unknown operation {name!r}; see quatspec.casadi.OPERATIONS")
     sym = {"SX": ca.SX.sym, "MX": ca.MX.sym}.get(kind)
@@ -217,7 +340,8 @@ def _build(name, kind):
 
 
 def function(name, kind="SX"):
-    """The named ``casadi.Function`` of operation ``name`` (or ``"<name>_with_jacobians"``).
+    """The named ``casadi.Function`` of operation ``name`` (or ``"<name>_with_jacobians"``,
+    or ``"<name>_with_tangent_jacobians"`` where the operation has one).
 
     Inputs and outputs are named as in the spec; d_<arg> outputs are out_size x arg size.
     ``kind="SX"`` (default) builds it from SX symbols (fast, scalar graph); ``kind="MX"``

@@ -117,3 +117,45 @@ def pack(kind, dims, items):
     else:
         m = ca.vertcat(*[ca.horzcat(*items[i * cols : (i + 1) * cols]) for i in range(rows)])
     return m if isinstance(m, kind) else kind(m)
+
+
+# scalar_first=False: a quaternion stored (x, y, z, w) is (w, x, y, z) = xyzw[TO_SCALAR_FIRST]
+TO_SCALAR_FIRST = (3, 0, 1, 2)
+
+
+def scalar_first_checked(op, scalar_first) -> bool:
+    """``scalar_first`` as a bool; anything but True or False is a TypeError naming ``op``."""
+    if not isinstance(scalar_first, (bool, np.bool_)):
+        raise TypeError(f"{op}: scalar_first must be True or False, got {scalar_first!r}")
+    return bool(scalar_first)
+
+
+def scalar_first_args(args, quaternion):
+    """``args`` with each quaternion (``quaternion[i]``) read as (x, y, z, w) and put scalar
+    first, for ``scalar_first=False`` (an argument that is not 4 x 1 is left to ``prepare``,
+    which names what it expected)."""
+    out = []
+    for v, is_q in zip(args, quaternion):
+        if is_q:
+            try:
+                m = v if isinstance(v, (ca.SX, ca.MX, ca.DM)) else ca.DM(np.asarray(v, dtype=float))
+            except (TypeError, ValueError, NotImplementedError, RuntimeError):
+                m = None
+            if m is not None and m.shape == (4, 1):
+                v = ca.vertcat(*[m[i] for i in TO_SCALAR_FIRST])
+        out.append(v)
+    return out
+
+
+def scalar_last(results, layout):
+    """Results of a call with scalar_first=False: per result, (row permutation, column
+    permutation) or None for each, putting quaternion components (x, y, z, w) last."""
+    single = not isinstance(results, tuple)
+    out = []
+    for r, (rows, cols) in zip((results,) if single else results, layout):
+        if rows is not None:
+            r = r[list(rows), :]
+        if cols is not None:
+            r = r[:, list(cols)]
+        out.append(r)
+    return out[0] if single else tuple(out)

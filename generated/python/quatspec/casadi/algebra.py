@@ -33,20 +33,26 @@ __all__ = [
     "dot_with_jacobians",
     "multiply",
     "multiply_with_jacobians",
+    "multiply_with_tangent_jacobians",
     "normalize",
     "normalize_with_jacobians",
     "inverse",
     "inverse_with_jacobians",
+    "inverse_with_tangent_jacobians",
 ]
 
 
-def pure(v):
+def pure(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("pure", scalar_first):
+        args = _s.scalar_first_args((v,), (False,))
+        return _s.scalar_last(pure(*args), [((1, 2, 3, 0), None)])
     (v,), kind = prepare("pure", (("v", v, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("pure", (v,))
@@ -56,14 +62,18 @@ def pure(v):
     return (pack(kind, (4, 1), [0.0, v_0, v_1, v_2]),)[0]
 
 
-def pure_with_jacobians(v):
+def pure_with_jacobians(v, scalar_first=True):
     """Promote v = (x, y, z) to the pure quaternion (0, x, y, z).
 
     Spec entry `pure` (spec/algebra.py), seed eq. 3; inputs v[3] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_v: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("pure", scalar_first):
+        args = _s.scalar_first_args((v,), (False,))
+        return _s.scalar_last(pure_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)])
     (v,), kind = prepare("pure", (("v", v, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("pure_with_jacobians", (v,))
@@ -76,13 +86,17 @@ def pure_with_jacobians(v):
     )
 
 
-def vec(q):
+def vec(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("vec", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return vec(*args)
     (q,), kind = prepare("vec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("vec", (q,))
@@ -92,14 +106,18 @@ def vec(q):
     return (pack(kind, (3, 1), [q_1, q_2, q_3]),)[0]
 
 
-def vec_with_jacobians(q):
+def vec_with_jacobians(q, scalar_first=True):
     """Vector (imaginary) part (x, y, z) of q = (w, x, y, z).
 
     Spec entry `vec` (spec/algebra.py), seed eq. 4; inputs q[4] -> outputs out[3].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("vec", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(vec_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
     (q,), kind = prepare("vec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("vec_with_jacobians", (q,))
@@ -112,13 +130,17 @@ def vec_with_jacobians(q):
     )
 
 
-def negate(q):
+def negate(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
     Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("negate", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(negate(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("negate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("negate", (q,))
@@ -129,14 +151,18 @@ def negate(q):
     return (pack(kind, (4, 1), [-q_0, -q_1, -q_2, -q_3]),)[0]
 
 
-def negate_with_jacobians(q):
+def negate_with_jacobians(q, scalar_first=True):
     """-q, the same rotation as q for unit q.
 
     Spec entry `negate` (spec/algebra.py), seed eq. 6; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("negate", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(negate_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("negate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("negate_with_jacobians", (q,))
@@ -150,13 +176,23 @@ def negate_with_jacobians(q):
     )
 
 
-def add(q, p):
+def add(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
     Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("add", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(add(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -189,14 +225,27 @@ def add(q, p):
     return (pack(kind, (4, 1), [p_0 + q_0, p_1 + q_1, p_2 + q_2, p_3 + q_3]),)[0]
 
 
-def add_with_jacobians(q, p):
+def add_with_jacobians(q, p, scalar_first=True):
     """Componentwise q + p (any quaternions).
 
     Spec entry `add` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("add", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            add_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))],
+        )
     (
         (
             q,
@@ -233,13 +282,23 @@ def add_with_jacobians(q, p):
     )
 
 
-def sub(q, p):
+def sub(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
     Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("sub", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(sub(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -272,14 +331,27 @@ def sub(q, p):
     return (pack(kind, (4, 1), [q_0 - p_0, q_1 - p_1, q_2 - p_2, q_3 - p_3]),)[0]
 
 
-def sub_with_jacobians(q, p):
+def sub_with_jacobians(q, p, scalar_first=True):
     """Componentwise q - p (any quaternions).
 
     Spec entry `sub` (spec/algebra.py), seed eq. 7; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("sub", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            sub_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))],
+        )
     (
         (
             q,
@@ -316,13 +388,23 @@ def sub_with_jacobians(q, p):
     )
 
 
-def scale(q, s):
+def scale(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
     Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("scale", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                s,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(scale(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -351,14 +433,26 @@ def scale(q, s):
     return (pack(kind, (4, 1), [q_0 * s, q_1 * s, q_2 * s, q_3 * s]),)[0]
 
 
-def scale_with_jacobians(q, s):
+def scale_with_jacobians(q, s, scalar_first=True):
     """s * q for a real scalar s (division is scale by 1/s).
 
     Spec entry `scale` (spec/algebra.py), seed eq. 7; inputs q[4], s -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 1 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_s: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("scale", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                s,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(
+            scale_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)]
+        )
     (
         (
             q,
@@ -391,13 +485,17 @@ def scale_with_jacobians(q, s):
     )
 
 
-def conjugate(q):
+def conjugate(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("conjugate", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(conjugate(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("conjugate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("conjugate", (q,))
@@ -408,14 +506,18 @@ def conjugate(q):
     return (pack(kind, (4, 1), [q_0, -q_1, -q_2, -q_3]),)[0]
 
 
-def conjugate_with_jacobians(q):
+def conjugate_with_jacobians(q, scalar_first=True):
     """Conjugate (w, -x, -y, -z); the inverse for unit q.
 
     Spec entry `conjugate` (spec/algebra.py), seed eq. 8; inputs q[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 0 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("conjugate", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(conjugate_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("conjugate", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("conjugate_with_jacobians", (q,))
@@ -429,13 +531,17 @@ def conjugate_with_jacobians(q):
     )
 
 
-def norm(q):
+def norm(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("norm", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return norm(*args)
     (q,), kind = prepare("norm", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("norm", (q,))
@@ -448,14 +554,18 @@ def norm(q):
     return (pack(kind, (1, 1), [ca.sqrt(t1)]),)[0]
 
 
-def norm_with_jacobians(q):
+def norm_with_jacobians(q, scalar_first=True):
     """|q| = sqrt(w^2 + x^2 + y^2 + z^2), scaled so it neither overflows nor underflows.
 
     Spec entry `norm` (spec/algebra.py), seed eq. 9; inputs q[4] -> outputs out.
     Singular points: value defined everywhere; Jacobian q/|q| is undefined at q = 0 (NaN there).
     Tolerance: 2 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("norm", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(norm_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
     (q,), kind = prepare("norm", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("norm_with_jacobians", (q,))
@@ -476,13 +586,23 @@ def norm_with_jacobians(q):
     )
 
 
-def dot(q, p):
+def dot(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("dot", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return dot(*args)
     (
         (
             q,
@@ -515,14 +635,24 @@ def dot(q, p):
     return (pack(kind, (1, 1), [p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3]),)[0]
 
 
-def dot_with_jacobians(q, p):
+def dot_with_jacobians(q, p, scalar_first=True):
     """Euclidean dot product q . p of two quaternions (errors measured against |q||p|).
 
     Spec entry `dot` (spec/algebra.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("dot", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(dot_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
     (
         (
             q,
@@ -559,13 +689,23 @@ def dot_with_jacobians(q, p):
     )
 
 
-def multiply(q, p):
+def multiply(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("multiply", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(multiply(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -604,14 +744,27 @@ def multiply(q, p):
     return (pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),)[0]
 
 
-def multiply_with_jacobians(q, p):
+def multiply_with_jacobians(q, p, scalar_first=True):
     """Hamilton product q (x) p, scalar first: applies p first, then q.
 
     Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
     Singular points: none: polynomial in its inputs, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("multiply", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            multiply_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))],
+        )
     (
         (
             q,
@@ -660,13 +813,101 @@ def multiply_with_jacobians(q, p):
     )
 
 
-def normalize(q):
+def multiply_with_tangent_jacobians(q, p, scalar_first=True):
+    """Hamilton product q (x) p, scalar first: applies p first, then q.
+
+    Spec entry `multiply` (spec/algebra.py), seed eq. 14; inputs q[4], p[4] -> outputs out[4].
+    Singular points: none: polynomial in its inputs, defined and smooth everywhere.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("multiply", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            multiply_with_tangent_jacobians(*args), [((1, 2, 3, 0), None), (None, None), (None, None)]
+        )
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "multiply",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "multiply_with_tangent_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    p_0 = p[0]
+    p_1 = p[1]
+    p_2 = p[2]
+    p_3 = p[3]
+    t0 = p_0 * q_1 + p_1 * q_0
+    t1 = p_3 * q_2 - p_2 * q_3
+    t2 = p_0 * q_2 + p_2 * q_0
+    t3 = p_1 * q_3 - p_3 * q_1
+    t4 = p_0 * q_3 + p_3 * q_0
+    t5 = p_2 * q_1 - p_1 * q_2
+    t6 = 2.0 * (p_2 * p_2)
+    t7 = 2.0 * (p_3 * p_3) - 1.0
+    t8 = 2.0 * p_0
+    t9 = t8 * p_3
+    t10 = 2.0 * p_1
+    t11 = t8 * p_2
+    t12 = 2.0 * (p_1 * p_1)
+    t13 = t8 * p_1
+    return (
+        pack(kind, (4, 1), [p_0 * q_0 - p_1 * q_1 - p_2 * q_2 - p_3 * q_3, t0 + t1, t2 + t3, t4 + t5]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                -t6 - t7,
+                t9 + t10 * p_2,
+                2.0 * p_1 * p_3 - t11,
+                2.0 * p_1 * p_2 - t9,
+                -t7 - t12,
+                t13 + 2.0 * p_2 * p_3,
+                t10 * p_3 + t11,
+                2.0 * p_2 * p_3 - t13,
+                1.0 - t6 - t12,
+            ],
+        ),
+        pack(kind, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+    )
+
+
+def normalize(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("normalize", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(normalize(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("normalize", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("normalize", (q,))
@@ -679,14 +920,18 @@ def normalize(q):
     return (pack(kind, (4, 1), [(q_0 / t1), (q_1 / t1), (q_2 / t1), (q_3 / t1)]),)[0]
 
 
-def normalize_with_jacobians(q):
+def normalize_with_jacobians(q, scalar_first=True):
     """q / |q| (unit quaternion along q); the zero quaternion gives NaN.
 
     Spec entry `normalize` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("normalize", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(normalize_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("normalize", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("normalize_with_jacobians", (q,))
@@ -736,13 +981,17 @@ def normalize_with_jacobians(q):
     )
 
 
-def inverse(q):
+def inverse(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("inverse", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(inverse(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("inverse", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("inverse", (q,))
@@ -755,14 +1004,18 @@ def inverse(q):
     return (pack(kind, (4, 1), [(q_0 / t1), ((-q_1) / t1), ((-q_2) / t1), ((-q_3) / t1)]),)[0]
 
 
-def inverse_with_jacobians(q):
+def inverse_with_jacobians(q, scalar_first=True):
     """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
 
     Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
     Singular points: undefined at q = 0: every output is NaN (0/0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("inverse", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(inverse_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("inverse", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("inverse_with_jacobians", (q,))
@@ -803,5 +1056,43 @@ def inverse_with_jacobians(q):
                 t5 * t9,
                 ((t6 * q_3) / t1 / t1) + ((-1.0) / t1),
             ],
+        ),
+    )
+
+
+def inverse_with_tangent_jacobians(q, scalar_first=True):
+    """Multiplicative inverse q* / |q|^2 of any nonzero q (equals conjugate for unit q).
+
+    Spec entry `inverse` (spec/algebra.py), beyond the seed; inputs q[4] -> outputs out[4].
+    Singular points: undefined at q = 0: every output is NaN (0/0).
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("inverse", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(inverse_with_tangent_jacobians(*args), [((1, 2, 3, 0), None), (None, None)])
+    (q,), kind = prepare("inverse", (("q", q, (4, 1)),))
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call("inverse_with_tangent_jacobians", (q,))
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    t0 = 2.0 * (q_2 * q_2)
+    t1 = 2.0 * (q_3 * q_3) - 1.0
+    t2 = 2.0 * q_2
+    t3 = t2 * q_1
+    t4 = 2.0 * q_3
+    t5 = t4 * q_0
+    t6 = t2 * q_0
+    t7 = t4 * q_1
+    t8 = 2.0 * (q_1 * q_1)
+    t9 = t2 * q_3
+    t10 = 2.0 * q_0 * q_1
+    return (
+        pack(kind, (4, 1), [q_0, -q_1, -q_2, -q_3]),
+        pack(
+            kind, (3, 3), [t0 + t1, t5 - t3, -t6 - t7, -t3 - t5, t1 + t8, t10 - t9, t6 - t7, -t10 - t9, t0 + t8 - 1.0]
         ),
     )

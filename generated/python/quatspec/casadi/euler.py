@@ -6,122 +6,226 @@ CasADi expressions of the spec entries in spec/euler.py: arguments SX, MX or DM 
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["from_euler_intrinsic_xyz", "from_euler_intrinsic_xyz_with_jacobians", "to_euler_intrinsic_xyz", "to_euler_intrinsic_xyz_with_jacobians", "from_euler_intrinsic_xzy", "from_euler_intrinsic_xzy_with_jacobians", "to_euler_intrinsic_xzy", "to_euler_intrinsic_xzy_with_jacobians", "from_euler_intrinsic_yxz", "from_euler_intrinsic_yxz_with_jacobians", "to_euler_intrinsic_yxz", "to_euler_intrinsic_yxz_with_jacobians", "from_euler_intrinsic_yzx", "from_euler_intrinsic_yzx_with_jacobians", "to_euler_intrinsic_yzx", "to_euler_intrinsic_yzx_with_jacobians", "from_euler_intrinsic_zxy", "from_euler_intrinsic_zxy_with_jacobians", "to_euler_intrinsic_zxy", "to_euler_intrinsic_zxy_with_jacobians", "from_euler_intrinsic_zyx", "from_euler_intrinsic_zyx_with_jacobians", "to_euler_intrinsic_zyx", "to_euler_intrinsic_zyx_with_jacobians", "from_euler_intrinsic_xyx", "from_euler_intrinsic_xyx_with_jacobians", "to_euler_intrinsic_xyx", "to_euler_intrinsic_xyx_with_jacobians", "from_euler_intrinsic_xzx", "from_euler_intrinsic_xzx_with_jacobians", "to_euler_intrinsic_xzx", "to_euler_intrinsic_xzx_with_jacobians", "from_euler_intrinsic_yxy", "from_euler_intrinsic_yxy_with_jacobians", "to_euler_intrinsic_yxy", "to_euler_intrinsic_yxy_with_jacobians", "from_euler_intrinsic_yzy", "from_euler_intrinsic_yzy_with_jacobians", "to_euler_intrinsic_yzy", "to_euler_intrinsic_yzy_with_jacobians", "from_euler_intrinsic_zxz", "from_euler_intrinsic_zxz_with_jacobians", "to_euler_intrinsic_zxz", "to_euler_intrinsic_zxz_with_jacobians", "from_euler_intrinsic_zyz", "from_euler_intrinsic_zyz_with_jacobians", "to_euler_intrinsic_zyz", "to_euler_intrinsic_zyz_with_jacobians", "from_euler_extrinsic_xyz", "from_euler_extrinsic_xyz_with_jacobians", "to_euler_extrinsic_xyz", "to_euler_extrinsic_xyz_with_jacobians", "from_euler_extrinsic_xzy", "from_euler_extrinsic_xzy_with_jacobians", "to_euler_extrinsic_xzy", "to_euler_extrinsic_xzy_with_jacobians", "from_euler_extrinsic_yxz", "from_euler_extrinsic_yxz_with_jacobians", "to_euler_extrinsic_yxz", "to_euler_extrinsic_yxz_with_jacobians", "from_euler_extrinsic_yzx", "from_euler_extrinsic_yzx_with_jacobians", "to_euler_extrinsic_yzx", "to_euler_extrinsic_yzx_with_jacobians", "from_euler_extrinsic_zxy", "from_euler_extrinsic_zxy_with_jacobians", "to_euler_extrinsic_zxy", "to_euler_extrinsic_zxy_with_jacobians", "from_euler_extrinsic_zyx", "from_euler_extrinsic_zyx_with_jacobians", "to_euler_extrinsic_zyx", "to_euler_extrinsic_zyx_with_jacobians", "from_euler_extrinsic_xyx", "from_euler_extrinsic_xyx_with_jacobians", "to_euler_extrinsic_xyx", "to_euler_extrinsic_xyx_with_jacobians", "from_euler_extrinsic_xzx", "from_euler_extrinsic_xzx_with_jacobians", "to_euler_extrinsic_xzx", "to_euler_extrinsic_xzx_with_jacobians", "from_euler_extrinsic_yxy", "from_euler_extrinsic_yxy_with_jacobians", "to_euler_extrinsic_yxy", "to_euler_extrinsic_yxy_with_jacobians", "from_euler_extrinsic_yzy", "from_euler_extrinsic_yzy_with_jacobians", "to_euler_extrinsic_yzy", "to_euler_extrinsic_yzy_with_jacobians", "from_euler_extrinsic_zxz", "from_euler_extrinsic_zxz_with_jacobians", "to_euler_extrinsic_zxz", "to_euler_extrinsic_zxz_with_jacobians", "from_euler_extrinsic_zyz", "from_euler_extrinsic_zyz_with_jacobians", "to_euler_extrinsic_zyz", "to_euler_extrinsic_zyz_with_jacobians", ]
+__all__ = [
+    "from_euler_intrinsic_xyz",
+    "from_euler_intrinsic_xyz_with_jacobians",
+    "to_euler_intrinsic_xyz",
+    "to_euler_intrinsic_xyz_with_jacobians",
+    "from_euler_intrinsic_xzy",
+    "from_euler_intrinsic_xzy_with_jacobians",
+    "to_euler_intrinsic_xzy",
+    "to_euler_intrinsic_xzy_with_jacobians",
+    "from_euler_intrinsic_yxz",
+    "from_euler_intrinsic_yxz_with_jacobians",
+    "to_euler_intrinsic_yxz",
+    "to_euler_intrinsic_yxz_with_jacobians",
+    "from_euler_intrinsic_yzx",
+    "from_euler_intrinsic_yzx_with_jacobians",
+    "to_euler_intrinsic_yzx",
+    "to_euler_intrinsic_yzx_with_jacobians",
+    "from_euler_intrinsic_zxy",
+    "from_euler_intrinsic_zxy_with_jacobians",
+    "to_euler_intrinsic_zxy",
+    "to_euler_intrinsic_zxy_with_jacobians",
+    "from_euler_intrinsic_zyx",
+    "from_euler_intrinsic_zyx_with_jacobians",
+    "to_euler_intrinsic_zyx",
+    "to_euler_intrinsic_zyx_with_jacobians",
+    "from_euler_intrinsic_xyx",
+    "from_euler_intrinsic_xyx_with_jacobians",
+    "to_euler_intrinsic_xyx",
+    "to_euler_intrinsic_xyx_with_jacobians",
+    "from_euler_intrinsic_xzx",
+    "from_euler_intrinsic_xzx_with_jacobians",
+    "to_euler_intrinsic_xzx",
+    "to_euler_intrinsic_xzx_with_jacobians",
+    "from_euler_intrinsic_yxy",
+    "from_euler_intrinsic_yxy_with_jacobians",
+    "to_euler_intrinsic_yxy",
+    "to_euler_intrinsic_yxy_with_jacobians",
+    "from_euler_intrinsic_yzy",
+    "from_euler_intrinsic_yzy_with_jacobians",
+    "to_euler_intrinsic_yzy",
+    "to_euler_intrinsic_yzy_with_jacobians",
+    "from_euler_intrinsic_zxz",
+    "from_euler_intrinsic_zxz_with_jacobians",
+    "to_euler_intrinsic_zxz",
+    "to_euler_intrinsic_zxz_with_jacobians",
+    "from_euler_intrinsic_zyz",
+    "from_euler_intrinsic_zyz_with_jacobians",
+    "to_euler_intrinsic_zyz",
+    "to_euler_intrinsic_zyz_with_jacobians",
+    "from_euler_extrinsic_xyz",
+    "from_euler_extrinsic_xyz_with_jacobians",
+    "to_euler_extrinsic_xyz",
+    "to_euler_extrinsic_xyz_with_jacobians",
+    "from_euler_extrinsic_xzy",
+    "from_euler_extrinsic_xzy_with_jacobians",
+    "to_euler_extrinsic_xzy",
+    "to_euler_extrinsic_xzy_with_jacobians",
+    "from_euler_extrinsic_yxz",
+    "from_euler_extrinsic_yxz_with_jacobians",
+    "to_euler_extrinsic_yxz",
+    "to_euler_extrinsic_yxz_with_jacobians",
+    "from_euler_extrinsic_yzx",
+    "from_euler_extrinsic_yzx_with_jacobians",
+    "to_euler_extrinsic_yzx",
+    "to_euler_extrinsic_yzx_with_jacobians",
+    "from_euler_extrinsic_zxy",
+    "from_euler_extrinsic_zxy_with_jacobians",
+    "to_euler_extrinsic_zxy",
+    "to_euler_extrinsic_zxy_with_jacobians",
+    "from_euler_extrinsic_zyx",
+    "from_euler_extrinsic_zyx_with_jacobians",
+    "to_euler_extrinsic_zyx",
+    "to_euler_extrinsic_zyx_with_jacobians",
+    "from_euler_extrinsic_xyx",
+    "from_euler_extrinsic_xyx_with_jacobians",
+    "to_euler_extrinsic_xyx",
+    "to_euler_extrinsic_xyx_with_jacobians",
+    "from_euler_extrinsic_xzx",
+    "from_euler_extrinsic_xzx_with_jacobians",
+    "to_euler_extrinsic_xzx",
+    "to_euler_extrinsic_xzx_with_jacobians",
+    "from_euler_extrinsic_yxy",
+    "from_euler_extrinsic_yxy_with_jacobians",
+    "to_euler_extrinsic_yxy",
+    "to_euler_extrinsic_yxy_with_jacobians",
+    "from_euler_extrinsic_yzy",
+    "from_euler_extrinsic_yzy_with_jacobians",
+    "to_euler_extrinsic_yzy",
+    "to_euler_extrinsic_yzy_with_jacobians",
+    "from_euler_extrinsic_zxz",
+    "from_euler_extrinsic_zxz_with_jacobians",
+    "to_euler_extrinsic_zxz",
+    "to_euler_extrinsic_zxz_with_jacobians",
+    "from_euler_extrinsic_zyz",
+    "from_euler_extrinsic_zyz_with_jacobians",
+    "to_euler_extrinsic_zyz",
+    "to_euler_extrinsic_zyz_with_jacobians",
+]
 
 
-def from_euler_intrinsic_xyz(angles):
+def from_euler_intrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_xyz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xyz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_xyz_with_jacobians(angles):
+def from_euler_intrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic x-y-z sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_xyz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xyz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    t17 = (0.5)*t6
-    t18 = t8*t17
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    t17 = (0.5) * t6
+    t18 = t8 * t17
     t19 = -t18
-    t20 = (0.5)*t9
-    t21 = t4*t20
-    t22 = t19*t1 - t2*t21
+    t20 = (0.5) * t9
+    t21 = t4 * t20
+    t22 = t19 * t1 - t2 * t21
     t23 = -t21
-    t24 = t23*t1 - t2*t18
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t10*t25
-    t28 = t4*t17
-    t29 = -t8*t20
-    t30 = t1*t28 + t2*t29
-    t31 = t1*t29 + t2*t28
-    t32 = -t12*t26 + (0.5)*t13*t1
-    t33 = t1*t29 - t2*t28
-    t34 = t1*t28 - t2*t29
-    t35 = -t12*t25 - t13*t26
-    t36 = t19*t2 + t1*t21
-    t37 = t23*t2 + t1*t18
-    t38 = t7*t25 - t10*t26
+    t24 = t23 * t1 - t2 * t18
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t10 * t25
+    t28 = t4 * t17
+    t29 = -t8 * t20
+    t30 = t1 * t28 + t2 * t29
+    t31 = t1 * t29 + t2 * t28
+    t32 = (0.5) * t13 * t1 - t12 * t26
+    t33 = t1 * t29 - t2 * t28
+    t34 = t1 * t28 - t2 * t29
+    t35 = -t12 * t25 - t13 * t26
+    t36 = t19 * t2 + t1 * t21
+    t37 = t23 * t2 + t1 * t18
+    t38 = t7 * t25 - t10 * t26
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t22, t24, t27, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_xyz(q):
+def to_euler_intrinsic_xyz(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_xyz(*args)
+    (q,), kind = prepare("to_euler_intrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xyz", (q,))
     q_0 = q[0]
@@ -139,112 +243,121 @@ def to_euler_intrinsic_xyz(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 - t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t35
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t36*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t36*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t36 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 - t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t34
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t35 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t35 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t77, t81, t89]),)[0]
 
 
-def to_euler_intrinsic_xyz_with_jacobians(q):
+def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_xyz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xyz_with_jacobians", (q,))
     q_0 = q[0]
@@ -262,505 +375,573 @@ def to_euler_intrinsic_xyz_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 - t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t35
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t36*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t36*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t36 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 - t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t34
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t35 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t35 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t75*t75)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t75*t62
-    t105 = ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t75*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t75
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t75
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t70*t151
-    t163 = t161*t62
-    t164 = t67*t153 + t159*t69
-    t165 = t162 + t163 + t164
-    t166 = ca.if_else(t49, 0.0, -t55)
-    t167 = 2.0*t36
-    t168 = ca.if_else(t49, 0.0, t167)
-    t169 = 2.0*t31
-    t170 = ca.if_else(t49, 0.0, t169)
-    t171 = ca.if_else(t49, 0.0, -t54)
-    t172 = (t25/t30/t30)
-    t173 = ca.if_else(t24, 0.0, 1.0)
-    t174 = (0.5)/ca.sqrt(t29)
-    t175 = 2.0*t25*t173
-    t176 = t175*t174
-    t177 = -t176*t172 + (t173/t30)
-    t178 = (t27/t30/t30)
-    t179 = -t176*t178
-    t180 = t177*t170 + t179*t171
-    t181 = (t26/t30/t30)
-    t182 = -t176*t181
-    t183 = (t28/t30/t30)
-    t184 = -t176*t183
-    t185 = t182*t166 + t184*t168 + t180
-    t186 = ca.if_else(t49, 0.0, t55)
-    t187 = ca.if_else(t49, 0.0, -t167)
-    t188 = t177*t186 + t182*t170 + t179*t187 + t184*t171
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = 2.0*t59
-    t204 = t146*t203
-    t205 = t204*t147
-    t206 = -t205*t145
-    t207 = -t205*t152 + (t146/t61)
-    t208 = 2.0*t64
-    t209 = t146*t208
-    t210 = t209*t155
-    t211 = -t210*t154
-    t212 = -t210*t160 + (t146/t66)
-    t213 = t70*t206
-    t214 = t212*t62
-    t215 = t67*t207 + t211*t69
-    t216 = t213 + t214 + t215
-    t217 = 2.0*t26*t173
-    t218 = t217*t174
-    t219 = -t218*t172
-    t220 = -t218*t178
-    t221 = t219*t170 + t220*t171
-    t222 = -t218*t181 + (t173/t30)
-    t223 = -t218*t183
-    t224 = t222*t166 + t223*t168 + t221
-    t225 = t219*t186 + t222*t170 + t220*t187 + t223*t171
-    t226 = 2.0*t16
-    t227 = t194*t226
-    t228 = t227*t195
-    t229 = -t228*t189
-    t230 = (t194/t18) - t228*t200
-    t231 = t229*t131 + t230*t125
-    t232 = -t150*t145 + (t146/t61)
-    t233 = -t150*t152
-    t234 = -t146
-    t235 = t234*t156
-    t236 = t235*t155
-    t237 = -t236*t154 + (t234/t66)
-    t238 = -t236*t160
-    t239 = t70*t232
-    t240 = t238*t62
-    t241 = t67*t233 + t237*t69
-    t242 = t239 + t240 + t241
-    t243 = 2.0*t27*t173
-    t244 = t243*t174
-    t245 = -t244*t172
-    t246 = -t244*t178 + (t173/t30)
-    t247 = t245*t170 + t246*t171
-    t248 = -t244*t181
-    t249 = -t244*t183
-    t250 = t248*t166 + t249*t168 + t247
-    t251 = t245*t186 + t248*t170 + t246*t187 + t249*t171
-    t252 = -t191 + t192
-    t253 = t252*t190
-    t254 = t253*t196
-    t255 = t254*t195
-    t256 = (t253/t18) - t255*t189
-    t257 = -t255*t200
-    t258 = t256*t131 + t257*t125
-    t259 = -t205*t145
-    t260 = -t205*t152 + (t146/t61)
-    t261 = t208*t234
-    t262 = t261*t155
-    t263 = -t262*t154
-    t264 = -t262*t160 + (t234/t66)
-    t265 = t70*t259
-    t266 = t264*t62
-    t267 = t67*t260 + t263*t69
-    t268 = t265 + t266 + t267
-    t269 = 2.0*t28*t173
-    t270 = t269*t174
-    t271 = -t270*t172
-    t272 = -t270*t178
-    t273 = t271*t170 + t272*t171
-    t274 = -t270*t181
-    t275 = -t270*t183 + (t173/t30)
-    t276 = t274*t166 + t275*t168 + t273
-    t277 = t271*t186 + t274*t170 + t272*t187 + t275*t171
-    t278 = t253*t226
-    t279 = t278*t195
-    t280 = -t279*t189
-    t281 = (t253/t18) - t279*t200
-    t282 = t280*t131 + t281*t125
-    t283 = (t80*t80) + (t81*t81)
-    t284 = ca.if_else(t24, 0.0, (t81/t283))
-    t285 = ca.if_else(t24, 0.0, ((-t80)/t283))
-    t286 = t177*t54 + t182*t167 + t179*t169 + t184*t55
-    t287 = t286*t173
-    t288 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t289 = 2.0*t34
-    t290 = 2.0*t38
-    t291 = ca.if_else(t4, 0.0, 1.0)
-    t292 = t177 + t179
-    t293 = t292*t291
-    t294 = t182 + t184
-    t295 = t294*t291
-    t296 = t293*t289 + t295*t290
-    t297 = t296*t288
-    t298 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t299 = 2.0*t42
-    t300 = 2.0*t44
-    t301 = t177 - t179
-    t302 = t301*t191
-    t303 = t182 - t184
-    t304 = t303*t191
-    t305 = t302*t299 + t304*t300
-    t306 = t305*t298
-    t307 = t40*t306 + t297*t46
-    t308 = t307*t173
-    t309 = t219*t54 + t222*t167 + t220*t169 + t223*t55
-    t310 = t309*t173
-    t311 = t219 + t220
-    t312 = t311*t291
-    t313 = t222 + t223
-    t314 = t313*t291
-    t315 = t312*t289 + t314*t290
-    t316 = t315*t288
-    t317 = t219 - t220
-    t318 = t317*t191
-    t319 = t222 - t223
-    t320 = t319*t191
-    t321 = t318*t299 + t320*t300
-    t322 = t321*t298
-    t323 = t40*t322 + t316*t46
-    t324 = t323*t173
-    t325 = t245*t54 + t248*t167 + t246*t169 + t249*t55
-    t326 = t325*t173
-    t327 = t245 + t246
-    t328 = t327*t291
-    t329 = t248 + t249
-    t330 = t329*t291
-    t331 = t328*t289 + t330*t290
-    t332 = t331*t288
-    t333 = t245 - t246
-    t334 = t333*t191
-    t335 = t248 - t249
-    t336 = t335*t191
-    t337 = t334*t299 + t336*t300
-    t338 = t337*t298
-    t339 = t40*t338 + t332*t46
-    t340 = t339*t173
-    t341 = t271*t54 + t274*t167 + t272*t169 + t275*t55
-    t342 = t341*t173
-    t343 = t271 + t272
-    t344 = t343*t291
-    t345 = t274 + t275
-    t346 = t345*t291
-    t347 = t344*t289 + t346*t290
-    t348 = t347*t288
-    t349 = t271 - t272
-    t350 = t349*t191
-    t351 = t274 - t275
-    t352 = t351*t191
-    t353 = t350*t299 + t352*t300
-    t354 = t353*t298
-    t355 = t40*t354 + t348*t46
-    t356 = t355*t173
-    t357 = (t87*t87)
-    t358 = -t70*t69 - t68
-    t359 = t357 + (t358*t358)
-    t360 = t87*t62
-    t361 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t362 = (t86*t86) + t357
-    t363 = ca.if_else(t361, ((-t360)/t359), ((-t360)/t362))
-    t364 = ca.if_else(t48, 0.0, t363)
-    t365 = ca.if_else(t10, 0.0, t364)
-    t366 = t87*t69
-    t367 = ca.if_else(t361, ((-t366)/t359), ((-t366)/t362))
-    t368 = ca.if_else(t48, 0.0, t367)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t361, ((-t358)/t359), (t86/t362))
-    t371 = ca.if_else(t48, 0.0, t370)
-    t372 = ca.if_else(t10, 0.0, t371)
-    t373 = (t83*t83) + (t84*t84)
-    t374 = ca.if_else(t48, ((-t84)/t373), 0.0)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t48, (t83/t373), 0.0)
-    t377 = ca.if_else(t10, 0.0, t376)
-    t378 = t67*t87
-    t379 = ca.if_else(t361, ((-t378)/t359), ((-t378)/t362))
-    t380 = ca.if_else(t48, 0.0, t379)
-    t381 = ca.if_else(t10, 0.0, t380)
-    t382 = t70*t87
-    t383 = ca.if_else(t361, ((-t382)/t359), ((-t382)/t362))
-    t384 = ca.if_else(t48, 0.0, t383)
-    t385 = ca.if_else(t10, 0.0, t384)
-    t386 = -t162 - t163 + t164
-    t387 = t182*t186 + t184*t187 + t180
-    t388 = t177*t168 + t182*t171 + t179*t166 + t184*t170
-    t389 = -t213 - t214 + t215
-    t390 = t222*t186 + t223*t187 + t221
-    t391 = t219*t168 + t222*t171 + t220*t166 + t223*t170
-    t392 = -t239 - t240 + t241
-    t393 = t248*t186 + t249*t187 + t247
-    t394 = t245*t168 + t248*t171 + t246*t166 + t249*t170
-    t395 = -t265 - t266 + t267
-    t396 = t274*t186 + t275*t187 + t273
-    t397 = t271*t168 + t274*t171 + t272*t166 + t275*t170
+    t100 = t74 * t74
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t74 * t61
+    t104 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t74 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t74
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t74
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t69 * t150
+    t162 = t160 * t61
+    t163 = t66 * t152 + t158 * t68
+    t164 = t161 + t162 + t163
+    t165 = ca.if_else(t48, 0.0, -t54)
+    t166 = 2.0 * t35
+    t167 = ca.if_else(t48, 0.0, t166)
+    t168 = 2.0 * t30
+    t169 = ca.if_else(t48, 0.0, t168)
+    t170 = ca.if_else(t48, 0.0, -t53)
+    t171 = t24 / t29 / t29
+    t172 = ca.if_else(t23, 0.0, 1.0)
+    t173 = (0.5) / ca.sqrt(t28)
+    t174 = 2.0 * t24 * t172
+    t175 = t174 * t173
+    t176 = (t172 / t29) - t175 * t171
+    t177 = t26 / t29 / t29
+    t178 = -t175 * t177
+    t179 = t176 * t169 + t178 * t170
+    t180 = t25 / t29 / t29
+    t181 = -t175 * t180
+    t182 = t27 / t29 / t29
+    t183 = -t175 * t182
+    t184 = t181 * t165 + t183 * t167 + t179
+    t185 = ca.if_else(t48, 0.0, t54)
+    t186 = ca.if_else(t48, 0.0, -t166)
+    t187 = t176 * t185 + t181 * t169 + t178 * t186 + t183 * t170
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = 2.0 * t58
+    t203 = t145 * t202
+    t204 = t203 * t146
+    t205 = -t204 * t144
+    t206 = (t145 / t60) - t204 * t151
+    t207 = 2.0 * t63
+    t208 = t145 * t207
+    t209 = t208 * t154
+    t210 = -t209 * t153
+    t211 = (t145 / t65) - t209 * t159
+    t212 = t69 * t205
+    t213 = t211 * t61
+    t214 = t66 * t206 + t210 * t68
+    t215 = t212 + t213 + t214
+    t216 = 2.0 * t25 * t172
+    t217 = t216 * t173
+    t218 = -t217 * t171
+    t219 = -t217 * t177
+    t220 = t218 * t169 + t219 * t170
+    t221 = (t172 / t29) - t217 * t180
+    t222 = -t217 * t182
+    t223 = t221 * t165 + t222 * t167 + t220
+    t224 = t218 * t185 + t221 * t169 + t219 * t186 + t222 * t170
+    t225 = 2.0 * t15
+    t226 = t193 * t225
+    t227 = t226 * t194
+    t228 = -t227 * t188
+    t229 = (t193 / t17) - t227 * t199
+    t230 = t228 * t130 + t229 * t124
+    t231 = (t145 / t60) - t149 * t144
+    t232 = -t149 * t151
+    t233 = -t145
+    t234 = t233 * t155
+    t235 = t234 * t154
+    t236 = (t233 / t65) - t235 * t153
+    t237 = -t235 * t159
+    t238 = t69 * t231
+    t239 = t237 * t61
+    t240 = t66 * t232 + t236 * t68
+    t241 = t238 + t239 + t240
+    t242 = 2.0 * t26 * t172
+    t243 = t242 * t173
+    t244 = -t243 * t171
+    t245 = (t172 / t29) - t243 * t177
+    t246 = t244 * t169 + t245 * t170
+    t247 = -t243 * t180
+    t248 = -t243 * t182
+    t249 = t247 * t165 + t248 * t167 + t246
+    t250 = t244 * t185 + t247 * t169 + t245 * t186 + t248 * t170
+    t251 = t191 - t190
+    t252 = t251 * t189
+    t253 = t252 * t195
+    t254 = t253 * t194
+    t255 = (t252 / t17) - t254 * t188
+    t256 = -t254 * t199
+    t257 = t255 * t130 + t256 * t124
+    t258 = -t204 * t144
+    t259 = (t145 / t60) - t204 * t151
+    t260 = t233 * t207
+    t261 = t260 * t154
+    t262 = -t261 * t153
+    t263 = (t233 / t65) - t261 * t159
+    t264 = t69 * t258
+    t265 = t263 * t61
+    t266 = t66 * t259 + t262 * t68
+    t267 = t264 + t265 + t266
+    t268 = 2.0 * t27 * t172
+    t269 = t268 * t173
+    t270 = -t269 * t171
+    t271 = -t269 * t177
+    t272 = t270 * t169 + t271 * t170
+    t273 = -t269 * t180
+    t274 = (t172 / t29) - t269 * t182
+    t275 = t273 * t165 + t274 * t167 + t272
+    t276 = t270 * t185 + t273 * t169 + t271 * t186 + t274 * t170
+    t277 = t252 * t225
+    t278 = t277 * t194
+    t279 = -t278 * t188
+    t280 = (t252 / t17) - t278 * t199
+    t281 = t279 * t130 + t280 * t124
+    t282 = (t79 * t79) + (t80 * t80)
+    t283 = ca.if_else(t23, 0.0, (t80 / t282))
+    t284 = ca.if_else(t23, 0.0, ((-t79) / t282))
+    t285 = t176 * t53 + t181 * t166 + t178 * t168 + t183 * t54
+    t286 = t285 * t172
+    t287 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t288 = 2.0 * t33
+    t289 = 2.0 * t37
+    t290 = ca.if_else(t4, 0.0, 1.0)
+    t291 = t176 + t178
+    t292 = t291 * t290
+    t293 = t181 + t183
+    t294 = t293 * t290
+    t295 = t292 * t288 + t294 * t289
+    t296 = t295 * t287
+    t297 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t298 = 2.0 * t41
+    t299 = 2.0 * t43
+    t300 = t176 - t178
+    t301 = t300 * t190
+    t302 = t181 - t183
+    t303 = t302 * t190
+    t304 = t301 * t298 + t303 * t299
+    t305 = t304 * t297
+    t306 = t39 * t305 + t296 * t45
+    t307 = t306 * t172
+    t308 = t218 * t53 + t221 * t166 + t219 * t168 + t222 * t54
+    t309 = t308 * t172
+    t310 = t218 + t219
+    t311 = t310 * t290
+    t312 = t221 + t222
+    t313 = t312 * t290
+    t314 = t311 * t288 + t313 * t289
+    t315 = t314 * t287
+    t316 = t218 - t219
+    t317 = t316 * t190
+    t318 = t221 - t222
+    t319 = t318 * t190
+    t320 = t317 * t298 + t319 * t299
+    t321 = t320 * t297
+    t322 = t39 * t321 + t315 * t45
+    t323 = t322 * t172
+    t324 = t244 * t53 + t247 * t166 + t245 * t168 + t248 * t54
+    t325 = t324 * t172
+    t326 = t244 + t245
+    t327 = t326 * t290
+    t328 = t247 + t248
+    t329 = t328 * t290
+    t330 = t327 * t288 + t329 * t289
+    t331 = t330 * t287
+    t332 = t244 - t245
+    t333 = t332 * t190
+    t334 = t247 - t248
+    t335 = t334 * t190
+    t336 = t333 * t298 + t335 * t299
+    t337 = t336 * t297
+    t338 = t39 * t337 + t331 * t45
+    t339 = t338 * t172
+    t340 = t270 * t53 + t273 * t166 + t271 * t168 + t274 * t54
+    t341 = t340 * t172
+    t342 = t270 + t271
+    t343 = t342 * t290
+    t344 = t273 + t274
+    t345 = t344 * t290
+    t346 = t343 * t288 + t345 * t289
+    t347 = t346 * t287
+    t348 = t270 - t271
+    t349 = t348 * t190
+    t350 = t273 - t274
+    t351 = t350 * t190
+    t352 = t349 * t298 + t351 * t299
+    t353 = t352 * t297
+    t354 = t39 * t353 + t347 * t45
+    t355 = t354 * t172
+    t356 = t86 * t86
+    t357 = -t69 * t68 - t67
+    t358 = t356 + (t357 * t357)
+    t359 = t86 * t61
+    t360 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t361 = (t85 * t85) + t356
+    t362 = ca.if_else(t360, ((-t359) / t358), ((-t359) / t361))
+    t363 = ca.if_else(t47, 0.0, t362)
+    t364 = ca.if_else(t10, 0.0, t363)
+    t365 = t86 * t68
+    t366 = ca.if_else(t360, ((-t365) / t358), ((-t365) / t361))
+    t367 = ca.if_else(t47, 0.0, t366)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t360, ((-t357) / t358), (t85 / t361))
+    t370 = ca.if_else(t47, 0.0, t369)
+    t371 = ca.if_else(t10, 0.0, t370)
+    t372 = (t82 * t82) + (t83 * t83)
+    t373 = ca.if_else(t47, ((-t83) / t372), 0.0)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = ca.if_else(t47, (t82 / t372), 0.0)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = t66 * t86
+    t378 = ca.if_else(t360, ((-t377) / t358), ((-t377) / t361))
+    t379 = ca.if_else(t47, 0.0, t378)
+    t380 = ca.if_else(t10, 0.0, t379)
+    t381 = t69 * t86
+    t382 = ca.if_else(t360, ((-t381) / t358), ((-t381) / t361))
+    t383 = ca.if_else(t47, 0.0, t382)
+    t384 = ca.if_else(t10, 0.0, t383)
+    t385 = t163 - t161 - t162
+    t386 = t181 * t185 + t183 * t186 + t179
+    t387 = t176 * t167 + t181 * t170 + t178 * t165 + t183 * t169
+    t388 = t214 - t212 - t213
+    t389 = t221 * t185 + t222 * t186 + t220
+    t390 = t218 * t167 + t221 * t170 + t219 * t165 + t222 * t169
+    t391 = t240 - t238 - t239
+    t392 = t247 * t185 + t248 * t186 + t246
+    t393 = t244 * t167 + t247 * t170 + t245 * t165 + t248 * t169
+    t394 = t266 - t264 - t265
+    t395 = t273 * t185 + t274 * t186 + t272
+    t396 = t270 * t167 + t273 * t170 + t271 * t165 + t274 * t169
     return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t211*t109 + t212*t113 + t216*t116 + t224*t119 + t225*t121 + t229*t130 + t230*t134 + t231*t136 + t206*t140 + t207*t144, t237*t109 + t238*t113 + t242*t116 + t250*t119 + t251*t121 + t256*t130 + t257*t134 + t258*t136 + t232*t140 + t233*t144, t263*t109 + t264*t113 + t268*t116 + t276*t119 + t277*t121 + t280*t130 + t281*t134 + t282*t136 + t259*t140 + t260*t144, t287*t284 + t308*t285, t310*t284 + t324*t285, t326*t284 + t340*t285, t342*t284 + t356*t285, t159*t365 + t161*t369 + t386*t372 + t387*t375 + t388*t377 + t151*t381 + t153*t385, t211*t365 + t212*t369 + t389*t372 + t390*t375 + t391*t377 + t206*t381 + t207*t385, t237*t365 + t238*t369 + t392*t372 + t393*t375 + t394*t377 + t232*t381 + t233*t385, t263*t365 + t264*t369 + t395*t372 + t396*t375 + t397*t377 + t259*t381 + t260*t385]),
+        pack(kind, (3, 1), [t77, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t210 * t108
+                + t211 * t112
+                + t215 * t115
+                + t223 * t118
+                + t224 * t120
+                + t228 * t129
+                + t229 * t133
+                + t230 * t135
+                + t205 * t139
+                + t206 * t143,
+                t236 * t108
+                + t237 * t112
+                + t241 * t115
+                + t249 * t118
+                + t250 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t231 * t139
+                + t232 * t143,
+                t262 * t108
+                + t263 * t112
+                + t267 * t115
+                + t275 * t118
+                + t276 * t120
+                + t279 * t129
+                + t280 * t133
+                + t281 * t135
+                + t258 * t139
+                + t259 * t143,
+                t286 * t283 + t307 * t284,
+                t309 * t283 + t323 * t284,
+                t325 * t283 + t339 * t284,
+                t341 * t283 + t355 * t284,
+                t158 * t364 + t160 * t368 + t385 * t371 + t386 * t374 + t387 * t376 + t150 * t380 + t152 * t384,
+                t210 * t364 + t211 * t368 + t388 * t371 + t389 * t374 + t390 * t376 + t205 * t380 + t206 * t384,
+                t236 * t364 + t237 * t368 + t391 * t371 + t392 * t374 + t393 * t376 + t231 * t380 + t232 * t384,
+                t262 * t364 + t263 * t368 + t394 * t371 + t395 * t374 + t396 * t376 + t258 * t380 + t259 * t384,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_xzy(angles):
+def from_euler_intrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_xzy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_xzy_with_jacobians(angles):
+def from_euler_intrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic x-z-y sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_xzy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t6
-    t18 = -t8*t17
-    t19 = (0.5)*t9
-    t20 = -t4*t19
-    t21 = t1*t18 - t2*t20
-    t22 = t1*t20 - t2*t18
-    t23 = (0.5)*t1
-    t24 = (0.5)*t2
-    t25 = -t7*t24 - t10*t23
-    t26 = t4*t17
-    t27 = -t8*t19
-    t28 = t1*t26 - t2*t27
-    t29 = t1*t27 - t2*t26
-    t30 = -t12*t24 - t13*t23
-    t31 = t1*t20 + t2*t18
-    t32 = t1*t18 + t2*t20
-    t33 = t7*t23 - t10*t24
-    t34 = t1*t27 + t2*t26
-    t35 = t1*t26 + t2*t27
-    t36 = t12*t23 - t13*t24
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t6
+    t18 = -t8 * t17
+    t19 = (0.5) * t9
+    t20 = -t4 * t19
+    t21 = t1 * t18 - t2 * t20
+    t22 = t1 * t20 - t2 * t18
+    t23 = (0.5) * t1
+    t24 = (0.5) * t2
+    t25 = -t7 * t24 - t10 * t23
+    t26 = t4 * t17
+    t27 = -t8 * t19
+    t28 = t1 * t26 - t2 * t27
+    t29 = t1 * t27 - t2 * t26
+    t30 = -t12 * t24 - t13 * t23
+    t31 = t1 * t20 + t2 * t18
+    t32 = t1 * t18 + t2 * t20
+    t33 = t7 * t23 - t10 * t24
+    t34 = t1 * t27 + t2 * t26
+    t35 = t1 * t26 + t2 * t27
+    t36 = t12 * t23 - t13 * t24
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t21, t22, t25, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_xzy(q):
+def to_euler_intrinsic_xzy(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_xzy(*args)
+    (q,), kind = prepare("to_euler_intrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzy", (q,))
     q_0 = q[0]
@@ -778,112 +959,121 @@ def to_euler_intrinsic_xzy(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t35
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t36*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t36*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t34
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t35 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t80, t89]),)[0]
 
 
-def to_euler_intrinsic_xzy_with_jacobians(q):
+def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_xzy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzy_with_jacobians", (q,))
     q_0 = q[0]
@@ -901,505 +1091,573 @@ def to_euler_intrinsic_xzy_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t35
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t36*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t36*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t34
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t35 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 + t162
-    t164 = ca.if_else(t49, 0.0, -t54)
-    t165 = 2.0*t36
-    t166 = ca.if_else(t49, 0.0, t165)
-    t167 = 2.0*t31
-    t168 = ca.if_else(t49, 0.0, t167)
-    t169 = ca.if_else(t49, 0.0, -t55)
-    t170 = (t25/t30/t30)
-    t171 = ca.if_else(t24, 0.0, 1.0)
-    t172 = (0.5)/ca.sqrt(t29)
-    t173 = 2.0*t25*t171
-    t174 = t173*t172
-    t175 = -t174*t170 + (t171/t30)
-    t176 = (t28/t30/t30)
-    t177 = -t174*t176
-    t178 = t175*t168 + t177*t169
-    t179 = (t26/t30/t30)
-    t180 = -t174*t179
-    t181 = (t27/t30/t30)
-    t182 = -t174*t181
-    t183 = t180*t164 + t182*t166 + t178
-    t184 = ca.if_else(t49, 0.0, t54)
-    t185 = ca.if_else(t49, 0.0, t55)
-    t186 = t175*t184 + t180*t168 + t182*t185 + t177*t166
-    t187 = (t15/t18/t18)
-    t188 = ca.if_else(t14, 0.0, 1.0)
-    t189 = ca.if_else(t9, 0.0, 1.0)
-    t190 = ca.if_else(t9, 1.0, 0.0)
-    t191 = t189 + t190
-    t192 = t191*t188
-    t193 = (0.5)/ca.sqrt(t17)
-    t194 = 2.0*t15
-    t195 = t192*t194
-    t196 = t195*t193
-    t197 = (t192/t18) - t196*t187
-    t198 = (t16/t18/t18)
-    t199 = -t196*t198
-    t200 = t197*t131 + t199*t125
-    t201 = 2.0*t59
-    t202 = t146*t201
-    t203 = t202*t147
-    t204 = -t203*t145
-    t205 = -t203*t152 + (t146/t61)
-    t206 = 2.0*t64
-    t207 = t146*t206
-    t208 = t207*t155
-    t209 = -t208*t154
-    t210 = -t208*t160 + (t146/t66)
-    t211 = t67*t205 + t209*t69
-    t212 = t70*t204 + t210*t62 + t211
-    t213 = 2.0*t26*t171
-    t214 = t213*t172
-    t215 = -t214*t170
-    t216 = -t214*t176
-    t217 = t215*t168 + t216*t169
-    t218 = -t214*t179 + (t171/t30)
-    t219 = -t214*t181
-    t220 = t218*t164 + t219*t166 + t217
-    t221 = t215*t184 + t218*t168 + t219*t185 + t216*t166
-    t222 = 2.0*t16
-    t223 = t192*t222
-    t224 = t223*t193
-    t225 = -t224*t187
-    t226 = (t192/t18) - t224*t198
-    t227 = t225*t131 + t226*t125
-    t228 = -t146
-    t229 = t228*t201
-    t230 = t229*t147
-    t231 = -t230*t145
-    t232 = -t230*t152 + (t228/t61)
-    t233 = -t208*t154
-    t234 = -t208*t160 + (t146/t66)
-    t235 = t67*t232 + t233*t69
-    t236 = t70*t231 + t234*t62 + t235
-    t237 = 2.0*t27*t171
-    t238 = t237*t172
-    t239 = -t238*t170
-    t240 = -t238*t176
-    t241 = t239*t168 + t240*t169
-    t242 = -t238*t179
-    t243 = -t238*t181 + (t171/t30)
-    t244 = t242*t164 + t243*t166 + t241
-    t245 = t239*t184 + t242*t168 + t243*t185 + t240*t166
-    t246 = t189 - t190
-    t247 = t246*t188
-    t248 = t247*t222
-    t249 = t248*t193
-    t250 = -t249*t187
-    t251 = (t247/t18) - t249*t198
-    t252 = t250*t131 + t251*t125
-    t253 = -t150*t145 + (t146/t61)
-    t254 = -t150*t152
-    t255 = t228*t156
-    t256 = t255*t155
-    t257 = -t256*t154 + (t228/t66)
-    t258 = -t256*t160
-    t259 = t67*t254 + t257*t69
-    t260 = t70*t253 + t258*t62 + t259
-    t261 = 2.0*t28*t171
-    t262 = t261*t172
-    t263 = -t262*t170
-    t264 = -t262*t176 + (t171/t30)
-    t265 = t263*t168 + t264*t169
-    t266 = -t262*t179
-    t267 = -t262*t181
-    t268 = t266*t164 + t267*t166 + t265
-    t269 = t263*t184 + t266*t168 + t267*t185 + t264*t166
-    t270 = -t246
-    t271 = t270*t188
-    t272 = t271*t194
-    t273 = t272*t193
-    t274 = (t271/t18) - t273*t187
-    t275 = -t273*t198
-    t276 = t274*t131 + t275*t125
-    t277 = (t79*t79) + (t80*t80)
-    t278 = ca.if_else(t24, 0.0, (t80/t277))
-    t279 = ca.if_else(t24, 0.0, ((-t79)/t277))
-    t280 = t175*t55 - t180*t165 - t182*t54 + t177*t167
-    t281 = t280*t171
-    t282 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t283 = 2.0*t34
-    t284 = 2.0*t38
-    t285 = ca.if_else(t4, 0.0, 1.0)
-    t286 = t175 + t177
-    t287 = t286*t285
-    t288 = t180 - t182
-    t289 = t288*t285
-    t290 = t287*t283 + t289*t284
-    t291 = t290*t282
-    t292 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t293 = 2.0*t42
-    t294 = 2.0*t44
-    t295 = t175 - t177
-    t296 = t295*t189
-    t297 = t180 + t182
-    t298 = t297*t189
-    t299 = t296*t293 + t298*t294
-    t300 = t299*t292
-    t301 = t40*t300 + t291*t46
-    t302 = t301*t171
-    t303 = t215*t55 - t218*t165 - t219*t54 + t216*t167
-    t304 = t303*t171
-    t305 = t215 + t216
-    t306 = t305*t285
-    t307 = t218 - t219
-    t308 = t307*t285
-    t309 = t306*t283 + t308*t284
-    t310 = t309*t282
-    t311 = t215 - t216
-    t312 = t311*t189
-    t313 = t218 + t219
-    t314 = t313*t189
-    t315 = t312*t293 + t314*t294
-    t316 = t315*t292
-    t317 = t40*t316 + t310*t46
-    t318 = t317*t171
-    t319 = t239*t55 - t242*t165 - t243*t54 + t240*t167
-    t320 = t319*t171
-    t321 = t239 + t240
-    t322 = t321*t285
-    t323 = t242 - t243
-    t324 = t323*t285
-    t325 = t322*t283 + t324*t284
-    t326 = t325*t282
-    t327 = t239 - t240
-    t328 = t327*t189
-    t329 = t242 + t243
-    t330 = t329*t189
-    t331 = t328*t293 + t330*t294
-    t332 = t331*t292
-    t333 = t40*t332 + t326*t46
-    t334 = t333*t171
-    t335 = t263*t55 - t266*t165 - t267*t54 + t264*t167
-    t336 = t335*t171
-    t337 = t263 + t264
-    t338 = t337*t285
-    t339 = t266 - t267
-    t340 = t339*t285
-    t341 = t338*t283 + t340*t284
-    t342 = t341*t282
-    t343 = t263 - t264
-    t344 = t343*t189
-    t345 = t266 + t267
-    t346 = t345*t189
-    t347 = t344*t293 + t346*t294
-    t348 = t347*t292
-    t349 = t40*t348 + t342*t46
-    t350 = t349*t171
-    t351 = (t87*t87)
-    t352 = -t70*t69 - t68
-    t353 = t351 + (t352*t352)
-    t354 = t87*t62
-    t355 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t356 = (t86*t86) + t351
-    t357 = ca.if_else(t355, ((-t354)/t353), ((-t354)/t356))
-    t358 = ca.if_else(t48, 0.0, t357)
-    t359 = ca.if_else(t10, 0.0, t358)
-    t360 = t87*t69
-    t361 = ca.if_else(t355, ((-t360)/t353), ((-t360)/t356))
-    t362 = ca.if_else(t48, 0.0, t361)
-    t363 = ca.if_else(t10, 0.0, t362)
-    t364 = ca.if_else(t355, ((-t352)/t353), (t86/t356))
-    t365 = ca.if_else(t48, 0.0, t364)
-    t366 = ca.if_else(t10, 0.0, t365)
-    t367 = (t82*t82) + (t84*t84)
-    t368 = ca.if_else(t48, ((-t84)/t367), 0.0)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t48, (t82/t367), 0.0)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t67*t87
-    t373 = ca.if_else(t355, ((-t372)/t353), ((-t372)/t356))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = t70*t87
-    t377 = ca.if_else(t355, ((-t376)/t353), ((-t376)/t356))
-    t378 = ca.if_else(t48, 0.0, t377)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t70*t151 + t161*t62 - t162
-    t381 = ca.if_else(t49, 0.0, -t165)
-    t382 = t180*t184 + t182*t381 + t178
-    t383 = ca.if_else(t49, 0.0, -t167)
-    t384 = t175*t381 + t180*t169 + t182*t383 + t177*t164
-    t385 = -t384
-    t386 = t70*t204 + t210*t62 - t211
-    t387 = t218*t184 + t219*t381 + t217
-    t388 = t215*t381 + t218*t169 + t219*t383 + t216*t164
-    t389 = -t388
-    t390 = t70*t231 + t234*t62 - t235
-    t391 = t242*t184 + t243*t381 + t241
-    t392 = t239*t381 + t242*t169 + t243*t383 + t240*t164
-    t393 = -t392
-    t394 = t70*t253 + t258*t62 - t259
-    t395 = t266*t184 + t267*t381 + t265
-    t396 = t263*t381 + t266*t169 + t267*t383 + t264*t164
-    t397 = -t396
+    t100 = t73 * t73
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 + t161
+    t163 = ca.if_else(t48, 0.0, -t53)
+    t164 = 2.0 * t35
+    t165 = ca.if_else(t48, 0.0, t164)
+    t166 = 2.0 * t30
+    t167 = ca.if_else(t48, 0.0, t166)
+    t168 = ca.if_else(t48, 0.0, -t54)
+    t169 = t24 / t29 / t29
+    t170 = ca.if_else(t23, 0.0, 1.0)
+    t171 = (0.5) / ca.sqrt(t28)
+    t172 = 2.0 * t24 * t170
+    t173 = t172 * t171
+    t174 = (t170 / t29) - t173 * t169
+    t175 = t27 / t29 / t29
+    t176 = -t173 * t175
+    t177 = t174 * t167 + t176 * t168
+    t178 = t25 / t29 / t29
+    t179 = -t173 * t178
+    t180 = t26 / t29 / t29
+    t181 = -t173 * t180
+    t182 = t179 * t163 + t181 * t165 + t177
+    t183 = ca.if_else(t48, 0.0, t53)
+    t184 = ca.if_else(t48, 0.0, t54)
+    t185 = t174 * t183 + t179 * t167 + t181 * t184 + t176 * t165
+    t186 = t14 / t17 / t17
+    t187 = ca.if_else(t13, 0.0, 1.0)
+    t188 = ca.if_else(t9, 0.0, 1.0)
+    t189 = ca.if_else(t9, 1.0, 0.0)
+    t190 = t188 + t189
+    t191 = t190 * t187
+    t192 = (0.5) / ca.sqrt(t16)
+    t193 = 2.0 * t14
+    t194 = t191 * t193
+    t195 = t194 * t192
+    t196 = (t191 / t17) - t195 * t186
+    t197 = t15 / t17 / t17
+    t198 = -t195 * t197
+    t199 = t196 * t130 + t198 * t124
+    t200 = 2.0 * t58
+    t201 = t145 * t200
+    t202 = t201 * t146
+    t203 = -t202 * t144
+    t204 = (t145 / t60) - t202 * t151
+    t205 = 2.0 * t63
+    t206 = t145 * t205
+    t207 = t206 * t154
+    t208 = -t207 * t153
+    t209 = (t145 / t65) - t207 * t159
+    t210 = t66 * t204 + t208 * t68
+    t211 = t69 * t203 + t209 * t61 + t210
+    t212 = 2.0 * t25 * t170
+    t213 = t212 * t171
+    t214 = -t213 * t169
+    t215 = -t213 * t175
+    t216 = t214 * t167 + t215 * t168
+    t217 = (t170 / t29) - t213 * t178
+    t218 = -t213 * t180
+    t219 = t217 * t163 + t218 * t165 + t216
+    t220 = t214 * t183 + t217 * t167 + t218 * t184 + t215 * t165
+    t221 = 2.0 * t15
+    t222 = t191 * t221
+    t223 = t222 * t192
+    t224 = -t223 * t186
+    t225 = (t191 / t17) - t223 * t197
+    t226 = t224 * t130 + t225 * t124
+    t227 = -t145
+    t228 = t227 * t200
+    t229 = t228 * t146
+    t230 = -t229 * t144
+    t231 = (t227 / t60) - t229 * t151
+    t232 = -t207 * t153
+    t233 = (t145 / t65) - t207 * t159
+    t234 = t66 * t231 + t232 * t68
+    t235 = t69 * t230 + t233 * t61 + t234
+    t236 = 2.0 * t26 * t170
+    t237 = t236 * t171
+    t238 = -t237 * t169
+    t239 = -t237 * t175
+    t240 = t238 * t167 + t239 * t168
+    t241 = -t237 * t178
+    t242 = (t170 / t29) - t237 * t180
+    t243 = t241 * t163 + t242 * t165 + t240
+    t244 = t238 * t183 + t241 * t167 + t242 * t184 + t239 * t165
+    t245 = t188 - t189
+    t246 = t245 * t187
+    t247 = t246 * t221
+    t248 = t247 * t192
+    t249 = -t248 * t186
+    t250 = (t246 / t17) - t248 * t197
+    t251 = t249 * t130 + t250 * t124
+    t252 = (t145 / t60) - t149 * t144
+    t253 = -t149 * t151
+    t254 = t227 * t155
+    t255 = t254 * t154
+    t256 = (t227 / t65) - t255 * t153
+    t257 = -t255 * t159
+    t258 = t66 * t253 + t256 * t68
+    t259 = t69 * t252 + t257 * t61 + t258
+    t260 = 2.0 * t27 * t170
+    t261 = t260 * t171
+    t262 = -t261 * t169
+    t263 = (t170 / t29) - t261 * t175
+    t264 = t262 * t167 + t263 * t168
+    t265 = -t261 * t178
+    t266 = -t261 * t180
+    t267 = t265 * t163 + t266 * t165 + t264
+    t268 = t262 * t183 + t265 * t167 + t266 * t184 + t263 * t165
+    t269 = -t245
+    t270 = t269 * t187
+    t271 = t270 * t193
+    t272 = t271 * t192
+    t273 = (t270 / t17) - t272 * t186
+    t274 = -t272 * t197
+    t275 = t273 * t130 + t274 * t124
+    t276 = (t78 * t78) + (t79 * t79)
+    t277 = ca.if_else(t23, 0.0, (t79 / t276))
+    t278 = ca.if_else(t23, 0.0, ((-t78) / t276))
+    t279 = t174 * t54 + t176 * t166 - t179 * t164 - t181 * t53
+    t280 = t279 * t170
+    t281 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t282 = 2.0 * t33
+    t283 = 2.0 * t37
+    t284 = ca.if_else(t4, 0.0, 1.0)
+    t285 = t174 + t176
+    t286 = t285 * t284
+    t287 = t179 - t181
+    t288 = t287 * t284
+    t289 = t286 * t282 + t288 * t283
+    t290 = t289 * t281
+    t291 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t292 = 2.0 * t41
+    t293 = 2.0 * t43
+    t294 = t174 - t176
+    t295 = t294 * t188
+    t296 = t179 + t181
+    t297 = t296 * t188
+    t298 = t295 * t292 + t297 * t293
+    t299 = t298 * t291
+    t300 = t39 * t299 + t290 * t45
+    t301 = t300 * t170
+    t302 = t214 * t54 + t215 * t166 - t217 * t164 - t218 * t53
+    t303 = t302 * t170
+    t304 = t214 + t215
+    t305 = t304 * t284
+    t306 = t217 - t218
+    t307 = t306 * t284
+    t308 = t305 * t282 + t307 * t283
+    t309 = t308 * t281
+    t310 = t214 - t215
+    t311 = t310 * t188
+    t312 = t217 + t218
+    t313 = t312 * t188
+    t314 = t311 * t292 + t313 * t293
+    t315 = t314 * t291
+    t316 = t39 * t315 + t309 * t45
+    t317 = t316 * t170
+    t318 = t238 * t54 + t239 * t166 - t241 * t164 - t242 * t53
+    t319 = t318 * t170
+    t320 = t238 + t239
+    t321 = t320 * t284
+    t322 = t241 - t242
+    t323 = t322 * t284
+    t324 = t321 * t282 + t323 * t283
+    t325 = t324 * t281
+    t326 = t238 - t239
+    t327 = t326 * t188
+    t328 = t241 + t242
+    t329 = t328 * t188
+    t330 = t327 * t292 + t329 * t293
+    t331 = t330 * t291
+    t332 = t39 * t331 + t325 * t45
+    t333 = t332 * t170
+    t334 = t262 * t54 + t263 * t166 - t265 * t164 - t266 * t53
+    t335 = t334 * t170
+    t336 = t262 + t263
+    t337 = t336 * t284
+    t338 = t265 - t266
+    t339 = t338 * t284
+    t340 = t337 * t282 + t339 * t283
+    t341 = t340 * t281
+    t342 = t262 - t263
+    t343 = t342 * t188
+    t344 = t265 + t266
+    t345 = t344 * t188
+    t346 = t343 * t292 + t345 * t293
+    t347 = t346 * t291
+    t348 = t39 * t347 + t341 * t45
+    t349 = t348 * t170
+    t350 = t86 * t86
+    t351 = -t69 * t68 - t67
+    t352 = t350 + (t351 * t351)
+    t353 = t86 * t61
+    t354 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t355 = (t85 * t85) + t350
+    t356 = ca.if_else(t354, ((-t353) / t352), ((-t353) / t355))
+    t357 = ca.if_else(t47, 0.0, t356)
+    t358 = ca.if_else(t10, 0.0, t357)
+    t359 = t86 * t68
+    t360 = ca.if_else(t354, ((-t359) / t352), ((-t359) / t355))
+    t361 = ca.if_else(t47, 0.0, t360)
+    t362 = ca.if_else(t10, 0.0, t361)
+    t363 = ca.if_else(t354, ((-t351) / t352), (t85 / t355))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = (t81 * t81) + (t83 * t83)
+    t367 = ca.if_else(t47, ((-t83) / t366), 0.0)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t47, (t81 / t366), 0.0)
+    t370 = ca.if_else(t10, 0.0, t369)
+    t371 = t66 * t86
+    t372 = ca.if_else(t354, ((-t371) / t352), ((-t371) / t355))
+    t373 = ca.if_else(t47, 0.0, t372)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = t69 * t86
+    t376 = ca.if_else(t354, ((-t375) / t352), ((-t375) / t355))
+    t377 = ca.if_else(t47, 0.0, t376)
+    t378 = ca.if_else(t10, 0.0, t377)
+    t379 = t69 * t150 + t160 * t61 - t161
+    t380 = ca.if_else(t48, 0.0, -t164)
+    t381 = t179 * t183 + t181 * t380 + t177
+    t382 = ca.if_else(t48, 0.0, -t166)
+    t383 = t174 * t380 + t179 * t168 + t181 * t382 + t176 * t163
+    t384 = -t383
+    t385 = t69 * t203 + t209 * t61 - t210
+    t386 = t217 * t183 + t218 * t380 + t216
+    t387 = t214 * t380 + t217 * t168 + t218 * t382 + t215 * t163
+    t388 = -t387
+    t389 = t69 * t230 + t233 * t61 - t234
+    t390 = t241 * t183 + t242 * t380 + t240
+    t391 = t238 * t380 + t241 * t168 + t242 * t382 + t239 * t163
+    t392 = -t391
+    t393 = t69 * t252 + t257 * t61 - t258
+    t394 = t265 * t183 + t266 * t380 + t264
+    t395 = t262 * t380 + t265 * t168 + t266 * t382 + t263 * t163
+    t396 = -t395
     return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t186*t121 + t197*t130 + t199*t134 + t200*t136 + t151*t140 + t153*t144, t209*t109 + t210*t113 + t212*t116 + t220*t119 + t221*t121 + t225*t130 + t226*t134 + t227*t136 + t204*t140 + t205*t144, t233*t109 + t234*t113 + t236*t116 + t244*t119 + t245*t121 + t250*t130 + t251*t134 + t252*t136 + t231*t140 + t232*t144, t257*t109 + t258*t113 + t260*t116 + t268*t119 + t269*t121 + t274*t130 + t275*t134 + t276*t136 + t253*t140 + t254*t144, t281*t278 + t302*t279, t304*t278 + t318*t279, t320*t278 + t334*t279, t336*t278 + t350*t279, t159*t359 + t161*t363 + t380*t366 + t382*t369 + t385*t371 + t151*t375 + t153*t379, t209*t359 + t210*t363 + t386*t366 + t387*t369 + t389*t371 + t204*t375 + t205*t379, t233*t359 + t234*t363 + t390*t366 + t391*t369 + t393*t371 + t231*t375 + t232*t379, t257*t359 + t258*t363 + t394*t366 + t395*t369 + t397*t371 + t253*t375 + t254*t379]),
+        pack(kind, (3, 1), [t76, t80, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t185 * t120
+                + t196 * t129
+                + t198 * t133
+                + t199 * t135
+                + t150 * t139
+                + t152 * t143,
+                t208 * t108
+                + t209 * t112
+                + t211 * t115
+                + t219 * t118
+                + t220 * t120
+                + t224 * t129
+                + t225 * t133
+                + t226 * t135
+                + t203 * t139
+                + t204 * t143,
+                t232 * t108
+                + t233 * t112
+                + t235 * t115
+                + t243 * t118
+                + t244 * t120
+                + t249 * t129
+                + t250 * t133
+                + t251 * t135
+                + t230 * t139
+                + t231 * t143,
+                t256 * t108
+                + t257 * t112
+                + t259 * t115
+                + t267 * t118
+                + t268 * t120
+                + t273 * t129
+                + t274 * t133
+                + t275 * t135
+                + t252 * t139
+                + t253 * t143,
+                t280 * t277 + t301 * t278,
+                t303 * t277 + t317 * t278,
+                t319 * t277 + t333 * t278,
+                t335 * t277 + t349 * t278,
+                t158 * t358 + t160 * t362 + t379 * t365 + t381 * t368 + t384 * t370 + t150 * t374 + t152 * t378,
+                t208 * t358 + t209 * t362 + t385 * t365 + t386 * t368 + t388 * t370 + t203 * t374 + t204 * t378,
+                t232 * t358 + t233 * t362 + t389 * t365 + t390 * t368 + t392 * t370 + t230 * t374 + t231 * t378,
+                t256 * t358 + t257 * t362 + t393 * t365 + t394 * t368 + t396 * t370 + t252 * t374 + t253 * t378,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_yxz(angles):
+def from_euler_intrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_yxz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_yxz_with_jacobians(angles):
+def from_euler_intrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic y-x-z sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_yxz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    t17 = (0.5)*t9
-    t18 = -t6*t17
-    t19 = (0.5)*t4
-    t20 = -t8*t19
-    t21 = t1*t18 - t2*t20
-    t22 = t1*t20 - t2*t18
-    t23 = (0.5)*t1
-    t24 = (0.5)*t2
-    t25 = -t7*t24 - t10*t23
-    t26 = -t8*t17
-    t27 = t6*t19
-    t28 = t1*t26 + t2*t27
-    t29 = t1*t27 + t2*t26
-    t30 = -t12*t24 + (0.5)*t13*t1
-    t31 = t1*t27 - t2*t26
-    t32 = t1*t26 - t2*t27
-    t33 = -t12*t23 - t13*t24
-    t34 = t1*t20 + t2*t18
-    t35 = t1*t18 + t2*t20
-    t36 = t7*t23 - t10*t24
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    t17 = (0.5) * t9
+    t18 = -t6 * t17
+    t19 = (0.5) * t4
+    t20 = -t8 * t19
+    t21 = t1 * t18 - t2 * t20
+    t22 = t1 * t20 - t2 * t18
+    t23 = (0.5) * t1
+    t24 = (0.5) * t2
+    t25 = -t7 * t24 - t10 * t23
+    t26 = -t8 * t17
+    t27 = t6 * t19
+    t28 = t1 * t26 + t2 * t27
+    t29 = t1 * t27 + t2 * t26
+    t30 = (0.5) * t13 * t1 - t12 * t24
+    t31 = t1 * t27 - t2 * t26
+    t32 = t1 * t26 - t2 * t27
+    t33 = -t12 * t23 - t13 * t24
+    t34 = t1 * t20 + t2 * t18
+    t35 = t1 * t18 + t2 * t20
+    t36 = t7 * t23 - t10 * t24
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t21, t22, t25, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_yxz(q):
+def to_euler_intrinsic_yxz(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_yxz(*args)
+    (q,), kind = prepare("to_euler_intrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxz", (q,))
     q_0 = q[0]
@@ -1417,112 +1675,121 @@ def to_euler_intrinsic_yxz(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t35
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t36*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t36*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t34
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t35 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t80, t89]),)[0]
 
 
-def to_euler_intrinsic_yxz_with_jacobians(q):
+def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_yxz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxz_with_jacobians", (q,))
     q_0 = q[0]
@@ -1540,507 +1807,575 @@ def to_euler_intrinsic_yxz_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t35
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t36*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t36*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t34
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t35 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 + t162
-    t164 = ca.if_else(t49, 0.0, -t54)
-    t165 = 2.0*t36
-    t166 = ca.if_else(t49, 0.0, t165)
-    t167 = 2.0*t31
-    t168 = ca.if_else(t49, 0.0, t167)
-    t169 = ca.if_else(t49, 0.0, -t55)
-    t170 = (t25/t30/t30)
-    t171 = ca.if_else(t24, 0.0, 1.0)
-    t172 = (0.5)/ca.sqrt(t29)
-    t173 = 2.0*t25*t171
-    t174 = t173*t172
-    t175 = -t174*t170 + (t171/t30)
-    t176 = (t26/t30/t30)
-    t177 = -t174*t176
-    t178 = t175*t168 + t177*t169
-    t179 = (t27/t30/t30)
-    t180 = -t174*t179
-    t181 = (t28/t30/t30)
-    t182 = -t174*t181
-    t183 = t180*t164 + t182*t166 + t178
-    t184 = ca.if_else(t49, 0.0, t54)
-    t185 = ca.if_else(t49, 0.0, t55)
-    t186 = t175*t184 + t177*t166 + t180*t168 + t182*t185
-    t187 = (t15/t18/t18)
-    t188 = ca.if_else(t14, 0.0, 1.0)
-    t189 = ca.if_else(t9, 0.0, 1.0)
-    t190 = ca.if_else(t9, 1.0, 0.0)
-    t191 = t189 + t190
-    t192 = t191*t188
-    t193 = (0.5)/ca.sqrt(t17)
-    t194 = 2.0*t15
-    t195 = t192*t194
-    t196 = t195*t193
-    t197 = (t192/t18) - t196*t187
-    t198 = (t16/t18/t18)
-    t199 = -t196*t198
-    t200 = t197*t131 + t199*t125
-    t201 = -t150*t145 + (t146/t61)
-    t202 = -t150*t152
-    t203 = -t146
-    t204 = t203*t156
-    t205 = t204*t155
-    t206 = -t205*t154 + (t203/t66)
-    t207 = -t205*t160
-    t208 = t67*t202 + t206*t69
-    t209 = t70*t201 + t207*t62 + t208
-    t210 = 2.0*t26*t171
-    t211 = t210*t172
-    t212 = -t211*t170
-    t213 = -t211*t176 + (t171/t30)
-    t214 = t212*t168 + t213*t169
-    t215 = -t211*t179
-    t216 = -t211*t181
-    t217 = t215*t164 + t216*t166 + t214
-    t218 = t212*t184 + t213*t166 + t215*t168 + t216*t185
-    t219 = t189 - t190
-    t220 = -t219
-    t221 = t220*t188
-    t222 = t221*t194
-    t223 = t222*t193
-    t224 = (t221/t18) - t223*t187
-    t225 = -t223*t198
-    t226 = t224*t131 + t225*t125
-    t227 = 2.0*t59
-    t228 = t146*t227
-    t229 = t228*t147
-    t230 = -t229*t145
-    t231 = -t229*t152 + (t146/t61)
-    t232 = 2.0*t64
-    t233 = t146*t232
-    t234 = t233*t155
-    t235 = -t234*t154
-    t236 = -t234*t160 + (t146/t66)
-    t237 = t67*t231 + t235*t69
-    t238 = t70*t230 + t236*t62 + t237
-    t239 = 2.0*t27*t171
-    t240 = t239*t172
-    t241 = -t240*t170
-    t242 = -t240*t176
-    t243 = t241*t168 + t242*t169
-    t244 = -t240*t179 + (t171/t30)
-    t245 = -t240*t181
-    t246 = t244*t164 + t245*t166 + t243
-    t247 = t241*t184 + t242*t166 + t244*t168 + t245*t185
-    t248 = 2.0*t16
-    t249 = t192*t248
-    t250 = t249*t193
-    t251 = -t250*t187
-    t252 = (t192/t18) - t250*t198
-    t253 = t251*t131 + t252*t125
-    t254 = t203*t227
-    t255 = t254*t147
-    t256 = -t255*t145
-    t257 = -t255*t152 + (t203/t61)
-    t258 = -t234*t154
-    t259 = -t234*t160 + (t146/t66)
-    t260 = t67*t257 + t258*t69
-    t261 = t70*t256 + t259*t62 + t260
-    t262 = 2.0*t28*t171
-    t263 = t262*t172
-    t264 = -t263*t170
-    t265 = -t263*t176
-    t266 = t264*t168 + t265*t169
-    t267 = -t263*t179
-    t268 = -t263*t181 + (t171/t30)
-    t269 = t267*t164 + t268*t166 + t266
-    t270 = t264*t184 + t265*t166 + t267*t168 + t268*t185
-    t271 = t219*t188
-    t272 = t271*t248
-    t273 = t272*t193
-    t274 = -t273*t187
-    t275 = (t271/t18) - t273*t198
-    t276 = t274*t131 + t275*t125
-    t277 = (t79*t79) + (t80*t80)
-    t278 = ca.if_else(t24, 0.0, (t80/t277))
-    t279 = ca.if_else(t24, 0.0, ((-t79)/t277))
-    t280 = t175*t55 + t177*t167 - t180*t165 - t182*t54
-    t281 = t280*t171
-    t282 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t283 = 2.0*t34
-    t284 = 2.0*t38
-    t285 = ca.if_else(t4, 0.0, 1.0)
-    t286 = t175 + t177
-    t287 = t286*t285
-    t288 = t180 - t182
-    t289 = t288*t285
-    t290 = t287*t283 + t289*t284
-    t291 = t290*t282
-    t292 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t293 = 2.0*t42
-    t294 = 2.0*t44
-    t295 = t175 - t177
-    t296 = t295*t189
-    t297 = t180 + t182
-    t298 = t297*t189
-    t299 = t296*t293 + t298*t294
-    t300 = t299*t292
-    t301 = t40*t300 + t291*t46
-    t302 = t301*t171
-    t303 = t212*t55 + t213*t167 - t215*t165 - t216*t54
-    t304 = t303*t171
-    t305 = t212 + t213
-    t306 = t305*t285
-    t307 = t215 - t216
-    t308 = t307*t285
-    t309 = t306*t283 + t308*t284
-    t310 = t309*t282
-    t311 = t212 - t213
-    t312 = t311*t189
-    t313 = t215 + t216
-    t314 = t313*t189
-    t315 = t312*t293 + t314*t294
-    t316 = t315*t292
-    t317 = t40*t316 + t310*t46
-    t318 = t317*t171
-    t319 = t241*t55 + t242*t167 - t244*t165 - t245*t54
-    t320 = t319*t171
-    t321 = t241 + t242
-    t322 = t321*t285
-    t323 = t244 - t245
-    t324 = t323*t285
-    t325 = t322*t283 + t324*t284
-    t326 = t325*t282
-    t327 = t241 - t242
-    t328 = t327*t189
-    t329 = t244 + t245
-    t330 = t329*t189
-    t331 = t328*t293 + t330*t294
-    t332 = t331*t292
-    t333 = t40*t332 + t326*t46
-    t334 = t333*t171
-    t335 = t264*t55 + t265*t167 - t267*t165 - t268*t54
-    t336 = t335*t171
-    t337 = t264 + t265
-    t338 = t337*t285
-    t339 = t267 - t268
-    t340 = t339*t285
-    t341 = t338*t283 + t340*t284
-    t342 = t341*t282
-    t343 = t264 - t265
-    t344 = t343*t189
-    t345 = t267 + t268
-    t346 = t345*t189
-    t347 = t344*t293 + t346*t294
-    t348 = t347*t292
-    t349 = t40*t348 + t342*t46
-    t350 = t349*t171
-    t351 = (t87*t87)
-    t352 = -t70*t69 - t68
-    t353 = t351 + (t352*t352)
-    t354 = t87*t62
-    t355 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t356 = (t86*t86) + t351
-    t357 = ca.if_else(t355, ((-t354)/t353), ((-t354)/t356))
-    t358 = ca.if_else(t48, 0.0, t357)
-    t359 = ca.if_else(t10, 0.0, t358)
-    t360 = t87*t69
-    t361 = ca.if_else(t355, ((-t360)/t353), ((-t360)/t356))
-    t362 = ca.if_else(t48, 0.0, t361)
-    t363 = ca.if_else(t10, 0.0, t362)
-    t364 = ca.if_else(t355, ((-t352)/t353), (t86/t356))
-    t365 = ca.if_else(t48, 0.0, t364)
-    t366 = ca.if_else(t10, 0.0, t365)
-    t367 = (t82*t82) + (t84*t84)
-    t368 = ca.if_else(t48, ((-t84)/t367), 0.0)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t48, (t82/t367), 0.0)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t67*t87
-    t373 = ca.if_else(t355, ((-t372)/t353), ((-t372)/t356))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = t70*t87
-    t377 = ca.if_else(t355, ((-t376)/t353), ((-t376)/t356))
-    t378 = ca.if_else(t48, 0.0, t377)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t70*t151 + t161*t62 - t162
-    t381 = ca.if_else(t49, 0.0, -t165)
-    t382 = t180*t184 + t182*t381 + t178
-    t383 = ca.if_else(t49, 0.0, -t167)
-    t384 = t175*t381 + t177*t164 + t180*t169 + t182*t383
-    t385 = -t384
-    t386 = t70*t201 + t207*t62 - t208
-    t387 = t215*t184 + t216*t381 + t214
-    t388 = t212*t381 + t213*t164 + t215*t169 + t216*t383
-    t389 = -t388
-    t390 = t70*t230 + t236*t62 - t237
-    t391 = t244*t184 + t245*t381 + t243
-    t392 = t241*t381 + t242*t164 + t244*t169 + t245*t383
-    t393 = -t392
-    t394 = t70*t256 + t259*t62 - t260
-    t395 = t267*t184 + t268*t381 + t266
-    t396 = t264*t381 + t265*t164 + t267*t169 + t268*t383
-    t397 = -t396
+    t100 = t73 * t73
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 + t161
+    t163 = ca.if_else(t48, 0.0, -t53)
+    t164 = 2.0 * t35
+    t165 = ca.if_else(t48, 0.0, t164)
+    t166 = 2.0 * t30
+    t167 = ca.if_else(t48, 0.0, t166)
+    t168 = ca.if_else(t48, 0.0, -t54)
+    t169 = t24 / t29 / t29
+    t170 = ca.if_else(t23, 0.0, 1.0)
+    t171 = (0.5) / ca.sqrt(t28)
+    t172 = 2.0 * t24 * t170
+    t173 = t172 * t171
+    t174 = (t170 / t29) - t173 * t169
+    t175 = t25 / t29 / t29
+    t176 = -t173 * t175
+    t177 = t174 * t167 + t176 * t168
+    t178 = t26 / t29 / t29
+    t179 = -t173 * t178
+    t180 = t27 / t29 / t29
+    t181 = -t173 * t180
+    t182 = t179 * t163 + t181 * t165 + t177
+    t183 = ca.if_else(t48, 0.0, t53)
+    t184 = ca.if_else(t48, 0.0, t54)
+    t185 = t174 * t183 + t176 * t165 + t179 * t167 + t181 * t184
+    t186 = t14 / t17 / t17
+    t187 = ca.if_else(t13, 0.0, 1.0)
+    t188 = ca.if_else(t9, 0.0, 1.0)
+    t189 = ca.if_else(t9, 1.0, 0.0)
+    t190 = t188 + t189
+    t191 = t190 * t187
+    t192 = (0.5) / ca.sqrt(t16)
+    t193 = 2.0 * t14
+    t194 = t191 * t193
+    t195 = t194 * t192
+    t196 = (t191 / t17) - t195 * t186
+    t197 = t15 / t17 / t17
+    t198 = -t195 * t197
+    t199 = t196 * t130 + t198 * t124
+    t200 = (t145 / t60) - t149 * t144
+    t201 = -t149 * t151
+    t202 = -t145
+    t203 = t202 * t155
+    t204 = t203 * t154
+    t205 = (t202 / t65) - t204 * t153
+    t206 = -t204 * t159
+    t207 = t66 * t201 + t205 * t68
+    t208 = t69 * t200 + t206 * t61 + t207
+    t209 = 2.0 * t25 * t170
+    t210 = t209 * t171
+    t211 = -t210 * t169
+    t212 = (t170 / t29) - t210 * t175
+    t213 = t211 * t167 + t212 * t168
+    t214 = -t210 * t178
+    t215 = -t210 * t180
+    t216 = t214 * t163 + t215 * t165 + t213
+    t217 = t211 * t183 + t212 * t165 + t214 * t167 + t215 * t184
+    t218 = t188 - t189
+    t219 = -t218
+    t220 = t219 * t187
+    t221 = t220 * t193
+    t222 = t221 * t192
+    t223 = (t220 / t17) - t222 * t186
+    t224 = -t222 * t197
+    t225 = t223 * t130 + t224 * t124
+    t226 = 2.0 * t58
+    t227 = t145 * t226
+    t228 = t227 * t146
+    t229 = -t228 * t144
+    t230 = (t145 / t60) - t228 * t151
+    t231 = 2.0 * t63
+    t232 = t145 * t231
+    t233 = t232 * t154
+    t234 = -t233 * t153
+    t235 = (t145 / t65) - t233 * t159
+    t236 = t66 * t230 + t234 * t68
+    t237 = t69 * t229 + t235 * t61 + t236
+    t238 = 2.0 * t26 * t170
+    t239 = t238 * t171
+    t240 = -t239 * t169
+    t241 = -t239 * t175
+    t242 = t240 * t167 + t241 * t168
+    t243 = (t170 / t29) - t239 * t178
+    t244 = -t239 * t180
+    t245 = t243 * t163 + t244 * t165 + t242
+    t246 = t240 * t183 + t241 * t165 + t243 * t167 + t244 * t184
+    t247 = 2.0 * t15
+    t248 = t191 * t247
+    t249 = t248 * t192
+    t250 = -t249 * t186
+    t251 = (t191 / t17) - t249 * t197
+    t252 = t250 * t130 + t251 * t124
+    t253 = t202 * t226
+    t254 = t253 * t146
+    t255 = -t254 * t144
+    t256 = (t202 / t60) - t254 * t151
+    t257 = -t233 * t153
+    t258 = (t145 / t65) - t233 * t159
+    t259 = t66 * t256 + t257 * t68
+    t260 = t69 * t255 + t258 * t61 + t259
+    t261 = 2.0 * t27 * t170
+    t262 = t261 * t171
+    t263 = -t262 * t169
+    t264 = -t262 * t175
+    t265 = t263 * t167 + t264 * t168
+    t266 = -t262 * t178
+    t267 = (t170 / t29) - t262 * t180
+    t268 = t266 * t163 + t267 * t165 + t265
+    t269 = t263 * t183 + t264 * t165 + t266 * t167 + t267 * t184
+    t270 = t218 * t187
+    t271 = t270 * t247
+    t272 = t271 * t192
+    t273 = -t272 * t186
+    t274 = (t270 / t17) - t272 * t197
+    t275 = t273 * t130 + t274 * t124
+    t276 = (t78 * t78) + (t79 * t79)
+    t277 = ca.if_else(t23, 0.0, (t79 / t276))
+    t278 = ca.if_else(t23, 0.0, ((-t78) / t276))
+    t279 = t174 * t54 + t176 * t166 - t179 * t164 - t181 * t53
+    t280 = t279 * t170
+    t281 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t282 = 2.0 * t33
+    t283 = 2.0 * t37
+    t284 = ca.if_else(t4, 0.0, 1.0)
+    t285 = t174 + t176
+    t286 = t285 * t284
+    t287 = t179 - t181
+    t288 = t287 * t284
+    t289 = t286 * t282 + t288 * t283
+    t290 = t289 * t281
+    t291 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t292 = 2.0 * t41
+    t293 = 2.0 * t43
+    t294 = t174 - t176
+    t295 = t294 * t188
+    t296 = t179 + t181
+    t297 = t296 * t188
+    t298 = t295 * t292 + t297 * t293
+    t299 = t298 * t291
+    t300 = t39 * t299 + t290 * t45
+    t301 = t300 * t170
+    t302 = t211 * t54 + t212 * t166 - t214 * t164 - t215 * t53
+    t303 = t302 * t170
+    t304 = t211 + t212
+    t305 = t304 * t284
+    t306 = t214 - t215
+    t307 = t306 * t284
+    t308 = t305 * t282 + t307 * t283
+    t309 = t308 * t281
+    t310 = t211 - t212
+    t311 = t310 * t188
+    t312 = t214 + t215
+    t313 = t312 * t188
+    t314 = t311 * t292 + t313 * t293
+    t315 = t314 * t291
+    t316 = t39 * t315 + t309 * t45
+    t317 = t316 * t170
+    t318 = t240 * t54 + t241 * t166 - t243 * t164 - t244 * t53
+    t319 = t318 * t170
+    t320 = t240 + t241
+    t321 = t320 * t284
+    t322 = t243 - t244
+    t323 = t322 * t284
+    t324 = t321 * t282 + t323 * t283
+    t325 = t324 * t281
+    t326 = t240 - t241
+    t327 = t326 * t188
+    t328 = t243 + t244
+    t329 = t328 * t188
+    t330 = t327 * t292 + t329 * t293
+    t331 = t330 * t291
+    t332 = t39 * t331 + t325 * t45
+    t333 = t332 * t170
+    t334 = t263 * t54 + t264 * t166 - t266 * t164 - t267 * t53
+    t335 = t334 * t170
+    t336 = t263 + t264
+    t337 = t336 * t284
+    t338 = t266 - t267
+    t339 = t338 * t284
+    t340 = t337 * t282 + t339 * t283
+    t341 = t340 * t281
+    t342 = t263 - t264
+    t343 = t342 * t188
+    t344 = t266 + t267
+    t345 = t344 * t188
+    t346 = t343 * t292 + t345 * t293
+    t347 = t346 * t291
+    t348 = t39 * t347 + t341 * t45
+    t349 = t348 * t170
+    t350 = t86 * t86
+    t351 = -t69 * t68 - t67
+    t352 = t350 + (t351 * t351)
+    t353 = t86 * t61
+    t354 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t355 = (t85 * t85) + t350
+    t356 = ca.if_else(t354, ((-t353) / t352), ((-t353) / t355))
+    t357 = ca.if_else(t47, 0.0, t356)
+    t358 = ca.if_else(t10, 0.0, t357)
+    t359 = t86 * t68
+    t360 = ca.if_else(t354, ((-t359) / t352), ((-t359) / t355))
+    t361 = ca.if_else(t47, 0.0, t360)
+    t362 = ca.if_else(t10, 0.0, t361)
+    t363 = ca.if_else(t354, ((-t351) / t352), (t85 / t355))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = (t81 * t81) + (t83 * t83)
+    t367 = ca.if_else(t47, ((-t83) / t366), 0.0)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t47, (t81 / t366), 0.0)
+    t370 = ca.if_else(t10, 0.0, t369)
+    t371 = t66 * t86
+    t372 = ca.if_else(t354, ((-t371) / t352), ((-t371) / t355))
+    t373 = ca.if_else(t47, 0.0, t372)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = t69 * t86
+    t376 = ca.if_else(t354, ((-t375) / t352), ((-t375) / t355))
+    t377 = ca.if_else(t47, 0.0, t376)
+    t378 = ca.if_else(t10, 0.0, t377)
+    t379 = t69 * t150 + t160 * t61 - t161
+    t380 = ca.if_else(t48, 0.0, -t164)
+    t381 = t179 * t183 + t181 * t380 + t177
+    t382 = ca.if_else(t48, 0.0, -t166)
+    t383 = t174 * t380 + t176 * t163 + t179 * t168 + t181 * t382
+    t384 = -t383
+    t385 = t69 * t200 + t206 * t61 - t207
+    t386 = t214 * t183 + t215 * t380 + t213
+    t387 = t211 * t380 + t212 * t163 + t214 * t168 + t215 * t382
+    t388 = -t387
+    t389 = t69 * t229 + t235 * t61 - t236
+    t390 = t243 * t183 + t244 * t380 + t242
+    t391 = t240 * t380 + t241 * t163 + t243 * t168 + t244 * t382
+    t392 = -t391
+    t393 = t69 * t255 + t258 * t61 - t259
+    t394 = t266 * t183 + t267 * t380 + t265
+    t395 = t263 * t380 + t264 * t163 + t266 * t168 + t267 * t382
+    t396 = -t395
     return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t186*t121 + t197*t130 + t199*t134 + t200*t136 + t151*t140 + t153*t144, t206*t109 + t207*t113 + t209*t116 + t217*t119 + t218*t121 + t224*t130 + t225*t134 + t226*t136 + t201*t140 + t202*t144, t235*t109 + t236*t113 + t238*t116 + t246*t119 + t247*t121 + t251*t130 + t252*t134 + t253*t136 + t230*t140 + t231*t144, t258*t109 + t259*t113 + t261*t116 + t269*t119 + t270*t121 + t274*t130 + t275*t134 + t276*t136 + t256*t140 + t257*t144, t281*t278 + t302*t279, t304*t278 + t318*t279, t320*t278 + t334*t279, t336*t278 + t350*t279, t159*t359 + t161*t363 + t380*t366 + t382*t369 + t385*t371 + t151*t375 + t153*t379, t206*t359 + t207*t363 + t386*t366 + t387*t369 + t389*t371 + t201*t375 + t202*t379, t235*t359 + t236*t363 + t390*t366 + t391*t369 + t393*t371 + t230*t375 + t231*t379, t258*t359 + t259*t363 + t394*t366 + t395*t369 + t397*t371 + t256*t375 + t257*t379]),
+        pack(kind, (3, 1), [t76, t80, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t185 * t120
+                + t196 * t129
+                + t198 * t133
+                + t199 * t135
+                + t150 * t139
+                + t152 * t143,
+                t205 * t108
+                + t206 * t112
+                + t208 * t115
+                + t216 * t118
+                + t217 * t120
+                + t223 * t129
+                + t224 * t133
+                + t225 * t135
+                + t200 * t139
+                + t201 * t143,
+                t234 * t108
+                + t235 * t112
+                + t237 * t115
+                + t245 * t118
+                + t246 * t120
+                + t250 * t129
+                + t251 * t133
+                + t252 * t135
+                + t229 * t139
+                + t230 * t143,
+                t257 * t108
+                + t258 * t112
+                + t260 * t115
+                + t268 * t118
+                + t269 * t120
+                + t273 * t129
+                + t274 * t133
+                + t275 * t135
+                + t255 * t139
+                + t256 * t143,
+                t280 * t277 + t301 * t278,
+                t303 * t277 + t317 * t278,
+                t319 * t277 + t333 * t278,
+                t335 * t277 + t349 * t278,
+                t158 * t358 + t160 * t362 + t379 * t365 + t381 * t368 + t384 * t370 + t150 * t374 + t152 * t378,
+                t205 * t358 + t206 * t362 + t385 * t365 + t386 * t368 + t388 * t370 + t200 * t374 + t201 * t378,
+                t234 * t358 + t235 * t362 + t389 * t365 + t390 * t368 + t392 * t370 + t229 * t374 + t230 * t378,
+                t257 * t358 + t258 * t362 + t393 * t365 + t394 * t368 + t396 * t370 + t255 * t374 + t256 * t378,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_yzx(angles):
+def from_euler_intrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_yzx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t6*t8
-    t14 = t4*t9
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t6 * t8
+    t14 = t4 * t9
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_yzx_with_jacobians(angles):
+def from_euler_intrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic y-z-x sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_yzx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t6*t8
-    t14 = t4*t9
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t6
-    t18 = t8*t17
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t6 * t8
+    t14 = t4 * t9
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t6
+    t18 = t8 * t17
     t19 = -t18
-    t20 = (0.5)*t9
-    t21 = t4*t20
-    t22 = t19*t1 - t2*t21
+    t20 = (0.5) * t9
+    t21 = t4 * t20
+    t22 = t19 * t1 - t2 * t21
     t23 = -t21
-    t24 = t23*t1 - t2*t18
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t10*t25
-    t28 = t19*t2 + t1*t21
-    t29 = t23*t2 + t1*t18
-    t30 = t7*t25 - t10*t26
-    t31 = t4*t17
-    t32 = -t8*t20
-    t33 = t1*t31 + t2*t32
-    t34 = t1*t32 + t2*t31
-    t35 = -t13*t26 + (0.5)*t14*t1
-    t36 = t1*t32 - t2*t31
-    t37 = t1*t31 - t2*t32
-    t38 = -t13*t25 - t14*t26
+    t24 = t23 * t1 - t2 * t18
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t10 * t25
+    t28 = t19 * t2 + t1 * t21
+    t29 = t23 * t2 + t1 * t18
+    t30 = t7 * t25 - t10 * t26
+    t31 = t4 * t17
+    t32 = -t8 * t20
+    t33 = t1 * t31 + t2 * t32
+    t34 = t1 * t32 + t2 * t31
+    t35 = (0.5) * t14 * t1 - t13 * t26
+    t36 = t1 * t32 - t2 * t31
+    t37 = t1 * t31 - t2 * t32
+    t38 = -t13 * t25 - t14 * t26
     return (
         pack(kind, (4, 1), [t11, t12, t15, t16]),
         pack(kind, (4, 3), [t22, t24, t27, t28, t29, t30, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_yzx(q):
+def to_euler_intrinsic_yzx(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_yzx(*args)
+    (q,), kind = prepare("to_euler_intrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzx", (q,))
     q_0 = q[0]
@@ -2054,116 +2389,125 @@ def to_euler_intrinsic_yzx(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_1 + q_2
+    t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t36
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t35*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t35*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t35
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t34 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t77, t81, t89]),)[0]
 
 
-def to_euler_intrinsic_yzx_with_jacobians(q):
+def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_yzx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzx_with_jacobians", (q,))
     q_0 = q[0]
@@ -2177,511 +2521,579 @@ def to_euler_intrinsic_yzx_with_jacobians(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_1 + q_2
+    t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t36
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t35*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t35*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t35
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t34 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t75*t75)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t75*t62
-    t105 = ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t75*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t75
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t75
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t70*t151
-    t163 = t161*t62
-    t164 = t67*t153 + t159*t69
-    t165 = t162 + t163 + t164
-    t166 = 2.0*t35
-    t167 = ca.if_else(t49, 0.0, t166)
-    t168 = ca.if_else(t49, 0.0, -t55)
-    t169 = 2.0*t31
-    t170 = ca.if_else(t49, 0.0, t169)
-    t171 = ca.if_else(t49, 0.0, -t54)
-    t172 = (t25/t30/t30)
-    t173 = ca.if_else(t24, 0.0, 1.0)
-    t174 = (0.5)/ca.sqrt(t29)
-    t175 = 2.0*t25*t173
-    t176 = t175*t174
-    t177 = -t176*t172 + (t173/t30)
-    t178 = (t28/t30/t30)
-    t179 = -t176*t178
-    t180 = t177*t170 + t179*t171
-    t181 = (t26/t30/t30)
-    t182 = -t176*t181
-    t183 = (t27/t30/t30)
-    t184 = -t176*t183
-    t185 = t182*t167 + t184*t168 + t180
-    t186 = ca.if_else(t49, 0.0, t55)
-    t187 = ca.if_else(t49, 0.0, -t166)
-    t188 = t177*t186 + t182*t171 + t184*t170 + t179*t187
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = 2.0*t59
-    t204 = t146*t203
-    t205 = t204*t147
-    t206 = -t205*t145
-    t207 = -t205*t152 + (t146/t61)
-    t208 = 2.0*t64
-    t209 = -t146
-    t210 = t208*t209
-    t211 = t210*t155
-    t212 = -t211*t154
-    t213 = -t211*t160 + (t209/t66)
-    t214 = t70*t206
-    t215 = t213*t62
-    t216 = t67*t207 + t212*t69
-    t217 = t214 + t215 + t216
-    t218 = 2.0*t26*t173
-    t219 = t218*t174
-    t220 = -t219*t172
-    t221 = -t219*t178
-    t222 = t220*t170 + t221*t171
-    t223 = -t219*t181 + (t173/t30)
-    t224 = -t219*t183
-    t225 = t223*t167 + t224*t168 + t222
-    t226 = t220*t186 + t223*t171 + t224*t170 + t221*t187
-    t227 = 2.0*t16
-    t228 = -t191 + t192
-    t229 = t228*t190
-    t230 = t229*t227
-    t231 = t230*t195
-    t232 = -t231*t189
-    t233 = (t229/t18) - t231*t200
-    t234 = t232*t131 + t233*t125
-    t235 = -t205*t145
-    t236 = -t205*t152 + (t146/t61)
-    t237 = t146*t208
-    t238 = t237*t155
-    t239 = -t238*t154
-    t240 = -t238*t160 + (t146/t66)
-    t241 = t70*t235
-    t242 = t240*t62
-    t243 = t67*t236 + t239*t69
-    t244 = t241 + t242 + t243
-    t245 = 2.0*t27*t173
-    t246 = t245*t174
-    t247 = -t246*t172
-    t248 = -t246*t178
-    t249 = t247*t170 + t248*t171
-    t250 = -t246*t181
-    t251 = -t246*t183 + (t173/t30)
-    t252 = t250*t167 + t251*t168 + t249
-    t253 = t247*t186 + t250*t171 + t251*t170 + t248*t187
-    t254 = t194*t227
-    t255 = t254*t195
-    t256 = -t255*t189
-    t257 = (t194/t18) - t255*t200
-    t258 = t256*t131 + t257*t125
-    t259 = -t150*t145 + (t146/t61)
-    t260 = -t150*t152
-    t261 = t209*t156
-    t262 = t261*t155
-    t263 = -t262*t154 + (t209/t66)
-    t264 = -t262*t160
-    t265 = t70*t259
-    t266 = t264*t62
-    t267 = t67*t260 + t263*t69
-    t268 = t265 + t266 + t267
-    t269 = 2.0*t28*t173
-    t270 = t269*t174
-    t271 = -t270*t172
-    t272 = -t270*t178 + (t173/t30)
-    t273 = t271*t170 + t272*t171
-    t274 = -t270*t181
-    t275 = -t270*t183
-    t276 = t274*t167 + t275*t168 + t273
-    t277 = t271*t186 + t274*t171 + t275*t170 + t272*t187
-    t278 = t229*t196
-    t279 = t278*t195
-    t280 = (t229/t18) - t279*t189
-    t281 = -t279*t200
-    t282 = t280*t131 + t281*t125
-    t283 = (t80*t80) + (t81*t81)
-    t284 = ca.if_else(t24, 0.0, (t81/t283))
-    t285 = ca.if_else(t24, 0.0, ((-t80)/t283))
-    t286 = t177*t54 + t182*t55 + t184*t166 + t179*t169
-    t287 = t286*t173
-    t288 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t289 = 2.0*t34
-    t290 = 2.0*t38
-    t291 = ca.if_else(t4, 0.0, 1.0)
-    t292 = t177 + t179
-    t293 = t292*t291
-    t294 = t182 + t184
-    t295 = t294*t291
-    t296 = t293*t289 + t295*t290
-    t297 = t296*t288
-    t298 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t299 = 2.0*t42
-    t300 = 2.0*t44
-    t301 = t177 - t179
-    t302 = t301*t191
-    t303 = -t182 + t184
-    t304 = t303*t191
-    t305 = t302*t299 + t304*t300
-    t306 = t305*t298
-    t307 = t40*t306 + t297*t46
-    t308 = t307*t173
-    t309 = t220*t54 + t223*t55 + t224*t166 + t221*t169
-    t310 = t309*t173
-    t311 = t220 + t221
-    t312 = t311*t291
-    t313 = t223 + t224
-    t314 = t313*t291
-    t315 = t312*t289 + t314*t290
-    t316 = t315*t288
-    t317 = t220 - t221
-    t318 = t317*t191
-    t319 = -t223 + t224
-    t320 = t319*t191
-    t321 = t318*t299 + t320*t300
-    t322 = t321*t298
-    t323 = t40*t322 + t316*t46
-    t324 = t323*t173
-    t325 = t247*t54 + t250*t55 + t251*t166 + t248*t169
-    t326 = t325*t173
-    t327 = t247 + t248
-    t328 = t327*t291
-    t329 = t250 + t251
-    t330 = t329*t291
-    t331 = t328*t289 + t330*t290
-    t332 = t331*t288
-    t333 = t247 - t248
-    t334 = t333*t191
-    t335 = -t250 + t251
-    t336 = t335*t191
-    t337 = t334*t299 + t336*t300
-    t338 = t337*t298
-    t339 = t40*t338 + t332*t46
-    t340 = t339*t173
-    t341 = t271*t54 + t274*t55 + t275*t166 + t272*t169
-    t342 = t341*t173
-    t343 = t271 + t272
-    t344 = t343*t291
-    t345 = t274 + t275
-    t346 = t345*t291
-    t347 = t344*t289 + t346*t290
-    t348 = t347*t288
-    t349 = t271 - t272
-    t350 = t349*t191
-    t351 = -t274 + t275
-    t352 = t351*t191
-    t353 = t350*t299 + t352*t300
-    t354 = t353*t298
-    t355 = t40*t354 + t348*t46
-    t356 = t355*t173
-    t357 = (t87*t87)
-    t358 = -t70*t69 - t68
-    t359 = t357 + (t358*t358)
-    t360 = t87*t62
-    t361 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t362 = (t86*t86) + t357
-    t363 = ca.if_else(t361, ((-t360)/t359), ((-t360)/t362))
-    t364 = ca.if_else(t48, 0.0, t363)
-    t365 = ca.if_else(t10, 0.0, t364)
-    t366 = t87*t69
-    t367 = ca.if_else(t361, ((-t366)/t359), ((-t366)/t362))
-    t368 = ca.if_else(t48, 0.0, t367)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t361, ((-t358)/t359), (t86/t362))
-    t371 = ca.if_else(t48, 0.0, t370)
-    t372 = ca.if_else(t10, 0.0, t371)
-    t373 = (t83*t83) + (t84*t84)
-    t374 = ca.if_else(t48, ((-t84)/t373), 0.0)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t48, (t83/t373), 0.0)
-    t377 = ca.if_else(t10, 0.0, t376)
-    t378 = t67*t87
-    t379 = ca.if_else(t361, ((-t378)/t359), ((-t378)/t362))
-    t380 = ca.if_else(t48, 0.0, t379)
-    t381 = ca.if_else(t10, 0.0, t380)
-    t382 = t70*t87
-    t383 = ca.if_else(t361, ((-t382)/t359), ((-t382)/t362))
-    t384 = ca.if_else(t48, 0.0, t383)
-    t385 = ca.if_else(t10, 0.0, t384)
-    t386 = -t162 - t163 + t164
-    t387 = t182*t187 + t184*t186 + t180
-    t388 = t177*t167 + t182*t170 + t184*t171 + t179*t168
-    t389 = -t214 - t215 + t216
-    t390 = t223*t187 + t224*t186 + t222
-    t391 = t220*t167 + t223*t170 + t224*t171 + t221*t168
-    t392 = -t241 - t242 + t243
-    t393 = t250*t187 + t251*t186 + t249
-    t394 = t247*t167 + t250*t170 + t251*t171 + t248*t168
-    t395 = -t265 - t266 + t267
-    t396 = t274*t187 + t275*t186 + t273
-    t397 = t271*t167 + t274*t170 + t275*t171 + t272*t168
+    t100 = t74 * t74
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t74 * t61
+    t104 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t74 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t74
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t74
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t69 * t150
+    t162 = t160 * t61
+    t163 = t66 * t152 + t158 * t68
+    t164 = t161 + t162 + t163
+    t165 = 2.0 * t34
+    t166 = ca.if_else(t48, 0.0, t165)
+    t167 = ca.if_else(t48, 0.0, -t54)
+    t168 = 2.0 * t30
+    t169 = ca.if_else(t48, 0.0, t168)
+    t170 = ca.if_else(t48, 0.0, -t53)
+    t171 = t24 / t29 / t29
+    t172 = ca.if_else(t23, 0.0, 1.0)
+    t173 = (0.5) / ca.sqrt(t28)
+    t174 = 2.0 * t24 * t172
+    t175 = t174 * t173
+    t176 = (t172 / t29) - t175 * t171
+    t177 = t27 / t29 / t29
+    t178 = -t175 * t177
+    t179 = t176 * t169 + t178 * t170
+    t180 = t25 / t29 / t29
+    t181 = -t175 * t180
+    t182 = t26 / t29 / t29
+    t183 = -t175 * t182
+    t184 = t181 * t166 + t183 * t167 + t179
+    t185 = ca.if_else(t48, 0.0, t54)
+    t186 = ca.if_else(t48, 0.0, -t165)
+    t187 = t176 * t185 + t181 * t170 + t183 * t169 + t178 * t186
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = 2.0 * t58
+    t203 = t145 * t202
+    t204 = t203 * t146
+    t205 = -t204 * t144
+    t206 = (t145 / t60) - t204 * t151
+    t207 = 2.0 * t63
+    t208 = -t145
+    t209 = t208 * t207
+    t210 = t209 * t154
+    t211 = -t210 * t153
+    t212 = (t208 / t65) - t210 * t159
+    t213 = t69 * t205
+    t214 = t212 * t61
+    t215 = t66 * t206 + t211 * t68
+    t216 = t213 + t214 + t215
+    t217 = 2.0 * t25 * t172
+    t218 = t217 * t173
+    t219 = -t218 * t171
+    t220 = -t218 * t177
+    t221 = t219 * t169 + t220 * t170
+    t222 = (t172 / t29) - t218 * t180
+    t223 = -t218 * t182
+    t224 = t222 * t166 + t223 * t167 + t221
+    t225 = t219 * t185 + t222 * t170 + t223 * t169 + t220 * t186
+    t226 = 2.0 * t15
+    t227 = t191 - t190
+    t228 = t227 * t189
+    t229 = t228 * t226
+    t230 = t229 * t194
+    t231 = -t230 * t188
+    t232 = (t228 / t17) - t230 * t199
+    t233 = t231 * t130 + t232 * t124
+    t234 = -t204 * t144
+    t235 = (t145 / t60) - t204 * t151
+    t236 = t145 * t207
+    t237 = t236 * t154
+    t238 = -t237 * t153
+    t239 = (t145 / t65) - t237 * t159
+    t240 = t69 * t234
+    t241 = t239 * t61
+    t242 = t66 * t235 + t238 * t68
+    t243 = t240 + t241 + t242
+    t244 = 2.0 * t26 * t172
+    t245 = t244 * t173
+    t246 = -t245 * t171
+    t247 = -t245 * t177
+    t248 = t246 * t169 + t247 * t170
+    t249 = -t245 * t180
+    t250 = (t172 / t29) - t245 * t182
+    t251 = t249 * t166 + t250 * t167 + t248
+    t252 = t246 * t185 + t249 * t170 + t250 * t169 + t247 * t186
+    t253 = t193 * t226
+    t254 = t253 * t194
+    t255 = -t254 * t188
+    t256 = (t193 / t17) - t254 * t199
+    t257 = t255 * t130 + t256 * t124
+    t258 = (t145 / t60) - t149 * t144
+    t259 = -t149 * t151
+    t260 = t208 * t155
+    t261 = t260 * t154
+    t262 = (t208 / t65) - t261 * t153
+    t263 = -t261 * t159
+    t264 = t69 * t258
+    t265 = t263 * t61
+    t266 = t66 * t259 + t262 * t68
+    t267 = t264 + t265 + t266
+    t268 = 2.0 * t27 * t172
+    t269 = t268 * t173
+    t270 = -t269 * t171
+    t271 = (t172 / t29) - t269 * t177
+    t272 = t270 * t169 + t271 * t170
+    t273 = -t269 * t180
+    t274 = -t269 * t182
+    t275 = t273 * t166 + t274 * t167 + t272
+    t276 = t270 * t185 + t273 * t170 + t274 * t169 + t271 * t186
+    t277 = t228 * t195
+    t278 = t277 * t194
+    t279 = (t228 / t17) - t278 * t188
+    t280 = -t278 * t199
+    t281 = t279 * t130 + t280 * t124
+    t282 = (t79 * t79) + (t80 * t80)
+    t283 = ca.if_else(t23, 0.0, (t80 / t282))
+    t284 = ca.if_else(t23, 0.0, ((-t79) / t282))
+    t285 = t176 * t53 + t181 * t54 + t183 * t165 + t178 * t168
+    t286 = t285 * t172
+    t287 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t288 = 2.0 * t33
+    t289 = 2.0 * t37
+    t290 = ca.if_else(t4, 0.0, 1.0)
+    t291 = t176 + t178
+    t292 = t291 * t290
+    t293 = t181 + t183
+    t294 = t293 * t290
+    t295 = t292 * t288 + t294 * t289
+    t296 = t295 * t287
+    t297 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t298 = 2.0 * t41
+    t299 = 2.0 * t43
+    t300 = t176 - t178
+    t301 = t300 * t190
+    t302 = t183 - t181
+    t303 = t302 * t190
+    t304 = t301 * t298 + t303 * t299
+    t305 = t304 * t297
+    t306 = t39 * t305 + t296 * t45
+    t307 = t306 * t172
+    t308 = t219 * t53 + t222 * t54 + t223 * t165 + t220 * t168
+    t309 = t308 * t172
+    t310 = t219 + t220
+    t311 = t310 * t290
+    t312 = t222 + t223
+    t313 = t312 * t290
+    t314 = t311 * t288 + t313 * t289
+    t315 = t314 * t287
+    t316 = t219 - t220
+    t317 = t316 * t190
+    t318 = t223 - t222
+    t319 = t318 * t190
+    t320 = t317 * t298 + t319 * t299
+    t321 = t320 * t297
+    t322 = t39 * t321 + t315 * t45
+    t323 = t322 * t172
+    t324 = t246 * t53 + t249 * t54 + t250 * t165 + t247 * t168
+    t325 = t324 * t172
+    t326 = t246 + t247
+    t327 = t326 * t290
+    t328 = t249 + t250
+    t329 = t328 * t290
+    t330 = t327 * t288 + t329 * t289
+    t331 = t330 * t287
+    t332 = t246 - t247
+    t333 = t332 * t190
+    t334 = t250 - t249
+    t335 = t334 * t190
+    t336 = t333 * t298 + t335 * t299
+    t337 = t336 * t297
+    t338 = t39 * t337 + t331 * t45
+    t339 = t338 * t172
+    t340 = t270 * t53 + t273 * t54 + t274 * t165 + t271 * t168
+    t341 = t340 * t172
+    t342 = t270 + t271
+    t343 = t342 * t290
+    t344 = t273 + t274
+    t345 = t344 * t290
+    t346 = t343 * t288 + t345 * t289
+    t347 = t346 * t287
+    t348 = t270 - t271
+    t349 = t348 * t190
+    t350 = t274 - t273
+    t351 = t350 * t190
+    t352 = t349 * t298 + t351 * t299
+    t353 = t352 * t297
+    t354 = t39 * t353 + t347 * t45
+    t355 = t354 * t172
+    t356 = t86 * t86
+    t357 = -t69 * t68 - t67
+    t358 = t356 + (t357 * t357)
+    t359 = t86 * t61
+    t360 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t361 = (t85 * t85) + t356
+    t362 = ca.if_else(t360, ((-t359) / t358), ((-t359) / t361))
+    t363 = ca.if_else(t47, 0.0, t362)
+    t364 = ca.if_else(t10, 0.0, t363)
+    t365 = t86 * t68
+    t366 = ca.if_else(t360, ((-t365) / t358), ((-t365) / t361))
+    t367 = ca.if_else(t47, 0.0, t366)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t360, ((-t357) / t358), (t85 / t361))
+    t370 = ca.if_else(t47, 0.0, t369)
+    t371 = ca.if_else(t10, 0.0, t370)
+    t372 = (t82 * t82) + (t83 * t83)
+    t373 = ca.if_else(t47, ((-t83) / t372), 0.0)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = ca.if_else(t47, (t82 / t372), 0.0)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = t66 * t86
+    t378 = ca.if_else(t360, ((-t377) / t358), ((-t377) / t361))
+    t379 = ca.if_else(t47, 0.0, t378)
+    t380 = ca.if_else(t10, 0.0, t379)
+    t381 = t69 * t86
+    t382 = ca.if_else(t360, ((-t381) / t358), ((-t381) / t361))
+    t383 = ca.if_else(t47, 0.0, t382)
+    t384 = ca.if_else(t10, 0.0, t383)
+    t385 = t163 - t161 - t162
+    t386 = t181 * t186 + t183 * t185 + t179
+    t387 = t176 * t166 + t181 * t169 + t183 * t170 + t178 * t167
+    t388 = t215 - t213 - t214
+    t389 = t222 * t186 + t223 * t185 + t221
+    t390 = t219 * t166 + t222 * t169 + t223 * t170 + t220 * t167
+    t391 = t242 - t240 - t241
+    t392 = t249 * t186 + t250 * t185 + t248
+    t393 = t246 * t166 + t249 * t169 + t250 * t170 + t247 * t167
+    t394 = t266 - t264 - t265
+    t395 = t273 * t186 + t274 * t185 + t272
+    t396 = t270 * t166 + t273 * t169 + t274 * t170 + t271 * t167
     return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t212*t109 + t213*t113 + t217*t116 + t225*t119 + t226*t121 + t232*t130 + t233*t134 + t234*t136 + t206*t140 + t207*t144, t239*t109 + t240*t113 + t244*t116 + t252*t119 + t253*t121 + t256*t130 + t257*t134 + t258*t136 + t235*t140 + t236*t144, t263*t109 + t264*t113 + t268*t116 + t276*t119 + t277*t121 + t280*t130 + t281*t134 + t282*t136 + t259*t140 + t260*t144, t287*t284 + t308*t285, t310*t284 + t324*t285, t326*t284 + t340*t285, t342*t284 + t356*t285, t159*t365 + t161*t369 + t386*t372 + t387*t375 + t388*t377 + t151*t381 + t153*t385, t212*t365 + t213*t369 + t389*t372 + t390*t375 + t391*t377 + t206*t381 + t207*t385, t239*t365 + t240*t369 + t392*t372 + t393*t375 + t394*t377 + t235*t381 + t236*t385, t263*t365 + t264*t369 + t395*t372 + t396*t375 + t397*t377 + t259*t381 + t260*t385]),
+        pack(kind, (3, 1), [t77, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t211 * t108
+                + t212 * t112
+                + t216 * t115
+                + t224 * t118
+                + t225 * t120
+                + t231 * t129
+                + t232 * t133
+                + t233 * t135
+                + t205 * t139
+                + t206 * t143,
+                t238 * t108
+                + t239 * t112
+                + t243 * t115
+                + t251 * t118
+                + t252 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t234 * t139
+                + t235 * t143,
+                t262 * t108
+                + t263 * t112
+                + t267 * t115
+                + t275 * t118
+                + t276 * t120
+                + t279 * t129
+                + t280 * t133
+                + t281 * t135
+                + t258 * t139
+                + t259 * t143,
+                t286 * t283 + t307 * t284,
+                t309 * t283 + t323 * t284,
+                t325 * t283 + t339 * t284,
+                t341 * t283 + t355 * t284,
+                t158 * t364 + t160 * t368 + t385 * t371 + t386 * t374 + t387 * t376 + t150 * t380 + t152 * t384,
+                t211 * t364 + t212 * t368 + t388 * t371 + t389 * t374 + t390 * t376 + t205 * t380 + t206 * t384,
+                t238 * t364 + t239 * t368 + t391 * t371 + t392 * t374 + t393 * t376 + t234 * t380 + t235 * t384,
+                t262 * t364 + t263 * t368 + t394 * t371 + t395 * t374 + t396 * t376 + t258 * t380 + t259 * t384,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_zxy(angles):
+def from_euler_intrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_zxy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_zxy_with_jacobians(angles):
+def from_euler_intrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic z-x-y sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_zxy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t9
-    t18 = t6*t17
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t9
+    t18 = t6 * t17
     t19 = -t18
-    t20 = (0.5)*t4
-    t21 = t8*t20
-    t22 = t19*t1 - t2*t21
+    t20 = (0.5) * t4
+    t21 = t8 * t20
+    t22 = t19 * t1 - t2 * t21
     t23 = -t21
-    t24 = t23*t1 - t2*t18
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t10*t25
-    t28 = -t8*t17
-    t29 = t6*t20
-    t30 = t1*t28 - t2*t29
-    t31 = t1*t29 - t2*t28
-    t32 = -t12*t26 - t13*t25
-    t33 = t19*t2 + t1*t21
-    t34 = t23*t2 + t1*t18
-    t35 = t7*t25 - t10*t26
-    t36 = t1*t29 + t2*t28
-    t37 = t1*t28 + t2*t29
-    t38 = t12*t25 - t13*t26
+    t24 = t23 * t1 - t2 * t18
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t10 * t25
+    t28 = -t8 * t17
+    t29 = t6 * t20
+    t30 = t1 * t28 - t2 * t29
+    t31 = t1 * t29 - t2 * t28
+    t32 = -t12 * t26 - t13 * t25
+    t33 = t19 * t2 + t1 * t21
+    t34 = t23 * t2 + t1 * t18
+    t35 = t7 * t25 - t10 * t26
+    t36 = t1 * t29 + t2 * t28
+    t37 = t1 * t28 + t2 * t29
+    t38 = t12 * t25 - t13 * t26
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t22, t24, t27, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_zxy(q):
+def to_euler_intrinsic_zxy(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_zxy(*args)
+    (q,), kind = prepare("to_euler_intrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxy", (q,))
     q_0 = q[0]
@@ -2695,116 +3107,125 @@ def to_euler_intrinsic_zxy(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_2 + q_3
+    t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t36
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t35*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t35*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t35
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t34 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t77, t81, t89]),)[0]
 
 
-def to_euler_intrinsic_zxy_with_jacobians(q):
+def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_zxy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxy_with_jacobians", (q,))
     q_0 = q[0]
@@ -2818,509 +3239,577 @@ def to_euler_intrinsic_zxy_with_jacobians(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_2 + q_3
+    t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t32
-    t55 = 2.0*t36
-    t56 = ca.if_else(t49, 0.0, t31*t55 - t35*t54)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62
-    t75 = t74 + t73
-    t76 = ca.if_else(ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t75, -t72), ca.atan2(t75, t72))
-    t77 = ca.if_else(t48, t57, t76)
-    t78 = ca.if_else(t10, t23, t77)
-    t79 = t31*t54 + t35*t55
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t84 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 + t71
-    t87 = -t74 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t31
+    t54 = 2.0 * t35
+    t55 = ca.if_else(t48, 0.0, t30 * t54 - t34 * t53)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61
+    t74 = t73 + t72
+    t75 = ca.if_else(
+        ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t74, -t71), ca.atan2(t74, t71)
+    )
+    t76 = ca.if_else(t47, t56, t75)
+    t77 = ca.if_else(t10, t22, t76)
+    t78 = t30 * t53 + t34 * t54
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t83 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 + t70
+    t86 = t72 - t73
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t75*t75)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t75*t62
-    t105 = ca.logic_and(ca.eq(t75, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t75*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t75
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t75
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t70*t151
-    t163 = t161*t62
-    t164 = t67*t153 + t159*t69
-    t165 = t162 + t163 + t164
-    t166 = 2.0*t35
-    t167 = ca.if_else(t49, 0.0, t166)
-    t168 = ca.if_else(t49, 0.0, -t55)
-    t169 = 2.0*t31
-    t170 = ca.if_else(t49, 0.0, t169)
-    t171 = ca.if_else(t49, 0.0, -t54)
-    t172 = (t25/t30/t30)
-    t173 = ca.if_else(t24, 0.0, 1.0)
-    t174 = (0.5)/ca.sqrt(t29)
-    t175 = 2.0*t25*t173
-    t176 = t175*t174
-    t177 = -t176*t172 + (t173/t30)
-    t178 = (t26/t30/t30)
-    t179 = -t176*t178
-    t180 = t177*t170 + t179*t171
-    t181 = (t27/t30/t30)
-    t182 = -t176*t181
-    t183 = (t28/t30/t30)
-    t184 = -t176*t183
-    t185 = t182*t167 + t184*t168 + t180
-    t186 = ca.if_else(t49, 0.0, t55)
-    t187 = ca.if_else(t49, 0.0, -t166)
-    t188 = t177*t186 + t179*t187 + t182*t171 + t184*t170
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = -t150*t145 + (t146/t61)
-    t204 = -t150*t152
-    t205 = -t146
-    t206 = t205*t156
-    t207 = t206*t155
-    t208 = -t207*t154 + (t205/t66)
-    t209 = -t207*t160
-    t210 = t70*t203
-    t211 = t209*t62
-    t212 = t67*t204 + t208*t69
-    t213 = t210 + t211 + t212
-    t214 = 2.0*t26*t173
-    t215 = t214*t174
-    t216 = -t215*t172
-    t217 = -t215*t178 + (t173/t30)
-    t218 = t216*t170 + t217*t171
-    t219 = -t215*t181
-    t220 = -t215*t183
-    t221 = t219*t167 + t220*t168 + t218
-    t222 = t216*t186 + t217*t187 + t219*t171 + t220*t170
-    t223 = -t191 + t192
-    t224 = t223*t190
-    t225 = t224*t196
-    t226 = t225*t195
-    t227 = (t224/t18) - t226*t189
-    t228 = -t226*t200
-    t229 = t227*t131 + t228*t125
-    t230 = 2.0*t59
-    t231 = t146*t230
-    t232 = t231*t147
-    t233 = -t232*t145
-    t234 = -t232*t152 + (t146/t61)
-    t235 = 2.0*t64
-    t236 = t235*t205
-    t237 = t236*t155
-    t238 = -t237*t154
-    t239 = -t237*t160 + (t205/t66)
-    t240 = t70*t233
-    t241 = t239*t62
-    t242 = t67*t234 + t238*t69
-    t243 = t240 + t241 + t242
-    t244 = 2.0*t27*t173
-    t245 = t244*t174
-    t246 = -t245*t172
-    t247 = -t245*t178
-    t248 = t246*t170 + t247*t171
-    t249 = -t245*t181 + (t173/t30)
-    t250 = -t245*t183
-    t251 = t249*t167 + t250*t168 + t248
-    t252 = t246*t186 + t247*t187 + t249*t171 + t250*t170
-    t253 = 2.0*t16
-    t254 = t224*t253
-    t255 = t254*t195
-    t256 = -t255*t189
-    t257 = (t224/t18) - t255*t200
-    t258 = t256*t131 + t257*t125
-    t259 = -t232*t145
-    t260 = -t232*t152 + (t146/t61)
-    t261 = t146*t235
-    t262 = t261*t155
-    t263 = -t262*t154
-    t264 = -t262*t160 + (t146/t66)
-    t265 = t70*t259
-    t266 = t264*t62
-    t267 = t67*t260 + t263*t69
-    t268 = t265 + t266 + t267
-    t269 = 2.0*t28*t173
-    t270 = t269*t174
-    t271 = -t270*t172
-    t272 = -t270*t178
-    t273 = t271*t170 + t272*t171
-    t274 = -t270*t181
-    t275 = -t270*t183 + (t173/t30)
-    t276 = t274*t167 + t275*t168 + t273
-    t277 = t271*t186 + t272*t187 + t274*t171 + t275*t170
-    t278 = t194*t253
-    t279 = t278*t195
-    t280 = -t279*t189
-    t281 = (t194/t18) - t279*t200
-    t282 = t280*t131 + t281*t125
-    t283 = (t80*t80) + (t81*t81)
-    t284 = ca.if_else(t24, 0.0, (t81/t283))
-    t285 = ca.if_else(t24, 0.0, ((-t80)/t283))
-    t286 = t177*t54 + t179*t169 + t182*t55 + t184*t166
-    t287 = t286*t173
-    t288 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t289 = 2.0*t34
-    t290 = 2.0*t38
-    t291 = ca.if_else(t4, 0.0, 1.0)
-    t292 = t177 + t179
-    t293 = t292*t291
-    t294 = t182 + t184
-    t295 = t294*t291
-    t296 = t293*t289 + t295*t290
-    t297 = t296*t288
-    t298 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t299 = 2.0*t42
-    t300 = 2.0*t44
-    t301 = t177 - t179
-    t302 = t301*t191
-    t303 = -t182 + t184
-    t304 = t303*t191
-    t305 = t302*t299 + t304*t300
-    t306 = t305*t298
-    t307 = t40*t306 + t297*t46
-    t308 = t307*t173
-    t309 = t216*t54 + t217*t169 + t219*t55 + t220*t166
-    t310 = t309*t173
-    t311 = t216 + t217
-    t312 = t311*t291
-    t313 = t219 + t220
-    t314 = t313*t291
-    t315 = t312*t289 + t314*t290
-    t316 = t315*t288
-    t317 = t216 - t217
-    t318 = t317*t191
-    t319 = -t219 + t220
-    t320 = t319*t191
-    t321 = t318*t299 + t320*t300
-    t322 = t321*t298
-    t323 = t40*t322 + t316*t46
-    t324 = t323*t173
-    t325 = t246*t54 + t247*t169 + t249*t55 + t250*t166
-    t326 = t325*t173
-    t327 = t246 + t247
-    t328 = t327*t291
-    t329 = t249 + t250
-    t330 = t329*t291
-    t331 = t328*t289 + t330*t290
-    t332 = t331*t288
-    t333 = t246 - t247
-    t334 = t333*t191
-    t335 = -t249 + t250
-    t336 = t335*t191
-    t337 = t334*t299 + t336*t300
-    t338 = t337*t298
-    t339 = t40*t338 + t332*t46
-    t340 = t339*t173
-    t341 = t271*t54 + t272*t169 + t274*t55 + t275*t166
-    t342 = t341*t173
-    t343 = t271 + t272
-    t344 = t343*t291
-    t345 = t274 + t275
-    t346 = t345*t291
-    t347 = t344*t289 + t346*t290
-    t348 = t347*t288
-    t349 = t271 - t272
-    t350 = t349*t191
-    t351 = -t274 + t275
-    t352 = t351*t191
-    t353 = t350*t299 + t352*t300
-    t354 = t353*t298
-    t355 = t40*t354 + t348*t46
-    t356 = t355*t173
-    t357 = (t87*t87)
-    t358 = -t70*t69 - t68
-    t359 = t357 + (t358*t358)
-    t360 = t87*t62
-    t361 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t362 = (t86*t86) + t357
-    t363 = ca.if_else(t361, ((-t360)/t359), ((-t360)/t362))
-    t364 = ca.if_else(t48, 0.0, t363)
-    t365 = ca.if_else(t10, 0.0, t364)
-    t366 = t87*t69
-    t367 = ca.if_else(t361, ((-t366)/t359), ((-t366)/t362))
-    t368 = ca.if_else(t48, 0.0, t367)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t361, ((-t358)/t359), (t86/t362))
-    t371 = ca.if_else(t48, 0.0, t370)
-    t372 = ca.if_else(t10, 0.0, t371)
-    t373 = (t83*t83) + (t84*t84)
-    t374 = ca.if_else(t48, ((-t84)/t373), 0.0)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t48, (t83/t373), 0.0)
-    t377 = ca.if_else(t10, 0.0, t376)
-    t378 = t67*t87
-    t379 = ca.if_else(t361, ((-t378)/t359), ((-t378)/t362))
-    t380 = ca.if_else(t48, 0.0, t379)
-    t381 = ca.if_else(t10, 0.0, t380)
-    t382 = t70*t87
-    t383 = ca.if_else(t361, ((-t382)/t359), ((-t382)/t362))
-    t384 = ca.if_else(t48, 0.0, t383)
-    t385 = ca.if_else(t10, 0.0, t384)
-    t386 = -t162 - t163 + t164
-    t387 = t182*t187 + t184*t186 + t180
-    t388 = t177*t167 + t179*t168 + t182*t170 + t184*t171
-    t389 = -t210 - t211 + t212
-    t390 = t219*t187 + t220*t186 + t218
-    t391 = t216*t167 + t217*t168 + t219*t170 + t220*t171
-    t392 = -t240 - t241 + t242
-    t393 = t249*t187 + t250*t186 + t248
-    t394 = t246*t167 + t247*t168 + t249*t170 + t250*t171
-    t395 = -t265 - t266 + t267
-    t396 = t274*t187 + t275*t186 + t273
-    t397 = t271*t167 + t272*t168 + t274*t170 + t275*t171
+    t100 = t74 * t74
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t74 * t61
+    t104 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t74 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t74
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t74
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t69 * t150
+    t162 = t160 * t61
+    t163 = t66 * t152 + t158 * t68
+    t164 = t161 + t162 + t163
+    t165 = 2.0 * t34
+    t166 = ca.if_else(t48, 0.0, t165)
+    t167 = ca.if_else(t48, 0.0, -t54)
+    t168 = 2.0 * t30
+    t169 = ca.if_else(t48, 0.0, t168)
+    t170 = ca.if_else(t48, 0.0, -t53)
+    t171 = t24 / t29 / t29
+    t172 = ca.if_else(t23, 0.0, 1.0)
+    t173 = (0.5) / ca.sqrt(t28)
+    t174 = 2.0 * t24 * t172
+    t175 = t174 * t173
+    t176 = (t172 / t29) - t175 * t171
+    t177 = t25 / t29 / t29
+    t178 = -t175 * t177
+    t179 = t176 * t169 + t178 * t170
+    t180 = t26 / t29 / t29
+    t181 = -t175 * t180
+    t182 = t27 / t29 / t29
+    t183 = -t175 * t182
+    t184 = t181 * t166 + t183 * t167 + t179
+    t185 = ca.if_else(t48, 0.0, t54)
+    t186 = ca.if_else(t48, 0.0, -t165)
+    t187 = t176 * t185 + t178 * t186 + t181 * t170 + t183 * t169
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = (t145 / t60) - t149 * t144
+    t203 = -t149 * t151
+    t204 = -t145
+    t205 = t204 * t155
+    t206 = t205 * t154
+    t207 = (t204 / t65) - t206 * t153
+    t208 = -t206 * t159
+    t209 = t69 * t202
+    t210 = t208 * t61
+    t211 = t66 * t203 + t207 * t68
+    t212 = t209 + t210 + t211
+    t213 = 2.0 * t25 * t172
+    t214 = t213 * t173
+    t215 = -t214 * t171
+    t216 = (t172 / t29) - t214 * t177
+    t217 = t215 * t169 + t216 * t170
+    t218 = -t214 * t180
+    t219 = -t214 * t182
+    t220 = t218 * t166 + t219 * t167 + t217
+    t221 = t215 * t185 + t216 * t186 + t218 * t170 + t219 * t169
+    t222 = t191 - t190
+    t223 = t222 * t189
+    t224 = t223 * t195
+    t225 = t224 * t194
+    t226 = (t223 / t17) - t225 * t188
+    t227 = -t225 * t199
+    t228 = t226 * t130 + t227 * t124
+    t229 = 2.0 * t58
+    t230 = t145 * t229
+    t231 = t230 * t146
+    t232 = -t231 * t144
+    t233 = (t145 / t60) - t231 * t151
+    t234 = 2.0 * t63
+    t235 = t204 * t234
+    t236 = t235 * t154
+    t237 = -t236 * t153
+    t238 = (t204 / t65) - t236 * t159
+    t239 = t69 * t232
+    t240 = t238 * t61
+    t241 = t66 * t233 + t237 * t68
+    t242 = t239 + t240 + t241
+    t243 = 2.0 * t26 * t172
+    t244 = t243 * t173
+    t245 = -t244 * t171
+    t246 = -t244 * t177
+    t247 = t245 * t169 + t246 * t170
+    t248 = (t172 / t29) - t244 * t180
+    t249 = -t244 * t182
+    t250 = t248 * t166 + t249 * t167 + t247
+    t251 = t245 * t185 + t246 * t186 + t248 * t170 + t249 * t169
+    t252 = 2.0 * t15
+    t253 = t223 * t252
+    t254 = t253 * t194
+    t255 = -t254 * t188
+    t256 = (t223 / t17) - t254 * t199
+    t257 = t255 * t130 + t256 * t124
+    t258 = -t231 * t144
+    t259 = (t145 / t60) - t231 * t151
+    t260 = t145 * t234
+    t261 = t260 * t154
+    t262 = -t261 * t153
+    t263 = (t145 / t65) - t261 * t159
+    t264 = t69 * t258
+    t265 = t263 * t61
+    t266 = t66 * t259 + t262 * t68
+    t267 = t264 + t265 + t266
+    t268 = 2.0 * t27 * t172
+    t269 = t268 * t173
+    t270 = -t269 * t171
+    t271 = -t269 * t177
+    t272 = t270 * t169 + t271 * t170
+    t273 = -t269 * t180
+    t274 = (t172 / t29) - t269 * t182
+    t275 = t273 * t166 + t274 * t167 + t272
+    t276 = t270 * t185 + t271 * t186 + t273 * t170 + t274 * t169
+    t277 = t193 * t252
+    t278 = t277 * t194
+    t279 = -t278 * t188
+    t280 = (t193 / t17) - t278 * t199
+    t281 = t279 * t130 + t280 * t124
+    t282 = (t79 * t79) + (t80 * t80)
+    t283 = ca.if_else(t23, 0.0, (t80 / t282))
+    t284 = ca.if_else(t23, 0.0, ((-t79) / t282))
+    t285 = t176 * t53 + t178 * t168 + t181 * t54 + t183 * t165
+    t286 = t285 * t172
+    t287 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t288 = 2.0 * t33
+    t289 = 2.0 * t37
+    t290 = ca.if_else(t4, 0.0, 1.0)
+    t291 = t176 + t178
+    t292 = t291 * t290
+    t293 = t181 + t183
+    t294 = t293 * t290
+    t295 = t292 * t288 + t294 * t289
+    t296 = t295 * t287
+    t297 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t298 = 2.0 * t41
+    t299 = 2.0 * t43
+    t300 = t176 - t178
+    t301 = t300 * t190
+    t302 = t183 - t181
+    t303 = t302 * t190
+    t304 = t301 * t298 + t303 * t299
+    t305 = t304 * t297
+    t306 = t39 * t305 + t296 * t45
+    t307 = t306 * t172
+    t308 = t215 * t53 + t216 * t168 + t218 * t54 + t219 * t165
+    t309 = t308 * t172
+    t310 = t215 + t216
+    t311 = t310 * t290
+    t312 = t218 + t219
+    t313 = t312 * t290
+    t314 = t311 * t288 + t313 * t289
+    t315 = t314 * t287
+    t316 = t215 - t216
+    t317 = t316 * t190
+    t318 = t219 - t218
+    t319 = t318 * t190
+    t320 = t317 * t298 + t319 * t299
+    t321 = t320 * t297
+    t322 = t39 * t321 + t315 * t45
+    t323 = t322 * t172
+    t324 = t245 * t53 + t246 * t168 + t248 * t54 + t249 * t165
+    t325 = t324 * t172
+    t326 = t245 + t246
+    t327 = t326 * t290
+    t328 = t248 + t249
+    t329 = t328 * t290
+    t330 = t327 * t288 + t329 * t289
+    t331 = t330 * t287
+    t332 = t245 - t246
+    t333 = t332 * t190
+    t334 = t249 - t248
+    t335 = t334 * t190
+    t336 = t333 * t298 + t335 * t299
+    t337 = t336 * t297
+    t338 = t39 * t337 + t331 * t45
+    t339 = t338 * t172
+    t340 = t270 * t53 + t271 * t168 + t273 * t54 + t274 * t165
+    t341 = t340 * t172
+    t342 = t270 + t271
+    t343 = t342 * t290
+    t344 = t273 + t274
+    t345 = t344 * t290
+    t346 = t343 * t288 + t345 * t289
+    t347 = t346 * t287
+    t348 = t270 - t271
+    t349 = t348 * t190
+    t350 = t274 - t273
+    t351 = t350 * t190
+    t352 = t349 * t298 + t351 * t299
+    t353 = t352 * t297
+    t354 = t39 * t353 + t347 * t45
+    t355 = t354 * t172
+    t356 = t86 * t86
+    t357 = -t69 * t68 - t67
+    t358 = t356 + (t357 * t357)
+    t359 = t86 * t61
+    t360 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t361 = (t85 * t85) + t356
+    t362 = ca.if_else(t360, ((-t359) / t358), ((-t359) / t361))
+    t363 = ca.if_else(t47, 0.0, t362)
+    t364 = ca.if_else(t10, 0.0, t363)
+    t365 = t86 * t68
+    t366 = ca.if_else(t360, ((-t365) / t358), ((-t365) / t361))
+    t367 = ca.if_else(t47, 0.0, t366)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t360, ((-t357) / t358), (t85 / t361))
+    t370 = ca.if_else(t47, 0.0, t369)
+    t371 = ca.if_else(t10, 0.0, t370)
+    t372 = (t82 * t82) + (t83 * t83)
+    t373 = ca.if_else(t47, ((-t83) / t372), 0.0)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = ca.if_else(t47, (t82 / t372), 0.0)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = t66 * t86
+    t378 = ca.if_else(t360, ((-t377) / t358), ((-t377) / t361))
+    t379 = ca.if_else(t47, 0.0, t378)
+    t380 = ca.if_else(t10, 0.0, t379)
+    t381 = t69 * t86
+    t382 = ca.if_else(t360, ((-t381) / t358), ((-t381) / t361))
+    t383 = ca.if_else(t47, 0.0, t382)
+    t384 = ca.if_else(t10, 0.0, t383)
+    t385 = t163 - t161 - t162
+    t386 = t181 * t186 + t183 * t185 + t179
+    t387 = t176 * t166 + t178 * t167 + t181 * t169 + t183 * t170
+    t388 = t211 - t209 - t210
+    t389 = t218 * t186 + t219 * t185 + t217
+    t390 = t215 * t166 + t216 * t167 + t218 * t169 + t219 * t170
+    t391 = t241 - t239 - t240
+    t392 = t248 * t186 + t249 * t185 + t247
+    t393 = t245 * t166 + t246 * t167 + t248 * t169 + t249 * t170
+    t394 = t266 - t264 - t265
+    t395 = t273 * t186 + t274 * t185 + t272
+    t396 = t270 * t166 + t271 * t167 + t273 * t169 + t274 * t170
     return (
-        pack(kind, (3, 1), [t78, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t208*t109 + t209*t113 + t213*t116 + t221*t119 + t222*t121 + t227*t130 + t228*t134 + t229*t136 + t203*t140 + t204*t144, t238*t109 + t239*t113 + t243*t116 + t251*t119 + t252*t121 + t256*t130 + t257*t134 + t258*t136 + t233*t140 + t234*t144, t263*t109 + t264*t113 + t268*t116 + t276*t119 + t277*t121 + t280*t130 + t281*t134 + t282*t136 + t259*t140 + t260*t144, t287*t284 + t308*t285, t310*t284 + t324*t285, t326*t284 + t340*t285, t342*t284 + t356*t285, t159*t365 + t161*t369 + t386*t372 + t387*t375 + t388*t377 + t151*t381 + t153*t385, t208*t365 + t209*t369 + t389*t372 + t390*t375 + t391*t377 + t203*t381 + t204*t385, t238*t365 + t239*t369 + t392*t372 + t393*t375 + t394*t377 + t233*t381 + t234*t385, t263*t365 + t264*t369 + t395*t372 + t396*t375 + t397*t377 + t259*t381 + t260*t385]),
+        pack(kind, (3, 1), [t77, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t207 * t108
+                + t208 * t112
+                + t212 * t115
+                + t220 * t118
+                + t221 * t120
+                + t226 * t129
+                + t227 * t133
+                + t228 * t135
+                + t202 * t139
+                + t203 * t143,
+                t237 * t108
+                + t238 * t112
+                + t242 * t115
+                + t250 * t118
+                + t251 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t232 * t139
+                + t233 * t143,
+                t262 * t108
+                + t263 * t112
+                + t267 * t115
+                + t275 * t118
+                + t276 * t120
+                + t279 * t129
+                + t280 * t133
+                + t281 * t135
+                + t258 * t139
+                + t259 * t143,
+                t286 * t283 + t307 * t284,
+                t309 * t283 + t323 * t284,
+                t325 * t283 + t339 * t284,
+                t341 * t283 + t355 * t284,
+                t158 * t364 + t160 * t368 + t385 * t371 + t386 * t374 + t387 * t376 + t150 * t380 + t152 * t384,
+                t207 * t364 + t208 * t368 + t388 * t371 + t389 * t374 + t390 * t376 + t202 * t380 + t203 * t384,
+                t237 * t364 + t238 * t368 + t391 * t371 + t392 * t374 + t393 * t376 + t232 * t380 + t233 * t384,
+                t262 * t364 + t263 * t368 + t394 * t371 + t395 * t374 + t396 * t376 + t258 * t380 + t259 * t384,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_zyx(angles):
+def from_euler_intrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_zyx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t4*t9
-    t14 = t6*t8
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t4 * t9
+    t14 = t6 * t8
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_zyx_with_jacobians(angles):
+def from_euler_intrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic z-y-x sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_zyx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t4*t9
-    t14 = t6*t8
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t8
-    t18 = -t6*t17
-    t19 = (0.5)*t4
-    t20 = -t9*t19
-    t21 = t1*t18 - t2*t20
-    t22 = t1*t20 - t2*t18
-    t23 = (0.5)*t1
-    t24 = (0.5)*t2
-    t25 = -t7*t24 - t10*t23
-    t26 = t1*t20 + t2*t18
-    t27 = t1*t18 + t2*t20
-    t28 = t7*t23 - t10*t24
-    t29 = -t9*t17
-    t30 = t6*t19
-    t31 = t1*t29 + t2*t30
-    t32 = t1*t30 + t2*t29
-    t33 = -t13*t24 + (0.5)*t14*t1
-    t34 = t1*t30 - t2*t29
-    t35 = t1*t29 - t2*t30
-    t36 = -t13*t23 - t14*t24
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t4 * t9
+    t14 = t6 * t8
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t8
+    t18 = -t6 * t17
+    t19 = (0.5) * t4
+    t20 = -t9 * t19
+    t21 = t1 * t18 - t2 * t20
+    t22 = t1 * t20 - t2 * t18
+    t23 = (0.5) * t1
+    t24 = (0.5) * t2
+    t25 = -t7 * t24 - t10 * t23
+    t26 = t1 * t20 + t2 * t18
+    t27 = t1 * t18 + t2 * t20
+    t28 = t7 * t23 - t10 * t24
+    t29 = -t9 * t17
+    t30 = t6 * t19
+    t31 = t1 * t29 + t2 * t30
+    t32 = t1 * t30 + t2 * t29
+    t33 = (0.5) * t14 * t1 - t13 * t24
+    t34 = t1 * t30 - t2 * t29
+    t35 = t1 * t29 - t2 * t30
+    t36 = -t13 * t23 - t14 * t24
     return (
         pack(kind, (4, 1), [t11, t12, t15, t16]),
         pack(kind, (4, 3), [t21, t22, t25, t26, t27, t28, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_zyx(q):
+def to_euler_intrinsic_zyx(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_zyx(*args)
+    (q,), kind = prepare("to_euler_intrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyx", (q,))
     q_0 = q[0]
@@ -3329,7 +3818,7 @@ def to_euler_intrinsic_zyx(q):
     q_3 = q[3]
     t0 = q_0 + q_2
     t1 = ca.eq(t0, 0.0)
-    t2 = -q_1 + q_3
+    t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_2
@@ -3338,112 +3827,121 @@ def to_euler_intrinsic_zyx(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = -t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t36
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t35*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t35*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t35 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t35 - t34
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t35
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t34 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t80, t89]),)[0]
 
 
-def to_euler_intrinsic_zyx_with_jacobians(q):
+def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_zyx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyx_with_jacobians", (q,))
     q_0 = q[0]
@@ -3452,7 +3950,7 @@ def to_euler_intrinsic_zyx_with_jacobians(q):
     q_3 = q[3]
     t0 = q_0 + q_2
     t1 = ca.eq(t0, 0.0)
-    t2 = -q_1 + q_3
+    t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_2
@@ -3461,507 +3959,575 @@ def to_euler_intrinsic_zyx_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = -t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t54 = 2.0*t36
-    t55 = 2.0*t32
-    t56 = ca.if_else(t49, 0.0, t31*t54 + t35*t55)
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 - t71
-    t73 = t67*t69
-    t74 = t70*t62 + t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = t31*t55 - t35*t54
-    t79 = ca.if_else(t24, 0.0, t78)
-    t80 = ca.if_else(t24, 1.0, t47)
-    t81 = ca.if_else(t24, 0.0, ca.atan2(t79, t80))
-    t82 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t83 = ca.if_else(t49, 0.0, -2.0*t31*t35 - t32*t54)
-    t84 = -t83
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t82, 0.0)), -t11 - ca.atan2(t84, -t82), ca.atan2(t84, t82))
-    t86 = t68 + t71
-    t87 = t70*t62 - t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t35 - t34
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t53 = 2.0 * t35
+    t54 = 2.0 * t31
+    t55 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t54)
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 - t70
+    t72 = t66 * t68
+    t73 = t69 * t61 + t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = t30 * t54 - t34 * t53
+    t78 = ca.if_else(t23, 0.0, t77)
+    t79 = ca.if_else(t23, 1.0, t46)
+    t80 = ca.if_else(t23, 0.0, ca.atan2(t78, t79))
+    t81 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t82 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t83 = -t82
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t81, 0.0)), 3.141592653589793 - ca.atan2(t83, -t81), ca.atan2(t83, t81)
+    )
+    t85 = t67 + t70
+    t86 = t69 * t61 - t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t68 + t71
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, (t110/t103), (t110/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, (t141/t103), (t141/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 + t162
-    t164 = 2.0*t35
-    t165 = ca.if_else(t49, 0.0, t164)
-    t166 = ca.if_else(t49, 0.0, -t54)
-    t167 = 2.0*t31
-    t168 = ca.if_else(t49, 0.0, t167)
-    t169 = ca.if_else(t49, 0.0, -t55)
-    t170 = (t25/t30/t30)
-    t171 = ca.if_else(t24, 0.0, 1.0)
-    t172 = (0.5)/ca.sqrt(t29)
-    t173 = 2.0*t25*t171
-    t174 = t173*t172
-    t175 = -t174*t170 + (t171/t30)
-    t176 = (t27/t30/t30)
-    t177 = -t174*t176
-    t178 = t175*t168 + t177*t169
-    t179 = (t26/t30/t30)
-    t180 = -t174*t179
-    t181 = (t28/t30/t30)
-    t182 = -t174*t181
-    t183 = t180*t165 + t182*t166 + t178
-    t184 = ca.if_else(t49, 0.0, t54)
-    t185 = ca.if_else(t49, 0.0, t55)
-    t186 = t175*t184 + t180*t185 + t177*t165 + t182*t168
-    t187 = (t15/t18/t18)
-    t188 = ca.if_else(t14, 0.0, 1.0)
-    t189 = ca.if_else(t9, 0.0, 1.0)
-    t190 = ca.if_else(t9, 1.0, 0.0)
-    t191 = t189 + t190
-    t192 = t191*t188
-    t193 = (0.5)/ca.sqrt(t17)
-    t194 = 2.0*t15
-    t195 = t192*t194
-    t196 = t195*t193
-    t197 = (t192/t18) - t196*t187
-    t198 = (t16/t18/t18)
-    t199 = -t196*t198
-    t200 = t197*t131 + t199*t125
-    t201 = 2.0*t59
-    t202 = -t146
-    t203 = t202*t201
-    t204 = t203*t147
-    t205 = -t204*t145
-    t206 = -t204*t152 + (t202/t61)
-    t207 = 2.0*t64
-    t208 = t146*t207
-    t209 = t208*t155
-    t210 = -t209*t154
-    t211 = -t209*t160 + (t146/t66)
-    t212 = t67*t206 + t210*t69
-    t213 = t70*t205 + t211*t62 + t212
-    t214 = 2.0*t26*t171
-    t215 = t214*t172
-    t216 = -t215*t170
-    t217 = -t215*t176
-    t218 = t216*t168 + t217*t169
-    t219 = -t215*t179 + (t171/t30)
-    t220 = -t215*t181
-    t221 = t219*t165 + t220*t166 + t218
-    t222 = t216*t184 + t219*t185 + t217*t165 + t220*t168
-    t223 = 2.0*t16
-    t224 = t189 - t190
-    t225 = t224*t188
-    t226 = t225*t223
-    t227 = t226*t193
-    t228 = -t227*t187
-    t229 = (t225/t18) - t227*t198
-    t230 = t228*t131 + t229*t125
-    t231 = -t150*t145 + (t146/t61)
-    t232 = -t150*t152
-    t233 = t202*t156
-    t234 = t233*t155
-    t235 = -t234*t154 + (t202/t66)
-    t236 = -t234*t160
-    t237 = t67*t232 + t235*t69
-    t238 = t70*t231 + t236*t62 + t237
-    t239 = 2.0*t27*t171
-    t240 = t239*t172
-    t241 = -t240*t170
-    t242 = -t240*t176 + (t171/t30)
-    t243 = t241*t168 + t242*t169
-    t244 = -t240*t179
-    t245 = -t240*t181
-    t246 = t244*t165 + t245*t166 + t243
-    t247 = t241*t184 + t244*t185 + t242*t165 + t245*t168
-    t248 = -t224
-    t249 = t248*t188
-    t250 = t249*t194
-    t251 = t250*t193
-    t252 = (t249/t18) - t251*t187
-    t253 = -t251*t198
-    t254 = t252*t131 + t253*t125
-    t255 = t146*t201
-    t256 = t255*t147
-    t257 = -t256*t145
-    t258 = -t256*t152 + (t146/t61)
-    t259 = -t209*t154
-    t260 = -t209*t160 + (t146/t66)
-    t261 = t67*t258 + t259*t69
-    t262 = t70*t257 + t260*t62 + t261
-    t263 = 2.0*t28*t171
-    t264 = t263*t172
-    t265 = -t264*t170
-    t266 = -t264*t176
-    t267 = t265*t168 + t266*t169
-    t268 = -t264*t179
-    t269 = -t264*t181 + (t171/t30)
-    t270 = t268*t165 + t269*t166 + t267
-    t271 = t265*t184 + t268*t185 + t266*t165 + t269*t168
-    t272 = t192*t223
-    t273 = t272*t193
-    t274 = -t273*t187
-    t275 = (t192/t18) - t273*t198
-    t276 = t274*t131 + t275*t125
-    t277 = (t79*t79) + (t80*t80)
-    t278 = ca.if_else(t24, 0.0, (t80/t277))
-    t279 = ca.if_else(t24, 0.0, ((-t79)/t277))
-    t280 = t175*t55 - t180*t54 + t177*t167 - t182*t164
-    t281 = t280*t171
-    t282 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t283 = 2.0*t34
-    t284 = 2.0*t38
-    t285 = ca.if_else(t4, 0.0, 1.0)
-    t286 = t175 + t177
-    t287 = t286*t285
-    t288 = -t180 + t182
-    t289 = t288*t285
-    t290 = t287*t283 + t289*t284
-    t291 = t290*t282
-    t292 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t293 = 2.0*t42
-    t294 = 2.0*t44
-    t295 = t175 - t177
-    t296 = t295*t189
-    t297 = t180 + t182
-    t298 = t297*t189
-    t299 = t296*t293 + t298*t294
-    t300 = t299*t292
-    t301 = t40*t300 + t291*t46
-    t302 = t301*t171
-    t303 = t216*t55 - t219*t54 + t217*t167 - t220*t164
-    t304 = t303*t171
-    t305 = t216 + t217
-    t306 = t305*t285
-    t307 = -t219 + t220
-    t308 = t307*t285
-    t309 = t306*t283 + t308*t284
-    t310 = t309*t282
-    t311 = t216 - t217
-    t312 = t311*t189
-    t313 = t219 + t220
-    t314 = t313*t189
-    t315 = t312*t293 + t314*t294
-    t316 = t315*t292
-    t317 = t40*t316 + t310*t46
-    t318 = t317*t171
-    t319 = t241*t55 - t244*t54 + t242*t167 - t245*t164
-    t320 = t319*t171
-    t321 = t241 + t242
-    t322 = t321*t285
-    t323 = -t244 + t245
-    t324 = t323*t285
-    t325 = t322*t283 + t324*t284
-    t326 = t325*t282
-    t327 = t241 - t242
-    t328 = t327*t189
-    t329 = t244 + t245
-    t330 = t329*t189
-    t331 = t328*t293 + t330*t294
-    t332 = t331*t292
-    t333 = t40*t332 + t326*t46
-    t334 = t333*t171
-    t335 = t265*t55 - t268*t54 + t266*t167 - t269*t164
-    t336 = t335*t171
-    t337 = t265 + t266
-    t338 = t337*t285
-    t339 = -t268 + t269
-    t340 = t339*t285
-    t341 = t338*t283 + t340*t284
-    t342 = t341*t282
-    t343 = t265 - t266
-    t344 = t343*t189
-    t345 = t268 + t269
-    t346 = t345*t189
-    t347 = t344*t293 + t346*t294
-    t348 = t347*t292
-    t349 = t40*t348 + t342*t46
-    t350 = t349*t171
-    t351 = (t87*t87)
-    t352 = -t70*t69 - t68
-    t353 = t351 + (t352*t352)
-    t354 = t87*t62
-    t355 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t356 = (t86*t86) + t351
-    t357 = ca.if_else(t355, ((-t354)/t353), ((-t354)/t356))
-    t358 = ca.if_else(t48, 0.0, t357)
-    t359 = ca.if_else(t10, 0.0, t358)
-    t360 = t87*t69
-    t361 = ca.if_else(t355, ((-t360)/t353), ((-t360)/t356))
-    t362 = ca.if_else(t48, 0.0, t361)
-    t363 = ca.if_else(t10, 0.0, t362)
-    t364 = ca.if_else(t355, ((-t352)/t353), (t86/t356))
-    t365 = ca.if_else(t48, 0.0, t364)
-    t366 = ca.if_else(t10, 0.0, t365)
-    t367 = (t82*t82) + (t84*t84)
-    t368 = ca.if_else(t48, ((-t84)/t367), 0.0)
-    t369 = ca.if_else(t10, 0.0, t368)
-    t370 = ca.if_else(t48, (t82/t367), 0.0)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t67*t87
-    t373 = ca.if_else(t355, ((-t372)/t353), ((-t372)/t356))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = t70*t87
-    t377 = ca.if_else(t355, ((-t376)/t353), ((-t376)/t356))
-    t378 = ca.if_else(t48, 0.0, t377)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t70*t151 + t161*t62 - t162
-    t381 = ca.if_else(t49, 0.0, -t164)
-    t382 = t180*t381 + t182*t184 + t178
-    t383 = ca.if_else(t49, 0.0, -t167)
-    t384 = t175*t381 + t180*t383 + t177*t166 + t182*t169
-    t385 = -t384
-    t386 = t70*t205 + t211*t62 - t212
-    t387 = t219*t381 + t220*t184 + t218
-    t388 = t216*t381 + t219*t383 + t217*t166 + t220*t169
-    t389 = -t388
-    t390 = t70*t231 + t236*t62 - t237
-    t391 = t244*t381 + t245*t184 + t243
-    t392 = t241*t381 + t244*t383 + t242*t166 + t245*t169
-    t393 = -t392
-    t394 = t70*t257 + t260*t62 - t261
-    t395 = t268*t381 + t269*t184 + t267
-    t396 = t265*t381 + t268*t383 + t266*t166 + t269*t169
-    t397 = -t396
+    t100 = t73 * t73
+    t101 = t70 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, (t109 / t102), (t109 / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, (t140 / t102), (t140 / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 + t161
+    t163 = 2.0 * t34
+    t164 = ca.if_else(t48, 0.0, t163)
+    t165 = ca.if_else(t48, 0.0, -t53)
+    t166 = 2.0 * t30
+    t167 = ca.if_else(t48, 0.0, t166)
+    t168 = ca.if_else(t48, 0.0, -t54)
+    t169 = t24 / t29 / t29
+    t170 = ca.if_else(t23, 0.0, 1.0)
+    t171 = (0.5) / ca.sqrt(t28)
+    t172 = 2.0 * t24 * t170
+    t173 = t172 * t171
+    t174 = (t170 / t29) - t173 * t169
+    t175 = t26 / t29 / t29
+    t176 = -t173 * t175
+    t177 = t174 * t167 + t176 * t168
+    t178 = t25 / t29 / t29
+    t179 = -t173 * t178
+    t180 = t27 / t29 / t29
+    t181 = -t173 * t180
+    t182 = t179 * t164 + t181 * t165 + t177
+    t183 = ca.if_else(t48, 0.0, t53)
+    t184 = ca.if_else(t48, 0.0, t54)
+    t185 = t174 * t183 + t179 * t184 + t176 * t164 + t181 * t167
+    t186 = t14 / t17 / t17
+    t187 = ca.if_else(t13, 0.0, 1.0)
+    t188 = ca.if_else(t9, 0.0, 1.0)
+    t189 = ca.if_else(t9, 1.0, 0.0)
+    t190 = t188 + t189
+    t191 = t190 * t187
+    t192 = (0.5) / ca.sqrt(t16)
+    t193 = 2.0 * t14
+    t194 = t191 * t193
+    t195 = t194 * t192
+    t196 = (t191 / t17) - t195 * t186
+    t197 = t15 / t17 / t17
+    t198 = -t195 * t197
+    t199 = t196 * t130 + t198 * t124
+    t200 = 2.0 * t58
+    t201 = -t145
+    t202 = t201 * t200
+    t203 = t202 * t146
+    t204 = -t203 * t144
+    t205 = (t201 / t60) - t203 * t151
+    t206 = 2.0 * t63
+    t207 = t145 * t206
+    t208 = t207 * t154
+    t209 = -t208 * t153
+    t210 = (t145 / t65) - t208 * t159
+    t211 = t66 * t205 + t209 * t68
+    t212 = t69 * t204 + t210 * t61 + t211
+    t213 = 2.0 * t25 * t170
+    t214 = t213 * t171
+    t215 = -t214 * t169
+    t216 = -t214 * t175
+    t217 = t215 * t167 + t216 * t168
+    t218 = (t170 / t29) - t214 * t178
+    t219 = -t214 * t180
+    t220 = t218 * t164 + t219 * t165 + t217
+    t221 = t215 * t183 + t218 * t184 + t216 * t164 + t219 * t167
+    t222 = 2.0 * t15
+    t223 = t188 - t189
+    t224 = t223 * t187
+    t225 = t224 * t222
+    t226 = t225 * t192
+    t227 = -t226 * t186
+    t228 = (t224 / t17) - t226 * t197
+    t229 = t227 * t130 + t228 * t124
+    t230 = (t145 / t60) - t149 * t144
+    t231 = -t149 * t151
+    t232 = t201 * t155
+    t233 = t232 * t154
+    t234 = (t201 / t65) - t233 * t153
+    t235 = -t233 * t159
+    t236 = t66 * t231 + t234 * t68
+    t237 = t69 * t230 + t235 * t61 + t236
+    t238 = 2.0 * t26 * t170
+    t239 = t238 * t171
+    t240 = -t239 * t169
+    t241 = (t170 / t29) - t239 * t175
+    t242 = t240 * t167 + t241 * t168
+    t243 = -t239 * t178
+    t244 = -t239 * t180
+    t245 = t243 * t164 + t244 * t165 + t242
+    t246 = t240 * t183 + t243 * t184 + t241 * t164 + t244 * t167
+    t247 = -t223
+    t248 = t247 * t187
+    t249 = t248 * t193
+    t250 = t249 * t192
+    t251 = (t248 / t17) - t250 * t186
+    t252 = -t250 * t197
+    t253 = t251 * t130 + t252 * t124
+    t254 = t145 * t200
+    t255 = t254 * t146
+    t256 = -t255 * t144
+    t257 = (t145 / t60) - t255 * t151
+    t258 = -t208 * t153
+    t259 = (t145 / t65) - t208 * t159
+    t260 = t66 * t257 + t258 * t68
+    t261 = t69 * t256 + t259 * t61 + t260
+    t262 = 2.0 * t27 * t170
+    t263 = t262 * t171
+    t264 = -t263 * t169
+    t265 = -t263 * t175
+    t266 = t264 * t167 + t265 * t168
+    t267 = -t263 * t178
+    t268 = (t170 / t29) - t263 * t180
+    t269 = t267 * t164 + t268 * t165 + t266
+    t270 = t264 * t183 + t267 * t184 + t265 * t164 + t268 * t167
+    t271 = t191 * t222
+    t272 = t271 * t192
+    t273 = -t272 * t186
+    t274 = (t191 / t17) - t272 * t197
+    t275 = t273 * t130 + t274 * t124
+    t276 = (t78 * t78) + (t79 * t79)
+    t277 = ca.if_else(t23, 0.0, (t79 / t276))
+    t278 = ca.if_else(t23, 0.0, ((-t78) / t276))
+    t279 = t174 * t54 + t176 * t166 - t179 * t53 - t181 * t163
+    t280 = t279 * t170
+    t281 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t282 = 2.0 * t33
+    t283 = 2.0 * t37
+    t284 = ca.if_else(t4, 0.0, 1.0)
+    t285 = t174 + t176
+    t286 = t285 * t284
+    t287 = t181 - t179
+    t288 = t287 * t284
+    t289 = t286 * t282 + t288 * t283
+    t290 = t289 * t281
+    t291 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t292 = 2.0 * t41
+    t293 = 2.0 * t43
+    t294 = t174 - t176
+    t295 = t294 * t188
+    t296 = t179 + t181
+    t297 = t296 * t188
+    t298 = t295 * t292 + t297 * t293
+    t299 = t298 * t291
+    t300 = t39 * t299 + t290 * t45
+    t301 = t300 * t170
+    t302 = t215 * t54 + t216 * t166 - t218 * t53 - t219 * t163
+    t303 = t302 * t170
+    t304 = t215 + t216
+    t305 = t304 * t284
+    t306 = t219 - t218
+    t307 = t306 * t284
+    t308 = t305 * t282 + t307 * t283
+    t309 = t308 * t281
+    t310 = t215 - t216
+    t311 = t310 * t188
+    t312 = t218 + t219
+    t313 = t312 * t188
+    t314 = t311 * t292 + t313 * t293
+    t315 = t314 * t291
+    t316 = t39 * t315 + t309 * t45
+    t317 = t316 * t170
+    t318 = t240 * t54 + t241 * t166 - t243 * t53 - t244 * t163
+    t319 = t318 * t170
+    t320 = t240 + t241
+    t321 = t320 * t284
+    t322 = t244 - t243
+    t323 = t322 * t284
+    t324 = t321 * t282 + t323 * t283
+    t325 = t324 * t281
+    t326 = t240 - t241
+    t327 = t326 * t188
+    t328 = t243 + t244
+    t329 = t328 * t188
+    t330 = t327 * t292 + t329 * t293
+    t331 = t330 * t291
+    t332 = t39 * t331 + t325 * t45
+    t333 = t332 * t170
+    t334 = t264 * t54 + t265 * t166 - t267 * t53 - t268 * t163
+    t335 = t334 * t170
+    t336 = t264 + t265
+    t337 = t336 * t284
+    t338 = t268 - t267
+    t339 = t338 * t284
+    t340 = t337 * t282 + t339 * t283
+    t341 = t340 * t281
+    t342 = t264 - t265
+    t343 = t342 * t188
+    t344 = t267 + t268
+    t345 = t344 * t188
+    t346 = t343 * t292 + t345 * t293
+    t347 = t346 * t291
+    t348 = t39 * t347 + t341 * t45
+    t349 = t348 * t170
+    t350 = t86 * t86
+    t351 = -t69 * t68 - t67
+    t352 = t350 + (t351 * t351)
+    t353 = t86 * t61
+    t354 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t355 = (t85 * t85) + t350
+    t356 = ca.if_else(t354, ((-t353) / t352), ((-t353) / t355))
+    t357 = ca.if_else(t47, 0.0, t356)
+    t358 = ca.if_else(t10, 0.0, t357)
+    t359 = t86 * t68
+    t360 = ca.if_else(t354, ((-t359) / t352), ((-t359) / t355))
+    t361 = ca.if_else(t47, 0.0, t360)
+    t362 = ca.if_else(t10, 0.0, t361)
+    t363 = ca.if_else(t354, ((-t351) / t352), (t85 / t355))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = (t81 * t81) + (t83 * t83)
+    t367 = ca.if_else(t47, ((-t83) / t366), 0.0)
+    t368 = ca.if_else(t10, 0.0, t367)
+    t369 = ca.if_else(t47, (t81 / t366), 0.0)
+    t370 = ca.if_else(t10, 0.0, t369)
+    t371 = t66 * t86
+    t372 = ca.if_else(t354, ((-t371) / t352), ((-t371) / t355))
+    t373 = ca.if_else(t47, 0.0, t372)
+    t374 = ca.if_else(t10, 0.0, t373)
+    t375 = t69 * t86
+    t376 = ca.if_else(t354, ((-t375) / t352), ((-t375) / t355))
+    t377 = ca.if_else(t47, 0.0, t376)
+    t378 = ca.if_else(t10, 0.0, t377)
+    t379 = t69 * t150 + t160 * t61 - t161
+    t380 = ca.if_else(t48, 0.0, -t163)
+    t381 = t179 * t380 + t181 * t183 + t177
+    t382 = ca.if_else(t48, 0.0, -t166)
+    t383 = t174 * t380 + t179 * t382 + t176 * t165 + t181 * t168
+    t384 = -t383
+    t385 = t69 * t204 + t210 * t61 - t211
+    t386 = t218 * t380 + t219 * t183 + t217
+    t387 = t215 * t380 + t218 * t382 + t216 * t165 + t219 * t168
+    t388 = -t387
+    t389 = t69 * t230 + t235 * t61 - t236
+    t390 = t243 * t380 + t244 * t183 + t242
+    t391 = t240 * t380 + t243 * t382 + t241 * t165 + t244 * t168
+    t392 = -t391
+    t393 = t69 * t256 + t259 * t61 - t260
+    t394 = t267 * t380 + t268 * t183 + t266
+    t395 = t264 * t380 + t267 * t382 + t265 * t165 + t268 * t168
+    t396 = -t395
     return (
-        pack(kind, (3, 1), [t77, t81, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t186*t121 + t197*t130 + t199*t134 + t200*t136 + t151*t140 + t153*t144, t210*t109 + t211*t113 + t213*t116 + t221*t119 + t222*t121 + t228*t130 + t229*t134 + t230*t136 + t205*t140 + t206*t144, t235*t109 + t236*t113 + t238*t116 + t246*t119 + t247*t121 + t252*t130 + t253*t134 + t254*t136 + t231*t140 + t232*t144, t259*t109 + t260*t113 + t262*t116 + t270*t119 + t271*t121 + t274*t130 + t275*t134 + t276*t136 + t257*t140 + t258*t144, t281*t278 + t302*t279, t304*t278 + t318*t279, t320*t278 + t334*t279, t336*t278 + t350*t279, t159*t359 + t161*t363 + t380*t366 + t382*t369 + t385*t371 + t151*t375 + t153*t379, t210*t359 + t211*t363 + t386*t366 + t387*t369 + t389*t371 + t205*t375 + t206*t379, t235*t359 + t236*t363 + t390*t366 + t391*t369 + t393*t371 + t231*t375 + t232*t379, t259*t359 + t260*t363 + t394*t366 + t395*t369 + t397*t371 + t257*t375 + t258*t379]),
+        pack(kind, (3, 1), [t76, t80, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t185 * t120
+                + t196 * t129
+                + t198 * t133
+                + t199 * t135
+                + t150 * t139
+                + t152 * t143,
+                t209 * t108
+                + t210 * t112
+                + t212 * t115
+                + t220 * t118
+                + t221 * t120
+                + t227 * t129
+                + t228 * t133
+                + t229 * t135
+                + t204 * t139
+                + t205 * t143,
+                t234 * t108
+                + t235 * t112
+                + t237 * t115
+                + t245 * t118
+                + t246 * t120
+                + t251 * t129
+                + t252 * t133
+                + t253 * t135
+                + t230 * t139
+                + t231 * t143,
+                t258 * t108
+                + t259 * t112
+                + t261 * t115
+                + t269 * t118
+                + t270 * t120
+                + t273 * t129
+                + t274 * t133
+                + t275 * t135
+                + t256 * t139
+                + t257 * t143,
+                t280 * t277 + t301 * t278,
+                t303 * t277 + t317 * t278,
+                t319 * t277 + t333 * t278,
+                t335 * t277 + t349 * t278,
+                t158 * t358 + t160 * t362 + t379 * t365 + t381 * t368 + t384 * t370 + t150 * t374 + t152 * t378,
+                t209 * t358 + t210 * t362 + t385 * t365 + t386 * t368 + t388 * t370 + t204 * t374 + t205 * t378,
+                t234 * t358 + t235 * t362 + t389 * t365 + t390 * t368 + t392 * t370 + t230 * t374 + t231 * t378,
+                t258 * t358 + t259 * t362 + t393 * t365 + t394 * t368 + t396 * t370 + t256 * t374 + t257 * t378,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_xyx(angles):
+def from_euler_intrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_xyx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xyx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t5)
-    t13 = t4*t12
-    t14 = t8*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-    )[0]
+    t13 = t4 * t12
+    t14 = t8 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_xyx_with_jacobians(angles):
+def from_euler_intrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_y(a1) (x) q_x(a2) of the intrinsic x-y-x sequence about moving (body) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_xyx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xyx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t5)
-    t13 = t4*t12
-    t14 = t8*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t6
-    t18 = t8*t17
+    t13 = t4 * t12
+    t14 = t8 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t6
+    t18 = t8 * t17
     t19 = -t18
-    t20 = t4*t17
-    t21 = t19*t1 - t2*t20
-    t22 = (0.5)*t12
-    t23 = t4*t22
+    t20 = t4 * t17
+    t21 = t19 * t1 - t2 * t20
+    t22 = (0.5) * t12
+    t23 = t4 * t22
     t24 = -t23
-    t25 = -t8*t22
-    t26 = t24*t1 - t2*t25
-    t27 = (0.5)*t1
-    t28 = (0.5)*t2
-    t29 = -t7*t28 - t9*t27
-    t30 = t19*t2 + t1*t20
-    t31 = t24*t2 + t1*t25
-    t32 = t7*t27 - t9*t28
-    t33 = t1*t25 + t2*t23
-    t34 = t1*t20 + t2*t18
-    t35 = -t13*t28 + (0.5)*t14*t1
-    t36 = t1*t23 - t2*t25
-    t37 = t1*t18 - t2*t20
-    t38 = -t13*t27 - t14*t28
+    t25 = -t8 * t22
+    t26 = t24 * t1 - t2 * t25
+    t27 = (0.5) * t1
+    t28 = (0.5) * t2
+    t29 = -t7 * t28 - t9 * t27
+    t30 = t19 * t2 + t1 * t20
+    t31 = t24 * t2 + t1 * t25
+    t32 = t7 * t27 - t9 * t28
+    t33 = t1 * t25 + t2 * t23
+    t34 = t1 * t20 + t2 * t18
+    t35 = (0.5) * t14 * t1 - t13 * t28
+    t36 = t1 * t23 - t2 * t25
+    t37 = t1 * t18 - t2 * t20
+    t38 = -t13 * t27 - t14 * t28
     return (
         pack(kind, (4, 1), [t10, t11, t15, t16]),
         pack(kind, (4, 3), [t21, t26, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_xyx(q):
+def to_euler_intrinsic_xyx(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_xyx(*args)
+    (q,), kind = prepare("to_euler_intrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xyx", (q,))
     q_0 = q[0]
@@ -3975,97 +4541,104 @@ def to_euler_intrinsic_xyx(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_1, q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_1, q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_xyx_with_jacobians(q):
+def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_y(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_xyx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xyx_with_jacobians", (q,))
     q_0 = q[0]
@@ -4079,415 +4652,453 @@ def to_euler_intrinsic_xyx_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_1, q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t30 + t33
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, (t107/t84), (t107/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 + t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = 2.0*t21*t111
-    t134 = t133*t112
-    t135 = -t134*t110
-    t136 = -t134*t116 + (t111/t23)
-    t137 = t29*t136
-    t138 = t32*t135
-    t139 = t137 + t138
-    t140 = 2.0*t12
-    t141 = t124*t140
-    t142 = t141*t125
-    t143 = -t142*t121
-    t144 = (t124/t14) - t142*t130
-    t145 = t143*t98 + t144*t92
-    t146 = t37*t24
-    t147 = ca.if_else(t85, ((-t146)/t84), ((-t146)/t86))
-    t148 = ca.if_else(t6, 0.0, t147)
-    t149 = t37*t31
-    t150 = ca.if_else(t85, (t149/t84), (t149/t86))
-    t151 = ca.if_else(t6, 0.0, t150)
-    t152 = (t25/t28/t28)
-    t153 = (0.5)/ca.sqrt(t27)
-    t154 = 2.0*t25*t111
-    t155 = t154*t153
-    t156 = -t155*t152 + (t111/t28)
-    t157 = (t26/t28/t28)
-    t158 = -t155*t157
-    t159 = t156*t31
-    t160 = t158*t24
-    t161 = t159 + t160
-    t162 = ca.if_else(t5, 0.0, 1.0)
-    t163 = t162*t122
-    t164 = t163*t126
-    t165 = t164*t125
-    t166 = (t163/t14) - t165*t121
-    t167 = -t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = 2.0*t26*t111
-    t170 = t169*t153
-    t171 = -t170*t152
-    t172 = -t170*t157 + (t111/t28)
-    t173 = t171*t31
-    t174 = t172*t24
-    t175 = t173 + t174
-    t176 = t163*t140
-    t177 = t176*t125
-    t178 = -t177*t121
-    t179 = (t163/t14) - t177*t130
-    t180 = t178*t98 + t179*t92
-    t181 = ((t53*t53)/t62/t62) + 1.0
-    t182 = ca.if_else(t61, 0.0, ((-1.0)/t181/t62))
-    t183 = ca.if_else(t40, 0.0, 2.0*t182)
-    t184 = ca.if_else(t61, 0.0, (t53/t181/t62/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 1.0, 0.0)
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t40, 0.0, 1.0)
-    t189 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t190 = 2.0*t48
-    t191 = 2.0*t50
-    t192 = ca.if_else(t2, 0.0, 1.0)
-    t193 = (t41/t46/t46)
-    t194 = (0.5)/ca.sqrt(t45)
-    t195 = 2.0*t41*t188
-    t196 = t195*t194
-    t197 = -t196*t193 + (t188/t46)
-    t198 = t197*t192
-    t199 = (t43/t46/t46)
-    t200 = -t196*t199
-    t201 = t200*t192
-    t202 = t198*t190 + t201*t191
-    t203 = t202*t189
-    t204 = t203*t188
-    t205 = ca.if_else(t61, 0.0, 1.0)
-    t206 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t207 = 2.0*t55
-    t208 = 2.0*t57
-    t209 = (t42/t46/t46)
-    t210 = -t196*t209
-    t211 = t210*t162
-    t212 = (t44/t46/t46)
-    t213 = -t196*t212
-    t214 = t213*t162
-    t215 = t211*t207 + t214*t208
-    t216 = t215*t206
-    t217 = t216*t188
-    t218 = t217*t205
-    t219 = ((t60*t60)/t63/t63) + 1.0
-    t220 = (t60/t219/t63/t63)
-    t221 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t222 = t204*t221
-    t223 = (t217/t219/t63) - t222*t220
-    t224 = 2.0*t43*t188
-    t225 = t224*t194
-    t226 = -t225*t193
-    t227 = t226*t192
-    t228 = -t225*t199 + (t188/t46)
-    t229 = t228*t192
-    t230 = t227*t190 + t229*t191
-    t231 = t230*t189
-    t232 = t231*t188
-    t233 = -t225*t209
-    t234 = t233*t162
-    t235 = -t225*t212
-    t236 = t235*t162
-    t237 = t234*t207 + t236*t208
-    t238 = t237*t206
-    t239 = t238*t188
-    t240 = t239*t205
-    t241 = t232*t221
-    t242 = (t239/t219/t63) - t241*t220
-    t243 = 2.0*t42*t188
-    t244 = t243*t194
-    t245 = -t244*t193
-    t246 = t245*t192
-    t247 = -t244*t199
-    t248 = t247*t192
-    t249 = t246*t190 + t248*t191
-    t250 = t249*t189
-    t251 = t250*t188
-    t252 = -t244*t209 + (t188/t46)
-    t253 = t252*t162
-    t254 = -t244*t212
-    t255 = t254*t162
-    t256 = t253*t207 + t255*t208
-    t257 = t256*t206
-    t258 = t257*t188
-    t259 = t258*t205
-    t260 = t251*t221
-    t261 = (t258/t219/t63) - t260*t220
-    t262 = 2.0*t44*t188
-    t263 = t262*t194
-    t264 = -t263*t193
-    t265 = t264*t192
-    t266 = -t263*t199
-    t267 = t266*t192
-    t268 = t265*t190 + t267*t191
-    t269 = t268*t189
-    t270 = t269*t188
-    t271 = -t263*t209
-    t272 = t271*t162
-    t273 = -t263*t212 + (t188/t46)
-    t274 = t273*t162
-    t275 = t272*t207 + t274*t208
-    t276 = t275*t206
-    t277 = t276*t188
-    t278 = t277*t205
-    t279 = t270*t221
-    t280 = (t277/t219/t63) - t279*t220
-    t281 = -t32*t31 - t30
-    t282 = (t69*t69)
-    t283 = t282 + (t281*t281)
-    t284 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t285 = (t68*t68) + t282
-    t286 = ca.if_else(t284, ((-t281)/t283), (t68/t285))
-    t287 = ca.if_else(t6, 0.0, t286)
-    t288 = t29*t69
-    t289 = ca.if_else(t284, ((-t288)/t283), ((-t288)/t285))
-    t290 = ca.if_else(t6, 0.0, t289)
-    t291 = t32*t69
-    t292 = ca.if_else(t284, ((-t291)/t283), ((-t291)/t285))
-    t293 = ca.if_else(t6, 0.0, t292)
-    t294 = t118 - t119
-    t295 = t137 - t138
-    t296 = t69*t24
-    t297 = ca.if_else(t284, ((-t296)/t283), ((-t296)/t285))
-    t298 = ca.if_else(t6, 0.0, t297)
-    t299 = t69*t31
-    t300 = ca.if_else(t284, ((-t299)/t283), ((-t299)/t285))
-    t301 = ca.if_else(t6, 0.0, t300)
-    t302 = t159 - t160
-    t303 = t173 - t174
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_1, q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 + t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = 2.0 * t20 * t112
+    t135 = t134 * t113
+    t136 = -t135 * t111
+    t137 = (t112 / t22) - t135 * t117
+    t138 = t28 * t137
+    t139 = t31 * t136
+    t140 = t138 + t139
+    t141 = 2.0 * t11
+    t142 = t125 * t141
+    t143 = t142 * t126
+    t144 = -t143 * t122
+    t145 = (t125 / t13) - t143 * t131
+    t146 = t144 * t99 + t145 * t93
+    t147 = t36 * t23
+    t148 = ca.if_else(t86, ((-t147) / t85), ((-t147) / t87))
+    t149 = ca.if_else(t6, 0.0, t148)
+    t150 = t36 * t30
+    t151 = ca.if_else(t86, (t150 / t85), (t150 / t87))
+    t152 = ca.if_else(t6, 0.0, t151)
+    t153 = t24 / t27 / t27
+    t154 = (0.5) / ca.sqrt(t26)
+    t155 = 2.0 * t24 * t112
+    t156 = t155 * t154
+    t157 = (t112 / t27) - t156 * t153
+    t158 = t25 / t27 / t27
+    t159 = -t156 * t158
+    t160 = t157 * t30
+    t161 = t159 * t23
+    t162 = t160 + t161
+    t163 = ca.if_else(t5, 0.0, 1.0)
+    t164 = t163 * t123
+    t165 = t164 * t127
+    t166 = t165 * t126
+    t167 = (t164 / t13) - t166 * t122
+    t168 = -t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = 2.0 * t25 * t112
+    t171 = t170 * t154
+    t172 = -t171 * t153
+    t173 = (t112 / t27) - t171 * t158
+    t174 = t172 * t30
+    t175 = t173 * t23
+    t176 = t174 + t175
+    t177 = t164 * t141
+    t178 = t177 * t126
+    t179 = -t178 * t122
+    t180 = (t164 / t13) - t178 * t131
+    t181 = t179 * t99 + t180 * t93
+    t182 = ca.ge(t59, 0.0)
+    t183 = ca.if_else(t182, 0.0, 1.0)
+    t184 = ca.if_else(t60, t183, 0.0)
+    t185 = ca.if_else(t39, 0.0, 2.0 * t184)
+    t186 = ca.if_else(t182, 1.0, 0.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t60, 0.0, 1.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ((t52 * t52) / t63 / t63) + 1.0
+    t192 = t52 / t191 / t63 / t63
+    t193 = ca.if_else(t39, 0.0, 1.0)
+    t194 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t195 = 2.0 * t47
+    t196 = 2.0 * t49
+    t197 = t40 / t45 / t45
+    t198 = (0.5) / ca.sqrt(t44)
+    t199 = 2.0 * t41 * t193
+    t200 = t199 * t198
+    t201 = -t200 * t197
+    t202 = t201 * t163
+    t203 = t43 / t45 / t45
+    t204 = -t200 * t203
+    t205 = t204 * t163
+    t206 = t202 * t195 + t205 * t196
+    t207 = t206 * t194
+    t208 = t207 * t193
+    t209 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t210 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t211 = 2.0 * t54
+    t212 = 2.0 * t56
+    t213 = ca.if_else(t2, 0.0, 1.0)
+    t214 = t41 / t45 / t45
+    t215 = (t193 / t45) - t200 * t214
+    t216 = t215 * t213
+    t217 = t42 / t45 / t45
+    t218 = -t200 * t217
+    t219 = t218 * t213
+    t220 = t216 * t211 + t219 * t212
+    t221 = t220 * t210
+    t222 = t221 * t193
+    t223 = t222 * t209
+    t224 = (t208 / t191 / t63) - t223 * t192
+    t225 = ((t59 * t59) / t61 / t61) + 1.0
+    t226 = 1.0 / t225 / t61
+    t227 = t59 / t225 / t61 / t61
+    t228 = t208 * t189
+    t229 = t228 * t227 - t222 * t226
+    t230 = 2.0 * t42 * t193
+    t231 = t230 * t198
+    t232 = -t231 * t197
+    t233 = t232 * t163
+    t234 = -t231 * t203
+    t235 = t234 * t163
+    t236 = t233 * t195 + t235 * t196
+    t237 = t236 * t194
+    t238 = t237 * t193
+    t239 = -t231 * t214
+    t240 = t239 * t213
+    t241 = (t193 / t45) - t231 * t217
+    t242 = t241 * t213
+    t243 = t240 * t211 + t242 * t212
+    t244 = t243 * t210
+    t245 = t244 * t193
+    t246 = t245 * t209
+    t247 = (t238 / t191 / t63) - t246 * t192
+    t248 = t238 * t189
+    t249 = t248 * t227 - t245 * t226
+    t250 = 2.0 * t40 * t193
+    t251 = t250 * t198
+    t252 = (t193 / t45) - t251 * t197
+    t253 = t252 * t163
+    t254 = -t251 * t203
+    t255 = t254 * t163
+    t256 = t253 * t195 + t255 * t196
+    t257 = t256 * t194
+    t258 = t257 * t193
+    t259 = -t251 * t214
+    t260 = t259 * t213
+    t261 = -t251 * t217
+    t262 = t261 * t213
+    t263 = t260 * t211 + t262 * t212
+    t264 = t263 * t210
+    t265 = t264 * t193
+    t266 = t265 * t209
+    t267 = (t258 / t191 / t63) - t266 * t192
+    t268 = t258 * t189
+    t269 = t268 * t227 - t265 * t226
+    t270 = 2.0 * t43 * t193
+    t271 = t270 * t198
+    t272 = -t271 * t197
+    t273 = t272 * t163
+    t274 = (t193 / t45) - t271 * t203
+    t275 = t274 * t163
+    t276 = t273 * t195 + t275 * t196
+    t277 = t276 * t194
+    t278 = t277 * t193
+    t279 = -t271 * t214
+    t280 = t279 * t213
+    t281 = -t271 * t217
+    t282 = t281 * t213
+    t283 = t280 * t211 + t282 * t212
+    t284 = t283 * t210
+    t285 = t284 * t193
+    t286 = t285 * t209
+    t287 = (t278 / t191 / t63) - t286 * t192
+    t288 = t278 * t189
+    t289 = t288 * t227 - t285 * t226
+    t290 = -t31 * t30 - t29
+    t291 = t70 * t70
+    t292 = t291 + (t290 * t290)
+    t293 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t294 = (t69 * t69) + t291
+    t295 = ca.if_else(t293, ((-t290) / t292), (t69 / t294))
+    t296 = ca.if_else(t6, 0.0, t295)
+    t297 = t28 * t70
+    t298 = ca.if_else(t293, ((-t297) / t292), ((-t297) / t294))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t31 * t70
+    t301 = ca.if_else(t293, ((-t300) / t292), ((-t300) / t294))
+    t302 = ca.if_else(t6, 0.0, t301)
+    t303 = t119 - t120
+    t304 = t138 - t139
+    t305 = t70 * t23
+    t306 = ca.if_else(t293, ((-t305) / t292), ((-t305) / t294))
+    t307 = ca.if_else(t6, 0.0, t306)
+    t308 = t70 * t30
+    t309 = ca.if_else(t293, ((-t308) / t292), ((-t308) / t294))
+    t310 = ca.if_else(t6, 0.0, t309)
+    t311 = t160 - t161
+    t312 = t174 - t175
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t139*t88 + t143*t97 + t144*t101 + t145*t103 + t135*t106 + t136*t109, t156*t148 + t158*t151 + t161*t88 + t166*t97 + t167*t101 + t168*t103, t171*t148 + t172*t151 + t175*t88 + t178*t97 + t179*t101 + t180*t103, t204*t183 + t218*t185 + t223*t187, t232*t183 + t240*t185 + t242*t187, t251*t183 + t259*t185 + t261*t187, t270*t183 + t278*t185 + t280*t187, t294*t287 + t115*t290 + t117*t293, t295*t287 + t135*t290 + t136*t293, t156*t298 + t158*t301 + t302*t287, t171*t298 + t172*t301 + t303*t287]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t140 * t89 + t144 * t98 + t145 * t102 + t146 * t104 + t136 * t107 + t137 * t110,
+                t157 * t149 + t159 * t152 + t162 * t89 + t167 * t98 + t168 * t102 + t169 * t104,
+                t172 * t149 + t173 * t152 + t176 * t89 + t179 * t98 + t180 * t102 + t181 * t104,
+                t224 * t185 + t224 * t188 + t229 * t190,
+                t247 * t185 + t247 * t188 + t249 * t190,
+                t267 * t185 + t267 * t188 + t269 * t190,
+                t287 * t185 + t287 * t188 + t289 * t190,
+                t303 * t296 + t116 * t299 + t118 * t302,
+                t304 * t296 + t136 * t299 + t137 * t302,
+                t157 * t307 + t159 * t310 + t311 * t296,
+                t172 * t307 + t173 * t310 + t312 * t296,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_xzx(angles):
+def from_euler_intrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_xzx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t5)
-    t13 = -t8*t12
-    t14 = t4*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-    )[0]
+    t13 = -t8 * t12
+    t14 = t4 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_xzx_with_jacobians(angles):
+def from_euler_intrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a0) (x) q_z(a1) (x) q_x(a2) of the intrinsic x-z-x sequence about moving (body) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_intrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_xzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_xzx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_xzx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t5)
-    t13 = -t8*t12
-    t14 = t4*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t6
-    t18 = -t8*t17
-    t19 = t4*t17
-    t20 = t1*t18 - t2*t19
-    t21 = (0.5)*t12
-    t22 = -t4*t21
-    t23 = -t8*t21
-    t24 = t1*t22 - t2*t23
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t9*t25
-    t28 = t1*t19 + t2*t18
-    t29 = t1*t23 + t2*t22
-    t30 = t7*t25 - t9*t26
-    t31 = t1*t22 + t2*t23
-    t32 = t1*t18 + t2*t19
-    t33 = -t13*t26 + (0.5)*t14*t1
-    t34 = t1*t23 - t2*t22
-    t35 = t1*t19 - t2*t18
-    t36 = -t13*t25 - t14*t26
+    t13 = -t8 * t12
+    t14 = t4 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t6
+    t18 = -t8 * t17
+    t19 = t4 * t17
+    t20 = t1 * t18 - t2 * t19
+    t21 = (0.5) * t12
+    t22 = -t4 * t21
+    t23 = -t8 * t21
+    t24 = t1 * t22 - t2 * t23
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t9 * t25
+    t28 = t1 * t19 + t2 * t18
+    t29 = t1 * t23 + t2 * t22
+    t30 = t7 * t25 - t9 * t26
+    t31 = t1 * t22 + t2 * t23
+    t32 = t1 * t18 + t2 * t19
+    t33 = (0.5) * t14 * t1 - t13 * t26
+    t34 = t1 * t23 - t2 * t22
+    t35 = t1 * t19 - t2 * t18
+    t36 = -t13 * t25 - t14 * t26
     return (
         pack(kind, (4, 1), [t10, t11, t15, t16]),
         pack(kind, (4, 3), [t20, t24, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_xzx(q):
+def to_euler_intrinsic_xzx(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_xzx(*args)
+    (q,), kind = prepare("to_euler_intrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzx", (q,))
     q_0 = q[0]
@@ -4501,98 +5112,104 @@ def to_euler_intrinsic_xzx(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = -q_2
-    t10 = ca.if_else(t5, q_1, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_1)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_3)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_3)
-    t44 = ca.if_else(t41, 0.0, q_1)
-    t45 = ca.if_else(t41, 0.0, q_2)
-    t46 = (t42*t42) + (t44*t44) + (t45*t45) + (t43*t43)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t44/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t45/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_1, -q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, -q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-    )[0]
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_xzx_with_jacobians(q):
+def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Intrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a0) (x) q_z(a1) (x) q_x(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_xzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_xzx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_xzx_with_jacobians", (q,))
     q_0 = q[0]
@@ -4606,419 +5223,456 @@ def to_euler_intrinsic_xzx_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = -q_2
-    t10 = ca.if_else(t5, q_1, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_1)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_3)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_3)
-    t44 = ca.if_else(t41, 0.0, q_1)
-    t45 = ca.if_else(t41, 0.0, q_2)
-    t46 = (t42*t42) + (t44*t44) + (t45*t45) + (t43*t43)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t44/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t45/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_1, -q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, -q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    t83 = -t31 + t34
-    t84 = (t38*t38)
-    t85 = t84 + (t83*t83)
-    t86 = ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0))
-    t87 = (t35*t35) + t84
-    t88 = ca.if_else(t86, ((-t83)/t85), (t35/t87))
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
     t89 = ca.if_else(t6, 0.0, t88)
-    t90 = (t19*t19)
-    t91 = -(t16*t16) + (t17*t17)
-    t92 = t90 + (t91*t91)
-    t93 = 2.0*t16
-    t94 = t19*t93
-    t95 = ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0))
-    t96 = (t18*t18) + t90
-    t97 = ca.if_else(t95, ((-t94)/t92), ((-t94)/t96))
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
     t98 = ca.if_else(t6, t97, 0.0)
-    t99 = 2.0*t17
-    t100 = t19*t99
-    t101 = ca.if_else(t95, (t100/t92), (t100/t96))
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
     t102 = ca.if_else(t6, t101, 0.0)
-    t103 = ca.if_else(t95, ((-t91)/t92), (t18/t96))
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
     t104 = ca.if_else(t6, t103, 0.0)
-    t105 = t30*t38
-    t106 = ca.if_else(t86, ((-t105)/t85), ((-t105)/t87))
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
     t107 = ca.if_else(t6, 0.0, t106)
-    t108 = t33*t38
-    t109 = ca.if_else(t86, (t108/t85), (t108/t87))
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
     t110 = ca.if_else(t6, 0.0, t109)
-    t111 = (t21/t24/t24)
+    t111 = t19 / t22 / t22
     t112 = ca.if_else(t6, 0.0, 1.0)
-    t113 = (0.5)/ca.sqrt(t23)
-    t114 = 2.0*t21*t112
-    t115 = t114*t113
-    t116 = -t115*t111 + (t112/t24)
-    t117 = (t22/t24/t24)
-    t118 = -t115*t117
-    t119 = t30*t118
-    t120 = t33*t116
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
     t121 = t119 + t120
-    t122 = (t12/t15/t15)
-    t123 = ca.if_else(t11, 0.0, 1.0)
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
     t124 = ca.if_else(t5, 1.0, 0.0)
-    t125 = t124*t123
-    t126 = (0.5)/ca.sqrt(t14)
-    t127 = 2.0*t12
-    t128 = t125*t127
-    t129 = t128*t126
-    t130 = (t125/t15) - t129*t122
-    t131 = (t13/t15/t15)
-    t132 = -t129*t131
-    t133 = t130*t99 + t132*t93
-    t134 = 2.0*t22*t112
-    t135 = t134*t113
-    t136 = -t135*t111
-    t137 = -t135*t117 + (t112/t24)
-    t138 = t30*t137
-    t139 = t33*t136
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = 2.0 * t20 * t112
+    t135 = t134 * t113
+    t136 = -t135 * t111
+    t137 = (t112 / t22) - t135 * t117
+    t138 = t28 * t137
+    t139 = t31 * t136
     t140 = t138 + t139
-    t141 = 2.0*t13
-    t142 = t125*t141
-    t143 = t142*t126
-    t144 = -t143*t122
-    t145 = (t125/t15) - t143*t131
-    t146 = t144*t99 + t145*t93
-    t147 = t38*t25
-    t148 = ca.if_else(t86, ((-t147)/t85), ((-t147)/t87))
+    t141 = 2.0 * t11
+    t142 = t125 * t141
+    t143 = t142 * t126
+    t144 = -t143 * t122
+    t145 = (t125 / t13) - t143 * t131
+    t146 = t144 * t99 + t145 * t93
+    t147 = t36 * t23
+    t148 = ca.if_else(t86, ((-t147) / t85), ((-t147) / t87))
     t149 = ca.if_else(t6, 0.0, t148)
-    t150 = t38*t32
-    t151 = ca.if_else(t86, (t150/t85), (t150/t87))
+    t150 = t36 * t30
+    t151 = ca.if_else(t86, (t150 / t85), (t150 / t87))
     t152 = ca.if_else(t6, 0.0, t151)
-    t153 = (t26/t29/t29)
-    t154 = (0.5)/ca.sqrt(t28)
+    t153 = t24 / t27 / t27
+    t154 = (0.5) / ca.sqrt(t26)
     t155 = ca.if_else(t6, 0.0, -1.0)
-    t156 = 2.0*t27*t155
-    t157 = t156*t154
-    t158 = -t157*t153
-    t159 = (t27/t29/t29)
-    t160 = (t155/t29) - t157*t159
-    t161 = t158*t32
-    t162 = t160*t25
+    t156 = 2.0 * t25 * t155
+    t157 = t156 * t154
+    t158 = -t157 * t153
+    t159 = t25 / t27 / t27
+    t160 = (t155 / t27) - t157 * t159
+    t161 = t158 * t30
+    t162 = t160 * t23
     t163 = t161 + t162
     t164 = ca.if_else(t5, 0.0, -1.0)
-    t165 = t164*t123
-    t166 = t165*t141
-    t167 = t166*t126
-    t168 = -t167*t122
-    t169 = (t165/t15) - t167*t131
-    t170 = t168*t99 + t169*t93
-    t171 = 2.0*t26*t112
-    t172 = t171*t154
-    t173 = -t172*t153 + (t112/t29)
-    t174 = -t172*t159
-    t175 = t173*t32
-    t176 = t174*t25
+    t165 = t164 * t123
+    t166 = t165 * t141
+    t167 = t166 * t126
+    t168 = -t167 * t122
+    t169 = (t165 / t13) - t167 * t131
+    t170 = t168 * t99 + t169 * t93
+    t171 = 2.0 * t24 * t112
+    t172 = t171 * t154
+    t173 = (t112 / t27) - t172 * t153
+    t174 = -t172 * t159
+    t175 = t173 * t30
+    t176 = t174 * t23
     t177 = t175 + t176
     t178 = ca.if_else(t5, 0.0, 1.0)
-    t179 = t178*t123
-    t180 = t179*t127
-    t181 = t180*t126
-    t182 = (t179/t15) - t181*t122
-    t183 = -t181*t131
-    t184 = t182*t99 + t183*t93
-    t185 = ((t54*t54)/t63/t63) + 1.0
-    t186 = ca.if_else(t62, 0.0, ((-1.0)/t185/t63))
-    t187 = ca.if_else(t41, 0.0, 2.0*t186)
-    t188 = ca.if_else(t62, 0.0, (t54/t185/t63/t63))
-    t189 = ca.if_else(t41, 0.0, 2.0*t188)
-    t190 = ca.if_else(t62, 1.0, 0.0)
-    t191 = ca.if_else(t41, 0.0, 2.0*t190)
-    t192 = ca.if_else(t41, 0.0, 1.0)
-    t193 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t52))
-    t194 = 2.0*t49
-    t195 = 2.0*t51
-    t196 = ca.if_else(t2, 0.0, 1.0)
-    t197 = (t42/t47/t47)
-    t198 = (0.5)/ca.sqrt(t46)
-    t199 = 2.0*t42*t192
-    t200 = t199*t198
-    t201 = -t200*t197 + (t192/t47)
-    t202 = t201*t196
-    t203 = (t44/t47/t47)
-    t204 = -t200*t203
-    t205 = t204*t196
-    t206 = t202*t194 + t205*t195
-    t207 = t206*t193
-    t208 = t207*t192
-    t209 = ca.if_else(t62, 0.0, 1.0)
-    t210 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t59))
-    t211 = 2.0*t56
-    t212 = 2.0*t58
-    t213 = (t43/t47/t47)
-    t214 = -t200*t213
-    t215 = t214*t178
-    t216 = (t45/t47/t47)
-    t217 = -t200*t216
-    t218 = t217*t164
-    t219 = t215*t211 + t218*t212
-    t220 = t219*t210
-    t221 = t220*t192
-    t222 = t221*t209
-    t223 = ((t61*t61)/t64/t64) + 1.0
-    t224 = (t61/t223/t64/t64)
-    t225 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 0.0, 1.0)
-    t226 = t208*t225
-    t227 = (t221/t223/t64) - t226*t224
-    t228 = 2.0*t44*t192
-    t229 = t228*t198
-    t230 = -t229*t197
-    t231 = t230*t196
-    t232 = -t229*t203 + (t192/t47)
-    t233 = t232*t196
-    t234 = t231*t194 + t233*t195
-    t235 = t234*t193
-    t236 = t235*t192
-    t237 = -t229*t213
-    t238 = t237*t178
-    t239 = -t229*t216
-    t240 = t239*t164
-    t241 = t238*t211 + t240*t212
-    t242 = t241*t210
-    t243 = t242*t192
-    t244 = t243*t209
-    t245 = t236*t225
-    t246 = (t243/t223/t64) - t245*t224
-    t247 = 2.0*t45*t192
-    t248 = t247*t198
-    t249 = -t248*t197
-    t250 = t249*t196
-    t251 = -t248*t203
-    t252 = t251*t196
-    t253 = t250*t194 + t252*t195
-    t254 = t253*t193
-    t255 = t254*t192
-    t256 = -t248*t213
-    t257 = t256*t178
-    t258 = -t248*t216 + (t192/t47)
-    t259 = t258*t164
-    t260 = t257*t211 + t259*t212
-    t261 = t260*t210
-    t262 = t261*t192
-    t263 = t262*t209
-    t264 = t255*t225
-    t265 = (t262/t223/t64) - t264*t224
-    t266 = 2.0*t43*t192
-    t267 = t266*t198
-    t268 = -t267*t197
-    t269 = t268*t196
-    t270 = -t267*t203
-    t271 = t270*t196
-    t272 = t269*t194 + t271*t195
-    t273 = t272*t193
-    t274 = t273*t192
-    t275 = -t267*t213 + (t192/t47)
-    t276 = t275*t178
-    t277 = -t267*t216
-    t278 = t277*t164
-    t279 = t276*t211 + t278*t212
-    t280 = t279*t210
-    t281 = t280*t192
-    t282 = t281*t209
-    t283 = t274*t225
-    t284 = (t281/t223/t64) - t283*t224
-    t285 = -t33*t32 - t31
-    t286 = (t70*t70)
-    t287 = t286 + (t285*t285)
-    t288 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t289 = (t69*t69) + t286
-    t290 = ca.if_else(t288, ((-t285)/t287), (t69/t289))
-    t291 = ca.if_else(t6, 0.0, t290)
-    t292 = t30*t70
-    t293 = ca.if_else(t288, ((-t292)/t287), ((-t292)/t289))
-    t294 = ca.if_else(t6, 0.0, t293)
-    t295 = t33*t70
-    t296 = ca.if_else(t288, ((-t295)/t287), ((-t295)/t289))
-    t297 = ca.if_else(t6, 0.0, t296)
-    t298 = t119 - t120
-    t299 = t138 - t139
-    t300 = t70*t25
-    t301 = ca.if_else(t288, ((-t300)/t287), ((-t300)/t289))
+    t179 = t178 * t123
+    t180 = t179 * t127
+    t181 = t180 * t126
+    t182 = (t179 / t13) - t181 * t122
+    t183 = -t181 * t131
+    t184 = t182 * t99 + t183 * t93
+    t185 = ca.ge(t59, 0.0)
+    t186 = ca.if_else(t185, 0.0, 1.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t185, 1.0, 0.0)
+    t190 = ca.if_else(t60, t189, 0.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ca.if_else(t60, 0.0, 1.0)
+    t193 = ca.if_else(t39, 0.0, 2.0 * t192)
+    t194 = ((t52 * t52) / t63 / t63) + 1.0
+    t195 = t52 / t194 / t63 / t63
+    t196 = ca.if_else(t39, 0.0, 1.0)
+    t197 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t198 = 2.0 * t47
+    t199 = 2.0 * t49
+    t200 = t40 / t45 / t45
+    t201 = (0.5) / ca.sqrt(t44)
+    t202 = 2.0 * t41 * t196
+    t203 = t202 * t201
+    t204 = -t203 * t200
+    t205 = t204 * t178
+    t206 = t43 / t45 / t45
+    t207 = -t203 * t206
+    t208 = t207 * t164
+    t209 = t205 * t198 + t208 * t199
+    t210 = t209 * t197
+    t211 = t210 * t196
+    t212 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t213 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t214 = 2.0 * t54
+    t215 = 2.0 * t56
+    t216 = ca.if_else(t2, 0.0, 1.0)
+    t217 = t41 / t45 / t45
+    t218 = (t196 / t45) - t203 * t217
+    t219 = t218 * t216
+    t220 = t42 / t45 / t45
+    t221 = -t203 * t220
+    t222 = t221 * t216
+    t223 = t219 * t214 + t222 * t215
+    t224 = t223 * t213
+    t225 = t224 * t196
+    t226 = t225 * t212
+    t227 = (t211 / t194 / t63) - t226 * t195
+    t228 = ((t59 * t59) / t61 / t61) + 1.0
+    t229 = 1.0 / t228 / t61
+    t230 = t59 / t228 / t61 / t61
+    t231 = t211 * t192
+    t232 = t231 * t230 - t225 * t229
+    t233 = 2.0 * t42 * t196
+    t234 = t233 * t201
+    t235 = -t234 * t200
+    t236 = t235 * t178
+    t237 = -t234 * t206
+    t238 = t237 * t164
+    t239 = t236 * t198 + t238 * t199
+    t240 = t239 * t197
+    t241 = t240 * t196
+    t242 = -t234 * t217
+    t243 = t242 * t216
+    t244 = (t196 / t45) - t234 * t220
+    t245 = t244 * t216
+    t246 = t243 * t214 + t245 * t215
+    t247 = t246 * t213
+    t248 = t247 * t196
+    t249 = t248 * t212
+    t250 = (t241 / t194 / t63) - t249 * t195
+    t251 = t241 * t192
+    t252 = t251 * t230 - t248 * t229
+    t253 = 2.0 * t43 * t196
+    t254 = t253 * t201
+    t255 = -t254 * t200
+    t256 = t255 * t178
+    t257 = (t196 / t45) - t254 * t206
+    t258 = t257 * t164
+    t259 = t256 * t198 + t258 * t199
+    t260 = t259 * t197
+    t261 = t260 * t196
+    t262 = -t254 * t217
+    t263 = t262 * t216
+    t264 = -t254 * t220
+    t265 = t264 * t216
+    t266 = t263 * t214 + t265 * t215
+    t267 = t266 * t213
+    t268 = t267 * t196
+    t269 = t268 * t212
+    t270 = (t261 / t194 / t63) - t269 * t195
+    t271 = t261 * t192
+    t272 = t271 * t230 - t268 * t229
+    t273 = 2.0 * t40 * t196
+    t274 = t273 * t201
+    t275 = (t196 / t45) - t274 * t200
+    t276 = t275 * t178
+    t277 = -t274 * t206
+    t278 = t277 * t164
+    t279 = t276 * t198 + t278 * t199
+    t280 = t279 * t197
+    t281 = t280 * t196
+    t282 = -t274 * t217
+    t283 = t282 * t216
+    t284 = -t274 * t220
+    t285 = t284 * t216
+    t286 = t283 * t214 + t285 * t215
+    t287 = t286 * t213
+    t288 = t287 * t196
+    t289 = t288 * t212
+    t290 = (t281 / t194 / t63) - t289 * t195
+    t291 = t281 * t192
+    t292 = t291 * t230 - t288 * t229
+    t293 = -t31 * t30 - t29
+    t294 = t70 * t70
+    t295 = t294 + (t293 * t293)
+    t296 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t297 = (t69 * t69) + t294
+    t298 = ca.if_else(t296, ((-t293) / t295), (t69 / t297))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t28 * t70
+    t301 = ca.if_else(t296, ((-t300) / t295), ((-t300) / t297))
     t302 = ca.if_else(t6, 0.0, t301)
-    t303 = t70*t32
-    t304 = ca.if_else(t288, ((-t303)/t287), ((-t303)/t289))
+    t303 = t31 * t70
+    t304 = ca.if_else(t296, ((-t303) / t295), ((-t303) / t297))
     t305 = ca.if_else(t6, 0.0, t304)
-    t306 = t161 - t162
-    t307 = t175 - t176
+    t306 = t119 - t120
+    t307 = t138 - t139
+    t308 = t70 * t23
+    t309 = ca.if_else(t296, ((-t308) / t295), ((-t308) / t297))
+    t310 = ca.if_else(t6, 0.0, t309)
+    t311 = t70 * t30
+    t312 = ca.if_else(t296, ((-t311) / t295), ((-t311) / t297))
+    t313 = ca.if_else(t6, 0.0, t312)
+    t314 = t161 - t162
+    t315 = t175 - t176
     return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-        pack(kind, (3, 4), [t121*t89 + t130*t98 + t132*t102 + t133*t104 + t116*t107 + t118*t110, t140*t89 + t144*t98 + t145*t102 + t146*t104 + t136*t107 + t137*t110, t158*t149 + t160*t152 + t163*t89 + t168*t98 + t169*t102 + t170*t104, t173*t149 + t174*t152 + t177*t89 + t182*t98 + t183*t102 + t184*t104, t208*t187 + t222*t189 + t227*t191, t236*t187 + t244*t189 + t246*t191, t255*t187 + t263*t189 + t265*t191, t274*t187 + t282*t189 + t284*t191, t298*t291 + t116*t294 + t118*t297, t299*t291 + t136*t294 + t137*t297, t158*t302 + t160*t305 + t306*t291, t173*t302 + t174*t305 + t307*t291]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t140 * t89 + t144 * t98 + t145 * t102 + t146 * t104 + t136 * t107 + t137 * t110,
+                t158 * t149 + t160 * t152 + t163 * t89 + t168 * t98 + t169 * t102 + t170 * t104,
+                t173 * t149 + t174 * t152 + t177 * t89 + t182 * t98 + t183 * t102 + t184 * t104,
+                t227 * t188 + t227 * t191 + t232 * t193,
+                t250 * t188 + t250 * t191 + t252 * t193,
+                t270 * t188 + t270 * t191 + t272 * t193,
+                t290 * t188 + t290 * t191 + t292 * t193,
+                t306 * t299 + t116 * t302 + t118 * t305,
+                t307 * t299 + t136 * t302 + t137 * t305,
+                t158 * t310 + t160 * t313 + t314 * t299,
+                t173 * t310 + t174 * t313 + t315 * t299,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_yxy(angles):
+def from_euler_intrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_yxy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t4*t11
-    t13 = -t11*t8
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t4 * t11
+    t13 = -t11 * t8
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_yxy_with_jacobians(angles):
+def from_euler_intrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_x(a1) (x) q_y(a2) of the intrinsic y-x-y sequence about moving (body) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_yxy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yxy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t4*t11
-    t13 = -t11*t8
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t8
-    t18 = -t6*t17
-    t19 = (0.5)*t4
-    t20 = t6*t19
-    t21 = t1*t18 - t2*t20
-    t22 = -t11*t19
-    t23 = -t11*t17
-    t24 = t1*t22 - t2*t23
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t9*t25
-    t28 = t1*t23 - t2*t22
-    t29 = t1*t20 - t2*t18
-    t30 = -t12*t26 - t13*t25
-    t31 = t1*t20 + t2*t18
-    t32 = t1*t23 + t2*t22
-    t33 = t7*t25 - t9*t26
-    t34 = t1*t22 + t2*t23
-    t35 = t1*t18 + t2*t20
-    t36 = t12*t25 - t13*t26
+    t12 = t4 * t11
+    t13 = -t11 * t8
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t8
+    t18 = -t6 * t17
+    t19 = (0.5) * t4
+    t20 = t6 * t19
+    t21 = t1 * t18 - t2 * t20
+    t22 = -t11 * t19
+    t23 = -t11 * t17
+    t24 = t1 * t22 - t2 * t23
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t9 * t25
+    t28 = t1 * t23 - t2 * t22
+    t29 = t1 * t20 - t2 * t18
+    t30 = -t12 * t26 - t13 * t25
+    t31 = t1 * t20 + t2 * t18
+    t32 = t1 * t23 + t2 * t22
+    t33 = t7 * t25 - t9 * t26
+    t34 = t1 * t22 + t2 * t23
+    t35 = t1 * t18 + t2 * t20
+    t36 = t12 * t25 - t13 * t26
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t21, t24, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_yxy(q):
+def to_euler_intrinsic_yxy(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_yxy(*args)
+    (q,), kind = prepare("to_euler_intrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxy", (q,))
     q_0 = q[0]
@@ -5032,98 +5686,104 @@ def to_euler_intrinsic_yxy(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = -q_3
-    t10 = ca.if_else(t5, q_2, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_2)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_1)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_1)
-    t44 = ca.if_else(t41, 0.0, q_2)
-    t45 = ca.if_else(t41, 0.0, q_3)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t44/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t45/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_2, -q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, -q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-    )[0]
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_yxy_with_jacobians(q):
+def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_x(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_yxy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yxy_with_jacobians", (q,))
     q_0 = q[0]
@@ -5137,421 +5797,458 @@ def to_euler_intrinsic_yxy_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = -q_3
-    t10 = ca.if_else(t5, q_2, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_2)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_1)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_1)
-    t44 = ca.if_else(t41, 0.0, q_2)
-    t45 = ca.if_else(t41, 0.0, q_3)
-    t46 = (t42*t42) + (t43*t43) + (t44*t44) + (t45*t45)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t44/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t45/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_2, -q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, -q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    t83 = -t31 + t34
-    t84 = (t38*t38)
-    t85 = t84 + (t83*t83)
-    t86 = ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0))
-    t87 = (t35*t35) + t84
-    t88 = ca.if_else(t86, ((-t83)/t85), (t35/t87))
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
     t89 = ca.if_else(t6, 0.0, t88)
-    t90 = (t19*t19)
-    t91 = -(t16*t16) + (t17*t17)
-    t92 = t90 + (t91*t91)
-    t93 = 2.0*t16
-    t94 = t19*t93
-    t95 = ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0))
-    t96 = (t18*t18) + t90
-    t97 = ca.if_else(t95, ((-t94)/t92), ((-t94)/t96))
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
     t98 = ca.if_else(t6, t97, 0.0)
-    t99 = 2.0*t17
-    t100 = t19*t99
-    t101 = ca.if_else(t95, (t100/t92), (t100/t96))
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
     t102 = ca.if_else(t6, t101, 0.0)
-    t103 = ca.if_else(t95, ((-t91)/t92), (t18/t96))
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
     t104 = ca.if_else(t6, t103, 0.0)
-    t105 = t30*t38
-    t106 = ca.if_else(t86, ((-t105)/t85), ((-t105)/t87))
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
     t107 = ca.if_else(t6, 0.0, t106)
-    t108 = t33*t38
-    t109 = ca.if_else(t86, (t108/t85), (t108/t87))
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
     t110 = ca.if_else(t6, 0.0, t109)
-    t111 = (t21/t24/t24)
+    t111 = t19 / t22 / t22
     t112 = ca.if_else(t6, 0.0, 1.0)
-    t113 = (0.5)/ca.sqrt(t23)
-    t114 = 2.0*t21*t112
-    t115 = t114*t113
-    t116 = -t115*t111 + (t112/t24)
-    t117 = (t22/t24/t24)
-    t118 = -t115*t117
-    t119 = t30*t118
-    t120 = t33*t116
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
     t121 = t119 + t120
-    t122 = (t12/t15/t15)
-    t123 = ca.if_else(t11, 0.0, 1.0)
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
     t124 = ca.if_else(t5, 1.0, 0.0)
-    t125 = t124*t123
-    t126 = (0.5)/ca.sqrt(t14)
-    t127 = 2.0*t12
-    t128 = t125*t127
-    t129 = t128*t126
-    t130 = (t125/t15) - t129*t122
-    t131 = (t13/t15/t15)
-    t132 = -t129*t131
-    t133 = t130*t99 + t132*t93
-    t134 = t38*t25
-    t135 = ca.if_else(t86, ((-t134)/t85), ((-t134)/t87))
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
     t136 = ca.if_else(t6, 0.0, t135)
-    t137 = t38*t32
-    t138 = ca.if_else(t86, (t137/t85), (t137/t87))
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, (t137 / t85), (t137 / t87))
     t139 = ca.if_else(t6, 0.0, t138)
-    t140 = (t26/t29/t29)
-    t141 = (0.5)/ca.sqrt(t28)
-    t142 = 2.0*t26*t112
-    t143 = t142*t141
-    t144 = -t143*t140 + (t112/t29)
-    t145 = (t27/t29/t29)
-    t146 = -t143*t145
-    t147 = t144*t32
-    t148 = t146*t25
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t24 * t112
+    t143 = t142 * t141
+    t144 = (t112 / t27) - t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = -t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
     t149 = t147 + t148
     t150 = ca.if_else(t5, 0.0, 1.0)
-    t151 = t150*t123
-    t152 = t151*t127
-    t153 = t152*t126
-    t154 = (t151/t15) - t153*t122
-    t155 = -t153*t131
-    t156 = t154*t99 + t155*t93
-    t157 = 2.0*t22*t112
-    t158 = t157*t113
-    t159 = -t158*t111
-    t160 = -t158*t117 + (t112/t24)
-    t161 = t30*t160
-    t162 = t33*t159
+    t151 = t150 * t123
+    t152 = t151 * t127
+    t153 = t152 * t126
+    t154 = (t151 / t13) - t153 * t122
+    t155 = -t153 * t131
+    t156 = t154 * t99 + t155 * t93
+    t157 = 2.0 * t20 * t112
+    t158 = t157 * t113
+    t159 = -t158 * t111
+    t160 = (t112 / t22) - t158 * t117
+    t161 = t28 * t160
+    t162 = t31 * t159
     t163 = t161 + t162
-    t164 = 2.0*t13
-    t165 = t125*t164
-    t166 = t165*t126
-    t167 = -t166*t122
-    t168 = (t125/t15) - t166*t131
-    t169 = t167*t99 + t168*t93
+    t164 = 2.0 * t11
+    t165 = t125 * t164
+    t166 = t165 * t126
+    t167 = -t166 * t122
+    t168 = (t125 / t13) - t166 * t131
+    t169 = t167 * t99 + t168 * t93
     t170 = ca.if_else(t6, 0.0, -1.0)
-    t171 = 2.0*t27*t170
-    t172 = t171*t141
-    t173 = -t172*t140
-    t174 = (t170/t29) - t172*t145
-    t175 = t173*t32
-    t176 = t174*t25
+    t171 = 2.0 * t25 * t170
+    t172 = t171 * t141
+    t173 = -t172 * t140
+    t174 = (t170 / t27) - t172 * t145
+    t175 = t173 * t30
+    t176 = t174 * t23
     t177 = t175 + t176
     t178 = ca.if_else(t5, 0.0, -1.0)
-    t179 = t178*t123
-    t180 = t179*t164
-    t181 = t180*t126
-    t182 = -t181*t122
-    t183 = (t179/t15) - t181*t131
-    t184 = t182*t99 + t183*t93
-    t185 = ((t54*t54)/t63/t63) + 1.0
-    t186 = ca.if_else(t62, 0.0, ((-1.0)/t185/t63))
-    t187 = ca.if_else(t41, 0.0, 2.0*t186)
-    t188 = ca.if_else(t62, 0.0, (t54/t185/t63/t63))
-    t189 = ca.if_else(t41, 0.0, 2.0*t188)
-    t190 = ca.if_else(t62, 1.0, 0.0)
-    t191 = ca.if_else(t41, 0.0, 2.0*t190)
-    t192 = ca.if_else(t41, 0.0, 1.0)
-    t193 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t52))
-    t194 = 2.0*t49
-    t195 = 2.0*t51
-    t196 = ca.if_else(t2, 0.0, 1.0)
-    t197 = (t42/t47/t47)
-    t198 = (0.5)/ca.sqrt(t46)
-    t199 = 2.0*t42*t192
-    t200 = t199*t198
-    t201 = -t200*t197 + (t192/t47)
-    t202 = t201*t196
-    t203 = (t44/t47/t47)
-    t204 = -t200*t203
-    t205 = t204*t196
-    t206 = t202*t194 + t205*t195
-    t207 = t206*t193
-    t208 = t207*t192
-    t209 = ca.if_else(t62, 0.0, 1.0)
-    t210 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t59))
-    t211 = 2.0*t56
-    t212 = 2.0*t58
-    t213 = (t43/t47/t47)
-    t214 = -t200*t213
-    t215 = t214*t150
-    t216 = (t45/t47/t47)
-    t217 = -t200*t216
-    t218 = t217*t178
-    t219 = t215*t211 + t218*t212
-    t220 = t219*t210
-    t221 = t220*t192
-    t222 = t221*t209
-    t223 = ((t61*t61)/t64/t64) + 1.0
-    t224 = (t61/t223/t64/t64)
-    t225 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 0.0, 1.0)
-    t226 = t208*t225
-    t227 = (t221/t223/t64) - t226*t224
-    t228 = 2.0*t43*t192
-    t229 = t228*t198
-    t230 = -t229*t197
-    t231 = t230*t196
-    t232 = -t229*t203
-    t233 = t232*t196
-    t234 = t231*t194 + t233*t195
-    t235 = t234*t193
-    t236 = t235*t192
-    t237 = -t229*t213 + (t192/t47)
-    t238 = t237*t150
-    t239 = -t229*t216
-    t240 = t239*t178
-    t241 = t238*t211 + t240*t212
-    t242 = t241*t210
-    t243 = t242*t192
-    t244 = t243*t209
-    t245 = t236*t225
-    t246 = (t243/t223/t64) - t245*t224
-    t247 = 2.0*t44*t192
-    t248 = t247*t198
-    t249 = -t248*t197
-    t250 = t249*t196
-    t251 = -t248*t203 + (t192/t47)
-    t252 = t251*t196
-    t253 = t250*t194 + t252*t195
-    t254 = t253*t193
-    t255 = t254*t192
-    t256 = -t248*t213
-    t257 = t256*t150
-    t258 = -t248*t216
-    t259 = t258*t178
-    t260 = t257*t211 + t259*t212
-    t261 = t260*t210
-    t262 = t261*t192
-    t263 = t262*t209
-    t264 = t255*t225
-    t265 = (t262/t223/t64) - t264*t224
-    t266 = 2.0*t45*t192
-    t267 = t266*t198
-    t268 = -t267*t197
-    t269 = t268*t196
-    t270 = -t267*t203
-    t271 = t270*t196
-    t272 = t269*t194 + t271*t195
-    t273 = t272*t193
-    t274 = t273*t192
-    t275 = -t267*t213
-    t276 = t275*t150
-    t277 = -t267*t216 + (t192/t47)
-    t278 = t277*t178
-    t279 = t276*t211 + t278*t212
-    t280 = t279*t210
-    t281 = t280*t192
-    t282 = t281*t209
-    t283 = t274*t225
-    t284 = (t281/t223/t64) - t283*t224
-    t285 = -t33*t32 - t31
-    t286 = (t70*t70)
-    t287 = t286 + (t285*t285)
-    t288 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t289 = (t69*t69) + t286
-    t290 = ca.if_else(t288, ((-t285)/t287), (t69/t289))
-    t291 = ca.if_else(t6, 0.0, t290)
-    t292 = t30*t70
-    t293 = ca.if_else(t288, ((-t292)/t287), ((-t292)/t289))
-    t294 = ca.if_else(t6, 0.0, t293)
-    t295 = t33*t70
-    t296 = ca.if_else(t288, ((-t295)/t287), ((-t295)/t289))
-    t297 = ca.if_else(t6, 0.0, t296)
-    t298 = t119 - t120
-    t299 = t70*t25
-    t300 = ca.if_else(t288, ((-t299)/t287), ((-t299)/t289))
-    t301 = ca.if_else(t6, 0.0, t300)
-    t302 = t70*t32
-    t303 = ca.if_else(t288, ((-t302)/t287), ((-t302)/t289))
-    t304 = ca.if_else(t6, 0.0, t303)
-    t305 = t147 - t148
-    t306 = t161 - t162
-    t307 = t175 - t176
+    t179 = t178 * t123
+    t180 = t179 * t164
+    t181 = t180 * t126
+    t182 = -t181 * t122
+    t183 = (t179 / t13) - t181 * t131
+    t184 = t182 * t99 + t183 * t93
+    t185 = ca.ge(t59, 0.0)
+    t186 = ca.if_else(t185, 0.0, 1.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t185, 1.0, 0.0)
+    t190 = ca.if_else(t60, t189, 0.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ca.if_else(t60, 0.0, 1.0)
+    t193 = ca.if_else(t39, 0.0, 2.0 * t192)
+    t194 = ((t52 * t52) / t63 / t63) + 1.0
+    t195 = t52 / t194 / t63 / t63
+    t196 = ca.if_else(t39, 0.0, 1.0)
+    t197 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t198 = 2.0 * t47
+    t199 = 2.0 * t49
+    t200 = t40 / t45 / t45
+    t201 = (0.5) / ca.sqrt(t44)
+    t202 = 2.0 * t41 * t196
+    t203 = t202 * t201
+    t204 = -t203 * t200
+    t205 = t204 * t150
+    t206 = t43 / t45 / t45
+    t207 = -t203 * t206
+    t208 = t207 * t178
+    t209 = t205 * t198 + t208 * t199
+    t210 = t209 * t197
+    t211 = t210 * t196
+    t212 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t213 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t214 = 2.0 * t54
+    t215 = 2.0 * t56
+    t216 = ca.if_else(t2, 0.0, 1.0)
+    t217 = t41 / t45 / t45
+    t218 = (t196 / t45) - t203 * t217
+    t219 = t218 * t216
+    t220 = t42 / t45 / t45
+    t221 = -t203 * t220
+    t222 = t221 * t216
+    t223 = t219 * t214 + t222 * t215
+    t224 = t223 * t213
+    t225 = t224 * t196
+    t226 = t225 * t212
+    t227 = (t211 / t194 / t63) - t226 * t195
+    t228 = ((t59 * t59) / t61 / t61) + 1.0
+    t229 = 1.0 / t228 / t61
+    t230 = t59 / t228 / t61 / t61
+    t231 = t211 * t192
+    t232 = t231 * t230 - t225 * t229
+    t233 = 2.0 * t40 * t196
+    t234 = t233 * t201
+    t235 = (t196 / t45) - t234 * t200
+    t236 = t235 * t150
+    t237 = -t234 * t206
+    t238 = t237 * t178
+    t239 = t236 * t198 + t238 * t199
+    t240 = t239 * t197
+    t241 = t240 * t196
+    t242 = -t234 * t217
+    t243 = t242 * t216
+    t244 = -t234 * t220
+    t245 = t244 * t216
+    t246 = t243 * t214 + t245 * t215
+    t247 = t246 * t213
+    t248 = t247 * t196
+    t249 = t248 * t212
+    t250 = (t241 / t194 / t63) - t249 * t195
+    t251 = t241 * t192
+    t252 = t251 * t230 - t248 * t229
+    t253 = 2.0 * t42 * t196
+    t254 = t253 * t201
+    t255 = -t254 * t200
+    t256 = t255 * t150
+    t257 = -t254 * t206
+    t258 = t257 * t178
+    t259 = t256 * t198 + t258 * t199
+    t260 = t259 * t197
+    t261 = t260 * t196
+    t262 = -t254 * t217
+    t263 = t262 * t216
+    t264 = (t196 / t45) - t254 * t220
+    t265 = t264 * t216
+    t266 = t263 * t214 + t265 * t215
+    t267 = t266 * t213
+    t268 = t267 * t196
+    t269 = t268 * t212
+    t270 = (t261 / t194 / t63) - t269 * t195
+    t271 = t261 * t192
+    t272 = t271 * t230 - t268 * t229
+    t273 = 2.0 * t43 * t196
+    t274 = t273 * t201
+    t275 = -t274 * t200
+    t276 = t275 * t150
+    t277 = (t196 / t45) - t274 * t206
+    t278 = t277 * t178
+    t279 = t276 * t198 + t278 * t199
+    t280 = t279 * t197
+    t281 = t280 * t196
+    t282 = -t274 * t217
+    t283 = t282 * t216
+    t284 = -t274 * t220
+    t285 = t284 * t216
+    t286 = t283 * t214 + t285 * t215
+    t287 = t286 * t213
+    t288 = t287 * t196
+    t289 = t288 * t212
+    t290 = (t281 / t194 / t63) - t289 * t195
+    t291 = t281 * t192
+    t292 = t291 * t230 - t288 * t229
+    t293 = -t31 * t30 - t29
+    t294 = t70 * t70
+    t295 = t294 + (t293 * t293)
+    t296 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t297 = (t69 * t69) + t294
+    t298 = ca.if_else(t296, ((-t293) / t295), (t69 / t297))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t28 * t70
+    t301 = ca.if_else(t296, ((-t300) / t295), ((-t300) / t297))
+    t302 = ca.if_else(t6, 0.0, t301)
+    t303 = t31 * t70
+    t304 = ca.if_else(t296, ((-t303) / t295), ((-t303) / t297))
+    t305 = ca.if_else(t6, 0.0, t304)
+    t306 = t119 - t120
+    t307 = t70 * t23
+    t308 = ca.if_else(t296, ((-t307) / t295), ((-t307) / t297))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t70 * t30
+    t311 = ca.if_else(t296, ((-t310) / t295), ((-t310) / t297))
+    t312 = ca.if_else(t6, 0.0, t311)
+    t313 = t147 - t148
+    t314 = t161 - t162
+    t315 = t175 - t176
     return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-        pack(kind, (3, 4), [t121*t89 + t130*t98 + t132*t102 + t133*t104 + t116*t107 + t118*t110, t144*t136 + t146*t139 + t149*t89 + t154*t98 + t155*t102 + t156*t104, t163*t89 + t167*t98 + t168*t102 + t169*t104 + t159*t107 + t160*t110, t173*t136 + t174*t139 + t177*t89 + t182*t98 + t183*t102 + t184*t104, t208*t187 + t222*t189 + t227*t191, t236*t187 + t244*t189 + t246*t191, t255*t187 + t263*t189 + t265*t191, t274*t187 + t282*t189 + t284*t191, t298*t291 + t116*t294 + t118*t297, t144*t301 + t146*t304 + t305*t291, t306*t291 + t159*t294 + t160*t297, t173*t301 + t174*t304 + t307*t291]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t154 * t98 + t155 * t102 + t156 * t104,
+                t163 * t89 + t167 * t98 + t168 * t102 + t169 * t104 + t159 * t107 + t160 * t110,
+                t173 * t136 + t174 * t139 + t177 * t89 + t182 * t98 + t183 * t102 + t184 * t104,
+                t227 * t188 + t227 * t191 + t232 * t193,
+                t250 * t188 + t250 * t191 + t252 * t193,
+                t270 * t188 + t270 * t191 + t272 * t193,
+                t290 * t188 + t290 * t191 + t292 * t193,
+                t306 * t299 + t116 * t302 + t118 * t305,
+                t144 * t309 + t146 * t312 + t313 * t299,
+                t314 * t299 + t159 * t302 + t160 * t305,
+                t173 * t309 + t174 * t312 + t315 * t299,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_yzy(angles):
+def from_euler_intrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_yzy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t8*t11
-    t13 = t4*t11
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t8 * t11
+    t13 = t4 * t11
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_yzy_with_jacobians(angles):
+def from_euler_intrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a0) (x) q_z(a1) (x) q_y(a2) of the intrinsic y-z-y sequence about moving (body) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_intrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_yzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_yzy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_yzy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t8*t11
-    t13 = t4*t11
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t6
-    t18 = t8*t17
+    t12 = t8 * t11
+    t13 = t4 * t11
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t6
+    t18 = t8 * t17
     t19 = -t18
-    t20 = t4*t17
-    t21 = t19*t1 - t2*t20
-    t22 = (0.5)*t11
-    t23 = t4*t22
+    t20 = t4 * t17
+    t21 = t19 * t1 - t2 * t20
+    t22 = (0.5) * t11
+    t23 = t4 * t22
     t24 = -t23
-    t25 = -t8*t22
-    t26 = t24*t1 - t2*t25
-    t27 = (0.5)*t1
-    t28 = (0.5)*t2
-    t29 = -t7*t28 - t9*t27
-    t30 = t1*t23 - t2*t25
-    t31 = t1*t18 - t2*t20
-    t32 = -t12*t28 - t13*t27
-    t33 = t19*t2 + t1*t20
-    t34 = t24*t2 + t1*t25
-    t35 = t7*t27 - t9*t28
-    t36 = t1*t25 + t2*t23
-    t37 = t1*t20 + t2*t18
-    t38 = t12*t27 - t13*t28
+    t25 = -t8 * t22
+    t26 = t24 * t1 - t2 * t25
+    t27 = (0.5) * t1
+    t28 = (0.5) * t2
+    t29 = -t7 * t28 - t9 * t27
+    t30 = t1 * t23 - t2 * t25
+    t31 = t1 * t18 - t2 * t20
+    t32 = -t12 * t28 - t13 * t27
+    t33 = t19 * t2 + t1 * t20
+    t34 = t24 * t2 + t1 * t25
+    t35 = t7 * t27 - t9 * t28
+    t36 = t1 * t25 + t2 * t23
+    t37 = t1 * t20 + t2 * t18
+    t38 = t12 * t27 - t13 * t28
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t21, t26, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_yzy(q):
+def to_euler_intrinsic_yzy(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_yzy(*args)
+    (q,), kind = prepare("to_euler_intrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzy", (q,))
     q_0 = q[0]
@@ -5565,97 +6262,104 @@ def to_euler_intrinsic_yzy(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_2, q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_2, q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_yzy_with_jacobians(q):
+def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Intrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a0) (x) q_z(a1) (x) q_y(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_yzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_yzy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_yzy_with_jacobians", (q,))
     q_0 = q[0]
@@ -5669,417 +6373,455 @@ def to_euler_intrinsic_yzy_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_2, q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t30 + t33
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, (t107/t84), (t107/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 + t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, (t136/t84), (t136/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = 2.0*t26*t111
-    t142 = t141*t140
-    t143 = -t142*t139
-    t144 = (t26/t28/t28)
-    t145 = -t142*t144 + (t111/t28)
-    t146 = t143*t31
-    t147 = t145*t24
-    t148 = t146 + t147
-    t149 = 2.0*t12
-    t150 = ca.if_else(t5, 0.0, 1.0)
-    t151 = t150*t122
-    t152 = t151*t149
-    t153 = t152*t125
-    t154 = -t153*t121
-    t155 = (t151/t14) - t153*t130
-    t156 = t154*t98 + t155*t92
-    t157 = 2.0*t21*t111
-    t158 = t157*t112
-    t159 = -t158*t110
-    t160 = -t158*t116 + (t111/t23)
-    t161 = t29*t160
-    t162 = t32*t159
-    t163 = t161 + t162
-    t164 = t124*t149
-    t165 = t164*t125
-    t166 = -t165*t121
-    t167 = (t124/t14) - t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = 2.0*t25*t111
-    t170 = t169*t140
-    t171 = -t170*t139 + (t111/t28)
-    t172 = -t170*t144
-    t173 = t171*t31
-    t174 = t172*t24
-    t175 = t173 + t174
-    t176 = t151*t126
-    t177 = t176*t125
-    t178 = (t151/t14) - t177*t121
-    t179 = -t177*t130
-    t180 = t178*t98 + t179*t92
-    t181 = ((t53*t53)/t62/t62) + 1.0
-    t182 = ca.if_else(t61, 0.0, ((-1.0)/t181/t62))
-    t183 = ca.if_else(t40, 0.0, 2.0*t182)
-    t184 = ca.if_else(t61, 0.0, (t53/t181/t62/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 1.0, 0.0)
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t40, 0.0, 1.0)
-    t189 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t190 = 2.0*t48
-    t191 = 2.0*t50
-    t192 = ca.if_else(t2, 0.0, 1.0)
-    t193 = (t41/t46/t46)
-    t194 = (0.5)/ca.sqrt(t45)
-    t195 = 2.0*t41*t188
-    t196 = t195*t194
-    t197 = -t196*t193 + (t188/t46)
-    t198 = t197*t192
-    t199 = (t44/t46/t46)
-    t200 = -t196*t199
-    t201 = t200*t192
-    t202 = t198*t190 + t201*t191
-    t203 = t202*t189
-    t204 = t203*t188
-    t205 = ca.if_else(t61, 0.0, 1.0)
-    t206 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t207 = 2.0*t55
-    t208 = 2.0*t57
-    t209 = (t42/t46/t46)
-    t210 = -t196*t209
-    t211 = t210*t150
-    t212 = (t43/t46/t46)
-    t213 = -t196*t212
-    t214 = t213*t150
-    t215 = t211*t207 + t214*t208
-    t216 = t215*t206
-    t217 = t216*t188
-    t218 = t217*t205
-    t219 = ((t60*t60)/t63/t63) + 1.0
-    t220 = (t60/t219/t63/t63)
-    t221 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t222 = t204*t221
-    t223 = (t217/t219/t63) - t222*t220
-    t224 = 2.0*t43*t188
-    t225 = t224*t194
-    t226 = -t225*t193
-    t227 = t226*t192
-    t228 = -t225*t199
-    t229 = t228*t192
-    t230 = t227*t190 + t229*t191
-    t231 = t230*t189
-    t232 = t231*t188
-    t233 = -t225*t209
-    t234 = t233*t150
-    t235 = -t225*t212 + (t188/t46)
-    t236 = t235*t150
-    t237 = t234*t207 + t236*t208
-    t238 = t237*t206
-    t239 = t238*t188
-    t240 = t239*t205
-    t241 = t232*t221
-    t242 = (t239/t219/t63) - t241*t220
-    t243 = 2.0*t44*t188
-    t244 = t243*t194
-    t245 = -t244*t193
-    t246 = t245*t192
-    t247 = -t244*t199 + (t188/t46)
-    t248 = t247*t192
-    t249 = t246*t190 + t248*t191
-    t250 = t249*t189
-    t251 = t250*t188
-    t252 = -t244*t209
-    t253 = t252*t150
-    t254 = -t244*t212
-    t255 = t254*t150
-    t256 = t253*t207 + t255*t208
-    t257 = t256*t206
-    t258 = t257*t188
-    t259 = t258*t205
-    t260 = t251*t221
-    t261 = (t258/t219/t63) - t260*t220
-    t262 = 2.0*t42*t188
-    t263 = t262*t194
-    t264 = -t263*t193
-    t265 = t264*t192
-    t266 = -t263*t199
-    t267 = t266*t192
-    t268 = t265*t190 + t267*t191
-    t269 = t268*t189
-    t270 = t269*t188
-    t271 = -t263*t209 + (t188/t46)
-    t272 = t271*t150
-    t273 = -t263*t212
-    t274 = t273*t150
-    t275 = t272*t207 + t274*t208
-    t276 = t275*t206
-    t277 = t276*t188
-    t278 = t277*t205
-    t279 = t270*t221
-    t280 = (t277/t219/t63) - t279*t220
-    t281 = -t32*t31 - t30
-    t282 = (t69*t69)
-    t283 = t282 + (t281*t281)
-    t284 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t285 = (t68*t68) + t282
-    t286 = ca.if_else(t284, ((-t281)/t283), (t68/t285))
-    t287 = ca.if_else(t6, 0.0, t286)
-    t288 = t29*t69
-    t289 = ca.if_else(t284, ((-t288)/t283), ((-t288)/t285))
-    t290 = ca.if_else(t6, 0.0, t289)
-    t291 = t32*t69
-    t292 = ca.if_else(t284, ((-t291)/t283), ((-t291)/t285))
-    t293 = ca.if_else(t6, 0.0, t292)
-    t294 = t118 - t119
-    t295 = t69*t24
-    t296 = ca.if_else(t284, ((-t295)/t283), ((-t295)/t285))
-    t297 = ca.if_else(t6, 0.0, t296)
-    t298 = t69*t31
-    t299 = ca.if_else(t284, ((-t298)/t283), ((-t298)/t285))
-    t300 = ca.if_else(t6, 0.0, t299)
-    t301 = t146 - t147
-    t302 = t161 - t162
-    t303 = t173 - t174
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_2, q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 + t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, (t137 / t85), (t137 / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t25 * t112
+    t143 = t142 * t141
+    t144 = -t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = (t112 / t27) - t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
+    t149 = t147 + t148
+    t150 = 2.0 * t11
+    t151 = ca.if_else(t5, 0.0, 1.0)
+    t152 = t151 * t123
+    t153 = t152 * t150
+    t154 = t153 * t126
+    t155 = -t154 * t122
+    t156 = (t152 / t13) - t154 * t131
+    t157 = t155 * t99 + t156 * t93
+    t158 = 2.0 * t20 * t112
+    t159 = t158 * t113
+    t160 = -t159 * t111
+    t161 = (t112 / t22) - t159 * t117
+    t162 = t28 * t161
+    t163 = t31 * t160
+    t164 = t162 + t163
+    t165 = t125 * t150
+    t166 = t165 * t126
+    t167 = -t166 * t122
+    t168 = (t125 / t13) - t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = 2.0 * t24 * t112
+    t171 = t170 * t141
+    t172 = (t112 / t27) - t171 * t140
+    t173 = -t171 * t145
+    t174 = t172 * t30
+    t175 = t173 * t23
+    t176 = t174 + t175
+    t177 = t152 * t127
+    t178 = t177 * t126
+    t179 = (t152 / t13) - t178 * t122
+    t180 = -t178 * t131
+    t181 = t179 * t99 + t180 * t93
+    t182 = ca.ge(t59, 0.0)
+    t183 = ca.if_else(t182, 0.0, 1.0)
+    t184 = ca.if_else(t60, t183, 0.0)
+    t185 = ca.if_else(t39, 0.0, 2.0 * t184)
+    t186 = ca.if_else(t182, 1.0, 0.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t60, 0.0, 1.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ((t52 * t52) / t63 / t63) + 1.0
+    t192 = t52 / t191 / t63 / t63
+    t193 = ca.if_else(t39, 0.0, 1.0)
+    t194 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t195 = 2.0 * t47
+    t196 = 2.0 * t49
+    t197 = t40 / t45 / t45
+    t198 = (0.5) / ca.sqrt(t44)
+    t199 = 2.0 * t41 * t193
+    t200 = t199 * t198
+    t201 = -t200 * t197
+    t202 = t201 * t151
+    t203 = t42 / t45 / t45
+    t204 = -t200 * t203
+    t205 = t204 * t151
+    t206 = t202 * t195 + t205 * t196
+    t207 = t206 * t194
+    t208 = t207 * t193
+    t209 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t210 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t211 = 2.0 * t54
+    t212 = 2.0 * t56
+    t213 = ca.if_else(t2, 0.0, 1.0)
+    t214 = t41 / t45 / t45
+    t215 = (t193 / t45) - t200 * t214
+    t216 = t215 * t213
+    t217 = t43 / t45 / t45
+    t218 = -t200 * t217
+    t219 = t218 * t213
+    t220 = t216 * t211 + t219 * t212
+    t221 = t220 * t210
+    t222 = t221 * t193
+    t223 = t222 * t209
+    t224 = (t208 / t191 / t63) - t223 * t192
+    t225 = ((t59 * t59) / t61 / t61) + 1.0
+    t226 = 1.0 / t225 / t61
+    t227 = t59 / t225 / t61 / t61
+    t228 = t208 * t189
+    t229 = t228 * t227 - t222 * t226
+    t230 = 2.0 * t42 * t193
+    t231 = t230 * t198
+    t232 = -t231 * t197
+    t233 = t232 * t151
+    t234 = (t193 / t45) - t231 * t203
+    t235 = t234 * t151
+    t236 = t233 * t195 + t235 * t196
+    t237 = t236 * t194
+    t238 = t237 * t193
+    t239 = -t231 * t214
+    t240 = t239 * t213
+    t241 = -t231 * t217
+    t242 = t241 * t213
+    t243 = t240 * t211 + t242 * t212
+    t244 = t243 * t210
+    t245 = t244 * t193
+    t246 = t245 * t209
+    t247 = (t238 / t191 / t63) - t246 * t192
+    t248 = t238 * t189
+    t249 = t248 * t227 - t245 * t226
+    t250 = 2.0 * t43 * t193
+    t251 = t250 * t198
+    t252 = -t251 * t197
+    t253 = t252 * t151
+    t254 = -t251 * t203
+    t255 = t254 * t151
+    t256 = t253 * t195 + t255 * t196
+    t257 = t256 * t194
+    t258 = t257 * t193
+    t259 = -t251 * t214
+    t260 = t259 * t213
+    t261 = (t193 / t45) - t251 * t217
+    t262 = t261 * t213
+    t263 = t260 * t211 + t262 * t212
+    t264 = t263 * t210
+    t265 = t264 * t193
+    t266 = t265 * t209
+    t267 = (t258 / t191 / t63) - t266 * t192
+    t268 = t258 * t189
+    t269 = t268 * t227 - t265 * t226
+    t270 = 2.0 * t40 * t193
+    t271 = t270 * t198
+    t272 = (t193 / t45) - t271 * t197
+    t273 = t272 * t151
+    t274 = -t271 * t203
+    t275 = t274 * t151
+    t276 = t273 * t195 + t275 * t196
+    t277 = t276 * t194
+    t278 = t277 * t193
+    t279 = -t271 * t214
+    t280 = t279 * t213
+    t281 = -t271 * t217
+    t282 = t281 * t213
+    t283 = t280 * t211 + t282 * t212
+    t284 = t283 * t210
+    t285 = t284 * t193
+    t286 = t285 * t209
+    t287 = (t278 / t191 / t63) - t286 * t192
+    t288 = t278 * t189
+    t289 = t288 * t227 - t285 * t226
+    t290 = -t31 * t30 - t29
+    t291 = t70 * t70
+    t292 = t291 + (t290 * t290)
+    t293 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t294 = (t69 * t69) + t291
+    t295 = ca.if_else(t293, ((-t290) / t292), (t69 / t294))
+    t296 = ca.if_else(t6, 0.0, t295)
+    t297 = t28 * t70
+    t298 = ca.if_else(t293, ((-t297) / t292), ((-t297) / t294))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t31 * t70
+    t301 = ca.if_else(t293, ((-t300) / t292), ((-t300) / t294))
+    t302 = ca.if_else(t6, 0.0, t301)
+    t303 = t119 - t120
+    t304 = t70 * t23
+    t305 = ca.if_else(t293, ((-t304) / t292), ((-t304) / t294))
+    t306 = ca.if_else(t6, 0.0, t305)
+    t307 = t70 * t30
+    t308 = ca.if_else(t293, ((-t307) / t292), ((-t307) / t294))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t147 - t148
+    t311 = t162 - t163
+    t312 = t174 - t175
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t143*t135 + t145*t138 + t148*t88 + t154*t97 + t155*t101 + t156*t103, t163*t88 + t166*t97 + t167*t101 + t168*t103 + t159*t106 + t160*t109, t171*t135 + t172*t138 + t175*t88 + t178*t97 + t179*t101 + t180*t103, t204*t183 + t218*t185 + t223*t187, t232*t183 + t240*t185 + t242*t187, t251*t183 + t259*t185 + t261*t187, t270*t183 + t278*t185 + t280*t187, t294*t287 + t115*t290 + t117*t293, t143*t297 + t145*t300 + t301*t287, t302*t287 + t159*t290 + t160*t293, t171*t297 + t172*t300 + t303*t287]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t155 * t98 + t156 * t102 + t157 * t104,
+                t164 * t89 + t167 * t98 + t168 * t102 + t169 * t104 + t160 * t107 + t161 * t110,
+                t172 * t136 + t173 * t139 + t176 * t89 + t179 * t98 + t180 * t102 + t181 * t104,
+                t224 * t185 + t224 * t188 + t229 * t190,
+                t247 * t185 + t247 * t188 + t249 * t190,
+                t267 * t185 + t267 * t188 + t269 * t190,
+                t287 * t185 + t287 * t188 + t289 * t190,
+                t303 * t296 + t116 * t299 + t118 * t302,
+                t144 * t306 + t146 * t309 + t310 * t296,
+                t311 * t296 + t160 * t299 + t161 * t302,
+                t172 * t306 + t173 * t309 + t312 * t296,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_zxz(angles):
+def from_euler_intrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_zxz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t4*t11
-    t13 = t11*t8
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t4 * t11
+    t13 = t11 * t8
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_zxz_with_jacobians(angles):
+def from_euler_intrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_x(a1) (x) q_z(a2) of the intrinsic z-x-z sequence about moving (body) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_zxz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zxz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = t4*t11
-    t13 = t11*t8
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    t17 = (0.5)*t8
-    t18 = t6*t17
+    t12 = t4 * t11
+    t13 = t11 * t8
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    t17 = (0.5) * t8
+    t18 = t6 * t17
     t19 = -t18
-    t20 = (0.5)*t4
-    t21 = t6*t20
-    t22 = t19*t1 - t2*t21
-    t23 = t11*t20
+    t20 = (0.5) * t4
+    t21 = t6 * t20
+    t22 = t19 * t1 - t2 * t21
+    t23 = t11 * t20
     t24 = -t23
-    t25 = -t11*t17
-    t26 = t24*t1 - t2*t25
-    t27 = (0.5)*t1
-    t28 = (0.5)*t2
-    t29 = -t7*t28 - t9*t27
-    t30 = t1*t25 + t2*t23
-    t31 = t1*t21 + t2*t18
-    t32 = -t12*t28 + (0.5)*t13*t1
-    t33 = t1*t23 - t2*t25
-    t34 = t1*t18 - t2*t21
-    t35 = -t12*t27 - t13*t28
-    t36 = t19*t2 + t1*t21
-    t37 = t24*t2 + t1*t25
-    t38 = t7*t27 - t9*t28
+    t25 = -t11 * t17
+    t26 = t24 * t1 - t2 * t25
+    t27 = (0.5) * t1
+    t28 = (0.5) * t2
+    t29 = -t7 * t28 - t9 * t27
+    t30 = t1 * t25 + t2 * t23
+    t31 = t1 * t21 + t2 * t18
+    t32 = (0.5) * t13 * t1 - t12 * t28
+    t33 = t1 * t23 - t2 * t25
+    t34 = t1 * t18 - t2 * t21
+    t35 = -t12 * t27 - t13 * t28
+    t36 = t19 * t2 + t1 * t21
+    t37 = t24 * t2 + t1 * t25
+    t38 = t7 * t27 - t9 * t28
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t22, t26, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_intrinsic_zxz(q):
+def to_euler_intrinsic_zxz(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_zxz(*args)
+    (q,), kind = prepare("to_euler_intrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxz", (q,))
     q_0 = q[0]
@@ -6093,97 +6835,104 @@ def to_euler_intrinsic_zxz(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_3, q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_3, q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_zxz_with_jacobians(q):
+def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_x(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_zxz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zxz_with_jacobians", (q,))
     q_0 = q[0]
@@ -6197,415 +6946,453 @@ def to_euler_intrinsic_zxz_with_jacobians(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_3, q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 - t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 + t33
-    t69 = -t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t30 + t33
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, (t107/t84), (t107/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 + t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, (t136/t84), (t136/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = 2.0*t25*t111
-    t142 = t141*t140
-    t143 = -t142*t139 + (t111/t28)
-    t144 = (t26/t28/t28)
-    t145 = -t142*t144
-    t146 = t143*t31
-    t147 = t145*t24
-    t148 = t146 + t147
-    t149 = ca.if_else(t5, 0.0, 1.0)
-    t150 = t149*t122
-    t151 = t150*t126
-    t152 = t151*t125
-    t153 = (t150/t14) - t152*t121
-    t154 = -t152*t130
-    t155 = t153*t98 + t154*t92
-    t156 = 2.0*t26*t111
-    t157 = t156*t140
-    t158 = -t157*t139
-    t159 = -t157*t144 + (t111/t28)
-    t160 = t158*t31
-    t161 = t159*t24
-    t162 = t160 + t161
-    t163 = 2.0*t12
-    t164 = t150*t163
-    t165 = t164*t125
-    t166 = -t165*t121
-    t167 = (t150/t14) - t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = 2.0*t21*t111
-    t170 = t169*t112
-    t171 = -t170*t110
-    t172 = -t170*t116 + (t111/t23)
-    t173 = t29*t172
-    t174 = t32*t171
-    t175 = t173 + t174
-    t176 = t124*t163
-    t177 = t176*t125
-    t178 = -t177*t121
-    t179 = (t124/t14) - t177*t130
-    t180 = t178*t98 + t179*t92
-    t181 = ((t53*t53)/t62/t62) + 1.0
-    t182 = ca.if_else(t61, 0.0, ((-1.0)/t181/t62))
-    t183 = ca.if_else(t40, 0.0, 2.0*t182)
-    t184 = ca.if_else(t61, 0.0, (t53/t181/t62/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 1.0, 0.0)
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t40, 0.0, 1.0)
-    t189 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t190 = 2.0*t48
-    t191 = 2.0*t50
-    t192 = ca.if_else(t2, 0.0, 1.0)
-    t193 = (t41/t46/t46)
-    t194 = (0.5)/ca.sqrt(t45)
-    t195 = 2.0*t41*t188
-    t196 = t195*t194
-    t197 = -t196*t193 + (t188/t46)
-    t198 = t197*t192
-    t199 = (t44/t46/t46)
-    t200 = -t196*t199
-    t201 = t200*t192
-    t202 = t198*t190 + t201*t191
-    t203 = t202*t189
-    t204 = t203*t188
-    t205 = ca.if_else(t61, 0.0, 1.0)
-    t206 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t207 = 2.0*t55
-    t208 = 2.0*t57
-    t209 = (t42/t46/t46)
-    t210 = -t196*t209
-    t211 = t210*t149
-    t212 = (t43/t46/t46)
-    t213 = -t196*t212
-    t214 = t213*t149
-    t215 = t211*t207 + t214*t208
-    t216 = t215*t206
-    t217 = t216*t188
-    t218 = t217*t205
-    t219 = ((t60*t60)/t63/t63) + 1.0
-    t220 = (t60/t219/t63/t63)
-    t221 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t222 = t204*t221
-    t223 = (t217/t219/t63) - t222*t220
-    t224 = 2.0*t42*t188
-    t225 = t224*t194
-    t226 = -t225*t193
-    t227 = t226*t192
-    t228 = -t225*t199
-    t229 = t228*t192
-    t230 = t227*t190 + t229*t191
-    t231 = t230*t189
-    t232 = t231*t188
-    t233 = -t225*t209 + (t188/t46)
-    t234 = t233*t149
-    t235 = -t225*t212
-    t236 = t235*t149
-    t237 = t234*t207 + t236*t208
-    t238 = t237*t206
-    t239 = t238*t188
-    t240 = t239*t205
-    t241 = t232*t221
-    t242 = (t239/t219/t63) - t241*t220
-    t243 = 2.0*t43*t188
-    t244 = t243*t194
-    t245 = -t244*t193
-    t246 = t245*t192
-    t247 = -t244*t199
-    t248 = t247*t192
-    t249 = t246*t190 + t248*t191
-    t250 = t249*t189
-    t251 = t250*t188
-    t252 = -t244*t209
-    t253 = t252*t149
-    t254 = -t244*t212 + (t188/t46)
-    t255 = t254*t149
-    t256 = t253*t207 + t255*t208
-    t257 = t256*t206
-    t258 = t257*t188
-    t259 = t258*t205
-    t260 = t251*t221
-    t261 = (t258/t219/t63) - t260*t220
-    t262 = 2.0*t44*t188
-    t263 = t262*t194
-    t264 = -t263*t193
-    t265 = t264*t192
-    t266 = -t263*t199 + (t188/t46)
-    t267 = t266*t192
-    t268 = t265*t190 + t267*t191
-    t269 = t268*t189
-    t270 = t269*t188
-    t271 = -t263*t209
-    t272 = t271*t149
-    t273 = -t263*t212
-    t274 = t273*t149
-    t275 = t272*t207 + t274*t208
-    t276 = t275*t206
-    t277 = t276*t188
-    t278 = t277*t205
-    t279 = t270*t221
-    t280 = (t277/t219/t63) - t279*t220
-    t281 = -t32*t31 - t30
-    t282 = (t69*t69)
-    t283 = t282 + (t281*t281)
-    t284 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t285 = (t68*t68) + t282
-    t286 = ca.if_else(t284, ((-t281)/t283), (t68/t285))
-    t287 = ca.if_else(t6, 0.0, t286)
-    t288 = t29*t69
-    t289 = ca.if_else(t284, ((-t288)/t283), ((-t288)/t285))
-    t290 = ca.if_else(t6, 0.0, t289)
-    t291 = t32*t69
-    t292 = ca.if_else(t284, ((-t291)/t283), ((-t291)/t285))
-    t293 = ca.if_else(t6, 0.0, t292)
-    t294 = t118 - t119
-    t295 = t69*t24
-    t296 = ca.if_else(t284, ((-t295)/t283), ((-t295)/t285))
-    t297 = ca.if_else(t6, 0.0, t296)
-    t298 = t69*t31
-    t299 = ca.if_else(t284, ((-t298)/t283), ((-t298)/t285))
-    t300 = ca.if_else(t6, 0.0, t299)
-    t301 = t146 - t147
-    t302 = t160 - t161
-    t303 = t173 - t174
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_3, q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t35 + t34
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 + t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, (t137 / t85), (t137 / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t24 * t112
+    t143 = t142 * t141
+    t144 = (t112 / t27) - t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = -t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
+    t149 = t147 + t148
+    t150 = ca.if_else(t5, 0.0, 1.0)
+    t151 = t150 * t123
+    t152 = t151 * t127
+    t153 = t152 * t126
+    t154 = (t151 / t13) - t153 * t122
+    t155 = -t153 * t131
+    t156 = t154 * t99 + t155 * t93
+    t157 = 2.0 * t25 * t112
+    t158 = t157 * t141
+    t159 = -t158 * t140
+    t160 = (t112 / t27) - t158 * t145
+    t161 = t159 * t30
+    t162 = t160 * t23
+    t163 = t161 + t162
+    t164 = 2.0 * t11
+    t165 = t151 * t164
+    t166 = t165 * t126
+    t167 = -t166 * t122
+    t168 = (t151 / t13) - t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = 2.0 * t20 * t112
+    t171 = t170 * t113
+    t172 = -t171 * t111
+    t173 = (t112 / t22) - t171 * t117
+    t174 = t28 * t173
+    t175 = t31 * t172
+    t176 = t174 + t175
+    t177 = t125 * t164
+    t178 = t177 * t126
+    t179 = -t178 * t122
+    t180 = (t125 / t13) - t178 * t131
+    t181 = t179 * t99 + t180 * t93
+    t182 = ca.ge(t59, 0.0)
+    t183 = ca.if_else(t182, 0.0, 1.0)
+    t184 = ca.if_else(t60, t183, 0.0)
+    t185 = ca.if_else(t39, 0.0, 2.0 * t184)
+    t186 = ca.if_else(t182, 1.0, 0.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t60, 0.0, 1.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ((t52 * t52) / t63 / t63) + 1.0
+    t192 = t52 / t191 / t63 / t63
+    t193 = ca.if_else(t39, 0.0, 1.0)
+    t194 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t195 = 2.0 * t47
+    t196 = 2.0 * t49
+    t197 = t40 / t45 / t45
+    t198 = (0.5) / ca.sqrt(t44)
+    t199 = 2.0 * t41 * t193
+    t200 = t199 * t198
+    t201 = -t200 * t197
+    t202 = t201 * t150
+    t203 = t42 / t45 / t45
+    t204 = -t200 * t203
+    t205 = t204 * t150
+    t206 = t202 * t195 + t205 * t196
+    t207 = t206 * t194
+    t208 = t207 * t193
+    t209 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t210 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t211 = 2.0 * t54
+    t212 = 2.0 * t56
+    t213 = ca.if_else(t2, 0.0, 1.0)
+    t214 = t41 / t45 / t45
+    t215 = (t193 / t45) - t200 * t214
+    t216 = t215 * t213
+    t217 = t43 / t45 / t45
+    t218 = -t200 * t217
+    t219 = t218 * t213
+    t220 = t216 * t211 + t219 * t212
+    t221 = t220 * t210
+    t222 = t221 * t193
+    t223 = t222 * t209
+    t224 = (t208 / t191 / t63) - t223 * t192
+    t225 = ((t59 * t59) / t61 / t61) + 1.0
+    t226 = 1.0 / t225 / t61
+    t227 = t59 / t225 / t61 / t61
+    t228 = t208 * t189
+    t229 = t228 * t227 - t222 * t226
+    t230 = 2.0 * t40 * t193
+    t231 = t230 * t198
+    t232 = (t193 / t45) - t231 * t197
+    t233 = t232 * t150
+    t234 = -t231 * t203
+    t235 = t234 * t150
+    t236 = t233 * t195 + t235 * t196
+    t237 = t236 * t194
+    t238 = t237 * t193
+    t239 = -t231 * t214
+    t240 = t239 * t213
+    t241 = -t231 * t217
+    t242 = t241 * t213
+    t243 = t240 * t211 + t242 * t212
+    t244 = t243 * t210
+    t245 = t244 * t193
+    t246 = t245 * t209
+    t247 = (t238 / t191 / t63) - t246 * t192
+    t248 = t238 * t189
+    t249 = t248 * t227 - t245 * t226
+    t250 = 2.0 * t42 * t193
+    t251 = t250 * t198
+    t252 = -t251 * t197
+    t253 = t252 * t150
+    t254 = (t193 / t45) - t251 * t203
+    t255 = t254 * t150
+    t256 = t253 * t195 + t255 * t196
+    t257 = t256 * t194
+    t258 = t257 * t193
+    t259 = -t251 * t214
+    t260 = t259 * t213
+    t261 = -t251 * t217
+    t262 = t261 * t213
+    t263 = t260 * t211 + t262 * t212
+    t264 = t263 * t210
+    t265 = t264 * t193
+    t266 = t265 * t209
+    t267 = (t258 / t191 / t63) - t266 * t192
+    t268 = t258 * t189
+    t269 = t268 * t227 - t265 * t226
+    t270 = 2.0 * t43 * t193
+    t271 = t270 * t198
+    t272 = -t271 * t197
+    t273 = t272 * t150
+    t274 = -t271 * t203
+    t275 = t274 * t150
+    t276 = t273 * t195 + t275 * t196
+    t277 = t276 * t194
+    t278 = t277 * t193
+    t279 = -t271 * t214
+    t280 = t279 * t213
+    t281 = (t193 / t45) - t271 * t217
+    t282 = t281 * t213
+    t283 = t280 * t211 + t282 * t212
+    t284 = t283 * t210
+    t285 = t284 * t193
+    t286 = t285 * t209
+    t287 = (t278 / t191 / t63) - t286 * t192
+    t288 = t278 * t189
+    t289 = t288 * t227 - t285 * t226
+    t290 = -t31 * t30 - t29
+    t291 = t70 * t70
+    t292 = t291 + (t290 * t290)
+    t293 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t294 = (t69 * t69) + t291
+    t295 = ca.if_else(t293, ((-t290) / t292), (t69 / t294))
+    t296 = ca.if_else(t6, 0.0, t295)
+    t297 = t28 * t70
+    t298 = ca.if_else(t293, ((-t297) / t292), ((-t297) / t294))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t31 * t70
+    t301 = ca.if_else(t293, ((-t300) / t292), ((-t300) / t294))
+    t302 = ca.if_else(t6, 0.0, t301)
+    t303 = t119 - t120
+    t304 = t70 * t23
+    t305 = ca.if_else(t293, ((-t304) / t292), ((-t304) / t294))
+    t306 = ca.if_else(t6, 0.0, t305)
+    t307 = t70 * t30
+    t308 = ca.if_else(t293, ((-t307) / t292), ((-t307) / t294))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t147 - t148
+    t311 = t161 - t162
+    t312 = t174 - t175
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t143*t135 + t145*t138 + t148*t88 + t153*t97 + t154*t101 + t155*t103, t158*t135 + t159*t138 + t162*t88 + t166*t97 + t167*t101 + t168*t103, t175*t88 + t178*t97 + t179*t101 + t180*t103 + t171*t106 + t172*t109, t204*t183 + t218*t185 + t223*t187, t232*t183 + t240*t185 + t242*t187, t251*t183 + t259*t185 + t261*t187, t270*t183 + t278*t185 + t280*t187, t294*t287 + t115*t290 + t117*t293, t143*t297 + t145*t300 + t301*t287, t158*t297 + t159*t300 + t302*t287, t303*t287 + t171*t290 + t172*t293]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t154 * t98 + t155 * t102 + t156 * t104,
+                t159 * t136 + t160 * t139 + t163 * t89 + t167 * t98 + t168 * t102 + t169 * t104,
+                t176 * t89 + t179 * t98 + t180 * t102 + t181 * t104 + t172 * t107 + t173 * t110,
+                t224 * t185 + t224 * t188 + t229 * t190,
+                t247 * t185 + t247 * t188 + t249 * t190,
+                t267 * t185 + t267 * t188 + t269 * t190,
+                t287 * t185 + t287 * t188 + t289 * t190,
+                t303 * t296 + t116 * t299 + t118 * t302,
+                t144 * t306 + t146 * t309 + t310 * t296,
+                t159 * t306 + t160 * t309 + t311 * t296,
+                t312 * t296 + t172 * t299 + t173 * t302,
+            ],
+        ),
     )
 
 
-def from_euler_intrinsic_zyz(angles):
+def from_euler_intrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_intrinsic_zyz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_intrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = -t8*t11
-    t13 = t4*t11
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = -t8 * t11
+    t13 = t4 * t11
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_intrinsic_zyz_with_jacobians(angles):
+def from_euler_intrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a0) (x) q_y(a1) (x) q_z(a2) of the intrinsic z-y-z sequence about moving (body) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_intrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_intrinsic_zyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_intrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_intrinsic_zyz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_intrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_intrinsic_zyz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_2
+    t0 = (0.5) * angles_2
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_0
+    t3 = (0.5) * angles_0
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_1
+    t5 = (0.5) * angles_1
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
-    t9 = t6*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t6 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t5)
-    t12 = -t8*t11
-    t13 = t4*t11
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    t17 = (0.5)*t8
-    t18 = -t6*t17
-    t19 = (0.5)*t4
-    t20 = t6*t19
-    t21 = t1*t18 - t2*t20
-    t22 = -t11*t19
-    t23 = -t11*t17
-    t24 = t1*t22 - t2*t23
-    t25 = (0.5)*t1
-    t26 = (0.5)*t2
-    t27 = -t7*t26 - t9*t25
-    t28 = t1*t22 + t2*t23
-    t29 = t1*t18 + t2*t20
-    t30 = -t12*t26 + (0.5)*t13*t1
-    t31 = t1*t23 - t2*t22
-    t32 = t1*t20 - t2*t18
-    t33 = -t12*t25 - t13*t26
-    t34 = t1*t20 + t2*t18
-    t35 = t1*t23 + t2*t22
-    t36 = t7*t25 - t9*t26
+    t12 = -t8 * t11
+    t13 = t4 * t11
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    t17 = (0.5) * t8
+    t18 = -t6 * t17
+    t19 = (0.5) * t4
+    t20 = t6 * t19
+    t21 = t1 * t18 - t2 * t20
+    t22 = -t11 * t19
+    t23 = -t11 * t17
+    t24 = t1 * t22 - t2 * t23
+    t25 = (0.5) * t1
+    t26 = (0.5) * t2
+    t27 = -t7 * t26 - t9 * t25
+    t28 = t1 * t22 + t2 * t23
+    t29 = t1 * t18 + t2 * t20
+    t30 = (0.5) * t13 * t1 - t12 * t26
+    t31 = t1 * t23 - t2 * t22
+    t32 = t1 * t20 - t2 * t18
+    t33 = -t12 * t25 - t13 * t26
+    t34 = t1 * t20 + t2 * t18
+    t35 = t1 * t23 + t2 * t22
+    t36 = t7 * t25 - t9 * t26
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t21, t24, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_intrinsic_zyz(q):
+def to_euler_intrinsic_zyz(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_intrinsic_zyz(*args)
+    (q,), kind = prepare("to_euler_intrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyz", (q,))
     q_0 = q[0]
@@ -6619,98 +7406,104 @@ def to_euler_intrinsic_zyz(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = -q_1
-    t10 = ca.if_else(t5, q_3, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_3)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_2)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_2)
-    t44 = ca.if_else(t41, 0.0, q_1)
-    t45 = ca.if_else(t41, 0.0, q_3)
-    t46 = (t42*t42) + (t44*t44) + (t43*t43) + (t45*t45)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t45/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t44/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_3, -q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, -q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-    )[0]
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_intrinsic_zyz_with_jacobians(q):
+def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Intrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a0) (x) q_y(a1) (x) q_z(a2): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_intrinsic_zyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_intrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_intrinsic_zyz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_intrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_intrinsic_zyz_with_jacobians", (q,))
     q_0 = q[0]
@@ -6724,419 +7517,456 @@ def to_euler_intrinsic_zyz_with_jacobians(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = -q_1
-    t10 = ca.if_else(t5, q_3, t9)
-    t11 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t10, 0.0))
-    t12 = ca.if_else(t11, 1.0, t8)
-    t13 = ca.if_else(t11, 0.0, t10)
-    t14 = (t12*t12) + (t13*t13)
-    t15 = ca.sqrt(t14)
-    t16 = (t12/t15)
-    t17 = (t13/t15)
-    t18 = (t16*t16) - (t17*t17)
-    t19 = 2.0*t16*t17
-    t20 = ca.if_else(ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0)), -t7 - ca.atan2(t19, -t18), ca.atan2(t19, t18))
-    t21 = ca.if_else(t6, 1.0, q_0)
-    t22 = ca.if_else(t6, 0.0, q_3)
-    t23 = (t21*t21) + (t22*t22)
-    t24 = ca.sqrt(t23)
-    t25 = (t21/t24)
-    t26 = ca.if_else(t6, 1.0, q_2)
-    t27 = ca.if_else(t6, 0.0, t9)
-    t28 = (t26*t26) + (t27*t27)
-    t29 = ca.sqrt(t28)
-    t30 = (t26/t29)
-    t31 = t30*t25
-    t32 = (t22/t24)
-    t33 = (t27/t29)
-    t34 = t33*t32
-    t35 = t31 - t34
-    t36 = t30*t32
-    t37 = t33*t25
-    t38 = t36 + t37
-    t39 = ca.if_else(ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0)), -t7 - ca.atan2(t38, -t35), ca.atan2(t38, t35))
-    t40 = ca.if_else(t6, t20, t39)
-    t41 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t42 = ca.if_else(t41, 1.0, q_0)
-    t43 = ca.if_else(t41, 0.0, q_2)
-    t44 = ca.if_else(t41, 0.0, q_1)
-    t45 = ca.if_else(t41, 0.0, q_3)
-    t46 = (t42*t42) + (t44*t44) + (t43*t43) + (t45*t45)
-    t47 = ca.sqrt(t46)
-    t48 = (t42/t47)
-    t49 = ca.if_else(t2, 1.0, t48)
-    t50 = (t45/t47)
-    t51 = ca.if_else(t2, 0.0, t50)
-    t52 = (t49*t49) + (t51*t51)
-    t53 = ca.if_else(t2, 0.0, ca.sqrt(t52))
-    t54 = ca.if_else(t41, 1.0, t53)
-    t55 = (t43/t47)
-    t56 = ca.if_else(t5, 1.0, t55)
-    t57 = (t44/t47)
-    t58 = ca.if_else(t5, 0.0, -t57)
-    t59 = (t56*t56) + (t58*t58)
-    t60 = ca.if_else(t5, 0.0, ca.sqrt(t59))
-    t61 = ca.if_else(t41, 0.0, t60)
-    t62 = ca.le(t61, ca.fabs(t54))
-    t63 = ca.if_else(t62, 1.0, t61)
-    t64 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 1.0, t54)
-    t65 = ca.atan((t61/t64))
-    t66 = ca.if_else(ca.ge(t54, 0.0), t65, t65 + 3.141592653589793)
-    t67 = ca.if_else(t62, t66, -ca.atan((t54/t63)) + 1.5707963267948966)
-    t68 = ca.if_else(t41, 0.0, 2.0*t67)
-    t69 = t31 + t34
-    t70 = t36 - t37
-    t71 = ca.if_else(ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), -t7 - ca.atan2(t70, -t69), ca.atan2(t70, t69))
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_3, -q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, -q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 - t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 + t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 + t32
+    t70 = t34 - t35
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
     t72 = ca.if_else(t6, 0.0, t71)
     t73 = ca.fabs(q_0)
     t74 = ca.fabs(q_1)
     t75 = ca.fabs(q_2)
     t76 = ca.fabs(q_3)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t22)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t27)
-    t81 = ca.fabs(t12)
-    t82 = ca.fabs(t13)
-    t83 = -t31 + t34
-    t84 = (t38*t38)
-    t85 = t84 + (t83*t83)
-    t86 = ca.logic_and(ca.eq(t38, 0.0), ca.lt(t35, 0.0))
-    t87 = (t35*t35) + t84
-    t88 = ca.if_else(t86, ((-t83)/t85), (t35/t87))
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = t32 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
     t89 = ca.if_else(t6, 0.0, t88)
-    t90 = (t19*t19)
-    t91 = -(t16*t16) + (t17*t17)
-    t92 = t90 + (t91*t91)
-    t93 = 2.0*t16
-    t94 = t19*t93
-    t95 = ca.logic_and(ca.eq(t19, 0.0), ca.lt(t18, 0.0))
-    t96 = (t18*t18) + t90
-    t97 = ca.if_else(t95, ((-t94)/t92), ((-t94)/t96))
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
     t98 = ca.if_else(t6, t97, 0.0)
-    t99 = 2.0*t17
-    t100 = t19*t99
-    t101 = ca.if_else(t95, (t100/t92), (t100/t96))
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
     t102 = ca.if_else(t6, t101, 0.0)
-    t103 = ca.if_else(t95, ((-t91)/t92), (t18/t96))
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
     t104 = ca.if_else(t6, t103, 0.0)
-    t105 = t30*t38
-    t106 = ca.if_else(t86, ((-t105)/t85), ((-t105)/t87))
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
     t107 = ca.if_else(t6, 0.0, t106)
-    t108 = t33*t38
-    t109 = ca.if_else(t86, (t108/t85), (t108/t87))
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, (t108 / t85), (t108 / t87))
     t110 = ca.if_else(t6, 0.0, t109)
-    t111 = (t21/t24/t24)
+    t111 = t19 / t22 / t22
     t112 = ca.if_else(t6, 0.0, 1.0)
-    t113 = (0.5)/ca.sqrt(t23)
-    t114 = 2.0*t21*t112
-    t115 = t114*t113
-    t116 = -t115*t111 + (t112/t24)
-    t117 = (t22/t24/t24)
-    t118 = -t115*t117
-    t119 = t30*t118
-    t120 = t33*t116
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
     t121 = t119 + t120
-    t122 = (t12/t15/t15)
-    t123 = ca.if_else(t11, 0.0, 1.0)
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
     t124 = ca.if_else(t5, 1.0, 0.0)
-    t125 = t124*t123
-    t126 = (0.5)/ca.sqrt(t14)
-    t127 = 2.0*t12
-    t128 = t125*t127
-    t129 = t128*t126
-    t130 = (t125/t15) - t129*t122
-    t131 = (t13/t15/t15)
-    t132 = -t129*t131
-    t133 = t130*t99 + t132*t93
-    t134 = t38*t25
-    t135 = ca.if_else(t86, ((-t134)/t85), ((-t134)/t87))
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
     t136 = ca.if_else(t6, 0.0, t135)
-    t137 = t38*t32
-    t138 = ca.if_else(t86, (t137/t85), (t137/t87))
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, (t137 / t85), (t137 / t87))
     t139 = ca.if_else(t6, 0.0, t138)
-    t140 = (t26/t29/t29)
-    t141 = (0.5)/ca.sqrt(t28)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
     t142 = ca.if_else(t6, 0.0, -1.0)
-    t143 = 2.0*t27*t142
-    t144 = t143*t141
-    t145 = -t144*t140
-    t146 = (t27/t29/t29)
-    t147 = (t142/t29) - t144*t146
-    t148 = t145*t32
-    t149 = t147*t25
+    t143 = 2.0 * t25 * t142
+    t144 = t143 * t141
+    t145 = -t144 * t140
+    t146 = t25 / t27 / t27
+    t147 = (t142 / t27) - t144 * t146
+    t148 = t145 * t30
+    t149 = t147 * t23
     t150 = t148 + t149
-    t151 = 2.0*t13
+    t151 = 2.0 * t11
     t152 = ca.if_else(t5, 0.0, -1.0)
-    t153 = t152*t123
-    t154 = t153*t151
-    t155 = t154*t126
-    t156 = -t155*t122
-    t157 = (t153/t15) - t155*t131
-    t158 = t156*t99 + t157*t93
-    t159 = 2.0*t26*t112
-    t160 = t159*t141
-    t161 = -t160*t140 + (t112/t29)
-    t162 = -t160*t146
-    t163 = t161*t32
-    t164 = t162*t25
+    t153 = t152 * t123
+    t154 = t153 * t151
+    t155 = t154 * t126
+    t156 = -t155 * t122
+    t157 = (t153 / t13) - t155 * t131
+    t158 = t156 * t99 + t157 * t93
+    t159 = 2.0 * t24 * t112
+    t160 = t159 * t141
+    t161 = (t112 / t27) - t160 * t140
+    t162 = -t160 * t146
+    t163 = t161 * t30
+    t164 = t162 * t23
     t165 = t163 + t164
     t166 = ca.if_else(t5, 0.0, 1.0)
-    t167 = t166*t123
-    t168 = t167*t127
-    t169 = t168*t126
-    t170 = (t167/t15) - t169*t122
-    t171 = -t169*t131
-    t172 = t170*t99 + t171*t93
-    t173 = 2.0*t22*t112
-    t174 = t173*t113
-    t175 = -t174*t111
-    t176 = -t174*t117 + (t112/t24)
-    t177 = t30*t176
-    t178 = t33*t175
+    t167 = t166 * t123
+    t168 = t167 * t127
+    t169 = t168 * t126
+    t170 = (t167 / t13) - t169 * t122
+    t171 = -t169 * t131
+    t172 = t170 * t99 + t171 * t93
+    t173 = 2.0 * t20 * t112
+    t174 = t173 * t113
+    t175 = -t174 * t111
+    t176 = (t112 / t22) - t174 * t117
+    t177 = t28 * t176
+    t178 = t31 * t175
     t179 = t177 + t178
-    t180 = t125*t151
-    t181 = t180*t126
-    t182 = -t181*t122
-    t183 = (t125/t15) - t181*t131
-    t184 = t182*t99 + t183*t93
-    t185 = ((t54*t54)/t63/t63) + 1.0
-    t186 = ca.if_else(t62, 0.0, ((-1.0)/t185/t63))
-    t187 = ca.if_else(t41, 0.0, 2.0*t186)
-    t188 = ca.if_else(t62, 0.0, (t54/t185/t63/t63))
-    t189 = ca.if_else(t41, 0.0, 2.0*t188)
-    t190 = ca.if_else(t62, 1.0, 0.0)
-    t191 = ca.if_else(t41, 0.0, 2.0*t190)
-    t192 = ca.if_else(t41, 0.0, 1.0)
-    t193 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t52))
-    t194 = 2.0*t49
-    t195 = 2.0*t51
-    t196 = ca.if_else(t2, 0.0, 1.0)
-    t197 = (t42/t47/t47)
-    t198 = (0.5)/ca.sqrt(t46)
-    t199 = 2.0*t42*t192
-    t200 = t199*t198
-    t201 = -t200*t197 + (t192/t47)
-    t202 = t201*t196
-    t203 = (t45/t47/t47)
-    t204 = -t200*t203
-    t205 = t204*t196
-    t206 = t202*t194 + t205*t195
-    t207 = t206*t193
-    t208 = t207*t192
-    t209 = ca.if_else(t62, 0.0, 1.0)
-    t210 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t59))
-    t211 = 2.0*t56
-    t212 = 2.0*t58
-    t213 = (t43/t47/t47)
-    t214 = -t200*t213
-    t215 = t214*t166
-    t216 = (t44/t47/t47)
-    t217 = -t200*t216
-    t218 = t217*t152
-    t219 = t215*t211 + t218*t212
-    t220 = t219*t210
-    t221 = t220*t192
-    t222 = t221*t209
-    t223 = ((t61*t61)/t64/t64) + 1.0
-    t224 = (t61/t223/t64/t64)
-    t225 = ca.if_else(ca.logic_not(ca.logic_and(t62, ca.ne(t54, 0.0))), 0.0, 1.0)
-    t226 = t208*t225
-    t227 = (t221/t223/t64) - t226*t224
-    t228 = 2.0*t44*t192
-    t229 = t228*t198
-    t230 = -t229*t197
-    t231 = t230*t196
-    t232 = -t229*t203
-    t233 = t232*t196
-    t234 = t231*t194 + t233*t195
-    t235 = t234*t193
-    t236 = t235*t192
-    t237 = -t229*t213
-    t238 = t237*t166
-    t239 = -t229*t216 + (t192/t47)
-    t240 = t239*t152
-    t241 = t238*t211 + t240*t212
-    t242 = t241*t210
-    t243 = t242*t192
-    t244 = t243*t209
-    t245 = t236*t225
-    t246 = (t243/t223/t64) - t245*t224
-    t247 = 2.0*t43*t192
-    t248 = t247*t198
-    t249 = -t248*t197
-    t250 = t249*t196
-    t251 = -t248*t203
-    t252 = t251*t196
-    t253 = t250*t194 + t252*t195
-    t254 = t253*t193
-    t255 = t254*t192
-    t256 = -t248*t213 + (t192/t47)
-    t257 = t256*t166
-    t258 = -t248*t216
-    t259 = t258*t152
-    t260 = t257*t211 + t259*t212
-    t261 = t260*t210
-    t262 = t261*t192
-    t263 = t262*t209
-    t264 = t255*t225
-    t265 = (t262/t223/t64) - t264*t224
-    t266 = 2.0*t45*t192
-    t267 = t266*t198
-    t268 = -t267*t197
-    t269 = t268*t196
-    t270 = -t267*t203 + (t192/t47)
-    t271 = t270*t196
-    t272 = t269*t194 + t271*t195
-    t273 = t272*t193
-    t274 = t273*t192
-    t275 = -t267*t213
-    t276 = t275*t166
-    t277 = -t267*t216
-    t278 = t277*t152
-    t279 = t276*t211 + t278*t212
-    t280 = t279*t210
-    t281 = t280*t192
-    t282 = t281*t209
-    t283 = t274*t225
-    t284 = (t281/t223/t64) - t283*t224
-    t285 = -t33*t32 - t31
-    t286 = (t70*t70)
-    t287 = t286 + (t285*t285)
-    t288 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
-    t289 = (t69*t69) + t286
-    t290 = ca.if_else(t288, ((-t285)/t287), (t69/t289))
-    t291 = ca.if_else(t6, 0.0, t290)
-    t292 = t30*t70
-    t293 = ca.if_else(t288, ((-t292)/t287), ((-t292)/t289))
-    t294 = ca.if_else(t6, 0.0, t293)
-    t295 = t33*t70
-    t296 = ca.if_else(t288, ((-t295)/t287), ((-t295)/t289))
-    t297 = ca.if_else(t6, 0.0, t296)
-    t298 = t119 - t120
-    t299 = t70*t25
-    t300 = ca.if_else(t288, ((-t299)/t287), ((-t299)/t289))
-    t301 = ca.if_else(t6, 0.0, t300)
-    t302 = t70*t32
-    t303 = ca.if_else(t288, ((-t302)/t287), ((-t302)/t289))
-    t304 = ca.if_else(t6, 0.0, t303)
-    t305 = t148 - t149
-    t306 = t163 - t164
-    t307 = t177 - t178
+    t180 = t125 * t151
+    t181 = t180 * t126
+    t182 = -t181 * t122
+    t183 = (t125 / t13) - t181 * t131
+    t184 = t182 * t99 + t183 * t93
+    t185 = ca.ge(t59, 0.0)
+    t186 = ca.if_else(t185, 0.0, 1.0)
+    t187 = ca.if_else(t60, t186, 0.0)
+    t188 = ca.if_else(t39, 0.0, 2.0 * t187)
+    t189 = ca.if_else(t185, 1.0, 0.0)
+    t190 = ca.if_else(t60, t189, 0.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ca.if_else(t60, 0.0, 1.0)
+    t193 = ca.if_else(t39, 0.0, 2.0 * t192)
+    t194 = ((t52 * t52) / t63 / t63) + 1.0
+    t195 = t52 / t194 / t63 / t63
+    t196 = ca.if_else(t39, 0.0, 1.0)
+    t197 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t198 = 2.0 * t47
+    t199 = 2.0 * t49
+    t200 = t40 / t45 / t45
+    t201 = (0.5) / ca.sqrt(t44)
+    t202 = 2.0 * t41 * t196
+    t203 = t202 * t201
+    t204 = -t203 * t200
+    t205 = t204 * t166
+    t206 = t42 / t45 / t45
+    t207 = -t203 * t206
+    t208 = t207 * t152
+    t209 = t205 * t198 + t208 * t199
+    t210 = t209 * t197
+    t211 = t210 * t196
+    t212 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t213 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t214 = 2.0 * t54
+    t215 = 2.0 * t56
+    t216 = ca.if_else(t2, 0.0, 1.0)
+    t217 = t41 / t45 / t45
+    t218 = (t196 / t45) - t203 * t217
+    t219 = t218 * t216
+    t220 = t43 / t45 / t45
+    t221 = -t203 * t220
+    t222 = t221 * t216
+    t223 = t219 * t214 + t222 * t215
+    t224 = t223 * t213
+    t225 = t224 * t196
+    t226 = t225 * t212
+    t227 = (t211 / t194 / t63) - t226 * t195
+    t228 = ((t59 * t59) / t61 / t61) + 1.0
+    t229 = 1.0 / t228 / t61
+    t230 = t59 / t228 / t61 / t61
+    t231 = t211 * t192
+    t232 = t231 * t230 - t225 * t229
+    t233 = 2.0 * t42 * t196
+    t234 = t233 * t201
+    t235 = -t234 * t200
+    t236 = t235 * t166
+    t237 = (t196 / t45) - t234 * t206
+    t238 = t237 * t152
+    t239 = t236 * t198 + t238 * t199
+    t240 = t239 * t197
+    t241 = t240 * t196
+    t242 = -t234 * t217
+    t243 = t242 * t216
+    t244 = -t234 * t220
+    t245 = t244 * t216
+    t246 = t243 * t214 + t245 * t215
+    t247 = t246 * t213
+    t248 = t247 * t196
+    t249 = t248 * t212
+    t250 = (t241 / t194 / t63) - t249 * t195
+    t251 = t241 * t192
+    t252 = t251 * t230 - t248 * t229
+    t253 = 2.0 * t40 * t196
+    t254 = t253 * t201
+    t255 = (t196 / t45) - t254 * t200
+    t256 = t255 * t166
+    t257 = -t254 * t206
+    t258 = t257 * t152
+    t259 = t256 * t198 + t258 * t199
+    t260 = t259 * t197
+    t261 = t260 * t196
+    t262 = -t254 * t217
+    t263 = t262 * t216
+    t264 = -t254 * t220
+    t265 = t264 * t216
+    t266 = t263 * t214 + t265 * t215
+    t267 = t266 * t213
+    t268 = t267 * t196
+    t269 = t268 * t212
+    t270 = (t261 / t194 / t63) - t269 * t195
+    t271 = t261 * t192
+    t272 = t271 * t230 - t268 * t229
+    t273 = 2.0 * t43 * t196
+    t274 = t273 * t201
+    t275 = -t274 * t200
+    t276 = t275 * t166
+    t277 = -t274 * t206
+    t278 = t277 * t152
+    t279 = t276 * t198 + t278 * t199
+    t280 = t279 * t197
+    t281 = t280 * t196
+    t282 = -t274 * t217
+    t283 = t282 * t216
+    t284 = (t196 / t45) - t274 * t220
+    t285 = t284 * t216
+    t286 = t283 * t214 + t285 * t215
+    t287 = t286 * t213
+    t288 = t287 * t196
+    t289 = t288 * t212
+    t290 = (t281 / t194 / t63) - t289 * t195
+    t291 = t281 * t192
+    t292 = t291 * t230 - t288 * t229
+    t293 = -t31 * t30 - t29
+    t294 = t70 * t70
+    t295 = t294 + (t293 * t293)
+    t296 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t297 = (t69 * t69) + t294
+    t298 = ca.if_else(t296, ((-t293) / t295), (t69 / t297))
+    t299 = ca.if_else(t6, 0.0, t298)
+    t300 = t28 * t70
+    t301 = ca.if_else(t296, ((-t300) / t295), ((-t300) / t297))
+    t302 = ca.if_else(t6, 0.0, t301)
+    t303 = t31 * t70
+    t304 = ca.if_else(t296, ((-t303) / t295), ((-t303) / t297))
+    t305 = ca.if_else(t6, 0.0, t304)
+    t306 = t119 - t120
+    t307 = t70 * t23
+    t308 = ca.if_else(t296, ((-t307) / t295), ((-t307) / t297))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t70 * t30
+    t311 = ca.if_else(t296, ((-t310) / t295), ((-t310) / t297))
+    t312 = ca.if_else(t6, 0.0, t311)
+    t313 = t148 - t149
+    t314 = t163 - t164
+    t315 = t177 - t178
     return (
-        pack(kind, (3, 1), [t40, t68, t72]),
-        pack(kind, (3, 4), [t121*t89 + t130*t98 + t132*t102 + t133*t104 + t116*t107 + t118*t110, t145*t136 + t147*t139 + t150*t89 + t156*t98 + t157*t102 + t158*t104, t161*t136 + t162*t139 + t165*t89 + t170*t98 + t171*t102 + t172*t104, t179*t89 + t182*t98 + t183*t102 + t184*t104 + t175*t107 + t176*t110, t208*t187 + t222*t189 + t227*t191, t236*t187 + t244*t189 + t246*t191, t255*t187 + t263*t189 + t265*t191, t274*t187 + t282*t189 + t284*t191, t298*t291 + t116*t294 + t118*t297, t145*t301 + t147*t304 + t305*t291, t161*t301 + t162*t304 + t306*t291, t307*t291 + t175*t294 + t176*t297]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t145 * t136 + t147 * t139 + t150 * t89 + t156 * t98 + t157 * t102 + t158 * t104,
+                t161 * t136 + t162 * t139 + t165 * t89 + t170 * t98 + t171 * t102 + t172 * t104,
+                t179 * t89 + t182 * t98 + t183 * t102 + t184 * t104 + t175 * t107 + t176 * t110,
+                t227 * t188 + t227 * t191 + t232 * t193,
+                t250 * t188 + t250 * t191 + t252 * t193,
+                t270 * t188 + t270 * t191 + t272 * t193,
+                t290 * t188 + t290 * t191 + t292 * t193,
+                t306 * t299 + t116 * t302 + t118 * t305,
+                t145 * t309 + t147 * t312 + t313 * t299,
+                t161 * t309 + t162 * t312 + t314 * t299,
+                t315 * t299 + t175 * t302 + t176 * t305,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_xyz(angles):
+def from_euler_extrinsic_xyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_xyz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t6*t8
-    t14 = t4*t9
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t6 * t8
+    t14 = t4 * t9
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_xyz_with_jacobians(angles):
+def from_euler_extrinsic_xyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-z sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_xyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_xyz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_xyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t6*t8
-    t14 = t4*t9
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t6
-    t21 = -t8*t20
-    t22 = (0.5)*t9
-    t23 = -t4*t22
-    t24 = t1*t21 - t2*t23
-    t25 = t1*t23 - t2*t21
-    t26 = t7*t17 - t10*t18
-    t27 = t1*t23 + t2*t21
-    t28 = t1*t21 + t2*t23
-    t29 = -t13*t18 + (0.5)*t14*t1
-    t30 = t4*t20
-    t31 = -t8*t22
-    t32 = t1*t30 + t2*t31
-    t33 = t1*t31 + t2*t30
-    t34 = -t13*t17 - t14*t18
-    t35 = t1*t31 - t2*t30
-    t36 = t1*t30 - t2*t31
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t6 * t8
+    t14 = t4 * t9
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t6
+    t21 = -t8 * t20
+    t22 = (0.5) * t9
+    t23 = -t4 * t22
+    t24 = t1 * t21 - t2 * t23
+    t25 = t1 * t23 - t2 * t21
+    t26 = t7 * t17 - t10 * t18
+    t27 = t1 * t23 + t2 * t21
+    t28 = t1 * t21 + t2 * t23
+    t29 = (0.5) * t14 * t1 - t13 * t18
+    t30 = t4 * t20
+    t31 = -t8 * t22
+    t32 = t1 * t30 + t2 * t31
+    t33 = t1 * t31 + t2 * t30
+    t34 = -t13 * t17 - t14 * t18
+    t35 = t1 * t31 - t2 * t30
+    t36 = t1 * t30 - t2 * t31
     return (
         pack(kind, (4, 1), [t11, t12, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t25, t26, t27, t28, t29, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_xyz(q):
+def to_euler_extrinsic_xyz(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_xyz(*args)
+    (q,), kind = prepare("to_euler_extrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyz", (q,))
     q_0 = q[0]
@@ -7145,7 +7975,7 @@ def to_euler_extrinsic_xyz(q):
     q_3 = q[3]
     t0 = q_0 + q_2
     t1 = ca.eq(t0, 0.0)
-    t2 = -q_1 + q_3
+    t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_2
@@ -7154,112 +7984,121 @@ def to_euler_extrinsic_xyz(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = -t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t36
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t35 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t35*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t35*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t35 - t34
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t35
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t34 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_xyz_with_jacobians(q):
+def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_xyz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_xyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyz_with_jacobians", (q,))
     q_0 = q[0]
@@ -7268,7 +8107,7 @@ def to_euler_extrinsic_xyz_with_jacobians(q):
     q_3 = q[3]
     t0 = q_0 + q_2
     t1 = ca.eq(t0, 0.0)
-    t2 = -q_1 + q_3
+    t2 = q_3 - q_1
     t3 = ca.eq(t2, 0.0)
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_2
@@ -7277,511 +8116,578 @@ def to_euler_extrinsic_xyz_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = -t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t36
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t35 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t35*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t35*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t35 - t34
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t35
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t34 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t34 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t34 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t70*t69 - t68
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 - t162
-    t164 = 2.0*t31
-    t165 = ca.if_else(t49, 0.0, t164)
-    t166 = ca.if_else(t49, 0.0, -t78)
-    t167 = (t25/t30/t30)
-    t168 = ca.if_else(t24, 0.0, 1.0)
-    t169 = (0.5)/ca.sqrt(t29)
-    t170 = 2.0*t25*t168
-    t171 = t170*t169
-    t172 = -t171*t167 + (t168/t30)
-    t173 = (t27/t30/t30)
-    t174 = -t171*t173
-    t175 = t172*t165 + t174*t166
-    t176 = ca.if_else(t49, 0.0, t54)
-    t177 = 2.0*t35
-    t178 = ca.if_else(t49, 0.0, -t177)
-    t179 = (t26/t30/t30)
-    t180 = -t171*t179
-    t181 = (t28/t30/t30)
-    t182 = -t171*t181
-    t183 = t180*t178 + t182*t176 + t175
-    t184 = ca.if_else(t49, 0.0, -t54)
-    t185 = ca.if_else(t49, 0.0, -t164)
-    t186 = t172*t178 + t180*t185 + t174*t184 + t182*t166
-    t187 = -t186
-    t188 = (t15/t18/t18)
-    t189 = ca.if_else(t14, 0.0, 1.0)
-    t190 = ca.if_else(t9, 0.0, 1.0)
-    t191 = ca.if_else(t9, 1.0, 0.0)
-    t192 = t190 + t191
-    t193 = t192*t189
-    t194 = (0.5)/ca.sqrt(t17)
-    t195 = 2.0*t15
-    t196 = t193*t195
-    t197 = t196*t194
-    t198 = (t193/t18) - t197*t188
-    t199 = (t16/t18/t18)
-    t200 = -t197*t199
-    t201 = -t198*t131 - t200*t125
-    t202 = 2.0*t59
-    t203 = -t146
-    t204 = t203*t202
-    t205 = t204*t147
-    t206 = -t205*t145
-    t207 = -t205*t152 + (t203/t61)
-    t208 = 2.0*t64
-    t209 = t146*t208
-    t210 = t209*t155
-    t211 = -t210*t154
-    t212 = -t210*t160 + (t146/t66)
-    t213 = t67*t207 + t211*t69
-    t214 = t70*t206 + t212*t62 - t213
-    t215 = 2.0*t26*t168
-    t216 = t215*t169
-    t217 = -t216*t167
-    t218 = -t216*t173
-    t219 = t217*t165 + t218*t166
-    t220 = -t216*t179 + (t168/t30)
-    t221 = -t216*t181
-    t222 = t220*t178 + t221*t176 + t219
-    t223 = t217*t178 + t220*t185 + t218*t184 + t221*t166
-    t224 = -t223
-    t225 = 2.0*t16
-    t226 = -t191
-    t227 = ca.if_else(t9, 0.0, -1.0)
-    t228 = t226 + t227
-    t229 = t228*t189
-    t230 = t229*t225
-    t231 = t230*t194
-    t232 = -t231*t188
-    t233 = (t229/t18) - t231*t199
-    t234 = -t232*t131 - t233*t125
-    t235 = -t150*t145 + (t146/t61)
-    t236 = -t150*t152
-    t237 = t203*t156
-    t238 = t237*t155
-    t239 = -t238*t154 + (t203/t66)
-    t240 = -t238*t160
-    t241 = t67*t236 + t239*t69
-    t242 = t70*t235 + t240*t62 - t241
-    t243 = 2.0*t27*t168
-    t244 = t243*t169
-    t245 = -t244*t167
-    t246 = -t244*t173 + (t168/t30)
-    t247 = t245*t165 + t246*t166
-    t248 = -t244*t179
-    t249 = -t244*t181
-    t250 = t248*t178 + t249*t176 + t247
-    t251 = t245*t178 + t248*t185 + t246*t184 + t249*t166
-    t252 = -t251
-    t253 = -t190 - t226
-    t254 = t253*t189
-    t255 = t254*t195
-    t256 = t255*t194
-    t257 = (t254/t18) - t256*t188
-    t258 = -t256*t199
-    t259 = -t257*t131 - t258*t125
-    t260 = t146*t202
-    t261 = t260*t147
-    t262 = -t261*t145
-    t263 = -t261*t152 + (t146/t61)
-    t264 = -t210*t154
-    t265 = -t210*t160 + (t146/t66)
-    t266 = t67*t263 + t264*t69
-    t267 = t70*t262 + t265*t62 - t266
-    t268 = 2.0*t28*t168
-    t269 = t268*t169
-    t270 = -t269*t167
-    t271 = -t269*t173
-    t272 = t270*t165 + t271*t166
-    t273 = -t269*t179
-    t274 = -t269*t181 + (t168/t30)
-    t275 = t273*t178 + t274*t176 + t272
-    t276 = t270*t178 + t273*t185 + t271*t184 + t274*t166
-    t277 = -t276
-    t278 = t191 + t227
-    t279 = t278*t189
-    t280 = t279*t225
-    t281 = t280*t194
-    t282 = -t281*t188
-    t283 = (t279/t18) - t281*t199
-    t284 = -t282*t131 - t283*t125
-    t285 = (t80*t80) + (t81*t81)
-    t286 = ca.if_else(t24, 0.0, (t81/t285))
-    t287 = ca.if_else(t24, 0.0, ((-t80)/t285))
-    t288 = t172*t78 - t180*t54 + t174*t164 - t182*t177
-    t289 = t288*t168
-    t290 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t291 = 2.0*t34
-    t292 = 2.0*t38
-    t293 = ca.if_else(t4, 0.0, 1.0)
-    t294 = t172 + t174
-    t295 = t294*t293
-    t296 = -t180 + t182
-    t297 = t296*t293
-    t298 = t295*t291 + t297*t292
-    t299 = t298*t290
-    t300 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t301 = 2.0*t42
-    t302 = 2.0*t44
-    t303 = t172 - t174
-    t304 = t303*t190
-    t305 = t180 + t182
-    t306 = t305*t190
-    t307 = t304*t301 + t306*t302
-    t308 = t307*t300
-    t309 = t40*t308 + t299*t46
-    t310 = t309*t168
-    t311 = t217*t78 - t220*t54 + t218*t164 - t221*t177
-    t312 = t311*t168
-    t313 = t217 + t218
-    t314 = t313*t293
-    t315 = -t220 + t221
-    t316 = t315*t293
-    t317 = t314*t291 + t316*t292
-    t318 = t317*t290
-    t319 = t217 - t218
-    t320 = t319*t190
-    t321 = t220 + t221
-    t322 = t321*t190
-    t323 = t320*t301 + t322*t302
-    t324 = t323*t300
-    t325 = t40*t324 + t318*t46
-    t326 = t325*t168
-    t327 = t245*t78 - t248*t54 + t246*t164 - t249*t177
-    t328 = t327*t168
-    t329 = t245 + t246
-    t330 = t329*t293
-    t331 = -t248 + t249
-    t332 = t331*t293
-    t333 = t330*t291 + t332*t292
-    t334 = t333*t290
-    t335 = t245 - t246
-    t336 = t335*t190
-    t337 = t248 + t249
-    t338 = t337*t190
-    t339 = t336*t301 + t338*t302
-    t340 = t339*t300
-    t341 = t40*t340 + t334*t46
-    t342 = t341*t168
-    t343 = t270*t78 - t273*t54 + t271*t164 - t274*t177
-    t344 = t343*t168
-    t345 = t270 + t271
-    t346 = t345*t293
-    t347 = -t273 + t274
-    t348 = t347*t293
-    t349 = t346*t291 + t348*t292
-    t350 = t349*t290
-    t351 = t270 - t271
-    t352 = t351*t190
-    t353 = t273 + t274
-    t354 = t353*t190
-    t355 = t352*t301 + t354*t302
-    t356 = t355*t300
-    t357 = t40*t356 + t350*t46
-    t358 = t357*t168
-    t359 = (t87*t87)
-    t360 = -t68 + t71
-    t361 = t359 + (t360*t360)
-    t362 = t87*t62
-    t363 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t364 = (t86*t86) + t359
-    t365 = ca.if_else(t363, ((-t362)/t361), ((-t362)/t364))
-    t366 = ca.if_else(t48, 0.0, t365)
-    t367 = ca.if_else(t10, 0.0, t366)
-    t368 = t87*t69
-    t369 = ca.if_else(t363, (t368/t361), (t368/t364))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = ca.if_else(t363, ((-t360)/t361), (t86/t364))
-    t373 = ca.if_else(t48, 0.0, t372)
-    t374 = ca.if_else(t10, 0.0, t373)
-    t375 = (t83*t83) + (t84*t84)
-    t376 = ca.if_else(t48, ((-t84)/t375), 0.0)
+    t100 = t73 * t73
+    t101 = -t69 * t68 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 - t161
+    t163 = 2.0 * t30
+    t164 = ca.if_else(t48, 0.0, t163)
+    t165 = ca.if_else(t48, 0.0, -t77)
+    t166 = t24 / t29 / t29
+    t167 = ca.if_else(t23, 0.0, 1.0)
+    t168 = (0.5) / ca.sqrt(t28)
+    t169 = 2.0 * t24 * t167
+    t170 = t169 * t168
+    t171 = (t167 / t29) - t170 * t166
+    t172 = t26 / t29 / t29
+    t173 = -t170 * t172
+    t174 = t171 * t164 + t173 * t165
+    t175 = ca.if_else(t48, 0.0, t53)
+    t176 = 2.0 * t34
+    t177 = ca.if_else(t48, 0.0, -t176)
+    t178 = t25 / t29 / t29
+    t179 = -t170 * t178
+    t180 = t27 / t29 / t29
+    t181 = -t170 * t180
+    t182 = t179 * t177 + t181 * t175 + t174
+    t183 = ca.if_else(t48, 0.0, -t53)
+    t184 = ca.if_else(t48, 0.0, -t163)
+    t185 = t171 * t177 + t179 * t184 + t173 * t183 + t181 * t165
+    t186 = -t185
+    t187 = t14 / t17 / t17
+    t188 = ca.if_else(t13, 0.0, 1.0)
+    t189 = ca.if_else(t9, 0.0, 1.0)
+    t190 = ca.if_else(t9, 1.0, 0.0)
+    t191 = t189 + t190
+    t192 = t191 * t188
+    t193 = (0.5) / ca.sqrt(t16)
+    t194 = 2.0 * t14
+    t195 = t192 * t194
+    t196 = t195 * t193
+    t197 = (t192 / t17) - t196 * t187
+    t198 = t15 / t17 / t17
+    t199 = -t196 * t198
+    t200 = -t197 * t130 - t199 * t124
+    t201 = 2.0 * t58
+    t202 = -t145
+    t203 = t202 * t201
+    t204 = t203 * t146
+    t205 = -t204 * t144
+    t206 = (t202 / t60) - t204 * t151
+    t207 = 2.0 * t63
+    t208 = t145 * t207
+    t209 = t208 * t154
+    t210 = -t209 * t153
+    t211 = (t145 / t65) - t209 * t159
+    t212 = t66 * t206 + t210 * t68
+    t213 = t69 * t205 + t211 * t61 - t212
+    t214 = 2.0 * t25 * t167
+    t215 = t214 * t168
+    t216 = -t215 * t166
+    t217 = -t215 * t172
+    t218 = t216 * t164 + t217 * t165
+    t219 = (t167 / t29) - t215 * t178
+    t220 = -t215 * t180
+    t221 = t219 * t177 + t220 * t175 + t218
+    t222 = t216 * t177 + t219 * t184 + t217 * t183 + t220 * t165
+    t223 = -t222
+    t224 = 2.0 * t15
+    t225 = ca.if_else(t9, 0.0, -1.0)
+    t226 = t225 - t190
+    t227 = t226 * t188
+    t228 = t227 * t224
+    t229 = t228 * t193
+    t230 = -t229 * t187
+    t231 = (t227 / t17) - t229 * t198
+    t232 = -t230 * t130 - t231 * t124
+    t233 = (t145 / t60) - t149 * t144
+    t234 = -t149 * t151
+    t235 = t202 * t155
+    t236 = t235 * t154
+    t237 = (t202 / t65) - t236 * t153
+    t238 = -t236 * t159
+    t239 = t66 * t234 + t237 * t68
+    t240 = t69 * t233 + t238 * t61 - t239
+    t241 = 2.0 * t26 * t167
+    t242 = t241 * t168
+    t243 = -t242 * t166
+    t244 = (t167 / t29) - t242 * t172
+    t245 = t243 * t164 + t244 * t165
+    t246 = -t242 * t178
+    t247 = -t242 * t180
+    t248 = t246 * t177 + t247 * t175 + t245
+    t249 = t243 * t177 + t246 * t184 + t244 * t183 + t247 * t165
+    t250 = -t249
+    t251 = t190 - t189
+    t252 = t251 * t188
+    t253 = t252 * t194
+    t254 = t253 * t193
+    t255 = (t252 / t17) - t254 * t187
+    t256 = -t254 * t198
+    t257 = -t255 * t130 - t256 * t124
+    t258 = t145 * t201
+    t259 = t258 * t146
+    t260 = -t259 * t144
+    t261 = (t145 / t60) - t259 * t151
+    t262 = -t209 * t153
+    t263 = (t145 / t65) - t209 * t159
+    t264 = t66 * t261 + t262 * t68
+    t265 = t69 * t260 + t263 * t61 - t264
+    t266 = 2.0 * t27 * t167
+    t267 = t266 * t168
+    t268 = -t267 * t166
+    t269 = -t267 * t172
+    t270 = t268 * t164 + t269 * t165
+    t271 = -t267 * t178
+    t272 = (t167 / t29) - t267 * t180
+    t273 = t271 * t177 + t272 * t175 + t270
+    t274 = t268 * t177 + t271 * t184 + t269 * t183 + t272 * t165
+    t275 = -t274
+    t276 = t190 + t225
+    t277 = t276 * t188
+    t278 = t277 * t224
+    t279 = t278 * t193
+    t280 = -t279 * t187
+    t281 = (t277 / t17) - t279 * t198
+    t282 = -t280 * t130 - t281 * t124
+    t283 = (t79 * t79) + (t80 * t80)
+    t284 = ca.if_else(t23, 0.0, (t80 / t283))
+    t285 = ca.if_else(t23, 0.0, ((-t79) / t283))
+    t286 = t171 * t77 + t173 * t163 - t179 * t53 - t181 * t176
+    t287 = t286 * t167
+    t288 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t289 = 2.0 * t33
+    t290 = 2.0 * t37
+    t291 = ca.if_else(t4, 0.0, 1.0)
+    t292 = t171 + t173
+    t293 = t292 * t291
+    t294 = t181 - t179
+    t295 = t294 * t291
+    t296 = t293 * t289 + t295 * t290
+    t297 = t296 * t288
+    t298 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t299 = 2.0 * t41
+    t300 = 2.0 * t43
+    t301 = t171 - t173
+    t302 = t301 * t189
+    t303 = t179 + t181
+    t304 = t303 * t189
+    t305 = t302 * t299 + t304 * t300
+    t306 = t305 * t298
+    t307 = t39 * t306 + t297 * t45
+    t308 = t307 * t167
+    t309 = t216 * t77 + t217 * t163 - t219 * t53 - t220 * t176
+    t310 = t309 * t167
+    t311 = t216 + t217
+    t312 = t311 * t291
+    t313 = t220 - t219
+    t314 = t313 * t291
+    t315 = t312 * t289 + t314 * t290
+    t316 = t315 * t288
+    t317 = t216 - t217
+    t318 = t317 * t189
+    t319 = t219 + t220
+    t320 = t319 * t189
+    t321 = t318 * t299 + t320 * t300
+    t322 = t321 * t298
+    t323 = t39 * t322 + t316 * t45
+    t324 = t323 * t167
+    t325 = t243 * t77 + t244 * t163 - t246 * t53 - t247 * t176
+    t326 = t325 * t167
+    t327 = t243 + t244
+    t328 = t327 * t291
+    t329 = t247 - t246
+    t330 = t329 * t291
+    t331 = t328 * t289 + t330 * t290
+    t332 = t331 * t288
+    t333 = t243 - t244
+    t334 = t333 * t189
+    t335 = t246 + t247
+    t336 = t335 * t189
+    t337 = t334 * t299 + t336 * t300
+    t338 = t337 * t298
+    t339 = t39 * t338 + t332 * t45
+    t340 = t339 * t167
+    t341 = t268 * t77 + t269 * t163 - t271 * t53 - t272 * t176
+    t342 = t341 * t167
+    t343 = t268 + t269
+    t344 = t343 * t291
+    t345 = t272 - t271
+    t346 = t345 * t291
+    t347 = t344 * t289 + t346 * t290
+    t348 = t347 * t288
+    t349 = t268 - t269
+    t350 = t349 * t189
+    t351 = t271 + t272
+    t352 = t351 * t189
+    t353 = t350 * t299 + t352 * t300
+    t354 = t353 * t298
+    t355 = t39 * t354 + t348 * t45
+    t356 = t355 * t167
+    t357 = t86 * t86
+    t358 = t70 - t67
+    t359 = t357 + (t358 * t358)
+    t360 = t86 * t61
+    t361 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t362 = (t85 * t85) + t357
+    t363 = ca.if_else(t361, ((-t360) / t359), ((-t360) / t362))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = t86 * t68
+    t367 = ca.if_else(t361, (t366 / t359), (t366 / t362))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = ca.if_else(t361, ((-t358) / t359), (t85 / t362))
+    t371 = ca.if_else(t47, 0.0, t370)
+    t372 = ca.if_else(t10, 0.0, t371)
+    t373 = (t82 * t82) + (t83 * t83)
+    t374 = ca.if_else(t47, ((-t83) / t373), 0.0)
+    t375 = ca.if_else(t10, 0.0, t374)
+    t376 = ca.if_else(t47, (t82 / t373), 0.0)
     t377 = ca.if_else(t10, 0.0, t376)
-    t378 = ca.if_else(t48, (t83/t375), 0.0)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t67*t87
-    t381 = ca.if_else(t363, ((-t380)/t361), ((-t380)/t364))
-    t382 = ca.if_else(t48, 0.0, t381)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t70*t87
-    t385 = ca.if_else(t363, (t384/t361), (t384/t364))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t70*t151 + t161*t62 + t162
-    t389 = ca.if_else(t49, 0.0, t177)
-    t390 = t180*t389 + t182*t184 + t175
-    t391 = ca.if_else(t49, 0.0, t78)
-    t392 = t172*t176 + t180*t391 + t174*t389 + t182*t165
-    t393 = t70*t206 + t212*t62 + t213
-    t394 = t220*t389 + t221*t184 + t219
-    t395 = t217*t176 + t220*t391 + t218*t389 + t221*t165
-    t396 = t70*t235 + t240*t62 + t241
-    t397 = t248*t389 + t249*t184 + t247
-    t398 = t245*t176 + t248*t391 + t246*t389 + t249*t165
-    t399 = t70*t262 + t265*t62 + t266
-    t400 = t273*t389 + t274*t184 + t272
-    t401 = t270*t176 + t273*t391 + t271*t389 + t274*t165
+    t378 = t66 * t86
+    t379 = ca.if_else(t361, ((-t378) / t359), ((-t378) / t362))
+    t380 = ca.if_else(t47, 0.0, t379)
+    t381 = ca.if_else(t10, 0.0, t380)
+    t382 = t69 * t86
+    t383 = ca.if_else(t361, (t382 / t359), (t382 / t362))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t69 * t150 + t160 * t61 + t161
+    t387 = ca.if_else(t48, 0.0, t176)
+    t388 = t179 * t387 + t181 * t183 + t174
+    t389 = ca.if_else(t48, 0.0, t77)
+    t390 = t171 * t175 + t179 * t389 + t173 * t387 + t181 * t164
+    t391 = t69 * t205 + t211 * t61 + t212
+    t392 = t219 * t387 + t220 * t183 + t218
+    t393 = t216 * t175 + t219 * t389 + t217 * t387 + t220 * t164
+    t394 = t69 * t233 + t238 * t61 + t239
+    t395 = t246 * t387 + t247 * t183 + t245
+    t396 = t243 * t175 + t246 * t389 + t244 * t387 + t247 * t164
+    t397 = t69 * t260 + t263 * t61 + t264
+    t398 = t271 * t387 + t272 * t183 + t270
+    t399 = t268 * t175 + t271 * t389 + t269 * t387 + t272 * t164
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t187*t121 + t198*t130 + t200*t134 + t201*t136 + t151*t140 + t153*t144, t211*t109 + t212*t113 + t214*t116 + t222*t119 + t224*t121 + t232*t130 + t233*t134 + t234*t136 + t206*t140 + t207*t144, t239*t109 + t240*t113 + t242*t116 + t250*t119 + t252*t121 + t257*t130 + t258*t134 + t259*t136 + t235*t140 + t236*t144, t264*t109 + t265*t113 + t267*t116 + t275*t119 + t277*t121 + t282*t130 + t283*t134 + t284*t136 + t262*t140 + t263*t144, t289*t286 + t310*t287, t312*t286 + t326*t287, t328*t286 + t342*t287, t344*t286 + t358*t287, t159*t367 + t161*t371 + t388*t374 + t390*t377 + t392*t379 + t151*t383 + t153*t387, t211*t367 + t212*t371 + t393*t374 + t394*t377 + t395*t379 + t206*t383 + t207*t387, t239*t367 + t240*t371 + t396*t374 + t397*t377 + t398*t379 + t235*t383 + t236*t387, t264*t367 + t265*t371 + t399*t374 + t400*t377 + t401*t379 + t262*t383 + t263*t387]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t186 * t120
+                + t197 * t129
+                + t199 * t133
+                + t200 * t135
+                + t150 * t139
+                + t152 * t143,
+                t210 * t108
+                + t211 * t112
+                + t213 * t115
+                + t221 * t118
+                + t223 * t120
+                + t230 * t129
+                + t231 * t133
+                + t232 * t135
+                + t205 * t139
+                + t206 * t143,
+                t237 * t108
+                + t238 * t112
+                + t240 * t115
+                + t248 * t118
+                + t250 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t233 * t139
+                + t234 * t143,
+                t262 * t108
+                + t263 * t112
+                + t265 * t115
+                + t273 * t118
+                + t275 * t120
+                + t280 * t129
+                + t281 * t133
+                + t282 * t135
+                + t260 * t139
+                + t261 * t143,
+                t287 * t284 + t308 * t285,
+                t310 * t284 + t324 * t285,
+                t326 * t284 + t340 * t285,
+                t342 * t284 + t356 * t285,
+                t158 * t365 + t160 * t369 + t386 * t372 + t388 * t375 + t390 * t377 + t150 * t381 + t152 * t385,
+                t210 * t365 + t211 * t369 + t391 * t372 + t392 * t375 + t393 * t377 + t205 * t381 + t206 * t385,
+                t237 * t365 + t238 * t369 + t394 * t372 + t395 * t375 + t396 * t377 + t233 * t381 + t234 * t385,
+                t262 * t365 + t263 * t369 + t397 * t372 + t398 * t375 + t399 * t377 + t260 * t381 + t261 * t385,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_xzy(angles):
+def from_euler_extrinsic_xzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_xzy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t4*t9
-    t14 = t6*t8
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t11, t12, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t4 * t9
+    t14 = t6 * t8
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t11, t12, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_xzy_with_jacobians(angles):
+def from_euler_extrinsic_xzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-y sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_xzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_xzy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_xzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t7*t2 + t10*t1
-    t13 = t4*t9
-    t14 = t6*t8
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t8
-    t21 = t6*t20
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t7 * t2 + t10 * t1
+    t13 = t4 * t9
+    t14 = t6 * t8
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t8
+    t21 = t6 * t20
     t22 = -t21
-    t23 = (0.5)*t4
-    t24 = t9*t23
-    t25 = t22*t1 - t2*t24
+    t23 = (0.5) * t4
+    t24 = t9 * t23
+    t25 = t22 * t1 - t2 * t24
     t26 = -t24
-    t27 = t26*t1 - t2*t21
-    t28 = t7*t17 - t10*t18
-    t29 = t22*t2 + t1*t24
-    t30 = t26*t2 + t1*t21
-    t31 = -t13*t18 + (0.5)*t14*t1
-    t32 = -t9*t20
-    t33 = t6*t23
-    t34 = t1*t32 + t2*t33
-    t35 = t1*t33 + t2*t32
-    t36 = -t13*t17 - t14*t18
-    t37 = t1*t33 - t2*t32
-    t38 = t1*t32 - t2*t33
+    t27 = t26 * t1 - t2 * t21
+    t28 = t7 * t17 - t10 * t18
+    t29 = t22 * t2 + t1 * t24
+    t30 = t26 * t2 + t1 * t21
+    t31 = (0.5) * t14 * t1 - t13 * t18
+    t32 = -t9 * t20
+    t33 = t6 * t23
+    t34 = t1 * t32 + t2 * t33
+    t35 = t1 * t33 + t2 * t32
+    t36 = -t13 * t17 - t14 * t18
+    t37 = t1 * t33 - t2 * t32
+    t38 = t1 * t32 - t2 * t33
     return (
         pack(kind, (4, 1), [t11, t12, t15, t16]),
         pack(kind, (4, 3), [t19, t25, t27, t28, t29, t30, t31, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_xzy(q):
+def to_euler_extrinsic_xzy(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_xzy(*args)
+    (q,), kind = prepare("to_euler_extrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzy", (q,))
     q_0 = q[0]
@@ -7795,116 +8701,125 @@ def to_euler_extrinsic_xzy(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_1 + q_2
+    t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t36
-    t79 = t31*t54 + t35*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t35
+    t78 = t30 * t53 + t34 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_xzy_with_jacobians(q):
+def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_xzy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_xzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzy_with_jacobians", (q,))
     q_0 = q[0]
@@ -7918,517 +8833,584 @@ def to_euler_extrinsic_xzy_with_jacobians(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_3
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_1 + q_2
+    t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t36
-    t79 = t31*t54 + t35*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t35
+    t78 = t30 * t53 + t34 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t69*t68 - t67
-    t103 = t101 + (t102*t102)
-    t104 = t74*t61
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t106 = (t71*t71) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t68
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t71/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t55*t55)
-    t118 = ca.if_else(t48, ((-t55)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t66*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t69*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t57/t60/t60)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t59)
-    t148 = 2.0*t57
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t60)
-    t152 = (t58/t60/t60)
-    t153 = -t150*t152
-    t154 = (t62/t65/t65)
-    t155 = (0.5)/ca.sqrt(t64)
-    t156 = 2.0*t62
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t65)
-    t160 = (t63/t65/t65)
-    t161 = -t158*t160
-    t162 = t69*t151
-    t163 = t161*t61
-    t164 = t66*t153 + t159*t68
-    t165 = -t162 - t163 + t164
-    t166 = 2.0*t31
-    t167 = ca.if_else(t49, 0.0, t166)
-    t168 = ca.if_else(t49, 0.0, -t54)
-    t169 = (t25/t30/t30)
-    t170 = ca.if_else(t24, 0.0, 1.0)
-    t171 = (0.5)/ca.sqrt(t29)
-    t172 = 2.0*t25*t170
-    t173 = t172*t171
-    t174 = -t173*t169 + (t170/t30)
-    t175 = (t28/t30/t30)
-    t176 = -t173*t175
-    t177 = t174*t167 + t176*t168
-    t178 = ca.if_else(t49, 0.0, t78)
-    t179 = 2.0*t35
-    t180 = ca.if_else(t49, 0.0, -t179)
-    t181 = (t26/t30/t30)
-    t182 = -t173*t181
-    t183 = (t27/t30/t30)
-    t184 = -t173*t183
-    t185 = t182*t180 + t184*t178 + t177
-    t186 = ca.if_else(t49, 0.0, t179)
-    t187 = ca.if_else(t49, 0.0, -t78)
-    t188 = t174*t186 + t182*t167 + t184*t168 + t176*t187
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = 2.0*t58
-    t204 = t146*t203
-    t205 = t204*t147
-    t206 = -t205*t145
-    t207 = -t205*t152 + (t146/t60)
-    t208 = 2.0*t63
-    t209 = -t146
-    t210 = t208*t209
-    t211 = t210*t155
-    t212 = -t211*t154
-    t213 = -t211*t160 + (t209/t65)
-    t214 = t69*t206
-    t215 = t213*t61
-    t216 = t66*t207 + t212*t68
-    t217 = -t214 - t215 + t216
-    t218 = 2.0*t26*t170
-    t219 = t218*t171
-    t220 = -t219*t169
-    t221 = -t219*t175
-    t222 = t220*t167 + t221*t168
-    t223 = -t219*t181 + (t170/t30)
-    t224 = -t219*t183
-    t225 = t223*t180 + t224*t178 + t222
-    t226 = t220*t186 + t223*t167 + t224*t168 + t221*t187
-    t227 = 2.0*t16
-    t228 = -t192
-    t229 = ca.if_else(t9, 0.0, -1.0)
-    t230 = -t228 - t229
-    t231 = t230*t190
-    t232 = t231*t227
-    t233 = t232*t195
-    t234 = -t233*t189
-    t235 = (t231/t18) - t233*t200
-    t236 = t234*t131 + t235*t125
-    t237 = -t205*t145
-    t238 = -t205*t152 + (t146/t60)
-    t239 = t146*t208
-    t240 = t239*t155
-    t241 = -t240*t154
-    t242 = -t240*t160 + (t146/t65)
-    t243 = t69*t237
-    t244 = t242*t61
-    t245 = t66*t238 + t241*t68
-    t246 = -t243 - t244 + t245
-    t247 = 2.0*t27*t170
-    t248 = t247*t171
-    t249 = -t248*t169
-    t250 = -t248*t175
-    t251 = t249*t167 + t250*t168
-    t252 = -t248*t181
-    t253 = -t248*t183 + (t170/t30)
-    t254 = t252*t180 + t253*t178 + t251
-    t255 = t249*t186 + t252*t167 + t253*t168 + t250*t187
-    t256 = t192 + t229
-    t257 = t256*t190
-    t258 = t257*t227
-    t259 = t258*t195
-    t260 = -t259*t189
-    t261 = (t257/t18) - t259*t200
-    t262 = t260*t131 + t261*t125
-    t263 = -t150*t145 + (t146/t60)
-    t264 = -t150*t152
-    t265 = t209*t156
-    t266 = t265*t155
-    t267 = -t266*t154 + (t209/t65)
-    t268 = -t266*t160
-    t269 = t69*t263
-    t270 = t268*t61
-    t271 = t66*t264 + t267*t68
-    t272 = -t269 - t270 + t271
-    t273 = 2.0*t28*t170
-    t274 = t273*t171
-    t275 = -t274*t169
-    t276 = -t274*t175 + (t170/t30)
-    t277 = t275*t167 + t276*t168
-    t278 = -t274*t181
-    t279 = -t274*t183
-    t280 = t278*t180 + t279*t178 + t277
-    t281 = t275*t186 + t278*t167 + t279*t168 + t276*t187
-    t282 = -t191 - t228
-    t283 = t282*t190
-    t284 = t283*t196
-    t285 = t284*t195
-    t286 = (t283/t18) - t285*t189
-    t287 = -t285*t200
-    t288 = t286*t131 + t287*t125
-    t289 = (t80*t80) + (t81*t81)
-    t290 = ca.if_else(t24, 0.0, (t81/t289))
-    t291 = ca.if_else(t24, 0.0, ((-t80)/t289))
-    t292 = t174*t54 + t182*t78 + t184*t179 + t176*t166
-    t293 = t292*t170
-    t294 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t295 = 2.0*t34
-    t296 = 2.0*t38
-    t297 = ca.if_else(t4, 0.0, 1.0)
-    t298 = t174 + t176
-    t299 = t298*t297
-    t300 = t182 + t184
-    t301 = t300*t297
-    t302 = t299*t295 + t301*t296
-    t303 = t302*t294
-    t304 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t305 = 2.0*t42
-    t306 = 2.0*t44
-    t307 = t174 - t176
-    t308 = t307*t191
-    t309 = -t182 + t184
-    t310 = t309*t191
-    t311 = t308*t305 + t310*t306
-    t312 = t311*t304
-    t313 = t40*t312 + t303*t46
-    t314 = t313*t170
-    t315 = t220*t54 + t223*t78 + t224*t179 + t221*t166
-    t316 = t315*t170
-    t317 = t220 + t221
-    t318 = t317*t297
-    t319 = t223 + t224
-    t320 = t319*t297
-    t321 = t318*t295 + t320*t296
-    t322 = t321*t294
-    t323 = t220 - t221
-    t324 = t323*t191
-    t325 = -t223 + t224
-    t326 = t325*t191
-    t327 = t324*t305 + t326*t306
-    t328 = t327*t304
-    t329 = t40*t328 + t322*t46
-    t330 = t329*t170
-    t331 = t249*t54 + t252*t78 + t253*t179 + t250*t166
-    t332 = t331*t170
-    t333 = t249 + t250
-    t334 = t333*t297
-    t335 = t252 + t253
-    t336 = t335*t297
-    t337 = t334*t295 + t336*t296
-    t338 = t337*t294
-    t339 = t249 - t250
-    t340 = t339*t191
-    t341 = -t252 + t253
-    t342 = t341*t191
-    t343 = t340*t305 + t342*t306
-    t344 = t343*t304
-    t345 = t40*t344 + t338*t46
-    t346 = t345*t170
-    t347 = t275*t54 + t278*t78 + t279*t179 + t276*t166
-    t348 = t347*t170
-    t349 = t275 + t276
-    t350 = t349*t297
-    t351 = t278 + t279
-    t352 = t351*t297
-    t353 = t350*t295 + t352*t296
-    t354 = t353*t294
-    t355 = t275 - t276
-    t356 = t355*t191
-    t357 = -t278 + t279
-    t358 = t357*t191
-    t359 = t356*t305 + t358*t306
-    t360 = t359*t304
-    t361 = t40*t360 + t354*t46
-    t362 = t361*t170
-    t363 = (t87*t87)
-    t364 = -t67 + t70
-    t365 = t363 + (t364*t364)
-    t366 = t87*t61
-    t367 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t368 = (t86*t86) + t363
-    t369 = ca.if_else(t367, ((-t366)/t365), ((-t366)/t368))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t87*t68
-    t373 = ca.if_else(t367, (t372/t365), (t372/t368))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t367, ((-t364)/t365), (t86/t368))
-    t377 = ca.if_else(t48, 0.0, t376)
-    t378 = ca.if_else(t10, 0.0, t377)
-    t379 = (t83*t83) + (t84*t84)
-    t380 = ca.if_else(t48, ((-t84)/t379), 0.0)
+    t100 = t73 * t73
+    t101 = -t68 * t67 - t66
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t60
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t105 = (t70 * t70) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t67
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t70 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t54 * t54)
+    t117 = ca.if_else(t47, ((-t54) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t65 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t68 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t56 / t59 / t59
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t58)
+    t147 = 2.0 * t56
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t59) - t149 * t144
+    t151 = t57 / t59 / t59
+    t152 = -t149 * t151
+    t153 = t61 / t64 / t64
+    t154 = (0.5) / ca.sqrt(t63)
+    t155 = 2.0 * t61
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t64) - t157 * t153
+    t159 = t62 / t64 / t64
+    t160 = -t157 * t159
+    t161 = t68 * t150
+    t162 = t160 * t60
+    t163 = t65 * t152 + t158 * t67
+    t164 = t163 - t161 - t162
+    t165 = 2.0 * t30
+    t166 = ca.if_else(t48, 0.0, t165)
+    t167 = ca.if_else(t48, 0.0, -t53)
+    t168 = t24 / t29 / t29
+    t169 = ca.if_else(t23, 0.0, 1.0)
+    t170 = (0.5) / ca.sqrt(t28)
+    t171 = 2.0 * t24 * t169
+    t172 = t171 * t170
+    t173 = (t169 / t29) - t172 * t168
+    t174 = t27 / t29 / t29
+    t175 = -t172 * t174
+    t176 = t173 * t166 + t175 * t167
+    t177 = ca.if_else(t48, 0.0, t77)
+    t178 = 2.0 * t34
+    t179 = ca.if_else(t48, 0.0, -t178)
+    t180 = t25 / t29 / t29
+    t181 = -t172 * t180
+    t182 = t26 / t29 / t29
+    t183 = -t172 * t182
+    t184 = t181 * t179 + t183 * t177 + t176
+    t185 = ca.if_else(t48, 0.0, t178)
+    t186 = ca.if_else(t48, 0.0, -t77)
+    t187 = t173 * t185 + t181 * t166 + t183 * t167 + t175 * t186
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = 2.0 * t57
+    t203 = t145 * t202
+    t204 = t203 * t146
+    t205 = -t204 * t144
+    t206 = (t145 / t59) - t204 * t151
+    t207 = 2.0 * t62
+    t208 = -t145
+    t209 = t208 * t207
+    t210 = t209 * t154
+    t211 = -t210 * t153
+    t212 = (t208 / t64) - t210 * t159
+    t213 = t68 * t205
+    t214 = t212 * t60
+    t215 = t65 * t206 + t211 * t67
+    t216 = t215 - t213 - t214
+    t217 = 2.0 * t25 * t169
+    t218 = t217 * t170
+    t219 = -t218 * t168
+    t220 = -t218 * t174
+    t221 = t219 * t166 + t220 * t167
+    t222 = (t169 / t29) - t218 * t180
+    t223 = -t218 * t182
+    t224 = t222 * t179 + t223 * t177 + t221
+    t225 = t219 * t185 + t222 * t166 + t223 * t167 + t220 * t186
+    t226 = 2.0 * t15
+    t227 = ca.if_else(t9, 0.0, -1.0)
+    t228 = t191 - t227
+    t229 = t228 * t189
+    t230 = t229 * t226
+    t231 = t230 * t194
+    t232 = -t231 * t188
+    t233 = (t229 / t17) - t231 * t199
+    t234 = t232 * t130 + t233 * t124
+    t235 = -t204 * t144
+    t236 = (t145 / t59) - t204 * t151
+    t237 = t145 * t207
+    t238 = t237 * t154
+    t239 = -t238 * t153
+    t240 = (t145 / t64) - t238 * t159
+    t241 = t68 * t235
+    t242 = t240 * t60
+    t243 = t65 * t236 + t239 * t67
+    t244 = t243 - t241 - t242
+    t245 = 2.0 * t26 * t169
+    t246 = t245 * t170
+    t247 = -t246 * t168
+    t248 = -t246 * t174
+    t249 = t247 * t166 + t248 * t167
+    t250 = -t246 * t180
+    t251 = (t169 / t29) - t246 * t182
+    t252 = t250 * t179 + t251 * t177 + t249
+    t253 = t247 * t185 + t250 * t166 + t251 * t167 + t248 * t186
+    t254 = t191 + t227
+    t255 = t254 * t189
+    t256 = t255 * t226
+    t257 = t256 * t194
+    t258 = -t257 * t188
+    t259 = (t255 / t17) - t257 * t199
+    t260 = t258 * t130 + t259 * t124
+    t261 = (t145 / t59) - t149 * t144
+    t262 = -t149 * t151
+    t263 = t208 * t155
+    t264 = t263 * t154
+    t265 = (t208 / t64) - t264 * t153
+    t266 = -t264 * t159
+    t267 = t68 * t261
+    t268 = t266 * t60
+    t269 = t65 * t262 + t265 * t67
+    t270 = t269 - t267 - t268
+    t271 = 2.0 * t27 * t169
+    t272 = t271 * t170
+    t273 = -t272 * t168
+    t274 = (t169 / t29) - t272 * t174
+    t275 = t273 * t166 + t274 * t167
+    t276 = -t272 * t180
+    t277 = -t272 * t182
+    t278 = t276 * t179 + t277 * t177 + t275
+    t279 = t273 * t185 + t276 * t166 + t277 * t167 + t274 * t186
+    t280 = t191 - t190
+    t281 = t280 * t189
+    t282 = t281 * t195
+    t283 = t282 * t194
+    t284 = (t281 / t17) - t283 * t188
+    t285 = -t283 * t199
+    t286 = t284 * t130 + t285 * t124
+    t287 = (t79 * t79) + (t80 * t80)
+    t288 = ca.if_else(t23, 0.0, (t80 / t287))
+    t289 = ca.if_else(t23, 0.0, ((-t79) / t287))
+    t290 = t173 * t53 + t181 * t77 + t183 * t178 + t175 * t165
+    t291 = t290 * t169
+    t292 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t293 = 2.0 * t33
+    t294 = 2.0 * t37
+    t295 = ca.if_else(t4, 0.0, 1.0)
+    t296 = t173 + t175
+    t297 = t296 * t295
+    t298 = t181 + t183
+    t299 = t298 * t295
+    t300 = t297 * t293 + t299 * t294
+    t301 = t300 * t292
+    t302 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t303 = 2.0 * t41
+    t304 = 2.0 * t43
+    t305 = t173 - t175
+    t306 = t305 * t190
+    t307 = t183 - t181
+    t308 = t307 * t190
+    t309 = t306 * t303 + t308 * t304
+    t310 = t309 * t302
+    t311 = t39 * t310 + t301 * t45
+    t312 = t311 * t169
+    t313 = t219 * t53 + t222 * t77 + t223 * t178 + t220 * t165
+    t314 = t313 * t169
+    t315 = t219 + t220
+    t316 = t315 * t295
+    t317 = t222 + t223
+    t318 = t317 * t295
+    t319 = t316 * t293 + t318 * t294
+    t320 = t319 * t292
+    t321 = t219 - t220
+    t322 = t321 * t190
+    t323 = t223 - t222
+    t324 = t323 * t190
+    t325 = t322 * t303 + t324 * t304
+    t326 = t325 * t302
+    t327 = t39 * t326 + t320 * t45
+    t328 = t327 * t169
+    t329 = t247 * t53 + t250 * t77 + t251 * t178 + t248 * t165
+    t330 = t329 * t169
+    t331 = t247 + t248
+    t332 = t331 * t295
+    t333 = t250 + t251
+    t334 = t333 * t295
+    t335 = t332 * t293 + t334 * t294
+    t336 = t335 * t292
+    t337 = t247 - t248
+    t338 = t337 * t190
+    t339 = t251 - t250
+    t340 = t339 * t190
+    t341 = t338 * t303 + t340 * t304
+    t342 = t341 * t302
+    t343 = t39 * t342 + t336 * t45
+    t344 = t343 * t169
+    t345 = t273 * t53 + t276 * t77 + t277 * t178 + t274 * t165
+    t346 = t345 * t169
+    t347 = t273 + t274
+    t348 = t347 * t295
+    t349 = t276 + t277
+    t350 = t349 * t295
+    t351 = t348 * t293 + t350 * t294
+    t352 = t351 * t292
+    t353 = t273 - t274
+    t354 = t353 * t190
+    t355 = t277 - t276
+    t356 = t355 * t190
+    t357 = t354 * t303 + t356 * t304
+    t358 = t357 * t302
+    t359 = t39 * t358 + t352 * t45
+    t360 = t359 * t169
+    t361 = t86 * t86
+    t362 = t69 - t66
+    t363 = t361 + (t362 * t362)
+    t364 = t86 * t60
+    t365 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t366 = (t85 * t85) + t361
+    t367 = ca.if_else(t365, ((-t364) / t363), ((-t364) / t366))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = t86 * t67
+    t371 = ca.if_else(t365, (t370 / t363), (t370 / t366))
+    t372 = ca.if_else(t47, 0.0, t371)
+    t373 = ca.if_else(t10, 0.0, t372)
+    t374 = ca.if_else(t365, ((-t362) / t363), (t85 / t366))
+    t375 = ca.if_else(t47, 0.0, t374)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = (t82 * t82) + (t83 * t83)
+    t378 = ca.if_else(t47, ((-t83) / t377), 0.0)
+    t379 = ca.if_else(t10, 0.0, t378)
+    t380 = ca.if_else(t47, (t82 / t377), 0.0)
     t381 = ca.if_else(t10, 0.0, t380)
-    t382 = ca.if_else(t48, (t83/t379), 0.0)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t66*t87
-    t385 = ca.if_else(t367, ((-t384)/t365), ((-t384)/t368))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t69*t87
-    t389 = ca.if_else(t367, (t388/t365), (t388/t368))
-    t390 = ca.if_else(t48, 0.0, t389)
-    t391 = ca.if_else(t10, 0.0, t390)
-    t392 = t162 + t163 + t164
-    t393 = t182*t186 + t184*t187 + t177
-    t394 = t174*t178 + t182*t168 + t184*t167 + t176*t180
-    t395 = t214 + t215 + t216
-    t396 = t223*t186 + t224*t187 + t222
-    t397 = t220*t178 + t223*t168 + t224*t167 + t221*t180
-    t398 = t243 + t244 + t245
-    t399 = t252*t186 + t253*t187 + t251
-    t400 = t249*t178 + t252*t168 + t253*t167 + t250*t180
-    t401 = t269 + t270 + t271
-    t402 = t278*t186 + t279*t187 + t277
-    t403 = t275*t178 + t278*t168 + t279*t167 + t276*t180
+    t382 = t65 * t86
+    t383 = ca.if_else(t365, ((-t382) / t363), ((-t382) / t366))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t68 * t86
+    t387 = ca.if_else(t365, (t386 / t363), (t386 / t366))
+    t388 = ca.if_else(t47, 0.0, t387)
+    t389 = ca.if_else(t10, 0.0, t388)
+    t390 = t161 + t162 + t163
+    t391 = t181 * t185 + t183 * t186 + t176
+    t392 = t173 * t177 + t181 * t167 + t183 * t166 + t175 * t179
+    t393 = t213 + t214 + t215
+    t394 = t222 * t185 + t223 * t186 + t221
+    t395 = t219 * t177 + t222 * t167 + t223 * t166 + t220 * t179
+    t396 = t241 + t242 + t243
+    t397 = t250 * t185 + t251 * t186 + t249
+    t398 = t247 * t177 + t250 * t167 + t251 * t166 + t248 * t179
+    t399 = t267 + t268 + t269
+    t400 = t276 * t185 + t277 * t186 + t275
+    t401 = t273 * t177 + t276 * t167 + t277 * t166 + t274 * t179
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t212*t109 + t213*t113 + t217*t116 + t225*t119 + t226*t121 + t234*t130 + t235*t134 + t236*t136 + t206*t140 + t207*t144, t241*t109 + t242*t113 + t246*t116 + t254*t119 + t255*t121 + t260*t130 + t261*t134 + t262*t136 + t237*t140 + t238*t144, t267*t109 + t268*t113 + t272*t116 + t280*t119 + t281*t121 + t286*t130 + t287*t134 + t288*t136 + t263*t140 + t264*t144, t293*t290 + t314*t291, t316*t290 + t330*t291, t332*t290 + t346*t291, t348*t290 + t362*t291, t159*t371 + t161*t375 + t392*t378 + t393*t381 + t394*t383 + t151*t387 + t153*t391, t212*t371 + t213*t375 + t395*t378 + t396*t381 + t397*t383 + t206*t387 + t207*t391, t241*t371 + t242*t375 + t398*t378 + t399*t381 + t400*t383 + t237*t387 + t238*t391, t267*t371 + t268*t375 + t401*t378 + t402*t381 + t403*t383 + t263*t387 + t264*t391]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t211 * t108
+                + t212 * t112
+                + t216 * t115
+                + t224 * t118
+                + t225 * t120
+                + t232 * t129
+                + t233 * t133
+                + t234 * t135
+                + t205 * t139
+                + t206 * t143,
+                t239 * t108
+                + t240 * t112
+                + t244 * t115
+                + t252 * t118
+                + t253 * t120
+                + t258 * t129
+                + t259 * t133
+                + t260 * t135
+                + t235 * t139
+                + t236 * t143,
+                t265 * t108
+                + t266 * t112
+                + t270 * t115
+                + t278 * t118
+                + t279 * t120
+                + t284 * t129
+                + t285 * t133
+                + t286 * t135
+                + t261 * t139
+                + t262 * t143,
+                t291 * t288 + t312 * t289,
+                t314 * t288 + t328 * t289,
+                t330 * t288 + t344 * t289,
+                t346 * t288 + t360 * t289,
+                t158 * t369 + t160 * t373 + t390 * t376 + t391 * t379 + t392 * t381 + t150 * t385 + t152 * t389,
+                t211 * t369 + t212 * t373 + t393 * t376 + t394 * t379 + t395 * t381 + t205 * t385 + t206 * t389,
+                t239 * t369 + t240 * t373 + t396 * t376 + t397 * t379 + t398 * t381 + t235 * t385 + t236 * t389,
+                t265 * t369 + t266 * t373 + t399 * t376 + t400 * t379 + t401 * t381 + t261 * t385 + t262 * t389,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_yxz(angles):
+def from_euler_extrinsic_yxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_yxz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_yxz_with_jacobians(angles):
+def from_euler_extrinsic_yxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-z sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_yxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_yxz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_yxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t6
-    t21 = t8*t20
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t6
+    t21 = t8 * t20
     t22 = -t21
-    t23 = (0.5)*t9
-    t24 = t4*t23
-    t25 = t22*t1 - t2*t24
+    t23 = (0.5) * t9
+    t24 = t4 * t23
+    t25 = t22 * t1 - t2 * t24
     t26 = -t24
-    t27 = t26*t1 - t2*t21
-    t28 = -t12*t18 - t13*t17
-    t29 = t4*t20
-    t30 = -t8*t23
-    t31 = t1*t29 - t2*t30
-    t32 = t1*t30 - t2*t29
-    t33 = t7*t17 - t10*t18
-    t34 = t22*t2 + t1*t24
-    t35 = t26*t2 + t1*t21
-    t36 = t12*t17 - t13*t18
-    t37 = t1*t30 + t2*t29
-    t38 = t1*t29 + t2*t30
+    t27 = t26 * t1 - t2 * t21
+    t28 = -t12 * t18 - t13 * t17
+    t29 = t4 * t20
+    t30 = -t8 * t23
+    t31 = t1 * t29 - t2 * t30
+    t32 = t1 * t30 - t2 * t29
+    t33 = t7 * t17 - t10 * t18
+    t34 = t22 * t2 + t1 * t24
+    t35 = t26 * t2 + t1 * t21
+    t36 = t12 * t17 - t13 * t18
+    t37 = t1 * t30 + t2 * t29
+    t38 = t1 * t29 + t2 * t30
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t25, t27, t28, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_yxz(q):
+def to_euler_extrinsic_yxz(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_yxz(*args)
+    (q,), kind = prepare("to_euler_extrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxz", (q,))
     q_0 = q[0]
@@ -8442,116 +9424,125 @@ def to_euler_extrinsic_yxz(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_2 + q_3
+    t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t36
-    t79 = t31*t54 + t35*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t35
+    t78 = t30 * t53 + t34 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_yxz_with_jacobians(q):
+def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_yxz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_yxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxz_with_jacobians", (q,))
     q_0 = q[0]
@@ -8565,515 +9556,582 @@ def to_euler_extrinsic_yxz_with_jacobians(q):
     t4 = ca.logic_and(t1, t3)
     t5 = q_0 - q_1
     t6 = ca.eq(t5, 0.0)
-    t7 = -q_2 + q_3
+    t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = -t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t35*t35)
-    t51 = (t36*t36)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t35 - t36*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t36
-    t79 = t31*t54 + t35*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t35*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t35 - t34
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t34 * t34
+    t50 = t35 * t35
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t34 - t35 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t35
+    t78 = t30 * t53 + t34 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t34 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t69*t68 - t67
-    t103 = t101 + (t102*t102)
-    t104 = t74*t61
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t106 = (t71*t71) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t68
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t71/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t55*t55)
-    t118 = ca.if_else(t48, ((-t55)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t66*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t69*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t57/t60/t60)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t59)
-    t148 = 2.0*t57
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t60)
-    t152 = (t58/t60/t60)
-    t153 = -t150*t152
-    t154 = (t62/t65/t65)
-    t155 = (0.5)/ca.sqrt(t64)
-    t156 = 2.0*t62
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t65)
-    t160 = (t63/t65/t65)
-    t161 = -t158*t160
-    t162 = t69*t151
-    t163 = t161*t61
-    t164 = t66*t153 + t159*t68
-    t165 = -t162 - t163 + t164
-    t166 = 2.0*t31
-    t167 = ca.if_else(t49, 0.0, t166)
-    t168 = ca.if_else(t49, 0.0, -t54)
-    t169 = (t25/t30/t30)
-    t170 = ca.if_else(t24, 0.0, 1.0)
-    t171 = (0.5)/ca.sqrt(t29)
-    t172 = 2.0*t25*t170
-    t173 = t172*t171
-    t174 = -t173*t169 + (t170/t30)
-    t175 = (t26/t30/t30)
-    t176 = -t173*t175
-    t177 = t174*t167 + t176*t168
-    t178 = ca.if_else(t49, 0.0, t78)
-    t179 = 2.0*t35
-    t180 = ca.if_else(t49, 0.0, -t179)
-    t181 = (t27/t30/t30)
-    t182 = -t173*t181
-    t183 = (t28/t30/t30)
-    t184 = -t173*t183
-    t185 = t182*t180 + t184*t178 + t177
-    t186 = ca.if_else(t49, 0.0, t179)
-    t187 = ca.if_else(t49, 0.0, -t78)
-    t188 = t174*t186 + t176*t187 + t182*t167 + t184*t168
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = -t150*t145 + (t146/t60)
-    t204 = -t150*t152
-    t205 = -t146
-    t206 = t205*t156
-    t207 = t206*t155
-    t208 = -t207*t154 + (t205/t65)
-    t209 = -t207*t160
-    t210 = t69*t203
-    t211 = t209*t61
-    t212 = t66*t204 + t208*t68
-    t213 = -t210 - t211 + t212
-    t214 = 2.0*t26*t170
-    t215 = t214*t171
-    t216 = -t215*t169
-    t217 = -t215*t175 + (t170/t30)
-    t218 = t216*t167 + t217*t168
-    t219 = -t215*t181
-    t220 = -t215*t183
-    t221 = t219*t180 + t220*t178 + t218
-    t222 = t216*t186 + t217*t187 + t219*t167 + t220*t168
-    t223 = -t192
-    t224 = -t191 - t223
-    t225 = t224*t190
-    t226 = t225*t196
-    t227 = t226*t195
-    t228 = (t225/t18) - t227*t189
-    t229 = -t227*t200
-    t230 = t228*t131 + t229*t125
-    t231 = 2.0*t58
-    t232 = t146*t231
-    t233 = t232*t147
-    t234 = -t233*t145
-    t235 = -t233*t152 + (t146/t60)
-    t236 = 2.0*t63
-    t237 = t236*t205
-    t238 = t237*t155
-    t239 = -t238*t154
-    t240 = -t238*t160 + (t205/t65)
-    t241 = t69*t234
-    t242 = t240*t61
-    t243 = t66*t235 + t239*t68
-    t244 = -t241 - t242 + t243
-    t245 = 2.0*t27*t170
-    t246 = t245*t171
-    t247 = -t246*t169
-    t248 = -t246*t175
-    t249 = t247*t167 + t248*t168
-    t250 = -t246*t181 + (t170/t30)
-    t251 = -t246*t183
-    t252 = t250*t180 + t251*t178 + t249
-    t253 = t247*t186 + t248*t187 + t250*t167 + t251*t168
-    t254 = 2.0*t16
-    t255 = ca.if_else(t9, 0.0, -1.0)
-    t256 = -t223 - t255
-    t257 = t256*t190
-    t258 = t257*t254
-    t259 = t258*t195
-    t260 = -t259*t189
-    t261 = (t257/t18) - t259*t200
-    t262 = t260*t131 + t261*t125
-    t263 = -t233*t145
-    t264 = -t233*t152 + (t146/t60)
-    t265 = t146*t236
-    t266 = t265*t155
-    t267 = -t266*t154
-    t268 = -t266*t160 + (t146/t65)
-    t269 = t69*t263
-    t270 = t268*t61
-    t271 = t66*t264 + t267*t68
-    t272 = -t269 - t270 + t271
-    t273 = 2.0*t28*t170
-    t274 = t273*t171
-    t275 = -t274*t169
-    t276 = -t274*t175
-    t277 = t275*t167 + t276*t168
-    t278 = -t274*t181
-    t279 = -t274*t183 + (t170/t30)
-    t280 = t278*t180 + t279*t178 + t277
-    t281 = t275*t186 + t276*t187 + t278*t167 + t279*t168
-    t282 = t192 + t255
-    t283 = t282*t190
-    t284 = t283*t254
-    t285 = t284*t195
-    t286 = -t285*t189
-    t287 = (t283/t18) - t285*t200
-    t288 = t286*t131 + t287*t125
-    t289 = (t80*t80) + (t81*t81)
-    t290 = ca.if_else(t24, 0.0, (t81/t289))
-    t291 = ca.if_else(t24, 0.0, ((-t80)/t289))
-    t292 = t174*t54 + t176*t166 + t182*t78 + t184*t179
-    t293 = t292*t170
-    t294 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t295 = 2.0*t34
-    t296 = 2.0*t38
-    t297 = ca.if_else(t4, 0.0, 1.0)
-    t298 = t174 + t176
-    t299 = t298*t297
-    t300 = t182 + t184
-    t301 = t300*t297
-    t302 = t299*t295 + t301*t296
-    t303 = t302*t294
-    t304 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t305 = 2.0*t42
-    t306 = 2.0*t44
-    t307 = t174 - t176
-    t308 = t307*t191
-    t309 = -t182 + t184
-    t310 = t309*t191
-    t311 = t308*t305 + t310*t306
-    t312 = t311*t304
-    t313 = t40*t312 + t303*t46
-    t314 = t313*t170
-    t315 = t216*t54 + t217*t166 + t219*t78 + t220*t179
-    t316 = t315*t170
-    t317 = t216 + t217
-    t318 = t317*t297
-    t319 = t219 + t220
-    t320 = t319*t297
-    t321 = t318*t295 + t320*t296
-    t322 = t321*t294
-    t323 = t216 - t217
-    t324 = t323*t191
-    t325 = -t219 + t220
-    t326 = t325*t191
-    t327 = t324*t305 + t326*t306
-    t328 = t327*t304
-    t329 = t40*t328 + t322*t46
-    t330 = t329*t170
-    t331 = t247*t54 + t248*t166 + t250*t78 + t251*t179
-    t332 = t331*t170
-    t333 = t247 + t248
-    t334 = t333*t297
-    t335 = t250 + t251
-    t336 = t335*t297
-    t337 = t334*t295 + t336*t296
-    t338 = t337*t294
-    t339 = t247 - t248
-    t340 = t339*t191
-    t341 = -t250 + t251
-    t342 = t341*t191
-    t343 = t340*t305 + t342*t306
-    t344 = t343*t304
-    t345 = t40*t344 + t338*t46
-    t346 = t345*t170
-    t347 = t275*t54 + t276*t166 + t278*t78 + t279*t179
-    t348 = t347*t170
-    t349 = t275 + t276
-    t350 = t349*t297
-    t351 = t278 + t279
-    t352 = t351*t297
-    t353 = t350*t295 + t352*t296
-    t354 = t353*t294
-    t355 = t275 - t276
-    t356 = t355*t191
-    t357 = -t278 + t279
-    t358 = t357*t191
-    t359 = t356*t305 + t358*t306
-    t360 = t359*t304
-    t361 = t40*t360 + t354*t46
-    t362 = t361*t170
-    t363 = (t87*t87)
-    t364 = -t67 + t70
-    t365 = t363 + (t364*t364)
-    t366 = t87*t61
-    t367 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t368 = (t86*t86) + t363
-    t369 = ca.if_else(t367, ((-t366)/t365), ((-t366)/t368))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t87*t68
-    t373 = ca.if_else(t367, (t372/t365), (t372/t368))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t367, ((-t364)/t365), (t86/t368))
-    t377 = ca.if_else(t48, 0.0, t376)
-    t378 = ca.if_else(t10, 0.0, t377)
-    t379 = (t83*t83) + (t84*t84)
-    t380 = ca.if_else(t48, ((-t84)/t379), 0.0)
+    t100 = t73 * t73
+    t101 = -t68 * t67 - t66
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t60
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t105 = (t70 * t70) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t67
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t70 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t54 * t54)
+    t117 = ca.if_else(t47, ((-t54) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t65 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t68 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t56 / t59 / t59
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t58)
+    t147 = 2.0 * t56
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t59) - t149 * t144
+    t151 = t57 / t59 / t59
+    t152 = -t149 * t151
+    t153 = t61 / t64 / t64
+    t154 = (0.5) / ca.sqrt(t63)
+    t155 = 2.0 * t61
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t64) - t157 * t153
+    t159 = t62 / t64 / t64
+    t160 = -t157 * t159
+    t161 = t68 * t150
+    t162 = t160 * t60
+    t163 = t65 * t152 + t158 * t67
+    t164 = t163 - t161 - t162
+    t165 = 2.0 * t30
+    t166 = ca.if_else(t48, 0.0, t165)
+    t167 = ca.if_else(t48, 0.0, -t53)
+    t168 = t24 / t29 / t29
+    t169 = ca.if_else(t23, 0.0, 1.0)
+    t170 = (0.5) / ca.sqrt(t28)
+    t171 = 2.0 * t24 * t169
+    t172 = t171 * t170
+    t173 = (t169 / t29) - t172 * t168
+    t174 = t25 / t29 / t29
+    t175 = -t172 * t174
+    t176 = t173 * t166 + t175 * t167
+    t177 = ca.if_else(t48, 0.0, t77)
+    t178 = 2.0 * t34
+    t179 = ca.if_else(t48, 0.0, -t178)
+    t180 = t26 / t29 / t29
+    t181 = -t172 * t180
+    t182 = t27 / t29 / t29
+    t183 = -t172 * t182
+    t184 = t181 * t179 + t183 * t177 + t176
+    t185 = ca.if_else(t48, 0.0, t178)
+    t186 = ca.if_else(t48, 0.0, -t77)
+    t187 = t173 * t185 + t175 * t186 + t181 * t166 + t183 * t167
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = (t145 / t59) - t149 * t144
+    t203 = -t149 * t151
+    t204 = -t145
+    t205 = t204 * t155
+    t206 = t205 * t154
+    t207 = (t204 / t64) - t206 * t153
+    t208 = -t206 * t159
+    t209 = t68 * t202
+    t210 = t208 * t60
+    t211 = t65 * t203 + t207 * t67
+    t212 = t211 - t209 - t210
+    t213 = 2.0 * t25 * t169
+    t214 = t213 * t170
+    t215 = -t214 * t168
+    t216 = (t169 / t29) - t214 * t174
+    t217 = t215 * t166 + t216 * t167
+    t218 = -t214 * t180
+    t219 = -t214 * t182
+    t220 = t218 * t179 + t219 * t177 + t217
+    t221 = t215 * t185 + t216 * t186 + t218 * t166 + t219 * t167
+    t222 = t191 - t190
+    t223 = t222 * t189
+    t224 = t223 * t195
+    t225 = t224 * t194
+    t226 = (t223 / t17) - t225 * t188
+    t227 = -t225 * t199
+    t228 = t226 * t130 + t227 * t124
+    t229 = 2.0 * t57
+    t230 = t145 * t229
+    t231 = t230 * t146
+    t232 = -t231 * t144
+    t233 = (t145 / t59) - t231 * t151
+    t234 = 2.0 * t62
+    t235 = t204 * t234
+    t236 = t235 * t154
+    t237 = -t236 * t153
+    t238 = (t204 / t64) - t236 * t159
+    t239 = t68 * t232
+    t240 = t238 * t60
+    t241 = t65 * t233 + t237 * t67
+    t242 = t241 - t239 - t240
+    t243 = 2.0 * t26 * t169
+    t244 = t243 * t170
+    t245 = -t244 * t168
+    t246 = -t244 * t174
+    t247 = t245 * t166 + t246 * t167
+    t248 = (t169 / t29) - t244 * t180
+    t249 = -t244 * t182
+    t250 = t248 * t179 + t249 * t177 + t247
+    t251 = t245 * t185 + t246 * t186 + t248 * t166 + t249 * t167
+    t252 = 2.0 * t15
+    t253 = ca.if_else(t9, 0.0, -1.0)
+    t254 = t191 - t253
+    t255 = t254 * t189
+    t256 = t255 * t252
+    t257 = t256 * t194
+    t258 = -t257 * t188
+    t259 = (t255 / t17) - t257 * t199
+    t260 = t258 * t130 + t259 * t124
+    t261 = -t231 * t144
+    t262 = (t145 / t59) - t231 * t151
+    t263 = t145 * t234
+    t264 = t263 * t154
+    t265 = -t264 * t153
+    t266 = (t145 / t64) - t264 * t159
+    t267 = t68 * t261
+    t268 = t266 * t60
+    t269 = t65 * t262 + t265 * t67
+    t270 = t269 - t267 - t268
+    t271 = 2.0 * t27 * t169
+    t272 = t271 * t170
+    t273 = -t272 * t168
+    t274 = -t272 * t174
+    t275 = t273 * t166 + t274 * t167
+    t276 = -t272 * t180
+    t277 = (t169 / t29) - t272 * t182
+    t278 = t276 * t179 + t277 * t177 + t275
+    t279 = t273 * t185 + t274 * t186 + t276 * t166 + t277 * t167
+    t280 = t191 + t253
+    t281 = t280 * t189
+    t282 = t281 * t252
+    t283 = t282 * t194
+    t284 = -t283 * t188
+    t285 = (t281 / t17) - t283 * t199
+    t286 = t284 * t130 + t285 * t124
+    t287 = (t79 * t79) + (t80 * t80)
+    t288 = ca.if_else(t23, 0.0, (t80 / t287))
+    t289 = ca.if_else(t23, 0.0, ((-t79) / t287))
+    t290 = t173 * t53 + t175 * t165 + t181 * t77 + t183 * t178
+    t291 = t290 * t169
+    t292 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t293 = 2.0 * t33
+    t294 = 2.0 * t37
+    t295 = ca.if_else(t4, 0.0, 1.0)
+    t296 = t173 + t175
+    t297 = t296 * t295
+    t298 = t181 + t183
+    t299 = t298 * t295
+    t300 = t297 * t293 + t299 * t294
+    t301 = t300 * t292
+    t302 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t303 = 2.0 * t41
+    t304 = 2.0 * t43
+    t305 = t173 - t175
+    t306 = t305 * t190
+    t307 = t183 - t181
+    t308 = t307 * t190
+    t309 = t306 * t303 + t308 * t304
+    t310 = t309 * t302
+    t311 = t39 * t310 + t301 * t45
+    t312 = t311 * t169
+    t313 = t215 * t53 + t216 * t165 + t218 * t77 + t219 * t178
+    t314 = t313 * t169
+    t315 = t215 + t216
+    t316 = t315 * t295
+    t317 = t218 + t219
+    t318 = t317 * t295
+    t319 = t316 * t293 + t318 * t294
+    t320 = t319 * t292
+    t321 = t215 - t216
+    t322 = t321 * t190
+    t323 = t219 - t218
+    t324 = t323 * t190
+    t325 = t322 * t303 + t324 * t304
+    t326 = t325 * t302
+    t327 = t39 * t326 + t320 * t45
+    t328 = t327 * t169
+    t329 = t245 * t53 + t246 * t165 + t248 * t77 + t249 * t178
+    t330 = t329 * t169
+    t331 = t245 + t246
+    t332 = t331 * t295
+    t333 = t248 + t249
+    t334 = t333 * t295
+    t335 = t332 * t293 + t334 * t294
+    t336 = t335 * t292
+    t337 = t245 - t246
+    t338 = t337 * t190
+    t339 = t249 - t248
+    t340 = t339 * t190
+    t341 = t338 * t303 + t340 * t304
+    t342 = t341 * t302
+    t343 = t39 * t342 + t336 * t45
+    t344 = t343 * t169
+    t345 = t273 * t53 + t274 * t165 + t276 * t77 + t277 * t178
+    t346 = t345 * t169
+    t347 = t273 + t274
+    t348 = t347 * t295
+    t349 = t276 + t277
+    t350 = t349 * t295
+    t351 = t348 * t293 + t350 * t294
+    t352 = t351 * t292
+    t353 = t273 - t274
+    t354 = t353 * t190
+    t355 = t277 - t276
+    t356 = t355 * t190
+    t357 = t354 * t303 + t356 * t304
+    t358 = t357 * t302
+    t359 = t39 * t358 + t352 * t45
+    t360 = t359 * t169
+    t361 = t86 * t86
+    t362 = t69 - t66
+    t363 = t361 + (t362 * t362)
+    t364 = t86 * t60
+    t365 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t366 = (t85 * t85) + t361
+    t367 = ca.if_else(t365, ((-t364) / t363), ((-t364) / t366))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = t86 * t67
+    t371 = ca.if_else(t365, (t370 / t363), (t370 / t366))
+    t372 = ca.if_else(t47, 0.0, t371)
+    t373 = ca.if_else(t10, 0.0, t372)
+    t374 = ca.if_else(t365, ((-t362) / t363), (t85 / t366))
+    t375 = ca.if_else(t47, 0.0, t374)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = (t82 * t82) + (t83 * t83)
+    t378 = ca.if_else(t47, ((-t83) / t377), 0.0)
+    t379 = ca.if_else(t10, 0.0, t378)
+    t380 = ca.if_else(t47, (t82 / t377), 0.0)
     t381 = ca.if_else(t10, 0.0, t380)
-    t382 = ca.if_else(t48, (t83/t379), 0.0)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t66*t87
-    t385 = ca.if_else(t367, ((-t384)/t365), ((-t384)/t368))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t69*t87
-    t389 = ca.if_else(t367, (t388/t365), (t388/t368))
-    t390 = ca.if_else(t48, 0.0, t389)
-    t391 = ca.if_else(t10, 0.0, t390)
-    t392 = t162 + t163 + t164
-    t393 = t182*t186 + t184*t187 + t177
-    t394 = t174*t178 + t176*t180 + t182*t168 + t184*t167
-    t395 = t210 + t211 + t212
-    t396 = t219*t186 + t220*t187 + t218
-    t397 = t216*t178 + t217*t180 + t219*t168 + t220*t167
-    t398 = t241 + t242 + t243
-    t399 = t250*t186 + t251*t187 + t249
-    t400 = t247*t178 + t248*t180 + t250*t168 + t251*t167
-    t401 = t269 + t270 + t271
-    t402 = t278*t186 + t279*t187 + t277
-    t403 = t275*t178 + t276*t180 + t278*t168 + t279*t167
+    t382 = t65 * t86
+    t383 = ca.if_else(t365, ((-t382) / t363), ((-t382) / t366))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t68 * t86
+    t387 = ca.if_else(t365, (t386 / t363), (t386 / t366))
+    t388 = ca.if_else(t47, 0.0, t387)
+    t389 = ca.if_else(t10, 0.0, t388)
+    t390 = t161 + t162 + t163
+    t391 = t181 * t185 + t183 * t186 + t176
+    t392 = t173 * t177 + t175 * t179 + t181 * t167 + t183 * t166
+    t393 = t209 + t210 + t211
+    t394 = t218 * t185 + t219 * t186 + t217
+    t395 = t215 * t177 + t216 * t179 + t218 * t167 + t219 * t166
+    t396 = t239 + t240 + t241
+    t397 = t248 * t185 + t249 * t186 + t247
+    t398 = t245 * t177 + t246 * t179 + t248 * t167 + t249 * t166
+    t399 = t267 + t268 + t269
+    t400 = t276 * t185 + t277 * t186 + t275
+    t401 = t273 * t177 + t274 * t179 + t276 * t167 + t277 * t166
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t208*t109 + t209*t113 + t213*t116 + t221*t119 + t222*t121 + t228*t130 + t229*t134 + t230*t136 + t203*t140 + t204*t144, t239*t109 + t240*t113 + t244*t116 + t252*t119 + t253*t121 + t260*t130 + t261*t134 + t262*t136 + t234*t140 + t235*t144, t267*t109 + t268*t113 + t272*t116 + t280*t119 + t281*t121 + t286*t130 + t287*t134 + t288*t136 + t263*t140 + t264*t144, t293*t290 + t314*t291, t316*t290 + t330*t291, t332*t290 + t346*t291, t348*t290 + t362*t291, t159*t371 + t161*t375 + t392*t378 + t393*t381 + t394*t383 + t151*t387 + t153*t391, t208*t371 + t209*t375 + t395*t378 + t396*t381 + t397*t383 + t203*t387 + t204*t391, t239*t371 + t240*t375 + t398*t378 + t399*t381 + t400*t383 + t234*t387 + t235*t391, t267*t371 + t268*t375 + t401*t378 + t402*t381 + t403*t383 + t263*t387 + t264*t391]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t207 * t108
+                + t208 * t112
+                + t212 * t115
+                + t220 * t118
+                + t221 * t120
+                + t226 * t129
+                + t227 * t133
+                + t228 * t135
+                + t202 * t139
+                + t203 * t143,
+                t237 * t108
+                + t238 * t112
+                + t242 * t115
+                + t250 * t118
+                + t251 * t120
+                + t258 * t129
+                + t259 * t133
+                + t260 * t135
+                + t232 * t139
+                + t233 * t143,
+                t265 * t108
+                + t266 * t112
+                + t270 * t115
+                + t278 * t118
+                + t279 * t120
+                + t284 * t129
+                + t285 * t133
+                + t286 * t135
+                + t261 * t139
+                + t262 * t143,
+                t291 * t288 + t312 * t289,
+                t314 * t288 + t328 * t289,
+                t330 * t288 + t344 * t289,
+                t346 * t288 + t360 * t289,
+                t158 * t369 + t160 * t373 + t390 * t376 + t391 * t379 + t392 * t381 + t150 * t385 + t152 * t389,
+                t207 * t369 + t208 * t373 + t393 * t376 + t394 * t379 + t395 * t381 + t202 * t385 + t203 * t389,
+                t237 * t369 + t238 * t373 + t396 * t376 + t397 * t379 + t398 * t381 + t232 * t385 + t233 * t389,
+                t265 * t369 + t266 * t373 + t399 * t376 + t400 * t379 + t401 * t381 + t261 * t385 + t262 * t389,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_yzx(angles):
+def from_euler_extrinsic_yzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_yzx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_yzx_with_jacobians(angles):
+def from_euler_extrinsic_yzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-x sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_yzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_yzx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_yzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t10*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t9
-    t21 = -t6*t20
-    t22 = (0.5)*t4
-    t23 = -t8*t22
-    t24 = t1*t21 - t2*t23
-    t25 = t1*t23 - t2*t21
-    t26 = -t12*t18 - t13*t17
-    t27 = -t8*t20
-    t28 = t6*t22
-    t29 = t1*t27 - t2*t28
-    t30 = t1*t28 - t2*t27
-    t31 = t7*t17 - t10*t18
-    t32 = t1*t23 + t2*t21
-    t33 = t1*t21 + t2*t23
-    t34 = t12*t17 - t13*t18
-    t35 = t1*t28 + t2*t27
-    t36 = t1*t27 + t2*t28
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t10 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t9
+    t21 = -t6 * t20
+    t22 = (0.5) * t4
+    t23 = -t8 * t22
+    t24 = t1 * t21 - t2 * t23
+    t25 = t1 * t23 - t2 * t21
+    t26 = -t12 * t18 - t13 * t17
+    t27 = -t8 * t20
+    t28 = t6 * t22
+    t29 = t1 * t27 - t2 * t28
+    t30 = t1 * t28 - t2 * t27
+    t31 = t7 * t17 - t10 * t18
+    t32 = t1 * t23 + t2 * t21
+    t33 = t1 * t21 + t2 * t23
+    t34 = t12 * t17 - t13 * t18
+    t35 = t1 * t28 + t2 * t27
+    t36 = t1 * t27 + t2 * t28
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t25, t26, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_yzx(q):
+def to_euler_extrinsic_yzx(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_yzx(*args)
+    (q,), kind = prepare("to_euler_extrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzx", (q,))
     q_0 = q[0]
@@ -9091,112 +10149,121 @@ def to_euler_extrinsic_yzx(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t35
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t36*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t36*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t34
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t35 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_yzx_with_jacobians(q):
+def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_yzx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_yzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzx_with_jacobians", (q,))
     q_0 = q[0]
@@ -9214,509 +10281,576 @@ def to_euler_extrinsic_yzx_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t28/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t27/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t35
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t36*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t36*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t27 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t26 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t34
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t35 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t70*t69 - t68
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 - t162
-    t164 = 2.0*t31
-    t165 = ca.if_else(t49, 0.0, t164)
-    t166 = ca.if_else(t49, 0.0, -t78)
-    t167 = (t25/t30/t30)
-    t168 = ca.if_else(t24, 0.0, 1.0)
-    t169 = (0.5)/ca.sqrt(t29)
-    t170 = 2.0*t25*t168
-    t171 = t170*t169
-    t172 = -t171*t167 + (t168/t30)
-    t173 = (t28/t30/t30)
-    t174 = -t171*t173
-    t175 = t172*t165 + t174*t166
-    t176 = ca.if_else(t49, 0.0, t54)
-    t177 = 2.0*t36
-    t178 = ca.if_else(t49, 0.0, -t177)
-    t179 = (t26/t30/t30)
-    t180 = -t171*t179
-    t181 = (t27/t30/t30)
-    t182 = -t171*t181
-    t183 = t180*t176 + t182*t178 + t175
-    t184 = ca.if_else(t49, 0.0, -t54)
-    t185 = ca.if_else(t49, 0.0, -t164)
-    t186 = t172*t178 + t180*t166 + t182*t185 + t174*t184
-    t187 = -t186
-    t188 = (t15/t18/t18)
-    t189 = ca.if_else(t14, 0.0, 1.0)
-    t190 = ca.if_else(t9, 0.0, 1.0)
-    t191 = ca.if_else(t9, 1.0, 0.0)
-    t192 = t190 + t191
-    t193 = t192*t189
-    t194 = (0.5)/ca.sqrt(t17)
-    t195 = 2.0*t15
-    t196 = t193*t195
-    t197 = t196*t194
-    t198 = (t193/t18) - t197*t188
-    t199 = (t16/t18/t18)
-    t200 = -t197*t199
-    t201 = -t198*t131 - t200*t125
-    t202 = 2.0*t59
-    t203 = t146*t202
-    t204 = t203*t147
-    t205 = -t204*t145
-    t206 = -t204*t152 + (t146/t61)
-    t207 = 2.0*t64
-    t208 = t146*t207
-    t209 = t208*t155
-    t210 = -t209*t154
-    t211 = -t209*t160 + (t146/t66)
-    t212 = t67*t206 + t210*t69
-    t213 = t70*t205 + t211*t62 - t212
-    t214 = 2.0*t26*t168
-    t215 = t214*t169
-    t216 = -t215*t167
-    t217 = -t215*t173
-    t218 = t216*t165 + t217*t166
-    t219 = -t215*t179 + (t168/t30)
-    t220 = -t215*t181
-    t221 = t219*t176 + t220*t178 + t218
-    t222 = t216*t178 + t219*t166 + t220*t185 + t217*t184
-    t223 = -t222
-    t224 = 2.0*t16
-    t225 = ca.if_else(t9, 0.0, -1.0)
-    t226 = t191 + t225
-    t227 = t226*t189
-    t228 = t227*t224
-    t229 = t228*t194
-    t230 = -t229*t188
-    t231 = (t227/t18) - t229*t199
-    t232 = -t230*t131 - t231*t125
-    t233 = -t146
-    t234 = t233*t202
-    t235 = t234*t147
-    t236 = -t235*t145
-    t237 = -t235*t152 + (t233/t61)
-    t238 = -t209*t154
-    t239 = -t209*t160 + (t146/t66)
-    t240 = t67*t237 + t238*t69
-    t241 = t70*t236 + t239*t62 - t240
-    t242 = 2.0*t27*t168
-    t243 = t242*t169
-    t244 = -t243*t167
-    t245 = -t243*t173
-    t246 = t244*t165 + t245*t166
-    t247 = -t243*t179
-    t248 = -t243*t181 + (t168/t30)
-    t249 = t247*t176 + t248*t178 + t246
-    t250 = t244*t178 + t247*t166 + t248*t185 + t245*t184
-    t251 = -t250
-    t252 = -t191
-    t253 = t252 + t225
-    t254 = t253*t189
-    t255 = t254*t224
-    t256 = t255*t194
-    t257 = -t256*t188
-    t258 = (t254/t18) - t256*t199
-    t259 = -t257*t131 - t258*t125
-    t260 = -t150*t145 + (t146/t61)
-    t261 = -t150*t152
-    t262 = t233*t156
-    t263 = t262*t155
-    t264 = -t263*t154 + (t233/t66)
-    t265 = -t263*t160
-    t266 = t67*t261 + t264*t69
-    t267 = t70*t260 + t265*t62 - t266
-    t268 = 2.0*t28*t168
-    t269 = t268*t169
-    t270 = -t269*t167
-    t271 = -t269*t173 + (t168/t30)
-    t272 = t270*t165 + t271*t166
-    t273 = -t269*t179
-    t274 = -t269*t181
-    t275 = t273*t176 + t274*t178 + t272
-    t276 = t270*t178 + t273*t166 + t274*t185 + t271*t184
-    t277 = -t276
-    t278 = -t190 - t252
-    t279 = t278*t189
-    t280 = t279*t195
-    t281 = t280*t194
-    t282 = (t279/t18) - t281*t188
-    t283 = -t281*t199
-    t284 = -t282*t131 - t283*t125
-    t285 = (t80*t80) + (t81*t81)
-    t286 = ca.if_else(t24, 0.0, (t81/t285))
-    t287 = ca.if_else(t24, 0.0, ((-t80)/t285))
-    t288 = t172*t78 - t180*t177 - t182*t54 + t174*t164
-    t289 = t288*t168
-    t290 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t291 = 2.0*t34
-    t292 = 2.0*t38
-    t293 = ca.if_else(t4, 0.0, 1.0)
-    t294 = t172 + t174
-    t295 = t294*t293
-    t296 = t180 - t182
-    t297 = t296*t293
-    t298 = t295*t291 + t297*t292
-    t299 = t298*t290
-    t300 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t301 = 2.0*t42
-    t302 = 2.0*t44
-    t303 = t172 - t174
-    t304 = t303*t190
-    t305 = t180 + t182
-    t306 = t305*t190
-    t307 = t304*t301 + t306*t302
-    t308 = t307*t300
-    t309 = t40*t308 + t299*t46
-    t310 = t309*t168
-    t311 = t216*t78 - t219*t177 - t220*t54 + t217*t164
-    t312 = t311*t168
-    t313 = t216 + t217
-    t314 = t313*t293
-    t315 = t219 - t220
-    t316 = t315*t293
-    t317 = t314*t291 + t316*t292
-    t318 = t317*t290
-    t319 = t216 - t217
-    t320 = t319*t190
-    t321 = t219 + t220
-    t322 = t321*t190
-    t323 = t320*t301 + t322*t302
-    t324 = t323*t300
-    t325 = t40*t324 + t318*t46
-    t326 = t325*t168
-    t327 = t244*t78 - t247*t177 - t248*t54 + t245*t164
-    t328 = t327*t168
-    t329 = t244 + t245
-    t330 = t329*t293
-    t331 = t247 - t248
-    t332 = t331*t293
-    t333 = t330*t291 + t332*t292
-    t334 = t333*t290
-    t335 = t244 - t245
-    t336 = t335*t190
-    t337 = t247 + t248
-    t338 = t337*t190
-    t339 = t336*t301 + t338*t302
-    t340 = t339*t300
-    t341 = t40*t340 + t334*t46
-    t342 = t341*t168
-    t343 = t270*t78 - t273*t177 - t274*t54 + t271*t164
-    t344 = t343*t168
-    t345 = t270 + t271
-    t346 = t345*t293
-    t347 = t273 - t274
-    t348 = t347*t293
-    t349 = t346*t291 + t348*t292
-    t350 = t349*t290
-    t351 = t270 - t271
-    t352 = t351*t190
-    t353 = t273 + t274
-    t354 = t353*t190
-    t355 = t352*t301 + t354*t302
-    t356 = t355*t300
-    t357 = t40*t356 + t350*t46
-    t358 = t357*t168
-    t359 = (t87*t87)
-    t360 = -t68 + t71
-    t361 = t359 + (t360*t360)
-    t362 = t87*t62
-    t363 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t364 = (t86*t86) + t359
-    t365 = ca.if_else(t363, ((-t362)/t361), ((-t362)/t364))
-    t366 = ca.if_else(t48, 0.0, t365)
-    t367 = ca.if_else(t10, 0.0, t366)
-    t368 = t87*t69
-    t369 = ca.if_else(t363, (t368/t361), (t368/t364))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = ca.if_else(t363, ((-t360)/t361), (t86/t364))
-    t373 = ca.if_else(t48, 0.0, t372)
-    t374 = ca.if_else(t10, 0.0, t373)
-    t375 = (t83*t83) + (t84*t84)
-    t376 = ca.if_else(t48, ((-t84)/t375), 0.0)
+    t100 = t73 * t73
+    t101 = -t69 * t68 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 - t161
+    t163 = 2.0 * t30
+    t164 = ca.if_else(t48, 0.0, t163)
+    t165 = ca.if_else(t48, 0.0, -t77)
+    t166 = t24 / t29 / t29
+    t167 = ca.if_else(t23, 0.0, 1.0)
+    t168 = (0.5) / ca.sqrt(t28)
+    t169 = 2.0 * t24 * t167
+    t170 = t169 * t168
+    t171 = (t167 / t29) - t170 * t166
+    t172 = t27 / t29 / t29
+    t173 = -t170 * t172
+    t174 = t171 * t164 + t173 * t165
+    t175 = ca.if_else(t48, 0.0, t53)
+    t176 = 2.0 * t35
+    t177 = ca.if_else(t48, 0.0, -t176)
+    t178 = t25 / t29 / t29
+    t179 = -t170 * t178
+    t180 = t26 / t29 / t29
+    t181 = -t170 * t180
+    t182 = t179 * t175 + t181 * t177 + t174
+    t183 = ca.if_else(t48, 0.0, -t53)
+    t184 = ca.if_else(t48, 0.0, -t163)
+    t185 = t171 * t177 + t179 * t165 + t181 * t184 + t173 * t183
+    t186 = -t185
+    t187 = t14 / t17 / t17
+    t188 = ca.if_else(t13, 0.0, 1.0)
+    t189 = ca.if_else(t9, 0.0, 1.0)
+    t190 = ca.if_else(t9, 1.0, 0.0)
+    t191 = t189 + t190
+    t192 = t191 * t188
+    t193 = (0.5) / ca.sqrt(t16)
+    t194 = 2.0 * t14
+    t195 = t192 * t194
+    t196 = t195 * t193
+    t197 = (t192 / t17) - t196 * t187
+    t198 = t15 / t17 / t17
+    t199 = -t196 * t198
+    t200 = -t197 * t130 - t199 * t124
+    t201 = 2.0 * t58
+    t202 = t145 * t201
+    t203 = t202 * t146
+    t204 = -t203 * t144
+    t205 = (t145 / t60) - t203 * t151
+    t206 = 2.0 * t63
+    t207 = t145 * t206
+    t208 = t207 * t154
+    t209 = -t208 * t153
+    t210 = (t145 / t65) - t208 * t159
+    t211 = t66 * t205 + t209 * t68
+    t212 = t69 * t204 + t210 * t61 - t211
+    t213 = 2.0 * t25 * t167
+    t214 = t213 * t168
+    t215 = -t214 * t166
+    t216 = -t214 * t172
+    t217 = t215 * t164 + t216 * t165
+    t218 = (t167 / t29) - t214 * t178
+    t219 = -t214 * t180
+    t220 = t218 * t175 + t219 * t177 + t217
+    t221 = t215 * t177 + t218 * t165 + t219 * t184 + t216 * t183
+    t222 = -t221
+    t223 = 2.0 * t15
+    t224 = ca.if_else(t9, 0.0, -1.0)
+    t225 = t190 + t224
+    t226 = t225 * t188
+    t227 = t226 * t223
+    t228 = t227 * t193
+    t229 = -t228 * t187
+    t230 = (t226 / t17) - t228 * t198
+    t231 = -t229 * t130 - t230 * t124
+    t232 = -t145
+    t233 = t232 * t201
+    t234 = t233 * t146
+    t235 = -t234 * t144
+    t236 = (t232 / t60) - t234 * t151
+    t237 = -t208 * t153
+    t238 = (t145 / t65) - t208 * t159
+    t239 = t66 * t236 + t237 * t68
+    t240 = t69 * t235 + t238 * t61 - t239
+    t241 = 2.0 * t26 * t167
+    t242 = t241 * t168
+    t243 = -t242 * t166
+    t244 = -t242 * t172
+    t245 = t243 * t164 + t244 * t165
+    t246 = -t242 * t178
+    t247 = (t167 / t29) - t242 * t180
+    t248 = t246 * t175 + t247 * t177 + t245
+    t249 = t243 * t177 + t246 * t165 + t247 * t184 + t244 * t183
+    t250 = -t249
+    t251 = t224 - t190
+    t252 = t251 * t188
+    t253 = t252 * t223
+    t254 = t253 * t193
+    t255 = -t254 * t187
+    t256 = (t252 / t17) - t254 * t198
+    t257 = -t255 * t130 - t256 * t124
+    t258 = (t145 / t60) - t149 * t144
+    t259 = -t149 * t151
+    t260 = t232 * t155
+    t261 = t260 * t154
+    t262 = (t232 / t65) - t261 * t153
+    t263 = -t261 * t159
+    t264 = t66 * t259 + t262 * t68
+    t265 = t69 * t258 + t263 * t61 - t264
+    t266 = 2.0 * t27 * t167
+    t267 = t266 * t168
+    t268 = -t267 * t166
+    t269 = (t167 / t29) - t267 * t172
+    t270 = t268 * t164 + t269 * t165
+    t271 = -t267 * t178
+    t272 = -t267 * t180
+    t273 = t271 * t175 + t272 * t177 + t270
+    t274 = t268 * t177 + t271 * t165 + t272 * t184 + t269 * t183
+    t275 = -t274
+    t276 = t190 - t189
+    t277 = t276 * t188
+    t278 = t277 * t194
+    t279 = t278 * t193
+    t280 = (t277 / t17) - t279 * t187
+    t281 = -t279 * t198
+    t282 = -t280 * t130 - t281 * t124
+    t283 = (t79 * t79) + (t80 * t80)
+    t284 = ca.if_else(t23, 0.0, (t80 / t283))
+    t285 = ca.if_else(t23, 0.0, ((-t79) / t283))
+    t286 = t171 * t77 + t173 * t163 - t179 * t176 - t181 * t53
+    t287 = t286 * t167
+    t288 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t289 = 2.0 * t33
+    t290 = 2.0 * t37
+    t291 = ca.if_else(t4, 0.0, 1.0)
+    t292 = t171 + t173
+    t293 = t292 * t291
+    t294 = t179 - t181
+    t295 = t294 * t291
+    t296 = t293 * t289 + t295 * t290
+    t297 = t296 * t288
+    t298 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t299 = 2.0 * t41
+    t300 = 2.0 * t43
+    t301 = t171 - t173
+    t302 = t301 * t189
+    t303 = t179 + t181
+    t304 = t303 * t189
+    t305 = t302 * t299 + t304 * t300
+    t306 = t305 * t298
+    t307 = t39 * t306 + t297 * t45
+    t308 = t307 * t167
+    t309 = t215 * t77 + t216 * t163 - t218 * t176 - t219 * t53
+    t310 = t309 * t167
+    t311 = t215 + t216
+    t312 = t311 * t291
+    t313 = t218 - t219
+    t314 = t313 * t291
+    t315 = t312 * t289 + t314 * t290
+    t316 = t315 * t288
+    t317 = t215 - t216
+    t318 = t317 * t189
+    t319 = t218 + t219
+    t320 = t319 * t189
+    t321 = t318 * t299 + t320 * t300
+    t322 = t321 * t298
+    t323 = t39 * t322 + t316 * t45
+    t324 = t323 * t167
+    t325 = t243 * t77 + t244 * t163 - t246 * t176 - t247 * t53
+    t326 = t325 * t167
+    t327 = t243 + t244
+    t328 = t327 * t291
+    t329 = t246 - t247
+    t330 = t329 * t291
+    t331 = t328 * t289 + t330 * t290
+    t332 = t331 * t288
+    t333 = t243 - t244
+    t334 = t333 * t189
+    t335 = t246 + t247
+    t336 = t335 * t189
+    t337 = t334 * t299 + t336 * t300
+    t338 = t337 * t298
+    t339 = t39 * t338 + t332 * t45
+    t340 = t339 * t167
+    t341 = t268 * t77 + t269 * t163 - t271 * t176 - t272 * t53
+    t342 = t341 * t167
+    t343 = t268 + t269
+    t344 = t343 * t291
+    t345 = t271 - t272
+    t346 = t345 * t291
+    t347 = t344 * t289 + t346 * t290
+    t348 = t347 * t288
+    t349 = t268 - t269
+    t350 = t349 * t189
+    t351 = t271 + t272
+    t352 = t351 * t189
+    t353 = t350 * t299 + t352 * t300
+    t354 = t353 * t298
+    t355 = t39 * t354 + t348 * t45
+    t356 = t355 * t167
+    t357 = t86 * t86
+    t358 = t70 - t67
+    t359 = t357 + (t358 * t358)
+    t360 = t86 * t61
+    t361 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t362 = (t85 * t85) + t357
+    t363 = ca.if_else(t361, ((-t360) / t359), ((-t360) / t362))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = t86 * t68
+    t367 = ca.if_else(t361, (t366 / t359), (t366 / t362))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = ca.if_else(t361, ((-t358) / t359), (t85 / t362))
+    t371 = ca.if_else(t47, 0.0, t370)
+    t372 = ca.if_else(t10, 0.0, t371)
+    t373 = (t82 * t82) + (t83 * t83)
+    t374 = ca.if_else(t47, ((-t83) / t373), 0.0)
+    t375 = ca.if_else(t10, 0.0, t374)
+    t376 = ca.if_else(t47, (t82 / t373), 0.0)
     t377 = ca.if_else(t10, 0.0, t376)
-    t378 = ca.if_else(t48, (t83/t375), 0.0)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t67*t87
-    t381 = ca.if_else(t363, ((-t380)/t361), ((-t380)/t364))
-    t382 = ca.if_else(t48, 0.0, t381)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t70*t87
-    t385 = ca.if_else(t363, (t384/t361), (t384/t364))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t70*t151 + t161*t62 + t162
-    t389 = ca.if_else(t49, 0.0, t177)
-    t390 = t180*t184 + t182*t389 + t175
-    t391 = ca.if_else(t49, 0.0, t78)
-    t392 = t172*t176 + t180*t165 + t182*t391 + t174*t389
-    t393 = t70*t205 + t211*t62 + t212
-    t394 = t219*t184 + t220*t389 + t218
-    t395 = t216*t176 + t219*t165 + t220*t391 + t217*t389
-    t396 = t70*t236 + t239*t62 + t240
-    t397 = t247*t184 + t248*t389 + t246
-    t398 = t244*t176 + t247*t165 + t248*t391 + t245*t389
-    t399 = t70*t260 + t265*t62 + t266
-    t400 = t273*t184 + t274*t389 + t272
-    t401 = t270*t176 + t273*t165 + t274*t391 + t271*t389
+    t378 = t66 * t86
+    t379 = ca.if_else(t361, ((-t378) / t359), ((-t378) / t362))
+    t380 = ca.if_else(t47, 0.0, t379)
+    t381 = ca.if_else(t10, 0.0, t380)
+    t382 = t69 * t86
+    t383 = ca.if_else(t361, (t382 / t359), (t382 / t362))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t69 * t150 + t160 * t61 + t161
+    t387 = ca.if_else(t48, 0.0, t176)
+    t388 = t179 * t183 + t181 * t387 + t174
+    t389 = ca.if_else(t48, 0.0, t77)
+    t390 = t171 * t175 + t179 * t164 + t181 * t389 + t173 * t387
+    t391 = t69 * t204 + t210 * t61 + t211
+    t392 = t218 * t183 + t219 * t387 + t217
+    t393 = t215 * t175 + t218 * t164 + t219 * t389 + t216 * t387
+    t394 = t69 * t235 + t238 * t61 + t239
+    t395 = t246 * t183 + t247 * t387 + t245
+    t396 = t243 * t175 + t246 * t164 + t247 * t389 + t244 * t387
+    t397 = t69 * t258 + t263 * t61 + t264
+    t398 = t271 * t183 + t272 * t387 + t270
+    t399 = t268 * t175 + t271 * t164 + t272 * t389 + t269 * t387
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t187*t121 + t198*t130 + t200*t134 + t201*t136 + t151*t140 + t153*t144, t210*t109 + t211*t113 + t213*t116 + t221*t119 + t223*t121 + t230*t130 + t231*t134 + t232*t136 + t205*t140 + t206*t144, t238*t109 + t239*t113 + t241*t116 + t249*t119 + t251*t121 + t257*t130 + t258*t134 + t259*t136 + t236*t140 + t237*t144, t264*t109 + t265*t113 + t267*t116 + t275*t119 + t277*t121 + t282*t130 + t283*t134 + t284*t136 + t260*t140 + t261*t144, t289*t286 + t310*t287, t312*t286 + t326*t287, t328*t286 + t342*t287, t344*t286 + t358*t287, t159*t367 + t161*t371 + t388*t374 + t390*t377 + t392*t379 + t151*t383 + t153*t387, t210*t367 + t211*t371 + t393*t374 + t394*t377 + t395*t379 + t205*t383 + t206*t387, t238*t367 + t239*t371 + t396*t374 + t397*t377 + t398*t379 + t236*t383 + t237*t387, t264*t367 + t265*t371 + t399*t374 + t400*t377 + t401*t379 + t260*t383 + t261*t387]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t186 * t120
+                + t197 * t129
+                + t199 * t133
+                + t200 * t135
+                + t150 * t139
+                + t152 * t143,
+                t209 * t108
+                + t210 * t112
+                + t212 * t115
+                + t220 * t118
+                + t222 * t120
+                + t229 * t129
+                + t230 * t133
+                + t231 * t135
+                + t204 * t139
+                + t205 * t143,
+                t237 * t108
+                + t238 * t112
+                + t240 * t115
+                + t248 * t118
+                + t250 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t235 * t139
+                + t236 * t143,
+                t262 * t108
+                + t263 * t112
+                + t265 * t115
+                + t273 * t118
+                + t275 * t120
+                + t280 * t129
+                + t281 * t133
+                + t282 * t135
+                + t258 * t139
+                + t259 * t143,
+                t287 * t284 + t308 * t285,
+                t310 * t284 + t324 * t285,
+                t326 * t284 + t340 * t285,
+                t342 * t284 + t356 * t285,
+                t158 * t365 + t160 * t369 + t386 * t372 + t388 * t375 + t390 * t377 + t150 * t381 + t152 * t385,
+                t209 * t365 + t210 * t369 + t391 * t372 + t392 * t375 + t393 * t377 + t204 * t381 + t205 * t385,
+                t237 * t365 + t238 * t369 + t394 * t372 + t395 * t375 + t396 * t377 + t235 * t381 + t236 * t385,
+                t262 * t365 + t263 * t369 + t397 * t372 + t398 * t375 + t399 * t377 + t258 * t381 + t259 * t385,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_zxy(angles):
+def from_euler_extrinsic_zxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_zxy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_zxy_with_jacobians(angles):
+def from_euler_extrinsic_zxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-y sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_zxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_zxy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_zxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t3)
     t9 = ca.sin(t5)
-    t10 = -t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t6*t8
-    t13 = t4*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t6
-    t21 = -t8*t20
-    t22 = (0.5)*t9
-    t23 = -t4*t22
-    t24 = t1*t21 - t2*t23
-    t25 = t1*t23 - t2*t21
-    t26 = -t12*t18 + (0.5)*t13*t1
-    t27 = t4*t20
-    t28 = -t8*t22
-    t29 = t1*t27 + t2*t28
-    t30 = t1*t28 + t2*t27
-    t31 = -t12*t17 - t13*t18
-    t32 = t1*t28 - t2*t27
-    t33 = t1*t27 - t2*t28
-    t34 = t7*t17 - t10*t18
-    t35 = t1*t23 + t2*t21
-    t36 = t1*t21 + t2*t23
+    t10 = -t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t6 * t8
+    t13 = t4 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t6
+    t21 = -t8 * t20
+    t22 = (0.5) * t9
+    t23 = -t4 * t22
+    t24 = t1 * t21 - t2 * t23
+    t25 = t1 * t23 - t2 * t21
+    t26 = (0.5) * t13 * t1 - t12 * t18
+    t27 = t4 * t20
+    t28 = -t8 * t22
+    t29 = t1 * t27 + t2 * t28
+    t30 = t1 * t28 + t2 * t27
+    t31 = -t12 * t17 - t13 * t18
+    t32 = t1 * t28 - t2 * t27
+    t33 = t1 * t27 - t2 * t28
+    t34 = t7 * t17 - t10 * t18
+    t35 = t1 * t23 + t2 * t21
+    t36 = t1 * t21 + t2 * t23
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t25, t26, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_zxy(q):
+def to_euler_extrinsic_zxy(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_zxy(*args)
+    (q,), kind = prepare("to_euler_extrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxy", (q,))
     q_0 = q[0]
@@ -9734,112 +10868,121 @@ def to_euler_extrinsic_zxy(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t35
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t36*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t36*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t34
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t35 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_zxy_with_jacobians(q):
+def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_zxy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_zxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxy_with_jacobians", (q,))
     q_0 = q[0]
@@ -9857,511 +11000,578 @@ def to_euler_extrinsic_zxy_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = -2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t26/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t27/t30)
-    t36 = (t28/t30)
-    t37 = t35 - t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 + t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t35
-    t55 = ca.if_else(t49, 0.0, -2.0*t31*t36 - t32*t54)
-    t56 = -t55
-    t57 = ca.if_else(ca.logic_and(ca.eq(t56, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t56, -t53), ca.atan2(t56, t53))
-    t58 = ca.if_else(t10, 1.0, t0)
-    t59 = ca.if_else(t10, 0.0, t2)
-    t60 = (t58*t58) + (t59*t59)
-    t61 = ca.sqrt(t60)
-    t62 = (t58/t61)
-    t63 = ca.if_else(t10, 1.0, t5)
-    t64 = ca.if_else(t10, 0.0, t7)
-    t65 = (t63*t63) + (t64*t64)
-    t66 = ca.sqrt(t65)
-    t67 = (t63/t66)
-    t68 = t67*t62
-    t69 = (t59/t61)
-    t70 = (t64/t66)
-    t71 = t70*t69
-    t72 = t68 + t71
-    t73 = t67*t69
-    t74 = t70*t62 - t73
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0)), -t11 - ca.atan2(t74, -t72), ca.atan2(t74, t72))
-    t76 = ca.if_else(t48, t57, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t32
-    t79 = t31*t78 - t36*t54
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t54 + t36*t78)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t68 - t71
-    t87 = t70*t62 + t73
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = -2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t25 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t26 / t29
+    t35 = t27 / t29
+    t36 = t34 - t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 + t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t34
+    t54 = ca.if_else(t48, 0.0, -2.0 * t30 * t35 - t31 * t53)
+    t55 = -t54
+    t56 = ca.if_else(
+        ca.logic_and(ca.eq(t55, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t55, -t52), ca.atan2(t55, t52)
+    )
+    t57 = ca.if_else(t10, 1.0, t0)
+    t58 = ca.if_else(t10, 0.0, t2)
+    t59 = (t57 * t57) + (t58 * t58)
+    t60 = ca.sqrt(t59)
+    t61 = t57 / t60
+    t62 = ca.if_else(t10, 1.0, t5)
+    t63 = ca.if_else(t10, 0.0, t7)
+    t64 = (t62 * t62) + (t63 * t63)
+    t65 = ca.sqrt(t64)
+    t66 = t62 / t65
+    t67 = t66 * t61
+    t68 = t58 / t60
+    t69 = t63 / t65
+    t70 = t69 * t68
+    t71 = t67 + t70
+    t72 = t66 * t68
+    t73 = t69 * t61 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0)), 3.141592653589793 - ca.atan2(t73, -t71), ca.atan2(t73, t71)
+    )
+    t75 = ca.if_else(t47, t56, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t31
+    t78 = t30 * t77 - t35 * t53
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t53 + t35 * t77)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t67 - t70
+    t86 = t69 * t61 + t72
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t57)
     t95 = ca.fabs(t58)
-    t96 = ca.fabs(t59)
+    t96 = ca.fabs(t62)
     t97 = ca.fabs(t63)
-    t98 = ca.fabs(t64)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t70*t69 - t68
-    t103 = t101 + (t102*t102)
-    t104 = t74*t62
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t72, 0.0))
-    t106 = (t72*t72) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t69
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t72/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t56*t56)
-    t118 = ca.if_else(t48, ((-t56)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t67*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t70*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t58/t61/t61)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t60)
-    t148 = 2.0*t58
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t61)
-    t152 = (t59/t61/t61)
-    t153 = -t150*t152
-    t154 = (t63/t66/t66)
-    t155 = (0.5)/ca.sqrt(t65)
-    t156 = 2.0*t63
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t66)
-    t160 = (t64/t66/t66)
-    t161 = -t158*t160
-    t162 = t67*t153 + t159*t69
-    t163 = t70*t151 + t161*t62 - t162
-    t164 = 2.0*t31
-    t165 = ca.if_else(t49, 0.0, t164)
-    t166 = ca.if_else(t49, 0.0, -t78)
-    t167 = (t25/t30/t30)
-    t168 = ca.if_else(t24, 0.0, 1.0)
-    t169 = (0.5)/ca.sqrt(t29)
-    t170 = 2.0*t25*t168
-    t171 = t170*t169
-    t172 = -t171*t167 + (t168/t30)
-    t173 = (t26/t30/t30)
-    t174 = -t171*t173
-    t175 = t172*t165 + t174*t166
-    t176 = ca.if_else(t49, 0.0, t54)
-    t177 = 2.0*t36
-    t178 = ca.if_else(t49, 0.0, -t177)
-    t179 = (t27/t30/t30)
-    t180 = -t171*t179
-    t181 = (t28/t30/t30)
-    t182 = -t171*t181
-    t183 = t180*t176 + t182*t178 + t175
-    t184 = ca.if_else(t49, 0.0, -t54)
-    t185 = ca.if_else(t49, 0.0, -t164)
-    t186 = t172*t178 + t174*t184 + t180*t166 + t182*t185
-    t187 = -t186
-    t188 = (t15/t18/t18)
-    t189 = ca.if_else(t14, 0.0, 1.0)
-    t190 = ca.if_else(t9, 0.0, 1.0)
-    t191 = ca.if_else(t9, 1.0, 0.0)
-    t192 = t190 + t191
-    t193 = t192*t189
-    t194 = (0.5)/ca.sqrt(t17)
-    t195 = 2.0*t15
-    t196 = t193*t195
-    t197 = t196*t194
-    t198 = (t193/t18) - t197*t188
-    t199 = (t16/t18/t18)
-    t200 = -t197*t199
-    t201 = -t198*t131 - t200*t125
-    t202 = -t150*t145 + (t146/t61)
-    t203 = -t150*t152
-    t204 = -t146
-    t205 = t204*t156
-    t206 = t205*t155
-    t207 = -t206*t154 + (t204/t66)
-    t208 = -t206*t160
-    t209 = t67*t203 + t207*t69
-    t210 = t70*t202 + t208*t62 - t209
-    t211 = 2.0*t26*t168
-    t212 = t211*t169
-    t213 = -t212*t167
-    t214 = -t212*t173 + (t168/t30)
-    t215 = t213*t165 + t214*t166
-    t216 = -t212*t179
-    t217 = -t212*t181
-    t218 = t216*t176 + t217*t178 + t215
-    t219 = t213*t178 + t214*t184 + t216*t166 + t217*t185
-    t220 = -t219
-    t221 = -t191
-    t222 = -t190 - t221
-    t223 = t222*t189
-    t224 = t223*t195
-    t225 = t224*t194
-    t226 = (t223/t18) - t225*t188
-    t227 = -t225*t199
-    t228 = -t226*t131 - t227*t125
-    t229 = 2.0*t59
-    t230 = t146*t229
-    t231 = t230*t147
-    t232 = -t231*t145
-    t233 = -t231*t152 + (t146/t61)
-    t234 = 2.0*t64
-    t235 = t146*t234
-    t236 = t235*t155
-    t237 = -t236*t154
-    t238 = -t236*t160 + (t146/t66)
-    t239 = t67*t233 + t237*t69
-    t240 = t70*t232 + t238*t62 - t239
-    t241 = 2.0*t27*t168
-    t242 = t241*t169
-    t243 = -t242*t167
-    t244 = -t242*t173
-    t245 = t243*t165 + t244*t166
-    t246 = -t242*t179 + (t168/t30)
-    t247 = -t242*t181
-    t248 = t246*t176 + t247*t178 + t245
-    t249 = t243*t178 + t244*t184 + t246*t166 + t247*t185
-    t250 = -t249
-    t251 = 2.0*t16
-    t252 = ca.if_else(t9, 0.0, -1.0)
-    t253 = t191 + t252
-    t254 = t253*t189
-    t255 = t254*t251
-    t256 = t255*t194
-    t257 = -t256*t188
-    t258 = (t254/t18) - t256*t199
-    t259 = -t257*t131 - t258*t125
-    t260 = t204*t229
-    t261 = t260*t147
-    t262 = -t261*t145
-    t263 = -t261*t152 + (t204/t61)
-    t264 = -t236*t154
-    t265 = -t236*t160 + (t146/t66)
-    t266 = t67*t263 + t264*t69
-    t267 = t70*t262 + t265*t62 - t266
-    t268 = 2.0*t28*t168
-    t269 = t268*t169
-    t270 = -t269*t167
-    t271 = -t269*t173
-    t272 = t270*t165 + t271*t166
-    t273 = -t269*t179
-    t274 = -t269*t181 + (t168/t30)
-    t275 = t273*t176 + t274*t178 + t272
-    t276 = t270*t178 + t271*t184 + t273*t166 + t274*t185
-    t277 = -t276
-    t278 = t221 + t252
-    t279 = t278*t189
-    t280 = t279*t251
-    t281 = t280*t194
-    t282 = -t281*t188
-    t283 = (t279/t18) - t281*t199
-    t284 = -t282*t131 - t283*t125
-    t285 = (t80*t80) + (t81*t81)
-    t286 = ca.if_else(t24, 0.0, (t81/t285))
-    t287 = ca.if_else(t24, 0.0, ((-t80)/t285))
-    t288 = t172*t78 + t174*t164 - t180*t177 - t182*t54
-    t289 = t288*t168
-    t290 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t291 = 2.0*t34
-    t292 = 2.0*t38
-    t293 = ca.if_else(t4, 0.0, 1.0)
-    t294 = t172 + t174
-    t295 = t294*t293
-    t296 = t180 - t182
-    t297 = t296*t293
-    t298 = t295*t291 + t297*t292
-    t299 = t298*t290
-    t300 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t301 = 2.0*t42
-    t302 = 2.0*t44
-    t303 = t172 - t174
-    t304 = t303*t190
-    t305 = t180 + t182
-    t306 = t305*t190
-    t307 = t304*t301 + t306*t302
-    t308 = t307*t300
-    t309 = t40*t308 + t299*t46
-    t310 = t309*t168
-    t311 = t213*t78 + t214*t164 - t216*t177 - t217*t54
-    t312 = t311*t168
-    t313 = t213 + t214
-    t314 = t313*t293
-    t315 = t216 - t217
-    t316 = t315*t293
-    t317 = t314*t291 + t316*t292
-    t318 = t317*t290
-    t319 = t213 - t214
-    t320 = t319*t190
-    t321 = t216 + t217
-    t322 = t321*t190
-    t323 = t320*t301 + t322*t302
-    t324 = t323*t300
-    t325 = t40*t324 + t318*t46
-    t326 = t325*t168
-    t327 = t243*t78 + t244*t164 - t246*t177 - t247*t54
-    t328 = t327*t168
-    t329 = t243 + t244
-    t330 = t329*t293
-    t331 = t246 - t247
-    t332 = t331*t293
-    t333 = t330*t291 + t332*t292
-    t334 = t333*t290
-    t335 = t243 - t244
-    t336 = t335*t190
-    t337 = t246 + t247
-    t338 = t337*t190
-    t339 = t336*t301 + t338*t302
-    t340 = t339*t300
-    t341 = t40*t340 + t334*t46
-    t342 = t341*t168
-    t343 = t270*t78 + t271*t164 - t273*t177 - t274*t54
-    t344 = t343*t168
-    t345 = t270 + t271
-    t346 = t345*t293
-    t347 = t273 - t274
-    t348 = t347*t293
-    t349 = t346*t291 + t348*t292
-    t350 = t349*t290
-    t351 = t270 - t271
-    t352 = t351*t190
-    t353 = t273 + t274
-    t354 = t353*t190
-    t355 = t352*t301 + t354*t302
-    t356 = t355*t300
-    t357 = t40*t356 + t350*t46
-    t358 = t357*t168
-    t359 = (t87*t87)
-    t360 = -t68 + t71
-    t361 = t359 + (t360*t360)
-    t362 = t87*t62
-    t363 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t364 = (t86*t86) + t359
-    t365 = ca.if_else(t363, ((-t362)/t361), ((-t362)/t364))
-    t366 = ca.if_else(t48, 0.0, t365)
-    t367 = ca.if_else(t10, 0.0, t366)
-    t368 = t87*t69
-    t369 = ca.if_else(t363, (t368/t361), (t368/t364))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = ca.if_else(t363, ((-t360)/t361), (t86/t364))
-    t373 = ca.if_else(t48, 0.0, t372)
-    t374 = ca.if_else(t10, 0.0, t373)
-    t375 = (t83*t83) + (t84*t84)
-    t376 = ca.if_else(t48, ((-t84)/t375), 0.0)
+    t100 = t73 * t73
+    t101 = -t69 * t68 - t67
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t61
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t71, 0.0))
+    t105 = (t71 * t71) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t68
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t71 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t55 * t55)
+    t117 = ca.if_else(t47, ((-t55) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t66 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t69 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t57 / t60 / t60
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t59)
+    t147 = 2.0 * t57
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t60) - t149 * t144
+    t151 = t58 / t60 / t60
+    t152 = -t149 * t151
+    t153 = t62 / t65 / t65
+    t154 = (0.5) / ca.sqrt(t64)
+    t155 = 2.0 * t62
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t65) - t157 * t153
+    t159 = t63 / t65 / t65
+    t160 = -t157 * t159
+    t161 = t66 * t152 + t158 * t68
+    t162 = t69 * t150 + t160 * t61 - t161
+    t163 = 2.0 * t30
+    t164 = ca.if_else(t48, 0.0, t163)
+    t165 = ca.if_else(t48, 0.0, -t77)
+    t166 = t24 / t29 / t29
+    t167 = ca.if_else(t23, 0.0, 1.0)
+    t168 = (0.5) / ca.sqrt(t28)
+    t169 = 2.0 * t24 * t167
+    t170 = t169 * t168
+    t171 = (t167 / t29) - t170 * t166
+    t172 = t25 / t29 / t29
+    t173 = -t170 * t172
+    t174 = t171 * t164 + t173 * t165
+    t175 = ca.if_else(t48, 0.0, t53)
+    t176 = 2.0 * t35
+    t177 = ca.if_else(t48, 0.0, -t176)
+    t178 = t26 / t29 / t29
+    t179 = -t170 * t178
+    t180 = t27 / t29 / t29
+    t181 = -t170 * t180
+    t182 = t179 * t175 + t181 * t177 + t174
+    t183 = ca.if_else(t48, 0.0, -t53)
+    t184 = ca.if_else(t48, 0.0, -t163)
+    t185 = t171 * t177 + t173 * t183 + t179 * t165 + t181 * t184
+    t186 = -t185
+    t187 = t14 / t17 / t17
+    t188 = ca.if_else(t13, 0.0, 1.0)
+    t189 = ca.if_else(t9, 0.0, 1.0)
+    t190 = ca.if_else(t9, 1.0, 0.0)
+    t191 = t189 + t190
+    t192 = t191 * t188
+    t193 = (0.5) / ca.sqrt(t16)
+    t194 = 2.0 * t14
+    t195 = t192 * t194
+    t196 = t195 * t193
+    t197 = (t192 / t17) - t196 * t187
+    t198 = t15 / t17 / t17
+    t199 = -t196 * t198
+    t200 = -t197 * t130 - t199 * t124
+    t201 = (t145 / t60) - t149 * t144
+    t202 = -t149 * t151
+    t203 = -t145
+    t204 = t203 * t155
+    t205 = t204 * t154
+    t206 = (t203 / t65) - t205 * t153
+    t207 = -t205 * t159
+    t208 = t66 * t202 + t206 * t68
+    t209 = t69 * t201 + t207 * t61 - t208
+    t210 = 2.0 * t25 * t167
+    t211 = t210 * t168
+    t212 = -t211 * t166
+    t213 = (t167 / t29) - t211 * t172
+    t214 = t212 * t164 + t213 * t165
+    t215 = -t211 * t178
+    t216 = -t211 * t180
+    t217 = t215 * t175 + t216 * t177 + t214
+    t218 = t212 * t177 + t213 * t183 + t215 * t165 + t216 * t184
+    t219 = -t218
+    t220 = t190 - t189
+    t221 = t220 * t188
+    t222 = t221 * t194
+    t223 = t222 * t193
+    t224 = (t221 / t17) - t223 * t187
+    t225 = -t223 * t198
+    t226 = -t224 * t130 - t225 * t124
+    t227 = 2.0 * t58
+    t228 = t145 * t227
+    t229 = t228 * t146
+    t230 = -t229 * t144
+    t231 = (t145 / t60) - t229 * t151
+    t232 = 2.0 * t63
+    t233 = t145 * t232
+    t234 = t233 * t154
+    t235 = -t234 * t153
+    t236 = (t145 / t65) - t234 * t159
+    t237 = t66 * t231 + t235 * t68
+    t238 = t69 * t230 + t236 * t61 - t237
+    t239 = 2.0 * t26 * t167
+    t240 = t239 * t168
+    t241 = -t240 * t166
+    t242 = -t240 * t172
+    t243 = t241 * t164 + t242 * t165
+    t244 = (t167 / t29) - t240 * t178
+    t245 = -t240 * t180
+    t246 = t244 * t175 + t245 * t177 + t243
+    t247 = t241 * t177 + t242 * t183 + t244 * t165 + t245 * t184
+    t248 = -t247
+    t249 = 2.0 * t15
+    t250 = ca.if_else(t9, 0.0, -1.0)
+    t251 = t190 + t250
+    t252 = t251 * t188
+    t253 = t252 * t249
+    t254 = t253 * t193
+    t255 = -t254 * t187
+    t256 = (t252 / t17) - t254 * t198
+    t257 = -t255 * t130 - t256 * t124
+    t258 = t203 * t227
+    t259 = t258 * t146
+    t260 = -t259 * t144
+    t261 = (t203 / t60) - t259 * t151
+    t262 = -t234 * t153
+    t263 = (t145 / t65) - t234 * t159
+    t264 = t66 * t261 + t262 * t68
+    t265 = t69 * t260 + t263 * t61 - t264
+    t266 = 2.0 * t27 * t167
+    t267 = t266 * t168
+    t268 = -t267 * t166
+    t269 = -t267 * t172
+    t270 = t268 * t164 + t269 * t165
+    t271 = -t267 * t178
+    t272 = (t167 / t29) - t267 * t180
+    t273 = t271 * t175 + t272 * t177 + t270
+    t274 = t268 * t177 + t269 * t183 + t271 * t165 + t272 * t184
+    t275 = -t274
+    t276 = t250 - t190
+    t277 = t276 * t188
+    t278 = t277 * t249
+    t279 = t278 * t193
+    t280 = -t279 * t187
+    t281 = (t277 / t17) - t279 * t198
+    t282 = -t280 * t130 - t281 * t124
+    t283 = (t79 * t79) + (t80 * t80)
+    t284 = ca.if_else(t23, 0.0, (t80 / t283))
+    t285 = ca.if_else(t23, 0.0, ((-t79) / t283))
+    t286 = t171 * t77 + t173 * t163 - t179 * t176 - t181 * t53
+    t287 = t286 * t167
+    t288 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t289 = 2.0 * t33
+    t290 = 2.0 * t37
+    t291 = ca.if_else(t4, 0.0, 1.0)
+    t292 = t171 + t173
+    t293 = t292 * t291
+    t294 = t179 - t181
+    t295 = t294 * t291
+    t296 = t293 * t289 + t295 * t290
+    t297 = t296 * t288
+    t298 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t299 = 2.0 * t41
+    t300 = 2.0 * t43
+    t301 = t171 - t173
+    t302 = t301 * t189
+    t303 = t179 + t181
+    t304 = t303 * t189
+    t305 = t302 * t299 + t304 * t300
+    t306 = t305 * t298
+    t307 = t39 * t306 + t297 * t45
+    t308 = t307 * t167
+    t309 = t212 * t77 + t213 * t163 - t215 * t176 - t216 * t53
+    t310 = t309 * t167
+    t311 = t212 + t213
+    t312 = t311 * t291
+    t313 = t215 - t216
+    t314 = t313 * t291
+    t315 = t312 * t289 + t314 * t290
+    t316 = t315 * t288
+    t317 = t212 - t213
+    t318 = t317 * t189
+    t319 = t215 + t216
+    t320 = t319 * t189
+    t321 = t318 * t299 + t320 * t300
+    t322 = t321 * t298
+    t323 = t39 * t322 + t316 * t45
+    t324 = t323 * t167
+    t325 = t241 * t77 + t242 * t163 - t244 * t176 - t245 * t53
+    t326 = t325 * t167
+    t327 = t241 + t242
+    t328 = t327 * t291
+    t329 = t244 - t245
+    t330 = t329 * t291
+    t331 = t328 * t289 + t330 * t290
+    t332 = t331 * t288
+    t333 = t241 - t242
+    t334 = t333 * t189
+    t335 = t244 + t245
+    t336 = t335 * t189
+    t337 = t334 * t299 + t336 * t300
+    t338 = t337 * t298
+    t339 = t39 * t338 + t332 * t45
+    t340 = t339 * t167
+    t341 = t268 * t77 + t269 * t163 - t271 * t176 - t272 * t53
+    t342 = t341 * t167
+    t343 = t268 + t269
+    t344 = t343 * t291
+    t345 = t271 - t272
+    t346 = t345 * t291
+    t347 = t344 * t289 + t346 * t290
+    t348 = t347 * t288
+    t349 = t268 - t269
+    t350 = t349 * t189
+    t351 = t271 + t272
+    t352 = t351 * t189
+    t353 = t350 * t299 + t352 * t300
+    t354 = t353 * t298
+    t355 = t39 * t354 + t348 * t45
+    t356 = t355 * t167
+    t357 = t86 * t86
+    t358 = t70 - t67
+    t359 = t357 + (t358 * t358)
+    t360 = t86 * t61
+    t361 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t362 = (t85 * t85) + t357
+    t363 = ca.if_else(t361, ((-t360) / t359), ((-t360) / t362))
+    t364 = ca.if_else(t47, 0.0, t363)
+    t365 = ca.if_else(t10, 0.0, t364)
+    t366 = t86 * t68
+    t367 = ca.if_else(t361, (t366 / t359), (t366 / t362))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = ca.if_else(t361, ((-t358) / t359), (t85 / t362))
+    t371 = ca.if_else(t47, 0.0, t370)
+    t372 = ca.if_else(t10, 0.0, t371)
+    t373 = (t82 * t82) + (t83 * t83)
+    t374 = ca.if_else(t47, ((-t83) / t373), 0.0)
+    t375 = ca.if_else(t10, 0.0, t374)
+    t376 = ca.if_else(t47, (t82 / t373), 0.0)
     t377 = ca.if_else(t10, 0.0, t376)
-    t378 = ca.if_else(t48, (t83/t375), 0.0)
-    t379 = ca.if_else(t10, 0.0, t378)
-    t380 = t67*t87
-    t381 = ca.if_else(t363, ((-t380)/t361), ((-t380)/t364))
-    t382 = ca.if_else(t48, 0.0, t381)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t70*t87
-    t385 = ca.if_else(t363, (t384/t361), (t384/t364))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t70*t151 + t161*t62 + t162
-    t389 = ca.if_else(t49, 0.0, t177)
-    t390 = t180*t184 + t182*t389 + t175
-    t391 = ca.if_else(t49, 0.0, t78)
-    t392 = t172*t176 + t174*t389 + t180*t165 + t182*t391
-    t393 = t70*t202 + t208*t62 + t209
-    t394 = t216*t184 + t217*t389 + t215
-    t395 = t213*t176 + t214*t389 + t216*t165 + t217*t391
-    t396 = t70*t232 + t238*t62 + t239
-    t397 = t246*t184 + t247*t389 + t245
-    t398 = t243*t176 + t244*t389 + t246*t165 + t247*t391
-    t399 = t70*t262 + t265*t62 + t266
-    t400 = t273*t184 + t274*t389 + t272
-    t401 = t270*t176 + t271*t389 + t273*t165 + t274*t391
+    t378 = t66 * t86
+    t379 = ca.if_else(t361, ((-t378) / t359), ((-t378) / t362))
+    t380 = ca.if_else(t47, 0.0, t379)
+    t381 = ca.if_else(t10, 0.0, t380)
+    t382 = t69 * t86
+    t383 = ca.if_else(t361, (t382 / t359), (t382 / t362))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t69 * t150 + t160 * t61 + t161
+    t387 = ca.if_else(t48, 0.0, t176)
+    t388 = t179 * t183 + t181 * t387 + t174
+    t389 = ca.if_else(t48, 0.0, t77)
+    t390 = t171 * t175 + t173 * t387 + t179 * t164 + t181 * t389
+    t391 = t69 * t201 + t207 * t61 + t208
+    t392 = t215 * t183 + t216 * t387 + t214
+    t393 = t212 * t175 + t213 * t387 + t215 * t164 + t216 * t389
+    t394 = t69 * t230 + t236 * t61 + t237
+    t395 = t244 * t183 + t245 * t387 + t243
+    t396 = t241 * t175 + t242 * t387 + t244 * t164 + t245 * t389
+    t397 = t69 * t260 + t263 * t61 + t264
+    t398 = t271 * t183 + t272 * t387 + t270
+    t399 = t268 * t175 + t269 * t387 + t271 * t164 + t272 * t389
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t163*t116 + t183*t119 + t187*t121 + t198*t130 + t200*t134 + t201*t136 + t151*t140 + t153*t144, t207*t109 + t208*t113 + t210*t116 + t218*t119 + t220*t121 + t226*t130 + t227*t134 + t228*t136 + t202*t140 + t203*t144, t237*t109 + t238*t113 + t240*t116 + t248*t119 + t250*t121 + t257*t130 + t258*t134 + t259*t136 + t232*t140 + t233*t144, t264*t109 + t265*t113 + t267*t116 + t275*t119 + t277*t121 + t282*t130 + t283*t134 + t284*t136 + t262*t140 + t263*t144, t289*t286 + t310*t287, t312*t286 + t326*t287, t328*t286 + t342*t287, t344*t286 + t358*t287, t159*t367 + t161*t371 + t388*t374 + t390*t377 + t392*t379 + t151*t383 + t153*t387, t207*t367 + t208*t371 + t393*t374 + t394*t377 + t395*t379 + t202*t383 + t203*t387, t237*t367 + t238*t371 + t396*t374 + t397*t377 + t398*t379 + t232*t383 + t233*t387, t264*t367 + t265*t371 + t399*t374 + t400*t377 + t401*t379 + t262*t383 + t263*t387]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t162 * t115
+                + t182 * t118
+                + t186 * t120
+                + t197 * t129
+                + t199 * t133
+                + t200 * t135
+                + t150 * t139
+                + t152 * t143,
+                t206 * t108
+                + t207 * t112
+                + t209 * t115
+                + t217 * t118
+                + t219 * t120
+                + t224 * t129
+                + t225 * t133
+                + t226 * t135
+                + t201 * t139
+                + t202 * t143,
+                t235 * t108
+                + t236 * t112
+                + t238 * t115
+                + t246 * t118
+                + t248 * t120
+                + t255 * t129
+                + t256 * t133
+                + t257 * t135
+                + t230 * t139
+                + t231 * t143,
+                t262 * t108
+                + t263 * t112
+                + t265 * t115
+                + t273 * t118
+                + t275 * t120
+                + t280 * t129
+                + t281 * t133
+                + t282 * t135
+                + t260 * t139
+                + t261 * t143,
+                t287 * t284 + t308 * t285,
+                t310 * t284 + t324 * t285,
+                t326 * t284 + t340 * t285,
+                t342 * t284 + t356 * t285,
+                t158 * t365 + t160 * t369 + t386 * t372 + t388 * t375 + t390 * t377 + t150 * t381 + t152 * t385,
+                t206 * t365 + t207 * t369 + t391 * t372 + t392 * t375 + t393 * t377 + t201 * t381 + t202 * t385,
+                t235 * t365 + t236 * t369 + t394 * t372 + t395 * t375 + t396 * t377 + t230 * t381 + t231 * t385,
+                t262 * t365 + t263 * t369 + t397 * t372 + t398 * t375 + t399 * t377 + t260 * t381 + t261 * t385,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_zyx(angles):
+def from_euler_extrinsic_zyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_zyx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    return (
-        pack(kind, (4, 1), [t11, t14, t15, t16]),
-    )[0]
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    return (pack(kind, (4, 1), [t11, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_zyx_with_jacobians(angles):
+def from_euler_extrinsic_zyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-x sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_zyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_zyx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_zyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
     t9 = ca.sin(t3)
-    t10 = t8*t9
-    t11 = t7*t1 - t10*t2
-    t12 = t4*t8
-    t13 = t6*t9
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t10*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t10*t17
-    t20 = (0.5)*t9
-    t21 = t6*t20
+    t10 = t8 * t9
+    t11 = t7 * t1 - t10 * t2
+    t12 = t4 * t8
+    t13 = t6 * t9
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t10 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t10 * t17
+    t20 = (0.5) * t9
+    t21 = t6 * t20
     t22 = -t21
-    t23 = (0.5)*t4
-    t24 = t8*t23
-    t25 = t22*t1 - t2*t24
+    t23 = (0.5) * t4
+    t24 = t8 * t23
+    t25 = t22 * t1 - t2 * t24
     t26 = -t24
-    t27 = t26*t1 - t2*t21
-    t28 = -t12*t18 + (0.5)*t13*t1
-    t29 = -t8*t20
-    t30 = t6*t23
-    t31 = t1*t29 + t2*t30
-    t32 = t1*t30 + t2*t29
-    t33 = -t12*t17 - t13*t18
-    t34 = t1*t30 - t2*t29
-    t35 = t1*t29 - t2*t30
-    t36 = t7*t17 - t10*t18
-    t37 = t22*t2 + t1*t24
-    t38 = t26*t2 + t1*t21
+    t27 = t26 * t1 - t2 * t21
+    t28 = (0.5) * t13 * t1 - t12 * t18
+    t29 = -t8 * t20
+    t30 = t6 * t23
+    t31 = t1 * t29 + t2 * t30
+    t32 = t1 * t30 + t2 * t29
+    t33 = -t12 * t17 - t13 * t18
+    t34 = t1 * t30 - t2 * t29
+    t35 = t1 * t29 - t2 * t30
+    t36 = t7 * t17 - t10 * t18
+    t37 = t22 * t2 + t1 * t24
+    t38 = t26 * t2 + t1 * t21
     return (
         pack(kind, (4, 1), [t11, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t25, t27, t28, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_zyx(q):
+def to_euler_extrinsic_zyx(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_zyx(*args)
+    (q,), kind = prepare("to_euler_extrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyx", (q,))
     q_0 = q[0]
@@ -10379,112 +11589,121 @@ def to_euler_extrinsic_zyx(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 - t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t36 - t35*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t35
-    t79 = t31*t54 + t36*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 - t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t34
+    t78 = t30 * t53 + t35 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-    )[0]
+    return (pack(kind, (3, 1), [t76, t81, t89]),)[0]
 
 
-def to_euler_extrinsic_zyx_with_jacobians(q):
+def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [-pi/2, pi/2]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_zyx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_zyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyx_with_jacobians", (q,))
     q_0 = q[0]
@@ -10502,513 +11721,580 @@ def to_euler_extrinsic_zyx_with_jacobians(q):
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
     t10 = ca.logic_or(t4, t9)
-    t11 = -3.141592653589793
-    t12 = ca.if_else(t9, t0, t5)
-    t13 = ca.if_else(t9, t2, -t7)
-    t14 = ca.logic_and(ca.eq(t12, 0.0), ca.eq(t13, 0.0))
-    t15 = ca.if_else(t14, 1.0, t12)
-    t16 = ca.if_else(t14, 0.0, t13)
-    t17 = (t15*t15) + (t16*t16)
-    t18 = ca.sqrt(t17)
-    t19 = (t15/t18)
-    t20 = (t16/t18)
-    t21 = (t19*t19) - (t20*t20)
-    t22 = 2.0*t19*t20
-    t23 = ca.if_else(ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0)), -t11 - ca.atan2(t22, -t21), ca.atan2(t22, t21))
-    t24 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
-    t25 = ca.if_else(t24, 1.0, q_0)
-    t26 = ca.if_else(t24, 0.0, q_1)
-    t27 = ca.if_else(t24, 0.0, q_2)
-    t28 = ca.if_else(t24, 0.0, q_3)
-    t29 = (t25*t25) + (t26*t26) + (t27*t27) + (t28*t28)
-    t30 = ca.sqrt(t29)
-    t31 = (t25/t30)
-    t32 = (t27/t30)
-    t33 = t31 + t32
-    t34 = ca.if_else(t4, 1.0, t33)
-    t35 = (t26/t30)
-    t36 = (t28/t30)
-    t37 = t35 + t36
-    t38 = ca.if_else(t4, 0.0, t37)
-    t39 = (t34*t34) + (t38*t38)
-    t40 = ca.if_else(t4, 0.0, ca.sqrt(t39))
-    t41 = t31 - t32
-    t42 = ca.if_else(t9, 1.0, t41)
-    t43 = t35 - t36
-    t44 = ca.if_else(t9, 0.0, t43)
-    t45 = (t42*t42) + (t44*t44)
-    t46 = ca.if_else(t9, 0.0, ca.sqrt(t45))
-    t47 = t40*t46
-    t48 = ca.ge(t47, 0.5)
-    t49 = ca.lt(t47, 0.5)
-    t50 = (t36*t36)
-    t51 = (t35*t35)
-    t52 = (t31*t31) - (t32*t32)
-    t53 = ca.if_else(t49, 1.0, -t50 + t51 + t52)
-    t54 = 2.0*t32
-    t55 = ca.if_else(t49, 0.0, 2.0*t31*t36 - t35*t54)
-    t56 = ca.if_else(ca.logic_and(ca.eq(t55, 0.0), ca.lt(t53, 0.0)), -t11 - ca.atan2(t55, -t53), ca.atan2(t55, t53))
-    t57 = ca.if_else(t10, 1.0, t0)
-    t58 = ca.if_else(t10, 0.0, t2)
-    t59 = (t57*t57) + (t58*t58)
-    t60 = ca.sqrt(t59)
-    t61 = (t57/t60)
-    t62 = ca.if_else(t10, 1.0, t5)
-    t63 = ca.if_else(t10, 0.0, t7)
-    t64 = (t62*t62) + (t63*t63)
-    t65 = ca.sqrt(t64)
-    t66 = (t62/t65)
-    t67 = t66*t61
-    t68 = (t58/t60)
-    t69 = (t63/t65)
-    t70 = t69*t68
-    t71 = t67 + t70
-    t72 = t66*t68
-    t73 = t69*t61
-    t74 = -t73 + t72
-    t75 = ca.if_else(ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0)), -t11 - ca.atan2(t74, -t71), ca.atan2(t74, t71))
-    t76 = ca.if_else(t48, t56, t75)
-    t77 = ca.if_else(t10, t23, t76)
-    t78 = 2.0*t35
-    t79 = t31*t54 + t36*t78
-    t80 = ca.if_else(t24, 0.0, t79)
-    t81 = ca.if_else(t24, 1.0, t47)
-    t82 = ca.if_else(t24, 0.0, ca.atan2(t80, t81))
-    t83 = ca.if_else(t49, 1.0, t50 - t51 + t52)
-    t84 = ca.if_else(t49, 0.0, t31*t78 - t36*t54)
-    t85 = ca.if_else(ca.logic_and(ca.eq(t84, 0.0), ca.lt(t83, 0.0)), -t11 - ca.atan2(t84, -t83), ca.atan2(t84, t83))
-    t86 = t67 - t70
-    t87 = t73 + t72
-    t88 = ca.if_else(ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0)), -t11 - ca.atan2(t87, -t86), ca.atan2(t87, t86))
-    t89 = ca.if_else(t48, t85, t88)
-    t90 = ca.if_else(t10, 0.0, t89)
-    t91 = ca.fabs(q_0)
-    t92 = ca.fabs(q_1)
-    t93 = ca.fabs(q_2)
-    t94 = ca.fabs(q_3)
+    t11 = ca.if_else(t9, t0, t5)
+    t12 = ca.if_else(t9, t2, -t7)
+    t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
+    t14 = ca.if_else(t13, 1.0, t11)
+    t15 = ca.if_else(t13, 0.0, t12)
+    t16 = (t14 * t14) + (t15 * t15)
+    t17 = ca.sqrt(t16)
+    t18 = t14 / t17
+    t19 = t15 / t17
+    t20 = (t18 * t18) - (t19 * t19)
+    t21 = 2.0 * t18 * t19
+    t22 = ca.if_else(
+        ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0)), 3.141592653589793 - ca.atan2(t21, -t20), ca.atan2(t21, t20)
+    )
+    t23 = ca.logic_and(ca.logic_and(ca.logic_and(t1, t3), t6), t8)
+    t24 = ca.if_else(t23, 1.0, q_0)
+    t25 = ca.if_else(t23, 0.0, q_1)
+    t26 = ca.if_else(t23, 0.0, q_2)
+    t27 = ca.if_else(t23, 0.0, q_3)
+    t28 = (t24 * t24) + (t25 * t25) + (t26 * t26) + (t27 * t27)
+    t29 = ca.sqrt(t28)
+    t30 = t24 / t29
+    t31 = t26 / t29
+    t32 = t30 + t31
+    t33 = ca.if_else(t4, 1.0, t32)
+    t34 = t25 / t29
+    t35 = t27 / t29
+    t36 = t34 + t35
+    t37 = ca.if_else(t4, 0.0, t36)
+    t38 = (t33 * t33) + (t37 * t37)
+    t39 = ca.if_else(t4, 0.0, ca.sqrt(t38))
+    t40 = t30 - t31
+    t41 = ca.if_else(t9, 1.0, t40)
+    t42 = t34 - t35
+    t43 = ca.if_else(t9, 0.0, t42)
+    t44 = (t41 * t41) + (t43 * t43)
+    t45 = ca.if_else(t9, 0.0, ca.sqrt(t44))
+    t46 = t39 * t45
+    t47 = ca.ge(t46, 0.5)
+    t48 = ca.lt(t46, 0.5)
+    t49 = t35 * t35
+    t50 = t34 * t34
+    t51 = (t30 * t30) - (t31 * t31)
+    t52 = ca.if_else(t48, 1.0, t50 + t51 - t49)
+    t53 = 2.0 * t31
+    t54 = ca.if_else(t48, 0.0, 2.0 * t30 * t35 - t34 * t53)
+    t55 = ca.if_else(
+        ca.logic_and(ca.eq(t54, 0.0), ca.lt(t52, 0.0)), 3.141592653589793 - ca.atan2(t54, -t52), ca.atan2(t54, t52)
+    )
+    t56 = ca.if_else(t10, 1.0, t0)
+    t57 = ca.if_else(t10, 0.0, t2)
+    t58 = (t56 * t56) + (t57 * t57)
+    t59 = ca.sqrt(t58)
+    t60 = t56 / t59
+    t61 = ca.if_else(t10, 1.0, t5)
+    t62 = ca.if_else(t10, 0.0, t7)
+    t63 = (t61 * t61) + (t62 * t62)
+    t64 = ca.sqrt(t63)
+    t65 = t61 / t64
+    t66 = t65 * t60
+    t67 = t57 / t59
+    t68 = t62 / t64
+    t69 = t68 * t67
+    t70 = t66 + t69
+    t71 = t65 * t67
+    t72 = t68 * t60
+    t73 = t71 - t72
+    t74 = ca.if_else(
+        ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0)), 3.141592653589793 - ca.atan2(t73, -t70), ca.atan2(t73, t70)
+    )
+    t75 = ca.if_else(t47, t55, t74)
+    t76 = ca.if_else(t10, t22, t75)
+    t77 = 2.0 * t34
+    t78 = t30 * t53 + t35 * t77
+    t79 = ca.if_else(t23, 0.0, t78)
+    t80 = ca.if_else(t23, 1.0, t46)
+    t81 = ca.if_else(t23, 0.0, ca.atan2(t79, t80))
+    t82 = ca.if_else(t48, 1.0, t49 + t51 - t50)
+    t83 = ca.if_else(t48, 0.0, t30 * t77 - t35 * t53)
+    t84 = ca.if_else(
+        ca.logic_and(ca.eq(t83, 0.0), ca.lt(t82, 0.0)), 3.141592653589793 - ca.atan2(t83, -t82), ca.atan2(t83, t82)
+    )
+    t85 = t66 - t69
+    t86 = t72 + t71
+    t87 = ca.if_else(
+        ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0)), 3.141592653589793 - ca.atan2(t86, -t85), ca.atan2(t86, t85)
+    )
+    t88 = ca.if_else(t47, t84, t87)
+    t89 = ca.if_else(t10, 0.0, t88)
+    t90 = ca.fabs(q_0)
+    t91 = ca.fabs(q_1)
+    t92 = ca.fabs(q_2)
+    t93 = ca.fabs(q_3)
+    t94 = ca.fabs(t56)
     t95 = ca.fabs(t57)
-    t96 = ca.fabs(t58)
+    t96 = ca.fabs(t61)
     t97 = ca.fabs(t62)
-    t98 = ca.fabs(t63)
+    t98 = ca.fabs(t14)
     t99 = ca.fabs(t15)
-    t100 = ca.fabs(t16)
-    t101 = (t74*t74)
-    t102 = -t69*t68 - t67
-    t103 = t101 + (t102*t102)
-    t104 = t74*t61
-    t105 = ca.logic_and(ca.eq(t74, 0.0), ca.lt(t71, 0.0))
-    t106 = (t71*t71) + t101
-    t107 = ca.if_else(t105, ((-t104)/t103), ((-t104)/t106))
-    t108 = ca.if_else(t48, 0.0, t107)
-    t109 = ca.if_else(t10, 0.0, t108)
-    t110 = t74*t68
-    t111 = ca.if_else(t105, ((-t110)/t103), ((-t110)/t106))
-    t112 = ca.if_else(t48, 0.0, t111)
-    t113 = ca.if_else(t10, 0.0, t112)
-    t114 = ca.if_else(t105, ((-t102)/t103), (t71/t106))
-    t115 = ca.if_else(t48, 0.0, t114)
-    t116 = ca.if_else(t10, 0.0, t115)
-    t117 = (t53*t53) + (t55*t55)
-    t118 = ca.if_else(t48, ((-t55)/t117), 0.0)
-    t119 = ca.if_else(t10, 0.0, t118)
-    t120 = ca.if_else(t48, (t53/t117), 0.0)
-    t121 = ca.if_else(t10, 0.0, t120)
-    t122 = (t22*t22)
-    t123 = -(t19*t19) + (t20*t20)
-    t124 = t122 + (t123*t123)
-    t125 = 2.0*t19
-    t126 = t22*t125
-    t127 = ca.logic_and(ca.eq(t22, 0.0), ca.lt(t21, 0.0))
-    t128 = (t21*t21) + t122
-    t129 = ca.if_else(t127, ((-t126)/t124), ((-t126)/t128))
-    t130 = ca.if_else(t10, t129, 0.0)
-    t131 = 2.0*t20
-    t132 = t22*t131
-    t133 = ca.if_else(t127, (t132/t124), (t132/t128))
-    t134 = ca.if_else(t10, t133, 0.0)
-    t135 = ca.if_else(t127, ((-t123)/t124), (t21/t128))
-    t136 = ca.if_else(t10, t135, 0.0)
-    t137 = t66*t74
-    t138 = ca.if_else(t105, ((-t137)/t103), ((-t137)/t106))
-    t139 = ca.if_else(t48, 0.0, t138)
-    t140 = ca.if_else(t10, 0.0, t139)
-    t141 = t69*t74
-    t142 = ca.if_else(t105, ((-t141)/t103), ((-t141)/t106))
-    t143 = ca.if_else(t48, 0.0, t142)
-    t144 = ca.if_else(t10, 0.0, t143)
-    t145 = (t57/t60/t60)
-    t146 = ca.if_else(t10, 0.0, 1.0)
-    t147 = (0.5)/ca.sqrt(t59)
-    t148 = 2.0*t57
-    t149 = t146*t148
-    t150 = t149*t147
-    t151 = -t150*t145 + (t146/t60)
-    t152 = (t58/t60/t60)
-    t153 = -t150*t152
-    t154 = (t62/t65/t65)
-    t155 = (0.5)/ca.sqrt(t64)
-    t156 = 2.0*t62
-    t157 = t146*t156
-    t158 = t157*t155
-    t159 = -t158*t154 + (t146/t65)
-    t160 = (t63/t65/t65)
-    t161 = -t158*t160
-    t162 = t69*t151
-    t163 = t161*t61
-    t164 = t66*t153 + t159*t68
-    t165 = -t162 - t163 + t164
-    t166 = 2.0*t31
-    t167 = ca.if_else(t49, 0.0, t166)
-    t168 = ca.if_else(t49, 0.0, -t54)
-    t169 = (t25/t30/t30)
-    t170 = ca.if_else(t24, 0.0, 1.0)
-    t171 = (0.5)/ca.sqrt(t29)
-    t172 = 2.0*t25*t170
-    t173 = t172*t171
-    t174 = -t173*t169 + (t170/t30)
-    t175 = (t27/t30/t30)
-    t176 = -t173*t175
-    t177 = t174*t167 + t176*t168
-    t178 = ca.if_else(t49, 0.0, t78)
-    t179 = 2.0*t36
-    t180 = ca.if_else(t49, 0.0, -t179)
-    t181 = (t26/t30/t30)
-    t182 = -t173*t181
-    t183 = (t28/t30/t30)
-    t184 = -t173*t183
-    t185 = t182*t178 + t184*t180 + t177
-    t186 = ca.if_else(t49, 0.0, -t78)
-    t187 = ca.if_else(t49, 0.0, t179)
-    t188 = t174*t187 + t182*t168 + t176*t186 + t184*t167
-    t189 = (t15/t18/t18)
-    t190 = ca.if_else(t14, 0.0, 1.0)
-    t191 = ca.if_else(t9, 0.0, 1.0)
-    t192 = ca.if_else(t9, 1.0, 0.0)
-    t193 = t191 + t192
-    t194 = t193*t190
-    t195 = (0.5)/ca.sqrt(t17)
-    t196 = 2.0*t15
-    t197 = t194*t196
-    t198 = t197*t195
-    t199 = (t194/t18) - t198*t189
-    t200 = (t16/t18/t18)
-    t201 = -t198*t200
-    t202 = t199*t131 + t201*t125
-    t203 = 2.0*t58
-    t204 = t146*t203
-    t205 = t204*t147
-    t206 = -t205*t145
-    t207 = -t205*t152 + (t146/t60)
-    t208 = 2.0*t63
-    t209 = t146*t208
-    t210 = t209*t155
-    t211 = -t210*t154
-    t212 = -t210*t160 + (t146/t65)
-    t213 = t69*t206
-    t214 = t212*t61
-    t215 = t66*t207 + t211*t68
-    t216 = -t213 - t214 + t215
-    t217 = 2.0*t26*t170
-    t218 = t217*t171
-    t219 = -t218*t169
-    t220 = -t218*t175
-    t221 = t219*t167 + t220*t168
-    t222 = -t218*t181 + (t170/t30)
-    t223 = -t218*t183
-    t224 = t222*t178 + t223*t180 + t221
-    t225 = t219*t187 + t222*t168 + t220*t186 + t223*t167
-    t226 = 2.0*t16
-    t227 = ca.if_else(t9, 0.0, -1.0)
-    t228 = t192 + t227
-    t229 = t228*t190
-    t230 = t229*t226
-    t231 = t230*t195
-    t232 = -t231*t189
-    t233 = (t229/t18) - t231*t200
-    t234 = t232*t131 + t233*t125
-    t235 = -t150*t145 + (t146/t60)
-    t236 = -t150*t152
-    t237 = -t146
-    t238 = t237*t156
-    t239 = t238*t155
-    t240 = -t239*t154 + (t237/t65)
-    t241 = -t239*t160
-    t242 = t69*t235
-    t243 = t241*t61
-    t244 = t66*t236 + t240*t68
-    t245 = -t242 - t243 + t244
-    t246 = 2.0*t27*t170
-    t247 = t246*t171
-    t248 = -t247*t169
-    t249 = -t247*t175 + (t170/t30)
-    t250 = t248*t167 + t249*t168
-    t251 = -t247*t181
-    t252 = -t247*t183
-    t253 = t251*t178 + t252*t180 + t250
-    t254 = t248*t187 + t251*t168 + t249*t186 + t252*t167
-    t255 = -t192
-    t256 = -t191 - t255
-    t257 = t256*t190
-    t258 = t257*t196
-    t259 = t258*t195
-    t260 = (t257/t18) - t259*t189
-    t261 = -t259*t200
-    t262 = t260*t131 + t261*t125
-    t263 = -t205*t145
-    t264 = -t205*t152 + (t146/t60)
-    t265 = t208*t237
-    t266 = t265*t155
-    t267 = -t266*t154
-    t268 = -t266*t160 + (t237/t65)
-    t269 = t69*t263
-    t270 = t268*t61
-    t271 = t66*t264 + t267*t68
-    t272 = -t269 - t270 + t271
-    t273 = 2.0*t28*t170
-    t274 = t273*t171
-    t275 = -t274*t169
-    t276 = -t274*t175
-    t277 = t275*t167 + t276*t168
-    t278 = -t274*t181
-    t279 = -t274*t183 + (t170/t30)
-    t280 = t278*t178 + t279*t180 + t277
-    t281 = t275*t187 + t278*t168 + t276*t186 + t279*t167
-    t282 = -t255 - t227
-    t283 = t282*t190
-    t284 = t283*t226
-    t285 = t284*t195
-    t286 = -t285*t189
-    t287 = (t283/t18) - t285*t200
-    t288 = t286*t131 + t287*t125
-    t289 = (t80*t80) + (t81*t81)
-    t290 = ca.if_else(t24, 0.0, (t81/t289))
-    t291 = ca.if_else(t24, 0.0, ((-t80)/t289))
-    t292 = t174*t54 + t182*t179 + t176*t166 + t184*t78
-    t293 = t292*t170
-    t294 = ca.if_else(t4, 0.0, (0.5)/ca.sqrt(t39))
-    t295 = 2.0*t34
-    t296 = 2.0*t38
-    t297 = ca.if_else(t4, 0.0, 1.0)
-    t298 = t174 + t176
-    t299 = t298*t297
-    t300 = t182 + t184
-    t301 = t300*t297
-    t302 = t299*t295 + t301*t296
-    t303 = t302*t294
-    t304 = ca.if_else(t9, 0.0, (0.5)/ca.sqrt(t45))
-    t305 = 2.0*t42
-    t306 = 2.0*t44
-    t307 = t174 - t176
-    t308 = t307*t191
-    t309 = t182 - t184
-    t310 = t309*t191
-    t311 = t308*t305 + t310*t306
-    t312 = t311*t304
-    t313 = t40*t312 + t303*t46
-    t314 = t313*t170
-    t315 = t219*t54 + t222*t179 + t220*t166 + t223*t78
-    t316 = t315*t170
-    t317 = t219 + t220
-    t318 = t317*t297
-    t319 = t222 + t223
-    t320 = t319*t297
-    t321 = t318*t295 + t320*t296
-    t322 = t321*t294
-    t323 = t219 - t220
-    t324 = t323*t191
-    t325 = t222 - t223
-    t326 = t325*t191
-    t327 = t324*t305 + t326*t306
-    t328 = t327*t304
-    t329 = t40*t328 + t322*t46
-    t330 = t329*t170
-    t331 = t248*t54 + t251*t179 + t249*t166 + t252*t78
-    t332 = t331*t170
-    t333 = t248 + t249
-    t334 = t333*t297
-    t335 = t251 + t252
-    t336 = t335*t297
-    t337 = t334*t295 + t336*t296
-    t338 = t337*t294
-    t339 = t248 - t249
-    t340 = t339*t191
-    t341 = t251 - t252
-    t342 = t341*t191
-    t343 = t340*t305 + t342*t306
-    t344 = t343*t304
-    t345 = t40*t344 + t338*t46
-    t346 = t345*t170
-    t347 = t275*t54 + t278*t179 + t276*t166 + t279*t78
-    t348 = t347*t170
-    t349 = t275 + t276
-    t350 = t349*t297
-    t351 = t278 + t279
-    t352 = t351*t297
-    t353 = t350*t295 + t352*t296
-    t354 = t353*t294
-    t355 = t275 - t276
-    t356 = t355*t191
-    t357 = t278 - t279
-    t358 = t357*t191
-    t359 = t356*t305 + t358*t306
-    t360 = t359*t304
-    t361 = t40*t360 + t354*t46
-    t362 = t361*t170
-    t363 = (t87*t87)
-    t364 = -t67 + t70
-    t365 = t363 + (t364*t364)
-    t366 = t87*t61
-    t367 = ca.logic_and(ca.eq(t87, 0.0), ca.lt(t86, 0.0))
-    t368 = (t86*t86) + t363
-    t369 = ca.if_else(t367, ((-t366)/t365), ((-t366)/t368))
-    t370 = ca.if_else(t48, 0.0, t369)
-    t371 = ca.if_else(t10, 0.0, t370)
-    t372 = t87*t68
-    t373 = ca.if_else(t367, (t372/t365), (t372/t368))
-    t374 = ca.if_else(t48, 0.0, t373)
-    t375 = ca.if_else(t10, 0.0, t374)
-    t376 = ca.if_else(t367, ((-t364)/t365), (t86/t368))
-    t377 = ca.if_else(t48, 0.0, t376)
-    t378 = ca.if_else(t10, 0.0, t377)
-    t379 = (t83*t83) + (t84*t84)
-    t380 = ca.if_else(t48, ((-t84)/t379), 0.0)
+    t100 = t73 * t73
+    t101 = -t68 * t67 - t66
+    t102 = t100 + (t101 * t101)
+    t103 = t73 * t60
+    t104 = ca.logic_and(ca.eq(t73, 0.0), ca.lt(t70, 0.0))
+    t105 = (t70 * t70) + t100
+    t106 = ca.if_else(t104, ((-t103) / t102), ((-t103) / t105))
+    t107 = ca.if_else(t47, 0.0, t106)
+    t108 = ca.if_else(t10, 0.0, t107)
+    t109 = t73 * t67
+    t110 = ca.if_else(t104, ((-t109) / t102), ((-t109) / t105))
+    t111 = ca.if_else(t47, 0.0, t110)
+    t112 = ca.if_else(t10, 0.0, t111)
+    t113 = ca.if_else(t104, ((-t101) / t102), (t70 / t105))
+    t114 = ca.if_else(t47, 0.0, t113)
+    t115 = ca.if_else(t10, 0.0, t114)
+    t116 = (t52 * t52) + (t54 * t54)
+    t117 = ca.if_else(t47, ((-t54) / t116), 0.0)
+    t118 = ca.if_else(t10, 0.0, t117)
+    t119 = ca.if_else(t47, (t52 / t116), 0.0)
+    t120 = ca.if_else(t10, 0.0, t119)
+    t121 = t21 * t21
+    t122 = (t19 * t19) - (t18 * t18)
+    t123 = t121 + (t122 * t122)
+    t124 = 2.0 * t18
+    t125 = t21 * t124
+    t126 = ca.logic_and(ca.eq(t21, 0.0), ca.lt(t20, 0.0))
+    t127 = (t20 * t20) + t121
+    t128 = ca.if_else(t126, ((-t125) / t123), ((-t125) / t127))
+    t129 = ca.if_else(t10, t128, 0.0)
+    t130 = 2.0 * t19
+    t131 = t21 * t130
+    t132 = ca.if_else(t126, (t131 / t123), (t131 / t127))
+    t133 = ca.if_else(t10, t132, 0.0)
+    t134 = ca.if_else(t126, ((-t122) / t123), (t20 / t127))
+    t135 = ca.if_else(t10, t134, 0.0)
+    t136 = t65 * t73
+    t137 = ca.if_else(t104, ((-t136) / t102), ((-t136) / t105))
+    t138 = ca.if_else(t47, 0.0, t137)
+    t139 = ca.if_else(t10, 0.0, t138)
+    t140 = t68 * t73
+    t141 = ca.if_else(t104, ((-t140) / t102), ((-t140) / t105))
+    t142 = ca.if_else(t47, 0.0, t141)
+    t143 = ca.if_else(t10, 0.0, t142)
+    t144 = t56 / t59 / t59
+    t145 = ca.if_else(t10, 0.0, 1.0)
+    t146 = (0.5) / ca.sqrt(t58)
+    t147 = 2.0 * t56
+    t148 = t145 * t147
+    t149 = t148 * t146
+    t150 = (t145 / t59) - t149 * t144
+    t151 = t57 / t59 / t59
+    t152 = -t149 * t151
+    t153 = t61 / t64 / t64
+    t154 = (0.5) / ca.sqrt(t63)
+    t155 = 2.0 * t61
+    t156 = t145 * t155
+    t157 = t156 * t154
+    t158 = (t145 / t64) - t157 * t153
+    t159 = t62 / t64 / t64
+    t160 = -t157 * t159
+    t161 = t68 * t150
+    t162 = t160 * t60
+    t163 = t65 * t152 + t158 * t67
+    t164 = t163 - t161 - t162
+    t165 = 2.0 * t30
+    t166 = ca.if_else(t48, 0.0, t165)
+    t167 = ca.if_else(t48, 0.0, -t53)
+    t168 = t24 / t29 / t29
+    t169 = ca.if_else(t23, 0.0, 1.0)
+    t170 = (0.5) / ca.sqrt(t28)
+    t171 = 2.0 * t24 * t169
+    t172 = t171 * t170
+    t173 = (t169 / t29) - t172 * t168
+    t174 = t26 / t29 / t29
+    t175 = -t172 * t174
+    t176 = t173 * t166 + t175 * t167
+    t177 = ca.if_else(t48, 0.0, t77)
+    t178 = 2.0 * t35
+    t179 = ca.if_else(t48, 0.0, -t178)
+    t180 = t25 / t29 / t29
+    t181 = -t172 * t180
+    t182 = t27 / t29 / t29
+    t183 = -t172 * t182
+    t184 = t181 * t177 + t183 * t179 + t176
+    t185 = ca.if_else(t48, 0.0, -t77)
+    t186 = ca.if_else(t48, 0.0, t178)
+    t187 = t173 * t186 + t181 * t167 + t175 * t185 + t183 * t166
+    t188 = t14 / t17 / t17
+    t189 = ca.if_else(t13, 0.0, 1.0)
+    t190 = ca.if_else(t9, 0.0, 1.0)
+    t191 = ca.if_else(t9, 1.0, 0.0)
+    t192 = t190 + t191
+    t193 = t192 * t189
+    t194 = (0.5) / ca.sqrt(t16)
+    t195 = 2.0 * t14
+    t196 = t193 * t195
+    t197 = t196 * t194
+    t198 = (t193 / t17) - t197 * t188
+    t199 = t15 / t17 / t17
+    t200 = -t197 * t199
+    t201 = t198 * t130 + t200 * t124
+    t202 = 2.0 * t57
+    t203 = t145 * t202
+    t204 = t203 * t146
+    t205 = -t204 * t144
+    t206 = (t145 / t59) - t204 * t151
+    t207 = 2.0 * t62
+    t208 = t145 * t207
+    t209 = t208 * t154
+    t210 = -t209 * t153
+    t211 = (t145 / t64) - t209 * t159
+    t212 = t68 * t205
+    t213 = t211 * t60
+    t214 = t65 * t206 + t210 * t67
+    t215 = t214 - t212 - t213
+    t216 = 2.0 * t25 * t169
+    t217 = t216 * t170
+    t218 = -t217 * t168
+    t219 = -t217 * t174
+    t220 = t218 * t166 + t219 * t167
+    t221 = (t169 / t29) - t217 * t180
+    t222 = -t217 * t182
+    t223 = t221 * t177 + t222 * t179 + t220
+    t224 = t218 * t186 + t221 * t167 + t219 * t185 + t222 * t166
+    t225 = 2.0 * t15
+    t226 = ca.if_else(t9, 0.0, -1.0)
+    t227 = t191 + t226
+    t228 = t227 * t189
+    t229 = t228 * t225
+    t230 = t229 * t194
+    t231 = -t230 * t188
+    t232 = (t228 / t17) - t230 * t199
+    t233 = t231 * t130 + t232 * t124
+    t234 = (t145 / t59) - t149 * t144
+    t235 = -t149 * t151
+    t236 = -t145
+    t237 = t236 * t155
+    t238 = t237 * t154
+    t239 = (t236 / t64) - t238 * t153
+    t240 = -t238 * t159
+    t241 = t68 * t234
+    t242 = t240 * t60
+    t243 = t65 * t235 + t239 * t67
+    t244 = t243 - t241 - t242
+    t245 = 2.0 * t26 * t169
+    t246 = t245 * t170
+    t247 = -t246 * t168
+    t248 = (t169 / t29) - t246 * t174
+    t249 = t247 * t166 + t248 * t167
+    t250 = -t246 * t180
+    t251 = -t246 * t182
+    t252 = t250 * t177 + t251 * t179 + t249
+    t253 = t247 * t186 + t250 * t167 + t248 * t185 + t251 * t166
+    t254 = t191 - t190
+    t255 = t254 * t189
+    t256 = t255 * t195
+    t257 = t256 * t194
+    t258 = (t255 / t17) - t257 * t188
+    t259 = -t257 * t199
+    t260 = t258 * t130 + t259 * t124
+    t261 = -t204 * t144
+    t262 = (t145 / t59) - t204 * t151
+    t263 = t236 * t207
+    t264 = t263 * t154
+    t265 = -t264 * t153
+    t266 = (t236 / t64) - t264 * t159
+    t267 = t68 * t261
+    t268 = t266 * t60
+    t269 = t65 * t262 + t265 * t67
+    t270 = t269 - t267 - t268
+    t271 = 2.0 * t27 * t169
+    t272 = t271 * t170
+    t273 = -t272 * t168
+    t274 = -t272 * t174
+    t275 = t273 * t166 + t274 * t167
+    t276 = -t272 * t180
+    t277 = (t169 / t29) - t272 * t182
+    t278 = t276 * t177 + t277 * t179 + t275
+    t279 = t273 * t186 + t276 * t167 + t274 * t185 + t277 * t166
+    t280 = t191 - t226
+    t281 = t280 * t189
+    t282 = t281 * t225
+    t283 = t282 * t194
+    t284 = -t283 * t188
+    t285 = (t281 / t17) - t283 * t199
+    t286 = t284 * t130 + t285 * t124
+    t287 = (t79 * t79) + (t80 * t80)
+    t288 = ca.if_else(t23, 0.0, (t80 / t287))
+    t289 = ca.if_else(t23, 0.0, ((-t79) / t287))
+    t290 = t173 * t53 + t181 * t178 + t175 * t165 + t183 * t77
+    t291 = t290 * t169
+    t292 = ca.if_else(t4, 0.0, (0.5) / ca.sqrt(t38))
+    t293 = 2.0 * t33
+    t294 = 2.0 * t37
+    t295 = ca.if_else(t4, 0.0, 1.0)
+    t296 = t173 + t175
+    t297 = t296 * t295
+    t298 = t181 + t183
+    t299 = t298 * t295
+    t300 = t297 * t293 + t299 * t294
+    t301 = t300 * t292
+    t302 = ca.if_else(t9, 0.0, (0.5) / ca.sqrt(t44))
+    t303 = 2.0 * t41
+    t304 = 2.0 * t43
+    t305 = t173 - t175
+    t306 = t305 * t190
+    t307 = t181 - t183
+    t308 = t307 * t190
+    t309 = t306 * t303 + t308 * t304
+    t310 = t309 * t302
+    t311 = t39 * t310 + t301 * t45
+    t312 = t311 * t169
+    t313 = t218 * t53 + t221 * t178 + t219 * t165 + t222 * t77
+    t314 = t313 * t169
+    t315 = t218 + t219
+    t316 = t315 * t295
+    t317 = t221 + t222
+    t318 = t317 * t295
+    t319 = t316 * t293 + t318 * t294
+    t320 = t319 * t292
+    t321 = t218 - t219
+    t322 = t321 * t190
+    t323 = t221 - t222
+    t324 = t323 * t190
+    t325 = t322 * t303 + t324 * t304
+    t326 = t325 * t302
+    t327 = t39 * t326 + t320 * t45
+    t328 = t327 * t169
+    t329 = t247 * t53 + t250 * t178 + t248 * t165 + t251 * t77
+    t330 = t329 * t169
+    t331 = t247 + t248
+    t332 = t331 * t295
+    t333 = t250 + t251
+    t334 = t333 * t295
+    t335 = t332 * t293 + t334 * t294
+    t336 = t335 * t292
+    t337 = t247 - t248
+    t338 = t337 * t190
+    t339 = t250 - t251
+    t340 = t339 * t190
+    t341 = t338 * t303 + t340 * t304
+    t342 = t341 * t302
+    t343 = t39 * t342 + t336 * t45
+    t344 = t343 * t169
+    t345 = t273 * t53 + t276 * t178 + t274 * t165 + t277 * t77
+    t346 = t345 * t169
+    t347 = t273 + t274
+    t348 = t347 * t295
+    t349 = t276 + t277
+    t350 = t349 * t295
+    t351 = t348 * t293 + t350 * t294
+    t352 = t351 * t292
+    t353 = t273 - t274
+    t354 = t353 * t190
+    t355 = t276 - t277
+    t356 = t355 * t190
+    t357 = t354 * t303 + t356 * t304
+    t358 = t357 * t302
+    t359 = t39 * t358 + t352 * t45
+    t360 = t359 * t169
+    t361 = t86 * t86
+    t362 = t69 - t66
+    t363 = t361 + (t362 * t362)
+    t364 = t86 * t60
+    t365 = ca.logic_and(ca.eq(t86, 0.0), ca.lt(t85, 0.0))
+    t366 = (t85 * t85) + t361
+    t367 = ca.if_else(t365, ((-t364) / t363), ((-t364) / t366))
+    t368 = ca.if_else(t47, 0.0, t367)
+    t369 = ca.if_else(t10, 0.0, t368)
+    t370 = t86 * t67
+    t371 = ca.if_else(t365, (t370 / t363), (t370 / t366))
+    t372 = ca.if_else(t47, 0.0, t371)
+    t373 = ca.if_else(t10, 0.0, t372)
+    t374 = ca.if_else(t365, ((-t362) / t363), (t85 / t366))
+    t375 = ca.if_else(t47, 0.0, t374)
+    t376 = ca.if_else(t10, 0.0, t375)
+    t377 = (t82 * t82) + (t83 * t83)
+    t378 = ca.if_else(t47, ((-t83) / t377), 0.0)
+    t379 = ca.if_else(t10, 0.0, t378)
+    t380 = ca.if_else(t47, (t82 / t377), 0.0)
     t381 = ca.if_else(t10, 0.0, t380)
-    t382 = ca.if_else(t48, (t83/t379), 0.0)
-    t383 = ca.if_else(t10, 0.0, t382)
-    t384 = t66*t87
-    t385 = ca.if_else(t367, ((-t384)/t365), ((-t384)/t368))
-    t386 = ca.if_else(t48, 0.0, t385)
-    t387 = ca.if_else(t10, 0.0, t386)
-    t388 = t69*t87
-    t389 = ca.if_else(t367, (t388/t365), (t388/t368))
-    t390 = ca.if_else(t48, 0.0, t389)
-    t391 = ca.if_else(t10, 0.0, t390)
-    t392 = t162 + t163 + t164
-    t393 = t182*t186 + t184*t187 + t177
-    t394 = t174*t178 + t182*t167 + t176*t180 + t184*t168
-    t395 = t213 + t214 + t215
-    t396 = t222*t186 + t223*t187 + t221
-    t397 = t219*t178 + t222*t167 + t220*t180 + t223*t168
-    t398 = t242 + t243 + t244
-    t399 = t251*t186 + t252*t187 + t250
-    t400 = t248*t178 + t251*t167 + t249*t180 + t252*t168
-    t401 = t269 + t270 + t271
-    t402 = t278*t186 + t279*t187 + t277
-    t403 = t275*t178 + t278*t167 + t276*t180 + t279*t168
+    t382 = t65 * t86
+    t383 = ca.if_else(t365, ((-t382) / t363), ((-t382) / t366))
+    t384 = ca.if_else(t47, 0.0, t383)
+    t385 = ca.if_else(t10, 0.0, t384)
+    t386 = t68 * t86
+    t387 = ca.if_else(t365, (t386 / t363), (t386 / t366))
+    t388 = ca.if_else(t47, 0.0, t387)
+    t389 = ca.if_else(t10, 0.0, t388)
+    t390 = t161 + t162 + t163
+    t391 = t181 * t185 + t183 * t186 + t176
+    t392 = t173 * t177 + t181 * t166 + t175 * t179 + t183 * t167
+    t393 = t212 + t213 + t214
+    t394 = t221 * t185 + t222 * t186 + t220
+    t395 = t218 * t177 + t221 * t166 + t219 * t179 + t222 * t167
+    t396 = t241 + t242 + t243
+    t397 = t250 * t185 + t251 * t186 + t249
+    t398 = t247 * t177 + t250 * t166 + t248 * t179 + t251 * t167
+    t399 = t267 + t268 + t269
+    t400 = t276 * t185 + t277 * t186 + t275
+    t401 = t273 * t177 + t276 * t166 + t274 * t179 + t277 * t167
     return (
-        pack(kind, (3, 1), [t77, t82, t90]),
-        pack(kind, (3, 4), [t159*t109 + t161*t113 + t165*t116 + t185*t119 + t188*t121 + t199*t130 + t201*t134 + t202*t136 + t151*t140 + t153*t144, t211*t109 + t212*t113 + t216*t116 + t224*t119 + t225*t121 + t232*t130 + t233*t134 + t234*t136 + t206*t140 + t207*t144, t240*t109 + t241*t113 + t245*t116 + t253*t119 + t254*t121 + t260*t130 + t261*t134 + t262*t136 + t235*t140 + t236*t144, t267*t109 + t268*t113 + t272*t116 + t280*t119 + t281*t121 + t286*t130 + t287*t134 + t288*t136 + t263*t140 + t264*t144, t293*t290 + t314*t291, t316*t290 + t330*t291, t332*t290 + t346*t291, t348*t290 + t362*t291, t159*t371 + t161*t375 + t392*t378 + t393*t381 + t394*t383 + t151*t387 + t153*t391, t211*t371 + t212*t375 + t395*t378 + t396*t381 + t397*t383 + t206*t387 + t207*t391, t240*t371 + t241*t375 + t398*t378 + t399*t381 + t400*t383 + t235*t387 + t236*t391, t267*t371 + t268*t375 + t401*t378 + t402*t381 + t403*t383 + t263*t387 + t264*t391]),
+        pack(kind, (3, 1), [t76, t81, t89]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t158 * t108
+                + t160 * t112
+                + t164 * t115
+                + t184 * t118
+                + t187 * t120
+                + t198 * t129
+                + t200 * t133
+                + t201 * t135
+                + t150 * t139
+                + t152 * t143,
+                t210 * t108
+                + t211 * t112
+                + t215 * t115
+                + t223 * t118
+                + t224 * t120
+                + t231 * t129
+                + t232 * t133
+                + t233 * t135
+                + t205 * t139
+                + t206 * t143,
+                t239 * t108
+                + t240 * t112
+                + t244 * t115
+                + t252 * t118
+                + t253 * t120
+                + t258 * t129
+                + t259 * t133
+                + t260 * t135
+                + t234 * t139
+                + t235 * t143,
+                t265 * t108
+                + t266 * t112
+                + t270 * t115
+                + t278 * t118
+                + t279 * t120
+                + t284 * t129
+                + t285 * t133
+                + t286 * t135
+                + t261 * t139
+                + t262 * t143,
+                t291 * t288 + t312 * t289,
+                t314 * t288 + t328 * t289,
+                t330 * t288 + t344 * t289,
+                t346 * t288 + t360 * t289,
+                t158 * t369 + t160 * t373 + t390 * t376 + t391 * t379 + t392 * t381 + t150 * t385 + t152 * t389,
+                t210 * t369 + t211 * t373 + t393 * t376 + t394 * t379 + t395 * t381 + t205 * t385 + t206 * t389,
+                t239 * t369 + t240 * t373 + t396 * t376 + t397 * t379 + t398 * t381 + t234 * t385 + t235 * t389,
+                t265 * t369 + t266 * t373 + t399 * t376 + t400 * t379 + t401 * t381 + t261 * t385 + t262 * t389,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_xyx(angles):
+def from_euler_extrinsic_xyx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_xyx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t3)
-    t13 = t6*t12
-    t14 = t8*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-    )[0]
+    t13 = t6 * t12
+    t14 = t8 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_xyx_with_jacobians(angles):
+def from_euler_extrinsic_xyx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_y(a1) (x) q_x(a0) of the extrinsic x-y-x sequence about fixed (world) axes: angles = (a0 about x, a1 about y, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_xyx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xyx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_xyx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_xyx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xyx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t3)
-    t13 = t6*t12
-    t14 = t8*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t12
-    t21 = t6*t20
+    t13 = t6 * t12
+    t14 = t8 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t12
+    t21 = t6 * t20
     t22 = -t21
-    t23 = -t8*t20
-    t24 = t22*t1 - t2*t23
-    t25 = (0.5)*t4
-    t26 = t8*t25
+    t23 = -t8 * t20
+    t24 = t22 * t1 - t2 * t23
+    t25 = (0.5) * t4
+    t26 = t8 * t25
     t27 = -t26
-    t28 = t6*t25
-    t29 = t27*t1 - t2*t28
-    t30 = t7*t17 - t9*t18
-    t31 = t22*t2 + t1*t23
-    t32 = t27*t2 + t1*t28
-    t33 = -t13*t18 + (0.5)*t14*t1
-    t34 = t1*t28 + t2*t26
-    t35 = t1*t23 + t2*t21
-    t36 = -t13*t17 - t14*t18
-    t37 = t1*t26 - t2*t28
-    t38 = t1*t21 - t2*t23
+    t28 = t6 * t25
+    t29 = t27 * t1 - t2 * t28
+    t30 = t7 * t17 - t9 * t18
+    t31 = t22 * t2 + t1 * t23
+    t32 = t27 * t2 + t1 * t28
+    t33 = (0.5) * t14 * t1 - t13 * t18
+    t34 = t1 * t28 + t2 * t26
+    t35 = t1 * t23 + t2 * t21
+    t36 = -t13 * t17 - t14 * t18
+    t37 = t1 * t26 - t2 * t28
+    t38 = t1 * t21 - t2 * t23
     return (
         pack(kind, (4, 1), [t10, t11, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_xyx(q):
+def to_euler_extrinsic_xyx(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_xyx(*args)
+    (q,), kind = prepare("to_euler_extrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyx", (q,))
     q_0 = q[0]
@@ -11022,97 +12308,104 @@ def to_euler_extrinsic_xyx(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_1, -q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_1, -q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_xyx_with_jacobians(q):
+def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-y-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_y(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xyx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xyx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_xyx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_xyx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xyx_with_jacobians", (q,))
     q_0 = q[0]
@@ -11126,417 +12419,455 @@ def to_euler_extrinsic_xyx_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_1, -q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = 2.0*t21*t111
-    t134 = t133*t112
-    t135 = -t134*t110
-    t136 = -t134*t116 + (t111/t23)
-    t137 = t29*t136
-    t138 = t32*t135
-    t139 = t137 - t138
-    t140 = 2.0*t12
-    t141 = t124*t140
-    t142 = t141*t125
-    t143 = -t142*t121
-    t144 = (t124/t14) - t142*t130
-    t145 = t143*t98 + t144*t92
-    t146 = t37*t24
-    t147 = ca.if_else(t85, ((-t146)/t84), ((-t146)/t86))
-    t148 = ca.if_else(t6, 0.0, t147)
-    t149 = t37*t31
-    t150 = ca.if_else(t85, ((-t149)/t84), ((-t149)/t86))
-    t151 = ca.if_else(t6, 0.0, t150)
-    t152 = (t25/t28/t28)
-    t153 = (0.5)/ca.sqrt(t27)
-    t154 = 2.0*t25*t111
-    t155 = t154*t153
-    t156 = -t155*t152 + (t111/t28)
-    t157 = (t26/t28/t28)
-    t158 = -t155*t157
-    t159 = t156*t31
-    t160 = t158*t24
-    t161 = t159 - t160
-    t162 = ca.if_else(t5, 0.0, 1.0)
-    t163 = t162*t122
-    t164 = t163*t126
-    t165 = t164*t125
-    t166 = (t163/t14) - t165*t121
-    t167 = -t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = 2.0*t26*t111
-    t170 = t169*t153
-    t171 = -t170*t152
-    t172 = -t170*t157 + (t111/t28)
-    t173 = t171*t31
-    t174 = t172*t24
-    t175 = t173 - t174
-    t176 = ca.if_else(t5, 0.0, -1.0)
-    t177 = t176*t122
-    t178 = t177*t140
-    t179 = t178*t125
-    t180 = -t179*t121
-    t181 = (t177/t14) - t179*t130
-    t182 = t180*t98 + t181*t92
-    t183 = ((t53*t53)/t62/t62) + 1.0
-    t184 = ca.if_else(t61, 0.0, ((-1.0)/t183/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 0.0, (t53/t183/t62/t62))
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t61, 1.0, 0.0)
-    t189 = ca.if_else(t40, 0.0, 2.0*t188)
-    t190 = ca.if_else(t40, 0.0, 1.0)
-    t191 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t192 = 2.0*t48
-    t193 = 2.0*t50
-    t194 = ca.if_else(t2, 0.0, 1.0)
-    t195 = (t41/t46/t46)
-    t196 = (0.5)/ca.sqrt(t45)
-    t197 = 2.0*t41*t190
-    t198 = t197*t196
-    t199 = -t198*t195 + (t190/t46)
-    t200 = t199*t194
-    t201 = (t43/t46/t46)
-    t202 = -t198*t201
-    t203 = t202*t194
-    t204 = t200*t192 + t203*t193
-    t205 = t204*t191
-    t206 = t205*t190
-    t207 = ca.if_else(t61, 0.0, 1.0)
-    t208 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t209 = 2.0*t55
-    t210 = 2.0*t57
-    t211 = (t42/t46/t46)
-    t212 = -t198*t211
-    t213 = t212*t162
-    t214 = (t44/t46/t46)
-    t215 = -t198*t214
-    t216 = t215*t162
-    t217 = t213*t209 + t216*t210
-    t218 = t217*t208
-    t219 = t218*t190
-    t220 = t219*t207
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t206*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t43*t190
-    t227 = t226*t196
-    t228 = -t227*t195
-    t229 = t228*t194
-    t230 = -t227*t201 + (t190/t46)
-    t231 = t230*t194
-    t232 = t229*t192 + t231*t193
-    t233 = t232*t191
-    t234 = t233*t190
-    t235 = -t227*t211
-    t236 = t235*t162
-    t237 = -t227*t214
-    t238 = t237*t162
-    t239 = t236*t209 + t238*t210
-    t240 = t239*t208
-    t241 = t240*t190
-    t242 = t241*t207
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t42*t190
-    t246 = t245*t196
-    t247 = -t246*t195
-    t248 = t247*t194
-    t249 = -t246*t201
-    t250 = t249*t194
-    t251 = t248*t192 + t250*t193
-    t252 = t251*t191
-    t253 = t252*t190
-    t254 = -t246*t211 + (t190/t46)
-    t255 = t254*t162
-    t256 = -t246*t214
-    t257 = t256*t162
-    t258 = t255*t209 + t257*t210
-    t259 = t258*t208
-    t260 = t259*t190
-    t261 = t260*t207
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t44*t190
-    t265 = t264*t196
-    t266 = -t265*t195
-    t267 = t266*t194
-    t268 = -t265*t201
-    t269 = t268*t194
-    t270 = t267*t192 + t269*t193
-    t271 = t270*t191
-    t272 = t271*t190
-    t273 = -t265*t211
-    t274 = t273*t162
-    t275 = -t265*t214 + (t190/t46)
-    t276 = t275*t162
-    t277 = t274*t209 + t276*t210
-    t278 = t277*t208
-    t279 = t278*t190
-    t280 = t279*t207
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t137 + t138
-    t298 = t69*t24
-    t299 = ca.if_else(t286, ((-t298)/t285), ((-t298)/t287))
-    t300 = ca.if_else(t6, 0.0, t299)
-    t301 = t69*t31
-    t302 = ca.if_else(t286, (t301/t285), (t301/t287))
-    t303 = ca.if_else(t6, 0.0, t302)
-    t304 = t159 + t160
-    t305 = t173 + t174
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_1, -q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = 2.0 * t20 * t112
+    t135 = t134 * t113
+    t136 = -t135 * t111
+    t137 = (t112 / t22) - t135 * t117
+    t138 = t28 * t137
+    t139 = t31 * t136
+    t140 = t138 - t139
+    t141 = 2.0 * t11
+    t142 = t125 * t141
+    t143 = t142 * t126
+    t144 = -t143 * t122
+    t145 = (t125 / t13) - t143 * t131
+    t146 = t144 * t99 + t145 * t93
+    t147 = t36 * t23
+    t148 = ca.if_else(t86, ((-t147) / t85), ((-t147) / t87))
+    t149 = ca.if_else(t6, 0.0, t148)
+    t150 = t36 * t30
+    t151 = ca.if_else(t86, ((-t150) / t85), ((-t150) / t87))
+    t152 = ca.if_else(t6, 0.0, t151)
+    t153 = t24 / t27 / t27
+    t154 = (0.5) / ca.sqrt(t26)
+    t155 = 2.0 * t24 * t112
+    t156 = t155 * t154
+    t157 = (t112 / t27) - t156 * t153
+    t158 = t25 / t27 / t27
+    t159 = -t156 * t158
+    t160 = t157 * t30
+    t161 = t159 * t23
+    t162 = t160 - t161
+    t163 = ca.if_else(t5, 0.0, 1.0)
+    t164 = t163 * t123
+    t165 = t164 * t127
+    t166 = t165 * t126
+    t167 = (t164 / t13) - t166 * t122
+    t168 = -t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = 2.0 * t25 * t112
+    t171 = t170 * t154
+    t172 = -t171 * t153
+    t173 = (t112 / t27) - t171 * t158
+    t174 = t172 * t30
+    t175 = t173 * t23
+    t176 = t174 - t175
+    t177 = ca.if_else(t5, 0.0, -1.0)
+    t178 = t177 * t123
+    t179 = t178 * t141
+    t180 = t179 * t126
+    t181 = -t180 * t122
+    t182 = (t178 / t13) - t180 * t131
+    t183 = t181 * t99 + t182 * t93
+    t184 = ca.ge(t59, 0.0)
+    t185 = ca.if_else(t184, 0.0, 1.0)
+    t186 = ca.if_else(t60, t185, 0.0)
+    t187 = ca.if_else(t39, 0.0, 2.0 * t186)
+    t188 = ca.if_else(t184, 1.0, 0.0)
+    t189 = ca.if_else(t60, t188, 0.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ca.if_else(t60, 0.0, 1.0)
+    t192 = ca.if_else(t39, 0.0, 2.0 * t191)
+    t193 = ((t52 * t52) / t63 / t63) + 1.0
+    t194 = t52 / t193 / t63 / t63
+    t195 = ca.if_else(t39, 0.0, 1.0)
+    t196 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t197 = 2.0 * t47
+    t198 = 2.0 * t49
+    t199 = t40 / t45 / t45
+    t200 = (0.5) / ca.sqrt(t44)
+    t201 = 2.0 * t41 * t195
+    t202 = t201 * t200
+    t203 = -t202 * t199
+    t204 = t203 * t163
+    t205 = t43 / t45 / t45
+    t206 = -t202 * t205
+    t207 = t206 * t163
+    t208 = t204 * t197 + t207 * t198
+    t209 = t208 * t196
+    t210 = t209 * t195
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t195 / t45) - t202 * t216
+    t218 = t217 * t215
+    t219 = t42 / t45 / t45
+    t220 = -t202 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t195
+    t225 = t224 * t211
+    t226 = (t210 / t193 / t63) - t225 * t194
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t191
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t42 * t195
+    t233 = t232 * t200
+    t234 = -t233 * t199
+    t235 = t234 * t163
+    t236 = -t233 * t205
+    t237 = t236 * t163
+    t238 = t235 * t197 + t237 * t198
+    t239 = t238 * t196
+    t240 = t239 * t195
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = (t195 / t45) - t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t195
+    t248 = t247 * t211
+    t249 = (t240 / t193 / t63) - t248 * t194
+    t250 = t240 * t191
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t40 * t195
+    t253 = t252 * t200
+    t254 = (t195 / t45) - t253 * t199
+    t255 = t254 * t163
+    t256 = -t253 * t205
+    t257 = t256 * t163
+    t258 = t255 * t197 + t257 * t198
+    t259 = t258 * t196
+    t260 = t259 * t195
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = -t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t195
+    t268 = t267 * t211
+    t269 = (t260 / t193 / t63) - t268 * t194
+    t270 = t260 * t191
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t43 * t195
+    t273 = t272 * t200
+    t274 = -t273 * t199
+    t275 = t274 * t163
+    t276 = (t195 / t45) - t273 * t205
+    t277 = t276 * t163
+    t278 = t275 * t197 + t277 * t198
+    t279 = t278 * t196
+    t280 = t279 * t195
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = -t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t195
+    t288 = t287 * t211
+    t289 = (t280 / t193 / t63) - t288 * t194
+    t290 = t280 * t191
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t138 + t139
+    t307 = t70 * t23
+    t308 = ca.if_else(t295, ((-t307) / t294), ((-t307) / t296))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t70 * t30
+    t311 = ca.if_else(t295, (t310 / t294), (t310 / t296))
+    t312 = ca.if_else(t6, 0.0, t311)
+    t313 = t160 + t161
+    t314 = t174 + t175
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t139*t88 + t143*t97 + t144*t101 + t145*t103 + t135*t106 + t136*t109, t156*t148 + t158*t151 + t161*t88 + t166*t97 + t167*t101 + t168*t103, t171*t148 + t172*t151 + t175*t88 + t180*t97 + t181*t101 + t182*t103, t206*t185 + t220*t187 + t225*t189, t234*t185 + t242*t187 + t244*t189, t253*t185 + t261*t187 + t263*t189, t272*t185 + t280*t187 + t282*t189, t296*t289 + t115*t292 + t117*t295, t297*t289 + t135*t292 + t136*t295, t156*t300 + t158*t303 + t304*t289, t171*t300 + t172*t303 + t305*t289]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t140 * t89 + t144 * t98 + t145 * t102 + t146 * t104 + t136 * t107 + t137 * t110,
+                t157 * t149 + t159 * t152 + t162 * t89 + t167 * t98 + t168 * t102 + t169 * t104,
+                t172 * t149 + t173 * t152 + t176 * t89 + t181 * t98 + t182 * t102 + t183 * t104,
+                t226 * t187 + t226 * t190 + t231 * t192,
+                t249 * t187 + t249 * t190 + t251 * t192,
+                t269 * t187 + t269 * t190 + t271 * t192,
+                t289 * t187 + t289 * t190 + t291 * t192,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t306 * t298 + t136 * t301 + t137 * t304,
+                t157 * t309 + t159 * t312 + t313 * t298,
+                t172 * t309 + t173 * t312 + t314 * t298,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_xzx(angles):
+def from_euler_extrinsic_xzx(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_xzx(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzx", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t3)
-    t13 = -t8*t12
-    t14 = t6*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    return (
-        pack(kind, (4, 1), [t10, t11, t15, t16]),
-    )[0]
+    t13 = -t8 * t12
+    t14 = t6 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    return (pack(kind, (4, 1), [t10, t11, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_xzx_with_jacobians(angles):
+def from_euler_extrinsic_xzx_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_x(a2) (x) q_z(a1) (x) q_x(a0) of the extrinsic x-z-x sequence about fixed (world) axes: angles = (a0 about x, a1 about z, a2 about x), radians, any values.
 
     Spec entry `from_euler_extrinsic_xzx` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_xzx", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_xzx_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_xzx", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_xzx_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
-    t11 = t7*t2 + t9*t1
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
+    t11 = t7 * t2 + t9 * t1
     t12 = ca.sin(t3)
-    t13 = -t8*t12
-    t14 = t6*t12
-    t15 = t13*t1 + t14*t2
-    t16 = -t13*t2 + t14*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t12
-    t21 = -t6*t20
-    t22 = -t8*t20
-    t23 = t1*t21 - t2*t22
-    t24 = (0.5)*t4
-    t25 = -t8*t24
-    t26 = t6*t24
-    t27 = t1*t25 - t2*t26
-    t28 = t7*t17 - t9*t18
-    t29 = t1*t22 + t2*t21
-    t30 = t1*t26 + t2*t25
-    t31 = -t13*t18 + (0.5)*t14*t1
-    t32 = t1*t25 + t2*t26
-    t33 = t1*t21 + t2*t22
-    t34 = -t13*t17 - t14*t18
-    t35 = t1*t26 - t2*t25
-    t36 = t1*t22 - t2*t21
+    t13 = -t8 * t12
+    t14 = t6 * t12
+    t15 = t13 * t1 + t14 * t2
+    t16 = t14 * t1 - t13 * t2
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t12
+    t21 = -t6 * t20
+    t22 = -t8 * t20
+    t23 = t1 * t21 - t2 * t22
+    t24 = (0.5) * t4
+    t25 = -t8 * t24
+    t26 = t6 * t24
+    t27 = t1 * t25 - t2 * t26
+    t28 = t7 * t17 - t9 * t18
+    t29 = t1 * t22 + t2 * t21
+    t30 = t1 * t26 + t2 * t25
+    t31 = (0.5) * t14 * t1 - t13 * t18
+    t32 = t1 * t25 + t2 * t26
+    t33 = t1 * t21 + t2 * t22
+    t34 = -t13 * t17 - t14 * t18
+    t35 = t1 * t26 - t2 * t25
+    t36 = t1 * t22 - t2 * t21
     return (
         pack(kind, (4, 1), [t10, t11, t15, t16]),
         pack(kind, (4, 3), [t19, t23, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_xzx(q):
+def to_euler_extrinsic_xzx(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_xzx(*args)
+    (q,), kind = prepare("to_euler_extrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzx", (q,))
     q_0 = q[0]
@@ -11550,97 +12881,104 @@ def to_euler_extrinsic_xzx(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_1, q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, -q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_1, q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, -q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_xzx_with_jacobians(q):
+def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     """Extrinsic x-z-x angles (a0, a1, a2) with q/|q| = +-q_x(a2) (x) q_z(a1) (x) q_x(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_xzx", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_xzx", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_xzx_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_xzx", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_xzx_with_jacobians", (q,))
     q_0 = q[0]
@@ -11654,417 +12992,455 @@ def to_euler_extrinsic_xzx_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_1, q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_1)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, -q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = 2.0*t21*t111
-    t134 = t133*t112
-    t135 = -t134*t110
-    t136 = -t134*t116 + (t111/t23)
-    t137 = t29*t136
-    t138 = t32*t135
-    t139 = t137 - t138
-    t140 = 2.0*t12
-    t141 = t124*t140
-    t142 = t141*t125
-    t143 = -t142*t121
-    t144 = (t124/t14) - t142*t130
-    t145 = t143*t98 + t144*t92
-    t146 = t37*t24
-    t147 = ca.if_else(t85, ((-t146)/t84), ((-t146)/t86))
-    t148 = ca.if_else(t6, 0.0, t147)
-    t149 = t37*t31
-    t150 = ca.if_else(t85, ((-t149)/t84), ((-t149)/t86))
-    t151 = ca.if_else(t6, 0.0, t150)
-    t152 = (t25/t28/t28)
-    t153 = (0.5)/ca.sqrt(t27)
-    t154 = ca.if_else(t6, 0.0, -1.0)
-    t155 = 2.0*t26*t154
-    t156 = t155*t153
-    t157 = -t156*t152
-    t158 = (t26/t28/t28)
-    t159 = (t154/t28) - t156*t158
-    t160 = t157*t31
-    t161 = t159*t24
-    t162 = t160 - t161
-    t163 = ca.if_else(t5, 0.0, 1.0)
-    t164 = t163*t122
-    t165 = t164*t140
-    t166 = t165*t125
-    t167 = -t166*t121
-    t168 = (t164/t14) - t166*t130
-    t169 = t167*t98 + t168*t92
-    t170 = 2.0*t25*t111
-    t171 = t170*t153
-    t172 = -t171*t152 + (t111/t28)
-    t173 = -t171*t158
-    t174 = t172*t31
-    t175 = t173*t24
-    t176 = t174 - t175
-    t177 = t164*t126
-    t178 = t177*t125
-    t179 = (t164/t14) - t178*t121
-    t180 = -t178*t130
-    t181 = t179*t98 + t180*t92
-    t182 = ((t53*t53)/t62/t62) + 1.0
-    t183 = ca.if_else(t61, 0.0, ((-1.0)/t182/t62))
-    t184 = ca.if_else(t40, 0.0, 2.0*t183)
-    t185 = ca.if_else(t61, 0.0, (t53/t182/t62/t62))
-    t186 = ca.if_else(t40, 0.0, 2.0*t185)
-    t187 = ca.if_else(t61, 1.0, 0.0)
-    t188 = ca.if_else(t40, 0.0, 2.0*t187)
-    t189 = ca.if_else(t40, 0.0, 1.0)
-    t190 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t191 = 2.0*t48
-    t192 = 2.0*t50
-    t193 = ca.if_else(t2, 0.0, 1.0)
-    t194 = (t41/t46/t46)
-    t195 = (0.5)/ca.sqrt(t45)
-    t196 = 2.0*t41*t189
-    t197 = t196*t195
-    t198 = -t197*t194 + (t189/t46)
-    t199 = t198*t193
-    t200 = (t43/t46/t46)
-    t201 = -t197*t200
-    t202 = t201*t193
-    t203 = t199*t191 + t202*t192
-    t204 = t203*t190
-    t205 = t204*t189
-    t206 = ca.if_else(t61, 0.0, 1.0)
-    t207 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t208 = 2.0*t55
-    t209 = 2.0*t57
-    t210 = (t42/t46/t46)
-    t211 = -t197*t210
-    t212 = t211*t163
-    t213 = ca.if_else(t5, 0.0, -1.0)
-    t214 = (t44/t46/t46)
-    t215 = -t197*t214
-    t216 = t215*t213
-    t217 = t212*t208 + t216*t209
-    t218 = t217*t207
-    t219 = t218*t189
-    t220 = t219*t206
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t205*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t43*t189
-    t227 = t226*t195
-    t228 = -t227*t194
-    t229 = t228*t193
-    t230 = -t227*t200 + (t189/t46)
-    t231 = t230*t193
-    t232 = t229*t191 + t231*t192
-    t233 = t232*t190
-    t234 = t233*t189
-    t235 = -t227*t210
-    t236 = t235*t163
-    t237 = -t227*t214
-    t238 = t237*t213
-    t239 = t236*t208 + t238*t209
-    t240 = t239*t207
-    t241 = t240*t189
-    t242 = t241*t206
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t44*t189
-    t246 = t245*t195
-    t247 = -t246*t194
-    t248 = t247*t193
-    t249 = -t246*t200
-    t250 = t249*t193
-    t251 = t248*t191 + t250*t192
-    t252 = t251*t190
-    t253 = t252*t189
-    t254 = -t246*t210
-    t255 = t254*t163
-    t256 = -t246*t214 + (t189/t46)
-    t257 = t256*t213
-    t258 = t255*t208 + t257*t209
-    t259 = t258*t207
-    t260 = t259*t189
-    t261 = t260*t206
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t42*t189
-    t265 = t264*t195
-    t266 = -t265*t194
-    t267 = t266*t193
-    t268 = -t265*t200
-    t269 = t268*t193
-    t270 = t267*t191 + t269*t192
-    t271 = t270*t190
-    t272 = t271*t189
-    t273 = -t265*t210 + (t189/t46)
-    t274 = t273*t163
-    t275 = -t265*t214
-    t276 = t275*t213
-    t277 = t274*t208 + t276*t209
-    t278 = t277*t207
-    t279 = t278*t189
-    t280 = t279*t206
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t137 + t138
-    t298 = t69*t24
-    t299 = ca.if_else(t286, ((-t298)/t285), ((-t298)/t287))
-    t300 = ca.if_else(t6, 0.0, t299)
-    t301 = t69*t31
-    t302 = ca.if_else(t286, (t301/t285), (t301/t287))
-    t303 = ca.if_else(t6, 0.0, t302)
-    t304 = t160 + t161
-    t305 = t174 + t175
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_1, q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_1)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, -q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = 2.0 * t20 * t112
+    t135 = t134 * t113
+    t136 = -t135 * t111
+    t137 = (t112 / t22) - t135 * t117
+    t138 = t28 * t137
+    t139 = t31 * t136
+    t140 = t138 - t139
+    t141 = 2.0 * t11
+    t142 = t125 * t141
+    t143 = t142 * t126
+    t144 = -t143 * t122
+    t145 = (t125 / t13) - t143 * t131
+    t146 = t144 * t99 + t145 * t93
+    t147 = t36 * t23
+    t148 = ca.if_else(t86, ((-t147) / t85), ((-t147) / t87))
+    t149 = ca.if_else(t6, 0.0, t148)
+    t150 = t36 * t30
+    t151 = ca.if_else(t86, ((-t150) / t85), ((-t150) / t87))
+    t152 = ca.if_else(t6, 0.0, t151)
+    t153 = t24 / t27 / t27
+    t154 = (0.5) / ca.sqrt(t26)
+    t155 = ca.if_else(t6, 0.0, -1.0)
+    t156 = 2.0 * t25 * t155
+    t157 = t156 * t154
+    t158 = -t157 * t153
+    t159 = t25 / t27 / t27
+    t160 = (t155 / t27) - t157 * t159
+    t161 = t158 * t30
+    t162 = t160 * t23
+    t163 = t161 - t162
+    t164 = ca.if_else(t5, 0.0, 1.0)
+    t165 = t164 * t123
+    t166 = t165 * t141
+    t167 = t166 * t126
+    t168 = -t167 * t122
+    t169 = (t165 / t13) - t167 * t131
+    t170 = t168 * t99 + t169 * t93
+    t171 = 2.0 * t24 * t112
+    t172 = t171 * t154
+    t173 = (t112 / t27) - t172 * t153
+    t174 = -t172 * t159
+    t175 = t173 * t30
+    t176 = t174 * t23
+    t177 = t175 - t176
+    t178 = t165 * t127
+    t179 = t178 * t126
+    t180 = (t165 / t13) - t179 * t122
+    t181 = -t179 * t131
+    t182 = t180 * t99 + t181 * t93
+    t183 = ca.ge(t59, 0.0)
+    t184 = ca.if_else(t183, 0.0, 1.0)
+    t185 = ca.if_else(t60, t184, 0.0)
+    t186 = ca.if_else(t39, 0.0, 2.0 * t185)
+    t187 = ca.if_else(t183, 1.0, 0.0)
+    t188 = ca.if_else(t60, t187, 0.0)
+    t189 = ca.if_else(t39, 0.0, 2.0 * t188)
+    t190 = ca.if_else(t60, 0.0, 1.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ((t52 * t52) / t63 / t63) + 1.0
+    t193 = t52 / t192 / t63 / t63
+    t194 = ca.if_else(t39, 0.0, 1.0)
+    t195 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t196 = 2.0 * t47
+    t197 = 2.0 * t49
+    t198 = t40 / t45 / t45
+    t199 = (0.5) / ca.sqrt(t44)
+    t200 = 2.0 * t41 * t194
+    t201 = t200 * t199
+    t202 = -t201 * t198
+    t203 = t202 * t164
+    t204 = ca.if_else(t5, 0.0, -1.0)
+    t205 = t43 / t45 / t45
+    t206 = -t201 * t205
+    t207 = t206 * t204
+    t208 = t203 * t196 + t207 * t197
+    t209 = t208 * t195
+    t210 = t209 * t194
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t194 / t45) - t201 * t216
+    t218 = t217 * t215
+    t219 = t42 / t45 / t45
+    t220 = -t201 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t194
+    t225 = t224 * t211
+    t226 = (t210 / t192 / t63) - t225 * t193
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t190
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t42 * t194
+    t233 = t232 * t199
+    t234 = -t233 * t198
+    t235 = t234 * t164
+    t236 = -t233 * t205
+    t237 = t236 * t204
+    t238 = t235 * t196 + t237 * t197
+    t239 = t238 * t195
+    t240 = t239 * t194
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = (t194 / t45) - t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t194
+    t248 = t247 * t211
+    t249 = (t240 / t192 / t63) - t248 * t193
+    t250 = t240 * t190
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t43 * t194
+    t253 = t252 * t199
+    t254 = -t253 * t198
+    t255 = t254 * t164
+    t256 = (t194 / t45) - t253 * t205
+    t257 = t256 * t204
+    t258 = t255 * t196 + t257 * t197
+    t259 = t258 * t195
+    t260 = t259 * t194
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = -t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t194
+    t268 = t267 * t211
+    t269 = (t260 / t192 / t63) - t268 * t193
+    t270 = t260 * t190
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t40 * t194
+    t273 = t272 * t199
+    t274 = (t194 / t45) - t273 * t198
+    t275 = t274 * t164
+    t276 = -t273 * t205
+    t277 = t276 * t204
+    t278 = t275 * t196 + t277 * t197
+    t279 = t278 * t195
+    t280 = t279 * t194
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = -t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t194
+    t288 = t287 * t211
+    t289 = (t280 / t192 / t63) - t288 * t193
+    t290 = t280 * t190
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t138 + t139
+    t307 = t70 * t23
+    t308 = ca.if_else(t295, ((-t307) / t294), ((-t307) / t296))
+    t309 = ca.if_else(t6, 0.0, t308)
+    t310 = t70 * t30
+    t311 = ca.if_else(t295, (t310 / t294), (t310 / t296))
+    t312 = ca.if_else(t6, 0.0, t311)
+    t313 = t161 + t162
+    t314 = t175 + t176
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t139*t88 + t143*t97 + t144*t101 + t145*t103 + t135*t106 + t136*t109, t157*t148 + t159*t151 + t162*t88 + t167*t97 + t168*t101 + t169*t103, t172*t148 + t173*t151 + t176*t88 + t179*t97 + t180*t101 + t181*t103, t205*t184 + t220*t186 + t225*t188, t234*t184 + t242*t186 + t244*t188, t253*t184 + t261*t186 + t263*t188, t272*t184 + t280*t186 + t282*t188, t296*t289 + t115*t292 + t117*t295, t297*t289 + t135*t292 + t136*t295, t157*t300 + t159*t303 + t304*t289, t172*t300 + t173*t303 + t305*t289]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t140 * t89 + t144 * t98 + t145 * t102 + t146 * t104 + t136 * t107 + t137 * t110,
+                t158 * t149 + t160 * t152 + t163 * t89 + t168 * t98 + t169 * t102 + t170 * t104,
+                t173 * t149 + t174 * t152 + t177 * t89 + t180 * t98 + t181 * t102 + t182 * t104,
+                t226 * t186 + t226 * t189 + t231 * t191,
+                t249 * t186 + t249 * t189 + t251 * t191,
+                t269 * t186 + t269 * t189 + t271 * t191,
+                t289 * t186 + t289 * t189 + t291 * t191,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t306 * t298 + t136 * t301 + t137 * t304,
+                t158 * t309 + t160 * t312 + t313 * t298,
+                t173 * t309 + t174 * t312 + t314 * t298,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_yxy(angles):
+def from_euler_extrinsic_yxy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_yxy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t6*t11
-    t13 = -t11*t8
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t6 * t11
+    t13 = -t11 * t8
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_yxy_with_jacobians(angles):
+def from_euler_extrinsic_yxy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_x(a1) (x) q_y(a0) of the extrinsic y-x-y sequence about fixed (world) axes: angles = (a0 about y, a1 about x, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_yxy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yxy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_yxy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_yxy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yxy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t6*t11
-    t13 = -t11*t8
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t6
-    t21 = -t11*t20
-    t22 = (0.5)*t8
-    t23 = -t11*t22
-    t24 = t1*t21 - t2*t23
-    t25 = -t4*t22
-    t26 = t4*t20
-    t27 = t1*t25 - t2*t26
-    t28 = -t12*t18 - t13*t17
-    t29 = t1*t26 - t2*t25
-    t30 = t1*t23 - t2*t21
-    t31 = t7*t17 - t9*t18
-    t32 = t1*t23 + t2*t21
-    t33 = t1*t26 + t2*t25
-    t34 = t12*t17 - t13*t18
-    t35 = t1*t25 + t2*t26
-    t36 = t1*t21 + t2*t23
+    t12 = t6 * t11
+    t13 = -t11 * t8
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t6
+    t21 = -t11 * t20
+    t22 = (0.5) * t8
+    t23 = -t11 * t22
+    t24 = t1 * t21 - t2 * t23
+    t25 = -t4 * t22
+    t26 = t4 * t20
+    t27 = t1 * t25 - t2 * t26
+    t28 = -t12 * t18 - t13 * t17
+    t29 = t1 * t26 - t2 * t25
+    t30 = t1 * t23 - t2 * t21
+    t31 = t7 * t17 - t9 * t18
+    t32 = t1 * t23 + t2 * t21
+    t33 = t1 * t26 + t2 * t25
+    t34 = t12 * t17 - t13 * t18
+    t35 = t1 * t25 + t2 * t26
+    t36 = t1 * t21 + t2 * t23
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_yxy(q):
+def to_euler_extrinsic_yxy(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_yxy(*args)
+    (q,), kind = prepare("to_euler_extrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxy", (q,))
     q_0 = q[0]
@@ -12078,97 +13454,104 @@ def to_euler_extrinsic_yxy(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_2, q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, -q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_2, q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, -q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_yxy_with_jacobians(q):
+def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-x-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_x(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yxy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yxy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_yxy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_yxy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yxy_with_jacobians", (q,))
     q_0 = q[0]
@@ -12182,419 +13565,457 @@ def to_euler_extrinsic_yxy_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_2, q_3)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, -q_3)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t43/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t44/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, ((-t136)/t84), ((-t136)/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = 2.0*t25*t111
-    t142 = t141*t140
-    t143 = -t142*t139 + (t111/t28)
-    t144 = (t26/t28/t28)
-    t145 = -t142*t144
-    t146 = t143*t31
-    t147 = t145*t24
-    t148 = t146 - t147
-    t149 = ca.if_else(t5, 0.0, 1.0)
-    t150 = t149*t122
-    t151 = t150*t126
-    t152 = t151*t125
-    t153 = (t150/t14) - t152*t121
-    t154 = -t152*t130
-    t155 = t153*t98 + t154*t92
-    t156 = 2.0*t21*t111
-    t157 = t156*t112
-    t158 = -t157*t110
-    t159 = -t157*t116 + (t111/t23)
-    t160 = t29*t159
-    t161 = t32*t158
-    t162 = t160 - t161
-    t163 = 2.0*t12
-    t164 = t124*t163
-    t165 = t164*t125
-    t166 = -t165*t121
-    t167 = (t124/t14) - t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = ca.if_else(t6, 0.0, -1.0)
-    t170 = 2.0*t26*t169
-    t171 = t170*t140
-    t172 = -t171*t139
-    t173 = (t169/t28) - t171*t144
-    t174 = t172*t31
-    t175 = t173*t24
-    t176 = t174 - t175
-    t177 = t150*t163
-    t178 = t177*t125
-    t179 = -t178*t121
-    t180 = (t150/t14) - t178*t130
-    t181 = t179*t98 + t180*t92
-    t182 = ((t53*t53)/t62/t62) + 1.0
-    t183 = ca.if_else(t61, 0.0, ((-1.0)/t182/t62))
-    t184 = ca.if_else(t40, 0.0, 2.0*t183)
-    t185 = ca.if_else(t61, 0.0, (t53/t182/t62/t62))
-    t186 = ca.if_else(t40, 0.0, 2.0*t185)
-    t187 = ca.if_else(t61, 1.0, 0.0)
-    t188 = ca.if_else(t40, 0.0, 2.0*t187)
-    t189 = ca.if_else(t40, 0.0, 1.0)
-    t190 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t191 = 2.0*t48
-    t192 = 2.0*t50
-    t193 = ca.if_else(t2, 0.0, 1.0)
-    t194 = (t41/t46/t46)
-    t195 = (0.5)/ca.sqrt(t45)
-    t196 = 2.0*t41*t189
-    t197 = t196*t195
-    t198 = -t197*t194 + (t189/t46)
-    t199 = t198*t193
-    t200 = (t43/t46/t46)
-    t201 = -t197*t200
-    t202 = t201*t193
-    t203 = t199*t191 + t202*t192
-    t204 = t203*t190
-    t205 = t204*t189
-    t206 = ca.if_else(t61, 0.0, 1.0)
-    t207 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t208 = 2.0*t55
-    t209 = 2.0*t57
-    t210 = (t42/t46/t46)
-    t211 = -t197*t210
-    t212 = t211*t149
-    t213 = ca.if_else(t5, 0.0, -1.0)
-    t214 = (t44/t46/t46)
-    t215 = -t197*t214
-    t216 = t215*t213
-    t217 = t212*t208 + t216*t209
-    t218 = t217*t207
-    t219 = t218*t189
-    t220 = t219*t206
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t205*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t42*t189
-    t227 = t226*t195
-    t228 = -t227*t194
-    t229 = t228*t193
-    t230 = -t227*t200
-    t231 = t230*t193
-    t232 = t229*t191 + t231*t192
-    t233 = t232*t190
-    t234 = t233*t189
-    t235 = -t227*t210 + (t189/t46)
-    t236 = t235*t149
-    t237 = -t227*t214
-    t238 = t237*t213
-    t239 = t236*t208 + t238*t209
-    t240 = t239*t207
-    t241 = t240*t189
-    t242 = t241*t206
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t43*t189
-    t246 = t245*t195
-    t247 = -t246*t194
-    t248 = t247*t193
-    t249 = -t246*t200 + (t189/t46)
-    t250 = t249*t193
-    t251 = t248*t191 + t250*t192
-    t252 = t251*t190
-    t253 = t252*t189
-    t254 = -t246*t210
-    t255 = t254*t149
-    t256 = -t246*t214
-    t257 = t256*t213
-    t258 = t255*t208 + t257*t209
-    t259 = t258*t207
-    t260 = t259*t189
-    t261 = t260*t206
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t44*t189
-    t265 = t264*t195
-    t266 = -t265*t194
-    t267 = t266*t193
-    t268 = -t265*t200
-    t269 = t268*t193
-    t270 = t267*t191 + t269*t192
-    t271 = t270*t190
-    t272 = t271*t189
-    t273 = -t265*t210
-    t274 = t273*t149
-    t275 = -t265*t214 + (t189/t46)
-    t276 = t275*t213
-    t277 = t274*t208 + t276*t209
-    t278 = t277*t207
-    t279 = t278*t189
-    t280 = t279*t206
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t69*t24
-    t298 = ca.if_else(t286, ((-t297)/t285), ((-t297)/t287))
-    t299 = ca.if_else(t6, 0.0, t298)
-    t300 = t69*t31
-    t301 = ca.if_else(t286, (t300/t285), (t300/t287))
-    t302 = ca.if_else(t6, 0.0, t301)
-    t303 = t146 + t147
-    t304 = t160 + t161
-    t305 = t174 + t175
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_2, q_3)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, -q_3)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t43 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t42 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, ((-t137) / t85), ((-t137) / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t24 * t112
+    t143 = t142 * t141
+    t144 = (t112 / t27) - t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = -t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
+    t149 = t147 - t148
+    t150 = ca.if_else(t5, 0.0, 1.0)
+    t151 = t150 * t123
+    t152 = t151 * t127
+    t153 = t152 * t126
+    t154 = (t151 / t13) - t153 * t122
+    t155 = -t153 * t131
+    t156 = t154 * t99 + t155 * t93
+    t157 = 2.0 * t20 * t112
+    t158 = t157 * t113
+    t159 = -t158 * t111
+    t160 = (t112 / t22) - t158 * t117
+    t161 = t28 * t160
+    t162 = t31 * t159
+    t163 = t161 - t162
+    t164 = 2.0 * t11
+    t165 = t125 * t164
+    t166 = t165 * t126
+    t167 = -t166 * t122
+    t168 = (t125 / t13) - t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = ca.if_else(t6, 0.0, -1.0)
+    t171 = 2.0 * t25 * t170
+    t172 = t171 * t141
+    t173 = -t172 * t140
+    t174 = (t170 / t27) - t172 * t145
+    t175 = t173 * t30
+    t176 = t174 * t23
+    t177 = t175 - t176
+    t178 = t151 * t164
+    t179 = t178 * t126
+    t180 = -t179 * t122
+    t181 = (t151 / t13) - t179 * t131
+    t182 = t180 * t99 + t181 * t93
+    t183 = ca.ge(t59, 0.0)
+    t184 = ca.if_else(t183, 0.0, 1.0)
+    t185 = ca.if_else(t60, t184, 0.0)
+    t186 = ca.if_else(t39, 0.0, 2.0 * t185)
+    t187 = ca.if_else(t183, 1.0, 0.0)
+    t188 = ca.if_else(t60, t187, 0.0)
+    t189 = ca.if_else(t39, 0.0, 2.0 * t188)
+    t190 = ca.if_else(t60, 0.0, 1.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ((t52 * t52) / t63 / t63) + 1.0
+    t193 = t52 / t192 / t63 / t63
+    t194 = ca.if_else(t39, 0.0, 1.0)
+    t195 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t196 = 2.0 * t47
+    t197 = 2.0 * t49
+    t198 = t40 / t45 / t45
+    t199 = (0.5) / ca.sqrt(t44)
+    t200 = 2.0 * t41 * t194
+    t201 = t200 * t199
+    t202 = -t201 * t198
+    t203 = t202 * t150
+    t204 = ca.if_else(t5, 0.0, -1.0)
+    t205 = t43 / t45 / t45
+    t206 = -t201 * t205
+    t207 = t206 * t204
+    t208 = t203 * t196 + t207 * t197
+    t209 = t208 * t195
+    t210 = t209 * t194
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t194 / t45) - t201 * t216
+    t218 = t217 * t215
+    t219 = t42 / t45 / t45
+    t220 = -t201 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t194
+    t225 = t224 * t211
+    t226 = (t210 / t192 / t63) - t225 * t193
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t190
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t40 * t194
+    t233 = t232 * t199
+    t234 = (t194 / t45) - t233 * t198
+    t235 = t234 * t150
+    t236 = -t233 * t205
+    t237 = t236 * t204
+    t238 = t235 * t196 + t237 * t197
+    t239 = t238 * t195
+    t240 = t239 * t194
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = -t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t194
+    t248 = t247 * t211
+    t249 = (t240 / t192 / t63) - t248 * t193
+    t250 = t240 * t190
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t42 * t194
+    t253 = t252 * t199
+    t254 = -t253 * t198
+    t255 = t254 * t150
+    t256 = -t253 * t205
+    t257 = t256 * t204
+    t258 = t255 * t196 + t257 * t197
+    t259 = t258 * t195
+    t260 = t259 * t194
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = (t194 / t45) - t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t194
+    t268 = t267 * t211
+    t269 = (t260 / t192 / t63) - t268 * t193
+    t270 = t260 * t190
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t43 * t194
+    t273 = t272 * t199
+    t274 = -t273 * t198
+    t275 = t274 * t150
+    t276 = (t194 / t45) - t273 * t205
+    t277 = t276 * t204
+    t278 = t275 * t196 + t277 * t197
+    t279 = t278 * t195
+    t280 = t279 * t194
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = -t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t194
+    t288 = t287 * t211
+    t289 = (t280 / t192 / t63) - t288 * t193
+    t290 = t280 * t190
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t70 * t23
+    t307 = ca.if_else(t295, ((-t306) / t294), ((-t306) / t296))
+    t308 = ca.if_else(t6, 0.0, t307)
+    t309 = t70 * t30
+    t310 = ca.if_else(t295, (t309 / t294), (t309 / t296))
+    t311 = ca.if_else(t6, 0.0, t310)
+    t312 = t147 + t148
+    t313 = t161 + t162
+    t314 = t175 + t176
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t143*t135 + t145*t138 + t148*t88 + t153*t97 + t154*t101 + t155*t103, t162*t88 + t166*t97 + t167*t101 + t168*t103 + t158*t106 + t159*t109, t172*t135 + t173*t138 + t176*t88 + t179*t97 + t180*t101 + t181*t103, t205*t184 + t220*t186 + t225*t188, t234*t184 + t242*t186 + t244*t188, t253*t184 + t261*t186 + t263*t188, t272*t184 + t280*t186 + t282*t188, t296*t289 + t115*t292 + t117*t295, t143*t299 + t145*t302 + t303*t289, t304*t289 + t158*t292 + t159*t295, t172*t299 + t173*t302 + t305*t289]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t154 * t98 + t155 * t102 + t156 * t104,
+                t163 * t89 + t167 * t98 + t168 * t102 + t169 * t104 + t159 * t107 + t160 * t110,
+                t173 * t136 + t174 * t139 + t177 * t89 + t180 * t98 + t181 * t102 + t182 * t104,
+                t226 * t186 + t226 * t189 + t231 * t191,
+                t249 * t186 + t249 * t189 + t251 * t191,
+                t269 * t186 + t269 * t189 + t271 * t191,
+                t289 * t186 + t289 * t189 + t291 * t191,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t144 * t308 + t146 * t311 + t312 * t298,
+                t313 * t298 + t159 * t301 + t160 * t304,
+                t173 * t308 + t174 * t311 + t314 * t298,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_yzy(angles):
+def from_euler_extrinsic_yzy(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_yzy(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzy", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t11*t8
-    t13 = t6*t11
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t11 * t8
+    t13 = t6 * t11
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_yzy_with_jacobians(angles):
+def from_euler_extrinsic_yzy_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_y(a2) (x) q_z(a1) (x) q_y(a0) of the extrinsic y-z-y sequence about fixed (world) axes: angles = (a0 about y, a1 about z, a2 about y), radians, any values.
 
     Spec entry `from_euler_extrinsic_yzy` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_yzy", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_yzy_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_yzy", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_yzy_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t11*t8
-    t13 = t6*t11
-    t14 = t12*t1 - t13*t2
-    t15 = t7*t2 + t9*t1
-    t16 = t12*t2 + t13*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t11
-    t21 = t6*t20
+    t12 = t11 * t8
+    t13 = t6 * t11
+    t14 = t12 * t1 - t13 * t2
+    t15 = t7 * t2 + t9 * t1
+    t16 = t12 * t2 + t13 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t11
+    t21 = t6 * t20
     t22 = -t21
-    t23 = -t8*t20
-    t24 = t22*t1 - t2*t23
-    t25 = (0.5)*t4
-    t26 = t8*t25
+    t23 = -t8 * t20
+    t24 = t22 * t1 - t2 * t23
+    t25 = (0.5) * t4
+    t26 = t8 * t25
     t27 = -t26
-    t28 = t6*t25
-    t29 = t27*t1 - t2*t28
-    t30 = -t12*t18 - t13*t17
-    t31 = t1*t26 - t2*t28
-    t32 = t1*t21 - t2*t23
-    t33 = t7*t17 - t9*t18
-    t34 = t22*t2 + t1*t23
-    t35 = t27*t2 + t1*t28
-    t36 = t12*t17 - t13*t18
-    t37 = t1*t28 + t2*t26
-    t38 = t1*t23 + t2*t21
+    t28 = t6 * t25
+    t29 = t27 * t1 - t2 * t28
+    t30 = -t12 * t18 - t13 * t17
+    t31 = t1 * t26 - t2 * t28
+    t32 = t1 * t21 - t2 * t23
+    t33 = t7 * t17 - t9 * t18
+    t34 = t22 * t2 + t1 * t23
+    t35 = t27 * t2 + t1 * t28
+    t36 = t12 * t17 - t13 * t18
+    t37 = t1 * t28 + t2 * t26
+    t38 = t1 * t23 + t2 * t21
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_yzy(q):
+def to_euler_extrinsic_yzy(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_yzy(*args)
+    (q,), kind = prepare("to_euler_extrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzy", (q,))
     q_0 = q[0]
@@ -12608,97 +14029,104 @@ def to_euler_extrinsic_yzy(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_2, -q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_2, -q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_yzy_with_jacobians(q):
+def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     """Extrinsic y-z-y angles (a0, a1, a2) with q/|q| = +-q_y(a2) (x) q_z(a1) (x) q_y(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_yzy", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_yzy", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_yzy_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_yzy", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_yzy_with_jacobians", (q,))
     q_0 = q[0]
@@ -12712,419 +14140,457 @@ def to_euler_extrinsic_yzy_with_jacobians(q):
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_3)
-    t9 = ca.if_else(t5, q_2, -q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_2)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_3)
-    t26 = ca.if_else(t6, 0.0, q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_3)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_2)
-    t45 = (t41*t41) + (t43*t43) + (t44*t44) + (t42*t42)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, ((-t136)/t84), ((-t136)/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = 2.0*t26*t111
-    t142 = t141*t140
-    t143 = -t142*t139
-    t144 = (t26/t28/t28)
-    t145 = -t142*t144 + (t111/t28)
-    t146 = t143*t31
-    t147 = t145*t24
-    t148 = t146 - t147
-    t149 = 2.0*t12
-    t150 = ca.if_else(t5, 0.0, -1.0)
-    t151 = t150*t122
-    t152 = t151*t149
-    t153 = t152*t125
-    t154 = -t153*t121
-    t155 = (t151/t14) - t153*t130
-    t156 = t154*t98 + t155*t92
-    t157 = 2.0*t21*t111
-    t158 = t157*t112
-    t159 = -t158*t110
-    t160 = -t158*t116 + (t111/t23)
-    t161 = t29*t160
-    t162 = t32*t159
-    t163 = t161 - t162
-    t164 = t124*t149
-    t165 = t164*t125
-    t166 = -t165*t121
-    t167 = (t124/t14) - t165*t130
-    t168 = t166*t98 + t167*t92
-    t169 = 2.0*t25*t111
-    t170 = t169*t140
-    t171 = -t170*t139 + (t111/t28)
-    t172 = -t170*t144
-    t173 = t171*t31
-    t174 = t172*t24
-    t175 = t173 - t174
-    t176 = ca.if_else(t5, 0.0, 1.0)
-    t177 = t176*t122
-    t178 = t177*t126
-    t179 = t178*t125
-    t180 = (t177/t14) - t179*t121
-    t181 = -t179*t130
-    t182 = t180*t98 + t181*t92
-    t183 = ((t53*t53)/t62/t62) + 1.0
-    t184 = ca.if_else(t61, 0.0, ((-1.0)/t183/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 0.0, (t53/t183/t62/t62))
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t61, 1.0, 0.0)
-    t189 = ca.if_else(t40, 0.0, 2.0*t188)
-    t190 = ca.if_else(t40, 0.0, 1.0)
-    t191 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t192 = 2.0*t48
-    t193 = 2.0*t50
-    t194 = ca.if_else(t2, 0.0, 1.0)
-    t195 = (t41/t46/t46)
-    t196 = (0.5)/ca.sqrt(t45)
-    t197 = 2.0*t41*t190
-    t198 = t197*t196
-    t199 = -t198*t195 + (t190/t46)
-    t200 = t199*t194
-    t201 = (t44/t46/t46)
-    t202 = -t198*t201
-    t203 = t202*t194
-    t204 = t200*t192 + t203*t193
-    t205 = t204*t191
-    t206 = t205*t190
-    t207 = ca.if_else(t61, 0.0, 1.0)
-    t208 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t209 = 2.0*t55
-    t210 = 2.0*t57
-    t211 = (t42/t46/t46)
-    t212 = -t198*t211
-    t213 = t212*t176
-    t214 = (t43/t46/t46)
-    t215 = -t198*t214
-    t216 = t215*t176
-    t217 = t213*t209 + t216*t210
-    t218 = t217*t208
-    t219 = t218*t190
-    t220 = t219*t207
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t206*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t43*t190
-    t227 = t226*t196
-    t228 = -t227*t195
-    t229 = t228*t194
-    t230 = -t227*t201
-    t231 = t230*t194
-    t232 = t229*t192 + t231*t193
-    t233 = t232*t191
-    t234 = t233*t190
-    t235 = -t227*t211
-    t236 = t235*t176
-    t237 = -t227*t214 + (t190/t46)
-    t238 = t237*t176
-    t239 = t236*t209 + t238*t210
-    t240 = t239*t208
-    t241 = t240*t190
-    t242 = t241*t207
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t44*t190
-    t246 = t245*t196
-    t247 = -t246*t195
-    t248 = t247*t194
-    t249 = -t246*t201 + (t190/t46)
-    t250 = t249*t194
-    t251 = t248*t192 + t250*t193
-    t252 = t251*t191
-    t253 = t252*t190
-    t254 = -t246*t211
-    t255 = t254*t176
-    t256 = -t246*t214
-    t257 = t256*t176
-    t258 = t255*t209 + t257*t210
-    t259 = t258*t208
-    t260 = t259*t190
-    t261 = t260*t207
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t42*t190
-    t265 = t264*t196
-    t266 = -t265*t195
-    t267 = t266*t194
-    t268 = -t265*t201
-    t269 = t268*t194
-    t270 = t267*t192 + t269*t193
-    t271 = t270*t191
-    t272 = t271*t190
-    t273 = -t265*t211 + (t190/t46)
-    t274 = t273*t176
-    t275 = -t265*t214
-    t276 = t275*t176
-    t277 = t274*t209 + t276*t210
-    t278 = t277*t208
-    t279 = t278*t190
-    t280 = t279*t207
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t69*t24
-    t298 = ca.if_else(t286, ((-t297)/t285), ((-t297)/t287))
-    t299 = ca.if_else(t6, 0.0, t298)
-    t300 = t69*t31
-    t301 = ca.if_else(t286, (t300/t285), (t300/t287))
-    t302 = ca.if_else(t6, 0.0, t301)
-    t303 = t146 + t147
-    t304 = t161 + t162
-    t305 = t173 + t174
+    t7 = ca.if_else(t5, q_0, q_3)
+    t8 = ca.if_else(t5, q_2, -q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_2)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_3)
+    t25 = ca.if_else(t6, 0.0, q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_3)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_2)
+    t44 = (t41 * t41) + (t42 * t42) + (t43 * t43) + (t40 * t40)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, ((-t137) / t85), ((-t137) / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t25 * t112
+    t143 = t142 * t141
+    t144 = -t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = (t112 / t27) - t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
+    t149 = t147 - t148
+    t150 = 2.0 * t11
+    t151 = ca.if_else(t5, 0.0, -1.0)
+    t152 = t151 * t123
+    t153 = t152 * t150
+    t154 = t153 * t126
+    t155 = -t154 * t122
+    t156 = (t152 / t13) - t154 * t131
+    t157 = t155 * t99 + t156 * t93
+    t158 = 2.0 * t20 * t112
+    t159 = t158 * t113
+    t160 = -t159 * t111
+    t161 = (t112 / t22) - t159 * t117
+    t162 = t28 * t161
+    t163 = t31 * t160
+    t164 = t162 - t163
+    t165 = t125 * t150
+    t166 = t165 * t126
+    t167 = -t166 * t122
+    t168 = (t125 / t13) - t166 * t131
+    t169 = t167 * t99 + t168 * t93
+    t170 = 2.0 * t24 * t112
+    t171 = t170 * t141
+    t172 = (t112 / t27) - t171 * t140
+    t173 = -t171 * t145
+    t174 = t172 * t30
+    t175 = t173 * t23
+    t176 = t174 - t175
+    t177 = ca.if_else(t5, 0.0, 1.0)
+    t178 = t177 * t123
+    t179 = t178 * t127
+    t180 = t179 * t126
+    t181 = (t178 / t13) - t180 * t122
+    t182 = -t180 * t131
+    t183 = t181 * t99 + t182 * t93
+    t184 = ca.ge(t59, 0.0)
+    t185 = ca.if_else(t184, 0.0, 1.0)
+    t186 = ca.if_else(t60, t185, 0.0)
+    t187 = ca.if_else(t39, 0.0, 2.0 * t186)
+    t188 = ca.if_else(t184, 1.0, 0.0)
+    t189 = ca.if_else(t60, t188, 0.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ca.if_else(t60, 0.0, 1.0)
+    t192 = ca.if_else(t39, 0.0, 2.0 * t191)
+    t193 = ((t52 * t52) / t63 / t63) + 1.0
+    t194 = t52 / t193 / t63 / t63
+    t195 = ca.if_else(t39, 0.0, 1.0)
+    t196 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t197 = 2.0 * t47
+    t198 = 2.0 * t49
+    t199 = t40 / t45 / t45
+    t200 = (0.5) / ca.sqrt(t44)
+    t201 = 2.0 * t41 * t195
+    t202 = t201 * t200
+    t203 = -t202 * t199
+    t204 = t203 * t177
+    t205 = t42 / t45 / t45
+    t206 = -t202 * t205
+    t207 = t206 * t177
+    t208 = t204 * t197 + t207 * t198
+    t209 = t208 * t196
+    t210 = t209 * t195
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t195 / t45) - t202 * t216
+    t218 = t217 * t215
+    t219 = t43 / t45 / t45
+    t220 = -t202 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t195
+    t225 = t224 * t211
+    t226 = (t210 / t193 / t63) - t225 * t194
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t191
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t42 * t195
+    t233 = t232 * t200
+    t234 = -t233 * t199
+    t235 = t234 * t177
+    t236 = (t195 / t45) - t233 * t205
+    t237 = t236 * t177
+    t238 = t235 * t197 + t237 * t198
+    t239 = t238 * t196
+    t240 = t239 * t195
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = -t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t195
+    t248 = t247 * t211
+    t249 = (t240 / t193 / t63) - t248 * t194
+    t250 = t240 * t191
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t43 * t195
+    t253 = t252 * t200
+    t254 = -t253 * t199
+    t255 = t254 * t177
+    t256 = -t253 * t205
+    t257 = t256 * t177
+    t258 = t255 * t197 + t257 * t198
+    t259 = t258 * t196
+    t260 = t259 * t195
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = (t195 / t45) - t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t195
+    t268 = t267 * t211
+    t269 = (t260 / t193 / t63) - t268 * t194
+    t270 = t260 * t191
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t40 * t195
+    t273 = t272 * t200
+    t274 = (t195 / t45) - t273 * t199
+    t275 = t274 * t177
+    t276 = -t273 * t205
+    t277 = t276 * t177
+    t278 = t275 * t197 + t277 * t198
+    t279 = t278 * t196
+    t280 = t279 * t195
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = -t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t195
+    t288 = t287 * t211
+    t289 = (t280 / t193 / t63) - t288 * t194
+    t290 = t280 * t191
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t70 * t23
+    t307 = ca.if_else(t295, ((-t306) / t294), ((-t306) / t296))
+    t308 = ca.if_else(t6, 0.0, t307)
+    t309 = t70 * t30
+    t310 = ca.if_else(t295, (t309 / t294), (t309 / t296))
+    t311 = ca.if_else(t6, 0.0, t310)
+    t312 = t147 + t148
+    t313 = t162 + t163
+    t314 = t174 + t175
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t143*t135 + t145*t138 + t148*t88 + t154*t97 + t155*t101 + t156*t103, t163*t88 + t166*t97 + t167*t101 + t168*t103 + t159*t106 + t160*t109, t171*t135 + t172*t138 + t175*t88 + t180*t97 + t181*t101 + t182*t103, t206*t185 + t220*t187 + t225*t189, t234*t185 + t242*t187 + t244*t189, t253*t185 + t261*t187 + t263*t189, t272*t185 + t280*t187 + t282*t189, t296*t289 + t115*t292 + t117*t295, t143*t299 + t145*t302 + t303*t289, t304*t289 + t159*t292 + t160*t295, t171*t299 + t172*t302 + t305*t289]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t155 * t98 + t156 * t102 + t157 * t104,
+                t164 * t89 + t167 * t98 + t168 * t102 + t169 * t104 + t160 * t107 + t161 * t110,
+                t172 * t136 + t173 * t139 + t176 * t89 + t181 * t98 + t182 * t102 + t183 * t104,
+                t226 * t187 + t226 * t190 + t231 * t192,
+                t249 * t187 + t249 * t190 + t251 * t192,
+                t269 * t187 + t269 * t190 + t271 * t192,
+                t289 * t187 + t289 * t190 + t291 * t192,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t144 * t308 + t146 * t311 + t312 * t298,
+                t313 * t298 + t160 * t301 + t161 * t304,
+                t172 * t308 + t173 * t311 + t314 * t298,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_zxz(angles):
+def from_euler_extrinsic_zxz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_zxz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t6*t11
-    t13 = t11*t8
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = t6 * t11
+    t13 = t11 * t8
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_zxz_with_jacobians(angles):
+def from_euler_extrinsic_zxz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_x(a1) (x) q_z(a0) of the extrinsic z-x-z sequence about fixed (world) axes: angles = (a0 about z, a1 about x, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_zxz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zxz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_zxz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_zxz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zxz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = t6*t11
-    t13 = t11*t8
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t6
-    t21 = t11*t20
+    t12 = t6 * t11
+    t13 = t11 * t8
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t6
+    t21 = t11 * t20
     t22 = -t21
-    t23 = (0.5)*t8
-    t24 = -t11*t23
-    t25 = t22*t1 - t2*t24
-    t26 = t4*t23
+    t23 = (0.5) * t8
+    t24 = -t11 * t23
+    t25 = t22 * t1 - t2 * t24
+    t26 = t4 * t23
     t27 = -t26
-    t28 = t4*t20
-    t29 = t27*t1 - t2*t28
-    t30 = -t12*t18 + (0.5)*t13*t1
-    t31 = t1*t28 + t2*t26
-    t32 = t1*t24 + t2*t21
-    t33 = -t12*t17 - t13*t18
-    t34 = t1*t26 - t2*t28
-    t35 = t1*t21 - t2*t24
-    t36 = t7*t17 - t9*t18
-    t37 = t22*t2 + t1*t24
-    t38 = t27*t2 + t1*t28
+    t28 = t4 * t20
+    t29 = t27 * t1 - t2 * t28
+    t30 = (0.5) * t13 * t1 - t12 * t18
+    t31 = t1 * t28 + t2 * t26
+    t32 = t1 * t24 + t2 * t21
+    t33 = -t12 * t17 - t13 * t18
+    t34 = t1 * t26 - t2 * t28
+    t35 = t1 * t21 - t2 * t24
+    t36 = t7 * t17 - t9 * t18
+    t37 = t22 * t2 + t1 * t24
+    t38 = t27 * t2 + t1 * t28
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t25, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38]),
     )
 
 
-def to_euler_extrinsic_zxz(q):
+def to_euler_extrinsic_zxz(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_zxz(*args)
+    (q,), kind = prepare("to_euler_extrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxz", (q,))
     q_0 = q[0]
@@ -13138,97 +14604,104 @@ def to_euler_extrinsic_zxz(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_3, -q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_3, -q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_zxz_with_jacobians(q):
+def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-x-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_x(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zxz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zxz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_zxz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_zxz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zxz_with_jacobians", (q,))
     q_0 = q[0]
@@ -13242,417 +14715,455 @@ def to_euler_extrinsic_zxz_with_jacobians(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_1)
-    t9 = ca.if_else(t5, q_3, -q_2)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_1)
-    t26 = ca.if_else(t6, 0.0, q_2)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_1)
-    t43 = ca.if_else(t40, 0.0, q_2)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t42*t42) + (t43*t43) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, ((-t136)/t84), ((-t136)/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = 2.0*t25*t111
-    t142 = t141*t140
-    t143 = -t142*t139 + (t111/t28)
-    t144 = (t26/t28/t28)
-    t145 = -t142*t144
-    t146 = t143*t31
-    t147 = t145*t24
-    t148 = t146 - t147
-    t149 = ca.if_else(t5, 0.0, 1.0)
-    t150 = t149*t122
-    t151 = t150*t126
-    t152 = t151*t125
-    t153 = (t150/t14) - t152*t121
-    t154 = -t152*t130
-    t155 = t153*t98 + t154*t92
-    t156 = 2.0*t26*t111
-    t157 = t156*t140
-    t158 = -t157*t139
-    t159 = -t157*t144 + (t111/t28)
-    t160 = t158*t31
-    t161 = t159*t24
-    t162 = t160 - t161
-    t163 = 2.0*t12
-    t164 = ca.if_else(t5, 0.0, -1.0)
-    t165 = t164*t122
-    t166 = t165*t163
-    t167 = t166*t125
-    t168 = -t167*t121
-    t169 = (t165/t14) - t167*t130
-    t170 = t168*t98 + t169*t92
-    t171 = 2.0*t21*t111
-    t172 = t171*t112
-    t173 = -t172*t110
-    t174 = -t172*t116 + (t111/t23)
-    t175 = t29*t174
-    t176 = t32*t173
-    t177 = t175 - t176
-    t178 = t124*t163
-    t179 = t178*t125
-    t180 = -t179*t121
-    t181 = (t124/t14) - t179*t130
-    t182 = t180*t98 + t181*t92
-    t183 = ((t53*t53)/t62/t62) + 1.0
-    t184 = ca.if_else(t61, 0.0, ((-1.0)/t183/t62))
-    t185 = ca.if_else(t40, 0.0, 2.0*t184)
-    t186 = ca.if_else(t61, 0.0, (t53/t183/t62/t62))
-    t187 = ca.if_else(t40, 0.0, 2.0*t186)
-    t188 = ca.if_else(t61, 1.0, 0.0)
-    t189 = ca.if_else(t40, 0.0, 2.0*t188)
-    t190 = ca.if_else(t40, 0.0, 1.0)
-    t191 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t192 = 2.0*t48
-    t193 = 2.0*t50
-    t194 = ca.if_else(t2, 0.0, 1.0)
-    t195 = (t41/t46/t46)
-    t196 = (0.5)/ca.sqrt(t45)
-    t197 = 2.0*t41*t190
-    t198 = t197*t196
-    t199 = -t198*t195 + (t190/t46)
-    t200 = t199*t194
-    t201 = (t44/t46/t46)
-    t202 = -t198*t201
-    t203 = t202*t194
-    t204 = t200*t192 + t203*t193
-    t205 = t204*t191
-    t206 = t205*t190
-    t207 = ca.if_else(t61, 0.0, 1.0)
-    t208 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t209 = 2.0*t55
-    t210 = 2.0*t57
-    t211 = (t42/t46/t46)
-    t212 = -t198*t211
-    t213 = t212*t149
-    t214 = (t43/t46/t46)
-    t215 = -t198*t214
-    t216 = t215*t149
-    t217 = t213*t209 + t216*t210
-    t218 = t217*t208
-    t219 = t218*t190
-    t220 = t219*t207
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t206*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t42*t190
-    t227 = t226*t196
-    t228 = -t227*t195
-    t229 = t228*t194
-    t230 = -t227*t201
-    t231 = t230*t194
-    t232 = t229*t192 + t231*t193
-    t233 = t232*t191
-    t234 = t233*t190
-    t235 = -t227*t211 + (t190/t46)
-    t236 = t235*t149
-    t237 = -t227*t214
-    t238 = t237*t149
-    t239 = t236*t209 + t238*t210
-    t240 = t239*t208
-    t241 = t240*t190
-    t242 = t241*t207
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t43*t190
-    t246 = t245*t196
-    t247 = -t246*t195
-    t248 = t247*t194
-    t249 = -t246*t201
-    t250 = t249*t194
-    t251 = t248*t192 + t250*t193
-    t252 = t251*t191
-    t253 = t252*t190
-    t254 = -t246*t211
-    t255 = t254*t149
-    t256 = -t246*t214 + (t190/t46)
-    t257 = t256*t149
-    t258 = t255*t209 + t257*t210
-    t259 = t258*t208
-    t260 = t259*t190
-    t261 = t260*t207
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t44*t190
-    t265 = t264*t196
-    t266 = -t265*t195
-    t267 = t266*t194
-    t268 = -t265*t201 + (t190/t46)
-    t269 = t268*t194
-    t270 = t267*t192 + t269*t193
-    t271 = t270*t191
-    t272 = t271*t190
-    t273 = -t265*t211
-    t274 = t273*t149
-    t275 = -t265*t214
-    t276 = t275*t149
-    t277 = t274*t209 + t276*t210
-    t278 = t277*t208
-    t279 = t278*t190
-    t280 = t279*t207
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t69*t24
-    t298 = ca.if_else(t286, ((-t297)/t285), ((-t297)/t287))
-    t299 = ca.if_else(t6, 0.0, t298)
-    t300 = t69*t31
-    t301 = ca.if_else(t286, (t300/t285), (t300/t287))
-    t302 = ca.if_else(t6, 0.0, t301)
-    t303 = t146 + t147
-    t304 = t160 + t161
-    t305 = t175 + t176
+    t7 = ca.if_else(t5, q_0, q_1)
+    t8 = ca.if_else(t5, q_3, -q_2)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_1)
+    t25 = ca.if_else(t6, 0.0, q_2)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_1)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_2)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t40 * t40) + (t42 * t42) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, ((-t137) / t85), ((-t137) / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = 2.0 * t24 * t112
+    t143 = t142 * t141
+    t144 = (t112 / t27) - t143 * t140
+    t145 = t25 / t27 / t27
+    t146 = -t143 * t145
+    t147 = t144 * t30
+    t148 = t146 * t23
+    t149 = t147 - t148
+    t150 = ca.if_else(t5, 0.0, 1.0)
+    t151 = t150 * t123
+    t152 = t151 * t127
+    t153 = t152 * t126
+    t154 = (t151 / t13) - t153 * t122
+    t155 = -t153 * t131
+    t156 = t154 * t99 + t155 * t93
+    t157 = 2.0 * t25 * t112
+    t158 = t157 * t141
+    t159 = -t158 * t140
+    t160 = (t112 / t27) - t158 * t145
+    t161 = t159 * t30
+    t162 = t160 * t23
+    t163 = t161 - t162
+    t164 = 2.0 * t11
+    t165 = ca.if_else(t5, 0.0, -1.0)
+    t166 = t165 * t123
+    t167 = t166 * t164
+    t168 = t167 * t126
+    t169 = -t168 * t122
+    t170 = (t166 / t13) - t168 * t131
+    t171 = t169 * t99 + t170 * t93
+    t172 = 2.0 * t20 * t112
+    t173 = t172 * t113
+    t174 = -t173 * t111
+    t175 = (t112 / t22) - t173 * t117
+    t176 = t28 * t175
+    t177 = t31 * t174
+    t178 = t176 - t177
+    t179 = t125 * t164
+    t180 = t179 * t126
+    t181 = -t180 * t122
+    t182 = (t125 / t13) - t180 * t131
+    t183 = t181 * t99 + t182 * t93
+    t184 = ca.ge(t59, 0.0)
+    t185 = ca.if_else(t184, 0.0, 1.0)
+    t186 = ca.if_else(t60, t185, 0.0)
+    t187 = ca.if_else(t39, 0.0, 2.0 * t186)
+    t188 = ca.if_else(t184, 1.0, 0.0)
+    t189 = ca.if_else(t60, t188, 0.0)
+    t190 = ca.if_else(t39, 0.0, 2.0 * t189)
+    t191 = ca.if_else(t60, 0.0, 1.0)
+    t192 = ca.if_else(t39, 0.0, 2.0 * t191)
+    t193 = ((t52 * t52) / t63 / t63) + 1.0
+    t194 = t52 / t193 / t63 / t63
+    t195 = ca.if_else(t39, 0.0, 1.0)
+    t196 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t197 = 2.0 * t47
+    t198 = 2.0 * t49
+    t199 = t40 / t45 / t45
+    t200 = (0.5) / ca.sqrt(t44)
+    t201 = 2.0 * t41 * t195
+    t202 = t201 * t200
+    t203 = -t202 * t199
+    t204 = t203 * t150
+    t205 = t42 / t45 / t45
+    t206 = -t202 * t205
+    t207 = t206 * t150
+    t208 = t204 * t197 + t207 * t198
+    t209 = t208 * t196
+    t210 = t209 * t195
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t195 / t45) - t202 * t216
+    t218 = t217 * t215
+    t219 = t43 / t45 / t45
+    t220 = -t202 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t195
+    t225 = t224 * t211
+    t226 = (t210 / t193 / t63) - t225 * t194
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t191
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t40 * t195
+    t233 = t232 * t200
+    t234 = (t195 / t45) - t233 * t199
+    t235 = t234 * t150
+    t236 = -t233 * t205
+    t237 = t236 * t150
+    t238 = t235 * t197 + t237 * t198
+    t239 = t238 * t196
+    t240 = t239 * t195
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = -t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t195
+    t248 = t247 * t211
+    t249 = (t240 / t193 / t63) - t248 * t194
+    t250 = t240 * t191
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t42 * t195
+    t253 = t252 * t200
+    t254 = -t253 * t199
+    t255 = t254 * t150
+    t256 = (t195 / t45) - t253 * t205
+    t257 = t256 * t150
+    t258 = t255 * t197 + t257 * t198
+    t259 = t258 * t196
+    t260 = t259 * t195
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = -t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t195
+    t268 = t267 * t211
+    t269 = (t260 / t193 / t63) - t268 * t194
+    t270 = t260 * t191
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t43 * t195
+    t273 = t272 * t200
+    t274 = -t273 * t199
+    t275 = t274 * t150
+    t276 = -t273 * t205
+    t277 = t276 * t150
+    t278 = t275 * t197 + t277 * t198
+    t279 = t278 * t196
+    t280 = t279 * t195
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = (t195 / t45) - t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t195
+    t288 = t287 * t211
+    t289 = (t280 / t193 / t63) - t288 * t194
+    t290 = t280 * t191
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t70 * t23
+    t307 = ca.if_else(t295, ((-t306) / t294), ((-t306) / t296))
+    t308 = ca.if_else(t6, 0.0, t307)
+    t309 = t70 * t30
+    t310 = ca.if_else(t295, (t309 / t294), (t309 / t296))
+    t311 = ca.if_else(t6, 0.0, t310)
+    t312 = t147 + t148
+    t313 = t161 + t162
+    t314 = t176 + t177
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t143*t135 + t145*t138 + t148*t88 + t153*t97 + t154*t101 + t155*t103, t158*t135 + t159*t138 + t162*t88 + t168*t97 + t169*t101 + t170*t103, t177*t88 + t180*t97 + t181*t101 + t182*t103 + t173*t106 + t174*t109, t206*t185 + t220*t187 + t225*t189, t234*t185 + t242*t187 + t244*t189, t253*t185 + t261*t187 + t263*t189, t272*t185 + t280*t187 + t282*t189, t296*t289 + t115*t292 + t117*t295, t143*t299 + t145*t302 + t303*t289, t158*t299 + t159*t302 + t304*t289, t305*t289 + t173*t292 + t174*t295]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t144 * t136 + t146 * t139 + t149 * t89 + t154 * t98 + t155 * t102 + t156 * t104,
+                t159 * t136 + t160 * t139 + t163 * t89 + t169 * t98 + t170 * t102 + t171 * t104,
+                t178 * t89 + t181 * t98 + t182 * t102 + t183 * t104 + t174 * t107 + t175 * t110,
+                t226 * t187 + t226 * t190 + t231 * t192,
+                t249 * t187 + t249 * t190 + t251 * t192,
+                t269 * t187 + t269 * t190 + t271 * t192,
+                t289 * t187 + t289 * t190 + t291 * t192,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t144 * t308 + t146 * t311 + t312 * t298,
+                t159 * t308 + t160 * t311 + t313 * t298,
+                t314 * t298 + t174 * t301 + t175 * t304,
+            ],
+        ),
     )
 
 
-def from_euler_extrinsic_zyz(angles):
+def from_euler_extrinsic_zyz(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(from_euler_extrinsic_zyz(*args), [((1, 2, 3, 0), None)])
+    (angles,), kind = prepare("from_euler_extrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyz", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = -t11*t8
-    t13 = t6*t11
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    return (
-        pack(kind, (4, 1), [t10, t14, t15, t16]),
-    )[0]
+    t12 = -t11 * t8
+    t13 = t6 * t11
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    return (pack(kind, (4, 1), [t10, t14, t15, t16]),)[0]
 
 
-def from_euler_extrinsic_zyz_with_jacobians(angles):
+def from_euler_extrinsic_zyz_with_jacobians(angles, scalar_first=True):
     """Unit quaternion q_z(a2) (x) q_y(a1) (x) q_z(a0) of the extrinsic z-y-z sequence about fixed (world) axes: angles = (a0 about z, a1 about y, a2 about z), radians, any values.
 
     Spec entry `from_euler_extrinsic_zyz` (spec/euler.py), seed eq. 20; inputs angles[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_angles: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (angles,), kind = prepare("from_euler_extrinsic_zyz", (
-        ("angles", angles, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("from_euler_extrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((angles,), (False,))
+        return _s.scalar_last(
+            from_euler_extrinsic_zyz_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (angles,), kind = prepare("from_euler_extrinsic_zyz", (("angles", angles, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_euler_extrinsic_zyz_with_jacobians", (angles,))
     angles_0 = angles[0]
     angles_1 = angles[1]
     angles_2 = angles[2]
-    t0 = (0.5)*angles_0
+    t0 = (0.5) * angles_0
     t1 = ca.cos(t0)
     t2 = ca.sin(t0)
-    t3 = (0.5)*angles_1
+    t3 = (0.5) * angles_1
     t4 = ca.cos(t3)
-    t5 = (0.5)*angles_2
+    t5 = (0.5) * angles_2
     t6 = ca.cos(t5)
-    t7 = t4*t6
+    t7 = t4 * t6
     t8 = ca.sin(t5)
-    t9 = t4*t8
-    t10 = t7*t1 - t9*t2
+    t9 = t4 * t8
+    t10 = t7 * t1 - t9 * t2
     t11 = ca.sin(t3)
-    t12 = -t11*t8
-    t13 = t6*t11
-    t14 = t12*t1 + t13*t2
-    t15 = -t12*t2 + t13*t1
-    t16 = t7*t2 + t9*t1
-    t17 = (0.5)*t1
-    t18 = (0.5)*t2
-    t19 = -t7*t18 - t9*t17
-    t20 = (0.5)*t6
-    t21 = -t11*t20
-    t22 = (0.5)*t8
-    t23 = -t11*t22
-    t24 = t1*t21 - t2*t23
-    t25 = -t4*t22
-    t26 = t4*t20
-    t27 = t1*t25 - t2*t26
-    t28 = -t12*t18 + (0.5)*t13*t1
-    t29 = t1*t25 + t2*t26
-    t30 = t1*t21 + t2*t23
-    t31 = -t12*t17 - t13*t18
-    t32 = t1*t26 - t2*t25
-    t33 = t1*t23 - t2*t21
-    t34 = t7*t17 - t9*t18
-    t35 = t1*t23 + t2*t21
-    t36 = t1*t26 + t2*t25
+    t12 = -t11 * t8
+    t13 = t6 * t11
+    t14 = t12 * t1 + t13 * t2
+    t15 = t13 * t1 - t12 * t2
+    t16 = t7 * t2 + t9 * t1
+    t17 = (0.5) * t1
+    t18 = (0.5) * t2
+    t19 = -t7 * t18 - t9 * t17
+    t20 = (0.5) * t6
+    t21 = -t11 * t20
+    t22 = (0.5) * t8
+    t23 = -t11 * t22
+    t24 = t1 * t21 - t2 * t23
+    t25 = -t4 * t22
+    t26 = t4 * t20
+    t27 = t1 * t25 - t2 * t26
+    t28 = (0.5) * t13 * t1 - t12 * t18
+    t29 = t1 * t25 + t2 * t26
+    t30 = t1 * t21 + t2 * t23
+    t31 = -t12 * t17 - t13 * t18
+    t32 = t1 * t26 - t2 * t25
+    t33 = t1 * t23 - t2 * t21
+    t34 = t7 * t17 - t9 * t18
+    t35 = t1 * t23 + t2 * t21
+    t36 = t1 * t26 + t2 * t25
     return (
         pack(kind, (4, 1), [t10, t14, t15, t16]),
         pack(kind, (4, 3), [t19, t24, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36]),
     )
 
 
-def to_euler_extrinsic_zyz(q):
+def to_euler_extrinsic_zyz(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_euler_extrinsic_zyz(*args)
+    (q,), kind = prepare("to_euler_extrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyz", (q,))
     q_0 = q[0]
@@ -13666,97 +15177,104 @@ def to_euler_extrinsic_zyz(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_3, q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, -q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-    )[0]
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_3, q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, -q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    return (pack(kind, (3, 1), [t38, t68, t72]),)[0]
 
 
-def to_euler_extrinsic_zyz_with_jacobians(q):
+def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     """Extrinsic z-y-z angles (a0, a1, a2) with q/|q| = +-q_z(a2) (x) q_y(a1) (x) q_z(a0): a0, a2 in (-pi, pi], a1 in [0, pi]; q and -q alike, exact near gimbal lock.
 
     Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
     Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q,), kind = prepare("to_euler_extrinsic_zyz", (
-        ("q", q, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("to_euler_extrinsic_zyz", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_euler_extrinsic_zyz_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
+    (q,), kind = prepare("to_euler_extrinsic_zyz", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_euler_extrinsic_zyz_with_jacobians", (q,))
     q_0 = q[0]
@@ -13770,306 +15288,338 @@ def to_euler_extrinsic_zyz_with_jacobians(q):
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
     t6 = ca.logic_or(t2, t5)
-    t7 = -3.141592653589793
-    t8 = ca.if_else(t5, q_0, q_2)
-    t9 = ca.if_else(t5, q_3, q_1)
-    t10 = ca.logic_and(ca.eq(t8, 0.0), ca.eq(t9, 0.0))
-    t11 = ca.if_else(t10, 1.0, t8)
-    t12 = ca.if_else(t10, 0.0, t9)
-    t13 = (t11*t11) + (t12*t12)
-    t14 = ca.sqrt(t13)
-    t15 = (t11/t14)
-    t16 = (t12/t14)
-    t17 = (t15*t15) - (t16*t16)
-    t18 = 2.0*t15*t16
-    t19 = ca.if_else(ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0)), -t7 - ca.atan2(t18, -t17), ca.atan2(t18, t17))
-    t20 = ca.if_else(t6, 1.0, q_0)
-    t21 = ca.if_else(t6, 0.0, q_3)
-    t22 = (t20*t20) + (t21*t21)
-    t23 = ca.sqrt(t22)
-    t24 = (t20/t23)
-    t25 = ca.if_else(t6, 1.0, q_2)
-    t26 = ca.if_else(t6, 0.0, -q_1)
-    t27 = (t25*t25) + (t26*t26)
-    t28 = ca.sqrt(t27)
-    t29 = (t25/t28)
-    t30 = t29*t24
-    t31 = (t21/t23)
-    t32 = (t26/t28)
-    t33 = t32*t31
-    t34 = t30 + t33
-    t35 = t29*t31
-    t36 = t32*t24
-    t37 = -t36 + t35
-    t38 = ca.if_else(ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0)), -t7 - ca.atan2(t37, -t34), ca.atan2(t37, t34))
-    t39 = ca.if_else(t6, t19, t38)
-    t40 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
-    t41 = ca.if_else(t40, 1.0, q_0)
-    t42 = ca.if_else(t40, 0.0, q_2)
-    t43 = ca.if_else(t40, 0.0, q_1)
-    t44 = ca.if_else(t40, 0.0, q_3)
-    t45 = (t41*t41) + (t43*t43) + (t42*t42) + (t44*t44)
-    t46 = ca.sqrt(t45)
-    t47 = (t41/t46)
-    t48 = ca.if_else(t2, 1.0, t47)
-    t49 = (t44/t46)
-    t50 = ca.if_else(t2, 0.0, t49)
-    t51 = (t48*t48) + (t50*t50)
-    t52 = ca.if_else(t2, 0.0, ca.sqrt(t51))
-    t53 = ca.if_else(t40, 1.0, t52)
-    t54 = (t42/t46)
-    t55 = ca.if_else(t5, 1.0, t54)
-    t56 = (t43/t46)
-    t57 = ca.if_else(t5, 0.0, -t56)
-    t58 = (t55*t55) + (t57*t57)
-    t59 = ca.if_else(t5, 0.0, ca.sqrt(t58))
-    t60 = ca.if_else(t40, 0.0, t59)
-    t61 = ca.le(t60, ca.fabs(t53))
-    t62 = ca.if_else(t61, 1.0, t60)
-    t63 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 1.0, t53)
-    t64 = ca.atan((t60/t63))
-    t65 = ca.if_else(ca.ge(t53, 0.0), t64, t64 + 3.141592653589793)
-    t66 = ca.if_else(t61, t65, -ca.atan((t53/t62)) + 1.5707963267948966)
-    t67 = ca.if_else(t40, 0.0, 2.0*t66)
-    t68 = t30 - t33
-    t69 = t36 + t35
-    t70 = ca.if_else(ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0)), -t7 - ca.atan2(t69, -t68), ca.atan2(t69, t68))
-    t71 = ca.if_else(t6, 0.0, t70)
-    t72 = ca.fabs(q_0)
-    t73 = ca.fabs(q_1)
-    t74 = ca.fabs(q_2)
-    t75 = ca.fabs(q_3)
-    t76 = ca.fabs(t20)
-    t77 = ca.fabs(t21)
-    t78 = ca.fabs(t25)
-    t79 = ca.fabs(t26)
-    t80 = ca.fabs(t11)
-    t81 = ca.fabs(t12)
-    t82 = -t32*t31 - t30
-    t83 = (t37*t37)
-    t84 = t83 + (t82*t82)
-    t85 = ca.logic_and(ca.eq(t37, 0.0), ca.lt(t34, 0.0))
-    t86 = (t34*t34) + t83
-    t87 = ca.if_else(t85, ((-t82)/t84), (t34/t86))
-    t88 = ca.if_else(t6, 0.0, t87)
-    t89 = (t18*t18)
-    t90 = -(t15*t15) + (t16*t16)
-    t91 = t89 + (t90*t90)
-    t92 = 2.0*t15
-    t93 = t18*t92
-    t94 = ca.logic_and(ca.eq(t18, 0.0), ca.lt(t17, 0.0))
-    t95 = (t17*t17) + t89
-    t96 = ca.if_else(t94, ((-t93)/t91), ((-t93)/t95))
-    t97 = ca.if_else(t6, t96, 0.0)
-    t98 = 2.0*t16
-    t99 = t18*t98
-    t100 = ca.if_else(t94, (t99/t91), (t99/t95))
-    t101 = ca.if_else(t6, t100, 0.0)
-    t102 = ca.if_else(t94, ((-t90)/t91), (t17/t95))
-    t103 = ca.if_else(t6, t102, 0.0)
-    t104 = t29*t37
-    t105 = ca.if_else(t85, ((-t104)/t84), ((-t104)/t86))
-    t106 = ca.if_else(t6, 0.0, t105)
-    t107 = t32*t37
-    t108 = ca.if_else(t85, ((-t107)/t84), ((-t107)/t86))
-    t109 = ca.if_else(t6, 0.0, t108)
-    t110 = (t20/t23/t23)
-    t111 = ca.if_else(t6, 0.0, 1.0)
-    t112 = (0.5)/ca.sqrt(t22)
-    t113 = 2.0*t20*t111
-    t114 = t113*t112
-    t115 = -t114*t110 + (t111/t23)
-    t116 = (t21/t23/t23)
-    t117 = -t114*t116
-    t118 = t29*t117
-    t119 = t32*t115
-    t120 = t118 - t119
-    t121 = (t11/t14/t14)
-    t122 = ca.if_else(t10, 0.0, 1.0)
-    t123 = ca.if_else(t5, 1.0, 0.0)
-    t124 = t123*t122
-    t125 = (0.5)/ca.sqrt(t13)
-    t126 = 2.0*t11
-    t127 = t124*t126
-    t128 = t127*t125
-    t129 = (t124/t14) - t128*t121
-    t130 = (t12/t14/t14)
-    t131 = -t128*t130
-    t132 = t129*t98 + t131*t92
-    t133 = t37*t24
-    t134 = ca.if_else(t85, ((-t133)/t84), ((-t133)/t86))
-    t135 = ca.if_else(t6, 0.0, t134)
-    t136 = t37*t31
-    t137 = ca.if_else(t85, ((-t136)/t84), ((-t136)/t86))
-    t138 = ca.if_else(t6, 0.0, t137)
-    t139 = (t25/t28/t28)
-    t140 = (0.5)/ca.sqrt(t27)
-    t141 = ca.if_else(t6, 0.0, -1.0)
-    t142 = 2.0*t26*t141
-    t143 = t142*t140
-    t144 = -t143*t139
-    t145 = (t26/t28/t28)
-    t146 = (t141/t28) - t143*t145
-    t147 = t144*t31
-    t148 = t146*t24
-    t149 = t147 - t148
-    t150 = 2.0*t12
-    t151 = ca.if_else(t5, 0.0, 1.0)
-    t152 = t151*t122
-    t153 = t152*t150
-    t154 = t153*t125
-    t155 = -t154*t121
-    t156 = (t152/t14) - t154*t130
-    t157 = t155*t98 + t156*t92
-    t158 = 2.0*t25*t111
-    t159 = t158*t140
-    t160 = -t159*t139 + (t111/t28)
-    t161 = -t159*t145
-    t162 = t160*t31
-    t163 = t161*t24
-    t164 = t162 - t163
-    t165 = t152*t126
-    t166 = t165*t125
-    t167 = (t152/t14) - t166*t121
-    t168 = -t166*t130
-    t169 = t167*t98 + t168*t92
-    t170 = 2.0*t21*t111
-    t171 = t170*t112
-    t172 = -t171*t110
-    t173 = -t171*t116 + (t111/t23)
-    t174 = t29*t173
-    t175 = t32*t172
-    t176 = t174 - t175
-    t177 = t124*t150
-    t178 = t177*t125
-    t179 = -t178*t121
-    t180 = (t124/t14) - t178*t130
-    t181 = t179*t98 + t180*t92
-    t182 = ((t53*t53)/t62/t62) + 1.0
-    t183 = ca.if_else(t61, 0.0, ((-1.0)/t182/t62))
-    t184 = ca.if_else(t40, 0.0, 2.0*t183)
-    t185 = ca.if_else(t61, 0.0, (t53/t182/t62/t62))
-    t186 = ca.if_else(t40, 0.0, 2.0*t185)
-    t187 = ca.if_else(t61, 1.0, 0.0)
-    t188 = ca.if_else(t40, 0.0, 2.0*t187)
-    t189 = ca.if_else(t40, 0.0, 1.0)
-    t190 = ca.if_else(t2, 0.0, (0.5)/ca.sqrt(t51))
-    t191 = 2.0*t48
-    t192 = 2.0*t50
-    t193 = ca.if_else(t2, 0.0, 1.0)
-    t194 = (t41/t46/t46)
-    t195 = (0.5)/ca.sqrt(t45)
-    t196 = 2.0*t41*t189
-    t197 = t196*t195
-    t198 = -t197*t194 + (t189/t46)
-    t199 = t198*t193
-    t200 = (t44/t46/t46)
-    t201 = -t197*t200
-    t202 = t201*t193
-    t203 = t199*t191 + t202*t192
-    t204 = t203*t190
-    t205 = t204*t189
-    t206 = ca.if_else(t61, 0.0, 1.0)
-    t207 = ca.if_else(t5, 0.0, (0.5)/ca.sqrt(t58))
-    t208 = 2.0*t55
-    t209 = 2.0*t57
-    t210 = (t42/t46/t46)
-    t211 = -t197*t210
-    t212 = t211*t151
-    t213 = ca.if_else(t5, 0.0, -1.0)
-    t214 = (t43/t46/t46)
-    t215 = -t197*t214
-    t216 = t215*t213
-    t217 = t212*t208 + t216*t209
-    t218 = t217*t207
-    t219 = t218*t189
-    t220 = t219*t206
-    t221 = ((t60*t60)/t63/t63) + 1.0
-    t222 = (t60/t221/t63/t63)
-    t223 = ca.if_else(ca.logic_not(ca.logic_and(t61, ca.ne(t53, 0.0))), 0.0, 1.0)
-    t224 = t205*t223
-    t225 = (t219/t221/t63) - t224*t222
-    t226 = 2.0*t43*t189
-    t227 = t226*t195
-    t228 = -t227*t194
-    t229 = t228*t193
-    t230 = -t227*t200
-    t231 = t230*t193
-    t232 = t229*t191 + t231*t192
-    t233 = t232*t190
-    t234 = t233*t189
-    t235 = -t227*t210
-    t236 = t235*t151
-    t237 = -t227*t214 + (t189/t46)
-    t238 = t237*t213
-    t239 = t236*t208 + t238*t209
-    t240 = t239*t207
-    t241 = t240*t189
-    t242 = t241*t206
-    t243 = t234*t223
-    t244 = (t241/t221/t63) - t243*t222
-    t245 = 2.0*t42*t189
-    t246 = t245*t195
-    t247 = -t246*t194
-    t248 = t247*t193
-    t249 = -t246*t200
-    t250 = t249*t193
-    t251 = t248*t191 + t250*t192
-    t252 = t251*t190
-    t253 = t252*t189
-    t254 = -t246*t210 + (t189/t46)
-    t255 = t254*t151
-    t256 = -t246*t214
-    t257 = t256*t213
-    t258 = t255*t208 + t257*t209
-    t259 = t258*t207
-    t260 = t259*t189
-    t261 = t260*t206
-    t262 = t253*t223
-    t263 = (t260/t221/t63) - t262*t222
-    t264 = 2.0*t44*t189
-    t265 = t264*t195
-    t266 = -t265*t194
-    t267 = t266*t193
-    t268 = -t265*t200 + (t189/t46)
-    t269 = t268*t193
-    t270 = t267*t191 + t269*t192
-    t271 = t270*t190
-    t272 = t271*t189
-    t273 = -t265*t210
-    t274 = t273*t151
-    t275 = -t265*t214
-    t276 = t275*t213
-    t277 = t274*t208 + t276*t209
-    t278 = t277*t207
-    t279 = t278*t189
-    t280 = t279*t206
-    t281 = t272*t223
-    t282 = (t279/t221/t63) - t281*t222
-    t283 = -t30 + t33
-    t284 = (t69*t69)
-    t285 = t284 + (t283*t283)
-    t286 = ca.logic_and(ca.eq(t69, 0.0), ca.lt(t68, 0.0))
-    t287 = (t68*t68) + t284
-    t288 = ca.if_else(t286, ((-t283)/t285), (t68/t287))
-    t289 = ca.if_else(t6, 0.0, t288)
-    t290 = t29*t69
-    t291 = ca.if_else(t286, ((-t290)/t285), ((-t290)/t287))
-    t292 = ca.if_else(t6, 0.0, t291)
-    t293 = t32*t69
-    t294 = ca.if_else(t286, (t293/t285), (t293/t287))
-    t295 = ca.if_else(t6, 0.0, t294)
-    t296 = t118 + t119
-    t297 = t69*t24
-    t298 = ca.if_else(t286, ((-t297)/t285), ((-t297)/t287))
-    t299 = ca.if_else(t6, 0.0, t298)
-    t300 = t69*t31
-    t301 = ca.if_else(t286, (t300/t285), (t300/t287))
-    t302 = ca.if_else(t6, 0.0, t301)
-    t303 = t147 + t148
-    t304 = t162 + t163
-    t305 = t174 + t175
+    t7 = ca.if_else(t5, q_0, q_2)
+    t8 = ca.if_else(t5, q_3, q_1)
+    t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
+    t10 = ca.if_else(t9, 1.0, t7)
+    t11 = ca.if_else(t9, 0.0, t8)
+    t12 = (t10 * t10) + (t11 * t11)
+    t13 = ca.sqrt(t12)
+    t14 = t10 / t13
+    t15 = t11 / t13
+    t16 = (t14 * t14) - (t15 * t15)
+    t17 = 2.0 * t14 * t15
+    t18 = ca.if_else(
+        ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0)), 3.141592653589793 - ca.atan2(t17, -t16), ca.atan2(t17, t16)
+    )
+    t19 = ca.if_else(t6, 1.0, q_0)
+    t20 = ca.if_else(t6, 0.0, q_3)
+    t21 = (t19 * t19) + (t20 * t20)
+    t22 = ca.sqrt(t21)
+    t23 = t19 / t22
+    t24 = ca.if_else(t6, 1.0, q_2)
+    t25 = ca.if_else(t6, 0.0, -q_1)
+    t26 = (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = t24 / t27
+    t29 = t28 * t23
+    t30 = t20 / t22
+    t31 = t25 / t27
+    t32 = t31 * t30
+    t33 = t29 + t32
+    t34 = t28 * t30
+    t35 = t31 * t23
+    t36 = t34 - t35
+    t37 = ca.if_else(
+        ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0)), 3.141592653589793 - ca.atan2(t36, -t33), ca.atan2(t36, t33)
+    )
+    t38 = ca.if_else(t6, t18, t37)
+    t39 = ca.logic_and(ca.logic_and(ca.logic_and(t0, t1), t3), t4)
+    t40 = ca.if_else(t39, 0.0, q_2)
+    t41 = ca.if_else(t39, 1.0, q_0)
+    t42 = ca.if_else(t39, 0.0, q_1)
+    t43 = ca.if_else(t39, 0.0, q_3)
+    t44 = (t41 * t41) + (t42 * t42) + (t40 * t40) + (t43 * t43)
+    t45 = ca.sqrt(t44)
+    t46 = t40 / t45
+    t47 = ca.if_else(t5, 1.0, t46)
+    t48 = t42 / t45
+    t49 = ca.if_else(t5, 0.0, -t48)
+    t50 = (t47 * t47) + (t49 * t49)
+    t51 = ca.if_else(t5, 0.0, ca.sqrt(t50))
+    t52 = ca.if_else(t39, 0.0, t51)
+    t53 = t41 / t45
+    t54 = ca.if_else(t2, 1.0, t53)
+    t55 = t43 / t45
+    t56 = ca.if_else(t2, 0.0, t55)
+    t57 = (t54 * t54) + (t56 * t56)
+    t58 = ca.if_else(t2, 0.0, ca.sqrt(t57))
+    t59 = ca.if_else(t39, 1.0, t58)
+    t60 = ca.le(t52, ca.fabs(t59))
+    t61 = ca.if_else(t60, 1.0, t52)
+    t62 = 6.123233995736766e-17 - ca.atan((t59 / t61))
+    t63 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 1.0, t59)
+    t64 = ca.atan((t52 / t63))
+    t65 = t64 + 1.2246467991473532e-16
+    t66 = ca.if_else(ca.ge(t59, 0.0), t64, t65 + 3.141592653589793)
+    t67 = ca.if_else(t60, t66, t62 + 1.5707963267948966)
+    t68 = ca.if_else(t39, 0.0, 2.0 * t67)
+    t69 = t29 - t32
+    t70 = t35 + t34
+    t71 = ca.if_else(
+        ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0)), 3.141592653589793 - ca.atan2(t70, -t69), ca.atan2(t70, t69)
+    )
+    t72 = ca.if_else(t6, 0.0, t71)
+    t73 = ca.fabs(q_0)
+    t74 = ca.fabs(q_1)
+    t75 = ca.fabs(q_2)
+    t76 = ca.fabs(q_3)
+    t77 = ca.fabs(t19)
+    t78 = ca.fabs(t20)
+    t79 = ca.fabs(t24)
+    t80 = ca.fabs(t25)
+    t81 = ca.fabs(t10)
+    t82 = ca.fabs(t11)
+    t83 = -t31 * t30 - t29
+    t84 = t36 * t36
+    t85 = t84 + (t83 * t83)
+    t86 = ca.logic_and(ca.eq(t36, 0.0), ca.lt(t33, 0.0))
+    t87 = (t33 * t33) + t84
+    t88 = ca.if_else(t86, ((-t83) / t85), (t33 / t87))
+    t89 = ca.if_else(t6, 0.0, t88)
+    t90 = t17 * t17
+    t91 = (t15 * t15) - (t14 * t14)
+    t92 = t90 + (t91 * t91)
+    t93 = 2.0 * t14
+    t94 = t17 * t93
+    t95 = ca.logic_and(ca.eq(t17, 0.0), ca.lt(t16, 0.0))
+    t96 = (t16 * t16) + t90
+    t97 = ca.if_else(t95, ((-t94) / t92), ((-t94) / t96))
+    t98 = ca.if_else(t6, t97, 0.0)
+    t99 = 2.0 * t15
+    t100 = t17 * t99
+    t101 = ca.if_else(t95, (t100 / t92), (t100 / t96))
+    t102 = ca.if_else(t6, t101, 0.0)
+    t103 = ca.if_else(t95, ((-t91) / t92), (t16 / t96))
+    t104 = ca.if_else(t6, t103, 0.0)
+    t105 = t28 * t36
+    t106 = ca.if_else(t86, ((-t105) / t85), ((-t105) / t87))
+    t107 = ca.if_else(t6, 0.0, t106)
+    t108 = t31 * t36
+    t109 = ca.if_else(t86, ((-t108) / t85), ((-t108) / t87))
+    t110 = ca.if_else(t6, 0.0, t109)
+    t111 = t19 / t22 / t22
+    t112 = ca.if_else(t6, 0.0, 1.0)
+    t113 = (0.5) / ca.sqrt(t21)
+    t114 = 2.0 * t19 * t112
+    t115 = t114 * t113
+    t116 = (t112 / t22) - t115 * t111
+    t117 = t20 / t22 / t22
+    t118 = -t115 * t117
+    t119 = t28 * t118
+    t120 = t31 * t116
+    t121 = t119 - t120
+    t122 = t10 / t13 / t13
+    t123 = ca.if_else(t9, 0.0, 1.0)
+    t124 = ca.if_else(t5, 1.0, 0.0)
+    t125 = t124 * t123
+    t126 = (0.5) / ca.sqrt(t12)
+    t127 = 2.0 * t10
+    t128 = t125 * t127
+    t129 = t128 * t126
+    t130 = (t125 / t13) - t129 * t122
+    t131 = t11 / t13 / t13
+    t132 = -t129 * t131
+    t133 = t130 * t99 + t132 * t93
+    t134 = t36 * t23
+    t135 = ca.if_else(t86, ((-t134) / t85), ((-t134) / t87))
+    t136 = ca.if_else(t6, 0.0, t135)
+    t137 = t36 * t30
+    t138 = ca.if_else(t86, ((-t137) / t85), ((-t137) / t87))
+    t139 = ca.if_else(t6, 0.0, t138)
+    t140 = t24 / t27 / t27
+    t141 = (0.5) / ca.sqrt(t26)
+    t142 = ca.if_else(t6, 0.0, -1.0)
+    t143 = 2.0 * t25 * t142
+    t144 = t143 * t141
+    t145 = -t144 * t140
+    t146 = t25 / t27 / t27
+    t147 = (t142 / t27) - t144 * t146
+    t148 = t145 * t30
+    t149 = t147 * t23
+    t150 = t148 - t149
+    t151 = 2.0 * t11
+    t152 = ca.if_else(t5, 0.0, 1.0)
+    t153 = t152 * t123
+    t154 = t153 * t151
+    t155 = t154 * t126
+    t156 = -t155 * t122
+    t157 = (t153 / t13) - t155 * t131
+    t158 = t156 * t99 + t157 * t93
+    t159 = 2.0 * t24 * t112
+    t160 = t159 * t141
+    t161 = (t112 / t27) - t160 * t140
+    t162 = -t160 * t146
+    t163 = t161 * t30
+    t164 = t162 * t23
+    t165 = t163 - t164
+    t166 = t153 * t127
+    t167 = t166 * t126
+    t168 = (t153 / t13) - t167 * t122
+    t169 = -t167 * t131
+    t170 = t168 * t99 + t169 * t93
+    t171 = 2.0 * t20 * t112
+    t172 = t171 * t113
+    t173 = -t172 * t111
+    t174 = (t112 / t22) - t172 * t117
+    t175 = t28 * t174
+    t176 = t31 * t173
+    t177 = t175 - t176
+    t178 = t125 * t151
+    t179 = t178 * t126
+    t180 = -t179 * t122
+    t181 = (t125 / t13) - t179 * t131
+    t182 = t180 * t99 + t181 * t93
+    t183 = ca.ge(t59, 0.0)
+    t184 = ca.if_else(t183, 0.0, 1.0)
+    t185 = ca.if_else(t60, t184, 0.0)
+    t186 = ca.if_else(t39, 0.0, 2.0 * t185)
+    t187 = ca.if_else(t183, 1.0, 0.0)
+    t188 = ca.if_else(t60, t187, 0.0)
+    t189 = ca.if_else(t39, 0.0, 2.0 * t188)
+    t190 = ca.if_else(t60, 0.0, 1.0)
+    t191 = ca.if_else(t39, 0.0, 2.0 * t190)
+    t192 = ((t52 * t52) / t63 / t63) + 1.0
+    t193 = t52 / t192 / t63 / t63
+    t194 = ca.if_else(t39, 0.0, 1.0)
+    t195 = ca.if_else(t5, 0.0, (0.5) / ca.sqrt(t50))
+    t196 = 2.0 * t47
+    t197 = 2.0 * t49
+    t198 = t40 / t45 / t45
+    t199 = (0.5) / ca.sqrt(t44)
+    t200 = 2.0 * t41 * t194
+    t201 = t200 * t199
+    t202 = -t201 * t198
+    t203 = t202 * t152
+    t204 = ca.if_else(t5, 0.0, -1.0)
+    t205 = t42 / t45 / t45
+    t206 = -t201 * t205
+    t207 = t206 * t204
+    t208 = t203 * t196 + t207 * t197
+    t209 = t208 * t195
+    t210 = t209 * t194
+    t211 = ca.if_else(ca.logic_not(ca.logic_and(t60, ca.ne(t59, 0.0))), 0.0, 1.0)
+    t212 = ca.if_else(t2, 0.0, (0.5) / ca.sqrt(t57))
+    t213 = 2.0 * t54
+    t214 = 2.0 * t56
+    t215 = ca.if_else(t2, 0.0, 1.0)
+    t216 = t41 / t45 / t45
+    t217 = (t194 / t45) - t201 * t216
+    t218 = t217 * t215
+    t219 = t43 / t45 / t45
+    t220 = -t201 * t219
+    t221 = t220 * t215
+    t222 = t218 * t213 + t221 * t214
+    t223 = t222 * t212
+    t224 = t223 * t194
+    t225 = t224 * t211
+    t226 = (t210 / t192 / t63) - t225 * t193
+    t227 = ((t59 * t59) / t61 / t61) + 1.0
+    t228 = 1.0 / t227 / t61
+    t229 = t59 / t227 / t61 / t61
+    t230 = t210 * t190
+    t231 = t230 * t229 - t224 * t228
+    t232 = 2.0 * t42 * t194
+    t233 = t232 * t199
+    t234 = -t233 * t198
+    t235 = t234 * t152
+    t236 = (t194 / t45) - t233 * t205
+    t237 = t236 * t204
+    t238 = t235 * t196 + t237 * t197
+    t239 = t238 * t195
+    t240 = t239 * t194
+    t241 = -t233 * t216
+    t242 = t241 * t215
+    t243 = -t233 * t219
+    t244 = t243 * t215
+    t245 = t242 * t213 + t244 * t214
+    t246 = t245 * t212
+    t247 = t246 * t194
+    t248 = t247 * t211
+    t249 = (t240 / t192 / t63) - t248 * t193
+    t250 = t240 * t190
+    t251 = t250 * t229 - t247 * t228
+    t252 = 2.0 * t40 * t194
+    t253 = t252 * t199
+    t254 = (t194 / t45) - t253 * t198
+    t255 = t254 * t152
+    t256 = -t253 * t205
+    t257 = t256 * t204
+    t258 = t255 * t196 + t257 * t197
+    t259 = t258 * t195
+    t260 = t259 * t194
+    t261 = -t253 * t216
+    t262 = t261 * t215
+    t263 = -t253 * t219
+    t264 = t263 * t215
+    t265 = t262 * t213 + t264 * t214
+    t266 = t265 * t212
+    t267 = t266 * t194
+    t268 = t267 * t211
+    t269 = (t260 / t192 / t63) - t268 * t193
+    t270 = t260 * t190
+    t271 = t270 * t229 - t267 * t228
+    t272 = 2.0 * t43 * t194
+    t273 = t272 * t199
+    t274 = -t273 * t198
+    t275 = t274 * t152
+    t276 = -t273 * t205
+    t277 = t276 * t204
+    t278 = t275 * t196 + t277 * t197
+    t279 = t278 * t195
+    t280 = t279 * t194
+    t281 = -t273 * t216
+    t282 = t281 * t215
+    t283 = (t194 / t45) - t273 * t219
+    t284 = t283 * t215
+    t285 = t282 * t213 + t284 * t214
+    t286 = t285 * t212
+    t287 = t286 * t194
+    t288 = t287 * t211
+    t289 = (t280 / t192 / t63) - t288 * t193
+    t290 = t280 * t190
+    t291 = t290 * t229 - t287 * t228
+    t292 = t32 - t29
+    t293 = t70 * t70
+    t294 = t293 + (t292 * t292)
+    t295 = ca.logic_and(ca.eq(t70, 0.0), ca.lt(t69, 0.0))
+    t296 = (t69 * t69) + t293
+    t297 = ca.if_else(t295, ((-t292) / t294), (t69 / t296))
+    t298 = ca.if_else(t6, 0.0, t297)
+    t299 = t28 * t70
+    t300 = ca.if_else(t295, ((-t299) / t294), ((-t299) / t296))
+    t301 = ca.if_else(t6, 0.0, t300)
+    t302 = t31 * t70
+    t303 = ca.if_else(t295, (t302 / t294), (t302 / t296))
+    t304 = ca.if_else(t6, 0.0, t303)
+    t305 = t119 + t120
+    t306 = t70 * t23
+    t307 = ca.if_else(t295, ((-t306) / t294), ((-t306) / t296))
+    t308 = ca.if_else(t6, 0.0, t307)
+    t309 = t70 * t30
+    t310 = ca.if_else(t295, (t309 / t294), (t309 / t296))
+    t311 = ca.if_else(t6, 0.0, t310)
+    t312 = t148 + t149
+    t313 = t163 + t164
+    t314 = t175 + t176
     return (
-        pack(kind, (3, 1), [t39, t67, t71]),
-        pack(kind, (3, 4), [t120*t88 + t129*t97 + t131*t101 + t132*t103 + t115*t106 + t117*t109, t144*t135 + t146*t138 + t149*t88 + t155*t97 + t156*t101 + t157*t103, t160*t135 + t161*t138 + t164*t88 + t167*t97 + t168*t101 + t169*t103, t176*t88 + t179*t97 + t180*t101 + t181*t103 + t172*t106 + t173*t109, t205*t184 + t220*t186 + t225*t188, t234*t184 + t242*t186 + t244*t188, t253*t184 + t261*t186 + t263*t188, t272*t184 + t280*t186 + t282*t188, t296*t289 + t115*t292 + t117*t295, t144*t299 + t146*t302 + t303*t289, t160*t299 + t161*t302 + t304*t289, t305*t289 + t172*t292 + t173*t295]),
+        pack(kind, (3, 1), [t38, t68, t72]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                t121 * t89 + t130 * t98 + t132 * t102 + t133 * t104 + t116 * t107 + t118 * t110,
+                t145 * t136 + t147 * t139 + t150 * t89 + t156 * t98 + t157 * t102 + t158 * t104,
+                t161 * t136 + t162 * t139 + t165 * t89 + t168 * t98 + t169 * t102 + t170 * t104,
+                t177 * t89 + t180 * t98 + t181 * t102 + t182 * t104 + t173 * t107 + t174 * t110,
+                t226 * t186 + t226 * t189 + t231 * t191,
+                t249 * t186 + t249 * t189 + t251 * t191,
+                t269 * t186 + t269 * t189 + t271 * t191,
+                t289 * t186 + t289 * t189 + t291 * t191,
+                t305 * t298 + t116 * t301 + t118 * t304,
+                t145 * t308 + t147 * t311 + t312 * t298,
+                t161 * t308 + t162 * t311 + t313 * t298,
+                t314 * t298 + t173 * t301 + t174 * t304,
+            ],
+        ),
     )

@@ -24,13 +24,17 @@ __all__ = [
 ]
 
 
-def exp(q):
+def exp(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("exp", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(exp(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp", (q,))
@@ -75,14 +79,18 @@ def exp(q):
     return (pack(kind, (4, 1), [t7, t10, t12, t14]),)[0]
 
 
-def exp_with_jacobians(q):
+def exp_with_jacobians(q, scalar_first=True):
     """exp(q) = e^w (cos|v|, v sin|v|/|v|) for any q; series below |v|^2 = 0.1, exact at v = 0.
 
     Spec entry `exp` (spec/exp_log.py), seed eq. 10; inputs q[4] -> outputs out[4].
     Singular points: none: smooth everywhere (overflows to inf/NaN for w > 709).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("exp", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(exp_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("exp", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("exp_with_jacobians", (q,))
@@ -213,13 +221,17 @@ def exp_with_jacobians(q):
     )
 
 
-def log(q):
+def log(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("log", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(log(*args), [((1, 2, 3, 0), None)])
     (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log", (q,))
@@ -297,14 +309,18 @@ def log(q):
     return (pack(kind, (4, 1), [t6, t38, t41, t44]),)[0]
 
 
-def log_with_jacobians(q):
+def log_with_jacobians(q, scalar_first=True):
     """log(q) = (ln|q|, v/|v| atan2(|v|, w)) for any q; vector angle in [0, pi], series for small |v|/w.
 
     Spec entry `log` (spec/exp_log.py), seed eq. 11; inputs q[4] -> outputs out[4].
     Singular points: q = 0 gives (-inf, 0, 0, 0); on the negative real axis (v = 0, w < 0) returns (ln|w|, pi, 0, 0), Jacobian unbounded as v -> 0 there.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("log", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(log_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0))])
     (q,), kind = prepare("log", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("log_with_jacobians", (q,))
@@ -528,13 +544,23 @@ def log_with_jacobians(q):
     )
 
 
-def power(q, t):
+def power(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("power", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                t,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(power(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -656,14 +682,26 @@ def power(q, t):
     return (pack(kind, (4, 1), [t42, t47, t49, t51]),)[0]
 
 
-def power_with_jacobians(q, t):
+def power_with_jacobians(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("power", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                t,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(
+            power_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)]
+        )
     (
         (
             q,
@@ -1047,13 +1085,23 @@ def power_with_jacobians(q, t):
     )
 
 
-def power_quat(q, p):
+def power_quat(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("power_quat", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(power_quat(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -1197,14 +1245,27 @@ def power_quat(q, p):
     return (pack(kind, (4, 1), [t62, t65, t67, t69]),)[0]
 
 
-def power_quat_with_jacobians(q, p):
+def power_quat_with_jacobians(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
     Singular points: as log: q = 0 and the negative real axis.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("power_quat", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            power_quat_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0))],
+        )
     (
         (
             q,

@@ -17,16 +17,28 @@ __all__ = [
     "slerp_with_jacobians",
     "slerp_shortest",
     "slerp_shortest_with_jacobians",
+    "slerp_shortest_with_tangent_jacobians",
 ]
 
 
-def slerp(q0, q1, t):
+def slerp(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
     Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("slerp", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                t,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(slerp(*args), [((1, 2, 3, 0), None)])
     (
         (
             q0,
@@ -173,14 +185,28 @@ def slerp(q0, q1, t):
     ]
 
 
-def slerp_with_jacobians(q0, q1, t):
+def slerp_with_jacobians(q0, q1, t, scalar_first=True):
     """Literal seed slerp (q1 (x) q0*)^t (x) q0: no sign flip, so q1 ~ -q0 takes the long way; any real t.
 
     Spec entry `slerp` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: q1 (x) q0* on the negative real axis (q1 = -q0 exactly): rotates about x, as log does.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("slerp", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                t,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(
+            slerp_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q0,
@@ -859,13 +885,24 @@ def slerp_with_jacobians(q0, q1, t):
     )
 
 
-def slerp_shortest(q0, q1, t):
+def slerp_shortest(q0, q1, t, scalar_first=True):
     """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("slerp_shortest", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                t,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(slerp_shortest(*args), [((1, 2, 3, 0), None)])
     (
         (
             q0,
@@ -1017,14 +1054,28 @@ def slerp_shortest(q0, q1, t):
     ]
 
 
-def slerp_shortest_with_jacobians(q0, q1, t):
+def slerp_shortest_with_jacobians(q0, q1, t, scalar_first=True):
     """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
 
     Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
     Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_t: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("slerp_shortest", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                t,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(
+            slerp_shortest_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q0,
@@ -1709,5 +1760,742 @@ def slerp_shortest_with_jacobians(q0, q1, t):
         ),
         pack(
             kind, (4, 1), [t500 * q0_0 - t505 * q0_1 - t507 * q0_2 - t509 * q0_3, t510 + t511, t512 + t513, t514 + t515]
+        ),
+    )
+
+
+def slerp_shortest_with_tangent_jacobians(q0, q1, t, scalar_first=True):
+    """Shortest-path slerp: seed eq. 21 with q1 replaced by -q1 when q0 . q1 < 0; any real t.
+
+    Spec entry `slerp_shortest` (spec/interpolation.py), seed eq. 21; inputs q0[4], q1[4], t -> outputs out[4].
+    Singular points: switches branch (Jacobian jumps) where q0 . q1 changes sign.
+    Tolerance: 16 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q0 d_q1 d_t: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("slerp_shortest", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                t,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(
+            slerp_shortest_with_tangent_jacobians(*args),
+            [((1, 2, 3, 0), None), (None, None), (None, None), (None, None)],
+        )
+    (
+        (
+            q0,
+            q1,
+            t,
+        ),
+        kind,
+    ) = prepare(
+        "slerp_shortest",
+        (
+            ("q0", q0, (4, 1)),
+            ("q1", q1, (4, 1)),
+            ("t", t, (1, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "slerp_shortest_with_tangent_jacobians",
+            (
+                q0,
+                q1,
+                t,
+            ),
+        )
+    q0_0 = q0[0]
+    q0_1 = q0[1]
+    q0_2 = q0[2]
+    q0_3 = q0[3]
+    q1_0 = q1[0]
+    q1_1 = q1[1]
+    q1_2 = q1[2]
+    q1_3 = q1[3]
+    t0 = ca.lt(q0_0 * q1_0 + q0_1 * q1_1 + q0_2 * q1_2 + q0_3 * q1_3, 0.0)
+    t1 = ca.if_else(t0, -q1_0, q1_0)
+    t2 = ca.if_else(t0, -q1_1, q1_1)
+    t3 = ca.if_else(t0, -q1_2, q1_2)
+    t4 = ca.if_else(t0, -q1_3, q1_3)
+    t5 = t1 * q0_0 + t2 * q0_1 + t3 * q0_2 + t4 * q0_3
+    t6 = t2 * q0_0 - t1 * q0_1
+    t7 = t4 * q0_2 - t3 * q0_3
+    t8 = t6 + t7
+    t9 = t3 * q0_0 - t1 * q0_2
+    t10 = t2 * q0_3 - t4 * q0_1
+    t11 = t9 + t10
+    t12 = t4 * q0_0 - t1 * q0_3
+    t13 = t3 * q0_1 - t2 * q0_2
+    t14 = t12 + t13
+    t15 = (t8 * t8) + (t11 * t11) + (t14 * t14)
+    t16 = (t5 * t5) + t15
+    t17 = ca.logic_and(ca.gt(t16, 0.5), ca.lt(t16, 2.0))
+    t18 = ca.if_else(t17, 1.0, t16)
+    t19 = ca.if_else(ca.logic_not(t17), 0.0, t15 + (t5 - 1.0) * (t5 + 1.0))
+    t20 = ca.if_else(
+        ca.lt(ca.fabs(t19), 9.5367431640625e-07),
+        t19 * (1.0 - t19 * (0.5 - t19 * (0.3333333333333333 - t19 * (0.25 - 0.2 * t19)))),
+        ca.log1p(t19),
+    )
+    t21 = ca.if_else(t17, (0.5) * t20, (0.5) * ca.log(t18))
+    t22 = t21 * t
+    t23 = ca.if_else(
+        ca.lt(ca.fabs(t22), 9.5367431640625e-07),
+        t22 * (t22 * (t22 * ((0.041666666666666664) * t22 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+        ca.exp(t22),
+    )
+    t24 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t5, 0.0), ca.gt(t5, 40.0 * ca.fabs(t8))), ca.gt(t5, 40.0 * ca.fabs(t11))),
+        ca.gt(t5, 40.0 * ca.fabs(t14)),
+    )
+    t25 = ca.logic_and(ca.logic_and(ca.eq(t8, 0.0), ca.eq(t11, 0.0)), ca.eq(t14, 0.0))
+    t26 = ca.if_else(ca.lt(t5, 0.0), 3.141592653589793, 0.0)
+    t27 = ca.logic_not(t24)
+    t28 = ca.logic_not(ca.logic_and(t27, ca.logic_not(t25)))
+    t29 = ca.if_else(t28, 1.0, t8)
+    t30 = ca.if_else(t28, 0.0, t11)
+    t31 = ca.if_else(t28, 0.0, t14)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
+    t33 = ca.sqrt(t32)
+    t34 = ca.le(t33, ca.fabs(t5))
+    t35 = ca.if_else(t34, 1.0, t33)
+    t36 = 6.123233995736766e-17 - ca.atan((t5 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t5, 0.0))), 1.0, t5)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(ca.ge(t5, 0.0), t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = ca.if_else(t25, t26, t41)
+    t43 = t42 * t
+    t44 = ca.if_else(t27, 1.0, t5)
+    t45 = t8 / t44
+    t46 = t11 / t44
+    t47 = t14 / t44
+    t48 = (t45 * t45) + (t46 * t46) + (t47 * t47)
+    t49 = 1.0 - t48 * (
+        0.3333333333333333
+        - t48
+        * (
+            0.2
+            - t48
+            * (
+                0.14285714285714285
+                - t48
+                * (
+                    0.1111111111111111
+                    - t48 * (0.09090909090909091 - t48 * (0.07692307692307693 - 0.06666666666666667 * t48))
+                )
+            )
+        )
+    )
+    t50 = t48 * (t49 * t49) * (t * t)
+    t51 = ca.lt(t50, 0.1)
+    t52 = ca.if_else(t51, 1.0, t50)
+    t53 = ca.sqrt(t52)
+    t54 = 1.0 - t50 * (
+        0.16666666666666666
+        - t50
+        * (
+            0.008333333333333333
+            - t50
+            * (
+                0.0001984126984126984
+                - t50
+                * (
+                    2.7557319223985893e-06
+                    - t50 * (2.505210838544172e-08 - t50 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t50))
+                )
+            )
+        )
+    )
+    t55 = ca.if_else(t51, ca.sqrt(1.0 - t50 * (t54 * t54)), ca.cos(t53))
+    t56 = ca.if_else(t24, t55, ca.cos(t43))
+    t57 = t23 * t56
+    t58 = ca.if_else(t51, t54, (ca.sin(t53) / t53))
+    t59 = t49 * t58 * t
+    t60 = ca.sin(t43) / t33
+    t61 = ca.if_else(t24, t45 * t59, t29 * t60)
+    t62 = t23 * t61
+    t63 = ca.if_else(t24, t46 * t59, t30 * t60)
+    t64 = t23 * t63
+    t65 = ca.if_else(t24, t47 * t59, t31 * t60)
+    t66 = t23 * t65
+    t67 = t57 * q0_1 + t62 * q0_0
+    t68 = t64 * q0_3 - t66 * q0_2
+    t69 = t57 * q0_2 + t64 * q0_0
+    t70 = t66 * q0_1 - t62 * q0_3
+    t71 = t57 * q0_3 + t66 * q0_0
+    t72 = t62 * q0_2 - t64 * q0_1
+    t73 = (t1 * t1) + (t2 * t2) + (t3 * t3) + (t4 * t4)
+    t74 = 2.0 * q0_0
+    t75 = t74 * q0_2
+    t76 = 2.0 * q0_1 * q0_3 - t75
+    t77 = ca.if_else(t24, 1.0, 0.0)
+    t78 = t23 * t77
+    t79 = ca.sin(t43)
+    t80 = ca.if_else(t24, 0.0, -t79 * t)
+    t81 = t23 * t80
+    t82 = t54 * t54
+    t83 = 1.0 / ca.sqrt(1.0 - t50 * t82)
+    t84 = ca.if_else(t51, -0.5 * t82 * t83, 0.0)
+    t85 = ca.sin(t53)
+    t86 = ca.if_else(t51, 0.0, -t85)
+    t87 = ca.if_else(t51, -t50 * t54 * t83, 0.0)
+    t88 = t49 * t49
+    t89 = t * t
+    t90 = t88 * t89
+    t91 = 2.0 * t48
+    t92 = t49 * t89 * t91
+    t93 = 2.0 * t45
+    t94 = 2.0 * t46
+    t95 = 2.0 * t47
+    t96 = t8 / t44 / t44
+    t97 = (0.5) * t1
+    t98 = t97 * q0_0
+    t99 = (0.5) * t2
+    t100 = t99 * q0_1
+    t101 = -t100 - t98
+    t102 = (0.5) * t3
+    t103 = t102 * q0_2
+    t104 = (0.5) * t4
+    t105 = t104 * q0_3
+    t106 = t103 + t105
+    t107 = t101 + t106
+    t108 = ca.if_else(t27, 0.0, 1.0)
+    t109 = t97 * q0_1
+    t110 = t102 * q0_3
+    t111 = t109 - t110
+    t112 = t104 * q0_2
+    t113 = t99 * q0_0
+    t114 = t113 - t111 - t112
+    t115 = t114 * t108
+    t116 = (t107 / t44) - t115 * t96
+    t117 = t11 / t44 / t44
+    t118 = t97 * q0_3
+    t119 = t102 * q0_1
+    t120 = -t118 - t119
+    t121 = t99 * q0_2
+    t122 = t104 * q0_0
+    t123 = -t121 - t122
+    t124 = t120 + t123
+    t125 = (t124 / t44) - t115 * t117
+    t126 = t14 / t44 / t44
+    t127 = t97 * q0_2
+    t128 = t104 * q0_1
+    t129 = t127 - t128
+    t130 = t99 * q0_3
+    t131 = t102 * q0_0
+    t132 = t131 - t130
+    t133 = t129 + t132
+    t134 = (t133 / t44) - t115 * t126
+    t135 = t116 * t93 + t125 * t94 + t134 * t95
+    t136 = t48 * (0.07692307692307693 - 0.06666666666666667 * t48)
+    t137 = t48 * (0.09090909090909091 - t136)
+    t138 = t48 * (0.1111111111111111 - t137)
+    t139 = t48 * (0.14285714285714285 - t138)
+    t140 = (
+        t48 * (0.2 - t139)
+        - t48
+        * (
+            t139
+            - t48
+            * (
+                t138
+                - t48
+                * (
+                    t137
+                    - t48 * (t136 - t48 * ((0.13333333333333333) * t48 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t141 = t135 * t140
+    t142 = t135 * t90 + t141 * t92
+    t143 = (0.5) / ca.sqrt(t52)
+    t144 = ca.if_else(t51, 0.0, 1.0)
+    t145 = t142 * t144
+    t146 = t145 * t143
+    t147 = t50 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t50)
+    t148 = t50 * (2.505210838544172e-08 - t147)
+    t149 = t50 * (2.7557319223985893e-06 - t148)
+    t150 = t50 * (0.0001984126984126984 - t149)
+    t151 = (
+        t50 * (0.008333333333333333 - t150)
+        - t50
+        * (
+            t150
+            - t50
+            * (
+                t149
+                - t50
+                * (
+                    t148
+                    - t50
+                    * (t147 - t50 * ((1.5294327463639633e-12) * t50 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t152 = t142 * t151
+    t153 = t142 * t84 + t146 * t86 + t152 * t87
+    t154 = ca.ge(t5, 0.0)
+    t155 = ca.if_else(t154, 0.0, 1.0)
+    t156 = ca.if_else(t34, t155, 0.0)
+    t157 = ca.if_else(t25, 0.0, t156)
+    t158 = ca.if_else(t154, 1.0, 0.0)
+    t159 = ca.if_else(t34, t158, 0.0)
+    t160 = ca.if_else(t25, 0.0, t159)
+    t161 = ca.if_else(t34, 0.0, 1.0)
+    t162 = ca.if_else(t25, 0.0, t161)
+    t163 = t33 * t33
+    t164 = 1.0 + (t163 / t37 / t37)
+    t165 = t33 / t164 / t37 / t37
+    t166 = (0.5) / ca.sqrt(t32)
+    t167 = 2.0 * t29
+    t168 = 2.0 * t30
+    t169 = 2.0 * t31
+    t170 = ca.if_else(t28, 0.0, 1.0)
+    t171 = t107 * t170
+    t172 = t124 * t170
+    t173 = t133 * t170
+    t174 = t171 * t167 + t172 * t168 + t173 * t169
+    t175 = t174 * t166
+    t176 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t5, 0.0))), 0.0, 1.0)
+    t177 = t114 * t176
+    t178 = (t175 / t164 / t37) - t177 * t165
+    t179 = ((t5 * t5) / t35 / t35) + 1.0
+    t180 = 1.0 / t179 / t35
+    t181 = t5 / t179 / t35 / t35
+    t182 = t175 * t161
+    t183 = t182 * t181 - t114 * t180
+    t184 = t178 * t157 + t178 * t160 + t183 * t162
+    t185 = t22 * ((0.041666666666666664) * t22 + 0.16666666666666666) + 0.5
+    t186 = ca.if_else(
+        ca.lt(ca.fabs(t22), 9.5367431640625e-07),
+        t22 * t185 + t22 * (t22 * ((0.08333333333333333) * t22 + 0.16666666666666666) + t185) + 1.0,
+        ca.exp(t22),
+    )
+    t187 = ca.if_else(t17, 0.0, ((0.5) / t18))
+    t188 = t19 * (0.25 - 0.2 * t19)
+    t189 = t19 * (0.3333333333333333 - t188)
+    t190 = ca.if_else(
+        ca.lt(ca.fabs(t19), 9.5367431640625e-07),
+        t19 * (t189 - t19 * (t188 - t19 * ((0.4) * t19 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t19 * (0.5 - t189),
+        (1.0 / (t19 + 1.0)),
+    )
+    t191 = ca.if_else(t17, (0.5) * t190, 0.0)
+    t192 = ca.if_else(t17, 0.0, 1.0)
+    t193 = 2.0 * t5
+    t194 = 2.0 * t8
+    t195 = 2.0 * t11
+    t196 = 2.0 * t14
+    t197 = t114 * t193 + t107 * t194 + t124 * t195 + t133 * t196
+    t198 = t197 * t192
+    t199 = ca.logic_not(t17)
+    t200 = ca.if_else(t199, 0.0, t193)
+    t201 = ca.if_else(t199, 0.0, t194)
+    t202 = ca.if_else(t199, 0.0, t195)
+    t203 = ca.if_else(t199, 0.0, t196)
+    t204 = t114 * t200 + t107 * t201 + t124 * t202 + t133 * t203
+    t205 = t198 * t187 + t204 * t191
+    t206 = t205 * t
+    t207 = t206 * t186
+    t208 = t153 * t78 + t184 * t81 + t207 * t56
+    t209 = 2.0 * t208
+    t210 = ca.if_else(t24, t59, 0.0)
+    t211 = t23 * t210
+    t212 = ca.if_else(t24, 0.0, t60)
+    t213 = t23 * t212
+    t214 = t46 * t
+    t215 = ca.if_else(t24, t58 * t214, 0.0)
+    t216 = t23 * t215
+    t217 = ca.if_else(t24, t49 * t214, 0.0)
+    t218 = t23 * t217
+    t219 = ca.if_else(t24, 0.0, t30)
+    t220 = t23 * t219
+    t221 = ca.if_else(t51, 0.0, (ca.cos(t53) / t53) + ((-t85) / t53 / t53))
+    t222 = ca.if_else(t51, 1.0, 0.0)
+    t223 = t146 * t221 + t152 * t222
+    t224 = t79 / t163
+    t225 = ca.cos(t43) / t33
+    t226 = t225 * t
+    t227 = t184 * t226 - t175 * t224
+    t228 = t125 * t211 + t141 * t216 + t223 * t218 + t172 * t213 + t227 * t220 + t207 * t63
+    t229 = 2.0 * t228
+    t230 = t47 * t
+    t231 = ca.if_else(t24, t58 * t230, 0.0)
+    t232 = t23 * t231
+    t233 = ca.if_else(t24, t49 * t230, 0.0)
+    t234 = t23 * t233
+    t235 = ca.if_else(t24, 0.0, t31)
+    t236 = t23 * t235
+    t237 = t134 * t211 + t141 * t232 + t223 * t234 + t173 * t213 + t227 * t236 + t207 * t65
+    t238 = 2.0 * t237
+    t239 = t45 * t
+    t240 = ca.if_else(t24, t58 * t239, 0.0)
+    t241 = t23 * t240
+    t242 = ca.if_else(t24, t49 * t239, 0.0)
+    t243 = t23 * t242
+    t244 = ca.if_else(t24, 0.0, t29)
+    t245 = t23 * t244
+    t246 = t116 * t211 + t141 * t241 + t223 * t243 + t171 * t213 + t227 * t245 + t207 * t61
+    t247 = 2.0 * t246
+    t248 = t57 * t238 + t64 * t247 - t62 * t229 - t66 * t209
+    t249 = t74 * q0_3
+    t250 = 2.0 * q0_1
+    t251 = t249 + t250 * q0_2
+    t252 = t57 * t229 + t62 * t238 - t64 * t209 - t66 * t247
+    t253 = q0_1 * q0_1
+    t254 = q0_2 * q0_2
+    t255 = q0_0 * q0_0
+    t256 = q0_3 * q0_3
+    t257 = t255 - t256
+    t258 = t253 + t257 - t254
+    t259 = t57 * t247 + t66 * t229 - t62 * t209 - t64 * t238
+    t260 = t118 - t121
+    t261 = t119 - t122
+    t262 = -t261
+    t263 = t262 + t260
+    t264 = t127 + t130
+    t265 = t128 + t131 - t264
+    t266 = t265 * t108
+    t267 = (t263 / t44) - t266 * t96
+    t268 = -t103 - t98
+    t269 = t100 + t105
+    t270 = t268 + t269
+    t271 = (t270 / t44) - t266 * t117
+    t272 = -t109 - t112
+    t273 = -t110 - t113
+    t274 = t272 + t273
+    t275 = (t274 / t44) - t266 * t126
+    t276 = t267 * t93 + t271 * t94 + t275 * t95
+    t277 = t276 * t140
+    t278 = t276 * t90 + t277 * t92
+    t279 = t278 * t144
+    t280 = t279 * t143
+    t281 = t278 * t151
+    t282 = t278 * t84 + t280 * t86 + t281 * t87
+    t283 = t263 * t170
+    t284 = t270 * t170
+    t285 = t274 * t170
+    t286 = t283 * t167 + t284 * t168 + t285 * t169
+    t287 = t286 * t166
+    t288 = t265 * t176
+    t289 = (t287 / t164 / t37) - t288 * t165
+    t290 = t287 * t161
+    t291 = t290 * t181 - t265 * t180
+    t292 = t289 * t157 + t289 * t160 + t291 * t162
+    t293 = t265 * t193 + t263 * t194 + t270 * t195 + t274 * t196
+    t294 = t293 * t192
+    t295 = t265 * t200 + t263 * t201 + t270 * t202 + t274 * t203
+    t296 = t294 * t187 + t295 * t191
+    t297 = t296 * t
+    t298 = t297 * t186
+    t299 = t282 * t78 + t292 * t81 + t298 * t56
+    t300 = 2.0 * t299
+    t301 = t280 * t221 + t281 * t222
+    t302 = t292 * t226 - t287 * t224
+    t303 = t271 * t211 + t277 * t216 + t301 * t218 + t284 * t213 + t302 * t220 + t298 * t63
+    t304 = 2.0 * t303
+    t305 = t275 * t211 + t277 * t232 + t301 * t234 + t285 * t213 + t302 * t236 + t298 * t65
+    t306 = 2.0 * t305
+    t307 = t267 * t211 + t277 * t241 + t301 * t243 + t283 * t213 + t302 * t245 + t298 * t61
+    t308 = 2.0 * t307
+    t309 = t57 * t306 + t64 * t308 - t62 * t304 - t66 * t300
+    t310 = t57 * t304 + t62 * t306 - t64 * t300 - t66 * t308
+    t311 = t57 * t308 + t66 * t304 - t62 * t300 - t64 * t306
+    t312 = -t264
+    t313 = -t128 - t131
+    t314 = t312 + t313
+    t315 = -t260 - t261
+    t316 = t315 * t108
+    t317 = (t314 / t44) - t316 * t96
+    t318 = t113 - t112
+    t319 = t318 + t111
+    t320 = (t319 / t44) - t316 * t117
+    t321 = -t105 - t98
+    t322 = t100 + t103
+    t323 = t321 + t322
+    t324 = (t323 / t44) - t316 * t126
+    t325 = t317 * t93 + t320 * t94 + t324 * t95
+    t326 = t325 * t140
+    t327 = t325 * t90 + t326 * t92
+    t328 = t327 * t144
+    t329 = t328 * t143
+    t330 = t327 * t151
+    t331 = t327 * t84 + t329 * t86 + t330 * t87
+    t332 = t314 * t170
+    t333 = t319 * t170
+    t334 = t323 * t170
+    t335 = t332 * t167 + t333 * t168 + t334 * t169
+    t336 = t335 * t166
+    t337 = t315 * t176
+    t338 = (t336 / t164 / t37) - t337 * t165
+    t339 = t336 * t161
+    t340 = t339 * t181 - t315 * t180
+    t341 = t338 * t157 + t338 * t160 + t340 * t162
+    t342 = t315 * t193 + t314 * t194 + t319 * t195 + t323 * t196
+    t343 = t342 * t192
+    t344 = t315 * t200 + t314 * t201 + t319 * t202 + t323 * t203
+    t345 = t343 * t187 + t344 * t191
+    t346 = t345 * t
+    t347 = t346 * t186
+    t348 = t331 * t78 + t341 * t81 + t347 * t56
+    t349 = 2.0 * t348
+    t350 = t329 * t221 + t330 * t222
+    t351 = t341 * t226 - t336 * t224
+    t352 = t320 * t211 + t326 * t216 + t350 * t218 + t333 * t213 + t351 * t220 + t347 * t63
+    t353 = 2.0 * t352
+    t354 = t324 * t211 + t326 * t232 + t350 * t234 + t334 * t213 + t351 * t236 + t347 * t65
+    t355 = 2.0 * t354
+    t356 = t317 * t211 + t326 * t241 + t350 * t243 + t332 * t213 + t351 * t245 + t347 * t61
+    t357 = 2.0 * t356
+    t358 = t57 * t355 + t64 * t357 - t62 * t353 - t66 * t349
+    t359 = t57 * t353 + t62 * t355 - t64 * t349 - t66 * t357
+    t360 = t57 * t357 + t66 * t353 - t62 * t349 - t64 * t355
+    t361 = 2.0 * q0_1 * q0_2 - t249
+    t362 = t74 * q0_1
+    t363 = t362 + 2.0 * q0_2 * q0_3
+    t364 = t254 + t257 - t253
+    t365 = 2.0 * q0_2 * q0_3 - t362
+    t366 = t75 + t250 * q0_3
+    t367 = t255 + t256 - t253 - t254
+    t368 = ca.if_else(t0, -1.0, 1.0)
+    t369 = (0.5) * t368
+    t370 = t369 * q1_1
+    t371 = -t370
+    t372 = t369 * q1_0
+    t373 = t372 * q0_0 - t371 * q0_1
+    t374 = t369 * q1_3
+    t375 = t369 * q1_2
+    t376 = -t375
+    t377 = t376 * q0_2 - t374 * q0_3
+    t378 = t373 + t377
+    t379 = t371 * q0_0 + t376 * q0_3 + t374 * q0_2 + t372 * q0_1
+    t380 = t379 * t108
+    t381 = (t378 / t44) - t380 * t96
+    t382 = t374 * q0_0 - t371 * q0_2
+    t383 = t372 * q0_3 - t376 * q0_1
+    t384 = t382 + t383
+    t385 = (t384 / t44) - t380 * t117
+    t386 = t376 * q0_0 - t371 * q0_3
+    t387 = t374 * q0_1 - t372 * q0_2
+    t388 = t386 + t387
+    t389 = (t388 / t44) - t380 * t126
+    t390 = t381 * t93 + t385 * t94 + t389 * t95
+    t391 = t390 * t140
+    t392 = t390 * t90 + t391 * t92
+    t393 = t392 * t144
+    t394 = t393 * t143
+    t395 = t392 * t151
+    t396 = t392 * t84 + t394 * t86 + t395 * t87
+    t397 = t378 * t170
+    t398 = t384 * t170
+    t399 = t388 * t170
+    t400 = t397 * t167 + t398 * t168 + t399 * t169
+    t401 = t400 * t166
+    t402 = t379 * t176
+    t403 = (t401 / t164 / t37) - t402 * t165
+    t404 = t401 * t161
+    t405 = t404 * t181 - t379 * t180
+    t406 = t403 * t157 + t403 * t160 + t405 * t162
+    t407 = t379 * t193 + t378 * t194 + t384 * t195 + t388 * t196
+    t408 = t407 * t192
+    t409 = t379 * t200 + t378 * t201 + t384 * t202 + t388 * t203
+    t410 = t408 * t187 + t409 * t191
+    t411 = t410 * t
+    t412 = t411 * t186
+    t413 = t396 * t78 + t406 * t81 + t412 * t56
+    t414 = 2.0 * t413
+    t415 = t394 * t221 + t395 * t222
+    t416 = t406 * t226 - t401 * t224
+    t417 = t385 * t211 + t391 * t216 + t415 * t218 + t398 * t213 + t416 * t220 + t412 * t63
+    t418 = 2.0 * t417
+    t419 = t389 * t211 + t391 * t232 + t415 * t234 + t399 * t213 + t416 * t236 + t412 * t65
+    t420 = 2.0 * t419
+    t421 = t381 * t211 + t391 * t241 + t415 * t243 + t397 * t213 + t416 * t245 + t412 * t61
+    t422 = 2.0 * t421
+    t423 = t57 * t420 + t64 * t422 - t62 * t418 - t66 * t414
+    t424 = t57 * t418 + t62 * t420 - t64 * t414 - t66 * t422
+    t425 = t57 * t422 + t66 * t418 - t62 * t414 - t64 * t420
+    t426 = -t374
+    t427 = t426 * q0_0 - t376 * q0_1
+    t428 = t370 * q0_2 - t372 * q0_3
+    t429 = t427 + t428
+    t430 = t426 * q0_1 + t376 * q0_0 + t370 * q0_3 + t372 * q0_2
+    t431 = t430 * t108
+    t432 = (t429 / t44) - t431 * t96
+    t433 = t372 * q0_0 - t376 * q0_2
+    t434 = t426 * q0_3 - t370 * q0_1
+    t435 = t433 + t434
+    t436 = (t435 / t44) - t431 * t117
+    t437 = t370 * q0_0 - t376 * q0_3
+    t438 = t372 * q0_1 - t426 * q0_2
+    t439 = t437 + t438
+    t440 = (t439 / t44) - t431 * t126
+    t441 = t432 * t93 + t436 * t94 + t440 * t95
+    t442 = t441 * t140
+    t443 = t441 * t90 + t442 * t92
+    t444 = t443 * t144
+    t445 = t444 * t143
+    t446 = t443 * t151
+    t447 = t443 * t84 + t445 * t86 + t446 * t87
+    t448 = t429 * t170
+    t449 = t435 * t170
+    t450 = t439 * t170
+    t451 = t448 * t167 + t449 * t168 + t450 * t169
+    t452 = t451 * t166
+    t453 = t430 * t176
+    t454 = (t452 / t164 / t37) - t453 * t165
+    t455 = t452 * t161
+    t456 = t455 * t181 - t430 * t180
+    t457 = t454 * t157 + t454 * t160 + t456 * t162
+    t458 = t430 * t193 + t429 * t194 + t435 * t195 + t439 * t196
+    t459 = t458 * t192
+    t460 = t430 * t200 + t429 * t201 + t435 * t202 + t439 * t203
+    t461 = t459 * t187 + t460 * t191
+    t462 = t461 * t
+    t463 = t462 * t186
+    t464 = t447 * t78 + t457 * t81 + t463 * t56
+    t465 = 2.0 * t464
+    t466 = t445 * t221 + t446 * t222
+    t467 = t457 * t226 - t452 * t224
+    t468 = t436 * t211 + t442 * t216 + t466 * t218 + t449 * t213 + t467 * t220 + t463 * t63
+    t469 = 2.0 * t468
+    t470 = t440 * t211 + t442 * t232 + t466 * t234 + t450 * t213 + t467 * t236 + t463 * t65
+    t471 = 2.0 * t470
+    t472 = t432 * t211 + t442 * t241 + t466 * t243 + t448 * t213 + t467 * t245 + t463 * t61
+    t473 = 2.0 * t472
+    t474 = t57 * t471 + t64 * t473 - t62 * t469 - t66 * t465
+    t475 = t57 * t469 + t62 * t471 - t64 * t465 - t66 * t473
+    t476 = t57 * t473 + t66 * t469 - t62 * t465 - t64 * t471
+    t477 = t375 * q0_0 - t426 * q0_1
+    t478 = t372 * q0_2 - t371 * q0_3
+    t479 = t477 + t478
+    t480 = t371 * q0_2 + t426 * q0_0 + t375 * q0_1 + t372 * q0_3
+    t481 = t480 * t108
+    t482 = (t479 / t44) - t481 * t96
+    t483 = t371 * q0_0 - t426 * q0_2
+    t484 = t375 * q0_3 - t372 * q0_1
+    t485 = t483 + t484
+    t486 = (t485 / t44) - t481 * t117
+    t487 = t372 * q0_0 - t426 * q0_3
+    t488 = t371 * q0_1 - t375 * q0_2
+    t489 = t487 + t488
+    t490 = (t489 / t44) - t481 * t126
+    t491 = t482 * t93 + t486 * t94 + t490 * t95
+    t492 = t491 * t140
+    t493 = t491 * t90 + t492 * t92
+    t494 = t493 * t144
+    t495 = t494 * t143
+    t496 = t493 * t151
+    t497 = t493 * t84 + t495 * t86 + t496 * t87
+    t498 = t479 * t170
+    t499 = t485 * t170
+    t500 = t489 * t170
+    t501 = t498 * t167 + t499 * t168 + t500 * t169
+    t502 = t501 * t166
+    t503 = t480 * t176
+    t504 = (t502 / t164 / t37) - t503 * t165
+    t505 = t502 * t161
+    t506 = t505 * t181 - t480 * t180
+    t507 = t504 * t157 + t504 * t160 + t506 * t162
+    t508 = t480 * t193 + t479 * t194 + t485 * t195 + t489 * t196
+    t509 = t508 * t192
+    t510 = t480 * t200 + t479 * t201 + t485 * t202 + t489 * t203
+    t511 = t509 * t187 + t510 * t191
+    t512 = t511 * t
+    t513 = t512 * t186
+    t514 = t497 * t78 + t507 * t81 + t513 * t56
+    t515 = 2.0 * t514
+    t516 = t495 * t221 + t496 * t222
+    t517 = t507 * t226 - t502 * t224
+    t518 = t486 * t211 + t492 * t216 + t516 * t218 + t499 * t213 + t517 * t220 + t513 * t63
+    t519 = 2.0 * t518
+    t520 = t490 * t211 + t492 * t232 + t516 * t234 + t500 * t213 + t517 * t236 + t513 * t65
+    t521 = 2.0 * t520
+    t522 = t482 * t211 + t492 * t241 + t516 * t243 + t498 * t213 + t517 * t245 + t513 * t61
+    t523 = 2.0 * t522
+    t524 = t57 * t521 + t64 * t523 - t62 * t519 - t66 * t515
+    t525 = t57 * t519 + t62 * t521 - t64 * t515 - t66 * t523
+    t526 = t57 * t523 + t66 * t519 - t62 * t515 - t64 * t521
+    t527 = t88 * t91 * t
+    t528 = t527 * t144
+    t529 = t528 * t143
+    t530 = t527 * t151
+    t531 = t527 * t84 + t529 * t86 + t530 * t87
+    t532 = t21 * t186
+    t533 = ca.if_else(t24, 0.0, -t42 * t79)
+    t534 = t531 * t78 + t23 * t533 + t532 * t56
+    t535 = 2.0 * t534
+    t536 = t529 * t221 + t530 * t222
+    t537 = t42 * t225
+    t538 = t49 * t58
+    t539 = ca.if_else(t24, t46 * t538, 0.0)
+    t540 = t536 * t218 + t537 * t220 + t23 * t539 + t532 * t63
+    t541 = 2.0 * t540
+    t542 = ca.if_else(t24, t47 * t538, 0.0)
+    t543 = t536 * t234 + t537 * t236 + t23 * t542 + t532 * t65
+    t544 = 2.0 * t543
+    t545 = ca.if_else(t24, t45 * t538, 0.0)
+    t546 = t536 * t243 + t537 * t245 + t23 * t545 + t532 * t61
+    t547 = 2.0 * t546
+    t548 = t57 * t544 + t64 * t547 - t62 * t541 - t66 * t535
+    t549 = t57 * t541 + t62 * t544 - t64 * t535 - t66 * t547
+    t550 = t57 * t547 + t66 * t541 - t62 * t535 - t64 * t544
+    return (
+        pack(kind, (4, 1), [t57 * q0_0 - t62 * q0_1 - t64 * q0_2 - t66 * q0_3, t67 + t68, t69 + t70, t71 + t72]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t76 * t248 + t251 * t252 + t258 * t259 + 1.0,
+                t76 * t309 + t251 * t310 + t258 * t311,
+                t76 * t358 + t251 * t359 + t258 * t360,
+                t248 * t363 + t252 * t364 + t259 * t361,
+                t309 * t363 + t310 * t364 + t311 * t361 + 1.0,
+                t358 * t363 + t359 * t364 + t360 * t361,
+                t248 * t367 + t252 * t365 + t259 * t366,
+                t309 * t367 + t310 * t365 + t311 * t366,
+                t358 * t367 + t359 * t365 + t360 * t366 + 1.0,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t76 * t423 + t251 * t424 + t258 * t425,
+                t76 * t474 + t251 * t475 + t258 * t476,
+                t76 * t524 + t251 * t525 + t258 * t526,
+                t361 * t425 + t363 * t423 + t364 * t424,
+                t361 * t476 + t363 * t474 + t364 * t475,
+                t361 * t526 + t363 * t524 + t364 * t525,
+                t365 * t424 + t366 * t425 + t367 * t423,
+                t365 * t475 + t366 * t476 + t367 * t474,
+                t365 * t525 + t366 * t526 + t367 * t524,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t76 * t548 + t251 * t549 + t258 * t550,
+                t361 * t550 + t363 * t548 + t364 * t549,
+                t365 * t549 + t366 * t550 + t367 * t548,
+            ],
         ),
     )

@@ -23,8 +23,10 @@ __all__ = [
     "omega_world_with_jacobians",
     "integrate_body",
     "integrate_body_with_jacobians",
+    "integrate_body_with_tangent_jacobians",
     "integrate_world",
     "integrate_world_with_jacobians",
+    "integrate_world_with_tangent_jacobians",
     "integrate_euler_body",
     "integrate_euler_body_with_jacobians",
     "integrate_euler_world",
@@ -36,13 +38,23 @@ __all__ = [
 ]
 
 
-def qdot_body(q, omega):
+def qdot_body(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("qdot_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(qdot_body(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -91,14 +103,26 @@ def qdot_body(q, omega):
     )[0]
 
 
-def qdot_body_with_jacobians(q, omega):
+def qdot_body_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 q (x) (0, omega) for body-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("qdot_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(
+            qdot_body_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)]
+        )
     (
         (
             q,
@@ -166,13 +190,23 @@ def qdot_body_with_jacobians(q, omega):
     )
 
 
-def qdot_world(q, omega):
+def qdot_world(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("qdot_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(qdot_world(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -221,14 +255,26 @@ def qdot_world(q, omega):
     )[0]
 
 
-def qdot_world_with_jacobians(q, omega):
+def qdot_world_with_jacobians(q, omega, scalar_first=True):
     """qdot = 1/2 (0, omega) (x) q for world-frame angular velocity omega (rad/s).
 
     Spec entry `qdot_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3] -> outputs out[4].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("qdot_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(
+            qdot_world_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)]
+        )
     (
         (
             q,
@@ -296,13 +342,24 @@ def qdot_world_with_jacobians(q, omega):
     )
 
 
-def omega_body(q0, q1, dt):
+def omega_body(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("omega_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                dt,
+            ),
+            (True, True, False),
+        )
+        return omega_body(*args)
     (
         (
             q0,
@@ -346,14 +403,27 @@ def omega_body(q0, q1, dt):
     )[0]
 
 
-def omega_body_with_jacobians(q0, q1, dt):
+def omega_body_with_jacobians(q0, q1, dt, scalar_first=True):
     """Body-frame omega ~ 2 Im(q0* (x) q1) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_body` (spec/kinematics.py), seed eq. 18; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("omega_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                dt,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(
+            omega_body_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0)), (None, None)]
+        )
     (
         (
             q0,
@@ -442,13 +512,24 @@ def omega_body_with_jacobians(q0, q1, dt):
     )
 
 
-def omega_world(q0, q1, dt):
+def omega_world(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("omega_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                dt,
+            ),
+            (True, True, False),
+        )
+        return omega_world(*args)
     (
         (
             q0,
@@ -492,14 +573,27 @@ def omega_world(q0, q1, dt):
     )[0]
 
 
-def omega_world_with_jacobians(q0, q1, dt):
+def omega_world_with_jacobians(q0, q1, dt, scalar_first=True):
     """World-frame omega ~ 2 Im(q1 (x) q0*) / dt from two samples dt apart (errors against 2|q0||q1|/|dt|).
 
     Spec entry `omega_world` (spec/kinematics.py), seed eq. 19; inputs q0[4], q1[4], dt -> outputs out[3].
     Singular points: dt = 0 gives inf/NaN (IEEE division); smooth elsewhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q0 d_q1 d_dt: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("omega_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q0,
+                q1,
+                dt,
+            ),
+            (True, True, False),
+        )
+        return _s.scalar_last(
+            omega_world_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0)), (None, None)]
+        )
     (
         (
             q0,
@@ -588,13 +682,24 @@ def omega_world_with_jacobians(q0, q1, dt):
     )
 
 
-def integrate_body(q, omega, dt):
+def integrate_body(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_body(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -664,14 +769,28 @@ def integrate_body(q, omega, dt):
     return (pack(kind, (4, 1), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),)[0]
 
 
-def integrate_body_with_jacobians(q, omega, dt):
+def integrate_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_body_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,
@@ -866,13 +985,242 @@ def integrate_body_with_jacobians(q, omega, dt):
     )
 
 
-def integrate_world(q, omega, dt):
+def integrate_body_with_tangent_jacobians(q, omega, dt, scalar_first=True):
+    """Exponential-map step q (x) exp((0, omega dt/2)) for body-frame omega; exact for constant omega, keeps |q|.
+
+    Spec entry `integrate_body` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Singular points: none: smooth everywhere (series for small |omega dt|).
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("integrate_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_body_with_tangent_jacobians(*args),
+            [((1, 2, 3, 0), None), (None, None), (None, None), (None, None)],
+        )
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        kind,
+    ) = prepare(
+        "integrate_body",
+        (
+            ("q", q, (4, 1)),
+            ("omega", omega, (3, 1)),
+            ("dt", dt, (1, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "integrate_body_with_tangent_jacobians",
+            (
+                q,
+                omega,
+                dt,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    omega_0 = omega[0]
+    omega_1 = omega[1]
+    omega_2 = omega[2]
+    t0 = (0.5) * dt
+    t1 = t0 * omega_0
+    t2 = t0 * omega_1
+    t3 = t0 * omega_2
+    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4, 0.1)
+    t6 = ca.if_else(t5, 1.0, t4)
+    t7 = ca.sqrt(t6)
+    t8 = 1.0 - t4 * (
+        0.16666666666666666
+        - t4
+        * (
+            0.008333333333333333
+            - t4
+            * (
+                0.0001984126984126984
+                - t4
+                * (
+                    2.7557319223985893e-06
+                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                )
+            )
+        )
+    )
+    t9 = ca.if_else(t5, ca.sqrt(1.0 - t4 * (t8 * t8)), ca.cos(t7))
+    t10 = ca.if_else(t5, t8, (ca.sin(t7) / t7))
+    t11 = t1 * t10
+    t12 = t2 * t10
+    t13 = t3 * t10
+    t14 = t9 * q_1 + t11 * q_0
+    t15 = t13 * q_2 - t12 * q_3
+    t16 = t12 * q_0 + t9 * q_2
+    t17 = t11 * q_3 - t13 * q_1
+    t18 = t13 * q_0 + t9 * q_3
+    t19 = t12 * q_1 - t11 * q_2
+    t20 = t13 * t13
+    t21 = t9 * t9
+    t22 = t12 * t12
+    t23 = t11 * t11
+    t24 = t22 - t23
+    t25 = 2.0 * t12
+    t26 = t11 * t25
+    t27 = 2.0 * t13
+    t28 = t9 * t27
+    t29 = t9 * t25
+    t30 = t13 * t25
+    t31 = 2.0 * t9
+    t32 = t11 * t31
+    t33 = 2.0 * t11
+    t34 = t8 * t8
+    t35 = 1.0 / ca.sqrt(1.0 - t4 * t34)
+    t36 = ca.if_else(t5, -0.5 * t34 * t35, 0.0)
+    t37 = ca.sin(t7)
+    t38 = ca.if_else(t5, 0.0, -t37)
+    t39 = ca.if_else(t5, -t4 * t8 * t35, 0.0)
+    t40 = t1 * dt
+    t41 = (0.5) / ca.sqrt(t6)
+    t42 = ca.if_else(t5, 0.0, 1.0)
+    t43 = t40 * t42
+    t44 = t43 * t41
+    t45 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+    t46 = t4 * (2.505210838544172e-08 - t45)
+    t47 = t4 * (2.7557319223985893e-06 - t46)
+    t48 = t4 * (0.0001984126984126984 - t47)
+    t49 = (
+        t4 * (0.008333333333333333 - t48)
+        - t4
+        * (
+            t48
+            - t4
+            * (
+                t47
+                - t4
+                * (
+                    t46
+                    - t4 * (t45 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t50 = t40 * t49
+    t51 = t40 * t36 + t44 * t38 + t50 * t39
+    t52 = (0.5) * t10
+    t53 = t52 * dt
+    t54 = ca.if_else(t5, 0.0, (ca.cos(t7) / t7) + ((-t37) / t7 / t7))
+    t55 = ca.if_else(t5, 1.0, 0.0)
+    t56 = t44 * t54 + t50 * t55
+    t57 = t1 * t56 + t53
+    t58 = t2 * t56
+    t59 = t3 * t56
+    t60 = t2 * dt
+    t61 = t60 * t42
+    t62 = t61 * t41
+    t63 = t60 * t49
+    t64 = t60 * t36 + t62 * t38 + t63 * t39
+    t65 = t62 * t54 + t63 * t55
+    t66 = t1 * t65
+    t67 = t2 * t65 + t53
+    t68 = t3 * t65
+    t69 = t3 * dt
+    t70 = t69 * t42
+    t71 = t70 * t41
+    t72 = t69 * t49
+    t73 = t69 * t36 + t71 * t38 + t72 * t39
+    t74 = t71 * t54 + t72 * t55
+    t75 = t1 * t74
+    t76 = t2 * t74
+    t77 = t3 * t74 + t53
+    t78 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+    t79 = t78 * t42
+    t80 = t79 * t41
+    t81 = t78 * t49
+    t82 = t78 * t36 + t80 * t38 + t81 * t39
+    t83 = t80 * t54 + t81 * t55
+    t84 = t1 * t83 + t52 * omega_0
+    t85 = t2 * t83 + t52 * omega_1
+    t86 = t3 * t83 + t52 * omega_2
+    return (
+        pack(kind, (4, 1), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t21 - t20 - t24,
+                t26 + t28,
+                2.0 * t13 * t11 - t29,
+                t26 - t28,
+                t21 + t24 - t20,
+                t30 + t32,
+                t11 * t27 + t29,
+                t30 - t32,
+                t20 + t21 - t22 - t23,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t58 * t27 + t57 * t31 - t59 * t25 - t51 * t33,
+                t67 * t27 + t66 * t31 - t68 * t25 - t64 * t33,
+                t76 * t27 + t75 * t31 - t77 * t25 - t73 * t33,
+                t58 * t31 + t59 * t33 - t51 * t25 - t57 * t27,
+                t67 * t31 + t68 * t33 - t64 * t25 - t66 * t27,
+                t76 * t31 + t77 * t33 - t73 * t25 - t75 * t27,
+                t59 * t31 + t57 * t25 - t58 * t33 - t51 * t27,
+                t68 * t31 + t66 * t25 - t67 * t33 - t64 * t27,
+                t77 * t31 + t75 * t25 - t76 * t33 - t73 * t27,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t85 * t27 + t84 * t31 - t86 * t25 - t82 * t33,
+                t85 * t31 + t86 * t33 - t82 * t25 - t84 * t27,
+                t86 * t31 + t84 * t25 - t85 * t33 - t82 * t27,
+            ],
+        ),
+    )
+
+
+def integrate_world(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_world(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -942,14 +1290,28 @@ def integrate_world(q, omega, dt):
     return (pack(kind, (4, 1), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),)[0]
 
 
-def integrate_world_with_jacobians(q, omega, dt):
+def integrate_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
 
     Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |omega dt|).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_world_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,
@@ -1144,13 +1506,257 @@ def integrate_world_with_jacobians(q, omega, dt):
     )
 
 
-def integrate_euler_body(q, omega, dt):
+def integrate_world_with_tangent_jacobians(q, omega, dt, scalar_first=True):
+    """Exponential-map step exp((0, omega dt/2)) (x) q for world-frame omega; exact for constant omega, keeps |q|.
+
+    Spec entry `integrate_world` (spec/kinematics.py), seed eq. 20; inputs q[4], omega[3], dt -> outputs out[4].
+    Singular points: none: smooth everywhere (series for small |omega dt|).
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_omega d_dt: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("integrate_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_world_with_tangent_jacobians(*args),
+            [((1, 2, 3, 0), None), (None, None), (None, None), (None, None)],
+        )
+    (
+        (
+            q,
+            omega,
+            dt,
+        ),
+        kind,
+    ) = prepare(
+        "integrate_world",
+        (
+            ("q", q, (4, 1)),
+            ("omega", omega, (3, 1)),
+            ("dt", dt, (1, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "integrate_world_with_tangent_jacobians",
+            (
+                q,
+                omega,
+                dt,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    omega_0 = omega[0]
+    omega_1 = omega[1]
+    omega_2 = omega[2]
+    t0 = (0.5) * dt
+    t1 = t0 * omega_0
+    t2 = t0 * omega_1
+    t3 = t0 * omega_2
+    t4 = (t1 * t1) + (t2 * t2) + (t3 * t3)
+    t5 = ca.lt(t4, 0.1)
+    t6 = ca.if_else(t5, 1.0, t4)
+    t7 = ca.sqrt(t6)
+    t8 = 1.0 - t4 * (
+        0.16666666666666666
+        - t4
+        * (
+            0.008333333333333333
+            - t4
+            * (
+                0.0001984126984126984
+                - t4
+                * (
+                    2.7557319223985893e-06
+                    - t4 * (2.505210838544172e-08 - t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4))
+                )
+            )
+        )
+    )
+    t9 = ca.if_else(t5, ca.sqrt(1.0 - t4 * (t8 * t8)), ca.cos(t7))
+    t10 = ca.if_else(t5, t8, (ca.sin(t7) / t7))
+    t11 = t1 * t10
+    t12 = t2 * t10
+    t13 = t3 * t10
+    t14 = t9 * q_1 + t11 * q_0
+    t15 = t12 * q_3 - t13 * q_2
+    t16 = t12 * q_0 + t9 * q_2
+    t17 = t13 * q_1 - t11 * q_3
+    t18 = t13 * q_0 + t9 * q_3
+    t19 = t11 * q_2 - t12 * q_1
+    t20 = 2.0 * q_0
+    t21 = t20 * q_2
+    t22 = 2.0 * q_1 * q_3 - t21
+    t23 = t8 * t8
+    t24 = 1.0 / ca.sqrt(1.0 - t4 * t23)
+    t25 = ca.if_else(t5, -0.5 * t23 * t24, 0.0)
+    t26 = ca.sin(t7)
+    t27 = ca.if_else(t5, 0.0, -t26)
+    t28 = ca.if_else(t5, -t4 * t8 * t24, 0.0)
+    t29 = t1 * dt
+    t30 = (0.5) / ca.sqrt(t6)
+    t31 = ca.if_else(t5, 0.0, 1.0)
+    t32 = t29 * t31
+    t33 = t32 * t30
+    t34 = t4 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t4)
+    t35 = t4 * (2.505210838544172e-08 - t34)
+    t36 = t4 * (2.7557319223985893e-06 - t35)
+    t37 = t4 * (0.0001984126984126984 - t36)
+    t38 = (
+        t4 * (0.008333333333333333 - t37)
+        - t4
+        * (
+            t37
+            - t4
+            * (
+                t36
+                - t4
+                * (
+                    t35
+                    - t4 * (t34 - t4 * ((1.5294327463639633e-12) * t4 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t39 = t29 * t38
+    t40 = t29 * t25 + t33 * t27 + t39 * t28
+    t41 = 2.0 * t40
+    t42 = (0.5) * t10
+    t43 = t42 * dt
+    t44 = ca.if_else(t5, 0.0, (ca.cos(t7) / t7) + ((-t26) / t7 / t7))
+    t45 = ca.if_else(t5, 1.0, 0.0)
+    t46 = t33 * t44 + t39 * t45
+    t47 = t1 * t46 + t43
+    t48 = 2.0 * t47
+    t49 = t3 * t46
+    t50 = 2.0 * t49
+    t51 = t2 * t46
+    t52 = t12 * t48 + t9 * t50 - 2.0 * t51 * t11 - t13 * t41
+    t53 = t20 * q_3
+    t54 = 2.0 * q_1
+    t55 = t53 + t54 * q_2
+    t56 = 2.0 * t51 * t9 + 2.0 * t49 * t11 - t12 * t41 - t13 * t48
+    t57 = q_1 * q_1
+    t58 = q_2 * q_2
+    t59 = q_0 * q_0
+    t60 = q_3 * q_3
+    t61 = t59 - t60
+    t62 = t57 + t61 - t58
+    t63 = 2.0 * t51 * t13 + 2.0 * t9 * t47 - t12 * t50 - t11 * t41
+    t64 = t2 * dt
+    t65 = t64 * t31
+    t66 = t65 * t30
+    t67 = t64 * t38
+    t68 = t64 * t25 + t66 * t27 + t67 * t28
+    t69 = 2.0 * t68
+    t70 = t66 * t44 + t67 * t45
+    t71 = t1 * t70
+    t72 = 2.0 * t71
+    t73 = t3 * t70
+    t74 = 2.0 * t73
+    t75 = t2 * t70 + t43
+    t76 = t12 * t72 + t9 * t74 - 2.0 * t75 * t11 - t13 * t69
+    t77 = 2.0 * t75 * t9 + 2.0 * t73 * t11 - t12 * t69 - t13 * t72
+    t78 = 2.0 * t75 * t13 + 2.0 * t9 * t71 - t12 * t74 - t11 * t69
+    t79 = t3 * dt
+    t80 = t79 * t31
+    t81 = t80 * t30
+    t82 = t79 * t38
+    t83 = t79 * t25 + t81 * t27 + t82 * t28
+    t84 = 2.0 * t83
+    t85 = t81 * t44 + t82 * t45
+    t86 = t1 * t85
+    t87 = 2.0 * t86
+    t88 = t3 * t85 + t43
+    t89 = 2.0 * t88
+    t90 = t2 * t85
+    t91 = t12 * t87 + t9 * t89 - 2.0 * t90 * t11 - t13 * t84
+    t92 = 2.0 * t90 * t9 + 2.0 * t88 * t11 - t12 * t84 - t13 * t87
+    t93 = 2.0 * t90 * t13 + 2.0 * t9 * t86 - t12 * t89 - t11 * t84
+    t94 = 2.0 * q_1 * q_2 - t53
+    t95 = t20 * q_1
+    t96 = t95 + 2.0 * q_2 * q_3
+    t97 = t58 + t61 - t57
+    t98 = 2.0 * q_2 * q_3 - t95
+    t99 = t21 + t54 * q_3
+    t100 = t59 + t60 - t57 - t58
+    t101 = t1 * omega_0 + t2 * omega_1 + t3 * omega_2
+    t102 = t101 * t31
+    t103 = t102 * t30
+    t104 = t101 * t38
+    t105 = t101 * t25 + t103 * t27 + t104 * t28
+    t106 = 2.0 * t105
+    t107 = t103 * t44 + t104 * t45
+    t108 = t1 * t107 + t42 * omega_0
+    t109 = 2.0 * t108
+    t110 = t3 * t107 + t42 * omega_2
+    t111 = 2.0 * t110
+    t112 = t2 * t107 + t42 * omega_1
+    t113 = t12 * t109 + t9 * t111 - 2.0 * t112 * t11 - t13 * t106
+    t114 = 2.0 * t112 * t9 + 2.0 * t110 * t11 - t12 * t106 - t13 * t109
+    t115 = 2.0 * t112 * t13 + 2.0 * t9 * t108 - t12 * t111 - t11 * t106
+    return (
+        pack(kind, (4, 1), [t9 * q_0 - t12 * q_2 - t13 * q_3 - t11 * q_1, t14 + t15, t16 + t17, t18 + t19]),
+        pack(kind, (3, 3), [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t22 * t52 + t55 * t56 + t62 * t63,
+                t22 * t76 + t55 * t77 + t62 * t78,
+                t22 * t91 + t55 * t92 + t62 * t93,
+                t52 * t96 + t56 * t97 + t63 * t94,
+                t76 * t96 + t77 * t97 + t78 * t94,
+                t91 * t96 + t92 * t97 + t93 * t94,
+                t52 * t100 + t56 * t98 + t63 * t99,
+                t76 * t100 + t77 * t98 + t78 * t99,
+                t91 * t100 + t92 * t98 + t93 * t99,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 1),
+            [
+                t22 * t113 + t55 * t114 + t62 * t115,
+                t94 * t115 + t96 * t113 + t97 * t114,
+                t98 * t114 + t99 * t115 + t100 * t113,
+            ],
+        ),
+    )
+
+
+def integrate_euler_body(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_euler_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_euler_body(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -1201,14 +1807,28 @@ def integrate_euler_body(q, omega, dt):
     return (pack(kind, (4, 1), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),)[0]
 
 
-def integrate_euler_body_with_jacobians(q, omega, dt):
+def integrate_euler_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_body(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_euler_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_euler_body_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,
@@ -1373,13 +1993,24 @@ def integrate_euler_body_with_jacobians(q, omega, dt):
     )
 
 
-def integrate_euler_world(q, omega, dt):
+def integrate_euler_world(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_euler_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_euler_world(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -1430,14 +2061,28 @@ def integrate_euler_world(q, omega, dt):
     return (pack(kind, (4, 1), [(t0 / t11), (t3 / t11), (t6 / t11), (t9 / t11)]),)[0]
 
 
-def integrate_euler_world_with_jacobians(q, omega, dt):
+def integrate_euler_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Explicit Euler step q + dt qdot_world(q, omega), then normalized (unit output).
 
     Spec entry `integrate_euler_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_euler_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_euler_world_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,
@@ -1602,13 +2247,24 @@ def integrate_euler_world_with_jacobians(q, omega, dt):
     )
 
 
-def integrate_rk4_body(q, omega, dt):
+def integrate_rk4_body(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_rk4_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_rk4_body(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -1710,14 +2366,28 @@ def integrate_rk4_body(q, omega, dt):
     return (pack(kind, (4, 1), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),)[0]
 
 
-def integrate_rk4_body_with_jacobians(q, omega, dt):
+def integrate_rk4_body_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_body with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_body` (spec/kinematics.py), seed eq. 16; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_rk4_body", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_rk4_body_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,
@@ -2239,13 +2909,24 @@ def integrate_rk4_body_with_jacobians(q, omega, dt):
     )
 
 
-def integrate_rk4_world(q, omega, dt):
+def integrate_rk4_world(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_rk4_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(integrate_rk4_world(*args), [((1, 2, 3, 0), None)])
     (
         (
             q,
@@ -2347,14 +3028,28 @@ def integrate_rk4_world(q, omega, dt):
     return (pack(kind, (4, 1), [(t47 / t62), (t52 / t62), (t56 / t62), (t60 / t62)]),)[0]
 
 
-def integrate_rk4_world_with_jacobians(q, omega, dt):
+def integrate_rk4_world_with_jacobians(q, omega, dt, scalar_first=True):
     """Classical RK4 step of qdot_world with omega constant over the step, then normalized.
 
     Spec entry `integrate_rk4_world` (spec/kinematics.py), seed eq. 17; inputs q[4], omega[3], dt -> outputs out[4].
     Singular points: q = 0 gives NaN (normalization of zero); smooth elsewhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_omega d_dt: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("integrate_rk4_world", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                omega,
+                dt,
+            ),
+            (True, False, False),
+        )
+        return _s.scalar_last(
+            integrate_rk4_world_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             q,

@@ -22,13 +22,23 @@ __all__ = [
 ]
 
 
-def distance_euclidean(q, p):
+def distance_euclidean(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_euclidean", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return distance_euclidean(*args)
     (
         (
             q,
@@ -124,14 +134,26 @@ def distance_euclidean(q, p):
     return (pack(kind, (1, 1), [t48]),)[0]
 
 
-def distance_euclidean_with_jacobians(q, p):
+def distance_euclidean_with_jacobians(q, p, scalar_first=True):
     """min(|q^ - p^|, |q^ + p^|) in [0, sqrt 2] for the normalized inputs q^, p^ (q and -q alike).
 
     Spec entry `distance_euclidean` (spec/metrics.py), seed eq. 22; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_euclidean", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            distance_euclidean_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))]
+        )
     (
         (
             q,
@@ -537,13 +559,23 @@ def distance_euclidean_with_jacobians(q, p):
     )
 
 
-def distance_intrinsic(q, p):
+def distance_intrinsic(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_intrinsic", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return distance_intrinsic(*args)
     (
         (
             q,
@@ -655,14 +687,26 @@ def distance_intrinsic(q, p):
     return (pack(kind, (1, 1), [t64]),)[0]
 
 
-def distance_intrinsic_with_jacobians(q, p):
+def distance_intrinsic_with_jacobians(q, p, scalar_first=True):
     """arccos|q^ . p^| in [0, pi/2] for the normalized inputs (half the rotation angle between them).
 
     Spec entry `distance_intrinsic` (spec/metrics.py), seed eq. 23; inputs q[4], p[4] -> outputs out.
     Singular points: kink (Jacobian undefined, 0 returned) where q = +-p; NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_intrinsic", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            distance_intrinsic_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))]
+        )
     (
         (
             q,
@@ -1188,13 +1232,23 @@ def distance_intrinsic_with_jacobians(q, p):
     )
 
 
-def distance_inner(q, p):
+def distance_inner(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_inner", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return distance_inner(*args)
     (
         (
             q,
@@ -1272,14 +1326,26 @@ def distance_inner(q, p):
     return (pack(kind, (1, 1), [t36]),)[0]
 
 
-def distance_inner_with_jacobians(q, p):
+def distance_inner_with_jacobians(q, p, scalar_first=True):
     """1 - |q^ . p^| in [0, 1] for the normalized inputs, exact for nearby rotations.
 
     Spec entry `distance_inner` (spec/metrics.py), seed eq. 24; inputs q[4], p[4] -> outputs out.
     Singular points: kink where q^ . p^ = 0 (rotations 180 deg apart); NaN if q or p is 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 1 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("distance_inner", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(
+            distance_inner_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))]
+        )
     (
         (
             q,

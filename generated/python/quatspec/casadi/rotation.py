@@ -15,6 +15,7 @@ from ._support import call, pack, prepare
 __all__ = [
     "rotate",
     "rotate_with_jacobians",
+    "rotate_with_tangent_jacobians",
     "to_matrix",
     "to_matrix_with_jacobians",
     "from_matrix",
@@ -25,18 +26,32 @@ __all__ = [
     "to_axis_angle_with_jacobians",
     "from_rotvec",
     "from_rotvec_with_jacobians",
+    "from_rotvec_with_tangent_jacobians",
     "to_rotvec",
     "to_rotvec_with_jacobians",
+    "to_rotvec_with_tangent_jacobians",
+    "from_two_vectors",
+    "from_two_vectors_with_jacobians",
 ]
 
 
-def rotate(q, v):
+def rotate(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("rotate", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                v,
+            ),
+            (True, False),
+        )
+        return rotate(*args)
     (
         (
             q,
@@ -81,14 +96,24 @@ def rotate(q, v):
     )[0]
 
 
-def rotate_with_jacobians(q, v):
+def rotate_with_jacobians(q, v, scalar_first=True):
     """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
 
     Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_v: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("rotate", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                v,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(rotate_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, None)])
     (
         (
             q,
@@ -164,13 +189,114 @@ def rotate_with_jacobians(q, v):
     )
 
 
-def to_matrix(q):
+def rotate_with_tangent_jacobians(q, v, scalar_first=True):
+    """Active rotation Im(q (x) (0, v) (x) q*) of v; for non-unit q this is |q|^2 R(q/|q|) v.
+
+    Spec entry `rotate` (spec/rotation.py), seed eq. 15; inputs q[4], v[3] -> outputs out[3].
+    Singular points: none: polynomial, defined and smooth everywhere.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_v: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("rotate", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                v,
+            ),
+            (True, False),
+        )
+        return rotate_with_tangent_jacobians(*args)
+    (
+        (
+            q,
+            v,
+        ),
+        kind,
+    ) = prepare(
+        "rotate",
+        (
+            ("q", q, (4, 1)),
+            ("v", v, (3, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "rotate_with_tangent_jacobians",
+            (
+                q,
+                v,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    v_0 = v[0]
+    v_1 = v[1]
+    v_2 = v[2]
+    t0 = 2.0 * (q_2 * q_2)
+    t1 = 2.0 * (q_3 * q_3) - 1.0
+    t2 = 2.0 * q_2
+    t3 = t2 * q_1
+    t4 = 2.0 * q_3
+    t5 = t4 * q_0
+    t6 = t2 * q_0
+    t7 = t4 * q_1
+    t8 = 2.0 * (q_1 * q_1)
+    t9 = t2 * q_3
+    t10 = 2.0 * q_0 * q_1
+    t11 = t6 + t7
+    t12 = 2.0 * q_2
+    t13 = t5 - t12 * q_1
+    t14 = t0 + t1
+    t15 = t10 - t12 * q_3
+    t16 = t1 + t8
+    t17 = t3 + t5
+    t18 = t0 + t8 - 1.0
+    t19 = t10 + t9
+    t20 = 2.0 * q_3
+    t21 = t6 - t20 * q_1
+    return (
+        pack(
+            kind,
+            (3, 1),
+            [
+                v_2 * (t6 + t7) - v_0 * (t0 + t1) - v_1 * (t5 - t3),
+                v_0 * (t3 + t5) - v_1 * (t1 + t8) - v_2 * (t10 - t9),
+                v_1 * (t10 + t9) - v_0 * (t6 - t7) - v_2 * (t0 + t8 - 1.0),
+            ],
+        ),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t11 * v_1 + t13 * v_2,
+                -t11 * v_0 - t14 * v_2,
+                t14 * v_1 - t13 * v_0,
+                t16 * v_2 - t15 * v_1,
+                t15 * v_0 + t17 * v_2,
+                -t16 * v_0 - t17 * v_1,
+                -t18 * v_1 - t19 * v_2,
+                t18 * v_0 - t21 * v_2,
+                t21 * v_1 + t19 * v_0,
+            ],
+        ),
+        pack(kind, (3, 3), [-t14, t3 - t20 * q_0, t11, t17, -t16, t9 - 2.0 * q_0 * q_1, t7 - t12 * q_0, t19, -t18]),
+    )
+
+
+def to_matrix(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_matrix", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_matrix(*args)
     (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix", (q,))
@@ -207,14 +333,18 @@ def to_matrix(q):
     )[0]
 
 
-def to_matrix_with_jacobians(q):
+def to_matrix_with_jacobians(q, scalar_first=True):
     """Rotation matrix R(q), row-major, active; for non-unit q this is |q|^2 R(q/|q|).
 
     Spec entry `to_matrix` (spec/rotation.py), seed eq. 5; inputs q[4] -> outputs out[3, 3].
     Singular points: none: polynomial, defined and smooth everywhere.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_matrix", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_matrix_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
     (q,), kind = prepare("to_matrix", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_matrix_with_jacobians", (q,))
@@ -297,13 +427,17 @@ def to_matrix_with_jacobians(q):
     )
 
 
-def from_matrix(R):
+def from_matrix(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_matrix", scalar_first):
+        args = _s.scalar_first_args((R,), (False,))
+        return _s.scalar_last(from_matrix(*args), [((1, 2, 3, 0), None)])
     (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix", (R,))
@@ -363,14 +497,18 @@ def from_matrix(R):
     return (pack(kind, (4, 1), [t26, t32, t39, t43]),)[0]
 
 
-def from_matrix_with_jacobians(R):
+def from_matrix_with_jacobians(R, scalar_first=True):
     """Unit quaternion with w >= 0 of rotation matrix R (row-major); branches on the largest of trace and diagonal, exact at 180 deg.
 
     Spec entry `from_matrix` (spec/rotation.py), seed eq. 5; inputs R[3, 3] -> outputs out[4].
     Singular points: none for rotations; non-rotations get the chosen branch's formula (not a projection, not unit); at w = 0 the branch's own component is positive.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_R: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_matrix", scalar_first):
+        args = _s.scalar_first_args((R,), (False,))
+        return _s.scalar_last(from_matrix_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)])
     (R,), kind = prepare("from_matrix", (("R", R, (3, 3)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_matrix_with_jacobians", (R,))
@@ -585,13 +723,23 @@ def from_matrix_with_jacobians(R):
     )
 
 
-def from_axis_angle(axis, angle):
+def from_axis_angle(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_axis_angle", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                axis,
+                angle,
+            ),
+            (False, False),
+        )
+        return _s.scalar_last(from_axis_angle(*args), [((1, 2, 3, 0), None)])
     (
         (
             axis,
@@ -621,14 +769,26 @@ def from_axis_angle(axis, angle):
     return (pack(kind, (4, 1), [ca.cos(t0), t1 * axis_0, t1 * axis_1, t1 * axis_2]),)[0]
 
 
-def from_axis_angle_with_jacobians(axis, angle):
+def from_axis_angle_with_jacobians(axis, angle, scalar_first=True):
     """(cos(angle/2), sin(angle/2) axis) for the axis as given (unit axis gives unit q), angle in radians.
 
     Spec entry `from_axis_angle` (spec/rotation.py), seed eq. 20; inputs axis[3], angle -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_axis d_angle: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_axis_angle", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                axis,
+                angle,
+            ),
+            (False, False),
+        )
+        return _s.scalar_last(
+            from_axis_angle_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
     (
         (
             axis,
@@ -663,13 +823,17 @@ def from_axis_angle_with_jacobians(axis, angle):
     )
 
 
-def to_axis_angle(q):
+def to_axis_angle(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_axis_angle", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_axis_angle(*args)
     (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle", (q,))
@@ -714,14 +878,18 @@ def to_axis_angle(q):
     )
 
 
-def to_axis_angle_with_jacobians(q):
+def to_axis_angle_with_jacobians(q, scalar_first=True):
     """Unit axis and angle in [0, pi] of the rotation q/|q| (q and -q alike); axis (1, 0, 0) at angle 0.
 
     Spec entry `to_axis_angle` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs axis[3], angle.
     Singular points: axis is undefined at angle 0 (returns (1, 0, 0), Jacobian 0 there) and flips at angle pi; q = 0 gives angle 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the outputs followed by d_q: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_axis_angle", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_axis_angle_with_jacobians(*args), [(None, None), (None, None), (None, (1, 2, 3, 0))])
     (q,), kind = prepare("to_axis_angle", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_axis_angle_with_jacobians", (q,))
@@ -829,13 +997,17 @@ def to_axis_angle_with_jacobians(q):
     )
 
 
-def from_rotvec(r):
+def from_rotvec(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_rotvec", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return _s.scalar_last(from_rotvec(*args), [((1, 2, 3, 0), None)])
     (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec", (r,))
@@ -873,14 +1045,18 @@ def from_rotvec(r):
     return (pack(kind, (4, 1), [t8, t10, t11, t12]),)[0]
 
 
-def from_rotvec_with_jacobians(r):
+def from_rotvec_with_jacobians(r, scalar_first=True):
     """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
 
     Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
     Singular points: none: smooth everywhere.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("from_rotvec", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return _s.scalar_last(from_rotvec_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None)])
     (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("from_rotvec_with_jacobians", (r,))
@@ -980,13 +1156,146 @@ def from_rotvec_with_jacobians(r):
     )
 
 
-def to_rotvec(q):
+def from_rotvec_with_tangent_jacobians(r, scalar_first=True):
+    """Unit quaternion exp((0, r/2)) of rotation vector r (axis * angle); series for small |r|, exact at r = 0.
+
+    Spec entry `from_rotvec` (spec/rotation.py), seed eq. 20; inputs r[3] -> outputs out[4].
+    Singular points: none: smooth everywhere.
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_r: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("from_rotvec", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return _s.scalar_last(from_rotvec_with_tangent_jacobians(*args), [((1, 2, 3, 0), None), (None, None)])
+    (r,), kind = prepare("from_rotvec", (("r", r, (3, 1)),))
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call("from_rotvec_with_tangent_jacobians", (r,))
+    r_0 = r[0]
+    r_1 = r[1]
+    r_2 = r[2]
+    t0 = (0.5) * r_0
+    t1 = (0.5) * r_1
+    t2 = (0.5) * r_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3, 0.1)
+    t5 = ca.if_else(t4, 1.0, t3)
+    t6 = ca.sqrt(t5)
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = 2.0 * t12
+    t14 = 2.0 * t8
+    t15 = 2.0 * t11
+    t16 = 2.0 * t10
+    t17 = t7 * t7
+    t18 = 1.0 / ca.sqrt(1.0 - t3 * t17)
+    t19 = ca.if_else(t4, -0.5 * t17 * t18, 0.0)
+    t20 = ca.sin(t6)
+    t21 = ca.if_else(t4, 0.0, -t20)
+    t22 = ca.if_else(t4, -t3 * t7 * t18, 0.0)
+    t23 = (0.5) / ca.sqrt(t5)
+    t24 = ca.if_else(t4, 0.0, 1.0)
+    t25 = t0 * t24
+    t26 = t25 * t23
+    t27 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t28 = t3 * (2.505210838544172e-08 - t27)
+    t29 = t3 * (2.7557319223985893e-06 - t28)
+    t30 = t3 * (0.0001984126984126984 - t29)
+    t31 = (
+        t3 * (0.008333333333333333 - t30)
+        - t3
+        * (
+            t30
+            - t3
+            * (
+                t29
+                - t3
+                * (
+                    t28
+                    - t3 * (t27 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t32 = t0 * t31
+    t33 = t0 * t19 + t26 * t21 + t32 * t22
+    t34 = (0.5) * t9
+    t35 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t20) / t6 / t6))
+    t36 = ca.if_else(t4, 1.0, 0.0)
+    t37 = t26 * t35 + t32 * t36
+    t38 = t0 * t37 + t34
+    t39 = t1 * t37
+    t40 = t2 * t37
+    t41 = t1 * t24
+    t42 = t41 * t23
+    t43 = t1 * t31
+    t44 = t1 * t19 + t42 * t21 + t43 * t22
+    t45 = t42 * t35 + t43 * t36
+    t46 = t0 * t45
+    t47 = t1 * t45 + t34
+    t48 = t2 * t45
+    t49 = t2 * t24
+    t50 = t49 * t23
+    t51 = t2 * t31
+    t52 = t2 * t19 + t50 * t21 + t51 * t22
+    t53 = t50 * t35 + t51 * t36
+    t54 = t0 * t53
+    t55 = t1 * t53
+    t56 = t2 * t53 + t34
+    return (
+        pack(kind, (4, 1), [t8, t10, t11, t12]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t39 * t13 + t38 * t14 - t40 * t15 - t33 * t16,
+                t47 * t13 + t46 * t14 - t48 * t15 - t44 * t16,
+                t55 * t13 + t54 * t14 - t56 * t15 - t52 * t16,
+                t39 * t14 + t40 * t16 - t33 * t15 - t38 * t13,
+                t47 * t14 + t48 * t16 - t44 * t15 - t46 * t13,
+                t55 * t14 + t56 * t16 - t52 * t15 - t54 * t13,
+                t40 * t14 + t38 * t15 - t39 * t16 - t33 * t13,
+                t48 * t14 + t46 * t15 - t47 * t16 - t44 * t13,
+                t56 * t14 + t54 * t15 - t55 * t16 - t52 * t13,
+            ],
+        ),
+    )
+
+
+def to_rotvec(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_rotvec", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_rotvec(*args)
     (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec", (q,))
@@ -1054,14 +1363,18 @@ def to_rotvec(q):
     return (pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),)[0]
 
 
-def to_rotvec_with_jacobians(q):
+def to_rotvec_with_jacobians(q, scalar_first=True):
     """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
 
     Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
     Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("to_rotvec", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return _s.scalar_last(to_rotvec_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0))])
     (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("to_rotvec_with_jacobians", (q,))
@@ -1246,6 +1559,668 @@ def to_rotvec_with_jacobians(q):
                 2.0 * t119,
                 2.0 * t120,
                 2.0 * t121,
+            ],
+        ),
+    )
+
+
+def to_rotvec_with_tangent_jacobians(q, scalar_first=True):
+    """Rotation vector r = angle * axis of q/|q| with |r| <= pi (sign of q chosen with w >= 0); exact at identity.
+
+    Spec entry `to_rotvec` (spec/rotation.py), seed eq. 11; inputs q[4] -> outputs out[3].
+    Singular points: flips to -r across angle pi (w = 0); q = 0 gives r = 0.
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("to_rotvec", scalar_first):
+        args = _s.scalar_first_args((q,), (True,))
+        return to_rotvec_with_tangent_jacobians(*args)
+    (q,), kind = prepare("to_rotvec", (("q", q, (4, 1)),))
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call("to_rotvec_with_tangent_jacobians", (q,))
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    t0 = ca.if_else(ca.lt(q_0, 0.0), -1.0, 1.0)
+    t1 = t0 * q_0
+    t2 = t0 * q_1
+    t3 = t0 * q_2
+    t4 = t0 * q_3
+    t5 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t1, 0.0), ca.gt(t1, 40.0 * ca.fabs(t2))), ca.gt(t1, 40.0 * ca.fabs(t3))),
+        ca.gt(t1, 40.0 * ca.fabs(t4)),
+    )
+    t6 = ca.logic_not(t5)
+    t7 = ca.if_else(t6, 1.0, t1)
+    t8 = t2 / t7
+    t9 = t3 / t7
+    t10 = t4 / t7
+    t11 = (t8 * t8) + (t9 * t9) + (t10 * t10)
+    t12 = 1.0 - t11 * (
+        0.3333333333333333
+        - t11
+        * (
+            0.2
+            - t11
+            * (
+                0.14285714285714285
+                - t11
+                * (
+                    0.1111111111111111
+                    - t11 * (0.09090909090909091 - t11 * (0.07692307692307693 - 0.06666666666666667 * t11))
+                )
+            )
+        )
+    )
+    t13 = ca.eq(t2, 0.0)
+    t14 = ca.eq(t3, 0.0)
+    t15 = ca.eq(t4, 0.0)
+    t16 = ca.ge(t1, 0.0)
+    t17 = ca.logic_and(ca.logic_and(ca.logic_and(t13, t14), t15), t16)
+    t18 = ca.logic_not(ca.logic_and(t6, ca.logic_not(ca.logic_and(ca.logic_and(t13, t14), t15))))
+    t19 = ca.if_else(t18, 1.0, t2)
+    t20 = ca.if_else(t18, 0.0, t3)
+    t21 = ca.if_else(t18, 0.0, t4)
+    t22 = (t20 * t20) + (t21 * t21) + (t19 * t19)
+    t23 = ca.sqrt(t22)
+    t24 = ca.le(t23, ca.fabs(t1))
+    t25 = ca.if_else(t24, 1.0, t23)
+    t26 = 6.123233995736766e-17 - ca.atan((t1 / t25))
+    t27 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 1.0, t1)
+    t28 = ca.atan((t23 / t27))
+    t29 = t28 + 1.2246467991473532e-16
+    t30 = ca.if_else(t16, t28, t29 + 3.141592653589793)
+    t31 = ca.if_else(t24, t30, t26 + 1.5707963267948966)
+    t32 = t31 / t23
+    t33 = ca.if_else(t17, 0.0, t32 * t19)
+    t34 = ca.if_else(t5, t8 * t12, t33)
+    t35 = ca.if_else(t17, 0.0, t20 * t32)
+    t36 = ca.if_else(t5, t9 * t12, t35)
+    t37 = ca.if_else(t17, 0.0, t21 * t32)
+    t38 = ca.if_else(t5, t10 * t12, t37)
+    t39 = ca.if_else(t17, 0.0, t19)
+    t40 = ca.if_else(t5, 0.0, t39)
+    t41 = ca.if_else(t5, t12, 0.0)
+    t42 = t11 * (0.07692307692307693 - 0.06666666666666667 * t11)
+    t43 = t11 * (0.09090909090909091 - t42)
+    t44 = t11 * (0.1111111111111111 - t43)
+    t45 = t11 * (0.14285714285714285 - t44)
+    t46 = (
+        t11 * (0.2 - t45)
+        - t11
+        * (
+            t45
+            - t11
+            * (
+                t44
+                - t11
+                * (
+                    t43
+                    - t11 * (t42 - t11 * ((0.13333333333333333) * t11 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t47 = ca.if_else(t5, t8 * t46, 0.0)
+    t48 = ca.if_else(t17, 0.0, t32)
+    t49 = ca.if_else(t5, 0.0, t48)
+    t50 = t2 / t7 / t7
+    t51 = (0.5) * t0
+    t52 = t51 * q_0
+    t53 = ca.if_else(t6, 0.0, t0)
+    t54 = (0.5) * t53
+    t55 = -t54 * q_1
+    t56 = (t52 / t7) - t55 * t50
+    t57 = 2.0 * t8
+    t58 = 2.0 * t9
+    t59 = 2.0 * t10
+    t60 = t3 / t7 / t7
+    t61 = t51 * q_3
+    t62 = (t61 / t7) - t55 * t60
+    t63 = t4 / t7 / t7
+    t64 = t51 * q_2
+    t65 = -t64
+    t66 = (t65 / t7) - t55 * t63
+    t67 = t56 * t57 + t62 * t58 + t66 * t59
+    t68 = ca.if_else(t18, 0.0, 1.0)
+    t69 = t52 * t68
+    t70 = ca.if_else(t16, 0.0, 1.0)
+    t71 = ca.if_else(t24, t70, 0.0)
+    t72 = (0.5) / ca.sqrt(t22)
+    t73 = 2.0 * t20
+    t74 = 2.0 * t21
+    t75 = 2.0 * t19
+    t76 = t68 * t61
+    t77 = t65 * t68
+    t78 = t76 * t73 + t77 * t74 + t69 * t75
+    t79 = t78 * t72
+    t80 = t23 * t23
+    t81 = 1.0 + (t80 / t27 / t27)
+    t82 = t23 / t81 / t27 / t27
+    t83 = ca.if_else(ca.logic_not(ca.logic_and(t24, ca.ne(t1, 0.0))), 0.0, t0)
+    t84 = (0.5) * t83
+    t85 = -t84 * q_1
+    t86 = (t79 / t81 / t27) - t85 * t82
+    t87 = t86 / t23
+    t88 = ca.if_else(t16, 1.0, 0.0)
+    t89 = ca.if_else(t24, t88, 0.0)
+    t90 = ca.if_else(t24, 0.0, 1.0)
+    t91 = t90 / t23
+    t92 = t31 / t80
+    t93 = t51 * q_1
+    t94 = (((t0 * t0) * (q_0 * q_0)) / t25 / t25) + 1.0
+    t95 = 1.0 / t94 / t25
+    t96 = (t0 * q_0) / t94 / t25 / t25
+    t97 = t79 * t90
+    t98 = t97 * t96 + t95 * t93
+    t99 = t98 * t91 + t71 * t87 + t87 * t89 - t79 * t92
+    t100 = t99 * t40 + t56 * t41 + t67 * t47 + t69 * t49
+    t101 = -t61
+    t102 = -t54 * q_2
+    t103 = (t101 / t7) - t102 * t50
+    t104 = (t52 / t7) - t102 * t60
+    t105 = (t93 / t7) - t102 * t63
+    t106 = t103 * t57 + t104 * t58 + t105 * t59
+    t107 = t101 * t68
+    t108 = t68 * t93
+    t109 = t108 * t74 + t69 * t73 + t107 * t75
+    t110 = t109 * t72
+    t111 = -t84 * q_2
+    t112 = (t110 / t81 / t27) - t111 * t82
+    t113 = t112 / t23
+    t114 = t110 * t90
+    t115 = t114 * t96 + t95 * t64
+    t116 = t115 * t91 + t71 * t113 + t89 * t113 - t110 * t92
+    t117 = t116 * t40 + t103 * t41 + t106 * t47 + t107 * t49
+    t118 = -t54 * q_3
+    t119 = (t64 / t7) - t118 * t50
+    t120 = -t93
+    t121 = (t120 / t7) - t118 * t60
+    t122 = (t52 / t7) - t118 * t63
+    t123 = t119 * t57 + t121 * t58 + t122 * t59
+    t124 = t68 * t64
+    t125 = t120 * t68
+    t126 = t125 * t73 + t69 * t74 + t124 * t75
+    t127 = t126 * t72
+    t128 = -t84 * q_3
+    t129 = (t127 / t81 / t27) - t128 * t82
+    t130 = t129 / t23
+    t131 = t127 * t90
+    t132 = t131 * t96 + t61 * t95
+    t133 = t132 * t91 + t71 * t130 + t89 * t130 - t127 * t92
+    t134 = t133 * t40 + t119 * t41 + t123 * t47 + t124 * t49
+    t135 = ca.if_else(t17, 0.0, t20)
+    t136 = ca.if_else(t5, 0.0, t135)
+    t137 = ca.if_else(t5, t9 * t46, 0.0)
+    t138 = t76 * t49 + t99 * t136 + t62 * t41 + t67 * t137
+    t139 = t116 * t136 + t104 * t41 + t106 * t137 + t69 * t49
+    t140 = t125 * t49 + t133 * t136 + t121 * t41 + t123 * t137
+    t141 = ca.if_else(t17, 0.0, t21)
+    t142 = ca.if_else(t5, 0.0, t141)
+    t143 = ca.if_else(t5, t10 * t46, 0.0)
+    t144 = t77 * t49 + t99 * t142 + t66 * t41 + t67 * t143
+    t145 = t108 * t49 + t116 * t142 + t105 * t41 + t106 * t143
+    t146 = t133 * t142 + t122 * t41 + t123 * t143 + t69 * t49
+    return (
+        pack(kind, (3, 1), [2.0 * t34, 2.0 * t36, 2.0 * t38]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                2.0 * t100,
+                2.0 * t117,
+                2.0 * t134,
+                2.0 * t138,
+                2.0 * t139,
+                2.0 * t140,
+                2.0 * t144,
+                2.0 * t145,
+                2.0 * t146,
+            ],
+        ),
+    )
+
+
+def from_two_vectors(a, b, scalar_first=True):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("from_two_vectors", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                a,
+                b,
+            ),
+            (False, False),
+        )
+        return _s.scalar_last(from_two_vectors(*args), [((1, 2, 3, 0), None)])
+    (
+        (
+            a,
+            b,
+        ),
+        kind,
+    ) = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3, 1)),
+            ("b", b, (3, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "from_two_vectors",
+            (
+                a,
+                b,
+            ),
+        )
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    t2 = ca.logic_or(t0, t1)
+    t3 = ca.if_else(t0, 1.0, a_0)
+    t4 = ca.if_else(t0, 0.0, a_1)
+    t5 = ca.if_else(t0, 0.0, a_2)
+    t6 = (t3 * t3) + (t4 * t4) + (t5 * t5)
+    t7 = ca.sqrt(t6)
+    t8 = t3 / t7
+    t9 = ca.if_else(t1, 1.0, b_0)
+    t10 = ca.if_else(t1, 0.0, b_1)
+    t11 = ca.if_else(t1, 0.0, b_2)
+    t12 = (t11 * t11) + (t9 * t9) + (t10 * t10)
+    t13 = ca.sqrt(t12)
+    t14 = t9 / t13
+    t15 = t14 + t8
+    t16 = t4 / t7
+    t17 = t10 / t13
+    t18 = t17 + t16
+    t19 = t5 / t7
+    t20 = t11 / t13
+    t21 = t20 + t19
+    t22 = ca.logic_or(
+        ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t18, 0.0)), ca.eq(t21, 0.0)),
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(ca.eq(t3 * b_1 - t4 * b_0, 0.0), ca.eq(t3 * b_2 - t5 * b_0, 0.0)),
+                ca.eq(t4 * b_2 - t5 * b_1, 0.0),
+            ),
+            ca.lt(t3 * b_0 + t4 * b_1 + t5 * b_2, 0.0),
+        ),
+    )
+    t23 = ca.if_else(t22, 1.0, t15)
+    t24 = ca.if_else(t22, 0.0, t18)
+    t25 = ca.if_else(t22, 0.0, t21)
+    t26 = (t23 * t23) + (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = ca.if_else(t22, 0.0, (0.5) * t27)
+    t29 = ca.if_else(t2, 1.0, t28)
+    t30 = ca.fabs(t8)
+    t31 = ca.fabs(t16)
+    t32 = ca.fabs(t19)
+    t33 = ca.logic_and(ca.le(t30, t31), ca.le(t30, t32))
+    t34 = ca.logic_and(ca.logic_not(t33), ca.le(t31, t32))
+    t35 = ca.if_else(t34, -t19, t16)
+    t36 = ca.if_else(t33, 0.0, t35)
+    t37 = ca.if_else(t34, 0.0, -t8)
+    t38 = ca.if_else(t33, t19, t37)
+    t39 = ca.if_else(t34, t8, 0.0)
+    t40 = ca.if_else(t33, -t16, t39)
+    t41 = (t36 * t36) + (t38 * t38) + (t40 * t40)
+    t42 = ca.sqrt(t41)
+    t43 = ca.if_else(t22, (t36 / t42), ((t20 * t16 - t17 * t19) / t27))
+    t44 = ca.if_else(t2, 0.0, t43)
+    t45 = ca.if_else(t22, (t38 / t42), ((t14 * t19 - t20 * t8) / t27))
+    t46 = ca.if_else(t2, 0.0, t45)
+    t47 = ca.if_else(t22, (t40 / t42), ((t17 * t8 - t14 * t16) / t27))
+    t48 = ca.if_else(t2, 0.0, t47)
+    t49 = ca.fabs(a_0)
+    t50 = ca.fabs(a_1)
+    t51 = ca.fabs(a_2)
+    t52 = ca.fabs(b_0)
+    t53 = ca.fabs(b_1)
+    t54 = ca.fabs(b_2)
+    t55 = ca.logic_or(
+        t1,
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(ca.le(t52, 3.402823669209385e38), ca.le(t53, 3.402823669209385e38)),
+                ca.le(t54, 3.402823669209385e38),
+            ),
+            ca.logic_or(
+                ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)),
+                ca.ge(t54, 2.938735877055719e-39),
+            ),
+        ),
+    )
+    return (pack(kind, (4, 1), [t29, t44, t46, t48]),)[0]
+
+
+def from_two_vectors_with_jacobians(a, b, scalar_first=True):
+    """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
+
+    Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    Returns the output followed by d_a d_b: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("from_two_vectors", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                a,
+                b,
+            ),
+            (False, False),
+        )
+        return _s.scalar_last(
+            from_two_vectors_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)]
+        )
+    (
+        (
+            a,
+            b,
+        ),
+        kind,
+    ) = prepare(
+        "from_two_vectors",
+        (
+            ("a", a, (3, 1)),
+            ("b", b, (3, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "from_two_vectors_with_jacobians",
+            (
+                a,
+                b,
+            ),
+        )
+    a_0 = a[0]
+    a_1 = a[1]
+    a_2 = a[2]
+    b_0 = b[0]
+    b_1 = b[1]
+    b_2 = b[2]
+    t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
+    t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
+    t2 = ca.logic_or(t0, t1)
+    t3 = ca.if_else(t0, 1.0, a_0)
+    t4 = ca.if_else(t0, 0.0, a_1)
+    t5 = ca.if_else(t0, 0.0, a_2)
+    t6 = (t3 * t3) + (t4 * t4) + (t5 * t5)
+    t7 = ca.sqrt(t6)
+    t8 = t3 / t7
+    t9 = ca.if_else(t1, 1.0, b_0)
+    t10 = ca.if_else(t1, 0.0, b_1)
+    t11 = ca.if_else(t1, 0.0, b_2)
+    t12 = (t11 * t11) + (t9 * t9) + (t10 * t10)
+    t13 = ca.sqrt(t12)
+    t14 = t9 / t13
+    t15 = t14 + t8
+    t16 = t4 / t7
+    t17 = t10 / t13
+    t18 = t17 + t16
+    t19 = t5 / t7
+    t20 = t11 / t13
+    t21 = t20 + t19
+    t22 = ca.logic_or(
+        ca.logic_and(ca.logic_and(ca.eq(t15, 0.0), ca.eq(t18, 0.0)), ca.eq(t21, 0.0)),
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(ca.eq(t3 * b_1 - t4 * b_0, 0.0), ca.eq(t3 * b_2 - t5 * b_0, 0.0)),
+                ca.eq(t4 * b_2 - t5 * b_1, 0.0),
+            ),
+            ca.lt(t3 * b_0 + t4 * b_1 + t5 * b_2, 0.0),
+        ),
+    )
+    t23 = ca.if_else(t22, 1.0, t15)
+    t24 = ca.if_else(t22, 0.0, t18)
+    t25 = ca.if_else(t22, 0.0, t21)
+    t26 = (t23 * t23) + (t24 * t24) + (t25 * t25)
+    t27 = ca.sqrt(t26)
+    t28 = ca.if_else(t22, 0.0, (0.5) * t27)
+    t29 = ca.if_else(t2, 1.0, t28)
+    t30 = ca.fabs(t8)
+    t31 = ca.fabs(t16)
+    t32 = ca.fabs(t19)
+    t33 = ca.logic_and(ca.le(t30, t31), ca.le(t30, t32))
+    t34 = ca.logic_and(ca.logic_not(t33), ca.le(t31, t32))
+    t35 = ca.if_else(t34, -t19, t16)
+    t36 = ca.if_else(t33, 0.0, t35)
+    t37 = ca.if_else(t34, 0.0, -t8)
+    t38 = ca.if_else(t33, t19, t37)
+    t39 = ca.if_else(t34, t8, 0.0)
+    t40 = ca.if_else(t33, -t16, t39)
+    t41 = (t36 * t36) + (t38 * t38) + (t40 * t40)
+    t42 = ca.sqrt(t41)
+    t43 = ca.if_else(t22, (t36 / t42), ((t20 * t16 - t17 * t19) / t27))
+    t44 = ca.if_else(t2, 0.0, t43)
+    t45 = ca.if_else(t22, (t38 / t42), ((t14 * t19 - t20 * t8) / t27))
+    t46 = ca.if_else(t2, 0.0, t45)
+    t47 = ca.if_else(t22, (t40 / t42), ((t17 * t8 - t14 * t16) / t27))
+    t48 = ca.if_else(t2, 0.0, t47)
+    t49 = ca.fabs(a_0)
+    t50 = ca.fabs(a_1)
+    t51 = ca.fabs(a_2)
+    t52 = ca.fabs(b_0)
+    t53 = ca.fabs(b_1)
+    t54 = ca.fabs(b_2)
+    t55 = ca.logic_or(
+        t1,
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(ca.le(t52, 3.402823669209385e38), ca.le(t53, 3.402823669209385e38)),
+                ca.le(t54, 3.402823669209385e38),
+            ),
+            ca.logic_or(
+                ca.logic_or(ca.ge(t52, 2.938735877055719e-39), ca.ge(t53, 2.938735877055719e-39)),
+                ca.ge(t54, 2.938735877055719e-39),
+            ),
+        ),
+    )
+    t56 = ca.if_else(t22, 0.0, 0.5)
+    t57 = ca.if_else(t2, 0.0, t56)
+    t58 = (0.5) / ca.sqrt(t26)
+    t59 = 2.0 * t23
+    t60 = 2.0 * t24
+    t61 = 2.0 * t25
+    t62 = ca.if_else(t22, 0.0, 1.0)
+    t63 = t3 / t7 / t7
+    t64 = ca.if_else(t0, 0.0, 1.0)
+    t65 = (0.5) / ca.sqrt(t6)
+    t66 = 2.0 * t3 * t64
+    t67 = t66 * t65
+    t68 = (t64 / t7) - t67 * t63
+    t69 = t68 * t62
+    t70 = t4 / t7 / t7
+    t71 = -t67 * t70
+    t72 = t71 * t62
+    t73 = t5 / t7 / t7
+    t74 = -t67 * t73
+    t75 = t74 * t62
+    t76 = t69 * t59 + t72 * t60 + t75 * t61
+    t77 = t76 * t58
+    t78 = 2.0 * t4 * t64
+    t79 = t78 * t65
+    t80 = -t79 * t63
+    t81 = t80 * t62
+    t82 = (t64 / t7) - t79 * t70
+    t83 = t82 * t62
+    t84 = -t79 * t73
+    t85 = t84 * t62
+    t86 = t81 * t59 + t83 * t60 + t85 * t61
+    t87 = t86 * t58
+    t88 = 2.0 * t5 * t64
+    t89 = t88 * t65
+    t90 = -t89 * t63
+    t91 = t90 * t62
+    t92 = -t89 * t70
+    t93 = t92 * t62
+    t94 = (t64 / t7) - t89 * t73
+    t95 = t94 * t62
+    t96 = t91 * t59 + t93 * t60 + t95 * t61
+    t97 = t96 * t58
+    t98 = ca.if_else(t22, 0.0, ((t17 * t19 - t20 * t16) / t27 / t27))
+    t99 = ca.if_else(t2, 0.0, t98)
+    t100 = ca.if_else(t22, (1.0 / (t42)), 0.0)
+    t101 = ca.if_else(t2, 0.0, t100)
+    t102 = ca.if_else(t22, ((-t36) / t42 / t42), 0.0)
+    t103 = ca.if_else(t2, 0.0, t102)
+    t104 = t20 / t27
+    t105 = ca.if_else(t22, 0.0, t104)
+    t106 = ca.if_else(t2, 0.0, t105)
+    t107 = t17 / t27
+    t108 = ca.if_else(t22, 0.0, -t107)
+    t109 = ca.if_else(t2, 0.0, t108)
+    t110 = ca.if_else(t34, 0.0, 1.0)
+    t111 = ca.if_else(t33, 0.0, t110)
+    t112 = ca.if_else(t34, -1.0, 0.0)
+    t113 = ca.if_else(t33, 0.0, t112)
+    t114 = t71 * t111 + t74 * t113
+    t115 = (0.5) / ca.sqrt(t41)
+    t116 = 2.0 * t36
+    t117 = 2.0 * t38
+    t118 = 2.0 * t40
+    t119 = ca.if_else(t34, 0.0, -1.0)
+    t120 = ca.if_else(t33, 0.0, t119)
+    t121 = ca.if_else(t33, 1.0, 0.0)
+    t122 = t68 * t120 + t74 * t121
+    t123 = ca.if_else(t34, 1.0, 0.0)
+    t124 = ca.if_else(t33, 0.0, t123)
+    t125 = ca.if_else(t33, -1.0, 0.0)
+    t126 = t68 * t124 + t71 * t125
+    t127 = t114 * t116 + t122 * t117 + t126 * t118
+    t128 = t127 * t115
+    t129 = t82 * t111 + t84 * t113
+    t130 = t80 * t120 + t84 * t121
+    t131 = t80 * t124 + t82 * t125
+    t132 = t129 * t116 + t130 * t117 + t131 * t118
+    t133 = t132 * t115
+    t134 = t92 * t111 + t94 * t113
+    t135 = t90 * t120 + t94 * t121
+    t136 = t90 * t124 + t92 * t125
+    t137 = t134 * t116 + t135 * t117 + t136 * t118
+    t138 = t137 * t115
+    t139 = ca.if_else(t22, 0.0, ((t20 * t8 - t14 * t19) / t27 / t27))
+    t140 = ca.if_else(t2, 0.0, t139)
+    t141 = ca.if_else(t22, ((-t38) / t42 / t42), 0.0)
+    t142 = ca.if_else(t2, 0.0, t141)
+    t143 = ca.if_else(t22, 0.0, -t104)
+    t144 = ca.if_else(t2, 0.0, t143)
+    t145 = t14 / t27
+    t146 = ca.if_else(t22, 0.0, t145)
+    t147 = ca.if_else(t2, 0.0, t146)
+    t148 = ca.if_else(t22, 0.0, ((t14 * t16 - t17 * t8) / t27 / t27))
+    t149 = ca.if_else(t2, 0.0, t148)
+    t150 = ca.if_else(t22, ((-t40) / t42 / t42), 0.0)
+    t151 = ca.if_else(t2, 0.0, t150)
+    t152 = ca.if_else(t22, 0.0, t107)
+    t153 = ca.if_else(t2, 0.0, t152)
+    t154 = ca.if_else(t22, 0.0, -t145)
+    t155 = ca.if_else(t2, 0.0, t154)
+    t156 = t9 / t13 / t13
+    t157 = ca.if_else(t1, 0.0, 1.0)
+    t158 = (0.5) / ca.sqrt(t12)
+    t159 = 2.0 * t9 * t157
+    t160 = t159 * t158
+    t161 = (t157 / t13) - t160 * t156
+    t162 = t161 * t62
+    t163 = t10 / t13 / t13
+    t164 = -t160 * t163
+    t165 = t164 * t62
+    t166 = t11 / t13 / t13
+    t167 = -t160 * t166
+    t168 = t167 * t62
+    t169 = t162 * t59 + t165 * t60 + t168 * t61
+    t170 = t169 * t58
+    t171 = 2.0 * t10 * t157
+    t172 = t171 * t158
+    t173 = -t172 * t156
+    t174 = t173 * t62
+    t175 = (t157 / t13) - t172 * t163
+    t176 = t175 * t62
+    t177 = -t172 * t166
+    t178 = t177 * t62
+    t179 = t174 * t59 + t176 * t60 + t178 * t61
+    t180 = t179 * t58
+    t181 = 2.0 * t11 * t157
+    t182 = t181 * t158
+    t183 = -t182 * t156
+    t184 = t183 * t62
+    t185 = -t182 * t163
+    t186 = t185 * t62
+    t187 = (t157 / t13) - t182 * t166
+    t188 = t187 * t62
+    t189 = t184 * t59 + t186 * t60 + t188 * t61
+    t190 = t189 * t58
+    t191 = t19 / t27
+    t192 = ca.if_else(t22, 0.0, -t191)
+    t193 = ca.if_else(t2, 0.0, t192)
+    t194 = t16 / t27
+    t195 = ca.if_else(t22, 0.0, t194)
+    t196 = ca.if_else(t2, 0.0, t195)
+    t197 = ca.if_else(t22, 0.0, t191)
+    t198 = ca.if_else(t2, 0.0, t197)
+    t199 = t8 / t27
+    t200 = ca.if_else(t22, 0.0, -t199)
+    t201 = ca.if_else(t2, 0.0, t200)
+    t202 = ca.if_else(t22, 0.0, -t194)
+    t203 = ca.if_else(t2, 0.0, t202)
+    t204 = ca.if_else(t22, 0.0, t199)
+    t205 = ca.if_else(t2, 0.0, t204)
+    return (
+        pack(kind, (4, 1), [t29, t44, t46, t48]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                t77 * t57,
+                t87 * t57,
+                t97 * t57,
+                t77 * t99 + t114 * t101 + t128 * t103 + t71 * t106 + t74 * t109,
+                t87 * t99 + t129 * t101 + t133 * t103 + t82 * t106 + t84 * t109,
+                t97 * t99 + t134 * t101 + t138 * t103 + t92 * t106 + t94 * t109,
+                t77 * t140 + t122 * t101 + t128 * t142 + t68 * t144 + t74 * t147,
+                t87 * t140 + t130 * t101 + t133 * t142 + t80 * t144 + t84 * t147,
+                t97 * t140 + t135 * t101 + t138 * t142 + t90 * t144 + t94 * t147,
+                t77 * t149 + t126 * t101 + t128 * t151 + t68 * t153 + t71 * t155,
+                t87 * t149 + t131 * t101 + t133 * t151 + t80 * t153 + t82 * t155,
+                t97 * t149 + t136 * t101 + t138 * t151 + t90 * t153 + t92 * t155,
+            ],
+        ),
+        pack(
+            kind,
+            (4, 3),
+            [
+                t170 * t57,
+                t180 * t57,
+                t190 * t57,
+                t164 * t193 + t167 * t196 + t170 * t99,
+                t175 * t193 + t177 * t196 + t180 * t99,
+                t185 * t193 + t187 * t196 + t190 * t99,
+                t161 * t198 + t167 * t201 + t170 * t140,
+                t173 * t198 + t177 * t201 + t180 * t140,
+                t183 * t198 + t187 * t201 + t190 * t140,
+                t161 * t203 + t164 * t205 + t170 * t149,
+                t173 * t203 + t175 * t205 + t180 * t149,
+                t183 * t203 + t185 * t205 + t190 * t149,
             ],
         ),
     )

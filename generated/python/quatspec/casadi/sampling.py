@@ -18,13 +18,24 @@ __all__ = [
 ]
 
 
-def random_uniform(r1, r2, r3):
+def random_uniform(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("random_uniform", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                r1,
+                r2,
+                r3,
+            ),
+            (False, False, False),
+        )
+        return _s.scalar_last(random_uniform(*args), [((1, 2, 3, 0), None)])
     (
         (
             r1,
@@ -57,14 +68,28 @@ def random_uniform(r1, r2, r3):
     return (pack(kind, (4, 1), [t0 * ca.sin(t2), t0 * ca.cos(t2), t3 * ca.sin(t4), t3 * ca.cos(t4)]),)[0]
 
 
-def random_uniform_with_jacobians(r1, r2, r3):
+def random_uniform_with_jacobians(r1, r2, r3, scalar_first=True):
     """Shoemake's uniform unit quaternion from r1, r2, r3 in [0, 1), components in the seed's order (w, x, y, z).
 
     Spec entry `random_uniform` (spec/sampling.py), seed eq. 26; inputs r1, r2, r3 -> outputs out[4].
     Singular points: d/dr1 is unbounded at r1 = 0 and r1 = 1 (sqrt); r1 outside [0, 1] gives NaN.
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r1 d_r2 d_r3: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
+    if not _s.scalar_first_checked("random_uniform", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                r1,
+                r2,
+                r3,
+            ),
+            (False, False, False),
+        )
+        return _s.scalar_last(
+            random_uniform_with_jacobians(*args),
+            [((1, 2, 3, 0), None), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None), ((1, 2, 3, 0), None)],
+        )
     (
         (
             r1,

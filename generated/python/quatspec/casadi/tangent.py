@@ -6,965 +6,1690 @@ CasADi expressions of the spec entries in spec/tangent.py: arguments SX, MX or D
 numbers, lists, NumPy arrays), results of the same kind (see ._support for the policy).
 Regenerate with `make generate` after editing the spec.
 """
+
 import casadi as ca
 
 from . import _support as _s  # noqa: F401  (_s.norm)
 from ._support import call, pack, prepare
 
-__all__ = ["right_jacobian", "right_jacobian_with_jacobians", "right_jacobian_inverse", "right_jacobian_inverse_with_jacobians", "left_jacobian", "left_jacobian_with_jacobians", "left_jacobian_inverse", "left_jacobian_inverse_with_jacobians", "retract", "retract_with_jacobians", "local", "local_with_jacobians", ]
+__all__ = [
+    "right_jacobian",
+    "right_jacobian_with_jacobians",
+    "right_jacobian_inverse",
+    "right_jacobian_inverse_with_jacobians",
+    "left_jacobian",
+    "left_jacobian_with_jacobians",
+    "left_jacobian_inverse",
+    "left_jacobian_inverse_with_jacobians",
+    "retract",
+    "retract_with_jacobians",
+    "retract_with_tangent_jacobians",
+    "local",
+    "local_with_jacobians",
+    "local_with_tangent_jacobians",
+]
 
 
-def right_jacobian(r):
+def right_jacobian(r, scalar_first=True):
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
     Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("right_jacobian", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("right_jacobian", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return right_jacobian(*args)
+    (r,), kind = prepare("right_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("right_jacobian", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666
-    t13 = 1.0 + ((-ca.sin(t10))/t10)
-    t14 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t13*((t11*t11) - 1.0) + 1.0)
-    t15 = ca.if_else(t2, 0.0, r_2)
-    t16 = -t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) - 0.5
-    t17 = t16*t15
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = ((-2.0*((ca.sin((0.5)*t10))*(ca.sin((0.5)*t10))))/t10)
-    t23 = t21*t22
-    t24 = t11*t13
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, -t17 + t20, t26 - t23)
-    t28 = t16*t19
-    t29 = t15*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t13*((t25*t25) - 1.0) + 1.0)
-    t35 = t5*t16
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t15 - t35, t25*t21*t13 - t36)
-    t38 = ca.if_else(t1, -t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t15 + t35, t25*t21*t13 + t36)
-    t40 = ca.if_else(t1, t12*((t15*t15) + t4) + 1.0, t13*((t21*t21) - 1.0) + 1.0)
-    return (
-        pack(kind, (3, 3), [t14, t27, t32, t33, t34, t37, t38, t39, t40]),
-    )[0]
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15)
+                                + 7.647163731819816e-13
+                            )
+                            - 1.6059043836821613e-10
+                        )
+                        + 2.505210838544172e-08
+                    )
+                    - 2.7557319223985893e-06
+                )
+                + 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        + 0.16666666666666666
+    )
+    t12 = 1.0 + ((-ca.sin(t9)) / t9)
+    t13 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t12 * ((t10 * t10) - 1.0) + 1.0)
+    t14 = ca.if_else(t2, 0.0, r_2)
+    t15 = (
+        -t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14)
+                                + 1.1470745597729725e-11
+                            )
+                            - 2.08767569878681e-09
+                        )
+                        + 2.755731922398589e-07
+                    )
+                    - 2.48015873015873e-05
+                )
+                + 0.001388888888888889
+            )
+            - 0.041666666666666664
+        )
+        - 0.5
+    )
+    t16 = t15 * t14
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = (-2.0 * ((ca.sin((0.5) * t9)) * (ca.sin((0.5) * t9)))) / t9
+    t22 = t20 * t21
+    t23 = t10 * t12
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t19 - t16, t25 - t22)
+    t27 = t15 * t18
+    t28 = t14 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
+    t32 = ca.if_else(t1, t16 + t19, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t12 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = t3 * t15
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t14 - t34, t24 * t20 * t12 - t35)
+    t37 = ca.if_else(t1, t28 - t27, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t14 + t34, t24 * t20 * t12 + t35)
+    t39 = ca.if_else(t1, t11 * ((t14 * t14) - t4) + 1.0, t12 * ((t20 * t20) - 1.0) + 1.0)
+    return (pack(kind, (3, 3), [t13, t26, t31, t32, t33, t36, t37, t38, t39]),)[0]
 
 
-def right_jacobian_with_jacobians(r):
+def right_jacobian_with_jacobians(r, scalar_first=True):
     """Right Jacobian J_r(r) of Exp = from_rotvec (3x3, row-major): Exp(r + dr) = Exp(r) (x) Exp(J_r dr) to first order; J_r = I - (1 - cos t)/t^2 [r]x + (t - sin t)/t^3 [r]x^2, t = |r|.
 
     Spec entry `right_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("right_jacobian", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("right_jacobian", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return right_jacobian_with_jacobians(*args)
+    (r,), kind = prepare("right_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("right_jacobian_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666
-    t13 = 1.0 + ((-ca.sin(t10))/t10)
-    t14 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t13*((t11*t11) - 1.0) + 1.0)
-    t15 = ca.if_else(t2, 0.0, r_2)
-    t16 = -t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) - 0.5
-    t17 = t16*t15
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = ((-2.0*((ca.sin((0.5)*t10))*(ca.sin((0.5)*t10))))/t10)
-    t23 = t21*t22
-    t24 = t11*t13
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, -t17 + t20, t26 - t23)
-    t28 = t16*t19
-    t29 = t15*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t13*((t25*t25) - 1.0) + 1.0)
-    t35 = t5*t16
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t15 - t35, t25*t21*t13 - t36)
-    t38 = ca.if_else(t1, -t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t15 + t35, t25*t21*t13 + t36)
-    t40 = ca.if_else(t1, t12*((t15*t15) + t4) + 1.0, t13*((t21*t21) - 1.0) + 1.0)
-    t41 = ca.if_else(t1, 0.0, 2.0*t11*t13)
-    t42 = ca.if_else(t1, (t5*t5) + t4, 0.0)
-    t43 = ca.if_else(t1, 0.0, (t11*t11) - 1.0)
-    t44 = ca.if_else(t1, -t12, 0.0)
-    t45 = ca.if_else(t2, 0.0, 1.0)
-    t46 = 2.0*r_0
-    t47 = t46*t45
-    t48 = t47*t44
-    t49 = t45
-    t50 = (t6/t10/t10)
-    t51 = ca.if_else(t1, 0.0, 1.0)
-    t52 = (0.5)/ca.sqrt(t9)
-    t53 = 2.0*t6*t51
-    t54 = t53*t52
-    t55 = -t54*t50 + (t51/t10)
-    t56 = t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15
-    t57 = t3*t56 + 7.647163731819816e-13
-    t58 = t3*t57 - 1.6059043836821613e-10
-    t59 = t3*t58 + 2.505210838544172e-08
-    t60 = t3*t59 - 2.7557319223985893e-06
-    t61 = t3*t60 + 0.0001984126984126984
-    t62 = t3*t61 + t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 3.9145882126782525e-20*t3) + t56) + t57) + t58) + t59) + t60) + t61) - 0.008333333333333333
-    t63 = t47*t62
-    t64 = ((-ca.cos(t10))/t10) + (ca.sin(t10)/t10/t10)
-    t65 = t54*t64
-    t66 = ca.if_else(t1, 2.0*t5*t12, 0.0)
-    t67 = 2.0*r_1
-    t68 = t67*t45
-    t69 = t68*t44
-    t70 = 2.0*t7*t51
-    t71 = t70*t52
-    t72 = -t71*t50
-    t73 = t68*t62
-    t74 = t71*t64
-    t75 = 2.0*r_2
-    t76 = t75*t45
-    t77 = t76*t44
-    t78 = 2.0*t8*t51
-    t79 = t78*t52
-    t80 = -t79*t50
-    t81 = t76*t62
-    t82 = t79*t64
-    t83 = ca.if_else(t1, 0.0, -t22)
-    t84 = ca.if_else(t1, -t15, 0.0)
-    t85 = ca.if_else(t1, 0.0, -t21)
-    t86 = t25*t13
-    t87 = ca.if_else(t1, 0.0, t86)
-    t88 = ca.if_else(t1, 0.0, t24)
-    t89 = ca.if_else(t1, t5*t19, 0.0)
-    t90 = ca.if_else(t1, 0.0, t11*t25)
-    t91 = t12*t19
-    t92 = ca.if_else(t1, t91, 0.0)
-    t93 = (t7/t10/t10)
-    t94 = -t54*t93
-    t95 = t55*t87 + t94*t88 + t63*t89 + t65*t90 + t49*t92
-    t96 = (t8/t10/t10)
-    t97 = -t54*t96
-    t98 = t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14
-    t99 = t3*t98 + 1.1470745597729725e-11
-    t100 = t3*t99 - 2.08767569878681e-09
-    t101 = t3*t100 + 2.755731922398589e-07
-    t102 = t3*t101 - 2.48015873015873e-05
-    t103 = t3*t102 + 0.001388888888888889
-    t104 = -t3*t103 - t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 8.22063524662433e-19*t3) + t98) + t99) + t100) + t101) + t102) + t103) + 0.041666666666666664
-    t105 = t47*t104
-    t106 = (0.5)*t10
-    t107 = ca.sin(t106)
-    t108 = ((-2.0*t107*ca.cos(t106))/t10) + ((2.0*(t107*t107))/t10/t10)
-    t109 = t54*t108
-    t110 = ca.if_else(t1, t18, 0.0)
-    t111 = t45
-    t112 = -t71*t93 + (t51/t10)
-    t113 = t72*t87 + t112*t88 + t73*t89 + t74*t90 + t111*t110
-    t114 = -t71*t96
-    t115 = t68*t104
-    t116 = t71*t108
-    t117 = ca.if_else(t1, -t16, 0.0)
-    t118 = -t79*t93
-    t119 = t80*t87 + t118*t88 + t81*t89 + t82*t90
-    t120 = t45
-    t121 = -t79*t96 + (t51/t10)
-    t122 = t76*t104
-    t123 = t79*t108
-    t124 = ca.if_else(t1, 0.0, t22)
-    t125 = ca.if_else(t1, t19, 0.0)
-    t126 = ca.if_else(t1, 0.0, t25)
-    t127 = t21*t13
-    t128 = ca.if_else(t1, 0.0, t127)
-    t129 = ca.if_else(t1, t5*t15, 0.0)
-    t130 = ca.if_else(t1, 0.0, t11*t21)
-    t131 = t12*t15
-    t132 = ca.if_else(t1, t131, 0.0)
-    t133 = t55*t128 + t97*t88 + t63*t129 + t65*t130 + t49*t132
-    t134 = ca.if_else(t1, t16, 0.0)
-    t135 = t72*t128 + t114*t88 + t73*t129 + t74*t130
-    t136 = t80*t128 + t121*t88 + t81*t129 + t82*t130 + t120*t110
-    t137 = ca.if_else(t1, t15, 0.0)
-    t138 = ca.if_else(t1, 0.0, t21)
-    t139 = ca.if_else(t1, 0.0, 2.0*t86)
-    t140 = ca.if_else(t1, (t19*t19) + t4, 0.0)
-    t141 = ca.if_else(t1, 0.0, (t25*t25) - 1.0)
-    t142 = ca.if_else(t1, 2.0*t91, 0.0)
-    t143 = ca.if_else(t1, -t5, 0.0)
-    t144 = ca.if_else(t1, 0.0, -t11)
-    t145 = ca.if_else(t1, t19*t15, 0.0)
-    t146 = ca.if_else(t1, 0.0, t25*t21)
-    t147 = t94*t128 + t97*t87 + t63*t145 + t65*t146
-    t148 = t112*t128 + t114*t87 + t73*t145 + t74*t146 + t111*t132
-    t149 = t118*t128 + t121*t87 + t81*t145 + t82*t146 + t120*t92
-    t150 = ca.if_else(t1, -t19, 0.0)
-    t151 = ca.if_else(t1, 0.0, -t25)
-    t152 = ca.if_else(t1, t5, 0.0)
-    t153 = ca.if_else(t1, 0.0, t11)
-    t154 = ca.if_else(t1, 0.0, 2.0*t127)
-    t155 = ca.if_else(t1, (t15*t15) + t4, 0.0)
-    t156 = ca.if_else(t1, 0.0, (t21*t21) - 1.0)
-    t157 = ca.if_else(t1, 2.0*t131, 0.0)
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15)
+                                + 7.647163731819816e-13
+                            )
+                            - 1.6059043836821613e-10
+                        )
+                        + 2.505210838544172e-08
+                    )
+                    - 2.7557319223985893e-06
+                )
+                + 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        + 0.16666666666666666
+    )
+    t12 = 1.0 + ((-ca.sin(t9)) / t9)
+    t13 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t12 * ((t10 * t10) - 1.0) + 1.0)
+    t14 = ca.if_else(t2, 0.0, r_2)
+    t15 = (
+        -t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14)
+                                + 1.1470745597729725e-11
+                            )
+                            - 2.08767569878681e-09
+                        )
+                        + 2.755731922398589e-07
+                    )
+                    - 2.48015873015873e-05
+                )
+                + 0.001388888888888889
+            )
+            - 0.041666666666666664
+        )
+        - 0.5
+    )
+    t16 = t15 * t14
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = (-2.0 * ((ca.sin((0.5) * t9)) * (ca.sin((0.5) * t9)))) / t9
+    t22 = t20 * t21
+    t23 = t10 * t12
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t19 - t16, t25 - t22)
+    t27 = t15 * t18
+    t28 = t14 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
+    t32 = ca.if_else(t1, t16 + t19, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t12 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = t3 * t15
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t14 - t34, t24 * t20 * t12 - t35)
+    t37 = ca.if_else(t1, t28 - t27, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t14 + t34, t24 * t20 * t12 + t35)
+    t39 = ca.if_else(t1, t11 * ((t14 * t14) - t4) + 1.0, t12 * ((t20 * t20) - 1.0) + 1.0)
+    t40 = ca.if_else(t1, 0.0, 2.0 * t10 * t12)
+    t41 = ca.if_else(t1, (t3 * t3) - t4, 0.0)
+    t42 = ca.if_else(t1, 0.0, (t10 * t10) - 1.0)
+    t43 = ca.if_else(t1, -t11, 0.0)
+    t44 = ca.if_else(t2, 0.0, 1.0)
+    t45 = 2.0 * r_0
+    t46 = t45 * t44
+    t47 = t46 * t43
+    t48 = t44
+    t49 = t5 / t9 / t9
+    t50 = ca.if_else(t1, 0.0, 1.0)
+    t51 = (0.5) / ca.sqrt(t8)
+    t52 = 2.0 * t5 * t50
+    t53 = t52 * t51
+    t54 = (t50 / t9) - t53 * t49
+    t55 = t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15
+    t56 = t4 * t55 + 7.647163731819816e-13
+    t57 = t4 * t56 - 1.6059043836821613e-10
+    t58 = t4 * t57 + 2.505210838544172e-08
+    t59 = t4 * t58 - 2.7557319223985893e-06
+    t60 = t4 * t59 + 0.0001984126984126984
+    t61 = (
+        t4 * t60
+        + t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4 * (t4 * (t4 * (t4 * (8.22063524662433e-18 - 3.9145882126782525e-20 * t4) + t55) + t56) + t57)
+                    + t58
+                )
+                + t59
+            )
+            + t60
+        )
+        - 0.008333333333333333
+    )
+    t62 = t46 * t61
+    t63 = (ca.sin(t9) / t9 / t9) + ((-ca.cos(t9)) / t9)
+    t64 = t53 * t63
+    t65 = ca.if_else(t1, 2.0 * t3 * t11, 0.0)
+    t66 = 2.0 * r_1
+    t67 = t66 * t44
+    t68 = t67 * t43
+    t69 = 2.0 * t6 * t50
+    t70 = t69 * t51
+    t71 = -t70 * t49
+    t72 = t67 * t61
+    t73 = t70 * t63
+    t74 = 2.0 * r_2
+    t75 = t74 * t44
+    t76 = t75 * t43
+    t77 = 2.0 * t7 * t50
+    t78 = t77 * t51
+    t79 = -t78 * t49
+    t80 = t75 * t61
+    t81 = t78 * t63
+    t82 = ca.if_else(t1, 0.0, -t21)
+    t83 = ca.if_else(t1, -t14, 0.0)
+    t84 = ca.if_else(t1, 0.0, -t20)
+    t85 = t24 * t12
+    t86 = ca.if_else(t1, 0.0, t85)
+    t87 = ca.if_else(t1, 0.0, t23)
+    t88 = ca.if_else(t1, t3 * t18, 0.0)
+    t89 = ca.if_else(t1, 0.0, t10 * t24)
+    t90 = t11 * t18
+    t91 = ca.if_else(t1, t90, 0.0)
+    t92 = t6 / t9 / t9
+    t93 = -t53 * t92
+    t94 = t54 * t86 + t93 * t87 + t62 * t88 + t64 * t89 + t48 * t91
+    t95 = t7 / t9 / t9
+    t96 = -t53 * t95
+    t97 = t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14
+    t98 = t4 * t97 + 1.1470745597729725e-11
+    t99 = t4 * t98 - 2.08767569878681e-09
+    t100 = t4 * t99 + 2.755731922398589e-07
+    t101 = t4 * t100 - 2.48015873015873e-05
+    t102 = t4 * t101 + 0.001388888888888889
+    t103 = (
+        0.041666666666666664
+        - t4 * t102
+        - t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4 * (t4 * (t4 * (t4 * (1.5619206968586225e-16 - 8.22063524662433e-19 * t4) + t97) + t98) + t99)
+                    + t100
+                )
+                + t101
+            )
+            + t102
+        )
+    )
+    t104 = t46 * t103
+    t105 = (0.5) * t9
+    t106 = ca.sin(t105)
+    t107 = ((2.0 * (t106 * t106)) / t9 / t9) + ((-2.0 * t106 * ca.cos(t105)) / t9)
+    t108 = t53 * t107
+    t109 = ca.if_else(t1, t17, 0.0)
+    t110 = t44
+    t111 = (t50 / t9) - t70 * t92
+    t112 = t71 * t86 + t111 * t87 + t72 * t88 + t73 * t89 + t110 * t109
+    t113 = -t70 * t95
+    t114 = t67 * t103
+    t115 = t70 * t107
+    t116 = ca.if_else(t1, -t15, 0.0)
+    t117 = -t78 * t92
+    t118 = t79 * t86 + t117 * t87 + t80 * t88 + t81 * t89
+    t119 = t44
+    t120 = (t50 / t9) - t78 * t95
+    t121 = t75 * t103
+    t122 = t78 * t107
+    t123 = ca.if_else(t1, 0.0, t21)
+    t124 = ca.if_else(t1, t18, 0.0)
+    t125 = ca.if_else(t1, 0.0, t24)
+    t126 = t20 * t12
+    t127 = ca.if_else(t1, 0.0, t126)
+    t128 = ca.if_else(t1, t3 * t14, 0.0)
+    t129 = ca.if_else(t1, 0.0, t10 * t20)
+    t130 = t11 * t14
+    t131 = ca.if_else(t1, t130, 0.0)
+    t132 = t54 * t127 + t96 * t87 + t62 * t128 + t64 * t129 + t48 * t131
+    t133 = ca.if_else(t1, t15, 0.0)
+    t134 = t71 * t127 + t113 * t87 + t72 * t128 + t73 * t129
+    t135 = t79 * t127 + t120 * t87 + t80 * t128 + t81 * t129 + t119 * t109
+    t136 = ca.if_else(t1, t14, 0.0)
+    t137 = ca.if_else(t1, 0.0, t20)
+    t138 = ca.if_else(t1, 0.0, 2.0 * t85)
+    t139 = ca.if_else(t1, (t18 * t18) - t4, 0.0)
+    t140 = ca.if_else(t1, 0.0, (t24 * t24) - 1.0)
+    t141 = ca.if_else(t1, 2.0 * t90, 0.0)
+    t142 = ca.if_else(t1, -t3, 0.0)
+    t143 = ca.if_else(t1, 0.0, -t10)
+    t144 = ca.if_else(t1, t18 * t14, 0.0)
+    t145 = ca.if_else(t1, 0.0, t24 * t20)
+    t146 = t93 * t127 + t96 * t86 + t62 * t144 + t64 * t145
+    t147 = t111 * t127 + t113 * t86 + t72 * t144 + t73 * t145 + t110 * t131
+    t148 = t117 * t127 + t120 * t86 + t80 * t144 + t81 * t145 + t119 * t91
+    t149 = ca.if_else(t1, -t18, 0.0)
+    t150 = ca.if_else(t1, 0.0, -t24)
+    t151 = ca.if_else(t1, t3, 0.0)
+    t152 = ca.if_else(t1, 0.0, t10)
+    t153 = ca.if_else(t1, 0.0, 2.0 * t126)
+    t154 = ca.if_else(t1, (t14 * t14) - t4, 0.0)
+    t155 = ca.if_else(t1, 0.0, (t20 * t20) - 1.0)
+    t156 = ca.if_else(t1, 2.0 * t130, 0.0)
     return (
-        pack(kind, (3, 3), [t14, t27, t32, t33, t34, t37, t38, t39, t40]),
-        pack(kind, (9, 3), [t55*t41 + t63*t42 + t65*t43 + t49*t66 + t48, t72*t41 + t73*t42 + t74*t43 + t69, t80*t41 + t81*t42 + t82*t43 + t77, t97*t83 + t105*t84 + t109*t85 + t95, t114*t83 + t115*t84 + t116*t85 + t113, t121*t83 + t122*t84 + t123*t85 + t120*t117 + t119, t94*t124 + t105*t125 + t109*t126 + t133, t112*t124 + t115*t125 + t116*t126 + t111*t134 + t135, t118*t124 + t122*t125 + t123*t126 + t136, t97*t124 + t105*t137 + t109*t138 + t95, t114*t124 + t115*t137 + t116*t138 + t113, t121*t124 + t122*t137 + t123*t138 + t120*t134 + t119, t94*t139 + t63*t140 + t65*t141 + t48, t112*t139 + t73*t140 + t74*t141 + t111*t142 + t69, t118*t139 + t81*t140 + t82*t141 + t77, t55*t83 + t105*t143 + t109*t144 + t49*t117 + t147, t72*t83 + t115*t143 + t116*t144 + t148, t80*t83 + t122*t143 + t123*t144 + t149, t94*t83 + t105*t150 + t109*t151 + t133, t112*t83 + t115*t150 + t116*t151 + t111*t117 + t135, t118*t83 + t122*t150 + t123*t151 + t136, t55*t124 + t105*t152 + t109*t153 + t49*t134 + t147, t72*t124 + t115*t152 + t116*t153 + t148, t80*t124 + t122*t152 + t123*t153 + t149, t97*t154 + t63*t155 + t65*t156 + t48, t114*t154 + t73*t155 + t74*t156 + t69, t121*t154 + t81*t155 + t82*t156 + t120*t157 + t77]),
+        pack(kind, (3, 3), [t13, t26, t31, t32, t33, t36, t37, t38, t39]),
+        pack(
+            kind,
+            (9, 3),
+            [
+                t54 * t40 + t62 * t41 + t64 * t42 + t48 * t65 + t47,
+                t71 * t40 + t72 * t41 + t73 * t42 + t68,
+                t79 * t40 + t80 * t41 + t81 * t42 + t76,
+                t96 * t82 + t104 * t83 + t108 * t84 + t94,
+                t113 * t82 + t114 * t83 + t115 * t84 + t112,
+                t120 * t82 + t121 * t83 + t122 * t84 + t119 * t116 + t118,
+                t93 * t123 + t104 * t124 + t108 * t125 + t132,
+                t111 * t123 + t114 * t124 + t115 * t125 + t110 * t133 + t134,
+                t117 * t123 + t121 * t124 + t122 * t125 + t135,
+                t96 * t123 + t104 * t136 + t108 * t137 + t94,
+                t113 * t123 + t114 * t136 + t115 * t137 + t112,
+                t120 * t123 + t121 * t136 + t122 * t137 + t119 * t133 + t118,
+                t93 * t138 + t62 * t139 + t64 * t140 + t47,
+                t111 * t138 + t72 * t139 + t73 * t140 + t110 * t141 + t68,
+                t117 * t138 + t80 * t139 + t81 * t140 + t76,
+                t54 * t82 + t104 * t142 + t108 * t143 + t48 * t116 + t146,
+                t71 * t82 + t114 * t142 + t115 * t143 + t147,
+                t79 * t82 + t121 * t142 + t122 * t143 + t148,
+                t93 * t82 + t104 * t149 + t108 * t150 + t132,
+                t111 * t82 + t114 * t149 + t115 * t150 + t110 * t116 + t134,
+                t117 * t82 + t121 * t149 + t122 * t150 + t135,
+                t54 * t123 + t104 * t151 + t108 * t152 + t48 * t133 + t146,
+                t71 * t123 + t114 * t151 + t115 * t152 + t147,
+                t79 * t123 + t121 * t151 + t122 * t152 + t148,
+                t96 * t153 + t62 * t154 + t64 * t155 + t47,
+                t113 * t153 + t72 * t154 + t73 * t155 + t68,
+                t120 * t153 + t80 * t154 + t81 * t155 + t119 * t156 + t76,
+            ],
+        ),
     )
 
 
-def right_jacobian_inverse(r):
+def right_jacobian_inverse(r, scalar_first=True):
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
     Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("right_jacobian_inverse", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("right_jacobian_inverse", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return right_jacobian_inverse(*args)
+    (r,), kind = prepare("right_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("right_jacobian_inverse", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333
-    t13 = (0.5)*t10
-    t14 = ((-t13*ca.cos(t13))/(ca.sin(t13))) + 1.0
-    t15 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t14*((t11*t11) - 1.0) + 1.0)
-    t16 = ca.if_else(t2, 0.0, r_2)
-    t17 = (0.5)*t16
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = t21*t13
-    t23 = t11*t14
-    t24 = (t7/t10)
-    t25 = t24*t23
-    t26 = ca.if_else(t1, -t17 + t20, t25 - t22)
-    t27 = (0.5)*t19
-    t28 = t16*t18
-    t29 = t24*t13
-    t30 = t21*t23
-    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
-    t32 = ca.if_else(t1, t17 + t20, t25 + t22)
-    t33 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t14*((t24*t24) - 1.0) + 1.0)
-    t34 = (0.5)*t5
-    t35 = t11*t13
-    t36 = ca.if_else(t1, t12*t19*t16 - t34, t24*t21*t14 - t35)
-    t37 = ca.if_else(t1, -t27 + t28, -t29 + t30)
-    t38 = ca.if_else(t1, t12*t19*t16 + t34, t24*t21*t14 + t35)
-    t39 = ca.if_else(t1, t12*((t16*t16) + t4) + 1.0, t14*((t21*t21) - 1.0) + 1.0)
-    return (
-        pack(kind, (3, 3), [t15, t26, t31, t32, t33, t36, t37, t38, t39]),
-    )[0]
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4
+                                            * (
+                                                t4
+                                                * (
+                                                    t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21)
+                                                    + 1.3954464685812522e-19
+                                                )
+                                                + 5.5090028283602295e-18
+                                            )
+                                            + 2.174868698558062e-16
+                                        )
+                                        + 8.586062056277845e-15
+                                    )
+                                    + 3.3896802963225827e-13
+                                )
+                                + 1.3382536530684679e-11
+                            )
+                            + 5.284190138687493e-10
+                        )
+                        + 2.08767569878681e-08
+                    )
+                    + 8.267195767195768e-07
+                )
+                + 3.306878306878307e-05
+            )
+            + 0.001388888888888889
+        )
+        + 0.08333333333333333
+    )
+    t12 = (0.5) * t9
+    t13 = 1.0 + ((-t12 * ca.cos(t12)) / (ca.sin(t12)))
+    t14 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t13 * ((t10 * t10) - 1.0) + 1.0)
+    t15 = ca.if_else(t2, 0.0, r_2)
+    t16 = (0.5) * t15
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = t20 * t12
+    t22 = t10 * t13
+    t23 = t6 / t9
+    t24 = t23 * t22
+    t25 = ca.if_else(t1, t19 - t16, t24 - t21)
+    t26 = (0.5) * t18
+    t27 = t15 * t17
+    t28 = t23 * t12
+    t29 = t20 * t22
+    t30 = ca.if_else(t1, t26 + t27, t28 + t29)
+    t31 = ca.if_else(t1, t16 + t19, t24 + t21)
+    t32 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t13 * ((t23 * t23) - 1.0) + 1.0)
+    t33 = (0.5) * t3
+    t34 = t10 * t12
+    t35 = ca.if_else(t1, t11 * t18 * t15 - t33, t23 * t20 * t13 - t34)
+    t36 = ca.if_else(t1, t27 - t26, t29 - t28)
+    t37 = ca.if_else(t1, t11 * t18 * t15 + t33, t23 * t20 * t13 + t34)
+    t38 = ca.if_else(t1, t11 * ((t15 * t15) - t4) + 1.0, t13 * ((t20 * t20) - 1.0) + 1.0)
+    return (pack(kind, (3, 3), [t14, t25, t30, t31, t32, t35, t36, t37, t38]),)[0]
 
 
-def right_jacobian_inverse_with_jacobians(r):
+def right_jacobian_inverse_with_jacobians(r, scalar_first=True):
     """Inverse right Jacobian J_r(r)^-1 (3x3, row-major): d to_rotvec(Exp(r) (x) Exp(dr))/d dr at dr = 0; = I + [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; series below |r| = 1, exact at r = 0.
 
     Spec entry `right_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("right_jacobian_inverse", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("right_jacobian_inverse", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return right_jacobian_inverse_with_jacobians(*args)
+    (r,), kind = prepare("right_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("right_jacobian_inverse_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333
-    t13 = (0.5)*t10
-    t14 = ((-t13*ca.cos(t13))/(ca.sin(t13))) + 1.0
-    t15 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t14*((t11*t11) - 1.0) + 1.0)
-    t16 = ca.if_else(t2, 0.0, r_2)
-    t17 = (0.5)*t16
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = t21*t13
-    t23 = t11*t14
-    t24 = (t7/t10)
-    t25 = t24*t23
-    t26 = ca.if_else(t1, -t17 + t20, t25 - t22)
-    t27 = (0.5)*t19
-    t28 = t16*t18
-    t29 = t24*t13
-    t30 = t21*t23
-    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
-    t32 = ca.if_else(t1, t17 + t20, t25 + t22)
-    t33 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t14*((t24*t24) - 1.0) + 1.0)
-    t34 = (0.5)*t5
-    t35 = t11*t13
-    t36 = ca.if_else(t1, t12*t19*t16 - t34, t24*t21*t14 - t35)
-    t37 = ca.if_else(t1, -t27 + t28, -t29 + t30)
-    t38 = ca.if_else(t1, t12*t19*t16 + t34, t24*t21*t14 + t35)
-    t39 = ca.if_else(t1, t12*((t16*t16) + t4) + 1.0, t14*((t21*t21) - 1.0) + 1.0)
-    t40 = ca.if_else(t1, 0.0, 2.0*t11*t14)
-    t41 = ca.if_else(t1, (t5*t5) + t4, 0.0)
-    t42 = ca.if_else(t1, 0.0, (t11*t11) - 1.0)
-    t43 = ca.if_else(t1, -t12, 0.0)
-    t44 = ca.if_else(t2, 0.0, 1.0)
-    t45 = 2.0*r_0
-    t46 = t45*t44
-    t47 = t46*t43
-    t48 = t44
-    t49 = (t6/t10/t10)
-    t50 = ca.if_else(t1, 0.0, 1.0)
-    t51 = (0.5)/ca.sqrt(t9)
-    t52 = 2.0*t6*t50
-    t53 = t52*t51
-    t54 = -t53*t49 + (t50/t10)
-    t55 = t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19
-    t56 = t3*t55 + 5.5090028283602295e-18
-    t57 = t3*t56 + 2.174868698558062e-16
-    t58 = t3*t57 + 8.586062056277845e-15
-    t59 = t3*t58 + 3.3896802963225827e-13
-    t60 = t3*t59 + 1.3382536530684679e-11
-    t61 = t3*t60 + 5.284190138687493e-10
-    t62 = t3*t61 + 2.08767569878681e-08
-    t63 = t3*t62 + 8.267195767195768e-07
-    t64 = t3*t63 + 3.306878306878307e-05
-    t65 = t3*t64 + t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((1.7907034854075093e-22)*t3 + 3.534707039629467e-21) + t55) + t56) + t57) + t58) + t59) + t60) + t61) + t62) + t63) + t64) + 0.001388888888888889
-    t66 = t46*t65
-    t67 = (0.25)*t10
-    t68 = ca.sin(t13)
-    t69 = ca.cos(t13)
-    t70 = t67 + ((t67*(t69*t69))/t68/t68) + ((-0.5*t69)/t68)
-    t71 = t53*t70
-    t72 = ca.if_else(t1, 2.0*t5*t12, 0.0)
-    t73 = 2.0*r_1
-    t74 = t73*t44
-    t75 = t74*t43
-    t76 = 2.0*t7*t50
-    t77 = t76*t51
-    t78 = -t77*t49
-    t79 = t74*t65
-    t80 = t77*t70
-    t81 = 2.0*r_2
-    t82 = t81*t44
-    t83 = t82*t43
-    t84 = 2.0*t8*t50
-    t85 = t84*t51
-    t86 = -t85*t49
-    t87 = t82*t65
-    t88 = t85*t70
-    t89 = ca.if_else(t1, 0.0, -t13)
-    t90 = ca.if_else(t1, 0.0, -t21)
-    t91 = t24*t14
-    t92 = ca.if_else(t1, 0.0, t91)
-    t93 = ca.if_else(t1, 0.0, t23)
-    t94 = ca.if_else(t1, t5*t19, 0.0)
-    t95 = ca.if_else(t1, 0.0, t11*t24)
-    t96 = t12*t19
-    t97 = ca.if_else(t1, t96, 0.0)
-    t98 = (t7/t10/t10)
-    t99 = -t53*t98
-    t100 = t54*t92 + t99*t93 + t66*t94 + t71*t95 + t48*t97
-    t101 = (t8/t10/t10)
-    t102 = -t53*t101
-    t103 = (0.5)*t53
-    t104 = ca.if_else(t1, t18, 0.0)
-    t105 = t44
-    t106 = -t77*t98 + (t50/t10)
-    t107 = t78*t92 + t106*t93 + t79*t94 + t80*t95 + t105*t104
-    t108 = -t77*t101
-    t109 = (0.5)*t77
-    t110 = ca.if_else(t1, -0.5, 0.0)
-    t111 = -t85*t98
-    t112 = t86*t92 + t111*t93 + t87*t94 + t88*t95
-    t113 = t44
-    t114 = -t85*t101 + (t50/t10)
-    t115 = (0.5)*t85
-    t116 = ca.if_else(t1, 0.0, t13)
-    t117 = ca.if_else(t1, 0.0, t24)
-    t118 = t21*t14
-    t119 = ca.if_else(t1, 0.0, t118)
-    t120 = ca.if_else(t1, t5*t16, 0.0)
-    t121 = ca.if_else(t1, 0.0, t11*t21)
-    t122 = t12*t16
-    t123 = ca.if_else(t1, t122, 0.0)
-    t124 = t54*t119 + t102*t93 + t66*t120 + t71*t121 + t48*t123
-    t125 = ca.if_else(t1, 0.5, 0.0)
-    t126 = t78*t119 + t108*t93 + t79*t120 + t80*t121
-    t127 = t86*t119 + t114*t93 + t87*t120 + t88*t121 + t113*t104
-    t128 = ca.if_else(t1, 0.0, t21)
-    t129 = ca.if_else(t1, 0.0, 2.0*t91)
-    t130 = ca.if_else(t1, (t19*t19) + t4, 0.0)
-    t131 = ca.if_else(t1, 0.0, (t24*t24) - 1.0)
-    t132 = ca.if_else(t1, 2.0*t96, 0.0)
-    t133 = ca.if_else(t1, 0.0, -t11)
-    t134 = ca.if_else(t1, t19*t16, 0.0)
-    t135 = ca.if_else(t1, 0.0, t24*t21)
-    t136 = t99*t119 + t102*t92 + t66*t134 + t71*t135
-    t137 = t106*t119 + t108*t92 + t79*t134 + t80*t135 + t105*t123
-    t138 = t111*t119 + t114*t92 + t87*t134 + t88*t135 + t113*t97
-    t139 = ca.if_else(t1, 0.0, -t24)
-    t140 = ca.if_else(t1, 0.0, t11)
-    t141 = ca.if_else(t1, 0.0, 2.0*t118)
-    t142 = ca.if_else(t1, (t16*t16) + t4, 0.0)
-    t143 = ca.if_else(t1, 0.0, (t21*t21) - 1.0)
-    t144 = ca.if_else(t1, 2.0*t122, 0.0)
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4
+                                            * (
+                                                t4
+                                                * (
+                                                    t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21)
+                                                    + 1.3954464685812522e-19
+                                                )
+                                                + 5.5090028283602295e-18
+                                            )
+                                            + 2.174868698558062e-16
+                                        )
+                                        + 8.586062056277845e-15
+                                    )
+                                    + 3.3896802963225827e-13
+                                )
+                                + 1.3382536530684679e-11
+                            )
+                            + 5.284190138687493e-10
+                        )
+                        + 2.08767569878681e-08
+                    )
+                    + 8.267195767195768e-07
+                )
+                + 3.306878306878307e-05
+            )
+            + 0.001388888888888889
+        )
+        + 0.08333333333333333
+    )
+    t12 = (0.5) * t9
+    t13 = 1.0 + ((-t12 * ca.cos(t12)) / (ca.sin(t12)))
+    t14 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t13 * ((t10 * t10) - 1.0) + 1.0)
+    t15 = ca.if_else(t2, 0.0, r_2)
+    t16 = (0.5) * t15
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = t20 * t12
+    t22 = t10 * t13
+    t23 = t6 / t9
+    t24 = t23 * t22
+    t25 = ca.if_else(t1, t19 - t16, t24 - t21)
+    t26 = (0.5) * t18
+    t27 = t15 * t17
+    t28 = t23 * t12
+    t29 = t20 * t22
+    t30 = ca.if_else(t1, t26 + t27, t28 + t29)
+    t31 = ca.if_else(t1, t16 + t19, t24 + t21)
+    t32 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t13 * ((t23 * t23) - 1.0) + 1.0)
+    t33 = (0.5) * t3
+    t34 = t10 * t12
+    t35 = ca.if_else(t1, t11 * t18 * t15 - t33, t23 * t20 * t13 - t34)
+    t36 = ca.if_else(t1, t27 - t26, t29 - t28)
+    t37 = ca.if_else(t1, t11 * t18 * t15 + t33, t23 * t20 * t13 + t34)
+    t38 = ca.if_else(t1, t11 * ((t15 * t15) - t4) + 1.0, t13 * ((t20 * t20) - 1.0) + 1.0)
+    t39 = ca.if_else(t1, 0.0, 2.0 * t10 * t13)
+    t40 = ca.if_else(t1, (t3 * t3) - t4, 0.0)
+    t41 = ca.if_else(t1, 0.0, (t10 * t10) - 1.0)
+    t42 = ca.if_else(t1, -t11, 0.0)
+    t43 = ca.if_else(t2, 0.0, 1.0)
+    t44 = 2.0 * r_0
+    t45 = t44 * t43
+    t46 = t45 * t42
+    t47 = t43
+    t48 = t5 / t9 / t9
+    t49 = ca.if_else(t1, 0.0, 1.0)
+    t50 = (0.5) / ca.sqrt(t8)
+    t51 = 2.0 * t5 * t49
+    t52 = t51 * t50
+    t53 = (t49 / t9) - t52 * t48
+    t54 = t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21) + 1.3954464685812522e-19
+    t55 = t4 * t54 + 5.5090028283602295e-18
+    t56 = t4 * t55 + 2.174868698558062e-16
+    t57 = t4 * t56 + 8.586062056277845e-15
+    t58 = t4 * t57 + 3.3896802963225827e-13
+    t59 = t4 * t58 + 1.3382536530684679e-11
+    t60 = t4 * t59 + 5.284190138687493e-10
+    t61 = t4 * t60 + 2.08767569878681e-08
+    t62 = t4 * t61 + 8.267195767195768e-07
+    t63 = t4 * t62 + 3.306878306878307e-05
+    t64 = (
+        t4 * t63
+        + t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4 * (t4 * ((1.7907034854075093e-22) * t4 + 3.534707039629467e-21) + t54)
+                                            + t55
+                                        )
+                                        + t56
+                                    )
+                                    + t57
+                                )
+                                + t58
+                            )
+                            + t59
+                        )
+                        + t60
+                    )
+                    + t61
+                )
+                + t62
+            )
+            + t63
+        )
+        + 0.001388888888888889
+    )
+    t65 = t45 * t64
+    t66 = (0.25) * t9
+    t67 = ca.sin(t12)
+    t68 = ca.cos(t12)
+    t69 = t66 + ((t66 * (t68 * t68)) / t67 / t67) + ((-0.5 * t68) / t67)
+    t70 = t52 * t69
+    t71 = ca.if_else(t1, 2.0 * t3 * t11, 0.0)
+    t72 = 2.0 * r_1
+    t73 = t72 * t43
+    t74 = t73 * t42
+    t75 = 2.0 * t6 * t49
+    t76 = t75 * t50
+    t77 = -t76 * t48
+    t78 = t73 * t64
+    t79 = t76 * t69
+    t80 = 2.0 * r_2
+    t81 = t80 * t43
+    t82 = t81 * t42
+    t83 = 2.0 * t7 * t49
+    t84 = t83 * t50
+    t85 = -t84 * t48
+    t86 = t81 * t64
+    t87 = t84 * t69
+    t88 = ca.if_else(t1, 0.0, -t12)
+    t89 = ca.if_else(t1, 0.0, -t20)
+    t90 = t23 * t13
+    t91 = ca.if_else(t1, 0.0, t90)
+    t92 = ca.if_else(t1, 0.0, t22)
+    t93 = ca.if_else(t1, t3 * t18, 0.0)
+    t94 = ca.if_else(t1, 0.0, t10 * t23)
+    t95 = t11 * t18
+    t96 = ca.if_else(t1, t95, 0.0)
+    t97 = t6 / t9 / t9
+    t98 = -t52 * t97
+    t99 = t53 * t91 + t98 * t92 + t65 * t93 + t70 * t94 + t47 * t96
+    t100 = t7 / t9 / t9
+    t101 = -t52 * t100
+    t102 = (0.5) * t52
+    t103 = ca.if_else(t1, t17, 0.0)
+    t104 = t43
+    t105 = (t49 / t9) - t76 * t97
+    t106 = t77 * t91 + t105 * t92 + t78 * t93 + t79 * t94 + t104 * t103
+    t107 = -t76 * t100
+    t108 = (0.5) * t76
+    t109 = ca.if_else(t1, -0.5, 0.0)
+    t110 = -t84 * t97
+    t111 = t85 * t91 + t110 * t92 + t86 * t93 + t87 * t94
+    t112 = t43
+    t113 = (t49 / t9) - t84 * t100
+    t114 = (0.5) * t84
+    t115 = ca.if_else(t1, 0.0, t12)
+    t116 = ca.if_else(t1, 0.0, t23)
+    t117 = t20 * t13
+    t118 = ca.if_else(t1, 0.0, t117)
+    t119 = ca.if_else(t1, t3 * t15, 0.0)
+    t120 = ca.if_else(t1, 0.0, t10 * t20)
+    t121 = t11 * t15
+    t122 = ca.if_else(t1, t121, 0.0)
+    t123 = t53 * t118 + t101 * t92 + t65 * t119 + t70 * t120 + t47 * t122
+    t124 = ca.if_else(t1, 0.5, 0.0)
+    t125 = t77 * t118 + t107 * t92 + t78 * t119 + t79 * t120
+    t126 = t85 * t118 + t113 * t92 + t86 * t119 + t87 * t120 + t112 * t103
+    t127 = ca.if_else(t1, 0.0, t20)
+    t128 = ca.if_else(t1, 0.0, 2.0 * t90)
+    t129 = ca.if_else(t1, (t18 * t18) - t4, 0.0)
+    t130 = ca.if_else(t1, 0.0, (t23 * t23) - 1.0)
+    t131 = ca.if_else(t1, 2.0 * t95, 0.0)
+    t132 = ca.if_else(t1, 0.0, -t10)
+    t133 = ca.if_else(t1, t18 * t15, 0.0)
+    t134 = ca.if_else(t1, 0.0, t23 * t20)
+    t135 = t98 * t118 + t101 * t91 + t65 * t133 + t70 * t134
+    t136 = t105 * t118 + t107 * t91 + t78 * t133 + t79 * t134 + t104 * t122
+    t137 = t110 * t118 + t113 * t91 + t86 * t133 + t87 * t134 + t112 * t96
+    t138 = ca.if_else(t1, 0.0, -t23)
+    t139 = ca.if_else(t1, 0.0, t10)
+    t140 = ca.if_else(t1, 0.0, 2.0 * t117)
+    t141 = ca.if_else(t1, (t15 * t15) - t4, 0.0)
+    t142 = ca.if_else(t1, 0.0, (t20 * t20) - 1.0)
+    t143 = ca.if_else(t1, 2.0 * t121, 0.0)
     return (
-        pack(kind, (3, 3), [t15, t26, t31, t32, t33, t36, t37, t38, t39]),
-        pack(kind, (9, 3), [t54*t40 + t66*t41 + t71*t42 + t48*t72 + t47, t78*t40 + t79*t41 + t80*t42 + t75, t86*t40 + t87*t41 + t88*t42 + t83, t102*t89 + t103*t90 + t100, t108*t89 + t109*t90 + t107, t114*t89 + t115*t90 + t113*t110 + t112, t99*t116 + t103*t117 + t124, t106*t116 + t109*t117 + t105*t125 + t126, t111*t116 + t115*t117 + t127, t102*t116 + t103*t128 + t100, t108*t116 + t109*t128 + t107, t114*t116 + t115*t128 + t113*t125 + t112, t99*t129 + t66*t130 + t71*t131 + t47, t106*t129 + t79*t130 + t80*t131 + t105*t132 + t75, t111*t129 + t87*t130 + t88*t131 + t83, t54*t89 + t103*t133 + t48*t110 + t136, t78*t89 + t109*t133 + t137, t86*t89 + t115*t133 + t138, t99*t89 + t103*t139 + t124, t106*t89 + t109*t139 + t105*t110 + t126, t111*t89 + t115*t139 + t127, t54*t116 + t103*t140 + t48*t125 + t136, t78*t116 + t109*t140 + t137, t86*t116 + t115*t140 + t138, t102*t141 + t66*t142 + t71*t143 + t47, t108*t141 + t79*t142 + t80*t143 + t75, t114*t141 + t87*t142 + t88*t143 + t113*t144 + t83]),
+        pack(kind, (3, 3), [t14, t25, t30, t31, t32, t35, t36, t37, t38]),
+        pack(
+            kind,
+            (9, 3),
+            [
+                t53 * t39 + t65 * t40 + t70 * t41 + t47 * t71 + t46,
+                t77 * t39 + t78 * t40 + t79 * t41 + t74,
+                t85 * t39 + t86 * t40 + t87 * t41 + t82,
+                t101 * t88 + t102 * t89 + t99,
+                t107 * t88 + t108 * t89 + t106,
+                t113 * t88 + t114 * t89 + t112 * t109 + t111,
+                t98 * t115 + t102 * t116 + t123,
+                t105 * t115 + t108 * t116 + t104 * t124 + t125,
+                t110 * t115 + t114 * t116 + t126,
+                t101 * t115 + t102 * t127 + t99,
+                t107 * t115 + t108 * t127 + t106,
+                t113 * t115 + t114 * t127 + t112 * t124 + t111,
+                t98 * t128 + t65 * t129 + t70 * t130 + t46,
+                t105 * t128 + t78 * t129 + t79 * t130 + t104 * t131 + t74,
+                t110 * t128 + t86 * t129 + t87 * t130 + t82,
+                t53 * t88 + t102 * t132 + t47 * t109 + t135,
+                t77 * t88 + t108 * t132 + t136,
+                t85 * t88 + t114 * t132 + t137,
+                t98 * t88 + t102 * t138 + t123,
+                t105 * t88 + t108 * t138 + t104 * t109 + t125,
+                t110 * t88 + t114 * t138 + t126,
+                t53 * t115 + t102 * t139 + t47 * t124 + t135,
+                t77 * t115 + t108 * t139 + t136,
+                t85 * t115 + t114 * t139 + t137,
+                t101 * t140 + t65 * t141 + t70 * t142 + t46,
+                t107 * t140 + t78 * t141 + t79 * t142 + t74,
+                t113 * t140 + t86 * t141 + t87 * t142 + t112 * t143 + t82,
+            ],
+        ),
     )
 
 
-def left_jacobian(r):
+def left_jacobian(r, scalar_first=True):
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
     Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("left_jacobian", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("left_jacobian", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return left_jacobian(*args)
+    (r,), kind = prepare("left_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666
-    t13 = 1.0 + ((-ca.sin(t10))/t10)
-    t14 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t13*((t11*t11) - 1.0) + 1.0)
-    t15 = ca.if_else(t2, 0.0, r_2)
-    t16 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) + 0.5
-    t17 = t16*t15
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = ((2.0*((ca.sin((0.5)*t10))*(ca.sin((0.5)*t10))))/t10)
-    t23 = t21*t22
-    t24 = t11*t13
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, -t17 + t20, t26 - t23)
-    t28 = t16*t19
-    t29 = t15*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t13*((t25*t25) - 1.0) + 1.0)
-    t35 = t5*t16
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t15 - t35, t25*t21*t13 - t36)
-    t38 = ca.if_else(t1, -t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t15 + t35, t25*t21*t13 + t36)
-    t40 = ca.if_else(t1, t12*((t15*t15) + t4) + 1.0, t13*((t21*t21) - 1.0) + 1.0)
-    return (
-        pack(kind, (3, 3), [t14, t27, t32, t33, t34, t37, t38, t39, t40]),
-    )[0]
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15)
+                                + 7.647163731819816e-13
+                            )
+                            - 1.6059043836821613e-10
+                        )
+                        + 2.505210838544172e-08
+                    )
+                    - 2.7557319223985893e-06
+                )
+                + 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        + 0.16666666666666666
+    )
+    t12 = 1.0 + ((-ca.sin(t9)) / t9)
+    t13 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t12 * ((t10 * t10) - 1.0) + 1.0)
+    t14 = ca.if_else(t2, 0.0, r_2)
+    t15 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14)
+                                + 1.1470745597729725e-11
+                            )
+                            - 2.08767569878681e-09
+                        )
+                        + 2.755731922398589e-07
+                    )
+                    - 2.48015873015873e-05
+                )
+                + 0.001388888888888889
+            )
+            - 0.041666666666666664
+        )
+        + 0.5
+    )
+    t16 = t15 * t14
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = (2.0 * ((ca.sin((0.5) * t9)) * (ca.sin((0.5) * t9)))) / t9
+    t22 = t20 * t21
+    t23 = t10 * t12
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t19 - t16, t25 - t22)
+    t27 = t15 * t18
+    t28 = t14 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
+    t32 = ca.if_else(t1, t16 + t19, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t12 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = t3 * t15
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t14 - t34, t24 * t20 * t12 - t35)
+    t37 = ca.if_else(t1, t28 - t27, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t14 + t34, t24 * t20 * t12 + t35)
+    t39 = ca.if_else(t1, t11 * ((t14 * t14) - t4) + 1.0, t12 * ((t20 * t20) - 1.0) + 1.0)
+    return (pack(kind, (3, 3), [t13, t26, t31, t32, t33, t36, t37, t38, t39]),)[0]
 
 
-def left_jacobian_with_jacobians(r):
+def left_jacobian_with_jacobians(r, scalar_first=True):
     """Left Jacobian J_l(r) = J_r(-r) = J_r(r)^T (3x3, row-major): Exp(r + dr) = Exp(J_l dr) (x) Exp(r) to first order; exact at r = 0.
 
     Spec entry `left_jacobian` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: none: smooth for every r (series below |r| = 1, exact at r = 0).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("left_jacobian", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("left_jacobian", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return left_jacobian_with_jacobians(*args)
+    (r,), kind = prepare("left_jacobian", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15) + 7.647163731819816e-13) - 1.6059043836821613e-10) + 2.505210838544172e-08) - 2.7557319223985893e-06) + 0.0001984126984126984) - 0.008333333333333333) + 0.16666666666666666
-    t13 = 1.0 + ((-ca.sin(t10))/t10)
-    t14 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t13*((t11*t11) - 1.0) + 1.0)
-    t15 = ca.if_else(t2, 0.0, r_2)
-    t16 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14) + 1.1470745597729725e-11) - 2.08767569878681e-09) + 2.755731922398589e-07) - 2.48015873015873e-05) + 0.001388888888888889) - 0.041666666666666664) + 0.5
-    t17 = t16*t15
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = ((2.0*((ca.sin((0.5)*t10))*(ca.sin((0.5)*t10))))/t10)
-    t23 = t21*t22
-    t24 = t11*t13
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, -t17 + t20, t26 - t23)
-    t28 = t16*t19
-    t29 = t15*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t13*((t25*t25) - 1.0) + 1.0)
-    t35 = t5*t16
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t15 - t35, t25*t21*t13 - t36)
-    t38 = ca.if_else(t1, -t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t15 + t35, t25*t21*t13 + t36)
-    t40 = ca.if_else(t1, t12*((t15*t15) + t4) + 1.0, t13*((t21*t21) - 1.0) + 1.0)
-    t41 = ca.if_else(t1, 0.0, 2.0*t11*t13)
-    t42 = ca.if_else(t1, (t5*t5) + t4, 0.0)
-    t43 = ca.if_else(t1, 0.0, (t11*t11) - 1.0)
-    t44 = ca.if_else(t1, -t12, 0.0)
-    t45 = ca.if_else(t2, 0.0, 1.0)
-    t46 = 2.0*r_0
-    t47 = t46*t45
-    t48 = t47*t44
-    t49 = t45
-    t50 = (t6/t10/t10)
-    t51 = ca.if_else(t1, 0.0, 1.0)
-    t52 = (0.5)/ca.sqrt(t9)
-    t53 = 2.0*t6*t51
-    t54 = t53*t52
-    t55 = -t54*t50 + (t51/t10)
-    t56 = t3*(8.22063524662433e-18 - 1.9572941063391263e-20*t3) - 2.8114572543455206e-15
-    t57 = t3*t56 + 7.647163731819816e-13
-    t58 = t3*t57 - 1.6059043836821613e-10
-    t59 = t3*t58 + 2.505210838544172e-08
-    t60 = t3*t59 - 2.7557319223985893e-06
-    t61 = t3*t60 + 0.0001984126984126984
-    t62 = t3*t61 + t3*(t3*(t3*(t3*(t3*(t3*(t3*(8.22063524662433e-18 - 3.9145882126782525e-20*t3) + t56) + t57) + t58) + t59) + t60) + t61) - 0.008333333333333333
-    t63 = t47*t62
-    t64 = ((-ca.cos(t10))/t10) + (ca.sin(t10)/t10/t10)
-    t65 = t54*t64
-    t66 = ca.if_else(t1, 2.0*t5*t12, 0.0)
-    t67 = 2.0*r_1
-    t68 = t67*t45
-    t69 = t68*t44
-    t70 = 2.0*t7*t51
-    t71 = t70*t52
-    t72 = -t71*t50
-    t73 = t68*t62
-    t74 = t71*t64
-    t75 = 2.0*r_2
-    t76 = t75*t45
-    t77 = t76*t44
-    t78 = 2.0*t8*t51
-    t79 = t78*t52
-    t80 = -t79*t50
-    t81 = t76*t62
-    t82 = t79*t64
-    t83 = ca.if_else(t1, 0.0, -t22)
-    t84 = ca.if_else(t1, -t15, 0.0)
-    t85 = ca.if_else(t1, 0.0, -t21)
-    t86 = t25*t13
-    t87 = ca.if_else(t1, 0.0, t86)
-    t88 = ca.if_else(t1, 0.0, t24)
-    t89 = ca.if_else(t1, t5*t19, 0.0)
-    t90 = ca.if_else(t1, 0.0, t11*t25)
-    t91 = t12*t19
-    t92 = ca.if_else(t1, t91, 0.0)
-    t93 = (t7/t10/t10)
-    t94 = -t54*t93
-    t95 = t55*t87 + t94*t88 + t63*t89 + t65*t90 + t49*t92
-    t96 = (t8/t10/t10)
-    t97 = -t54*t96
-    t98 = t3*(1.5619206968586225e-16 - 4.110317623312165e-19*t3) - 4.779477332387385e-14
-    t99 = t3*t98 + 1.1470745597729725e-11
-    t100 = t3*t99 - 2.08767569878681e-09
-    t101 = t3*t100 + 2.755731922398589e-07
-    t102 = t3*t101 - 2.48015873015873e-05
-    t103 = t3*t102 + 0.001388888888888889
-    t104 = t3*t103 + t3*(t3*(t3*(t3*(t3*(t3*(t3*(1.5619206968586225e-16 - 8.22063524662433e-19*t3) + t98) + t99) + t100) + t101) + t102) + t103) - 0.041666666666666664
-    t105 = t47*t104
-    t106 = (0.5)*t10
-    t107 = ca.sin(t106)
-    t108 = ((2.0*t107*ca.cos(t106))/t10) + ((-2.0*(t107*t107))/t10/t10)
-    t109 = t54*t108
-    t110 = ca.if_else(t1, t18, 0.0)
-    t111 = t45
-    t112 = -t71*t93 + (t51/t10)
-    t113 = t72*t87 + t112*t88 + t73*t89 + t74*t90 + t111*t110
-    t114 = -t71*t96
-    t115 = t68*t104
-    t116 = t71*t108
-    t117 = ca.if_else(t1, -t16, 0.0)
-    t118 = -t79*t93
-    t119 = t80*t87 + t118*t88 + t81*t89 + t82*t90
-    t120 = t45
-    t121 = -t79*t96 + (t51/t10)
-    t122 = t76*t104
-    t123 = t79*t108
-    t124 = ca.if_else(t1, 0.0, t22)
-    t125 = ca.if_else(t1, t19, 0.0)
-    t126 = ca.if_else(t1, 0.0, t25)
-    t127 = t21*t13
-    t128 = ca.if_else(t1, 0.0, t127)
-    t129 = ca.if_else(t1, t5*t15, 0.0)
-    t130 = ca.if_else(t1, 0.0, t11*t21)
-    t131 = t12*t15
-    t132 = ca.if_else(t1, t131, 0.0)
-    t133 = t55*t128 + t97*t88 + t63*t129 + t65*t130 + t49*t132
-    t134 = ca.if_else(t1, t16, 0.0)
-    t135 = t72*t128 + t114*t88 + t73*t129 + t74*t130
-    t136 = t80*t128 + t121*t88 + t81*t129 + t82*t130 + t120*t110
-    t137 = ca.if_else(t1, t15, 0.0)
-    t138 = ca.if_else(t1, 0.0, t21)
-    t139 = ca.if_else(t1, 0.0, 2.0*t86)
-    t140 = ca.if_else(t1, (t19*t19) + t4, 0.0)
-    t141 = ca.if_else(t1, 0.0, (t25*t25) - 1.0)
-    t142 = ca.if_else(t1, 2.0*t91, 0.0)
-    t143 = ca.if_else(t1, -t5, 0.0)
-    t144 = ca.if_else(t1, 0.0, -t11)
-    t145 = ca.if_else(t1, t19*t15, 0.0)
-    t146 = ca.if_else(t1, 0.0, t25*t21)
-    t147 = t94*t128 + t97*t87 + t63*t145 + t65*t146
-    t148 = t112*t128 + t114*t87 + t73*t145 + t74*t146 + t111*t132
-    t149 = t118*t128 + t121*t87 + t81*t145 + t82*t146 + t120*t92
-    t150 = ca.if_else(t1, -t19, 0.0)
-    t151 = ca.if_else(t1, 0.0, -t25)
-    t152 = ca.if_else(t1, t5, 0.0)
-    t153 = ca.if_else(t1, 0.0, t11)
-    t154 = ca.if_else(t1, 0.0, 2.0*t127)
-    t155 = ca.if_else(t1, (t15*t15) + t4, 0.0)
-    t156 = ca.if_else(t1, 0.0, (t21*t21) - 1.0)
-    t157 = ca.if_else(t1, 2.0*t131, 0.0)
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15)
+                                + 7.647163731819816e-13
+                            )
+                            - 1.6059043836821613e-10
+                        )
+                        + 2.505210838544172e-08
+                    )
+                    - 2.7557319223985893e-06
+                )
+                + 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        + 0.16666666666666666
+    )
+    t12 = 1.0 + ((-ca.sin(t9)) / t9)
+    t13 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t12 * ((t10 * t10) - 1.0) + 1.0)
+    t14 = ca.if_else(t2, 0.0, r_2)
+    t15 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14)
+                                + 1.1470745597729725e-11
+                            )
+                            - 2.08767569878681e-09
+                        )
+                        + 2.755731922398589e-07
+                    )
+                    - 2.48015873015873e-05
+                )
+                + 0.001388888888888889
+            )
+            - 0.041666666666666664
+        )
+        + 0.5
+    )
+    t16 = t15 * t14
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = (2.0 * ((ca.sin((0.5) * t9)) * (ca.sin((0.5) * t9)))) / t9
+    t22 = t20 * t21
+    t23 = t10 * t12
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t19 - t16, t25 - t22)
+    t27 = t15 * t18
+    t28 = t14 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t27 + t28, t29 + t30)
+    t32 = ca.if_else(t1, t16 + t19, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t12 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = t3 * t15
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t14 - t34, t24 * t20 * t12 - t35)
+    t37 = ca.if_else(t1, t28 - t27, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t14 + t34, t24 * t20 * t12 + t35)
+    t39 = ca.if_else(t1, t11 * ((t14 * t14) - t4) + 1.0, t12 * ((t20 * t20) - 1.0) + 1.0)
+    t40 = ca.if_else(t1, 0.0, 2.0 * t10 * t12)
+    t41 = ca.if_else(t1, (t3 * t3) - t4, 0.0)
+    t42 = ca.if_else(t1, 0.0, (t10 * t10) - 1.0)
+    t43 = ca.if_else(t1, -t11, 0.0)
+    t44 = ca.if_else(t2, 0.0, 1.0)
+    t45 = 2.0 * r_0
+    t46 = t45 * t44
+    t47 = t46 * t43
+    t48 = t44
+    t49 = t5 / t9 / t9
+    t50 = ca.if_else(t1, 0.0, 1.0)
+    t51 = (0.5) / ca.sqrt(t8)
+    t52 = 2.0 * t5 * t50
+    t53 = t52 * t51
+    t54 = (t50 / t9) - t53 * t49
+    t55 = t4 * (8.22063524662433e-18 - 1.9572941063391263e-20 * t4) - 2.8114572543455206e-15
+    t56 = t4 * t55 + 7.647163731819816e-13
+    t57 = t4 * t56 - 1.6059043836821613e-10
+    t58 = t4 * t57 + 2.505210838544172e-08
+    t59 = t4 * t58 - 2.7557319223985893e-06
+    t60 = t4 * t59 + 0.0001984126984126984
+    t61 = (
+        t4 * t60
+        + t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4 * (t4 * (t4 * (t4 * (8.22063524662433e-18 - 3.9145882126782525e-20 * t4) + t55) + t56) + t57)
+                    + t58
+                )
+                + t59
+            )
+            + t60
+        )
+        - 0.008333333333333333
+    )
+    t62 = t46 * t61
+    t63 = (ca.sin(t9) / t9 / t9) + ((-ca.cos(t9)) / t9)
+    t64 = t53 * t63
+    t65 = ca.if_else(t1, 2.0 * t3 * t11, 0.0)
+    t66 = 2.0 * r_1
+    t67 = t66 * t44
+    t68 = t67 * t43
+    t69 = 2.0 * t6 * t50
+    t70 = t69 * t51
+    t71 = -t70 * t49
+    t72 = t67 * t61
+    t73 = t70 * t63
+    t74 = 2.0 * r_2
+    t75 = t74 * t44
+    t76 = t75 * t43
+    t77 = 2.0 * t7 * t50
+    t78 = t77 * t51
+    t79 = -t78 * t49
+    t80 = t75 * t61
+    t81 = t78 * t63
+    t82 = ca.if_else(t1, 0.0, -t21)
+    t83 = ca.if_else(t1, -t14, 0.0)
+    t84 = ca.if_else(t1, 0.0, -t20)
+    t85 = t24 * t12
+    t86 = ca.if_else(t1, 0.0, t85)
+    t87 = ca.if_else(t1, 0.0, t23)
+    t88 = ca.if_else(t1, t3 * t18, 0.0)
+    t89 = ca.if_else(t1, 0.0, t10 * t24)
+    t90 = t11 * t18
+    t91 = ca.if_else(t1, t90, 0.0)
+    t92 = t6 / t9 / t9
+    t93 = -t53 * t92
+    t94 = t54 * t86 + t93 * t87 + t62 * t88 + t64 * t89 + t48 * t91
+    t95 = t7 / t9 / t9
+    t96 = -t53 * t95
+    t97 = t4 * (1.5619206968586225e-16 - 4.110317623312165e-19 * t4) - 4.779477332387385e-14
+    t98 = t4 * t97 + 1.1470745597729725e-11
+    t99 = t4 * t98 - 2.08767569878681e-09
+    t100 = t4 * t99 + 2.755731922398589e-07
+    t101 = t4 * t100 - 2.48015873015873e-05
+    t102 = t4 * t101 + 0.001388888888888889
+    t103 = (
+        t4 * t102
+        + t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4 * (t4 * (t4 * (t4 * (1.5619206968586225e-16 - 8.22063524662433e-19 * t4) + t97) + t98) + t99)
+                    + t100
+                )
+                + t101
+            )
+            + t102
+        )
+        - 0.041666666666666664
+    )
+    t104 = t46 * t103
+    t105 = (0.5) * t9
+    t106 = ca.sin(t105)
+    t107 = ((2.0 * t106 * ca.cos(t105)) / t9) + ((-2.0 * (t106 * t106)) / t9 / t9)
+    t108 = t53 * t107
+    t109 = ca.if_else(t1, t17, 0.0)
+    t110 = t44
+    t111 = (t50 / t9) - t70 * t92
+    t112 = t71 * t86 + t111 * t87 + t72 * t88 + t73 * t89 + t110 * t109
+    t113 = -t70 * t95
+    t114 = t67 * t103
+    t115 = t70 * t107
+    t116 = ca.if_else(t1, -t15, 0.0)
+    t117 = -t78 * t92
+    t118 = t79 * t86 + t117 * t87 + t80 * t88 + t81 * t89
+    t119 = t44
+    t120 = (t50 / t9) - t78 * t95
+    t121 = t75 * t103
+    t122 = t78 * t107
+    t123 = ca.if_else(t1, 0.0, t21)
+    t124 = ca.if_else(t1, t18, 0.0)
+    t125 = ca.if_else(t1, 0.0, t24)
+    t126 = t20 * t12
+    t127 = ca.if_else(t1, 0.0, t126)
+    t128 = ca.if_else(t1, t3 * t14, 0.0)
+    t129 = ca.if_else(t1, 0.0, t10 * t20)
+    t130 = t11 * t14
+    t131 = ca.if_else(t1, t130, 0.0)
+    t132 = t54 * t127 + t96 * t87 + t62 * t128 + t64 * t129 + t48 * t131
+    t133 = ca.if_else(t1, t15, 0.0)
+    t134 = t71 * t127 + t113 * t87 + t72 * t128 + t73 * t129
+    t135 = t79 * t127 + t120 * t87 + t80 * t128 + t81 * t129 + t119 * t109
+    t136 = ca.if_else(t1, t14, 0.0)
+    t137 = ca.if_else(t1, 0.0, t20)
+    t138 = ca.if_else(t1, 0.0, 2.0 * t85)
+    t139 = ca.if_else(t1, (t18 * t18) - t4, 0.0)
+    t140 = ca.if_else(t1, 0.0, (t24 * t24) - 1.0)
+    t141 = ca.if_else(t1, 2.0 * t90, 0.0)
+    t142 = ca.if_else(t1, -t3, 0.0)
+    t143 = ca.if_else(t1, 0.0, -t10)
+    t144 = ca.if_else(t1, t18 * t14, 0.0)
+    t145 = ca.if_else(t1, 0.0, t24 * t20)
+    t146 = t93 * t127 + t96 * t86 + t62 * t144 + t64 * t145
+    t147 = t111 * t127 + t113 * t86 + t72 * t144 + t73 * t145 + t110 * t131
+    t148 = t117 * t127 + t120 * t86 + t80 * t144 + t81 * t145 + t119 * t91
+    t149 = ca.if_else(t1, -t18, 0.0)
+    t150 = ca.if_else(t1, 0.0, -t24)
+    t151 = ca.if_else(t1, t3, 0.0)
+    t152 = ca.if_else(t1, 0.0, t10)
+    t153 = ca.if_else(t1, 0.0, 2.0 * t126)
+    t154 = ca.if_else(t1, (t14 * t14) - t4, 0.0)
+    t155 = ca.if_else(t1, 0.0, (t20 * t20) - 1.0)
+    t156 = ca.if_else(t1, 2.0 * t130, 0.0)
     return (
-        pack(kind, (3, 3), [t14, t27, t32, t33, t34, t37, t38, t39, t40]),
-        pack(kind, (9, 3), [t55*t41 + t63*t42 + t65*t43 + t49*t66 + t48, t72*t41 + t73*t42 + t74*t43 + t69, t80*t41 + t81*t42 + t82*t43 + t77, t97*t83 + t105*t84 + t109*t85 + t95, t114*t83 + t115*t84 + t116*t85 + t113, t121*t83 + t122*t84 + t123*t85 + t120*t117 + t119, t94*t124 + t105*t125 + t109*t126 + t133, t112*t124 + t115*t125 + t116*t126 + t111*t134 + t135, t118*t124 + t122*t125 + t123*t126 + t136, t97*t124 + t105*t137 + t109*t138 + t95, t114*t124 + t115*t137 + t116*t138 + t113, t121*t124 + t122*t137 + t123*t138 + t120*t134 + t119, t94*t139 + t63*t140 + t65*t141 + t48, t112*t139 + t73*t140 + t74*t141 + t111*t142 + t69, t118*t139 + t81*t140 + t82*t141 + t77, t55*t83 + t105*t143 + t109*t144 + t49*t117 + t147, t72*t83 + t115*t143 + t116*t144 + t148, t80*t83 + t122*t143 + t123*t144 + t149, t94*t83 + t105*t150 + t109*t151 + t133, t112*t83 + t115*t150 + t116*t151 + t111*t117 + t135, t118*t83 + t122*t150 + t123*t151 + t136, t55*t124 + t105*t152 + t109*t153 + t49*t134 + t147, t72*t124 + t115*t152 + t116*t153 + t148, t80*t124 + t122*t152 + t123*t153 + t149, t97*t154 + t63*t155 + t65*t156 + t48, t114*t154 + t73*t155 + t74*t156 + t69, t121*t154 + t81*t155 + t82*t156 + t120*t157 + t77]),
+        pack(kind, (3, 3), [t13, t26, t31, t32, t33, t36, t37, t38, t39]),
+        pack(
+            kind,
+            (9, 3),
+            [
+                t54 * t40 + t62 * t41 + t64 * t42 + t48 * t65 + t47,
+                t71 * t40 + t72 * t41 + t73 * t42 + t68,
+                t79 * t40 + t80 * t41 + t81 * t42 + t76,
+                t96 * t82 + t104 * t83 + t108 * t84 + t94,
+                t113 * t82 + t114 * t83 + t115 * t84 + t112,
+                t120 * t82 + t121 * t83 + t122 * t84 + t119 * t116 + t118,
+                t93 * t123 + t104 * t124 + t108 * t125 + t132,
+                t111 * t123 + t114 * t124 + t115 * t125 + t110 * t133 + t134,
+                t117 * t123 + t121 * t124 + t122 * t125 + t135,
+                t96 * t123 + t104 * t136 + t108 * t137 + t94,
+                t113 * t123 + t114 * t136 + t115 * t137 + t112,
+                t120 * t123 + t121 * t136 + t122 * t137 + t119 * t133 + t118,
+                t93 * t138 + t62 * t139 + t64 * t140 + t47,
+                t111 * t138 + t72 * t139 + t73 * t140 + t110 * t141 + t68,
+                t117 * t138 + t80 * t139 + t81 * t140 + t76,
+                t54 * t82 + t104 * t142 + t108 * t143 + t48 * t116 + t146,
+                t71 * t82 + t114 * t142 + t115 * t143 + t147,
+                t79 * t82 + t121 * t142 + t122 * t143 + t148,
+                t93 * t82 + t104 * t149 + t108 * t150 + t132,
+                t111 * t82 + t114 * t149 + t115 * t150 + t110 * t116 + t134,
+                t117 * t82 + t121 * t149 + t122 * t150 + t135,
+                t54 * t123 + t104 * t151 + t108 * t152 + t48 * t133 + t146,
+                t71 * t123 + t114 * t151 + t115 * t152 + t147,
+                t79 * t123 + t121 * t151 + t122 * t152 + t148,
+                t96 * t153 + t62 * t154 + t64 * t155 + t47,
+                t113 * t153 + t72 * t154 + t73 * t155 + t68,
+                t120 * t153 + t80 * t154 + t81 * t155 + t119 * t156 + t76,
+            ],
+        ),
     )
 
 
-def left_jacobian_inverse(r):
+def left_jacobian_inverse(r, scalar_first=True):
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
     Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("left_jacobian_inverse", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("left_jacobian_inverse", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return left_jacobian_inverse(*args)
+    (r,), kind = prepare("left_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_inverse", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333
-    t13 = (0.5)*t10
-    t14 = ((-t13*ca.cos(t13))/(ca.sin(t13))) + 1.0
-    t15 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t14*((t11*t11) - 1.0) + 1.0)
-    t16 = ca.if_else(t2, 0.0, r_2)
-    t17 = (0.5)*t16
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = -t13
-    t23 = t21*t22
-    t24 = t11*t14
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, t17 + t20, t26 - t23)
-    t28 = (0.5)*t19
-    t29 = t16*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, -t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, -t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t14*((t25*t25) - 1.0) + 1.0)
-    t35 = (0.5)*t5
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t16 + t35, t25*t21*t14 - t36)
-    t38 = ca.if_else(t1, t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t16 - t35, t25*t21*t14 + t36)
-    t40 = ca.if_else(t1, t12*((t16*t16) + t4) + 1.0, t14*((t21*t21) - 1.0) + 1.0)
-    return (
-        pack(kind, (3, 3), [t15, t27, t32, t33, t34, t37, t38, t39, t40]),
-    )[0]
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4
+                                            * (
+                                                t4
+                                                * (
+                                                    t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21)
+                                                    + 1.3954464685812522e-19
+                                                )
+                                                + 5.5090028283602295e-18
+                                            )
+                                            + 2.174868698558062e-16
+                                        )
+                                        + 8.586062056277845e-15
+                                    )
+                                    + 3.3896802963225827e-13
+                                )
+                                + 1.3382536530684679e-11
+                            )
+                            + 5.284190138687493e-10
+                        )
+                        + 2.08767569878681e-08
+                    )
+                    + 8.267195767195768e-07
+                )
+                + 3.306878306878307e-05
+            )
+            + 0.001388888888888889
+        )
+        + 0.08333333333333333
+    )
+    t12 = (0.5) * t9
+    t13 = 1.0 + ((-t12 * ca.cos(t12)) / (ca.sin(t12)))
+    t14 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t13 * ((t10 * t10) - 1.0) + 1.0)
+    t15 = ca.if_else(t2, 0.0, r_2)
+    t16 = (0.5) * t15
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = -t12
+    t22 = t20 * t21
+    t23 = t10 * t13
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t16 + t19, t25 - t22)
+    t27 = (0.5) * t18
+    t28 = t15 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t28 - t27, t29 + t30)
+    t32 = ca.if_else(t1, t19 - t16, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t13 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = (0.5) * t3
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t15 + t34, t24 * t20 * t13 - t35)
+    t37 = ca.if_else(t1, t27 + t28, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t15 - t34, t24 * t20 * t13 + t35)
+    t39 = ca.if_else(t1, t11 * ((t15 * t15) - t4) + 1.0, t13 * ((t20 * t20) - 1.0) + 1.0)
+    return (pack(kind, (3, 3), [t14, t26, t31, t32, t33, t36, t37, t38, t39]),)[0]
 
 
-def left_jacobian_inverse_with_jacobians(r):
+def left_jacobian_inverse_with_jacobians(r, scalar_first=True):
     """Inverse left Jacobian J_l(r)^-1 = J_r(r)^-T (3x3, row-major) = I - [r]x/2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [r]x^2, t = |r|; exact at r = 0.
 
     Spec entry `left_jacobian_inverse` (spec/tangent.py), beyond the seed; inputs r[3] -> outputs out[3, 3].
     Singular points: exact at r = 0 and smooth for |r| < 2 pi; singular at |r| = 2 pi k (k >= 1), where J is not invertible: entries grow like 1/(2 pi - |r|) (finite in doubles, 2 pi is not exact).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_r: d_<arg> is 9 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (r,), kind = prepare("left_jacobian_inverse", (
-        ("r", r, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("left_jacobian_inverse", scalar_first):
+        args = _s.scalar_first_args((r,), (False,))
+        return left_jacobian_inverse_with_jacobians(*args)
+    (r,), kind = prepare("left_jacobian_inverse", (("r", r, (3, 1)),))
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
         return call("left_jacobian_inverse_with_jacobians", (r,))
     r_0 = r[0]
     r_1 = r[1]
     r_2 = r[2]
-    t0 = (r_0*r_0) + (r_1*r_1) + (r_2*r_2)
+    t0 = (r_0 * r_0) + (r_1 * r_1) + (r_2 * r_2)
     t1 = ca.lt(t0, 1.0)
     t2 = ca.ge(t0, 1.0)
-    t3 = ca.if_else(t2, 0.0, t0)
-    t4 = -t3
-    t5 = ca.if_else(t2, 0.0, r_0)
-    t6 = ca.if_else(t1, 1.0, r_0)
-    t7 = ca.if_else(t1, 0.0, r_1)
-    t8 = ca.if_else(t1, 0.0, r_2)
-    t9 = (t6*t6) + (t7*t7) + (t8*t8)
-    t10 = ca.sqrt(t9)
-    t11 = (t6/t10)
-    t12 = t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19) + 5.5090028283602295e-18) + 2.174868698558062e-16) + 8.586062056277845e-15) + 3.3896802963225827e-13) + 1.3382536530684679e-11) + 5.284190138687493e-10) + 2.08767569878681e-08) + 8.267195767195768e-07) + 3.306878306878307e-05) + 0.001388888888888889) + 0.08333333333333333
-    t13 = (0.5)*t10
-    t14 = ((-t13*ca.cos(t13))/(ca.sin(t13))) + 1.0
-    t15 = ca.if_else(t1, t12*((t5*t5) + t4) + 1.0, t14*((t11*t11) - 1.0) + 1.0)
-    t16 = ca.if_else(t2, 0.0, r_2)
-    t17 = (0.5)*t16
-    t18 = t5*t12
-    t19 = ca.if_else(t2, 0.0, r_1)
-    t20 = t19*t18
-    t21 = (t8/t10)
-    t22 = -t13
-    t23 = t21*t22
-    t24 = t11*t14
-    t25 = (t7/t10)
-    t26 = t25*t24
-    t27 = ca.if_else(t1, t17 + t20, t26 - t23)
-    t28 = (0.5)*t19
-    t29 = t16*t18
-    t30 = t25*t22
-    t31 = t21*t24
-    t32 = ca.if_else(t1, -t28 + t29, t30 + t31)
-    t33 = ca.if_else(t1, -t17 + t20, t26 + t23)
-    t34 = ca.if_else(t1, t12*((t19*t19) + t4) + 1.0, t14*((t25*t25) - 1.0) + 1.0)
-    t35 = (0.5)*t5
-    t36 = t11*t22
-    t37 = ca.if_else(t1, t12*t19*t16 + t35, t25*t21*t14 - t36)
-    t38 = ca.if_else(t1, t28 + t29, -t30 + t31)
-    t39 = ca.if_else(t1, t12*t19*t16 - t35, t25*t21*t14 + t36)
-    t40 = ca.if_else(t1, t12*((t16*t16) + t4) + 1.0, t14*((t21*t21) - 1.0) + 1.0)
-    t41 = ca.if_else(t1, 0.0, 2.0*t11*t14)
-    t42 = ca.if_else(t1, (t5*t5) + t4, 0.0)
-    t43 = ca.if_else(t1, 0.0, (t11*t11) - 1.0)
-    t44 = ca.if_else(t1, -t12, 0.0)
-    t45 = ca.if_else(t2, 0.0, 1.0)
-    t46 = 2.0*r_0
-    t47 = t46*t45
-    t48 = t47*t44
-    t49 = t45
-    t50 = (t6/t10/t10)
-    t51 = ca.if_else(t1, 0.0, 1.0)
-    t52 = (0.5)/ca.sqrt(t9)
-    t53 = 2.0*t6*t51
-    t54 = t53*t52
-    t55 = -t54*t50 + (t51/t10)
-    t56 = t3*((8.953517427037546e-23)*t3 + 3.534707039629467e-21) + 1.3954464685812522e-19
-    t57 = t3*t56 + 5.5090028283602295e-18
-    t58 = t3*t57 + 2.174868698558062e-16
-    t59 = t3*t58 + 8.586062056277845e-15
-    t60 = t3*t59 + 3.3896802963225827e-13
-    t61 = t3*t60 + 1.3382536530684679e-11
-    t62 = t3*t61 + 5.284190138687493e-10
-    t63 = t3*t62 + 2.08767569878681e-08
-    t64 = t3*t63 + 8.267195767195768e-07
-    t65 = t3*t64 + 3.306878306878307e-05
-    t66 = t3*t65 + t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*(t3*((1.7907034854075093e-22)*t3 + 3.534707039629467e-21) + t56) + t57) + t58) + t59) + t60) + t61) + t62) + t63) + t64) + t65) + 0.001388888888888889
-    t67 = t47*t66
-    t68 = (0.25)*t10
-    t69 = ca.sin(t13)
-    t70 = ca.cos(t13)
-    t71 = t68 + ((t68*(t70*t70))/t69/t69) + ((-0.5*t70)/t69)
-    t72 = t54*t71
-    t73 = ca.if_else(t1, 2.0*t5*t12, 0.0)
-    t74 = 2.0*r_1
-    t75 = t74*t45
-    t76 = t75*t44
-    t77 = 2.0*t7*t51
-    t78 = t77*t52
-    t79 = -t78*t50
-    t80 = t75*t66
-    t81 = t78*t71
-    t82 = 2.0*r_2
-    t83 = t82*t45
-    t84 = t83*t44
-    t85 = 2.0*t8*t51
-    t86 = t85*t52
-    t87 = -t86*t50
-    t88 = t83*t66
-    t89 = t86*t71
-    t90 = ca.if_else(t1, 0.0, -t22)
-    t91 = ca.if_else(t1, 0.0, -t21)
-    t92 = t25*t14
-    t93 = ca.if_else(t1, 0.0, t92)
-    t94 = ca.if_else(t1, 0.0, t24)
-    t95 = ca.if_else(t1, t5*t19, 0.0)
-    t96 = ca.if_else(t1, 0.0, t11*t25)
-    t97 = t12*t19
-    t98 = ca.if_else(t1, t97, 0.0)
-    t99 = (t7/t10/t10)
-    t100 = -t54*t99
-    t101 = t55*t93 + t100*t94 + t67*t95 + t72*t96 + t49*t98
-    t102 = (t8/t10/t10)
-    t103 = -t54*t102
-    t104 = -0.5*t54
-    t105 = ca.if_else(t1, t18, 0.0)
-    t106 = t45
-    t107 = -t78*t99 + (t51/t10)
-    t108 = t79*t93 + t107*t94 + t80*t95 + t81*t96 + t106*t105
-    t109 = -t78*t102
-    t110 = -0.5*t78
-    t111 = ca.if_else(t1, 0.5, 0.0)
-    t112 = -t86*t99
-    t113 = t87*t93 + t112*t94 + t88*t95 + t89*t96
-    t114 = t45
-    t115 = -t86*t102 + (t51/t10)
-    t116 = -0.5*t86
-    t117 = ca.if_else(t1, 0.0, t22)
-    t118 = ca.if_else(t1, 0.0, t25)
-    t119 = t21*t14
-    t120 = ca.if_else(t1, 0.0, t119)
-    t121 = ca.if_else(t1, t5*t16, 0.0)
-    t122 = ca.if_else(t1, 0.0, t11*t21)
-    t123 = t12*t16
-    t124 = ca.if_else(t1, t123, 0.0)
-    t125 = t55*t120 + t103*t94 + t67*t121 + t72*t122 + t49*t124
-    t126 = ca.if_else(t1, -0.5, 0.0)
-    t127 = t79*t120 + t109*t94 + t80*t121 + t81*t122
-    t128 = t87*t120 + t115*t94 + t88*t121 + t89*t122 + t114*t105
-    t129 = ca.if_else(t1, 0.0, t21)
-    t130 = ca.if_else(t1, 0.0, 2.0*t92)
-    t131 = ca.if_else(t1, (t19*t19) + t4, 0.0)
-    t132 = ca.if_else(t1, 0.0, (t25*t25) - 1.0)
-    t133 = ca.if_else(t1, 2.0*t97, 0.0)
-    t134 = ca.if_else(t1, 0.0, -t11)
-    t135 = ca.if_else(t1, t19*t16, 0.0)
-    t136 = ca.if_else(t1, 0.0, t25*t21)
-    t137 = t100*t120 + t103*t93 + t67*t135 + t72*t136
-    t138 = t107*t120 + t109*t93 + t80*t135 + t81*t136 + t106*t124
-    t139 = t112*t120 + t115*t93 + t88*t135 + t89*t136 + t114*t98
-    t140 = ca.if_else(t1, 0.0, -t25)
-    t141 = ca.if_else(t1, 0.0, t11)
-    t142 = ca.if_else(t1, 0.0, 2.0*t119)
-    t143 = ca.if_else(t1, (t16*t16) + t4, 0.0)
-    t144 = ca.if_else(t1, 0.0, (t21*t21) - 1.0)
-    t145 = ca.if_else(t1, 2.0*t123, 0.0)
+    t3 = ca.if_else(t2, 0.0, r_0)
+    t4 = ca.if_else(t2, 0.0, t0)
+    t5 = ca.if_else(t1, 1.0, r_0)
+    t6 = ca.if_else(t1, 0.0, r_1)
+    t7 = ca.if_else(t1, 0.0, r_2)
+    t8 = (t5 * t5) + (t6 * t6) + (t7 * t7)
+    t9 = ca.sqrt(t8)
+    t10 = t5 / t9
+    t11 = (
+        t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4
+                                            * (
+                                                t4
+                                                * (
+                                                    t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21)
+                                                    + 1.3954464685812522e-19
+                                                )
+                                                + 5.5090028283602295e-18
+                                            )
+                                            + 2.174868698558062e-16
+                                        )
+                                        + 8.586062056277845e-15
+                                    )
+                                    + 3.3896802963225827e-13
+                                )
+                                + 1.3382536530684679e-11
+                            )
+                            + 5.284190138687493e-10
+                        )
+                        + 2.08767569878681e-08
+                    )
+                    + 8.267195767195768e-07
+                )
+                + 3.306878306878307e-05
+            )
+            + 0.001388888888888889
+        )
+        + 0.08333333333333333
+    )
+    t12 = (0.5) * t9
+    t13 = 1.0 + ((-t12 * ca.cos(t12)) / (ca.sin(t12)))
+    t14 = ca.if_else(t1, t11 * ((t3 * t3) - t4) + 1.0, t13 * ((t10 * t10) - 1.0) + 1.0)
+    t15 = ca.if_else(t2, 0.0, r_2)
+    t16 = (0.5) * t15
+    t17 = t3 * t11
+    t18 = ca.if_else(t2, 0.0, r_1)
+    t19 = t18 * t17
+    t20 = t7 / t9
+    t21 = -t12
+    t22 = t20 * t21
+    t23 = t10 * t13
+    t24 = t6 / t9
+    t25 = t24 * t23
+    t26 = ca.if_else(t1, t16 + t19, t25 - t22)
+    t27 = (0.5) * t18
+    t28 = t15 * t17
+    t29 = t24 * t21
+    t30 = t20 * t23
+    t31 = ca.if_else(t1, t28 - t27, t29 + t30)
+    t32 = ca.if_else(t1, t19 - t16, t25 + t22)
+    t33 = ca.if_else(t1, t11 * ((t18 * t18) - t4) + 1.0, t13 * ((t24 * t24) - 1.0) + 1.0)
+    t34 = (0.5) * t3
+    t35 = t10 * t21
+    t36 = ca.if_else(t1, t11 * t18 * t15 + t34, t24 * t20 * t13 - t35)
+    t37 = ca.if_else(t1, t27 + t28, t30 - t29)
+    t38 = ca.if_else(t1, t11 * t18 * t15 - t34, t24 * t20 * t13 + t35)
+    t39 = ca.if_else(t1, t11 * ((t15 * t15) - t4) + 1.0, t13 * ((t20 * t20) - 1.0) + 1.0)
+    t40 = ca.if_else(t1, 0.0, 2.0 * t10 * t13)
+    t41 = ca.if_else(t1, (t3 * t3) - t4, 0.0)
+    t42 = ca.if_else(t1, 0.0, (t10 * t10) - 1.0)
+    t43 = ca.if_else(t1, -t11, 0.0)
+    t44 = ca.if_else(t2, 0.0, 1.0)
+    t45 = 2.0 * r_0
+    t46 = t45 * t44
+    t47 = t46 * t43
+    t48 = t44
+    t49 = t5 / t9 / t9
+    t50 = ca.if_else(t1, 0.0, 1.0)
+    t51 = (0.5) / ca.sqrt(t8)
+    t52 = 2.0 * t5 * t50
+    t53 = t52 * t51
+    t54 = (t50 / t9) - t53 * t49
+    t55 = t4 * ((8.953517427037546e-23) * t4 + 3.534707039629467e-21) + 1.3954464685812522e-19
+    t56 = t4 * t55 + 5.5090028283602295e-18
+    t57 = t4 * t56 + 2.174868698558062e-16
+    t58 = t4 * t57 + 8.586062056277845e-15
+    t59 = t4 * t58 + 3.3896802963225827e-13
+    t60 = t4 * t59 + 1.3382536530684679e-11
+    t61 = t4 * t60 + 5.284190138687493e-10
+    t62 = t4 * t61 + 2.08767569878681e-08
+    t63 = t4 * t62 + 8.267195767195768e-07
+    t64 = t4 * t63 + 3.306878306878307e-05
+    t65 = (
+        t4 * t64
+        + t4
+        * (
+            t4
+            * (
+                t4
+                * (
+                    t4
+                    * (
+                        t4
+                        * (
+                            t4
+                            * (
+                                t4
+                                * (
+                                    t4
+                                    * (
+                                        t4
+                                        * (
+                                            t4 * (t4 * ((1.7907034854075093e-22) * t4 + 3.534707039629467e-21) + t55)
+                                            + t56
+                                        )
+                                        + t57
+                                    )
+                                    + t58
+                                )
+                                + t59
+                            )
+                            + t60
+                        )
+                        + t61
+                    )
+                    + t62
+                )
+                + t63
+            )
+            + t64
+        )
+        + 0.001388888888888889
+    )
+    t66 = t46 * t65
+    t67 = (0.25) * t9
+    t68 = ca.sin(t12)
+    t69 = ca.cos(t12)
+    t70 = t67 + ((t67 * (t69 * t69)) / t68 / t68) + ((-0.5 * t69) / t68)
+    t71 = t53 * t70
+    t72 = ca.if_else(t1, 2.0 * t3 * t11, 0.0)
+    t73 = 2.0 * r_1
+    t74 = t73 * t44
+    t75 = t74 * t43
+    t76 = 2.0 * t6 * t50
+    t77 = t76 * t51
+    t78 = -t77 * t49
+    t79 = t74 * t65
+    t80 = t77 * t70
+    t81 = 2.0 * r_2
+    t82 = t81 * t44
+    t83 = t82 * t43
+    t84 = 2.0 * t7 * t50
+    t85 = t84 * t51
+    t86 = -t85 * t49
+    t87 = t82 * t65
+    t88 = t85 * t70
+    t89 = ca.if_else(t1, 0.0, -t21)
+    t90 = ca.if_else(t1, 0.0, -t20)
+    t91 = t24 * t13
+    t92 = ca.if_else(t1, 0.0, t91)
+    t93 = ca.if_else(t1, 0.0, t23)
+    t94 = ca.if_else(t1, t3 * t18, 0.0)
+    t95 = ca.if_else(t1, 0.0, t10 * t24)
+    t96 = t11 * t18
+    t97 = ca.if_else(t1, t96, 0.0)
+    t98 = t6 / t9 / t9
+    t99 = -t53 * t98
+    t100 = t54 * t92 + t99 * t93 + t66 * t94 + t71 * t95 + t48 * t97
+    t101 = t7 / t9 / t9
+    t102 = -t53 * t101
+    t103 = -0.5 * t53
+    t104 = ca.if_else(t1, t17, 0.0)
+    t105 = t44
+    t106 = (t50 / t9) - t77 * t98
+    t107 = t78 * t92 + t106 * t93 + t79 * t94 + t80 * t95 + t105 * t104
+    t108 = -t77 * t101
+    t109 = -0.5 * t77
+    t110 = ca.if_else(t1, 0.5, 0.0)
+    t111 = -t85 * t98
+    t112 = t86 * t92 + t111 * t93 + t87 * t94 + t88 * t95
+    t113 = t44
+    t114 = (t50 / t9) - t85 * t101
+    t115 = -0.5 * t85
+    t116 = ca.if_else(t1, 0.0, t21)
+    t117 = ca.if_else(t1, 0.0, t24)
+    t118 = t20 * t13
+    t119 = ca.if_else(t1, 0.0, t118)
+    t120 = ca.if_else(t1, t3 * t15, 0.0)
+    t121 = ca.if_else(t1, 0.0, t10 * t20)
+    t122 = t11 * t15
+    t123 = ca.if_else(t1, t122, 0.0)
+    t124 = t54 * t119 + t102 * t93 + t66 * t120 + t71 * t121 + t48 * t123
+    t125 = ca.if_else(t1, -0.5, 0.0)
+    t126 = t78 * t119 + t108 * t93 + t79 * t120 + t80 * t121
+    t127 = t86 * t119 + t114 * t93 + t87 * t120 + t88 * t121 + t113 * t104
+    t128 = ca.if_else(t1, 0.0, t20)
+    t129 = ca.if_else(t1, 0.0, 2.0 * t91)
+    t130 = ca.if_else(t1, (t18 * t18) - t4, 0.0)
+    t131 = ca.if_else(t1, 0.0, (t24 * t24) - 1.0)
+    t132 = ca.if_else(t1, 2.0 * t96, 0.0)
+    t133 = ca.if_else(t1, 0.0, -t10)
+    t134 = ca.if_else(t1, t18 * t15, 0.0)
+    t135 = ca.if_else(t1, 0.0, t24 * t20)
+    t136 = t99 * t119 + t102 * t92 + t66 * t134 + t71 * t135
+    t137 = t106 * t119 + t108 * t92 + t79 * t134 + t80 * t135 + t105 * t123
+    t138 = t111 * t119 + t114 * t92 + t87 * t134 + t88 * t135 + t113 * t97
+    t139 = ca.if_else(t1, 0.0, -t24)
+    t140 = ca.if_else(t1, 0.0, t10)
+    t141 = ca.if_else(t1, 0.0, 2.0 * t118)
+    t142 = ca.if_else(t1, (t15 * t15) - t4, 0.0)
+    t143 = ca.if_else(t1, 0.0, (t20 * t20) - 1.0)
+    t144 = ca.if_else(t1, 2.0 * t122, 0.0)
     return (
-        pack(kind, (3, 3), [t15, t27, t32, t33, t34, t37, t38, t39, t40]),
-        pack(kind, (9, 3), [t55*t41 + t67*t42 + t72*t43 + t49*t73 + t48, t79*t41 + t80*t42 + t81*t43 + t76, t87*t41 + t88*t42 + t89*t43 + t84, t103*t90 + t104*t91 + t101, t109*t90 + t110*t91 + t108, t115*t90 + t116*t91 + t114*t111 + t113, t100*t117 + t104*t118 + t125, t107*t117 + t110*t118 + t106*t126 + t127, t112*t117 + t116*t118 + t128, t103*t117 + t104*t129 + t101, t109*t117 + t110*t129 + t108, t115*t117 + t116*t129 + t114*t126 + t113, t100*t130 + t67*t131 + t72*t132 + t48, t107*t130 + t80*t131 + t81*t132 + t106*t133 + t76, t112*t130 + t88*t131 + t89*t132 + t84, t55*t90 + t104*t134 + t49*t111 + t137, t79*t90 + t110*t134 + t138, t87*t90 + t116*t134 + t139, t100*t90 + t104*t140 + t125, t107*t90 + t110*t140 + t106*t111 + t127, t112*t90 + t116*t140 + t128, t55*t117 + t104*t141 + t49*t126 + t137, t79*t117 + t110*t141 + t138, t87*t117 + t116*t141 + t139, t103*t142 + t67*t143 + t72*t144 + t48, t109*t142 + t80*t143 + t81*t144 + t76, t115*t142 + t88*t143 + t89*t144 + t114*t145 + t84]),
+        pack(kind, (3, 3), [t14, t26, t31, t32, t33, t36, t37, t38, t39]),
+        pack(
+            kind,
+            (9, 3),
+            [
+                t54 * t40 + t66 * t41 + t71 * t42 + t48 * t72 + t47,
+                t78 * t40 + t79 * t41 + t80 * t42 + t75,
+                t86 * t40 + t87 * t41 + t88 * t42 + t83,
+                t102 * t89 + t103 * t90 + t100,
+                t108 * t89 + t109 * t90 + t107,
+                t114 * t89 + t115 * t90 + t113 * t110 + t112,
+                t99 * t116 + t103 * t117 + t124,
+                t106 * t116 + t109 * t117 + t105 * t125 + t126,
+                t111 * t116 + t115 * t117 + t127,
+                t102 * t116 + t103 * t128 + t100,
+                t108 * t116 + t109 * t128 + t107,
+                t114 * t116 + t115 * t128 + t113 * t125 + t112,
+                t99 * t129 + t66 * t130 + t71 * t131 + t47,
+                t106 * t129 + t79 * t130 + t80 * t131 + t105 * t132 + t75,
+                t111 * t129 + t87 * t130 + t88 * t131 + t83,
+                t54 * t89 + t103 * t133 + t48 * t110 + t136,
+                t78 * t89 + t109 * t133 + t137,
+                t86 * t89 + t115 * t133 + t138,
+                t99 * t89 + t103 * t139 + t124,
+                t106 * t89 + t109 * t139 + t105 * t110 + t126,
+                t111 * t89 + t115 * t139 + t127,
+                t54 * t116 + t103 * t140 + t48 * t125 + t136,
+                t78 * t116 + t109 * t140 + t137,
+                t86 * t116 + t115 * t140 + t138,
+                t102 * t141 + t66 * t142 + t71 * t143 + t47,
+                t108 * t141 + t79 * t142 + t80 * t143 + t75,
+                t114 * t141 + t87 * t142 + t88 * t143 + t113 * t144 + t83,
+            ],
+        ),
     )
 
 
-def retract(q, d):
+def retract(q, d, scalar_first=True):
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
     Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |d|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q, d,), kind = prepare("retract", (
-        ("q", q, (4, 1)),
-        ("d", d, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("retract", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                d,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(retract(*args), [((1, 2, 3, 0), None)])
+    (
+        (
+            q,
+            d,
+        ),
+        kind,
+    ) = prepare(
+        "retract",
+        (
+            ("q", q, (4, 1)),
+            ("d", d, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("retract", (q, d,))
+        return call(
+            "retract",
+            (
+                q,
+                d,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -972,44 +1697,84 @@ def retract(q, d):
     d_0 = d[0]
     d_1 = d[1]
     d_2 = d[2]
-    t0 = (0.5)*d_0
-    t1 = (0.5)*d_1
-    t2 = (0.5)*d_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * d_0
+    t1 = (0.5) * d_1
+    t2 = (0.5) * d_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    t13 = t8*q_1 + t10*q_0
-    t14 = -t11*q_3 + t12*q_2
-    t15 = t11*q_0 + t8*q_2
-    t16 = -t12*q_1 + t10*q_3
-    t17 = t12*q_0 + t8*q_3
-    t18 = t11*q_1 - t10*q_2
-    return (
-        pack(kind, (4, 1), [-t11*q_2 - t12*q_3 + t8*q_0 - t10*q_1, t13 + t14, t15 + t16, t17 + t18]),
-    )[0]
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = t8 * q_1 + t10 * q_0
+    t14 = t12 * q_2 - t11 * q_3
+    t15 = t11 * q_0 + t8 * q_2
+    t16 = t10 * q_3 - t12 * q_1
+    t17 = t12 * q_0 + t8 * q_3
+    t18 = t11 * q_1 - t10 * q_2
+    return (pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),)[0]
 
 
-def retract_with_jacobians(q, d):
+def retract_with_jacobians(q, d, scalar_first=True):
     """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
 
     Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
     Singular points: none: smooth everywhere (series for small |d|).
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_d: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q, d,), kind = prepare("retract", (
-        ("q", q, (4, 1)),
-        ("d", d, (3, 1)),
-    ))
+    if not _s.scalar_first_checked("retract", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                d,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(
+            retract_with_jacobians(*args), [((1, 2, 3, 0), None), ((1, 2, 3, 0), (1, 2, 3, 0)), ((1, 2, 3, 0), None)]
+        )
+    (
+        (
+            q,
+            d,
+        ),
+        kind,
+    ) = prepare(
+        "retract",
+        (
+            ("q", q, (4, 1)),
+            ("d", d, (3, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("retract_with_jacobians", (q, d,))
+        return call(
+            "retract_with_jacobians",
+            (
+                q,
+                d,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -1017,109 +1782,370 @@ def retract_with_jacobians(q, d):
     d_0 = d[0]
     d_1 = d[1]
     d_2 = d[2]
-    t0 = (0.5)*d_0
-    t1 = (0.5)*d_1
-    t2 = (0.5)*d_2
-    t3 = (t0*t0) + (t1*t1) + (t2*t2)
+    t0 = (0.5) * d_0
+    t1 = (0.5) * d_1
+    t2 = (0.5) * d_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
     t4 = ca.lt(t3, 0.1)
     t5 = ca.if_else(t4, 1.0, t3)
     t6 = ca.sqrt(t5)
-    t7 = -t3*(-t3*(-t3*(-t3*(-t3*(-t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3) + 2.505210838544172e-08) + 2.7557319223985893e-06) + 0.0001984126984126984) + 0.008333333333333333) + 0.16666666666666666) + 1.0
-    t8 = ca.if_else(t4, ca.sqrt(-t3*(t7*t7) + 1.0), ca.cos(t6))
-    t9 = ca.if_else(t4, t7, (ca.sin(t6)/t6))
-    t10 = t0*t9
-    t11 = t1*t9
-    t12 = t2*t9
-    t13 = t8*q_1 + t10*q_0
-    t14 = -t11*q_3 + t12*q_2
-    t15 = t11*q_0 + t8*q_2
-    t16 = -t12*q_1 + t10*q_3
-    t17 = t12*q_0 + t8*q_3
-    t18 = t11*q_1 - t10*q_2
-    t19 = -t10
-    t20 = -t11
-    t21 = -t12
-    t22 = t20
-    t23 = t21
-    t24 = t19
-    t25 = (t7*t7)
-    t26 = (1.0/ca.sqrt(-t3*t25 + 1.0))
-    t27 = ca.if_else(t4, -0.5*t25*t26, 0.0)
-    t28 = ca.sin(t6)
-    t29 = ca.if_else(t4, 0.0, -t28)
-    t30 = ca.if_else(t4, -t3*t7*t26, 0.0)
-    t31 = (0.5)/ca.sqrt(t5)
-    t32 = ca.if_else(t4, 0.0, 1.0)
-    t33 = t0*t32
-    t34 = t33*t31
-    t35 = t3*(1.6059043836821613e-10 - 7.647163731819816e-13*t3)
-    t36 = t3*(2.505210838544172e-08 - t35)
-    t37 = t3*(2.7557319223985893e-06 - t36)
-    t38 = t3*(0.0001984126984126984 - t37)
-    t39 = t3*(0.008333333333333333 - t38) - t3*(-t3*(-t3*(-t3*(-t3*((1.5294327463639633e-12)*t3 - 1.6059043836821613e-10) + t35 - 2.505210838544172e-08) + t36 - 2.7557319223985893e-06) + t37 - 0.0001984126984126984) + t38 - 0.008333333333333333) - 0.16666666666666666
-    t40 = t0*t39
-    t41 = t0*t27 + t34*t29 + t40*t30
-    t42 = (0.5)*t9
-    t43 = ca.if_else(t4, 0.0, (ca.cos(t6)/t6) + ((-t28)/t6/t6))
-    t44 = ca.if_else(t4, 1.0, 0.0)
-    t45 = t34*t43 + t40*t44
-    t46 = t0*t45 + t42
-    t47 = t1*t45
-    t48 = t2*t45
-    t49 = t1*t32
-    t50 = t49*t31
-    t51 = t1*t39
-    t52 = t1*t27 + t50*t29 + t51*t30
-    t53 = t50*t43 + t51*t44
-    t54 = t0*t53
-    t55 = t1*t53 + t42
-    t56 = t2*t53
-    t57 = t2*t32
-    t58 = t57*t31
-    t59 = t2*t39
-    t60 = t2*t27 + t58*t29 + t59*t30
-    t61 = t58*t43 + t59*t44
-    t62 = t0*t61
-    t63 = t1*t61
-    t64 = t2*t61 + t42
-    t65 = t41*q_1 + t46*q_0
-    t66 = -t47*q_3 + t48*q_2
-    t67 = t52*q_1 + t54*q_0
-    t68 = -t55*q_3 + t56*q_2
-    t69 = t60*q_1 + t62*q_0
-    t70 = -t63*q_3 + t64*q_2
-    t71 = t47*q_0 + t41*q_2
-    t72 = -t48*q_1 + t46*q_3
-    t73 = t55*q_0 + t52*q_2
-    t74 = -t56*q_1 + t54*q_3
-    t75 = t63*q_0 + t60*q_2
-    t76 = -t64*q_1 + t62*q_3
-    t77 = t48*q_0 + t41*q_3
-    t78 = t47*q_1 - t46*q_2
-    t79 = t56*q_0 + t52*q_3
-    t80 = t55*q_1 - t54*q_2
-    t81 = t64*q_0 + t60*q_3
-    t82 = t63*q_1 - t62*q_2
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = t8 * q_1 + t10 * q_0
+    t14 = t12 * q_2 - t11 * q_3
+    t15 = t11 * q_0 + t8 * q_2
+    t16 = t10 * q_3 - t12 * q_1
+    t17 = t12 * q_0 + t8 * q_3
+    t18 = t11 * q_1 - t10 * q_2
+    t19 = -t11
+    t20 = -t12
+    t21 = -t10
+    t22 = t7 * t7
+    t23 = 1.0 / ca.sqrt(1.0 - t3 * t22)
+    t24 = ca.if_else(t4, -0.5 * t22 * t23, 0.0)
+    t25 = ca.sin(t6)
+    t26 = ca.if_else(t4, 0.0, -t25)
+    t27 = ca.if_else(t4, -t3 * t7 * t23, 0.0)
+    t28 = (0.5) / ca.sqrt(t5)
+    t29 = ca.if_else(t4, 0.0, 1.0)
+    t30 = t0 * t29
+    t31 = t30 * t28
+    t32 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t33 = t3 * (2.505210838544172e-08 - t32)
+    t34 = t3 * (2.7557319223985893e-06 - t33)
+    t35 = t3 * (0.0001984126984126984 - t34)
+    t36 = (
+        t3 * (0.008333333333333333 - t35)
+        - t3
+        * (
+            t35
+            - t3
+            * (
+                t34
+                - t3
+                * (
+                    t33
+                    - t3 * (t32 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t37 = t0 * t36
+    t38 = t0 * t24 + t31 * t26 + t37 * t27
+    t39 = (0.5) * t9
+    t40 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t25) / t6 / t6))
+    t41 = ca.if_else(t4, 1.0, 0.0)
+    t42 = t31 * t40 + t37 * t41
+    t43 = t0 * t42 + t39
+    t44 = t1 * t42
+    t45 = t2 * t42
+    t46 = t1 * t29
+    t47 = t46 * t28
+    t48 = t1 * t36
+    t49 = t1 * t24 + t47 * t26 + t48 * t27
+    t50 = t47 * t40 + t48 * t41
+    t51 = t0 * t50
+    t52 = t1 * t50 + t39
+    t53 = t2 * t50
+    t54 = t2 * t29
+    t55 = t54 * t28
+    t56 = t2 * t36
+    t57 = t2 * t24 + t55 * t26 + t56 * t27
+    t58 = t55 * t40 + t56 * t41
+    t59 = t0 * t58
+    t60 = t1 * t58
+    t61 = t2 * t58 + t39
+    t62 = t38 * q_1 + t43 * q_0
+    t63 = t45 * q_2 - t44 * q_3
+    t64 = t49 * q_1 + t51 * q_0
+    t65 = t53 * q_2 - t52 * q_3
+    t66 = t57 * q_1 + t59 * q_0
+    t67 = t61 * q_2 - t60 * q_3
+    t68 = t44 * q_0 + t38 * q_2
+    t69 = t43 * q_3 - t45 * q_1
+    t70 = t52 * q_0 + t49 * q_2
+    t71 = t51 * q_3 - t53 * q_1
+    t72 = t60 * q_0 + t57 * q_2
+    t73 = t59 * q_3 - t61 * q_1
+    t74 = t45 * q_0 + t38 * q_3
+    t75 = t44 * q_1 - t43 * q_2
+    t76 = t53 * q_0 + t49 * q_3
+    t77 = t52 * q_1 - t51 * q_2
+    t78 = t61 * q_0 + t57 * q_3
+    t79 = t60 * q_1 - t59 * q_2
     return (
-        pack(kind, (4, 1), [-t11*q_2 - t12*q_3 + t8*q_0 - t10*q_1, t13 + t14, t15 + t16, t17 + t18]),
-        pack(kind, (4, 4), [t8, t19, t20, t21, t10, t8, t12, t22, t11, t23, t8, t10, t12, t11, t24, t8]),
-        pack(kind, (4, 3), [-t47*q_2 - t48*q_3 + t41*q_0 - t46*q_1, -t55*q_2 - t56*q_3 + t52*q_0 - t54*q_1, -t63*q_2 - t64*q_3 + t60*q_0 - t62*q_1, t65 + t66, t67 + t68, t69 + t70, t71 + t72, t73 + t74, t75 + t76, t77 + t78, t79 + t80, t81 + t82]),
+        pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),
+        pack(kind, (4, 4), [t8, -t10, -t11, -t12, t10, t8, t12, t19, t11, t20, t8, t10, t12, t11, t21, t8]),
+        pack(
+            kind,
+            (4, 3),
+            [
+                t38 * q_0 - t44 * q_2 - t45 * q_3 - t43 * q_1,
+                t49 * q_0 - t52 * q_2 - t53 * q_3 - t51 * q_1,
+                t57 * q_0 - t60 * q_2 - t61 * q_3 - t59 * q_1,
+                t62 + t63,
+                t64 + t65,
+                t66 + t67,
+                t68 + t69,
+                t70 + t71,
+                t72 + t73,
+                t74 + t75,
+                t76 + t77,
+                t78 + t79,
+            ],
+        ),
     )
 
 
-def local(q, p):
+def retract_with_tangent_jacobians(q, d, scalar_first=True):
+    """q (x) Exp(d), Exp = from_rotvec: q perturbed on the right by the body-frame rotation vector d (rad); keeps |q|, exact at d = 0.
+
+    Spec entry `retract` (spec/tangent.py), seed eq. 20; inputs q[4], d[3] -> outputs out[4].
+    Singular points: none: smooth everywhere (series for small |d|).
+    Tolerance: 4 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_d: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("retract", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                d,
+            ),
+            (True, False),
+        )
+        return _s.scalar_last(retract_with_tangent_jacobians(*args), [((1, 2, 3, 0), None), (None, None), (None, None)])
+    (
+        (
+            q,
+            d,
+        ),
+        kind,
+    ) = prepare(
+        "retract",
+        (
+            ("q", q, (4, 1)),
+            ("d", d, (3, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "retract_with_tangent_jacobians",
+            (
+                q,
+                d,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    d_0 = d[0]
+    d_1 = d[1]
+    d_2 = d[2]
+    t0 = (0.5) * d_0
+    t1 = (0.5) * d_1
+    t2 = (0.5) * d_2
+    t3 = (t0 * t0) + (t1 * t1) + (t2 * t2)
+    t4 = ca.lt(t3, 0.1)
+    t5 = ca.if_else(t4, 1.0, t3)
+    t6 = ca.sqrt(t5)
+    t7 = 1.0 - t3 * (
+        0.16666666666666666
+        - t3
+        * (
+            0.008333333333333333
+            - t3
+            * (
+                0.0001984126984126984
+                - t3
+                * (
+                    2.7557319223985893e-06
+                    - t3 * (2.505210838544172e-08 - t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3))
+                )
+            )
+        )
+    )
+    t8 = ca.if_else(t4, ca.sqrt(1.0 - t3 * (t7 * t7)), ca.cos(t6))
+    t9 = ca.if_else(t4, t7, (ca.sin(t6) / t6))
+    t10 = t0 * t9
+    t11 = t1 * t9
+    t12 = t2 * t9
+    t13 = t8 * q_1 + t10 * q_0
+    t14 = t12 * q_2 - t11 * q_3
+    t15 = t11 * q_0 + t8 * q_2
+    t16 = t10 * q_3 - t12 * q_1
+    t17 = t12 * q_0 + t8 * q_3
+    t18 = t11 * q_1 - t10 * q_2
+    t19 = t12 * t12
+    t20 = t8 * t8
+    t21 = t11 * t11
+    t22 = t10 * t10
+    t23 = t21 - t22
+    t24 = 2.0 * t11
+    t25 = t10 * t24
+    t26 = 2.0 * t12
+    t27 = t8 * t26
+    t28 = t8 * t24
+    t29 = t12 * t24
+    t30 = 2.0 * t8
+    t31 = t10 * t30
+    t32 = 2.0 * t10
+    t33 = t7 * t7
+    t34 = 1.0 / ca.sqrt(1.0 - t3 * t33)
+    t35 = ca.if_else(t4, -0.5 * t33 * t34, 0.0)
+    t36 = ca.sin(t6)
+    t37 = ca.if_else(t4, 0.0, -t36)
+    t38 = ca.if_else(t4, -t3 * t7 * t34, 0.0)
+    t39 = (0.5) / ca.sqrt(t5)
+    t40 = ca.if_else(t4, 0.0, 1.0)
+    t41 = t0 * t40
+    t42 = t41 * t39
+    t43 = t3 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t3)
+    t44 = t3 * (2.505210838544172e-08 - t43)
+    t45 = t3 * (2.7557319223985893e-06 - t44)
+    t46 = t3 * (0.0001984126984126984 - t45)
+    t47 = (
+        t3 * (0.008333333333333333 - t46)
+        - t3
+        * (
+            t46
+            - t3
+            * (
+                t45
+                - t3
+                * (
+                    t44
+                    - t3 * (t43 - t3 * ((1.5294327463639633e-12) * t3 - 1.6059043836821613e-10) - 2.505210838544172e-08)
+                    - 2.7557319223985893e-06
+                )
+                - 0.0001984126984126984
+            )
+            - 0.008333333333333333
+        )
+        - 0.16666666666666666
+    )
+    t48 = t0 * t47
+    t49 = t0 * t35 + t42 * t37 + t48 * t38
+    t50 = (0.5) * t9
+    t51 = ca.if_else(t4, 0.0, (ca.cos(t6) / t6) + ((-t36) / t6 / t6))
+    t52 = ca.if_else(t4, 1.0, 0.0)
+    t53 = t42 * t51 + t48 * t52
+    t54 = t0 * t53 + t50
+    t55 = t1 * t53
+    t56 = t2 * t53
+    t57 = t1 * t40
+    t58 = t57 * t39
+    t59 = t1 * t47
+    t60 = t1 * t35 + t58 * t37 + t59 * t38
+    t61 = t58 * t51 + t59 * t52
+    t62 = t0 * t61
+    t63 = t1 * t61 + t50
+    t64 = t2 * t61
+    t65 = t2 * t40
+    t66 = t65 * t39
+    t67 = t2 * t47
+    t68 = t2 * t35 + t66 * t37 + t67 * t38
+    t69 = t66 * t51 + t67 * t52
+    t70 = t0 * t69
+    t71 = t1 * t69
+    t72 = t2 * t69 + t50
+    return (
+        pack(kind, (4, 1), [t8 * q_0 - t11 * q_2 - t12 * q_3 - t10 * q_1, t13 + t14, t15 + t16, t17 + t18]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t20 - t19 - t23,
+                t25 + t27,
+                2.0 * t12 * t10 - t28,
+                t25 - t27,
+                t20 + t23 - t19,
+                t29 + t31,
+                t10 * t26 + t28,
+                t29 - t31,
+                t19 + t20 - t21 - t22,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 3),
+            [
+                t55 * t26 + t54 * t30 - t56 * t24 - t49 * t32,
+                t63 * t26 + t62 * t30 - t64 * t24 - t60 * t32,
+                t71 * t26 + t70 * t30 - t72 * t24 - t68 * t32,
+                t55 * t30 + t56 * t32 - t49 * t24 - t54 * t26,
+                t63 * t30 + t64 * t32 - t60 * t24 - t62 * t26,
+                t71 * t30 + t72 * t32 - t68 * t24 - t70 * t26,
+                t56 * t30 + t54 * t24 - t55 * t32 - t49 * t26,
+                t64 * t30 + t62 * t24 - t63 * t32 - t60 * t26,
+                t72 * t30 + t70 * t24 - t71 * t32 - t68 * t26,
+            ],
+        ),
+    )
+
+
+def local(q, p, scalar_first=True):
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
     Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q, p,), kind = prepare("local", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("local", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return local(*args)
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "local",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("local", (q, p,))
+        return call(
+            "local",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -1128,29 +2154,47 @@ def local(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3
+    t0 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -p_0*q_1 + p_1*q_0
-    t4 = p_2*q_3 - p_3*q_2
+    t2 = t1 * t0
+    t3 = p_1 * q_0 - p_0 * q_1
+    t4 = p_2 * q_3 - p_3 * q_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -p_0*q_2 + p_2*q_0
-    t8 = -p_1*q_3 + p_3*q_1
+    t6 = t1 * t5
+    t7 = p_2 * q_0 - p_0 * q_2
+    t8 = p_3 * q_1 - p_1 * q_3
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -p_0*q_3 + p_3*q_0
-    t12 = p_1*q_2 - p_2*q_1
+    t10 = t1 * t9
+    t11 = p_3 * q_0 - p_0 * q_3
+    t12 = p_1 * q_2 - p_2 * q_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
+        * (
+            0.2
+            - t21
+            * (
+                0.14285714285714285
+                - t21
+                * (
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                )
+            )
+        )
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -1160,48 +2204,73 @@ def local(q, p):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
-    t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
-    t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
-    t47 = ca.fabs(q_0)
-    t48 = ca.fabs(q_1)
-    t49 = ca.fabs(q_2)
-    t50 = ca.fabs(q_3)
-    t51 = ca.fabs(p_0)
-    t52 = ca.fabs(p_1)
-    t53 = ca.fabs(p_2)
-    t54 = ca.fabs(p_3)
-    return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-    )[0]
+    t36 = 6.123233995736766e-17 - ca.atan((t2 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(t26, t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = t41 / t33
+    t43 = ca.if_else(t27, 0.0, t29 * t42)
+    t44 = ca.if_else(t15, t18 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t30 * t42)
+    t46 = ca.if_else(t15, t19 * t22, t45)
+    t47 = ca.if_else(t27, 0.0, t31 * t42)
+    t48 = ca.if_else(t15, t20 * t22, t47)
+    t49 = ca.fabs(q_0)
+    t50 = ca.fabs(q_1)
+    t51 = ca.fabs(q_2)
+    t52 = ca.fabs(q_3)
+    t53 = ca.fabs(p_0)
+    t54 = ca.fabs(p_1)
+    t55 = ca.fabs(p_2)
+    t56 = ca.fabs(p_3)
+    return (pack(kind, (3, 1), [2.0 * t44, 2.0 * t46, 2.0 * t48]),)[0]
 
 
-def local_with_jacobians(q, p):
+def local_with_jacobians(q, p, scalar_first=True):
     """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
 
     Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
     Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
     Tolerance: 8 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> is 3 x (size of arg), rows = flat outputs (row-major).
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
-    (q, p,), kind = prepare("local", (
-        ("q", q, (4, 1)),
-        ("p", p, (4, 1)),
-    ))
+    if not _s.scalar_first_checked("local", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return _s.scalar_last(local_with_jacobians(*args), [(None, None), (None, (1, 2, 3, 0)), (None, (1, 2, 3, 0))])
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "local",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
     if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
-        return call("local_with_jacobians", (q, p,))
+        return call(
+            "local_with_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
     q_0 = q[0]
     q_1 = q[1]
     q_2 = q[2]
@@ -1210,29 +2279,47 @@ def local_with_jacobians(q, p):
     p_1 = p[1]
     p_2 = p[2]
     p_3 = p[3]
-    t0 = p_0*q_0 + p_1*q_1 + p_2*q_2 + p_3*q_3
+    t0 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
     t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
-    t2 = t1*t0
-    t3 = -p_0*q_1 + p_1*q_0
-    t4 = p_2*q_3 - p_3*q_2
+    t2 = t1 * t0
+    t3 = p_1 * q_0 - p_0 * q_1
+    t4 = p_2 * q_3 - p_3 * q_2
     t5 = t3 + t4
-    t6 = t1*t5
-    t7 = -p_0*q_2 + p_2*q_0
-    t8 = -p_1*q_3 + p_3*q_1
+    t6 = t1 * t5
+    t7 = p_2 * q_0 - p_0 * q_2
+    t8 = p_3 * q_1 - p_1 * q_3
     t9 = t7 + t8
-    t10 = t1*t9
-    t11 = -p_0*q_3 + p_3*q_0
-    t12 = p_1*q_2 - p_2*q_1
+    t10 = t1 * t9
+    t11 = p_3 * q_0 - p_0 * q_3
+    t12 = p_1 * q_2 - p_2 * q_1
     t13 = t11 + t12
-    t14 = t1*t13
-    t15 = ca.logic_and(ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0*ca.fabs(t6))), ca.gt(t2, 40.0*ca.fabs(t10))), ca.gt(t2, 40.0*ca.fabs(t14)))
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
     t16 = ca.logic_not(t15)
     t17 = ca.if_else(t16, 1.0, t2)
-    t18 = (t6/t17)
-    t19 = (t10/t17)
-    t20 = (t14/t17)
-    t21 = (t18*t18) + (t19*t19) + (t20*t20)
-    t22 = -t21*(-t21*(-t21*(-t21*(-t21*(-t21*(0.07692307692307693 - 0.06666666666666667*t21) + 0.09090909090909091) + 0.1111111111111111) + 0.14285714285714285) + 0.2) + 0.3333333333333333) + 1.0
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
+        * (
+            0.2
+            - t21
+            * (
+                0.14285714285714285
+                - t21
+                * (
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                )
+            )
+        )
+    )
     t23 = ca.eq(t6, 0.0)
     t24 = ca.eq(t10, 0.0)
     t25 = ca.eq(t14, 0.0)
@@ -1242,220 +2329,691 @@ def local_with_jacobians(q, p):
     t29 = ca.if_else(t28, 1.0, t6)
     t30 = ca.if_else(t28, 0.0, t10)
     t31 = ca.if_else(t28, 0.0, t14)
-    t32 = (t29*t29) + (t30*t30) + (t31*t31)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
     t33 = ca.sqrt(t32)
     t34 = ca.le(t33, ca.fabs(t2))
     t35 = ca.if_else(t34, 1.0, t33)
-    t36 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
-    t37 = ca.atan((t33/t36))
-    t38 = ca.if_else(t26, t37, t37 + 3.141592653589793)
-    t39 = ca.if_else(t34, t38, -ca.atan((t2/t35)) + 1.5707963267948966)
-    t40 = (t39/t33)
-    t41 = ca.if_else(t27, 0.0, t29*t40)
-    t42 = ca.if_else(t15, t18*t22, t41)
-    t43 = ca.if_else(t27, 0.0, t30*t40)
-    t44 = ca.if_else(t15, t19*t22, t43)
-    t45 = ca.if_else(t27, 0.0, t31*t40)
-    t46 = ca.if_else(t15, t20*t22, t45)
-    t47 = ca.fabs(q_0)
-    t48 = ca.fabs(q_1)
-    t49 = ca.fabs(q_2)
-    t50 = ca.fabs(q_3)
-    t51 = ca.fabs(p_0)
-    t52 = ca.fabs(p_1)
-    t53 = ca.fabs(p_2)
-    t54 = ca.fabs(p_3)
-    t55 = ca.if_else(t15, t22, 0.0)
-    t56 = t21*(0.07692307692307693 - 0.06666666666666667*t21)
-    t57 = t21*(0.09090909090909091 - t56)
-    t58 = t21*(0.1111111111111111 - t57)
-    t59 = t21*(0.14285714285714285 - t58)
-    t60 = t21*(0.2 - t59) - t21*(-t21*(-t21*(-t21*(-t21*((0.13333333333333333)*t21 - 0.07692307692307693) + t56 - 0.09090909090909091) + t57 - 0.1111111111111111) + t58 - 0.14285714285714285) + t59 - 0.2) - 0.3333333333333333
-    t61 = ca.if_else(t15, t18*t60, 0.0)
-    t62 = ca.if_else(t27, 0.0, t40)
-    t63 = ca.if_else(t15, 0.0, t62)
-    t64 = ca.if_else(t27, 0.0, t29)
+    t36 = 6.123233995736766e-17 - ca.atan((t2 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(t26, t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = t41 / t33
+    t43 = ca.if_else(t27, 0.0, t29 * t42)
+    t44 = ca.if_else(t15, t18 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t30 * t42)
+    t46 = ca.if_else(t15, t19 * t22, t45)
+    t47 = ca.if_else(t27, 0.0, t31 * t42)
+    t48 = ca.if_else(t15, t20 * t22, t47)
+    t49 = ca.fabs(q_0)
+    t50 = ca.fabs(q_1)
+    t51 = ca.fabs(q_2)
+    t52 = ca.fabs(q_3)
+    t53 = ca.fabs(p_0)
+    t54 = ca.fabs(p_1)
+    t55 = ca.fabs(p_2)
+    t56 = ca.fabs(p_3)
+    t57 = ca.if_else(t15, t22, 0.0)
+    t58 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+    t59 = t21 * (0.09090909090909091 - t58)
+    t60 = t21 * (0.1111111111111111 - t59)
+    t61 = t21 * (0.14285714285714285 - t60)
+    t62 = (
+        t21 * (0.2 - t61)
+        - t21
+        * (
+            t61
+            - t21
+            * (
+                t60
+                - t21
+                * (
+                    t59
+                    - t21 * (t58 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t63 = ca.if_else(t15, t18 * t62, 0.0)
+    t64 = ca.if_else(t27, 0.0, t42)
     t65 = ca.if_else(t15, 0.0, t64)
-    t66 = (t6/t17/t17)
-    t67 = t1*p_1
-    t68 = ca.if_else(t16, 0.0, t1)
-    t69 = t68*p_0
-    t70 = -t69*t66 + (t67/t17)
-    t71 = 2.0*t18
-    t72 = 2.0*t19
-    t73 = 2.0*t20
-    t74 = (t10/t17/t17)
-    t75 = t1*p_2
-    t76 = -t69*t74 + (t75/t17)
-    t77 = (t14/t17/t17)
-    t78 = t1*p_3
-    t79 = -t69*t77 + (t78/t17)
-    t80 = t70*t71 + t76*t72 + t79*t73
-    t81 = ca.if_else(t28, 0.0, 1.0)
-    t82 = t81*t67
-    t83 = (t1/((((t1*t1)*(t0*t0))/t35/t35) + 1.0))
-    t84 = ca.if_else(t34, 0.0, ((t0*t83)/t35/t35))
-    t85 = (t84/t33)
-    t86 = ca.if_else(t34, 1.0, 0.0)
-    t87 = (t86/t33)
-    t88 = ca.if_else(t34, 0.0, ((-t83)/t35))
-    t89 = (t88/t33)
-    t90 = (t33*t33)
-    t91 = (t39/t90)
-    t92 = (0.5)/ca.sqrt(t32)
-    t93 = 2.0*t29
-    t94 = 2.0*t30
-    t95 = 2.0*t31
-    t96 = t81*t75
-    t97 = t81*t78
-    t98 = t82*t93 + t96*t94 + t97*t95
-    t99 = t98*t92
-    t100 = ca.if_else(t34, 0.0, 1.0)
-    t101 = t99*t100
-    t102 = 1.0 + (t90/t36/t36)
-    t103 = (t33/t102/t36/t36)
-    t104 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
-    t105 = t104*p_0
-    t106 = (t99/t102/t36) - t105*t103
-    t107 = -t99*t91 + t101*t85 + t106*t87 + t89*p_0
-    t108 = t70*t55 + t80*t61 + t82*t63 + t107*t65
-    t109 = -p_0
-    t110 = t1*t109
-    t111 = t68*p_1
-    t112 = (t110/t17) - t111*t66
-    t113 = -t111*t74 + (t78/t17)
-    t114 = -p_2
-    t115 = t1*t114
-    t116 = (t115/t17) - t111*t77
-    t117 = t112*t71 + t113*t72 + t116*t73
-    t118 = t110*t81
-    t119 = t115*t81
-    t120 = t118*t93 + t97*t94 + t119*t95
-    t121 = t120*t92
-    t122 = t121*t100
-    t123 = t104*p_1
-    t124 = (t121/t102/t36) - t123*t103
-    t125 = -t121*t91 + t122*t85 + t124*t87 + t89*p_1
-    t126 = t112*t55 + t117*t61 + t118*t63 + t125*t65
-    t127 = -p_3
-    t128 = t1*t127
-    t129 = t68*p_2
-    t130 = (t128/t17) - t129*t66
-    t131 = (t110/t17) - t129*t74
-    t132 = -t129*t77 + (t67/t17)
-    t133 = t130*t71 + t131*t72 + t132*t73
-    t134 = t128*t81
-    t135 = t82*t95 + t118*t94 + t134*t93
-    t136 = t135*t92
-    t137 = t136*t100
-    t138 = t104*p_2
-    t139 = (t136/t102/t36) - t138*t103
-    t140 = -t136*t91 + t137*t85 + t139*t87 + t89*p_2
-    t141 = t130*t55 + t133*t61 + t134*t63 + t140*t65
-    t142 = t68*p_3
-    t143 = -t142*t66 + (t75/t17)
-    t144 = -p_1
-    t145 = t1*t144
-    t146 = (t145/t17) - t142*t74
-    t147 = (t110/t17) - t142*t77
-    t148 = t143*t71 + t146*t72 + t147*t73
-    t149 = t145*t81
-    t150 = t118*t95 + t96*t93 + t149*t94
-    t151 = t150*t92
-    t152 = t151*t100
-    t153 = t104*p_3
-    t154 = (t151/t102/t36) - t153*t103
-    t155 = -t151*t91 + t152*t85 + t154*t87 + t89*p_3
-    t156 = t143*t55 + t148*t61 + t96*t63 + t155*t65
-    t157 = ca.if_else(t15, t19*t60, 0.0)
-    t158 = ca.if_else(t27, 0.0, t30)
-    t159 = ca.if_else(t15, 0.0, t158)
-    t160 = t76*t55 + t80*t157 + t96*t63 + t107*t159
-    t161 = t113*t55 + t117*t157 + t97*t63 + t125*t159
-    t162 = t131*t55 + t133*t157 + t118*t63 + t140*t159
-    t163 = t146*t55 + t148*t157 + t149*t63 + t155*t159
-    t164 = ca.if_else(t15, t20*t60, 0.0)
-    t165 = ca.if_else(t27, 0.0, t31)
-    t166 = ca.if_else(t15, 0.0, t165)
-    t167 = t79*t55 + t80*t164 + t97*t63 + t107*t166
-    t168 = t116*t55 + t117*t164 + t119*t63 + t125*t166
-    t169 = t132*t55 + t133*t164 + t82*t63 + t140*t166
-    t170 = t147*t55 + t148*t164 + t118*t63 + t155*t166
-    t171 = -q_1
-    t172 = t1*t171
-    t173 = t68*q_0
-    t174 = (t172/t17) - t173*t66
-    t175 = -q_2
-    t176 = t1*t175
-    t177 = (t176/t17) - t173*t74
-    t178 = -q_3
-    t179 = t1*t178
-    t180 = (t179/t17) - t173*t77
-    t181 = t174*t71 + t177*t72 + t180*t73
-    t182 = t172*t81
-    t183 = t176*t81
-    t184 = t179*t81
-    t185 = t182*t93 + t183*t94 + t184*t95
-    t186 = t185*t92
-    t187 = t186*t100
-    t188 = t104*q_0
-    t189 = (t186/t102/t36) - t188*t103
-    t190 = -t186*t91 + t187*t85 + t189*t87 + t89*q_0
-    t191 = t174*t55 + t181*t61 + t182*t63 + t190*t65
-    t192 = t1*q_0
-    t193 = t68*q_1
-    t194 = -t193*t66 + (t192/t17)
-    t195 = (t179/t17) - t193*t74
-    t196 = t1*q_2
-    t197 = (t196/t17) - t193*t77
-    t198 = t194*t71 + t195*t72 + t197*t73
-    t199 = t81*t192
-    t200 = t196*t81
-    t201 = t199*t93 + t184*t94 + t200*t95
-    t202 = t201*t92
-    t203 = t202*t100
-    t204 = t104*q_1
-    t205 = (t202/t102/t36) - t204*t103
-    t206 = -t202*t91 + t203*t85 + t205*t87 + t89*q_1
-    t207 = t194*t55 + t198*t61 + t199*t63 + t206*t65
-    t208 = t1*q_3
-    t209 = t68*q_2
-    t210 = (t208/t17) - t209*t66
-    t211 = -t209*t74 + (t192/t17)
-    t212 = (t172/t17) - t209*t77
-    t213 = t210*t71 + t211*t72 + t212*t73
-    t214 = t208*t81
-    t215 = t182*t95 + t199*t94 + t214*t93
-    t216 = t215*t92
-    t217 = t216*t100
-    t218 = t104*q_2
-    t219 = (t216/t102/t36) - t218*t103
-    t220 = -t216*t91 + t217*t85 + t219*t87 + t89*q_2
-    t221 = t210*t55 + t213*t61 + t214*t63 + t220*t65
-    t222 = t68*q_3
-    t223 = (t176/t17) - t222*t66
-    t224 = t1*q_1
-    t225 = (t224/t17) - t222*t74
-    t226 = -t222*t77 + (t192/t17)
-    t227 = t223*t71 + t225*t72 + t226*t73
-    t228 = t224*t81
-    t229 = t199*t95 + t183*t93 + t228*t94
-    t230 = t229*t92
-    t231 = t230*t100
-    t232 = t104*q_3
-    t233 = (t230/t102/t36) - t232*t103
-    t234 = -t230*t91 + t231*t85 + t233*t87 + t89*q_3
-    t235 = t223*t55 + t227*t61 + t183*t63 + t234*t65
-    t236 = t177*t55 + t181*t157 + t183*t63 + t190*t159
-    t237 = t195*t55 + t198*t157 + t184*t63 + t206*t159
-    t238 = t211*t55 + t213*t157 + t199*t63 + t220*t159
-    t239 = t225*t55 + t227*t157 + t228*t63 + t234*t159
-    t240 = t180*t55 + t181*t164 + t184*t63 + t190*t166
-    t241 = t197*t55 + t198*t164 + t200*t63 + t206*t166
-    t242 = t212*t55 + t213*t164 + t182*t63 + t220*t166
-    t243 = t226*t55 + t227*t164 + t199*t63 + t234*t166
+    t66 = ca.if_else(t27, 0.0, t29)
+    t67 = ca.if_else(t15, 0.0, t66)
+    t68 = t6 / t17 / t17
+    t69 = t1 * p_1
+    t70 = ca.if_else(t16, 0.0, t1)
+    t71 = t70 * p_0
+    t72 = (t69 / t17) - t71 * t68
+    t73 = 2.0 * t18
+    t74 = 2.0 * t19
+    t75 = 2.0 * t20
+    t76 = t10 / t17 / t17
+    t77 = t1 * p_2
+    t78 = (t77 / t17) - t71 * t76
+    t79 = t14 / t17 / t17
+    t80 = t1 * p_3
+    t81 = (t80 / t17) - t71 * t79
+    t82 = t72 * t73 + t78 * t74 + t81 * t75
+    t83 = ca.if_else(t28, 0.0, 1.0)
+    t84 = t83 * t69
+    t85 = ca.if_else(t26, 0.0, 1.0)
+    t86 = ca.if_else(t34, t85, 0.0)
+    t87 = (0.5) / ca.sqrt(t32)
+    t88 = 2.0 * t29
+    t89 = 2.0 * t30
+    t90 = 2.0 * t31
+    t91 = t83 * t77
+    t92 = t83 * t80
+    t93 = t84 * t88 + t91 * t89 + t92 * t90
+    t94 = t93 * t87
+    t95 = t33 * t33
+    t96 = 1.0 + (t95 / t37 / t37)
+    t97 = t33 / t96 / t37 / t37
+    t98 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
+    t99 = t98 * p_0
+    t100 = (t94 / t96 / t37) - t99 * t97
+    t101 = t100 / t33
+    t102 = ca.if_else(t26, 1.0, 0.0)
+    t103 = ca.if_else(t34, t102, 0.0)
+    t104 = ca.if_else(t34, 0.0, 1.0)
+    t105 = t104 / t33
+    t106 = t41 / t95
+    t107 = (((t1 * t1) * (t0 * t0)) / t35 / t35) + 1.0
+    t108 = 1.0 / t107 / t35
+    t109 = t94 * t104
+    t110 = ((t1 * t109 * t0) / t107 / t35 / t35) - t1 * t108 * p_0
+    t111 = t110 * t105 + t86 * t101 + t101 * t103 - t94 * t106
+    t112 = t72 * t57 + t82 * t63 + t84 * t65 + t111 * t67
+    t113 = -p_0
+    t114 = t113 * t1
+    t115 = t70 * p_1
+    t116 = (t114 / t17) - t115 * t68
+    t117 = (t80 / t17) - t115 * t76
+    t118 = -p_2
+    t119 = t1 * t118
+    t120 = (t119 / t17) - t115 * t79
+    t121 = t116 * t73 + t117 * t74 + t120 * t75
+    t122 = t114 * t83
+    t123 = t119 * t83
+    t124 = t122 * t88 + t92 * t89 + t123 * t90
+    t125 = t124 * t87
+    t126 = t98 * p_1
+    t127 = (t125 / t96 / t37) - t126 * t97
+    t128 = t127 / t33
+    t129 = t125 * t104
+    t130 = ((t1 * t129 * t0) / t107 / t35 / t35) - t108 * t69
+    t131 = t130 * t105 + t86 * t128 + t103 * t128 - t125 * t106
+    t132 = t116 * t57 + t121 * t63 + t122 * t65 + t131 * t67
+    t133 = -p_3
+    t134 = t1 * t133
+    t135 = t70 * p_2
+    t136 = (t134 / t17) - t135 * t68
+    t137 = (t114 / t17) - t135 * t76
+    t138 = (t69 / t17) - t135 * t79
+    t139 = t136 * t73 + t137 * t74 + t138 * t75
+    t140 = t134 * t83
+    t141 = t84 * t90 + t122 * t89 + t140 * t88
+    t142 = t141 * t87
+    t143 = t98 * p_2
+    t144 = (t142 / t96 / t37) - t143 * t97
+    t145 = t144 / t33
+    t146 = t142 * t104
+    t147 = ((t1 * t146 * t0) / t107 / t35 / t35) - t108 * t77
+    t148 = t147 * t105 + t86 * t145 + t103 * t145 - t142 * t106
+    t149 = t136 * t57 + t139 * t63 + t140 * t65 + t148 * t67
+    t150 = t70 * p_3
+    t151 = (t77 / t17) - t150 * t68
+    t152 = -p_1
+    t153 = t1 * t152
+    t154 = (t153 / t17) - t150 * t76
+    t155 = (t114 / t17) - t150 * t79
+    t156 = t151 * t73 + t154 * t74 + t155 * t75
+    t157 = t153 * t83
+    t158 = t122 * t90 + t91 * t88 + t157 * t89
+    t159 = t158 * t87
+    t160 = t98 * p_3
+    t161 = (t159 / t96 / t37) - t160 * t97
+    t162 = t161 / t33
+    t163 = t159 * t104
+    t164 = ((t1 * t163 * t0) / t107 / t35 / t35) - t108 * t80
+    t165 = t164 * t105 + t86 * t162 + t103 * t162 - t159 * t106
+    t166 = t151 * t57 + t156 * t63 + t91 * t65 + t165 * t67
+    t167 = ca.if_else(t15, t19 * t62, 0.0)
+    t168 = ca.if_else(t27, 0.0, t30)
+    t169 = ca.if_else(t15, 0.0, t168)
+    t170 = t78 * t57 + t82 * t167 + t91 * t65 + t111 * t169
+    t171 = t117 * t57 + t121 * t167 + t92 * t65 + t131 * t169
+    t172 = t137 * t57 + t139 * t167 + t122 * t65 + t148 * t169
+    t173 = t154 * t57 + t156 * t167 + t157 * t65 + t165 * t169
+    t174 = ca.if_else(t15, t20 * t62, 0.0)
+    t175 = ca.if_else(t27, 0.0, t31)
+    t176 = ca.if_else(t15, 0.0, t175)
+    t177 = t81 * t57 + t82 * t174 + t92 * t65 + t111 * t176
+    t178 = t120 * t57 + t121 * t174 + t123 * t65 + t131 * t176
+    t179 = t138 * t57 + t139 * t174 + t84 * t65 + t148 * t176
+    t180 = t155 * t57 + t156 * t174 + t122 * t65 + t165 * t176
+    t181 = -q_1
+    t182 = t181 * t1
+    t183 = t70 * q_0
+    t184 = (t182 / t17) - t183 * t68
+    t185 = -q_2
+    t186 = t1 * t185
+    t187 = (t186 / t17) - t183 * t76
+    t188 = -q_3
+    t189 = t1 * t188
+    t190 = (t189 / t17) - t183 * t79
+    t191 = t184 * t73 + t187 * t74 + t190 * t75
+    t192 = t182 * t83
+    t193 = t186 * t83
+    t194 = t189 * t83
+    t195 = t192 * t88 + t193 * t89 + t194 * t90
+    t196 = t195 * t87
+    t197 = t98 * q_0
+    t198 = (t196 / t96 / t37) - t197 * t97
+    t199 = t198 / t33
+    t200 = t1 * q_0
+    t201 = t196 * t104
+    t202 = ((t1 * t201 * t0) / t107 / t35 / t35) - t108 * t200
+    t203 = t202 * t105 + t86 * t199 + t103 * t199 - t196 * t106
+    t204 = t184 * t57 + t191 * t63 + t192 * t65 + t203 * t67
+    t205 = t70 * q_1
+    t206 = (t200 / t17) - t205 * t68
+    t207 = (t189 / t17) - t205 * t76
+    t208 = t1 * q_2
+    t209 = (t208 / t17) - t205 * t79
+    t210 = t206 * t73 + t207 * t74 + t209 * t75
+    t211 = t83 * t200
+    t212 = t208 * t83
+    t213 = t211 * t88 + t194 * t89 + t212 * t90
+    t214 = t213 * t87
+    t215 = t98 * q_1
+    t216 = (t214 / t96 / t37) - t215 * t97
+    t217 = t216 / t33
+    t218 = t1 * q_1
+    t219 = t214 * t104
+    t220 = ((t1 * t219 * t0) / t107 / t35 / t35) - t108 * t218
+    t221 = t220 * t105 + t86 * t217 + t103 * t217 - t214 * t106
+    t222 = t206 * t57 + t210 * t63 + t211 * t65 + t221 * t67
+    t223 = t1 * q_3
+    t224 = t70 * q_2
+    t225 = (t223 / t17) - t224 * t68
+    t226 = (t200 / t17) - t224 * t76
+    t227 = (t182 / t17) - t224 * t79
+    t228 = t225 * t73 + t226 * t74 + t227 * t75
+    t229 = t83 * t223
+    t230 = t192 * t90 + t211 * t89 + t229 * t88
+    t231 = t230 * t87
+    t232 = t98 * q_2
+    t233 = (t231 / t96 / t37) - t232 * t97
+    t234 = t233 / t33
+    t235 = t231 * t104
+    t236 = ((t1 * t235 * t0) / t107 / t35 / t35) - t208 * t108
+    t237 = t236 * t105 + t86 * t234 + t103 * t234 - t231 * t106
+    t238 = t225 * t57 + t228 * t63 + t229 * t65 + t237 * t67
+    t239 = t70 * q_3
+    t240 = (t186 / t17) - t239 * t68
+    t241 = (t218 / t17) - t239 * t76
+    t242 = (t200 / t17) - t239 * t79
+    t243 = t240 * t73 + t241 * t74 + t242 * t75
+    t244 = t83 * t218
+    t245 = t211 * t90 + t193 * t88 + t244 * t89
+    t246 = t245 * t87
+    t247 = t98 * q_3
+    t248 = (t246 / t96 / t37) - t247 * t97
+    t249 = t248 / t33
+    t250 = t246 * t104
+    t251 = ((t1 * t250 * t0) / t107 / t35 / t35) - t108 * t223
+    t252 = t251 * t105 + t86 * t249 + t103 * t249 - t246 * t106
+    t253 = t240 * t57 + t243 * t63 + t193 * t65 + t252 * t67
+    t254 = t187 * t57 + t191 * t167 + t193 * t65 + t203 * t169
+    t255 = t207 * t57 + t210 * t167 + t194 * t65 + t221 * t169
+    t256 = t226 * t57 + t228 * t167 + t211 * t65 + t237 * t169
+    t257 = t241 * t57 + t243 * t167 + t244 * t65 + t252 * t169
+    t258 = t190 * t57 + t191 * t174 + t194 * t65 + t203 * t176
+    t259 = t209 * t57 + t210 * t174 + t212 * t65 + t221 * t176
+    t260 = t227 * t57 + t228 * t174 + t192 * t65 + t237 * t176
+    t261 = t242 * t57 + t243 * t174 + t211 * t65 + t252 * t176
     return (
-        pack(kind, (3, 1), [2.0*t42, 2.0*t44, 2.0*t46]),
-        pack(kind, (3, 4), [2.0*t108, 2.0*t126, 2.0*t141, 2.0*t156, 2.0*t160, 2.0*t161, 2.0*t162, 2.0*t163, 2.0*t167, 2.0*t168, 2.0*t169, 2.0*t170]),
-        pack(kind, (3, 4), [2.0*t191, 2.0*t207, 2.0*t221, 2.0*t235, 2.0*t236, 2.0*t237, 2.0*t238, 2.0*t239, 2.0*t240, 2.0*t241, 2.0*t242, 2.0*t243]),
+        pack(kind, (3, 1), [2.0 * t44, 2.0 * t46, 2.0 * t48]),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t112,
+                2.0 * t132,
+                2.0 * t149,
+                2.0 * t166,
+                2.0 * t170,
+                2.0 * t171,
+                2.0 * t172,
+                2.0 * t173,
+                2.0 * t177,
+                2.0 * t178,
+                2.0 * t179,
+                2.0 * t180,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 4),
+            [
+                2.0 * t204,
+                2.0 * t222,
+                2.0 * t238,
+                2.0 * t253,
+                2.0 * t254,
+                2.0 * t255,
+                2.0 * t256,
+                2.0 * t257,
+                2.0 * t258,
+                2.0 * t259,
+                2.0 * t260,
+                2.0 * t261,
+            ],
+        ),
+    )
+
+
+def local_with_tangent_jacobians(q, p, scalar_first=True):
+    """Rotation vector to_rotvec(q* (x) p) taking q to p in q's body frame, |result| <= pi, the same for q, -q, p, -p (non-unit inputs act normalized); local(q, retract(q, d)) = d for |d| < pi.
+
+    Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
+    Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
+    Tolerance: 8 eps normwise against the spec at 60 digits.
+    For unit quaternion inputs.  Returns the output followed by d_q d_p: d_<arg> is the Jacobian in the tangent space (convention "tangent"): 3 columns for the right perturbation arg (x) Exp(delta) of a quaternion arg, 3 rows for the right tangent of a quaternion output.
+    scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
+    """
+    if not _s.scalar_first_checked("local", scalar_first):
+        args = _s.scalar_first_args(
+            (
+                q,
+                p,
+            ),
+            (True, True),
+        )
+        return local_with_tangent_jacobians(*args)
+    (
+        (
+            q,
+            p,
+        ),
+        kind,
+    ) = prepare(
+        "local",
+        (
+            ("q", q, (4, 1)),
+            ("p", p, (4, 1)),
+        ),
+    )
+    if kind is ca.MX:  # one call of the cached SX Function: a single MX node, SX derivatives
+        return call(
+            "local_with_tangent_jacobians",
+            (
+                q,
+                p,
+            ),
+        )
+    q_0 = q[0]
+    q_1 = q[1]
+    q_2 = q[2]
+    q_3 = q[3]
+    p_0 = p[0]
+    p_1 = p[1]
+    p_2 = p[2]
+    p_3 = p[3]
+    t0 = p_0 * q_0 + p_1 * q_1 + p_2 * q_2 + p_3 * q_3
+    t1 = ca.if_else(ca.lt(t0, 0.0), -1.0, 1.0)
+    t2 = t1 * t0
+    t3 = p_1 * q_0 - p_0 * q_1
+    t4 = p_2 * q_3 - p_3 * q_2
+    t5 = t3 + t4
+    t6 = t1 * t5
+    t7 = p_2 * q_0 - p_0 * q_2
+    t8 = p_3 * q_1 - p_1 * q_3
+    t9 = t7 + t8
+    t10 = t1 * t9
+    t11 = p_3 * q_0 - p_0 * q_3
+    t12 = p_1 * q_2 - p_2 * q_1
+    t13 = t11 + t12
+    t14 = t1 * t13
+    t15 = ca.logic_and(
+        ca.logic_and(ca.logic_and(ca.gt(t2, 0.0), ca.gt(t2, 40.0 * ca.fabs(t6))), ca.gt(t2, 40.0 * ca.fabs(t10))),
+        ca.gt(t2, 40.0 * ca.fabs(t14)),
+    )
+    t16 = ca.logic_not(t15)
+    t17 = ca.if_else(t16, 1.0, t2)
+    t18 = t6 / t17
+    t19 = t10 / t17
+    t20 = t14 / t17
+    t21 = (t18 * t18) + (t19 * t19) + (t20 * t20)
+    t22 = 1.0 - t21 * (
+        0.3333333333333333
+        - t21
+        * (
+            0.2
+            - t21
+            * (
+                0.14285714285714285
+                - t21
+                * (
+                    0.1111111111111111
+                    - t21 * (0.09090909090909091 - t21 * (0.07692307692307693 - 0.06666666666666667 * t21))
+                )
+            )
+        )
+    )
+    t23 = ca.eq(t6, 0.0)
+    t24 = ca.eq(t10, 0.0)
+    t25 = ca.eq(t14, 0.0)
+    t26 = ca.ge(t2, 0.0)
+    t27 = ca.logic_and(ca.logic_and(ca.logic_and(t23, t24), t25), t26)
+    t28 = ca.logic_not(ca.logic_and(t16, ca.logic_not(ca.logic_and(ca.logic_and(t23, t24), t25))))
+    t29 = ca.if_else(t28, 1.0, t6)
+    t30 = ca.if_else(t28, 0.0, t10)
+    t31 = ca.if_else(t28, 0.0, t14)
+    t32 = (t29 * t29) + (t30 * t30) + (t31 * t31)
+    t33 = ca.sqrt(t32)
+    t34 = ca.le(t33, ca.fabs(t2))
+    t35 = ca.if_else(t34, 1.0, t33)
+    t36 = 6.123233995736766e-17 - ca.atan((t2 / t35))
+    t37 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 1.0, t2)
+    t38 = ca.atan((t33 / t37))
+    t39 = t38 + 1.2246467991473532e-16
+    t40 = ca.if_else(t26, t38, t39 + 3.141592653589793)
+    t41 = ca.if_else(t34, t40, t36 + 1.5707963267948966)
+    t42 = t41 / t33
+    t43 = ca.if_else(t27, 0.0, t29 * t42)
+    t44 = ca.if_else(t15, t18 * t22, t43)
+    t45 = ca.if_else(t27, 0.0, t30 * t42)
+    t46 = ca.if_else(t15, t19 * t22, t45)
+    t47 = ca.if_else(t27, 0.0, t31 * t42)
+    t48 = ca.if_else(t15, t20 * t22, t47)
+    t49 = ca.fabs(q_0)
+    t50 = ca.fabs(q_1)
+    t51 = ca.fabs(q_2)
+    t52 = ca.fabs(q_3)
+    t53 = ca.fabs(p_0)
+    t54 = ca.fabs(p_1)
+    t55 = ca.fabs(p_2)
+    t56 = ca.fabs(p_3)
+    t57 = ca.if_else(t15, t22, 0.0)
+    t58 = t21 * (0.07692307692307693 - 0.06666666666666667 * t21)
+    t59 = t21 * (0.09090909090909091 - t58)
+    t60 = t21 * (0.1111111111111111 - t59)
+    t61 = t21 * (0.14285714285714285 - t60)
+    t62 = (
+        t21 * (0.2 - t61)
+        - t21
+        * (
+            t61
+            - t21
+            * (
+                t60
+                - t21
+                * (
+                    t59
+                    - t21 * (t58 - t21 * ((0.13333333333333333) * t21 - 0.07692307692307693) - 0.09090909090909091)
+                    - 0.1111111111111111
+                )
+                - 0.14285714285714285
+            )
+            - 0.2
+        )
+        - 0.3333333333333333
+    )
+    t63 = ca.if_else(t15, t18 * t62, 0.0)
+    t64 = ca.if_else(t27, 0.0, t42)
+    t65 = ca.if_else(t15, 0.0, t64)
+    t66 = ca.if_else(t27, 0.0, t29)
+    t67 = ca.if_else(t15, 0.0, t66)
+    t68 = t6 / t17 / t17
+    t69 = (0.5) * p_0
+    t70 = t69 * q_0
+    t71 = (0.5) * p_1
+    t72 = t71 * q_1
+    t73 = t70 + t72
+    t74 = -t73
+    t75 = (0.5) * p_2
+    t76 = t75 * q_2
+    t77 = (0.5) * p_3
+    t78 = t77 * q_3
+    t79 = t76 + t78
+    t80 = -t79
+    t81 = t74 + t80
+    t82 = t1 * t81
+    t83 = ca.if_else(t16, 0.0, t1)
+    t84 = t69 * q_1
+    t85 = t75 * q_3
+    t86 = t84 - t85
+    t87 = t71 * q_0
+    t88 = t77 * q_2
+    t89 = t86 + t88 - t87
+    t90 = -t89
+    t91 = t90 * t83
+    t92 = (t82 / t17) - t91 * t68
+    t93 = 2.0 * t18
+    t94 = 2.0 * t19
+    t95 = 2.0 * t20
+    t96 = t10 / t17 / t17
+    t97 = t69 * q_3
+    t98 = t75 * q_1
+    t99 = -t98 - t97
+    t100 = t71 * q_2
+    t101 = t77 * q_0
+    t102 = t101 + t100
+    t103 = t99 + t102
+    t104 = t1 * t103
+    t105 = (t104 / t17) - t91 * t96
+    t106 = t14 / t17 / t17
+    t107 = t69 * q_2
+    t108 = t77 * q_1
+    t109 = t107 - t108
+    t110 = t71 * q_3
+    t111 = t75 * q_0
+    t112 = t110 - t111
+    t113 = t109 + t112
+    t114 = t1 * t113
+    t115 = (t114 / t17) - t91 * t106
+    t116 = t92 * t93 + t105 * t94 + t115 * t95
+    t117 = ca.if_else(t28, 0.0, 1.0)
+    t118 = t82 * t117
+    t119 = ca.if_else(t26, 0.0, 1.0)
+    t120 = ca.if_else(t34, t119, 0.0)
+    t121 = (0.5) / ca.sqrt(t32)
+    t122 = 2.0 * t29
+    t123 = 2.0 * t30
+    t124 = 2.0 * t31
+    t125 = t104 * t117
+    t126 = t114 * t117
+    t127 = t118 * t122 + t125 * t123 + t126 * t124
+    t128 = t127 * t121
+    t129 = t33 * t33
+    t130 = 1.0 + (t129 / t37 / t37)
+    t131 = t33 / t130 / t37 / t37
+    t132 = ca.if_else(ca.logic_not(ca.logic_and(t34, ca.ne(t2, 0.0))), 0.0, t1)
+    t133 = t90 * t132
+    t134 = (t128 / t130 / t37) - t133 * t131
+    t135 = t134 / t33
+    t136 = ca.if_else(t26, 1.0, 0.0)
+    t137 = ca.if_else(t34, t136, 0.0)
+    t138 = ca.if_else(t34, 0.0, 1.0)
+    t139 = t138 / t33
+    t140 = t41 / t129
+    t141 = (((t1 * t1) * (t0 * t0)) / t35 / t35) + 1.0
+    t142 = t1 / t141 / t35
+    t143 = t128 * t138
+    t144 = ((t1 * t143 * t0) / t141 / t35 / t35) - t90 * t142
+    t145 = t144 * t139 + t120 * t135 + t135 * t137 - t128 * t140
+    t146 = t92 * t57 + t116 * t63 + t118 * t65 + t145 * t67
+    t147 = t97 - t100
+    t148 = t98 - t101
+    t149 = t148 + t147
+    t150 = t1 * t149
+    t151 = t107 + t110
+    t152 = t151 - t111 - t108
+    t153 = -t152
+    t154 = t153 * t83
+    t155 = (t150 / t17) - t154 * t68
+    t156 = t70 + t76
+    t157 = -t156
+    t158 = t72 + t78
+    t159 = -t158
+    t160 = t157 + t159
+    t161 = t1 * t160
+    t162 = (t161 / t17) - t154 * t96
+    t163 = -t84 - t88
+    t164 = t85 + t87
+    t165 = t163 + t164
+    t166 = t1 * t165
+    t167 = (t166 / t17) - t154 * t106
+    t168 = t155 * t93 + t162 * t94 + t167 * t95
+    t169 = t150 * t117
+    t170 = t161 * t117
+    t171 = t166 * t117
+    t172 = t169 * t122 + t170 * t123 + t171 * t124
+    t173 = t172 * t121
+    t174 = t153 * t132
+    t175 = (t173 / t130 / t37) - t174 * t131
+    t176 = t175 / t33
+    t177 = t173 * t138
+    t178 = ((t1 * t177 * t0) / t141 / t35 / t35) - t153 * t142
+    t179 = t178 * t139 + t120 * t176 + t137 * t176 - t173 * t140
+    t180 = t155 * t57 + t168 * t63 + t169 * t65 + t179 * t67
+    t181 = -t151
+    t182 = t111 + t108
+    t183 = t181 + t182
+    t184 = t1 * t183
+    t185 = -t149
+    t186 = t185 * t83
+    t187 = (t184 / t17) - t186 * t68
+    t188 = t88 - t87
+    t189 = t86 + t188
+    t190 = t1 * t189
+    t191 = (t190 / t17) - t186 * t96
+    t192 = t70 + t78
+    t193 = -t192
+    t194 = t76 + t72
+    t195 = -t194
+    t196 = t193 + t195
+    t197 = t1 * t196
+    t198 = (t197 / t17) - t186 * t106
+    t199 = t187 * t93 + t191 * t94 + t198 * t95
+    t200 = t184 * t117
+    t201 = t190 * t117
+    t202 = t197 * t117
+    t203 = t200 * t122 + t201 * t123 + t202 * t124
+    t204 = t203 * t121
+    t205 = t185 * t132
+    t206 = (t204 / t130 / t37) - t205 * t131
+    t207 = t206 / t33
+    t208 = t204 * t138
+    t209 = ((t1 * t208 * t0) / t141 / t35 / t35) - t185 * t142
+    t210 = t209 * t139 + t120 * t207 + t137 * t207 - t204 * t140
+    t211 = t187 * t57 + t199 * t63 + t200 * t65 + t210 * t67
+    t212 = ca.if_else(t15, t19 * t62, 0.0)
+    t213 = ca.if_else(t27, 0.0, t30)
+    t214 = ca.if_else(t15, 0.0, t213)
+    t215 = t105 * t57 + t116 * t212 + t125 * t65 + t145 * t214
+    t216 = t162 * t57 + t168 * t212 + t170 * t65 + t179 * t214
+    t217 = t191 * t57 + t199 * t212 + t201 * t65 + t210 * t214
+    t218 = ca.if_else(t15, t20 * t62, 0.0)
+    t219 = ca.if_else(t27, 0.0, t31)
+    t220 = ca.if_else(t15, 0.0, t219)
+    t221 = t115 * t57 + t116 * t218 + t126 * t65 + t145 * t220
+    t222 = t167 * t57 + t168 * t218 + t171 * t65 + t179 * t220
+    t223 = t198 * t57 + t199 * t218 + t202 * t65 + t210 * t220
+    t224 = t79 + t73
+    t225 = t1 * t224
+    t226 = t89 * t83
+    t227 = (t225 / t17) - t226 * t68
+    t228 = (t104 / t17) - t226 * t96
+    t229 = (t114 / t17) - t226 * t106
+    t230 = t227 * t93 + t228 * t94 + t229 * t95
+    t231 = t225 * t117
+    t232 = t231 * t122 + t125 * t123 + t126 * t124
+    t233 = t232 * t121
+    t234 = t89 * t132
+    t235 = (t233 / t130 / t37) - t234 * t131
+    t236 = t235 / t33
+    t237 = t233 * t138
+    t238 = ((t1 * t237 * t0) / t141 / t35 / t35) - t89 * t142
+    t239 = t238 * t139 + t120 * t236 + t137 * t236 - t233 * t140
+    t240 = t227 * t57 + t230 * t63 + t231 * t65 + t239 * t67
+    t241 = t152 * t83
+    t242 = (t150 / t17) - t241 * t68
+    t243 = t156 + t158
+    t244 = t1 * t243
+    t245 = (t244 / t17) - t241 * t96
+    t246 = (t166 / t17) - t241 * t106
+    t247 = t242 * t93 + t245 * t94 + t246 * t95
+    t248 = t244 * t117
+    t249 = t169 * t122 + t248 * t123 + t171 * t124
+    t250 = t249 * t121
+    t251 = t152 * t132
+    t252 = (t250 / t130 / t37) - t251 * t131
+    t253 = t252 / t33
+    t254 = t250 * t138
+    t255 = ((t1 * t254 * t0) / t141 / t35 / t35) - t152 * t142
+    t256 = t255 * t139 + t120 * t253 + t137 * t253 - t250 * t140
+    t257 = t242 * t57 + t247 * t63 + t169 * t65 + t256 * t67
+    t258 = t149 * t83
+    t259 = (t184 / t17) - t258 * t68
+    t260 = (t190 / t17) - t258 * t96
+    t261 = t192 + t194
+    t262 = t1 * t261
+    t263 = (t262 / t17) - t258 * t106
+    t264 = t259 * t93 + t260 * t94 + t263 * t95
+    t265 = t262 * t117
+    t266 = t200 * t122 + t201 * t123 + t265 * t124
+    t267 = t266 * t121
+    t268 = t149 * t132
+    t269 = (t267 / t130 / t37) - t268 * t131
+    t270 = t269 / t33
+    t271 = t267 * t138
+    t272 = ((t1 * t271 * t0) / t141 / t35 / t35) - t149 * t142
+    t273 = t272 * t139 + t120 * t270 + t137 * t270 - t267 * t140
+    t274 = t259 * t57 + t264 * t63 + t200 * t65 + t273 * t67
+    t275 = t228 * t57 + t230 * t212 + t125 * t65 + t239 * t214
+    t276 = t245 * t57 + t247 * t212 + t248 * t65 + t256 * t214
+    t277 = t260 * t57 + t264 * t212 + t201 * t65 + t273 * t214
+    t278 = t229 * t57 + t230 * t218 + t126 * t65 + t239 * t220
+    t279 = t246 * t57 + t247 * t218 + t171 * t65 + t256 * t220
+    t280 = t263 * t57 + t264 * t218 + t265 * t65 + t273 * t220
+    return (
+        pack(kind, (3, 1), [2.0 * t44, 2.0 * t46, 2.0 * t48]),
+        pack(
+            kind,
+            (3, 3),
+            [
+                2.0 * t146,
+                2.0 * t180,
+                2.0 * t211,
+                2.0 * t215,
+                2.0 * t216,
+                2.0 * t217,
+                2.0 * t221,
+                2.0 * t222,
+                2.0 * t223,
+            ],
+        ),
+        pack(
+            kind,
+            (3, 3),
+            [
+                2.0 * t240,
+                2.0 * t257,
+                2.0 * t274,
+                2.0 * t275,
+                2.0 * t276,
+                2.0 * t277,
+                2.0 * t278,
+                2.0 * t279,
+                2.0 * t280,
+            ],
+        ),
     )
