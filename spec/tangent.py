@@ -19,7 +19,7 @@ from math import factorial
 import sympy as sp
 
 from .core import E1, M, Norm, Q, V, conj, dot, guard, hamilton, let, magnitude, op, pow2_rescale, where
-from .functions import exp_pure, horner, series
+from .functions import exp_pure, horner, near_sign_change, series
 from .rotation import to_rotvec
 
 # x = |r|^2 below this uses the series (|r| < 1 rad)
@@ -229,6 +229,10 @@ def retract(q, d):
     tol=8,
     singular="flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free)",
     error_scale=lambda q, p: sp.Integer(2),
+    # the jump is where q . p (the w of q* (x) p) changes sign: within rounding of it, the
+    # side is decided by the format's rounding (float32 at 180 deg - 1e-9), as for
+    # attitude_error_rotvec, which is the same function of (q_ref, q)
+    rounding_decided=lambda x, eps: near_sign_change(x["q"], x["p"], 64 * eps),
     tangent_jacobians=True,
 )
 def local(q, p):
