@@ -3,10 +3,11 @@ derivative of the entry itself: its 60-digit value (conformance.reference, the e
 program, not the tangent program) at perturbed inputs, q (x) Exp(h e_j) for a quaternion
 input (Exp in mpmath, seed eq. 20) and x + h e_j otherwise, read through the output's right
 tangent Log(y^-1 (x) y(h)) (mpmath) for a quaternion output, differentiated by a central
-difference of step 1e-25 at 60 digits (error ~1e-35).  The inputs are unit to 60 digits,
-where the tangent program's unit-norm simplification is exact; so the two agree far below
-any double rounding.  No generated target is involved (they are checked against the
-vectors, conformance/vectors/<op>_tangent.json, by tests/test_targets_conform.py)."""
+difference of step 1e-25 at 60 digits (error ~1e-35), at random points and at the singular
+points (the identity, angles 1e-300 and 1e-10, pi - 1e-6; q and -q).  The inputs are unit
+to 60 digits, where the tangent program's unit-norm simplification is exact; so the two
+agree far below any double rounding.  No generated target is involved (they are checked
+against the vectors, conformance/vectors/<op>_tangent.json, by tests/test_targets_conform.py)."""
 
 import random
 
@@ -118,6 +119,60 @@ def test_tangent_jacobians_match_the_derivative_of_the_entry(name):
                 scale = max([abs(x) for x in flat] + [mpmath.mpf(1)])
                 worst = max(abs(g - w) for g, w in zip(jacs[key], flat)) / scale
                 assert worst <= AGREE, (name, key, mpmath.nstr(worst, 5), inputs)
+
+
+# the singular points of the tangent functions: the identity, rotation angles 1e-300 and
+# 1e-10 (series arms), pi - 1e-6 (to_rotvec's and local's flip at pi is 5e-7 away, far beyond
+# the step), each with the first quaternion argument as given and negated (q and -q)
+SINGULAR_ANGLES = ("0", "1e-300", "1e-10", "pi-1e-6")
+AXES = ((0.3, -0.5, 0.8), (-0.6, 0.1, 0.7), (0.2, 0.9, -0.4))
+
+
+def _angle(label):
+    return mpmath.pi - mpmath.mpf("1e-6") if label == "pi-1e-6" else mpmath.mpf(label)
+
+
+def singular_inputs(op, label, sign):
+    """Every quaternion argument a rotation by the angle ``label`` (about its own axis, unit
+    to 60 digits; the first one times ``sign``), every vector argument of that length (a
+    rotation vector or step d = omega dt at the same angle), scalars t = 0.3 and dt = 1."""
+    with mpmath.workdps(60):
+        out, k, first = {}, 0, True
+        t = _angle(label)
+        for a in op.inputs:
+            if a.shape == ():
+                out[a.name] = mpmath.mpf("0.3") if a.name == "t" else mpmath.mpf(1)
+                continue
+            u = [mpmath.mpf(c) for c in AXES[k % len(AXES)]]
+            n = mpmath.sqrt(sum(c * c for c in u))
+            u = [c / n for c in u]
+            k += 1
+            if is_quaternion(a):
+                q = [mpmath.cos(t / 2)] + [mpmath.sin(t / 2) * c for c in u]
+                out[a.name] = [sign * c for c in q] if first else q
+                first = False
+            else:
+                out[a.name] = [t * c for c in u]
+        return out
+
+
+@pytest.mark.parametrize("sign", [1, -1], ids=["q", "-q"])
+@pytest.mark.parametrize("label", SINGULAR_ANGLES)
+@pytest.mark.parametrize("name", ENTRIES)
+def test_tangent_jacobians_at_the_singular_points(name, label, sign):
+    """The same independent derivative at the points where the programs switch to series or
+    flip sign: the tangent Jacobians are exact there, not merely finite."""
+    entry = spec.TANGENT_OPS[name]
+    op = entry.base
+    inputs = singular_inputs(op, label, sign)
+    with mpmath.workdps(60):
+        _, jacs = reference.evaluate(name, inputs, with_jacobians=True)
+        want = numeric_tangent_jacobians(op, inputs)
+        for key, rows in want.items():
+            flat = [x for row in rows for x in row]
+            scale = max([abs(x) for x in flat] + [mpmath.mpf(1)])
+            worst = max(abs(g - w) for g, w in zip(jacs[key], flat)) / scale
+            assert worst <= AGREE, (name, label, key, mpmath.nstr(worst, 5))
 
 
 def test_every_tangent_entry_is_derived_for_the_entries_issue_14_names():
