@@ -119,7 +119,11 @@ def symforce_counts(log=print) -> tuple[dict, str]:
     if py is not None:
         r = subprocess.run([str(py), "-c", _COUNTER, json.dumps(SYMFORCE)], capture_output=True, text=True)
         if r.returncode == 0:
-            return json.loads(r.stdout.strip().splitlines()[-1]), "SymForce codegen (Python backend)"
+            v = subprocess.run(
+                [str(py), "-c", "import symforce; print(symforce.__version__)"], capture_output=True, text=True
+            )
+            version = v.stdout.strip() if v.returncode == 0 else "(version unknown)"
+            return json.loads(r.stdout.strip().splitlines()[-1]), f"SymForce {version} codegen (Python backend)"
         log("tangentbench: SymForce codegen failed: " + r.stderr[-300:])
     try:  # the published sym package, if this interpreter has it
         import sym.ops.rot3.group_ops as g
