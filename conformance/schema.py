@@ -181,8 +181,13 @@ def check_doc(doc, schema=None, op=None):
     outs = {a["name"]: a["shape"] for a in doc["outputs"]}
     jacs = {j["name"]: j["shape"] for j in doc["jacobians"]}
     out_size = sum(size(s) for s in outs.values())
+    # a document of <op>_with_tangent_jacobians: a quaternion's tangent has 3 dimensions, as
+    # a single quaternion output's rows and a quaternion input's columns
+    tangent = doc.get("function", "").endswith("_with_tangent_jacobians")
+    quat_out = tangent and list(outs.values()) == [[4]]
     for a in doc["inputs"]:
-        want = [out_size, size(a["shape"])]
+        cols = 3 if tangent and a["shape"] == [4] else size(a["shape"])
+        want = [3 if quat_out else out_size, cols]
         if jacs.get(f"d_{a['name']}") != want:
             errs.append(f"header: jacobian d_{a['name']} should have shape {want}, has {jacs.get('d_' + a['name'])}")
     seen: set = set()

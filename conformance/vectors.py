@@ -202,17 +202,24 @@ def build_op(op, precisions=(judge.FLOAT64,)) -> dict:
 PRECISIONS = (judge.FLOAT64, judge.FLOAT32)
 
 
-def _entries(spec) -> dict:
-    """Every document's entry: the spec entries, then the tangent functions (<op>_tangent)."""
-    return {**spec.OPS, **spec.TANGENT_OPS}
+def vector_entries() -> dict:
+    """{document name: entry} of every vector document, in catalog order: each spec entry,
+    followed by ``<op>_tangent`` (spec.TANGENT_OPS) where it has tangent Jacobians, the
+    order of the generated dispatch tables and so of every runner's report."""
+    import spec
+
+    out: dict = {}
+    for name, op in spec.OPS.items():
+        out[name] = op
+        if f"{name}_tangent" in spec.TANGENT_OPS:
+            out[f"{name}_tangent"] = spec.TANGENT_OPS[f"{name}_tangent"]
+    return out
 
 
 def _build_one(name):
     """(name, {precision: JSON text}, range defects, seconds) of one op (a pool task)."""
-    import spec
-
     start, t = len(RANGE_DEFECTS), time.perf_counter()
-    docs = build_op(_entries(spec)[name], PRECISIONS)
+    docs = build_op(vector_entries()[name], PRECISIONS)
     return name, {p: dumps(d) for p, d in docs.items()}, RANGE_DEFECTS[start:], time.perf_counter() - t
 
 
@@ -220,9 +227,7 @@ def build_all(names=None, log=print, jobs=None) -> dict:
     """{path relative to conformance/vectors: text} of the JSON files of every precision
     (every op, or those in ``names``), built by ``jobs`` processes (default: one per CPU;
     the ops are independent and each is seeded by its name, so the result is the same)."""
-    import spec
-
-    todo = [n for n in _entries(spec) if not names or n in names]
+    todo = [n for n in vector_entries() if not names or n in names]
     jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
     out = {}
     results: Iterable
@@ -263,8 +268,6 @@ def _report_range_defects():
 
 
 def main(argv=None) -> int:
-    import spec
-
     ap = argparse.ArgumentParser(
         prog="python -m conformance.vectors", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
@@ -273,7 +276,7 @@ def main(argv=None) -> int:
     ap.add_argument("--mirror", action="store_true", help="only rewrite the .txt mirrors of the .json files")
     ap.add_argument("--jobs", type=int, help="processes building the ops (default: one per CPU)")
     args = ap.parse_args(argv)
-    names = [n for n in _entries(spec) if not args.op or n in args.op]
+    names = [n for n in vector_entries() if not args.op or n in args.op]
     if args.mirror:
         jsons = {_relative(p.name, f"{n}.json"): "" for p in PRECISIONS for n in names}
         files = with_mirrors({k: (VECTOR_DIR / k).read_text() for k in jsons})
@@ -282,7 +285,7 @@ def main(argv=None) -> int:
         files = with_mirrors(build_all(args.op, jobs=args.jobs))
         _report_range_defects()
     for p in PRECISIONS:
-        files[_relative(p.name, INDEX)] = index_text(_entries(spec))
+        files[_relative(p.name, INDEX)] = index_text(vector_entries())
     if args.check:
         stale = [
             n for n, text in files.items() if not (VECTOR_DIR / n).exists() or (VECTOR_DIR / n).read_text() != text

@@ -13,7 +13,11 @@ from pathlib import Path
 import pytest
 
 import spec
+from conformance.vectors import vector_entries
+from spec.tangent_program import tangent_shapes
 
+# every vector document (the spec entries and their <op>_tangent), in the runner's order
+DOCUMENTS = list(vector_entries())
 ROOT = Path(__file__).resolve().parent.parent
 VECTORS = ROOT / "conformance" / "vectors"
 STRICT = [
@@ -55,7 +59,7 @@ def run(exe, *args, prefix=(), timeout=120):
 def _assert_all_pass(p):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     names = re.findall(r"^result (\S+) (\d+) (\d+) ", p.stdout, re.M)
-    assert [n for n, _, _ in names] == list(spec.OPS)
+    assert [n for n, _, _ in names] == DOCUMENTS
     for n, passed, total in names:
         assert int(total) > 50 and passed == total, n
     assert p.stderr == ""
@@ -155,10 +159,15 @@ def _float_rounding_library(tmp_path):
     assert "#define QS_DISPATCH_SCALAR_BITS 64" in text
     (hdr / "quatspec_dispatch.h").write_text(text.replace("QS_DISPATCH_SCALAR_BITS 64", "QS_DISPATCH_SCALAR_BITS 32"))
     (hdr / "quatspec.h").write_text((ROOT / "generated/c/quatspec.h").read_text())
-    renamed = [f"-Dqs_{op}=qsd_{op}" for op in spec.OPS] + [f"-Dqs_{op}_with_jacobians=qsd_{op}_wj" for op in spec.OPS]
+    tangent = [op for op in spec.OPS if spec.OPS[op].tangent_jacobians]
+    renamed = (
+        [f"-Dqs_{op}=qsd_{op}" for op in spec.OPS]
+        + [f"-Dqs_{op}_with_jacobians=qsd_{op}_wj" for op in spec.OPS]
+        + [f"-Dqs_{op}_with_tangent_jacobians=qsd_{op}_wt" for op in tangent]
+    )
     shim = ["#include <stddef.h>", '#include "quatspec.h"']
     shim.append(
-        "static void to_float_(double *x, size_t n) { size_t i; for (i = 0; i < n; i++) x[i] = (double)(float)x[i]; }"
+        "static void to_float_(double *x, size_t n) { size_t i; if (!x) return; for (i = 0; i < n; i++) x[i] = (double)(float)x[i]; }"
     )
     for name, op in spec.OPS.items():
         ins = [f"double {a.name}" if not a.shape else f"const double {a.name}[{a.size}]" for a in op.inputs]
@@ -174,6 +183,15 @@ def _float_rounding_library(tmp_path):
         shim.append(
             f"void qs_{name}_with_jacobians({', '.join(ins + outs + jacs)}) {{ qsd_{name}_wj({', '.join(jargs)});{jrounds} }}"
         )
+        if op.tangent_jacobians:  # its tangent Jacobians have their own shapes (NULL: not wanted)
+            trounds = rounds + "".join(
+                f" to_float_(d_{a.name}, {r * c});" for a, (r, c) in zip(op.inputs, tangent_shapes(op))
+            )
+            shim.append(f"void qsd_{name}_wt({', '.join(ins + outs + jacs)});")
+            shim.append(
+                f"void qs_{name}_with_tangent_jacobians({', '.join(ins + outs + jacs)})"
+                f" {{ qsd_{name}_wt({', '.join(jargs)});{trounds} }}"
+            )
     (tmp_path / "shim.c").write_text("\n".join(shim) + "\n")
     lib_obj = tmp_path / "double.o"
     subprocess.run(
@@ -202,7 +220,7 @@ def test_float_library_is_judged_on_the_float32_set(tmp_path):
     p = subprocess.run([str(exe), "--machine", "--dir", str(VECTORS / "float32")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr
     rows = re.findall(r"^result (\S+) (\d+) (\d+) (\d+) (\S+) ", p.stdout, re.M)
-    assert [r[0] for r in rows] == list(spec.OPS)
+    assert [r[0] for r in rows] == DOCUMENTS
     for name, passed, total, oor, worst in rows:
         assert int(passed) + int(oor) == int(total) and int(passed) > int(total) / 2, name
         assert float.fromhex(worst) <= 2.5, name  # rounded to float: within a couple of float eps

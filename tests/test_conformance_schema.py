@@ -13,9 +13,12 @@ from conformance import judge, schema
 from conformance.errors import VectorFileError
 from conformance.mirror import mirror_text
 from conformance.vector_io import VECTOR_DIR, load, load_header, op_names, vector_dir
+from conformance.vectors import vector_entries
 
 SCHEMA = schema.load_schema()
 SETS = [vector_dir(VECTOR_DIR, p) for p in judge.PRECISIONS.values()]
+# the documents: every spec entry and, after it, its <op>_tangent where it has one
+DOCUMENTS = list(vector_entries())
 
 
 def test_schema_is_draft_2020_12_and_uses_only_supported_keywords():
@@ -39,7 +42,7 @@ def test_schema_is_draft_2020_12_and_uses_only_supported_keywords():
 
 
 @pytest.mark.parametrize("directory", SETS, ids=[d.name for d in SETS])
-@pytest.mark.parametrize("name", list(spec.OPS))
+@pytest.mark.parametrize("name", DOCUMENTS)
 def test_vector_file_matches_schema(directory, name):
     assert schema.check_file(directory / f"{name}.json", SCHEMA) == []
 
@@ -47,10 +50,11 @@ def test_vector_file_matches_schema(directory, name):
 @pytest.mark.parametrize("precision", list(judge.PRECISIONS.values()), ids=list(judge.PRECISIONS))
 def test_every_vector_file_is_a_spec_op(precision):
     d = vector_dir(VECTOR_DIR, precision)
-    assert op_names(d) == list(spec.OPS)  # index.json, in catalog order
-    assert sorted(p.stem for p in d.glob("*.json") if p.name != "index.json") == sorted(spec.OPS)
-    assert sorted(p.stem for p in d.glob("*.txt")) == sorted(spec.OPS)
-    for name in spec.OPS:
+    assert op_names(d) == DOCUMENTS  # index.json, in catalog order
+    assert sorted(p.stem for p in d.glob("*.json") if p.name != "index.json") == sorted(DOCUMENTS)
+    assert sorted(p.stem for p in d.glob("*.txt")) == sorted(DOCUMENTS)
+    assert set(DOCUMENTS) == set(spec.OPS) | set(spec.TANGENT_OPS)
+    for name in DOCUMENTS:
         assert load_header(name, d)["precision"] == precision.name
 
 
@@ -99,6 +103,24 @@ def test_validator_rejects(mutate, message):
     mutate(d)
     errs = schema.check_doc(d, SCHEMA)
     assert errs and message in errs[0], errs
+
+
+def test_tangent_documents_have_tangent_jacobian_shapes():
+    """slerp_shortest_tangent: 3 rows (the output's tangent), 3 columns per quaternion input,
+    1 for t; the ambient shapes [4, 4] are refused there, and a tangent shape without the
+    function field is refused too."""
+    d = json.loads((VECTOR_DIR / "slerp_shortest_tangent.json").read_text())
+    assert d["function"] == "slerp_shortest_with_tangent_jacobians"
+    assert [j["shape"] for j in d["jacobians"]] == [[3, 3], [3, 3], [3, 1]]
+    assert schema.check_doc(copy.deepcopy(d), SCHEMA) == []
+    ambient = copy.deepcopy(d)
+    ambient["jacobians"][0]["shape"] = [4, 4]
+    errs = schema.check_doc(ambient, SCHEMA)
+    assert errs and "jacobian d_q0 should have shape [3, 3], has [4, 4]" in errs[0], errs
+    unnamed = copy.deepcopy(d)
+    unnamed.pop("function")
+    errs = schema.check_doc(unnamed, SCHEMA)
+    assert errs and "jacobian d_q0 should have shape [4, 4], has [3, 3]" in errs[0], errs
 
 
 def test_validator_checks_the_op_against_the_file_name(tmp_path):
