@@ -76,7 +76,8 @@ def test_functions_are_named_cached_and_typed():
 
 
 def test_generated_code_style():
-    """No preallocation, no symbols, no Python branching or loops inside the ops, headers."""
+    """No preallocation, no symbols, no Python branching (but on the argument kind and the
+    layout option) or loops inside the ops, headers."""
     pkg = C.ROOT / "generated" / "python" / "quatspec" / "casadi"
     for group in C.spec.GROUPS:
         text = (pkg / f"{group}.py").read_text()
@@ -90,6 +91,15 @@ def test_generated_code_style():
         dispatch = re.compile(r"^    if kind is ca\.MX:.*\n        return call\(.*\n", re.M)
         assert len(dispatch.findall(code)) == code.count("\ndef ")
         code = dispatch.sub("", code)
+        # and on the layout option (a Python bool, checked): scalar_first=False permutes the
+        # arguments, calls the scalar-first function and permutes its results
+        layout = re.compile(r'^    if not _s\.scalar_first_checked\("\w+", scalar_first\):\n(?:        .*\n)+', re.M)
+        blocks = layout.findall(code)
+        assert len(blocks) == code.count("scalar_first=True")
+        for block in blocks:  # nothing but the permutations and the scalar-first call
+            assert "_s.scalar_first_args(" in block and "(*args)" in block, block
+            assert not re.search(r"^\s+(if|for)\b", block.split("\n", 1)[1], re.M), block
+        code = layout.sub("", code)
         for bad in (
             r"\.sym\(",
             r"\bSX\(",
