@@ -252,7 +252,9 @@ _OVERFLOW_SCOPE = {"ad": "ad", "derivatives": "second"}
 def known_issue(name, inputs, scope="values"):
     """Why (name, inputs) is a known limitation in ``scope`` ("values", "derivatives" or
     "ad": CasADi's own AD of the expression), from the op's spec fields; None if none.
-    The tests assert that these still fail (strict xfail), so a fix shows up as a failure."""
+    The tests assert that these still fail (strict xfail), so a fix shows up as a failure;
+    test_casadi_values holds ill-conditioned values to tolerance + 2 c instead (an error
+    of the function's size may or may not show)."""
     if ill_conditioned(name, inputs):
         c = reference.conditioning(name, inputs)
         return f"ill-conditioned: condition number {mpmath.nstr(c, 3)} > tolerance/2 (spec field conditioning)"

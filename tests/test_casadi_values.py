@@ -79,8 +79,19 @@ KNOWN = [(name, inputs) for name in OPS for inputs in C.cases(name) if C.known_i
 
 @pytest.mark.parametrize("name,inputs", KNOWN, ids=[f"{n}-{k}" for k, (n, _) in enumerate(KNOWN)])
 def test_known_spec_issues_still_fail(name, inputs):
-    """Spec numerics problems (reported upstream): strict xfail, so a fix turns this red."""
+    """Spec numerics problems (reported upstream): strict xfail, so a fix turns this red.
+
+    Except where the issue is the function's own conditioning: an error up to about c eps
+    (c the spec's condition number, above half the tolerance) is then the function's, and
+    it need not show (r = (4, 0, 0): |r| is exact, and the inverse Lie Jacobians, c = 2.9,
+    come out within 4 eps); there the errors must stay within tolerance + 2 c, so that a
+    regression is still caught."""
     bad = _check(name, inputs)
+    if C.ill_conditioned(name, inputs):
+        limit = C.spec.OPS[name].tolerance_eps + 2 * float(C.reference.conditioning(name, inputs))
+        worse = [(what, err) for what, err, _ in bad if not err <= limit]
+        assert not worse, (C.known_issue(name, inputs), f"limit {limit:.3g} eps", worse[:3])
+        return
     if bad:
         pytest.xfail(C.known_issue(name, inputs) + f" ({bad[0][0]}: {bad[0][1]:.3g} eps)")
     pytest.fail(
