@@ -451,8 +451,12 @@ def test_metrics_match_relative_angle_and_each_other(t, pq, s0, s1):
     check(de, 2 * math.sin(h / 2), 4 * EPS, "distance_euclidean vs 2 sin(theta/4)")
     check(dn, 2 * math.sin(h / 2) ** 2, 4 * EPS * (math.sin(h) + EPS), "distance_inner vs 1 - cos(theta/2)")
     # consistency on the same doubles (no input rounding between them): relative accuracy,
-    # 4 eps each side (squaring doubles the relative error of d_euclid)
-    check(dn, de * de / 2, 6 * EPS * dn + SUB, "d_inner = d_euclid^2 / 2")
+    # 4 eps each side (squaring doubles the relative error of d_euclid), plus what d_euclid's
+    # absolute error of up to 4 eps (checked above) gives when squared, 4 eps d + 8 eps^2:
+    # norms far apart (s0 = 1e-8, s1 = 2.9) are rescaled by different powers of two, and
+    # at distance 3e-17 (found by the compiled-path run) d_euclid's full-range fallback
+    # is 1.2e-16 while d_inner, which needs no fallback there, is 0 (true: 3.6e-34)
+    check(dn, de * de / 2, 6 * EPS * dn + 4 * EPS * de + 8 * EPS**2 + SUB, "d_inner = d_euclid^2 / 2")
     check(di, 2 * math.asin(de / 2), 6 * EPS * di + SUB, "d_intrinsic = 2 asin(d_euclid / 2)")
 
 
