@@ -42,6 +42,8 @@ range), so the oracle can tell whether the double range changed a representable 
 
 from __future__ import annotations
 
+import math
+
 import mpmath
 
 OVERFLOW = mpmath.mpf(2) ** 1024 - mpmath.mpf(2) ** 970
@@ -69,30 +71,50 @@ class R:
     __slots__ = ("v", "neg")
 
     def __init__(self, v, neg=None):
-        v = v if isinstance(v, mpmath.mpf) else mpmath.mpf(v)
-        if MODE.ieee_overflow and v != 0 and mpmath.isfinite(v):
-            if abs(v) >= OVERFLOW:  # R3
+        if not isinstance(v, mpmath.mpf):
+            v = mpmath.mpf(v)
+        # mpmath's raw form (sign, mantissa, exponent, bit count): a nonzero finite v has a
+        # mantissa, and 2^(exponent + bits - 1) <= |v| < 2^(exponent + bits), so the range
+        # tests are integer comparisons (this constructor runs ~10^6 times per vector file)
+        sign, man, exp, bits = v._mpf_
+        if man and MODE.ieee_overflow:
+            top = exp + bits
+            if top > 1024 or (top == 1024 and abs(v) >= OVERFLOW):  # R3
                 MODE.overflowed = True
-                v = _INF if v > 0 else -_INF
-            elif abs(v) < MIN_NORMAL:  # R10
+                v = _INF if not sign else -_INF
+            elif top <= -1022:  # R10: |v| < 2^-1022
                 r = mpmath.nint(v / QUANTUM) * QUANTUM
                 if r != v:
                     MODE.overflowed = True
                     if neg is None:
-                        neg = v < 0
+                        neg = bool(sign)
                     v = r
+            sign, man, exp, bits = v._mpf_
         self.v = v
-        # sign bit: for nonzero values it is the sign of v; for zero it is given (R1)
-        self.neg = bool(neg) if v == 0 else (v < 0)
+        # sign bit: for nonzero values it is the sign of v; for zero it is given (R1); mpmath
+        # has one zero, (0, 0, 0, 0), and NaN has sign 0
+        self.neg = bool(neg) if (not man and not exp) else bool(sign)
 
     # --- helpers
     @staticmethod
     def of(x):
         if isinstance(x, R):
             return x
+        # the printed programs' constants (2, 0.5, mpf('...')) recur ~10^5 times per vector
+        # file: an R is never changed after construction, so one per constant is shared;
+        # keyed by the range mode, and by the sign for floats (0.0 == -0.0)
+        key = (MODE.ieee_overflow, type(x), x, math.copysign(1.0, x) if isinstance(x, float) else 0)
+        hit = _CONSTANTS.get(key)
+        if hit is not None:
+            return hit
+        before = MODE.overflowed
         if isinstance(x, float):
-            return R(mpmath.mpf(x), neg=(str(x)[0] == "-"))
-        return R(mpmath.mpf(x))
+            r = R(mpmath.mpf(x), neg=math.copysign(1.0, x) < 0)
+        else:
+            r = R(mpmath.mpf(x))
+        if isinstance(x, (int, float, str)) and x == x and MODE.overflowed == before and len(_CONSTANTS) < 4096:
+            _CONSTANTS[key] = r  # (one whose construction flagged a range change is made anew)
+        return r
 
     def is_zero(self):
         return self.v == 0
@@ -176,6 +198,9 @@ class R:
         return not self.v == R.of(o).v
 
     __hash__ = None  # type: ignore[assignment]  # mutable value type: unhashable
+
+
+_CONSTANTS: dict = {}  # R.of's shared constants
 
 
 def inv(x):
