@@ -62,6 +62,9 @@ class Function:
     fallback: str | None = None  # name of the full-range function to fall back to
     internal: bool = False  # not part of the public API (the full-range fallback)
     comments: dict = field(default_factory=dict)
+    # what targets print of this function, by what (see memo); kept with the function in
+    # the generator's cache while the generator's sources are unchanged (generator.cache)
+    printed: dict = field(default_factory=dict, repr=False, compare=False)
 
     def statements(self):
         """Every statement and check of the body, depth first."""
@@ -69,6 +72,9 @@ class Function:
 
     def count_ops(self) -> int:
         """Arithmetic and function operations (every arm counted, as printed)."""
+        return memo(self, ("count_ops",), self._count_ops)
+
+    def _count_ops(self) -> int:
         n = 0
         for it in self.statements():
             e = it.expr if isinstance(it, Stmt) else it.cond
@@ -90,6 +96,15 @@ class Function:
         return syms & {s for _, ss in self.inputs for s in ss}
 
 
+def memo(f: Function, what: tuple, compute):
+    """``compute()`` once per lowered function ``f`` and ``what`` (a hashable description
+    of what is printed: the target, its flavour...): a target's text of a function depends
+    on nothing else, so an entry that did not change is not printed again."""
+    if what not in f.printed:
+        f.printed[what] = compute()
+    return f.printed[what]
+
+
 def walk(items):
     for it in items:
         if isinstance(it, Branch):
@@ -100,4 +115,13 @@ def walk(items):
             yield it
 
 
-__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "walk"]
+__all__ = ["Function", "Result", "Stmt", "Branch", "Check", "memo", "walk"]
+
+
+def alias(sym, tag) -> sp.Symbol:
+    """A new symbol standing for ``sym`` (a copy or an arm's value of it), named so that it
+    sorts where ``sym`` does: SymPy orders a sum's terms and a product's factors by symbol
+    name, and a rename that moved a symbol in that order would change how a target
+    associates the sum, so one target's copy would round differently from another's
+    original.  The suffix starts with "!", which sorts below every character of a name."""
+    return sp.Symbol(f"{sym.name}!{tag}", real=True)

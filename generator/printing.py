@@ -7,11 +7,12 @@ from __future__ import annotations
 import hashlib
 import math
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
-from .ir import Function, walk
+from .ir import Function, alias, memo, walk
 from .schedule import Branch, Check, Stmt
 
 
@@ -87,12 +88,15 @@ def quotient(e: sp.Mul):
 
 def doc_lines(op):
     """The text every target puts in front of an operation (same words everywhere)."""
-    eq = f"seed eq. {op.eq}" if op.eq else "beyond the seed"
     ins = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.inputs)
     outs = ", ".join(f"{a.name}{list(a.shape) if a.shape else ''}" for a in op.outputs)
+    if op.origin is None:  # quatspec's own entry
+        where = f"spec/{op.group}.py), " + (f"seed eq. {op.eq}" if op.eq else "beyond the seed")
+    else:  # a user's (its file by name only: the text does not depend on where it lies)
+        where = Path(op.origin).name + ")" + (f", seed eq. {op.eq}" if op.eq else "")
     return [
         op.doc,
-        f"Spec entry `{op.name}` (spec/{op.group}.py), {eq}; inputs {ins} -> outputs {outs}.",
+        f"Spec entry `{op.name}` ({where}; inputs {ins} -> outputs {outs}.",
         f"Singular points: {op.singular}.",
         f"Tolerance: {op.tolerance_eps:g} eps normwise against the spec at 60 digits.",
     ]
@@ -103,15 +107,19 @@ def fingerprint(functions) -> str:
     loads it carry it, so a library built from another spec is never used."""
     h = hashlib.sha256()
     for f in functions:
-        h.update(f.name.encode())
-        for it in walk(f.body + (f.value_body or [])):
-            if isinstance(it, Stmt):
-                h.update(f"{it.sym}={it.expr};".encode())
-            else:
-                h.update(f"{type(it).__name__}({it.cond});".encode())
-        h.update(str(f.stores).encode())
-        h.update(str(f.jacobian_stores).encode())
+        h.update(memo(f, ("fingerprint",), lambda f=f: _fingerprint_text(f)))
     return h.hexdigest()[:16]
+
+
+def _fingerprint_text(f) -> bytes:
+    parts = [f.name]
+    for it in walk(f.body + (f.value_body or [])):
+        if isinstance(it, Stmt):
+            parts.append(f"{it.sym}={it.expr};")
+        else:
+            parts.append(f"{type(it).__name__}({it.cond});")
+    parts += [str(f.stores), str(f.jacobian_stores)]
+    return "".join(parts).encode()
 
 
 def names(function: Function) -> dict:
@@ -281,7 +289,7 @@ def _flatten(items, path, out, renamed, fresh):
             for side, body in ((True, it.then), (False, it.other)):
                 inner = dict(renamed)
                 for s in it.selects:
-                    inner[s.sym] = sp.Symbol(f"_arm{next(fresh)}", real=True)
+                    inner[s.sym] = alias(s.sym, f"arm{next(fresh)}")
                 _flatten(body, sp.And(path, cond if side else sp.Not(cond)), out, inner, fresh)
                 arms.append(inner)
             for s in it.selects:

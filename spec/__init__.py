@@ -11,7 +11,30 @@ from . import attitude_error  # noqa: F401  (registers; after the seed groups, s
 from . import tangent  # noqa: F401  (registers; issue 14, after the groups that existed before)
 from . import euler  # noqa: F401  (registers; issue 14, after tangent, as in GROUPS)
 from . import layout  # noqa: F401  (registers; issue 14, last)
-from .core import REGISTRY, Arg, Op, SpecError
+from .core import (
+    M,
+    Q,
+    REGISTRY,
+    S,
+    V,
+    Arg,
+    Norm,
+    Op,
+    SpecError,
+    all_zero,
+    conj,
+    cross,
+    dot,
+    guard,
+    hamilton,
+    im,
+    let,
+    magnitude,
+    op,
+    quat,
+    vec3,
+    where,
+)
 from .tangent_program import tangent_entries
 
 OPS = REGISTRY
@@ -59,4 +82,31 @@ CONVENTIONS = {
     ),
 }
 
-__all__ = ["OPS", "TANGENT_OPS", "GROUPS", "CONVENTIONS", "Arg", "Op", "SpecError"]
+# with the vocabulary of a user's spec module (spec.user): `from spec import op, Q, V, S, where, guard`
+__all__ = [
+    "OPS",
+    "TANGENT_OPS",
+    "GROUPS",
+    "CONVENTIONS",
+    "Arg",
+    "Op",
+    "SpecError",
+    "op",
+    "Q",
+    "V",
+    "S",
+    "M",
+    "where",
+    "guard",
+    "let",
+    "magnitude",
+    "Norm",
+    "all_zero",
+    "dot",
+    "cross",
+    "hamilton",
+    "conj",
+    "im",
+    "quat",
+    "vec3",
+]

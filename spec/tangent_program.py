@@ -303,6 +303,7 @@ class TangentEntry:
             setattr(self, field, getattr(op, field))
         self.jacobian_shapes = tangent_shapes(op)
         self.unit_quaternion_inputs = True  # its cases: quaternions unit to rounding (or not finite)
+        self.origin, self.where = op.origin, op.where  # (a user's entry: its file, for errors)
 
     def symbols(self):
         return self.base.symbols()

@@ -13,11 +13,11 @@ from pathlib import Path
 import pytest
 
 import spec
-from conformance.vectors import vector_entries
+from conformance.catalog import documents
 from spec.tangent_program import tangent_shapes
 
 # every vector document (the spec entries and their <op>_tangent), in the runner's order
-DOCUMENTS = list(vector_entries())
+DOCUMENTS = list(documents())
 ROOT = Path(__file__).resolve().parent.parent
 VECTORS = ROOT / "conformance" / "vectors"
 STRICT = [

@@ -10,15 +10,15 @@ import pytest
 
 import spec
 from conformance import judge, schema
+from conformance.catalog import documents
 from conformance.errors import VectorFileError
 from conformance.mirror import mirror_text
 from conformance.vector_io import VECTOR_DIR, load, load_header, op_names, vector_dir
-from conformance.vectors import vector_entries
 
 SCHEMA = schema.load_schema()
 SETS = [vector_dir(VECTOR_DIR, p) for p in judge.PRECISIONS.values()]
 # the documents: every spec entry and, after it, its <op>_tangent where it has one
-DOCUMENTS = list(vector_entries())
+DOCUMENTS = list(documents())
 
 
 def test_schema_is_draft_2020_12_and_uses_only_supported_keywords():

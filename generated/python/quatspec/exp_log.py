@@ -438,37 +438,42 @@ def _log(shape, q):
         )
         t19 = q_0 >= 0.0
         t20 = t7 & t8 & t9 & t19
-        t21 = ~(t12 & (~(t7 & t8 & t9)))
-        t22 = np.where(t21, 1.0, q_1)
-        t23 = np.where(t21, 0.0, q_2)
-        t24 = np.where(t21, 0.0, q_3)
-        t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
-        t26 = np.sqrt(t25)
-        t27 = t26 <= np.abs(q_0)
-        t28 = np.where(t27, 1.0, t26)
-        t29 = 6.123233995736766e-17 - np.arctan((q_0 / t28))
-        t30 = np.where((~(t27 & (q_0 != 0.0))), 1.0, q_0)
-        t31 = np.arctan((t26 / t30))
-        t32 = t31 + 1.2246467991473532e-16
-        t33 = np.where(t19, t31, t32 + 3.141592653589793)
-        t34 = np.where(t27, t33, t29 + 1.5707963267948966)
-        t35 = t34 / t26
-        t36 = np.where(t20, 0.0, t35 * t22)
-        t37 = np.where(t11, t14 * t18, t36)
-        t38 = np.where(t10, 3.141592653589793, t37)
-        t39 = np.where(t20, 0.0, t35 * t23)
-        t40 = np.where(t11, t15 * t18, t39)
-        t41 = np.where(t10, 0.0, t40)
-        t42 = np.where(t20, 0.0, t35 * t24)
-        t43 = np.where(t11, t16 * t18, t42)
-        t44 = np.where(t10, 0.0, t43)
+        t21 = ~(t7 & t8 & t9)
+        t22 = t21 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t23 = ~(t12 & t21)
+        t24 = np.where(t23, 1.0, q_1)
+        t25 = np.where(t23, 0.0, q_2)
+        t26 = np.where(t23, 0.0, q_3)
+        t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+        t28 = np.sqrt(t27)
+        t29 = t28 <= np.abs(q_0)
+        t30 = np.where(t29, 1.0, t28)
+        t31 = 6.123233995736766e-17 - np.arctan((q_0 / t30))
+        t32 = np.where((~(t29 & (q_0 != 0.0))), 1.0, q_0)
+        t33 = np.arctan((t28 / t32))
+        t34 = t33 + 1.2246467991473532e-16
+        t35 = np.where(t19, t33, t34 + 3.141592653589793)
+        t36 = np.where(t29, t35, t31 + 1.5707963267948966)
+        t37 = t36 / t28
+        t38 = np.where(t22, t37 * t24, q_0)
+        t39 = np.where(t20, 0.0, t38)
+        t40 = np.where(t11, t14 * t18, t39)
+        t41 = np.where(t10, 3.141592653589793, t40)
+        t42 = np.where(t22, t37 * t25, q_0)
+        t43 = np.where(t20, 0.0, t42)
+        t44 = np.where(t11, t15 * t18, t43)
+        t45 = np.where(t10, 0.0, t44)
+        t46 = np.where(t22, t37 * t26, q_0)
+        t47 = np.where(t20, 0.0, t46)
+        t48 = np.where(t11, t16 * t18, t47)
+        t49 = np.where(t10, 0.0, t48)
         ok = (
-            (t25 >= 8.636168555094445e-78)
+            (t27 >= 8.636168555094445e-78)
             & (t1 >= 8.636168555094445e-78)
-            & (t25 <= 1.157920892373162e77)
+            & (t27 <= 1.157920892373162e77)
             & (t1 <= 1.157920892373162e77)
         )
-        return (pack(shape, (4,), [t6, t38, t41, t44]),), ok
+        return (pack(shape, (4,), [t6, t41, t45, t49]),), ok
 
 
 def log_with_jacobians(q, scalar_first=True):
@@ -545,77 +550,83 @@ def _log_with_jacobians(shape, q):
         )
         t19 = q_0 >= 0.0
         t20 = t7 & t8 & t9 & t19
-        t21 = ~(t12 & (~(t7 & t8 & t9)))
-        t22 = np.where(t21, 1.0, q_1)
-        t23 = np.where(t21, 0.0, q_2)
-        t24 = np.where(t21, 0.0, q_3)
-        t25 = (t22 * t22) + (t23 * t23) + (t24 * t24)
-        t26 = np.sqrt(t25)
-        t27 = t26 <= np.abs(q_0)
-        t28 = np.where(t27, 1.0, t26)
-        t29 = 6.123233995736766e-17 - np.arctan((q_0 / t28))
-        t30 = np.where((~(t27 & (q_0 != 0.0))), 1.0, q_0)
-        t31 = np.arctan((t26 / t30))
-        t32 = t31 + 1.2246467991473532e-16
-        t33 = np.where(t19, t31, t32 + 3.141592653589793)
-        t34 = np.where(t27, t33, t29 + 1.5707963267948966)
-        t35 = t34 / t26
-        t36 = np.where(t20, 0.0, t35 * t22)
-        t37 = np.where(t11, t14 * t18, t36)
-        t38 = np.where(t10, 3.141592653589793, t37)
-        t39 = np.where(t20, 0.0, t35 * t23)
-        t40 = np.where(t11, t15 * t18, t39)
-        t41 = np.where(t10, 0.0, t40)
-        t42 = np.where(t20, 0.0, t35 * t24)
-        t43 = np.where(t11, t16 * t18, t42)
-        t44 = np.where(t10, 0.0, t43)
-        t45 = np.where(t2, 0.0, ((0.5) / t3))
-        t46 = t4 * (0.25 - 0.2 * t4)
-        t47 = t4 * (0.3333333333333333 - t46)
-        t48 = np.where(
+        t21 = ~(t7 & t8 & t9)
+        t22 = t21 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t23 = ~(t12 & t21)
+        t24 = np.where(t23, 1.0, q_1)
+        t25 = np.where(t23, 0.0, q_2)
+        t26 = np.where(t23, 0.0, q_3)
+        t27 = (t24 * t24) + (t25 * t25) + (t26 * t26)
+        t28 = np.sqrt(t27)
+        t29 = t28 <= np.abs(q_0)
+        t30 = np.where(t29, 1.0, t28)
+        t31 = 6.123233995736766e-17 - np.arctan((q_0 / t30))
+        t32 = np.where((~(t29 & (q_0 != 0.0))), 1.0, q_0)
+        t33 = np.arctan((t28 / t32))
+        t34 = t33 + 1.2246467991473532e-16
+        t35 = np.where(t19, t33, t34 + 3.141592653589793)
+        t36 = np.where(t29, t35, t31 + 1.5707963267948966)
+        t37 = t36 / t28
+        t38 = np.where(t22, t37 * t24, q_0)
+        t39 = np.where(t20, 0.0, t38)
+        t40 = np.where(t11, t14 * t18, t39)
+        t41 = np.where(t10, 3.141592653589793, t40)
+        t42 = np.where(t22, t37 * t25, q_0)
+        t43 = np.where(t20, 0.0, t42)
+        t44 = np.where(t11, t15 * t18, t43)
+        t45 = np.where(t10, 0.0, t44)
+        t46 = np.where(t22, t37 * t26, q_0)
+        t47 = np.where(t20, 0.0, t46)
+        t48 = np.where(t11, t16 * t18, t47)
+        t49 = np.where(t10, 0.0, t48)
+        t50 = np.where(t2, 0.0, ((0.5) / t3))
+        t51 = t4 * (0.25 - 0.2 * t4)
+        t52 = t4 * (0.3333333333333333 - t51)
+        t53 = np.where(
             (np.abs(t4) < 9.5367431640625e-07),
-            t4 * (t47 - t4 * (t46 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t47),
+            t4 * (t52 - t4 * (t51 - t4 * ((0.4) * t4 - 0.25) - 0.3333333333333333) - 0.5) + 1.0 - t4 * (0.5 - t52),
             (1.0 / (t4 + 1.0)),
         )
-        t49 = np.where(t2, (0.5) * t48, 0.0)
-        t50 = np.where(t2, 0.0, 1.0)
-        t51 = 2.0 * q_0
-        t52 = t51 * t50
-        t53 = ~t2
-        t54 = np.where(t53, 0.0, t51)
-        t55 = t52 * t45 + t54 * t49
-        t56 = 2.0 * q_1
-        t57 = t56 * t50
-        t58 = np.where(t53, 0.0, t56)
-        t59 = t57 * t45 + t58 * t49
-        t60 = 2.0 * q_2
-        t61 = t60 * t50
-        t62 = np.where(t53, 0.0, t60)
-        t63 = t61 * t45 + t62 * t49
-        t64 = 2.0 * q_3
-        t65 = t64 * t50
-        t66 = np.where(t53, 0.0, t64)
-        t67 = t65 * t45 + t66 * t49
-        t68 = np.where(t10, 0.0, 1.0)
-        t69 = np.where(t20, 0.0, t22)
-        t70 = np.where(t11, 0.0, t69)
-        t71 = np.where(t11, t18, 0.0)
-        t72 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
-        t73 = t17 * (0.09090909090909091 - t72)
-        t74 = t17 * (0.1111111111111111 - t73)
-        t75 = t17 * (0.14285714285714285 - t74)
-        t76 = (
-            t17 * (0.2 - t75)
+        t54 = np.where(t2, (0.5) * t53, 0.0)
+        t55 = np.where(t2, 0.0, 1.0)
+        t56 = 2.0 * q_0
+        t57 = t56 * t55
+        t58 = ~t2
+        t59 = np.where(t58, 0.0, t56)
+        t60 = t57 * t50 + t59 * t54
+        t61 = 2.0 * q_1
+        t62 = t61 * t55
+        t63 = np.where(t58, 0.0, t61)
+        t64 = t62 * t50 + t63 * t54
+        t65 = 2.0 * q_2
+        t66 = t65 * t55
+        t67 = np.where(t58, 0.0, t65)
+        t68 = t66 * t50 + t67 * t54
+        t69 = 2.0 * q_3
+        t70 = t69 * t55
+        t71 = np.where(t58, 0.0, t69)
+        t72 = t70 * t50 + t71 * t54
+        t73 = np.where(t10, 0.0, 1.0)
+        t74 = np.where(t22, t24, 0.0)
+        t75 = np.where(t20, 0.0, t74)
+        t76 = np.where(t11, 0.0, t75)
+        t77 = np.where(t11, t18, 0.0)
+        t78 = t17 * (0.07692307692307693 - 0.06666666666666667 * t17)
+        t79 = t17 * (0.09090909090909091 - t78)
+        t80 = t17 * (0.1111111111111111 - t79)
+        t81 = t17 * (0.14285714285714285 - t80)
+        t82 = (
+            t17 * (0.2 - t81)
             - t17
             * (
-                t75
+                t81
                 - t17
                 * (
-                    t74
+                    t80
                     - t17
                     * (
-                        t73
-                        - t17 * (t72 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
+                        t79
+                        - t17 * (t78 - t17 * ((0.13333333333333333) * t17 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -624,104 +635,110 @@ def _log_with_jacobians(shape, q):
             )
             - 0.3333333333333333
         )
-        t77 = np.where(t11, t14 * t76, 0.0)
-        t78 = np.where(t12, 0.0, 1.0)
-        t79 = t78 / t13 / t13
-        t80 = -t79 * q_1
-        t81 = 2.0 * t14
-        t82 = 2.0 * t15
-        t83 = 2.0 * t16
-        t84 = -t79 * q_2
-        t85 = -t79 * q_3
-        t86 = t80 * t81 + t84 * t82 + t85 * t83
-        t87 = np.where(t19, 0.0, 1.0)
-        t88 = np.where(t27, t87, 0.0)
-        t89 = t26 * t26
-        t90 = 1.0 + (t89 / t30 / t30)
-        t91 = np.where((~(t27 & (q_0 != 0.0))), 0.0, 1.0)
-        t92 = (-t91 * t26) / t90 / t30 / t30
-        t93 = t92 / t26
-        t94 = np.where(t19, 1.0, 0.0)
-        t95 = np.where(t27, t94, 0.0)
-        t96 = np.where(t27, 0.0, 1.0)
-        t97 = t96 / t26
-        t98 = 1.0 + ((q_0 * q_0) / t28 / t28)
-        t99 = (-1.0) / t98 / t28
-        t100 = t99 * t97 + t88 * t93 + t93 * t95
-        t101 = t100 * t70 + t80 * t71 + t86 * t77
-        t102 = t101 * t68
-        t103 = np.where(t20, 0.0, t35)
-        t104 = np.where(t11, 0.0, t103)
-        t105 = 1.0 / (t13)
-        t106 = t105 * t81
-        t107 = np.where(t21, 0.0, 1.0)
-        t108 = (0.5) / np.sqrt(t25)
-        t109 = 2.0 * t22 * t107
-        t110 = t109 * t108
-        t111 = 1.0 / t90 / t30
-        t112 = t110 * t111
-        t113 = t112 / t26
-        t114 = t34 / t89
-        t115 = q_0 / t98 / t28 / t28
-        t116 = t110 * t96
-        t117 = t116 * t115
-        t118 = t117 * t97 + t88 * t113 + t95 * t113 - t110 * t114
-        t119 = t118 * t70 + t105 * t71 + t106 * t77 + t104 * t107
-        t120 = t119 * t68
-        t121 = t105 * t82
-        t122 = 2.0 * t23 * t107
-        t123 = t122 * t108
-        t124 = t123 * t111
-        t125 = t124 / t26
-        t126 = t123 * t96
-        t127 = t126 * t115
-        t128 = t127 * t97 + t88 * t125 + t95 * t125 - t123 * t114
-        t129 = t128 * t70 + t121 * t77
-        t130 = t129 * t68
-        t131 = t105 * t83
-        t132 = 2.0 * t24 * t107
-        t133 = t132 * t108
-        t134 = t133 * t111
-        t135 = t134 / t26
-        t136 = t133 * t96
-        t137 = t136 * t115
-        t138 = t137 * t97 + t88 * t135 + t95 * t135 - t133 * t114
-        t139 = t138 * t70 + t131 * t77
-        t140 = t139 * t68
-        t141 = np.where(t20, 0.0, t23)
-        t142 = np.where(t11, 0.0, t141)
-        t143 = np.where(t11, t15 * t76, 0.0)
-        t144 = t100 * t142 + t84 * t71 + t86 * t143
-        t145 = t144 * t68
-        t146 = t118 * t142 + t106 * t143
-        t147 = t146 * t68
-        t148 = t128 * t142 + t105 * t71 + t121 * t143 + t104 * t107
-        t149 = t148 * t68
-        t150 = t138 * t142 + t131 * t143
-        t151 = t150 * t68
-        t152 = np.where(t20, 0.0, t24)
+        t83 = np.where(t11, t14 * t82, 0.0)
+        t84 = np.where(t22, 0.0, 1.0)
+        t85 = np.where(t20, 0.0, t84)
+        t86 = np.where(t11, 0.0, t85)
+        t87 = np.where(t12, 0.0, 1.0)
+        t88 = t87 / t13 / t13
+        t89 = -t88 * q_1
+        t90 = 2.0 * t14
+        t91 = 2.0 * t15
+        t92 = 2.0 * t16
+        t93 = -t88 * q_2
+        t94 = -t88 * q_3
+        t95 = t89 * t90 + t93 * t91 + t94 * t92
+        t96 = np.where(t19, 0.0, 1.0)
+        t97 = np.where(t29, t96, 0.0)
+        t98 = t28 * t28
+        t99 = 1.0 + (t98 / t32 / t32)
+        t100 = np.where((~(t29 & (q_0 != 0.0))), 0.0, 1.0)
+        t101 = (-t100 * t28) / t99 / t32 / t32
+        t102 = t101 / t28
+        t103 = np.where(t19, 1.0, 0.0)
+        t104 = np.where(t29, t103, 0.0)
+        t105 = np.where(t29, 0.0, 1.0)
+        t106 = t105 / t28
+        t107 = 1.0 + ((q_0 * q_0) / t30 / t30)
+        t108 = (-1.0) / t107 / t30
+        t109 = t108 * t106 + t97 * t102 + t102 * t104
+        t110 = t109 * t76 + t89 * t77 + t95 * t83 + t86
+        t111 = t110 * t73
+        t112 = np.where(t22, t37, 0.0)
+        t113 = np.where(t20, 0.0, t112)
+        t114 = np.where(t11, 0.0, t113)
+        t115 = 1.0 / (t13)
+        t116 = t115 * t90
+        t117 = np.where(t23, 0.0, 1.0)
+        t118 = (0.5) / np.sqrt(t27)
+        t119 = 2.0 * t24 * t117
+        t120 = t119 * t118
+        t121 = 1.0 / t99 / t32
+        t122 = t120 * t121
+        t123 = t122 / t28
+        t124 = t36 / t98
+        t125 = q_0 / t107 / t30 / t30
+        t126 = t120 * t105
+        t127 = t126 * t125
+        t128 = t127 * t106 + t97 * t123 + t104 * t123 - t120 * t124
+        t129 = t128 * t76 + t115 * t77 + t116 * t83 + t114 * t117
+        t130 = t129 * t73
+        t131 = t115 * t91
+        t132 = 2.0 * t25 * t117
+        t133 = t132 * t118
+        t134 = t133 * t121
+        t135 = t134 / t28
+        t136 = t133 * t105
+        t137 = t136 * t125
+        t138 = t137 * t106 + t97 * t135 + t104 * t135 - t133 * t124
+        t139 = t138 * t76 + t131 * t83
+        t140 = t139 * t73
+        t141 = t115 * t92
+        t142 = 2.0 * t26 * t117
+        t143 = t142 * t118
+        t144 = t143 * t121
+        t145 = t144 / t28
+        t146 = t143 * t105
+        t147 = t146 * t125
+        t148 = t147 * t106 + t97 * t145 + t104 * t145 - t143 * t124
+        t149 = t148 * t76 + t141 * t83
+        t150 = t149 * t73
+        t151 = np.where(t22, t25, 0.0)
+        t152 = np.where(t20, 0.0, t151)
         t153 = np.where(t11, 0.0, t152)
-        t154 = np.where(t11, t16 * t76, 0.0)
-        t155 = t100 * t153 + t85 * t71 + t86 * t154
-        t156 = t155 * t68
-        t157 = t118 * t153 + t106 * t154
-        t158 = t157 * t68
-        t159 = t128 * t153 + t121 * t154
-        t160 = t159 * t68
-        t161 = t138 * t153 + t105 * t71 + t131 * t154 + t104 * t107
-        t162 = t161 * t68
+        t154 = np.where(t11, t15 * t82, 0.0)
+        t155 = t109 * t153 + t93 * t77 + t95 * t154 + t86
+        t156 = t155 * t73
+        t157 = t128 * t153 + t116 * t154
+        t158 = t157 * t73
+        t159 = t138 * t153 + t115 * t77 + t131 * t154 + t114 * t117
+        t160 = t159 * t73
+        t161 = t148 * t153 + t141 * t154
+        t162 = t161 * t73
+        t163 = np.where(t22, t26, 0.0)
+        t164 = np.where(t20, 0.0, t163)
+        t165 = np.where(t11, 0.0, t164)
+        t166 = np.where(t11, t16 * t82, 0.0)
+        t167 = t109 * t165 + t94 * t77 + t95 * t166 + t86
+        t168 = t167 * t73
+        t169 = t128 * t165 + t116 * t166
+        t170 = t169 * t73
+        t171 = t138 * t165 + t131 * t166
+        t172 = t171 * t73
+        t173 = t148 * t165 + t115 * t77 + t141 * t166 + t114 * t117
+        t174 = t173 * t73
         ok = (
-            (t25 >= 8.636168555094445e-78)
+            (t27 >= 8.636168555094445e-78)
             & (t1 >= 8.636168555094445e-78)
-            & (t25 <= 1.157920892373162e77)
+            & (t27 <= 1.157920892373162e77)
             & (t1 <= 1.157920892373162e77)
         )
         return (
-            pack(shape, (4,), [t6, t38, t41, t44]),
+            pack(shape, (4,), [t6, t41, t45, t49]),
             pack(
                 shape,
                 (4, 4),
-                [t55, t59, t63, t67, t102, t120, t130, t140, t145, t147, t149, t151, t156, t158, t160, t162],
+                [t60, t64, t68, t72, t111, t130, t140, t150, t156, t158, t160, t162, t168, t170, t172, t174],
             ),
         ), ok
 
@@ -765,82 +782,87 @@ def _log__full(shape, q):
             )
         )
         t17 = t5 & t6 & t7 & (q_0 >= 0.0)
-        t18 = ~(t10 & (~(t5 & t6 & t7)))
-        t19 = np.where(t18, 1.0, q_1)
-        t20 = np.abs(t19)
-        t21 = np.where(t18, 0.0, q_2)
-        t22 = np.abs(t21)
-        t23 = np.where(t18, 0.0, q_3)
-        t24 = np.abs(t23)
-        t25 = np.where(
-            ((t20 > 3.273390607896142e150) | (t22 > 3.273390607896142e150) | (t24 > 3.273390607896142e150)),
+        t18 = ~(t5 & t6 & t7)
+        t19 = ~(t10 & t18)
+        t20 = np.where(t19, 1.0, q_1)
+        t21 = np.abs(t20)
+        t22 = np.where(t19, 0.0, q_2)
+        t23 = np.abs(t22)
+        t24 = np.where(t19, 0.0, q_3)
+        t25 = np.abs(t24)
+        t26 = np.where(
+            ((t25 > 3.273390607896142e150) | (t21 > 3.273390607896142e150) | (t23 > 3.273390607896142e150)),
             4.1223352125421653e-230,
             1.0,
         )
-        t26 = np.where(
+        t27 = np.where(
             (
-                (t20 < 3.054936363499605e-151)
-                & (t22 < 3.054936363499605e-151)
-                & (t24 < 3.054936363499605e-151)
-                & (~((t19 == 0.0) & (t21 == 0.0) & (t23 == 0.0)))
+                (t25 < 3.054936363499605e-151)
+                & (t21 < 3.054936363499605e-151)
+                & (t23 < 3.054936363499605e-151)
+                & (~((t20 == 0.0) & (t22 == 0.0) & (t24 == 0.0)))
             ),
             8.139666055761541e236,
-            t25,
+            t26,
         )
-        t27 = t19 * t26
-        t28 = t21 * t26
-        t29 = t23 * t26
-        t30 = np.hypot(np.hypot(t27, t28), t29)
-        t31 = np.arctan2((t30 / t26), q_0)
-        t32 = t27 / t30
-        t33 = np.where(t17, 0.0, t32 * t31)
-        t34 = np.where(t9, t12 * t16, t33)
-        t35 = np.where(t8, 3.141592653589793, t34)
-        t36 = t28 / t30
-        t37 = np.where(t17, 0.0, t36 * t31)
-        t38 = np.where(t9, t13 * t16, t37)
-        t39 = np.where(t8, 0.0, t38)
-        t40 = t29 / t30
-        t41 = np.where(t17, 0.0, t40 * t31)
-        t42 = np.where(t9, t14 * t16, t41)
+        t28 = t20 * t27
+        t29 = t22 * t27
+        t30 = t24 * t27
+        t31 = np.hypot(np.hypot(t28, t29), t30)
+        t32 = np.arctan2((t31 / t27), q_0)
+        t33 = t18 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t34 = t28 / t31
+        t35 = np.where(t33, t34 * t32, q_0)
+        t36 = np.where(t17, 0.0, t35)
+        t37 = np.where(t9, t12 * t16, t36)
+        t38 = np.where(t8, 3.141592653589793, t37)
+        t39 = t29 / t31
+        t40 = np.where(t33, t39 * t32, q_0)
+        t41 = np.where(t17, 0.0, t40)
+        t42 = np.where(t9, t13 * t16, t41)
         t43 = np.where(t8, 0.0, t42)
-        t44 = np.where(t2, ((0.5) / (t3 + 1.0)), 0.0)
-        t45 = 2.0 * q_0
-        t46 = ~t2
-        t47 = np.where(t46, 0.0, t45)
-        t48 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        t49 = np.where(t2, 0.0, (q_0 / t48 / t48))
-        t50 = t47 * t44 + t49
-        t51 = 2.0 * q_1
-        t52 = np.where(t46, 0.0, t51)
-        t53 = np.where(t2, 0.0, (q_1 / t48 / t48))
-        t54 = t52 * t44 + t53
-        t55 = 2.0 * q_2
-        t56 = np.where(t46, 0.0, t55)
-        t57 = np.where(t2, 0.0, (q_2 / t48 / t48))
-        t58 = t56 * t44 + t57
-        t59 = 2.0 * q_3
-        t60 = np.where(t46, 0.0, t59)
-        t61 = np.where(t2, 0.0, (q_3 / t48 / t48))
-        t62 = t60 * t44 + t61
-        t63 = np.where(t8, 0.0, 1.0)
-        t64 = np.where(t9, t16, 0.0)
-        t65 = t15 * (0.07692307692307693 - 0.06666666666666667 * t15)
-        t66 = t15 * (0.09090909090909091 - t65)
-        t67 = t15 * (0.1111111111111111 - t66)
-        t68 = t15 * (0.14285714285714285 - t67)
-        t69 = (
-            t15 * (0.2 - t68)
+        t44 = t30 / t31
+        t45 = np.where(t33, t44 * t32, q_0)
+        t46 = np.where(t17, 0.0, t45)
+        t47 = np.where(t9, t14 * t16, t46)
+        t48 = np.where(t8, 0.0, t47)
+        t49 = np.where(t2, ((0.5) / (t3 + 1.0)), 0.0)
+        t50 = 2.0 * q_0
+        t51 = ~t2
+        t52 = np.where(t51, 0.0, t50)
+        t53 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
+        t54 = np.where(t2, 0.0, (q_0 / t53 / t53))
+        t55 = t52 * t49 + t54
+        t56 = 2.0 * q_1
+        t57 = np.where(t51, 0.0, t56)
+        t58 = np.where(t2, 0.0, (q_1 / t53 / t53))
+        t59 = t57 * t49 + t58
+        t60 = 2.0 * q_2
+        t61 = np.where(t51, 0.0, t60)
+        t62 = np.where(t2, 0.0, (q_2 / t53 / t53))
+        t63 = t61 * t49 + t62
+        t64 = 2.0 * q_3
+        t65 = np.where(t51, 0.0, t64)
+        t66 = np.where(t2, 0.0, (q_3 / t53 / t53))
+        t67 = t65 * t49 + t66
+        t68 = np.where(t8, 0.0, 1.0)
+        t69 = np.where(t9, t16, 0.0)
+        t70 = t15 * (0.07692307692307693 - 0.06666666666666667 * t15)
+        t71 = t15 * (0.09090909090909091 - t70)
+        t72 = t15 * (0.1111111111111111 - t71)
+        t73 = t15 * (0.14285714285714285 - t72)
+        t74 = (
+            t15 * (0.2 - t73)
             - t15
             * (
-                t68
+                t73
                 - t15
                 * (
-                    t67
+                    t72
                     - t15
                     * (
-                        t66
-                        - t15 * (t65 - t15 * ((0.13333333333333333) * t15 - 0.07692307692307693) - 0.09090909090909091)
+                        t71
+                        - t15 * (t70 - t15 * ((0.13333333333333333) * t15 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -849,89 +871,96 @@ def _log__full(shape, q):
             )
             - 0.3333333333333333
         )
-        t70 = np.where(t9, t12 * t69, 0.0)
-        t71 = np.where(t10, 0.0, 1.0)
-        t72 = t71 / t11 / t11
-        t73 = -t72 * q_1
-        t74 = 2.0 * t12
-        t75 = 2.0 * t13
-        t76 = 2.0 * t14
-        t77 = -t72 * q_2
-        t78 = -t72 * q_3
-        t79 = t73 * t74 + t77 * t75 + t78 * t76
-        t80 = t30 * t30
-        t81 = 1.0 / t26 / ((q_0 * q_0) + (t80 / t26 / t26))
-        t82 = t32 * t81
-        t83 = np.where(t17, 0.0, -t30 * t82)
-        t84 = np.where(t9, 0.0, t83)
-        t85 = t73 * t64 + t79 * t70 + t84
-        t86 = t85 * t63
-        t87 = np.where(t17, 0.0, t82 * q_0)
-        t88 = np.where(t9, 0.0, t87)
-        t89 = np.where(t17, 0.0, t31)
+        t75 = np.where(t9, t12 * t74, 0.0)
+        t76 = np.where(t10, 0.0, 1.0)
+        t77 = t76 / t11 / t11
+        t78 = -t77 * q_1
+        t79 = 2.0 * t12
+        t80 = 2.0 * t13
+        t81 = 2.0 * t14
+        t82 = -t77 * q_2
+        t83 = -t77 * q_3
+        t84 = t78 * t79 + t82 * t80 + t83 * t81
+        t85 = t31 * t31
+        t86 = 1.0 / t27 / ((q_0 * q_0) + (t85 / t27 / t27))
+        t87 = t34 * t86
+        t88 = np.where(t33, -t31 * t87, 1.0)
+        t89 = np.where(t17, 0.0, t88)
         t90 = np.where(t9, 0.0, t89)
-        t91 = 1.0 / (t11)
-        t92 = t91 * t74
-        t93 = np.where(t18, 0.0, 1.0)
-        t94 = t26 * t93
-        t95 = t94 / t30
-        t96 = t27 * t95
-        t97 = t27 / t80
-        t98 = t95 - t96 * t97
-        t99 = t96 * t88 + t98 * t90 + t91 * t64 + t92 * t70
-        t100 = t99 * t63
-        t101 = t91 * t75
-        t102 = (t28 * t94) / t30
-        t103 = -t102 * t97
-        t104 = t102 * t88 + t103 * t90 + t101 * t70
-        t105 = t104 * t63
-        t106 = t91 * t76
-        t107 = (t29 * t94) / t30
-        t108 = -t107 * t97
-        t109 = t107 * t88 + t108 * t90 + t106 * t70
-        t110 = t109 * t63
-        t111 = np.where(t9, t13 * t69, 0.0)
-        t112 = t36 * t81
-        t113 = np.where(t17, 0.0, -t30 * t112)
-        t114 = np.where(t9, 0.0, t113)
-        t115 = t77 * t64 + t79 * t111 + t114
-        t116 = t115 * t63
-        t117 = np.where(t17, 0.0, t112 * q_0)
-        t118 = np.where(t9, 0.0, t117)
-        t119 = t28 / t80
-        t120 = -t96 * t119
-        t121 = t96 * t118 + t120 * t90 + t92 * t111
-        t122 = t121 * t63
-        t123 = (t94 / t30) - t102 * t119
-        t124 = t102 * t118 + t123 * t90 + t91 * t64 + t101 * t111
-        t125 = t124 * t63
-        t126 = -t107 * t119
-        t127 = t107 * t118 + t126 * t90 + t106 * t111
-        t128 = t127 * t63
-        t129 = np.where(t9, t14 * t69, 0.0)
-        t130 = t40 * t81
-        t131 = np.where(t17, 0.0, -t30 * t130)
-        t132 = np.where(t9, 0.0, t131)
-        t133 = t78 * t64 + t79 * t129 + t132
-        t134 = t133 * t63
-        t135 = np.where(t17, 0.0, t130 * q_0)
-        t136 = np.where(t9, 0.0, t135)
-        t137 = t29 / t80
-        t138 = -t96 * t137
-        t139 = t96 * t136 + t138 * t90 + t92 * t129
-        t140 = t139 * t63
-        t141 = -t102 * t137
-        t142 = t102 * t136 + t141 * t90 + t101 * t129
-        t143 = t142 * t63
-        t144 = (t94 / t30) - t107 * t137
-        t145 = t107 * t136 + t144 * t90 + t91 * t64 + t106 * t129
-        t146 = t145 * t63
+        t91 = t78 * t69 + t84 * t75 + t90
+        t92 = t91 * t68
+        t93 = np.where(t33, t87 * q_0, 0.0)
+        t94 = np.where(t17, 0.0, t93)
+        t95 = np.where(t9, 0.0, t94)
+        t96 = np.where(t33, t32, 0.0)
+        t97 = np.where(t17, 0.0, t96)
+        t98 = np.where(t9, 0.0, t97)
+        t99 = 1.0 / (t11)
+        t100 = t99 * t79
+        t101 = np.where(t19, 0.0, 1.0)
+        t102 = t27 * t101
+        t103 = t102 / t31
+        t104 = t28 * t103
+        t105 = t28 / t85
+        t106 = t103 - t104 * t105
+        t107 = t104 * t95 + t106 * t98 + t99 * t69 + t100 * t75
+        t108 = t107 * t68
+        t109 = t99 * t80
+        t110 = (t29 * t102) / t31
+        t111 = -t110 * t105
+        t112 = t110 * t95 + t111 * t98 + t109 * t75
+        t113 = t112 * t68
+        t114 = t99 * t81
+        t115 = (t30 * t102) / t31
+        t116 = -t115 * t105
+        t117 = t115 * t95 + t116 * t98 + t114 * t75
+        t118 = t117 * t68
+        t119 = np.where(t9, t13 * t74, 0.0)
+        t120 = t39 * t86
+        t121 = np.where(t33, -t31 * t120, 1.0)
+        t122 = np.where(t17, 0.0, t121)
+        t123 = np.where(t9, 0.0, t122)
+        t124 = t82 * t69 + t84 * t119 + t123
+        t125 = t124 * t68
+        t126 = np.where(t33, t120 * q_0, 0.0)
+        t127 = np.where(t17, 0.0, t126)
+        t128 = np.where(t9, 0.0, t127)
+        t129 = t29 / t85
+        t130 = -t104 * t129
+        t131 = t104 * t128 + t130 * t98 + t100 * t119
+        t132 = t131 * t68
+        t133 = (t102 / t31) - t110 * t129
+        t134 = t110 * t128 + t133 * t98 + t99 * t69 + t109 * t119
+        t135 = t134 * t68
+        t136 = -t115 * t129
+        t137 = t115 * t128 + t136 * t98 + t114 * t119
+        t138 = t137 * t68
+        t139 = np.where(t9, t14 * t74, 0.0)
+        t140 = t44 * t86
+        t141 = np.where(t33, -t31 * t140, 1.0)
+        t142 = np.where(t17, 0.0, t141)
+        t143 = np.where(t9, 0.0, t142)
+        t144 = t83 * t69 + t84 * t139 + t143
+        t145 = t144 * t68
+        t146 = np.where(t33, t140 * q_0, 0.0)
+        t147 = np.where(t17, 0.0, t146)
+        t148 = np.where(t9, 0.0, t147)
+        t149 = t30 / t85
+        t150 = -t104 * t149
+        t151 = t104 * t148 + t150 * t98 + t100 * t139
+        t152 = t151 * t68
+        t153 = -t110 * t149
+        t154 = t110 * t148 + t153 * t98 + t109 * t139
+        t155 = t154 * t68
+        t156 = (t102 / t31) - t115 * t149
+        t157 = t115 * t148 + t156 * t98 + t99 * t69 + t114 * t139
+        t158 = t157 * t68
         return (
-            pack(shape, (4,), [t4, t35, t39, t43]),
+            pack(shape, (4,), [t4, t38, t43, t48]),
             pack(
                 shape,
                 (4, 4),
-                [t50, t54, t58, t62, t86, t100, t105, t110, t116, t122, t125, t128, t134, t140, t143, t146],
+                [t55, t59, t63, t67, t92, t108, t113, t118, t125, t132, t135, t138, t145, t152, t155, t158],
             ),
         ), True
 
@@ -940,7 +969,7 @@ def power(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
@@ -1082,7 +1111,7 @@ def power_with_jacobians(q, t, scalar_first=True):
     """q^t = exp(t log q) for any q and real t, in polar form; inherits log's branch (angle in [0, pi]).
 
     Spec entry `power` (spec/exp_log.py), seed eq. 12; inputs q[4], t -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_t: d_<arg> has shape (..., 4, size of arg), row-major.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -1872,7 +1901,7 @@ def power_quat(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
@@ -1943,101 +1972,106 @@ def _power_quat(shape, q, p):
         )
         t12 = q_0 >= 0.0
         t13 = t0 & t1 & t2 & t12
-        t14 = ~(t5 & (~(t0 & t1 & t2)))
-        t15 = np.where(t14, 1.0, q_1)
-        t16 = np.where(t14, 0.0, q_2)
-        t17 = np.where(t14, 0.0, q_3)
-        t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-        t19 = np.sqrt(t18)
-        t20 = t19 <= np.abs(q_0)
-        t21 = np.where(t20, 1.0, t19)
-        t22 = 6.123233995736766e-17 - np.arctan((q_0 / t21))
-        t23 = np.where((~(t20 & (q_0 != 0.0))), 1.0, q_0)
-        t24 = np.arctan((t19 / t23))
-        t25 = t24 + 1.2246467991473532e-16
-        t26 = np.where(t12, t24, t25 + 3.141592653589793)
-        t27 = np.where(t20, t26, t22 + 1.5707963267948966)
-        t28 = t27 / t19
-        t29 = np.where(t13, 0.0, t28 * t15)
-        t30 = np.where(t4, t7 * t11, t29)
-        t31 = np.where(t3, 3.141592653589793, t30)
-        t32 = np.where(t13, 0.0, t28 * t16)
-        t33 = np.where(t4, t8 * t11, t32)
-        t34 = np.where(t3, 0.0, t33)
-        t35 = np.where(t13, 0.0, t28 * t17)
-        t36 = np.where(t4, t9 * t11, t35)
-        t37 = np.where(t3, 0.0, t36)
-        t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t39 = t38 + (q_0 * q_0)
-        t40 = (t39 > 0.5) & (t39 < 2.0)
-        t41 = np.where(t40, 1.0, t39)
-        t42 = np.where((~t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
-        t43 = np.where(
-            (np.abs(t42) < 9.5367431640625e-07),
-            t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
-            np.log1p(t42),
+        t14 = ~(t0 & t1 & t2)
+        t15 = t14 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t16 = ~(t5 & t14)
+        t17 = np.where(t16, 1.0, q_1)
+        t18 = np.where(t16, 0.0, q_2)
+        t19 = np.where(t16, 0.0, q_3)
+        t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
+        t21 = np.sqrt(t20)
+        t22 = t21 <= np.abs(q_0)
+        t23 = np.where(t22, 1.0, t21)
+        t24 = 6.123233995736766e-17 - np.arctan((q_0 / t23))
+        t25 = np.where((~(t22 & (q_0 != 0.0))), 1.0, q_0)
+        t26 = np.arctan((t21 / t25))
+        t27 = t26 + 1.2246467991473532e-16
+        t28 = np.where(t12, t26, t27 + 3.141592653589793)
+        t29 = np.where(t22, t28, t24 + 1.5707963267948966)
+        t30 = t29 / t21
+        t31 = np.where(t15, t30 * t17, q_0)
+        t32 = np.where(t13, 0.0, t31)
+        t33 = np.where(t4, t7 * t11, t32)
+        t34 = np.where(t3, 3.141592653589793, t33)
+        t35 = np.where(t15, t30 * t18, q_0)
+        t36 = np.where(t13, 0.0, t35)
+        t37 = np.where(t4, t8 * t11, t36)
+        t38 = np.where(t3, 0.0, t37)
+        t39 = np.where(t15, t30 * t19, q_0)
+        t40 = np.where(t13, 0.0, t39)
+        t41 = np.where(t4, t9 * t11, t40)
+        t42 = np.where(t3, 0.0, t41)
+        t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+        t44 = t43 + (q_0 * q_0)
+        t45 = (t44 > 0.5) & (t44 < 2.0)
+        t46 = np.where(t45, 1.0, t44)
+        t47 = np.where((~t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+        t48 = np.where(
+            (np.abs(t47) < 9.5367431640625e-07),
+            t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+            np.log1p(t47),
         )
-        t44 = np.where(t40, (0.5) * t43, (0.5) * np.log(t41))
-        t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
-        t46 = np.where(
-            (np.abs(t45) < 9.5367431640625e-07),
-            t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-            np.exp(t45),
+        t49 = np.where(t45, (0.5) * t48, (0.5) * np.log(t46))
+        t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+        t51 = np.where(
+            (np.abs(t50) < 9.5367431640625e-07),
+            t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+            np.exp(t50),
         )
-        t47 = t31 * p_0 + t44 * p_1
-        t48 = t34 * p_3 - t37 * p_2
-        t49 = t47 + t48
-        t50 = t34 * p_0 + t44 * p_2
-        t51 = t37 * p_1 - t31 * p_3
-        t52 = t50 + t51
-        t53 = t37 * p_0 + t44 * p_3
-        t54 = t31 * p_2 - t34 * p_1
-        t55 = t53 + t54
-        t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
-        t57 = t56 < 0.1
-        t58 = np.where(t57, 1.0, t56)
-        t59 = np.sqrt(t58)
-        t60 = 1.0 - t56 * (
+        t52 = t34 * p_0 + t49 * p_1
+        t53 = t38 * p_3 - t42 * p_2
+        t54 = t52 + t53
+        t55 = t38 * p_0 + t49 * p_2
+        t56 = t42 * p_1 - t34 * p_3
+        t57 = t55 + t56
+        t58 = t42 * p_0 + t49 * p_3
+        t59 = t34 * p_2 - t38 * p_1
+        t60 = t58 + t59
+        t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+        t62 = t61 < 0.1
+        t63 = np.where(t62, 1.0, t61)
+        t64 = np.sqrt(t63)
+        t65 = 1.0 - t61 * (
             0.16666666666666666
-            - t56
+            - t61
             * (
                 0.008333333333333333
-                - t56
+                - t61
                 * (
                     0.0001984126984126984
-                    - t56
+                    - t61
                     * (
                         2.7557319223985893e-06
-                        - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                        - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
                     )
                 )
             )
         )
-        t61 = np.where(t57, np.sqrt(1.0 - t56 * (t60 * t60)), np.cos(t59))
-        t62 = t61 * t46
-        t63 = np.where(t57, t60, (np.sin(t59) / t59))
-        t64 = t49 * t63
-        t65 = t64 * t46
-        t66 = t52 * t63
-        t67 = t66 * t46
-        t68 = t55 * t63
-        t69 = t68 * t46
+        t66 = np.where(t62, np.sqrt(1.0 - t61 * (t65 * t65)), np.cos(t64))
+        t67 = t66 * t51
+        t68 = np.where(t62, t65, (np.sin(t64) / t64))
+        t69 = t54 * t68
+        t70 = t69 * t51
+        t71 = t57 * t68
+        t72 = t71 * t51
+        t73 = t60 * t68
+        t74 = t73 * t51
         ok = (
-            (t18 >= 8.636168555094445e-78)
-            & (t39 >= 8.636168555094445e-78)
-            & (t56 <= 1.157920892373162e77)
-            & (t18 <= 1.157920892373162e77)
-            & (t39 <= 1.157920892373162e77)
+            (t20 >= 8.636168555094445e-78)
+            & (t44 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (t20 <= 1.157920892373162e77)
+            & (t44 <= 1.157920892373162e77)
             & ((p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3) <= 1.157920892373162e77)
         )
-        return (pack(shape, (4,), [t62, t65, t67, t69]),), ok
+        return (pack(shape, (4,), [t67, t70, t72, t74]),), ok
 
 
 def power_quat_with_jacobians(q, p, scalar_first=True):
     """q^p = exp(log(q) (x) p) for any quaternions q, p (log on the left, as seed eq. 13).
 
     Spec entry `power_quat` (spec/exp_log.py), seed eq. 13; inputs q[4], p[4] -> outputs out[4].
-    Singular points: as log: q = 0 and the negative real axis.
+    Singular points: as log: q = 0 and the negative real axis; q^0 = 1 for every q (0, inf and NaN included).
     Tolerance: 16 eps normwise against the spec at 60 digits.
     Returns the output followed by d_q d_p: d_<arg> has shape (..., 4, size of arg), row-major.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2117,112 +2151,118 @@ def _power_quat_with_jacobians(shape, q, p):
         )
         t12 = q_0 >= 0.0
         t13 = t0 & t1 & t2 & t12
-        t14 = ~(t5 & (~(t0 & t1 & t2)))
-        t15 = np.where(t14, 1.0, q_1)
-        t16 = np.where(t14, 0.0, q_2)
-        t17 = np.where(t14, 0.0, q_3)
-        t18 = (t15 * t15) + (t16 * t16) + (t17 * t17)
-        t19 = np.sqrt(t18)
-        t20 = t19 <= np.abs(q_0)
-        t21 = np.where(t20, 1.0, t19)
-        t22 = 6.123233995736766e-17 - np.arctan((q_0 / t21))
-        t23 = np.where((~(t20 & (q_0 != 0.0))), 1.0, q_0)
-        t24 = np.arctan((t19 / t23))
-        t25 = t24 + 1.2246467991473532e-16
-        t26 = np.where(t12, t24, t25 + 3.141592653589793)
-        t27 = np.where(t20, t26, t22 + 1.5707963267948966)
-        t28 = t27 / t19
-        t29 = np.where(t13, 0.0, t28 * t15)
-        t30 = np.where(t4, t7 * t11, t29)
-        t31 = np.where(t3, 3.141592653589793, t30)
-        t32 = np.where(t13, 0.0, t28 * t16)
-        t33 = np.where(t4, t8 * t11, t32)
-        t34 = np.where(t3, 0.0, t33)
-        t35 = np.where(t13, 0.0, t28 * t17)
-        t36 = np.where(t4, t9 * t11, t35)
-        t37 = np.where(t3, 0.0, t36)
-        t38 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t39 = t38 + (q_0 * q_0)
-        t40 = (t39 > 0.5) & (t39 < 2.0)
-        t41 = np.where(t40, 1.0, t39)
-        t42 = np.where((~t40), 0.0, t38 + (q_0 - 1.0) * (q_0 + 1.0))
-        t43 = np.where(
-            (np.abs(t42) < 9.5367431640625e-07),
-            t42 * (1.0 - t42 * (0.5 - t42 * (0.3333333333333333 - t42 * (0.25 - 0.2 * t42)))),
-            np.log1p(t42),
+        t14 = ~(t0 & t1 & t2)
+        t15 = t14 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t16 = ~(t5 & t14)
+        t17 = np.where(t16, 1.0, q_1)
+        t18 = np.where(t16, 0.0, q_2)
+        t19 = np.where(t16, 0.0, q_3)
+        t20 = (t17 * t17) + (t18 * t18) + (t19 * t19)
+        t21 = np.sqrt(t20)
+        t22 = t21 <= np.abs(q_0)
+        t23 = np.where(t22, 1.0, t21)
+        t24 = 6.123233995736766e-17 - np.arctan((q_0 / t23))
+        t25 = np.where((~(t22 & (q_0 != 0.0))), 1.0, q_0)
+        t26 = np.arctan((t21 / t25))
+        t27 = t26 + 1.2246467991473532e-16
+        t28 = np.where(t12, t26, t27 + 3.141592653589793)
+        t29 = np.where(t22, t28, t24 + 1.5707963267948966)
+        t30 = t29 / t21
+        t31 = np.where(t15, t30 * t17, q_0)
+        t32 = np.where(t13, 0.0, t31)
+        t33 = np.where(t4, t7 * t11, t32)
+        t34 = np.where(t3, 3.141592653589793, t33)
+        t35 = np.where(t15, t30 * t18, q_0)
+        t36 = np.where(t13, 0.0, t35)
+        t37 = np.where(t4, t8 * t11, t36)
+        t38 = np.where(t3, 0.0, t37)
+        t39 = np.where(t15, t30 * t19, q_0)
+        t40 = np.where(t13, 0.0, t39)
+        t41 = np.where(t4, t9 * t11, t40)
+        t42 = np.where(t3, 0.0, t41)
+        t43 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+        t44 = t43 + (q_0 * q_0)
+        t45 = (t44 > 0.5) & (t44 < 2.0)
+        t46 = np.where(t45, 1.0, t44)
+        t47 = np.where((~t45), 0.0, t43 + (q_0 - 1.0) * (q_0 + 1.0))
+        t48 = np.where(
+            (np.abs(t47) < 9.5367431640625e-07),
+            t47 * (1.0 - t47 * (0.5 - t47 * (0.3333333333333333 - t47 * (0.25 - 0.2 * t47)))),
+            np.log1p(t47),
         )
-        t44 = np.where(t40, (0.5) * t43, (0.5) * np.log(t41))
-        t45 = t44 * p_0 - t31 * p_1 - t34 * p_2 - t37 * p_3
-        t46 = np.where(
-            (np.abs(t45) < 9.5367431640625e-07),
-            t45 * (t45 * (t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
-            np.exp(t45),
+        t49 = np.where(t45, (0.5) * t48, (0.5) * np.log(t46))
+        t50 = t49 * p_0 - t34 * p_1 - t38 * p_2 - t42 * p_3
+        t51 = np.where(
+            (np.abs(t50) < 9.5367431640625e-07),
+            t50 * (t50 * (t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5) + 1.0) + 1.0,
+            np.exp(t50),
         )
-        t47 = t31 * p_0 + t44 * p_1
-        t48 = t34 * p_3 - t37 * p_2
-        t49 = t47 + t48
-        t50 = t34 * p_0 + t44 * p_2
-        t51 = t37 * p_1 - t31 * p_3
-        t52 = t50 + t51
-        t53 = t37 * p_0 + t44 * p_3
-        t54 = t31 * p_2 - t34 * p_1
-        t55 = t53 + t54
-        t56 = (t49 * t49) + (t52 * t52) + (t55 * t55)
-        t57 = t56 < 0.1
-        t58 = np.where(t57, 1.0, t56)
-        t59 = np.sqrt(t58)
-        t60 = 1.0 - t56 * (
+        t52 = t34 * p_0 + t49 * p_1
+        t53 = t38 * p_3 - t42 * p_2
+        t54 = t52 + t53
+        t55 = t38 * p_0 + t49 * p_2
+        t56 = t42 * p_1 - t34 * p_3
+        t57 = t55 + t56
+        t58 = t42 * p_0 + t49 * p_3
+        t59 = t34 * p_2 - t38 * p_1
+        t60 = t58 + t59
+        t61 = (t54 * t54) + (t57 * t57) + (t60 * t60)
+        t62 = t61 < 0.1
+        t63 = np.where(t62, 1.0, t61)
+        t64 = np.sqrt(t63)
+        t65 = 1.0 - t61 * (
             0.16666666666666666
-            - t56
+            - t61
             * (
                 0.008333333333333333
-                - t56
+                - t61
                 * (
                     0.0001984126984126984
-                    - t56
+                    - t61
                     * (
                         2.7557319223985893e-06
-                        - t56 * (2.505210838544172e-08 - t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56))
+                        - t61 * (2.505210838544172e-08 - t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61))
                     )
                 )
             )
         )
-        t61 = np.where(t57, np.sqrt(1.0 - t56 * (t60 * t60)), np.cos(t59))
-        t62 = t61 * t46
-        t63 = np.where(t57, t60, (np.sin(t59) / t59))
-        t64 = t49 * t63
-        t65 = t64 * t46
-        t66 = t52 * t63
-        t67 = t66 * t46
-        t68 = t55 * t63
-        t69 = t68 * t46
-        t70 = t45 * ((0.041666666666666664) * t45 + 0.16666666666666666) + 0.5
-        t71 = np.where(
-            (np.abs(t45) < 9.5367431640625e-07),
-            t45 * t70 + t45 * (t45 * ((0.08333333333333333) * t45 + 0.16666666666666666) + t70) + 1.0,
-            np.exp(t45),
+        t66 = np.where(t62, np.sqrt(1.0 - t61 * (t65 * t65)), np.cos(t64))
+        t67 = t66 * t51
+        t68 = np.where(t62, t65, (np.sin(t64) / t64))
+        t69 = t54 * t68
+        t70 = t69 * t51
+        t71 = t57 * t68
+        t72 = t71 * t51
+        t73 = t60 * t68
+        t74 = t73 * t51
+        t75 = t50 * ((0.041666666666666664) * t50 + 0.16666666666666666) + 0.5
+        t76 = np.where(
+            (np.abs(t50) < 9.5367431640625e-07),
+            t50 * t75 + t50 * (t50 * ((0.08333333333333333) * t50 + 0.16666666666666666) + t75) + 1.0,
+            np.exp(t50),
         )
-        t72 = t61 * t71
-        t73 = np.where(t3, 0.0, 1.0)
-        t74 = np.where(t13, 0.0, t15)
-        t75 = np.where(t4, 0.0, t74)
-        t76 = np.where(t4, t11, 0.0)
-        t77 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
-        t78 = t10 * (0.09090909090909091 - t77)
-        t79 = t10 * (0.1111111111111111 - t78)
-        t80 = t10 * (0.14285714285714285 - t79)
-        t81 = (
-            t10 * (0.2 - t80)
+        t77 = t66 * t76
+        t78 = np.where(t3, 0.0, 1.0)
+        t79 = np.where(t15, t17, 0.0)
+        t80 = np.where(t13, 0.0, t79)
+        t81 = np.where(t4, 0.0, t80)
+        t82 = np.where(t4, t11, 0.0)
+        t83 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
+        t84 = t10 * (0.09090909090909091 - t83)
+        t85 = t10 * (0.1111111111111111 - t84)
+        t86 = t10 * (0.14285714285714285 - t85)
+        t87 = (
+            t10 * (0.2 - t86)
             - t10
             * (
-                t80
+                t86
                 - t10
                 * (
-                    t79
+                    t85
                     - t10
                     * (
-                        t78
-                        - t10 * (t77 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                        t84
+                        - t10 * (t83 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -2231,102 +2271,107 @@ def _power_quat_with_jacobians(shape, q, p):
             )
             - 0.3333333333333333
         )
-        t82 = np.where(t4, t7 * t81, 0.0)
-        t83 = np.where(t5, 0.0, 1.0)
-        t84 = t83 / t6 / t6
-        t85 = -t84 * q_1
-        t86 = 2.0 * t7
-        t87 = 2.0 * t8
-        t88 = 2.0 * t9
-        t89 = -t84 * q_2
-        t90 = -t84 * q_3
-        t91 = t85 * t86 + t89 * t87 + t90 * t88
-        t92 = np.where(t12, 0.0, 1.0)
-        t93 = np.where(t20, t92, 0.0)
-        t94 = t19 * t19
-        t95 = 1.0 + (t94 / t23 / t23)
-        t96 = np.where((~(t20 & (q_0 != 0.0))), 0.0, 1.0)
-        t97 = (-t96 * t19) / t95 / t23 / t23
-        t98 = t97 / t19
-        t99 = np.where(t12, 1.0, 0.0)
-        t100 = np.where(t20, t99, 0.0)
-        t101 = np.where(t20, 0.0, 1.0)
-        t102 = t101 / t19
-        t103 = 1.0 + ((q_0 * q_0) / t21 / t21)
-        t104 = (-1.0) / t103 / t21
-        t105 = t104 * t102 + t93 * t98 + t98 * t100
-        t106 = t105 * t75 + t85 * t76 + t91 * t82
-        t107 = t106 * t73
-        t108 = np.where(t13, 0.0, t16)
-        t109 = np.where(t4, 0.0, t108)
-        t110 = np.where(t4, t8 * t81, 0.0)
-        t111 = t105 * t109 + t89 * t76 + t91 * t110
-        t112 = t111 * t73
-        t113 = np.where(t13, 0.0, t17)
-        t114 = np.where(t4, 0.0, t113)
-        t115 = np.where(t4, t9 * t81, 0.0)
-        t116 = t105 * t114 + t90 * t76 + t91 * t115
-        t117 = t116 * t73
-        t118 = np.where(t40, 0.0, ((0.5) / t41))
-        t119 = t42 * (0.25 - 0.2 * t42)
-        t120 = t42 * (0.3333333333333333 - t119)
-        t121 = np.where(
-            (np.abs(t42) < 9.5367431640625e-07),
-            t42 * (t120 - t42 * (t119 - t42 * ((0.4) * t42 - 0.25) - 0.3333333333333333) - 0.5)
+        t88 = np.where(t4, t7 * t87, 0.0)
+        t89 = np.where(t15, 0.0, 1.0)
+        t90 = np.where(t13, 0.0, t89)
+        t91 = np.where(t4, 0.0, t90)
+        t92 = np.where(t5, 0.0, 1.0)
+        t93 = t92 / t6 / t6
+        t94 = -t93 * q_1
+        t95 = 2.0 * t7
+        t96 = 2.0 * t8
+        t97 = 2.0 * t9
+        t98 = -t93 * q_2
+        t99 = -t93 * q_3
+        t100 = t94 * t95 + t98 * t96 + t99 * t97
+        t101 = np.where(t12, 0.0, 1.0)
+        t102 = np.where(t22, t101, 0.0)
+        t103 = t21 * t21
+        t104 = 1.0 + (t103 / t25 / t25)
+        t105 = np.where((~(t22 & (q_0 != 0.0))), 0.0, 1.0)
+        t106 = (-t105 * t21) / t104 / t25 / t25
+        t107 = t106 / t21
+        t108 = np.where(t12, 1.0, 0.0)
+        t109 = np.where(t22, t108, 0.0)
+        t110 = np.where(t22, 0.0, 1.0)
+        t111 = t110 / t21
+        t112 = 1.0 + ((q_0 * q_0) / t23 / t23)
+        t113 = (-1.0) / t112 / t23
+        t114 = t113 * t111 + t102 * t107 + t107 * t109
+        t115 = t114 * t81 + t94 * t82 + t100 * t88 + t91
+        t116 = t115 * t78
+        t117 = np.where(t15, t18, 0.0)
+        t118 = np.where(t13, 0.0, t117)
+        t119 = np.where(t4, 0.0, t118)
+        t120 = np.where(t4, t8 * t87, 0.0)
+        t121 = t114 * t119 + t98 * t82 + t100 * t120 + t91
+        t122 = t121 * t78
+        t123 = np.where(t15, t19, 0.0)
+        t124 = np.where(t13, 0.0, t123)
+        t125 = np.where(t4, 0.0, t124)
+        t126 = np.where(t4, t9 * t87, 0.0)
+        t127 = t114 * t125 + t99 * t82 + t100 * t126 + t91
+        t128 = t127 * t78
+        t129 = np.where(t45, 0.0, ((0.5) / t46))
+        t130 = t47 * (0.25 - 0.2 * t47)
+        t131 = t47 * (0.3333333333333333 - t130)
+        t132 = np.where(
+            (np.abs(t47) < 9.5367431640625e-07),
+            t47 * (t131 - t47 * (t130 - t47 * ((0.4) * t47 - 0.25) - 0.3333333333333333) - 0.5)
             + 1.0
-            - t42 * (0.5 - t120),
-            (1.0 / (t42 + 1.0)),
+            - t47 * (0.5 - t131),
+            (1.0 / (t47 + 1.0)),
         )
-        t122 = np.where(t40, (0.5) * t121, 0.0)
-        t123 = np.where(t40, 0.0, 1.0)
-        t124 = 2.0 * q_0
-        t125 = t124 * t123
-        t126 = ~t40
-        t127 = np.where(t126, 0.0, t124)
-        t128 = t125 * t118 + t127 * t122
-        t129 = t128 * p_0 - t107 * p_1 - t112 * p_2 - t117 * p_3
-        t130 = t60 * t60
-        t131 = 1.0 / np.sqrt(1.0 - t56 * t130)
-        t132 = np.where(t57, -0.5 * t130 * t131, 0.0)
-        t133 = np.sin(t59)
-        t134 = np.where(t57, 0.0, -t133)
-        t135 = np.where(t57, -t56 * t60 * t131, 0.0)
-        t136 = 2.0 * t49
-        t137 = 2.0 * t52
-        t138 = 2.0 * t55
-        t139 = t107 * p_0 + t128 * p_1
-        t140 = t112 * p_3 - t117 * p_2
-        t141 = t139 + t140
-        t142 = t112 * p_0 + t128 * p_2
-        t143 = t117 * p_1 - t107 * p_3
-        t144 = t142 + t143
-        t145 = t117 * p_0 + t128 * p_3
-        t146 = t107 * p_2 - t112 * p_1
-        t147 = t145 + t146
-        t148 = t141 * t136 + t144 * t137 + t147 * t138
-        t149 = (0.5) / np.sqrt(t58)
-        t150 = np.where(t57, 0.0, 1.0)
-        t151 = t148 * t150
-        t152 = t151 * t149
-        t153 = t56 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t56)
-        t154 = t56 * (2.505210838544172e-08 - t153)
-        t155 = t56 * (2.7557319223985893e-06 - t154)
-        t156 = t56 * (0.0001984126984126984 - t155)
-        t157 = (
-            t56 * (0.008333333333333333 - t156)
-            - t56
+        t133 = np.where(t45, (0.5) * t132, 0.0)
+        t134 = np.where(t45, 0.0, 1.0)
+        t135 = 2.0 * q_0
+        t136 = t135 * t134
+        t137 = ~t45
+        t138 = np.where(t137, 0.0, t135)
+        t139 = t136 * t129 + t138 * t133
+        t140 = t139 * p_0 - t116 * p_1 - t122 * p_2 - t128 * p_3
+        t141 = t65 * t65
+        t142 = 1.0 / np.sqrt(1.0 - t61 * t141)
+        t143 = np.where(t62, -0.5 * t141 * t142, 0.0)
+        t144 = np.sin(t64)
+        t145 = np.where(t62, 0.0, -t144)
+        t146 = np.where(t62, -t61 * t65 * t142, 0.0)
+        t147 = 2.0 * t54
+        t148 = 2.0 * t57
+        t149 = 2.0 * t60
+        t150 = t116 * p_0 + t139 * p_1
+        t151 = t122 * p_3 - t128 * p_2
+        t152 = t150 + t151
+        t153 = t122 * p_0 + t139 * p_2
+        t154 = t128 * p_1 - t116 * p_3
+        t155 = t153 + t154
+        t156 = t128 * p_0 + t139 * p_3
+        t157 = t116 * p_2 - t122 * p_1
+        t158 = t156 + t157
+        t159 = t152 * t147 + t155 * t148 + t158 * t149
+        t160 = (0.5) / np.sqrt(t63)
+        t161 = np.where(t62, 0.0, 1.0)
+        t162 = t159 * t161
+        t163 = t162 * t160
+        t164 = t61 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t61)
+        t165 = t61 * (2.505210838544172e-08 - t164)
+        t166 = t61 * (2.7557319223985893e-06 - t165)
+        t167 = t61 * (0.0001984126984126984 - t166)
+        t168 = (
+            t61 * (0.008333333333333333 - t167)
+            - t61
             * (
-                t156
-                - t56
+                t167
+                - t61
                 * (
-                    t155
-                    - t56
+                    t166
+                    - t61
                     * (
-                        t154
-                        - t56
+                        t165
+                        - t61
                         * (
-                            t153
-                            - t56 * ((1.5294327463639633e-12) * t56 - 1.6059043836821613e-10)
+                            t164
+                            - t61 * ((1.5294327463639633e-12) * t61 - 1.6059043836821613e-10)
                             - 2.505210838544172e-08
                         )
                         - 2.7557319223985893e-06
@@ -2337,230 +2382,231 @@ def _power_quat_with_jacobians(shape, q, p):
             )
             - 0.16666666666666666
         )
-        t158 = t148 * t157
-        t159 = t148 * t132 + t152 * t134 + t158 * t135
-        t160 = t129 * t72 + t159 * t46
-        t161 = np.where(t13, 0.0, t28)
-        t162 = np.where(t4, 0.0, t161)
-        t163 = 1.0 / (t6)
-        t164 = t163 * t86
-        t165 = np.where(t14, 0.0, 1.0)
-        t166 = (0.5) / np.sqrt(t18)
-        t167 = 2.0 * t15 * t165
-        t168 = t167 * t166
-        t169 = 1.0 / t95 / t23
-        t170 = t168 * t169
-        t171 = t170 / t19
-        t172 = t27 / t94
-        t173 = q_0 / t103 / t21 / t21
-        t174 = t168 * t101
-        t175 = t174 * t173
-        t176 = t175 * t102 + t93 * t171 + t100 * t171 - t168 * t172
-        t177 = t176 * t75 + t163 * t76 + t164 * t82 + t162 * t165
-        t178 = t177 * t73
-        t179 = t176 * t109 + t164 * t110
-        t180 = t179 * t73
-        t181 = t176 * t114 + t164 * t115
-        t182 = t181 * t73
-        t183 = 2.0 * q_1
-        t184 = t183 * t123
-        t185 = np.where(t126, 0.0, t183)
-        t186 = t184 * t118 + t185 * t122
-        t187 = t186 * p_0 - t178 * p_1 - t180 * p_2 - t182 * p_3
-        t188 = t178 * p_0 + t186 * p_1
-        t189 = t180 * p_3 - t182 * p_2
-        t190 = t188 + t189
-        t191 = t180 * p_0 + t186 * p_2
-        t192 = t182 * p_1 - t178 * p_3
-        t193 = t191 + t192
-        t194 = t182 * p_0 + t186 * p_3
-        t195 = t178 * p_2 - t180 * p_1
-        t196 = t194 + t195
-        t197 = t190 * t136 + t193 * t137 + t196 * t138
-        t198 = t197 * t150
-        t199 = t198 * t149
-        t200 = t197 * t157
-        t201 = t197 * t132 + t199 * t134 + t200 * t135
-        t202 = t187 * t72 + t201 * t46
-        t203 = t163 * t87
-        t204 = 2.0 * t16 * t165
-        t205 = t204 * t166
-        t206 = t205 * t169
-        t207 = t206 / t19
-        t208 = t205 * t101
-        t209 = t208 * t173
-        t210 = t209 * t102 + t93 * t207 + t100 * t207 - t205 * t172
-        t211 = t210 * t75 + t203 * t82
-        t212 = t211 * t73
-        t213 = t210 * t109 + t163 * t76 + t203 * t110 + t162 * t165
-        t214 = t213 * t73
-        t215 = t210 * t114 + t203 * t115
-        t216 = t215 * t73
-        t217 = 2.0 * q_2
-        t218 = t217 * t123
-        t219 = np.where(t126, 0.0, t217)
-        t220 = t218 * t118 + t219 * t122
-        t221 = t220 * p_0 - t212 * p_1 - t214 * p_2 - t216 * p_3
-        t222 = t212 * p_0 + t220 * p_1
-        t223 = t214 * p_3 - t216 * p_2
-        t224 = t222 + t223
-        t225 = t214 * p_0 + t220 * p_2
-        t226 = t216 * p_1 - t212 * p_3
-        t227 = t225 + t226
-        t228 = t216 * p_0 + t220 * p_3
-        t229 = t212 * p_2 - t214 * p_1
-        t230 = t228 + t229
-        t231 = t224 * t136 + t227 * t137 + t230 * t138
-        t232 = t231 * t150
-        t233 = t232 * t149
-        t234 = t231 * t157
-        t235 = t231 * t132 + t233 * t134 + t234 * t135
-        t236 = t221 * t72 + t235 * t46
-        t237 = t163 * t88
-        t238 = 2.0 * t17 * t165
-        t239 = t238 * t166
-        t240 = t239 * t169
-        t241 = t240 / t19
-        t242 = t239 * t101
-        t243 = t242 * t173
-        t244 = t243 * t102 + t93 * t241 + t100 * t241 - t239 * t172
-        t245 = t244 * t75 + t237 * t82
-        t246 = t245 * t73
-        t247 = t244 * t109 + t237 * t110
-        t248 = t247 * t73
-        t249 = t244 * t114 + t163 * t76 + t237 * t115 + t162 * t165
-        t250 = t249 * t73
-        t251 = 2.0 * q_3
-        t252 = t251 * t123
-        t253 = np.where(t126, 0.0, t251)
-        t254 = t252 * t118 + t253 * t122
-        t255 = t254 * p_0 - t246 * p_1 - t248 * p_2 - t250 * p_3
-        t256 = t246 * p_0 + t254 * p_1
-        t257 = t248 * p_3 - t250 * p_2
-        t258 = t256 + t257
-        t259 = t248 * p_0 + t254 * p_2
-        t260 = t250 * p_1 - t246 * p_3
-        t261 = t259 + t260
-        t262 = t250 * p_0 + t254 * p_3
-        t263 = t246 * p_2 - t248 * p_1
-        t264 = t262 + t263
-        t265 = t258 * t136 + t261 * t137 + t264 * t138
-        t266 = t265 * t150
-        t267 = t266 * t149
-        t268 = t265 * t157
-        t269 = t265 * t132 + t267 * t134 + t268 * t135
-        t270 = t255 * t72 + t269 * t46
-        t271 = t64 * t71
-        t272 = np.where(t57, 0.0, (np.cos(t59) / t59) + ((-t133) / t59 / t59))
-        t273 = np.where(t57, 1.0, 0.0)
-        t274 = t152 * t272 + t158 * t273
-        t275 = t49 * t274 + t141 * t63
-        t276 = t129 * t271 + t275 * t46
-        t277 = t199 * t272 + t200 * t273
-        t278 = t49 * t277 + t190 * t63
-        t279 = t187 * t271 + t278 * t46
-        t280 = t233 * t272 + t234 * t273
-        t281 = t49 * t280 + t224 * t63
-        t282 = t221 * t271 + t281 * t46
-        t283 = t267 * t272 + t268 * t273
-        t284 = t49 * t283 + t258 * t63
-        t285 = t255 * t271 + t284 * t46
-        t286 = t66 * t71
-        t287 = t52 * t274 + t144 * t63
-        t288 = t129 * t286 + t287 * t46
-        t289 = t52 * t277 + t193 * t63
-        t290 = t187 * t286 + t289 * t46
-        t291 = t52 * t280 + t227 * t63
-        t292 = t221 * t286 + t291 * t46
-        t293 = t52 * t283 + t261 * t63
-        t294 = t255 * t286 + t293 * t46
-        t295 = t68 * t71
-        t296 = t55 * t274 + t147 * t63
-        t297 = t129 * t295 + t296 * t46
-        t298 = t55 * t277 + t196 * t63
-        t299 = t187 * t295 + t298 * t46
-        t300 = t55 * t280 + t230 * t63
-        t301 = t221 * t295 + t300 * t46
-        t302 = t55 * t283 + t264 * t63
-        t303 = t255 * t295 + t302 * t46
-        t304 = t31 * t136 + t34 * t137 + t37 * t138
-        t305 = t304 * t150
-        t306 = t305 * t149
-        t307 = t304 * t157
-        t308 = t304 * t132 + t306 * t134 + t307 * t135
-        t309 = t44 * t72 + t308 * t46
-        t310 = -t31
-        t311 = -t34
-        t312 = t37 * t137 + t44 * t136 + t311 * t138
-        t313 = t312 * t150
-        t314 = t313 * t149
-        t315 = t312 * t157
-        t316 = t312 * t132 + t314 * t134 + t315 * t135
-        t317 = t310 * t72 + t316 * t46
-        t318 = -t37
-        t319 = t31 * t138 + t44 * t137 + t318 * t136
-        t320 = t319 * t150
-        t321 = t320 * t149
-        t322 = t319 * t157
-        t323 = t319 * t132 + t321 * t134 + t322 * t135
-        t324 = t311 * t72 + t323 * t46
-        t325 = t34 * t136 + t44 * t138 + t310 * t137
-        t326 = t325 * t150
-        t327 = t326 * t149
-        t328 = t325 * t157
-        t329 = t325 * t132 + t327 * t134 + t328 * t135
-        t330 = t318 * t72 + t329 * t46
-        t331 = t31 * t63
-        t332 = t306 * t272 + t307 * t273
-        t333 = t49 * t332 + t331
-        t334 = t44 * t271 + t333 * t46
-        t335 = t44 * t63
-        t336 = t314 * t272 + t315 * t273
-        t337 = t49 * t336 + t335
-        t338 = t310 * t271 + t337 * t46
-        t339 = t321 * t272 + t322 * t273
-        t340 = t318 * t63 + t49 * t339
-        t341 = t311 * t271 + t340 * t46
-        t342 = t34 * t63
-        t343 = t327 * t272 + t328 * t273
-        t344 = t49 * t343 + t342
-        t345 = t318 * t271 + t344 * t46
-        t346 = t52 * t332 + t342
-        t347 = t44 * t286 + t346 * t46
-        t348 = t37 * t63
-        t349 = t52 * t336 + t348
-        t350 = t310 * t286 + t349 * t46
-        t351 = t52 * t339 + t335
-        t352 = t311 * t286 + t351 * t46
-        t353 = t310 * t63 + t52 * t343
-        t354 = t318 * t286 + t353 * t46
-        t355 = t55 * t332 + t348
-        t356 = t44 * t295 + t355 * t46
-        t357 = t311 * t63 + t55 * t336
-        t358 = t310 * t295 + t357 * t46
-        t359 = t55 * t339 + t331
-        t360 = t311 * t295 + t359 * t46
-        t361 = t55 * t343 + t335
-        t362 = t318 * t295 + t361 * t46
+        t169 = t159 * t168
+        t170 = t159 * t143 + t163 * t145 + t169 * t146
+        t171 = t140 * t77 + t170 * t51
+        t172 = np.where(t15, t30, 0.0)
+        t173 = np.where(t13, 0.0, t172)
+        t174 = np.where(t4, 0.0, t173)
+        t175 = 1.0 / (t6)
+        t176 = t175 * t95
+        t177 = np.where(t16, 0.0, 1.0)
+        t178 = (0.5) / np.sqrt(t20)
+        t179 = 2.0 * t17 * t177
+        t180 = t179 * t178
+        t181 = 1.0 / t104 / t25
+        t182 = t180 * t181
+        t183 = t182 / t21
+        t184 = t29 / t103
+        t185 = q_0 / t112 / t23 / t23
+        t186 = t180 * t110
+        t187 = t186 * t185
+        t188 = t187 * t111 + t102 * t183 + t109 * t183 - t180 * t184
+        t189 = t188 * t81 + t175 * t82 + t176 * t88 + t174 * t177
+        t190 = t189 * t78
+        t191 = t188 * t119 + t176 * t120
+        t192 = t191 * t78
+        t193 = t188 * t125 + t176 * t126
+        t194 = t193 * t78
+        t195 = 2.0 * q_1
+        t196 = t195 * t134
+        t197 = np.where(t137, 0.0, t195)
+        t198 = t196 * t129 + t197 * t133
+        t199 = t198 * p_0 - t190 * p_1 - t192 * p_2 - t194 * p_3
+        t200 = t190 * p_0 + t198 * p_1
+        t201 = t192 * p_3 - t194 * p_2
+        t202 = t200 + t201
+        t203 = t192 * p_0 + t198 * p_2
+        t204 = t194 * p_1 - t190 * p_3
+        t205 = t203 + t204
+        t206 = t194 * p_0 + t198 * p_3
+        t207 = t190 * p_2 - t192 * p_1
+        t208 = t206 + t207
+        t209 = t202 * t147 + t205 * t148 + t208 * t149
+        t210 = t209 * t161
+        t211 = t210 * t160
+        t212 = t209 * t168
+        t213 = t209 * t143 + t211 * t145 + t212 * t146
+        t214 = t199 * t77 + t213 * t51
+        t215 = t175 * t96
+        t216 = 2.0 * t18 * t177
+        t217 = t216 * t178
+        t218 = t217 * t181
+        t219 = t218 / t21
+        t220 = t217 * t110
+        t221 = t220 * t185
+        t222 = t221 * t111 + t102 * t219 + t109 * t219 - t217 * t184
+        t223 = t222 * t81 + t215 * t88
+        t224 = t223 * t78
+        t225 = t222 * t119 + t175 * t82 + t215 * t120 + t174 * t177
+        t226 = t225 * t78
+        t227 = t222 * t125 + t215 * t126
+        t228 = t227 * t78
+        t229 = 2.0 * q_2
+        t230 = t229 * t134
+        t231 = np.where(t137, 0.0, t229)
+        t232 = t230 * t129 + t231 * t133
+        t233 = t232 * p_0 - t224 * p_1 - t226 * p_2 - t228 * p_3
+        t234 = t224 * p_0 + t232 * p_1
+        t235 = t226 * p_3 - t228 * p_2
+        t236 = t234 + t235
+        t237 = t226 * p_0 + t232 * p_2
+        t238 = t228 * p_1 - t224 * p_3
+        t239 = t237 + t238
+        t240 = t228 * p_0 + t232 * p_3
+        t241 = t224 * p_2 - t226 * p_1
+        t242 = t240 + t241
+        t243 = t236 * t147 + t239 * t148 + t242 * t149
+        t244 = t243 * t161
+        t245 = t244 * t160
+        t246 = t243 * t168
+        t247 = t243 * t143 + t245 * t145 + t246 * t146
+        t248 = t233 * t77 + t247 * t51
+        t249 = t175 * t97
+        t250 = 2.0 * t19 * t177
+        t251 = t250 * t178
+        t252 = t251 * t181
+        t253 = t252 / t21
+        t254 = t251 * t110
+        t255 = t254 * t185
+        t256 = t255 * t111 + t102 * t253 + t109 * t253 - t251 * t184
+        t257 = t256 * t81 + t249 * t88
+        t258 = t257 * t78
+        t259 = t256 * t119 + t249 * t120
+        t260 = t259 * t78
+        t261 = t256 * t125 + t175 * t82 + t249 * t126 + t174 * t177
+        t262 = t261 * t78
+        t263 = 2.0 * q_3
+        t264 = t263 * t134
+        t265 = np.where(t137, 0.0, t263)
+        t266 = t264 * t129 + t265 * t133
+        t267 = t266 * p_0 - t258 * p_1 - t260 * p_2 - t262 * p_3
+        t268 = t258 * p_0 + t266 * p_1
+        t269 = t260 * p_3 - t262 * p_2
+        t270 = t268 + t269
+        t271 = t260 * p_0 + t266 * p_2
+        t272 = t262 * p_1 - t258 * p_3
+        t273 = t271 + t272
+        t274 = t262 * p_0 + t266 * p_3
+        t275 = t258 * p_2 - t260 * p_1
+        t276 = t274 + t275
+        t277 = t270 * t147 + t273 * t148 + t276 * t149
+        t278 = t277 * t161
+        t279 = t278 * t160
+        t280 = t277 * t168
+        t281 = t277 * t143 + t279 * t145 + t280 * t146
+        t282 = t267 * t77 + t281 * t51
+        t283 = t69 * t76
+        t284 = np.where(t62, 0.0, (np.cos(t64) / t64) + ((-t144) / t64 / t64))
+        t285 = np.where(t62, 1.0, 0.0)
+        t286 = t163 * t284 + t169 * t285
+        t287 = t54 * t286 + t152 * t68
+        t288 = t140 * t283 + t287 * t51
+        t289 = t211 * t284 + t212 * t285
+        t290 = t54 * t289 + t202 * t68
+        t291 = t199 * t283 + t290 * t51
+        t292 = t245 * t284 + t246 * t285
+        t293 = t54 * t292 + t236 * t68
+        t294 = t233 * t283 + t293 * t51
+        t295 = t279 * t284 + t280 * t285
+        t296 = t54 * t295 + t270 * t68
+        t297 = t267 * t283 + t296 * t51
+        t298 = t71 * t76
+        t299 = t57 * t286 + t155 * t68
+        t300 = t140 * t298 + t299 * t51
+        t301 = t57 * t289 + t205 * t68
+        t302 = t199 * t298 + t301 * t51
+        t303 = t57 * t292 + t239 * t68
+        t304 = t233 * t298 + t303 * t51
+        t305 = t57 * t295 + t273 * t68
+        t306 = t267 * t298 + t305 * t51
+        t307 = t73 * t76
+        t308 = t60 * t286 + t158 * t68
+        t309 = t140 * t307 + t308 * t51
+        t310 = t60 * t289 + t208 * t68
+        t311 = t199 * t307 + t310 * t51
+        t312 = t60 * t292 + t242 * t68
+        t313 = t233 * t307 + t312 * t51
+        t314 = t60 * t295 + t276 * t68
+        t315 = t267 * t307 + t314 * t51
+        t316 = t34 * t147 + t38 * t148 + t42 * t149
+        t317 = t316 * t161
+        t318 = t317 * t160
+        t319 = t316 * t168
+        t320 = t316 * t143 + t318 * t145 + t319 * t146
+        t321 = t49 * t77 + t320 * t51
+        t322 = -t34
+        t323 = -t38
+        t324 = t42 * t148 + t49 * t147 + t323 * t149
+        t325 = t324 * t161
+        t326 = t325 * t160
+        t327 = t324 * t168
+        t328 = t324 * t143 + t326 * t145 + t327 * t146
+        t329 = t322 * t77 + t328 * t51
+        t330 = -t42
+        t331 = t34 * t149 + t49 * t148 + t330 * t147
+        t332 = t331 * t161
+        t333 = t332 * t160
+        t334 = t331 * t168
+        t335 = t331 * t143 + t333 * t145 + t334 * t146
+        t336 = t323 * t77 + t335 * t51
+        t337 = t38 * t147 + t49 * t149 + t322 * t148
+        t338 = t337 * t161
+        t339 = t338 * t160
+        t340 = t337 * t168
+        t341 = t337 * t143 + t339 * t145 + t340 * t146
+        t342 = t330 * t77 + t341 * t51
+        t343 = t34 * t68
+        t344 = t318 * t284 + t319 * t285
+        t345 = t54 * t344 + t343
+        t346 = t49 * t283 + t345 * t51
+        t347 = t49 * t68
+        t348 = t326 * t284 + t327 * t285
+        t349 = t54 * t348 + t347
+        t350 = t322 * t283 + t349 * t51
+        t351 = t333 * t284 + t334 * t285
+        t352 = t330 * t68 + t54 * t351
+        t353 = t323 * t283 + t352 * t51
+        t354 = t38 * t68
+        t355 = t339 * t284 + t340 * t285
+        t356 = t54 * t355 + t354
+        t357 = t330 * t283 + t356 * t51
+        t358 = t57 * t344 + t354
+        t359 = t49 * t298 + t358 * t51
+        t360 = t42 * t68
+        t361 = t57 * t348 + t360
+        t362 = t322 * t298 + t361 * t51
+        t363 = t57 * t351 + t347
+        t364 = t323 * t298 + t363 * t51
+        t365 = t322 * t68 + t57 * t355
+        t366 = t330 * t298 + t365 * t51
+        t367 = t60 * t344 + t360
+        t368 = t49 * t307 + t367 * t51
+        t369 = t323 * t68 + t60 * t348
+        t370 = t322 * t307 + t369 * t51
+        t371 = t60 * t351 + t343
+        t372 = t323 * t307 + t371 * t51
+        t373 = t60 * t355 + t347
+        t374 = t330 * t307 + t373 * t51
         ok = (
-            (t18 >= 8.636168555094445e-78)
-            & (t39 >= 8.636168555094445e-78)
-            & (t56 <= 1.157920892373162e77)
-            & (t18 <= 1.157920892373162e77)
-            & (t39 <= 1.157920892373162e77)
+            (t20 >= 8.636168555094445e-78)
+            & (t44 >= 8.636168555094445e-78)
+            & (t61 <= 1.157920892373162e77)
+            & (t20 <= 1.157920892373162e77)
+            & (t44 <= 1.157920892373162e77)
             & ((p_0 * p_0) + (p_1 * p_1) + (p_2 * p_2) + (p_3 * p_3) <= 1.157920892373162e77)
         )
         return (
-            pack(shape, (4,), [t62, t65, t67, t69]),
+            pack(shape, (4,), [t67, t70, t72, t74]),
             pack(
                 shape,
                 (4, 4),
-                [t160, t202, t236, t270, t276, t279, t282, t285, t288, t290, t292, t294, t297, t299, t301, t303],
+                [t171, t214, t248, t282, t288, t291, t294, t297, t300, t302, t304, t306, t309, t311, t313, t315],
             ),
             pack(
                 shape,
                 (4, 4),
-                [t309, t317, t324, t330, t334, t338, t341, t345, t347, t350, t352, t354, t356, t358, t360, t362],
+                [t321, t329, t336, t342, t346, t350, t353, t357, t359, t362, t364, t366, t368, t370, t372, t374],
             ),
         ), ok
 
@@ -2575,138 +2621,166 @@ def _power_quat__full(shape, q, p):
         p_1 = p[..., 1]
         p_2 = p[..., 2]
         p_3 = p[..., 3]
-        t0 = q_1 == 0.0
-        t1 = q_2 == 0.0
-        t2 = q_3 == 0.0
-        t3 = t0 & t1 & t2 & (q_0 < 0.0)
-        t4 = (q_0 > 0.0) & (q_0 > 40.0 * np.abs(q_1)) & (q_0 > 40.0 * np.abs(q_2)) & (q_0 > 40.0 * np.abs(q_3))
-        t5 = ~t4
-        t6 = np.where(t5, 1.0, q_0)
-        t7 = q_1 / t6
-        t8 = q_2 / t6
-        t9 = q_3 / t6
-        t10 = (t7 * t7) + (t8 * t8) + (t9 * t9)
-        t11 = 1.0 - t10 * (
+        t0 = np.abs(q_1)
+        t1 = np.abs(q_2)
+        t2 = np.abs(q_3)
+        t3 = q_1 == 0.0
+        t4 = q_2 == 0.0
+        t5 = q_3 == 0.0
+        t6 = (
+            (p_0 == 0.0)
+            & (p_1 == 0.0)
+            & (p_2 == 0.0)
+            & (p_3 == 0.0)
+            & (
+                ~(
+                    (t0 <= 1.7976931348623157e308)
+                    & (t1 <= 1.7976931348623157e308)
+                    & (t2 <= 1.7976931348623157e308)
+                    & (np.abs(q_0) <= 1.7976931348623157e308)
+                    & (~(t3 & t4 & t5 & (q_0 == 0.0)))
+                )
+            )
+        )
+        t7 = t3 & t4 & t5 & (q_0 < 0.0)
+        t8 = (q_0 > 0.0) & (q_0 > 40.0 * t0) & (q_0 > 40.0 * t1) & (q_0 > 40.0 * t2)
+        t9 = ~t8
+        t10 = np.where(t9, 1.0, q_0)
+        t11 = q_1 / t10
+        t12 = q_2 / t10
+        t13 = q_3 / t10
+        t14 = (t11 * t11) + (t12 * t12) + (t13 * t13)
+        t15 = 1.0 - t14 * (
             0.3333333333333333
-            - t10
+            - t14
             * (
                 0.2
-                - t10
+                - t14
                 * (
                     0.14285714285714285
-                    - t10
+                    - t14
                     * (
                         0.1111111111111111
-                        - t10 * (0.09090909090909091 - t10 * (0.07692307692307693 - 0.06666666666666667 * t10))
+                        - t14 * (0.09090909090909091 - t14 * (0.07692307692307693 - 0.06666666666666667 * t14))
                     )
                 )
             )
         )
-        t12 = t0 & t1 & t2 & (q_0 >= 0.0)
-        t13 = ~(t5 & (~(t0 & t1 & t2)))
-        t14 = np.where(t13, 1.0, q_1)
-        t15 = np.abs(t14)
-        t16 = np.where(t13, 0.0, q_2)
-        t17 = np.abs(t16)
-        t18 = np.where(t13, 0.0, q_3)
-        t19 = np.abs(t18)
-        t20 = np.where(
-            ((t15 > 3.273390607896142e150) | (t17 > 3.273390607896142e150) | (t19 > 3.273390607896142e150)),
+        t16 = t3 & t4 & t5 & (q_0 >= 0.0)
+        t17 = ~(t3 & t4 & t5)
+        t18 = ~(t9 & t17)
+        t19 = np.where(t18, 1.0, q_1)
+        t20 = np.abs(t19)
+        t21 = np.where(t18, 0.0, q_2)
+        t22 = np.abs(t21)
+        t23 = np.where(t18, 0.0, q_3)
+        t24 = np.abs(t23)
+        t25 = np.where(
+            ((t20 > 3.273390607896142e150) | (t22 > 3.273390607896142e150) | (t24 > 3.273390607896142e150)),
             4.1223352125421653e-230,
             1.0,
         )
-        t21 = np.where(
+        t26 = np.where(
             (
-                (t15 < 3.054936363499605e-151)
-                & (t17 < 3.054936363499605e-151)
-                & (t19 < 3.054936363499605e-151)
-                & (~((t14 == 0.0) & (t16 == 0.0) & (t18 == 0.0)))
+                (t20 < 3.054936363499605e-151)
+                & (t22 < 3.054936363499605e-151)
+                & (t24 < 3.054936363499605e-151)
+                & (~((t19 == 0.0) & (t21 == 0.0) & (t23 == 0.0)))
             ),
             8.139666055761541e236,
-            t20,
+            t25,
         )
-        t22 = t14 * t21
-        t23 = t16 * t21
-        t24 = t18 * t21
-        t25 = np.hypot(np.hypot(t22, t23), t24)
-        t26 = np.arctan2((t25 / t21), q_0)
-        t27 = t22 / t25
-        t28 = np.where(t12, 0.0, t27 * t26)
-        t29 = np.where(t4, t7 * t11, t28)
-        t30 = np.where(t3, 3.141592653589793, t29)
-        t31 = t23 / t25
-        t32 = np.where(t12, 0.0, t31 * t26)
-        t33 = np.where(t4, t8 * t11, t32)
-        t34 = np.where(t3, 0.0, t33)
-        t35 = t24 / t25
-        t36 = np.where(t12, 0.0, t35 * t26)
-        t37 = np.where(t4, t9 * t11, t36)
-        t38 = np.where(t3, 0.0, t37)
-        t39 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
-        t40 = t39 + (q_0 * q_0)
-        t41 = (t40 > 0.5) & (t40 < 2.0)
-        t42 = np.where((~t41), 0.0, t39 + (q_0 - 1.0) * (q_0 + 1.0))
-        t43 = np.where(t41, (0.5) * np.log1p(t42), np.log(np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))))
-        t44 = t43 * p_0 - t30 * p_1 - t34 * p_2 - t38 * p_3
-        t45 = np.exp(t44)
-        t46 = t30 * p_0 + t43 * p_1
-        t47 = t34 * p_3 - t38 * p_2
-        t48 = t46 + t47
-        t49 = t34 * p_0 + t43 * p_2
-        t50 = t38 * p_1 - t30 * p_3
-        t51 = t49 + t50
-        t52 = t38 * p_0 + t43 * p_3
-        t53 = t30 * p_2 - t34 * p_1
-        t54 = t52 + t53
-        t55 = (t48 * t48) + (t51 * t51) + (t54 * t54)
-        t56 = t55 < 0.1
-        t57 = np.where(t56, 1.0, t48)
-        t58 = np.where(t56, 0.0, t51)
-        t59 = np.where(t56, 0.0, t54)
-        t60 = np.hypot(np.hypot(t57, t58), t59)
-        t61 = 1.0 - t55 * (
+        t27 = t19 * t26
+        t28 = t21 * t26
+        t29 = t23 * t26
+        t30 = np.hypot(np.hypot(t27, t28), t29)
+        t31 = np.arctan2((t30 / t26), q_0)
+        t32 = t17 | (q_0 >= -1.7976931348623157e308) | (q_0 <= 1.7976931348623157e308)
+        t33 = t27 / t30
+        t34 = np.where(t32, t33 * t31, q_0)
+        t35 = np.where(t16, 0.0, t34)
+        t36 = np.where(t8, t11 * t15, t35)
+        t37 = np.where(t7, 3.141592653589793, t36)
+        t38 = t28 / t30
+        t39 = np.where(t32, t38 * t31, q_0)
+        t40 = np.where(t16, 0.0, t39)
+        t41 = np.where(t8, t12 * t15, t40)
+        t42 = np.where(t7, 0.0, t41)
+        t43 = t29 / t30
+        t44 = np.where(t32, t43 * t31, q_0)
+        t45 = np.where(t16, 0.0, t44)
+        t46 = np.where(t8, t13 * t15, t45)
+        t47 = np.where(t7, 0.0, t46)
+        t48 = (q_1 * q_1) + (q_2 * q_2) + (q_3 * q_3)
+        t49 = t48 + (q_0 * q_0)
+        t50 = (t49 > 0.5) & (t49 < 2.0)
+        t51 = np.where((~t50), 0.0, t48 + (q_0 - 1.0) * (q_0 + 1.0))
+        t52 = np.where(t50, (0.5) * np.log1p(t51), np.log(np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))))
+        t53 = t52 * p_0 - t37 * p_1 - t42 * p_2 - t47 * p_3
+        t54 = np.exp(t53)
+        t55 = t37 * p_0 + t52 * p_1
+        t56 = t42 * p_3 - t47 * p_2
+        t57 = t55 + t56
+        t58 = t42 * p_0 + t52 * p_2
+        t59 = t47 * p_1 - t37 * p_3
+        t60 = t58 + t59
+        t61 = t47 * p_0 + t52 * p_3
+        t62 = t37 * p_2 - t42 * p_1
+        t63 = t61 + t62
+        t64 = (t57 * t57) + (t60 * t60) + (t63 * t63)
+        t65 = t64 < 0.1
+        t66 = np.where(t65, 1.0, t57)
+        t67 = np.where(t65, 0.0, t60)
+        t68 = np.where(t65, 0.0, t63)
+        t69 = np.hypot(np.hypot(t66, t67), t68)
+        t70 = 1.0 - t64 * (
             0.16666666666666666
-            - t55
+            - t64
             * (
                 0.008333333333333333
-                - t55
+                - t64
                 * (
                     0.0001984126984126984
-                    - t55
+                    - t64
                     * (
                         2.7557319223985893e-06
-                        - t55 * (2.505210838544172e-08 - t55 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t55))
+                        - t64 * (2.505210838544172e-08 - t64 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t64))
                     )
                 )
             )
         )
-        t62 = np.where(t56, np.sqrt(1.0 - t55 * (t61 * t61)), np.cos(t60))
-        t63 = t62 * t45
-        t64 = np.where(t56, t61, (np.sin(t60) / t60))
-        t65 = t48 * t64
-        t66 = t65 * t45
-        t67 = t51 * t64
-        t68 = t67 * t45
-        t69 = t54 * t64
-        t70 = t69 * t45
-        t71 = np.where(t3, 0.0, 1.0)
-        t72 = np.where(t4, t11, 0.0)
-        t73 = t10 * (0.07692307692307693 - 0.06666666666666667 * t10)
-        t74 = t10 * (0.09090909090909091 - t73)
-        t75 = t10 * (0.1111111111111111 - t74)
-        t76 = t10 * (0.14285714285714285 - t75)
-        t77 = (
-            t10 * (0.2 - t76)
-            - t10
+        t71 = np.where(t65, np.sqrt(1.0 - t64 * (t70 * t70)), np.cos(t69))
+        t72 = t71 * t54
+        t73 = np.where(t6, 1.0, t72)
+        t74 = np.where(t65, t70, (np.sin(t69) / t69))
+        t75 = t57 * t74
+        t76 = t75 * t54
+        t77 = np.where(t6, 0.0, t76)
+        t78 = t60 * t74
+        t79 = t78 * t54
+        t80 = np.where(t6, 0.0, t79)
+        t81 = t63 * t74
+        t82 = t81 * t54
+        t83 = np.where(t6, 0.0, t82)
+        t84 = np.where(t6, 0.0, 1.0)
+        t85 = np.where(t7, 0.0, 1.0)
+        t86 = np.where(t8, t15, 0.0)
+        t87 = t14 * (0.07692307692307693 - 0.06666666666666667 * t14)
+        t88 = t14 * (0.09090909090909091 - t87)
+        t89 = t14 * (0.1111111111111111 - t88)
+        t90 = t14 * (0.14285714285714285 - t89)
+        t91 = (
+            t14 * (0.2 - t90)
+            - t14
             * (
-                t76
-                - t10
+                t90
+                - t14
                 * (
-                    t75
-                    - t10
+                    t89
+                    - t14
                     * (
-                        t74
-                        - t10 * (t73 - t10 * ((0.13333333333333333) * t10 - 0.07692307692307693) - 0.09090909090909091)
+                        t88
+                        - t14 * (t87 - t14 * ((0.13333333333333333) * t14 - 0.07692307692307693) - 0.09090909090909091)
                         - 0.1111111111111111
                     )
                     - 0.14285714285714285
@@ -2715,89 +2789,92 @@ def _power_quat__full(shape, q, p):
             )
             - 0.3333333333333333
         )
-        t78 = np.where(t4, t7 * t77, 0.0)
-        t79 = np.where(t5, 0.0, 1.0)
-        t80 = t79 / t6 / t6
-        t81 = -t80 * q_1
-        t82 = 2.0 * t7
-        t83 = 2.0 * t8
-        t84 = 2.0 * t9
-        t85 = -t80 * q_2
-        t86 = -t80 * q_3
-        t87 = t81 * t82 + t85 * t83 + t86 * t84
-        t88 = t25 * t25
-        t89 = 1.0 / t21 / ((q_0 * q_0) + (t88 / t21 / t21))
-        t90 = t27 * t89
-        t91 = np.where(t12, 0.0, -t25 * t90)
-        t92 = np.where(t4, 0.0, t91)
-        t93 = t81 * t72 + t87 * t78 + t92
-        t94 = t93 * t71
-        t95 = np.where(t4, t8 * t77, 0.0)
-        t96 = t31 * t89
-        t97 = np.where(t12, 0.0, -t25 * t96)
-        t98 = np.where(t4, 0.0, t97)
-        t99 = t85 * t72 + t87 * t95 + t98
-        t100 = t99 * t71
-        t101 = np.where(t4, t9 * t77, 0.0)
-        t102 = t35 * t89
-        t103 = np.where(t12, 0.0, -t25 * t102)
-        t104 = np.where(t4, 0.0, t103)
-        t105 = t86 * t72 + t87 * t101 + t104
-        t106 = t105 * t71
-        t107 = np.where(t41, ((0.5) / (t42 + 1.0)), 0.0)
-        t108 = 2.0 * q_0
-        t109 = ~t41
-        t110 = np.where(t109, 0.0, t108)
-        t111 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
-        t112 = np.where(t41, 0.0, (q_0 / t111 / t111))
-        t113 = t110 * t107 + t112
-        t114 = t113 * p_0 - t94 * p_1 - t100 * p_2 - t106 * p_3
-        t115 = t61 * t61
-        t116 = 1.0 / np.sqrt(1.0 - t55 * t115)
-        t117 = np.where(t56, -0.5 * t115 * t116, 0.0)
-        t118 = np.sin(t60)
-        t119 = np.where(t56, 0.0, -t118)
-        t120 = np.where(t56, -t55 * t61 * t116, 0.0)
-        t121 = 2.0 * t48
-        t122 = 2.0 * t51
-        t123 = 2.0 * t54
-        t124 = t94 * p_0 + t113 * p_1
-        t125 = t100 * p_3 - t106 * p_2
-        t126 = t124 + t125
-        t127 = t100 * p_0 + t113 * p_2
-        t128 = t106 * p_1 - t94 * p_3
-        t129 = t127 + t128
-        t130 = t106 * p_0 + t113 * p_3
-        t131 = t94 * p_2 - t100 * p_1
-        t132 = t130 + t131
-        t133 = t126 * t121 + t129 * t122 + t132 * t123
-        t134 = t57 / t60
-        t135 = t58 / t60
-        t136 = t59 / t60
-        t137 = np.where(t56, 0.0, 1.0)
-        t138 = t126 * t137
-        t139 = t129 * t137
-        t140 = t132 * t137
-        t141 = t138 * t134 + t139 * t135 + t140 * t136
-        t142 = t55 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t55)
-        t143 = t55 * (2.505210838544172e-08 - t142)
-        t144 = t55 * (2.7557319223985893e-06 - t143)
-        t145 = t55 * (0.0001984126984126984 - t144)
-        t146 = (
-            t55 * (0.008333333333333333 - t145)
-            - t55
+        t92 = np.where(t8, t11 * t91, 0.0)
+        t93 = np.where(t9, 0.0, 1.0)
+        t94 = t93 / t10 / t10
+        t95 = -t94 * q_1
+        t96 = 2.0 * t11
+        t97 = 2.0 * t12
+        t98 = 2.0 * t13
+        t99 = -t94 * q_2
+        t100 = -t94 * q_3
+        t101 = t95 * t96 + t99 * t97 + t100 * t98
+        t102 = t30 * t30
+        t103 = 1.0 / t26 / ((q_0 * q_0) + (t102 / t26 / t26))
+        t104 = t33 * t103
+        t105 = np.where(t32, -t30 * t104, 1.0)
+        t106 = np.where(t16, 0.0, t105)
+        t107 = np.where(t8, 0.0, t106)
+        t108 = t95 * t86 + t101 * t92 + t107
+        t109 = t108 * t85
+        t110 = np.where(t8, t12 * t91, 0.0)
+        t111 = t38 * t103
+        t112 = np.where(t32, -t30 * t111, 1.0)
+        t113 = np.where(t16, 0.0, t112)
+        t114 = np.where(t8, 0.0, t113)
+        t115 = t99 * t86 + t101 * t110 + t114
+        t116 = t115 * t85
+        t117 = np.where(t8, t13 * t91, 0.0)
+        t118 = t43 * t103
+        t119 = np.where(t32, -t30 * t118, 1.0)
+        t120 = np.where(t16, 0.0, t119)
+        t121 = np.where(t8, 0.0, t120)
+        t122 = t100 * t86 + t101 * t117 + t121
+        t123 = t122 * t85
+        t124 = np.where(t50, ((0.5) / (t51 + 1.0)), 0.0)
+        t125 = 2.0 * q_0
+        t126 = ~t50
+        t127 = np.where(t126, 0.0, t125)
+        t128 = np.hypot(np.hypot(q_0, q_1), np.hypot(q_2, q_3))
+        t129 = np.where(t50, 0.0, (q_0 / t128 / t128))
+        t130 = t127 * t124 + t129
+        t131 = t130 * p_0 - t109 * p_1 - t116 * p_2 - t123 * p_3
+        t132 = t70 * t70
+        t133 = 1.0 / np.sqrt(1.0 - t64 * t132)
+        t134 = np.where(t65, -0.5 * t132 * t133, 0.0)
+        t135 = np.sin(t69)
+        t136 = np.where(t65, 0.0, -t135)
+        t137 = np.where(t65, -t64 * t70 * t133, 0.0)
+        t138 = 2.0 * t57
+        t139 = 2.0 * t60
+        t140 = 2.0 * t63
+        t141 = t109 * p_0 + t130 * p_1
+        t142 = t116 * p_3 - t123 * p_2
+        t143 = t141 + t142
+        t144 = t116 * p_0 + t130 * p_2
+        t145 = t123 * p_1 - t109 * p_3
+        t146 = t144 + t145
+        t147 = t123 * p_0 + t130 * p_3
+        t148 = t109 * p_2 - t116 * p_1
+        t149 = t147 + t148
+        t150 = t143 * t138 + t146 * t139 + t149 * t140
+        t151 = t66 / t69
+        t152 = t67 / t69
+        t153 = t68 / t69
+        t154 = np.where(t65, 0.0, 1.0)
+        t155 = t143 * t154
+        t156 = t146 * t154
+        t157 = t149 * t154
+        t158 = t155 * t151 + t156 * t152 + t157 * t153
+        t159 = t64 * (1.6059043836821613e-10 - 7.647163731819816e-13 * t64)
+        t160 = t64 * (2.505210838544172e-08 - t159)
+        t161 = t64 * (2.7557319223985893e-06 - t160)
+        t162 = t64 * (0.0001984126984126984 - t161)
+        t163 = (
+            t64 * (0.008333333333333333 - t162)
+            - t64
             * (
-                t145
-                - t55
+                t162
+                - t64
                 * (
-                    t144
-                    - t55
+                    t161
+                    - t64
                     * (
-                        t143
-                        - t55
+                        t160
+                        - t64
                         * (
-                            t142
-                            - t55 * ((1.5294327463639633e-12) * t55 - 1.6059043836821613e-10)
+                            t159
+                            - t64 * ((1.5294327463639633e-12) * t64 - 1.6059043836821613e-10)
                             - 2.505210838544172e-08
                         )
                         - 2.7557319223985893e-06
@@ -2808,225 +2885,263 @@ def _power_quat__full(shape, q, p):
             )
             - 0.16666666666666666
         )
-        t147 = t133 * t146
-        t148 = t133 * t117 + t141 * t119 + t147 * t120
-        t149 = t114 * t63 + t148 * t45
-        t150 = np.where(t12, 0.0, t90 * q_0)
-        t151 = np.where(t4, 0.0, t150)
-        t152 = np.where(t12, 0.0, t26)
-        t153 = np.where(t4, 0.0, t152)
-        t154 = 1.0 / (t6)
-        t155 = t154 * t82
-        t156 = np.where(t13, 0.0, 1.0)
-        t157 = t21 * t156
-        t158 = t157 / t25
-        t159 = t22 * t158
-        t160 = t22 / t88
-        t161 = t158 - t159 * t160
-        t162 = t159 * t151 + t161 * t153 + t154 * t72 + t155 * t78
-        t163 = t162 * t71
-        t164 = np.where(t12, 0.0, t96 * q_0)
-        t165 = np.where(t4, 0.0, t164)
-        t166 = t23 / t88
-        t167 = -t159 * t166
-        t168 = t159 * t165 + t167 * t153 + t155 * t95
-        t169 = t168 * t71
-        t170 = np.where(t12, 0.0, t102 * q_0)
-        t171 = np.where(t4, 0.0, t170)
-        t172 = t24 / t88
-        t173 = -t159 * t172
-        t174 = t159 * t171 + t173 * t153 + t155 * t101
-        t175 = t174 * t71
-        t176 = 2.0 * q_1
-        t177 = np.where(t109, 0.0, t176)
-        t178 = np.where(t41, 0.0, (q_1 / t111 / t111))
-        t179 = t177 * t107 + t178
-        t180 = t179 * p_0 - t163 * p_1 - t169 * p_2 - t175 * p_3
-        t181 = t163 * p_0 + t179 * p_1
-        t182 = t169 * p_3 - t175 * p_2
-        t183 = t181 + t182
-        t184 = t169 * p_0 + t179 * p_2
-        t185 = t175 * p_1 - t163 * p_3
-        t186 = t184 + t185
-        t187 = t175 * p_0 + t179 * p_3
-        t188 = t163 * p_2 - t169 * p_1
-        t189 = t187 + t188
-        t190 = t183 * t121 + t186 * t122 + t189 * t123
-        t191 = t183 * t137
-        t192 = t186 * t137
-        t193 = t189 * t137
-        t194 = t191 * t134 + t192 * t135 + t193 * t136
-        t195 = t190 * t146
-        t196 = t190 * t117 + t194 * t119 + t195 * t120
-        t197 = t180 * t63 + t196 * t45
-        t198 = t154 * t83
-        t199 = (t23 * t157) / t25
-        t200 = -t199 * t160
-        t201 = t199 * t151 + t200 * t153 + t198 * t78
-        t202 = t201 * t71
-        t203 = (t157 / t25) - t199 * t166
-        t204 = t199 * t165 + t203 * t153 + t154 * t72 + t198 * t95
-        t205 = t204 * t71
-        t206 = -t199 * t172
-        t207 = t199 * t171 + t206 * t153 + t198 * t101
-        t208 = t207 * t71
-        t209 = 2.0 * q_2
-        t210 = np.where(t109, 0.0, t209)
-        t211 = np.where(t41, 0.0, (q_2 / t111 / t111))
-        t212 = t210 * t107 + t211
-        t213 = t212 * p_0 - t202 * p_1 - t205 * p_2 - t208 * p_3
-        t214 = t202 * p_0 + t212 * p_1
-        t215 = t205 * p_3 - t208 * p_2
-        t216 = t214 + t215
-        t217 = t205 * p_0 + t212 * p_2
-        t218 = t208 * p_1 - t202 * p_3
-        t219 = t217 + t218
-        t220 = t208 * p_0 + t212 * p_3
-        t221 = t202 * p_2 - t205 * p_1
-        t222 = t220 + t221
-        t223 = t216 * t121 + t219 * t122 + t222 * t123
-        t224 = t216 * t137
-        t225 = t219 * t137
-        t226 = t222 * t137
-        t227 = t224 * t134 + t225 * t135 + t226 * t136
-        t228 = t223 * t146
-        t229 = t223 * t117 + t227 * t119 + t228 * t120
-        t230 = t213 * t63 + t229 * t45
-        t231 = t154 * t84
-        t232 = (t24 * t157) / t25
-        t233 = -t232 * t160
-        t234 = t232 * t151 + t233 * t153 + t231 * t78
-        t235 = t234 * t71
-        t236 = -t232 * t166
-        t237 = t232 * t165 + t236 * t153 + t231 * t95
-        t238 = t237 * t71
-        t239 = (t157 / t25) - t232 * t172
-        t240 = t232 * t171 + t239 * t153 + t154 * t72 + t231 * t101
-        t241 = t240 * t71
-        t242 = 2.0 * q_3
-        t243 = np.where(t109, 0.0, t242)
-        t244 = np.where(t41, 0.0, (q_3 / t111 / t111))
-        t245 = t243 * t107 + t244
-        t246 = t245 * p_0 - t235 * p_1 - t238 * p_2 - t241 * p_3
-        t247 = t235 * p_0 + t245 * p_1
-        t248 = t238 * p_3 - t241 * p_2
-        t249 = t247 + t248
-        t250 = t238 * p_0 + t245 * p_2
-        t251 = t241 * p_1 - t235 * p_3
-        t252 = t250 + t251
-        t253 = t241 * p_0 + t245 * p_3
-        t254 = t235 * p_2 - t238 * p_1
-        t255 = t253 + t254
-        t256 = t249 * t121 + t252 * t122 + t255 * t123
-        t257 = t249 * t137
-        t258 = t252 * t137
-        t259 = t255 * t137
-        t260 = t257 * t134 + t258 * t135 + t259 * t136
-        t261 = t256 * t146
-        t262 = t256 * t117 + t260 * t119 + t261 * t120
-        t263 = t246 * t63 + t262 * t45
-        t264 = np.where(t56, 0.0, (np.cos(t60) / t60) + ((-t118) / t60 / t60))
-        t265 = np.where(t56, 1.0, 0.0)
-        t266 = t141 * t264 + t147 * t265
-        t267 = t48 * t266 + t126 * t64
-        t268 = t114 * t66 + t267 * t45
-        t269 = t194 * t264 + t195 * t265
-        t270 = t48 * t269 + t183 * t64
-        t271 = t180 * t66 + t270 * t45
-        t272 = t227 * t264 + t228 * t265
-        t273 = t48 * t272 + t216 * t64
-        t274 = t213 * t66 + t273 * t45
-        t275 = t260 * t264 + t261 * t265
-        t276 = t48 * t275 + t249 * t64
-        t277 = t246 * t66 + t276 * t45
-        t278 = t51 * t266 + t129 * t64
-        t279 = t114 * t68 + t278 * t45
-        t280 = t51 * t269 + t186 * t64
-        t281 = t180 * t68 + t280 * t45
-        t282 = t51 * t272 + t219 * t64
-        t283 = t213 * t68 + t282 * t45
-        t284 = t51 * t275 + t252 * t64
-        t285 = t246 * t68 + t284 * t45
-        t286 = t54 * t266 + t132 * t64
-        t287 = t114 * t70 + t286 * t45
-        t288 = t54 * t269 + t189 * t64
-        t289 = t180 * t70 + t288 * t45
-        t290 = t54 * t272 + t222 * t64
-        t291 = t213 * t70 + t290 * t45
-        t292 = t54 * t275 + t255 * t64
-        t293 = t246 * t70 + t292 * t45
-        t294 = t30 * t121 + t34 * t122 + t38 * t123
-        t295 = t30 * t137
-        t296 = t34 * t137
-        t297 = t38 * t137
-        t298 = t295 * t134 + t296 * t135 + t297 * t136
-        t299 = t294 * t146
-        t300 = t294 * t117 + t298 * t119 + t299 * t120
-        t301 = t43 * t63 + t300 * t45
-        t302 = -t30
-        t303 = -t34
-        t304 = t38 * t122 + t43 * t121 + t303 * t123
-        t305 = t43 * t137
-        t306 = t303 * t137
-        t307 = t306 * t136 + t305 * t134 + t297 * t135
-        t308 = t304 * t146
-        t309 = t304 * t117 + t307 * t119 + t308 * t120
-        t310 = t302 * t63 + t309 * t45
-        t311 = -t38
-        t312 = t30 * t123 + t43 * t122 + t311 * t121
-        t313 = t311 * t137
-        t314 = t313 * t134 + t295 * t136 + t305 * t135
-        t315 = t312 * t146
-        t316 = t312 * t117 + t314 * t119 + t315 * t120
-        t317 = t303 * t63 + t316 * t45
-        t318 = t34 * t121 + t43 * t123 + t302 * t122
-        t319 = t302 * t137
-        t320 = t319 * t135 + t305 * t136 + t296 * t134
-        t321 = t318 * t146
-        t322 = t318 * t117 + t320 * t119 + t321 * t120
-        t323 = t311 * t63 + t322 * t45
-        t324 = t30 * t64
-        t325 = t298 * t264 + t299 * t265
-        t326 = t48 * t325 + t324
-        t327 = t43 * t66 + t326 * t45
-        t328 = t43 * t64
-        t329 = t307 * t264 + t308 * t265
-        t330 = t48 * t329 + t328
-        t331 = t302 * t66 + t330 * t45
-        t332 = t314 * t264 + t315 * t265
-        t333 = t311 * t64 + t48 * t332
-        t334 = t303 * t66 + t333 * t45
-        t335 = t34 * t64
-        t336 = t320 * t264 + t321 * t265
-        t337 = t48 * t336 + t335
-        t338 = t311 * t66 + t337 * t45
-        t339 = t51 * t325 + t335
-        t340 = t43 * t68 + t339 * t45
-        t341 = t38 * t64
-        t342 = t51 * t329 + t341
-        t343 = t302 * t68 + t342 * t45
-        t344 = t51 * t332 + t328
-        t345 = t303 * t68 + t344 * t45
-        t346 = t302 * t64 + t51 * t336
-        t347 = t311 * t68 + t346 * t45
-        t348 = t54 * t325 + t341
-        t349 = t43 * t70 + t348 * t45
-        t350 = t303 * t64 + t54 * t329
-        t351 = t302 * t70 + t350 * t45
-        t352 = t54 * t332 + t324
-        t353 = t303 * t70 + t352 * t45
-        t354 = t54 * t336 + t328
-        t355 = t311 * t70 + t354 * t45
+        t164 = t150 * t163
+        t165 = t150 * t134 + t158 * t136 + t164 * t137
+        t166 = t131 * t72 + t165 * t54
+        t167 = np.where(t32, t104 * q_0, 0.0)
+        t168 = np.where(t16, 0.0, t167)
+        t169 = np.where(t8, 0.0, t168)
+        t170 = np.where(t32, t31, 0.0)
+        t171 = np.where(t16, 0.0, t170)
+        t172 = np.where(t8, 0.0, t171)
+        t173 = 1.0 / (t10)
+        t174 = t173 * t96
+        t175 = np.where(t18, 0.0, 1.0)
+        t176 = t26 * t175
+        t177 = t176 / t30
+        t178 = t27 * t177
+        t179 = t27 / t102
+        t180 = t177 - t178 * t179
+        t181 = t178 * t169 + t180 * t172 + t173 * t86 + t174 * t92
+        t182 = t181 * t85
+        t183 = np.where(t32, t111 * q_0, 0.0)
+        t184 = np.where(t16, 0.0, t183)
+        t185 = np.where(t8, 0.0, t184)
+        t186 = t28 / t102
+        t187 = -t178 * t186
+        t188 = t178 * t185 + t187 * t172 + t174 * t110
+        t189 = t188 * t85
+        t190 = np.where(t32, t118 * q_0, 0.0)
+        t191 = np.where(t16, 0.0, t190)
+        t192 = np.where(t8, 0.0, t191)
+        t193 = t29 / t102
+        t194 = -t178 * t193
+        t195 = t178 * t192 + t194 * t172 + t174 * t117
+        t196 = t195 * t85
+        t197 = 2.0 * q_1
+        t198 = np.where(t126, 0.0, t197)
+        t199 = np.where(t50, 0.0, (q_1 / t128 / t128))
+        t200 = t198 * t124 + t199
+        t201 = t200 * p_0 - t182 * p_1 - t189 * p_2 - t196 * p_3
+        t202 = t182 * p_0 + t200 * p_1
+        t203 = t189 * p_3 - t196 * p_2
+        t204 = t202 + t203
+        t205 = t189 * p_0 + t200 * p_2
+        t206 = t196 * p_1 - t182 * p_3
+        t207 = t205 + t206
+        t208 = t196 * p_0 + t200 * p_3
+        t209 = t182 * p_2 - t189 * p_1
+        t210 = t208 + t209
+        t211 = t204 * t138 + t207 * t139 + t210 * t140
+        t212 = t204 * t154
+        t213 = t207 * t154
+        t214 = t210 * t154
+        t215 = t212 * t151 + t213 * t152 + t214 * t153
+        t216 = t211 * t163
+        t217 = t211 * t134 + t215 * t136 + t216 * t137
+        t218 = t201 * t72 + t217 * t54
+        t219 = t173 * t97
+        t220 = (t28 * t176) / t30
+        t221 = -t220 * t179
+        t222 = t220 * t169 + t221 * t172 + t219 * t92
+        t223 = t222 * t85
+        t224 = (t176 / t30) - t220 * t186
+        t225 = t220 * t185 + t224 * t172 + t173 * t86 + t219 * t110
+        t226 = t225 * t85
+        t227 = -t220 * t193
+        t228 = t220 * t192 + t227 * t172 + t219 * t117
+        t229 = t228 * t85
+        t230 = 2.0 * q_2
+        t231 = np.where(t126, 0.0, t230)
+        t232 = np.where(t50, 0.0, (q_2 / t128 / t128))
+        t233 = t231 * t124 + t232
+        t234 = t233 * p_0 - t223 * p_1 - t226 * p_2 - t229 * p_3
+        t235 = t223 * p_0 + t233 * p_1
+        t236 = t226 * p_3 - t229 * p_2
+        t237 = t235 + t236
+        t238 = t226 * p_0 + t233 * p_2
+        t239 = t229 * p_1 - t223 * p_3
+        t240 = t238 + t239
+        t241 = t229 * p_0 + t233 * p_3
+        t242 = t223 * p_2 - t226 * p_1
+        t243 = t241 + t242
+        t244 = t237 * t138 + t240 * t139 + t243 * t140
+        t245 = t237 * t154
+        t246 = t240 * t154
+        t247 = t243 * t154
+        t248 = t245 * t151 + t246 * t152 + t247 * t153
+        t249 = t244 * t163
+        t250 = t244 * t134 + t248 * t136 + t249 * t137
+        t251 = t234 * t72 + t250 * t54
+        t252 = t173 * t98
+        t253 = (t29 * t176) / t30
+        t254 = -t253 * t179
+        t255 = t253 * t169 + t254 * t172 + t252 * t92
+        t256 = t255 * t85
+        t257 = -t253 * t186
+        t258 = t253 * t185 + t257 * t172 + t252 * t110
+        t259 = t258 * t85
+        t260 = (t176 / t30) - t253 * t193
+        t261 = t253 * t192 + t260 * t172 + t173 * t86 + t252 * t117
+        t262 = t261 * t85
+        t263 = 2.0 * q_3
+        t264 = np.where(t126, 0.0, t263)
+        t265 = np.where(t50, 0.0, (q_3 / t128 / t128))
+        t266 = t264 * t124 + t265
+        t267 = t266 * p_0 - t256 * p_1 - t259 * p_2 - t262 * p_3
+        t268 = t256 * p_0 + t266 * p_1
+        t269 = t259 * p_3 - t262 * p_2
+        t270 = t268 + t269
+        t271 = t259 * p_0 + t266 * p_2
+        t272 = t262 * p_1 - t256 * p_3
+        t273 = t271 + t272
+        t274 = t262 * p_0 + t266 * p_3
+        t275 = t256 * p_2 - t259 * p_1
+        t276 = t274 + t275
+        t277 = t270 * t138 + t273 * t139 + t276 * t140
+        t278 = t270 * t154
+        t279 = t273 * t154
+        t280 = t276 * t154
+        t281 = t278 * t151 + t279 * t152 + t280 * t153
+        t282 = t277 * t163
+        t283 = t277 * t134 + t281 * t136 + t282 * t137
+        t284 = t267 * t72 + t283 * t54
+        t285 = np.where(t65, 0.0, (np.cos(t69) / t69) + ((-t135) / t69 / t69))
+        t286 = np.where(t65, 1.0, 0.0)
+        t287 = t158 * t285 + t164 * t286
+        t288 = t57 * t287 + t143 * t74
+        t289 = t131 * t76 + t288 * t54
+        t290 = t215 * t285 + t216 * t286
+        t291 = t57 * t290 + t204 * t74
+        t292 = t201 * t76 + t291 * t54
+        t293 = t248 * t285 + t249 * t286
+        t294 = t57 * t293 + t237 * t74
+        t295 = t234 * t76 + t294 * t54
+        t296 = t281 * t285 + t282 * t286
+        t297 = t57 * t296 + t270 * t74
+        t298 = t267 * t76 + t297 * t54
+        t299 = t60 * t287 + t146 * t74
+        t300 = t131 * t79 + t299 * t54
+        t301 = t60 * t290 + t207 * t74
+        t302 = t201 * t79 + t301 * t54
+        t303 = t60 * t293 + t240 * t74
+        t304 = t234 * t79 + t303 * t54
+        t305 = t60 * t296 + t273 * t74
+        t306 = t267 * t79 + t305 * t54
+        t307 = t63 * t287 + t149 * t74
+        t308 = t131 * t82 + t307 * t54
+        t309 = t63 * t290 + t210 * t74
+        t310 = t201 * t82 + t309 * t54
+        t311 = t63 * t293 + t243 * t74
+        t312 = t234 * t82 + t311 * t54
+        t313 = t63 * t296 + t276 * t74
+        t314 = t267 * t82 + t313 * t54
+        t315 = t37 * t138 + t42 * t139 + t47 * t140
+        t316 = t37 * t154
+        t317 = t42 * t154
+        t318 = t47 * t154
+        t319 = t316 * t151 + t317 * t152 + t318 * t153
+        t320 = t315 * t163
+        t321 = t315 * t134 + t319 * t136 + t320 * t137
+        t322 = t52 * t72 + t321 * t54
+        t323 = -t37
+        t324 = -t42
+        t325 = t47 * t139 + t52 * t138 + t324 * t140
+        t326 = t52 * t154
+        t327 = t324 * t154
+        t328 = t327 * t153 + t326 * t151 + t318 * t152
+        t329 = t325 * t163
+        t330 = t325 * t134 + t328 * t136 + t329 * t137
+        t331 = t323 * t72 + t330 * t54
+        t332 = -t47
+        t333 = t37 * t140 + t52 * t139 + t332 * t138
+        t334 = t332 * t154
+        t335 = t334 * t151 + t316 * t153 + t326 * t152
+        t336 = t333 * t163
+        t337 = t333 * t134 + t335 * t136 + t336 * t137
+        t338 = t324 * t72 + t337 * t54
+        t339 = t42 * t138 + t52 * t140 + t323 * t139
+        t340 = t323 * t154
+        t341 = t340 * t152 + t326 * t153 + t317 * t151
+        t342 = t339 * t163
+        t343 = t339 * t134 + t341 * t136 + t342 * t137
+        t344 = t332 * t72 + t343 * t54
+        t345 = t37 * t74
+        t346 = t319 * t285 + t320 * t286
+        t347 = t57 * t346 + t345
+        t348 = t52 * t76 + t347 * t54
+        t349 = t52 * t74
+        t350 = t328 * t285 + t329 * t286
+        t351 = t57 * t350 + t349
+        t352 = t323 * t76 + t351 * t54
+        t353 = t335 * t285 + t336 * t286
+        t354 = t332 * t74 + t57 * t353
+        t355 = t324 * t76 + t354 * t54
+        t356 = t42 * t74
+        t357 = t341 * t285 + t342 * t286
+        t358 = t57 * t357 + t356
+        t359 = t332 * t76 + t358 * t54
+        t360 = t60 * t346 + t356
+        t361 = t52 * t79 + t360 * t54
+        t362 = t47 * t74
+        t363 = t60 * t350 + t362
+        t364 = t323 * t79 + t363 * t54
+        t365 = t60 * t353 + t349
+        t366 = t324 * t79 + t365 * t54
+        t367 = t323 * t74 + t60 * t357
+        t368 = t332 * t79 + t367 * t54
+        t369 = t63 * t346 + t362
+        t370 = t52 * t82 + t369 * t54
+        t371 = t324 * t74 + t63 * t350
+        t372 = t323 * t82 + t371 * t54
+        t373 = t63 * t353 + t345
+        t374 = t324 * t82 + t373 * t54
+        t375 = t63 * t357 + t349
+        t376 = t332 * t82 + t375 * t54
         return (
-            pack(shape, (4,), [t63, t66, t68, t70]),
+            pack(shape, (4,), [t73, t77, t80, t83]),
             pack(
                 shape,
                 (4, 4),
-                [t149, t197, t230, t263, t268, t271, t274, t277, t279, t281, t283, t285, t287, t289, t291, t293],
+                [
+                    t166 * t84,
+                    t218 * t84,
+                    t251 * t84,
+                    t284 * t84,
+                    t289 * t84,
+                    t292 * t84,
+                    t295 * t84,
+                    t298 * t84,
+                    t300 * t84,
+                    t302 * t84,
+                    t304 * t84,
+                    t306 * t84,
+                    t308 * t84,
+                    t310 * t84,
+                    t312 * t84,
+                    t314 * t84,
+                ],
             ),
             pack(
                 shape,
                 (4, 4),
-                [t301, t310, t317, t323, t327, t331, t334, t338, t340, t343, t345, t347, t349, t351, t353, t355],
+                [
+                    t322 * t84,
+                    t331 * t84,
+                    t338 * t84,
+                    t344 * t84,
+                    t348 * t84,
+                    t352 * t84,
+                    t355 * t84,
+                    t359 * t84,
+                    t361 * t84,
+                    t364 * t84,
+                    t366 * t84,
+                    t368 * t84,
+                    t370 * t84,
+                    t372 * t84,
+                    t374 * t84,
+                    t376 * t84,
+                ],
             ),
         ), True

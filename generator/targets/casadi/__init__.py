@@ -19,6 +19,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
+from ...ir import memo
 from ...printing import (
     TargetPrinter,
     by_group,
@@ -29,7 +30,7 @@ from ...printing import (
     scalar_last_layout,
     template_env,
 )
-from ...target import Check, Target
+from ...target import QUATSPEC, Check, Package, Target
 
 NAME = "casadi"
 OUT_DIR = "python/quatspec/casadi"
@@ -149,7 +150,15 @@ def signature(op, jac: bool) -> str:
     )
 
 
-def render(catalog, conventions):
+def _kernel(f, printer):
+    """(kernel lines, results) of ``f`` (flat_lines names its values)."""
+    body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+    return body, flat_results(f, printer, _dims)
+
+
+def render(catalog, conventions, package: Package = QUATSPEC, out_dir: str = OUT_DIR):
+    """The subpackage's files under ``out_dir``: quatspec's own (the defaults), or that of a
+    standalone package named ``package.name`` (generator/package.py)."""
     env = template_env(Path(__file__).parent)
     printer = Printer()
     groups = by_group([fs[0].op for fs in catalog.values()])
@@ -160,7 +169,7 @@ def render(catalog, conventions):
             for f in catalog[op.name]:
                 if f.internal:  # the declared range is the ordinary one: no fallback
                     continue
-                body, _ = flat_lines(f, printer, lambda name, idx: f"{name}[{idx}]", check_name="_in_range")
+                body, printed = memo(f, ("casadi",), lambda f=f: _kernel(f, printer))
                 funcs.append(
                     {
                         "op": op,
@@ -169,13 +178,15 @@ def render(catalog, conventions):
                         "jac": f.kind != "value",
                         "doc": doc_lines(op),
                         "body": [line for line in body if not line.startswith("_in_range = ")],
-                        "results": flat_results(f, printer, _dims),
+                        "results": printed,
                         "dims": [_dims(a.shape) for a in op.inputs],
                         "layout": _casadi_layout(scalar_last_layout(f), f),
                         "quaternion": tuple(a.shape == (4,) for a in op.inputs),
                     }
                 )
-        files[f"{OUT_DIR}/{group}.py"] = env.get_template("group.py.j2").render(group=group, funcs=funcs)
+        files[f"{out_dir}/{group}.py"] = env.get_template("group.py.j2").render(
+            group=group, funcs=funcs, package=package
+        )
     signatures = {
         op.name: {
             "inputs": [(a.name, _dims(a.shape)) for a in op.inputs],
@@ -184,11 +195,18 @@ def render(catalog, conventions):
         }
         for op in (fs[0].op for fs in catalog.values())
     }
-    files[f"{OUT_DIR}/__init__.py"] = env.get_template("__init__.py.j2").render(
-        groups=groups, conventions=conventions, signatures=signatures
+    files[f"{out_dir}/__init__.py"] = env.get_template("__init__.py.j2").render(
+        groups=groups, conventions=conventions, signatures=signatures, package=package
     )
-    files.update(runtime_files(Path(__file__).parent, OUT_DIR))  # _support
+    files.update(runtime_files(Path(__file__).parent, out_dir))  # _support
     return files
+
+
+def render_package(catalogs, conventions, package: Package, scalar: str = "double") -> dict:
+    """``python/<name>/casadi/``: the CasADi subpackage of a standalone package (float64)."""
+    from spec.core import FLOAT64
+
+    return render(catalogs[FLOAT64], conventions, package, f"python/{package.name}/casadi")
 
 
 TARGET = Target(
@@ -205,5 +223,6 @@ TARGET = Target(
     ),
     render=render,
     signature=signature,
+    package=render_package,
     requires=("casadi",),
 )
