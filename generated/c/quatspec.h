@@ -747,7 +747,7 @@ void qs_to_rotvec_with_jacobians(const double q[4], double out[3], double *d_q);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 391.
+ * Operation count: 411.
  */
 void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], double *d_q);
 
@@ -927,7 +927,7 @@ void qs_retract_with_tangent_jacobians(const double q[4], const double d[3], dou
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 182.
+ * Operation count: 188.
  */
 void qs_local(const double q[4], const double p[4], double out[3]);
 
@@ -935,7 +935,7 @@ void qs_local(const double q[4], const double p[4], double out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 894.
+ * Operation count: 936.
  */
 void qs_local_with_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 
@@ -947,7 +947,7 @@ void qs_local_with_jacobians(const double q[4], const double p[4], double out[3]
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 800.
+ * Operation count: 834.
  */
 void qs_local_with_tangent_jacobians(const double q[4], const double p[4], double out[3], double *d_q, double *d_p);
 

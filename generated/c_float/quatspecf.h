@@ -747,7 +747,7 @@ void qsf_to_rotvec_with_jacobians(const float q[4], float out[3], float *d_q);
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 362.
+ * Operation count: 382.
  */
 void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float *d_q);
 
@@ -927,7 +927,7 @@ void qsf_retract_with_tangent_jacobians(const float q[4], const float d[3], floa
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 174.
+ * Operation count: 180.
  */
 void qsf_local(const float q[4], const float p[4], float out[3]);
 
@@ -935,7 +935,7 @@ void qsf_local(const float q[4], const float p[4], float out[3]);
  * Spec entry `local` (spec/tangent.py), seed eq. 11; inputs q[4], p[4] -> outputs out[3].
  * Singular points: flips to -r across 180 deg (w of q* (x) p = 0); q or p = 0 gives 0 (errors against 2 rad: q* (x) p cancels for nearby rotations, the result is scale-free).
  * Tolerance: 8 eps normwise against the spec at 60 digits.
- * Operation count: 857.
+ * Operation count: 899.
  */
 void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 
@@ -947,7 +947,7 @@ void qsf_local_with_jacobians(const float q[4], const float p[4], float out[3], 
  * perturbation arg -> arg (x) Exp(delta) of a quaternion arg (3 columns), the plain
  * derivative for any other arg; for a quaternion output, rows are its right tangent
  * Log(out^-1 (x) out') (3 rows).
- * Operation count: 763.
+ * Operation count: 797.
  */
 void qsf_local_with_tangent_jacobians(const float q[4], const float p[4], float out[3], float *d_q, float *d_p);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "5a3ba3e88b907f63";
+    return "8f50e6bff3ec1b8b";
 }
 
 /* spec entry: pure (value), batched */
@@ -234,6 +234,15 @@ void qsf_multiply_with_jacobians_batch(size_t n, const float *q, const float *p,
     }
 }
 
+/* spec entry: multiply (value and tangent-space Jacobians), batched */
+void qsf_multiply_with_tangent_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_multiply_with_tangent_jacobians(q + 4*i, p + 4*i, out + 4*i, d_q + 9*i, d_p + 9*i);
+    }
+}
+
 /* spec entry: normalize (value), batched */
 void qsf_normalize_batch(size_t n, const float *q, float *out)
 {
@@ -267,6 +276,15 @@ void qsf_inverse_with_jacobians_batch(size_t n, const float *q, float *out, floa
     size_t i;
     for (i = 0; i < n; ++i) {
         qsf_inverse_with_jacobians(q + 4*i, out + 4*i, d_q + 16*i);
+    }
+}
+
+/* spec entry: inverse (value and tangent-space Jacobians), batched */
+void qsf_inverse_with_tangent_jacobians_batch(size_t n, const float *q, float *out, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_inverse_with_tangent_jacobians(q + 4*i, out + 4*i, d_q + 9*i);
     }
 }
 
@@ -378,6 +396,15 @@ void qsf_slerp_shortest_with_jacobians_batch(size_t n, const float *q0, const fl
     }
 }
 
+/* spec entry: slerp_shortest (value and tangent-space Jacobians), batched */
+void qsf_slerp_shortest_with_tangent_jacobians_batch(size_t n, const float *q0, const float *q1, const float *t, float *out, float *d_q0, float *d_q1, float *d_t)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_slerp_shortest_with_tangent_jacobians(q0 + 4*i, q1 + 4*i, t[i], out + 4*i, d_q0 + 9*i, d_q1 + 9*i, d_t + 3*i);
+    }
+}
+
 /* spec entry: qdot_body (value), batched */
 void qsf_qdot_body_batch(size_t n, const float *q, const float *omega, float *out)
 {
@@ -468,6 +495,15 @@ void qsf_integrate_body_with_jacobians_batch(size_t n, const float *q, const flo
     }
 }
 
+/* spec entry: integrate_body (value and tangent-space Jacobians), batched */
+void qsf_integrate_body_with_tangent_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_integrate_body_with_tangent_jacobians(q + 4*i, omega + 3*i, dt[i], out + 4*i, d_q + 9*i, d_omega + 9*i, d_dt + 3*i);
+    }
+}
+
 /* spec entry: integrate_world (value), batched */
 void qsf_integrate_world_batch(size_t n, const float *q, const float *omega, const float *dt, float *out)
 {
@@ -483,6 +519,15 @@ void qsf_integrate_world_with_jacobians_batch(size_t n, const float *q, const fl
     size_t i;
     for (i = 0; i < n; ++i) {
         qsf_integrate_world_with_jacobians(q + 4*i, omega + 3*i, dt[i], out + 4*i, d_q + 16*i, d_omega + 12*i, d_dt + 4*i);
+    }
+}
+
+/* spec entry: integrate_world (value and tangent-space Jacobians), batched */
+void qsf_integrate_world_with_tangent_jacobians_batch(size_t n, const float *q, const float *omega, const float *dt, float *out, float *d_q, float *d_omega, float *d_dt)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_integrate_world_with_tangent_jacobians(q + 4*i, omega + 3*i, dt[i], out + 4*i, d_q + 9*i, d_omega + 9*i, d_dt + 3*i);
     }
 }
 
@@ -630,6 +675,15 @@ void qsf_rotate_with_jacobians_batch(size_t n, const float *q, const float *v, f
     }
 }
 
+/* spec entry: rotate (value and tangent-space Jacobians), batched */
+void qsf_rotate_with_tangent_jacobians_batch(size_t n, const float *q, const float *v, float *out, float *d_q, float *d_v)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_rotate_with_tangent_jacobians(q + 4*i, v + 3*i, out + 3*i, d_q + 9*i, d_v + 9*i);
+    }
+}
+
 /* spec entry: to_matrix (value), batched */
 void qsf_to_matrix_batch(size_t n, const float *q, float *out)
 {
@@ -720,6 +774,15 @@ void qsf_from_rotvec_with_jacobians_batch(size_t n, const float *r, float *out, 
     }
 }
 
+/* spec entry: from_rotvec (value and tangent-space Jacobians), batched */
+void qsf_from_rotvec_with_tangent_jacobians_batch(size_t n, const float *r, float *out, float *d_r)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_rotvec_with_tangent_jacobians(r + 3*i, out + 4*i, d_r + 9*i);
+    }
+}
+
 /* spec entry: to_rotvec (value), batched */
 void qsf_to_rotvec_batch(size_t n, const float *q, float *out)
 {
@@ -735,6 +798,33 @@ void qsf_to_rotvec_with_jacobians_batch(size_t n, const float *q, float *out, fl
     size_t i;
     for (i = 0; i < n; ++i) {
         qsf_to_rotvec_with_jacobians(q + 4*i, out + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: to_rotvec (value and tangent-space Jacobians), batched */
+void qsf_to_rotvec_with_tangent_jacobians_batch(size_t n, const float *q, float *out, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_rotvec_with_tangent_jacobians(q + 4*i, out + 3*i, d_q + 9*i);
+    }
+}
+
+/* spec entry: from_two_vectors (value), batched */
+void qsf_from_two_vectors_batch(size_t n, const float *a, const float *b, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_two_vectors(a + 3*i, b + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_two_vectors (value and Jacobians), batched */
+void qsf_from_two_vectors_with_jacobians_batch(size_t n, const float *a, const float *b, float *out, float *d_a, float *d_b)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_two_vectors_with_jacobians(a + 3*i, b + 3*i, out + 4*i, d_a + 12*i, d_b + 12*i);
     }
 }
 
@@ -807,6 +897,1032 @@ void qsf_attitude_error_rotvec_with_jacobians_batch(size_t n, const float *q, co
     size_t i;
     for (i = 0; i < n; ++i) {
         qsf_attitude_error_rotvec_with_jacobians(q + 4*i, q_ref + 4*i, out + 3*i, d_q + 12*i, d_q_ref + 12*i);
+    }
+}
+
+/* spec entry: right_jacobian (value), batched */
+void qsf_right_jacobian_batch(size_t n, const float *r, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_right_jacobian(r + 3*i, out + 9*i);
+    }
+}
+
+/* spec entry: right_jacobian (value and Jacobians), batched */
+void qsf_right_jacobian_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_right_jacobian_with_jacobians(r + 3*i, out + 9*i, d_r + 27*i);
+    }
+}
+
+/* spec entry: right_jacobian_inverse (value), batched */
+void qsf_right_jacobian_inverse_batch(size_t n, const float *r, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_right_jacobian_inverse(r + 3*i, out + 9*i);
+    }
+}
+
+/* spec entry: right_jacobian_inverse (value and Jacobians), batched */
+void qsf_right_jacobian_inverse_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_right_jacobian_inverse_with_jacobians(r + 3*i, out + 9*i, d_r + 27*i);
+    }
+}
+
+/* spec entry: left_jacobian (value), batched */
+void qsf_left_jacobian_batch(size_t n, const float *r, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_left_jacobian(r + 3*i, out + 9*i);
+    }
+}
+
+/* spec entry: left_jacobian (value and Jacobians), batched */
+void qsf_left_jacobian_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_left_jacobian_with_jacobians(r + 3*i, out + 9*i, d_r + 27*i);
+    }
+}
+
+/* spec entry: left_jacobian_inverse (value), batched */
+void qsf_left_jacobian_inverse_batch(size_t n, const float *r, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_left_jacobian_inverse(r + 3*i, out + 9*i);
+    }
+}
+
+/* spec entry: left_jacobian_inverse (value and Jacobians), batched */
+void qsf_left_jacobian_inverse_with_jacobians_batch(size_t n, const float *r, float *out, float *d_r)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_left_jacobian_inverse_with_jacobians(r + 3*i, out + 9*i, d_r + 27*i);
+    }
+}
+
+/* spec entry: retract (value), batched */
+void qsf_retract_batch(size_t n, const float *q, const float *d, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_retract(q + 4*i, d + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: retract (value and Jacobians), batched */
+void qsf_retract_with_jacobians_batch(size_t n, const float *q, const float *d, float *out, float *d_q, float *d_d)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_retract_with_jacobians(q + 4*i, d + 3*i, out + 4*i, d_q + 16*i, d_d + 12*i);
+    }
+}
+
+/* spec entry: retract (value and tangent-space Jacobians), batched */
+void qsf_retract_with_tangent_jacobians_batch(size_t n, const float *q, const float *d, float *out, float *d_q, float *d_d)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_retract_with_tangent_jacobians(q + 4*i, d + 3*i, out + 4*i, d_q + 9*i, d_d + 9*i);
+    }
+}
+
+/* spec entry: local (value), batched */
+void qsf_local_batch(size_t n, const float *q, const float *p, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_local(q + 4*i, p + 4*i, out + 3*i);
+    }
+}
+
+/* spec entry: local (value and Jacobians), batched */
+void qsf_local_with_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_local_with_jacobians(q + 4*i, p + 4*i, out + 3*i, d_q + 12*i, d_p + 12*i);
+    }
+}
+
+/* spec entry: local (value and tangent-space Jacobians), batched */
+void qsf_local_with_tangent_jacobians_batch(size_t n, const float *q, const float *p, float *out, float *d_q, float *d_p)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_local_with_tangent_jacobians(q + 4*i, p + 4*i, out + 3*i, d_q + 9*i, d_p + 9*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xyz (value), batched */
+void qsf_from_euler_intrinsic_xyz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xyz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xyz (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xyz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xyz (value), batched */
+void qsf_to_euler_intrinsic_xyz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xyz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xyz (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_xyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xyz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xzy (value), batched */
+void qsf_from_euler_intrinsic_xzy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xzy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xzy (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xzy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xzy (value), batched */
+void qsf_to_euler_intrinsic_xzy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xzy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xzy (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_xzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xzy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yxz (value), batched */
+void qsf_from_euler_intrinsic_yxz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yxz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yxz (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yxz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yxz (value), batched */
+void qsf_to_euler_intrinsic_yxz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yxz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yxz (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_yxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yxz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yzx (value), batched */
+void qsf_from_euler_intrinsic_yzx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yzx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yzx (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yzx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yzx (value), batched */
+void qsf_to_euler_intrinsic_yzx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yzx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yzx (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_yzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yzx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zxy (value), batched */
+void qsf_from_euler_intrinsic_zxy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zxy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zxy (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zxy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zxy (value), batched */
+void qsf_to_euler_intrinsic_zxy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zxy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zxy (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_zxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zxy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zyx (value), batched */
+void qsf_from_euler_intrinsic_zyx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zyx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zyx (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zyx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zyx (value), batched */
+void qsf_to_euler_intrinsic_zyx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zyx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zyx (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_zyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zyx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xyx (value), batched */
+void qsf_from_euler_intrinsic_xyx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xyx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xyx (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xyx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xyx (value), batched */
+void qsf_to_euler_intrinsic_xyx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xyx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xyx (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_xyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xyx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xzx (value), batched */
+void qsf_from_euler_intrinsic_xzx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xzx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_xzx (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_xzx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xzx (value), batched */
+void qsf_to_euler_intrinsic_xzx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xzx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_xzx (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_xzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_xzx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yxy (value), batched */
+void qsf_from_euler_intrinsic_yxy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yxy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yxy (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yxy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yxy (value), batched */
+void qsf_to_euler_intrinsic_yxy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yxy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yxy (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_yxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yxy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yzy (value), batched */
+void qsf_from_euler_intrinsic_yzy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yzy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_yzy (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_yzy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yzy (value), batched */
+void qsf_to_euler_intrinsic_yzy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yzy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_yzy (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_yzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_yzy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zxz (value), batched */
+void qsf_from_euler_intrinsic_zxz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zxz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zxz (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zxz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zxz (value), batched */
+void qsf_to_euler_intrinsic_zxz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zxz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zxz (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_zxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zxz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zyz (value), batched */
+void qsf_from_euler_intrinsic_zyz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zyz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_intrinsic_zyz (value and Jacobians), batched */
+void qsf_from_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_intrinsic_zyz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zyz (value), batched */
+void qsf_to_euler_intrinsic_zyz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zyz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_intrinsic_zyz (value and Jacobians), batched */
+void qsf_to_euler_intrinsic_zyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_intrinsic_zyz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xyz (value), batched */
+void qsf_from_euler_extrinsic_xyz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xyz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xyz (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xyz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xyz (value), batched */
+void qsf_to_euler_extrinsic_xyz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xyz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xyz (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_xyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xyz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xzy (value), batched */
+void qsf_from_euler_extrinsic_xzy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xzy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xzy (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xzy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xzy (value), batched */
+void qsf_to_euler_extrinsic_xzy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xzy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xzy (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_xzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xzy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yxz (value), batched */
+void qsf_from_euler_extrinsic_yxz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yxz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yxz (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yxz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yxz (value), batched */
+void qsf_to_euler_extrinsic_yxz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yxz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yxz (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_yxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yxz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yzx (value), batched */
+void qsf_from_euler_extrinsic_yzx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yzx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yzx (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yzx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yzx (value), batched */
+void qsf_to_euler_extrinsic_yzx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yzx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yzx (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_yzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yzx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zxy (value), batched */
+void qsf_from_euler_extrinsic_zxy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zxy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zxy (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zxy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zxy (value), batched */
+void qsf_to_euler_extrinsic_zxy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zxy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zxy (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_zxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zxy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zyx (value), batched */
+void qsf_from_euler_extrinsic_zyx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zyx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zyx (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zyx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zyx (value), batched */
+void qsf_to_euler_extrinsic_zyx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zyx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zyx (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_zyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zyx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xyx (value), batched */
+void qsf_from_euler_extrinsic_xyx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xyx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xyx (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xyx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xyx (value), batched */
+void qsf_to_euler_extrinsic_xyx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xyx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xyx (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_xyx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xyx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xzx (value), batched */
+void qsf_from_euler_extrinsic_xzx_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xzx(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_xzx (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_xzx_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xzx (value), batched */
+void qsf_to_euler_extrinsic_xzx_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xzx(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_xzx (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_xzx_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_xzx_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yxy (value), batched */
+void qsf_from_euler_extrinsic_yxy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yxy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yxy (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yxy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yxy (value), batched */
+void qsf_to_euler_extrinsic_yxy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yxy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yxy (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_yxy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yxy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yzy (value), batched */
+void qsf_from_euler_extrinsic_yzy_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yzy(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_yzy (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_yzy_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yzy (value), batched */
+void qsf_to_euler_extrinsic_yzy_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yzy(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_yzy (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_yzy_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_yzy_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zxz (value), batched */
+void qsf_from_euler_extrinsic_zxz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zxz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zxz (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zxz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zxz (value), batched */
+void qsf_to_euler_extrinsic_zxz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zxz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zxz (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_zxz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zxz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zyz (value), batched */
+void qsf_from_euler_extrinsic_zyz_batch(size_t n, const float *angles, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zyz(angles + 3*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_euler_extrinsic_zyz (value and Jacobians), batched */
+void qsf_from_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const float *angles, float *out, float *d_angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_euler_extrinsic_zyz_with_jacobians(angles + 3*i, out + 4*i, d_angles + 12*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zyz (value), batched */
+void qsf_to_euler_extrinsic_zyz_batch(size_t n, const float *q, float *angles)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zyz(q + 4*i, angles + 3*i);
+    }
+}
+
+/* spec entry: to_euler_extrinsic_zyz (value and Jacobians), batched */
+void qsf_to_euler_extrinsic_zyz_with_jacobians_batch(size_t n, const float *q, float *angles, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_euler_extrinsic_zyz_with_jacobians(q + 4*i, angles + 3*i, d_q + 12*i);
+    }
+}
+
+/* spec entry: to_xyzw (value), batched */
+void qsf_to_xyzw_batch(size_t n, const float *q, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_xyzw(q + 4*i, out + 4*i);
+    }
+}
+
+/* spec entry: to_xyzw (value and Jacobians), batched */
+void qsf_to_xyzw_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_to_xyzw_with_jacobians(q + 4*i, out + 4*i, d_q + 16*i);
+    }
+}
+
+/* spec entry: from_xyzw (value), batched */
+void qsf_from_xyzw_batch(size_t n, const float *q, float *out)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_xyzw(q + 4*i, out + 4*i);
+    }
+}
+
+/* spec entry: from_xyzw (value and Jacobians), batched */
+void qsf_from_xyzw_with_jacobians_batch(size_t n, const float *q, float *out, float *d_q)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        qsf_from_xyzw_with_jacobians(q + 4*i, out + 4*i, d_q + 16*i);
     }
 }
 
