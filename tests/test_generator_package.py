@@ -32,7 +32,14 @@ def test_a_subset_of_the_catalog_for_firmware_passes_the_shipped_vectors(tmp_pat
     subprocess.run(["cc", *STRICT, "-O2", "-fPIC", "-shared", src, "-o", str(lib), "-lm"], check=True)
     nm = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True).stdout
     exported = sorted(line.split()[-1] for line in nm.splitlines() if " T " in line)
-    assert exported == ["fw_multiply", "fw_multiply_with_jacobians", "fw_rotate", "fw_rotate_with_jacobians"]
+    assert exported == [  # (both have tangent-space Jacobians too)
+        "fw_multiply",
+        "fw_multiply_with_jacobians",
+        "fw_multiply_with_tangent_jacobians",
+        "fw_rotate",
+        "fw_rotate_with_jacobians",
+        "fw_rotate_with_tangent_jacobians",
+    ]
     verify = [sys.executable, "-m", "conformance.verify", "--c-source", src, "--prefix", "fw_"]
     res = subprocess.run([*verify, "--op", "rotate", "--op", "multiply"], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr
