@@ -38,7 +38,7 @@ W of U, V.
 
 import sympy as sp
 
-from .core import Q, V, all_zero, guard, let, magnitude, op, pow2_rescale, quat, where
+from .core import Q, V, all_zero, guard, let, magnitude, not_nan, op, pow2_rescale, quat, where
 from .functions import angle as nonneg_angle
 
 SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
@@ -145,7 +145,9 @@ def to_euler(frame, seq, q):
     qs = let(pow2_rescale(list(q)) * q)
     _, _, u, v = _pairs(qs, a_, b_, k, eps, proper)
     u_zero, v_zero = all_zero(*u), all_zero(*v)
-    lock = sp.Or(u_zero, v_zero)
+    # a NaN component keeps q off the lock (the zero of V does not hide a NaN in U: every
+    # angle is NaN then, as the arithmetic gives off the lock)
+    lock = sp.And(sp.Or(u_zero, v_zero), *[not_nan(c) for c in qs])
     # away from the lock: b1 = arg(U V), b3 = sign3 arg(U conj V)
     us, vs = _direction(_safe(u, sp.Not(lock))), _direction(_safe(v, sp.Not(lock)))
     b1 = _arg(_cmul(us, vs))

@@ -234,7 +234,7 @@ def _perpendicular(a):
     inputs={"a": V, "b": V},
     outputs={"out": Q},
     tol=4,
-    singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
+    singular="exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors",
     error_scale=lambda a, b: 2 * Norm(*a) * Norm(*b) / Norm(*(Norm(*b) * a + Norm(*a) * b)),
     near_singular=lambda x: near_antiparallel(x["a"], x["b"]),
 )
@@ -251,7 +251,8 @@ def from_two_vectors(a, b):
     nh = let(magnitude(*hs))
     general = quat(nh / 2, cross(au, bu) / nh)
     half_turn = quat(0, _perpendicular(au))
-    zero = sp.Or(all_zero(*a), all_zero(*b))
+    # a zero input gives the identity, unless the other holds a NaN (then NaN, as everywhere)
+    zero = sp.And(sp.Or(all_zero(*a), all_zero(*b)), *[not_nan(c) for c in list(a) + list(b)])
     return where(
         zero,
         sp.Matrix([1, 0, 0, 0]),
