@@ -9177,7 +9177,7 @@ static void qs__to_rotvec_with_tangent_jacobians_full(const double q[4], double 
     out[2] = 2.0*t8;
 }
 
-/* spec entry: from_two_vectors, full range (values and optional Jacobians); 555 operations */
+/* spec entry: from_two_vectors, full range (values and optional Jacobians); 580 operations */
 static void qs__from_two_vectors_full(const double a[3], const double b[3], double out[4], double *d_a, double *d_b)
 {
     const double a_0 = a[0];
@@ -9189,7 +9189,7 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
     if (d_a == NULL && d_b == NULL) {
         const int t0 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
         const int t1 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
-        const int t2 = (t0 || t1);
+        const int t2 = ((t0 || t1) && ((a_0 >= -1.7976931348623157e+308) || (a_0 <= 1.7976931348623157e+308)) && ((a_1 >= -1.7976931348623157e+308) || (a_1 <= 1.7976931348623157e+308)) && ((a_2 >= -1.7976931348623157e+308) || (a_2 <= 1.7976931348623157e+308)) && ((b_0 >= -1.7976931348623157e+308) || (b_0 <= 1.7976931348623157e+308)) && ((b_1 >= -1.7976931348623157e+308) || (b_1 <= 1.7976931348623157e+308)) && ((b_2 >= -1.7976931348623157e+308) || (b_2 <= 1.7976931348623157e+308)));
         double t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -9283,7 +9283,7 @@ static void qs__from_two_vectors_full(const double a[3], const double b[3], doub
     }
     const int t0 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
     const int t1 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -1.7976931348623157e+308) || (a_0 <= 1.7976931348623157e+308)) && ((a_1 >= -1.7976931348623157e+308) || (a_1 <= 1.7976931348623157e+308)) && ((a_2 >= -1.7976931348623157e+308) || (a_2 <= 1.7976931348623157e+308)) && ((b_0 >= -1.7976931348623157e+308) || (b_0 <= 1.7976931348623157e+308)) && ((b_1 >= -1.7976931348623157e+308) || (b_1 <= 1.7976931348623157e+308)) && ((b_2 >= -1.7976931348623157e+308) || (b_2 <= 1.7976931348623157e+308)));
     double t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -12725,7 +12725,7 @@ static void qs__local_with_tangent_jacobians_full(const double q[4], const doubl
     out[2] = 2.0*t36;
 }
 
-/* spec entry: to_euler_intrinsic_xyz, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_xyz, full range (values and optional Jacobians); 887 operations */
 static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -12745,24 +12745,24 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_2;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_3;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 - t10;
+        const double t16 = t7 - t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
+        const double t22 = ((t20) ? (0.0) : (t7));
         const double t23 = ((t20) ? (0.0) : (t6));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t23/t25);
@@ -12792,7 +12792,7 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -12839,14 +12839,14 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -12900,20 +12900,20 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_2;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_3;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 - t10;
+    const double t16 = t7 - t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -12933,11 +12933,11 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
+    const double t22 = ((t20) ? (0.0) : (t7));
     const double t23 = ((t20) ? (0.0) : (t6));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t23/t25);
@@ -13050,7 +13050,7 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
         t119 = 0.0;
         t120 = 0.0;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -13377,7 +13377,7 @@ static void qs__to_euler_intrinsic_xyz_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_xzy, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_xzy, full range (values and optional Jacobians); 890 operations */
 static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -13397,23 +13397,23 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_3;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_2;
-        const double t11 = t9 - t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_2;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 - t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
-        const double t23 = ((t20) ? (0.0) : (t10));
+        const double t22 = ((t20) ? (0.0) : (t7));
+        const double t23 = ((t20) ? (0.0) : (t8));
         const double t24 = ((t20) ? (0.0) : (t6));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
@@ -13444,7 +13444,7 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -13492,14 +13492,14 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
                 t40 = ((((t65 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t65, -t60)) : (atan2(t65, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -13554,20 +13554,20 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_3;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_2;
-    const double t11 = t9 - t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_2;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 - t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -13587,10 +13587,10 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
-    const double t23 = ((t20) ? (0.0) : (t10));
+    const double t22 = ((t20) ? (0.0) : (t7));
+    const double t23 = ((t20) ? (0.0) : (t8));
     const double t24 = ((t20) ? (0.0) : (t6));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
@@ -13709,7 +13709,7 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
         t123 = 0.0;
         t124 = 0.0;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -14054,7 +14054,7 @@ static void qs__to_euler_intrinsic_xzy_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_yxz, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_yxz, full range (values and optional Jacobians); 890 operations */
 static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -14074,24 +14074,24 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_1;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_2;
-        const double t10 = t4*q_3;
-        const double t11 = t9 - t10;
+        const double t7 = t4*q_2;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 - t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
         const double t22 = ((t20) ? (0.0) : (t6));
-        const double t23 = ((t20) ? (0.0) : (t9));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t23 = ((t20) ? (0.0) : (t7));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t22/t25);
@@ -14121,7 +14121,7 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -14169,14 +14169,14 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
                 t40 = ((((t65 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t65, -t60)) : (atan2(t65, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -14231,20 +14231,20 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_1;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_2;
-    const double t10 = t4*q_3;
-    const double t11 = t9 - t10;
+    const double t7 = t4*q_2;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 - t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -14264,11 +14264,11 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
     const double t22 = ((t20) ? (0.0) : (t6));
-    const double t23 = ((t20) ? (0.0) : (t9));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t23 = ((t20) ? (0.0) : (t7));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t22/t25);
@@ -14386,7 +14386,7 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
         t123 = 0.0;
         t124 = 0.0;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -14731,7 +14731,7 @@ static void qs__to_euler_intrinsic_yxz_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_yzx, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_yzx, full range (values and optional Jacobians); 887 operations */
 static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -14751,23 +14751,23 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_3;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_2;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_2;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t10 - t9;
+        const double t16 = t8 - t7;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
-        const double t23 = ((t20) ? (0.0) : (t10));
+        const double t22 = ((t20) ? (0.0) : (t7));
+        const double t23 = ((t20) ? (0.0) : (t8));
         const double t24 = ((t20) ? (0.0) : (t6));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
@@ -14798,7 +14798,7 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -14845,14 +14845,14 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -14906,20 +14906,20 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_3;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_2;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_2;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t10 - t9;
+    const double t16 = t8 - t7;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -14939,10 +14939,10 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
-    const double t23 = ((t20) ? (0.0) : (t10));
+    const double t22 = ((t20) ? (0.0) : (t7));
+    const double t23 = ((t20) ? (0.0) : (t8));
     const double t24 = ((t20) ? (0.0) : (t6));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
@@ -15056,7 +15056,7 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
         t119 = 0.0;
         t120 = 0.0;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -15383,7 +15383,7 @@ static void qs__to_euler_intrinsic_yzx_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_zxy, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_zxy, full range (values and optional Jacobians); 887 operations */
 static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -15403,24 +15403,24 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_1;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_2;
-        const double t10 = t4*q_3;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_2;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t10 - t9;
+        const double t16 = t8 - t7;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
         const double t22 = ((t20) ? (0.0) : (t6));
-        const double t23 = ((t20) ? (0.0) : (t9));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t23 = ((t20) ? (0.0) : (t7));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t22/t25);
@@ -15450,7 +15450,7 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -15497,14 +15497,14 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -15558,20 +15558,20 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_1;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_2;
-    const double t10 = t4*q_3;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_2;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t10 - t9;
+    const double t16 = t8 - t7;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -15591,11 +15591,11 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
     const double t22 = ((t20) ? (0.0) : (t6));
-    const double t23 = ((t20) ? (0.0) : (t9));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t23 = ((t20) ? (0.0) : (t7));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t22/t25);
@@ -15708,7 +15708,7 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
         t119 = 0.0;
         t120 = 0.0;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -16035,7 +16035,7 @@ static void qs__to_euler_intrinsic_zxy_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_zyx, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_zyx, full range (values and optional Jacobians); 890 operations */
 static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -16055,24 +16055,24 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_2;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_3;
-        const double t11 = t10 - t9;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t8 - t7;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
+        const double t22 = ((t20) ? (0.0) : (t7));
         const double t23 = ((t20) ? (0.0) : (t6));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t23/t25);
@@ -16102,7 +16102,7 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -16150,14 +16150,14 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
                 t40 = ((((t65 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t65, -t60)) : (atan2(t65, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -16212,20 +16212,20 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_2;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_3;
-    const double t11 = t10 - t9;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t8 - t7;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -16245,11 +16245,11 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
+    const double t22 = ((t20) ? (0.0) : (t7));
     const double t23 = ((t20) ? (0.0) : (t6));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t23/t25);
@@ -16367,7 +16367,7 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
         t123 = 0.0;
         t124 = 0.0;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -16712,7 +16712,7 @@ static void qs__to_euler_intrinsic_zyx_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_xyx, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_xyx, full range (values and optional Jacobians); 546 operations */
 static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -16731,21 +16731,21 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_1;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_1;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_2;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (t12));
+            const double t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -16768,27 +16768,27 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = fabs(t12);
+            const double t41 = fabs(t11);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t43 = t42*t10;
-            const double t44 = t42*t12;
+            const double t44 = t42*t11;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
             const double t47 = t39*t46;
@@ -16803,20 +16803,20 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
             const double t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t7), hypot(t10, t12));
+            const double t58 = hypot(hypot(t5, t6), hypot(t10, t11));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
                 const double t60 = (t10/t58);
-                const double t61 = (t12/t58);
+                const double t61 = (t11/t58);
                 t59 = hypot(t60, t61);
             }
             double t62;
@@ -16825,7 +16825,7 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -16846,34 +16846,34 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_1;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_1;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_2;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const double t65 = ((t56) ? (0.0) : (t10));
     const double t66 = ((t56) ? (1.0) : (t5));
-    const double t67 = ((t56) ? (0.0) : (t7));
-    const double t68 = ((t56) ? (0.0) : (t12));
+    const double t67 = ((t56) ? (0.0) : (t6));
+    const double t68 = ((t56) ? (0.0) : (t11));
     const double t58 = hypot(hypot(t66, t67), hypot(t65, t68));
     double t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
         t72 = 0.0;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t69 = (t65/t58);
         t70 = (t68/t58);
         t71 = 0.0;
@@ -16950,9 +16950,9 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
         t88 = 0.0;
     } else {
         t81 = t5;
-        t82 = t7;
+        t82 = t6;
         t83 = t10;
-        t84 = t12;
+        t84 = t11;
         t85 = 0.0;
         t86 = 0.0;
         t87 = 0.0;
@@ -17206,7 +17206,7 @@ static void qs__to_euler_intrinsic_xyx_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_xzx, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_xzx, full range (values and optional Jacobians); 556 operations */
 static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -17225,20 +17225,20 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_1;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_1;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_2;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (-t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -17261,27 +17261,27 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = -t10;
             const double t42 = fabs(t41);
             double t43;
-            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t11 == 0.0))))) {
                 t43 = 8.139666055761541e+236;
             } else {
                 t43 = ((((t40 > 3.273390607896142e+150) || (t42 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t44 = t43*t12;
+            const double t44 = t43*t11;
             const double t45 = t41*t43;
             const double t46 = hypot(t44, t45);
             const double t47 = (t44/t46);
@@ -17297,17 +17297,17 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
             const double t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t7), hypot(t10, t12));
+            const double t59 = hypot(hypot(t5, t6), hypot(t10, t11));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
-                const double t61 = (t12/t59);
+                const double t61 = (t11/t59);
                 const double t62 = (t10/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
@@ -17318,7 +17318,7 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -17339,33 +17339,33 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_1;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_1;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_2;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const double t67 = ((t57) ? (0.0) : (t12));
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const double t67 = ((t57) ? (0.0) : (t11));
     const double t68 = ((t57) ? (1.0) : (t5));
-    const double t69 = ((t57) ? (0.0) : (t7));
+    const double t69 = ((t57) ? (0.0) : (t6));
     const double t70 = ((t57) ? (0.0) : (t10));
     const double t59 = hypot(hypot(t68, t69), hypot(t70, t67));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
         t73 = 0.0;
         t74 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t71 = (t67/t59);
         const double t62 = (t70/t59);
@@ -17444,8 +17444,8 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0;
         t87 = 0.0;
@@ -17704,7 +17704,7 @@ static void qs__to_euler_intrinsic_xzx_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_yxy, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_yxy, full range (values and optional Jacobians); 556 operations */
 static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -17723,20 +17723,20 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_2;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_2;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (-t12));
+            const double t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -17759,19 +17759,19 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = -t12;
+            const double t41 = -t11;
             const double t42 = fabs(t41);
             double t43;
             if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t10 == 0.0))))) {
@@ -17795,18 +17795,18 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
             const double t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t10), hypot(t7, t12));
+            const double t59 = hypot(hypot(t5, t10), hypot(t6, t11));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
                 const double t61 = (t10/t59);
-                const double t62 = (t12/t59);
+                const double t62 = (t11/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
             }
@@ -17816,7 +17816,7 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -17837,26 +17837,26 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_2;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_2;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
     const double t67 = ((t57) ? (0.0) : (t10));
     const double t68 = ((t57) ? (1.0) : (t5));
-    const double t69 = ((t57) ? (0.0) : (t7));
-    const double t70 = ((t57) ? (0.0) : (t12));
+    const double t69 = ((t57) ? (0.0) : (t6));
+    const double t70 = ((t57) ? (0.0) : (t11));
     const double t59 = hypot(hypot(t68, t67), hypot(t69, t70));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
@@ -17864,7 +17864,7 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
         t74 = 0.0;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t71 = (t67/t59);
         const double t62 = (t70/t59);
         t63 = -t62;
@@ -17942,9 +17942,9 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
+        t84 = t6;
         t85 = t10;
-        t41 = -t12;
+        t41 = -t11;
         t86 = 0.0;
         t87 = 0.0;
         t88 = 0.0;
@@ -18202,7 +18202,7 @@ static void qs__to_euler_intrinsic_yxy_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_yzy, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_yzy, full range (values and optional Jacobians); 546 operations */
 static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -18221,21 +18221,21 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_2;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_2;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -18258,26 +18258,26 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = fabs(t10);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t43 = t42*t12;
+            const double t43 = t42*t11;
             const double t44 = t42*t10;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
@@ -18293,19 +18293,19 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
             const double t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t10), hypot(t7, t12));
+            const double t58 = hypot(hypot(t5, t10), hypot(t6, t11));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
-                const double t60 = (t12/t58);
+                const double t60 = (t11/t58);
                 const double t61 = (t10/t58);
                 t59 = hypot(t60, t61);
             }
@@ -18315,7 +18315,7 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -18336,33 +18336,33 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_2;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_2;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
-    const double t65 = ((t56) ? (0.0) : (t12));
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
+    const double t65 = ((t56) ? (0.0) : (t11));
     const double t66 = ((t56) ? (1.0) : (t5));
     const double t67 = ((t56) ? (0.0) : (t10));
-    const double t68 = ((t56) ? (0.0) : (t7));
+    const double t68 = ((t56) ? (0.0) : (t6));
     const double t58 = hypot(hypot(t66, t67), hypot(t68, t65));
     double t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
         t72 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t69 = (t65/t58);
         t70 = (t67/t58);
@@ -18440,8 +18440,8 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
         t88 = 0.0;
     } else {
         t81 = t5;
-        t82 = t7;
-        t83 = t12;
+        t82 = t6;
+        t83 = t11;
         t84 = t10;
         t85 = 0.0;
         t86 = 0.0;
@@ -18696,7 +18696,7 @@ static void qs__to_euler_intrinsic_yzy_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_zxz, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_zxz, full range (values and optional Jacobians); 546 operations */
 static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -18715,21 +18715,21 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_3;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_3;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_2;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_2;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (t12));
+            const double t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -18752,27 +18752,27 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = fabs(t12);
+            const double t41 = fabs(t11);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t43 = t42*t10;
-            const double t44 = t42*t12;
+            const double t44 = t42*t11;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
             const double t47 = t39*t46;
@@ -18787,20 +18787,20 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
             const double t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t10), hypot(t12, t7));
+            const double t58 = hypot(hypot(t5, t10), hypot(t11, t6));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
                 const double t60 = (t10/t58);
-                const double t61 = (t12/t58);
+                const double t61 = (t11/t58);
                 t59 = hypot(t60, t61);
             }
             double t62;
@@ -18809,7 +18809,7 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -18830,34 +18830,34 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_3;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_3;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_2;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_2;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const double t65 = ((t56) ? (0.0) : (t10));
     const double t66 = ((t56) ? (1.0) : (t5));
-    const double t67 = ((t56) ? (0.0) : (t12));
-    const double t68 = ((t56) ? (0.0) : (t7));
+    const double t67 = ((t56) ? (0.0) : (t11));
+    const double t68 = ((t56) ? (0.0) : (t6));
     const double t58 = hypot(hypot(t66, t65), hypot(t67, t68));
     double t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
         t72 = 0.0;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t69 = (t65/t58);
         t70 = (t67/t58);
         t71 = 0.0;
@@ -18934,9 +18934,9 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
         t88 = 0.0;
     } else {
         t81 = t5;
-        t82 = t7;
+        t82 = t6;
         t83 = t10;
-        t84 = t12;
+        t84 = t11;
         t85 = 0.0;
         t86 = 0.0;
         t87 = 0.0;
@@ -19190,7 +19190,7 @@ static void qs__to_euler_intrinsic_zxz_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_zyz, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_zyz, full range (values and optional Jacobians); 556 operations */
 static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -19209,20 +19209,20 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_3;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_3;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_2;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_2;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (-t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -19245,27 +19245,27 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = -t10;
             const double t42 = fabs(t41);
             double t43;
-            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t11 == 0.0))))) {
                 t43 = 8.139666055761541e+236;
             } else {
                 t43 = ((((t40 > 3.273390607896142e+150) || (t42 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t44 = t43*t12;
+            const double t44 = t43*t11;
             const double t45 = t41*t43;
             const double t46 = hypot(t44, t45);
             const double t47 = (t44/t46);
@@ -19281,17 +19281,17 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
             const double t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t10), hypot(t12, t7));
+            const double t59 = hypot(hypot(t5, t10), hypot(t11, t6));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
-                const double t61 = (t12/t59);
+                const double t61 = (t11/t59);
                 const double t62 = (t10/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
@@ -19302,7 +19302,7 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -19323,33 +19323,33 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_3;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_3;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_2;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const double t67 = ((t57) ? (0.0) : (t12));
+    const double t11 = t4*q_2;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const double t67 = ((t57) ? (0.0) : (t11));
     const double t68 = ((t57) ? (1.0) : (t5));
     const double t69 = ((t57) ? (0.0) : (t10));
-    const double t70 = ((t57) ? (0.0) : (t7));
+    const double t70 = ((t57) ? (0.0) : (t6));
     const double t59 = hypot(hypot(t68, t69), hypot(t67, t70));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
         t73 = 0.0;
         t74 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t71 = (t67/t59);
         const double t62 = (t69/t59);
@@ -19428,8 +19428,8 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0;
         t87 = 0.0;
@@ -19688,7 +19688,7 @@ static void qs__to_euler_intrinsic_zyz_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_xyz, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_xyz, full range (values and optional Jacobians); 902 operations */
 static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -19708,24 +19708,24 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_2;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_3;
-        const double t11 = t10 - t9;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t8 - t7;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
+        const double t22 = ((t20) ? (0.0) : (t7));
         const double t23 = ((t20) ? (0.0) : (t6));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t23/t25);
@@ -19755,7 +19755,7 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -19803,14 +19803,14 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -19865,20 +19865,20 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_2;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_3;
-    const double t11 = t10 - t9;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t8 - t7;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -19898,11 +19898,11 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = -2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
+    const double t22 = ((t20) ? (0.0) : (t7));
     const double t23 = ((t20) ? (0.0) : (t6));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t23/t25);
@@ -20027,7 +20027,7 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
         t130 = 0.0;
         t131 = 0.0;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -20369,7 +20369,7 @@ static void qs__to_euler_extrinsic_xyz_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_xzy, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_xzy, full range (values and optional Jacobians); 898 operations */
 static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -20389,23 +20389,23 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_3;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_2;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_2;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t10 - t9;
+        const double t16 = t8 - t7;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
-        const double t23 = ((t20) ? (0.0) : (t10));
+        const double t22 = ((t20) ? (0.0) : (t7));
+        const double t23 = ((t20) ? (0.0) : (t8));
         const double t24 = ((t20) ? (0.0) : (t6));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
@@ -20436,7 +20436,7 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -20483,14 +20483,14 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -20544,20 +20544,20 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_3;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_2;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_2;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t10 - t9;
+    const double t16 = t8 - t7;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -20577,10 +20577,10 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
-    const double t23 = ((t20) ? (0.0) : (t10));
+    const double t22 = ((t20) ? (0.0) : (t7));
+    const double t23 = ((t20) ? (0.0) : (t8));
     const double t24 = ((t20) ? (0.0) : (t6));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
@@ -20701,7 +20701,7 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
         t126 = 0.0;
         t127 = 0.0;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -21028,7 +21028,7 @@ static void qs__to_euler_extrinsic_xzy_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_yxz, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_yxz, full range (values and optional Jacobians); 898 operations */
 static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -21048,24 +21048,24 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_1;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_2;
-        const double t10 = t4*q_3;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_2;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t10 - t9;
+        const double t16 = t8 - t7;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
         const double t22 = ((t20) ? (0.0) : (t6));
-        const double t23 = ((t20) ? (0.0) : (t9));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t23 = ((t20) ? (0.0) : (t7));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t22/t25);
@@ -21095,7 +21095,7 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -21142,14 +21142,14 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -21203,20 +21203,20 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_1;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_2;
-    const double t10 = t4*q_3;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_2;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t10 - t9;
+    const double t16 = t8 - t7;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -21236,11 +21236,11 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
     const double t22 = ((t20) ? (0.0) : (t6));
-    const double t23 = ((t20) ? (0.0) : (t9));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t23 = ((t20) ? (0.0) : (t7));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t22/t25);
@@ -21360,7 +21360,7 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
         t126 = 0.0;
         t127 = 0.0;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -21687,7 +21687,7 @@ static void qs__to_euler_extrinsic_yxz_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_yzx, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_yzx, full range (values and optional Jacobians); 902 operations */
 static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -21707,23 +21707,23 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_3;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_2;
-        const double t11 = t9 - t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_2;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 - t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
-        const double t23 = ((t20) ? (0.0) : (t10));
+        const double t22 = ((t20) ? (0.0) : (t7));
+        const double t23 = ((t20) ? (0.0) : (t8));
         const double t24 = ((t20) ? (0.0) : (t6));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
@@ -21754,7 +21754,7 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -21802,14 +21802,14 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -21864,20 +21864,20 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_3;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_2;
-    const double t11 = t9 - t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_2;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 - t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -21897,10 +21897,10 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = -2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
-    const double t23 = ((t20) ? (0.0) : (t10));
+    const double t22 = ((t20) ? (0.0) : (t7));
+    const double t23 = ((t20) ? (0.0) : (t8));
     const double t24 = ((t20) ? (0.0) : (t6));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
@@ -22026,7 +22026,7 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
         t130 = 0.0;
         t131 = 0.0;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -22368,7 +22368,7 @@ static void qs__to_euler_extrinsic_yzx_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_zxy, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_zxy, full range (values and optional Jacobians); 902 operations */
 static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -22388,24 +22388,24 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_1;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_2;
-        const double t10 = t4*q_3;
-        const double t11 = t9 - t10;
+        const double t7 = t4*q_2;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 - t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 + t10;
+        const double t16 = t7 + t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
         const double t22 = ((t20) ? (0.0) : (t6));
-        const double t23 = ((t20) ? (0.0) : (t9));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t23 = ((t20) ? (0.0) : (t7));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t22/t25);
@@ -22435,7 +22435,7 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -22483,14 +22483,14 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t66 = fabs(t11);
-                const double t67 = fabs(t7);
+                const double t67 = fabs(t9);
                 double t68;
-                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t66 < 3.054936363499605e-151) && (t67 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t68 = 8.139666055761541e+236;
                 } else {
                     t68 = ((((t66 > 3.273390607896142e+150) || (t67 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t69 = t68*t7;
+                const double t69 = t68*t9;
                 const double t70 = t68*t11;
                 const double t71 = hypot(t69, t70);
                 const double t72 = (t69/t71);
@@ -22545,20 +22545,20 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_1;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_2;
-    const double t10 = t4*q_3;
-    const double t11 = t9 - t10;
+    const double t7 = t4*q_2;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 - t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 + t10;
+    const double t16 = t7 + t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -22578,11 +22578,11 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = -2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
     const double t22 = ((t20) ? (0.0) : (t6));
-    const double t23 = ((t20) ? (0.0) : (t9));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t23 = ((t20) ? (0.0) : (t7));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t22/t25);
@@ -22707,7 +22707,7 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
         t130 = 0.0;
         t131 = 0.0;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -23049,7 +23049,7 @@ static void qs__to_euler_extrinsic_zxy_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_zyx, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_zyx, full range (values and optional Jacobians); 898 operations */
 static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -23069,24 +23069,24 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
         }
         const double t5 = t4*q_0;
         const double t6 = t4*q_2;
-        const double t7 = t5 + t6;
-        const int t8 = (t7 == 0.0);
-        const double t9 = t4*q_1;
-        const double t10 = t4*q_3;
-        const double t11 = t9 + t10;
+        const double t7 = t4*q_1;
+        const double t8 = t4*q_3;
+        const double t9 = t5 + t6;
+        const int t10 = (t9 == 0.0);
+        const double t11 = t7 + t8;
         const int t12 = (t11 == 0.0);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const double t14 = t5 - t6;
         const int t15 = (t14 == 0.0);
-        const double t16 = t9 - t10;
+        const double t16 = t7 - t8;
         const int t17 = (t16 == 0.0);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const double t21 = ((t20) ? (1.0) : (t5));
-        const double t22 = ((t20) ? (0.0) : (t9));
+        const double t22 = ((t20) ? (0.0) : (t7));
         const double t23 = ((t20) ? (0.0) : (t6));
-        const double t24 = ((t20) ? (0.0) : (t10));
+        const double t24 = ((t20) ? (0.0) : (t8));
         const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
         const double t26 = (t21/t25);
         const double t27 = (t23/t25);
@@ -23116,7 +23116,7 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
         double t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const double t41 = ((t18) ? (t7) : (t14));
+            const double t41 = ((t18) ? (t9) : (t14));
             const double t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0) && (t42 == 0.0));
             const double t44 = ((t43) ? (1.0) : (t41));
@@ -23163,14 +23163,14 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
                 t40 = ((((t61 == 0.0) && (t60 < 0.0))) ? (3.141592653589793 - atan2(t61, -t60)) : (atan2(t61, t60)));
             } else {
                 const double t65 = fabs(t11);
-                const double t66 = fabs(t7);
+                const double t66 = fabs(t9);
                 double t67;
-                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t7 == 0.0) && (t11 == 0.0))))) {
+                if (((t65 < 3.054936363499605e-151) && (t66 < 3.054936363499605e-151) && (!((t9 == 0.0) && (t11 == 0.0))))) {
                     t67 = 8.139666055761541e+236;
                 } else {
                     t67 = ((((t65 > 3.273390607896142e+150) || (t66 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
                 }
-                const double t68 = t67*t7;
+                const double t68 = t67*t9;
                 const double t69 = t67*t11;
                 const double t70 = hypot(t68, t69);
                 const double t71 = (t68/t70);
@@ -23224,20 +23224,20 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
     }
     const double t5 = t4*q_0;
     const double t6 = t4*q_2;
-    const double t7 = t5 + t6;
-    const int t8 = (t7 == 0.0);
-    const double t9 = t4*q_1;
-    const double t10 = t4*q_3;
-    const double t11 = t9 + t10;
+    const double t7 = t4*q_1;
+    const double t8 = t4*q_3;
+    const double t9 = t5 + t6;
+    const int t10 = (t9 == 0.0);
+    const double t11 = t7 + t8;
     const int t12 = (t11 == 0.0);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const double t14 = t5 - t6;
     const int t15 = (t14 == 0.0);
-    const double t16 = t9 - t10;
+    const double t16 = t7 - t8;
     const int t17 = (t16 == 0.0);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const double t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t7 >= -1.7976931348623157e+308) || (t7 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t8 >= -1.7976931348623157e+308) || (t8 <= 1.7976931348623157e+308)));
+    const double t41 = ((t18) ? (t9) : (t14));
     const double t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0) && (t42 == 0.0));
     const double t44 = ((t43) ? (1.0) : (t41));
@@ -23257,11 +23257,11 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
     const double t53 = (t50/t51);
     const double t54 = (t52*t52) - (t53*t53);
     const double t55 = 2.0*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const double t21 = ((t20) ? (1.0) : (t5));
-    const double t22 = ((t20) ? (0.0) : (t9));
+    const double t22 = ((t20) ? (0.0) : (t7));
     const double t23 = ((t20) ? (0.0) : (t6));
-    const double t24 = ((t20) ? (0.0) : (t10));
+    const double t24 = ((t20) ? (0.0) : (t8));
     const double t25 = hypot(hypot(t21, t22), hypot(t23, t24));
     const double t26 = (t21/t25);
     const double t27 = (t23/t25);
@@ -23381,7 +23381,7 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
         t126 = 0.0;
         t127 = 0.0;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -23708,7 +23708,7 @@ static void qs__to_euler_extrinsic_zyx_full(const double q[4], double angles[3],
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_xyx, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_xyx, full range (values and optional Jacobians); 551 operations */
 static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -23727,21 +23727,21 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_1;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_1;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_2;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (-t12));
+            const double t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -23764,27 +23764,27 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = fabs(t12);
+            const double t41 = fabs(t11);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t43 = t42*t10;
-            const double t44 = t42*t12;
+            const double t44 = t42*t11;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
             const double t47 = t39*t46;
@@ -23799,20 +23799,20 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
             const double t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t7), hypot(t10, t12));
+            const double t58 = hypot(hypot(t5, t6), hypot(t10, t11));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
                 const double t60 = (t10/t58);
-                const double t61 = (t12/t58);
+                const double t61 = (t11/t58);
                 t59 = hypot(t60, t61);
             }
             double t62;
@@ -23821,7 +23821,7 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -23842,27 +23842,27 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_1;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_1;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_2;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const double t65 = ((t56) ? (0.0) : (t10));
     const double t66 = ((t56) ? (1.0) : (t5));
-    const double t67 = ((t56) ? (0.0) : (t7));
-    const double t68 = ((t56) ? (0.0) : (t12));
+    const double t67 = ((t56) ? (0.0) : (t6));
+    const double t68 = ((t56) ? (0.0) : (t11));
     const double t58 = hypot(hypot(t66, t67), hypot(t65, t68));
     double t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
@@ -23870,7 +23870,7 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
         t73 = 0.0;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t69 = (t65/t58);
         t70 = (t68/t58);
         t71 = 0.0;
@@ -23948,9 +23948,9 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
         t89 = 0.0;
     } else {
         t82 = t5;
-        t83 = t7;
+        t83 = t6;
         t84 = t10;
-        t85 = t12;
+        t85 = t11;
         t86 = 0.0;
         t87 = 0.0;
         t88 = 0.0;
@@ -24207,7 +24207,7 @@ static void qs__to_euler_extrinsic_xyx_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_xzx, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_xzx, full range (values and optional Jacobians); 552 operations */
 static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -24226,20 +24226,20 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_1;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_1;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_2;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -24262,27 +24262,27 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = -t10;
             const double t42 = fabs(t41);
             double t43;
-            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t11 == 0.0))))) {
                 t43 = 8.139666055761541e+236;
             } else {
                 t43 = ((((t40 > 3.273390607896142e+150) || (t42 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t44 = t43*t12;
+            const double t44 = t43*t11;
             const double t45 = t41*t43;
             const double t46 = hypot(t44, t45);
             const double t47 = (t44/t46);
@@ -24298,17 +24298,17 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
             const double t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t7), hypot(t10, t12));
+            const double t59 = hypot(hypot(t5, t6), hypot(t10, t11));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
-                const double t61 = (t12/t59);
+                const double t61 = (t11/t59);
                 const double t62 = (t10/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
@@ -24319,7 +24319,7 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -24340,33 +24340,33 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_1;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_1;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_2;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const double t67 = ((t57) ? (0.0) : (t12));
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const double t67 = ((t57) ? (0.0) : (t11));
     const double t68 = ((t57) ? (1.0) : (t5));
-    const double t69 = ((t57) ? (0.0) : (t7));
+    const double t69 = ((t57) ? (0.0) : (t6));
     const double t70 = ((t57) ? (0.0) : (t10));
     const double t59 = hypot(hypot(t68, t69), hypot(t70, t67));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
         t73 = 0.0;
         t74 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t71 = (t67/t59);
         const double t62 = (t70/t59);
@@ -24445,8 +24445,8 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0;
         t87 = 0.0;
@@ -24702,7 +24702,7 @@ static void qs__to_euler_extrinsic_xzx_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_yxy, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_yxy, full range (values and optional Jacobians); 552 operations */
 static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -24721,20 +24721,20 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_2;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_2;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (t12));
+            const double t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -24757,19 +24757,19 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = -t12;
+            const double t41 = -t11;
             const double t42 = fabs(t41);
             double t43;
             if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t10 == 0.0))))) {
@@ -24793,18 +24793,18 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
             const double t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t10), hypot(t7, t12));
+            const double t59 = hypot(hypot(t5, t10), hypot(t6, t11));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
                 const double t61 = (t10/t59);
-                const double t62 = (t12/t59);
+                const double t62 = (t11/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
             }
@@ -24814,7 +24814,7 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -24835,26 +24835,26 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_2;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_2;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
     const double t67 = ((t57) ? (0.0) : (t10));
     const double t68 = ((t57) ? (1.0) : (t5));
-    const double t69 = ((t57) ? (0.0) : (t7));
-    const double t70 = ((t57) ? (0.0) : (t12));
+    const double t69 = ((t57) ? (0.0) : (t6));
+    const double t70 = ((t57) ? (0.0) : (t11));
     const double t59 = hypot(hypot(t68, t67), hypot(t69, t70));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
@@ -24862,7 +24862,7 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
         t74 = 0.0;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t71 = (t67/t59);
         const double t62 = (t70/t59);
         t63 = -t62;
@@ -24940,9 +24940,9 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
+        t84 = t6;
         t85 = t10;
-        t41 = -t12;
+        t41 = -t11;
         t86 = 0.0;
         t87 = 0.0;
         t88 = 0.0;
@@ -25197,7 +25197,7 @@ static void qs__to_euler_extrinsic_yxy_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_yzy, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_yzy, full range (values and optional Jacobians); 551 operations */
 static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -25216,21 +25216,21 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_2;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_2;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_3;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_3;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (-t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -25253,26 +25253,26 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = fabs(t10);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t43 = t42*t12;
+            const double t43 = t42*t11;
             const double t44 = t42*t10;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
@@ -25288,19 +25288,19 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
             const double t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t10), hypot(t7, t12));
+            const double t58 = hypot(hypot(t5, t10), hypot(t6, t11));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
-                const double t60 = (t12/t58);
+                const double t60 = (t11/t58);
                 const double t61 = (t10/t58);
                 t59 = hypot(t60, t61);
             }
@@ -25310,7 +25310,7 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -25331,34 +25331,34 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_2;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_2;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_3;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
-    const double t65 = ((t56) ? (0.0) : (t12));
+    const double t11 = t4*q_3;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
+    const double t65 = ((t56) ? (0.0) : (t11));
     const double t66 = ((t56) ? (1.0) : (t5));
     const double t67 = ((t56) ? (0.0) : (t10));
-    const double t68 = ((t56) ? (0.0) : (t7));
+    const double t68 = ((t56) ? (0.0) : (t6));
     const double t58 = hypot(hypot(t66, t67), hypot(t68, t65));
     double t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
         t72 = 0.0;
         t73 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t69 = (t65/t58);
         t70 = (t67/t58);
@@ -25437,8 +25437,8 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
         t89 = 0.0;
     } else {
         t82 = t5;
-        t83 = t7;
-        t84 = t12;
+        t83 = t6;
+        t84 = t11;
         t85 = t10;
         t86 = 0.0;
         t87 = 0.0;
@@ -25696,7 +25696,7 @@ static void qs__to_euler_extrinsic_yzy_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_zxz, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_zxz, full range (values and optional Jacobians); 551 operations */
 static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -25715,21 +25715,21 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_3;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_3;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_2;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_2;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
         double t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const double t18 = ((t14) ? (t5) : (t10));
-            const double t19 = ((t14) ? (t7) : (-t12));
+            const double t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -25752,27 +25752,27 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
             const double t40 = fabs(t10);
-            const double t41 = fabs(t12);
+            const double t41 = fabs(t11);
             double t42;
-            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t41 < 3.054936363499605e-151) && (!((t10 == 0.0) && (t11 == 0.0))))) {
                 t42 = 8.139666055761541e+236;
             } else {
                 t42 = ((((t40 > 3.273390607896142e+150) || (t41 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t43 = t42*t10;
-            const double t44 = t42*t12;
+            const double t44 = t42*t11;
             const double t45 = hypot(t43, t44);
             const double t46 = (t43/t45);
             const double t47 = t39*t46;
@@ -25787,20 +25787,20 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
             const double t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0) && (t54 < 0.0))) ? (3.141592653589793 - atan2(t55, -t54)) : (atan2(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         double t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0;
         } else {
-            const double t58 = hypot(hypot(t5, t10), hypot(t12, t7));
+            const double t58 = hypot(hypot(t5, t10), hypot(t11, t6));
             double t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0;
             } else {
                 const double t60 = (t10/t58);
-                const double t61 = (t12/t58);
+                const double t61 = (t11/t58);
                 t59 = hypot(t60, t61);
             }
             double t62;
@@ -25809,7 +25809,7 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
                 t62 = 0.0;
             } else {
                 const double t63 = (t5/t58);
-                const double t64 = (t7/t58);
+                const double t64 = (t6/t58);
                 t62 = hypot(t63, t64);
             }
             t57 = 2.0*atan2(t59, t62);
@@ -25830,27 +25830,27 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_3;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_3;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_2;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const double t11 = t4*q_2;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const double t65 = ((t56) ? (0.0) : (t10));
     const double t66 = ((t56) ? (1.0) : (t5));
-    const double t67 = ((t56) ? (0.0) : (t12));
-    const double t68 = ((t56) ? (0.0) : (t7));
+    const double t67 = ((t56) ? (0.0) : (t11));
+    const double t68 = ((t56) ? (0.0) : (t6));
     const double t58 = hypot(hypot(t66, t65), hypot(t67, t68));
     double t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0;
         t70 = 0.0;
         t71 = 1.0;
@@ -25858,7 +25858,7 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
         t73 = 0.0;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t69 = (t65/t58);
         t70 = (t67/t58);
         t71 = 0.0;
@@ -25936,9 +25936,9 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
         t89 = 0.0;
     } else {
         t82 = t5;
-        t83 = t7;
+        t83 = t6;
         t84 = t10;
-        t85 = t12;
+        t85 = t11;
         t86 = 0.0;
         t87 = 0.0;
         t88 = 0.0;
@@ -26195,7 +26195,7 @@ static void qs__to_euler_extrinsic_zxz_full(const double q[4], double angles[3],
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_zyz, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_zyz, full range (values and optional Jacobians); 552 operations */
 static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -26214,20 +26214,20 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
             t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
         }
         const double t5 = t4*q_0;
-        const int t6 = (t5 == 0.0);
-        const double t7 = t4*q_3;
-        const int t8 = (t7 == 0.0);
-        const int t9 = (t6 && t8);
+        const double t6 = t4*q_3;
+        const int t7 = (t5 == 0.0);
+        const int t8 = (t6 == 0.0);
+        const int t9 = (t7 && t8);
         const double t10 = t4*q_1;
-        const int t11 = (t10 == 0.0);
-        const double t12 = t4*q_2;
-        const int t13 = (t12 == 0.0);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const double t11 = t4*q_2;
+        const int t12 = (t10 == 0.0);
+        const int t13 = (t11 == 0.0);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
         double t16, t17;
         if (t15) {
-            const double t18 = ((t14) ? (t5) : (t12));
-            const double t19 = ((t14) ? (t7) : (t10));
+            const double t18 = ((t14) ? (t5) : (t11));
+            const double t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0) && (t19 == 0.0));
             const double t21 = ((t20) ? (1.0) : (t18));
             const double t22 = fabs(t21);
@@ -26250,27 +26250,27 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
             t17 = 0.0;
         } else {
             const double t33 = fabs(t5);
-            const double t34 = fabs(t7);
+            const double t34 = fabs(t6);
             double t35;
-            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t7 == 0.0))))) {
+            if (((t33 < 3.054936363499605e-151) && (t34 < 3.054936363499605e-151) && (!((t5 == 0.0) && (t6 == 0.0))))) {
                 t35 = 8.139666055761541e+236;
             } else {
                 t35 = ((((t33 > 3.273390607896142e+150) || (t34 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
             const double t36 = t5*t35;
-            const double t37 = t7*t35;
+            const double t37 = t6*t35;
             const double t38 = hypot(t36, t37);
             const double t39 = (t36/t38);
-            const double t40 = fabs(t12);
+            const double t40 = fabs(t11);
             const double t41 = -t10;
             const double t42 = fabs(t41);
             double t43;
-            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t12 == 0.0))))) {
+            if (((t40 < 3.054936363499605e-151) && (t42 < 3.054936363499605e-151) && (!((t41 == 0.0) && (t11 == 0.0))))) {
                 t43 = 8.139666055761541e+236;
             } else {
                 t43 = ((((t40 > 3.273390607896142e+150) || (t42 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
             }
-            const double t44 = t43*t12;
+            const double t44 = t43*t11;
             const double t45 = t41*t43;
             const double t46 = hypot(t44, t45);
             const double t47 = (t44/t46);
@@ -26286,17 +26286,17 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
             const double t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0) && (t55 < 0.0))) ? (3.141592653589793 - atan2(t56, -t55)) : (atan2(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         double t58;
         if (t57) {
             t58 = 0.0;
         } else {
-            const double t59 = hypot(hypot(t5, t10), hypot(t12, t7));
+            const double t59 = hypot(hypot(t5, t10), hypot(t11, t6));
             double t60;
             if (t14) {
                 t60 = 0.0;
             } else {
-                const double t61 = (t12/t59);
+                const double t61 = (t11/t59);
                 const double t62 = (t10/t59);
                 const double t63 = -t62;
                 t60 = hypot(t61, t63);
@@ -26307,7 +26307,7 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
                 t64 = 0.0;
             } else {
                 const double t65 = (t5/t59);
-                const double t66 = (t7/t59);
+                const double t66 = (t6/t59);
                 t64 = hypot(t65, t66);
             }
             t58 = 2.0*atan2(t60, t64);
@@ -26328,33 +26328,33 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
         t4 = ((((t0 > 3.273390607896142e+150) || (t1 > 3.273390607896142e+150) || (t2 > 3.273390607896142e+150) || (t3 > 3.273390607896142e+150))) ? (4.1223352125421653e-230) : (1.0));
     }
     const double t5 = t4*q_0;
-    const int t6 = (t5 == 0.0);
-    const double t7 = t4*q_3;
-    const int t8 = (t7 == 0.0);
-    const int t9 = (t6 && t8);
+    const double t6 = t4*q_3;
+    const int t7 = (t5 == 0.0);
+    const int t8 = (t6 == 0.0);
+    const int t9 = (t7 && t8);
     const double t10 = t4*q_1;
-    const int t11 = (t10 == 0.0);
-    const double t12 = t4*q_2;
-    const int t13 = (t12 == 0.0);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const double t67 = ((t57) ? (0.0) : (t12));
+    const double t11 = t4*q_2;
+    const int t12 = (t10 == 0.0);
+    const int t13 = (t11 == 0.0);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -1.7976931348623157e+308) || (t5 <= 1.7976931348623157e+308)) && ((t10 >= -1.7976931348623157e+308) || (t10 <= 1.7976931348623157e+308)) && ((t11 >= -1.7976931348623157e+308) || (t11 <= 1.7976931348623157e+308)) && ((t6 >= -1.7976931348623157e+308) || (t6 <= 1.7976931348623157e+308)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const double t67 = ((t57) ? (0.0) : (t11));
     const double t68 = ((t57) ? (1.0) : (t5));
     const double t69 = ((t57) ? (0.0) : (t10));
-    const double t70 = ((t57) ? (0.0) : (t7));
+    const double t70 = ((t57) ? (0.0) : (t6));
     const double t59 = hypot(hypot(t68, t69), hypot(t67, t70));
     double t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0;
         t63 = 0.0;
         t72 = 1.0;
         t73 = 0.0;
         t74 = 0.0;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t71 = (t67/t59);
         const double t62 = (t69/t59);
@@ -26433,8 +26433,8 @@ static void qs__to_euler_extrinsic_zyz_full(const double q[4], double angles[3],
         t90 = 0.0;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0;
         t87 = 0.0;
@@ -39784,7 +39784,7 @@ void qs_to_rotvec_with_tangent_jacobians(const double q[4], double out[3], doubl
     out[2] = 2.0*t8;
 }
 
-/* spec entry: from_two_vectors (value); 163 operations */
+/* spec entry: from_two_vectors (value); 188 operations */
 void qs_from_two_vectors(const double a[3], const double b[3], double out[4])
 {
     const double a_0 = a[0];
@@ -39799,7 +39799,7 @@ void qs_from_two_vectors(const double a[3], const double b[3], double out[4])
     }
     const int t0 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
     const int t1 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -1.7976931348623157e+308) || (a_0 <= 1.7976931348623157e+308)) && ((a_1 >= -1.7976931348623157e+308) || (a_1 <= 1.7976931348623157e+308)) && ((a_2 >= -1.7976931348623157e+308) || (a_2 <= 1.7976931348623157e+308)) && ((b_0 >= -1.7976931348623157e+308) || (b_0 <= 1.7976931348623157e+308)) && ((b_1 >= -1.7976931348623157e+308) || (b_1 <= 1.7976931348623157e+308)) && ((b_2 >= -1.7976931348623157e+308) || (b_2 <= 1.7976931348623157e+308)));
     double t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -39897,7 +39897,7 @@ void qs_from_two_vectors(const double a[3], const double b[3], double out[4])
     out[3] = t6;
 }
 
-/* spec entry: from_two_vectors (value and Jacobians); 622 operations */
+/* spec entry: from_two_vectors (value and Jacobians); 647 operations */
 void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], double out[4], double *d_a, double *d_b)
 {
     const double a_0 = a[0];
@@ -39913,7 +39913,7 @@ void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], do
         }
         const int t0 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
         const int t1 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
-        const int t2 = (t0 || t1);
+        const int t2 = ((t0 || t1) && ((a_0 >= -1.7976931348623157e+308) || (a_0 <= 1.7976931348623157e+308)) && ((a_1 >= -1.7976931348623157e+308) || (a_1 <= 1.7976931348623157e+308)) && ((a_2 >= -1.7976931348623157e+308) || (a_2 <= 1.7976931348623157e+308)) && ((b_0 >= -1.7976931348623157e+308) || (b_0 <= 1.7976931348623157e+308)) && ((b_1 >= -1.7976931348623157e+308) || (b_1 <= 1.7976931348623157e+308)) && ((b_2 >= -1.7976931348623157e+308) || (b_2 <= 1.7976931348623157e+308)));
         double t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -40017,7 +40017,7 @@ void qs_from_two_vectors_with_jacobians(const double a[3], const double b[3], do
     }
     const int t0 = ((a_0 == 0.0) && (a_1 == 0.0) && (a_2 == 0.0));
     const int t1 = ((b_0 == 0.0) && (b_1 == 0.0) && (b_2 == 0.0));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -1.7976931348623157e+308) || (a_0 <= 1.7976931348623157e+308)) && ((a_1 >= -1.7976931348623157e+308) || (a_1 <= 1.7976931348623157e+308)) && ((a_2 >= -1.7976931348623157e+308) || (a_2 <= 1.7976931348623157e+308)) && ((b_0 >= -1.7976931348623157e+308) || (b_0 <= 1.7976931348623157e+308)) && ((b_1 >= -1.7976931348623157e+308) || (b_1 <= 1.7976931348623157e+308)) && ((b_2 >= -1.7976931348623157e+308) || (b_2 <= 1.7976931348623157e+308)));
     double t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -44532,7 +44532,7 @@ void qs_from_euler_intrinsic_xyz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xyz (value); 239 operations */
+/* spec entry: to_euler_intrinsic_xyz (value); 256 operations */
 void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -44553,7 +44553,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
     const double t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -44711,7 +44711,7 @@ void qs_to_euler_intrinsic_xyz(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_xyz (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_xyz (value and Jacobians); 952 operations */
 void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -44733,7 +44733,7 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 - q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -44905,7 +44905,7 @@ void qs_to_euler_intrinsic_xyz_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -45559,7 +45559,7 @@ void qs_from_euler_intrinsic_xzy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xzy (value); 242 operations */
+/* spec entry: to_euler_intrinsic_xzy (value); 259 operations */
 void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -45580,7 +45580,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
     const double t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -45738,7 +45738,7 @@ void qs_to_euler_intrinsic_xzy(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_xzy (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_xzy (value and Jacobians); 970 operations */
 void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -45760,7 +45760,7 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 + q_2;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -45932,7 +45932,7 @@ void qs_to_euler_intrinsic_xzy_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -46588,7 +46588,7 @@ void qs_from_euler_intrinsic_yxz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yxz (value); 242 operations */
+/* spec entry: to_euler_intrinsic_yxz (value); 259 operations */
 void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -46609,7 +46609,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
     const double t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -46767,7 +46767,7 @@ void qs_to_euler_intrinsic_yxz(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_yxz (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_yxz (value and Jacobians); 970 operations */
 void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -46789,7 +46789,7 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
         const double t7 = q_2 + q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -46961,7 +46961,7 @@ void qs_to_euler_intrinsic_yxz_with_jacobians(const double q[4], double angles[3
     const double t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -47619,7 +47619,7 @@ void qs_from_euler_intrinsic_yzx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yzx (value); 239 operations */
+/* spec entry: to_euler_intrinsic_yzx (value); 256 operations */
 void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -47640,7 +47640,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
     const double t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -47798,7 +47798,7 @@ void qs_to_euler_intrinsic_yzx(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_yzx (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_yzx (value and Jacobians); 952 operations */
 void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -47820,7 +47820,7 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
         const double t7 = q_2 - q_1;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -47992,7 +47992,7 @@ void qs_to_euler_intrinsic_yzx_with_jacobians(const double q[4], double angles[3
     const double t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -48648,7 +48648,7 @@ void qs_from_euler_intrinsic_zxy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zxy (value); 239 operations */
+/* spec entry: to_euler_intrinsic_zxy (value); 256 operations */
 void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -48669,7 +48669,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
     const double t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -48827,7 +48827,7 @@ void qs_to_euler_intrinsic_zxy(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_zxy (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_zxy (value and Jacobians); 952 operations */
 void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -48849,7 +48849,7 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
         const double t7 = q_3 - q_2;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -49021,7 +49021,7 @@ void qs_to_euler_intrinsic_zxy_with_jacobians(const double q[4], double angles[3
     const double t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -49675,7 +49675,7 @@ void qs_from_euler_intrinsic_zyx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zyx (value); 242 operations */
+/* spec entry: to_euler_intrinsic_zyx (value); 259 operations */
 void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -49696,7 +49696,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
     const double t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -49854,7 +49854,7 @@ void qs_to_euler_intrinsic_zyx(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_zyx (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_zyx (value and Jacobians); 970 operations */
 void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -49876,7 +49876,7 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 + q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -50048,7 +50048,7 @@ void qs_to_euler_intrinsic_zyx_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -50706,7 +50706,7 @@ void qs_from_euler_intrinsic_xyx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xyx (value); 200 operations */
+/* spec entry: to_euler_intrinsic_xyx (value); 217 operations */
 void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -50723,7 +50723,7 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -50860,7 +50860,7 @@ void qs_to_euler_intrinsic_xyx(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_xyx (value and Jacobians); 687 operations */
+/* spec entry: to_euler_intrinsic_xyx (value and Jacobians); 704 operations */
 void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -50878,7 +50878,7 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_2 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -51025,7 +51025,7 @@ void qs_to_euler_intrinsic_xyx_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_2));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -51577,7 +51577,7 @@ void qs_from_euler_intrinsic_xzx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xzx (value); 203 operations */
+/* spec entry: to_euler_intrinsic_xzx (value); 220 operations */
 void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -51594,7 +51594,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_3));
@@ -51730,7 +51730,7 @@ void qs_to_euler_intrinsic_xzx(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_xzx (value and Jacobians); 693 operations */
+/* spec entry: to_euler_intrinsic_xzx (value and Jacobians); 710 operations */
 void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -51748,7 +51748,7 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_2 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_3));
@@ -51894,7 +51894,7 @@ void qs_to_euler_intrinsic_xzx_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_3));
     const double t67 = ((t43) ? (1.0) : (q_0));
@@ -52447,7 +52447,7 @@ void qs_from_euler_intrinsic_yxy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yxy (value); 203 operations */
+/* spec entry: to_euler_intrinsic_yxy (value); 220 operations */
 void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -52464,7 +52464,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_1));
@@ -52600,7 +52600,7 @@ void qs_to_euler_intrinsic_yxy(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_yxy (value and Jacobians); 693 operations */
+/* spec entry: to_euler_intrinsic_yxy (value and Jacobians); 710 operations */
 void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -52618,7 +52618,7 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_1));
@@ -52764,7 +52764,7 @@ void qs_to_euler_intrinsic_yxy_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_1));
     const double t67 = ((t43) ? (1.0) : (q_0));
@@ -53319,7 +53319,7 @@ void qs_from_euler_intrinsic_yzy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yzy (value); 200 operations */
+/* spec entry: to_euler_intrinsic_yzy (value); 217 operations */
 void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -53336,7 +53336,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -53473,7 +53473,7 @@ void qs_to_euler_intrinsic_yzy(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_yzy (value and Jacobians); 687 operations */
+/* spec entry: to_euler_intrinsic_yzy (value and Jacobians); 704 operations */
 void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -53491,7 +53491,7 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -53638,7 +53638,7 @@ void qs_to_euler_intrinsic_yzy_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_3));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -54192,7 +54192,7 @@ void qs_from_euler_intrinsic_zxz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zxz (value); 200 operations */
+/* spec entry: to_euler_intrinsic_zxz (value); 217 operations */
 void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -54209,7 +54209,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -54346,7 +54346,7 @@ void qs_to_euler_intrinsic_zxz(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_zxz (value and Jacobians); 687 operations */
+/* spec entry: to_euler_intrinsic_zxz (value and Jacobians); 704 operations */
 void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -54364,7 +54364,7 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_2 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -54511,7 +54511,7 @@ void qs_to_euler_intrinsic_zxz_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_1));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -55063,7 +55063,7 @@ void qs_from_euler_intrinsic_zyz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zyz (value); 203 operations */
+/* spec entry: to_euler_intrinsic_zyz (value); 220 operations */
 void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -55080,7 +55080,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_2));
@@ -55216,7 +55216,7 @@ void qs_to_euler_intrinsic_zyz(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_zyz (value and Jacobians); 693 operations */
+/* spec entry: to_euler_intrinsic_zyz (value and Jacobians); 710 operations */
 void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -55234,7 +55234,7 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_2 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_2));
@@ -55380,7 +55380,7 @@ void qs_to_euler_intrinsic_zyz_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_2));
     const double t67 = ((t43) ? (1.0) : (q_0));
@@ -55933,7 +55933,7 @@ void qs_from_euler_extrinsic_xyz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xyz (value); 244 operations */
+/* spec entry: to_euler_extrinsic_xyz (value); 261 operations */
 void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -55954,7 +55954,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
     const double t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -56112,7 +56112,7 @@ void qs_to_euler_extrinsic_xyz(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_xyz (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_xyz (value and Jacobians); 979 operations */
 void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -56134,7 +56134,7 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 + q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -56306,7 +56306,7 @@ void qs_to_euler_extrinsic_xyz_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -56968,7 +56968,7 @@ void qs_from_euler_extrinsic_xzy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xzy (value); 240 operations */
+/* spec entry: to_euler_extrinsic_xzy (value); 257 operations */
 void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -56989,7 +56989,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
     const double t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -57147,7 +57147,7 @@ void qs_to_euler_extrinsic_xzy(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_xzy (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_xzy (value and Jacobians); 958 operations */
 void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -57169,7 +57169,7 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
         const double t7 = q_2 - q_1;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -57341,7 +57341,7 @@ void qs_to_euler_extrinsic_xzy_with_jacobians(const double q[4], double angles[3
     const double t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -58003,7 +58003,7 @@ void qs_from_euler_extrinsic_yxz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yxz (value); 240 operations */
+/* spec entry: to_euler_extrinsic_yxz (value); 257 operations */
 void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -58024,7 +58024,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
     const double t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -58182,7 +58182,7 @@ void qs_to_euler_extrinsic_yxz(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_yxz (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_yxz (value and Jacobians); 958 operations */
 void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -58204,7 +58204,7 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
         const double t7 = q_3 - q_2;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -58376,7 +58376,7 @@ void qs_to_euler_extrinsic_yxz_with_jacobians(const double q[4], double angles[3
     const double t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -59036,7 +59036,7 @@ void qs_from_euler_extrinsic_yzx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yzx (value); 244 operations */
+/* spec entry: to_euler_extrinsic_yzx (value); 261 operations */
 void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -59057,7 +59057,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
     const double t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -59215,7 +59215,7 @@ void qs_to_euler_extrinsic_yzx(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_yzx (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_yzx (value and Jacobians); 979 operations */
 void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -59237,7 +59237,7 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 + q_2;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -59409,7 +59409,7 @@ void qs_to_euler_extrinsic_yzx_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -60069,7 +60069,7 @@ void qs_from_euler_extrinsic_zxy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zxy (value); 244 operations */
+/* spec entry: to_euler_extrinsic_zxy (value); 261 operations */
 void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -60090,7 +60090,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
     const double t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -60248,7 +60248,7 @@ void qs_to_euler_extrinsic_zxy(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_zxy (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_zxy (value and Jacobians); 979 operations */
 void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -60270,7 +60270,7 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
         const double t7 = q_2 + q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -60442,7 +60442,7 @@ void qs_to_euler_extrinsic_zxy_with_jacobians(const double q[4], double angles[3
     const double t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -61104,7 +61104,7 @@ void qs_from_euler_extrinsic_zyx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zyx (value); 240 operations */
+/* spec entry: to_euler_extrinsic_zyx (value); 257 operations */
 void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -61125,7 +61125,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
     const double t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -61283,7 +61283,7 @@ void qs_to_euler_extrinsic_zyx(const double q[4], double angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_zyx (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_zyx (value and Jacobians); 958 operations */
 void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -61305,7 +61305,7 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
         const double t7 = q_1 - q_3;
         const int t8 = (t7 == 0.0);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         const int t11 = (t1 && t3 && t6 && t8);
         const double t12 = ((t11) ? (1.0) : (q_0));
         const double t13 = ((t11) ? (0.0) : (q_1));
@@ -61477,7 +61477,7 @@ void qs_to_euler_extrinsic_zyx_with_jacobians(const double q[4], double angles[3
     const double t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t11 = (t1 && t3 && t6 && t8);
     const double t12 = ((t11) ? (1.0) : (q_0));
     const double t13 = ((t11) ? (0.0) : (q_1));
@@ -62139,7 +62139,7 @@ void qs_from_euler_extrinsic_xyx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xyx (value); 201 operations */
+/* spec entry: to_euler_extrinsic_xyx (value); 218 operations */
 void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -62156,7 +62156,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -62293,7 +62293,7 @@ void qs_to_euler_extrinsic_xyx(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_xyx (value and Jacobians); 690 operations */
+/* spec entry: to_euler_extrinsic_xyx (value and Jacobians); 707 operations */
 void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -62311,7 +62311,7 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_2 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -62458,7 +62458,7 @@ void qs_to_euler_extrinsic_xyx_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_2));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -63013,7 +63013,7 @@ void qs_from_euler_extrinsic_xzx_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xzx (value); 202 operations */
+/* spec entry: to_euler_extrinsic_xzx (value); 219 operations */
 void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -63030,7 +63030,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_3));
@@ -63166,7 +63166,7 @@ void qs_to_euler_extrinsic_xzx(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_xzx (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_xzx (value and Jacobians); 708 operations */
 void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -63184,7 +63184,7 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_2 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_3));
@@ -63330,7 +63330,7 @@ void qs_to_euler_extrinsic_xzx_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_2 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_3));
     const double t67 = ((t43) ? (1.0) : (q_0));
@@ -63882,7 +63882,7 @@ void qs_from_euler_extrinsic_yxy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yxy (value); 202 operations */
+/* spec entry: to_euler_extrinsic_yxy (value); 219 operations */
 void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -63899,7 +63899,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_1));
@@ -64035,7 +64035,7 @@ void qs_to_euler_extrinsic_yxy(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_yxy (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_yxy (value and Jacobians); 708 operations */
 void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -64053,7 +64053,7 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_1));
@@ -64199,7 +64199,7 @@ void qs_to_euler_extrinsic_yxy_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_1));
     const double t67 = ((t43) ? (1.0) : (q_0));
@@ -64753,7 +64753,7 @@ void qs_from_euler_extrinsic_yzy_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yzy (value); 201 operations */
+/* spec entry: to_euler_extrinsic_yzy (value); 218 operations */
 void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -64770,7 +64770,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -64907,7 +64907,7 @@ void qs_to_euler_extrinsic_yzy(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_yzy (value and Jacobians); 690 operations */
+/* spec entry: to_euler_extrinsic_yzy (value and Jacobians); 707 operations */
 void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -64925,7 +64925,7 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_3 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -65072,7 +65072,7 @@ void qs_to_euler_extrinsic_yzy_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_3 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_3));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -65629,7 +65629,7 @@ void qs_from_euler_extrinsic_zxz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zxz (value); 201 operations */
+/* spec entry: to_euler_extrinsic_zxz (value); 218 operations */
 void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -65646,7 +65646,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -65783,7 +65783,7 @@ void qs_to_euler_extrinsic_zxz(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_zxz (value and Jacobians); 690 operations */
+/* spec entry: to_euler_extrinsic_zxz (value and Jacobians); 707 operations */
 void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -65801,7 +65801,7 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_2 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -65948,7 +65948,7 @@ void qs_to_euler_extrinsic_zxz_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t42 = (t0 && t1 && t3 && t4);
     const double t64 = ((t42) ? (0.0) : (q_1));
     const double t65 = ((t42) ? (1.0) : (q_0));
@@ -66503,7 +66503,7 @@ void qs_from_euler_extrinsic_zyz_with_jacobians(const double angles[3], double o
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zyz (value); 202 operations */
+/* spec entry: to_euler_extrinsic_zyz (value); 219 operations */
 void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
 {
     const double q_0 = q[0];
@@ -66520,7 +66520,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     double t7, t8;
     if (t6) {
         const double t9 = ((t5) ? (q_0) : (q_2));
@@ -66656,7 +66656,7 @@ void qs_to_euler_extrinsic_zyz(const double q[4], double angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_zyz (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_zyz (value and Jacobians); 708 operations */
 void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3], double *d_q)
 {
     const double q_0 = q[0];
@@ -66674,7 +66674,7 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
         const int t3 = (q_1 == 0.0);
         const int t4 = (q_2 == 0.0);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
         double t7, t8;
         if (t6) {
             const double t9 = ((t5) ? (q_0) : (q_2));
@@ -66820,7 +66820,7 @@ void qs_to_euler_extrinsic_zyz_with_jacobians(const double q[4], double angles[3
     const int t3 = (q_1 == 0.0);
     const int t4 = (q_2 == 0.0);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -1.7976931348623157e+308) || (q_0 <= 1.7976931348623157e+308)) && ((q_1 >= -1.7976931348623157e+308) || (q_1 <= 1.7976931348623157e+308)) && ((q_2 >= -1.7976931348623157e+308) || (q_2 <= 1.7976931348623157e+308)) && ((q_3 >= -1.7976931348623157e+308) || (q_3 <= 1.7976931348623157e+308)));
     const int t43 = (t0 && t1 && t3 && t4);
     const double t66 = ((t43) ? (0.0) : (q_2));
     const double t67 = ((t43) ? (1.0) : (q_0));

@@ -51,7 +51,7 @@
 
 const char *qs_batch_fingerprint(void)
 {
-    return "6b9154449f585386";
+    return "876df00fca10cca2";
 }
 
 /* spec entry: pure (value), batched */

@@ -9117,7 +9117,7 @@ static void qsf__to_rotvec_with_tangent_jacobians_full(const float q[4], float o
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: from_two_vectors, full range (values and optional Jacobians); 555 operations */
+/* spec entry: from_two_vectors, full range (values and optional Jacobians); 580 operations */
 static void qsf__from_two_vectors_full(const float a[3], const float b[3], float out[4], float *d_a, float *d_b)
 {
     const float a_0 = a[0];
@@ -9129,7 +9129,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
     if (d_a == NULL && d_b == NULL) {
         const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
         const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-        const int t2 = (t0 || t1);
+        const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
         float t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -9223,7 +9223,7 @@ static void qsf__from_two_vectors_full(const float a[3], const float b[3], float
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
     float t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -12626,7 +12626,7 @@ static void qsf__local_with_tangent_jacobians_full(const float q[4], const float
     out[2] = 2.0f*t36;
 }
 
-/* spec entry: to_euler_intrinsic_xyz, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_xyz, full range (values and optional Jacobians); 887 operations */
 static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -12646,24 +12646,24 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_3;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 - t10;
+        const float t16 = t7 - t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
+        const float t22 = ((t20) ? (0.0f) : (t7));
         const float t23 = ((t20) ? (0.0f) : (t6));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t23/t25);
@@ -12693,7 +12693,7 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -12740,14 +12740,14 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -12801,20 +12801,20 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_3;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 - t10;
+    const float t16 = t7 - t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -12834,11 +12834,11 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
+    const float t22 = ((t20) ? (0.0f) : (t7));
     const float t23 = ((t20) ? (0.0f) : (t6));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t23/t25);
@@ -12951,7 +12951,7 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
         t119 = 0.0f;
         t120 = 0.0f;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -13278,7 +13278,7 @@ static void qsf__to_euler_intrinsic_xyz_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_xzy, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_xzy, full range (values and optional Jacobians); 890 operations */
 static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -13298,23 +13298,23 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_2;
-        const float t11 = t9 - t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_2;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 - t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
-        const float t23 = ((t20) ? (0.0f) : (t10));
+        const float t22 = ((t20) ? (0.0f) : (t7));
+        const float t23 = ((t20) ? (0.0f) : (t8));
         const float t24 = ((t20) ? (0.0f) : (t6));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
@@ -13345,7 +13345,7 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -13393,14 +13393,14 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
                 t40 = ((((t65 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t65, -t60)) : (atan2f(t65, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -13455,20 +13455,20 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_2;
-    const float t11 = t9 - t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_2;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 - t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -13488,10 +13488,10 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
-    const float t23 = ((t20) ? (0.0f) : (t10));
+    const float t22 = ((t20) ? (0.0f) : (t7));
+    const float t23 = ((t20) ? (0.0f) : (t8));
     const float t24 = ((t20) ? (0.0f) : (t6));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
@@ -13610,7 +13610,7 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
         t123 = 0.0f;
         t124 = 0.0f;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -13955,7 +13955,7 @@ static void qsf__to_euler_intrinsic_xzy_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_yxz, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_yxz, full range (values and optional Jacobians); 890 operations */
 static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -13975,24 +13975,24 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_2;
-        const float t10 = t4*q_3;
-        const float t11 = t9 - t10;
+        const float t7 = t4*q_2;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 - t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
         const float t22 = ((t20) ? (0.0f) : (t6));
-        const float t23 = ((t20) ? (0.0f) : (t9));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t23 = ((t20) ? (0.0f) : (t7));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t22/t25);
@@ -14022,7 +14022,7 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -14070,14 +14070,14 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
                 t40 = ((((t65 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t65, -t60)) : (atan2f(t65, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -14132,20 +14132,20 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_2;
-    const float t10 = t4*q_3;
-    const float t11 = t9 - t10;
+    const float t7 = t4*q_2;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 - t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -14165,11 +14165,11 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
     const float t22 = ((t20) ? (0.0f) : (t6));
-    const float t23 = ((t20) ? (0.0f) : (t9));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t23 = ((t20) ? (0.0f) : (t7));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t22/t25);
@@ -14287,7 +14287,7 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
         t123 = 0.0f;
         t124 = 0.0f;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -14632,7 +14632,7 @@ static void qsf__to_euler_intrinsic_yxz_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_yzx, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_yzx, full range (values and optional Jacobians); 887 operations */
 static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -14652,23 +14652,23 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_2;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_2;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t10 - t9;
+        const float t16 = t8 - t7;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
-        const float t23 = ((t20) ? (0.0f) : (t10));
+        const float t22 = ((t20) ? (0.0f) : (t7));
+        const float t23 = ((t20) ? (0.0f) : (t8));
         const float t24 = ((t20) ? (0.0f) : (t6));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
@@ -14699,7 +14699,7 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -14746,14 +14746,14 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -14807,20 +14807,20 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_2;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_2;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t10 - t9;
+    const float t16 = t8 - t7;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -14840,10 +14840,10 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
-    const float t23 = ((t20) ? (0.0f) : (t10));
+    const float t22 = ((t20) ? (0.0f) : (t7));
+    const float t23 = ((t20) ? (0.0f) : (t8));
     const float t24 = ((t20) ? (0.0f) : (t6));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
@@ -14957,7 +14957,7 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
         t119 = 0.0f;
         t120 = 0.0f;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -15284,7 +15284,7 @@ static void qsf__to_euler_intrinsic_yzx_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_zxy, full range (values and optional Jacobians); 870 operations */
+/* spec entry: to_euler_intrinsic_zxy, full range (values and optional Jacobians); 887 operations */
 static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -15304,24 +15304,24 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_2;
-        const float t10 = t4*q_3;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_2;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t10 - t9;
+        const float t16 = t8 - t7;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
         const float t22 = ((t20) ? (0.0f) : (t6));
-        const float t23 = ((t20) ? (0.0f) : (t9));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t23 = ((t20) ? (0.0f) : (t7));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t22/t25);
@@ -15351,7 +15351,7 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -15398,14 +15398,14 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -15459,20 +15459,20 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_2;
-    const float t10 = t4*q_3;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_2;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t10 - t9;
+    const float t16 = t8 - t7;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -15492,11 +15492,11 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
     const float t22 = ((t20) ? (0.0f) : (t6));
-    const float t23 = ((t20) ? (0.0f) : (t9));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t23 = ((t20) ? (0.0f) : (t7));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t22/t25);
@@ -15609,7 +15609,7 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
         t119 = 0.0f;
         t120 = 0.0f;
     } else {
-        t109 = t7;
+        t109 = t9;
         t110 = t11;
         t111 = t14;
         t112 = t16;
@@ -15936,7 +15936,7 @@ static void qsf__to_euler_intrinsic_zxy_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_zyx, full range (values and optional Jacobians); 873 operations */
+/* spec entry: to_euler_intrinsic_zyx, full range (values and optional Jacobians); 890 operations */
 static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -15956,24 +15956,24 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_3;
-        const float t11 = t10 - t9;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t8 - t7;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
+        const float t22 = ((t20) ? (0.0f) : (t7));
         const float t23 = ((t20) ? (0.0f) : (t6));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t23/t25);
@@ -16003,7 +16003,7 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -16051,14 +16051,14 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
                 t40 = ((((t65 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t65, -t60)) : (atan2f(t65, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -16113,20 +16113,20 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_3;
-    const float t11 = t10 - t9;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t8 - t7;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -16146,11 +16146,11 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
+    const float t22 = ((t20) ? (0.0f) : (t7));
     const float t23 = ((t20) ? (0.0f) : (t6));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t23/t25);
@@ -16268,7 +16268,7 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
         t123 = 0.0f;
         t124 = 0.0f;
     } else {
-        t113 = t7;
+        t113 = t9;
         t114 = t11;
         t115 = t14;
         t116 = t16;
@@ -16613,7 +16613,7 @@ static void qsf__to_euler_intrinsic_zyx_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_intrinsic_xyx, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_xyx, full range (values and optional Jacobians); 546 operations */
 static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -16632,21 +16632,21 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_1;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_1;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_2;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (t12));
+            const float t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -16669,27 +16669,27 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = fabsf(t12);
+            const float t41 = fabsf(t11);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t43 = t42*t10;
-            const float t44 = t42*t12;
+            const float t44 = t42*t11;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
             const float t47 = t39*t46;
@@ -16704,20 +16704,20 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t7), hypotf(t10, t12));
+            const float t58 = hypotf(hypotf(t5, t6), hypotf(t10, t11));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
                 const float t60 = (t10/t58);
-                const float t61 = (t12/t58);
+                const float t61 = (t11/t58);
                 t59 = hypotf(t60, t61);
             }
             float t62;
@@ -16726,7 +16726,7 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -16747,34 +16747,34 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_1;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_1;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_2;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const float t65 = ((t56) ? (0.0f) : (t10));
     const float t66 = ((t56) ? (1.0f) : (t5));
-    const float t67 = ((t56) ? (0.0f) : (t7));
-    const float t68 = ((t56) ? (0.0f) : (t12));
+    const float t67 = ((t56) ? (0.0f) : (t6));
+    const float t68 = ((t56) ? (0.0f) : (t11));
     const float t58 = hypotf(hypotf(t66, t67), hypotf(t65, t68));
     float t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
         t72 = 0.0f;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t69 = (t65/t58);
         t70 = (t68/t58);
         t71 = 0.0f;
@@ -16851,9 +16851,9 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
         t88 = 0.0f;
     } else {
         t81 = t5;
-        t82 = t7;
+        t82 = t6;
         t83 = t10;
-        t84 = t12;
+        t84 = t11;
         t85 = 0.0f;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -17107,7 +17107,7 @@ static void qsf__to_euler_intrinsic_xyx_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_xzx, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_xzx, full range (values and optional Jacobians); 556 operations */
 static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -17126,20 +17126,20 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_1;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_1;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_2;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (-t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -17162,27 +17162,27 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = -t10;
             const float t42 = fabsf(t41);
             float t43;
-            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t11 == 0.0f))))) {
                 t43 = 1.2676506e+30f;
             } else {
                 t43 = ((((t40 > 4.5035996e+15f) || (t42 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t44 = t43*t12;
+            const float t44 = t43*t11;
             const float t45 = t41*t43;
             const float t46 = hypotf(t44, t45);
             const float t47 = (t44/t46);
@@ -17198,17 +17198,17 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t7), hypotf(t10, t12));
+            const float t59 = hypotf(hypotf(t5, t6), hypotf(t10, t11));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
-                const float t61 = (t12/t59);
+                const float t61 = (t11/t59);
                 const float t62 = (t10/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
@@ -17219,7 +17219,7 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -17240,33 +17240,33 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_1;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_1;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_2;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const float t67 = ((t57) ? (0.0f) : (t12));
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const float t67 = ((t57) ? (0.0f) : (t11));
     const float t68 = ((t57) ? (1.0f) : (t5));
-    const float t69 = ((t57) ? (0.0f) : (t7));
+    const float t69 = ((t57) ? (0.0f) : (t6));
     const float t70 = ((t57) ? (0.0f) : (t10));
     const float t59 = hypotf(hypotf(t68, t69), hypotf(t70, t67));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
         t73 = 0.0f;
         t74 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t71 = (t67/t59);
         const float t62 = (t70/t59);
@@ -17345,8 +17345,8 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -17605,7 +17605,7 @@ static void qsf__to_euler_intrinsic_xzx_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_yxy, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_yxy, full range (values and optional Jacobians); 556 operations */
 static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -17624,20 +17624,20 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_2;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_2;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (-t12));
+            const float t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -17660,19 +17660,19 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = -t12;
+            const float t41 = -t11;
             const float t42 = fabsf(t41);
             float t43;
             if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t10 == 0.0f))))) {
@@ -17696,18 +17696,18 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t10), hypotf(t7, t12));
+            const float t59 = hypotf(hypotf(t5, t10), hypotf(t6, t11));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
                 const float t61 = (t10/t59);
-                const float t62 = (t12/t59);
+                const float t62 = (t11/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
             }
@@ -17717,7 +17717,7 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -17738,26 +17738,26 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_2;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_2;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
     const float t67 = ((t57) ? (0.0f) : (t10));
     const float t68 = ((t57) ? (1.0f) : (t5));
-    const float t69 = ((t57) ? (0.0f) : (t7));
-    const float t70 = ((t57) ? (0.0f) : (t12));
+    const float t69 = ((t57) ? (0.0f) : (t6));
+    const float t70 = ((t57) ? (0.0f) : (t11));
     const float t59 = hypotf(hypotf(t68, t67), hypotf(t69, t70));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
@@ -17765,7 +17765,7 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         t74 = 0.0f;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t71 = (t67/t59);
         const float t62 = (t70/t59);
         t63 = -t62;
@@ -17843,9 +17843,9 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
+        t84 = t6;
         t85 = t10;
-        t41 = -t12;
+        t41 = -t11;
         t86 = 0.0f;
         t87 = 0.0f;
         t88 = 0.0f;
@@ -18103,7 +18103,7 @@ static void qsf__to_euler_intrinsic_yxy_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_yzy, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_yzy, full range (values and optional Jacobians); 546 operations */
 static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -18122,21 +18122,21 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_2;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_2;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -18159,26 +18159,26 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = fabsf(t10);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t43 = t42*t12;
+            const float t43 = t42*t11;
             const float t44 = t42*t10;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
@@ -18194,19 +18194,19 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t10), hypotf(t7, t12));
+            const float t58 = hypotf(hypotf(t5, t10), hypotf(t6, t11));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
-                const float t60 = (t12/t58);
+                const float t60 = (t11/t58);
                 const float t61 = (t10/t58);
                 t59 = hypotf(t60, t61);
             }
@@ -18216,7 +18216,7 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -18237,33 +18237,33 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_2;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_2;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
-    const float t65 = ((t56) ? (0.0f) : (t12));
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
+    const float t65 = ((t56) ? (0.0f) : (t11));
     const float t66 = ((t56) ? (1.0f) : (t5));
     const float t67 = ((t56) ? (0.0f) : (t10));
-    const float t68 = ((t56) ? (0.0f) : (t7));
+    const float t68 = ((t56) ? (0.0f) : (t6));
     const float t58 = hypotf(hypotf(t66, t67), hypotf(t68, t65));
     float t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
         t72 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t69 = (t65/t58);
         t70 = (t67/t58);
@@ -18341,8 +18341,8 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
         t88 = 0.0f;
     } else {
         t81 = t5;
-        t82 = t7;
-        t83 = t12;
+        t82 = t6;
+        t83 = t11;
         t84 = t10;
         t85 = 0.0f;
         t86 = 0.0f;
@@ -18597,7 +18597,7 @@ static void qsf__to_euler_intrinsic_yzy_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_zxz, full range (values and optional Jacobians); 529 operations */
+/* spec entry: to_euler_intrinsic_zxz, full range (values and optional Jacobians); 546 operations */
 static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -18616,21 +18616,21 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_3;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_3;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_2;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_2;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (t12));
+            const float t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -18653,27 +18653,27 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = fabsf(t12);
+            const float t41 = fabsf(t11);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t43 = t42*t10;
-            const float t44 = t42*t12;
+            const float t44 = t42*t11;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
             const float t47 = t39*t46;
@@ -18688,20 +18688,20 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 - t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t10), hypotf(t12, t7));
+            const float t58 = hypotf(hypotf(t5, t10), hypotf(t11, t6));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
                 const float t60 = (t10/t58);
-                const float t61 = (t12/t58);
+                const float t61 = (t11/t58);
                 t59 = hypotf(t60, t61);
             }
             float t62;
@@ -18710,7 +18710,7 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -18731,34 +18731,34 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_3;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_3;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_2;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_2;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const float t65 = ((t56) ? (0.0f) : (t10));
     const float t66 = ((t56) ? (1.0f) : (t5));
-    const float t67 = ((t56) ? (0.0f) : (t12));
-    const float t68 = ((t56) ? (0.0f) : (t7));
+    const float t67 = ((t56) ? (0.0f) : (t11));
+    const float t68 = ((t56) ? (0.0f) : (t6));
     const float t58 = hypotf(hypotf(t66, t65), hypotf(t67, t68));
     float t18, t19, t69, t70, t71, t72;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
         t72 = 0.0f;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t69 = (t65/t58);
         t70 = (t67/t58);
         t71 = 0.0f;
@@ -18835,9 +18835,9 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
         t88 = 0.0f;
     } else {
         t81 = t5;
-        t82 = t7;
+        t82 = t6;
         t83 = t10;
-        t84 = t12;
+        t84 = t11;
         t85 = 0.0f;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -19091,7 +19091,7 @@ static void qsf__to_euler_intrinsic_zxz_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_intrinsic_zyz, full range (values and optional Jacobians); 539 operations */
+/* spec entry: to_euler_intrinsic_zyz, full range (values and optional Jacobians); 556 operations */
 static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -19110,20 +19110,20 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_3;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_3;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_2;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_2;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (-t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -19146,27 +19146,27 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = -t10;
             const float t42 = fabsf(t41);
             float t43;
-            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t11 == 0.0f))))) {
                 t43 = 1.2676506e+30f;
             } else {
                 t43 = ((((t40 > 4.5035996e+15f) || (t42 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t44 = t43*t12;
+            const float t44 = t43*t11;
             const float t45 = t41*t43;
             const float t46 = hypotf(t44, t45);
             const float t47 = (t44/t46);
@@ -19182,17 +19182,17 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 - t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t10), hypotf(t12, t7));
+            const float t59 = hypotf(hypotf(t5, t10), hypotf(t11, t6));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
-                const float t61 = (t12/t59);
+                const float t61 = (t11/t59);
                 const float t62 = (t10/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
@@ -19203,7 +19203,7 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -19224,33 +19224,33 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_3;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_3;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_2;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const float t67 = ((t57) ? (0.0f) : (t12));
+    const float t11 = t4*q_2;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const float t67 = ((t57) ? (0.0f) : (t11));
     const float t68 = ((t57) ? (1.0f) : (t5));
     const float t69 = ((t57) ? (0.0f) : (t10));
-    const float t70 = ((t57) ? (0.0f) : (t7));
+    const float t70 = ((t57) ? (0.0f) : (t6));
     const float t59 = hypotf(hypotf(t68, t69), hypotf(t67, t70));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
         t73 = 0.0f;
         t74 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t71 = (t67/t59);
         const float t62 = (t69/t59);
@@ -19329,8 +19329,8 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -19589,7 +19589,7 @@ static void qsf__to_euler_intrinsic_zyz_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_xyz, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_xyz, full range (values and optional Jacobians); 902 operations */
 static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -19609,24 +19609,24 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_3;
-        const float t11 = t10 - t9;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t8 - t7;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
+        const float t22 = ((t20) ? (0.0f) : (t7));
         const float t23 = ((t20) ? (0.0f) : (t6));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t23/t25);
@@ -19656,7 +19656,7 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -19704,14 +19704,14 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -19766,20 +19766,20 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_3;
-    const float t11 = t10 - t9;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t8 - t7;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -19799,11 +19799,11 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = -2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
+    const float t22 = ((t20) ? (0.0f) : (t7));
     const float t23 = ((t20) ? (0.0f) : (t6));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t23/t25);
@@ -19928,7 +19928,7 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
         t130 = 0.0f;
         t131 = 0.0f;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -20270,7 +20270,7 @@ static void qsf__to_euler_extrinsic_xyz_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_xzy, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_xzy, full range (values and optional Jacobians); 898 operations */
 static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -20290,23 +20290,23 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_2;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_2;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t10 - t9;
+        const float t16 = t8 - t7;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
-        const float t23 = ((t20) ? (0.0f) : (t10));
+        const float t22 = ((t20) ? (0.0f) : (t7));
+        const float t23 = ((t20) ? (0.0f) : (t8));
         const float t24 = ((t20) ? (0.0f) : (t6));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
@@ -20337,7 +20337,7 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -20384,14 +20384,14 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -20445,20 +20445,20 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_2;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_2;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t10 - t9;
+    const float t16 = t8 - t7;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -20478,10 +20478,10 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
-    const float t23 = ((t20) ? (0.0f) : (t10));
+    const float t22 = ((t20) ? (0.0f) : (t7));
+    const float t23 = ((t20) ? (0.0f) : (t8));
     const float t24 = ((t20) ? (0.0f) : (t6));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
@@ -20602,7 +20602,7 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
         t126 = 0.0f;
         t127 = 0.0f;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -20929,7 +20929,7 @@ static void qsf__to_euler_extrinsic_xzy_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_yxz, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_yxz, full range (values and optional Jacobians); 898 operations */
 static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -20949,24 +20949,24 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_2;
-        const float t10 = t4*q_3;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_2;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t10 - t9;
+        const float t16 = t8 - t7;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
         const float t22 = ((t20) ? (0.0f) : (t6));
-        const float t23 = ((t20) ? (0.0f) : (t9));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t23 = ((t20) ? (0.0f) : (t7));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t22/t25);
@@ -20996,7 +20996,7 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -21043,14 +21043,14 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -21104,20 +21104,20 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_2;
-    const float t10 = t4*q_3;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_2;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t10 - t9;
+    const float t16 = t8 - t7;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -21137,11 +21137,11 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
     const float t22 = ((t20) ? (0.0f) : (t6));
-    const float t23 = ((t20) ? (0.0f) : (t9));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t23 = ((t20) ? (0.0f) : (t7));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t22/t25);
@@ -21261,7 +21261,7 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
         t126 = 0.0f;
         t127 = 0.0f;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -21588,7 +21588,7 @@ static void qsf__to_euler_extrinsic_yxz_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_yzx, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_yzx, full range (values and optional Jacobians); 902 operations */
 static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -21608,23 +21608,23 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_3;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_2;
-        const float t11 = t9 - t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_2;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 - t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
-        const float t23 = ((t20) ? (0.0f) : (t10));
+        const float t22 = ((t20) ? (0.0f) : (t7));
+        const float t23 = ((t20) ? (0.0f) : (t8));
         const float t24 = ((t20) ? (0.0f) : (t6));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
@@ -21655,7 +21655,7 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -21703,14 +21703,14 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -21765,20 +21765,20 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_3;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_2;
-    const float t11 = t9 - t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_2;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 - t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -21798,10 +21798,10 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = -2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
-    const float t23 = ((t20) ? (0.0f) : (t10));
+    const float t22 = ((t20) ? (0.0f) : (t7));
+    const float t23 = ((t20) ? (0.0f) : (t8));
     const float t24 = ((t20) ? (0.0f) : (t6));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
@@ -21927,7 +21927,7 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
         t130 = 0.0f;
         t131 = 0.0f;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -22269,7 +22269,7 @@ static void qsf__to_euler_extrinsic_yzx_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_zxy, full range (values and optional Jacobians); 885 operations */
+/* spec entry: to_euler_extrinsic_zxy, full range (values and optional Jacobians); 902 operations */
 static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -22289,24 +22289,24 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_1;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_2;
-        const float t10 = t4*q_3;
-        const float t11 = t9 - t10;
+        const float t7 = t4*q_2;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 - t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 + t10;
+        const float t16 = t7 + t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
         const float t22 = ((t20) ? (0.0f) : (t6));
-        const float t23 = ((t20) ? (0.0f) : (t9));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t23 = ((t20) ? (0.0f) : (t7));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t22/t25);
@@ -22336,7 +22336,7 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -22384,14 +22384,14 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t66 = fabsf(t11);
-                const float t67 = fabsf(t7);
+                const float t67 = fabsf(t9);
                 float t68;
-                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t66 < 2.220446e-16f) && (t67 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t68 = 1.2676506e+30f;
                 } else {
                     t68 = ((((t66 > 4.5035996e+15f) || (t67 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t69 = t68*t7;
+                const float t69 = t68*t9;
                 const float t70 = t68*t11;
                 const float t71 = hypotf(t69, t70);
                 const float t72 = (t69/t71);
@@ -22446,20 +22446,20 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_1;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_2;
-    const float t10 = t4*q_3;
-    const float t11 = t9 - t10;
+    const float t7 = t4*q_2;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 - t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 + t10;
+    const float t16 = t7 + t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -22479,11 +22479,11 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = -2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
     const float t22 = ((t20) ? (0.0f) : (t6));
-    const float t23 = ((t20) ? (0.0f) : (t9));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t23 = ((t20) ? (0.0f) : (t7));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t22/t25);
@@ -22608,7 +22608,7 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
         t130 = 0.0f;
         t131 = 0.0f;
     } else {
-        t120 = t7;
+        t120 = t9;
         t121 = t11;
         t122 = t14;
         t123 = t16;
@@ -22950,7 +22950,7 @@ static void qsf__to_euler_extrinsic_zxy_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_zyx, full range (values and optional Jacobians); 881 operations */
+/* spec entry: to_euler_extrinsic_zyx, full range (values and optional Jacobians); 898 operations */
 static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -22970,24 +22970,24 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
         }
         const float t5 = t4*q_0;
         const float t6 = t4*q_2;
-        const float t7 = t5 + t6;
-        const int t8 = (t7 == 0.0f);
-        const float t9 = t4*q_1;
-        const float t10 = t4*q_3;
-        const float t11 = t9 + t10;
+        const float t7 = t4*q_1;
+        const float t8 = t4*q_3;
+        const float t9 = t5 + t6;
+        const int t10 = (t9 == 0.0f);
+        const float t11 = t7 + t8;
         const int t12 = (t11 == 0.0f);
-        const int t13 = (t8 && t12);
+        const int t13 = (t10 && t12);
         const float t14 = t5 - t6;
         const int t15 = (t14 == 0.0f);
-        const float t16 = t9 - t10;
+        const float t16 = t7 - t8;
         const int t17 = (t16 == 0.0f);
         const int t18 = (t15 && t17);
-        const int t19 = (t13 || t18);
-        const int t20 = (t8 && t12 && t15 && t17);
+        const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+        const int t20 = (t10 && t12 && t15 && t17);
         const float t21 = ((t20) ? (1.0f) : (t5));
-        const float t22 = ((t20) ? (0.0f) : (t9));
+        const float t22 = ((t20) ? (0.0f) : (t7));
         const float t23 = ((t20) ? (0.0f) : (t6));
-        const float t24 = ((t20) ? (0.0f) : (t10));
+        const float t24 = ((t20) ? (0.0f) : (t8));
         const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
         const float t26 = (t21/t25);
         const float t27 = (t23/t25);
@@ -23017,7 +23017,7 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
         float t39, t40;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t19) {
-            const float t41 = ((t18) ? (t7) : (t14));
+            const float t41 = ((t18) ? (t9) : (t14));
             const float t42 = ((t18) ? (t11) : (-t16));
             const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
             const float t44 = ((t43) ? (1.0f) : (t41));
@@ -23064,14 +23064,14 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
                 t40 = ((((t61 == 0.0f) && (t60 < 0.0f))) ? (3.1415927f - atan2f(t61, -t60)) : (atan2f(t61, t60)));
             } else {
                 const float t65 = fabsf(t11);
-                const float t66 = fabsf(t7);
+                const float t66 = fabsf(t9);
                 float t67;
-                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t7 == 0.0f) && (t11 == 0.0f))))) {
+                if (((t65 < 2.220446e-16f) && (t66 < 2.220446e-16f) && (!((t9 == 0.0f) && (t11 == 0.0f))))) {
                     t67 = 1.2676506e+30f;
                 } else {
                     t67 = ((((t65 > 4.5035996e+15f) || (t66 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
                 }
-                const float t68 = t67*t7;
+                const float t68 = t67*t9;
                 const float t69 = t67*t11;
                 const float t70 = hypotf(t68, t69);
                 const float t71 = (t68/t70);
@@ -23125,20 +23125,20 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
     }
     const float t5 = t4*q_0;
     const float t6 = t4*q_2;
-    const float t7 = t5 + t6;
-    const int t8 = (t7 == 0.0f);
-    const float t9 = t4*q_1;
-    const float t10 = t4*q_3;
-    const float t11 = t9 + t10;
+    const float t7 = t4*q_1;
+    const float t8 = t4*q_3;
+    const float t9 = t5 + t6;
+    const int t10 = (t9 == 0.0f);
+    const float t11 = t7 + t8;
     const int t12 = (t11 == 0.0f);
-    const int t13 = (t8 && t12);
+    const int t13 = (t10 && t12);
     const float t14 = t5 - t6;
     const int t15 = (t14 == 0.0f);
-    const float t16 = t9 - t10;
+    const float t16 = t7 - t8;
     const int t17 = (t16 == 0.0f);
     const int t18 = (t15 && t17);
-    const int t19 = (t13 || t18);
-    const float t41 = ((t18) ? (t7) : (t14));
+    const int t19 = ((t13 || t18) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t7 >= -3.4028235e+38f) || (t7 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t8 >= -3.4028235e+38f) || (t8 <= 3.4028235e+38f)));
+    const float t41 = ((t18) ? (t9) : (t14));
     const float t42 = ((t18) ? (t11) : (-t16));
     const int t43 = ((t41 == 0.0f) && (t42 == 0.0f));
     const float t44 = ((t43) ? (1.0f) : (t41));
@@ -23158,11 +23158,11 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
     const float t53 = (t50/t51);
     const float t54 = (t52*t52) - (t53*t53);
     const float t55 = 2.0f*t52*t53;
-    const int t20 = (t8 && t12 && t15 && t17);
+    const int t20 = (t10 && t12 && t15 && t17);
     const float t21 = ((t20) ? (1.0f) : (t5));
-    const float t22 = ((t20) ? (0.0f) : (t9));
+    const float t22 = ((t20) ? (0.0f) : (t7));
     const float t23 = ((t20) ? (0.0f) : (t6));
-    const float t24 = ((t20) ? (0.0f) : (t10));
+    const float t24 = ((t20) ? (0.0f) : (t8));
     const float t25 = hypotf(hypotf(t21, t22), hypotf(t23, t24));
     const float t26 = (t21/t25);
     const float t27 = (t23/t25);
@@ -23282,7 +23282,7 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
         t126 = 0.0f;
         t127 = 0.0f;
     } else {
-        t116 = t7;
+        t116 = t9;
         t117 = t11;
         t118 = t14;
         t119 = t16;
@@ -23609,7 +23609,7 @@ static void qsf__to_euler_extrinsic_zyx_full(const float q[4], float angles[3], 
     angles[2] = t40;
 }
 
-/* spec entry: to_euler_extrinsic_xyx, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_xyx, full range (values and optional Jacobians); 551 operations */
 static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -23628,21 +23628,21 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_1;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_1;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_2;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (-t12));
+            const float t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -23665,27 +23665,27 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = fabsf(t12);
+            const float t41 = fabsf(t11);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t43 = t42*t10;
-            const float t44 = t42*t12;
+            const float t44 = t42*t11;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
             const float t47 = t39*t46;
@@ -23700,20 +23700,20 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t7), hypotf(t10, t12));
+            const float t58 = hypotf(hypotf(t5, t6), hypotf(t10, t11));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
                 const float t60 = (t10/t58);
-                const float t61 = (t12/t58);
+                const float t61 = (t11/t58);
                 t59 = hypotf(t60, t61);
             }
             float t62;
@@ -23722,7 +23722,7 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -23743,27 +23743,27 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_1;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_1;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_2;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const float t65 = ((t56) ? (0.0f) : (t10));
     const float t66 = ((t56) ? (1.0f) : (t5));
-    const float t67 = ((t56) ? (0.0f) : (t7));
-    const float t68 = ((t56) ? (0.0f) : (t12));
+    const float t67 = ((t56) ? (0.0f) : (t6));
+    const float t68 = ((t56) ? (0.0f) : (t11));
     const float t58 = hypotf(hypotf(t66, t67), hypotf(t65, t68));
     float t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
@@ -23771,7 +23771,7 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         t73 = 0.0f;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t69 = (t65/t58);
         t70 = (t68/t58);
         t71 = 0.0f;
@@ -23849,9 +23849,9 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
         t89 = 0.0f;
     } else {
         t82 = t5;
-        t83 = t7;
+        t83 = t6;
         t84 = t10;
-        t85 = t12;
+        t85 = t11;
         t86 = 0.0f;
         t87 = 0.0f;
         t88 = 0.0f;
@@ -24108,7 +24108,7 @@ static void qsf__to_euler_extrinsic_xyx_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_xzx, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_xzx, full range (values and optional Jacobians); 552 operations */
 static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -24127,20 +24127,20 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_1;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_1;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_2;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -24163,27 +24163,27 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = -t10;
             const float t42 = fabsf(t41);
             float t43;
-            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t11 == 0.0f))))) {
                 t43 = 1.2676506e+30f;
             } else {
                 t43 = ((((t40 > 4.5035996e+15f) || (t42 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t44 = t43*t12;
+            const float t44 = t43*t11;
             const float t45 = t41*t43;
             const float t46 = hypotf(t44, t45);
             const float t47 = (t44/t46);
@@ -24199,17 +24199,17 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t7), hypotf(t10, t12));
+            const float t59 = hypotf(hypotf(t5, t6), hypotf(t10, t11));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
-                const float t61 = (t12/t59);
+                const float t61 = (t11/t59);
                 const float t62 = (t10/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
@@ -24220,7 +24220,7 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -24241,33 +24241,33 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_1;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_1;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_2;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const float t67 = ((t57) ? (0.0f) : (t12));
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const float t67 = ((t57) ? (0.0f) : (t11));
     const float t68 = ((t57) ? (1.0f) : (t5));
-    const float t69 = ((t57) ? (0.0f) : (t7));
+    const float t69 = ((t57) ? (0.0f) : (t6));
     const float t70 = ((t57) ? (0.0f) : (t10));
     const float t59 = hypotf(hypotf(t68, t69), hypotf(t70, t67));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
         t73 = 0.0f;
         t74 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t71 = (t67/t59);
         const float t62 = (t70/t59);
@@ -24346,8 +24346,8 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -24603,7 +24603,7 @@ static void qsf__to_euler_extrinsic_xzx_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_yxy, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_yxy, full range (values and optional Jacobians); 552 operations */
 static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -24622,20 +24622,20 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_2;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_2;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (t12));
+            const float t19 = ((t14) ? (t6) : (t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -24658,19 +24658,19 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = -t12;
+            const float t41 = -t11;
             const float t42 = fabsf(t41);
             float t43;
             if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t10 == 0.0f))))) {
@@ -24694,18 +24694,18 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t10), hypotf(t7, t12));
+            const float t59 = hypotf(hypotf(t5, t10), hypotf(t6, t11));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
                 const float t61 = (t10/t59);
-                const float t62 = (t12/t59);
+                const float t62 = (t11/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
             }
@@ -24715,7 +24715,7 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -24736,26 +24736,26 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_2;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_2;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
     const float t67 = ((t57) ? (0.0f) : (t10));
     const float t68 = ((t57) ? (1.0f) : (t5));
-    const float t69 = ((t57) ? (0.0f) : (t7));
-    const float t70 = ((t57) ? (0.0f) : (t12));
+    const float t69 = ((t57) ? (0.0f) : (t6));
+    const float t70 = ((t57) ? (0.0f) : (t11));
     const float t59 = hypotf(hypotf(t68, t67), hypotf(t69, t70));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
@@ -24763,7 +24763,7 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         t74 = 0.0f;
     } else {
         t18 = t10;
-        t19 = t12;
+        t19 = t11;
         t71 = (t67/t59);
         const float t62 = (t70/t59);
         t63 = -t62;
@@ -24841,9 +24841,9 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
+        t84 = t6;
         t85 = t10;
-        t41 = -t12;
+        t41 = -t11;
         t86 = 0.0f;
         t87 = 0.0f;
         t88 = 0.0f;
@@ -25098,7 +25098,7 @@ static void qsf__to_euler_extrinsic_yxy_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_yzy, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_yzy, full range (values and optional Jacobians); 551 operations */
 static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -25117,21 +25117,21 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_2;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_2;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_3;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_3;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (-t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (-t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -25154,26 +25154,26 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = fabsf(t10);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t43 = t42*t12;
+            const float t43 = t42*t11;
             const float t44 = t42*t10;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
@@ -25189,19 +25189,19 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t10), hypotf(t7, t12));
+            const float t58 = hypotf(hypotf(t5, t10), hypotf(t6, t11));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
-                const float t60 = (t12/t58);
+                const float t60 = (t11/t58);
                 const float t61 = (t10/t58);
                 t59 = hypotf(t60, t61);
             }
@@ -25211,7 +25211,7 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -25232,34 +25232,34 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_2;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_2;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_3;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
-    const float t65 = ((t56) ? (0.0f) : (t12));
+    const float t11 = t4*q_3;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
+    const float t65 = ((t56) ? (0.0f) : (t11));
     const float t66 = ((t56) ? (1.0f) : (t5));
     const float t67 = ((t56) ? (0.0f) : (t10));
-    const float t68 = ((t56) ? (0.0f) : (t7));
+    const float t68 = ((t56) ? (0.0f) : (t6));
     const float t58 = hypotf(hypotf(t66, t67), hypotf(t68, t65));
     float t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
         t72 = 0.0f;
         t73 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = -t10;
         t69 = (t65/t58);
         t70 = (t67/t58);
@@ -25338,8 +25338,8 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
         t89 = 0.0f;
     } else {
         t82 = t5;
-        t83 = t7;
-        t84 = t12;
+        t83 = t6;
+        t84 = t11;
         t85 = t10;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -25597,7 +25597,7 @@ static void qsf__to_euler_extrinsic_yzy_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_zxz, full range (values and optional Jacobians); 534 operations */
+/* spec entry: to_euler_extrinsic_zxz, full range (values and optional Jacobians); 551 operations */
 static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -25616,21 +25616,21 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_3;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_3;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_2;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_2;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
         float t16, t17;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t15) {
             const float t18 = ((t14) ? (t5) : (t10));
-            const float t19 = ((t14) ? (t7) : (-t12));
+            const float t19 = ((t14) ? (t6) : (-t11));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -25653,27 +25653,27 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
             const float t40 = fabsf(t10);
-            const float t41 = fabsf(t12);
+            const float t41 = fabsf(t11);
             float t42;
-            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t41 < 2.220446e-16f) && (!((t10 == 0.0f) && (t11 == 0.0f))))) {
                 t42 = 1.2676506e+30f;
             } else {
                 t42 = ((((t40 > 4.5035996e+15f) || (t41 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t43 = t42*t10;
-            const float t44 = t42*t12;
+            const float t44 = t42*t11;
             const float t45 = hypotf(t43, t44);
             const float t46 = (t43/t45);
             const float t47 = t39*t46;
@@ -25688,20 +25688,20 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
             const float t55 = t48*t46 + t52;
             t17 = ((((t55 == 0.0f) && (t54 < 0.0f))) ? (3.1415927f - atan2f(t55, -t54)) : (atan2f(t55, t54)));
         }
-        const int t56 = (t6 && t8 && t11 && t13);
+        const int t56 = (t7 && t8 && t12 && t13);
         float t57;
         /* q = 0: angles 0 */
         if (t56) {
             t57 = 0.0f;
         } else {
-            const float t58 = hypotf(hypotf(t5, t10), hypotf(t12, t7));
+            const float t58 = hypotf(hypotf(t5, t10), hypotf(t11, t6));
             float t59;
             /* V = 0: at the lock */
             if (t14) {
                 t59 = 0.0f;
             } else {
                 const float t60 = (t10/t58);
-                const float t61 = (t12/t58);
+                const float t61 = (t11/t58);
                 t59 = hypotf(t60, t61);
             }
             float t62;
@@ -25710,7 +25710,7 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
                 t62 = 0.0f;
             } else {
                 const float t63 = (t5/t58);
-                const float t64 = (t7/t58);
+                const float t64 = (t6/t58);
                 t62 = hypotf(t63, t64);
             }
             t57 = 2.0f*atan2f(t59, t62);
@@ -25731,27 +25731,27 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_3;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_3;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_2;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t56 = (t6 && t8 && t11 && t13);
+    const float t11 = t4*q_2;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t56 = (t7 && t8 && t12 && t13);
     const float t65 = ((t56) ? (0.0f) : (t10));
     const float t66 = ((t56) ? (1.0f) : (t5));
-    const float t67 = ((t56) ? (0.0f) : (t12));
-    const float t68 = ((t56) ? (0.0f) : (t7));
+    const float t67 = ((t56) ? (0.0f) : (t11));
+    const float t68 = ((t56) ? (0.0f) : (t6));
     const float t58 = hypotf(hypotf(t66, t65), hypotf(t67, t68));
     float t18, t19, t69, t70, t71, t72, t73;
     /* V = 0: at the lock */
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t69 = 1.0f;
         t70 = 0.0f;
         t71 = 1.0f;
@@ -25759,7 +25759,7 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         t73 = 0.0f;
     } else {
         t18 = t10;
-        t19 = -t12;
+        t19 = -t11;
         t69 = (t65/t58);
         t70 = (t67/t58);
         t71 = 0.0f;
@@ -25837,9 +25837,9 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
         t89 = 0.0f;
     } else {
         t82 = t5;
-        t83 = t7;
+        t83 = t6;
         t84 = t10;
-        t85 = t12;
+        t85 = t11;
         t86 = 0.0f;
         t87 = 0.0f;
         t88 = 0.0f;
@@ -26096,7 +26096,7 @@ static void qsf__to_euler_extrinsic_zxz_full(const float q[4], float angles[3], 
     angles[2] = t17;
 }
 
-/* spec entry: to_euler_extrinsic_zyz, full range (values and optional Jacobians); 535 operations */
+/* spec entry: to_euler_extrinsic_zyz, full range (values and optional Jacobians); 552 operations */
 static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -26115,20 +26115,20 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
         }
         const float t5 = t4*q_0;
-        const int t6 = (t5 == 0.0f);
-        const float t7 = t4*q_3;
-        const int t8 = (t7 == 0.0f);
-        const int t9 = (t6 && t8);
+        const float t6 = t4*q_3;
+        const int t7 = (t5 == 0.0f);
+        const int t8 = (t6 == 0.0f);
+        const int t9 = (t7 && t8);
         const float t10 = t4*q_1;
-        const int t11 = (t10 == 0.0f);
-        const float t12 = t4*q_2;
-        const int t13 = (t12 == 0.0f);
-        const int t14 = (t11 && t13);
-        const int t15 = (t9 || t14);
+        const float t11 = t4*q_2;
+        const int t12 = (t10 == 0.0f);
+        const int t13 = (t11 == 0.0f);
+        const int t14 = (t12 && t13);
+        const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
         float t16, t17;
         if (t15) {
-            const float t18 = ((t14) ? (t5) : (t12));
-            const float t19 = ((t14) ? (t7) : (t10));
+            const float t18 = ((t14) ? (t5) : (t11));
+            const float t19 = ((t14) ? (t6) : (t10));
             const int t20 = ((t18 == 0.0f) && (t19 == 0.0f));
             const float t21 = ((t20) ? (1.0f) : (t18));
             const float t22 = fabsf(t21);
@@ -26151,27 +26151,27 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             t17 = 0.0f;
         } else {
             const float t33 = fabsf(t5);
-            const float t34 = fabsf(t7);
+            const float t34 = fabsf(t6);
             float t35;
-            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t7 == 0.0f))))) {
+            if (((t33 < 2.220446e-16f) && (t34 < 2.220446e-16f) && (!((t5 == 0.0f) && (t6 == 0.0f))))) {
                 t35 = 1.2676506e+30f;
             } else {
                 t35 = ((((t33 > 4.5035996e+15f) || (t34 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
             const float t36 = t5*t35;
-            const float t37 = t7*t35;
+            const float t37 = t6*t35;
             const float t38 = hypotf(t36, t37);
             const float t39 = (t36/t38);
-            const float t40 = fabsf(t12);
+            const float t40 = fabsf(t11);
             const float t41 = -t10;
             const float t42 = fabsf(t41);
             float t43;
-            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t12 == 0.0f))))) {
+            if (((t40 < 2.220446e-16f) && (t42 < 2.220446e-16f) && (!((t41 == 0.0f) && (t11 == 0.0f))))) {
                 t43 = 1.2676506e+30f;
             } else {
                 t43 = ((((t40 > 4.5035996e+15f) || (t42 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
             }
-            const float t44 = t43*t12;
+            const float t44 = t43*t11;
             const float t45 = t41*t43;
             const float t46 = hypotf(t44, t45);
             const float t47 = (t44/t46);
@@ -26187,17 +26187,17 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
             const float t56 = t49*t47 + t53;
             t17 = ((((t56 == 0.0f) && (t55 < 0.0f))) ? (3.1415927f - atan2f(t56, -t55)) : (atan2f(t56, t55)));
         }
-        const int t57 = (t6 && t8 && t11 && t13);
+        const int t57 = (t7 && t8 && t12 && t13);
         float t58;
         if (t57) {
             t58 = 0.0f;
         } else {
-            const float t59 = hypotf(hypotf(t5, t10), hypotf(t12, t7));
+            const float t59 = hypotf(hypotf(t5, t10), hypotf(t11, t6));
             float t60;
             if (t14) {
                 t60 = 0.0f;
             } else {
-                const float t61 = (t12/t59);
+                const float t61 = (t11/t59);
                 const float t62 = (t10/t59);
                 const float t63 = -t62;
                 t60 = hypotf(t61, t63);
@@ -26208,7 +26208,7 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
                 t64 = 0.0f;
             } else {
                 const float t65 = (t5/t59);
-                const float t66 = (t7/t59);
+                const float t66 = (t6/t59);
                 t64 = hypotf(t65, t66);
             }
             t58 = 2.0f*atan2f(t60, t64);
@@ -26229,33 +26229,33 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         t4 = ((((t0 > 4.5035996e+15f) || (t1 > 4.5035996e+15f) || (t2 > 4.5035996e+15f) || (t3 > 4.5035996e+15f))) ? (8.077936e-28f) : (1.0f));
     }
     const float t5 = t4*q_0;
-    const int t6 = (t5 == 0.0f);
-    const float t7 = t4*q_3;
-    const int t8 = (t7 == 0.0f);
-    const int t9 = (t6 && t8);
+    const float t6 = t4*q_3;
+    const int t7 = (t5 == 0.0f);
+    const int t8 = (t6 == 0.0f);
+    const int t9 = (t7 && t8);
     const float t10 = t4*q_1;
-    const int t11 = (t10 == 0.0f);
-    const float t12 = t4*q_2;
-    const int t13 = (t12 == 0.0f);
-    const int t14 = (t11 && t13);
-    const int t15 = (t9 || t14);
-    const int t57 = (t6 && t8 && t11 && t13);
-    const float t67 = ((t57) ? (0.0f) : (t12));
+    const float t11 = t4*q_2;
+    const int t12 = (t10 == 0.0f);
+    const int t13 = (t11 == 0.0f);
+    const int t14 = (t12 && t13);
+    const int t15 = ((t9 || t14) && ((t5 >= -3.4028235e+38f) || (t5 <= 3.4028235e+38f)) && ((t10 >= -3.4028235e+38f) || (t10 <= 3.4028235e+38f)) && ((t11 >= -3.4028235e+38f) || (t11 <= 3.4028235e+38f)) && ((t6 >= -3.4028235e+38f) || (t6 <= 3.4028235e+38f)));
+    const int t57 = (t7 && t8 && t12 && t13);
+    const float t67 = ((t57) ? (0.0f) : (t11));
     const float t68 = ((t57) ? (1.0f) : (t5));
     const float t69 = ((t57) ? (0.0f) : (t10));
-    const float t70 = ((t57) ? (0.0f) : (t7));
+    const float t70 = ((t57) ? (0.0f) : (t6));
     const float t59 = hypotf(hypotf(t68, t69), hypotf(t67, t70));
     float t18, t19, t71, t63, t72, t73, t74;
     if (t14) {
         t18 = t5;
-        t19 = t7;
+        t19 = t6;
         t71 = 1.0f;
         t63 = 0.0f;
         t72 = 1.0f;
         t73 = 0.0f;
         t74 = 0.0f;
     } else {
-        t18 = t12;
+        t18 = t11;
         t19 = t10;
         t71 = (t67/t59);
         const float t62 = (t69/t59);
@@ -26334,8 +26334,8 @@ static void qsf__to_euler_extrinsic_zyz_full(const float q[4], float angles[3], 
         t90 = 0.0f;
     } else {
         t83 = t5;
-        t84 = t7;
-        t85 = t12;
+        t84 = t6;
+        t85 = t11;
         t41 = -t10;
         t86 = 0.0f;
         t87 = 0.0f;
@@ -39576,7 +39576,7 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
     out[2] = 2.0f*t8;
 }
 
-/* spec entry: from_two_vectors (value); 163 operations */
+/* spec entry: from_two_vectors (value); 188 operations */
 void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
 {
     const float a_0 = a[0];
@@ -39591,7 +39591,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
     float t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -39689,7 +39689,7 @@ void qsf_from_two_vectors(const float a[3], const float b[3], float out[4])
     out[3] = t6;
 }
 
-/* spec entry: from_two_vectors (value and Jacobians); 622 operations */
+/* spec entry: from_two_vectors (value and Jacobians); 647 operations */
 void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], float out[4], float *d_a, float *d_b)
 {
     const float a_0 = a[0];
@@ -39705,7 +39705,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
         }
         const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
         const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-        const int t2 = (t0 || t1);
+        const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
         float t3, t4, t5, t6;
         /* a = 0 or b = 0: the identity */
         if (t2) {
@@ -39809,7 +39809,7 @@ void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], flo
     }
     const int t0 = ((a_0 == 0.0f) && (a_1 == 0.0f) && (a_2 == 0.0f));
     const int t1 = ((b_0 == 0.0f) && (b_1 == 0.0f) && (b_2 == 0.0f));
-    const int t2 = (t0 || t1);
+    const int t2 = ((t0 || t1) && ((a_0 >= -3.4028235e+38f) || (a_0 <= 3.4028235e+38f)) && ((a_1 >= -3.4028235e+38f) || (a_1 <= 3.4028235e+38f)) && ((a_2 >= -3.4028235e+38f) || (a_2 <= 3.4028235e+38f)) && ((b_0 >= -3.4028235e+38f) || (b_0 <= 3.4028235e+38f)) && ((b_1 >= -3.4028235e+38f) || (b_1 <= 3.4028235e+38f)) && ((b_2 >= -3.4028235e+38f) || (b_2 <= 3.4028235e+38f)));
     float t3, t4, t5, t6;
     /* a = 0 or b = 0: the identity */
     if (t2) {
@@ -44285,7 +44285,7 @@ void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xyz (value); 239 operations */
+/* spec entry: to_euler_intrinsic_xyz (value); 256 operations */
 void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -44306,7 +44306,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     const float t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -44464,7 +44464,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_xyz (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_xyz (value and Jacobians); 952 operations */
 void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -44486,7 +44486,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 - q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -44658,7 +44658,7 @@ void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -45312,7 +45312,7 @@ void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xzy (value); 242 operations */
+/* spec entry: to_euler_intrinsic_xzy (value); 259 operations */
 void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -45333,7 +45333,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
     const float t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -45491,7 +45491,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_xzy (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_xzy (value and Jacobians); 970 operations */
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -45513,7 +45513,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 + q_2;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -45685,7 +45685,7 @@ void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -46341,7 +46341,7 @@ void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yxz (value); 242 operations */
+/* spec entry: to_euler_intrinsic_yxz (value); 259 operations */
 void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -46362,7 +46362,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
     const float t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -46520,7 +46520,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_yxz (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_yxz (value and Jacobians); 970 operations */
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -46542,7 +46542,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_2 + q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -46714,7 +46714,7 @@ void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -47372,7 +47372,7 @@ void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yzx (value); 239 operations */
+/* spec entry: to_euler_intrinsic_yzx (value); 256 operations */
 void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -47393,7 +47393,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
     const float t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -47551,7 +47551,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_yzx (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_yzx (value and Jacobians); 952 operations */
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -47573,7 +47573,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_2 - q_1;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -47745,7 +47745,7 @@ void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -48401,7 +48401,7 @@ void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zxy (value); 239 operations */
+/* spec entry: to_euler_intrinsic_zxy (value); 256 operations */
 void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -48422,7 +48422,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
     const float t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -48580,7 +48580,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_zxy (value and Jacobians); 935 operations */
+/* spec entry: to_euler_intrinsic_zxy (value and Jacobians); 952 operations */
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -48602,7 +48602,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_3 - q_2;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -48774,7 +48774,7 @@ void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -49428,7 +49428,7 @@ void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zyx (value); 242 operations */
+/* spec entry: to_euler_intrinsic_zyx (value); 259 operations */
 void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -49449,7 +49449,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
     const float t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -49607,7 +49607,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_intrinsic_zyx (value and Jacobians); 953 operations */
+/* spec entry: to_euler_intrinsic_zyx (value and Jacobians); 970 operations */
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -49629,7 +49629,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 + q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -49801,7 +49801,7 @@ void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -50459,7 +50459,7 @@ void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xyx (value); 201 operations */
+/* spec entry: to_euler_intrinsic_xyx (value); 218 operations */
 void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -50476,7 +50476,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -50613,7 +50613,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_xyx (value and Jacobians); 688 operations */
+/* spec entry: to_euler_intrinsic_xyx (value and Jacobians); 705 operations */
 void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -50631,7 +50631,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -50778,7 +50778,7 @@ void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_2));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -51330,7 +51330,7 @@ void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_xzx (value); 204 operations */
+/* spec entry: to_euler_intrinsic_xzx (value); 221 operations */
 void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -51347,7 +51347,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_3));
@@ -51483,7 +51483,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_xzx (value and Jacobians); 694 operations */
+/* spec entry: to_euler_intrinsic_xzx (value and Jacobians); 711 operations */
 void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -51501,7 +51501,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_3));
@@ -51647,7 +51647,7 @@ void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_3));
     const float t67 = ((t43) ? (1.0f) : (q_0));
@@ -52200,7 +52200,7 @@ void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yxy (value); 204 operations */
+/* spec entry: to_euler_intrinsic_yxy (value); 221 operations */
 void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -52217,7 +52217,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_1));
@@ -52353,7 +52353,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_yxy (value and Jacobians); 694 operations */
+/* spec entry: to_euler_intrinsic_yxy (value and Jacobians); 711 operations */
 void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -52371,7 +52371,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_1));
@@ -52517,7 +52517,7 @@ void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_1));
     const float t67 = ((t43) ? (1.0f) : (q_0));
@@ -53072,7 +53072,7 @@ void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_yzy (value); 201 operations */
+/* spec entry: to_euler_intrinsic_yzy (value); 218 operations */
 void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -53089,7 +53089,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -53226,7 +53226,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_yzy (value and Jacobians); 688 operations */
+/* spec entry: to_euler_intrinsic_yzy (value and Jacobians); 705 operations */
 void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -53244,7 +53244,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -53391,7 +53391,7 @@ void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_3));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -53945,7 +53945,7 @@ void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zxz (value); 201 operations */
+/* spec entry: to_euler_intrinsic_zxz (value); 218 operations */
 void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -53962,7 +53962,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -54099,7 +54099,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_zxz (value and Jacobians); 688 operations */
+/* spec entry: to_euler_intrinsic_zxz (value and Jacobians); 705 operations */
 void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -54117,7 +54117,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -54264,7 +54264,7 @@ void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_1));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -54816,7 +54816,7 @@ void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_intrinsic_zyz (value); 204 operations */
+/* spec entry: to_euler_intrinsic_zyz (value); 221 operations */
 void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -54833,7 +54833,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_2));
@@ -54969,7 +54969,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_intrinsic_zyz (value and Jacobians); 694 operations */
+/* spec entry: to_euler_intrinsic_zyz (value and Jacobians); 711 operations */
 void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -54987,7 +54987,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_2));
@@ -55133,7 +55133,7 @@ void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_2));
     const float t67 = ((t43) ? (1.0f) : (q_0));
@@ -55686,7 +55686,7 @@ void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xyz (value); 244 operations */
+/* spec entry: to_euler_extrinsic_xyz (value); 261 operations */
 void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -55707,7 +55707,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
     const float t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -55865,7 +55865,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_xyz (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_xyz (value and Jacobians); 979 operations */
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -55887,7 +55887,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 + q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -56059,7 +56059,7 @@ void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -56721,7 +56721,7 @@ void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xzy (value); 240 operations */
+/* spec entry: to_euler_extrinsic_xzy (value); 257 operations */
 void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -56742,7 +56742,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
     const float t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -56900,7 +56900,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_xzy (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_xzy (value and Jacobians); 958 operations */
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -56922,7 +56922,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_2 - q_1;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -57094,7 +57094,7 @@ void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_2 - q_1;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -57756,7 +57756,7 @@ void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yxz (value); 240 operations */
+/* spec entry: to_euler_extrinsic_yxz (value); 257 operations */
 void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -57777,7 +57777,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
     const float t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -57935,7 +57935,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_yxz (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_yxz (value and Jacobians); 958 operations */
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -57957,7 +57957,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_3 - q_2;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -58129,7 +58129,7 @@ void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_3 - q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -58789,7 +58789,7 @@ void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yzx (value); 244 operations */
+/* spec entry: to_euler_extrinsic_yzx (value); 261 operations */
 void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -58810,7 +58810,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
     const float t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -58968,7 +58968,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_yzx (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_yzx (value and Jacobians); 979 operations */
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -58990,7 +58990,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 + q_2;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -59162,7 +59162,7 @@ void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 + q_2;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -59822,7 +59822,7 @@ void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zxy (value); 244 operations */
+/* spec entry: to_euler_extrinsic_zxy (value); 261 operations */
 void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -59843,7 +59843,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
     const float t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -60001,7 +60001,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_zxy (value and Jacobians); 962 operations */
+/* spec entry: to_euler_extrinsic_zxy (value and Jacobians); 979 operations */
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -60023,7 +60023,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_2 + q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -60195,7 +60195,7 @@ void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_2 + q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -60857,7 +60857,7 @@ void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zyx (value); 240 operations */
+/* spec entry: to_euler_extrinsic_zyx (value); 257 operations */
 void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -60878,7 +60878,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
     const float t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -61036,7 +61036,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3])
     angles[2] = t34;
 }
 
-/* spec entry: to_euler_extrinsic_zyx (value and Jacobians); 941 operations */
+/* spec entry: to_euler_extrinsic_zyx (value and Jacobians); 958 operations */
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -61058,7 +61058,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
         const float t7 = q_1 - q_3;
         const int t8 = (t7 == 0.0f);
         const int t9 = (t6 && t8);
-        const int t10 = (t4 || t9);
+        const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         const int t11 = (t1 && t3 && t6 && t8);
         const float t12 = ((t11) ? (1.0f) : (q_0));
         const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -61230,7 +61230,7 @@ void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3]
     const float t7 = q_1 - q_3;
     const int t8 = (t7 == 0.0f);
     const int t9 = (t6 && t8);
-    const int t10 = (t4 || t9);
+    const int t10 = ((t4 || t9) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t11 = (t1 && t3 && t6 && t8);
     const float t12 = ((t11) ? (1.0f) : (q_0));
     const float t13 = ((t11) ? (0.0f) : (q_1));
@@ -61892,7 +61892,7 @@ void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xyx (value); 202 operations */
+/* spec entry: to_euler_extrinsic_xyx (value); 219 operations */
 void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -61909,7 +61909,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -62046,7 +62046,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_xyx (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_xyx (value and Jacobians); 708 operations */
 void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -62064,7 +62064,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -62211,7 +62211,7 @@ void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_2));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -62766,7 +62766,7 @@ void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_xzx (value); 203 operations */
+/* spec entry: to_euler_extrinsic_xzx (value); 220 operations */
 void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -62783,7 +62783,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_3));
@@ -62919,7 +62919,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_xzx (value and Jacobians); 692 operations */
+/* spec entry: to_euler_extrinsic_xzx (value and Jacobians); 709 operations */
 void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -62937,7 +62937,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_2 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_3));
@@ -63083,7 +63083,7 @@ void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_2 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_3));
     const float t67 = ((t43) ? (1.0f) : (q_0));
@@ -63635,7 +63635,7 @@ void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yxy (value); 203 operations */
+/* spec entry: to_euler_extrinsic_yxy (value); 220 operations */
 void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -63652,7 +63652,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_1));
@@ -63788,7 +63788,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_yxy (value and Jacobians); 692 operations */
+/* spec entry: to_euler_extrinsic_yxy (value and Jacobians); 709 operations */
 void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -63806,7 +63806,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_1));
@@ -63952,7 +63952,7 @@ void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_1));
     const float t67 = ((t43) ? (1.0f) : (q_0));
@@ -64506,7 +64506,7 @@ void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_yzy (value); 202 operations */
+/* spec entry: to_euler_extrinsic_yzy (value); 219 operations */
 void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -64523,7 +64523,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -64660,7 +64660,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_yzy (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_yzy (value and Jacobians); 708 operations */
 void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -64678,7 +64678,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_3 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -64825,7 +64825,7 @@ void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_3 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_3));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -65382,7 +65382,7 @@ void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zxz (value); 202 operations */
+/* spec entry: to_euler_extrinsic_zxz (value); 219 operations */
 void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -65399,7 +65399,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     /* gimbal lock: the third angle 0, the first the sum */
     if (t6) {
@@ -65536,7 +65536,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_zxz (value and Jacobians); 691 operations */
+/* spec entry: to_euler_extrinsic_zxz (value and Jacobians); 708 operations */
 void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -65554,7 +65554,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         /* gimbal lock: the third angle 0, the first the sum */
         if (t6) {
@@ -65701,7 +65701,7 @@ void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t42 = (t0 && t1 && t3 && t4);
     const float t64 = ((t42) ? (0.0f) : (q_1));
     const float t65 = ((t42) ? (1.0f) : (q_0));
@@ -66256,7 +66256,7 @@ void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float ou
     out[3] = t16;
 }
 
-/* spec entry: to_euler_extrinsic_zyz (value); 203 operations */
+/* spec entry: to_euler_extrinsic_zyz (value); 220 operations */
 void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
 {
     const float q_0 = q[0];
@@ -66273,7 +66273,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     float t7, t8;
     if (t6) {
         const float t9 = ((t5) ? (q_0) : (q_2));
@@ -66409,7 +66409,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3])
     angles[2] = t8;
 }
 
-/* spec entry: to_euler_extrinsic_zyz (value and Jacobians); 692 operations */
+/* spec entry: to_euler_extrinsic_zyz (value and Jacobians); 709 operations */
 void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q)
 {
     const float q_0 = q[0];
@@ -66427,7 +66427,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
         const int t3 = (q_1 == 0.0f);
         const int t4 = (q_2 == 0.0f);
         const int t5 = (t3 && t4);
-        const int t6 = (t2 || t5);
+        const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
         float t7, t8;
         if (t6) {
             const float t9 = ((t5) ? (q_0) : (q_2));
@@ -66573,7 +66573,7 @@ void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3]
     const int t3 = (q_1 == 0.0f);
     const int t4 = (q_2 == 0.0f);
     const int t5 = (t3 && t4);
-    const int t6 = (t2 || t5);
+    const int t6 = ((t2 || t5) && ((q_0 >= -3.4028235e+38f) || (q_0 <= 3.4028235e+38f)) && ((q_1 >= -3.4028235e+38f) || (q_1 <= 3.4028235e+38f)) && ((q_2 >= -3.4028235e+38f) || (q_2 <= 3.4028235e+38f)) && ((q_3 >= -3.4028235e+38f) || (q_3 <= 3.4028235e+38f)));
     const int t43 = (t0 && t1 && t3 && t4);
     const float t66 = ((t43) ? (0.0f) : (q_2));
     const float t67 = ((t43) ? (1.0f) : (q_0));

@@ -753,17 +753,17 @@ void qsf_to_rotvec_with_tangent_jacobians(const float q[4], float out[3], float 
 
 /* from_two_vectors: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
  * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
- * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+ * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 163.
+ * Operation count: 188.
  */
 void qsf_from_two_vectors(const float a[3], const float b[3], float out[4]);
 
 /* from_two_vectors_with_jacobians: Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
  * Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
- * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+ * Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 622.
+ * Operation count: 647.
  */
 void qsf_from_two_vectors_with_jacobians(const float a[3], const float b[3], float out[4], float *d_a, float *d_b);
 
@@ -971,7 +971,7 @@ void qsf_from_euler_intrinsic_xyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 239.
+ * Operation count: 256.
  */
 void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
 
@@ -979,7 +979,7 @@ void qsf_to_euler_intrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 935.
+ * Operation count: 952.
  */
 void qsf_to_euler_intrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1003,7 +1003,7 @@ void qsf_from_euler_intrinsic_xzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 242.
+ * Operation count: 259.
  */
 void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
 
@@ -1011,7 +1011,7 @@ void qsf_to_euler_intrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 953.
+ * Operation count: 970.
  */
 void qsf_to_euler_intrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1035,7 +1035,7 @@ void qsf_from_euler_intrinsic_yxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 242.
+ * Operation count: 259.
  */
 void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
 
@@ -1043,7 +1043,7 @@ void qsf_to_euler_intrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 953.
+ * Operation count: 970.
  */
 void qsf_to_euler_intrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1067,7 +1067,7 @@ void qsf_from_euler_intrinsic_yzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 239.
+ * Operation count: 256.
  */
 void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
 
@@ -1075,7 +1075,7 @@ void qsf_to_euler_intrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 935.
+ * Operation count: 952.
  */
 void qsf_to_euler_intrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1099,7 +1099,7 @@ void qsf_from_euler_intrinsic_zxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 239.
+ * Operation count: 256.
  */
 void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
 
@@ -1107,7 +1107,7 @@ void qsf_to_euler_intrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 935.
+ * Operation count: 952.
  */
 void qsf_to_euler_intrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1131,7 +1131,7 @@ void qsf_from_euler_intrinsic_zyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 242.
+ * Operation count: 259.
  */
 void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
 
@@ -1139,7 +1139,7 @@ void qsf_to_euler_intrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 953.
+ * Operation count: 970.
  */
 void qsf_to_euler_intrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1163,7 +1163,7 @@ void qsf_from_euler_intrinsic_xyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 201.
+ * Operation count: 218.
  */
 void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3]);
 
@@ -1171,7 +1171,7 @@ void qsf_to_euler_intrinsic_xyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Operation count: 705.
  */
 void qsf_to_euler_intrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1195,7 +1195,7 @@ void qsf_from_euler_intrinsic_xzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 204.
+ * Operation count: 221.
  */
 void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
 
@@ -1203,7 +1203,7 @@ void qsf_to_euler_intrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 711.
  */
 void qsf_to_euler_intrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1227,7 +1227,7 @@ void qsf_from_euler_intrinsic_yxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 204.
+ * Operation count: 221.
  */
 void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
 
@@ -1235,7 +1235,7 @@ void qsf_to_euler_intrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 711.
  */
 void qsf_to_euler_intrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1259,7 +1259,7 @@ void qsf_from_euler_intrinsic_yzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 201.
+ * Operation count: 218.
  */
 void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
 
@@ -1267,7 +1267,7 @@ void qsf_to_euler_intrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Operation count: 705.
  */
 void qsf_to_euler_intrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1291,7 +1291,7 @@ void qsf_from_euler_intrinsic_zxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 201.
+ * Operation count: 218.
  */
 void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
 
@@ -1299,7 +1299,7 @@ void qsf_to_euler_intrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 688.
+ * Operation count: 705.
  */
 void qsf_to_euler_intrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1323,7 +1323,7 @@ void qsf_from_euler_intrinsic_zyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 204.
+ * Operation count: 221.
  */
 void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
 
@@ -1331,7 +1331,7 @@ void qsf_to_euler_intrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_intrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 694.
+ * Operation count: 711.
  */
 void qsf_to_euler_intrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1355,7 +1355,7 @@ void qsf_from_euler_extrinsic_xyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 244.
+ * Operation count: 261.
  */
 void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
 
@@ -1363,7 +1363,7 @@ void qsf_to_euler_extrinsic_xyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 962.
+ * Operation count: 979.
  */
 void qsf_to_euler_extrinsic_xyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1387,7 +1387,7 @@ void qsf_from_euler_extrinsic_xzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 240.
+ * Operation count: 257.
  */
 void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
 
@@ -1395,7 +1395,7 @@ void qsf_to_euler_extrinsic_xzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 941.
+ * Operation count: 958.
  */
 void qsf_to_euler_extrinsic_xzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1419,7 +1419,7 @@ void qsf_from_euler_extrinsic_yxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 240.
+ * Operation count: 257.
  */
 void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
 
@@ -1427,7 +1427,7 @@ void qsf_to_euler_extrinsic_yxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 941.
+ * Operation count: 958.
  */
 void qsf_to_euler_extrinsic_yxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1451,7 +1451,7 @@ void qsf_from_euler_extrinsic_yzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 244.
+ * Operation count: 261.
  */
 void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
 
@@ -1459,7 +1459,7 @@ void qsf_to_euler_extrinsic_yzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 962.
+ * Operation count: 979.
  */
 void qsf_to_euler_extrinsic_yzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1483,7 +1483,7 @@ void qsf_from_euler_extrinsic_zxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 244.
+ * Operation count: 261.
  */
 void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
 
@@ -1491,7 +1491,7 @@ void qsf_to_euler_extrinsic_zxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 962.
+ * Operation count: 979.
  */
 void qsf_to_euler_extrinsic_zxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1515,7 +1515,7 @@ void qsf_from_euler_extrinsic_zyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 240.
+ * Operation count: 257.
  */
 void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
 
@@ -1523,7 +1523,7 @@ void qsf_to_euler_extrinsic_zyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = +-pi/2, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 941.
+ * Operation count: 958.
  */
 void qsf_to_euler_extrinsic_zyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1547,7 +1547,7 @@ void qsf_from_euler_extrinsic_xyx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 202.
+ * Operation count: 219.
  */
 void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
 
@@ -1555,7 +1555,7 @@ void qsf_to_euler_extrinsic_xyx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xyx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 708.
  */
 void qsf_to_euler_extrinsic_xyx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1579,7 +1579,7 @@ void qsf_from_euler_extrinsic_xzx_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 203.
+ * Operation count: 220.
  */
 void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
 
@@ -1587,7 +1587,7 @@ void qsf_to_euler_extrinsic_xzx(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_xzx` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 709.
  */
 void qsf_to_euler_extrinsic_xzx_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1611,7 +1611,7 @@ void qsf_from_euler_extrinsic_yxy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 203.
+ * Operation count: 220.
  */
 void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
 
@@ -1619,7 +1619,7 @@ void qsf_to_euler_extrinsic_yxy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yxy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 709.
  */
 void qsf_to_euler_extrinsic_yxy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1643,7 +1643,7 @@ void qsf_from_euler_extrinsic_yzy_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 202.
+ * Operation count: 219.
  */
 void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
 
@@ -1651,7 +1651,7 @@ void qsf_to_euler_extrinsic_yzy(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_yzy` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 708.
  */
 void qsf_to_euler_extrinsic_yzy_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1675,7 +1675,7 @@ void qsf_from_euler_extrinsic_zxz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 202.
+ * Operation count: 219.
  */
 void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
 
@@ -1683,7 +1683,7 @@ void qsf_to_euler_extrinsic_zxz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zxz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 691.
+ * Operation count: 708.
  */
 void qsf_to_euler_extrinsic_zxz_with_jacobians(const float q[4], float angles[3], float *d_q);
 
@@ -1707,7 +1707,7 @@ void qsf_from_euler_extrinsic_zyz_with_jacobians(const float angles[3], float ou
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 203.
+ * Operation count: 220.
  */
 void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
 
@@ -1715,7 +1715,7 @@ void qsf_to_euler_extrinsic_zyz(const float q[4], float angles[3]);
  * Spec entry `to_euler_extrinsic_zyz` (spec/euler.py), beyond the seed; inputs q[4] -> outputs angles[3].
  * Singular points: gimbal lock (a1 = 0 or pi, an exactly zero pair of component combinations): a2 = 0 and a0 carries the sum, Jacobian of that formula; near it a0, a2 are exact, their Jacobian grows like 1/distance; q = 0 gives (0, 0, 0).
  * Tolerance: 4 eps normwise against the spec at 60 digits.
- * Operation count: 692.
+ * Operation count: 709.
  */
 void qsf_to_euler_extrinsic_zyz_with_jacobians(const float q[4], float angles[3], float *d_q);
 

@@ -51,7 +51,7 @@
 
 const char *qsf_batch_fingerprint(void)
 {
-    return "8f50e6bff3ec1b8b";
+    return "06312a68b39689d8";
 }
 
 /* spec entry: pure (value), batched */

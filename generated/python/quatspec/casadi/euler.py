@@ -242,7 +242,19 @@ def to_euler_intrinsic_xyz(q, scalar_first=True):
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -374,7 +386,19 @@ def to_euler_intrinsic_xyz_with_jacobians(q, scalar_first=True):
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -958,7 +982,19 @@ def to_euler_intrinsic_xzy(q, scalar_first=True):
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1090,7 +1126,19 @@ def to_euler_intrinsic_xzy_with_jacobians(q, scalar_first=True):
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1674,7 +1722,19 @@ def to_euler_intrinsic_yxz(q, scalar_first=True):
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -1806,7 +1866,19 @@ def to_euler_intrinsic_yxz_with_jacobians(q, scalar_first=True):
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -2392,7 +2464,19 @@ def to_euler_intrinsic_yzx(q, scalar_first=True):
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -2524,7 +2608,19 @@ def to_euler_intrinsic_yzx_with_jacobians(q, scalar_first=True):
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3110,7 +3206,19 @@ def to_euler_intrinsic_zxy(q, scalar_first=True):
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3242,7 +3350,19 @@ def to_euler_intrinsic_zxy_with_jacobians(q, scalar_first=True):
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3826,7 +3946,19 @@ def to_euler_intrinsic_zyx(q, scalar_first=True):
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -3958,7 +4090,19 @@ def to_euler_intrinsic_zyx_with_jacobians(q, scalar_first=True):
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -4540,7 +4684,19 @@ def to_euler_intrinsic_xyx(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -4651,7 +4807,19 @@ def to_euler_intrinsic_xyx_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_1, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5111,7 +5279,19 @@ def to_euler_intrinsic_xzx(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_1, -q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5222,7 +5402,19 @@ def to_euler_intrinsic_xzx_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_1, -q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5685,7 +5877,19 @@ def to_euler_intrinsic_yxy(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_2, -q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -5796,7 +6000,19 @@ def to_euler_intrinsic_yxy_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_2, -q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6261,7 +6477,19 @@ def to_euler_intrinsic_yzy(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6372,7 +6600,19 @@ def to_euler_intrinsic_yzy_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_2, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6834,7 +7074,19 @@ def to_euler_intrinsic_zxz(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -6945,7 +7197,19 @@ def to_euler_intrinsic_zxz_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_3, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7405,7 +7669,19 @@ def to_euler_intrinsic_zyz(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_3, -q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7516,7 +7792,19 @@ def to_euler_intrinsic_zyz_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_3, -q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -7983,7 +8271,19 @@ def to_euler_extrinsic_xyz(q, scalar_first=True):
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -8115,7 +8415,19 @@ def to_euler_extrinsic_xyz_with_jacobians(q, scalar_first=True):
     t7 = q_1 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -8704,7 +9016,19 @@ def to_euler_extrinsic_xzy(q, scalar_first=True):
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -8836,7 +9160,19 @@ def to_euler_extrinsic_xzy_with_jacobians(q, scalar_first=True):
     t7 = q_2 - q_1
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -9427,7 +9763,19 @@ def to_euler_extrinsic_yxz(q, scalar_first=True):
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -9559,7 +9907,19 @@ def to_euler_extrinsic_yxz_with_jacobians(q, scalar_first=True):
     t7 = q_3 - q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10148,7 +10508,19 @@ def to_euler_extrinsic_yzx(q, scalar_first=True):
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10280,7 +10652,19 @@ def to_euler_extrinsic_yzx_with_jacobians(q, scalar_first=True):
     t7 = q_1 + q_2
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10867,7 +11251,19 @@ def to_euler_extrinsic_zxy(q, scalar_first=True):
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -10999,7 +11395,19 @@ def to_euler_extrinsic_zxy_with_jacobians(q, scalar_first=True):
     t7 = q_2 + q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -11588,7 +11996,19 @@ def to_euler_extrinsic_zyx(q, scalar_first=True):
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -11720,7 +12140,19 @@ def to_euler_extrinsic_zyx_with_jacobians(q, scalar_first=True):
     t7 = q_1 - q_3
     t8 = ca.eq(t7, 0.0)
     t9 = ca.logic_and(t6, t8)
-    t10 = ca.logic_or(t4, t9)
+    t10 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t4, t9),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t11 = ca.if_else(t9, t0, t5)
     t12 = ca.if_else(t9, t2, -t7)
     t13 = ca.logic_and(ca.eq(t11, 0.0), ca.eq(t12, 0.0))
@@ -12307,7 +12739,19 @@ def to_euler_extrinsic_xyx(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_1, -q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -12418,7 +12862,19 @@ def to_euler_extrinsic_xyx_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_1, -q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -12880,7 +13336,19 @@ def to_euler_extrinsic_xzx(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -12991,7 +13459,19 @@ def to_euler_extrinsic_xzx_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_2, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_1, q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -13453,7 +13933,19 @@ def to_euler_extrinsic_yxy(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -13564,7 +14056,19 @@ def to_euler_extrinsic_yxy_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_2, q_3)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14028,7 +14532,19 @@ def to_euler_extrinsic_yzy(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_2, -q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14139,7 +14655,19 @@ def to_euler_extrinsic_yzy_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_3, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_3)
     t8 = ca.if_else(t5, q_2, -q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14603,7 +15131,19 @@ def to_euler_extrinsic_zxz(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_3, -q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -14714,7 +15254,19 @@ def to_euler_extrinsic_zxz_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_1)
     t8 = ca.if_else(t5, q_3, -q_2)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15176,7 +15728,19 @@ def to_euler_extrinsic_zyz(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))
@@ -15287,7 +15851,19 @@ def to_euler_extrinsic_zyz_with_jacobians(q, scalar_first=True):
     t3 = ca.eq(q_1, 0.0)
     t4 = ca.eq(q_2, 0.0)
     t5 = ca.logic_and(t3, t4)
-    t6 = ca.logic_or(t2, t5)
+    t6 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_or(t2, t5),
+                    ca.logic_or(ca.ge(q_0, -1.7976931348623157e308), ca.le(q_0, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(q_1, -1.7976931348623157e308), ca.le(q_1, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(q_2, -1.7976931348623157e308), ca.le(q_2, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(q_3, -1.7976931348623157e308), ca.le(q_3, 1.7976931348623157e308)),
+    )
     t7 = ca.if_else(t5, q_0, q_2)
     t8 = ca.if_else(t5, q_3, q_1)
     t9 = ca.logic_and(ca.eq(t7, 0.0), ca.eq(t8, 0.0))

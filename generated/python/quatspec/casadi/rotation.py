@@ -1861,7 +1861,7 @@ def from_two_vectors(a, b, scalar_first=True):
     """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
 
     Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
-    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
     """
@@ -1903,7 +1903,25 @@ def from_two_vectors(a, b, scalar_first=True):
     b_2 = b[2]
     t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
     t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
-    t2 = ca.logic_or(t0, t1)
+    t2 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_and(
+                        ca.logic_and(
+                            ca.logic_or(t0, t1),
+                            ca.logic_or(ca.ge(a_0, -1.7976931348623157e308), ca.le(a_0, 1.7976931348623157e308)),
+                        ),
+                        ca.logic_or(ca.ge(a_1, -1.7976931348623157e308), ca.le(a_1, 1.7976931348623157e308)),
+                    ),
+                    ca.logic_or(ca.ge(a_2, -1.7976931348623157e308), ca.le(a_2, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(b_0, -1.7976931348623157e308), ca.le(b_0, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(b_1, -1.7976931348623157e308), ca.le(b_1, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(b_2, -1.7976931348623157e308), ca.le(b_2, 1.7976931348623157e308)),
+    )
     t3 = ca.if_else(t0, 1.0, a_0)
     t4 = ca.if_else(t0, 0.0, a_1)
     t5 = ca.if_else(t0, 0.0, a_2)
@@ -1985,7 +2003,7 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     """Smallest rotation (unit q, w >= 0) taking a/|a| to b/|b|, any nonzero lengths: (|h|/2, a^ x b^ / |h|) with h = a^ + b^; exactly antiparallel inputs give 180 deg about a defined axis perpendicular to a.
 
     Spec entry `from_two_vectors` (spec/rotation.py), beyond the seed; inputs a[3], b[3] -> outputs out[4].
-    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0); errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
+    Singular points: exactly antiparallel (a x b = 0, a . b < 0): (0, n) with n = a x e_m / |a x e_m|, e_m the axis of the smallest |a_m|, approached continuously in the plane normal to n, Jacobian of that branch; a = 0 or b = 0 gives the identity (Jacobian 0), NaN if the other holds a NaN; errors against 1/cos(angle/2), the condition number of the axis of nearly antiparallel vectors.
     Tolerance: 4 eps normwise against the spec at 60 digits.
     Returns the output followed by d_a d_b: d_<arg> is 4 x (size of arg), rows = flat outputs (row-major).
     scalar_first=False: quaternion inputs and outputs are (x, y, z, w), and so are the quaternion rows and columns of ambient Jacobians.
@@ -2030,7 +2048,25 @@ def from_two_vectors_with_jacobians(a, b, scalar_first=True):
     b_2 = b[2]
     t0 = ca.logic_and(ca.logic_and(ca.eq(a_0, 0.0), ca.eq(a_1, 0.0)), ca.eq(a_2, 0.0))
     t1 = ca.logic_and(ca.logic_and(ca.eq(b_0, 0.0), ca.eq(b_1, 0.0)), ca.eq(b_2, 0.0))
-    t2 = ca.logic_or(t0, t1)
+    t2 = ca.logic_and(
+        ca.logic_and(
+            ca.logic_and(
+                ca.logic_and(
+                    ca.logic_and(
+                        ca.logic_and(
+                            ca.logic_or(t0, t1),
+                            ca.logic_or(ca.ge(a_0, -1.7976931348623157e308), ca.le(a_0, 1.7976931348623157e308)),
+                        ),
+                        ca.logic_or(ca.ge(a_1, -1.7976931348623157e308), ca.le(a_1, 1.7976931348623157e308)),
+                    ),
+                    ca.logic_or(ca.ge(a_2, -1.7976931348623157e308), ca.le(a_2, 1.7976931348623157e308)),
+                ),
+                ca.logic_or(ca.ge(b_0, -1.7976931348623157e308), ca.le(b_0, 1.7976931348623157e308)),
+            ),
+            ca.logic_or(ca.ge(b_1, -1.7976931348623157e308), ca.le(b_1, 1.7976931348623157e308)),
+        ),
+        ca.logic_or(ca.ge(b_2, -1.7976931348623157e308), ca.le(b_2, 1.7976931348623157e308)),
+    )
     t3 = ca.if_else(t0, 1.0, a_0)
     t4 = ca.if_else(t0, 0.0, a_1)
     t5 = ca.if_else(t0, 0.0, a_2)
