@@ -13,12 +13,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _generate(out, seed):
-    """Everything the generator writes (code and reference pages) into ``out``, from scratch."""
-    env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    args = ["--quiet", "--no-cache", "--out", str(out / "generated"), "--docs", str(out / "docs")]
-    subprocess.run([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env, check=True)
-    return {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+def _generate(*runs):
+    """For each (out, seed): everything the generator writes (code and reference pages)
+    into ``out``, from scratch.  The runs are independent processes and go side by side
+    (each is a few minutes of SymPy on one core)."""
+    procs = []
+    for out, seed in runs:
+        env = dict(os.environ, PYTHONHASHSEED=str(seed))
+        args = ["--quiet", "--no-cache", "--out", str(out / "generated"), "--docs", str(out / "docs")]
+        procs.append(subprocess.Popen([sys.executable, "-m", "generator", *args], cwd=ROOT, env=env))
+    for p in procs:
+        assert p.wait() == 0, p.args
+    return [{p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()} for out, _ in runs]
 
 
 def test_generated_code_is_current(request):
@@ -34,8 +40,7 @@ def test_generated_code_is_current(request):
 
 
 def test_generation_is_deterministic_and_a_cold_run_writes_the_checked_in_files(tmp_path):
-    a = _generate(tmp_path / "a", 1)
-    b = _generate(tmp_path / "b", 2024)
+    a, b = _generate((tmp_path / "a", 1), (tmp_path / "b", 2024))
     assert a.keys() == b.keys()
     assert [k for k in a if a[k] != b[k]] == []
     checked_in = {Path("generated") / k: (ROOT / "generated" / k).read_bytes() for k in _relative(a, "generated")}
